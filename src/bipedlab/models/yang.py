@@ -1,0 +1,52 @@
+"""The 3-DOF kneeless biped of Yang, 003_6adf3725985ec5b8.txt §III (after Golliday 1975).
+
+Coordinates: theta = (theta1, theta2, theta3) of the paper's eq. (17)-(19) and (23) during
+*right*-leg support: theta1 the right (stance) leg, theta2 the trunk, theta3 the left (swing)
+leg, each from the vertical, each leg pointing along (sin theta, cos theta) from its foot to
+the hip (so the swing foot hangs at hip - l (sin theta3, cos theta3)), the trunk along
+(sin theta2, cos theta2) up from the hip. The constraints (17) x_h - l1 sin theta1 = s,
+y_h - l1 cos theta1 = g_s(s) fix this convention; eq. (19)'s signs (-alpha_r13 cos(theta1 -
+theta3), +beta_r3 sin theta3) confirm it. In the engine's stance labelling, the left-support
+state is (theta3, theta2, theta1): use :func:`bipedlab.models.coordinates.to_yang`.
+
+Parameters: m1 = m3 = 12.2, m2 = 49.0 kg; l_a = 0.387, l_b = 0.546, l2 = 0.280 m;
+I1 = I3 = 0.697, I2 = 2.35 kg m^2. The figure that defines l_a, l_b is not in the text. We
+take the leg length l = l_a + l_b = 0.933 m with the COM l_b = 0.546 m above the foot
+(l_a = 0.387 m below the hip): the desired gait (23) moves the hip 0.576 l per step, which
+matches the paper's stride 0.546 m only for l near 0.93 m; and Tzafestas's Table II, the same
+human data (torso 49 kg, COM 0.28 m, 2.35 kg m^2), puts the combined thigh+shank COM 0.569 m
+above the foot and 0.364 m below the hip. The trunk length is not given: 0.56 m assumed
+(drawing only).
+
+Torques: ankle of the stance foot (M1 in right support) and the two hips (M2 right, M4
+left), tau = (ankle, stance hip, swing hip), mapped as T_theta = (M1 - M2, M2 + M4, -M4)
+(§4.1).
+"""
+
+from __future__ import annotations
+
+from .description import BipedModel, Joint, Segment
+
+
+def kneeless() -> BipedModel:
+    """``yang-kneeless``: 003_6adf3725985ec5b8.txt §III."""
+    leg = (Segment("leg", 12.2, 0.387 + 0.546, 0.546, 0.697),)
+    trunk = Segment("torso", 49.0, 0.56, 0.280, 2.35)
+    joints = (
+        Joint("ankle", None, 0, 1, actuated=True),  # M1: q = theta1
+        Joint("stance_hip", 0, 1, -1),  # M2 acts +1 on the trunk: q = theta2 - theta1
+        Joint("swing_hip", 1, 2, 1),  # M4 acts +1 on the trunk: q = theta2 - theta3
+    )
+    return BipedModel(
+        name="yang-kneeless",
+        legs=(leg, leg),
+        torso=trunk,
+        joints=joints,
+        swing_frame=(-1, -1),
+        gravity=9.81,
+        source="Yang, 'A control study of a kneeless biped locomotion system', §III "
+        "(003_6adf3725985ec5b8.txt)",
+        notes="l_a/l_b read as COM 0.546 m above the foot, leg 0.933 m; trunk length 0.56 m "
+        "assumed (drawing only).",
+        angle_names=("theta1", "theta2", "theta3"),
+    )
