@@ -73,7 +73,9 @@ class PinocchioBiped:
             jid = m.addJoint(parent_id, pin.JointModelRZ(), placement, f"j{i}")
             local_com = seg.com if i <= self.torso else seg.length - seg.com
             I3 = np.diag([seg.inertia, seg.inertia, seg.inertia])
-            m.appendBodyToJoint(jid, pin.Inertia(seg.mass, np.array([0.0, local_com, 0.0]), I3), pin.SE3.Identity())
+            m.appendBodyToJoint(
+                jid, pin.Inertia(seg.mass, np.array([0.0, local_com, 0.0]), I3), pin.SE3.Identity()
+            )
             ids.append(jid)
         foot = pin.SE3(np.eye(3), np.array([0.0, self.links[-1].length, 0.0]))
         fid = m.addFrame(pin.Frame("swing_foot", ids[-1], 0, foot, pin.FrameType.OP_FRAME))

@@ -69,9 +69,7 @@ class Engine:
         self._P = tuple(lay.packed for lay in self.layouts)
         n = self.n
         self._S = np.linalg.inv(self.layouts[0].R)
-        self._relabel_perm, self._relabel_sign, self._relabel_shift = _relabel_maps(
-            self.layouts[0].frames
-        )
+        self._relabel_perm, self._relabel_sign, self._relabel_shift = _relabel_maps(self.layouts[0].frames)
         self._ws_n = np.empty(n)
         self._ws = (np.empty(n), np.empty(n), np.empty((n, n)))
 

@@ -377,13 +377,15 @@ def regressor_into(P, cols, s, c, dtheta, ddtheta, Y):
             px = P[osx + i] * P[osx + j]
             py = P[osy + i] * P[osy + j]
             r = px * py
-            Y[i, k] = px * (c[i] * c[j] + r * s[i] * s[j]) * ddtheta[j] + py * (
-                s[i] * c[j] - r * c[i] * s[j]
-            ) * dtheta[j] * dtheta[j]
+            Y[i, k] = (
+                px * (c[i] * c[j] + r * s[i] * s[j]) * ddtheta[j]
+                + py * (s[i] * c[j] - r * c[i] * s[j]) * dtheta[j] * dtheta[j]
+            )
             if kind == 0:
-                Y[j, k] = px * (c[j] * c[i] + r * s[j] * s[i]) * ddtheta[i] + py * (
-                    s[j] * c[i] - r * c[j] * s[i]
-                ) * dtheta[i] * dtheta[i]
+                Y[j, k] = (
+                    px * (c[j] * c[i] + r * s[j] * s[i]) * ddtheta[i]
+                    + py * (s[j] * c[i] - r * c[j] * s[i]) * dtheta[i] * dtheta[i]
+                )
 
 
 # -- batched evaluation -------------------------------------------------------------------
@@ -433,9 +435,7 @@ def impact_batch(P, theta, dtheta, dtheta_plus, impulse, base_velocity):
     Da = np.empty((n + 2, n + 2))
     X = np.empty((4, n + 2))
     for k in range(N):
-        if not impact_into(
-            P, theta[k], dtheta[k], dtheta_plus[k], impulse[k], base_velocity[k], s, c, Da, X
-        ):
+        if not impact_into(P, theta[k], dtheta[k], dtheta_plus[k], impulse[k], base_velocity[k], s, c, Da, X):
             dtheta_plus[k, :] = np.nan
             impulse[k, :] = np.nan
             base_velocity[k, :] = np.nan

@@ -9,7 +9,7 @@
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 from . import coordinates
 from .description import BipedModel, Joint, Segment
@@ -32,7 +32,7 @@ def names() -> list[str]:
     return sorted(_CATALOGUE)
 
 
-@lru_cache(maxsize=None)
+@cache
 def get(name: str) -> BipedModel:
     """Return the catalogue model ``name`` (immutable, so it is shared).
 

@@ -19,7 +19,6 @@ here is a hand-typed matrix. The conventions are written in ``docs/conventions.m
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -163,8 +162,7 @@ class BipedModel:
             raise ValueError(f"legs must hold two legs, got {len(legs)}")
         if len(legs[0]) == 0 or len(legs[0]) != len(legs[1]):
             raise ValueError(
-                f"legs must have the same, non-zero number of segments, got "
-                f"{len(legs[0])} and {len(legs[1])}"
+                f"legs must have the same, non-zero number of segments, got {len(legs[0])} and {len(legs[1])}"
             )
         for leg in legs:
             for seg in leg:
@@ -256,9 +254,7 @@ class BipedModel:
             }
             return seg.scaled(**kw)
 
-        legs = tuple(
-            tuple(scale(s, f"leg{i}.{s.name}") for s in leg) for i, leg in enumerate(self.legs)
-        )
+        legs = tuple(tuple(scale(s, f"leg{i}.{s.name}") for s in leg) for i, leg in enumerate(self.legs))
         torso = scale(self.torso, "torso")
         name = self.name if self.name.endswith("~perturbed") else self.name + "~perturbed"
         return dataclasses.replace(self, name=name, legs=legs, torso=torso)
@@ -312,4 +308,3 @@ class BipedModel:
     def relabel(self, theta, dtheta=None):
         """State in the next step's labelling (swing leg becomes stance leg)."""
         return self._engine.relabel(theta, dtheta)
-

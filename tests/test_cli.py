@@ -1,0 +1,69 @@
+"""The command line: --help, --version, models."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from bipedlab import __version__, models
+from bipedlab.cli import main
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert __version__ in capsys.readouterr().out
+
+
+def test_help_lists_commands(capsys):
+    assert main([]) == 0
+    assert "models" in capsys.readouterr().out
+
+
+def test_models_lists_catalogue_with_sources(capsys):
+    assert main(["models"]) == 0
+    out = capsys.readouterr().out
+    for name in models.names():
+        assert name in out
+    assert "Table I" in out and "Westervelt" in out
+
+
+def test_models_json_at_a_state_matches_the_engine(capsys):
+    state = [0.1, -0.2, 0.05, 0.3, 0.1]
+    rates = [1.0, 0.5, -0.2, 2.0, -1.0]
+    args = [
+        "models",
+        "tzafestas-small",
+        "--state",
+        ",".join(map(str, state)),
+        "--rates",
+        ",".join(map(str, rates)),
+    ]
+    assert main(args + ["--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    m = models.get("tzafestas-small")
+    assert np.allclose(report["mass_matrix"], m.mass_matrix(state), rtol=1e-15)
+    assert np.allclose(np.add(report["h"], report["G"]), m.bias(state, rates), rtol=1e-14)
+    assert np.allclose(report["swing_foot"], m.swing_foot(state))
+    assert main(args) == 0
+    assert "D(theta)" in capsys.readouterr().out
+
+
+def test_models_bad_input(capsys):
+    assert main(["models", "nao"]) == 2
+    assert "unknown model 'nao'" in capsys.readouterr().err
+    assert main(["models", "rabbit", "--state", "0,0"]) == 2
+    assert "theta must have shape (5,)" in capsys.readouterr().err
+
+
+def test_console_script_runs():
+    out = subprocess.run(
+        [sys.executable, "-m", "bipedlab.cli", "models", "--json"], capture_output=True, text=True
+    )
+    assert out.returncode == 0
+    assert {entry["name"] for entry in json.loads(out.stdout)} == set(models.names())

@@ -1,0 +1,161 @@
+"""The catalogue, model descriptions, perturbations and bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bipedlab import models
+from bipedlab.models import Segment
+
+
+def test_catalogue_names_and_sources():
+    assert models.names() == ["rabbit", "tzafestas-human", "tzafestas-small", "yang-kneeless"]
+    for name in models.names():
+        m = models.get(name)
+        assert m.name == name and m.source
+        assert models.get(name) is m  # immutable, so shared
+
+
+def test_catalogue_values_from_the_papers():
+    small = models.get("tzafestas-small")
+    assert [s.mass for s in small.links(0)] == [2.23, 5.28, 14.79, 5.28, 2.23]  # Table I
+    assert small.torso.com == 0.282 and small.legs[0][1].length == 0.302
+    rabbit = models.get("rabbit")
+    assert rabbit.total_mass == pytest.approx(40.0)  # §II.A
+    assert rabbit.torso.length == 0.625 and rabbit.legs[0][0].length == 0.4
+    yang = models.get("yang-kneeless")
+    assert yang.total_mass == pytest.approx(12.2 * 2 + 49.0)
+    assert yang.n_links == 3 and yang.n_inputs == 3
+    assert yang.leg_length == pytest.approx(0.933)
+
+
+def test_input_matrices():
+    E = models.get("tzafestas-small").input_matrix
+    expected = np.array([[1, 0, 0, 0], [-1, 1, 0, 0], [0, -1, 1, 0], [0, 0, 1, 1], [0, 0, 0, -1]])
+    assert np.array_equal(E, expected)  # Tzafestas eq. (10)
+    # Yang §4.1, right support: T_theta = (M1 - M2, M2 + M4, -M4) for tau = (M1, M2, M4).
+    Ey = models.get("yang-kneeless").input_matrix
+    assert np.array_equal(Ey, np.array([[1, -1, 0], [0, 1, 1], [0, 0, -1]]))
+
+
+def test_relative_coordinates_of_tzafestas():
+    """Eq. (A7): q0 = theta1, q1 = theta1 - theta2, q2 = theta2 - theta3, q3 = theta3 + theta4,
+    q4 = theta4 - theta5."""
+    m = models.get("tzafestas-small")
+    th = np.array([0.1, -0.2, 0.05, 0.3, 0.1])
+    q = m._engine.to_relative(th)
+    assert np.allclose(q, [0.1, 0.3, -0.25, 0.35, 0.2])
+    assert np.allclose(m._engine.from_relative(q), th)
+
+
+def test_perturbed_is_a_new_model():
+    m = models.get("tzafestas-small")
+    p = m.perturbed(mass=2.0, inertia={"torso": 0.5})
+    assert p is not m and p.name == "tzafestas-small~perturbed"
+    assert p.torso.mass == pytest.approx(2 * 14.79) and p.torso.inertia == pytest.approx(0.5 * 3.3e-2)
+    assert p.legs[0][0].inertia == m.legs[0][0].inertia
+    assert m.torso.mass == 14.79  # the original is untouched
+    one = m.perturbed(mass={"leg1.thigh": 1.5})
+    assert one.legs[1][1].mass == pytest.approx(1.5 * 5.28) and one.legs[0][1].mass == 5.28
+    # With unequal legs the stance leg matters.
+    th = np.array([0.1, -0.2, 0.05, 0.3, 0.1])
+    assert not np.allclose(one.mass_matrix(th, 0), one.mass_matrix(th, 1))
+    assert np.allclose(m.mass_matrix(th, 0), m.mass_matrix(th, 1))
+
+
+def test_perturbed_scales_dynamics_linearly_in_mass():
+    """Scaling every mass and inertia by k scales D and G by k (the dynamics are linear in them)."""
+    m = models.get("rabbit")
+    p = m.perturbed(mass=1.7, inertia=1.7)
+    th = np.array([0.2, -0.1, 0.05, 0.4, -0.3])
+    assert np.allclose(p.mass_matrix(th), 1.7 * m.mass_matrix(th), rtol=1e-14)
+    assert np.allclose(p.gravity_vector(th), 1.7 * m.gravity_vector(th), rtol=1e-14)
+
+
+# -- bad input -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        (dict(mass=0.0), "mass"),
+        (dict(mass=-1.0), "mass"),
+        (dict(mass=float("nan")), "mass"),
+        (dict(inertia=0.0), "inertia"),
+        (dict(inertia=float("inf")), "inertia"),
+        (dict(length=-0.3), "length"),
+        (dict(length="long"), "length"),
+        (dict(com=-0.1), "com"),
+        (dict(com=0.5), "com must lie on the link"),
+    ],
+)
+def test_bad_segment(kwargs, field):
+    base = dict(name="thigh", mass=5.0, length=0.3, com=0.1, inertia=0.03)
+    base.update(kwargs)
+    with pytest.raises(ValueError, match=field) as err:
+        Segment(**base)
+    assert "thigh" in str(err.value)
+
+
+def test_unknown_model_lists_known():
+    with pytest.raises(ValueError, match="unknown model 'nao'.*rabbit"):
+        models.get("nao")
+
+
+@pytest.mark.parametrize(
+    "theta, message",
+    [
+        (np.zeros(4), r"theta must have shape \(5,\), got shape \(4,\)"),
+        (np.zeros((5, 1)), r"theta must have shape \(5,\)"),
+        ([0.0, 0.0, np.nan, 0.0, 0.0], "theta must be finite"),
+        ([0.0, 0.0, np.inf, 0.0, 0.0], "theta must be finite"),
+    ],
+)
+def test_bad_state(theta, message):
+    m = models.get("tzafestas-small")
+    with pytest.raises(ValueError, match=message):
+        m.mass_matrix(theta)
+    with pytest.raises(ValueError, match=message):
+        m.impact(theta, np.zeros(5))
+
+
+def test_bad_rates_torques_and_stance():
+    m = models.get("tzafestas-small")
+    th = np.zeros(5)
+    with pytest.raises(ValueError, match="dtheta must be finite"):
+        m.bias(th, [0, 0, 0, np.nan, 0])
+    with pytest.raises(ValueError, match=r"tau must have shape \(4,\)"):
+        m.forward_dynamics(th, th, np.zeros(5))
+    with pytest.raises(ValueError, match="stance must be 0 or 1"):
+        m.mass_matrix(th, stance=2)
+    with pytest.raises(ValueError, match="unknown point 'elbow'"):
+        m._engine.point_jacobian("elbow", th)
+    with pytest.raises(ValueError, match="theta must have shape"):
+        m._engine.forward_dynamics_batch(np.zeros((3, 4)), np.zeros((3, 5)), np.zeros((3, 4)))
+    with pytest.raises(ValueError, match="row 1"):
+        m._engine.mass_matrix_batch(np.array([[0.0] * 5, [np.nan] * 5]))
+
+
+def test_bad_perturbation():
+    m = models.get("tzafestas-small")
+    with pytest.raises(ValueError, match="unknown segment 'elbow'"):
+        m.perturbed(mass={"elbow": 2.0})
+    with pytest.raises(ValueError, match="mass factor"):
+        m.perturbed(mass=-0.5)
+    with pytest.raises(ValueError, match="com must lie on the link"):
+        m.perturbed(com=10.0)
+
+
+def test_bad_model_description():
+    m = models.get("tzafestas-small")
+    from dataclasses import replace
+
+    with pytest.raises(ValueError, match="gravity"):
+        replace(m, gravity=-9.81)
+    with pytest.raises(ValueError, match="swing_frame"):
+        replace(m, swing_frame=(1, 0))
+    with pytest.raises(ValueError, match="joints must list 5"):
+        replace(m, joints=m.joints[:4])
+    with pytest.raises(ValueError, match="same, non-zero number of segments"):
+        replace(m, legs=(m.legs[0], m.legs[1][:1]))
