@@ -439,3 +439,29 @@ def impact_batch(P, theta, dtheta, dtheta_plus, impulse, base_velocity):
             dtheta_plus[k, :] = np.nan
             impulse[k, :] = np.nan
             base_velocity[k, :] = np.nan
+
+
+@njit(inline="always", **_JIT)
+def relative_map_offset(P):
+    """Offset of R (q = R theta, row-major n x n) in the packed array."""
+    n, k = _dims(P)
+    return _off(n)[6] + n * k
+
+
+@njit(inline="always", **_JIT)
+def watched_offset(P):
+    """Offset of the watched-point block: count, then rows of A."""
+    n, _ = _dims(P)
+    return relative_map_offset(P) + n * n
+
+
+@njit(**_JIT)
+def relative_into(P, theta, q):
+    """q = R theta: joint coordinates, ground joint first (Tzafestas eq. (A7))."""
+    n, _ = _dims(P)
+    o = relative_map_offset(P)
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += P[o + i * n + j] * theta[j]
+        q[i] = acc

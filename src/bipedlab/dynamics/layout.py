@@ -29,7 +29,8 @@ The packed array
 The kernels take one flat float64 array so that a call from Python unboxes a single argument.
 Offsets are computed by :func:`offsets`; the layout is::
 
-    [n, g, m_total, n_inputs, sx(n), sy(n), M(n*n), mu(n), A_swing_foot(n), A_hip(n), E(n*n_in)]
+    [n, g, m_total, n_inputs, sx(n), sy(n), M(n*n), mu(n), A_swing_foot(n), A_hip(n), E(n*n_in),
+     R(n*n), n_watched, watched-point rows (MAX_MONITORED * n)]
 """
 
 from __future__ import annotations
@@ -39,6 +40,8 @@ from dataclasses import dataclass
 import numpy as np
 
 HEADER = 4
+#: Non-foot points watched for ground contact by the simulator (knees, hip, torso top).
+MAX_MONITORED = 6
 
 
 def offsets(n: int, n_in: int) -> dict:
@@ -50,7 +53,9 @@ def offsets(n: int, n_in: int) -> dict:
     o["foot"] = o["mu"] + n
     o["hip"] = o["foot"] + n
     o["E"] = o["hip"] + n
-    o["size"] = o["E"] + n * n_in
+    o["R"] = o["E"] + n * n_in
+    o["mon"] = o["R"] + n * n
+    o["size"] = o["mon"] + 1 + MAX_MONITORED * n
     return o
 
 
@@ -167,7 +172,12 @@ def build(model, stance: int) -> Layout:
     packed[o["mu"] : o["mu"] + n] = mu
     packed[o["foot"] : o["foot"] + n] = A[names.index("swing_foot")]
     packed[o["hip"] : o["hip"] + n] = A[names.index("hip")]
-    packed[o["E"] : o["size"]] = E.ravel()
+    packed[o["E"] : o["R"]] = E.ravel()
+    packed[o["R"] : o["mon"]] = R.ravel()
+    watched = [i for i, nm in enumerate(names) if nm not in ("stance_foot", "swing_foot") and not nm.startswith("com")]
+    packed[o["mon"]] = len(watched)
+    for k, i in enumerate(watched[:MAX_MONITORED]):
+        packed[o["mon"] + 1 + k * n : o["mon"] + 1 + (k + 1) * n] = A[i]
     for arr in (frames, A, com_rows, masses, inertias, lengths, M, mu, E, R, packed):
         arr.setflags(write=False)
     return Layout(n, frames, tuple(names), A, com_rows, masses, inertias, lengths, M, mu, E, R, packed)

@@ -1,0 +1,82 @@
+"""Shared machinery of the built-in (compiled) controllers."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import _validation as check
+from ..gaits.reference import as_reference
+from . import _laws as L
+from .base import AbstractController, Measurement
+
+
+def gains(field: str, value, n: int) -> np.ndarray:
+    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
+    if not np.isfinite(arr).all() or np.any(arr < 0):
+        raise ValueError(f"{field} must be finite and non-negative, got {arr.tolist()}")
+    return arr
+
+
+def measurement_array(m: Measurement) -> np.ndarray:
+    n = m.theta.size
+    out = np.empty(L.M_THETA + 4 * n)
+    out[: L.M_THETA] = (m.t, m.t_step, m.step, m.stance, m.terrain_ahead, m.foot[0], m.foot[1])
+    out[L.M_THETA :] = np.concatenate([m.theta, m.dtheta, m.q, m.dq])
+    return out
+
+
+class CompiledController(AbstractController):
+    """A controller whose law is one of the compiled kinds of :mod:`._laws`."""
+
+    kind: int = L.PASSIVE
+
+    def __init__(self, structure, reference, kp, kd):
+        self.n_links = structure.n_links
+        self.joint_indices = np.array([j for j, jt in enumerate(structure.joints) if jt.actuated], dtype=float)
+        self.n_inputs = self.joint_indices.size
+        self.reference_signal = as_reference(reference, self.n_inputs) if self.kind != L.PASSIVE else None
+        self.kp = gains("kp", kp, self.n_inputs)
+        self.kd = gains("kd", kd, self.n_inputs)
+        self._cs = np.zeros(max(len(self.internal_names), 1))
+
+    def _cp(self) -> np.ndarray:
+        return np.concatenate([[self.n_inputs], self.joint_indices, self.kp, self.kd])
+
+    def compiled(self):
+        rp = self.reference_signal.packed() if self.reference_signal is not None else np.zeros(8)
+        return self.kind, self._cp(), self._cs.copy(), rp
+
+    def reset(self, model_info=None) -> None:
+        self._cs[:] = 0.0
+
+    def _run(self, measurement):
+        kind, cp, _, rp = self.compiled()
+        n_in = self.n_inputs
+        tau, qd, dqd, e = (np.zeros(n_in) for _ in range(4))
+        L.control_law(kind, cp, self._cs, rp, measurement_array(measurement), self.n_links, tau, qd, dqd, e)
+        return tau, qd, dqd, e
+
+    def compute(self, measurement: Measurement) -> np.ndarray:
+        return self._run(measurement)[0]
+
+    def reference(self, measurement: Measurement):
+        _, qd, dqd, e = self._run(measurement)
+        return qd, dqd, e
+
+    def state(self) -> np.ndarray:
+        return self._cs[: len(self.internal_names)].copy()
+
+
+class Passive(CompiledController):
+    """Zero torque at every joint (passive dynamics)."""
+
+    kind = L.PASSIVE
+
+    def __init__(self, structure):
+        super().__init__(structure, None, 0.0, 0.0)
+
+
+def bandwidth_gains(lam: float):
+    """K_D = 2 lambda, K_P = lambda^2: critically damped with bandwidth lambda (Tzafestas eq. (26))."""
+    lam = check.positive("lambda", lam)
+    return lam * lam, 2.0 * lam

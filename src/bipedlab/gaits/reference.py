@@ -1,0 +1,210 @@
+"""Reference signals q_d(t) for the actuated joints, as piecewise polynomials per step.
+
+A reference is evaluated at the time since the current step began, so the same signal is fed
+at every step (Tzafestas §4.1 (ii)); a table per step index allows a distinct starting step
+(Fig. 8). Before the first knot and after the last, the signal holds its end value with zero
+rates (§4.1 (iii): the references are held constant just before touchdown).
+
+The compiled evaluator :func:`reference_eval` reads the packed array of
+:meth:`StepReference.packed`; the Python objects validate and document.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .. import _validation as check
+
+__all__ = ["PiecewisePolynomial", "StepReference", "hold"]
+
+
+@dataclass(frozen=True)
+class PiecewisePolynomial:
+    """q_d(t) = sum_k c[i, j, k] (t - knots[i])^k on [knots[i], knots[i+1]).
+
+    Parameters
+    ----------
+    knots : array, shape (m + 1,)
+        Strictly increasing times (s) since the step began.
+    coefficients : array, shape (m, n_joints, degree + 1)
+        Ascending powers of the local time.
+    """
+
+    knots: np.ndarray
+    coefficients: np.ndarray
+
+    def __post_init__(self):
+        k = np.ascontiguousarray(self.knots, dtype=float)
+        c = np.ascontiguousarray(self.coefficients, dtype=float)
+        if k.ndim != 1 or k.size < 2:
+            raise ValueError(f"reference knots must be a 1-D array of >= 2 times, got shape {k.shape}")
+        if not np.isfinite(k).all() or np.any(np.diff(k) <= 0):
+            raise ValueError(f"reference knots must be finite and strictly increasing, got {k.tolist()}")
+        if c.ndim != 3 or c.shape[0] != k.size - 1:
+            raise ValueError(
+                f"reference coefficients must have shape ({k.size - 1}, n_joints, degree + 1), got {c.shape}"
+            )
+        if not np.isfinite(c).all():
+            raise ValueError("reference coefficients must be finite")
+        object.__setattr__(self, "knots", k)
+        object.__setattr__(self, "coefficients", c)
+
+    @property
+    def n_joints(self) -> int:
+        return self.coefficients.shape[1]
+
+    @property
+    def degree(self) -> int:
+        return self.coefficients.shape[2] - 1
+
+    @property
+    def duration(self) -> float:
+        return float(self.knots[-1])
+
+    @classmethod
+    def hermite(cls, knots, values, rates, accelerations=None) -> PiecewisePolynomial:
+        """Quintic (or cubic without accelerations) Hermite interpolation through knot data.
+
+        ``values``, ``rates``, ``accelerations``: arrays of shape (m + 1, n_joints).
+        """
+        t = np.asarray(knots, dtype=float)
+        q = np.atleast_2d(np.asarray(values, dtype=float))
+        v = np.atleast_2d(np.asarray(rates, dtype=float))
+        a = None if accelerations is None else np.atleast_2d(np.asarray(accelerations, dtype=float))
+        if q.shape[0] != t.size or v.shape != q.shape or (a is not None and a.shape != q.shape):
+            raise ValueError(
+                f"hermite: values, rates (and accelerations) need shape ({t.size}, n_joints), got "
+                f"{q.shape}, {v.shape}" + ("" if a is None else f", {a.shape}")
+            )
+        m, nj = t.size - 1, q.shape[1]
+        deg = 3 if a is None else 5
+        C = np.zeros((m, nj, deg + 1))
+        for i in range(m):
+            h = t[i + 1] - t[i]
+            if a is None:
+                # cubic: match q, v at both ends
+                A = np.array([[1, 0, 0, 0], [0, 1, 0, 0], [1, h, h**2, h**3], [0, 1, 2 * h, 3 * h**2]])
+                rhs = np.stack([q[i], v[i], q[i + 1], v[i + 1]])
+            else:
+                A = np.array(
+                    [
+                        [1, 0, 0, 0, 0, 0],
+                        [0, 1, 0, 0, 0, 0],
+                        [0, 0, 2, 0, 0, 0],
+                        [1, h, h**2, h**3, h**4, h**5],
+                        [0, 1, 2 * h, 3 * h**2, 4 * h**3, 5 * h**4],
+                        [0, 0, 2, 6 * h, 12 * h**2, 20 * h**3],
+                    ]
+                )
+                rhs = np.stack([q[i], v[i], a[i], q[i + 1], v[i + 1], a[i + 1]])
+            C[i] = np.linalg.solve(A, rhs).T
+        return cls(t, C)
+
+    def __call__(self, t):
+        """(q_d, dq_d, ddq_d) at time ``t`` since the step began."""
+        out = np.empty((3, self.n_joints))
+        reference_eval(StepReference((self,)).packed(), float(t), 0, out[0], out[1], out[2])
+        return out[0], out[1], out[2]
+
+
+def hold(values) -> PiecewisePolynomial:
+    """A constant reference (a posture to hold)."""
+    q = np.atleast_1d(np.asarray(values, dtype=float))
+    c = np.zeros((1, q.size, 1))
+    c[0, :, 0] = q
+    return PiecewisePolynomial(np.array([0.0, 1.0]), c)
+
+
+@dataclass(frozen=True)
+class StepReference:
+    """One table per step index; the last table serves every later step.
+
+    ``StepReference((start, steady))`` feeds ``start`` at step 0 and ``steady`` afterwards.
+    """
+
+    tables: tuple
+
+    def __post_init__(self):
+        tables = tuple(self.tables)
+        if not tables or not all(isinstance(t, PiecewisePolynomial) for t in tables):
+            raise ValueError("StepReference needs one or more PiecewisePolynomial tables")
+        if len({t.n_joints for t in tables}) != 1:
+            raise ValueError("every table of a StepReference must have the same number of joints")
+        object.__setattr__(self, "tables", tables)
+
+    @property
+    def n_joints(self) -> int:
+        return self.tables[0].n_joints
+
+    def packed(self) -> np.ndarray:
+        """[n_tables, n_joints, degree, max_pieces, then per table: n_pieces, knots, coefficients]."""
+        nj = self.n_joints
+        deg = max(t.degree for t in self.tables)
+        mp = max(t.knots.size - 1 for t in self.tables)
+        stride = 1 + (mp + 1) + mp * nj * (deg + 1)
+        out = np.zeros(4 + stride * len(self.tables))
+        out[:4] = (len(self.tables), nj, deg, mp)
+        for k, t in enumerate(self.tables):
+            base = 4 + k * stride
+            m = t.knots.size - 1
+            out[base] = m
+            out[base + 1 : base + 2 + m] = t.knots
+            out[base + 2 + m : base + 2 + mp] = t.knots[-1]
+            c = np.zeros((mp, nj, deg + 1))
+            c[:m, :, : t.degree + 1] = t.coefficients
+            out[base + 2 + mp : base + stride] = c.ravel()
+        return out
+
+
+def as_reference(ref, n_joints: int) -> StepReference:
+    """Accept a PiecewisePolynomial, a StepReference or a posture; check the joint count."""
+    if isinstance(ref, PiecewisePolynomial):
+        ref = StepReference((ref,))
+    elif not isinstance(ref, StepReference):
+        ref = StepReference((hold(check.vector("reference", ref, n_joints)),))
+    if ref.n_joints != n_joints:
+        raise ValueError(f"reference has {ref.n_joints} joints, the controller drives {n_joints}")
+    return ref
+
+
+@njit(cache=True, nogil=True)
+def reference_eval(rp, t, step, q, dq, ddq):
+    """q_d, dq_d, ddq_d of a packed StepReference at time t since the step began."""
+    n_tables = int(rp[0])
+    nj = int(rp[1])
+    deg = int(rp[2])
+    mp = int(rp[3])
+    stride = 1 + (mp + 1) + mp * nj * (deg + 1)
+    k = step if step < n_tables else n_tables - 1
+    base = 4 + k * stride
+    m = int(rp[base])
+    knots = rp[base + 1 : base + 2 + m]
+    coef = base + 2 + mp
+    hold_end = t >= knots[m]
+    if hold_end:
+        i = m - 1
+        tau = knots[m] - knots[m - 1]
+    elif t <= knots[0]:
+        i = 0
+        tau = 0.0
+    else:
+        i = 0
+        while i < m - 1 and t >= knots[i + 1]:
+            i += 1
+        tau = t - knots[i]
+    held = hold_end or t <= knots[0]
+    for j in range(nj):
+        off = coef + (i * nj + j) * (deg + 1)
+        v = 0.0
+        d1 = 0.0
+        d2 = 0.0
+        for p in range(deg, -1, -1):  # Horner for the value and both derivatives
+            d2 = d2 * tau + 2.0 * d1
+            d1 = d1 * tau + v
+            v = v * tau + rp[off + p]
+        q[j] = v
+        dq[j] = 0.0 if held else d1
+        ddq[j] = 0.0 if held else d2

@@ -1,0 +1,300 @@
+"""What a simulation returns: time series, events, impacts, a status, metrics, export."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _core as C
+
+
+class Status(enum.IntEnum):
+    """How a run ended. ``Status.X.message`` says what happened and what to try."""
+
+    RUNNING = C.RUNNING
+    COMPLETED_STEPS = C.DONE_STEPS
+    COMPLETED_DURATION = C.DONE_DURATION
+    FELL = C.FELL
+    SLIPPED = C.SLIPPED
+    LIFTOFF = C.LIFTOFF
+    NONFINITE = C.NONFINITE
+    SINGULAR = C.SINGULAR
+    ZENO = C.ZENO
+    STALLED = C.STALLED
+    INADMISSIBLE_IMPACT = C.INADMISSIBLE
+    TRIPPED = C.TRIPPED
+    COLLISION = C.COLLISION
+    TIMEOUT = C.TIMEOUT
+
+    @property
+    def success(self) -> bool:
+        return self in (Status.COMPLETED_STEPS, Status.COMPLETED_DURATION)
+
+    @property
+    def message(self) -> str:
+        return _MESSAGES[self]
+
+
+_MESSAGES = {
+    Status.RUNNING: "The run has not finished.",
+    Status.COMPLETED_STEPS: "Completed the requested number of steps.",
+    Status.COMPLETED_DURATION: "Reached the requested duration.",
+    Status.FELL: "The robot fell: the hip came below `fall_hip_height` or the torso leaned past "
+    "`fall_torso_angle`. Check the gait's initial state and the controller's gains.",
+    Status.SLIPPED: "The stance foot would slip: the ground reaction left the friction cone "
+    "(Chevallereau eq. (13)). Raise `mu`, slow the gait, or pass contact='record' to continue.",
+    Status.LIFTOFF: "The stance foot would lift off: the vertical ground reaction became "
+    "non-positive. Reduce vertical accelerations, or pass contact='record' to continue.",
+    Status.NONFINITE: "The state or the torques became non-finite (NaN or inf). Check the "
+    "controller output; lower the control gains or the substep if the integration diverged.",
+    Status.SINGULAR: "The mass matrix (or the impact map) became singular. Check the model's "
+    "parameters and the state.",
+    Status.ZENO: "Support exchanges came faster and faster (Zeno behaviour): the gait is not "
+    "walking. Check the touchdown posture and the initial velocities.",
+    Status.STALLED: "No step was completed within `max_step_time`: the robot stopped walking.",
+    Status.INADMISSIBLE_IMPACT: "An impact was not admissible (Chevallereau eq. (20)): the impulse "
+    "pointed down or out of the friction cone, or the trailing foot did not lift off. Pass "
+    "contact='record' to continue and inspect `result.impacts`.",
+    Status.TRIPPED: "The swing foot ran into a stair riser. Raise the foot clearance of the gait.",
+    Status.COLLISION: "A point other than the feet (a knee, the hip, the torso) went below the "
+    "terrain. Pass contact='record' to continue.",
+    Status.TIMEOUT: "The run exceeded `max_wall_time` (a Python controller that is too slow?).",
+}
+
+
+class EventKind(enum.IntEnum):
+    TOUCHDOWN = C.EV_TOUCHDOWN
+    EXCHANGE = C.EV_EXCHANGE
+    SLIP = C.EV_SLIP
+    LIFTOFF = C.EV_LIFTOFF
+    PENETRATION = C.EV_PENETRATION
+    SCUFF = C.EV_SCUFF
+    INADMISSIBLE_IMPACT = C.EV_INADMISSIBLE
+    FALL = C.EV_FALL
+    TRIP = C.EV_TRIP
+    NONFINITE = C.EV_NONFINITE
+    SINGULAR = C.EV_SINGULAR
+    ZENO = C.EV_ZENO
+    STALL = C.EV_STALL
+
+
+@dataclass(frozen=True)
+class Event:
+    """One event: its kind, when it started and ended, the step, and its value.
+
+    ``value``: touchdown/exchange, the step length (m); slip, the worst friction margin (N);
+    lift-off, the worst vertical reaction (N); penetration and scuff, the deepest point (m);
+    inadmissible impact, the worst margin of Chevallereau eq. (20); fall, the hip height (m)
+    or the torso angle (rad).
+    """
+
+    time: float
+    kind: EventKind
+    step: int
+    value: float
+    end_time: float
+
+
+@dataclass(frozen=True)
+class Impact:
+    """One support exchange (Tzafestas §2.4, Chevallereau §II.B.4)."""
+
+    time: float
+    step: int
+    stance_before: int
+    foot: np.ndarray  # world position of the new stance foot
+    step_length: float
+    step_height: float
+    step_duration: float
+    timed: bool
+    admissible: bool
+    margins: np.ndarray  # [Ix + mu Iy, -Ix + mu Iy, trailing-foot vertical velocity]
+    impulse: np.ndarray
+    trailing_foot_velocity: np.ndarray
+    theta: np.ndarray
+    dtheta_minus: np.ndarray
+    dtheta_plus: np.ndarray  # same labelling as dtheta_minus (before relabelling)
+
+
+@dataclass(frozen=True)
+class Result:
+    """The outcome of :func:`bipedlab.simulate`.
+
+    Time series are sampled at every control sample (and at each impact), in the stance
+    labelling of the step they belong to (``stance``, ``step`` columns tell which).
+    """
+
+    status: Status
+    t: np.ndarray
+    theta: np.ndarray
+    dtheta: np.ndarray
+    tau: np.ndarray
+    reference: np.ndarray
+    reference_rate: np.ndarray
+    error: np.ndarray
+    internal: np.ndarray
+    internal_names: tuple
+    stance: np.ndarray
+    step: np.ndarray
+    foot: np.ndarray
+    reaction: np.ndarray
+    events: tuple
+    impacts: tuple
+    model_name: str
+    total_mass: float
+    gravity: float
+    joint_map: np.ndarray = None  # q = joint_map @ theta
+    actuated: np.ndarray = None  # indices of the actuated joints in q
+    settings: dict = field(default_factory=dict)
+    n_function_evaluations: int = 0
+    wall_time: float = 0.0
+
+    # -- summaries ---------------------------------------------------------------------
+    @property
+    def message(self) -> str:
+        return self.status.message
+
+    @property
+    def success(self) -> bool:
+        return self.status.success
+
+    @property
+    def n_steps(self) -> int:
+        return len(self.impacts)
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1] - self.t[0]) if self.t.size else 0.0
+
+    def events_of(self, kind) -> list:
+        kind = EventKind(kind) if not isinstance(kind, EventKind) else kind
+        return [e for e in self.events if e.kind == kind]
+
+    def average_tracking_error(self, t_min: float | None = None, t_max: float | None = None) -> float:
+        """Time average of |e_1| + ... + |e_m| over the actuated joints (Tzafestas §4.2, Fig. 24).
+
+        The average is the integral (trapezoidal, over the sample times) divided by the span.
+        """
+        t, e = self.t, np.abs(self.error).sum(axis=1)
+        keep = np.ones(t.size, bool)
+        if t_min is not None:
+            keep &= t >= t_min
+        if t_max is not None:
+            keep &= t <= t_max
+        t, e = t[keep], e[keep]
+        if t.size < 2 or t[-1] <= t[0]:
+            return float(e.mean()) if e.size else float("nan")
+        return float(np.trapezoid(e, t) / (t[-1] - t[0]))
+
+    def mean_speed(self) -> float:
+        """Forward distance of the stance foot over the time to the last impact (m/s)."""
+        if not self.impacts:
+            return 0.0
+        last = self.impacts[-1]
+        return float((last.foot[0] - self.foot[0, 0]) / (last.time - self.t[0]))
+
+    def peak_torque(self) -> float:
+        return float(np.abs(self.tau).max()) if self.tau.size else 0.0
+
+    def cost_of_transport(self) -> float:
+        """Mechanical cost of transport: integral of sum |tau_j dq_j| dt over m g distance."""
+        if not self.impacts or self.t.size < 2:
+            return float("nan")
+        dq = self.dtheta @ self.joint_map.T
+        act = self.actuated
+        power = np.abs(self.tau * dq[:, act]).sum(axis=1)
+        keep = self.t <= self.impacts[-1].time
+        work = np.trapezoid(power[keep], self.t[keep])
+        distance = self.impacts[-1].foot[0] - self.foot[0, 0]
+        return float(work / (self.total_mass * self.gravity * distance)) if distance > 0 else float("nan")
+
+    def all_impacts_admissible(self) -> bool:
+        return all(i.admissible for i in self.impacts)
+
+    def metrics(self) -> dict:
+        return {
+            "status": self.status.name.lower(),
+            "steps": self.n_steps,
+            "duration": self.duration,
+            "average_tracking_error": self.average_tracking_error(),
+            "mean_speed": self.mean_speed(),
+            "peak_torque": self.peak_torque(),
+            "cost_of_transport": self.cost_of_transport(),
+            "all_impacts_admissible": self.all_impacts_admissible(),
+        }
+
+    # -- export --------------------------------------------------------------------------
+    def arrays(self) -> dict:
+        """Every time series and the impact table as plain arrays (names -> ndarray)."""
+        out = {
+            "t": self.t,
+            "theta": self.theta,
+            "dtheta": self.dtheta,
+            "tau": self.tau,
+            "reference": self.reference,
+            "reference_rate": self.reference_rate,
+            "error": self.error,
+            "internal": self.internal,
+            "stance": self.stance,
+            "step": self.step,
+            "foot": self.foot,
+            "reaction": self.reaction,
+        }
+        if self.impacts:
+            out["impact_time"] = np.array([i.time for i in self.impacts])
+            out["impact_step_length"] = np.array([i.step_length for i in self.impacts])
+            out["impact_duration"] = np.array([i.step_duration for i in self.impacts])
+            out["impact_admissible"] = np.array([i.admissible for i in self.impacts])
+            out["impact_impulse"] = np.array([i.impulse for i in self.impacts])
+            out["impact_dtheta_minus"] = np.array([i.dtheta_minus for i in self.impacts])
+            out["impact_dtheta_plus"] = np.array([i.dtheta_plus for i in self.impacts])
+        if self.events:
+            out["event_time"] = np.array([e.time for e in self.events])
+            out["event_kind"] = np.array([int(e.kind) for e in self.events])
+            out["event_value"] = np.array([e.value for e in self.events])
+        return out
+
+    def to_npz(self, path) -> None:
+        """Write every array, the status and the settings to an .npz file (no pickle)."""
+        import json
+
+        meta = {"status": self.status.name, "model": self.model_name}
+        meta["settings"] = self.settings
+        np.savez(path, **self.arrays(), meta=np.array(json.dumps(meta, default=str)))
+
+    def table(self) -> dict:
+        """Column name -> 1-D array, one row per sample (the layout of ``to_pandas``)."""
+        cols = {"t": self.t, "step": self.step, "stance": self.stance}
+        for i in range(self.theta.shape[1]):
+            cols[f"theta{i + 1}"] = self.theta[:, i]
+            cols[f"dtheta{i + 1}"] = self.dtheta[:, i]
+        for j in range(self.tau.shape[1]):
+            cols[f"tau{j + 1}"] = self.tau[:, j]
+            cols[f"q_ref{j + 1}"] = self.reference[:, j]
+            cols[f"error{j + 1}"] = self.error[:, j]
+        cols["foot_x"], cols["foot_y"] = self.foot[:, 0], self.foot[:, 1]
+        cols["reaction_x"], cols["reaction_y"] = self.reaction[:, 0], self.reaction[:, 1]
+        for k, name in enumerate(self.internal_names):
+            cols[name] = self.internal[:, k]
+        return cols
+
+    def to_pandas(self):
+        """A pandas DataFrame of :meth:`table` (pandas imported only here)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.table())
+
+    def to_csv(self, path) -> None:
+        """Write :meth:`table` as CSV without needing pandas."""
+        cols = self.table()
+        names = list(cols)
+        data = np.column_stack([np.asarray(cols[k], dtype=float) for k in names])
+        np.savetxt(path, data, delimiter=",", header=",".join(names), comments="")
+
+    # -- plotting hooks (matplotlib is imported by bipedlab.viz only) ----------------------
+    def plot(self, kind: str = "angles", **kwargs):
+        from .. import viz
+
+        return viz.plot(self, kind, **kwargs)

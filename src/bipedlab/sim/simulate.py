@@ -1,0 +1,396 @@
+"""The one entry point: ``simulate(model, controller, *, ...) -> Result``."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _validation as check
+from ..control import _laws as L
+from ..control.base import AbstractController, Measurement
+from ..terrain import AbstractTerrain, Flat
+from . import _core as C
+from .result import Event, EventKind, Impact, Result, Status
+
+__all__ = ["simulate", "TimedExchange", "InitialState"]
+
+
+@dataclass(frozen=True)
+class TimedExchange:
+    """Support exchange at fixed times t = k * period after the previous one (Yang §III).
+
+    The impact map is applied at that instant wherever the swing foot is; swing-foot contact
+    with the ground is not modelled (Yang's kneeless biped scrapes the ground by design).
+    """
+
+    period: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "period", check.positive("exchange period", self.period))
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """Initial link angles and rates in the stance labelling, and which leg is in support."""
+
+    theta: np.ndarray
+    dtheta: np.ndarray
+    stance: int = 0
+    foot: tuple = (0.0, None)  # world x of the stance foot; y defaults to the terrain height
+
+
+def _initial(model, initial) -> InitialState:
+    if initial is None:
+        raise ValueError("initial must be given: an InitialState or (theta, dtheta)")
+    if not isinstance(initial, InitialState):
+        if isinstance(initial, dict):
+            initial = InitialState(**initial)
+        else:
+            try:
+                theta, dtheta = initial
+            except (TypeError, ValueError):
+                raise ValueError(f"initial must be an InitialState or (theta, dtheta), got {initial!r}") from None
+            initial = InitialState(theta, dtheta)
+    n = model.n_links
+    th = check.vector("initial theta", initial.theta, n)
+    dth = check.vector("initial dtheta", initial.dtheta, n)
+    return InitialState(th, dth, check.stance(initial.stance), initial.foot)
+
+
+def _amplitudes(field, value, n):
+    if value is None:
+        return np.zeros(n)
+    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
+    if not np.isfinite(arr).all() or np.any(arr < 0):
+        raise ValueError(f"{field} must be non-negative and finite, got {arr.tolist()}")
+    return arr
+
+
+def simulate(
+    model,
+    controller: AbstractController,
+    *,
+    initial=None,
+    terrain: AbstractTerrain | None = None,
+    steps: int | None = None,
+    duration: float | None = None,
+    control_period: float = 0.002,
+    substep: float = 0.0005,
+    method: str = "rk4",
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    exchange="touchdown",
+    mu: float | None = 0.66,
+    contact: str = "stop",
+    torque_limit=None,
+    torque_noise=None,
+    measurement_noise=None,
+    seed: int | None = None,
+    fall_hip_height: float | None = None,
+    fall_torso_angle: float = 1.2,
+    min_step_time: float = 0.05,
+    max_step_time: float = 5.0,
+    arm_distance: float = 0.0,
+    sensor_range: float | None = None,
+    event_tolerance: float = 1e-12,
+    max_wall_time: float | None = None,
+    python_loop: bool = False,
+) -> Result:
+    """Simulate a biped walking under a controller, step after step.
+
+    Single support is integrated with the torques held between control samples; when the
+    swing foot reaches the terrain moving downward, the impact map (Tzafestas eq. (18)-(20))
+    is applied, the legs are exchanged, and the next step begins (Tzafestas §2.4, §4.1;
+    Chevallereau §II.B.3-4).
+
+    Parameters
+    ----------
+    model : BipedModel
+        The plant (the *true* robot, perturbed or not). The controller never sees it.
+    controller : AbstractController
+        A built-in controller runs inside the compiled loop; any other runs in Python.
+    initial : InitialState or (theta, dtheta)
+        Initial state in the stance labelling.
+    terrain : Flat, Stairs or HeightFunction
+        Default flat ground at height 0.
+    steps, duration : int, float
+        Stop after this many support exchanges and/or this simulated time; at least one.
+    control_period : float
+        Sampling period of the controller (zero-order hold), s; 2 ms as Tzafestas Table III.
+    substep : float
+        RK4 step, s (<= control_period).
+    method : {"rk4", "adaptive"}
+        Fixed-step RK4, or adaptive Dormand-Prince 5(4) with ``rtol``, ``atol`` for
+        reference runs.
+    exchange : "touchdown", TimedExchange or None
+        Touchdown-triggered support exchange (default), a time-triggered one, or none (a
+        single-support run).
+    mu : float or None
+        Friction coefficient of the contact monitors (0.66, Chevallereau §VI); None for
+        infinite friction.
+    contact : {"stop", "record"}
+        Whether a contact violation (slip, lift-off, inadmissible impact, a non-foot point
+        below the terrain) ends the run or is only recorded as an event.
+    torque_limit : float or array, optional
+        Saturation |tau_j| <= limit.
+    torque_noise : float or array, optional
+        Amplitude a_j of uniform noise in [-a_j, a_j] added to each torque at each sample
+        (the actuator noise of Yang §4.2).
+    measurement_noise : float or (float, float), optional
+        Standard deviation of Gaussian noise on the measured angles (and rates).
+    seed : int, optional
+        Seed of the noise streams (numpy SeedSequence); the run is deterministic.
+    fall_hip_height : float, optional
+        Hip height above the terrain under which the robot has fallen; default 30 % of the
+        leg length.
+    fall_torso_angle : float
+        |torso angle from vertical| beyond which the robot has fallen (rad).
+    min_step_time, max_step_time : float
+        Steps shorter than ``min_step_time`` five times in a row end the run as Zeno; a step
+        longer than ``max_step_time`` ends it as stalled.
+    arm_distance : float
+        The touchdown guard arms once the swing foot is this far ahead of the stance foot.
+    sensor_range : float, optional
+        How far ahead of the stance foot the terrain sensor looks; default half a leg.
+    event_tolerance : float
+        Touchdown times are located to this many seconds.
+    max_wall_time : float, optional
+        Wall-clock limit for Python controllers (status TIMEOUT).
+    python_loop : bool
+        Run a built-in controller through the Python path (for testing; same results).
+
+    Returns
+    -------
+    Result
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from bipedlab import models, simulate
+    >>> from bipedlab.control import ComputedTorque
+    >>> m = models.get("tzafestas-small")
+    >>> ct = ComputedTorque(m, [0.0, 0.0, 0.0, 0.0], bandwidth=50.0)
+    >>> r = simulate(m, ct, initial=(np.zeros(5), np.zeros(5)), duration=0.1, exchange=None)
+    >>> r.status.name
+    'COMPLETED_DURATION'
+    """
+    wall0 = time.perf_counter()
+    if not isinstance(controller, AbstractController):
+        raise ValueError(f"controller must be an AbstractController, got {type(controller).__name__}")
+    eng = model._engine
+    n, n_in = model.n_links, model.n_inputs
+    if controller.n_inputs != n_in:
+        raise ValueError(f"controller drives {controller.n_inputs} joints, model {model.name!r} has {n_in}")
+    init = _initial(model, initial)
+    terrain = Flat() if terrain is None else terrain
+    if not isinstance(terrain, AbstractTerrain):
+        raise ValueError(f"terrain must be Flat, Stairs or HeightFunction, got {terrain!r}")
+    T = terrain.packed()
+    dt = check.positive("control_period", control_period)
+    h = check.positive("substep", substep)
+    if h > dt * (1 + 1e-12):
+        raise ValueError(f"substep ({h} s) must not exceed control_period ({dt} s)")
+    if method not in ("rk4", "adaptive"):
+        raise ValueError(f"method must be 'rk4' or 'adaptive', got {method!r}")
+    if steps is None and duration is None:
+        raise ValueError("give steps or duration (or both)")
+    if steps is not None and (not isinstance(steps, int | np.integer) or steps < 1):
+        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    t_end = math.inf if duration is None else check.positive("duration", duration)
+    if contact not in ("stop", "record"):
+        raise ValueError(f"contact must be 'stop' or 'record', got {contact!r}")
+    if exchange == "touchdown":
+        ex_mode, period = C.EX_TOUCHDOWN, 0.0
+    elif exchange is None or exchange == "none":
+        ex_mode, period = C.EX_NONE, 0.0
+    elif isinstance(exchange, TimedExchange):
+        ex_mode, period = C.EX_TIMED, exchange.period
+    else:
+        raise ValueError(f"exchange must be 'touchdown', a TimedExchange or None, got {exchange!r}")
+    if ex_mode == C.EX_NONE and steps is not None:
+        raise ValueError("steps needs support exchanges; with exchange=None give duration")
+    mu_v = -1.0 if mu is None else check.nonnegative("mu", mu)
+    limit = np.full(n_in, np.inf) if torque_limit is None else _amplitudes("torque_limit", torque_limit, n_in)
+    if np.any(limit == 0):
+        raise ValueError(f"torque_limit must be positive, got {limit.tolist()}")
+    tau_amp = _amplitudes("torque_noise", torque_noise, n_in)
+    if measurement_noise is None:
+        meas_sd = np.zeros(2 * n)
+    else:
+        sd = np.atleast_1d(np.asarray(measurement_noise, dtype=float))
+        if sd.size == 1:
+            sd = np.array([sd[0], 0.0])
+        if sd.shape != (2,) or not np.isfinite(sd).all() or np.any(sd < 0):
+            raise ValueError(f"measurement_noise must be sigma or (sigma_theta, sigma_dtheta) >= 0, got {measurement_noise!r}")
+        meas_sd = np.repeat(sd, n)
+    hip_min = 0.3 * model.leg_length if fall_hip_height is None else check.finite("fall_hip_height", fall_hip_height)
+    torso_max = check.positive("fall_torso_angle", fall_torso_angle)
+    sensor = 0.5 * model.leg_length if sensor_range is None else check.nonnegative("sensor_range", sensor_range)
+
+    # Where the stance foot stands, and a check that the initial state is possible.
+    fx = check.finite("initial foot x", init.foot[0])
+    fy = terrain.height(fx) if init.foot[1] is None else check.finite("initial foot y", init.foot[1])
+    pts = eng.points(init.theta, init.stance)
+    for name, p in pts.items():
+        if name.startswith("com") or name == "stance_foot":
+            continue
+        if ex_mode == C.EX_TIMED and name == "swing_foot":
+            continue
+        depth = fy + p[1] - terrain.height(fx + p[0])
+        if depth < -1e-9:
+            raise ValueError(
+                f"initial state is impossible: the {name} is {-depth:.4g} m below the terrain "
+                f"(initial theta = {init.theta.tolist()})"
+            )
+
+    O = np.zeros(C.O_SIZE)
+    O[C.O_DT], O[C.O_H] = dt, h
+    O[C.O_METHOD] = C.RK4 if method == "rk4" else C.DOPRI5
+    O[C.O_RTOL], O[C.O_ATOL] = check.positive("rtol", rtol), check.positive("atol", atol)
+    O[C.O_MU], O[C.O_HIPMIN], O[C.O_TORSOMAX] = mu_v, hip_min, torso_max
+    O[C.O_EXCHANGE], O[C.O_PERIOD] = ex_mode, period
+    O[C.O_STEPS] = -1.0 if steps is None else float(steps)
+    O[C.O_TEND] = t_end
+    O[C.O_ARMD] = check.finite("arm_distance", arm_distance)
+    O[C.O_TTOL] = check.positive("event_tolerance", event_tolerance)
+    O[C.O_MINSTEP] = check.nonnegative("min_step_time", min_step_time)
+    O[C.O_MAXSTEP] = check.positive("max_step_time", max_step_time)
+    O[C.O_SENSOR] = sensor
+    O[C.O_MAXZENO] = 5.0
+    O[C.O_CONTACT_STOP] = 1.0 if contact == "stop" else 0.0
+    O[C.O_TORSO] = n // 2
+    O[C.O_DIRECTION] = 1.0
+
+    X = np.zeros(C.X_STATE + 2 * n)
+    X[C.X_STANCE] = init.stance
+    X[C.X_FX], X[C.X_FY] = fx, fy
+    X[C.X_HLAST] = h
+    X[C.X_ACT_SLIP : C.X_ACT_SCUFF + 1] = -1.0
+    X[C.X_STATE : C.X_STATE + n] = init.theta
+    X[C.X_STATE + n :] = init.dtheta
+
+    Ps = np.ascontiguousarray(np.stack([eng.packed(0), eng.packed(1)]))
+    RL = np.concatenate([eng._relabel_perm.astype(float), eng._relabel_sign, eng._relabel_shift])
+
+    controller.reset(model_info={"n_links": n, "n_inputs": n_in})
+    compiled = None if python_loop else controller.compiled()
+    if compiled is None:
+        kind = L.EXTERNAL
+        cs = np.zeros(len(controller.internal_names))
+        cp = np.zeros(1)
+        rp = np.zeros(8)
+    else:
+        kind, cp, cs, rp = compiled
+    n_cs = cs.shape[0]
+    names = tuple(controller.internal_names)[:n_cs] if n_cs else ()
+
+    capacity = int(min(t_end, 60.0) / dt) + 64 if math.isfinite(t_end) else 4096
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
+
+    def noise(count):
+        m = rng.standard_normal((count, 2 * n)) * meas_sd
+        tq = (rng.random((count, n_in)) * 2.0 - 1.0) * tau_amp
+        return m, tq
+
+    Lg = np.zeros((capacity, C.log_width(n, n_in, n_cs)))
+    Ev = np.zeros((256, C.EV_WIDTH))
+    Im = np.zeros((max(64, (steps or 0) + 4), C.impact_width(n)))
+    noise_meas, noise_tau = noise(capacity)
+    ext = np.zeros(4 * n_in)
+    meas = np.zeros(L.M_THETA + 4 * n)
+
+    while True:
+        code = C.drive(Ps, T, RL, O, limit, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas)
+        if code == C.DONE:
+            break
+        if code == C.BUFFER_FULL:
+            grow = Lg.shape[0]
+            Lg = np.concatenate([Lg, np.zeros_like(Lg)])
+            m2, t2 = noise(grow)
+            noise_meas = np.concatenate([noise_meas, m2])
+            noise_tau = np.concatenate([noise_tau, t2])
+            if X[C.X_NEV] + 8 > Ev.shape[0]:
+                Ev = np.concatenate([Ev, np.zeros_like(Ev)])
+            if X[C.X_NIMP] + 2 > Im.shape[0]:
+                Im = np.concatenate([Im, np.zeros_like(Im)])
+            continue
+        # NEED_TAU: a Python controller.
+        if max_wall_time is not None and time.perf_counter() - wall0 > max_wall_time:
+            X[C.X_STATUS] = C.TIMEOUT
+            break
+        m = Measurement.from_array(meas, n)
+        if X[C.X_HADIMPACT]:
+            X[C.X_HADIMPACT] = 0.0
+            controller.on_impact(m)
+        tau = np.asarray(controller.compute(m), dtype=float)
+        if tau.shape != (n_in,):
+            raise ValueError(f"controller.compute must return shape ({n_in},), got {tau.shape}")
+        ref = controller.reference(m)
+        ext[:n_in] = tau
+        ext[n_in:] = 0.0 if ref is None else np.concatenate([np.asarray(r, dtype=float) for r in ref])
+        if n_cs:
+            cs[:] = controller.state()
+        X[C.X_HAVE_TAU] = 1.0
+
+    return _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall0, dict(
+        control_period=dt, substep=h, method=method, mu=mu, contact=contact, steps=steps,
+        duration=duration, exchange=str(exchange), seed=seed, terrain=repr(terrain),
+        torque_limit=None if torque_limit is None else limit.tolist(),
+        torque_noise=tau_amp.tolist(), measurement_noise=None if measurement_noise is None else meas_sd[[0, n]].tolist(),
+        controller=type(controller).__name__, model=model.name,
+    ))  # fmt: skip
+
+
+def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall0, settings) -> Result:
+    rows = Lg[: int(X[C.X_NLOG])]
+    o = C.C_THETA
+    th, dth = rows[:, o : o + n], rows[:, o + n : o + 2 * n]
+    o += 2 * n
+    tau, qd, dqd, e = (rows[:, o + k * n_in : o + (k + 1) * n_in] for k in range(4))
+    internal = rows[:, o + 4 * n_in :]
+    events = tuple(
+        Event(float(r[0]), EventKind(int(r[1])), int(r[2]), float(r[3]), float(r[4]))
+        for r in Ev[: int(X[C.X_NEV])]
+    )
+    impacts = []
+    for r in Im[: int(X[C.X_NIMP])]:
+        b = C.IMP_FIXED
+        impacts.append(
+            Impact(
+                time=float(r[0]), step=int(r[1]), stance_before=int(r[2]), foot=r[3:5].copy(),
+                step_length=float(r[5]), step_height=float(r[6]), step_duration=float(r[7]),
+                timed=bool(r[8]), admissible=bool(r[9]), margins=r[10:13].copy(), impulse=r[13:15].copy(),
+                trailing_foot_velocity=r[15:17].copy(), theta=r[b : b + n].copy(),
+                dtheta_minus=r[b + n : b + 2 * n].copy(), dtheta_plus=r[b + 2 * n : b + 3 * n].copy(),
+            )
+        )  # fmt: skip
+    actuated = np.array([j for j, jt in enumerate(model.joints) if jt.actuated], dtype=int)
+    return Result(
+        status=Status(int(X[C.X_STATUS])),
+        t=rows[:, C.C_T].copy(),
+        theta=th.copy(),
+        dtheta=dth.copy(),
+        tau=tau.copy(),
+        reference=qd.copy(),
+        reference_rate=dqd.copy(),
+        error=e.copy(),
+        internal=internal.copy(),
+        internal_names=names,
+        stance=rows[:, C.C_STANCE].astype(int),
+        step=rows[:, C.C_STEP].astype(int),
+        foot=rows[:, C.C_FX : C.C_FY + 1].copy(),
+        reaction=rows[:, C.C_RX : C.C_RY + 1].copy(),
+        events=events,
+        impacts=tuple(impacts),
+        model_name=model.name,
+        total_mass=model.total_mass,
+        gravity=model.gravity,
+        joint_map=eng.layouts[0].R.copy(),
+        actuated=actuated,
+        settings=settings,
+        n_function_evaluations=int(X[C.X_NFEV]),
+        wall_time=time.perf_counter() - wall0,
+    )

@@ -1,0 +1,170 @@
+"""Terrain: flat ground, stairs, and a user height function.
+
+Each terrain is a frozen, validated dataclass with ``height(x)`` for Python callers and a
+packed float64 array (``packed()``) that the compiled simulator reads. A user height
+function is tabulated once (default 1 mm spacing) so that the compiled loop can evaluate it;
+the table is exact at the grid points and linear between them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from . import _validation as check
+
+FLAT, STAIRS, TABLE = 0, 1, 2
+
+__all__ = ["Flat", "Stairs", "HeightFunction", "AbstractTerrain"]
+
+
+class AbstractTerrain:
+    """A ground profile y = H(x), single-valued; treads horizontal."""
+
+    def packed(self) -> np.ndarray:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def height(self, x):
+        """Terrain height at x (vectorised)."""
+        xs = np.asarray(x, dtype=float)
+        P = self.packed()
+        out = np.array([terrain_height(P, float(v)) for v in xs.ravel()])
+        return out.reshape(xs.shape) if xs.ndim else float(out[0])
+
+
+@dataclass(frozen=True)
+class Flat(AbstractTerrain):
+    """Horizontal ground at height ``level`` (m)."""
+
+    level: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "level", check.finite("terrain level", self.level))
+
+    def packed(self):
+        return np.array([FLAT, self.level])
+
+
+@dataclass(frozen=True)
+class Stairs(AbstractTerrain):
+    """A flight of stairs (Tzafestas §4.3): flat ground, then ``count`` stairs.
+
+    Parameters
+    ----------
+    rise : float
+        Height of each stair in m (> 0); 0.10 m in the paper.
+    tread : float
+        Depth of each stair in m (> 0).
+    start : float
+        x of the first riser (m).
+    count : int
+        Number of stairs (>= 1); after the last, the ground stays level.
+    direction : {"up", "down"}
+    """
+
+    rise: float = 0.10
+    tread: float = 0.30
+    start: float = 0.20
+    count: int = 10
+    direction: str = "up"
+
+    def __post_init__(self):
+        object.__setattr__(self, "rise", check.positive("stairs rise", self.rise))
+        object.__setattr__(self, "tread", check.positive("stairs tread", self.tread))
+        object.__setattr__(self, "start", check.finite("stairs start", self.start))
+        if not isinstance(self.count, int | np.integer) or self.count < 1:
+            raise ValueError(f"stairs count must be a positive integer, got {self.count!r}")
+        if self.direction not in ("up", "down"):
+            raise ValueError(f"stairs direction must be 'up' or 'down', got {self.direction!r}")
+        if self.rise > 2.0 * self.tread:
+            raise ValueError(
+                f"stairs rise ({self.rise} m) more than twice the tread ({self.tread} m) is not a stair"
+            )
+
+    def packed(self):
+        sign = 1.0 if self.direction == "up" else -1.0
+        return np.array([STAIRS, self.start, self.rise * sign, self.tread, float(self.count)])
+
+
+@dataclass(frozen=True)
+class HeightFunction(AbstractTerrain):
+    """A user profile y = f(x), tabulated on [x_min, x_max] at ``resolution`` (m).
+
+    Outside the interval the end heights continue level.
+    """
+
+    function: object = None
+    x_min: float = -2.0
+    x_max: float = 20.0
+    resolution: float = 1e-3
+    _table: np.ndarray = field(default=None, repr=False, compare=False)
+
+    def __post_init__(self):
+        if not callable(self.function):
+            raise ValueError(f"terrain function must be callable, got {self.function!r}")
+        lo = check.finite("terrain x_min", self.x_min)
+        hi = check.finite("terrain x_max", self.x_max)
+        res = check.positive("terrain resolution", self.resolution)
+        if hi <= lo:
+            raise ValueError(f"terrain x_max ({hi}) must exceed x_min ({lo})")
+        count = int(math.ceil((hi - lo) / res)) + 1
+        if count > 5_000_000:
+            raise ValueError(f"terrain table of {count} points is too large; raise resolution")
+        xs = lo + res * np.arange(count)
+        try:
+            ys = np.asarray(self.function(xs), dtype=float)
+        except Exception:  # a scalar-only function: evaluate point by point
+            ys = np.array([float(self.function(float(v))) for v in xs])
+        if ys.shape != xs.shape:
+            ys = np.broadcast_to(ys, xs.shape).astype(float)
+        if not np.isfinite(ys).all():
+            bad = xs[~np.isfinite(ys)][0]
+            raise ValueError(f"terrain function is not finite at x = {bad}")
+        table = np.concatenate([[TABLE, lo, res, float(count)], ys])
+        table.setflags(write=False)
+        object.__setattr__(self, "_table", table)
+
+    def packed(self):
+        return self._table
+
+
+@njit(cache=True, nogil=True)
+def terrain_height(T, x):
+    """H(x) of a packed terrain (compiled)."""
+    kind = int(T[0])
+    if kind == FLAT:
+        return T[1]
+    if kind == STAIRS:
+        x0, rise, tread, count = T[1], T[2], T[3], T[4]
+        if x < x0:
+            return 0.0
+        k = math.floor((x - x0) / tread) + 1.0
+        if k > count:
+            k = count
+        return k * rise
+    lo, res, count = T[1], T[2], int(T[3])
+    u = (x - lo) / res
+    if u <= 0.0:
+        return T[4]
+    if u >= count - 1:
+        return T[4 + count - 1]
+    i = int(math.floor(u))
+    w = u - i
+    return (1.0 - w) * T[4 + i] + w * T[4 + i + 1]
+
+
+@njit(cache=True, nogil=True)
+def riser_near(T, x, tol):
+    """True when a stair riser (a jump of H) lies within ``tol`` of x."""
+    if int(T[0]) != STAIRS:
+        return False
+    x0, tread, count = T[1], T[3], int(T[4])
+    k = round((x - x0) / tread)
+    if k < 0:
+        k = 0
+    if k > count - 1:
+        k = count - 1
+    return abs(x - (x0 + k * tread)) <= tol
