@@ -32,7 +32,9 @@ class CompiledController(AbstractController):
 
     def __init__(self, structure, reference, kp, kd):
         self.n_links = structure.n_links
-        self.joint_indices = np.array([j for j, jt in enumerate(structure.joints) if jt.actuated], dtype=float)
+        self.joint_indices = np.array(
+            [j for j, jt in enumerate(structure.joints) if jt.actuated], dtype=float
+        )
         self.n_inputs = self.joint_indices.size
         self.reference_signal = as_reference(reference, self.n_inputs) if self.kind != L.PASSIVE else None
         self.kp = gains("kp", kp, self.n_inputs)
@@ -53,7 +55,10 @@ class CompiledController(AbstractController):
         kind, cp, _, rp = self.compiled()
         n_in = self.n_inputs
         tau, qd, dqd, e = (np.zeros(n_in) for _ in range(4))
-        L.control_law(kind, cp, self._cs, rp, measurement_array(measurement), self.n_links, tau, qd, dqd, e)
+        laws = L.laws_for(self.n_links, n_in)
+        laws.control_law(
+            kind, cp, self._cs, rp, measurement_array(measurement), self.n_links, tau, qd, dqd, e
+        )
         return tau, qd, dqd, e
 
     def compute(self, measurement: Measurement) -> np.ndarray:

@@ -13,7 +13,7 @@ from functools import cached_property
 import numpy as np
 
 from .. import _validation as check
-from . import kernels as K
+from .kernels import kernels_for
 from .layout import Layout, build
 
 __all__ = ["Engine", "ImpactResult"]
@@ -66,6 +66,7 @@ class Engine:
         self.n = model.n_links
         self.n_inputs = model.n_inputs
         self.layouts = (build(model, 0), build(model, 1))
+        self.K = kernels_for(self.n, self.n_inputs)
         self._P = tuple(lay.packed for lay in self.layouts)
         n = self.n
         self._S = np.linalg.inv(self.layouts[0].R)
@@ -96,25 +97,25 @@ class Engine:
         th = self._state(theta)
         s, c = np.sin(th), np.cos(th)
         D = np.empty((self.n, self.n))
-        K.mass_matrix_into(self.packed(stance), s, c, D)
+        self.K.mass_matrix_into(self.packed(stance), s, c, D)
         return D
 
     def bias(self, theta, dtheta, stance=0):
         th, dth = self._state(theta, dtheta)
         out = np.empty(self.n)
-        K.bias_into(self.packed(stance), np.sin(th), np.cos(th), dth, out)
+        self.K.bias_into(self.packed(stance), np.sin(th), np.cos(th), dth, out)
         return out
 
     def gravity(self, theta, stance=0):
         th = self._state(theta)
         out = np.empty(self.n)
-        K.gravity_into(self.packed(stance), np.sin(th), out)
+        self.K.gravity_into(self.packed(stance), np.sin(th), out)
         return out
 
     def coriolis(self, theta, dtheta, stance=0):
         th, dth = self._state(theta, dtheta)
         C = np.empty((self.n, self.n))
-        K.coriolis_into(self.packed(stance), np.sin(th), np.cos(th), dth, C)
+        self.K.coriolis_into(self.packed(stance), np.sin(th), np.cos(th), dth, C)
         return C
 
     def mass_matrix_derivative(self, theta, dtheta, stance=0):
@@ -132,7 +133,7 @@ class Engine:
         tau = check.vector("tau", tau, self.n_inputs)
         out = np.empty(self.n)
         s, c, D = self._ws
-        if not K.forward_dynamics_into(self.packed(stance), th, dth, tau, out, s, c, D):
+        if not self.K.forward_dynamics_into(self.packed(stance), th, dth, tau, out, s, c, D):
             raise ValueError(f"mass matrix is singular at theta = {th.tolist()}")
         return out
 
@@ -141,7 +142,7 @@ class Engine:
         force = check.vector("force", force, self.n)
         out = np.empty(self.n)
         s, c, D = self._ws
-        if not K.forward_dynamics_generalized_into(self.packed(stance), th, dth, force, out, s, c, D):
+        if not self.K.forward_dynamics_generalized_into(self.packed(stance), th, dth, force, out, s, c, D):
             raise ValueError(f"mass matrix is singular at theta = {th.tolist()}")
         return out
 
@@ -273,14 +274,14 @@ class Engine:
         """D_a in coordinates (theta, x_b, y_b), b the stance foot (Tzafestas eq. (15))."""
         th = self._state(theta)
         Da = np.empty((self.n + 2, self.n + 2))
-        K.flight_mass_matrix_into(self.packed(stance), np.sin(th), np.cos(th), Da)
+        self.K.flight_mass_matrix_into(self.packed(stance), np.sin(th), np.cos(th), Da)
         return Da
 
     def flight_bias(self, theta, dtheta, stance=0):
         """h_a + G_a (Tzafestas eq. (14), (17))."""
         th, dth = self._state(theta, dtheta)
         out = np.empty(self.n + 2)
-        K.flight_bias_into(self.packed(stance), np.sin(th), np.cos(th), dth, out)
+        self.K.flight_bias_into(self.packed(stance), np.sin(th), np.cos(th), dth, out)
         return out
 
     def flight_forward_dynamics(self, theta, dtheta, tau, stance=0):
@@ -294,7 +295,7 @@ class Engine:
     def impact(self, theta, dtheta, stance=0) -> ImpactResult:
         th, dth = self._state(theta, dtheta)
         P = self.packed(stance)
-        dtp, imp, vb, ok = K.impact(P, th, dth)
+        dtp, imp, vb, ok = self.K.impact(P, th, dth)
         if not ok:
             raise ValueError(f"impact map is singular at theta = {th.tolist()}")
         ve = self.swing_foot_velocity(th, dth, stance)
@@ -331,7 +332,7 @@ class Engine:
         else:
             ddth = check.vector("ddtheta", ddtheta, self.n)
         out = np.empty(2)
-        K.ground_reaction_into(self.packed(stance), np.sin(th), np.cos(th), dth, ddth, out)
+        self.K.ground_reaction_into(self.packed(stance), np.sin(th), np.cos(th), dth, ddth, out)
         return out
 
     # -- linear parameterisation (Yang eq. (2), (9)) ---------------------------------------
@@ -381,7 +382,7 @@ class Engine:
         ddth = check.vector("ddtheta", ddtheta, self.n)
         cols = self.regressor_columns(kind)
         Y = np.empty((self.n, cols.shape[0]))
-        K.regressor_into(self.packed(stance), cols, np.sin(th), np.cos(th), dth, ddth, Y)
+        self.K.regressor_into(self.packed(stance), cols, np.sin(th), np.cos(th), dth, ddth, Y)
         return Y
 
     # -- batched evaluation --------------------------------------------------------------
@@ -396,13 +397,13 @@ class Engine:
                 f"{th.shape[0]}, {dth.shape[0]}, {tau.shape[0]}"
             )
         out = np.empty_like(th)
-        K.forward_dynamics_batch(self.packed(stance), th, dth, tau, out)
+        self.K.forward_dynamics_batch(self.packed(stance), th, dth, tau, out)
         return out
 
     def mass_matrix_batch(self, theta, stance=0):
         th = check.batch("theta", theta, self.n)
         out = np.empty((th.shape[0], self.n, self.n))
-        K.mass_matrix_batch(self.packed(stance), th, out)
+        self.K.mass_matrix_batch(self.packed(stance), th, out)
         return out
 
     def bias_batch(self, theta, dtheta, stance=0):
@@ -411,7 +412,7 @@ class Engine:
         if th.shape != dth.shape:
             raise ValueError(f"theta and dtheta must have the same shape, got {th.shape}, {dth.shape}")
         out = np.empty_like(th)
-        K.bias_batch(self.packed(stance), th, dth, out)
+        self.K.bias_batch(self.packed(stance), th, dth, out)
         return out
 
     def impact_batch(self, theta, dtheta, stance=0):
@@ -422,7 +423,7 @@ class Engine:
             raise ValueError(f"theta and dtheta must have the same shape, got {th.shape}, {dth.shape}")
         N = th.shape[0]
         dtp, imp, vb = np.empty_like(th), np.empty((N, 2)), np.empty((N, 2))
-        K.impact_batch(self.packed(stance), th, dth, dtp, imp, vb)
+        self.K.impact_batch(self.packed(stance), th, dth, dtp, imp, vb)
         return dtp, imp, vb
 
 

@@ -174,7 +174,11 @@ def build(model, stance: int) -> Layout:
     packed[o["hip"] : o["hip"] + n] = A[names.index("hip")]
     packed[o["E"] : o["R"]] = E.ravel()
     packed[o["R"] : o["mon"]] = R.ravel()
-    watched = [i for i, nm in enumerate(names) if nm not in ("stance_foot", "swing_foot") and not nm.startswith("com")]
+    watched = [
+        i
+        for i, nm in enumerate(names)
+        if nm not in ("stance_foot", "swing_foot") and not nm.startswith("com")
+    ]
     packed[o["mon"]] = len(watched)
     for k, i in enumerate(watched[:MAX_MONITORED]):
         packed[o["mon"] + 1 + k * n : o["mon"] + 1 + (k + 1) * n] = A[i]

@@ -52,7 +52,9 @@ def _initial(model, initial) -> InitialState:
             try:
                 theta, dtheta = initial
             except (TypeError, ValueError):
-                raise ValueError(f"initial must be an InitialState or (theta, dtheta), got {initial!r}") from None
+                raise ValueError(
+                    f"initial must be an InitialState or (theta, dtheta), got {initial!r}"
+                ) from None
             initial = InitialState(theta, dtheta)
     n = model.n_links
     th = check.vector("initial theta", initial.theta, n)
@@ -224,11 +226,19 @@ def simulate(
         if sd.size == 1:
             sd = np.array([sd[0], 0.0])
         if sd.shape != (2,) or not np.isfinite(sd).all() or np.any(sd < 0):
-            raise ValueError(f"measurement_noise must be sigma or (sigma_theta, sigma_dtheta) >= 0, got {measurement_noise!r}")
+            raise ValueError(
+                f"measurement_noise must be sigma or (sigma_theta, sigma_dtheta) >= 0, got {measurement_noise!r}"
+            )
         meas_sd = np.repeat(sd, n)
-    hip_min = 0.3 * model.leg_length if fall_hip_height is None else check.finite("fall_hip_height", fall_hip_height)
+    hip_min = (
+        0.3 * model.leg_length
+        if fall_hip_height is None
+        else check.finite("fall_hip_height", fall_hip_height)
+    )
     torso_max = check.positive("fall_torso_angle", fall_torso_angle)
-    sensor = 0.5 * model.leg_length if sensor_range is None else check.nonnegative("sensor_range", sensor_range)
+    sensor = (
+        0.5 * model.leg_length if sensor_range is None else check.nonnegative("sensor_range", sensor_range)
+    )
 
     # Where the stance foot stands, and a check that the initial state is possible.
     fx = check.finite("initial foot x", init.foot[0])
@@ -302,8 +312,11 @@ def simulate(
     ext = np.zeros(4 * n_in)
     meas = np.zeros(L.M_THETA + 4 * n)
 
+    core = C.core_for(n, n_in)
     while True:
-        code = C.drive(Ps, T, RL, O, limit, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas)
+        code = core.drive(
+            Ps, T, RL, O, limit, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas
+        )
         if code == C.DONE:
             break
         if code == C.BUFFER_FULL:
@@ -368,6 +381,18 @@ def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall0, settin
             )
         )  # fmt: skip
     actuated = np.array([j for j, jt in enumerate(model.joints) if jt.actuated], dtype=int)
+    # Ground reaction at each sample under the applied torques (Chevallereau eq. (11)).
+    reaction = np.empty((rows.shape[0], 2))
+    stance = rows[:, C.C_STANCE].astype(int)
+    for leg in (0, 1):
+        sel = np.flatnonzero(stance == leg)
+        if sel.size:
+            out = np.empty((sel.size, 2))
+            eng.K.ground_reaction_batch(
+                eng.packed(leg), np.ascontiguousarray(th[sel]), np.ascontiguousarray(dth[sel]),
+                np.ascontiguousarray(tau[sel]), out,
+            )  # fmt: skip
+            reaction[sel] = out
     return Result(
         status=Status(int(X[C.X_STATUS])),
         t=rows[:, C.C_T].copy(),
@@ -379,10 +404,10 @@ def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall0, settin
         error=e.copy(),
         internal=internal.copy(),
         internal_names=names,
-        stance=rows[:, C.C_STANCE].astype(int),
+        stance=stance,
         step=rows[:, C.C_STEP].astype(int),
         foot=rows[:, C.C_FX : C.C_FY + 1].copy(),
-        reaction=rows[:, C.C_RX : C.C_RY + 1].copy(),
+        reaction=reaction,
         events=events,
         impacts=tuple(impacts),
         model_name=model.name,
