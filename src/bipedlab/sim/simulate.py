@@ -65,7 +65,10 @@ def _initial(model, initial) -> InitialState:
 def _amplitudes(field, value, n):
     if value is None:
         return np.zeros(n)
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
+    try:
+        arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
+    except (ValueError, TypeError):
+        raise ValueError(f"{field} must be a number or {n} numbers, got {value!r}") from None
     if not np.isfinite(arr).all() or np.any(arr < 0):
         raise ValueError(f"{field} must be non-negative and finite, got {arr.tolist()}")
     return arr

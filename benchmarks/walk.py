@@ -1,0 +1,707 @@
+"""Benchmark W1 of "The hybrid walking simulator": a closed loop timed in bipedlab, MuJoCo and Pinocchio.
+
+Run from the repository root::
+
+    python benchmarks/walk.py              # full run: 4 s simulated per run, 9 repeats
+    python benchmarks/walk.py --quick      # smoke test: 1 s runs, 3 repeats (numbers indicative only)
+    python benchmarks/walk.py --json results.json
+
+What W1 is
+----------
+W1 is ``tzafestas-small`` walking under computed-torque control (lambda = 150, so K_D = 2 lambda
+and K_P = lambda^2, Tzafestas eq. (26)), sampled every 2 ms (zero-order hold) and integrated
+by classical RK4 in 0.5 ms substeps. The Tzafestas gait does not exist yet, so until it does
+W1 is this documented **stand-in**: a 4 s single-support tracking loop of the same model with
+the same controller, period and integrator. The stance foot is pinned to the origin, the four
+actuated relative joints (q = R theta, q0 = theta1 the unactuated contact angle) track
+
+    q_d(t) = q(0) + 0.1 sin(2 pi t / 0.8)   (rad, every actuated joint),
+
+and q0's acceleration is chosen so that its generalized torque is zero (Tzafestas eq.
+(60a)-(60b)). There is no ground contact, no support exchange and no fall detection: the
+robot tips over (and keeps rotating about) its point foot during the 4 s, identically in the
+three engines, since none of them models a ground collision. The reference is a quintic
+Hermite ``PiecewisePolynomial`` with 10 ms knots sampled exactly from the sinusoid (it
+reproduces it to ~1e-12); the same table drives all three loops.
+
+How each loop is built
+----------------------
+1. **bipedlab**: ``simulate(model, ComputedTorque(model, ref, bandwidth=150), exchange=None,
+   control_period=0.002, substep=0.0005, contact="record", ...)``: the whole loop (control
+   law, RK4, logging, contact monitors) runs in compiled code. The timed call is the public
+   ``simulate`` (input validation and building the ``Result`` included).
+2. **MuJoCo**: an MJCF written here from ``model.links(0)``: the robot in the x-z plane (z
+   up, gravity -z), hinges about +y, a hinge fixing the stance foot to the world at the
+   origin, bodies stance shank -> stance thigh -> {torso, swing thigh -> swing shank}, each
+   with its mass, COM and diaginertia (I, I, I), geoms that never collide, no damping or
+   armature, ``integrator="RK4"``, ``timestep=0.0005``. The stance links and the torso point
+   along the body's +z, the swing links along its -z; the body angles are phi = +theta
+   (stance links, torso) and phi = -theta (swing links), and qpos = T theta with T the
+   constant parent-relative difference of the phi (the hinge sign is probed numerically, and
+   the joint and COM positions, mass matrix and bias are checked against bipedlab). The
+   controller is numpy code run every 2 ms from Python: ``mj_forward``, then ``mj_fullM``
+   and ``qfrc_bias`` at the current state (the controller's model is the plant, as in
+   bipedlab), the computed-torque law written directly in MuJoCo coordinates (below), the
+   generalized force ``qfrc_applied = T^-T E tau`` held while ``mj_step(m, d, 4)`` takes the
+   four RK4 substeps.
+3. **Pinocchio**: a revolute-Z chain in the XY plane (gravity -y), each body's +y along its
+   link, joint angles q_pin = T theta + q_off (the construction of ``tests/oracle.py``,
+   written again here). Plant: classical RK4 at 0.5 ms written in numpy around ``pin.aba``;
+   controller every 2 ms with ``pin.crba`` and ``pin.nonLinearEffects``, the same law.
+
+The computed-torque law in an engine's own coordinates x = T theta + x0 (the same law as
+bipedlab's ``_laws.computed_torque``, only rewritten): q = R T^-1 (x - x0); u_j = ddq_dj -
+2 lambda (dq_j - dq_dj) - lambda^2 (q_j - q_dj) for j = 1..4; with W = T R^-1 (so x_ddot =
+W q_ddot), the q0 acceleration is qdd0 = -W0^T (M W_r u + b) / (W0^T M W0) (that is S0^T T_theta
+= 0 of eq. (60a)); x_ddot = W_r u + W0 qdd0; f = M x_ddot + b; tau = W_r^T f (= S_r^T T_theta);
+the plant receives T^-T E tau. The two Python loops evaluate the reference with bipedlab's
+compiled evaluator on the pre-packed table (``reference_eval``), which gives exactly what
+``ref(t)`` gives without repacking the table at each call (``ref(t)`` costs ~13 us).
+
+Before anything is timed: MuJoCo's and Pinocchio's joint/COM positions, mass matrices and
+biases are compared with bipedlab's at random states (1e-9 relative, asserted); the three
+closed loops are run once and their theta and tau at t = 0.5 s compared (asserted to 1e-7
+rad); every timed run is checked to reproduce the checked trajectory.
+
+How to read the output
+----------------------
+Every run is timed with ``time.perf_counter`` around one whole closed-loop run (garbage
+collector off, one thread: the thread variables of numba, OpenMP, OpenBLAS and MKL are set
+to 1 before anything is imported), after a warm-up run of each. Rounds are interleaved (each
+round times the three loops once) so that a slow phase of a shared machine hits all alike.
+``median`` is the median wall time per run over the repeats (min and max beside it; a ``!``
+marks a spread (max - min) / median above 20 %). ``real time`` is simulated seconds per wall
+second. ``bipedlab speed-up`` is t_loop / t_bipedlab: how many times faster bipedlab runs the
+same closed loop. Targets: bipedlab >= 1000x real time, >= 30x the MuJoCo loop, >= 60x the
+Pinocchio loop. The equivalence block prints max |delta theta| between the three
+trajectories at t = 0.5 s (integrators and laws are the same, so only rounding separates
+them) and, for information only, at the end of the run, where the tumbling robot's
+sensitivity has amplified the rounding.
+"""
+
+from __future__ import annotations
+
+import os
+
+# One thread everywhere, before numba, numpy, mujoco or pinocchio is imported.
+os.environ["NUMBA_NUM_THREADS"] = "1"
+os.environ["OMP_NUM_THREADS"] = "1"
+os.environ["OPENBLAS_NUM_THREADS"] = "1"
+os.environ["MKL_NUM_THREADS"] = "1"
+
+import argparse
+import gc
+import json
+import platform
+import statistics
+import sys
+import time
+
+import mujoco
+import numba
+import numpy as np
+import pinocchio as pin
+
+from bipedlab import models, simulate
+from bipedlab.control import ComputedTorque
+from bipedlab.gaits import PiecewisePolynomial
+from bipedlab.gaits.reference import StepReference, reference_eval
+
+MODEL = "tzafestas-small"
+LAMBDA = 150.0
+KP, KD = LAMBDA**2, 2.0 * LAMBDA
+DT = 0.002  # control period, s
+H = 0.0005  # RK4 substep, s
+SUB = round(DT / H)  # substeps per control period
+AMPLITUDE = 0.1  # rad
+PERIOD = 0.8  # s
+KNOT = 0.01  # reference knot spacing, s
+THETA0 = np.array([0.05, 0.05, 0.0, 0.3, -0.2])  # Tzafestas absolute angles theta1..theta5
+T_CHECK = 0.5  # s, where the trajectories are compared
+CHECK_TOL = 1e-7  # rad, on theta at T_CHECK
+MODEL_TOL = 1e-9  # relative, on D and h + G
+TARGET_RTF = 1000.0
+TARGET_VS_MUJOCO = 30.0
+TARGET_VS_PINOCCHIO = 60.0
+NOISY = 0.2
+ENGINES = ("bipedlab", "mujoco", "pinocchio")
+LABELS = {"bipedlab": "bipedlab simulate()", "mujoco": "MuJoCo loop", "pinocchio": "Pinocchio loop"}
+
+
+def require(ok, what="check failed") -> None:
+    """An assertion that ``python -O`` does not remove: a wrong result must never be timed."""
+    if not ok:
+        raise AssertionError(what)
+
+
+def rel_err(a, b) -> float:
+    """max |a - b| / max |b| (b's largest entry sets the scale)."""
+    return float(np.max(np.abs(a - b)) / max(1e-300, np.max(np.abs(b))))
+
+
+# -- the reference -----------------------------------------------------------------------
+
+
+def make_reference(model, duration):
+    """The quintic Hermite table of q_d(t) = q(0) + A sin(2 pi t / P), knots every 10 ms."""
+    q0 = model._engine.to_relative(THETA0)
+    w = 2.0 * np.pi / PERIOD
+    knots = np.linspace(0.0, duration, round(duration / KNOT) + 1)
+    ones = np.ones(model.n_inputs)
+    values = q0[1:] + AMPLITUDE * np.sin(w * knots)[:, None] * ones
+    rates = AMPLITUDE * w * np.cos(w * knots)[:, None] * ones
+    accelerations = -AMPLITUDE * w * w * np.sin(w * knots)[:, None] * ones
+    ref = PiecewisePolynomial.hermite(knots, values, rates, accelerations)
+    tt = np.linspace(0.0, duration, 997)
+    exact = q0[1:] + AMPLITUDE * np.sin(w * tt)[:, None] * ones
+    fit = float(np.max(np.abs(np.array([ref(t)[0] for t in tt]) - exact)))
+    require(fit < 1e-9, f"the Hermite table misses the sinusoid by {fit:.3g} rad")
+    return ref, fit
+
+
+class PackedReference:
+    """``ref(t)`` without repacking: bipedlab's compiled evaluator on the packed table."""
+
+    def __init__(self, ref):
+        self.rp = StepReference((ref,)).packed()
+        self.out = np.empty((3, ref.n_joints))
+        for t in (0.0, 0.1234, T_CHECK, 0.7777):
+            require(np.array_equal(np.array(ref(t)), self(t)), "packed reference differs from ref(t)")
+
+    def __call__(self, t):
+        o = self.out
+        reference_eval(self.rp, t, 0, o[0], o[1], o[2])
+        return o
+
+
+# -- the computed-torque law in an engine's coordinates ------------------------------------
+
+
+class NumpyComputedTorque:
+    """Tzafestas eq. (22)-(26), (60a)-(60b) for an engine whose coordinates are x = T theta + x0.
+
+    M, b are the engine's mass matrix and bias (Coriolis + gravity) in x; see the module
+    docstring for the algebra. The returned tau are bipedlab's joint torques; the engine gets
+    the generalized force ``F @ tau`` (F = T^-T E).
+    """
+
+    def __init__(self, model, T, x0):
+        R = model._engine.layouts[0].R
+        S = np.linalg.inv(R)
+        Tinv = np.linalg.inv(T)
+        self.A = R @ Tinv  # q = A x + c
+        self.c = -self.A @ x0
+        W = T @ S  # x_ddot = W q_ddot
+        self.w0 = np.ascontiguousarray(W[:, 0])
+        self.Wr = np.ascontiguousarray(W[:, 1:])
+        self.WrT = np.ascontiguousarray(W[:, 1:].T)
+        self.F = np.ascontiguousarray(Tinv.T @ model.input_matrix)
+
+    def __call__(self, M, b, x, xd, ref):
+        q = self.A @ x + self.c
+        dq = self.A @ xd
+        u = ref[2] - KD * (dq[1:] - ref[1]) - KP * (q[1:] - ref[0])
+        acc = self.Wr @ u
+        w0 = self.w0
+        qdd0 = -(w0 @ (M @ acc + b)) / (w0 @ (M @ w0))
+        acc += qdd0 * w0
+        return self.WrT @ (M @ acc + b)
+
+
+def parent_map(model):
+    """Parents of the links: stance chain from the foot, torso and swing thigh on the hip."""
+    n, torso = model.n_links, len(model.legs[0])
+    parent = [-1] + [i - 1 for i in range(1, torso + 1)] + [torso - 1]
+    return parent + [i - 1 for i in range(torso + 2, n)]
+
+
+def relative_map(parent, slope, offset):
+    """x_i = phi_i - phi_parent with phi = slope * theta + offset: (T, x0) of x = T theta + x0."""
+    n = len(parent)
+    T, x0 = np.zeros((n, n)), np.zeros(n)
+    for i, p in enumerate(parent):
+        T[i, i], x0[i] = slope[i], offset[i]
+        if p >= 0:
+            T[i, p] -= slope[p]
+            x0[i] -= offset[p]
+    return T, x0
+
+
+def random_states(model, count, seed=0):
+    rng = np.random.default_rng(seed)
+    n = model.n_links
+    return THETA0 + rng.uniform(-1.0, 1.0, (count, n)), rng.normal(0.0, 2.0, (count, n))
+
+
+def check_points(model, theta, joints, coms, who):
+    """Engine joint and COM positions (x, y) against bipedlab's at ``theta``; the max error."""
+    pts = model._engine.points(theta)
+    ours = np.array([pts[k] for k in ("stance_foot", "stance_knee", "hip", "hip", "swing_knee")])
+    ours_com = np.array([pts[f"com_{k}"] for k in range(model.n_links)])
+    err = max(np.max(np.abs(joints - ours)), np.max(np.abs(coms - ours_com)))
+    require(err < 1e-12, f"{who}: positions differ from bipedlab's by {err:.3g} m")
+    return float(err)
+
+
+# -- MuJoCo ----------------------------------------------------------------------------------
+
+
+def mjcf(model, hinge_sign=1) -> str:
+    """The pinned planar biped as MJCF: x-z plane, z up, hinges about (0, hinge_sign, 0)."""
+    links = model.links(0)
+    n, torso = model.n_links, len(model.legs[0])
+    axis = f"0 {hinge_sign} 0"
+    names = ["stance_shank", "stance_thigh", "torso", "swing_thigh", "swing_shank"]
+    joints = ["ground", "stance_knee", "stance_hip", "swing_hip", "swing_knee"]
+    require(n == 5 and torso == 2, "the MJCF writer knows the 5-link Tzafestas layout only")
+
+    def body(i, pos, children, indent):
+        seg = links[i]
+        down = i > torso  # swing links hang along the body's -z from their proximal joint
+        sgn = -1.0 if down else 1.0
+        com = (seg.length - seg.com) if down else seg.com
+        pad = " " * indent
+        inner = "\n".join(children)
+        return (
+            f'{pad}<body name="{names[i]}" pos="{pos}">\n'
+            f'{pad}  <joint name="{joints[i]}" type="hinge" axis="{axis}" pos="0 0 0"/>\n'
+            f'{pad}  <inertial pos="0 0 {sgn * com!r}" mass="{seg.mass!r}" '
+            f'diaginertia="{seg.inertia!r} {seg.inertia!r} {seg.inertia!r}"/>\n'
+            f'{pad}  <geom type="capsule" fromto="0 0 0 0 0 {sgn * seg.length!r}" size="0.02" '
+            f'contype="0" conaffinity="0"/>\n'
+            + (inner + "\n" if inner else "")
+            + f"{pad}</body>"
+        )
+
+    L = [seg.length for seg in links]
+    swing_shank = body(4, f"0 0 {-L[3]!r}", [], 10)
+    swing_thigh = body(3, f"0 0 {L[1]!r}", [swing_shank], 8)
+    torso_b = body(2, f"0 0 {L[1]!r}", [], 8)
+    thigh = body(1, f"0 0 {L[0]!r}", [torso_b, swing_thigh], 6)
+    shank = body(0, "0 0 0", [thigh], 4)
+    return f"""<mujoco model="{model.name}">
+  <compiler angle="radian" inertiafromgeom="false"/>
+  <option timestep="{H!r}" integrator="RK4" gravity="0 0 {-model.gravity!r}">
+    <flag contact="disable"/>
+  </option>
+  <default>
+    <joint damping="0" armature="0" frictionloss="0" limited="false"/>
+  </default>
+  <worldbody>
+{shank}
+  </worldbody>
+</mujoco>
+"""
+
+
+class MujocoBiped:
+    """The MJCF model, its coordinate map qpos = T theta, checks and the closed loop."""
+
+    def __init__(self, model):
+        self.bip = model
+        n, torso = model.n_links, len(model.legs[0])
+        # Probe the hinge convention: does a positive ground-hinge angle tilt the shank's +z
+        # toward +x (the sense of a positive theta1)?
+        probe = mujoco.MjModel.from_xml_string(mjcf(model))
+        pd = mujoco.MjData(probe)
+        pd.qpos[0] = 0.1
+        mujoco.mj_kinematics(probe, pd)
+        knee_x = pd.xpos[probe.body("stance_thigh").id][0]
+        self.hinge_sign = 1 if knee_x > 0 else -1
+        # phi_k: body rotation about +y; +z along stance links and torso gives phi = theta, -z
+        # along the swing links (direction (sin theta, -cos theta)) gives phi = -theta.
+        slope = np.where(np.arange(n) <= torso, 1.0, -1.0) * self.hinge_sign
+        self.T, self.x0 = relative_map(parent_map(model), slope, np.zeros(n))
+        self.Tinv = np.linalg.inv(self.T)
+        self.xml = mjcf(model, self.hinge_sign)
+        self.m = mujoco.MjModel.from_xml_string(self.xml)
+        self.d = mujoco.MjData(self.m)
+        require(self.m.nq == n and self.m.nv == n, "unexpected MuJoCo model size")
+        self.bodies = [self.m.body(name).id for name in ("stance_shank", "stance_thigh", "torso",
+                                                          "swing_thigh", "swing_shank")]  # fmt: skip
+        self.law = NumpyComputedTorque(model, self.T, self.x0)
+        self.M = np.zeros((n, n))
+
+    def theta(self, qpos):
+        return (np.asarray(qpos) - self.x0) @ self.Tinv.T
+
+    def check(self, states):
+        """Positions, D = T^T M T and h + G = T^T qfrc_bias against bipedlab at random states."""
+        m, d, bip = self.m, self.d, self.bip
+        errs = dict(positions=0.0, mass_matrix=0.0, bias=0.0)
+        for th, dth in zip(*states, strict=True):
+            d.qpos[:] = self.T @ th + self.x0
+            d.qvel[:] = self.T @ dth
+            d.qfrc_applied[:] = 0.0
+            mujoco.mj_forward(m, d)
+            xz = [0, 2]
+            joints = d.xpos[self.bodies][:, xz]
+            coms = d.xipos[self.bodies][:, xz]
+            errs["positions"] = max(errs["positions"], check_points(bip, th, joints, coms, "MuJoCo"))
+            mujoco.mj_fullM(m, d, self.M)
+            e_d = rel_err(self.T.T @ self.M @ self.T, bip.mass_matrix(th))
+            e_b = rel_err(self.T.T @ d.qfrc_bias, bip.bias(th, dth))
+            require(e_d < MODEL_TOL, f"MuJoCo mass matrix differs from bipedlab's by {e_d:.3g} (relative)")
+            require(e_b < MODEL_TOL, f"MuJoCo bias differs from bipedlab's by {e_b:.3g} (relative)")
+            errs["mass_matrix"] = max(errs["mass_matrix"], e_d)
+            errs["bias"] = max(errs["bias"], e_b)
+        return errs
+
+    def run(self, duration, ref):
+        """The closed loop; (theta at every sample, tau of every sample)."""
+        m, d, M, law = self.m, self.d, self.M, self.law
+        F = law.F
+        n_samples = round(duration / DT)
+        X = np.empty((n_samples + 1, m.nq))
+        TAU = np.empty((n_samples, law.WrT.shape[0]))
+        mujoco.mj_resetData(m, d)
+        d.qpos[:] = self.T @ THETA0 + self.x0
+        d.qvel[:] = 0.0
+        forward, full_m, step = mujoco.mj_forward, mujoco.mj_fullM, mujoco.mj_step
+        qpos, qvel, bias, applied = d.qpos, d.qvel, d.qfrc_bias, d.qfrc_applied
+        for k in range(n_samples):
+            X[k] = qpos
+            forward(m, d)  # M and bias at the sampled state
+            full_m(m, d, M)
+            tau = law(M, bias, qpos, qvel, ref(k * DT))
+            TAU[k] = tau
+            applied[:] = F @ tau
+            step(m, d, SUB)  # four RK4 substeps with qfrc_applied held
+        X[n_samples] = qpos
+        return self.theta(X), TAU
+
+
+# -- Pinocchio ---------------------------------------------------------------------------------
+
+
+class PinocchioBiped:
+    """Revolute-Z chain in the XY plane (gravity -y), q_pin = T theta + x0 (see tests/oracle.py)."""
+
+    def __init__(self, model):
+        self.bip = model
+        links = model.links(0)
+        n, torso = model.n_links, len(model.legs[0])
+        frames = np.ones((n, 2))
+        frames[torso + 1 :] = model.swing_frame
+        # Body +y along the link: counter-clockwise orientation phi = -sx sy theta (+ pi when the
+        # link points down from its proximal joint).
+        slope = -frames[:, 0] * frames[:, 1]
+        offset = np.where(frames[:, 1] == 1, 0.0, np.pi)
+        parent = parent_map(model)
+        pm = pin.Model()
+        pm.gravity.linear = np.array([0.0, -model.gravity, 0.0])
+        ids = []
+        for i, seg in enumerate(links):
+            p = parent[i]
+            if p < 0:
+                parent_id, placement = 0, pin.SE3.Identity()
+            else:
+                parent_id = ids[p]
+                placement = pin.SE3(np.eye(3), np.array([0.0, links[p].length, 0.0]))
+            jid = pm.addJoint(parent_id, pin.JointModelRZ(), placement, f"j{i}")
+            local_com = seg.com if i <= torso else seg.length - seg.com
+            inertia = pin.Inertia(seg.mass, np.array([0.0, local_com, 0.0]), np.eye(3) * seg.inertia)
+            pm.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
+            ids.append(jid)
+        self.pm, self.pd, self.ids = pm, pm.createData(), ids
+        self.T, self.x0 = relative_map(parent, slope, offset)
+        self.Tinv = np.linalg.inv(self.T)
+        self.law = NumpyComputedTorque(model, self.T, self.x0)
+
+    def theta(self, q):
+        return (np.asarray(q) - self.x0) @ self.Tinv.T
+
+    def check(self, states):
+        pm, pd, bip = self.pm, self.pd, self.bip
+        errs = dict(positions=0.0, mass_matrix=0.0, bias=0.0)
+        for th, dth in zip(*states, strict=True):
+            q, v = self.T @ th + self.x0, self.T @ dth
+            pin.forwardKinematics(pm, pd, q)
+            joints = np.array([pd.oMi[j].translation[:2] for j in self.ids])
+            coms = np.array([pd.oMi[j].act(pm.inertias[j].lever)[:2] for j in self.ids])
+            errs["positions"] = max(errs["positions"], check_points(bip, th, joints, coms, "Pinocchio"))
+            M = pin.crba(pm, pd, q)  # exactly as the loop uses it
+            e_d = rel_err(self.T.T @ M @ self.T, bip.mass_matrix(th))
+            e_b = rel_err(self.T.T @ pin.nonLinearEffects(pm, pd, q, v), bip.bias(th, dth))
+            require(e_d < MODEL_TOL, f"Pinocchio mass matrix differs from bipedlab's by {e_d:.3g} (relative)")
+            require(e_b < MODEL_TOL, f"Pinocchio bias differs from bipedlab's by {e_b:.3g} (relative)")
+            errs["mass_matrix"] = max(errs["mass_matrix"], e_d)
+            errs["bias"] = max(errs["bias"], e_b)
+        # The RK4 stages keep aba's results: it must return a fresh array, not data.ddq.
+        a1 = pin.aba(pm, pd, q, v, v)
+        a2 = pin.aba(pm, pd, q, 2.0 * v, v)
+        require(not np.shares_memory(a1, a2), "pin.aba returns a shared buffer; copy its results")
+        return errs
+
+    def run(self, duration, ref):
+        pm, pd, law = self.pm, self.pd, self.law
+        F = law.F
+        aba, crba, nle = pin.aba, pin.crba, pin.nonLinearEffects
+        n_samples = round(duration / DT)
+        X = np.empty((n_samples + 1, pm.nq))
+        TAU = np.empty((n_samples, law.WrT.shape[0]))
+        q = self.T @ THETA0 + self.x0
+        v = np.zeros(pm.nv)
+        h, hh, h6 = H, 0.5 * H, H / 6.0
+        for k in range(n_samples):
+            X[k] = q
+            M = crba(pm, pd, q)
+            b = nle(pm, pd, q, v)
+            tau = law(M, b, q, v, ref(k * DT))
+            TAU[k] = tau
+            tp = F @ tau
+            for _ in range(SUB):  # classical RK4, tau held
+                a1 = aba(pm, pd, q, v, tp)
+                v2 = v + hh * a1
+                a2 = aba(pm, pd, q + hh * v, v2, tp)
+                v3 = v + hh * a2
+                a3 = aba(pm, pd, q + hh * v2, v3, tp)
+                v4 = v + h * a3
+                a4 = aba(pm, pd, q + h * v3, v4, tp)
+                q = q + h6 * (v + 2.0 * (v2 + v3) + v4)
+                v = v + h6 * (a1 + 2.0 * (a2 + a3) + a4)
+        X[n_samples] = q
+        return self.theta(X), TAU
+
+
+# -- bipedlab --------------------------------------------------------------------------------
+
+
+def run_bipedlab(model, controller, duration):
+    r = simulate(
+        model, controller, initial=(THETA0, np.zeros(model.n_links)), duration=duration, exchange=None,
+        control_period=DT, substep=H, contact="record", fall_torso_angle=1e9, fall_hip_height=-1e9,
+    )  # fmt: skip
+    require(r.status.name == "COMPLETED_DURATION", f"bipedlab run ended {r.status.name}")
+    return r
+
+
+# -- the benchmark ---------------------------------------------------------------------------
+
+
+def sample_at(t_grid, t):
+    k = int(np.argmin(np.abs(t_grid - t)))
+    require(abs(t_grid[k] - t) < 1e-9, f"no sample at t = {t}")
+    return k
+
+
+def run(quick: bool, repeats: int | None = None) -> dict:
+    duration = 1.0 if quick else 4.0
+    repeats = repeats or (3 if quick else 9)
+    model = models.get(MODEL)
+    ref, fit = make_reference(model, duration)
+    packed = PackedReference(ref)
+    ct = ComputedTorque(model, ref, bandwidth=LAMBDA)
+    mjb = MujocoBiped(model)
+    pnb = PinocchioBiped(model)
+
+    # Model checks at random states.
+    states = random_states(model, 20)
+    model_errs = {"mujoco": mjb.check(states), "pinocchio": pnb.check(states)}
+
+    # Warm-up (JIT compile or cache load) and the equivalence check.
+    t0 = time.perf_counter()
+    run_bipedlab(model, ct, 0.01)
+    jit_s = time.perf_counter() - t0
+    r = run_bipedlab(model, ct, duration)
+    n_samples = round(duration / DT)
+    require(r.theta.shape[0] == n_samples + 1, f"bipedlab logged {r.theta.shape[0]} samples")
+    traj = {"bipedlab": (r.theta, r.tau[:n_samples])}
+    traj["mujoco"] = mjb.run(duration, packed)
+    traj["pinocchio"] = pnb.run(duration, packed)
+    t_grid = np.arange(n_samples + 1) * DT
+    require(np.allclose(r.t, t_grid, rtol=0.0, atol=1e-9), "bipedlab's sample times are not k * 2 ms")
+    k_check = sample_at(t_grid, T_CHECK)
+    pairs = [("bipedlab", "mujoco"), ("bipedlab", "pinocchio"), ("mujoco", "pinocchio")]
+    equivalence = {}
+    for a, b in pairs:
+        (tha, taua), (thb, taub) = traj[a], traj[b]
+        equivalence[f"{a}-{b}"] = dict(
+            theta_at_check=float(np.max(np.abs(tha[k_check] - thb[k_check]))),
+            theta_to_check=float(np.max(np.abs(tha[: k_check + 1] - thb[: k_check + 1]))),
+            tau_at_check=float(np.max(np.abs(taua[k_check] - taub[k_check]))),
+            theta_at_end=float(np.max(np.abs(tha[-1] - thb[-1]))),
+        )
+    tracking = float(np.max(np.abs(r.error)))
+    tracking_check = float(np.max(np.abs(r.error[: k_check + 1])))
+    for key, e in equivalence.items():
+        require(
+            e["theta_to_check"] < CHECK_TOL,
+            f"{key}: theta differs by {e['theta_to_check']:.3g} rad before t = {T_CHECK} s",
+        )
+
+    # Timing: interleaved rounds, GC off, each run checked to reproduce the checked run.
+    runners = {
+        "bipedlab": lambda: run_bipedlab(model, ct, duration).theta,
+        "mujoco": lambda: mjb.run(duration, packed)[0],
+        "pinocchio": lambda: pnb.run(duration, packed)[0],
+    }
+    samples = {k: [] for k in ENGINES}
+    overhead = []
+    gc_was = gc.isenabled()
+    gc.disable()
+    try:
+        for _ in range(repeats):
+            for key in ENGINES:
+                t0 = time.perf_counter()
+                th = runners[key]()
+                samples[key].append(time.perf_counter() - t0)
+                require(np.array_equal(th, traj[key][0]), f"{key}: a timed run differs from the checked run")
+            t0 = time.perf_counter()
+            run_bipedlab(model, ct, DT)
+            overhead.append(time.perf_counter() - t0)
+    finally:
+        if gc_was:
+            gc.enable()
+
+    med = {k: statistics.median(v) for k, v in samples.items()}
+    rtf = {k: duration / v for k, v in med.items()}
+    speedup = {k: med[k] / med["bipedlab"] for k in ENGINES}
+    targets = {
+        f"bipedlab >= {TARGET_RTF:.0f}x real time": (rtf["bipedlab"], TARGET_RTF),
+        f"bipedlab >= {TARGET_VS_MUJOCO:.0f}x the MuJoCo loop": (speedup["mujoco"], TARGET_VS_MUJOCO),
+        f"bipedlab >= {TARGET_VS_PINOCCHIO:.0f}x the Pinocchio loop": (speedup["pinocchio"], TARGET_VS_PINOCCHIO),
+    }
+    return dict(
+        quick=quick, duration=duration, repeats=repeats, jit_s=jit_s, samples=samples, median=med, rtf=rtf,
+        speedup=speedup, targets=targets, equivalence=equivalence, model_errors=model_errs,
+        reference_fit=fit, tracking=tracking, tracking_check=tracking_check, k_check=k_check,
+        overhead=statistics.median(overhead), nfev=r.n_function_evaluations, n_samples=n_samples,
+        hinge_sign=mjb.hinge_sign, theta_end=traj["bipedlab"][0][-1].tolist(), events=len(r.events),
+    )  # fmt: skip
+
+
+def cpu_name() -> str:
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def report(res: dict) -> None:
+    d = res["duration"]
+    print(
+        f"W1 stand-in: {MODEL!r}, pinned stance foot, computed torque lambda = {LAMBDA:g}, "
+        f"control {DT * 1e3:g} ms, RK4 {H * 1e3:g} ms, {d:g} s per run, 1 thread"
+    )
+    print(
+        f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}, "
+        f"mujoco {mujoco.__version__}, pinocchio {pin.__version__}; {cpu_name()}, {os.cpu_count()} CPUs"
+    )
+    mode = "QUICK (smoke test; numbers indicative only)" if res["quick"] else "full"
+    print(f"mode: {mode}; {res['repeats']} interleaved repeats; bipedlab warm-up {res['jit_s']:.2f} s")
+    print()
+    print("model checks at 20 random states (max error; MuJoCo hinge sign "
+          f"{res['hinge_sign']:+d} probed):")  # fmt: skip
+    for key, e in res["model_errors"].items():
+        print(
+            f"  {key:<10} positions {e['positions']:.1e} m, mass matrix {e['mass_matrix']:.1e}, "
+            f"bias {e['bias']:.1e} (relative)"
+        )
+    print(f"reference: quintic Hermite, {KNOT * 1e3:g} ms knots, max |q_d - sinusoid| = {res['reference_fit']:.1e} rad")
+    print(
+        f"bipedlab tracking error max |q - q_d|: {res['tracking_check']:.2e} rad up to t = {T_CHECK:g} s, "
+        f"{res['tracking']:.2e} rad over the run; theta(end) = "
+        f"[{', '.join(f'{v:.3f}' for v in res['theta_end'])}] (the robot tumbles about its foot)"
+    )
+    print()
+    print(f"equivalence (max |delta|, same reference, same law, same RK4):")
+    print(f"  {'pair':<22} {'theta @ 0.5 s':>14} {'theta [0,0.5]':>14} {'tau @ 0.5 s':>12} {'theta @ end':>12}")
+    for key, e in res["equivalence"].items():
+        print(
+            f"  {key:<22} {e['theta_at_check']:14.2e} {e['theta_to_check']:14.2e} "
+            f"{e['tau_at_check']:12.2e} {e['theta_at_end']:12.2e}"
+        )
+    print(f"  (asserted: theta on [0, {T_CHECK:g}] s within {CHECK_TOL:g} rad; 'end' is information only)")
+    print()
+    head = (
+        f"{'loop':<22} {'median':>10} {'min':>10} {'max':>10} {'spread':>7} {'real time':>10} "
+        f"{'bipedlab speed-up':>18}"
+    )
+    print(head)
+    print(f"{'':<22} {'ms/run':>10} {'ms/run':>10} {'ms/run':>10}")
+    print("-" * len(head))
+    for key in ENGINES:
+        s = res["samples"][key]
+        m = res["median"][key]
+        spread = (max(s) - min(s)) / m
+        print(
+            f"{LABELS[key]:<22} {m * 1e3:10.2f} {min(s) * 1e3:10.2f} {max(s) * 1e3:10.2f} "
+            f"{spread * 100:6.1f}%{'!' if spread > NOISY else ' '}{res['rtf'][key]:9.0f}x "
+            f"{res['speedup'][key]:17.2f}x"
+        )
+    print("-" * len(head))
+    per_fev = (res["median"]["bipedlab"] - res["overhead"]) / res["nfev"]
+    print(
+        f"bipedlab: simulate() with duration = {DT * 1e3:g} ms costs {res['overhead'] * 1e3:.2f} ms "
+        f"(fixed cost); {res['nfev']} right-hand-side evaluations per run, "
+        f"{per_fev * 1e9:.0f} ns each after the fixed cost (loop, law, monitors, log included)"
+    )
+    print()
+    print("targets:")
+    for name, (value, target) in res["targets"].items():
+        ok = value >= target
+        print(f"  [{'PASS' if ok else 'FAIL'}] {name:<38} {value:9.1f}x (target >= {target:g}x)")
+    n_ok = sum(v >= t for v, t in res["targets"].values())
+    note = " (quick mode: rerun without --quick for a verdict)" if res["quick"] else ""
+    print(f"{'PASS' if n_ok == len(res['targets']) else 'FAIL'}: {n_ok}/{len(res['targets'])} targets met{note}")
+
+
+def to_json(res: dict) -> dict:
+    return {
+        "workload": "W1 stand-in: single-support computed-torque tracking loop",
+        "model": MODEL,
+        "lambda": LAMBDA,
+        "control_period_s": DT,
+        "substep_s": H,
+        "duration_s": res["duration"],
+        "quick": res["quick"],
+        "repeats": res["repeats"],
+        "jit_warmup_s": res["jit_s"],
+        "versions": {
+            "python": platform.python_version(),
+            "numpy": np.__version__,
+            "numba": numba.__version__,
+            "mujoco": mujoco.__version__,
+            "pinocchio": pin.__version__,
+        },
+        "cpu": cpu_name(),
+        "wall_s": {k: {"median": res["median"][k], "samples": res["samples"][k]} for k in ENGINES},
+        "real_time_factor": res["rtf"],
+        "bipedlab_speedup": res["speedup"],
+        "bipedlab_fixed_cost_s": res["overhead"],
+        "bipedlab_rhs_evaluations": res["nfev"],
+        "equivalence": res["equivalence"],
+        "model_errors": res["model_errors"],
+        "reference_fit_rad": res["reference_fit"],
+        "tracking_error_rad": res["tracking"],
+        "targets": {
+            name: {"value": value, "target": target, "pass": bool(value >= target)}
+            for name, (value, target) in res["targets"].items()
+        },
+    }
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="1 s runs, 3 repeats (smoke test)")
+    parser.add_argument("--repeats", type=int, metavar="R", help="timed runs per loop (default 9, quick 3)")
+    parser.add_argument("--json", metavar="PATH", help="also write the numbers to PATH as JSON")
+    args = parser.parse_args(argv)
+    if args.repeats is not None and args.repeats < 1:
+        parser.error("--repeats must be >= 1")
+    res = run(args.quick, args.repeats)
+    report(res)
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(to_json(res), f, indent=2)
+        print(f"wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
