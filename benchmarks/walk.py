@@ -49,12 +49,12 @@ How each loop is built
    written again here). Plant: classical RK4 at 0.5 ms written in numpy around ``pin.aba``;
    controller every 2 ms with ``pin.crba`` and ``pin.nonLinearEffects``, the same law.
 
-The computed-torque law in an engine's own coordinates x = T theta + x0 (the same law as
-bipedlab's ``_laws.computed_torque``, only rewritten): q = R T^-1 (x - x0); u_j = ddq_dj -
-2 lambda (dq_j - dq_dj) - lambda^2 (q_j - q_dj) for j = 1..4; with W = T R^-1 (so x_ddot =
-W q_ddot), the q0 acceleration is qdd0 = -W0^T (M W_r u + b) / (W0^T M W0) (that is S0^T T_theta
-= 0 of eq. (60a)); x_ddot = W_r u + W0 qdd0; f = M x_ddot + b; tau = W_r^T f (= S_r^T T_theta);
-the plant receives T^-T E tau. The two Python loops evaluate the reference with bipedlab's
+The computed-torque law is written directly in each engine's own coordinates x = T theta + x0
+(the same law as bipedlab's ``_laws.computed_torque``, only rewritten, in numpy): q = R T^-1
+(x - x0); u_j = ddq_dj - 2 lambda (dq_j - dq_dj) - lambda^2 (q_j - q_dj) for j = 1..4; with
+W = T R^-1 (so x_ddot = W q_ddot), q_ddot = (qdd0, u) with qdd0 = -W0^T (M W_r u + b) /
+(W0^T M W0) (that is S0^T T_theta = 0 of eq. (60a)); f = M W q_ddot + b; tau = W_r^T f (=
+S_r^T T_theta); the plant receives T^-T E tau. The two Python loops evaluate the reference with bipedlab's
 compiled evaluator on the pre-packed table (``reference_eval``), which gives exactly what
 ``ref(t)`` gives without repacking the table at each call (``ref(t)`` costs ~13 us).
 
@@ -180,32 +180,40 @@ class PackedReference:
 class NumpyComputedTorque:
     """Tzafestas eq. (22)-(26), (60a)-(60b) for an engine whose coordinates are x = T theta + x0.
 
-    M, b are the engine's mass matrix and bias (Coriolis + gravity) in x; see the module
-    docstring for the algebra. The returned tau are bipedlab's joint torques; the engine gets
-    the generalized force ``F @ tau`` (F = T^-T E).
+    M, b are the engine's mass matrix and bias (Coriolis + gravity) in x. With q = R theta =
+    A x + c and W = T R^-1 (x_ddot = W q_ddot): the tracked joints' u = ddq_d - K_D (dq - dq_d)
+    - K_P (q - q_d) = K_P q_d + K_D dq_d + ddq_d - K_P (A_r x + c_r) - K_D A_r x_dot; the
+    generalized force is f = M W q_ddot + b = P q_ddot + b (P = M W), and q_ddot_0 makes
+    w0^T f = S0^T T_theta = 0 (eq. (60a)); tau = W_r^T f = S_r^T T_theta. The returned tau are
+    bipedlab's joint torques; the engine gets the generalized force ``F @ tau`` (F = T^-T E).
     """
 
     def __init__(self, model, T, x0):
         R = model._engine.layouts[0].R
         S = np.linalg.inv(R)
         Tinv = np.linalg.inv(T)
-        self.A = R @ Tinv  # q = A x + c
-        self.c = -self.A @ x0
-        W = T @ S  # x_ddot = W q_ddot
-        self.w0 = np.ascontiguousarray(W[:, 0])
-        self.Wr = np.ascontiguousarray(W[:, 1:])
-        self.WrT = np.ascontiguousarray(W[:, 1:].T)
+        A = R @ Tinv  # q = A x + c
+        c = -A @ x0
+        self.A, self.c = A, c
+        self.g = np.array([KP, KD, 1.0])  # g @ [q_d, dq_d, ddq_d]
+        self.Gx = np.ascontiguousarray(KP * A[1:])
+        self.Gv = np.ascontiguousarray(KD * A[1:])
+        self.u0 = -KP * c[1:]
+        self.W = np.ascontiguousarray(T @ S)  # x_ddot = W q_ddot
+        self.w0 = np.ascontiguousarray(self.W[:, 0])
+        self.WrT = np.ascontiguousarray(self.W[:, 1:].T)
         self.F = np.ascontiguousarray(Tinv.T @ model.input_matrix)
+        self.qdd = np.empty(R.shape[0])
 
     def __call__(self, M, b, x, xd, ref):
-        q = self.A @ x + self.c
-        dq = self.A @ xd
-        u = ref[2] - KD * (dq[1:] - ref[1]) - KP * (q[1:] - ref[0])
-        acc = self.Wr @ u
-        w0 = self.w0
-        qdd0 = -(w0 @ (M @ acc + b)) / (w0 @ (M @ w0))
-        acc += qdd0 * w0
-        return self.WrT @ (M @ acc + b)
+        """tau at state (x, x_dot) for ``ref`` = [q_d, dq_d, ddq_d] (shape (3, n_inputs))."""
+        u = self.g @ ref + self.u0 - self.Gx @ x - self.Gv @ xd
+        P = M @ self.W
+        r = self.w0 @ P  # r[0] = w0^T M w0 > 0
+        qdd = self.qdd
+        qdd[0] = -(r[1:] @ u + self.w0 @ b) / r[0]
+        qdd[1:] = u
+        return self.WrT @ (P @ qdd + b)
 
 
 def parent_map(model):
@@ -271,7 +279,7 @@ def mjcf(model, hinge_sign=1) -> str:
             f'contype="0" conaffinity="0"/>\n'
             + (inner + "\n" if inner else "")
             + f"{pad}</body>"
-        )
+        )  # fmt: skip
 
     L = [seg.length for seg in links]
     swing_shank = body(4, f"0 0 {-L[3]!r}", [], 10)
@@ -557,10 +565,11 @@ def run(quick: bool, repeats: int | None = None) -> dict:
     med = {k: statistics.median(v) for k, v in samples.items()}
     rtf = {k: duration / v for k, v in med.items()}
     speedup = {k: med[k] / med["bipedlab"] for k in ENGINES}
+    vs_mj, vs_pin = speedup["mujoco"], speedup["pinocchio"]
     targets = {
-        f"bipedlab >= {TARGET_RTF:.0f}x real time": (rtf["bipedlab"], TARGET_RTF),
-        f"bipedlab >= {TARGET_VS_MUJOCO:.0f}x the MuJoCo loop": (speedup["mujoco"], TARGET_VS_MUJOCO),
-        f"bipedlab >= {TARGET_VS_PINOCCHIO:.0f}x the Pinocchio loop": (speedup["pinocchio"], TARGET_VS_PINOCCHIO),
+        f"bipedlab >= {TARGET_RTF:g}x real time": (rtf["bipedlab"], TARGET_RTF),
+        f"bipedlab >= {TARGET_VS_MUJOCO:g}x the MuJoCo loop": (vs_mj, TARGET_VS_MUJOCO),
+        f"bipedlab >= {TARGET_VS_PINOCCHIO:g}x the Pinocchio loop": (vs_pin, TARGET_VS_PINOCCHIO),
     }
     return dict(
         quick=quick, duration=duration, repeats=repeats, jit_s=jit_s, samples=samples, median=med, rtf=rtf,
@@ -602,15 +611,17 @@ def report(res: dict) -> None:
             f"  {key:<10} positions {e['positions']:.1e} m, mass matrix {e['mass_matrix']:.1e}, "
             f"bias {e['bias']:.1e} (relative)"
         )
-    print(f"reference: quintic Hermite, {KNOT * 1e3:g} ms knots, max |q_d - sinusoid| = {res['reference_fit']:.1e} rad")
+    fit = res["reference_fit"]
+    print(f"reference: quintic Hermite, {KNOT * 1e3:g} ms knots, max |q_d - sinusoid| = {fit:.1e} rad")
     print(
         f"bipedlab tracking error max |q - q_d|: {res['tracking_check']:.2e} rad up to t = {T_CHECK:g} s, "
         f"{res['tracking']:.2e} rad over the run; theta(end) = "
         f"[{', '.join(f'{v:.3f}' for v in res['theta_end'])}] (the robot tumbles about its foot)"
     )
     print()
-    print(f"equivalence (max |delta|, same reference, same law, same RK4):")
-    print(f"  {'pair':<22} {'theta @ 0.5 s':>14} {'theta [0,0.5]':>14} {'tau @ 0.5 s':>12} {'theta @ end':>12}")
+    print("equivalence (max |delta|, same reference, same law, same RK4):")
+    cols = ("theta @ 0.5 s", "theta [0,0.5]", "tau @ 0.5 s", "theta @ end")
+    print(f"  {'pair':<22} {cols[0]:>14} {cols[1]:>14} {cols[2]:>12} {cols[3]:>12}")
     for key, e in res["equivalence"].items():
         print(
             f"  {key:<22} {e['theta_at_check']:14.2e} {e['theta_to_check']:14.2e} "
@@ -648,7 +659,8 @@ def report(res: dict) -> None:
         print(f"  [{'PASS' if ok else 'FAIL'}] {name:<38} {value:9.1f}x (target >= {target:g}x)")
     n_ok = sum(v >= t for v, t in res["targets"].values())
     note = " (quick mode: rerun without --quick for a verdict)" if res["quick"] else ""
-    print(f"{'PASS' if n_ok == len(res['targets']) else 'FAIL'}: {n_ok}/{len(res['targets'])} targets met{note}")
+    verdict = "PASS" if n_ok == len(res["targets"]) else "FAIL"
+    print(f"{verdict}: {n_ok}/{len(res['targets'])} targets met{note}")
 
 
 def to_json(res: dict) -> dict:

@@ -145,6 +145,7 @@ class Result:
     model_name: str
     total_mass: float
     gravity: float
+    model: object = field(default=None, repr=False, compare=False)  # the plant
     joint_map: np.ndarray = None  # q = joint_map @ theta
     actuated: np.ndarray = None  # indices of the actuated joints in q
     settings: dict = field(default_factory=dict)

@@ -416,6 +416,7 @@ def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall0, settin
         model_name=model.name,
         total_mass=model.total_mass,
         gravity=model.gravity,
+        model=model,
         joint_map=eng.layouts[0].R.copy(),
         actuated=actuated,
         settings=settings,
