@@ -125,7 +125,14 @@ TARGET_VS_MUJOCO = 30.0
 TARGET_VS_PINOCCHIO = 60.0
 NOISY = 0.2
 ENGINES = ("bipedlab", "mujoco", "pinocchio")
-LABELS = {"bipedlab": "bipedlab simulate()", "mujoco": "MuJoCo loop", "pinocchio": "Pinocchio loop"}
+PLANTS = ("mujoco_plant", "pinocchio_plant")
+LABELS = {
+    "bipedlab": "bipedlab simulate()",
+    "mujoco": "MuJoCo loop",
+    "pinocchio": "Pinocchio loop",
+    "mujoco_plant": "MuJoCo plant only",
+    "pinocchio_plant": "Pinocchio plant only",
+}
 
 
 def require(ok, what="check failed") -> None:
@@ -378,6 +385,22 @@ class MujocoBiped:
         X[n_samples] = qpos
         return self.theta(X), TAU
 
+    def run_plant(self, duration, taus):
+        """The plant alone: the torques ``taus`` (one row per sample) replayed, no controller."""
+        m, d, F = self.m, self.d, self.law.F
+        n_samples = round(duration / DT)
+        X = np.empty((n_samples + 1, m.nq))
+        mujoco.mj_resetData(m, d)
+        d.qpos[:] = self.T @ THETA0 + self.x0
+        d.qvel[:] = 0.0
+        step, qpos, applied = mujoco.mj_step, d.qpos, d.qfrc_applied
+        for k in range(n_samples):
+            X[k] = qpos
+            applied[:] = F @ taus[k]
+            step(m, d, SUB)
+        X[n_samples] = qpos
+        return self.theta(X)
+
 
 # -- Pinocchio ---------------------------------------------------------------------------------
 
@@ -441,35 +464,54 @@ class PinocchioBiped:
         require(not np.shares_memory(a1, a2), "pin.aba returns a shared buffer; copy its results")
         return errs
 
+    def substeps(self, q, v, tp):
+        """SUB classical RK4 steps of H with the generalized force tp held; the new (q, v)."""
+        pm, pd, aba = self.pm, self.pd, pin.aba
+        h, hh, h6 = H, 0.5 * H, H / 6.0
+        for _ in range(SUB):
+            a1 = aba(pm, pd, q, v, tp)
+            v2 = v + hh * a1
+            a2 = aba(pm, pd, q + hh * v, v2, tp)
+            v3 = v + hh * a2
+            a3 = aba(pm, pd, q + hh * v2, v3, tp)
+            v4 = v + h * a3
+            a4 = aba(pm, pd, q + h * v3, v4, tp)
+            q = q + h6 * (v + 2.0 * (v2 + v3) + v4)
+            v = v + h6 * (a1 + 2.0 * (a2 + a3) + a4)
+        return q, v
+
     def run(self, duration, ref):
-        pm, pd, law = self.pm, self.pd, self.law
+        """The closed loop; (theta at every sample, tau of every sample)."""
+        pm, pd, law, substeps = self.pm, self.pd, self.law, self.substeps
         F = law.F
-        aba, crba, nle = pin.aba, pin.crba, pin.nonLinearEffects
+        crba, nle = pin.crba, pin.nonLinearEffects
         n_samples = round(duration / DT)
         X = np.empty((n_samples + 1, pm.nq))
         TAU = np.empty((n_samples, law.WrT.shape[0]))
         q = self.T @ THETA0 + self.x0
         v = np.zeros(pm.nv)
-        h, hh, h6 = H, 0.5 * H, H / 6.0
         for k in range(n_samples):
             X[k] = q
             M = crba(pm, pd, q)
             b = nle(pm, pd, q, v)
             tau = law(M, b, q, v, ref(k * DT))
             TAU[k] = tau
-            tp = F @ tau
-            for _ in range(SUB):  # classical RK4, tau held
-                a1 = aba(pm, pd, q, v, tp)
-                v2 = v + hh * a1
-                a2 = aba(pm, pd, q + hh * v, v2, tp)
-                v3 = v + hh * a2
-                a3 = aba(pm, pd, q + hh * v2, v3, tp)
-                v4 = v + h * a3
-                a4 = aba(pm, pd, q + h * v3, v4, tp)
-                q = q + h6 * (v + 2.0 * (v2 + v3) + v4)
-                v = v + h6 * (a1 + 2.0 * (a2 + a3) + a4)
+            q, v = substeps(q, v, F @ tau)
         X[n_samples] = q
         return self.theta(X), TAU
+
+    def run_plant(self, duration, taus):
+        """The plant alone: the torques ``taus`` (one row per sample) replayed, no controller."""
+        F, substeps = self.law.F, self.substeps
+        n_samples = round(duration / DT)
+        X = np.empty((n_samples + 1, self.pm.nq))
+        q = self.T @ THETA0 + self.x0
+        v = np.zeros(self.pm.nv)
+        for k in range(n_samples):
+            X[k] = q
+            q, v = substeps(q, v, F @ taus[k])
+        X[n_samples] = q
+        return self.theta(X)
 
 
 # -- bipedlab --------------------------------------------------------------------------------
@@ -539,32 +581,48 @@ def run(quick: bool, repeats: int | None = None) -> dict:
         )
 
     # Timing: interleaved rounds, GC off, each run checked to reproduce the checked run.
+    # The plants alone, replaying the closed loops' torques (information: what the peers'
+    # physics costs without a Python controller).
+    plant = {
+        "mujoco_plant": mjb.run_plant(duration, traj["mujoco"][1]),
+        "pinocchio_plant": pnb.run_plant(duration, traj["pinocchio"][1]),
+    }
+    for key, th in plant.items():
+        err = float(np.max(np.abs(th - traj[key.split("_")[0]][0])))
+        require(err < 1e-9, f"{key}: the replay misses the closed-loop trajectory by {err:.3g} rad")
+        plant[key] = th
+
     runners = {
         "bipedlab": lambda: run_bipedlab(model, ct, duration).theta,
         "mujoco": lambda: mjb.run(duration, packed)[0],
         "pinocchio": lambda: pnb.run(duration, packed)[0],
+        "mujoco_plant": lambda: mjb.run_plant(duration, traj["mujoco"][1]),
+        "pinocchio_plant": lambda: pnb.run_plant(duration, traj["pinocchio"][1]),
+        "bipedlab_fixed": lambda: None,
     }
-    samples = {k: [] for k in ENGINES}
-    overhead = []
+    expected = {k: traj[k][0] for k in ENGINES} | plant
+    samples = {k: [] for k in runners}
     gc_was = gc.isenabled()
     gc.disable()
     try:
         for _ in range(repeats):
-            for key in ENGINES:
+            for key, runner in runners.items():
+                if key == "bipedlab_fixed":  # simulate() for one sample: its fixed cost
+                    t0 = time.perf_counter()
+                    run_bipedlab(model, ct, DT)
+                    samples[key].append(time.perf_counter() - t0)
+                    continue
                 t0 = time.perf_counter()
-                th = runners[key]()
+                th = runner()
                 samples[key].append(time.perf_counter() - t0)
-                require(np.array_equal(th, traj[key][0]), f"{key}: a timed run differs from the checked run")
-            t0 = time.perf_counter()
-            run_bipedlab(model, ct, DT)
-            overhead.append(time.perf_counter() - t0)
+                require(np.array_equal(th, expected[key]), f"{key}: a timed run differs from the checked run")
     finally:
         if gc_was:
             gc.enable()
 
     med = {k: statistics.median(v) for k, v in samples.items()}
     rtf = {k: duration / v for k, v in med.items()}
-    speedup = {k: med[k] / med["bipedlab"] for k in ENGINES}
+    speedup = {k: med[k] / med["bipedlab"] for k in med}
     vs_mj, vs_pin = speedup["mujoco"], speedup["pinocchio"]
     targets = {
         f"bipedlab >= {TARGET_RTF:g}x real time": (rtf["bipedlab"], TARGET_RTF),
@@ -575,7 +633,7 @@ def run(quick: bool, repeats: int | None = None) -> dict:
         quick=quick, duration=duration, repeats=repeats, jit_s=jit_s, samples=samples, median=med, rtf=rtf,
         speedup=speedup, targets=targets, equivalence=equivalence, model_errors=model_errs,
         reference_fit=fit, tracking=tracking, tracking_check=tracking_check, k_check=k_check,
-        overhead=statistics.median(overhead), nfev=r.n_function_evaluations, n_samples=n_samples,
+        overhead=med["bipedlab_fixed"], nfev=r.n_function_evaluations, n_samples=n_samples,
         hinge_sign=mjb.hinge_sign, theta_end=traj["bipedlab"][0][-1].tolist(), events=len(r.events),
     )  # fmt: skip
 
@@ -636,7 +694,8 @@ def report(res: dict) -> None:
     print(head)
     print(f"{'':<22} {'ms/run':>10} {'ms/run':>10} {'ms/run':>10}")
     print("-" * len(head))
-    for key in ENGINES:
+
+    def row(key):
         s = res["samples"][key]
         m = res["median"][key]
         spread = (max(s) - min(s)) / m
@@ -645,6 +704,13 @@ def report(res: dict) -> None:
             f"{spread * 100:6.1f}%{'!' if spread > NOISY else ' '}{res['rtf'][key]:9.0f}x "
             f"{res['speedup'][key]:17.2f}x"
         )
+
+    for key in ENGINES:
+        row(key)
+    print("-" * len(head))
+    print("information: the peers' plants alone (the closed loops' torques replayed, no controller)")
+    for key in PLANTS:
+        row(key)
     print("-" * len(head))
     per_fev = (res["median"]["bipedlab"] - res["overhead"]) / res["nfev"]
     print(
@@ -682,7 +748,7 @@ def to_json(res: dict) -> dict:
             "pinocchio": pin.__version__,
         },
         "cpu": cpu_name(),
-        "wall_s": {k: {"median": res["median"][k], "samples": res["samples"][k]} for k in ENGINES},
+        "wall_s": {k: {"median": v, "samples": res["samples"][k]} for k, v in res["median"].items()},
         "real_time_factor": res["rtf"],
         "bipedlab_speedup": res["speedup"],
         "bipedlab_fixed_cost_s": res["overhead"],

@@ -7,10 +7,12 @@ the kernels of :mod:`bipedlab.dynamics.kernels`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
+from numba import njit
 
 from .. import _validation as check
 from .kernels import kernels_for
@@ -71,8 +73,10 @@ class Engine:
         n = self.n
         self._S = np.linalg.inv(self.layouts[0].R)
         self._relabel_perm, self._relabel_sign, self._relabel_shift = _relabel_maps(self.layouts[0].frames)
-        self._ws_n = np.empty(n)
         self._ws = (np.empty(n), np.empty(n), np.empty((n, n)))
+        self._fd_checked = _checked_forward_dynamics(self.n, self.n_inputs)
+        self._shape, self._shape_in = (self.n,), (self.n_inputs,)
+        self._ws_flat = np.empty(2 * n + n * n)
 
     # -- helpers -----------------------------------------------------------------------
     def layout(self, stance: int = 0) -> Layout:
@@ -129,6 +133,24 @@ class Engine:
         return self.input_matrix @ tau
 
     def forward_dynamics(self, theta, dtheta, tau, stance=0):
+        # Fast path for well-formed float64 arrays: shape checked here, finiteness inside the
+        # compiled call (an isfinite() per argument would cost more than the dynamics).
+        if (
+            type(theta) is np.ndarray
+            and type(dtheta) is np.ndarray
+            and type(tau) is np.ndarray
+            and theta.dtype is _F64
+            and dtheta.dtype is _F64
+            and tau.dtype is _F64
+            and theta.shape == self._shape
+            and dtheta.shape == self._shape
+            and tau.shape == self._shape_in
+            and (stance == 0 or stance == 1)
+        ):
+            out = np.empty(self.n)
+            if self._fd_checked(self._P[stance], theta, dtheta, tau, out, self._ws_flat) == 0:
+                return out
+        # The checked path: names the bad argument, or reports a singular mass matrix.
         th, dth = self._state(theta, dtheta)
         tau = check.vector("tau", tau, self.n_inputs)
         out = np.empty(self.n)
@@ -425,6 +447,32 @@ class Engine:
         dtp, imp, vb = np.empty_like(th), np.empty((N, 2)), np.empty((N, 2))
         self.K.impact_batch(self.packed(stance), th, dth, dtp, imp, vb)
         return dtp, imp, vb
+
+
+_F64 = np.dtype(np.float64)
+
+
+@lru_cache(maxsize=None)
+def _checked_forward_dynamics(n, n_in):
+    """forward_dynamics_into behind a finiteness check: 0 ok, 1 non-finite input, 2 singular."""
+    fdi = kernels_for(n, n_in).forward_dynamics_into
+
+    @njit(cache=True, nogil=True)
+    def checked(P, theta, dtheta, tau, out, ws):
+        s = ws[:n]
+        c = ws[n : 2 * n]
+        D = ws[2 * n :].reshape((n, n))
+        for i in range(n):
+            if not (math.isfinite(theta[i]) and math.isfinite(dtheta[i])):
+                return 1
+        for j in range(n_in):
+            if not math.isfinite(tau[j]):
+                return 1
+        if not theta.flags.c_contiguous:
+            return 1
+        return 0 if fdi(P, theta, dtheta, tau, out, s, c, D) else 2
+
+    return checked
 
 
 def friction_margin(force, mu: float | None = 0.66) -> float:
