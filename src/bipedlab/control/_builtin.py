@@ -19,9 +19,9 @@ def gains(field: str, value, n: int) -> np.ndarray:
 
 def measurement_array(m: Measurement) -> np.ndarray:
     n = m.theta.size
-    out = np.empty(L.M_THETA + 4 * n)
+    out = np.empty(L.M_THETA + 5 * n)
     out[: L.M_THETA] = (m.t, m.t_step, m.step, m.stance, m.terrain_ahead, m.foot[0], m.foot[1])
-    out[L.M_THETA :] = np.concatenate([m.theta, m.dtheta, m.q, m.dq])
+    out[L.M_THETA :] = np.concatenate([m.theta, m.dtheta, m.q, m.dq, m.ddtheta])
     return out
 
 

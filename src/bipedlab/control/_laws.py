@@ -7,7 +7,8 @@ into ``cs``; its ``compute`` method calls the same compiled law, so the fast and
 path are one code.
 
 Measurement layout (written by the simulator, see ``Measurement``):
-``[t, t_step, step, stance, terrain_ahead, foot_x, foot_y, theta(n), dtheta(n), q(n), dq(n)]``.
+``[t, t_step, step, stance, terrain_ahead, foot_x, foot_y, theta(n), dtheta(n), q(n), dq(n),
+ddtheta(n)]``.
 """
 
 from __future__ import annotations

@@ -33,6 +33,10 @@ class Measurement:
         Link angles and rates in the stance labelling (with measurement noise, if any).
     q, dq : ndarray
         Joint coordinates q = R theta (ground joint first) and their rates.
+    ddtheta : ndarray
+        Link accelerations just after the previous sample's torques were applied (an ideal
+        accelerometer, Yang §II's "q_ddot measurable"); NaN at the first sample of a run and
+        right after a support exchange.
     terrain_ahead : float
         Height of the terrain ``sensor_range`` ahead of the stance foot, relative to the
         stance foot (the stair sensor of Tzafestas §4.3).
@@ -48,6 +52,7 @@ class Measurement:
     dtheta: np.ndarray
     q: np.ndarray
     dq: np.ndarray
+    ddtheta: np.ndarray
     terrain_ahead: float
     foot: np.ndarray
 
@@ -63,6 +68,7 @@ class Measurement:
             dtheta=meas[th + n : th + 2 * n].copy(),
             q=meas[th + 2 * n : th + 3 * n].copy(),
             dq=meas[th + 3 * n : th + 4 * n].copy(),
+            ddtheta=meas[th + 4 * n : th + 5 * n].copy(),
             terrain_ahead=float(meas[L.M_AHEAD]),
             foot=meas[L.M_FOOTX : L.M_FOOTY + 1].copy(),
         )

@@ -183,11 +183,14 @@ def reference_eval(rp, t, step, q, dq, ddq):
     m = int(rp[base])
     knots = rp[base + 1 : base + 2 + m]
     coef = base + 2 + mp
-    hold_end = t >= knots[m]
+    # Outside [knots[0], knots[m]] the end values are held with zero rates; on the closed
+    # interval the polynomial's own derivatives apply (so a step starts with its rates).
+    hold_end = t > knots[m]
+    hold_start = t < knots[0]
     if hold_end:
         i = m - 1
         tau = knots[m] - knots[m - 1]
-    elif t <= knots[0]:
+    elif hold_start:
         i = 0
         tau = 0.0
     else:
@@ -195,7 +198,7 @@ def reference_eval(rp, t, step, q, dq, ddq):
         while i < m - 1 and t >= knots[i + 1]:
             i += 1
         tau = t - knots[i]
-    held = hold_end or t <= knots[0]
+    held = hold_end or hold_start
     for j in range(nj):
         off = coef + (i * nj + j) * (deg + 1)
         v = 0.0

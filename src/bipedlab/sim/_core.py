@@ -94,6 +94,7 @@ _E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 52
 def _build(N, NIN):  # noqa: C901 - one namespace of compiled functions
     K = kernels_for(N, NIN)
     K__off = K._off
+    K_forward_dynamics_into = K.forward_dynamics_into
     K_ground_reaction_into = K.ground_reaction_into
     K_impact_into = K.impact_into
     K_relative_into = K.relative_into
@@ -225,7 +226,7 @@ def _build(N, NIN):  # noqa: C901 - one namespace of compiled functions
     # -- support exchange -----------------------------------------------------------------------
 
     @njit(**_JIT)
-    def _exchange(Ps, RL, O, X, Ev, Im, n, timed, s, c, Da, Xw, pos, vel):
+    def _exchange(Ps, T, RL, O, X, Ev, Im, n, timed, s, c, Da, Xw, pos, vel):
         """Impact map, admissibility record, relabelling, new stance foot (Tzafestas §2.4)."""
         stance = int(X[X_STANCE])
         P = Ps[stance]
@@ -287,11 +288,19 @@ def _build(N, NIN):  # noqa: C901 - one namespace of compiled functions
             x[n + k] = RL[n + k] * dtp[src]
         X[X_FX] += pos[0]
         X[X_FY] += pos[1]
+        if timed:
+            # A timed exchange puts the new support point on the terrain below the swing foot,
+            # as Yang's constraints (17)-(18) do: y_h - l cos(theta) = g_s(s_i).
+            X[X_FY] = terrain_height(T, X[X_FX])
+            if i < Im.shape[0]:
+                Im[i, 4] = X[X_FY]
         X[X_STANCE] = 1 - stance
         X[X_STEP] += 1.0
         X[X_TSTEP] = t
         X[X_ARMED] = 0.0
         X[X_ACT_SCUFF] = -1.0
+        for k in range(n):
+            X[X_STATE + 2 * n + k] = np.nan
         if not admissible:
             _event(X, Ev, EV_INADMISSIBLE, t, min(m1, min(m2, m3)))
             if O[O_CONTACT_STOP] > 0.0:
@@ -481,7 +490,7 @@ def _build(N, NIN):  # noqa: C901 - one namespace of compiled functions
                         # The height jumped: the foot ran into a stair riser, not onto a tread.
                         _terminate(X, Ev, TRIPPED, EV_TRIP, gb)
                         return TERMINATED
-                    _exchange(Ps, RL, O, X, Ev, Im, n, False, s, c, Da, Xw, pos, vel)
+                    _exchange(Ps, T, RL, O, X, Ev, Im, n, False, s, c, Da, Xw, pos, vel)
                     return IMPACT if X[X_STATUS] == RUNNING else TERMINATED
             for i in range(2 * n):
                 x[i] = xnew[i]
@@ -491,7 +500,7 @@ def _build(N, NIN):  # noqa: C901 - one namespace of compiled functions
             X[X_T] = t + h
             if timed_hit:
                 X[X_T] = X[X_TSTEP] + O[O_PERIOD]
-                _exchange(Ps, RL, O, X, Ev, Im, n, True, s, c, Da, Xw, pos, vel)
+                _exchange(Ps, T, RL, O, X, Ev, Im, n, True, s, c, Da, Xw, pos, vel)
                 return IMPACT if X[X_STATUS] == RUNNING else TERMINATED
             _monitor_state(P, T, O, X, Ev, x, n, s0, c0, pos, vel)
             if X[X_STATUS] != RUNNING:
@@ -516,6 +525,8 @@ def _build(N, NIN):  # noqa: C901 - one namespace of compiled functions
         K_relative_into(
             P, meas[L.M_THETA + n : L.M_THETA + 2 * n], meas[L.M_THETA + 3 * n : L.M_THETA + 4 * n]
         )
+        for i in range(n):  # the accelerometer (see _accelerometer)
+            meas[L.M_THETA + 4 * n + i] = X[X_STATE + 2 * n + i]
 
     @njit(**_JIT)
     def _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs):
@@ -540,6 +551,23 @@ def _build(N, NIN):  # noqa: C901 - one namespace of compiled functions
         for k in range(n_cs):
             row[o + k] = cs[k]
         X[X_NLOG] = i + 1
+
+    @njit(**_JIT)
+    def _accelerometer(Ps, X, tau, n, s, c, D, acc):
+        """Link accelerations right after this sample's torques are applied.
+
+        Reported with the *next* measurement (an ideal accelerometer read just after
+        actuation, the q_ddot that Yang's adaptation law assumes measurable, §II).
+        """
+        P = Ps[int(X[X_STANCE])]
+        x = X[X_STATE : X_STATE + 2 * n]
+        o = X_STATE + 2 * n
+        if K_forward_dynamics_into(P, x[:n], x[n:], tau, acc, s, c, D):
+            for i in range(n):
+                X[o + i] = acc[i]
+        else:
+            for i in range(n):
+                X[o + i] = np.nan
 
     @njit(**_JIT)
     def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas):
@@ -596,6 +624,7 @@ def _build(N, NIN):  # noqa: C901 - one namespace of compiled functions
                 _terminate(X, Ev, NONFINITE, EV_NONFINITE, 0.0)
                 return DONE
             _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
+            _accelerometer(Ps, X, tau, n, s, c, D, acc)
             t_next = (X[X_GRID] + 1.0) * O[O_DT]
             if t_next > O[O_TEND]:
                 t_next = O[O_TEND]
@@ -632,6 +661,7 @@ def _build(N, NIN):  # noqa: C901 - one namespace of compiled functions
         _measure=_measure,
         _log=_log,
         drive=drive,
+        _accelerometer=_accelerometer,
     )
 
 

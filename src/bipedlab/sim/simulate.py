@@ -277,13 +277,14 @@ def simulate(
     O[C.O_TORSO] = n // 2
     O[C.O_DIRECTION] = 1.0
 
-    X = np.zeros(C.X_STATE + 2 * n)
+    X = np.zeros(C.X_STATE + 3 * n)
+    X[C.X_STATE + 2 * n :] = np.nan  # no accelerometer reading before the first sample
     X[C.X_STANCE] = init.stance
     X[C.X_FX], X[C.X_FY] = fx, fy
     X[C.X_HLAST] = h
     X[C.X_ACT_SLIP : C.X_ACT_SCUFF + 1] = -1.0
     X[C.X_STATE : C.X_STATE + n] = init.theta
-    X[C.X_STATE + n :] = init.dtheta
+    X[C.X_STATE + n : C.X_STATE + 2 * n] = init.dtheta
 
     Ps = np.ascontiguousarray(np.stack([eng.packed(0), eng.packed(1)]))
     RL = np.concatenate([eng._relabel_perm.astype(float), eng._relabel_sign, eng._relabel_shift])
@@ -313,7 +314,7 @@ def simulate(
     Im = np.zeros((max(64, (steps or 0) + 4), C.impact_width(n)))
     noise_meas, noise_tau = noise(capacity)
     ext = np.zeros(4 * n_in)
-    meas = np.zeros(L.M_THETA + 4 * n)
+    meas = np.zeros(L.M_THETA + 5 * n)
 
     core = C.core_for(n, n_in)
     while True:
