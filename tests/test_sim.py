@@ -229,7 +229,7 @@ def test_slip_with_low_friction():
 def test_python_controller_path_is_identical_to_compiled(reference_walk):
     r = walk(python_loop=True)
     for name in ("t", "theta", "dtheta", "tau", "reference", "error"):
-        assert np.array_equal(getattr(r, name), getattr(reference_walk, name)), name
+        assert np.array_equal(getattr(r, name), getattr(reference_walk, name), equal_nan=True), name
     assert len(r.impacts) == len(reference_walk.impacts)
 
 
@@ -246,7 +246,8 @@ def test_determinism_in_process_and_in_a_fresh_process(reference_walk):
     assert _digest(a) == _digest(b)
     assert _digest(walk(**{**noisy, "seed": 8})) != _digest(a)
     code = (
-        "import sys; sys.path.insert(0, {path!r}); import test_sim as T; print(T._digest(T.walk(**{noisy!r})))"
+        "import sys; sys.path.insert(0, {path!r}); import test_sim as T; "
+        "print(T._digest(T.walk(**{noisy!r})))"
     ).format(path=str(__import__("pathlib").Path(__file__).parent), noisy=noisy)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == _digest(a)
@@ -254,7 +255,7 @@ def test_determinism_in_process_and_in_a_fresh_process(reference_walk):
 
 def test_torque_limit_is_respected():
     r = walk(torque_limit=15.0)
-    assert np.abs(r.tau).max() <= 15.0
+    assert np.nanmax(np.abs(r.tau)) <= 15.0 and r.peak_torque() <= 15.0
 
 
 def test_timed_exchange_happens_on_time():
@@ -268,10 +269,11 @@ def test_timed_exchange_happens_on_time():
 
 def test_stairs_and_height_function_terrain():
     # A low first stair: the walker steps onto it, or trips on its riser; never passes through.
-    r = walk(terrain=Stairs(rise=0.02, tread=0.25, start=0.3, count=5))
+    stairs = Stairs(rise=0.02, tread=0.25, start=0.3, count=5)
+    r = walk(terrain=stairs)
     assert r.status in (Status.COMPLETED_STEPS, Status.TRIPPED)
     for imp in r.impacts:
-        assert imp.foot[1] == pytest.approx(Stairs(rise=0.02, tread=0.25, start=0.3, count=5).height(imp.foot[0]))
+        assert imp.foot[1] == pytest.approx(stairs.height(imp.foot[0]))
     bumpy = HeightFunction(lambda x: 0.005 * np.sin(8 * x), x_min=-1, x_max=10)
     r2 = walk(terrain=bumpy)
     assert r2.n_steps >= 1
@@ -289,16 +291,17 @@ def test_metrics_and_export(reference_walk, tmp_path):
     m = r.metrics()
     assert m["steps"] == 10 and m["status"] == "completed_steps"
     assert m["mean_speed"] > 0 and m["peak_torque"] > 0 and m["cost_of_transport"] > 0
-    assert r.average_tracking_error() == pytest.approx(
-        np.trapezoid(np.abs(r.error).sum(axis=1), r.t) / (r.t[-1] - r.t[0])
-    )
+    # The final row (the state where the run stopped) carries no control sample: NaN.
+    assert np.isnan(r.error[-1]).all() and np.isfinite(r.error[:-1]).all()
+    t, e = r.t[:-1], np.abs(r.error[:-1]).sum(axis=1)
+    assert r.average_tracking_error() == pytest.approx(np.trapezoid(e, t) / (t[-1] - t[0]))
     r.to_npz(tmp_path / "run.npz")
     data = np.load(tmp_path / "run.npz", allow_pickle=False)
     assert np.array_equal(data["theta"], r.theta) and data["impact_time"].size == 10
     r.to_csv(tmp_path / "run.csv")
     header = (tmp_path / "run.csv").read_text().splitlines()[0].split(",")
     assert header[:3] == ["t", "step", "stance"] and "tau4" in header
-    assert np.isfinite(r.reaction).all()
+    assert np.isfinite(r.reaction[:-1]).all()
 
 
 # -- bad options ----------------------------------------------------------------------------------
@@ -321,7 +324,7 @@ def test_metrics_and_export(reference_walk, tmp_path):
         (dict(measurement_noise=-1.0), "measurement_noise"),
         (dict(initial=(np.zeros(4), np.zeros(5))), "initial theta"),
         (dict(initial=(TH0, [0, 0, np.nan, 0, 0])), "initial dtheta must be finite"),
-        (dict(initial=(np.array([0.8, 0.8, 0.0, 0.0, 0.0]), np.zeros(5))), "swing_foot is .* below the terrain"),
+        (dict(initial=(np.array([0.8, 0.8, 0, 0, 0]), np.zeros(5))), "swing_foot is .* below the terrain"),
         (dict(terrain="flat"), "terrain"),
         (dict(duration=-1.0), "duration"),
     ],
@@ -342,7 +345,7 @@ def test_bad_options(kw, message):
         (lambda: Stairs(direction="sideways"), "stairs direction"),
         (lambda: Stairs(rise=1.0, tread=0.2), "not a stair"),
         (lambda: Flat(float("nan")), "terrain level"),
-        (lambda: HeightFunction(lambda x: np.where(x > 0.5, np.inf, 0.0), x_min=-1.0, x_max=1.0), "not finite"),
+        (lambda: HeightFunction(lambda x: np.where(x > 0.5, np.inf, 0.0), x_min=-1, x_max=1), "not finite"),
         (lambda: HeightFunction(3.0), "callable"),
     ],
 )

@@ -9,10 +9,14 @@ The public API is curated here; importing bipedlab does not import matplotlib.
 
 from __future__ import annotations
 
-from . import control, gaits, models, terrain
-from ._version import __version__
-from .sim import InitialState, Result, Status, TimedExchange, simulate
-from .terrain import Flat, HeightFunction, Stairs
+from . import _numba_cache
+
+_numba_cache.ensure_fresh()
+
+from . import control, gaits, models, terrain  # noqa: E402
+from ._version import __version__  # noqa: E402
+from .sim import InitialState, Result, Status, TimedExchange, simulate  # noqa: E402
+from .terrain import Flat, HeightFunction, Stairs  # noqa: E402
 
 __all__ = [
     "__version__",

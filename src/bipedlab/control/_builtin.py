@@ -55,10 +55,7 @@ class CompiledController(AbstractController):
         kind, cp, _, rp = self.compiled()
         n_in = self.n_inputs
         tau, qd, dqd, e = (np.zeros(n_in) for _ in range(4))
-        laws = L.laws_for(self.n_links, n_in)
-        laws.control_law(
-            kind, cp, self._cs, rp, measurement_array(measurement), self.n_links, tau, qd, dqd, e
-        )
+        L.control_law(kind, cp, self._cs, rp, measurement_array(measurement), self.n_links, tau, qd, dqd, e)
         return tau, qd, dqd, e
 
     def compute(self, measurement: Measurement) -> np.ndarray:

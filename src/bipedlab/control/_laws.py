@@ -13,13 +13,10 @@ ddtheta(n)]``.
 
 from __future__ import annotations
 
-from functools import cache
-from types import SimpleNamespace
-
 import numpy as np
 from numba import njit
 
-from ..dynamics.kernels import kernels_for
+from ..dynamics import kernels as K
 from ..gaits.reference import reference_eval
 
 PASSIVE, PD, COMPUTED_TORQUE, EXTERNAL = 0, 1, 2, 3
@@ -28,137 +25,121 @@ M_T, M_TSTEP, M_STEP, M_STANCE, M_AHEAD, M_FOOTX, M_FOOTY, M_THETA = range(8)
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 
 
-def _build(N, NIN):
-    K = kernels_for(N, NIN)
-    K_bias_into = K.bias_into
-    K_mass_matrix_into = K.mass_matrix_into
-    K_trig_into = K.trig_into
+@njit(**_JIT)
+def tracking_errors(cp, rp, meas, n, qd, dqd, ddqd, e, de):
+    """Reference of the tracked joints and the errors e = q - q_d, de = dq - dq_d.
 
-    @njit(**_JIT)
-    def tracking_errors(cp, rp, meas, n, qd, dqd, ddqd, e, de):
-        """Reference of the tracked joints and the errors e = q - q_d, de = dq - dq_d.
+    ``cp[1:1+n_in]`` holds the indices (into q) of the tracked joints.
+    """
+    n_in = int(cp[0])
+    reference_eval(rp, meas[M_TSTEP], int(meas[M_STEP]), qd, dqd, ddqd)
+    q0 = M_THETA + 2 * n
+    for j in range(n_in):
+        idx = int(cp[1 + j])
+        e[j] = meas[q0 + idx] - qd[j]
+        de[j] = meas[q0 + n + idx] - dqd[j]
 
-        ``cp[1:1+n_in]`` holds the indices (into q) of the tracked joints.
-        """
-        n_in = int(cp[0])
-        reference_eval(rp, meas[M_TSTEP], int(meas[M_STEP]), qd, dqd, ddqd)
-        q0 = M_THETA + 2 * n
+
+@njit(**_JIT)
+def control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e):
+    """tau for one sample; also writes the reference q_d, dq_d and the error e.
+
+    cp layout: [n_in, joint indices (n_in), Kp (n_in), Kd (n_in), ...kind-specific].
+    """
+    n_in = int(cp[0])
+    if kind == PASSIVE:
         for j in range(n_in):
-            idx = int(cp[1 + j])
-            e[j] = meas[q0 + idx] - qd[j]
-            de[j] = meas[q0 + n + idx] - dqd[j]
-
-    @njit(**_JIT)
-    def control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e):
-        """tau for one sample; also writes the reference q_d, dq_d and the error e.
-
-        cp layout: [n_in, joint indices (n_in), Kp (n_in), Kd (n_in), ...kind-specific].
-        """
-        n_in = int(cp[0])
-        if kind == PASSIVE:
-            for j in range(n_in):
-                tau[j] = 0.0
-                qd[j] = 0.0
-                dqd[j] = 0.0
-                e[j] = 0.0
-            return
-        ddqd = np.empty(n_in)
-        de = np.empty(n_in)
-        tracking_errors(cp, rp, meas, n, qd, dqd, ddqd, e, de)
-        kp = 1 + n_in
-        kd = kp + n_in
-        if kind == PD:
-            # Local decoupled PD (Tzafestas §4.2): each joint its own PD loop.
-            for j in range(n_in):
-                tau[j] = -cp[kp + j] * e[j] - cp[kd + j] * de[j]
-            return
-        if kind == COMPUTED_TORQUE:
-            computed_torque(cp, cs, meas, n, ddqd, e, de, tau)
-
-    @njit(**_JIT)
-    def computed_torque(cp, cs, meas, n, ddqd, e, de, tau):
-        """Computed torque with the estimated model (Tzafestas eq. (22), (24), (60a)-(60b)).
-
-        u_j = ddq_d - K_D de - K_P e for the tracked joints; with an unactuated ground joint q0,
-        its acceleration is chosen so that T_q0 = 0 (eq. (60a)); then T = D_hat theta_ddot +
-        h_hat + G_hat with theta_ddot = S q_ddot (S = R^-1), tau = S_act^T T.
-        cp after the gains: [size, S (n*n), P_hat stance 0 (size), P_hat stance 1 (size)].
-        ``cs[0]`` logs the commanded q0 acceleration.
-        """
-        n_in = int(cp[0])
-        kp = 1 + n_in
-        kd = kp + n_in
-        base = kd + n_in
-        size = int(cp[base])
-        S = cp[base + 1 : base + 1 + n * n]
-        stance = int(meas[M_STANCE])
-        P = cp[base + 1 + n * n + stance * size : base + 1 + n * n + (stance + 1) * size]
-        th = meas[M_THETA : M_THETA + n]
-        dth = meas[M_THETA + n : M_THETA + 2 * n]
-        s = np.empty(n)
-        c = np.empty(n)
-        D = np.empty((n, n))
-        b = np.empty(n)
-        K_trig_into(th, s, c)
-        K_mass_matrix_into(P, s, c, D)
-        K_bias_into(P, s, c, dth, b)
-        # Desired joint accelerations (eq. (60b)); untracked joint 0 filled in below.
-        qdd = np.zeros(n)
+            tau[j] = 0.0
+            qd[j] = 0.0
+            dqd[j] = 0.0
+            e[j] = 0.0
+        return
+    ddqd = np.empty(n_in)
+    de = np.empty(n_in)
+    tracking_errors(cp, rp, meas, n, qd, dqd, ddqd, e, de)
+    kp = 1 + n_in
+    kd = kp + n_in
+    if kind == PD:
+        # Local decoupled PD (Tzafestas §4.2): each joint its own PD loop.
         for j in range(n_in):
-            qdd[int(cp[1 + j])] = ddqd[j] - cp[kd + j] * de[j] - cp[kp + j] * e[j]
-        acc = np.empty(n)
-        if n_in < n:
-            # theta_ddot = S0 qdd0 + S_rest u;  S0^T (D theta_ddot + b) = 0  (eq. (60a)).
-            for i in range(n):
-                v = 0.0
-                for j in range(1, n):
-                    v += S[i * n + j] * qdd[j]
-                acc[i] = v
-            num = 0.0
-            den = 0.0
-            for i in range(n):
-                w = b[i]
-                w0 = 0.0
-                for k in range(n):
-                    w += D[i, k] * acc[k]
-                    w0 += D[i, k] * S[k * n]
-                num += S[i * n] * w
-                den += S[i * n] * w0
-            qdd[0] = -num / den
-            cs[0] = qdd[0]
+            tau[j] = -cp[kp + j] * e[j] - cp[kd + j] * de[j]
+        return
+    if kind == COMPUTED_TORQUE:
+        computed_torque(cp, cs, meas, n, ddqd, e, de, tau)
+
+
+@njit(**_JIT)
+def computed_torque(cp, cs, meas, n, ddqd, e, de, tau):
+    """Computed torque with the estimated model (Tzafestas eq. (22), (24), (60a)-(60b)).
+
+    u_j = ddq_d - K_D de - K_P e for the tracked joints; with an unactuated ground joint q0,
+    its acceleration is chosen so that T_q0 = 0 (eq. (60a)); then T = D_hat theta_ddot +
+    h_hat + G_hat with theta_ddot = S q_ddot (S = R^-1), tau = S_act^T T.
+    cp after the gains: [size, S (n*n), P_hat stance 0 (size), P_hat stance 1 (size)].
+    ``cs[0]`` logs the commanded q0 acceleration.
+    """
+    n_in = int(cp[0])
+    kp = 1 + n_in
+    kd = kp + n_in
+    base = kd + n_in
+    size = int(cp[base])
+    S = cp[base + 1 : base + 1 + n * n]
+    stance = int(meas[M_STANCE])
+    P = cp[base + 1 + n * n + stance * size : base + 1 + n * n + (stance + 1) * size]
+    th = meas[M_THETA : M_THETA + n]
+    dth = meas[M_THETA + n : M_THETA + 2 * n]
+    s = np.empty(n)
+    c = np.empty(n)
+    D = np.empty((n, n))
+    b = np.empty(n)
+    K.trig_into(th, s, c)
+    K.mass_matrix_into(P, s, c, D)
+    K.bias_into(P, s, c, dth, b)
+    # Desired joint accelerations (eq. (60b)); untracked joint 0 filled in below.
+    qdd = np.zeros(n)
+    for j in range(n_in):
+        qdd[int(cp[1 + j])] = ddqd[j] - cp[kd + j] * de[j] - cp[kp + j] * e[j]
+    acc = np.empty(n)
+    if n_in < n:
+        # theta_ddot = S0 qdd0 + S_rest u;  S0^T (D theta_ddot + b) = 0  (eq. (60a)).
         for i in range(n):
             v = 0.0
-            for j in range(n):
+            for j in range(1, n):
                 v += S[i * n + j] * qdd[j]
             acc[i] = v
-        T = np.empty(n)
+        num = 0.0
+        den = 0.0
         for i in range(n):
-            v = b[i]
+            w = b[i]
+            w0 = 0.0
             for k in range(n):
-                v += D[i, k] * acc[k]
-            T[i] = v
-        # T_q = S^T T; the actuated joints' entries are the torques.
-        for j in range(n_in):
-            idx = int(cp[1 + j])
-            v = 0.0
-            for i in range(n):
-                v += S[i * n + idx] * T[i]
-            tau[j] = v
+                w += D[i, k] * acc[k]
+                w0 += D[i, k] * S[k * n]
+            num += S[i * n] * w
+            den += S[i * n] * w0
+        qdd[0] = -num / den
+        cs[0] = qdd[0]
+    for i in range(n):
+        v = 0.0
+        for j in range(n):
+            v += S[i * n + j] * qdd[j]
+        acc[i] = v
+    T = np.empty(n)
+    for i in range(n):
+        v = b[i]
+        for k in range(n):
+            v += D[i, k] * acc[k]
+        T[i] = v
+    # T_q = S^T T; the actuated joints' entries are the torques.
+    for j in range(n_in):
+        idx = int(cp[1 + j])
+        v = 0.0
+        for i in range(n):
+            v += S[i * n + idx] * T[i]
+        tau[j] = v
 
-    @njit(**_JIT)
-    def control_on_impact(kind, cp, cs):
-        """Told of every support exchange; the built-in laws keep no state across it."""
-        return
 
-    return SimpleNamespace(
-        tracking_errors=tracking_errors,
-        control_law=control_law,
-        computed_torque=computed_torque,
-        control_on_impact=control_on_impact,
-    )
-
-
-@cache
-def laws_for(n: int, n_in: int) -> SimpleNamespace:
-    """Compiled control laws for models of ``n`` links and ``n_in`` inputs."""
-    return _build(int(n), int(n_in))
+@njit(**_JIT)
+def control_on_impact(kind, cp, cs):
+    """Told of every support exchange; the built-in laws keep no state across it."""
+    return

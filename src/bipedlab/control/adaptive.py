@@ -92,7 +92,9 @@ class AdaptiveInverseDynamics(AbstractController):
         self.eng = eng
         self.n = n = estimate.n_links
         if estimate.n_inputs != n:
-            raise ValueError(f"AdaptiveInverseDynamics needs a fully actuated model; {estimate.name!r} is not")
+            raise ValueError(
+                f"AdaptiveInverseDynamics needs a fully actuated model; {estimate.name!r} is not"
+            )
         self.n_inputs = n
         self.E_inv = np.linalg.inv(estimate.input_matrix)
         self.reference_signal = as_reference(reference, n)

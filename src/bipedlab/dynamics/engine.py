@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cached_property, lru_cache
+from functools import cache, cached_property
 
 import numpy as np
 from numba import njit
@@ -452,7 +452,7 @@ class Engine:
 _F64 = np.dtype(np.float64)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _checked_forward_dynamics(n, n_in):
     """forward_dynamics_into behind a finiteness check: 0 ok, 1 non-finite input, 2 singular."""
     fdi = kernels_for(n, n_in).forward_dynamics_into

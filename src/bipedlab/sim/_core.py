@@ -24,14 +24,12 @@ workspaces once per call.
 from __future__ import annotations
 
 import math
-from functools import cache
-from types import SimpleNamespace
 
 import numpy as np
 from numba import njit
 
 from ..control import _laws as L
-from ..dynamics.kernels import kernels_for
+from ..dynamics import kernels as K
 from ..terrain import riser_near, terrain_height
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
@@ -91,581 +89,568 @@ _B = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0.0]
 _E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])  # b - b*
 
 
-def _build(N, NIN):  # noqa: C901 - one namespace of compiled functions
-    K = kernels_for(N, NIN)
-    K__off = K._off
-    K_forward_dynamics_into = K.forward_dynamics_into
-    K_ground_reaction_into = K.ground_reaction_into
-    K_impact_into = K.impact_into
-    K_relative_into = K.relative_into
-    K_state_derivative_into = K.state_derivative_into
-    K_state_derivative_trig_into = K.state_derivative_trig_into
-    K_watched_offset = K.watched_offset
-    LW = L.laws_for(N, NIN)
-    LW_control_law = LW.control_law
-    LW_control_on_impact = LW.control_on_impact
+# -- integrators --------------------------------------------------------------------------
 
-    # -- integrators --------------------------------------------------------------------------
 
-    @njit(**_JIT)
-    def rk4_step(P, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
-        """Classical RK4 over [t, t+h] with tau held; s0, c0 hold sin, cos of x's angles.
+@njit(**_JIT)
+def rk4_step(P, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
+    """Classical RK4 over [t, t+h] with tau held; s0, c0 hold sin, cos of x's angles.
 
-        W holds 5 rows of scratch (2n); W[0] is the stage-1 derivative at x.
-        """
-        k1, k2, k3, k4, tmp = W[0], W[1], W[2], W[3], W[4]
-        m = 2 * n
-        ok = K_state_derivative_trig_into(P, x, s0, c0, tau, k1, D, acc)
-        for i in range(m):
-            tmp[i] = x[i] + 0.5 * h * k1[i]
-        ok &= K_state_derivative_into(P, tmp, tau, k2, s, c, D, acc)
-        for i in range(m):
-            tmp[i] = x[i] + 0.5 * h * k2[i]
-        ok &= K_state_derivative_into(P, tmp, tau, k3, s, c, D, acc)
-        for i in range(m):
-            tmp[i] = x[i] + h * k3[i]
-        ok &= K_state_derivative_into(P, tmp, tau, k4, s, c, D, acc)
-        for i in range(m):
-            xout[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        return ok
+    W holds 5 rows of scratch (2n); W[0] is the stage-1 derivative at x.
+    """
+    k1, k2, k3, k4, tmp = W[0], W[1], W[2], W[3], W[4]
+    m = 2 * n
+    ok = K.state_derivative_trig_into(P, x, s0, c0, tau, k1, D, acc)
+    for i in range(m):
+        tmp[i] = x[i] + 0.5 * h * k1[i]
+    ok &= K.state_derivative_into(P, tmp, tau, k2, s, c, D, acc)
+    for i in range(m):
+        tmp[i] = x[i] + 0.5 * h * k2[i]
+    ok &= K.state_derivative_into(P, tmp, tau, k3, s, c, D, acc)
+    for i in range(m):
+        tmp[i] = x[i] + h * k3[i]
+    ok &= K.state_derivative_into(P, tmp, tau, k4, s, c, D, acc)
+    for i in range(m):
+        xout[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    return ok
 
-    @njit(**_JIT)
-    def dopri_step(P, x, tau, h, n, rtol, atol, xout, W, s, c, D, acc):
-        """One Dormand-Prince 5(4) step; returns (ok, error norm). W holds 8 rows of scratch."""
-        m = 2 * n
-        tmp = W[7]
-        ok = K_state_derivative_into(P, x, tau, W[0], s, c, D, acc)
-        for st in range(1, 7):
-            for i in range(m):
-                v = x[i]
-                for j in range(st):
-                    v += h * _A[st, j] * W[j, i]
-                tmp[i] = v
-            ok &= K_state_derivative_into(P, tmp, tau, W[st], s, c, D, acc)
-        err = 0.0
+
+@njit(**_JIT)
+def dopri_step(P, x, tau, h, n, rtol, atol, xout, W, s, c, D, acc):
+    """One Dormand-Prince 5(4) step; returns (ok, error norm). W holds 8 rows of scratch."""
+    m = 2 * n
+    tmp = W[7]
+    ok = K.state_derivative_into(P, x, tau, W[0], s, c, D, acc)
+    for st in range(1, 7):
         for i in range(m):
             v = x[i]
-            e = 0.0
-            for j in range(7):
-                v += h * _B[j] * W[j, i]
-                e += h * _E[j] * W[j, i]
-            xout[i] = v
-            sc = atol + rtol * max(abs(x[i]), abs(v))
-            err += (e / sc) ** 2
-        return ok, math.sqrt(err / m)
+            for j in range(st):
+                v += h * _A[st, j] * W[j, i]
+            tmp[i] = v
+        ok &= K.state_derivative_into(P, tmp, tau, W[st], s, c, D, acc)
+    err = 0.0
+    for i in range(m):
+        v = x[i]
+        e = 0.0
+        for j in range(7):
+            v += h * _B[j] * W[j, i]
+            e += h * _E[j] * W[j, i]
+        xout[i] = v
+        sc = atol + rtol * max(abs(x[i]), abs(v))
+        err += (e / sc) ** 2
+    return ok, math.sqrt(err / m)
 
-    @njit(**_JIT)
-    def _step(P, O, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
-        """One substep of the configured method, used both to advance and to locate events."""
-        if int(O[O_METHOD]) == RK4:
-            return rk4_step(P, x, tau, h, n, xout, W, s, c, D, acc, s0, c0)
-        ok, _ = dopri_step(P, x, tau, h, n, O[O_RTOL], O[O_ATOL], xout, W, s, c, D, acc)
-        return ok
 
-    # -- geometry -----------------------------------------------------------------------------
+@njit(**_JIT)
+def _step(P, O, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
+    """One substep of the configured method, used both to advance and to locate events."""
+    if int(O[O_METHOD]) == RK4:
+        return rk4_step(P, x, tau, h, n, xout, W, s, c, D, acc, s0, c0)
+    ok, _ = dopri_step(P, x, tau, h, n, O[O_RTOL], O[O_ATOL], xout, W, s, c, D, acc)
+    return ok
 
-    @njit(**_JIT)
-    def _trig(x, n, s, c):
-        for i in range(n):
-            s[i] = math.sin(x[i])
-            c[i] = math.cos(x[i])
 
-    @njit(**_JIT)
-    def _swing_foot(P, x, n, pos, vel, s, c):
-        """Swing-foot position and velocity relative to the stance foot; s, c of x given."""
-        osx, osy, _, _, ofoot, _, _ = K__off(n)
-        pos[0] = 0.0
-        pos[1] = 0.0
-        vel[0] = 0.0
-        vel[1] = 0.0
-        for j in range(n):
-            a = P[ofoot + j]
-            pos[0] += a * P[osx + j] * s[j]
-            pos[1] += a * P[osy + j] * c[j]
-            vel[0] += a * P[osx + j] * c[j] * x[n + j]
-            vel[1] -= a * P[osy + j] * s[j] * x[n + j]
+# -- geometry -----------------------------------------------------------------------------
 
-    @njit(**_JIT)
-    def _guard(P, T, X, x, n, pos, vel, s, c):
-        """Swing-foot height above the terrain below it; s, c of x given."""
-        _swing_foot(P, x, n, pos, vel, s, c)
-        return X[X_FY] + pos[1] - terrain_height(T, X[X_FX] + pos[0])
 
-    # -- event log ----------------------------------------------------------------------------
+@njit(**_JIT)
+def _trig(x, n, s, c):
+    for i in range(n):
+        s[i] = math.sin(x[i])
+        c[i] = math.cos(x[i])
 
-    @njit(**_JIT)
-    def _event(X, Ev, kind, t, value):
-        i = int(X[X_NEV])
-        if i < Ev.shape[0]:
-            Ev[i, 0] = t
-            Ev[i, 1] = kind
-            Ev[i, 2] = X[X_STEP]
-            Ev[i, 3] = value
+
+@njit(**_JIT)
+def _swing_foot(P, x, n, pos, vel, s, c):
+    """Swing-foot position and velocity relative to the stance foot; s, c of x given."""
+    osx, osy, _, _, ofoot, _, _ = K._off(n)
+    pos[0] = 0.0
+    pos[1] = 0.0
+    vel[0] = 0.0
+    vel[1] = 0.0
+    for j in range(n):
+        a = P[ofoot + j]
+        pos[0] += a * P[osx + j] * s[j]
+        pos[1] += a * P[osy + j] * c[j]
+        vel[0] += a * P[osx + j] * c[j] * x[n + j]
+        vel[1] -= a * P[osy + j] * s[j] * x[n + j]
+
+
+@njit(**_JIT)
+def _guard(P, T, X, x, n, pos, vel, s, c):
+    """Swing-foot height above the terrain below it; s, c of x given."""
+    _swing_foot(P, x, n, pos, vel, s, c)
+    return X[X_FY] + pos[1] - terrain_height(T, X[X_FX] + pos[0])
+
+
+# -- event log ----------------------------------------------------------------------------
+
+
+@njit(**_JIT)
+def _event(X, Ev, kind, t, value):
+    i = int(X[X_NEV])
+    if i < Ev.shape[0]:
+        Ev[i, 0] = t
+        Ev[i, 1] = kind
+        Ev[i, 2] = X[X_STEP]
+        Ev[i, 3] = value
+        Ev[i, 4] = t
+        X[X_NEV] = i + 1
+    return i
+
+
+@njit(**_JIT)
+def _episode(X, Ev, slot, kind, violated, t, value):
+    """One event per contiguous violation: start time, worst (lowest) value, end time."""
+    if violated:
+        i = int(X[slot])
+        if i < 0:
+            X[slot] = _event(X, Ev, kind, t, value)
+        elif i < Ev.shape[0]:
+            Ev[i, 3] = min(Ev[i, 3], value)
             Ev[i, 4] = t
-            X[X_NEV] = i + 1
-        return i
+    else:
+        X[slot] = -1.0
 
-    @njit(**_JIT)
-    def _episode(X, Ev, slot, kind, violated, t, value):
-        """One event per contiguous violation: start time, worst (lowest) value, end time."""
-        if violated:
-            i = int(X[slot])
-            if i < 0:
-                X[slot] = _event(X, Ev, kind, t, value)
-            elif i < Ev.shape[0]:
-                Ev[i, 3] = min(Ev[i, 3], value)
-                Ev[i, 4] = t
-        else:
-            X[slot] = -1.0
 
-    @njit(**_JIT)
-    def _terminate(X, Ev, status, kind, value):
-        X[X_STATUS] = status
-        _event(X, Ev, kind, X[X_T], value)
+@njit(**_JIT)
+def _terminate(X, Ev, status, kind, value):
+    X[X_STATUS] = status
+    _event(X, Ev, kind, X[X_T], value)
 
-    # -- support exchange -----------------------------------------------------------------------
 
-    @njit(**_JIT)
-    def _exchange(Ps, T, RL, O, X, Ev, Im, n, timed, s, c, Da, Xw, pos, vel):
-        """Impact map, admissibility record, relabelling, new stance foot (Tzafestas §2.4)."""
+# -- support exchange -----------------------------------------------------------------------
+
+
+@njit(**_JIT)
+def _exchange(Ps, T, RL, O, X, Ev, Im, n, timed, s, c, Da, Xw, pos, vel):
+    """Impact map, admissibility record, relabelling, new stance foot (Tzafestas §2.4)."""
+    stance = int(X[X_STANCE])
+    P = Ps[stance]
+    x = X[X_STATE : X_STATE + 2 * n]
+    th = x[:n].copy()
+    dth = x[n:].copy()
+    dtp = np.empty(n)
+    imp = np.empty(2)
+    vb = np.empty(2)
+    if not K.impact_into(P, th, dth, dtp, imp, vb, s, c, Da, Xw):
+        _terminate(X, Ev, SINGULAR, EV_SINGULAR, 0.0)
+        return
+    mu = O[O_MU]
+    if mu < 0.0:
+        m1 = imp[1]
+        m2 = imp[1]
+    else:
+        m1 = imp[0] + mu * imp[1]
+        m2 = -imp[0] + mu * imp[1]
+    m3 = vb[1]
+    admissible = m1 > 0.0 and m2 > 0.0 and m3 > 0.0
+    _trig(x, n, s, c)
+    _swing_foot(P, x, n, pos, vel, s, c)
+    t = X[X_T]
+    i = int(X[X_NIMP])
+    if i < Im.shape[0]:
+        row = Im[i]
+        row[0] = t
+        row[1] = X[X_STEP]
+        row[2] = stance
+        row[3] = X[X_FX] + pos[0]
+        row[4] = X[X_FY] + pos[1]
+        row[5] = pos[0]
+        row[6] = pos[1]
+        row[7] = t - X[X_TSTEP]
+        row[8] = 1.0 if timed else 0.0
+        row[9] = 1.0 if admissible else 0.0
+        row[10] = m1
+        row[11] = m2
+        row[12] = m3
+        row[13] = imp[0]
+        row[14] = imp[1]
+        row[15] = vb[0]
+        row[16] = vb[1]
+        for k in range(n):
+            row[IMP_FIXED + k] = th[k]
+            row[IMP_FIXED + n + k] = dth[k]
+            row[IMP_FIXED + 2 * n + k] = dtp[k]
+        X[X_NIMP] = i + 1
+    _event(X, Ev, EV_EXCHANGE if timed else EV_TOUCHDOWN, t, pos[0])
+    duration = t - X[X_TSTEP]
+    # Relabel (see Engine.relabel): new link i <- old link perm[i].
+    for k in range(n):
+        src = int(RL[k])
+        v = RL[n + k] * th[src] + RL[2 * n + k]
+        if RL[2 * n + k] != 0.0:
+            v = (v + math.pi) % (2.0 * math.pi) - math.pi
+        x[k] = v
+        x[n + k] = RL[n + k] * dtp[src]
+    X[X_FX] += pos[0]
+    X[X_FY] += pos[1]
+    if timed:
+        # A timed exchange puts the new support point on the terrain below the swing foot,
+        # as Yang's constraints (17)-(18) do: y_h - l cos(theta) = g_s(s_i).
+        X[X_FY] = terrain_height(T, X[X_FX])
+        if i < Im.shape[0]:
+            Im[i, 4] = X[X_FY]
+    X[X_STANCE] = 1 - stance
+    X[X_STEP] += 1.0
+    X[X_TSTEP] = t
+    X[X_ARMED] = 0.0
+    X[X_ACT_SCUFF] = -1.0
+    for k in range(n):
+        X[X_STATE + 2 * n + k] = np.nan
+    if not admissible:
+        _event(X, Ev, EV_INADMISSIBLE, t, min(m1, min(m2, m3)))
+        if O[O_CONTACT_STOP] > 0.0:
+            X[X_STATUS] = INADMISSIBLE
+            return
+    if duration < O[O_MINSTEP]:
+        X[X_ZENO] += 1.0
+        if X[X_ZENO] >= O[O_MAXZENO]:
+            _terminate(X, Ev, ZENO, EV_ZENO, duration)
+            return
+    else:
+        X[X_ZENO] = 0.0
+    if O[O_STEPS] >= 0.0 and X[X_STEP] >= O[O_STEPS]:
+        X[X_STATUS] = DONE_STEPS
+
+
+# -- monitors -----------------------------------------------------------------------------
+
+
+@njit(**_JIT)
+def _monitor_contact(P, O, X, Ev, x, acc0, n, s, c, R):
+    """Ground reaction upward and inside the friction cone (Chevallereau eq. (11)-(13)).
+
+    s, c are the sines and cosines of x's angles.
+    """
+    K.ground_reaction_into(P, s, c, x[n:], acc0, R)
+    t = X[X_T]
+    _episode(X, Ev, X_ACT_LIFT, EV_LIFTOFF, R[1] <= 0.0, t, R[1])
+    mu = O[O_MU]
+    slip = False
+    margin = 0.0
+    if mu >= 0.0:
+        margin = min(R[0] + mu * R[1], -R[0] + mu * R[1])
+        slip = margin < 0.0
+    _episode(X, Ev, X_ACT_SLIP, EV_SLIP, slip, t, margin)
+    if O[O_CONTACT_STOP] > 0.0:
+        if R[1] <= 0.0:
+            X[X_STATUS] = LIFTOFF
+        elif slip:
+            X[X_STATUS] = SLIPPED
+
+
+@njit(**_JIT)
+def _monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel):
+    """After each accepted substep: arming, penetration, scuffing, falls, stalls (s, c of x)."""
+    t = X[X_T]
+    # Watched non-foot points (knees, hip, torso top) must stay above the terrain.
+    ow = K.watched_offset(P)
+    deepest = 0.0
+    for k in range(int(P[ow])):
+        px = 0.0
+        py = 0.0
+        row = ow + 1 + k * n
+        for j in range(n):
+            px += P[row + j] * P[4 + j] * s[j]
+            py += P[row + j] * P[4 + n + j] * c[j]
+        depth = X[X_FY] + py - terrain_height(T, X[X_FX] + px)
+        deepest = min(deepest, depth)
+    pen = deepest < -1e-9
+    _episode(X, Ev, X_ACT_PEN, EV_PENETRATION, pen, t, deepest)
+    if pen and O[O_CONTACT_STOP] > 0.0:
+        X[X_STATUS] = COLLISION
+        return
+    # Hip height and torso angle: a fall ends the run.
+    hx = 0.0
+    hy = 0.0
+    oh = K._off(n)[5]
+    for j in range(n):
+        hx += P[oh + j] * P[4 + j] * s[j]
+        hy += P[oh + j] * P[4 + n + j] * c[j]
+    hip = X[X_FY] + hy - terrain_height(T, X[X_FX] + hx)
+    if hip < O[O_HIPMIN]:
+        _terminate(X, Ev, FELL, EV_FALL, hip)
+        return
+    torso = x[int(O[O_TORSO])]
+    if abs(torso) > O[O_TORSOMAX]:
+        _terminate(X, Ev, FELL, EV_FALL, torso)
+        return
+    if int(O[O_EXCHANGE]) == EX_TOUCHDOWN:
+        g = _guard(P, T, X, x, n, pos, vel, s, c)
+        if X[X_ARMED] == 0.0:
+            if pos[0] * O[O_DIRECTION] > O[O_ARMD]:
+                X[X_ARMED] = 1.0
+            _episode(X, Ev, X_ACT_SCUFF, EV_SCUFF, g < -1e-9, t, g)
+        if t - X[X_TSTEP] > O[O_MAXSTEP]:
+            _terminate(X, Ev, STALLED, EV_STALL, t - X[X_TSTEP])
+
+
+# -- advancing one control period -------------------------------------------------------------
+
+
+@njit(**_JIT)
+def _finite(x):
+    for v in x:
+        if not math.isfinite(v):
+            return False
+    return True
+
+
+@njit(**_JIT)
+def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
+    """Advance the plant from X[X_T] to t_target with tau held; stop early at an exchange."""
+    s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1 = ws
+    x = X[X_STATE : X_STATE + 2 * n]
+    mode = int(O[O_EXCHANGE])
+    method = int(O[O_METHOD])
+    _trig(x, n, s0, c0)  # invariant: s0, c0 hold sin, cos of x's angles
+    while True:
+        t = X[X_T]
+        if t >= t_target - 1e-13:
+            return REACHED
         stance = int(X[X_STANCE])
         P = Ps[stance]
-        x = X[X_STATE : X_STATE + 2 * n]
-        th = x[:n].copy()
-        dth = x[n:].copy()
-        dtp = np.empty(n)
-        imp = np.empty(2)
-        vb = np.empty(2)
-        if not K_impact_into(P, th, dth, dtp, imp, vb, s, c, Da, Xw):
-            _terminate(X, Ev, SINGULAR, EV_SINGULAR, 0.0)
-            return
-        mu = O[O_MU]
-        if mu < 0.0:
-            m1 = imp[1]
-            m2 = imp[1]
+        h_max = t_target - t
+        timed_hit = False
+        if mode == EX_TIMED:
+            t_ex = X[X_TSTEP] + O[O_PERIOD]
+            if t_ex - t <= h_max + 1e-13:
+                h_max = t_ex - t
+                timed_hit = True
+        if method == RK4:
+            h = min(O[O_H], h_max)
+            if h_max - h < 1e-12:  # do not leave a sliver before the target
+                h = h_max
+            ok = rk4_step(P, x, tau, h, n, xnew, W, s, c, D, acc, s0, c0)
+            X[X_NFEV] += 4
         else:
-            m1 = imp[0] + mu * imp[1]
-            m2 = -imp[0] + mu * imp[1]
-        m3 = vb[1]
-        admissible = m1 > 0.0 and m2 > 0.0 and m3 > 0.0
-        _trig(x, n, s, c)
-        _swing_foot(P, x, n, pos, vel, s, c)
-        t = X[X_T]
-        i = int(X[X_NIMP])
-        if i < Im.shape[0]:
-            row = Im[i]
-            row[0] = t
-            row[1] = X[X_STEP]
-            row[2] = stance
-            row[3] = X[X_FX] + pos[0]
-            row[4] = X[X_FY] + pos[1]
-            row[5] = pos[0]
-            row[6] = pos[1]
-            row[7] = t - X[X_TSTEP]
-            row[8] = 1.0 if timed else 0.0
-            row[9] = 1.0 if admissible else 0.0
-            row[10] = m1
-            row[11] = m2
-            row[12] = m3
-            row[13] = imp[0]
-            row[14] = imp[1]
-            row[15] = vb[0]
-            row[16] = vb[1]
-            for k in range(n):
-                row[IMP_FIXED + k] = th[k]
-                row[IMP_FIXED + n + k] = dth[k]
-                row[IMP_FIXED + 2 * n + k] = dtp[k]
-            X[X_NIMP] = i + 1
-        _event(X, Ev, EV_EXCHANGE if timed else EV_TOUCHDOWN, t, pos[0])
-        duration = t - X[X_TSTEP]
-        # Relabel (see Engine.relabel): new link i <- old link perm[i].
-        for k in range(n):
-            src = int(RL[k])
-            v = RL[n + k] * th[src] + RL[2 * n + k]
-            if RL[2 * n + k] != 0.0:
-                v = (v + math.pi) % (2.0 * math.pi) - math.pi
-            x[k] = v
-            x[n + k] = RL[n + k] * dtp[src]
-        X[X_FX] += pos[0]
-        X[X_FY] += pos[1]
-        if timed:
-            # A timed exchange puts the new support point on the terrain below the swing foot,
-            # as Yang's constraints (17)-(18) do: y_h - l cos(theta) = g_s(s_i).
-            X[X_FY] = terrain_height(T, X[X_FX])
-            if i < Im.shape[0]:
-                Im[i, 4] = X[X_FY]
-        X[X_STANCE] = 1 - stance
-        X[X_STEP] += 1.0
-        X[X_TSTEP] = t
-        X[X_ARMED] = 0.0
-        X[X_ACT_SCUFF] = -1.0
-        for k in range(n):
-            X[X_STATE + 2 * n + k] = np.nan
-        if not admissible:
-            _event(X, Ev, EV_INADMISSIBLE, t, min(m1, min(m2, m3)))
-            if O[O_CONTACT_STOP] > 0.0:
-                X[X_STATUS] = INADMISSIBLE
-                return
-        if duration < O[O_MINSTEP]:
-            X[X_ZENO] += 1.0
-            if X[X_ZENO] >= O[O_MAXZENO]:
-                _terminate(X, Ev, ZENO, EV_ZENO, duration)
-                return
-        else:
-            X[X_ZENO] = 0.0
-        if O[O_STEPS] >= 0.0 and X[X_STEP] >= O[O_STEPS]:
-            X[X_STATUS] = DONE_STEPS
-
-    # -- monitors -----------------------------------------------------------------------------
-
-    @njit(**_JIT)
-    def _monitor_contact(P, O, X, Ev, x, acc0, n, s, c, R):
-        """Ground reaction upward and inside the friction cone (Chevallereau eq. (11)-(13)).
-
-        s, c are the sines and cosines of x's angles.
-        """
-        K_ground_reaction_into(P, s, c, x[n:], acc0, R)
-        t = X[X_T]
-        _episode(X, Ev, X_ACT_LIFT, EV_LIFTOFF, R[1] <= 0.0, t, R[1])
-        mu = O[O_MU]
-        slip = False
-        margin = 0.0
-        if mu >= 0.0:
-            margin = min(R[0] + mu * R[1], -R[0] + mu * R[1])
-            slip = margin < 0.0
-        _episode(X, Ev, X_ACT_SLIP, EV_SLIP, slip, t, margin)
-        if O[O_CONTACT_STOP] > 0.0:
-            if R[1] <= 0.0:
-                X[X_STATUS] = LIFTOFF
-            elif slip:
-                X[X_STATUS] = SLIPPED
-
-    @njit(**_JIT)
-    def _monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel):
-        """After each accepted substep: arming, penetration, scuffing, falls, stalls (s, c of x)."""
-        t = X[X_T]
-        # Watched non-foot points (knees, hip, torso top) must stay above the terrain.
-        ow = K_watched_offset(P)
-        deepest = 0.0
-        for k in range(int(P[ow])):
-            px = 0.0
-            py = 0.0
-            row = ow + 1 + k * n
-            for j in range(n):
-                px += P[row + j] * P[4 + j] * s[j]
-                py += P[row + j] * P[4 + n + j] * c[j]
-            depth = X[X_FY] + py - terrain_height(T, X[X_FX] + px)
-            deepest = min(deepest, depth)
-        pen = deepest < -1e-9
-        _episode(X, Ev, X_ACT_PEN, EV_PENETRATION, pen, t, deepest)
-        if pen and O[O_CONTACT_STOP] > 0.0:
-            X[X_STATUS] = COLLISION
-            return
-        # Hip height and torso angle: a fall ends the run.
-        hx = 0.0
-        hy = 0.0
-        oh = K__off(n)[5]
-        for j in range(n):
-            hx += P[oh + j] * P[4 + j] * s[j]
-            hy += P[oh + j] * P[4 + n + j] * c[j]
-        hip = X[X_FY] + hy - terrain_height(T, X[X_FX] + hx)
-        if hip < O[O_HIPMIN]:
-            _terminate(X, Ev, FELL, EV_FALL, hip)
-            return
-        torso = x[int(O[O_TORSO])]
-        if abs(torso) > O[O_TORSOMAX]:
-            _terminate(X, Ev, FELL, EV_FALL, torso)
-            return
-        if int(O[O_EXCHANGE]) == EX_TOUCHDOWN:
-            g = _guard(P, T, X, x, n, pos, vel, s, c)
-            if X[X_ARMED] == 0.0:
-                if pos[0] * O[O_DIRECTION] > O[O_ARMD]:
-                    X[X_ARMED] = 1.0
-                _episode(X, Ev, X_ACT_SCUFF, EV_SCUFF, g < -1e-9, t, g)
-            if t - X[X_TSTEP] > O[O_MAXSTEP]:
-                _terminate(X, Ev, STALLED, EV_STALL, t - X[X_TSTEP])
-
-    # -- advancing one control period -------------------------------------------------------------
-
-    @njit(**_JIT)
-    def _finite(x):
-        for v in x:
-            if not math.isfinite(v):
-                return False
-        return True
-
-    @njit(**_JIT)
-    def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
-        """Advance the plant from X[X_T] to t_target with tau held; stop early at an exchange."""
-        s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1 = ws
-        x = X[X_STATE : X_STATE + 2 * n]
-        mode = int(O[O_EXCHANGE])
-        method = int(O[O_METHOD])
-        _trig(x, n, s0, c0)  # invariant: s0, c0 hold sin, cos of x's angles
-        while True:
-            t = X[X_T]
-            if t >= t_target - 1e-13:
-                return REACHED
-            stance = int(X[X_STANCE])
-            P = Ps[stance]
-            h_max = t_target - t
-            timed_hit = False
-            if mode == EX_TIMED:
-                t_ex = X[X_TSTEP] + O[O_PERIOD]
-                if t_ex - t <= h_max + 1e-13:
-                    h_max = t_ex - t
-                    timed_hit = True
-            if method == RK4:
-                h = min(O[O_H], h_max)
-                if h_max - h < 1e-12:  # do not leave a sliver before the target
-                    h = h_max
-                ok = rk4_step(P, x, tau, h, n, xnew, W, s, c, D, acc, s0, c0)
-                X[X_NFEV] += 4
+            h = min(X[X_HLAST], h_max)
+            while True:
+                ok, err = dopri_step(P, x, tau, h, n, O[O_RTOL], O[O_ATOL], xnew, W, s, c, D, acc)
+                X[X_NFEV] += 7
+                if not ok or not (err <= 1.0):
+                    if h < 1e-14:
+                        break
+                    fac = 0.2 if not (err == err) else max(0.2, 0.9 * err**-0.2)
+                    h *= min(fac, 0.5)
+                    continue
+                grow = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**-0.2))
+                # A step cut short by the target says nothing about the next step size.
+                X[X_HLAST] = max(X[X_HLAST], h * grow) if h >= h_max - 1e-15 else h * grow
+                break
+            if h < h_max - 1e-13:
+                timed_hit = False
+        if not ok:
+            if _finite(x):
+                _terminate(X, Ev, SINGULAR, EV_SINGULAR, 0.0)
             else:
-                h = min(X[X_HLAST], h_max)
-                while True:
-                    ok, err = dopri_step(P, x, tau, h, n, O[O_RTOL], O[O_ATOL], xnew, W, s, c, D, acc)
-                    X[X_NFEV] += 7
-                    if not ok or not (err <= 1.0):
-                        if h < 1e-14:
-                            break
-                        fac = 0.2 if not (err == err) else max(0.2, 0.9 * err**-0.2)
-                        h *= min(fac, 0.5)
-                        continue
-                    grow = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**-0.2))
-                    # A step cut short by the target says nothing about the next step size.
-                    X[X_HLAST] = max(X[X_HLAST], h * grow) if h >= h_max - 1e-15 else h * grow
-                    break
-                if h < h_max - 1e-13:
-                    timed_hit = False
-            if not ok:
-                if _finite(x):
-                    _terminate(X, Ev, SINGULAR, EV_SINGULAR, 0.0)
-                else:
-                    _terminate(X, Ev, NONFINITE, EV_NONFINITE, 0.0)
-                return TERMINATED
-            if not _finite(xnew):
                 _terminate(X, Ev, NONFINITE, EV_NONFINITE, 0.0)
-                return TERMINATED
-            # Contact monitors at the substep start, with the stage-1 accelerations W[0, n:].
-            _monitor_contact(P, O, X, Ev, x, W[0, n:], n, s0, c0, vel)
-            if X[X_STATUS] != RUNNING:
-                return TERMINATED
-            _trig(xnew, n, s1, c1)
-            # Touchdown guard: armed, strictly above before, at or below after.
-            if mode == EX_TOUCHDOWN and X[X_ARMED] > 0.0:
-                g0 = _guard(P, T, X, x, n, pos, vel, s0, c0)
-                g1 = _guard(P, T, X, xnew, n, pos, vel, s1, c1)
-                if g0 > 0.0 and g1 <= 0.0:
-                    # Illinois false position on tau in (0, h]: the integrator's own trajectory.
-                    a, b, ga, gb = 0.0, h, g0, g1
-                    side = 0
-                    for _ in range(200):
-                        if b - a <= O[O_TTOL]:
-                            break
-                        m = (a * gb - b * ga) / (gb - ga)
-                        if not (a < m < b) or (b - a) < 1e3 * O[O_TTOL]:
-                            m = 0.5 * (a + b)
-                        _step(P, O, x, tau, m, n, xtry, W, s, c, D, acc, s0, c0)
-                        X[X_NFEV] += 4 if method == RK4 else 7
-                        _trig(xtry, n, s1, c1)
-                        gm = _guard(P, T, X, xtry, n, pos, vel, s1, c1)
-                        if gm > 0.0:
-                            a, ga = m, gm
-                            if side == -1:
-                                gb *= 0.5
-                            side = -1
-                        else:
-                            b, gb = m, gm
-                            if side == 1:
-                                ga *= 0.5
-                            side = 1
-                    _step(P, O, x, tau, b, n, xtry, W, s, c, D, acc, s0, c0)
+            return TERMINATED
+        if not _finite(xnew):
+            _terminate(X, Ev, NONFINITE, EV_NONFINITE, 0.0)
+            return TERMINATED
+        # Contact monitors at the substep start, with the stage-1 accelerations W[0, n:].
+        _monitor_contact(P, O, X, Ev, x, W[0, n:], n, s0, c0, vel)
+        if X[X_STATUS] != RUNNING:
+            return TERMINATED
+        _trig(xnew, n, s1, c1)
+        # Touchdown guard: armed, strictly above before, at or below after.
+        if mode == EX_TOUCHDOWN and X[X_ARMED] > 0.0:
+            g0 = _guard(P, T, X, x, n, pos, vel, s0, c0)
+            g1 = _guard(P, T, X, xnew, n, pos, vel, s1, c1)
+            if g0 > 0.0 and g1 <= 0.0:
+                # Illinois false position on tau in (0, h]: the integrator's own trajectory.
+                a, b, ga, gb = 0.0, h, g0, g1
+                side = 0
+                for _ in range(200):
+                    if b - a <= O[O_TTOL]:
+                        break
+                    m = (a * gb - b * ga) / (gb - ga)
+                    if not (a < m < b) or (b - a) < 1e3 * O[O_TTOL]:
+                        m = 0.5 * (a + b)
+                    _step(P, O, x, tau, m, n, xtry, W, s, c, D, acc, s0, c0)
+                    X[X_NFEV] += 4 if method == RK4 else 7
                     _trig(xtry, n, s1, c1)
-                    gb = _guard(P, T, X, xtry, n, pos, vel, s1, c1)
-                    for i in range(2 * n):
-                        x[i] = xtry[i]
-                    X[X_T] = t + b
-                    if gb < -1e-6 or riser_near(T, X[X_FX] + pos[0], 1e-6) and vel[1] >= 0.0:
-                        # The height jumped: the foot ran into a stair riser, not onto a tread.
-                        _terminate(X, Ev, TRIPPED, EV_TRIP, gb)
-                        return TERMINATED
-                    _exchange(Ps, T, RL, O, X, Ev, Im, n, False, s, c, Da, Xw, pos, vel)
-                    return IMPACT if X[X_STATUS] == RUNNING else TERMINATED
-            for i in range(2 * n):
-                x[i] = xnew[i]
-            for i in range(n):
-                s0[i] = s1[i]
-                c0[i] = c1[i]
-            X[X_T] = t + h
-            if timed_hit:
-                X[X_T] = X[X_TSTEP] + O[O_PERIOD]
-                _exchange(Ps, T, RL, O, X, Ev, Im, n, True, s, c, Da, Xw, pos, vel)
+                    gm = _guard(P, T, X, xtry, n, pos, vel, s1, c1)
+                    if gm > 0.0:
+                        a, ga = m, gm
+                        if side == -1:
+                            gb *= 0.5
+                        side = -1
+                    else:
+                        b, gb = m, gm
+                        if side == 1:
+                            ga *= 0.5
+                        side = 1
+                _step(P, O, x, tau, b, n, xtry, W, s, c, D, acc, s0, c0)
+                _trig(xtry, n, s1, c1)
+                gb = _guard(P, T, X, xtry, n, pos, vel, s1, c1)
+                for i in range(2 * n):
+                    x[i] = xtry[i]
+                X[X_T] = t + b
+                if gb < -1e-6 or riser_near(T, X[X_FX] + pos[0], 1e-6) and vel[1] >= 0.0:
+                    # The height jumped: the foot ran into a stair riser, not onto a tread.
+                    _terminate(X, Ev, TRIPPED, EV_TRIP, gb)
+                    return TERMINATED
+                _exchange(Ps, T, RL, O, X, Ev, Im, n, False, s, c, Da, Xw, pos, vel)
                 return IMPACT if X[X_STATUS] == RUNNING else TERMINATED
-            _monitor_state(P, T, O, X, Ev, x, n, s0, c0, pos, vel)
-            if X[X_STATUS] != RUNNING:
-                return TERMINATED
-
-    # -- the driver ---------------------------------------------------------------------------
-
-    @njit(**_JIT)
-    def _measure(Ps, T, O, X, meas, noise, n):
-        P = Ps[int(X[X_STANCE])]
-        meas[L.M_T] = X[X_T]
-        meas[L.M_TSTEP] = X[X_T] - X[X_TSTEP]
-        meas[L.M_STEP] = X[X_STEP]
-        meas[L.M_STANCE] = X[X_STANCE]
-        fx = X[X_FX]
-        meas[L.M_AHEAD] = terrain_height(T, fx + O[O_SENSOR] * O[O_DIRECTION]) - terrain_height(T, fx)
-        meas[L.M_FOOTX] = fx
-        meas[L.M_FOOTY] = X[X_FY]
         for i in range(2 * n):
-            meas[L.M_THETA + i] = X[X_STATE + i] + noise[i]
-        K_relative_into(P, meas[L.M_THETA : L.M_THETA + n], meas[L.M_THETA + 2 * n : L.M_THETA + 3 * n])
-        K_relative_into(
-            P, meas[L.M_THETA + n : L.M_THETA + 2 * n], meas[L.M_THETA + 3 * n : L.M_THETA + 4 * n]
-        )
-        for i in range(n):  # the accelerometer (see _accelerometer)
-            meas[L.M_THETA + 4 * n + i] = X[X_STATE + 2 * n + i]
+            x[i] = xnew[i]
+        for i in range(n):
+            s0[i] = s1[i]
+            c0[i] = c1[i]
+        X[X_T] = t + h
+        if timed_hit:
+            X[X_T] = X[X_TSTEP] + O[O_PERIOD]
+            _exchange(Ps, T, RL, O, X, Ev, Im, n, True, s, c, Da, Xw, pos, vel)
+            return IMPACT if X[X_STATUS] == RUNNING else TERMINATED
+        _monitor_state(P, T, O, X, Ev, x, n, s0, c0, pos, vel)
+        if X[X_STATUS] != RUNNING:
+            return TERMINATED
 
-    @njit(**_JIT)
-    def _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs):
-        """One row per sample; the ground reaction columns are filled after the run."""
-        i = int(X[X_NLOG])
-        row = Lg[i]
-        row[C_T] = X[X_T]
-        row[C_STANCE] = X[X_STANCE]
-        row[C_STEP] = X[X_STEP]
-        row[C_FX] = X[X_FX]
-        row[C_FY] = X[X_FY]
-        o = C_THETA
-        for k in range(2 * n):
-            row[o + k] = X[X_STATE + k]
-        o += 2 * n
-        for k in range(n_in):
-            row[o + k] = tau[k]
-            row[o + n_in + k] = qd[k]
-            row[o + 2 * n_in + k] = dqd[k]
-            row[o + 3 * n_in + k] = e[k]
-        o += 4 * n_in
-        for k in range(n_cs):
-            row[o + k] = cs[k]
-        X[X_NLOG] = i + 1
 
-    @njit(**_JIT)
-    def _accelerometer(Ps, X, tau, n, s, c, D, acc):
-        """Link accelerations right after this sample's torques are applied.
+# -- the driver ---------------------------------------------------------------------------
 
-        Reported with the *next* measurement (an ideal accelerometer read just after
-        actuation, the q_ddot that Yang's adaptation law assumes measurable, §II).
-        """
-        P = Ps[int(X[X_STANCE])]
-        x = X[X_STATE : X_STATE + 2 * n]
-        o = X_STATE + 2 * n
-        if K_forward_dynamics_into(P, x[:n], x[n:], tau, acc, s, c, D):
-            for i in range(n):
-                X[o + i] = acc[i]
-        else:
-            for i in range(n):
-                X[o + i] = np.nan
 
-    @njit(**_JIT)
-    def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas):
-        """Run samples until the run ends (DONE), a Python controller is needed (NEED_TAU) or a
-        buffer is full (BUFFER_FULL).
+@njit(**_JIT)
+def _measure(Ps, T, O, X, meas, noise, n):
+    P = Ps[int(X[X_STANCE])]
+    meas[L.M_T] = X[X_T]
+    meas[L.M_TSTEP] = X[X_T] - X[X_TSTEP]
+    meas[L.M_STEP] = X[X_STEP]
+    meas[L.M_STANCE] = X[X_STANCE]
+    fx = X[X_FX]
+    meas[L.M_AHEAD] = terrain_height(T, fx + O[O_SENSOR] * O[O_DIRECTION]) - terrain_height(T, fx)
+    meas[L.M_FOOTX] = fx
+    meas[L.M_FOOTY] = X[X_FY]
+    for i in range(2 * n):
+        meas[L.M_THETA + i] = X[X_STATE + i] + noise[i]
+    K.relative_into(P, meas[L.M_THETA : L.M_THETA + n], meas[L.M_THETA + 2 * n : L.M_THETA + 3 * n])
+    K.relative_into(P, meas[L.M_THETA + n : L.M_THETA + 2 * n], meas[L.M_THETA + 3 * n : L.M_THETA + 4 * n])
+    for i in range(n):  # the accelerometer (see _accelerometer)
+        meas[L.M_THETA + 4 * n + i] = X[X_STATE + 2 * n + i]
 
-        ``ext`` carries a Python controller's output: [tau (n_in), q_d, dq_d, e (n_in each)].
-        """
-        n = N
-        n_in = NIN
-        n_cs = cs.shape[0]
-        s = np.empty(n)
-        c = np.empty(n)
-        D = np.empty((n, n))
-        acc = np.empty(n)
-        ws = (
-            s, c, D, acc, np.empty(n), np.empty(n), np.empty(2 * n), np.empty(2 * n), np.empty(2),
-            np.empty(2), np.empty((n + 2, n + 2)), np.empty((4, n + 2)), np.empty((8, 2 * n)),
-            np.empty(n), np.empty(n),
-        )  # fmt: skip
-        tau = np.empty(n_in)
-        qd = np.empty(n_in)
-        dqd = np.empty(n_in)
-        e = np.empty(n_in)
-        while True:
-            if X[X_STATUS] != RUNNING:
-                return DONE
-            k = int(X[X_K])
-            if (
-                X[X_NLOG] + 2 > Lg.shape[0]
-                or X[X_NEV] + 8 > Ev.shape[0]
-                or X[X_NIMP] + 2 > Im.shape[0]
-                or k >= noise_meas.shape[0]
-            ):
-                return BUFFER_FULL
-            _measure(Ps, T, O, X, meas, noise_meas[k], n)
-            if kind == L.EXTERNAL:
-                if X[X_HAVE_TAU] == 0.0:
-                    return NEED_TAU
-                X[X_HAVE_TAU] = 0.0
-                for j in range(n_in):
-                    tau[j] = ext[j]
-                    qd[j] = ext[n_in + j]
-                    dqd[j] = ext[2 * n_in + j]
-                    e[j] = ext[3 * n_in + j]
-            else:
-                LW_control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e)
+
+@njit(**_JIT)
+def _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs):
+    """One row per sample; the ground reaction columns are filled after the run."""
+    i = int(X[X_NLOG])
+    row = Lg[i]
+    row[C_T] = X[X_T]
+    row[C_STANCE] = X[X_STANCE]
+    row[C_STEP] = X[X_STEP]
+    row[C_FX] = X[X_FX]
+    row[C_FY] = X[X_FY]
+    o = C_THETA
+    for k in range(2 * n):
+        row[o + k] = X[X_STATE + k]
+    o += 2 * n
+    for k in range(n_in):
+        row[o + k] = tau[k]
+        row[o + n_in + k] = qd[k]
+        row[o + 2 * n_in + k] = dqd[k]
+        row[o + 3 * n_in + k] = e[k]
+    o += 4 * n_in
+    for k in range(n_cs):
+        row[o + k] = cs[k]
+    X[X_NLOG] = i + 1
+
+
+@njit(**_JIT)
+def _accelerometer(Ps, X, tau, n, s, c, D, acc):
+    """Link accelerations right after this sample's torques are applied.
+
+    Reported with the *next* measurement (an ideal accelerometer read just after
+    actuation, the q_ddot that Yang's adaptation law assumes measurable, §II).
+    """
+    P = Ps[int(X[X_STANCE])]
+    x = X[X_STATE : X_STATE + 2 * n]
+    o = X_STATE + 2 * n
+    if K.forward_dynamics_into(P, x[:n], x[n:], tau, acc, s, c, D):
+        for i in range(n):
+            X[o + i] = acc[i]
+    else:
+        for i in range(n):
+            X[o + i] = np.nan
+
+
+@njit(**_JIT)
+def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas):
+    """Run samples until the run ends (DONE), a Python controller is needed (NEED_TAU) or a
+    buffer is full (BUFFER_FULL).
+
+    ``ext`` carries a Python controller's output: [tau (n_in), q_d, dq_d, e (n_in each)].
+    """
+    n = int(Ps[0, 0])
+    n_in = int(Ps[0, 3])
+    n_cs = cs.shape[0]
+    s = np.empty(n)
+    c = np.empty(n)
+    D = np.empty((n, n))
+    acc = np.empty(n)
+    ws = (
+        s, c, D, acc, np.empty(n), np.empty(n), np.empty(2 * n), np.empty(2 * n), np.empty(2),
+        np.empty(2), np.empty((n + 2, n + 2)), np.empty((4, n + 2)), np.empty((8, 2 * n)),
+        np.empty(n), np.empty(n),
+    )  # fmt: skip
+    tau = np.empty(n_in)
+    qd = np.empty(n_in)
+    dqd = np.empty(n_in)
+    e = np.empty(n_in)
+    while True:
+        if X[X_STATUS] != RUNNING:
+            return DONE
+        k = int(X[X_K])
+        if (
+            X[X_NLOG] + 2 > Lg.shape[0]
+            or X[X_NEV] + 8 > Ev.shape[0]
+            or X[X_NIMP] + 2 > Im.shape[0]
+            or k >= noise_meas.shape[0]
+        ):
+            return BUFFER_FULL
+        _measure(Ps, T, O, X, meas, noise_meas[k], n)
+        if kind == L.EXTERNAL:
+            if X[X_HAVE_TAU] == 0.0:
+                return NEED_TAU
+            X[X_HAVE_TAU] = 0.0
             for j in range(n_in):
-                v = tau[j] + noise_tau[k, j]
-                tau[j] = min(max(v, -LIM[j]), LIM[j])
-            X[X_K] = k + 1
-            if not _finite(tau):
-                _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
-                _terminate(X, Ev, NONFINITE, EV_NONFINITE, 0.0)
-                return DONE
+                tau[j] = ext[j]
+                qd[j] = ext[n_in + j]
+                dqd[j] = ext[2 * n_in + j]
+                e[j] = ext[3 * n_in + j]
+        else:
+            L.control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e)
+        for j in range(n_in):
+            v = tau[j] + noise_tau[k, j]
+            tau[j] = min(max(v, -LIM[j]), LIM[j])
+        X[X_K] = k + 1
+        if not _finite(tau):
             _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
-            _accelerometer(Ps, X, tau, n, s, c, D, acc)
-            t_next = (X[X_GRID] + 1.0) * O[O_DT]
-            if t_next > O[O_TEND]:
-                t_next = O[O_TEND]
-            code = advance(Ps, T, RL, O, X, Ev, Im, tau, t_next, n, ws)
-            if code == REACHED:
-                if X[X_T] >= (X[X_GRID] + 1.0) * O[O_DT] - 1e-12:
-                    X[X_GRID] += 1.0
-                if X[X_T] >= O[O_TEND] - 1e-12:
-                    X[X_STATUS] = DONE_DURATION
-            elif code == IMPACT:
-                X[X_HADIMPACT] = 1.0
-                if kind != L.EXTERNAL:
-                    LW_control_on_impact(kind, cp, cs)
-            if X[X_STATUS] != RUNNING:
-                # Keep the final state: one last row with the torques that were applied.
-                _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
-                return DONE
-
-    return SimpleNamespace(
-        _trig=_trig,
-        rk4_step=rk4_step,
-        dopri_step=dopri_step,
-        _step=_step,
-        _swing_foot=_swing_foot,
-        _guard=_guard,
-        _event=_event,
-        _episode=_episode,
-        _terminate=_terminate,
-        _exchange=_exchange,
-        _monitor_contact=_monitor_contact,
-        _monitor_state=_monitor_state,
-        _finite=_finite,
-        advance=advance,
-        _measure=_measure,
-        _log=_log,
-        drive=drive,
-        _accelerometer=_accelerometer,
-    )
-
-
-@cache
-def core_for(n: int, n_in: int) -> SimpleNamespace:
-    """The compiled simulation loop for models of ``n`` links and ``n_in`` inputs."""
-    return _build(int(n), int(n_in))
+            _terminate(X, Ev, NONFINITE, EV_NONFINITE, 0.0)
+            return DONE
+        _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
+        _accelerometer(Ps, X, tau, n, s, c, D, acc)
+        t_next = (X[X_GRID] + 1.0) * O[O_DT]
+        if t_next > O[O_TEND]:
+            t_next = O[O_TEND]
+        code = advance(Ps, T, RL, O, X, Ev, Im, tau, t_next, n, ws)
+        if code == REACHED:
+            if X[X_T] >= (X[X_GRID] + 1.0) * O[O_DT] - 1e-12:
+                X[X_GRID] += 1.0
+            if X[X_T] >= O[O_TEND] - 1e-12:
+                X[X_STATUS] = DONE_DURATION
+        elif code == IMPACT:
+            X[X_HADIMPACT] = 1.0
+            if kind != L.EXTERNAL:
+                L.control_on_impact(kind, cp, cs)
+        if X[X_STATUS] != RUNNING:
+            # Keep the final state: one last row. No sample is taken there, so its torque,
+            # reference and error columns are NaN rather than copies of the previous sample.
+            for j in range(n_in):
+                tau[j] = np.nan
+                qd[j] = np.nan
+                dqd[j] = np.nan
+                e[j] = np.nan
+            _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
+            return DONE

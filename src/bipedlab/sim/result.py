@@ -179,7 +179,7 @@ class Result:
         The average is the integral (trapezoidal, over the sample times) divided by the span.
         """
         t, e = self.t, np.abs(self.error).sum(axis=1)
-        keep = np.ones(t.size, bool)
+        keep = np.isfinite(e)  # the final row of a run carries no control sample
         if t_min is not None:
             keep &= t >= t_min
         if t_max is not None:
@@ -197,7 +197,8 @@ class Result:
         return float((last.foot[0] - self.foot[0, 0]) / (last.time - self.t[0]))
 
     def peak_torque(self) -> float:
-        return float(np.abs(self.tau).max()) if self.tau.size else 0.0
+        finite = np.isfinite(self.tau).all(axis=1)
+        return float(np.abs(self.tau[finite]).max()) if finite.any() else 0.0
 
     def cost_of_transport(self) -> float:
         """Mechanical cost of transport: integral of sum |tau_j dq_j| dt over m g distance."""
@@ -206,7 +207,7 @@ class Result:
         dq = self.dtheta @ self.joint_map.T
         act = self.actuated
         power = np.abs(self.tau * dq[:, act]).sum(axis=1)
-        keep = self.t <= self.impacts[-1].time
+        keep = (self.t <= self.impacts[-1].time) & np.isfinite(power)
         work = np.trapezoid(power[keep], self.t[keep])
         distance = self.impacts[-1].foot[0] - self.foot[0, 0]
         return float(work / (self.total_mass * self.gravity * distance)) if distance > 0 else float("nan")

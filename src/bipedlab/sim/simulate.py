@@ -230,7 +230,8 @@ def simulate(
             sd = np.array([sd[0], 0.0])
         if sd.shape != (2,) or not np.isfinite(sd).all() or np.any(sd < 0):
             raise ValueError(
-                f"measurement_noise must be sigma or (sigma_theta, sigma_dtheta) >= 0, got {measurement_noise!r}"
+                "measurement_noise must be sigma or (sigma_theta, sigma_dtheta) >= 0, "
+                f"got {measurement_noise!r}"
             )
         meas_sd = np.repeat(sd, n)
     hip_min = (
@@ -316,11 +317,8 @@ def simulate(
     ext = np.zeros(4 * n_in)
     meas = np.zeros(L.M_THETA + 5 * n)
 
-    core = C.core_for(n, n_in)
     while True:
-        code = core.drive(
-            Ps, T, RL, O, limit, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas
-        )
+        code = C.drive(Ps, T, RL, O, limit, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas)
         if code == C.DONE:
             break
         if code == C.BUFFER_FULL:
@@ -356,7 +354,8 @@ def simulate(
         control_period=dt, substep=h, method=method, mu=mu, contact=contact, steps=steps,
         duration=duration, exchange=str(exchange), seed=seed, terrain=repr(terrain),
         torque_limit=None if torque_limit is None else limit.tolist(),
-        torque_noise=tau_amp.tolist(), measurement_noise=None if measurement_noise is None else meas_sd[[0, n]].tolist(),
+        torque_noise=tau_amp.tolist(),
+        measurement_noise=None if measurement_noise is None else meas_sd[[0, n]].tolist(),
         controller=type(controller).__name__, model=model.name,
     ))  # fmt: skip
 

@@ -29,7 +29,11 @@ def plot_angles(result, ax=None, reference=True):
         if reference:
             ax.plot(result.t, result.reference[:, k], "--", lw=0.9, color=line.get_color())
     _impact_lines(ax, result)
-    ax.set(xlabel="time (s)", ylabel="joint angle (rad)", title=f"{result.model_name}: joints (dashed: reference)")
+    ax.set(
+        xlabel="time (s)",
+        ylabel="joint angle (rad)",
+        title=f"{result.model_name}: joints (dashed: reference)",
+    )
     ax.legend(ncol=4, fontsize=8)
     return ax
 

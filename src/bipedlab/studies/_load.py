@@ -1,0 +1,3 @@
+"""Importing this module registers every study."""
+
+from . import yang  # noqa: F401
