@@ -39,44 +39,53 @@ How each loop is built
    (stance links, torso) and phi = -theta (swing links), and qpos = T theta with T the
    constant parent-relative difference of the phi (the hinge sign is probed numerically, and
    the joint and COM positions, mass matrix and bias are checked against bipedlab). The
-   controller is numpy code run every 2 ms from Python: ``mj_forward``, then ``mj_fullM``
-   and ``qfrc_bias`` at the current state (the controller's model is the plant, as in
-   bipedlab), the computed-torque law written directly in MuJoCo coordinates (below), the
-   generalized force ``qfrc_applied = T^-T E tau`` held while ``mj_step(m, d, 4)`` takes the
-   four RK4 substeps.
+   controller is numpy code run every 2 ms from Python: ``mj_forward`` (cheaper from Python
+   than ``mj_fwdPosition`` + ``mj_fwdVelocity``), then ``mj_fullM`` and ``qfrc_bias`` at
+   the current state (the controller's model is the plant, as in bipedlab), the
+   computed-torque law written directly in MuJoCo coordinates (below), and the generalized
+   force ``qfrc_applied = T^-T E tau`` held while one ``mj_step(m, d, 4)`` call takes the
+   four RK4 substeps (MuJoCo's RK4 holds qfrc_applied over a step, so this is the same ODE).
 3. **Pinocchio**: a revolute-Z chain in the XY plane (gravity -y), each body's +y along its
    link, joint angles q_pin = T theta + q_off (the construction of ``tests/oracle.py``,
    written again here). Plant: classical RK4 at 0.5 ms written in numpy around ``pin.aba``;
    controller every 2 ms with ``pin.crba`` and ``pin.nonLinearEffects``, the same law.
 
-The computed-torque law is written directly in each engine's own coordinates x = T theta + x0
-(the same law as bipedlab's ``_laws.computed_torque``, only rewritten, in numpy): q = R T^-1
-(x - x0); u_j = ddq_dj - 2 lambda (dq_j - dq_dj) - lambda^2 (q_j - q_dj) for j = 1..4; with
-W = T R^-1 (so x_ddot = W q_ddot), q_ddot = (qdd0, u) with qdd0 = -W0^T (M W_r u + b) /
-(W0^T M W0) (that is S0^T T_theta = 0 of eq. (60a)); f = M W q_ddot + b; tau = W_r^T f (=
-S_r^T T_theta); the plant receives T^-T E tau. The two Python loops evaluate the reference with bipedlab's
-compiled evaluator on the pre-packed table (``reference_eval``), which gives exactly what
-``ref(t)`` gives without repacking the table at each call (``ref(t)`` costs ~13 us).
+The computed-torque law of the two Python loops is written directly in the engine's own
+coordinates x = T theta + x0 (bipedlab's ``_laws.computed_torque``, only rewritten, in
+numpy; M and b are the engine's mass matrix and bias in x): q = R T^-1 (x - x0); u_j = ddq_dj
+- 2 lambda (dq_j - dq_dj) - lambda^2 (q_j - q_dj) for j = 1..4; with W = T R^-1 (so x_ddot =
+W q_ddot), q_ddot = (qdd0, u) with qdd0 = -W0^T (M W_r u + b) / (W0^T M W0) (that is S0^T
+T_theta = 0, eq. (60a)); f = M W q_ddot + b; tau = W_r^T f (= S_r^T T_theta); the plant
+receives T^-T E tau. Both loops evaluate the reference with bipedlab's compiled evaluator on
+the pre-packed table (``reference_eval``), which returns exactly what ``ref(t)`` returns
+(checked) without repacking the whole table at every call as ``ref(t)`` does (~13 us a call).
 
-Before anything is timed: MuJoCo's and Pinocchio's joint/COM positions, mass matrices and
-biases are compared with bipedlab's at random states (1e-9 relative, asserted); the three
-closed loops are run once and their theta and tau at t = 0.5 s compared (asserted to 1e-7
-rad); every timed run is checked to reproduce the checked trajectory.
+Before anything is timed: MuJoCo's and Pinocchio's joint and COM positions (1e-12 m), mass
+matrices and biases (1e-9 relative) are compared with bipedlab's at 20 random states
+(asserted); the three closed loops are run once and their theta compared on [0, 0.5] s
+(asserted to 1e-7 rad; tau at 0.5 s and theta at the end are printed); every timed run is
+checked to reproduce the checked trajectory bit for bit.
 
 How to read the output
 ----------------------
 Every run is timed with ``time.perf_counter`` around one whole closed-loop run (garbage
 collector off, one thread: the thread variables of numba, OpenMP, OpenBLAS and MKL are set
-to 1 before anything is imported), after a warm-up run of each. Rounds are interleaved (each
-round times the three loops once) so that a slow phase of a shared machine hits all alike.
+to 1 before anything is imported), after warm-up (bipedlab's JIT compile or cache load, then
+the equivalence runs of all three). Rounds are interleaved (each round times every row once)
+so that a slow phase of a shared machine hits all rows alike.
 ``median`` is the median wall time per run over the repeats (min and max beside it; a ``!``
 marks a spread (max - min) / median above 20 %). ``real time`` is simulated seconds per wall
 second. ``bipedlab speed-up`` is t_loop / t_bipedlab: how many times faster bipedlab runs the
 same closed loop. Targets: bipedlab >= 1000x real time, >= 30x the MuJoCo loop, >= 60x the
-Pinocchio loop. The equivalence block prints max |delta theta| between the three
-trajectories at t = 0.5 s (integrators and laws are the same, so only rounding separates
-them) and, for information only, at the end of the run, where the tumbling robot's
-sensitivity has amplified the rounding.
+Pinocchio loop. The "plant only" rows are information, not targets: the peers' loops with
+the controller replaced by replaying the torques the closed loop computed (the same
+trajectory), i.e. what their physics alone costs from Python. The line under the table gives
+bipedlab's fixed cost per ``simulate`` call (a one-sample run) and its cost per right-hand-side
+evaluation (4 per RK4 substep, 8000 per simulated second) once that is subtracted. The
+equivalence block prints max |delta| between the three trajectories (integrators and laws
+are the same, so only rounding separates them); the end-of-run column shows how far the
+tumbling robot has amplified that rounding. The tracking error printed for bipedlab is
+dominated by the start, where the robot is at rest but dq_d(0) = 0.1 * 2 pi / 0.8 rad/s.
 """
 
 from __future__ import annotations
@@ -126,6 +135,7 @@ TARGET_VS_PINOCCHIO = 60.0
 NOISY = 0.2
 ENGINES = ("bipedlab", "mujoco", "pinocchio")
 PLANTS = ("mujoco_plant", "pinocchio_plant")
+MJ_BODIES = ("stance_shank", "stance_thigh", "torso", "swing_thigh", "swing_shank")
 LABELS = {
     "bipedlab": "bipedlab simulate()",
     "mujoco": "MuJoCo loop",
@@ -261,12 +271,11 @@ def check_points(model, theta, joints, coms, who):
 # -- MuJoCo ----------------------------------------------------------------------------------
 
 
-def mjcf(model, hinge_sign=1) -> str:
-    """The pinned planar biped as MJCF: x-z plane, z up, hinges about (0, hinge_sign, 0)."""
+def mjcf(model) -> str:
+    """The pinned planar biped as MJCF: x-z plane, z up, hinges about +y, no contacts."""
     links = model.links(0)
     n, torso = model.n_links, len(model.legs[0])
-    axis = f"0 {hinge_sign} 0"
-    names = ["stance_shank", "stance_thigh", "torso", "swing_thigh", "swing_shank"]
+    names = MJ_BODIES
     joints = ["ground", "stance_knee", "stance_hip", "swing_hip", "swing_knee"]
     require(n == 5 and torso == 2, "the MJCF writer knows the 5-link Tzafestas layout only")
 
@@ -279,7 +288,7 @@ def mjcf(model, hinge_sign=1) -> str:
         inner = "\n".join(children)
         return (
             f'{pad}<body name="{names[i]}" pos="{pos}">\n'
-            f'{pad}  <joint name="{joints[i]}" type="hinge" axis="{axis}" pos="0 0 0"/>\n'
+            f'{pad}  <joint name="{joints[i]}" type="hinge" axis="0 1 0" pos="0 0 0"/>\n'
             f'{pad}  <inertial pos="0 0 {sgn * com!r}" mass="{seg.mass!r}" '
             f'diaginertia="{seg.inertia!r} {seg.inertia!r} {seg.inertia!r}"/>\n'
             f'{pad}  <geom type="capsule" fromto="0 0 0 0 0 {sgn * seg.length!r}" size="0.02" '
@@ -315,25 +324,23 @@ class MujocoBiped:
     def __init__(self, model):
         self.bip = model
         n, torso = model.n_links, len(model.legs[0])
-        # Probe the hinge convention: does a positive ground-hinge angle tilt the shank's +z
-        # toward +x (the sense of a positive theta1)?
-        probe = mujoco.MjModel.from_xml_string(mjcf(model))
-        pd = mujoco.MjData(probe)
-        pd.qpos[0] = 0.1
-        mujoco.mj_kinematics(probe, pd)
-        knee_x = pd.xpos[probe.body("stance_thigh").id][0]
-        self.hinge_sign = 1 if knee_x > 0 else -1
-        # phi_k: body rotation about +y; +z along stance links and torso gives phi = theta, -z
-        # along the swing links (direction (sin theta, -cos theta)) gives phi = -theta.
-        slope = np.where(np.arange(n) <= torso, 1.0, -1.0) * self.hinge_sign
-        self.T, self.x0 = relative_map(parent_map(model), slope, np.zeros(n))
-        self.Tinv = np.linalg.inv(self.T)
-        self.xml = mjcf(model, self.hinge_sign)
+        self.xml = mjcf(model)
         self.m = mujoco.MjModel.from_xml_string(self.xml)
         self.d = mujoco.MjData(self.m)
         require(self.m.nq == n and self.m.nv == n, "unexpected MuJoCo model size")
-        self.bodies = [self.m.body(name).id for name in ("stance_shank", "stance_thigh", "torso",
-                                                          "swing_thigh", "swing_shank")]  # fmt: skip
+        self.bodies = [self.m.body(name).id for name in MJ_BODIES]
+        # Probe the hinge convention: does a positive ground-hinge angle tilt the shank's +z
+        # (and the knee) toward +x, the sense of a positive theta1?
+        self.d.qpos[:] = 0.0
+        self.d.qpos[0] = 0.1
+        mujoco.mj_kinematics(self.m, self.d)
+        self.hinge_sign = 1 if self.d.xpos[self.bodies[1]][0] > 0 else -1
+        # phi_k, the body's rotation about +y: with +z along the stance links and the torso,
+        # phi = hinge_sign * theta; with -z along the swing links (direction (sin theta,
+        # -cos theta)), phi = -hinge_sign * theta. qpos_k = phi_k - phi_parent.
+        slope = np.where(np.arange(n) <= torso, 1.0, -1.0) * self.hinge_sign
+        self.T, self.x0 = relative_map(parent_map(model), slope, np.zeros(n))
+        self.Tinv = np.linalg.inv(self.T)
         self.law = NumpyComputedTorque(model, self.T, self.x0)
         self.M = np.zeros((n, n))
 
@@ -535,6 +542,33 @@ def sample_at(t_grid, t):
     return k
 
 
+def diagnose(traj, equivalence, k_check) -> str:
+    """'' when the three trajectories agree on [0, T_CHECK]; else what disagrees, and where."""
+    bad = [key for key, e in equivalence.items() if e["theta_to_check"] >= CHECK_TOL]
+    if not bad:
+        return ""
+    lines = [f"the closed loops disagree before t = {T_CHECK:g} s:"]
+    for key in bad:
+        a, b = key.split("-")
+        (tha, taua), (thb, taub) = traj[a], traj[b]
+        dth = np.max(np.abs(tha[: k_check + 1] - thb[: k_check + 1]), axis=1)
+        dtau = np.max(np.abs(taua[: k_check + 1] - taub[: k_check + 1]), axis=1)
+        k_tau = int(np.argmax(dtau > 1e-6 * max(1.0, np.max(np.abs(taub)))))
+        lines.append(
+            f"  {key}: max |delta theta| {dth.max():.3g} rad; torques first differ at sample {k_tau} "
+            f"(t = {k_tau * DT:g} s): {a} {np.round(taua[k_tau], 6).tolist()}, "
+            f"{b} {np.round(taub[k_tau], 6).tolist()}"
+        )
+    if set(bad) == {"bipedlab-mujoco", "bipedlab-pinocchio"}:
+        lines.append(
+            "  bipedlab disagrees with both peers, which agree with each other: suspect bipedlab. "
+            "A stale numba cache can do this (a cached compiled function embeds the callees it was "
+            "compiled with, from other files, and numba only checks the caller's own file): rerun with "
+            "NUMBA_CACHE_DIR set to an empty directory to tell."
+        )
+    return "\n".join(lines)
+
+
 def run(quick: bool, repeats: int | None = None) -> dict:
     duration = 1.0 if quick else 4.0
     repeats = repeats or (3 if quick else 9)
@@ -574,11 +608,7 @@ def run(quick: bool, repeats: int | None = None) -> dict:
         )
     tracking = float(np.max(np.abs(r.error)))
     tracking_check = float(np.max(np.abs(r.error[: k_check + 1])))
-    for key, e in equivalence.items():
-        require(
-            e["theta_to_check"] < CHECK_TOL,
-            f"{key}: theta differs by {e['theta_to_check']:.3g} rad before t = {T_CHECK} s",
-        )
+    require(not (bad := diagnose(traj, equivalence, k_check)), bad)
 
     # Timing: interleaved rounds, GC off, each run checked to reproduce the checked run.
     # The plants alone, replaying the closed loops' torques (information: what the peers'
@@ -590,7 +620,6 @@ def run(quick: bool, repeats: int | None = None) -> dict:
     for key, th in plant.items():
         err = float(np.max(np.abs(th - traj[key.split("_")[0]][0])))
         require(err < 1e-9, f"{key}: the replay misses the closed-loop trajectory by {err:.3g} rad")
-        plant[key] = th
 
     runners = {
         "bipedlab": lambda: run_bipedlab(model, ct, duration).theta,
@@ -598,7 +627,7 @@ def run(quick: bool, repeats: int | None = None) -> dict:
         "pinocchio": lambda: pnb.run(duration, packed)[0],
         "mujoco_plant": lambda: mjb.run_plant(duration, traj["mujoco"][1]),
         "pinocchio_plant": lambda: pnb.run_plant(duration, traj["pinocchio"][1]),
-        "bipedlab_fixed": lambda: None,
+        "bipedlab_fixed": lambda: run_bipedlab(model, ct, DT).theta,  # one sample: the fixed cost
     }
     expected = {k: traj[k][0] for k in ENGINES} | plant
     samples = {k: [] for k in runners}
@@ -607,22 +636,19 @@ def run(quick: bool, repeats: int | None = None) -> dict:
     try:
         for _ in range(repeats):
             for key, runner in runners.items():
-                if key == "bipedlab_fixed":  # simulate() for one sample: its fixed cost
-                    t0 = time.perf_counter()
-                    run_bipedlab(model, ct, DT)
-                    samples[key].append(time.perf_counter() - t0)
-                    continue
                 t0 = time.perf_counter()
                 th = runner()
                 samples[key].append(time.perf_counter() - t0)
-                require(np.array_equal(th, expected[key]), f"{key}: a timed run differs from the checked run")
+                if key in expected:
+                    require(np.array_equal(th, expected[key]), f"{key}: a timed run differs from the checked")
     finally:
         if gc_was:
             gc.enable()
 
     med = {k: statistics.median(v) for k, v in samples.items()}
-    rtf = {k: duration / v for k, v in med.items()}
-    speedup = {k: med[k] / med["bipedlab"] for k in med}
+    timed = ENGINES + PLANTS
+    rtf = {k: duration / med[k] for k in timed}
+    speedup = {k: med[k] / med["bipedlab"] for k in timed}
     vs_mj, vs_pin = speedup["mujoco"], speedup["pinocchio"]
     targets = {
         f"bipedlab >= {TARGET_RTF:g}x real time": (rtf["bipedlab"], TARGET_RTF),
@@ -662,8 +688,7 @@ def report(res: dict) -> None:
     mode = "QUICK (smoke test; numbers indicative only)" if res["quick"] else "full"
     print(f"mode: {mode}; {res['repeats']} interleaved repeats; bipedlab warm-up {res['jit_s']:.2f} s")
     print()
-    print("model checks at 20 random states (max error; MuJoCo hinge sign "
-          f"{res['hinge_sign']:+d} probed):")  # fmt: skip
+    print(f"model checks at 20 random states (max error; MuJoCo hinge sign probed: {res['hinge_sign']:+d}):")
     for key, e in res["model_errors"].items():
         print(
             f"  {key:<10} positions {e['positions']:.1e} m, mass matrix {e['mass_matrix']:.1e}, "
