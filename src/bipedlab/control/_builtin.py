@@ -55,7 +55,10 @@ class CompiledController(AbstractController):
         kind, cp, _, rp = self.compiled()
         n_in = self.n_inputs
         tau, qd, dqd, e = (np.zeros(n_in) for _ in range(4))
-        L.control_law(kind, cp, self._cs, rp, measurement_array(measurement), self.n_links, tau, qd, dqd, e)
+        wk = np.empty(L.workspace_size(self.n_links, n_in))
+        L.control_law(
+            kind, cp, self._cs, rp, measurement_array(measurement), self.n_links, tau, qd, dqd, e, wk
+        )
         return tau, qd, dqd, e
 
     def compute(self, measurement: Measurement) -> np.ndarray:

@@ -13,7 +13,6 @@ ddtheta(n)]``.
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 from ..dynamics import kernels as K
@@ -23,6 +22,11 @@ PASSIVE, PD, COMPUTED_TORQUE, EXTERNAL = 0, 1, 2, 3
 M_T, M_TSTEP, M_STEP, M_STANCE, M_AHEAD, M_FOOTX, M_FOOTY, M_THETA = range(8)
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
+
+
+def workspace_size(n: int, n_in: int) -> int:
+    """Scratch floats :func:`control_law` needs."""
+    return 2 * n_in + 6 * n + n * n
 
 
 @njit(**_JIT)
@@ -41,10 +45,12 @@ def tracking_errors(cp, rp, meas, n, qd, dqd, ddqd, e, de):
 
 
 @njit(**_JIT)
-def control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e):
+def control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e, wk):
     """tau for one sample; also writes the reference q_d, dq_d and the error e.
 
     cp layout: [n_in, joint indices (n_in), Kp (n_in), Kd (n_in), ...kind-specific].
+    ``wk`` is caller-owned scratch of at least :func:`workspace_size` floats, so that the
+    law allocates nothing at 500 Hz.
     """
     n_in = int(cp[0])
     if kind == PASSIVE:
@@ -54,8 +60,8 @@ def control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e):
             dqd[j] = 0.0
             e[j] = 0.0
         return
-    ddqd = np.empty(n_in)
-    de = np.empty(n_in)
+    ddqd = wk[:n_in]
+    de = wk[n_in : 2 * n_in]
     tracking_errors(cp, rp, meas, n, qd, dqd, ddqd, e, de)
     kp = 1 + n_in
     kd = kp + n_in
@@ -65,11 +71,11 @@ def control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e):
             tau[j] = -cp[kp + j] * e[j] - cp[kd + j] * de[j]
         return
     if kind == COMPUTED_TORQUE:
-        computed_torque(cp, cs, meas, n, ddqd, e, de, tau)
+        computed_torque(cp, cs, meas, n, ddqd, e, de, tau, wk[2 * n_in :])
 
 
 @njit(**_JIT)
-def computed_torque(cp, cs, meas, n, ddqd, e, de, tau):
+def computed_torque(cp, cs, meas, n, ddqd, e, de, tau, wk):
     """Computed torque with the estimated model (Tzafestas eq. (22), (24), (60a)-(60b)).
 
     u_j = ddq_d - K_D de - K_P e for the tracked joints; with an unactuated ground joint q0,
@@ -88,18 +94,21 @@ def computed_torque(cp, cs, meas, n, ddqd, e, de, tau):
     P = cp[base + 1 + n * n + stance * size : base + 1 + n * n + (stance + 1) * size]
     th = meas[M_THETA : M_THETA + n]
     dth = meas[M_THETA + n : M_THETA + 2 * n]
-    s = np.empty(n)
-    c = np.empty(n)
-    D = np.empty((n, n))
-    b = np.empty(n)
+    s = wk[:n]
+    c = wk[n : 2 * n]
+    b = wk[2 * n : 3 * n]
+    qdd = wk[3 * n : 4 * n]
+    acc = wk[4 * n : 5 * n]
+    T = wk[5 * n : 6 * n]
+    D = wk[6 * n : 6 * n + n * n].reshape((n, n))
     K.trig_into(th, s, c)
     K.mass_matrix_into(P, s, c, D)
     K.bias_into(P, s, c, dth, b)
     # Desired joint accelerations (eq. (60b)); untracked joint 0 filled in below.
-    qdd = np.zeros(n)
+    for i in range(n):
+        qdd[i] = 0.0
     for j in range(n_in):
         qdd[int(cp[1 + j])] = ddqd[j] - cp[kd + j] * de[j] - cp[kp + j] * e[j]
-    acc = np.empty(n)
     if n_in < n:
         # theta_ddot = S0 qdd0 + S_rest u;  S0^T (D theta_ddot + b) = 0  (eq. (60a)).
         for i in range(n):
@@ -124,7 +133,6 @@ def computed_torque(cp, cs, meas, n, ddqd, e, de, tau):
         for j in range(n):
             v += S[i * n + j] * qdd[j]
         acc[i] = v
-    T = np.empty(n)
     for i in range(n):
         v = b[i]
         for k in range(n):

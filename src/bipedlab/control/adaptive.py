@@ -125,6 +125,7 @@ class AdaptiveInverseDynamics(AbstractController):
         if acceleration not in ("measured", "filtered"):
             raise ValueError(f"acceleration must be 'measured' or 'filtered', got {acceleration!r}")
         self.acceleration = acceleration
+        self.needs_acceleration = acceleration == "measured"
         self.filter_tau = check.positive("filter_tau", filter_tau)
         self.internal_names = tuple(f"p{s}_{k}" for s in ("r", "l") for k in range(m)) + ("lyapunov",)
         self.reset()

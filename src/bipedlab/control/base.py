@@ -35,8 +35,9 @@ class Measurement:
         Joint coordinates q = R theta (ground joint first) and their rates.
     ddtheta : ndarray
         Link accelerations just after the previous sample's torques were applied (an ideal
-        accelerometer, Yang §II's "q_ddot measurable"); NaN at the first sample of a run and
-        right after a support exchange.
+        accelerometer, Yang §II's "q_ddot measurable"); NaN at the first sample of a run,
+        right after a support exchange, and unless the controller sets
+        ``needs_acceleration = True``.
     terrain_ahead : float
         Height of the terrain ``sensor_range`` ahead of the stance foot, relative to the
         stance foot (the stair sensor of Tzafestas §4.3).
@@ -91,6 +92,8 @@ class AbstractController(ABC):
 
     n_inputs: int = 0
     internal_names: tuple = ()
+    #: Set True if ``compute`` reads ``Measurement.ddtheta`` (the simulator then computes it).
+    needs_acceleration: bool = False
 
     def reset(self, model_info) -> None:  # noqa: B027 - optional hook
         """Called once before the run starts."""

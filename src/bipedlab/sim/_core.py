@@ -49,7 +49,7 @@ REACHED, IMPACT, TERMINATED = 0, 1, 2
 # -- options O ----------------------------------------------------------------------------
 (O_DT, O_H, O_METHOD, O_RTOL, O_ATOL, O_MU, O_HIPMIN, O_TORSOMAX, O_EXCHANGE, O_PERIOD, O_STEPS,
  O_TEND, O_ARMD, O_TTOL, O_MINSTEP, O_MAXSTEP, O_SENSOR, O_MAXZENO, O_CONTACT_STOP, O_TORSO,
- O_DIRECTION, O_SIZE) = range(22)  # fmt: skip
+ O_DIRECTION, O_ACCEL, O_SIZE) = range(23)  # fmt: skip
 EX_TOUCHDOWN, EX_TIMED, EX_NONE = 0, 1, 2
 RK4, DOPRI5 = 0, 1
 
@@ -594,6 +594,7 @@ def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_
         np.empty(2), np.empty((n + 2, n + 2)), np.empty((4, n + 2)), np.empty((8, 2 * n)),
         np.empty(n), np.empty(n),
     )  # fmt: skip
+    wk = np.empty(2 * n_in + 6 * n + n * n)  # control-law scratch (_laws.workspace_size)
     tau = np.empty(n_in)
     qd = np.empty(n_in)
     dqd = np.empty(n_in)
@@ -620,7 +621,7 @@ def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_
                 dqd[j] = ext[2 * n_in + j]
                 e[j] = ext[3 * n_in + j]
         else:
-            L.control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e)
+            L.control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e, wk)
         for j in range(n_in):
             v = tau[j] + noise_tau[k, j]
             tau[j] = min(max(v, -LIM[j]), LIM[j])

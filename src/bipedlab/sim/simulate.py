@@ -277,6 +277,9 @@ def simulate(
     O[C.O_CONTACT_STOP] = 1.0 if contact == "stop" else 0.0
     O[C.O_TORSO] = n // 2
     O[C.O_DIRECTION] = 1.0
+    # The accelerometer costs one more dynamics evaluation per sample: only for controllers
+    # that read Measurement.ddtheta.
+    O[C.O_ACCEL] = 1.0 if getattr(controller, "needs_acceleration", False) else 0.0
 
     X = np.zeros(C.X_STATE + 3 * n)
     X[C.X_STATE + 2 * n :] = np.nan  # no accelerometer reading before the first sample
