@@ -308,9 +308,12 @@ def simulate(
     capacity = int(min(t_end, 60.0) / dt) + 64 if math.isfinite(t_end) else 4096
     rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
 
+    noisy_meas, noisy_tau = bool(meas_sd.any()), bool(tau_amp.any())
+
     def noise(count):
-        m = rng.standard_normal((count, 2 * n)) * meas_sd
-        tq = (rng.random((count, n_in)) * 2.0 - 1.0) * tau_amp
+        # Drawn per block of samples, in order, from one stream: deterministic for a seed.
+        m = rng.standard_normal((count, 2 * n)) * meas_sd if noisy_meas else np.zeros((count, 2 * n))
+        tq = (rng.random((count, n_in)) * 2.0 - 1.0) * tau_amp if noisy_tau else np.zeros((count, n_in))
         return m, tq
 
     Lg = np.zeros((capacity, C.log_width(n, n_in, n_cs)))
