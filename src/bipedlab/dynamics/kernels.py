@@ -7,6 +7,33 @@ allocate their result and are what the Python layer calls.
 
 The formulas are those derived in :mod:`bipedlab.dynamics.layout` (Tzafestas eq. (5)-(9),
 (13)-(20); Chevallereau eq. (11)-(12)). The same code serves the readable and the fast path.
+
+Performance notes
+-----------------
+The simulator evaluates :func:`state_derivative_into` four times per RK4 substep, so the hot
+entry points are written for speed, with the same arithmetic as the layout's formulas:
+
+* The building blocks (``_trig``, ``_mass_lower``, ``_bias_row``, ``_ldl_solve``, ...) are
+  inlined into the entry points at numba-IR level (``inline="always"``): a call between
+  compiled functions passes each array by value and brackets it with reference-count updates.
+* The entry points that allocate nothing are compiled without reference counting
+  (``_nrt=False``, ``_LEAF``). numba's pruning of reference-count updates gives up on a body
+  whose loops have unknown trip counts, and the atomic updates it leaves in
+  :func:`state_derivative_into` cost more than its arithmetic (without them: 2.3x faster).
+  A leaf cannot allocate: numba refuses to compile one that does. It may be called from any
+  compiled function; it is not inlined into them, which would bring the updates back.
+* The entry points of the hot path (:func:`state_derivative_into`,
+  :func:`state_derivative_trig_into`, :func:`forward_dynamics_into`) branch once on the model
+  size and run a copy of the same code with constant sizes for the catalogue's models
+  (5 links / 4 inputs, 3 links / 3 inputs): LLVM then unrolls every loop and keeps the small
+  matrices' entries in registers (1.5x faster). Other sizes run the generic copy.
+* The factorization is LDL^T, not Cholesky: a pivot costs one division instead of a square
+  root followed by a division, and the chain of pivots is the critical path of the solve.
+* Each angle is read once into a local before ``math.sin`` and ``math.cos``: LLVM then merges
+  the two calls into one libm ``sincos`` (the same results, one argument reduction).
+* ``sx``, ``sy`` (hence ``px``, ``py``, ``r``) are +-1, so products with them are exact: the
+  groupings below give the layout's formulas bit for bit. Only the solve differs from a
+  Cholesky solve, by rounding.
 """
 
 from __future__ import annotations
@@ -19,15 +46,19 @@ from numba import njit
 from .layout import HEADER
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
+#: Building blocks, inlined into their callers.
+_INLINE = dict(_JIT, inline="always")
+#: Entry points that allocate nothing: no reference counting (see "Performance notes").
+_LEAF = dict(_JIT, _nrt=False)
 
 
-@njit(inline="always", **_JIT)
+@njit(**_INLINE)
 def _dims(P):
     """(n links, n inputs) read from the packed array's header."""
     return int(P[0]), int(P[3])
 
 
-@njit(inline="always", **_JIT)
+@njit(**_INLINE)
 def _off(n):
     sx = HEADER
     sy = sx + n
@@ -39,90 +70,210 @@ def _off(n):
     return sx, sy, M, mu, foot, hip, E
 
 
-@njit(**_JIT)
+# -- building blocks (inlined into their callers) ------------------------------------------------
+
+
+@njit(**_INLINE)
+def _trig(theta, s, c, n):
+    """s_i = sin(theta_i), c_i = cos(theta_i) for i < n."""
+    for i in range(n):
+        t = theta[i]  # read once: sin and cos of one value become a single sincos call
+        s[i] = math.sin(t)
+        c[i] = math.cos(t)
+
+
+@njit(**_INLINE)
+def _mass_entry(P, s, c, n, i, j):
+    """D_ij = M_ij px_ij cos(theta_i - r_ij theta_j) for i < j  (Tzafestas eq. (7)).
+
+    Written M_ij (u_i' . u_j') = M_ij (sx_i c_i sx_j c_j + sy_i s_i sy_j s_j), the same number:
+    px (cc + r ss) = px cc + py ss exactly, the factors being +-1.
+    """
+    osx, osy, oM, _, _, _, _ = _off(n)
+    ui_x = P[osx + i] * c[i]
+    ui_y = P[osy + i] * s[i]
+    return P[oM + i * n + j] * (ui_x * (P[osx + j] * c[j]) + ui_y * (P[osy + j] * s[j]))
+
+
+@njit(**_INLINE)
+def _mass_lower(P, s, c, D, n):
+    """The diagonal and the lower triangle of D, all that the factorization reads.
+
+    M is read from its upper triangle only (the layout's M is symmetric to rounding, not bit
+    for bit), so that D is exactly symmetric wherever it is mirrored.
+    """
+    oM = _off(n)[2]
+    for i in range(n):
+        for j in range(i):
+            D[i, j] = _mass_entry(P, s, c, n, j, i)
+        D[i, i] = P[oM + i * n + i]
+
+
+@njit(**_INLINE)
+def _bias_row(P, s, c, v, off, n, i):
+    """(h + G)_i with the rates read from v[off : off + n]  (Tzafestas eq. (8), (9)).
+
+    h_i = sum_j Gamma_ijj dtheta_j^2 with Gamma_ijj = M_ij py_ij sin(theta_i - r_ij theta_j)
+    = M_ij (sy_i s_i sy_j c_j - sx_i c_i sx_j s_j) (exactly, as for D). One row at a time, so
+    the caller receives a number instead of accumulating into memory; the terms are added in
+    the order of a sweep over the pairs (i < j) and give the pairwise sweep's result bit for
+    bit.
+    """
+    osx, osy, oM, omu, _, _, _ = _off(n)
+    ai = P[osx + i] * c[i]
+    bi = P[osy + i] * s[i]
+    acc = -P[1] * P[omu + i] * bi
+    for j in range(n):
+        if j != i:
+            w = v[off + j]
+            m = P[oM + min(i, j) * n + max(i, j)]  # upper triangle, as in _mass_lower
+            acc += m * (bi * (P[osy + j] * c[j]) - ai * (P[osx + j] * s[j])) * w * w
+    return acc
+
+
+@njit(**_INLINE)
+def _force_row(P, tau, n, k, i):
+    """(E tau)_i  (Tzafestas eq. (10))."""
+    oE = _off(n)[6]
+    acc = 0.0
+    for j in range(k):
+        acc += P[oE + i * k + j] * tau[j]
+    return acc
+
+
+@njit(**_INLINE)
+def _ldl_solve(A, b, n):
+    """Factor A = L diag(d) L^T in place and solve A x = b (b becomes x). False if not SPD.
+
+    Reads the diagonal and lower triangle of the n x n block of A. Afterwards the strict
+    lower triangle holds L (unit diagonal implied), the diagonal 1 / d_j and the strict upper
+    triangle the scratch W = L diag(d) (W_ij at A[j, i]). A symmetric matrix is positive
+    definite exactly when every pivot d_j > 0, the test a Cholesky factorization makes.
+
+    The forward substitution runs row by row with the factorization. The pivots are the
+    critical path (d_i needs 1 / d_{i-1}): the update is written d -= (W_ij W_ij) / d_j
+    rather than d -= W_ij L_ij, so one multiply-subtract separates consecutive divisions.
+    """
+    for i in range(n):
+        y = b[i]
+        d = A[i, i]
+        for j in range(i):
+            w = A[i, j]
+            for k in range(j):
+                w -= A[k, i] * A[j, k]  # W_ik L_jk
+            A[j, i] = w
+            lij = w * A[j, j]
+            A[i, j] = lij
+            y -= lij * b[j]
+            d -= (w * w) * A[j, j]
+        if not d > 0.0:  # also catches NaN
+            return False
+        A[i, i] = 1.0 / d
+        b[i] = y
+    _ldl_back(A, b, n)
+    return True
+
+
+@njit(**_INLINE)
+def _ldl_back(L, b, n):
+    """Solve diag(d) L^T x = y in place, the second half of an LDL^T solve.
+
+    The terms are subtracted oldest first: x_{i+1}, computed last, enters last, so each row
+    adds one multiply-subtract to the critical path.
+    """
+    for i in range(n - 1, -1, -1):
+        v = b[i] * L[i, i]
+        for k in range(n - 1, i, -1):
+            v -= L[k, i] * b[k]
+        b[i] = v
+
+
+@njit(**_INLINE)
+def _ldl_resolve(L, b, n):
+    """Solve with a factor left by :func:`_ldl_solve`."""
+    for i in range(n):
+        v = b[i]
+        for k in range(i):
+            v -= L[i, k] * b[k]
+        b[i] = v
+    _ldl_back(L, b, n)
+
+
+@njit(**_INLINE)
+def _accelerations(P, s, c, v, off, tau, D, acc, n, k):
+    """acc = D^-1 (E tau - h - G), rates v[off : off + n], s, c given. False if D is not SPD."""
+    _mass_lower(P, s, c, D, n)
+    for i in range(n):
+        acc[i] = _force_row(P, tau, n, k, i) - _bias_row(P, s, c, v, off, n, i)
+    return _ldl_solve(D, acc, n)
+
+
+# -- entry points ---------------------------------------------------------------------------------
+
+
+@njit(**_LEAF)
 def trig_into(theta, s, c):
     """s_i = sin(theta_i), c_i = cos(theta_i)."""
-    for i in range(theta.shape[0]):
-        s[i] = math.sin(theta[i])
-        c[i] = math.cos(theta[i])
+    _trig(theta, s, c, theta.shape[0])
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def mass_matrix_into(P, s, c, D):
     """D_ij = M_ij px_ij cos(theta_i - r_ij theta_j)  (Tzafestas eq. (7))."""
     n, _ = _dims(P)
-    osx, osy, oM, _, _, _, _ = _off(n)
+    _mass_lower(P, s, c, D, n)
     for i in range(n):
-        D[i, i] = P[oM + i * n + i]
-        for j in range(i + 1, n):
-            px = P[osx + i] * P[osx + j]
-            r = px * P[osy + i] * P[osy + j]
-            v = P[oM + i * n + j] * px * (c[i] * c[j] + r * s[i] * s[j])
-            D[i, j] = v
-            D[j, i] = v
+        for j in range(i):
+            D[j, i] = D[i, j]
 
 
-@njit(inline="always", **_JIT)
-def _bias_at(P, s, c, v, off, out):
-    """h + G with the rates read from v[off : off + n] (no slice is made)."""
-    n, _ = _dims(P)
-    osx, osy, oM, omu, _, _, _ = _off(n)
-    g = P[1]
-    for i in range(n):
-        out[i] = -g * P[omu + i] * P[osy + i] * s[i]
-    for i in range(n):
-        for j in range(i + 1, n):
-            m = P[oM + i * n + j]
-            if m == 0.0:
-                continue
-            py = P[osy + i] * P[osy + j]
-            r = P[osx + i] * P[osx + j] * py
-            # Gamma_ijj = M_ij py sin(theta_i - r theta_j); Gamma_jii with i, j swapped.
-            wi = v[off + i]
-            wj = v[off + j]
-            out[i] += m * py * (s[i] * c[j] - r * c[i] * s[j]) * wj * wj
-            out[j] += m * py * (s[j] * c[i] - r * c[j] * s[i]) * wi * wi
-
-
-@njit(**_JIT)
+@njit(**_LEAF)
 def bias_into(P, s, c, dtheta, out):
     """out = h(theta, dtheta) + G(theta)  (Tzafestas eq. (6), (8), (9))."""
-    _bias_at(P, s, c, dtheta, 0, out)
-
-
-@njit(**_JIT)
-def state_derivative_trig_into(P, x, s, c, tau, dx, D, acc):
-    """dx = (dtheta, theta_ddot) for x = (theta, dtheta), given s, c of theta.
-
-    The simulator's hot path: no slices, no allocation. False if D is not SPD.
-    """
-    n, k = _dims(P)
-    oE = _off(n)[6]
-    mass_matrix_into(P, s, c, D)
-    _bias_at(P, s, c, x, n, acc)
+    n, _ = _dims(P)
     for i in range(n):
-        v = 0.0
-        for j in range(k):
-            v += P[oE + i * k + j] * tau[j]
-        acc[i] = v - acc[i]
-    ok = cholesky_solve_into(D, acc, n)
+        out[i] = _bias_row(P, s, c, dtheta, 0, n, i)
+
+
+@njit(**_INLINE)
+def _state_derivative(P, x, s, c, tau, dx, D, acc, n, k):
+    """dx = (dtheta, theta_ddot) for x = (theta, dtheta), s, c of theta given."""
+    ok = _accelerations(P, s, c, x, n, tau, D, acc, n, k)
     for i in range(n):
         dx[i] = x[n + i]
         dx[n + i] = acc[i]
     return ok
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
+def state_derivative_trig_into(P, x, s, c, tau, dx, D, acc):
+    """dx = (dtheta, theta_ddot) for x = (theta, dtheta), given s, c of theta.
+
+    The simulator's hot path: no slices, no allocation. False if D is not SPD.
+    """
+    n, k = _dims(P)
+    if n == 5 and k == 4:  # constant sizes for the catalogue's models (see the module notes)
+        return _state_derivative(P, x, s, c, tau, dx, D, acc, 5, 4)
+    if n == 3 and k == 3:
+        return _state_derivative(P, x, s, c, tau, dx, D, acc, 3, 3)
+    return _state_derivative(P, x, s, c, tau, dx, D, acc, n, k)
+
+
+@njit(**_LEAF)
 def state_derivative_into(P, x, tau, dx, s, c, D, acc):
-    """As :func:`state_derivative_trig_into`, computing the sines and cosines."""
-    n, _ = _dims(P)
-    for i in range(n):
-        s[i] = math.sin(x[i])
-        c[i] = math.cos(x[i])
-    return state_derivative_trig_into(P, x, s, c, tau, dx, D, acc)
+    """As :func:`state_derivative_trig_into`, computing the sines and cosines into s, c."""
+    n, k = _dims(P)
+    if n == 5 and k == 4:  # constant sizes for the catalogue's models (see the module notes)
+        _trig(x, s, c, 5)
+        return _state_derivative(P, x, s, c, tau, dx, D, acc, 5, 4)
+    if n == 3 and k == 3:
+        _trig(x, s, c, 3)
+        return _state_derivative(P, x, s, c, tau, dx, D, acc, 3, 3)
+    _trig(x, s, c, n)
+    return _state_derivative(P, x, s, c, tau, dx, D, acc, n, k)
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def gravity_into(P, s, out):
     """G_j = -g mu_j sy_j sin(theta_j)  (Tzafestas eq. (9))."""
     n, _ = _dims(P)
@@ -131,7 +282,7 @@ def gravity_into(P, s, out):
         out[i] = -P[1] * P[omu + i] * P[osy + i] * s[i]
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def coriolis_into(P, s, c, dtheta, C):
     """C_ij = Gamma_ijj dtheta_j, so that C dtheta = h and D_dot - 2C is skew."""
     n, _ = _dims(P)
@@ -146,87 +297,57 @@ def coriolis_into(P, s, c, dtheta, C):
             C[j, i] = m * py * (s[j] * c[i] - r * c[j] * s[i]) * dtheta[i]
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def generalized_force_into(P, tau, out):
     """T_theta = E tau  (Tzafestas eq. (10))."""
     n, k = _dims(P)
-    oE = _off(n)[6]
     for i in range(n):
-        acc = 0.0
-        for j in range(k):
-            acc += P[oE + i * k + j] * tau[j]
-        out[i] = acc
+        out[i] = _force_row(P, tau, n, k, i)
 
 
-@njit(**_JIT)
-def cholesky_solve_into(A, b, n):
+@njit(**_LEAF)
+def ldl_solve_into(A, b, n):
     """Solve A x = b in place for SPD A (n x n block); b becomes x. False if not SPD.
 
-    A is overwritten with its Cholesky factor L, whose diagonal holds 1 / L_jj (one
-    division per pivot instead of one per entry). Written out because for n <= 7 the loop
-    is several times faster than a LAPACK call and allocates nothing.
+    A is overwritten with its LDL^T factor (see :func:`_ldl_solve`: the diagonal holds 1 / d_j,
+    one division per pivot). Written out because for n <= 7 the loop is several times faster
+    than a LAPACK call and allocates nothing.
     """
-    for j in range(n):
-        d = A[j, j]
-        for k in range(j):
-            d -= A[j, k] * A[j, k]
-        if not d > 0.0:  # also catches NaN
-            return False
-        r = 1.0 / math.sqrt(d)
-        A[j, j] = r
-        for i in range(j + 1, n):
-            v = A[i, j]
-            for k in range(j):
-                v -= A[i, k] * A[j, k]
-            A[i, j] = v * r
-    cholesky_resolve_into(A, b, n)
-    return True
+    return _ldl_solve(A, b, n)
 
 
-@njit(**_JIT)
-def cholesky_resolve_into(L, b, n):
-    """Solve with a factor from :func:`cholesky_solve_into` (reciprocal diagonal)."""
-    for i in range(n):
-        v = b[i]
-        for k in range(i):
-            v -= L[i, k] * b[k]
-        b[i] = v * L[i, i]
-    for i in range(n - 1, -1, -1):
-        v = b[i]
-        for k in range(i + 1, n):
-            v -= L[k, i] * b[k]
-        b[i] = v * L[i, i]
+@njit(**_LEAF)
+def ldl_resolve_into(L, b, n):
+    """Solve with a factor from :func:`ldl_solve_into`."""
+    _ldl_resolve(L, b, n)
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def forward_dynamics_into(P, theta, dtheta, tau, out, s, c, D):
     """theta_ddot = D^-1 (E tau - h - G) (Tzafestas eq. (11)); workspace s, c, D.
 
     Returns False when D is not positive definite (singular mass matrix or NaN state).
     """
     n, k = _dims(P)
-    trig_into(theta, s, c)
-    mass_matrix_into(P, s, c, D)
-    bias_into(P, s, c, dtheta, out)
-    oE = _off(n)[6]
-    for i in range(n):
-        acc = 0.0
-        for j in range(k):
-            acc += P[oE + i * k + j] * tau[j]
-        out[i] = acc - out[i]
-    return cholesky_solve_into(D, out, n)
+    if n == 5 and k == 4:  # constant sizes for the catalogue's models (see the module notes)
+        _trig(theta, s, c, 5)
+        return _accelerations(P, s, c, dtheta, 0, tau, D, out, 5, 4)
+    if n == 3 and k == 3:
+        _trig(theta, s, c, 3)
+        return _accelerations(P, s, c, dtheta, 0, tau, D, out, 3, 3)
+    _trig(theta, s, c, n)
+    return _accelerations(P, s, c, dtheta, 0, tau, D, out, n, k)
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def forward_dynamics_generalized_into(P, theta, dtheta, force, out, s, c, D):
     """theta_ddot = D^-1 (T_theta - h - G) for generalized forces T_theta."""
     n, _ = _dims(P)
-    trig_into(theta, s, c)
-    mass_matrix_into(P, s, c, D)
-    bias_into(P, s, c, dtheta, out)
+    _trig(theta, s, c, n)
+    _mass_lower(P, s, c, D, n)
     for i in range(n):
-        out[i] = force[i] - out[i]
-    return cholesky_solve_into(D, out, n)
+        out[i] = force[i] - _bias_row(P, s, c, dtheta, 0, n, i)
+    return _ldl_solve(D, out, n)
 
 
 @njit(**_JIT)
@@ -242,7 +363,7 @@ def forward_dynamics(P, theta, dtheta, tau):
     return out
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def point_into(P, row_offset, s, c, dtheta, pos, vel):
     """Position and velocity of the point whose A-row starts at ``P[row_offset]``."""
     n, _ = _dims(P)
@@ -265,19 +386,23 @@ def swing_foot(P, theta, dtheta):
     n, _ = _dims(P)
     s = np.empty(n)
     c = np.empty(n)
-    trig_into(theta, s, c)
+    _trig(theta, s, c, n)
     pos = np.empty(2)
     vel = np.empty(2)
     point_into(P, _off(n)[4], s, c, dtheta, pos, vel)
     return pos, vel
 
 
-@njit(**_JIT)
-def flight_mass_matrix_into(P, s, c, Da):
-    """D_a of the biped in the air, coordinates (theta, x_b, y_b) (Tzafestas eq. (15))."""
-    n, _ = _dims(P)
-    osx, osy, _, omu, _, _, _ = _off(n)
-    mass_matrix_into(P, s, c, Da)
+@njit(**_INLINE)
+def _flight_mass_matrix(P, s, c, Da, n):
+    """D_a (Tzafestas eq. (15)), written in full."""
+    osx, osy, oM, omu, _, _, _ = _off(n)
+    for i in range(n):
+        for j in range(i):
+            v = _mass_entry(P, s, c, n, j, i)
+            Da[i, j] = v
+            Da[j, i] = v
+        Da[i, i] = P[oM + i * n + i]
     for i in range(n):
         Da[i, n] = P[omu + i] * P[osx + i] * c[i]
         Da[i, n + 1] = -P[omu + i] * P[osy + i] * s[i]
@@ -289,15 +414,22 @@ def flight_mass_matrix_into(P, s, c, Da):
     Da[n + 1, n] = 0.0
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
+def flight_mass_matrix_into(P, s, c, Da):
+    """D_a of the biped in the air, coordinates (theta, x_b, y_b) (Tzafestas eq. (15))."""
+    n, _ = _dims(P)
+    _flight_mass_matrix(P, s, c, Da, n)
+
+
+@njit(**_LEAF)
 def flight_bias_into(P, s, c, dtheta, out):
     """h_a + G_a of the biped in the air (Tzafestas eq. (14), (17))."""
     n, _ = _dims(P)
     osx, osy, _, omu, _, _, _ = _off(n)
-    bias_into(P, s, c, dtheta, out)
     hx = 0.0
     hy = 0.0
     for i in range(n):
+        out[i] = _bias_row(P, s, c, dtheta, 0, n, i)
         w = P[omu + i] * dtheta[i] * dtheta[i]
         hx -= w * P[osx + i] * s[i]
         hy -= w * P[osy + i] * c[i]
@@ -305,7 +437,7 @@ def flight_bias_into(P, s, c, dtheta, out):
     out[n + 1] = hy + P[2] * P[1]
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def impact_into(P, theta, dtheta, dtheta_plus, impulse, base_velocity, s, c, Da, X):
     """Rigid, inelastic impact of the swing foot (Tzafestas eq. (18)-(20), App. 4).
 
@@ -317,8 +449,8 @@ def impact_into(P, theta, dtheta, dtheta_plus, impulse, base_velocity, s, c, Da,
     n, _ = _dims(P)
     osx, osy, _, _, ofoot, _, _ = _off(n)
     NA = n + 2
-    trig_into(theta, s, c)
-    flight_mass_matrix_into(P, s, c, Da)
+    _trig(theta, s, c, n)
+    _flight_mass_matrix(P, s, c, Da, n)
     # Rows 0, 1 of X: the columns of J_a^T (Tzafestas eq. (19)); rows 2, 3: D_a^-1 J_a^T.
     ve0 = 0.0
     ve1 = 0.0
@@ -335,10 +467,12 @@ def impact_into(P, theta, dtheta, dtheta_plus, impulse, base_velocity, s, c, Da,
     for i in range(NA):
         X[2, i] = X[0, i]
         X[3, i] = X[1, i]
-    if not cholesky_solve_into(Da, X[2], NA):
+    x2 = X[2]
+    if not _ldl_solve(Da, x2, NA):
         return False
-    # Da now holds its Cholesky factor: solve again for the second column.
-    cholesky_resolve_into(Da, X[3], NA)
+    # Da now holds its LDL^T factor: solve again for the second column.
+    x3 = X[3]
+    _ldl_resolve(Da, x3, NA)
     # Lambda = J_a D_a^-1 J_a^T (2 x 2, symmetric), F = -Lambda^-1 v_e.
     l00 = 0.0
     l01 = 0.0
@@ -373,10 +507,9 @@ def impact(P, theta, dtheta):
     return dtp, imp, vb, ok
 
 
-@njit(**_JIT)
-def ground_reaction_into(P, s, c, dtheta, ddtheta, out):
-    """Stance-foot reaction R = m (a_G + g e_y) (Chevallereau eq. (11)-(12))."""
-    n, _ = _dims(P)
+@njit(**_INLINE)
+def _ground_reaction(P, s, c, dtheta, ddtheta, out, n):
+    """R = m (a_G + g e_y) (Chevallereau eq. (11)-(12))."""
     osx, osy, _, omu, _, _, _ = _off(n)
     rx = 0.0
     ry = 0.0
@@ -389,7 +522,14 @@ def ground_reaction_into(P, s, c, dtheta, ddtheta, out):
     out[1] = ry + P[2] * P[1]
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
+def ground_reaction_into(P, s, c, dtheta, ddtheta, out):
+    """Stance-foot reaction R = m (a_G + g e_y) (Chevallereau eq. (11)-(12))."""
+    n, _ = _dims(P)
+    _ground_reaction(P, s, c, dtheta, ddtheta, out, n)
+
+
+@njit(**_LEAF)
 def regressor_into(P, cols, s, c, dtheta, ddtheta, Y):
     """Y(theta, dtheta, ddtheta) with Y p = D ddtheta + h + G (Yang eq. (2), (9)).
 
@@ -428,16 +568,26 @@ def regressor_into(P, cols, s, c, dtheta, ddtheta, Y):
 # -- batched evaluation -------------------------------------------------------------------
 
 
+@njit(**_LEAF)
+def _forward_dynamics_rows(P, theta, dtheta, tau, out, s, c, D):
+    for k in range(theta.shape[0]):
+        if not forward_dynamics_into(P, theta[k], dtheta[k], tau[k], out[k], s, c, D):
+            out[k, :] = np.nan
+
+
 @njit(**_JIT)
 def forward_dynamics_batch(P, theta, dtheta, tau, out):
     """Row-wise forward dynamics for N states; rows with a singular D become NaN."""
-    N = theta.shape[0]
     n, _ = _dims(P)
-    s = np.empty(n)
-    c = np.empty(n)
-    D = np.empty((n, n))
-    for k in range(N):
-        if not forward_dynamics_into(P, theta[k], dtheta[k], tau[k], out[k], s, c, D):
+    _forward_dynamics_rows(P, theta, dtheta, tau, out, np.empty(n), np.empty(n), np.empty((n, n)))
+
+
+@njit(**_LEAF)
+def _ground_reaction_rows(P, theta, dtheta, tau, out, s, c, D, acc):
+    for k in range(theta.shape[0]):
+        if forward_dynamics_into(P, theta[k], dtheta[k], tau[k], acc, s, c, D):
+            ground_reaction_into(P, s, c, dtheta[k], acc, out[k])  # s, c hold theta[k]'s
+        else:
             out[k, :] = np.nan
 
 
@@ -445,16 +595,7 @@ def forward_dynamics_batch(P, theta, dtheta, tau, out):
 def ground_reaction_batch(P, theta, dtheta, tau, out):
     """Stance-foot reaction for N states under joint torques (rows of NaN if singular)."""
     n, _ = _dims(P)
-    s = np.empty(n)
-    c = np.empty(n)
-    D = np.empty((n, n))
-    acc = np.empty(n)
-    for k in range(theta.shape[0]):
-        if forward_dynamics_into(P, theta[k], dtheta[k], tau[k], acc, s, c, D):
-            trig_into(theta[k], s, c)
-            ground_reaction_into(P, s, c, dtheta[k], acc, out[k])
-        else:
-            out[k, :] = np.nan
+    _ground_reaction_rows(P, theta, dtheta, tau, out, np.empty(n), np.empty(n), np.empty((n, n)), np.empty(n))
 
 
 @njit(**_JIT)
@@ -494,21 +635,21 @@ def impact_batch(P, theta, dtheta, dtheta_plus, impulse, base_velocity):
             base_velocity[k, :] = np.nan
 
 
-@njit(inline="always", **_JIT)
+@njit(**_INLINE)
 def relative_map_offset(P):
     """Offset of R (q = R theta, row-major n x n) in the packed array."""
     n, k = _dims(P)
     return _off(n)[6] + n * k
 
 
-@njit(inline="always", **_JIT)
+@njit(**_INLINE)
 def watched_offset(P):
     """Offset of the watched-point block: count, then rows of A."""
     n, _ = _dims(P)
     return relative_map_offset(P) + n * n
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def relative_into(P, theta, q):
     """q = R theta: joint coordinates, ground joint first (Tzafestas eq. (A7))."""
     n, _ = _dims(P)
