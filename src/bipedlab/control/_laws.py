@@ -22,6 +22,8 @@ PASSIVE, PD, COMPUTED_TORQUE, EXTERNAL = 0, 1, 2, 3
 M_T, M_TSTEP, M_STEP, M_STANCE, M_AHEAD, M_FOOTX, M_FOOTY, M_THETA = range(8)
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
+#: The laws allocate nothing (scratch comes from the caller): no reference counting.
+_LEAF = dict(_JIT, _nrt=False)
 
 
 def workspace_size(n: int, n_in: int) -> int:
@@ -29,7 +31,7 @@ def workspace_size(n: int, n_in: int) -> int:
     return 2 * n_in + 6 * n + n * n
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def tracking_errors(cp, rp, meas, n, qd, dqd, ddqd, e, de):
     """Reference of the tracked joints and the errors e = q - q_d, de = dq - dq_d.
 
@@ -44,7 +46,7 @@ def tracking_errors(cp, rp, meas, n, qd, dqd, ddqd, e, de):
         de[j] = meas[q0 + n + idx] - dqd[j]
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e, wk):
     """tau for one sample; also writes the reference q_d, dq_d and the error e.
 
@@ -74,7 +76,7 @@ def control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e, wk):
         computed_torque(cp, cs, meas, n, ddqd, e, de, tau, wk[2 * n_in :])
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def computed_torque(cp, cs, meas, n, ddqd, e, de, tau, wk):
     """Computed torque with the estimated model (Tzafestas eq. (22), (24), (60a)-(60b)).
 
@@ -147,7 +149,7 @@ def computed_torque(cp, cs, meas, n, ddqd, e, de, tau, wk):
         tau[j] = v
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def control_on_impact(kind, cp, cs):
     """Told of every support exchange; the built-in laws keep no state across it."""
     return

@@ -170,9 +170,12 @@ def as_reference(ref, n_joints: int) -> StepReference:
     return ref
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def reference_eval(rp, t, step, q, dq, ddq):
-    """q_d, dq_d, ddq_d of a packed StepReference at time t since the step began."""
+    """q_d, dq_d, ddq_d of a packed StepReference at time t since the step began.
+
+    Allocation-free (compiled without reference counting); the piece is found by bisection.
+    """
     n_tables = int(rp[0])
     nj = int(rp[1])
     deg = int(rp[2])
@@ -181,23 +184,29 @@ def reference_eval(rp, t, step, q, dq, ddq):
     k = step if step < n_tables else n_tables - 1
     base = 4 + k * stride
     m = int(rp[base])
-    knots = rp[base + 1 : base + 2 + m]
+    kn = base + 1  # knots at rp[kn : kn + m + 1]
     coef = base + 2 + mp
     # Outside [knots[0], knots[m]] the end values are held with zero rates; on the closed
     # interval the polynomial's own derivatives apply (so a step starts with its rates).
-    hold_end = t > knots[m]
-    hold_start = t < knots[0]
+    hold_end = t > rp[kn + m]
+    hold_start = t < rp[kn]
     if hold_end:
         i = m - 1
-        tau = knots[m] - knots[m - 1]
+        tau = rp[kn + m] - rp[kn + m - 1]
     elif hold_start:
         i = 0
         tau = 0.0
     else:
-        i = 0
-        while i < m - 1 and t >= knots[i + 1]:
-            i += 1
-        tau = t - knots[i]
+        lo = 0
+        hi = m - 1
+        while lo < hi:  # largest i with knots[i] <= t
+            mid = (lo + hi + 1) // 2
+            if rp[kn + mid] <= t:
+                lo = mid
+            else:
+                hi = mid - 1
+        i = lo
+        tau = t - rp[kn + i]
     held = hold_end or hold_start
     for j in range(nj):
         off = coef + (i * nj + j) * (deg + 1)

@@ -33,6 +33,8 @@ from ..dynamics import kernels as K
 from ..terrain import riser_near, terrain_height
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
+#: Allocation-free functions: compiled without reference counting (see dynamics/kernels.py).
+_LEAF = dict(_JIT, _nrt=False)
 
 # -- status codes (see result.Status) -----------------------------------------------------
 RUNNING, DONE_STEPS, DONE_DURATION, FELL, SLIPPED, LIFTOFF = 0, 1, 2, 3, 4, 5
@@ -92,7 +94,7 @@ _E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 52
 # -- integrators --------------------------------------------------------------------------
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def rk4_step(P, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
     """Classical RK4 over [t, t+h] with tau held; s0, c0 hold sin, cos of x's angles.
 
@@ -115,7 +117,7 @@ def rk4_step(P, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
     return ok
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def dopri_step(P, x, tau, h, n, rtol, atol, xout, W, s, c, D, acc):
     """One Dormand-Prince 5(4) step; returns (ok, error norm). W holds 8 rows of scratch."""
     m = 2 * n
@@ -141,7 +143,7 @@ def dopri_step(P, x, tau, h, n, rtol, atol, xout, W, s, c, D, acc):
     return ok, math.sqrt(err / m)
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def _step(P, O, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
     """One substep of the configured method, used both to advance and to locate events."""
     if int(O[O_METHOD]) == RK4:
@@ -153,14 +155,14 @@ def _step(P, O, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
 # -- geometry -----------------------------------------------------------------------------
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def _trig(x, n, s, c):
     for i in range(n):
         s[i] = math.sin(x[i])
         c[i] = math.cos(x[i])
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def _swing_foot(P, x, n, pos, vel, s, c):
     """Swing-foot position and velocity relative to the stance foot; s, c of x given."""
     osx, osy, _, _, ofoot, _, _ = K._off(n)
@@ -176,7 +178,7 @@ def _swing_foot(P, x, n, pos, vel, s, c):
         vel[1] -= a * P[osy + j] * s[j] * x[n + j]
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def _guard(P, T, X, x, n, pos, vel, s, c):
     """Swing-foot height above the terrain below it; s, c of x given."""
     _swing_foot(P, x, n, pos, vel, s, c)
@@ -186,7 +188,7 @@ def _guard(P, T, X, x, n, pos, vel, s, c):
 # -- event log ----------------------------------------------------------------------------
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def _event(X, Ev, kind, t, value):
     i = int(X[X_NEV])
     if i < Ev.shape[0]:
@@ -199,7 +201,7 @@ def _event(X, Ev, kind, t, value):
     return i
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def _episode(X, Ev, slot, kind, violated, t, value):
     """One event per contiguous violation: start time, worst (lowest) value, end time."""
     if violated:
@@ -213,7 +215,7 @@ def _episode(X, Ev, slot, kind, violated, t, value):
         X[slot] = -1.0
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def _terminate(X, Ev, status, kind, value):
     X[X_STATUS] = status
     _event(X, Ev, kind, X[X_T], value)
@@ -222,17 +224,19 @@ def _terminate(X, Ev, status, kind, value):
 # -- support exchange -----------------------------------------------------------------------
 
 
-@njit(**_JIT)
-def _exchange(Ps, T, RL, O, X, Ev, Im, n, timed, s, c, Da, Xw, pos, vel):
-    """Impact map, admissibility record, relabelling, new stance foot (Tzafestas §2.4)."""
+@njit(**_LEAF)
+def _exchange(Ps, T, RL, O, X, Ev, Im, n, timed, s, c, Da, Xw, pos, vel, buf, dtp, imp, vb):
+    """Impact map, admissibility record, relabelling, new stance foot (Tzafestas §2.4).
+
+    ``buf`` (2n), ``dtp`` (n), ``imp``, ``vb`` (2) are scratch: nothing is allocated.
+    """
     stance = int(X[X_STANCE])
     P = Ps[stance]
     x = X[X_STATE : X_STATE + 2 * n]
-    th = x[:n].copy()
-    dth = x[n:].copy()
-    dtp = np.empty(n)
-    imp = np.empty(2)
-    vb = np.empty(2)
+    for k in range(2 * n):
+        buf[k] = x[k]
+    th = buf[:n]
+    dth = buf[n:]
     if not K.impact_into(P, th, dth, dtp, imp, vb, s, c, Da, Xw):
         _terminate(X, Ev, SINGULAR, EV_SINGULAR, 0.0)
         return
@@ -317,7 +321,7 @@ def _exchange(Ps, T, RL, O, X, Ev, Im, n, timed, s, c, Da, Xw, pos, vel):
 # -- monitors -----------------------------------------------------------------------------
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def _monitor_contact(P, O, X, Ev, x, acc0, n, s, c, R):
     """Ground reaction upward and inside the friction cone (Chevallereau eq. (11)-(13)).
 
@@ -340,7 +344,7 @@ def _monitor_contact(P, O, X, Ev, x, acc0, n, s, c, R):
             X[X_STATUS] = SLIPPED
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def _monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel):
     """After each accepted substep: arming, penetration, scuffing, falls, stalls (s, c of x)."""
     t = X[X_T]
@@ -389,7 +393,7 @@ def _monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel):
 # -- advancing one control period -------------------------------------------------------------
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def _finite(x):
     for v in x:
         if not math.isfinite(v):
@@ -397,10 +401,10 @@ def _finite(x):
     return True
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
     """Advance the plant from X[X_T] to t_target with tau held; stop early at an exchange."""
-    s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1 = ws
+    s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1, buf, dtp, imp, vb = ws
     x = X[X_STATE : X_STATE + 2 * n]
     mode = int(O[O_EXCHANGE])
     method = int(O[O_METHOD])
@@ -493,7 +497,7 @@ def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
                     # The height jumped: the foot ran into a stair riser, not onto a tread.
                     _terminate(X, Ev, TRIPPED, EV_TRIP, gb)
                     return TERMINATED
-                _exchange(Ps, T, RL, O, X, Ev, Im, n, False, s, c, Da, Xw, pos, vel)
+                _exchange(Ps, T, RL, O, X, Ev, Im, n, False, s, c, Da, Xw, pos, vel, buf, dtp, imp, vb)
                 return IMPACT if X[X_STATUS] == RUNNING else TERMINATED
         for i in range(2 * n):
             x[i] = xnew[i]
@@ -503,7 +507,7 @@ def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
         X[X_T] = t + h
         if timed_hit:
             X[X_T] = X[X_TSTEP] + O[O_PERIOD]
-            _exchange(Ps, T, RL, O, X, Ev, Im, n, True, s, c, Da, Xw, pos, vel)
+            _exchange(Ps, T, RL, O, X, Ev, Im, n, True, s, c, Da, Xw, pos, vel, buf, dtp, imp, vb)
             return IMPACT if X[X_STATUS] == RUNNING else TERMINATED
         _monitor_state(P, T, O, X, Ev, x, n, s0, c0, pos, vel)
         if X[X_STATUS] != RUNNING:
@@ -513,7 +517,7 @@ def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
 # -- the driver ---------------------------------------------------------------------------
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def _measure(Ps, T, O, X, meas, noise, n):
     P = Ps[int(X[X_STANCE])]
     meas[L.M_T] = X[X_T]
@@ -532,7 +536,7 @@ def _measure(Ps, T, O, X, meas, noise, n):
         meas[L.M_THETA + 4 * n + i] = X[X_STATE + 2 * n + i]
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs):
     """One row per sample; the ground reaction columns are filled after the run."""
     i = int(X[X_NLOG])
@@ -557,7 +561,7 @@ def _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs):
     X[X_NLOG] = i + 1
 
 
-@njit(**_JIT)
+@njit(**_LEAF)
 def _accelerometer(Ps, X, tau, n, s, c, D, acc):
     """Link accelerations right after this sample's torques are applied.
 
@@ -592,7 +596,7 @@ def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_
     ws = (
         s, c, D, acc, np.empty(n), np.empty(n), np.empty(2 * n), np.empty(2 * n), np.empty(2),
         np.empty(2), np.empty((n + 2, n + 2)), np.empty((4, n + 2)), np.empty((8, 2 * n)),
-        np.empty(n), np.empty(n),
+        np.empty(n), np.empty(n), np.empty(2 * n), np.empty(n), np.empty(2), np.empty(2),
     )  # fmt: skip
     wk = np.empty(2 * n_in + 6 * n + n * n)  # control-law scratch (_laws.workspace_size)
     tau = np.empty(n_in)
