@@ -1,3 +1,2 @@
-"""Importing this module registers every study."""
-
-from . import yang  # noqa: F401
+"""Importing this module registers every study (none is complete yet: the reproductions of
+Tzafestas, Chevallereau and Yang are open issues)."""
