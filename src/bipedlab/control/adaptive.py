@@ -1,5 +1,8 @@
-"""Adaptive control: inverse dynamics with parameter adaptation (Yang §II, §IV.1), and
-Slotine–Li passivity-based adaptive control for comparison.
+"""Adaptive control: inverse dynamics with parameter adaptation (Yang §II, §IV.1).
+
+In progress (the Yang study is an open issue; see ``docs/yang-notes.md``): the law, the
+Lyapunov matrix, projection and the dead zone are implemented and unit-tested; Slotine–Li
+passivity-based adaptation, for the comparison the paper's conclusion invites, is not yet.
 
 Both act in the link angles theta (Yang's eq. (1) is written in theta with the generalized
 forces T_theta), estimate the parameters p of the linear parameterisation
