@@ -81,6 +81,17 @@ class Passive(CompiledController):
         super().__init__(structure, None, 0.0, 0.0)
 
 
+def resolve_gains(who: str, kp, kd, bandwidth):
+    """(kp, kd) from explicit gains or from a bandwidth lambda (Tzafestas eq. (26))."""
+    if bandwidth is not None:
+        if kp is not None or kd is not None:
+            raise ValueError("give either bandwidth or kp/kd, not both")
+        return bandwidth_gains(bandwidth)
+    if kp is None or kd is None:
+        raise ValueError(f"{who} needs kp and kd, or bandwidth")
+    return kp, kd
+
+
 def bandwidth_gains(lam: float):
     """K_D = 2 lambda, K_P = lambda^2: critically damped with bandwidth lambda (Tzafestas eq. (26))."""
     lam = check.positive("lambda", lam)

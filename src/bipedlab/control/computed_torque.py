@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _laws as L
-from ._builtin import CompiledController, bandwidth_gains
+from ._builtin import CompiledController, resolve_gains
 
 
 class ComputedTorque(CompiledController):
@@ -35,12 +35,7 @@ class ComputedTorque(CompiledController):
     internal_names = ("q0_ddot_command",)
 
     def __init__(self, estimate, reference, kp=None, kd=None, *, bandwidth=None):
-        if bandwidth is not None:
-            if kp is not None or kd is not None:
-                raise ValueError("give either bandwidth or kp/kd, not both")
-            kp, kd = bandwidth_gains(bandwidth)
-        if kp is None or kd is None:
-            raise ValueError("ComputedTorque needs kp and kd, or bandwidth")
+        kp, kd = resolve_gains("ComputedTorque", kp, kd, bandwidth)
         unact = [j for j, jt in enumerate(estimate.joints) if not jt.actuated]
         if unact not in ([], [0]):
             raise ValueError(

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from . import _laws as L
-from ._builtin import CompiledController, bandwidth_gains
+from ._builtin import CompiledController, resolve_gains
 
 
 class JointPD(CompiledController):
@@ -30,10 +30,5 @@ class JointPD(CompiledController):
     kind = L.PD
 
     def __init__(self, structure, reference, kp=None, kd=None, *, bandwidth=None):
-        if bandwidth is not None:
-            if kp is not None or kd is not None:
-                raise ValueError("give either bandwidth or kp/kd, not both")
-            kp, kd = bandwidth_gains(bandwidth)
-        if kp is None or kd is None:
-            raise ValueError("JointPD needs kp and kd, or bandwidth")
+        kp, kd = resolve_gains("JointPD", kp, kd, bandwidth)
         super().__init__(structure, reference, kp, kd)

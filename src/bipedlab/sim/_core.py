@@ -165,17 +165,7 @@ def _trig(x, n, s, c):
 @njit(**_LEAF)
 def _swing_foot(P, x, n, pos, vel, s, c):
     """Swing-foot position and velocity relative to the stance foot; s, c of x given."""
-    osx, osy, _, _, ofoot, _, _ = K._off(n)
-    pos[0] = 0.0
-    pos[1] = 0.0
-    vel[0] = 0.0
-    vel[1] = 0.0
-    for j in range(n):
-        a = P[ofoot + j]
-        pos[0] += a * P[osx + j] * s[j]
-        pos[1] += a * P[osy + j] * c[j]
-        vel[0] += a * P[osx + j] * c[j] * x[n + j]
-        vel[1] -= a * P[osy + j] * s[j] * x[n + j]
+    K.point_into(P, K._off(n)[4], s, c, x[n:], pos, vel)
 
 
 @njit(**_LEAF)
