@@ -45,7 +45,7 @@ EV_TOUCHDOWN, EV_EXCHANGE, EV_SLIP, EV_LIFTOFF, EV_PENETRATION, EV_SCUFF = 1, 2,
 EV_INADMISSIBLE, EV_FALL, EV_TRIP, EV_NONFINITE, EV_SINGULAR, EV_ZENO, EV_STALL = 7, 8, 9, 10, 11, 12, 13
 
 # -- driver return codes ------------------------------------------------------------------
-DONE, NEED_TAU, BUFFER_FULL = 0, 1, 2
+DONE, NEED_TAU, BUFFER_FULL, BAD_SCRATCH = 0, 1, 2, 3
 REACHED, IMPACT, TERMINATED = 0, 1, 2
 
 # -- options O ----------------------------------------------------------------------------
@@ -569,30 +569,60 @@ def _accelerometer(Ps, X, tau, n, s, c, D, acc):
             X[o + i] = np.nan
 
 
-@njit(**_JIT)
-def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas):
+def scratch_size(n: int, n_in: int) -> int:
+    """Floats of scratch :func:`drive` carves its workspaces from."""
+    return 36 * n + 2 * n * n + (n + 2) * (n + 2) + 4 * (n + 2) + 8 + 6 * n_in
+
+
+@njit(**_LEAF)
+def _carve(buf, start, count):
+    return buf[start : start + count], start + count
+
+
+@njit(**_LEAF)
+def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas, scratch):
     """Run samples until the run ends (DONE), a Python controller is needed (NEED_TAU) or a
     buffer is full (BUFFER_FULL).
 
     ``ext`` carries a Python controller's output: [tau (n_in), q_d, dq_d, e (n_in each)].
+    ``scratch`` (:func:`scratch_size` floats) holds every workspace, so the whole loop runs
+    without allocation or reference counting.
     """
     n = int(Ps[0, 0])
     n_in = int(Ps[0, 3])
     n_cs = cs.shape[0]
-    s = np.empty(n)
-    c = np.empty(n)
-    D = np.empty((n, n))
-    acc = np.empty(n)
-    ws = (
-        s, c, D, acc, np.empty(n), np.empty(n), np.empty(2 * n), np.empty(2 * n), np.empty(2),
-        np.empty(2), np.empty((n + 2, n + 2)), np.empty((4, n + 2)), np.empty((8, 2 * n)),
-        np.empty(n), np.empty(n), np.empty(2 * n), np.empty(n), np.empty(2), np.empty(2),
-    )  # fmt: skip
-    wk = np.empty(2 * n_in + 6 * n + n * n)  # control-law scratch (_laws.workspace_size)
-    tau = np.empty(n_in)
-    qd = np.empty(n_in)
-    dqd = np.empty(n_in)
-    e = np.empty(n_in)
+    if scratch.shape[0] < 36 * n + 2 * n * n + (n + 2) * (n + 2) + 4 * (n + 2) + 8 + 6 * n_in:
+        return BAD_SCRATCH  # no bounds checks below: refuse rather than overrun
+    o = 0
+    s, o = _carve(scratch, o, n)
+    c, o = _carve(scratch, o, n)
+    flatD, o = _carve(scratch, o, n * n)
+    D = flatD.reshape((n, n))
+    acc, o = _carve(scratch, o, n)
+    s0, o = _carve(scratch, o, n)
+    c0, o = _carve(scratch, o, n)
+    xnew, o = _carve(scratch, o, 2 * n)
+    xtry, o = _carve(scratch, o, 2 * n)
+    pos, o = _carve(scratch, o, 2)
+    vel, o = _carve(scratch, o, 2)
+    flatDa, o = _carve(scratch, o, (n + 2) * (n + 2))
+    Da = flatDa.reshape((n + 2, n + 2))
+    flatXw, o = _carve(scratch, o, 4 * (n + 2))
+    Xw = flatXw.reshape((4, n + 2))
+    flatW, o = _carve(scratch, o, 16 * n)
+    W = flatW.reshape((8, 2 * n))
+    s1, o = _carve(scratch, o, n)
+    c1, o = _carve(scratch, o, n)
+    buf, o = _carve(scratch, o, 2 * n)
+    dtp, o = _carve(scratch, o, n)
+    imp, o = _carve(scratch, o, 2)
+    vb, o = _carve(scratch, o, 2)
+    ws = (s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1, buf, dtp, imp, vb)
+    wk, o = _carve(scratch, o, 2 * n_in + 6 * n + n * n)  # control-law scratch
+    tau, o = _carve(scratch, o, n_in)
+    qd, o = _carve(scratch, o, n_in)
+    dqd, o = _carve(scratch, o, n_in)
+    e, o = _carve(scratch, o, n_in)
     while True:
         if X[X_STATUS] != RUNNING:
             return DONE

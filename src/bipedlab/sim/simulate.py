@@ -321,12 +321,17 @@ def simulate(
     Im = np.zeros((max(64, (steps or 0) + 4), C.impact_width(n)))
     noise_meas, noise_tau = noise(capacity)
     ext = np.zeros(4 * n_in)
+    scratch = np.zeros(C.scratch_size(n, n_in))
     meas = np.zeros(L.M_THETA + 5 * n)
 
     while True:
-        code = C.drive(Ps, T, RL, O, limit, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas)
+        code = C.drive(
+            Ps, T, RL, O, limit, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas, scratch
+        )
         if code == C.DONE:
             break
+        if code == C.BAD_SCRATCH:  # pragma: no cover - a programming error, not user input
+            raise RuntimeError("simulator scratch buffer too small")
         if code == C.BUFFER_FULL:
             grow = Lg.shape[0]
             Lg = np.concatenate([Lg, np.zeros_like(Lg)])
