@@ -77,6 +77,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
+from _common import cpu_name
 from bipedlab import models
 from bipedlab.dynamics import kernels
 
@@ -431,18 +432,6 @@ def run(quick: bool, repeats: int | None = None) -> dict:
         results=results, ratios=ratios, targets=targets, checksum=checksum, jit_s=jit_s,
         quick=quick, repeats=repeats, min_time=min_time, n_batch=n_batch,
     )  # fmt: skip
-
-
-def cpu_name() -> str:
-    """The CPU model from /proc/cpuinfo where there is one, else what platform knows."""
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def report(res: dict) -> None:

@@ -111,6 +111,7 @@ import numba
 import numpy as np
 import pinocchio as pin
 
+from _common import cpu_name
 from bipedlab import models, simulate
 from bipedlab.control import ComputedTorque
 from bipedlab.gaits import PiecewisePolynomial
@@ -662,17 +663,6 @@ def run(quick: bool, repeats: int | None = None) -> dict:
         overhead=med["bipedlab_fixed"], nfev=r.n_function_evaluations, n_samples=n_samples,
         hinge_sign=mjb.hinge_sign, theta_end=traj["bipedlab"][0][-1].tolist(), events=len(r.events),
     )  # fmt: skip
-
-
-def cpu_name() -> str:
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def report(res: dict) -> None:
