@@ -104,6 +104,33 @@ def cmd_models(args) -> int:
     return 0
 
 
+def cmd_export_model(args) -> int:
+    from . import export
+
+    try:
+        model = models.get(args.name)
+        text = export.export(model, args.format, args.base)
+    except ValueError as err:
+        print(f"bipedlab: error: {err}", file=sys.stderr)
+        return 2
+    if args.out is None:
+        sys.stdout.write(text)
+        return 0
+    try:
+        with open(args.out, "w", encoding="utf-8") as fh:
+            fh.write(text)
+    except OSError as err:
+        print(f"bipedlab: error: cannot write {args.out!r}: {err.strerror}", file=sys.stderr)
+        return 2
+    T, _ = export.coordinate_map(model, args.format, args.base)
+    print(
+        f"wrote {args.out}: {model.name}, {args.format}, {args.base} base, joints "
+        f"{', '.join(export.joint_names(model, args.base))} (q = T theta; bipedlab.export.coordinate_map)",
+        file=sys.stderr,
+    )
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="bipedlab",
@@ -119,6 +146,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--stance", type=int, default=0, choices=(0, 1), help="physical leg in support")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=cmd_models)
+    p = sub.add_parser(
+        "export-model",
+        help="write a catalogue model as MJCF or URDF for MuJoCo and Pinocchio",
+        description="Write a planar model (x-z plane, z up, revolute joints about +y) of a catalogue "
+        "biped; joint coordinates q = T theta, see bipedlab.export.coordinate_map.",
+    )
+    p.add_argument("name", help="model name (see 'bipedlab models')")
+    p.add_argument("--format", required=True, help="mjcf or urdf")
+    p.add_argument(
+        "--base", default="pinned", help="pinned (stance foot on a world hinge, default) or floating"
+    )
+    p.add_argument("--out", help="output file (default: standard output)")
+    p.set_defaults(func=cmd_export_model)
     return parser
 
 
