@@ -265,6 +265,13 @@ class BipedModel:
 
         return Engine(self)
 
+    @property
+    def engine(self):
+        """The :class:`~bipedlab.dynamics.Engine` deriving this model's equations: relative
+        coordinates, kinematics, flight model, ground reaction, momentum, regressor, batches
+        (see ``docs/engine.md``)."""
+        return self._engine
+
     # -- the public dynamics API (delegates to the engine) -------------------------------
     def mass_matrix(self, theta, stance: int = 0):
         """Inertia matrix D(theta) of single support (Tzafestas eq. (5), (7))."""
