@@ -36,3 +36,14 @@ def test_run_writes_rows_and_provenance(tmp_path):
 def test_unknown_study_lists_known():
     with pytest.raises(ValueError, match="unknown study 'nope'"):
         studies.get("nope")
+
+
+def test_cli_study_list_and_run(tmp_path, capsys):
+    from bipedlab.cli import main
+
+    assert main(["study", "--list"]) == 0
+    assert "unit-test-study" in capsys.readouterr().out
+    assert main(["study", "unit-test-study", "--quick", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "results.json").exists()
+    assert main(["study", "no-such-study"]) == 2
+    assert "unknown study 'no-such-study'" in capsys.readouterr().err

@@ -131,6 +131,35 @@ def cmd_export_model(args) -> int:
     return 0
 
 
+def cmd_study(args) -> int:
+    from . import studies
+
+    if args.list or (args.name is None and not args.all):
+        known = studies.names()
+        if not known:
+            print("no studies are registered yet")
+        for name in known:
+            st = studies.get(name)
+            print(f"{name}: {st.title} ({st.paper})")
+        return 0
+    names = studies.names() if args.all else [args.name]
+    for name in names:
+        try:
+            studies.get(name)
+        except ValueError as err:
+            print(f"bipedlab: error: {err}", file=sys.stderr)
+            return 2
+    failed = 0
+    for name in names:
+        out = args.out if (args.out and not args.all) else (f"{args.out}/{name}" if args.out else None)
+        res = studies.run(name, quick=args.quick, out=out)
+        print(f"{name}: {len(res.rows)} rows -> {out or 'out/' + name}/results.json")
+        for row in res.rows:
+            print(f"  {row.quantity:<48} paper {row.paper!s:>10}  ours {row.ours!s:>10} {row.unit}")
+        failed += res.passed is False
+    return 1 if failed else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="bipedlab",
@@ -159,6 +188,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", help="output file (default: standard output)")
     p.set_defaults(func=cmd_export_model)
+    p = sub.add_parser("study", help="run a reproduction study of the papers (see --list)")
+    p.add_argument("name", nargs="?", help="study name")
+    p.add_argument("--list", action="store_true", help="list the studies")
+    p.add_argument("--all", action="store_true", help="run every study")
+    p.add_argument("--quick", action="store_true", help="the fast form (as CI runs it)")
+    p.add_argument("--out", help="output directory (default out/NAME)")
+    p.set_defaults(func=cmd_study)
     return parser
 
 
