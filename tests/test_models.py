@@ -159,3 +159,62 @@ def test_bad_model_description():
         replace(m, joints=m.joints[:4])
     with pytest.raises(ValueError, match="same, non-zero number of segments"):
         replace(m, legs=(m.legs[0], m.legs[1][:1]))
+
+
+def test_yang_equations_take_the_papers_form():
+    """Eq. (19) and (21) with the derived alpha, beta, gamma equal the engine's dynamics.
+
+    Written in Yang's physical labels (theta1 right, theta2 trunk, theta3 left), with the
+    joint torques (M1 or M3 at the stance ankle, M2 right hip, M4 left hip); the legs are made
+    unequal so that right and left coefficients differ.
+    """
+    from bipedlab.models import coordinates as co
+    from bipedlab.models import yang
+
+    m = models.get("yang-kneeless").perturbed(mass={"leg0.leg": 1.2}, inertia={"leg1.leg": 0.9})
+    rng = np.random.default_rng(40)
+    for support in ("right", "left"):
+        k = yang.coefficients(m, support)
+        stance = 0 if support == "right" else 1
+        for _ in range(50):
+            th_p = rng.uniform(-0.6, 0.6, 3)  # Yang's (theta1, theta2, theta3)
+            d_p, a_p = rng.uniform(-2, 2, 3), rng.uniform(-5, 5, 3)
+            th, d, a = (co.from_yang(v, support) for v in (th_p, d_p, a_p))
+            tau = np.linalg.solve(m.input_matrix, m.inverse_dynamics(th, d, a, stance))
+            ankle, hip_st, hip_sw = tau  # engine order: stance ankle, stance hip, swing hip
+            t1, t2, t3 = th_p
+            w1, w2, w3 = d_p
+            a1, a2, a3 = a_p
+            if support == "right":
+                M1, M2, M4 = ankle, hip_st, hip_sw
+                lhs = [
+                    a1
+                    + k["alpha_r12"] * (a2 * np.cos(t1 - t2) + w2**2 * np.sin(t1 - t2))
+                    - k["alpha_r13"] * (a3 * np.cos(t1 - t3) + w3**2 * np.sin(t1 - t3))
+                    - k["beta_r1"] * np.sin(t1),
+                    a2
+                    + k["alpha_r2"] * (a1 * np.cos(t2 - t1) + w1**2 * np.sin(t2 - t1))
+                    - k["beta_r2"] * np.sin(t2),
+                    a3
+                    - k["alpha_r3"] * (a1 * np.cos(t3 - t1) + w1**2 * np.sin(t3 - t1))
+                    + k["beta_r3"] * np.sin(t3),
+                ]
+                rhs = [k["gamma_r1"] * (M1 - M2), k["gamma_r2"] * (M2 + M4), -k["gamma_r3"] * M4]
+            else:
+                M3, M4, M2 = ankle, hip_st, hip_sw
+                lhs = [
+                    a1
+                    - k["alpha_l1"] * (a3 * np.cos(t1 - t3) + w3**2 * np.sin(t1 - t3))
+                    + k["beta_l1"] * np.sin(t1),
+                    a2
+                    + k["alpha_l2"] * (a3 * np.cos(t2 - t3) + w3**2 * np.sin(t2 - t3))
+                    - k["beta_l2"] * np.sin(t2),
+                    a3
+                    + k["alpha_l32"] * (a2 * np.cos(t3 - t2) + w2**2 * np.sin(t3 - t2))
+                    - k["alpha_l31"] * (a1 * np.cos(t3 - t1) + w1**2 * np.sin(t3 - t1))
+                    - k["beta_l3"] * np.sin(t3),
+                ]
+                rhs = [-k["gamma_l1"] * M2, k["gamma_l2"] * (M2 + M4), k["gamma_l3"] * (M3 - M4)]
+            assert np.allclose(lhs, rhs, rtol=1e-12, atol=1e-12)
+    right, left = yang.coefficients(m, "right"), yang.coefficients(m, "left")
+    assert right["gamma_r1"] != left["gamma_l3"]  # the two stance legs differ

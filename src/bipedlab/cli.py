@@ -88,6 +88,10 @@ def cmd_models(args) -> int:
         swing_foot=foot.tolist(),
         links=_model_table(model),
     )
+    if model.name.startswith("yang-kneeless"):
+        from .models import yang
+
+        report["yang_coefficients"] = {sup: yang.coefficients(model, sup) for sup in ("right", "left")}
     if args.json:
         print(json.dumps(report, indent=2))
         return 0
@@ -101,6 +105,15 @@ def cmd_models(args) -> int:
     print(f"G(theta) = {G}")
     print(f"E =\n{model.input_matrix}")
     print(f"swing foot (relative to stance foot) = {foot}")
+    if model.name.startswith("yang-kneeless"):
+        from .models import yang
+
+        for support in ("right", "left"):
+            coef = yang.coefficients(model, support)
+            eq = "(19)" if support == "right" else "(21)"
+            print(
+                f"Yang eq. {eq}, {support} support: " + ", ".join(f"{k} = {v:.6g}" for k, v in coef.items())
+            )
     return 0
 
 

@@ -50,3 +50,54 @@ def kneeless() -> BipedModel:
         "assumed (drawing only).",
         angle_names=("theta1", "theta2", "theta3"),
     )
+
+
+def coefficients(model, support: str = "right") -> dict:
+    """The alpha, beta, gamma coefficients of Yang's eq. (19) (right support) or (21) (left).
+
+    Golliday's thesis, where they are defined, is not available; they follow from the engine's
+    inertia coefficients by dividing each row of D theta_ddot + h + G = T_theta by its diagonal
+    entry (in the stance labelling: stance leg s, trunk t, swing leg w, with M the constant
+    inertia coefficients and mu the mass moments of ``dynamics/layout.py``):
+
+    * right support (19): alpha_r12 = M_st/M_ss, alpha_r13 = M_sw/M_ss, beta_r1 = g mu_s/M_ss,
+      gamma_r1 = 1/M_ss; alpha_r2 = M_st/M_tt, beta_r2 = g mu_t/M_tt, gamma_r2 = 1/M_tt;
+      alpha_r3 = M_sw/M_ww, beta_r3 = g mu_w/M_ww, gamma_r3 = 1/M_ww;
+    * left support (21), theta3 in support: alpha_l1 = M_ws/M_ww, beta_l1 = g mu_w/M_ww,
+      gamma_l1 = 1/M_ww (theta1 is now the swing leg); alpha_l2 = M_ts/M_tt, beta_l2, gamma_l2;
+      alpha_l32 = M_st/M_ss, alpha_l31 = M_sw/M_ss, beta_l3 = g mu_s/M_ss, gamma_l3 = 1/M_ss.
+
+    The exchange coefficients epsilon of (20), (22) are not derived here: the engine applies
+    the impact map itself (Tzafestas eq. (18)-(20)).
+    """
+    if support not in ("right", "left"):
+        raise ValueError(f"support must be 'right' or 'left', got {support!r}")
+    stance = 0 if support == "right" else 1
+    lay = model.engine.layout(stance)
+    M, mu, g = lay.M, lay.mu, model.gravity
+    s, t, w = 0, 1, 2
+    if support == "right":
+        return {
+            "alpha_r12": M[s, t] / M[s, s],
+            "alpha_r13": M[s, w] / M[s, s],
+            "beta_r1": g * mu[s] / M[s, s],
+            "gamma_r1": 1.0 / M[s, s],
+            "alpha_r2": M[s, t] / M[t, t],
+            "beta_r2": g * mu[t] / M[t, t],
+            "gamma_r2": 1.0 / M[t, t],
+            "alpha_r3": M[s, w] / M[w, w],
+            "beta_r3": g * mu[w] / M[w, w],
+            "gamma_r3": 1.0 / M[w, w],
+        }
+    return {
+        "alpha_l1": M[s, w] / M[w, w],
+        "beta_l1": g * mu[w] / M[w, w],
+        "gamma_l1": 1.0 / M[w, w],
+        "alpha_l2": M[s, t] / M[t, t],
+        "beta_l2": g * mu[t] / M[t, t],
+        "gamma_l2": 1.0 / M[t, t],
+        "alpha_l32": M[s, t] / M[s, s],
+        "alpha_l31": M[s, w] / M[s, s],
+        "beta_l3": g * mu[s] / M[s, s],
+        "gamma_l3": 1.0 / M[s, s],
+    }
