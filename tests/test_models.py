@@ -218,3 +218,59 @@ def test_yang_equations_take_the_papers_form():
             assert np.allclose(lhs, rhs, rtol=1e-12, atol=1e-12)
     right, left = yang.coefficients(m, "right"), yang.coefficients(m, "left")
     assert right["gamma_r1"] != left["gamma_l3"]  # the two stance legs differ
+
+
+def test_yang_exchange_takes_the_papers_form():
+    """Eq. (20), (22): the engine's impact map, with constant epsilons, at fresh states.
+
+    The epsilons are identified on one set of states; the equations must then hold at
+    others to round-off, with unequal legs, and eps for the trailing leg must equal the
+    closed form (m d (l - d) - I) / (I + m (l - d)^2).
+    """
+    from bipedlab.models import coordinates as co
+    from bipedlab.models import yang
+
+    m = models.get("yang-kneeless").perturbed(mass={"leg1.leg": 1.3})
+    rng = np.random.default_rng(41)
+    for exchange, support, stance in (("right-to-left", "right", 0), ("left-to-right", "left", 1)):
+        eps = yang.exchange_coefficients(m, exchange)
+        after = "left" if support == "right" else "right"
+        kb, ka = yang.coefficients(m, support), yang.coefficients(m, after)
+        for _ in range(50):
+            th, dm = rng.uniform(-0.6, 0.6, 3), rng.uniform(-3, 3, 3)
+            dp = co.to_yang(
+                m.impact(co.from_yang(th, support), co.from_yang(dm, support), stance).dtheta, support
+            )
+            t1, t2, t3 = th
+            if support == "right":
+                eqs = [
+                    dp[0] + eps["eps_l1"] * dm[0] - ka["alpha_l1"] * dp[2] * np.cos(t1 - t3),
+                    dp[1]
+                    - dm[1]
+                    + ka["alpha_l2"] * dp[2] * np.cos(t2 - t3)
+                    - kb["alpha_r2"] * dm[0] * np.cos(t2 - t1),
+                    dp[2]
+                    + eps["eps_l33"] * dm[2]
+                    + ka["alpha_l32"] * (dp[1] - dm[1]) * np.cos(t3 - t2)
+                    - (ka["alpha_l31"] * dp[0] + eps["eps_l31"] * dm[0]) * np.cos(t3 - t1),
+                ]
+                leg = m.legs[0][0]  # the right leg trails
+            else:
+                eqs = [
+                    dp[0]
+                    + eps["eps_r11"] * dm[0]
+                    + ka["alpha_r12"] * (dp[1] - dm[1]) * np.cos(t1 - t2)
+                    - (ka["alpha_r13"] * dp[2] + eps["eps_r13"] * dm[2]) * np.cos(t1 - t3),
+                    dp[1]
+                    - dm[1]
+                    + ka["alpha_r2"] * dp[0] * np.cos(t2 - t1)
+                    - kb["alpha_l2"] * dm[2] * np.cos(t2 - t3),
+                    dp[2] + eps["eps_r3"] * dm[2] - ka["alpha_r3"] * dp[0] * np.cos(t3 - t1),
+                ]
+                leg = m.legs[1][0]  # the left leg trails
+            assert np.abs(eqs).max() <= 1e-12 * (1 + np.abs(dm).max())
+        trailing = eps["eps_l1"] if support == "right" else eps["eps_r3"]
+        a = leg.length - leg.com
+        assert trailing == pytest.approx(
+            (leg.mass * leg.com * a - leg.inertia) / (leg.inertia + leg.mass * a * a), rel=1e-12
+        )

@@ -92,6 +92,9 @@ def cmd_models(args) -> int:
         from .models import yang
 
         report["yang_coefficients"] = {sup: yang.coefficients(model, sup) for sup in ("right", "left")}
+        report["yang_exchange_coefficients"] = {
+            ex: yang.exchange_coefficients(model, ex) for ex in ("right-to-left", "left-to-right")
+        }
     if args.json:
         print(json.dumps(report, indent=2))
         return 0

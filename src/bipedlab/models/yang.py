@@ -25,6 +25,8 @@ left), tau = (ankle, stance hip, swing hip), mapped as T_theta = (M1 - M2, M2 + 
 
 from __future__ import annotations
 
+import numpy as np
+
 from .description import BipedModel, Joint, Segment
 
 
@@ -101,3 +103,82 @@ def coefficients(model, support: str = "right") -> dict:
         "beta_l3": g * mu[s] / M[s, s],
         "gamma_l3": 1.0 / M[s, s],
     }
+
+
+def exchange_coefficients(model, exchange: str = "right-to-left") -> dict:
+    """The epsilon coefficients of Yang's exchange equations (20) and (22), from the engine.
+
+    The engine's rigid impact map (Tzafestas eq. (18)-(20)) is linear in the rates; Yang's
+    (20) (right-to-left) and (22) (left-to-right) state it as three momentum balances whose
+    alpha coefficients are those of (19), (21) and whose epsilon coefficients are constants.
+    We identify the epsilons by least squares from the engine's impact map at fixed states
+    and check that the equations then hold exactly (residual ~1e-14): that is the proof that
+    the engine's exchange takes the paper's form. (The paper prints theta for theta_dot in
+    (22): a misprint.) For the trailing leg, eps_l1 = eps_r3 = (m d (l - d) - I) /
+    (I + m (l - d)^2), the leg's angular momentum about the hip kept through the impact.
+
+    Raises
+    ------
+    ValueError
+        If the engine's impact does not fit the form (it always should).
+    """
+    from .coordinates import from_yang, to_yang
+
+    if exchange not in ("right-to-left", "left-to-right"):
+        raise ValueError(f"exchange must be 'right-to-left' or 'left-to-right', got {exchange!r}")
+    support = "right" if exchange == "right-to-left" else "left"
+    after = "left" if support == "right" else "right"
+    stance = 0 if support == "right" else 1
+    kb, ka = coefficients(model, support), coefficients(model, after)
+    rng = np.random.default_rng(0)
+    rows_a, rows_c, lhs_a, lhs_c, resid_b = [], [], [], [], []
+    for _ in range(64):
+        th = rng.uniform(-0.5, 0.5, 3)
+        dm = rng.uniform(-2.0, 2.0, 3)
+        dp = model.impact(from_yang(th, support), from_yang(dm, support), stance).dtheta
+        dp = to_yang(dp, support)
+        t1, t2, t3 = th
+        if support == "right":
+            # (20a) dp1 + e_l1 dm1 - a_l1 dp3 cos(t1 - t3) = 0
+            rows_a.append([dm[0]])
+            lhs_a.append(-(dp[0] - ka["alpha_l1"] * dp[2] * np.cos(t1 - t3)))
+            # (20b) dp2 - dm2 + a_l2 dp3 cos(t2 - t3) - a_r2 dm1 cos(t2 - t1) = 0
+            resid_b.append(
+                dp[1]
+                - dm[1]
+                + ka["alpha_l2"] * dp[2] * np.cos(t2 - t3)
+                - kb["alpha_r2"] * dm[0] * np.cos(t2 - t1)
+            )
+            # (20c) dp3 + e_l33 dm3 + a_l32 (dp2 - dm2) cos(t3 - t2)
+            #       - (a_l31 dp1 + e_l31 dm1) cos(t3 - t1) = 0
+            rows_c.append([dm[2], -dm[0] * np.cos(t3 - t1)])
+            lhs_c.append(-(dp[2] + ka["alpha_l32"] * (dp[1] - dm[1]) * np.cos(t3 - t2)
+                           - ka["alpha_l31"] * dp[0] * np.cos(t3 - t1)))  # fmt: skip
+        else:
+            # (22c) dp3 + e_r3 dm3 - a_r3 dp1 cos(t3 - t1) = 0
+            rows_a.append([dm[2]])
+            lhs_a.append(-(dp[2] - ka["alpha_r3"] * dp[0] * np.cos(t3 - t1)))
+            # (22b) dp2 - dm2 + a_r2 dp1 cos(t2 - t1) - a_l2 dm3 cos(t2 - t3) = 0
+            resid_b.append(
+                dp[1]
+                - dm[1]
+                + ka["alpha_r2"] * dp[0] * np.cos(t2 - t1)
+                - kb["alpha_l2"] * dm[2] * np.cos(t2 - t3)
+            )
+            # (22a) dp1 + e_r11 dm1 + a_r12 (dp2 - dm2) cos(t1 - t2)
+            #       - (a_r13 dp3 + e_r13 dm3) cos(t1 - t3) = 0
+            rows_c.append([dm[0], -dm[2] * np.cos(t1 - t3)])
+            lhs_c.append(-(dp[0] + ka["alpha_r12"] * (dp[1] - dm[1]) * np.cos(t1 - t2)
+                           - ka["alpha_r13"] * dp[2] * np.cos(t1 - t3)))  # fmt: skip
+    ea, *_ = np.linalg.lstsq(np.array(rows_a), np.array(lhs_a), rcond=None)
+    ec, *_ = np.linalg.lstsq(np.array(rows_c), np.array(lhs_c), rcond=None)
+    worst = max(
+        np.abs(np.array(rows_a) @ ea - lhs_a).max(),
+        np.abs(np.array(rows_c) @ ec - lhs_c).max(),
+        np.abs(resid_b).max(),
+    )
+    if worst > 1e-9:
+        raise ValueError(f"the impact map does not take Yang's form (20)/(22): residual {worst:.3g}")
+    if support == "right":
+        return {"eps_l1": float(ea[0]), "eps_l33": float(ec[0]), "eps_l31": float(ec[1])}
+    return {"eps_r3": float(ea[0]), "eps_r11": float(ec[0]), "eps_r13": float(ec[1])}
