@@ -67,3 +67,13 @@ def test_console_script_runs():
     )
     assert out.returncode == 0
     assert {entry["name"] for entry in json.loads(out.stdout)} == set(models.names())
+
+
+def test_models_yang_prints_the_papers_coefficients(capsys):
+    assert main(["models", "yang-kneeless"]) == 0
+    out = capsys.readouterr().out
+    for name in ("alpha_r12", "beta_l3", "gamma_r3", "eps_l1", "eps_r13"):
+        assert name in out
+    assert main(["models", "yang-kneeless", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["yang_exchange_coefficients"]["right-to-left"]["eps_l1"] == pytest.approx(0.745146, abs=1e-6)

@@ -117,6 +117,11 @@ def cmd_models(args) -> int:
             print(
                 f"Yang eq. {eq}, {support} support: " + ", ".join(f"{k} = {v:.6g}" for k, v in coef.items())
             )
+        for exchange, eq in (("right-to-left", "(20)"), ("left-to-right", "(22)")):
+            coef = yang.exchange_coefficients(model, exchange)
+            print(
+                f"Yang eq. {eq}, {exchange} exchange: " + ", ".join(f"{k} = {v:.6g}" for k, v in coef.items())
+            )
     return 0
 
 
