@@ -47,3 +47,34 @@ def test_projection_stops_at_bounds_and_resumes():
     est.update(0, np.array([-1.0, 1.0]), 0.1)  # derivative changed sign: resumes at once
     assert np.allclose(est.p[0], [1.4, 0.6])
     assert np.array_equal(est.p[1], [1.0, 1.0])  # the other stance leg's estimates untouched
+
+
+def test_slotine_li_regressor():
+    """Y(q, dq, v, a) p = D a + C v + G; with v = dq, a = ddq the ordinary regressor."""
+    from bipedlab.control.adaptive import slotine_li_regressor
+
+    rng = np.random.default_rng(50)
+    for name in ("yang-kneeless", "tzafestas-small"):
+        m = models.get(name)
+        eng = m.engine
+        for kind in ("rowwise", "symmetric"):
+            p = eng.parameters(kind)
+            for _ in range(20):
+                th, dth, v, a = (rng.uniform(-1, 1, m.n_links) for _ in range(4))
+                Y = slotine_li_regressor(eng, th, dth, v, a, kind)
+                expected = m.mass_matrix(th) @ a + m.coriolis(th, dth) @ v + m.gravity_vector(th)
+                assert np.allclose(Y @ p, expected, rtol=1e-12, atol=1e-12)
+                assert np.allclose(
+                    slotine_li_regressor(eng, th, dth, dth, a, kind), eng.regressor(th, dth, a, kind)
+                )
+
+
+def test_slotine_li_without_adaptation_hand_case():
+    """p_hat = p, e = 0: T = D ddq_d + C dq dq_d + G (the feedforward), tau = E^-1 T."""
+    from bipedlab.control.adaptive import SlotineLi
+
+    target = np.array([0.1, 0.0, -0.1])
+    ctrl = SlotineLi(YANG, hold(target), adapt=False)
+    th, dth = target.copy(), np.zeros(3)
+    tau = ctrl.compute(measurement(th, dth))
+    assert np.allclose(YANG.input_matrix @ tau, YANG.gravity_vector(th), atol=1e-12)

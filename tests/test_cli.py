@@ -76,4 +76,6 @@ def test_models_yang_prints_the_papers_coefficients(capsys):
         assert name in out
     assert main(["models", "yang-kneeless", "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
-    assert report["yang_exchange_coefficients"]["right-to-left"]["eps_l1"] == pytest.approx(0.745146, abs=1e-6)
+    assert report["yang_exchange_coefficients"]["right-to-left"]["eps_l1"] == pytest.approx(
+        0.745146, abs=1e-6
+    )

@@ -217,3 +217,104 @@ class AdaptiveInverseDynamics(AbstractController):
 
     def state(self):
         return np.concatenate([self.est.p[0], self.est.p[1], [self._V]])
+
+
+def slotine_li_regressor(engine, theta, dtheta, v, a, kind="rowwise", stance=0):
+    """Y(theta, dtheta, v, a) with Y p = D(theta) a + C(theta, dtheta) v + G(theta).
+
+    The regressor of Slotine & Li (1987), built from the engine's closed form: D_ij =
+    M_ij px cos(theta_i - r theta_j) and C_ij = M_ij py sin(theta_i - r theta_j) dtheta_j (the
+    Christoffel C, for which D_dot - 2C is skew). With v = dtheta, a = theta_ddot it is the
+    ordinary regressor.
+    """
+    lay = engine.layout(stance)
+    sx, sy = lay.frames[:, 0], lay.frames[:, 1]
+    th = np.asarray(theta, float)
+    cols = engine.regressor_columns(kind)
+    Y = np.zeros((engine.n, cols.shape[0]))
+    g = engine.model.gravity
+    for k, (i, j, code) in enumerate(cols):
+        if code == 1:
+            Y[i, k] = a[i]
+        elif code == 3:
+            Y[i, k] = -g * sy[i] * np.sin(th[i])
+        else:
+            px, py = sx[i] * sx[j], sy[i] * sy[j]
+            r = px * py
+            Y[i, k] = (
+                px * np.cos(th[i] - r * th[j]) * a[j] + py * np.sin(th[i] - r * th[j]) * dtheta[j] * v[j]
+            )
+            if code == 0:
+                Y[j, k] = (
+                    px * np.cos(th[j] - r * th[i]) * a[i] + py * np.sin(th[j] - r * th[i]) * dtheta[i] * v[i]
+                )
+    return Y
+
+
+class SlotineLi(AbstractController):
+    """Passivity-based adaptive control of Slotine & Li (1987), for comparison with Yang §II.
+
+    s = e_dot + Lambda e, dtheta_r = dtheta_d - Lambda e, theta_ddot_r = theta_ddot_d -
+    Lambda e_dot; T = Y(theta, dtheta, dtheta_r, theta_ddot_r) p_hat - K_D s;
+    p_hat_dot = -Gamma^-1 Y^T s, with the same projection and dead zone as
+    :class:`AdaptiveInverseDynamics`. It needs no acceleration measurement and no D_hat^-1;
+    its proof uses the skew-symmetry of D_dot - 2C, which holds for this C in single support
+    (tested), and which Yang's conclusion says fails for bipeds.
+    """
+
+    def __init__(self, estimate, reference, *, lam=3.0, kd=20.0, gamma_inv=0.1, bounds=(0.5, 1.5),
+                 dead_zone=0.2, adapt=True, kind="rowwise"):  # fmt: skip
+        eng = estimate._engine
+        self.eng = eng
+        self.n = n = estimate.n_links
+        if estimate.n_inputs != n:
+            raise ValueError(f"SlotineLi needs a fully actuated model, not {estimate.name!r}")
+        self.n_inputs = n
+        self.E_inv = np.linalg.inv(estimate.input_matrix)
+        self.reference_signal = as_reference(reference, n)
+        self._rp = self.reference_signal.packed()
+        self.lam = check.positive("lam", lam)
+        self.kd = check.positive("kd", kd)
+        self.kind = kind
+        m = eng.regressor_columns(kind).shape[0]
+        self.gamma_inv = np.broadcast_to(np.asarray(gamma_inv, float), (m,)).copy()
+        nominal = [eng.parameters(kind, 0), eng.parameters(kind, 1)]
+        lo, hi = bounds
+        self._nominal = nominal
+        self._bounds = (
+            [np.minimum(lo * p, hi * p) for p in nominal],
+            [np.maximum(lo * p, hi * p) for p in nominal],
+        )
+        self.dead_zone = check.nonnegative("dead_zone", dead_zone)
+        self.adapt = bool(adapt)
+        self.internal_names = tuple(f"p{s}_{k}" for s in ("r", "l") for k in range(m))
+        self.reset()
+
+    def reset(self, model_info=None):
+        self.est = _Estimates(self._nominal, *self._bounds)
+        self._t = None
+
+    def on_impact(self, measurement):
+        self._t = None
+
+    def compute(self, m: Measurement) -> np.ndarray:
+        n = self.n
+        qd, dqd, ddqd = np.empty(n), np.empty(n), np.empty(n)
+        reference_eval(self._rp, m.t_step, m.step, qd, dqd, ddqd)
+        e, de = m.theta - qd, m.dtheta - dqd
+        s = de + self.lam * e
+        v = dqd - self.lam * e
+        a = ddqd - self.lam * de
+        Y = slotine_li_regressor(self.eng, m.theta, m.dtheta, v, a, self.kind, m.stance)
+        if self.adapt and self._t is not None and m.t_step >= self.dead_zone:
+            self.est.update(m.stance, -self.gamma_inv * (Y.T @ s), m.t - self._t)
+        self._t = m.t
+        T = Y @ self.est.p[m.stance] - self.kd * s
+        self._last_ref = (qd, dqd, e)
+        return self.E_inv @ T
+
+    def reference(self, m):
+        return self._last_ref
+
+    def state(self):
+        return np.concatenate([self.est.p[0], self.est.p[1]])
