@@ -73,27 +73,33 @@ def control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e, wk):
             tau[j] = -cp[kp + j] * e[j] - cp[kd + j] * de[j]
         return
     if kind == COMPUTED_TORQUE:
-        computed_torque(cp, cs, meas, n, ddqd, e, de, tau, wk[2 * n_in :])
+        computed_torque(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk[2 * n_in :])
 
 
 @njit(**_LEAF)
-def computed_torque(cp, cs, meas, n, ddqd, e, de, tau, wk):
+def computed_torque(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
     """Computed torque with the estimated model (Tzafestas eq. (22), (24), (60a)-(60b)).
 
-    u_j = ddq_d - K_D de - K_P e for the tracked joints; with an unactuated ground joint q0,
-    its acceleration is chosen so that T_q0 = 0 (eq. (60a)); then T = D_hat theta_ddot +
-    h_hat + G_hat with theta_ddot = S q_ddot (S = R^-1), tau = S_act^T T.
-    cp after the gains: [size, S (n*n), P_hat stance 0 (size), P_hat stance 1 (size)].
-    ``cs[0]`` logs the commanded q0 acceleration.
+    The tracked outputs are z_j = (R_out theta)_j for the actuated joints' rows j (by default
+    R_out = R, the joint coordinates; Tzafestas's eq. (59), q_r2 = theta2, is R_out with the
+    torso angle theta3 in the stance hip's row). u_j = ddz_d - K_D de - K_P e (eq. (60b)); with
+    an unactuated ground joint, the free output's acceleration is chosen so that the ground
+    joint's generalized force vanishes, T_q0 = S_0^T T = 0 (eq. (60a)), S = R^-1; then
+    T = D_hat theta_ddot + h_hat + G_hat with theta_ddot = S_out z_ddot, and tau = S_act^T T.
+    cp after the gains: [size, S (n*n), S_out (n*n), R_out (n*n), P_hat 0, P_hat 1 (size each)].
+    ``cs[0]`` logs the commanded acceleration of the free output.
     """
     n_in = int(cp[0])
     kp = 1 + n_in
     kd = kp + n_in
     base = kd + n_in
     size = int(cp[base])
-    S = cp[base + 1 : base + 1 + n * n]
+    oS = base + 1
+    oSo = oS + n * n
+    oRo = oSo + n * n
+    oP = oRo + n * n
     stance = int(meas[M_STANCE])
-    P = cp[base + 1 + n * n + stance * size : base + 1 + n * n + (stance + 1) * size]
+    P = cp[oP + stance * size : oP + (stance + 1) * size]
     th = meas[M_THETA : M_THETA + n]
     dth = meas[M_THETA + n : M_THETA + 2 * n]
     s = wk[:n]
@@ -103,20 +109,30 @@ def computed_torque(cp, cs, meas, n, ddqd, e, de, tau, wk):
     acc = wk[4 * n : 5 * n]
     T = wk[5 * n : 6 * n]
     D = wk[6 * n : 6 * n + n * n].reshape((n, n))
+    # Errors of the tracked outputs z = R_out theta (the same as q when R_out = R).
+    for j in range(n_in):
+        idx = int(cp[1 + j])
+        z = 0.0
+        dz = 0.0
+        for k in range(n):
+            z += cp[oRo + idx * n + k] * th[k]
+            dz += cp[oRo + idx * n + k] * dth[k]
+        e[j] = z - qd[j]
+        de[j] = dz - dqd[j]
     K.trig_into(th, s, c)
     K.mass_matrix_into(P, s, c, D)
     K.bias_into(P, s, c, dth, b)
-    # Desired joint accelerations (eq. (60b)); untracked joint 0 filled in below.
+    # Desired output accelerations (eq. (60b)); the free output (index 0) filled in below.
     for i in range(n):
         qdd[i] = 0.0
     for j in range(n_in):
         qdd[int(cp[1 + j])] = ddqd[j] - cp[kd + j] * de[j] - cp[kp + j] * e[j]
     if n_in < n:
-        # theta_ddot = S0 qdd0 + S_rest u;  S0^T (D theta_ddot + b) = 0  (eq. (60a)).
+        # theta_ddot = So0 zdd0 + So_rest u;  S0^T (D theta_ddot + b) = 0  (eq. (60a)).
         for i in range(n):
             v = 0.0
             for j in range(1, n):
-                v += S[i * n + j] * qdd[j]
+                v += cp[oSo + i * n + j] * qdd[j]
             acc[i] = v
         num = 0.0
         den = 0.0
@@ -125,27 +141,27 @@ def computed_torque(cp, cs, meas, n, ddqd, e, de, tau, wk):
             w0 = 0.0
             for k in range(n):
                 w += D[i, k] * acc[k]
-                w0 += D[i, k] * S[k * n]
-            num += S[i * n] * w
-            den += S[i * n] * w0
+                w0 += D[i, k] * cp[oSo + k * n]
+            num += cp[oS + i * n] * w
+            den += cp[oS + i * n] * w0
         qdd[0] = -num / den
         cs[0] = qdd[0]
     for i in range(n):
         v = 0.0
         for j in range(n):
-            v += S[i * n + j] * qdd[j]
+            v += cp[oSo + i * n + j] * qdd[j]
         acc[i] = v
     for i in range(n):
         v = b[i]
         for k in range(n):
             v += D[i, k] * acc[k]
         T[i] = v
-    # T_q = S^T T; the actuated joints' entries are the torques.
+    # T_q = S^T T in the joint coordinates; the actuated joints' entries are the torques.
     for j in range(n_in):
         idx = int(cp[1 + j])
         v = 0.0
         for i in range(n):
-            v += S[i * n + idx] * T[i]
+            v += cp[oS + i * n + idx] * T[i]
         tau[j] = v
 
 

@@ -21,6 +21,10 @@ class ComputedTorque(CompiledController):
     reference : PiecewisePolynomial, StepReference or array
     bandwidth : float, optional
         lambda, giving K_D = 2 lambda, K_P = lambda^2 (eq. (26)); or give kp and kd.
+    outputs : array (n, n), optional
+        R_out: track z = R_out theta instead of the joint coordinates q = R theta (row 0 must
+        stay the ground joint's). For Tzafestas's eq. (59), q_r2 = theta2 (torso kept
+        vertical), use :func:`torso_vertical_outputs`, whose stance-hip row is theta3.
 
     Examples
     --------
@@ -34,7 +38,7 @@ class ComputedTorque(CompiledController):
     kind = L.COMPUTED_TORQUE
     internal_names = ("q0_ddot_command",)
 
-    def __init__(self, estimate, reference, kp=None, kd=None, *, bandwidth=None):
+    def __init__(self, estimate, reference, kp=None, kd=None, *, bandwidth=None, outputs=None):
         kp, kd = resolve_gains("ComputedTorque", kp, kd, bandwidth)
         unact = [j for j, jt in enumerate(estimate.joints) if not jt.actuated]
         if unact not in ([], [0]):
@@ -45,8 +49,36 @@ class ComputedTorque(CompiledController):
         super().__init__(estimate, reference, kp, kd)
         eng = estimate._engine
         self.estimate = estimate
-        self._S = np.linalg.inv(eng.layouts[0].R)
+        R = eng.layouts[0].R
+        self._S = np.linalg.inv(R)
+        if outputs is None:
+            R_out = R
+        else:
+            R_out = np.asarray(outputs, dtype=float)
+            if R_out.shape != R.shape or abs(np.linalg.det(R_out)) < 1e-9:
+                raise ValueError(f"outputs must be an invertible {R.shape} matrix, got shape {R_out.shape}")
+            if unact and not np.allclose(R_out[0], R[0]):
+                raise ValueError("outputs row 0 must be the unactuated ground joint's (R[0])")
+        self._R_out = np.ascontiguousarray(R_out)
+        self._S_out = np.linalg.inv(self._R_out)
         self._P = (eng.packed(0), eng.packed(1))
 
     def _cp(self) -> np.ndarray:
-        return np.concatenate([super()._cp(), [self._P[0].size], self._S.ravel(), self._P[0], self._P[1]])
+        return np.concatenate(
+            [super()._cp(), [self._P[0].size], self._S.ravel(), self._S_out.ravel(), self._R_out.ravel(),
+             self._P[0], self._P[1]]
+        )  # fmt: skip
+
+
+def torso_vertical_outputs(model) -> np.ndarray:
+    """R_out tracking the torso's absolute angle in place of the stance hip (Tzafestas eq. (59)).
+
+    q_r2(t) = theta2(t) makes the stance-hip error q2 - theta2 = -theta3: the law then keeps
+    theta3 (the torso from the vertical) at its reference, 0 in the paper.
+    """
+    R = model.engine.layouts[0].R.copy()
+    torso = model.n_links // 2
+    hip = next(j for j, jt in enumerate(model.joints) if jt.name == "stance_hip")
+    R[hip] = 0.0
+    R[hip, torso] = 1.0
+    return R
