@@ -65,3 +65,40 @@ def test_outputs_validation():
     bad[0, 1] = 1.0
     with pytest.raises(ValueError, match="row 0"):
         ComputedTorque(M, np.zeros(4), bandwidth=10.0, outputs=bad)
+
+
+def test_blend_removes_the_error_step_at_the_start_of_a_step():
+    """With T_b > 0 the first sample sees zero effective error: tau equals CT at e = de = 0."""
+    th0 = np.array([0.05, 0.05, 0.0, 0.3, -0.2])
+    q0 = M.engine.to_relative(th0)[1:]
+    target = q0 + np.array([0.02, -0.03, 0.04, -0.05])
+    blended = _run(ComputedTorque(M, target, bandwidth=150.0, blend=0.1), th0, duration=0.3)
+    on_target = _run(ComputedTorque(M, q0, bandwidth=150.0), th0, duration=0.01)
+    assert np.allclose(blended.tau[0], on_target.tau[0], rtol=1e-12, atol=1e-9)
+    assert np.allclose(blended.error[0], q0 - target)  # the log keeps the true error
+    # After T_b the correction has vanished (C2): the error then decays at lambda = 150.
+    late = blended.t[:-1] > 0.25
+    assert np.abs(blended.error[:-1][late]).max() < 1e-3 * np.abs(q0 - target).max()
+
+
+def test_posture_gait_walks_fifty_steps_within_the_contact_constraints():
+    """CT at lambda = 150, torso vertical (eq. (59)), errors blended out after each impact.
+
+    A posture-and-swing gait (not the paper's references): 50 steps on flat ground with
+    mu = 0.66 and contact='stop', so any slip, lift-off, penetration or inadmissible impact
+    would end the run; the stride must be constant to 1 %.
+    """
+    from bipedlab.gaits import PiecewisePolynomial
+
+    a, k, kmid, tsw = 0.25, 0.2, 0.6, 0.3
+    vals = np.array([[0, 0, -a, k], [0, 0, 0, kmid], [0, 0, a, k]])
+    rates = np.array([[0, 0, 0, 0], [0, 0, 3.0 * a / tsw, 0], [0, 0, 0, 0]])
+    ref = PiecewisePolynomial.hermite([0.0, tsw / 2, tsw], vals, rates, np.zeros_like(vals))
+    ct = ComputedTorque(M, ref, bandwidth=150.0, outputs=torso_vertical_outputs(M), blend=0.15)
+    th0 = np.array([-a, -a, 0.0, -a, -a - k])
+    r = simulate(M, ct, initial=(th0, [1.3, 1.3, 0, 0, 0]), steps=50, mu=0.66, contact="stop")
+    assert r.status.name == "COMPLETED_STEPS" and r.n_steps == 50
+    assert r.all_impacts_admissible()
+    strides = np.array([i.step_length for i in r.impacts[5:]])
+    assert strides.std() <= 0.01 * strides.mean()
+    assert not r.events_of("SCUFF") and not r.events_of("PENETRATION")

@@ -49,7 +49,9 @@ class CompiledController(AbstractController):
         return self.kind, self._cp(), self._cs.copy(), rp
 
     def reset(self, model_info=None) -> None:
-        self._cs[:] = 0.0
+        self._cs = np.zeros(max(len(self.internal_names), 1))
+        if len(self._cs) > 1:
+            self._cs[1] = -1.0  # no step captured yet (the blend of ComputedTorque)
 
     def _run(self, measurement):
         kind, cp, _, rp = self.compiled()

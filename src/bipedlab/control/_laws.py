@@ -86,8 +86,12 @@ def computed_torque(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
     an unactuated ground joint, the free output's acceleration is chosen so that the ground
     joint's generalized force vanishes, T_q0 = S_0^T T = 0 (eq. (60a)), S = R^-1; then
     T = D_hat theta_ddot + h_hat + G_hat with theta_ddot = S_out z_ddot, and tau = S_act^T T.
-    cp after the gains: [size, S (n*n), S_out (n*n), R_out (n*n), P_hat 0, P_hat 1 (size each)].
-    ``cs[0]`` logs the commanded acceleration of the free output.
+    With a blend time T_b > 0, the errors of the step's first sample, e0 and de0 (right after
+    the impact), are faded out by a quintic correction p(t) = e0 h0(t/T_b) + de0 T_b h1(t/T_b)
+    added to the reference (h0, h1 and their first two derivatives vanish at t = T_b), so that
+    the law starts each step without an error step (no torque spike at the exchange).
+    cp after the gains: [size, S (n*n), S_out (n*n), R_out (n*n), T_b, P_hat 0, P_hat 1].
+    cs: [commanded acceleration of the free output, step of the captured errors, e0, de0].
     """
     n_in = int(cp[0])
     kp = 1 + n_in
@@ -97,7 +101,8 @@ def computed_torque(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
     oS = base + 1
     oSo = oS + n * n
     oRo = oSo + n * n
-    oP = oRo + n * n
+    oTb = oRo + n * n
+    oP = oTb + 1
     stance = int(meas[M_STANCE])
     P = cp[oP + stance * size : oP + (stance + 1) * size]
     th = meas[M_THETA : M_THETA + n]
@@ -122,11 +127,36 @@ def computed_torque(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
     K.trig_into(th, s, c)
     K.mass_matrix_into(P, s, c, D)
     K.bias_into(P, s, c, dth, b)
+    tb = cp[oTb]
+    t = meas[M_TSTEP]
+    if tb > 0.0 and cs[1] != meas[M_STEP]:
+        cs[1] = meas[M_STEP]
+        for j in range(n_in):
+            cs[2 + j] = e[j]
+            cs[2 + n_in + j] = de[j]
+    blend = tb > 0.0 and t < tb
+    h0 = h0d = h0dd = h1 = h1d = h1dd = 0.0
+    if blend:
+        x = t / tb
+        x2 = x * x
+        x3 = x2 * x
+        h0 = 1.0 - 10.0 * x3 + 15.0 * x3 * x - 6.0 * x3 * x2
+        h0d = (-30.0 * x2 + 60.0 * x3 - 30.0 * x3 * x) / tb
+        h0dd = (-60.0 * x + 180.0 * x2 - 120.0 * x3) / (tb * tb)
+        h1 = tb * (x - 6.0 * x3 + 8.0 * x3 * x - 3.0 * x3 * x2)
+        h1d = 1.0 - 18.0 * x2 + 32.0 * x3 - 15.0 * x3 * x
+        h1dd = (-36.0 * x + 96.0 * x2 - 60.0 * x3) / tb
     # Desired output accelerations (eq. (60b)); the free output (index 0) filled in below.
     for i in range(n):
         qdd[i] = 0.0
     for j in range(n_in):
-        qdd[int(cp[1 + j])] = ddqd[j] - cp[kd + j] * de[j] - cp[kp + j] * e[j]
+        ej, dej, ddj = e[j], de[j], ddqd[j]
+        if blend:
+            e0, de0 = cs[2 + j], cs[2 + n_in + j]
+            ej -= e0 * h0 + de0 * h1
+            dej -= e0 * h0d + de0 * h1d
+            ddj += e0 * h0dd + de0 * h1dd
+        qdd[int(cp[1 + j])] = ddj - cp[kd + j] * dej - cp[kp + j] * ej
     if n_in < n:
         # theta_ddot = So0 zdd0 + So_rest u;  S0^T (D theta_ddot + b) = 0  (eq. (60a)).
         for i in range(n):

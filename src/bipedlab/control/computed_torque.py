@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _validation as check
 from . import _laws as L
 from ._builtin import CompiledController, resolve_gains
 
@@ -21,6 +22,9 @@ class ComputedTorque(CompiledController):
     reference : PiecewisePolynomial, StepReference or array
     bandwidth : float, optional
         lambda, giving K_D = 2 lambda, K_P = lambda^2 (eq. (26)); or give kp and kd.
+    blend : float
+        Seconds over which the errors at the start of each step are faded out (0: off); see
+        :func:`bipedlab.control._laws.computed_torque`.
     outputs : array (n, n), optional
         R_out: track z = R_out theta instead of the joint coordinates q = R theta (row 0 must
         stay the ground joint's). For Tzafestas's eq. (59), q_r2 = theta2 (torso kept
@@ -36,10 +40,15 @@ class ComputedTorque(CompiledController):
     """
 
     kind = L.COMPUTED_TORQUE
-    internal_names = ("q0_ddot_command",)
+    internal_names = ("q0_ddot_command", "blend_step")
 
-    def __init__(self, estimate, reference, kp=None, kd=None, *, bandwidth=None, outputs=None):
+    def __init__(self, estimate, reference, kp=None, kd=None, *, bandwidth=None, outputs=None, blend=0.0):
         kp, kd = resolve_gains("ComputedTorque", kp, kd, bandwidth)
+        self.blend = check.nonnegative("blend", blend)
+        n_act = sum(jt.actuated for jt in estimate.joints)
+        self.internal_names = ("q0_ddot_command", "blend_step") + tuple(
+            f"blend_{w}{j + 1}" for w in ("e0_", "de0_") for j in range(n_act)
+        )
         unact = [j for j, jt in enumerate(estimate.joints) if not jt.actuated]
         if unact not in ([], [0]):
             raise ValueError(
@@ -66,7 +75,7 @@ class ComputedTorque(CompiledController):
     def _cp(self) -> np.ndarray:
         return np.concatenate(
             [super()._cp(), [self._P[0].size], self._S.ravel(), self._S_out.ravel(), self._R_out.ravel(),
-             self._P[0], self._P[1]]
+             [self.blend], self._P[0], self._P[1]]
         )  # fmt: skip
 
 

@@ -170,7 +170,14 @@ class Result:
         return float(self.t[-1] - self.t[0]) if self.t.size else 0.0
 
     def events_of(self, kind) -> list:
-        kind = EventKind(kind) if not isinstance(kind, EventKind) else kind
+        if isinstance(kind, str):
+            try:
+                kind = EventKind[kind.upper()]
+            except KeyError:
+                raise ValueError(
+                    f"unknown event kind {kind!r}; known: {', '.join(k.name for k in EventKind)}"
+                ) from None
+        kind = EventKind(kind)
         return [e for e in self.events if e.kind == kind]
 
     def average_tracking_error(self, t_min: float | None = None, t_max: float | None = None) -> float:
