@@ -81,7 +81,8 @@ def test_blend_removes_the_error_step_at_the_start_of_a_step():
     assert np.abs(blended.error[:-1][late]).max() < 1e-3 * np.abs(q0 - target).max()
 
 
-def test_posture_gait_walks_fifty_steps_within_the_contact_constraints():
+@pytest.mark.parametrize("name, tsw, rate", [("tzafestas-small", 0.3, 1.3), ("tzafestas-human", 0.35, 1.1)])
+def test_posture_gait_walks_fifty_steps_within_the_contact_constraints(name, tsw, rate):
     """CT at lambda = 150, torso vertical (eq. (59)), errors blended out after each impact.
 
     A posture-and-swing gait (not the paper's references): 50 steps on flat ground with
@@ -90,13 +91,14 @@ def test_posture_gait_walks_fifty_steps_within_the_contact_constraints():
     """
     from bipedlab.gaits import PiecewisePolynomial
 
-    a, k, kmid, tsw = 0.25, 0.2, 0.6, 0.3
+    M = models.get(name)
+    a, k, kmid = 0.25, 0.2, 0.6
     vals = np.array([[0, 0, -a, k], [0, 0, 0, kmid], [0, 0, a, k]])
     rates = np.array([[0, 0, 0, 0], [0, 0, 3.0 * a / tsw, 0], [0, 0, 0, 0]])
     ref = PiecewisePolynomial.hermite([0.0, tsw / 2, tsw], vals, rates, np.zeros_like(vals))
     ct = ComputedTorque(M, ref, bandwidth=150.0, outputs=torso_vertical_outputs(M), blend=0.15)
     th0 = np.array([-a, -a, 0.0, -a, -a - k])
-    r = simulate(M, ct, initial=(th0, [1.3, 1.3, 0, 0, 0]), steps=50, mu=0.66, contact="stop")
+    r = simulate(M, ct, initial=(th0, [rate, rate, 0, 0, 0]), steps=50, mu=0.66, contact="stop")
     assert r.status.name == "COMPLETED_STEPS" and r.n_steps == 50
     assert r.all_impacts_admissible()
     strides = np.array([i.step_length for i in r.impacts[5:]])
