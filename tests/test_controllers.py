@@ -89,16 +89,12 @@ def test_posture_gait_walks_fifty_steps_within_the_contact_constraints(name, tsw
     mu = 0.66 and contact='stop', so any slip, lift-off, penetration or inadmissible impact
     would end the run; the stride must be constant to 1 %.
     """
-    from bipedlab.gaits import PiecewisePolynomial
+    from bipedlab.gaits import posture_gait
 
     M = models.get(name)
-    a, k, kmid = 0.25, 0.2, 0.6
-    vals = np.array([[0, 0, -a, k], [0, 0, 0, kmid], [0, 0, a, k]])
-    rates = np.array([[0, 0, 0, 0], [0, 0, 3.0 * a / tsw, 0], [0, 0, 0, 0]])
-    ref = PiecewisePolynomial.hermite([0.0, tsw / 2, tsw], vals, rates, np.zeros_like(vals))
-    ct = ComputedTorque(M, ref, bandwidth=150.0, outputs=torso_vertical_outputs(M), blend=0.15)
-    th0 = np.array([-a, -a, 0.0, -a, -a - k])
-    r = simulate(M, ct, initial=(th0, [rate, rate, 0, 0, 0]), steps=50, mu=0.66, contact="stop")
+    g = posture_gait(swing_time=tsw, rate=rate)
+    ct = ComputedTorque(M, g.reference, bandwidth=150.0, outputs=torso_vertical_outputs(M), blend=0.15)
+    r = simulate(M, ct, initial=(g.theta0, g.dtheta0), steps=50, mu=0.66, contact="stop")
     assert r.status.name == "COMPLETED_STEPS" and r.n_steps == 50
     assert r.all_impacts_admissible()
     strides = np.array([i.step_length for i in r.impacts[5:]])
