@@ -15,3 +15,47 @@ def cpu_name() -> str:
     except OSError:
         pass
     return platform.processor() or platform.machine()
+
+
+def pinocchio_chain(model, stance=0):
+    """The biped as a Pinocchio revolute-Z chain in the XY plane (gravity -y), stance foot pinned.
+
+    Each body's +y axis runs along its link from the proximal joint, so its counter-clockwise
+    orientation is phi = -sx sy theta (+ pi when the link points down) and Pinocchio's joint
+    angle is phi_k - phi_parent: q_pin = T theta + q0, a constant affine map (as
+    tests/oracle.py). Returns ``(pin_model, joint_ids, T, q0)``.
+    """
+    import numpy as np
+    import pinocchio as pin
+
+    links = model.links(stance)
+    n, torso = len(links), len(model.legs[0])
+    frames = np.ones((n, 2))
+    frames[torso + 1 :] = model.swing_frame
+    slope = -frames[:, 0] * frames[:, 1]
+    offset = np.where(frames[:, 1] == 1, 0.0, np.pi)
+    # Stance chain from the foot, torso on the hip, swing chain hanging from the hip.
+    parent = [-1] + [i - 1 for i in range(1, torso + 1)] + [torso - 1]
+    parent += [i - 1 for i in range(torso + 2, n)]
+    pm = pin.Model()
+    pm.gravity.linear = np.array([0.0, -model.gravity, 0.0])
+    ids = []
+    for i, seg in enumerate(links):
+        p = parent[i]
+        if p < 0:
+            parent_id, placement = 0, pin.SE3.Identity()
+        else:
+            parent_id = ids[p]
+            placement = pin.SE3(np.eye(3), np.array([0.0, links[p].length, 0.0]))
+        jid = pm.addJoint(parent_id, pin.JointModelRZ(), placement, f"j{i}")
+        local_com = seg.com if i <= torso else seg.length - seg.com
+        inertia = pin.Inertia(seg.mass, np.array([0.0, local_com, 0.0]), np.eye(3) * seg.inertia)
+        pm.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
+        ids.append(jid)
+    T, q0 = np.zeros((n, n)), np.zeros(n)
+    for i, p in enumerate(parent):
+        T[i, i], q0[i] = slope[i], offset[i]
+        if p >= 0:
+            T[i, p] -= slope[p]
+            q0[i] -= offset[p]
+    return pm, ids, T, q0

@@ -77,7 +77,7 @@ import numpy as np
 import pinocchio as pin
 from numba import njit
 
-from _common import cpu_name
+from _common import cpu_name, pinocchio_chain
 from bipedlab import models
 from bipedlab.dynamics import kernels
 
@@ -197,39 +197,7 @@ class PinocchioBiped:
     """
 
     def __init__(self, model, stance=0):
-        links = model.links(stance)
-        n = len(links)
-        torso = len(model.legs[0])
-        frames = np.ones((n, 2))
-        frames[torso + 1 :] = model.swing_frame
-        slope = -frames[:, 0] * frames[:, 1]
-        offset = np.where(frames[:, 1] == 1, 0.0, np.pi)
-        # Stance chain from the foot, torso on the hip, swing chain hanging from the hip.
-        parent = [-1] + [i - 1 for i in range(1, torso + 1)] + [torso - 1]
-        parent += [i - 1 for i in range(torso + 2, n)]
-        pm = pin.Model()
-        pm.gravity.linear = np.array([0.0, -model.gravity, 0.0])
-        ids = []
-        for i, seg in enumerate(links):
-            p = parent[i]
-            if p < 0:
-                parent_id, placement = 0, pin.SE3.Identity()
-            else:
-                parent_id = ids[p]
-                placement = pin.SE3(np.eye(3), np.array([0.0, links[p].length, 0.0]))
-            jid = pm.addJoint(parent_id, pin.JointModelRZ(), placement, f"j{i}")
-            local_com = seg.com if i <= torso else seg.length - seg.com
-            inertia = pin.Inertia(seg.mass, np.array([0.0, local_com, 0.0]), np.eye(3) * seg.inertia)
-            pm.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
-            ids.append(jid)
-        T = np.zeros((n, n))
-        q0 = np.zeros(n)
-        for i, p in enumerate(parent):
-            T[i, i] = slope[i]
-            q0[i] = offset[i]
-            if p >= 0:
-                T[i, p] -= slope[p]
-                q0[i] -= offset[p]
+        pm, _, T, q0 = pinocchio_chain(model, stance)
         self.model = pm
         self.data = pm.createData()
         self.T = T

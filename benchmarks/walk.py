@@ -111,7 +111,7 @@ import numba
 import numpy as np
 import pinocchio as pin
 
-from _common import cpu_name
+from _common import cpu_name, pinocchio_chain
 from bipedlab import models, simulate
 from bipedlab.control import ComputedTorque
 from bipedlab.gaits import PiecewisePolynomial
@@ -418,32 +418,9 @@ class PinocchioBiped:
 
     def __init__(self, model):
         self.bip = model
-        links = model.links(0)
-        n, torso = model.n_links, len(model.legs[0])
-        frames = np.ones((n, 2))
-        frames[torso + 1 :] = model.swing_frame
-        # Body +y along the link: counter-clockwise orientation phi = -sx sy theta (+ pi when the
-        # link points down from its proximal joint).
-        slope = -frames[:, 0] * frames[:, 1]
-        offset = np.where(frames[:, 1] == 1, 0.0, np.pi)
-        parent = parent_map(model)
-        pm = pin.Model()
-        pm.gravity.linear = np.array([0.0, -model.gravity, 0.0])
-        ids = []
-        for i, seg in enumerate(links):
-            p = parent[i]
-            if p < 0:
-                parent_id, placement = 0, pin.SE3.Identity()
-            else:
-                parent_id = ids[p]
-                placement = pin.SE3(np.eye(3), np.array([0.0, links[p].length, 0.0]))
-            jid = pm.addJoint(parent_id, pin.JointModelRZ(), placement, f"j{i}")
-            local_com = seg.com if i <= torso else seg.length - seg.com
-            inertia = pin.Inertia(seg.mass, np.array([0.0, local_com, 0.0]), np.eye(3) * seg.inertia)
-            pm.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
-            ids.append(jid)
+        pm, ids, T, x0 = pinocchio_chain(model)
         self.pm, self.pd, self.ids = pm, pm.createData(), ids
-        self.T, self.x0 = relative_map(parent, slope, offset)
+        self.T, self.x0 = T, x0
         self.Tinv = np.linalg.inv(self.T)
         self.law = NumpyComputedTorque(model, self.T, self.x0)
 

@@ -101,6 +101,7 @@ class AdaptiveInverseDynamics(AbstractController):
         self.n_inputs = n
         self.E_inv = np.linalg.inv(estimate.input_matrix)
         self.reference_signal = as_reference(reference, n)
+        self._rp = self.reference_signal.packed()
         self.kv = np.broadcast_to(np.asarray(kv, float), (n,)).copy()
         self.kp = np.broadcast_to(np.asarray(kp, float), (n,)).copy()
         if np.any(self.kv <= 0) or np.any(self.kp <= 0):
@@ -145,17 +146,9 @@ class AdaptiveInverseDynamics(AbstractController):
         self._ddth_f[:] = 0.0
 
     def _ref(self, m: Measurement):
-        rp = self._rp
         qd, dqd, ddqd = np.empty(self.n), np.empty(self.n), np.empty(self.n)
-        reference_eval(rp, m.t_step, m.step, qd, dqd, ddqd)
+        reference_eval(self._rp, m.t_step, m.step, qd, dqd, ddqd)
         return qd, dqd, ddqd
-
-    @property
-    def _rp(self):
-        rp = getattr(self, "_rp_cache", None)
-        if rp is None:
-            rp = self._rp_cache = self.reference_signal.packed()
-        return rp
 
     def _acceleration(self, m, dt):
         """theta_ddot at the previous sample: measured (the accelerometer) or filtered."""
