@@ -1,0 +1,334 @@
+"""Scenarios: one walk described as plain data, shared by ``bipedlab walk`` and the sweeps.
+
+A :class:`Scenario` names a model of the catalogue, a controller, a gait, a terrain and a
+plant perturbation; :meth:`Scenario.run` builds them and calls :func:`bipedlab.simulate`. The
+controller always holds the *nominal* model (the estimate); the plant is the perturbed one
+(Tzafestas §4.4). Everything is a plain value (str, float, int, None, flat dicts), so a
+scenario round-trips through TOML, JSON and a sweep's result rows.
+
+Controllers and gaits are looked up in registries, so a new controller or gait becomes
+available to the command line, the config files and the sweeps by one
+:func:`register_controller` / :func:`register_gait` call.
+
+Examples
+--------
+>>> s = Scenario.from_mapping({"model": "tzafestas-small", "steps": 2})
+>>> s.controller, s.bandwidth, s.terrain
+('ct', 150.0, 'flat')
+>>> Scenario.from_mapping({"modle": "rabbit"})
+Traceback (most recent call last):
+...
+ValueError: unknown scenario key 'modle'; accepted: model, controller, bandwidth, gait, ...
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _validation as check
+from . import models as _models
+
+__all__ = [
+    "GaitPlan",
+    "Scenario",
+    "register_controller",
+    "register_gait",
+    "controller_names",
+    "gait_names",
+    "TERRAINS",
+]
+
+TERRAINS = ("flat", "stairs")
+
+
+@dataclass(frozen=True)
+class GaitPlan:
+    """What a gait factory returns: the reference and how to start and track it.
+
+    Attributes
+    ----------
+    reference : PiecewisePolynomial or StepReference
+        Desired outputs of the actuated joints, restarted at every step.
+    theta0, dtheta0 : ndarray
+        Initial absolute angles and rates.
+    outputs : ndarray or None
+        R_out of the tracked outputs z = R_out theta (None: the joint coordinates q).
+    blend : float
+        Seconds over which step-start errors are faded out (computed torque's ``blend``).
+    """
+
+    reference: object
+    theta0: np.ndarray
+    dtheta0: np.ndarray
+    outputs: np.ndarray | None = None
+    blend: float = 0.0
+
+
+#: name -> (factory(model, scenario) -> GaitPlan, terrains it handles, one-line description)
+_GAITS: dict[str, tuple[Callable, tuple[str, ...], str]] = {}
+#: name -> (factory(estimate, plan, scenario) -> AbstractController, one-line description)
+_CONTROLLERS: dict[str, tuple[Callable, str]] = {}
+
+
+def register_gait(name: str, factory: Callable, *, terrains=("flat",), description: str = "") -> None:
+    """Make a gait available by name; the newest registration for a terrain is its default."""
+    _GAITS[name] = (factory, tuple(terrains), description)
+
+
+def register_controller(name: str, factory: Callable, *, description: str = "") -> None:
+    """Make a controller available by name (``factory(estimate, plan, scenario)``)."""
+    _CONTROLLERS[name] = (factory, description)
+
+
+def gait_names() -> list[str]:
+    return list(_GAITS)
+
+
+def controller_names() -> list[str]:
+    return list(_CONTROLLERS)
+
+
+def describe() -> dict[str, dict[str, str]]:
+    """{"controllers": {name: description}, "gaits": {name: description}}."""
+    return {
+        "controllers": {k: v[1] for k, v in _CONTROLLERS.items()},
+        "gaits": {k: v[2] for k, v in _GAITS.items()},
+    }
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One walk as data. Every field has a default: ``Scenario()`` is the README's main job.
+
+    Attributes
+    ----------
+    model : str
+        A catalogue name (``bipedlab models``).
+    controller : str
+        A registered controller (:func:`controller_names`).
+    bandwidth : float
+        lambda of K_P = lambda^2, K_D = 2 lambda (Tzafestas eq. (26)) for the tracking laws.
+    gait : str
+        A registered gait, or ``"auto"``: the default gait for the terrain.
+    uncertainty : float
+        e of the plant perturbation (masses and inertias by factors in [1/(1+e), 1+e]).
+    pattern : str
+        Perturbation pattern (:data:`bipedlab.models.uncertainty.PATTERNS`).
+    seed : int or None
+        Seed of the random pattern and of any noise.
+    terrain : {"flat", "stairs"}
+    stair_height, stair_tread : float
+        Stairs geometry in m (Tzafestas §4.3: 0.10 m rise).
+    stair_count : int
+    steps, duration
+        Stop after this many steps or seconds (duration wins when both are given).
+    mu : float or None
+        Friction coefficient of the contact monitor (None: infinite friction).
+    controller_options, gait_options : dict
+        Extra keyword arguments for the controller and gait factories (flat, plain values).
+    """
+
+    model: str = "tzafestas-small"
+    controller: str = "ct"
+    bandwidth: float = 150.0
+    gait: str = "auto"
+    uncertainty: float = 0.0
+    pattern: str = "heavy"
+    seed: int | None = None
+    terrain: str = "flat"
+    stair_height: float = 0.10
+    stair_tread: float = 0.30
+    stair_count: int = 10
+    steps: int | None = 20
+    duration: float | None = None
+    mu: float | None = 0.66
+    controller_options: Mapping = field(default_factory=dict)
+    gait_options: Mapping = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.model not in _models.names():
+            raise ValueError(f"unknown model {self.model!r}; known: {', '.join(_models.names())}")
+        if self.controller not in _CONTROLLERS:
+            raise ValueError(
+                f"unknown controller {self.controller!r}; known: {', '.join(controller_names())}"
+            )
+        if self.gait != "auto" and self.gait not in _GAITS:
+            raise ValueError(f"unknown gait {self.gait!r}; known: auto, {', '.join(gait_names())}")
+        if self.terrain not in TERRAINS:
+            raise ValueError(f"unknown terrain {self.terrain!r}; known: {', '.join(TERRAINS)}")
+        check.positive("bandwidth", self.bandwidth)
+        check.nonnegative("uncertainty", self.uncertainty)
+        from .models.uncertainty import PATTERNS
+
+        if self.pattern not in PATTERNS:
+            raise ValueError(f"unknown pattern {self.pattern!r}; known: {', '.join(PATTERNS)}")
+        if self.seed is not None and (not isinstance(self.seed, int | np.integer) or self.seed < 0):
+            raise ValueError(f"seed must be a non-negative integer, got {self.seed!r}")
+        check.positive("stair_height", self.stair_height)
+        check.positive("stair_tread", self.stair_tread)
+        if not isinstance(self.stair_count, int | np.integer) or self.stair_count < 1:
+            raise ValueError(f"stair_count must be a positive integer, got {self.stair_count!r}")
+        if self.steps is not None and (not isinstance(self.steps, int | np.integer) or self.steps < 1):
+            raise ValueError(f"steps must be a positive integer, got {self.steps!r}")
+        if self.duration is not None:
+            check.positive("duration", self.duration)
+        if self.steps is None and self.duration is None:
+            raise ValueError("give steps or duration")
+        if self.mu is not None:
+            check.positive("mu", self.mu)
+        for name in ("controller_options", "gait_options"):
+            value = getattr(self, name)
+            if not isinstance(value, Mapping):
+                raise ValueError(f"{name} must be a table of options, got {value!r}")
+            object.__setattr__(self, name, dict(value))
+
+    # -- plain data ---------------------------------------------------------------------------
+    @classmethod
+    def fields(cls) -> list[str]:
+        return [f.name for f in dataclasses.fields(cls)]
+
+    @classmethod
+    def from_mapping(cls, data: Mapping) -> Scenario:
+        """A scenario from a dict (a TOML table, a JSON object); unknown keys are errors."""
+        if not isinstance(data, Mapping):
+            raise ValueError(f"a scenario must be a table of settings, got {type(data).__name__}")
+        known = cls.fields()
+        for key in data:
+            if key not in known:
+                accepted = ", ".join(known[:4]) + ", ..."
+                raise ValueError(f"unknown scenario key {key!r}; accepted: {accepted}")
+        floats = {"bandwidth", "uncertainty", "stair_height", "stair_tread", "duration", "mu"}
+        ints = {"seed", "steps", "stair_count"}
+        clean = {}
+        for key, value in data.items():
+            if key in floats and value is not None:
+                if isinstance(value, bool) or not isinstance(value, int | float):
+                    raise ValueError(f"{key} must be a number, got {value!r}")
+                value = float(value)
+            elif key in ints and value is not None:
+                if isinstance(value, bool) or not isinstance(value, int):
+                    raise ValueError(f"{key} must be an integer, got {value!r}")
+            elif key not in floats | ints | {"controller_options", "gait_options"}:
+                if not isinstance(value, str):
+                    raise ValueError(f"{key} must be a string, got {value!r}")
+            clean[key] = value
+        return cls(**clean)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def replace(self, **changes) -> Scenario:
+        return dataclasses.replace(self, **changes)
+
+    # -- building blocks ----------------------------------------------------------------------
+    def estimate(self):
+        """The controller's model: the nominal catalogue model."""
+        return _models.get(self.model)
+
+    def plant(self):
+        """The simulated robot: the nominal model perturbed at ``uncertainty`` (Tzafestas §4.4)."""
+        from .models.uncertainty import perturb
+
+        base = self.estimate()
+        if self.uncertainty == 0.0:
+            return base
+        return perturb(base, self.uncertainty, pattern=self.pattern, seed=self.seed)
+
+    def terrain_object(self):
+        from .terrain import Flat, Stairs
+
+        if self.terrain == "flat":
+            return Flat()
+        return Stairs(rise=self.stair_height, tread=self.stair_tread, count=self.stair_count)
+
+    def gait_name(self) -> str:
+        if self.gait != "auto":
+            return self.gait
+        for name in reversed(list(_GAITS)):
+            if self.terrain in _GAITS[name][1]:
+                return name
+        raise ValueError(f"no registered gait walks on terrain {self.terrain!r}; gaits: {gait_names()}")
+
+    def gait_plan(self) -> GaitPlan:
+        name = self.gait_name()
+        factory, terrains, _ = _GAITS[name]
+        if self.terrain not in terrains:
+            raise ValueError(f"gait {name!r} is for terrain {', '.join(terrains)}, not {self.terrain!r}")
+        return factory(self.estimate(), self)
+
+    def build(self):
+        """(plant, controller, simulate keyword arguments)."""
+        plan = self.gait_plan()
+        factory, _ = _CONTROLLERS[self.controller]
+        ctrl = factory(self.estimate(), plan, self)
+        kwargs = dict(
+            initial=(plan.theta0, plan.dtheta0),
+            terrain=self.terrain_object(),
+            steps=None if self.duration is not None else self.steps,
+            duration=self.duration,
+            mu=self.mu,
+            seed=self.seed,
+        )
+        return self.plant(), ctrl, kwargs
+
+    def run(self, **simulate_options):
+        """Simulate the scenario; extra keywords go to :func:`bipedlab.simulate`."""
+        from .sim import simulate
+
+        plant, ctrl, kwargs = self.build()
+        kwargs.update(simulate_options)
+        return simulate(plant, ctrl, **kwargs)
+
+
+# -- built-in registrations ---------------------------------------------------------------------
+#: Posture-gait settings per catalogue model that walk 50 steps under CT (tests/test_controllers.py).
+_POSTURE = {
+    "tzafestas-small": dict(swing_time=0.3, rate=1.3),
+    "tzafestas-human": dict(swing_time=0.35, rate=1.1),
+}
+
+
+def _posture(model, scenario: Scenario) -> GaitPlan:
+    from .control.computed_torque import torso_vertical_outputs
+    from .gaits.posture import posture_gait
+
+    base = model.name.split("~")[0]
+    if base not in _POSTURE:
+        raise ValueError(f"gait 'posture' is for the 5-link bipeds {', '.join(_POSTURE)}, not {base!r}")
+    opts = {**_POSTURE[base], **scenario.gait_options}
+    blend = float(opts.pop("blend", 0.15))
+    g = posture_gait(**opts)
+    return GaitPlan(g.reference, g.theta0, g.dtheta0, torso_vertical_outputs(model), blend)
+
+
+def _ct(estimate, plan: GaitPlan, scenario: Scenario):
+    from .control.computed_torque import ComputedTorque
+
+    return ComputedTorque(
+        estimate,
+        plan.reference,
+        bandwidth=scenario.bandwidth,
+        outputs=plan.outputs,
+        blend=plan.blend,
+        **scenario.controller_options,
+    )
+
+
+def _pd(estimate, plan: GaitPlan, scenario: Scenario):
+    from .control.pd import JointPD
+
+    opts = dict(scenario.controller_options)
+    if plan.outputs is not None:
+        # The gait's reference is for the outputs z = R_out theta (e.g. the torso angle in the
+        # stance hip's row, Tzafestas eq. (59)); JointPD must track the same outputs.
+        opts["outputs"] = plan.outputs
+    return JointPD(estimate, plan.reference, bandwidth=scenario.bandwidth, **opts)
+
+
+register_gait("posture", _posture, description="straight stance leg, vertical torso, quintic swing")
+register_controller("ct", _ct, description="computed torque with the nominal model (Tzafestas §3.1)")
+register_controller("pd", _pd, description="local decoupled PD (Tzafestas §4.2)")
