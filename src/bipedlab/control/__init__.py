@@ -8,5 +8,7 @@ from ._builtin import Passive, bandwidth_gains
 from .base import AbstractController, Measurement
 from .computed_torque import ComputedTorque
 from .pd import JointPD
+from .sliding_mode import SlidingMode
 
-__all__ = ["AbstractController", "Measurement", "Passive", "JointPD", "ComputedTorque", "bandwidth_gains"]
+__all__ = ["AbstractController", "Measurement", "Passive", "JointPD", "ComputedTorque", "SlidingMode",
+           "bandwidth_gains"]
