@@ -332,3 +332,22 @@ def _pd(estimate, plan: GaitPlan, scenario: Scenario):
 register_gait("posture", _posture, description="straight stance leg, vertical torso, quintic swing")
 register_controller("ct", _ct, description="computed torque with the nominal model (Tzafestas §3.1)")
 register_controller("pd", _pd, description="local decoupled PD (Tzafestas §4.2)")
+
+
+def _smc(estimate, plan: GaitPlan, scenario: Scenario):
+    """Sliding mode (Tzafestas §3.3, §4.4). ``controller_options`` may set the bounds the law
+    assumes (e_m, e_I, e_l, e_d; Table III's 0.45, 0.45, 0.10, 0.20 by default), eta (30) and
+    integral_fraction (None: integrate everywhere; §4.5's 0.5, 0.2)."""
+    from .control.sliding_mode import SlidingMode
+
+    return SlidingMode(
+        estimate,
+        plan.reference,
+        bandwidth=scenario.bandwidth,
+        outputs=plan.outputs,
+        blend=plan.blend,
+        **scenario.controller_options,
+    )
+
+
+register_controller("smc", _smc, description="sliding mode with the nominal model (Tzafestas §3.3, §4.4)")
