@@ -281,15 +281,43 @@ def sweep(levels, seeds, steps, model_name="tzafestas-small", progress=None):
     return out
 
 
-def _summary(rows, level, label, random: bool, key: str):
-    """(worst-case or mean error over the walking plants, walking count, plant count)."""
-    sel = [r for r in rows if r["level"] == level and r["controller"] == label
-           and (r["pattern"] == "random") == random]  # fmt: skip
-    walking = [r for r in sel if r["walks"]]
-    vals = [r[key] for r in walking if np.isfinite(r[key])]
-    if not vals:
-        return float("nan"), len(walking), len(sel)
-    return (float(np.mean(vals)) if random else float(np.max(vals))), len(walking), len(sel)
+def _plants(rows, level, random: bool):
+    """Keys (pattern, seed) of the plants of one level, deterministic or random."""
+    return sorted({(r["pattern"], r["seed"] if r["seed"] is not None else -1) for r in rows
+                   if r["level"] == level and (r["pattern"] == "random") == random})  # fmt: skip
+
+
+def _run_of(rows, level, label, plant):
+    pattern, seed = plant
+    for r in rows:
+        if (r["level"], r["controller"], r["pattern"]) == (level, label, pattern) and (
+            (r["seed"] if r["seed"] is not None else -1) == seed
+        ):
+            return r
+    raise KeyError((level, label, plant))
+
+
+def compare(rows, level, random: bool, labels, key="blended"):
+    """Per-level summary: errors over the plants on which every controller walks (a fair average:
+    max for the worst-case patterns, mean for random draws), walking counts, and the pairwise
+    check against CT on every plant where CT walks (SMC must walk and track better)."""
+    plants = _plants(rows, level, random)
+    runs = {lab: [_run_of(rows, level, lab, p) for p in plants] for lab in labels}
+    common = [k for k in range(len(plants)) if all(runs[lab][k]["walks"] for lab in labels)]
+    agg = np.mean if random else np.max
+    out = {"plants": len(plants), "common": len(common)}
+    for lab in labels:
+        vals = [runs[lab][k][key] for k in common]
+        out[lab] = float(agg(vals)) if vals else float("nan")
+        out[lab, "raw"] = float(agg([runs[lab][k]["error"] for k in common])) if common else float("nan")
+        out[lab, "walks"] = sum(r["walks"] for r in runs[lab])
+    ct_walks = [k for k in range(len(plants)) if runs["CT"][k]["walks"]]
+    for lab in labels[1:]:
+        out[lab, "fails where CT walks"] = sum(not runs[lab][k]["walks"] for k in ct_walks)
+        out[lab, "not better"] = sum(
+            runs[lab][k]["walks"] and not runs[lab][k][key] < runs["CT"][k][key] for k in ct_walks
+        )
+    return out
 
 
 @register("tzafestas-uncertainty-sweep", "CT and SMC from 10 % to 200 % uncertainty (Fig. 32-34)",
@@ -301,33 +329,33 @@ def uncertainty_sweep(quick: bool, out, progress=None) -> StudyResult:
     steps = 6 if quick else 20
     rows = sweep(levels, seeds, steps, progress=progress)
     labels = list(FIG34)
-    passed = True
+    better_all, survive_all = True, True
     table = {}
     for level in levels:
         for random in (False, True):
             what = "random draws, mean" if random else "worst-case patterns, max"
-            errs = {}
+            c = compare(rows, level, random, labels)
             for label in labels:
-                for key in ("blended", "error"):
-                    v, nw, n = _summary(rows, level, label, random, key)
-                    errs[label, key] = v
-                    table[level, random, label, key] = v
-                table[level, random, label, "walks"] = (nw, n)
-                res.add(f"e={level:g} {what}: {label}, blended-ref. error", None, errs[label, "blended"],
-                        "rad", f"raw {errs[label, 'error']:.5f} rad; walks {nw}/{n} ({steps} steps)")
+                table[level, random, label] = c[label]
+                res.add(f"e={level:g} {what}: {label}, blended-ref. error", None, c[label], "rad",
+                        f"over the {c['common']}/{c['plants']} plants all four walk on; raw "
+                        f"{c[label, 'raw']:.5f} rad; walks {c[label, 'walks']}/{c['plants']} ({steps} steps)")
             # Fig. 34's order from top to bottom: CT, SMC all, SMC 50 %, SMC 20 %.
-            ranked = sorted((lab for lab in labels if np.isfinite(errs[lab, "blended"])),
-                            key=lambda lab: -errs[lab, "blended"])  # fmt: skip
-            order = " > ".join(_short(lab) for lab in ranked)
-            res.add(f"e={level:g} {what}: order of the errors", "CT > all > 50% > 20%", order, "",
-                    "largest first (blended-reference error)")  # fmt: skip
-            ct_v = errs["CT", "blended"]
-            if np.isfinite(ct_v):
-                smc_v = [errs[lab, "blended"] for lab in labels[1:]]
-                better = all(v < ct_v for v in smc_v if np.isfinite(v))
-                passed &= better
-    res.add("SMC error below CT's wherever CT walks (all levels, all SMC variants)", True, bool(passed))
-    res.passed = bool(passed)
+            ranked = sorted((lab for lab in labels if np.isfinite(c[lab])), key=lambda lab: -c[lab])
+            res.add(f"e={level:g} {what}: order of the errors", "CT > all > 50% > 20%",
+                    " > ".join(_short(lab) for lab in ranked), "", "largest first (blended-reference error)")
+            fails = {_short(lab): c[lab, "fails where CT walks"] for lab in labels[1:]}
+            worse = {_short(lab): c[lab, "not better"] for lab in labels[1:]}
+            res.add(f"e={level:g} {what}: plants where CT walks and SMC does not", 0, sum(fails.values()),
+                    "plants", f"per variant {fails}")
+            res.add(f"e={level:g} {what}: plants where both walk and SMC is not better", 0,
+                    sum(worse.values()), "plants", f"per variant {worse}")
+            better_all &= sum(worse.values()) == 0
+            survive_all &= sum(fails.values()) == 0
+    res.add("SMC error below CT's on every plant where both walk (all levels, all variants)", True,
+            bool(better_all))
+    res.add("SMC walks on every plant where CT walks (all levels, all variants)", True, bool(survive_all))
+    res.passed = bool(better_all and survive_all)
     res.settings.update(dict(model="tzafestas-small", levels=list(levels), seeds=list(seeds), steps=steps,
                              lam=LAMBDA, eta=ETA, e_l=TABLE_III["e_l"], e_d=TABLE_III["e_d"], mu=0.66,
                              gait="posture (gait_plan)"))  # fmt: skip
@@ -352,7 +380,7 @@ def _figure_sweep(res, out, levels, labels, table):
     fig, axs = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
     for a, random in zip(axs, (False, True), strict=True):
         for label in labels:
-            y = [table[lv, random, label, "blended"] for lv in levels]
+            y = [table[lv, random, label] for lv in levels]
             a.semilogy(levels, y, "o-", label=label)
         a.set_xlabel("e_m = e_I")
         a.set_title("random draws (mean)" if random else "worst-case patterns (max)")
