@@ -28,7 +28,8 @@ from ..models.uncertainty import perturb
 from ..sim import simulate
 from .base import StudyResult, register
 
-__all__ = ["gait_plan", "controller", "walk", "blended_error_series", "blended_tracking_error"]
+__all__ = ["gait_plan", "controller", "walk", "blended_error_series", "blended_tracking_error",
+           "late_step_error"]
 
 LAMBDA = 150.0
 TABLE_III = dict(e_m=0.45, e_I=0.45, e_l=0.10, e_d=0.20)
@@ -108,6 +109,18 @@ def blended_tracking_error(result, blend: float, t_max: float | None = None) -> 
     return float(np.trapezoid(err, t) / (t[-1] - t[0]))
 
 
+def late_step_error(result, blend: float, t_max: float | None = None) -> float:
+    """Mean of sum |e_j| over the samples after each step's blend window (the "steady-state"
+    error of Tzafestas's Fig. 24 vs 29, where raw and blended errors coincide)."""
+    start = {0: result.t[0]} | {imp.step + 1: imp.time for imp in result.impacts}
+    ts = result.t - np.array([start.get(int(k), np.nan) for k in result.step])
+    err = np.abs(result.error).sum(axis=1)
+    keep = np.isfinite(err) & (ts >= blend)
+    if t_max is not None:
+        keep &= result.t <= t_max
+    return float(err[keep].mean()) if keep.any() else float("nan")
+
+
 def _say(progress, msg):
     if callable(progress):
         progress(msg)
@@ -122,6 +135,7 @@ def _metrics(result, plan):
         walks=bool(result.success and result.all_impacts_admissible() and not result.events_of("scuff")),
         error=result.average_tracking_error(t_max=t2) if t2 else float("nan"),
         blended=blended_tracking_error(result, plan.blend, t_max=t2) if t2 else float("nan"),
+        late=late_step_error(result, plan.blend, t_max=t2) if t2 else float("nan"),
         peak=result.peak_torque(),
         stride_spread=float(np.ptp(strides) / strides.mean()) if strides.size else float("nan"),
     )
@@ -156,6 +170,10 @@ def smc_vs_ct(quick: bool, out, progress=None) -> StudyResult:
     res.add("tracking error from the blended reference, CT", 0.0048, ct["blended"], "rad", note_bl)
     ratio = ct["blended"] / smc["blended"]
     res.add("CT / SMC ratio (blended reference)", 0.0048 / 0.0025, ratio, "1", note_bl)
+    res.add("error after the blend window, CT", "nonzero steady-state error (Fig. 29)", ct["late"], "rad",
+            "mean sum |e_i| over t_step >= blend, first two steps")
+    res.add("error after the blend window, SMC", "zero final value of error (Fig. 24)", smc["late"], "rad",
+            "mean sum |e_i| over t_step >= blend, first two steps")
     for pattern in PATTERNS[1:] if not quick else ():
         c, s = runs["CT", pattern][2], runs["SMC", pattern][2]
         note = (f"CT {c['blended']:.5f}, SMC {s['blended']:.5f} rad; "
