@@ -17,8 +17,12 @@ def _rows(out):
     return data, {r["quantity"]: r for r in data["rows"]}
 
 
-def test_smc_vs_ct_quick(tmp_path):
-    res = run("tzafestas-smc-vs-ct", quick=True, out=tmp_path)
+def test_smc_vs_ct_quick(tmp_path, capsys):
+    """Through the command line, ``bipedlab study tzafestas-smc-vs-ct --quick --out DIR``."""
+    from bipedlab.cli import main
+
+    assert main(["study", "tzafestas-smc-vs-ct", "--quick", "--out", str(tmp_path)]) == 0
+    assert "tracking error from the blended reference, SMC" in capsys.readouterr().out
     data, rows = _rows(tmp_path)
     smc = rows["tracking error from the blended reference, SMC"]
     ct = rows["tracking error from the blended reference, CT"]
@@ -29,7 +33,7 @@ def test_smc_vs_ct_quick(tmp_path):
     for name in ("tzafestas-small", "tzafestas-human"):
         row = rows[f"{name}: steps under SMC, masses and inertias +45 %"]
         assert row["ours"] == row["paper"]
-    assert res.passed is True and data["passed"] is True
+    assert data["passed"] is True
     for fig in data["figures"]:
         assert (tmp_path / fig["file"]).stat().st_size > 1000
 

@@ -113,9 +113,11 @@ class SlidingMode(CompiledController):
     --------
     >>> from bipedlab import models
     >>> from bipedlab.control import SlidingMode
-    >>> smc = SlidingMode(models.get("tzafestas-small"), [0.0] * 4, bandwidth=150.0)
-    >>> smc.internal_names[smc.internal_names.index("boundary_layer1")]
-    'boundary_layer1'
+    >>> smc = SlidingMode(models.get("tzafestas-small"), [0.0] * 4, bandwidth=150.0, integral_fraction=0.2)
+    >>> smc.levels
+    {'e_m': 0.45, 'e_I': 0.45, 'e_l': 0.1, 'e_d': 0.2}
+    >>> smc.internal_names[10:14]
+    ('integral1', 'integral2', 'integral3', 'integral4')
     """
 
     kind = L.SLIDING_MODE
