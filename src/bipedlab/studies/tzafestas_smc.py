@@ -193,8 +193,13 @@ def smc_vs_ct(quick: bool, out, progress=None) -> StudyResult:
         e = models.get(model_name)
         p = gait_plan(model_name)
         _say(progress, f"SMC {accept_steps} steps, {model_name}")
-        r = walk(perturb(e, 0.45, pattern="heavy"), controller("all", e, p), p, accept_steps)
+        plant = perturb(e, 0.45, pattern="heavy")
+        r = walk(plant, controller("all", e, p), p, accept_steps)
         m = _metrics(r, p)
+        m_ct = _metrics(walk(plant, controller(None, e, p), p, steps), p)
+        res.add(f"{model_name}: CT / SMC error, masses and inertias +45 %",
+                "larger for the human-sized biped (abstract, §5)", m_ct["blended"] / m["blended"], "1",
+                f"blended reference, first two steps: CT {m_ct['blended']:.5f}, SMC {m['blended']:.5f} rad")
         ok = m["walks"] and m["steps"] == accept_steps and m["stride_spread"] <= 0.01
         passed &= ok
         res.add(f"{model_name}: steps under SMC, masses and inertias +45 %", accept_steps, m["steps"],
