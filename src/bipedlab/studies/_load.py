@@ -1,2 +1,3 @@
-"""Importing this module registers every study (none is complete yet: the reproductions of
-Tzafestas, Chevallereau and Yang are open issues)."""
+"""Importing this module registers every study of the catalogue."""
+
+from . import tzafestas_smc  # noqa: F401
