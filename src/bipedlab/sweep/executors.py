@@ -1,0 +1,208 @@
+"""Where the chunks of a sweep run: this process, a local process pool, or Dask.
+
+Every executor has ``run(task, config, chunks, record, max_attempts)``: it calls
+``task(config, chunk)`` somewhere for every chunk and ``record(rows)`` *in this process* for
+every finished chunk, so that each run index is recorded exactly once, either as the rows the
+task returned or, when the worker running it died ``max_attempts`` times, as error rows
+(:func:`~bipedlab.sweep.runner.error_rows`). A fall or any other simulator status is a
+normal row: only a dead worker (SIGKILL, out of memory, a segfault) is retried.
+
+Local pool
+    ``concurrent.futures.ProcessPoolExecutor`` (spawned processes, one thread each). A dead
+    worker breaks the whole pool (``BrokenProcessPool``): the pool is restarted and the runs
+    not yet recorded are resubmitted one per task, each failed run's attempt count raised.
+    A run's last attempt runs alone in the pool, so a run is declared crashed only when it
+    killed a worker by itself, never because a neighbour did.
+Dask
+    ``distributed.Client`` on an existing scheduler or on a LocalCluster it starts; futures
+    with ``retries`` and ``as_completed``. Dask reschedules the tasks of a lost worker
+    itself and gives up on a task with ``KilledWorker`` after
+    ``distributed.scheduler.allowed-failures`` losses; a failed chunk of several runs is
+    split into single runs and resubmitted, so only the guilty run becomes an error row.
+"""
+
+from __future__ import annotations
+
+import collections
+import os
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+
+__all__ = ["LocalPool", "DaskExecutor"]
+
+
+def _crash_message(attempts: int, detail: str) -> str:
+    return f"worker crashed {attempts} time(s) running this run: {detail}"
+
+
+def _worker_init() -> None:
+    # One thread per worker process: the pool provides the parallelism.
+    for var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+
+
+class LocalPool:
+    """A local process pool of ``workers`` processes (0: run in this process)."""
+
+    def __init__(self, workers: int | None = None):
+        if workers is None:
+            workers = os.cpu_count() or 1
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
+            raise ValueError(f"workers must be a non-negative integer, got {workers!r}")
+        self.workers = workers
+        self.restarts = 0
+
+    def parallelism(self) -> int:
+        return max(1, self.workers)
+
+    def describe(self) -> str:
+        return f"local pool, {self.workers} worker(s)" if self.workers else "this process"
+
+    def close(self) -> None:
+        pass
+
+    def run(self, task, config, chunks, record, *, max_attempts: int = 3) -> None:
+        from .runner import error_rows
+
+        if self.workers == 0:
+            for chunk in chunks:
+                record(task(config, chunk))
+            return
+        import multiprocessing
+
+        ctx = multiprocessing.get_context("spawn")
+        fresh = collections.deque(list(c) for c in chunks)
+        retry: collections.deque = collections.deque()  # single runs that lost a worker
+        attempts: collections.Counter = collections.Counter()
+        while fresh or retry:
+            pool = ProcessPoolExecutor(self.workers, mp_context=ctx, initializer=_worker_init)
+            inflight: dict = {}
+            failed: list[tuple[list[int], str]] = []
+            alone = False  # a last-attempt run is in flight: submit nothing beside it
+            try:
+                while (fresh or retry or inflight) and not failed:
+                    while len(inflight) < 2 * self.workers and not alone:
+                        if retry:
+                            last = attempts[retry[0][0]] >= max_attempts - 1
+                            if last and inflight:
+                                break
+                            chunk = retry.popleft()
+                            alone = last
+                        elif fresh:
+                            chunk = fresh.popleft()
+                        else:
+                            break
+                        inflight[pool.submit(task, config, chunk)] = chunk
+                    done, _ = wait(list(inflight), return_when=FIRST_COMPLETED)
+                    for fut in done:
+                        chunk = inflight.pop(fut)
+                        try:
+                            rows = fut.result()
+                        except BrokenProcessPool as err:
+                            failed.append((chunk, f"{type(err).__name__}: {err}"))
+                        except Exception as err:  # noqa: BLE001 - e.g. a result that cannot be sent back
+                            failed.append((chunk, f"{type(err).__name__}: {err}"))
+                        else:
+                            record(_with_attempts(rows, attempts))
+                        alone = alone and bool(inflight)
+                # The pool broke: the other futures fail too, or finished just before.
+                for fut, chunk in inflight.items():
+                    try:
+                        rows = fut.result()
+                    except Exception as err:  # noqa: BLE001
+                        failed.append((chunk, f"{type(err).__name__}: {err}"))
+                    else:
+                        record(_with_attempts(rows, attempts))
+            finally:
+                pool.shutdown(wait=True, cancel_futures=True)
+            if failed:
+                self.restarts += 1
+            for chunk, detail in failed:
+                for i in chunk:
+                    attempts[i] += 1
+                    if attempts[i] >= max_attempts:
+                        record(error_rows(config, [i], attempts[i], _crash_message(attempts[i], detail)))
+                    else:
+                        retry.append([i])
+
+
+def _with_attempts(rows: list[dict], attempts) -> list[dict]:
+    for r in rows:
+        r["attempts"] = attempts[r["run_index"]] + 1
+    return rows
+
+
+class DaskExecutor:
+    """Chunks as Dask futures on ``distributed.Client(address)`` or a new LocalCluster.
+
+    Parameters
+    ----------
+    address : str
+        ``tcp://HOST:PORT`` of a running scheduler; its workers need bipedlab importable.
+    n_workers : int
+        Without an address: start a LocalCluster of this many single-threaded processes.
+    """
+
+    def __init__(self, address: str | None = None, n_workers: int | None = None):
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:  # pragma: no cover - the cluster extra brings it
+            raise ValueError("Dask needs distributed (pip install 'bipedlab[cluster]')") from None
+        if address is None:
+            n = 1 if n_workers is None else n_workers
+            if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+                raise ValueError(f"dask_local must be a positive number of workers, got {n_workers!r}")
+            _worker_init()  # the LocalCluster's processes inherit the environment
+            self.cluster = LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+            )
+            self.client = Client(self.cluster)
+        else:
+            if not isinstance(address, str) or "://" not in address:
+                raise ValueError(f"scheduler must be an address like tcp://HOST:PORT, got {address!r}")
+            self.cluster = None
+            self.client = Client(address)
+
+    def parallelism(self) -> int:
+        return max(1, sum(w["nthreads"] for w in self.client.scheduler_info()["workers"].values()))
+
+    def describe(self) -> str:
+        where = "local cluster" if self.cluster is not None else self.client.scheduler.address
+        return f"dask ({where}, {self.parallelism()} thread(s))"
+
+    def close(self) -> None:
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+    def run(self, task, config, chunks, record, *, max_attempts: int = 3) -> None:
+        from distributed import as_completed
+
+        from .runner import error_rows
+
+        # The config travels once to the cluster, not once per task.
+        [remote_config] = self.client.scatter([config], broadcast=True)
+
+        def submit(chunk):
+            return self.client.submit(task, remote_config, chunk, retries=max_attempts - 1, pure=False)
+
+        pending = {}
+        for chunk in chunks:
+            pending[submit(chunk)] = chunk
+        queue = as_completed(list(pending))
+        for fut in queue:
+            chunk = pending.pop(fut)
+            try:
+                rows = fut.result()
+            except Exception as err:  # noqa: BLE001 - KilledWorker or a task that cannot run
+                if len(chunk) > 1:
+                    for i in chunk:  # isolate the guilty run
+                        single = submit([i])
+                        pending[single] = [i]
+                        queue.add(single)
+                else:
+                    detail = f"{type(err).__name__}: {err}"
+                    record(error_rows(config, chunk, max_attempts, _crash_message(max_attempts, detail)))
+            else:
+                record(rows)
+            fut.release()

@@ -1,0 +1,150 @@
+"""The usual figures of a sweep: a metric against an axis (mean and worst case), the fall rate.
+
+Statistics per (curve, x) group, from the rows of a results file:
+
+* ``mean`` and ``worst`` of the metric over the runs that **completed** (a fallen run's
+  tracking error covers a shorter walk and would mix two questions); ``worst`` is the
+  maximum, or the minimum for metrics where larger is better (:data:`LARGER_IS_BETTER`);
+* ``fall_rate``: the fraction of the physics runs (error rows excluded) that did not
+  complete, whatever the status (fell, slipped, tripped, ...);
+* ``n``, ``completed``, ``errors``: counts.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from .runner import EXECUTION_COLUMNS, METRIC_COLUMNS, PROVENANCE_COLUMNS
+from .store import KEY_COLUMNS, read_results
+
+__all__ = ["summarize", "plot_results", "axis_columns", "LARGER_IS_BETTER"]
+
+LARGER_IS_BETTER = ("mean_speed", "steps", "sim_time")
+_FIXED = set(KEY_COLUMNS) | set(METRIC_COLUMNS) | set(EXECUTION_COLUMNS) | set(PROVENANCE_COLUMNS)
+_FIXED |= {"draw", "seed", "scenario"}
+
+
+def axis_columns(rows: list[dict]) -> list[str]:
+    """The settings columns of the rows: every column that is not a fixed one, in order."""
+    names = []
+    for row in rows[:1]:
+        names = [k for k in row if k not in _FIXED]
+    return names
+
+
+def _stat(values, larger_is_better):
+    vals = [v for v in values if v is not None and math.isfinite(v)]
+    if not vals:
+        return float("nan"), float("nan")
+    return sum(vals) / len(vals), (min(vals) if larger_is_better else max(vals))
+
+
+def summarize(rows: list[dict], x: str, metric: str, by: str | None = None) -> list[dict]:
+    """One dict per (``by`` value, ``x`` value): n, completed, errors, fall_rate, mean, worst."""
+    if not rows:
+        raise ValueError("no rows to summarize")
+    for name, col in (("x", x), ("metric", metric), ("by", by)):
+        if col is not None and col not in rows[0]:
+            raise ValueError(f"{name} column {col!r} is not in the results; columns: {', '.join(rows[0])}")
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault((r[by] if by else None, r[x]), []).append(r)
+    out = []
+    for (b, xv), rs in groups.items():
+        physics = [r for r in rs if r["status"] != "error"]
+        completed = [r for r in physics if r["success"]]
+        mean, worst = _stat([r[metric] for r in completed], metric in LARGER_IS_BETTER)
+        out.append(
+            {
+                "by": b,
+                "x": xv,
+                "n": len(rs),
+                "completed": len(completed),
+                "errors": len(rs) - len(physics),
+                "fall_rate": (1.0 - len(completed) / len(physics)) if physics else float("nan"),
+                "mean": mean,
+                "worst": worst,
+            }
+        )
+    out.sort(key=lambda d: (str(d["by"]), d["x"]))
+    return out
+
+
+def _default_x(rows, axes):
+    for a in axes:
+        if len({r[a] for r in rows}) > 1 and not isinstance(rows[0][a], str):
+            return a
+    if axes:
+        return axes[0]
+    raise ValueError("the results have no axis columns: give --x")
+
+
+def _default_by(rows, axes, x):
+    for a in axes:
+        if a != x and isinstance(rows[0][a], str | bool) and len({r[a] for r in rows}) > 1:
+            return a
+    return None
+
+
+def plot_results(path, folder, *, x=None, metric="average_tracking_error", by=None) -> list[Path]:
+    """Write ``metric.png`` (mean and worst against ``x``) and ``fall_rate.png`` into ``folder``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = read_results(path)
+    if not rows:
+        raise ValueError(f"{str(path)!r} has no rows")
+    axes = axis_columns(rows)
+    x = x or _default_x(rows, axes)
+    by = by if by is not None else _default_by(rows, axes, x)
+    table = summarize(rows, x, metric, by)
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    curves: dict = {}
+    for d in table:
+        curves.setdefault(d["by"], []).append(d)
+    categorical = isinstance(table[0]["x"], str | bool)
+    labels = sorted({d["x"] for d in table}, key=str)
+
+    def xs(ds):
+        return [labels.index(d["x"]) for d in ds] if categorical else [d["x"] for d in ds]
+
+    files = []
+    fig, (ax_m, ax_w) = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
+    for b, ds in curves.items():
+        label = f"{by} = {b}" if by else None
+        ax_m.plot(xs(ds), [d["mean"] for d in ds], "o-", label=label)
+        ax_w.plot(xs(ds), [d["worst"] for d in ds], "s--", label=label)
+    ax_m.set_title(f"mean {metric} (completed runs)")
+    ax_w.set_title(f"worst {metric} (completed runs)")
+    for ax in (ax_m, ax_w):
+        ax.set_xlabel(x)
+        ax.grid(alpha=0.3)
+        if categorical:
+            ax.set_xticks(range(len(labels)), [str(v) for v in labels])
+    if by:
+        ax_m.legend()
+    fig.tight_layout()
+    files.append(folder / f"{metric}.png")
+    fig.savefig(files[-1], dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for b, ds in curves.items():
+        ax.plot(xs(ds), [100 * d["fall_rate"] for d in ds], "o-", label=f"{by} = {b}" if by else None)
+    ax.set_xlabel(x)
+    ax.set_ylabel("runs that did not complete (%)")
+    ax.set_ylim(-3, 103)
+    ax.grid(alpha=0.3)
+    if categorical:
+        ax.set_xticks(range(len(labels)), [str(v) for v in labels])
+    if by:
+        ax.legend()
+    fig.tight_layout()
+    files.append(folder / "fall_rate.png")
+    fig.savefig(files[-1], dpi=120)
+    plt.close(fig)
+    return files

@@ -1,0 +1,308 @@
+"""Running a sweep: one run -> one row, chunks of runs on an executor, results in a store.
+
+The unit of work shipped to a worker is a *chunk*: the config and a list of run indices.
+:func:`run_chunk` turns the chunk's :class:`~bipedlab.sweep.config.RunSpec` list into rows;
+today it runs :meth:`Scenario.build` + :func:`bipedlab.simulate` per run, and it is the one
+place where a batched kernel (``bipedlab.sim.batch``, many robots per compiled call) will
+take a whole chunk at once.
+
+A row holds the keys, the run's settings (one column per axis), the outcome (``status``:
+the simulator's :class:`~bipedlab.sim.Status` in lower case, a fall is a result like any
+other; ``"error"`` with an ``error`` message when the run raised or its worker crashed
+repeatedly), the metrics of :meth:`Result.metrics`, the provenance and the full run
+description as JSON. Only ``attempts`` and ``wall_time_s`` depend on the execution; every
+other column is a function of the config and the run index alone.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import platform
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .config import RunSpec, SweepConfig
+
+__all__ = [
+    "run_chunk",
+    "run_indices",
+    "error_rows",
+    "run_sweep",
+    "SweepSummary",
+    "EXECUTION_COLUMNS",
+    "METRIC_COLUMNS",
+    "PROVENANCE_COLUMNS",
+]
+
+METRIC_COLUMNS = (
+    "status",
+    "success",
+    "error",
+    "steps",
+    "sim_time",
+    "average_tracking_error",
+    "mean_speed",
+    "peak_torque",
+    "cost_of_transport",
+    "all_impacts_admissible",
+)
+#: Columns that depend on how the sweep was executed, not on the physics.
+EXECUTION_COLUMNS = ("attempts", "wall_time_s")
+PROVENANCE_COLUMNS = (
+    "bipedlab_version",
+    "numpy_version",
+    "scipy_version",
+    "numba_version",
+    "python_version",
+)
+
+
+@functools.cache
+def provenance() -> dict:
+    """Versions of bipedlab and the numerical stack in *this* process (the worker's)."""
+    import numba
+    import scipy
+
+    from .._version import __version__
+
+    return {
+        "bipedlab_version": __version__,
+        "numpy_version": np.__version__,
+        "scipy_version": scipy.__version__,
+        "numba_version": numba.__version__,
+        "python_version": platform.python_version(),
+    }
+
+
+def _head(config_hash: str, spec: RunSpec) -> dict:
+    row = {"config_hash": config_hash, "run_index": spec.index, "seed_key": spec.seed_key}
+    row["draw"] = spec.draw
+    row["seed"] = spec.scenario.seed
+    row.update(spec.settings)
+    return row
+
+
+def _tail(spec: RunSpec, attempts: int, wall: float) -> dict:
+    row = {"attempts": attempts, "wall_time_s": wall}
+    row.update(provenance())
+    row["scenario"] = json.dumps(spec.to_json(), sort_keys=True)
+    return row
+
+
+def _failed(message: str) -> dict:
+    return {
+        "status": "error",
+        "success": False,
+        "error": message,
+        "steps": None,
+        "sim_time": float("nan"),
+        "average_tracking_error": float("nan"),
+        "mean_speed": float("nan"),
+        "peak_torque": float("nan"),
+        "cost_of_transport": float("nan"),
+        "all_impacts_admissible": None,
+    }
+
+
+def simulate_spec(spec: RunSpec):
+    """Build the scenario of ``spec``, apply its initial-state and simulate settings, simulate."""
+    from ..sim import simulate
+
+    plant, ctrl, kwargs = spec.scenario.build()
+    theta0, dtheta0 = (np.array(v, dtype=float) for v in kwargs["initial"])
+    n = theta0.size
+    for key in ("theta_offset", "dtheta_offset"):
+        for link in spec.initial.get(key, {}):
+            if not 1 <= link <= n:
+                raise ValueError(f"initial.{key}.{link}: the model has links 1..{n}")
+    dtheta0 *= spec.initial.get("speed_scale", 1.0)
+    for link, value in spec.initial.get("theta_offset", {}).items():
+        theta0[link - 1] += value
+    for link, value in spec.initial.get("dtheta_offset", {}).items():
+        dtheta0[link - 1] += value
+    kwargs["initial"] = (theta0, dtheta0)
+    kwargs.update(spec.simulate)
+    return simulate(plant, ctrl, **kwargs)
+
+
+def run_one(spec: RunSpec, config_hash: str) -> dict:
+    """The row of one run. An exception (a bad option, a singular model) is an error row."""
+    t0 = time.perf_counter()
+    try:
+        m = simulate_spec(spec).metrics()
+        out = {
+            "status": m["status"],
+            "success": m["status"].startswith("completed"),
+            "error": "",
+            "steps": int(m["steps"]),
+            "sim_time": float(m["duration"]),
+            "average_tracking_error": float(m["average_tracking_error"]),
+            "mean_speed": float(m["mean_speed"]),
+            "peak_torque": float(m["peak_torque"]),
+            "cost_of_transport": float(m["cost_of_transport"]),
+            "all_impacts_admissible": bool(m["all_impacts_admissible"]),
+        }
+    except Exception as err:  # noqa: BLE001 - a run's failure is data, the sweep goes on
+        out = _failed(f"{type(err).__name__}: {err}")
+    wall = time.perf_counter() - t0
+    return {**_head(config_hash, spec), **out, **_tail(spec, 1, wall)}
+
+
+def run_chunk(specs: list[RunSpec], config_hash: str) -> list[dict]:
+    """Rows of a chunk of runs (the seam for a batched kernel: one call for many robots)."""
+    return [run_one(s, config_hash) for s in specs]
+
+
+def run_indices(config: SweepConfig, indices: list[int]) -> list[dict]:
+    """The task shipped to workers: resolve the chunk's runs and compute their rows."""
+    return run_chunk([config.spec(i) for i in indices], config.hash)
+
+
+def error_rows(config: SweepConfig, indices, attempts: int, message: str) -> list[dict]:
+    """Rows for runs whose worker crashed ``attempts`` times (recorded apart from physics)."""
+    rows = []
+    for i in indices:
+        spec = config.spec(i)
+        rows.append({**_head(config.hash, spec), **_failed(message), **_tail(spec, attempts, float("nan"))})
+    return rows
+
+
+@dataclass
+class SweepSummary:
+    """What :func:`run_sweep` did."""
+
+    path: str
+    n_runs: int
+    computed: int = 0
+    skipped: int = 0
+    errors: int = 0
+    crashed: int = 0
+    falls: int = 0
+    sim_seconds: float = 0.0
+    wall_seconds: float = 0.0
+    executor: str = ""
+    notes: list = field(default_factory=list)
+
+    @property
+    def rate(self) -> float:
+        """Aggregate simulated seconds per wall second of the computed runs."""
+        return self.sim_seconds / self.wall_seconds if self.wall_seconds > 0 else float("nan")
+
+
+def _chunks(indices: list[int], size: int) -> list[list[int]]:
+    return [indices[k : k + size] for k in range(0, len(indices), size)]
+
+
+def auto_chunk(n_todo: int, workers: int) -> int:
+    """Chunks small enough to balance the load and show progress, large enough to amortise."""
+    return max(1, min(64, n_todo // max(1, 8 * workers)))
+
+
+def run_sweep(
+    config: SweepConfig,
+    out,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    dask_local: int | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    chunk_size: int | None = None,
+    max_attempts: int = 3,
+    shuffle: int | None = None,
+    progress: bool = True,
+    task=None,
+) -> SweepSummary:
+    """Run ``config``, writing its rows to ``out`` (.parquet or .csv).
+
+    Parameters
+    ----------
+    workers : int
+        Local process pool size (default: the CPU count); 0 runs in this process.
+    scheduler : str
+        Address of an existing Dask scheduler (``tcp://HOST:PORT``).
+    dask_local : int
+        Start a Dask LocalCluster with this many single-threaded worker processes.
+    resume : bool
+        Compute only the runs whose keys are not yet in ``out`` (and its part files).
+    overwrite : bool
+        Discard existing results first.
+    chunk_size : int
+        Runs per task (default :func:`auto_chunk`).
+    max_attempts : int
+        A run whose worker dies this many times is recorded as an error row.
+    shuffle : int or None
+        Submit the chunks in an order shuffled with this seed (the rows do not change).
+    task : callable
+        ``task(config, indices) -> rows`` (default :func:`run_indices`); a module-level
+        function, importable by the workers.
+    """
+    from . import executors
+    from .store import ResultStore
+
+    if resume and overwrite:
+        raise ValueError("resume and overwrite exclude each other")
+    if sum(x is not None for x in (scheduler, dask_local)) > 1:
+        raise ValueError("give at most one of scheduler and dask_local")
+    if max_attempts < 1:
+        raise ValueError(f"max_attempts must be >= 1, got {max_attempts!r}")
+    if chunk_size is not None and (isinstance(chunk_size, bool) or chunk_size < 1):
+        raise ValueError(f"chunk_size must be a positive integer, got {chunk_size!r}")
+    store = ResultStore(out, config.hash, {"bipedlab.sweep.config": config.canonical_json()})
+    if overwrite:
+        store.clear()
+    elif store.exists() and not resume:
+        raise ValueError(f"{str(store.path)!r} exists; pass resume to complete it or overwrite to replace it")
+    done = store.recorded_indices() if resume else set()
+    todo = [i for i in range(config.n_runs) if i not in done]
+    if scheduler is not None or dask_local is not None:
+        ex = executors.DaskExecutor(address=scheduler, n_workers=dask_local)
+    else:
+        ex = executors.LocalPool(workers)
+    size = chunk_size or auto_chunk(len(todo), ex.parallelism())
+    chunks = _chunks(todo, size)
+    if shuffle is not None:
+        np.random.default_rng(shuffle).shuffle(chunks)
+    summary = SweepSummary(str(store.path), config.n_runs, skipped=len(done), executor=ex.describe())
+    bar = _progress(len(todo), progress)
+    t0 = time.perf_counter()
+
+    def record(rows: list[dict]) -> None:
+        store.write_part(rows)
+        summary.computed += len(rows)
+        for r in rows:
+            if r["status"] == "error":
+                summary.errors += 1
+                summary.crashed += r["error"].startswith("worker crashed")
+            else:
+                summary.falls += not r["success"]
+                summary.sim_seconds += r["sim_time"]
+        if bar is not None:
+            rate = summary.sim_seconds / max(time.perf_counter() - t0, 1e-9)
+            bar.set_postfix_str(f"{rate:.3g} sim s/s, {summary.falls} falls, {summary.errors} errors")
+            bar.update(len(rows))
+
+    try:
+        if chunks:
+            ex.run(task or run_indices, config, chunks, record, max_attempts=max_attempts)
+    finally:
+        ex.close()
+        if bar is not None:
+            bar.close()
+    summary.wall_seconds = time.perf_counter() - t0
+    rows = store.consolidate()
+    if len(rows) != config.n_runs:  # pragma: no cover - an executor bug, never a physics outcome
+        raise RuntimeError(f"the sweep recorded {len(rows)} of {config.n_runs} runs")
+    return summary
+
+
+def _progress(total: int, enabled: bool):
+    if not enabled or total == 0:
+        return None
+    from tqdm import tqdm
+
+    # tqdm shows the run rate and the estimated time left; the postfix the simulated rate.
+    return tqdm(total=total, unit="run", dynamic_ncols=True, smoothing=0.1)
