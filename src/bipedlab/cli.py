@@ -216,6 +216,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="the fast form (as CI runs it)")
     p.add_argument("--out", help="output directory (default out/NAME)")
     p.set_defaults(func=cmd_study)
+    # -- sweep (bipedlab.sweep.cli owns its parser and runner) --
+    from .sweep import cli as sweep_cli
+
+    sweep_cli.add_parser(sub)
     return parser
 
 

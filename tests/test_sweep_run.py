@@ -1,0 +1,187 @@
+"""Running sweeps: rows independent of the executor, the worker count and the order; resume;
+physics outcomes and errors as rows; plain-data results files."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from bipedlab.scenario import Scenario
+from bipedlab.sweep import load_config, read_results, run_sweep
+from bipedlab.sweep.runner import EXECUTION_COLUMNS, simulate_spec
+from bipedlab.sweep.store import ResultStore, write_table
+
+# 16 three-step walks: random plants at two levels, two initial speeds (the faster one does
+# not walk: a physics outcome), and a substep longer than the control period (an error row).
+TINY = {
+    "sweep": {"name": "tiny", "seed": 2026, "draws": 2},
+    "base": {"model": "tzafestas-small", "controller": "ct", "pattern": "random", "steps": 3},
+    "axes": [
+        {"name": "uncertainty", "values": [0.1, 1.0]},
+        {"name": "initial.speed_scale", "values": [1.0, 2.0]},
+        {"name": "simulate.substep", "values": [0.0005, 0.004]},
+    ],
+}
+
+
+def physics(rows):
+    """The rows without the execution columns (attempts, wall time)."""
+    return [{k: v for k, v in r.items() if k not in EXECUTION_COLUMNS} for r in rows]
+
+
+def same(a, b):
+    """Rows equal column by column (NaN equal to NaN: the metrics of error rows)."""
+    if len(a) != len(b):
+        return False
+    for ra, rb in zip(a, b, strict=True):
+        if ra.keys() != rb.keys():
+            return False
+        for k in ra:
+            x, y = ra[k], rb[k]
+            if isinstance(x, float) and isinstance(y, float) and math.isnan(x) and math.isnan(y):
+                continue
+            if x != y or type(x) is not type(y):
+                return False
+    return True
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The sweep computed in this process, in index order."""
+    out = tmp_path_factory.mktemp("ref") / "ref.parquet"
+    summary = run_sweep(load_config(TINY), out, workers=0, progress=False)
+    return summary, read_results(out)
+
+
+def test_rows_carry_keys_settings_outcomes_and_provenance(reference):
+    summary, rows = reference
+    config = load_config(TINY)
+    assert summary.n_runs == summary.computed == len(rows) == 16
+    assert [r["run_index"] for r in rows] == list(range(16))
+    assert {r["config_hash"] for r in rows} == {config.hash}
+    assert [r["seed_key"] for r in rows] == [str(i) for i in range(16)]
+    for r in rows:
+        spec = config.spec(r["run_index"])
+        assert r["uncertainty"] == spec.settings["uncertainty"]
+        assert r["seed"] == spec.scenario.seed
+        assert r["bipedlab_version"] and r["numpy_version"] and r["numba_version"]
+        assert json.loads(r["scenario"])["scenario"] == spec.scenario.to_dict()
+        if r["simulate.substep"] == 0.004:  # substep > control period: the simulator refuses
+            assert r["status"] == "error" and "substep" in r["error"] and not r["success"]
+        else:
+            assert r["status"] != "error" and r["error"] == ""
+    good = [r for r in rows if r["status"] != "error"]
+    walked = [r for r in good if r["initial.speed_scale"] == 1.0]
+    assert all(r["status"] == "completed_steps" and r["steps"] == 3 for r in walked)
+    # twice the gait's initial rates: it does not walk, and that is a row like any other
+    fast = [r for r in good if r["initial.speed_scale"] == 2.0]
+    assert fast and all(not r["success"] and r["status"] != "completed_steps" for r in fast)
+    assert summary.errors == 8 and summary.crashed == 0 and summary.falls == len(fast)
+
+
+def test_row_metrics_equal_a_direct_simulation(reference):
+    """A row's numbers are those of Result.metrics() of the same scenario run directly."""
+    _, rows = reference
+    config = load_config(TINY)
+    for i in (0, 5):  # a completed walk and one that did not walk
+        r = rows[i]
+        spec = config.spec(i)
+        plant, ctrl, kw = Scenario.from_mapping(spec.scenario.to_dict()).build()
+        kw["initial"] = (kw["initial"][0], kw["initial"][1] * spec.initial["speed_scale"])
+        from bipedlab import simulate
+
+        m = simulate(plant, ctrl, substep=spec.simulate["substep"], **kw).metrics()
+        assert r["status"] == m["status"] and r["steps"] == m["steps"]
+        assert r["average_tracking_error"] == m["average_tracking_error"]
+        assert r["sim_time"] == m["duration"]
+        assert simulate_spec(spec).metrics()["peak_torque"] == r["peak_torque"]
+
+
+@pytest.mark.parametrize("workers", [1, 2, 4])
+def test_identical_rows_with_any_worker_count_and_order(reference, tmp_path, workers):
+    _, ref = reference
+    out = tmp_path / "pool.parquet"
+    run_sweep(load_config(TINY), out, workers=workers, chunk_size=3, shuffle=workers, progress=False)
+    assert same(physics(read_results(out)), physics(ref))
+
+
+def test_identical_rows_on_a_dask_local_cluster(reference, tmp_path):
+    pytest.importorskip("distributed")
+    _, ref = reference
+    out = tmp_path / "dask.csv"
+    summary = run_sweep(load_config(TINY), out, dask_local=2, chunk_size=2, shuffle=1, progress=False)
+    assert summary.executor.startswith("dask")
+    assert same(physics(read_results(out)), physics(ref))
+
+
+def test_csv_round_trips_every_value(reference, tmp_path):
+    _, ref = reference
+    write_table(ref, tmp_path / "r.csv")
+    assert same(read_results(tmp_path / "r.csv"), ref)
+
+
+def test_resume_computes_only_the_missing_keys(reference, tmp_path):
+    _, ref = reference
+    config = load_config(TINY)
+    out = tmp_path / "partial.csv"
+    kept = [r for r in ref if r["run_index"] not in (2, 7, 8, 15)]
+    write_table(kept, out)
+    with pytest.raises(ValueError, match="exists; pass resume"):
+        run_sweep(config, out, workers=0, progress=False)
+    summary = run_sweep(config, out, workers=0, resume=True, progress=False)
+    assert (summary.computed, summary.skipped) == (4, 12)
+    rows = read_results(out)
+    assert same(physics(rows), physics(ref))
+    # nothing left to do: a second resume computes nothing
+    again = run_sweep(config, out, workers=0, resume=True, progress=False)
+    assert (again.computed, again.skipped) == (0, 16)
+
+
+def test_results_of_another_config_are_refused(reference, tmp_path):
+    _, ref = reference
+    out = tmp_path / "other.csv"
+    write_table(ref, out)
+    other = load_config({**TINY, "sweep": {"seed": 1, "draws": 2}})
+    with pytest.raises(ValueError, match="holds results of another sweep"):
+        run_sweep(other, out, workers=0, resume=True, progress=False)
+    summary = run_sweep(other, out, workers=0, overwrite=True, progress=False)
+    assert summary.computed == 16
+    assert {r["config_hash"] for r in read_results(out)} == {other.hash}
+
+
+def test_parts_are_atomic_and_consolidated_once(tmp_path, monkeypatch, reference):
+    _, ref = reference
+    store = ResultStore(tmp_path / "s.parquet", ref[0]["config_hash"])
+    store.write_part(ref[:3])
+    store.write_part(ref[2:5])  # a duplicate key: kept once
+    (store.parts / ".tmp-interrupted").write_text('{"half a row')  # a write cut short
+    import os
+
+    def fail(*args):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "replace", fail)
+    with pytest.raises(OSError):
+        store.write_part(ref[5:6])
+    monkeypatch.undo()
+    assert store.recorded_indices() == {0, 1, 2, 3, 4}
+    rows = store.consolidate()
+    assert [r["run_index"] for r in rows] == [0, 1, 2, 3, 4]
+    assert not store.parts.exists()
+    assert same(read_results(store.path), ref[:5])
+
+
+def test_results_files_are_plain_data(reference, tmp_path):
+    """Parquet columns are primitive types, no pickled Python objects anywhere."""
+    import pyarrow.parquet as pq
+
+    _, ref = reference
+    write_table(ref, tmp_path / "r.parquet", {"k": "v"})
+    schema = pq.read_schema(tmp_path / "r.parquet")
+    for f in schema:
+        assert str(f.type) in ("string", "int64", "double", "bool", "null"), (f.name, f.type)
+    assert b"pandas" not in (schema.metadata or {})
+    raw = (tmp_path / "r.parquet").read_bytes()
+    assert b"cloudpickle" not in raw and b"\x80\x04\x95" not in raw  # no pickle protocol-4 frames
