@@ -29,7 +29,10 @@ def cfg(axes=(), **sweep):
         ([{"name": "mu", "range": [0, 1]}], "axes[0] 'mu': unknown key 'range'"),
         ([{"name": "mu", "values": [0.5, "x"]}], "axes[0] 'mu': values mix num and str"),
         ([{"values": [1.0]}], "axes[0]: an axis needs a name"),
-        ([{"name": "mu", "values": [0.5]}, {"name": "mu", "values": [0.6]}], "axes[1] 'mu': the axis is given"),
+        (
+            [{"name": "mu", "values": [0.5]}, {"name": "mu", "values": [0.6]}],
+            "axes[1] 'mu': the axis is given",
+        ),
         ([{"name": "mu", "values": [0.5, -1.0]}], "axes[0] 'mu' value -1.0: mu must be a positive"),
         ([{"name": "controller", "values": ["ct", "nope"]}], "axes[0] 'controller' value 'nope': unknown"),
         ([{"name": "mu", "loguniform": [0.0, 1.0]}], "axes[0] 'mu': loguniform needs 0 < low"),

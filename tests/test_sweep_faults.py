@@ -1,0 +1,157 @@
+"""Killed processes: a worker SIGKILLed mid-sweep, the sweep itself killed and resumed, a run
+that kills its worker every time. Every run ends up recorded exactly once."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from bipedlab.sweep import load_config, read_results, run_sweep
+from bipedlab.sweep.runner import EXECUTION_COLUMNS, run_indices
+from bipedlab.sweep.store import ResultStore
+
+psutil = pytest.importorskip("psutil")
+
+# 20 walks of 30 steps (~0.1 s each): long enough to kill a worker while runs are in flight.
+SWEEP = """
+[sweep]
+name = "faults"
+seed = 99
+draws = 10
+
+[base]
+model = "tzafestas-small"
+controller = "ct"
+pattern = "random"
+steps = 30
+
+[[axes]]
+name = "uncertainty"
+values = [0.2, 0.6]
+"""
+N_RUNS = 20
+SRC = str(Path(__file__).resolve().parents[1] / "src")
+
+
+def start(config: Path, out: Path, *args: str) -> subprocess.Popen:
+    env = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    cmd = [sys.executable, "-m", "bipedlab.cli", "sweep", str(config), "--out", str(out), "--no-progress"]
+    return subprocess.Popen(
+        cmd + list(args),
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+
+
+def wait_for_first_part(proc: subprocess.Popen, store: ResultStore, timeout=120.0) -> None:
+    t0 = time.monotonic()
+    while not (store.parts.is_dir() and any(store.parts.glob("part-*.jsonl"))):
+        if proc.poll() is not None:
+            raise AssertionError(f"the sweep ended before any part was written: {proc.communicate()}")
+        if time.monotonic() - t0 > timeout:
+            proc.kill()
+            raise AssertionError("no part file within the timeout")
+        time.sleep(0.005)
+
+
+def pool_workers(proc: subprocess.Popen) -> list:
+    kids = psutil.Process(proc.pid).children(recursive=True)
+    return [p for p in kids if any("spawn_main" in part for part in p.cmdline())]
+
+
+def physics(rows):
+    return [{k: v for k, v in r.items() if k not in EXECUTION_COLUMNS} for r in rows]
+
+
+@pytest.fixture(scope="module")
+def sweep_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("faults") / "faults.toml"
+    path.write_text(SWEEP)
+    return path
+
+
+@pytest.fixture(scope="module")
+def killed_worker_rows(sweep_file):
+    """Run the sweep on 2 workers and SIGKILL one of them as soon as the first chunk is in."""
+    out = sweep_file.with_name("killed-worker.csv")
+    store = ResultStore(out, load_config(sweep_file).hash)
+    proc = start(sweep_file, out, "--workers", "2", "--chunk", "1")
+    wait_for_first_part(proc, store)
+    workers = pool_workers(proc)
+    assert workers, "no pool worker process found"
+    recorded_at_kill = len(store.rows())
+    os.kill(workers[0].pid, signal.SIGKILL)
+    stdout, stderr = proc.communicate(timeout=300)
+    assert proc.returncode == 0, stderr
+    return recorded_at_kill, read_results(out), stdout
+
+
+def test_a_killed_worker_runs_are_retried_and_every_result_exists_once(killed_worker_rows):
+    recorded_at_kill, rows, stdout = killed_worker_rows
+    assert recorded_at_kill < N_RUNS  # the kill came mid-sweep
+    assert sorted(r["run_index"] for r in rows) == list(range(N_RUNS))  # exactly once each
+    assert len({(r["config_hash"], r["run_index"], r["seed_key"]) for r in rows}) == N_RUNS
+    # the runs in flight on the broken pool were computed again, and none became an error
+    assert max(r["attempts"] for r in rows) == 2
+    assert all(r["status"] != "error" for r in rows), [r["error"] for r in rows]
+    assert f"computed {N_RUNS}" in stdout
+
+
+def test_a_killed_sweep_resumes_with_only_the_missing_keys(sweep_file, killed_worker_rows):
+    out = sweep_file.with_name("killed-sweep.parquet")
+    config = load_config(sweep_file)
+    store = ResultStore(out, config.hash)
+    proc = start(sweep_file, out, "--workers", "1", "--chunk", "2")
+    wait_for_first_part(proc, store)
+    os.killpg(proc.pid, signal.SIGKILL)  # the sweep and its workers, at once
+    proc.communicate(timeout=60)
+    assert not out.exists()  # never consolidated
+    before = store.recorded_indices()
+    assert 0 < len(before) < N_RUNS
+    summary = run_sweep(config, out, workers=0, resume=True, progress=False)
+    assert summary.skipped == len(before)
+    assert summary.computed == N_RUNS - len(before)
+    rows = read_results(out)
+    assert [r["run_index"] for r in rows] == list(range(N_RUNS))
+    # the same rows as the sweep that lost a worker: the physics never depends on the execution
+    _, other, _ = killed_worker_rows
+    assert physics(rows) == physics(other)
+
+
+POISON = 4
+
+
+def poison_task(config, indices):
+    """A task whose run POISON kills its worker process, every time."""
+    if POISON in indices:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return run_indices(config, indices)
+
+
+def test_a_run_that_always_kills_its_worker_becomes_an_error_row(tmp_path):
+    config = load_config(
+        {
+            "sweep": {"seed": 5, "draws": 8},
+            "base": {"steps": 2, "pattern": "random", "uncertainty": 0.3},
+        }
+    )
+    out = tmp_path / "poison.csv"
+    summary = run_sweep(
+        config, out, workers=2, chunk_size=2, max_attempts=2, task=poison_task, progress=False
+    )
+    rows = read_results(out)
+    assert [r["run_index"] for r in rows] == list(range(8))
+    bad = rows[POISON]
+    assert bad["status"] == "error" and bad["attempts"] == 2
+    assert bad["error"].startswith("worker crashed 2 time(s)") and "BrokenProcessPool" in bad["error"]
+    assert all(r["status"] == "completed_steps" for r in rows if r["run_index"] != POISON)
+    assert (summary.errors, summary.crashed, summary.computed) == (1, 1, 8)

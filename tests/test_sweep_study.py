@@ -1,0 +1,104 @@
+"""The Monte Carlo form of Tzafestas Fig. 34 (study tzafestas-uncertainty-montecarlo) and the
+sweep figures."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+import bipedlab.studies.tzafestas_montecarlo as mc
+from bipedlab import studies
+from bipedlab.scenario import controller_names
+from bipedlab.sweep import read_results
+from bipedlab.sweep.plots import plot_results, summarize
+
+
+def _check(out, quick):
+    data = json.loads((out / "results.json").read_text())
+    rows = {r["quantity"]: r for r in data["rows"]}
+    runs = read_results(out / data["settings"]["results_file"])
+    levels = mc.QUICK_LEVELS if quick else mc.LEVELS
+    known = controller_names()
+    present = [(label, c) for label, c in mc.CONTROLLERS if c in known]
+    assert len(runs) == len(present) * len(levels) * data["settings"]["draws"]
+    for label, c in mc.CONTROLLERS:
+        if c not in known:  # reported, not faked
+            assert any(f"{c!r} ({label}) is not registered" in n for n in data["notes"])
+            assert not any(r["controller"] == c for r in runs)
+    # each level's numbers recomputed by hand from the raw rows
+    for label, c in present:
+        for e in levels:
+            mine = [r for r in runs if r["controller"] == c and math.isclose(r["uncertainty"], e)]
+            physics = [r for r in mine if r["status"] != "error"]
+            done = [r["average_tracking_error"] for r in physics if r["status"].startswith("completed")]
+            key = f"e = {e:g}"
+            mean = rows[f"{label} mean avg tracking error, {key}"]["ours"]
+            worst = rows[f"{label} worst avg tracking error, {key}"]["ours"]
+            fall = rows[f"{label} fall rate, {key}"]["ours"]
+            if done:
+                assert mean == pytest.approx(sum(done) / len(done), rel=1e-12)
+                assert worst == max(done)
+            else:
+                assert mean is None and worst is None
+            if physics:
+                assert fall == pytest.approx(1 - len(done) / len(physics), rel=1e-12)
+    assert rows["CT avg tracking error at e = 0.45"]["paper"] == 0.0048
+    assert (out / "montecarlo.png").stat().st_size > 10_000
+    return data, runs
+
+
+def test_quick_study_reports_mean_worst_and_fall_rate_per_level(tmp_path):
+    res = studies.run(mc.NAME, quick=True, out=tmp_path)
+    assert res.settings["runs"] == len(res.settings["controllers"]) * 3 * 3
+    _check(tmp_path, quick=True)
+
+
+@pytest.mark.slow
+def test_full_study(tmp_path):
+    res = studies.run(mc.NAME, quick=False, out=tmp_path)
+    assert res.settings["draws"] == 50 and len(res.settings["levels"]) == 21
+    _check(tmp_path, quick=False)
+
+
+def test_sweep_figures_and_summary(tmp_path):
+    rows = [
+        {"controller": c, "uncertainty": e, "status": s, "success": s.startswith("completed"), "m": m}
+        for c, e, s, m in [
+            ("a", 0.1, "completed_steps", 1.0),
+            ("a", 0.1, "completed_steps", 3.0),
+            ("a", 0.1, "fell", 100.0),  # a fall: counted in the fall rate, not in the mean
+            ("a", 0.1, "error", float("nan")),  # an error: in neither
+            ("a", 0.5, "slipped", 0.2),
+            ("b", 0.1, "completed_steps", 2.0),
+        ]
+    ]
+    table = summarize(rows, "uncertainty", "m", by="controller")
+    a1 = next(d for d in table if d["by"] == "a" and d["x"] == 0.1)
+    assert (a1["n"], a1["completed"], a1["errors"]) == (4, 2, 1)
+    assert a1["mean"] == 2.0 and a1["worst"] == 3.0 and a1["fall_rate"] == pytest.approx(1 / 3)
+    a5 = next(d for d in table if d["by"] == "a" and d["x"] == 0.5)
+    assert a5["fall_rate"] == 1.0 and math.isnan(a5["mean"])
+    with pytest.raises(ValueError, match="metric column 'nope' is not in the results"):
+        summarize(rows, "uncertainty", "nope")
+
+
+def test_plot_results_file(tmp_path):
+    from bipedlab.sweep import load_config, run_sweep
+
+    config = load_config(
+        {
+            "sweep": {"seed": 3, "draws": 2},
+            "base": {"steps": 2, "pattern": "random"},
+            "axes": [
+                {"name": "uncertainty", "values": [0.2, 1.5]},
+                {"name": "initial.speed_scale", "values": [1.0, 2.0]},
+            ],
+        }
+    )
+    out = tmp_path / "r.csv"
+    run_sweep(config, out, workers=0, progress=False)
+    files = plot_results(out, tmp_path / "fig")
+    assert [f.name for f in files] == ["average_tracking_error.png", "fall_rate.png"]
+    assert all(f.stat().st_size > 5_000 for f in files)
