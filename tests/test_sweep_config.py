@@ -165,3 +165,14 @@ def test_parse_axis_expands_linspace_and_draws_plain_scalars():
     draws = np.array([lu.draw(rng) for _ in range(2000)])
     assert draws.min() >= 0.1 and draws.max() <= 10.0
     assert abs(np.mean(np.log10(draws))) < 0.05  # log-uniform: symmetric in log10 about 0
+
+
+def test_example_sweep_files_load():
+    from pathlib import Path
+
+    files = sorted((Path(__file__).resolve().parents[1] / "examples" / "sweeps").glob("*.toml"))
+    assert len(files) >= 3
+    for f in files:
+        c = load_config(f)
+        assert c.n_runs >= 1 and c.spec(c.n_runs - 1).index == c.n_runs - 1
+    assert load_config(files[-1].with_name("tzafestas_uncertainty.toml")).n_runs == 2 * 20 * 50

@@ -127,6 +127,26 @@ def test_a_killed_sweep_resumes_with_only_the_missing_keys(sweep_file, killed_wo
     assert physics(rows) == physics(other)
 
 
+def test_a_killed_dask_worker_runs_are_rescheduled(sweep_file, killed_worker_rows):
+    pytest.importorskip("distributed")
+    out = sweep_file.with_name("killed-dask-worker.parquet")
+    store = ResultStore(out, load_config(sweep_file).hash)
+    proc = start(sweep_file, out, "--dask-local", "2", "--chunk", "1")
+    wait_for_first_part(proc, store)
+    workers = pool_workers(proc)
+    assert len(workers) == 2, [w.cmdline() for w in workers]
+    recorded_at_kill = len(store.rows())
+    os.kill(workers[0].pid, signal.SIGKILL)  # its nanny starts a new one
+    _, stderr = proc.communicate(timeout=300)
+    assert proc.returncode == 0, stderr
+    assert recorded_at_kill < N_RUNS
+    rows = read_results(out)
+    assert [r["run_index"] for r in rows] == list(range(N_RUNS))
+    assert all(r["status"] != "error" for r in rows)
+    _, other, _ = killed_worker_rows
+    assert physics(rows) == physics(other)
+
+
 POISON = 4
 
 
