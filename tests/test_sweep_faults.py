@@ -175,3 +175,26 @@ def test_a_run_that_always_kills_its_worker_becomes_an_error_row(tmp_path):
     assert bad["error"].startswith("worker crashed 2 time(s)") and "BrokenProcessPool" in bad["error"]
     assert all(r["status"] == "completed_steps" for r in rows if r["run_index"] != POISON)
     assert (summary.errors, summary.crashed, summary.computed) == (1, 1, 8)
+
+
+def raising_task(config, indices):
+    """A task that raises (not a dead worker) for run POISON."""
+    if POISON in indices:
+        raise RuntimeError("no such luck")
+    return run_indices(config, indices)
+
+
+@pytest.mark.parametrize("workers", [0, 1])
+def test_a_task_that_raises_is_an_error_row_not_a_crash(tmp_path, workers):
+    config = load_config({"sweep": {"seed": 5, "draws": 6}, "base": {"steps": 2}})
+    out = tmp_path / "raise.csv"
+    summary = run_sweep(
+        config, out, workers=workers, chunk_size=3, max_attempts=2, task=raising_task, progress=False
+    )
+    rows = read_results(out)
+    assert [r["run_index"] for r in rows] == list(range(6))
+    bad = rows[POISON]
+    assert bad["status"] == "error" and bad["attempts"] == 2
+    assert bad["error"] == "task failed 2 time(s) running this run: RuntimeError: no such luck"
+    assert all(r["success"] for r in rows if r["run_index"] != POISON)
+    assert (summary.errors, summary.crashed) == (1, 0)

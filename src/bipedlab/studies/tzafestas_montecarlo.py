@@ -20,6 +20,7 @@ sliding mode until its branch is merged) is reported as missing, never replaced 
 
 from __future__ import annotations
 
+import collections
 import math
 from pathlib import Path
 
@@ -99,6 +100,14 @@ def run(quick: bool, out: Path, progress=None) -> StudyResult:
         if errors:
             first = next(r["error"] for r in rows if r["controller"] == c and r["status"] == "error")
             res.notes.append(f"{label} ({c!r}): {errors} runs raised instead of simulating: {first}")
+    for label, c in present:
+        # "fall rate" counts every run that did not complete: say which statuses those were
+        ended = collections.Counter(
+            r["status"] for r in rows if r["controller"] == c and not r["success"] and r["status"] != "error"
+        )
+        if ended:
+            how = ", ".join(f"{k} {v}" for k, v in sorted(ended.items()))
+            res.notes.append(f"{label}: runs that did not complete, by status: {how}")
     _paper_rows(res, table, present, quick)
     for label, c in present:
         for d in (d for d in table if d["by"] == c):

@@ -31,14 +31,20 @@ from concurrent.futures.process import BrokenProcessPool
 __all__ = ["LocalPool", "DaskExecutor"]
 
 
-def _crash_message(attempts: int, detail: str) -> str:
-    return f"worker crashed {attempts} time(s) running this run: {detail}"
+def _crash_message(attempts: int, detail: str, crashed: bool = True) -> str:
+    what = "worker crashed" if crashed else "task failed"
+    return f"{what} {attempts} time(s) running this run: {detail}"
+
+
+# One thread per worker process: the pool provides the parallelism.
+_SINGLE_THREAD = {
+    v: "1" for v in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+}
 
 
 def _worker_init() -> None:
-    # One thread per worker process: the pool provides the parallelism.
-    for var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")
+    for var, value in _SINGLE_THREAD.items():
+        os.environ.setdefault(var, value)
 
 
 class LocalPool:
@@ -65,8 +71,7 @@ class LocalPool:
         from .runner import error_rows
 
         if self.workers == 0:
-            for chunk in chunks:
-                record(task(config, chunk))
+            self._inline(task, config, chunks, record, max_attempts)
             return
         import multiprocessing
 
@@ -77,7 +82,7 @@ class LocalPool:
         while fresh or retry:
             pool = ProcessPoolExecutor(self.workers, mp_context=ctx, initializer=_worker_init)
             inflight: dict = {}
-            failed: list[tuple[list[int], str]] = []
+            failed: list[tuple[list[int], str, bool]] = []  # (runs, why, a dead worker?)
             alone = False  # a last-attempt run is in flight: submit nothing beside it
             try:
                 while (fresh or retry or inflight) and not failed:
@@ -99,9 +104,9 @@ class LocalPool:
                         try:
                             rows = fut.result()
                         except BrokenProcessPool as err:
-                            failed.append((chunk, f"{type(err).__name__}: {err}"))
+                            failed.append((chunk, f"{type(err).__name__}: {err}", True))
                         except Exception as err:  # noqa: BLE001 - e.g. a result that cannot be sent back
-                            failed.append((chunk, f"{type(err).__name__}: {err}"))
+                            failed.append((chunk, f"{type(err).__name__}: {err}", False))
                         else:
                             record(_with_attempts(rows, attempts))
                         alone = alone and bool(inflight)
@@ -110,20 +115,47 @@ class LocalPool:
                     try:
                         rows = fut.result()
                     except Exception as err:  # noqa: BLE001
-                        failed.append((chunk, f"{type(err).__name__}: {err}"))
+                        dead = isinstance(err, BrokenProcessPool)
+                        failed.append((chunk, f"{type(err).__name__}: {err}", dead))
                     else:
                         record(_with_attempts(rows, attempts))
             finally:
                 pool.shutdown(wait=True, cancel_futures=True)
             if failed:
                 self.restarts += 1
-            for chunk, detail in failed:
+            for chunk, detail, dead in failed:
                 for i in chunk:
                     attempts[i] += 1
                     if attempts[i] >= max_attempts:
-                        record(error_rows(config, [i], attempts[i], _crash_message(attempts[i], detail)))
+                        why = _crash_message(attempts[i], detail, dead)
+                        record(error_rows(config, [i], attempts[i], why))
                     else:
                         retry.append([i])
+
+    @staticmethod
+    def _inline(task, config, chunks, record, max_attempts):
+        """In this process: a task that raises is tried again, run by run, like a pool task."""
+        from .runner import error_rows
+
+        for chunk in chunks:
+            try:
+                record(task(config, chunk))
+                continue
+            except Exception:  # noqa: BLE001 - isolate the failing run below
+                pass
+            for i in chunk:
+                for attempt in range(1, max_attempts + 1):
+                    try:
+                        rows = task(config, [i])
+                    except Exception as err:  # noqa: BLE001
+                        if attempt == max_attempts:
+                            why = _crash_message(attempt, f"{type(err).__name__}: {err}", False)
+                            record(error_rows(config, [i], attempt, why))
+                    else:
+                        for r in rows:
+                            r["attempts"] = attempt
+                        record(rows)
+                        break
 
 
 def _with_attempts(rows: list[dict], attempts) -> list[dict]:
@@ -152,9 +184,12 @@ class DaskExecutor:
             n = 1 if n_workers is None else n_workers
             if isinstance(n, bool) or not isinstance(n, int) or n < 1:
                 raise ValueError(f"dask_local must be a positive number of workers, got {n_workers!r}")
-            _worker_init()  # the LocalCluster's processes inherit the environment
             self.cluster = LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                env=dict(_SINGLE_THREAD),  # passed to each worker's nanny
             )
             self.client = Client(self.cluster)
         else:
@@ -176,9 +211,12 @@ class DaskExecutor:
             self.cluster.close()
 
     def run(self, task, config, chunks, record, *, max_attempts: int = 3) -> None:
-        from distributed import as_completed
+        import dask
+        from distributed import KilledWorker, as_completed
 
         from .runner import error_rows
+
+        lives = int(dask.config.get("distributed.scheduler.allowed-failures")) + 1
 
         # The config travels once to the cluster, not once per task.
         [remote_config] = self.client.scatter([config], broadcast=True)
@@ -202,7 +240,9 @@ class DaskExecutor:
                         queue.add(single)
                 else:
                     detail = f"{type(err).__name__}: {err}"
-                    record(error_rows(config, chunk, max_attempts, _crash_message(max_attempts, detail)))
+                    dead = isinstance(err, KilledWorker)
+                    tries = lives if dead else max_attempts
+                    record(error_rows(config, chunk, tries, _crash_message(tries, detail, dead)))
             else:
                 record(rows)
             fut.release()

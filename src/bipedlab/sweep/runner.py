@@ -258,7 +258,11 @@ def run_sweep(
         raise ValueError(f"{str(store.path)!r} exists; pass resume to complete it or overwrite to replace it")
     done = store.recorded_indices() if resume else set()
     todo = [i for i in range(config.n_runs) if i not in done]
-    if scheduler is not None or dask_local is not None:
+    if scheduler is None and dask_local is None:
+        executors.LocalPool(workers)  # validates workers even when nothing is left to do
+    if not todo:  # nothing to compute: start no pool and no cluster
+        ex = executors.LocalPool(0)
+    elif scheduler is not None or dask_local is not None:
         ex = executors.DaskExecutor(address=scheduler, n_workers=dask_local)
     else:
         ex = executors.LocalPool(workers)
