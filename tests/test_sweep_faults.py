@@ -52,7 +52,7 @@ def start(config: Path, out: Path, *args: str) -> subprocess.Popen:
     )
 
 
-def wait_for_first_part(proc: subprocess.Popen, store: ResultStore, timeout=120.0) -> None:
+def wait_for_first_part(proc: subprocess.Popen, store: ResultStore, timeout=300.0) -> None:
     t0 = time.monotonic()
     while not (store.parts.is_dir() and any(store.parts.glob("part-*.jsonl"))):
         if proc.poll() is not None:
@@ -70,6 +70,14 @@ def pool_workers(proc: subprocess.Popen) -> list:
 
 def physics(rows):
     return [{k: v for k, v in r.items() if k not in EXECUTION_COLUMNS} for r in rows]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def warm_numba_cache():
+    """Compile here once, so that the subprocesses load numba's disk cache instead of compiling."""
+    from bipedlab.scenario import Scenario
+
+    assert Scenario(steps=1).run().success
 
 
 @pytest.fixture(scope="module")

@@ -116,6 +116,19 @@ def test_identical_rows_on_a_dask_local_cluster(reference, tmp_path):
     assert same(physics(read_results(out)), physics(ref))
 
 
+def test_identical_rows_on_an_existing_dask_scheduler(reference, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    _, ref = reference
+    out = tmp_path / "sched.parquet"
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None) as cluster:
+        summary = run_sweep(load_config(TINY), out, scheduler=cluster.scheduler_address, progress=False)
+        assert cluster.scheduler_address in summary.executor
+        assert len(cluster.workers) == 1  # the sweep leaves the cluster it was given running
+    assert same(physics(read_results(out)), physics(ref))
+    with pytest.raises(ValueError, match="scheduler must be an address like tcp://HOST:PORT"):
+        run_sweep(load_config(TINY), tmp_path / "x.csv", scheduler="localhost", progress=False)
+
+
 def test_csv_round_trips_every_value(reference, tmp_path):
     _, ref = reference
     write_table(ref, tmp_path / "r.csv")

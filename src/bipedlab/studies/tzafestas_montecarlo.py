@@ -184,6 +184,8 @@ def _figure(res, table, present, out):
     for label, c in present:
         ds = [d for d in table if d["by"] == c]
         x = [100 * d["x"] for d in ds]
+        if not any(d["n"] > d["errors"] for d in ds):
+            label = f"{label} (no run simulated, see the notes)"
         (line,) = ax_e.plot(x, [d["mean"] for d in ds], "o-", label=f"{label} mean")
         ax_e.plot(x, [d["worst"] for d in ds], "--", color=line.get_color(), label=f"{label} worst")
         ax_f.plot(x, [100 * d["fall_rate"] for d in ds], "o-", color=line.get_color(), label=label)
