@@ -198,3 +198,26 @@ def test_results_files_are_plain_data(reference, tmp_path):
     assert b"pandas" not in (schema.metadata or {})
     raw = (tmp_path / "r.parquet").read_bytes()
     assert b"cloudpickle" not in raw and b"\x80\x04\x95" not in raw  # no pickle protocol-4 frames
+
+
+def test_a_random_draw_outside_a_fields_range_is_an_error_row(tmp_path):
+    """mu ~ N(0.1, 1): the negative draws cannot build a scenario; they are rows, not a crash."""
+    config = load_config(
+        {
+            "sweep": {"seed": 8, "draws": 12},
+            "base": {"steps": 2},
+            "axes": [{"name": "mu", "normal": [0.1, 1.0]}],
+        }
+    )
+    spec = [config.spec(i) for i in range(12)]
+    negative = {s.index for s in spec if s.settings["mu"] <= 0}
+    assert 0 < len(negative) < 12
+    assert all(spec[i].scenario is None and "mu must be a positive" in spec[i].error for i in negative)
+    out = tmp_path / "mu.csv"
+    summary = run_sweep(config, out, workers=0, progress=False)
+    rows = read_results(out)
+    assert {r["run_index"] for r in rows if r["status"] == "error"} == negative
+    for i in negative:
+        assert rows[i]["error"].startswith("ValueError: ") and rows[i]["mu"] == spec[i].settings["mu"]
+        assert rows[i]["seed"] == spec[i].seed and rows[i]["attempts"] == 1
+    assert summary.errors == len(negative) and summary.crashed == 0

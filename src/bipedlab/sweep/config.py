@@ -70,7 +70,11 @@ class RunSpec:
         Draw index at its grid point.
     settings : dict
         Axis name -> this run's value (the results' settings columns).
-    scenario : Scenario
+    scenario : Scenario or None
+        None when the run's values cannot make a scenario (a random draw outside a field's
+        range, e.g. a negative ``mu``); ``error`` says why and the run becomes an error row.
+    seed : int
+        The scenario seed of the run (the scenario's, or the one it would have had).
     initial : dict
         ``speed_scale`` (float) and ``theta_offset``/``dtheta_offset`` ({link (1-based): value}).
     simulate : dict
@@ -82,12 +86,14 @@ class RunSpec:
     draw: int
     settings: dict
     scenario: object
+    seed: int | None = None
     initial: dict = field(default_factory=dict)
     simulate: dict = field(default_factory=dict)
+    error: str = ""
 
     def to_json(self) -> dict:
         return {
-            "scenario": self.scenario.to_dict(),
+            "scenario": self.scenario.to_dict() if self.scenario is not None else None,
             "initial": {k: v for k, v in self.initial.items()},
             "simulate": dict(self.simulate),
         }
@@ -289,8 +295,13 @@ class SweepConfig:
                     initial[kind][int(link)] = float(value)
             elif head == "simulate":
                 sim[key] = value
-        scenario = self._scenario(settings, run_seed)
-        return RunSpec(index, str(index), draw, settings, scenario, initial, sim)
+        try:
+            scenario, error = self._scenario(settings, run_seed), ""
+            seed = scenario.seed
+        except ValueError as err:  # a draw outside the field's range: an error row, not a crash
+            scenario, error = None, f"ValueError: {err}"
+            seed = settings.get("seed", self.base["seed"] if self.fixed_seed else run_seed)
+        return RunSpec(index, str(index), draw, settings, scenario, seed, initial, sim, error)
 
 
 def load_config(source) -> SweepConfig:

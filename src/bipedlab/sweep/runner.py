@@ -80,7 +80,7 @@ def provenance() -> dict:
 def _head(config_hash: str, spec: RunSpec) -> dict:
     row = {"config_hash": config_hash, "run_index": spec.index, "seed_key": spec.seed_key}
     row["draw"] = spec.draw
-    row["seed"] = spec.scenario.seed
+    row["seed"] = spec.seed
     row.update(spec.settings)
     return row
 
@@ -107,10 +107,16 @@ def _failed(message: str) -> dict:
     }
 
 
+class _Invalid(Exception):
+    """A run whose values make no scenario (its message is already the row's error)."""
+
+
 def simulate_spec(spec: RunSpec):
     """Build the scenario of ``spec``, apply its initial-state and simulate settings, simulate."""
     from ..sim import simulate
 
+    if spec.scenario is None:
+        raise ValueError(f"run {spec.index} has no scenario: {spec.error}")
     plant, ctrl, kwargs = spec.scenario.build()
     theta0, dtheta0 = (np.array(v, dtype=float) for v in kwargs["initial"])
     n = theta0.size
@@ -132,6 +138,8 @@ def run_one(spec: RunSpec, config_hash: str) -> dict:
     """The row of one run. An exception (a bad option, a singular model) is an error row."""
     t0 = time.perf_counter()
     try:
+        if spec.scenario is None:
+            raise _Invalid(spec.error)
         m = simulate_spec(spec).metrics()
         out = {
             "status": m["status"],
@@ -145,6 +153,8 @@ def run_one(spec: RunSpec, config_hash: str) -> dict:
             "cost_of_transport": float(m["cost_of_transport"]),
             "all_impacts_admissible": bool(m["all_impacts_admissible"]),
         }
+    except _Invalid as err:
+        out = _failed(str(err))
     except Exception as err:  # noqa: BLE001 - a run's failure is data, the sweep goes on
         out = _failed(f"{type(err).__name__}: {err}")
     wall = time.perf_counter() - t0
