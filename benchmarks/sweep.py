@@ -34,7 +34,6 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import cpu_name  # noqa: E402
-
 from bipedlab.scenario import Scenario  # noqa: E402
 from bipedlab.sweep import load_config, run_sweep  # noqa: E402
 
