@@ -76,7 +76,7 @@ def test_sweep_figures_and_summary(tmp_path):
     ]
     table = summarize(rows, "uncertainty", "m", by="controller")
     a1 = next(d for d in table if d["by"] == "a" and d["x"] == 0.1)
-    assert (a1["n"], a1["completed"], a1["errors"]) == (4, 2, 1)
+    assert (a1["n"], a1["completed"], a1["errors"]) == (4, 2, 1) and a1["worst_run"] is None
     assert a1["mean"] == 2.0 and a1["worst"] == 3.0 and a1["fall_rate"] == pytest.approx(1 / 3)
     a5 = next(d for d in table if d["by"] == "a" and d["x"] == 0.5)
     assert a5["fall_rate"] == 1.0 and math.isnan(a5["mean"])
@@ -100,5 +100,14 @@ def test_plot_results_file(tmp_path):
     out = tmp_path / "r.csv"
     run_sweep(config, out, workers=0, progress=False)
     files = plot_results(out, tmp_path / "fig")
-    assert [f.name for f in files] == ["average_tracking_error.png", "fall_rate.png"]
-    assert all(f.stat().st_size > 5_000 for f in files)
+    assert [f.name for f in files] == ["average_tracking_error.png", "fall_rate.png", "summary.txt"]
+    assert all(f.stat().st_size > 5_000 for f in files[:2])
+    rows = read_results(out)
+    lines = files[2].read_text().splitlines()
+    assert len(lines) == 1 + 2  # header + 2 levels (x = uncertainty; no string axis: no curves)
+    worst = max(
+        (r for r in rows if r["success"] and r["uncertainty"] == 0.2),
+        key=lambda r: r["average_tracking_error"],
+    )
+    table = summarize(rows, "uncertainty", "average_tracking_error")
+    assert next(d for d in table if d["x"] == 0.2)["worst_run"] == worst["run_index"]

@@ -93,6 +93,7 @@ def _plot(args) -> int:
     path = Path(args.plot)
     folder = Path(args.figures) if args.figures else path.with_name(path.stem + "-figures")
     files = plots.plot_results(path, folder, x=args.x, metric=args.metric, by=args.by)
+    print(files[-1].read_text(), end="")
     for f in files:
         print(f"wrote {f}")
     return 0

@@ -33,15 +33,21 @@ def axis_columns(rows: list[dict]) -> list[str]:
     return names
 
 
-def _stat(values, larger_is_better):
-    vals = [v for v in values if v is not None and math.isfinite(v)]
+def _stat(runs, metric):
+    """(mean, worst, run index of the worst) of ``metric`` over ``runs``, finite values only."""
+    vals = [
+        (r[metric], r.get("run_index")) for r in runs if r[metric] is not None and math.isfinite(r[metric])
+    ]
     if not vals:
-        return float("nan"), float("nan")
-    return sum(vals) / len(vals), (min(vals) if larger_is_better else max(vals))
+        return float("nan"), float("nan"), None
+    pick = min if metric in LARGER_IS_BETTER else max
+    worst, index = pick(vals, key=lambda v: v[0])
+    return sum(v for v, _ in vals) / len(vals), worst, index
 
 
 def summarize(rows: list[dict], x: str, metric: str, by: str | None = None) -> list[dict]:
-    """One dict per (``by`` value, ``x`` value): n, completed, errors, fall_rate, mean, worst."""
+    """One dict per (``by`` value, ``x`` value): n, completed, errors, fall_rate, mean, worst,
+    worst_run (the run index of the worst case, to rerun it from its row's ``scenario``)."""
     if not rows:
         raise ValueError("no rows to summarize")
     for name, col in (("x", x), ("metric", metric), ("by", by)):
@@ -54,7 +60,7 @@ def summarize(rows: list[dict], x: str, metric: str, by: str | None = None) -> l
     for (b, xv), rs in groups.items():
         physics = [r for r in rs if r["status"] != "error"]
         completed = [r for r in physics if r["success"]]
-        mean, worst = _stat([r[metric] for r in completed], metric in LARGER_IS_BETTER)
+        mean, worst, worst_run = _stat(completed, metric)
         out.append(
             {
                 "by": b,
@@ -65,6 +71,7 @@ def summarize(rows: list[dict], x: str, metric: str, by: str | None = None) -> l
                 "fall_rate": (1.0 - len(completed) / len(physics)) if physics else float("nan"),
                 "mean": mean,
                 "worst": worst,
+                "worst_run": worst_run,
             }
         )
     out.sort(key=lambda d: (str(d["by"]), d["x"]))
@@ -87,8 +94,23 @@ def _default_by(rows, axes, x):
     return None
 
 
+def format_table(table: list[dict], x: str, metric: str, by: str | None) -> str:
+    """The summary as text: one line per group, with the worst run's index."""
+    head = f"{by or '':>14} {x:>14} {'runs':>6} {'done':>6} {'errors':>6} {'fall %':>7}"
+    head += f" {'mean ' + metric:>30} {'worst':>12} {'worst run':>10}"
+    lines = [head]
+    for d in table:
+        lines.append(
+            f"{str(d['by'] if by else ''):>14} {str(d['x']):>14} {d['n']:>6} {d['completed']:>6} "
+            f"{d['errors']:>6} {100 * d['fall_rate']:>7.1f} {d['mean']:>30.5g} {d['worst']:>12.5g} "
+            f"{'' if d['worst_run'] is None else d['worst_run']:>10}"
+        )
+    return "\n".join(lines)
+
+
 def plot_results(path, folder, *, x=None, metric="average_tracking_error", by=None) -> list[Path]:
-    """Write ``metric.png`` (mean and worst against ``x``) and ``fall_rate.png`` into ``folder``."""
+    """Write ``metric.png`` (mean and worst against ``x``), ``fall_rate.png`` and ``summary.txt``
+    (:func:`format_table`) into ``folder``."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -147,4 +169,6 @@ def plot_results(path, folder, *, x=None, metric="average_tracking_error", by=No
     files.append(folder / "fall_rate.png")
     fig.savefig(files[-1], dpi=120)
     plt.close(fig)
+    files.append(folder / "summary.txt")
+    files[-1].write_text(format_table(table, x, metric, by) + "\n")
     return files
