@@ -221,3 +221,24 @@ def test_a_random_draw_outside_a_fields_range_is_an_error_row(tmp_path):
         assert rows[i]["error"].startswith("ValueError: ") and rows[i]["mu"] == spec[i].settings["mu"]
         assert rows[i]["seed"] == spec[i].seed and rows[i]["attempts"] == 1
     assert summary.errors == len(negative) and summary.crashed == 0
+
+
+def test_a_chunk_reaches_the_simulator_in_one_call(monkeypatch, reference, tmp_path):
+    """The batched-kernel seam: run_chunk hands all the chunk's buildable runs to one
+    simulate_many call, in order, and the rows are the same as one simulate per run."""
+    from bipedlab.sweep import runner
+
+    calls = []
+    real = runner.simulate_many
+
+    def spy(jobs):
+        calls.append(len(jobs))
+        return real(jobs)
+
+    monkeypatch.setattr(runner, "simulate_many", spy)
+    _, ref = reference
+    out = tmp_path / "seam.csv"
+    run_sweep(load_config(TINY), out, workers=0, chunk_size=8, progress=False)
+    # 2 chunks of 8 runs; the 4 runs per chunk whose substep the simulator refuses still reach it
+    assert calls == [8, 8]
+    assert same(physics(read_results(out)), physics(ref))

@@ -1,10 +1,11 @@
 """Running a sweep: one run -> one row, chunks of runs on an executor, results in a store.
 
 The unit of work shipped to a worker is a *chunk*: the config and a list of run indices.
-:func:`run_chunk` turns the chunk's :class:`~bipedlab.sweep.config.RunSpec` list into rows;
-today it runs :meth:`Scenario.build` + :func:`bipedlab.simulate` per run, and it is the one
-place where a batched kernel (``bipedlab.sim.batch``, many robots per compiled call) will
-take a whole chunk at once.
+:func:`run_chunk` turns the chunk's :class:`~bipedlab.sweep.config.RunSpec` list into rows:
+it prepares every run (:meth:`Scenario.build` plus the sweep's initial-state and simulate
+settings), hands the whole list to :func:`simulate_many` — today one :func:`bipedlab.simulate`
+per run, and the one place where a batched kernel (``bipedlab.sim.batch``, many robots per
+compiled call) will take the chunk at once — and makes one row per Result.
 
 A row holds the keys, the run's settings (one column per axis), the outcome (``status``:
 the simulator's :class:`~bipedlab.sim.Status` in lower case, a fall is a result like any
@@ -28,6 +29,8 @@ from .config import RunSpec, SweepConfig
 
 __all__ = [
     "run_chunk",
+    "simulate_many",
+    "prepare",
     "run_indices",
     "error_rows",
     "run_sweep",
@@ -111,12 +114,11 @@ class _Invalid(Exception):
     """A run whose values make no scenario (its message is already the row's error)."""
 
 
-def simulate_spec(spec: RunSpec):
-    """Build the scenario of ``spec``, apply its initial-state and simulate settings, simulate."""
-    from ..sim import simulate
-
+def prepare(spec: RunSpec):
+    """(plant, controller, simulate keywords) of ``spec``: its scenario built, with its
+    initial-state changes and simulate options applied."""
     if spec.scenario is None:
-        raise ValueError(f"run {spec.index} has no scenario: {spec.error}")
+        raise _Invalid(spec.error)
     plant, ctrl, kwargs = spec.scenario.build()
     theta0, dtheta0 = (np.array(v, dtype=float) for v in kwargs["initial"])
     n = theta0.size
@@ -131,39 +133,76 @@ def simulate_spec(spec: RunSpec):
         dtheta0[link - 1] += value
     kwargs["initial"] = (theta0, dtheta0)
     kwargs.update(spec.simulate)
+    return plant, ctrl, kwargs
+
+
+def simulate_spec(spec: RunSpec):
+    """Simulate ``spec`` alone (:func:`prepare`, then :func:`bipedlab.simulate`)."""
+    from ..sim import simulate
+
+    plant, ctrl, kwargs = prepare(spec)
     return simulate(plant, ctrl, **kwargs)
 
 
-def run_one(spec: RunSpec, config_hash: str) -> dict:
-    """The row of one run. An exception (a bad option, a singular model) is an error row."""
-    t0 = time.perf_counter()
-    try:
-        if spec.scenario is None:
-            raise _Invalid(spec.error)
-        m = simulate_spec(spec).metrics()
-        out = {
-            "status": m["status"],
-            "success": m["status"].startswith("completed"),
-            "error": "",
-            "steps": int(m["steps"]),
-            "sim_time": float(m["duration"]),
-            "average_tracking_error": float(m["average_tracking_error"]),
-            "mean_speed": float(m["mean_speed"]),
-            "peak_torque": float(m["peak_torque"]),
-            "cost_of_transport": float(m["cost_of_transport"]),
-            "all_impacts_admissible": bool(m["all_impacts_admissible"]),
-        }
-    except _Invalid as err:
-        out = _failed(str(err))
-    except Exception as err:  # noqa: BLE001 - a run's failure is data, the sweep goes on
-        out = _failed(f"{type(err).__name__}: {err}")
-    wall = time.perf_counter() - t0
-    return {**_head(config_hash, spec), **out, **_tail(spec, 1, wall)}
+def simulate_many(jobs: list[tuple]) -> list[tuple]:
+    """Simulate ``(plant, controller, kwargs)`` jobs: ``[(Result or the exception, wall s)]``.
+
+    Today one :func:`bipedlab.simulate` call per job. This is where a batched kernel
+    (``bipedlab.sim.batch``) takes the jobs it can advance together in one compiled call
+    (same model structure and controller kind) and returns the same Results.
+    """
+    from ..sim import simulate
+
+    out = []
+    for plant, ctrl, kwargs in jobs:
+        t0 = time.perf_counter()
+        try:
+            res = simulate(plant, ctrl, **kwargs)
+        except Exception as err:  # noqa: BLE001 - one run's failure, recorded in its row
+            res = err
+        out.append((res, time.perf_counter() - t0))
+    return out
+
+
+def _outcome(res) -> dict:
+    if isinstance(res, _Invalid):
+        return _failed(str(res))
+    if isinstance(res, Exception):
+        return _failed(f"{type(res).__name__}: {res}")
+    m = res.metrics()
+    return {
+        "status": m["status"],
+        "success": m["status"].startswith("completed"),
+        "error": "",
+        "steps": int(m["steps"]),
+        "sim_time": float(m["duration"]),
+        "average_tracking_error": float(m["average_tracking_error"]),
+        "mean_speed": float(m["mean_speed"]),
+        "peak_torque": float(m["peak_torque"]),
+        "cost_of_transport": float(m["cost_of_transport"]),
+        "all_impacts_admissible": bool(m["all_impacts_admissible"]),
+    }
 
 
 def run_chunk(specs: list[RunSpec], config_hash: str) -> list[dict]:
-    """Rows of a chunk of runs (the seam for a batched kernel: one call for many robots)."""
-    return [run_one(s, config_hash) for s in specs]
+    """Rows of a chunk of runs: prepare each, simulate them all (:func:`simulate_many`, the
+    seam for a batched kernel), one row each. A run that cannot be built or simulated (a bad
+    option, a singular model) is an error row; every simulator status is a normal row."""
+    outcomes: list = [None] * len(specs)
+    jobs, where = [], []
+    for k, spec in enumerate(specs):
+        t0 = time.perf_counter()
+        try:
+            jobs.append(prepare(spec))
+            where.append((k, time.perf_counter() - t0))
+        except Exception as err:  # noqa: BLE001
+            outcomes[k] = (err, time.perf_counter() - t0)
+    for (k, t_prep), (res, wall) in zip(where, simulate_many(jobs), strict=True):
+        outcomes[k] = (res, t_prep + wall)
+    rows = []
+    for spec, (res, wall) in zip(specs, outcomes, strict=True):
+        rows.append({**_head(config_hash, spec), **_outcome(res), **_tail(spec, 1, wall)})
+    return rows
 
 
 def run_indices(config: SweepConfig, indices: list[int]) -> list[dict]:
