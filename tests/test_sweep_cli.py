@@ -35,6 +35,18 @@ def test_sweep_runs_resumes_and_plots(tmp_path, capsys):
     assert (tmp_path / "f" / "fall_rate.png").exists()
 
 
+def test_dry_run_prints_the_runs_and_runs_nothing(tmp_path, capsys):
+    cfg = tmp_path / "d.toml"
+    cfg.write_text(
+        GOOD.replace("seed = 4", "seed = 4\ndraws = 3") + '[[axes]]\nname = "mu"\nuniform = [0.5, 1.0]\n'
+    )
+    assert main(["sweep", str(cfg), "--dry-run"]) == 0
+    text = capsys.readouterr().out
+    assert "cli: 6 runs = bandwidth (2) x 3 draw(s)" in text and "mu ~ uniform[0.5, 1.0]" in text
+    assert "  run 5: {'bandwidth': 150.0, 'mu': " in text
+    assert not list(tmp_path.glob("*.parquet*"))
+
+
 def test_sweep_errors_name_the_entry(tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text(GOOD.replace('name = "bandwidth"', 'name = "bandwith"'))

@@ -33,6 +33,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--max-attempts", type=int, default=3, help="tries of a run whose worker dies (3)")
     p.add_argument("--shuffle", type=int, metavar="SEED", help="submit the runs in a shuffled order")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--dry-run", action="store_true", help="check the file, print its runs, run nothing")
     p.add_argument("--plot", metavar="RESULTS", help="draw the figures of a results file instead")
     p.add_argument("--x", help="--plot: the axis on the horizontal axis (default: the first grid axis)")
     p.add_argument("--metric", default="average_tracking_error", help="--plot: metric column")
@@ -60,6 +61,8 @@ def _sweep(args) -> int:
 
     config = load_config(args.config)
     out = Path(args.out) if args.out else Path(args.config).with_suffix(".parquet")
+    if args.dry_run:
+        return _dry_run(config)
     summary = run_sweep(
         config,
         out,
@@ -84,6 +87,18 @@ def _sweep(args) -> int:
             f"{summary.rate:.3g} simulated s per wall s"
         )
     print(f"results -> {summary.path}")
+    return 0
+
+
+def _dry_run(config) -> int:
+    grid = " x ".join(f"{a.name} ({len(a)})" for a in config.grid_axes) or "no grid"
+    random = ", ".join(f"{a.name} ~ {a.kind}{list(a.spec)}" for a in config.axes if not a.is_grid)
+    print(f"{config.name}: {config.n_runs} runs = {grid} x {config.draws} draw(s); config {config.hash}")
+    if random:
+        print(f"random per run: {random}")
+    for i in sorted({0, 1, 2, config.n_runs - 1} & set(range(config.n_runs))):
+        spec = config.spec(i)
+        print(f"  run {i}: {spec.settings} seed {spec.seed}" + (f" ERROR {spec.error}" if spec.error else ""))
     return 0
 
 
