@@ -152,6 +152,17 @@ def cmd_export_model(args) -> int:
     return 0
 
 
+def _progress(args):
+    """A tqdm-compatible ``progress(iterable, desc=..., total=...)`` or None when it is off."""
+    if not _progress_enabled(args):
+        return None
+    from functools import partial
+
+    from tqdm import tqdm
+
+    return partial(tqdm, leave=False)
+
+
 def cmd_study(args) -> int:
     from . import studies
 
@@ -170,15 +181,180 @@ def cmd_study(args) -> int:
         except ValueError as err:
             print(f"bipedlab: error: {err}", file=sys.stderr)
             return 2
+    progress = _progress(args)
     failed = 0
-    for name in names:
+    todo = progress(names, desc="studies", unit="study") if (progress and len(names) > 1) else names
+    for name in todo:
         out = args.out if (args.out and not args.all) else (f"{args.out}/{name}" if args.out else None)
-        res = studies.run(name, quick=args.quick, out=out)
+        res = studies.run(name, quick=args.quick, out=out, progress=progress)
         print(f"{name}: {len(res.rows)} rows -> {out or 'out/' + name}/results.json")
         for row in res.rows:
             print(f"  {row.quantity:<48} paper {row.paper!s:>10}  ours {row.ours!s:>10} {row.unit}")
         failed += res.passed is False
     return 1 if failed else 0
+
+
+# -- report ----------------------------------------------------------------------------------
+def cmd_report(args) -> int:
+    from . import report
+
+    try:
+        path, warnings = report.write_report(
+            args.out, args.results, run_missing=not args.no_run, quick=not args.full, progress=_progress(args)
+        )
+    except OSError as err:
+        print(f"bipedlab: error: cannot write the report {args.out!r}: {err.strerror}", file=sys.stderr)
+        return 2
+    for w in warnings:
+        print(f"bipedlab: warning: {w}", file=sys.stderr)
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
+    return 0
+
+
+def _add_report_parser(sub) -> None:
+    p = sub.add_parser(
+        "report",
+        help="gather every study (and the last walk) into one self-contained HTML file",
+        description="Read RESULTS/NAME/results.json of every registered study; a study without "
+        "results is run first in its --quick form (--full: the full form; --no-run: listed as not "
+        "run). RESULTS/walk (from 'bipedlab walk') is included when present.",
+    )
+    p.add_argument("--out", default="out/report.html", help="the HTML file (default out/report.html)")
+    p.add_argument("--results", default="out", help="directory of the studies' results (default out)")
+    p.add_argument("--no-run", action="store_true", help="do not run studies that have no results")
+    p.add_argument("--full", action="store_true", help="run missing studies in full, not --quick")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_report)
+
+
+# -- walk ------------------------------------------------------------------------------------
+#: Options of ``bipedlab walk`` -> keys of the walk settings (bipedlab.config); None = not given.
+_WALK_OPTIONS = {
+    "model": "model",
+    "controller": "controller",
+    "bandwidth": "bandwidth",
+    "gait": "gait",
+    "uncertainty": "uncertainty",
+    "pattern": "pattern",
+    "seed": "seed",
+    "terrain": "terrain",
+    "stair_height": "stair_height",
+    "steps": "steps",
+    "duration": "duration",
+    "mu": "mu",
+    "out": "out",
+}
+
+
+def _progress_enabled(args) -> bool:
+    return not getattr(args, "quiet", False) and sys.stdout.isatty()
+
+
+def _walk_settings(args):
+    """The config file's settings (validated on their own first, so an error names the file)
+    overridden by the options given on the command line."""
+    from . import config
+
+    table: dict = {}
+    loaded = None
+    if args.config:
+        loaded = config.load(args.config)
+        table = dict(loaded.table)
+        if "lambda" in table:
+            table["bandwidth"] = table.pop("lambda")
+    for option, key in _WALK_OPTIONS.items():
+        value = getattr(args, option)
+        if value is not None:
+            table[key] = value
+    merged = config.parse_settings(table)
+    if loaded is None:
+        return merged
+    return config.WalkSettings(merged.scenario, merged.out, loaded.source, loaded.table)
+
+
+def _print_walk_summary(s: dict, out) -> None:
+    def num(v, fmt):
+        return "n/a" if v is None else format(v, fmt)
+
+    sc = s["settings"]
+    print(
+        f"bipedlab walk: {sc['model']}, controller {sc['controller']} (lambda = {sc['bandwidth']:g}), "
+        f"gait {s['gait']}, terrain {sc['terrain']}, uncertainty {sc['uncertainty']:g}"
+    )
+    rows = [
+        ("status", s["status"]),
+        ("steps", str(s["steps"])),
+        ("duration", f"{num(s['duration'], '.3f')} s"),
+        ("average tracking error", f"{num(s['average_tracking_error'], '.4g')} rad"),
+        ("mean speed", f"{num(s['mean_speed'], '.3f')} m/s"),
+        ("peak torque", f"{num(s['peak_torque'], '.4g')} N m"),
+        ("cost of transport", num(s.get("cost_of_transport"), ".3f")),
+        ("all impacts admissible", "yes" if s["all_impacts_admissible"] else "NO"),
+    ]
+    for name, value in rows:
+        print(f"  {name:<24}{value}")
+    print(f"  outputs in {out}/")
+
+
+def cmd_walk(args) -> int:
+    from . import walk as walk_job
+
+    try:
+        settings = _walk_settings(args)
+        out = settings.out or "out/walk"
+        done = walk_job.walk(
+            settings.scenario,
+            out,
+            config=settings if settings.source else None,
+            animation=not args.no_animation,
+            progress=_progress_enabled(args),
+        )
+    except ValueError as err:
+        print(f"bipedlab: error: {err}", file=sys.stderr)
+        return 2
+    if not args.quiet:
+        _print_walk_summary(done.summary, out)
+    if not done.success:
+        r = done.result
+        print(
+            f"bipedlab: the walk ended early ({r.status.name.lower()}) after {r.n_steps} steps at "
+            f"t = {r.duration:.3f} s: {r.message} The outputs up to that point are in {out}/.",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
+
+
+def _add_walk_parser(sub) -> None:
+    from . import scenario
+
+    p = sub.add_parser(
+        "walk",
+        help="simulate a walk and write its figures, animation, events and summary (the main job)",
+        description="Simulate one walk (default: tzafestas-small, computed torque lambda = 150, 20 steps "
+        "on flat ground) and write to --out: walk.gif (and walk.mp4 with ffmpeg), angles.png, "
+        "errors.png, torques.png, com.png, stick.png, events.csv, result.npz, summary.json. "
+        "Exit status 1 when the robot falls (outputs up to the fall written), 2 on bad input.",
+    )
+    p.add_argument("--config", help="TOML file holding the same settings (options given here override it)")
+    p.add_argument("--model", help=f"catalogue model ({', '.join(models.names())}); default tzafestas-small")
+    p.add_argument("--controller", help=f"controller ({', '.join(scenario.controller_names())}); default ct")
+    p.add_argument(
+        "--lambda", dest="bandwidth", type=float, help="gain lambda (K_P = lambda^2, K_D = 2 lambda)"
+    )
+    p.add_argument("--gait", help=f"gait (auto, {', '.join(scenario.gait_names())}); default auto")
+    p.add_argument("--uncertainty", type=float, help="plant perturbation E (0.45 = 45 %%), Tzafestas 4.4")
+    p.add_argument("--pattern", help="perturbation pattern (default heavy)")
+    p.add_argument("--seed", type=int, help="seed of the random pattern and of any noise")
+    p.add_argument("--terrain", help="flat or stairs")
+    p.add_argument("--stair-height", dest="stair_height", type=float, help="stair rise, m (default 0.10)")
+    p.add_argument("--steps", type=int, help="number of steps (default 20)")
+    p.add_argument("--duration", type=float, help="simulated seconds (instead of --steps)")
+    p.add_argument("--mu", type=float, help="friction coefficient of the contact monitor (default 0.66)")
+    p.add_argument("--out", help="output directory (default out/walk)")
+    p.add_argument("--no-animation", action="store_true", help="skip the GIF/MP4 (the slowest output)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary table")
+    p.set_defaults(func=cmd_walk)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -189,6 +365,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"bipedlab {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    _add_walk_parser(sub)
     p = sub.add_parser("models", help="list the model catalogue, or evaluate one model's dynamics")
     p.add_argument("name", nargs="?", help="model name (omit to list the catalogue)")
     p.add_argument("--state", help="link angles theta, comma-separated (rad); default zeros")
@@ -215,7 +392,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--all", action="store_true", help="run every study")
     p.add_argument("--quick", action="store_true", help="the fast form (as CI runs it)")
     p.add_argument("--out", help="output directory (default out/NAME)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_study)
+    _add_report_parser(sub)
     return parser
 
 

@@ -1,25 +1,41 @@
-"""Figures: time plots and stick diagrams of a :class:`~bipedlab.sim.Result`.
+"""Figures: time plots, stick diagrams and animations of a :class:`~bipedlab.sim.Result`.
 
 matplotlib is imported here, never by ``import bipedlab``.
 """
 
 from __future__ import annotations
 
-from .plots import plot_angles, plot_errors, plot_torques
-from .stick import plot_stick, stick_points
+from .animate import animate, frame_indices
+from .plots import com_positions, output_labels, plot_angles, plot_com, plot_errors, plot_torques
+from .stick import plot_stick, stick_parts, stick_points
 
 _KINDS = {
     "angles": plot_angles,
     "errors": plot_errors,
     "torques": plot_torques,
     "stick": plot_stick,
+    "com": plot_com,
 }
 
-__all__ = ["plot", "plot_angles", "plot_errors", "plot_torques", "plot_stick", "stick_points"]
+__all__ = [
+    "plot",
+    "animate",
+    "frame_indices",
+    "com_positions",
+    "output_labels",
+    "plot_angles",
+    "plot_errors",
+    "plot_torques",
+    "plot_com",
+    "plot_stick",
+    "stick_parts",
+    "stick_points",
+]
 
 
 def plot(result, kind: str = "angles", **kwargs):
-    """Draw ``kind`` (one of angles, errors, torques, stick); returns the matplotlib Axes."""
+    """Draw ``kind`` (one of angles, errors, torques, stick, com); returns the matplotlib Axes
+    (a pair for com)."""
     try:
         fn = _KINDS[kind]
     except KeyError:

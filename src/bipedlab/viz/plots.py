@@ -1,18 +1,12 @@
-"""Time plots with labelled axes, units and legends."""
+"""Time plots with labelled axes, units and legends (Tzafestas Fig. 8-11, 21-23)."""
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg", force=False)
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .style import new_axes, styled
 
-
-def _axes(ax):
-    if ax is None:
-        _, ax = plt.subplots(figsize=(7, 3.5), constrained_layout=True)
-    return ax
+_axes = new_axes  # kept for the stick diagrams and users' code
 
 
 def _impact_lines(ax, result):
@@ -20,43 +14,106 @@ def _impact_lines(ax, result):
         ax.axvline(imp.time, color="0.85", lw=0.8, zorder=0)
 
 
-def plot_angles(result, ax=None, reference=True):
-    """Joint coordinates q (actuated joints) and their references against time."""
-    ax = _axes(ax)
-    q = result.theta @ result.joint_map.T
+def output_labels(result, outputs=None) -> list[str]:
+    """Names of the tracked outputs: ``q_j`` for a joint coordinate, ``theta_i`` for an absolute
+    angle (e.g. the torso's, Tzafestas eq. (59)), ``z_k`` otherwise."""
+    if outputs is None:
+        return [f"q{j}" for j in result.actuated]
+    R = np.asarray(outputs, dtype=float)
+    labels = []
     for k, j in enumerate(result.actuated):
-        line = ax.plot(result.t, q[:, j], lw=1.2, label=f"q{j}")[0]
+        row = R[j]
+        if np.allclose(row, result.joint_map[j]):
+            labels.append(f"q{j}")
+        elif np.count_nonzero(row) == 1 and np.isclose(row.max(), 1.0):
+            labels.append(f"theta{int(np.argmax(row)) + 1}")
+        else:
+            labels.append(f"z{k + 1}")
+    return labels
+
+
+@styled
+def plot_angles(result, ax=None, reference=True, labels=None):
+    """Tracked outputs y = r + e (the actuated joints, or the controller's outputs) and their
+    references r against time; solid measured, dashed reference."""
+    ax = new_axes(ax)
+    measured = result.reference + result.error  # error e = y - r, recorded by the simulator
+    if not np.isfinite(measured).any():
+        measured = (result.theta @ result.joint_map.T)[:, result.actuated]
+    labels = labels or [f"q{j}" for j in result.actuated]
+    for k in range(measured.shape[1]):
+        line = ax.plot(result.t, measured[:, k], label=labels[k])[0]
         if reference:
             ax.plot(result.t, result.reference[:, k], "--", lw=0.9, color=line.get_color())
     _impact_lines(ax, result)
     ax.set(
         xlabel="time (s)",
-        ylabel="joint angle (rad)",
-        title=f"{result.model_name}: joints (dashed: reference)",
+        ylabel="angle (rad)",
+        title=f"{result.model_name}: tracked angles (solid) and references (dashed)",
     )
-    ax.legend(ncol=4, fontsize=8)
+    ax.legend(ncol=4)
     return ax
 
 
-def plot_errors(result, ax=None):
-    """|e_1| + ... + |e_m| against time (Tzafestas Fig. 9, 24)."""
-    ax = _axes(ax)
-    ax.plot(result.t, np.abs(result.error).sum(axis=1), lw=1.0, color="C3")
+@styled
+def plot_errors(result, ax=None, labels=None):
+    """|e_1| + ... + |e_m| against time (Tzafestas Fig. 9, 24), and each |e_j| thinly."""
+    ax = new_axes(ax)
+    labels = labels or [f"q{j}" for j in result.actuated]
+    for k in range(result.error.shape[1]):
+        ax.plot(result.t, np.abs(result.error[:, k]), lw=0.7, alpha=0.8, label=f"|e| of {labels[k]}")
+    ax.plot(result.t, np.abs(result.error).sum(axis=1), lw=1.2, color="k", label="sum")
     _impact_lines(ax, result)
     ax.set(
         xlabel="time (s)",
         ylabel="tracking error (rad)",
         title=f"sum of |e_j|; average {result.average_tracking_error():.4g} rad",
     )
+    ax.legend(ncol=5)
     return ax
 
 
+@styled
 def plot_torques(result, ax=None):
     """Joint torques against time (Tzafestas Fig. 10)."""
-    ax = _axes(ax)
+    ax = new_axes(ax)
     for k, j in enumerate(result.actuated):
         ax.plot(result.t, result.tau[:, k], lw=1.0, label=f"tau{k + 1} (joint q{j})")
     _impact_lines(ax, result)
     ax.set(xlabel="time (s)", ylabel="torque (N m)", title="joint torques")
-    ax.legend(ncol=2, fontsize=8)
+    ax.legend(ncol=2)
     return ax
+
+
+def com_positions(result, model=None) -> np.ndarray:
+    """World position (x, y) of the total centre of mass at every sample, (N, 2) in m."""
+    model = model if model is not None else result.model
+    eng = model.engine
+    out = np.empty((result.t.size, 2))
+    for i in range(result.t.size):
+        out[i] = eng.points(result.theta[i], int(result.stance[i]))["com"] + result.foot[i]
+    return out
+
+
+@styled
+def plot_com(result, model=None, axes=None):
+    """Centre-of-mass coordinates against time (Tzafestas Fig. 21) and its path y(x).
+
+    Returns the two Axes (time plot, path).
+    """
+    import matplotlib.pyplot as plt
+
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(9.0, 3.2), constrained_layout=True)
+    ax_t, ax_p = axes
+    com = com_positions(result, model)
+    ax_t.plot(result.t, com[:, 0], label="x_G")
+    ax_t.plot(result.t, com[:, 1], label="y_G")
+    _impact_lines(ax_t, result)
+    ax_t.set(xlabel="time (s)", ylabel="COM position (m)", title="centre of mass against time")
+    ax_t.legend()
+    ax_p.plot(com[:, 0], com[:, 1], color="C2", label="COM path")
+    ax_p.plot(result.foot[:, 0], result.foot[:, 1], ".", ms=3, color="0.4", label="stance foot")
+    ax_p.set(xlabel="x (m)", ylabel="y (m)", title="COM path")
+    ax_p.legend()
+    return axes

@@ -1,10 +1,11 @@
-"""Stick diagrams of a walk (Tzafestas Fig. 12, 20)."""
+"""Stick diagrams of a walk (Tzafestas Fig. 12 on flat ground, Fig. 20 on stairs)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .plots import _axes
+from . import style
+from .style import new_axes, styled
 
 
 def stick_points(result, model, index: int) -> np.ndarray:
@@ -12,7 +13,7 @@ def stick_points(result, model, index: int) -> np.ndarray:
 
     Order: stance foot, (stance knee), hip, torso top, hip, (swing knee), swing foot.
     """
-    eng = model._engine
+    eng = model.engine
     pts = eng.points(result.theta[index], int(result.stance[index]))
     names = [p for p in eng.point_names if not p.startswith("com")]
     hip = names.index("hip")
@@ -21,19 +22,42 @@ def stick_points(result, model, index: int) -> np.ndarray:
     return np.array([pts[name] + foot for name in chain])
 
 
+def stick_parts(result, model, index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(stance leg, torso, swing leg) polylines of :func:`stick_points`, each from or to the hip."""
+    xy = stick_points(result, model, index)
+    hip = (len(xy) - 3) // 2  # chain = stance ... hip, top, hip ... swing, symmetric legs
+    return xy[: hip + 1], xy[hip : hip + 2], xy[hip + 2 :]
+
+
+def terrain_profile(result, terrain=None, margin=(0.5, 1.0), n=800) -> tuple[np.ndarray, np.ndarray]:
+    """(x, y) of the ground under the walk, for drawing."""
+    x = np.linspace(result.foot[:, 0].min() - margin[0], result.foot[:, 0].max() + margin[1], n)
+    return x, (np.zeros_like(x) if terrain is None else np.asarray(terrain.height(x), dtype=float))
+
+
+@styled
 def plot_stick(result, model=None, ax=None, every: float = 0.05, terrain=None):
-    """Superimposed stick figures every ``every`` seconds, world frame, equal axes."""
+    """Stick figures every ``every`` seconds, superimposed in the world frame, equal axes.
+
+    As Tzafestas Fig. 12 (flat ground) and Fig. 20 (stairs): the stance leg blue, the swing
+    leg orange, the torso dark; later figures drawn darker, so the direction of time reads.
+    """
     model = model if model is not None else result.model
-    ax = _axes(ax)
+    width = float(np.ptp(result.foot[:, 0])) + 1.5
+    ax = new_axes(ax, figsize=(min(max(4.0, 2.2 * width), 14.0), 3.2))
     times = np.arange(result.t[0], result.t[-1] + 1e-12, every)
     idx = np.unique(np.searchsorted(result.t, times).clip(0, result.t.size - 1))
-    cmap = __import__("matplotlib").colormaps["viridis"]
     for k, i in enumerate(idx):
-        xy = stick_points(result, model, i)
-        ax.plot(xy[:, 0], xy[:, 1], "-", lw=0.8, color=cmap(k / max(len(idx) - 1, 1)))
-    x = np.linspace(result.foot[:, 0].min() - 0.5, result.foot[:, 0].max() + 1.0, 400)
-    ground = np.zeros_like(x) if terrain is None else terrain.height(x)
-    ax.plot(x, ground, color="0.3", lw=1.0)
+        alpha = 0.35 + 0.65 * k / max(len(idx) - 1, 1)
+        stance, torso, swing = stick_parts(result, model, i)
+        ax.plot(*stance.T, "-", lw=0.7, color=style.STANCE, alpha=alpha)
+        ax.plot(*torso.T, "-", lw=0.7, color=style.TORSO, alpha=alpha)
+        ax.plot(*swing.T, "-", lw=0.7, color=style.SWING, alpha=alpha)
+    ax.plot(*terrain_profile(result, terrain), color=style.GROUND, lw=1.0)
+    ax.plot([], [], color=style.STANCE, label="stance leg")
+    ax.plot([], [], color=style.SWING, label="swing leg")
+    ax.plot([], [], color=style.TORSO, label="torso")
     ax.set_aspect("equal")
     ax.set(xlabel="x (m)", ylabel="y (m)", title=f"{result.model_name}: stick diagram every {every} s")
+    ax.legend(ncol=3, loc="upper left")
     return ax

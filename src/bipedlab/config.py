@@ -1,0 +1,101 @@
+"""Walk settings from a TOML file: the command-line options of ``bipedlab walk`` as keys.
+
+A config file is a flat TOML table whose keys are the fields of
+:class:`bipedlab.scenario.Scenario` (``model``, ``controller``, ``bandwidth`` ...), with
+``lambda`` accepted for ``bandwidth`` (the option is ``--lambda``) and ``out`` for the output
+directory; ``controller_options`` and ``gait_options`` are sub-tables. Unknown keys, wrong
+types and out-of-range values are errors that name the key and what is accepted.
+
+Examples
+--------
+>>> settings = parse_settings({"model": "tzafestas-small", "lambda": 100, "steps": 4})
+>>> settings.scenario.bandwidth, settings.scenario.steps, settings.out
+(100.0, 4, None)
+>>> parse_settings({"stepz": 4})  # doctest: +ELLIPSIS
+Traceback (most recent call last):
+...
+ValueError: unknown key 'stepz' in the walk settings; accepted: model, controller, lambda, bandwidth, ...
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .scenario import Scenario
+
+__all__ = ["WalkSettings", "accepted_keys", "load", "parse_settings"]
+
+#: Keys of a walk config besides the scenario's own fields.
+_EXTRA = ("lambda", "out")
+
+
+@dataclass(frozen=True)
+class WalkSettings:
+    """A validated scenario, the output directory (None: the default) and the raw table read."""
+
+    scenario: Scenario
+    out: str | None = None
+    source: str | None = None  # the config file's path
+    table: dict = field(default_factory=dict)  # the file's contents, echoed into summary.json
+
+
+def accepted_keys() -> list[str]:
+    """Every key a walk config may hold, in the order the help lists them."""
+    fields = Scenario.fields()
+    return fields[:2] + ["lambda"] + fields[2:] + ["out"]
+
+
+def parse_settings(table: Mapping, *, source: str | None = None) -> WalkSettings:
+    """Validate a table of walk settings (a TOML file's contents, or the options).
+
+    Raises
+    ------
+    ValueError
+        Naming the key: unknown keys (with the accepted ones), wrong types, out-of-range
+        values, ``lambda`` and ``bandwidth`` both given.
+    """
+    where = f" in {source}" if source else ""
+    if not isinstance(table, Mapping):
+        raise ValueError(f"the walk settings{where} must be a table, got {type(table).__name__}")
+    accepted = accepted_keys()
+    for key in table:
+        if key not in accepted:
+            raise ValueError(
+                f"unknown key {key!r} in the walk settings{where}; accepted: {', '.join(accepted)}"
+            )
+    data = dict(table)
+    if "lambda" in data:
+        if "bandwidth" in data:
+            raise ValueError(f"give lambda or bandwidth{where}, not both (they are the same gain)")
+        data["bandwidth"] = data.pop("lambda")
+    out = data.pop("out", None)
+    if out is not None and not isinstance(out, str):
+        raise ValueError(f"out must be a directory path (a string){where}, got {out!r}")
+    try:
+        scenario = Scenario.from_mapping(data)
+    except ValueError as err:
+        raise ValueError(f"{err}{where}") from None
+    return WalkSettings(scenario, out, source, dict(table))
+
+
+def load(path) -> WalkSettings:
+    """Read and validate a TOML walk config.
+
+    Raises
+    ------
+    ValueError
+        The file is missing, not TOML, or holds an invalid setting (see :func:`parse_settings`).
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise ValueError(f"cannot read config file {str(path)!r}: {err.strerror}") from None
+    try:
+        table = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ValueError(f"config file {str(path)!r} is not valid TOML: {err}") from None
+    return parse_settings(table, source=str(path))

@@ -1,0 +1,250 @@
+"""``bipedlab walk``: one walk simulated, with the figures and numbers of a paper.
+
+:func:`walk` runs a :class:`~bipedlab.scenario.Scenario` and writes into a directory:
+
+========================  =====================================================================
+``summary.json``          status, steps, duration, average tracking error, mean speed, peak
+                          torque, admissibility of every impact, the impact table, the
+                          settings used (and the config file's contents), provenance
+``events.csv``            one row per event: impacts (step length, height, duration, impulse,
+                          admissible) and any fall, slip, lift-off, trip ...
+``result.npz``            every time series (:meth:`Result.to_npz`)
+``angles.png``            tracked angles against their references (Tzafestas Fig. 15, 22)
+``errors.png``            tracking errors (Tzafestas Fig. 9, 24)
+``torques.png``           joint torques (Tzafestas Fig. 10, 23)
+``com.png``               centre of mass against time and its path (Tzafestas Fig. 21)
+``stick.png``             stick diagram (Tzafestas Fig. 12, 20)
+``walk.gif``              the animated stick figure (``walk.mp4`` too when ffmpeg is present)
+========================  =====================================================================
+
+A walk that ends early (a fall, a slip ...) still writes everything up to its end; its
+``summary.json`` says so (``status``, ``message``).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .scenario import Scenario
+
+__all__ = ["WalkOutcome", "walk", "summary", "event_rows", "FIGURES"]
+
+#: File name -> what it shows (also the captions of the walk's section in the report).
+FIGURES = {
+    "angles.png": "Tracked angles (solid) against their references (dashed); grey lines: impacts "
+    "(as Tzafestas Fig. 15, 22).",
+    "errors.png": "Tracking errors |e_j| and their sum (as Tzafestas Fig. 9, 11, 24).",
+    "torques.png": "Joint torques (as Tzafestas Fig. 10, 19, 23).",
+    "com.png": "Centre of mass against time and its path (as Tzafestas Fig. 21).",
+    "stick.png": "Stick diagram every 0.05 s (as Tzafestas Fig. 12, and Fig. 20 on stairs).",
+}
+_EVENT_COLUMNS = (
+    "time",
+    "step",
+    "kind",
+    "step_length",
+    "step_height",
+    "step_duration",
+    "admissible",
+    "impulse_x",
+    "impulse_y",
+    "value",
+)
+
+
+@dataclass(frozen=True)
+class WalkOutcome:
+    """What :func:`walk` produced: the simulation, its summary and the files written."""
+
+    result: object
+    summary: dict
+    files: tuple
+    out: Path
+
+    @property
+    def success(self) -> bool:
+        return self.result.success
+
+
+def _finite(value):
+    """JSON-safe value: non-finite floats become None, numpy scalars Python ones."""
+    if isinstance(value, dict):
+        return {str(k): _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _finite(value.tolist())
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if value is None or isinstance(value, bool | int | float | str):
+        return value
+    return str(value)
+
+
+def event_rows(result) -> list[dict]:
+    """The event table: one row per impact and per other event (fall, slip ...), by time.
+
+    Touchdown and exchange events are the impacts themselves, so they appear once, as the
+    impact row (step length and height in m, step duration in s, impulse in N s).
+    """
+    rows = []
+    for imp in result.impacts:
+        rows.append(
+            dict(
+                time=imp.time,
+                step=imp.step,
+                kind="impact",
+                step_length=imp.step_length,
+                step_height=imp.step_height,
+                step_duration=imp.step_duration,
+                admissible=bool(imp.admissible),
+                impulse_x=float(imp.impulse[0]),
+                impulse_y=float(imp.impulse[1]),
+                value=None,
+            )
+        )
+    for ev in result.events:
+        if ev.kind.name in ("TOUCHDOWN", "EXCHANGE"):
+            continue
+        row = dict.fromkeys(_EVENT_COLUMNS)
+        row.update(time=ev.time, step=ev.step, kind=ev.kind.name.lower(), value=ev.value)
+        rows.append(row)
+    rows.sort(key=lambda r: r["time"])
+    return rows
+
+
+def summary(result, scenario: Scenario, *, gait: str, config=None) -> dict:
+    """The numbers of ``summary.json`` (all JSON-safe; NaN written as null)."""
+    from .studies.base import provenance
+
+    out = dict(result.metrics())
+    out["message"] = result.message
+    out["success"] = result.success
+    out["settings"] = scenario.to_dict()
+    out["gait"] = gait
+    if config is not None:
+        out["config_file"] = config.source
+        out["config"] = config.table
+    out["simulation"] = {k: v for k, v in result.settings.items() if k not in ("terrain",)}
+    out["impacts"] = [r for r in event_rows(result) if r["kind"] == "impact"]
+    out["events"] = [r for r in event_rows(result) if r["kind"] != "impact"]
+    out["provenance"] = provenance()
+    return _finite(out)
+
+
+def _write_events(rows, path: Path) -> None:
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=_EVENT_COLUMNS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if v is None else v) for k, v in r.items()})
+
+
+def walk(
+    scenario: Scenario | None = None,
+    out="out/walk",
+    *,
+    config=None,
+    animation: bool = True,
+    fps: float = 15.0,
+    progress: bool = False,
+    mp4: bool | None = None,
+) -> WalkOutcome:
+    """Simulate ``scenario`` and write its figures, animation, event table and summary to ``out``.
+
+    Parameters
+    ----------
+    scenario : Scenario, optional
+        The walk (default ``Scenario()``: tzafestas-small, computed torque lambda = 150,
+        20 steps on flat ground).
+    out : str or Path
+        Output directory, created if needed.
+    config : WalkSettings, optional
+        The config file it came from, echoed into ``summary.json``.
+    animation : bool
+        Write ``walk.gif`` (the slowest output, a few seconds for 20 steps).
+    fps : float
+        Frames per simulated second of the animation.
+    progress : bool
+        Show a progress bar (tqdm) over the stages and the animation frames.
+    mp4 : bool, optional
+        Also write ``walk.mp4``; default: when ``ffmpeg`` is on the PATH.
+
+    Returns
+    -------
+    WalkOutcome
+
+    Raises
+    ------
+    ValueError
+        An invalid scenario (no gait for the terrain, a gait for another model ...).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from bipedlab.scenario import Scenario
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     done = walk(Scenario(steps=2), d, animation=False)
+    ...     sorted(p.name for p in done.files)[:3], done.summary["steps"]
+    (['angles.png', 'com.png', 'errors.png'], 2)
+    """
+    from tqdm import tqdm
+
+    scenario = scenario if scenario is not None else Scenario()
+    out = Path(out)
+    plan = scenario.gait_plan()  # errors in the scenario surface before any file is written
+    gait = scenario.gait_name()
+    mp4 = shutil.which("ffmpeg") is not None if mp4 is None else mp4
+    bar = tqdm(total=2 + len(FIGURES), desc="simulating", unit="stage", disable=not progress, leave=False)
+    result = scenario.run()
+    bar.update()
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+
+    info = summary(result, scenario, gait=gait, config=config)
+    (out / "summary.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
+    _write_events(event_rows(result), out / "events.csv")
+    result.to_npz(out / "result.npz")
+    files += [out / "summary.json", out / "events.csv", out / "result.npz"]
+    bar.update()
+
+    from . import viz
+    from .viz.style import save
+
+    terrain = scenario.terrain_object()
+    labels = viz.output_labels(result, plan.outputs)
+    bar.set_description("figures")
+    drawers = {
+        "angles.png": lambda: viz.plot_angles(result, labels=labels),
+        "errors.png": lambda: viz.plot_errors(result, labels=labels),
+        "torques.png": lambda: viz.plot_torques(result),
+        "com.png": lambda: viz.plot_com(result)[0],
+        "stick.png": lambda: viz.plot_stick(result, terrain=terrain),
+    }
+    for name, draw in drawers.items():
+        save(draw().figure, out / name)
+        files.append(out / name)
+        bar.update()
+    bar.close()
+    if animation:
+        targets = ["walk.gif"] + (["walk.mp4"] if mp4 else [])
+        for name in targets:
+            frames = tqdm(desc=name, unit="frame", disable=not progress, leave=False)
+
+            def tick(i, n, frames=frames):
+                frames.total = n
+                frames.update()
+
+            viz.animate(result, out / name, terrain=terrain, fps=fps, progress=tick)
+            frames.close()
+            files.append(out / name)
+    return WalkOutcome(result, info, tuple(files), out)

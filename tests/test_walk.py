@@ -1,0 +1,204 @@
+"""``bipedlab walk`` and :func:`bipedlab.walk.walk`: outputs, summary, config files, falls,
+bad input (one line, exit status 2, never a traceback)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+
+import numpy as np
+import pytest
+
+from bipedlab.cli import main
+from bipedlab.scenario import Scenario
+
+SUMMARY_KEYS = {
+    "status",
+    "steps",
+    "duration",
+    "average_tracking_error",
+    "mean_speed",
+    "peak_torque",
+    "all_impacts_admissible",
+    "settings",
+}
+FILES = {
+    "summary.json",
+    "events.csv",
+    "result.npz",
+    "angles.png",
+    "errors.png",
+    "torques.png",
+    "com.png",
+    "stick.png",
+    "walk.gif",
+}
+
+
+@pytest.fixture(scope="module")
+def three_steps(tmp_path_factory):
+    out = tmp_path_factory.mktemp("walk")
+    assert main(["walk", "--steps", "3", "--out", str(out), "--quiet"]) == 0
+    return out
+
+
+def test_walk_writes_every_output(three_steps):
+    assert FILES <= {p.name for p in three_steps.iterdir()}
+    for name in FILES - {"summary.json", "events.csv"}:
+        assert (three_steps / name).stat().st_size > 2000, name
+
+
+def test_summary_matches_an_independent_run(three_steps):
+    s = json.loads((three_steps / "summary.json").read_text())
+    assert SUMMARY_KEYS <= set(s)
+    ref = Scenario(steps=3).run()  # the same scenario, simulated again here
+    assert s["status"] == "completed_steps" and s["steps"] == 3 == ref.n_steps
+    for key in ("duration", "average_tracking_error", "mean_speed", "peak_torque"):
+        assert s[key] == pytest.approx(ref.metrics()[key], rel=1e-12), key
+    assert s["all_impacts_admissible"] is ref.all_impacts_admissible()
+    assert s["settings"] == Scenario(steps=3).to_dict()  # the settings used, defaults included
+    assert s["settings"]["model"] == "tzafestas-small" and s["settings"]["bandwidth"] == 150.0
+    assert s["gait"] == "posture" and s["provenance"]["bipedlab"]
+
+
+def test_event_table_lists_the_impacts(three_steps):
+    rows = list(csv.DictReader((three_steps / "events.csv").open()))
+    ref = Scenario(steps=3).run()
+    impacts = [r for r in rows if r["kind"] == "impact"]
+    assert len(impacts) == 3
+    for row, imp in zip(impacts, ref.impacts, strict=True):
+        assert float(row["time"]) == pytest.approx(imp.time, abs=1e-12)
+        assert float(row["step_length"]) == pytest.approx(imp.step_length, abs=1e-12)
+        assert float(row["step_duration"]) == pytest.approx(imp.step_duration, abs=1e-12)
+        assert row["admissible"] == str(bool(imp.admissible))
+    # step times add up to the impact times
+    assert np.isclose(sum(float(r["step_duration"]) for r in impacts), float(impacts[-1]["time"]))
+
+
+def test_gif_has_one_frame_per_fifteenth_of_a_second(three_steps):
+    from PIL import Image
+
+    s = json.loads((three_steps / "summary.json").read_text())
+    with Image.open(three_steps / "walk.gif") as im:
+        n = im.n_frames
+        assert im.size[0] >= 200
+    # frames at every 1/15 s of simulated time plus the final sample
+    assert abs(n - (int(s["duration"] * 15) + 1)) <= 1
+
+
+def test_twenty_step_gif_is_small_and_quick(tmp_path):
+    from bipedlab import viz
+
+    result = Scenario().run()
+    t0 = time.process_time()
+    viz.animate(result, tmp_path / "w.gif")
+    cpu = time.process_time() - t0
+    assert cpu < 10.0  # the issue's budget for the default 20-step walk (measured ~4.5 s)
+    assert (tmp_path / "w.gif").stat().st_size < 2_000_000
+
+
+def test_quiet_and_piped_output_has_no_progress_bar(tmp_path, capsys):
+    assert main(["walk", "--steps", "1", "--out", str(tmp_path), "--no-animation"]) == 0
+    out, err = capsys.readouterr()
+    assert "average tracking error" in out and "%|" not in out + err  # stdout is not a terminal
+
+
+def test_config_file_is_used_echoed_and_overridden(tmp_path):
+    cfg = tmp_path / "walk.toml"
+    cfg.write_text('model = "tzafestas-human"\nlambda = 120\nsteps = 2\nout = "ignored"\n')
+    out = tmp_path / "o"
+    assert main(["walk", "--config", str(cfg), "--out", str(out), "--no-animation", "--quiet"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["settings"]["model"] == "tzafestas-human" and s["settings"]["bandwidth"] == 120.0
+    assert s["steps"] == 2 and s["config_file"] == str(cfg)
+    assert s["config"] == {"model": "tzafestas-human", "lambda": 120, "steps": 2, "out": "ignored"}
+
+
+def test_uncertainty_perturbs_the_plant(tmp_path):
+    out = tmp_path / "u"
+    args = ["walk", "--steps", "2", "--uncertainty", "0.45", "--seed", "3", "--out", str(out)]
+    assert main(args + ["--no-animation", "--quiet"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    ref = Scenario(steps=2, uncertainty=0.45, seed=3).run()
+    assert s["settings"]["uncertainty"] == 0.45 and s["settings"]["seed"] == 3
+    assert s["peak_torque"] == pytest.approx(ref.peak_torque(), rel=1e-12)
+    assert s["peak_torque"] != pytest.approx(Scenario(steps=2).run().peak_torque(), rel=1e-6)
+
+
+def test_a_fall_exits_non_zero_with_the_outputs_written(tmp_path, capsys):
+    settings = dict(steps=20, bandwidth=20.0, uncertainty=1.0)
+    ref = Scenario(**settings).run()
+    assert not ref.success  # this scenario does not finish (it slips at step 6)
+    out = tmp_path / "fall"
+    args = ["walk", "--lambda", "20", "--uncertainty", "1", "--out", str(out), "--quiet"]
+    assert main(args) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and ref.status.name.lower() in err and str(out) in err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == ref.status.name.lower() and s["steps"] == ref.n_steps and not s["success"]
+    assert (out / "walk.gif").stat().st_size > 2000 and (out / "stick.png").exists()
+
+
+BAD = [
+    (["--model", "nao"], "unknown model 'nao'; known: "),
+    (["--controller", "lqr"], "unknown controller 'lqr'; known: ct"),
+    (["--terrain", "ice"], "unknown terrain 'ice'; known: flat, stairs"),
+    (["--steps", "0"], "steps must be a positive integer, got 0"),
+    (["--lambda", "-5"], "bandwidth must be a positive finite number, got -5.0"),
+    (["--uncertainty", "-1"], "uncertainty must be a non-negative"),
+    (["--model", "rabbit"], "gait 'posture' is for the 5-link bipeds"),
+]
+
+
+@pytest.mark.parametrize("args, message", BAD)
+def test_bad_options_one_line_exit_2(tmp_path, capsys, args, message):
+    assert main(["walk", "--out", str(tmp_path / "x"), "--quiet", *args]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("bipedlab: error: ") and message in err and err.count("\n") == 1
+    assert not (tmp_path / "x").exists()  # nothing written for a user's mistake
+
+
+def test_stairs_without_a_stairs_gait_is_a_clear_error(tmp_path, capsys):
+    from bipedlab import scenario
+
+    code = main(["walk", "--terrain", "stairs", "--steps", "2", "--out", str(tmp_path), "--quiet"])
+    if any("stairs" in scenario._GAITS[g][1] for g in scenario.gait_names()):
+        assert code in (0, 1)  # a stairs gait is registered (Tzafestas §4.3): it runs
+    else:
+        assert code == 2
+        assert "no registered gait walks on terrain 'stairs'" in capsys.readouterr().err
+
+
+CONFIGS = [
+    ('modle = "rabbit"\n', "unknown key 'modle' in the walk settings in {cfg}; accepted: model, controller"),
+    ("steps = 2.5\n", "steps must be an integer, got 2.5 in {cfg}"),
+    ('lambda = "fast"\n', "bandwidth must be a number, got 'fast' in {cfg}"),
+    ("stair_height = -0.1\n", "stair_height must be a positive finite number, got -0.1 in {cfg}"),
+    ('controller = "lqr"\n', "unknown controller 'lqr'"),
+    ("lambda = 100\nbandwidth = 100\n", "give lambda or bandwidth in {cfg}, not both"),
+    ("out = 3\n", "out must be a directory path (a string) in {cfg}, got 3"),
+    ("steps = \n", "config file '{cfg}' is not valid TOML"),
+]
+
+
+@pytest.mark.parametrize("text, message", CONFIGS)
+def test_bad_config_file_one_line_exit_2(tmp_path, capsys, text, message):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(text)
+    assert main(["walk", "--config", str(cfg), "--out", str(tmp_path / "x"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert message.format(cfg=cfg) in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_missing_config_file(tmp_path, capsys):
+    assert main(["walk", "--config", str(tmp_path / "none.toml")]) == 2
+    assert "cannot read config file" in capsys.readouterr().err
+
+
+def test_walk_api_rejects_a_bad_fps():
+    from bipedlab import viz
+
+    result = Scenario(steps=1).run()
+    with pytest.raises(ValueError, match="fps must be a positive number, got 0"):
+        viz.frame_indices(result, 0)
