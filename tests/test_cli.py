@@ -79,3 +79,58 @@ def test_models_yang_prints_the_papers_coefficients(capsys):
     assert report["yang_exchange_coefficients"]["right-to-left"]["eps_l1"] == pytest.approx(
         0.745146, abs=1e-6
     )
+
+
+def test_help_lists_walk_and_report(capsys):
+    assert main([]) == 0
+    out = capsys.readouterr().out
+    assert "walk" in out and "report" in out and "study" in out
+
+
+def test_walk_help_names_the_registered_controllers(capsys):
+    from bipedlab import scenario
+
+    with pytest.raises(SystemExit) as exc:
+        main(["walk", "--help"])
+    assert exc.value.code == 0
+    out = " ".join(capsys.readouterr().out.split())
+    for name in scenario.controller_names():
+        assert name in out
+    assert "--config" in out and "--uncertainty" in out and "--stair-height" in out
+
+
+@pytest.fixture
+def toy_studies(monkeypatch):
+    from bipedlab.studies import base
+
+    monkeypatch.setattr(base, "_REGISTRY", {})
+    runs = []
+    for name in ("toy-1", "toy-2"):
+
+        @base.register(name, f"Toy {name}", "Toy (2000)")
+        def run(quick, out, progress, name=name):
+            runs.append((name, quick, progress))
+            res = base.StudyResult(name, f"Toy {name}")
+            res.add("speed", 0.5, 0.48, "m/s")
+            res.passed = name != "toy-2"
+            return res
+
+    return runs
+
+
+def test_study_list_and_all(toy_studies, tmp_path, capsys):
+    assert main(["study", "--list"]) == 0
+    out = capsys.readouterr().out
+    assert "toy-1: Toy toy-1 (Toy (2000))" in out and "toy-2" in out
+    # toy-2's checks fail: the run says so by its exit status
+    assert main(["study", "--all", "--quick", "--out", str(tmp_path)]) == 1
+    assert [(n, q) for n, q, _ in toy_studies] == [("toy-1", True), ("toy-2", True)]
+    assert toy_studies[0][2] is None  # no progress bar when stdout is not a terminal
+    assert (tmp_path / "toy-1" / "results.json").exists() and (tmp_path / "toy-2" / "results.json").exists()
+    assert "paper        0.5  ours       0.48 m/s" in capsys.readouterr().out
+
+
+def test_study_unknown_name(toy_studies, capsys):
+    assert main(["study", "nope"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown study 'nope'" in err and "toy-1" in err

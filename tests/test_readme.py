@@ -1,4 +1,5 @@
-"""The README's Python examples run as written."""
+"""The README and the user guide say what is true: their examples run, the Quick start is the
+two commands CI runs, the gallery and links exist, the lists match the registries."""
 
 from __future__ import annotations
 
@@ -6,14 +7,68 @@ import re
 from pathlib import Path
 
 import matplotlib
+import pytest
 
 matplotlib.use("Agg")
 
+ROOT = Path(__file__).parents[1]
+README = (ROOT / "README.md").read_text()
+GUIDE = sorted((ROOT / "docs" / "guide").glob("*.md"))
+EXAMPLES = [p for p in GUIDE if "```python" in p.read_text()]
+
+
+def _python_blocks(text: str) -> list[str]:
+    return re.findall(r"```python\n(.*?)```", text, re.S)
+
+
+def _section(title: str) -> str:
+    match = re.search(rf"^## {re.escape(title)}\n(.*?)(?=^## |\Z)", README, re.S | re.M)
+    assert match, f"README has no section {title!r}"
+    return match.group(1)
+
 
 def test_readme_python_blocks_run():
-    text = (Path(__file__).parents[1] / "README.md").read_text()
-    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    blocks = _python_blocks(README)
     assert len(blocks) >= 2
     namespace: dict = {}
     exec(compile("\n".join(blocks), "README.md", "exec"), namespace)  # noqa: S102
     assert namespace["r"].status.name == "COMPLETED_STEPS"
+
+
+def test_quick_start_is_two_commands_the_first_is_the_walk():
+    commands = re.findall(r"```bash\n(.*?)```", _section("Quick start"), re.S)
+    assert [c.strip() for c in commands] == [
+        "python3 -m venv .venv && .venv/bin/pip install -e . && .venv/bin/bipedlab walk",
+        'python3 -m venv .venv && .venv/bin/pip install -e ".[test]" && .venv/bin/pytest',
+    ]
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert ".venv/bin/bipedlab walk" in ci and 'pip install -q -e ".[test]"' in ci
+
+
+def test_gallery_images_and_links_exist():
+    targets = re.findall(r"\]\(([^)#]+)\)", README)
+    assert any(t.endswith(".gif") for t in targets) and any(t.endswith(".png") for t in targets)
+    for target in targets:
+        assert (ROOT / target).is_file(), target
+    for page in [*GUIDE, ROOT / "docs" / "index.md"]:
+        for target in re.findall(r"\]\(([^)#:]+)\)", page.read_text()):
+            assert (page.parent / target).is_file(), f"{page.name}: {target}"
+
+
+def test_readme_lists_every_model_controller_and_study():
+    from bipedlab import models, scenario, studies
+
+    listed = _section("What is in it")
+    for name in models.names() + scenario.controller_names() + studies.names():
+        assert f"`{name}`" in listed, name
+
+
+def test_the_worked_examples_are_there():
+    assert {p.name for p in EXAMPLES} >= {"concepts.md", "your-own-controller.md", "adding-a-model.md"}
+
+
+@pytest.mark.parametrize("page", EXAMPLES, ids=lambda p: p.name)
+def test_guide_examples_run(page):
+    blocks = _python_blocks(page.read_text())
+    namespace: dict = {}
+    exec(compile("\n".join(blocks), str(page), "exec"), namespace)  # noqa: S102

@@ -27,7 +27,7 @@ def frame_indices(result, fps: float) -> np.ndarray:
     return idx
 
 
-def animate(result, path, *, model=None, terrain=None, fps: float = 15.0, dpi: int = 60, progress=None):
+def animate(result, path, *, model=None, terrain=None, fps: float = 15.0, dpi: int = 72, progress=None):
     """Write the walk as an animated GIF (``.gif``) or MP4 (``.mp4``, needs ffmpeg).
 
     Parameters
@@ -43,7 +43,7 @@ def animate(result, path, *, model=None, terrain=None, fps: float = 15.0, dpi: i
     fps : float
         Frames per second of simulated time (real-time playback).
     dpi : int
-        Resolution; 60 keeps a 20-step GIF near 1 MB.
+        Resolution (72: 360 x 302 pixels; a 20-step GIF of about 0.4 MB).
     progress : callable, optional
         ``progress(frame_number, total)`` after each frame (e.g. a tqdm bar's update).
 
@@ -55,6 +55,10 @@ def animate(result, path, *, model=None, terrain=None, fps: float = 15.0, dpi: i
     from matplotlib import animation
 
     path = Path(path)
+    if path.suffix not in (".gif", ".mp4"):
+        raise ValueError(f"animation path must end in .gif or .mp4, got {str(path)!r}")
+    if path.suffix == ".mp4" and shutil.which("ffmpeg") is None:
+        raise ValueError("writing .mp4 needs ffmpeg on the PATH; write a .gif instead")
     model = model if model is not None else result.model
     idx = frame_indices(result, fps)
     hips = np.array([stick_parts(result, model, i)[1][0] for i in idx])
@@ -103,17 +107,11 @@ def animate(result, path, *, model=None, terrain=None, fps: float = 15.0, dpi: i
             )
             return stance, torso, swing, com, trail, label
 
-        anim = animation.FuncAnimation(fig, draw, frames=len(idx), blit=False)
         if path.suffix == ".gif":
             writer = animation.PillowWriter(fps=fps)
-        elif path.suffix == ".mp4":
-            if shutil.which("ffmpeg") is None:
-                plt.close(fig)
-                raise ValueError("writing .mp4 needs ffmpeg on the PATH; write a .gif instead")
-            writer = animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
         else:
-            plt.close(fig)
-            raise ValueError(f"animation path must end in .gif or .mp4, got {str(path)!r}")
+            writer = animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
+        anim = animation.FuncAnimation(fig, draw, frames=len(idx), blit=False)
         anim.save(path, writer=writer, dpi=dpi, progress_callback=progress)
         plt.close(fig)
     return path
