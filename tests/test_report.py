@@ -102,6 +102,23 @@ def test_missing_figure_is_a_warning_not_a_broken_image(registry, tmp_path):
     assert "<img" not in path.read_text()
 
 
+def test_a_caption_without_the_papers_figure_number_is_flagged(registry, tmp_path):
+    @base.register("uncited", "Uncited", "nobody")
+    def run(quick, out, progress):
+        (out / "f.png").write_bytes((tmp_path / "x.png").read_bytes())
+        res = base.StudyResult("uncited", "Uncited")
+        res.figures.append(("f.png", "a nice plot"))
+        return res
+
+    import matplotlib.pyplot as plt
+
+    fig, _ = plt.subplots(figsize=(1, 1))
+    fig.savefig(tmp_path / "x.png")
+    plt.close(fig)
+    _, warnings = report.write_report(tmp_path / "r.html", tmp_path / "res")
+    assert warnings == ["uncited: the caption of 'f.png' names no figure of the paper (e.g. 'as Fig. 12')"]
+
+
 def test_unregistered_results_are_included(registry, tmp_path):
     d = tmp_path / "old-study"
     d.mkdir()

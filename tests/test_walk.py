@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import csv
 import json
+import re
+import shutil
 import time
 
 import numpy as np
@@ -59,7 +61,7 @@ def test_summary_matches_an_independent_run(three_steps):
     assert s["all_impacts_admissible"] is ref.all_impacts_admissible()
     assert s["settings"] == Scenario(steps=3).to_dict()  # the settings used, defaults included
     assert s["settings"]["model"] == "tzafestas-small" and s["settings"]["bandwidth"] == 150.0
-    assert s["gait"] == "posture" and s["provenance"]["bipedlab"]
+    assert s["gait"] == Scenario().gait_name() and s["provenance"]["bipedlab"]
 
 
 def test_event_table_lists_the_impacts(three_steps):
@@ -127,11 +129,11 @@ def test_uncertainty_perturbs_the_plant(tmp_path):
 
 
 def test_a_fall_exits_non_zero_with_the_outputs_written(tmp_path, capsys):
-    settings = dict(steps=20, bandwidth=20.0, uncertainty=1.0)
+    settings = dict(steps=20, bandwidth=20.0, uncertainty=1.0, gait="posture")
     ref = Scenario(**settings).run()
     assert not ref.success  # this scenario does not finish (it slips at step 6)
     out = tmp_path / "fall"
-    args = ["walk", "--lambda", "20", "--uncertainty", "1", "--out", str(out), "--quiet"]
+    args = ["walk", "--lambda", "20", "--uncertainty", "1", "--gait", "posture", "--out", str(out), "--quiet"]
     assert main(args) == 1
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and ref.status.name.lower() in err and str(out) in err
@@ -191,9 +193,34 @@ def test_bad_config_file_one_line_exit_2(tmp_path, capsys, text, message):
     assert message.format(cfg=cfg) in err and err.count("\n") == 1 and "Traceback" not in err
 
 
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--steps", "abc"], "argument --steps: invalid int value: 'abc'"),
+        (["--lambda"], "argument --lambda: expected one argument"),
+        (["--colour", "red"], "unrecognized arguments: --colour red"),
+    ],
+)
+def test_malformed_options_one_line_exit_2(capsys, args, message):
+    with pytest.raises(SystemExit) as exc:
+        main(["walk", *args])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert re.match(r"bipedlab( walk)?: error: ", err) and message in err and err.count("\n") == 1
+
+
 def test_missing_config_file(tmp_path, capsys):
     assert main(["walk", "--config", str(tmp_path / "none.toml")]) == 2
     assert "cannot read config file" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="ffmpeg is not installed (MP4 is optional)")
+def test_mp4_with_ffmpeg(tmp_path):
+    from bipedlab import viz
+
+    result = Scenario(steps=1).run()
+    viz.animate(result, tmp_path / "w.mp4", dpi=40)
+    assert (tmp_path / "w.mp4").read_bytes()[4:8] == b"ftyp"  # an MP4 container
 
 
 def test_walk_api_rejects_a_bad_fps():

@@ -357,8 +357,15 @@ def _add_walk_parser(sub) -> None:
     p.set_defaults(func=cmd_walk)
 
 
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line (no usage dump), exit status 2."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="bipedlab",
         description="Simulate and control planar biped walking robots (Tzafestas 1996, "
         "Chevallereau 2004, Yang).",

@@ -20,6 +20,7 @@ import base64
 import html
 import json
 import math
+import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -143,8 +144,14 @@ def _data_uri(path: Path) -> str:
     return f"data:{mime};base64,{base64.b64encode(path.read_bytes()).decode('ascii')}"
 
 
-def _figure(directory: Path, file: str, caption: str, warnings: list) -> str:
+_PAPER_FIGURE = re.compile(r"\b(Fig\.|Figure|Table)\s*\d")
+
+
+def _figure(directory: Path, file: str, caption: str, warnings: list, *, cite: bool = True) -> str:
+    """An embedded figure; ``cite``: warn when the caption names no figure of the paper."""
     path = directory / file
+    if cite and not _PAPER_FIGURE.search(caption):
+        warnings.append(f"the caption of {file!r} names no figure of the paper (e.g. 'as Fig. 12')")
     if path.suffix.lower() not in _MIME:
         warnings.append(f"figure {file!r} has an unsupported type (use {', '.join(_MIME)})")
         return f'<p class="warn">figure {_e(file)}: unsupported file type</p>'
@@ -242,7 +249,7 @@ def _walk_html(directory: Path, warnings: list) -> str:
     parts.append(f'<p class="meta">{_e(data.get("message", ""))}</p>')
     parts.append(_kv_table({k: data.get(k) for k in keys}))
     if (directory / "walk.gif").is_file():
-        parts.append(_figure(directory, "walk.gif", "The walk, animated (real time).", warnings))
+        parts.append(_figure(directory, "walk.gif", "The walk, animated (real time).", warnings, cite=False))
     for file, caption in FIGURES.items():
         if (directory / file).is_file():
             parts.append(_figure(directory, file, caption, warnings))
