@@ -3,7 +3,10 @@ two commands CI runs, the gallery and links exist, the lists match the registrie
 
 from __future__ import annotations
 
+import json
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -56,10 +59,14 @@ def test_gallery_images_and_links_exist():
 
 
 def test_readme_lists_every_model_controller_and_study():
-    from bipedlab import models, scenario, studies
-
+    # In a fresh interpreter: the tests register toy studies and controllers of their own.
+    code = (
+        "import json; from bipedlab import models, scenario, studies; "
+        "print(json.dumps(models.names() + scenario.controller_names() + studies.names()))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     listed = _section("What is in it")
-    for name in models.names() + scenario.controller_names() + studies.names():
+    for name in json.loads(out.stdout):
         assert f"`{name}`" in listed, name
 
 
