@@ -101,6 +101,7 @@ def test_walk_help_names_the_registered_controllers(capsys):
 
 @pytest.fixture
 def toy_studies(monkeypatch):
+    import bipedlab.studies._load  # noqa: F401 - the real studies register now, not into ours
     from bipedlab.studies import base
 
     monkeypatch.setattr(base, "_REGISTRY", {})

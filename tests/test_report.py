@@ -55,6 +55,8 @@ def _toy(name, calls, *, gif=False, figure_file="fig.png"):
 @pytest.fixture
 def registry(monkeypatch):
     """An empty study registry (the real studies are not run by these tests)."""
+    import bipedlab.studies._load  # noqa: F401 - the real studies register now, not into ours
+
     monkeypatch.setattr(base, "_REGISTRY", {})
     return base._REGISTRY
 

@@ -149,7 +149,10 @@ BAD = [
     (["--steps", "0"], "steps must be a positive integer, got 0"),
     (["--lambda", "-5"], "bandwidth must be a positive finite number, got -5.0"),
     (["--uncertainty", "-1"], "uncertainty must be a non-negative"),
-    (["--model", "rabbit"], "gait 'posture' is for the 5-link bipeds"),
+    (["--stair-tread", "0"], "stair_tread must be a positive finite number, got 0.0"),
+    (["--stair-count", "0"], "stair_count must be a positive integer, got 0"),
+    (["--gait", "hop"], "unknown gait 'hop'; known: auto, posture"),
+    (["--model", "rabbit"], "'rabbit'"),  # no registered gait walks the underactuated RABBIT yet
 ]
 
 
