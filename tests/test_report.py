@@ -77,6 +77,7 @@ def test_missing_studies_are_run_once_in_quick_form_then_reused(registry, tmp_pa
     assert "speed &lt;b&gt;" in page  # user text is escaped
     assert re.search(r"<td class='num'>12</td><td class='num'>11.5</td><td>N m</td>", page)
     assert "bipedlab" in page and "numpy" in page  # provenance
+    assert page.count('<span class="badge pass">checks passed</span>') == 4  # contents and sections
 
 
 def test_no_run_lists_missing_studies_and_keeps_others(registry, tmp_path):
@@ -86,6 +87,7 @@ def test_no_run_lists_missing_studies_and_keeps_others(registry, tmp_path):
     assert calls == [] and sections[0].data is None and "bipedlab study toy-a" in sections[0].problem
     page, warnings = report.render(sections)
     assert 'id="study-toy-a"' in page and any("no results" in w for w in warnings)
+    assert page.count('<span class="badge fail">no results</span>') == 2
 
 
 def test_a_failing_study_is_reported_not_raised(registry, tmp_path):
@@ -118,7 +120,12 @@ def test_a_caption_without_the_papers_figure_number_is_flagged(registry, tmp_pat
     fig.savefig(tmp_path / "x.png")
     plt.close(fig)
     _, warnings = report.write_report(tmp_path / "r.html", tmp_path / "res")
-    assert warnings == ["uncited: the caption of 'f.png' names no figure of the paper (e.g. 'as Fig. 12')"]
+    assert warnings == [
+        "uncited: the caption of 'f.png' cites no figure, table, section or equation of the paper "
+        "(e.g. 'as Fig. 12')"
+    ]
+    for cited in ("s_dot(s) (Fig. 9a)", "Return map (46)", "as in §IV", "Table II"):
+        assert report._PAPER_FIGURE.search(cited), cited
 
 
 def test_unregistered_results_are_included(registry, tmp_path):

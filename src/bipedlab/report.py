@@ -144,14 +144,18 @@ def _data_uri(path: Path) -> str:
     return f"data:{mime};base64,{base64.b64encode(path.read_bytes()).decode('ascii')}"
 
 
-_PAPER_FIGURE = re.compile(r"\b(Fig\.|Figure|Table)\s*\d")
+#: A caption cites the paper by figure, table, section or equation number ("Fig. 9a", "(46)").
+_PAPER_FIGURE = re.compile(r"\b(Fig\.|Figure|Table|eq\.)\s*[IVX\d]|§\s*[IVX\d]|\(\d+[a-z]?\)")
 
 
 def _figure(directory: Path, file: str, caption: str, warnings: list, *, cite: bool = True) -> str:
     """An embedded figure; ``cite``: warn when the caption names no figure of the paper."""
     path = directory / file
     if cite and not _PAPER_FIGURE.search(caption):
-        warnings.append(f"the caption of {file!r} names no figure of the paper (e.g. 'as Fig. 12')")
+        warnings.append(
+            f"the caption of {file!r} cites no figure, table, section or equation of the paper "
+            "(e.g. 'as Fig. 12')"
+        )
     if path.suffix.lower() not in _MIME:
         warnings.append(f"figure {file!r} has an unsupported type (use {', '.join(_MIME)})")
         return f'<p class="warn">figure {_e(file)}: unsupported file type</p>'
@@ -188,6 +192,16 @@ def _kv_table(mapping: dict) -> str:
     return f"<table>{cells}</table>"
 
 
+def _status_badge(sec: StudySection) -> str:
+    """The study's own acceptance checks: passed, failed, none; or no results."""
+    if sec.data is None:
+        return '<span class="badge fail">no results</span>'
+    kind, text = {True: ("pass", "checks passed"), False: ("fail", "checks failed")}.get(
+        sec.data.get("passed"), ("none", "no checks")
+    )
+    return f'<span class="badge {kind}">{text}</span>'
+
+
 def _study_html(sec: StudySection) -> str:
     head = f'<section class="study" id="study-{_e(sec.name)}"><h2>{_e(sec.title)}</h2>'
     meta = [f"study <code>{_e(sec.name)}</code>"]
@@ -196,13 +210,10 @@ def _study_html(sec: StudySection) -> str:
     if not sec.registered:
         meta.append("not registered in this bipedlab")
     if sec.data is None:
+        meta.append(_status_badge(sec))
         return head + f'<p class="meta">{" · ".join(meta)}</p><p class="warn">{_e(sec.problem)}</p></section>'
     d = sec.data
-    passed = d.get("passed")
-    badge = {True: ("pass", "checks passed"), False: ("fail", "checks failed")}.get(
-        passed, ("none", "no checks")
-    )
-    meta.append(f'<span class="badge {badge[0]}">{badge[1]}</span>')
+    meta.append(_status_badge(sec))
     meta.append("quick form" if d.get("quick") else "full form")
     if sec.ran_now:
         meta.append("run for this report")
@@ -271,7 +282,8 @@ def render(sections, *, walk_dir=None, title="bipedlab: reproductions of the pap
         body.append(_walk_html(Path(walk_dir), warnings))
     for sec in sections:
         toc.append(
-            f'<li><a href="#study-{_e(sec.name)}">{_e(sec.title)}</a> <code>{_e(sec.name)}</code></li>'
+            f'<li><a href="#study-{_e(sec.name)}">{_e(sec.title)}</a> <code>{_e(sec.name)}</code> '
+            f"{_status_badge(sec)}</li>"
         )
         body.append(_study_html(sec))
         warnings += [f"{sec.name}: {w}" for w in sec.warnings]
