@@ -212,6 +212,15 @@ def test_malformed_options_one_line_exit_2(capsys, args, message):
     assert re.match(r"bipedlab( walk)?: error: ", err) and message in err and err.count("\n") == 1
 
 
+def test_options_a_controller_does_not_take(tmp_path, capsys):
+    cfg = tmp_path / "opts.toml"
+    cfg.write_text("steps = 2\n[controller_options]\nbogus = 1\n")
+    assert main(["walk", "--config", str(cfg), "--out", str(tmp_path / "x"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "rejected controller_options {'bogus': 1}" in err and "'bogus'" in err and err.count("\n") == 1
+    assert not (tmp_path / "x").exists()
+
+
 def test_missing_config_file(tmp_path, capsys):
     assert main(["walk", "--config", str(tmp_path / "none.toml")]) == 2
     assert "cannot read config file" in capsys.readouterr().err

@@ -149,6 +149,27 @@ def _write_events(rows, path: Path) -> None:
             w.writerow({k: ("" if v is None else v) for k, v in r.items()})
 
 
+def _with_options(scenario: Scenario, build):
+    """Call ``build``; a TypeError from the user's extra options becomes a ValueError naming them."""
+    try:
+        return build()
+    except TypeError as err:
+        given = {
+            k: v
+            for k, v in (
+                ("controller_options", scenario.controller_options),
+                ("gait_options", scenario.gait_options),
+            )
+            if v
+        }
+        if not given:
+            raise  # not the user's options: a bug, let it show
+        shown = "; ".join(f"{k} {v}" for k, v in given.items())
+        raise ValueError(
+            f"controller {scenario.controller!r} / gait {scenario.gait_name()!r} rejected {shown}: {err}"
+        ) from None
+
+
 def walk(
     scenario: Scenario | None = None,
     out="out/walk",
@@ -201,11 +222,15 @@ def walk(
 
     scenario = scenario if scenario is not None else Scenario()
     out = Path(out)
-    plan = scenario.gait_plan()  # errors in the scenario surface before any file is written
+    # Errors in the scenario surface before any file is written.
     gait = scenario.gait_name()
+    plan = _with_options(scenario, scenario.gait_plan)
+    plant, controller, sim_options = _with_options(scenario, scenario.build)
     mp4 = shutil.which("ffmpeg") is not None if mp4 is None else mp4
     bar = tqdm(total=2 + len(FIGURES), desc="simulating", unit="stage", disable=not progress, leave=False)
-    result = scenario.run()
+    from .sim import simulate
+
+    result = simulate(plant, controller, **sim_options)  # what Scenario.run does
     bar.update()
     out.mkdir(parents=True, exist_ok=True)
     files = []
