@@ -78,3 +78,63 @@ def test_slotine_li_without_adaptation_hand_case():
     th, dth = target.copy(), np.zeros(3)
     tau = ctrl.compute(measurement(th, dth))
     assert np.allclose(YANG.input_matrix @ tau, YANG.gravity_vector(th), atol=1e-12)
+
+
+def _meas(theta, dtheta, t, ddtheta=None, t_step=None):
+    eng = YANG._engine
+    q, dq = eng.to_relative(theta, dtheta)
+    dd = np.full(3, np.nan) if ddtheta is None else np.asarray(ddtheta, float)
+    return Measurement(t, t if t_step is None else t_step, 0, 0, theta, dtheta, q, dq, dd, 0.0, np.zeros(2))
+
+
+def test_update_law_15_by_hand_and_the_dead_zone():
+    """p_dot = -Gamma^-1 Phi' B' P x with Phi = D_hat^-1 Y(theta, dtheta, theta_ddot) (eq. (15)).
+
+    D_hat is built here from the estimate model's own mass matrix (not the controller's), Y from
+    the engine's regressor at the previous sample's state and measured acceleration. No update
+    within 0.2 s of the exchange (§4.1).
+    """
+    target = np.array([0.1, 0.0, -0.1])
+    th, dth = np.array([0.15, 0.02, -0.12]), np.array([0.3, -0.1, 0.2])
+    acc = np.array([1.0, -2.0, 0.5])
+    for t0, adapts in ((0.1, False), (0.3, True)):
+        ctrl = AdaptiveInverseDynamics(YANG, hold(target), gamma_inv=0.14, dead_zone=0.2)
+        p0 = ctrl.est.p[0].copy()
+        ctrl.compute(_meas(th, dth, t0))
+        ctrl.compute(_meas(th + 0.002 * dth, dth, t0 + 0.002, ddtheta=acc))
+        if not adapts:
+            assert np.array_equal(ctrl.est.p[0], p0)
+            continue
+        x = np.concatenate([th - target, dth])
+        Y = YANG.engine.regressor(th, dth, acc, "rowwise", 0)
+        Phi = np.linalg.solve(YANG.mass_matrix(th), Y)
+        expected = p0 - 0.002 * 0.14 * Phi.T @ (ctrl.P[:, 3:].T @ x)
+        assert np.allclose(ctrl.est.p[0], expected, rtol=1e-12, atol=1e-12)
+        assert not np.allclose(ctrl.est.p[0], p0)
+        assert np.array_equal(ctrl.est.p[1], ctrl._nominal[1])  # the left estimates wait
+
+
+def test_filtered_acceleration_is_a_first_order_filter():
+    """dtheta = a t sampled every dt: the filter's output is a (1 - (1 - alpha)^m),
+    alpha = dt / (tau + dt), after m samples (§II: q_ddot from q_dot by a first-order filter)."""
+    a, dt, tau = np.array([2.0, -1.0, 0.5]), 0.002, 0.01
+    ctrl = AdaptiveInverseDynamics(YANG, hold(np.zeros(3)), dead_zone=0.0, acceleration="filtered",
+                                   filter_tau=tau)  # fmt: skip
+    assert not ctrl.needs_acceleration
+    for k in range(10):
+        ctrl.compute(_meas(np.zeros(3), a * k * dt, k * dt))
+    alpha = dt / (tau + dt)
+    assert np.allclose(ctrl._ddth_f, a * (1 - (1 - alpha) ** 9), rtol=1e-9)
+
+
+def test_bad_settings_name_the_field():
+    import pytest
+
+    with pytest.raises(ValueError, match="gamma_inv"):
+        AdaptiveInverseDynamics(YANG, hold(np.zeros(3)), gamma_inv=-1.0)
+    with pytest.raises(ValueError, match="bounds"):
+        AdaptiveInverseDynamics(YANG, hold(np.zeros(3)), bounds=(1.2, 1.5))
+    with pytest.raises(ValueError, match="acceleration"):
+        AdaptiveInverseDynamics(YANG, hold(np.zeros(3)), acceleration="guessed")
+    with pytest.raises(ValueError, match="dead_zone"):
+        AdaptiveInverseDynamics(YANG, hold(np.zeros(3)), dead_zone=-0.1)

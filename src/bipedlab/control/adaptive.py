@@ -1,8 +1,10 @@
 """Adaptive control: inverse dynamics with parameter adaptation (Yang §II, §IV.1).
 
-In progress (the Yang study is an open issue; see ``docs/yang-notes.md``): the law, the
-Lyapunov matrix, projection and the dead zone are implemented and unit-tested; Slotine–Li
-passivity-based adaptation, for the comparison the paper's conclusion invites, is not yet.
+The law, the Lyapunov matrix, projection and the dead zone are unit-tested
+(``tests/test_adaptive.py``), and the Lyapunov function x'Px + p~'Gamma p~ is checked along a
+run against a derived discretisation bound (``tests/test_yang.py``). Slotine–Li
+passivity-based adaptation is the comparison the paper's conclusion invites. The study
+``yang-adaptive`` (``studies/yang.py``, ``docs/reproductions/yang.md``) uses both.
 
 Both act in the link angles theta (Yang's eq. (1) is written in theta with the generalized
 forces T_theta), estimate the parameters p of the linear parameterisation

@@ -69,8 +69,9 @@ def desired(t):
 def reference(period: float = PERIOD, pieces: int = 32) -> PiecewisePolynomial:
     """Eq. (23) as a quintic Hermite table on [0, period] for the controllers.
 
-    The quintic matches value, rate and acceleration at ``pieces + 1`` knots; its error is
-    below 1e-9 rad (checked in ``tests/test_yang.py``) with the default 32 pieces.
+    The quintic matches value, rate and acceleration at ``pieces + 1`` knots; with the default
+    32 pieces its errors are below 4e-11 rad, 7e-9 rad/s and 2.4e-6 rad/s^2 (the interpolation
+    remainder, derived and checked in ``tests/test_yang.py``).
 
     Parameters
     ----------

@@ -88,7 +88,7 @@ def _skew_residual(model, w, every=97):
 @register("yang-adaptive", "Yang: adaptive inverse-dynamics control of a kneeless biped",
           "003_6adf3725985ec5b8.txt")  # fmt: skip
 def run(quick=False, out=None, progress=None):
-    """Run the study; ``quick`` walks 2 cycles per run instead of 100.
+    """Run the study; ``quick`` walks 1 cycle per run instead of 100.
 
     Each case perturbs the masses of the controller's model (its initial estimates) and walks
     the nominal robot: the reading of §4.2 under which the paper's own observations hold
@@ -96,7 +96,7 @@ def run(quick=False, out=None, progress=None):
     initial estimates"). The other reading (perturbed robot, nominal estimates) is run for
     m2 +-25 % as a check.
     """
-    cycles = 2 if quick else 100
+    cycles = 1 if quick else 100
     last = min(10, cycles)
     nominal = models.get("yang-kneeless")
     ref = gait.reference()
