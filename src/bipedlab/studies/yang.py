@@ -124,6 +124,9 @@ def run(quick=False, out=None, progress=None):
         frozen = walk(nominal, aid(estimate, adapt=False), cycles=cycles, torque_noise=noise, seed=1)
         actl = aid(estimate, gamma_inv=gi, dead_zone=0.2)
         adapt = walk(nominal, actl, cycles=cycles, torque_noise=noise, seed=1)
+        say(f"{key}: with adaptation, no dead zone")
+        nodz = walk(nominal, aid(estimate, gamma_inv=gi, dead_zone=0.0), cycles=cycles, torque_noise=noise,
+                    seed=1)  # fmt: skip
         if not noisy:
             peak_tau[key] = np.abs(frozen.tau).max(axis=0)
         # The floor: exact inverse dynamics on the same robot (with the same noise).
@@ -132,10 +135,11 @@ def run(quick=False, out=None, progress=None):
             say(f"{key}: true parameters (floor)")
             floors[fkey] = walk(nominal, aid(nominal, adapt=False), cycles=cycles, torque_noise=noise, seed=1)
         floor = floors[fkey]
-        walks[key] = (frozen, adapt, floor, actl, nominal)
+        walks[key] = (frozen, adapt, floor, actl, nominal, nodz)
         rf, rfa = rms_last(frozen, last)
         ra, raa = rms_last(adapt, last)
         rl, rla = rms_last(floor, last)
+        rz, rza = rms_last(nodz, last)
         for name, w in (("frozen", frozen), ("adaptive", adapt), ("floor", floor)):
             if w.status not in ("COMPLETED_STEPS", "COMPLETED_DURATION"):
                 res.notes.append(f"{key} {name}: run ended early ({w.status})")
@@ -148,6 +152,8 @@ def run(quick=False, out=None, progress=None):
                 _fmt(ra), "rad", f"dead zone 0.2 s; {figs}")  # fmt: skip
         res.add(f"{key}: RMS e (e1, e2, e3), true parameters (floor)", None, _fmt(rl), "rad",
                 "exact inverse dynamics (8) with the robot's own parameters")
+        res.add(f"{key}: RMS e (e1, e2, e3) with adaptation, no dead zone", None, _fmt(rz), "rad",
+                f"reduction frozen / adaptive = {rfa / rza:.3g}; not the paper's setting")  # fmt: skip
         res.add(f"{key}: RMS reduction by adaptation (frozen / adaptive)", ">= 10 (acceptance)",
                 round(ratio, 3), "", "met" if ok else "NOT met")  # fmt: skip
         res.add(f"{key}: floor / frozen RMS", None, round(rla / rfa, 3), "",
@@ -163,6 +169,13 @@ def run(quick=False, out=None, progress=None):
     mf = np.abs(frozen.error_yang).max(axis=0)
     res.add("m2 -25 %: max |e| without adaptation (e1, e2, e3)", "~0.2, ~0.5, ~0.2", _fmt(mf), "rad",
             "Fig. 4(a)")  # fmt: skip
+
+    # The exchange the rigid impact (20), (22) imposes on the desired gait.
+    q, dq, _ = gait.desired(gait.PERIOD)
+    _, after = nominal.relabel(q, nominal.impact(q, dq).dtheta)
+    res.add("rates after the rigid impact at the desired state theta_d(T-) (stance, trunk, swing)",
+            _fmt(gait.desired(0.0)[1], 3), _fmt(after, 3), "rad/s",
+            "paper column: the desired gait's rates at 0+; every exchange kicks the errors by the difference")
 
     say("m2 +-25 %, the other reading: perturbed robot, nominal estimates")
     for key, factor, gi in (("m2-25", 0.75, 0.14), ("m2+25", 1.25, 0.05)):
@@ -208,15 +221,16 @@ def _diagnostics(plant, estimate, ref, aid, cycles, last, res, say):
                                            exchange=ex),  # fmt: skip
             "floor": walk(plant, aid(plant, adapt=False), cycles=cycles, exchange=ex),
         }
-    say("m2-25 impact: dead zones 0 and 0.4 s, filtered accelerations, Slotine-Li")
+    say("m2-25 impact: dead zone 0.4 s, filtered accelerations, Slotine-Li")
     runs["impact"] = {
-        "adaptive, no dead zone": walk(plant, aid(estimate, gamma_inv=0.14, dead_zone=0.0), cycles=cycles),
         "adaptive, dead zone 0.4 s": walk(plant, aid(estimate, gamma_inv=0.14, dead_zone=0.4), cycles=cycles),
         "adaptive, filtered accelerations": walk(
             plant, aid(estimate, gamma_inv=0.14, dead_zone=0.2, acceleration="filtered"), cycles=cycles
         ),
         "Slotine-Li frozen": walk(plant, SlotineLi(estimate, ref, adapt=False), cycles=cycles),
         "Slotine-Li adaptive": walk(plant, SlotineLi(estimate, ref, gamma_inv=0.1), cycles=cycles),
+        "Slotine-Li adaptive, Gamma^-1 = 10": walk(plant, SlotineLi(estimate, ref, gamma_inv=10.0),
+                                                   cycles=cycles),  # fmt: skip
     }
     for ex, group in runs.items():
         for name, w in group.items():

@@ -21,7 +21,8 @@ def _save(fig, out, name):
 
 
 def _errors(out, key, label, runs):
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True, sharey=True, constrained_layout=True)
+    fig, axes = plt.subplots(len(runs), 1, figsize=(8, 2.3 * len(runs)), sharex=True, sharey=True,
+                             constrained_layout=True)  # fmt: skip
     for ax, (title, w) in zip(axes, runs, strict=True):
         for j in range(3):
             ax.plot(w.t, w.error_yang[:, j], lw=0.6, label=LABELS[j])
@@ -56,13 +57,13 @@ def draw(out, walks, diag, ref, quick):
     from .yang import CASES
 
     for key, label, _, gi, paper_figs, _ in CASES:
-        frozen, adapt, floor, _, _ = walks[key]
-        runs = (("without adaptation", frozen), (f"with adaptation, Gamma^-1 = {gi}", adapt),
-                ("true parameters (floor)", floor))  # fmt: skip
+        frozen, adapt, floor, _, _, nodz = walks[key]
+        runs = (("without adaptation", frozen), (f"with adaptation, Gamma^-1 = {gi}, dead zone 0.2 s", adapt),
+                ("with adaptation, no dead zone", nodz), ("true parameters (floor)", floor))  # fmt: skip
         figs.append((_errors(out, key, label, runs), f"Position errors, {label} ({paper_figs})."))
 
     for key, paper in (("m2-25", "Fig. 5"), ("m2+25", "Fig. 7")):
-        _, adapt, _, _, plant = walks[key]
+        _, adapt, _, _, plant, _ = walks[key]
         T = _generalized_torques(adapt, plant)
         fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), constrained_layout=True)
         first = adapt.t < 3 * 2 * gait.PERIOD
@@ -75,7 +76,7 @@ def draw(out, walks, diag, ref, quick):
         caption = f"Torques tau1-3 with adaptation, {key} ({paper})."
         figs.append((_save(fig, out, f"yang-torques-{key}.png"), caption))
 
-    _, adapt, _, ctrl, plant = walks["m2-25"]
+    _, adapt, _, ctrl, plant, _ = walks["m2-25"]
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True, constrained_layout=True)
     for s, (ax, side) in enumerate(zip(axes, ("right", "left"), strict=True)):
         nominal = ctrl._nominal[s]
@@ -93,9 +94,10 @@ def draw(out, walks, diag, ref, quick):
     from .yang import _rms_per_cycle
 
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharey=True, constrained_layout=True)
-    frozen, adapt, floor, _, _ = walks["m2-25"]
+    frozen, adapt, floor, _, _, nodz = walks["m2-25"]
     groups = {
-        "impact (paper)": {"frozen": frozen, "adaptive": adapt, **diag["impact"], "floor": floor},
+        "impact (paper)": {"frozen": frozen, "adaptive": adapt, "adaptive, no dead zone": nodz,
+                           "floor": floor},  # fmt: skip
         "continuous (no impact)": diag["continuous"],
         "reset (no transient)": diag["reset"],
     }
