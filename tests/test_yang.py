@@ -197,6 +197,37 @@ def test_estimates_stay_within_their_bounds_along_a_walk():
     assert at_bound.any(axis=0).sum() >= 3  # the projection was exercised
 
 
+# -- the exchange models of the study ----------------------------------------------------------
+@pytest.mark.parametrize("exchange", ["continuous", "reset", "impact"])
+def test_exchange_models(exchange):
+    """reset: each step starts on the desired state; continuous: on the relabelled end state of
+    the previous step (angles move at most dt max|dtheta| over the unlogged last sample);
+    impact: the rates jump (the engine's impact map), angles are continuous the same way."""
+    from bipedlab.studies.yang_walk import walk
+
+    ctrl = AdaptiveInverseDynamics(YANG, gait.reference(), adapt=False)
+    w = walk(YANG, ctrl, cycles=1, exchange=exchange)
+    assert w.status in ("COMPLETED_STEPS", "COMPLETED_DURATION")
+    k = int(np.flatnonzero(w.step == 1)[0])
+    assert w.stance[k - 1] == 0 and w.stance[k] == 1
+    assert w.t[k] == pytest.approx(gait.PERIOD, abs=1e-9) and w.t_step[k] == pytest.approx(0.0, abs=1e-9)
+    th0, dth0 = gait.initial_state()
+    before = YANG.relabel(w.theta[k - 1])
+    if exchange == "reset":
+        assert np.array_equal(w.theta[k], th0) and np.array_equal(w.dtheta[k], dth0)
+    else:
+        reach = 0.002 * np.abs(w.dtheta[k - 1]).max() * 1.5
+        assert np.abs(w.theta[k] - before).max() <= reach
+    rate_jump = np.abs(w.dtheta[k] - YANG.relabel(w.theta[k - 1], w.dtheta[k - 1])[1]).max()
+    # Over one 2 ms sample the rates move by at most dt max|theta_ddot|, the latter read from
+    # the step's own samples (x 1.5 for its change over the unlogged sample).
+    within = 1.5 * np.abs(np.diff(w.dtheta[:k], axis=0)).max()
+    if exchange == "impact":
+        assert rate_jump > 10 * within  # the kick of docs/reproductions/yang.md
+    elif exchange == "continuous":
+        assert rate_jump <= within
+
+
 # -- the study ---------------------------------------------------------------------------------
 @pytest.mark.slow
 def test_study_quick_form_writes_its_rows_and_figures(tmp_path):
