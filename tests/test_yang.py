@@ -229,8 +229,8 @@ def test_exchange_models(exchange):
 
 
 # -- the study ---------------------------------------------------------------------------------
-@pytest.mark.slow
 def test_study_quick_form_writes_its_rows_and_figures(tmp_path):
+    """The CI form: 1 cycle per run; every row and figure is written."""
     from bipedlab.studies import base
     from bipedlab.studies import yang as study
 
@@ -242,3 +242,24 @@ def test_study_quick_form_writes_its_rows_and_figures(tmp_path):
         assert (tmp_path / f).stat().st_size > 1000
     rows = {r["quantity"]: r for r in data["rows"]}
     assert all(r["ours"] == "yes" for q, r in rows.items() if "within their bounds" in q)
+
+
+@pytest.mark.slow
+def test_study_full_supports_the_reproduction_document(tmp_path):
+    """The 100-cycle study (~10 min): the facts docs/reproductions/yang.md rests on."""
+    from bipedlab.studies import base
+    from bipedlab.studies import yang as study
+
+    res = base.run("yang-adaptive", quick=False, out=tmp_path)
+    rows = {r.quantity: r for r in res.rows}
+    assert not any("ended early" in n for n in res.notes)
+    assert all(r.ours == "yes" for q, r in rows.items() if "within their bounds" in q)
+    for key, *_ in study.CASES:
+        # Exact inverse dynamics already has more than 1/10 of the frozen error.
+        assert rows[f"{key}: floor / frozen RMS"].ours > 0.1
+
+    def total(q):
+        return float(rows[q].ours.split(";")[1])
+
+    reset = "m2-25 [reset] {}: RMS e (e1, e2, e3; all)"
+    assert total(reset.format("frozen")) / total(reset.format("adaptive, no dead zone")) >= 10
