@@ -128,6 +128,21 @@ def walk(plant, controller, *, cycles, exchange="impact", torque_noise=None, see
         See the module docstring.
     torque_noise : float or array, optional
         Uniform actuator noise amplitude per joint (N m), Yang §4.2.
+    seed : int
+        Seed of the noise stream.
+    control_period, substep : float
+        Zero-order-hold sampling period and RK4 step (s).
+    period : float
+        Support phase T (s), eq. (23)-(24).
+
+    Returns
+    -------
+    Walk
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``exchange`` or a non-positive ``cycles``.
     """
     if exchange not in EXCHANGES:
         raise ValueError(f"exchange must be one of {EXCHANGES}, got {exchange!r}")
