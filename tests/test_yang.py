@@ -228,6 +228,16 @@ def test_exchange_models(exchange):
         assert rate_jump <= within
 
 
+def test_walk_rejects_bad_input():
+    from bipedlab.studies.yang_walk import walk
+
+    ctrl = AdaptiveInverseDynamics(YANG, gait.reference(), adapt=False)
+    with pytest.raises(ValueError, match="exchange must be one of"):
+        walk(YANG, ctrl, cycles=1, exchange="elastic")
+    with pytest.raises(ValueError, match="cycles must be a positive integer"):
+        walk(YANG, ctrl, cycles=0)
+
+
 # -- the study ---------------------------------------------------------------------------------
 def test_study_quick_form_writes_its_rows_and_figures(tmp_path):
     """The CI form: 1 cycle per run; every row and figure is written."""
