@@ -2,3 +2,4 @@
 
 from . import tzafestas_smc  # noqa: F401
 from . import tzafestas_montecarlo  # noqa: F401
+from . import yang  # noqa: F401
