@@ -1,0 +1,44 @@
+"""Reference joint paths q_r(s) for path tracking (Chevallereau et al. 2004 §III.A, §VI).
+
+>>> from bipedlab.paths import reference_path
+>>> reference_path().degree
+4
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+
+from .designer import DesignResult, GaitSpec, design_path, path_from_parameters
+from .kinematics import along, f_of_s, impact_margins, impact_slope
+from .polynomial import Q_FROM_THETA, THETA_FROM_Q, PolynomialPath
+
+__all__ = [
+    "PolynomialPath", "GaitSpec", "DesignResult", "design_path", "path_from_parameters",
+    "reference_path", "REFERENCE_SPEC", "REFERENCE_PARAMETERS", "along", "f_of_s",
+    "impact_margins", "impact_slope", "Q_FROM_THETA", "THETA_FROM_Q",
+]  # fmt: skip
+
+#: The gait of the studies: a 0.45 m step, hip 0.74 m high at impact, trunk 0.1 rad forward,
+#: 4 cm clearance at mid-step, f(s) >= 12 kg m^2.
+REFERENCE_SPEC = GaitSpec(step_length=0.45, f_min=12.0)
+
+#: [q_r(1), dq_r/ds(1-), q_r(1/2)] found by ``design_path(rabbit, REFERENCE_SPEC)`` (SLSQP from
+#: ``initial_guess``; success, constraint violation 6e-13). Stored so that every study and test
+#: uses the same path without re-running the optimiser (~10 s); test_chevallereau_paths checks
+#: that it still meets every condition of the spec.
+REFERENCE_PARAMETERS = np.array([
+    -0.1339833, -0.64146407, 0.58769732, 0.4234547, 0.1,
+    0.07603566, 0.63501415, 0.1438005, -0.77051619, 0.34332193,
+    -0.33801202, -0.62452443, 0.48756311, 0.65188683, 0.05658383,
+])  # fmt: skip
+
+
+@cache
+def reference_path(model_name: str = "rabbit") -> PolynomialPath:
+    """The studies' path on a catalogue model (closed by (22) on that model's impact map)."""
+    from .. import models
+
+    return path_from_parameters(models.get(model_name), REFERENCE_PARAMETERS)
