@@ -104,8 +104,9 @@ class CyclicAnalysis:
 
     def df(self, s):
         """df/ds by central differences."""
-        s = np.asarray(s, dtype=float)
-        return (f_of_s(self.model, self.path, s + _FD) - f_of_s(self.model, self.path, s - _FD)) / (2 * _FD)
+        x = np.asarray(s, dtype=float)
+        out = (f_of_s(self.model, self.path, x + _FD) - f_of_s(self.model, self.path, x - _FD)) / (2 * _FD)
+        return out if np.ndim(s) else float(out[0])
 
     def x_g(self, s) -> float:
         """Abscissa of the COM relative to the stance foot, x_g(s) - x_S."""
@@ -256,17 +257,32 @@ class CyclicAnalysis:
         r = self.reaction
         return r.J * float(sdot_k) ** 2 + r.L
 
+    def violations(self, sdot_k) -> list:
+        """[(s_start, s_end), ...] where the reaction is outside the cone from s_dot(k) (eq. (51)).
+
+        Ends are located by linear interpolation of the margin between grid points.
+        """
+        m = self.reaction_on_path(sdot_k).min(axis=0)
+        bad = m <= 0
+        out, s = [], self.s
+        k = 0
+        while k < s.size:
+            if not bad[k]:
+                k += 1
+                continue
+            start = 0.0 if k == 0 else float(s[k - 1] + (s[k] - s[k - 1]) * m[k - 1] / (m[k - 1] - m[k]))
+            j = k
+            while j < s.size and bad[j]:
+                j += 1
+            end = 1.0 if j == s.size else float(s[j - 1] + (s[j] - s[j - 1]) * m[j - 1] / (m[j - 1] - m[j]))
+            out.append((start, end))
+            k = j
+        return out
+
     def first_violation(self, sdot_k) -> float:
         """The s at which the reaction first leaves the cone from s_dot(k) (nan if never)."""
-        m = self.reaction_on_path(sdot_k).min(axis=0)
-        bad = np.flatnonzero(m <= 0)
-        if bad.size == 0:
-            return np.nan
-        k = int(bad[0])
-        if k == 0:
-            return 0.0
-        # linear interpolation of the margin between grid points (the grid is fine)
-        return float(self.s[k - 1] + (self.s[k] - self.s[k - 1]) * m[k - 1] / (m[k - 1] - m[k]))
+        v = self.violations(sdot_k)
+        return v[0][0] if v else np.nan
 
     @cached_property
     def impact_margins(self) -> np.ndarray:

@@ -17,7 +17,7 @@ from .polynomial import Q_FROM_THETA, THETA_FROM_Q, PolynomialPath
 
 __all__ = [
     "PolynomialPath", "GaitSpec", "DesignResult", "design_path", "path_from_parameters",
-    "reference_path", "REFERENCE_SPEC", "REFERENCE_PARAMETERS", "along", "f_of_s",
+    "reference_path", "REFERENCE_SPEC", "REFERENCE_PARAMETERS", "UNSTABLE_SPEC", "UNSTABLE_PARAMETERS", "along", "f_of_s",
     "impact_margins", "impact_slope", "Q_FROM_THETA", "THETA_FROM_Q",
 ]  # fmt: skip
 
@@ -33,6 +33,16 @@ REFERENCE_PARAMETERS = np.array([
     -0.1339833, -0.64146407, 0.58769732, 0.4234547, 0.1,
     0.07603566, 0.63501415, 0.1438005, -0.77051619, 0.34332193,
     -0.33801202, -0.62452443, 0.48756311, 0.65188683, 0.05658383,
+])  # fmt: skip
+
+
+#: A path whose cycle exists but is unstable (f(0+) > f(1-), Theorem 3; Fig. 6, third quadrant):
+#: ``design_path(rabbit, UNSTABLE_SPEC)``, ratio (f(0+)/f(1-))^2 = 1.2, s_dot_c = 2.84.
+UNSTABLE_SPEC = GaitSpec(step_length=0.45, f_min=12.0, min_ratio=1.2, max_ratio=2.0)
+UNSTABLE_PARAMETERS = np.array([
+    -0.23245333, -0.55849325, 0.67040671, 0.15160956, 0.1,
+    0.3998478, 0.07292928, -1.19133709, -0.63607689, 0.57764685,
+    -0.27482362, -0.5606344, 0.40385876, 0.56993473, 0.01913415,
 ])  # fmt: skip
 
 

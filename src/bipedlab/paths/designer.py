@@ -53,6 +53,8 @@ class GaitSpec:
         Least f(s) allowed (keeps the law (30) away from its singularity), kg m^2.
     max_ratio : float
         Largest convergence ratio (f(0+)/f(1-))^2 allowed (< 1 for stability, Theorem 3).
+    min_ratio : float
+        Least ratio allowed (> 1 designs a path whose cycle is unstable, for the tests).
     existence_margin : float
         Required relative margin of s_dot_c over s_dot_m (Theorem 2 with a margin).
     mu : float
@@ -68,6 +70,7 @@ class GaitSpec:
     knee_min: float = 0.05
     f_min: float = 5.0
     max_ratio: float = 0.8
+    min_ratio: float = 0.0
     existence_margin: float = 0.1
     mu: float = 0.66
     objective: str = "smooth"
@@ -80,13 +83,13 @@ class GaitSpec:
         check.finite("knee_min", self.knee_min)
         check.positive("f_min", self.f_min)
         check.positive("max_ratio", self.max_ratio)
+        check.nonnegative("min_ratio", self.min_ratio)
+        if self.min_ratio >= self.max_ratio:
+            raise ValueError(f"min_ratio ({self.min_ratio}) must be below max_ratio ({self.max_ratio})")
         check.nonnegative("existence_margin", self.existence_margin)
         check.positive("mu", self.mu)
         if self.objective not in ("smooth", "stability"):
             raise ValueError(f"objective must be 'smooth' or 'stability', got {self.objective!r}")
-        if self.hip_height >= 0.8 or self.step_length / 2 >= np.sqrt(max(0.64 - self.hip_height**2, 0)):
-            # both legs (0.4 + 0.4 m for RABBIT) must reach the ground with bent knees
-            pass
 
 
 @dataclass(frozen=True)
@@ -215,7 +218,7 @@ def design_path(model, spec: GaitSpec | None = None, *, x0=None, maxiter=200) ->
             q[:, 3] - spec.knee_min,
             (f - spec.f_min) / spec.f_min,
             [margins[0] / 5.0, margins[1] / 5.0, margins[2] / 0.1],
-            [spec.max_ratio - ratio, exist],
+            [spec.max_ratio - ratio, ratio - spec.min_ratio, exist],
             [-a["com"][0, 0], a["com"][-1, 0]],
         ])  # fmt: skip
 
