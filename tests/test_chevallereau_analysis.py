@@ -121,7 +121,8 @@ def test_energy_integral_and_phi_along_the_reduced_model(analysis):
         s, sigma = sol.sol(t)
         assert sigma**2 - (analysis.f0 * 2.3) ** 2 == pytest.approx(analysis.phi(s), rel=1e-6, abs=1e-6)
     # the grid's spline and the quadrature agree
-    assert analysis.phi(np.array([0.3, 0.8])) == pytest.approx([analysis.phi(0.3), analysis.phi(0.8)], rel=1e-8)
+    pair = analysis.phi(np.array([0.3, 0.8]))
+    assert pair == pytest.approx([analysis.phi(0.3), analysis.phi(0.8)], rel=1e-8)
     assert analysis.phi_m == pytest.approx(analysis.phi_grid.min(), rel=1e-4)
     assert analysis.x_g(analysis.s_g) == pytest.approx(0.0, abs=1e-12)
 
@@ -174,7 +175,7 @@ def test_reaction_bounds_match_com_acceleration(analysis):
 
 def test_reaction_sets_give_the_interval(analysis):
     lo, hi = analysis.reaction.interval()
-    assert lo == 0.0 and 2.0 < hi < 3.0  # only an upper bound (the paper's case, §VI)
+    assert lo == 0.0 and hi > analysis.sdot_cycle  # only an upper bound (the paper's case, §VI)
     assert np.all(analysis.reaction_on_path(0.999 * hi) > 0)
     assert np.any(analysis.reaction_on_path(1.001 * hi) < 0)
     assert analysis.first_violation(0.9 * hi) != analysis.first_violation(0.9 * hi)  # nan: none

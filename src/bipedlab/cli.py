@@ -216,6 +216,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="the fast form (as CI runs it)")
     p.add_argument("--out", help="output directory (default out/NAME)")
     p.set_defaults(func=cmd_study)
+    from .analysis import cli as analysis_cli  # bipedlab analyze path (Chevallereau §IV-V)
+
+    analysis_cli.add_parser(sub)
     return parser
 
 

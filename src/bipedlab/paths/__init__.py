@@ -17,22 +17,23 @@ from .polynomial import Q_FROM_THETA, THETA_FROM_Q, PolynomialPath
 
 __all__ = [
     "PolynomialPath", "GaitSpec", "DesignResult", "design_path", "path_from_parameters",
-    "reference_path", "REFERENCE_SPEC", "REFERENCE_PARAMETERS", "UNSTABLE_SPEC", "UNSTABLE_PARAMETERS", "along", "f_of_s",
+    "reference_path", "REFERENCE_SPEC", "REFERENCE_PARAMETERS", "UNSTABLE_SPEC", "UNSTABLE_PARAMETERS",
+    "along", "f_of_s",
     "impact_margins", "impact_slope", "Q_FROM_THETA", "THETA_FROM_Q",
 ]  # fmt: skip
 
 #: The gait of the studies: a 0.45 m step, hip 0.74 m high at impact, trunk 0.1 rad forward,
-#: 4 cm clearance at mid-step, f(s) >= 12 kg m^2.
-REFERENCE_SPEC = GaitSpec(step_length=0.45, f_min=12.0)
+#: 4 cm clearance at mid-step, f(s) >= 11 kg m^2, s_dot_c at least 1.3 s_dot_m.
+REFERENCE_SPEC = GaitSpec(step_length=0.45, f_min=11.0, existence_margin=0.3)
 
 #: [q_r(1), dq_r/ds(1-), q_r(1/2)] found by ``design_path(rabbit, REFERENCE_SPEC)`` (SLSQP from
-#: ``initial_guess``; success, constraint violation 6e-13). Stored so that every study and test
-#: uses the same path without re-running the optimiser (~10 s); test_chevallereau_paths checks
-#: that it still meets every condition of the spec.
+#: ``initial_guess``; success, constraint violation 8e-12). Stored so that every study and test
+#: uses the same path without re-running the optimiser (~10-60 s); test_chevallereau_analysis
+#: checks that it still meets every condition of the spec.
 REFERENCE_PARAMETERS = np.array([
-    -0.1339833, -0.64146407, 0.58769732, 0.4234547, 0.1,
-    0.07603566, 0.63501415, 0.1438005, -0.77051619, 0.34332193,
-    -0.33801202, -0.62452443, 0.48756311, 0.65188683, 0.05658383,
+    -0.04737876, -0.65437415, 0.49955659, 0.5329234, 0.1,
+    0.29007703, 0.0446075, 0.0282054, -0.91404072, 0.20325241,
+    -0.42815572, -0.31460452, 0.52696262, 0.74515132, 0.13037556,
 ])  # fmt: skip
 
 

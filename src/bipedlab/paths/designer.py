@@ -59,6 +59,9 @@ class GaitSpec:
         Required relative margin of s_dot_c over s_dot_m (Theorem 2 with a margin).
     mu : float
         Friction coefficient of the impact admissibility (23).
+    impact_margin : float
+        Least friction-cone margin of the impact impulse per unit s_dot, N s (eq. (23)); the
+        trailing foot must also lift off at >= 0.02 m/s per unit s_dot.
     objective : {"smooth", "stability"}
         Minimise the integral of |q_r''(s)|^2, or the ratio (f(0+)/f(1-))^2.
     """
@@ -73,6 +76,7 @@ class GaitSpec:
     min_ratio: float = 0.0
     existence_margin: float = 0.1
     mu: float = 0.66
+    impact_margin: float = 0.5
     objective: str = "smooth"
 
     def __post_init__(self):
@@ -88,6 +92,7 @@ class GaitSpec:
             raise ValueError(f"min_ratio ({self.min_ratio}) must be below max_ratio ({self.max_ratio})")
         check.nonnegative("existence_margin", self.existence_margin)
         check.positive("mu", self.mu)
+        check.nonnegative("impact_margin", self.impact_margin)
         if self.objective not in ("smooth", "stability"):
             raise ValueError(f"objective must be 'smooth' or 'stability', got {self.objective!r}")
 
@@ -217,7 +222,8 @@ def design_path(model, spec: GaitSpec | None = None, *, x0=None, maxiter=200) ->
             q[:, 2] - spec.knee_min,
             q[:, 3] - spec.knee_min,
             (f - spec.f_min) / spec.f_min,
-            [margins[0] / 5.0, margins[1] / 5.0, margins[2] / 0.1],
+            [(margins[0] - spec.impact_margin) / 5.0, (margins[1] - spec.impact_margin) / 5.0,
+             (margins[2] - 0.02) / 0.1],
             [spec.max_ratio - ratio, ratio - spec.min_ratio, exist],
             [-a["com"][0, 0], a["com"][-1, 0]],
         ])  # fmt: skip
