@@ -19,6 +19,14 @@ def _fig(n=1, size=(7, 3.5)):
     return fig, axes
 
 
+def _controlled(result):
+    """All samples but a final one logged after the last exchange (the controller never saw it)."""
+    n = len(result.t)
+    if n > 1 and result.step[-1] != result.step[-2]:
+        return slice(0, n - 1)
+    return slice(0, n)
+
+
 def close_all():
     plt.close("all")
 
@@ -133,11 +141,12 @@ def plot_path_stick(a, frames=9):
 def plot_sdot_s(a, result, sdot_c):
     """s_dot against the cumulated path parameter, with the cycle's s_dot_c(s) (Fig. 9a, 11)."""
     fig, ax = _fig(1, (9, 3.5))
-    s_cum = result.internal[:, 0] + result.step
-    ax.plot(s_cum, result.internal[:, 1], lw=1.0, label="s_dot(s)")
+    k = _controlled(result)
+    s_cum = result.internal[k, 0] + result.step[k]
+    ax.plot(s_cum, result.internal[k, 1], lw=1.0, label="s_dot(s)")
     prof = a.sdot_profile(sdot_c)
-    n = int(result.step.max()) + 1
-    ax.plot(np.concatenate([a.s + k for k in range(n)]), np.tile(prof, n), ":", color="k",
+    n = int(result.step[k].max()) + 1
+    ax.plot(np.concatenate([a.s + j for j in range(n)]), np.tile(prof, n), ":", color="k",
             label="s_dot_c(s)")  # fmt: skip
     ax.set(xlabel="s (cumulated over steps)", ylabel="s_dot  [1/s]")
     ax.legend()
@@ -147,12 +156,13 @@ def plot_sdot_s(a, result, sdot_c):
 def plot_sdot_t(a, result, sdot_c):
     """s_dot(t) with the cycle's s_dot_c(t) from t = 0 (Fig. 9b): orbital, not temporal, convergence."""
     fig, ax = _fig(1, (9, 3.5))
-    ax.plot(result.t, result.internal[:, 1], lw=1.0, label="s_dot(t)")
+    k = _controlled(result)
+    ax.plot(result.t[k], result.internal[k, 1], lw=1.0, label="s_dot(t)")
     t_step = a.step_time(sdot_c)
     prof = a.sdot_profile(sdot_c)
-    n = int(result.step.max()) + 1
+    n = int(result.step[k].max()) + 1
     T = t_step[-1]
-    ax.plot(np.concatenate([t_step[:-1] + k * T for k in range(n)]), np.tile(prof[:-1], n), ":", color="k",
+    ax.plot(np.concatenate([t_step[:-1] + j * T for j in range(n)]), np.tile(prof[:-1], n), ":", color="k",
             label="s_dot_c(t)")  # fmt: skip
     ax.set(xlabel="t [s]", ylabel="s_dot  [1/s]", xlim=(0, result.t[-1]))
     ax.legend()

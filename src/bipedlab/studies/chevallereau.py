@@ -33,6 +33,8 @@ MODELLING_ERROR = {
     "inertia": {"thigh": 1.40, "shank": 1.10, "torso": 1.30},
 }
 CONTROL_PERIOD = 0.0005  # s; see docs/reproductions/chevallereau.md for 2 ms
+#: Gains of (52) for §VI.B (the paper does not give its own): critically damped at 100 rad/s.
+KP, KV = 10000.0, 200.0
 
 
 def walk(model, controller, path, sdot0, steps, *, control_period=CONTROL_PERIOD, mu=0.66, contact="stop"):
@@ -111,8 +113,15 @@ def run_path(quick, out, progress=None):
             "1/s")  # fmt: skip
     res.add("s_dot_c (eq. (40))", PAPER_NUMBERS["sdot_cycle"], summ["sdot_cycle"], "1/s")
     res.add("(f(0+)/f(1-))^2", (18.30 / 24.76) ** 2, summ["ratio"], "1", "paper's from its f(0+), f(1-)")
-    res.add("Phi(1-)", None, summ["phi1"], "kg^2 m^4 s^-2")
-    res.add("Phi_m", None, summ["phi_m"], "kg^2 m^4 s^-2")
+    pn = PAPER_NUMBERS
+    phi1_paper = (pn["f1"] ** 2 - pn["f0"] ** 2) * pn["sdot_cycle"] ** 2  # eq. (40) solved for Phi(1-)
+    phim_paper = -((pn["sdot_min"] * pn["f0"]) ** 2)  # Theorem 1 solved for Phi_m
+    implied = "paper: implied by its f(0+), f(1-), s_dot_c, s_dot_m (not printed)"
+    res.add("Phi(1-)", phi1_paper, summ["phi1"], "kg^2 m^4 s^-2", implied)
+    res.add("Phi_m", phim_paper, summ["phi_m"], "kg^2 m^4 s^-2", implied)
+    res.add("criterion recomputed from the paper's own numbers", pn["criterion"],
+            phi1_paper * pn["f0"] ** 2 + phim_paper * (pn["f1"] ** 2 - pn["f0"] ** 2), "kg^3 m^6 s^-2",
+            "consistency of the paper's figures (3-digit rounding): 'ours' is the recomputation")  # fmt: skip
     res.add("s_g", None, summ["s_g"], "1")
     res.add("upper s_dot(k) from take-off only", None, summ["sdot_upper_liftoff"], "1/s")
     res.add("lower s_dot(k) from the reaction", None, a.reaction.interval()[0], "1/s", "none: W_j empty")
@@ -139,12 +148,12 @@ def run_cycle(quick, out, progress=None):
     model, path = models.get("rabbit"), reference_path()
     a = CyclicAnalysis(model, path, mu=0.66, n=401 if quick else 1001)
     lo, hi = a.admissible_interval
-    sdot0 = min(2.5, 0.98 * hi)
+    sdot0 = 0.98 * hi  # the paper's 2.5 is near its own bound 2.55; ours is higher
     steps = 5 if quick else 15
     r = walk(model, TimeScaling(model, path), path, sdot0, steps)
     res = StudyResult("chevallereau-cycle", "Perfect model: convergence to the cycle")
     res.settings.update(sdot0=sdot0, steps=steps, control_period=CONTROL_PERIOD, law="finite-time",
-                        nu=0.9, eps=0.05)  # fmt: skip
+                        nu=0.9, eps=0.02)  # fmt: skip
     sd = measured_sdot(r, a)
     pred = a.next_sdot(sd[:-1])
     rel = np.abs(sd[1:] - pred) / pred
@@ -152,7 +161,7 @@ def run_cycle(quick, out, progress=None):
     e = (sd - sc) / sc
     contraction = e[1:] / e[:-1]
     err = tracking_error(r, path)
-    res.add("initial s_dot(0)", 2.5, sdot0, "1/s", "ours: 0.98 x the top of our admissible interval")
+    res.add("initial s_dot(0)", 2.5, sdot0, "1/s", "both near the top of the admissible interval")
     res.add("steps completed", 15 if not quick else steps, r.n_steps, "")
     res.add("max |s_dot(k+1) - (37)/(46) prediction| / prediction", None, float(rel.max()), "1",
             "acceptance: < 1e-4")  # fmt: skip
@@ -193,10 +202,10 @@ def run_modelling_error(quick, out, progress=None):
     a = CyclicAnalysis(model, path, mu=0.66, n=401)
     steps = 5 if quick else 15
     sdot0 = a.sdot_cycle
-    ctl = TimeScaling(model, path, law="computed-torque", kp=400.0, kv=40.0)
+    ctl = TimeScaling(model, path, law="computed-torque", kp=KP, kv=KV, at_impact="project")
     r = walk(robot, ctl, path, sdot0, steps, contact="record")
     res = StudyResult("chevallereau-modelling-error", "Modelling error and the CT law (52)")
-    res.settings.update(errors=MODELLING_ERROR, law="computed-torque", kp=400.0, kv=40.0, sdot0=sdot0,
+    res.settings.update(errors=MODELLING_ERROR, law="computed-torque", kp=KP, kv=KV, sdot0=sdot0,
                         steps=steps, control_period=CONTROL_PERIOD)  # fmt: skip
     a_true = CyclicAnalysis(robot, path, mu=0.66, n=401)  # the path is not closed by (22) on it
     sd = measured_sdot(r, a_true)
