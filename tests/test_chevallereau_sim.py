@@ -38,8 +38,11 @@ def test_step_to_step_prediction_and_convergence(analysis):
     pred = analysis.next_sdot(sd[:-1])
     assert np.max(np.abs(sd[1:] - pred) / pred) < 1e-4
     e = np.abs(sd - analysis.sdot_cycle) / analysis.sdot_cycle
-    assert np.all(np.diff(e) < 0)  # monotone convergence, as (47) bounds it
-    assert e[-1] < 1e-4
+    # monotone convergence, as (47) bounds it, down to the floor of the sampled loop: its
+    # prediction error b ~ -2e-5 per step puts its own fixed point at b/(1 - ratio) ~ -6e-5
+    far = e[:-1] > 1e-3
+    assert np.all(np.diff(e)[far] < 0)
+    assert np.all(e[-3:] < 1e-4)
     assert tracking_error(r, p).max() < 1e-3
     assert not [ev for ev in r.events if ev.kind.name in ("SLIP", "LIFTOFF")]
 
@@ -53,7 +56,7 @@ def test_contraction_near_the_cycle_is_the_linear_ratio(analysis):
     sc, h = analysis.sdot_cycle, 0.004
     ends = []
     for sign in (1, -1):
-        sd = measured_sdot(_run(p, sc * (1 + sign * h), 1), analysis)
+        sd = measured_sdot(_run(p, sc * (1 + sign * h), 2), analysis)
         ends.append((sd[1] - sc) / sc)
     slope = (ends[0] - ends[1]) / (2 * h)
     assert slope == pytest.approx(analysis.ratio, rel=1e-3)
@@ -76,12 +79,14 @@ def test_theorem3_unstable_cycle_drifts_away():
     a = CyclicAnalysis(RABBIT, p, mu=None, n=401)
     assert a.f0 > a.f1 and a.theorem2 > 0 and not a.stable
     sc = a.sdot_cycle
-    r = walk(RABBIT, TimeScaling(RABBIT, p), p, sc * 1.01, 3, mu=None)
+    # sampled at 0.1 ms: on this faster path the loop's error in e(k+1) is O(dt), measured
+    # 3e-4, 1e-4, 5e-5 at 0.5, 0.2, 0.1 ms
+    r = walk(RABBIT, TimeScaling(RABBIT, p), p, sc * 1.01, 3, mu=None, control_period=0.0001)
     assert r.status.success
     e = (measured_sdot(r, a) - sc) / sc
-    assert np.all(np.diff(e) > 0)
-    growth = e[1:] / e[:-1]
-    assert growth == pytest.approx(a.ratio, rel=0.02)  # e(0) = 0.01: (46) is near-linear
+    assert np.all(np.diff(e) > 0) and np.all(e[1:] / e[:-1] > 1.15)  # drifts away (ratio 1.2)
+    # each step as (46) predicts from the measured e(k)
+    np.testing.assert_allclose(e[1:], a.return_map(e[:-1]), atol=1e-4)
 
 
 def test_friction_monitor_reports_slip_where_predicted(analysis):

@@ -49,12 +49,10 @@ def plot_phase_portrait(a, levels=9):
     fig, ax = _fig()
     sig_sep = np.sqrt(-a.phi_m)
     for c in np.linspace(-0.8, 0.8, levels) * sig_sep**2:
-        v = c - a.phi_m + a.phi_grid  # sigma^2 = sigma(0)^2 + Phi(s)
-        sig0 = np.sqrt(max(-a.phi_m + c, 0.0))
-        v = sig0**2 + a.phi_grid
-        ok = v >= 0
+        v = sig_sep**2 + c + a.phi_grid  # level sets sigma^2 - Phi(s) = const (35)
+        branch = np.sqrt(np.where(v >= 0, v, np.nan))  # nan: a gap where the level set has none
         for sign in (1, -1):
-            ax.plot(a.s[ok], sign * np.sqrt(v[ok]), color="C0", lw=0.8)
+            ax.plot(a.s, sign * branch, color="C0", lw=0.8)
     sep = np.sqrt(np.clip(-a.phi_m + a.phi_grid, 0, None))
     ax.plot(a.s, sep, "C3", lw=1.5, label="separatrices σ(0) = ±√(−Φ_m)")
     ax.plot(a.s, -sep, "C3", lw=1.5)
