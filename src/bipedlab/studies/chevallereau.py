@@ -167,7 +167,7 @@ def run_cycle(quick, out, progress=None):
             "acceptance: < 1e-4")  # fmt: skip
     res.add("final |s_dot(k) - s_dot_c| / s_dot_c", None, float(abs(e[-1])), "1", f"after {len(e) - 1} steps")
     res.add("last measured contraction e(k+1)/e(k)", None, float(contraction[-1]), "1",
-            f"linear ratio (f(0+)/f(1-))^2 = {a.ratio:.5f}; (46) is nonlinear away from it")  # fmt: skip
+            f"linear ratio {a.ratio:.5f}; near the cycle the loop's ~2e-5 bias is a few % of e")  # fmt: skip
     res.add("s_dot_c (40)", PAPER_NUMBERS["sdot_cycle"], sc, "1/s")
     res.add("max tracking error |q_r(s) - q|", 0.0, float(err.max()), "rad",
             "paper: no error with exact initial state (continuous law); ours sampled at 0.5 ms")  # fmt: skip
