@@ -235,3 +235,30 @@ def test_time_scaling_rejects_bad_parameters():
         TimeScaling(RABBIT, p, at_impact="reset")
     with pytest.raises(ValueError, match="estimate"):
         TimeScaling(models.get("yang-kneeless"), p)
+
+
+def test_impact_in_the_papers_form_18_to_20():
+    """(18)-(20) built from A(q_c) and df_i/dq, df_j/dq in x = (q, x_g, z_g) equal the engine's impact."""
+    eng = RABBIT._engine
+    m = RABBIT.total_mass
+    p = reference_path()
+    Tinv = THETA_FROM_Q
+    rng = np.random.default_rng(5)
+    for s in (1.0, 0.98):
+        th = p.theta(s)
+        Jcom = eng.point_jacobian("com", th) @ Tinv
+        Fi = Jcom  # f_i = (x_g, z_g) - S_i with the stance foot i fixed (eq. (2), (5))
+        Fj = Jcom - eng.point_jacobian("swing_foot", th) @ Tinv  # f_j = (x_g, z_g) - S_j
+        # A(q_c): the q-block of the inertia matrix in x coordinates (eq. (4))
+        T = np.zeros((7, 7))
+        T[:5, :5] = Tinv
+        T[5:, :5] = -Jcom
+        T[5:, 5:] = np.eye(2)
+        A = (T.T @ eng.flight_mass_matrix(th) @ T)[:5, :5]
+        I = np.linalg.solve(A + m * Fj.T @ Fj, A + m * Fj.T @ Fi)  # eq. (18)
+        for dq in (p.dq(s) * 2.0, rng.normal(size=5)):
+            imp = eng.impact(th, Tinv @ dq)
+            np.testing.assert_allclose(np.linalg.solve(Tinv, imp.dtheta), I @ dq, atol=1e-10)
+            np.testing.assert_allclose(imp.impulse, m * (Fj @ I - Fi) @ dq, atol=1e-9)  # I_Rj
+            # take-off row of (20): (df_jz/dq - df_iz/dq) I dq = vertical velocity of S_i after impact
+            assert imp.stance_foot_velocity[1] == pytest.approx((Fj[1] - Fi[1]) @ I @ dq, abs=1e-10)
