@@ -262,3 +262,20 @@ def test_impact_in_the_papers_form_18_to_20():
             np.testing.assert_allclose(imp.impulse, m * (Fj @ I - Fi) @ dq, atol=1e-9)  # I_Rj
             # take-off row of (20): (df_jz/dq - df_iz/dq) I dq = vertical velocity of S_i after impact
             assert imp.stance_foot_velocity[1] == pytest.approx((Fj[1] - Fi[1]) @ I @ dq, abs=1e-10)
+
+
+def test_singularity_guard_bounds_sddot():
+    """§III.C: with |N dq_r/ds| below singular_tol the denominator of (30) is held at the tolerance."""
+    from bipedlab.control.base import Measurement
+
+    p = reference_path()
+    th, dth = p.theta(0.0), p.dtheta(0.0) * 2.0  # on the path: the denominator of (30) is f(0+)
+    m = Measurement(0.0, 0.0, 0, 0, th, dth, th, dth, np.full(5, np.nan), 0.0, np.zeros(2))
+    free = TimeScaling(RABBIT, p)
+    free.compute(m)
+    f0 = float(CyclicAnalysis(RABBIT, p, n=11).f0)
+    guarded = TimeScaling(RABBIT, p, singular_tol=10 * f0)  # f(0+) < tol: the guard acts
+    guarded.compute(m)
+    assert free.singular_hits == 0 and guarded.singular_hits == 1
+    # s_ddot = -w^T(D v + h)/den with den held at 10 f(0+) instead of f(0+)
+    assert guarded.sddot == pytest.approx(free.sddot / 10, rel=1e-12)
