@@ -10,7 +10,7 @@ import pytest
 from bipedlab import models, studies
 from bipedlab.analysis import CyclicAnalysis
 from bipedlab.cli import main
-from bipedlab.paths import GaitSpec, along, design_path
+from bipedlab.paths import REFERENCE_PARAMETERS, REFERENCE_SPEC, along, design_path
 from bipedlab.studies import chevallereau  # noqa: F401 - registers the studies
 
 RABBIT = models.get("rabbit")
@@ -64,18 +64,22 @@ def test_full_studies(tmp_path, name):
 
 
 @pytest.mark.slow
-def test_designer_meets_its_spec():
-    """design_path from its initial guess: every condition, checked by the analysis."""
-    spec = GaitSpec(step_length=0.4, f_min=10.0, existence_margin=0.3)
+def test_designer_meets_its_spec_and_finds_the_stored_path():
+    """design_path from its initial guess: every condition, checked by the analysis; and the
+    studies' stored path is what it finds (to SLSQP's tolerance: measured 7e-6)."""
+    spec = REFERENCE_SPEC
     res = design_path(RABBIT, spec)
     assert res.success and res.constraint_violation < 1e-8
+    np.testing.assert_allclose(res.parameters, REFERENCE_PARAMETERS, atol=1e-4)
     a = CyclicAnalysis(RABBIT, res.path, n=201)
     # the designer estimates Phi on its 41-point grid: its margin holds to ~1e-3 on a fine one
     assert a.stable and a.sdot_cycle > 1.3 * a.sdot_min * (1 - 1e-3)
     assert np.all(a.impact_margins[:2] > spec.impact_margin - 1e-6) and a.impact_margins[2] > 0
     s = np.linspace(0, 1, 201)
     foot = along(RABBIT, res.path, s)["swing_foot"]
-    assert np.all(foot[1:-1, 1] > 0) and foot[-1, 0] == pytest.approx(0.4, abs=1e-8)
+    assert np.all(foot[1:-1, 1] > 0) and foot[-1, 0] == pytest.approx(spec.step_length, abs=1e-8)
+    lo, hi = a.admissible_interval
+    assert lo < a.sdot_cycle and (1 + spec.reaction_margin) * a.sdot_cycle < hi
 
 
 def test_cli_analyze_path_json(capsys):

@@ -28,8 +28,8 @@ REFERENCE_SPEC = GaitSpec(step_length=0.45, f_min=11.0, existence_margin=0.3)
 
 #: [q_r(1), dq_r/ds(1-), q_r(1/2)] found by ``design_path(rabbit, REFERENCE_SPEC)`` (SLSQP from
 #: ``initial_guess``; success, constraint violation 8e-12). Stored so that every study and test
-#: uses the same path without re-running the optimiser (~10-60 s); test_chevallereau_analysis
-#: checks that it still meets every condition of the spec.
+#: uses the same path without re-running the optimiser (~20 s); test_chevallereau_analysis checks
+#: that it meets the spec, and a slow test that the designer still finds it.
 REFERENCE_PARAMETERS = np.array([
     -0.04737876, -0.65437415, 0.49955659, 0.5329234, 0.1,
     0.29007703, 0.0446075, 0.0282054, -0.91404072, 0.20325241,

@@ -9,7 +9,10 @@ the quartic path q_r(s) of §VI such that
   ``clearance`` high at s = 1/2;
 * the impact is admissible, eq. (23); f(s) = N(q_r) dq_r/ds >= ``f_min``;
 * a stable cycle exists (Theorem 2 and the corollary of §V): (f(0+)/f(1-))^2 <= ``max_ratio`` and
-  s_dot_c >= (1 + ``existence_margin``) s_dot_m.
+  s_dot_c >= (1 + ``existence_margin``) s_dot_m;
+* the ground reaction stays in the friction cone (48)-(51) for every s_dot(k) in
+  [s_dot_c, (1 + ``reaction_margin``) s_dot_c] (so that the cycle and its neighbourhood from
+  above are admissible).
 
 The objective is the path's smoothness (integral of |q_r''|^2) or, with
 ``objective="stability"``, the linear convergence ratio (f(0+)/f(1-))^2 itself.
@@ -59,6 +62,8 @@ class GaitSpec:
         Required relative margin of s_dot_c over s_dot_m (Theorem 2 with a margin).
     mu : float
         Friction coefficient of the impact admissibility (23).
+    reaction_margin : float
+        Relative range of s_dot(k) above s_dot_c over which the reaction must stay in the cone.
     impact_margin : float
         Least friction-cone margin of the impact impulse per unit s_dot, N s (eq. (23)); the
         trailing foot must also lift off at >= 0.02 m/s per unit s_dot.
@@ -77,6 +82,7 @@ class GaitSpec:
     existence_margin: float = 0.1
     mu: float = 0.66
     impact_margin: float = 0.5
+    reaction_margin: float = 0.1
     objective: str = "smooth"
 
     def __post_init__(self):
@@ -93,6 +99,7 @@ class GaitSpec:
         check.nonnegative("existence_margin", self.existence_margin)
         check.positive("mu", self.mu)
         check.nonnegative("impact_margin", self.impact_margin)
+        check.nonnegative("reaction_margin", self.reaction_margin)
         if self.objective not in ("smooth", "stability"):
             raise ValueError(f"objective must be 'smooth' or 'stability', got {self.objective!r}")
 
@@ -172,6 +179,13 @@ def _phi(model, a):
     return cumulative_simpson(integrand, x=a["s"], initial=0.0)
 
 
+def _reaction(model, path, mu):
+    """J, L of (50) on the designer's grid (the analysis' own computation, 41 points)."""
+    from ..analysis.cyclic import CyclicAnalysis  # late: analysis imports paths
+
+    return CyclicAnalysis(model, path, mu=mu, n=_GRID.size).reaction
+
+
 def design_path(model, spec: GaitSpec | None = None, *, x0=None, maxiter=200) -> DesignResult:
     """Solve for a quartic path meeting ``spec`` and the conditions of §III-V (SLSQP).
 
@@ -217,6 +231,14 @@ def design_path(model, spec: GaitSpec | None = None, *, x0=None, maxiter=200) ->
         ratio = (f[0] / f[-1]) ** 2 if f[-1] > 0 else 10.0
         margins = impact_margins(model, p[:5], p[5:10], spec.mu)
         exist = sc2 - ((1 + spec.existence_margin) * sm) ** 2 if np.isfinite(sc2) else -1.0
+        weight = model.total_mass * model.gravity
+        if np.isfinite(sc) and sc > 0:
+            # the cone margins are affine in s_dot(k)^2 (50): both ends of the range suffice
+            rb = _reaction(model, path, spec.mu)
+            cone = np.concatenate([(rb.J * v**2 + rb.L).min(axis=0) / weight
+                                   for v in (sc, (1 + spec.reaction_margin) * sc)])  # fmt: skip
+        else:
+            cone = -np.ones(2 * _GRID.size)
         return np.concatenate([
             foot_y - 0.25 * spec.clearance * 4 * inner * (1 - inner),
             q[:, 2] - spec.knee_min,
@@ -226,6 +248,7 @@ def design_path(model, spec: GaitSpec | None = None, *, x0=None, maxiter=200) ->
              (margins[2] - 0.02) / 0.1],
             [spec.max_ratio - ratio, ratio - spec.min_ratio, exist],
             [-a["com"][0, 0], a["com"][-1, 0]],
+            cone,
         ])  # fmt: skip
 
     def objective(p):
