@@ -410,6 +410,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .sweep import cli as sweep_cli
 
     sweep_cli.add_parser(sub)
+    from .analysis import cli as analysis_cli  # bipedlab analyze path (Chevallereau §IV-V)
+
+    analysis_cli.add_parser(sub)
     return parser
 
 
