@@ -68,12 +68,43 @@ def control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e, wk):
     kp = 1 + n_in
     kd = kp + n_in
     if kind == PD:
-        # Local decoupled PD (Tzafestas §4.2): each joint its own PD loop.
-        for j in range(n_in):
-            tau[j] = -cp[kp + j] * e[j] - cp[kd + j] * de[j]
+        joint_pd(cp, meas, n, qd, dqd, e, de, tau)
         return
     if kind == COMPUTED_TORQUE:
         computed_torque(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk[2 * n_in :])
+
+
+@njit(**_LEAF)
+def joint_pd(cp, meas, n, qd, dqd, e, de, tau):
+    """Local decoupled PD (Tzafestas §4.2): tau_j = -K_P,j e_j - K_D,j de_j, joint by joint.
+
+    Without outputs, e = q - q_d (``tracking_errors``). With tracked outputs z = R_out theta
+    (cp after the gains: per actuated joint j its row of R_out, then g_j), the error of
+    output j is e_z = z_j - z_d,j, and the joint's own error is e_j = e_z / g_j with
+    g_j = dz_j/dq_j at fixed other joints, (R_out R^-1)[j, j]. For the torso output of
+    eq. (59) (z = theta3 in the stance hip's row) g = -1, so e_2 = -theta3 + theta3_d:
+    exactly q2 - q_r2 with q_r2 = theta2 - theta3_d, the paper's stance-hip error. The
+    logged error is e_z, as computed torque logs it.
+    """
+    n_in = int(cp[0])
+    kp = 1 + n_in
+    kd = kp + n_in
+    base = kd + n_in
+    outputs = cp.shape[0] > base
+    if outputs:
+        th = M_THETA
+        for j in range(n_in):
+            row = base + j * (n + 1)
+            z = 0.0
+            dz = 0.0
+            for k in range(n):
+                z += cp[row + k] * meas[th + k]
+                dz += cp[row + k] * meas[th + n + k]
+            e[j] = z - qd[j]
+            de[j] = dz - dqd[j]
+    for j in range(n_in):
+        g = cp[base + j * (n + 1) + n] if outputs else 1.0
+        tau[j] = -(cp[kp + j] * e[j] + cp[kd + j] * de[j]) / g
 
 
 @njit(**_LEAF)

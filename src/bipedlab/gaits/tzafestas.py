@@ -1,0 +1,418 @@
+"""Tzafestas's walking and stair-climbing references (000_9bdf4c9d576ef264.txt §4.1, §4.3).
+
+The paper's reference figures (Fig. 6-8, 20-23) are not in the text; these references are
+designed from the properties it states, with piecewise quintics (C² at every knot):
+
+* the tracked outputs are z = [q1, theta3, q3, q4] (eq. (59): q_r2 = theta2 keeps the torso
+  vertical, so the stance hip's output is the torso angle theta3, reference 0; see
+  :func:`bipedlab.control.computed_torque.torso_vertical_outputs`);
+* the same reference is fed at every step (§4.1 (ii)); a distinct starting step from the
+  upright posture (Fig. 8);
+* before touchdown q_r1, q_r3, q_r4 are held at q_rs1 = 0, q_rs3 = q_h, q_rs4 = q_k (§4.1
+  (iii)), so that the touchdown posture, and with it the stride, is the same at every step
+  (eq. (60)-(61), :func:`touchdown_posture`);
+* the swing hip is brought forward fast (§4.1 (iv)): a quintic over ``swing_fraction`` of
+  the step time;
+* each step starts from the posture the impact map leaves: the new stance knee bent at q_k
+  (it straightens to q_rs1 = 0, which raises the hip and pushes the body forward), the new
+  swing leg straight at q3 = -q_rs2 (it flexes its knee to ``knee_lift`` at mid-swing to
+  clear the ground).
+
+Stairs (§4.3): a touchdown posture with the swing foot ``rise`` above the stance foot and a
+stride equal to the tread; a larger q_h for clearance; and q_r3 decreasing just before
+contact (§4.3 (iii)), so that the foot arrives moving down and back. The rise is built into
+the reference from the known stair geometry (see :func:`stair_gait`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import _validation as check
+from .reference import PiecewisePolynomial, StepReference
+
+__all__ = ["touchdown_posture", "walking_gait", "stair_gait", "plot_reference"]
+
+#: Names of the outputs z = R_out theta that the references drive (torso-vertical outputs).
+OUTPUT_NAMES = ("q1 stance knee", "theta3 torso", "q3 swing hip", "q4 swing knee")
+
+
+def _fraction(field, value):
+    x = check.positive(field, value)
+    if x >= 1.0:
+        raise ValueError(f"{field} must be in (0, 1), got {value!r}")
+    return x
+
+
+def _lengths(model):
+    """(l1, l2, l4, l5): stance shank, stance thigh, swing thigh, swing shank (Table I, II)."""
+    if model.n_links != 5:
+        raise ValueError(f"Tzafestas gaits are for 5-link bipeds; {model.name!r} has {model.n_links} links")
+    (shank, thigh), (shank_b, thigh_b) = model.legs
+    return shank.length, thigh.length, thigh_b.length, shank_b.length
+
+
+def touchdown_posture(model, q_h=0.52, q_k=0.52, rise=0.0):
+    """The posture at touchdown and the stride, Tzafestas eq. (60)-(61) generalised.
+
+    With the stance knee straight (q_rs1 = 0), the torso vertical, the swing hip at
+    q3 = theta4 = q_h and the swing knee at q4 = q_k (theta5 = q_h - q_k), the swing foot is
+    ``rise`` above the stance foot when the stance leg leans forward by phi with
+
+        (l1 + l2) cos(phi) = l4 cos(q_h) + l5 cos(q_h - q_k) + rise,
+        stride = (l1 + l2) sin(phi) + l4 sin(q_h) + l5 sin(q_h - q_k).
+
+    For q_k = q_h and rise = 0 (the paper's example) these are eq. (60)-(61) with
+    phi = q_rs2. The paper writes q_rs2 for phi, the stance leg's angle from the vertical;
+    with the torso vertical (theta3 = 0) it equals the stance hip's q2 = theta2 - theta3,
+    which is why eq. (59) and (60) share the name.
+
+    Returns
+    -------
+    theta : ndarray (5,)
+        Absolute angles [phi, phi, 0, q_h, q_h - q_k] at touchdown.
+    stride : float
+        Horizontal distance from the stance foot to the swing foot (m).
+
+    Examples
+    --------
+    >>> from bipedlab import models
+    >>> th, stride = touchdown_posture(models.get("tzafestas-small"))
+    >>> round(th[0], 4), round(stride, 4)
+    (0.3564, 0.3713)
+    """
+    l1, l2, l4, l5 = _lengths(model)
+    qh = check.finite("q_h", q_h)
+    qk = check.finite("q_k", q_k)
+    h = check.finite("rise", rise)
+    c = (l4 * math.cos(qh) + l5 * math.cos(qh - qk) + h) / (l1 + l2)
+    if not 0.0 < c < 1.0:
+        raise ValueError(
+            f"no touchdown posture for q_h = {qh}, q_k = {qk}, rise = {h}: the swing foot cannot "
+            f"reach the stance foot's level + rise with a straight stance leg (cos phi = {c:.4g})"
+        )
+    phi = math.acos(c)
+    stride = (l1 + l2) * math.sin(phi) + l4 * math.sin(qh) + l5 * math.sin(qh - qk)
+    return np.array([phi, phi, 0.0, qh, qh - qk]), stride
+
+
+class _Ramp:
+    """z(t) going from z0 at t0 to z1 at t1 along 10s³ - 15s⁴ + 6s⁵, constant outside.
+
+    The quintic starts and ends at rest (zero rate and acceleration): C² everywhere.
+    """
+
+    def __init__(self, z0, z1, t0, t1):
+        self.z0, self.z1, self.t0, self.t1 = z0, z1, t0, t1
+
+    def breaks(self):
+        return (self.t0, self.t1)
+
+    def __call__(self, t):
+        span = self.t1 - self.t0
+        s = min(max((t - self.t0) / span, 0.0), 1.0)
+        d = self.z1 - self.z0
+        v = s**3 * (10.0 - 15.0 * s + 6.0 * s * s)
+        dv = 30.0 * s * s * (1.0 - s) ** 2 / span
+        ddv = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / span**2
+        return self.z0 + d * v, d * dv, d * ddv
+
+
+class _Chain:
+    """Ramps one after the other: the sum of each ramp's change, from a starting value."""
+
+    def __init__(self, z0, *ramps):
+        self.z0, self.ramps = z0, ramps
+
+    def breaks(self):
+        return tuple(t for r in self.ramps for t in r.breaks())
+
+    def __call__(self, t):
+        out = np.array([self.z0, 0.0, 0.0])
+        for r in self.ramps:
+            out += np.array(r(t)) - (r.z0, 0.0, 0.0)
+        return tuple(out)
+
+
+def _table(signals, extra_breaks=()) -> PiecewisePolynomial:
+    """The signals as one quintic Hermite table, knots at every break of every signal.
+
+    Each signal is a quintic between consecutive knots of the union, so the Hermite fit
+    through its (value, rate, acceleration) at the knots reproduces it exactly.
+    """
+    knots = sorted({0.0, *extra_breaks, *(t for s in signals for t in s.breaks())})
+    data = np.array([[s(t) for t in knots] for s in signals], dtype=float)  # (outputs, knots, 3)
+    return PiecewisePolynomial.hermite(knots, data[:, :, 0].T, data[:, :, 1].T, data[:, :, 2].T)
+
+
+def _step_table(start, touchdown, t_swing, t_knee, knee_lift, dip=None, lift_at=0.5):
+    """One step's reference of z = [q1, theta3, q3, q4].
+
+    ``start``: (q1, q3, q4) the step begins from; ``touchdown``: (0, q_h, q_k). The stance
+    knee straightens over [0, t_knee]; the swing hip goes forward over [0, t_swing]; the
+    swing knee flexes to ``knee_lift`` by ``lift_at * t_swing`` and extends to q_k by t_swing; all are
+    then held (§4.1 (iii)). ``dip``: optional (t_start, t_end, delta): q3 lowered by delta
+    from t_start to t_end (stairs, §4.3 (iii)).
+    """
+    q1a, q3a, q4a = start
+    q1b, q3b, q4b = touchdown
+    tm = lift_at * t_swing
+    q1 = _Ramp(q1a, q1b, 0.0, t_knee)
+    torso = _Ramp(0.0, 0.0, 0.0, t_swing)
+    ramps = [_Ramp(q3a, q3b, 0.0, t_swing)]
+    if dip is not None:
+        t_d0, t_d1, delta = dip
+        ramps.append(_Ramp(q3b, q3b - delta, t_d0, t_d1))
+    q3 = _Chain(q3a, *ramps)
+    q4 = _Chain(q4a, _Ramp(q4a, knee_lift, 0.0, tm), _Ramp(knee_lift, q4b, tm, t_swing))
+    return _table([q1, torso, q3, q4])
+
+
+def walking_gait(
+    model,
+    *,
+    step_time=0.4,
+    q_h=0.52,
+    q_k=0.52,
+    swing_fraction=0.75,
+    knee_fraction=1.0,
+    knee_lift=None,
+    lift_fraction=0.5,
+    start_rate=None,
+    start_knee=0.2,
+    blend=0.15,
+):
+    """Steady walking on flat ground (Tzafestas §4.1, eq. (59)-(61), Fig. 6-8).
+
+    Parameters
+    ----------
+    model : BipedModel
+        A 5-link biped (``tzafestas-small``, ``tzafestas-human``); only its lengths are read.
+    step_time : float
+        Nominal step time T (s); the hold of q_rs1, q_rs3, q_rs4 starts at
+        ``swing_fraction * T`` and lasts until touchdown, whose instant the dynamics decide.
+    q_h, q_k : float
+        Swing hip and swing knee at touchdown (rad); 0.52 rad (30°) in the paper.
+    swing_fraction : float
+        Fraction of T over which the swing hip goes from -q_rs2 to q_h (§4.1 (iv): fast).
+    knee_fraction : float
+        Fraction of T over which the stance knee straightens from q_k to q_rs1 = 0.
+    knee_lift : float, optional
+        Largest swing-knee flexion (rad), default q_k + 0.4 (ground clearance).
+    lift_fraction : float
+        Fraction of the swing at which the swing knee is most flexed (early: the foot
+        clears the ground before the thigh swings forward, which lowers it).
+    start_rate : float, optional
+        Forward rate of the stance leg in the upright starting posture (rad/s); default
+        chosen per leg length (the pendulum needs a push to start, Fig. 8).
+    start_knee : float
+        Swing-knee flexion of the starting posture (rad): every link vertical but the swing
+        shank, lifted so that the swing foot is clear of the ground (the upright posture
+        with both feet at one point would scuff at the first instant).
+    blend : float
+        Seconds over which each step's starting errors are faded out (computed torque's and
+        PD's ``blend``); 0 reproduces the paper's unblended law.
+
+    Returns
+    -------
+    GaitPlan
+        reference: StepReference (starting step, steady step); theta0 upright; outputs:
+        torso-vertical R_out.
+
+    Examples
+    --------
+    >>> from bipedlab import models
+    >>> plan = walking_gait(models.get("tzafestas-small"))
+    >>> len(plan.reference.tables), plan.theta0.tolist()
+    (2, [0.0, 0.0, 0.0, 0.0, -0.2])
+    """
+    from ..control.computed_torque import torso_vertical_outputs
+    from ..scenario import GaitPlan
+
+    T = check.positive("step_time", step_time)
+    frac = check.positive("swing_fraction", swing_fraction)
+    if frac > 1.0:
+        raise ValueError(f"swing_fraction must be in (0, 1], got {swing_fraction!r}")
+    qh = check.positive("q_h", q_h)
+    qk = check.nonnegative("q_k", q_k)
+    lift = qk + 0.4 if knee_lift is None else check.nonnegative("knee_lift", knee_lift)
+    theta_td, _ = touchdown_posture(model, qh, qk)
+    phi = theta_td[0]
+    tsw = frac * T
+    touch = (0.0, qh, qk)
+    # After the impact the old swing leg stands with its knee at q_k and the old stance leg
+    # (straight, at phi) swings from q3 = theta4 = -phi (relabelling, Tzafestas §2.4).
+    tkn = check.positive("knee_fraction", knee_fraction) * T
+    lf = _fraction("lift_fraction", lift_fraction)
+    steady = _step_table((qk, -phi, 0.0), touch, tsw, tkn, lift, None, lf)
+    theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, tsw, tkn, lift, None, lf)
+    return GaitPlan(
+        StepReference((start, steady)), theta0, dtheta0, torso_vertical_outputs(model),
+        check.nonnegative("blend", blend),
+    )  # fmt: skip
+
+
+def _start(model, start_knee, start_rate, touch, tsw, tkn, lift, dip_span, lf):
+    """Fig. 8: the starting posture, its rates and the starting step's reference.
+
+    Stance leg, torso and swing thigh vertical, the swing knee flexed by ``start_knee``; the
+    stance leg rotating forward at ``start_rate`` with the torso and the swing leg not
+    rotating (every output rate zero at t = 0).
+    """
+    k0 = check.nonnegative("start_knee", start_knee)
+    leg = sum(s.length for s in model.legs[0])
+    w = 0.75 * math.sqrt(leg / 0.634) if start_rate is None else check.finite("start_rate", start_rate)
+    theta0 = np.array([0.0, 0.0, 0.0, 0.0, -k0])
+    dtheta0 = np.array([w, w, 0.0, 0.0, 0.0])
+    return theta0, dtheta0, _step_table((0.0, 0.0, k0), touch, tsw, tkn, lift, dip_span, lf)
+
+
+def stair_gait(
+    model,
+    rise=0.10,
+    *,
+    tread=0.40,
+    step_time=0.5,
+    q_h=0.9,
+    swing_fraction=0.7,
+    knee_fraction=1.0,
+    knee_lift=None,
+    lift_fraction=0.5,
+    dip=0.08,
+    dip_fraction=0.85,
+    start_rate=None,
+    start_knee=0.2,
+    blend=0.15,
+):
+    """Stair climbing (Tzafestas §4.3, Fig. 20-23): one stair of height ``rise`` per step.
+
+    The touchdown posture puts the swing foot ``rise`` above the stance foot with the
+    stride equal to ``tread`` (so the feet land at the same place on every stair): given a
+    larger q_h (§4.3 (i): clearance), the swing knee q_k is solved from the two equations
+    of :func:`touchdown_posture`. The torso is kept vertical (§4.3 (ii)). The swing hip
+    q_r3 starts decreasing at ``dip_fraction * step_time`` (by ``dip`` rad over the rest of
+    the step), so that the foot comes down moving down and back (§4.3 (iii)).
+
+    The rise is built into the reference from the known stair geometry rather than read
+    from the Measurement's ``terrain_ahead`` at run time: the paper's stairs are "of fixed
+    height h", constant and known, so the sensor would report the same h at every step, and
+    the compiled reference evaluator is a function of (time in step, step index) only.
+
+    Parameters
+    ----------
+    model : BipedModel
+    rise, tread : float
+        Stair height and depth (m); 0.10 m rise in the paper.
+    step_time, q_h, swing_fraction, knee_fraction, knee_lift, lift_fraction, start_rate, start_knee, blend
+        As :func:`walking_gait`.
+    dip : float
+        How far q_r3 falls from q_h before touchdown (rad).
+    dip_fraction : float
+        Fraction of step_time at which the fall starts (after the swing).
+
+    Examples
+    --------
+    >>> from bipedlab import models
+    >>> plan = stair_gait(models.get("tzafestas-small"), 0.10)
+    >>> len(plan.reference.tables)
+    2
+    """
+    from ..control.computed_torque import torso_vertical_outputs
+    from ..scenario import GaitPlan
+
+    h = check.positive("rise", rise)
+    d = check.positive("tread", tread)
+    T = check.positive("step_time", step_time)
+    frac = check.positive("swing_fraction", swing_fraction)
+    dfrac = check.positive("dip_fraction", dip_fraction)
+    if not frac < dfrac < 1.5:
+        raise ValueError(f"dip_fraction must lie in (swing_fraction, 1.5), got {dip_fraction!r}")
+    qh = check.positive("q_h", q_h)
+    delta = check.nonnegative("dip", dip)
+    qk = stair_knee(model, qh, h, d)
+    lift = qk + 0.5 if knee_lift is None else check.nonnegative("knee_lift", knee_lift)
+    theta_td, _ = touchdown_posture(model, qh, qk, h)
+    phi = theta_td[0]
+    tsw = frac * T
+    touch = (0.0, qh, qk)
+    dip_span = (dfrac * T, (dfrac + 0.3) * T, delta)
+    tkn = check.positive("knee_fraction", knee_fraction) * T
+    lf = _fraction("lift_fraction", lift_fraction)
+    steady = _step_table((qk, -phi, 0.0), touch, tsw, tkn, lift, dip_span, lf)
+    theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, tsw, tkn, lift, dip_span, lf)
+    return GaitPlan(
+        StepReference((start, steady)), theta0, dtheta0, torso_vertical_outputs(model),
+        check.nonnegative("blend", blend),
+    )  # fmt: skip
+
+
+def stair_knee(model, q_h, rise, tread):
+    """Swing knee q_k at touchdown for which the stride equals ``tread`` at height ``rise``.
+
+    On the branch where the swing shank still points forward or down (q_k from 0 up to the
+    knee of shortest stride), the stride of :func:`touchdown_posture` falls as the knee
+    flexes; q_k is found there by bisection.
+    """
+
+    def stride(qk):
+        try:
+            return touchdown_posture(model, q_h, qk, rise)[1]
+        except ValueError:
+            return math.nan
+
+    grid = np.linspace(0.0, q_h + 1.5, 301)
+    s = np.array([stride(k) for k in grid])
+    ok = np.flatnonzero(np.isfinite(s))
+    if ok.size == 0:
+        raise ValueError(f"no touchdown posture at rise = {rise} m with q_h = {q_h}; raise q_h")
+    first = ok[0]
+    # The decreasing branch: from the first feasible knee to the stride's minimum after it.
+    run = first
+    while run + 1 < s.size and np.isfinite(s[run + 1]) and s[run + 1] <= s[run]:
+        run += 1
+    hi_s, lo_s = s[first], s[run]
+    if not lo_s <= tread <= hi_s:
+        raise ValueError(
+            f"no swing knee gives a stride of tread = {tread} m at rise = {rise} m with q_h = {q_h}: "
+            f"strides from {lo_s:.3f} to {hi_s:.3f} m reachable; change q_h or the tread"
+        )
+    lo, hi = grid[first], grid[run]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if stride(mid) > tread:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def plot_reference(plan, *, duration=None, ax=None, labels=OUTPUT_NAMES):
+    """Plot the starting and the steady step's references z_d(t) (matplotlib imported here).
+
+    Returns the matplotlib Figure.
+    """
+    import matplotlib.pyplot as plt
+
+    tables = plan.reference.tables
+    if ax is None:
+        fig, axes = plt.subplots(1, len(tables), figsize=(4.2 * len(tables), 3.2), sharey=True, squeeze=False)
+        axes = axes[0]
+    else:
+        axes = np.atleast_1d(ax)
+        fig = axes[0].figure
+    for k, (table, a) in enumerate(zip(tables, axes, strict=False)):
+        span = duration if duration is not None else 1.2 * table.duration
+        ts = np.linspace(0.0, span, 300)
+        z = np.array([table(t)[0] for t in ts])
+        for j in range(z.shape[1]):
+            a.plot(ts, z[:, j], label=labels[j])
+        a.axvline(table.duration, color="0.6", lw=0.8, ls="--")
+        a.set_xlabel("time in step (s)")
+        a.set_title("starting step (Fig. 8)" if k == 0 and len(tables) > 1 else "steady step (Fig. 6)")
+        a.grid(alpha=0.3)
+    axes[0].set_ylabel("reference (rad)")
+    axes[-1].legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    return fig
