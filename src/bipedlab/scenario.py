@@ -332,3 +332,51 @@ def _pd(estimate, plan: GaitPlan, scenario: Scenario):
 register_gait("posture", _posture, description="straight stance leg, vertical torso, quintic swing")
 register_controller("ct", _ct, description="computed torque with the nominal model (Tzafestas §3.1)")
 register_controller("pd", _pd, description="local decoupled PD (Tzafestas §4.2)")
+
+
+# -- Tzafestas's gaits (§4.1, §4.3; src/bipedlab/gaits/tzafestas.py) ----------------------------
+#: Walking-gait settings per biped that walk 50 steps under CT at lambda = 150 within the contact
+#: constraints (tests/test_tzafestas_gait.py). The human-sized biped takes the paper's
+#: q_h = q_k = 0.52 rad; the small one needs a smaller posture (q_h = 0.40, q_k = 0.30), since
+#: with the paper's the trailing foot does not lift off at the impact (docs/reproductions/tzafestas.md).
+TZAFESTAS_WALK = {
+    "tzafestas-small": dict(q_h=0.40, q_k=0.30, step_time=0.4, swing_fraction=0.6, knee_lift=0.7),
+    "tzafestas-human": dict(q_h=0.52, q_k=0.52, step_time=0.4),
+}
+#: Stair-gait settings per biped (rise and tread come from the scenario's terrain).
+TZAFESTAS_STAIRS = {
+    "tzafestas-small": dict(),
+    "tzafestas-human": dict(),
+}
+
+
+def _tzafestas_base(model, gait: str, table: dict) -> str:
+    base = model.name.split("~")[0]
+    if base not in table:
+        raise ValueError(f"gait {gait!r} is for the 5-link bipeds {', '.join(table)}, not {base!r}")
+    return base
+
+
+def _tzafestas(model, scenario: Scenario) -> GaitPlan:
+    from .gaits.tzafestas import walking_gait
+
+    base = _tzafestas_base(model, "tzafestas", TZAFESTAS_WALK)
+    return walking_gait(model, **{**TZAFESTAS_WALK[base], **scenario.gait_options})
+
+
+def _tzafestas_stairs(model, scenario: Scenario) -> GaitPlan:
+    from .gaits.tzafestas import stair_gait
+
+    base = _tzafestas_base(model, "tzafestas-stairs", TZAFESTAS_STAIRS)
+    opts = {**TZAFESTAS_STAIRS[base], **scenario.gait_options}
+    return stair_gait(model, scenario.stair_height, tread=scenario.stair_tread, **opts)
+
+
+register_gait(
+    "tzafestas", _tzafestas, terrains=("flat",),
+    description="Tzafestas §4.1: held touchdown posture (eq. (60)-(61)), vertical torso, starting step",
+)  # fmt: skip
+register_gait(
+    "tzafestas-stairs", _tzafestas_stairs, terrains=("stairs",),
+    description="Tzafestas §4.3: one stair per step, raised swing hip falling back before contact",
+)  # fmt: skip

@@ -65,8 +65,6 @@ def control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e, wk):
     ddqd = wk[:n_in]
     de = wk[n_in : 2 * n_in]
     tracking_errors(cp, rp, meas, n, qd, dqd, ddqd, e, de)
-    kp = 1 + n_in
-    kd = kp + n_in
     if kind == PD:
         joint_pd(cp, meas, n, qd, dqd, e, de, tau)
         return

@@ -61,3 +61,43 @@ class JointPD(CompiledController):
     def _cp(self) -> np.ndarray:
         base = super()._cp()
         return base if self._outputs is None else np.concatenate([base, self._outputs])
+
+
+def inertia_scaled_gains(model, bandwidth, *, outputs=None, posture=None):
+    """(K_P, K_D) = (lambda^2 d, 2 lambda d): local PD loops whose fastest mode is at lambda.
+
+    Linearised at ``posture`` (default upright, theta = 0) without gravity, the actuated
+    outputs obey M_a z_a'' = tau with M_a^-1 = (D_z^-1)_aa (D_z = S_out^T D S_out, the mass
+    matrix in the tracked coordinates, eq. (12a); the unactuated ground joint eliminated by
+    T_z0 = 0). With K = lambda^2 diag(d), C = 2 lambda diag(d), the closed loop is
+    z'' + 2 lambda W z' + lambda^2 W z = 0 with W = M_a^-1 diag(d). We take d_j = 1 /
+    (M_a^-1)_jj (each joint's inertia with the others free), scaled so that the largest
+    eigenvalue of W is 1: the fastest mode is critically damped at lambda (eq. (26)), the
+    others slower. The gains are constants: the loops stay local and model-free at run time.
+
+    Plain K_P = lambda^2, K_D = 2 lambda in N m/rad, eq. (26) read literally, is unstable
+    under 2 ms sampling on these links for lambda >= 100 (K_D T_s / d_j far above 2); see
+    docs/reproductions/tzafestas.md.
+
+    Examples
+    --------
+    >>> from bipedlab import models
+    >>> kp, kd = inertia_scaled_gains(models.get("tzafestas-small"), 10.0)
+    >>> bool((kp > 0).all()) and kp.shape == (4,)
+    True
+    """
+    from .. import _validation as check
+
+    lam = check.positive("bandwidth", bandwidth)
+    n = model.n_links
+    R = model.engine.layouts[0].R
+    R_out = R if outputs is None else np.asarray(outputs, dtype=float)
+    th = np.zeros(n) if posture is None else check.vector("posture", posture, n)
+    S = np.linalg.inv(R_out)
+    Dz = S.T @ model.mass_matrix(th) @ S
+    idx = [j for j, jt in enumerate(model.joints) if jt.actuated]
+    Minv = np.linalg.inv(Dz)[np.ix_(idx, idx)]
+    d = 1.0 / np.diag(Minv)
+    rho = max(abs(np.linalg.eigvals(Minv @ np.diag(d))))
+    d = d / rho
+    return lam * lam * d, 2.0 * lam * d

@@ -33,7 +33,7 @@ import numpy as np
 from .. import _validation as check
 from .reference import PiecewisePolynomial, StepReference
 
-__all__ = ["touchdown_posture", "walking_gait", "stair_gait", "plot_reference"]
+__all__ = ["touchdown_posture", "stair_posture", "walking_gait", "stair_gait", "plot_reference"]
 
 #: Names of the outputs z = R_out theta that the references drive (torso-vertical outputs).
 OUTPUT_NAMES = ("q1 stance knee", "theta3 torso", "q3 swing hip", "q4 swing knee")
@@ -152,21 +152,26 @@ def _step_table(start, touchdown, t_swing, t_knee, knee_lift, dip=None, lift_at=
 
     ``start``: (q1, q3, q4) the step begins from; ``touchdown``: (0, q_h, q_k). The stance
     knee straightens over [0, t_knee]; the swing hip goes forward over [0, t_swing]; the
-    swing knee flexes to ``knee_lift`` by ``lift_at * t_swing`` and extends to q_k by t_swing; all are
-    then held (§4.1 (iii)). ``dip``: optional (t_start, t_end, delta): q3 lowered by delta
-    from t_start to t_end (stairs, §4.3 (iii)).
+    swing knee flexes to ``knee_lift`` by ``lift_at * t_swing`` and extends to q_k by
+    t_swing; all are then held (§4.1 (iii)).
+
+    ``dip`` = (t_d0, t_d1, delta), for stairs (§4.3 (iii)): the swing hip goes forward to
+    q_h + delta instead, the knee stays at ``knee_lift`` (the foot high above the next
+    tread), and over [t_d0, t_d1] the hip falls back to q_h while the knee extends to q_k:
+    the foot comes down onto the tread moving down and back.
     """
     q1a, q3a, q4a = start
     q1b, q3b, q4b = touchdown
     tm = lift_at * t_swing
     q1 = _Ramp(q1a, q1b, 0.0, t_knee)
     torso = _Ramp(0.0, 0.0, 0.0, t_swing)
-    ramps = [_Ramp(q3a, q3b, 0.0, t_swing)]
-    if dip is not None:
+    if dip is None:
+        q3 = _Ramp(q3a, q3b, 0.0, t_swing)
+        q4 = _Chain(q4a, _Ramp(q4a, knee_lift, 0.0, tm), _Ramp(knee_lift, q4b, tm, t_swing))
+    else:
         t_d0, t_d1, delta = dip
-        ramps.append(_Ramp(q3b, q3b - delta, t_d0, t_d1))
-    q3 = _Chain(q3a, *ramps)
-    q4 = _Chain(q4a, _Ramp(q4a, knee_lift, 0.0, tm), _Ramp(knee_lift, q4b, tm, t_swing))
+        q3 = _Chain(q3a, _Ramp(q3a, q3b + delta, 0.0, t_swing), _Ramp(q3b + delta, q3b, t_d0, t_d1))
+        q4 = _Chain(q4a, _Ramp(q4a, knee_lift, 0.0, tm), _Ramp(knee_lift, q4b, t_d0, t_d1))
     return _table([q1, torso, q3, q4])
 
 
@@ -182,7 +187,7 @@ def walking_gait(
     lift_fraction=0.5,
     start_rate=None,
     start_knee=0.2,
-    blend=0.15,
+    blend=0.0,
 ):
     """Steady walking on flat ground (Tzafestas §4.1, eq. (59)-(61), Fig. 6-8).
 
@@ -212,8 +217,9 @@ def walking_gait(
         shank, lifted so that the swing foot is clear of the ground (the upright posture
         with both feet at one point would scuff at the first instant).
     blend : float
-        Seconds over which each step's starting errors are faded out (computed torque's and
-        PD's ``blend``); 0 reproduces the paper's unblended law.
+        Seconds over which each step's starting errors are faded out (computed torque's
+        ``blend``); 0, the default, is the paper's law. The reference starts each step at the
+        posture the impact leaves, so no blend is needed on these gaits.
 
     Returns
     -------
@@ -274,26 +280,28 @@ def stair_gait(
     rise=0.10,
     *,
     tread=0.40,
-    step_time=0.5,
-    q_h=0.9,
-    swing_fraction=0.7,
-    knee_fraction=1.0,
+    lean=0.30,
+    step_time=0.39,
+    swing_fraction=0.58,
+    knee_fraction=0.76,
     knee_lift=None,
-    lift_fraction=0.5,
-    dip=0.08,
-    dip_fraction=0.85,
-    start_rate=None,
-    start_knee=0.2,
-    blend=0.15,
+    lift_fraction=0.64,
+    dip=0.15,
+    dip_fraction=0.71,
+    start_rate=0.86,
+    start_knee=0.15,
+    blend=0.0,
 ):
     """Stair climbing (Tzafestas §4.3, Fig. 20-23): one stair of height ``rise`` per step.
 
     The touchdown posture puts the swing foot ``rise`` above the stance foot with the
-    stride equal to ``tread`` (so the feet land at the same place on every stair): given a
-    larger q_h (§4.3 (i): clearance), the swing knee q_k is solved from the two equations
-    of :func:`touchdown_posture`. The torso is kept vertical (§4.3 (ii)). The swing hip
-    q_r3 starts decreasing at ``dip_fraction * step_time`` (by ``dip`` rad over the rest of
-    the step), so that the foot comes down moving down and back (§4.3 (iii)).
+    stride equal to ``tread`` (so the feet land at the same place on every stair), the
+    stance leg straight and leaning forward by ``lean``: q_h and q_k follow from
+    :func:`stair_posture`. The swing hip is raised past q_h by ``dip`` with the knee flexed
+    at ``knee_lift`` (§4.3 (i): the foot clears the stair); the torso is kept vertical
+    (§4.3 (ii)); from ``dip_fraction * step_time`` to ``step_time`` the hip falls back to
+    q_h while the knee extends to q_k, so that the foot comes down onto the tread moving
+    down and back (§4.3 (iii)).
 
     The rise is built into the reference from the known stair geometry rather than read
     from the Measurement's ``terrain_ahead`` at run time: the paper's stairs are "of fixed
@@ -305,10 +313,13 @@ def stair_gait(
     model : BipedModel
     rise, tread : float
         Stair height and depth (m); 0.10 m rise in the paper.
-    step_time, q_h, swing_fraction, knee_fraction, knee_lift, lift_fraction, start_rate, start_knee, blend
-        As :func:`walking_gait`.
+    lean : float
+        Stance-leg angle from the vertical at touchdown (rad).
+    step_time, swing_fraction, knee_fraction, knee_lift, lift_fraction, start_rate,
+    start_knee, blend
+        As :func:`walking_gait` (knee_lift default: q_h + dip, the shank hanging vertical).
     dip : float
-        How far q_r3 falls from q_h before touchdown (rad).
+        How far the swing hip is raised past q_h before falling back to it (rad).
     dip_fraction : float
         Fraction of step_time at which the fall starts (after the swing).
 
@@ -327,17 +338,15 @@ def stair_gait(
     T = check.positive("step_time", step_time)
     frac = check.positive("swing_fraction", swing_fraction)
     dfrac = check.positive("dip_fraction", dip_fraction)
-    if not frac < dfrac < 1.5:
-        raise ValueError(f"dip_fraction must lie in (swing_fraction, 1.5), got {dip_fraction!r}")
-    qh = check.positive("q_h", q_h)
+    if not frac <= dfrac < 1.0:
+        raise ValueError(f"dip_fraction must lie in [swing_fraction, 1), got {dip_fraction!r}")
     delta = check.nonnegative("dip", dip)
-    qk = stair_knee(model, qh, h, d)
-    lift = qk + 0.5 if knee_lift is None else check.nonnegative("knee_lift", knee_lift)
-    theta_td, _ = touchdown_posture(model, qh, qk, h)
-    phi = theta_td[0]
+    qh, qk = stair_posture(model, h, d, check.positive("lean", lean))
+    lift = qh + delta if knee_lift is None else check.nonnegative("knee_lift", knee_lift)
+    phi = lean
     tsw = frac * T
     touch = (0.0, qh, qk)
-    dip_span = (dfrac * T, (dfrac + 0.3) * T, delta)
+    dip_span = (dfrac * T, T, delta)
     tkn = check.positive("knee_fraction", knee_fraction) * T
     lf = _fraction("lift_fraction", lift_fraction)
     steady = _step_table((qk, -phi, 0.0), touch, tsw, tkn, lift, dip_span, lf)
@@ -348,44 +357,29 @@ def stair_gait(
     )  # fmt: skip
 
 
-def stair_knee(model, q_h, rise, tread):
-    """Swing knee q_k at touchdown for which the stride equals ``tread`` at height ``rise``.
+def stair_posture(model, rise, tread, lean):
+    """Swing hip and knee (q_h, q_k) at touchdown on a stair, by the swing leg's inverse kinematics.
 
-    On the branch where the swing shank still points forward or down (q_k from 0 up to the
-    knee of shortest stride), the stride of :func:`touchdown_posture` falls as the knee
-    flexes; q_k is found there by bisection.
+    With the stance leg straight and leaning forward by ``lean`` (rad, the phi of
+    :func:`touchdown_posture`) and the torso vertical, the swing foot must be at
+    (tread - (l1 + l2) sin(lean), rise - (l1 + l2) cos(lean)) from the hip: the two-link
+    leg (l4, l5) reaches it with the knee forward. Inverse of :func:`touchdown_posture`.
     """
-
-    def stride(qk):
-        try:
-            return touchdown_posture(model, q_h, qk, rise)[1]
-        except ValueError:
-            return math.nan
-
-    grid = np.linspace(0.0, q_h + 1.5, 301)
-    s = np.array([stride(k) for k in grid])
-    ok = np.flatnonzero(np.isfinite(s))
-    if ok.size == 0:
-        raise ValueError(f"no touchdown posture at rise = {rise} m with q_h = {q_h}; raise q_h")
-    first = ok[0]
-    # The decreasing branch: from the first feasible knee to the stride's minimum after it.
-    run = first
-    while run + 1 < s.size and np.isfinite(s[run + 1]) and s[run + 1] <= s[run]:
-        run += 1
-    hi_s, lo_s = s[first], s[run]
-    if not lo_s <= tread <= hi_s:
+    l1, l2, l4, l5 = _lengths(model)
+    phi = check.finite("lean", lean)
+    dx = tread - (l1 + l2) * math.sin(phi)
+    dy = (l1 + l2) * math.cos(phi) - rise  # depth of the foot below the hip
+    r = math.hypot(dx, dy)
+    if dy <= 0.0 or not abs(l4 - l5) < r < l4 + l5:
         raise ValueError(
-            f"no swing knee gives a stride of tread = {tread} m at rise = {rise} m with q_h = {q_h}: "
-            f"strides from {lo_s:.3f} to {hi_s:.3f} m reachable; change q_h or the tread"
+            f"no touchdown posture for rise = {rise} m, tread = {tread} m, lean = {lean} rad: the swing "
+            f"foot would be {r:.3f} m from the hip (reach {abs(l4 - l5):.3f} to {l4 + l5:.3f} m)"
         )
-    lo, hi = grid[first], grid[run]
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if stride(mid) > tread:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
+    alpha = math.atan2(dx, dy)  # hip-to-foot line from the downward vertical
+    beta = math.acos((l4 * l4 + r * r - l5 * l5) / (2.0 * l4 * r))  # thigh from that line
+    theta4 = alpha + beta
+    theta5 = alpha - math.asin(l4 * math.sin(beta) / l5)
+    return theta4, theta4 - theta5
 
 
 def plot_reference(plan, *, duration=None, ax=None, labels=OUTPUT_NAMES):

@@ -1,0 +1,310 @@
+"""Reproductions of Tzafestas, Raibert & Tzafestas (1996) §4.1-4.3 (000_9bdf4c9d576ef264.txt).
+
+* ``tzafestas-ct-bandwidth``: computed torque at lambda = 100, 150, 200, small biped (Fig. 9-12).
+* ``tzafestas-pd-vs-ct``: local PD against computed torque, both bipeds (Fig. 13-19).
+* ``tzafestas-stairs``: stair climbing under computed torque, exact parameters (Fig. 20-23).
+
+Average tracking error (the paper's, Fig. 24 caption and §4.2): the time average of
+|e_1| + |e_2| + |e_3| + |e_4| over the window the paper plots (0-4 s for Fig. 9a, 3 s for
+Fig. 14 and 18), ``Result.average_tracking_error``. With eq. (59) the stance hip's error is
+e_2 = q2 - q_r2 = -theta3, and the logged output error is theta3 - 0: the same |e_2|.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import models
+from ..control import ComputedTorque, JointPD
+from ..control.pd import inertia_scaled_gains
+from ..gaits.tzafestas import plot_reference, stair_gait, walking_gait
+from ..scenario import TZAFESTAS_STAIRS, TZAFESTAS_WALK
+from ..sim import simulate
+from ..terrain import Stairs
+from .base import StudyResult, register
+
+PAPER = "Tzafestas, Raibert & Tzafestas 1996 (000_9bdf4c9d576ef264.txt)"
+_CONTACT = ("SLIP", "LIFTOFF", "SCUFF", "PENETRATION", "INADMISSIBLE_IMPACT", "TRIP")
+
+
+def walk(name, controller="ct", bandwidth=150.0, *, duration=4.0, control_period=0.002, gait=None, **sim):
+    """One walk of a Tzafestas biped with its registered gait (contact monitored, not stopping).
+
+    ``controller``: "ct" (eq. (60a)-(60b)), "pd" (local PD, K_P = lambda^2, K_D = 2 lambda,
+    eq. (26) read literally) or "pd-scaled" (:func:`inertia_scaled_gains`).
+    """
+    M = models.get(name)
+    plan = walking_gait(M, **(TZAFESTAS_WALK[name] if gait is None else gait))
+    if controller == "ct":
+        ctrl = ComputedTorque(M, plan.reference, bandwidth=bandwidth, outputs=plan.outputs, blend=plan.blend)
+    elif controller == "pd":
+        ctrl = JointPD(M, plan.reference, bandwidth=bandwidth, outputs=plan.outputs)
+    elif controller == "pd-scaled":
+        kp, kd = inertia_scaled_gains(M, bandwidth, outputs=plan.outputs)
+        ctrl = JointPD(M, plan.reference, kp=kp, kd=kd, outputs=plan.outputs)
+    else:
+        raise ValueError(f"controller must be 'ct', 'pd' or 'pd-scaled', got {controller!r}")
+    step = min(control_period, 0.0005)
+    return simulate(
+        M, ctrl, initial=(plan.theta0, plan.dtheta0), duration=duration, control_period=control_period,
+        substep=step, mu=0.66, contact="record", **sim,
+    )  # fmt: skip
+
+
+def contact_events(result) -> int:
+    """Number of contact-constraint violations recorded (slip, lift-off, scuff, ...)."""
+    return sum(len(result.events_of(k)) for k in _CONTACT)
+
+
+def settling_times(result, fraction=0.05, t_max=None):
+    """Per impact: time until |e_1| + ... + |e_4| stays below ``fraction`` of its post-impact peak.
+
+    The paper reads "the tracking error is returned to zero after a time period" off Fig. 9b
+    and 11; we make that the 5 % settling time of the summed error within each step (a
+    fixed, classical threshold; the sampled loop leaves a floor of ~0.5 mrad mid-swing).
+    """
+    err = np.abs(result.error).sum(axis=1)
+    out = []
+    times = [i.time for i in result.impacts] + [result.t[-1]]
+    for a, b in zip(times[:-1], times[1:], strict=True):
+        if t_max is not None and a > t_max:
+            break
+        sel = (result.t > a) & (result.t < b) & np.isfinite(err)
+        if sel.sum() < 3:
+            continue
+        t, e = result.t[sel], err[sel]
+        peak = e.max()
+        above = np.flatnonzero(e > fraction * peak)
+        out.append(float(t[above[-1]] - a) if above.size else 0.0)
+    return np.array(out)
+
+
+def _strides(result):
+    return np.array([i.step_length for i in result.impacts])
+
+
+def _save(fig, out, name, caption, res):
+    fig.savefig(out / name, dpi=90)
+    res.figures.append((name, caption))
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
+@register("tzafestas-ct-bandwidth", "Computed torque at lambda = 100, 150, 200 (small biped)", PAPER)
+def ct_bandwidth(quick=False, out=None, progress=None):
+    """§4.2, Fig. 9-12: average tracking error and error-vanishing time after each impact."""
+    res = StudyResult("tzafestas-ct-bandwidth", "Tzafestas §4.2: CT bandwidth, small biped (Fig. 9-12)")
+    duration = 1.5 if quick else 4.0
+    paper_ate = {100.0: 0.0123, 150.0: 0.0070, 200.0: 0.0014}
+    paper_settle = {100.0: 0.1, 150.0: 0.05, 200.0: 0.04}
+    runs = {}
+    for lam in paper_ate:
+        r = walk("tzafestas-small", "ct", lam, duration=duration)
+        runs[lam] = r
+        ts = settling_times(r)
+        st = _strides(r)
+        res.add(f"average tracking error, lambda={lam:g} (0-{duration:g} s)", paper_ate[lam],
+                r.average_tracking_error(t_max=duration), "rad", "time average of sum |e_j|")  # fmt: skip
+        res.add(f"error back to zero after impact, lambda={lam:g}", paper_settle[lam],
+                float(np.median(ts)) if ts.size else float("nan"), "s", "median 5 % settling")  # fmt: skip
+        res.add(f"steps completed, lambda={lam:g}", None, r.n_steps, "", r.status.name)
+        res.add(f"contact violations, lambda={lam:g}", None, contact_events(r), "",
+                "slip, lift-off, scuff, penetration, inadmissible impact (mu = 0.66)")  # fmt: skip
+        res.add(f"stride, lambda={lam:g}", None, float(st[1:].mean()) if st.size > 1 else float("nan"), "m",
+                "eq. (61) gives 0.3287 m for q_h = 0.40, q_k = 0.30")  # fmt: skip
+        res.add(f"peak torque, lambda={lam:g}", None, r.peak_torque(), "N m", "right after each impact")
+    res.notes.append(
+        "Gait: tzafestas-small preset (q_h = 0.40, q_k = 0.30; the paper's 0.52/0.52 leaves the trailing "
+        "foot on the ground at each impact). CT with the nominal model, T_s = 2 ms, no blend."
+    )
+    res.passed = all(r.success and contact_events(r) == 0 for r in runs.values())
+    res.settings.update(duration=duration, control_period=0.002, model="tzafestas-small")
+    if out is not None:
+        _ct_figures(runs, out, res)
+    return res
+
+
+def _ct_figures(runs, out, res):
+    import matplotlib.pyplot as plt
+
+    from ..viz.plots import plot_torques
+    from ..viz.stick import plot_stick
+
+    fig, ax = plt.subplots(figsize=(7, 3.2), constrained_layout=True)
+    for lam, r in runs.items():
+        ax.plot(r.t, np.abs(r.error).sum(axis=1), lw=0.9, label=f"lambda = {lam:g}")
+    ax.set(xlabel="time (s)", ylabel="sum |e_j| (rad)", title="CT tracking error (Fig. 9a, 11)")
+    ax.legend()
+    _save(fig, out, "ct_errors.png", "Tracking error for lambda = 100, 150, 200 (Fig. 9a, 11)", res)
+    r = runs[100.0]
+    t_imp = r.impacts[1].time if len(r.impacts) > 1 else r.t[-1] / 2
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.2), constrained_layout=True)
+    for lam, rr in runs.items():
+        sel = (rr.t > t_imp - 0.1) & (rr.t < t_imp + 0.3)
+        axes[0].plot(rr.t[sel], np.abs(rr.error[sel]).sum(axis=1), lw=0.9, label=f"lambda = {lam:g}")
+    axes[0].set(xlabel="time (s)", ylabel="sum |e_j| (rad)", title="around an impact (Fig. 9b)")
+    axes[0].legend(fontsize=7)
+    plot_torques(r, ax=axes[1])
+    axes[1].set_xlim(t_imp - 0.05, t_imp + 0.15)
+    axes[1].set_title("torques at the exchange, lambda = 100 (Fig. 10)")
+    _save(fig, out, "ct_impact.png", "Error and torques around a support exchange (Fig. 9b, 10)", res)
+    fig, ax = plt.subplots(figsize=(9, 3), constrained_layout=True)
+    plot_stick(runs[150.0], ax=ax, every=0.08)
+    _save(fig, out, "ct_stick.png", "Walking, lambda = 150 (Fig. 12)", res)
+    for name in ("tzafestas-small", "tzafestas-human"):
+        fig = plot_reference(walking_gait(models.get(name), **TZAFESTAS_WALK[name]))
+        _save(fig, out, f"reference_{name}.png", f"Walking references z_d(t), {name} (Fig. 6, 8)", res)
+
+
+@register("tzafestas-pd-vs-ct", "Local PD against computed torque, both bipeds", PAPER)
+def pd_vs_ct(quick=False, out=None, progress=None):
+    """§4.2, Fig. 13-19: PD and CT tracking errors, torques, torso posture."""
+    res = StudyResult("tzafestas-pd-vs-ct", "Tzafestas §4.2: local PD vs computed torque (Fig. 13-19)")
+    T = 1.0 if quick else 3.0
+    # Local PD with K_P = lambda^2 (N m/rad) needs a near-continuous loop on these links
+    # (K_D T_s / d_j < 2); the paper's 2 ms is for computed torque (§4.2 (ii)).
+    fast = {"tzafestas-small": 2e-5, "tzafestas-human": 5e-5}
+    cases = (("tzafestas-small", 200.0, 0.0107, 0.0014), ("tzafestas-human", 150.0, 0.0359, 0.0033))
+    runs = {}
+    for name, lam, p_pd, p_ct in cases:
+        ct = walk(name, "ct", lam, duration=T)
+        pd = walk(name, "pd", lam, duration=T, control_period=fast[name])
+        pd_slow = walk(name, "pd", lam, duration=min(T, 1.0))
+        pd_scaled = walk(name, "pd-scaled", lam, duration=T)
+        runs[name] = (ct, pd, pd_scaled)
+        tag = f"{name.split('-')[1]}, lambda={lam:g}"
+        res.add(f"PD average tracking error, {tag}", p_pd, pd.average_tracking_error(t_max=T), "rad",
+                f"K_P = lambda^2, K_D = 2 lambda, T_s = {fast[name]:g} s, over {T:g} s")  # fmt: skip
+        res.add(f"CT average tracking error, {tag}", p_ct, ct.average_tracking_error(t_max=T), "rad",
+                f"T_s = 2 ms, over {T:g} s")  # fmt: skip
+        res.add(f"PD / CT error ratio, {tag}", p_pd / p_ct,
+                pd.average_tracking_error(t_max=T) / ct.average_tracking_error(t_max=T), "")  # fmt: skip
+        res.add(f"PD max |theta3| (torso drift), {tag}", None, float(np.abs(pd.theta[:, 2]).max()), "rad",
+                "Fig. 17: the torso cannot be kept vertical under PD")  # fmt: skip
+        res.add(f"CT max |theta3|, {tag}", None, float(np.abs(ct.theta[:, 2]).max()), "rad")
+        res.add(f"PD steps / contact violations, {tag}", None, f"{pd.n_steps} / {contact_events(pd)}", "",
+                pd.status.name)  # fmt: skip
+        res.add(f"CT steps / contact violations, {tag}", None, f"{ct.n_steps} / {contact_events(ct)}", "",
+                ct.status.name)  # fmt: skip
+        res.add(f"PD at T_s = 2 ms (eq. (26) gains), {tag}", None, pd_slow.status.name, "",
+                f"{pd_slow.n_steps} steps; the sampled loop is unstable")  # fmt: skip
+        res.add(f"PD inertia-scaled gains at 2 ms, average error, {tag}", None,
+                pd_scaled.average_tracking_error(t_max=T), "rad",
+                f"{pd_scaled.status.name}, {contact_events(pd_scaled)} contact violations")  # fmt: skip
+        res.add(f"CT peak torque, {tag}", None, ct.peak_torque(), "N m")
+        res.add(f"PD peak torque, {tag}", None, pd.peak_torque(), "N m")
+    small, human = runs["tzafestas-small"][0], runs["tzafestas-human"][0]
+    ratio = _rms_torque(human) / _rms_torque(small)
+    res.add("CT torque human / small (rms)", 10.0, ratio, "", "'about 10 times larger'; lambda 150, 200")
+    res.passed = all(r[0].success and contact_events(r[0]) == 0 for r in runs.values())
+    res.settings.update(duration=T, pd_control_period=fast)
+    if out is not None:
+        _pd_figures(runs, out, res)
+    return res
+
+
+def _rms_torque(r):
+    tau = r.tau[np.isfinite(r.tau).all(axis=1)]
+    return float(np.sqrt((tau**2).mean()))
+
+
+def _pd_figures(runs, out, res):
+    import matplotlib.pyplot as plt
+
+    from ..viz.plots import plot_angles, plot_torques
+
+    for name, (ct, pd, _) in runs.items():
+        short = name.split("-")[1]
+        fig, axes = plt.subplots(2, 2, figsize=(10, 6), constrained_layout=True)
+        for r, label in ((pd, "PD"), (ct, "CT")):
+            axes[0, 0].plot(r.t, np.abs(r.error).sum(axis=1), lw=0.9, label=label)
+            axes[1, 1].plot(r.t, r.theta[:, 2], lw=0.9, label=label)
+        axes[0, 0].set(xlabel="time (s)", ylabel="sum |e_j| (rad)", title="tracking error (Fig. 13, 14, 18)")
+        axes[0, 0].legend()
+        plot_angles(pd, ax=axes[0, 1])
+        axes[0, 1].set_title("joints under PD (Fig. 15)")
+        plot_torques(pd, ax=axes[1, 0])
+        axes[1, 0].set_title("torques under PD (Fig. 16)")
+        axes[1, 1].set(xlabel="time (s)", ylabel="theta3 (rad)", title="torso posture (Fig. 17)")
+        axes[1, 1].legend()
+        _save(fig, out, f"pd_vs_ct_{short}.png", f"PD against CT, {name} (Fig. 13-17)", res)
+        fig, ax = plt.subplots(figsize=(7, 3.2), constrained_layout=True)
+        plot_torques(ct, ax=ax)
+        ax.set_title(f"CT torques, {name} (Fig. 19)")
+        _save(fig, out, f"ct_torques_{short}.png", f"CT torques, {name} (Fig. 19)", res)
+
+
+def climb(name, rise=0.10, *, stairs=10, tread=None, **gait):
+    """Climb ``stairs`` stairs of height ``rise`` under CT at lambda = 150, exact model (§4.3)."""
+    M = models.get(name)
+    opts = {**TZAFESTAS_STAIRS[name], **gait}
+    if tread is not None:
+        opts["tread"] = tread
+    plan = stair_gait(M, rise, **opts)
+    tread = opts.get("tread", 0.40)
+    ct = ComputedTorque(M, plan.reference, bandwidth=150.0, outputs=plan.outputs, blend=plan.blend)
+    terrain = Stairs(rise=rise, tread=tread, count=stairs + 2)
+    r = simulate(M, ct, initial=(plan.theta0, plan.dtheta0), terrain=terrain, steps=stairs, mu=0.66,
+                 contact="record")  # fmt: skip
+    return r, terrain
+
+
+def stairs_climbed(result, rise) -> int:
+    """Consecutive steps, from the first, that each rose one stair with no contact violation."""
+    bad = {e.step for k in _CONTACT for e in result.events_of(k)}
+    count = 0
+    for i in result.impacts:
+        if i.step in bad or abs(i.step_height - rise) > 1e-6:
+            break
+        count += 1
+    return count
+
+
+@register("tzafestas-stairs", "Stair climbing under computed torque (Fig. 20-23)", PAPER)
+def stairs(quick=False, out=None, progress=None):
+    """§4.3: at least 10 stairs of 10 cm, small biped, CT with exact parameters."""
+    res = StudyResult("tzafestas-stairs", "Tzafestas §4.3: stair climbing (Fig. 20-23)")
+    n = 3 if quick else 10
+    runs = {}
+    for name in ("tzafestas-small", "tzafestas-human"):
+        r, terrain = climb(name, 0.10, stairs=n)
+        runs[name] = (r, terrain)
+        k = stairs_climbed(r, 0.10)
+        short = name.split("-")[1]
+        res.add(f"stairs of 10 cm climbed, {short}", ">= 1 (Fig. 20)" if name.endswith("small") else None,
+                k, "", f"of {n} attempted; {r.status.name}")  # fmt: skip
+        res.add(f"contact violations, {short}", None, contact_events(r), "")
+        res.add(f"all impacts admissible, {short}", None, r.all_impacts_admissible(), "")
+        res.add(f"peak torque, {short}", None, r.peak_torque(), "N m")
+    res.passed = stairs_climbed(runs["tzafestas-small"][0], 0.10) >= n
+    res.settings.update(stairs=n, rise=0.10)
+    if out is not None:
+        _stair_figures(runs["tzafestas-small"], out, res)
+    return res
+
+
+def _stair_figures(run, out, res):
+    import matplotlib.pyplot as plt
+
+    from ..viz.plots import plot_angles, plot_torques
+    from ..viz.stick import plot_stick
+
+    r, terrain = run
+    fig, ax = plt.subplots(figsize=(9, 4), constrained_layout=True)
+    plot_stick(r, ax=ax, every=0.08, terrain=terrain)
+    _save(fig, out, "stairs_stick.png", "Climbing stairs of 10 cm (Fig. 20)", res)
+    M = r.model
+    com = np.array([M.engine.points(th, int(s))["com"] for th, s in zip(r.theta, r.stance, strict=True)])
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.4), constrained_layout=True)
+    axes[0].plot(r.t, com[:, 0], label="cg_x")
+    axes[0].plot(r.t, com[:, 1], label="cg_y")
+    axes[0].set(xlabel="time (s)", ylabel="m", title="COM relative to the stance foot (Fig. 21)")
+    axes[0].legend()
+    plot_angles(r, ax=axes[1])
+    axes[1].set_title("joint angles (Fig. 22)")
+    plot_torques(r, ax=axes[2])
+    axes[2].set_title("torques (Fig. 23)")
+    _save(fig, out, "stairs_signals.png", "COM path, joint angles and torques on stairs (Fig. 21-23)", res)
+    fig = plot_reference(stair_gait(M, 0.10, **TZAFESTAS_STAIRS[M.name]))
+    _save(fig, out, "stairs_reference.png", "Stair references z_d(t) (modified Fig. 6, 8)", res)

@@ -1,0 +1,220 @@
+"""Tzafestas's gaits (§4.1, §4.3), the PD law on the torso output (eq. (59)) and the acceptance walks."""
+
+import math
+
+import numpy as np
+import pytest
+
+from bipedlab import models, simulate
+from bipedlab.control import ComputedTorque, JointPD
+from bipedlab.control.base import Measurement
+from bipedlab.control.computed_torque import torso_vertical_outputs
+from bipedlab.control.pd import inertia_scaled_gains
+from bipedlab.gaits.tzafestas import stair_gait, stair_posture, touchdown_posture, walking_gait
+from bipedlab.scenario import TZAFESTAS_WALK, Scenario
+
+SMALL = models.get("tzafestas-small")
+HUMAN = models.get("tzafestas-human")
+
+
+# -- touchdown posture, eq. (60)-(61) ----------------------------------------------------------
+def test_touchdown_posture_is_eq_60_61_for_the_papers_example():
+    # Table I: l1 = l5 = 0.332 (shank), l2 = l4 = 0.302 (thigh); q_h = q_k = 0.52 rad.
+    q_rs2 = math.acos((0.302 * math.cos(0.52) + 0.332) / (0.332 + 0.302))
+    stride = (0.332 + 0.302) * math.sin(q_rs2) + 0.302 * math.sin(0.52)
+    theta, s = touchdown_posture(SMALL, 0.52, 0.52)
+    assert theta[0] == pytest.approx(q_rs2, abs=1e-12) and s == pytest.approx(stride, abs=1e-12)
+    assert theta.tolist() == pytest.approx([q_rs2, q_rs2, 0.0, 0.52, 0.0])
+
+
+@pytest.mark.parametrize("model", [SMALL, HUMAN], ids=["small", "human"])
+@pytest.mark.parametrize("q_h, q_k, rise", [(0.52, 0.52, 0.0), (0.40, 0.30, 0.0), (0.9, 0.8, 0.1)])
+def test_touchdown_posture_puts_the_swing_foot_at_the_stride_and_rise(model, q_h, q_k, rise):
+    """The engine's own kinematics: swing foot at (stride, rise) from the stance foot."""
+    theta, stride = touchdown_posture(model, q_h, q_k, rise)
+    foot = model.swing_foot(theta)
+    assert foot == pytest.approx([stride, rise], abs=1e-12)
+    q = model.engine.layouts[0].R @ theta
+    assert q[1:].tolist() == pytest.approx([0.0, theta[1], q_h, q_k], abs=1e-12)  # q1 = 0, q2 = theta2
+
+
+@pytest.mark.parametrize("lean", [0.15, 0.3, 0.4])
+def test_stair_posture_inverts_touchdown_posture(lean):
+    q_h, q_k = stair_posture(SMALL, 0.10, 0.40, lean)
+    theta, stride = touchdown_posture(SMALL, q_h, q_k, 0.10)
+    assert theta[0] == pytest.approx(lean, abs=1e-10) and stride == pytest.approx(0.40, abs=1e-10)
+
+
+def test_unreachable_postures_are_errors_naming_the_inputs():
+    with pytest.raises(ValueError, match="q_h"):
+        touchdown_posture(SMALL, 0.1, 1.5, 0.3)
+    with pytest.raises(ValueError, match="tread"):
+        stair_posture(SMALL, 0.10, 2.0, 0.3)
+
+
+# -- the references ------------------------------------------------------------------------------
+@pytest.mark.parametrize("model", [SMALL, HUMAN], ids=["small", "human"])
+def test_steady_step_starts_where_the_impact_map_leaves_the_touchdown_posture(model):
+    """Relabelling the held touchdown posture (Tzafestas §2.4) gives the step's first reference."""
+    kw = TZAFESTAS_WALK[model.name]
+    plan = walking_gait(model, **kw)
+    theta_td, _ = touchdown_posture(model, kw["q_h"], kw["q_k"])
+    theta_plus = model.relabel(theta_td)
+    z_plus = (plan.outputs @ np.asarray(theta_plus))[1:]
+    steady = plan.reference.tables[1]
+    z0, dz0, _ = steady(0.0)
+    assert z0 == pytest.approx(z_plus, abs=1e-12) and dz0 == pytest.approx(0.0, abs=1e-12)
+    # Held at q_rs1 = 0, theta3 = 0, q_rs3 = q_h, q_rs4 = q_k from the end of the swing on.
+    for t in (steady.duration, steady.duration + 0.5):
+        z, dz, ddz = steady(t)
+        assert z == pytest.approx([0.0, 0.0, kw["q_h"], kw["q_k"]], abs=1e-12)
+        assert dz == pytest.approx(0.0, abs=1e-12) and ddz == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("table", [0, 1], ids=["start", "steady"])
+def test_references_are_twice_continuously_differentiable(table):
+    ref = walking_gait(SMALL, **TZAFESTAS_WALK["tzafestas-small"]).reference.tables[table]
+    # Across a knot, value, rate and acceleration may change only by (next derivative) x 2 eps:
+    # with |jerk| < 1e4 rad/s^3 and eps = 1e-11 s, by < 1e-6.
+    for knot in ref.knots[1:-1]:
+        left = np.array(ref(knot - 1e-11))
+        right = np.array(ref(knot + 1e-11))
+        assert left == pytest.approx(right, abs=1e-6)
+
+
+def test_starting_step_begins_upright_with_the_swing_knee_flexed():
+    plan = walking_gait(SMALL, start_knee=0.2)
+    assert plan.theta0.tolist() == [0.0, 0.0, 0.0, 0.0, -0.2]
+    z0, dz0, _ = plan.reference.tables[0](0.0)
+    assert z0 == pytest.approx((plan.outputs @ plan.theta0)[1:]) and dz0 == pytest.approx(0.0)
+    assert (plan.outputs @ plan.dtheta0)[1:] == pytest.approx(0.0)  # every output at rest
+    assert SMALL.swing_foot(plan.theta0)[1] > 0.005  # the swing foot clear of the ground
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        (dict(step_time=-1.0), "step_time"),
+        (dict(swing_fraction=1.5), "swing_fraction"),
+        (dict(q_h=float("nan")), "q_h"),
+        (dict(lift_fraction=1.0), "lift_fraction"),
+        (dict(blend=-0.1), "blend"),
+    ],
+)
+def test_walking_gait_rejects_bad_input_naming_the_field(kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        walking_gait(SMALL, **kwargs)
+
+
+def test_stair_gait_rejects_bad_input_naming_the_field():
+    with pytest.raises(ValueError, match="rise"):
+        stair_gait(SMALL, -0.1)
+    with pytest.raises(ValueError, match="dip_fraction"):
+        stair_gait(SMALL, 0.1, swing_fraction=0.6, dip_fraction=0.5)
+    with pytest.raises(ValueError, match="Tzafestas gaits are for 5-link"):
+        walking_gait(models.get("yang-kneeless"))
+
+
+# -- local PD on the torso output (eq. (59)) ---------------------------------------------------
+def _measurement(model, theta, dtheta):
+    R = model.engine.layouts[0].R
+    nan = np.full(5, np.nan)
+    return Measurement(0.1, 0.1, 0, 0, theta, dtheta, R @ theta, R @ dtheta, nan, 0.0, np.zeros(2))
+
+
+def test_local_pd_with_the_torso_output_is_the_papers_stance_hip_law():
+    """tau_2 = -K_P e_2 - K_D de_2, e_2 = q2 - q_r2, q_r2 = theta2 (eq. (59)): K_P theta3 + K_D dtheta3."""
+    th = np.array([0.1, -0.2, 0.05, 0.3, 0.1])
+    dth = np.array([1.0, 0.5, -0.4, 2.0, 1.5])
+    kp, kd = 100.0, 20.0
+    pd = JointPD(SMALL, [0.0, 0.0, 0.0, 0.0], kp=kp, kd=kd, outputs=torso_vertical_outputs(SMALL))
+    tau = pd.compute(_measurement(SMALL, th, dth))
+    # By hand: q1 = th1 - th2 = 0.3, dq1 = 0.5; q3 = th3 + th4 = 0.35, dq3 = 1.6; q4 = th4 - th5 = 0.2,
+    # dq4 = 0.5; the stance hip: e2 = q2 - theta2 = -theta3 = -0.05, de2 = 0.4.
+    expected = [-kp * 0.3 - kd * 0.5, -kp * -0.05 - kd * 0.4, -kp * 0.35 - kd * 1.6, -kp * 0.2 - kd * 0.5]
+    assert tau == pytest.approx(expected, abs=1e-12)
+    _, _, e = pd.reference(_measurement(SMALL, th, dth))
+    assert e == pytest.approx([0.3, 0.05, 0.35, 0.2])  # logged: the output errors, as CT logs them
+
+
+def test_pd_with_joint_outputs_equals_plain_pd():
+    th = np.array([0.2, -0.1, 0.07, 0.25, -0.3])
+    dth = np.array([0.3, -0.2, 0.1, 1.0, -0.5])
+    ref = [0.1, -0.05, 0.2, 0.3]
+    plain = JointPD(SMALL, ref, kp=50.0, kd=7.0)
+    same = JointPD(SMALL, ref, kp=50.0, kd=7.0, outputs=SMALL.engine.layouts[0].R)
+    m = _measurement(SMALL, th, dth)
+    assert same.compute(m) == pytest.approx(plain.compute(m), abs=1e-12)
+
+
+def test_pd_rejects_outputs_that_a_local_loop_cannot_drive():
+    R = SMALL.engine.layouts[0].R.copy()
+    R[2] = [1.0, 0.0, 0.0, 0.0, 0.0]  # stance hip's output = theta1: independent of q2
+    with pytest.raises(ValueError, match="outputs"):
+        JointPD(SMALL, [0.0] * 4, kp=1.0, kd=1.0, outputs=R)
+    with pytest.raises(ValueError, match="outputs"):
+        JointPD(SMALL, [0.0] * 4, kp=1.0, kd=1.0, outputs=np.eye(3))
+
+
+def test_inertia_scaled_gains_put_the_fastest_linear_mode_at_lambda():
+    lam = 50.0
+    R_out = torso_vertical_outputs(SMALL)
+    kp, kd = inertia_scaled_gains(SMALL, lam, outputs=R_out)
+    S = np.linalg.inv(R_out)
+    Minv = np.linalg.inv(S.T @ SMALL.mass_matrix(np.zeros(5)) @ S)[1:, 1:]
+    eig = np.linalg.eigvals(Minv @ np.diag(kp))  # squared natural frequencies of z'' = -Minv K z
+    assert max(abs(eig)) == pytest.approx(lam**2, rel=1e-9)
+    assert kd == pytest.approx(2.0 * kp / lam)
+
+
+# -- acceptance: 50 steps on flat ground under CT at lambda = 150 ---------------------------------
+@pytest.mark.parametrize("name", ["tzafestas-small", "tzafestas-human"])
+def test_paper_gait_walks_fifty_steps_within_the_contact_constraints(name):
+    """contact='stop' with mu = 0.66: a slip, lift-off, penetration or inadmissible impact ends the run."""
+    s = Scenario(model=name, controller="ct", bandwidth=150.0, gait="tzafestas", steps=50, mu=0.66)
+    r = s.run(contact="stop")
+    assert r.status.name == "COMPLETED_STEPS" and r.n_steps == 50
+    assert r.all_impacts_admissible()
+    strides = np.array([i.step_length for i in r.impacts])
+    assert strides.std() <= 0.01 * strides.mean()
+    _, design = touchdown_posture(s.estimate(), TZAFESTAS_WALK[name]["q_h"], TZAFESTAS_WALK[name]["q_k"])
+    assert strides.mean() == pytest.approx(design, rel=0.01)  # eq. (61): the held posture sets it
+    assert not r.events_of("SCUFF") and not r.events_of("PENETRATION")
+    assert not r.events_of("SLIP") and not r.events_of("LIFTOFF")
+
+
+def test_the_default_scenario_walks_the_papers_gait():
+    s = Scenario()
+    assert s.gait_name() == "tzafestas"
+    r = s.run()
+    assert r.success and r.n_steps == 20 and r.all_impacts_admissible()
+
+
+def test_papers_exact_posture_leaves_the_small_bipeds_trailing_foot_on_the_ground():
+    """q_h = q_k = 0.52 (the paper's example): the trailing foot's post-impact vertical velocity is < 0.
+
+    For a held posture the pre-impact rates are a rigid motion, so the sign does not depend on the
+    speed; the human-sized biped lifts its foot in the same posture.
+    """
+    for model, sign in ((SMALL, -1), (HUMAN, 1)):
+        theta, _ = touchdown_posture(model, 0.52, 0.52)
+        vy = model.impact(theta, np.array([1.0, 1.0, 0.0, 0.0, 0.0])).stance_foot_velocity[1]
+        assert np.sign(vy) == sign
+
+
+def test_pd_scenario_runs_with_the_torso_output():
+    """Scenario(controller='pd') passes the gait's outputs to JointPD (eq. (59))."""
+    s = Scenario(controller="pd", steps=1)
+    ctrl = s.build()[1]
+    assert isinstance(ctrl, JointPD) and ctrl._outputs is not None
+
+
+def test_ct_tracks_the_stance_knee_reference_at_the_touchdown():
+    """Every impact happens in the held posture: q1 = 0 and q3 = q_h to the tracking error's size."""
+    kw = TZAFESTAS_WALK["tzafestas-small"]
+    plan = walking_gait(SMALL, **kw)
+    ct = ComputedTorque(SMALL, plan.reference, bandwidth=150.0, outputs=plan.outputs)
+    r = simulate(SMALL, ct, initial=(plan.theta0, plan.dtheta0), steps=6, mu=0.66)
+    for imp in r.impacts:
+        q = SMALL.engine.layouts[0].R @ imp.theta
+        assert q[1] == pytest.approx(0.0, abs=2e-3) and q[3] == pytest.approx(kw["q_h"], abs=2e-3)
