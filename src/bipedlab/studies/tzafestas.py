@@ -272,7 +272,7 @@ def stairs(quick=False, out=None, progress=None):
         runs[name] = (r, terrain)
         k = stairs_climbed(r, 0.10)
         short = name.split("-")[1]
-        res.add(f"stairs of 10 cm climbed, {short}", ">= 1 (Fig. 20)" if name.endswith("small") else None,
+        res.add(f"stairs of 10 cm climbed, {short}", "a sequence (Fig. 20)" if name.endswith("small") else None,
                 k, "", f"of {n} attempted; {r.status.name}")  # fmt: skip
         res.add(f"contact violations, {short}", None, contact_events(r), "")
         res.add(f"all impacts admissible, {short}", None, r.all_impacts_admissible(), "")

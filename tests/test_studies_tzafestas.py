@@ -1,0 +1,95 @@
+"""Tzafestas studies 1, 2, 5: quick forms in CI, full forms marked slow; paper beside ours."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import bipedlab.studies.tzafestas as tz  # noqa: F401 - registers the studies
+from bipedlab import studies
+
+
+def _rows(res):
+    return {r.quantity: r for r in res.rows}
+
+
+def _ate(rows, prefix):
+    return next(r.ours for q, r in rows.items() if q.startswith(prefix))
+
+
+def test_ct_bandwidth_quick_writes_the_papers_numbers_beside_ours(tmp_path):
+    res = studies.run("tzafestas-ct-bandwidth", quick=True, out=tmp_path)
+    data = json.loads((tmp_path / "results.json").read_text())
+    rows = _rows(res)
+    papers = [r["paper"] for r in data["rows"] if r["quantity"].startswith("average tracking error")]
+    assert papers == [0.0123, 0.0070, 0.0014]
+    ate = [_ate(rows, f"average tracking error, lambda={lam}") for lam in (100, 150, 200)]
+    # Physics, not the paper: a critically damped error driven by the impact's rate jump shrinks
+    # as the bandwidth grows (integral of |e| ~ de0 / lambda^2).
+    assert ate[0] > ate[1] > ate[2] > 0.0
+    settle = [_ate(rows, f"error back to zero after impact, lambda={lam}") for lam in (100, 150, 200)]
+    assert settle[0] > settle[1] > settle[2] > 0.0
+    assert res.passed  # every walk completed with no contact violation
+    assert {f for f, _ in res.figures} >= {"ct_errors.png", "ct_impact.png", "ct_stick.png"}
+    assert all((tmp_path / f).stat().st_size > 1000 for f, _ in res.figures)
+
+
+def test_pd_vs_ct_quick_pd_tracks_worse_than_ct_and_worse_on_the_human_sized_biped(tmp_path):
+    res = studies.run("tzafestas-pd-vs-ct", quick=True, out=tmp_path)
+    rows = _rows(res)
+    for tag in ("small, lambda=200", "human, lambda=150"):
+        pd = rows[f"PD average tracking error, {tag}"].ours
+        ct = rows[f"CT average tracking error, {tag}"].ours
+        assert pd > ct > 0.0
+        # Eq. (26) gains at the paper's 2 ms sampling: the local loops are unstable.
+        assert rows[f"PD at T_s = 2 ms (eq. (26) gains), {tag}"].ours != "COMPLETED_DURATION"
+    small = rows["PD / CT error ratio, small, lambda=200"].ours
+    human = rows["PD / CT error ratio, human, lambda=150"].ours
+    assert human > small  # §4.2: the heavier biped makes the local PD much worse
+    assert rows["PD max |theta3| (torso drift), human, lambda=150"].ours > (
+        rows["CT max |theta3|, human, lambda=150"].ours
+    )  # Fig. 17
+    assert res.passed
+
+
+def test_stairs_quick_reports_what_each_biped_climbs(tmp_path):
+    res = studies.run("tzafestas-stairs", quick=True, out=tmp_path)
+    rows = _rows(res)
+    climbed = rows["stairs of 10 cm climbed, small"].ours
+    assert isinstance(climbed, int) and 0 <= climbed <= 3
+    assert res.passed == (climbed >= 3)
+    r, _ = tz.climb("tzafestas-small", 0.10, stairs=3)
+    assert climbed == tz.stairs_climbed(r, 0.10)  # the row is the run's count
+
+
+def test_settling_time_of_a_known_exponential():
+    """A synthetic result: e(t) = exp(-t / 0.01) after each impact settles (5 %) at 0.01 ln 20."""
+
+    class Fake:
+        t = np.linspace(0.0, 1.0, 100001)
+        impacts = [type("I", (), {"time": 0.0})(), type("I", (), {"time": 0.5})()]
+        error = np.column_stack([np.exp(-(t % 0.5) / 0.01), np.zeros_like(t)])
+
+    ts = tz.settling_times(Fake())
+    assert ts == pytest.approx([0.01 * np.log(20.0)] * 2, abs=2e-5)
+
+
+@pytest.mark.slow
+def test_ct_bandwidth_full(tmp_path):
+    res = studies.run("tzafestas-ct-bandwidth", quick=False, out=tmp_path)
+    assert res.passed
+
+
+@pytest.mark.slow
+def test_pd_vs_ct_full(tmp_path):
+    res = studies.run("tzafestas-pd-vs-ct", quick=False, out=tmp_path)
+    assert res.passed
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="acceptance not met: the small biped does not climb 10 stairs yet")
+def test_stairs_full_small_biped_climbs_ten_stairs(tmp_path):
+    res = studies.run("tzafestas-stairs", quick=False, out=tmp_path)
+    assert res.passed
