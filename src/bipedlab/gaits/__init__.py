@@ -2,5 +2,16 @@
 
 from .posture import PostureGait, posture_gait
 from .reference import PiecewisePolynomial, StepReference, hold
+from .tzafestas import stair_gait, stair_posture, touchdown_posture, walking_gait
 
-__all__ = ["PiecewisePolynomial", "StepReference", "hold", "PostureGait", "posture_gait"]
+__all__ = [
+    "PiecewisePolynomial",
+    "StepReference",
+    "hold",
+    "PostureGait",
+    "posture_gait",
+    "walking_gait",
+    "stair_gait",
+    "touchdown_posture",
+    "stair_posture",
+]

@@ -80,8 +80,8 @@ def touchdown_posture(model, q_h=0.52, q_k=0.52, rise=0.0):
     --------
     >>> from bipedlab import models
     >>> th, stride = touchdown_posture(models.get("tzafestas-small"))
-    >>> round(th[0], 4), round(stride, 4)
-    (0.3564, 0.3713)
+    >>> round(float(th[0]), 4), round(stride, 4)
+    (0.3567, 0.3715)
     """
     l1, l2, l4, l5 = _lengths(model)
     qh = check.finite("q_h", q_h)

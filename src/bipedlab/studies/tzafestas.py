@@ -272,8 +272,8 @@ def stairs(quick=False, out=None, progress=None):
         runs[name] = (r, terrain)
         k = stairs_climbed(r, 0.10)
         short = name.split("-")[1]
-        res.add(f"stairs of 10 cm climbed, {short}", "a sequence (Fig. 20)" if name.endswith("small") else None,
-                k, "", f"of {n} attempted; {r.status.name}")  # fmt: skip
+        paper = "a sequence (Fig. 20)" if name.endswith("small") else None
+        res.add(f"stairs of 10 cm climbed, {short}", paper, k, "", f"of {n} attempted; {r.status.name}")
         res.add(f"contact violations, {short}", None, contact_events(r), "")
         res.add(f"all impacts admissible, {short}", None, r.all_impacts_admissible(), "")
         res.add(f"peak torque, {short}", None, r.peak_torque(), "N m")
