@@ -218,3 +218,24 @@ def test_ct_tracks_the_stance_knee_reference_at_the_touchdown():
     for imp in r.impacts:
         q = SMALL.engine.layouts[0].R @ imp.theta
         assert q[1] == pytest.approx(0.0, abs=2e-3) and q[3] == pytest.approx(kw["q_h"], abs=2e-3)
+
+
+# -- stairs (§4.3): what each biped does today (docs/reproductions/tzafestas.md) -------------------
+def test_stair_gait_reaches_the_first_tread_but_not_admissibly():
+    """The small biped's starting step puts the foot on the first tread, 10 cm up, but at the
+    impact the trailing foot does not lift off: no stair is climbed within the contact
+    constraints (acceptance, >= 10, not met; see docs/reproductions/tzafestas.md)."""
+    from bipedlab.studies.tzafestas import climb, stairs_climbed
+
+    r, _ = climb("tzafestas-small", 0.10, stairs=3)
+    first = r.impacts[0]
+    assert first.step_height == pytest.approx(0.10, abs=1e-9)
+    assert not first.admissible and first.margins[2] < 0.0  # trailing foot moving down
+    assert stairs_climbed(r, 0.10) == 0
+
+
+def test_human_sized_biped_trips_on_the_first_riser_with_the_stair_gait():
+    from bipedlab.studies.tzafestas import climb, stairs_climbed
+
+    r, _ = climb("tzafestas-human", 0.10, stairs=3)
+    assert r.status.name == "TRIPPED" and stairs_climbed(r, 0.10) == 0

@@ -251,11 +251,15 @@ def climb(name, rise=0.10, *, stairs=10, tread=None, **gait):
 
 
 def stairs_climbed(result, rise) -> int:
-    """Consecutive steps, from the first, that each rose one stair with no contact violation."""
+    """Consecutive steps, from the first, that each rose one stair with no contact violation.
+
+    A step counts if its touchdown is ``rise`` up, its impact admissible, and no violation was
+    recorded during it (the impact's own event is logged under the next step's index).
+    """
     bad = {e.step for k in _CONTACT for e in result.events_of(k)}
     count = 0
     for i in result.impacts:
-        if i.step in bad or abs(i.step_height - rise) > 1e-6:
+        if i.step in bad or not i.admissible or abs(i.step_height - rise) > 1e-6:
             break
         count += 1
     return count
