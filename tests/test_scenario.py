@@ -40,5 +40,5 @@ def test_bad_settings_name_the_key(data, match):
 
 
 def test_no_gait_for_a_model_is_a_clear_error():
-    with pytest.raises(ValueError, match="gait 'posture' is for the 5-link bipeds"):
+    with pytest.raises(ValueError, match="gait 'tzafestas' is for the 5-link bipeds"):
         Scenario(model="rabbit", steps=1).gait_plan()
