@@ -32,6 +32,7 @@ def test_plant_is_perturbed_and_estimate_is_nominal():
         ({"steps": 0}, "steps must be a positive integer"),
         ({"seed": -3}, "seed must be a non-negative integer"),
         ({"pattern": "odd"}, "unknown pattern 'odd'"),
+        ({"control_period": 0.0}, "control_period"),
     ],
 )
 def test_bad_settings_name_the_key(data, match):
@@ -42,3 +43,10 @@ def test_bad_settings_name_the_key(data, match):
 def test_no_gait_for_a_model_is_a_clear_error():
     with pytest.raises(ValueError, match="gait 'tzafestas' is for the 5-link bipeds"):
         Scenario(model="rabbit", steps=1).gait_plan()
+
+
+def test_local_pd_walks_at_the_fast_sampling_its_literal_gains_need():
+    """K_P = lambda^2, K_D = 2 lambda (eq. (26)) on these light links: 20 us sampling walks."""
+    r = Scenario(controller="pd", steps=3, control_period=2e-5).run()
+    assert r.status.name == "COMPLETED_STEPS" and r.n_steps == 3
+    assert r.all_impacts_admissible()

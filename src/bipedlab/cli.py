@@ -244,6 +244,7 @@ _WALK_OPTIONS = {
     "steps": "steps",
     "duration": "duration",
     "mu": "mu",
+    "control_period": "control_period",
     "out": "out",
 }
 
@@ -355,6 +356,10 @@ def _add_walk_parser(sub) -> None:
     p.add_argument("--steps", type=int, help="number of steps (default 20)")
     p.add_argument("--duration", type=float, help="simulated seconds (instead of --steps)")
     p.add_argument("--mu", type=float, help="friction coefficient of the contact monitor (default 0.66)")
+    p.add_argument(
+        "--control-period", dest="control_period", type=float,
+        help="controller sampling period, s (default 0.002; local PD at lambda^2 gains needs ~2e-5)",
+    )  # fmt: skip
     p.add_argument("--out", help="output directory (default out/walk)")
     p.add_argument("--no-animation", action="store_true", help="skip the GIF/MP4 (the slowest output)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary table")

@@ -128,6 +128,10 @@ class Scenario:
         Stop after this many steps or seconds (duration wins when both are given).
     mu : float or None
         Friction coefficient of the contact monitor (None: infinite friction).
+    control_period : float
+        Sampling period of the controller in s (Tzafestas Table III: 2 ms). Local PD with the
+        literal gains K_P = lambda^2, K_D = 2 lambda needs ~2e-5 s on these links
+        (docs/reproductions/tzafestas.md). The RK4 substep is min(0.5 ms, control_period).
     controller_options, gait_options : dict
         Extra keyword arguments for the controller and gait factories (flat, plain values).
     """
@@ -146,6 +150,7 @@ class Scenario:
     steps: int | None = 20
     duration: float | None = None
     mu: float | None = 0.66
+    control_period: float = 0.002
     controller_options: Mapping = field(default_factory=dict)
     gait_options: Mapping = field(default_factory=dict)
 
@@ -180,6 +185,7 @@ class Scenario:
             raise ValueError("give steps or duration")
         if self.mu is not None:
             check.positive("mu", self.mu)
+        check.positive("control_period", self.control_period)
         for name in ("controller_options", "gait_options"):
             value = getattr(self, name)
             if not isinstance(value, Mapping):
@@ -202,6 +208,7 @@ class Scenario:
                 accepted = ", ".join(known[:4]) + ", ..."
                 raise ValueError(f"unknown scenario key {key!r}; accepted: {accepted}")
         floats = {"bandwidth", "uncertainty", "stair_height", "stair_tread", "duration", "mu"}
+        floats.add("control_period")
         ints = {"seed", "steps", "stair_count"}
         clean = {}
         for key, value in data.items():
@@ -272,6 +279,8 @@ class Scenario:
             duration=self.duration,
             mu=self.mu,
             seed=self.seed,
+            control_period=self.control_period,
+            substep=min(0.0005, self.control_period),
         )
         return self.plant(), ctrl, kwargs
 
@@ -331,7 +340,10 @@ def _pd(estimate, plan: GaitPlan, scenario: Scenario):
 
 register_gait("posture", _posture, description="straight stance leg, vertical torso, quintic swing")
 register_controller("ct", _ct, description="computed torque with the nominal model (Tzafestas §3.1)")
-register_controller("pd", _pd, description="local decoupled PD (Tzafestas §4.2)")
+register_controller(
+    "pd", _pd,
+    description="local decoupled PD (Tzafestas §4.2; the literal gains need control_period ~2e-5 s)",
+)  # fmt: skip
 
 
 def _smc(estimate, plan: GaitPlan, scenario: Scenario):
