@@ -17,7 +17,7 @@ from bipedlab.sweep.store import ResultStore, write_table
 # not walk: a physics outcome), and a substep longer than the control period (an error row).
 TINY = {
     "sweep": {"name": "tiny", "seed": 2026, "draws": 2},
-    "base": {"model": "tzafestas-small", "controller": "ct", "pattern": "random", "steps": 3},
+    "base": {"model": "tzafestas-small", "controller": "ct", "gait": "posture", "pattern": "random", "steps": 3},
     "axes": [
         {"name": "uncertainty", "values": [0.1, 1.0]},
         {"name": "initial.speed_scale", "values": [1.0, 2.0]},
@@ -92,7 +92,8 @@ def test_row_metrics_equal_a_direct_simulation(reference):
         kw["initial"] = (kw["initial"][0], kw["initial"][1] * spec.initial["speed_scale"])
         from bipedlab import simulate
 
-        m = simulate(plant, ctrl, substep=spec.simulate["substep"], **kw).metrics()
+        kw["substep"] = spec.simulate["substep"]
+        m = simulate(plant, ctrl, **kw).metrics()
         assert r["status"] == m["status"] and r["steps"] == m["steps"]
         assert r["average_tracking_error"] == m["average_tracking_error"]
         assert r["sim_time"] == m["duration"]
