@@ -17,7 +17,9 @@ from bipedlab.sweep.store import ResultStore, write_table
 # not walk: a physics outcome), and a substep longer than the control period (an error row).
 TINY = {
     "sweep": {"name": "tiny", "seed": 2026, "draws": 2},
-    "base": {"model": "tzafestas-small", "controller": "ct", "gait": "posture", "pattern": "random", "steps": 3},
+    "base": {
+        "model": "tzafestas-small", "controller": "ct", "gait": "posture", "pattern": "random", "steps": 3,
+    },  # fmt: skip
     "axes": [
         {"name": "uncertainty", "values": [0.1, 1.0]},
         {"name": "initial.speed_scale", "values": [1.0, 2.0]},
