@@ -357,3 +357,99 @@ def test_bad_terrain(make, message):
 def test_controller_model_mismatch():
     with pytest.raises(ValueError, match="controller drives 3 joints"):
         simulate(MODEL, Hold(), initial=(TH0, DTH0), steps=1)
+
+
+# -- the fast path's arithmetic -------------------------------------------------------------------
+
+
+def test_stage_trigonometry_by_angle_addition_matches_libm():
+    """The RK4 stages' sin, cos by angle addition agree with libm's to an ulp or two.
+
+    The stage angle is theta0 + a k; the series path gives the sine of the exact sum, libm the
+    sine of its rounding, so they may differ by the rounding of the sum (<= 1.1e-16 here) times
+    the derivative plus an ulp: 4.5e-16 bounds both. Beyond SHIFT_MAX (and for NaN) the kernel
+    falls back to libm on the rounded stage angle itself: then the result is libm's, bit for bit.
+    """
+    from bipedlab.dynamics import kernels as K
+
+    rng = np.random.default_rng(3)
+    n = 2000
+    th0 = rng.uniform(-3.0, 3.0, n)
+    a = 0.5 * 0.0005
+    k = rng.uniform(-1.0, 1.0, n) * K.SHIFT_MAX / a  # |a k| up to SHIFT_MAX
+    k[:4] = [0.0, K.SHIFT_MAX / a, -K.SHIFT_MAX / a, 1e-300]
+    theta = th0 + a * k
+    s, c = np.empty(n), np.empty(n)
+    K.shift_trig_into(np.sin(th0), np.cos(th0), theta, k, a, s, c)
+    assert np.max(np.abs(s - np.sin(theta))) < 4.5e-16
+    assert np.max(np.abs(c - np.cos(theta))) < 4.5e-16
+    big = np.array([1.01, -3.0, 40.0, np.nan]) * K.SHIFT_MAX / a
+    th_big = th0[:4] + a * big
+    s4, c4 = np.empty(4), np.empty(4)
+    K.shift_trig_into(np.sin(th0[:4]), np.cos(th0[:4]), th_big, big, a, s4, c4)
+    assert np.array_equal(s4, np.sin(th_big), equal_nan=True)
+    assert np.array_equal(c4, np.cos(th_big), equal_nan=True)
+    assert np.isnan(s4[3]) and np.isnan(c4[3])
+
+
+def test_rk4_substep_matches_a_plain_rk4():
+    """One compiled substep (angle-addition stages, FMA) against RK4 written out on the public
+    forward dynamics with libm trigonometry: the same step to rounding (1e-13 relative)."""
+    from bipedlab.sim import _core as C
+
+    rng = np.random.default_rng(5)
+    P = MODEL.engine.packed(0)
+    n = MODEL.n_links
+    h = 0.0005
+    W = np.zeros((8, 2 * n))
+    ws = [np.zeros(n) for _ in range(4)]
+    D = np.zeros((n, n))
+
+    def f(x, tau):
+        return np.concatenate([x[n:], MODEL.forward_dynamics(x[:n], x[n:], tau)])
+
+    for _ in range(20):
+        x = np.concatenate([TH0 + rng.uniform(-0.3, 0.3, n), rng.normal(0.0, 3.0, n)])
+        tau = rng.normal(0.0, 20.0, MODEL.n_inputs)
+        k1 = f(x, tau)
+        k2 = f(x + 0.5 * h * k1, tau)
+        k3 = f(x + 0.5 * h * k2, tau)
+        k4 = f(x + h * k3, tau)
+        plain = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        out = np.zeros(2 * n)
+        s, c, acc, _ = ws
+        ok = C.rk4_step(P, x, tau, h, n, out, W, s, c, D, acc, np.sin(x[:n]), np.cos(x[:n]))
+        assert ok
+        assert np.max(np.abs(out - plain) / (np.abs(plain - x) + 1e-300)) < 1e-9  # the increment
+        assert np.max(np.abs(out - plain)) < 1e-13 * max(1.0, np.max(np.abs(plain)))
+
+
+class _Recorder(AbstractController):
+    """PD on the joints that records what it was measured, and says whether it reads ddtheta."""
+
+    n_inputs = 4
+
+    def __init__(self, needs):
+        self.needs_acceleration = needs
+        self.seen = []
+
+    def compute(self, m):
+        self.seen.append((m.t, m.theta.copy(), m.dtheta.copy(), m.ddtheta.copy()))
+        return -400.0 * (m.q[1:] - Q_REF) - 40.0 * m.dq[1:]
+
+
+@pytest.mark.parametrize("needs", [False, True])
+def test_accelerometer_only_for_controllers_that_read_it(needs):
+    """ddtheta is NaN unless needs_acceleration; then it is D^-1 (E tau - h - G) at the previous
+    sample's state under the torques applied there (an accelerometer read after actuation)."""
+    ctl = _Recorder(needs)
+    r = simulate(MODEL, ctl, initial=(TH0, DTH0), duration=0.05, exchange=None, mu=None, contact="record")
+    dd = np.array([s[3] for s in ctl.seen])
+    assert np.isnan(dd[0]).all()
+    if not needs:
+        assert np.isnan(dd).all()
+        return
+    assert np.isfinite(dd[1:]).all()
+    for k in range(1, len(ctl.seen)):
+        want = MODEL.forward_dynamics(r.theta[k - 1], r.dtheta[k - 1], r.tau[k - 1])
+        assert np.allclose(dd[k], want, rtol=1e-12, atol=1e-12)

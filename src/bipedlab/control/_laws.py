@@ -24,6 +24,8 @@ M_T, M_TSTEP, M_STEP, M_STANCE, M_AHEAD, M_FOOTX, M_FOOTY, M_THETA = range(8)
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 #: The laws allocate nothing (scratch comes from the caller): no reference counting.
 _LEAF = dict(_JIT, _nrt=False)
+#: Bodies inlined into a leaf that fixes the model size (see :func:`computed_torque`).
+_INLINE = dict(_JIT, inline="always")
 
 
 def workspace_size(n: int, n_in: int) -> int:
@@ -78,6 +80,19 @@ def control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e, wk):
 
 @njit(**_LEAF)
 def computed_torque(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
+    """:func:`_computed_torque`, with constant sizes for the catalogue's 5-link models.
+
+    As the dynamics kernels do (see :mod:`bipedlab.dynamics.kernels`): LLVM then unrolls the
+    loops over the links and keeps the mass matrix in registers.
+    """
+    if n == 5 and int(cp[0]) == 4:
+        _computed_torque(cp, cs, meas, 5, 4, qd, dqd, ddqd, e, de, tau, wk)
+    else:
+        _computed_torque(cp, cs, meas, n, int(cp[0]), qd, dqd, ddqd, e, de, tau, wk)
+
+
+@njit(**_INLINE)
+def _computed_torque(cp, cs, meas, n, n_in, qd, dqd, ddqd, e, de, tau, wk):
     """Computed torque with the estimated model (Tzafestas eq. (22), (24), (60a)-(60b)).
 
     The tracked outputs are z_j = (R_out theta)_j for the actuated joints' rows j (by default
@@ -93,7 +108,6 @@ def computed_torque(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
     cp after the gains: [size, S (n*n), S_out (n*n), R_out (n*n), T_b, P_hat 0, P_hat 1].
     cs: [commanded acceleration of the free output, step of the captured errors, e0, de0].
     """
-    n_in = int(cp[0])
     kp = 1 + n_in
     kd = kp + n_in
     base = kd + n_in
@@ -124,9 +138,12 @@ def computed_torque(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
             dz += cp[oRo + idx * n + k] * dth[k]
         e[j] = z - qd[j]
         de[j] = dz - dqd[j]
-    K.trig_into(th, s, c)
-    K.mass_matrix_into(P, s, c, D)
-    K.bias_into(P, s, c, dth, b)
+    K._trig(th, s, c, n)
+    K._mass_lower(P, s, c, D, n)
+    for i in range(n):
+        for j in range(i):
+            D[j, i] = D[i, j]
+        b[i] = K._bias_row(P, s, c, dth, 0, n, i)
     tb = cp[oTb]
     t = meas[M_TSTEP]
     if tb > 0.0 and cs[1] != meas[M_STEP]:

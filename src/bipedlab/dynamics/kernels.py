@@ -82,6 +82,46 @@ def _trig(theta, s, c, n):
         c[i] = math.cos(t)
 
 
+#: Largest |delta| (rad) for which :func:`_shift_trig` uses its series; beyond it, libm.
+SHIFT_MAX = 0.05
+
+
+@njit(**_INLINE)
+def _shift_trig(s0, c0, theta, k, a, s, c, n):
+    """s, c of theta_i = theta0_i + a k_i from s0, c0 of theta0, by angle addition.
+
+    The RK4 stages evaluate the dynamics at theta0 + a k with a = h / 2 or h: with
+    delta = a k_i, sin(theta0 + delta) = s0 (1 - vers delta) + c0 sin delta and
+    cos(theta0 + delta) = c0 (1 - vers delta) - s0 sin delta, where sin delta and the versine
+    vers delta = 1 - cos delta come from their Taylor series to delta^9 and delta^8: for
+    |delta| <= SHIFT_MAX the truncation is below 3e-20, far under an ulp of 1. The result is
+    the sine of the exact sum theta0 + delta, where libm would give the sine of its rounding:
+    the two differ by an ulp or so. A larger |delta| (a fast link, or NaN) takes libm on
+    ``theta``, which holds theta0 + delta as the integrator rounded it. About 5x cheaper than
+    a libm ``sincos`` per angle.
+    """
+    for i in range(n):
+        d = a * k[i]  # the same product the stage state was formed with
+        if abs(d) <= SHIFT_MAX:
+            d2 = d * d
+            sn = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 / 362880.0))))
+            vs = d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 / 40320.0)))
+            si = s0[i]
+            ci = c0[i]
+            s[i] = si + (ci * sn - si * vs)
+            c[i] = ci - (si * sn + ci * vs)
+        else:
+            t = theta[i]
+            s[i] = math.sin(t)
+            c[i] = math.cos(t)
+
+
+@njit(**_LEAF)
+def shift_trig_into(s0, c0, theta, k, a, s, c):
+    """:func:`_shift_trig` as an entry point (for tests and the Python layer)."""
+    _shift_trig(s0, c0, theta, k, a, s, c, theta.shape[0])
+
+
 @njit(**_INLINE)
 def _mass_entry(P, s, c, n, i, j):
     """D_ij = M_ij px_ij cos(theta_i - r_ij theta_j) for i < j  (Tzafestas eq. (7)).
@@ -367,6 +407,12 @@ def forward_dynamics(P, theta, dtheta, tau):
 def point_into(P, row_offset, s, c, dtheta, pos, vel):
     """Position and velocity of the point whose A-row starts at ``P[row_offset]``."""
     n, _ = _dims(P)
+    _point(P, row_offset, s, c, dtheta, pos, vel, n)
+
+
+@njit(**_INLINE)
+def _point(P, row_offset, s, c, dtheta, pos, vel, n):
+    """:func:`point_into` for n links (inlined where n is a constant)."""
     osx, osy, _, _, _, _, _ = _off(n)
     pos[0] = 0.0
     pos[1] = 0.0

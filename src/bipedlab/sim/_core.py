@@ -30,11 +30,24 @@ from numba import njit
 
 from ..control import _laws as L
 from ..dynamics import kernels as K
-from ..terrain import riser_near, terrain_height
+from ..terrain import riser_near
+from ..terrain import terrain_height as _terrain_height
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 #: Allocation-free functions: compiled without reference counting (see dynamics/kernels.py).
 _LEAF = dict(_JIT, _nrt=False)
+#: Pieces of the hot path, inlined at numba-IR level into their (leaf) callers, so that the
+#: model size reaching them is a constant there (see :func:`advance`).
+_INLINE = dict(_JIT, inline="always")
+#: The integrator's leaves: as _LEAF, and LLVM may fuse a multiply and an add into one FMA
+#: (``contract`` only: no reassociation, NaN and infinities keep their IEEE meaning). The
+#: rounding then differs from an unfused evaluation, deterministically; the substeps taken
+#: to locate an event (:func:`rk4_step`) use the same flags as :func:`advance`.
+_FUSED = dict(_LEAF, fastmath={"contract"})
+
+#: The terrain's height, inlined (the same Python function as ``terrain.terrain_height``):
+#: the monitors ask for it six times per substep, and on flat ground it is one load.
+terrain_height = njit(**_INLINE)(_terrain_height.py_func)
 
 # -- status codes (see result.Status) -----------------------------------------------------
 RUNNING, DONE_STEPS, DONE_DURATION, FELL, SLIPPED, LIFTOFF = 0, 1, 2, 3, 4, 5
@@ -94,27 +107,43 @@ _E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 52
 # -- integrators --------------------------------------------------------------------------
 
 
-@njit(**_LEAF)
-def rk4_step(P, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
-    """Classical RK4 over [t, t+h] with tau held; s0, c0 hold sin, cos of x's angles.
+@njit(**_INLINE)
+def _rk4(P, x, tau, h, n, k, xout, W, s, c, D, acc, s0, c0):
+    """Classical RK4 over [t, t+h] with tau held, for n links and k inputs.
 
-    W holds 5 rows of scratch (2n); W[0] is the stage-1 derivative at x.
+    s0, c0 hold sin, cos of x's angles; the stages' sines and cosines come from them by angle
+    addition (:func:`~bipedlab.dynamics.kernels._shift_trig`): one libm ``sincos`` per link
+    and substep (for the accepted state) instead of four. W holds 5 rows of scratch (2n);
+    W[0] is the stage-1 derivative at x.
     """
     k1, k2, k3, k4, tmp = W[0], W[1], W[2], W[3], W[4]
     m = 2 * n
-    ok = K.state_derivative_trig_into(P, x, s0, c0, tau, k1, D, acc)
+    a = 0.5 * h
+    ok = K._state_derivative(P, x, s0, c0, tau, k1, D, acc, n, k)
     for i in range(m):
-        tmp[i] = x[i] + 0.5 * h * k1[i]
-    ok &= K.state_derivative_into(P, tmp, tau, k2, s, c, D, acc)
+        tmp[i] = x[i] + a * k1[i]
+    K._shift_trig(s0, c0, tmp, k1, a, s, c, n)
+    ok &= K._state_derivative(P, tmp, s, c, tau, k2, D, acc, n, k)
     for i in range(m):
-        tmp[i] = x[i] + 0.5 * h * k2[i]
-    ok &= K.state_derivative_into(P, tmp, tau, k3, s, c, D, acc)
+        tmp[i] = x[i] + a * k2[i]
+    K._shift_trig(s0, c0, tmp, k2, a, s, c, n)
+    ok &= K._state_derivative(P, tmp, s, c, tau, k3, D, acc, n, k)
     for i in range(m):
         tmp[i] = x[i] + h * k3[i]
-    ok &= K.state_derivative_into(P, tmp, tau, k4, s, c, D, acc)
+    K._shift_trig(s0, c0, tmp, k3, h, s, c, n)
+    ok &= K._state_derivative(P, tmp, s, c, tau, k4, D, acc, n, k)
     for i in range(m):
         xout[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     return ok
+
+
+@njit(**_FUSED)
+def rk4_step(P, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
+    """:func:`_rk4` for the model of P (constant sizes for the catalogue's 5-link models)."""
+    k = int(P[3])
+    if n == 5 and k == 4:
+        return _rk4(P, x, tau, h, 5, 4, xout, W, s, c, D, acc, s0, c0)
+    return _rk4(P, x, tau, h, n, k, xout, W, s, c, D, acc, s0, c0)
 
 
 @njit(**_LEAF)
@@ -145,7 +174,12 @@ def dopri_step(P, x, tau, h, n, rtol, atol, xout, W, s, c, D, acc):
 
 @njit(**_LEAF)
 def _step(P, O, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
-    """One substep of the configured method, used both to advance and to locate events."""
+    """One substep of the configured method, to locate events.
+
+    The same arithmetic as the substeps of :func:`advance` (the same :func:`_rk4`, with the
+    same constant sizes), so that the located event is a root of the integrator's own
+    trajectory.
+    """
     if int(O[O_METHOD]) == RK4:
         return rk4_step(P, x, tau, h, n, xout, W, s, c, D, acc, s0, c0)
     ok, _ = dopri_step(P, x, tau, h, n, O[O_RTOL], O[O_ATOL], xout, W, s, c, D, acc)
@@ -155,20 +189,20 @@ def _step(P, O, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
 # -- geometry -----------------------------------------------------------------------------
 
 
-@njit(**_LEAF)
+@njit(**_INLINE)
 def _trig(x, n, s, c):
     for i in range(n):
         s[i] = math.sin(x[i])
         c[i] = math.cos(x[i])
 
 
-@njit(**_LEAF)
+@njit(**_INLINE)
 def _swing_foot(P, x, n, pos, vel, s, c):
     """Swing-foot position and velocity relative to the stance foot; s, c of x given."""
-    K.point_into(P, K._off(n)[4], s, c, x[n:], pos, vel)
+    K._point(P, K._off(n)[4], s, c, x[n:], pos, vel, n)
 
 
-@njit(**_LEAF)
+@njit(**_INLINE)
 def _guard(P, T, X, x, n, pos, vel, s, c):
     """Swing-foot height above the terrain below it; s, c of x given."""
     _swing_foot(P, x, n, pos, vel, s, c)
@@ -311,13 +345,13 @@ def _exchange(Ps, T, RL, O, X, Ev, Im, n, timed, s, c, Da, Xw, pos, vel, buf, dt
 # -- monitors -----------------------------------------------------------------------------
 
 
-@njit(**_LEAF)
+@njit(**_INLINE)
 def _monitor_contact(P, O, X, Ev, x, acc0, n, s, c, R):
     """Ground reaction upward and inside the friction cone (Chevallereau eq. (11)-(13)).
 
     s, c are the sines and cosines of x's angles.
     """
-    K.ground_reaction_into(P, s, c, x[n:], acc0, R)
+    K._ground_reaction(P, s, c, x[n:], acc0, R, n)
     t = X[X_T]
     _episode(X, Ev, X_ACT_LIFT, EV_LIFTOFF, R[1] <= 0.0, t, R[1])
     mu = O[O_MU]
@@ -334,7 +368,7 @@ def _monitor_contact(P, O, X, Ev, x, acc0, n, s, c, R):
             X[X_STATUS] = SLIPPED
 
 
-@njit(**_LEAF)
+@njit(**_INLINE)
 def _monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel):
     """After each accepted substep: arming, penetration, scuffing, falls, stalls (s, c of x)."""
     t = X[X_T]
@@ -391,14 +425,32 @@ def _finite(x):
     return True
 
 
-@njit(**_LEAF)
+@njit(**_FUSED)
 def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
-    """Advance the plant from X[X_T] to t_target with tau held; stop early at an exchange."""
+    """Advance the plant from X[X_T] to t_target with tau held; stop early at an exchange.
+
+    The body, :func:`_advance`, is inlined here twice: with the sizes of the catalogue's
+    5-link models as constants (LLVM then unrolls every loop over the links and keeps the
+    small matrices in registers, the integrator, dynamics and monitors all in one function),
+    and with the sizes read at run time for any other model.
+    """
+    k = int(Ps[0, 3])
+    if n == 5 and k == 4:
+        return _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, 5, 4, ws)
+    return _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws)
+
+
+@njit(**_INLINE)
+def _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws):
+    """:func:`advance` for n links and k inputs."""
     s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1, buf, dtp, imp, vb = ws
     x = X[X_STATE : X_STATE + 2 * n]
     mode = int(O[O_EXCHANGE])
     method = int(O[O_METHOD])
     _trig(x, n, s0, c0)  # invariant: s0, c0 hold sin, cos of x's angles
+    # The guard at x, once known: the previous substep's g1 (same state, stance and foot).
+    g_known = False
+    g_x = 0.0
     while True:
         t = X[X_T]
         if t >= t_target - 1e-13:
@@ -416,7 +468,7 @@ def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
             h = min(O[O_H], h_max)
             if h_max - h < 1e-12:  # do not leave a sliver before the target
                 h = h_max
-            ok = rk4_step(P, x, tau, h, n, xnew, W, s, c, D, acc, s0, c0)
+            ok = _rk4(P, x, tau, h, n, k, xnew, W, s, c, D, acc, s0, c0)
             X[X_NFEV] += 4
         else:
             h = min(X[X_HLAST], h_max)
@@ -450,9 +502,12 @@ def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
             return TERMINATED
         _trig(xnew, n, s1, c1)
         # Touchdown guard: armed, strictly above before, at or below after.
+        g_known_next = False
+        g1 = 0.0
         if mode == EX_TOUCHDOWN and X[X_ARMED] > 0.0:
-            g0 = _guard(P, T, X, x, n, pos, vel, s0, c0)
+            g0 = g_x if g_known else _guard(P, T, X, x, n, pos, vel, s0, c0)
             g1 = _guard(P, T, X, xnew, n, pos, vel, s1, c1)
+            g_known_next = True
             if g0 > 0.0 and g1 <= 0.0:
                 # Illinois false position on tau in (0, h]: the integrator's own trajectory.
                 a, b, ga, gb = 0.0, h, g0, g1
@@ -494,6 +549,9 @@ def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
         for i in range(n):
             s0[i] = s1[i]
             c0[i] = c1[i]
+        g_known = g_known_next
+        if g_known:
+            g_x = g1
         X[X_T] = t + h
         if timed_hit:
             X[X_T] = X[X_TSTEP] + O[O_PERIOD]
@@ -655,7 +713,8 @@ def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_
             _terminate(X, Ev, NONFINITE, EV_NONFINITE, 0.0)
             return DONE
         _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
-        _accelerometer(Ps, X, tau, n, s, c, D, acc)
+        if O[O_ACCEL] > 0.0:  # one more dynamics evaluation: only for controllers that read it
+            _accelerometer(Ps, X, tau, n, s, c, D, acc)
         t_next = (X[X_GRID] + 1.0) * O[O_DT]
         if t_next > O[O_TEND]:
             t_next = O[O_TEND]

@@ -193,7 +193,9 @@ def simulate(
     terrain = Flat() if terrain is None else terrain
     if not isinstance(terrain, AbstractTerrain):
         raise ValueError(f"terrain must be Flat, Stairs or HeightFunction, got {terrain!r}")
-    T = terrain.packed()
+    # A writeable copy: numba types a read-only array (HeightFunction's table) apart, and
+    # would compile the whole loop once more for it.
+    T = np.array(terrain.packed(), dtype=float)
     dt = check.positive("control_period", control_period)
     h = check.positive("substep", substep)
     if h > dt * (1 + 1e-12):
