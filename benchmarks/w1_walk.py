@@ -2,9 +2,9 @@
 10 steps on flat ground, control period 2 ms, RK4 substeps of 0.5 ms.
 
 The gait is bipedlab's posture gait (``bipedlab.gaits.posture_gait``, torso kept vertical,
-step-start errors blended out), which walks within the contact constraints. The peers have no
-impact-map walker to run the same hybrid loop, so `benchmarks/walk.py` compares them on the
-single-support stand-in; this script gives the real W1 figure. Median of repeated runs.
+step-start errors blended out), which walks within the contact constraints. A quick check of
+the bipedlab figure alone (seconds, no MuJoCo or Pinocchio); ``benchmarks/walk.py`` times the
+same walk beside the peers' loops and gives the ratios. Median of repeated runs.
 
     python benchmarks/w1_walk.py [--repeats R]
 """

@@ -2,69 +2,73 @@
 
 Run from the repository root::
 
-    python benchmarks/walk.py              # full run: 4 s simulated per run, 9 repeats
-    python benchmarks/walk.py --quick      # smoke test: 1 s runs, 3 repeats (numbers indicative only)
+    python benchmarks/walk.py              # full run: 15 interleaved repeats
+    python benchmarks/walk.py --quick      # smoke test: 3 repeats (numbers indicative only)
     python benchmarks/walk.py --json results.json
 
 What W1 is
 ----------
-W1 is ``tzafestas-small`` walking under computed-torque control (lambda = 150, so K_D = 2 lambda
-and K_P = lambda^2, Tzafestas eq. (26)), sampled every 2 ms (zero-order hold) and integrated
-by classical RK4 in 0.5 ms substeps. The Tzafestas gait does not exist yet, so until it does
-W1 is this documented **stand-in**: a 4 s single-support tracking loop of the same model with
-the same controller, period and integrator. The stance foot is pinned to the origin, the four
-actuated relative joints (q = R theta, q0 = theta1 the unactuated contact angle) track
-
-    q_d(t) = q(0) + 0.1 sin(2 pi t / 0.8)   (rad, every actuated joint),
-
-and q0's acceleration is chosen so that its generalized torque is zero (Tzafestas eq.
-(60a)-(60b)). There is no ground contact, no support exchange and no fall detection: the
-robot tips over (and keeps rotating about) its point foot during the 4 s, identically in the
-three engines, since none of them models a ground collision. The reference is a quintic
-Hermite ``PiecewisePolynomial`` with 10 ms knots sampled exactly from the sinusoid (it
-reproduces it to ~1e-12); the same table drives all three loops.
+W1 is ``tzafestas-small`` walking 10 steps on flat ground under computed-torque control
+(lambda = 150, so K_D = 2 lambda and K_P = lambda^2, Tzafestas eq. (26)), sampled every 2 ms
+(zero-order hold) and integrated by classical RK4 in 0.5 ms substeps. The gait is the single
+function :func:`gait` (today bipedlab's posture gait: the torso kept vertical, Tzafestas eq.
+(59), and each step's initial errors faded out over 0.15 s; swap in another gait there).
 
 How each loop is built
 ----------------------
-1. **bipedlab**: ``simulate(model, ComputedTorque(model, ref, bandwidth=150), exchange=None,
-   control_period=0.002, substep=0.0005, contact="record", ...)``: the whole loop (control
-   law, RK4, logging, contact monitors) runs in compiled code. The timed call is the public
-   ``simulate`` (input validation and building the ``Result`` included).
-2. **MuJoCo**: an MJCF written here from ``model.links(0)``: the robot in the x-z plane (z
-   up, gravity -z), hinges about +y, a hinge fixing the stance foot to the world at the
-   origin, bodies stance shank -> stance thigh -> {torso, swing thigh -> swing shank}, each
-   with its mass, COM and diaginertia (I, I, I), geoms that never collide, no damping or
-   armature, ``integrator="RK4"``, ``timestep=0.0005``. The stance links and the torso point
-   along the body's +z, the swing links along its -z; the body angles are phi = +theta
-   (stance links, torso) and phi = -theta (swing links), and qpos = T theta with T the
-   constant parent-relative difference of the phi (the hinge sign is probed numerically, and
-   the joint and COM positions, mass matrix and bias are checked against bipedlab). The
-   controller is numpy code run every 2 ms from Python: ``mj_forward`` (cheaper from Python
-   than ``mj_fwdPosition`` + ``mj_fwdVelocity``), then ``mj_fullM`` and ``qfrc_bias`` at
-   the current state (the controller's model is the plant, as in bipedlab), the
-   computed-torque law written directly in MuJoCo coordinates (below), and the generalized
-   force ``qfrc_applied = T^-T E tau`` held while one ``mj_step(m, d, 4)`` call takes the
-   four RK4 substeps (MuJoCo's RK4 holds qfrc_applied over a step, so this is the same ODE).
-3. **Pinocchio**: a revolute-Z chain in the XY plane (gravity -y), each body's +y along its
-   link, joint angles q_pin = T theta + q_off (the construction of ``tests/oracle.py``,
-   written again here). Plant: classical RK4 at 0.5 ms written in numpy around ``pin.aba``;
-   controller every 2 ms with ``pin.crba`` and ``pin.nonLinearEffects``, the same law.
+1. **bipedlab**: the real W1, ``simulate(model, ComputedTorque(...), steps=10, mu=0.66,
+   contact="stop")``: single support, the touchdown guard and its location, the impact map,
+   the exchange of legs, the friction-cone, lift-off, penetration and fall monitors at every
+   substep, the log, all in compiled code. The timed call is the public ``simulate`` (input
+   validation and building the ``Result`` included).
+2. **MuJoCo** and 3. **Pinocchio** have no impact-map walker, so they run the part of W1 that
+   they can run fairly: the **same closed loop in single support** (same reference, same
+   computed-torque law with the same outputs and blend, in numpy; same 2 ms sampling and four
+   0.5 ms RK4 substeps per sample) for the same simulated time as the bipedlab walk (rounded
+   up to whole samples), with the stance foot pinned. No ground, no impact, no monitors: they
+   do strictly less work per simulated second than bipedlab. Their step-0 reference is held
+   at its end value once the step is over (the robot keeps tracking the final posture, and
+   tips about its pinned foot). Until bipedlab's first touchdown the three loops integrate
+   the same ODE, which is checked (below).
 
-The computed-torque law of the two Python loops is written directly in the engine's own
-coordinates x = T theta + x0 (bipedlab's ``_laws.computed_torque``, only rewritten, in
-numpy; M and b are the engine's mass matrix and bias in x): q = R T^-1 (x - x0); u_j = ddq_dj
-- 2 lambda (dq_j - dq_dj) - lambda^2 (q_j - q_dj) for j = 1..4; with W = T R^-1 (so x_ddot =
-W q_ddot), q_ddot = (qdd0, u) with qdd0 = -W0^T (M W_r u + b) / (W0^T M W0) (that is S0^T
-T_theta = 0, eq. (60a)); f = M W q_ddot + b; tau = W_r^T f (= S_r^T T_theta); the plant
-receives T^-T E tau. Both loops evaluate the reference with bipedlab's compiled evaluator on
-the pre-packed table (``reference_eval``), which returns exactly what ``ref(t)`` returns
-(checked) without repacking the whole table at every call as ``ref(t)`` does (~13 us a call).
+   * MuJoCo: an MJCF written here from ``model.links(0)``: the robot in the x-z plane (z
+     up, gravity -z), hinges about +y, a hinge fixing the stance foot to the world at the
+     origin, bodies stance shank -> stance thigh -> {torso, swing thigh -> swing shank}, each
+     with its mass, COM and diaginertia (I, I, I), geoms that never collide, no damping or
+     armature, ``integrator="RK4"``, ``timestep=0.0005``. The stance links and the torso point
+     along the body's +z, the swing links along its -z; the body angles are phi = +theta
+     (stance links, torso) and phi = -theta (swing links), and qpos = T theta with T the
+     constant parent-relative difference of the phi (the hinge sign is probed numerically, and
+     the joint and COM positions, mass matrix and bias are checked against bipedlab). The
+     controller is numpy code run every 2 ms from Python: ``mj_forward`` (cheaper from Python
+     than ``mj_fwdPosition`` + ``mj_fwdVelocity``), then ``mj_fullM`` and ``qfrc_bias`` at
+     the current state (the controller's model is the plant, as in bipedlab), the
+     computed-torque law written directly in MuJoCo coordinates (below), and the generalized
+     force ``qfrc_applied = T^-T E tau`` held while one ``mj_step(m, d, 4)`` call takes the
+     four RK4 substeps (MuJoCo's RK4 holds qfrc_applied over a step, so this is the same ODE).
+   * Pinocchio: a revolute-Z chain in the XY plane (gravity -y), each body's +y along its
+     link, joint angles q_pin = T theta + q_off (the construction of ``tests/oracle.py``).
+     Plant: classical RK4 at 0.5 ms written in numpy around ``pin.aba``; controller every
+     2 ms with ``pin.crba`` and ``pin.nonLinearEffects``, the same law.
+
+The computed-torque law of the two Python loops is bipedlab's ``_laws.computed_torque``
+rewritten in numpy in the engine's own coordinates x = T theta + x0 (M and b are the engine's
+mass matrix and bias in x). The outputs are z = R_out theta = A x + c (R_out from
+``torso_vertical_outputs``); their errors e = z_r - z_d, de for the tracked rows r, with the
+step's first errors e0, de0 faded out by the quintic blend (h0, h1 of the compiled law);
+u = ddz_d - K_D de - K_P e; with W_z = T R_out^-1 (x_ddot = W_z z_ddot) and W_q = T R^-1 (the
+joint coordinates), z_ddot = (zdd0, u) with zdd0 chosen so that w0^T f = 0, w0 = W_q[:, 0]
+(S0^T T_theta = 0, eq. (60a)); f = M W_z z_ddot + b; tau = W_q[:, 1:]^T f (= S_r^T T_theta);
+the plant receives T^-T E tau. Both loops evaluate the reference with bipedlab's compiled
+evaluator on the pre-packed table (``reference_eval``), which returns exactly what the
+reference returns (checked).
 
 Before anything is timed: MuJoCo's and Pinocchio's joint and COM positions (1e-12 m), mass
 matrices and biases (1e-9 relative) are compared with bipedlab's at 20 random states
-(asserted); the three closed loops are run once and their theta compared on [0, 0.5] s
-(asserted to 1e-7 rad; tau at 0.5 s and theta at the end are printed); every timed run is
-checked to reproduce the checked trajectory bit for bit.
+(asserted); the bipedlab walk must complete its 10 steps with every impact admissible; the
+three closed loops are run once and their theta and tau compared at every sample before
+bipedlab's first touchdown (asserted to 1e-7 rad); every timed run is checked to reproduce
+the checked trajectory bit for bit.
 
 How to read the output
 ----------------------
@@ -72,20 +76,20 @@ Every run is timed with ``time.perf_counter`` around one whole closed-loop run (
 collector off, one thread: the thread variables of numba, OpenMP, OpenBLAS and MKL are set
 to 1 before anything is imported), after warm-up (bipedlab's JIT compile or cache load, then
 the equivalence runs of all three). Rounds are interleaved (each round times every row once)
-so that a slow phase of a shared machine hits all rows alike.
-``median`` is the median wall time per run over the repeats (min and max beside it; a ``!``
-marks a spread (max - min) / median above 20 %). ``real time`` is simulated seconds per wall
-second. ``bipedlab speed-up`` is t_loop / t_bipedlab: how many times faster bipedlab runs the
-same closed loop. Targets: bipedlab >= 1000x real time, >= 30x the MuJoCo loop, >= 60x the
-Pinocchio loop. The "plant only" rows are information, not targets: the peers' loops with
-the controller replaced by replaying the torques the closed loop computed (the same
-trajectory), i.e. what their physics alone costs from Python. The line under the table gives
-bipedlab's fixed cost per ``simulate`` call (a one-sample run) and its cost per right-hand-side
-evaluation (4 per RK4 substep, 8000 per simulated second) once that is subtracted. The
-equivalence block prints max |delta| between the three trajectories (integrators and laws
-are the same, so only rounding separates them); the end-of-run column shows how far the
-tumbling robot has amplified that rounding. The tracking error printed for bipedlab is
-dominated by the start, where the robot is at rest but dq_d(0) = 0.1 * 2 pi / 0.8 rad/s.
+so that a slow phase of a shared machine hits all rows alike. ``median`` is the median wall
+time per run over the repeats (min and max beside it; a ``!`` marks a spread (max - min) /
+median above 20 %). ``real time`` is simulated seconds per wall second (each loop's own
+simulated time: the walk's, and the peers' rounded up to whole 2 ms samples). ``bipedlab
+speed-up`` is the ratio of the real-time factors, bipedlab's over the loop's: how many times
+more simulated time per wall second. Targets: bipedlab >= 1000x real time, >= 30x the MuJoCo
+loop, >= 60x the Pinocchio loop. The "plant only" rows are information, not targets: the
+peers' loops with the controller replaced by replaying the torques the closed loop computed
+(the same trajectory), i.e. what their physics alone costs from Python. The line under the
+table gives bipedlab's fixed cost per ``simulate`` call (a one-sample run) and its cost per
+right-hand-side evaluation (4 per RK4 substep, 8000 per simulated second, plus the event
+location's) once that is subtracted. The equivalence block prints max |delta| between the
+three trajectories before bipedlab's first touchdown (integrators and laws are the same, so
+only rounding separates them).
 """
 
 from __future__ import annotations
@@ -112,9 +116,10 @@ import numpy as np
 import pinocchio as pin
 
 from _common import cpu_name, pinocchio_chain
-from bipedlab import models, simulate
+from bipedlab import Flat, models, simulate
 from bipedlab.control import ComputedTorque
-from bipedlab.gaits import PiecewisePolynomial
+from bipedlab.control.computed_torque import torso_vertical_outputs
+from bipedlab.gaits import PiecewisePolynomial, posture_gait
 from bipedlab.gaits.reference import StepReference, reference_eval
 
 MODEL = "tzafestas-small"
@@ -123,12 +128,10 @@ KP, KD = LAMBDA**2, 2.0 * LAMBDA
 DT = 0.002  # control period, s
 H = 0.0005  # RK4 substep, s
 SUB = round(DT / H)  # substeps per control period
-AMPLITUDE = 0.1  # rad
-PERIOD = 0.8  # s
-KNOT = 0.01  # reference knot spacing, s
-THETA0 = np.array([0.05, 0.05, 0.0, 0.3, -0.2])  # Tzafestas absolute angles theta1..theta5
-T_CHECK = 0.5  # s, where the trajectories are compared
-CHECK_TOL = 1e-7  # rad, on theta at T_CHECK
+STEPS = 10
+MU = 0.66  # friction coefficient of bipedlab's contact monitors (Chevallereau §VI)
+THETA_MODEL_CHECK = np.array([0.05, 0.05, 0.0, 0.3, -0.2])  # centre of the random model checks
+CHECK_TOL = 1e-7  # rad, on theta before the first touchdown
 MODEL_TOL = 1e-9  # relative, on D and h + G
 TARGET_RTF = 1000.0
 TARGET_VS_MUJOCO = 30.0
@@ -157,34 +160,29 @@ def rel_err(a, b) -> float:
     return float(np.max(np.abs(a - b)) / max(1e-300, np.max(np.abs(b))))
 
 
-# -- the reference -----------------------------------------------------------------------
+# -- the gait ----------------------------------------------------------------------------
 
 
-def make_reference(model, duration):
-    """The quintic Hermite table of q_d(t) = q(0) + A sin(2 pi t / P), knots every 10 ms."""
-    q0 = model._engine.to_relative(THETA0)
-    w = 2.0 * np.pi / PERIOD
-    knots = np.linspace(0.0, duration, round(duration / KNOT) + 1)
-    ones = np.ones(model.n_inputs)
-    values = q0[1:] + AMPLITUDE * np.sin(w * knots)[:, None] * ones
-    rates = AMPLITUDE * w * np.cos(w * knots)[:, None] * ones
-    accelerations = -AMPLITUDE * w * w * np.sin(w * knots)[:, None] * ones
-    ref = PiecewisePolynomial.hermite(knots, values, rates, accelerations)
-    tt = np.linspace(0.0, duration, 997)
-    exact = q0[1:] + AMPLITUDE * np.sin(w * tt)[:, None] * ones
-    fit = float(np.max(np.abs(np.array([ref(t)[0] for t in tt]) - exact)))
-    require(fit < 1e-9, f"the Hermite table misses the sinusoid by {fit:.3g} rad")
-    return ref, fit
+def gait(model):
+    """W1's gait: (reference, theta0, dtheta0, ComputedTorque keywords). Swap gaits here.
+
+    Today bipedlab's posture gait (``bipedlab.gaits.posture_gait``) with the torso kept
+    vertical (Tzafestas eq. (59)) and each step's first errors blended out over 0.15 s.
+    """
+    g = posture_gait()
+    return g.reference, g.theta0, g.dtheta0, dict(outputs=torso_vertical_outputs(model), blend=0.15)
 
 
 class PackedReference:
-    """``ref(t)`` without repacking: bipedlab's compiled evaluator on the packed table."""
+    """The reference of step 0 by bipedlab's compiled evaluator on the packed table."""
 
     def __init__(self, ref):
-        self.rp = StepReference((ref,)).packed()
-        self.out = np.empty((3, ref.n_joints))
-        for t in (0.0, 0.1234, T_CHECK, 0.7777):
-            require(np.array_equal(np.array(ref(t)), self(t)), "packed reference differs from ref(t)")
+        table = StepReference((ref,)) if isinstance(ref, PiecewisePolynomial) else ref
+        self.rp = table.packed()
+        self.out = np.empty((3, table.n_joints))
+        if isinstance(ref, PiecewisePolynomial):
+            for t in (0.0, 0.0123, 0.1234, 0.2, 0.29):
+                require(np.array_equal(np.array(ref(t)), self(t)), "packed reference differs from ref(t)")
 
     def __call__(self, t):
         o = self.out
@@ -196,38 +194,63 @@ class PackedReference:
 
 
 class NumpyComputedTorque:
-    """Tzafestas eq. (22)-(26), (60a)-(60b) for an engine whose coordinates are x = T theta + x0.
+    """Tzafestas eq. (22)-(26), (59), (60a)-(60b) for an engine with coordinates x = T theta + x0.
 
-    M, b are the engine's mass matrix and bias (Coriolis + gravity) in x. With q = R theta =
-    A x + c and W = T R^-1 (x_ddot = W q_ddot): the tracked joints' u = ddq_d - K_D (dq - dq_d)
-    - K_P (q - q_d) = K_P q_d + K_D dq_d + ddq_d - K_P (A_r x + c_r) - K_D A_r x_dot; the
-    generalized force is f = M W q_ddot + b = P q_ddot + b (P = M W), and q_ddot_0 makes
-    w0^T f = S0^T T_theta = 0 (eq. (60a)); tau = W_r^T f = S_r^T T_theta. The returned tau are
-    bipedlab's joint torques; the engine gets the generalized force ``F @ tau`` (F = T^-T E).
+    bipedlab's compiled law (``_laws.computed_torque``) rewritten in numpy. M, b are the
+    engine's mass matrix and bias (Coriolis + gravity) in x. The outputs z = R_out theta =
+    A x + c; the tracked ones are rows 1.. (the actuated joints' rows). u = ddz_d - K_D de -
+    K_P e with e, de the errors less the blend correction (the step's first errors e0, de0
+    times the quintic h0, h1 over ``blend`` seconds); with W_z = T R_out^-1 (x_ddot = W_z
+    z_ddot), f = M W_z z_ddot + b = P z_ddot + b, and z_ddot_0 makes w0^T f = S0^T T_theta = 0
+    (eq. (60a)), w0 = (T R^-1)[:, 0]; tau = (T R^-1)[:, 1:]^T f = S_r^T T_theta. The returned
+    tau are bipedlab's joint torques; the engine gets the generalized force ``F @ tau``
+    (F = T^-T E). Call :meth:`start_step` at the step's first sample.
     """
 
-    def __init__(self, model, T, x0):
+    def __init__(self, model, T, x0, R_out, blend):
         R = model._engine.layouts[0].R
-        S = np.linalg.inv(R)
         Tinv = np.linalg.inv(T)
-        A = R @ Tinv  # q = A x + c
+        A = R_out @ Tinv  # z = A x + c
         c = -A @ x0
-        self.A, self.c = A, c
-        self.g = np.array([KP, KD, 1.0])  # g @ [q_d, dq_d, ddq_d]
-        self.Gx = np.ascontiguousarray(KP * A[1:])
-        self.Gv = np.ascontiguousarray(KD * A[1:])
-        self.u0 = -KP * c[1:]
-        self.W = np.ascontiguousarray(T @ S)  # x_ddot = W q_ddot
-        self.w0 = np.ascontiguousarray(self.W[:, 0])
-        self.WrT = np.ascontiguousarray(self.W[:, 1:].T)
+        self.Ar, self.cr = np.ascontiguousarray(A[1:]), c[1:]
+        Wq = T @ np.linalg.inv(R)
+        self.Wz = np.ascontiguousarray(T @ np.linalg.inv(R_out))
+        self.w0 = np.ascontiguousarray(Wq[:, 0])
+        self.WrT = np.ascontiguousarray(Wq[:, 1:].T)
         self.F = np.ascontiguousarray(Tinv.T @ model.input_matrix)
+        self.tb = float(blend)
         self.qdd = np.empty(R.shape[0])
+        self.e0 = self.de0 = None
 
-    def __call__(self, M, b, x, xd, ref):
-        """tau at state (x, x_dot) for ``ref`` = [q_d, dq_d, ddq_d] (shape (3, n_inputs))."""
-        u = self.g @ ref + self.u0 - self.Gx @ x - self.Gv @ xd
-        P = M @ self.W
-        r = self.w0 @ P  # r[0] = w0^T M w0 > 0
+    def start_step(self):
+        """The next call captures the errors to blend out (the step's first sample)."""
+        self.e0 = self.de0 = None
+
+    def __call__(self, M, b, x, xd, ref, t_step):
+        """tau at state (x, x_dot), ``ref`` = [z_d, dz_d, ddz_d] (shape (3, n_inputs))."""
+        e = self.Ar @ x + self.cr - ref[0]
+        de = self.Ar @ xd - ref[1]
+        dd = ref[2]
+        if self.tb > 0.0:
+            if self.e0 is None:
+                self.e0, self.de0 = e.copy(), de.copy()
+            if t_step < self.tb:
+                tb = self.tb
+                s = t_step / tb
+                s2 = s * s
+                s3 = s2 * s
+                h0 = 1.0 - 10.0 * s3 + 15.0 * s3 * s - 6.0 * s3 * s2
+                h0d = (-30.0 * s2 + 60.0 * s3 - 30.0 * s3 * s) / tb
+                h0dd = (-60.0 * s + 180.0 * s2 - 120.0 * s3) / (tb * tb)
+                h1 = tb * (s - 6.0 * s3 + 8.0 * s3 * s - 3.0 * s3 * s2)
+                h1d = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s3 * s
+                h1dd = (-36.0 * s + 96.0 * s2 - 60.0 * s3) / tb
+                e = e - (self.e0 * h0 + self.de0 * h1)
+                de = de - (self.e0 * h0d + self.de0 * h1d)
+                dd = dd + (self.e0 * h0dd + self.de0 * h1dd)
+        u = dd - KD * de - KP * e
+        P = M @ self.Wz
+        r = self.w0 @ P  # r[0] = w0^T M W_z[:, 0] != 0
         qdd = self.qdd
         qdd[0] = -(r[1:] @ u + self.w0 @ b) / r[0]
         qdd[1:] = u
@@ -256,7 +279,7 @@ def relative_map(parent, slope, offset):
 def random_states(model, count, seed=0):
     rng = np.random.default_rng(seed)
     n = model.n_links
-    return THETA0 + rng.uniform(-1.0, 1.0, (count, n)), rng.normal(0.0, 2.0, (count, n))
+    return THETA_MODEL_CHECK + rng.uniform(-1.0, 1.0, (count, n)), rng.normal(0.0, 2.0, (count, n))
 
 
 def check_points(model, theta, joints, coms, who):
@@ -322,7 +345,7 @@ def mjcf(model) -> str:
 class MujocoBiped:
     """The MJCF model, its coordinate map qpos = T theta, checks and the closed loop."""
 
-    def __init__(self, model):
+    def __init__(self, model, R_out, blend):
         self.bip = model
         n, torso = model.n_links, len(model.legs[0])
         self.xml = mjcf(model)
@@ -342,7 +365,7 @@ class MujocoBiped:
         slope = np.where(np.arange(n) <= torso, 1.0, -1.0) * self.hinge_sign
         self.T, self.x0 = relative_map(parent_map(model), slope, np.zeros(n))
         self.Tinv = np.linalg.inv(self.T)
-        self.law = NumpyComputedTorque(model, self.T, self.x0)
+        self.law = NumpyComputedTorque(model, self.T, self.x0, R_out, blend)
         self.M = np.zeros((n, n))
 
     def theta(self, qpos):
@@ -370,37 +393,38 @@ class MujocoBiped:
             errs["bias"] = max(errs["bias"], e_b)
         return errs
 
-    def run(self, duration, ref):
+    def run(self, n_samples, ref, theta0, dtheta0):
         """The closed loop; (theta at every sample, tau of every sample)."""
         m, d, M, law = self.m, self.d, self.M, self.law
         F = law.F
-        n_samples = round(duration / DT)
         X = np.empty((n_samples + 1, m.nq))
         TAU = np.empty((n_samples, law.WrT.shape[0]))
         mujoco.mj_resetData(m, d)
-        d.qpos[:] = self.T @ THETA0 + self.x0
-        d.qvel[:] = 0.0
+        d.qpos[:] = self.T @ theta0 + self.x0
+        d.qvel[:] = self.T @ dtheta0
+        law.start_step()
         forward, full_m, step = mujoco.mj_forward, mujoco.mj_fullM, mujoco.mj_step
         qpos, qvel, bias, applied = d.qpos, d.qvel, d.qfrc_bias, d.qfrc_applied
         for k in range(n_samples):
             X[k] = qpos
             forward(m, d)  # M and bias at the sampled state
             full_m(m, d, M)
-            tau = law(M, bias, qpos, qvel, ref(k * DT))
+            t = k * DT
+            tau = law(M, bias, qpos, qvel, ref(t), t)
             TAU[k] = tau
             applied[:] = F @ tau
             step(m, d, SUB)  # four RK4 substeps with qfrc_applied held
         X[n_samples] = qpos
         return self.theta(X), TAU
 
-    def run_plant(self, duration, taus):
+    def run_plant(self, taus, theta0, dtheta0):
         """The plant alone: the torques ``taus`` (one row per sample) replayed, no controller."""
         m, d, F = self.m, self.d, self.law.F
-        n_samples = round(duration / DT)
+        n_samples = taus.shape[0]
         X = np.empty((n_samples + 1, m.nq))
         mujoco.mj_resetData(m, d)
-        d.qpos[:] = self.T @ THETA0 + self.x0
-        d.qvel[:] = 0.0
+        d.qpos[:] = self.T @ theta0 + self.x0
+        d.qvel[:] = self.T @ dtheta0
         step, qpos, applied = mujoco.mj_step, d.qpos, d.qfrc_applied
         for k in range(n_samples):
             X[k] = qpos
@@ -416,13 +440,13 @@ class MujocoBiped:
 class PinocchioBiped:
     """Revolute-Z chain in the XY plane (gravity -y), q_pin = T theta + x0 (see tests/oracle.py)."""
 
-    def __init__(self, model):
+    def __init__(self, model, R_out, blend):
         self.bip = model
         pm, ids, T, x0 = pinocchio_chain(model)
         self.pm, self.pd, self.ids = pm, pm.createData(), ids
         self.T, self.x0 = T, x0
         self.Tinv = np.linalg.inv(self.T)
-        self.law = NumpyComputedTorque(model, self.T, self.x0)
+        self.law = NumpyComputedTorque(model, self.T, self.x0, R_out, blend)
 
     def theta(self, q):
         return (np.asarray(q) - self.x0) @ self.Tinv.T
@@ -465,33 +489,34 @@ class PinocchioBiped:
             v = v + h6 * (a1 + 2.0 * (a2 + a3) + a4)
         return q, v
 
-    def run(self, duration, ref):
+    def run(self, n_samples, ref, theta0, dtheta0):
         """The closed loop; (theta at every sample, tau of every sample)."""
         pm, pd, law, substeps = self.pm, self.pd, self.law, self.substeps
         F = law.F
         crba, nle = pin.crba, pin.nonLinearEffects
-        n_samples = round(duration / DT)
         X = np.empty((n_samples + 1, pm.nq))
         TAU = np.empty((n_samples, law.WrT.shape[0]))
-        q = self.T @ THETA0 + self.x0
-        v = np.zeros(pm.nv)
+        q = self.T @ theta0 + self.x0
+        v = self.T @ dtheta0
+        law.start_step()
         for k in range(n_samples):
             X[k] = q
             M = crba(pm, pd, q)
             b = nle(pm, pd, q, v)
-            tau = law(M, b, q, v, ref(k * DT))
+            t = k * DT
+            tau = law(M, b, q, v, ref(t), t)
             TAU[k] = tau
             q, v = substeps(q, v, F @ tau)
         X[n_samples] = q
         return self.theta(X), TAU
 
-    def run_plant(self, duration, taus):
+    def run_plant(self, taus, theta0, dtheta0):
         """The plant alone: the torques ``taus`` (one row per sample) replayed, no controller."""
         F, substeps = self.law.F, self.substeps
-        n_samples = round(duration / DT)
+        n_samples = taus.shape[0]
         X = np.empty((n_samples + 1, self.pm.nq))
-        q = self.T @ THETA0 + self.x0
-        v = np.zeros(self.pm.nv)
+        q = self.T @ theta0 + self.x0
+        v = self.T @ dtheta0
         for k in range(n_samples):
             X[k] = q
             q, v = substeps(q, v, F @ taus[k])
@@ -502,36 +527,32 @@ class PinocchioBiped:
 # -- bipedlab --------------------------------------------------------------------------------
 
 
-def run_bipedlab(model, controller, duration):
+def run_bipedlab(model, controller, theta0, dtheta0, duration=None):
+    """W1 itself (10 steps); with ``duration``, a run cut short there (the fixed cost)."""
     r = simulate(
-        model, controller, initial=(THETA0, np.zeros(model.n_links)), duration=duration, exchange=None,
-        control_period=DT, substep=H, contact="record", fall_torso_angle=1e9, fall_hip_height=-1e9,
+        model, controller, initial=(theta0, dtheta0), steps=STEPS, duration=duration, terrain=Flat(),
+        control_period=DT, substep=H, method="rk4", mu=MU, contact="stop",
     )  # fmt: skip
-    require(r.status.name == "COMPLETED_DURATION", f"bipedlab run ended {r.status.name}")
+    want = "COMPLETED_STEPS" if duration is None else "COMPLETED_DURATION"
+    require(r.status.name == want, f"bipedlab run ended {r.status.name}: {r.message}")
     return r
 
 
 # -- the benchmark ---------------------------------------------------------------------------
 
 
-def sample_at(t_grid, t):
-    k = int(np.argmin(np.abs(t_grid - t)))
-    require(abs(t_grid[k] - t) < 1e-9, f"no sample at t = {t}")
-    return k
-
-
 def diagnose(traj, equivalence, k_check) -> str:
-    """'' when the three trajectories agree on [0, T_CHECK]; else what disagrees, and where."""
+    """'' when the three trajectories agree on samples 0..k_check; else what disagrees, and where."""
     bad = [key for key, e in equivalence.items() if e["theta_to_check"] >= CHECK_TOL]
     if not bad:
         return ""
-    lines = [f"the closed loops disagree before t = {T_CHECK:g} s:"]
+    lines = [f"the closed loops disagree before the first touchdown (samples 0..{k_check}):"]
     for key in bad:
         a, b = key.split("-")
         (tha, taua), (thb, taub) = traj[a], traj[b]
         dth = np.max(np.abs(tha[: k_check + 1] - thb[: k_check + 1]), axis=1)
         dtau = np.max(np.abs(taua[: k_check + 1] - taub[: k_check + 1]), axis=1)
-        k_tau = int(np.argmax(dtau > 1e-6 * max(1.0, np.max(np.abs(taub)))))
+        k_tau = int(np.argmax(dtau > 1e-6 * max(1.0, np.max(np.abs(taub[: k_check + 1])))))
         lines.append(
             f"  {key}: max |delta theta| {dth.max():.3g} rad; torques first differ at sample {k_tau} "
             f"(t = {k_tau * DT:g} s): {a} {np.round(taua[k_tau], 6).tolist()}, "
@@ -548,66 +569,68 @@ def diagnose(traj, equivalence, k_check) -> str:
 
 
 def run(quick: bool, repeats: int | None = None) -> dict:
-    duration = 1.0 if quick else 4.0
-    repeats = repeats or (3 if quick else 9)
+    repeats = repeats or (3 if quick else 15)
     model = models.get(MODEL)
-    ref, fit = make_reference(model, duration)
+    ref, theta0, dtheta0, ct_kw = gait(model)
     packed = PackedReference(ref)
-    ct = ComputedTorque(model, ref, bandwidth=LAMBDA)
-    mjb = MujocoBiped(model)
-    pnb = PinocchioBiped(model)
+    ct = ComputedTorque(model, ref, bandwidth=LAMBDA, **ct_kw)
+    R_out = ct_kw.get("outputs")
+    R_out = model._engine.layouts[0].R if R_out is None else np.asarray(R_out, dtype=float)
+    blend = ct_kw.get("blend", 0.0)
+    mjb = MujocoBiped(model, R_out, blend)
+    pnb = PinocchioBiped(model, R_out, blend)
 
     # Model checks at random states.
     states = random_states(model, 20)
     model_errs = {"mujoco": mjb.check(states), "pinocchio": pnb.check(states)}
 
-    # Warm-up (JIT compile or cache load) and the equivalence check.
+    # Warm-up (JIT compile or cache load), the walk, and the equivalence check.
     t0 = time.perf_counter()
-    run_bipedlab(model, ct, 0.01)
+    run_bipedlab(model, ct, theta0, dtheta0, 0.01)
     jit_s = time.perf_counter() - t0
-    r = run_bipedlab(model, ct, duration)
-    n_samples = round(duration / DT)
-    require(r.theta.shape[0] == n_samples + 1, f"bipedlab logged {r.theta.shape[0]} samples")
-    traj = {"bipedlab": (r.theta, r.tau[:n_samples])}
-    traj["mujoco"] = mjb.run(duration, packed)
-    traj["pinocchio"] = pnb.run(duration, packed)
-    t_grid = np.arange(n_samples + 1) * DT
-    require(np.allclose(r.t, t_grid, rtol=0.0, atol=1e-9), "bipedlab's sample times are not k * 2 ms")
-    k_check = sample_at(t_grid, T_CHECK)
+    r = run_bipedlab(model, ct, theta0, dtheta0)
+    require(r.n_steps == STEPS and r.all_impacts_admissible(), "the W1 walk is not 10 admissible steps")
+    sim_walk = float(r.t[-1])
+    n_samples = int(np.ceil(sim_walk / DT - 1e-9))  # the peers: the same simulated time, whole samples
+    sim_peers = n_samples * DT
+    t_first = r.impacts[0].time
+    k_check = int(np.count_nonzero(r.t < t_first - 1e-12)) - 1  # last sample before the first touchdown
+    t_grid = np.arange(k_check + 1) * DT
+    on_grid = np.allclose(r.t[: k_check + 1], t_grid, rtol=0.0, atol=1e-9)
+    require(on_grid, "bipedlab's samples are not k * 2 ms")
+    traj = {"bipedlab": (r.theta[: k_check + 1], r.tau[: k_check + 1])}
+    traj["mujoco"] = mjb.run(n_samples, packed, theta0, dtheta0)
+    traj["pinocchio"] = pnb.run(n_samples, packed, theta0, dtheta0)
     pairs = [("bipedlab", "mujoco"), ("bipedlab", "pinocchio"), ("mujoco", "pinocchio")]
     equivalence = {}
     for a, b in pairs:
         (tha, taua), (thb, taub) = traj[a], traj[b]
         equivalence[f"{a}-{b}"] = dict(
-            theta_at_check=float(np.max(np.abs(tha[k_check] - thb[k_check]))),
             theta_to_check=float(np.max(np.abs(tha[: k_check + 1] - thb[: k_check + 1]))),
-            tau_at_check=float(np.max(np.abs(taua[k_check] - taub[k_check]))),
-            theta_at_end=float(np.max(np.abs(tha[-1] - thb[-1]))),
+            tau_to_check=float(np.max(np.abs(taua[: k_check + 1] - taub[: k_check + 1]))),
         )
-    tracking = float(np.max(np.abs(r.error)))
-    tracking_check = float(np.max(np.abs(r.error[: k_check + 1])))
     require(not (bad := diagnose(traj, equivalence, k_check)), bad)
 
     # Timing: interleaved rounds, GC off, each run checked to reproduce the checked run.
     # The plants alone, replaying the closed loops' torques (information: what the peers'
     # physics costs without a Python controller).
     plant = {
-        "mujoco_plant": mjb.run_plant(duration, traj["mujoco"][1]),
-        "pinocchio_plant": pnb.run_plant(duration, traj["pinocchio"][1]),
+        "mujoco_plant": mjb.run_plant(traj["mujoco"][1], theta0, dtheta0),
+        "pinocchio_plant": pnb.run_plant(traj["pinocchio"][1], theta0, dtheta0),
     }
     for key, th in plant.items():
         err = float(np.max(np.abs(th - traj[key.split("_")[0]][0])))
         require(err < 1e-9, f"{key}: the replay misses the closed-loop trajectory by {err:.3g} rad")
 
     runners = {
-        "bipedlab": lambda: run_bipedlab(model, ct, duration).theta,
-        "mujoco": lambda: mjb.run(duration, packed)[0],
-        "pinocchio": lambda: pnb.run(duration, packed)[0],
-        "mujoco_plant": lambda: mjb.run_plant(duration, traj["mujoco"][1]),
-        "pinocchio_plant": lambda: pnb.run_plant(duration, traj["pinocchio"][1]),
-        "bipedlab_fixed": lambda: run_bipedlab(model, ct, DT).theta,  # one sample: the fixed cost
+        "bipedlab": lambda: run_bipedlab(model, ct, theta0, dtheta0).theta,
+        "mujoco": lambda: mjb.run(n_samples, packed, theta0, dtheta0)[0],
+        "pinocchio": lambda: pnb.run(n_samples, packed, theta0, dtheta0)[0],
+        "mujoco_plant": lambda: mjb.run_plant(traj["mujoco"][1], theta0, dtheta0),
+        "pinocchio_plant": lambda: pnb.run_plant(traj["pinocchio"][1], theta0, dtheta0),
+        "bipedlab_fixed": lambda: run_bipedlab(model, ct, theta0, dtheta0, DT).theta,  # one sample
     }
-    expected = {k: traj[k][0] for k in ENGINES} | plant
+    expected = {"bipedlab": r.theta, "mujoco": traj["mujoco"][0], "pinocchio": traj["pinocchio"][0]} | plant
     samples = {k: [] for k in runners}
     gc_was = gc.isenabled()
     gc.disable()
@@ -625,8 +648,9 @@ def run(quick: bool, repeats: int | None = None) -> dict:
 
     med = {k: statistics.median(v) for k, v in samples.items()}
     timed = ENGINES + PLANTS
-    rtf = {k: duration / med[k] for k in timed}
-    speedup = {k: med[k] / med["bipedlab"] for k in timed}
+    simulated = {k: sim_walk if k == "bipedlab" else sim_peers for k in timed}
+    rtf = {k: simulated[k] / med[k] for k in timed}
+    speedup = {k: rtf["bipedlab"] / rtf[k] for k in timed}
     vs_mj, vs_pin = speedup["mujoco"], speedup["pinocchio"]
     targets = {
         f"bipedlab >= {TARGET_RTF:g}x real time": (rtf["bipedlab"], TARGET_RTF),
@@ -634,19 +658,25 @@ def run(quick: bool, repeats: int | None = None) -> dict:
         f"bipedlab >= {TARGET_VS_PINOCCHIO:g}x the Pinocchio loop": (vs_pin, TARGET_VS_PINOCCHIO),
     }
     return dict(
-        quick=quick, duration=duration, repeats=repeats, jit_s=jit_s, samples=samples, median=med, rtf=rtf,
-        speedup=speedup, targets=targets, equivalence=equivalence, model_errors=model_errs,
-        reference_fit=fit, tracking=tracking, tracking_check=tracking_check, k_check=k_check,
+        quick=quick, sim_walk=sim_walk, sim_peers=sim_peers, repeats=repeats, jit_s=jit_s, samples=samples,
+        median=med, rtf=rtf, speedup=speedup, targets=targets, equivalence=equivalence,
+        model_errors=model_errs,
+        tracking=float(np.nanmax(np.abs(r.error))), k_check=k_check, t_first=t_first,
         overhead=med["bipedlab_fixed"], nfev=r.n_function_evaluations, n_samples=n_samples,
-        hinge_sign=mjb.hinge_sign, theta_end=traj["bipedlab"][0][-1].tolist(), events=len(r.events),
+        n_rows=r.t.size, hinge_sign=mjb.hinge_sign, events=len(r.events),
+        step_lengths=[i.step_length for i in r.impacts],
     )  # fmt: skip
 
 
 def report(res: dict) -> None:
-    d = res["duration"]
     print(
-        f"W1 stand-in: {MODEL!r}, pinned stance foot, computed torque lambda = {LAMBDA:g}, "
-        f"control {DT * 1e3:g} ms, RK4 {H * 1e3:g} ms, {d:g} s per run, 1 thread"
+        f"W1: {MODEL!r}, {STEPS} steps on flat ground, computed torque lambda = {LAMBDA:g} (torso "
+        f"vertical, blend), control {DT * 1e3:g} ms, RK4 {H * 1e3:g} ms, 1 thread"
+    )
+    print(
+        f"  bipedlab: the hybrid walk, {res['sim_walk']:.3f} s simulated ({res['n_rows']} log rows); "
+        f"MuJoCo, Pinocchio: the same closed loop in single support, {res['n_samples']} samples = "
+        f"{res['sim_peers']:.3f} s"
     )
     print(
         f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}, "
@@ -661,23 +691,20 @@ def report(res: dict) -> None:
             f"  {key:<10} positions {e['positions']:.1e} m, mass matrix {e['mass_matrix']:.1e}, "
             f"bias {e['bias']:.1e} (relative)"
         )
-    fit = res["reference_fit"]
-    print(f"reference: quintic Hermite, {KNOT * 1e3:g} ms knots, max |q_d - sinusoid| = {fit:.1e} rad")
+    lengths = ", ".join(f"{v:.3f}" for v in res["step_lengths"])
     print(
-        f"bipedlab tracking error max |q - q_d|: {res['tracking_check']:.2e} rad up to t = {T_CHECK:g} s, "
-        f"{res['tracking']:.2e} rad over the run; theta(end) = "
-        f"[{', '.join(f'{v:.3f}' for v in res['theta_end'])}] (the robot tumbles about its foot)"
+        f"bipedlab walk: step lengths [{lengths}] m, max |e| {res['tracking']:.2e} rad, "
+        f"{res['events']} events"
     )
     print()
-    print("equivalence (max |delta|, same reference, same law, same RK4):")
-    cols = ("theta @ 0.5 s", "theta [0,0.5]", "tau @ 0.5 s", "theta @ end")
-    print(f"  {'pair':<22} {cols[0]:>14} {cols[1]:>14} {cols[2]:>12} {cols[3]:>12}")
+    k = res["k_check"]
+    print(
+        f"equivalence before the first touchdown (samples 0..{k}, t < {res['t_first']:.4f} s), max |delta|:"
+    )
+    print(f"  {'pair':<22} {'theta (rad)':>14} {'tau (N m)':>14}")
     for key, e in res["equivalence"].items():
-        print(
-            f"  {key:<22} {e['theta_at_check']:14.2e} {e['theta_to_check']:14.2e} "
-            f"{e['tau_at_check']:12.2e} {e['theta_at_end']:12.2e}"
-        )
-    print(f"  (asserted: theta on [0, {T_CHECK:g}] s within {CHECK_TOL:g} rad; 'end' is information only)")
+        print(f"  {key:<22} {e['theta_to_check']:14.2e} {e['tau_to_check']:14.2e}")
+    print(f"  (asserted: theta within {CHECK_TOL:g} rad)")
     print()
     head = (
         f"{'loop':<22} {'median':>10} {'min':>10} {'max':>10} {'spread':>7} {'real time':>10} "
@@ -723,12 +750,12 @@ def report(res: dict) -> None:
 
 def to_json(res: dict) -> dict:
     return {
-        "workload": "W1 stand-in: single-support computed-torque tracking loop",
+        "workload": "W1: 10-step walk (bipedlab); the same closed loop in single support (peers)",
         "model": MODEL,
         "lambda": LAMBDA,
         "control_period_s": DT,
         "substep_s": H,
-        "duration_s": res["duration"],
+        "simulated_s": {"bipedlab": res["sim_walk"], "peers": res["sim_peers"]},
         "quick": res["quick"],
         "repeats": res["repeats"],
         "jit_warmup_s": res["jit_s"],
@@ -747,7 +774,6 @@ def to_json(res: dict) -> dict:
         "bipedlab_rhs_evaluations": res["nfev"],
         "equivalence": res["equivalence"],
         "model_errors": res["model_errors"],
-        "reference_fit_rad": res["reference_fit"],
         "tracking_error_rad": res["tracking"],
         "targets": {
             name: {"value": value, "target": target, "pass": bool(value >= target)}
@@ -758,8 +784,8 @@ def to_json(res: dict) -> dict:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="1 s runs, 3 repeats (smoke test)")
-    parser.add_argument("--repeats", type=int, metavar="R", help="timed runs per loop (default 9, quick 3)")
+    parser.add_argument("--quick", action="store_true", help="3 repeats (smoke test)")
+    parser.add_argument("--repeats", type=int, metavar="R", help="timed runs per loop (default 15, quick 3)")
     parser.add_argument("--json", metavar="PATH", help="also write the numbers to PATH as JSON")
     args = parser.parse_args(argv)
     if args.repeats is not None and args.repeats < 1:
