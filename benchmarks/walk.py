@@ -139,9 +139,11 @@ TARGET_VS_PINOCCHIO = 60.0
 NOISY = 0.2
 ENGINES = ("bipedlab", "mujoco", "pinocchio")
 PLANTS = ("mujoco_plant", "pinocchio_plant")
+WARM = ("bipedlab_warm",)
 MJ_BODIES = ("stance_shank", "stance_thigh", "torso", "swing_thigh", "swing_shank")
 LABELS = {
     "bipedlab": "bipedlab simulate()",
+    "bipedlab_warm": "bipedlab, warm",
     "mujoco": "MuJoCo loop",
     "pinocchio": "Pinocchio loop",
     "mujoco_plant": "MuJoCo plant only",
@@ -622,15 +624,19 @@ def run(quick: bool, repeats: int | None = None) -> dict:
         err = float(np.max(np.abs(th - traj[key.split("_")[0]][0])))
         require(err < 1e-9, f"{key}: the replay misses the closed-loop trajectory by {err:.3g} rad")
 
+    # Each round: bipedlab first (its caches cold after the previous round's peers), then
+    # bipedlab again at once (warm: what the runs of a sweep see), its fixed cost (warm), the peers.
     runners = {
         "bipedlab": lambda: run_bipedlab(model, ct, theta0, dtheta0).theta,
+        "bipedlab_warm": lambda: run_bipedlab(model, ct, theta0, dtheta0).theta,
+        "bipedlab_fixed": lambda: run_bipedlab(model, ct, theta0, dtheta0, DT).theta,  # one sample
         "mujoco": lambda: mjb.run(n_samples, packed, theta0, dtheta0)[0],
         "pinocchio": lambda: pnb.run(n_samples, packed, theta0, dtheta0)[0],
         "mujoco_plant": lambda: mjb.run_plant(traj["mujoco"][1], theta0, dtheta0),
         "pinocchio_plant": lambda: pnb.run_plant(traj["pinocchio"][1], theta0, dtheta0),
-        "bipedlab_fixed": lambda: run_bipedlab(model, ct, theta0, dtheta0, DT).theta,  # one sample
     }
-    expected = {"bipedlab": r.theta, "mujoco": traj["mujoco"][0], "pinocchio": traj["pinocchio"][0]} | plant
+    expected = {"bipedlab": r.theta, "bipedlab_warm": r.theta}
+    expected |= {"mujoco": traj["mujoco"][0], "pinocchio": traj["pinocchio"][0]} | plant
     samples = {k: [] for k in runners}
     gc_was = gc.isenabled()
     gc.disable()
@@ -647,8 +653,8 @@ def run(quick: bool, repeats: int | None = None) -> dict:
             gc.enable()
 
     med = {k: statistics.median(v) for k, v in samples.items()}
-    timed = ENGINES + PLANTS
-    simulated = {k: sim_walk if k == "bipedlab" else sim_peers for k in timed}
+    timed = ENGINES + PLANTS + WARM
+    simulated = {k: sim_walk if k.startswith("bipedlab") else sim_peers for k in timed}
     rtf = {k: simulated[k] / med[k] for k in timed}
     speedup = {k: rtf["bipedlab"] / rtf[k] for k in timed}
     vs_mj, vs_pin = speedup["mujoco"], speedup["pinocchio"]
@@ -730,10 +736,17 @@ def report(res: dict) -> None:
     print("information: the peers' plants alone (the closed loops' torques replayed, no controller)")
     for key in PLANTS:
         row(key)
+    print("information: bipedlab run again right after its first run in each round (warm caches;")
+    print("its speed-up column: the interleaved bipedlab over the warm one)")
+    for key in WARM:
+        row(key)
+    w = res["rtf"]["bipedlab_warm"]
+    mj, pn = w / res["rtf"]["mujoco"], w / res["rtf"]["pinocchio"]
+    print(f"  warm bipedlab: {mj:.1f}x the MuJoCo loop, {pn:.1f}x the Pinocchio loop")
     print("-" * len(head))
-    per_fev = (res["median"]["bipedlab"] - res["overhead"]) / res["nfev"]
+    per_fev = (res["median"]["bipedlab_warm"] - res["overhead"]) / res["nfev"]
     print(
-        f"bipedlab: simulate() with duration = {DT * 1e3:g} ms costs {res['overhead'] * 1e3:.2f} ms "
+        f"bipedlab (warm): simulate() with duration = {DT * 1e3:g} ms costs {res['overhead'] * 1e3:.2f} ms "
         f"(fixed cost); {res['nfev']} right-hand-side evaluations per run, "
         f"{per_fev * 1e9:.0f} ns each after the fixed cost (loop, law, monitors, log included)"
     )
