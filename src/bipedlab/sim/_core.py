@@ -119,19 +119,19 @@ def _rk4(P, x, tau, h, n, k, xout, W, s, c, D, acc, s0, c0):
     k1, k2, k3, k4, tmp = W[0], W[1], W[2], W[3], W[4]
     m = 2 * n
     a = 0.5 * h
-    ok = K._state_derivative(P, x, s0, c0, tau, k1, D, acc, n, k)
+    ok = K.state_derivative_fused_into(P, x, s0, c0, tau, k1, D, acc)
     for i in range(m):
         tmp[i] = x[i] + a * k1[i]
     K._shift_trig(s0, c0, tmp, k1, a, s, c, n)
-    ok &= K._state_derivative(P, tmp, s, c, tau, k2, D, acc, n, k)
+    ok &= K.state_derivative_fused_into(P, tmp, s, c, tau, k2, D, acc)
     for i in range(m):
         tmp[i] = x[i] + a * k2[i]
     K._shift_trig(s0, c0, tmp, k2, a, s, c, n)
-    ok &= K._state_derivative(P, tmp, s, c, tau, k3, D, acc, n, k)
+    ok &= K.state_derivative_fused_into(P, tmp, s, c, tau, k3, D, acc)
     for i in range(m):
         tmp[i] = x[i] + h * k3[i]
     K._shift_trig(s0, c0, tmp, k3, h, s, c, n)
-    ok &= K._state_derivative(P, tmp, s, c, tau, k4, D, acc, n, k)
+    ok &= K.state_derivative_fused_into(P, tmp, s, c, tau, k4, D, acc)
     for i in range(m):
         xout[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     return ok
@@ -430,9 +430,10 @@ def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
     """Advance the plant from X[X_T] to t_target with tau held; stop early at an exchange.
 
     The body, :func:`_advance`, is inlined here twice: with the sizes of the catalogue's
-    5-link models as constants (LLVM then unrolls every loop over the links and keeps the
-    small matrices in registers, the integrator, dynamics and monitors all in one function),
-    and with the sizes read at run time for any other model.
+    5-link models as constants (LLVM then unrolls every loop over the links: the integrator,
+    the guard and the monitors in one function, calling the size-specialised derivative
+    ``kernels.state_derivative_fused_into`` four times per substep), and with the sizes read
+    at run time for any other model. See docs/simulator.md, "Speed".
     """
     k = int(Ps[0, 3])
     if n == 5 and k == 4:
