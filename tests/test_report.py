@@ -196,3 +196,18 @@ def test_report_with_a_walk_loads_its_animation(registry, tmp_path):
     widths = np.array([w for _, w in page.value["images"]])
     assert len(widths) == 6 and (widths > 0).all()  # the GIF and the five figures
     assert "The walk, animated (real time)." in page.value["captions"]
+
+
+@needs_chromium
+def test_report_of_every_registered_study_loads_in_chromium(tmp_path):
+    """The real catalogue: each registered study runs once in its --quick form and has its
+    section, every image decodes, and the browser sees no error."""
+    import bipedlab.studies._load  # noqa: F401
+    from bipedlab import studies
+
+    path, _ = report.write_report(tmp_path / "report.html", tmp_path / "res")
+    page = open_page(file_url(path), CHECK)
+    assert page.loaded and page.errors == []
+    assert page.value["sections"] == [f"study-{n}" for n in studies.names()]
+    assert studies.names() and page.value["images"]
+    assert all(complete and width > 0 for complete, width in page.value["images"])
