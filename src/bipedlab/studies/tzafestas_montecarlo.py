@@ -14,8 +14,15 @@ case and a fall rate. The paper's numbers beside ours:
   maintain a stable gait with usual PID control";
 * Fig. 34: sliding mode below computed torque at every level, the gap growing with e.
 
-Controllers are looked up by name in the scenario registry; one that is not registered (the
-sliding mode until its branch is merged) is reported as missing, never replaced by another.
+The controllers are Fig. 34's four — computed torque and the sliding mode with the integral
+term over the entire region of s, over 50 % and over 20 % of the boundary layer (the ``smc``
+controller with ``integral_fraction`` None, 0.5, 0.2) — plus local PD (§5). At each level the
+sliding mode's bounds assume that level (e_m = e_I = e, e_l = e_d = 0: the box the plants are
+drawn from), as the paper designs the law for the uncertainty it faces. Every controller walks
+the same plants: one sweep per (controller, level) with a seed per level, so the comparison is
+paired draw by draw. The gait is the scenario's default flat gait, Tzafestas's (§4.1,
+``bipedlab.gaits.tzafestas``). Controllers are looked up by name in the scenario registry; one
+that is not registered is reported as missing, never replaced by another.
 """
 
 from __future__ import annotations
@@ -30,26 +37,45 @@ from ..scenario import controller_names
 from .base import StudyResult, register
 
 NAME = "tzafestas-uncertainty-montecarlo"
-#: (label, registered controller name) in the order of Fig. 34's legend, plus local PD (§5).
-CONTROLLERS = (("CT", "ct"), ("SMC", "smc"), ("PD", "pd"))
+#: (label, registered controller name, controller_options) in the order of Fig. 34's legend
+#: (top to bottom), plus local PD (§5). "Over the entire region of s" is integral_fraction None
+#: (the default), not 1.0: on the paper's gait s leaves the layer for a few samples after each
+#: impact, where a fraction of 1.0 would freeze the integral (docs/sliding-mode.md).
+CONTROLLERS = (
+    ("CT", "ct", {}),
+    ("SMC", "smc", {}),
+    ("SMC 50%", "smc", {"integral_fraction": 0.5}),
+    ("SMC 20%", "smc", {"integral_fraction": 0.2}),
+    ("PD", "pd", {}),
+)
+SEED = 19960401
 #: Fig. 34's range, 10 % to 200 % in steps of 10 %, plus §4.5's 45 %.
 LEVELS = tuple(sorted({round(0.1 * k, 10) for k in range(1, 21)} | {0.45}))
 QUICK_LEVELS = (0.1, 0.45, 2.0)
 
 
-def sweep_config(controllers, *, quick: bool) -> dict:
-    """The sweep (a plain mapping for :func:`bipedlab.sweep.load_config`)."""
+def sweep_config(controller: str, options: dict, level: float, seed: int, *, quick: bool) -> dict:
+    """The sweep of one controller at one level (a plain mapping for :func:`bipedlab.sweep.load_config`).
+
+    ``draws`` random plants at uncertainty ``level``; the sliding mode's bounds are set to the
+    plants' box (e_m = e_I = level, e_l = e_d = 0). The run seeds depend on ``seed`` and the
+    draw only, so every controller given the same ``seed`` walks the same plants.
+    """
+    opts = dict(options)
+    if controller == "smc":
+        opts.update(e_m=float(level), e_I=float(level), e_l=0.0, e_d=0.0)
     return {
-        "sweep": {"name": NAME, "seed": 19960401, "draws": 3 if quick else 50},
+        "sweep": {"name": NAME, "seed": int(seed), "draws": 3 if quick else 50},
         "base": {
             "model": "tzafestas-small",
             "bandwidth": 150.0,  # lambda of Table III
             "pattern": "random",
             "steps": 3 if quick else 10,
+            "controller_options": opts,
         },
         "axes": [
-            {"name": "controller", "values": list(controllers)},
-            {"name": "uncertainty", "values": list(QUICK_LEVELS if quick else LEVELS)},
+            {"name": "controller", "values": [controller]},
+            {"name": "uncertainty", "values": [float(level)]},
         ],
     }
 
@@ -67,50 +93,65 @@ def _level(table, controller, level):
 def run(quick: bool, out: Path, progress=None) -> StudyResult:
     from ..sweep import load_config, read_results, run_sweep
     from ..sweep.plots import summarize
+    from ..sweep.store import write_table
 
     res = StudyResult(NAME, "Uncertainty sweep with Monte Carlo plants (Tzafestas Fig. 34)")
     known = controller_names()
-    present = [(label, c) for label, c in CONTROLLERS if c in known]
-    for label, c in CONTROLLERS:
+    present = [(label, c, o) for label, c, o in CONTROLLERS if c in known]
+    for label, c, _ in CONTROLLERS:
         if c not in known:
             res.notes.append(f"controller {c!r} ({label}) is not registered: not run, no numbers")
     if not present:
         res.notes.append("no controller of the study is registered")
         res.passed = False
         return res
-    config = load_config(sweep_config([c for _, c in present], quick=quick))
+    levels = QUICK_LEVELS if quick else LEVELS
+    parts = Path(out) / "runs"
+    parts.mkdir(parents=True, exist_ok=True)
+    rows, n_runs, sim_s, wall_s, hashes = [], 0, 0.0, 0.0, {}
+    for label, c, options in present:
+        for k, level in enumerate(levels):
+            if callable(progress):
+                progress(f"{label}, e = {level:g}")
+            config = load_config(sweep_config(c, options, level, SEED + k, quick=quick))
+            part = parts / f"{_slug(label)}-e{level:g}.csv"
+            summary = run_sweep(config, part, workers=0, overwrite=True, progress=False)
+            n_runs += summary.n_runs
+            sim_s += summary.sim_seconds
+            wall_s += summary.wall_seconds
+            hashes[f"{label}, e = {level:g}"] = config.hash
+            rows += [r | {"variant": label} for r in read_results(part)]
     results = Path(out) / "runs.csv"
-    summary = run_sweep(
-        config, results, workers=0 if quick else None, overwrite=True, progress=bool(progress)
-    )
-    rows = read_results(results)
-    table = summarize(rows, "uncertainty", "average_tracking_error", by="controller")
+    write_table(rows, results)
+    table = summarize(rows, "uncertainty", "average_tracking_error", by="variant")
     res.settings.update(
-        runs=summary.n_runs,
-        draws=config.draws,
-        steps=config.base["steps"],
-        levels=list(QUICK_LEVELS if quick else LEVELS),
-        controllers=[c for _, c in present],
-        config_hash=config.hash,
+        runs=n_runs,
+        draws=3 if quick else 50,
+        steps=3 if quick else 10,
+        levels=list(levels),
+        controllers=[label for label, _, _ in present],
+        controller_options={label: dict(o) for label, _, o in present},
+        seeds={f"e = {lv:g}": SEED + k for k, lv in enumerate(levels)},
+        config_hashes=hashes,
         results_file=results.name,
-        simulated_s_per_wall_s=round(summary.rate, 1),
+        simulated_s_per_wall_s=round(sim_s / wall_s, 1) if wall_s > 0 else float("nan"),
     )
-    for label, c in present:
-        errors = sum(d["errors"] for d in table if d["by"] == c)
+    for label, _, _ in present:
+        errors = sum(d["errors"] for d in table if d["by"] == label)
         if errors:
-            first = next(r["error"] for r in rows if r["controller"] == c and r["status"] == "error")
-            res.notes.append(f"{label} ({c!r}): {errors} runs raised instead of simulating: {first}")
-    for label, c in present:
+            first = next(r["error"] for r in rows if r["variant"] == label and r["status"] == "error")
+            res.notes.append(f"{label}: {errors} runs raised instead of simulating: {first}")
+    for label, _, _ in present:
         # "fall rate" counts every run that did not complete: say which statuses those were
         ended = collections.Counter(
-            r["status"] for r in rows if r["controller"] == c and not r["success"] and r["status"] != "error"
+            r["status"] for r in rows if r["variant"] == label and not r["success"] and r["status"] != "error"
         )
         if ended:
             how = ", ".join(f"{k} {v}" for k, v in sorted(ended.items()))
             res.notes.append(f"{label}: runs that did not complete, by status: {how}")
-    _paper_rows(res, table, present, quick)
-    for label, c in present:
-        for d in (d for d in table if d["by"] == c):
+    _paper_rows(res, table, present, rows)
+    for label, _, _ in present:
+        for d in (d for d in table if d["by"] == label):
             e = f"e = {d['x']:g}"
             n = f"{d['completed']} of {d['n'] - d['errors']} plants completed"
             res.add(f"{label} mean avg tracking error, {e}", None, d["mean"], "rad", n)
@@ -118,52 +159,78 @@ def run(quick: bool, out: Path, progress=None) -> StudyResult:
             res.add(f"{label} fall rate, {e}", None, d["fall_rate"], "1", n)
     _figure(res, table, present, out)
     res.notes.append(
-        "Not the paper's gait: the 'posture' gait of bipedlab.scenario (vertical torso, quintic "
-        "swing, step-start errors blended out over 0.15 s) stands in for Tzafestas's reference "
-        "(Fig. 6-8); the tracking error is the time average of sum_j |e_j| over the whole walk "
-        "(Result.average_tracking_error), not over the first two steps, and over random plants, "
-        "not the paper's single perturbed plant (whose pattern it does not state). The levels "
-        "vary e_m = e_I only (e_l = e_d = 0), as Fig. 34 does."
+        "The paper's gait (bipedlab.gaits.tzafestas, the scenario's default flat gait). The tracking "
+        "error is the time average of sum_j |e_j| over the whole walk (Result.average_tracking_error), "
+        "not over the first two steps, and over random plants, not the paper's single perturbed plant "
+        "(whose pattern it does not state). The levels vary e_m = e_I only (e_l = e_d = 0), as Fig. 34 "
+        "does; the sliding mode's bounds assume the level."
     )
     return res
 
 
-def _paper_rows(res, table, present, quick):
-    names = dict((c, label) for label, c in present)
-    ct = _level(table, "ct", 0.45) if "ct" in names else None
-    smc = _level(table, "smc", 0.45) if "smc" in names else None
+def _slug(label: str) -> str:
+    return "".join(ch if ch.isalnum() else "-" for ch in label.lower()).strip("-")
+
+
+def _paired(rows, a: str, b: str, level: float):
+    """(draws where both completed, draws where a's error < b's) for variants a, b at ``level``."""
+    def runs(v):
+        return {r["draw"]: r for r in rows if r["variant"] == v and math.isclose(r["uncertainty"], level)}
+
+    ra, rb = runs(a), runs(b)
+    both = [k for k in ra if k in rb and ra[k]["success"] and rb[k]["success"]]
+    better = sum(ra[k]["average_tracking_error"] < rb[k]["average_tracking_error"] for k in both)
+    return len(both), better
+
+
+def _paper_rows(res, table, present, rows):
+    names = {label for label, _, _ in present}
+    ct = _level(table, "CT", 0.45) if "CT" in names else None
+    smc = _level(table, "SMC", 0.45) if "SMC" in names else None
     note = "mean over random plants, whole walk; paper: first two steps, one plant, e_l=0.1, e_d=0.2"
     res.add("CT avg tracking error at e = 0.45", 0.0048, ct["mean"] if ct else None, "rad", note)
-    res.add(
-        "SMC avg tracking error at e = 0.45",
-        0.0025,
-        smc["mean"] if smc else "smc not registered",
-        "rad",
-        note,
-    )
-    if "smc" in names and "ct" in names:
-        pairs = [(_level(table, "smc", d["x"]), d) for d in table if d["by"] == "ct"]
-        below = all(s is not None and s["mean"] < c["mean"] for s, c in pairs)
-        res.add("SMC below CT at every level (Fig. 34)", "yes", "yes" if below else "no", "", "")
+    res.add("SMC avg tracking error at e = 0.45", 0.0025, smc["mean"] if smc else "smc not registered",
+            "rad", note)  # fmt: skip
+    smcs = [label for label, c, _ in present if c == "smc"]
+    if smcs and "CT" in names:
+        levels = sorted({d["x"] for d in table if d["by"] == "CT"})
+        for label in smcs:
+            below = [lv for lv in levels if (_level(table, label, lv) or {}).get("mean", math.nan)
+                     < _level(table, "CT", lv)["mean"]]  # fmt: skip
+            res.add(f"{label} mean below CT's (Fig. 34)", "at every level",
+                    f"{len(below)} of {len(levels)} levels", "",
+                    "levels where both have completed walks: NaN compares false")  # fmt: skip
+            pairs = [_paired(rows, label, "CT", lv) for lv in levels]
+            both, better = sum(p[0] for p in pairs), sum(p[1] for p in pairs)
+            res.add(f"{label} error below CT's, paired draws where both walk", "every draw",
+                    f"{better} of {both}", "", "same plant for both controllers (same seed)")  # fmt: skip
+            gap = [_level(table, label, lv)["fall_rate"] - _level(table, "CT", lv)["fall_rate"]
+                   for lv in levels]  # fmt: skip
+            res.add(f"{label} fall rate minus CT's, mean over levels", None, float(np.mean(gap)), "1",
+                    "positive: the SMC falls more often")  # fmt: skip
+        order = [label for label in ("CT", "SMC", "SMC 50%", "SMC 20%") if label in names]
+        if len(order) == 4:
+            ranked = []
+            for lv in levels:
+                means = {lab: _level(table, lab, lv)["mean"] for lab in order}
+                if all(np.isfinite(v) for v in means.values()):
+                    ranked.append(sorted(order, key=lambda lab: -means[lab]) == order)
+            res.add("Fig. 34's order CT > SMC > SMC 50% > SMC 20% (means)", "every level",
+                    f"{sum(ranked)} of {len(ranked)} levels", "",
+                    "levels where all four have completed walks")  # fmt: skip
     else:
         res.add("SMC below CT at every level (Fig. 34)", "yes", "smc not registered", "", "")
-    if "pd" in names:
-        high = [d for d in table if d["by"] == "pd" and d["x"] > 0.8 and d["n"] > d["errors"]]
+    if "PD" in names:
+        high = [d for d in table if d["by"] == "PD" and d["x"] > 0.8 and d["n"] > d["errors"]]
         if high:
             rate = float(np.mean([d["fall_rate"] for d in high]))
-            res.add(
-                "PD fall rate above 80 % uncertainty (§5)",
-                "may not keep a gait",
-                rate,
-                "1",
-                "mean over the levels > 0.8",
-            )
+            res.add("PD fall rate above 80 % uncertainty (§5)", "may not keep a gait", rate, "1",
+                    "mean over the levels > 0.8")  # fmt: skip
         else:
-            res.add(
-                "PD fall rate above 80 % uncertainty (§5)", "may not keep a gait", None, "1", "no PD runs"
-            )
-    if "ct" in names:
-        ds = [d for d in table if d["by"] == "ct"]
+            res.add("PD fall rate above 80 % uncertainty (§5)", "may not keep a gait", None, "1",
+                    "no PD runs")  # fmt: skip
+    if "CT" in names:
+        ds = [d for d in table if d["by"] == "CT"]
         grows = ds[-1]["mean"] > ds[0]["mean"] if len(ds) > 1 else None
         res.add(
             "CT error larger at 200 % than at 10 % (Fig. 34)",
@@ -181,8 +248,8 @@ def _figure(res, table, present, out):
     import matplotlib.pyplot as plt
 
     fig, (ax_e, ax_f) = plt.subplots(1, 2, figsize=(11, 4.2))
-    for label, c in present:
-        ds = [d for d in table if d["by"] == c]
+    for label, _, _ in present:
+        ds = [d for d in table if d["by"] == label]
         x = [100 * d["x"] for d in ds]
         if not any(d["n"] > d["errors"] for d in ds):
             label = f"{label} (no run simulated, see the notes)"
