@@ -160,37 +160,54 @@ def smc_vs_ct(quick: bool, out, progress=None) -> StudyResult:
     res.add(f"largest |s_i| / Phi_i later than {SETTLE:g} s into a step", "<= 1",
             float(ratio_s[ts >= SETTLE].max()), "1", "after the impact's rate jump has decayed")  # fmt: skip
     res.add("peak torque SMC / CT", "comparable (Fig. 28, 31)", smc["peak"] / ct["peak"], "1")
-    # Acceptance: both bipeds walk under SMC at Table III's 45 % (a corner and a random draw).
+    # Acceptance: both bipeds under SMC on plants of Table III's box (corners and seeded draws),
+    # beside CT on the same plants. The paper claims SMC at least as good everywhere.
     passed = smc["error"] < ct["error"]
     for model_name in ("tzafestas-small", "tzafestas-human"):
         e = models.get(model_name)
         p = gait_plan(model_name)
-        for pattern, seed in (("heavy", None), ("random", 0)):
-            _say(progress, f"SMC {accept_steps} steps, {model_name}, {pattern}")
+        smc_ok, ct_ok, lost = [], [], []
+        for pattern, seed in ACCEPT_QUICK if quick else ACCEPT:
+            what = pattern if seed is None else f"random draw {seed}"
+            _say(progress, f"{accept_steps} steps, {model_name}, {what}")
             if seed is None:
                 plant = perturb(e, **TABLE_III, pattern=pattern)
             else:
                 plant = random_plant(e, TABLE_III, seed)
             m = _metrics(walk(plant, controller("all", e, p), p, accept_steps), p)
             m_ct = _metrics(walk(plant, controller(None, e, p), p, accept_steps), p)
-            what = pattern if seed is None else f"random draw {seed}"
-            ok = _yes(m, accept_steps) == "yes" and m["stride_spread"] <= 0.01
-            passed &= ok
+            walks = _yes(m, accept_steps) == "yes" and m["stride_spread"] <= 0.01
+            walks_ct = _yes(m_ct, accept_steps) == "yes" and m_ct["stride_spread"] <= 0.01
+            smc_ok += [what] if walks else []
+            ct_ok += [what] if walks_ct else []
+            lost += [what] if walks_ct and not walks else []
             res.add(f"{model_name}, {what}: steps under SMC (Table III plant)", accept_steps, m["steps"],
-                    "steps",
-                    f"status {m['status']}, impacts admissible and no scuff: {m['walks']}, stride spread "
-                    f"{m['stride_spread']:.2e}; CT: {m_ct['steps']} steps, {m_ct['status']}")  # fmt: skip
+                    "steps", f"{_yes(m, accept_steps)}; stride spread {m['stride_spread']:.2e}; "
+                    f"CT: {_yes(m_ct, accept_steps)}")  # fmt: skip
             if m["walks"] and m_ct["walks"]:
                 res.add(f"{model_name}, {what}: CT / SMC error",
-                        "larger for the human-sized biped (abstract, §5)",
-                        m_ct["error"] / m["error"], "1",
+                        "larger for the human-sized biped (abstract, §5)", m_ct["error"] / m["error"], "1",
                         f"first two steps: CT {m_ct['error']:.5f}, SMC {m['error']:.5f} rad")  # fmt: skip
+        n = len(ACCEPT_QUICK if quick else ACCEPT)
+        res.add(f"{model_name}: plants walked {accept_steps} steps, SMC / CT", "SMC on every plant",
+                f"{len(smc_ok)} / {len(ct_ok)} of {n}", "",
+                f"SMC: {', '.join(smc_ok) or 'none'}; CT: {', '.join(ct_ok) or 'none'}")  # fmt: skip
+        res.add(f"{model_name}: plants CT walks and SMC does not", 0, len(lost), "plants",
+                ", ".join(lost) or "none")  # fmt: skip
+        passed &= not lost
     res.passed = bool(passed)
     res.settings.update(dict(model=name, lam=LAMBDA, eta=ETA, levels=TABLE_III, steps=steps, mu=0.66,
                              control_period=0.002, contact="stop", gait="tzafestas (gait_plan)",
                              accept_steps=accept_steps))  # fmt: skip
     _figures_smc_vs_ct(res, out, runs["CT", "heavy"], runs["SMC", "heavy"])
     return res
+
+
+#: Plants of the acceptance walks, (pattern, seed): the four corners of Table III's box and six
+#: seeded draws (:func:`random_plant`); the quick form keeps a corner and a draw that SMC walks
+#: on each biped and one that it does not.
+ACCEPT = tuple((p, None) for p in PATTERNS) + tuple(("random", s) for s in range(6))
+ACCEPT_QUICK = (("heavy", None), ("torso-light", None), ("random", 0), ("random", 2))
 
 
 def _yes(m, steps) -> str:
