@@ -21,16 +21,22 @@ def _check(out, quick):
     runs = read_results(out / data["settings"]["results_file"])
     levels = mc.QUICK_LEVELS if quick else mc.LEVELS
     known = controller_names()
-    present = [(label, c) for label, c in mc.CONTROLLERS if c in known]
+    present = [(label, c, o) for label, c, o in mc.CONTROLLERS if c in known]
     assert len(runs) == len(present) * len(levels) * data["settings"]["draws"]
-    for label, c in mc.CONTROLLERS:
+    for label, c, _ in mc.CONTROLLERS:
         if c not in known:  # reported, not faked
             assert any(f"{c!r} ({label}) is not registered" in n for n in data["notes"])
-            assert not any(r["controller"] == c for r in runs)
+            assert not any(r["variant"] == label for r in runs)
     # each level's numbers recomputed by hand from the raw rows
-    for label, c in present:
+    for label, c, options in present:
         for e in levels:
-            mine = [r for r in runs if r["controller"] == c and math.isclose(r["uncertainty"], e)]
+            mine = [r for r in runs if r["variant"] == label and math.isclose(r["uncertainty"], e)]
+            assert {r["controller"] for r in mine} == {c}
+            for r in mine:  # the variant's options, and SMC's bounds at the plants' level
+                opts = json.loads(r["scenario"])["scenario"]["controller_options"]
+                assert {k: opts[k] for k in options} == options
+                if c == "smc":
+                    assert opts["e_m"] == opts["e_I"] == e and opts["e_l"] == opts["e_d"] == 0.0
             physics = [r for r in mine if r["status"] != "error"]
             done = [r["average_tracking_error"] for r in physics if r["status"].startswith("completed")]
             key = f"e = {e:g}"
@@ -44,7 +50,13 @@ def _check(out, quick):
                 assert mean is None and worst is None
             if physics:
                 assert fall == pytest.approx(1 - len(done) / len(physics), rel=1e-12)
+    # Paired plants: at each level and draw every controller walks the same plant (same seed).
+    for e in levels:
+        for d in range(data["settings"]["draws"]):
+            seeds = {r["seed"] for r in runs if math.isclose(r["uncertainty"], e) and r["draw"] == d}
+            assert len(seeds) == 1, (e, d, seeds)
     assert rows["CT avg tracking error at e = 0.45"]["paper"] == 0.0048
+    assert rows["SMC avg tracking error at e = 0.45"]["paper"] == 0.0025
     assert (out / "montecarlo.png").stat().st_size > 10_000
     return data, runs
 
