@@ -264,8 +264,9 @@ def test_surfaces_stay_inside_the_boundary_layer_after_each_impact_transient(pat
 
 
 @pytest.mark.xfail(strict=True, reason="Fig. 25 not reproduced on the paper's gait: each impact leaves "
-                   "the joint rates 1-7 rad/s off the reference, and the first 2 ms sample's computed-torque "
-                   "command, applied to a plant 45 % off, carries s out of the layer (|s|/Phi up to ~2-4) "
+                   "the joint rates up to 7 rad/s off the reference, and the first 2 ms sample's "
+                   "computed-torque command, applied to a plant 45 % off, carries s out of the layer ("
+                   "|s|/Phi up to ~2-4) "
                    "for a few samples (docs/sliding-mode.md)")  # fmt: skip
 def test_surfaces_inside_the_boundary_layer_at_every_sample():
     ctrl, r = _smc_walk("tzafestas-small", _table_iii_plant("tzafestas-small", "heavy"), 6)
@@ -306,11 +307,12 @@ def test_fifty_steps_at_45_percent_uncertainty(name, pattern, seed):
     _check_fifty_steps(name, pattern, seed)
 
 
-@pytest.mark.parametrize("name, pattern", [("tzafestas-small", "light"), ("tzafestas-human", "heavy")])
+@pytest.mark.parametrize("name, pattern", [("tzafestas-small", "light"), ("tzafestas-human", "light"),
+                                           ("tzafestas-human", "heavy")])  # fmt: skip
 @pytest.mark.xfail(strict=True, reason="SMC slips or lifts the stance foot 2-20 ms after an impact: the "
                    "saturated robust term (kbar up to ~450 rad/s^2 while |s| > Phi) adds to the impact's "
-                   "computed-torque peak and the ground force leaves the mu = 0.66 cone (small, light: CT "
-                   "walks 50 steps; human, heavy: CT slips too, in step 4)")  # fmt: skip
+                   "computed-torque peak and the ground force leaves the mu = 0.66 cone (light: CT walks 50 "
+                   "steps; human, heavy: CT slips too, in step 4)")  # fmt: skip
 def test_fifty_steps_at_45_percent_uncertainty_on_every_corner(name, pattern):
     _check_fifty_steps(name, pattern, None)
 
