@@ -291,7 +291,11 @@ WALKS = [("tzafestas-small", "heavy", None), ("tzafestas-small", "random", 0),
 
 
 def _check_fifty_steps(name, pattern, seed):
-    _, r = _smc_walk(name, _table_iii_plant(name, pattern, seed), 50)
+    _check_fifty_steps_plant(name, _table_iii_plant(name, pattern, seed))
+
+
+def _check_fifty_steps_plant(name, plant):
+    _, r = _smc_walk(name, plant, 50)
     assert r.status.name == "COMPLETED_STEPS" and r.n_steps == 50, (r.status, r.n_steps)
     assert r.all_impacts_admissible()
     assert not r.events_of("scuff")
@@ -315,6 +319,14 @@ def test_fifty_steps_at_45_percent_uncertainty(name, pattern, seed):
                    "steps; human, heavy: CT slips too, in step 4)")  # fmt: skip
 def test_fifty_steps_at_45_percent_uncertainty_on_every_corner(name, pattern):
     _check_fifty_steps(name, pattern, None)
+
+
+@pytest.mark.parametrize("name", ["tzafestas-small", "tzafestas-human"])
+@pytest.mark.xfail(strict=True, reason="with Table III's bounds SMC does not walk 50 steps even on the exact "
+                   "model: the human-sized biped slips in step 2 (|F_x|/F_y up to 0.74 > mu), the small one "
+                   "lifts off 6 ms after the impact of step 13; CT walks 50 steps on both")  # fmt: skip
+def test_fifty_steps_on_the_exact_model(name):
+    _check_fifty_steps_plant(name, models.get(name))
 
 
 @pytest.mark.parametrize(
