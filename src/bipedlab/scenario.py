@@ -141,7 +141,7 @@ class Scenario:
     seed: int | None = None
     terrain: str = "flat"
     stair_height: float = 0.10
-    stair_tread: float = 0.30
+    stair_tread: float = 0.36
     stair_count: int = 10
     steps: int | None = 20
     duration: float | None = None
@@ -362,7 +362,10 @@ TZAFESTAS_WALK = {
     "tzafestas-small": dict(q_h=0.40, q_k=0.30, step_time=0.4, swing_fraction=0.6, knee_lift=0.7),
     "tzafestas-human": dict(q_h=0.52, q_k=0.52, step_time=0.4),
 }
-#: Stair-gait settings per biped (rise and tread come from the scenario's terrain).
+#: Stair-gait settings per biped (rise and tread come from the scenario's terrain). The defaults of
+#: stair_gait are the design for the small biped on 10 cm stairs of 0.36 m (gaits/tzafestas.py
+#: STAIR_DESIGN); the human-sized biped is run with the same design and does not climb with it
+#: (docs/reproductions/tzafestas.md).
 TZAFESTAS_STAIRS = {
     "tzafestas-small": dict(),
     "tzafestas-human": dict(),

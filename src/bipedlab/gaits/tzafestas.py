@@ -275,60 +275,190 @@ def _start(model, start_knee, start_rate, touch, tsw, tkn, lift, dip_span, lf):
     return theta0, dtheta0, _step_table((0.0, 0.0, k0), touch, tsw, tkn, lift, dip_span, lf)
 
 
+#: The stair gait's design, found for ``tzafestas-small`` (rise 0.10 m) by a search in which
+#: every candidate had to climb with contact="stop" and mu = 0.66 (docs/reproductions/tzafestas.md).
+#: Steady step: touchdown posture (lean, torso_lean, tread), pre-impact rates, step timing;
+#: starting step (Fig. 8): from the upright posture with the stance leg pushed forward.
+STAIR_DESIGN = dict(
+    lean=0.219, torso_lean=0.58, stance_rate=1.8737, hip_rate=-4.6044, knee_rate=-2.6083,
+    step_time=0.518, swing_fraction=0.6589, knee_start=0.0162, knee_fraction=0.6832, dip=0.1747,
+    lift_fraction=0.5168, descent=(0.6822, 1.017), retract=0.268, knee_retract=0.1212,
+    match_fraction=0.1761,
+    start_time=0.3, start_torso_fraction=0.8949, start_swing_fraction=0.7596, start_dip=0.1856,
+    start_knee_lift=0.1216, start_lift_fraction=0.7542, start_descent=(0.8367, 1.3056),
+    start_retract=0.1085, start_knee_retract=0.1312, start_knee=0.3591, start_rate=1.0793,
+)  # fmt: skip
+
+
+class _Match:
+    """v0 tau h(t/tau), h(s) = s (1 - s)^3 (1 + 3 s) = s - 6 s^3 + 8 s^4 - 3 s^5, zero outside [0, tau].
+
+    Added to a step's reference, it gives the reference the rate v0 at t = 0 (with zero value
+    and acceleration there) and leaves it unchanged, C², from t = tau on: the reference starts
+    with the rates the impact leaves, so no error jumps in at the support exchange.
+    """
+
+    def __init__(self, v0, tau):
+        self.v0, self.tau, self.z0 = v0, tau, 0.0
+
+    def breaks(self):
+        return (0.0, self.tau)
+
+    def __call__(self, t):
+        s = min(max(t / self.tau, 0.0), 1.0)
+        h = s - 6.0 * s**3 + 8.0 * s**4 - 3.0 * s**5
+        dh = 1.0 - 18.0 * s**2 + 32.0 * s**3 - 15.0 * s**4
+        ddh = -36.0 * s + 96.0 * s**2 - 60.0 * s**3
+        return self.v0 * self.tau * h, self.v0 * dh, self.v0 * ddh / self.tau
+
+
+def _stair_table(z0, dz0, touch, *, torso_time, knee, swing, lift, lift_at, dip, descent, retract, match):
+    """One stair step's reference of z = [q1, theta3, q3, q4] (Tzafestas §4.3 (i)-(iii)).
+
+    ``z0``, ``dz0``: outputs and rates the step starts from (the post-impact state, or the
+    upright start); ``touch`` = (q_h, q_k, torso): the touchdown posture. The stance knee
+    straightens over ``knee`` = (t0, t1); the torso goes to its lean over [0, torso_time]; the
+    swing hip rises to q_h + dip over [0, swing] while the swing knee flexes to ``lift`` by
+    ``lift_at`` (clearance of the stair nose); over ``descent`` = (t0, t1) the hip falls back
+    to q_h - retract[0] and the knee extends to q_k - retract[1]: the foot comes down onto the
+    tread moving down and back, the touchdown happening in the fall (§4.3 (iii)). ``match``:
+    duration of the :class:`_Match` terms that start the reference at the rates ``dz0``.
+    """
+    qh, qk, lean_t = touch
+    d0, d1 = descent
+    q1 = _Chain(z0[0], _Ramp(z0[0], 0.0, *knee), _Match(dz0[0], match))
+    torso = _Chain(z0[1], _Ramp(z0[1], lean_t, 0.0, torso_time), _Match(dz0[1], match))
+    top = lean_t + qh + dip
+    q3 = _Chain(z0[2], _Ramp(z0[2], top, 0.0, swing), _Ramp(top, lean_t + qh - retract[0], d0, d1),
+                _Match(dz0[2], match))  # fmt: skip
+    q4 = _Chain(z0[3], _Ramp(z0[3], lift, 0.0, lift_at), _Ramp(lift, qk - retract[1], d0, d1),
+                _Match(dz0[3], match))  # fmt: skip
+    return _table([q1, torso, q3, q4])
+
+
+def stair_touchdown(model, rise, tread, lean, torso_lean, rates):
+    """The designed stair touchdown and its impact (Tzafestas eq. (18)-(20), Chevallereau (20)).
+
+    Parameters
+    ----------
+    rise, tread, lean : float
+        As :func:`stair_posture`.
+    torso_lean : float
+        Torso angle theta3 from the vertical at touchdown (rad, forward positive).
+    rates : sequence of 4 floats
+        Pre-impact rates (dtheta1, dq3, dq4, dq1) of the stance leg, swing hip, swing knee
+        and stance knee (rad/s); the torso's rate is zero.
+
+    Returns
+    -------
+    theta, dtheta : ndarray (5,)
+        Pre-impact state; ``theta`` puts the swing foot ``rise`` up and ``tread`` ahead.
+    impact : ImpactResult
+        The impact map there: ``impact.margins(mu)`` are Chevallereau eq. (20)'s margins.
+    theta_plus, dtheta_plus : ndarray (5,)
+        Post-impact state relabelled (the new stance leg first): where the next step starts.
+    """
+    from ..control.computed_torque import torso_vertical_outputs
+
+    qh, qk = stair_posture(model, rise, tread, lean)
+    theta, _ = touchdown_posture(model, qh, qk, rise)
+    theta[2] = check.finite("torso_lean", torso_lean)
+    w, dq3, dq4, dq1 = (check.finite(f"rates[{i}]", v) for i, v in enumerate(rates))
+    R_out = torso_vertical_outputs(model)
+    dtheta = np.linalg.solve(R_out, [w, dq1, 0.0, dq3, dq4])
+    impact = model.impact(theta, dtheta)
+    theta_plus, dtheta_plus = model.relabel(theta, impact.dtheta)
+    return theta, dtheta, impact, np.asarray(theta_plus), np.asarray(dtheta_plus)
+
+
 def stair_gait(
     model,
     rise=0.10,
     *,
-    tread=0.40,
-    lean=0.30,
-    step_time=0.39,
-    swing_fraction=0.58,
-    knee_fraction=0.76,
-    knee_lift=None,
-    lift_fraction=0.64,
-    dip=0.15,
-    dip_fraction=0.71,
-    start_rate=0.86,
-    start_knee=0.15,
-    blend=0.0,
+    tread=0.36,
+    lean=STAIR_DESIGN["lean"],
+    torso_lean=STAIR_DESIGN["torso_lean"],
+    stance_rate=STAIR_DESIGN["stance_rate"],
+    hip_rate=STAIR_DESIGN["hip_rate"],
+    knee_rate=STAIR_DESIGN["knee_rate"],
+    step_time=STAIR_DESIGN["step_time"],
+    swing_fraction=STAIR_DESIGN["swing_fraction"],
+    knee_start=STAIR_DESIGN["knee_start"],
+    knee_fraction=STAIR_DESIGN["knee_fraction"],
+    dip=STAIR_DESIGN["dip"],
+    lift_fraction=STAIR_DESIGN["lift_fraction"],
+    descent=STAIR_DESIGN["descent"],
+    retract=STAIR_DESIGN["retract"],
+    knee_retract=STAIR_DESIGN["knee_retract"],
+    match_fraction=STAIR_DESIGN["match_fraction"],
+    start_time=STAIR_DESIGN["start_time"],
+    start_torso_fraction=STAIR_DESIGN["start_torso_fraction"],
+    start_swing_fraction=STAIR_DESIGN["start_swing_fraction"],
+    start_dip=STAIR_DESIGN["start_dip"],
+    start_knee_lift=STAIR_DESIGN["start_knee_lift"],
+    start_lift_fraction=STAIR_DESIGN["start_lift_fraction"],
+    start_descent=STAIR_DESIGN["start_descent"],
+    start_retract=STAIR_DESIGN["start_retract"],
+    start_knee_retract=STAIR_DESIGN["start_knee_retract"],
+    start_knee=STAIR_DESIGN["start_knee"],
+    start_rate=STAIR_DESIGN["start_rate"],
 ):
     """Stair climbing (Tzafestas §4.3, Fig. 20-23): one stair of height ``rise`` per step.
 
-    The touchdown posture puts the swing foot ``rise`` above the stance foot with the
-    stride equal to ``tread`` (so the feet land at the same place on every stair), the
-    stance leg straight and leaning forward by ``lean``: q_h and q_k follow from
-    :func:`stair_posture`. The swing hip is raised past q_h by ``dip`` with the knee flexed
-    at ``knee_lift`` (§4.3 (i): the foot clears the stair); the torso is kept vertical
-    (§4.3 (ii)); from ``dip_fraction * step_time`` to ``step_time`` the hip falls back to
-    q_h while the knee extends to q_k, so that the foot comes down onto the tread moving
-    down and back (§4.3 (iii)).
+    The touchdown posture puts the swing foot ``rise`` up and ``tread`` ahead with the stance
+    leg straight at ``lean`` and the torso leaning forward by ``torso_lean``
+    (:func:`stair_posture`). At that posture the impact is admissible (Chevallereau eq. (20):
+    impulse in the friction cone, trailing foot lifting off) only if the swing foot arrives
+    moving down and back, i.e. with the swing hip falling (``hip_rate`` < 0) — the paper's
+    "q_r3 decreasing just before contact" (§4.3 (iii)) — and the forward torso lean widens the
+    range of admissible postures (docs/reproductions/tzafestas.md). So:
 
-    The rise is built into the reference from the known stair geometry rather than read
-    from the Measurement's ``terrain_ahead`` at run time: the paper's stairs are "of fixed
-    height h", constant and known, so the sensor would report the same h at every step, and
-    the compiled reference evaluator is a function of (time in step, step index) only.
+    * (i) the swing hip rises to q_h + ``dip`` with the knee flexed to q_h + dip (the shank
+      hanging back) over ``swing_fraction * step_time``, clearing the stair nose;
+    * (ii) the torso is held at ``torso_lean`` (the paper keeps it vertical; with theta3 = 0 no
+      admissible touchdown exists on 10 cm stairs at the leans the stance leg reaches);
+    * (iii) over ``descent`` (fractions of step_time) the hip falls to q_h - ``retract`` and
+      the knee extends to q_k - ``knee_retract``: the touchdown happens during that fall;
+    * the stance knee, bent at q_k after the impact, straightens over [``knee_start``,
+      ``knee_fraction``] x step_time: this lifts the body up the stair;
+    * each step's reference starts at the post-impact state of the designed touchdown
+      (:func:`stair_touchdown`, with the pre-impact rates ``stance_rate``, ``hip_rate``,
+      ``knee_rate``), outputs and rates, so that a step that lands as designed starts with no
+      tracking error; the rates are matched over ``match_fraction * step_time``.
+
+    The rise is built into the reference from the known stair geometry rather than read from
+    the Measurement's ``terrain_ahead``: the paper's stairs are "of fixed height h". The
+    defaults are a design for ``tzafestas-small`` on 10 cm stairs (:data:`STAIR_DESIGN`); the
+    stance-leg rate at touchdown is that of the limit cycle the closed loop converges to.
 
     Parameters
     ----------
     model : BipedModel
     rise, tread : float
-        Stair height and depth (m); 0.10 m rise in the paper.
-    lean : float
-        Stance-leg angle from the vertical at touchdown (rad).
-    step_time, swing_fraction, knee_fraction, knee_lift, lift_fraction, start_rate,
-    start_knee, blend
-        As :func:`walking_gait` (knee_lift default: q_h + dip, the shank hanging vertical).
-    dip : float
-        How far the swing hip is raised past q_h before falling back to it (rad).
-    dip_fraction : float
-        Fraction of step_time at which the fall starts (after the swing).
+        Stair height and depth (m).
+    lean, torso_lean : float
+        Stance-leg and torso angles from the vertical at touchdown (rad).
+    stance_rate, hip_rate, knee_rate : float
+        Designed pre-impact rates dtheta1, dq3, dq4 (rad/s).
+    step_time, swing_fraction, knee_start, knee_fraction, lift_fraction : float
+        Step time T (s) and fractions of it (see above; lift_fraction is of the swing).
+    dip, retract, knee_retract : float
+        Hip raise before, hip and knee overshoot after the touchdown posture (rad).
+    descent : (float, float)
+        Start and end of the fall, fractions of step_time.
+    match_fraction : float
+        Fraction of step_time over which the post-impact rates are faded into the reference.
+    start_* : float
+        The starting step (Fig. 8), from every link vertical but the swing shank
+        (``start_knee``), the stance leg turning forward at ``start_rate``: its duration,
+        torso-ramp, swing, lift and descent fractions, clearances and overshoots.
 
     Examples
     --------
     >>> from bipedlab import models
     >>> plan = stair_gait(models.get("tzafestas-small"), 0.10)
-    >>> len(plan.reference.tables)
-    2
+    >>> len(plan.reference.tables), plan.theta0.tolist()
+    (2, [0.0, 0.0, 0.0, 0.0, -0.3591])
     """
     from ..control.computed_torque import torso_vertical_outputs
     from ..scenario import GaitPlan
@@ -336,25 +466,53 @@ def stair_gait(
     h = check.positive("rise", rise)
     d = check.positive("tread", tread)
     T = check.positive("step_time", step_time)
-    frac = check.positive("swing_fraction", swing_fraction)
-    dfrac = check.positive("dip_fraction", dip_fraction)
-    if not frac <= dfrac < 1.0:
-        raise ValueError(f"dip_fraction must lie in [swing_fraction, 1), got {dip_fraction!r}")
-    delta = check.nonnegative("dip", dip)
+    sw = _fraction("swing_fraction", swing_fraction)
+    k0 = check.nonnegative("knee_start", knee_start)
+    k1 = check.positive("knee_fraction", knee_fraction)
+    if not k0 < k1:
+        raise ValueError(f"knee_fraction ({knee_fraction!r}) must exceed knee_start ({knee_start!r})")
+    d0, d1 = _descent("descent", descent, sw)
+    lean_t = check.finite("torso_lean", torso_lean)
     qh, qk = stair_posture(model, h, d, check.positive("lean", lean))
-    lift = qh + delta if knee_lift is None else check.nonnegative("knee_lift", knee_lift)
-    phi = lean
-    tsw = frac * T
-    touch = (0.0, qh, qk)
-    dip_span = (dfrac * T, T, delta)
-    tkn = check.positive("knee_fraction", knee_fraction) * T
-    lf = _fraction("lift_fraction", lift_fraction)
-    steady = _step_table((qk, -phi, 0.0), touch, tsw, tkn, lift, dip_span, lf)
-    theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, tsw, tkn, lift, dip_span, lf)
-    return GaitPlan(
-        StepReference((start, steady)), theta0, dtheta0, torso_vertical_outputs(model),
-        check.nonnegative("blend", blend),
+    rates = (check.positive("stance_rate", stance_rate), check.finite("hip_rate", hip_rate),
+             check.finite("knee_rate", knee_rate), 0.0)  # fmt: skip
+    _, _, _, th_p, dth_p = stair_touchdown(model, h, d, lean, lean_t, rates)
+    R_out = torso_vertical_outputs(model)
+    touch = (qh, qk, lean_t)
+    dip_ = check.nonnegative("dip", dip)
+    steady = _stair_table(
+        (R_out @ th_p)[1:], (R_out @ dth_p)[1:], touch, torso_time=sw * T, knee=(k0 * T, k1 * T),
+        swing=sw * T, lift=qh + dip_, lift_at=_fraction("lift_fraction", lift_fraction) * sw * T, dip=dip_,
+        descent=(d0 * T, d1 * T), match=_fraction("match_fraction", match_fraction) * T,
+        retract=(check.finite("retract", retract), check.finite("knee_retract", knee_retract)),
     )  # fmt: skip
+    Ts = check.positive("start_time", start_time)
+    ssw = _fraction("start_swing_fraction", start_swing_fraction)
+    sd0, sd1 = _descent("start_descent", start_descent, ssw)
+    knee0 = check.nonnegative("start_knee", start_knee)
+    sdip = check.nonnegative("start_dip", start_dip)
+    start = _stair_table(
+        (0.0, 0.0, 0.0, knee0), (0.0, 0.0, 0.0, 0.0), touch, knee=(0.0, Ts),
+        torso_time=check.positive("start_torso_fraction", start_torso_fraction) * Ts, swing=ssw * Ts,
+        lift=qh + sdip + check.nonnegative("start_knee_lift", start_knee_lift), dip=sdip,
+        lift_at=_fraction("start_lift_fraction", start_lift_fraction) * ssw * Ts,
+        descent=(sd0 * Ts, sd1 * Ts), match=Ts,
+        retract=(check.finite("start_retract", start_retract), check.finite("start_knee_retract", start_knee_retract)),
+    )  # fmt: skip
+    w0 = check.finite("start_rate", start_rate)
+    theta0 = np.array([0.0, 0.0, 0.0, 0.0, -knee0])
+    dtheta0 = np.array([w0, w0, 0.0, 0.0, 0.0])
+    return GaitPlan(StepReference((start, steady)), theta0, dtheta0, R_out, 0.0)
+
+
+def _descent(field, value, swing):
+    try:
+        d0, d1 = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{field} must be two fractions of the step time, got {value!r}") from None
+    if not (math.isfinite(d0) and math.isfinite(d1) and swing <= d0 < d1):
+        raise ValueError(f"{field} must satisfy swing fraction ({swing}) <= start < end, got {value!r}")
+    return d0, d1
 
 
 def stair_posture(model, rise, tread, lean):

@@ -18,7 +18,7 @@ from .. import models
 from ..control import ComputedTorque, JointPD
 from ..control.pd import inertia_scaled_gains
 from ..gaits.tzafestas import plot_reference, stair_gait, walking_gait
-from ..scenario import TZAFESTAS_STAIRS, TZAFESTAS_WALK
+from ..scenario import TZAFESTAS_STAIRS, TZAFESTAS_WALK, Scenario
 from ..sim import simulate
 from ..terrain import Stairs
 from .base import StudyResult, register
@@ -241,10 +241,12 @@ def climb(name, rise=0.10, *, stairs=10, tread=None, **gait):
     opts = {**TZAFESTAS_STAIRS[name], **gait}
     if tread is not None:
         opts["tread"] = tread
-    plan = stair_gait(M, rise, **opts)
-    tread = opts.get("tread", 0.40)
+    tread = opts.pop("tread", Scenario.stair_tread)
+    plan = stair_gait(M, rise, tread=tread, **opts)
     ct = ComputedTorque(M, plan.reference, bandwidth=150.0, outputs=plan.outputs, blend=plan.blend)
-    terrain = Stairs(rise=rise, tread=tread, count=stairs + 2)
+    # The first riser 0.2 m ahead of the stance foot (Stairs' default, as Scenario builds it):
+    # the starting step lands near the middle of the first tread.
+    terrain = Stairs(rise=rise, tread=tread, start=0.2, count=stairs + 2)
     r = simulate(M, ct, initial=(plan.theta0, plan.dtheta0), terrain=terrain, steps=stairs, mu=0.66,
                  contact="record")  # fmt: skip
     return r, terrain
