@@ -10,7 +10,14 @@ from bipedlab.control import ComputedTorque, JointPD
 from bipedlab.control.base import Measurement
 from bipedlab.control.computed_torque import torso_vertical_outputs
 from bipedlab.control.pd import inertia_scaled_gains
-from bipedlab.gaits.tzafestas import stair_gait, stair_posture, touchdown_posture, walking_gait
+from bipedlab.gaits.tzafestas import (
+    STAIR_DESIGN,
+    stair_gait,
+    stair_posture,
+    stair_touchdown,
+    touchdown_posture,
+    walking_gait,
+)
 from bipedlab.scenario import TZAFESTAS_WALK, Scenario
 
 SMALL = models.get("tzafestas-small")
@@ -106,11 +113,25 @@ def test_walking_gait_rejects_bad_input_naming_the_field(kwargs, field):
         walking_gait(SMALL, **kwargs)
 
 
-def test_stair_gait_rejects_bad_input_naming_the_field():
-    with pytest.raises(ValueError, match="rise"):
-        stair_gait(SMALL, -0.1)
-    with pytest.raises(ValueError, match="dip_fraction"):
-        stair_gait(SMALL, 0.1, swing_fraction=0.6, dip_fraction=0.5)
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        (dict(rise=-0.1), "rise"),
+        (dict(descent=(0.5, 0.9)), "descent"),  # starts before the swing ends (0.66)
+        (dict(descent=(0.9, 0.8)), "descent"),
+        (dict(start_descent=0.9), "start_descent"),
+        (dict(knee_start=0.7), "knee_fraction"),
+        (dict(torso_lean=float("nan")), "torso_lean"),
+        (dict(stance_rate=-1.0), "stance_rate"),
+        (dict(match_fraction=1.0), "match_fraction"),
+    ],
+)
+def test_stair_gait_rejects_bad_input_naming_the_field(kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        stair_gait(SMALL, **kwargs)
+
+
+def test_tzafestas_gaits_are_for_five_link_bipeds():
     with pytest.raises(ValueError, match="Tzafestas gaits are for 5-link"):
         walking_gait(models.get("yang-kneeless"))
 
@@ -220,22 +241,124 @@ def test_ct_tracks_the_stance_knee_reference_at_the_touchdown():
         assert q[1] == pytest.approx(0.0, abs=2e-3) and q[3] == pytest.approx(kw["q_h"], abs=2e-3)
 
 
-# -- stairs (§4.3): what each biped does today (docs/reproductions/tzafestas.md) -------------------
-def test_stair_gait_reaches_the_first_tread_but_not_admissibly():
-    """The small biped's starting step puts the foot on the first tread, 10 cm up, but at the
-    impact the trailing foot does not lift off: no stair is climbed within the contact
-    constraints (acceptance, >= 10, not met; see docs/reproductions/tzafestas.md)."""
-    from bipedlab.studies.tzafestas import climb, stairs_climbed
-
-    r, _ = climb("tzafestas-small", 0.10, stairs=3)
-    first = r.impacts[0]
-    assert first.step_height == pytest.approx(0.10, abs=1e-9)
-    assert not first.admissible and first.margins[2] < 0.0  # trailing foot moving down
-    assert stairs_climbed(r, 0.10) == 0
+# -- stairs (§4.3) ---------------------------------------------------------------------------------
+DESIGN = STAIR_DESIGN
+RATES = (DESIGN["stance_rate"], DESIGN["hip_rate"], DESIGN["knee_rate"], 0.0)
 
 
-def test_human_sized_biped_trips_on_the_first_riser_with_the_stair_gait():
+def _best_margin_over_rates(lean, tread, torso, bound=4.0, n=33):
+    """Largest worst-case scaled margin of Chevallereau eq. (20) over swing hip and knee rates in
+    [-bound, bound] x dtheta1 (dtheta1 = 1 rad/s: every map here is linear in the rates), among
+    those with the swing foot moving down. Margins scaled to comparable sizes: impulse / 10 N s,
+    trailing-foot velocity / 1 cm/s."""
+    best = -np.inf
+    for a in np.linspace(-bound, bound, n):
+        for b in np.linspace(-bound, bound, n):
+            _, _, imp, _, _ = stair_touchdown(SMALL, 0.10, tread, lean, torso, (1.0, a, b, 0.0))
+            if imp.swing_foot_velocity[1] < 0.0:
+                m = imp.margins(0.66)
+                best = max(best, min(m[0] / 10.0, m[1] / 10.0, m[2] * 100.0))
+    return best
+
+
+def test_stair_touchdown_puts_the_swing_foot_on_the_next_tread_with_the_designed_rates():
+    theta, dtheta, imp, theta_p, dtheta_p = stair_touchdown(SMALL, 0.10, 0.36, 0.2, 0.5, (1.5, -3.0, -2.0, 0.1))
+    assert SMALL.swing_foot(theta) == pytest.approx([0.36, 0.10], abs=1e-12)
+    assert theta[0] == pytest.approx(0.2) and theta[2] == pytest.approx(0.5)
+    z = torso_vertical_outputs(SMALL) @ dtheta
+    assert z == pytest.approx([1.5, 0.1, 0.0, -3.0, -2.0], abs=1e-12)
+    assert imp.swing_foot_velocity == pytest.approx(SMALL.engine.swing_foot_velocity(theta, dtheta), abs=1e-12)
+    # The post-impact state is the impact map's, relabelled (the old swing leg now stands).
+    th2, dth2 = SMALL.relabel(theta, SMALL.impact(theta, dtheta).dtheta)
+    assert theta_p == pytest.approx(th2, abs=1e-12) and dtheta_p == pytest.approx(dth2, abs=1e-12)
+
+
+def test_old_stair_posture_admits_no_impact_and_the_torso_lean_opens_one():
+    """The impact-velocity analysis behind the design (docs/reproductions/tzafestas.md).
+
+    With the torso vertical, at the earlier design's touchdown (lean 0.30 rad, tread 0.40 m) and
+    at ours (lean 0.219, tread 0.36), no swing hip / knee rates in +-4 dtheta1 make the impact
+    admissible: the trailing foot is driven down or the impulse leaves the friction cone. With
+    the torso leaning forward 0.58 rad, rates with the hip falling (foot moving down and back)
+    give every margin with room."""
+    assert _best_margin_over_rates(0.30, 0.40, 0.0) < 0.0
+    assert _best_margin_over_rates(DESIGN["lean"], 0.36, 0.0) < 0.0
+    assert _best_margin_over_rates(DESIGN["lean"], 0.36, DESIGN["torso_lean"]) > 0.1
+
+
+def test_designed_touchdown_is_admissible_only_with_the_hip_falling():
+    _, _, imp, _, _ = stair_touchdown(SMALL, 0.10, 0.36, DESIGN["lean"], DESIGN["torso_lean"], RATES)
+    assert np.all(imp.margins(0.66) > 0.0) and imp.stance_foot_velocity[1] > 0.02  # lifts off, 3.5 cm/s
+    vx, vy = imp.swing_foot_velocity
+    assert vx < 0.0 and vy < 0.0  # "moving down and back" (§4.3 (iii))
+    # Same posture and stance rate, swing leg held (a rigid rotation): inadmissible.
+    _, _, rigid, _, _ = stair_touchdown(SMALL, 0.10, 0.36, DESIGN["lean"], DESIGN["torso_lean"],
+                                        (RATES[0], 0.0, 0.0, 0.0))  # fmt: skip
+    assert not rigid.admissible(0.66)
+
+
+def test_match_term_gives_the_rate_at_zero_and_vanishes_at_tau():
+    from bipedlab.gaits.tzafestas import _Match
+
+    m = _Match(2.0, 0.1)
+    assert m(0.0) == pytest.approx((0.0, 2.0, 0.0), abs=1e-12)
+    for t in (0.1, 0.3):
+        assert m(t) == pytest.approx((0.0, 0.0, 0.0), abs=1e-12)
+    h = 1e-6  # the rate and acceleration are the value's derivatives
+    v0, v1 = m(0.05 - h)[0], m(0.05 + h)[0]
+    assert m(0.05)[1] == pytest.approx((v1 - v0) / (2 * h), rel=1e-6)
+    d0, d1 = m(0.05 - h)[1], m(0.05 + h)[1]
+    assert m(0.05)[2] == pytest.approx((d1 - d0) / (2 * h), rel=1e-6)
+
+
+def test_stair_steady_step_starts_at_the_post_impact_state_and_ends_retracted():
+    plan = stair_gait(SMALL, 0.10, tread=0.36)
+    _, _, _, th_p, dth_p = stair_touchdown(SMALL, 0.10, 0.36, DESIGN["lean"], DESIGN["torso_lean"], RATES)
+    steady = plan.reference.tables[1]
+    z0, dz0, _ = steady(0.0)
+    assert z0 == pytest.approx((plan.outputs @ th_p)[1:], abs=1e-12)
+    assert dz0 == pytest.approx((plan.outputs @ dth_p)[1:], abs=1e-9)
+    q_h, q_k = stair_posture(SMALL, 0.10, 0.36, DESIGN["lean"])
+    lean_t = DESIGN["torso_lean"]
+    z_end, dz_end, _ = steady(DESIGN["descent"][1] * DESIGN["step_time"] + 0.01)
+    expected = [0.0, lean_t, lean_t + q_h - DESIGN["retract"], q_k - DESIGN["knee_retract"]]
+    assert z_end == pytest.approx(expected, abs=1e-12) and dz_end == pytest.approx(0.0, abs=1e-12)
+    # The starting step begins upright, every output at rest, the swing foot clear of the ground.
+    z0, dz0, _ = plan.reference.tables[0](0.0)
+    assert z0 == pytest.approx((plan.outputs @ plan.theta0)[1:]) and dz0 == pytest.approx(0.0)
+    assert SMALL.swing_foot(plan.theta0)[1] > 0.005
+
+
+@pytest.mark.parametrize("table", [0, 1], ids=["start", "steady"])
+def test_stair_references_are_twice_continuously_differentiable(table):
+    ref = stair_gait(SMALL, 0.10).reference.tables[table]
+    for knot in ref.knots[1:-1]:
+        assert np.array(ref(knot - 1e-11)) == pytest.approx(np.array(ref(knot + 1e-11)), abs=1e-6)
+
+
+def test_small_biped_climbs_ten_stairs_within_the_contact_constraints():
+    """Acceptance (issue 4): the registered stairs gait, CT lambda = 150, exact model, contact='stop', mu = 0.66."""
+    s = Scenario(model="tzafestas-small", terrain="stairs", stair_height=0.10, stair_count=10, steps=10)
+    assert s.gait_name() == "tzafestas-stairs" and s.stair_tread == 0.36
+    r = s.run(contact="stop")
+    assert r.status.name == "COMPLETED_STEPS" and r.n_steps == 10
+    assert r.all_impacts_admissible()
+    assert [i.step_height for i in r.impacts] == pytest.approx([0.10] * 10, abs=1e-9)  # one stair each
+    assert not r.events_of("SCUFF") and not r.events_of("PENETRATION") and not r.events_of("TRIP")
+    assert min(i.margins[2] for i in r.impacts) > 0.01  # the trailing foot lifts off at > 1 cm/s
+    # A periodic gait: the strides converge (limit cycle), every foot lands on its tread.
+    strides = np.array([i.step_length for i in r.impacts])
+    assert strides[-5:].std() < 1e-3
+    treads = 0.2 + 0.36 * np.arange(10)
+    x = np.array([i.foot[0] for i in r.impacts])
+    assert np.all(x > treads + 0.05) and np.all(x < treads + 0.36 - 0.05)
+
+
+def test_human_sized_biped_lands_the_first_stair_then_slips_and_trips_with_the_small_design():
     from bipedlab.studies.tzafestas import climb, stairs_climbed
 
     r, _ = climb("tzafestas-human", 0.10, stairs=3)
-    assert r.status.name == "TRIPPED" and stairs_climbed(r, 0.10) == 0
+    assert r.impacts[0].admissible and r.impacts[0].step_height == pytest.approx(0.10, abs=1e-9)
+    second = {e.kind.name for e in r.events if e.step == 1}
+    assert {"SLIP", "LIFTOFF", "TRIP"} <= second
+    assert r.status.name == "TRIPPED" and stairs_climbed(r, 0.10) == 1

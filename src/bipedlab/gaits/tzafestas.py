@@ -497,7 +497,8 @@ def stair_gait(
         lift=qh + sdip + check.nonnegative("start_knee_lift", start_knee_lift), dip=sdip,
         lift_at=_fraction("start_lift_fraction", start_lift_fraction) * ssw * Ts,
         descent=(sd0 * Ts, sd1 * Ts), match=Ts,
-        retract=(check.finite("start_retract", start_retract), check.finite("start_knee_retract", start_knee_retract)),
+        retract=(check.finite("start_retract", start_retract),
+                 check.finite("start_knee_retract", start_knee_retract)),
     )  # fmt: skip
     w0 = check.finite("start_rate", start_rate)
     theta0 = np.array([0.0, 0.0, 0.0, 0.0, -knee0])
