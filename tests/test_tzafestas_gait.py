@@ -262,12 +262,14 @@ def _best_margin_over_rates(lean, tread, torso, bound=4.0, n=33):
 
 
 def test_stair_touchdown_puts_the_swing_foot_on_the_next_tread_with_the_designed_rates():
-    theta, dtheta, imp, theta_p, dtheta_p = stair_touchdown(SMALL, 0.10, 0.36, 0.2, 0.5, (1.5, -3.0, -2.0, 0.1))
+    rates = (1.5, -3.0, -2.0, 0.1)
+    theta, dtheta, imp, theta_p, dtheta_p = stair_touchdown(SMALL, 0.10, 0.36, 0.2, 0.5, rates)
     assert SMALL.swing_foot(theta) == pytest.approx([0.36, 0.10], abs=1e-12)
     assert theta[0] == pytest.approx(0.2) and theta[2] == pytest.approx(0.5)
     z = torso_vertical_outputs(SMALL) @ dtheta
     assert z == pytest.approx([1.5, 0.1, 0.0, -3.0, -2.0], abs=1e-12)
-    assert imp.swing_foot_velocity == pytest.approx(SMALL.engine.swing_foot_velocity(theta, dtheta), abs=1e-12)
+    v_foot = SMALL.engine.swing_foot_velocity(theta, dtheta)
+    assert imp.swing_foot_velocity == pytest.approx(v_foot, abs=1e-12)
     # The post-impact state is the impact map's, relabelled (the old swing leg now stands).
     th2, dth2 = SMALL.relabel(theta, SMALL.impact(theta, dtheta).dtheta)
     assert theta_p == pytest.approx(th2, abs=1e-12) and dtheta_p == pytest.approx(dth2, abs=1e-12)
@@ -337,7 +339,8 @@ def test_stair_references_are_twice_continuously_differentiable(table):
 
 
 def test_small_biped_climbs_ten_stairs_within_the_contact_constraints():
-    """Acceptance (issue 4): the registered stairs gait, CT lambda = 150, exact model, contact='stop', mu = 0.66."""
+    """Acceptance (issue 4): the registered stairs gait, CT lambda = 150, exact model, contact='stop',
+    mu = 0.66."""
     s = Scenario(model="tzafestas-small", terrain="stairs", stair_height=0.10, stair_count=10, steps=10)
     assert s.gait_name() == "tzafestas-stairs" and s.stair_tread == 0.36
     r = s.run(contact="stop")
