@@ -58,10 +58,16 @@ def test_stairs_quick_reports_what_each_biped_climbs(tmp_path):
     res = studies.run("tzafestas-stairs", quick=True, out=tmp_path)
     rows = _rows(res)
     climbed = rows["stairs of 10 cm climbed, small"].ours
-    assert isinstance(climbed, int) and 0 <= climbed <= 3
-    assert res.passed == (climbed >= 3)
+    assert climbed == 3 and res.passed
     r, _ = tz.climb("tzafestas-small", 0.10, stairs=3)
     assert climbed == tz.stairs_climbed(r, 0.10)  # the row is the run's count
+    assert rows["contact violations, small"].ours == 0
+    assert rows["trailing-foot lift-off velocity (min over impacts), small"].ours > 0.0
+    assert rows["stairs of 10 cm climbed, human"].ours == 1  # lands the first stair, then slips and trips
+    margins = [r.ours for q, r in rows.items() if q.startswith("best impact margin")]
+    assert margins[0] < 0.0 and margins[1] < 0.0 and margins[2] > 0.0  # only the leaning torso admits one
+    assert {f for f, _ in res.figures} == {"stairs_stick.png", "stairs_signals.png", "stairs_reference.png"}
+    assert all((tmp_path / f).stat().st_size > 1000 for f, _ in res.figures)
 
 
 def test_settling_time_of_a_known_exponential():
@@ -88,8 +94,9 @@ def test_pd_vs_ct_full(tmp_path):
     assert res.passed
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="acceptance not met: the small biped does not climb 10 stairs yet")
 def test_stairs_full_small_biped_climbs_ten_stairs(tmp_path):
+    """Study 5 in full (fast: a 10-stair run takes well under a second once compiled)."""
     res = studies.run("tzafestas-stairs", quick=False, out=tmp_path)
-    assert res.passed
+    rows = _rows(res)
+    assert rows["stairs of 10 cm climbed, small"].ours == 10 and res.passed
+    assert rows["all impacts admissible, small"].ours is True

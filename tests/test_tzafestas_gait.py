@@ -246,21 +246,6 @@ DESIGN = STAIR_DESIGN
 RATES = (DESIGN["stance_rate"], DESIGN["hip_rate"], DESIGN["knee_rate"], 0.0)
 
 
-def _best_margin_over_rates(lean, tread, torso, bound=4.0, n=33):
-    """Largest worst-case scaled margin of Chevallereau eq. (20) over swing hip and knee rates in
-    [-bound, bound] x dtheta1 (dtheta1 = 1 rad/s: every map here is linear in the rates), among
-    those with the swing foot moving down. Margins scaled to comparable sizes: impulse / 10 N s,
-    trailing-foot velocity / 1 cm/s."""
-    best = -np.inf
-    for a in np.linspace(-bound, bound, n):
-        for b in np.linspace(-bound, bound, n):
-            _, _, imp, _, _ = stair_touchdown(SMALL, 0.10, tread, lean, torso, (1.0, a, b, 0.0))
-            if imp.swing_foot_velocity[1] < 0.0:
-                m = imp.margins(0.66)
-                best = max(best, min(m[0] / 10.0, m[1] / 10.0, m[2] * 100.0))
-    return best
-
-
 def test_stair_touchdown_puts_the_swing_foot_on_the_next_tread_with_the_designed_rates():
     rates = (1.5, -3.0, -2.0, 0.1)
     theta, dtheta, imp, theta_p, dtheta_p = stair_touchdown(SMALL, 0.10, 0.36, 0.2, 0.5, rates)
@@ -283,9 +268,11 @@ def test_old_stair_posture_admits_no_impact_and_the_torso_lean_opens_one():
     admissible: the trailing foot is driven down or the impulse leaves the friction cone. With
     the torso leaning forward 0.58 rad, rates with the hip falling (foot moving down and back)
     give every margin with room."""
-    assert _best_margin_over_rates(0.30, 0.40, 0.0) < 0.0
-    assert _best_margin_over_rates(DESIGN["lean"], 0.36, 0.0) < 0.0
-    assert _best_margin_over_rates(DESIGN["lean"], 0.36, DESIGN["torso_lean"]) > 0.1
+    from bipedlab.studies.tzafestas import best_touchdown_margin
+
+    assert best_touchdown_margin(SMALL, 0.10, 0.40, 0.30, 0.0) < 0.0
+    assert best_touchdown_margin(SMALL, 0.10, 0.36, DESIGN["lean"], 0.0) < 0.0
+    assert best_touchdown_margin(SMALL, 0.10, 0.36, DESIGN["lean"], DESIGN["torso_lean"]) > 0.1
 
 
 def test_designed_touchdown_is_admissible_only_with_the_hip_falling():

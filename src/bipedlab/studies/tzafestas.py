@@ -17,7 +17,7 @@ import numpy as np
 from .. import models
 from ..control import ComputedTorque, JointPD
 from ..control.pd import inertia_scaled_gains
-from ..gaits.tzafestas import plot_reference, stair_gait, walking_gait
+from ..gaits.tzafestas import STAIR_DESIGN, plot_reference, stair_gait, stair_touchdown, walking_gait
 from ..scenario import TZAFESTAS_STAIRS, TZAFESTAS_WALK, Scenario
 from ..sim import simulate
 from ..terrain import Stairs
@@ -267,6 +267,24 @@ def stairs_climbed(result, rise) -> int:
     return count
 
 
+def best_touchdown_margin(model, rise, tread, lean, torso_lean, bound=4.0, n=33) -> float:
+    """Largest worst-case scaled margin of Chevallereau eq. (20) at a stair touchdown posture.
+
+    Over swing hip and knee rates dq3, dq4 in [-bound, bound] (with dtheta1 = 1 rad/s, stance
+    knee and torso at rest; every margin is linear in the rates, so the sign holds at any
+    speed), among the rates that bring the swing foot down: min(impulse margins / 10 N s,
+    trailing-foot velocity / 1 cm/s). Negative: no admissible impact in that range.
+    """
+    best = -np.inf
+    for a in np.linspace(-bound, bound, n):
+        for b in np.linspace(-bound, bound, n):
+            imp = stair_touchdown(model, rise, tread, lean, torso_lean, (1.0, a, b, 0.0))[2]
+            if imp.swing_foot_velocity[1] < 0.0:
+                m = imp.margins(0.66)
+                best = max(best, min(m[0] / 10.0, m[1] / 10.0, m[2] * 100.0))
+    return float(best)
+
+
 @register("tzafestas-stairs", "Stair climbing under computed torque (Fig. 20-23)", PAPER)
 def stairs(quick=False, out=None, progress=None):
     """§4.3: at least 10 stairs of 10 cm, small biped, CT with exact parameters."""
@@ -280,11 +298,41 @@ def stairs(quick=False, out=None, progress=None):
         short = name.split("-")[1]
         paper = "a sequence (Fig. 20)" if name.endswith("small") else None
         res.add(f"stairs of 10 cm climbed, {short}", paper, k, "", f"of {n} attempted; {r.status.name}")
-        res.add(f"contact violations, {short}", None, contact_events(r), "")
+        res.add(f"contact violations, {short}", None, contact_events(r), "",
+                "slip, lift-off, scuff, penetration, inadmissible impact, trip (mu = 0.66)")  # fmt: skip
         res.add(f"all impacts admissible, {short}", None, r.all_impacts_admissible(), "")
-        res.add(f"peak torque, {short}", None, r.peak_torque(), "N m")
-    res.passed = stairs_climbed(runs["tzafestas-small"][0], 0.10) >= n
-    res.settings.update(stairs=n, rise=0.10)
+        res.add(f"peak torque, {short}", None, r.peak_torque(), "N m", "at the support exchanges")
+    r = runs["tzafestas-small"][0]
+    last = r.impacts[-min(3, len(r.impacts)):]
+    res.add("stride on the limit cycle, small", None, float(np.mean([i.step_length for i in last])), "m",
+            "design tread 0.36 m; last 3 steps")  # fmt: skip
+    res.add("step time on the limit cycle, small", None, float(np.mean([i.step_duration for i in last])), "s")
+    res.add("stance leg at touchdown, small", None, float(np.mean([i.theta[0] for i in last])), "rad",
+            f"designed lean {STAIR_DESIGN['lean']}")  # fmt: skip
+    lift_off = float(min(i.margins[2] for i in r.impacts))
+    cone = float(min(min(i.margins[:2]) for i in r.impacts))
+    res.add("trailing-foot lift-off velocity (min over impacts), small", None, lift_off, "m/s",
+            "Chevallereau eq. (20): must be > 0")  # fmt: skip
+    res.add("impulse friction-cone margin (min over impacts), small", None, cone, "N s",
+            "min(Ix + mu Iy, -Ix + mu Iy)")  # fmt: skip
+    tau = r.tau[np.isfinite(r.tau).all(axis=1)]
+    res.add("rms torque, small", None, float(np.sqrt((tau**2).mean())), "N m")
+    small = models.get("tzafestas-small")
+    lean, torso = STAIR_DESIGN["lean"], STAIR_DESIGN["torso_lean"]
+    for label, args in (
+        ("earlier design (lean 0.30, tread 0.40), torso vertical", (0.30, 0.40, 0.0)),
+        (f"our posture (lean {lean}, tread 0.36), torso vertical", (lean, 0.36, 0.0)),
+        (f"our posture, torso leaning {torso} rad", (lean, 0.36, torso)),
+    ):
+        res.add(f"best impact margin, {label}", None, best_touchdown_margin(small, 0.10, args[1], args[0],
+                args[2]), "", "over |dq3|, |dq4| <= 4 dtheta1; < 0: no admissible impact")  # fmt: skip
+    res.passed = stairs_climbed(r, 0.10) >= n
+    res.settings.update(stairs=n, rise=0.10, tread=0.36, stairs_start=0.2, bandwidth=150.0, mu=0.66)
+    res.notes.append(
+        "Gait: stair_gait defaults (STAIR_DESIGN, found by a search under contact='stop'); the torso leans "
+        "forward 0.58 rad (the paper keeps it vertical, §4.3 (ii)); the human-sized biped runs the same "
+        "design unchanged (it is a design for the small one)."
+    )
     if out is not None:
         _stair_figures(runs["tzafestas-small"], out, res)
     return res
