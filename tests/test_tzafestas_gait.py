@@ -243,6 +243,7 @@ def test_ct_tracks_the_stance_knee_reference_at_the_touchdown():
 
 # -- stairs (§4.3) ---------------------------------------------------------------------------------
 DESIGN = STAIR_DESIGN
+TREAD = 0.362  # the default: the limit cycle's stride equals it (no drift on the treads)
 RATES = (DESIGN["stance_rate"], DESIGN["hip_rate"], DESIGN["knee_rate"], 0.0)
 
 
@@ -264,24 +265,24 @@ def test_old_stair_posture_admits_no_impact_and_the_torso_lean_opens_one():
     """The impact-velocity analysis behind the design (docs/reproductions/tzafestas.md).
 
     With the torso vertical, at the earlier design's touchdown (lean 0.30 rad, tread 0.40 m) and
-    at ours (lean 0.219, tread 0.36), no swing hip / knee rates in +-4 dtheta1 make the impact
+    at ours (lean 0.219, tread 0.362), no swing hip / knee rates in +-4 dtheta1 make the impact
     admissible: the trailing foot is driven down or the impulse leaves the friction cone. With
     the torso leaning forward 0.58 rad, rates with the hip falling (foot moving down and back)
     give every margin with room."""
     from bipedlab.studies.tzafestas import best_touchdown_margin
 
     assert best_touchdown_margin(SMALL, 0.10, 0.40, 0.30, 0.0) < 0.0
-    assert best_touchdown_margin(SMALL, 0.10, 0.36, DESIGN["lean"], 0.0) < 0.0
-    assert best_touchdown_margin(SMALL, 0.10, 0.36, DESIGN["lean"], DESIGN["torso_lean"]) > 0.1
+    assert best_touchdown_margin(SMALL, 0.10, TREAD, DESIGN["lean"], 0.0) < 0.0
+    assert best_touchdown_margin(SMALL, 0.10, TREAD, DESIGN["lean"], DESIGN["torso_lean"]) > 0.1
 
 
 def test_designed_touchdown_is_admissible_only_with_the_hip_falling():
-    _, _, imp, _, _ = stair_touchdown(SMALL, 0.10, 0.36, DESIGN["lean"], DESIGN["torso_lean"], RATES)
+    _, _, imp, _, _ = stair_touchdown(SMALL, 0.10, TREAD, DESIGN["lean"], DESIGN["torso_lean"], RATES)
     assert np.all(imp.margins(0.66) > 0.0) and imp.stance_foot_velocity[1] > 0.02  # lifts off, 3.5 cm/s
     vx, vy = imp.swing_foot_velocity
     assert vx < 0.0 and vy < 0.0  # "moving down and back" (§4.3 (iii))
     # Same posture and stance rate, swing leg held (a rigid rotation): inadmissible.
-    _, _, rigid, _, _ = stair_touchdown(SMALL, 0.10, 0.36, DESIGN["lean"], DESIGN["torso_lean"],
+    _, _, rigid, _, _ = stair_touchdown(SMALL, 0.10, TREAD, DESIGN["lean"], DESIGN["torso_lean"],
                                         (RATES[0], 0.0, 0.0, 0.0))  # fmt: skip
     assert not rigid.admissible(0.66)
 
@@ -301,13 +302,13 @@ def test_match_term_gives_the_rate_at_zero_and_vanishes_at_tau():
 
 
 def test_stair_steady_step_starts_at_the_post_impact_state_and_ends_retracted():
-    plan = stair_gait(SMALL, 0.10, tread=0.36)
-    _, _, _, th_p, dth_p = stair_touchdown(SMALL, 0.10, 0.36, DESIGN["lean"], DESIGN["torso_lean"], RATES)
+    plan = stair_gait(SMALL, 0.10, tread=TREAD)
+    _, _, _, th_p, dth_p = stair_touchdown(SMALL, 0.10, TREAD, DESIGN["lean"], DESIGN["torso_lean"], RATES)
     steady = plan.reference.tables[1]
     z0, dz0, _ = steady(0.0)
     assert z0 == pytest.approx((plan.outputs @ th_p)[1:], abs=1e-12)
     assert dz0 == pytest.approx((plan.outputs @ dth_p)[1:], abs=1e-9)
-    q_h, q_k = stair_posture(SMALL, 0.10, 0.36, DESIGN["lean"])
+    q_h, q_k = stair_posture(SMALL, 0.10, TREAD, DESIGN["lean"])
     lean_t = DESIGN["torso_lean"]
     z_end, dz_end, _ = steady(DESIGN["descent"][1] * DESIGN["step_time"] + 0.01)
     expected = [0.0, lean_t, lean_t + q_h - DESIGN["retract"], q_k - DESIGN["knee_retract"]]
@@ -329,7 +330,7 @@ def test_small_biped_climbs_ten_stairs_within_the_contact_constraints():
     """Acceptance (issue 4): the registered stairs gait, CT lambda = 150, exact model, contact='stop',
     mu = 0.66."""
     s = Scenario(model="tzafestas-small", terrain="stairs", stair_height=0.10, stair_count=10, steps=10)
-    assert s.gait_name() == "tzafestas-stairs" and s.stair_tread == 0.36
+    assert s.gait_name() == "tzafestas-stairs" and s.stair_tread == TREAD
     r = s.run(contact="stop")
     assert r.status.name == "COMPLETED_STEPS" and r.n_steps == 10
     assert r.all_impacts_admissible()
@@ -338,10 +339,10 @@ def test_small_biped_climbs_ten_stairs_within_the_contact_constraints():
     assert min(i.margins[2] for i in r.impacts) > 0.01  # the trailing foot lifts off at > 1 cm/s
     # A periodic gait: the strides converge (limit cycle), every foot lands on its tread.
     strides = np.array([i.step_length for i in r.impacts])
-    assert strides[-5:].std() < 1e-3
-    treads = 0.2 + 0.36 * np.arange(10)
+    assert strides[-5:].std() < 1e-3 and strides[-5:].mean() == pytest.approx(TREAD, abs=1e-3)
+    treads = 0.2 + TREAD * np.arange(10)
     x = np.array([i.foot[0] for i in r.impacts])
-    assert np.all(x > treads + 0.05) and np.all(x < treads + 0.36 - 0.05)
+    assert np.all(x > treads + 0.05) and np.all(x < treads + TREAD - 0.05)
 
 
 def test_human_sized_biped_lands_the_first_stair_then_slips_and_trips_with_the_small_design():

@@ -141,7 +141,7 @@ class Scenario:
     seed: int | None = None
     terrain: str = "flat"
     stair_height: float = 0.10
-    stair_tread: float = 0.36
+    stair_tread: float = 0.362
     stair_count: int = 10
     steps: int | None = 20
     duration: float | None = None
@@ -363,7 +363,7 @@ TZAFESTAS_WALK = {
     "tzafestas-human": dict(q_h=0.52, q_k=0.52, step_time=0.4),
 }
 #: Stair-gait settings per biped (rise and tread come from the scenario's terrain). The defaults of
-#: stair_gait are the design for the small biped on 10 cm stairs of 0.36 m (gaits/tzafestas.py
+#: stair_gait are the design for the small biped on 10 cm stairs of 0.362 m (gaits/tzafestas.py
 #: STAIR_DESIGN); the human-sized biped is run with the same design and does not climb with it
 #: (docs/reproductions/tzafestas.md).
 TZAFESTAS_STAIRS = {

@@ -375,7 +375,7 @@ def stair_gait(
     model,
     rise=0.10,
     *,
-    tread=0.36,
+    tread=0.362,
     lean=STAIR_DESIGN["lean"],
     torso_lean=STAIR_DESIGN["torso_lean"],
     stance_rate=STAIR_DESIGN["stance_rate"],

@@ -305,7 +305,7 @@ def stairs(quick=False, out=None, progress=None):
     r = runs["tzafestas-small"][0]
     last = r.impacts[-min(3, len(r.impacts)):]
     res.add("stride on the limit cycle, small", None, float(np.mean([i.step_length for i in last])), "m",
-            "design tread 0.36 m; last 3 steps")  # fmt: skip
+            f"tread {Scenario.stair_tread} m; last 3 steps")  # fmt: skip
     res.add("step time on the limit cycle, small", None, float(np.mean([i.step_duration for i in last])), "s")
     res.add("stance leg at touchdown, small", None, float(np.mean([i.theta[0] for i in last])), "rad",
             f"designed lean {STAIR_DESIGN['lean']}")  # fmt: skip
@@ -318,16 +318,17 @@ def stairs(quick=False, out=None, progress=None):
     tau = r.tau[np.isfinite(r.tau).all(axis=1)]
     res.add("rms torque, small", None, float(np.sqrt((tau**2).mean())), "N m")
     small = models.get("tzafestas-small")
-    lean, torso = STAIR_DESIGN["lean"], STAIR_DESIGN["torso_lean"]
+    lean, torso, d = STAIR_DESIGN["lean"], STAIR_DESIGN["torso_lean"], Scenario.stair_tread
     for label, args in (
         ("earlier design (lean 0.30, tread 0.40), torso vertical", (0.30, 0.40, 0.0)),
-        (f"our posture (lean {lean}, tread 0.36), torso vertical", (lean, 0.36, 0.0)),
-        (f"our posture, torso leaning {torso} rad", (lean, 0.36, torso)),
+        (f"our posture (lean {lean}, tread {d}), torso vertical", (lean, d, 0.0)),
+        (f"our posture, torso leaning {torso} rad", (lean, d, torso)),
     ):
         res.add(f"best impact margin, {label}", None, best_touchdown_margin(small, 0.10, args[1], args[0],
                 args[2]), "", "over |dq3|, |dq4| <= 4 dtheta1; < 0: no admissible impact")  # fmt: skip
     res.passed = stairs_climbed(r, 0.10) >= n
-    res.settings.update(stairs=n, rise=0.10, tread=0.36, stairs_start=0.2, bandwidth=150.0, mu=0.66)
+    res.settings.update(stairs=n, rise=0.10, tread=Scenario.stair_tread, stairs_start=0.2, bandwidth=150.0,
+                        mu=0.66)  # fmt: skip
     res.notes.append(
         "Gait: stair_gait defaults (STAIR_DESIGN, found by a search under contact='stop'); the torso leans "
         "forward 0.58 rad (the paper keeps it vertical, §4.3 (ii)); the human-sized biped runs the same "
