@@ -19,9 +19,12 @@ designed from the properties it states, with piecewise quintics (C² at every kn
   clear the ground).
 
 Stairs (§4.3): a touchdown posture with the swing foot ``rise`` above the stance foot and a
-stride equal to the tread; a larger q_h for clearance; and q_r3 decreasing just before
-contact (§4.3 (iii)), so that the foot arrives moving down and back. The rise is built into
-the reference from the known stair geometry (see :func:`stair_gait`).
+stride equal to the tread; the swing hip raised past q_h for clearance, then falling through
+the touchdown (§4.3 (iii)), so that the foot arrives moving down and back — without that, no
+impact on a 10 cm stair is admissible (Chevallereau eq. (20), :func:`stair_touchdown`) — a
+forward torso lean, and each step's reference starting at the designed post-impact state,
+rates included. The rise is built into the reference from the known stair geometry (see
+:func:`stair_gait`).
 """
 
 from __future__ import annotations
@@ -147,31 +150,21 @@ def _table(signals, extra_breaks=()) -> PiecewisePolynomial:
     return PiecewisePolynomial.hermite(knots, data[:, :, 0].T, data[:, :, 1].T, data[:, :, 2].T)
 
 
-def _step_table(start, touchdown, t_swing, t_knee, knee_lift, dip=None, lift_at=0.5):
-    """One step's reference of z = [q1, theta3, q3, q4].
+def _step_table(start, touchdown, t_swing, t_knee, knee_lift, lift_at=0.5):
+    """One walking step's reference of z = [q1, theta3, q3, q4].
 
     ``start``: (q1, q3, q4) the step begins from; ``touchdown``: (0, q_h, q_k). The stance
     knee straightens over [0, t_knee]; the swing hip goes forward over [0, t_swing]; the
     swing knee flexes to ``knee_lift`` by ``lift_at * t_swing`` and extends to q_k by
-    t_swing; all are then held (§4.1 (iii)).
-
-    ``dip`` = (t_d0, t_d1, delta), for stairs (§4.3 (iii)): the swing hip goes forward to
-    q_h + delta instead, the knee stays at ``knee_lift`` (the foot high above the next
-    tread), and over [t_d0, t_d1] the hip falls back to q_h while the knee extends to q_k:
-    the foot comes down onto the tread moving down and back.
+    t_swing; all are then held (§4.1 (iii)). (Stair steps: :func:`_stair_table`.)
     """
     q1a, q3a, q4a = start
     q1b, q3b, q4b = touchdown
     tm = lift_at * t_swing
     q1 = _Ramp(q1a, q1b, 0.0, t_knee)
     torso = _Ramp(0.0, 0.0, 0.0, t_swing)
-    if dip is None:
-        q3 = _Ramp(q3a, q3b, 0.0, t_swing)
-        q4 = _Chain(q4a, _Ramp(q4a, knee_lift, 0.0, tm), _Ramp(knee_lift, q4b, tm, t_swing))
-    else:
-        t_d0, t_d1, delta = dip
-        q3 = _Chain(q3a, _Ramp(q3a, q3b + delta, 0.0, t_swing), _Ramp(q3b + delta, q3b, t_d0, t_d1))
-        q4 = _Chain(q4a, _Ramp(q4a, knee_lift, 0.0, tm), _Ramp(knee_lift, q4b, t_d0, t_d1))
+    q3 = _Ramp(q3a, q3b, 0.0, t_swing)
+    q4 = _Chain(q4a, _Ramp(q4a, knee_lift, 0.0, tm), _Ramp(knee_lift, q4b, tm, t_swing))
     return _table([q1, torso, q3, q4])
 
 
@@ -252,15 +245,15 @@ def walking_gait(
     # (straight, at phi) swings from q3 = theta4 = -phi (relabelling, Tzafestas §2.4).
     tkn = check.positive("knee_fraction", knee_fraction) * T
     lf = _fraction("lift_fraction", lift_fraction)
-    steady = _step_table((qk, -phi, 0.0), touch, tsw, tkn, lift, None, lf)
-    theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, tsw, tkn, lift, None, lf)
+    steady = _step_table((qk, -phi, 0.0), touch, tsw, tkn, lift, lf)
+    theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, tsw, tkn, lift, lf)
     return GaitPlan(
         StepReference((start, steady)), theta0, dtheta0, torso_vertical_outputs(model),
         check.nonnegative("blend", blend),
     )  # fmt: skip
 
 
-def _start(model, start_knee, start_rate, touch, tsw, tkn, lift, dip_span, lf):
+def _start(model, start_knee, start_rate, touch, tsw, tkn, lift, lf):
     """Fig. 8: the starting posture, its rates and the starting step's reference.
 
     Stance leg, torso and swing thigh vertical, the swing knee flexed by ``start_knee``; the
@@ -272,7 +265,7 @@ def _start(model, start_knee, start_rate, touch, tsw, tkn, lift, dip_span, lf):
     w = 0.75 * math.sqrt(leg / 0.634) if start_rate is None else check.finite("start_rate", start_rate)
     theta0 = np.array([0.0, 0.0, 0.0, 0.0, -k0])
     dtheta0 = np.array([w, w, 0.0, 0.0, 0.0])
-    return theta0, dtheta0, _step_table((0.0, 0.0, k0), touch, tsw, tkn, lift, dip_span, lf)
+    return theta0, dtheta0, _step_table((0.0, 0.0, k0), touch, tsw, tkn, lift, lf)
 
 
 #: The stair gait's design, found for ``tzafestas-small`` (rise 0.10 m) by a search in which
