@@ -345,6 +345,15 @@ def test_small_biped_climbs_ten_stairs_within_the_contact_constraints():
     assert np.all(x > treads + 0.05) and np.all(x < treads + TREAD - 0.05)
 
 
+@pytest.mark.parametrize("seed", [0, 1])
+def test_small_biped_climbs_with_twenty_percent_parameter_uncertainty(seed):
+    """CT with the nominal model on a plant perturbed by 20 % (pattern 'heavy'): still 10 stairs."""
+    s = Scenario(terrain="stairs", steps=10, uncertainty=0.2, seed=seed)
+    assert s.plant().total_mass != pytest.approx(s.estimate().total_mass, rel=0.05)  # the plant is perturbed
+    r = s.run(contact="stop")
+    assert r.status.name == "COMPLETED_STEPS" and r.all_impacts_admissible()
+
+
 def test_human_sized_biped_lands_the_first_stair_then_slips_and_trips_with_the_small_design():
     from bipedlab.studies.tzafestas import climb, stairs_climbed
 
