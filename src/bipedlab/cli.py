@@ -351,7 +351,7 @@ def _add_walk_parser(sub) -> None:
     p.add_argument("--seed", type=int, help="seed of the random pattern and of any noise")
     p.add_argument("--terrain", help="flat or stairs")
     p.add_argument("--stair-height", dest="stair_height", type=float, help="stair rise, m (default 0.10)")
-    p.add_argument("--stair-tread", dest="stair_tread", type=float, help="stair depth, m (default 0.30)")
+    p.add_argument("--stair-tread", dest="stair_tread", type=float, help="stair depth, m (default 0.362)")
     p.add_argument("--stair-count", dest="stair_count", type=int, help="number of stairs (default 10)")
     p.add_argument("--steps", type=int, help="number of steps (default 20)")
     p.add_argument("--duration", type=float, help="simulated seconds (instead of --steps)")
