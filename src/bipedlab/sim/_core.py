@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from ..control import _laws as L
 from ..dynamics import kernels as K
@@ -739,3 +739,33 @@ def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_
                 e[j] = np.nan
             _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
             return DONE
+
+
+@njit(parallel=True, cache=True, nogil=True, error_model="numpy")
+def drive_many(Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, lg_w, Ev, ev_off, Im, im_off, im_w, kinds, cp, cp_off,
+               cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch, codes):  # fmt: skip
+    """:func:`drive` for N robots in one call, ``numba.prange`` over them (threads).
+
+    Robot i's arrays are rows i of the stacked ``Ps, O, LIM, X, ext, meas, scratch`` and the
+    slices ``[off[i], off[i+1])`` of the flat ``T, Lg, Ev, Im, cp, cs, rp, nm, nt`` (the 2-D
+    ones reshaped to ``w[i]`` columns; ``Ev`` has :data:`EV_WIDTH`, ``nm`` 2n and ``nt``
+    n_in). Each robot runs the very function :func:`drive` on its own memory, so its
+    arithmetic does not depend on the thread that runs it nor on the other robots: the
+    results are those of N separate :func:`drive` calls. ``codes[i]`` gets its return code.
+    """
+    n = int(Ps[0, 0, 0])
+    n_in = int(Ps[0, 0, 3])
+    for i in prange(X.shape[0]):
+        lg = Lg[lg_off[i] : lg_off[i + 1]]
+        ev = Ev[ev_off[i] : ev_off[i + 1]]
+        im = Im[im_off[i] : im_off[i + 1]]
+        a = nm[nm_off[i] : nm_off[i + 1]]
+        b = nt[nt_off[i] : nt_off[i + 1]]
+        codes[i] = drive(
+            Ps[i], T[t_off[i] : t_off[i + 1]], RL, O[i], LIM[i], X[i],
+            lg.reshape((lg.shape[0] // lg_w[i], lg_w[i])), ev.reshape((ev.shape[0] // EV_WIDTH, EV_WIDTH)),
+            im.reshape((im.shape[0] // im_w[i], im_w[i])), kinds[i], cp[cp_off[i] : cp_off[i + 1]],
+            cs[cs_off[i] : cs_off[i + 1]], rp[rp_off[i] : rp_off[i + 1]],
+            a.reshape((a.shape[0] // (2 * n), 2 * n)), b.reshape((b.shape[0] // n_in, n_in)),
+            ext[i], meas[i], scratch[i],
+        )  # fmt: skip

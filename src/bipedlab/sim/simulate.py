@@ -15,7 +15,7 @@ from ..terrain import AbstractTerrain, Flat
 from . import _core as C
 from .result import Event, EventKind, Impact, Result, Status
 
-__all__ = ["simulate", "TimedExchange", "InitialState"]
+__all__ = ["simulate", "prepare", "PreparedRun", "TimedExchange", "InitialState"]
 
 
 @dataclass(frozen=True)
@@ -182,6 +182,130 @@ def simulate(
     >>> r.status.name
     'COMPLETED_DURATION'
     """
+    run = prepare(
+        model, controller, initial=initial, terrain=terrain, steps=steps, duration=duration,
+        control_period=control_period, substep=substep, method=method, rtol=rtol, atol=atol,
+        exchange=exchange, mu=mu, contact=contact, torque_limit=torque_limit,
+        torque_noise=torque_noise, measurement_noise=measurement_noise, seed=seed,
+        fall_hip_height=fall_hip_height, fall_torso_angle=fall_torso_angle,
+        min_step_time=min_step_time, max_step_time=max_step_time, arm_distance=arm_distance,
+        sensor_range=sensor_range, event_tolerance=event_tolerance, max_wall_time=max_wall_time,
+        python_loop=python_loop,
+    )  # fmt: skip
+    run.advance()
+    return run.finish()
+
+
+class PreparedRun:
+    """One run between :func:`prepare` and :meth:`finish`: its packed inputs (plant ``Ps``,
+    terrain ``T``, relabelling ``RL``, options ``O``, torque limit, controller ``kind, cp, cs,
+    rp``), its state ``X`` and the caller-owned buffers the compiled :func:`~._core.drive`
+    writes (log ``Lg``, events ``Ev``, impacts ``Im``, noise, scratch)."""
+
+    def __init__(self, **fields):
+        self.__dict__.update(fields)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the controller runs inside the compiled loop (a built-in law)."""
+        return self.kind != L.EXTERNAL
+
+    def advance(self, code: int | None = None) -> None:
+        """Run the compiled loop to the end of the run, growing the buffers when they fill
+        and calling a Python controller at each sample.
+
+        ``code`` is the return code of a :func:`~._core.drive` call already made on these
+        buffers (by a batch): it is handled first, as if this loop had made that call.
+        """
+        r = self
+        n, n_in, controller = r.n, r.n_in, r.controller
+        n_cs = r.cs.shape[0]
+        while True:
+            if code is None:
+                code = C.drive(
+                    r.Ps, r.T, r.RL, r.O, r.limit, r.X, r.Lg, r.Ev, r.Im, r.kind, r.cp, r.cs, r.rp,
+                    r.noise_meas, r.noise_tau, r.ext, r.meas, r.scratch,
+                )  # fmt: skip
+            code, last = None, code
+            if last == C.DONE:
+                return
+            if last == C.BAD_SCRATCH:  # pragma: no cover - a programming error, not user input
+                raise RuntimeError("simulator scratch buffer too small")
+            X = r.X
+            if last == C.BUFFER_FULL:
+                grow = r.Lg.shape[0]
+                r.Lg = np.concatenate([r.Lg, np.zeros_like(r.Lg)])
+                m2, t2 = r.noise(grow)
+                r.noise_meas = np.concatenate([r.noise_meas, m2])
+                r.noise_tau = np.concatenate([r.noise_tau, t2])
+                if X[C.X_NEV] + 8 > r.Ev.shape[0]:
+                    r.Ev = np.concatenate([r.Ev, np.zeros_like(r.Ev)])
+                if X[C.X_NIMP] + 2 > r.Im.shape[0]:
+                    r.Im = np.concatenate([r.Im, np.zeros_like(r.Im)])
+                continue
+            # NEED_TAU: a Python controller.
+            if r.max_wall_time is not None and time.perf_counter() - r.wall0 > r.max_wall_time:
+                X[C.X_STATUS] = C.TIMEOUT
+                return
+            m = Measurement.from_array(r.meas, n)
+            if X[C.X_HADIMPACT]:
+                X[C.X_HADIMPACT] = 0.0
+                controller.on_impact(m)
+            tau = np.asarray(controller.compute(m), dtype=float)
+            if tau.shape != (n_in,):
+                raise ValueError(f"controller.compute must return shape ({n_in},), got {tau.shape}")
+            ref = controller.reference(m)
+            r.ext[:n_in] = tau
+            r.ext[n_in:] = 0.0 if ref is None else np.concatenate([np.asarray(v, dtype=float) for v in ref])
+            if n_cs:
+                r.cs[:] = controller.state()
+            X[C.X_HAVE_TAU] = 1.0
+
+    def finish(self, wall_time: float | None = None) -> Result:
+        """The :class:`Result` read from the buffers (``wall_time`` default: since prepare)."""
+        r = self
+        wall = time.perf_counter() - r.wall0 if wall_time is None else wall_time
+        return _result(
+            r.model, r.controller, r.X, r.Lg, r.Ev, r.Im, r.n, r.n_in, r.names, r.eng, wall, r.settings
+        )
+
+
+def prepare(
+    model,
+    controller: AbstractController,
+    *,
+    initial=None,
+    terrain: AbstractTerrain | None = None,
+    steps: int | None = None,
+    duration: float | None = None,
+    control_period: float = 0.002,
+    substep: float = 0.0005,
+    method: str = "rk4",
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    exchange="touchdown",
+    mu: float | None = 0.66,
+    contact: str = "stop",
+    torque_limit=None,
+    torque_noise=None,
+    measurement_noise=None,
+    seed: int | None = None,
+    fall_hip_height: float | None = None,
+    fall_torso_angle: float = 1.2,
+    min_step_time: float = 0.05,
+    max_step_time: float = 5.0,
+    arm_distance: float = 0.0,
+    sensor_range: float | None = None,
+    event_tolerance: float = 1e-12,
+    max_wall_time: float | None = None,
+    python_loop: bool = False,
+) -> PreparedRun:
+    """Validate the arguments of :func:`simulate` and pack its inputs and buffers.
+
+    The first half of :func:`simulate` (which is ``prepare(...).advance()`` then
+    ``.finish()``); :func:`bipedlab.sim.batch.simulate_batch` prepares many runs this way and
+    advances them together. Same parameters as :func:`simulate`; raises its ValueErrors.
+    """
     wall0 = time.perf_counter()
     if not isinstance(controller, AbstractController):
         raise ValueError(f"controller must be an AbstractController, got {type(controller).__name__}")
@@ -322,58 +446,26 @@ def simulate(
     Ev = np.zeros((256, C.EV_WIDTH))
     Im = np.zeros((max(64, (steps or 0) + 4), C.impact_width(n)))
     noise_meas, noise_tau = noise(capacity)
-    ext = np.zeros(4 * n_in)
-    scratch = np.zeros(C.scratch_size(n, n_in))
-    meas = np.zeros(L.M_THETA + 5 * n)
-
-    while True:
-        code = C.drive(
-            Ps, T, RL, O, limit, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas, scratch
-        )
-        if code == C.DONE:
-            break
-        if code == C.BAD_SCRATCH:  # pragma: no cover - a programming error, not user input
-            raise RuntimeError("simulator scratch buffer too small")
-        if code == C.BUFFER_FULL:
-            grow = Lg.shape[0]
-            Lg = np.concatenate([Lg, np.zeros_like(Lg)])
-            m2, t2 = noise(grow)
-            noise_meas = np.concatenate([noise_meas, m2])
-            noise_tau = np.concatenate([noise_tau, t2])
-            if X[C.X_NEV] + 8 > Ev.shape[0]:
-                Ev = np.concatenate([Ev, np.zeros_like(Ev)])
-            if X[C.X_NIMP] + 2 > Im.shape[0]:
-                Im = np.concatenate([Im, np.zeros_like(Im)])
-            continue
-        # NEED_TAU: a Python controller.
-        if max_wall_time is not None and time.perf_counter() - wall0 > max_wall_time:
-            X[C.X_STATUS] = C.TIMEOUT
-            break
-        m = Measurement.from_array(meas, n)
-        if X[C.X_HADIMPACT]:
-            X[C.X_HADIMPACT] = 0.0
-            controller.on_impact(m)
-        tau = np.asarray(controller.compute(m), dtype=float)
-        if tau.shape != (n_in,):
-            raise ValueError(f"controller.compute must return shape ({n_in},), got {tau.shape}")
-        ref = controller.reference(m)
-        ext[:n_in] = tau
-        ext[n_in:] = 0.0 if ref is None else np.concatenate([np.asarray(r, dtype=float) for r in ref])
-        if n_cs:
-            cs[:] = controller.state()
-        X[C.X_HAVE_TAU] = 1.0
-
-    return _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall0, dict(
+    settings = dict(
         control_period=dt, substep=h, method=method, mu=mu, contact=contact, steps=steps,
         duration=duration, exchange=str(exchange), seed=seed, terrain=repr(terrain),
         torque_limit=None if torque_limit is None else limit.tolist(),
         torque_noise=tau_amp.tolist(),
         measurement_noise=None if measurement_noise is None else meas_sd[[0, n]].tolist(),
         controller=type(controller).__name__, model=model.name,
-    ))  # fmt: skip
+    )  # fmt: skip
+    ext = np.zeros(4 * n_in)
+    scratch = np.zeros(C.scratch_size(n, n_in))
+    meas = np.zeros(L.M_THETA + 5 * n)
+    return PreparedRun(
+        model=model, controller=controller, eng=eng, n=n, n_in=n_in, names=names, Ps=Ps, T=T, RL=RL,
+        O=O, limit=limit, X=X, Lg=Lg, Ev=Ev, Im=Im, kind=kind, cp=cp, cs=cs, rp=rp,
+        noise_meas=noise_meas, noise_tau=noise_tau, ext=ext, meas=meas, scratch=scratch,
+        noise=noise, settings=settings, wall0=wall0, max_wall_time=max_wall_time,
+    )  # fmt: skip
 
 
-def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall0, settings) -> Result:
+def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, settings) -> Result:
     rows = Lg[: int(X[C.X_NLOG])]
     o = C.C_THETA
     th, dth = rows[:, o : o + n], rows[:, o + n : o + 2 * n]
@@ -434,5 +526,5 @@ def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall0, settin
         actuated=actuated,
         settings=settings,
         n_function_evaluations=int(X[C.X_NFEV]),
-        wall_time=time.perf_counter() - wall0,
+        wall_time=wall_time,
     )

@@ -1,0 +1,233 @@
+"""Many robots advanced by one compiled call: ``simulate_batch(plants, controllers, ...)``.
+
+A sweep or a Monte Carlo study runs the same walk on hundreds of perturbed robots. Run one by
+one, each run pays Python's price (validation, packing, a compiled call per run, the Result);
+here every run is prepared as :func:`bipedlab.simulate` prepares it (:func:`.simulate.prepare`),
+their buffers are laid end to end in a few flat arrays, and one call of the compiled
+:func:`~._core.drive_many` advances them all, ``numba.prange`` spreading the robots over the
+threads. Each robot runs the same compiled :func:`~._core.drive` on its own memory as
+:func:`bipedlab.simulate` would, so every Result is bitwise the one ``simulate`` returns
+(only ``Result.wall_time`` differs: it is the robot's share of the batch's wall time).
+
+Only built-in controllers (those with a compiled law, :meth:`AbstractController.compiled`)
+run in the batch; a Python controller needs the interpreter at every sample: use
+:func:`bipedlab.simulate` for it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+
+import numba
+import numpy as np
+
+from . import _core as C
+from .result import Result
+from .simulate import InitialState, PreparedRun, prepare
+
+__all__ = ["simulate_batch", "simulate_jobs", "advance_batch", "structure"]
+
+
+def _per_robot(field: str, value, count: int, single) -> list:
+    """``value`` for each of ``count`` robots: one value for all, or a sequence of ``count``."""
+    if single(value):
+        return [value] * count
+    try:
+        values = list(value)
+    except TypeError:
+        raise ValueError(f"{field} must be one value or a sequence of {count}, got {value!r}") from None
+    if len(values) != count:
+        raise ValueError(f"{field} has {len(values)} entries for {count} robots")
+    return values
+
+
+def _one_initial(value) -> bool:
+    # One state: an InitialState, a dict, or a pair (theta, dtheta) of 1-D vectors. A list of
+    # states has states (not numbers) as entries, whose np.ndim is not 1.
+    if value is None or isinstance(value, InitialState | dict):
+        return True
+    try:
+        return len(value) == 2 and np.ndim(value[0]) == 1 and np.ndim(value[1]) == 1
+    except (TypeError, ValueError):
+        return False
+
+
+def _one_seed(value) -> bool:
+    return value is None or isinstance(value, int | np.integer)
+
+
+def simulate_batch(
+    plants: Sequence,
+    controllers: Sequence,
+    *,
+    initial=None,
+    seed=None,
+    threads: int | None = None,
+    **options,
+) -> list[Result]:
+    """Simulate N robots together: ``[simulate(plants[i], controllers[i], ...) for i]``.
+
+    Parameters
+    ----------
+    plants : sequence of BipedModel
+        The N true robots; one structure (link count, inputs, joint layout), each its own
+        parameters (e.g. :meth:`BipedModel.perturbed`).
+    controllers : sequence of AbstractController
+        One built-in (compiled) controller per robot: JointPD, ComputedTorque, SlidingMode...
+        of any kinds and parameters. The same object may appear several times (each run
+        starts from its :meth:`reset`).
+    initial : InitialState, (theta, dtheta), or a sequence of N of them
+        One initial state for all, or each robot's.
+    seed : int, None, or a sequence of N
+        One seed for all (every robot then draws the same noise), or each robot's.
+    threads : int, optional
+        Threads of the call (default ``numba.get_num_threads()``, i.e. NUMBA_NUM_THREADS).
+    **options
+        Any other keyword of :func:`bipedlab.simulate` (terrain, steps, duration,
+        control_period, substep, method, mu, torque_noise, ...), common to all robots.
+
+    Returns
+    -------
+    list of Result
+        In the order of ``plants``; bitwise those of :func:`bipedlab.simulate` run one by one,
+        ``wall_time`` apart (the batch's wall time over N).
+
+    Raises
+    ------
+    ValueError
+        On mismatched lengths or structures, a Python controller, or any argument that
+        :func:`bipedlab.simulate` refuses (the message names the robot).
+    """
+    plants, controllers = list(plants), list(controllers)
+    if not plants:
+        raise ValueError("plants is empty: give at least one robot")
+    if len(controllers) != len(plants):
+        raise ValueError(f"{len(plants)} plants but {len(controllers)} controllers")
+    count = len(plants)
+    initials = _per_robot("initial", initial, count, _one_initial)
+    seeds = _per_robot("seed", seed, count, _one_seed)
+    jobs = [
+        (p, c, {**options, "initial": x0, "seed": s})
+        for p, c, x0, s in zip(plants, controllers, initials, seeds, strict=True)
+    ]
+    return simulate_jobs(jobs, threads=threads)
+
+
+def simulate_jobs(jobs: Sequence[tuple], *, threads: int | None = None) -> list[Result]:
+    """:func:`simulate_batch` for ``(plant, controller, simulate keywords)`` jobs, each with
+    its own keywords (steps, terrain, noise, control period... may differ between robots).
+
+    Raises ValueError as :func:`simulate_batch`, naming the job.
+    """
+    t0 = time.perf_counter()
+    runs = []
+    for i, job in enumerate(jobs):
+        try:
+            plant, ctrl, kwargs = job
+        except (TypeError, ValueError):
+            raise ValueError(f"job {i} must be (plant, controller, keywords), got {job!r}") from None
+        if "python_loop" in kwargs:
+            raise ValueError(f"job {i}: python_loop is for simulate; the batch runs the compiled loop only")
+        try:
+            runs.append(prepare(plant, ctrl, **kwargs))
+        except ValueError as err:
+            raise ValueError(f"robot {i}: {err}") from None
+    if not runs:
+        raise ValueError("no robots: give at least one job")
+    advance_batch(runs, threads=threads)
+    share = (time.perf_counter() - t0) / len(runs)
+    return [r.finish(wall_time=share) for r in runs]
+
+
+def _flat(arrays: list[np.ndarray], copy: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """The arrays end to end (float64) and the offsets of each (N+1 int64)."""
+    sizes = np.array([a.size for a in arrays], dtype=np.int64)
+    off = np.zeros(len(arrays) + 1, dtype=np.int64)
+    np.cumsum(sizes, out=off[1:])
+    flat = np.zeros(int(off[-1]))
+    if copy:
+        for a, lo, hi in zip(arrays, off[:-1], off[1:], strict=True):
+            flat[lo:hi] = a.ravel()
+    return flat, off
+
+
+def _views(run: PreparedRun, name: str, flat: np.ndarray, off: np.ndarray, i: int) -> None:
+    # The run's buffer becomes a view of the flat array the kernel writes: its results land
+    # where PreparedRun.finish (or a serial continuation) reads them.
+    old = getattr(run, name)
+    setattr(run, name, flat[off[i] : off[i + 1]].reshape(old.shape))
+
+
+def structure(run: PreparedRun) -> tuple:
+    """What robots of one batch share: the sizes of the packed plant, state and workspaces,
+    and the relabelling of the legs at an exchange (one model structure)."""
+    return (run.Ps.shape, run.X.shape, run.scratch.shape, run.meas.shape, run.ext.shape, run.RL.tobytes())
+
+
+def _check_structure(runs: list[PreparedRun]) -> None:
+    first = runs[0]
+    key = structure(first)
+    for i, r in enumerate(runs):
+        if not r.compiled:
+            raise ValueError(
+                f"robot {i}: controller {type(r.controller).__name__} has no compiled law; "
+                "simulate_batch runs built-in controllers only: use bipedlab.simulate for it"
+            )
+        if structure(r) != key:
+            raise ValueError(
+                f"robot {i}: model {r.model.name!r} ({r.n} links, {r.n_in} inputs) has another "
+                f"structure than robot 0's {first.model.name!r} ({first.n} links, {first.n_in} "
+                "inputs): a batch holds robots of one structure"
+            )
+
+
+def advance_batch(runs: list[PreparedRun], *, threads: int | None = None) -> None:
+    """Advance prepared runs (:func:`.simulate.prepare`) to their end in one compiled call.
+
+    Afterwards each run's :meth:`~.simulate.PreparedRun.finish` gives its Result. A run whose
+    log fills up (longer than its first buffers) is continued alone, exactly as
+    :func:`bipedlab.simulate` continues it.
+    """
+    if not runs:
+        return
+    _check_structure(runs)
+    limit = numba.config.NUMBA_NUM_THREADS
+    if threads is None:
+        threads = numba.get_num_threads()
+    if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or not 1 <= threads <= limit:
+        raise ValueError(f"threads must be an integer in 1..{limit} (NUMBA_NUM_THREADS), got {threads!r}")
+    stack = {k: np.stack([getattr(r, k) for r in runs]) for k in ("Ps", "O", "limit", "X", "ext", "meas")}
+    scratch = np.zeros((len(runs), runs[0].scratch.shape[0]))
+    flats = {}
+    # The log, events and impacts start as zeros: laid out, not copied. The noise is copied
+    # only where it was drawn (a zero array otherwise).
+    for k, copy in (("T", True), ("Lg", False), ("Ev", False), ("Im", False), ("cp", True), ("cs", True),
+                    ("rp", True), ("noise_meas", None), ("noise_tau", None)):  # fmt: skip
+        arrays = [getattr(r, k) for r in runs]
+        if copy is None:
+            copy = any(bool(a.any()) for a in arrays)
+        flats[k] = _flat(arrays, copy)
+    width = {k: np.array([getattr(r, k).shape[1] for r in runs], dtype=np.int64) for k in ("Lg", "Im")}
+    kinds = np.array([r.kind for r in runs], dtype=np.int64)
+    codes = np.full(len(runs), -1, dtype=np.int64)
+    previous = numba.get_num_threads()
+    numba.set_num_threads(int(threads))
+    try:
+        # Iterations handed out one at a time: runs that fall early free their thread.
+        with numba.parallel_chunksize(1):
+            C.drive_many(
+                stack["Ps"], *flats["T"], runs[0].RL, stack["O"], stack["limit"], stack["X"],
+                *flats["Lg"], width["Lg"], *flats["Ev"], *flats["Im"], width["Im"], kinds,
+                *flats["cp"], *flats["cs"], *flats["rp"], *flats["noise_meas"], *flats["noise_tau"],
+                stack["ext"], stack["meas"], scratch, codes,
+            )  # fmt: skip
+    finally:
+        numba.set_num_threads(previous)
+    for i, r in enumerate(runs):
+        r.X = stack["X"][i]
+        r.ext, r.meas, r.scratch = stack["ext"][i], stack["meas"][i], scratch[i]
+        for k, (flat, off) in flats.items():
+            _views(r, k, flat, off, i)
+        if codes[i] != C.DONE:
+            r.advance(int(codes[i]))

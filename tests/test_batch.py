@@ -1,0 +1,140 @@
+"""The batched path: many robots in one compiled call give bitwise the Results of `simulate`.
+
+Every comparison is against :func:`bipedlab.simulate` run one by one on the same jobs, field by
+field with ``np.array_equal`` (no tolerance): the batch runs the same compiled ``drive`` on
+each robot's own memory, so nothing may differ but ``wall_time``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numba
+import numpy as np
+import pytest
+
+from bipedlab import models, simulate
+from bipedlab.control import AbstractController, ComputedTorque
+from bipedlab.scenario import Scenario
+from bipedlab.sim import Status
+from bipedlab.sim.batch import simulate_batch, simulate_jobs
+
+SERIES = ("t", "theta", "dtheta", "tau", "reference", "reference_rate", "error", "internal", "stance",
+          "step", "foot", "reaction")  # fmt: skip
+
+
+def assert_same(a, b):
+    assert a.status == b.status
+    for name in SERIES:
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.dtype == y.dtype and np.array_equal(x, y, equal_nan=True), name
+    assert a.events == b.events
+    assert len(a.impacts) == len(b.impacts)
+    for i, j in zip(a.impacts, b.impacts, strict=True):
+        for f in dataclasses.fields(i):
+            u, v = getattr(i, f.name), getattr(j, f.name)
+            assert np.array_equal(u, v, equal_nan=True), f.name
+    assert a.internal_names == b.internal_names
+    assert a.settings == b.settings
+    assert a.n_function_evaluations == b.n_function_evaluations
+
+
+def job(scenario: Scenario, **extra):
+    plant, ctrl, kwargs = scenario.build()
+    kwargs.update(extra)
+    return plant, ctrl, kwargs
+
+
+@pytest.fixture(scope="module")
+def mixed_jobs():
+    """Three controller kinds, falls and completed runs, noise, stairs, and a run long enough
+    (22 steps, ~12 s > the 4096-sample first log) that its buffers grow mid-run."""
+    return [
+        job(Scenario(steps=3)),
+        job(Scenario(controller="pd", steps=3)),  # the literal PD gains at 2 ms: unstable
+        job(Scenario(controller="smc", steps=3)),
+        job(Scenario(steps=3, uncertainty=0.3, pattern="random", seed=5), torque_noise=2.0),
+        job(Scenario(steps=3, uncertainty=2.0, pattern="heavy")),
+        job(Scenario(steps=2, terrain="stairs"), measurement_noise=(1e-3, 1e-2), seed=11),
+        job(Scenario(steps=22)),
+        job(Scenario(duration=0.4)),
+    ]
+
+
+@pytest.fixture(scope="module")
+def one_by_one(mixed_jobs):
+    return [simulate(p, c, **kw) for p, c, kw in mixed_jobs]
+
+
+def test_batch_equals_simulate_one_by_one(mixed_jobs, one_by_one):
+    batched = simulate_jobs(mixed_jobs)
+    assert len(batched) == len(one_by_one)
+    for a, b in zip(one_by_one, batched, strict=True):
+        assert_same(a, b)
+    # The jobs cover what the test claims: several outcomes, a grown log, several kinds.
+    statuses = {r.status for r in batched}
+    assert any(s.success for s in statuses) and any(not s.success for s in statuses), statuses
+    assert Status.COMPLETED_DURATION in statuses
+    assert max(r.t.size for r in batched) > 4096
+    assert len({type(c).__name__ for _, c, _ in mixed_jobs}) == 3
+
+
+def test_thread_count_does_not_change_results(mixed_jobs, one_by_one):
+    for a, b in zip(one_by_one, simulate_jobs(mixed_jobs, threads=1), strict=True):
+        assert_same(a, b)
+
+
+def test_simulate_batch_per_robot_initial_and_seed():
+    m = models.get("tzafestas-small")
+    plants = [m, m.perturbed(mass=1.2), m.perturbed(inertia=0.8)]
+    ctrls = [ComputedTorque(m, [0.0, 0.25, 0.25, 0.2], bandwidth=b) for b in (25.0, 30.0, 25.0)]
+    th0 = np.array([-0.25, -0.25, 0.0, -0.25, -0.45])
+    initials = [(th0, np.array([1.4, 1.4, 0, 0, 0])), (th0, np.array([1.3, 1.3, 0, 0, 0])), (th0, np.zeros(5))]
+    common = dict(steps=3, duration=2.0, mu=None, contact="record", torque_noise=0.5)
+    batched = simulate_batch(plants, ctrls, initial=initials, seed=[1, 2, 3], **common)
+    for p, c, x0, s, b in zip(plants, ctrls, initials, [1, 2, 3], batched, strict=True):
+        assert_same(simulate(p, c, initial=x0, seed=s, **common), b)
+    # One initial state and one seed for all robots.
+    shared = simulate_batch(plants[:2], ctrls[:2], initial=initials[0], seed=4, **common)
+    assert_same(simulate(plants[1], ctrls[1], initial=initials[0], seed=4, **common), shared[1])
+    # The same controller object twice: each run starts from its reset state.
+    twice = simulate_batch([m, m], [ctrls[0], ctrls[0]], initial=initials[0], seed=9, **common)
+    assert_same(twice[0], twice[1])
+
+
+class Hold(AbstractController):
+    n_inputs = 4
+
+    def compute(self, measurement):
+        return np.zeros(4)
+
+
+def test_bad_batches_are_refused_with_the_field_named():
+    m = models.get("tzafestas-small")
+    ct = ComputedTorque(m, [0.0, 0.25, 0.25, 0.2], bandwidth=25.0)
+    x0 = (np.array([-0.25, -0.25, 0.0, -0.25, -0.45]), np.zeros(5))
+    with pytest.raises(ValueError, match="use bipedlab.simulate"):
+        simulate_batch([m, m], [ct, Hold()], initial=x0, steps=2)
+    with pytest.raises(ValueError, match="2 plants but 1 controllers"):
+        simulate_batch([m, m], [ct], initial=x0, steps=2)
+    with pytest.raises(ValueError, match="plants is empty"):
+        simulate_batch([], [], initial=x0, steps=2)
+    with pytest.raises(ValueError, match="initial has 3 entries for 2 robots"):
+        simulate_batch([m, m], [ct, ct], initial=[x0, x0, x0], steps=2)
+    with pytest.raises(ValueError, match="seed has 1 entries for 2 robots"):
+        simulate_batch([m, m], [ct, ct], initial=x0, seed=[1], steps=2)
+    with pytest.raises(ValueError, match=r"robot 1: substep \(0.01 s\) must not exceed"):
+        simulate_jobs([(m, ct, dict(initial=x0, steps=2)), (m, ct, dict(initial=x0, steps=2, substep=0.01))])
+    with pytest.raises(ValueError, match="threads must be an integer in 1.."):
+        simulate_batch([m], [ct], initial=x0, steps=2, threads=numba.config.NUMBA_NUM_THREADS + 1)
+    with pytest.raises(ValueError, match="python_loop is for simulate"):
+        simulate_batch([m], [ct], initial=x0, steps=2, python_loop=True)
+    with pytest.raises(ValueError, match="job 0 must be"):
+        simulate_jobs([(m, ct)])
+    yang = models.get("yang-kneeless")
+    from bipedlab.control import JointPD
+
+    pd = JointPD(yang, np.zeros(yang.n_inputs), bandwidth=5.0)
+    with pytest.raises(ValueError, match="robot 1: model 'yang-kneeless' .* another structure"):
+        simulate_jobs([(m, ct, dict(initial=x0, steps=2)),
+                       (yang, pd, dict(initial=(np.zeros(3), np.zeros(3)), duration=0.1, exchange=None))])  # fmt: skip
