@@ -144,24 +144,51 @@ def simulate_spec(spec: RunSpec):
     return simulate(plant, ctrl, **kwargs)
 
 
-def simulate_many(jobs: list[tuple]) -> list[tuple]:
+def simulate_many(jobs: list[tuple], *, threads: int | None = None) -> list[tuple]:
     """Simulate ``(plant, controller, kwargs)`` jobs: ``[(Result or the exception, wall s)]``.
 
-    Today one :func:`bipedlab.simulate` call per job. This is where a batched kernel
-    (``bipedlab.sim.batch``) takes the jobs it can advance together in one compiled call
-    (same model structure and controller kind) and returns the same Results.
+    Every job is prepared as :func:`bipedlab.simulate` prepares it
+    (:func:`bipedlab.sim.simulate.prepare`; a job it refuses gets its exception). The jobs
+    whose controller is a built-in compiled law are advanced together, one
+    :func:`bipedlab.sim.batch.advance_batch` call per model structure (``threads``: its
+    thread count, default numba's; 1 in the pool's workers); any other job runs alone. The
+    Results are bitwise those of one :func:`bipedlab.simulate` per job; a batched job's wall
+    time is its own preparation and finish plus its share of the batch call.
     """
-    from ..sim import simulate
+    from ..sim.batch import advance_batch, structure
+    from ..sim.simulate import prepare
 
-    out = []
-    for plant, ctrl, kwargs in jobs:
+    out: list = [None] * len(jobs)
+    runs, walls = {}, [0.0] * len(jobs)
+    groups: dict = {}
+    for k, (plant, ctrl, kwargs) in enumerate(jobs):
         t0 = time.perf_counter()
         try:
-            res = simulate(plant, ctrl, **kwargs)
+            run = prepare(plant, ctrl, **kwargs)
         except Exception as err:  # noqa: BLE001 - one run's failure, recorded in its row
-            res = err
-        out.append((res, time.perf_counter() - t0))
-    return out
+            out[k] = err
+        else:
+            runs[k] = run
+            if run.compiled:
+                groups.setdefault(structure(run), []).append(k)
+        walls[k] = time.perf_counter() - t0
+    batched = {k for ks in groups.values() for k in ks}
+    for ks in groups.values():
+        t0 = time.perf_counter()
+        advance_batch([runs[k] for k in ks], threads=threads)
+        share = (time.perf_counter() - t0) / len(ks)
+        for k in ks:
+            walls[k] += share
+    for k, run in runs.items():
+        t0 = time.perf_counter()
+        try:
+            if k not in batched:
+                run.advance()
+            out[k] = run.finish(wall_time=walls[k] + time.perf_counter() - t0)
+        except Exception as err:  # noqa: BLE001
+            out[k] = err
+        walls[k] += time.perf_counter() - t0
+    return list(zip(out, walls, strict=True))
 
 
 def _outcome(res) -> dict:
