@@ -9,10 +9,15 @@ control, 0.5 ms RK4 (benchmarks/w1_walk.py), on a random plant of up to 30 % unc
   measured at N and 2N runs: the *end-to-end* rate of the 2N sweep, and the *marginal* rate
   (extra simulated seconds over extra wall seconds) which discounts the fixed cost of
   starting the workers (spawned processes importing bipedlab and loading the numba cache);
-* the batched kernel ``bipedlab.sim.batch`` when it is importable.
+* the batched path ``bipedlab.sim.batch`` (one compiled call advances many robots,
+  ``numba.prange`` over them), in a child process allowed every core: ``simulate_batch`` on
+  N prepared scenarios per thread count, and whole in-process sweeps (``run_sweep`` with
+  ``workers=0``, whose chunks take the batched path) with two chunk sizes. The local pool's
+  workers also take the batched path for their chunks, one thread each.
 
-The issue's target, 10^4 simulated s per wall s on the 2-core machine, is for the batched
-path: per-run Python overhead caps the pool at about (cores x single-run rate).
+The issue's target is 10^4 simulated s per wall s on the 2-core machine; the batched path
+removes the per-run Python work, but the compiled loop itself bounds it at about (cores x
+the single-run rate): see docs/benchmarks.md.
 
     python benchmarks/sweep.py [--runs N] [--repeats R] [--no-dask]
 """
@@ -20,12 +25,15 @@ path: per-run Python overhead caps the pool at about (cores x single-run rate).
 from __future__ import annotations
 
 import os
+import sys
 
+# One thread everywhere (the pool's workers inherit it), except in the batched child.
 for _v in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ[_v] = "1"
+    if not (_v == "NUMBA_NUM_THREADS" and "--batched-child" in sys.argv):
+        os.environ[_v] = "1"
 
 import argparse  # noqa: E402
-import sys  # noqa: E402
+import subprocess  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -76,26 +84,47 @@ def sweep_rates(n: int, repeats: int, **executor) -> tuple[float, float]:
     return float(np.median(ends)), float(np.median(margins))
 
 
-def batched_rate(n: int, repeats: int) -> str:
-    try:
-        from bipedlab.sim import batch
-    except ImportError:
-        return "not available (bipedlab.sim.batch is not importable yet)"
+def batched_rates(n: int, repeats: int) -> list[tuple[str, str]]:
+    """Rates of the batched path, measured in a child process that may use every core.
+
+    This process pins numba to one thread (so that the pool's workers inherit one thread
+    each), and numba fixes its thread count at the first parallel call: the batched kernel
+    (``numba.prange`` over the robots) is therefore timed in a fresh interpreter with
+    NUMBA_NUM_THREADS = the core count.
+    """
+    env = dict(os.environ, NUMBA_NUM_THREADS=str(os.cpu_count() or 1))
+    cmd = [sys.executable, __file__, "--batched-child", "--runs", str(n), "--repeats", str(repeats)]
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    if out.returncode != 0:
+        return [("batched kernel (bipedlab.sim.batch)", "failed: " + out.stderr.strip().splitlines()[-1])]
+    return [tuple(line.split("\t")) for line in out.stdout.strip().splitlines()]
+
+
+def batched_child(n: int, repeats: int) -> None:
+    """(name, rate) lines: simulate_batch on prepared scenarios per thread count, then whole
+    in-process sweeps (run_sweep with workers=0, whose chunks take the batched path)."""
+    import numba
+
+    from bipedlab.sim.batch import simulate_batch
+
     cfg = load_config(w1_config(n, seed=7))
     builds = [cfg.spec(i).scenario.build() for i in range(n)]
     plants = [b[0] for b in builds]
     ctrls = [b[1] for b in builds]
+    initial = [b[2]["initial"] for b in builds]
     kw = {k: v for k, v in builds[0][2].items() if k != "initial"}
-    try:
-        results = batch.simulate_batch(plants, ctrls, initial=builds[0][2]["initial"], **kw)
+    simulate_batch(plants, ctrls, initial=initial, **kw)  # compile / load the cache
+    for threads in range(1, numba.config.NUMBA_NUM_THREADS + 1):
         rates = []
         for _ in range(repeats):
             t0 = time.perf_counter()
-            results = batch.simulate_batch(plants, ctrls, initial=builds[0][2]["initial"], **kw)
+            results = simulate_batch(plants, ctrls, initial=initial, threads=threads, **kw)
             rates.append(sum(r.duration for r in results) / (time.perf_counter() - t0))
-    except TypeError as err:  # its API is not settled: say so rather than guess further
-        return f"bipedlab.sim.batch found, but simulate_batch(plants, controllers, ...) failed: {err}"
-    return f"{np.median(rates):.4g}"
+        print(f"simulate_batch of {n}, {threads} thread(s)\t{np.median(rates):.4g}", flush=True)
+    for chunk in (16, 64):
+        end, marginal = sweep_rates(n, repeats, workers=0, chunk_size=chunk)
+        name = f"sweep in-process, batched, chunks of {chunk}"
+        print(f"{name}\t{end:.4g}\t{marginal:.4g}", flush=True)
 
 
 def main() -> None:
@@ -103,7 +132,11 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=100, help="N: sweeps of N and 2N runs")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--no-dask", action="store_true")
+    ap.add_argument("--batched-child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.batched_child:
+        batched_child(args.runs, args.repeats)
+        return
     print(f"CPU: {cpu_name()}, {os.cpu_count()} logical cores; load average {os.getloadavg()[0]:.2f}")
     print(f"W1-like sweeps of {args.runs} and {2 * args.runs} runs, medians of {args.repeats}")
     print("simulated seconds per wall second:")
@@ -116,8 +149,9 @@ def main() -> None:
     for name, ex in setups:
         end, marginal = sweep_rates(args.runs, args.repeats, **ex)
         print(f"  {name:<40}{end:>12.4g}{marginal:>12.4g}")
-    print(f"  {'batched kernel (bipedlab.sim.batch)':<40}{batched_rate(args.runs, args.repeats)}")
-    print("target: >= 1e4 simulated s per wall s on 2 cores -- reachable only by the batched kernel")
+    for name, *rates in batched_rates(args.runs, args.repeats):
+        print(f"  {name:<40}" + "".join(f"{r:>12}" for r in rates))
+    print("target: >= 1e4 simulated s per wall s on 2 cores (issue 8)")
 
 
 if __name__ == "__main__":
