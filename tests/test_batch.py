@@ -89,7 +89,8 @@ def test_simulate_batch_per_robot_initial_and_seed():
     plants = [m, m.perturbed(mass=1.2), m.perturbed(inertia=0.8)]
     ctrls = [ComputedTorque(m, [0.0, 0.25, 0.25, 0.2], bandwidth=b) for b in (25.0, 30.0, 25.0)]
     th0 = np.array([-0.25, -0.25, 0.0, -0.25, -0.45])
-    initials = [(th0, np.array([1.4, 1.4, 0, 0, 0])), (th0, np.array([1.3, 1.3, 0, 0, 0])), (th0, np.zeros(5))]
+    rates = ([1.4, 1.4, 0, 0, 0], [1.3, 1.3, 0, 0, 0], [0.0] * 5)
+    initials = [(th0, np.array(v)) for v in rates]
     common = dict(steps=3, duration=2.0, mu=None, contact="record", torque_noise=0.5)
     batched = simulate_batch(plants, ctrls, initial=initials, seed=[1, 2, 3], **common)
     for p, c, x0, s, b in zip(plants, ctrls, initials, [1, 2, 3], batched, strict=True):
@@ -136,5 +137,34 @@ def test_bad_batches_are_refused_with_the_field_named():
 
     pd = JointPD(yang, np.zeros(yang.n_inputs), bandwidth=5.0)
     with pytest.raises(ValueError, match="robot 1: model 'yang-kneeless' .* another structure"):
-        simulate_jobs([(m, ct, dict(initial=x0, steps=2)),
-                       (yang, pd, dict(initial=(np.zeros(3), np.zeros(3)), duration=0.1, exchange=None))])  # fmt: skip
+        yang_job = (yang, pd, dict(initial=(np.zeros(3), np.zeros(3)), duration=0.1, exchange=None))
+        simulate_jobs([(m, ct, dict(initial=x0, steps=2)), yang_job])
+
+
+def test_sweep_simulate_many_batches_compiled_jobs_and_the_rest_alone(monkeypatch, mixed_jobs, one_by_one):
+    """The runner's seam: compiled jobs go through one advance_batch call (per structure), a
+    Python controller and a refused job do not, and every outcome is simulate's."""
+    import bipedlab.sim.batch as B
+    from bipedlab.sweep import runner
+
+    calls = []
+    real = B.advance_batch
+
+    def spy(runs, **kw):
+        calls.append(len(runs))
+        return real(runs, **kw)
+
+    monkeypatch.setattr(B, "advance_batch", spy)
+    m = models.get("tzafestas-small")
+    x0 = (np.array([-0.25, -0.25, 0.0, -0.25, -0.45]), np.zeros(5))
+    python_job = (m, Hold(), dict(initial=x0, duration=0.05, exchange=None))
+    bad_job = (m, ComputedTorque(m, np.zeros(4), bandwidth=5.0), dict(initial=x0, steps=2, substep=0.01))
+    jobs = [*mixed_jobs[:3], python_job, bad_job, *mixed_jobs[3:]]
+    out = runner.simulate_many(jobs)
+    assert calls == [len(mixed_jobs)]
+    assert len(out) == len(jobs) and all(wall >= 0 for _, wall in out)
+    results = [r for r, _ in out]
+    for a, b in zip(one_by_one, results[:3] + results[5:], strict=True):
+        assert_same(a, b)
+    assert_same(simulate(python_job[0], python_job[1], **python_job[2]), results[3])
+    assert isinstance(results[4], ValueError) and "substep" in str(results[4])
