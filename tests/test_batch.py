@@ -168,3 +168,15 @@ def test_sweep_simulate_many_batches_compiled_jobs_and_the_rest_alone(monkeypatc
         assert_same(a, b)
     assert_same(simulate(python_job[0], python_job[1], **python_job[2]), results[3])
     assert isinstance(results[4], ValueError) and "substep" in str(results[4])
+
+
+def test_advance_batch_refuses_a_run_that_has_already_run():
+    from bipedlab.sim.batch import advance_batch
+    from bipedlab.sim.simulate import prepare
+
+    m = models.get("tzafestas-small")
+    ct = ComputedTorque(m, [0.0, 0.25, 0.25, 0.2], bandwidth=25.0)
+    run = prepare(m, ct, initial=(np.array([-0.25, -0.25, 0.0, -0.25, -0.45]), np.zeros(5)), steps=1)
+    run.advance()
+    with pytest.raises(ValueError, match="robot 0: advance_batch takes freshly prepared runs"):
+        advance_batch([run])

@@ -169,6 +169,9 @@ def _check_structure(runs: list[PreparedRun]) -> None:
     first = runs[0]
     key = structure(first)
     for i, r in enumerate(runs):
+        if r.X[C.X_K] != 0 or r.X[C.X_NLOG] != 0 or r.X[C.X_STATUS] != C.RUNNING:
+            # The batch lays out fresh (all-zero) logs instead of copying them.
+            raise ValueError(f"robot {i}: advance_batch takes freshly prepared runs, this one has run")
         if not r.compiled:
             raise ValueError(
                 f"robot {i}: controller {type(r.controller).__name__} has no compiled law; "
