@@ -43,8 +43,10 @@ _SINGLE_THREAD = {
 
 
 def _worker_init() -> None:
+    # Forced, not setdefault: a parent started with NUMBA_NUM_THREADS > 1 would otherwise
+    # hand it to every worker, and N workers x M threads would oversubscribe the cores.
     for var, value in _SINGLE_THREAD.items():
-        os.environ.setdefault(var, value)
+        os.environ[var] = value
 
 
 class LocalPool:

@@ -3,9 +3,9 @@
 The unit of work shipped to a worker is a *chunk*: the config and a list of run indices.
 :func:`run_chunk` turns the chunk's :class:`~bipedlab.sweep.config.RunSpec` list into rows:
 it prepares every run (:meth:`Scenario.build` plus the sweep's initial-state and simulate
-settings), hands the whole list to :func:`simulate_many` — today one :func:`bipedlab.simulate`
-per run, and the one place where a batched kernel (``bipedlab.sim.batch``, many robots per
-compiled call) will take the chunk at once — and makes one row per Result.
+settings), hands the whole list to :func:`simulate_many` — which advances the runs of
+built-in (compiled) controllers together in one compiled call (``bipedlab.sim.batch``) and
+any other run alone — and makes one row per Result.
 
 A row holds the keys, the run's settings (one column per axis), the outcome (``status``:
 the simulator's :class:`~bipedlab.sim.Status` in lower case, a fall is a result like any
@@ -213,7 +213,7 @@ def _outcome(res) -> dict:
 
 def run_chunk(specs: list[RunSpec], config_hash: str) -> list[dict]:
     """Rows of a chunk of runs: prepare each, simulate them all (:func:`simulate_many`, the
-    seam for a batched kernel), one row each. A run that cannot be built or simulated (a bad
+    batched kernel), one row each. A run that cannot be built or simulated (a bad
     option, a singular model) is an error row; every simulator status is a normal row."""
     outcomes: list = [None] * len(specs)
     jobs, where = [], []
