@@ -536,7 +536,9 @@ def sliding_mode(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
         phi = cs[cPhi + j]
         active = frac < 0.0 or abs(sf) <= frac * phi
         cs[cAc + j] = 1.0 if active else 0.0
-        if active:
+        # Eq. (51) fixes s = 0 at a step's first sample: the interval behind it spans the
+        # impact (the previous step's errors), so it is not integrated.
+        if active and not new_step:
             cs[cI + j] += ue[j] * dt
             sf = ude[j] + 2.0 * lam * ue[j] + lam2 * cs[cI + j]
         cs[cSf + j] = sf

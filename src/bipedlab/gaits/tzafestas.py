@@ -27,13 +27,18 @@ the reference from the known stair geometry (see :func:`stair_gait`).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from .. import _validation as check
 from .reference import PiecewisePolynomial, StepReference
 
-__all__ = ["touchdown_posture", "stair_posture", "walking_gait", "stair_gait", "plot_reference"]
+__all__ = [
+    "touchdown_posture", "stair_posture", "walking_gait", "walking_cycle", "WalkingCycle", "stair_gait",
+    "plot_reference",
+]
 
 #: Names of the outputs z = R_out theta that the references drive (torso-vertical outputs).
 OUTPUT_NAMES = ("q1 stance knee", "theta3 torso", "q3 swing hip", "q4 swing knee")
@@ -175,6 +180,283 @@ def _step_table(start, touchdown, t_swing, t_knee, knee_lift, dip=None, lift_at=
     return _table([q1, torso, q3, q4])
 
 
+class _Launch:
+    """z(t) leaving z0 at t0 with rate v0 (at zero acceleration) and arriving at rest at z1 at t1.
+
+    p(s) = z0 + (z1 - z0) S(s) + v0 (t1 - t0) H(s), s = (t - t0) / (t1 - t0), with the
+    quintic Hermite bases S = 10s³ - 15s⁴ + 6s⁵ (value 0 -> 1, rest to rest) and
+    H = s - 6s³ + 8s⁴ - 3s⁵ (H(0) = 0, H'(0) = 1, H''(0) = 0, H = H' = H'' = 0 at s = 1).
+    Constant z1 after t1; for v0 = 0 it is :class:`_Ramp`.
+    """
+
+    def __init__(self, z0, z1, t0, t1, v0=0.0, a0=0.0):
+        self.z0, self.z1, self.t0, self.t1, self.v0, self.a0 = z0, z1, t0, t1, v0, a0
+
+    def breaks(self):
+        return (self.t0, self.t1)
+
+    def __call__(self, t):
+        h = self.t1 - self.t0
+        s = min(max((t - self.t0) / h, 0.0), 1.0)
+        d = self.z1 - self.z0
+        s2, s3 = s * s, s**3
+        S = s3 * (10.0 - 15.0 * s + 6.0 * s2)
+        dS = 30.0 * s2 * (1.0 - s) ** 2
+        ddS = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s)
+        H = s - 6.0 * s3 + 8.0 * s3 * s - 3.0 * s3 * s2
+        dH = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s3 * s
+        ddH = -36.0 * s + 96.0 * s2 - 60.0 * s3
+        # A = s²(1 - s)³ / 2: A''(0) = 1, all else zero at both ends (the start acceleration).
+        A = 0.5 * s2 * (1.0 - s) ** 3
+        dA = s * (1.0 - s) ** 2 * (1.0 - 2.5 * s)
+        ddA = (1.0 - s) * (1.0 - 8.0 * s + 10.0 * s2)
+        if s >= 1.0:
+            dH = ddH = dA = ddA = 0.0
+        return (
+            self.z0 + d * S + self.v0 * h * H + self.a0 * h * h * A,
+            d * dS / h + self.v0 * dH + self.a0 * h * dA,
+            d * ddS / h**2 + self.v0 * ddH / h + self.a0 * ddA,
+        )
+
+
+def _launched_step_table(start, rates, touchdown, t_swing, t_knee, knee_lift, lift_at, accels=(0.0,) * 4):
+    """The steady walking step of z = [q1, theta3, q3, q4] leaving ``start`` at ``rates``.
+
+    As the flat-ground ``_step_table``, but each output's first quintic starts at the
+    post-impact rate (``rates`` = dz(0+)) instead of at rest: the stance knee straightens from
+    q_k over [0, t_knee], the torso returns to 0 over [0, t_swing] (the impact makes it
+    rotate), the swing hip goes from -phi to q_h over [0, t_swing], the swing knee flexes to
+    ``knee_lift`` by ``lift_at * t_swing`` and extends to q_k by t_swing; then all are held.
+    """
+    (q1a, q3a, q4a), (v1, v2, v3, v4), (a1, a2, a3, a4) = start, rates, accels
+    q1b, q3b, q4b = touchdown
+    tm = lift_at * t_swing
+    q1 = _Launch(q1a, q1b, 0.0, t_knee, v1, a1)
+    torso = _Launch(0.0, 0.0, 0.0, t_swing, v2, a2)
+    q3 = _Launch(q3a, q3b, 0.0, t_swing, v3, a3)
+    q4 = _Chain(q4a, _Launch(q4a, knee_lift, 0.0, tm, v4, a4), _Launch(knee_lift, q4b, tm, t_swing))
+    return _table([q1, torso, q3, q4])
+
+
+@dataclass(frozen=True)
+class WalkingCycle:
+    """The periodic step of the exactly tracked reference on the nominal model.
+
+    Attributes
+    ----------
+    theta_minus, dtheta_minus : ndarray (5,)
+        State just before touchdown: the held posture of eq. (60)-(61), every output at rest
+        (§4.1 (iii)), the whole biped rotating rigidly about the stance foot at ``omega``.
+    theta_plus, dtheta_plus : ndarray (5,)
+        The same state after the impact map (eq. (18)-(20)) and the relabelling.
+    omega : float
+        Stance-leg rate theta1' before touchdown (rad/s), the fixed point.
+    start_rates : ndarray (4,)
+        dz(0+) = R_out dtheta_plus over the tracked outputs: the steady reference's start rates.
+    start_accels : ndarray (4,)
+        The reference's start accelerations: the least-norm ones that make the ground reaction
+        static (0, M g) at the post-impact state (see ``_static_reaction_accels``).
+    step_time : float
+        Time from the impact to the next touchdown along the cycle (s).
+    """
+
+    theta_minus: np.ndarray
+    dtheta_minus: np.ndarray
+    theta_plus: np.ndarray
+    dtheta_plus: np.ndarray
+    omega: float
+    start_rates: np.ndarray
+    start_accels: np.ndarray
+    step_time: float
+
+
+def _unactuated_row(model):
+    """w with w' E = 0: the generalised-force direction the joint torques cannot reach (ankle)."""
+    E = model.input_matrix
+    _, _, vt = np.linalg.svd(E.T)
+    return vt[-1]
+
+
+def _free_accel(model, R, theta, dtheta, ddz):
+    """theta'' for the outputs' accelerations ``ddz``, the free one from the unactuated row."""
+    Rinv = np.linalg.inv(R)
+    w = _unactuated_row(model)
+    D = model.mass_matrix(theta)
+    rest = D @ (Rinv[:, 1:] @ ddz) + model.bias(theta, dtheta)
+    ddx = -(w @ rest) / (w @ (D @ Rinv[:, 0]))
+    return Rinv @ np.concatenate(([ddx], ddz))
+
+
+def _static_reaction_accels(model, R, theta, dtheta):
+    """The least-norm output accelerations at (theta, dtheta) that make the ground reaction
+    (0, M g), its static value (zero centre-of-mass acceleration).
+
+    The reaction is affine in the outputs' accelerations (Chevallereau eq. (11)-(14), with the
+    free coordinate's acceleration from the unactuated row), so two linear conditions on four
+    accelerations: right after the impact the post-impact rates alone would need a negative
+    normal force (the shank's centripetal term exceeds g), which the reference must not ask.
+    """
+    eng = model.engine
+    n = R.shape[0] - 1
+    f0 = eng.ground_reaction(theta, dtheta, ddtheta=_free_accel(model, R, theta, dtheta, np.zeros(n)))
+    J = np.empty((2, n))
+    for k in range(n):
+        J[:, k] = eng.ground_reaction(theta, dtheta, ddtheta=_free_accel(model, R, theta, dtheta, np.eye(n)[k])) - f0
+    target = np.array([0.0, model.total_mass * model.gravity])
+    return np.linalg.lstsq(J, target - f0, rcond=None)[0]
+
+
+def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=True):
+    """Integrate the zero dynamics of an exactly tracked table until theta1 reaches ``x_td``.
+
+    With z = z_d(t) imposed, the free coordinate x = theta1 (R's row 0) obeys the unactuated
+    row of D theta'' + h + G = E tau: w' (D theta'' + h + G) = 0 with
+    theta'' = R^-1 [x''; z_d''] (Chevallereau's 1-DOF reduction, §3.3). RK4 with step ``h``;
+    the touchdown instant is refined by a secant on the last step's length.
+
+    Returns (time, dx) at touchdown. Raises ValueError when the stance leg stops before
+    reaching x_td, or (``strict``) reaches it before every output is held (t < t_hold).
+    """
+    from ..gaits.reference import StepReference, reference_eval
+
+    eng = model.engine
+    K, P = eng.K, eng.packed(0)
+    Rinv = np.linalg.inv(R)
+    w = _unactuated_row(model)
+    rp = StepReference((table,)).packed()
+    nz = R.shape[0] - 1
+    q, dq, ddq = np.empty(nz), np.empty(nz), np.empty(nz)
+    s, c, D, b = np.empty(5), np.empty(5), np.empty((5, 5)), np.empty(5)
+    col0 = Rinv[:, 0]
+
+    def accel(t, x, dx):
+        reference_eval(rp, t, 0, q, dq, ddq)
+        th = Rinv @ np.concatenate(([x], q))
+        dth = Rinv @ np.concatenate(([dx], dq))
+        K.trig_into(th, s, c)
+        K.mass_matrix_into(P, s, c, D)
+        K.bias_into(P, s, c, dth, b)
+        rest = D @ (Rinv[:, 1:] @ ddq) + b
+        return -(w @ rest) / (w @ (D @ col0))
+
+    def rk4(t, x, dx, k):
+        a1 = accel(t, x, dx)
+        v2 = dx + k / 2 * a1
+        a2 = accel(t + k / 2, x + k / 2 * dx, v2)
+        v3 = dx + k / 2 * a2
+        a3 = accel(t + k / 2, x + k / 2 * v2, v3)
+        v4 = dx + k * a3
+        a4 = accel(t + k, x + k * v3, v4)
+        return x + k / 6 * (dx + 2 * v2 + 2 * v3 + v4), dx + k / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+
+    t, x, dx = 0.0, x0, dx0
+    while t < t_max:
+        xn, dxn = rk4(t, x, dx, h)
+        if t + h < t_hold:
+            # Before the hold the swing foot must stay above the ground once ahead of the stance foot.
+            reference_eval(rp, t + h, 0, q, dq, ddq)
+            foot = eng.swing_foot(Rinv @ np.concatenate(([xn], q)))
+            if strict and foot[0] > 0.0 and foot[1] < 0.0:
+                raise ValueError(
+                    f"the swing foot reaches the ground at t = {t + h:.3f} s, before the reference holds "
+                    f"the touchdown posture (t = {t_hold:.3f} s)"
+                )
+        elif xn >= x_td:
+            k0, f0, k1, f1 = 0.0, x - x_td, h, xn - x_td
+            dxk = dxn
+            for _ in range(30):
+                k = k1 - f1 * (k1 - k0) / (f1 - f0)
+                xk, dxk = rk4(t, x, dx, k)
+                k0, f0, k1, f1 = k1, f1, k, xk - x_td
+                if abs(f1) < 1e-14:
+                    break
+            return t + k1, dxk
+        elif dxn <= 0.0:
+            raise ValueError(f"the stance leg stops at theta1 = {xn:.4f} rad before the touchdown angle {x_td:.4f}")
+        t, x, dx = t + h, xn, dxn
+    raise ValueError(f"no touchdown within {t_max} s")
+
+
+def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.75, knee_fraction=1.0,
+                  knee_lift=None, lift_fraction=0.5, omega_guess=None, tol=1e-12):
+    """The impact-consistent steady step: its start rates are those its own end produces.
+
+    Before touchdown the outputs are held (§4.1 (iii)), so the pre-impact state is the
+    posture of eq. (60)-(61) with dz = 0 and the stance leg rotating at omega: dtheta_minus =
+    R^-1 [omega, 0, 0, 0, 0]. The nominal impact map (eq. (18)-(20)) and the relabelling give
+    dtheta_plus, linear in omega, and the reference's start rates dz(0+) = (R dtheta_plus)[1:]
+    (the ankle rate (R dtheta_plus)[0] is whatever the impact gives; it is not tracked). With
+    that reference exactly tracked, the zero dynamics (:func:`_stance_fall`) carry the stance
+    leg from theta_plus to the touchdown angle phi, where it arrives at a rate g(omega). The
+    cycle is the fixed point omega = g(omega) (found by secant iteration); the same idea as
+    Chevallereau's impact-compatible path, eq. (22).
+
+    Parameters are those of :func:`walking_gait`; ``omega_guess`` starts the iteration.
+
+    Returns
+    -------
+    WalkingCycle
+    """
+    from ..control.computed_torque import torso_vertical_outputs
+
+    T = check.positive("step_time", step_time)
+    qh = check.positive("q_h", q_h)
+    qk = check.nonnegative("q_k", q_k)
+    frac = check.positive("swing_fraction", swing_fraction)
+    if frac > 1.0:
+        raise ValueError(f"swing_fraction must be in (0, 1], got {swing_fraction!r}")
+    tkn = check.positive("knee_fraction", knee_fraction) * T
+    lift = qk + 0.4 if knee_lift is None else check.nonnegative("knee_lift", knee_lift)
+    lf = _fraction("lift_fraction", lift_fraction)
+    tsw = frac * T
+    R = torso_vertical_outputs(model)
+    Rinv = np.linalg.inv(R)
+    theta_td, _ = touchdown_posture(model, qh, qk)
+    x_td = float((R @ theta_td)[0])
+    u_minus = Rinv[:, 0]  # dtheta_minus per unit omega
+    th_plus, u_plus = model.relabel(theta_td, model.impact(theta_td, u_minus).dtheta)
+    z_plus = (R @ th_plus)[1:]
+    x_plus = float((R @ th_plus)[0])
+    touch = (0.0, qh, qk)
+    start = (z_plus[0], z_plus[2], z_plus[3])
+
+    def table(omega):
+        dth = omega * u_plus
+        acc = _static_reaction_accels(model, R, th_plus, dth)
+        return _launched_step_table(start, omega * (R @ u_plus)[1:], touch, tsw, tkn, lift, lf, acc)
+
+    def g(omega, strict=False):
+        return _stance_fall(model, table(omega), R, x_plus, omega * (R @ u_plus)[0], x_td,
+                            max(tsw, tkn), 10.0 * T, strict=strict)
+
+    leg = sum(s.length for s in model.legs[0])
+    w0 = 1.2 * math.sqrt(leg / 0.634) if omega_guess is None else check.positive("omega_guess", omega_guess)
+    # Too slow a guess lets the stance leg stop before touchdown: raise it until it passes.
+    for _ in range(8):
+        try:
+            a, ga = w0, g(w0)[1]
+            break
+        except ValueError:
+            w0 *= 1.25
+    else:
+        raise ValueError(f"no touchdown from any stance rate up to {w0:.3g} rad/s")
+    b = ga
+    gb = g(b)[1]
+    for _ in range(50):
+        if abs(gb - b) < tol:
+            break
+        fa, fb = ga - a, gb - b
+        nxt = b - fb * (b - a) / (fb - fa) if fb != fa else gb
+        a, ga = b, gb
+        b = nxt
+        gb = g(b)[1]
+    else:
+        raise ValueError(f"no periodic step found (omega = {b}, g(omega) = {gb})")
+    t_step, _ = g(b, strict=True)
+    acc = _static_reaction_accels(model, R, th_plus, b * u_plus)
+    return WalkingCycle(theta_td, b * u_minus, th_plus, b * u_plus, b, b * (R @ u_plus)[1:], acc, t_step)
+
+
 def walking_gait(
     model,
     *,
@@ -188,6 +470,7 @@ def walking_gait(
     start_rate=None,
     start_knee=0.2,
     blend=0.0,
+    post_impact_rates=True,
 ):
     """Steady walking on flat ground (Tzafestas §4.1, eq. (59)-(61), Fig. 6-8).
 
@@ -219,7 +502,13 @@ def walking_gait(
     blend : float
         Seconds over which each step's starting errors are faded out (computed torque's
         ``blend``); 0, the default, is the paper's law. The reference starts each step at the
-        posture the impact leaves, so no blend is needed on these gaits.
+        state the impact leaves, so no blend is needed on these gaits.
+    post_impact_rates : bool
+        True (default): the steady step starts at the post-impact *rates* as well as the
+        posture, those the nominal impact map gives from its own held touchdown state on the
+        periodic cycle (:func:`walking_cycle`), so that on the nominal model the tracking
+        error is zero right after every impact. False: it starts at rest (the earlier gait,
+        kept for comparison), and the impact leaves the joint rates up to ~7 rad/s off.
 
     Returns
     -------
@@ -252,11 +541,64 @@ def walking_gait(
     # (straight, at phi) swings from q3 = theta4 = -phi (relabelling, Tzafestas §2.4).
     tkn = check.positive("knee_fraction", knee_fraction) * T
     lf = _fraction("lift_fraction", lift_fraction)
-    steady = _step_table((qk, -phi, 0.0), touch, tsw, tkn, lift, None, lf)
+    if post_impact_rates:
+        cycle = _cycle(model, T, qh, qk, frac, tkn / T, lift, lf)
+        R = torso_vertical_outputs(model)
+        z_plus = (R @ cycle.theta_plus)[1:]
+        start_z = (z_plus[0], z_plus[2], z_plus[3])
+        steady = _launched_step_table(start_z, cycle.start_rates, touch, tsw, tkn, lift, lf, cycle.start_accels)
+    else:
+        steady = _step_table((qk, -phi, 0.0), touch, tsw, tkn, lift, None, lf)
+    if post_impact_rates and start_rate is None:
+        try:
+            start_rate = _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf)
+        except ValueError:
+            start_rate = None  # no such starting step: the default push (first impact off-cycle)
     theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, tsw, tkn, lift, None, lf)
     return GaitPlan(
         StepReference((start, steady)), theta0, dtheta0, torso_vertical_outputs(model),
         check.nonnegative("blend", blend),
+    )  # fmt: skip
+
+
+def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf):
+    """The upright start rate whose starting step touches down at the cycle's omega.
+
+    The starting step (Fig. 8) then ends in the cycle's pre-impact state, so the first impact
+    too leaves the biped at the steady reference's start. Secant on the zero dynamics.
+    """
+    from ..control.computed_torque import torso_vertical_outputs
+
+    R = torso_vertical_outputs(model)
+    x_td = float(cycle.theta_minus[0])
+
+    def end_rate(w):
+        _, _, table = _start(model, start_knee, w, touch, tsw, tkn, lift, None, lf)
+        return _stance_fall(model, table, R, 0.0, w, x_td, max(tsw, tkn), 20.0, strict=False)[1] - cycle.omega
+
+    leg = sum(s.length for s in model.legs[0])
+    a = 0.75 * math.sqrt(leg / 0.634)
+    fa = end_rate(a)
+    b = 1.1 * a
+    fb = end_rate(b)
+    for _ in range(40):
+        if abs(fb) < 1e-12:
+            break
+        a, fa, b = b, fb, b - fb * (b - a) / (fb - fa)
+        fb = end_rate(b)
+    else:
+        raise ValueError(f"no start rate makes the starting step end at omega = {cycle.omega:.4f} rad/s")
+    _, _, table = _start(model, start_knee, b, touch, tsw, tkn, lift, None, lf)
+    _stance_fall(model, table, R, 0.0, b, x_td, max(tsw, tkn), 20.0, strict=True)
+    return b
+
+
+@lru_cache(maxsize=64)
+def _cycle(model, step_time, q_h, q_k, swing_fraction, knee_fraction, knee_lift, lift_fraction):
+    """:func:`walking_cycle`, cached: studies build the same gait for every run."""
+    return walking_cycle(
+        model, step_time=step_time, q_h=q_h, q_k=q_k, swing_fraction=swing_fraction,
+        knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction,
     )  # fmt: skip
 
 
