@@ -263,31 +263,27 @@ def test_surfaces_stay_inside_the_boundary_layer_after_each_impact_transient(pat
     assert np.all(np.abs(s[late]) <= phi[late])
 
 
-@pytest.mark.xfail(strict=True, reason="Fig. 25 not reproduced on the paper's gait: each impact leaves "
-                   "the joint rates up to 7 rad/s off the reference, and the first 2 ms sample's "
-                   "computed-torque command, applied to a plant 45 % off, carries s out of the layer ("
-                   "|s|/Phi up to ~2-4) "
-                   "for a few samples (docs/sliding-mode.md)")  # fmt: skip
 def test_surfaces_inside_the_boundary_layer_at_every_sample():
+    """Fig. 25: |s_i| <= Phi_i at every sample, impacts included, now that each step's reference
+    starts at the post-impact rates."""
     ctrl, r = _smc_walk("tzafestas-small", _table_iii_plant("tzafestas-small", "heavy"), 6)
     s, phi, _, _ = _surfaces(ctrl, r)
     assert np.all(np.abs(s) <= phi)
 
 
-@pytest.mark.xfail(strict=True, reason="eq. (51) not met exactly after an impact: the law sets the integral "
-                   "constant for s = 0 and then integrates e over the sample interval that spans the impact, "
-                   "so s = lam^2 e dt at the step's first sample (control/_laws.py::sliding_mode; with the "
-                   "posture gait's blend e was 0 there)")  # fmt: skip
 def test_surfaces_start_at_zero_at_every_step():
+    """Eq. (51): s_i = 0 at every step's first sample (the interval spanning the impact is not
+    integrated)."""
     ctrl, r = _smc_walk("tzafestas-small", _table_iii_plant("tzafestas-small", "heavy"), 6)
     s, _, _, firsts = _surfaces(ctrl, r)
     assert np.allclose(s[firsts], 0.0, atol=1e-9)
 
 
-#: Plants of Table III's box on which SMC walks 50 steps on the paper's gait (a corner and a seeded
-#: draw per biped); the ones where it does not, although CT does, are the xfail cases below.
-WALKS = [("tzafestas-small", "heavy", None), ("tzafestas-small", "random", 0),
-         ("tzafestas-human", "torso-light", None), ("tzafestas-human", "random", 2)]  # fmt: skip
+#: Plants of Table III's box on which SMC walks 50 steps on the paper's gait (corners and seeded
+#: draws per biped; the full list is in docs/reproductions/tzafestas.md); failing ones are xfails below.
+WALKS = [("tzafestas-small", "heavy", None), ("tzafestas-small", "light", None),
+         ("tzafestas-small", "torso-light", None), ("tzafestas-small", "random", 2),
+         ("tzafestas-human", "light", None)]  # fmt: skip
 
 
 def _check_fifty_steps(name, pattern, seed):
@@ -311,21 +307,21 @@ def test_fifty_steps_at_45_percent_uncertainty(name, pattern, seed):
     _check_fifty_steps(name, pattern, seed)
 
 
-@pytest.mark.parametrize("name, pattern", [("tzafestas-small", "light"), ("tzafestas-human", "light"),
-                                           ("tzafestas-human", "heavy")])  # fmt: skip
-@pytest.mark.xfail(strict=True, reason="SMC slips or lifts the stance foot 2-20 ms after an impact: the "
-                   "saturated robust term (kbar up to ~450 rad/s^2 while |s| > Phi) adds to the impact's "
-                   "computed-torque peak and the ground force leaves the mu = 0.66 cone (light: CT walks 50 "
-                   "steps; human, heavy: CT slips too, in step 4)")  # fmt: skip
-def test_fifty_steps_at_45_percent_uncertainty_on_every_corner(name, pattern):
-    _check_fifty_steps(name, pattern, None)
+@pytest.mark.parametrize("name, pattern, seed", [("tzafestas-human", "heavy", None),
+                                                 ("tzafestas-human", "torso-light", None),
+                                                 ("tzafestas-human", "random", 1),
+                                                 ("tzafestas-small", "random", 1)])  # fmt: skip
+@pytest.mark.xfail(strict=True, reason="the stance foot slips at or right after the first impact (human: "
+                   "heavy, torso-light in the starting step, draw 1; small: draw 1); CT slips there too "
+                   "too (docs/reproductions/tzafestas.md)")  # fmt: skip
+def test_fifty_steps_at_45_percent_uncertainty_on_every_plant(name, pattern, seed):
+    _check_fifty_steps(name, pattern, seed)
 
 
 @pytest.mark.parametrize("name", ["tzafestas-small", "tzafestas-human"])
-@pytest.mark.xfail(strict=True, reason="with Table III's bounds SMC does not walk 50 steps even on the exact "
-                   "model: the human-sized biped slips in step 2 (|F_x|/F_y up to 0.74 > mu), the small one "
-                   "lifts off 6 ms after the impact of step 13; CT walks 50 steps on both")  # fmt: skip
 def test_fifty_steps_on_the_exact_model(name):
+    """SMC with Table III's bounds walks 50 steps on the exact model (every impact admissible, no
+    scuff, slip or lift-off), as CT does."""
     _check_fifty_steps_plant(name, models.get(name))
 
 

@@ -10,7 +10,7 @@ from bipedlab.control import ComputedTorque, JointPD
 from bipedlab.control.base import Measurement
 from bipedlab.control.computed_torque import torso_vertical_outputs
 from bipedlab.control.pd import inertia_scaled_gains
-from bipedlab.gaits.tzafestas import stair_gait, stair_posture, touchdown_posture, walking_gait
+from bipedlab.gaits.tzafestas import stair_gait, stair_posture, touchdown_posture, walking_cycle, walking_gait
 from bipedlab.scenario import TZAFESTAS_WALK, Scenario
 
 SMALL = models.get("tzafestas-small")
@@ -54,21 +54,64 @@ def test_unreachable_postures_are_errors_naming_the_inputs():
 
 # -- the references ------------------------------------------------------------------------------
 @pytest.mark.parametrize("model", [SMALL, HUMAN], ids=["small", "human"])
-def test_steady_step_starts_where_the_impact_map_leaves_the_touchdown_posture(model):
-    """Relabelling the held touchdown posture (Tzafestas §2.4) gives the step's first reference."""
+def test_steady_step_starts_at_the_post_impact_state_of_its_own_end(model):
+    """The engine's impact map (eq. (18)-(20)) and relabelling, applied to the steady step's held
+    touchdown state (outputs at rest, the stance leg at the cycle's omega), give the step's first
+    reference sample: posture and rates, to round-off (Chevallereau's compatibility, eq. (22))."""
     kw = TZAFESTAS_WALK[model.name]
     plan = walking_gait(model, **kw)
+    cycle = walking_cycle(model, **kw)
+    R = plan.outputs
     theta_td, _ = touchdown_posture(model, kw["q_h"], kw["q_k"])
-    theta_plus = model.relabel(theta_td)
-    z_plus = (plan.outputs @ np.asarray(theta_plus))[1:]
     steady = plan.reference.tables[1]
+    z_end, dz_end, _ = steady(steady.duration)
+    # The pre-impact state the reference implies: its end outputs and rates, the free rate omega.
+    theta_minus = np.linalg.solve(R, np.concatenate(([theta_td[0]], z_end)))
+    dtheta_minus = np.linalg.solve(R, np.concatenate(([cycle.omega], dz_end)))
+    assert theta_minus == pytest.approx(theta_td, abs=1e-12)
+    theta_plus, dtheta_plus = model.relabel(theta_minus, model.impact(theta_minus, dtheta_minus).dtheta)
     z0, dz0, _ = steady(0.0)
-    assert z0 == pytest.approx(z_plus, abs=1e-12) and dz0 == pytest.approx(0.0, abs=1e-12)
+    assert np.max(np.abs(z0 - (R @ theta_plus)[1:])) < 1e-12
+    assert np.max(np.abs(dz0 - (R @ dtheta_plus)[1:])) < 1e-12 * max(1.0, np.abs(dz0).max())
+    assert np.abs(dz0).max() > 1.0  # the impact does move the outputs: the rates are not trivially 0
     # Held at q_rs1 = 0, theta3 = 0, q_rs3 = q_h, q_rs4 = q_k from the end of the swing on.
     for t in (steady.duration, steady.duration + 0.5):
         z, dz, ddz = steady(t)
         assert z == pytest.approx([0.0, 0.0, kw["q_h"], kw["q_k"]], abs=1e-12)
         assert dz == pytest.approx(0.0, abs=1e-12) and ddz == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("model", [SMALL, HUMAN], ids=["small", "human"])
+def test_ct_on_the_nominal_model_finds_the_reference_at_every_impact(model):
+    """On the nominal model under CT the impact leaves the outputs at the reference's start rates:
+    the rate error just after each impact is a small fraction of the rate jump the impact makes
+    (on the at-rest reference the error equals the whole jump)."""
+    kw = TZAFESTAS_WALK[model.name]
+    plan = walking_gait(model, **kw)
+    ct = ComputedTorque(model, plan.reference, bandwidth=150.0, outputs=plan.outputs)
+    r = simulate(model, ct, initial=(plan.theta0, plan.dtheta0), steps=6, control_period=0.002, mu=0.66,
+                 contact="stop")  # fmt: skip
+    assert r.n_steps == 6 and r.all_impacts_admissible()
+    start_rates = plan.reference.tables[1](0.0)[1]
+    for imp in r.impacts:
+        _, dth = model.relabel(imp.theta, imp.dtheta_plus)
+        jump = np.abs(start_rates).max()
+        assert np.abs((plan.outputs @ dth)[1:] - start_rates).max() < 0.05 * jump
+
+
+def test_walking_cycle_is_a_fixed_point_of_the_zero_dynamics():
+    """omega is a fixed point: the zero dynamics from the post-impact state return to it."""
+    from bipedlab.gaits.tzafestas import _stance_fall
+
+    kw = TZAFESTAS_WALK[SMALL.name]
+    cycle = walking_cycle(SMALL, **kw)
+    plan = walking_gait(SMALL, **kw)
+    R = plan.outputs
+    steady = plan.reference.tables[1]
+    x0, dx0 = (R @ cycle.theta_plus)[0], (R @ cycle.dtheta_plus)[0]
+    t, omega = _stance_fall(SMALL, steady, R, x0, dx0, cycle.theta_minus[0], steady.duration, 5.0)
+    assert omega == pytest.approx(cycle.omega, rel=1e-9) and t == pytest.approx(cycle.step_time, rel=1e-9)
+    assert t > plan.reference.tables[1].duration  # touchdown in the held posture
 
 
 @pytest.mark.parametrize("table", [0, 1], ids=["start", "steady"])

@@ -371,7 +371,9 @@ register_controller("smc", _smc, description="sliding mode with the nominal mode
 #: q_h = q_k = 0.52 rad; the small one needs a smaller posture (q_h = 0.40, q_k = 0.30), since
 #: with the paper's the trailing foot does not lift off at the impact (docs/reproductions/tzafestas.md).
 TZAFESTAS_WALK = {
-    "tzafestas-small": dict(q_h=0.40, q_k=0.30, step_time=0.4, swing_fraction=0.6, knee_fraction=0.6, knee_lift=0.7),
+    "tzafestas-small": dict(
+        q_h=0.40, q_k=0.30, step_time=0.4, swing_fraction=0.6, knee_fraction=0.6, knee_lift=0.7
+    ),
     "tzafestas-human": dict(q_h=0.52, q_k=0.52, step_time=0.4, swing_fraction=0.6, knee_fraction=0.6),
 }
 #: Stair-gait settings per biped (rise and tread come from the scenario's terrain).

@@ -301,7 +301,8 @@ def _static_reaction_accels(model, R, theta, dtheta):
     f0 = eng.ground_reaction(theta, dtheta, ddtheta=_free_accel(model, R, theta, dtheta, np.zeros(n)))
     J = np.empty((2, n))
     for k in range(n):
-        J[:, k] = eng.ground_reaction(theta, dtheta, ddtheta=_free_accel(model, R, theta, dtheta, np.eye(n)[k])) - f0
+        ddth = _free_accel(model, R, theta, dtheta, np.eye(n)[k])
+        J[:, k] = eng.ground_reaction(theta, dtheta, ddtheta=ddth) - f0
     target = np.array([0.0, model.total_mass * model.gravity])
     return np.linalg.lstsq(J, target - f0, rcond=None)[0]
 
@@ -326,7 +327,8 @@ def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=T
     rp = StepReference((table,)).packed()
     nz = R.shape[0] - 1
     q, dq, ddq = np.empty(nz), np.empty(nz), np.empty(nz)
-    s, c, D, b = np.empty(5), np.empty(5), np.empty((5, 5)), np.empty(5)
+    n = R.shape[0]
+    s, c, D, b = np.empty(n), np.empty(n), np.empty((n, n)), np.empty(n)
     col0 = Rinv[:, 0]
 
     def accel(t, x, dx):
@@ -372,7 +374,9 @@ def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=T
                     break
             return t + k1, dxk
         elif dxn <= 0.0:
-            raise ValueError(f"the stance leg stops at theta1 = {xn:.4f} rad before the touchdown angle {x_td:.4f}")
+            raise ValueError(
+                f"the stance leg stops at theta1 = {xn:.4f} rad before the touchdown angle {x_td:.4f}"
+            )
         t, x, dx = t + h, xn, dxn
     raise ValueError(f"no touchdown within {t_max} s")
 
@@ -546,7 +550,8 @@ def walking_gait(
         R = torso_vertical_outputs(model)
         z_plus = (R @ cycle.theta_plus)[1:]
         start_z = (z_plus[0], z_plus[2], z_plus[3])
-        steady = _launched_step_table(start_z, cycle.start_rates, touch, tsw, tkn, lift, lf, cycle.start_accels)
+        acc = cycle.start_accels
+        steady = _launched_step_table(start_z, cycle.start_rates, touch, tsw, tkn, lift, lf, acc)
     else:
         steady = _step_table((qk, -phi, 0.0), touch, tsw, tkn, lift, None, lf)
     if post_impact_rates and start_rate is None:
