@@ -283,7 +283,8 @@ def test_surfaces_start_at_zero_at_every_step():
 #: draws per biped; the full list is in docs/reproductions/tzafestas.md); failing ones are xfails below.
 WALKS = [("tzafestas-small", "heavy", None), ("tzafestas-small", "light", None),
          ("tzafestas-small", "torso-light", None), ("tzafestas-small", "random", 2),
-         ("tzafestas-human", "light", None)]  # fmt: skip
+         ("tzafestas-human", "heavy", None), ("tzafestas-human", "light", None),
+         ("tzafestas-human", "torso-heavy", None), ("tzafestas-human", "random", 3)]  # fmt: skip
 
 
 def _check_fifty_steps(name, pattern, seed):
@@ -307,15 +308,13 @@ def test_fifty_steps_at_45_percent_uncertainty(name, pattern, seed):
     _check_fifty_steps(name, pattern, seed)
 
 
-@pytest.mark.parametrize("name, pattern, seed", [("tzafestas-human", "heavy", None),
-                                                 ("tzafestas-human", "torso-light", None),
-                                                 ("tzafestas-human", "random", 1),
-                                                 ("tzafestas-small", "random", 1)])  # fmt: skip
-@pytest.mark.xfail(strict=True, reason="the stance foot slips at or right after the first impact (human: "
-                   "heavy, torso-light in the starting step, draw 1; small: draw 1); CT slips there too "
-                   "too (docs/reproductions/tzafestas.md)")  # fmt: skip
-def test_fifty_steps_at_45_percent_uncertainty_on_every_plant(name, pattern, seed):
-    _check_fifty_steps(name, pattern, seed)
+@pytest.mark.parametrize("name, seed", [("tzafestas-small", 0), ("tzafestas-small", 1),
+                                        ("tzafestas-human", 0), ("tzafestas-human", 1)])  # fmt: skip
+@pytest.mark.xfail(strict=True, reason="draw 0: the swing foot scuffs at every step (the run completes); "
+                   "draw 1: the stance foot lifts off right after the first impact; CT fails on both too "
+                   "(docs/reproductions/tzafestas.md)")  # fmt: skip
+def test_fifty_steps_at_45_percent_uncertainty_on_every_plant(name, seed):
+    _check_fifty_steps(name, "random", seed)
 
 
 @pytest.mark.parametrize("name", ["tzafestas-small", "tzafestas-human"])

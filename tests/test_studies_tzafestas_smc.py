@@ -51,8 +51,8 @@ def test_smc_vs_ct_quick(tmp_path, capsys):
     # After the impact transient the surfaces are inside the layer (Fig. 25).
     assert rows["largest |s_i| / Phi_i later than 0.05 s into a step"]["ours"] <= 1.0
     # Plants of Table III's box on which SMC walks the quick form's 10 steps, on each biped.
-    for name, what in (("tzafestas-small", "heavy"), ("tzafestas-small", "random draw 0"),
-                       ("tzafestas-human", "torso-light"), ("tzafestas-human", "random draw 2")):  # fmt: skip
+    for name, what in ((n, w) for n in ("tzafestas-small", "tzafestas-human")
+                       for w in ("heavy", "torso-light", "random draw 2")):  # fmt: skip
         row = rows[f"{name}, {what}: steps under SMC (Table III plant)"]
         assert row["ours"] == row["paper"] == 10, row
     # "passed" is the paper's claims: SMC below CT, and SMC walks wherever CT walks.

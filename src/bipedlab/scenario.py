@@ -374,7 +374,7 @@ TZAFESTAS_WALK = {
     "tzafestas-small": dict(
         q_h=0.40, q_k=0.30, step_time=0.4, swing_fraction=0.6, knee_fraction=0.6, knee_lift=0.7
     ),
-    "tzafestas-human": dict(q_h=0.52, q_k=0.52, step_time=0.4, swing_fraction=0.6, knee_fraction=0.6),
+    "tzafestas-human": dict(q_h=0.40, q_k=0.30, step_time=0.4, swing_fraction=0.6, knee_fraction=0.6),
 }
 #: Stair-gait settings per biped (rise and tread come from the scenario's terrain).
 TZAFESTAS_STAIRS = {
