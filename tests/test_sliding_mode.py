@@ -311,7 +311,8 @@ def test_fifty_steps_at_45_percent_uncertainty(name, pattern, seed):
 @pytest.mark.parametrize("name, seed", [("tzafestas-small", 0), ("tzafestas-small", 1),
                                         ("tzafestas-human", 0), ("tzafestas-human", 1)])  # fmt: skip
 @pytest.mark.xfail(strict=True, reason="draw 0: the swing foot scuffs at every step (the run completes); "
-                   "draw 1: the stance foot lifts off right after the first impact; CT fails on both too "
+                   "draw 1: the stance foot slips (small) or lifts off (human) at the first impact; CT fails "
+                   "on both too "
                    "(docs/reproductions/tzafestas.md)")  # fmt: skip
 def test_fifty_steps_at_45_percent_uncertainty_on_every_plant(name, seed):
     _check_fifty_steps(name, "random", seed)
