@@ -48,8 +48,8 @@ def test_pd_vs_ct_quick_pd_tracks_worse_than_ct_and_worse_on_the_human_sized_bip
     small = rows["PD / CT error ratio, small, lambda=200"].ours
     human = rows["PD / CT error ratio, human, lambda=150"].ours
     assert human > small  # §4.2: the heavier biped makes the local PD much worse
-    assert rows["PD max |theta3| (torso drift), human, lambda=150"].ours > (
-        rows["CT max |theta3|, human, lambda=150"].ours
+    assert rows["PD max |theta3 - theta3_ref| (torso drift), human, lambda=150"].ours > (
+        rows["CT max |theta3 - theta3_ref|, human, lambda=150"].ours
     )  # Fig. 17
     assert res.passed
 

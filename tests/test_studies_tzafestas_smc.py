@@ -107,9 +107,12 @@ def test_late_step_error_counts_only_samples_past_the_settling_time():
     t1 = r.impacts[0].time
     first = keep & (r.t <= t1)
     assert T.late_step_error(r, 0.05, t_max=t1) == pytest.approx(err[first].mean(), rel=1e-12)
-    # The impact's transient is excluded: the error right after each impact is larger.
-    early = np.isfinite(err) & (r.t - start < 0.05) & (r.step == 1)
-    assert err[early].max() > 5 * T.late_step_error(r, 0.05)
+    # after = 0 keeps every sample: the plain mean (the samples within 0.05 s of a step's start
+    # differ, so the two means differ). Since the references start at the post-impact state, the
+    # error right after an impact no longer dominates on the nominal model (docs/sliding-mode.md).
+    every = np.isfinite(err)
+    assert T.late_step_error(r, 0.0) == pytest.approx(err[every].mean(), rel=1e-12)
+    assert T.late_step_error(r, 0.0) != pytest.approx(T.late_step_error(r, 0.05), rel=1e-3)
     with pytest.raises(ValueError, match="after"):
         T.late_step_error(r, -0.1)
 

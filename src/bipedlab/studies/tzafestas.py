@@ -27,6 +27,12 @@ PAPER = "Tzafestas, Raibert & Tzafestas 1996 (000_9bdf4c9d576ef264.txt)"
 _CONTACT = ("SLIP", "LIFTOFF", "SCUFF", "PENETRATION", "INADMISSIBLE_IMPACT", "TRIP")
 
 
+def _max_abs(x) -> float:
+    """Largest finite |x| (the logs hold NaN where no control sample was taken)."""
+    x = np.abs(np.asarray(x, dtype=float))
+    return float(x[np.isfinite(x)].max())
+
+
 def walk(name, controller="ct", bandwidth=150.0, *, duration=4.0, control_period=0.002, gait=None, **sim):
     """One walk of a Tzafestas biped with its registered gait (contact monitored, not stopping).
 
@@ -180,9 +186,11 @@ def pd_vs_ct(quick=False, out=None, progress=None):
                 f"T_s = 2 ms, over {T:g} s")  # fmt: skip
         res.add(f"PD / CT error ratio, {tag}", p_pd / p_ct,
                 pd.average_tracking_error(t_max=T) / ct.average_tracking_error(t_max=T), "")  # fmt: skip
-        res.add(f"PD max |theta3| (torso drift), {tag}", None, float(np.abs(pd.theta[:, 2]).max()), "rad",
+        # The torso's output error theta3 - theta3_ref (column 1 of the outputs): the reference
+        # is not 0 after an impact (it returns the torso to vertical from the impact's rotation).
+        res.add(f"PD max |theta3 - theta3_ref| (torso drift), {tag}", None, _max_abs(pd.error[:, 1]), "rad",
                 "Fig. 17: the torso cannot be kept vertical under PD")  # fmt: skip
-        res.add(f"CT max |theta3|, {tag}", None, float(np.abs(ct.theta[:, 2]).max()), "rad")
+        res.add(f"CT max |theta3 - theta3_ref|, {tag}", None, _max_abs(ct.error[:, 1]), "rad")
         res.add(f"PD steps / contact violations, {tag}", None, f"{pd.n_steps} / {contact_events(pd)}", "",
                 pd.status.name)  # fmt: skip
         res.add(f"CT steps / contact violations, {tag}", None, f"{ct.n_steps} / {contact_events(ct)}", "",
