@@ -16,7 +16,11 @@ designed from the properties it states, with piecewise quintics (C² at every kn
 * each step starts from the posture the impact map leaves: the new stance knee bent at q_k
   (it straightens to q_rs1 = 0, which raises the hip and pushes the body forward), the new
   swing leg straight at q3 = -q_rs2 (it flexes its knee to ``knee_lift`` at mid-swing to
-  clear the ground).
+  clear the ground);
+* and, on flat ground, at the post-impact *rates* of its own periodic touchdown
+  (:func:`walking_cycle`: the fixed point of the exactly tracked step's zero dynamics and the
+  nominal impact map, cf. Chevallereau eq. (22)), with the start accelerations that keep the
+  ground reaction static; the starting step's push is chosen so that it lands on that cycle.
 
 Stairs (§4.3): a touchdown posture with the swing foot ``rise`` above the stance foot and a
 stride equal to the tread; a larger q_h for clearance; and q_r3 decreasing just before
@@ -497,8 +501,10 @@ def walking_gait(
         Fraction of the swing at which the swing knee is most flexed (early: the foot
         clears the ground before the thigh swings forward, which lowers it).
     start_rate : float, optional
-        Forward rate of the stance leg in the upright starting posture (rad/s); default
-        chosen per leg length (the pendulum needs a push to start, Fig. 8).
+        Forward rate of the stance leg in the upright starting posture (rad/s; the pendulum
+        needs a push to start, Fig. 8). Default: with ``post_impact_rates`` the rate whose
+        starting step touches down at the cycle's omega (falling back to the per-leg-length
+        push when there is none), else the per-leg-length push.
     start_knee : float
         Swing-knee flexion of the starting posture (rad): every link vertical but the swing
         shank, lifted so that the swing foot is clear of the ground (the upright posture
@@ -545,6 +551,8 @@ def walking_gait(
     # (straight, at phi) swings from q3 = theta4 = -phi (relabelling, Tzafestas §2.4).
     tkn = check.positive("knee_fraction", knee_fraction) * T
     lf = _fraction("lift_fraction", lift_fraction)
+    if not isinstance(post_impact_rates, bool):
+        raise ValueError(f"post_impact_rates must be True or False, got {post_impact_rates!r}")
     if post_impact_rates:
         cycle = _cycle(model, T, qh, qk, frac, tkn / T, lift, lf)
         R = torso_vertical_outputs(model)
