@@ -394,7 +394,12 @@ def _tzafestas(model, scenario: Scenario) -> GaitPlan:
     from .gaits.tzafestas import walking_gait
 
     base = _tzafestas_base(model, "tzafestas", TZAFESTAS_WALK)
-    return walking_gait(model, **{**TZAFESTAS_WALK[base], **scenario.gait_options})
+    # The impact-consistent start (post-impact rates, static-reaction accelerations) relies on
+    # the law applying the reference's accelerations through the model (CT, SMC). Local PD has
+    # no feedforward: right after the impact the post-impact rates' centripetal terms would lift
+    # the stance foot, so PD keeps the at-rest start, whose rate error brakes the knee.
+    opts = {"post_impact_rates": scenario.controller != "pd"}
+    return walking_gait(model, **{**TZAFESTAS_WALK[base], **opts, **scenario.gait_options})
 
 
 def _tzafestas_stairs(model, scenario: Scenario) -> GaitPlan:
