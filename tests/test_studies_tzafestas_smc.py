@@ -51,8 +51,8 @@ def test_smc_vs_ct_quick(tmp_path, capsys):
     # After the impact transient the surfaces are inside the layer (Fig. 25).
     assert rows["largest |s_i| / Phi_i later than 0.05 s into a step"]["ours"] <= 1.0
     # Plants of Table III's box on which SMC walks the quick form's 10 steps, on each biped.
-    for name, what in (("tzafestas-small", "heavy"), ("tzafestas-small", "random draw 0"),
-                       ("tzafestas-human", "torso-light"), ("tzafestas-human", "random draw 2")):  # fmt: skip
+    for name, what in ((n, w) for n in ("tzafestas-small", "tzafestas-human")
+                       for w in ("heavy", "torso-light", "random draw 2")):  # fmt: skip
         row = rows[f"{name}, {what}: steps under SMC (Table III plant)"]
         assert row["ours"] == row["paper"] == 10, row
     # "passed" is the paper's claims: SMC below CT, and SMC walks wherever CT walks.
@@ -107,9 +107,12 @@ def test_late_step_error_counts_only_samples_past_the_settling_time():
     t1 = r.impacts[0].time
     first = keep & (r.t <= t1)
     assert T.late_step_error(r, 0.05, t_max=t1) == pytest.approx(err[first].mean(), rel=1e-12)
-    # The impact's transient is excluded: the error right after each impact is larger.
-    early = np.isfinite(err) & (r.t - start < 0.05) & (r.step == 1)
-    assert err[early].max() > 5 * T.late_step_error(r, 0.05)
+    # after = 0 keeps every sample: the plain mean (the samples within 0.05 s of a step's start
+    # differ, so the two means differ). Since the references start at the post-impact state, the
+    # error right after an impact no longer dominates on the nominal model (docs/sliding-mode.md).
+    every = np.isfinite(err)
+    assert T.late_step_error(r, 0.0) == pytest.approx(err[every].mean(), rel=1e-12)
+    assert T.late_step_error(r, 0.0) != pytest.approx(T.late_step_error(r, 0.05), rel=1e-3)
     with pytest.raises(ValueError, match="after"):
         T.late_step_error(r, -0.1)
 

@@ -371,8 +371,10 @@ register_controller("smc", _smc, description="sliding mode with the nominal mode
 #: q_h = q_k = 0.52 rad; the small one needs a smaller posture (q_h = 0.40, q_k = 0.30), since
 #: with the paper's the trailing foot does not lift off at the impact (docs/reproductions/tzafestas.md).
 TZAFESTAS_WALK = {
-    "tzafestas-small": dict(q_h=0.40, q_k=0.30, step_time=0.4, swing_fraction=0.6, knee_lift=0.7),
-    "tzafestas-human": dict(q_h=0.52, q_k=0.52, step_time=0.4),
+    "tzafestas-small": dict(
+        q_h=0.40, q_k=0.30, step_time=0.4, swing_fraction=0.6, knee_fraction=0.6, knee_lift=0.7
+    ),
+    "tzafestas-human": dict(q_h=0.40, q_k=0.30, step_time=0.4, swing_fraction=0.6, knee_fraction=0.6),
 }
 #: Stair-gait settings per biped (rise and tread come from the scenario's terrain). The defaults of
 #: stair_gait are the design for the small biped on 10 cm stairs of 0.362 m (gaits/tzafestas.py
@@ -395,7 +397,12 @@ def _tzafestas(model, scenario: Scenario) -> GaitPlan:
     from .gaits.tzafestas import walking_gait
 
     base = _tzafestas_base(model, "tzafestas", TZAFESTAS_WALK)
-    return walking_gait(model, **{**TZAFESTAS_WALK[base], **scenario.gait_options})
+    # The impact-consistent start (post-impact rates, static-reaction accelerations) relies on
+    # the law applying the reference's accelerations through the model (CT, SMC). Local PD has
+    # no feedforward: right after the impact the post-impact rates' centripetal terms would lift
+    # the stance foot, so PD keeps the at-rest start, whose rate error brakes the knee.
+    opts = {"post_impact_rates": scenario.controller != "pd"}
+    return walking_gait(model, **{**TZAFESTAS_WALK[base], **opts, **scenario.gait_options})
 
 
 def _tzafestas_stairs(model, scenario: Scenario) -> GaitPlan:
