@@ -83,6 +83,25 @@ class Passive(CompiledController):
         super().__init__(structure, None, 0.0, 0.0)
 
 
+def output_maps(engine, outputs, unactuated_ground: bool):
+    """(S = R^-1, R_out, S_out = R_out^-1) of the tracked outputs z = R_out theta.
+
+    ``outputs`` None tracks the joint coordinates (R_out = R). With an unactuated ground joint
+    its row must stay R's (the law eliminates it by T_q0 = 0, Tzafestas eq. (60a)).
+    """
+    R = engine.layouts[0].R
+    if outputs is None:
+        R_out = R
+    else:
+        R_out = np.asarray(outputs, dtype=float)
+        if R_out.shape != R.shape or abs(np.linalg.det(R_out)) < 1e-9:
+            raise ValueError(f"outputs must be an invertible {R.shape} matrix, got shape {R_out.shape}")
+        if unactuated_ground and not np.allclose(R_out[0], R[0]):
+            raise ValueError("outputs row 0 must be the unactuated ground joint's (R[0])")
+    R_out = np.ascontiguousarray(R_out)
+    return np.linalg.inv(R), R_out, np.linalg.inv(R_out)
+
+
 def resolve_gains(who: str, kp, kd, bandwidth):
     """(kp, kd) from explicit gains or from a bandwidth lambda (Tzafestas eq. (26))."""
     if bandwidth is not None:

@@ -6,7 +6,7 @@ import numpy as np
 
 from .. import _validation as check
 from . import _laws as L
-from ._builtin import CompiledController, resolve_gains
+from ._builtin import CompiledController, output_maps, resolve_gains
 
 
 class ComputedTorque(CompiledController):
@@ -58,18 +58,7 @@ class ComputedTorque(CompiledController):
         super().__init__(estimate, reference, kp, kd)
         eng = estimate._engine
         self.estimate = estimate
-        R = eng.layouts[0].R
-        self._S = np.linalg.inv(R)
-        if outputs is None:
-            R_out = R
-        else:
-            R_out = np.asarray(outputs, dtype=float)
-            if R_out.shape != R.shape or abs(np.linalg.det(R_out)) < 1e-9:
-                raise ValueError(f"outputs must be an invertible {R.shape} matrix, got shape {R_out.shape}")
-            if unact and not np.allclose(R_out[0], R[0]):
-                raise ValueError("outputs row 0 must be the unactuated ground joint's (R[0])")
-        self._R_out = np.ascontiguousarray(R_out)
-        self._S_out = np.linalg.inv(self._R_out)
+        self._S, self._R_out, self._S_out = output_maps(eng, outputs, bool(unact))
         self._P = (eng.packed(0), eng.packed(1))
 
     def _cp(self) -> np.ndarray:

@@ -18,7 +18,7 @@ from .. import _validation as check
 from ..dynamics.layout import build
 from ..models.description import Segment
 from . import _laws as L
-from ._builtin import CompiledController, bandwidth_gains
+from ._builtin import CompiledController, bandwidth_gains, output_maps
 
 __all__ = ["SlidingMode", "parameter_box"]
 
@@ -168,18 +168,7 @@ class SlidingMode(CompiledController):
         super().__init__(estimate, reference, kp, kd)
         eng = estimate.engine
         self.estimate = estimate
-        R = eng.layouts[0].R
-        self._S = np.linalg.inv(R)
-        if outputs is None:
-            R_out = R
-        else:
-            R_out = np.asarray(outputs, dtype=float)
-            if R_out.shape != R.shape or abs(np.linalg.det(R_out)) < 1e-9:
-                raise ValueError(f"outputs must be an invertible {R.shape} matrix, got shape {R_out.shape}")
-            if unact and not np.allclose(R_out[0], R[0]):
-                raise ValueError("outputs row 0 must be the unactuated ground joint's (R[0])")
-        self._R_out = np.ascontiguousarray(R_out)
-        self._S_out = np.linalg.inv(self._R_out)
+        self._S, self._R_out, self._S_out = output_maps(eng, outputs, bool(unact))
         self._P = (eng.packed(0), eng.packed(1))
         self._box = tuple(
             np.concatenate([a.ravel() for a in parameter_box(estimate, **self.levels, stance=st)])
