@@ -35,6 +35,84 @@ def workspace_size(n: int, n_in: int) -> int:
     return 2 * n_in + 6 * n + n * n
 
 
+@njit(**_INLINE)
+def _output_errors(cp, oRo, th, dth, n, n_in, qd, dqd, e, de):
+    """e = z - z_d, de = dz - dz_d of the tracked outputs z = R_out theta (q when R_out = R)."""
+    for j in range(n_in):
+        idx = int(cp[1 + j])
+        z = 0.0
+        dz = 0.0
+        for k in range(n):
+            z += cp[oRo + idx * n + k] * th[k]
+            dz += cp[oRo + idx * n + k] * dth[k]
+        e[j] = z - qd[j]
+        de[j] = dz - dqd[j]
+
+
+@njit(**_INLINE)
+def _blend_weights(t, tb):
+    """h0, h1 and their first two time derivatives at t in [0, T_b] (the step-start blend).
+
+    h0(0) = 1, h1'(0) = 1, and h0, h1 with two derivatives vanish at t = T_b (quintics).
+    """
+    x = t / tb
+    x2 = x * x
+    x3 = x2 * x
+    h0 = 1.0 - 10.0 * x3 + 15.0 * x3 * x - 6.0 * x3 * x2
+    h0d = (-30.0 * x2 + 60.0 * x3 - 30.0 * x3 * x) / tb
+    h0dd = (-60.0 * x + 180.0 * x2 - 120.0 * x3) / (tb * tb)
+    h1 = tb * (x - 6.0 * x3 + 8.0 * x3 * x - 3.0 * x3 * x2)
+    h1d = 1.0 - 18.0 * x2 + 32.0 * x3 - 15.0 * x3 * x
+    h1dd = (-36.0 * x + 96.0 * x2 - 60.0 * x3) / tb
+    return h0, h0d, h0dd, h1, h1d, h1dd
+
+
+@njit(**_INLINE)
+def _output_torques(cp, oS, oSo, n, n_in, D, b, qdd, acc, T, cs, tau):
+    """Torques for the output accelerations qdd with the estimated D, b (Tzafestas (60a)-(60b)).
+
+    With an unactuated ground joint, qdd[0] (the free output) is chosen so that
+    T_q0 = S_0^T (D theta_ddot + b) = 0 and logged in cs[0]; then T = D S_out qdd + b and
+    tau = S_act^T T. ``acc`` and ``T`` are scratch of n floats.
+    """
+    if n_in < n:
+        # theta_ddot = So0 zdd0 + So_rest u;  S0^T (D theta_ddot + b) = 0  (eq. (60a)).
+        for i in range(n):
+            v = 0.0
+            for j in range(1, n):
+                v += cp[oSo + i * n + j] * qdd[j]
+            acc[i] = v
+        num = 0.0
+        den = 0.0
+        for i in range(n):
+            w = b[i]
+            w0 = 0.0
+            for k in range(n):
+                w += D[i, k] * acc[k]
+                w0 += D[i, k] * cp[oSo + k * n]
+            num += cp[oS + i * n] * w
+            den += cp[oS + i * n] * w0
+        qdd[0] = -num / den
+        cs[0] = qdd[0]
+    for i in range(n):
+        v = 0.0
+        for j in range(n):
+            v += cp[oSo + i * n + j] * qdd[j]
+        acc[i] = v
+    for i in range(n):
+        v = b[i]
+        for k in range(n):
+            v += D[i, k] * acc[k]
+        T[i] = v
+    # T_q = S^T T in the joint coordinates; the actuated joints' entries are the torques.
+    for j in range(n_in):
+        idx = int(cp[1 + j])
+        v = 0.0
+        for i in range(n):
+            v += cp[oS + i * n + idx] * T[i]
+        tau[j] = v
+
+
 @njit(**_LEAF)
 def tracking_errors(cp, rp, meas, n, qd, dqd, ddqd, e, de):
     """Reference of the tracked joints and the errors e = q - q_d, de = dq - dq_d.
@@ -162,15 +240,7 @@ def _computed_torque(cp, cs, meas, n, n_in, qd, dqd, ddqd, e, de, tau, wk):
     T = wk[5 * n : 6 * n]
     D = wk[6 * n : 6 * n + n * n].reshape((n, n))
     # Errors of the tracked outputs z = R_out theta (the same as q when R_out = R).
-    for j in range(n_in):
-        idx = int(cp[1 + j])
-        z = 0.0
-        dz = 0.0
-        for k in range(n):
-            z += cp[oRo + idx * n + k] * th[k]
-            dz += cp[oRo + idx * n + k] * dth[k]
-        e[j] = z - qd[j]
-        de[j] = dz - dqd[j]
+    _output_errors(cp, oRo, th, dth, n, n_in, qd, dqd, e, de)
     K._trig(th, s, c, n)
     K._mass_lower(P, s, c, D, n)
     for i in range(n):
@@ -187,15 +257,7 @@ def _computed_torque(cp, cs, meas, n, n_in, qd, dqd, ddqd, e, de, tau, wk):
     blend = tb > 0.0 and t < tb
     h0 = h0d = h0dd = h1 = h1d = h1dd = 0.0
     if blend:
-        x = t / tb
-        x2 = x * x
-        x3 = x2 * x
-        h0 = 1.0 - 10.0 * x3 + 15.0 * x3 * x - 6.0 * x3 * x2
-        h0d = (-30.0 * x2 + 60.0 * x3 - 30.0 * x3 * x) / tb
-        h0dd = (-60.0 * x + 180.0 * x2 - 120.0 * x3) / (tb * tb)
-        h1 = tb * (x - 6.0 * x3 + 8.0 * x3 * x - 3.0 * x3 * x2)
-        h1d = 1.0 - 18.0 * x2 + 32.0 * x3 - 15.0 * x3 * x
-        h1dd = (-36.0 * x + 96.0 * x2 - 60.0 * x3) / tb
+        h0, h0d, h0dd, h1, h1d, h1dd = _blend_weights(t, tb)
     # Desired output accelerations (eq. (60b)); the free output (index 0) filled in below.
     for i in range(n):
         qdd[i] = 0.0
@@ -207,42 +269,7 @@ def _computed_torque(cp, cs, meas, n, n_in, qd, dqd, ddqd, e, de, tau, wk):
             dej -= e0 * h0d + de0 * h1d
             ddj += e0 * h0dd + de0 * h1dd
         qdd[int(cp[1 + j])] = ddj - cp[kd + j] * dej - cp[kp + j] * ej
-    if n_in < n:
-        # theta_ddot = So0 zdd0 + So_rest u;  S0^T (D theta_ddot + b) = 0  (eq. (60a)).
-        for i in range(n):
-            v = 0.0
-            for j in range(1, n):
-                v += cp[oSo + i * n + j] * qdd[j]
-            acc[i] = v
-        num = 0.0
-        den = 0.0
-        for i in range(n):
-            w = b[i]
-            w0 = 0.0
-            for k in range(n):
-                w += D[i, k] * acc[k]
-                w0 += D[i, k] * cp[oSo + k * n]
-            num += cp[oS + i * n] * w
-            den += cp[oS + i * n] * w0
-        qdd[0] = -num / den
-        cs[0] = qdd[0]
-    for i in range(n):
-        v = 0.0
-        for j in range(n):
-            v += cp[oSo + i * n + j] * qdd[j]
-        acc[i] = v
-    for i in range(n):
-        v = b[i]
-        for k in range(n):
-            v += D[i, k] * acc[k]
-        T[i] = v
-    # T_q = S^T T in the joint coordinates; the actuated joints' entries are the torques.
-    for j in range(n_in):
-        idx = int(cp[1 + j])
-        v = 0.0
-        for i in range(n):
-            v += cp[oS + i * n + idx] * T[i]
-        tau[j] = v
+    _output_torques(cp, oS, oSo, n, n_in, D, b, qdd, acc, T, cs, tau)
 
 
 @njit(**_LEAF)
@@ -440,15 +467,7 @@ def sliding_mode(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
     dt = 0.0 if first else t - cs[cT]
     cs[cT] = t
     # Errors of the outputs z = R_out theta (logged: e = z - z_r, as computed torque).
-    for j in range(n_in):
-        idx = int(cp[1 + j])
-        z = 0.0
-        dz = 0.0
-        for k in range(n):
-            z += cp[oRo + idx * n + k] * th[k]
-            dz += cp[oRo + idx * n + k] * dth[k]
-        e[j] = z - qd[j]
-        de[j] = dz - dqd[j]
+    _output_errors(cp, oRo, th, dth, n, n_in, qd, dqd, e, de)
     new_step = cs[1] != meas[M_STEP]
     tb = cp[oTb]
     if new_step:
@@ -460,15 +479,7 @@ def sliding_mode(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
     ue = T  # effective e (T's memory is free until the torques)
     ude = b  # effective de
     if tb > 0.0 and tstep < tb:
-        x = tstep / tb
-        x2 = x * x
-        x3 = x2 * x
-        h0 = 1.0 - 10.0 * x3 + 15.0 * x3 * x - 6.0 * x3 * x2
-        h0d = (-30.0 * x2 + 60.0 * x3 - 30.0 * x3 * x) / tb
-        h0dd = (-60.0 * x + 180.0 * x2 - 120.0 * x3) / (tb * tb)
-        h1 = tb * (x - 6.0 * x3 + 8.0 * x3 * x - 3.0 * x3 * x2)
-        h1d = 1.0 - 18.0 * x2 + 32.0 * x3 - 15.0 * x3 * x
-        h1dd = (-36.0 * x + 96.0 * x2 - 60.0 * x3) / tb
+        h0, h0d, h0dd, h1, h1d, h1dd = _blend_weights(tstep, tb)
         for j in range(n_in):
             e0, de0 = cs[2 + j], cs[2 + n_in + j]
             ue[j] = e[j] - (e0 * h0 + de0 * h1)
@@ -550,37 +561,4 @@ def sliding_mode(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
     # Torques with the estimated model, the free output's acceleration from T_q0 = 0 (60a).
     K.mass_matrix_into(P, s, c, D)
     K.bias_into(P, s, c, dth, b)
-    if n_in < n:
-        for i in range(n):
-            v = 0.0
-            for j in range(1, n):
-                v += cp[oSo + i * n + j] * qdd[j]
-            acc[i] = v
-        num = 0.0
-        den = 0.0
-        for i in range(n):
-            w = b[i]
-            w0 = 0.0
-            for k in range(n):
-                w += D[i, k] * acc[k]
-                w0 += D[i, k] * cp[oSo + k * n]
-            num += cp[oS + i * n] * w
-            den += cp[oS + i * n] * w0
-        qdd[0] = -num / den
-        cs[0] = qdd[0]
-    for i in range(n):
-        v = 0.0
-        for j in range(n):
-            v += cp[oSo + i * n + j] * qdd[j]
-        acc[i] = v
-    for i in range(n):
-        v = b[i]
-        for k in range(n):
-            v += D[i, k] * acc[k]
-        T[i] = v
-    for j in range(n_in):
-        idx = int(cp[1 + j])
-        v = 0.0
-        for i in range(n):
-            v += cp[oS + i * n + idx] * T[i]
-        tau[j] = v
+    _output_torques(cp, oS, oSo, n, n_in, D, b, qdd, acc, T, cs, tau)
