@@ -271,5 +271,10 @@ def test_study_full_supports_the_reproduction_document(tmp_path):
     def total(q):
         return float(rows[q].ours.split(";")[1])
 
+    gain = next(r for q, r in rows.items() if "KE desired after / before the exchange" in q)
+    assert float(gain.ours.split(" to ")[0]) > 1.0  # every geometry must gain energy
+    floors = next(r for q, r in rows.items() if q.startswith("geometry family: floor / frozen RMS"))
+    assert float(floors.ours.split(" to ")[0]) > 0.1
+
     reset = "m2-25 [reset] {}: RMS e (e1, e2, e3; all)"
     assert total(reset.format("frozen")) / total(reset.format("adaptive, no dead zone")) >= 10

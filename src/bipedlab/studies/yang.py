@@ -177,6 +177,8 @@ def run(quick=False, out=None, progress=None):
             _fmt(gait.desired(0.0)[1], 3), _fmt(after, 3), "rad/s",
             "paper column: the desired gait's rates at 0+; every exchange kicks the errors by the difference")
 
+    energy = _exchange_energy_rows(nominal, quick, res, say)
+
     say("m2 +-25 %, the other reading: perturbed robot, nominal estimates")
     for key, factor, gi in (("m2-25", 0.75, 0.14), ("m2+25", 1.25, 0.05)):
         plant = nominal.perturbed(mass={"torso": factor})
@@ -202,7 +204,43 @@ def run(quick=False, out=None, progress=None):
         from . import yang_figures
 
         res.figures.extend(yang_figures.draw(out, walks, diag, ref, quick))
+        res.figures.append(yang_figures.exchange_energy(out, energy))
     return res
+
+
+def _exchange_energy_rows(nominal, quick, res, say):
+    """The exchange's energy balance (Carnot), for the model and a family of geometries.
+
+    Shows that the kick of every exchange, and hence the floor, does not come from our reading
+    of the missing Fig. 2: the gait asks every geometry of the family to gain energy in an
+    inelastic impact, and the floor stays far above a tenth of the frozen error on each
+    geometry walked (``yang_exchange``).
+    """
+    from . import yang_exchange as yx
+
+    e = yx.exchange_energy(nominal)
+    res.add("kinetic energy at theta_d(T-); desired at theta_d(0+); after the rigid impact", None,
+            _fmt([e.before, e.desired_after, e.impact_after]), "J",
+            f"the gait asks for +{100 * (e.required_gain - 1):.1f} % through an inelastic impact, "
+            f"which loses {e.carnot_loss:.3g} J (Carnot)")  # fmt: skip
+    sweep = yx.energy_sweep(100 if quick else 500, seed=0)
+    res.add(f"geometry family ({sweep['count']} robots): KE desired after / before the exchange", "> 1",
+            f"{sweep['gain_min']:.4g} to {sweep['gain_max']:.4g}", "",
+            "every geometry must gain energy; mass, inertia x0.5-2, COM +-40 %, leg +-15 %")  # fmt: skip
+    res.add("geometry family: KE after / before the rigid impact (largest)", "< 1",
+            f"{sweep['impact_ratio_max']:.4g}", "",
+            f"Carnot's identity holds to {sweep['carnot_max']:.1e} (relative)")  # fmt: skip
+    cycles, last, count = (1, 1, 1) if quick else (20, 10, 7)
+    say(f"floor / frozen on {count + 1} geometries ({cycles} cycles each)")
+    geoms = [({}, nominal)] + yx.geometry_family(count, seed=1)
+    rows = yx.floor_sweep(geoms, cycles=cycles, last=last, progress=say)
+    ratios = np.array([r["ratio"] for r in rows])
+    res.add(f"geometry family: floor / frozen RMS (m2 -25 % estimates, {len(rows)} geometries, "
+            f"last {last} of {cycles} cycles)", "< 0.1 for a 10x reduction by identification",
+            f"{ratios.min():.3g} to {ratios.max():.3g}", "",
+            "our reading first (geometry 0); a 10x reduction needs less error than exact inverse "
+            "dynamics has, on every geometry")  # fmt: skip
+    return dict(energy=e, sweep=sweep, floors=rows)
 
 
 def _fmt(v, digits=4):

@@ -113,3 +113,23 @@ def draw(out, walks, diag, ref, quick):
     figs.append((_save(fig, out, "yang-exchange-models.png"),
                  "RMS error per cycle, m2 -25 %, under the three exchange models."))  # fmt: skip
     return figs
+
+
+def exchange_energy(out, energy):
+    """The exchange's energy balance and the floor / frozen ratio over the geometry family."""
+    e, rows = energy["energy"], energy["floors"]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.4), constrained_layout=True)
+    values = [e.before, e.desired_after, e.impact_after]
+    names = ["before (T-)", "desired after (0+)", "after the impact"]
+    a.bar(names, values, color=["0.5", "tab:red", "tab:blue"])
+    a.set(ylabel="kinetic energy (J)", title="The desired gait gains energy through the exchange")
+    a.grid(alpha=0.3, axis="y")
+    ratios = [r["ratio"] for r in rows]
+    b.bar(np.arange(len(ratios)), ratios, color=["tab:orange"] + ["tab:gray"] * (len(ratios) - 1))
+    b.axhline(0.1, color="k", ls="--", lw=1, label="0.1: what a 10x reduction needs")
+    b.set(xlabel="geometry (0: ours)", ylabel="floor / frozen RMS", ylim=(0, max(0.6, max(ratios) * 1.1)),
+          title="Exact inverse dynamics vs frozen m2 -25 % estimates")  # fmt: skip
+    b.legend(fontsize=8)
+    return (_save(fig, out, "yang-exchange-energy.png"),
+            "Kinetic energy at the exchange of the desired gait (left) and the floor / frozen ratio "
+            "over geometries around our reading of the missing Fig. 2 (right).")

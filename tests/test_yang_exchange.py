@@ -1,0 +1,88 @@
+"""The energy balance of Yang's exchange (studies/yang_exchange.py).
+
+Carnot's theorem is an independent check of the engine's impact map (it uses energy, where
+the map is built from momentum balances); the rest pins down the claim the reproduction
+document rests on: the desired gait (23)-(24) must gain kinetic energy through every exchange,
+which no inelastic impact can give, on every geometry of the family.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bipedlab import models
+from bipedlab.gaits import yang as gait
+from bipedlab.studies import yang_exchange as yx
+
+NAMES = ("yang-kneeless", "tzafestas-small", "tzafestas-human", "rabbit")
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_carnot_identity_for_the_impact_map(name):
+    """KE- - KE+ = 1/2 dv^T D_a dv to rounding, at random pre-impact states."""
+    model = models.get(name)
+    rng = np.random.default_rng(3)
+    n = model.n_links
+    for _ in range(50):
+        th = rng.uniform(-0.8, 0.8, n)
+        dth = rng.uniform(-3.0, 3.0, n)
+        before = model.engine.kinetic_energy(th, dth)
+        assert abs(yx.carnot_residual(model, th, dth)) <= 1e-11 * (before + 1.0)
+
+
+def test_carnot_identity_can_fail():
+    """Post-impact rates off by 1 % (not the inelastic impact) leave a residual well above rounding."""
+    model = models.get("yang-kneeless")
+    q, dq, _ = gait.desired(gait.PERIOD)
+    r = model.impact(q, dq)
+    Da = model.engine.flight_mass_matrix(q)
+    v = np.concatenate([1.01 * r.dtheta, r.stance_foot_velocity])
+    dv = v - np.concatenate([dq, np.zeros(2)])
+    residual = model.engine.kinetic_energy(q, dq) - 0.5 * v @ Da @ v - 0.5 * dv @ Da @ dv
+    assert abs(residual) > 1e-3 * model.engine.kinetic_energy(q, dq)
+
+
+def test_desired_gait_needs_energy_the_impact_cannot_give():
+    """Our model: +11.5 % kinetic energy asked for, 33 % lost by the impact (numbers derived here)."""
+    model = models.get("yang-kneeless")
+    e = yx.exchange_energy(model)
+    q, dq, _ = gait.desired(gait.PERIOD)
+    q0, dq0, _ = gait.desired(0.0)
+    # The rates rise through the exchange: old swing 1.026 -> new stance 1.323, old stance
+    # 1.248 -> new swing 1.333 rad/s (eq. (23) at T- and 0+), the trunk at rest both sides.
+    assert dq0[0] > dq[2] > 0 and dq0[2] > dq[0] > 0 and dq[1] == dq0[1] == 0
+    assert e.required_gain > 1.05
+    assert e.impact_after < e.before
+    assert abs(e.before - e.impact_after - e.carnot_loss) <= 1e-12 * e.before
+    # The impact's rates differ from the desired ones by about 1 rad/s (the kick).
+    assert np.abs(e.rates_after - dq0).max() > 0.5
+
+
+def test_every_geometry_of_the_family_needs_an_energy_gain():
+    sweep = yx.energy_sweep(60, seed=5)
+    assert sweep["count"] == 60
+    assert sweep["gain_min"] > 1.0
+    assert sweep["impact_ratio_max"] < 1.0
+    assert sweep["carnot_max"] < 1e-12
+
+
+def test_geometry_family_is_seeded_and_validated():
+    a = yx.geometry_family(3, seed=2)
+    b = yx.geometry_family(3, seed=2)
+    assert [f for f, _ in a] == [f for f, _ in b]
+    for f, m in a:
+        lo, hi = yx.RANGES["mass"]
+        assert lo <= f["mass"]["leg"] <= hi
+        assert m.legs[0][0].mass == m.legs[1][0].mass  # both legs alike
+    with pytest.raises(ValueError, match="count must be a positive integer"):
+        yx.geometry_family(0)
+
+
+def test_floor_is_below_frozen_on_our_geometry():
+    """Two cycles: exact inverse dynamics beats the frozen m2 -25 % estimates, both walk."""
+    rows = yx.floor_sweep([({}, models.get("yang-kneeless"))], cycles=2, last=1)
+    (r,) = rows
+    assert r["status"] == "COMPLETED_STEPS/COMPLETED_STEPS"
+    assert 0.0 < r["floor"] < r["frozen"]
+    assert r["ratio"] == pytest.approx(r["floor"] / r["frozen"])
