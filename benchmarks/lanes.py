@@ -1,0 +1,89 @@
+"""Plant integration, one robot at a time against one robot per SIMD lane (issue 8).
+
+Times ``steps`` RK4 substeps (h = 0.5 ms, torques held) of ``LANES`` perturbed
+``tzafestas-small`` plants: the simulator's scalar ``rk4_step`` called robot by robot from a
+compiled loop, and :meth:`bipedlab.dynamics.lanes.LaneGroup.rk4` advancing all of them at
+once. Prints the median ns per robot-substep of each, their ratio, the largest difference of
+the final states, and the plant-only real-time factor per core they imply (2000 substeps per
+simulated second). One thread.
+
+    python benchmarks/lanes.py [--repeats R] [--steps N]
+"""
+
+from __future__ import annotations
+
+import os
+
+for _v in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_v] = "1"
+
+import argparse  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+from numba import njit  # noqa: E402
+
+from bipedlab import models  # noqa: E402
+from bipedlab.dynamics import kernels as K  # noqa: E402
+from bipedlab.dynamics import lanes  # noqa: E402
+from bipedlab.sim import _core  # noqa: E402
+
+
+@njit(cache=True)
+def _scalar(Ps, X, tau, h, steps):
+    """Robot by robot: the simulator's rk4_step with the accepted state's libm sincos."""
+    n = 5
+    W = np.zeros((5, 2 * n))
+    s, c, s0, c0, acc = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+    D = np.zeros((n, n))
+    x, xo = np.zeros(2 * n), np.zeros(2 * n)
+    for r in range(X.shape[0]):
+        x[:] = X[r]
+        for _ in range(steps):
+            K._trig(x, s0, c0, n)
+            _core.rk4_step(Ps[r], x, tau[r], h, n, xo, W, s, c, D, acc, s0, c0)
+            x[:] = xo
+        X[r] = x
+    return X
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=15)
+    ap.add_argument("--steps", type=int, default=2000)
+    args = ap.parse_args()
+    m = models.get("tzafestas-small")
+    L = lanes.LANES
+    plants = [m.perturbed(mass=f, inertia=2.0 - f) for f in np.linspace(0.8, 1.2, L)]
+    Ps = np.array([p.engine.packed(0) for p in plants])
+    rng = np.random.default_rng(0)
+    x0 = np.c_[rng.uniform(-0.05, 0.05, (L, 5)), rng.uniform(-0.2, 0.2, (L, 5))]
+    x0[:, 1] += 0.1
+    # Torques that hold the posture against gravity at x0 (so the robots stay near it).
+    tau = np.array([np.linalg.lstsq(p.input_matrix, p.engine.gravity(x[:5]), rcond=None)[0]
+                    for p, x in zip(plants, x0, strict=True)])  # fmt: skip
+    group = lanes.pack(Ps)
+    h = 5e-4
+    a = _scalar(Ps, x0.copy(), tau, h, 10)
+    b, ok = group.rk4(x0, tau, h, 10)
+    ts, tl = [], []
+    for _ in range(args.repeats):
+        t = time.perf_counter()
+        a = _scalar(Ps, x0.copy(), tau, h, args.steps)
+        ts.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        b, ok = group.rk4(x0, tau, h, args.steps)
+        tl.append(time.perf_counter() - t)
+    per = 1e9 / (args.steps * L)
+    s_ns, l_ns = np.median(ts) * per, np.median(tl) * per
+    print(f"{L} tzafestas-small plants, {args.steps} RK4 substeps of 0.5 ms each, median of {args.repeats}")
+    print(f"  scalar rk4_step, robot by robot: {s_ns:7.1f} ns per robot-substep "
+          f"(plant alone {1e9 / (2000 * s_ns):6.0f}x real time per core)")  # fmt: skip
+    print(f"  lanes (LaneGroup.rk4):           {l_ns:7.1f} ns per robot-substep "
+          f"(plant alone {1e9 / (2000 * l_ns):6.0f}x real time per core)")  # fmt: skip
+    print(f"  ratio scalar / lanes: {s_ns / l_ns:.2f}x; all positive definite: {bool(ok.all())}; "
+          f"largest state difference after {args.steps} substeps: {np.abs(a - b).max():.1e}")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

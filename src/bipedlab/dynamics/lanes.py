@@ -1,0 +1,278 @@
+"""Several robots of one structure advanced together, one per SIMD lane (issue 8's batched path).
+
+A sweep integrates many plants that differ only in their parameters. The scalar integrator is
+bound by the instruction stream of one robot (stage-interleaving several robots' scalar code
+gains nothing: measured in ``benchmarks/lanes.py``); with the robot index innermost the same
+arithmetic runs in vector registers, :data:`LANES` robots per instruction. This module is the
+plant half of that path: the state derivative (Tzafestas eq. (6)-(10), the generated code of
+:mod:`bipedlab.dynamics.lanes_codegen`) and fixed-step RK4 substeps with the torques held,
+the same scheme as the simulator's (stage trigonometry by angle addition, libm for the
+accepted state). The closed loop around it (controller, guard, monitors, events) is not
+lane-vectorised yet: :func:`bipedlab.sim.batch.simulate_batch` still runs each robot's loop.
+
+Data layout: one float64 buffer per group of :data:`LANES` robots, row-major ``(rows, LANES)``
+with the rows of :func:`~bipedlab.dynamics.lanes_codegen.layout` (parameters, state, sin,
+cos, tau, derivative, ok flag). One array for every load and store is what lets LLVM vectorise
+without run-time alias checks.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from . import _lanes_generated as gen
+from .kernels import SHIFT_MAX
+from .lanes_codegen import LANES, SIZES, layout, used_parameters
+
+__all__ = ["LANES", "LaneGroup", "pack"]
+
+_VEC = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
+
+
+class LaneGroup:
+    """Up to :data:`LANES` robots of one size, packed for the lane kernels.
+
+    Parameters
+    ----------
+    packed : sequence of ndarray
+        The packed coefficient arrays (``model.engine.packed(stance)``) of 1 to
+        :data:`LANES` robots with the same numbers of links and inputs. Unused lanes repeat
+        the last robot (their results are discarded).
+
+    Raises
+    ------
+    ValueError
+        For no robot, more than :data:`LANES`, mixed sizes, or a size that has no generated
+        kernel.
+    """
+
+    def __init__(self, packed):
+        packed = [np.asarray(P, dtype=float) for P in packed]
+        if not 1 <= len(packed) <= LANES:
+            raise ValueError(f"packed: 1 to {LANES} robots per lane group, got {len(packed)}")
+        sizes = {(int(P[0]), int(P[3])) for P in packed}
+        if len(sizes) != 1:
+            raise ValueError(f"packed: every robot must have the same (links, inputs), got {sorted(sizes)}")
+        (self.n, self.k) = sizes.pop()
+        if (self.n, self.k) not in SIZES:
+            raise ValueError(f"packed: no lane kernel for {self.n} links and {self.k} inputs; "
+                             f"generated sizes: {SIZES}")  # fmt: skip
+        self.count = len(packed)
+        self.layout = layout(self.n, self.k)
+        self.buffer = np.zeros((self.layout["rows"], LANES))
+        rows = used_parameters(self.n, self.k)
+        for r in range(LANES):
+            self.buffer[: len(rows), r] = packed[min(r, self.count - 1)][rows]
+
+    def _set(self, name, values, width):
+        v = np.asarray(values, dtype=float)
+        if v.shape != (self.count, width):
+            raise ValueError(f"{name}: expected shape ({self.count}, {width}), got {v.shape}")
+        if not np.isfinite(v).all():
+            raise ValueError(f"{name}: every entry must be finite")
+        o = self.layout[name]
+        self.buffer[o : o + width, : self.count] = v.T
+        self.buffer[o : o + width, self.count :] = v[-1][:, None]
+
+    def derivative(self, x, tau):
+        """(dx, ok) for states ``x`` (count, 2n) and torques ``tau`` (count, k)."""
+        self._set("x", x, 2 * self.n)
+        self._set("tau", tau, self.k)
+        o = self.layout
+        th = self.buffer[o["x"] : o["x"] + self.n]
+        self.buffer[o["s"] : o["s"] + self.n] = np.sin(th)
+        self.buffer[o["c"] : o["c"] + self.n] = np.cos(th)
+        _derivative(self.buffer.reshape(-1), self.n, self.k)
+        dx = self.buffer[o["dx"] : o["dx"] + 2 * self.n, : self.count].T.copy()
+        return dx, self.buffer[o["ok"], : self.count] == 1.0
+
+    def rk4(self, x, tau, h, steps):
+        """Advance every robot ``steps`` RK4 substeps of ``h`` with ``tau`` held.
+
+        Returns
+        -------
+        (x, ok) : ndarray (count, 2n), ndarray of bool (count,)
+            The final states, and False for a robot whose mass matrix stopped being positive
+            definite at some stage (its state is then not meaningful).
+        """
+        if not (isinstance(h, float | int) and math.isfinite(h) and h > 0):
+            raise ValueError(f"h must be a positive number, got {h!r}")
+        if not isinstance(steps, int | np.integer) or steps < 0:
+            raise ValueError(f"steps must be a non-negative integer, got {steps!r}")
+        self._set("x", x, 2 * self.n)
+        self._set("tau", tau, self.k)
+        o = self.layout
+        X = self.buffer[o["x"] : o["x"] + 2 * self.n].reshape(-1).copy()
+        ok = np.ones(LANES, dtype=np.bool_)
+        _rk4(self.buffer.reshape(-1), X, float(h), int(steps), self.n, self.k, ok)
+        return X.reshape(2 * self.n, LANES)[:, : self.count].T.copy(), ok[: self.count].copy()
+
+
+def pack(packed) -> LaneGroup:
+    """:class:`LaneGroup` of the given packed arrays."""
+    return LaneGroup(packed)
+
+
+# Cody-Waite split of pi/2 (33 + 33 bits + the rest): q * _PIO2_HI and q * _PIO2_MID are exact
+# for |q| < 2^20, so the reduced argument is accurate to an ulp for |x| < SINCOS_MAX.
+_PIO2_HI = 1.5707963267341256
+_PIO2_MID = 6.077100506303966e-11
+_PIO2_LO = 2.0222662487959506e-21
+#: Largest |x| the vectorised sine and cosine take; beyond it (or for NaN) libm is called.
+SINCOS_MAX = 1.0e5
+# Taylor coefficients (-1)^k / (2k+1)! (sine, k = 1..8) and (-1)^k / (2k)! (cosine, k = 2..9):
+# on |r| <= pi/4 the first omitted terms are below 1e-19, far under an ulp.
+_SIN = tuple((-1) ** k / math.factorial(2 * k + 1) for k in range(1, 9))
+_COS = tuple((-1) ** k / math.factorial(2 * k) for k in range(2, 10))
+_S1, _S2, _S3, _S4, _S5, _S6, _S7, _S8 = _SIN
+_C2, _C3, _C4, _C5, _C6, _C7, _C8, _C9 = _COS
+
+
+@njit(inline="always", **_VEC)
+def sincos(x):
+    """(sin x, cos x) without branches, so that a loop of them vectorises (libm's does not).
+
+    x = q pi/2 + r with |r| <= pi/4 (Cody-Waite), Taylor polynomials in r, the quadrant chosen
+    by selects. Within an ulp or two of libm for |x| <= SINCOS_MAX (tested); the caller
+    redoes larger or non-finite arguments with libm.
+    """
+    q = math.floor(x * (2.0 / math.pi) + 0.5)
+    r = ((x - q * _PIO2_HI) - q * _PIO2_MID) - q * _PIO2_LO
+    z = r * r
+    ps = ((((((_S8 * z + _S7) * z + _S6) * z + _S5) * z + _S4) * z + _S3) * z + _S2) * z + _S1
+    sn = r + r * z * ps
+    pc = (((((((_C9 * z + _C8) * z + _C7) * z + _C6) * z + _C5) * z + _C4) * z + _C3) * z + _C2)
+    hz = 0.5 * z
+    w = 1.0 - hz
+    cs = w + (((1.0 - w) - hz) + z * z * pc)
+    quad = q - 4.0 * math.floor(0.25 * q)  # 0, 1, 2, 3
+    s = sn if quad == 0.0 else (cs if quad == 1.0 else (-sn if quad == 2.0 else -cs))
+    c = cs if quad == 0.0 else (-sn if quad == 1.0 else (-cs if quad == 2.0 else sn))
+    return s, c
+
+
+@njit(**_VEC)
+def sincos_into(x, s, c):
+    """s, c = sin x, cos x elementwise with :func:`sincos` (libm beyond SINCOS_MAX)."""
+    m = x.shape[0]
+    for j in range(m):
+        s[j], c[j] = sincos(x[j])
+    for j in range(m):
+        if not abs(x[j]) <= SINCOS_MAX:
+            s[j] = math.sin(x[j])
+            c[j] = math.cos(x[j])
+
+
+@njit(**_VEC)
+def _derivative(B, n, k):
+    if n == 5 and k == 4:
+        gen.derivative_5_4(B)
+    else:
+        gen.derivative_3_3(B)
+
+
+@njit(inline="always", **_VEC)
+def _stage_trig(B, S0, C0, Kd, a, ox, os_, oc, n):
+    """sin, cos of x + a k from those of x (kernels._shift_trig), written into B's rows.
+
+    The series branch runs for every lane (vectorised); the rare lane whose step exceeds
+    ``SHIFT_MAX`` is then redone with libm on the stage state, as the scalar kernel does.
+    """
+    L = LANES
+    big = 0  # an integer count: a float max() reduction would keep the loop scalar
+    for j in range(n * L):
+        d = a * Kd[j]
+        d2 = d * d
+        sn = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 / 362880.0))))
+        vs = d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 / 40320.0)))
+        si = S0[j]
+        ci = C0[j]
+        B[os_ * L + j] = si + (ci * sn - si * vs)
+        B[oc * L + j] = ci - (si * sn + ci * vs)
+        big += 0 if abs(d) <= SHIFT_MAX else 1
+    if big:  # rare (a fast link) or NaN: libm where the series does not hold
+        for j in range(n * L):
+            if not abs(a * Kd[j]) <= SHIFT_MAX:
+                t = B[ox * L + j]
+                B[os_ * L + j] = math.sin(t)
+                B[oc * L + j] = math.cos(t)
+
+
+@njit(inline="always", **_VEC)
+def _stage(B, X, Kout, okf, c, ox, odx, ook, n, k):
+    """Kout = derivative at B's state; B's state = X + c Kout for the next stage; ok tracked."""
+    L = LANES
+    m = 2 * n
+    _derivative(B, n, k)
+    for r in range(L):
+        okf[r] = min(okf[r], B[ook * L + r])
+    for j in range(m * L):
+        v = B[odx * L + j]
+        Kout[j] = v
+        B[ox * L + j] = X[j] + c * v
+
+
+@njit(inline="always", **_VEC)
+def _rows(n, k):
+    """Rows of the state, sin, cos, derivative and ok flag: lanes_codegen.layout as constants.
+
+    Computed here from the constant sizes (not read from an array) so that LLVM sees constant
+    offsets and can prove the loops' loads and stores independent, which vectorisation needs.
+    """
+    ox = 1 + 3 * n + n * (n + 1) // 2 + n * k
+    os_ = ox + 2 * n
+    oc = os_ + n
+    odx = oc + n + k
+    return ox, os_, oc, odx, odx + 2 * n
+
+
+@njit(inline="always", **_VEC)
+def _rk4_sized(B, X, h, steps, okf, n, k):
+    L = LANES
+    m = 2 * n
+    ox, os_, oc, odx, ook = _rows(n, k)
+    k1 = np.empty(m * L)
+    k2 = np.empty(m * L)
+    k3 = np.empty(m * L)
+    k4 = np.empty(m * L)
+    S0 = np.empty(n * L)
+    C0 = np.empty(n * L)
+    a = 0.5 * h
+    for _ in range(steps):
+        sincos_into(X[: n * L], S0, C0)
+        for j in range(m * L):
+            B[ox * L + j] = X[j]
+        for j in range(n * L):
+            B[os_ * L + j] = S0[j]
+            B[oc * L + j] = C0[j]
+        _stage(B, X, k1, okf, a, ox, odx, ook, n, k)
+        _stage_trig(B, S0, C0, k1, a, ox, os_, oc, n)
+        _stage(B, X, k2, okf, a, ox, odx, ook, n, k)
+        _stage_trig(B, S0, C0, k2, a, ox, os_, oc, n)
+        _stage(B, X, k3, okf, h, ox, odx, ook, n, k)
+        _stage_trig(B, S0, C0, k3, h, ox, os_, oc, n)
+        _derivative(B, n, k)
+        for r in range(L):
+            okf[r] = min(okf[r], B[ook * L + r])
+        for j in range(m * L):
+            k4[j] = B[odx * L + j]
+            X[j] = X[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+
+@njit(**_VEC)
+def _rk4(B, X, h, steps, n, k, ok):
+    """``steps`` classical RK4 substeps of every lane (sim._core._rk4's scheme), X in place.
+
+    Constant sizes for the generated models, so that every loop has a constant trip count
+    and every row a constant offset.
+    """
+    okf = np.ones(LANES)
+    if n == 5 and k == 4:
+        _rk4_sized(B, X, h, steps, okf, 5, 4)
+    else:
+        _rk4_sized(B, X, h, steps, okf, 3, 3)
+    for r in range(LANES):
+        ok[r] = okf[r] == 1.0

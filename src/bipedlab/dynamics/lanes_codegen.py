@@ -1,0 +1,158 @@
+"""Source generator of the lane-vectorised state derivative (:mod:`bipedlab.dynamics.lanes`).
+
+The scalar kernel (:func:`bipedlab.dynamics.kernels.state_derivative_fused_into`) advances one
+robot; a sweep advances many robots of one structure with different parameters. Written with
+the robot index innermost ("lanes") and every intermediate a scalar local, the same arithmetic
+compiles to SIMD instructions that evaluate several robots at once. LLVM vectorises that loop
+only when (i) the trip count and every offset are compile-time constants and (ii) all loads
+and stores go through one array (otherwise it needs run-time alias checks between every pair
+of accessed rows and gives up: "too many memory checks needed"). Both are easiest to meet with
+generated straight-line code, so this module writes it, and ``_lanes_generated.py`` holds the
+output, checked in so that numba can cache it (a test regenerates it and compares).
+
+The arithmetic is that of ``kernels._mass_entry``, ``_bias_row``, ``_force_row`` and
+``_ldl_solve`` term for term (Tzafestas eq. (6)-(10)); lanes agree with the scalar kernel to
+rounding (FMA contraction may pair operations differently in vector code).
+
+Regenerate with ``python -m bipedlab.dynamics.lanes_codegen > src/bipedlab/dynamics/_lanes_generated.py``.
+"""
+
+from __future__ import annotations
+
+from .layout import HEADER
+
+#: Robots per kernel call (one 512-bit or two 256-bit vectors of float64).
+LANES = 8
+#: Model sizes (links, inputs) generated: the catalogue's 5-link and 3-link bipeds.
+SIZES = ((5, 4), (3, 3))
+
+
+def used_parameters(n: int, k: int) -> list:
+    """Indices of the packed array ``P`` the derivative reads, in the lane block's row order."""
+    osx = HEADER
+    osy, oM = osx + n, osx + 2 * n
+    omu = oM + n * n
+    oE = omu + 3 * n
+    rows = [1] + [osx + i for i in range(n)] + [osy + i for i in range(n)]
+    rows += [oM + i * n + j for i in range(n) for j in range(i, n)]
+    rows += [omu + i for i in range(n)] + [oE + i * k + j for i in range(n) for j in range(k)]
+    return rows
+
+
+def layout(n: int, k: int) -> dict:
+    """Row offsets of the lane buffer: parameters, state, sin, cos, tau, derivative, ok."""
+    npar = len(used_parameters(n, k))
+    o = {"par": 0, "x": npar}
+    o["s"] = o["x"] + 2 * n
+    o["c"] = o["s"] + n
+    o["tau"] = o["c"] + n
+    o["dx"] = o["tau"] + k
+    o["ok"] = o["dx"] + 2 * n
+    o["rows"] = o["ok"] + 1
+    return o
+
+
+def _body(n: int, k: int) -> list:
+    """Straight-line statements of one lane's derivative (locals p<i> are P[i])."""
+    osx = HEADER
+    osy, oM = osx + n, osx + 2 * n
+    omu = oM + n * n
+    oE = omu + 3 * n
+    out = []
+    e = out.append
+    for i in range(n):
+        e(f"ax{i} = p{osx + i} * c{i}")
+        e(f"by{i} = p{osy + i} * s{i}")
+    # D's diagonal and lower triangle (kernels._mass_lower / _mass_entry(P, s, c, n, j, i)).
+    for i in range(n):
+        for j in range(i):
+            e(f"a{i}{j} = p{oM + j * n + i} * (ax{j} * (p{osx + i} * c{i}) + by{j} * (p{osy + i} * s{i}))")
+        e(f"a{i}{i} = p{oM + i * n + i}")
+    # E tau - (h + G), row by row (kernels._force_row, _bias_row).
+    for i in range(n):
+        e("f = 0.0")
+        for j in range(k):
+            e(f"f += p{oE + i * k + j} * t{j}")
+        e(f"g = -p1 * p{omu + i} * by{i}")
+        for j in range(n):
+            if j != i:
+                m = oM + min(i, j) * n + max(i, j)
+                e(f"g += p{m} * (by{i} * (p{osy + j} * c{j}) - ax{i} * (p{osx + j} * s{j})) * w{j} * w{j}")
+        e(f"b{i} = f - g")
+    # LDL^T with forward substitution, then the back substitution (kernels._ldl_solve, _ldl_back).
+    for i in range(n):
+        e(f"y = b{i}")
+        e(f"d = a{i}{i}")
+        for j in range(i):
+            e(f"v = a{i}{j}")
+            for q in range(j):
+                e(f"v -= a{q}{i} * a{j}{q}")
+            if j < i - 1:  # W_ij is read by the later columns of row i only
+                e(f"a{j}{i} = v")
+            e(f"lij = v * a{j}{j}")
+            e(f"a{i}{j} = lij")
+            e(f"y -= lij * b{j}")
+            e(f"d -= (v * v) * a{j}{j}")
+        e("ok = ok and d > 0.0")
+        e(f"a{i}{i} = 1.0 / d")
+        e(f"b{i} = y")
+    for i in range(n - 1, -1, -1):
+        e(f"v = b{i} * a{i}{i}")
+        for q in range(n - 1, i, -1):
+            e(f"v -= a{q}{i} * b{q}")
+        e(f"b{i} = v")
+    return out
+
+
+def function_source(n: int, k: int, lanes: int = LANES) -> str:
+    """Source of ``derivative_<n>_<k>(B)``: the derivative of ``lanes`` robots in buffer B."""
+    rows = used_parameters(n, k)
+    o = layout(n, k)
+    L = lanes
+    src = [
+        "@njit(**_VEC)",
+        f"def derivative_{n}_{k}(B):",
+        f'    """dx = (dtheta, theta_ddot) of {L} {n}-link robots, in place in the lane buffer B."""',
+        f"    for r in range({L}):",
+    ]
+    ind = "        "
+    for row, idx in enumerate(rows):
+        src.append(f"{ind}p{idx} = B[{(o['par'] + row) * L} + r]")
+    for i in range(n):
+        src.append(f"{ind}w{i} = B[{(o['x'] + n + i) * L} + r]")
+        src.append(f"{ind}s{i} = B[{(o['s'] + i) * L} + r]")
+        src.append(f"{ind}c{i} = B[{(o['c'] + i) * L} + r]")
+    for j in range(k):
+        src.append(f"{ind}t{j} = B[{(o['tau'] + j) * L} + r]")
+    src.append(f"{ind}ok = True")
+    src += [ind + line for line in _body(n, k)]
+    for i in range(n):
+        src.append(f"{ind}B[{(o['dx'] + i) * L} + r] = w{i}")
+        src.append(f"{ind}B[{(o['dx'] + n + i) * L} + r] = b{i}")
+    src.append(f"{ind}B[{o['ok'] * L} + r] = 1.0 if ok else 0.0")
+    return "\n".join(src) + "\n"
+
+
+def module_source() -> str:
+    """The whole ``_lanes_generated.py``."""
+    head = [
+        '"""GENERATED by ``python -m bipedlab.dynamics.lanes_codegen``: do not edit.',
+        "",
+        "Lane-vectorised state derivatives; see :mod:`bipedlab.dynamics.lanes_codegen`.",
+        '"""',
+        "",
+        "from numba import njit",
+        "",
+        "# FMA contraction as the scalar integrator's kernel; no other fast-math liberty.",
+        '_VEC = dict(cache=True, nogil=True, error_model="numpy", _nrt=False, fastmath={"contract"})',
+        f"LANES = {LANES}",
+        "",
+    ]
+    parts = ["\n".join(head)]
+    for n, k in SIZES:
+        parts.append("\n" + function_source(n, k))
+    return "\n".join(parts)
+
+
+if __name__ == "__main__":  # pragma: no cover - the regeneration command
+    print(module_source(), end="")

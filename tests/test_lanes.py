@@ -1,0 +1,117 @@
+"""Lane-vectorised plant kernels (bipedlab.dynamics.lanes) against the scalar engine."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bipedlab import models
+from bipedlab.dynamics import kernels as K
+from bipedlab.dynamics import lanes, lanes_codegen
+from bipedlab.sim import _core
+
+
+def test_generated_module_is_the_generators_output():
+    """The checked-in kernels cannot drift from their generator."""
+    path = Path(lanes_codegen.__file__).with_name("_lanes_generated.py")
+    assert path.read_text() == lanes_codegen.module_source()
+
+
+def _plants(name, count=lanes.LANES, seed=0):
+    m = models.get(name)
+    rng = np.random.default_rng(seed)
+    return [m.perturbed(mass=float(rng.uniform(0.6, 1.4)), inertia=float(rng.uniform(0.6, 1.4)),
+                        com=float(rng.uniform(0.8, 1.2))) for _ in range(count)]  # fmt: skip
+
+
+@pytest.mark.parametrize("name", ["tzafestas-small", "rabbit", "yang-kneeless"])
+def test_lane_derivative_matches_the_scalar_kernel(name):
+    plants = _plants(name)
+    Ps = [p.engine.packed(0) for p in plants]
+    n, k = plants[0].n_links, plants[0].n_inputs
+    rng = np.random.default_rng(1)
+    x = np.c_[rng.uniform(-0.6, 0.6, (len(Ps), n)), rng.uniform(-2, 2, (len(Ps), n))]
+    tau = rng.uniform(-20, 20, (len(Ps), k))
+    dx, ok = lanes.pack(Ps).derivative(x, tau)
+    assert ok.all()
+    for r, P in enumerate(Ps):
+        ref = np.empty(2 * n)
+        th = x[r, :n]
+        K.state_derivative_fused_into(P, x[r], np.sin(th), np.cos(th), tau[r], ref, np.empty((n, n)),
+                                      np.empty(n))  # fmt: skip
+        assert np.allclose(dx[r], ref, rtol=1e-13, atol=1e-12 * np.abs(ref).max())
+
+
+def test_a_lane_with_a_singular_mass_matrix_is_flagged_alone():
+    plants = _plants("tzafestas-small", 4)
+    Ps = [p.engine.packed(0).copy() for p in plants]
+    oM = lanes_codegen.HEADER + 2 * 5
+    Ps[2][oM] = -1.0  # D_00 < 0: not positive definite
+    x = np.zeros((4, 10))
+    _, ok = lanes.pack(Ps).derivative(x, np.zeros((4, 4)))
+    assert ok.tolist() == [True, True, False, True]
+
+
+def test_lane_rk4_follows_the_simulators_rk4():
+    """300 substeps of 0.5 ms, torques held: the lanes end where rk4_step ends, to rounding."""
+    plants = _plants("tzafestas-small", 5, seed=3)
+    Ps = [p.engine.packed(0) for p in plants]
+    rng = np.random.default_rng(4)
+    x0 = np.c_[rng.uniform(-0.1, 0.1, (5, 5)), rng.uniform(-0.5, 0.5, (5, 5))]
+    x0[:, 1] += 0.15
+    tau = rng.uniform(-3, 3, (5, 4))
+    xl, ok = lanes.pack(Ps).rk4(x0, tau, 5e-4, 300)
+    assert ok.all()
+    n = 5
+    for r, P in enumerate(Ps):
+        x = x0[r].copy()
+        xo, W = np.empty(10), np.empty((5, 10))
+        s, c, D, acc = np.empty(n), np.empty(n), np.empty((n, n)), np.empty(n)
+        for _ in range(300):
+            _core.rk4_step(P, x, tau[r], 5e-4, n, xo, W, s, c, D, acc, np.sin(x[:n]), np.cos(x[:n]))
+            x = xo.copy()
+        assert np.abs(xl[r] - x).max() <= 1e-11 * (1 + np.abs(x).max())
+
+
+def test_vectorised_sincos_is_within_two_ulps_of_libm():
+    rng = np.random.default_rng(5)
+    x = np.concatenate([rng.uniform(-4, 4, 50000), rng.uniform(-1e5, 1e5, 50000), [0.0, -0.0, math.pi / 4]])
+    s, c = np.empty_like(x), np.empty_like(x)
+    lanes.sincos_into(x, s, c)
+    for got, want in ((s, np.sin(x)), (c, np.cos(x))):
+        err = np.abs(got - want)
+        assert err.max() <= 2.3e-16  # about an ulp of 1
+        big = np.abs(want) > 1e-3
+        assert (err[big] <= 2 * np.spacing(np.abs(want[big]))).all()
+
+
+def test_sincos_falls_back_to_libm_beyond_its_range_and_for_nan():
+    x = np.array([1e7, -3e9, np.nan, np.inf])
+    s, c = np.empty(4), np.empty(4)
+    lanes.sincos_into(x, s, c)
+    with np.errstate(invalid="ignore"):
+        assert np.array_equal(s, np.sin(x), equal_nan=True)
+        assert np.array_equal(c, np.cos(x), equal_nan=True)
+
+
+def test_lane_group_validates_its_input():
+    small = models.get("tzafestas-small").engine.packed(0)
+    yang = models.get("yang-kneeless").engine.packed(0)
+    with pytest.raises(ValueError, match=f"1 to {lanes.LANES} robots"):
+        lanes.pack([])
+    with pytest.raises(ValueError, match=f"1 to {lanes.LANES} robots"):
+        lanes.pack([small] * (lanes.LANES + 1))
+    with pytest.raises(ValueError, match="same \\(links, inputs\\)"):
+        lanes.pack([small, yang])
+    g = lanes.pack([small, small])
+    with pytest.raises(ValueError, match="x: expected shape \\(2, 10\\)"):
+        g.derivative(np.zeros((3, 10)), np.zeros((2, 4)))
+    with pytest.raises(ValueError, match="tau: every entry must be finite"):
+        g.derivative(np.zeros((2, 10)), np.full((2, 4), np.nan))
+    with pytest.raises(ValueError, match="h must be a positive number"):
+        g.rk4(np.zeros((2, 10)), np.zeros((2, 4)), -1e-3, 2)
+    with pytest.raises(ValueError, match="steps must be a non-negative integer"):
+        g.rk4(np.zeros((2, 10)), np.zeros((2, 4)), 1e-3, 1.5)
