@@ -50,3 +50,55 @@ def test_local_pd_walks_at_the_fast_sampling_its_literal_gains_need():
     r = Scenario(controller="pd", steps=3, control_period=2e-5).run()
     assert r.status.name == "COMPLETED_STEPS" and r.n_steps == 3
     assert r.all_impacts_admissible()
+
+
+# -- the gait-plan cache -------------------------------------------------------------------------
+def test_gait_plans_are_shared_across_plant_draws_only():
+    from bipedlab import scenario as sc
+
+    sc.clear_gait_plans()
+    a = Scenario(uncertainty=0.3, seed=1, steps=2)
+    b = Scenario(uncertainty=0.1, seed=7, pattern="heavy", steps=2)
+    pa = a.gait_plan()
+    assert b.gait_plan() is pa  # the plant's draw does not change the reference
+    assert Scenario(steps=2, controller="pd").gait_plan() is not pa  # PD keeps the at-rest start
+    assert Scenario(steps=2, model="tzafestas-human").gait_plan() is not pa
+    assert Scenario(steps=2, gait_options={"step_time": 0.42}).gait_plan() is not pa
+    with pytest.raises(ValueError, match="read-only"):
+        pa.theta0[0] = 1.0
+    fresh = a.gait_plan(cache=False)
+    assert fresh is not pa and np.array_equal(fresh.theta0, pa.theta0)
+    assert np.array_equal(fresh.dtheta0, pa.dtheta0)
+
+
+def test_a_cached_plan_gives_the_same_walk_bit_for_bit():
+    from bipedlab import scenario as sc
+
+    s = Scenario(uncertainty=0.2, seed=3, steps=2)
+    sc.clear_gait_plans()
+    first = s.run()  # builds the plan
+    again = s.run()  # reuses it
+    sc.clear_gait_plans()
+    rebuilt = s.run()
+    for r in (again, rebuilt):
+        assert np.array_equal(r.theta, first.theta) and np.array_equal(r.tau, first.tau, equal_nan=True)
+
+
+def test_reregistering_a_gait_drops_its_cached_plans():
+    from bipedlab import scenario as sc
+
+    plan = Scenario(steps=1).gait_plan()
+    factory, terrains, description = sc._GAITS["tzafestas"]
+    calls = []
+
+    def counting(model, scenario):
+        calls.append(1)
+        return factory(model, scenario)
+
+    try:
+        sc.register_gait("tzafestas", counting, terrains=terrains, description=description)
+        again = Scenario(steps=1).gait_plan()
+        assert calls == [1] and again is not plan
+        assert Scenario(steps=1, seed=5).gait_plan() is again and calls == [1]
+    finally:
+        sc.register_gait("tzafestas", factory, terrains=terrains, description=description)

@@ -72,11 +72,40 @@ class GaitPlan:
 _GAITS: dict[str, tuple[Callable, tuple[str, ...], str]] = {}
 #: name -> (factory(estimate, plan, scenario) -> AbstractController, one-line description)
 _CONTROLLERS: dict[str, tuple[Callable, str]] = {}
+#: Gait plans already built, by (gait, model, model parameters, the scenario without the
+#: plant's draw): a sweep over plant uncertainty builds its reference once, not once per run
+#: (the Tzafestas gait's matched start alone takes ~0.2 s). Least recently used first.
+_PLANS: dict[tuple, GaitPlan] = {}
+#: Plans kept (a plan is a few tens of kB).
+PLAN_CACHE_SIZE = 64
+#: Scenario fields that only choose the plant's perturbation: not part of a plan's key.
+_PLANT_ONLY = ("uncertainty", "pattern", "seed")
+
+
+def clear_gait_plans() -> None:
+    """Forget every cached gait plan (:meth:`Scenario.gait_plan`)."""
+    _PLANS.clear()
+
+
+def _read_only(plan: GaitPlan) -> GaitPlan:
+    """Mark the plan's arrays read-only: a cached plan is shared between scenarios."""
+    for a in (plan.theta0, plan.dtheta0, plan.outputs):
+        if isinstance(a, np.ndarray):
+            a.setflags(write=False)
+    return plan
 
 
 def register_gait(name: str, factory: Callable, *, terrains=("flat",), description: str = "") -> None:
-    """Make a gait available by name; the newest registration for a terrain is its default."""
+    """Make a gait available by name; the newest registration for a terrain is its default.
+
+    ``factory(estimate, scenario)`` must depend only on the estimate (the nominal model) and on
+    the scenario's fields other than the plant's ``uncertainty``, ``pattern`` and ``seed``:
+    its plan is cached on exactly that (see :meth:`Scenario.gait_plan`) and shared, read-only,
+    by every scenario with the same key. Registering a name drops its cached plans.
+    """
     _GAITS[name] = (factory, tuple(terrains), description)
+    for key in [k for k in _PLANS if k[0] == name]:
+        del _PLANS[key]
 
 
 def register_controller(name: str, factory: Callable, *, description: str = "") -> None:
@@ -260,12 +289,33 @@ class Scenario:
                 return name
         raise ValueError(f"no registered gait walks on terrain {self.terrain!r}; gaits: {gait_names()}")
 
-    def gait_plan(self) -> GaitPlan:
+    def gait_plan(self, *, cache: bool = True) -> GaitPlan:
+        """The gait's plan for this scenario's model, built once per key and then shared.
+
+        The key is the gait, the model (its name and packed parameters) and every field of
+        the scenario except ``uncertainty``, ``pattern`` and ``seed``, which choose the plant
+        and not the reference (the controller and its gait see the nominal model). The plan's
+        arrays are read-only. ``cache=False`` builds a fresh plan and leaves the cache alone.
+        """
         name = self.gait_name()
         factory, terrains, _ = _GAITS[name]
         if self.terrain not in terrains:
             raise ValueError(f"gait {name!r} is for terrain {', '.join(terrains)}, not {self.terrain!r}")
-        return factory(self.estimate(), self)
+        model = self.estimate()
+        if not cache:
+            return factory(model, self)
+        key = (name, model.name, model.engine.packed(0).tobytes(), self._plan_fields())
+        plan = _PLANS.pop(key, None)
+        if plan is None:
+            plan = _read_only(factory(model, self))
+            while len(_PLANS) >= PLAN_CACHE_SIZE:
+                del _PLANS[next(iter(_PLANS))]
+        _PLANS[key] = plan  # most recently used last
+        return plan
+
+    def _plan_fields(self) -> str:
+        d = {k: v for k, v in dataclasses.asdict(self).items() if k not in _PLANT_ONLY}
+        return repr(sorted((k, sorted(v.items()) if isinstance(v, dict) else v) for k, v in d.items()))
 
     def build(self):
         """(plant, controller, simulate keyword arguments)."""
