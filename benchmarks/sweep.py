@@ -1,7 +1,8 @@
 """Sweep throughput: simulated seconds per wall second of W1-like runs, by executor.
 
-W1-like: tzafestas-small, computed torque (lambda = 150), posture gait, 10 steps, 2 ms
-control, 0.5 ms RK4 (benchmarks/w1_walk.py), on a random plant of up to 30 % uncertainty.
+W1-like: tzafestas-small, computed torque (lambda = 150), the scenario's default gait
+(Tzafestas §4.1, ``bipedlab.gaits.tzafestas``), 10 steps (~4.95 s simulated), 2 ms control,
+0.5 ms RK4, on a random plant of up to 30 % uncertainty.
 
 * single run: one ``simulate`` in this process, median of repeats (no sweep machinery);
 * local pool with 1 and 2 workers, and a Dask LocalCluster with 2 workers: whole sweeps
@@ -17,7 +18,7 @@ control, 0.5 ms RK4 (benchmarks/w1_walk.py), on a random plant of up to 30 % unc
 
 The issue's target is 10^4 simulated s per wall s on the 2-core machine; the batched path
 removes the per-run Python work, but the compiled loop itself bounds it at about (cores x
-the single-run rate): see docs/benchmarks.md.
+the single-run rate): see docs/sweeps.md, "Speed".
 
     python benchmarks/sweep.py [--runs N] [--repeats R] [--no-dask]
 """

@@ -66,6 +66,9 @@ def test_gait_plans_are_shared_across_plant_draws_only():
     assert Scenario(steps=2, gait_options={"step_time": 0.42}).gait_plan() is not pa
     with pytest.raises(ValueError, match="read-only"):
         pa.theta0[0] = 1.0
+    tables = pa.reference.tables  # a StepReference: the starting step's table, the steady one
+    arrays = [v for t in tables for v in vars(t).values() if isinstance(v, np.ndarray)]
+    assert arrays and not any(a.flags.writeable for a in arrays)  # the reference's too
     fresh = a.gait_plan(cache=False)
     assert fresh is not pa and np.array_equal(fresh.theta0, pa.theta0)
     assert np.array_equal(fresh.dtheta0, pa.dtheta0)

@@ -88,10 +88,20 @@ def clear_gait_plans() -> None:
 
 
 def _read_only(plan: GaitPlan) -> GaitPlan:
-    """Mark the plan's arrays read-only: a cached plan is shared between scenarios."""
-    for a in (plan.theta0, plan.dtheta0, plan.outputs):
-        if isinstance(a, np.ndarray):
-            a.setflags(write=False)
+    """Mark the plan's arrays read-only, the reference's included: a cached plan is shared."""
+
+    def freeze(obj, depth=0):
+        if isinstance(obj, np.ndarray):
+            obj.setflags(write=False)
+        elif isinstance(obj, list | tuple):
+            for v in obj:
+                freeze(v, depth)
+        elif hasattr(obj, "__dict__") and depth < 3:  # the reference and its pieces
+            for v in vars(obj).values():
+                freeze(v, depth + 1)
+
+    for a in (plan.theta0, plan.dtheta0, plan.outputs, plan.reference):
+        freeze(a)
     return plan
 
 
@@ -417,9 +427,10 @@ register_controller("smc", _smc, description="sliding mode with the nominal mode
 
 # -- Tzafestas's gaits (§4.1, §4.3; src/bipedlab/gaits/tzafestas.py) ----------------------------
 #: Walking-gait settings per biped that walk 50 steps under CT at lambda = 150 within the contact
-#: constraints (tests/test_tzafestas_gait.py). The human-sized biped takes the paper's
-#: q_h = q_k = 0.52 rad; the small one needs a smaller posture (q_h = 0.40, q_k = 0.30), since
-#: with the paper's the trailing foot does not lift off at the impact (docs/reproductions/tzafestas.md).
+#: constraints (tests/test_tzafestas_gait.py). Both take q_h = 0.40, q_k = 0.30 rather than the
+#: paper's 0.52: with it the small biped's trailing foot does not lift off at the impact, and the
+#: human-sized one walks it only on the exact model and the light corner
+#: (docs/reproductions/tzafestas.md).
 TZAFESTAS_WALK = {
     "tzafestas-small": dict(
         q_h=0.40, q_k=0.30, step_time=0.4, swing_fraction=0.6, knee_fraction=0.6, knee_lift=0.7
