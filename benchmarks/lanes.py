@@ -5,7 +5,9 @@ Times ``steps`` RK4 substeps (h = 0.5 ms, torques held) of ``LANES`` perturbed
 compiled loop, and :meth:`bipedlab.dynamics.lanes.LaneGroup.rk4` advancing all of them at
 once. Prints the median ns per robot-substep of each, their ratio, the largest difference of
 the final states, and the plant-only real-time factor per core they imply (2000 substeps per
-simulated second). One thread.
+simulated second). Then the forward dynamics of one model at N = 10^4 states:
+``kernels.forward_dynamics_batch`` (row by row) against ``lanes.forward_dynamics_many``.
+One thread.
 
     python benchmarks/lanes.py [--repeats R] [--steps N]
 """
@@ -83,6 +85,30 @@ def main() -> None:
           f"(plant alone {1e9 / (2000 * l_ns):6.0f}x real time per core)")  # fmt: skip
     print(f"  ratio scalar / lanes: {s_ns / l_ns:.2f}x; all positive definite: {bool(ok.all())}; "
           f"largest state difference after {args.steps} substeps: {np.abs(a - b).max():.1e}")  # fmt: skip
+    batch(args.repeats)
+
+
+def batch(repeats: int, N: int = 10_000) -> None:
+    P = models.get("tzafestas-small").engine.packed(0)
+    rng = np.random.default_rng(1)
+    th, dth, tau = rng.uniform(-1, 1, (N, 5)), rng.uniform(-3, 3, (N, 5)), rng.uniform(-10, 10, (N, 4))
+    out = np.empty((N, 5))
+    K.forward_dynamics_batch(P, th, dth, tau, out)
+    lanes.forward_dynamics_many(P, th, dth, tau)
+    ts, tl = [], []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        K.forward_dynamics_batch(P, th, dth, tau, out)
+        ts.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        got = lanes.forward_dynamics_many(P, th, dth, tau)
+        tl.append(time.perf_counter() - t)
+    s_ns, l_ns = np.median(ts) / N * 1e9, np.median(tl) / N * 1e9
+    rel = (np.abs(got - out) / (np.abs(out) + 1.0)).max()
+    print(f"forward dynamics of tzafestas-small at {N} states, median of {repeats}")
+    print(f"  kernels.forward_dynamics_batch: {s_ns:6.1f} ns per state ({1e3 / s_ns:5.1f} M states/s)")
+    print(f"  lanes.forward_dynamics_many:    {l_ns:6.1f} ns per state ({1e3 / l_ns:5.1f} M states/s)")
+    print(f"  ratio {s_ns / l_ns:.2f}x; largest relative difference {rel:.1e}")
 
 
 if __name__ == "__main__":

@@ -115,3 +115,22 @@ def test_lane_group_validates_its_input():
         g.rk4(np.zeros((2, 10)), np.zeros((2, 4)), -1e-3, 2)
     with pytest.raises(ValueError, match="steps must be a non-negative integer"):
         g.rk4(np.zeros((2, 10)), np.zeros((2, 4)), 1e-3, 1.5)
+
+
+@pytest.mark.parametrize("name", ["tzafestas-small", "yang-kneeless"])
+def test_forward_dynamics_many_matches_the_row_wise_kernel(name):
+    model = models.get(name)
+    P = model.engine.packed(0)
+    n, k = model.n_links, model.n_inputs
+    rng = np.random.default_rng(6)
+    N = 3 * lanes.LANES + 5  # full lane groups and a tail
+    th, dth, tau = rng.uniform(-1, 1, (N, n)), rng.uniform(-3, 3, (N, n)), rng.uniform(-10, 10, (N, k))
+    ref = np.empty((N, n))
+    K.forward_dynamics_batch(P, th, dth, tau, ref)
+    got = lanes.forward_dynamics_many(P, th, dth, tau)
+    assert np.allclose(got, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+    bad = P.copy()
+    bad[lanes_codegen.HEADER + 2 * n] = -1.0  # D_00 < 0 everywhere: every row NaN
+    assert np.isnan(lanes.forward_dynamics_many(bad, th, dth, tau)).all()
+    with pytest.raises(ValueError, match="tau: expected shape"):
+        lanes.forward_dynamics_many(P, th, dth, tau[:, :1])

@@ -276,3 +276,74 @@ def _rk4(B, X, h, steps, n, k, ok):
         _rk4_sized(B, X, h, steps, okf, 3, 3)
     for r in range(LANES):
         ok[r] = okf[r] == 1.0
+
+
+@njit(inline="always", **_VEC)
+def _forward_rows(P, rows, theta, dtheta, tau, out, n, k):
+    """theta_ddot of N states of one model, :data:`LANES` states per derivative call.
+
+    The states are gathered from their rows straight into the lane buffer (transposing the
+    arrays first costs more than the gather: measured).
+    """
+    L = LANES
+    ox, os_, oc, odx, ook = _rows(n, k)
+    B = np.empty((ook + 1) * L)
+    for q in range(rows.shape[0]):  # the parameters, the same in every lane
+        v = P[rows[q]]
+        for r in range(L):
+            B[q * L + r] = v
+    N = theta.shape[0]
+    th = np.empty(n * L)
+    for start in range(0, N, L):
+        for r in range(L):
+            j = min(start + r, N - 1)  # the tail repeats the last state
+            for i in range(n):
+                th[i * L + r] = theta[j, i]
+                B[(ox + n + i) * L + r] = dtheta[j, i]
+            for i in range(k):
+                B[(oc + n + i) * L + r] = tau[j, i]
+        for i in range(n * L):
+            B[ox * L + i] = th[i]
+        sincos_into(th, B[os_ * L : (os_ + n) * L], B[oc * L : (oc + n) * L])
+        _derivative(B, n, k)
+        for r in range(min(L, N - start)):
+            good = B[ook * L + r] == 1.0
+            for i in range(n):
+                out[start + r, i] = B[(odx + n + i) * L + r] if good else np.nan
+
+
+@njit(**_VEC)
+def _forward_many(P, rows, theta, dtheta, tau, out):
+    n = int(P[0])
+    k = int(P[3])
+    if n == 5 and k == 4:
+        _forward_rows(P, rows, theta, dtheta, tau, out, 5, 4)
+    else:
+        _forward_rows(P, rows, theta, dtheta, tau, out, 3, 3)
+
+
+def forward_dynamics_many(P, theta, dtheta, tau):
+    """theta_ddot of one model at N states (rows), in lanes; NaN rows where D is singular.
+
+    The lane counterpart of ``kernels.forward_dynamics_batch`` (the same equations, Tzafestas
+    eq. (6)-(10), to rounding), for the generated sizes.
+
+    Parameters
+    ----------
+    P : ndarray
+        The model's packed coefficients (``engine.packed(stance)``).
+    theta, dtheta : ndarray, shape (N, n)
+    tau : ndarray, shape (N, k)
+    """
+    P = np.asarray(P, dtype=float)
+    n, k = int(P[0]), int(P[3])
+    if (n, k) not in SIZES:
+        raise ValueError(f"P: no lane kernel for {n} links and {k} inputs; generated sizes: {SIZES}")
+    theta, dtheta, tau = (np.ascontiguousarray(a, dtype=float) for a in (theta, dtheta, tau))
+    for name, a, w in (("theta", theta, n), ("dtheta", dtheta, n), ("tau", tau, k)):
+        if a.ndim != 2 or a.shape[1] != w or a.shape[0] != theta.shape[0]:
+            raise ValueError(f"{name}: expected shape ({theta.shape[0]}, {w}), got {a.shape}")
+    out = np.empty((theta.shape[0], n))
+    if theta.shape[0]:
+        _forward_many(P, np.array(used_parameters(n, k), dtype=np.int64), theta, dtheta, tau, out)
+    return out
