@@ -175,4 +175,4 @@ def test_example_sweep_files_load():
     for f in files:
         c = load_config(f)
         assert c.n_runs >= 1 and c.spec(c.n_runs - 1).index == c.n_runs - 1
-    assert load_config(files[-1].with_name("tzafestas_uncertainty.toml")).n_runs == 2 * 20 * 50
+    assert load_config(files[-1].with_name("tzafestas_uncertainty.toml")).n_runs == 3 * 20 * 50  # ct, smc, pd
