@@ -192,8 +192,11 @@ def _step(P, O, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
 @njit(**_INLINE)
 def _trig(x, n, s, c):
     for i in range(n):
-        s[i] = math.sin(x[i])
-        c[i] = math.cos(x[i])
+        # Read once: the store to s[i] may alias x (numba cannot tell), and x[i] read twice
+        # kept LLVM from merging sin and cos into one libm sincos (two calls instead of one).
+        v = x[i]
+        s[i] = math.sin(v)
+        c[i] = math.cos(v)
 
 
 @njit(**_INLINE)
@@ -444,7 +447,7 @@ def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
 @njit(**_INLINE)
 def _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws):
     """:func:`advance` for n links and k inputs."""
-    s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1, buf, dtp, imp, vb = ws
+    s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1, buf, dtp, imp, vb, rr = ws
     x = X[X_STATE : X_STATE + 2 * n]
     mode = int(O[O_EXCHANGE])
     method = int(O[O_METHOD])
@@ -452,6 +455,7 @@ def _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws):
     # The guard at x, once known: the previous substep's g1 (same state, stance and foot).
     g_known = False
     g_x = 0.0
+    first = True  # the first substep starts at the sample: its reaction goes to the log (rr)
     while True:
         t = X[X_T]
         if t >= t_target - 1e-13:
@@ -499,6 +503,10 @@ def _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws):
             return TERMINATED
         # Contact monitors at the substep start, with the stage-1 accelerations W[0, n:].
         _monitor_contact(P, O, X, Ev, x, W[0, n:], n, s0, c0, vel)
+        if first:
+            rr[0] = vel[0]
+            rr[1] = vel[1]
+            first = False
         if X[X_STATUS] != RUNNING:
             return TERMINATED
         _trig(xnew, n, s1, c1)
@@ -587,7 +595,8 @@ def _measure(Ps, T, O, X, meas, noise, n):
 
 @njit(**_LEAF)
 def _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs):
-    """One row per sample; the ground reaction columns are filled after the run."""
+    """One row per sample; the ground reaction columns are written after the sample's advance
+    (:func:`_log_reaction`)."""
     i = int(X[X_NLOG])
     row = Lg[i]
     row[C_T] = X[X_T]
@@ -611,6 +620,32 @@ def _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs):
 
 
 @njit(**_LEAF)
+def _log_reaction(Ps, Lg, row, stance, rr, tau, n, s, c, D, acc):
+    """The ground reaction of log row ``row`` under its torques (Chevallereau eq. (11)-(12)).
+
+    ``rr`` holds the reaction the contact monitor computed at the first substep of the
+    sample's advance: the sample's state and torques, with the stage-1 accelerations of that
+    substep, so the log costs no dynamics evaluation of its own. If the advance took no
+    substep or ended before its monitor (rr[1] still NaN), it is evaluated here.
+    """
+    r = Lg[row]
+    if not math.isnan(rr[1]):
+        r[C_RX] = rr[0]
+        r[C_RY] = rr[1]
+        return
+    P = Ps[stance]
+    th = r[C_THETA : C_THETA + n]
+    dth = r[C_THETA + n : C_THETA + 2 * n]
+    if K.forward_dynamics_into(P, th, dth, tau, acc, s, c, D):
+        K.ground_reaction_into(P, s, c, dth, acc, rr)  # s, c hold th's
+        r[C_RX] = rr[0]
+        r[C_RY] = rr[1]
+    else:
+        r[C_RX] = np.nan
+        r[C_RY] = np.nan
+
+
+@njit(**_LEAF)
 def _accelerometer(Ps, X, tau, n, s, c, D, acc):
     """Link accelerations right after this sample's torques are applied.
 
@@ -630,7 +665,7 @@ def _accelerometer(Ps, X, tau, n, s, c, D, acc):
 
 def scratch_size(n: int, n_in: int) -> int:
     """Floats of scratch :func:`drive` carves its workspaces from."""
-    return 36 * n + 2 * n * n + (n + 2) * (n + 2) + 4 * (n + 2) + 8 + 6 * n_in
+    return 36 * n + 2 * n * n + (n + 2) * (n + 2) + 4 * (n + 2) + 10 + 6 * n_in
 
 
 @njit(**_LEAF)
@@ -650,7 +685,7 @@ def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_
     n = int(Ps[0, 0])
     n_in = int(Ps[0, 3])
     n_cs = cs.shape[0]
-    if scratch.shape[0] < 36 * n + 2 * n * n + (n + 2) * (n + 2) + 4 * (n + 2) + 8 + 6 * n_in:
+    if scratch.shape[0] < 36 * n + 2 * n * n + (n + 2) * (n + 2) + 4 * (n + 2) + 10 + 6 * n_in:
         return BAD_SCRATCH  # no bounds checks below: refuse rather than overrun
     o = 0
     s, o = _carve(scratch, o, n)
@@ -676,7 +711,8 @@ def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_
     dtp, o = _carve(scratch, o, n)
     imp, o = _carve(scratch, o, 2)
     vb, o = _carve(scratch, o, 2)
-    ws = (s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1, buf, dtp, imp, vb)
+    rr, o = _carve(scratch, o, 2)
+    ws = (s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1, buf, dtp, imp, vb, rr)
     wk, o = _carve(scratch, o, 2 * n_in + 6 * n + n * n)  # control-law scratch
     tau, o = _carve(scratch, o, n_in)
     qd, o = _carve(scratch, o, n_in)
@@ -711,15 +747,22 @@ def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_
         X[X_K] = k + 1
         if not _finite(tau):
             _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
+            Lg[int(X[X_NLOG]) - 1, C_RX] = np.nan
+            Lg[int(X[X_NLOG]) - 1, C_RY] = np.nan
             _terminate(X, Ev, NONFINITE, EV_NONFINITE, 0.0)
             return DONE
         _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
+        row = int(X[X_NLOG]) - 1
+        stance = int(X[X_STANCE])
+        rr[0] = np.nan
+        rr[1] = np.nan
         if O[O_ACCEL] > 0.0:  # one more dynamics evaluation: only for controllers that read it
             _accelerometer(Ps, X, tau, n, s, c, D, acc)
         t_next = (X[X_GRID] + 1.0) * O[O_DT]
         if t_next > O[O_TEND]:
             t_next = O[O_TEND]
         code = advance(Ps, T, RL, O, X, Ev, Im, tau, t_next, n, ws)
+        _log_reaction(Ps, Lg, row, stance, rr, tau, n, s, c, D, acc)
         if code == REACHED:
             if X[X_T] >= (X[X_GRID] + 1.0) * O[O_DT] - 1e-12:
                 X[X_GRID] += 1.0
@@ -738,6 +781,8 @@ def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_
                 dqd[j] = np.nan
                 e[j] = np.nan
             _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
+            Lg[int(X[X_NLOG]) - 1, C_RX] = np.nan
+            Lg[int(X[X_NLOG]) - 1, C_RY] = np.nan
             return DONE
 
 

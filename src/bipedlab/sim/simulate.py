@@ -489,18 +489,10 @@ def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, se
             )
         )  # fmt: skip
     actuated = np.array([j for j, jt in enumerate(model.joints) if jt.actuated], dtype=int)
-    # Ground reaction at each sample under the applied torques (Chevallereau eq. (11)).
-    reaction = np.empty((rows.shape[0], 2))
+    # Ground reaction at each sample under the applied torques (Chevallereau eq. (11)), logged
+    # by the loop (_core._log_reaction); NaN on the final row, which has no torques.
+    reaction = rows[:, C.C_RX : C.C_RY + 1].copy()
     stance = rows[:, C.C_STANCE].astype(int)
-    for leg in (0, 1):
-        sel = np.flatnonzero(stance == leg)
-        if sel.size:
-            out = np.empty((sel.size, 2))
-            eng.K.ground_reaction_batch(
-                eng.packed(leg), np.ascontiguousarray(th[sel]), np.ascontiguousarray(dth[sel]),
-                np.ascontiguousarray(tau[sel]), out,
-            )  # fmt: skip
-            reaction[sel] = out
     return Result(
         status=Status(int(X[C.X_STATUS])),
         t=rows[:, C.C_T].copy(),
