@@ -216,6 +216,111 @@ def _ldl_solve(A, b, n):
     return True
 
 
+#: Smallest det / (product of the diagonal) of the blocks C and S for which
+#: :func:`_schur5_solve` trusts its cofactors; below it, the LDL^T solve.
+SCHUR_MIN_RATIO = 1e-2
+
+
+@njit(**_INLINE)
+def _schur5_solve(A, b):
+    """Solve A x = b for a 5 x 5 SPD A by a 2 + 3 block (Schur complement) elimination; b
+    becomes x. Returns 1 if solved, -1 if A is not SPD (also for NaN), 0 if a block is too
+    badly conditioned for the cofactors (A and b untouched: solve by LDL^T, as
+    :func:`_solve5` does). Reads A's diagonal and lower triangle.
+
+    With A = [[A11, B], [B^T, C]] (A11: 2 x 2, C: 3 x 3), K = adj C, delta = det C:
+    S' = delta A11 - B K B^T = delta S (S the Schur complement of C), r' = delta b1 - B K b2,
+    x1 = adj(S') r' / det S' and x2 = K (b2 - B^T x1) / delta. The adjugates are closed
+    forms, so the solve has two divisions, and they are independent: 1 / delta runs beside
+    the Schur complement, and only 1 / det S' is on the critical path, against the five
+    chained pivots of :func:`_ldl_solve` (the derivative's latency, docs/simulator.md
+    "Speed"). A symmetric matrix is positive definite iff C and S are (both by Sylvester's
+    leading minors: c00, the 2 x 2 minor of C, delta; S'_00, det S' with delta > 0), the same
+    criterion as all LDL^T pivots > 0, evaluated on other (rounded) quantities.
+
+    Closed-form cofactors are not backward stable: when C or S is nearly singular they cancel,
+    and the error grows faster than cond(A) eps. Either determinant below
+    :data:`SCHUR_MIN_RATIO` times the product of its diagonal (Hadamard's bound, 1 for a
+    diagonal block) returns 0 before anything is written. The catalogue's 5-link mass
+    matrices have cond(D) <= ~250 and ratios far above it.
+    """
+    a00 = A[0, 0]
+    a10 = A[1, 0]
+    a11 = A[1, 1]
+    # B[p, q] = A[2 + q, p]
+    p0 = A[2, 0]
+    p1 = A[3, 0]
+    p2 = A[4, 0]
+    q0 = A[2, 1]
+    q1 = A[3, 1]
+    q2 = A[4, 1]
+    c00 = A[2, 2]
+    c10 = A[3, 2]
+    c11 = A[3, 3]
+    c20 = A[4, 2]
+    c21 = A[4, 3]
+    c22 = A[4, 4]
+    k00 = c11 * c22 - c21 * c21
+    k01 = c20 * c21 - c10 * c22
+    k02 = c10 * c21 - c11 * c20
+    k11 = c00 * c22 - c20 * c20
+    k12 = c10 * c20 - c00 * c21
+    k22 = c00 * c11 - c10 * c10
+    delta = c00 * k00 + c10 * k01 + c20 * k02
+    if not (c00 > 0.0 and k22 > 0.0 and delta > 0.0):  # also catches NaN
+        return -1
+    if delta < SCHUR_MIN_RATIO * (c00 * c11 * c22):
+        return 0  # C nearly singular: the cofactors would cancel (see above)
+    inv_delta = 1.0 / delta  # off the critical path: only x2 needs it
+    # G = K B^T, columns g (for row p of B) and h (row q).
+    g0 = k00 * p0 + k01 * p1 + k02 * p2
+    g1 = k01 * p0 + k11 * p1 + k12 * p2
+    g2 = k02 * p0 + k12 * p1 + k22 * p2
+    h0 = k00 * q0 + k01 * q1 + k02 * q2
+    h1 = k01 * q0 + k11 * q1 + k12 * q2
+    h2 = k02 * q0 + k12 * q1 + k22 * q2
+    y0 = b[2]
+    y1 = b[3]
+    y2 = b[4]
+    u0 = k00 * y0 + k01 * y1 + k02 * y2
+    u1 = k01 * y0 + k11 * y1 + k12 * y2
+    u2 = k02 * y0 + k12 * y1 + k22 * y2
+    s00 = delta * a00 - (p0 * g0 + p1 * g1 + p2 * g2)
+    s01 = delta * a10 - (p0 * h0 + p1 * h1 + p2 * h2)
+    s11 = delta * a11 - (q0 * h0 + q1 * h1 + q2 * h2)
+    r0 = delta * b[0] - (p0 * u0 + p1 * u1 + p2 * u2)
+    r1 = delta * b[1] - (q0 * u0 + q1 * u1 + q2 * u2)
+    det_s = s00 * s11 - s01 * s01
+    if not (s00 > 0.0 and det_s > 0.0):
+        return -1
+    if det_s < SCHUR_MIN_RATIO * (s00 * s11):
+        return 0  # S nearly singular
+    inv_s = 1.0 / det_s
+    x0 = (s11 * r0 - s01 * r1) * inv_s
+    x1 = (s00 * r1 - s01 * r0) * inv_s
+    z0 = y0 - (p0 * x0 + q0 * x1)
+    z1 = y1 - (p1 * x0 + q1 * x1)
+    z2 = y2 - (p2 * x0 + q2 * x1)
+    b[0] = x0
+    b[1] = x1
+    b[2] = (k00 * z0 + k01 * z1 + k02 * z2) * inv_delta
+    b[3] = (k01 * z0 + k11 * z1 + k12 * z2) * inv_delta
+    b[4] = (k02 * z0 + k12 * z1 + k22 * z2) * inv_delta
+    return 1
+
+
+@njit(**_FUSED)
+def _solve5(A, b):
+    """A x = b for 5 x 5 SPD A: :func:`_schur5_solve`, or LDL^T where it declines.
+
+    A leaf of its own (one compiled copy, FMA-contracted), not inlined into the derivative.
+    """
+    r = _schur5_solve(A, b)
+    if r == 0:
+        return _ldl_solve(A, b, 5)
+    return r > 0
+
+
 @njit(**_INLINE)
 def _ldl_back(L, b, n):
     """Solve diag(d) L^T x = y in place, the second half of an LDL^T solve.
@@ -247,6 +352,8 @@ def _accelerations(P, s, c, v, off, tau, D, acc, n, k):
     _mass_lower(P, s, c, D, n)
     for i in range(n):
         acc[i] = _force_row(P, tau, n, k, i) - _bias_row(P, s, c, v, off, n, i)
+    if n == 5:  # a constant in the size-specialised copies: the lower-latency block solve
+        return _solve5(D, acc)
     return _ldl_solve(D, acc, n)
 
 
@@ -372,6 +479,12 @@ def ldl_solve_into(A, b, n):
     than a LAPACK call and allocates nothing.
     """
     return _ldl_solve(A, b, n)
+
+
+@njit(**_LEAF)
+def schur5_solve_into(A, b):
+    """:func:`_solve5` as an entry point (for tests): A x = b for 5 x 5 SPD A; False if not SPD."""
+    return _solve5(A, b)
 
 
 @njit(**_LEAF)
