@@ -11,8 +11,10 @@ What W1 is
 W1 is ``tzafestas-small`` walking 10 steps on flat ground under computed-torque control
 (lambda = 150, so K_D = 2 lambda and K_P = lambda^2, Tzafestas eq. (26)), sampled every 2 ms
 (zero-order hold) and integrated by classical RK4 in 0.5 ms substeps. The gait is the single
-function :func:`gait` (today bipedlab's posture gait: the torso kept vertical, Tzafestas eq.
-(59), and each step's initial errors faded out over 0.15 s; swap in another gait there).
+function :func:`gait`: by default (``--gait tzafestas``) the Tzafestas walking gait of
+``bipedlab walk`` with its tracked outputs (the torso kept vertical, Tzafestas eq. (59)) and
+blend; ``--gait posture`` runs the earlier W1 gait, bipedlab's posture gait with the torso
+kept vertical and each step's initial errors faded out over 0.15 s. Swap in another gait there.
 
 How each loop is built
 ----------------------
@@ -121,6 +123,8 @@ from bipedlab.control import ComputedTorque
 from bipedlab.control.computed_torque import torso_vertical_outputs
 from bipedlab.gaits import PiecewisePolynomial, posture_gait
 from bipedlab.gaits.reference import StepReference, reference_eval
+from bipedlab.gaits.tzafestas import walking_gait
+from bipedlab.scenario import TZAFESTAS_WALK
 
 MODEL = "tzafestas-small"
 LAMBDA = 150.0
@@ -165,14 +169,27 @@ def rel_err(a, b) -> float:
 # -- the gait ----------------------------------------------------------------------------
 
 
-def gait(model):
+GAITS = ("tzafestas", "posture")
+
+
+def gait(model, name="tzafestas"):
     """W1's gait: (reference, theta0, dtheta0, ComputedTorque keywords). Swap gaits here.
 
-    Today bipedlab's posture gait (``bipedlab.gaits.posture_gait``) with the torso kept
-    vertical (Tzafestas eq. (59)) and each step's first errors blended out over 0.15 s.
+    ``"tzafestas"`` (the default, W1 since 2026-12-15): the Tzafestas walking gait of
+    ``bipedlab walk``, built as the Scenario layer builds it for computed torque
+    (``bipedlab.scenario.TZAFESTAS_WALK`` settings, the impact-consistent start: the step
+    starts with the post-impact rates of its own periodic touchdown), with the plan's tracked
+    outputs (torso vertical, Tzafestas eq. (59)) and blend. ``"posture"``: the earlier W1 gait,
+    bipedlab's posture gait (``bipedlab.gaits.posture_gait``) with the torso kept vertical and
+    each step's first errors blended out over 0.15 s.
     """
-    g = posture_gait()
-    return g.reference, g.theta0, g.dtheta0, dict(outputs=torso_vertical_outputs(model), blend=0.15)
+    if name == "posture":
+        g = posture_gait()
+        return g.reference, g.theta0, g.dtheta0, dict(outputs=torso_vertical_outputs(model), blend=0.15)
+    if name != "tzafestas":
+        raise ValueError(f"gait must be one of {GAITS}, got {name!r}")
+    plan = walking_gait(model, **TZAFESTAS_WALK[model.name], post_impact_rates=True)
+    return plan.reference, plan.theta0, plan.dtheta0, dict(outputs=plan.outputs, blend=plan.blend)
 
 
 class PackedReference:
@@ -570,10 +587,10 @@ def diagnose(traj, equivalence, k_check) -> str:
     return "\n".join(lines)
 
 
-def run(quick: bool, repeats: int | None = None) -> dict:
+def run(quick: bool, repeats: int | None = None, gait_name: str = "tzafestas") -> dict:
     repeats = repeats or (3 if quick else 15)
     model = models.get(MODEL)
-    ref, theta0, dtheta0, ct_kw = gait(model)
+    ref, theta0, dtheta0, ct_kw = gait(model, gait_name)
     packed = PackedReference(ref)
     ct = ComputedTorque(model, ref, bandwidth=LAMBDA, **ct_kw)
     R_out = ct_kw.get("outputs")
@@ -664,7 +681,8 @@ def run(quick: bool, repeats: int | None = None) -> dict:
         f"bipedlab >= {TARGET_VS_PINOCCHIO:g}x the Pinocchio loop": (vs_pin, TARGET_VS_PINOCCHIO),
     }
     return dict(
-        quick=quick, sim_walk=sim_walk, sim_peers=sim_peers, repeats=repeats, jit_s=jit_s, samples=samples,
+        gait=gait_name, quick=quick, sim_walk=sim_walk, sim_peers=sim_peers, repeats=repeats, jit_s=jit_s,
+        samples=samples,
         median=med, rtf=rtf, speedup=speedup, targets=targets, equivalence=equivalence,
         model_errors=model_errs,
         tracking=float(np.nanmax(np.abs(r.error))), k_check=k_check, t_first=t_first,
@@ -676,8 +694,8 @@ def run(quick: bool, repeats: int | None = None) -> dict:
 
 def report(res: dict) -> None:
     print(
-        f"W1: {MODEL!r}, {STEPS} steps on flat ground, computed torque lambda = {LAMBDA:g} (torso "
-        f"vertical, blend), control {DT * 1e3:g} ms, RK4 {H * 1e3:g} ms, 1 thread"
+        f"W1: {MODEL!r}, {STEPS} steps on flat ground, {res['gait']} gait, computed torque lambda = "
+        f"{LAMBDA:g} (torso vertical, blend), control {DT * 1e3:g} ms, RK4 {H * 1e3:g} ms, 1 thread"
     )
     print(
         f"  bipedlab: the hybrid walk, {res['sim_walk']:.3f} s simulated ({res['n_rows']} log rows); "
@@ -765,6 +783,7 @@ def to_json(res: dict) -> dict:
     return {
         "workload": "W1: 10-step walk (bipedlab); the same closed loop in single support (peers)",
         "model": MODEL,
+        "gait": res["gait"],
         "lambda": LAMBDA,
         "control_period_s": DT,
         "substep_s": H,
@@ -800,10 +819,11 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="3 repeats (smoke test)")
     parser.add_argument("--repeats", type=int, metavar="R", help="timed runs per loop (default 15, quick 3)")
     parser.add_argument("--json", metavar="PATH", help="also write the numbers to PATH as JSON")
+    parser.add_argument("--gait", choices=GAITS, default="tzafestas", help="W1's gait (default tzafestas)")
     args = parser.parse_args(argv)
     if args.repeats is not None and args.repeats < 1:
         parser.error("--repeats must be >= 1")
-    res = run(args.quick, args.repeats)
+    res = run(args.quick, args.repeats, args.gait)
     report(res)
     if args.json:
         with open(args.json, "w") as f:
