@@ -321,16 +321,6 @@ def _solve5(A, b):
     return r > 0
 
 
-@njit(**_FUSED)
-def _ldl5(A, b):
-    """:func:`_ldl_solve` for n = 5, a leaf: the fallback of the block solve where it is
-    inlined (the integrator's derivative). With ``_ldl_solve`` inlined there as well, the
-    ``drive`` numba loads from its cache computed other bits (ulps) than the same ``drive``
-    compiled in-process; with the fallback a call they agree (tests/test_sim.py, determinism
-    in a fresh process)."""
-    return _ldl_solve(A, b, 5)
-
-
 @njit(**_INLINE)
 def _ldl_back(L, b, n):
     """Solve diag(d) L^T x = y in place, the second half of an LDL^T solve.
@@ -357,19 +347,12 @@ def _ldl_resolve(L, b, n):
 
 
 @njit(**_INLINE)
-def _accelerations(P, s, c, v, off, tau, D, acc, n, k, inline_solve=False):
+def _accelerations(P, s, c, v, off, tau, D, acc, n, k):
     """acc = D^-1 (E tau - h - G), rates v[off : off + n], s, c given. False if D is not SPD."""
     _mass_lower(P, s, c, D, n)
     for i in range(n):
         acc[i] = _force_row(P, tau, n, k, i) - _bias_row(P, s, c, v, off, n, i)
     if n == 5:  # a constant in the size-specialised copies: the lower-latency block solve
-        # Inlined into the integrator's derivative (``inline_solve``: 5 % of W1's loop over
-        # the call), called elsewhere.
-        if inline_solve:
-            r = _schur5_solve(D, acc)
-            if r == 0:
-                return _ldl5(D, acc)
-            return r > 0
         return _solve5(D, acc)
     return _ldl_solve(D, acc, n)
 
@@ -402,9 +385,9 @@ def bias_into(P, s, c, dtheta, out):
 
 
 @njit(**_INLINE)
-def _state_derivative(P, x, s, c, tau, dx, D, acc, n, k, inline_solve=False):
+def _state_derivative(P, x, s, c, tau, dx, D, acc, n, k):
     """dx = (dtheta, theta_ddot) for x = (theta, dtheta), s, c of theta given."""
-    ok = _accelerations(P, s, c, x, n, tau, D, acc, n, k, inline_solve)
+    ok = _accelerations(P, s, c, x, n, tau, D, acc, n, k)
     for i in range(n):
         dx[i] = x[n + i]
         dx[n + i] = acc[i]
@@ -435,7 +418,7 @@ def state_derivative_fused_into(P, x, s, c, tau, dx, D, acc):
     """
     n, k = _dims(P)
     if n == 5 and k == 4:
-        return _state_derivative(P, x, s, c, tau, dx, D, acc, 5, 4, True)
+        return _state_derivative(P, x, s, c, tau, dx, D, acc, 5, 4)
     if n == 3 and k == 3:
         return _state_derivative(P, x, s, c, tau, dx, D, acc, 3, 3)
     return _state_derivative(P, x, s, c, tau, dx, D, acc, n, k)
