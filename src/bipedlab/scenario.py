@@ -324,8 +324,13 @@ class Scenario:
         return plan
 
     def _plan_fields(self) -> str:
-        d = {k: v for k, v in dataclasses.asdict(self).items() if k not in _PLANT_ONLY}
-        return repr(sorted((k, sorted(v.items()) if isinstance(v, dict) else v) for k, v in d.items()))
+        # The fields read directly (no dataclasses.asdict: it deep-copies, ~0.1 ms per run).
+        items = []
+        for f in dataclasses.fields(self):
+            if f.name not in _PLANT_ONLY:
+                v = getattr(self, f.name)
+                items.append((f.name, sorted(v.items()) if isinstance(v, Mapping) else v))
+        return repr(items)
 
     def build(self):
         """(plant, controller, simulate keyword arguments)."""
