@@ -134,3 +134,10 @@ def test_forward_dynamics_many_matches_the_row_wise_kernel(name):
     assert np.isnan(lanes.forward_dynamics_many(bad, th, dth, tau)).all()
     with pytest.raises(ValueError, match="tau: expected shape"):
         lanes.forward_dynamics_many(P, th, dth, tau[:, :1])
+
+
+@pytest.mark.parametrize("n, k", lanes_codegen.SIZES)
+def test_compiled_row_offsets_are_the_layouts(n, k):
+    """lanes._rows restates lanes_codegen.layout as constants for LLVM: they must agree."""
+    o = lanes_codegen.layout(n, k)
+    assert lanes._rows(n, k) == (o["x"], o["s"], o["c"], o["dx"], o["ok"])

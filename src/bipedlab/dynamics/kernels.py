@@ -89,6 +89,15 @@ SHIFT_MAX = 0.05
 
 
 @njit(**_INLINE)
+def _shifted(si, ci, d):
+    """(sin, cos) of theta + d from si, ci of theta, for |d| <= SHIFT_MAX (see _shift_trig)."""
+    d2 = d * d
+    sn = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 / 362880.0))))
+    vs = d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 / 40320.0)))
+    return si + (ci * sn - si * vs), ci - (si * sn + ci * vs)
+
+
+@njit(**_INLINE)
 def _shift_trig(s0, c0, theta, k, a, s, c, n):
     """s, c of theta_i = theta0_i + a k_i from s0, c0 of theta0, by angle addition.
 
@@ -105,13 +114,7 @@ def _shift_trig(s0, c0, theta, k, a, s, c, n):
     for i in range(n):
         d = a * k[i]  # the same product the stage state was formed with
         if abs(d) <= SHIFT_MAX:
-            d2 = d * d
-            sn = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 / 362880.0))))
-            vs = d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 / 40320.0)))
-            si = s0[i]
-            ci = c0[i]
-            s[i] = si + (ci * sn - si * vs)
-            c[i] = ci - (si * sn + ci * vs)
+            s[i], c[i] = _shifted(s0[i], c0[i], d)
         else:
             t = theta[i]
             s[i] = math.sin(t)

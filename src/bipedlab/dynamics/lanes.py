@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit
 
 from . import _lanes_generated as gen
-from .kernels import SHIFT_MAX
+from .kernels import SHIFT_MAX, _shifted
 from .lanes_codegen import LANES, SIZES, layout, used_parameters
 
 __all__ = ["LANES", "LaneGroup", "pack"]
@@ -185,13 +185,7 @@ def _stage_trig(B, S0, C0, Kd, a, ox, os_, oc, n):
     big = 0  # an integer count: a float max() reduction would keep the loop scalar
     for j in range(n * L):
         d = a * Kd[j]
-        d2 = d * d
-        sn = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 / 362880.0))))
-        vs = d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 / 40320.0)))
-        si = S0[j]
-        ci = C0[j]
-        B[os_ * L + j] = si + (ci * sn - si * vs)
-        B[oc * L + j] = ci - (si * sn + ci * vs)
+        B[os_ * L + j], B[oc * L + j] = _shifted(S0[j], C0[j], d)
         big += 0 if abs(d) <= SHIFT_MAX else 1
     if big:  # rare (a fast link) or NaN: libm where the series does not hold
         for j in range(n * L):
