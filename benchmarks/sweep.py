@@ -12,9 +12,12 @@ W1-like: tzafestas-small, computed torque (lambda = 150), the scenario's default
   starting the workers (spawned processes importing bipedlab and loading the numba cache);
 * the batched path ``bipedlab.sim.batch`` (one compiled call advances many robots,
   ``numba.prange`` over them), in a child process allowed every core: ``simulate_batch`` on
-  N prepared scenarios per thread count, and whole in-process sweeps (``run_sweep`` with
-  ``workers=0``, whose chunks take the batched path) with two chunk sizes. The local pool's
-  workers also take the batched path for their chunks, one thread each.
+  N prepared scenarios per thread count, without and with ``lanes`` (the plants of 8 robots
+  per SIMD instruction, ``bipedlab.sim._lanes_loop``), the compiled call alone
+  (``advance_batch``: no ``prepare``, no ``finish``), and whole in-process sweeps
+  (``run_sweep`` with ``workers=0``, whose chunks take the batched path, in lanes as sweeps do
+  by default) with two chunk sizes. The local pool's workers also take the batched path for
+  their chunks, one thread each.
 
 The issue's target is 10^4 simulated s per wall s on the 2-core machine; the batched path
 removes the per-run Python work, but the compiled loop itself bounds it at about (cores x
@@ -106,7 +109,8 @@ def batched_child(n: int, repeats: int) -> None:
     in-process sweeps (run_sweep with workers=0, whose chunks take the batched path)."""
     import numba
 
-    from bipedlab.sim.batch import simulate_batch
+    from bipedlab.sim.batch import advance_batch, simulate_batch
+    from bipedlab.sim.simulate import prepare
 
     cfg = load_config(w1_config(n, seed=7))
     builds = [cfg.spec(i).scenario.build() for i in range(n)]
@@ -114,14 +118,22 @@ def batched_child(n: int, repeats: int) -> None:
     ctrls = [b[1] for b in builds]
     initial = [b[2]["initial"] for b in builds]
     kw = {k: v for k, v in builds[0][2].items() if k != "initial"}
-    simulate_batch(plants, ctrls, initial=initial, **kw)  # compile / load the cache
-    for threads in range(1, numba.config.NUMBA_NUM_THREADS + 1):
-        rates = []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            results = simulate_batch(plants, ctrls, initial=initial, threads=threads, **kw)
-            rates.append(sum(r.duration for r in results) / (time.perf_counter() - t0))
-        print(f"simulate_batch of {n}, {threads} thread(s)\t{np.median(rates):.4g}", flush=True)
+    for lanes in (False, True):
+        simulate_batch(plants, ctrls, initial=initial, lanes=lanes, **kw)  # compile / load the cache
+        tag = ", lanes" if lanes else ""
+        for threads in range(1, numba.config.NUMBA_NUM_THREADS + 1):
+            rates, kernel = [], []
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                results = simulate_batch(plants, ctrls, initial=initial, threads=threads, lanes=lanes, **kw)
+                rates.append(sum(r.duration for r in results) / (time.perf_counter() - t0))
+                runs = [prepare(p, c, initial=x0, **kw) for p, c, x0 in zip(plants, ctrls, initial)]  # noqa: B905
+                t0 = time.perf_counter()
+                advance_batch(runs, threads=threads, lanes=lanes)
+                wall = time.perf_counter() - t0
+                kernel.append(sum(r.finish().duration for r in runs) / wall)
+            print(f"simulate_batch of {n}, {threads} thread(s){tag}\t{np.median(rates):.4g}", flush=True)
+            print(f"  its compiled call alone{tag}\t{np.median(kernel):.4g}", flush=True)
     for chunk in (16, 64):
         end, marginal = sweep_rates(n, repeats, workers=0, chunk_size=chunk)
         name = f"sweep in-process, batched, chunks of {chunk}"

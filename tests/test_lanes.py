@@ -76,6 +76,49 @@ def test_lane_rk4_follows_the_simulators_rk4():
         assert np.abs(xl[r] - x).max() <= 1e-11 * (1 + np.abs(x).max())
 
 
+def test_recorded_substeps_are_the_lane_rk4s_and_their_accelerations():
+    """rk4_record: its final state is LaneGroup.rk4's bit for bit; each recorded state is
+    the state after that many substeps, with its sine and cosine; the recorded stage-1
+    accelerations are the derivative at the recorded state; a lane whose mass matrix is not
+    positive definite is flagged in the substep's ok row only for that lane."""
+    plants = _plants("tzafestas-small", 6, seed=7)
+    Ps = [p.engine.packed(0).copy() for p in plants]
+    rng = np.random.default_rng(8)
+    x0 = np.c_[rng.uniform(-0.1, 0.1, (6, 5)), rng.uniform(-0.5, 0.5, (6, 5))]
+    x0[:, 1] += 0.15
+    tau = rng.uniform(-3, 3, (6, 4))
+    n, k, L, steps, h = 5, 4, lanes.LANES, 4, 5e-4
+    g = lanes.pack(Ps)
+    g._set("x", x0, 2 * n)
+    g._set("tau", tau, k)
+    o = g.layout
+    X = g.buffer[o["x"] : o["x"] + 2 * n].reshape(-1).copy()
+    Rx = np.empty((steps + 1) * 2 * n * L)
+    Rs, Rc = np.empty((steps + 1) * n * L), np.empty((steps + 1) * n * L)
+    Ra, Rok = np.empty(steps * n * L), np.empty(steps * L)
+    lanes.rk4_record(g.buffer.reshape(-1), X, h, steps, n, k, Rx, Ra, Rs, Rc, Rok,
+                     np.empty(lanes.record_workspace(n)))  # fmt: skip
+    Rx = Rx.reshape(steps + 1, 2 * n, L)
+    assert (Rok == 1.0).all()
+    for st in range(steps + 1):
+        xs, _ = lanes.pack(Ps).rk4(x0, tau, h, st)
+        assert np.array_equal(Rx[st, :, :6].T, xs)
+        assert np.allclose(Rs.reshape(steps + 1, n, L)[st, :, :6].T, np.sin(xs[:, :n]), rtol=0, atol=4e-16)
+        assert np.allclose(Rc.reshape(steps + 1, n, L)[st, :, :6].T, np.cos(xs[:, :n]), rtol=0, atol=4e-16)
+        if st < steps:
+            dx, _ = lanes.pack(Ps).derivative(xs, tau)
+            acc = Ra.reshape(steps, n, L)[st, :, :6].T
+            assert np.allclose(acc, dx[:, n:], rtol=1e-12, atol=1e-12 * np.abs(dx).max())
+    Ps[4][lanes_codegen.HEADER + 2 * n] = -1.0  # D_00 < 0 for robot 4
+    g = lanes.pack(Ps)
+    g._set("x", x0, 2 * n)
+    g._set("tau", tau, k)
+    X = g.buffer[o["x"] : o["x"] + 2 * n].reshape(-1).copy()
+    lanes.rk4_record(g.buffer.reshape(-1), X, h, 1, n, k, Rx.reshape(-1), Ra, Rs, Rc, Rok,
+                     np.empty(lanes.record_workspace(n)))  # fmt: skip
+    assert Rok[:6].tolist() == [1.0, 1.0, 1.0, 1.0, 0.0, 1.0]
+
+
 def test_vectorised_sincos_is_within_two_ulps_of_libm():
     rng = np.random.default_rng(5)
     x = np.concatenate([rng.uniform(-4, 4, 50000), rng.uniform(-1e5, 1e5, 50000), [0.0, -0.0, math.pi / 4]])

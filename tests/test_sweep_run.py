@@ -83,23 +83,40 @@ def test_rows_carry_keys_settings_outcomes_and_provenance(reference):
     assert summary.errors == 8 and summary.crashed == 0 and summary.falls == len(fast)
 
 
-def test_row_metrics_equal_a_direct_simulation(reference):
-    """A row's numbers are those of Result.metrics() of the same scenario run directly."""
+def _direct(config, i):
+    """Result.metrics() of run i's scenario simulated directly (and via simulate_spec)."""
+    from bipedlab import simulate
+
+    spec = config.spec(i)
+    plant, ctrl, kw = Scenario.from_mapping(spec.scenario.to_dict()).build()
+    kw["initial"] = (kw["initial"][0], kw["initial"][1] * spec.initial["speed_scale"])
+    kw["substep"] = spec.simulate["substep"]
+    return simulate(plant, ctrl, **kw).metrics(), simulate_spec(spec).metrics()
+
+
+def test_row_metrics_equal_a_direct_simulation(reference, tmp_path):
+    """A row's numbers are those of Result.metrics() of the same scenario run directly: to
+    rounding on the default lane path (the plants in SIMD lanes, tests/test_lanes_loop.py),
+    bit for bit with ``[sweep] lanes = false``."""
     _, rows = reference
     config = load_config(TINY)
+    exact = load_config({**TINY, "sweep": {**TINY["sweep"], "lanes": False}})
+    assert config.lanes and not exact.lanes and config.hash != exact.hash
+    out = tmp_path / "exact.csv"
+    run_sweep(exact, out, workers=0, progress=False)
+    exact_rows = read_results(out)
     for i in (0, 5):  # a completed walk and one that did not walk
-        r = rows[i]
-        spec = config.spec(i)
-        plant, ctrl, kw = Scenario.from_mapping(spec.scenario.to_dict()).build()
-        kw["initial"] = (kw["initial"][0], kw["initial"][1] * spec.initial["speed_scale"])
-        from bipedlab import simulate
-
-        kw["substep"] = spec.simulate["substep"]
-        m = simulate(plant, ctrl, **kw).metrics()
-        assert r["status"] == m["status"] and r["steps"] == m["steps"]
+        m, via_spec = _direct(config, i)
+        for r in (rows[i], exact_rows[i]):
+            assert r["status"] == m["status"] and r["steps"] == m["steps"]
+        r = exact_rows[i]
         assert r["average_tracking_error"] == m["average_tracking_error"]
         assert r["sim_time"] == m["duration"]
-        assert simulate_spec(spec).metrics()["peak_torque"] == r["peak_torque"]
+        assert via_spec["peak_torque"] == r["peak_torque"]
+        r = rows[i]
+        for key, metric in (("average_tracking_error", "average_tracking_error"), ("sim_time", "duration"),
+                            ("peak_torque", "peak_torque")):  # fmt: skip
+            assert math.isclose(r[key], m[metric], rel_tol=1e-9), key
 
 
 @pytest.mark.parametrize("workers", [1, 2, 4])
@@ -234,14 +251,14 @@ def test_a_chunk_reaches_the_simulator_in_one_call(monkeypatch, reference, tmp_p
     calls = []
     real = runner.simulate_many
 
-    def spy(jobs):
-        calls.append(len(jobs))
-        return real(jobs)
+    def spy(jobs, **kw):
+        calls.append((len(jobs), kw))
+        return real(jobs, **kw)
 
     monkeypatch.setattr(runner, "simulate_many", spy)
     _, ref = reference
     out = tmp_path / "seam.csv"
     run_sweep(load_config(TINY), out, workers=0, chunk_size=8, progress=False)
     # 2 chunks of 8 runs; the 4 runs per chunk whose substep the simulator refuses still reach it
-    assert calls == [8, 8]
+    assert calls == [(8, {"lanes": True}), (8, {"lanes": True})]  # [sweep] lanes: default true
     assert same(physics(read_results(out)), physics(ref))

@@ -154,16 +154,21 @@ def sincos(x):
     return s, c
 
 
-@njit(**_VEC)
-def sincos_into(x, s, c):
-    """s, c = sin x, cos x elementwise with :func:`sincos` (libm beyond SINCOS_MAX)."""
-    m = x.shape[0]
-    for j in range(m):
+@njit(inline="always", **_VEC)
+def _sincos_rows(x, s, c, count):
+    """s, c = sin, cos of x[:count] (:func:`sincos`, libm beyond SINCOS_MAX)."""
+    for j in range(count):
         s[j], c[j] = sincos(x[j])
-    for j in range(m):
+    for j in range(count):
         if not abs(x[j]) <= SINCOS_MAX:
             s[j] = math.sin(x[j])
             c[j] = math.cos(x[j])
+
+
+@njit(**_VEC)
+def sincos_into(x, s, c):
+    """s, c = sin x, cos x elementwise with :func:`sincos` (libm beyond SINCOS_MAX)."""
+    _sincos_rows(x, s, c, x.shape[0])
 
 
 @njit(**_VEC)
@@ -224,36 +229,101 @@ def _rows(n, k):
 
 
 @njit(inline="always", **_VEC)
-def _rk4_sized(B, X, h, steps, okf, n, k):
+def _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k):
+    """One classical RK4 substep of every lane, X in place (sim._core._rk4's scheme).
+
+    S0, C0 hold the sines and cosines of X's angles; k1's second half is left holding the
+    stage-1 accelerations (what the simulator's contact monitor reads).
+    """
     L = LANES
     m = 2 * n
     ox, os_, oc, odx, ook = _rows(n, k)
+    a = 0.5 * h
+    for j in range(m * L):
+        B[ox * L + j] = X[j]
+    for j in range(n * L):
+        B[os_ * L + j] = S0[j]
+        B[oc * L + j] = C0[j]
+    _stage(B, X, k1, okf, a, ox, odx, ook, n, k)
+    _stage_trig(B, S0, C0, k1, a, ox, os_, oc, n)
+    _stage(B, X, k2, okf, a, ox, odx, ook, n, k)
+    _stage_trig(B, S0, C0, k2, a, ox, os_, oc, n)
+    _stage(B, X, k3, okf, h, ox, odx, ook, n, k)
+    _stage_trig(B, S0, C0, k3, h, ox, os_, oc, n)
+    _derivative(B, n, k)
+    for r in range(L):
+        okf[r] = min(okf[r], B[ook * L + r])
+    for j in range(m * L):
+        k4[j] = B[odx * L + j]
+        X[j] = X[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+
+@njit(inline="always", **_VEC)
+def _rk4_sized(B, X, h, steps, okf, n, k):
+    L = LANES
+    m = 2 * n
     k1 = np.empty(m * L)
     k2 = np.empty(m * L)
     k3 = np.empty(m * L)
     k4 = np.empty(m * L)
     S0 = np.empty(n * L)
     C0 = np.empty(n * L)
-    a = 0.5 * h
     for _ in range(steps):
         sincos_into(X[: n * L], S0, C0)
+        _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k)
+
+
+@njit(inline="always", **_VEC)
+def _record_sized(B, X, h, steps, Rx, Ra, Rs, Rc, Rok, Wk, n, k):
+    L = LANES
+    m = 2 * n
+    # Slices of one workspace at constant offsets: LLVM can prove them disjoint.
+    k1 = Wk[: m * L]
+    k2 = Wk[m * L : 2 * m * L]
+    k3 = Wk[2 * m * L : 3 * m * L]
+    k4 = Wk[3 * m * L : 4 * m * L]
+    S0 = Wk[4 * m * L : 4 * m * L + n * L]
+    C0 = Wk[4 * m * L + n * L : 4 * m * L + 2 * n * L]
+    okf = Wk[4 * m * L + 2 * n * L : 4 * m * L + 2 * n * L + L]
+    for st in range(steps + 1):
+        _sincos_rows(X, S0, C0, n * L)
         for j in range(m * L):
-            B[ox * L + j] = X[j]
+            Rx[st * m * L + j] = X[j]
         for j in range(n * L):
-            B[os_ * L + j] = S0[j]
-            B[oc * L + j] = C0[j]
-        _stage(B, X, k1, okf, a, ox, odx, ook, n, k)
-        _stage_trig(B, S0, C0, k1, a, ox, os_, oc, n)
-        _stage(B, X, k2, okf, a, ox, odx, ook, n, k)
-        _stage_trig(B, S0, C0, k2, a, ox, os_, oc, n)
-        _stage(B, X, k3, okf, h, ox, odx, ook, n, k)
-        _stage_trig(B, S0, C0, k3, h, ox, os_, oc, n)
-        _derivative(B, n, k)
+            Rs[st * n * L + j] = S0[j]
+            Rc[st * n * L + j] = C0[j]
+        if st == steps:
+            break
         for r in range(L):
-            okf[r] = min(okf[r], B[ook * L + r])
-        for j in range(m * L):
-            k4[j] = B[odx * L + j]
-            X[j] = X[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+            okf[r] = 1.0
+        _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k)
+        for j in range(n * L):
+            Ra[st * n * L + j] = k1[n * L + j]
+        for r in range(L):
+            Rok[st * L + r] = okf[r]
+
+
+def record_workspace(n: int) -> int:
+    """Floats of the workspace ``Wk`` of :func:`rk4_record` for n links."""
+    return (10 * n + 1) * LANES
+
+
+@njit(_nrt=False, **_VEC)
+def rk4_record(B, X, h, steps, n, k, Rx, Ra, Rs, Rc, Rok, Wk):
+    """``steps`` RK4 substeps of every lane (the scheme of :func:`_rk4`), X in place, with a
+    record of each substep for the closed loop's monitors (``bipedlab.sim._lanes_loop``).
+
+    For st = 0..steps, ``Rx[st]`` (2n rows of LANES, flat) gets the state at the start of
+    substep st (st = steps: the final state) and ``Rs[st]``, ``Rc[st]`` (n rows) the sines and
+    cosines of its angles; for st < steps, ``Ra[st]`` (n rows) the stage-1 accelerations of
+    substep st and ``Rok[st]`` (LANES) 1.0 where every stage of substep st had a positive
+    definite mass matrix, else 0.0. (n, k) is one of the generated sizes; ``Wk``
+    (:func:`record_workspace` floats) is scratch: nothing is allocated.
+    """
+    if n == 5 and k == 4:
+        _record_sized(B, X, h, steps, Rx, Ra, Rs, Rc, Rok, Wk, 5, 4)
+    else:
+        _record_sized(B, X, h, steps, Rx, Ra, Rs, Rc, Rok, Wk, 3, 3)
 
 
 @njit(**_VEC)

@@ -673,25 +673,28 @@ def _carve(buf, start, count):
     return buf[start : start + count], start + count
 
 
-@njit(**_LEAF)
-def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas, scratch):
-    """Run samples until the run ends (DONE), a Python controller is needed (NEED_TAU) or a
-    buffer is full (BUFFER_FULL).
-
-    ``ext`` carries a Python controller's output: [tau (n_in), q_d, dq_d, e (n_in each)].
-    ``scratch`` (:func:`scratch_size` floats) holds every workspace, so the whole loop runs
-    without allocation or reference counting.
-    """
-    n = int(Ps[0, 0])
-    n_in = int(Ps[0, 3])
-    n_cs = cs.shape[0]
-    if scratch.shape[0] < 36 * n + 2 * n * n + (n + 2) * (n + 2) + 4 * (n + 2) + 10 + 6 * n_in:
-        return BAD_SCRATCH  # no bounds checks below: refuse rather than overrun
+@njit(**_INLINE)
+def _matrices(scratch, n):
+    """The loop's 2-D workspaces (D, Da, Xw, W), carved from the start of ``scratch``."""
     o = 0
+    flatD, o = _carve(scratch, o, n * n)
+    flatDa, o = _carve(scratch, o, (n + 2) * (n + 2))
+    flatXw, o = _carve(scratch, o, 4 * (n + 2))
+    flatW, o = _carve(scratch, o, 16 * n)
+    D = flatD.reshape((n, n))
+    Da = flatDa.reshape((n + 2, n + 2))
+    return D, Da, flatXw.reshape((4, n + 2)), flatW.reshape((8, 2 * n))
+
+
+@njit(**_INLINE)
+def _workspaces(scratch, n, n_in, D, Da, Xw, W):
+    """The loop's workspaces, the 2-D ones given (:func:`_matrices`), the others carved from
+    ``scratch`` after them: the substep workspaces ``ws`` of :func:`advance`, the law's
+    scratch ``wk`` and the sample's torques, reference and error. (Reshaping costs a call:
+    a batch that builds the workspaces at every sample passes its own 2-D arrays.)"""
+    o = n * n + (n + 2) * (n + 2) + 4 * (n + 2) + 16 * n
     s, o = _carve(scratch, o, n)
     c, o = _carve(scratch, o, n)
-    flatD, o = _carve(scratch, o, n * n)
-    D = flatD.reshape((n, n))
     acc, o = _carve(scratch, o, n)
     s0, o = _carve(scratch, o, n)
     c0, o = _carve(scratch, o, n)
@@ -699,12 +702,6 @@ def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_
     xtry, o = _carve(scratch, o, 2 * n)
     pos, o = _carve(scratch, o, 2)
     vel, o = _carve(scratch, o, 2)
-    flatDa, o = _carve(scratch, o, (n + 2) * (n + 2))
-    Da = flatDa.reshape((n + 2, n + 2))
-    flatXw, o = _carve(scratch, o, 4 * (n + 2))
-    Xw = flatXw.reshape((4, n + 2))
-    flatW, o = _carve(scratch, o, 16 * n)
-    W = flatW.reshape((8, 2 * n))
     s1, o = _carve(scratch, o, n)
     c1, o = _carve(scratch, o, n)
     buf, o = _carve(scratch, o, 2 * n)
@@ -718,72 +715,154 @@ def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_
     qd, o = _carve(scratch, o, n_in)
     dqd, o = _carve(scratch, o, n_in)
     e, o = _carve(scratch, o, n_in)
-    while True:
-        if X[X_STATUS] != RUNNING:
-            return DONE
-        k = int(X[X_K])
-        if (
-            X[X_NLOG] + 2 > Lg.shape[0]
-            or X[X_NEV] + 8 > Ev.shape[0]
-            or X[X_NIMP] + 2 > Im.shape[0]
-            or k >= noise_meas.shape[0]
-        ):
-            return BUFFER_FULL
-        _measure(Ps, T, O, X, meas, noise_meas[k], n)
-        if kind == L.EXTERNAL:
-            if X[X_HAVE_TAU] == 0.0:
-                return NEED_TAU
-            X[X_HAVE_TAU] = 0.0
-            for j in range(n_in):
-                tau[j] = ext[j]
-                qd[j] = ext[n_in + j]
-                dqd[j] = ext[2 * n_in + j]
-                e[j] = ext[3 * n_in + j]
-        else:
-            L.control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e, wk)
+    return ws, wk, tau, qd, dqd, e
+
+
+#: :func:`_begin_sample`'s code for "advance the plant to the next sample".
+GO = -1
+
+
+@njit(**_INLINE)
+def _begin_sample(Ps, T, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas, n, n_in,
+                  ws, wk, tau, qd, dqd, e):  # fmt: skip
+    """One sample up to the plant's advance: measure, control, limit, log (Tzafestas §4.2).
+
+    Returns GO (the torques are in ``tau``, the log row written: advance the plant to
+    :func:`_next_sample_time`), or a driver code: DONE (the run ended here), NEED_TAU (a
+    Python controller must run), BUFFER_FULL.
+    """
+    s, c, D, acc, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, rr = ws
+    n_cs = cs.shape[0]
+    if X[X_STATUS] != RUNNING:
+        return DONE
+    k = int(X[X_K])
+    if (
+        X[X_NLOG] + 2 > Lg.shape[0]
+        or X[X_NEV] + 8 > Ev.shape[0]
+        or X[X_NIMP] + 2 > Im.shape[0]
+        or k >= noise_meas.shape[0]
+    ):
+        return BUFFER_FULL
+    _measure(Ps, T, O, X, meas, noise_meas[k], n)
+    if kind == L.EXTERNAL:
+        if X[X_HAVE_TAU] == 0.0:
+            return NEED_TAU
+        X[X_HAVE_TAU] = 0.0
         for j in range(n_in):
-            v = tau[j] + noise_tau[k, j]
-            tau[j] = min(max(v, -LIM[j]), LIM[j])
-        X[X_K] = k + 1
-        if not _finite(tau):
-            _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
-            Lg[int(X[X_NLOG]) - 1, C_RX] = np.nan
-            Lg[int(X[X_NLOG]) - 1, C_RY] = np.nan
-            _terminate(X, Ev, NONFINITE, EV_NONFINITE, 0.0)
-            return DONE
+            tau[j] = ext[j]
+            qd[j] = ext[n_in + j]
+            dqd[j] = ext[2 * n_in + j]
+            e[j] = ext[3 * n_in + j]
+    else:
+        L.control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e, wk)
+    for j in range(n_in):
+        v = tau[j] + noise_tau[k, j]
+        tau[j] = min(max(v, -LIM[j]), LIM[j])
+    X[X_K] = k + 1
+    if not _finite(tau):
         _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
+        Lg[int(X[X_NLOG]) - 1, C_RX] = np.nan
+        Lg[int(X[X_NLOG]) - 1, C_RY] = np.nan
+        _terminate(X, Ev, NONFINITE, EV_NONFINITE, 0.0)
+        return DONE
+    _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
+    rr[0] = np.nan
+    rr[1] = np.nan
+    if O[O_ACCEL] > 0.0:  # one more dynamics evaluation: only for controllers that read it
+        _accelerometer(Ps, X, tau, n, s, c, D, acc)
+    return GO
+
+
+@njit(**_INLINE)
+def _next_sample_time(O, X):
+    """The end of the current sample: the next point of the control grid, or the run's end."""
+    t_next = (X[X_GRID] + 1.0) * O[O_DT]
+    if t_next > O[O_TEND]:
+        t_next = O[O_TEND]
+    return t_next
+
+
+@njit(**_INLINE)
+def _end_sample(code, Ps, O, X, Lg, kind, cp, cs, n, n_in, row, stance, ws, tau, qd, dqd, e):
+    """After the plant's advance (``code`` from :func:`advance`): the log row's ground
+    reaction, the control grid, the law told of an impact, the final row of an ended run.
+    Returns DONE if the run has ended, else GO."""
+    s, c, D, acc, _, _, _, _, _, _, _, _, _, _, _, _, _, _, _, rr = ws
+    _log_reaction(Ps, Lg, row, stance, rr, tau, n, s, c, D, acc)
+    if code == REACHED:
+        if X[X_T] >= (X[X_GRID] + 1.0) * O[O_DT] - 1e-12:
+            X[X_GRID] += 1.0
+        if X[X_T] >= O[O_TEND] - 1e-12:
+            X[X_STATUS] = DONE_DURATION
+    elif code == IMPACT:
+        X[X_HADIMPACT] = 1.0
+        if kind != L.EXTERNAL:
+            L.control_on_impact(kind, cp, cs)
+    if X[X_STATUS] != RUNNING:
+        # Keep the final state: one last row. No sample is taken there, so its torque,
+        # reference and error columns are NaN rather than copies of the previous sample.
+        for j in range(n_in):
+            tau[j] = np.nan
+            qd[j] = np.nan
+            dqd[j] = np.nan
+            e[j] = np.nan
+        _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, cs.shape[0])
+        Lg[int(X[X_NLOG]) - 1, C_RX] = np.nan
+        Lg[int(X[X_NLOG]) - 1, C_RY] = np.nan
+        return DONE
+    return GO
+
+
+@njit(**_LEAF)
+def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas, scratch):
+    """Run samples until the run ends (DONE), a Python controller is needed (NEED_TAU) or a
+    buffer is full (BUFFER_FULL).
+
+    ``ext`` carries a Python controller's output: [tau (n_in), q_d, dq_d, e (n_in each)].
+    ``scratch`` (:func:`scratch_size` floats) holds every workspace, so the whole loop runs
+    without allocation or reference counting.
+    """
+    n = int(Ps[0, 0])
+    n_in = int(Ps[0, 3])
+    if scratch.shape[0] < 36 * n + 2 * n * n + (n + 2) * (n + 2) + 4 * (n + 2) + 10 + 6 * n_in:
+        return BAD_SCRATCH  # no bounds checks below: refuse rather than overrun
+    D, Da, Xw, W = _matrices(scratch, n)
+    ws, wk, tau, qd, dqd, e = _workspaces(scratch, n, n_in, D, Da, Xw, W)
+    while True:
+        code = _begin_sample(Ps, T, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas,
+                             n, n_in, ws, wk, tau, qd, dqd, e)  # fmt: skip
+        if code != GO:
+            return code
         row = int(X[X_NLOG]) - 1
         stance = int(X[X_STANCE])
-        rr[0] = np.nan
-        rr[1] = np.nan
-        if O[O_ACCEL] > 0.0:  # one more dynamics evaluation: only for controllers that read it
-            _accelerometer(Ps, X, tau, n, s, c, D, acc)
-        t_next = (X[X_GRID] + 1.0) * O[O_DT]
-        if t_next > O[O_TEND]:
-            t_next = O[O_TEND]
-        code = advance(Ps, T, RL, O, X, Ev, Im, tau, t_next, n, ws)
-        _log_reaction(Ps, Lg, row, stance, rr, tau, n, s, c, D, acc)
-        if code == REACHED:
-            if X[X_T] >= (X[X_GRID] + 1.0) * O[O_DT] - 1e-12:
-                X[X_GRID] += 1.0
-            if X[X_T] >= O[O_TEND] - 1e-12:
-                X[X_STATUS] = DONE_DURATION
-        elif code == IMPACT:
-            X[X_HADIMPACT] = 1.0
-            if kind != L.EXTERNAL:
-                L.control_on_impact(kind, cp, cs)
-        if X[X_STATUS] != RUNNING:
-            # Keep the final state: one last row. No sample is taken there, so its torque,
-            # reference and error columns are NaN rather than copies of the previous sample.
-            for j in range(n_in):
-                tau[j] = np.nan
-                qd[j] = np.nan
-                dqd[j] = np.nan
-                e[j] = np.nan
-            _log(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs)
-            Lg[int(X[X_NLOG]) - 1, C_RX] = np.nan
-            Lg[int(X[X_NLOG]) - 1, C_RY] = np.nan
+        code = advance(Ps, T, RL, O, X, Ev, Im, tau, _next_sample_time(O, X), n, ws)
+        if _end_sample(code, Ps, O, X, Lg, kind, cp, cs, n, n_in, row, stance, ws, tau, qd, dqd, e) == DONE:
             return DONE
+
+
+@njit(**_INLINE)
+def robot_views(i, n, n_in, T, t_off, Lg, lg_off, lg_w, Ev, ev_off, Im, im_off, im_w, cp, cp_off, cs, cs_off,
+                rp, rp_off, nm, nm_off, nt, nt_off):  # fmt: skip
+    """Robot i's terrain, log, events, impacts, law parameters and state, reference and
+    noise: the slices ``[off[i], off[i+1])`` of the flat arrays of a batch, the 2-D ones
+    reshaped (``Lg`` to ``lg_w[i]`` columns, ``Ev`` to :data:`EV_WIDTH`, ``Im`` to
+    ``im_w[i]``, ``nm`` to 2n, ``nt`` to n_in)."""
+    lg = Lg[lg_off[i] : lg_off[i + 1]]
+    ev = Ev[ev_off[i] : ev_off[i + 1]]
+    im = Im[im_off[i] : im_off[i + 1]]
+    a = nm[nm_off[i] : nm_off[i + 1]]
+    b = nt[nt_off[i] : nt_off[i + 1]]
+    return (
+        T[t_off[i] : t_off[i + 1]],
+        lg.reshape((lg.shape[0] // lg_w[i], lg_w[i])),
+        ev.reshape((ev.shape[0] // EV_WIDTH, EV_WIDTH)),
+        im.reshape((im.shape[0] // im_w[i], im_w[i])),
+        cp[cp_off[i] : cp_off[i + 1]],
+        cs[cs_off[i] : cs_off[i + 1]],
+        rp[rp_off[i] : rp_off[i + 1]],
+        a.reshape((a.shape[0] // (2 * n), 2 * n)),
+        b.reshape((b.shape[0] // n_in, n_in)),
+    )
 
 
 @njit(parallel=True, cache=True, nogil=True, error_model="numpy")
@@ -801,16 +880,9 @@ def drive_many(Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, lg_w, Ev, ev_off, Im, im
     n = int(Ps[0, 0, 0])
     n_in = int(Ps[0, 0, 3])
     for i in prange(X.shape[0]):
-        lg = Lg[lg_off[i] : lg_off[i + 1]]
-        ev = Ev[ev_off[i] : ev_off[i + 1]]
-        im = Im[im_off[i] : im_off[i + 1]]
-        a = nm[nm_off[i] : nm_off[i + 1]]
-        b = nt[nt_off[i] : nt_off[i + 1]]
-        codes[i] = drive(
-            Ps[i], T[t_off[i] : t_off[i + 1]], RL, O[i], LIM[i], X[i],
-            lg.reshape((lg.shape[0] // lg_w[i], lg_w[i])), ev.reshape((ev.shape[0] // EV_WIDTH, EV_WIDTH)),
-            im.reshape((im.shape[0] // im_w[i], im_w[i])), kinds[i], cp[cp_off[i] : cp_off[i + 1]],
-            cs[cs_off[i] : cs_off[i + 1]], rp[rp_off[i] : rp_off[i + 1]],
-            a.reshape((a.shape[0] // (2 * n), 2 * n)), b.reshape((b.shape[0] // n_in, n_in)),
-            ext[i], meas[i], scratch[i],
+        Ti, lg, ev, im, cpi, csi, rpi, nmi, nti = robot_views(
+            i, n, n_in, T, t_off, Lg, lg_off, lg_w, Ev, ev_off, Im, im_off, im_w, cp, cp_off, cs, cs_off,
+            rp, rp_off, nm, nm_off, nt, nt_off,
         )  # fmt: skip
+        codes[i] = drive(Ps[i], Ti, RL, O[i], LIM[i], X[i], lg, ev, im, kinds[i], cpi, csi, rpi, nmi, nti,
+                         ext[i], meas[i], scratch[i])  # fmt: skip

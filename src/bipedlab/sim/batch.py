@@ -64,6 +64,7 @@ def simulate_batch(
     initial=None,
     seed=None,
     threads: int | None = None,
+    lanes: bool = False,
     **options,
 ) -> list[Result]:
     """Simulate N robots together: ``[simulate(plants[i], controllers[i], ...) for i]``.
@@ -83,6 +84,10 @@ def simulate_batch(
         One seed for all (every robot then draws the same noise), or each robot's.
     threads : int, optional
         Threads of the call (default ``numba.get_num_threads()``, i.e. NUMBA_NUM_THREADS).
+    lanes : bool, default False
+        Advance the plants of the runs that allow it in SIMD lanes (see
+        :func:`advance_batch`): several times the throughput, Results equal to
+        :func:`bipedlab.simulate`'s to rounding rather than bitwise.
     **options
         Any other keyword of :func:`bipedlab.simulate` (terrain, steps, duration,
         control_period, substep, method, mu, torque_noise, ...), common to all robots.
@@ -91,7 +96,7 @@ def simulate_batch(
     -------
     list of Result
         In the order of ``plants``; bitwise those of :func:`bipedlab.simulate` run one by one,
-        ``wall_time`` apart (the batch's wall time over N).
+        ``wall_time`` apart (the batch's wall time over N), unless ``lanes``.
 
     Raises
     ------
@@ -111,10 +116,10 @@ def simulate_batch(
         (p, c, {**options, "initial": x0, "seed": s})
         for p, c, x0, s in zip(plants, controllers, initials, seeds, strict=True)
     ]
-    return simulate_jobs(jobs, threads=threads)
+    return simulate_jobs(jobs, threads=threads, lanes=lanes)
 
 
-def simulate_jobs(jobs: Sequence[tuple], *, threads: int | None = None) -> list[Result]:
+def simulate_jobs(jobs: Sequence[tuple], *, threads: int | None = None, lanes: bool = False) -> list[Result]:
     """:func:`simulate_batch` for ``(plant, controller, simulate keywords)`` jobs, each with
     its own keywords (steps, terrain, noise, control period... may differ between robots).
 
@@ -135,7 +140,7 @@ def simulate_jobs(jobs: Sequence[tuple], *, threads: int | None = None) -> list[
             raise ValueError(f"robot {i}: {err}") from None
     if not runs:
         raise ValueError("no robots: give at least one job")
-    advance_batch(runs, threads=threads)
+    advance_batch(runs, threads=threads, lanes=lanes)
     share = (time.perf_counter() - t0) / len(runs)
     return [r.finish(wall_time=share) for r in runs]
 
@@ -185,12 +190,33 @@ def _check_structure(runs: list[PreparedRun]) -> None:
             )
 
 
-def advance_batch(runs: list[PreparedRun], *, threads: int | None = None) -> None:
+def _lane_key(run: PreparedRun):
+    """(control period, substep, log width) of a run the lane loop can take, else None: a
+    built-in law, RK4, a generated lane size, a control period of whole substeps, no timed
+    exchange."""
+    from ..dynamics.lanes_codegen import SIZES
+
+    O = run.O
+    if (run.n, run.n_in) not in SIZES or int(O[C.O_METHOD]) != C.RK4 or int(O[C.O_EXCHANGE]) == C.EX_TIMED:
+        return None
+    ratio = O[C.O_DT] / O[C.O_H]
+    if round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9:
+        return None
+    # The lane loop stacks the logs row-wise: one log width (one controller state size) per call.
+    return float(O[C.O_DT]), float(O[C.O_H]), run.Lg.shape[1]
+
+
+def advance_batch(runs: list[PreparedRun], *, threads: int | None = None, lanes: bool = False) -> None:
     """Advance prepared runs (:func:`.simulate.prepare`) to their end in one compiled call.
 
     Afterwards each run's :meth:`~.simulate.PreparedRun.finish` gives its Result. A run whose
     log fills up (longer than its first buffers) is continued alone, exactly as
     :func:`bipedlab.simulate` continues it.
+
+    With ``lanes``, the runs the lane loop can take (:mod:`._lanes_loop`: RK4, a control
+    period of whole substeps, a model size with a generated lane kernel) advance their plants
+    :data:`~bipedlab.dynamics.lanes.LANES` at a time in SIMD lanes, the others as without:
+    faster, and equal to :func:`bipedlab.simulate` to rounding instead of bitwise.
     """
     if not runs:
         return
@@ -200,6 +226,21 @@ def advance_batch(runs: list[PreparedRun], *, threads: int | None = None) -> Non
         threads = numba.get_num_threads()
     if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or not 1 <= threads <= limit:
         raise ValueError(f"threads must be an integer in 1..{limit} (NUMBA_NUM_THREADS), got {threads!r}")
+    parts: dict = {}
+    for r in runs:
+        parts.setdefault(_lane_key(r) if lanes else None, []).append(r)
+    previous = numba.get_num_threads()
+    numba.set_num_threads(int(threads))
+    try:
+        for key, part in parts.items():
+            _advance_part(part, key)
+    finally:
+        numba.set_num_threads(previous)
+
+
+def _advance_part(runs: list[PreparedRun], lane_key) -> None:
+    """One compiled call for ``runs``: :func:`~._core.drive_many`, or with ``lane_key``
+    (control period, substep) :func:`~._lanes_loop.drive_lanes`."""
     stack = {k: np.stack([getattr(r, k) for r in runs]) for k in ("Ps", "O", "limit", "X", "ext", "meas")}
     scratch = np.zeros((len(runs), runs[0].scratch.shape[0]))
     flats = {}
@@ -214,19 +255,35 @@ def advance_batch(runs: list[PreparedRun], *, threads: int | None = None) -> Non
     width = {k: np.array([getattr(r, k).shape[1] for r in runs], dtype=np.int64) for k in ("Lg", "Im")}
     kinds = np.array([r.kind for r in runs], dtype=np.int64)
     codes = np.full(len(runs), -1, dtype=np.int64)
-    previous = numba.get_num_threads()
-    numba.set_num_threads(int(threads))
-    try:
-        # Iterations handed out one at a time: runs that fall early free their thread.
-        with numba.parallel_chunksize(1):
+    # Iterations handed out one at a time: runs (groups) that end early free their thread.
+    with numba.parallel_chunksize(1):
+        if lane_key is None:
             C.drive_many(
-                stack["Ps"], *flats["T"], runs[0].RL, stack["O"], stack["limit"], stack["X"],
-                *flats["Lg"], width["Lg"], *flats["Ev"], *flats["Im"], width["Im"], kinds,
-                *flats["cp"], *flats["cs"], *flats["rp"], *flats["noise_meas"], *flats["noise_tau"],
-                stack["ext"], stack["meas"], scratch, codes,
+                stack["Ps"], *flats["T"], runs[0].RL, stack["O"], stack["limit"], stack["X"], *flats["Lg"],
+                width["Lg"], *flats["Ev"], *flats["Im"], width["Im"], kinds, *flats["cp"], *flats["cs"],
+                *flats["rp"], *flats["noise_meas"], *flats["noise_tau"], stack["ext"], stack["meas"], scratch,
+                codes,
             )  # fmt: skip
-    finally:
-        numba.set_num_threads(previous)
+        else:
+            from ..dynamics import lanes_codegen as LC
+            from . import _lanes_loop
+
+            dt, h = lane_key[:2]
+            n, k = runs[0].n, runs[0].n_in
+            lay = LC.layout(n, k)
+            groups, sizes = _lane_groups(len(runs), LC.LANES)
+            prow = np.array(LC.used_parameters(n, k), dtype=np.int64)
+            rowwise = {}  # the 2-D arrays stacked row-wise, offsets in rows (see _lanes_loop._views)
+            for name in ("Lg", "Ev", "Im", "noise_meas", "noise_tau"):
+                flat, off = flats[name]
+                w = getattr(runs[0], name).shape[1]
+                rowwise[name] = (flat.reshape(-1, w), off // w)
+            _lanes_loop.drive_lanes(
+                groups, sizes, stack["Ps"], *flats["T"], runs[0].RL, stack["O"], stack["limit"], stack["X"],
+                *rowwise["Lg"], *rowwise["Ev"], *rowwise["Im"], kinds, *flats["cp"], *flats["cs"],
+                *flats["rp"], *rowwise["noise_meas"], *rowwise["noise_tau"], stack["ext"], stack["meas"],
+                scratch, codes, prow, lay["tau"], lay["rows"], int(round(dt / h)),
+            )  # fmt: skip
     for i, r in enumerate(runs):
         r.X = stack["X"][i]
         r.ext, r.meas, r.scratch = stack["ext"][i], stack["meas"][i], scratch[i]
@@ -234,3 +291,13 @@ def advance_batch(runs: list[PreparedRun], *, threads: int | None = None) -> Non
             _views(r, k, flat, off, i)
         if codes[i] != C.DONE:
             r.advance(int(codes[i]))
+
+
+def _lane_groups(count: int, lanes: int) -> tuple[np.ndarray, np.ndarray]:
+    """Robots 0..count-1 in groups of ``lanes`` in order: (groups, sizes), -1 padded."""
+    n_groups = -(-count // lanes)
+    groups = np.full((n_groups, lanes), -1, dtype=np.int64)
+    idx = np.arange(count)
+    groups.reshape(-1)[:count] = idx
+    sizes = np.minimum(lanes, count - lanes * np.arange(n_groups)).astype(np.int64)
+    return groups, sizes

@@ -6,6 +6,7 @@ A sweep file (TOML) has these tables::
     name = "uncertainty"      # cosmetic
     seed = 20261215           # root entropy of numpy.random.SeedSequence (required)
     draws = 50                # random draws per grid point (default 1)
+    lanes = true              # plants in SIMD lanes (default); false: bitwise bipedlab.simulate
 
     [base]                    # a bipedlab.scenario.Scenario
     model = "tzafestas-small"
@@ -31,7 +32,11 @@ the file fixes ``seed`` in ``[base]`` or as an axis.
 
 The **config hash** is the SHA-256 of the canonical JSON of everything that decides the
 physics (the fully resolved base scenario, the fixed settings, the axes, the seed, draws);
-the name and the execution options (workers, chunks) are not part of it.
+the name and the execution options (workers, chunks) are not part of it. ``lanes`` is: with it
+(the default) the runs' plants advance in SIMD lanes (``bipedlab.sim.batch.advance_batch``),
+whose rows agree with one :func:`bipedlab.simulate` per run to rounding, not bitwise; with
+``lanes = false`` they are bitwise those of ``simulate``. Either way a row depends on the config
+and the run index alone, not on how the runs were grouped, chunked or scheduled.
 """
 
 from __future__ import annotations
@@ -49,10 +54,11 @@ from .axes import SIMULATE_OPTIONS, parse_axis
 
 __all__ = ["SweepConfig", "RunSpec", "load_config", "FORMAT_VERSION"]
 
-#: Bumped when the meaning of a config (and so its hash) changes.
-FORMAT_VERSION = 1
+#: Bumped when the meaning of a config (and so its hash) changes. 2: the lane path and its
+#: ``[sweep] lanes`` switch (rows now agree with ``simulate`` to rounding by default).
+FORMAT_VERSION = 2
 _TOP = ("sweep", "base", "initial", "simulate", "axes")
-_SWEEP_KEYS = ("name", "seed", "draws")
+_SWEEP_KEYS = ("name", "seed", "draws", "lanes")
 _INITIAL_KEYS = ("speed_scale", "theta_offset", "dtheta_offset")
 
 
@@ -125,6 +131,7 @@ class SweepConfig:
     initial: dict = field(default_factory=dict)
     simulate: dict = field(default_factory=dict)
     fixed_seed: bool = False  # [base] sets seed: every run uses it
+    lanes: bool = True  # [sweep] lanes: plants in SIMD lanes (see the module)
 
     # -- parsing -------------------------------------------------------------------------
     @classmethod
@@ -150,6 +157,9 @@ class SweepConfig:
         name = head.get("name", "sweep")
         if not isinstance(name, str):
             raise ValueError(f"[sweep] name must be a string, got {name!r}")
+        lanes = head.get("lanes", True)
+        if not isinstance(lanes, bool):
+            raise ValueError(f"[sweep] lanes must be true or false, got {lanes!r}")
 
         base_in = data.get("base", {})
         try:
@@ -192,7 +202,7 @@ class SweepConfig:
             seen.add(axis.name)
             axes.append(axis)
         fixed_seed = isinstance(base_in, dict) and "seed" in base_in and base_in["seed"] is not None
-        cfg = cls(seed, base, tuple(axes), draws, name, init, dict(sim), fixed_seed)
+        cfg = cls(seed, base, tuple(axes), draws, name, init, dict(sim), fixed_seed, lanes)
         cfg._check_values()
         return cfg
 
@@ -221,6 +231,7 @@ class SweepConfig:
             "seed": self.seed,
             "draws": self.draws,
             "fixed_seed": self.fixed_seed,
+            "lanes": self.lanes,
             "base": self.base,
             "initial": initial,
             "simulate": dict(sorted(self.simulate.items())),

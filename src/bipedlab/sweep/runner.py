@@ -144,16 +144,17 @@ def simulate_spec(spec: RunSpec):
     return simulate(plant, ctrl, **kwargs)
 
 
-def simulate_many(jobs: list[tuple], *, threads: int | None = None) -> list[tuple]:
+def simulate_many(jobs: list[tuple], *, threads: int | None = None, lanes: bool = False) -> list[tuple]:
     """Simulate ``(plant, controller, kwargs)`` jobs: ``[(Result or the exception, wall s)]``.
 
     Every job is prepared as :func:`bipedlab.simulate` prepares it
     (:func:`bipedlab.sim.simulate.prepare`; a job it refuses gets its exception). The jobs
     whose controller is a built-in compiled law are advanced together, one
     :func:`bipedlab.sim.batch.advance_batch` call per model structure (``threads``: its
-    thread count, default numba's; 1 in the pool's workers); any other job runs alone. The
-    Results are bitwise those of one :func:`bipedlab.simulate` per job; a batched job's wall
-    time is its own preparation and finish plus its share of the batch call.
+    thread count, default numba's; 1 in the pool's workers; ``lanes``: plants in SIMD lanes);
+    any other job runs alone. The Results are bitwise those of one :func:`bipedlab.simulate`
+    per job (to rounding with ``lanes``); a batched job's wall time is its own preparation and
+    finish plus its share of the batch call.
     """
     from ..sim.batch import advance_batch, structure
     from ..sim.simulate import prepare
@@ -175,7 +176,7 @@ def simulate_many(jobs: list[tuple], *, threads: int | None = None) -> list[tupl
     batched = {k for ks in groups.values() for k in ks}
     for ks in groups.values():
         t0 = time.perf_counter()
-        advance_batch([runs[k] for k in ks], threads=threads)
+        advance_batch([runs[k] for k in ks], threads=threads, lanes=lanes)
         share = (time.perf_counter() - t0) / len(ks)
         for k in ks:
             walls[k] += share
@@ -211,7 +212,7 @@ def _outcome(res) -> dict:
     }
 
 
-def run_chunk(specs: list[RunSpec], config_hash: str) -> list[dict]:
+def run_chunk(specs: list[RunSpec], config_hash: str, lanes: bool = False) -> list[dict]:
     """Rows of a chunk of runs: prepare each, simulate them all (:func:`simulate_many`, the
     batched kernel), one row each. A run that cannot be built or simulated (a bad
     option, a singular model) is an error row; every simulator status is a normal row."""
@@ -224,7 +225,7 @@ def run_chunk(specs: list[RunSpec], config_hash: str) -> list[dict]:
             where.append((k, time.perf_counter() - t0))
         except Exception as err:  # noqa: BLE001
             outcomes[k] = (err, time.perf_counter() - t0)
-    for (k, t_prep), (res, wall) in zip(where, simulate_many(jobs), strict=True):
+    for (k, t_prep), (res, wall) in zip(where, simulate_many(jobs, lanes=lanes), strict=True):
         outcomes[k] = (res, t_prep + wall)
     rows = []
     for spec, (res, wall) in zip(specs, outcomes, strict=True):
@@ -234,7 +235,7 @@ def run_chunk(specs: list[RunSpec], config_hash: str) -> list[dict]:
 
 def run_indices(config: SweepConfig, indices: list[int]) -> list[dict]:
     """The task shipped to workers: resolve the chunk's runs and compute their rows."""
-    return run_chunk([config.spec(i) for i in indices], config.hash)
+    return run_chunk([config.spec(i) for i in indices], config.hash, lanes=config.lanes)
 
 
 def error_rows(config: SweepConfig, indices, attempts: int, message: str) -> list[dict]:

@@ -1,0 +1,493 @@
+"""The closed loop of many robots with their plants in SIMD lanes (issue 8's batched path).
+
+:func:`~._core.drive` runs one robot's samples: measure, control, log, then the plant's
+substeps with the guard and the monitors after each. Here the robots of a group (up to
+:data:`~bipedlab.dynamics.lanes.LANES`, one structure, one control period and substep) take
+their samples side by side: each robot's sample begins as in ``drive``
+(:func:`~._core._begin_sample`: the same measurement, law and log), then the plants of all
+robots of the group are advanced together over the sample, one per SIMD lane
+(:func:`bipedlab.dynamics.lanes.rk4_record`, which records every substep), and each robot's
+substeps are replayed through the scalar loop's own monitors
+(:func:`~._core._monitor_contact`, :func:`~._core._guard`, :func:`~._core._monitor_state`)
+in the order :func:`~._core._advance` calls them. The hybrid logic thus still exists once.
+
+A robot whose substep is anything but routine — the touchdown guard crossing zero, a mass
+matrix that is not positive definite, a non-finite state — leaves the lanes at the start of
+that substep: the scalar :func:`~._core.advance` takes it from there (locating the event on
+its own trajectory, the impact, the relabelling) to the end of the sample, and a sample that
+does not span whole substeps (the one after an impact, the run's last, a timed exchange) is
+advanced by the scalar code altogether. The robot rejoins the lanes at its next full sample.
+
+Each lane's arithmetic is elementwise: a robot's trajectory does not depend on the other
+robots of its group nor on its lane, so a sweep gives the same rows however its runs are
+grouped. It is not bitwise that of :func:`bipedlab.simulate`: the lane derivative pairs
+operations differently (FMA contraction in vector code) and takes the accepted state's sine
+and cosine from a polynomial instead of libm; the two agree to rounding per substep (tested).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from ..dynamics import lanes as LN
+from . import _core as C
+
+_LEAF = C._LEAF
+_INLINE = C._INLINE
+
+
+@njit(**_INLINE)
+def _views(
+    i,
+    T,
+    t_off,
+    Lg,
+    lg_off,
+    Ev,
+    ev_off,
+    Im,
+    im_off,
+    cp,
+    cp_off,
+    cs,
+    cs_off,
+    rp,
+    rp_off,
+    nm,
+    nm_off,
+    nt,
+    nt_off,
+):
+    """Robot i's slices of the batch's arrays; the 2-D ones (log, events, impacts, noise) are
+    stacked row-wise (``Lg[lg_off[i] : lg_off[i + 1]]`` its log rows), so that a robot's
+    views cost no reshape at each sample."""
+    return (
+        T[t_off[i] : t_off[i + 1]],
+        Lg[lg_off[i] : lg_off[i + 1]],
+        Ev[ev_off[i] : ev_off[i + 1]],
+        Im[im_off[i] : im_off[i + 1]],
+        cp[cp_off[i] : cp_off[i + 1]],
+        cs[cs_off[i] : cs_off[i + 1]],
+        rp[rp_off[i] : rp_off[i + 1]],
+        nm[nm_off[i] : nm_off[i + 1]],
+        nt[nt_off[i] : nt_off[i + 1]],
+    )
+
+
+@njit(**_INLINE)
+def _gather(R, st, width, q, out, count):
+    """out[:count] = lane q of record R's block st (``width`` rows of LANES)."""
+    base = st * width * LN.LANES + q
+    for i in range(count):
+        out[i] = R[base + i * LN.LANES]
+
+
+@njit(**_INLINE)
+def _replay(q, Ps, P, T, RL, O, X, Ev, Im, tau, t_next, n, ws, Rx, Ra, Rs, Rc, Rok, steps, h):
+    """Robot in lane q: its recorded substeps through the monitors (as :func:`_core._advance`).
+
+    Returns the code :func:`_core.advance` would: REACHED, IMPACT or TERMINATED. Hands over to
+    :func:`_core.advance` at the first substep that is not routine (see the module notes).
+    """
+    s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1, buf, dtp, imp, vb, rr = ws
+    x = X[C.X_STATE : C.X_STATE + 2 * n]
+    m = 2 * n
+    touchdown = int(O[C.O_EXCHANGE]) == C.EX_TOUCHDOWN
+    t0 = X[C.X_T]
+    g_known = False
+    g_x = 0.0
+    _gather(Rs, 0, n, q, s0, n)
+    _gather(Rc, 0, n, q, c0, n)
+    for j in range(steps):
+        tj = t0 + j * h
+        _gather(Rx, j + 1, m, q, xnew, m)
+        _gather(Rs, j + 1, n, q, s1, n)
+        _gather(Rc, j + 1, n, q, c1, n)
+        routine = Rok[j * LN.LANES + q] == 1.0 and C._finite(xnew)
+        armed = touchdown and X[C.X_ARMED] > 0.0
+        g1 = 0.0
+        if routine and armed:
+            g0 = g_x if g_known else C._guard(P, T, X, x, n, pos, vel, s0, c0)
+            g1 = C._guard(P, T, X, xnew, n, pos, vel, s1, c1)
+            routine = not (g0 > 0.0 and g1 <= 0.0)
+        if not routine:
+            # From this substep's start on, the scalar loop (x holds that state). Its first
+            # substep's reaction would overwrite the sample's (logged) one: keep it.
+            X[C.X_T] = tj
+            r0 = rr[0]
+            r1 = rr[1]
+            code = C.advance(Ps, T, RL, O, X, Ev, Im, tau, t_next, n, ws)
+            if j > 0:
+                rr[0] = r0
+                rr[1] = r1
+            return code
+        X[C.X_T] = tj
+        _gather(Ra, j, n, q, acc, n)
+        C._monitor_contact(P, O, X, Ev, x, acc, n, s0, c0, vel)
+        if j == 0:
+            rr[0] = vel[0]
+            rr[1] = vel[1]
+        if X[C.X_STATUS] != C.RUNNING:
+            return C.TERMINATED
+        for i in range(m):
+            x[i] = xnew[i]
+        for i in range(n):
+            s0[i] = s1[i]
+            c0[i] = c1[i]
+        g_known = armed
+        g_x = g1
+        X[C.X_T] = t_next if j == steps - 1 else t0 + (j + 1) * h
+        C._monitor_state(P, T, O, X, Ev, x, n, s0, c0, pos, vel)
+        if X[C.X_STATUS] != C.RUNNING:
+            return C.TERMINATED
+    return C.REACHED
+
+
+@njit(**_INLINE)
+def _load_lane(B, Xl, q, P, prow, x, tau, n, k, otau):
+    """Lane q of the lane buffer: robot parameters P[prow], state x, torques tau."""
+    L = LN.LANES
+    for row in range(prow.shape[0]):
+        B[row * L + q] = P[prow[row]]
+    for i in range(2 * n):
+        Xl[i * L + q] = x[i]
+    for j in range(k):
+        B[(otau + j) * L + q] = tau[j]
+
+
+@njit(**_INLINE)
+def _copy_lane(B, Xl, src, dst, rows, m):
+    """Lane dst := lane src (the unused lanes run a copy, whose results are discarded)."""
+    L = LN.LANES
+    for row in range(rows):
+        B[row * L + dst] = B[row * L + src]
+    for i in range(m):
+        Xl[i * L + dst] = Xl[i * L + src]
+
+
+@njit(**_LEAF)
+def drive_group(
+    members,
+    Ps,
+    T,
+    t_off,
+    RL,
+    O,
+    LIM,
+    X,
+    Lg,
+    lg_off,
+    Ev,
+    ev_off,
+    Im,
+    im_off,
+    kinds,
+    cp,
+    cp_off,
+    cs,
+    cs_off,
+    rp,
+    rp_off,
+    nm,
+    nm_off,
+    nt,
+    nt_off,
+    ext,
+    meas,
+    scratch,
+    codes,
+    prow,
+    otau,
+    B,
+    Xl,
+    Rx,
+    Ra,
+    Rs,
+    Rc,
+    Rok,
+    Wk,
+    D,
+    Da,
+    Xw,
+    W,
+    lane_of,
+    rows,
+    stances,
+):
+    """Run robots ``members`` (at most LANES indices into the batch's arrays, laid out as for
+    :func:`_core.drive_many` but with the 2-D arrays stacked row-wise, see :func:`_views`) to
+    the end of their runs, their plants in lanes.
+
+    All members share the control period O_DT and the substep O_H (``steps`` = O_DT / O_H
+    substeps of O_H per full sample) and use RK4. ``prow`` lists the packed-parameter indices
+    of the lane buffer's rows (``lanes_codegen.used_parameters``), ``otau`` its first torque
+    row; ``B`` (layout rows x LANES), ``Xl`` and the records ``Rx, Ra, Rs, Rc, Rok`` (see
+    :func:`bipedlab.dynamics.lanes.rk4_record`, with its scratch ``Wk``) and ``lane_of, rows,
+    stances`` (LANES ints) and the members' 2-D loop workspaces ``D, Da, Xw, W`` (member r's:
+    row r; see :func:`_core._matrices`) are workspaces. ``codes[i]`` gets robot i's
+    :func:`_core.drive` return code (DONE, or BUFFER_FULL for a run to be continued by
+    ``PreparedRun.advance``).
+    """
+    L = LN.LANES
+    n = int(Ps[0, 0, 0])
+    n_in = int(Ps[0, 0, 3])
+    m = 2 * n
+    count = members.shape[0]
+    steps = int(Rok.shape[0] // L)
+    h = O[members[0], C.O_H]
+    nrows = B.shape[0] // L
+    for r in range(count):
+        codes[members[r]] = -1
+    while True:
+        used = 0
+        for r in range(count):
+            i = members[r]
+            if codes[i] != -1:
+                continue
+            Ti, lg, ev, im, cpi, csi, rpi, nmi, nti = _views(
+                i,
+                T,
+                t_off,
+                Lg,
+                lg_off,
+                Ev,
+                ev_off,
+                Im,
+                im_off,
+                cp,
+                cp_off,
+                cs,
+                cs_off,
+                rp,
+                rp_off,
+                nm,
+                nm_off,
+                nt,
+                nt_off,
+            )
+            Xi = X[i]
+            Oi = O[i]
+            ws, wk, tau, qd, dqd, e = C._workspaces(scratch[i], n, n_in, D[r], Da[r], Xw[r], W[r])
+            code = C._begin_sample(
+                Ps[i],
+                Ti,
+                Oi,
+                LIM[i],
+                Xi,
+                lg,
+                ev,
+                im,
+                kinds[i],
+                cpi,
+                csi,
+                rpi,
+                nmi,
+                nti,
+                ext[i],
+                meas[i],
+                n,
+                n_in,
+                ws,
+                wk,
+                tau,
+                qd,
+                dqd,
+                e,
+            )
+            if code != C.GO:
+                codes[i] = code
+                continue
+            row = int(Xi[C.X_NLOG]) - 1
+            stance = int(Xi[C.X_STANCE])
+            t_next = C._next_sample_time(Oi, Xi)
+            full = abs((t_next - Xi[C.X_T]) - steps * h) <= 1e-12 and int(Oi[C.O_EXCHANGE]) != C.EX_TIMED
+            if full:
+                xi = Xi[C.X_STATE : C.X_STATE + m]
+                _load_lane(B, Xl, used, Ps[i, stance], prow, xi, tau, n, n_in, otau)
+                lane_of[used] = r
+                rows[used] = row
+                stances[used] = stance
+                used += 1
+                continue
+            code = C.advance(Ps[i], Ti, RL, Oi, Xi, ev, im, tau, t_next, n, ws)
+            if (
+                C._end_sample(
+                    code, Ps[i], Oi, Xi, lg, kinds[i], cpi, csi, n, n_in, row, stance, ws, tau, qd, dqd, e
+                )
+                == C.DONE
+            ):
+                codes[i] = C.DONE
+        if used == 0:
+            done = True
+            for r in range(count):
+                if codes[members[r]] == -1:
+                    done = False
+            if done:
+                return
+            continue
+        for q in range(used, L):
+            _copy_lane(B, Xl, 0, q, nrows, m)
+        LN.rk4_record(B, Xl, h, steps, n, n_in, Rx, Ra, Rs, Rc, Rok, Wk)
+        for q in range(used):
+            r = lane_of[q]
+            i = members[r]
+            Ti, lg, ev, im, cpi, csi, rpi, nmi, nti = _views(
+                i,
+                T,
+                t_off,
+                Lg,
+                lg_off,
+                Ev,
+                ev_off,
+                Im,
+                im_off,
+                cp,
+                cp_off,
+                cs,
+                cs_off,
+                rp,
+                rp_off,
+                nm,
+                nm_off,
+                nt,
+                nt_off,
+            )
+            Xi = X[i]
+            Oi = O[i]
+            ws, wk, tau, qd, dqd, e = C._workspaces(scratch[i], n, n_in, D[r], Da[r], Xw[r], W[r])
+            stance = stances[q]
+            t_next = C._next_sample_time(Oi, Xi)
+            code = _replay(
+                q,
+                Ps[i],
+                Ps[i, stance],
+                Ti,
+                RL,
+                Oi,
+                Xi,
+                ev,
+                im,
+                tau,
+                t_next,
+                n,
+                ws,
+                Rx,
+                Ra,
+                Rs,
+                Rc,
+                Rok,
+                steps,
+                h,
+            )
+            row = rows[q]
+            end = C._end_sample(
+                code, Ps[i], Oi, Xi, lg, kinds[i], cpi, csi, n, n_in, row, stance, ws, tau, qd, dqd, e
+            )
+            if end == C.DONE:
+                codes[i] = C.DONE
+
+
+@njit(parallel=True, cache=True, nogil=True, error_model="numpy")
+def drive_lanes(
+    groups,
+    sizes,
+    Ps,
+    T,
+    t_off,
+    RL,
+    O,
+    LIM,
+    X,
+    Lg,
+    lg_off,
+    Ev,
+    ev_off,
+    Im,
+    im_off,
+    kinds,
+    cp,
+    cp_off,
+    cs,
+    cs_off,
+    rp,
+    rp_off,
+    nm,
+    nm_off,
+    nt,
+    nt_off,
+    ext,
+    meas,
+    scratch,
+    codes,
+    prow,
+    otau,
+    nrows,
+    steps,
+):
+    """:func:`drive_group` for every group (rows of ``groups``, ``sizes[g]`` members each),
+    ``numba.prange`` over the groups; the lane workspaces are allocated per group."""
+    L = LN.LANES
+    n = int(Ps[0, 0, 0])
+    for g in prange(groups.shape[0]):
+        B = np.zeros(nrows * L)
+        Xl = np.zeros(2 * n * L)
+        Rx = np.empty((steps + 1) * 2 * n * L)
+        Ra = np.empty(steps * n * L)
+        Rs = np.empty((steps + 1) * n * L)
+        Rc = np.empty((steps + 1) * n * L)
+        Rok = np.empty(steps * L)
+        Wk = np.empty((10 * n + 1) * L)  # lanes.record_workspace(n)
+        D = np.zeros((L, n, n))
+        Da = np.zeros((L, n + 2, n + 2))
+        Xw = np.zeros((L, 4, n + 2))
+        W = np.zeros((L, 8, 2 * n))
+        ints = np.zeros(3 * L, dtype=np.int64)
+        drive_group(
+            groups[g, : sizes[g]],
+            Ps,
+            T,
+            t_off,
+            RL,
+            O,
+            LIM,
+            X,
+            Lg,
+            lg_off,
+            Ev,
+            ev_off,
+            Im,
+            im_off,
+            kinds,
+            cp,
+            cp_off,
+            cs,
+            cs_off,
+            rp,
+            rp_off,
+            nm,
+            nm_off,
+            nt,
+            nt_off,
+            ext,
+            meas,
+            scratch,
+            codes,
+            prow,
+            otau,
+            B,
+            Xl,
+            Rx,
+            Ra,
+            Rs,
+            Rc,
+            Rok,
+            Wk,
+            D,
+            Da,
+            Xw,
+            W,
+            ints[:L],
+            ints[L : 2 * L],
+            ints[2 * L :],
+        )
