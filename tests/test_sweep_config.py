@@ -53,6 +53,7 @@ def test_invalid_axes_name_the_entry(axes, message):
         ({"sweep": {"seed": "7"}}, "[sweep] seed must be an integer >= 0, got '7'"),
         ({"sweep": {"seed": True}}, "[sweep] seed must be an integer >= 0, got True"),
         ({"sweep": {"seed": 1, "draws": 0}}, "[sweep] draws must be an integer >= 1, got 0"),
+        ({"sweep": {"seed": 1, "lanes": "yes"}}, "[sweep] lanes must be true or false, got 'yes'"),
         ({"sweep": {"seed": 1, "sed": 2}}, "[sweep]: unknown key 'sed'"),
         ({"sweep": {"seed": 1}, "bse": {}}, "unknown sweep table 'bse'"),
         ({"sweep": {"seed": 1}, "base": {"modle": "rabbit"}}, "[base]: unknown scenario key 'modle'"),

@@ -6,9 +6,11 @@ gains nothing: measured in ``benchmarks/lanes.py``); with the robot index innerm
 arithmetic runs in vector registers, :data:`LANES` robots per instruction. This module is the
 plant half of that path: the state derivative (Tzafestas eq. (6)-(10), the generated code of
 :mod:`bipedlab.dynamics.lanes_codegen`) and fixed-step RK4 substeps with the torques held,
-the same scheme as the simulator's (stage trigonometry by angle addition, libm for the
-accepted state). The closed loop around it (controller, guard, monitors, events) is not
-lane-vectorised yet: :func:`bipedlab.sim.batch.simulate_batch` still runs each robot's loop.
+the same scheme as the simulator's (stage trigonometry by angle addition; the accepted
+state's sine and cosine from the vectorisable :func:`sincos` where the scalar loop calls
+libm). :func:`rk4_record` also records every substep for the closed loop around it,
+``bipedlab.sim._lanes_loop`` (``simulate_batch(..., lanes=True)`` and the sweeps), which
+replays the scalar loop's monitors on the record.
 
 Data layout: one float64 buffer per group of :data:`LANES` robots, row-major ``(rows, LANES)``
 with the rows of :func:`~bipedlab.dynamics.lanes_codegen.layout` (parameters, state, sin,
