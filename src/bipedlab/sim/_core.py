@@ -373,7 +373,10 @@ def _monitor_contact(P, O, X, Ev, x, acc0, n, s, c, R):
 
 @njit(**_INLINE)
 def _monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel):
-    """After each accepted substep: arming, penetration, scuffing, falls, stalls (s, c of x)."""
+    """After each accepted substep: arming, penetration, scuffing, falls, stalls (s, c of x).
+
+    ``pos``, ``vel`` are scratch (the swing foot's, written only while the guard is not armed).
+    """
     t = X[X_T]
     # Watched non-foot points (knees, hip, torso top) must stay above the terrain.
     ow = K.watched_offset(P)
@@ -408,8 +411,10 @@ def _monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel):
         _terminate(X, Ev, FELL, EV_FALL, torso)
         return
     if int(O[O_EXCHANGE]) == EX_TOUCHDOWN:
-        g = _guard(P, T, X, x, n, pos, vel, s, c)
+        # The guard's value serves arming and scuffing only, i.e. only while not armed (armed,
+        # the advance has just evaluated it at this state for the touchdown test).
         if X[X_ARMED] == 0.0:
+            g = _guard(P, T, X, x, n, pos, vel, s, c)
             if pos[0] * O[O_DIRECTION] > O[O_ARMD]:
                 X[X_ARMED] = 1.0
             _episode(X, Ev, X_ACT_SCUFF, EV_SCUFF, g < -1e-9, t, g)
