@@ -433,6 +433,11 @@ def _finite(x):
     return True
 
 
+#: Substeps whose accepted-state trigonometry is chained by angle addition before libm
+#: re-anchors it (each chained substep adds about an ulp; W1 chains 4, a control period).
+MAX_CHAIN = 8
+
+
 @njit(**_FUSED)
 def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
     """Advance the plant from X[X_T] to t_target with tau held; stop early at an exchange.
@@ -457,6 +462,7 @@ def _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws):
     mode = int(O[O_EXCHANGE])
     method = int(O[O_METHOD])
     _trig(x, n, s0, c0)  # invariant: s0, c0 hold sin, cos of x's angles
+    chained = 0  # substeps since s0, c0 came from libm (see MAX_CHAIN)
     # The guard at x, once known: the previous substep's g1 (same state, stance and foot).
     g_known = False
     g_x = 0.0
@@ -514,7 +520,19 @@ def _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws):
             first = False
         if X[X_STATUS] != RUNNING:
             return TERMINATED
-        _trig(xnew, n, s1, c1)
+        if chained < MAX_CHAIN:
+            # The accepted state's sines and cosines by angle addition from the substep
+            # start's, as the stages do (kernels._shift_trig with delta = xnew - x, libm for a
+            # large delta or NaN): no libm call per link and substep. The chain restarts from
+            # libm at each call (each sample) and after MAX_CHAIN substeps.
+            dlt = W[4]  # free: the integrator's stage scratch
+            for i in range(n):
+                dlt[i] = xnew[i] - x[i]
+            K._shift_trig(s0, c0, xnew, dlt, 1.0, s1, c1, n)
+            chained += 1
+        else:
+            _trig(xnew, n, s1, c1)
+            chained = 0
         # Touchdown guard: armed, strictly above before, at or below after.
         g_known_next = False
         g1 = 0.0
