@@ -669,6 +669,36 @@ def _log_reaction(Ps, Lg, row, stance, rr, tau, n, s, c, D, acc):
 
 
 @njit(**_LEAF)
+def split_log(rows, n, n_in, t, stance, step, foot, reaction, theta, dtheta, tau, qd, dqd, e, internal):
+    """The log rows' columns into the Result's arrays (preallocated, C-contiguous), in one
+    sweep over the rows: numpy's copy of each column block reads the rows once per block
+    (~2x slower for W1's 2484 rows). Internal-state columns: ``internal.shape[1]``."""
+    n_cs = internal.shape[1]
+    for i in range(rows.shape[0]):
+        r = rows[i]
+        t[i] = r[C_T]
+        stance[i] = int(r[C_STANCE])
+        step[i] = int(r[C_STEP])
+        foot[i, 0] = r[C_FX]
+        foot[i, 1] = r[C_FY]
+        reaction[i, 0] = r[C_RX]
+        reaction[i, 1] = r[C_RY]
+        o = C_THETA
+        for k in range(n):
+            theta[i, k] = r[o + k]
+            dtheta[i, k] = r[o + n + k]
+        o += 2 * n
+        for k in range(n_in):
+            tau[i, k] = r[o + k]
+            qd[i, k] = r[o + n_in + k]
+            dqd[i, k] = r[o + 2 * n_in + k]
+            e[i, k] = r[o + 3 * n_in + k]
+        o += 4 * n_in
+        for k in range(n_cs):
+            internal[i, k] = r[o + k]
+
+
+@njit(**_LEAF)
 def _accelerometer(Ps, X, tau, n, s, c, D, acc):
     """Link accelerations right after this sample's torques are applied.
 

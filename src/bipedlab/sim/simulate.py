@@ -432,9 +432,11 @@ def prepare(
     names = tuple(controller.internal_names)[:n_cs] if n_cs else ()
 
     capacity = int(min(t_end, 60.0) / dt) + 64 if math.isfinite(t_end) else 4096
-    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
-
     noisy_meas, noisy_tau = bool(meas_sd.any()), bool(tau_amp.any())
+    # A generator only for a noisy run (a given seed is validated either way): seeding from
+    # the OS's entropy when seed is None, and the generator, cost ~10-60 us per run.
+    seq = np.random.SeedSequence(seed) if seed is not None or noisy_meas or noisy_tau else None
+    rng = np.random.Generator(np.random.PCG64(seq)) if noisy_meas or noisy_tau else None
 
     def noise(count):
         # Drawn per block of samples, in order, from one stream: deterministic for a seed.
@@ -442,7 +444,9 @@ def prepare(
         tq = (rng.random((count, n_in)) * 2.0 - 1.0) * tau_amp if noisy_tau else np.zeros((count, n_in))
         return m, tq
 
-    Lg = np.zeros((capacity, C.log_width(n, n_in, n_cs)))
+    # Not zeroed (~25-80 us for W1's 4096 rows): the loop writes every column of each row it
+    # logs (_core._log, _log_reaction), and no row past X[X_NLOG] is read.
+    Lg = np.empty((capacity, C.log_width(n, n_in, n_cs)))
     Ev = np.zeros((256, C.EV_WIDTH))
     Im = np.zeros((max(64, (steps or 0) + 4), C.impact_width(n)))
     noise_meas, noise_tau = noise(capacity)
@@ -467,11 +471,15 @@ def prepare(
 
 def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, settings) -> Result:
     rows = Lg[: int(X[C.X_NLOG])]
-    o = C.C_THETA
-    th, dth = rows[:, o : o + n], rows[:, o + n : o + 2 * n]
-    o += 2 * n
-    tau, qd, dqd, e = (rows[:, o + k * n_in : o + (k + 1) * n_in] for k in range(4))
-    internal = rows[:, o + 4 * n_in :]
+    m = rows.shape[0]
+    t, stance, step = np.empty(m), np.empty(m, dtype=int), np.empty(m, dtype=int)
+    foot, reaction = np.empty((m, 2)), np.empty((m, 2))
+    th, dth = np.empty((m, n)), np.empty((m, n))
+    tau, qd, dqd, e = (np.empty((m, n_in)) for _ in range(4))
+    internal = np.empty((m, rows.shape[1] - C.log_width(n, n_in, 0)))
+    # Ground reaction at each sample under the applied torques (Chevallereau eq. (11)), logged
+    # by the loop (_core._log_reaction); NaN on the final row, which has no torques.
+    C.split_log(rows, n, n_in, t, stance, step, foot, reaction, th, dth, tau, qd, dqd, e, internal)
     events = tuple(
         Event(float(r[0]), EventKind(int(r[1])), int(r[2]), float(r[3]), float(r[4]))
         for r in Ev[: int(X[C.X_NEV])]
@@ -489,24 +497,20 @@ def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, se
             )
         )  # fmt: skip
     actuated = np.array([j for j, jt in enumerate(model.joints) if jt.actuated], dtype=int)
-    # Ground reaction at each sample under the applied torques (Chevallereau eq. (11)), logged
-    # by the loop (_core._log_reaction); NaN on the final row, which has no torques.
-    reaction = rows[:, C.C_RX : C.C_RY + 1].copy()
-    stance = rows[:, C.C_STANCE].astype(int)
     return Result(
         status=Status(int(X[C.X_STATUS])),
-        t=rows[:, C.C_T].copy(),
-        theta=th.copy(),
-        dtheta=dth.copy(),
-        tau=tau.copy(),
-        reference=qd.copy(),
-        reference_rate=dqd.copy(),
-        error=e.copy(),
-        internal=internal.copy(),
+        t=t,
+        theta=th,
+        dtheta=dth,
+        tau=tau,
+        reference=qd,
+        reference_rate=dqd,
+        error=e,
+        internal=internal,
         internal_names=names,
         stance=stance,
-        step=rows[:, C.C_STEP].astype(int),
-        foot=rows[:, C.C_FX : C.C_FY + 1].copy(),
+        step=step,
+        foot=foot,
         reaction=reaction,
         events=events,
         impacts=tuple(impacts),
