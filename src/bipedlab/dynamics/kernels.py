@@ -27,6 +27,11 @@ entry points are written for speed, with the same arithmetic as the layout's for
   size and run a copy of the same code with constant sizes for the catalogue's models
   (5 links / 4 inputs, 3 links / 3 inputs): LLVM then unrolls every loop and keeps the small
   matrices' entries in registers (1.5x faster). Other sizes run the generic copy.
+* In those constant-size copies the state derivative's mass matrix and accelerations live in
+  arrays on the stack (:func:`_stack_array`), not in the caller's ``D`` and ``acc`` (left
+  untouched): numba cannot tell LLVM that argument arrays do not alias, so each store into
+  caller-owned scratch made it reload the parameters and sines and redo their products. The
+  same arithmetic, bit for bit; the derivative ~10 % faster, W1 ~9 %.
 * The factorization is LDL^T, not Cholesky: a pivot costs one division instead of a square
   root followed by a division, and the chain of pivots is the critical path of the solve.
 * Each angle is read once into a local before ``math.sin`` and ``math.cos``: LLVM then merges
@@ -41,7 +46,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
 
 from .layout import HEADER
 
@@ -397,6 +405,52 @@ def _state_derivative(P, x, s, c, tau, dx, D, acc, n, k):
     return ok
 
 
+@intrinsic
+def _stack_array(typingctx, rows, cols):
+    """A C-contiguous float64 array of literal shape (rows, cols) on the caller's stack.
+
+    Memory LLVM can see is distinct from every argument: stores into it do not force the
+    reloads (and recomputation) of the parameters and trigonometry that stores into a
+    caller-owned scratch array do (numba cannot tell LLVM that arguments do not alias).
+    """
+    if not isinstance(rows, types.IntegerLiteral) or not isinstance(cols, types.IntegerLiteral):
+        return None
+    r, k = rows.literal_value, cols.literal_value
+    aryty = types.Array(types.float64, 2, "C")
+
+    def codegen(context, builder, signature, args):
+        ary = make_array(aryty)(context, builder)
+        data = cgutils.alloca_once(builder, context.get_value_type(types.float64), size=r * k)
+        intp = types.intp
+        populate_array(
+            ary, data=data,
+            shape=[context.get_constant(intp, r), context.get_constant(intp, k)],
+            strides=[context.get_constant(intp, 8 * k), context.get_constant(intp, 8)],
+            itemsize=context.get_constant(intp, 8), meminfo=None,
+        )  # fmt: skip
+        return ary._getvalue()
+
+    return aryty(rows, cols), codegen
+
+
+@njit(**_INLINE)
+def _state_derivative_local(P, x, s, c, tau, dx, n, k):
+    """:func:`_state_derivative` for constant sizes n, k, with the mass matrix and the
+    accelerations on the stack (:func:`_stack_array`), not in the caller's D and acc.
+
+    The same arithmetic, bit for bit; stores into caller-owned scratch made LLVM reload the
+    parameters and trigonometry, and redo their products, after each entry of D (the
+    derivative ~10 % faster: docs/benchmarks.md, third round).
+    """
+    D = _stack_array(n, n)
+    acc = _stack_array(1, n)[0]
+    ok = _accelerations(P, s, c, x, n, tau, D, acc, n, k)
+    for i in range(n):
+        dx[i] = x[n + i]
+        dx[n + i] = acc[i]
+    return ok
+
+
 @njit(**_LEAF)
 def state_derivative_trig_into(P, x, s, c, tau, dx, D, acc):
     """dx = (dtheta, theta_ddot) for x = (theta, dtheta), given s, c of theta.
@@ -405,9 +459,9 @@ def state_derivative_trig_into(P, x, s, c, tau, dx, D, acc):
     """
     n, k = _dims(P)
     if n == 5 and k == 4:  # constant sizes for the catalogue's models (see the module notes)
-        return _state_derivative(P, x, s, c, tau, dx, D, acc, 5, 4)
+        return _state_derivative_local(P, x, s, c, tau, dx, 5, 4)
     if n == 3 and k == 3:
-        return _state_derivative(P, x, s, c, tau, dx, D, acc, 3, 3)
+        return _state_derivative_local(P, x, s, c, tau, dx, 3, 3)
     return _state_derivative(P, x, s, c, tau, dx, D, acc, n, k)
 
 
@@ -421,9 +475,9 @@ def state_derivative_fused_into(P, x, s, c, tau, dx, D, acc):
     """
     n, k = _dims(P)
     if n == 5 and k == 4:
-        return _state_derivative(P, x, s, c, tau, dx, D, acc, 5, 4)
+        return _state_derivative_local(P, x, s, c, tau, dx, 5, 4)
     if n == 3 and k == 3:
-        return _state_derivative(P, x, s, c, tau, dx, D, acc, 3, 3)
+        return _state_derivative_local(P, x, s, c, tau, dx, 3, 3)
     return _state_derivative(P, x, s, c, tau, dx, D, acc, n, k)
 
 
@@ -433,10 +487,10 @@ def state_derivative_into(P, x, tau, dx, s, c, D, acc):
     n, k = _dims(P)
     if n == 5 and k == 4:  # constant sizes for the catalogue's models (see the module notes)
         _trig(x, s, c, 5)
-        return _state_derivative(P, x, s, c, tau, dx, D, acc, 5, 4)
+        return _state_derivative_local(P, x, s, c, tau, dx, 5, 4)
     if n == 3 and k == 3:
         _trig(x, s, c, 3)
-        return _state_derivative(P, x, s, c, tau, dx, D, acc, 3, 3)
+        return _state_derivative_local(P, x, s, c, tau, dx, 3, 3)
     _trig(x, s, c, n)
     return _state_derivative(P, x, s, c, tau, dx, D, acc, n, k)
 
