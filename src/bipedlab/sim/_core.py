@@ -450,8 +450,34 @@ def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
     """
     k = int(Ps[0, 3])
     if n == 5 and k == 4:
-        return _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, 5, 4, ws)
+        return _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, 5, 4, _local_workspace5(ws))
     return _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws)
+
+
+@njit(**_INLINE)
+def _local_workspace5(ws):
+    """ws with the substep's own workspaces on the stack, for 5 links (literal sizes).
+
+    The integrator's stages, trigonometry and guard scratch are private to :func:`_advance`;
+    in caller-owned memory every store into them made LLVM reload the parameters, the options
+    and the state, which it cannot prove distinct (see ``kernels._stack_array``). The
+    exchange's workspaces and ``rr`` (read by the driver) stay the caller's.
+    """
+    _, _, _, _, _, _, _, _, _, _, Da, Xw, _, _, _, buf, dtp, imp, vb, rr = ws
+    s = K._stack_array(1, 5)[0]
+    c = K._stack_array(1, 5)[0]
+    D = K._stack_array(5, 5)
+    acc = K._stack_array(1, 5)[0]
+    s0 = K._stack_array(1, 5)[0]
+    c0 = K._stack_array(1, 5)[0]
+    xnew = K._stack_array(1, 10)[0]
+    xtry = K._stack_array(1, 10)[0]
+    pos = K._stack_array(1, 2)[0]
+    vel = K._stack_array(1, 2)[0]
+    W = K._stack_array(8, 10)
+    s1 = K._stack_array(1, 5)[0]
+    c1 = K._stack_array(1, 5)[0]
+    return (s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1, buf, dtp, imp, vb, rr)
 
 
 @njit(**_INLINE)
