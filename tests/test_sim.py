@@ -9,6 +9,7 @@ and it keeps stepping (~0.33 s steps): a real sequence of touchdowns, impacts an
 from __future__ import annotations
 
 import hashlib
+import math
 import subprocess
 import sys
 import time
@@ -422,6 +423,66 @@ def test_rk4_substep_matches_a_plain_rk4():
         assert ok
         assert np.max(np.abs(out - plain) / (np.abs(plain - x) + 1e-300)) < 1e-9  # the increment
         assert np.max(np.abs(out - plain)) < 1e-13 * max(1.0, np.max(np.abs(plain)))
+
+
+def _workspaces(n):
+    """The tuple of workspaces ``_core.advance`` takes, in the driver's order."""
+    v = [np.zeros(n), np.zeros(n), np.zeros((n, n))]
+    v += [np.zeros(k) for k in (n, n, n, 2 * n, 2 * n, 2, 2)]
+    v += [np.zeros((n + 2, n + 2)), np.zeros((4, n + 2)), np.zeros((8, 2 * n))]
+    return tuple(v + [np.zeros(k) for k in (n, n, 2 * n, n, 2, 2, 2)])
+
+
+def _single_support_run(model, th, dth, substep):
+    from bipedlab.sim.simulate import prepare
+
+    ct = ComputedTorque(model, np.zeros(model.n_inputs), bandwidth=10.0)
+    return prepare(model, ct, initial=(th, dth), duration=1.0, exchange=None, contact="record",
+                   mu=None, substep=substep)  # fmt: skip
+
+
+def test_advance_substep_is_rk4_step_bit_for_bit():
+    """The fused substep of ``advance`` (5-link copy, its workspaces on the stack) and
+    ``rk4_step``, which re-steps to locate events, are the same arithmetic: equal bits."""
+    from bipedlab.sim import _core as C
+
+    rng = np.random.default_rng(11)
+    n, h = MODEL.n_links, 0.0005
+    for _ in range(10):
+        th, dth = TH0 + rng.uniform(-0.05, 0.05, n), rng.normal(0.0, 2.0, n)
+        tau = rng.normal(0.0, 10.0, MODEL.n_inputs)
+        run = _single_support_run(MODEL, th, dth, h)
+        x0 = run.X[C.X_STATE : C.X_STATE + 2 * n].copy()
+        code = C.advance(run.Ps, run.T, run.RL, run.O, run.X, run.Ev, run.Im, tau, h, n, _workspaces(n))
+        assert code == C.REACHED and run.X[C.X_T] == h
+        out, W, D = np.zeros(2 * n), np.zeros((8, 2 * n)), np.zeros((n, n))
+        s, c, acc = np.zeros(n), np.zeros(n), np.zeros(n)
+        s0 = np.array([math.sin(v) for v in x0[:n]])  # libm, as advance's _trig
+        c0 = np.array([math.cos(v) for v in x0[:n]])
+        assert C.rk4_step(run.Ps[0], x0, tau, h, n, out, W, s, c, D, acc, s0, c0)
+        assert np.array_equal(run.X[C.X_STATE : C.X_STATE + 2 * n], out)
+
+
+def test_chained_accepted_state_trigonometry_stays_at_libm():
+    """The accepted state's sines and cosines come by angle addition from the previous
+    substep's, re-anchored on libm every MAX_CHAIN substeps: along 50 substeps (the 3-link
+    model, whose advance keeps them in the caller's workspace) within MAX_CHAIN ulps of libm's."""
+    from bipedlab.sim import _core as C
+
+    yang = models.get("yang-kneeless")
+    n, h = yang.n_links, 1e-4
+    run = _single_support_run(yang, np.zeros(3), np.zeros(3), h)
+    ws = _workspaces(n)
+    tau = np.array([1.0, -0.5, 0.3])
+    worst = 0.0
+    for j in range(1, 51):  # inside chains, at their ends and right after re-anchoring
+        run.X[C.X_T] = 0.0
+        run.X[C.X_STATE : C.X_STATE + 2 * n] = [0.4, -0.5, 0.7, 1.5, -2.0, 0.5]
+        C.advance(run.Ps, run.T, run.RL, run.O, run.X, run.Ev, run.Im, tau, j * h, n, ws)
+        x = run.X[C.X_STATE : C.X_STATE + n]
+        for got, ref in ((ws[4], np.sin(x)), (ws[5], np.cos(x))):
+            worst = max(worst, float(np.max(np.abs(got - ref) / np.spacing(np.abs(ref)))))
+    assert 0.0 < worst <= C.MAX_CHAIN  # about an ulp per chained substep at most; not bitwise libm
 
 
 class _Recorder(AbstractController):
