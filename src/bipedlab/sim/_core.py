@@ -373,7 +373,10 @@ def _monitor_contact(P, O, X, Ev, x, acc0, n, s, c, R):
 
 @njit(**_INLINE)
 def _monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel):
-    """After each accepted substep: arming, penetration, scuffing, falls, stalls (s, c of x)."""
+    """After each accepted substep: arming, penetration, scuffing, falls, stalls (s, c of x).
+
+    ``pos``, ``vel`` are scratch (the swing foot's, written only while the guard is not armed).
+    """
     t = X[X_T]
     # Watched non-foot points (knees, hip, torso top) must stay above the terrain.
     ow = K.watched_offset(P)
@@ -408,8 +411,10 @@ def _monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel):
         _terminate(X, Ev, FELL, EV_FALL, torso)
         return
     if int(O[O_EXCHANGE]) == EX_TOUCHDOWN:
-        g = _guard(P, T, X, x, n, pos, vel, s, c)
+        # The guard's value serves arming and scuffing only, i.e. only while not armed (armed,
+        # the advance has just evaluated it at this state for the touchdown test).
         if X[X_ARMED] == 0.0:
+            g = _guard(P, T, X, x, n, pos, vel, s, c)
             if pos[0] * O[O_DIRECTION] > O[O_ARMD]:
                 X[X_ARMED] = 1.0
             _episode(X, Ev, X_ACT_SCUFF, EV_SCUFF, g < -1e-9, t, g)
@@ -428,6 +433,11 @@ def _finite(x):
     return True
 
 
+#: Substeps whose accepted-state trigonometry is chained by angle addition before libm
+#: re-anchors it (each chained substep adds about an ulp; W1 chains 4, a control period).
+MAX_CHAIN = 8
+
+
 @njit(**_FUSED)
 def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
     """Advance the plant from X[X_T] to t_target with tau held; stop early at an exchange.
@@ -440,8 +450,34 @@ def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
     """
     k = int(Ps[0, 3])
     if n == 5 and k == 4:
-        return _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, 5, 4, ws)
+        return _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, 5, 4, _local_workspace5(ws))
     return _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws)
+
+
+@njit(**_INLINE)
+def _local_workspace5(ws):
+    """ws with the substep's own workspaces on the stack, for 5 links (literal sizes).
+
+    The integrator's stages, trigonometry and guard scratch are private to :func:`_advance`;
+    in caller-owned memory every store into them made LLVM reload the parameters, the options
+    and the state, which it cannot prove distinct (see ``kernels._stack_array``). The
+    exchange's workspaces and ``rr`` (read by the driver) stay the caller's.
+    """
+    _, _, _, _, _, _, _, _, _, _, Da, Xw, _, _, _, buf, dtp, imp, vb, rr = ws
+    s = K._stack_array(1, 5)[0]
+    c = K._stack_array(1, 5)[0]
+    D = K._stack_array(5, 5)
+    acc = K._stack_array(1, 5)[0]
+    s0 = K._stack_array(1, 5)[0]
+    c0 = K._stack_array(1, 5)[0]
+    xnew = K._stack_array(1, 10)[0]
+    xtry = K._stack_array(1, 10)[0]
+    pos = K._stack_array(1, 2)[0]
+    vel = K._stack_array(1, 2)[0]
+    W = K._stack_array(8, 10)
+    s1 = K._stack_array(1, 5)[0]
+    c1 = K._stack_array(1, 5)[0]
+    return (s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1, buf, dtp, imp, vb, rr)
 
 
 @njit(**_INLINE)
@@ -452,6 +488,7 @@ def _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws):
     mode = int(O[O_EXCHANGE])
     method = int(O[O_METHOD])
     _trig(x, n, s0, c0)  # invariant: s0, c0 hold sin, cos of x's angles
+    chained = 0  # substeps since s0, c0 came from libm (see MAX_CHAIN)
     # The guard at x, once known: the previous substep's g1 (same state, stance and foot).
     g_known = False
     g_x = 0.0
@@ -509,7 +546,19 @@ def _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws):
             first = False
         if X[X_STATUS] != RUNNING:
             return TERMINATED
-        _trig(xnew, n, s1, c1)
+        if chained < MAX_CHAIN:
+            # The accepted state's sines and cosines by angle addition from the substep
+            # start's, as the stages do (kernels._shift_trig with delta = xnew - x, libm for a
+            # large delta or NaN): no libm call per link and substep. The chain restarts from
+            # libm at each call (each sample) and after MAX_CHAIN substeps.
+            dlt = W[4]  # free: the integrator's stage scratch
+            for i in range(n):
+                dlt[i] = xnew[i] - x[i]
+            K._shift_trig(s0, c0, xnew, dlt, 1.0, s1, c1, n)
+            chained += 1
+        else:
+            _trig(xnew, n, s1, c1)
+            chained = 0
         # Touchdown guard: armed, strictly above before, at or below after.
         g_known_next = False
         g1 = 0.0
@@ -643,6 +692,36 @@ def _log_reaction(Ps, Lg, row, stance, rr, tau, n, s, c, D, acc):
     else:
         r[C_RX] = np.nan
         r[C_RY] = np.nan
+
+
+@njit(**_LEAF)
+def split_log(rows, n, n_in, t, stance, step, foot, reaction, theta, dtheta, tau, qd, dqd, e, internal):
+    """The log rows' columns into the Result's arrays (preallocated, C-contiguous), in one
+    sweep over the rows: numpy's copy of each column block reads the rows once per block
+    (~2x slower for W1's 2484 rows). Internal-state columns: ``internal.shape[1]``."""
+    n_cs = internal.shape[1]
+    for i in range(rows.shape[0]):
+        r = rows[i]
+        t[i] = r[C_T]
+        stance[i] = int(r[C_STANCE])
+        step[i] = int(r[C_STEP])
+        foot[i, 0] = r[C_FX]
+        foot[i, 1] = r[C_FY]
+        reaction[i, 0] = r[C_RX]
+        reaction[i, 1] = r[C_RY]
+        o = C_THETA
+        for k in range(n):
+            theta[i, k] = r[o + k]
+            dtheta[i, k] = r[o + n + k]
+        o += 2 * n
+        for k in range(n_in):
+            tau[i, k] = r[o + k]
+            qd[i, k] = r[o + n_in + k]
+            dqd[i, k] = r[o + 2 * n_in + k]
+            e[i, k] = r[o + 3 * n_in + k]
+        o += 4 * n_in
+        for k in range(n_cs):
+            internal[i, k] = r[o + k]
 
 
 @njit(**_LEAF)
