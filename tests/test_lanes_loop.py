@@ -22,7 +22,7 @@ from bipedlab.scenario import Scenario
 from bipedlab.sim import Status
 from bipedlab.sim.batch import _lane_key, advance_batch, simulate_batch, simulate_jobs
 from bipedlab.sim.simulate import prepare
-from test_batch import SERIES, assert_same, job
+from test_batch import SERIES, assert_same, job, mixed_jobs  # noqa: F401, F811 (a fixture)
 
 #: Largest differences accepted between a lane run and simulate() (see the module notes).
 TOL = {"t": 1e-9, "theta": 1e-9, "dtheta": 1e-7, "tau": 1e-6, "reaction": 1e-6, "reference": 1e-9}
@@ -54,18 +54,11 @@ def _differs(a, b) -> bool:
 
 
 @pytest.fixture(scope="module")
-def lane_jobs():
+def lane_jobs(mixed_jobs):  # noqa: F811 (the fixture imported above)
     """The batch tests' mix (three laws, falls, lift-off, slip, torque and measurement noise,
     stairs, a log grown mid-run, a duration run) and two runs the lanes cannot take."""
     return [
-        job(Scenario(steps=3)),
-        job(Scenario(controller="pd", steps=3)),  # unstable: lifts its foot off
-        job(Scenario(controller="smc", steps=3)),
-        job(Scenario(steps=3, uncertainty=0.3, pattern="random", seed=5), torque_noise=2.0),
-        job(Scenario(steps=3, uncertainty=2.0, pattern="heavy")),
-        job(Scenario(steps=2, terrain="stairs"), measurement_noise=(1e-3, 1e-2), seed=11),
-        job(Scenario(steps=22)),
-        job(Scenario(duration=0.4)),
+        *mixed_jobs,
         job(Scenario(steps=3), method="adaptive"),  # not RK4: the scalar loop
         job(Scenario(steps=3), substep=0.0003),  # 2 ms is not whole substeps: the scalar loop
     ]

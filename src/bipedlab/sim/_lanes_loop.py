@@ -38,30 +38,15 @@ _INLINE = C._INLINE
 
 
 @njit(**_INLINE)
-def _views(
-    i,
-    T,
-    t_off,
-    Lg,
-    lg_off,
-    Ev,
-    ev_off,
-    Im,
-    im_off,
-    cp,
-    cp_off,
-    cs,
-    cs_off,
-    rp,
-    rp_off,
-    nm,
-    nm_off,
-    nt,
-    nt_off,
-):
-    """Robot i's slices of the batch's arrays; the 2-D ones (log, events, impacts, noise) are
-    stacked row-wise (``Lg[lg_off[i] : lg_off[i + 1]]`` its log rows), so that a robot's
-    views cost no reshape at each sample."""
+def _robot(i, r, T, t_off, Lg, lg_off, Ev, ev_off, Im, im_off, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off,
+           nt, nt_off, scratch, D, Da, Xw, W, n, n_in):  # fmt: skip
+    """Robot i's (member r's) slices of the batch's arrays and its loop workspaces.
+
+    The 2-D arrays (log, events, impacts, noise) are stacked row-wise (``Lg[lg_off[i] :
+    lg_off[i + 1]]`` its log rows) and the 2-D workspaces are rows of ``D, Da, Xw, W``, so that
+    a robot's views cost no reshape at each sample.
+    """
+    ws, wk, tau, qd, dqd, e = C._workspaces(scratch[i], n, n_in, D[r], Da[r], Xw[r], W[r])
     return (
         T[t_off[i] : t_off[i + 1]],
         Lg[lg_off[i] : lg_off[i + 1]],
@@ -72,7 +57,8 @@ def _views(
         rp[rp_off[i] : rp_off[i + 1]],
         nm[nm_off[i] : nm_off[i + 1]],
         nt[nt_off[i] : nt_off[i + 1]],
-    )
+        ws, wk, tau, qd, dqd, e,
+    )  # fmt: skip
 
 
 @njit(**_INLINE)
@@ -167,56 +153,11 @@ def _copy_lane(B, Xl, src, dst, rows, m):
 
 
 @njit(**_LEAF)
-def drive_group(
-    members,
-    Ps,
-    T,
-    t_off,
-    RL,
-    O,
-    LIM,
-    X,
-    Lg,
-    lg_off,
-    Ev,
-    ev_off,
-    Im,
-    im_off,
-    kinds,
-    cp,
-    cp_off,
-    cs,
-    cs_off,
-    rp,
-    rp_off,
-    nm,
-    nm_off,
-    nt,
-    nt_off,
-    ext,
-    meas,
-    scratch,
-    codes,
-    prow,
-    otau,
-    B,
-    Xl,
-    Rx,
-    Ra,
-    Rs,
-    Rc,
-    Rok,
-    Wk,
-    D,
-    Da,
-    Xw,
-    W,
-    lane_of,
-    rows,
-    stances,
-):
+def drive_group(members, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off, kinds, cp, cp_off,
+                cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch, codes, prow, otau, B, Xl,
+                Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances):  # fmt: skip
     """Run robots ``members`` (at most LANES indices into the batch's arrays, laid out as for
-    :func:`_core.drive_many` but with the 2-D arrays stacked row-wise, see :func:`_views`) to
+    :func:`_core.drive_many` but with the 2-D arrays stacked row-wise, see :func:`_robot`) to
     the end of their runs, their plants in lanes.
 
     All members share the control period O_DT and the substep O_H (``steps`` = O_DT / O_H
@@ -245,56 +186,13 @@ def drive_group(
             i = members[r]
             if codes[i] != -1:
                 continue
-            Ti, lg, ev, im, cpi, csi, rpi, nmi, nti = _views(
-                i,
-                T,
-                t_off,
-                Lg,
-                lg_off,
-                Ev,
-                ev_off,
-                Im,
-                im_off,
-                cp,
-                cp_off,
-                cs,
-                cs_off,
-                rp,
-                rp_off,
-                nm,
-                nm_off,
-                nt,
-                nt_off,
-            )
+            Ti, lg, ev, im, cpi, csi, rpi, nmi, nti, ws, wk, tau, qd, dqd, e = _robot(
+                i, r, T, t_off, Lg, lg_off, Ev, ev_off, Im, im_off, cp, cp_off, cs, cs_off, rp, rp_off, nm,
+                nm_off, nt, nt_off, scratch, D, Da, Xw, W, n, n_in)  # fmt: skip
             Xi = X[i]
             Oi = O[i]
-            ws, wk, tau, qd, dqd, e = C._workspaces(scratch[i], n, n_in, D[r], Da[r], Xw[r], W[r])
-            code = C._begin_sample(
-                Ps[i],
-                Ti,
-                Oi,
-                LIM[i],
-                Xi,
-                lg,
-                ev,
-                im,
-                kinds[i],
-                cpi,
-                csi,
-                rpi,
-                nmi,
-                nti,
-                ext[i],
-                meas[i],
-                n,
-                n_in,
-                ws,
-                wk,
-                tau,
-                qd,
-                dqd,
-                e,
-            )
+            code = C._begin_sample(Ps[i], Ti, Oi, LIM[i], Xi, lg, ev, im, kinds[i], cpi, csi, rpi, nmi, nti,
+                                   ext[i], meas[i], n, n_in, ws, wk, tau, qd, dqd, e)  # fmt: skip
             if code != C.GO:
                 codes[i] = code
                 continue
@@ -311,12 +209,9 @@ def drive_group(
                 used += 1
                 continue
             code = C.advance(Ps[i], Ti, RL, Oi, Xi, ev, im, tau, t_next, n, ws)
-            if (
-                C._end_sample(
-                    code, Ps[i], Oi, Xi, lg, kinds[i], cpi, csi, n, n_in, row, stance, ws, tau, qd, dqd, e
-                )
-                == C.DONE
-            ):
+            end = C._end_sample(code, Ps[i], Oi, Xi, lg, kinds[i], cpi, csi, n, n_in, row, stance, ws, tau,
+                                qd, dqd, e)  # fmt: skip
+            if end == C.DONE:
                 codes[i] = C.DONE
         if used == 0:
             done = True
@@ -332,99 +227,25 @@ def drive_group(
         for q in range(used):
             r = lane_of[q]
             i = members[r]
-            Ti, lg, ev, im, cpi, csi, rpi, nmi, nti = _views(
-                i,
-                T,
-                t_off,
-                Lg,
-                lg_off,
-                Ev,
-                ev_off,
-                Im,
-                im_off,
-                cp,
-                cp_off,
-                cs,
-                cs_off,
-                rp,
-                rp_off,
-                nm,
-                nm_off,
-                nt,
-                nt_off,
-            )
+            Ti, lg, ev, im, cpi, csi, rpi, nmi, nti, ws, wk, tau, qd, dqd, e = _robot(
+                i, r, T, t_off, Lg, lg_off, Ev, ev_off, Im, im_off, cp, cp_off, cs, cs_off, rp, rp_off, nm,
+                nm_off, nt, nt_off, scratch, D, Da, Xw, W, n, n_in)  # fmt: skip
             Xi = X[i]
             Oi = O[i]
-            ws, wk, tau, qd, dqd, e = C._workspaces(scratch[i], n, n_in, D[r], Da[r], Xw[r], W[r])
             stance = stances[q]
             t_next = C._next_sample_time(Oi, Xi)
-            code = _replay(
-                q,
-                Ps[i],
-                Ps[i, stance],
-                Ti,
-                RL,
-                Oi,
-                Xi,
-                ev,
-                im,
-                tau,
-                t_next,
-                n,
-                ws,
-                Rx,
-                Ra,
-                Rs,
-                Rc,
-                Rok,
-                steps,
-                h,
-            )
-            row = rows[q]
-            end = C._end_sample(
-                code, Ps[i], Oi, Xi, lg, kinds[i], cpi, csi, n, n_in, row, stance, ws, tau, qd, dqd, e
-            )
+            code = _replay(q, Ps[i], Ps[i, stance], Ti, RL, Oi, Xi, ev, im, tau, t_next, n, ws, Rx, Ra, Rs,
+                           Rc, Rok, steps, h)  # fmt: skip
+            end = C._end_sample(code, Ps[i], Oi, Xi, lg, kinds[i], cpi, csi, n, n_in, rows[q], stance, ws,
+                                tau, qd, dqd, e)  # fmt: skip
             if end == C.DONE:
                 codes[i] = C.DONE
 
 
 @njit(parallel=True, cache=True, nogil=True, error_model="numpy")
-def drive_lanes(
-    groups,
-    sizes,
-    Ps,
-    T,
-    t_off,
-    RL,
-    O,
-    LIM,
-    X,
-    Lg,
-    lg_off,
-    Ev,
-    ev_off,
-    Im,
-    im_off,
-    kinds,
-    cp,
-    cp_off,
-    cs,
-    cs_off,
-    rp,
-    rp_off,
-    nm,
-    nm_off,
-    nt,
-    nt_off,
-    ext,
-    meas,
-    scratch,
-    codes,
-    prow,
-    otau,
-    nrows,
-    steps,
-):
+def drive_lanes(groups, sizes, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off, kinds, cp,
+                cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch, codes, prow, otau,
+                nrows, steps):  # fmt: skip
     """:func:`drive_group` for every group (rows of ``groups``, ``sizes[g]`` members each),
     ``numba.prange`` over the groups; the lane workspaces are allocated per group."""
     L = LN.LANES
@@ -443,51 +264,7 @@ def drive_lanes(
         Xw = np.zeros((L, 4, n + 2))
         W = np.zeros((L, 8, 2 * n))
         ints = np.zeros(3 * L, dtype=np.int64)
-        drive_group(
-            groups[g, : sizes[g]],
-            Ps,
-            T,
-            t_off,
-            RL,
-            O,
-            LIM,
-            X,
-            Lg,
-            lg_off,
-            Ev,
-            ev_off,
-            Im,
-            im_off,
-            kinds,
-            cp,
-            cp_off,
-            cs,
-            cs_off,
-            rp,
-            rp_off,
-            nm,
-            nm_off,
-            nt,
-            nt_off,
-            ext,
-            meas,
-            scratch,
-            codes,
-            prow,
-            otau,
-            B,
-            Xl,
-            Rx,
-            Ra,
-            Rs,
-            Rc,
-            Rok,
-            Wk,
-            D,
-            Da,
-            Xw,
-            W,
-            ints[:L],
-            ints[L : 2 * L],
-            ints[2 * L :],
-        )
+        drive_group(groups[g, : sizes[g]], Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off,
+                    kinds, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch,
+                    codes, prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, ints[:L],
+                    ints[L : 2 * L], ints[2 * L :])  # fmt: skip
