@@ -8,6 +8,9 @@ their buffers are laid end to end in a few flat arrays, and one call of the comp
 threads. Each robot runs the same compiled :func:`~._core.drive` on its own memory as
 :func:`bipedlab.simulate` would, so every Result is bitwise the one ``simulate`` returns
 (only ``Result.wall_time`` differs: it is the robot's share of the batch's wall time).
+With ``lanes=True`` the plants of up to 8 robots advance together in SIMD lanes
+(:mod:`._lanes_loop`): several times the throughput, Results equal to ``simulate``'s to
+rounding rather than bitwise.
 
 Only built-in controllers (those with a compiled law, :meth:`AbstractController.compiled`)
 run in the batch; a Python controller needs the interpreter at every sample: use
@@ -22,7 +25,9 @@ from collections.abc import Sequence
 import numba
 import numpy as np
 
+from ..dynamics import lanes_codegen as LC
 from . import _core as C
+from . import _lanes_loop
 from .result import Result
 from .simulate import InitialState, PreparedRun, prepare
 
@@ -194,10 +199,8 @@ def _lane_key(run: PreparedRun):
     """(control period, substep, log width) of a run the lane loop can take, else None: a
     built-in law, RK4, a generated lane size, a control period of whole substeps, no timed
     exchange."""
-    from ..dynamics.lanes_codegen import SIZES
-
     O = run.O
-    if (run.n, run.n_in) not in SIZES or int(O[C.O_METHOD]) != C.RK4 or int(O[C.O_EXCHANGE]) == C.EX_TIMED:
+    if (run.n, run.n_in) not in LC.SIZES or int(O[C.O_METHOD]) != C.RK4 or int(O[C.O_EXCHANGE]) == C.EX_TIMED:
         return None
     ratio = O[C.O_DT] / O[C.O_H]
     if round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9:
@@ -265,9 +268,6 @@ def _advance_part(runs: list[PreparedRun], lane_key) -> None:
                 codes,
             )  # fmt: skip
         else:
-            from ..dynamics import lanes_codegen as LC
-            from . import _lanes_loop
-
             dt, h = lane_key[:2]
             n, k = runs[0].n, runs[0].n_in
             lay = LC.layout(n, k)
