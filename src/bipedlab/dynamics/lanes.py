@@ -262,31 +262,40 @@ def _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k):
 
 @njit(inline="always", **_VEC)
 def _rk4_sized(B, X, h, steps, okf, n, k):
+    k1, k2, k3, k4, S0, C0, _ = _split(np.empty(record_workspace(n)), n)
+    for _ in range(steps):
+        _sincos_rows(X, S0, C0, n * LANES)
+        _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k)
+
+
+@njit(**_VEC)
+def record_workspace(n):
+    """Floats of the substeps' workspace (:func:`_split`; ``Wk`` of :func:`rk4_record`)."""
+    return (10 * n + 1) * LANES
+
+
+@njit(inline="always", **_VEC)
+def _split(Wk, n):
+    """The stage vectors k1..k4, the sines and cosines and the ok flags, as slices of one
+    workspace at constant offsets: LLVM can prove them disjoint (one array, see D15)."""
     L = LANES
     m = 2 * n
-    k1 = np.empty(m * L)
-    k2 = np.empty(m * L)
-    k3 = np.empty(m * L)
-    k4 = np.empty(m * L)
-    S0 = np.empty(n * L)
-    C0 = np.empty(n * L)
-    for _ in range(steps):
-        sincos_into(X[: n * L], S0, C0)
-        _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k)
+    return (
+        Wk[: m * L],
+        Wk[m * L : 2 * m * L],
+        Wk[2 * m * L : 3 * m * L],
+        Wk[3 * m * L : 4 * m * L],
+        Wk[4 * m * L : 4 * m * L + n * L],
+        Wk[4 * m * L + n * L : 4 * m * L + 2 * n * L],
+        Wk[4 * m * L + 2 * n * L : 4 * m * L + 2 * n * L + L],
+    )
 
 
 @njit(inline="always", **_VEC)
 def _record_sized(B, X, h, steps, Rx, Ra, Rs, Rc, Rok, Wk, n, k):
     L = LANES
     m = 2 * n
-    # Slices of one workspace at constant offsets: LLVM can prove them disjoint.
-    k1 = Wk[: m * L]
-    k2 = Wk[m * L : 2 * m * L]
-    k3 = Wk[2 * m * L : 3 * m * L]
-    k4 = Wk[3 * m * L : 4 * m * L]
-    S0 = Wk[4 * m * L : 4 * m * L + n * L]
-    C0 = Wk[4 * m * L + n * L : 4 * m * L + 2 * n * L]
-    okf = Wk[4 * m * L + 2 * n * L : 4 * m * L + 2 * n * L + L]
+    k1, k2, k3, k4, S0, C0, okf = _split(Wk, n)
     for st in range(steps + 1):
         _sincos_rows(X, S0, C0, n * L)
         for j in range(m * L):
@@ -303,11 +312,6 @@ def _record_sized(B, X, h, steps, Rx, Ra, Rs, Rc, Rok, Wk, n, k):
             Ra[st * n * L + j] = k1[n * L + j]
         for r in range(L):
             Rok[st * L + r] = okf[r]
-
-
-def record_workspace(n: int) -> int:
-    """Floats of the workspace ``Wk`` of :func:`rk4_record` for n links."""
-    return (10 * n + 1) * LANES
 
 
 @njit(_nrt=False, **_VEC)

@@ -97,10 +97,10 @@ def _replay(q, Ps, P, T, RL, O, X, Ev, Im, tau, t_next, n, ws, Rx, Ra, Rs, Rc, R
             g0 = g_x if g_known else C._guard(P, T, X, x, n, pos, vel, s0, c0)
             g1 = C._guard(P, T, X, xnew, n, pos, vel, s1, c1)
             routine = not (g0 > 0.0 and g1 <= 0.0)
+        X[C.X_T] = tj
         if not routine:
             # From this substep's start on, the scalar loop (x holds that state). Its first
             # substep's reaction would overwrite the sample's (logged) one: keep it.
-            X[C.X_T] = tj
             r0 = rr[0]
             r1 = rr[1]
             code = C.advance(Ps, T, RL, O, X, Ev, Im, tau, t_next, n, ws)
@@ -108,7 +108,6 @@ def _replay(q, Ps, P, T, RL, O, X, Ev, Im, tau, t_next, n, ws, Rx, Ra, Rs, Rc, R
                 rr[0] = r0
                 rr[1] = r1
             return code
-        X[C.X_T] = tj
         _gather(Ra, j, n, q, acc, n)
         C._monitor_contact(P, O, X, Ev, x, acc, n, s0, c0, vel)
         if j == 0:
@@ -258,7 +257,7 @@ def drive_lanes(groups, sizes, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_o
         Rs = np.empty((steps + 1) * n * L)
         Rc = np.empty((steps + 1) * n * L)
         Rok = np.empty(steps * L)
-        Wk = np.empty((10 * n + 1) * L)  # lanes.record_workspace(n)
+        Wk = np.empty(LN.record_workspace(n))
         D = np.zeros((L, n, n))
         Da = np.zeros((L, n + 2, n + 2))
         Xw = np.zeros((L, 4, n + 2))
