@@ -5,11 +5,15 @@ Times ``steps`` RK4 substeps (h = 0.5 ms, torques held) of ``LANES`` perturbed
 compiled loop, and :meth:`bipedlab.dynamics.lanes.LaneGroup.rk4` advancing all of them at
 once. Prints the median ns per robot-substep of each, their ratio, the largest difference of
 the final states, and the plant-only real-time factor per core they imply (2000 substeps per
-simulated second). Then the forward dynamics of one model at N = 10^4 states:
+simulated second); then :func:`bipedlab.dynamics.lanes.rk4_record` as the closed loop
+(``sim/_lanes_loop.py``) calls it, 4 substeps (one 2 ms control period) per call from a
+compiled loop, with its record of every substep. Then the forward dynamics of one model at N = 10^4 states:
 ``kernels.forward_dynamics_batch`` (row by row) against ``lanes.forward_dynamics_many``.
 One thread.
 
-    python benchmarks/lanes.py [--repeats R] [--steps N]
+    python benchmarks/lanes.py [--repeats R] [--steps N] [--record-only]
+
+``--record-only`` prints the ``rk4_record`` line alone (for alternating two source trees).
 """
 
 from __future__ import annotations
@@ -49,10 +53,44 @@ def _scalar(Ps, X, tau, h, steps):
     return X
 
 
+@njit(cache=False)  # not cached: it inlines nothing, but its callee's tree varies between runs
+def _record_calls(B, X, h, calls, steps, n, k, Rx, Ra, Rs, Rc, Rok, Wk):
+    """``calls`` calls of rk4_record of ``steps`` substeps each, as the lane loop makes them."""
+    for _ in range(calls):
+        lanes.rk4_record(B, X, h, steps, n, k, Rx, Ra, Rs, Rc, Rok, Wk)
+
+
+def record(group, x0, tau, h, total, repeats, steps=4):
+    """Median ns per robot-substep of rk4_record, ``total`` substeps in calls of ``steps``."""
+    n, k, L = group.n, group.k, lanes.LANES
+    group._set("x", x0, 2 * n)
+    group._set("tau", tau, k)
+    o = group.layout
+    B = group.buffer.reshape(-1)
+    Rx = np.empty((steps + 1) * 2 * n * L)
+    Rs, Rc = np.empty((steps + 1) * n * L), np.empty((steps + 1) * n * L)
+    Ra, Rok, Wk = np.empty(steps * n * L), np.empty(steps * L), np.empty(lanes.record_workspace(n))
+    X0 = B[o["x"] * L : (o["x"] + 2 * n) * L].copy()
+    calls = total // steps
+    _record_calls(B, X0.copy(), h, 2, steps, n, k, Rx, Ra, Rs, Rc, Rok, Wk)
+    ts = []
+    for _ in range(repeats):
+        X = X0.copy()
+        t = time.perf_counter()
+        _record_calls(B, X, h, calls, steps, n, k, Rx, Ra, Rs, Rc, Rok, Wk)
+        ts.append(time.perf_counter() - t)
+    ns, lo = (f(ts) * 1e9 / (calls * steps * L) for f in (np.median, np.min))
+    print(f"  lanes (rk4_record, {steps} substeps per call, as the lane loop): {ns:7.1f} ns per robot-substep"
+          f" (min {lo:.1f}; plant alone {1e9 / (2000 * ns):6.0f}x real time per core; "
+          f"all positive definite: {bool((Rok == 1.0).all())})")  # fmt: skip
+    return X.reshape(2 * n, L).T
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=15)
     ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--record-only", action="store_true", help="only the rk4_record line")
     args = ap.parse_args()
     m = models.get("tzafestas-small")
     L = lanes.LANES
@@ -66,6 +104,9 @@ def main() -> None:
                     for p, x in zip(plants, x0, strict=True)])  # fmt: skip
     group = lanes.pack(Ps)
     h = 5e-4
+    if args.record_only:
+        record(group, x0, tau, h, args.steps, args.repeats)
+        return
     a = _scalar(Ps, x0.copy(), tau, h, 10)
     b, ok = group.rk4(x0, tau, h, 10)
     ts, tl = [], []
@@ -85,6 +126,8 @@ def main() -> None:
           f"(plant alone {1e9 / (2000 * l_ns):6.0f}x real time per core)")  # fmt: skip
     print(f"  ratio scalar / lanes: {s_ns / l_ns:.2f}x; all positive definite: {bool(ok.all())}; "
           f"largest state difference after {args.steps} substeps: {np.abs(a - b).max():.1e}")  # fmt: skip
+    xr = record(group, x0, tau, h, args.steps, args.repeats)
+    print(f"  rk4_record against LaneGroup.rk4 after {args.steps} substeps: {np.abs(xr - b).max():.1e}")
     batch(args.repeats)
 
 
