@@ -68,17 +68,27 @@ def _body(n: int, k: int) -> list:
         for j in range(i):
             e(f"a{i}{j} = p{oM + j * n + i} * (ax{j} * (p{osx + i} * c{i}) + by{j} * (p{osy + i} * s{i}))")
         e(f"a{i}{i} = p{oM + i * n + i}")
-    # E tau - (h + G), row by row (kernels._force_row, _bias_row).
+    # E tau - (h + G), row by row (kernels._force_row, _bias_row). The bias row's terms
+    # M_ij (by_i sy_j c_j - ax_i sx_j s_j) w_j^2 share their j-factors across the rows i:
+    # with u_j = sy_j c_j w_j^2 and v_j = sx_j s_j w_j^2 formed once,
+    # (h + G)_i = by_i (sum_j M_ij u_j - g mu_i) - ax_i sum_j M_ij v_j (the same sum, ~40 %
+    # fewer operations; rounded in another order, so lanes agree with the kernel to rounding).
+    for j in range(n):
+        e(f"ww{j} = w{j} * w{j}")
+        e(f"u{j} = (p{osy + j} * c{j}) * ww{j}")
+        e(f"v{j} = (p{osx + j} * s{j}) * ww{j}")
     for i in range(n):
         e("f = 0.0")
         for j in range(k):
             e(f"f += p{oE + i * k + j} * t{j}")
-        e(f"g = -p1 * p{omu + i} * by{i}")
+        e(f"gu = -p1 * p{omu + i}")
+        e("gv = 0.0")
         for j in range(n):
             if j != i:
                 m = oM + min(i, j) * n + max(i, j)
-                e(f"g += p{m} * (by{i} * (p{osy + j} * c{j}) - ax{i} * (p{osx + j} * s{j})) * w{j} * w{j}")
-        e(f"b{i} = f - g")
+                e(f"gu += p{m} * u{j}")
+                e(f"gv += p{m} * v{j}")
+        e(f"b{i} = f - (by{i} * gu - ax{i} * gv)")
     # LDL^T with forward substitution, then the back substitution (kernels._ldl_solve, _ldl_back).
     for i in range(n):
         e(f"y = b{i}")
@@ -92,7 +102,9 @@ def _body(n: int, k: int) -> list:
             e(f"lij = v * a{j}{j}")
             e(f"a{i}{j} = lij")
             e(f"y -= lij * b{j}")
-            e(f"d -= (v * v) * a{j}{j}")
+            # W_ij L_ij: one multiply-subtract (the scalar kernel's (W_ij W_ij) / d_j form is
+            # for latency; the lanes are bound by throughput).
+            e("d -= v * lij")
         e("ok = ok and d > 0.0")
         e(f"a{i}{i} = 1.0 / d")
         e(f"b{i} = y")
