@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit
 
 from . import _lanes_generated as gen
-from .kernels import SHIFT_MAX, _shifted
+from .kernels import SHIFT_MAX
 from .lanes_codegen import LANES, SIZES, layout, used_parameters
 
 __all__ = ["LANES", "LaneGroup", "pack"]
@@ -154,6 +154,25 @@ def sincos(x):
     s = sn if quad == 0.0 else (cs if quad == 1.0 else (-sn if quad == 2.0 else -cs))
     c = cs if quad == 0.0 else (-sn if quad == 1.0 else (-cs if quad == 2.0 else sn))
     return s, c
+
+
+# The shift series' coefficients as constants to multiply by. kernels._shifted divides by
+# 9! and 8!: without fast-math LLVM keeps a true division, and in vector code vdivpd (about 8
+# cycles per 4 lanes on this CPU) made the divider the bottleneck of the stage shifts (two
+# divisions per angle and stage: 60 vdivpd per substep of 8 robots against the derivatives'
+# 40). Multiplying by the rounded reciprocals changes a term below 5e-18 by an ulp of itself.
+_R3, _R5, _R7, _R9 = 1.0 / 6.0, 1.0 / 120.0, 1.0 / 5040.0, 1.0 / 362880.0
+_R4, _R6, _R8 = 1.0 / 24.0, 1.0 / 720.0, 1.0 / 40320.0
+
+
+@njit(inline="always", **_VEC)
+def _shifted(si, ci, d):
+    """(sin, cos) of theta + d from si, ci of theta for |d| <= SHIFT_MAX: kernels._shifted's
+    series (sin d to d^9, the versine to d^8), multiplying where it divides."""
+    d2 = d * d
+    sn = d * (1.0 - d2 * (_R3 - d2 * (_R5 - d2 * (_R7 - d2 * _R9))))
+    vs = d2 * (0.5 - d2 * (_R4 - d2 * (_R6 - d2 * _R8)))
+    return si + (ci * sn - si * vs), ci - (si * sn + ci * vs)
 
 
 @njit(inline="always", **_VEC)
