@@ -119,6 +119,57 @@ def test_recorded_substeps_are_the_lane_rk4s_and_their_accelerations():
     assert Rok[:6].tolist() == [1.0, 1.0, 1.0, 1.0, 0.0, 1.0]
 
 
+def _record(Ps, x0, tau, h, steps):
+    """rk4_record of the robots Ps from x0: (Rx, Rs, Rc) as (steps + 1, rows, count) arrays."""
+    n, k, L = 5, 4, lanes.LANES
+    g = lanes.pack(Ps)
+    g._set("x", x0, 2 * n)
+    g._set("tau", tau, k)
+    o = g.layout
+    X = g.buffer[o["x"] : o["x"] + 2 * n].reshape(-1).copy()
+    Rx = np.empty((steps + 1) * 2 * n * L)
+    Rs, Rc = np.empty((steps + 1) * n * L), np.empty((steps + 1) * n * L)
+    lanes.rk4_record(g.buffer.reshape(-1), X, h, steps, n, k, Rx, np.empty(steps * n * L), Rs, Rc,
+                     np.empty(steps * L), np.empty(lanes.record_workspace(n)))  # fmt: skip
+    c = len(Ps)
+    return (Rx.reshape(steps + 1, 2 * n, L)[..., :c], Rs.reshape(steps + 1, n, L)[..., :c],
+            Rc.reshape(steps + 1, n, L)[..., :c])  # fmt: skip
+
+
+def test_chained_accepted_state_trigonometry_stays_within_ulps_of_libm():
+    """rk4_record's sines and cosines of the accepted states come by angle addition from the
+    previous substep's (d = x_new - x), re-anchored on sincos at each call and after MAX_CHAIN
+    chained substeps. Bound: sincos's own 2 ulps plus an ulp per chained substep, both
+    absolutely (in units of 2^-53, half an ulp of 1) and relatively where |sin| or |cos| >
+    0.25 (measured over 9 substeps, rates to 20 rad/s: 2 half-ulps of 1, 3 ulps relative). A
+    link whose step exceeds SHIFT_MAX (here 150 rad/s, 0.075 rad per substep) takes libm
+    instead of a chained step."""
+    plants = _plants("tzafestas-small", seed=12)
+    Ps = [p.engine.packed(0) for p in plants]
+    rng = np.random.default_rng(13)
+    L, n, h, steps = lanes.LANES, 5, 5e-4, 2 * lanes.MAX_CHAIN + 1  # two chains and a re-anchor
+    bound = lanes.MAX_CHAIN + 2
+    worst, chained = 0.0, 0
+    for _ in range(40):
+        x0 = np.c_[rng.uniform(-3, 3, (L, n)), rng.uniform(-20, 20, (L, n))]
+        x0[3, n + 2] = 150.0  # robot 3's link 2: beyond SHIFT_MAX, libm's every substep
+        Rx, Rs, Rc = _record(Ps, x0, rng.uniform(-3, 3, (L, 4)), h, steps)
+        th = Rx[:, :n]
+        ds, dc = np.empty(th.size), np.empty(th.size)
+        lanes.sincos_into(th.reshape(-1).copy(), ds, dc)  # each state's own sincos
+        for got, f, direct in ((Rs, math.sin, ds), (Rc, math.cos, dc)):
+            ref = np.vectorize(f)(th)
+            err = np.abs(got - ref)
+            assert err.max() <= bound * 2.0**-53
+            big = np.abs(ref) > 0.25
+            worst = max(worst, float((err[big] / np.spacing(np.abs(ref[big]))).max()))
+            anchors = [0, lanes.MAX_CHAIN + 1]  # sincos there; libm where a chain would be
+            assert np.array_equal(np.delete(got[:, 2, 3], anchors), np.delete(ref[:, 2, 3], anchors))
+            chained += int((direct.reshape(th.shape) != got).sum())
+    assert worst <= bound
+    assert chained > 0  # the chain is in use: not the direct sincos of each state
+
+
 def test_vectorised_sincos_is_within_two_ulps_of_libm():
     rng = np.random.default_rng(5)
     x = np.concatenate([rng.uniform(-4, 4, 50000), rng.uniform(-1e5, 1e5, 50000), [0.0, -0.0, math.pi / 4]])

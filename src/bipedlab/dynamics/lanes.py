@@ -279,34 +279,79 @@ def _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k):
         X[j] = X[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
+#: Accepted states whose sines and cosines are chained by angle addition (:func:`_accept_trig`)
+#: before :func:`sincos` re-anchors them; the chain also restarts at every call. Each chained
+#: substep adds about an ulp (tested); the lane loop's calls are 4 substeps, one chain each.
+MAX_CHAIN = 4
+
+
+@njit(inline="always", **_VEC)
+def _accept_trig(X, Xo, S0, C0, count):
+    """S0, C0 = sin, cos of X[:count] from those of Xo[:count] (the substep's start) by angle
+    addition with d = X - Xo, as the scalar loop does (``sim._core``, ``MAX_CHAIN``): the
+    series for every lane (vectorised), then libm for a lane with |d| > SHIFT_MAX or NaN."""
+    big = 0  # an integer count: a float max() reduction would keep the loop scalar
+    for j in range(count):
+        d = X[j] - Xo[j]
+        S0[j], C0[j] = _shifted(S0[j], C0[j], d)
+        big += 0 if abs(d) <= SHIFT_MAX else 1
+    if big:
+        for j in range(count):
+            if not abs(X[j] - Xo[j]) <= SHIFT_MAX:
+                S0[j] = math.sin(X[j])
+                C0[j] = math.cos(X[j])
+
+
+@njit(inline="always", **_VEC)
+def _trig_of(X, Xo, S0, C0, chained, count):
+    """S0, C0 for X, the accepted state: chained from Xo's while ``chained`` < MAX_CHAIN, else
+    (and at chained = -1, a call's start) :func:`sincos`. Returns the new chain length."""
+    if 0 <= chained < MAX_CHAIN:
+        _accept_trig(X, Xo, S0, C0, count)
+        return chained + 1
+    _sincos_rows(X, S0, C0, count)
+    return 0
+
+
+@njit(inline="always", **_VEC)
+def _keep_angles(X, Xo, count):
+    for j in range(count):
+        Xo[j] = X[j]
+
+
 @njit(inline="always", **_VEC)
 def _rk4_sized(B, X, h, steps, okf, n, k):
-    k1, k2, k3, k4, S0, C0, _ = _split(np.empty(record_workspace(n)), n)
+    k1, k2, k3, k4, S0, C0, _, Xo = _split(np.empty(record_workspace(n)), n)
+    chained = -1
     for _ in range(steps):
-        _sincos_rows(X, S0, C0, n * LANES)
+        chained = _trig_of(X, Xo, S0, C0, chained, n * LANES)
+        _keep_angles(X, Xo, n * LANES)
         _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k)
 
 
 @njit(**_VEC)
 def record_workspace(n):
     """Floats of the substeps' workspace (:func:`_split`; ``Wk`` of :func:`rk4_record`)."""
-    return (10 * n + 1) * LANES
+    return (11 * n + 1) * LANES
 
 
 @njit(inline="always", **_VEC)
 def _split(Wk, n):
-    """The stage vectors k1..k4, the sines and cosines and the ok flags, as slices of one
-    workspace at constant offsets: LLVM can prove them disjoint (one array, see D15)."""
+    """The stage vectors k1..k4, the sines and cosines, the ok flags and the substep start's
+    angles, as slices of one workspace at constant offsets: LLVM can prove them disjoint (one
+    array, see D15)."""
     L = LANES
     m = 2 * n
+    e = 4 * m * L + 2 * n * L
     return (
         Wk[: m * L],
         Wk[m * L : 2 * m * L],
         Wk[2 * m * L : 3 * m * L],
         Wk[3 * m * L : 4 * m * L],
         Wk[4 * m * L : 4 * m * L + n * L],
-        Wk[4 * m * L + n * L : 4 * m * L + 2 * n * L],
-        Wk[4 * m * L + 2 * n * L : 4 * m * L + 2 * n * L + L],
+        Wk[4 * m * L + n * L : e],
+        Wk[e : e + L],
+        Wk[e + L : e + L + n * L],
     )
 
 
@@ -314,9 +359,11 @@ def _split(Wk, n):
 def _record_sized(B, X, h, steps, Rx, Ra, Rs, Rc, Rok, Wk, n, k):
     L = LANES
     m = 2 * n
-    k1, k2, k3, k4, S0, C0, okf = _split(Wk, n)
+    k1, k2, k3, k4, S0, C0, okf, Xo = _split(Wk, n)
+    chained = -1
     for st in range(steps + 1):
-        _sincos_rows(X, S0, C0, n * L)
+        chained = _trig_of(X, Xo, S0, C0, chained, n * L)
+        _keep_angles(X, Xo, n * L)
         for j in range(m * L):
             Rx[st * m * L + j] = X[j]
         for j in range(n * L):
