@@ -163,6 +163,9 @@ def sincos(x):
 # 40). Multiplying by the rounded reciprocals changes a term below 5e-18 by an ulp of itself.
 _R3, _R5, _R7, _R9 = 1.0 / 6.0, 1.0 / 120.0, 1.0 / 5040.0, 1.0 / 362880.0
 _R4, _R6, _R8 = 1.0 / 24.0, 1.0 / 720.0, 1.0 / 40320.0
+# The series' range tested on d^2 (the series forms it anyway) instead of |d|: one operation
+# fewer per angle and shift; NaN fails the test either way.
+_SHIFT_MAX2 = SHIFT_MAX * SHIFT_MAX
 
 
 @njit(inline="always", **_VEC)
@@ -193,11 +196,28 @@ def sincos_into(x, s, c):
 
 
 @njit(**_VEC)
-def _derivative(B, n, k):
+def _forces(B, n, k):
+    """B's force rows (E tau, -g mu) for its parameters and torques: once per held torque."""
+    if n == 5 and k == 4:
+        gen.forces_5_4(B)
+    else:
+        gen.forces_3_3(B)
+
+
+@njit(**_VEC)
+def _derivative_held(B, n, k):
+    """The derivative at B's state, its force rows already written (:func:`_forces`)."""
     if n == 5 and k == 4:
         gen.derivative_5_4(B)
     else:
         gen.derivative_3_3(B)
+
+
+@njit(**_VEC)
+def _derivative(B, n, k):
+    """The derivative at B's state and torques."""
+    _forces(B, n, k)
+    _derivative_held(B, n, k)
 
 
 @njit(inline="always", **_VEC)
@@ -212,10 +232,11 @@ def _stage_trig(B, S0, C0, Kd, a, ox, os_, oc, n):
     for j in range(n * L):
         d = a * Kd[j]
         B[os_ * L + j], B[oc * L + j] = _shifted(S0[j], C0[j], d)
-        big += 0 if abs(d) <= SHIFT_MAX else 1
+        big += 0 if d * d <= _SHIFT_MAX2 else 1
     if big:  # rare (a fast link) or NaN: libm where the series does not hold
         for j in range(n * L):
-            if not abs(a * Kd[j]) <= SHIFT_MAX:
+            d = a * Kd[j]
+            if not d * d <= _SHIFT_MAX2:
                 t = B[ox * L + j]
                 B[os_ * L + j] = math.sin(t)
                 B[oc * L + j] = math.cos(t)
@@ -226,7 +247,7 @@ def _stage(B, X, Kout, okf, c, ox, odx, ook, n, k):
     """Kout = derivative at B's state; B's state = X + c Kout for the next stage; ok tracked."""
     L = LANES
     m = 2 * n
-    _derivative(B, n, k)
+    _derivative_held(B, n, k)
     for r in range(L):
         okf[r] = min(okf[r], B[ook * L + r])
     for j in range(m * L):
@@ -241,24 +262,26 @@ def _rows(n, k):
 
     Computed here from the constant sizes (not read from an array) so that LLVM sees constant
     offsets and can prove the loops' loads and stores independent, which vectorisation needs.
+    The last is the number of rows.
     """
     ox = 1 + 3 * n + n * (n + 1) // 2 + n * k
     os_ = ox + 2 * n
     oc = os_ + n
     odx = oc + n + k
-    return ox, os_, oc, odx, odx + 2 * n
+    return ox, os_, oc, odx, odx + 2 * n, odx + 4 * n + 1
 
 
 @njit(inline="always", **_VEC)
 def _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k):
     """One classical RK4 substep of every lane, X in place (sim._core._rk4's scheme).
 
-    S0, C0 hold the sines and cosines of X's angles; k1's second half is left holding the
-    stage-1 accelerations (what the simulator's contact monitor reads).
+    S0, C0 hold the sines and cosines of X's angles, B's force rows those of its torques
+    (:func:`_forces`); k1's second half is left holding the stage-1 accelerations (what the
+    simulator's contact monitor reads).
     """
     L = LANES
     m = 2 * n
-    ox, os_, oc, odx, ook = _rows(n, k)
+    ox, os_, oc, odx, ook, _ = _rows(n, k)
     a = 0.5 * h
     for j in range(m * L):
         B[ox * L + j] = X[j]
@@ -271,7 +294,7 @@ def _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k):
     _stage_trig(B, S0, C0, k2, a, ox, os_, oc, n)
     _stage(B, X, k3, okf, h, ox, odx, ook, n, k)
     _stage_trig(B, S0, C0, k3, h, ox, os_, oc, n)
-    _derivative(B, n, k)
+    _derivative_held(B, n, k)
     for r in range(L):
         okf[r] = min(okf[r], B[ook * L + r])
     for j in range(m * L):
@@ -294,10 +317,11 @@ def _accept_trig(X, Xo, S0, C0, count):
     for j in range(count):
         d = X[j] - Xo[j]
         S0[j], C0[j] = _shifted(S0[j], C0[j], d)
-        big += 0 if abs(d) <= SHIFT_MAX else 1
+        big += 0 if d * d <= _SHIFT_MAX2 else 1
     if big:
         for j in range(count):
-            if not abs(X[j] - Xo[j]) <= SHIFT_MAX:
+            d = X[j] - Xo[j]
+            if not d * d <= _SHIFT_MAX2:
                 S0[j] = math.sin(X[j])
                 C0[j] = math.cos(X[j])
 
@@ -322,6 +346,7 @@ def _keep_angles(X, Xo, count):
 @njit(inline="always", **_VEC)
 def _rk4_sized(B, X, h, steps, okf, n, k):
     k1, k2, k3, k4, S0, C0, _, Xo = _split(np.empty(record_workspace(n)), n)
+    _forces(B, n, k)
     chained = -1
     for _ in range(steps):
         chained = _trig_of(X, Xo, S0, C0, chained, n * LANES)
@@ -360,6 +385,7 @@ def _record_sized(B, X, h, steps, Rx, Ra, Rs, Rc, Rok, Wk, n, k):
     L = LANES
     m = 2 * n
     k1, k2, k3, k4, S0, C0, okf, Xo = _split(Wk, n)
+    _forces(B, n, k)
     chained = -1
     for st in range(steps + 1):
         chained = _trig_of(X, Xo, S0, C0, chained, n * L)
@@ -422,8 +448,8 @@ def _forward_rows(P, rows, theta, dtheta, tau, out, n, k):
     arrays first costs more than the gather: measured).
     """
     L = LANES
-    ox, os_, oc, odx, ook = _rows(n, k)
-    B = np.empty((ook + 1) * L)
+    ox, os_, oc, odx, ook, nrows = _rows(n, k)
+    B = np.empty(nrows * L)
     for q in range(rows.shape[0]):  # the parameters, the same in every lane
         v = P[rows[q]]
         for r in range(L):

@@ -19,6 +19,8 @@ Regenerate with ``python -m bipedlab.dynamics.lanes_codegen > src/bipedlab/dynam
 
 from __future__ import annotations
 
+import re
+
 from .layout import HEADER
 
 #: Robots per kernel call (one 512-bit or two 256-bit vectors of float64).
@@ -40,7 +42,10 @@ def used_parameters(n: int, k: int) -> list:
 
 
 def layout(n: int, k: int) -> dict:
-    """Row offsets of the lane buffer: parameters, state, sin, cos, tau, derivative, ok."""
+    """Row offsets of the lane buffer: parameters, state, sin, cos, tau, derivative, ok, and
+    the force rows ``f`` = E tau and ``q`` = -g mu that ``forces_<n>_<k>`` derives from the
+    parameters and torques (constant while the torques are held: written once per call, read
+    by every derivative)."""
     npar = len(used_parameters(n, k))
     o = {"par": 0, "x": npar}
     o["s"] = o["x"] + 2 * n
@@ -48,16 +53,31 @@ def layout(n: int, k: int) -> dict:
     o["tau"] = o["c"] + n
     o["dx"] = o["tau"] + k
     o["ok"] = o["dx"] + 2 * n
-    o["rows"] = o["ok"] + 1
+    o["f"] = o["ok"] + 1
+    o["q"] = o["f"] + n
+    o["rows"] = o["q"] + n
     return o
 
 
+def _forces_body(n: int, k: int) -> list:
+    """Statements of the force rows: f_i = (E tau)_i (kernels._force_row), q_i = -g mu_i."""
+    omu = HEADER + 2 * n + n * n
+    oE = omu + 3 * n
+    out = []
+    for i in range(n):
+        out.append("f = 0.0")
+        for j in range(k):
+            out.append(f"f += p{oE + i * k + j} * t{j}")
+        out.append(f"f{i} = f")
+        out.append(f"q{i} = -p1 * p{omu + i}")
+    return out
+
+
 def _body(n: int, k: int) -> list:
-    """Straight-line statements of one lane's derivative (locals p<i> are P[i])."""
+    """Straight-line statements of one lane's derivative (locals p<i> are P[i], f<i> and q<i>
+    the force rows of :func:`_forces_body`)."""
     osx = HEADER
     osy, oM = osx + n, osx + 2 * n
-    omu = oM + n * n
-    oE = omu + 3 * n
     out = []
     e = out.append
     for i in range(n):
@@ -71,24 +91,24 @@ def _body(n: int, k: int) -> list:
     # E tau - (h + G), row by row (kernels._force_row, _bias_row). The bias row's terms
     # M_ij (by_i sy_j c_j - ax_i sx_j s_j) w_j^2 share their j-factors across the rows i:
     # with u_j = sy_j c_j w_j^2 and v_j = sx_j s_j w_j^2 formed once,
-    # (h + G)_i = by_i (sum_j M_ij u_j - g mu_i) - ax_i sum_j M_ij v_j (the same sum, ~40 %
-    # fewer operations; rounded in another order, so lanes agree with the kernel to rounding).
+    # (h + G)_i = by_i (sum_j M_ij u_j - g mu_i) - ax_i sum_j M_ij v_j (the same sum, about
+    # half the operations), and with f = E tau and q = -g mu from the force rows,
+    # b_i = f_i + ax_i sum_j M_ij v_j - by_i (q_i + sum_j M_ij u_j). Rounded in another order
+    # than the scalar kernel's: lanes agree with it to rounding.
     for j in range(n):
         e(f"ww{j} = w{j} * w{j}")
         e(f"u{j} = (p{osy + j} * c{j}) * ww{j}")
         e(f"v{j} = (p{osx + j} * s{j}) * ww{j}")
     for i in range(n):
-        e("f = 0.0")
-        for j in range(k):
-            e(f"f += p{oE + i * k + j} * t{j}")
-        e(f"gu = -p1 * p{omu + i}")
-        e("gv = 0.0")
+        e(f"gu = q{i}")
+        first = True
         for j in range(n):
             if j != i:
                 m = oM + min(i, j) * n + max(i, j)
                 e(f"gu += p{m} * u{j}")
-                e(f"gv += p{m} * v{j}")
-        e(f"b{i} = f - (by{i} * gu - ax{i} * gv)")
+                e(f"gv {'=' if first else '+='} p{m} * v{j}")
+                first = False
+        e(f"b{i} = f{i} + ax{i} * gv - by{i} * gu")
     # LDL^T with forward substitution, then the back substitution (kernels._ldl_solve, _ldl_back).
     for i in range(n):
         e(f"y = b{i}")
@@ -116,28 +136,62 @@ def _body(n: int, k: int) -> list:
     return out
 
 
-def function_source(n: int, k: int, lanes: int = LANES) -> str:
-    """Source of ``derivative_<n>_<k>(B)``: the derivative of ``lanes`` robots in buffer B."""
-    rows = used_parameters(n, k)
+def _reads(lines: list) -> set:
+    """The names a block of statements uses (to load only the parameters it reads)."""
+    return set(re.findall(r"\b[a-z]+\d+\b", " ".join(line.split("=", 1)[1] for line in lines if "=" in line)))
+
+
+def forces_source(n: int, k: int, lanes: int = LANES) -> str:
+    """Source of ``forces_<n>_<k>(B)``: the force rows f = E tau, q = -g mu of B's lanes."""
     o = layout(n, k)
     L = lanes
+    body = _forces_body(n, k)
+    used = _reads(body)
     src = [
         "@njit(**_VEC)",
-        f"def derivative_{n}_{k}(B):",
-        f'    """dx = (dtheta, theta_ddot) of {L} {n}-link robots, in place in the lane buffer B."""',
+        f"def forces_{n}_{k}(B):",
+        f'    """The force rows f = E tau and q = -g mu of {L} {n}-link robots in the lane buffer B."""',
         f"    for r in range({L}):",
     ]
     ind = "        "
-    for row, idx in enumerate(rows):
-        src.append(f"{ind}p{idx} = B[{(o['par'] + row) * L} + r]")
+    for row, idx in enumerate(used_parameters(n, k)):
+        if f"p{idx}" in used:
+            src.append(f"{ind}p{idx} = B[{(o['par'] + row) * L} + r]")
+    for j in range(k):
+        src.append(f"{ind}t{j} = B[{(o['tau'] + j) * L} + r]")
+    src += [ind + line for line in body]
+    for i in range(n):
+        src.append(f"{ind}B[{(o['f'] + i) * L} + r] = f{i}")
+        src.append(f"{ind}B[{(o['q'] + i) * L} + r] = q{i}")
+    return "\n".join(src) + "\n"
+
+
+def function_source(n: int, k: int, lanes: int = LANES) -> str:
+    """Source of ``derivative_<n>_<k>(B)``: the derivative of ``lanes`` robots in buffer B,
+    whose force rows ``forces_<n>_<k>`` has written for the torques held."""
+    o = layout(n, k)
+    L = lanes
+    body = _body(n, k)
+    used = _reads(body)
+    src = [
+        "@njit(**_VEC)",
+        f"def derivative_{n}_{k}(B):",
+        f'    """dx = (dtheta, theta_ddot) of {L} {n}-link robots, in place in the lane buffer B',
+        f'    (its force rows written by forces_{n}_{k})."""',
+        f"    for r in range({L}):",
+    ]
+    ind = "        "
+    for row, idx in enumerate(used_parameters(n, k)):
+        if f"p{idx}" in used:
+            src.append(f"{ind}p{idx} = B[{(o['par'] + row) * L} + r]")
     for i in range(n):
         src.append(f"{ind}w{i} = B[{(o['x'] + n + i) * L} + r]")
         src.append(f"{ind}s{i} = B[{(o['s'] + i) * L} + r]")
         src.append(f"{ind}c{i} = B[{(o['c'] + i) * L} + r]")
-    for j in range(k):
-        src.append(f"{ind}t{j} = B[{(o['tau'] + j) * L} + r]")
+        src.append(f"{ind}f{i} = B[{(o['f'] + i) * L} + r]")
+        src.append(f"{ind}q{i} = B[{(o['q'] + i) * L} + r]")
     src.append(f"{ind}ok = True")
-    src += [ind + line for line in _body(n, k)]
+    src += [ind + line for line in body]
     for i in range(n):
         src.append(f"{ind}B[{(o['dx'] + i) * L} + r] = w{i}")
         src.append(f"{ind}B[{(o['dx'] + n + i) * L} + r] = b{i}")
@@ -162,6 +216,7 @@ def module_source() -> str:
     ]
     parts = ["\n".join(head)]
     for n, k in SIZES:
+        parts.append("\n" + forces_source(n, k))
         parts.append("\n" + function_source(n, k))
     return "\n".join(parts)
 
