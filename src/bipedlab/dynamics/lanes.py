@@ -163,9 +163,6 @@ def sincos(x):
 # 40). Multiplying by the rounded reciprocals changes a term below 5e-18 by an ulp of itself.
 _R3, _R5, _R7, _R9 = 1.0 / 6.0, 1.0 / 120.0, 1.0 / 5040.0, 1.0 / 362880.0
 _R4, _R6, _R8 = 1.0 / 24.0, 1.0 / 720.0, 1.0 / 40320.0
-# The series' range tested on d^2 (the series forms it anyway) instead of |d|: one operation
-# fewer per angle and shift; NaN fails the test either way.
-_SHIFT_MAX2 = SHIFT_MAX * SHIFT_MAX
 
 
 @njit(inline="always", **_VEC)
@@ -232,11 +229,11 @@ def _stage_trig(B, S0, C0, Kd, a, ox, os_, oc, n):
     for j in range(n * L):
         d = a * Kd[j]
         B[os_ * L + j], B[oc * L + j] = _shifted(S0[j], C0[j], d)
-        big += 0 if d * d <= _SHIFT_MAX2 else 1
+        big += 0 if abs(d) <= SHIFT_MAX else 1
     if big:  # rare (a fast link) or NaN: libm where the series does not hold
         for j in range(n * L):
             d = a * Kd[j]
-            if not d * d <= _SHIFT_MAX2:
+            if not abs(d) <= SHIFT_MAX:
                 t = B[ox * L + j]
                 B[os_ * L + j] = math.sin(t)
                 B[oc * L + j] = math.cos(t)
@@ -317,11 +314,11 @@ def _accept_trig(X, Xo, S0, C0, count):
     for j in range(count):
         d = X[j] - Xo[j]
         S0[j], C0[j] = _shifted(S0[j], C0[j], d)
-        big += 0 if d * d <= _SHIFT_MAX2 else 1
+        big += 0 if abs(d) <= SHIFT_MAX else 1
     if big:
         for j in range(count):
             d = X[j] - Xo[j]
-            if not d * d <= _SHIFT_MAX2:
+            if not abs(d) <= SHIFT_MAX:
                 S0[j] = math.sin(X[j])
                 C0[j] = math.cos(X[j])
 
