@@ -234,4 +234,4 @@ def test_forward_dynamics_many_matches_the_row_wise_kernel(name):
 def test_compiled_row_offsets_are_the_layouts(n, k):
     """lanes._rows restates lanes_codegen.layout as constants for LLVM: they must agree."""
     o = lanes_codegen.layout(n, k)
-    assert lanes._rows(n, k) == (o["x"], o["s"], o["c"], o["dx"], o["ok"], o["s0"], o["c0"], o["rows"])
+    assert lanes._rows(n, k) == (o["x"], o["s"], o["c"], o["dx"], o["ok"], o["rows"])

@@ -259,32 +259,30 @@ def _rows(n, k):
 
     Computed here from the constant sizes (not read from an array) so that LLVM sees constant
     offsets and can prove the loops' loads and stores independent, which vectorisation needs.
-    The accepted state's sines and cosines ``s0``, ``c0`` follow; the last is the number of
-    rows.
+    The last is the number of rows.
     """
     ox = 1 + 3 * n + n * (n + 1) // 2 + n * k
     os_ = ox + 2 * n
     oc = os_ + n
     odx = oc + n + k
-    ook = odx + 2 * n
-    os0 = ook + 1 + 2 * n
-    return ox, os_, oc, odx, ook, os0, os0 + n, os0 + 2 * n
+    return ox, os_, oc, odx, odx + 2 * n, odx + 4 * n + 1
 
 
 @njit(inline="always", **_VEC)
-def _substep(B, X, S0, C0, k1, k2, k3, okf, h, n, k):
+def _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k):
     """One classical RK4 substep of every lane, X in place (sim._core._rk4's scheme).
 
-    B's state rows hold X (:func:`_prepare`; the substep leaves them holding the new X),
-    S0, C0 (B's rows ``s0``, ``c0``) the sines and cosines of X's angles, B's force rows those
-    of its torques (:func:`_forces`); k1's second half is left holding the stage-1
-    accelerations (what the simulator's contact monitor reads).
+    S0, C0 hold the sines and cosines of X's angles, B's force rows those of its torques
+    (:func:`_forces`); k1's second half is left holding the stage-1 accelerations (what the
+    simulator's contact monitor reads).
     """
     L = LANES
     m = 2 * n
-    ox, os_, oc, odx, ook, _, _, _ = _rows(n, k)
+    ox, os_, oc, odx, ook, _ = _rows(n, k)
     a = 0.5 * h
-    for j in range(n * L):  # B to B at constant offsets: vectorised (S0, C0 are B's rows)
+    for j in range(m * L):
+        B[ox * L + j] = X[j]
+    for j in range(n * L):
         B[os_ * L + j] = S0[j]
         B[oc * L + j] = C0[j]
     _stage(B, X, k1, okf, a, ox, odx, ook, n, k)
@@ -296,10 +294,9 @@ def _substep(B, X, S0, C0, k1, k2, k3, okf, h, n, k):
     _derivative_held(B, n, k)
     for r in range(L):
         okf[r] = min(okf[r], B[ook * L + r])
-    for j in range(m * L):  # k4 read where the derivative left it
-        xn = X[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + B[odx * L + j])
-        X[j] = xn
-        B[ox * L + j] = xn  # the next substep's first stage state (a copy of X unrolled scalar)
+    for j in range(m * L):
+        k4[j] = B[odx * L + j]
+        X[j] = X[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
 #: Accepted states whose sines and cosines are chained by angle addition (:func:`_accept_trig`)
@@ -344,45 +341,37 @@ def _keep_angles(X, Xo, count):
 
 
 @njit(inline="always", **_VEC)
-def _prepare(B, X, n, k):
-    """B for a call's substeps: the force rows, the state rows = X; (S0, C0), B's rows."""
-    L = LANES
-    ox, _, _, _, _, os0, oc0, _ = _rows(n, k)
-    _forces(B, n, k)
-    for j in range(2 * n * L):
-        B[ox * L + j] = X[j]
-    return B[os0 * L : (os0 + n) * L], B[oc0 * L : (oc0 + n) * L]
-
-
-@njit(inline="always", **_VEC)
 def _rk4_sized(B, X, h, steps, okf, n, k):
-    k1, k2, k3, _, Xo = _split(np.empty(record_workspace(n)), n)
-    S0, C0 = _prepare(B, X, n, k)
+    k1, k2, k3, k4, S0, C0, _, Xo = _split(np.empty(record_workspace(n)), n)
+    _forces(B, n, k)
     chained = -1
     for _ in range(steps):
         chained = _trig_of(X, Xo, S0, C0, chained, n * LANES)
         _keep_angles(X, Xo, n * LANES)
-        _substep(B, X, S0, C0, k1, k2, k3, okf, h, n, k)
+        _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k)
 
 
 @njit(**_VEC)
 def record_workspace(n):
     """Floats of the substeps' workspace (:func:`_split`; ``Wk`` of :func:`rk4_record`)."""
-    return (7 * n + 1) * LANES
+    return (11 * n + 1) * LANES
 
 
 @njit(inline="always", **_VEC)
 def _split(Wk, n):
-    """The stage vectors k1..k3 (k4 is read from B), the ok flags and the substep start's
+    """The stage vectors k1..k4, the sines and cosines, the ok flags and the substep start's
     angles, as slices of one workspace at constant offsets: LLVM can prove them disjoint (one
     array, see D15)."""
     L = LANES
     m = 2 * n
-    e = 3 * m * L
+    e = 4 * m * L + 2 * n * L
     return (
         Wk[: m * L],
         Wk[m * L : 2 * m * L],
-        Wk[2 * m * L : e],
+        Wk[2 * m * L : 3 * m * L],
+        Wk[3 * m * L : 4 * m * L],
+        Wk[4 * m * L : 4 * m * L + n * L],
+        Wk[4 * m * L + n * L : e],
         Wk[e : e + L],
         Wk[e + L : e + L + n * L],
     )
@@ -392,8 +381,8 @@ def _split(Wk, n):
 def _record_sized(B, X, h, steps, Rx, Ra, Rs, Rc, Rok, Wk, n, k):
     L = LANES
     m = 2 * n
-    k1, k2, k3, okf, Xo = _split(Wk, n)
-    S0, C0 = _prepare(B, X, n, k)
+    k1, k2, k3, k4, S0, C0, okf, Xo = _split(Wk, n)
+    _forces(B, n, k)
     chained = -1
     for st in range(steps + 1):
         chained = _trig_of(X, Xo, S0, C0, chained, n * L)
@@ -407,7 +396,7 @@ def _record_sized(B, X, h, steps, Rx, Ra, Rs, Rc, Rok, Wk, n, k):
             break
         for r in range(L):
             okf[r] = 1.0
-        _substep(B, X, S0, C0, k1, k2, k3, okf, h, n, k)
+        _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k)
         for j in range(n * L):
             Ra[st * n * L + j] = k1[n * L + j]
         for r in range(L):
@@ -456,7 +445,7 @@ def _forward_rows(P, rows, theta, dtheta, tau, out, n, k):
     arrays first costs more than the gather: measured).
     """
     L = LANES
-    ox, os_, oc, odx, ook, _, _, nrows = _rows(n, k)
+    ox, os_, oc, odx, ook, nrows = _rows(n, k)
     B = np.empty(nrows * L)
     for q in range(rows.shape[0]):  # the parameters, the same in every lane
         v = P[rows[q]]

@@ -42,10 +42,10 @@ def used_parameters(n: int, k: int) -> list:
 
 
 def layout(n: int, k: int) -> dict:
-    """Row offsets of the lane buffer: parameters, state, sin, cos, tau, derivative, ok, the
-    force rows ``f`` = E tau and ``q`` = -g mu that ``forces_<n>_<k>`` derives from the
+    """Row offsets of the lane buffer: parameters, state, sin, cos, tau, derivative, ok, and
+    the force rows ``f`` = E tau and ``q`` = -g mu that ``forces_<n>_<k>`` derives from the
     parameters and torques (constant while the torques are held: written once per call, read
-    by every derivative), and the integrator's scratch ``s0``, ``c0``."""
+    by every derivative)."""
     npar = len(used_parameters(n, k))
     o = {"par": 0, "x": npar}
     o["s"] = o["x"] + 2 * n
@@ -55,11 +55,7 @@ def layout(n: int, k: int) -> dict:
     o["ok"] = o["dx"] + 2 * n
     o["f"] = o["ok"] + 1
     o["q"] = o["f"] + n
-    # The integrator's accepted sines and cosines (lanes.rk4_record's), in B so that the stage
-    # shifts read and write one array (see lanes._stage_trig).
-    o["s0"] = o["q"] + n
-    o["c0"] = o["s0"] + n
-    o["rows"] = o["c0"] + n
+    o["rows"] = o["q"] + n
     return o
 
 
