@@ -7,15 +7,18 @@ arithmetic runs in vector registers, :data:`LANES` robots per instruction. This 
 plant half of that path: the state derivative (Tzafestas eq. (6)-(10), the generated code of
 :mod:`bipedlab.dynamics.lanes_codegen`) and fixed-step RK4 substeps with the torques held,
 the same scheme as the simulator's (stage trigonometry by angle addition; the accepted
-state's sine and cosine from the vectorisable :func:`sincos` where the scalar loop calls
-libm). :func:`rk4_record` also records every substep for the closed loop around it,
-``bipedlab.sim._lanes_loop`` (``simulate_batch(..., lanes=True)`` and the sweeps), which
-replays the scalar loop's monitors on the record.
+state's sine and cosine by angle addition from the previous substep's as well, re-anchored
+on the vectorisable :func:`sincos` at each call's start and after :data:`MAX_CHAIN` chained
+substeps, where the scalar loop re-anchors on libm). The torque terms (E tau, and -g mu of
+the gravity row) are formed once per call, since the torques are held. :func:`rk4_record`
+also records every substep for the closed loop around it, ``bipedlab.sim._lanes_loop``
+(``simulate_batch(..., lanes=True)`` and the sweeps), which replays the scalar loop's
+monitors on the record.
 
 Data layout: one float64 buffer per group of :data:`LANES` robots, row-major ``(rows, LANES)``
 with the rows of :func:`~bipedlab.dynamics.lanes_codegen.layout` (parameters, state, sin,
-cos, tau, derivative, ok flag). One array for every load and store is what lets LLVM vectorise
-without run-time alias checks.
+cos, tau, derivative, ok flag, force rows). One array for every load and store is what lets
+LLVM vectorise without run-time alias checks.
 """
 
 from __future__ import annotations
@@ -410,7 +413,9 @@ def rk4_record(B, X, h, steps, n, k, Rx, Ra, Rs, Rc, Rok, Wk):
 
     For st = 0..steps, ``Rx[st]`` (2n rows of LANES, flat) gets the state at the start of
     substep st (st = steps: the final state) and ``Rs[st]``, ``Rc[st]`` (n rows) the sines and
-    cosines of its angles; for st < steps, ``Ra[st]`` (n rows) the stage-1 accelerations of
+    cosines of its angles (:func:`sincos` at st = 0, then chained by angle addition, re-anchored
+    after :data:`MAX_CHAIN` chained substeps: within 2 + MAX_CHAIN ulps of libm, tested); for
+    st < steps, ``Ra[st]`` (n rows) the stage-1 accelerations of
     substep st and ``Rok[st]`` (LANES) 1.0 where every stage of substep st had a positive
     definite mass matrix, else 0.0. (n, k) is one of the generated sizes; ``Wk``
     (:func:`record_workspace` floats) is scratch: nothing is allocated.

@@ -11,8 +11,11 @@ generated straight-line code, so this module writes it, and ``_lanes_generated.p
 output, checked in so that numba can cache it (a test regenerates it and compares).
 
 The arithmetic is that of ``kernels._mass_entry``, ``_bias_row``, ``_force_row`` and
-``_ldl_solve`` term for term (Tzafestas eq. (6)-(10)); lanes agree with the scalar kernel to
-rounding (FMA contraction may pair operations differently in vector code).
+``_ldl_solve`` (Tzafestas eq. (6)-(10)), regrouped where that saves operations, the lanes
+being bound by their count: the bias row's j-factors formed once for all rows, the torque
+and gravity terms (``forces_<n>_<k>``) once per held torque rather than per derivative, the
+pivot update as one multiply-subtract. Lanes agree with the scalar kernel to rounding (FMA
+contraction and the regrouping round differently; tests/test_lanes.py: 1e-13).
 
 Regenerate with ``python -m bipedlab.dynamics.lanes_codegen > src/bipedlab/dynamics/_lanes_generated.py``.
 """
