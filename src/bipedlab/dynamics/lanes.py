@@ -414,7 +414,8 @@ def rk4_record(B, X, h, steps, n, k, Rx, Ra, Rs, Rc, Rok, Wk):
     For st = 0..steps, ``Rx[st]`` (2n rows of LANES, flat) gets the state at the start of
     substep st (st = steps: the final state) and ``Rs[st]``, ``Rc[st]`` (n rows) the sines and
     cosines of its angles (:func:`sincos` at st = 0, then chained by angle addition, re-anchored
-    after :data:`MAX_CHAIN` chained substeps: within 2 + MAX_CHAIN ulps of libm, tested); for
+    after :data:`MAX_CHAIN` chained substeps: within (MAX_CHAIN + 2) 2^-53 of libm, and
+    MAX_CHAIN + 2 ulps where the value exceeds 1/4, tested); for
     st < steps, ``Ra[st]`` (n rows) the stage-1 accelerations of
     substep st and ``Rok[st]`` (LANES) 1.0 where every stage of substep st had a positive
     definite mass matrix, else 0.0. (n, k) is one of the generated sizes; ``Wk``
