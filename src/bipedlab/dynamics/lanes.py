@@ -111,9 +111,10 @@ class LaneGroup:
         self._set("tau", tau, self.k)
         o = self.layout
         X = self.buffer[o["x"] : o["x"] + 2 * self.n].reshape(-1).copy()
-        ok = np.ones(LANES, dtype=np.bool_)
-        _rk4(self.buffer.reshape(-1), X, float(h), int(steps), self.n, self.k, ok)
-        return X.reshape(2 * self.n, LANES)[:, : self.count].T.copy(), ok[: self.count].copy()
+        okf = np.ones(LANES)
+        _rk4(self.buffer.reshape(-1), X, float(h), int(steps), self.n, self.k, okf,
+             np.empty(record_workspace(self.n)))  # fmt: skip
+        return X.reshape(2 * self.n, LANES)[:, : self.count].T.copy(), okf[: self.count] == 1.0
 
 
 def pack(packed) -> LaneGroup:
@@ -344,8 +345,8 @@ def _keep_angles(X, Xo, count):
 
 
 @njit(inline="always", **_VEC)
-def _rk4_sized(B, X, h, steps, okf, n, k):
-    k1, k2, k3, k4, S0, C0, _, Xo = _split(np.empty(record_workspace(n)), n)
+def _rk4_sized(B, X, h, steps, okf, Wk, n, k):
+    k1, k2, k3, k4, S0, C0, _, Xo = _split(Wk, n)
     _forces(B, n, k)
     chained = -1
     for _ in range(steps):
@@ -427,20 +428,19 @@ def rk4_record(B, X, h, steps, n, k, Rx, Ra, Rs, Rc, Rok, Wk):
         _record_sized(B, X, h, steps, Rx, Ra, Rs, Rc, Rok, Wk, 3, 3)
 
 
-@njit(**_VEC)
-def _rk4(B, X, h, steps, n, k, ok):
-    """``steps`` classical RK4 substeps of every lane (sim._core._rk4's scheme), X in place.
+@njit(_nrt=False, **_VEC)
+def _rk4(B, X, h, steps, n, k, okf, Wk):
+    """``steps`` classical RK4 substeps of every lane (sim._core._rk4's scheme), X in place;
+    okf (LANES, ones on entry) ends 0.0 where a mass matrix was not positive definite.
 
     Constant sizes for the generated models, so that every loop has a constant trip count
-    and every row a constant offset.
+    and every row a constant offset. The workspace ``Wk`` (:func:`record_workspace` floats) is
+    the caller's: allocated here (NRT), the same substeps ran ~45 % slower (measured).
     """
-    okf = np.ones(LANES)
     if n == 5 and k == 4:
-        _rk4_sized(B, X, h, steps, okf, 5, 4)
+        _rk4_sized(B, X, h, steps, okf, Wk, 5, 4)
     else:
-        _rk4_sized(B, X, h, steps, okf, 3, 3)
-    for r in range(LANES):
-        ok[r] = okf[r] == 1.0
+        _rk4_sized(B, X, h, steps, okf, Wk, 3, 3)
 
 
 @njit(inline="always", **_VEC)
