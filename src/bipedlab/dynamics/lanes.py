@@ -7,15 +7,18 @@ arithmetic runs in vector registers, :data:`LANES` robots per instruction. This 
 plant half of that path: the state derivative (Tzafestas eq. (6)-(10), the generated code of
 :mod:`bipedlab.dynamics.lanes_codegen`) and fixed-step RK4 substeps with the torques held,
 the same scheme as the simulator's (stage trigonometry by angle addition; the accepted
-state's sine and cosine from the vectorisable :func:`sincos` where the scalar loop calls
-libm). :func:`rk4_record` also records every substep for the closed loop around it,
-``bipedlab.sim._lanes_loop`` (``simulate_batch(..., lanes=True)`` and the sweeps), which
-replays the scalar loop's monitors on the record.
+state's sine and cosine by angle addition from the previous substep's as well, re-anchored
+on the vectorisable :func:`sincos` at each call's start and after :data:`MAX_CHAIN` chained
+substeps, where the scalar loop re-anchors on libm). The torque terms (E tau, and -g mu of
+the gravity row) are formed once per call, since the torques are held. :func:`rk4_record`
+also records every substep for the closed loop around it, ``bipedlab.sim._lanes_loop``
+(``simulate_batch(..., lanes=True)`` and the sweeps), which replays the scalar loop's
+monitors on the record.
 
 Data layout: one float64 buffer per group of :data:`LANES` robots, row-major ``(rows, LANES)``
 with the rows of :func:`~bipedlab.dynamics.lanes_codegen.layout` (parameters, state, sin,
-cos, tau, derivative, ok flag). One array for every load and store is what lets LLVM vectorise
-without run-time alias checks.
+cos, tau, derivative, ok flag, force rows). One array for every load and store is what lets
+LLVM vectorise without run-time alias checks.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ import numpy as np
 from numba import njit
 
 from . import _lanes_generated as gen
-from .kernels import SHIFT_MAX, _shifted
+from .kernels import SHIFT_MAX
 from .lanes_codegen import LANES, SIZES, layout, used_parameters
 
 __all__ = ["LANES", "LaneGroup", "pack"]
@@ -108,9 +111,10 @@ class LaneGroup:
         self._set("tau", tau, self.k)
         o = self.layout
         X = self.buffer[o["x"] : o["x"] + 2 * self.n].reshape(-1).copy()
-        ok = np.ones(LANES, dtype=np.bool_)
-        _rk4(self.buffer.reshape(-1), X, float(h), int(steps), self.n, self.k, ok)
-        return X.reshape(2 * self.n, LANES)[:, : self.count].T.copy(), ok[: self.count].copy()
+        okf = np.ones(LANES)
+        _rk4(self.buffer.reshape(-1), X, float(h), int(steps), self.n, self.k, okf,
+             np.empty(record_workspace(self.n)))  # fmt: skip
+        return X.reshape(2 * self.n, LANES)[:, : self.count].T.copy(), okf[: self.count] == 1.0
 
 
 def pack(packed) -> LaneGroup:
@@ -156,6 +160,25 @@ def sincos(x):
     return s, c
 
 
+# The shift series' coefficients as constants to multiply by. kernels._shifted divides by
+# 9! and 8!: without fast-math LLVM keeps a true division, and in vector code vdivpd (about 8
+# cycles per 4 lanes on this CPU) made the divider the bottleneck of the stage shifts (two
+# divisions per angle and stage: 60 vdivpd per substep of 8 robots against the derivatives'
+# 40). Multiplying by the rounded reciprocals changes a term below 5e-18 by an ulp of itself.
+_R3, _R5, _R7, _R9 = 1.0 / 6.0, 1.0 / 120.0, 1.0 / 5040.0, 1.0 / 362880.0
+_R4, _R6, _R8 = 1.0 / 24.0, 1.0 / 720.0, 1.0 / 40320.0
+
+
+@njit(inline="always", **_VEC)
+def _shifted(si, ci, d):
+    """(sin, cos) of theta + d from si, ci of theta for |d| <= SHIFT_MAX: kernels._shifted's
+    series (sin d to d^9, the versine to d^8), multiplying where it divides."""
+    d2 = d * d
+    sn = d * (1.0 - d2 * (_R3 - d2 * (_R5 - d2 * (_R7 - d2 * _R9))))
+    vs = d2 * (0.5 - d2 * (_R4 - d2 * (_R6 - d2 * _R8)))
+    return si + (ci * sn - si * vs), ci - (si * sn + ci * vs)
+
+
 @njit(inline="always", **_VEC)
 def _sincos_rows(x, s, c, count):
     """s, c = sin, cos of x[:count] (:func:`sincos`, libm beyond SINCOS_MAX)."""
@@ -174,11 +197,28 @@ def sincos_into(x, s, c):
 
 
 @njit(**_VEC)
-def _derivative(B, n, k):
+def _forces(B, n, k):
+    """B's force rows (E tau, -g mu) for its parameters and torques: once per held torque."""
+    if n == 5 and k == 4:
+        gen.forces_5_4(B)
+    else:
+        gen.forces_3_3(B)
+
+
+@njit(**_VEC)
+def _derivative_held(B, n, k):
+    """The derivative at B's state, its force rows already written (:func:`_forces`)."""
     if n == 5 and k == 4:
         gen.derivative_5_4(B)
     else:
         gen.derivative_3_3(B)
+
+
+@njit(**_VEC)
+def _derivative(B, n, k):
+    """The derivative at B's state and torques."""
+    _forces(B, n, k)
+    _derivative_held(B, n, k)
 
 
 @njit(inline="always", **_VEC)
@@ -196,7 +236,8 @@ def _stage_trig(B, S0, C0, Kd, a, ox, os_, oc, n):
         big += 0 if abs(d) <= SHIFT_MAX else 1
     if big:  # rare (a fast link) or NaN: libm where the series does not hold
         for j in range(n * L):
-            if not abs(a * Kd[j]) <= SHIFT_MAX:
+            d = a * Kd[j]
+            if not abs(d) <= SHIFT_MAX:
                 t = B[ox * L + j]
                 B[os_ * L + j] = math.sin(t)
                 B[oc * L + j] = math.cos(t)
@@ -207,7 +248,7 @@ def _stage(B, X, Kout, okf, c, ox, odx, ook, n, k):
     """Kout = derivative at B's state; B's state = X + c Kout for the next stage; ok tracked."""
     L = LANES
     m = 2 * n
-    _derivative(B, n, k)
+    _derivative_held(B, n, k)
     for r in range(L):
         okf[r] = min(okf[r], B[ook * L + r])
     for j in range(m * L):
@@ -222,24 +263,26 @@ def _rows(n, k):
 
     Computed here from the constant sizes (not read from an array) so that LLVM sees constant
     offsets and can prove the loops' loads and stores independent, which vectorisation needs.
+    The last is the number of rows.
     """
     ox = 1 + 3 * n + n * (n + 1) // 2 + n * k
     os_ = ox + 2 * n
     oc = os_ + n
     odx = oc + n + k
-    return ox, os_, oc, odx, odx + 2 * n
+    return ox, os_, oc, odx, odx + 2 * n, odx + 4 * n + 1
 
 
 @njit(inline="always", **_VEC)
 def _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k):
     """One classical RK4 substep of every lane, X in place (sim._core._rk4's scheme).
 
-    S0, C0 hold the sines and cosines of X's angles; k1's second half is left holding the
-    stage-1 accelerations (what the simulator's contact monitor reads).
+    S0, C0 hold the sines and cosines of X's angles, B's force rows those of its torques
+    (:func:`_forces`); k1's second half is left holding the stage-1 accelerations (what the
+    simulator's contact monitor reads).
     """
     L = LANES
     m = 2 * n
-    ox, os_, oc, odx, ook = _rows(n, k)
+    ox, os_, oc, odx, ook, _ = _rows(n, k)
     a = 0.5 * h
     for j in range(m * L):
         B[ox * L + j] = X[j]
@@ -252,7 +295,7 @@ def _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k):
     _stage_trig(B, S0, C0, k2, a, ox, os_, oc, n)
     _stage(B, X, k3, okf, h, ox, odx, ook, n, k)
     _stage_trig(B, S0, C0, k3, h, ox, os_, oc, n)
-    _derivative(B, n, k)
+    _derivative_held(B, n, k)
     for r in range(L):
         okf[r] = min(okf[r], B[ook * L + r])
     for j in range(m * L):
@@ -260,34 +303,81 @@ def _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k):
         X[j] = X[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
+#: Accepted states whose sines and cosines are chained by angle addition (:func:`_accept_trig`)
+#: before :func:`sincos` re-anchors them; the chain also restarts at every call. Each chained
+#: substep adds about an ulp (tested); the lane loop's calls are 4 substeps, one chain each.
+MAX_CHAIN = 4
+
+
 @njit(inline="always", **_VEC)
-def _rk4_sized(B, X, h, steps, okf, n, k):
-    k1, k2, k3, k4, S0, C0, _ = _split(np.empty(record_workspace(n)), n)
+def _accept_trig(X, Xo, S0, C0, count):
+    """S0, C0 = sin, cos of X[:count] from those of Xo[:count] (the substep's start) by angle
+    addition with d = X - Xo, as the scalar loop does (``sim._core``, ``MAX_CHAIN``): the
+    series for every lane (vectorised), then libm for a lane with |d| > SHIFT_MAX or NaN."""
+    big = 0  # an integer count: a float max() reduction would keep the loop scalar
+    for j in range(count):
+        d = X[j] - Xo[j]
+        S0[j], C0[j] = _shifted(S0[j], C0[j], d)
+        big += 0 if abs(d) <= SHIFT_MAX else 1
+    if big:
+        for j in range(count):
+            d = X[j] - Xo[j]
+            if not abs(d) <= SHIFT_MAX:
+                S0[j] = math.sin(X[j])
+                C0[j] = math.cos(X[j])
+
+
+@njit(inline="always", **_VEC)
+def _trig_of(X, Xo, S0, C0, chained, count):
+    """S0, C0 for X, the accepted state: chained from Xo's while ``chained`` < MAX_CHAIN, else
+    (and at chained = -1, a call's start) :func:`sincos`. Returns the new chain length."""
+    if 0 <= chained < MAX_CHAIN:
+        _accept_trig(X, Xo, S0, C0, count)
+        return chained + 1
+    _sincos_rows(X, S0, C0, count)
+    return 0
+
+
+@njit(inline="always", **_VEC)
+def _keep_angles(X, Xo, count):
+    for j in range(count):
+        Xo[j] = X[j]
+
+
+@njit(inline="always", **_VEC)
+def _rk4_sized(B, X, h, steps, okf, Wk, n, k):
+    k1, k2, k3, k4, S0, C0, _, Xo = _split(Wk, n)
+    _forces(B, n, k)
+    chained = -1
     for _ in range(steps):
-        _sincos_rows(X, S0, C0, n * LANES)
+        chained = _trig_of(X, Xo, S0, C0, chained, n * LANES)
+        _keep_angles(X, Xo, n * LANES)
         _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k)
 
 
 @njit(**_VEC)
 def record_workspace(n):
     """Floats of the substeps' workspace (:func:`_split`; ``Wk`` of :func:`rk4_record`)."""
-    return (10 * n + 1) * LANES
+    return (11 * n + 1) * LANES
 
 
 @njit(inline="always", **_VEC)
 def _split(Wk, n):
-    """The stage vectors k1..k4, the sines and cosines and the ok flags, as slices of one
-    workspace at constant offsets: LLVM can prove them disjoint (one array, see D15)."""
+    """The stage vectors k1..k4, the sines and cosines, the ok flags and the substep start's
+    angles, as slices of one workspace at constant offsets: LLVM can prove them disjoint (one
+    array, see D15)."""
     L = LANES
     m = 2 * n
+    e = 4 * m * L + 2 * n * L
     return (
         Wk[: m * L],
         Wk[m * L : 2 * m * L],
         Wk[2 * m * L : 3 * m * L],
         Wk[3 * m * L : 4 * m * L],
         Wk[4 * m * L : 4 * m * L + n * L],
-        Wk[4 * m * L + n * L : 4 * m * L + 2 * n * L],
-        Wk[4 * m * L + 2 * n * L : 4 * m * L + 2 * n * L + L],
+        Wk[4 * m * L + n * L : e],
+        Wk[e : e + L],
+        Wk[e + L : e + L + n * L],
     )
 
 
@@ -295,9 +385,12 @@ def _split(Wk, n):
 def _record_sized(B, X, h, steps, Rx, Ra, Rs, Rc, Rok, Wk, n, k):
     L = LANES
     m = 2 * n
-    k1, k2, k3, k4, S0, C0, okf = _split(Wk, n)
+    k1, k2, k3, k4, S0, C0, okf, Xo = _split(Wk, n)
+    _forces(B, n, k)
+    chained = -1
     for st in range(steps + 1):
-        _sincos_rows(X, S0, C0, n * L)
+        chained = _trig_of(X, Xo, S0, C0, chained, n * L)
+        _keep_angles(X, Xo, n * L)
         for j in range(m * L):
             Rx[st * m * L + j] = X[j]
         for j in range(n * L):
@@ -321,7 +414,10 @@ def rk4_record(B, X, h, steps, n, k, Rx, Ra, Rs, Rc, Rok, Wk):
 
     For st = 0..steps, ``Rx[st]`` (2n rows of LANES, flat) gets the state at the start of
     substep st (st = steps: the final state) and ``Rs[st]``, ``Rc[st]`` (n rows) the sines and
-    cosines of its angles; for st < steps, ``Ra[st]`` (n rows) the stage-1 accelerations of
+    cosines of its angles (:func:`sincos` at st = 0, then chained by angle addition, re-anchored
+    after :data:`MAX_CHAIN` chained substeps: within (MAX_CHAIN + 2) 2^-53 of libm, and
+    MAX_CHAIN + 2 ulps where the value exceeds 1/4, tested); for
+    st < steps, ``Ra[st]`` (n rows) the stage-1 accelerations of
     substep st and ``Rok[st]`` (LANES) 1.0 where every stage of substep st had a positive
     definite mass matrix, else 0.0. (n, k) is one of the generated sizes; ``Wk``
     (:func:`record_workspace` floats) is scratch: nothing is allocated.
@@ -332,20 +428,19 @@ def rk4_record(B, X, h, steps, n, k, Rx, Ra, Rs, Rc, Rok, Wk):
         _record_sized(B, X, h, steps, Rx, Ra, Rs, Rc, Rok, Wk, 3, 3)
 
 
-@njit(**_VEC)
-def _rk4(B, X, h, steps, n, k, ok):
-    """``steps`` classical RK4 substeps of every lane (sim._core._rk4's scheme), X in place.
+@njit(_nrt=False, **_VEC)
+def _rk4(B, X, h, steps, n, k, okf, Wk):
+    """``steps`` classical RK4 substeps of every lane (sim._core._rk4's scheme), X in place;
+    okf (LANES, ones on entry) ends 0.0 where a mass matrix was not positive definite.
 
     Constant sizes for the generated models, so that every loop has a constant trip count
-    and every row a constant offset.
+    and every row a constant offset. The workspace ``Wk`` (:func:`record_workspace` floats) is
+    the caller's: allocated here (NRT), the same substeps ran ~45 % slower (measured).
     """
-    okf = np.ones(LANES)
     if n == 5 and k == 4:
-        _rk4_sized(B, X, h, steps, okf, 5, 4)
+        _rk4_sized(B, X, h, steps, okf, Wk, 5, 4)
     else:
-        _rk4_sized(B, X, h, steps, okf, 3, 3)
-    for r in range(LANES):
-        ok[r] = okf[r] == 1.0
+        _rk4_sized(B, X, h, steps, okf, Wk, 3, 3)
 
 
 @njit(inline="always", **_VEC)
@@ -356,8 +451,8 @@ def _forward_rows(P, rows, theta, dtheta, tau, out, n, k):
     arrays first costs more than the gather: measured).
     """
     L = LANES
-    ox, os_, oc, odx, ook = _rows(n, k)
-    B = np.empty((ook + 1) * L)
+    ox, os_, oc, odx, ook, nrows = _rows(n, k)
+    B = np.empty(nrows * L)
     for q in range(rows.shape[0]):  # the parameters, the same in every lane
         v = P[rows[q]]
         for r in range(L):
