@@ -167,7 +167,7 @@ class Result:
 
     @property
     def duration(self) -> float:
-        return float(self.t[-1] - self.t[0]) if self.t.size else 0.0
+        return duration(self.t)
 
     def events_of(self, kind) -> list:
         if isinstance(kind, str):
@@ -185,54 +185,38 @@ class Result:
 
         The average is the integral (trapezoidal, over the sample times) divided by the span.
         """
-        t, e = self.t, np.abs(self.error).sum(axis=1)
-        keep = np.isfinite(e)  # the final row of a run carries no control sample
-        if t_min is not None:
-            keep &= t >= t_min
-        if t_max is not None:
-            keep &= t <= t_max
-        t, e = t[keep], e[keep]
-        if t.size < 2 or t[-1] <= t[0]:
-            return float(e.mean()) if e.size else float("nan")
-        return float(np.trapezoid(e, t) / (t[-1] - t[0]))
+        return average_tracking_error(self.t, self.error, t_min, t_max)
 
     def mean_speed(self) -> float:
         """Forward distance of the stance foot over the time to the last impact (m/s)."""
-        if not self.impacts:
-            return 0.0
-        last = self.impacts[-1]
-        return float((last.foot[0] - self.foot[0, 0]) / (last.time - self.t[0]))
+        return mean_speed(self.t, self.foot, *self._last_impact())
 
     def peak_torque(self) -> float:
-        finite = np.isfinite(self.tau).all(axis=1)
-        return float(np.abs(self.tau[finite]).max()) if finite.any() else 0.0
+        return peak_torque(self.tau)
 
     def cost_of_transport(self) -> float:
         """Mechanical cost of transport: integral of sum |tau_j dq_j| dt over m g distance."""
-        if not self.impacts or self.t.size < 2:
-            return float("nan")
-        dq = self.dtheta @ self.joint_map.T
-        act = self.actuated
-        power = np.abs(self.tau * dq[:, act]).sum(axis=1)
-        keep = (self.t <= self.impacts[-1].time) & np.isfinite(power)
-        work = np.trapezoid(power[keep], self.t[keep])
-        distance = self.impacts[-1].foot[0] - self.foot[0, 0]
-        return float(work / (self.total_mass * self.gravity * distance)) if distance > 0 else float("nan")
+        return cost_of_transport(
+            self.t, self.dtheta, self.tau, self.foot, self.joint_map, self.actuated, self.total_mass,
+            self.gravity, *self._last_impact(),
+        )  # fmt: skip
 
     def all_impacts_admissible(self) -> bool:
         return all(i.admissible for i in self.impacts)
 
     def metrics(self) -> dict:
-        return {
-            "status": self.status.name.lower(),
-            "steps": self.n_steps,
-            "duration": self.duration,
-            "average_tracking_error": self.average_tracking_error(),
-            "mean_speed": self.mean_speed(),
-            "peak_torque": self.peak_torque(),
-            "cost_of_transport": self.cost_of_transport(),
-            "all_impacts_admissible": self.all_impacts_admissible(),
-        }
+        return metrics(
+            self.status, self.t, self.error, self.tau, self.dtheta, self.foot, self.joint_map, self.actuated,
+            self.total_mass, self.gravity, len(self.impacts), *self._last_impact(),
+            self.all_impacts_admissible(),
+        )  # fmt: skip
+
+    def _last_impact(self) -> tuple:
+        """(time, new stance foot x) of the last impact, (None, None) without impacts."""
+        if not self.impacts:
+            return None, None
+        last = self.impacts[-1]
+        return last.time, last.foot[0]
 
     # -- export --------------------------------------------------------------------------
     def arrays(self) -> dict:
@@ -307,3 +291,84 @@ class Result:
         from .. import viz
 
         return viz.plot(self, kind, **kwargs)
+
+
+# -- the metrics: one definition, read by Result and by a sweep's row path -------------------
+# A sweep's row needs only these numbers: bipedlab.sim.simulate.PreparedRun.metrics computes
+# them with the functions below on views of the run's log, without building the Result. The
+# arguments are the Result's fields (or views with the same values); only elementwise
+# operations, exact maxima and the same numpy sums as ever, so both give the same bits.
+
+
+def duration(t) -> float:
+    """:attr:`Result.duration` of the sample times ``t``."""
+    return float(t[-1] - t[0]) if t.size else 0.0
+
+
+def average_tracking_error(t, error, t_min=None, t_max=None) -> float:
+    """:meth:`Result.average_tracking_error` of the series ``t`` and ``error``."""
+    e = np.abs(error).sum(axis=1)
+    keep = np.isfinite(e)  # the final row of a run carries no control sample
+    if t_min is not None:
+        keep &= t >= t_min
+    if t_max is not None:
+        keep &= t <= t_max
+    t, e = t[keep], e[keep]
+    if t.size < 2 or t[-1] <= t[0]:
+        return float(e.mean()) if e.size else float("nan")
+    return float(np.trapezoid(e, t) / (t[-1] - t[0]))
+
+
+def mean_speed(t, foot, last_time, last_foot_x) -> float:
+    """:meth:`Result.mean_speed`: the last impact's time and foot x (None: no impact)."""
+    if last_time is None:
+        return 0.0
+    return float((last_foot_x - foot[0, 0]) / (last_time - t[0]))
+
+
+def _row_max(a) -> np.ndarray:
+    """max_j a[i, j] per row, NaN where a row has a NaN: column by column (numpy's
+    ``max(axis=1)`` over a few columns is ~6x slower); a maximum is exact in any order."""
+    out = a[:, 0].copy()
+    for j in range(1, a.shape[1]):
+        np.maximum(out, a[:, j], out=out)
+    return out
+
+
+def peak_torque(tau) -> float:
+    """:meth:`Result.peak_torque`: max |tau_j| over the samples whose torques are all finite."""
+    # A row is finite iff its largest |tau_j| is (NaN propagates through the maximum).
+    peaks = _row_max(np.abs(tau))
+    finite = np.isfinite(peaks)
+    return float(peaks[finite].max()) if finite.any() else 0.0
+
+
+def cost_of_transport(t, dtheta, tau, foot, joint_map, actuated, total_mass, gravity, last_time, last_foot_x):
+    """:meth:`Result.cost_of_transport`; ``dtheta`` C-contiguous as the Result's (its product
+    with ``joint_map`` goes through BLAS)."""
+    if last_time is None or t.size < 2:
+        return float("nan")
+    dq = dtheta @ joint_map.T
+    power = np.abs(tau * dq[:, actuated]).sum(axis=1)
+    keep = (t <= last_time) & np.isfinite(power)
+    work = np.trapezoid(power[keep], t[keep])
+    distance = last_foot_x - foot[0, 0]
+    return float(work / (total_mass * gravity * distance)) if distance > 0 else float("nan")
+
+
+def metrics(status, t, error, tau, dtheta, foot, joint_map, actuated, total_mass, gravity, n_steps,
+            last_time, last_foot_x, admissible) -> dict:  # fmt: skip
+    """:meth:`Result.metrics` from the Result's series and its impacts' count, last time and
+    foot x (None without impacts), and whether all were admissible."""
+    return {
+        "status": status.name.lower(),
+        "steps": n_steps,
+        "duration": duration(t),
+        "average_tracking_error": average_tracking_error(t, error),
+        "mean_speed": mean_speed(t, foot, last_time, last_foot_x),
+        "peak_torque": peak_torque(tau),
+        "cost_of_transport": cost_of_transport(
+            t, dtheta, tau, foot, joint_map, actuated, total_mass, gravity, last_time, last_foot_x
+        ),
+        "all_impacts_admissible": admissible,
+    }

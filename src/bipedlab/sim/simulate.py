@@ -13,6 +13,7 @@ from ..control import _laws as L
 from ..control.base import AbstractController, Measurement
 from ..terrain import AbstractTerrain, Flat
 from . import _core as C
+from . import result as _metrics
 from .result import Event, EventKind, Impact, Result, Status
 
 __all__ = ["simulate", "prepare", "PreparedRun", "TimedExchange", "InitialState"]
@@ -261,6 +262,31 @@ class PreparedRun:
                 r.cs[:] = controller.state()
             X[C.X_HAVE_TAU] = 1.0
 
+    def metrics(self) -> dict:
+        """:meth:`Result.metrics` of the run's :meth:`finish`, read from the buffers without
+        building the Result (its ~12 arrays, events and impacts): what a sweep's row needs.
+
+        The same functions (:mod:`.result`) on views of the log with the Result's values, so
+        the same numbers, bit for bit.
+        """
+        r = self
+        X, n, n_in = r.X, r.n, r.n_in
+        rows = r.Lg[: int(X[C.X_NLOG])]
+        o = C.C_THETA + 2 * n
+        # The Result's dtheta is C-contiguous, and its product with the joint map goes through
+        # BLAS: the same layout here. The other columns enter elementwise operations only.
+        dtheta = np.ascontiguousarray(rows[:, C.C_THETA + n : o])
+        tau, error = rows[:, o : o + n_in], rows[:, o + 3 * n_in : o + 4 * n_in]
+        foot = rows[:, C.C_FX : C.C_FY + 1]
+        imp = r.Im[: int(X[C.X_NIMP])]
+        last = (float(imp[-1, 0]), imp[-1, 3]) if imp.shape[0] else (None, None)
+        model = r.model
+        return _metrics.metrics(
+            Status(int(X[C.X_STATUS])), rows[:, C.C_T], error, tau, dtheta, foot, r.eng.layouts[0].R,
+            _actuated(model), model.total_mass, model.gravity, imp.shape[0], *last,
+            all(bool(a) for a in imp[:, 9]),
+        )  # fmt: skip
+
     def finish(self, wall_time: float | None = None) -> Result:
         """The :class:`Result` read from the buffers (``wall_time`` default: since prepare)."""
         r = self
@@ -496,7 +522,7 @@ def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, se
                 dtheta_minus=r[b + n : b + 2 * n].copy(), dtheta_plus=r[b + 2 * n : b + 3 * n].copy(),
             )
         )  # fmt: skip
-    actuated = np.array([j for j, jt in enumerate(model.joints) if jt.actuated], dtype=int)
+    actuated = _actuated(model)
     return Result(
         status=Status(int(X[C.X_STATUS])),
         t=t,
@@ -524,3 +550,8 @@ def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, se
         n_function_evaluations=int(X[C.X_NFEV]),
         wall_time=wall_time,
     )
+
+
+def _actuated(model) -> np.ndarray:
+    """Indices of the actuated joints in q (Result.actuated)."""
+    return np.array([j for j, jt in enumerate(model.joints) if jt.actuated], dtype=int)

@@ -144,7 +144,9 @@ def simulate_spec(spec: RunSpec):
     return simulate(plant, ctrl, **kwargs)
 
 
-def simulate_many(jobs: list[tuple], *, threads: int | None = None, lanes: bool = False) -> list[tuple]:
+def simulate_many(
+    jobs: list[tuple], *, threads: int | None = None, lanes: bool = False, metrics: bool = False
+) -> list[tuple]:
     """Simulate ``(plant, controller, kwargs)`` jobs: ``[(Result or the exception, wall s)]``.
 
     Every job is prepared as :func:`bipedlab.simulate` prepares it
@@ -154,7 +156,9 @@ def simulate_many(jobs: list[tuple], *, threads: int | None = None, lanes: bool 
     thread count, default numba's; 1 in the pool's workers; ``lanes``: plants in SIMD lanes);
     any other job runs alone. The Results are bitwise those of one :func:`bipedlab.simulate`
     per job (to rounding with ``lanes``); a batched job's wall time is its own preparation and
-    finish plus its share of the batch call.
+    finish plus its share of the batch call. With ``metrics``, each job's
+    :meth:`Result.metrics` dict stands for its Result (the same values,
+    :meth:`bipedlab.sim.simulate.PreparedRun.metrics`, without building the Result).
     """
     from ..sim.batch import advance_batch, structure
     from ..sim.simulate import prepare
@@ -185,7 +189,7 @@ def simulate_many(jobs: list[tuple], *, threads: int | None = None, lanes: bool 
         try:
             if k not in batched:
                 run.advance()
-            out[k] = run.finish(wall_time=walls[k] + time.perf_counter() - t0)
+            out[k] = run.metrics() if metrics else run.finish(wall_time=walls[k] + time.perf_counter() - t0)
         except Exception as err:  # noqa: BLE001
             out[k] = err
         walls[k] += time.perf_counter() - t0
@@ -193,11 +197,12 @@ def simulate_many(jobs: list[tuple], *, threads: int | None = None, lanes: bool 
 
 
 def _outcome(res) -> dict:
+    """The row's outcome columns of a Result, its metrics dict, or the run's exception."""
     if isinstance(res, _Invalid):
         return _failed(str(res))
     if isinstance(res, Exception):
         return _failed(f"{type(res).__name__}: {res}")
-    m = res.metrics()
+    m = res if isinstance(res, dict) else res.metrics()
     return {
         "status": m["status"],
         "success": m["status"].startswith("completed"),
@@ -225,7 +230,7 @@ def run_chunk(specs: list[RunSpec], config_hash: str, lanes: bool = False) -> li
             where.append((k, time.perf_counter() - t0))
         except Exception as err:  # noqa: BLE001
             outcomes[k] = (err, time.perf_counter() - t0)
-    for (k, t_prep), (res, wall) in zip(where, simulate_many(jobs, lanes=lanes), strict=True):
+    for (k, t_prep), (res, wall) in zip(where, simulate_many(jobs, lanes=lanes, metrics=True), strict=True):
         outcomes[k] = (res, t_prep + wall)
     rows = []
     for spec, (res, wall) in zip(specs, outcomes, strict=True):
