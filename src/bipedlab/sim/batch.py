@@ -31,7 +31,7 @@ from . import _lanes_loop
 from .result import Result
 from .simulate import InitialState, PreparedRun, prepare
 
-__all__ = ["simulate_batch", "simulate_jobs", "advance_batch", "structure"]
+__all__ = ["simulate_batch", "simulate_jobs", "advance_batch", "structure", "Workspace"]
 
 
 def _per_robot(field: str, value, count: int, single) -> list:
@@ -150,11 +150,16 @@ def simulate_jobs(jobs: Sequence[tuple], *, threads: int | None = None, lanes: b
     return [r.finish(wall_time=share) for r in runs]
 
 
+def _offsets(sizes) -> np.ndarray:
+    """Where each of arrays of ``sizes`` starts in their concatenation, and the end (N+1 int64)."""
+    off = np.zeros(len(sizes) + 1, dtype=np.int64)
+    np.cumsum(np.asarray(sizes, dtype=np.int64), out=off[1:])
+    return off
+
+
 def _flat(arrays: list[np.ndarray], copy: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """The arrays end to end (float64) and the offsets of each (N+1 int64)."""
-    sizes = np.array([a.size for a in arrays], dtype=np.int64)
-    off = np.zeros(len(arrays) + 1, dtype=np.int64)
-    np.cumsum(sizes, out=off[1:])
+    off = _offsets([a.size for a in arrays])
     flat = np.zeros(int(off[-1]))
     if copy:
         for a, lo, hi in zip(arrays, off[:-1], off[1:], strict=True):
@@ -162,11 +167,57 @@ def _flat(arrays: list[np.ndarray], copy: bool = True) -> tuple[np.ndarray, np.n
     return flat, off
 
 
+class Workspace:
+    """Flat buffers kept from one batch to the next (:func:`advance_batch`'s ``workspace``).
+
+    A batch lays its runs' logs, events, impacts and zero noise end to end in a few flat
+    arrays, ~1.5 MB per W1 run; fresh ones cost the kernel's page faults and zeroing as the
+    loop first writes them (~0.2-0.6 ms per W1 run, measured 2026-12-15, docs/sweeps.md).
+    Reused, they are already mapped. The runs of a batch hold views of these buffers, so a
+    workspace serves one batch at a time: a caller passes it again only once it has read the
+    previous batch's runs (:func:`bipedlab.sweep.runner.simulate_many` finishes its runs
+    before it returns). The log is not cleared between batches (the loop writes every row it
+    logs, as with :func:`.simulate.prepare`'s ``np.empty`` log), events and impacts are
+    zeroed, and the zero noise is never written (the loop only reads the noise).
+    """
+
+    def __init__(self):
+        self._buffers: dict = {}
+
+    def take(self, name: str, size: int, zero: bool) -> np.ndarray:
+        """``size`` float64 of the buffer ``name`` (grown as needed), zeroed if ``zero``."""
+        buf = self._buffers.get(name)
+        if buf is None or buf.size < size:
+            buf = self._buffers[name] = np.zeros(max(size, 0 if buf is None else 2 * buf.size))
+            return buf[:size]
+        out = buf[:size]
+        if zero:
+            out.fill(0.0)
+        return out
+
+    @property
+    def nbytes(self) -> int:
+        return sum(b.nbytes for b in self._buffers.values())
+
+
+def _laid_out(runs: list[PreparedRun], name: str, workspace: Workspace | None) -> tuple:
+    """(flat, offsets) of the runs' buffer ``name`` (:attr:`PreparedRun.BUFFERS`): zeros, or
+    for noise that was drawn, the drawn values; in ``workspace`` when given."""
+    off = _offsets([int(np.prod(r.shapes[name])) for r in runs])
+    size = int(off[-1])
+    if name.startswith("noise") and any(r.noisy for r in runs):
+        return _flat([getattr(r, name) for r in runs], copy=True)
+    if workspace is None:
+        return np.zeros(size), off
+    # Noise is read only: its zeros stay zeros. The log needs no clearing (see Workspace).
+    return workspace.take(name, size, zero=name in ("Ev", "Im")), off
+
+
 def _views(run: PreparedRun, name: str, flat: np.ndarray, off: np.ndarray, i: int) -> None:
     # The run's buffer becomes a view of the flat array the kernel writes: its results land
     # where PreparedRun.finish (or a serial continuation) reads them.
-    old = getattr(run, name)
-    setattr(run, name, flat[off[i] : off[i + 1]].reshape(old.shape))
+    shape = run.shapes[name] if name in PreparedRun.BUFFERS else getattr(run, name).shape
+    setattr(run, name, flat[off[i] : off[i + 1]].reshape(shape))
 
 
 def structure(run: PreparedRun) -> tuple:
@@ -180,7 +231,7 @@ def _check_structure(runs: list[PreparedRun]) -> None:
     key = structure(first)
     for i, r in enumerate(runs):
         if r.X[C.X_K] != 0 or r.X[C.X_NLOG] != 0 or r.X[C.X_STATUS] != C.RUNNING:
-            # The batch lays out fresh (all-zero) logs instead of copying them.
+            # The batch lays out empty logs instead of copying them.
             raise ValueError(f"robot {i}: advance_batch takes freshly prepared runs, this one has run")
         if not r.compiled:
             raise ValueError(
@@ -206,10 +257,16 @@ def _lane_key(run: PreparedRun):
     if round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9:
         return None
     # The lane loop stacks the logs row-wise: one log width (one controller state size) per call.
-    return float(O[C.O_DT]), float(O[C.O_H]), run.Lg.shape[1]
+    return float(O[C.O_DT]), float(O[C.O_H]), run.shapes["Lg"][1]
 
 
-def advance_batch(runs: list[PreparedRun], *, threads: int | None = None, lanes: bool = False) -> None:
+def advance_batch(
+    runs: list[PreparedRun],
+    *,
+    threads: int | None = None,
+    lanes: bool = False,
+    workspace: Workspace | None = None,
+) -> None:
     """Advance prepared runs (:func:`.simulate.prepare`) to their end in one compiled call.
 
     Afterwards each run's :meth:`~.simulate.PreparedRun.finish` gives its Result. A run whose
@@ -220,6 +277,10 @@ def advance_batch(runs: list[PreparedRun], *, threads: int | None = None, lanes:
     period of whole substeps, a model size with a generated lane kernel) advance their plants
     :data:`~bipedlab.dynamics.lanes.LANES` at a time in SIMD lanes, the others as without:
     faster, and equal to :func:`bipedlab.simulate` to rounding instead of bitwise.
+
+    ``workspace`` (a :class:`Workspace`): lay the runs' buffers out in its kept arrays
+    instead of fresh ones (the same results; the runs then hold views of it until it serves
+    the next batch).
     """
     if not runs:
         return
@@ -236,26 +297,22 @@ def advance_batch(runs: list[PreparedRun], *, threads: int | None = None, lanes:
     numba.set_num_threads(int(threads))
     try:
         for key, part in parts.items():
-            _advance_part(part, key)
+            _advance_part(part, key, workspace)
     finally:
         numba.set_num_threads(previous)
 
 
-def _advance_part(runs: list[PreparedRun], lane_key) -> None:
+def _advance_part(runs: list[PreparedRun], lane_key, workspace: Workspace | None = None) -> None:
     """One compiled call for ``runs``: :func:`~._core.drive_many`, or with ``lane_key``
     (control period, substep) :func:`~._lanes_loop.drive_lanes`."""
     stack = {k: np.stack([getattr(r, k) for r in runs]) for k in ("Ps", "O", "limit", "X", "ext", "meas")}
     scratch = np.zeros((len(runs), runs[0].scratch.shape[0]))
-    flats = {}
-    # The log, events and impacts start as zeros: laid out, not copied. The noise is copied
-    # only where it was drawn (a zero array otherwise).
-    for k, copy in (("T", True), ("Lg", False), ("Ev", False), ("Im", False), ("cp", True), ("cs", True),
-                    ("rp", True), ("noise_meas", None), ("noise_tau", None)):  # fmt: skip
-        arrays = [getattr(r, k) for r in runs]
-        if copy is None:
-            copy = any(bool(a.any()) for a in arrays)
-        flats[k] = _flat(arrays, copy)
-    width = {k: np.array([getattr(r, k).shape[1] for r in runs], dtype=np.int64) for k in ("Lg", "Im")}
+    flats = {k: _flat([getattr(r, k) for r in runs]) for k in ("T", "cp", "cs", "rp")}
+    # The log, events and impacts start empty: laid out, not copied (the runs never made
+    # their own). The noise is copied only where it was drawn (zeros otherwise).
+    for k in PreparedRun.BUFFERS:
+        flats[k] = _laid_out(runs, k, workspace)
+    width = {k: np.array([r.shapes[k][1] for r in runs], dtype=np.int64) for k in ("Lg", "Im")}
     kinds = np.array([r.kind for r in runs], dtype=np.int64)
     codes = np.full(len(runs), -1, dtype=np.int64)
     # Iterations handed out one at a time: runs (groups) that end early free their thread.
@@ -276,7 +333,7 @@ def _advance_part(runs: list[PreparedRun], lane_key) -> None:
             rowwise = {}  # the 2-D arrays stacked row-wise, offsets in rows (see _lanes_loop._views)
             for name in ("Lg", "Ev", "Im", "noise_meas", "noise_tau"):
                 flat, off = flats[name]
-                w = getattr(runs[0], name).shape[1]
+                w = runs[0].shapes[name][1]
                 rowwise[name] = (flat.reshape(-1, w), off // w)
             _lanes_loop.drive_lanes(
                 groups, sizes, stack["Ps"], *flats["T"], runs[0].RL, stack["O"], stack["limit"], stack["X"],

@@ -297,7 +297,7 @@ class Result:
 # A sweep's row needs only these numbers: bipedlab.sim.simulate.PreparedRun.metrics computes
 # them with the functions below on views of the run's log, without building the Result. The
 # arguments are the Result's fields (or views with the same values); only elementwise
-# operations, exact maxima and the same numpy sums as ever, so both give the same bits.
+# operations, exact maxima and numpy's sums in numpy's order, so both give the same bits.
 
 
 def duration(t) -> float:
@@ -307,7 +307,7 @@ def duration(t) -> float:
 
 def average_tracking_error(t, error, t_min=None, t_max=None) -> float:
     """:meth:`Result.average_tracking_error` of the series ``t`` and ``error``."""
-    e = np.abs(error).sum(axis=1)
+    e = _row_sum(np.abs(error))
     keep = np.isfinite(e)  # the final row of a run carries no control sample
     if t_min is not None:
         keep &= t >= t_min
@@ -324,6 +324,16 @@ def mean_speed(t, foot, last_time, last_foot_x) -> float:
     if last_time is None:
         return 0.0
     return float((last_foot_x - foot[0, 0]) / (last_time - t[0]))
+
+
+def _row_sum(a) -> np.ndarray:
+    """a.sum(axis=1) for a few columns, bit for bit: numpy reduces a short last axis column
+    by column, left to right (((a0 + a1) + a2) + a3; tests/test_result_metrics.py checks it),
+    ~4x slower than these column additions."""
+    out = a[:, 0].copy()
+    for j in range(1, a.shape[1]):
+        np.add(out, a[:, j], out=out)
+    return out
 
 
 def _row_max(a) -> np.ndarray:
@@ -349,7 +359,7 @@ def cost_of_transport(t, dtheta, tau, foot, joint_map, actuated, total_mass, gra
     if last_time is None or t.size < 2:
         return float("nan")
     dq = dtheta @ joint_map.T
-    power = np.abs(tau * dq[:, actuated]).sum(axis=1)
+    power = _row_sum(np.abs(tau * dq[:, actuated]))
     keep = (t <= last_time) & np.isfinite(power)
     work = np.trapezoid(power[keep], t[keep])
     distance = last_foot_x - foot[0, 0]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import threading
 import time
 from dataclasses import dataclass
 
@@ -201,10 +202,39 @@ class PreparedRun:
     """One run between :func:`prepare` and :meth:`finish`: its packed inputs (plant ``Ps``,
     terrain ``T``, relabelling ``RL``, options ``O``, torque limit, controller ``kind, cp, cs,
     rp``), its state ``X`` and the caller-owned buffers the compiled :func:`~._core.drive`
-    writes (log ``Lg``, events ``Ev``, impacts ``Im``, noise, scratch)."""
+    writes (log ``Lg``, events ``Ev``, impacts ``Im``, noise, scratch).
+
+    The log, event, impact and noise buffers are made on first use (:attr:`shapes` gives
+    their shapes): a batch (:func:`bipedlab.sim.batch.advance_batch`) lays them out in its
+    own arrays, and a run it advances never makes its own.
+    """
+
+    #: The buffers made on first use.
+    BUFFERS = ("Lg", "Ev", "Im", "noise_meas", "noise_tau")
 
     def __init__(self, **fields):
         self.__dict__.update(fields)
+
+    def __getattr__(self, name):
+        # Only called for a missing attribute: a buffer not made yet.
+        if name not in PreparedRun.BUFFERS or "shapes" not in self.__dict__:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        shapes = self.shapes
+        if name in ("noise_meas", "noise_tau"):
+            # Drawn here, at the first use: the stream's first block, as ever.
+            self.noise_meas, self.noise_tau = self.noise(shapes["noise_meas"][0])
+        elif name == "Lg":
+            # Not zeroed (~25-80 us for W1's 4096 rows): the loop writes every column of each
+            # row it logs (_core._log, _log_reaction), and no row past X[X_NLOG] is read.
+            self.Lg = np.empty(shapes["Lg"])
+        else:
+            setattr(self, name, np.zeros(shapes[name]))
+        return self.__dict__[name]
+
+    @property
+    def noisy(self) -> bool:
+        """Whether the run draws measurement or torque noise (else its noise is zeros)."""
+        return self.noisy_meas or self.noisy_tau
 
     @property
     def compiled(self) -> bool:
@@ -270,19 +300,19 @@ class PreparedRun:
         the same numbers, bit for bit.
         """
         r = self
-        X, n, n_in = r.X, r.n, r.n_in
+        X = r.X
         rows = r.Lg[: int(X[C.X_NLOG])]
-        o = C.C_THETA + 2 * n
-        # The Result's dtheta is C-contiguous, and its product with the joint map goes through
-        # BLAS: the same layout here. The other columns enter elementwise operations only.
-        dtheta = np.ascontiguousarray(rows[:, C.C_THETA + n : o])
-        tau, error = rows[:, o : o + n_in], rows[:, o + 3 * n_in : o + 4 * n_in]
-        foot = rows[:, C.C_FX : C.C_FY + 1]
+        # The Result's columns, split from the log as finish splits them, into this thread's
+        # reused arrays (fresh ones would cost a page fault per 4 kB; numpy's copies of the
+        # log's strided column blocks ~50 us each): the same values in the same contiguous
+        # layout (dtheta's product with the joint map goes through BLAS: the same bits).
+        cols = _split(rows, r.n, r.n_in, _scratch(rows, r.n, r.n_in))
+        t, foot, dtheta, tau, error = cols[0], cols[3], cols[6], cols[7], cols[10]
         imp = r.Im[: int(X[C.X_NIMP])]
         last = (float(imp[-1, 0]), imp[-1, 3]) if imp.shape[0] else (None, None)
         model = r.model
         return _metrics.metrics(
-            Status(int(X[C.X_STATUS])), rows[:, C.C_T], error, tau, dtheta, foot, r.eng.layouts[0].R,
+            Status(int(X[C.X_STATUS])), t, error, tau, dtheta, foot, r.eng.layouts[0].R,
             _actuated(model), model.total_mass, model.gravity, imp.shape[0], *last,
             all(bool(a) for a in imp[:, 9]),
         )  # fmt: skip
@@ -465,17 +495,19 @@ def prepare(
     rng = np.random.Generator(np.random.PCG64(seq)) if noisy_meas or noisy_tau else None
 
     def noise(count):
-        # Drawn per block of samples, in order, from one stream: deterministic for a seed.
-        m = rng.standard_normal((count, 2 * n)) * meas_sd if noisy_meas else np.zeros((count, 2 * n))
-        tq = (rng.random((count, n_in)) * 2.0 - 1.0) * tau_amp if noisy_tau else np.zeros((count, n_in))
+        # Drawn per block of samples, in order, from one stream: deterministic for a seed. A
+        # noise-free run reads shared zeros (the loop never writes its noise).
+        m = rng.standard_normal((count, 2 * n)) * meas_sd if noisy_meas else _zeros((count, 2 * n))
+        tq = (rng.random((count, n_in)) * 2.0 - 1.0) * tau_amp if noisy_tau else _zeros((count, n_in))
         return m, tq
 
-    # Not zeroed (~25-80 us for W1's 4096 rows): the loop writes every column of each row it
-    # logs (_core._log, _log_reaction), and no row past X[X_NLOG] is read.
-    Lg = np.empty((capacity, C.log_width(n, n_in, n_cs)))
-    Ev = np.zeros((256, C.EV_WIDTH))
-    Im = np.zeros((max(64, (steps or 0) + 4), C.impact_width(n)))
-    noise_meas, noise_tau = noise(capacity)
+    shapes = {
+        "Lg": (capacity, C.log_width(n, n_in, n_cs)),
+        "Ev": (256, C.EV_WIDTH),
+        "Im": (max(64, (steps or 0) + 4), C.impact_width(n)),
+        "noise_meas": (capacity, 2 * n),
+        "noise_tau": (capacity, n_in),
+    }
     settings = dict(
         control_period=dt, substep=h, method=method, mu=mu, contact=contact, steps=steps,
         duration=duration, exchange=str(exchange), seed=seed, terrain=repr(terrain),
@@ -489,23 +521,19 @@ def prepare(
     meas = np.zeros(L.M_THETA + 5 * n)
     return PreparedRun(
         model=model, controller=controller, eng=eng, n=n, n_in=n_in, names=names, Ps=Ps, T=T, RL=RL,
-        O=O, limit=limit, X=X, Lg=Lg, Ev=Ev, Im=Im, kind=kind, cp=cp, cs=cs, rp=rp,
-        noise_meas=noise_meas, noise_tau=noise_tau, ext=ext, meas=meas, scratch=scratch,
-        noise=noise, settings=settings, wall0=wall0, max_wall_time=max_wall_time,
+        O=O, limit=limit, X=X, shapes=shapes, kind=kind, cp=cp, cs=cs, rp=rp, ext=ext, meas=meas,
+        scratch=scratch, noise=noise, noisy_meas=noisy_meas, noisy_tau=noisy_tau, settings=settings,
+        wall0=wall0, max_wall_time=max_wall_time,
     )  # fmt: skip
 
 
 def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, settings) -> Result:
     rows = Lg[: int(X[C.X_NLOG])]
-    m = rows.shape[0]
-    t, stance, step = np.empty(m), np.empty(m, dtype=int), np.empty(m, dtype=int)
-    foot, reaction = np.empty((m, 2)), np.empty((m, 2))
-    th, dth = np.empty((m, n)), np.empty((m, n))
-    tau, qd, dqd, e = (np.empty((m, n_in)) for _ in range(4))
-    internal = np.empty((m, rows.shape[1] - C.log_width(n, n_in, 0)))
     # Ground reaction at each sample under the applied torques (Chevallereau eq. (11)), logged
     # by the loop (_core._log_reaction); NaN on the final row, which has no torques.
-    C.split_log(rows, n, n_in, t, stance, step, foot, reaction, th, dth, tau, qd, dqd, e, internal)
+    t, stance, step, foot, reaction, th, dth, tau, qd, dqd, e, internal = _split(
+        rows, n, n_in, _columns(rows.shape[0], n, n_in, rows.shape[1] - C.log_width(n, n_in, 0))
+    )
     events = tuple(
         Event(float(r[0]), EventKind(int(r[1])), int(r[2]), float(r[3]), float(r[4]))
         for r in Ev[: int(X[C.X_NEV])]
@@ -555,3 +583,51 @@ def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, se
 def _actuated(model) -> np.ndarray:
     """Indices of the actuated joints in q (Result.actuated)."""
     return np.array([j for j, jt in enumerate(model.joints) if jt.actuated], dtype=int)
+
+
+_ZEROS: dict = {}
+
+
+def _zeros(shape: tuple) -> np.ndarray:
+    """A zero array of ``shape`` shared by every noise-free run (~0.5 MB for W1's 4096 rows,
+    whose pages a fresh array faults in one by one as the loop reads it). Writeable (numba
+    would compile the loop again for a read-only array), but never written: the loop only
+    reads the noise, and a run that needs more rows concatenates a new array."""
+    z = _ZEROS.get(shape)
+    if z is None:
+        if len(_ZEROS) >= 16:
+            _ZEROS.clear()
+        z = _ZEROS[shape] = np.zeros(shape)
+    return z
+
+
+def _columns(m: int, n: int, n_in: int, n_cs: int) -> tuple:
+    """Fresh arrays for the Result's ``m`` rows: t, stance, step, foot, reaction, theta,
+    dtheta, tau, reference, reference rate, error, internal."""
+    return (
+        np.empty(m), np.empty(m, dtype=int), np.empty(m, dtype=int), np.empty((m, 2)), np.empty((m, 2)),
+        np.empty((m, n)), np.empty((m, n)), *(np.empty((m, n_in)) for _ in range(4)), np.empty((m, n_cs)),
+    )  # fmt: skip
+
+
+def _split(rows, n, n_in, out: tuple) -> tuple:
+    """The log rows' columns into ``out`` (:func:`_columns`' arrays, at least ``rows`` long),
+    in one compiled sweep (:func:`~._core.split_log`); returns their first ``len(rows)`` rows."""
+    m = rows.shape[0]
+    out = tuple(a[:m] for a in out)
+    C.split_log(rows, n, n_in, *out)
+    return out
+
+
+_SCRATCH = threading.local()
+
+
+def _scratch(rows, n: int, n_in: int) -> tuple:
+    """This thread's reused :func:`_columns` arrays for ``rows`` (grown as needed): for
+    results that do not outlive the call (:meth:`PreparedRun.metrics`)."""
+    key = (n, n_in, rows.shape[1] - C.log_width(n, n_in, 0))
+    cache = _SCRATCH.__dict__.setdefault("columns", {})
+    arrays = cache.get(key)
+    if arrays is None or arrays[0].shape[0] < rows.shape[0]:
+        arrays = cache[key] = _columns(max(rows.shape[0], 4096), *key)
+    return arrays

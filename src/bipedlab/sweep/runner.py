@@ -20,6 +20,7 @@ from __future__ import annotations
 import functools
 import json
 import platform
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -144,6 +145,9 @@ def simulate_spec(spec: RunSpec):
     return simulate(plant, ctrl, **kwargs)
 
 
+_WORKSPACE = threading.local()
+
+
 def simulate_many(
     jobs: list[tuple], *, threads: int | None = None, lanes: bool = False, metrics: bool = False
 ) -> list[tuple]:
@@ -160,8 +164,14 @@ def simulate_many(
     :meth:`Result.metrics` dict stands for its Result (the same values,
     :meth:`bipedlab.sim.simulate.PreparedRun.metrics`, without building the Result).
     """
-    from ..sim.batch import advance_batch, structure
+    from ..sim.batch import Workspace, advance_batch, structure
     from ..sim.simulate import prepare
+
+    # This thread's batch buffers, kept from chunk to chunk: every run is read (finished)
+    # below before this returns, so the next call may lay its runs out in them again.
+    workspace = _WORKSPACE.__dict__.get("workspace")
+    if workspace is None:
+        workspace = _WORKSPACE.workspace = Workspace()
 
     out: list = [None] * len(jobs)
     runs, walls = {}, [0.0] * len(jobs)
@@ -180,7 +190,7 @@ def simulate_many(
     batched = {k for ks in groups.values() for k in ks}
     for ks in groups.values():
         t0 = time.perf_counter()
-        advance_batch([runs[k] for k in ks], threads=threads, lanes=lanes)
+        advance_batch([runs[k] for k in ks], threads=threads, lanes=lanes, workspace=workspace)
         share = (time.perf_counter() - t0) / len(ks)
         for k in ks:
             walls[k] += share
