@@ -180,3 +180,130 @@ def test_advance_batch_refuses_a_run_that_has_already_run():
     run.advance()
     with pytest.raises(ValueError, match="robot 0: advance_batch takes freshly prepared runs"):
         advance_batch([run])
+
+
+def same_metrics(a: dict, b: dict) -> bool:
+    """The same keys and values, floats bit for bit (NaN included), the same types."""
+    if a.keys() != b.keys():
+        return False
+    for k in a:
+        x, y = a[k], b[k]
+        if type(x) is not type(y):
+            return False
+        if isinstance(x, float) and np.float64(x).tobytes() != np.float64(y).tobytes():
+            return False
+        if not isinstance(x, float) and x != y:
+            return False
+    return True
+
+
+@pytest.mark.parametrize("lanes", [False, True])
+def test_row_path_metrics_equal_the_results_metrics(mixed_jobs, lanes):
+    """PreparedRun.metrics (the sweep's row, no Result built) is finish().metrics() bit for bit
+    on falls, completed runs, noise, stairs, a grown log, a duration run, and without impacts."""
+    from bipedlab.sim.batch import advance_batch
+    from bipedlab.sim.simulate import prepare
+
+    m = models.get("tzafestas-small")
+    x0 = (np.array([-0.25, -0.25, 0.0, -0.25, -0.45]), np.zeros(5))
+    no_impacts = (m, ComputedTorque(m, [0.0, 0.25, 0.25, 0.2], bandwidth=25.0),
+                  dict(initial=x0, duration=0.1, exchange=None))  # fmt: skip
+    jobs = [*mixed_jobs, no_impacts]
+    runs = [prepare(p, c, **kw) for p, c, kw in jobs]
+    advance_batch(runs, lanes=lanes)
+    rows = [r.metrics() for r in runs]
+    results = [r.finish() for r in runs]
+    for row, res in zip(rows, results, strict=True):
+        assert same_metrics(row, res.metrics()), (row, res.metrics())
+    assert results[-1].n_steps == 0 and rows[-1]["mean_speed"] == 0.0
+    # Alone (simulate's path, the run's own buffers) as well.
+    run = prepare(*jobs[3][:2], **jobs[3][2])
+    run.advance()
+    assert same_metrics(run.metrics(), run.finish().metrics())
+
+
+@pytest.mark.parametrize("lanes", [False, True])
+def test_a_kept_workspace_gives_the_fresh_buffers_results(mixed_jobs, lanes):
+    """advance_batch in a Workspace whose buffers hold garbage (NaN: an earlier batch's data)
+    gives the Results of fresh zeroed buffers, batch after batch; the noise stays zero."""
+    from bipedlab.sim.batch import Workspace, advance_batch
+    from bipedlab.sim.simulate import prepare
+
+    jobs = [j for j in mixed_jobs if "torque_noise" not in j[2] and "measurement_noise" not in j[2]]
+    fresh = [prepare(p, c, **kw) for p, c, kw in jobs]
+    advance_batch(fresh, lanes=lanes)
+    expected = [r.finish() for r in fresh]
+    ws = Workspace()
+    for _ in range(2):
+        runs = [prepare(p, c, **kw) for p, c, kw in jobs]
+        advance_batch(runs, lanes=lanes, workspace=ws)
+        for a, r in zip(expected, runs, strict=True):
+            assert_same(a, r.finish())
+        assert ws.nbytes > 0
+        assert len(ws._parts) == (3 if lanes else 1)  # lanes: one call per log width
+        for part in ws._parts.values():
+            for name, buf in part._buffers.items():
+                if name.startswith("noise"):
+                    assert not buf.any(), name
+                else:
+                    buf.fill(np.nan)
+    # A noisy batch copies its drawn noise and leaves the kept zeros alone.
+    runs = [prepare(p, c, **kw) for p, c, kw in mixed_jobs]
+    advance_batch(runs, lanes=lanes, workspace=ws)
+    for a, r in zip(simulate_jobs(mixed_jobs, lanes=lanes), runs, strict=True):
+        assert_same(a, r.finish())
+    assert not any(p._buffers["noise_tau"].any() for p in ws._parts.values() if "noise_tau" in p._buffers)
+
+
+def test_prepared_buffers_are_made_on_first_use():
+    """A batch never makes a run's own log; a noise-free run reads shared zeros; a noisy run
+    draws its noise at the first use, the same stream as simulate's."""
+    from bipedlab.sim.simulate import prepare
+
+    m = models.get("tzafestas-small")
+    x0 = (np.array([-0.25, -0.25, 0.0, -0.25, -0.45]), np.zeros(5))
+    ct = ComputedTorque(m, [0.0, 0.25, 0.25, 0.2], bandwidth=25.0)
+    run = prepare(m, ct, initial=x0, steps=1)
+    assert not {"Lg", "Ev", "Im", "noise_meas", "noise_tau"} & set(vars(run))
+    assert run.Lg.shape == run.shapes["Lg"] and not run.Ev.any() and not run.noisy
+    other = prepare(m, ct, initial=x0, steps=1)
+    assert other.noise_tau is run.noise_tau and not run.noise_tau.any()
+    with pytest.raises(AttributeError, match="no attribute 'nonsense'"):
+        run.nonsense  # noqa: B018
+    noisy = prepare(m, ct, initial=x0, steps=1, torque_noise=1.0, seed=3)
+    again = prepare(m, ct, initial=x0, steps=1, torque_noise=1.0, seed=3)
+    assert noisy.noisy and np.array_equal(noisy.noise_tau, again.noise_tau) and noisy.noise_tau.any()
+    draws = np.random.Generator(np.random.PCG64(np.random.SeedSequence(3))).random(noisy.shapes["noise_tau"])
+    assert np.array_equal(noisy.noise_tau, (draws * 2.0 - 1.0) * 1.0)
+
+
+def test_sweep_simulate_many_metrics_are_the_results_metrics(mixed_jobs):
+    from bipedlab.sweep import runner
+
+    rows = runner.simulate_many(mixed_jobs, lanes=True, metrics=True)
+    results = runner.simulate_many(mixed_jobs, lanes=True)
+    for (row, _), (res, _) in zip(rows, results, strict=True):
+        assert same_metrics(row, res.metrics())
+
+
+def test_sweep_simulate_many_keeps_each_structure_in_its_own_buffers(mixed_jobs):
+    """Two model structures in one chunk are two batches, read together at the end: the kept
+    workspace gives each its own buffers, and a second call reuses them."""
+    from bipedlab.control import JointPD
+    from bipedlab.sweep import runner
+
+    yang = models.get("yang-kneeless")
+    pd = JointPD(yang, np.zeros(yang.n_inputs), bandwidth=5.0)
+    yang_job = (yang, pd, dict(initial=(np.zeros(3), np.zeros(3)), duration=0.3, exchange=None))
+    jobs = [mixed_jobs[0], yang_job, mixed_jobs[4]]
+    for lanes in (False, True):
+        # Each structure alone, in fresh buffers.
+        five = simulate_jobs([jobs[0], jobs[2]], lanes=lanes)
+        expected = [five[0], *simulate_jobs([yang_job], lanes=lanes), five[1]]
+        for _ in range(2):
+            out = runner.simulate_many(jobs, lanes=lanes)
+            for a, (b, _) in zip(expected, out, strict=True):
+                assert_same(a, b)
+            rows = runner.simulate_many(jobs, lanes=lanes, metrics=True)
+            for a, (row, _) in zip(expected, rows, strict=True):
+                assert same_metrics(row, a.metrics())

@@ -260,5 +260,6 @@ def test_a_chunk_reaches_the_simulator_in_one_call(monkeypatch, reference, tmp_p
     out = tmp_path / "seam.csv"
     run_sweep(load_config(TINY), out, workers=0, chunk_size=8, progress=False)
     # 2 chunks of 8 runs; the 4 runs per chunk whose substep the simulator refuses still reach it
-    assert calls == [(8, {"lanes": True}), (8, {"lanes": True})]  # [sweep] lanes: default true
+    # [sweep] lanes: default true; a row needs the metrics only (no Result built)
+    assert calls == [(8, {"lanes": True, "metrics": True})] * 2
     assert same(physics(read_results(out)), physics(ref))

@@ -183,6 +183,16 @@ class Workspace:
 
     def __init__(self):
         self._buffers: dict = {}
+        self._parts: dict = {}
+
+    def part(self, key) -> Workspace:
+        """The workspace of one part of a batch (its own buffers): the runs of a batch that
+        advance in separate compiled calls, or of separate batches read together, must not
+        share buffers."""
+        ws = self._parts.get(key)
+        if ws is None:
+            ws = self._parts[key] = Workspace()
+        return ws
 
     def take(self, name: str, size: int, zero: bool) -> np.ndarray:
         """``size`` float64 of the buffer ``name`` (grown as needed), zeroed if ``zero``."""
@@ -197,7 +207,8 @@ class Workspace:
 
     @property
     def nbytes(self) -> int:
-        return sum(b.nbytes for b in self._buffers.values())
+        """Bytes kept, its parts' included."""
+        return sum(b.nbytes for b in self._buffers.values()) + sum(w.nbytes for w in self._parts.values())
 
 
 def _laid_out(runs: list[PreparedRun], name: str, workspace: Workspace | None) -> tuple:
@@ -296,8 +307,8 @@ def advance_batch(
     previous = numba.get_num_threads()
     numba.set_num_threads(int(threads))
     try:
-        for key, part in parts.items():
-            _advance_part(part, key, workspace)
+        for i, (key, part) in enumerate(parts.items()):
+            _advance_part(part, key, None if workspace is None else workspace.part(i))
     finally:
         numba.set_num_threads(previous)
 

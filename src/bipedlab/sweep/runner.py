@@ -188,9 +188,9 @@ def simulate_many(
                 groups.setdefault(structure(run), []).append(k)
         walls[k] = time.perf_counter() - t0
     batched = {k for ks in groups.values() for k in ks}
-    for ks in groups.values():
+    for g, ks in enumerate(groups.values()):
         t0 = time.perf_counter()
-        advance_batch([runs[k] for k in ks], threads=threads, lanes=lanes, workspace=workspace)
+        advance_batch([runs[k] for k in ks], threads=threads, lanes=lanes, workspace=workspace.part(g))
         share = (time.perf_counter() - t0) / len(ks)
         for k in ks:
             walls[k] += share
