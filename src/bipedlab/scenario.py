@@ -83,8 +83,38 @@ _PLANT_ONLY = ("uncertainty", "pattern", "seed")
 
 
 def clear_gait_plans() -> None:
-    """Forget every cached gait plan (:meth:`Scenario.gait_plan`)."""
+    """Forget every cached gait plan (:meth:`Scenario.gait_plan`) and built-in controller."""
     _PLANS.clear()
+    _BUILT.clear()
+
+
+#: Built-in controllers already built, by (controller, plan key): copied per run.
+_BUILT: dict = {}
+
+
+def _own_copy(controller):
+    """A shallow copy of ``controller`` with its own arrays (one level into tuples and dicts):
+    what a fresh build holds, but no model, reference or plan is rebuilt (they are shared, as
+    a fresh build shares the catalogue model and the cached plan)."""
+    import copy
+
+    def array(a):
+        if not isinstance(a, np.ndarray):
+            return a
+        c = a.copy()
+        c.setflags(write=a.flags.writeable)  # e.g. the model's packed parameters stay read-only
+        return c
+
+    def own(v):
+        if isinstance(v, tuple):
+            return tuple(array(a) for a in v)
+        if isinstance(v, dict):
+            return {k: array(a) for k, a in v.items()}
+        return array(v)
+
+    out = copy.copy(controller)
+    out.__dict__.update({k: own(v) for k, v in vars(controller).items()})
+    return out
 
 
 def _read_only(plan: GaitPlan) -> GaitPlan:
@@ -116,11 +146,15 @@ def register_gait(name: str, factory: Callable, *, terrains=("flat",), descripti
     _GAITS[name] = (factory, tuple(terrains), description)
     for key in [k for k in _PLANS if k[0] == name]:
         del _PLANS[key]
+    for key in [k for k in _BUILT if k[1][0] == name]:
+        del _BUILT[key]
 
 
 def register_controller(name: str, factory: Callable, *, description: str = "") -> None:
     """Make a controller available by name (``factory(estimate, plan, scenario)``)."""
     _CONTROLLERS[name] = (factory, description)
+    for key in [k for k in _BUILT if k[0] == name]:
+        del _BUILT[key]
 
 
 def gait_names() -> list[str]:
@@ -314,7 +348,7 @@ class Scenario:
         model = self.estimate()
         if not cache:
             return factory(model, self)
-        key = (name, model.name, model.engine.packed(0).tobytes(), self._plan_fields())
+        key = self._plan_key(name, model)
         plan = _PLANS.pop(key, None)
         if plan is None:
             plan = _read_only(factory(model, self))
@@ -322,6 +356,9 @@ class Scenario:
                 del _PLANS[next(iter(_PLANS))]
         _PLANS[key] = plan  # most recently used last
         return plan
+
+    def _plan_key(self, gait: str, model) -> tuple:
+        return (gait, model.name, model.engine.packed(0).tobytes(), self._plan_fields())
 
     def _plan_fields(self) -> str:
         # The fields read directly (no dataclasses.asdict: it deep-copies, ~0.1 ms per run).
@@ -335,8 +372,7 @@ class Scenario:
     def build(self):
         """(plant, controller, simulate keyword arguments)."""
         plan = self.gait_plan()
-        factory, _ = _CONTROLLERS[self.controller]
-        ctrl = factory(self.estimate(), plan, self)
+        ctrl = self._controller(plan)
         kwargs = dict(
             initial=(plan.theta0, plan.dtheta0),
             terrain=self.terrain_object(),
@@ -348,6 +384,24 @@ class Scenario:
             substep=min(0.0005, self.control_period),
         )
         return self.plant(), ctrl, kwargs
+
+    def _controller(self, plan: GaitPlan):
+        """The controller of this scenario. A built-in one (:data:`_CACHED_CONTROLLERS`) is
+        built once per plan key (it depends on the nominal model, the plan and the fields of
+        that key only) and then copied: a copy with its own arrays, as a fresh build (its
+        internal state is rebound at every reset). A sweep over plants builds it once."""
+        factory, _ = _CONTROLLERS[self.controller]
+        estimate = self.estimate()
+        if factory not in _CACHED_CONTROLLERS:
+            return factory(estimate, plan, self)
+        key = (self.controller, self._plan_key(self.gait_name(), estimate))
+        proto = _BUILT.pop(key, None)
+        if proto is None:
+            proto = factory(estimate, plan, self)
+            while len(_BUILT) >= PLAN_CACHE_SIZE:
+                del _BUILT[next(iter(_BUILT))]
+        _BUILT[key] = proto  # most recently used last
+        return _own_copy(proto)
 
     def run(self, **simulate_options):
         """Simulate the scenario; extra keywords go to :func:`bipedlab.simulate`."""
@@ -428,6 +482,11 @@ def _smc(estimate, plan: GaitPlan, scenario: Scenario):
 
 
 register_controller("smc", _smc, description="sliding mode with the nominal model (Tzafestas §3.3, §4.4)")
+
+#: The factories whose controllers Scenario.build copies from one built per plan key: built-in
+#: compiled laws, functions of (the nominal model, the plan, the key's fields) only, whose
+#: per-run state is the internal-state array that reset() rebinds.
+_CACHED_CONTROLLERS = (_ct, _pd, _smc)
 
 
 # -- Tzafestas's gaits (§4.1, §4.3; src/bipedlab/gaits/tzafestas.py) ----------------------------
