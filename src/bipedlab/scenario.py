@@ -341,21 +341,30 @@ class Scenario:
         and not the reference (the controller and its gait see the nominal model). The plan's
         arrays are read-only. ``cache=False`` builds a fresh plan and leaves the cache alone.
         """
+        if not cache:
+            factory, model = self._gait_factory()
+            return factory(model, self)
+        return self._keyed_plan()[1]
+
+    def _gait_factory(self) -> tuple:
+        """(the gait's factory, the nominal model), the terrain checked."""
         name = self.gait_name()
         factory, terrains, _ = _GAITS[name]
         if self.terrain not in terrains:
             raise ValueError(f"gait {name!r} is for terrain {', '.join(terrains)}, not {self.terrain!r}")
-        model = self.estimate()
-        if not cache:
-            return factory(model, self)
-        key = self._plan_key(name, model)
+        return factory, self.estimate()
+
+    def _keyed_plan(self) -> tuple:
+        """(the plan's cache key, the cached plan) of :meth:`gait_plan`."""
+        factory, model = self._gait_factory()
+        key = self._plan_key(self.gait_name(), model)
         plan = _PLANS.pop(key, None)
         if plan is None:
             plan = _read_only(factory(model, self))
             while len(_PLANS) >= PLAN_CACHE_SIZE:
                 del _PLANS[next(iter(_PLANS))]
         _PLANS[key] = plan  # most recently used last
-        return plan
+        return key, plan
 
     def _plan_key(self, gait: str, model) -> tuple:
         return (gait, model.name, model.engine.packed(0).tobytes(), self._plan_fields())
@@ -371,8 +380,8 @@ class Scenario:
 
     def build(self):
         """(plant, controller, simulate keyword arguments)."""
-        plan = self.gait_plan()
-        ctrl = self._controller(plan)
+        key, plan = self._keyed_plan()
+        ctrl = self._controller(plan, key)
         kwargs = dict(
             initial=(plan.theta0, plan.dtheta0),
             terrain=self.terrain_object(),
@@ -385,7 +394,7 @@ class Scenario:
         )
         return self.plant(), ctrl, kwargs
 
-    def _controller(self, plan: GaitPlan):
+    def _controller(self, plan: GaitPlan, plan_key: tuple):
         """The controller of this scenario. A built-in one (:data:`_CACHED_CONTROLLERS`) is
         built once per plan key (it depends on the nominal model, the plan and the fields of
         that key only) and then copied: a copy with its own arrays, as a fresh build (its
@@ -394,7 +403,7 @@ class Scenario:
         estimate = self.estimate()
         if factory not in _CACHED_CONTROLLERS:
             return factory(estimate, plan, self)
-        key = (self.controller, self._plan_key(self.gait_name(), estimate))
+        key = (self.controller, plan_key)
         proto = _BUILT.pop(key, None)
         if proto is None:
             proto = factory(estimate, plan, self)
