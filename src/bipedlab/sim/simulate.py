@@ -296,8 +296,9 @@ class PreparedRun:
         """:meth:`Result.metrics` of the run's :meth:`finish`, read from the buffers without
         building the Result (its ~12 arrays, events and impacts): what a sweep's row needs.
 
-        The same functions (:mod:`.result`) on views of the log with the Result's values, so
-        the same numbers, bit for bit.
+        The same functions (:mod:`.result`) on the Result's columns split from the log into
+        this thread's reused arrays (the Result's values and layout), so the same numbers,
+        bit for bit.
         """
         r = self
         X = r.X
@@ -309,12 +310,14 @@ class PreparedRun:
         cols = _split(rows, r.n, r.n_in, _scratch(rows, r.n, r.n_in))
         t, foot, dtheta, tau, error = cols[0], cols[3], cols[6], cols[7], cols[10]
         imp = r.Im[: int(X[C.X_NIMP])]
-        last = (float(imp[-1, 0]), imp[-1, 3]) if imp.shape[0] else (None, None)
+        # An impact row's time, new stance foot x and admissibility: Impact.time, .foot[0] and
+        # .admissible as _result reads them (columns 0, 3 and 9 of _core's impact rows).
+        last = (float(imp[-1, _IMP_TIME]), imp[-1, _IMP_FOOT_X]) if imp.shape[0] else (None, None)
         model = r.model
         return _metrics.metrics(
             Status(int(X[C.X_STATUS])), t, error, tau, dtheta, foot, r.eng.layouts[0].R,
             _actuated(model), model.total_mass, model.gravity, imp.shape[0], *last,
-            all(bool(a) for a in imp[:, 9]),
+            all(bool(a) for a in imp[:, _IMP_ADMISSIBLE]),
         )  # fmt: skip
 
     def finish(self, wall_time: float | None = None) -> Result:
@@ -543,9 +546,10 @@ def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, se
         b = C.IMP_FIXED
         impacts.append(
             Impact(
-                time=float(r[0]), step=int(r[1]), stance_before=int(r[2]), foot=r[3:5].copy(),
-                step_length=float(r[5]), step_height=float(r[6]), step_duration=float(r[7]),
-                timed=bool(r[8]), admissible=bool(r[9]), margins=r[10:13].copy(), impulse=r[13:15].copy(),
+                time=float(r[_IMP_TIME]), step=int(r[1]), stance_before=int(r[2]),
+                foot=r[_IMP_FOOT_X : _IMP_FOOT_X + 2].copy(), step_length=float(r[5]),
+                step_height=float(r[6]), step_duration=float(r[7]), timed=bool(r[8]),
+                admissible=bool(r[_IMP_ADMISSIBLE]), margins=r[10:13].copy(), impulse=r[13:15].copy(),
                 trailing_foot_velocity=r[15:17].copy(), theta=r[b : b + n].copy(),
                 dtheta_minus=r[b + n : b + 2 * n].copy(), dtheta_plus=r[b + 2 * n : b + 3 * n].copy(),
             )
@@ -584,6 +588,9 @@ def _actuated(model) -> np.ndarray:
     """Indices of the actuated joints in q (Result.actuated)."""
     return np.array([j for j, jt in enumerate(model.joints) if jt.actuated], dtype=int)
 
+
+#: Columns of an impact row (_core._impact) that the metrics read.
+_IMP_TIME, _IMP_FOOT_X, _IMP_ADMISSIBLE = 0, 3, 9
 
 _ZEROS: dict = {}
 
