@@ -169,9 +169,27 @@ def drive_group(members, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im
     :func:`_core.drive` return code (DONE, or BUFFER_FULL for a run to be continued by
     ``PreparedRun.advance``).
     """
-    L = LN.LANES
     n = int(Ps[0, 0, 0])
-    n_in = int(Ps[0, 0, 3])
+    # The body with the model's sizes as constants (the lanes' generated sizes, see
+    # lanes_codegen.SIZES): LLVM unrolls the replay's gathers, guard and monitors over the links.
+    # (Tuples: a call of more than 30 arguments cannot be inlined.)
+    views = (T, t_off, Lg, lg_off, Ev, ev_off, Im, im_off, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt,
+             nt_off)  # fmt: skip
+    work = (prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances)
+    if n == 5:
+        _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, views, work, 5, 4)
+    else:
+        _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, views, work, 3, 3)
+
+
+@njit(**_INLINE)
+def _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, views, work, n, n_in):
+    """:func:`drive_group` for n links and n_in inputs."""
+    T, t_off, Lg, lg_off, Ev, ev_off, Im, im_off, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off = (
+        views
+    )
+    prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances = work
+    L = LN.LANES
     m = 2 * n
     count = members.shape[0]
     steps = int(Rok.shape[0] // L)
