@@ -20,6 +20,7 @@ from bipedlab import models, simulate
 from bipedlab.control import JointPD
 from bipedlab.scenario import Scenario
 from bipedlab.sim import Status
+from bipedlab.sim._lanes_loop import X_NO_SCREEN
 from bipedlab.sim.batch import _lane_key, advance_batch, simulate_batch, simulate_jobs
 from bipedlab.sim.simulate import prepare
 from test_batch import SERIES, assert_same, job, mixed_jobs  # noqa: F401, F811 (a fixture)
@@ -130,6 +131,18 @@ def test_a_group_may_hold_runs_of_any_length_and_the_rest_finish_alone():
     for a, b in zip([simulate(p, c, **k) for p, c, k in jobs], simulate_jobs(jobs, lanes=True), strict=True):
         assert_close(a, b)
         assert b.status == Status.COMPLETED_STEPS
+
+
+def test_the_screen_skips_only_what_the_replay_would_not_change(lane_jobs, in_lanes):
+    """The lane loop skips the scalar replay of a sample whose substeps its vectorised screen
+    finds clearly routine; with the screen switched off (every sample replayed), every Result is
+    bitwise the same. The mix has touchdowns, arming, a slip, falls and stairs (not screened)."""
+    runs = [prepare(p, c, **kw) for p, c, kw in lane_jobs]
+    for r in runs:
+        r.X[X_NO_SCREEN] = 1.0
+    advance_batch(runs, lanes=True)
+    for r, b in zip(runs, in_lanes, strict=True):
+        assert_same(r.finish(), b)
 
 
 def test_lanes_with_one_thread_or_two_give_the_same_results(lane_jobs, in_lanes):

@@ -30,7 +30,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from ..dynamics import kernels as K
 from ..dynamics import lanes as LN
+from ..terrain import FLAT
 from . import _core as C
 
 _LEAF = C._LEAF
@@ -129,6 +131,160 @@ def _replay(q, Ps, P, T, RL, O, X, Ev, Im, tau, t_next, n, ws, Rx, Ra, Rs, Rc, R
     return C.REACHED
 
 
+#: Slack of the screen's tests (:func:`_screen`), in the monitors' units (N, m): a lane that
+#: passes every test by more than this passes the replay's exact tests too. The screen does
+#: the monitors' arithmetic in the same order on the same inputs (so the margin is rounding
+#: to spare); it only decides whether the exact replay can be skipped, never a result.
+SLACK = 1e-7
+#: Watched points the screen's buffer holds (a model with more is always replayed).
+NW_MAX = 8
+#: Rows of the screen's parameter buffer after the per-link rows (5n + NW_MAX n): the stance
+#: weight m g, the stance foot height, the terrain's height, mu, the hip's minimum height, the
+#: arming distance, the walking direction, armed, guard watched, and "the screen applies".
+(S_MG, S_FY, S_HGT, S_MU, S_HIPMIN, S_ARMD, S_DIR, S_ARMED, S_GUARD, S_APPLIES, S_SIZE) = range(11)
+#: A run whose state X has this slot nonzero is always replayed (the tests compare the paths).
+X_NO_SCREEN = C.X_SPARE
+
+
+def screen_rows(n: int) -> int:
+    """Rows (of LANES) of the screen's parameter buffer for n links."""
+    return 5 * n + NW_MAX * n + S_SIZE
+
+
+@njit(**_INLINE)
+def _load_screen(M, q, P, T, X, O, n):
+    """Lane q of the screen's buffer: robot (P, its stance's parameters; terrain T; state X;
+    options O) at the start of its sample. Rows: sx, sy, the links' mass weights, the swing
+    foot's and the hip's point rows (n each), the watched points' rows (NW_MAX * n), then the
+    S_* scalars."""
+    L = LN.LANES
+    osx, osy, _, omu, ofoot, ohip, _ = K._off(n)
+    for j in range(n):
+        M[j * L + q] = P[osx + j]
+        M[(n + j) * L + q] = P[osy + j]
+        M[(2 * n + j) * L + q] = P[omu + j]
+        M[(3 * n + j) * L + q] = P[ofoot + j]
+        M[(4 * n + j) * L + q] = P[ohip + j]
+    ow = K.watched_offset(P)
+    nw = int(P[ow])
+    for k in range(min(nw, NW_MAX)):
+        for j in range(n):
+            M[(5 * n + k * n + j) * L + q] = P[ow + 1 + k * n + j]
+    o = (5 + NW_MAX) * n
+    touchdown = int(O[C.O_EXCHANGE]) == C.EX_TOUCHDOWN
+    M[(o + S_MG) * L + q] = P[2] * P[1]
+    M[(o + S_FY) * L + q] = X[C.X_FY]
+    M[(o + S_HGT) * L + q] = T[1]
+    M[(o + S_MU) * L + q] = O[C.O_MU]
+    M[(o + S_HIPMIN) * L + q] = O[C.O_HIPMIN]
+    M[(o + S_ARMD) * L + q] = O[C.O_ARMD]
+    M[(o + S_DIR) * L + q] = O[C.O_DIRECTION]
+    M[(o + S_ARMED) * L + q] = 1.0 if X[C.X_ARMED] > 0.0 else 0.0
+    M[(o + S_GUARD) * L + q] = 1.0 if touchdown else 0.0
+    # The screen covers flat ground, a watched-point count it holds, no monitor episode under
+    # way (the replay would extend it) and no stall within the sample.
+    applies = int(T[0]) == FLAT and nw <= NW_MAX and X[X_NO_SCREEN] == 0.0
+    for slot in range(C.X_ACT_SLIP, C.X_ACT_SCUFF + 1):
+        applies = applies and X[slot] == -1.0
+    if touchdown:
+        applies = applies and C._next_sample_time(O, X) - X[C.X_TSTEP] <= O[C.O_MAXSTEP] - SLACK
+    M[(o + S_APPLIES) * L + q] = 1.0 if applies else 0.0
+    return nw
+
+
+@njit(**_INLINE)
+def _screen(M, Rx, Ra, Rs, Rc, Rok, steps, n, nw, bad):
+    """bad[q] = 0 where every recorded substep of lane q is clearly routine for the monitors.
+
+    Per substep j, lane by lane (the inner loop runs over the lanes, vectorised): the
+    positive-definiteness flag and a finite new state; the contact monitor at the substep's
+    start (reaction upward, inside the friction cone: :func:`_core._monitor_contact`); after it
+    the watched points above the terrain, the hip above its minimum
+    (:func:`_core._monitor_state`) and the swing foot: armed, above the terrain (no touchdown);
+    not armed, behind the arming distance and not scuffing. Each test is passed by more than
+    :data:`SLACK` (or failed, or NaN: bad). Flat ground only (:func:`_load_screen`'s S_APPLIES);
+    the torso angle and the stall are tested per robot.
+    """
+    L = LN.LANES
+    m = 2 * n
+    o = (5 + NW_MAX) * n
+    for q in range(L):
+        bad[q] = 0.0
+    for j in range(steps):
+        for q in range(L):
+            rx = 0.0
+            ry = 0.0
+            p0 = 0.0
+            p1 = 0.0
+            hy = 0.0
+            fin = 0.0
+            for k in range(n):
+                sk = Rs[(j * n + k) * L + q]
+                ck = Rc[(j * n + k) * L + q]
+                d = Rx[(j * m + n + k) * L + q]
+                a = Ra[(j * n + k) * L + q]
+                sx = M[k * L + q]
+                sy = M[(n + k) * L + q]
+                w = M[(2 * n + k) * L + q]
+                d2 = d * d
+                rx += w * sx * (ck * a - sk * d2)
+                ry += w * sy * (-sk * a - ck * d2)
+                s1 = Rs[((j + 1) * n + k) * L + q]
+                c1 = Rc[((j + 1) * n + k) * L + q]
+                af = M[(3 * n + k) * L + q]
+                p0 += af * sx * s1
+                p1 += af * sy * c1
+                hy += M[(4 * n + k) * L + q] * sy * c1
+            for k in range(m):
+                v = Rx[((j + 1) * m + k) * L + q]
+                fin += v - v  # NaN unless finite
+            fy = M[(o + S_FY) * L + q]
+            hgt = M[(o + S_HGT) * L + q]
+            deep = np.inf  # the lowest watched point (the monitor's starts at 0: no point, no depth)
+            for p in range(nw):
+                py = 0.0
+                for k in range(n):
+                    py += M[(5 * n + p * n + k) * L + q] * M[(n + k) * L + q] * Rc[((j + 1) * n + k) * L + q]
+                deep = min(deep, fy + py - hgt)
+            r1 = ry + M[(o + S_MG) * L + q]
+            mu = M[(o + S_MU) * L + q]
+            cone = min(rx + mu * r1, -rx + mu * r1)
+            g = fy + p1 - hgt
+            hip = fy + hy - hgt
+            armed = M[(o + S_ARMED) * L + q] > 0.0
+            away = p0 * M[(o + S_DIR) * L + q] < M[(o + S_ARMD) * L + q] - SLACK
+            foot = (armed & (g > SLACK)) | ((not armed) & away & (g > -1e-9 + SLACK))
+            foot = foot | (M[(o + S_GUARD) * L + q] == 0.0)
+            ok = (Rok[j * L + q] == 1.0) & (fin == 0.0) & (r1 > SLACK) & ((mu < 0.0) | (cone > SLACK))
+            ok = ok & (deep > -1e-9 + SLACK) & (hip > M[(o + S_HIPMIN) * L + q] + SLACK) & foot
+            bad[q] += 0.0 if ok else 1.0
+
+
+@njit(**_INLINE)
+def _quiet(q, P, O, X, ws, Rx, Ra, Rs, Rc, t_next, n, steps):
+    """The replay's outcome for a lane the screen passed, if its torso stays within bounds:
+    the state after the last substep, the sample's logged reaction (the contact monitor's at
+    the first substep, :func:`_core._monitor_contact`'s own arithmetic), REACHED. Returns -1
+    (replay instead) if the torso angle leaves its bound at some substep."""
+    s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1, buf, dtp, imp, vb, rr = ws
+    L = LN.LANES
+    m = 2 * n
+    torso = int(O[C.O_TORSO])
+    for j in range(1, steps + 1):
+        if abs(Rx[(j * m + torso) * L + q]) > O[C.O_TORSOMAX]:
+            return -1
+    x = X[C.X_STATE : C.X_STATE + m]
+    _gather(Rs, 0, n, q, s0, n)
+    _gather(Rc, 0, n, q, c0, n)
+    _gather(Ra, 0, n, q, acc, n)
+    K._ground_reaction(P, s0, c0, x[n:], acc, vel, n)
+    rr[0] = vel[0]
+    rr[1] = vel[1]
+    _gather(Rx, steps, m, q, x, m)
+    X[C.X_T] = t_next
+    return C.REACHED
+
+
 @njit(**_INLINE)
 def _load_lane(B, Xl, q, P, prow, x, tau, n, k, otau):
     """Lane q of the lane buffer: robot parameters P[prow], state x, torques tau."""
@@ -154,7 +310,7 @@ def _copy_lane(B, Xl, src, dst, rows, m):
 @njit(**_LEAF)
 def drive_group(members, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off, kinds, cp, cp_off,
                 cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch, codes, prow, otau, B, Xl,
-                Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances):  # fmt: skip
+                Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M, bad):  # fmt: skip
     """Run robots ``members`` (at most LANES indices into the batch's arrays, laid out as for
     :func:`_core.drive_many` but with the 2-D arrays stacked row-wise, see :func:`_robot`) to
     the end of their runs, their plants in lanes.
@@ -175,7 +331,7 @@ def drive_group(members, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im
     # (Tuples: a call of more than 30 arguments cannot be inlined.)
     views = (T, t_off, Lg, lg_off, Ev, ev_off, Im, im_off, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt,
              nt_off)  # fmt: skip
-    work = (prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances)
+    work = (prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M, bad)
     if n == 5:
         _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, views, work, 5, 4)
     else:
@@ -185,10 +341,9 @@ def drive_group(members, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im
 @njit(**_INLINE)
 def _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, views, work, n, n_in):
     """:func:`drive_group` for n links and n_in inputs."""
-    T, t_off, Lg, lg_off, Ev, ev_off, Im, im_off, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off = (
-        views
-    )
-    prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances = work
+    (T, t_off, Lg, lg_off, Ev, ev_off, Im, im_off, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt,
+     nt_off) = views  # fmt: skip
+    prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M, bad = work
     L = LN.LANES
     m = 2 * n
     count = members.shape[0]
@@ -199,6 +354,7 @@ def _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, v
         codes[members[r]] = -1
     while True:
         used = 0
+        nw = 0
         for r in range(count):
             i = members[r]
             if codes[i] != -1:
@@ -220,6 +376,7 @@ def _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, v
             if full:
                 xi = Xi[C.X_STATE : C.X_STATE + m]
                 _load_lane(B, Xl, used, Ps[i, stance], prow, xi, tau, n, n_in, otau)
+                nw = max(nw, min(_load_screen(M, used, Ps[i, stance], Ti, Xi, Oi, n), NW_MAX))
                 lane_of[used] = r
                 rows[used] = row
                 stances[used] = stance
@@ -241,6 +398,8 @@ def _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, v
         for q in range(used, L):
             _copy_lane(B, Xl, 0, q, nrows, m)
         LN.rk4_record(B, Xl, h, steps, n, n_in, Rx, Ra, Rs, Rc, Rok, Wk)
+        _screen(M, Rx, Ra, Rs, Rc, Rok, steps, n, nw, bad)
+        o_applies = ((5 + NW_MAX) * n + S_APPLIES) * L
         for q in range(used):
             r = lane_of[q]
             i = members[r]
@@ -251,8 +410,12 @@ def _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, v
             Oi = O[i]
             stance = stances[q]
             t_next = C._next_sample_time(Oi, Xi)
-            code = _replay(q, Ps[i], Ps[i, stance], Ti, RL, Oi, Xi, ev, im, tau, t_next, n, ws, Rx, Ra, Rs,
-                           Rc, Rok, steps, h)  # fmt: skip
+            code = -1
+            if bad[q] == 0.0 and M[o_applies + q] == 1.0:
+                code = _quiet(q, Ps[i, stance], Oi, Xi, ws, Rx, Ra, Rs, Rc, t_next, n, steps)
+            if code == -1:
+                code = _replay(q, Ps[i], Ps[i, stance], Ti, RL, Oi, Xi, ev, im, tau, t_next, n, ws, Rx, Ra,
+                               Rs, Rc, Rok, steps, h)  # fmt: skip
             end = C._end_sample(code, Ps[i], Oi, Xi, lg, kinds[i], cpi, csi, n, n_in, rows[q], stance, ws,
                                 tau, qd, dqd, e)  # fmt: skip
             if end == C.DONE:
@@ -281,7 +444,9 @@ def drive_lanes(groups, sizes, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_o
         Xw = np.zeros((L, 4, n + 2))
         W = np.zeros((L, 8, 2 * n))
         ints = np.zeros(3 * L, dtype=np.int64)
+        M = np.zeros(((5 + NW_MAX) * n + S_SIZE) * L)
+        bad = np.zeros(L)
         drive_group(groups[g, : sizes[g]], Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off,
                     kinds, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch,
                     codes, prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, ints[:L],
-                    ints[L : 2 * L], ints[2 * L :])  # fmt: skip
+                    ints[L : 2 * L], ints[2 * L :], M, bad)  # fmt: skip
