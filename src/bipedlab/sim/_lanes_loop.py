@@ -152,35 +152,37 @@ def screen_rows(n: int) -> int:
 
 
 @njit(**_INLINE)
-def _load_screen(M, q, P, T, X, O, n):
+def _load_screen(M, q, P, T, X, O, n, fresh):
     """Lane q of the screen's buffer: robot (P, its stance's parameters; terrain T; state X;
     options O) at the start of its sample. Rows: sx, sy, the links' mass weights, the swing
     foot's and the hip's point rows (n each), the watched points' rows (NW_MAX * n), then the
-    S_* scalars."""
+    S_* scalars. The robot's constant rows are written only if ``fresh`` (the lane held
+    another robot or stance before). Returns the robot's watched-point count."""
     L = LN.LANES
-    osx, osy, _, omu, ofoot, ohip, _ = K._off(n)
-    for j in range(n):
-        M[j * L + q] = P[osx + j]
-        M[(n + j) * L + q] = P[osy + j]
-        M[(2 * n + j) * L + q] = P[omu + j]
-        M[(3 * n + j) * L + q] = P[ofoot + j]
-        M[(4 * n + j) * L + q] = P[ohip + j]
-    ow = K.watched_offset(P)
-    nw = int(P[ow])
-    for k in range(min(nw, NW_MAX)):
-        for j in range(n):
-            M[(5 * n + k * n + j) * L + q] = P[ow + 1 + k * n + j]
     o = (5 + NW_MAX) * n
     touchdown = int(O[C.O_EXCHANGE]) == C.EX_TOUCHDOWN
-    M[(o + S_MG) * L + q] = P[2] * P[1]
+    ow = K.watched_offset(P)
+    nw = int(P[ow])
+    if fresh:
+        osx, osy, _, omu, ofoot, ohip, _ = K._off(n)
+        for j in range(n):
+            M[j * L + q] = P[osx + j]
+            M[(n + j) * L + q] = P[osy + j]
+            M[(2 * n + j) * L + q] = P[omu + j]
+            M[(3 * n + j) * L + q] = P[ofoot + j]
+            M[(4 * n + j) * L + q] = P[ohip + j]
+        for k in range(min(nw, NW_MAX)):
+            for j in range(n):
+                M[(5 * n + k * n + j) * L + q] = P[ow + 1 + k * n + j]
+        M[(o + S_MG) * L + q] = P[2] * P[1]
+        M[(o + S_HGT) * L + q] = T[1]
+        M[(o + S_MU) * L + q] = O[C.O_MU]
+        M[(o + S_HIPMIN) * L + q] = O[C.O_HIPMIN]
+        M[(o + S_ARMD) * L + q] = O[C.O_ARMD]
+        M[(o + S_DIR) * L + q] = O[C.O_DIRECTION]
+        M[(o + S_GUARD) * L + q] = 1.0 if touchdown else 0.0
     M[(o + S_FY) * L + q] = X[C.X_FY]
-    M[(o + S_HGT) * L + q] = T[1]
-    M[(o + S_MU) * L + q] = O[C.O_MU]
-    M[(o + S_HIPMIN) * L + q] = O[C.O_HIPMIN]
-    M[(o + S_ARMD) * L + q] = O[C.O_ARMD]
-    M[(o + S_DIR) * L + q] = O[C.O_DIRECTION]
     M[(o + S_ARMED) * L + q] = 1.0 if X[C.X_ARMED] > 0.0 else 0.0
-    M[(o + S_GUARD) * L + q] = 1.0 if touchdown else 0.0
     # The screen covers flat ground, a watched-point count it holds, no monitor episode under
     # way (the replay would extend it) and no stall within the sample.
     applies = int(T[0]) == FLAT and nw <= NW_MAX and X[X_NO_SCREEN] == 0.0
@@ -286,11 +288,13 @@ def _quiet(q, P, O, X, ws, Rx, Ra, Rs, Rc, t_next, n, steps):
 
 
 @njit(**_INLINE)
-def _load_lane(B, Xl, q, P, prow, x, tau, n, k, otau):
-    """Lane q of the lane buffer: robot parameters P[prow], state x, torques tau."""
+def _load_lane(B, Xl, q, P, prow, x, tau, n, k, otau, fresh):
+    """Lane q of the lane buffer: robot parameters P[prow] (only if ``fresh``: the lane held
+    another robot or stance before), state x, torques tau."""
     L = LN.LANES
-    for row in range(prow.shape[0]):
-        B[row * L + q] = P[prow[row]]
+    if fresh:
+        for row in range(prow.shape[0]):
+            B[row * L + q] = P[prow[row]]
     for i in range(2 * n):
         Xl[i * L + q] = x[i]
     for j in range(k):
@@ -310,7 +314,7 @@ def _copy_lane(B, Xl, src, dst, rows, m):
 @njit(**_LEAF)
 def drive_group(members, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off, kinds, cp, cp_off,
                 cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch, codes, prow, otau, B, Xl,
-                Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M, bad):  # fmt: skip
+                Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M, bad, held):  # fmt: skip
     """Run robots ``members`` (at most LANES indices into the batch's arrays, laid out as for
     :func:`_core.drive_many` but with the 2-D arrays stacked row-wise, see :func:`_robot`) to
     the end of their runs, their plants in lanes.
@@ -331,7 +335,7 @@ def drive_group(members, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im
     # (Tuples: a call of more than 30 arguments cannot be inlined.)
     views = (T, t_off, Lg, lg_off, Ev, ev_off, Im, im_off, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt,
              nt_off)  # fmt: skip
-    work = (prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M, bad)
+    work = (prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M, bad, held)
     if n == 5:
         _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, views, work, 5, 4)
     else:
@@ -343,7 +347,7 @@ def _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, v
     """:func:`drive_group` for n links and n_in inputs."""
     (T, t_off, Lg, lg_off, Ev, ev_off, Im, im_off, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt,
      nt_off) = views  # fmt: skip
-    prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M, bad = work
+    prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M, bad, held = work
     L = LN.LANES
     m = 2 * n
     count = members.shape[0]
@@ -352,6 +356,9 @@ def _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, v
     nrows = B.shape[0] // L
     for r in range(count):
         codes[members[r]] = -1
+    # held[q]: which member and stance (2 r + stance) lane q's parameter rows hold, -1 if none.
+    for q in range(L):
+        held[q] = -1
     while True:
         used = 0
         nw = 0
@@ -375,8 +382,10 @@ def _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, v
             full = abs((t_next - Xi[C.X_T]) - steps * h) <= 1e-12 and int(Oi[C.O_EXCHANGE]) != C.EX_TIMED
             if full:
                 xi = Xi[C.X_STATE : C.X_STATE + m]
-                _load_lane(B, Xl, used, Ps[i, stance], prow, xi, tau, n, n_in, otau)
-                nw = max(nw, min(_load_screen(M, used, Ps[i, stance], Ti, Xi, Oi, n), NW_MAX))
+                fresh = held[used] != 2 * r + stance
+                held[used] = 2 * r + stance
+                _load_lane(B, Xl, used, Ps[i, stance], prow, xi, tau, n, n_in, otau, fresh)
+                nw = max(nw, min(_load_screen(M, used, Ps[i, stance], Ti, Xi, Oi, n, fresh), NW_MAX))
                 lane_of[used] = r
                 rows[used] = row
                 stances[used] = stance
@@ -397,6 +406,7 @@ def _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, v
             continue
         for q in range(used, L):
             _copy_lane(B, Xl, 0, q, nrows, m)
+            held[q] = -1
         LN.rk4_record(B, Xl, h, steps, n, n_in, Rx, Ra, Rs, Rc, Rok, Wk)
         _screen(M, Rx, Ra, Rs, Rc, Rok, steps, n, nw, bad)
         o_applies = ((5 + NW_MAX) * n + S_APPLIES) * L
@@ -443,10 +453,10 @@ def drive_lanes(groups, sizes, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_o
         Da = np.zeros((L, n + 2, n + 2))
         Xw = np.zeros((L, 4, n + 2))
         W = np.zeros((L, 8, 2 * n))
-        ints = np.zeros(3 * L, dtype=np.int64)
+        ints = np.zeros(4 * L, dtype=np.int64)
         M = np.zeros(((5 + NW_MAX) * n + S_SIZE) * L)
         bad = np.zeros(L)
         drive_group(groups[g, : sizes[g]], Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off,
                     kinds, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch,
                     codes, prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, ints[:L],
-                    ints[L : 2 * L], ints[2 * L :], M, bad)  # fmt: skip
+                    ints[L : 2 * L], ints[2 * L : 3 * L], M, bad, ints[3 * L :])  # fmt: skip
