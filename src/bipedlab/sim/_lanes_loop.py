@@ -18,6 +18,11 @@ its own trajectory, the impact, the relabelling) to the end of the sample, and a
 does not span whole substeps (the one after an impact, the run's last, a timed exchange) is
 advanced by the scalar code altogether. The robot rejoins the lanes at its next full sample.
 
+Most samples need no replay at all: :func:`_screen` runs the monitors' tests on the whole
+record at once, lane-parallel, and a robot whose substeps all pass them by a margin (and
+whose state needs no episode bookkeeping, :func:`_load_screen`) takes the record's last state
+and its logged reaction from :func:`_quiet`, which is what the replay would give, bit for bit.
+
 Each lane's arithmetic is elementwise: a robot's trajectory does not depend on the other
 robots of its group nor on its lane, so a sweep gives the same rows however its runs are
 grouped. It is not bitwise that of :func:`bipedlab.simulate`: the lane derivative pairs
@@ -327,7 +332,9 @@ def drive_group(members, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im
     stances`` (LANES ints) and the members' 2-D loop workspaces ``D, Da, Xw, W`` (member r's:
     row r; see :func:`_core._matrices`) are workspaces. ``codes[i]`` gets robot i's
     :func:`_core.drive` return code (DONE, or BUFFER_FULL for a run to be continued by
-    ``PreparedRun.advance``).
+    ``PreparedRun.advance``). ``M`` (:func:`screen_rows` x LANES) and ``bad`` (LANES) are the
+    screen's buffers (:func:`_screen`), ``held`` (LANES ints) which member and stance each
+    lane's parameter rows hold.
     """
     n = int(Ps[0, 0, 0])
     # The body with the model's sizes as constants (the lanes' generated sizes, see
