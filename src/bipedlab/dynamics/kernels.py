@@ -98,10 +98,14 @@ SHIFT_MAX = 0.05
 
 @njit(**_INLINE)
 def _shifted(si, ci, d):
-    """(sin, cos) of theta + d from si, ci of theta, for |d| <= SHIFT_MAX (see _shift_trig)."""
+    """(sin, cos) of theta + d from si, ci of theta, for |d| <= SHIFT_MAX (see _shift_trig).
+
+    The series' factorials are multiplied by as reciprocals (folded to constants): ``d2 / 362880``
+    would be a division at run time (no fast-math reciprocal), 2 per angle and stage.
+    """
     d2 = d * d
-    sn = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 / 362880.0))))
-    vs = d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 / 40320.0)))
+    sn = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 * (1.0 / 362880.0)))))
+    vs = d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 * (1.0 / 40320.0))))
     return si + (ci * sn - si * vs), ci - (si * sn + ci * vs)
 
 
