@@ -85,12 +85,7 @@ def plant_seconds(runs_done, calls: int) -> float:
         for j in range(k):
             B[(lay["tau"] + j) * L + q] = r.Lg[100, 8 + 2 * n + j]
     Xl = np.zeros(2 * n * L)
-    Rx = np.empty((steps + 1) * 2 * n * L)
-    Ra = np.empty(steps * n * L)
-    Rs = np.empty((steps + 1) * n * L)
-    Rc = np.empty((steps + 1) * n * L)
-    Rok = np.empty(steps * L)
-    Wk = np.empty(LN.record_workspace(n))
+    Rx, Ra, Rs, Rc, Rok, Wk = LN.record_buffers(n, steps)
     args = (B, Xl, x0, r0.O[1], steps, n, k)
     _plant_only(*args, 1, Rx, Ra, Rs, Rc, Rok, Wk)
     t0 = time.perf_counter()

@@ -87,17 +87,8 @@ def test_recorded_substeps_are_the_lane_rk4s_and_their_accelerations():
     x0 = np.c_[rng.uniform(-0.1, 0.1, (6, 5)), rng.uniform(-0.5, 0.5, (6, 5))]
     x0[:, 1] += 0.15
     tau = rng.uniform(-3, 3, (6, 4))
-    n, k, L, steps, h = 5, 4, lanes.LANES, 4, 5e-4
-    g = lanes.pack(Ps)
-    g._set("x", x0, 2 * n)
-    g._set("tau", tau, k)
-    o = g.layout
-    X = g.buffer[o["x"] : o["x"] + 2 * n].reshape(-1).copy()
-    Rx = np.empty((steps + 1) * 2 * n * L)
-    Rs, Rc = np.empty((steps + 1) * n * L), np.empty((steps + 1) * n * L)
-    Ra, Rok = np.empty(steps * n * L), np.empty(steps * L)
-    lanes.rk4_record(g.buffer.reshape(-1), X, h, steps, n, k, Rx, Ra, Rs, Rc, Rok,
-                     np.empty(lanes.record_workspace(n)))  # fmt: skip
+    n, L, steps, h = 5, lanes.LANES, 4, 5e-4
+    Rx, Ra, Rs, Rc, Rok = _record_flat(Ps, x0, tau, h, steps)
     Rx = Rx.reshape(steps + 1, 2 * n, L)
     assert (Rok == 1.0).all()
     for st in range(steps + 1):
@@ -110,27 +101,27 @@ def test_recorded_substeps_are_the_lane_rk4s_and_their_accelerations():
             acc = Ra.reshape(steps, n, L)[st, :, :6].T
             assert np.allclose(acc, dx[:, n:], rtol=1e-12, atol=1e-12 * np.abs(dx).max())
     Ps[4][lanes_codegen.HEADER + 2 * n] = -1.0  # D_00 < 0 for robot 4
-    g = lanes.pack(Ps)
-    g._set("x", x0, 2 * n)
-    g._set("tau", tau, k)
-    X = g.buffer[o["x"] : o["x"] + 2 * n].reshape(-1).copy()
-    lanes.rk4_record(g.buffer.reshape(-1), X, h, 1, n, k, Rx.reshape(-1), Ra, Rs, Rc, Rok,
-                     np.empty(lanes.record_workspace(n)))  # fmt: skip
+    Rok = _record_flat(Ps, x0, tau, h, 1)[4]
     assert Rok[:6].tolist() == [1.0, 1.0, 1.0, 1.0, 0.0, 1.0]
 
 
-def _record(Ps, x0, tau, h, steps):
-    """rk4_record of the robots Ps from x0: (Rx, Rs, Rc) as (steps + 1, rows, count) arrays."""
-    n, k, L = 5, 4, lanes.LANES
+def _record_flat(Ps, x0, tau, h, steps):
+    """rk4_record of the 5-link robots Ps from x0 with tau held: its flat (Rx, Ra, Rs, Rc, Rok)."""
+    n, k = 5, 4
     g = lanes.pack(Ps)
     g._set("x", x0, 2 * n)
     g._set("tau", tau, k)
     o = g.layout
     X = g.buffer[o["x"] : o["x"] + 2 * n].reshape(-1).copy()
-    Rx = np.empty((steps + 1) * 2 * n * L)
-    Rs, Rc = np.empty((steps + 1) * n * L), np.empty((steps + 1) * n * L)
-    lanes.rk4_record(g.buffer.reshape(-1), X, h, steps, n, k, Rx, np.empty(steps * n * L), Rs, Rc,
-                     np.empty(steps * L), np.empty(lanes.record_workspace(n)))  # fmt: skip
+    Rx, Ra, Rs, Rc, Rok, Wk = lanes.record_buffers(n, steps)
+    lanes.rk4_record(g.buffer.reshape(-1), X, h, steps, n, k, Rx, Ra, Rs, Rc, Rok, Wk)
+    return Rx, Ra, Rs, Rc, Rok
+
+
+def _record(Ps, x0, tau, h, steps):
+    """rk4_record of the robots Ps from x0: (Rx, Rs, Rc) as (steps + 1, rows, count) arrays."""
+    n, L = 5, lanes.LANES
+    Rx, _, Rs, Rc, _ = _record_flat(Ps, x0, tau, h, steps)
     c = len(Ps)
     return (Rx.reshape(steps + 1, 2 * n, L)[..., :c], Rs.reshape(steps + 1, n, L)[..., :c],
             Rc.reshape(steps + 1, n, L)[..., :c])  # fmt: skip

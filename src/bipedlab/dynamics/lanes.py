@@ -361,6 +361,21 @@ def record_workspace(n):
     return (11 * n + 1) * LANES
 
 
+@njit(**_VEC)
+def record_buffers(n, steps):
+    """Fresh (Rx, Ra, Rs, Rc, Rok, Wk) for :func:`rk4_record` of ``steps`` substeps of n-link
+    robots: the record's rows (see there) and the substeps' workspace, flat float64."""
+    L = LANES
+    return (
+        np.empty((steps + 1) * 2 * n * L),
+        np.empty(steps * n * L),
+        np.empty((steps + 1) * n * L),
+        np.empty((steps + 1) * n * L),
+        np.empty(steps * L),
+        np.empty(record_workspace(n)),
+    )
+
+
 @njit(inline="always", **_VEC)
 def _split(Wk, n):
     """The stage vectors k1..k4, the sines and cosines, the ok flags and the substep start's

@@ -144,6 +144,16 @@ def _reads(lines: list) -> set:
     return set(re.findall(r"\b[a-z]+\d+\b", " ".join(line.split("=", 1)[1] for line in lines if "=" in line)))
 
 
+def _parameter_loads(n: int, k: int, used: set, lanes: int, ind: str) -> list:
+    """The statements ``p<i> = B[...]`` loading the parameters in ``used`` from their rows."""
+    par = layout(n, k)["par"]
+    return [
+        f"{ind}p{idx} = B[{(par + row) * lanes} + r]"
+        for row, idx in enumerate(used_parameters(n, k))
+        if f"p{idx}" in used
+    ]
+
+
 def forces_source(n: int, k: int, lanes: int = LANES) -> str:
     """Source of ``forces_<n>_<k>(B)``: the force rows f = E tau, q = -g mu of B's lanes."""
     o = layout(n, k)
@@ -157,9 +167,7 @@ def forces_source(n: int, k: int, lanes: int = LANES) -> str:
         f"    for r in range({L}):",
     ]
     ind = "        "
-    for row, idx in enumerate(used_parameters(n, k)):
-        if f"p{idx}" in used:
-            src.append(f"{ind}p{idx} = B[{(o['par'] + row) * L} + r]")
+    src += _parameter_loads(n, k, used, L, ind)
     for j in range(k):
         src.append(f"{ind}t{j} = B[{(o['tau'] + j) * L} + r]")
     src += [ind + line for line in body]
@@ -184,9 +192,7 @@ def function_source(n: int, k: int, lanes: int = LANES) -> str:
         f"    for r in range({L}):",
     ]
     ind = "        "
-    for row, idx in enumerate(used_parameters(n, k)):
-        if f"p{idx}" in used:
-            src.append(f"{ind}p{idx} = B[{(o['par'] + row) * L} + r]")
+    src += _parameter_loads(n, k, used, L, ind)
     for i in range(n):
         src.append(f"{ind}w{i} = B[{(o['x'] + n + i) * L} + r]")
         src.append(f"{ind}s{i} = B[{(o['s'] + i) * L} + r]")

@@ -450,12 +450,7 @@ def drive_lanes(groups, sizes, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_o
     for g in prange(groups.shape[0]):
         B = np.zeros(nrows * L)
         Xl = np.zeros(2 * n * L)
-        Rx = np.empty((steps + 1) * 2 * n * L)
-        Ra = np.empty(steps * n * L)
-        Rs = np.empty((steps + 1) * n * L)
-        Rc = np.empty((steps + 1) * n * L)
-        Rok = np.empty(steps * L)
-        Wk = np.empty(LN.record_workspace(n))
+        Rx, Ra, Rs, Rc, Rok, Wk = LN.record_buffers(n, steps)
         D = np.zeros((L, n, n))
         Da = np.zeros((L, n + 2, n + 2))
         Xw = np.zeros((L, 4, n + 2))
