@@ -92,6 +92,18 @@ def clear_gait_plans() -> None:
 _BUILT: dict = {}
 
 
+def _cached(cache: dict, key, make: Callable):
+    """``cache[key]``, made by ``make()`` if missing; the least recently used entry goes when
+    the cache holds PLAN_CACHE_SIZE (a dict keeps insertion order: most recently used last)."""
+    value = cache.pop(key, None)
+    if value is None:
+        value = make()
+        while len(cache) >= PLAN_CACHE_SIZE:
+            del cache[next(iter(cache))]
+    cache[key] = value
+    return value
+
+
 def _own_copy(controller):
     """A shallow copy of ``controller`` with its own arrays (one level into tuples and dicts):
     what a fresh build holds, but no model, reference or plan is rebuilt (they are shared, as
@@ -358,13 +370,7 @@ class Scenario:
         """(the plan's cache key, the cached plan) of :meth:`gait_plan`."""
         factory, model = self._gait_factory()
         key = self._plan_key(self.gait_name(), model)
-        plan = _PLANS.pop(key, None)
-        if plan is None:
-            plan = _read_only(factory(model, self))
-            while len(_PLANS) >= PLAN_CACHE_SIZE:
-                del _PLANS[next(iter(_PLANS))]
-        _PLANS[key] = plan  # most recently used last
-        return key, plan
+        return key, _cached(_PLANS, key, lambda: _read_only(factory(model, self)))
 
     def _plan_key(self, gait: str, model) -> tuple:
         return (gait, model.name, model.engine.packed(0).tobytes(), self._plan_fields())
@@ -403,13 +409,7 @@ class Scenario:
         estimate = self.estimate()
         if factory not in _CACHED_CONTROLLERS:
             return factory(estimate, plan, self)
-        key = (self.controller, plan_key)
-        proto = _BUILT.pop(key, None)
-        if proto is None:
-            proto = factory(estimate, plan, self)
-            while len(_BUILT) >= PLAN_CACHE_SIZE:
-                del _BUILT[next(iter(_BUILT))]
-        _BUILT[key] = proto  # most recently used last
+        proto = _cached(_BUILT, (self.controller, plan_key), lambda: factory(estimate, plan, self))
         return _own_copy(proto)
 
     def run(self, **simulate_options):
