@@ -167,25 +167,52 @@ def _mass_lower(P, s, c, D, n):
 
 
 @njit(**_INLINE)
+def _bias_factors(P, s, c, v, off, n, j):
+    """(u_j, v_j) = (sy_j c_j w_j^2, sx_j s_j w_j^2), w_j = v[off + j]: link j's factors of
+    the bias rows (:func:`_bias_sums`), the same for every row i."""
+    osx, osy, _, _, _, _, _ = _off(n)
+    w = v[off + j]
+    ww = w * w
+    return (P[osy + j] * c[j]) * ww, (P[osx + j] * s[j]) * ww
+
+
+@njit(**_INLINE)
+def _bias_sums(P, s, c, v, off, n, i, q):
+    """(q + sum_j M_ij u_j, sum_j M_ij v_j) over j != i, u_j, v_j of :func:`_bias_factors`.
+
+    With them (h + G)_i = by_i (q_i + sum_j M_ij u_j) - ax_i sum_j M_ij v_j for q_i = -g mu_i,
+    ax_i = sx_i c_i, by_i = sy_i s_i (Tzafestas eq. (8), (9); see :func:`_bias_row`). Two
+    multiply-adds per pair (i, j): the j-factors do not depend on i, and where the sizes are
+    constants and the workspaces on the stack (:func:`_state_derivative_local`) LLVM forms
+    each once for all rows. M is read from its upper triangle only, as in :func:`_mass_lower`.
+    """
+    oM = _off(n)[2]
+    gu = q
+    gv = -0.0  # the additive identity (x + -0.0 == x for every x): folded away, not an add
+    for j in range(n):
+        if j != i:
+            uj, vj = _bias_factors(P, s, c, v, off, n, j)
+            m = P[oM + min(i, j) * n + max(i, j)]  # upper triangle, as in _mass_lower
+            gu += m * uj
+            gv += m * vj
+    return gu, gv
+
+
+@njit(**_INLINE)
 def _bias_row(P, s, c, v, off, n, i):
     """(h + G)_i with the rates read from v[off : off + n]  (Tzafestas eq. (8), (9)).
 
     h_i = sum_j Gamma_ijj dtheta_j^2 with Gamma_ijj = M_ij py_ij sin(theta_i - r_ij theta_j)
-    = M_ij (sy_i s_i sy_j c_j - sx_i c_i sx_j s_j) (exactly, as for D). One row at a time, so
-    the caller receives a number instead of accumulating into memory; the terms are added in
-    the order of a sweep over the pairs (i < j) and give the pairwise sweep's result bit for
-    bit.
+    = M_ij (sy_i s_i sy_j c_j - sx_i c_i sx_j s_j) (exactly, as for D), and
+    G_i = -g mu_i sy_i s_i. Both share the factor by_i = sy_i s_i, and the j-factors
+    u_j = sy_j c_j w_j^2, v_j = sx_j s_j w_j^2 do not depend on i:
+    (h + G)_i = by_i (-g mu_i + sum_j M_ij u_j) - ax_i sum_j M_ij v_j with ax_i = sx_i c_i
+    (:func:`_bias_sums`; the grouping of the lane plant, ``lanes_codegen``). One row at a
+    time, so the caller receives a number instead of accumulating into memory.
     """
-    osx, osy, oM, omu, _, _, _ = _off(n)
-    ai = P[osx + i] * c[i]
-    bi = P[osy + i] * s[i]
-    acc = -P[1] * P[omu + i] * bi
-    for j in range(n):
-        if j != i:
-            w = v[off + j]
-            m = P[oM + min(i, j) * n + max(i, j)]  # upper triangle, as in _mass_lower
-            acc += m * (bi * (P[osy + j] * c[j]) - ai * (P[osx + j] * s[j])) * w * w
-    return acc
+    osx, osy, _, omu, _, _, _ = _off(n)
+    gu, gv = _bias_sums(P, s, c, v, off, n, i, -P[1] * P[omu + i])
+    return (P[osy + i] * s[i]) * gu - (P[osx + i] * c[i]) * gv
 
 
 @njit(**_INLINE)
@@ -196,6 +223,29 @@ def _force_row(P, tau, n, k, i):
     for j in range(k):
         acc += P[oE + i * k + j] * tau[j]
     return acc
+
+
+@njit(**_INLINE)
+def _force_rows(P, tau, F, n, k):
+    """F[:n] = E tau, F[n : 2n] = -g mu: the terms of the derivative's right-hand side that
+    do not depend on the state (Tzafestas eq. (9), (10)).
+
+    The torques are held over a control sample, so the integrator forms them once per call
+    and every derivative of the call reads them (:func:`state_derivative_forced_into`).
+    """
+    omu = _off(n)[3]
+    for i in range(n):
+        F[i] = _force_row(P, tau, n, k, i)
+        F[n + i] = -P[1] * P[omu + i]
+
+
+@njit(**_INLINE)
+def _rhs_row(P, s, c, v, off, f, q, n, i):
+    """(E tau - h - G)_i = f_i + ax_i sum_j M_ij v_j - by_i (q_i + sum_j M_ij u_j) for
+    f_i = (E tau)_i, q_i = -g mu_i (:func:`_bias_sums`): two multiply-adds after the sums."""
+    osx, osy, _, _, _, _, _ = _off(n)
+    gu, gv = _bias_sums(P, s, c, v, off, n, i, q)
+    return f + (P[osx + i] * c[i]) * gv - (P[osy + i] * s[i]) * gu
 
 
 @njit(**_INLINE)
@@ -365,9 +415,21 @@ def _ldl_resolve(L, b, n):
 def _accelerations(P, s, c, v, off, tau, D, acc, n, k):
     """acc = D^-1 (E tau - h - G), rates v[off : off + n], s, c given. False if D is not SPD."""
     _mass_lower(P, s, c, D, n)
+    omu = _off(n)[3]
     for i in range(n):
-        acc[i] = _force_row(P, tau, n, k, i) - _bias_row(P, s, c, v, off, n, i)
+        acc[i] = _rhs_row(P, s, c, v, off, _force_row(P, tau, n, k, i), -P[1] * P[omu + i], n, i)
     if n == 5:  # a constant in the size-specialised copies: the lower-latency block solve
+        return _solve5(D, acc)
+    return _ldl_solve(D, acc, n)
+
+
+@njit(**_INLINE)
+def _accelerations_forced(P, s, c, v, off, F, D, acc, n):
+    """:func:`_accelerations` with the force rows F = (E tau, -g mu) given (:func:`_force_rows`)."""
+    _mass_lower(P, s, c, D, n)
+    for i in range(n):
+        acc[i] = _rhs_row(P, s, c, v, off, F[i], F[n + i], n, i)
+    if n == 5:
         return _solve5(D, acc)
     return _ldl_solve(D, acc, n)
 
@@ -455,6 +517,46 @@ def _state_derivative_local(P, x, s, c, tau, dx, n, k):
     return ok
 
 
+@njit(**_INLINE)
+def _rhs_rows_local(P, s, c, v, off, F, b, n):
+    """b_i = :func:`_rhs_row` for every row, n a constant: the j-factors of the bias rows
+    (:func:`_bias_factors`) formed once into an array on the stack, then two multiply-adds
+    per pair (i, j) (:func:`_bias_sums`' arithmetic, bit for bit).
+
+    Left to :func:`_bias_sums`, which forms them in every row, LLVM merged only part of the
+    copies once the accelerations' stack array is handed to the solve: the 5-link
+    derivative's body (the solve apart) had 167 arithmetic instructions, against 123 here
+    and 195 with the pairwise bias rows and per-derivative force rows it replaces.
+    """
+    osx, osy, oM, _, _, _, _ = _off(n)
+    U = _stack_array(2, n)
+    for j in range(n):
+        U[0, j], U[1, j] = _bias_factors(P, s, c, v, off, n, j)
+    for i in range(n):
+        gu = F[n + i]
+        gv = -0.0  # as in _bias_sums
+        for j in range(n):
+            if j != i:
+                m = P[oM + min(i, j) * n + max(i, j)]  # upper triangle, as in _mass_lower
+                gu += m * U[0, j]
+                gv += m * U[1, j]
+        b[i] = F[i] + (P[osx + i] * c[i]) * gv - (P[osy + i] * s[i]) * gu
+
+
+@njit(**_INLINE)
+def _state_derivative_forced_local(P, x, s, c, F, dx, n):
+    """:func:`_state_derivative_local` with the force rows F given (:func:`_force_rows`)."""
+    D = _stack_array(n, n)
+    acc = _stack_array(1, n)[0]
+    _mass_lower(P, s, c, D, n)
+    _rhs_rows_local(P, s, c, x, n, F, acc, n)
+    ok = _solve5(D, acc) if n == 5 else _ldl_solve(D, acc, n)
+    for i in range(n):
+        dx[i] = x[n + i]
+        dx[n + i] = acc[i]
+    return ok
+
+
 @njit(**_LEAF)
 def state_derivative_trig_into(P, x, s, c, tau, dx, D, acc):
     """dx = (dtheta, theta_ddot) for x = (theta, dtheta), given s, c of theta.
@@ -470,19 +572,55 @@ def state_derivative_trig_into(P, x, s, c, tau, dx, D, acc):
 
 
 @njit(**_FUSED)
-def state_derivative_fused_into(P, x, s, c, tau, dx, D, acc):
-    """:func:`state_derivative_trig_into` compiled with FMA contraction (the integrator's).
+def state_derivative_forced_into(P, x, s, c, F, dx, D, acc):
+    """dx = (dtheta, theta_ddot) for x = (theta, dtheta), given s, c of theta and the force
+    rows F = (E tau, -g mu) of :func:`_force_rows` (2n): the integrator's derivative.
 
-    ``fastmath={"contract"}`` lets LLVM fuse a multiply and an add into one FMA (80 -> 64 ns
-    for the 5-link model): rounding differs from the unfused kernel, deterministically; no
-    reassociation, and NaN keeps its meaning (a NaN state still fails the pivot test).
+    The torques are held over a whole control sample (16 derivatives of W1's RK4), so the
+    integrator forms E tau and -g mu once per sample and passes them in (about 25 operations
+    fewer per derivative). Compiled with FMA contraction: ``fastmath={"contract"}`` lets
+    LLVM fuse a multiply and an add into one FMA; rounding differs from the unfused kernel,
+    deterministically; no reassociation, and NaN keeps its meaning (a NaN state still fails
+    the pivot test). F may be dx itself (every F is read before dx is written). False if D
+    is not SPD.
+    """
+    n, k = _dims(P)
+    if n == 5 and k == 4:  # constant sizes for the catalogue's models (see the module notes)
+        return _state_derivative_forced_local(P, x, s, c, F, dx, 5)
+    if n == 3 and k == 3:
+        return _state_derivative_forced_local(P, x, s, c, F, dx, 3)
+    ok = _accelerations_forced(P, s, c, x, n, F, D, acc, n)
+    for i in range(n):
+        dx[i] = x[n + i]
+        dx[n + i] = acc[i]
+    return ok
+
+
+@njit(**_FUSED)
+def state_derivative_fused_into(P, x, s, c, tau, dx, D, acc):
+    """:func:`state_derivative_forced_into` for the torques tau: the force rows formed into dx,
+    then the integrator's derivative, bit for bit what ``sim._core.rk4_step`` evaluates.
+
+    The force rows go through memory on purpose: formed in the same function as the rows
+    that add them, a product -g mu_i could be fused with the first bias term instead (LLVM
+    contracts whichever product comes first), and the rounding would differ from the
+    integrator's, whose F is loaded.
     """
     n, k = _dims(P)
     if n == 5 and k == 4:
-        return _state_derivative_local(P, x, s, c, tau, dx, 5, 4)
-    if n == 3 and k == 3:
-        return _state_derivative_local(P, x, s, c, tau, dx, 3, 3)
-    return _state_derivative(P, x, s, c, tau, dx, D, acc, n, k)
+        _force_rows(P, tau, dx, 5, 4)
+    elif n == 3 and k == 3:
+        _force_rows(P, tau, dx, 3, 3)
+    else:
+        _force_rows(P, tau, dx, n, k)
+    return state_derivative_forced_into(P, x, s, c, dx, dx, D, acc)
+
+
+@njit(**_FUSED)
+def force_rows_into(P, tau, F):
+    """F[:n] = E tau, F[n : 2n] = -g mu (:func:`_force_rows`), as the integrator forms them."""
+    n, k = _dims(P)
+    _force_rows(P, tau, F, n, k)
 
 
 @njit(**_LEAF)

@@ -108,30 +108,32 @@ _E = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 52
 
 
 @njit(**_INLINE)
-def _rk4(P, x, tau, h, n, k, xout, W, s, c, D, acc, s0, c0):
-    """Classical RK4 over [t, t+h] with tau held, for n links and k inputs.
+def _rk4(P, x, F, h, n, xout, W, s, c, D, acc, s0, c0):
+    """Classical RK4 over [t, t+h] with the torques held, for n links.
 
-    s0, c0 hold sin, cos of x's angles; the stages' sines and cosines come from them by angle
-    addition (:func:`~bipedlab.dynamics.kernels._shift_trig`): one libm ``sincos`` per link
-    and substep (for the accepted state) instead of four. W holds 5 rows of scratch (2n);
-    W[0] is the stage-1 derivative at x.
+    F holds the force rows (E tau, -g mu) of the held torques (``kernels._force_rows``, 2n),
+    formed once by the caller for all the stages (and, in :func:`advance`, for all the
+    substeps of a sample). s0, c0 hold sin, cos of x's angles; the stages' sines and cosines
+    come from them by angle addition (:func:`~bipedlab.dynamics.kernels._shift_trig`): one libm
+    ``sincos`` per link and substep (for the accepted state) instead of four. W holds 5 rows of
+    scratch (2n); W[0] is the stage-1 derivative at x. F may be xout (read by the stages only).
     """
     k1, k2, k3, k4, tmp = W[0], W[1], W[2], W[3], W[4]
     m = 2 * n
     a = 0.5 * h
-    ok = K.state_derivative_fused_into(P, x, s0, c0, tau, k1, D, acc)
+    ok = K.state_derivative_forced_into(P, x, s0, c0, F, k1, D, acc)
     for i in range(m):
         tmp[i] = x[i] + a * k1[i]
     K._shift_trig(s0, c0, tmp, k1, a, s, c, n)
-    ok &= K.state_derivative_fused_into(P, tmp, s, c, tau, k2, D, acc)
+    ok &= K.state_derivative_forced_into(P, tmp, s, c, F, k2, D, acc)
     for i in range(m):
         tmp[i] = x[i] + a * k2[i]
     K._shift_trig(s0, c0, tmp, k2, a, s, c, n)
-    ok &= K.state_derivative_fused_into(P, tmp, s, c, tau, k3, D, acc)
+    ok &= K.state_derivative_forced_into(P, tmp, s, c, F, k3, D, acc)
     for i in range(m):
         tmp[i] = x[i] + h * k3[i]
     K._shift_trig(s0, c0, tmp, k3, h, s, c, n)
-    ok &= K.state_derivative_fused_into(P, tmp, s, c, tau, k4, D, acc)
+    ok &= K.state_derivative_forced_into(P, tmp, s, c, F, k4, D, acc)
     for i in range(m):
         xout[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     return ok
@@ -139,11 +141,26 @@ def _rk4(P, x, tau, h, n, k, xout, W, s, c, D, acc, s0, c0):
 
 @njit(**_FUSED)
 def rk4_step(P, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
-    """:func:`_rk4` for the model of P (constant sizes for the catalogue's 5-link models)."""
+    """:func:`_rk4` for the model of P and the torques tau (xout must not be x).
+
+    The force rows are formed into xout (free until the final combination), with the
+    arithmetic of :func:`advance`'s once-per-sample rows: the substep is :func:`advance`'s,
+    bit for bit. Constant sizes for the catalogue's 5-link models.
+    """
     k = int(P[3])
     if n == 5 and k == 4:
-        return _rk4(P, x, tau, h, 5, 4, xout, W, s, c, D, acc, s0, c0)
-    return _rk4(P, x, tau, h, n, k, xout, W, s, c, D, acc, s0, c0)
+        K._force_rows(P, tau, xout, 5, 4)
+        return _rk4(P, x, xout, h, 5, xout, W, s, c, D, acc, s0, c0)
+    K._force_rows(P, tau, xout, n, k)
+    return _rk4(P, x, xout, h, n, xout, W, s, c, D, acc, s0, c0)
+
+
+@njit(**_FUSED)
+def rk4_forced_step(P, x, F, h, n, xout, W, s, c, D, acc, s0, c0):
+    """:func:`_rk4` with the force rows F given (the event location's substep, :func:`_step`)."""
+    if n == 5:
+        return _rk4(P, x, F, h, 5, xout, W, s, c, D, acc, s0, c0)
+    return _rk4(P, x, F, h, n, xout, W, s, c, D, acc, s0, c0)
 
 
 @njit(**_LEAF)
@@ -173,15 +190,15 @@ def dopri_step(P, x, tau, h, n, rtol, atol, xout, W, s, c, D, acc):
 
 
 @njit(**_LEAF)
-def _step(P, O, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
+def _step(P, O, x, tau, F, h, n, xout, W, s, c, D, acc, s0, c0):
     """One substep of the configured method, to locate events.
 
     The same arithmetic as the substeps of :func:`advance` (the same :func:`_rk4`, with the
-    same constant sizes), so that the located event is a root of the integrator's own
-    trajectory.
+    same constant sizes and the same force rows F), so that the located event is a root of
+    the integrator's own trajectory.
     """
     if int(O[O_METHOD]) == RK4:
-        return rk4_step(P, x, tau, h, n, xout, W, s, c, D, acc, s0, c0)
+        return rk4_forced_step(P, x, F, h, n, xout, W, s, c, D, acc, s0, c0)
     ok, _ = dopri_step(P, x, tau, h, n, O[O_RTOL], O[O_ATOL], xout, W, s, c, D, acc)
     return ok
 
@@ -488,6 +505,12 @@ def _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws):
     mode = int(O[O_EXCHANGE])
     method = int(O[O_METHOD])
     _trig(x, n, s0, c0)  # invariant: s0, c0 hold sin, cos of x's angles
+    # The force rows (E tau, -g mu) of the held torques, once per call: 16 derivatives of W1
+    # read them. The stance (hence P) changes only at an exchange, which ends the call. W[5]
+    # is free under RK4 (the stages use W[0:5]); DOPRI forms its own per derivative.
+    F = W[5]
+    if method == RK4:
+        K._force_rows(Ps[int(X[X_STANCE])], tau, F, n, k)
     chained = 0  # substeps since s0, c0 came from libm (see MAX_CHAIN)
     # The guard at x, once known: the previous substep's g1 (same state, stance and foot).
     g_known = False
@@ -510,7 +533,7 @@ def _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws):
             h = min(O[O_H], h_max)
             if h_max - h < 1e-12:  # do not leave a sliver before the target
                 h = h_max
-            ok = _rk4(P, x, tau, h, n, k, xnew, W, s, c, D, acc, s0, c0)
+            ok = _rk4(P, x, F, h, n, xnew, W, s, c, D, acc, s0, c0)
             X[X_NFEV] += 4
         else:
             h = min(X[X_HLAST], h_max)
@@ -576,7 +599,7 @@ def _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws):
                     m = (a * gb - b * ga) / (gb - ga)
                     if not (a < m < b) or (b - a) < 1e3 * O[O_TTOL]:
                         m = 0.5 * (a + b)
-                    _step(P, O, x, tau, m, n, xtry, W, s, c, D, acc, s0, c0)
+                    _step(P, O, x, tau, F, m, n, xtry, W, s, c, D, acc, s0, c0)
                     X[X_NFEV] += 4 if method == RK4 else 7
                     _trig(xtry, n, s1, c1)
                     gm = _guard(P, T, X, xtry, n, pos, vel, s1, c1)
@@ -590,7 +613,7 @@ def _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws):
                         if side == 1:
                             ga *= 0.5
                         side = 1
-                _step(P, O, x, tau, b, n, xtry, W, s, c, D, acc, s0, c0)
+                _step(P, O, x, tau, F, b, n, xtry, W, s, c, D, acc, s0, c0)
                 _trig(xtry, n, s1, c1)
                 gb = _guard(P, T, X, xtry, n, pos, vel, s1, c1)
                 for i in range(2 * n):
