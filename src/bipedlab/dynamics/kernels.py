@@ -499,6 +499,40 @@ def _stack_array(typingctx, rows, cols):
     return aryty(rows, cols), codegen
 
 
+@intrinsic
+def _stack_vector(typingctx, rows, cols):
+    """As :func:`_stack_array`, flat: a float64 vector of literal length rows * cols."""
+    if not isinstance(rows, types.IntegerLiteral) or not isinstance(cols, types.IntegerLiteral):
+        return None
+    size = rows.literal_value * cols.literal_value
+    aryty = types.Array(types.float64, 1, "C")
+
+    def codegen(context, builder, signature, args):
+        ary = make_array(aryty)(context, builder)
+        data = cgutils.alloca_once(builder, context.get_value_type(types.float64), size=size)
+        intp = types.intp
+        populate_array(
+            ary, data=data, shape=[context.get_constant(intp, size)], strides=[context.get_constant(intp, 8)],
+            itemsize=context.get_constant(intp, 8), meminfo=None,
+        )  # fmt: skip
+        return ary._getvalue()
+
+    return aryty(rows, cols), codegen
+
+
+@njit(**_INLINE)
+def _accelerations_local(P, s, c, v, off, tau, D, acc, n, k):
+    """:func:`_accelerations` for constant sizes n, k: the force rows (:func:`_force_rows`) in
+    a vector on the stack, the rows by :func:`_rhs_rows_local` (the j-factors once)."""
+    F = _stack_vector(2, n)
+    _force_rows(P, tau, F, n, k)
+    _mass_lower(P, s, c, D, n)
+    _rhs_rows_local(P, s, c, v, off, F, acc, n)
+    if n == 5:
+        return _solve5(D, acc)
+    return _ldl_solve(D, acc, n)
+
+
 @njit(**_INLINE)
 def _state_derivative_local(P, x, s, c, tau, dx, n, k):
     """:func:`_state_derivative` for constant sizes n, k, with the mass matrix and the
@@ -510,7 +544,7 @@ def _state_derivative_local(P, x, s, c, tau, dx, n, k):
     """
     D = _stack_array(n, n)
     acc = _stack_array(1, n)[0]
-    ok = _accelerations(P, s, c, x, n, tau, D, acc, n, k)
+    ok = _accelerations_local(P, s, c, x, n, tau, D, acc, n, k)
     for i in range(n):
         dx[i] = x[n + i]
         dx[n + i] = acc[i]
@@ -701,10 +735,10 @@ def forward_dynamics_into(P, theta, dtheta, tau, out, s, c, D):
     n, k = _dims(P)
     if n == 5 and k == 4:  # constant sizes for the catalogue's models (see the module notes)
         _trig(theta, s, c, 5)
-        return _accelerations(P, s, c, dtheta, 0, tau, D, out, 5, 4)
+        return _accelerations_local(P, s, c, dtheta, 0, tau, D, out, 5, 4)
     if n == 3 and k == 3:
         _trig(theta, s, c, 3)
-        return _accelerations(P, s, c, dtheta, 0, tau, D, out, 3, 3)
+        return _accelerations_local(P, s, c, dtheta, 0, tau, D, out, 3, 3)
     _trig(theta, s, c, n)
     return _accelerations(P, s, c, dtheta, 0, tau, D, out, n, k)
 
