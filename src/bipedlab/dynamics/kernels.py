@@ -32,6 +32,14 @@ entry points are written for speed, with the same arithmetic as the layout's for
   untouched): numba cannot tell LLVM that argument arrays do not alias, so each store into
   caller-owned scratch made it reload the parameters and sines and redo their products. The
   same arithmetic, bit for bit; the derivative ~10 % faster, W1 ~9 %.
+* The bias rows are summed per link (Tzafestas eq. (8), (9)): (h + G)_i = by_i (-g mu_i +
+  sum_j M_ij u_j) - ax_i sum_j M_ij v_j with u_j = sy_j c_j w_j^2, v_j = sx_j s_j w_j^2
+  (:func:`_bias_sums`), two multiply-adds per pair instead of ~5; in the constant-size copies
+  the j-factors live on the stack, formed once for all rows (:func:`_rhs_rows_local`). The
+  terms that do not depend on the state, E tau and -g mu (:func:`_force_rows`), are formed
+  once per held torque: the integrator passes them to :func:`state_derivative_forced_into`
+  (W1: once per control sample, 16 derivatives). The 5-link derivative's body, the solve
+  apart, went from 195 to 123 arithmetic instructions (docs/benchmarks.md, fifth round).
 * The factorization is LDL^T, not Cholesky: a pivot costs one division instead of a square
   root followed by a division, and the chain of pivots is the critical path of the solve.
 * Each angle is read once into a local before ``math.sin`` and ``math.cos``: LLVM then merges
@@ -182,9 +190,10 @@ def _bias_sums(P, s, c, v, off, n, i, q):
 
     With them (h + G)_i = by_i (q_i + sum_j M_ij u_j) - ax_i sum_j M_ij v_j for q_i = -g mu_i,
     ax_i = sx_i c_i, by_i = sy_i s_i (Tzafestas eq. (8), (9); see :func:`_bias_row`). Two
-    multiply-adds per pair (i, j): the j-factors do not depend on i, and where the sizes are
-    constants and the workspaces on the stack (:func:`_state_derivative_local`) LLVM forms
-    each once for all rows. M is read from its upper triangle only, as in :func:`_mass_lower`.
+    multiply-adds per pair (i, j). The j-factors do not depend on i: here (the generic-size
+    copies and the callers that want one row) they are formed in every row; the
+    constant-size copies form them once for all rows, on the stack (:func:`_rhs_rows_local`,
+    the same arithmetic). M is read from its upper triangle only, as in :func:`_mass_lower`.
     """
     oM = _off(n)[2]
     gu = q
@@ -613,7 +622,8 @@ def state_derivative_forced_into(P, x, s, c, F, dx, D, acc):
     The torques are held over a whole control sample (16 derivatives of W1's RK4), so the
     integrator forms E tau and -g mu once per sample and passes them in (about 25 operations
     fewer per derivative). Compiled with FMA contraction: ``fastmath={"contract"}`` lets
-    LLVM fuse a multiply and an add into one FMA; rounding differs from the unfused kernel,
+    LLVM fuse a multiply and an add into one FMA (80 -> 64 ns for the 5-link model when it
+    was introduced); rounding differs from the unfused kernel,
     deterministically; no reassociation, and NaN keeps its meaning (a NaN state still fails
     the pivot test). F may be dx itself (every F is read before dx is written). False if D
     is not SPD.

@@ -462,8 +462,10 @@ def advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, ws):
     The body, :func:`_advance`, is inlined here twice: with the sizes of the catalogue's
     5-link models as constants (LLVM then unrolls every loop over the links: the integrator,
     the guard and the monitors in one function, calling the size-specialised derivative
-    ``kernels.state_derivative_fused_into`` four times per substep), and with the sizes read
-    at run time for any other model. See docs/simulator.md, "Speed".
+    ``kernels.state_derivative_forced_into`` four times per substep), and with the sizes read
+    at run time for any other model. See docs/simulator.md, "Speed". Under RK4 the force
+    rows (E tau, -g mu) of the held torques are formed once per call, into ``W[5]``, and read
+    by every derivative of the call and by the event location's substeps.
     """
     k = int(Ps[0, 3])
     if n == 5 and k == 4:
