@@ -42,6 +42,8 @@ from . import _core as C
 
 _LEAF = C._LEAF
 _INLINE = C._INLINE
+if LN.LANES != 8:  # _screen_lanes's stack array has the literal width 8
+    raise ImportError(f"_lanes_loop assumes LANES == 8, got {LN.LANES}")
 
 
 @njit(**_INLINE)
@@ -159,9 +161,9 @@ def screen_rows(n: int) -> int:
 @njit(**_INLINE)
 def _load_screen(M, q, P, T, X, O, n, fresh):
     """Lane q of the screen's buffer: robot (P, its stance's parameters; terrain T; state X;
-    options O) at the start of its sample. Rows: sx, sy, the links' mass weights, the swing
-    foot's and the hip's point rows (n each), the watched points' rows (NW_MAX * n), then the
-    S_* scalars. The robot's constant rows are written only if ``fresh`` (the lane held
+    options O) at the start of its sample. Rows (n each): mu sx and mu sy (mu: the links'
+    mass weights), the swing foot's point row times sx and times sy, the hip's times sy, then
+    the watched points' rows times sy (NW_MAX * n), then the S_* scalars. The robot's constant rows are written only if ``fresh`` (the lane held
     another robot or stance before). Returns the robot's watched-point count."""
     L = LN.LANES
     o = (5 + NW_MAX) * n
@@ -170,15 +172,19 @@ def _load_screen(M, q, P, T, X, O, n, fresh):
     nw = int(P[ow])
     if fresh:
         osx, osy, _, omu, ofoot, ohip, _ = K._off(n)
+        # Each row holds a product the monitors form first (w sx, w sy, ...; Python's
+        # left-to-right order): the same numbers, a multiply per use saved in the screen.
         for j in range(n):
-            M[j * L + q] = P[osx + j]
-            M[(n + j) * L + q] = P[osy + j]
-            M[(2 * n + j) * L + q] = P[omu + j]
-            M[(3 * n + j) * L + q] = P[ofoot + j]
-            M[(4 * n + j) * L + q] = P[ohip + j]
+            sx = P[osx + j]
+            sy = P[osy + j]
+            M[j * L + q] = P[omu + j] * sx
+            M[(n + j) * L + q] = P[omu + j] * sy
+            M[(2 * n + j) * L + q] = P[ofoot + j] * sx
+            M[(3 * n + j) * L + q] = P[ofoot + j] * sy
+            M[(4 * n + j) * L + q] = P[ohip + j] * sy
         for k in range(min(nw, NW_MAX)):
             for j in range(n):
-                M[(5 * n + k * n + j) * L + q] = P[ow + 1 + k * n + j]
+                M[(5 * n + k * n + j) * L + q] = P[ow + 1 + k * n + j] * P[osy + j]
         M[(o + S_MG) * L + q] = P[2] * P[1]
         M[(o + S_HGT) * L + q] = T[1]
         M[(o + S_MU) * L + q] = O[C.O_MU]
@@ -203,20 +209,38 @@ def _load_screen(M, q, P, T, X, O, n, fresh):
 def _screen(M, Rx, Ra, Rs, Rc, Rok, steps, n, nw, bad):
     """bad[q] = 0 where every recorded substep of lane q is clearly routine for the monitors.
 
-    Per substep j, lane by lane (the inner loop runs over the lanes, vectorised): the
-    positive-definiteness flag and a finite new state; the contact monitor at the substep's
-    start (reaction upward, inside the friction cone: :func:`_core._monitor_contact`); after it
-    the watched points above the terrain, the hip above its minimum
-    (:func:`_core._monitor_state`) and the swing foot: armed, above the terrain (no touchdown);
-    not armed, behind the arming distance and not scuffing. Each test is passed by more than
-    :data:`SLACK` (or failed, or NaN: bad). Flat ground only (:func:`_load_screen`'s S_APPLIES);
-    the torso angle and the stall are tested per robot.
+    Per substep j, lane by lane: the positive-definiteness flag and a finite new state; the
+    contact monitor at the substep's start (reaction upward, inside the friction cone:
+    :func:`_core._monitor_contact`); after it the watched points above the terrain, the hip
+    above its minimum (:func:`_core._monitor_state`) and the swing foot: armed, above the
+    terrain (no touchdown); not armed, behind the arming distance and not scuffing. Each test
+    is passed by more than :data:`SLACK` (or failed, or NaN: bad). Flat ground only
+    (:func:`_load_screen`'s S_APPLIES); the torso angle and the stall are tested per robot.
+
+    The catalogue's watched-point counts (4 for the 5-link models, 2 for the kneeless one) get
+    copies with the count as a constant: the loop over the lanes then has a straight-line
+    body, which LLVM vectorises across the lanes as it does the generated lane kernels. With
+    the count read at run time the watched points' loop is the innermost and nothing
+    vectorises (~240 against ~75 ns per robot and sample for 4 points; docs/sweeps.md, "The
+    lane loop, third round").
     """
+    if nw == 4:
+        _screen_lanes(M, Rx, Ra, Rs, Rc, Rok, steps, n, 4, bad)
+    elif nw == 2:
+        _screen_lanes(M, Rx, Ra, Rs, Rc, Rok, steps, n, 2, bad)
+    else:
+        _screen_lanes(M, Rx, Ra, Rs, Rc, Rok, steps, n, nw, bad)
+
+
+@njit(**_INLINE)
+def _screen_lanes(M, Rx, Ra, Rs, Rc, Rok, steps, n, nw, bad):
+    """:func:`_screen` for nw watched points (the lanes innermost, their tests in order)."""
     L = LN.LANES
     m = 2 * n
     o = (5 + NW_MAX) * n
-    for q in range(L):
-        bad[q] = 0.0
+    nbad = K._stack_array(1, 8)[0]  # LANES (literal: see the import-time check); not an argument,
+    for q in range(L):  # so LLVM need not check it against the record for overlap
+        nbad[q] = 0.0
     for j in range(steps):
         for q in range(L):
             rx = 0.0
@@ -230,18 +254,14 @@ def _screen(M, Rx, Ra, Rs, Rc, Rok, steps, n, nw, bad):
                 ck = Rc[(j * n + k) * L + q]
                 d = Rx[(j * m + n + k) * L + q]
                 a = Ra[(j * n + k) * L + q]
-                sx = M[k * L + q]
-                sy = M[(n + k) * L + q]
-                w = M[(2 * n + k) * L + q]
                 d2 = d * d
-                rx += w * sx * (ck * a - sk * d2)
-                ry += w * sy * (-sk * a - ck * d2)
+                rx += M[k * L + q] * (ck * a - sk * d2)  # (w sx) (...), as the monitor forms it
+                ry += M[(n + k) * L + q] * (-sk * a - ck * d2)
                 s1 = Rs[((j + 1) * n + k) * L + q]
                 c1 = Rc[((j + 1) * n + k) * L + q]
-                af = M[(3 * n + k) * L + q]
-                p0 += af * sx * s1
-                p1 += af * sy * c1
-                hy += M[(4 * n + k) * L + q] * sy * c1
+                p0 += M[(2 * n + k) * L + q] * s1
+                p1 += M[(3 * n + k) * L + q] * c1
+                hy += M[(4 * n + k) * L + q] * c1
             for k in range(m):
                 v = Rx[((j + 1) * m + k) * L + q]
                 fin += v - v  # NaN unless finite
@@ -251,7 +271,7 @@ def _screen(M, Rx, Ra, Rs, Rc, Rok, steps, n, nw, bad):
             for p in range(nw):
                 py = 0.0
                 for k in range(n):
-                    py += M[(5 * n + p * n + k) * L + q] * M[(n + k) * L + q] * Rc[((j + 1) * n + k) * L + q]
+                    py += M[(5 * n + p * n + k) * L + q] * Rc[((j + 1) * n + k) * L + q]
                 deep = min(deep, fy + py - hgt)
             r1 = ry + M[(o + S_MG) * L + q]
             mu = M[(o + S_MU) * L + q]
@@ -264,7 +284,9 @@ def _screen(M, Rx, Ra, Rs, Rc, Rok, steps, n, nw, bad):
             foot = foot | (M[(o + S_GUARD) * L + q] == 0.0)
             ok = (Rok[j * L + q] == 1.0) & (fin == 0.0) & (r1 > SLACK) & ((mu < 0.0) | (cone > SLACK))
             ok = ok & (deep > -1e-9 + SLACK) & (hip > M[(o + S_HIPMIN) * L + q] + SLACK) & foot
-            bad[q] += 0.0 if ok else 1.0
+            nbad[q] += 0.0 if ok else 1.0
+    for q in range(L):
+        bad[q] = nbad[q]
 
 
 @njit(**_INLINE)
