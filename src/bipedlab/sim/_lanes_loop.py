@@ -163,8 +163,9 @@ def _load_screen(M, q, P, T, X, O, n, fresh):
     """Lane q of the screen's buffer: robot (P, its stance's parameters; terrain T; state X;
     options O) at the start of its sample. Rows (n each): mu sx and mu sy (mu: the links'
     mass weights), the swing foot's point row times sx and times sy, the hip's times sy, then
-    the watched points' rows times sy (NW_MAX * n), then the S_* scalars. The robot's constant rows are written only if ``fresh`` (the lane held
-    another robot or stance before). Returns the robot's watched-point count."""
+    the watched points' rows times sy (NW_MAX * n), then the S_* scalars. The robot's
+    constant rows are written only if ``fresh`` (the lane held another robot or stance
+    before). Returns the robot's watched-point count."""
     L = LN.LANES
     o = (5 + NW_MAX) * n
     touchdown = int(O[C.O_EXCHANGE]) == C.EX_TOUCHDOWN
