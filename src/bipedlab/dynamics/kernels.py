@@ -551,13 +551,9 @@ def _state_derivative_local(P, x, s, c, tau, dx, n, k):
     parameters and trigonometry, and redo their products, after each entry of D (the
     derivative ~10 % faster: docs/benchmarks.md, third round).
     """
-    D = _stack_array(n, n)
-    acc = _stack_array(1, n)[0]
-    ok = _accelerations_local(P, s, c, x, n, tau, D, acc, n, k)
-    for i in range(n):
-        dx[i] = x[n + i]
-        dx[n + i] = acc[i]
-    return ok
+    F = _stack_vector(2, n)
+    _force_rows(P, tau, F, n, k)
+    return _state_derivative_forced_local(P, x, s, c, F, dx, n)
 
 
 @njit(**_INLINE)
