@@ -71,8 +71,10 @@ class Engine:
         self.K = kernels_for(self.n, self.n_inputs)
         self._P = tuple(lay.packed for lay in self.layouts)
         n = self.n
-        self._S = np.linalg.inv(self.layouts[0].R)
-        self._relabel_perm, self._relabel_sign, self._relabel_shift = _relabel_maps(self.layouts[0].frames)
+        # Functions of the structure only (R, the frames), shared by the engines of a sweep's
+        # perturbed plants as their layouts' structure is (layout.build).
+        self._S, relabel = _structural(model, self.layouts[0])
+        self._relabel_perm, self._relabel_sign, self._relabel_shift = (a.copy() for a in relabel)
         self._ws = (np.empty(n), np.empty(n), np.empty((n, n)))
         self._fd_checked = _checked_forward_dynamics(self.n, self.n_inputs)
         self._shape, self._shape_in = (self.n,), (self.n_inputs,)
@@ -484,6 +486,22 @@ def friction_margin(force, mu: float | None = 0.66) -> float:
     if mu is None:
         return ry
     return min(rx + mu * ry, -rx + mu * ry)
+
+
+#: (S = R^-1, the relabelling maps) by model structure (see :func:`layout.build`).
+_STRUCTURAL: dict = {}
+
+
+def _structural(model, lay: Layout) -> tuple:
+    """(S, (perm, sign, shift)) of ``model``'s structure, derived once per structure: S is
+    shared (read-only), the maps are copied by the engine."""
+    key = (len(model.legs[0]), model.swing_frame, model.joints)
+    value = _STRUCTURAL.get(key)
+    if value is None:
+        S = np.linalg.inv(lay.R)
+        S.setflags(write=False)
+        value = _STRUCTURAL[key] = (S, _relabel_maps(lay.frames))
+    return value
 
 
 def _relabel_maps(frames):

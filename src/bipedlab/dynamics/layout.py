@@ -39,6 +39,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _validation as check
+
 HEADER = 4
 #: Non-foot points watched for ground contact by the simulator (knees, hip, torso top).
 MAX_MONITORED = 6
@@ -107,84 +109,174 @@ class Layout:
 
 
 def build(model, stance: int) -> Layout:
-    """Derive the coefficient arrays of ``model`` with physical leg ``stance`` in support."""
-    links = model.links(stance)
-    n = len(links)
-    nseg = len(model.legs[0])
-    torso = nseg
-    frames = np.ones((n, 2), dtype=np.int64)
-    frames[torso + 1 :] = model.swing_frame
+    """Derive the coefficient arrays of ``model`` with physical leg ``stance`` in support.
 
-    names, rows, com_rows = [], [], np.zeros(n, dtype=np.int64)
+    The derivation is split in two (:class:`_Structure`): what depends only on the model's
+    structure (the number of segments per leg, the swing frame, the joints; the points, which
+    entry of ``A`` holds which length or COM distance, the joint maps R and E, the packed
+    array's fixed entries) is derived once per structure and kept; the parameters (masses,
+    inertias, lengths, COM distances, gravity) are filled in per call. A sweep's perturbed
+    plants share their nominal model's structure, so each of their engines costs only the
+    fill (~0.35 -> ~0.05 ms for the two stances). The arrays are bitwise those of the
+    one-pass derivation this replaced (the same values, the same numpy expressions for the
+    products; tests/test_layout_structure.py keeps that derivation as its reference).
+    """
+    return _structure(model, check.stance(stance)).fill(model)
 
-    def add(name, row):
-        names.append(name)
-        rows.append(np.array(row, dtype=np.float64))
-        return len(rows) - 1
 
-    # Stance leg, from the foot up: joints at cumulative lengths, COM d_k along link k.
-    zero = np.zeros(n)
-    add("stance_foot", zero)
-    joint = zero.copy()
-    stance_joint_names = ["stance_knee"] if nseg == 2 else [f"stance_joint{k}" for k in range(1, nseg)]
-    for k in range(nseg):
-        com = joint.copy()
-        com[k] = links[k].com
-        com_rows[k] = add(f"com_{k}", com)
-        joint = joint.copy()
-        joint[k] = links[k].length
-        add("hip" if k == nseg - 1 else stance_joint_names[k], joint)
-    hip = joint
-    com = hip.copy()
-    com[torso] = links[torso].com
-    com_rows[torso] = add(f"com_{torso}", com)
-    top = hip.copy()
-    top[torso] = links[torso].length
-    add("torso_top", top)
-    # Swing leg, from the hip down: the COM is (length - com) from the upper joint.
-    joint = hip
-    swing_joint_names = ["swing_knee"] if nseg == 2 else [f"swing_joint{k}" for k in range(1, nseg)]
-    for k in range(torso + 1, n):
-        seg = links[k]
-        com = joint.copy()
-        com[k] = seg.length - seg.com
-        com_rows[k] = add(f"com_{k}", com)
-        joint = joint.copy()
-        joint[k] = seg.length
-        add("swing_foot" if k == n - 1 else swing_joint_names[k - torso - 1], joint)
+#: Structures already derived, by (segments per leg, swing frame, joints, stance). A handful
+#: per process (one per catalogue model family); never evicted.
+_STRUCTURES: dict = {}
 
-    masses = np.array([s.mass for s in links])
-    inertias = np.array([s.inertia for s in links])
-    lengths = np.array([s.length for s in links])
-    A_com_links = np.array([rows[i] for i in com_rows])
-    mu = masses @ A_com_links
-    add("com", mu / masses.sum())
-    A = np.array(rows)
-    M = (A_com_links.T * masses) @ A_com_links + np.diag(inertias)
 
-    R, E = _joint_maps(model, frames)
-    o = offsets(n, E.shape[1])
-    packed = np.zeros(o["size"])
-    packed[:HEADER] = (n, model.gravity, masses.sum(), E.shape[1])
-    packed[o["sx"] : o["sx"] + n] = frames[:, 0]
-    packed[o["sy"] : o["sy"] + n] = frames[:, 1]
-    packed[o["M"] : o["M"] + n * n] = M.ravel()
-    packed[o["mu"] : o["mu"] + n] = mu
-    packed[o["foot"] : o["foot"] + n] = A[names.index("swing_foot")]
-    packed[o["hip"] : o["hip"] + n] = A[names.index("hip")]
-    packed[o["E"] : o["R"]] = E.ravel()
-    packed[o["R"] : o["mon"]] = R.ravel()
-    watched = [
-        i
-        for i, nm in enumerate(names)
-        if nm not in ("stance_foot", "swing_foot") and not nm.startswith("com")
-    ]
-    packed[o["mon"]] = len(watched)
-    for k, i in enumerate(watched[:MAX_MONITORED]):
-        packed[o["mon"] + 1 + k * n : o["mon"] + 1 + (k + 1) * n] = A[i]
-    for arr in (frames, A, com_rows, masses, inertias, lengths, M, mu, E, R, packed):
-        arr.setflags(write=False)
-    return Layout(n, frames, tuple(names), A, com_rows, masses, inertias, lengths, M, mu, E, R, packed)
+def _structure(model, stance: int) -> _Structure:
+    key = (len(model.legs[0]), model.swing_frame, model.joints, stance)
+    s = _STRUCTURES.get(key)
+    if s is None:
+        s = _STRUCTURES[key] = _Structure.derive(model, stance)
+    return s
+
+
+#: What an entry of ``A`` holds, as an index block into ``concat(com, length, length - com)``.
+_COM, _LENGTH, _LOWER_COM = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class _Structure:
+    """What :func:`build` derives from a model's structure alone (see :func:`build`).
+
+    Attributes
+    ----------
+    n, n_in : int
+    stance : int
+    frames, point_names, com_rows, E, R
+        As :class:`Layout` (shared, read-only, by every layout of the structure).
+    a_rows, a_cols, a_src : ndarray of int
+        ``A[a_rows, a_cols] = concat(com, length, length - com)[a_src]`` over the links in
+        the stance labelling; every other entry of ``A`` is zero except the ``"com"`` row
+        (the last), ``mu / m_total``.
+    foot_row, hip_row : int
+        Rows of ``A`` packed as the swing foot and the hip.
+    watched : ndarray of int
+        Rows of ``A`` packed as the watched points (at most ``MAX_MONITORED``).
+    offsets : dict
+    packed : ndarray
+        The packed array with its structural entries (n, n_in, frames, E, R, the number of
+        watched points) and zeros elsewhere: copied and filled per model.
+    """
+
+    n: int
+    n_in: int
+    stance: int
+    frames: np.ndarray
+    point_names: tuple
+    com_rows: np.ndarray
+    E: np.ndarray
+    R: np.ndarray
+    a_rows: np.ndarray
+    a_cols: np.ndarray
+    a_src: np.ndarray
+    foot_row: int
+    hip_row: int
+    watched: np.ndarray
+    offsets: dict
+    packed: np.ndarray
+
+    @classmethod
+    def derive(cls, model, stance: int) -> _Structure:
+        """The points of ``model``'s tree and what each coefficient holds (symbolically)."""
+        n = model.n_links
+        nseg = len(model.legs[0])
+        torso = nseg
+        frames = np.ones((n, 2), dtype=np.int64)
+        frames[torso + 1 :] = model.swing_frame
+
+        # A row as {link: what it holds} (_COM, _LENGTH, _LOWER_COM of that link).
+        names, rows, com_rows = [], [], np.zeros(n, dtype=np.int64)
+
+        def add(name, row):
+            names.append(name)
+            rows.append(dict(row))
+            return len(rows) - 1
+
+        # Stance leg, from the foot up: joints at cumulative lengths, COM d_k along link k.
+        add("stance_foot", {})
+        joint: dict = {}
+        stance_joint_names = ["stance_knee"] if nseg == 2 else [f"stance_joint{k}" for k in range(1, nseg)]
+        for k in range(nseg):
+            com_rows[k] = add(f"com_{k}", {**joint, k: _COM})
+            joint = {**joint, k: _LENGTH}
+            add("hip" if k == nseg - 1 else stance_joint_names[k], joint)
+        hip = joint
+        com_rows[torso] = add(f"com_{torso}", {**hip, torso: _COM})
+        add("torso_top", {**hip, torso: _LENGTH})
+        # Swing leg, from the hip down: the COM is (length - com) from the upper joint.
+        joint = hip
+        swing_joint_names = ["swing_knee"] if nseg == 2 else [f"swing_joint{k}" for k in range(1, nseg)]
+        for k in range(torso + 1, n):
+            com_rows[k] = add(f"com_{k}", {**joint, k: _LOWER_COM})
+            joint = {**joint, k: _LENGTH}
+            add("swing_foot" if k == n - 1 else swing_joint_names[k - torso - 1], joint)
+        names.append("com")  # mu / m_total, filled per model
+
+        entries = [(r, c, what * n + c) for r, row in enumerate(rows) for c, what in row.items()]
+        a_rows, a_cols, a_src = (np.array(v, dtype=np.int64) for v in zip(*entries, strict=True))
+        R, E = _joint_maps(model, frames)
+        o = offsets(n, E.shape[1])
+        packed = np.zeros(o["size"])
+        packed[0], packed[3] = n, E.shape[1]
+        packed[o["sx"] : o["sx"] + n] = frames[:, 0]
+        packed[o["sy"] : o["sy"] + n] = frames[:, 1]
+        packed[o["E"] : o["R"]] = E.ravel()
+        packed[o["R"] : o["mon"]] = R.ravel()
+        watched = [
+            i
+            for i, nm in enumerate(names)
+            if nm not in ("stance_foot", "swing_foot") and not nm.startswith("com")
+        ]
+        packed[o["mon"]] = len(watched)
+        for arr in (frames, com_rows, E, R, packed):
+            arr.setflags(write=False)
+        return cls(
+            n, E.shape[1], stance, frames, tuple(names), com_rows, E, R, a_rows, a_cols, a_src,
+            names.index("swing_foot"), names.index("hip"),
+            np.array(watched[:MAX_MONITORED], dtype=np.int64), o, packed,
+        )  # fmt: skip
+
+    def fill(self, model) -> Layout:
+        """The :class:`Layout` of ``model`` (of this structure): its parameters filled in."""
+        n, o = self.n, self.offsets
+        links = model.links(self.stance)
+        masses = np.array([s.mass for s in links])
+        inertias = np.array([s.inertia for s in links])
+        lengths = np.array([s.length for s in links])
+        coms = np.array([s.com for s in links])
+        # The same float64 values as the one-pass derivation's rows (length - com rounded
+        # once, as Python's float subtraction rounds it).
+        values = np.concatenate([coms, lengths, lengths - coms])
+        A = np.zeros((len(self.point_names), n))
+        A[self.a_rows, self.a_cols] = values[self.a_src]
+        # The products exactly as the one-pass derivation wrote them (a C-contiguous (n, n)
+        # block of the COM rows; the transposed product then BLAS): the same bits.
+        A_com_links = A[self.com_rows]
+        mu = masses @ A_com_links
+        m_total = masses.sum()
+        A[-1] = mu / m_total
+        M = (A_com_links.T * masses) @ A_com_links + np.diag(inertias)
+
+        packed = self.packed.copy()
+        packed[1], packed[2] = model.gravity, m_total
+        packed[o["M"] : o["M"] + n * n] = M.ravel()
+        packed[o["mu"] : o["mu"] + n] = mu
+        packed[o["foot"] : o["foot"] + n] = A[self.foot_row]
+        packed[o["hip"] : o["hip"] + n] = A[self.hip_row]
+        packed[o["mon"] + 1 : o["mon"] + 1 + self.watched.size * n] = A[self.watched].ravel()
+        for arr in (A, masses, inertias, lengths, M, mu, packed):
+            arr.setflags(write=False)
+        return Layout(
+            n, self.frames, self.point_names, A, self.com_rows, masses, inertias, lengths, M, mu,
+            self.E, self.R, packed,
+        )  # fmt: skip
 
 
 def _joint_maps(model, frames):
