@@ -23,6 +23,7 @@ ValueError: unknown scenario key 'modle'; accepted: model, controller, bandwidth
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -31,6 +32,7 @@ import numpy as np
 
 from . import _validation as check
 from . import models as _models
+from .models.uncertainty import PATTERNS as _PATTERNS
 
 __all__ = [
     "GaitPlan",
@@ -240,7 +242,7 @@ class Scenario:
     gait_options: Mapping = field(default_factory=dict)
 
     def __post_init__(self):
-        if self.model not in _models.names():
+        if self.model not in _models._CATALOGUE:
             raise ValueError(f"unknown model {self.model!r}; known: {', '.join(_models.names())}")
         if self.controller not in _CONTROLLERS:
             raise ValueError(
@@ -252,10 +254,8 @@ class Scenario:
             raise ValueError(f"unknown terrain {self.terrain!r}; known: {', '.join(TERRAINS)}")
         check.positive("bandwidth", self.bandwidth)
         check.nonnegative("uncertainty", self.uncertainty)
-        from .models.uncertainty import PATTERNS
-
-        if self.pattern not in PATTERNS:
-            raise ValueError(f"unknown pattern {self.pattern!r}; known: {', '.join(PATTERNS)}")
+        if self.pattern not in _PATTERNS:
+            raise ValueError(f"unknown pattern {self.pattern!r}; known: {', '.join(_PATTERNS)}")
         if self.seed is not None and (not isinstance(self.seed, int | np.integer) or self.seed < 0):
             raise ValueError(f"seed must be a non-negative integer, got {self.seed!r}")
         check.positive("stair_height", self.stair_height)
@@ -280,21 +280,19 @@ class Scenario:
     # -- plain data ---------------------------------------------------------------------------
     @classmethod
     def fields(cls) -> list[str]:
-        return [f.name for f in dataclasses.fields(cls)]
+        return list(_FIELDS)
 
     @classmethod
     def from_mapping(cls, data: Mapping) -> Scenario:
         """A scenario from a dict (a TOML table, a JSON object); unknown keys are errors."""
         if not isinstance(data, Mapping):
             raise ValueError(f"a scenario must be a table of settings, got {type(data).__name__}")
-        known = cls.fields()
+        known = _FIELDS
         for key in data:
             if key not in known:
                 accepted = ", ".join(known[:4]) + ", ..."
                 raise ValueError(f"unknown scenario key {key!r}; accepted: {accepted}")
-        floats = {"bandwidth", "uncertainty", "stair_height", "stair_tread", "duration", "mu"}
-        floats.add("control_period")
-        ints = {"seed", "steps", "stair_count"}
+        floats, ints = _FLOAT_FIELDS, _INT_FIELDS
         clean = {}
         for key, value in data.items():
             if key in floats and value is not None:
@@ -304,14 +302,21 @@ class Scenario:
             elif key in ints and value is not None:
                 if isinstance(value, bool) or not isinstance(value, int):
                     raise ValueError(f"{key} must be an integer, got {value!r}")
-            elif key not in floats | ints | {"controller_options", "gait_options"}:
+            elif key not in _NUMBER_OR_TABLE_FIELDS:
                 if not isinstance(value, str):
                     raise ValueError(f"{key} must be a string, got {value!r}")
             clean[key] = value
         return cls(**clean)
 
     def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        """The fields as a dict: :func:`dataclasses.asdict`'s result (the option tables and
+        any containers in them deep-copied), without its recursion over the plain values
+        (~40 -> ~5 us; a sweep writes one per row)."""
+        out = {}
+        for name in _FIELDS:
+            v = getattr(self, name)
+            out[name] = copy.deepcopy(v) if isinstance(v, dict | list | tuple) else v
+        return out
 
     def replace(self, **changes) -> Scenario:
         return dataclasses.replace(self, **changes)
@@ -419,6 +424,15 @@ class Scenario:
         plant, ctrl, kwargs = self.build()
         kwargs.update(simulate_options)
         return simulate(plant, ctrl, **kwargs)
+
+
+#: The field names in order, and the kinds from_mapping checks (computed once, not per run).
+_FIELDS = tuple(f.name for f in dataclasses.fields(Scenario))
+_FLOAT_FIELDS = frozenset(
+    ("bandwidth", "uncertainty", "stair_height", "stair_tread", "duration", "mu", "control_period")
+)
+_INT_FIELDS = frozenset(("seed", "steps", "stair_count"))
+_NUMBER_OR_TABLE_FIELDS = _FLOAT_FIELDS | _INT_FIELDS | {"controller_options", "gait_options"}
 
 
 # -- built-in registrations ---------------------------------------------------------------------

@@ -51,27 +51,31 @@ def perturb(
         raise ValueError(f"unknown uncertainty pattern {pattern!r}; known: {', '.join(PATTERNS)}")
     if pattern == "random" and seed is None:
         raise ValueError("pattern 'random' needs a seed")
-    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed))) if pattern == "random" else None
+    segments = [seg for leg in model.legs for seg in leg] + [model.torso]
+    count = 4 * len(segments)  # (mass, inertia, length, com) per segment, legs first, then the torso
+    if pattern == "random":
+        # Log-uniform factors: one stream, drawn at once. The same doubles, in the same order,
+        # as one scalar uniform(-1, 1) per parameter (numpy fills an array draw by draw).
+        rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed)))
+        signs = rng.uniform(-1.0, 1.0, size=count).tolist()
+    else:
+        legs_sign, torso_sign = {
+            "heavy": (1.0, 1.0), "light": (-1.0, -1.0),
+            "torso-heavy": (-1.0, 1.0), "torso-light": (1.0, -1.0),
+        }[pattern]  # fmt: skip
+        signs = [legs_sign] * (count - 4) + [torso_sign] * 4
+    levels = (e_m, e_I, e_l, e_d)
 
-    def sign(is_torso):
-        if pattern == "heavy":
-            return 1.0
-        if pattern == "light":
-            return -1.0
-        if pattern == "torso-heavy":
-            return 1.0 if is_torso else -1.0
-        if pattern == "torso-light":
-            return -1.0 if is_torso else 1.0
-        return rng.uniform(-1.0, 1.0)  # log-uniform factor
-
-    def scale(seg: Segment, is_torso: bool) -> Segment:
-        fm, fi, fl, fd = (_factor(lv, sign(is_torso)) for lv in (e_m, e_I, e_l, e_d))
+    def scale(k: int, seg: Segment) -> Segment:
+        fm, fi, fl, fd = (_factor(lv, signs[4 * k + j]) for j, lv in enumerate(levels))
         length = seg.length * fl
         com = min(seg.com * fd, length)
         return Segment(seg.name, seg.mass * fm, length, com, seg.inertia * fi)
 
-    legs = tuple(tuple(scale(s, False) for s in leg) for leg in model.legs)
-    torso = scale(model.torso, True)
+    scaled = [scale(k, seg) for k, seg in enumerate(segments)]
+    per_leg = len(model.legs[0])
+    legs = tuple(tuple(scaled[i * per_leg : (i + 1) * per_leg]) for i in range(len(model.legs)))
+    torso = scaled[-1]
     tag = f"~e{e_m:g}-{pattern}" + (f"-{seed}" if seed is not None and pattern == "random" else "")
     return dataclasses.replace(model, name=model.name.split("~")[0] + tag, legs=legs, torso=torso)
 

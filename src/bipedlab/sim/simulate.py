@@ -12,7 +12,7 @@ import numpy as np
 from .. import _validation as check
 from ..control import _laws as L
 from ..control.base import AbstractController, Measurement
-from ..terrain import AbstractTerrain, Flat
+from ..terrain import AbstractTerrain, Flat, Stairs
 from . import _core as C
 from . import result as _metrics
 from .result import Event, EventKind, Impact, Result, Status
@@ -364,6 +364,13 @@ def prepare(
     The first half of :func:`simulate` (which is ``prepare(...).advance()`` then
     ``.finish()``); :func:`bipedlab.sim.batch.simulate_batch` prepares many runs this way and
     advances them together. Same parameters as :func:`simulate`; raises its ValueErrors.
+
+    The options that depend neither on the plant's parameters nor on the run's initial state,
+    controller or seed (terrain, periods, method, exchange, limits, noise amplitudes, the
+    monitors' thresholds) are validated and packed once per set of values (:class:`_Options`)
+    and shared by the runs that repeat it exactly (a sweep's chunk): a set with any other
+    value, or a value not of a plain type, is validated afresh, so a bad option gets its
+    ValueError in every run that has it.
     """
     wall0 = time.perf_counter()
     if not isinstance(controller, AbstractController):
@@ -373,95 +380,26 @@ def prepare(
     if controller.n_inputs != n_in:
         raise ValueError(f"controller drives {controller.n_inputs} joints, model {model.name!r} has {n_in}")
     init = _initial(model, initial)
-    terrain = Flat() if terrain is None else terrain
-    if not isinstance(terrain, AbstractTerrain):
-        raise ValueError(f"terrain must be Flat, Stairs or HeightFunction, got {terrain!r}")
-    # A writeable copy: numba types a read-only array (HeightFunction's table) apart, and
-    # would compile the whole loop once more for it.
-    T = np.array(terrain.packed(), dtype=float)
-    dt = check.positive("control_period", control_period)
-    h = check.positive("substep", substep)
-    if h > dt * (1 + 1e-12):
-        raise ValueError(f"substep ({h} s) must not exceed control_period ({dt} s)")
-    if method not in ("rk4", "adaptive"):
-        raise ValueError(f"method must be 'rk4' or 'adaptive', got {method!r}")
-    if steps is None and duration is None:
-        raise ValueError("give steps or duration (or both)")
-    if steps is not None and (not isinstance(steps, int | np.integer) or steps < 1):
-        raise ValueError(f"steps must be a positive integer, got {steps!r}")
-    t_end = math.inf if duration is None else check.positive("duration", duration)
-    if contact not in ("stop", "record"):
-        raise ValueError(f"contact must be 'stop' or 'record', got {contact!r}")
-    if exchange == "touchdown":
-        ex_mode, period = C.EX_TOUCHDOWN, 0.0
-    elif exchange is None or exchange == "none":
-        ex_mode, period = C.EX_NONE, 0.0
-    elif isinstance(exchange, TimedExchange):
-        ex_mode, period = C.EX_TIMED, exchange.period
+    values = (
+        terrain, steps, duration, control_period, substep, method, rtol, atol, exchange, mu, contact,
+        torque_limit, torque_noise, measurement_noise, fall_hip_height, fall_torso_angle,
+        min_step_time, max_step_time, arm_distance, sensor_range, event_tolerance,
+    )  # fmt: skip
+    key = _options_key(n, n_in, model.leg_length, values)
+    opts = None if key is None else _OPTIONS.get(key)
+    if opts is None:
+        # Validated in the order the checks always ran (the initial state's position between
+        # the two halves), so a run with several bad inputs reports the same one.
+        opts = _Options.validate(model, eng, init, *values)
+        fx, fy = opts.foot
+        if key is not None:
+            if len(_OPTIONS) >= _OPTIONS_KEPT:
+                _OPTIONS.clear()
+            _OPTIONS[key] = opts
     else:
-        raise ValueError(f"exchange must be 'touchdown', a TimedExchange or None, got {exchange!r}")
-    if ex_mode == C.EX_NONE and steps is not None:
-        raise ValueError("steps needs support exchanges; with exchange=None give duration")
-    mu_v = -1.0 if mu is None else check.nonnegative("mu", mu)
-    limit = np.full(n_in, np.inf) if torque_limit is None else _amplitudes("torque_limit", torque_limit, n_in)
-    if np.any(limit == 0):
-        raise ValueError(f"torque_limit must be positive, got {limit.tolist()}")
-    tau_amp = _amplitudes("torque_noise", torque_noise, n_in)
-    if measurement_noise is None:
-        meas_sd = np.zeros(2 * n)
-    else:
-        sd = np.atleast_1d(np.asarray(measurement_noise, dtype=float))
-        if sd.size == 1:
-            sd = np.array([sd[0], 0.0])
-        if sd.shape != (2,) or not np.isfinite(sd).all() or np.any(sd < 0):
-            raise ValueError(
-                "measurement_noise must be sigma or (sigma_theta, sigma_dtheta) >= 0, "
-                f"got {measurement_noise!r}"
-            )
-        meas_sd = np.repeat(sd, n)
-    hip_min = (
-        0.3 * model.leg_length
-        if fall_hip_height is None
-        else check.finite("fall_hip_height", fall_hip_height)
-    )
-    torso_max = check.positive("fall_torso_angle", fall_torso_angle)
-    sensor = (
-        0.5 * model.leg_length if sensor_range is None else check.nonnegative("sensor_range", sensor_range)
-    )
-
-    # Where the stance foot stands, and a check that the initial state is possible.
-    fx = check.finite("initial foot x", init.foot[0])
-    fy = terrain.height(fx) if init.foot[1] is None else check.finite("initial foot y", init.foot[1])
-    pts = eng.points(init.theta, init.stance)
-    for name, p in pts.items():
-        if name.startswith("com") or name == "stance_foot":
-            continue
-        if ex_mode == C.EX_TIMED and name == "swing_foot":
-            continue
-        depth = fy + p[1] - terrain.height(fx + p[0])
-        if depth < -1e-9:
-            raise ValueError(
-                f"initial state is impossible: the {name} is {-depth:.4g} m below the terrain "
-                f"(initial theta = {init.theta.tolist()})"
-            )
-
-    O = np.zeros(C.O_SIZE)
-    O[C.O_DT], O[C.O_H] = dt, h
-    O[C.O_METHOD] = C.RK4 if method == "rk4" else C.DOPRI5
-    O[C.O_RTOL], O[C.O_ATOL] = check.positive("rtol", rtol), check.positive("atol", atol)
-    O[C.O_MU], O[C.O_HIPMIN], O[C.O_TORSOMAX] = mu_v, hip_min, torso_max
-    O[C.O_EXCHANGE], O[C.O_PERIOD] = ex_mode, period
-    O[C.O_STEPS] = -1.0 if steps is None else float(steps)
-    O[C.O_TEND] = t_end
-    O[C.O_ARMD] = check.finite("arm_distance", arm_distance)
-    O[C.O_TTOL] = check.positive("event_tolerance", event_tolerance)
-    O[C.O_MINSTEP] = check.nonnegative("min_step_time", min_step_time)
-    O[C.O_MAXSTEP] = check.positive("max_step_time", max_step_time)
-    O[C.O_SENSOR] = sensor
-    O[C.O_MAXZENO] = 5.0
-    O[C.O_CONTACT_STOP] = 1.0 if contact == "stop" else 0.0
-    O[C.O_TORSO] = n // 2
-    O[C.O_DIRECTION] = 1.0
+        fx, fy = _check_position(eng, init, opts.terrain, opts.ex_mode)
+    h, steps = opts.h, opts.steps
+    O = opts.O.copy()
     # The accelerometer costs one more dynamics evaluation per sample: only for controllers
     # that read Measurement.ddtheta.
     O[C.O_ACCEL] = 1.0 if getattr(controller, "needs_acceleration", False) else 0.0
@@ -490,8 +428,9 @@ def prepare(
     n_cs = cs.shape[0]
     names = tuple(controller.internal_names)[:n_cs] if n_cs else ()
 
-    capacity = int(min(t_end, 60.0) / dt) + 64 if math.isfinite(t_end) else 4096
-    noisy_meas, noisy_tau = bool(meas_sd.any()), bool(tau_amp.any())
+    capacity = opts.capacity
+    noisy_meas, noisy_tau = opts.noisy_meas, opts.noisy_tau
+    meas_sd, tau_amp = opts.meas_sd, opts.tau_amp
     # A generator only for a noisy run (a given seed is validated either way): seeding from
     # the OS's entropy when seed is None, and the generator, cost ~10-60 us per run.
     seq = np.random.SeedSequence(seed) if seed is not None or noisy_meas or noisy_tau else None
@@ -511,23 +450,215 @@ def prepare(
         "noise_meas": (capacity, 2 * n),
         "noise_tau": (capacity, n_in),
     }
-    settings = dict(
-        control_period=dt, substep=h, method=method, mu=mu, contact=contact, steps=steps,
-        duration=duration, exchange=str(exchange), seed=seed, terrain=repr(terrain),
-        torque_limit=None if torque_limit is None else limit.tolist(),
-        torque_noise=tau_amp.tolist(),
-        measurement_noise=None if measurement_noise is None else meas_sd[[0, n]].tolist(),
-        controller=type(controller).__name__, model=model.name,
-    )  # fmt: skip
+    settings = dict(opts.settings, seed=seed, controller=type(controller).__name__, model=model.name)
     ext = np.zeros(4 * n_in)
     scratch = np.zeros(C.scratch_size(n, n_in))
     meas = np.zeros(L.M_THETA + 5 * n)
     return PreparedRun(
-        model=model, controller=controller, eng=eng, n=n, n_in=n_in, names=names, Ps=Ps, T=T, RL=RL,
-        O=O, limit=limit, X=X, shapes=shapes, kind=kind, cp=cp, cs=cs, rp=rp, ext=ext, meas=meas,
-        scratch=scratch, noise=noise, noisy_meas=noisy_meas, noisy_tau=noisy_tau, settings=settings,
-        wall0=wall0, max_wall_time=max_wall_time,
+        model=model, controller=controller, eng=eng, n=n, n_in=n_in, names=names, Ps=Ps, T=opts.T.copy(),
+        RL=RL, O=O, limit=opts.limit.copy(), X=X, shapes=shapes, kind=kind, cp=cp, cs=cs, rp=rp, ext=ext,
+        meas=meas, scratch=scratch, noise=noise, noisy_meas=noisy_meas, noisy_tau=noisy_tau,
+        settings=settings, wall0=wall0, max_wall_time=max_wall_time,
     )  # fmt: skip
+
+
+#: Validated option sets by :func:`_options_key` (a few per process: one per set of values a
+#: sweep's chunk repeats); cleared when full.
+_OPTIONS: dict = {}
+_OPTIONS_KEPT = 32
+#: Option value types whose equality is their identity as an option (with a float's sign of
+#: zero, which == ignores): the sets of such values are shared.
+_PLAIN = frozenset((type(None), bool, int, float, str, TimedExchange))
+
+
+def _options_key(n: int, n_in: int, leg_length: float, values: tuple):
+    """The key of an option set (the model's sizes and leg length, on which the defaults and
+    shapes depend, each value's type, the values, the signs of zero floats), or None when a
+    value is not plain (an array, a sequence, a user terrain): then it is not shared."""
+    terrain, rest = values[0], values[1:]
+    if terrain is None:
+        tkey = None
+    elif type(terrain) is Flat:
+        tkey = (Flat, terrain.level, math.copysign(1.0, terrain.level))
+    elif type(terrain) is Stairs:
+        tkey = (Stairs, repr(terrain))  # every field (-0.0 apart from 0.0), as the settings hold it
+    else:
+        return None
+    types = tuple(map(type, rest))
+    if not _PLAIN.issuperset(types):
+        return None
+    zeros = tuple(math.copysign(1.0, v) for v in rest if type(v) is float and v == 0.0)
+    return (n, n_in, leg_length, tkey, types, rest, zeros)
+
+
+class _Options:
+    """The validated, packed options of :func:`prepare` shared by runs (see there): the
+    terrain and its packed array ``T``, the options array ``O`` (but its accelerometer flag,
+    the controller's), the torque limit and noise amplitudes, the log's capacity, the settings
+    but the seed, controller and model; ``foot`` is the validating run's (x, y)."""
+
+    def __init__(self, **fields):
+        self.__dict__.update(fields)
+
+    @classmethod
+    def validate(
+        cls, model, eng, init, terrain, steps, duration, control_period, substep, method, rtol, atol,
+        exchange, mu, contact, torque_limit, torque_noise, measurement_noise, fall_hip_height,
+        fall_torso_angle, min_step_time, max_step_time, arm_distance, sensor_range, event_tolerance,
+    ) -> _Options:  # fmt: skip
+        n, n_in = model.n_links, model.n_inputs
+        terrain = Flat() if terrain is None else terrain
+        if not isinstance(terrain, AbstractTerrain):
+            raise ValueError(f"terrain must be Flat, Stairs or HeightFunction, got {terrain!r}")
+        # A writeable copy: numba types a read-only array (HeightFunction's table) apart, and
+        # would compile the whole loop once more for it.
+        T = np.array(terrain.packed(), dtype=float)
+        dt = check.positive("control_period", control_period)
+        h = check.positive("substep", substep)
+        if h > dt * (1 + 1e-12):
+            raise ValueError(f"substep ({h} s) must not exceed control_period ({dt} s)")
+        if method not in ("rk4", "adaptive"):
+            raise ValueError(f"method must be 'rk4' or 'adaptive', got {method!r}")
+        if steps is None and duration is None:
+            raise ValueError("give steps or duration (or both)")
+        if steps is not None and (not isinstance(steps, int | np.integer) or steps < 1):
+            raise ValueError(f"steps must be a positive integer, got {steps!r}")
+        t_end = math.inf if duration is None else check.positive("duration", duration)
+        if contact not in ("stop", "record"):
+            raise ValueError(f"contact must be 'stop' or 'record', got {contact!r}")
+        if exchange == "touchdown":
+            ex_mode, period = C.EX_TOUCHDOWN, 0.0
+        elif exchange is None or exchange == "none":
+            ex_mode, period = C.EX_NONE, 0.0
+        elif isinstance(exchange, TimedExchange):
+            ex_mode, period = C.EX_TIMED, exchange.period
+        else:
+            raise ValueError(f"exchange must be 'touchdown', a TimedExchange or None, got {exchange!r}")
+        if ex_mode == C.EX_NONE and steps is not None:
+            raise ValueError("steps needs support exchanges; with exchange=None give duration")
+        mu_v = -1.0 if mu is None else check.nonnegative("mu", mu)
+        limit = (
+            np.full(n_in, np.inf) if torque_limit is None else _amplitudes("torque_limit", torque_limit, n_in)
+        )
+        if np.any(limit == 0):
+            raise ValueError(f"torque_limit must be positive, got {limit.tolist()}")
+        tau_amp = _amplitudes("torque_noise", torque_noise, n_in)
+        if measurement_noise is None:
+            meas_sd = np.zeros(2 * n)
+        else:
+            sd = np.atleast_1d(np.asarray(measurement_noise, dtype=float))
+            if sd.size == 1:
+                sd = np.array([sd[0], 0.0])
+            if sd.shape != (2,) or not np.isfinite(sd).all() or np.any(sd < 0):
+                raise ValueError(
+                    "measurement_noise must be sigma or (sigma_theta, sigma_dtheta) >= 0, "
+                    f"got {measurement_noise!r}"
+                )
+            meas_sd = np.repeat(sd, n)
+        hip_min = (
+            0.3 * model.leg_length
+            if fall_hip_height is None
+            else check.finite("fall_hip_height", fall_hip_height)
+        )
+        torso_max = check.positive("fall_torso_angle", fall_torso_angle)
+        sensor = (
+            0.5 * model.leg_length
+            if sensor_range is None
+            else check.nonnegative("sensor_range", sensor_range)
+        )
+
+        # Where the stance foot stands, and a check that the initial state is possible.
+        foot = _check_position(eng, init, terrain, ex_mode)
+
+        O = np.zeros(C.O_SIZE)
+        O[C.O_DT], O[C.O_H] = dt, h
+        O[C.O_METHOD] = C.RK4 if method == "rk4" else C.DOPRI5
+        O[C.O_RTOL], O[C.O_ATOL] = check.positive("rtol", rtol), check.positive("atol", atol)
+        O[C.O_MU], O[C.O_HIPMIN], O[C.O_TORSOMAX] = mu_v, hip_min, torso_max
+        O[C.O_EXCHANGE], O[C.O_PERIOD] = ex_mode, period
+        O[C.O_STEPS] = -1.0 if steps is None else float(steps)
+        O[C.O_TEND] = t_end
+        O[C.O_ARMD] = check.finite("arm_distance", arm_distance)
+        O[C.O_TTOL] = check.positive("event_tolerance", event_tolerance)
+        O[C.O_MINSTEP] = check.nonnegative("min_step_time", min_step_time)
+        O[C.O_MAXSTEP] = check.positive("max_step_time", max_step_time)
+        O[C.O_SENSOR] = sensor
+        O[C.O_MAXZENO] = 5.0
+        O[C.O_CONTACT_STOP] = 1.0 if contact == "stop" else 0.0
+        O[C.O_TORSO] = n // 2
+        O[C.O_DIRECTION] = 1.0
+        O.setflags(write=False)  # shared: prepare copies it
+
+        capacity = int(min(t_end, 60.0) / dt) + 64 if math.isfinite(t_end) else 4096
+        settings = dict(
+            control_period=dt, substep=h, method=method, mu=mu, contact=contact, steps=steps,
+            duration=duration, exchange=str(exchange), seed=None, terrain=repr(terrain),
+            torque_limit=None if torque_limit is None else limit.tolist(),
+            torque_noise=tau_amp.tolist(),
+            measurement_noise=None if measurement_noise is None else meas_sd[[0, n]].tolist(),
+            controller=None, model=None,
+        )  # fmt: skip
+        for a in (T, limit, tau_amp, meas_sd):
+            a.setflags(write=False)  # shared: prepare copies T and the limit, the noise reads the rest
+        return cls(
+            terrain=terrain, T=T, h=h, t_end=t_end, steps=steps, ex_mode=ex_mode, O=O, limit=limit,
+            tau_amp=tau_amp, meas_sd=meas_sd, noisy_meas=bool(meas_sd.any()),
+            noisy_tau=bool(tau_amp.any()), capacity=capacity, settings=settings, foot=foot,
+        )  # fmt: skip
+
+
+def _check_position(eng, init: InitialState, terrain, ex_mode) -> tuple:
+    """(x, y) of the stance foot, after a check that no point of the initial state is below
+    the terrain (a ValueError naming the first, in the engine's point order).
+
+    The points are the engine's (:meth:`Engine.points`' product) and the depths the same
+    float operations per point as ever, but taken together: one terrain call for all (the
+    terrains' own ``height`` is vectorised; a subclass's own ``height`` gets one point a call).
+    """
+    fx = check.finite("initial foot x", init.foot[0])
+    # Flat ground's height is its level at every x (terrain_height's first case returns the
+    # packed level, which height() gives back as this float): no compiled call per point.
+    flat = type(terrain) is Flat
+    if init.foot[1] is not None:
+        fy = check.finite("initial foot y", init.foot[1])
+    else:
+        fy = terrain.level if flat else terrain.height(fx)
+    lay = eng.layouts[init.stance]
+    rows = _ground_rows(lay.point_names, ex_mode == C.EX_TIMED)
+    xy = (lay.A @ eng._units(init.theta, init.stance))[rows]
+    x = fx + xy[:, 0]
+    if flat:
+        ground = terrain.level
+    elif type(terrain).height is AbstractTerrain.height:
+        ground = terrain.height(x)
+    else:
+        ground = np.array([terrain.height(v) for v in x])
+    depth = fy + xy[:, 1] - ground
+    below = np.flatnonzero(depth < -1e-9)
+    if below.size:
+        k = below[0]
+        raise ValueError(
+            f"initial state is impossible: the {lay.point_names[rows[k]]} is {-depth[k]:.4g} m below "
+            f"the terrain (initial theta = {init.theta.tolist()})"
+        )
+    return fx, fy
+
+
+_GROUND_ROWS: dict = {}
+
+
+def _ground_rows(names: tuple, timed: bool) -> np.ndarray:
+    """Rows of the points that must start above the terrain: all but the COMs and the stance
+    foot (and the swing foot under a timed exchange, which scrapes the ground by design)."""
+    rows = _GROUND_ROWS.get((names, timed))
+    if rows is None:
+        keep = [
+            i
+            for i, name in enumerate(names)
+            if not (name.startswith("com") or name == "stance_foot" or (timed and name == "swing_foot"))
+        ]
+        rows = _GROUND_ROWS[(names, timed)] = np.array(keep, dtype=np.int64)
+    return rows
 
 
 def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, settings) -> Result:

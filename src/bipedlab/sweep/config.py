@@ -41,6 +41,7 @@ and the run index alone, not on how the runs were grouped, chunked or scheduled.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -247,15 +248,16 @@ class SweepConfig:
         return hashlib.sha256(self.canonical_json().encode()).hexdigest()
 
     # -- runs ------------------------------------------------------------------------------
-    @property
+    # Cached (the config is immutable): spec(i) reads them for every run.
+    @functools.cached_property
     def grid_axes(self) -> tuple:
         return tuple(a for a in self.axes if a.is_grid)
 
-    @property
+    @functools.cached_property
     def grid_shape(self) -> tuple:
         return tuple(len(a) for a in self.grid_axes)
 
-    @property
+    @functools.cached_property
     def n_runs(self) -> int:
         return int(np.prod(self.grid_shape, dtype=np.int64)) * self.draws
 
@@ -280,8 +282,12 @@ class SweepConfig:
         index = int(index)
         point, draw = divmod(index, self.draws)
         grid_index = np.unravel_index(point, self.grid_shape) if self.grid_shape else ()
-        stream = np.random.SeedSequence(self.seed, spawn_key=(index,))
-        axes_stream, seed_stream = stream.spawn(2)
+        # The run's stream SeedSequence(seed, spawn_key=(index,)) and its two children, made
+        # directly: a child of spawn() is SeedSequence(entropy, spawn_key=parent's + (k,)), the
+        # same state (the parent itself is never drawn from; ~10 us per run).
+        axes_stream, seed_stream = (
+            np.random.SeedSequence(self.seed, spawn_key=(index, k)) for k in range(2)
+        )
         rng = np.random.Generator(np.random.PCG64(axes_stream))
         # 63 bits: fits a signed 64-bit results column.
         run_seed = int(seed_stream.generate_state(1, np.uint64)[0] >> np.uint64(1))
