@@ -46,6 +46,16 @@ def _states(model, rng, count):
     return th, dth, tau
 
 
+def _forced_cases(model, seed, count):
+    """Random states of ``model`` with their trigonometry, torques, force rows and scratch."""
+    P, n = model.engine.packed(0), model.n_links
+    D, acc = np.zeros((n, n)), np.zeros(n)
+    for th, dth, tau in zip(*_states(model, np.random.default_rng(seed), count), strict=True):
+        F = np.empty(2 * n)
+        K.force_rows_into(P, tau, F)
+        yield np.concatenate([th, dth]), np.sin(th), np.cos(th), tau, F, D, acc
+
+
 def _coefficients(P):
     n = int(P[0])
     sx = P[HEADER : HEADER + n]
@@ -97,15 +107,9 @@ def test_force_rows_are_e_tau_and_minus_g_mu(model):
 def test_forced_derivative_is_the_torque_derivative_bit_for_bit(model):
     """state_derivative_forced_into with F from force_rows_into and state_derivative_fused_into
     with the torques (which forms F itself, into dx) are the same arithmetic: equal bits."""
-    P = model.engine.packed(0)
-    n = model.n_links
-    rng = np.random.default_rng(23)
-    D, acc = np.zeros((n, n)), np.zeros(n)
-    for th, dth, tau in zip(*_states(model, rng, 50), strict=True):
-        x = np.concatenate([th, dth])
-        s, c = np.sin(th), np.cos(th)
-        F = np.empty(2 * n)
-        K.force_rows_into(P, tau, F)
+    P, n = model.engine.packed(0), model.n_links
+    for x, s, c, tau, F, D, acc in _forced_cases(model, 23, 50):
+        dth = x[n:]
         a, b = np.empty(2 * n), np.empty(2 * n)
         assert K.state_derivative_forced_into(P, x, s, c, F, a, D, acc)
         assert K.state_derivative_fused_into(P, x, s, c, tau, b, D, acc)
@@ -127,15 +131,8 @@ def test_constant_size_and_generic_copies_agree_to_rounding():
     one with fewer uses, which differ between the unrolled and the looped code (about 2 eps
     apart here). Within the 1e-13 the lane plant is held to against the scalar kernel."""
     model = MODELS[0]
-    P = model.engine.packed(0)
-    n = model.n_links
-    rng = np.random.default_rng(24)
-    D, acc = np.zeros((n, n)), np.zeros(n)
-    for th, dth, tau in zip(*_states(model, rng, 50), strict=True):
-        x = np.concatenate([th, dth])
-        s, c = np.sin(th), np.cos(th)
-        F = np.empty(2 * n)
-        K.force_rows_into(P, tau, F)
+    P, n = model.engine.packed(0), model.n_links
+    for x, s, c, _, F, D, acc in _forced_cases(model, 24, 50):
         dx = np.empty(2 * n)
         assert K.state_derivative_forced_into(P, x, s, c, F, dx, D, acc)
         generic = np.empty(n)
