@@ -23,6 +23,7 @@ from bipedlab.control import Passive
 from bipedlab.dynamics import kernels as K
 from bipedlab.dynamics.layout import HEADER
 from bipedlab.sim import _core as C
+from plain_rk4 import plain_rk4
 
 EPS = np.finfo(float).eps
 
@@ -152,16 +153,9 @@ def test_substep_with_the_force_rows_given_matches_a_plain_rk4(model):
     W, D = np.zeros((5, 2 * n)), np.zeros((n, n))
     s, c, acc = np.zeros(n), np.zeros(n), np.zeros(n)
 
-    def f(x, tau):
-        return np.concatenate([x[n:], model.forward_dynamics(x[:n], x[n:], tau)])
-
     for th, dth, tau in zip(*_states(model, rng, 10), strict=True):
         x = np.concatenate([0.3 * th, dth])
-        k1 = f(x, tau)
-        k2 = f(x + 0.5 * h * k1, tau)
-        k3 = f(x + 0.5 * h * k2, tau)
-        k4 = f(x + h * k3, tau)
-        plain = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        plain = plain_rk4(model, x, tau, h)
         out = np.zeros(2 * n)
         assert C.rk4_step(P, x, tau, h, n, out, W, s, c, D, acc, np.sin(x[:n]), np.cos(x[:n]))
         assert np.max(np.abs(out - plain)) < 1e-13 * max(1.0, np.max(np.abs(plain)))

@@ -20,6 +20,7 @@ import pytest
 from bipedlab import Flat, HeightFunction, Stairs, Status, TimedExchange, models, simulate
 from bipedlab.control import AbstractController, ComputedTorque, Passive
 from bipedlab.sim import EventKind
+from plain_rk4 import plain_rk4
 
 A, KNEE, RATE = 0.25, 0.2, 1.4
 MODEL = models.get("tzafestas-small")
@@ -406,17 +407,10 @@ def test_rk4_substep_matches_a_plain_rk4():
     ws = [np.zeros(n) for _ in range(4)]
     D = np.zeros((n, n))
 
-    def f(x, tau):
-        return np.concatenate([x[n:], MODEL.forward_dynamics(x[:n], x[n:], tau)])
-
     for _ in range(20):
         x = np.concatenate([TH0 + rng.uniform(-0.3, 0.3, n), rng.normal(0.0, 3.0, n)])
         tau = rng.normal(0.0, 20.0, MODEL.n_inputs)
-        k1 = f(x, tau)
-        k2 = f(x + 0.5 * h * k1, tau)
-        k3 = f(x + 0.5 * h * k2, tau)
-        k4 = f(x + h * k3, tau)
-        plain = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        plain = plain_rk4(MODEL, x, tau, h)
         out = np.zeros(2 * n)
         s, c, acc, _ = ws
         ok = C.rk4_step(P, x, tau, h, n, out, W, s, c, D, acc, np.sin(x[:n]), np.cos(x[:n]))
