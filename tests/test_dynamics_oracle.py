@@ -50,6 +50,18 @@ def test_mass_matrix_matches_pinocchio(case):
     assert worst <= RTOL
 
 
+def test_torso_and_swing_leg_are_uncoupled_in_pinocchio_too(case):
+    """The entries the lane kernels leave out (lanes_codegen.ZERO_PAIRS) vanish in Pinocchio's
+    CRBA as well: the torso and the swing leg share no body below the hip."""
+    from bipedlab.dynamics import lanes_codegen
+
+    model, _, oracle = case
+    for th, _, _ in states(model.n_links, 5):
+        M = oracle.mass_matrix(th)
+        for i, j in lanes_codegen.ZERO_PAIRS[model.n_links]:
+            assert abs(M[i, j]) <= 1e-13 * np.abs(M).max()
+
+
 def test_bias_matches_pinocchio(case):
     model, stance, oracle = case
     worst = max(

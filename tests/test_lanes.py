@@ -45,6 +45,27 @@ def test_lane_derivative_matches_the_scalar_kernel(name):
         assert np.allclose(dx[r], ref, rtol=1e-13, atol=1e-12 * np.abs(ref).max())
 
 
+@pytest.mark.parametrize("name", models.names())
+def test_the_biped_zero_mass_entries_hold_for_every_layout(name):
+    """The lane kernels leave out M_ij for the torso and swing-leg pairs (lanes_codegen.ZERO_PAIRS):
+    exact zeros in every catalogue model, both stances, and plants perturbed segment by segment
+    (the sweeps' plants); tests/test_dynamics_oracle.py finds them in Pinocchio's CRBA."""
+    from bipedlab.models import uncertainty
+
+    m = models.get(name)
+    rng = np.random.default_rng(4)
+    plants = [m] + [uncertainty.perturb(m, 1.5, pattern="random", seed=s) for s in range(5)]
+    for p in plants:
+        for stance in (0, 1):
+            P = p.engine.packed(stance)
+            assert lanes_codegen.tree_zeros_hold(P)
+            D = np.empty((p.n_links, p.n_links))
+            th = rng.uniform(-1.0, 1.0, p.n_links)
+            K.mass_matrix_into(P, np.sin(th), np.cos(th), D)
+            for i, j in lanes_codegen.ZERO_PAIRS[p.n_links]:
+                assert D[i, j] == 0.0
+
+
 def test_a_lane_with_a_singular_mass_matrix_is_flagged_alone():
     plants = _plants("tzafestas-small", 4)
     Ps = [p.engine.packed(0).copy() for p in plants]
@@ -191,6 +212,13 @@ def test_lane_group_validates_its_input():
         lanes.pack([small] * (lanes.LANES + 1))
     with pytest.raises(ValueError, match="same \\(links, inputs\\)"):
         lanes.pack([small, yang])
+    coupled = small.copy()
+    oM = lanes_codegen.HEADER + 2 * 5
+    coupled[oM + 2 * 5 + 3] = 0.1  # torso coupled with the swing femur: not a biped's layout
+    with pytest.raises(ValueError, match=r"packed\[1\].*zero mass-matrix"):
+        lanes.pack([small, coupled])
+    with pytest.raises(ValueError, match="P: the lane kernels assume"):
+        lanes.forward_dynamics_many(coupled, np.zeros((1, 5)), np.zeros((1, 5)), np.zeros((1, 4)))
     g = lanes.pack([small, small])
     with pytest.raises(ValueError, match="x: expected shape \\(2, 10\\)"):
         g.derivative(np.zeros((3, 10)), np.zeros((2, 4)))

@@ -30,7 +30,7 @@ from numba import njit
 
 from . import _lanes_generated as gen
 from .kernels import SHIFT_MAX
-from .lanes_codegen import LANES, SIZES, layout, used_parameters
+from .lanes_codegen import LANES, SIZES, ZERO_PAIRS, layout, tree_zeros_hold, used_parameters
 
 __all__ = ["LANES", "LaneGroup", "pack"]
 
@@ -65,6 +65,13 @@ class LaneGroup:
         if (self.n, self.k) not in SIZES:
             raise ValueError(f"packed: no lane kernel for {self.n} links and {self.k} inputs; "
                              f"generated sizes: {SIZES}")  # fmt: skip
+        for r, P in enumerate(packed):
+            if not tree_zeros_hold(P):
+                raise ValueError(
+                    f"packed[{r}]: the lane kernels assume the biped's identically zero mass-matrix "
+                    f"entries M_ij, (i, j) in {ZERO_PAIRS[self.n]} (torso and swing leg); this "
+                    "array has nonzero ones: not a layout of bipedlab.dynamics.layout.build"
+                )
         self.count = len(packed)
         self.layout = layout(self.n, self.k)
         self.buffer = np.zeros((self.layout["rows"], LANES))
@@ -519,6 +526,11 @@ def forward_dynamics_many(P, theta, dtheta, tau):
     n, k = int(P[0]), int(P[3])
     if (n, k) not in SIZES:
         raise ValueError(f"P: no lane kernel for {n} links and {k} inputs; generated sizes: {SIZES}")
+    if not tree_zeros_hold(P):
+        raise ValueError(
+            f"P: the lane kernels assume the biped's identically zero mass-matrix entries M_ij, "
+            f"(i, j) in {ZERO_PAIRS[n]}; this array has nonzero ones"
+        )
     theta, dtheta, tau = (np.ascontiguousarray(a, dtype=float) for a in (theta, dtheta, tau))
     for name, a, w in (("theta", theta, n), ("dtheta", dtheta, n), ("tau", tau, k)):
         if a.ndim != 2 or a.shape[1] != w or a.shape[0] != theta.shape[0]:

@@ -30,6 +30,24 @@ from .layout import HEADER
 LANES = 8
 #: Model sizes (links, inputs) generated: the catalogue's 5-link and 3-link bipeds.
 SIZES = ((5, 4), (3, 3))
+#: Pairs (i, j), i > j, whose mass-matrix entry vanishes identically: in absolute angles the
+#: torso and the swing leg hang from the hip and move no common body, so M_ij = 0 for any
+#: parameters (Tzafestas eq. (7); Featherstone's branch-induced sparsity). Links are ordered
+#: stance leg from the foot up, torso, swing leg from the hip down (layout.py). The kernels
+#: leave these terms out; :func:`tree_zeros_hold` checks a packed array has them.
+ZERO_PAIRS = {5: ((3, 2), (4, 2)), 3: ((2, 1),)}
+#: Elimination order of the lanes' LDL^T solve: the kinematic tree's leaves first (torso,
+#: swing tibia, swing femur, stance femur, stance tibia), so that the factor keeps the zeros
+#: (no fill-in) and the solve skips their terms.
+ORDER = {5: (2, 4, 3, 1, 0), 3: (1, 2, 0)}
+
+
+def tree_zeros_hold(P) -> bool:
+    """True if the packed array ``P`` (one model, one stance) has exact zeros at
+    :data:`ZERO_PAIRS` in the upper triangle of M (the triangle the kernels read)."""
+    n = int(P[0])
+    oM = HEADER + 2 * n
+    return all(P[oM + j * n + i] == 0.0 for i, j in ZERO_PAIRS.get(n, ()))
 
 
 def used_parameters(n: int, k: int) -> list:
@@ -86,10 +104,14 @@ def _body(n: int, k: int) -> list:
     for i in range(n):
         e(f"ax{i} = p{osx + i} * c{i}")
         e(f"by{i} = p{osy + i} * s{i}")
-    # D's diagonal and lower triangle (kernels._mass_lower / _mass_entry(P, s, c, n, j, i)).
+    zero = set(ZERO_PAIRS[n])
+    # D's diagonal and lower triangle (kernels._mass_lower / _mass_entry(P, s, c, n, j, i)),
+    # the identically zero entries left out.
     for i in range(n):
         for j in range(i):
-            e(f"a{i}{j} = p{oM + j * n + i} * (ax{j} * (p{osx + i} * c{i}) + by{j} * (p{osy + i} * s{i}))")
+            if (i, j) not in zero:
+                cross = f"ax{j} * (p{osx + i} * c{i}) + by{j} * (p{osy + i} * s{i})"
+                e(f"a{i}{j} = p{oM + j * n + i} * ({cross})")
         e(f"a{i}{i} = p{oM + i * n + i}")
     # E tau - (h + G), row by row (kernels._force_row, _bias_row). The bias row's terms
     # M_ij (by_i sy_j c_j - ax_i sx_j s_j) w_j^2 share their j-factors across the rows i:
@@ -106,36 +128,72 @@ def _body(n: int, k: int) -> list:
         e(f"gu = q{i}")
         first = True
         for j in range(n):
-            if j != i:
+            if j != i and (max(i, j), min(i, j)) not in zero:
                 m = oM + min(i, j) * n + max(i, j)
                 e(f"gu += p{m} * u{j}")
                 e(f"gv {'=' if first else '+='} p{m} * v{j}")
                 first = False
         e(f"b{i} = f{i} + ax{i} * gv - by{i} * gu")
-    # LDL^T with forward substitution, then the back substitution (kernels._ldl_solve, _ldl_back).
+    out += _solve_lines(n, ORDER[n], zero)
+    return out
+
+
+def _solve_lines(n: int, order: tuple, zero: set) -> list:
+    """LDL^T of D with forward substitution, then the back substitution (kernels._ldl_solve,
+    _ldl_back), in the elimination ``order``, leaving out every product with a known zero.
+
+    Position i of the permuted system is link ``order[i]``: its entries ``m<i><j>`` start as
+    D's (``a<..>``), its right-hand side ``z<i>`` as b's. An entry is known zero when D's is
+    (``zero``) and no update fills it in; with the tree's leaves first none does, so the
+    factor keeps D's zeros. A symmetric permutation leaves positive definiteness (every pivot
+    > 0) unchanged. The solution goes back into ``b<link>``.
+    """
+    out = []
+    e = out.append
+
+    def entry(i, j):  # D's name for positions i > j
+        a, b = order[i], order[j]
+        return None if (max(a, b), min(a, b)) in zero else f"a{max(a, b)}{min(a, b)}"
+
+    nz = set()  # positions (i, j), i > j, of the factor's nonzero entries
     for i in range(n):
-        e(f"y = b{i}")
-        e(f"d = a{i}{i}")
         for j in range(i):
-            e(f"v = a{i}{j}")
-            for q in range(j):
-                e(f"v -= a{q}{i} * a{j}{q}")
-            if j < i - 1:  # W_ij is read by the later columns of row i only
-                e(f"a{j}{i} = v")
-            e(f"lij = v * a{j}{j}")
-            e(f"a{i}{j} = lij")
-            e(f"y -= lij * b{j}")
+            if entry(i, j) is not None or any((i, q) in nz and (j, q) in nz for q in range(j)):
+                nz.add((i, j))
+    for i in range(n):
+        e(f"y = b{order[i]}")
+        e(f"d = a{order[i]}{order[i]}")
+        for j in range(i):
+            if (i, j) not in nz:
+                continue  # stays zero: nothing to eliminate
+            start = entry(i, j)
+            terms = [q for q in range(j) if (i, q) in nz and (j, q) in nz]
+            if start is None:
+                q = terms.pop(0)
+                e(f"v = -(m{q}{i} * m{j}{q})")
+            else:
+                e(f"v = {start}")
+            for q in terms:
+                e(f"v -= m{q}{i} * m{j}{q}")  # W_iq L_jq
+            if any((i, r) in nz and (r, j) in nz for r in range(j + 1, i)):
+                e(f"m{j}{i} = v")  # W_ij, read by the later columns of row i
+            e(f"lij = v * m{j}{j}")
+            e(f"m{i}{j} = lij")
+            e(f"y -= lij * z{j}")
             # W_ij L_ij: one multiply-subtract (the scalar kernel's (W_ij W_ij) / d_j form is
             # for latency; the lanes are bound by throughput).
             e("d -= v * lij")
         e("ok = ok and d > 0.0")
-        e(f"a{i}{i} = 1.0 / d")
-        e(f"b{i} = y")
+        e(f"m{i}{i} = 1.0 / d")
+        e(f"z{i} = y")
     for i in range(n - 1, -1, -1):
-        e(f"v = b{i} * a{i}{i}")
+        e(f"v = z{i} * m{i}{i}")
         for q in range(n - 1, i, -1):
-            e(f"v -= a{q}{i} * b{q}")
-        e(f"b{i} = v")
+            if (q, i) in nz:
+                e(f"v -= m{q}{i} * z{q}")
+        e(f"z{i} = v")
+    for i in range(n):
+        e(f"b{order[i]} = z{i}")
     return out
 
 

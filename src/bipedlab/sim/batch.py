@@ -259,10 +259,13 @@ def _check_structure(runs: list[PreparedRun]) -> None:
 
 def _lane_key(run: PreparedRun):
     """(control period, substep, log width) of a run the lane loop can take, else None: a
-    built-in law, RK4, a generated lane size, a control period of whole substeps, no timed
-    exchange."""
+    built-in law, RK4, a generated lane size with the biped's zero mass-matrix entries in
+    both stances (:func:`~bipedlab.dynamics.lanes_codegen.tree_zeros_hold`), a control
+    period of whole substeps, no timed exchange."""
     O = run.O
     if (run.n, run.n_in) not in LC.SIZES or int(O[C.O_METHOD]) != C.RK4 or int(O[C.O_EXCHANGE]) == C.EX_TIMED:
+        return None
+    if not all(LC.tree_zeros_hold(P) for P in run.Ps):
         return None
     ratio = O[C.O_DT] / O[C.O_H]
     if round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9:
