@@ -21,7 +21,10 @@ W1-like: tzafestas-small, computed torque (lambda = 150), the scenario's default
 
 The issue's target is 10^4 simulated s per wall s on the 2-core machine; the batched path
 removes the per-run Python work, but the compiled loop itself bounds it at about (cores x
-the single-run rate): see docs/sweeps.md, "Speed".
+the single-run rate): see docs/sweeps.md, "Speed". The last two lines are the ceiling: the
+lane plant alone (``rk4_record`` of 8 W1-like plants in calls of one 2 ms sample, from a
+compiled loop: no law, monitors, loop bookkeeping or Python), in one process and in as many
+processes at once as there are cores. No sweep of these runs can pass it on the machine.
 
     python benchmarks/sweep.py [--runs N] [--repeats R] [--no-dask]
 """
@@ -140,13 +143,59 @@ def batched_child(n: int, repeats: int) -> None:
         print(f"{name}\t{end:.4g}\t{marginal:.4g}", flush=True)
 
 
+def plant_child(seconds: float) -> None:
+    """Print the lane plant's simulated s per wall s alone: ``rk4_record`` of 8 W1-like plants
+    (the W1 gait's initial state, gravity-holding torques) in calls of one 2 ms sample, as the
+    lane loop calls it, from a compiled loop (benchmarks/lanes.py), for ``seconds`` of wall
+    time; the median of blocks of 1000 calls. No law, monitors, loop bookkeeping or Python."""
+    from bipedlab.dynamics import lanes as LN
+    from lanes import _record_calls
+
+    L = LN.LANES
+    builds = [load_config(w1_config(L, seed=7)).spec(i).scenario.build() for i in range(L)]
+    plants = [b[0] for b in builds]
+    x0 = np.array([np.concatenate(b[2]["initial"]) for b in builds])
+    tau = np.array([np.linalg.lstsq(p.input_matrix, p.engine.gravity(x[:5]), rcond=None)[0]
+                    for p, x in zip(plants, x0, strict=True)])  # fmt: skip
+    g = LN.pack([p.engine.packed(0) for p in plants])
+    n, k, steps, h, calls = g.n, g.k, 4, 5e-4, 1000
+    g._set("x", x0, 2 * n)
+    g._set("tau", tau, k)
+    B = g.buffer.reshape(-1)
+    o = g.layout
+    X0 = B[o["x"] * L : (o["x"] + 2 * n) * L].copy()
+    bufs = LN.record_buffers(n, steps)
+    _record_calls(B, X0.copy(), h, 2, steps, n, k, *bufs)
+    rates = []
+    end = time.perf_counter() + seconds
+    while time.perf_counter() < end:
+        X = X0.copy()  # every block from the same state: the robots stay near it
+        t0 = time.perf_counter()
+        _record_calls(B, X, h, calls, steps, n, k, *bufs)
+        rates.append(L * calls * steps * h / (time.perf_counter() - t0))
+    print(float(np.median(rates)))
+
+
+def plant_ceiling(seconds: float = 4.0) -> tuple[float, float]:
+    """(one process, every core at once) rates of :func:`plant_child`: the lane plant's own
+    ceiling, which no sweep of these runs can pass on this machine."""
+    cmd = [sys.executable, __file__, "--plant-child", str(seconds)]
+    one = float(subprocess.run(cmd, capture_output=True, text=True, check=True).stdout)
+    procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True) for _ in range(os.cpu_count() or 1)]
+    return one, sum(float(p.communicate()[0]) for p in procs)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=100, help="N: sweeps of N and 2N runs")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--no-dask", action="store_true")
     ap.add_argument("--batched-child", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--plant-child", type=float, help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.plant_child is not None:
+        plant_child(args.plant_child)
+        return
     if args.batched_child:
         batched_child(args.runs, args.repeats)
         return
@@ -164,6 +213,9 @@ def main() -> None:
         print(f"  {name:<40}{end:>12.4g}{marginal:>12.4g}")
     for name, *rates in batched_rates(args.runs, args.repeats):
         print(f"  {name:<40}" + "".join(f"{r:>12}" for r in rates))
+    one, every = plant_ceiling()
+    print(f"  {'lane plant alone (rk4_record), 1 process':<40}{one:>12.4g}")
+    print(f"  {f'lane plant alone, {os.cpu_count()} processes at once':<40}{every:>12.4g}   (the ceiling)")
     print("target: >= 1e4 simulated s per wall s on 2 cores (issue 8)")
 
 

@@ -86,7 +86,11 @@ speed-up`` is the ratio of the real-time factors, bipedlab's over the loop's: ho
 more simulated time per wall second. Targets: bipedlab >= 1000x real time, >= 30x the MuJoCo
 loop, >= 60x the Pinocchio loop. The "plant only" rows are information, not targets: the
 peers' loops with the controller replaced by replaying the torques the closed loop computed
-(the same trajectory), i.e. what their physics alone costs from Python. The line under the
+(the same trajectory), i.e. what their physics alone costs from Python; "bipedlab plant only"
+replays the Pinocchio loop's torques through bipedlab's own compiled substep (the simulator's
+RK4 arithmetic, no law, guard, monitors, log or Python; checked against Pinocchio's replay to
+the first touchdown). Its rate over the peers' loops, printed as the "ceiling", is the most
+that any bipedlab loop around this plant can reach against them. The line under the
 table gives bipedlab's fixed cost per ``simulate`` call (a one-sample run) and its cost per
 right-hand-side evaluation (4 per RK4 substep, 8000 per simulated second, plus the event
 location's) once that is subtracted. The equivalence block prints max |delta| between the
@@ -116,15 +120,18 @@ import mujoco
 import numba
 import numpy as np
 import pinocchio as pin
+from numba import njit
 
 from _common import cpu_name, pinocchio_chain
 from bipedlab import Flat, models, simulate
 from bipedlab.control import ComputedTorque
 from bipedlab.control.computed_torque import torso_vertical_outputs
+from bipedlab.dynamics import kernels as K
 from bipedlab.gaits import PiecewisePolynomial, posture_gait
 from bipedlab.gaits.reference import StepReference, reference_eval
 from bipedlab.gaits.tzafestas import walking_gait
 from bipedlab.scenario import TZAFESTAS_WALK
+from bipedlab.sim import _core
 
 MODEL = "tzafestas-small"
 LAMBDA = 150.0
@@ -142,7 +149,7 @@ TARGET_VS_MUJOCO = 30.0
 TARGET_VS_PINOCCHIO = 60.0
 NOISY = 0.2
 ENGINES = ("bipedlab", "mujoco", "pinocchio")
-PLANTS = ("mujoco_plant", "pinocchio_plant")
+PLANTS = ("mujoco_plant", "pinocchio_plant", "bipedlab_plant")
 WARM = ("bipedlab_warm",)
 MJ_BODIES = ("stance_shank", "stance_thigh", "torso", "swing_thigh", "swing_shank")
 LABELS = {
@@ -152,6 +159,7 @@ LABELS = {
     "pinocchio": "Pinocchio loop",
     "mujoco_plant": "MuJoCo plant only",
     "pinocchio_plant": "Pinocchio plant only",
+    "bipedlab_plant": "bipedlab plant only",
 }
 
 
@@ -557,6 +565,43 @@ def run_bipedlab(model, controller, theta0, dtheta0, duration=None):
     return r
 
 
+@njit(cache=True, nogil=True)
+def _bipedlab_plant(P, taus, x0, h, sub, X):
+    """bipedlab's plant alone, 5 links: the torques ``taus`` (one row per sample) replayed with
+    the simulator's own substep arithmetic (``sim._core.advance`` under RK4: the force rows once
+    per sample, libm sines and cosines at the sample's start, chained by angle addition over its
+    substeps, ``_core._rk4``), the stance foot pinned; no law, guard, monitors or log. X gets
+    the state at each sample."""
+    n = 5
+    W = np.zeros((6, 2 * n))
+    F = np.zeros(2 * n)
+    s, c, s0, c0, acc, dl = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+    D = np.zeros((n, n))
+    x, xo = x0.copy(), np.zeros(2 * n)
+    for k in range(taus.shape[0]):
+        X[k] = x
+        K._force_rows(P, taus[k], F, 5, 4)
+        K._trig(x, s0, c0, n)
+        for _ in range(sub):
+            _core._rk4(P, x, F, h, 5, xo, W, s, c, D, acc, s0, c0)
+            for i in range(n):
+                dl[i] = xo[i] - x[i]
+            K._shift_trig(s0, c0, xo, dl, 1.0, s, c, n)
+            s0[:] = s
+            c0[:] = c
+            x[:] = xo
+    X[taus.shape[0]] = x
+    return X
+
+
+def run_bipedlab_plant(model, taus, theta0, dtheta0):
+    """:func:`_bipedlab_plant` for ``model`` (stance leg 0), the angles at each sample."""
+    X = np.empty((taus.shape[0] + 1, 2 * model.n_links))
+    x0 = np.concatenate([theta0, dtheta0]).astype(float)
+    _bipedlab_plant(model.engine.packed(0), np.ascontiguousarray(taus, dtype=float), x0, H, SUB, X)
+    return X[:, : model.n_links]
+
+
 # -- the benchmark ---------------------------------------------------------------------------
 
 
@@ -640,6 +685,13 @@ def run(quick: bool, repeats: int | None = None, gait_name: str = "tzafestas") -
     for key, th in plant.items():
         err = float(np.max(np.abs(th - traj[key.split("_")[0]][0])))
         require(err < 1e-9, f"{key}: the replay misses the closed-loop trajectory by {err:.3g} rad")
+    # bipedlab's plant alone on the Pinocchio loop's torques: the same ODE as that replay (checked
+    # to the first touchdown, as the loops are), so that its time bounds what any bipedlab loop
+    # around this plant can reach against the peers' loops: the ratio targets' ceiling here.
+    plant["bipedlab_plant"] = run_bipedlab_plant(model, traj["pinocchio"][1], theta0, dtheta0)
+    b, p = plant["bipedlab_plant"][: k_check + 1], plant["pinocchio_plant"][: k_check + 1]
+    err = float(np.max(np.abs(b - p)))
+    require(err < CHECK_TOL, f"bipedlab_plant: off Pinocchio's replay before the touchdown by {err:.3g} rad")
 
     # Each round: bipedlab first (its caches cold after the previous round's peers), then
     # bipedlab again at once (warm: what the runs of a sweep see), its fixed cost (warm), the peers.
@@ -651,6 +703,7 @@ def run(quick: bool, repeats: int | None = None, gait_name: str = "tzafestas") -
         "pinocchio": lambda: pnb.run(n_samples, packed, theta0, dtheta0)[0],
         "mujoco_plant": lambda: mjb.run_plant(traj["mujoco"][1], theta0, dtheta0),
         "pinocchio_plant": lambda: pnb.run_plant(traj["pinocchio"][1], theta0, dtheta0),
+        "bipedlab_plant": lambda: run_bipedlab_plant(model, traj["pinocchio"][1], theta0, dtheta0),
     }
     expected = {"bipedlab": r.theta, "bipedlab_warm": r.theta}
     expected |= {"mujoco": traj["mujoco"][0], "pinocchio": traj["pinocchio"][0]} | plant
@@ -761,6 +814,12 @@ def report(res: dict) -> None:
     w = res["rtf"]["bipedlab_warm"]
     mj, pn = w / res["rtf"]["mujoco"], w / res["rtf"]["pinocchio"]
     print(f"  warm bipedlab: {mj:.1f}x the MuJoCo loop, {pn:.1f}x the Pinocchio loop")
+    b = res["rtf"]["bipedlab_plant"]
+    print(
+        f"  ceiling: bipedlab's plant alone is {b / res['rtf']['mujoco']:.1f}x the MuJoCo loop and "
+        f"{b / res['rtf']['pinocchio']:.1f}x the Pinocchio loop (what W1 would reach with its law, "
+        f"guard, monitors, log and Python free; targets {TARGET_VS_MUJOCO:g}x, {TARGET_VS_PINOCCHIO:g}x)"
+    )
     print("-" * len(head))
     per_fev = (res["median"]["bipedlab_warm"] - res["overhead"]) / res["nfev"]
     print(
