@@ -571,13 +571,19 @@ def _bipedlab_plant(P, taus, x0, h, sub, X):
     the simulator's own substep arithmetic (``sim._core.advance`` under RK4: the force rows once
     per sample, libm sines and cosines at the sample's start, chained by angle addition over its
     substeps, ``_core._rk4``), the stance foot pinned; no law, guard, monitors or log. X gets
-    the state at each sample."""
+    the state at each sample. The workspaces are on the stack, as in ``_core.advance``'s
+    5-link copy (``_core._local_workspace5``): in heap arrays LLVM reloads the parameters
+    after every store (it cannot prove them distinct), and this loop ran slower than the
+    whole ``simulate`` (measured 2026-12-19), which made it no ceiling."""
     n = 5
-    W = np.zeros((6, 2 * n))
-    F = np.zeros(2 * n)
-    s, c, s0, c0, acc, dl = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
-    D = np.zeros((n, n))
-    x, xo = x0.copy(), np.zeros(2 * n)
+    W = K._stack_array(6, 10)
+    F = K._stack_array(1, 10)[0]
+    s, c = K._stack_array(1, 5)[0], K._stack_array(1, 5)[0]
+    s0, c0 = K._stack_array(1, 5)[0], K._stack_array(1, 5)[0]
+    acc, dl = K._stack_array(1, 5)[0], K._stack_array(1, 5)[0]
+    D = K._stack_array(5, 5)
+    x, xo = K._stack_array(1, 10)[0], K._stack_array(1, 10)[0]
+    x[:] = x0
     for k in range(taus.shape[0]):
         X[k] = x
         K._force_rows(P, taus[k], F, 5, 4)
