@@ -565,7 +565,10 @@ def run_bipedlab(model, controller, theta0, dtheta0, duration=None):
     return r
 
 
-@njit(cache=True, nogil=True)
+# Not cached: numba's cache notices a change of this file only, and bipedlab's own check
+# (``bipedlab._numba_cache``) covers the package's caches, not this one: a cached copy would
+# keep an edited kernel's old code.
+@njit(nogil=True)
 def _bipedlab_plant(P, taus, x0, h, sub, X):
     """bipedlab's plant alone, 5 links: the torques ``taus`` (one row per sample) replayed with
     the simulator's own substep arithmetic (``sim._core.advance`` under RK4: the force rows once
