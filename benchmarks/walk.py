@@ -580,7 +580,7 @@ def _bipedlab_plant(P, taus, x0, h, sub, X):
     whole ``simulate`` (measured 2026-12-19), which made it no ceiling."""
     n = 5
     W = K._stack_array(6, 10)
-    F = K._stack_array(1, 10)[0]
+    F = W[5]  # as in advance: free under RK4 (the stages use W[0:5])
     s, c = K._stack_array(1, 5)[0], K._stack_array(1, 5)[0]
     s0, c0 = K._stack_array(1, 5)[0], K._stack_array(1, 5)[0]
     acc, dl = K._stack_array(1, 5)[0], K._stack_array(1, 5)[0]
