@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -74,10 +75,13 @@ def physics(rows):
 
 @pytest.fixture(scope="module", autouse=True)
 def warm_numba_cache():
-    """Compile here once, so that the subprocesses load numba's disk cache instead of compiling."""
-    from bipedlab.scenario import Scenario
+    """Compile here once, so that the subprocesses load numba's disk cache instead of compiling.
 
-    assert Scenario(steps=1).run().success
+    The sweep's own path (the batched lanes), not just ``simulate``: on a cold cache the
+    workers would otherwise compile the lane loop (minutes) inside the kill tests' timeouts.
+    """
+    rows = run_indices(load_config(tomllib.loads(SWEEP)), [0])
+    assert rows[0]["status"] != "error"
 
 
 @pytest.fixture(scope="module")
@@ -206,3 +210,84 @@ def test_a_task_that_raises_is_an_error_row_not_a_crash(tmp_path, workers):
     assert bad["error"] == "task failed 2 time(s) running this run: RuntimeError: no such luck"
     assert all(r["success"] for r in rows if r["run_index"] != POISON)
     assert (summary.errors, summary.crashed) == (1, 0)
+
+
+class _PoolThatBreaksAtSubmit:
+    """A stand-in for ProcessPoolExecutor that runs tasks at once, in this process.
+
+    The first pool made accepts ``ok_submits`` tasks, then its next ``submit`` raises
+    ``BrokenProcessPool``, as a real pool's does when a worker died after the last result
+    came back: the race the landing CI of 2026-12-22 hit. Later pools never break.
+    """
+
+    made = 0
+
+    def __init__(self, workers, mp_context=None, initializer=None, ok_submits=3):
+        type(self).made += 1
+        self.left = ok_submits if type(self).made == 1 else None
+
+    def submit(self, fn, *args):
+        from concurrent.futures import Future
+        from concurrent.futures.process import BrokenProcessPool
+
+        if self.left is not None:
+            if self.left == 0:
+                raise BrokenProcessPool("a worker died after the last result")
+            self.left -= 1
+        fut = Future()
+        fut.set_result(fn(*args))
+        return fut
+
+    def shutdown(self, wait=True, cancel_futures=False):
+        pass
+
+
+def index_rows(config, indices):
+    return [{"run_index": i} for i in indices]
+
+
+def test_a_pool_found_broken_at_submit_is_restarted_and_the_chunk_runs_once(monkeypatch):
+    from bipedlab.sweep import executors
+
+    monkeypatch.setattr(executors, "ProcessPoolExecutor", _PoolThatBreaksAtSubmit)
+    monkeypatch.setattr(_PoolThatBreaksAtSubmit, "made", 0)
+    pool = executors.LocalPool(2)
+    recorded = []
+    pool.run(index_rows, None, [[i] for i in range(7)], recorded.extend, max_attempts=2)
+    assert sorted(r["run_index"] for r in recorded) == list(range(7))  # each exactly once
+    # the chunk refused by the broken pool never ran: no attempt is counted against it
+    assert all(r["attempts"] == 1 for r in recorded)
+    assert (pool.restarts, _PoolThatBreaksAtSubmit.made) == (1, 2)
+
+
+def numba_threads_task(config, indices):
+    """Launch numba's thread pool, then compile: what a pooled run on a cold cache does."""
+    import numba
+
+    @numba.njit(parallel=True)
+    def total(n):
+        s = 0.0
+        for i in numba.prange(n):
+            s += i
+        return s
+
+    @numba.njit
+    def later(x):
+        return x + 1
+
+    total(10)  # launches the thread pool
+    later(1)  # a compile after the launch reloads numba's config from the environment
+    return [
+        {"run_index": i, "config": numba.config.NUMBA_NUM_THREADS, "threads": numba.get_num_threads()}
+        for i in indices
+    ]
+
+
+def test_a_pool_worker_runs_numba_on_one_thread_and_can_compile_after_a_parallel_call():
+    from bipedlab.sweep import executors
+
+    config = load_config({"sweep": {"seed": 1, "draws": 1}, "base": {"steps": 1}})
+    recorded = []
+    executors.LocalPool(1).run(numba_threads_task, config, [[0]], recorded.extend, max_attempts=1)
+    assert [r.get("error") for r in recorded] == [None]
+    assert (recorded[0]["config"], recorded[0]["threads"]) == (1, 1)

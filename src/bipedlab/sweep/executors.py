@@ -12,7 +12,8 @@ Local pool
     worker breaks the whole pool (``BrokenProcessPool``): the pool is restarted and the runs
     not yet recorded are resubmitted one per task, each failed run's attempt count raised.
     A run's last attempt runs alone in the pool, so a run is declared crashed only when it
-    killed a worker by itself, never because a neighbour did.
+    killed a worker by itself, never because a neighbour did. A ``submit`` that finds the
+    pool already broken puts its chunk back, uncounted, and restarts the pool the same way.
 Dask
     ``distributed.Client`` on an existing scheduler or on a LocalCluster it starts; futures
     with ``retries`` and ``as_completed``. Dask reschedules the tasks of a lost worker
@@ -25,6 +26,7 @@ from __future__ import annotations
 
 import collections
 import os
+import sys
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
@@ -47,6 +49,19 @@ def _worker_init() -> None:
     # hand it to every worker, and N workers x M threads would oversubscribe the cores.
     for var, value in _SINGLE_THREAD.items():
         os.environ[var] = value
+    # A spawned worker has imported numba before this runs (its __main__, then this module,
+    # are imported first), so numba read the parent's thread count already. Left so, the
+    # worker's threads start with the old count, and its first compile after that reloads
+    # the config, sees the changed variable and raises "Cannot set NUMBA_NUM_THREADS to a
+    # different value once the threads have been launched" (what a cold cache did to every
+    # pooled run). So: reload the config now, before any thread starts; then use one
+    # thread (numba sized its thread pool at import, so the count is set, not the pool).
+    if "numba" in sys.modules:
+        import numba
+        from numba.core import config
+
+        config.reload_config()
+        numba.set_num_threads(1)
 
 
 class LocalPool:
@@ -86,20 +101,33 @@ class LocalPool:
             inflight: dict = {}
             failed: list[tuple[list[int], str, bool]] = []  # (runs, why, a dead worker?)
             alone = False  # a last-attempt run is in flight: submit nothing beside it
+            broken = False  # submit found the pool broken
             try:
-                while (fresh or retry or inflight) and not failed:
+                while (fresh or retry or inflight) and not (failed or broken):
                     while len(inflight) < 2 * self.workers and not alone:
                         if retry:
                             last = attempts[retry[0][0]] >= max_attempts - 1
                             if last and inflight:
                                 break
-                            chunk = retry.popleft()
-                            alone = last
+                            queue = retry
                         elif fresh:
-                            chunk = fresh.popleft()
+                            last, queue = False, fresh
                         else:
                             break
-                        inflight[pool.submit(task, config, chunk)] = chunk
+                        chunk = queue.popleft()
+                        try:
+                            fut = pool.submit(task, config, chunk)
+                        except BrokenProcessPool:
+                            # A worker died after the last result came back and before this
+                            # submit: the chunk never ran, so it goes back unchanged, with
+                            # no attempt counted; the futures in flight report the crash.
+                            queue.appendleft(chunk)
+                            broken = True
+                            break
+                        inflight[fut] = chunk
+                        alone = last
+                    if broken:
+                        break
                     done, _ = wait(list(inflight), return_when=FIRST_COMPLETED)
                     for fut in done:
                         chunk = inflight.pop(fut)
@@ -123,7 +151,7 @@ class LocalPool:
                         record(_with_attempts(rows, attempts))
             finally:
                 pool.shutdown(wait=True, cancel_futures=True)
-            if failed:
+            if failed or broken:
                 self.restarts += 1
             for chunk, detail, dead in failed:
                 for i in chunk:
