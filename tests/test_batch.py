@@ -286,7 +286,7 @@ def test_sweep_simulate_many_metrics_are_the_results_metrics(mixed_jobs):
         assert same_metrics(row, res.metrics())
 
 
-def test_sweep_simulate_many_keeps_each_structure_in_its_own_buffers(mixed_jobs):
+def test_sweep_simulate_many_keeps_each_structure_in_its_own_buffers(mixed_jobs, three_link_lanes):
     """Two model structures in one chunk are two batches, read together at the end: the kept
     workspace gives each its own buffers, and a second call reuses them."""
     from bipedlab.control import JointPD

@@ -152,7 +152,7 @@ def test_lanes_with_one_thread_or_two_give_the_same_results(lane_jobs, in_lanes)
         assert_same(r.finish(), b)
 
 
-def test_the_three_link_biped_runs_in_lanes_too():
+def test_the_three_link_biped_runs_in_lanes_too(three_link_lanes):
     """The generated 3-link kernel (Yang's kneeless biped): joint PD holding the joints at zero
     from a moving start, no exchange; the lanes take it and agree with simulate."""
     m = models.get("yang-kneeless")
@@ -165,3 +165,16 @@ def test_the_three_link_biped_runs_in_lanes_too():
     assert a.status == Status.COMPLETED_DURATION and a.t.size == 251
     assert_close(a, b[0])
     assert _differs(a, b[0]) and _differs(b[0], b[1])
+
+
+def test_the_lane_loop_refuses_a_size_it_has_no_code_for():
+    """The size is chosen in Python before anything compiles: one without generated lane
+    code (only 5/4 and 3/3 exist) is refused by name, not run through the other's code."""
+    from bipedlab.sim import _lanes_loop
+
+    Ps = np.zeros((1, 2, 8))
+    Ps[0, 0, 0], Ps[0, 0, 3] = 4, 3
+    args = [None] * 34
+    args[2] = Ps
+    with pytest.raises(ValueError, match=r"\(5, 4\) and \(3, 3\), got \(4, 3\)"):
+        _lanes_loop.drive_lanes(*args)

@@ -340,41 +340,54 @@ def _copy_lane(B, Xl, src, dst, rows, m):
 
 
 @njit(**_LEAF)
-def drive_group(members, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off, kinds, cp, cp_off,
-                cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch, codes, prow, otau, B, Xl,
-                Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M, bad, held):  # fmt: skip
+def drive_group_5_4(members, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off, kinds, cp,
+                    cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch, codes,
+                    prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M,
+                    bad, held):  # fmt: skip
     """Run robots ``members`` (at most LANES indices into the batch's arrays, laid out as for
-    :func:`_core.drive_many` but with the 2-D arrays stacked row-wise, see :func:`_robot`) to
-    the end of their runs, their plants in lanes.
+    :func:`_core.drive_many` but with the 2-D arrays stacked row-wise, see :func:`_robot`) of
+    a 5-link, 4-input model to the end of their runs, their plants in lanes.
 
     All members share the control period O_DT and the substep O_H (``steps`` = O_DT / O_H
     substeps of O_H per full sample) and use RK4. ``prow`` lists the packed-parameter indices
     of the lane buffer's rows (``lanes_codegen.used_parameters``), ``otau`` its first torque
     row; ``B`` (layout rows x LANES), ``Xl`` and the records ``Rx, Ra, Rs, Rc, Rok`` (see
-    :func:`bipedlab.dynamics.lanes.rk4_record`, with its scratch ``Wk``) and ``lane_of, rows,
-    stances`` (LANES ints) and the members' 2-D loop workspaces ``D, Da, Xw, W`` (member r's:
-    row r; see :func:`_core._matrices`) are workspaces. ``codes[i]`` gets robot i's
+    :func:`bipedlab.dynamics.lanes.rk4_record`, with its scratch ``Wk``), the members' 2-D
+    loop workspaces ``D, Da, Xw, W`` (member r's: row r; see :func:`_core._matrices`),
+    ``lane_of, rows, stances`` (LANES ints), the screen's buffers ``M`` (:func:`screen_rows`
+    x LANES) and ``bad`` (LANES) (:func:`_screen`), and ``held`` (LANES ints: which member
+    and stance each lane's parameter rows hold). ``codes[i]`` gets robot i's
     :func:`_core.drive` return code (DONE, or BUFFER_FULL for a run to be continued by
-    ``PreparedRun.advance``). ``M`` (:func:`screen_rows` x LANES) and ``bad`` (LANES) are the
-    screen's buffers (:func:`_screen`), ``held`` (LANES ints) which member and stance each
-    lane's parameter rows hold.
+    ``PreparedRun.advance``).
+
+    The body is :func:`_drive_group` with the model's sizes as constants (the lanes'
+    generated sizes, see lanes_codegen.SIZES): LLVM unrolls the replay's gathers, guard and
+    monitors over the links. One function per size, each compiled only when a batch of its
+    size first runs: one function for both sizes took twice as long to compile (471 s against
+    232 s for the 5-link body alone, cold, docs/simulator.md), and a user of one model paid
+    for both. (Tuples: a call of more than 30 arguments cannot be inlined.)
     """
-    n = int(Ps[0, 0, 0])
-    # The body with the model's sizes as constants (the lanes' generated sizes, see
-    # lanes_codegen.SIZES): LLVM unrolls the replay's gathers, guard and monitors over the links.
-    # (Tuples: a call of more than 30 arguments cannot be inlined.)
     views = (T, t_off, Lg, lg_off, Ev, ev_off, Im, im_off, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt,
              nt_off)  # fmt: skip
     work = (prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M, bad, held)
-    if n == 5:
-        _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, views, work, 5, 4)
-    else:
-        _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, views, work, 3, 3)
+    _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, views, work, 5, 4)
+
+
+@njit(**_LEAF)
+def drive_group_3_3(members, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off, kinds, cp,
+                    cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch, codes,
+                    prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M,
+                    bad, held):  # fmt: skip
+    """:func:`drive_group_5_4` for a 3-link, 3-input model."""
+    views = (T, t_off, Lg, lg_off, Ev, ev_off, Im, im_off, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt,
+             nt_off)  # fmt: skip
+    work = (prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M, bad, held)
+    _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, views, work, 3, 3)
 
 
 @njit(**_INLINE)
 def _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, views, work, n, n_in):
-    """:func:`drive_group` for n links and n_in inputs."""
+    """:func:`drive_group_5_4` for n links and n_in inputs (constants in each caller)."""
     (T, t_off, Lg, lg_off, Ev, ev_off, Im, im_off, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt,
      nt_off) = views  # fmt: skip
     prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M, bad, held = work
@@ -462,26 +475,58 @@ def _drive_group(members, Ps, RL, O, LIM, X, kinds, ext, meas, scratch, codes, v
                 codes[i] = C.DONE
 
 
+@njit(**_INLINE)
+def _group_work(n, nrows, steps):
+    """The workspaces of one group (``B`` to ``held`` of :func:`drive_group_5_4`), allocated."""
+    L = LN.LANES
+    Rx, Ra, Rs, Rc, Rok, Wk = LN.record_buffers(n, steps)
+    ints = np.zeros(4 * L, dtype=np.int64)
+    B, Xl = np.zeros(nrows * L), np.zeros(2 * n * L)
+    D, Da = np.zeros((L, n, n)), np.zeros((L, n + 2, n + 2))
+    Xw, W = np.zeros((L, 4, n + 2)), np.zeros((L, 8, 2 * n))
+    M, bad = np.zeros(((5 + NW_MAX) * n + S_SIZE) * L), np.zeros(L)
+    lane_of, rows, stances, held = ints[:L], ints[L : 2 * L], ints[2 * L : 3 * L], ints[3 * L :]
+    return B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, lane_of, rows, stances, M, bad, held
+
+
+# One parallel loop per size, so that each size compiles on its own (see drive_group_5_4).
 @njit(parallel=True, cache=True, nogil=True, error_model="numpy")
+def drive_lanes_5_4(groups, sizes, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off,
+                    kinds, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas,
+                    scratch, codes, prow, otau, nrows, steps):  # fmt: skip
+    """:func:`drive_group_5_4` for every group, ``numba.prange`` over them (see :func:`drive_lanes`)."""
+    for g in prange(groups.shape[0]):
+        work = _group_work(5, nrows, steps)
+        drive_group_5_4(groups[g, : sizes[g]], Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im,
+                        im_off, kinds, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext,
+                        meas, scratch, codes, prow, otau, *work)  # fmt: skip
+
+
+@njit(parallel=True, cache=True, nogil=True, error_model="numpy")
+def drive_lanes_3_3(groups, sizes, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off,
+                    kinds, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas,
+                    scratch, codes, prow, otau, nrows, steps):  # fmt: skip
+    """:func:`drive_group_3_3` for every group, ``numba.prange`` over them (see :func:`drive_lanes`)."""
+    for g in prange(groups.shape[0]):
+        work = _group_work(3, nrows, steps)
+        drive_group_3_3(groups[g, : sizes[g]], Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im,
+                        im_off, kinds, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext,
+                        meas, scratch, codes, prow, otau, *work)  # fmt: skip
+
+
 def drive_lanes(groups, sizes, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off, kinds, cp,
                 cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch, codes, prow, otau,
                 nrows, steps):  # fmt: skip
-    """:func:`drive_group` for every group (rows of ``groups``, ``sizes[g]`` members each),
-    ``numba.prange`` over the groups; the lane workspaces are allocated per group."""
-    L = LN.LANES
-    n = int(Ps[0, 0, 0])
-    for g in prange(groups.shape[0]):
-        B = np.zeros(nrows * L)
-        Xl = np.zeros(2 * n * L)
-        Rx, Ra, Rs, Rc, Rok, Wk = LN.record_buffers(n, steps)
-        D = np.zeros((L, n, n))
-        Da = np.zeros((L, n + 2, n + 2))
-        Xw = np.zeros((L, 4, n + 2))
-        W = np.zeros((L, 8, 2 * n))
-        ints = np.zeros(4 * L, dtype=np.int64)
-        M = np.zeros(((5 + NW_MAX) * n + S_SIZE) * L)
-        bad = np.zeros(L)
-        drive_group(groups[g, : sizes[g]], Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off,
-                    kinds, cp, cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch,
-                    codes, prow, otau, B, Xl, Rx, Ra, Rs, Rc, Rok, Wk, D, Da, Xw, W, ints[:L],
-                    ints[L : 2 * L], ints[2 * L : 3 * L], M, bad, ints[3 * L :])  # fmt: skip
+    """Run every group (rows of ``groups``, ``sizes[g]`` members each) to the end, the
+    groups spread over numba's threads; the lane workspaces are allocated per group.
+
+    Chooses the compiled loop of the batch's model size (:func:`drive_lanes_5_4` or
+    :func:`drive_lanes_3_3`) here, in Python, so that only that size is ever compiled.
+    """
+    n, k = int(Ps[0, 0, 0]), int(Ps[0, 0, 3])
+    if (n, k) not in ((5, 4), (3, 3)):
+        raise ValueError(f"the lanes have code for (links, inputs) = (5, 4) and (3, 3), got {(n, k)}")
+    loop = drive_lanes_5_4 if n == 5 else drive_lanes_3_3
+    loop(groups, sizes, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off, kinds, cp,
+         cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch, codes, prow, otau,
+         nrows, steps)  # fmt: skip

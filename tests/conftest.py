@@ -1,0 +1,61 @@
+"""Session set-up: the 3-link lane loop compiles in a second process while the suite runs.
+
+The lane loop has one compiled function per model size (``_lanes_loop.drive_lanes_5_4`` and
+``drive_lanes_3_3``, docs/simulator.md "Cold compile"), each ~4 minutes cold on a 2-core CI
+machine, and the suite needs both. The 5-link one is needed first and by many tests; the
+3-link one only by the tests that take the ``three_link_lanes`` fixture. So when such a test
+is collected and the 3-link loop is not in numba's disk cache, a child process compiles it
+(tests/warm_lanes3.py) on the other core while this one runs the suite; the fixture waits
+for the child before the first such test, which then loads the cache. Without the child
+(a warm cache, or no such test collected) nothing changes: the test compiles what it needs.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+_WARM = pytest.StashKey[tuple]()  # (the child, its log file)
+_SCRIPT = Path(__file__).with_name("warm_lanes3.py")
+
+
+def _cached() -> bool:
+    """Whether drive_lanes_3_3 has an index in numba's disk cache (made stale by any edit:
+    ``bipedlab._numba_cache`` deletes every entry when a source changes)."""
+    from bipedlab.sim import _lanes_loop
+
+    try:
+        return Path(_lanes_loop.drive_lanes_3_3._cache._cache_file._index_path).is_file()
+    except AttributeError:  # another numba's internals: compile in the test instead
+        return True
+
+
+def pytest_collection_modifyitems(session, config, items):
+    if config.option.collectonly or not any("three_link_lanes" in it.fixturenames for it in items):
+        return
+    if not _cached():
+        log = tempfile.TemporaryFile("w+")  # not a pipe: a full pipe would stall the child
+        config.stash[_WARM] = subprocess.Popen([sys.executable, str(_SCRIPT)], stdout=log, stderr=log), log
+
+
+def pytest_sessionfinish(session, exitstatus):
+    proc, _ = session.config.stash.get(_WARM, (None, None))
+    if proc is not None and proc.poll() is None:  # the tests that needed it did not run
+        proc.kill()
+        proc.wait()
+
+
+@pytest.fixture(scope="session")
+def three_link_lanes(pytestconfig):
+    """The 3-link lane loop, compiled: waits for the warm-up child if one is running."""
+    proc, log = pytestconfig.stash.get(_WARM, (None, None))
+    if proc is not None:
+        proc.wait(timeout=1800)
+        # A failed warm-up is not a test result: the test compiles (and fails) on its own.
+        if proc.returncode != 0:
+            log.seek(0)
+            print(f"tests/warm_lanes3.py failed ({proc.returncode}): {log.read()[-2000:]}", file=sys.stderr)
