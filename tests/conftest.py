@@ -34,6 +34,7 @@ def _cached() -> bool:
         return True
 
 
+@pytest.hookimpl(trylast=True)  # after -k / -m deselection: only the tests that will run
 def pytest_collection_modifyitems(session, config, items):
     if config.option.collectonly or not any("three_link_lanes" in it.fixturenames for it in items):
         return
