@@ -37,6 +37,7 @@ from numba import njit, prange
 
 from ..dynamics import kernels as K
 from ..dynamics import lanes as LN
+from ..dynamics import lanes_codegen as LC
 from ..terrain import FLAT
 from . import _core as C
 
@@ -523,10 +524,17 @@ def drive_lanes(groups, sizes, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_o
     Chooses the compiled loop of the batch's model size (:func:`drive_lanes_5_4` or
     :func:`drive_lanes_3_3`) here, in Python, so that only that size is ever compiled.
     """
-    n, k = int(Ps[0, 0, 0]), int(Ps[0, 0, 3])
-    if (n, k) not in ((5, 4), (3, 3)):
-        raise ValueError(f"the lanes have code for (links, inputs) = (5, 4) and (3, 3), got {(n, k)}")
-    loop = drive_lanes_5_4 if n == 5 else drive_lanes_3_3
+    size = (int(Ps[0, 0, 0]), int(Ps[0, 0, 3]))
+    loop = _LOOPS.get(size)
+    if loop is None:
+        have = " and ".join(map(str, _LOOPS))
+        raise ValueError(f"the lanes have code for (links, inputs) = {have}, got {size}")
     loop(groups, sizes, Ps, T, t_off, RL, O, LIM, X, Lg, lg_off, Ev, ev_off, Im, im_off, kinds, cp,
          cp_off, cs, cs_off, rp, rp_off, nm, nm_off, nt, nt_off, ext, meas, scratch, codes, prow, otau,
          nrows, steps)  # fmt: skip
+
+
+#: The compiled loop of each generated lane size (lanes_codegen.SIZES), in that order.
+_LOOPS = {(5, 4): drive_lanes_5_4, (3, 3): drive_lanes_3_3}
+if tuple(_LOOPS) != LC.SIZES:
+    raise ImportError(f"_lanes_loop has loops for {tuple(_LOOPS)}, lanes_codegen generates {LC.SIZES}")
