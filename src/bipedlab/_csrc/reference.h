@@ -1,0 +1,9 @@
+/* bipedlab C core, leaf: the reference evaluator (a port of gaits/reference.py). */
+#ifndef BIPEDLAB_REFERENCE_H
+#define BIPEDLAB_REFERENCE_H
+
+/* reference.reference_eval: q_d, dq_d, ddq_d of a packed StepReference at time t since the
+ * step began (Tzafestas et al. 1996, §4.1: one table per step index, end values held). */
+void bl_reference_eval(const double *rp, double t, int step, double *q, double *dq, double *ddq);
+
+#endif
