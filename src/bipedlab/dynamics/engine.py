@@ -14,6 +14,7 @@ from functools import cache, cached_property
 import numpy as np
 from numba import njit
 
+from .. import _ccore
 from .. import _validation as check
 from . import kernels
 from .layout import Layout, build
@@ -68,7 +69,8 @@ class Engine:
         self.n = model.n_links
         self.n_inputs = model.n_inputs
         self.layouts = (build(model, 0), build(model, 1))
-        self.K = kernels
+        # The C kernels when the compiled core is built (bipedlab._ccore), else numba's.
+        self.K = _ccore.kernels() or kernels
         self._P = tuple(lay.packed for lay in self.layouts)
         n = self.n
         # Functions of the structure only (R, the frames), shared by the engines of a sweep's
@@ -76,7 +78,11 @@ class Engine:
         self._S, relabel = _structural(model, self.layouts[0])
         self._relabel_perm, self._relabel_sign, self._relabel_shift = (a.copy() for a in relabel)
         self._ws = (np.empty(n), np.empty(n), np.empty((n, n)))
-        self._fd_checked = _checked_forward_dynamics(self.n, self.n_inputs)
+        self._fd_checked = (
+            _ccore.checked_forward_dynamics(self.n, self.n_inputs)
+            if self.K is not kernels
+            else _checked_forward_dynamics(self.n, self.n_inputs)
+        )
         self._shape, self._shape_in = (self.n,), (self.n_inputs,)
         self._ws_flat = np.empty(2 * n + n * n)
 

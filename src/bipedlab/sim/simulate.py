@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _ccore
 from .. import _validation as check
 from ..control import _laws as L
 from ..control.base import AbstractController, Measurement
@@ -268,6 +269,13 @@ def simulate(
     return run.finish()
 
 
+def _drive():
+    """The loop that runs: the C port of :func:`~._core.drive` when the compiled core is built
+    (:mod:`bipedlab._ccore`; ``BIPEDLAB_CORE`` forces one), else numba's. Same arrays, same
+    return codes."""
+    return _ccore.drive if _ccore.use_c() else C.drive
+
+
 class PreparedRun:
     """One run between :func:`prepare` and :meth:`finish`: its packed inputs (plant ``Ps``,
     terrain ``T``, relabelling ``RL``, options ``O``, torque limit, controller ``kind, cp, cs,
@@ -323,7 +331,7 @@ class PreparedRun:
         n_cs = r.cs.shape[0]
         while True:
             if code is None:
-                code = C.drive(
+                code = _drive()(
                     r.Ps, r.T, r.RL, r.O, r.limit, r.X, r.Lg, r.Ev, r.Im, r.kind, r.cp, r.cs, r.rp,
                     r.noise_meas, r.noise_tau, r.ext, r.meas, r.scratch,
                 )  # fmt: skip
@@ -929,7 +937,10 @@ def _split(rows, n, n_in, out: tuple) -> tuple:
     in one compiled sweep (:func:`~._core.split_log`); returns their first ``len(rows)`` rows."""
     m = rows.shape[0]
     out = tuple(a[:m] for a in out)
-    C.split_log(rows, n, n_in, *out)
+    if _ccore.use_c() and out[1].dtype == np.int64:
+        _ccore.split_log(rows, n, n_in, *out)
+    else:
+        C.split_log(rows, n, n_in, *out)
     return out
 
 

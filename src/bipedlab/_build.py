@@ -1,0 +1,90 @@
+"""How the compiled core is built: the one extension of every ``_csrc/*.c`` (D27, D33).
+
+Read by ``setup.py`` (``pip install``, ``pip wheel``) by path, without importing bipedlab (the
+build environment has no numpy), and by ``python -m bipedlab._build`` for a checkout run from
+its sources (``PYTHONPATH=src``), which builds the library in place. Standard library and
+setuptools only.
+
+Flags: ``-O3 -fno-math-errno`` (glibc's sin and cos need no errno), FMA contraction allowed
+(``-ffp-contract=fast``: numba contracts too) and no other fast-math liberty, so NaN and
+infinities keep their IEEE meaning. ``-march=native`` for a build on the machine that runs it
+(FMA instructions exist only there); a portable build (``BIPEDLAB_PORTABLE=1``, set for the
+wheels by ``[tool.cibuildwheel]``) leaves it out.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import sys
+from pathlib import Path
+
+#: The package's importable name of the library (``bipedlab/_ccore_lib.<abi suffix>``).
+NAME = "bipedlab._ccore_lib"
+CSRC = Path(__file__).resolve().parent / "_csrc"
+
+
+def flags() -> list[str]:
+    """The compiler's flags for this platform and build."""
+    if sys.platform == "win32":
+        return ["/O2", "/fp:precise"]
+    out = ["-O3", "-fno-math-errno", "-ffp-contract=fast", "-std=gnu99"]
+    if os.environ.get("BIPEDLAB_PORTABLE", "") in ("", "0"):
+        out.append("-march=native")
+    return out
+
+
+def exported() -> list[str]:
+    """The ``bl_*`` functions the headers declare (not the ``static inline`` ones): the
+    symbols a Windows DLL must export for ctypes to find them (elsewhere every non-static
+    symbol is visible)."""
+    names = []
+    for h in sorted(CSRC.glob("*.h")):
+        for m in re.finditer(
+            r"^(?:BL_EXPORT\s+)?(?:int|void|double)\s+\**(bl_\w+)\s*\(", h.read_text(), re.M
+        ):
+            names.append(m.group(1))
+    return sorted(set(names))
+
+
+def extension(root: Path, optional: bool = True):
+    """The setuptools Extension; ``root`` is the project directory (sources relative to it).
+    ``optional``: a failed build only warns (an install without a compiler)."""
+    from setuptools import Extension
+
+    sources = sorted(str(p.relative_to(root)).replace(os.sep, "/") for p in CSRC.glob("*.c"))
+    return Extension(
+        NAME,
+        sources=sources,
+        include_dirs=[str(CSRC.relative_to(root)).replace(os.sep, "/")],
+        extra_compile_args=flags(),
+        libraries=[] if sys.platform == "win32" else ["m"],
+        depends=sorted(str(p.relative_to(root)).replace(os.sep, "/") for p in CSRC.glob("*.h")),
+        export_symbols=exported(),
+        optional=optional,
+    )
+
+
+def build_inplace() -> Path:
+    """Build the library next to this file (for a ``PYTHONPATH=src`` checkout); its path."""
+    from setuptools import Distribution
+
+    root = CSRC.parent.parent.parent
+    cwd = os.getcwd()
+    os.chdir(root)
+    try:
+        dist = Distribution(
+            {"name": "bipedlab", "ext_modules": [extension(root, optional=False)], "package_dir": {"": "src"}}
+        )
+        cmd = dist.get_command_obj("build_ext")
+        cmd.inplace = 1
+        cmd.force = 1  # flags may have changed with no source newer than the library
+        cmd.ensure_finalized()
+        cmd.run()
+        return Path(cmd.get_ext_fullpath(NAME)).resolve()
+    finally:
+        os.chdir(cwd)
+
+
+if __name__ == "__main__":
+    print(build_inplace())

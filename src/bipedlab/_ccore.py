@@ -1,0 +1,362 @@
+"""The compiled core's loader: the C library built at install, or numba when there is none.
+
+``setup.py`` builds every ``_csrc/*.c`` into one shared library inside the package
+(``bipedlab/_ccore_lib.<abi>.so``, see :mod:`bipedlab._build`); this module loads it with
+:mod:`ctypes` and wraps its ``bl_*`` functions with the signatures of the numba functions they
+port (``sim._core.drive``, ``split_log``, the kernels ``Engine.K`` calls). ctypes rather than a
+CPython extension: the C side then needs no Python API (one C source for every Python
+version, and nothing to keep in step with numpy's C API), and the per-call cost (a few
+microseconds of argument conversion) is paid once per run by a built-in controller, and once
+per sample by a Python controller, whose own call costs more.
+
+Which core runs: ``BIPEDLAB_CORE=c`` (the library, an error if it is missing),
+``BIPEDLAB_CORE=numba`` (the numba functions, compiled on first use), unset: the library when
+present, else numba, with one warning saying so (a source install without a C compiler).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import importlib.machinery
+import os
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+_HERE = Path(__file__).resolve().parent
+_F64 = np.dtype(np.float64)
+_I64 = np.dtype(np.int64)
+
+#: The environment variable that forces a core.
+ENV = "BIPEDLAB_CORE"
+
+_lib = None
+_tried = False
+_warned = False
+
+
+def library_path() -> Path | None:
+    """The built library's file in the package, or None."""
+    for suffix in importlib.machinery.EXTENSION_SUFFIXES:
+        p = _HERE / f"_ccore_lib{suffix}"
+        if p.exists():
+            return p
+    return None
+
+
+def choice() -> str:
+    """``"c"`` or ``"numba"``: the core this process runs (see the module notes)."""
+    want = os.environ.get(ENV, "").strip().lower()
+    if want not in ("", "c", "numba"):
+        raise ValueError(f"{ENV} must be 'c' or 'numba', got {os.environ[ENV]!r}")
+    if want == "numba":
+        return "numba"
+    if load() is not None:
+        return "c"
+    if want == "c":
+        raise RuntimeError(
+            f"{ENV}=c but the compiled core is not built (no bipedlab/_ccore_lib* in {_HERE}): "
+            "reinstall with a C compiler (pip install -e .), or build it in place with "
+            "`python -m bipedlab._build`"
+        )
+    global _warned
+    if not _warned:
+        _warned = True
+        warnings.warn(
+            "bipedlab: the compiled core is not built (no C compiler at install?); running on numba, "
+            "whose first walk compiles for about two minutes. Reinstall with a C compiler, or set "
+            f"{ENV}=numba to silence this.",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    return "numba"
+
+
+def use_c() -> bool:
+    """Whether the C core runs in this process."""
+    return choice() == "c"
+
+
+def load():
+    """The ctypes library with its prototypes declared, or None when it is not built."""
+    global _lib, _tried
+    if _tried:
+        return _lib
+    _tried = True
+    path = library_path()
+    if path is None:
+        return None
+    lib = ctypes.CDLL(str(path))
+    _declare(lib)
+    _lib = lib
+    return lib
+
+
+_P = ctypes.c_void_p
+_I = ctypes.c_int
+_D = ctypes.c_double
+
+
+def _declare(lib) -> None:
+    """argtypes and restype of every function used from Python (core.h, kernels.h)."""
+    sig = {
+        "bl_drive": (
+            _I,
+            [
+                _P,
+                _I,
+                _P,
+                _P,
+                _P,
+                _P,
+                _P,
+                _P,
+                _I,
+                _I,
+                _P,
+                _I,
+                _I,
+                _P,
+                _I,
+                _I,
+                _I,
+                _P,
+                _I,
+                _P,
+                _I,
+                _P,
+                _P,
+                _I,
+                _I,
+                _P,
+                _I,
+                _P,
+                _P,
+                _P,
+                _I,
+            ],
+        ),
+        "bl_scratch_size": (_I, [_I, _I]),
+        "bl_checked_forward_dynamics": (_I, [_P, _P, _P, _P, _P, _P, _I, _I]),
+        "bl_split_log": (None, [_P, _I, _I, _I, _I] + [_P] * 12 + [_I]),
+        "bl_rk4_step": (_I, [_P, _P, _P, _D, _I, _P, _P, _I, _P, _P, _P, _I, _P, _P, _P]),
+        "bl_dopri_step": (_I, [_P, _P, _P, _D, _I, _D, _D, _P, _P, _I, _P, _P, _P, _I, _P, _P]),
+        # kernels.h (the leaf), for Engine.K
+        "bl_mass_matrix_into": (None, [_P, _P, _P, _P, _I]),
+        "bl_bias_into": (None, [_P, _P, _P, _P, _P]),
+        "bl_gravity_into": (None, [_P, _P, _P]),
+        "bl_coriolis_into": (None, [_P, _P, _P, _P, _P, _I]),
+        "bl_forward_dynamics_into": (_I, [_P, _P, _P, _P, _P, _P, _P, _P, _I]),
+        "bl_forward_dynamics_generalized_into": (_I, [_P, _P, _P, _P, _P, _P, _P, _P, _I]),
+        "bl_flight_mass_matrix_into": (None, [_P, _P, _P, _P, _I]),
+        "bl_flight_bias_into": (None, [_P, _P, _P, _P, _P]),
+        "bl_impact": (_I, [_P, _P, _P, _P, _P, _P]),
+        "bl_ground_reaction_into": (None, [_P, _P, _P, _P, _P, _P]),
+        "bl_regressor_into": (None, [_P, _P, _I, _I, _P, _P, _P, _P, _P, _I]),
+        "bl_forward_dynamics_batch": (None, [_P, _P, _I, _I, _P, _I, _P, _I, _P, _I]),
+        "bl_mass_matrix_batch": (None, [_P, _P, _I, _I, _P]),
+        "bl_bias_batch": (None, [_P, _P, _I, _I, _P, _I, _P, _I]),
+        "bl_impact_batch": (None, [_P, _P, _I, _I, _P, _I, _P, _I, _P, _I, _P, _I]),
+    }
+    for name, (res, args) in sig.items():
+        f = getattr(lib, name)
+        f.restype = res
+        f.argtypes = args
+
+
+def _ptr(a, name: str, dtype=_F64) -> int:
+    """The address of a C-contiguous array of ``dtype`` (what the C side indexes flat)."""
+    if type(a) is not np.ndarray or a.dtype != dtype or not a.flags.c_contiguous:
+        ok = isinstance(a, np.ndarray)
+        got = f"{a.dtype}, contiguous={a.flags.c_contiguous}" if ok else type(a).__name__
+        raise TypeError(f"compiled core: {name} must be a C-contiguous {dtype} numpy array, got {got}")
+    return a.ctypes.data
+
+
+def _cols(a) -> int:
+    return a.shape[1] if a.ndim == 2 else 1
+
+
+# -- the loop (sim/_core.py) ---------------------------------------------------------------
+
+
+def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas, scratch):
+    """``sim._core.drive`` in C: the same arguments, the same return codes."""
+    return _lib.bl_drive(
+        _ptr(Ps, "Ps"), Ps.shape[1], _ptr(T, "T"), _ptr(RL, "RL"), _ptr(O, "O"), _ptr(LIM, "LIM"),
+        _ptr(X, "X"),
+        _ptr(Lg, "Lg"), Lg.shape[1], Lg.shape[0], _ptr(Ev, "Ev"), Ev.shape[1], Ev.shape[0],
+        _ptr(Im, "Im"), Im.shape[1], Im.shape[0], int(kind), _ptr(cp, "cp"), cp.shape[0],
+        _ptr(cs, "cs"), cs.shape[0], _ptr(rp, "rp"),
+        _ptr(noise_meas, "noise_meas"), _cols(noise_meas), noise_meas.shape[0],
+        _ptr(noise_tau, "noise_tau"), _cols(noise_tau),
+        _ptr(ext, "ext"), _ptr(meas, "meas"), _ptr(scratch, "scratch"), scratch.shape[0],
+    )  # fmt: skip
+
+
+def split_log(rows, n, n_in, t, stance, step, foot, reaction, theta, dtheta, tau, qd, dqd, e, internal):
+    """``sim._core.split_log`` in C (stance and step as int64)."""
+    if rows.shape[0] == 0:
+        return
+    _lib.bl_split_log(
+        _ptr(rows, "rows"), rows.shape[1], rows.shape[0], int(n), int(n_in), _ptr(t, "t"),
+        _ptr(stance, "stance", _I64), _ptr(step, "step", _I64), _ptr(foot, "foot"),
+        _ptr(reaction, "reaction"),
+        _ptr(theta, "theta"), _ptr(dtheta, "dtheta"), _ptr(tau, "tau"), _ptr(qd, "qd"), _ptr(dqd, "dqd"),
+        _ptr(e, "e"), _ptr(internal, "internal"), internal.shape[1],
+    )  # fmt: skip
+
+
+def rk4_step(P, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
+    """``sim._core.rk4_step`` in C."""
+    return bool(_lib.bl_rk4_step(
+        _ptr(P, "P"), _ptr(x, "x"), _ptr(tau, "tau"), float(h), int(n), _ptr(xout, "xout"), _ptr(W, "W"),
+        W.shape[1], _ptr(s, "s"), _ptr(c, "c"), _ptr(D, "D"), D.shape[1], _ptr(acc, "acc"), _ptr(s0, "s0"),
+        _ptr(c0, "c0"),
+    ))  # fmt: skip
+
+
+def dopri_step(P, x, tau, h, n, rtol, atol, xout, W, s, c, D, acc):
+    """``sim._core.dopri_step`` in C: (ok, error norm)."""
+    err = ctypes.c_double()
+    ok = _lib.bl_dopri_step(
+        _ptr(P, "P"), _ptr(x, "x"), _ptr(tau, "tau"), float(h), int(n), float(rtol), float(atol),
+        _ptr(xout, "xout"), _ptr(W, "W"), W.shape[1], _ptr(s, "s"), _ptr(c, "c"), _ptr(D, "D"), D.shape[1],
+        _ptr(acc, "acc"), ctypes.byref(err),
+    )  # fmt: skip
+    return bool(ok), err.value
+
+
+# -- the kernels Engine.K calls (dynamics/kernels.py), on the leaf's C ------------------------
+
+
+class Kernels:
+    """``dynamics.kernels``' functions that :class:`~bipedlab.dynamics.engine.Engine` calls
+    through ``self.K``, with the same names and arguments, on the C kernels (no compile)."""
+
+    def __init__(self, lib):
+        self._lib = lib
+
+    def mass_matrix_into(self, P, s, c, D):
+        self._lib.bl_mass_matrix_into(_ptr(P, "P"), _ptr(s, "s"), _ptr(c, "c"), _ptr(D, "D"), D.shape[1])
+
+    def bias_into(self, P, s, c, dtheta, out):
+        self._lib.bl_bias_into(
+            _ptr(P, "P"), _ptr(s, "s"), _ptr(c, "c"), _ptr(dtheta, "dtheta"), _ptr(out, "out")
+        )
+
+    def gravity_into(self, P, s, out):
+        self._lib.bl_gravity_into(_ptr(P, "P"), _ptr(s, "s"), _ptr(out, "out"))
+
+    def coriolis_into(self, P, s, c, dtheta, C):
+        self._lib.bl_coriolis_into(
+            _ptr(P, "P"), _ptr(s, "s"), _ptr(c, "c"), _ptr(dtheta, "dtheta"), _ptr(C, "C"), C.shape[1]
+        )
+
+    def forward_dynamics_into(self, P, theta, dtheta, tau, out, s, c, D):
+        return bool(self._lib.bl_forward_dynamics_into(
+            _ptr(P, "P"), _ptr(theta, "theta"), _ptr(dtheta, "dtheta"), _ptr(tau, "tau"), _ptr(out, "out"),
+            _ptr(s, "s"), _ptr(c, "c"), _ptr(D, "D"), D.shape[1],
+        ))  # fmt: skip
+
+    def forward_dynamics_generalized_into(self, P, theta, dtheta, force, out, s, c, D):
+        return bool(self._lib.bl_forward_dynamics_generalized_into(
+            _ptr(P, "P"), _ptr(theta, "theta"), _ptr(dtheta, "dtheta"), _ptr(force, "force"),
+            _ptr(out, "out"), _ptr(s, "s"), _ptr(c, "c"), _ptr(D, "D"), D.shape[1],
+        ))  # fmt: skip
+
+    def flight_mass_matrix_into(self, P, s, c, Da):
+        self._lib.bl_flight_mass_matrix_into(
+            _ptr(P, "P"), _ptr(s, "s"), _ptr(c, "c"), _ptr(Da, "Da"), Da.shape[1]
+        )
+
+    def flight_bias_into(self, P, s, c, dtheta, out):
+        self._lib.bl_flight_bias_into(
+            _ptr(P, "P"), _ptr(s, "s"), _ptr(c, "c"), _ptr(dtheta, "dtheta"), _ptr(out, "out")
+        )
+
+    def impact(self, P, theta, dtheta):
+        n = int(P[0])
+        dtp, imp, vb = np.empty(n), np.empty(2), np.empty(2)
+        ok = self._lib.bl_impact(
+            _ptr(P, "P"),
+            _ptr(theta, "theta"),
+            _ptr(dtheta, "dtheta"),
+            _ptr(dtp, "dtp"),
+            _ptr(imp, "imp"),
+            _ptr(vb, "vb"),
+        )
+        return dtp, imp, vb, bool(ok)
+
+    def ground_reaction_into(self, P, s, c, dtheta, ddtheta, out):
+        self._lib.bl_ground_reaction_into(
+            _ptr(P, "P"),
+            _ptr(s, "s"),
+            _ptr(c, "c"),
+            _ptr(dtheta, "dtheta"),
+            _ptr(ddtheta, "ddtheta"),
+            _ptr(out, "out"),
+        )
+
+    def regressor_into(self, P, cols, s, c, dtheta, ddtheta, Y):
+        self._lib.bl_regressor_into(
+            _ptr(P, "P"), _ptr(cols, "cols", _I64), cols.shape[1], cols.shape[0], _ptr(s, "s"), _ptr(c, "c"),
+            _ptr(dtheta, "dtheta"), _ptr(ddtheta, "ddtheta"), _ptr(Y, "Y"), Y.shape[1],
+        )  # fmt: skip
+
+    def forward_dynamics_batch(self, P, theta, dtheta, tau, out):
+        self._lib.bl_forward_dynamics_batch(
+            _ptr(P, "P"), _ptr(theta, "theta"), theta.shape[1], theta.shape[0], _ptr(dtheta, "dtheta"),
+            dtheta.shape[1], _ptr(tau, "tau"), tau.shape[1], _ptr(out, "out"), out.shape[1],
+        )  # fmt: skip
+
+    def mass_matrix_batch(self, P, theta, out):
+        self._lib.bl_mass_matrix_batch(_ptr(P, "P"), _ptr(theta, "theta"), theta.shape[1], theta.shape[0],
+                                       _ptr(out, "out"))  # fmt: skip
+
+    def bias_batch(self, P, theta, dtheta, out):
+        self._lib.bl_bias_batch(
+            _ptr(P, "P"), _ptr(theta, "theta"), theta.shape[1], theta.shape[0], _ptr(dtheta, "dtheta"),
+            dtheta.shape[1], _ptr(out, "out"), out.shape[1],
+        )  # fmt: skip
+
+    def impact_batch(self, P, theta, dtheta, dtp, imp, vb):
+        self._lib.bl_impact_batch(
+            _ptr(P, "P"), _ptr(theta, "theta"), theta.shape[1], theta.shape[0], _ptr(dtheta, "dtheta"),
+            dtheta.shape[1], _ptr(dtp, "dtheta_plus"), dtp.shape[1], _ptr(imp, "impulse"), imp.shape[1],
+            _ptr(vb, "base_velocity"), vb.shape[1],
+        )  # fmt: skip
+
+
+def checked_forward_dynamics(n: int, n_in: int):
+    """``engine._checked_forward_dynamics(n, n_in)`` in C: 0 ok, 1 non-finite input, 2 singular.
+    The arrays are the engine's fast path's (float64, shape checked there)."""
+    f = _lib.bl_checked_forward_dynamics
+
+    def checked(P, theta, dtheta, tau, out, ws):
+        if not (theta.flags.c_contiguous and dtheta.flags.c_contiguous and tau.flags.c_contiguous):
+            return 1  # the engine's checked path then copies them
+        return f(
+            P.ctypes.data,
+            theta.ctypes.data,
+            dtheta.ctypes.data,
+            tau.ctypes.data,
+            out.ctypes.data,
+            ws.ctypes.data,
+            n,
+            n_in,
+        )
+
+    return checked
+
+
+_kernels = None
+
+
+def kernels():
+    """The C-backed kernel object (:class:`Kernels`), or None under numba."""
+    global _kernels
+    if _kernels is None and use_c():
+        _kernels = Kernels(_lib)
+    return _kernels
