@@ -7,6 +7,8 @@ empty), then times, each in its own process:
 1. ``pip install -e .`` into a fresh venv (``--venv``; it downloads nothing new only if pip's
    cache holds the wheels, and takes minutes: off by default, the copy then runs on this
    interpreter with ``PYTHONPATH`` pointing at it);
+   Without ``--venv``, the C core is built in the copy as the install would
+   (``python -m bipedlab._build``), and timed; ``--numba`` runs the numba core instead;
 2. the first ``bipedlab walk --steps 10 --no-animation`` (cold: every compiled function of
    the scalar loop compiles and is cached in the copy);
 3. the same walk again (warm: the cache serves it);
@@ -94,6 +96,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--venv", action="store_true", help="also time pip install -e . into a fresh venv")
     ap.add_argument("--no-sweep", action="store_true", help="skip the first sweep (the lane compile)")
+    ap.add_argument("--numba", action="store_true", help="the numba core (BIPEDLAB_CORE=numba), no C build")
     ap.add_argument("--keep", help="make the copy here and keep it (default: a temporary directory)")
     ap.add_argument("--json", help="write the figures here")
     args = ap.parse_args(argv)
@@ -116,6 +119,11 @@ def main(argv=None) -> int:
         else:
             py = sys.executable
             env["PYTHONPATH"] = str(tree / "src")
+            if not args.numba:
+                # What `pip install -e .` compiles: the C core, in place (bipedlab._build).
+                timed("build the compiled core (C)", [py, "-m", "bipedlab._build"], env, tree, results)
+        if args.numba:
+            env["BIPEDLAB_CORE"] = "numba"
         walk = [py, "-m", "bipedlab.cli", "walk", "--steps", "10", "--no-animation", "--quiet"]
         timed("first walk (cold)", walk + ["--out", str(tmp / "walk1")], env, tmp, results)
         timed("second walk (warm)", walk + ["--out", str(tmp / "walk2")], env, tmp, results)

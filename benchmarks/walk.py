@@ -123,7 +123,7 @@ import pinocchio as pin
 from numba import njit
 
 from _common import cpu_name, pinocchio_chain
-from bipedlab import Flat, models, simulate
+from bipedlab import Flat, _ccore, models, simulate
 from bipedlab.control import ComputedTorque
 from bipedlab.control.computed_torque import torso_vertical_outputs
 from bipedlab.dynamics import kernels as K
@@ -151,6 +151,9 @@ NOISY = 0.2
 ENGINES = ("bipedlab", "mujoco", "pinocchio")
 PLANTS = ("mujoco_plant", "pinocchio_plant", "bipedlab_plant")
 WARM = ("bipedlab_warm",)
+#: W1 on the numba core (BIPEDLAB_CORE=numba) in the same rounds, when the C core is built
+#: (then the rows above run on C): the two cores' speeds, same run (D33).
+CORES = ("bipedlab_numba",)
 MJ_BODIES = ("stance_shank", "stance_thigh", "torso", "swing_thigh", "swing_shank")
 LABELS = {
     "bipedlab": "bipedlab simulate()",
@@ -160,6 +163,7 @@ LABELS = {
     "mujoco_plant": "MuJoCo plant only",
     "pinocchio_plant": "Pinocchio plant only",
     "bipedlab_plant": "bipedlab plant only",
+    "bipedlab_numba": "bipedlab, numba core",
 }
 
 
@@ -554,6 +558,19 @@ class PinocchioBiped:
 # -- bipedlab --------------------------------------------------------------------------------
 
 
+def on_core(name, fn):
+    """fn() with BIPEDLAB_CORE = name (the compiled core that runs), the variable restored after."""
+    old = os.environ.get("BIPEDLAB_CORE")
+    os.environ["BIPEDLAB_CORE"] = name
+    try:
+        return fn()
+    finally:
+        if old is None:
+            del os.environ["BIPEDLAB_CORE"]
+        else:
+            os.environ["BIPEDLAB_CORE"] = old
+
+
 def run_bipedlab(model, controller, theta0, dtheta0, duration=None):
     """W1 itself (10 steps); with ``duration``, a run cut short there (the fixed cost)."""
     r = simulate(
@@ -715,6 +732,15 @@ def run(quick: bool, repeats: int | None = None, gait_name: str = "tzafestas") -
         "bipedlab_plant": lambda: run_bipedlab_plant(model, traj["pinocchio"][1], theta0, dtheta0),
     }
     expected = {"bipedlab": r.theta, "bipedlab_warm": r.theta}
+    c_core = _ccore.choice() == "c"
+    if c_core:
+        on_core("numba", lambda: run_bipedlab(model, ct, theta0, dtheta0, 0.01))  # compile or load numba's
+        r_nb = on_core("numba", lambda: run_bipedlab(model, ct, theta0, dtheta0))
+        runners["bipedlab_numba"] = lambda: on_core(
+            "numba", lambda: run_bipedlab(model, ct, theta0, dtheta0).theta
+        )
+        expected["bipedlab_numba"] = r_nb.theta
+        cores_dtheta = float(np.max(np.abs(r_nb.theta - r.theta)))
     expected |= {"mujoco": traj["mujoco"][0], "pinocchio": traj["pinocchio"][0]} | plant
     samples = {k: [] for k in runners}
     gc_was = gc.isenabled()
@@ -732,7 +758,7 @@ def run(quick: bool, repeats: int | None = None, gait_name: str = "tzafestas") -
             gc.enable()
 
     med = {k: statistics.median(v) for k, v in samples.items()}
-    timed = ENGINES + PLANTS + WARM
+    timed = ENGINES + PLANTS + WARM + (CORES if c_core else ())
     simulated = {k: sim_walk if k.startswith("bipedlab") else sim_peers for k in timed}
     rtf = {k: simulated[k] / med[k] for k in timed}
     speedup = {k: rtf["bipedlab"] / rtf[k] for k in timed}
@@ -750,7 +776,8 @@ def run(quick: bool, repeats: int | None = None, gait_name: str = "tzafestas") -
         tracking=float(np.nanmax(np.abs(r.error))), k_check=k_check, t_first=t_first,
         overhead=med["bipedlab_fixed"], nfev=r.n_function_evaluations, n_samples=n_samples,
         n_rows=r.t.size, hinge_sign=mjb.hinge_sign, events=len(r.events),
-        step_lengths=[i.step_length for i in r.impacts],
+        step_lengths=[i.step_length for i in r.impacts], core=_ccore.choice(),
+        cores_dtheta=cores_dtheta if c_core else None,
     )  # fmt: skip
 
 
@@ -820,6 +847,17 @@ def report(res: dict) -> None:
     print("its speed-up column: the interleaved bipedlab over the warm one)")
     for key in WARM:
         row(key)
+    if res["cores_dtheta"] is not None:
+        print("information: W1 on the numba core in the same rounds (the rows above run on the C core)")
+        for key in CORES:
+            row(key)
+        c, nb = res["median"]["bipedlab"], res["median"]["bipedlab_numba"]
+        print(
+            f"  C core / numba core: {nb / c:.3f}x the speed (median {c * 1e3:.2f} against "
+            f"{nb * 1e3:.2f} ms); max |theta_C - theta_numba| {res['cores_dtheta']:.2g} rad"
+        )
+    else:
+        print(f"(core: {res['core']}; the C core is not built, so no C/numba comparison)")
     w = res["rtf"]["bipedlab_warm"]
     mj, pn = w / res["rtf"]["mujoco"], w / res["rtf"]["pinocchio"]
     print(f"  warm bipedlab: {mj:.1f}x the MuJoCo loop, {pn:.1f}x the Pinocchio loop")

@@ -87,6 +87,17 @@ def load():
     path = library_path()
     if path is None:
         return None
+    csrc = _HERE / "_csrc"
+    if (_HERE.parent.parent / "setup.py").is_file() and csrc.is_dir():  # a checkout: is the library current?
+        built = path.stat().st_mtime
+        newer = [p.name for p in csrc.iterdir() if p.suffix in (".c", ".h") and p.stat().st_mtime > built]
+        if newer:
+            warnings.warn(
+                f"bipedlab: the compiled core {path.name} is older than its sources "
+                f"({', '.join(sorted(newer))}); rebuild: `python -m bipedlab._build` or pip install -e .",
+                RuntimeWarning,
+                stacklevel=3,
+            )
     lib = ctypes.CDLL(str(path))
     _declare(lib)
     _lib = lib
