@@ -289,3 +289,19 @@ def test_engine_kernels_are_the_c_ones_and_agree():
     np.testing.assert_allclose(ia.dtheta, ib.dtheta, rtol=1e-11, atol=1e-11)
     with pytest.raises(ValueError, match="theta"):
         e.forward_dynamics(np.full(5, np.nan), dth, tau)
+
+
+def test_split_log_equals_numbas():
+    """split_log's columns (C) against the numba sweep, on random rows."""
+    from bipedlab.sim import _core
+    from bipedlab.sim.simulate import _columns
+
+    n, n_in, n_cs, m = 5, 4, 2, 37
+    rows = np.random.default_rng(0).normal(size=(m, _core.log_width(n, n_in, n_cs)))
+    rows[:, _core.C_STANCE] = np.arange(m) % 2
+    rows[:, _core.C_STEP] = np.arange(m) // 3
+    a, b = _columns(m, n, n_in, n_cs), _columns(m, n, n_in, n_cs)
+    CC.split_log(rows, n, n_in, *a)
+    _core.split_log(rows, n, n_in, *b)
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)

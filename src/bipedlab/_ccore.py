@@ -154,6 +154,7 @@ def _declare(lib) -> None:
         "bl_rk4_step": (_I, [_P, _P, _P, _D, _I, _P, _P, _I, _P, _P, _P, _I, _P, _P, _P]),
         "bl_dopri_step": (_I, [_P, _P, _P, _D, _I, _D, _D, _P, _P, _I, _P, _P, _P, _I, _P, _P]),
         # kernels.h (the leaf), for Engine.K
+        "bl_trig_into": (None, [_P, _I, _P, _P]),
         "bl_mass_matrix_into": (None, [_P, _P, _P, _P, _I]),
         "bl_bias_into": (None, [_P, _P, _P, _P, _P]),
         "bl_gravity_into": (None, [_P, _P, _P]),
@@ -169,6 +170,10 @@ def _declare(lib) -> None:
         "bl_mass_matrix_batch": (None, [_P, _P, _I, _I, _P]),
         "bl_bias_batch": (None, [_P, _P, _I, _I, _P, _I, _P, _I]),
         "bl_impact_batch": (None, [_P, _P, _I, _I, _P, _I, _P, _I, _P, _I, _P, _I]),
+        # reference.h, terrain.h
+        "bl_reference_eval": (None, [_P, _D, _I, _P, _P, _P]),
+        "bl_terrain_height": (_D, [_P, _D]),
+        "bl_terrain_slope": (_D, [_P, _D]),
     }
     for name, (res, args) in sig.items():
         f = getattr(lib, name)
@@ -248,6 +253,9 @@ class Kernels:
 
     def __init__(self, lib):
         self._lib = lib
+
+    def trig_into(self, theta, s, c):
+        self._lib.bl_trig_into(_ptr(theta, "theta"), theta.shape[0], _ptr(s, "s"), _ptr(c, "c"))
 
     def mass_matrix_into(self, P, s, c, D):
         self._lib.bl_mass_matrix_into(_ptr(P, "P"), _ptr(s, "s"), _ptr(c, "c"), _ptr(D, "D"), D.shape[1])
@@ -360,6 +368,32 @@ def checked_forward_dynamics(n: int, n_in: int):
         )
 
     return checked
+
+
+def _reference_eval(rp, t, step, q, dq, ddq):
+    """``gaits.reference.reference_eval`` in C."""
+    f = _lib.bl_reference_eval
+    f(_ptr(rp, "rp"), float(t), int(step), _ptr(q, "q"), _ptr(dq, "dq"), _ptr(ddq, "ddq"))
+
+
+def reference_eval():
+    """The reference evaluator that runs: C's when the core is built, else numba's
+    (``gaits.reference.reference_eval``, compiled on first use)."""
+    if use_c():
+        return _reference_eval
+    from .gaits.reference import reference_eval as numba_eval
+
+    return numba_eval
+
+
+def terrain_height():
+    """``terrain.terrain_height(T, x)`` that runs: C's when the core is built, else numba's."""
+    if use_c():
+        f = _lib.bl_terrain_height
+        return lambda T, x: f(_ptr(T, "T"), float(x))
+    from .terrain import terrain_height as numba_height
+
+    return numba_height
 
 
 _kernels = None

@@ -316,8 +316,10 @@ def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=T
     Returns (time, dx) at touchdown. Raises ValueError when the stance leg stops before
     reaching x_td, or (``strict``) reaches it before every output is held (t < t_hold).
     """
-    from ..gaits.reference import StepReference, reference_eval
+    from .. import _ccore
+    from ..gaits.reference import StepReference
 
+    reference_eval = _ccore.reference_eval()  # C when the compiled core is built: no numba compile
     eng = model.engine
     K, P = eng.K, eng.packed(0)
     Rinv = np.linalg.inv(R)
