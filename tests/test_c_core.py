@@ -71,9 +71,10 @@ Q_REF = np.array([0.0, A, A, KNEE])
 
 def walk(**kw):
     """The A-frame walker of tests/test_sim.py (computed torque holding a posture)."""
+    bandwidth = kw.pop("bandwidth", 25.0)
     opts = dict(initial=(TH0, DTH0), steps=10, duration=8.0, contact="record", mu=None)
     opts.update(kw)
-    return simulate(MODEL, ComputedTorque(MODEL, Q_REF, bandwidth=kw.pop("bandwidth", 25.0)), **opts)
+    return simulate(MODEL, ComputedTorque(MODEL, Q_REF, bandwidth=bandwidth), **opts)
 
 
 # -- the generated header -------------------------------------------------------------------
@@ -128,7 +129,8 @@ def test_w1_trajectory_equal_to_numba_to_1e9(w1_pair):
 def _same_run(a, b, tol=1e-9):
     assert a.status == b.status
     assert a.t.shape == b.t.shape
-    assert np.allclose(a.t, b.t, rtol=0, atol=1e-12)
+    # the sample grid exactly; the located event times (an impact's row) to issue 19's 1e-9 s
+    assert np.allclose(a.t, b.t, rtol=0, atol=1e-9)
     assert np.allclose(a.theta, b.theta, rtol=0, atol=tol, equal_nan=True)
     assert len(a.impacts) == len(b.impacts)
     assert [(e.kind, e.step) for e in a.events] == [(e.kind, e.step) for e in b.events]
@@ -172,7 +174,10 @@ RUNS = {
     "fell": lambda: simulate(MODEL, Passive(MODEL), initial=(LEAN, np.zeros(5)), duration=3.0, exchange=None,
                              contact="record"),
     "slipped": lambda: walk(mu=0.05, contact="stop"),
-    "liftoff": lambda: walk(mu=None, contact="stop", bandwidth=25.0, initial=(TH0, 4.0 * DTH0)),
+    "liftoff": lambda: walk(mu=None, contact="stop", initial=(TH0, 4.0 * DTH0)),
+    "inadmissible": lambda: simulate(MODEL, ComputedTorque(MODEL, np.array([0.0, 0.6, 0.6, 0.2]),
+                                                           bandwidth=60.0),
+                                     initial=(TH0, DTH0), steps=3, duration=2.0, contact="stop", mu=None),
     "nonfinite": lambda: simulate(MODEL, NaNAfter(0.1), initial=(LEAN, np.zeros(5)), duration=1.0,
                                   exchange=None, contact="record"),
     "controller_error": lambda: simulate(MODEL, RaisesAt(), initial=(TH0, np.zeros(5)), duration=1.0,
@@ -191,7 +196,8 @@ RUNS = {
 }  # fmt: skip
 EXPECTED = {
     "fell": Status.FELL, "slipped": Status.SLIPPED, "liftoff": Status.LIFTOFF, "nonfinite": Status.NONFINITE,
-    "controller_error": Status.CONTROLLER_ERROR, "zeno": Status.ZENO, "stalled": Status.STALLED,
+    "controller_error": Status.CONTROLLER_ERROR, "inadmissible": Status.INADMISSIBLE_IMPACT,
+    "zeno": Status.ZENO, "stalled": Status.STALLED,
 }  # fmt: skip
 
 

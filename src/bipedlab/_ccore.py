@@ -170,7 +170,8 @@ def _declare(lib) -> None:
         "bl_mass_matrix_batch": (None, [_P, _P, _I, _I, _P]),
         "bl_bias_batch": (None, [_P, _P, _I, _I, _P, _I, _P, _I]),
         "bl_impact_batch": (None, [_P, _P, _I, _I, _P, _I, _P, _I, _P, _I, _P, _I]),
-        # reference.h, terrain.h
+        # laws.h, reference.h, terrain.h
+        "bl_control_law": (None, [_I, _P, _I, _P, _P, _P, _I, _P, _P, _P, _P, _P]),
         "bl_reference_eval": (None, [_P, _D, _I, _P, _P, _P]),
         "bl_terrain_height": (_D, [_P, _D]),
         "bl_terrain_slope": (_D, [_P, _D]),
@@ -370,6 +371,25 @@ def checked_forward_dynamics(n: int, n_in: int):
     return checked
 
 
+def _control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e, wk):
+    """``control._laws.control_law`` in C."""
+    _lib.bl_control_law(
+        int(kind), _ptr(cp, "cp"), cp.shape[0], _ptr(cs, "cs"), _ptr(rp, "rp"), _ptr(meas, "meas"), int(n),
+        _ptr(tau, "tau"), _ptr(qd, "qd"), _ptr(dqd, "dqd"), _ptr(e, "e"), _ptr(wk, "wk"),
+    )  # fmt: skip
+
+
+def control_law():
+    """The control law that runs (a built-in controller's ``compute`` from Python): C's when
+    the core is built, so that a built-in law called from Python gives the loop's own torques
+    bit for bit; else numba's."""
+    if use_c():
+        return _control_law
+    from .control._laws import control_law as numba_law
+
+    return numba_law
+
+
 def _reference_eval(rp, t, step, q, dq, ddq):
     """``gaits.reference.reference_eval`` in C."""
     f = _lib.bl_reference_eval
@@ -396,12 +416,24 @@ def terrain_height():
     return numba_height
 
 
+def terrain_slope():
+    """``terrain.terrain_slope(T, x)`` that runs: C's when the core is built, else numba's."""
+    if use_c():
+        f = _lib.bl_terrain_slope
+        return lambda T, x: f(_ptr(T, "T"), float(x))
+    from .terrain import terrain_slope as numba_slope
+
+    return numba_slope
+
+
 _kernels = None
 
 
 def kernels():
     """The C-backed kernel object (:class:`Kernels`), or None under numba."""
     global _kernels
-    if _kernels is None and use_c():
+    if not use_c():
+        return None
+    if _kernels is None:
         _kernels = Kernels(_lib)
     return _kernels

@@ -21,6 +21,16 @@ FLAT, STAIRS, TABLE, STAIRCASE, SLOPE = 0, 1, 2, 3, 4
 __all__ = ["Flat", "Stairs", "Staircase", "Slope", "HeightFunction", "AbstractTerrain"]
 
 
+def _compiled(name):
+    """``terrain_height`` or ``terrain_slope`` as the compiled core runs it: C when built (no
+    numba compile), else the numba function below. ``bipedlab._ccore`` is imported by name:
+    an import statement would make it a source of the numba cache's dependency graph
+    (``_numba_cache``), and every edit of the loader would recompile the loop."""
+    import importlib
+
+    return getattr(importlib.import_module("bipedlab._ccore"), name)()
+
+
 class AbstractTerrain:
     """A ground profile y = H(x), single-valued; treads horizontal."""
 
@@ -32,14 +42,16 @@ class AbstractTerrain:
         """Terrain height at x (vectorised)."""
         xs = np.asarray(x, dtype=float)
         P = self.packed()
-        out = np.array([terrain_height(P, float(v)) for v in xs.ravel()])
+        f = _compiled("terrain_height")
+        out = np.array([f(P, float(v)) for v in xs.ravel()])
         return out.reshape(xs.shape) if xs.ndim else float(out[0])
 
     def gradient(self, x):
         """dH/dx at x (vectorised): the local ground normal is (-H', 1) / sqrt(1 + H'^2)."""
         xs = np.asarray(x, dtype=float)
         P = self.packed()
-        out = np.array([terrain_slope(P, float(v)) for v in xs.ravel()])
+        f = _compiled("terrain_slope")
+        out = np.array([f(P, float(v)) for v in xs.ravel()])
         return out.reshape(xs.shape) if xs.ndim else float(out[0])
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _ccore
 from .. import _validation as check
 from ..gaits.reference import as_reference
 from . import _laws as L
@@ -58,7 +59,7 @@ class CompiledController(AbstractController):
         n_in = self.n_inputs
         tau, qd, dqd, e = (np.zeros(n_in) for _ in range(4))
         wk = np.empty(L.workspace_size(self.n_links, n_in))
-        L.control_law(
+        _ccore.control_law()(  # the loop's law (C when built): the same torques bit for bit
             kind, cp, self._cs, rp, measurement_array(measurement), self.n_links, tau, qd, dqd, e, wk
         )
         return tau, qd, dqd, e
