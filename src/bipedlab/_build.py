@@ -27,11 +27,20 @@ CSRC = Path(__file__).resolve().parent / "_csrc"
 def flags() -> list[str]:
     """The compiler's flags for this platform and build."""
     if sys.platform == "win32":
-        return ["/O2", "/fp:precise"]
-    out = ["-O3", "-fno-math-errno", "-ffp-contract=fast", "-std=gnu99"]
+        return ["/O2", "/fp:precise", "/GL"]
+    out = ["-O3", "-fno-math-errno", "-ffp-contract=fast", "-std=gnu99", "-flto"]
     if os.environ.get("BIPEDLAB_PORTABLE", "") in ("", "0"):
         out.append("-march=native")
     return out
+
+
+def link_flags() -> list[str]:
+    """The linker's: link-time optimisation with the compile flags (GCC and clang), so that the
+    loop (core.c) inlines the leaves' small functions (terrain height, angle addition, the
+    foot point) across files, as numba inlines them into ``advance``."""
+    if sys.platform == "win32":
+        return ["/LTCG"]
+    return [*flags(), "-flto"]
 
 
 def exported() -> list[str]:
@@ -58,6 +67,7 @@ def extension(root: Path, optional: bool = True):
         sources=sources,
         include_dirs=[str(CSRC.relative_to(root)).replace(os.sep, "/")],
         extra_compile_args=flags(),
+        extra_link_args=link_flags(),
         libraries=[] if sys.platform == "win32" else ["m"],
         depends=sorted(str(p.relative_to(root)).replace(os.sep, "/") for p in CSRC.glob("*.h")),
         export_symbols=exported(),
