@@ -49,10 +49,15 @@ def test_compass_gait_fixed_point_at_goswamis_slope():
     (0.3234, -0.2187, 0.3772, 1.0918) in our angles, g = 9.8 m/s^2. The legs are symmetric
     about the slope normal: (0.3234 + (-0.2187)) / 2 = 3 deg.
 
-    Provenance: these four numbers were written from memory of Goswami et al.'s fixed point;
-    the paper itself was not at hand to check them (the search tool did not reach it). The
-    simulation reproduces them to every printed digit, which an error of memory would hardly
-    do, but the check is against recalled values, not a cited table."""
+    Provenance: the four numbers were first written from memory of Goswami et al.'s fixed point
+    (the paper itself is not reachable from here). They are corroborated by an independent public
+    implementation of Spong, Holm & Lee (2007, "Passivity-based control of bipedal locomotion",
+    IEEE Robotics & Automation Magazine 14(2)) at Goswami's parameters: its passive cycle starts
+    from (q1, q2, dq1, dq2) = (0.2187, -0.3234, -1.0918, -0.3772), stance leg first, angles of
+    the opposite sign (q1 + q2 = -6 deg: symmetric about the 3 deg slope's normal), and its energy
+    regulator's reference, "total energy for passive limit cycle", is 153.0787 J (heights from the
+    stance foot). Both are checked below: our fixed point to their four digits, our energy at it
+    to their seven. (GitHub TheCoolKidsTable/CompassGait, parameters.m, CBRmodel_lagrangian.m.)"""
     m = models.compass_gait(gravity=9.8)
     gamma = np.deg2rad(3.0)
     x0 = walker_start(m, gamma, 0.271, 1.09)
@@ -60,6 +65,8 @@ def test_compass_gait_fixed_point_at_goswamis_slope():
     assert res.fixed_point.converged and res.verdict == "stable"
     x = res.fixed_point.x
     assert np.allclose(x[[2, 0, 5, 3]], [0.3234, -0.2187, 0.3772, 1.0918], atol=1.5e-4)  # 4 printed digits
+    # The cycle's energy (kinetic + potential, heights from the stance foot): 153.0787 J printed.
+    assert abs(m.engine.total_energy(x[:3], x[3:]) - 153.0787) < 1e-4
     assert x[1] == 0.0 and x[4] == 0.0  # the hip's rotor stays still
     assert res.multipliers.size == 3  # 4 leg states - 1 constraint (the rotor left out)
     assert res.spectral_radius < 0.9 and res.error < 1e-5
