@@ -581,7 +581,7 @@ def test_pd_by_hand(leaf):
     assert not np.any(tau) and not np.any(e)
 
 
-def _walk_rows(controller, steps=2):
+def _walk_rows(controller, steps=2, **options):
     """Measurement arrays of the samples of a short real walk (tzafestas-small, the posture gait)
     with the given controller, and the controller. Local PD at the walk's 2 ms sampling does not
     walk (it needs ~2e-5 s, docs/reproductions/tzafestas.md): its rows are the first 40 ms at
@@ -594,6 +594,7 @@ def _walk_rows(controller, steps=2):
         steps=steps,
         duration=0.04 if pd else None,
         control_period=2e-5 if pd else 0.002,
+        controller_options=options,
     )
     plant, ctrl, kwargs = sc.build()
     from bipedlab.sim import simulate
@@ -665,3 +666,42 @@ def test_ctypes_types():
     ret, args = protos["bl_terrain_height"]
     assert ret is ctypes.c_double and args == [ctypes.c_void_p, ctypes.c_double]
     assert protos["bl_ldl_solve_into"][1] == [ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p, ctypes.c_int]
+
+
+@pytest.fixture(scope="module")
+def windowed_smc_rows():
+    """A walk's measurements under sliding mode with a narrow integral window (fraction 0.02:
+    this walk keeps |s_i| / Phi_i below ~0.04, so §4.5's 0.2 would never leave it)."""
+    return _walk_rows("smc", integral_fraction=0.02)
+
+
+@pytest.mark.parametrize("reset", [0, 1])
+@pytest.mark.parametrize("outside", [0, 1, 2])
+def test_sliding_mode_integral_readings(leaf, windowed_smc_rows, reset, outside):
+    """cp's optional [reset, outside] entries (issue 20 item 2): every reading against numba's
+    where its _laws.py has them, and in any case, each reading changes the C law's internal
+    state against the default (the window and the second step are crossed)."""
+    rows, ctrl, n = windowed_smc_rows
+    kind, cp0, _, rp = ctrl.compiled()
+    ctrl.reset()
+    cs0 = ctrl._cs.copy()
+    n_in = int(cp0[0])
+    size, nb = int(cp0[1 + 3 * n_in]), 2 * n * n + 2 * n
+    base = 1 + 3 * n_in + 1 + 3 * n * n + 4 + 2 * size + 2 * nb  # where the readings go
+    cp = np.concatenate([cp0[:base], [reset, outside]])
+    has_numba = hasattr(L, "SMC_RESET_NEVER")
+    cs_nb, cs_c, cs_def = cs0.copy(), cs0.copy(), cs0.copy()
+    diverged = False
+    outside_seen = False
+    for meas in rows:
+        if has_numba:
+            tau, *_, cs_nb = _run_law(leaf, kind, cp, cs_nb, rp, meas, n, n_in)[0]
+        tau_c, *_, cs_c = _run_law(leaf, kind, cp, cs_c, rp, meas, n, n_in)[1]
+        cs_def = _run_law(leaf, kind, cp0[:base], cs_def, rp, meas, n, n_in)[1][4]
+        if has_numba:
+            assert np.abs(tau_c - tau).max() <= 1e-12 * (np.abs(tau).max() + 1.0)
+            assert np.all(np.abs(cs_c - cs_nb) <= 1e-11 * (np.abs(cs_nb) + 1.0))
+        outside_seen |= bool(np.any(cs_c[2 + 11 * n_in : 2 + 12 * n_in] == 0.0))  # the "active" flags
+        diverged |= not np.array_equal(cs_c, cs_def)
+    assert outside_seen
+    assert diverged == ((reset, outside) != (0, 0))

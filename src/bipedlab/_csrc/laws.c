@@ -136,7 +136,7 @@ void bl_control_law(int kind, const double *cp, int n_cp, double *cs, const doub
     if (kind == BL_COMPUTED_TORQUE)
         bl_computed_torque(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk + 2 * n_in);
     else if (kind == BL_SLIDING_MODE)
-        bl_sliding_mode(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk + 2 * n_in);
+        bl_sliding_mode(cp, n_cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk + 2 * n_in);
 }
 
 /* Local decoupled PD (Tzafestas et al. 1996, §4.2): tau_j = -(K_P,j e_j + K_D,j de_j) / g_j.
@@ -373,9 +373,13 @@ void bl_smc_amplitudes(const double *P, const double *B, const double *So, int n
  * cp after the gains: [size, S, S_out, R_out (n*n each), T_b, lam, eta, fraction, P_hat 0,
  * P_hat 1, box 0, box 1]. cs: [free output's acceleration, step, e0 (n_in), de0 (n_in),
  * I, Phi, s, kbar, k, k_d, beta, beta_d, L, active (n_in each), t of the last sample].
+ * cp may end with [reset, outside], the reading of the integral (absent: BL_SMC_RESET_STEP,
+ * BL_SMC_OUTSIDE_FREEZE, as above). RESET_NEVER sets the constant only at the controller's
+ * first sample (eq. (51) states only s(t = 0) = 0). Outside the window OUTSIDE_FREEZE holds
+ * the integral, OUTSIDE_RESET sets it to 0, OUTSIDE_DROP holds it but leaves it out of s_i.
  * ddqd is modified (the blend's correction), as in numba.
  */
-void bl_sliding_mode(const double *cp, double *cs, const double *meas, int n, const double *qd, const double *dqd,
+void bl_sliding_mode(const double *cp, int n_cp, double *cs, const double *meas, int n, const double *qd, const double *dqd,
                      double *ddqd, double *e, double *de, double *tau, double *wk) {
     int n_in = (int)cp[0];
     int kp = 1 + n_in;
@@ -391,6 +395,9 @@ void bl_sliding_mode(const double *cp, double *cs, const double *meas, int n, co
     int oP = oTb + 4;
     int nb = 2 * n * n + 2 * n;
     int oB = oP + 2 * size;
+    int oR = oB + 2 * nb;
+    int mode_reset = n_cp > oR ? (int)cp[oR] : BL_SMC_RESET_STEP;
+    int mode_out = n_cp > oR + 1 ? (int)cp[oR + 1] : BL_SMC_OUTSIDE_FREEZE;
     int stance = (int)meas[BL_M_STANCE];
     const double *P = cp + oP + stance * size;
     const double *B = cp + oB + stance * nb;
@@ -452,7 +459,9 @@ void bl_sliding_mode(const double *cp, double *cs, const double *meas, int n, co
             ude[j] = de[j];
         }
     }
-    if (new_step) /* eq. (51): the integral's constant makes s_i = 0 at the step's first sample */
+    /* Eq. (51): the integral's constant makes s_i = 0 at the step's first sample (reading
+     * RESET_NEVER: at the walk's first sample only). */
+    if (new_step && (first || mode_reset == BL_SMC_RESET_STEP))
         for (int j = 0; j < n_in; j++) cs[cI + j] = -(ude[j] + 2.0 * lam * ue[j]) / (lam * lam);
     /* Boundary layer (45a-b) over the past sample, with k(x_d), beta_d held over it. */
     if (!first) {
@@ -510,6 +519,9 @@ void bl_sliding_mode(const double *cp, double *cs, const double *meas, int n, co
         if (active && !new_step) {
             cs[cI + j] += ue[j] * dt;
             sf = ude[j] + 2.0 * lam * ue[j] + lam2 * cs[cI + j];
+        } else if (!active && mode_out != BL_SMC_OUTSIDE_FREEZE) {
+            if (mode_out == BL_SMC_OUTSIDE_RESET) cs[cI + j] = 0.0;
+            sf = ude[j] + 2.0 * lam * ue[j];
         }
         cs[cSf + j] = sf;
         double kbar = cs[cK + j] - cs[cKd + j] + lam * phi / cs[cBd + j]; /* (46) */

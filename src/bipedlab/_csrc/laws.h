@@ -85,9 +85,18 @@ void bl_smc_amplitudes(const double *P, const double *B, const double *So, int n
                        const double *dth, const double *rows, int n_rows, const double *uhat, const double *ddr,
                        double eta, double *beta, double *gain, double *hat, double *k);
 
+/* Sliding mode's readings of the integral, cp's optional last two entries
+ * (_laws.SMC_RESET_STEP ... SMC_OUTSIDE_DROP, issue 20 item 2). */
+#define BL_SMC_RESET_STEP 0
+#define BL_SMC_RESET_NEVER 1
+#define BL_SMC_OUTSIDE_FREEZE 0
+#define BL_SMC_OUTSIDE_RESET 1
+#define BL_SMC_OUTSIDE_DROP 2
+
 /* _laws.sliding_mode: sliding-mode control with the estimated model (Tzafestas eq. (49)-(51),
- * (61a)-(63)); ddqd is modified (the blend's acceleration correction), as in numba. */
-void bl_sliding_mode(const double *cp, double *cs, const double *meas, int n, const double *qd, const double *dqd,
+ * (61a)-(63)); n_cp: cp's length (its optional last two entries are the integral's readings);
+ * ddqd is modified (the blend's acceleration correction), as in numba. */
+void bl_sliding_mode(const double *cp, int n_cp, double *cs, const double *meas, int n, const double *qd, const double *dqd,
                      double *ddqd, double *e, double *de, double *tau, double *wk);
 
 #endif
