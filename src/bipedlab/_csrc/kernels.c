@@ -21,9 +21,20 @@
 /* A[i, j] of a row-major array with `cols` columns. */
 #define AT(A, cols, i, j) (A)[(i) * (cols) + (j)]
 
+/* The building blocks are written once as static functions that the entry points inline (as
+ * numba inlines them, "inline='always'"), and exported under their bl_ names by thin wrappers
+ * at the end of the file: an exported function of a shared library may be interposed, so the
+ * compiler does not inline calls to it, and the small blocks' calls would cost more than
+ * their arithmetic. */
+#if defined(__GNUC__) || defined(__clang__)
+#define HOT static inline __attribute__((always_inline))
+#else
+#define HOT static inline
+#endif
+
 /* ---- building blocks -------------------------------------------------------------------- */
 
-void bl_trig(const double *theta, double *s, double *c, int n) {
+HOT void trig_(const double *theta, double *s, double *c, int n) {
     for (int i = 0; i < n; i++) {
         double t = theta[i]; /* read once: the compiler merges sin and cos into one sincos */
         s[i] = sin(t);
@@ -36,7 +47,7 @@ void bl_trig(const double *theta, double *s, double *c, int n) {
  * sin d and the versine 1 - cos d from their Taylor series to d^9 and d^8 (truncation below
  * 3e-20 for |d| <= 0.05); the factorials multiply as folded reciprocals, as in numba.
  */
-void bl_shifted(double si, double ci, double d, double *s_out, double *c_out) {
+HOT void shifted_(double si, double ci, double d, double *s_out, double *c_out) {
     double d2 = d * d;
     double sn = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 * (1.0 / 362880.0)))));
     double vs = d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 * (1.0 / 40320.0))));
@@ -50,12 +61,12 @@ void bl_shifted(double si, double ci, double d, double *s_out, double *c_out) {
  * |a k_i| <= BL_SHIFT_MAX, libm on theta (the integrator's rounding of the sum) beyond it or
  * for NaN (kernels._shift_trig).
  */
-void bl_shift_trig(const double *s0, const double *c0, const double *theta, const double *k, double a,
+HOT void shift_trig_(const double *s0, const double *c0, const double *theta, const double *k, double a,
                    double *s, double *c, int n) {
     for (int i = 0; i < n; i++) {
         double d = a * k[i]; /* the same product the stage state was formed with */
         if (fabs(d) <= BL_SHIFT_MAX) {
-            bl_shifted(s0[i], c0[i], d, &s[i], &c[i]);
+            shifted_(s0[i], c0[i], d, &s[i], &c[i]);
         } else {
             double t = theta[i];
             s[i] = sin(t);
@@ -67,7 +78,7 @@ void bl_shift_trig(const double *s0, const double *c0, const double *theta, cons
 /* D_ij for i < j (Tzafestas eq. (7)), written M_ij (u_i' . u_j') = M_ij (sx_i c_i sx_j c_j +
  * sy_i s_i sy_j s_j): the same number as M_ij px_ij cos(theta_i - r_ij theta_j), the frame
  * signs being +-1. */
-double bl_mass_entry(const double *P, const double *s, const double *c, int n, int i, int j) {
+HOT double mass_entry_(const double *P, const double *s, const double *c, int n, int i, int j) {
     bl_offsets o = bl_off(n);
     double ui_x = P[o.sx + i] * c[i];
     double ui_y = P[o.sy + i] * s[i];
@@ -76,17 +87,17 @@ double bl_mass_entry(const double *P, const double *s, const double *c, int n, i
 
 /* The diagonal and lower triangle of D, all the factorization reads. M is read from its
  * upper triangle only (symmetric to rounding, not bit for bit in the layout). */
-void bl_mass_lower(const double *P, const double *s, const double *c, double *D, int d_cols, int n) {
+HOT void mass_lower_(const double *P, const double *s, const double *c, double *D, int d_cols, int n) {
     int oM = bl_off(n).M;
     for (int i = 0; i < n; i++) {
-        for (int j = 0; j < i; j++) AT(D, d_cols, i, j) = bl_mass_entry(P, s, c, n, j, i);
+        for (int j = 0; j < i; j++) AT(D, d_cols, i, j) = mass_entry_(P, s, c, n, j, i);
         AT(D, d_cols, i, i) = P[oM + i * n + i];
     }
 }
 
 /* Link j's factors of the bias rows, the same for every row i (kernels._bias_factors):
  * u_j = sy_j c_j w_j^2, v_j = sx_j s_j w_j^2 with w_j = v[off + j]. */
-static inline void bias_factors(const double *P, const double *s, const double *c, const double *v, int off,
+HOT void bias_factors(const double *P, const double *s, const double *c, const double *v, int off,
                                 int n, int j, double *uj, double *vj) {
     bl_offsets o = bl_off(n);
     double w = v[off + j];
@@ -97,7 +108,7 @@ static inline void bias_factors(const double *P, const double *s, const double *
 
 /* (q + sum_j M_ij u_j, sum_j M_ij v_j) over j != i (kernels._bias_sums; Tzafestas eq. (8),
  * (9)): with them (h + G)_i = by_i (q_i + ...) - ax_i (...) for q_i = -g mu_i. */
-static inline void bias_sums(const double *P, const double *s, const double *c, const double *v, int off,
+HOT void bias_sums(const double *P, const double *s, const double *c, const double *v, int off,
                              int n, int i, double q, double *gu_out, double *gv_out) {
     int oM = bl_off(n).M;
     double gu = q;
@@ -117,14 +128,14 @@ static inline void bias_sums(const double *P, const double *s, const double *c, 
 
 /* (h + G)_i with rates v[off : off + n] (Tzafestas eq. (8), (9)):
  * by_i (-g mu_i + sum_j M_ij u_j) - ax_i sum_j M_ij v_j, ax_i = sx_i c_i, by_i = sy_i s_i. */
-double bl_bias_row(const double *P, const double *s, const double *c, const double *v, int off, int n, int i) {
+HOT double bias_row_(const double *P, const double *s, const double *c, const double *v, int off, int n, int i) {
     bl_offsets o = bl_off(n);
     double gu, gv;
     bias_sums(P, s, c, v, off, n, i, -P[1] * P[o.mu + i], &gu, &gv);
     return (P[o.sy + i] * s[i]) * gu - (P[o.sx + i] * c[i]) * gv;
 }
 
-double bl_force_row(const double *P, const double *tau, int n, int k, int i) {
+HOT double force_row_(const double *P, const double *tau, int n, int k, int i) {
     int oE = bl_off(n).E;
     double acc = 0.0;
     for (int j = 0; j < k; j++) acc += P[oE + i * k + j] * tau[j];
@@ -133,16 +144,16 @@ double bl_force_row(const double *P, const double *tau, int n, int k, int i) {
 
 /* F[:n] = E tau, F[n:2n] = -g mu: the right-hand side's terms that do not depend on the
  * state, formed once per held torque (Tzafestas eq. (9), (10)). */
-void bl_force_rows(const double *P, const double *tau, double *F, int n, int k) {
+HOT void force_rows_(const double *P, const double *tau, double *F, int n, int k) {
     int omu = bl_off(n).mu;
     for (int i = 0; i < n; i++) {
-        F[i] = bl_force_row(P, tau, n, k, i);
+        F[i] = force_row_(P, tau, n, k, i);
         F[n + i] = -P[1] * P[omu + i];
     }
 }
 
 /* (E tau - h - G)_i = f + ax_i sum_j M_ij v_j - by_i (q + sum_j M_ij u_j) (kernels._rhs_row). */
-static inline double rhs_row(const double *P, const double *s, const double *c, const double *v, int off,
+HOT double rhs_row(const double *P, const double *s, const double *c, const double *v, int off,
                              double f, double q, int n, int i) {
     bl_offsets o = bl_off(n);
     double gu, gv;
@@ -151,7 +162,7 @@ static inline double rhs_row(const double *P, const double *s, const double *c, 
 }
 
 /* Solve diag(d) L^T x = y in place, oldest terms first (kernels._ldl_back). */
-static inline void ldl_back(const double *L, int l_cols, double *b, int n) {
+HOT void ldl_back(const double *L, int l_cols, double *b, int n) {
     for (int i = n - 1; i >= 0; i--) {
         double v = b[i] * AT(L, l_cols, i, i);
         for (int k = n - 1; k > i; k--) v -= AT(L, l_cols, k, i) * b[k];
@@ -167,7 +178,7 @@ static inline void ldl_back(const double *L, int l_cols, double *b, int n) {
  * multiply-subtract between consecutive divisions, the critical path. A symmetric matrix is
  * positive definite exactly when every pivot is > 0 (the test also catches NaN).
  */
-int bl_ldl_solve(double *A, int a_cols, double *b, int n) {
+HOT int ldl_solve_(double *A, int a_cols, double *b, int n) {
     for (int i = 0; i < n; i++) {
         double y = b[i];
         double d = AT(A, a_cols, i, i);
@@ -188,7 +199,7 @@ int bl_ldl_solve(double *A, int a_cols, double *b, int n) {
     return 1;
 }
 
-void bl_ldl_resolve(const double *L, int l_cols, double *b, int n) {
+HOT void ldl_resolve_(const double *L, int l_cols, double *b, int n) {
     for (int i = 0; i < n; i++) {
         double v = b[i];
         for (int k = 0; k < i; k++) v -= AT(L, l_cols, i, k) * b[k];
@@ -206,7 +217,7 @@ void bl_ldl_resolve(const double *L, int l_cols, double *b, int n) {
  * below BL_SCHUR_MIN_RATIO times its diagonal's product (Hadamard's bound) returns 0 before
  * anything is written, and the caller solves by LDL^T. Returns 1 solved, -1 not SPD (or NaN).
  */
-int bl_schur5_solve(double *A, int a_cols, double *b) {
+HOT int schur5_solve_(double *A, int a_cols, double *b) {
     const int w = a_cols;
     double a00 = AT(A, w, 0, 0);
     double a10 = AT(A, w, 1, 0);
@@ -269,39 +280,41 @@ int bl_schur5_solve(double *A, int a_cols, double *b) {
     return 1;
 }
 
-int bl_solve5(double *A, int a_cols, double *b) {
-    int r = bl_schur5_solve(A, a_cols, b);
-    if (r == 0) return bl_ldl_solve(A, a_cols, b, 5);
+/* The block solve, or LDL^T where it declines (kernels._solve5): a function of its own, called
+ * from the derivatives rather than inlined into them, as numba compiles it. */
+static int solve5_(double *A, int a_cols, double *b) {
+    int r = schur5_solve_(A, a_cols, b);
+    if (r == 0) return ldl_solve_(A, a_cols, b, 5);
     return r > 0;
 }
 
 /* The solve the numba accelerations use: the block solve for 5 links, LDL^T otherwise. */
-static inline int solve_n(double *A, int a_cols, double *b, int n) {
-    if (n == 5) return bl_solve5(A, a_cols, b);
-    return bl_ldl_solve(A, a_cols, b, n);
+HOT int solve_n(double *A, int a_cols, double *b, int n) {
+    if (n == 5) return solve5_(A, a_cols, b);
+    return ldl_solve_(A, a_cols, b, n);
 }
 
 /* acc = D^-1 (E tau - h - G), rates v[off : off + n] (kernels._accelerations, Tzafestas eq. (11)). */
-static inline int accelerations(const double *P, const double *s, const double *c, const double *v, int off,
+HOT int accelerations(const double *P, const double *s, const double *c, const double *v, int off,
                                 const double *tau, double *D, int d_cols, double *acc, int n, int k) {
-    bl_mass_lower(P, s, c, D, d_cols, n);
+    mass_lower_(P, s, c, D, d_cols, n);
     int omu = bl_off(n).mu;
     for (int i = 0; i < n; i++)
-        acc[i] = rhs_row(P, s, c, v, off, bl_force_row(P, tau, n, k, i), -P[1] * P[omu + i], n, i);
+        acc[i] = rhs_row(P, s, c, v, off, force_row_(P, tau, n, k, i), -P[1] * P[omu + i], n, i);
     return solve_n(D, d_cols, acc, n);
 }
 
 /* kernels._accelerations_forced: with the force rows F = (E tau, -g mu) given. */
-static inline int accelerations_forced(const double *P, const double *s, const double *c, const double *v,
+HOT int accelerations_forced(const double *P, const double *s, const double *c, const double *v,
                                        int off, const double *F, double *D, int d_cols, double *acc, int n) {
-    bl_mass_lower(P, s, c, D, d_cols, n);
+    mass_lower_(P, s, c, D, d_cols, n);
     for (int i = 0; i < n; i++) acc[i] = rhs_row(P, s, c, v, off, F[i], F[n + i], n, i);
     return solve_n(D, d_cols, acc, n);
 }
 
 /* kernels._rhs_rows_local: every rhs row with the j-factors formed once (the same
  * arithmetic as rhs_row, bit for bit). */
-static inline void rhs_rows_local(const double *P, const double *s, const double *c, const double *v, int off,
+HOT void rhs_rows_local(const double *P, const double *s, const double *c, const double *v, int off,
                                   const double *F, double *b, int n) {
     bl_offsets o = bl_off(n);
     double U0[n], U1[n];
@@ -322,10 +335,10 @@ static inline void rhs_rows_local(const double *P, const double *s, const double
 
 /* kernels._state_derivative_forced_local: the constant-size derivative, D and acc on the
  * stack (the caller's untouched, as in numba). Rates are x[n : 2n]. */
-static inline int state_derivative_forced_local(const double *P, const double *x, const double *s,
+HOT int state_derivative_forced_local(const double *P, const double *x, const double *s,
                                                 const double *c, const double *F, double *dx, int n) {
     double D[n * n], acc[n];
-    bl_mass_lower(P, s, c, D, n, n);
+    mass_lower_(P, s, c, D, n, n);
     rhs_rows_local(P, s, c, x, n, F, acc, n);
     int ok = solve_n(D, n, acc, n);
     for (int i = 0; i < n; i++) {
@@ -336,15 +349,15 @@ static inline int state_derivative_forced_local(const double *P, const double *x
 }
 
 /* kernels._state_derivative_local: force rows on the stack, then the forced derivative. */
-static inline int state_derivative_local(const double *P, const double *x, const double *s, const double *c,
+HOT int state_derivative_local(const double *P, const double *x, const double *s, const double *c,
                                          const double *tau, double *dx, int n, int k) {
     double F[2 * n];
-    bl_force_rows(P, tau, F, n, k);
+    force_rows_(P, tau, F, n, k);
     return state_derivative_forced_local(P, x, s, c, F, dx, n);
 }
 
 /* kernels._state_derivative: the generic-size derivative, D and acc the caller's. */
-static inline int state_derivative(const double *P, const double *x, const double *s, const double *c,
+HOT int state_derivative(const double *P, const double *x, const double *s, const double *c,
                                    const double *tau, double *dx, double *D, int d_cols, double *acc, int n,
                                    int k) {
     int ok = accelerations(P, s, c, x, n, tau, D, d_cols, acc, n, k);
@@ -357,17 +370,17 @@ static inline int state_derivative(const double *P, const double *x, const doubl
 
 /* kernels._accelerations_local: the constant-size accelerations, force rows on the stack,
  * D the caller's. */
-static inline int accelerations_local(const double *P, const double *s, const double *c, const double *v,
+HOT int accelerations_local(const double *P, const double *s, const double *c, const double *v,
                                       int off, const double *tau, double *D, int d_cols, double *acc, int n,
                                       int k) {
     double F[2 * n];
-    bl_force_rows(P, tau, F, n, k);
-    bl_mass_lower(P, s, c, D, d_cols, n);
+    force_rows_(P, tau, F, n, k);
+    mass_lower_(P, s, c, D, d_cols, n);
     rhs_rows_local(P, s, c, v, off, F, acc, n);
     return solve_n(D, d_cols, acc, n);
 }
 
-void bl_point(const double *P, int row_offset, const double *s, const double *c, const double *dtheta,
+HOT void point_(const double *P, int row_offset, const double *s, const double *c, const double *dtheta,
               double *pos, double *vel, int n) {
     bl_offsets o = bl_off(n);
     pos[0] = 0.0;
@@ -384,7 +397,7 @@ void bl_point(const double *P, int row_offset, const double *s, const double *c,
 }
 
 /* R = m (a_G + g e_y): the stance foot's reaction (Chevallereau et al. 2004, eq. (11)-(12)). */
-void bl_ground_reaction(const double *P, const double *s, const double *c, const double *dtheta,
+HOT void ground_reaction_(const double *P, const double *s, const double *c, const double *dtheta,
                         const double *ddtheta, double *out, int n) {
     bl_offsets o = bl_off(n);
     double rx = 0.0, ry = 0.0;
@@ -399,11 +412,11 @@ void bl_ground_reaction(const double *P, const double *s, const double *c, const
 }
 
 /* D_a of the biped in the air, coordinates (theta, x_b, y_b), in full (Tzafestas eq. (15)). */
-void bl_flight_mass_matrix(const double *P, const double *s, const double *c, double *Da, int da_cols, int n) {
+HOT void flight_mass_matrix_(const double *P, const double *s, const double *c, double *Da, int da_cols, int n) {
     bl_offsets o = bl_off(n);
     for (int i = 0; i < n; i++) {
         for (int j = 0; j < i; j++) {
-            double v = bl_mass_entry(P, s, c, n, j, i);
+            double v = mass_entry_(P, s, c, n, j, i);
             AT(Da, da_cols, i, j) = v;
             AT(Da, da_cols, j, i) = v;
         }
@@ -423,23 +436,23 @@ void bl_flight_mass_matrix(const double *P, const double *s, const double *c, do
 
 /* ---- entry points ------------------------------------------------------------------------ */
 
-void bl_trig_into(const double *theta, int n_theta, double *s, double *c) { bl_trig(theta, s, c, n_theta); }
+void bl_trig_into(const double *theta, int n_theta, double *s, double *c) { trig_(theta, s, c, n_theta); }
 
 void bl_shift_trig_into(const double *s0, const double *c0, const double *theta, int n_theta, const double *k,
                         double a, double *s, double *c) {
-    bl_shift_trig(s0, c0, theta, k, a, s, c, n_theta);
+    shift_trig_(s0, c0, theta, k, a, s, c, n_theta);
 }
 
 void bl_mass_matrix_into(const double *P, const double *s, const double *c, double *D, int d_cols) {
     int n = (int)P[0];
-    bl_mass_lower(P, s, c, D, d_cols, n);
+    mass_lower_(P, s, c, D, d_cols, n);
     for (int i = 0; i < n; i++)
         for (int j = 0; j < i; j++) AT(D, d_cols, j, i) = AT(D, d_cols, i, j);
 }
 
 void bl_bias_into(const double *P, const double *s, const double *c, const double *dtheta, double *out) {
     int n = (int)P[0];
-    for (int i = 0; i < n; i++) out[i] = bl_bias_row(P, s, c, dtheta, 0, n, i);
+    for (int i = 0; i < n; i++) out[i] = bias_row_(P, s, c, dtheta, 0, n, i);
 }
 
 int bl_state_derivative_trig_into(const double *P, const double *x, const double *s, const double *c,
@@ -472,21 +485,21 @@ int bl_state_derivative_fused_into(const double *P, const double *x, const doubl
                                    const double *tau, double *dx, double *D, int d_cols, double *acc) {
     int n, k;
     bl_dims(P, &n, &k);
-    bl_force_rows(P, tau, dx, n, k);
+    force_rows_(P, tau, dx, n, k);
     return bl_state_derivative_forced_into(P, x, s, c, dx, dx, D, d_cols, acc);
 }
 
 void bl_force_rows_into(const double *P, const double *tau, double *F) {
     int n, k;
     bl_dims(P, &n, &k);
-    bl_force_rows(P, tau, F, n, k);
+    force_rows_(P, tau, F, n, k);
 }
 
 int bl_state_derivative_into(const double *P, const double *x, const double *tau, double *dx, double *s,
                              double *c, double *D, int d_cols, double *acc) {
     int n, k;
     bl_dims(P, &n, &k);
-    bl_trig(x, s, c, n);
+    trig_(x, s, c, n);
     if (n == 5 && k == 4) return state_derivative_local(P, x, s, c, tau, dx, 5, 4);
     if (n == 3 && k == 3) return state_derivative_local(P, x, s, c, tau, dx, 3, 3);
     return state_derivative(P, x, s, c, tau, dx, D, d_cols, acc, n, k);
@@ -515,23 +528,23 @@ void bl_coriolis_into(const double *P, const double *s, const double *c, const d
     }
 }
 
-int bl_ldl_solve_into(double *A, int a_cols, double *b, int n) { return bl_ldl_solve(A, a_cols, b, n); }
+int bl_ldl_solve_into(double *A, int a_cols, double *b, int n) { return ldl_solve_(A, a_cols, b, n); }
 
-int bl_schur5_solve_into(double *A, int a_cols, double *b) { return bl_solve5(A, a_cols, b); }
+int bl_schur5_solve_into(double *A, int a_cols, double *b) { return solve5_(A, a_cols, b); }
 
 int bl_forward_dynamics_into(const double *P, const double *theta, const double *dtheta, const double *tau,
                              double *out, double *s, double *c, double *D, int d_cols) {
     int n, k;
     bl_dims(P, &n, &k);
     if (n == 5 && k == 4) {
-        bl_trig(theta, s, c, 5);
+        trig_(theta, s, c, 5);
         return accelerations_local(P, s, c, dtheta, 0, tau, D, d_cols, out, 5, 4);
     }
     if (n == 3 && k == 3) {
-        bl_trig(theta, s, c, 3);
+        trig_(theta, s, c, 3);
         return accelerations_local(P, s, c, dtheta, 0, tau, D, d_cols, out, 3, 3);
     }
-    bl_trig(theta, s, c, n);
+    trig_(theta, s, c, n);
     return accelerations(P, s, c, dtheta, 0, tau, D, d_cols, out, n, k);
 }
 
@@ -540,10 +553,10 @@ int bl_forward_dynamics_generalized_into(const double *P, const double *theta, c
                                          const double *force, double *out, double *s, double *c, double *D,
                                          int d_cols) {
     int n = (int)P[0];
-    bl_trig(theta, s, c, n);
-    bl_mass_lower(P, s, c, D, d_cols, n);
-    for (int i = 0; i < n; i++) out[i] = force[i] - bl_bias_row(P, s, c, dtheta, 0, n, i);
-    return bl_ldl_solve(D, d_cols, out, n);
+    trig_(theta, s, c, n);
+    mass_lower_(P, s, c, D, d_cols, n);
+    for (int i = 0; i < n; i++) out[i] = force[i] - bias_row_(P, s, c, dtheta, 0, n, i);
+    return ldl_solve_(D, d_cols, out, n);
 }
 
 void bl_forward_dynamics(const double *P, const double *theta, const double *dtheta, const double *tau,
@@ -556,18 +569,18 @@ void bl_forward_dynamics(const double *P, const double *theta, const double *dth
 
 void bl_point_into(const double *P, int row_offset, const double *s, const double *c, const double *dtheta,
                    double *pos, double *vel) {
-    bl_point(P, row_offset, s, c, dtheta, pos, vel, (int)P[0]);
+    point_(P, row_offset, s, c, dtheta, pos, vel, (int)P[0]);
 }
 
 void bl_swing_foot(const double *P, const double *theta, const double *dtheta, double *pos, double *vel) {
     int n = (int)P[0];
     double s[n], c[n];
-    bl_trig(theta, s, c, n);
+    trig_(theta, s, c, n);
     bl_point_into(P, bl_off(n).foot, s, c, dtheta, pos, vel);
 }
 
 void bl_flight_mass_matrix_into(const double *P, const double *s, const double *c, double *Da, int da_cols) {
-    bl_flight_mass_matrix(P, s, c, Da, da_cols, (int)P[0]);
+    flight_mass_matrix_(P, s, c, Da, da_cols, (int)P[0]);
 }
 
 void bl_flight_bias_into(const double *P, const double *s, const double *c, const double *dtheta, double *out) {
@@ -575,7 +588,7 @@ void bl_flight_bias_into(const double *P, const double *s, const double *c, cons
     bl_offsets o = bl_off(n);
     double hx = 0.0, hy = 0.0;
     for (int i = 0; i < n; i++) {
-        out[i] = bl_bias_row(P, s, c, dtheta, 0, n, i);
+        out[i] = bias_row_(P, s, c, dtheta, 0, n, i);
         double w = P[o.mu + i] * dtheta[i] * dtheta[i];
         hx -= w * P[o.sx + i] * s[i];
         hy -= w * P[o.sy + i] * c[i];
@@ -597,8 +610,8 @@ int bl_impact_into(const double *P, const double *theta, const double *dtheta, d
     int n = (int)P[0];
     bl_offsets o = bl_off(n);
     int NA = n + 2;
-    bl_trig(theta, s, c, n);
-    bl_flight_mass_matrix(P, s, c, Da, da_cols, n);
+    trig_(theta, s, c, n);
+    flight_mass_matrix_(P, s, c, Da, da_cols, n);
     double ve0 = 0.0, ve1 = 0.0;
     for (int j = 0; j < n; j++) {
         double a = P[o.foot + j];
@@ -615,9 +628,9 @@ int bl_impact_into(const double *P, const double *theta, const double *dtheta, d
         AT(X, x_cols, 2, i) = AT(X, x_cols, 0, i);
         AT(X, x_cols, 3, i) = AT(X, x_cols, 1, i);
     }
-    if (!bl_ldl_solve(Da, da_cols, &X[2 * x_cols], NA)) return 0;
+    if (!ldl_solve_(Da, da_cols, &X[2 * x_cols], NA)) return 0;
     /* Da now holds its LDL^T factor: solve again for the second column. */
-    bl_ldl_resolve(Da, da_cols, &X[3 * x_cols], NA);
+    ldl_resolve_(Da, da_cols, &X[3 * x_cols], NA);
     /* Lambda = J_a D_a^-1 J_a^T (2 x 2, symmetric), F = -Lambda^-1 v_e. */
     double l00 = 0.0, l01 = 0.0, l11 = 0.0;
     for (int i = 0; i < NA; i++) {
@@ -647,7 +660,7 @@ int bl_impact(const double *P, const double *theta, const double *dtheta, double
 
 void bl_ground_reaction_into(const double *P, const double *s, const double *c, const double *dtheta,
                              const double *ddtheta, double *out) {
-    bl_ground_reaction(P, s, c, dtheta, ddtheta, out, (int)P[0]);
+    ground_reaction_(P, s, c, dtheta, ddtheta, out, (int)P[0]);
 }
 
 /* Y(theta, dtheta, ddtheta) with Y p = D ddtheta + h + G (Yang, eq. (2), (9)).
@@ -742,3 +755,21 @@ void bl_impact_batch(const double *P, const double *theta, int theta_cols, int n
         }
     }
 }
+
+/* ---- the building blocks, exported (see HOT above) ---------------------------------------- */
+
+void bl_trig(const double *theta, double *s, double *c, int n) { trig_(theta, s, c, n); }
+void bl_shifted(double si, double ci, double d, double *s_out, double *c_out) { shifted_(si, ci, d, s_out, c_out); }
+void bl_shift_trig(const double *s0, const double *c0, const double *theta, const double *k, double a, double *s, double *c, int n) { shift_trig_(s0, c0, theta, k, a, s, c, n); }
+double bl_mass_entry(const double *P, const double *s, const double *c, int n, int i, int j) { return mass_entry_(P, s, c, n, i, j); }
+void bl_mass_lower(const double *P, const double *s, const double *c, double *D, int d_cols, int n) { mass_lower_(P, s, c, D, d_cols, n); }
+double bl_bias_row(const double *P, const double *s, const double *c, const double *v, int off, int n, int i) { return bias_row_(P, s, c, v, off, n, i); }
+double bl_force_row(const double *P, const double *tau, int n, int k, int i) { return force_row_(P, tau, n, k, i); }
+void bl_force_rows(const double *P, const double *tau, double *F, int n, int k) { force_rows_(P, tau, F, n, k); }
+int bl_ldl_solve(double *A, int a_cols, double *b, int n) { return ldl_solve_(A, a_cols, b, n); }
+void bl_ldl_resolve(const double *L, int l_cols, double *b, int n) { ldl_resolve_(L, l_cols, b, n); }
+int bl_schur5_solve(double *A, int a_cols, double *b) { return schur5_solve_(A, a_cols, b); }
+void bl_point(const double *P, int row_offset, const double *s, const double *c, const double *dtheta, double *pos, double *vel, int n) { point_(P, row_offset, s, c, dtheta, pos, vel, n); }
+void bl_ground_reaction(const double *P, const double *s, const double *c, const double *dtheta, const double *ddtheta, double *out, int n) { ground_reaction_(P, s, c, dtheta, ddtheta, out, n); }
+void bl_flight_mass_matrix(const double *P, const double *s, const double *c, double *Da, int da_cols, int n) { flight_mass_matrix_(P, s, c, Da, da_cols, n); }
+int bl_solve5(double *A, int a_cols, double *b) { return solve5_(A, a_cols, b); }
