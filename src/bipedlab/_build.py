@@ -7,7 +7,10 @@ setuptools only.
 
 Flags: ``-O3 -fno-math-errno`` (glibc's sin and cos need no errno), FMA contraction allowed
 (``-ffp-contract=fast``: numba contracts too) and no other fast-math liberty, so NaN and
-infinities keep their IEEE meaning. ``-march=native`` for a build on the machine that runs it
+infinities keep their IEEE meaning; link-time optimisation (``-flto``) and, on Linux,
+``-fno-semantic-interposition``, so that the loop inlines the leaves' small functions across
+files as numba inlines them into ``advance`` (W1 measured the same speed as numba's with them,
+D33). ``-march=native`` for a build on the machine that runs it
 (FMA instructions exist only there); a portable build (``BIPEDLAB_PORTABLE=1``, set for the
 wheels by ``[tool.cibuildwheel]``) leaves it out.
 """
@@ -29,6 +32,11 @@ def flags() -> list[str]:
     if sys.platform == "win32":
         return ["/O2", "/fp:precise", "/GL"]
     out = ["-O3", "-fno-math-errno", "-ffp-contract=fast", "-std=gnu99", "-flto"]
+    if sys.platform.startswith("linux"):
+        # ELF: let GCC inline the exported functions into their callers (without it an
+        # exported function of a -fPIC library may be interposed, so is never inlined; the
+        # leaves' angle addition and derivative are exported for the tests and Engine.K).
+        out.append("-fno-semantic-interposition")
     if os.environ.get("BIPEDLAB_PORTABLE", "") in ("", "0"):
         out.append("-march=native")
     return out
