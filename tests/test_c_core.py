@@ -223,12 +223,13 @@ def test_python_controller_through_need_tau_equals_the_compiled_law():
     """A Python controller (NEED_TAU at every sample) running the compiled law gives the run
     of the compiled law, under C."""
     with core("c"):
-        ref = walk(steps=3)
+        ref = walk(steps=10)
         ct = ComputedTorque(MODEL, Q_REF, bandwidth=25.0)
         r = simulate(
-            MODEL, PythonCT(ct), initial=(TH0, DTH0), steps=3, duration=8.0, contact="record", mu=None
+            MODEL, PythonCT(ct), initial=(TH0, DTH0), steps=10, duration=8.0, contact="record", mu=None
         )
-    assert r.status == ref.status
+    # long enough that the buffers grow mid-run (BUFFER_FULL, new arrays: new addresses)
+    assert r.status == ref.status and r.n_steps == 10 and r.t.size > 1024
     np.testing.assert_array_equal(r.theta, ref.theta)
     np.testing.assert_array_equal(r.tau, ref.tau)
 

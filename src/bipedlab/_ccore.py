@@ -19,7 +19,9 @@ from __future__ import annotations
 import ctypes
 import importlib.machinery
 import os
+import threading
 import warnings
+import weakref
 from pathlib import Path
 
 import numpy as np
@@ -104,6 +106,8 @@ def load():
     return lib
 
 
+_c_char = ctypes.c_char
+_addressof = ctypes.addressof
 _P = ctypes.c_void_p
 _I = ctypes.c_int
 _D = ctypes.c_double
@@ -188,6 +192,8 @@ def _ptr(a, name: str, dtype=_F64) -> int:
         ok = isinstance(a, np.ndarray)
         got = f"{a.dtype}, contiguous={a.flags.c_contiguous}" if ok else type(a).__name__
         raise TypeError(f"compiled core: {name} must be a C-contiguous {dtype} numpy array, got {got}")
+    if a.flags.writeable and a.size:
+        return _addressof(_c_char.from_buffer(a))  # ~3x faster than a.ctypes.data
     return a.ctypes.data
 
 
@@ -198,18 +204,43 @@ def _cols(a) -> int:
 # -- the loop (sim/_core.py) ---------------------------------------------------------------
 
 
-def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas, scratch):
-    """``sim._core.drive`` in C: the same arguments, the same return codes."""
-    return _lib.bl_drive(
-        _ptr(Ps, "Ps"), Ps.shape[1], _ptr(T, "T"), _ptr(RL, "RL"), _ptr(O, "O"), _ptr(LIM, "LIM"),
-        _ptr(X, "X"),
-        _ptr(Lg, "Lg"), Lg.shape[1], Lg.shape[0], _ptr(Ev, "Ev"), Ev.shape[1], Ev.shape[0],
-        _ptr(Im, "Im"), Im.shape[1], Im.shape[0], int(kind), _ptr(cp, "cp"), cp.shape[0],
-        _ptr(cs, "cs"), cs.shape[0], _ptr(rp, "rp"),
-        _ptr(noise_meas, "noise_meas"), _cols(noise_meas), noise_meas.shape[0],
-        _ptr(noise_tau, "noise_tau"), _cols(noise_tau),
-        _ptr(ext, "ext"), _ptr(meas, "meas"), _ptr(scratch, "scratch"), scratch.shape[0],
+_DRIVE_NAMES = (
+    "Ps", "T", "RL", "O", "LIM", "X", "Lg", "Ev", "Im", "cp", "cs", "rp", "noise_meas", "noise_tau", "ext",
+    "meas", "scratch",
+)  # fmt: skip
+_last = threading.local()
+
+
+def _drive_args(arrays, kind):
+    """bl_drive's arguments for these arrays: their addresses and sizes (checked)."""
+    Ps, T, RL, O, LIM, X, Lg, Ev, Im, cp, cs, rp, nm, nt, ext, meas, scratch = arrays
+    p = [_ptr(a, name) for a, name in zip(arrays, _DRIVE_NAMES, strict=True)]
+    return (
+        p[0], Ps.shape[1], p[1], p[2], p[3], p[4], p[5], p[6], Lg.shape[1], Lg.shape[0], p[7], Ev.shape[1],
+        Ev.shape[0], p[8], Im.shape[1], Im.shape[0], int(kind), p[9], cp.shape[0], p[10], cs.shape[0], p[11],
+        p[12], _cols(nm), nm.shape[0], p[13], _cols(nt), p[14], p[15], p[16], scratch.shape[0],
     )  # fmt: skip
+
+
+def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_tau, ext, meas, scratch):
+    """``sim._core.drive`` in C: the same arguments, the same return codes.
+
+    The arrays' addresses are kept from the previous call of this thread while the same array
+    objects come back (a Python controller's run calls once per sample with the same buffers):
+    reading an address costs ~1.5 us per array, 17 arrays per call. Weak references, so that
+    the cache keeps no run's buffers alive. (An array resized in place, ``ndarray.resize``,
+    would keep a stale address: the buffers are grown by concatenation, as ever.)"""
+    arrays = (Ps, T, RL, O, LIM, X, Lg, Ev, Im, cp, cs, rp, noise_meas, noise_tau, ext, meas, scratch)
+    last = getattr(_last, "drive", None)
+    if last is not None and last[1] == kind:
+        for ref, a in zip(last[0], arrays):  # noqa: B905 - both of _DRIVE_NAMES' length
+            if ref() is not a:
+                break
+        else:
+            return _lib.bl_drive(*last[2])
+    args = _drive_args(arrays, kind)
+    _last.drive = (tuple(weakref.ref(a) for a in arrays), kind, args)
+    return _lib.bl_drive(*args)
 
 
 def split_log(rows, n, n_in, t, stance, step, foot, reaction, theta, dtheta, tau, qd, dqd, e, internal):
