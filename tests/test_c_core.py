@@ -312,3 +312,47 @@ def test_split_log_equals_numbas():
     _core.split_log(rows, n, n_in, *b)
     for x, y in zip(a, b, strict=True):
         np.testing.assert_array_equal(x, y)
+
+
+@pytest.mark.parametrize("name", ["tzafestas-small", "yang-kneeless"])
+def test_integrator_steps_agree_with_numbas(name):
+    """One RK4 substep (the 5-link constant-size copy and the run-time-size one) and one
+    Dormand-Prince step, C against numba, from random states: equal to rounding."""
+    from bipedlab.sim import _core
+
+    m = models.get(name)
+    n, k = m.n_links, m.n_inputs
+    P = m.engine.packed(0)
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        x = np.concatenate([rng.normal(0, 0.3, n), rng.normal(0, 1.0, n)])
+        tau = rng.normal(0, 5.0, k)
+        out = {}
+        for who, mod in (("c", CC), ("numba", _core)):
+            s0, c0 = np.sin(x[:n]), np.cos(x[:n])
+            z = np.zeros
+            ws = dict(W=z((8, 2 * n)), s=z(n), c=z(n), D=z((n, n)), acc=z(n))
+            xr = np.zeros(2 * n)
+            ok = mod.rk4_step(P, x, tau, 5e-4, n, xr, ws["W"], ws["s"], ws["c"], ws["D"], ws["acc"], s0, c0)
+            xd = np.zeros(2 * n)
+            ok2, err = mod.dopri_step(P, x, tau, 1e-3, n, 1e-9, 1e-10, xd, ws["W"], ws["s"], ws["c"], ws["D"],
+                                      ws["acc"])  # fmt: skip
+            out[who] = (bool(ok), xr, bool(ok2), xd, err)
+        (a_ok, a_x, a_ok2, a_xd, a_err), (b_ok, b_x, b_ok2, b_xd, b_err) = out["c"], out["numba"]
+        assert a_ok == b_ok and a_ok2 == b_ok2
+        np.testing.assert_allclose(a_x, b_x, rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(a_xd, b_xd, rtol=1e-13, atol=1e-13)
+        # The error estimate sums h (b - b*)_j k_j, whose weights add to zero: it cancels to
+        # ~1e-14 from terms ~1e-5, so rounding moves it by ~1e-5 of itself.
+        assert a_err == pytest.approx(b_err, rel=1e-3)
+        assert not np.array_equal(a_x, x)  # it moved
+
+
+def test_build_flags_keep_ieee_semantics():
+    from bipedlab import _build
+
+    f = _build.flags()
+    assert "-ffast-math" not in f and "-Ofast" not in f
+    if not f[0].startswith("/"):
+        assert "-O3" in f and "-fno-math-errno" in f
+    assert set(_build.exported()) >= {"bl_drive", "bl_split_log", "bl_state_derivative_forced_into"}
