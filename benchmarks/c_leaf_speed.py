@@ -2,6 +2,10 @@
 integrator's derivative (``state_derivative_forced_into``) and the computed-torque law on the
 5-link model (tzafestas-small), in one process.
 
+On a shared machine the median mixes in other processes' load: the minimum and the 10th
+percentile of many short rounds are printed beside it (the rounds alternate the sides, so the
+load falls on both alike).
+
 Both sides are timed the same way: a compiled loop (numba: an ``@njit`` loop; C: a loop in a
 C harness compiled with the leaf sources) calls the function ``REPS`` times on the same
 inputs, and the time per call is the median over ``ROUNDS`` alternated rounds. Run with the
@@ -12,6 +16,7 @@ from __future__ import annotations
 
 import ctypes
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -27,8 +32,8 @@ from bipedlab import models  # noqa: E402
 from bipedlab.control import _laws as L  # noqa: E402
 from bipedlab.dynamics import kernels as K  # noqa: E402
 
-REPS = 20000
-ROUNDS = 41
+REPS = 2000
+ROUNDS = 301
 
 HARNESS = r"""
 #define _POSIX_C_SOURCE 199309L
@@ -94,20 +99,21 @@ def main():
 
     src = work / "harness.c"
     src.write_text(HARNESS)
-    lib_path = work / "libbench.so"
-    import subprocess
-
-    subprocess.run(
-        [c_leaf.compiler(), *c_leaf.FLAGS, "-I", str(c_leaf.CSRC), "-shared", "-fPIC", str(src),
-         *(str(c_leaf.CSRC / f"{m}.c") for m in c_leaf.LEAF), "-o", str(lib_path), "-lm"],
-        check=True,
-    )  # fmt: skip
-    lib = ctypes.CDLL(str(lib_path))
-    ptr = ctypes.c_void_p
-    lib.bench_forced.restype = ctypes.c_double
-    lib.bench_forced.argtypes = [ptr] * 8 + [ctypes.c_int]
-    lib.bench_ct.restype = ctypes.c_double
-    lib.bench_ct.argtypes = [ptr, ptr, ptr, ctypes.c_int] + [ptr] * 7 + [ctypes.c_int]
+    libs = {}
+    for label, extra in (("C", ()), ("C -march=native", ("-march=native",))):
+        lib_path = work / f"libbench{len(libs)}.so"
+        subprocess.run(
+            [c_leaf.compiler(), *c_leaf.FLAGS, *extra, "-I", str(c_leaf.CSRC), "-shared", "-fPIC", str(src),
+             *(str(c_leaf.CSRC / f"{m}.c") for m in c_leaf.LEAF), "-o", str(lib_path), "-lm"],
+            check=True,
+        )  # fmt: skip
+        lib = ctypes.CDLL(str(lib_path))
+        ptr = ctypes.c_void_p
+        lib.bench_forced.restype = ctypes.c_double
+        lib.bench_forced.argtypes = [ptr] * 8 + [ctypes.c_int]
+        lib.bench_ct.restype = ctypes.c_double
+        lib.bench_ct.argtypes = [ptr, ptr, ptr, ctypes.c_int] + [ptr] * 7 + [ctypes.c_int]
+        libs[label] = lib
 
     # The derivative at a W1-like state of tzafestas-small.
     P = models.get("tzafestas-small").engine.packed(0)
@@ -137,23 +143,31 @@ def main():
 
     _numba_forced(P, x, s, c, F, dx, D, acc, 10)  # compile
     _numba_ct(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk, 10)
-    rows = {"forced derivative": [[], []], "computed torque": [[], []]}
+    names = ("numba", *libs)
+    rows = {"forced derivative": {k: [] for k in names}, "computed torque": {k: [] for k in names}}
     for _ in range(ROUNDS):
         t0 = time.perf_counter()
         _numba_forced(P, x, s, c, F, dx, D, acc, REPS)
-        rows["forced derivative"][0].append((time.perf_counter() - t0) / REPS)
-        sec = lib.bench_forced(a(P), a(x), a(s), a(c), a(F), a(dx), a(D), a(acc), REPS)
-        rows["forced derivative"][1].append(sec / REPS)
+        rows["forced derivative"]["numba"].append((time.perf_counter() - t0) / REPS)
         t0 = time.perf_counter()
         _numba_ct(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk, REPS)
-        rows["computed torque"][0].append((time.perf_counter() - t0) / REPS)
-        sec = lib.bench_ct(a(cp), a(cs), a(meas), n, a(qd), a(dqd), a(ddqd), a(e), a(de), a(tau), a(wk), REPS)
-        rows["computed torque"][1].append(sec / REPS)
-    print(f"5-link model, median (min) of {ROUNDS} rounds of {REPS} calls, ns per call:")
-    for name, (nb, cc) in rows.items():
-        print(f"  {name:18s} numba {1e9 * statistics.median(nb):7.1f} ({1e9 * min(nb):6.1f})   "
-              f"C {1e9 * statistics.median(cc):7.1f} ({1e9 * min(cc):6.1f})   "
-              f"C / numba {statistics.median(cc) / statistics.median(nb):.2f}")  # fmt: skip
+        rows["computed torque"]["numba"].append((time.perf_counter() - t0) / REPS)
+        for label, lib in libs.items():
+            sec = lib.bench_forced(a(P), a(x), a(s), a(c), a(F), a(dx), a(D), a(acc), REPS)
+            rows["forced derivative"][label].append(sec / REPS)
+            sec = lib.bench_ct(
+                a(cp), a(cs), a(meas), n, a(qd), a(dqd), a(ddqd), a(e), a(de), a(tau), a(wk), REPS
+            )
+            rows["computed torque"][label].append(sec / REPS)
+    print(f"5-link model, {ROUNDS} alternated rounds of {REPS} calls, ns per call: median / p10 / min")
+    for name, per in rows.items():
+        nb = statistics.median(per["numba"])
+        line = "  ".join(
+            f"{k} {1e9 * statistics.median(v):6.1f} / {1e9 * np.percentile(v, 10):5.1f} / {1e9 * min(v):5.1f}"
+            f" (median x{statistics.median(v) / nb:.2f})"
+            for k, v in per.items()
+        )
+        print(f"  {name:18s} {line}")
 
 
 if __name__ == "__main__":

@@ -11,13 +11,14 @@
 #include <math.h>
 
 #include "kernels.h"
+#include "kernels_blocks.h"
 #include "reference.h"
 
 /* Python's (and numba's) max(a, b) of two floats: b only if b > a. */
 static inline double py_max(double a, double b) { return b > a ? b : a; }
 
 /* e = z - z_d, de = dz - dz_d of the tracked outputs z = R_out theta (q when R_out = R). */
-void bl_output_errors(const double *cp, int oRo, const double *th, const double *dth, int n, int n_in,
+HOT void output_errors_(const double *cp, int oRo, const double *th, const double *dth, int n, int n_in,
                       const double *qd, const double *dqd, double *e, double *de) {
     for (int j = 0; j < n_in; j++) {
         int idx = (int)cp[1 + j];
@@ -33,7 +34,7 @@ void bl_output_errors(const double *cp, int oRo, const double *th, const double 
 
 /* The step-start blend: out = (h0, h0', h0'', h1, h1', h1'') at t in [0, T_b], quintics with
  * h0(0) = 1, h1'(0) = 1, and both with two derivatives vanishing at t = T_b. */
-void bl_blend_weights(double t, double tb, double *out) {
+HOT void blend_weights_(double t, double tb, double *out) {
     double x = t / tb;
     double x2 = x * x;
     double x3 = x2 * x;
@@ -52,7 +53,7 @@ void bl_blend_weights(double t, double tb, double *out) {
  * T_q0 = S_0^T (D theta_ddot + b) = 0 (eq. (60a)), and logged in cs[0]; then
  * T = D S_out qdd + b and tau = S_act^T T. acc and T: scratch of n floats.
  */
-void bl_output_torques(const double *cp, int oS, int oSo, int n, int n_in, const double *D, int d_cols,
+HOT void output_torques_(const double *cp, int oS, int oSo, int n, int n_in, const double *D, int d_cols,
                        const double *b, double *qdd, double *acc, double *T, double *cs, double *tau) {
     if (n_in < n) {
         /* theta_ddot = So0 zdd0 + So_rest u;  S0^T (D theta_ddot + b) = 0. */
@@ -180,12 +181,10 @@ void bl_joint_pd(const double *cp, int n_cp, const double *meas, int n, const do
  * the exchange).
  * cp after the gains: [size, S (n*n), S_out (n*n), R_out (n*n), T_b, P_hat 0, P_hat 1].
  * cs: [commanded acceleration of the free output, step of the captured errors, e0, de0].
- * wk: 6 n + n*n floats. (numba's size-specialised copy for 5 links / 4 inputs is the same
- * code with constant sizes.)
+ * wk: 6 n + n*n floats.
  */
-void bl_computed_torque(const double *cp, double *cs, const double *meas, int n, const double *qd,
-                        const double *dqd, const double *ddqd, double *e, double *de, double *tau, double *wk) {
-    int n_in = (int)cp[0];
+HOT void computed_torque_(const double *cp, double *cs, const double *meas, int n, int n_in, const double *qd,
+                          const double *dqd, const double *ddqd, double *e, double *de, double *tau, double *wk) {
     int kp = 1 + n_in;
     int kd = kp + n_in;
     int base = kd + n_in;
@@ -206,12 +205,12 @@ void bl_computed_torque(const double *cp, double *cs, const double *meas, int n,
     double *acc = wk + 4 * n;
     double *T = wk + 5 * n;
     double *D = wk + 6 * n; /* n x n */
-    bl_output_errors(cp, oRo, th, dth, n, n_in, qd, dqd, e, de);
-    bl_trig(th, s, c, n);
-    bl_mass_lower(P, s, c, D, n, n);
+    output_errors_(cp, oRo, th, dth, n, n_in, qd, dqd, e, de);
+    trig_(th, s, c, n);
+    mass_lower_(P, s, c, D, n, n);
     for (int i = 0; i < n; i++) {
         for (int j = 0; j < i; j++) D[j * n + i] = D[i * n + j];
-        b[i] = bl_bias_row(P, s, c, dth, 0, n, i);
+        b[i] = bias_row_(P, s, c, dth, 0, n, i);
     }
     double tb = cp[oTb];
     double t = meas[BL_M_TSTEP];
@@ -224,7 +223,7 @@ void bl_computed_torque(const double *cp, double *cs, const double *meas, int n,
     }
     int blend = tb > 0.0 && t < tb;
     double h[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}; /* h0, h0d, h0dd, h1, h1d, h1dd */
-    if (blend) bl_blend_weights(t, tb, h);
+    if (blend) blend_weights_(t, tb, h);
     /* Desired output accelerations (eq. (60b)); the free output (index 0) filled in below. */
     for (int i = 0; i < n; i++) qdd[i] = 0.0;
     for (int j = 0; j < n_in; j++) {
@@ -237,7 +236,17 @@ void bl_computed_torque(const double *cp, double *cs, const double *meas, int n,
         }
         qdd[(int)cp[1 + j]] = ddj - cp[kd + j] * dej - cp[kp + j] * ej;
     }
-    bl_output_torques(cp, oS, oSo, n, n_in, D, n, b, qdd, acc, T, cs, tau);
+    output_torques_(cp, oS, oSo, n, n_in, D, n, b, qdd, acc, T, cs, tau);
+}
+
+/* _laws.computed_torque: computed_torque_ with constant sizes for the catalogue's 5-link models,
+ * as numba's copy (the compiler unrolls the loops over the links). */
+void bl_computed_torque(const double *cp, double *cs, const double *meas, int n, const double *qd,
+                        const double *dqd, const double *ddqd, double *e, double *de, double *tau, double *wk) {
+    if (n == 5 && (int)cp[0] == 4)
+        computed_torque_(cp, cs, meas, 5, 4, qd, dqd, ddqd, e, de, tau, wk);
+    else
+        computed_torque_(cp, cs, meas, n, (int)cp[0], qd, dqd, ddqd, e, de, tau, wk);
 }
 
 /* Told of every support exchange; the built-in laws keep no state across it. */
@@ -431,7 +440,7 @@ void bl_sliding_mode(const double *cp, int n_cp, double *cs, const double *meas,
     double dt = first ? 0.0 : t - cs[cT];
     cs[cT] = t;
     /* Errors of the outputs z = R_out theta (logged: e = z - z_r, as computed torque). */
-    bl_output_errors(cp, oRo, th, dth, n, n_in, qd, dqd, e, de);
+    output_errors_(cp, oRo, th, dth, n, n_in, qd, dqd, e, de);
     int new_step = cs[1] != meas[BL_M_STEP];
     double tb = cp[oTb];
     if (new_step) {
@@ -446,7 +455,7 @@ void bl_sliding_mode(const double *cp, int n_cp, double *cs, const double *meas,
     double *ude = b; /* effective de */
     if (tb > 0.0 && tstep < tb) {
         double h[6];
-        bl_blend_weights(tstep, tb, h);
+        blend_weights_(tstep, tb, h);
         for (int j = 0; j < n_in; j++) {
             double e0 = cs[2 + j], de0 = cs[2 + n_in + j];
             ue[j] = e[j] - (e0 * h[0] + de0 * h[3]);
@@ -533,5 +542,19 @@ void bl_sliding_mode(const double *cp, int n_cp, double *cs, const double *meas,
     /* Torques with the estimated model, the free output's acceleration from T_q0 = 0 (60a). */
     bl_mass_matrix_into(P, s, c, D, n);
     bl_bias_into(P, s, c, dth, b);
-    bl_output_torques(cp, oS, oSo, n, n_in, D, n, b, qdd, acc, T, cs, tau);
+    output_torques_(cp, oS, oSo, n, n_in, D, n, b, qdd, acc, T, cs, tau);
+}
+
+/* ---- the building blocks, exported ---------------------------------------------------------- */
+
+void bl_output_errors(const double *cp, int oRo, const double *th, const double *dth, int n, int n_in,
+                      const double *qd, const double *dqd, double *e, double *de) {
+    output_errors_(cp, oRo, th, dth, n, n_in, qd, dqd, e, de);
+}
+
+void bl_blend_weights(double t, double tb, double *out) { blend_weights_(t, tb, out); }
+
+void bl_output_torques(const double *cp, int oS, int oSo, int n, int n_in, const double *D, int d_cols,
+                       const double *b, double *qdd, double *acc, double *T, double *cs, double *tau) {
+    output_torques_(cp, oS, oSo, n, n_in, D, d_cols, b, qdd, acc, T, cs, tau);
 }
