@@ -20,6 +20,19 @@
 
 #include "kernels_blocks.h"
 
+/* The constant-size copies (5 links / 4 inputs, 3 / 3) keep their matrices in fixed arrays of
+ * the larger size, so that no variable-length array is on the hot path. */
+#define LOCAL_MAX 5
+
+/* Scratch on the stack for the wrappers that allocate in numba: a C99 variable-length array,
+ * or _alloca where the compiler has none (MSVC). */
+#if defined(_MSC_VER)
+#include <malloc.h>
+#define STACK(name, count) double *name = (double *)_alloca(sizeof(double) * (size_t)(count))
+#else
+#define STACK(name, count) double name[count]
+#endif
+
 /* ---- building blocks (continued) ------------------------------------------------------- */
 
 HOT double force_row_(const double *P, const double *tau, int n, int k, int i) {
@@ -204,7 +217,7 @@ HOT int accelerations_forced(const double *P, const double *s, const double *c, 
 HOT void rhs_rows_local(const double *P, const double *s, const double *c, const double *v, int off,
                                   const double *F, double *b, int n) {
     bl_offsets o = bl_off(n);
-    double U0[n], U1[n];
+    double U0[LOCAL_MAX], U1[LOCAL_MAX];
     for (int j = 0; j < n; j++) bias_factors(P, s, c, v, off, n, j, &U0[j], &U1[j]);
     for (int i = 0; i < n; i++) {
         double gu = F[n + i];
@@ -224,7 +237,7 @@ HOT void rhs_rows_local(const double *P, const double *s, const double *c, const
  * stack (the caller's untouched, as in numba). Rates are x[n : 2n]. */
 HOT int state_derivative_forced_local(const double *P, const double *x, const double *s,
                                                 const double *c, const double *F, double *dx, int n) {
-    double D[n * n], acc[n];
+    double D[LOCAL_MAX * LOCAL_MAX], acc[LOCAL_MAX];
     mass_lower_(P, s, c, D, n, n);
     rhs_rows_local(P, s, c, x, n, F, acc, n);
     int ok = solve_n(D, n, acc, n);
@@ -238,7 +251,7 @@ HOT int state_derivative_forced_local(const double *P, const double *x, const do
 /* kernels._state_derivative_local: force rows on the stack, then the forced derivative. */
 HOT int state_derivative_local(const double *P, const double *x, const double *s, const double *c,
                                          const double *tau, double *dx, int n, int k) {
-    double F[2 * n];
+    double F[2 * LOCAL_MAX];
     force_rows_(P, tau, F, n, k);
     return state_derivative_forced_local(P, x, s, c, F, dx, n);
 }
@@ -260,7 +273,7 @@ HOT int state_derivative(const double *P, const double *x, const double *s, cons
 HOT int accelerations_local(const double *P, const double *s, const double *c, const double *v,
                                       int off, const double *tau, double *D, int d_cols, double *acc, int n,
                                       int k) {
-    double F[2 * n];
+    double F[2 * LOCAL_MAX];
     force_rows_(P, tau, F, n, k);
     mass_lower_(P, s, c, D, d_cols, n);
     rhs_rows_local(P, s, c, v, off, F, acc, n);
@@ -449,7 +462,9 @@ int bl_forward_dynamics_generalized_into(const double *P, const double *theta, c
 void bl_forward_dynamics(const double *P, const double *theta, const double *dtheta, const double *tau,
                          double *out) {
     int n = (int)P[0];
-    double s[n], c[n], D[n * n];
+    STACK(s, n);
+    STACK(c, n);
+    STACK(D, n * n);
     if (!bl_forward_dynamics_into(P, theta, dtheta, tau, out, s, c, D, n))
         for (int i = 0; i < n; i++) out[i] = NAN;
 }
@@ -461,7 +476,8 @@ void bl_point_into(const double *P, int row_offset, const double *s, const doubl
 
 void bl_swing_foot(const double *P, const double *theta, const double *dtheta, double *pos, double *vel) {
     int n = (int)P[0];
-    double s[n], c[n];
+    STACK(s, n);
+    STACK(c, n);
     trig_(theta, s, c, n);
     bl_point_into(P, bl_off(n).foot, s, c, dtheta, pos, vel);
 }
@@ -541,7 +557,10 @@ int bl_impact_into(const double *P, const double *theta, const double *dtheta, d
 int bl_impact(const double *P, const double *theta, const double *dtheta, double *dtheta_plus, double *impulse,
               double *base_velocity) {
     int n = (int)P[0];
-    double s[n], c[n], Da[(n + 2) * (n + 2)], X[4 * (n + 2)];
+    STACK(s, n);
+    STACK(c, n);
+    STACK(Da, (n + 2) * (n + 2));
+    STACK(X, 4 * (n + 2));
     return bl_impact_into(P, theta, dtheta, dtheta_plus, impulse, base_velocity, s, c, Da, n + 2, X, n + 2);
 }
 
@@ -597,7 +616,9 @@ void bl_forward_dynamics_batch(const double *P, const double *theta, int theta_c
                                const double *dtheta, int dtheta_cols, const double *tau, int tau_cols,
                                double *out, int out_cols) {
     int n = (int)P[0];
-    double s[n], c[n], D[n * n];
+    STACK(s, n);
+    STACK(c, n);
+    STACK(D, n * n);
     for (int r = 0; r < n_rows; r++) {
         double *o = &out[r * out_cols];
         if (!bl_forward_dynamics_into(P, &theta[r * theta_cols], &dtheta[r * dtheta_cols], &tau[r * tau_cols], o,
@@ -608,7 +629,8 @@ void bl_forward_dynamics_batch(const double *P, const double *theta, int theta_c
 
 void bl_mass_matrix_batch(const double *P, const double *theta, int theta_cols, int n_rows, double *out) {
     int n = (int)P[0];
-    double s[n], c[n];
+    STACK(s, n);
+    STACK(c, n);
     for (int r = 0; r < n_rows; r++) {
         bl_trig_into(&theta[r * theta_cols], theta_cols, s, c);
         bl_mass_matrix_into(P, s, c, &out[r * n * n], n);
@@ -618,7 +640,8 @@ void bl_mass_matrix_batch(const double *P, const double *theta, int theta_cols, 
 void bl_bias_batch(const double *P, const double *theta, int theta_cols, int n_rows, const double *dtheta,
                    int dtheta_cols, double *out, int out_cols) {
     int n = (int)P[0];
-    double s[n], c[n];
+    STACK(s, n);
+    STACK(c, n);
     for (int r = 0; r < n_rows; r++) {
         bl_trig_into(&theta[r * theta_cols], theta_cols, s, c);
         bl_bias_into(P, s, c, &dtheta[r * dtheta_cols], &out[r * out_cols]);
@@ -629,7 +652,10 @@ void bl_impact_batch(const double *P, const double *theta, int theta_cols, int n
                      int dtheta_cols, double *dtheta_plus, int dtheta_plus_cols, double *impulse, int impulse_cols,
                      double *base_velocity, int base_velocity_cols) {
     int n = (int)P[0];
-    double s[n], c[n], Da[(n + 2) * (n + 2)], X[4 * (n + 2)];
+    STACK(s, n);
+    STACK(c, n);
+    STACK(Da, (n + 2) * (n + 2));
+    STACK(X, 4 * (n + 2));
     for (int r = 0; r < n_rows; r++) {
         double *dtp = &dtheta_plus[r * dtheta_plus_cols];
         double *imp = &impulse[r * impulse_cols];
