@@ -24,6 +24,7 @@ for the host CPU, while the C is compiled with ``-O3 -fno-math-errno`` for the b
 from __future__ import annotations
 
 import ctypes
+import platform
 import re
 
 import numpy as np
@@ -705,3 +706,39 @@ def test_sliding_mode_integral_readings(leaf, windowed_smc_rows, reset, outside)
         diverged |= not np.array_equal(cs_c, cs_def)
     assert outside_seen
     assert diverged == ((reset, outside) != (0, 0))
+
+
+@pytest.mark.skipif(
+    platform.machine().lower() not in ("x86_64", "amd64"),
+    reason="checked bit for bit on x86-64 only, whose baseline has no FMA for a compiler to contract into",
+)
+@pytest.mark.parametrize("label,P", PLANTS[:10:2], ids=IDS[:10:2])
+def test_bit_for_bit_where_numba_does_not_contract(leaf, label, P):
+    """The port's claim, same operations in the same order, checked exactly: where numba does
+    not contract multiply-adds (every kernel but the integrator's derivative and the block
+    solve) and the C is compiled for x86-64's baseline (no FMA), the results are identical."""
+    n = int(P[0])
+    rng = np.random.default_rng(21)
+    for _ in range(100):
+        th, dth = _state(rng, n)
+        ddth = rng.normal(0, 10, n)
+        s, c = np.sin(th), np.cos(th)
+        pairs = []
+        for fn, args, shape in (
+            ("mass_matrix_into", (s, c), (n, n)),
+            ("bias_into", (s, c, dth), (n,)),
+            ("coriolis_into", (s, c, dth), (n, n)),
+            ("flight_mass_matrix_into", (s, c), (n + 2, n + 2)),
+            ("flight_bias_into", (s, c, dth), (n + 2,)),
+            ("ground_reaction_into", (s, c, dth, ddth), (2,)),
+        ):
+            ref, got = np.empty(shape), np.empty(shape)
+            getattr(K, fn)(P, *args, ref)
+            getattr(leaf, fn)(P, *args, got, *((shape[1],) if len(shape) == 2 else ()))
+            pairs.append((fn, got, ref))
+        dtp, imp, vb, _ = K.impact(P, th, dth)
+        one = [np.empty(n), np.empty(2), np.empty(2)]
+        leaf.impact(P, th, dth, *one)
+        pairs += [("impact", a, b) for a, b in zip(one, (dtp, imp, vb), strict=True)]
+        for fn, got, ref in pairs:
+            assert np.array_equal(got, ref), fn
