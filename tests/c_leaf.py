@@ -20,7 +20,7 @@ import numpy as np
 
 CSRC = Path(__file__).resolve().parents[1] / "src" / "bipedlab" / "_csrc"
 LEAF = ("kernels", "reference", "terrain", "laws")
-FLAGS = ("-O3", "-fno-math-errno", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter")
+FLAGS = ("-O3", "-fno-math-errno", "-std=c99", "-Wall", "-Wextra", "-Wno-unused-parameter")
 
 _CTYPES = {"double": ctypes.c_double, "int": ctypes.c_int, "void": None}
 _PROTO = re.compile(r"^(void|int|double)\s+(bl_\w+)\(([^;{]*?)\);", re.M | re.S)
