@@ -21,6 +21,11 @@ from ..dynamics import kernels as K
 from ..gaits.reference import reference_eval
 
 PASSIVE, PD, COMPUTED_TORQUE, EXTERNAL, SLIDING_MODE = 0, 1, 2, 3, 4
+#: Sliding mode's readings of the integral (cp's last two entries, see :func:`sliding_mode`):
+#: its constant set at every step's first sample or once at t = 0; outside the window the
+#: integral frozen, reset to 0, or held but left out of s.
+SMC_RESET_STEP, SMC_RESET_NEVER = 0, 1
+SMC_OUTSIDE_FREEZE, SMC_OUTSIDE_RESET, SMC_OUTSIDE_DROP = 0, 1, 2
 M_T, M_TSTEP, M_STEP, M_STANCE, M_AHEAD, M_FOOTX, M_FOOTY, M_THETA = range(8)
 
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
@@ -418,7 +423,13 @@ def sliding_mode(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
     as measured. Errors e, de (and the logged e) are those of CT; the blend of
     :func:`computed_torque` applies to the errors the law acts on.
     cp after the gains: [size, S, S_out, R_out (n*n each), T_b, lam, eta, fraction, P_hat 0,
-    P_hat 1, box 0, box 1] (box: M_lo, M_hi, mu_lo, mu_hi). cs: see SlidingMode.internal_names.
+    P_hat 1, box 0, box 1] (box: M_lo, M_hi, mu_lo, mu_hi), then optionally [reset, outside]:
+    the reading of the integral (absent: SMC_RESET_STEP, SMC_OUTSIDE_FREEZE, the above).
+    reset = SMC_RESET_NEVER sets the constant only at the controller's first sample (eq. (51)
+    states only s(t = 0) = 0), not at every exchange. Outside the window (|s_i| > fraction Phi_i,
+    s_i with the stored integral) SMC_OUTSIDE_FREEZE holds the integral, SMC_OUTSIDE_RESET sets it
+    to 0 and SMC_OUTSIDE_DROP holds it but leaves it out of s_i (s_i = de + 2 lam e there).
+    cs: see SlidingMode.internal_names.
     """
     n_in = int(cp[0])
     kp = 1 + n_in
@@ -434,6 +445,9 @@ def sliding_mode(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
     oP = oTb + 4
     nb = 2 * n * n + 2 * n
     oB = oP + 2 * size
+    oR = oB + 2 * nb
+    mode_reset = int(cp[oR]) if cp.shape[0] > oR else SMC_RESET_STEP
+    mode_out = int(cp[oR + 1]) if cp.shape[0] > oR + 1 else SMC_OUTSIDE_FREEZE
     stance = int(meas[M_STANCE])
     P = cp[oP + stance * size : oP + (stance + 1) * size]
     B = cp[oB + stance * nb : oB + (stance + 1) * nb]
@@ -489,8 +503,9 @@ def sliding_mode(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
         for j in range(n_in):
             ue[j] = e[j]
             ude[j] = de[j]
-    if new_step:
-        # Eq. (51): the integral's constant makes s_i = 0 at the step's first sample.
+    if new_step and (first or mode_reset == SMC_RESET_STEP):
+        # Eq. (51): the integral's constant makes s_i = 0 at the step's first sample (reading
+        # SMC_RESET_NEVER: at the walk's first sample only).
         for j in range(n_in):
             cs[cI + j] = -(ude[j] + 2.0 * lam * ue[j]) / (lam * lam)
     # Boundary layer (45a-b) over the past sample, with the k(x_d), beta_d held over it.
@@ -552,6 +567,10 @@ def sliding_mode(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk):
         if active and not new_step:
             cs[cI + j] += ue[j] * dt
             sf = ude[j] + 2.0 * lam * ue[j] + lam2 * cs[cI + j]
+        elif not active and mode_out != SMC_OUTSIDE_FREEZE:
+            if mode_out == SMC_OUTSIDE_RESET:
+                cs[cI + j] = 0.0
+            sf = ude[j] + 2.0 * lam * ue[j]
         cs[cSf + j] = sf
         kbar = cs[cK + j] - cs[cKd + j] + lam * phi / cs[cBd + j]  # (46)
         cs[cKb + j] = kbar

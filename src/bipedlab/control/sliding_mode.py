@@ -23,6 +23,17 @@ from ._builtin import CompiledController, bandwidth_gains, output_maps
 __all__ = ["SlidingMode", "parameter_box"]
 
 
+#: Readings of the integral term (SlidingMode's integral_reset, integral_outside) -> their code in cp.
+INTEGRAL_RESET = {"step": L.SMC_RESET_STEP, "never": L.SMC_RESET_NEVER}
+INTEGRAL_OUTSIDE = {"freeze": L.SMC_OUTSIDE_FREEZE, "reset": L.SMC_OUTSIDE_RESET, "drop": L.SMC_OUTSIDE_DROP}
+
+
+def _choice(field: str, value, choices) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise ValueError(f"{field} must be one of {', '.join(map(repr, choices))}, got {value!r}")
+    return value
+
+
 def _box(value: float, level: float) -> tuple[float, float]:
     # The uncertainty patterns of bipedlab.models.uncertainty scale by [1/(1+e), 1+e].
     return value / (1.0 + level), value * (1.0 + level)
@@ -81,6 +92,7 @@ class SlidingMode(CompiledController):
     * u_i = L_i [u_hat_i - kbar_i sat(s_i / Phi_i)]                      (61a)
     * u_hat_i = ddz_r,i - 2 lam de_i - lam^2 e_i                          (61b)
     * s_i = de_i + 2 lam e_i + lam^2 int e_i, s_i = 0 at each step start  (61c), (51)
+      (or at t = 0 only: ``integral_reset="never"``)
     * dPhi/dt + lam Phi = beta_d k(x_d) or dPhi/dt + lam Phi / beta_d^2 = k(x_d) / beta_d,
       Phi(0) = beta_d k(x_d(0)) / lam                                     (45a-b)
     * kbar_i = k_i(x) - k_i(x_d) + lam Phi_i / beta_d,i                   (46)
@@ -104,6 +116,17 @@ class SlidingMode(CompiledController):
     integral_fraction : float or None
         Integrate e_i only while |s_i| <= fraction * Phi_i (§4.5, Fig. 32-34: 0.5, 0.2); None
         integrates everywhere ("the entire region of s").
+    integral_reset : {"step", "never"}
+        When the integral's constant is set so that s_i = 0: at every step's first sample
+        ("step", the default: each step is a new tracking problem from the post-impact state), or
+        once, at the walk's first sample ("never": eq. (51) states only s_i(t = 0) = 0). In both,
+        nothing is integrated over the sample interval that spans an impact.
+    integral_outside : {"freeze", "reset", "drop"}
+        What the integral does outside the window |s_i| <= fraction * Phi_i (§4.5 says only that
+        "the integration ... is carried out only over a region around s = 0"): "freeze" (the
+        default) holds it, "reset" sets it to 0, "drop" holds it but leaves it out of s_i
+        (s_i = de_i + 2 lam e_i there). The window is tested on s_i with the stored integral.
+        Without a fraction the window never closes and this has no effect.
     outputs : array (n, n), optional
         R_out of the tracked outputs, as :class:`ComputedTorque` (eq. (59): torso vertical).
     blend : float
@@ -134,6 +157,8 @@ class SlidingMode(CompiledController):
         e_l=0.10,
         e_d=0.20,
         integral_fraction=None,
+        integral_reset="step",
+        integral_outside="freeze",
         outputs=None,
         blend=0.0,
     ):
@@ -148,6 +173,8 @@ class SlidingMode(CompiledController):
         if integral_fraction is not None:
             integral_fraction = check.positive("integral_fraction", integral_fraction)
         self.integral_fraction = integral_fraction
+        self.integral_reset = _choice("integral_reset", integral_reset, INTEGRAL_RESET)
+        self.integral_outside = _choice("integral_outside", integral_outside, INTEGRAL_OUTSIDE)
         self.blend = check.nonnegative("blend", blend)
         unact = [j for j, jt in enumerate(estimate.joints) if not jt.actuated]
         if unact not in ([], [0]):
@@ -190,7 +217,7 @@ class SlidingMode(CompiledController):
         return np.concatenate(
             [super()._cp(), [self._P[0].size], self._S.ravel(), self._S_out.ravel(), self._R_out.ravel(),
              [self.blend, self.bandwidth, self.eta, frac], self._P[0], self._P[1], self._box[0],
-             self._box[1]]
+             self._box[1], [INTEGRAL_RESET[self.integral_reset], INTEGRAL_OUTSIDE[self.integral_outside]]]
         )  # fmt: skip
 
     def internal(self, result, name: str) -> np.ndarray:
