@@ -18,122 +18,22 @@
 
 #include <math.h>
 
-/* A[i, j] of a row-major array with `cols` columns. */
-#define AT(A, cols, i, j) (A)[(i) * (cols) + (j)]
+#include "kernels_blocks.h"
 
-/* The building blocks are written once as static functions that the entry points inline (as
- * numba inlines them, "inline='always'"), and exported under their bl_ names by thin wrappers
- * at the end of the file: an exported function of a shared library may be interposed, so the
- * compiler does not inline calls to it, and the small blocks' calls would cost more than
- * their arithmetic. */
-#if defined(__GNUC__) || defined(__clang__)
-#define HOT static inline __attribute__((always_inline))
+/* The constant-size copies (5 links / 4 inputs, 3 / 3) keep their matrices in fixed arrays of
+ * the larger size, so that no variable-length array is on the hot path. */
+#define LOCAL_MAX 5
+
+/* Scratch on the stack for the wrappers that allocate in numba: a C99 variable-length array,
+ * or _alloca where the compiler has none (MSVC). */
+#if defined(_MSC_VER)
+#include <malloc.h>
+#define STACK(name, count) double *name = (double *)_alloca(sizeof(double) * (size_t)(count))
 #else
-#define HOT static inline
+#define STACK(name, count) double name[count]
 #endif
 
-/* ---- building blocks -------------------------------------------------------------------- */
-
-HOT void trig_(const double *theta, double *s, double *c, int n) {
-    for (int i = 0; i < n; i++) {
-        double t = theta[i]; /* read once: the compiler merges sin and cos into one sincos */
-        s[i] = sin(t);
-        c[i] = cos(t);
-    }
-}
-
-/* (sin, cos) of theta + d from si = sin theta, ci = cos theta, for |d| <= BL_SHIFT_MAX.
- *
- * sin d and the versine 1 - cos d from their Taylor series to d^9 and d^8 (truncation below
- * 3e-20 for |d| <= 0.05); the factorials multiply as folded reciprocals, as in numba.
- */
-HOT void shifted_(double si, double ci, double d, double *s_out, double *c_out) {
-    double d2 = d * d;
-    double sn = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 * (1.0 / 362880.0)))));
-    double vs = d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 * (1.0 / 40320.0))));
-    *s_out = si + (ci * sn - si * vs);
-    *c_out = ci - (si * sn + ci * vs);
-}
-
-/* s, c of theta_i = theta0_i + a k_i from s0, c0 of theta0, by angle addition.
- *
- * The RK4 stages evaluate the dynamics at theta0 + a k: the series of bl_shifted where
- * |a k_i| <= BL_SHIFT_MAX, libm on theta (the integrator's rounding of the sum) beyond it or
- * for NaN (kernels._shift_trig).
- */
-HOT void shift_trig_(const double *s0, const double *c0, const double *theta, const double *k, double a,
-                   double *s, double *c, int n) {
-    for (int i = 0; i < n; i++) {
-        double d = a * k[i]; /* the same product the stage state was formed with */
-        if (fabs(d) <= BL_SHIFT_MAX) {
-            shifted_(s0[i], c0[i], d, &s[i], &c[i]);
-        } else {
-            double t = theta[i];
-            s[i] = sin(t);
-            c[i] = cos(t);
-        }
-    }
-}
-
-/* D_ij for i < j (Tzafestas eq. (7)), written M_ij (u_i' . u_j') = M_ij (sx_i c_i sx_j c_j +
- * sy_i s_i sy_j s_j): the same number as M_ij px_ij cos(theta_i - r_ij theta_j), the frame
- * signs being +-1. */
-HOT double mass_entry_(const double *P, const double *s, const double *c, int n, int i, int j) {
-    bl_offsets o = bl_off(n);
-    double ui_x = P[o.sx + i] * c[i];
-    double ui_y = P[o.sy + i] * s[i];
-    return P[o.M + i * n + j] * (ui_x * (P[o.sx + j] * c[j]) + ui_y * (P[o.sy + j] * s[j]));
-}
-
-/* The diagonal and lower triangle of D, all the factorization reads. M is read from its
- * upper triangle only (symmetric to rounding, not bit for bit in the layout). */
-HOT void mass_lower_(const double *P, const double *s, const double *c, double *D, int d_cols, int n) {
-    int oM = bl_off(n).M;
-    for (int i = 0; i < n; i++) {
-        for (int j = 0; j < i; j++) AT(D, d_cols, i, j) = mass_entry_(P, s, c, n, j, i);
-        AT(D, d_cols, i, i) = P[oM + i * n + i];
-    }
-}
-
-/* Link j's factors of the bias rows, the same for every row i (kernels._bias_factors):
- * u_j = sy_j c_j w_j^2, v_j = sx_j s_j w_j^2 with w_j = v[off + j]. */
-HOT void bias_factors(const double *P, const double *s, const double *c, const double *v, int off,
-                                int n, int j, double *uj, double *vj) {
-    bl_offsets o = bl_off(n);
-    double w = v[off + j];
-    double ww = w * w;
-    *uj = (P[o.sy + j] * c[j]) * ww;
-    *vj = (P[o.sx + j] * s[j]) * ww;
-}
-
-/* (q + sum_j M_ij u_j, sum_j M_ij v_j) over j != i (kernels._bias_sums; Tzafestas eq. (8),
- * (9)): with them (h + G)_i = by_i (q_i + ...) - ax_i (...) for q_i = -g mu_i. */
-HOT void bias_sums(const double *P, const double *s, const double *c, const double *v, int off,
-                             int n, int i, double q, double *gu_out, double *gv_out) {
-    int oM = bl_off(n).M;
-    double gu = q;
-    double gv = -0.0; /* the additive identity, as in numba (x + -0.0 == x) */
-    for (int j = 0; j < n; j++) {
-        if (j != i) {
-            double uj, vj;
-            bias_factors(P, s, c, v, off, n, j, &uj, &vj);
-            double m = P[oM + (i < j ? i : j) * n + (i < j ? j : i)]; /* upper triangle */
-            gu += m * uj;
-            gv += m * vj;
-        }
-    }
-    *gu_out = gu;
-    *gv_out = gv;
-}
-
-/* (h + G)_i with rates v[off : off + n] (Tzafestas eq. (8), (9)):
- * by_i (-g mu_i + sum_j M_ij u_j) - ax_i sum_j M_ij v_j, ax_i = sx_i c_i, by_i = sy_i s_i. */
-HOT double bias_row_(const double *P, const double *s, const double *c, const double *v, int off, int n, int i) {
-    bl_offsets o = bl_off(n);
-    double gu, gv;
-    bias_sums(P, s, c, v, off, n, i, -P[1] * P[o.mu + i], &gu, &gv);
-    return (P[o.sy + i] * s[i]) * gu - (P[o.sx + i] * c[i]) * gv;
-}
+/* ---- building blocks (continued) ------------------------------------------------------- */
 
 HOT double force_row_(const double *P, const double *tau, int n, int k, int i) {
     int oE = bl_off(n).E;
@@ -317,7 +217,7 @@ HOT int accelerations_forced(const double *P, const double *s, const double *c, 
 HOT void rhs_rows_local(const double *P, const double *s, const double *c, const double *v, int off,
                                   const double *F, double *b, int n) {
     bl_offsets o = bl_off(n);
-    double U0[n], U1[n];
+    double U0[LOCAL_MAX], U1[LOCAL_MAX];
     for (int j = 0; j < n; j++) bias_factors(P, s, c, v, off, n, j, &U0[j], &U1[j]);
     for (int i = 0; i < n; i++) {
         double gu = F[n + i];
@@ -337,7 +237,7 @@ HOT void rhs_rows_local(const double *P, const double *s, const double *c, const
  * stack (the caller's untouched, as in numba). Rates are x[n : 2n]. */
 HOT int state_derivative_forced_local(const double *P, const double *x, const double *s,
                                                 const double *c, const double *F, double *dx, int n) {
-    double D[n * n], acc[n];
+    double D[LOCAL_MAX * LOCAL_MAX], acc[LOCAL_MAX];
     mass_lower_(P, s, c, D, n, n);
     rhs_rows_local(P, s, c, x, n, F, acc, n);
     int ok = solve_n(D, n, acc, n);
@@ -351,7 +251,7 @@ HOT int state_derivative_forced_local(const double *P, const double *x, const do
 /* kernels._state_derivative_local: force rows on the stack, then the forced derivative. */
 HOT int state_derivative_local(const double *P, const double *x, const double *s, const double *c,
                                          const double *tau, double *dx, int n, int k) {
-    double F[2 * n];
+    double F[2 * LOCAL_MAX];
     force_rows_(P, tau, F, n, k);
     return state_derivative_forced_local(P, x, s, c, F, dx, n);
 }
@@ -373,7 +273,7 @@ HOT int state_derivative(const double *P, const double *x, const double *s, cons
 HOT int accelerations_local(const double *P, const double *s, const double *c, const double *v,
                                       int off, const double *tau, double *D, int d_cols, double *acc, int n,
                                       int k) {
-    double F[2 * n];
+    double F[2 * LOCAL_MAX];
     force_rows_(P, tau, F, n, k);
     mass_lower_(P, s, c, D, d_cols, n);
     rhs_rows_local(P, s, c, v, off, F, acc, n);
@@ -562,7 +462,9 @@ int bl_forward_dynamics_generalized_into(const double *P, const double *theta, c
 void bl_forward_dynamics(const double *P, const double *theta, const double *dtheta, const double *tau,
                          double *out) {
     int n = (int)P[0];
-    double s[n], c[n], D[n * n];
+    STACK(s, n);
+    STACK(c, n);
+    STACK(D, n * n);
     if (!bl_forward_dynamics_into(P, theta, dtheta, tau, out, s, c, D, n))
         for (int i = 0; i < n; i++) out[i] = NAN;
 }
@@ -574,7 +476,8 @@ void bl_point_into(const double *P, int row_offset, const double *s, const doubl
 
 void bl_swing_foot(const double *P, const double *theta, const double *dtheta, double *pos, double *vel) {
     int n = (int)P[0];
-    double s[n], c[n];
+    STACK(s, n);
+    STACK(c, n);
     trig_(theta, s, c, n);
     bl_point_into(P, bl_off(n).foot, s, c, dtheta, pos, vel);
 }
@@ -654,7 +557,10 @@ int bl_impact_into(const double *P, const double *theta, const double *dtheta, d
 int bl_impact(const double *P, const double *theta, const double *dtheta, double *dtheta_plus, double *impulse,
               double *base_velocity) {
     int n = (int)P[0];
-    double s[n], c[n], Da[(n + 2) * (n + 2)], X[4 * (n + 2)];
+    STACK(s, n);
+    STACK(c, n);
+    STACK(Da, (n + 2) * (n + 2));
+    STACK(X, 4 * (n + 2));
     return bl_impact_into(P, theta, dtheta, dtheta_plus, impulse, base_velocity, s, c, Da, n + 2, X, n + 2);
 }
 
@@ -710,7 +616,9 @@ void bl_forward_dynamics_batch(const double *P, const double *theta, int theta_c
                                const double *dtheta, int dtheta_cols, const double *tau, int tau_cols,
                                double *out, int out_cols) {
     int n = (int)P[0];
-    double s[n], c[n], D[n * n];
+    STACK(s, n);
+    STACK(c, n);
+    STACK(D, n * n);
     for (int r = 0; r < n_rows; r++) {
         double *o = &out[r * out_cols];
         if (!bl_forward_dynamics_into(P, &theta[r * theta_cols], &dtheta[r * dtheta_cols], &tau[r * tau_cols], o,
@@ -721,7 +629,8 @@ void bl_forward_dynamics_batch(const double *P, const double *theta, int theta_c
 
 void bl_mass_matrix_batch(const double *P, const double *theta, int theta_cols, int n_rows, double *out) {
     int n = (int)P[0];
-    double s[n], c[n];
+    STACK(s, n);
+    STACK(c, n);
     for (int r = 0; r < n_rows; r++) {
         bl_trig_into(&theta[r * theta_cols], theta_cols, s, c);
         bl_mass_matrix_into(P, s, c, &out[r * n * n], n);
@@ -731,7 +640,8 @@ void bl_mass_matrix_batch(const double *P, const double *theta, int theta_cols, 
 void bl_bias_batch(const double *P, const double *theta, int theta_cols, int n_rows, const double *dtheta,
                    int dtheta_cols, double *out, int out_cols) {
     int n = (int)P[0];
-    double s[n], c[n];
+    STACK(s, n);
+    STACK(c, n);
     for (int r = 0; r < n_rows; r++) {
         bl_trig_into(&theta[r * theta_cols], theta_cols, s, c);
         bl_bias_into(P, s, c, &dtheta[r * dtheta_cols], &out[r * out_cols]);
@@ -742,7 +652,10 @@ void bl_impact_batch(const double *P, const double *theta, int theta_cols, int n
                      int dtheta_cols, double *dtheta_plus, int dtheta_plus_cols, double *impulse, int impulse_cols,
                      double *base_velocity, int base_velocity_cols) {
     int n = (int)P[0];
-    double s[n], c[n], Da[(n + 2) * (n + 2)], X[4 * (n + 2)];
+    STACK(s, n);
+    STACK(c, n);
+    STACK(Da, (n + 2) * (n + 2));
+    STACK(X, 4 * (n + 2));
     for (int r = 0; r < n_rows; r++) {
         double *dtp = &dtheta_plus[r * dtheta_plus_cols];
         double *imp = &impulse[r * impulse_cols];
