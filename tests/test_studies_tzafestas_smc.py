@@ -72,7 +72,8 @@ def test_uncertainty_sweep_quick(tmp_path):
     res = run("tzafestas-uncertainty-sweep", quick=True, out=tmp_path)
     _, rows = _rows(tmp_path)
     runs = json.loads((tmp_path / "runs.json").read_text())
-    assert len(runs) == len(T.LEVELS_QUICK) * len(T.FIG34) * (len(T.PATTERNS) + 2)
+    assert len(runs) == len(T.LEVELS_QUICK) * len(T.variants()) * (len(T.PATTERNS) + 2)
+    _check_readings(rows, runs, T.LEVELS_QUICK)
     # The acceptance rows agree with the runs they summarise, plant by plant.
     labels = list(T.FIG34)
     better = survive = True
@@ -97,6 +98,49 @@ def test_uncertainty_sweep_quick(tmp_path):
             pairs += 1
             assert r["error"] < r_ct["error"], (r, r_ct)
     assert pairs >= 2
+
+
+def _reading_cells(runs, levels, tag):
+    """Per level and plant set (corners: max, draws: mean), over the plants CT and the reading's
+    three SMC variants all walk: the four errors (CT, all, 50 %, 20 %), recomputed from the runs."""
+    runs_of = T.reading_labels(tag)
+    cells = {}
+    for level in levels:
+        for random in (False, True):
+            mine = [r for r in runs if r["level"] == level and (r["pattern"] == "random") == random]
+            plants = sorted({(r["pattern"], r["seed"] if r["seed"] is not None else -1) for r in mine})
+
+            def run_of(label, plant, mine=mine):
+                def key(r):
+                    return r["pattern"], r["seed"] if r["seed"] is not None else -1
+
+                return next(r for r in mine if r["controller"] == runs_of[label] and key(r) == plant)
+
+            common = [p for p in plants if all(run_of(lab, p)["walks"] for lab in runs_of)]
+            agg = np.mean if random else np.max
+            cells[level, random] = [float(agg([run_of(lab, p)["error"] for p in common])) if common
+                                    else float("nan") for lab in runs_of]  # fmt: skip
+    return cells
+
+
+def _check_readings(rows, runs, levels):
+    """The readings' rows (issue 20 item 2) agree with the runs: errors, order, 20 % best count."""
+    for tag, (what_tag, _) in T.READINGS.items():
+        cells = _reading_cells(runs, levels, tag)
+        labels = list(T.reading_labels(tag))
+        best = order = n = 0
+        for (level, random), vals in cells.items():
+            what = "random draws, mean" if random else "worst-case patterns, max"
+            for label, v in zip(labels[1:], vals[1:], strict=True):
+                got = rows[f"e={level:g} {what}: {label}, average tracking error"]["ours"]
+                assert (got is None and np.isnan(v)) or got == pytest.approx(v, rel=1e-12)
+            if np.all(np.isfinite(vals)):
+                n += 1
+                best += vals[3] < vals[1] and vals[3] < vals[2]
+                order += vals[0] > vals[1] > vals[2] > vals[3]
+        q = f"reading {tag} (integral {what_tag}): 20 % window the best SMC variant"
+        assert rows[q]["ours"] == f"{best} of {n} level/plant-set cells"
+        assert rows[f"reading {tag}: Fig. 34's order CT > all > 50% > 20%"]["ours"] == f"{order} of {n} cells"
 
 
 def test_late_step_error_counts_only_samples_past_the_settling_time():
@@ -144,3 +188,25 @@ def test_uncertainty_sweep_full(tmp_path):
         c = rows[f"e=0.45 {what}: CT, average tracking error"]["ours"]
         s = rows[f"e=0.45 {what}: SMC, integral over all s, average tracking error"]["ours"]
         assert s < c
+
+
+@pytest.mark.slow
+def test_uncertainty_sweep_full_readings_of_the_integral(tmp_path):
+    """Issue 20 item 2, as measured (docs/reproductions/tzafestas.md, "Fig. 34's integral
+    windows"): under no reading of the integral is the 20 % window the best SMC variant in any
+    cell, and the reading with the constant fixed once at t = 0 loses plants that the default
+    (reset at every step) walks: s leaves the layer at the first impact and the robot slips."""
+    run("tzafestas-uncertainty-sweep", quick=False, out=tmp_path)
+    _, rows = _rows(tmp_path)
+    runs = json.loads((tmp_path / "runs.json").read_text())
+    _check_readings(rows, runs, T.LEVELS)
+    lost = {}
+    for tag, (what_tag, _) in T.READINGS.items():
+        best = rows[f"reading {tag} (integral {what_tag}): 20 % window the best SMC variant"]["ours"]
+        assert best.startswith("0 of "), (tag, best)
+        q = f"reading {tag}: plants where CT walks and SMC does not (all levels, variants)"
+        lost[tag] = rows[q]["ours"]
+    # measured: 39 for a, a+b-reset, a+b-drop; 3 for b-reset, b-drop; 0 for the default
+    assert rows["SMC walks on every plant where CT walks (all levels, all variants)"]["ours"] is True
+    assert min(lost.values()) > 0
+    assert min(lost[t] for t in lost if t.startswith("a")) > max(lost[t] for t in lost if t.startswith("b"))

@@ -21,8 +21,11 @@ def _check(out, quick):
     runs = read_results(out / data["settings"]["results_file"])
     levels = mc.QUICK_LEVELS if quick else mc.LEVELS
     known = controller_names()
-    present = [(label, c, o) for label, c, o in mc.CONTROLLERS if c in known]
-    assert len(runs) == len(present) * len(levels) * data["settings"]["draws"]
+    present = [(label, c, o) for label, c, o in mc.CONTROLLERS + mc.READING_CONTROLLERS if c in known]
+    draws_of = data["settings"]["draws_per_variant"]
+    assert set(draws_of) == {label for label, _, _ in present}
+    assert len(runs) == len(levels) * sum(draws_of.values())
+    assert all(draws_of[label] == data["settings"]["draws"] for label, c, _ in mc.CONTROLLERS if c in known)
     for label, c, _ in mc.CONTROLLERS:
         if c not in known:  # reported, not faked
             assert any(f"{c!r} ({label}) is not registered" in n for n in data["notes"])
@@ -55,6 +58,7 @@ def _check(out, quick):
         for d in range(data["settings"]["draws"]):
             seeds = {r["seed"] for r in runs if math.isclose(r["uncertainty"], e) and r["draw"] == d}
             assert len(seeds) == 1, (e, d, seeds)
+    _check_readings(rows, runs, levels, min(draws_of.values()))
     assert rows["CT avg tracking error at e = 0.45"]["paper"] == 0.0048
     assert rows["SMC avg tracking error at e = 0.45"]["paper"] == 0.0025
     assert (out / "montecarlo.png").stat().st_size > 10_000
@@ -69,9 +73,35 @@ def _check(out, quick):
     return data, runs
 
 
+def _check_readings(rows, runs, levels, draws):
+    """Issue 20 item 2's rows recomputed from the raw runs: per reading, the paired means of CT and
+    its three SMC variants, the levels where the 20 % window is best and where Fig. 34's order holds."""
+    default = ("CT", "SMC", "SMC 50%", "SMC 20%")
+    for tag, labels in mc.READINGS.items():
+        best = order = n = 0
+        for e in levels:
+            def done(label, d, e=e):
+                r = [x for x in runs if x["variant"] == label and math.isclose(x["uncertainty"], e)
+                     and x["draw"] == d]  # fmt: skip
+                return r[0] if r and r[0]["success"] else None
+
+            common = [d for d in range(draws) if all(done(lab, d) for lab in set(labels) | set(default))]
+            if not common:
+                continue
+            m = [sum(done(lab, d)["average_tracking_error"] for d in common) / len(common) for lab in labels]
+            n += 1
+            best += m[3] < m[1] and m[3] < m[2]
+            order += m[0] > m[1] > m[2] > m[3]
+        q = f"reading {tag}: 20% window the best SMC variant (paired means)"
+        assert rows[q]["ours"] == f"{best} of {n} levels"
+        q = f"reading {tag}: Fig. 34's order CT > all > 50% > 20% (paired means)"
+        assert rows[q]["ours"] == f"{order} of {n} levels"
+
+
 def test_quick_study_reports_mean_worst_and_fall_rate_per_level(tmp_path):
     res = studies.run(mc.NAME, quick=True, out=tmp_path)
     assert res.settings["runs"] == len(res.settings["controllers"]) * 3 * 3
+    assert len(res.settings["controllers"]) == len(mc.CONTROLLERS) + len(mc.READING_CONTROLLERS)
     _check(tmp_path, quick=True)
 
 

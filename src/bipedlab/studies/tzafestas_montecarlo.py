@@ -49,13 +49,47 @@ CONTROLLERS = (
     ("SMC 20%", "smc", {"integral_fraction": 0.2}),
     ("PD", "pd", {}),
 )
+#: Issue 20 item 2: Fig. 34's sliding-mode variants under the other readings of the integral
+#: (``tzafestas_smc.READINGS``; SlidingMode's integral_reset / integral_outside), tag -> runs.
+#: A window's reading changes nothing without a window, so "b-*" and "a+b-*" run the 50 % and 20 %
+#: windows only and take the full integral from the default's and from reading a's runs.
+READING_CONTROLLERS = (
+    ("SMC [a]", "smc", {"integral_reset": "never"}),
+    ("SMC 50% [a]", "smc", {"integral_fraction": 0.5, "integral_reset": "never"}),
+    ("SMC 20% [a]", "smc", {"integral_fraction": 0.2, "integral_reset": "never"}),
+    ("SMC 50% [b-reset]", "smc", {"integral_fraction": 0.5, "integral_outside": "reset"}),
+    ("SMC 20% [b-reset]", "smc", {"integral_fraction": 0.2, "integral_outside": "reset"}),
+    ("SMC 50% [b-drop]", "smc", {"integral_fraction": 0.5, "integral_outside": "drop"}),
+    ("SMC 20% [b-drop]", "smc", {"integral_fraction": 0.2, "integral_outside": "drop"}),
+    ("SMC 50% [a+b-reset]", "smc", {"integral_fraction": 0.5, "integral_reset": "never",
+                                    "integral_outside": "reset"}),
+    ("SMC 20% [a+b-reset]", "smc", {"integral_fraction": 0.2, "integral_reset": "never",
+                                    "integral_outside": "reset"}),
+    ("SMC 50% [a+b-drop]", "smc", {"integral_fraction": 0.5, "integral_reset": "never",
+                                   "integral_outside": "drop"}),
+    ("SMC 20% [a+b-drop]", "smc", {"integral_fraction": 0.2, "integral_reset": "never",
+                                   "integral_outside": "drop"}),
+)  # fmt: skip
+#: Per reading, Fig. 34's four (CT, all, 50 %, 20 %) -> the variant whose runs give each.
+READINGS = {
+    "a": ("CT", "SMC [a]", "SMC 50% [a]", "SMC 20% [a]"),
+    "b-reset": ("CT", "SMC", "SMC 50% [b-reset]", "SMC 20% [b-reset]"),
+    "b-drop": ("CT", "SMC", "SMC 50% [b-drop]", "SMC 20% [b-drop]"),
+    "a+b-reset": ("CT", "SMC [a]", "SMC 50% [a+b-reset]", "SMC 20% [a+b-reset]"),
+    "a+b-drop": ("CT", "SMC [a]", "SMC 50% [a+b-drop]", "SMC 20% [a+b-drop]"),
+}
+#: Draws per level of the main controllers, and of the readings' variants (the first
+#: READING_DRAWS of the same plants: CPU time; draw k is the same plant whatever the count).
+DRAWS = 50
+READING_DRAWS = 20
 SEED = 19960401
 #: Fig. 34's range, 10 % to 200 % in steps of 10 %, plus §4.5's 45 %.
 LEVELS = tuple(sorted({round(0.1 * k, 10) for k in range(1, 21)} | {0.45}))
 QUICK_LEVELS = (0.1, 0.45, 2.0)
 
 
-def sweep_config(controller: str, options: dict, level: float, seed: int, *, quick: bool) -> dict:
+def sweep_config(controller: str, options: dict, level: float, seed: int, *, quick: bool,
+                 draws: int = DRAWS) -> dict:
     """The sweep of one controller at one level (a plain mapping for :func:`bipedlab.sweep.load_config`).
 
     ``draws`` random plants at uncertainty ``level``; the sliding mode's bounds are set to the
@@ -66,7 +100,7 @@ def sweep_config(controller: str, options: dict, level: float, seed: int, *, qui
     if controller == "smc":
         opts.update(e_m=float(level), e_I=float(level), e_l=0.0, e_d=0.0)
     return {
-        "sweep": {"name": NAME, "seed": int(seed), "draws": 3 if quick else 50},
+        "sweep": {"name": NAME, "seed": int(seed), "draws": 3 if quick else int(draws)},
         "base": {
             "model": "tzafestas-small",
             "bandwidth": 150.0,  # lambda of Table III
@@ -110,11 +144,14 @@ def run(quick: bool, out: Path, progress=None) -> StudyResult:
     parts = Path(out) / "runs"
     parts.mkdir(parents=True, exist_ok=True)
     rows, n_runs, sim_s, wall_s, hashes = [], 0, 0.0, 0.0, {}
-    for label, c, options in present:
+    readings = [v for v in READING_CONTROLLERS if v[1] in known]
+    draws_of = {label: DRAWS for label, _, _ in present} | {label: READING_DRAWS for label, _, _ in readings}
+    for label, c, options in present + readings:
         for k, level in enumerate(levels):
             if callable(progress):
                 progress(f"{label}, e = {level:g}")
-            config = load_config(sweep_config(c, options, level, SEED + k, quick=quick))
+            spec = sweep_config(c, options, level, SEED + k, quick=quick, draws=draws_of[label])
+            config = load_config(spec)
             part = parts / f"{_slug(label)}-e{level:g}.csv"
             summary = run_sweep(config, part, workers=0, overwrite=True, progress=False)
             n_runs += summary.n_runs
@@ -127,22 +164,23 @@ def run(quick: bool, out: Path, progress=None) -> StudyResult:
     table = summarize(rows, "uncertainty", "average_tracking_error", by="variant")
     res.settings.update(
         runs=n_runs,
-        draws=3 if quick else 50,
+        draws=3 if quick else DRAWS,
+        draws_per_variant={label: 3 if quick else n for label, n in draws_of.items()},
         steps=3 if quick else 10,
         levels=list(levels),
-        controllers=[label for label, _, _ in present],
-        controller_options={label: dict(o) for label, _, o in present},
+        controllers=[label for label, _, _ in present + readings],
+        controller_options={label: dict(o) for label, _, o in present + readings},
         seeds={f"e = {lv:g}": SEED + k for k, lv in enumerate(levels)},
         config_hashes=hashes,
         results_file=results.name,
         simulated_s_per_wall_s=round(sim_s / wall_s, 1) if wall_s > 0 else float("nan"),
     )
-    for label, _, _ in present:
+    for label, _, _ in present + readings:
         errors = sum(d["errors"] for d in table if d["by"] == label)
         if errors:
             first = next(r["error"] for r in rows if r["variant"] == label and r["status"] == "error")
             res.notes.append(f"{label}: {errors} runs raised instead of simulating: {first}")
-    for label, _, _ in present:
+    for label, _, _ in present + readings:
         # "fall rate" counts every run that did not complete: say which statuses those were
         ended = collections.Counter(
             r["status"] for r in rows if r["variant"] == label and not r["success"] and r["status"] != "error"
@@ -151,7 +189,9 @@ def run(quick: bool, out: Path, progress=None) -> StudyResult:
             how = ", ".join(f"{k} {v}" for k, v in sorted(ended.items()))
             res.notes.append(f"{label}: runs that did not complete, by status: {how}")
     _paper_rows(res, table, present, rows)
-    for label, _, _ in present:
+    _reading_rows(res, rows, levels, {label for label, _, _ in present + readings},
+                  3 if quick else READING_DRAWS)  # fmt: skip
+    for label, _, _ in present + readings:
         for d in (d for d in table if d["by"] == label):
             e = f"e = {d['x']:g}"
             n = f"{d['completed']} of {d['n'] - d['errors']} plants completed"
@@ -167,6 +207,50 @@ def run(quick: bool, out: Path, progress=None) -> StudyResult:
         "does; the sliding mode's bounds assume the level."
     )
     return res
+
+
+def _reading_rows(res, rows, levels, names, draws):
+    """Issue 20 item 2: Fig. 34's order under each reading of the integral, on paired plants.
+
+    Per reading and level, the means of CT and of the reading's three SMC variants over the draws
+    (of the first ``draws``, which every variant ran) on which all four completed; the default
+    reading's four on the same draws beside them. Counted: the levels where the 20 % window is
+    the best SMC variant (the paper's finding) and where the full order CT > all > 50 % > 20 %
+    holds.
+    """
+    default = ("CT", "SMC", "SMC 50%", "SMC 20%")
+
+    def by_draw(label, level):
+        return {r["draw"]: r for r in rows if r["variant"] == label and math.isclose(r["uncertainty"], level)
+                and r["draw"] < draws}  # fmt: skip
+
+    for tag, labels in READINGS.items():
+        if not set(labels) | set(default) <= names:
+            continue
+        best20 = order = n = 0
+        cells = []
+        for lv in levels:
+            runs = {lab: by_draw(lab, lv) for lab in set(labels) | set(default)}
+            common = [d for d in range(draws)
+                      if all(d in runs[lab] and runs[lab][d]["success"] for lab in runs)]  # fmt: skip
+            if not common:
+                continue
+            mean = {lab: float(np.mean([runs[lab][d]["average_tracking_error"] for d in common]))
+                    for lab in runs}  # fmt: skip
+            vals = [mean[lab] for lab in labels]
+            n += 1
+            best20 += bool(vals[3] < vals[1] and vals[3] < vals[2])
+            order += bool(vals[0] > vals[1] > vals[2] > vals[3])
+            cells.append(f"{lv:g}: " + " / ".join(f"{v:.3g}" for v in vals) + " (default "
+                         + " / ".join(f"{mean[lab]:.3g}" for lab in default[1:]) + f"; {len(common)} draws)")
+        res.add(f"reading {tag}: means CT / all / 50% / 20% per level (paired draws)", None,
+                "; ".join(cells), "rad",
+                f"the first {draws} draws, those all of CT, the reading's and the default's SMC variants "
+                "completed; in brackets the default reading's all / 50% / 20% on the same draws")  # fmt: skip
+        res.add(f"reading {tag}: 20% window the best SMC variant (paired means)", "every level (Fig. 34)",
+                f"{best20} of {n} levels", "")  # fmt: skip
+        res.add(f"reading {tag}: Fig. 34's order CT > all > 50% > 20% (paired means)", "every level",
+                f"{order} of {n} levels", "")  # fmt: skip
 
 
 def _slug(label: str) -> str:

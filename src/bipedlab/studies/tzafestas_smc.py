@@ -39,6 +39,45 @@ PATTERNS = ("heavy", "light", "torso-heavy", "torso-light")
 #: The controllers of Fig. 34, top to bottom: name -> integral fraction (None: CT; "all": always).
 FIG34 = {"CT": None, "SMC, integral over all s": "all", "SMC, integral in 50 % of the layer": 0.5,
          "SMC, integral in 20 % of the layer": 0.2}  # fmt: skip
+#: The other readings of the integral term (issue 20 item 2; ``SlidingMode``'s integral_reset and
+#: integral_outside): tag -> (what it is, SlidingMode options). Fig. 34's default is "step" /
+#: "freeze" (the constant set at every step's first sample, the integral held outside the window).
+READINGS = {
+    "a": ("constant once at t = 0", dict(integral_reset="never")),
+    "b-reset": ("reset to 0 outside the window", dict(integral_outside="reset")),
+    "b-drop": ("left out of s outside the window", dict(integral_outside="drop")),
+    "a+b-reset": ("once at t = 0, reset outside", dict(integral_reset="never", integral_outside="reset")),
+    "a+b-drop": ("once at t = 0, left out outside", dict(integral_reset="never", integral_outside="drop")),
+}
+
+
+def reading_labels(tag: str) -> dict:
+    """Fig. 34's four controllers under reading ``tag``: label -> the label of the run that gives it.
+
+    The window's reading changes nothing without a window (the integral over all of s), so under
+    "b-*" that controller is the default's run and under "a+b-*" reading a's.
+    """
+    out = {}
+    for label, kind in FIG34.items():
+        if kind is None:
+            out[label] = label
+        elif kind == "all" and tag.startswith("b"):
+            out[f"{label} [{tag}]"] = label
+        elif kind == "all" and tag.startswith("a+b"):
+            out[f"{label} [{tag}]"] = f"{label} [a]"
+        else:
+            out[f"{label} [{tag}]"] = f"{label} [{tag}]"
+    return out
+
+
+def variants() -> dict:
+    """Every distinct run label of the sweep -> (integral fraction kind, SlidingMode reading options)."""
+    out = {label: (kind, {}) for label, kind in FIG34.items()}
+    for tag, (_, opts) in READINGS.items():
+        for label, run in reading_labels(tag).items():
+            if run == label and run not in out:
+                out[run] = (FIG34[label.split(" [")[0]], opts)
+    return out
 
 
 def gait_plan(model_name: str):
@@ -53,14 +92,15 @@ def gait_plan(model_name: str):
     return Scenario(model=model_name, gait="tzafestas").gait_plan()
 
 
-def controller(kind, estimate, plan, levels=TABLE_III):
-    """CT (``kind=None``) or SMC with integral fraction ``kind`` ("all", 0.5, 0.2) for ``plan``."""
+def controller(kind, estimate, plan, levels=TABLE_III, **reading):
+    """CT (``kind=None``) or SMC with integral fraction ``kind`` ("all", 0.5, 0.2) for ``plan``;
+    ``reading``: SlidingMode's integral_reset / integral_outside (default "step" / "freeze")."""
     if kind is None:
         return ComputedTorque(estimate, plan.reference, bandwidth=LAMBDA, outputs=plan.outputs,
                               blend=plan.blend)  # fmt: skip
     frac = None if kind == "all" else kind
     return SlidingMode(estimate, plan.reference, bandwidth=LAMBDA, eta=ETA, integral_fraction=frac,
-                       outputs=plan.outputs, blend=plan.blend, **levels)  # fmt: skip
+                       outputs=plan.outputs, blend=plan.blend, **levels, **reading)  # fmt: skip
 
 
 def walk(plant, ctrl, plan, steps):
@@ -320,13 +360,15 @@ def random_plant(estimate, box, seed):
     return dataclasses.replace(draw, legs=(draw.legs[0], draw.legs[0]))
 
 
-def sweep(levels, seeds, steps, model_name="tzafestas-small", progress=None):
+def sweep(levels, seeds, steps, model_name="tzafestas-small", progress=None, controllers=None):
     """Rows {level, controller, pattern, seed, metrics...} of the Fig. 34 sweep.
 
     At level e the plant is perturbed with e_m = e_I = e, e_l = 0.10, e_d = 0.20 (Table III's
     distance levels) by each deterministic pattern and by ``seeds`` random draws
-    (:func:`random_plant`); the SMC bounds assume the same levels.
+    (:func:`random_plant`); the SMC bounds assume the same levels. ``controllers``: label ->
+    (kind, reading options), default Fig. 34's four (:data:`FIG34`) in the default reading.
     """
+    controllers = {label: (kind, {}) for label, kind in FIG34.items()} if controllers is None else controllers
     est = models.get(model_name)
     plan = gait_plan(model_name)
     out = []
@@ -335,9 +377,9 @@ def sweep(levels, seeds, steps, model_name="tzafestas-small", progress=None):
         plants = [(p, None, perturb(est, **box, pattern=p)) for p in PATTERNS]
         plants += [("random", s, random_plant(est, box, s)) for s in seeds]
         _say(progress, f"level {level}")
-        for label, kind in FIG34.items():
+        for label, (kind, reading) in controllers.items():
             for pattern, seed, plant in plants:
-                r = walk(plant, controller(kind, est, plan, box), plan, steps)
+                r = walk(plant, controller(kind, est, plan, box, **reading), plan, steps)
                 row = dict(level=level, controller=label, pattern=pattern, seed=seed)
                 out.append(row | _metrics(r, plan))
     return out
@@ -359,12 +401,14 @@ def _run_of(rows, level, label, plant):
     raise KeyError((level, label, plant))
 
 
-def compare(rows, level, random: bool, labels, key="error"):
+def compare(rows, level, random: bool, labels, key="error", runs_of=None):
     """Per-level summary: errors over the plants on which every controller walks (a fair average:
     max for the worst-case patterns, mean for random draws), walking counts, and the pairwise
-    check against CT on every plant where CT walks (SMC must walk and track better)."""
+    check against CT on every plant where CT walks (SMC must walk and track better).
+    ``runs_of``: label -> the label of the runs that give it (default: itself)."""
+    runs_of = runs_of or {}
     plants = _plants(rows, level, random)
-    runs = {lab: [_run_of(rows, level, lab, p) for p in plants] for lab in labels}
+    runs = {lab: [_run_of(rows, level, runs_of.get(lab, lab), p) for p in plants] for lab in labels}
     common = [k for k in range(len(plants)) if all(runs[lab][k]["walks"] for lab in labels)]
     agg = np.mean if random else np.max
     out = {"plants": len(plants), "common": len(common)}
@@ -388,7 +432,7 @@ def uncertainty_sweep(quick: bool, out, progress=None) -> StudyResult:
     levels = LEVELS_QUICK if quick else LEVELS
     seeds = range(2) if quick else range(6)
     steps = 6 if quick else 20
-    rows = sweep(levels, seeds, steps, progress=progress)
+    rows = sweep(levels, seeds, steps, progress=progress, controllers=variants())
     labels = list(FIG34)
     better_all, survive_all = True, True
     table = {}
@@ -417,6 +461,7 @@ def uncertainty_sweep(quick: bool, out, progress=None) -> StudyResult:
             bool(better_all))
     res.add("SMC walks on every plant where CT walks (all levels, all variants)", True, bool(survive_all))
     res.passed = bool(better_all and survive_all)
+    _reading_rows(res, rows, levels, steps, table)
     res.settings.update(dict(model="tzafestas-small", levels=list(levels), seeds=list(seeds), steps=steps,
                              lam=LAMBDA, eta=ETA, e_l=TABLE_III["e_l"], e_d=TABLE_III["e_d"], mu=0.66,
                              contact="stop", gait="tzafestas (gait_plan)"))  # fmt: skip
@@ -424,12 +469,58 @@ def uncertainty_sweep(quick: bool, out, progress=None) -> StudyResult:
 
     (out / "runs.json").write_text(json.dumps(rows, indent=1, default=float))
     _figure_sweep(res, out, levels, labels, table)
+    _figure_readings(res, out, levels, table)
     return res
 
 
+def _reading_rows(res, rows, levels, steps, table):
+    """Issue 20 item 2: Fig. 34's four controllers under each other reading of the integral.
+
+    The same rows as the default's (errors over the plants all four walk on, the order) plus,
+    per reading, the levels where the 20 % window is the best SMC variant (the paper's finding).
+    """
+    for tag, (what_tag, _) in READINGS.items():
+        runs_of = reading_labels(tag)
+        labels = list(runs_of)
+        best20 = order = n = 0
+        fails_total = worse_total = 0
+        for level in levels:
+            for random in (False, True):
+                what = "random draws, mean" if random else "worst-case patterns, max"
+                c = compare(rows, level, random, labels, runs_of=runs_of)
+                table[level, random, f"CT [{tag}]"] = c["CT"]  # over this reading's common plants
+                for label in labels[1:]:
+                    table[level, random, label] = c[label]
+                    res.add(f"e={level:g} {what}: {label}, average tracking error", None, c[label], "rad",
+                            f"reading {tag}: integral {what_tag}; over the {c['common']}/{c['plants']} "
+                            f"plants CT and the three SMC variants of this reading walk on; walks "
+                            f"{c[label, 'walks']}/{c['plants']} ({steps} steps)")  # fmt: skip
+                ranked = sorted((lab for lab in labels if np.isfinite(c[lab])), key=lambda lab: -c[lab])
+                res.add(f"e={level:g} {what}: order of the errors, reading {tag}", "CT > all > 50% > 20%",
+                        " > ".join(_short(lab) for lab in ranked), "", "largest first")
+                fails_total += sum(c[lab, "fails where CT walks"] for lab in labels[1:])
+                worse_total += sum(c[lab, "not better"] for lab in labels[1:])
+                vals = [c[lab] for lab in labels]
+                if all(np.isfinite(vals)):
+                    n += 1
+                    best20 += bool(vals[3] < vals[1] and vals[3] < vals[2])
+                    order += bool(vals[0] > vals[1] > vals[2] > vals[3])
+        res.add(f"reading {tag} (integral {what_tag}): 20 % window the best SMC variant", "best",
+                f"{best20} of {n} level/plant-set cells", "",
+                "per level: worst-case max, random-draw mean; cells where all four walk a plant")  # fmt: skip
+        res.add(f"reading {tag}: Fig. 34's order CT > all > 50% > 20%", "every level",
+                f"{order} of {n} cells")  # fmt: skip
+        res.add(f"reading {tag}: plants where CT walks and SMC does not (all levels, variants)", 0,
+                fails_total, "plants")  # fmt: skip
+        res.add(f"reading {tag}: plants where both walk and SMC is not better (all levels, variants)", 0,
+                worse_total, "plants")  # fmt: skip
+
+
 def _short(label):
-    return {"CT": "CT", "SMC, integral over all s": "all", "SMC, integral in 50 % of the layer": "50%",
-            "SMC, integral in 20 % of the layer": "20%"}[label]  # fmt: skip
+    base, _, tag = label.partition(" [")
+    short = {"CT": "CT", "SMC, integral over all s": "all", "SMC, integral in 50 % of the layer": "50%",
+             "SMC, integral in 20 % of the layer": "20%"}[base]  # fmt: skip
+    return short
 
 
 def _figure_sweep(res, out, levels, labels, table):
@@ -451,3 +542,29 @@ def _figure_sweep(res, out, levels, labels, table):
     fig.savefig(out / "fig34_uncertainty_sweep.png", dpi=120)
     plt.close(fig)
     res.figures.append(("fig34_uncertainty_sweep.png", "error vs uncertainty per controller (Fig. 34)"))
+
+
+def _figure_readings(res, out, levels, table):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tags = ["default", *READINGS]
+    fig, axs = plt.subplots(2, 3, figsize=(13, 7), sharex=True, sharey=True)
+    for a, tag in zip(axs.ravel(), tags, strict=True):
+        labels = list(FIG34) if tag == "default" else [f"CT [{tag}]", *list(reading_labels(tag))[1:]]
+        for label in labels:
+            for random, style in ((False, "o-"), (True, "s--")):
+                y = [table.get((lv, random, label), float("nan")) for lv in levels]
+                a.semilogy(levels, y, style, label=f"{_short(label)} ({'draws' if random else 'corners'})")
+        a.set_title(tag if tag == "default" else f"{tag}: integral {READINGS[tag][0]}", fontsize=9)
+    for a in axs[-1]:
+        a.set_xlabel("e_m = e_I")
+    for a in axs[:, 0]:
+        a.set_ylabel("avg tracking error (rad)")
+    axs[0, 0].legend(fontsize=6)
+    fig.suptitle("Fig. 34 under each reading of the integral (corners: max, draws: mean)")
+    fig.savefig(out / "fig34_readings.png", dpi=110)
+    plt.close(fig)
+    res.figures.append(("fig34_readings.png", "Fig. 34's controllers under each reading of the integral"))
