@@ -109,7 +109,14 @@ def test_quick_study_reports_mean_worst_and_fall_rate_per_level(tmp_path):
 def test_full_study(tmp_path):
     res = studies.run(mc.NAME, quick=False, out=tmp_path)
     assert res.settings["draws"] == 50 and len(res.settings["levels"]) == 21
-    _check(tmp_path, quick=False)
+    data, _ = _check(tmp_path, quick=False)
+    rows = {r["quantity"]: r for r in data["rows"]}
+    assert {data["settings"]["draws_per_variant"][label] for label, _, _ in mc.READING_CONTROLLERS} == {20}
+    # Issue 20 item 2, as measured (docs/reproductions/tzafestas.md, "Fig. 34's integral windows"):
+    # under no reading of the integral is the 20 % window the best sliding mode at any level.
+    for tag in mc.READINGS:
+        q = f"reading {tag}: 20% window the best SMC variant (paired means)"
+        assert rows[q]["ours"] == "0 of 21 levels"
 
 
 def test_sweep_figures_and_summary(tmp_path):
