@@ -125,7 +125,7 @@ def _reading_cells(runs, levels, tag):
 
 def _check_readings(rows, runs, levels):
     """The readings' rows (issue 20 item 2) agree with the runs: errors, order, 20 % best count."""
-    for tag, (what_tag, _) in T.READINGS.items():
+    for tag, (what_tag, _) in ({"default": T.DEFAULT_READING} | T.READINGS).items():
         cells = _reading_cells(runs, levels, tag)
         labels = list(T.reading_labels(tag))
         best = order = n = 0
@@ -208,5 +208,7 @@ def test_uncertainty_sweep_full_readings_of_the_integral(tmp_path):
         lost[tag] = rows[q]["ours"]
     # measured: 39 for a, a+b-reset, a+b-drop; 3 for b-reset, b-drop; 0 for the default
     assert rows["SMC walks on every plant where CT walks (all levels, all variants)"]["ours"] is True
+    q = f"reading default (integral {T.DEFAULT_READING[0]}): 20 % window the best SMC variant"
+    assert rows[q]["ours"] == "1 of 12 level/plant-set cells"  # 70 % draws, by 0.02 % (a tie, in effect)
     assert min(lost.values()) > 0
     assert min(lost[t] for t in lost if t.startswith("a")) > max(lost[t] for t in lost if t.startswith("b"))

@@ -51,12 +51,19 @@ READINGS = {
 }
 
 
+#: The default reading ("step" / "freeze"), for the rows that compare it with the others.
+DEFAULT_READING = ("constant at every step, frozen outside the window", {})
+
+
 def reading_labels(tag: str) -> dict:
     """Fig. 34's four controllers under reading ``tag``: label -> the label of the run that gives it.
 
     The window's reading changes nothing without a window (the integral over all of s), so under
-    "b-*" that controller is the default's run and under "a+b-*" reading a's.
+    "b-*" that controller is the default's run and under "a+b-*" reading a's. ``tag="default"``:
+    Fig. 34's four themselves.
     """
+    if tag == "default":
+        return {label: label for label in FIG34}
     out = {}
     for label, kind in FIG34.items():
         if kind is None:
@@ -446,9 +453,8 @@ def uncertainty_sweep(quick: bool, out, progress=None) -> StudyResult:
                         f"first two steps, over the {c['common']}/{c['plants']} plants all four walk on; "
                         f"walks {c[label, 'walks']}/{c['plants']} ({steps} steps)")  # fmt: skip
             # Fig. 34's order from top to bottom: CT, SMC all, SMC 50 %, SMC 20 %.
-            ranked = sorted((lab for lab in labels if np.isfinite(c[lab])), key=lambda lab: -c[lab])
-            res.add(f"e={level:g} {what}: order of the errors", "CT > all > 50% > 20%",
-                    " > ".join(_short(lab) for lab in ranked), "", "largest first")
+            res.add(f"e={level:g} {what}: order of the errors", "CT > all > 50% > 20%", _order(c, labels), "",
+                    "largest first; '=' where two are equal")  # fmt: skip
             fails = {_short(lab): c[lab, "fails where CT walks"] for lab in labels[1:]}
             worse = {_short(lab): c[lab, "not better"] for lab in labels[1:]}
             res.add(f"e={level:g} {what}: plants where CT walks and SMC does not", 0, sum(fails.values()),
@@ -479,7 +485,7 @@ def _reading_rows(res, rows, levels, steps, table):
     The same rows as the default's (errors over the plants all four walk on, the order) plus,
     per reading, the levels where the 20 % window is the best SMC variant (the paper's finding).
     """
-    for tag, (what_tag, _) in READINGS.items():
+    for tag, (what_tag, _) in ({"default": DEFAULT_READING} | READINGS).items():
         runs_of = reading_labels(tag)
         labels = list(runs_of)
         best20 = order = n = 0
@@ -489,15 +495,15 @@ def _reading_rows(res, rows, levels, steps, table):
                 what = "random draws, mean" if random else "worst-case patterns, max"
                 c = compare(rows, level, random, labels, runs_of=runs_of)
                 table[level, random, f"CT [{tag}]"] = c["CT"]  # over this reading's common plants
-                for label in labels[1:]:
+                for label in labels[1:] if tag != "default" else ():
                     table[level, random, label] = c[label]
                     res.add(f"e={level:g} {what}: {label}, average tracking error", None, c[label], "rad",
                             f"reading {tag}: integral {what_tag}; over the {c['common']}/{c['plants']} "
                             f"plants CT and the three SMC variants of this reading walk on; walks "
                             f"{c[label, 'walks']}/{c['plants']} ({steps} steps)")  # fmt: skip
-                ranked = sorted((lab for lab in labels if np.isfinite(c[lab])), key=lambda lab: -c[lab])
-                res.add(f"e={level:g} {what}: order of the errors, reading {tag}", "CT > all > 50% > 20%",
-                        " > ".join(_short(lab) for lab in ranked), "", "largest first")
+                if tag != "default":  # the default's rows are above
+                    res.add(f"e={level:g} {what}: order of the errors, reading {tag}", "CT > all > 50% > 20%",
+                            _order(c, labels), "", "largest first; '=' where two are equal")  # fmt: skip
                 fails_total += sum(c[lab, "fails where CT walks"] for lab in labels[1:])
                 worse_total += sum(c[lab, "not better"] for lab in labels[1:])
                 vals = [c[lab] for lab in labels]
@@ -514,6 +520,17 @@ def _reading_rows(res, rows, levels, steps, table):
                 fails_total, "plants")  # fmt: skip
         res.add(f"reading {tag}: plants where both walk and SMC is not better (all levels, variants)", 0,
                 worse_total, "plants")  # fmt: skip
+
+
+def _order(c, labels):
+    """The labels by decreasing error, e.g. "CT > all = 50% > 20%" ('=' for equal errors)."""
+    ranked = sorted((lab for lab in labels if np.isfinite(c[lab])), key=lambda lab: -c[lab])
+    out = ""
+    for k, lab in enumerate(ranked):
+        if k:
+            out += " = " if c[lab] == c[ranked[k - 1]] else " > "
+        out += _short(lab)
+    return out
 
 
 def _short(label):
@@ -554,10 +571,11 @@ def _figure_readings(res, out, levels, table):
     fig, axs = plt.subplots(2, 3, figsize=(13, 7), sharex=True, sharey=True)
     for a, tag in zip(axs.ravel(), tags, strict=True):
         labels = list(FIG34) if tag == "default" else [f"CT [{tag}]", *list(reading_labels(tag))[1:]]
-        for label in labels:
+        for k, label in enumerate(labels):
             for random, style in ((False, "o-"), (True, "s--")):
                 y = [table.get((lv, random, label), float("nan")) for lv in levels]
-                a.semilogy(levels, y, style, label=f"{_short(label)} ({'draws' if random else 'corners'})")
+                a.semilogy(levels, y, style, color=f"C{k}",
+                           label=f"{_short(label)} ({'draws' if random else 'corners'})")  # fmt: skip
         a.set_title(tag if tag == "default" else f"{tag}: integral {READINGS[tag][0]}", fontsize=9)
     for a in axs[-1]:
         a.set_xlabel("e_m = e_I")
