@@ -71,13 +71,17 @@ def test_section_states_of_the_builtin_controllers():
         controller_state(ctl, adaptation="maybe")
 
 
-def test_return_map_refuses_stairs_and_run_options():
+def test_return_map_refuses_mixed_staircases_and_run_options():
     from bipedlab.control import Passive
-    from bipedlab.terrain import Stairs
+    from bipedlab.terrain import Staircase, Stairs
 
     m = models.get("rabbit")
-    with pytest.raises(ValueError, match="stairs"):
-        ReturnMap(m, Passive(m), terrain=Stairs(rise=0.1, tread=0.3, count=3))
+    with pytest.raises(ValueError, match="mixed staircase .*0.08, 0.1 m"):
+        ReturnMap(m, Passive(m), terrain=Staircase(rises=(0.1, 0.08, 0.1), tread=0.3))
+    # a uniform flight, as Stairs or as a Staircase of equal rises, is one more coordinate
+    for t in (Stairs(rise=0.1, tread=0.3, count=3), Staircase(rises=(0.1,) * 3, tread=0.3)):
+        pm = ReturnMap(m, Passive(m), terrain=t)
+        assert pm.names[-1] == "tread_offset" and pm.carried == (pm.dim - 1,) and pm.flight.rise == 0.1
     with pytest.raises(ValueError, match="steps"):
         ReturnMap(m, Passive(m), steps=3)
 
@@ -105,7 +109,8 @@ def test_cli_analyze_gait_writes_results_and_figures(tmp_path, capsys):
 
 @pytest.mark.parametrize(
     "argv, field",
-    [(["--jacobian-steps", "a,b"], "--jacobian-steps"), (["--terrain", "stairs"], "stairs"),
+    [(["--jacobian-steps", "a,b"], "--jacobian-steps"),
+     (["--terrain", "stairs", "--stair-height", "0.08,0.1", "--gait", "tzafestas-stairs"], "0.08, 0.1"),
      (["--basin-steps", "0"], "--basin-steps"), (["--model", "nope"], "nope")],
 )  # fmt: skip
 def test_cli_analyze_gait_bad_input_exits_2(argv, field, capsys):

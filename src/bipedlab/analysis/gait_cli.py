@@ -15,7 +15,8 @@ _SCENARIO_HELP = {
     "controller": "controller (default ct)",
     "gait": "gait (default auto)",
     "pattern": "perturbation pattern (default heavy)",
-    "terrain": "flat (the section needs shift-invariant ground; stairs are refused)",
+    "terrain": "flat, slope or a uniform flight of stairs (shift-invariant ground; a mixed staircase is "
+               "refused)",
 }
 
 
@@ -40,7 +41,10 @@ def add_parser(sub) -> None:
     q.add_argument("--uncertainty", type=float, help="plant perturbation E (0.45 = 45 %%), Tzafestas 4.4")
     q.add_argument("--pattern", help="perturbation pattern (default heavy)")
     q.add_argument("--seed", type=int, help="seed of the random pattern (and of the random basin directions)")
-    q.add_argument("--terrain", help="terrain (flat; stairs are refused: not shift-invariant); default flat")
+    q.add_argument("--terrain", help="terrain: flat, slope, or stairs of one rise (the stance foot's place "
+                   "on "
+                   "the tread joins the section); a mixed staircase is refused (no shift maps it to itself); "
+                   "default flat")  # fmt: skip
     _add_terrain_options(q)
     q.add_argument("--mu", type=float, help="friction coefficient of the contact monitor (default 0.66)")
     q.add_argument("--control-period", dest="control_period", type=float,

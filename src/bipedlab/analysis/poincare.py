@@ -31,7 +31,7 @@ from scipy.linalg import null_space
 from .section import ReturnMap
 
 __all__ = ["analyze", "GaitStability", "FixedPoint", "fixed_point", "jacobian", "JacobianStudy", "ReturnMap",
-           "return_map"]  # fmt: skip
+           "return_map", "tread_offset"]  # fmt: skip
 
 #: Step sizes of the Jacobian's study (in the section's scaled coordinates).
 STEPS = (1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6)
@@ -138,6 +138,13 @@ class GaitStability:
         lines.append("multipliers (Floquet)        |lambda|    lambda")
         for z in self.multipliers:
             lines.append(f"                             {abs(z):.6f}    {z.real:+.6f} {z.imag:+.6f}i")
+        if "tread_offset" in self.extras:
+            t = self.extras["tread_offset"]
+            lines.append(f"foot on the tread            multiplier {t['multiplier']:.6f} (carried: the state "
+                         f"does not depend on it, |dP/du| {t['feedback']:.1e})")
+            lines.append(f"                             drifts {1e3 * t['drift']:+.3f} mm a stair; climbs "
+                         f"from u in [{t['window'][0]:.3f}, {t['window'][1]:.3f}] m: "
+                         f"{t['stairs_to_edge']:.0f} stairs to its edge")
         lines.append("fixed point")
         for name, v in zip(self.names, fp.x, strict=True):
             lines.append(f"  {name:<26} {v:+.8f}")
@@ -152,14 +159,15 @@ class _Chart:
         self.pmap, self.base, self.scale = pmap, np.asarray(base, float), scale
         n, dim = pmap.n, pmap.dim
         g = np.zeros(dim)
-        rows = [np.eye(dim)[list(pmap.frozen)]]
+        held = list(pmap.held)
+        rows = [np.eye(dim)[held]]
         if pmap.constrained:
-            g[:n] = pmap.constraint_gradient(base[:n]) * scale[:n]
-            g[list(pmap.frozen)] = 0.0
+            g[:n] = pmap.constraint_gradient(base[:n], offset=pmap.offset(base)) * scale[:n]
+            g[held] = 0.0
             g /= np.linalg.norm(g)
             rows.insert(0, g[None, :])
         # Orthonormal basis of the plane orthogonal to the constraint's normal (in scaled
-        # coordinates), without the frozen coordinates (ReturnMap.frozen).
+        # coordinates), without the frozen and carried coordinates (ReturnMap.held).
         rows = np.vstack(rows)
         self.normal = g
         self.B = null_space(rows) if rows.shape[0] else np.eye(dim)
@@ -180,6 +188,15 @@ def _scale(x: np.ndarray, n: int) -> np.ndarray:
     s[n : 2 * n] = rate
     s[2 * n :] = np.maximum(1.0, np.abs(x[2 * n :]))
     return s
+
+
+def _residual(pmap: ReturnMap, px, x, scale) -> float:
+    """max |P(x) - x| in the scaled coordinates, the carried ones (the tread offset) left out:
+    they drift by design (:class:`~.section.ReturnMap`)."""
+    r = np.abs((np.asarray(px) - x) / scale)
+    if pmap.carried:
+        r = np.delete(r, list(pmap.carried))
+    return float(np.max(r))
 
 
 def _iterate(pmap: ReturnMap, x, period: int) -> np.ndarray:
@@ -272,7 +289,7 @@ def fixed_point(pmap: ReturnMap, x0, *, period: int = 1, tol: float = 1e-10, max
     for it in range(max_iter + 1):
         if not np.isfinite(px).all():
             return failed(it, float("nan"), "a step from the iterate failed")
-        r = float(np.max(np.abs((px - x) / scale)))
+        r = _residual(pmap, px, x, scale)
         if r < tol:
             return FixedPoint(x, period, r, it, True, _cycle(pmap, x, period), "converged")
         if it == max_iter:
@@ -289,7 +306,7 @@ def fixed_point(pmap: ReturnMap, x0, *, period: int = 1, tol: float = 1e-10, max
         for _ in range(5):
             xn = chart.point(dz)
             pn = _iterate(pmap, xn, period)
-            rn = float(np.max(np.abs((pn - xn) / scale))) if np.isfinite(pn).all() else np.inf
+            rn = _residual(pmap, pn, xn, scale) if np.isfinite(pn).all() else np.inf
             if rn < r:
                 break
             dz = dz / 2
@@ -346,7 +363,7 @@ def return_map(scenario=None, *, plant=None, controller=None, adaptation="frozen
 
 def analyze(scenario=None, *, plant=None, controller=None, initial=None, warmup: int = 4, steps=STEPS,
             newton_step: float = 1e-5, tol: float = 1e-10, adaptation: str = "frozen", start=None,
-            **options) -> GaitStability:  # fmt: skip
+            lead_in: int | None = None, **options) -> GaitStability:  # fmt: skip
     """Fixed point, Jacobian and Floquet multipliers of a walk's step-to-step map.
 
     Parameters
@@ -365,6 +382,11 @@ def analyze(scenario=None, *, plant=None, controller=None, initial=None, warmup:
         Newton's tolerance on max |P(x) - x| (scaled coordinates).
     start : array, optional
         A section point to start Newton from instead of the walk's.
+    lead_in : int, optional
+        Steps of the walk from its own start, through its reference's own per-step tables,
+        before the warm-up. Default: up to the reference's last table (one step for a
+        (start, steady) reference; 21 for the step planner's 22-table ramp walk), which is the
+        step P repeats (:data:`~.section.STEP_INDEX`).
     **options
         :func:`bipedlab.simulate` keywords (control_period, substep, mu, terrain, ...).
 
@@ -378,9 +400,14 @@ def analyze(scenario=None, *, plant=None, controller=None, initial=None, warmup:
     pmap, theta0, dtheta0 = return_map(scenario, plant=plant, controller=controller, adaptation=adaptation,
                                        **options)  # fmt: skip
     if start is None:
-        x = pmap.first_step(theta0, dtheta0)
+        # A reference with per-step tables (the step planner's walk: each step planned from the
+        # last one's designed state, converging to the periodic step) is walked through its own
+        # tables up to the last, the one P repeats; a (start, steady) reference walks one step.
+        lead = max(pmap.period, pmap.reference_steps() - 1) if lead_in is None else int(lead_in)
+        x = pmap.first_step(theta0, dtheta0, steps=lead)
         if not np.isfinite(x).all():
-            raise ValueError("the walk's first step did not complete: no section point to start from")
+            raise ValueError(f"the walk's first {lead} step(s) did not complete: no section point to start "
+                             "from")
         walk = pmap.orbit(x, warmup)
         ok = np.isfinite(walk).all(axis=1)
         x = walk[np.flatnonzero(ok)[-1]]
@@ -411,6 +438,8 @@ def analyze(scenario=None, *, plant=None, controller=None, initial=None, warmup:
                 "multipliers": [[float(z.real), float(z.imag)] for z in st2.multipliers[0]],
                 "spectral_radius": float(np.abs(st2.multipliers[0][0])),
             }  # fmt: skip
+    if fp.converged and pmap.flight is not None:
+        extras["tread_offset"] = tread_offset(pmap, fp)
     settings = dict(options)
     settings.pop("initial", None)
     settings["terrain"] = repr(settings.get("terrain", pmap.terrain))
@@ -442,9 +471,56 @@ def period_two(pmap, fp: FixedPoint, study: JacobianStudy, *, walk: int = 150, t
     if not two.converged or len(two.orbit) < 2:
         return None
     scale = _scale(fp.x, pmap.n)
-    if np.max(np.abs((two.orbit[1] - two.orbit[0]) / scale)) < 1e-6:
+    if _residual(pmap, two.orbit[1], two.orbit[0], scale) < 1e-6:
         return None  # Newton went back to the period-one cycle
     return two
+
+
+def tread_offset(pmap: ReturnMap, fp: FixedPoint, *, delta: float = 1e-3, grid: int = 73) -> dict:
+    """On stairs: how the stance foot's place on its tread, u, moves under P at the cycle.
+
+    u' = u + L(x) - d (L the step length, d the tread). Measured by the simulator: the drift
+    u' - u at x*; the column of DP for u by central differences (``delta`` m): ``feedback`` is
+    max |dP_x/du| over the other coordinates (scaled; 0 for a gait that touches down wherever the
+    tread meets the foot: the rest of the state does not see u) and ``multiplier`` du'/du (1 for
+    such a gait); and the ``window`` of offsets, on a grid of ``grid`` points over the tread,
+    from which P^period completes (every step one stair up or down), around u*. ``stairs_to_edge``:
+    how many stairs the drift takes the foot from u* to the window's edge (inf without drift).
+    """
+    if pmap.flight is None:
+        raise ValueError("tread_offset is for a map on stairs (ReturnMap.flight)")
+    x = np.asarray(fp.x, dtype=float)
+    k = pmap.dim - 1
+    d = pmap.flight.tread
+    scale = _scale(x, pmap.n)
+    us = (np.arange(grid) + 0.5) * d / grid
+    rows = [x.copy() for _ in range(2 + grid)]
+    rows[0][k] += delta
+    rows[1][k] -= delta
+    for j, u in enumerate(us):
+        rows[2 + j][k] = u
+    rows = [pmap.project(r) for r in rows]
+    px = _iterate_many(pmap, np.vstack([x[None, :], *rows]), fp.period)
+    drift = float(px[0, k] - x[k])
+    col = (px[1] - px[2]) / (2 * delta)
+    feedback = float(np.max(np.abs(np.delete(col / scale, list(pmap.held))))) if np.isfinite(col).all() \
+        else float("nan")
+    ok = np.isfinite(px[3:]).all(axis=1)
+    j0 = int(np.argmin(np.abs(us - x[k])))
+    lo = hi = j0
+    if ok[j0]:
+        while lo > 0 and ok[lo - 1]:
+            lo -= 1
+        while hi < grid - 1 and ok[hi + 1]:
+            hi += 1
+        window = (float(us[lo]), float(us[hi]))
+    else:
+        window = (float("nan"), float("nan"))
+    room = (window[1] - x[k]) if drift > 0 else (x[k] - window[0])
+    stairs = float("inf") if drift == 0.0 else max(0.0, room) / abs(drift) * fp.period
+    return {"offset": float(x[k]), "drift": drift / fp.period, "multiplier": float(col[k]),
+            "feedback": feedback, "window": list(window), "stairs_to_edge": stairs, "grid": int(grid),
+            "climbed": [bool(v) for v in ok]}  # fmt: skip
 
 
 def _plain(v):

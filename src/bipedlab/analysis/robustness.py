@@ -20,8 +20,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..sweep.executors import LocalPool
-from ..terrain import HeightFunction
+from ..terrain import HeightFunction, Staircase
 from .poincare import _Chart, _scale
+from .section import START_TREAD
 
 __all__ = ["Basin", "basin", "basin_slice", "gait_sensitivity", "corner_multipliers", "CORNERS"]
 
@@ -222,11 +223,17 @@ def gait_sensitivity(pmap, result, *, step_down: float = 1e-3, push: float = 1e-
     x = fp.x
     nominal = _indicators_walk(pmap, x, 1)[0]
     out = {"indicators": ["step time (s)", "step length (m)"], "nominal": nominal.tolist()}
-    # step down: the ground falls by e from halfway along the nominal step
-    half = 0.5 * float(nominal[1])
     e = float(step_down)
-    drop = HeightFunction(lambda s, half=half, e=e: np.where(np.asarray(s) > half, -e, 0.0), x_min=-2.0,
-                          x_max=4.0, resolution=1e-4)  # fmt: skip
+    if pmap.flight is not None:
+        # on stairs: the next tread, and every one after it, e lower (its riser e shorter)
+        f = pmap.flight
+        rises = (f.rise,) * START_TREAD + (f.rise - e,) + (f.rise,) * (steps + 2)
+        drop = Staircase(rises=rises, tread=f.tread, start=f.start)
+    else:
+        # step down: the ground falls by e from halfway along the nominal step
+        half = 0.5 * float(nominal[1])
+        drop = HeightFunction(lambda s, half=half, e=e: np.where(np.asarray(s) > half, -e, 0.0), x_min=-2.0,
+                              x_max=4.0, resolution=1e-4)  # fmt: skip
     first = pmap.with_terrain(drop)
     g = _indicators_walk(pmap, x, steps, first=first)
     dev = (g - nominal) / e

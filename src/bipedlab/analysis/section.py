@@ -2,14 +2,29 @@
 
 The section is the state just after each support exchange (McGeer 1990; Grizzle, Abba & Plestan
 2001, §III), in the stance labelling, without the horizontal position of the stance foot (the
-terrains the map accepts are invariant under a horizontal shift). Its coordinates are
+terrains the map accepts are invariant under a shift: flat ground and a uniform ramp under any
+shift along them, a uniform flight of stairs of rise h and tread d under the shift (d, h)). Its
+coordinates are
 
-    x = [theta (n), dtheta (n), c (m)],
+    x = [theta (n), dtheta (n), c (m)]            (flat ground, a ramp)
+    x = [theta (n), dtheta (n), c (m), u]         (a uniform flight of stairs)
 
-the link angles and rates of the robot and the ``m`` entries of the controller's state that
-persist from one step to the next (:func:`controller_state`). The angles satisfy the section's
-constraint: the trailing foot, which has just left the ground, is on the terrain. So the section
-has dimension 2n + m - 1, and :class:`ReturnMap` works in coordinates of its tangent plane.
+the link angles and rates of the robot, the ``m`` entries of the controller's state that
+persist from one step to the next (:func:`controller_state`) and, on stairs, the stance foot's
+place on its tread, ``u`` (m from the tread's back edge: the nose of that stair going up, the
+foot of its riser going down): stairs are invariant only under whole-stair shifts, so where the
+foot stands on the tread is a state. The angles satisfy the section's constraint: the trailing
+foot, which has just left the ground, is on the terrain (on stairs, on the tread below or above).
+So the section has dimension 2n + m - 1 (+ 1 on stairs), and :class:`ReturnMap` works in
+coordinates of its tangent plane.
+
+On stairs ``u`` is *carried*: u' = u + L(x) - d, L the step's length. A gait whose reference runs
+on time (the stair gaits of Tzafestas §4.3 and of the step planner; no controller reads the
+terrain ahead) touches down on a tread of uniform height wherever the foot stands on it, so the
+rest of the state does not depend on u: DP is block triangular, u's multiplier is exactly 1 and
+the foot drifts along the treads by L* - d per stair. The analysis finds the cycle of the rest of
+the state (``u`` held, :attr:`ReturnMap.carried`) and reports the drift and the window of
+offsets from which a step climbs (:func:`bipedlab.analysis.poincare.tread_offset`).
 
 Each evaluation of P is one run of the simulator's compiled loop (:func:`bipedlab.sim.simulate.prepare`
 and ``advance``, i.e. ``simulate(initial=x, steps=1)`` with the controller's state restored);
@@ -30,13 +45,58 @@ from ..control.base import AbstractController, Measurement
 from ..sim import _core as C
 from ..sim.batch import advance_batch
 from ..sim.simulate import InitialState, TimedExchange, prepare
-from ..terrain import Flat, HeightFunction, Stairs
+from ..terrain import Flat, HeightFunction, Slope, Staircase, Stairs
 
-__all__ = ["ControllerState", "controller_state", "ReturnMap", "STEP_INDEX"]
+__all__ = ["ControllerState", "controller_state", "ReturnMap", "STEP_INDEX", "Flight"]
 
 #: The step index the evaluations of P run as: past any distinct starting step of a reference
 #: (StepReference's tables), so P is the map of the steady gait.
 STEP_INDEX = 100
+#: The tread an evaluation of P starts on, on stairs (k = 1 is the first above the ground before
+#: the flight): the trailing foot then leaves tread 1, with a riser behind it as on any stair.
+START_TREAD = 2
+#: Stairs of the map's flight: more than any walk of the analysis climbs (a flight of stairs
+#: that ended would not be the shift-invariant terrain the section assumes).
+FLIGHT_STAIRS = 100_000
+
+
+@dataclass(frozen=True)
+class Flight:
+    """A uniform flight of stairs: rise ``rise`` (m, up positive), tread ``tread``, the first
+    riser at ``start``; tread k (k >= 1) spans [start + (k-1) tread, start + k tread) at height
+    k rise, tread 0 is the ground before the flight."""
+
+    rise: float
+    tread: float
+    start: float
+
+    @classmethod
+    def of(cls, terrain) -> Flight:
+        """The flight of a Stairs, or of a Staircase whose rises are equal (else a ValueError)."""
+        if isinstance(terrain, Stairs):
+            sign = 1.0 if terrain.direction == "up" else -1.0
+            return cls(sign * terrain.rise, terrain.tread, terrain.start)
+        rises = sorted(set(terrain.rises))
+        if len(rises) > 1:
+            raise ValueError(
+                f"terrain: a mixed staircase (rises {', '.join(f'{r:g}' for r in rises)} m) is invariant "
+                "under no shift, so no step-to-step map repeats along it; the return map needs a uniform "
+                "flight (Stairs, or a Staircase of equal rises)"
+            )  # fmt: skip
+        return cls(rises[0], terrain.tread, terrain.start)
+
+    def terrain(self) -> Stairs:
+        """The flight, continued for :data:`FLIGHT_STAIRS` stairs."""
+        return Stairs(rise=abs(self.rise), tread=self.tread, start=self.start, count=FLIGHT_STAIRS,
+                      direction="up" if self.rise > 0 else "down")  # fmt: skip
+
+    def index(self, x: float) -> int:
+        """The tread under x (0 before the flight)."""
+        return max(0, int(math.floor((x - self.start) / self.tread)) + 1)
+
+    def back(self, k: int) -> float:
+        """x of tread k's back edge (its riser)."""
+        return self.start + (k - 1) * self.tread
 
 
 @dataclass
@@ -173,9 +233,11 @@ class ReturnMap:
     plant : BipedModel
         The simulated robot.
     controller : AbstractController
-    terrain : Flat or HeightFunction, optional
-        Shift-invariant ground (flat, or a uniform slope as a HeightFunction). Stairs are
-        refused: the foot's place on the tread is then a state the section would need.
+    terrain : Flat, Slope, HeightFunction, Stairs or Staircase, optional
+        Shift-invariant ground: flat, a ramp (Slope, or a uniform slope as a HeightFunction),
+        or a uniform flight of stairs (Stairs, a Staircase of equal rises), continued for
+        :data:`FLIGHT_STAIRS` stairs; the stance foot's place on its tread then joins the section
+        (``tread_offset``, carried). A mixed staircase is refused (no shift maps it to itself).
     period : int
         Steps per map: 1, or 2 for a robot whose legs differ (a perturbed plant), whose
         step-to-step map alternates between the legs. Default: 2 if the plant's two stance
@@ -188,6 +250,12 @@ class ReturnMap:
     ----------
     evaluations : int
         One-step simulations run so far.
+    flight : Flight or None
+        The stairs' geometry (None off stairs).
+    carried : tuple of int
+        Coordinates that P carries without feedback (the tread offset on stairs): held during
+        Newton and left out of the Jacobian and the residual; :func:`~.poincare.tread_offset`
+        measures them.
     """
 
     def __init__(self, plant, controller, *, terrain=None, period=None, adaptation="frozen", **options):
@@ -195,13 +263,15 @@ class ReturnMap:
         if not isinstance(controller, AbstractController):
             raise ValueError(f"controller must be an AbstractController, got {type(controller).__name__}")
         terrain = Flat() if terrain is None else terrain
-        if isinstance(terrain, Stairs):
+        #: The uniform flight of stairs the map climbs (None off stairs).
+        self.flight = None
+        if isinstance(terrain, Stairs | Staircase):
+            self.flight = Flight.of(terrain)
+            terrain = self.flight.terrain()
+        elif not isinstance(terrain, Flat | Slope | HeightFunction):
             raise ValueError(
-                "terrain: stairs are not shift-invariant (the foot's place on the tread is a state); "
-                "the return map needs Flat or a uniform-slope HeightFunction"
+                f"terrain must be Flat, Slope, HeightFunction, Stairs or Staircase, got {terrain!r}"
             )
-        if not isinstance(terrain, Flat | HeightFunction):
-            raise ValueError(f"terrain must be Flat or HeightFunction, got {terrain!r}")
         for bad in ("initial", "steps", "duration", "seed"):
             if bad in options:
                 raise ValueError(f"{bad} is set by the return map, not an option")
@@ -223,7 +293,9 @@ class ReturnMap:
         self.period = period
         self.state = controller_state(controller, adaptation=adaptation)
         self.m = len(self.state.names)
-        self.dim = 2 * self.n + self.m
+        self.dim = 2 * self.n + self.m + (self.flight is not None)
+        #: The tread offset (the last coordinate on stairs): carried, see the class notes.
+        self.carried = (self.dim - 1,) if self.flight is not None else ()
         #: Coordinates left out of the section (held at their values): the angle and rate of a
         #: torso whose centre of mass is at the hip (a compass gait's hip mass, models/compass.py),
         #: a free rotor decoupled from the legs, whose directions would be neutral (multipliers 1).
@@ -243,7 +315,23 @@ class ReturnMap:
             tuple(f"theta{i + 1}" for i in range(n))
             + tuple(f"dtheta{i + 1}" for i in range(n))
             + tuple(self.state.names)
+            + (("tread_offset",) if self.flight is not None else ())
         )
+
+    @property
+    def held(self) -> tuple:
+        """Coordinates outside the chart of the section's tangent plane: frozen and carried."""
+        return tuple(self.frozen) + tuple(self.carried)
+
+    def offset(self, x) -> float:
+        """The tread offset of section point ``x`` (0 off stairs)."""
+        return float(x[self.dim - 1]) if self.flight is not None else 0.0
+
+    def _foot(self, offset: float = 0.0) -> tuple:
+        """World (x, y) of the stance foot at a section point: at x = 0 off stairs, on tread
+        :data:`START_TREAD` at ``offset`` from its back edge on stairs."""
+        fx = 0.0 if self.flight is None else self.flight.back(START_TREAD) + float(offset)
+        return fx, float(self.terrain.height(fx))
 
     #: How to rebuild the map in another process: ``(scenario dict, adaptation, options)`` when
     #: it was built from a Scenario (:func:`bipedlab.analysis.poincare.return_map`).
@@ -275,26 +363,31 @@ class ReturnMap:
     def with_terrain(self, terrain) -> ReturnMap:
         """The same map on another terrain (a disturbed step: its terrain need not be
         shift-invariant, as it serves one step)."""
-        plant, controller, _, period, adaptation, options = self._args
-        other = ReturnMap(plant, controller, period=period, adaptation=adaptation, **options)
+        plant, controller, own, period, adaptation, options = self._args
+        # On stairs the same section (the tread offset, the flight's geometry) on the other
+        # terrain: it must keep the flight's treads where a step starts (robustness's step down).
+        other = ReturnMap(plant, controller, terrain=own if self.flight is not None else None, period=period,
+                          adaptation=adaptation, **options)  # fmt: skip
         other.terrain = terrain
         return other
 
-    def constraint(self, theta, stance: int = 0) -> float:
-        """Height of the trailing (swing) foot above the terrain, the stance foot at x = 0 on the
-        terrain: zero on the section (always zero under a timed exchange: no constraint)."""
+    def constraint(self, theta, stance: int = 0, offset: float = 0.0) -> float:
+        """Height of the trailing (swing) foot above the terrain, the stance foot on the terrain
+        at x = 0 (on stairs: ``offset`` along its tread): zero on the section (always zero under
+        a timed exchange: no constraint)."""
         if not self.constrained:
             return 0.0
         p = self.eng.swing_foot(theta, stance)
-        h0 = self.terrain.height(0.0)
-        return float(p[1] - (self.terrain.height(float(p[0])) - h0))
+        fx, fy = self._foot(offset)
+        return float(fy + p[1] - self.terrain.height(fx + float(p[0])))
 
-    def constraint_gradient(self, theta, stance: int = 0) -> np.ndarray:
+    def constraint_gradient(self, theta, stance: int = 0, offset: float = 0.0) -> np.ndarray:
         g = np.empty(self.n)
         for i in range(self.n):
             d = np.zeros(self.n)
             d[i] = 1e-7
-            g[i] = (self.constraint(theta + d, stance) - self.constraint(theta - d, stance)) / 2e-7
+            up, down = self.constraint(theta + d, stance, offset), self.constraint(theta - d, stance, offset)
+            g[i] = (up - down) / 2e-7
         return g
 
     def project(self, x, direction=None, stance: int = 0) -> np.ndarray:
@@ -304,12 +397,13 @@ class ReturnMap:
         if not self.constrained:
             return x
         th = x[: self.n]
-        nu = self.constraint_gradient(th, stance) if direction is None else np.asarray(direction, float)
+        u = self.offset(x)
+        nu = self.constraint_gradient(th, stance, u) if direction is None else np.asarray(direction, float)
         for _ in range(20):
-            c = self.constraint(th, stance)
+            c = self.constraint(th, stance, u)
             if abs(c) < 1e-13:
                 break
-            slope = self.constraint_gradient(th, stance) @ nu
+            slope = self.constraint_gradient(th, stance, u) @ nu
             th = th - nu * (c / slope)
         x[: self.n] = th
         return x
@@ -319,13 +413,22 @@ class ReturnMap:
         x = np.asarray(x, dtype=float)
         n = self.n
         steps = self.period if steps is None else int(steps)
-        init = InitialState(x[:n].copy(), x[n : 2 * n].copy(), stance)
+        if first_step:
+            foot = (0.0, None)  # the walk's own start
+        else:
+            u = self.offset(x)
+            if self.flight is not None and not 0.0 <= u < self.flight.tread:
+                raise ValueError(f"tread_offset {u!r} m is off its tread (0 to {self.flight.tread} m)")
+            foot = self._foot(u)
+        init = InitialState(x[:n].copy(), x[n : 2 * n].copy(), stance, foot)
         run = prepare(self.plant, self.controller, initial=init, terrain=self.terrain, steps=steps,
                       **self.options)  # fmt: skip
+        # The tread the step must end on: one stair per step (PreparedRun takes attributes).
+        run.section_tread = None if self.flight is None else self.flight.index(foot[0]) + steps
         if not first_step:
             run.X[C.X_STEP] = STEP_INDEX
             run.O[C.O_STEPS] = STEP_INDEX + steps
-            self.state.set(run, x[2 * n :])
+            self.state.set(run, x[2 * n : 2 * n + self.m])
         return run
 
     def _read(self, run) -> np.ndarray:
@@ -334,6 +437,12 @@ class ReturnMap:
         out = np.full(self.dim, np.nan)
         if int(X[C.X_STATUS]) != C.DONE_STEPS:
             return out, np.full(2, np.nan)
+        if self.flight is not None:
+            k = self.flight.index(float(X[C.X_FX]))
+            if k != run.section_tread:
+                # Not one stair a step (a tread skipped, or none climbed): off this section.
+                return out, np.full(2, np.nan)
+            out[-1] = float(X[C.X_FX]) - self.flight.back(k)
         imp = run.Im[int(X[C.X_NIMP]) - 1]
         gait = np.array([imp[7], imp[5]])  # the last step's duration and length (_core's impact row)
         out[: 2 * n] = X[C.X_STATE : C.X_STATE + 2 * n]
@@ -342,7 +451,7 @@ class ReturnMap:
             # controller of it: tell it now.
             X[C.X_HADIMPACT] = 0.0
             run.controller.on_impact(_post_impact_measurement(run))
-        out[2 * n :] = self.state.get(run)
+        out[2 * n : 2 * n + self.m] = self.state.get(run)
         return out, gait
 
     def __call__(self, x, stance: int = 0) -> np.ndarray:
@@ -380,13 +489,22 @@ class ReturnMap:
             out[i], gait[i] = self._read(run)
         return out
 
-    def first_step(self, theta0, dtheta0, stance: int = 0) -> np.ndarray:
-        """The section point after the walk's first step from its own start (the scenario's
-        initial state, the controller fresh from reset, the starting step's reference)."""
-        self.evaluations += self.period
-        run = self._prepare(np.concatenate([theta0, dtheta0, np.zeros(self.m)]), stance, True)
+    def first_step(self, theta0, dtheta0, stance: int = 0, steps: int | None = None) -> np.ndarray:
+        """The section point after the walk's first ``steps`` steps (default one period) from its
+        own start (the scenario's initial state, the controller fresh from reset, the
+        reference's own per-step tables from the starting step on)."""
+        steps = self.period if steps is None else int(steps)
+        self.evaluations += steps
+        run = self._prepare(np.concatenate([theta0, dtheta0, np.zeros(self.dim - 2 * self.n)]), stance, True,
+                            steps)  # fmt: skip
         run.advance()
         return self._read(run)[0]
+
+    def reference_steps(self) -> int:
+        """How many distinct per-step tables the controller's reference has (1 without one):
+        P runs the last (:data:`STEP_INDEX`), which serves every later step."""
+        ref = getattr(self.controller, "reference_signal", None)
+        return len(getattr(ref, "tables", ())) or 1
 
     def walk(self, x, steps: int, stance: int = 0):
         """One continuous simulated walk of ``steps`` steps from the section point ``x`` (the
