@@ -20,6 +20,18 @@ def test_stability_atlas_quick(tmp_path):
             assert 0.0 <= v <= 1.0
     assert (tmp_path / res.figures[0][0]).stat().st_size > 1000
     assert any("SMC" in n for n in res.notes)
+    # the stair design of the quick form (10 cm) and the planner's ramp walk: stable cycles, the
+    # foot's place on the tread carried (multiplier 1) and its drift within the table's stride
+    # tolerance (gaits/stair_designs.py: 2 mm a stair)
+    stair = "stair design 10 cm (Tzafestas §4.3, CT)"
+    assert 0.0 < rows[f"{stair}: spectral radius"] < 1.0
+    assert 0.0 < rows[f"{stair}: basin fraction"] <= 1.0
+    assert abs(rows[f"{stair}: drift of the foot on the tread"]) < 2.0
+    drift = f"{stair}: drift of the foot on the tread"
+    note = next(r["note"] for r in data["rows"] if r["quantity"] == drift)
+    assert "multiplier 1.000000" in note
+    assert 0.0 < rows["planner's ramp walk, slope -5 % (CT): spectral radius"] < 1.0
+    assert any("carried with multiplier 1" in n for n in res.notes)
 
 
 @pytest.mark.slow
