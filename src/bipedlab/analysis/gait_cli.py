@@ -42,9 +42,8 @@ def add_parser(sub) -> None:
     q.add_argument("--pattern", help="perturbation pattern (default heavy)")
     q.add_argument("--seed", type=int, help="seed of the random pattern (and of the random basin directions)")
     q.add_argument("--terrain", help="terrain: flat, slope, or stairs of one rise (the stance foot's place "
-                   "on "
-                   "the tread joins the section); a mixed staircase is refused (no shift maps it to itself); "
-                   "default flat")  # fmt: skip
+                   "on the tread joins the section); a mixed staircase is refused (no shift maps it to "
+                   "itself); default flat")  # fmt: skip
     _add_terrain_options(q)
     q.add_argument("--mu", type=float, help="friction coefficient of the contact monitor (default 0.66)")
     q.add_argument("--control-period", dest="control_period", type=float,
@@ -53,6 +52,9 @@ def add_parser(sub) -> None:
                    help="central-difference steps of the Jacobian's step-size study, comma-separated "
                    "(scaled coordinates; default 1e-3,1e-4,1e-5,1e-6)")  # fmt: skip
     q.add_argument("--warmup", type=int, default=4, help="steps walked before Newton starts (default 4)")
+    q.add_argument("--lead-in", dest="lead_in", type=int,
+                   help="steps of the walk from its start through its reference's own per-step tables before "
+                   "the warm-up (default: up to the reference's last table, the step the map repeats)")
     q.add_argument("--basin", action="store_true",
                    help="the basin of attraction along each eigenvector and random directions")  # fmt: skip
     q.add_argument("--basin-random", type=int, default=4, help="random basin directions (default 4)")
@@ -111,6 +113,8 @@ def run(args) -> int:
     try:
         steps = _floats(args.jacobian_steps, "--jacobian-steps")
         amps = _floats(args.basin_amplitudes, "--basin-amplitudes")
+        if args.lead_in is not None and args.lead_in < 1:
+            raise ValueError(f"--lead-in must be >= 1, got {args.lead_in}")
         for name in ("warmup", "basin_random", "basin_steps", "basin_slice", "workers"):
             if getattr(args, name) < 0:
                 raise ValueError(f"--{name.replace('_', '-')} must be >= 0, got {getattr(args, name)}")
@@ -123,7 +127,7 @@ def run(args) -> int:
 
             _paths.check_output_dir(args.out, "--out")  # before the analysis (minutes)
         sc = _scenario(args)
-        res = analyze(sc, steps=steps, warmup=args.warmup)
+        res = analyze(sc, steps=steps, warmup=args.warmup, lead_in=args.lead_in)
     except (ValueError, OSError) as err:
         print(f"bipedlab: error: {err}", file=sys.stderr)
         return 2

@@ -216,8 +216,8 @@ def _stair_figure(stairs: dict, out: Path) -> list:
     name = "stability-atlas-stairs.png"
     fig.savefig(out / name, dpi=100)
     plt.close(fig)
-    return [(name, "Stair designs under CT: the two leading multipliers, the basin fraction and the tread "
-                   "offset's drift per stair, against the rise")]  # fmt: skip
+    return [(name, "Stair designs of Tzafestas §4.3 under CT: the two leading multipliers, the basin "
+                   "fraction and the tread offset's drift per stair, against the rise")]  # fmt: skip
 
 
 def _figure(rows: dict, out: Path, quick: bool) -> list:
@@ -253,7 +253,7 @@ def _figure(rows: dict, out: Path, quick: bool) -> list:
     name = "stability-atlas-multipliers.png"
     fig.savefig(out / name, dpi=100)
     figs.append((name, "Dominant Floquet multiplier (top) and basin fraction (bottom) of the Tzafestas gait "
-                       "against uncertainty and lambda"))  # fmt: skip
+                       "(§4.1) against uncertainty (§4.4) and lambda"))  # fmt: skip
     plt.close("all")
     return figs
 
