@@ -19,8 +19,9 @@ So the section has dimension 2n + m - 1 (+ 1 on stairs), and :class:`ReturnMap` 
 coordinates of its tangent plane.
 
 On stairs ``u`` is *carried*: u' = u + L(x) - d, L the step's length. A gait whose reference runs
-on time (the stair gaits of Tzafestas §4.3 and of the step planner; no controller reads the
-terrain ahead) touches down on a tread of uniform height wherever the foot stands on it, so the
+on time (the in-motion stair designs of Tzafestas §4.3, :mod:`bipedlab.gaits.stair_designs`, and
+the step planner's walks, planned before the walk; no built-in controller reads the terrain
+ahead) touches down on a tread of uniform height wherever the foot stands on it, so the
 rest of the state does not depend on u: DP is block triangular, u's multiplier is exactly 1 and
 the foot drifts along the treads by L* - d per stair. The analysis finds the cycle of the rest of
 the state (``u`` held, :attr:`ReturnMap.carried`) and reports the drift and the window of

@@ -167,7 +167,9 @@ def _stairs(quick: bool, basin_opts: dict, progress=None) -> dict:
         v = _entry(res, basin_opts)
         v["analysis_evaluations"], v["analysis_seconds"] = analysis
         v["multipliers"] = [abs(z) for z in res.multipliers[:2]]
-        v["tread_offset"] = res.extras.get("tread_offset")
+        v["tread_offset"] = t = res.extras.get("tread_offset")
+        # tread_offset's runs: x*, u +- delta and the window's grid (per period)
+        v["tread_evaluations"] = 0 if t is None else (t["grid"] + 3) * res.fixed_point.period
         st = res.study
         # The steps of the study whose perturbed steps did not all complete (a slip, a lift-off):
         # the cycle is that close to a contact limit.
@@ -343,8 +345,10 @@ def run_atlas(quick, out, progress=None):
             res.add(f"{label}: drift of the foot on the tread", None, 1e3 * t["drift"], "mm/stair",
                     f"multiplier {t['multiplier']:.6f}; climbs from u in [{t['window'][0]:.3f}, "
                     f"{t['window'][1]:.3f}] m; {t['stairs_to_edge']:.0f} stairs to its edge")  # fmt: skip
-            res.add(f"{label}: analysis (fixed point + Jacobian)", None, v["analysis_seconds"], "s",
-                    f"{v['analysis_evaluations']} one-step simulations")  # fmt: skip
+            n, k = v["analysis_evaluations"], v["tread_evaluations"]
+            res.add(f"{label}: analysis time (fixed point, Jacobian, tread offset)", None,
+                    v["analysis_seconds"], "s", f"{n} one-step simulations: {n - k} for the fixed point and "
+                    f"the Jacobian, {k} for the tread offset")  # fmt: skip
     ramp = _ramp(bo)
     res.add(f"planner's ramp walk, slope {100 * RAMP:g} % (CT): spectral radius", None, ramp["rho"], "1",
             ramp["verdict"])  # fmt: skip
