@@ -187,14 +187,41 @@ def _declare(lib) -> None:
 
 
 def _ptr(a, name: str, dtype=_F64) -> int:
-    """The address of a C-contiguous array of ``dtype`` (what the C side indexes flat)."""
-    if type(a) is not np.ndarray or a.dtype != dtype or not a.flags.c_contiguous:
-        ok = isinstance(a, np.ndarray)
-        got = f"{a.dtype}, contiguous={a.flags.c_contiguous}" if ok else type(a).__name__
-        raise TypeError(f"compiled core: {name} must be a C-contiguous {dtype} numpy array, got {got}")
+    """The address of a C-contiguous array of ``dtype`` (what the C side indexes flat); a
+    TypeError naming the argument otherwise (the C side has no bounds or stride checks)."""
+    if type(a) is np.ndarray and (a.dtype is dtype or a.dtype == dtype):
+        fl = a.flags
+        if fl.c_contiguous:
+            if fl.writeable and a.size:
+                return _addressof(_c_char.from_buffer(a))  # ~3x faster than a.ctypes.data
+            return _readonly_address(a)
+    ok = isinstance(a, np.ndarray)
+    got = f"{a.dtype}, contiguous={a.flags.c_contiguous}" if ok else type(a).__name__
+    raise TypeError(f"compiled core: {name} must be a C-contiguous {dtype} numpy array, got {got}")
+
+
+_READONLY: dict = {}
+
+
+def _readonly_address(a) -> int:
+    """A read-only (or empty) array's address, kept by identity: the engine's packed models
+    and the terrain's tables are read-only and passed at every call; ``a.ctypes.data`` costs
+    ~1.5 us. Weak references: a freed array's entry is never reused for another."""
+    hit = _READONLY.get(id(a))
+    if hit is not None and hit[0]() is a:
+        return hit[1]
+    addr = a.ctypes.data
+    if len(_READONLY) > 512:
+        _READONLY.clear()
+    _READONLY[id(a)] = (weakref.ref(a), addr)
+    return addr
+
+
+def _addr(a) -> int:
+    """The address of a C-contiguous float64 array the caller has checked."""
     if a.flags.writeable and a.size:
-        return _addressof(_c_char.from_buffer(a))  # ~3x faster than a.ctypes.data
-    return a.ctypes.data
+        return _addressof(_c_char.from_buffer(a))
+    return _readonly_address(a)
 
 
 def _cols(a) -> int:
@@ -388,16 +415,7 @@ def checked_forward_dynamics(n: int, n_in: int):
     def checked(P, theta, dtheta, tau, out, ws):
         if not (theta.flags.c_contiguous and dtheta.flags.c_contiguous and tau.flags.c_contiguous):
             return 1  # the engine's checked path then copies them
-        return f(
-            P.ctypes.data,
-            theta.ctypes.data,
-            dtheta.ctypes.data,
-            tau.ctypes.data,
-            out.ctypes.data,
-            ws.ctypes.data,
-            n,
-            n_in,
-        )
+        return f(_addr(P), _addr(theta), _addr(dtheta), _addr(tau), _addr(out), _addr(ws), n, n_in)
 
     return checked
 
