@@ -21,10 +21,12 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 
 import numba
 import numpy as np
 
+from .. import _ccore
 from ..dynamics import lanes_codegen as LC
 from . import _core as C
 from . import _lanes_loop
@@ -329,6 +331,9 @@ def _advance_part(runs: list[PreparedRun], lane_key, workspace: Workspace | None
     width = {k: np.array([r.shapes[k][1] for r in runs], dtype=np.int64) for k in ("Lg", "Im")}
     kinds = np.array([r.kind for r in runs], dtype=np.int64)
     codes = np.full(len(runs), -1, dtype=np.int64)
+    if lane_key is None and _ccore.use_c():
+        _drive_each_c(runs, stack, scratch, flats, codes)
+        return
     # Iterations handed out one at a time: runs (groups) that end early free their thread.
     with numba.parallel_chunksize(1):
         if lane_key is None:
@@ -360,6 +365,36 @@ def _advance_part(runs: list[PreparedRun], lane_key, workspace: Workspace | None
         r.ext, r.meas, r.scratch = stack["ext"][i], stack["meas"][i], scratch[i]
         for k, (flat, off) in flats.items():
             _views(r, k, flat, off, i)
+        if codes[i] != C.DONE:
+            r.advance(int(codes[i]))
+
+
+def _drive_each_c(runs, stack, scratch, flats, codes) -> None:
+    """``drive_many`` on the C core: each robot's own ``drive`` on its views of the batch's
+    arrays, the robots spread over ``numba.get_num_threads()`` Python threads (ctypes
+    releases the GIL for the call). Each robot runs the very function ``simulate`` runs, on
+    its own memory: the results are those of N separate runs, bit for bit, as with numba."""
+    for i, r in enumerate(runs):
+        r.X = stack["X"][i]
+        r.ext, r.meas, r.scratch = stack["ext"][i], stack["meas"][i], scratch[i]
+        for k, (flat, off) in flats.items():
+            _views(r, k, flat, off, i)
+
+    def one(i):
+        r = runs[i]
+        codes[i] = _ccore.drive(
+            r.Ps, r.T, r.RL, r.O, r.limit, r.X, r.Lg, r.Ev, r.Im, r.kind, r.cp, r.cs, r.rp, r.noise_meas,
+            r.noise_tau, r.ext, r.meas, r.scratch,
+        )  # fmt: skip
+
+    threads = min(numba.get_num_threads(), len(runs))
+    if threads > 1:
+        with ThreadPoolExecutor(max_workers=threads) as pool:
+            list(pool.map(one, range(len(runs))))
+    else:
+        for i in range(len(runs)):
+            one(i)
+    for i, r in enumerate(runs):
         if codes[i] != C.DONE:
             r.advance(int(codes[i]))
 
