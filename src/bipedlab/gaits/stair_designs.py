@@ -87,8 +87,21 @@ def _range_words(model_name, tread):
     rises = tabulated(model_name, tread)
     base = model_name.split("~")[0]
     if not rises:
-        return f"{base} at mu = {MU} (no stair design is tabulated at tread {tread} m)"
-    return f"{base} at mu = {MU} (climbs {rises[0]:.2f}-{rises[-1]:.2f} m at tread {tread} m)"
+        none = f"no stair design is tabulated at tread {tread} m"
+        return f"{base} at mu = {MU} ({none}{_elsewhere(base, tread)})"
+    climbs = f"climbs {rises[0]:.2f}-{rises[-1]:.2f} m at tread {tread} m"
+    return f"{base} at mu = {MU} ({climbs}{_elsewhere(base, tread)})"
+
+
+def _elsewhere(base, tread):
+    """'; tabulated: tread T m: rises a-b m, ...' for the model's other treads, or ''."""
+    mm = int(round(tread * 1000.0))
+    others = sorted({k[2] for k in STAIR_TABLE if k[0] == base and k[2] != mm})
+    words = []
+    for t in others:
+        r = sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == base and k[2] == t)
+        words.append(f"tread {t / 1000.0:g} m: rises {r[0]:.2f}-{r[-1]:.2f} m")
+    return f"; tabulated: {', '.join(words)}" if words else ""
 
 
 def stair_design(model_name, rise, tread) -> dict:
@@ -149,7 +162,7 @@ def staircase_gait(model, rises, tread, **overrides):
         raise ValueError(f"stair_height {', '.join(f'{r:g}' for r in rises)}: a mixed staircase has no "
                          f"in-motion stair design (each is designed for one rise; the transitions between "
                          f"them slip); {_range_words(model.name, tread)}, one rise per flight")  # fmt: skip
-    opts = {**stair_design(model.name, rises[0], tread), **overrides}
+    opts = {**model_options(model.name), **stair_design(model.name, rises[0], tread), **overrides}
     return stair_gait(model, rises[0], tread=tread + opts.pop("reach", 0.0), **opts)
 
 
@@ -164,7 +177,7 @@ def simulate_design(model, rise, tread, options, *, steps=SCORE_STEPS, mu=MU):
     from ..terrain import Staircase
     from .tzafestas import stair_gait
 
-    opts = dict(options)
+    opts = {**model_options(model.name), **dict(options)}
     plan = stair_gait(model, rise, tread=tread + opts.pop("reach", 0.0), **opts)
     ct = ComputedTorque(model, plan.reference, bandwidth=BANDWIDTH, outputs=plan.outputs, blend=plan.blend)
     # The first riser 0.2 m ahead of the stance foot, as Scenario's stairs.
@@ -330,3 +343,16 @@ def search_table(model, tread=0.362, *, rises=None, steps=SCORE_STEPS, maxiter=6
             if m_long > 0.0:
                 table[_key(model.name, rise, tread)] = (x4, round(float(m_long), 4))
     return table
+
+
+# -- designs beyond the first table (gaits/stair_envelope.py: other treads, tzafestas-human) -----------
+def model_options(model_name) -> dict:
+    """The stair gait's options that a model keeps fixed besides :data:`SEARCHED` (none by default)."""
+    from .stair_envelope import MODEL_OPTIONS
+
+    return dict(MODEL_OPTIONS.get(model_name.split("~")[0], {}))
+
+
+from .stair_envelope import EXTRA_DESIGNS as _EXTRA  # noqa: E402
+
+STAIR_TABLE.update(_EXTRA)

@@ -9,9 +9,13 @@ rate, so this region is the posture's geometry alone: a *necessary* condition of
 the planner (:mod:`bipedlab.planning`) designs, and the limit it names when it refuses. It is
 computed at mu = 0.66 (the papers' walks), mu = 1 and mu = infinity.
 
-What this study does not yet show (docs/planner.md, "Status"): the walk-verified region (20-step
-walks under CT and SMC inside it) — the planner's dynamic search does not yet find periodic
-stair steps that meet every margin, so the rows report the search's best margin where it ran.
+Beside that region, the *walk-verified* one: the (rise, tread) of the in-motion stair designs
+tabulated for each biped (:data:`bipedlab.gaits.stair_designs.STAIR_TABLE`, the robust
+:data:`bipedlab.gaits.stair_envelope.ROBUST_TABLE`), each walked 20 stairs under computed torque
+on the exact model and under the sliding mode on Table III's four corners (e_m = e_I = 0.45,
+:data:`bipedlab.gaits.stair_envelope.CORNERS`), every walk checked for admissible impacts and no
+slip, lift-off, scuff or trip (:func:`walk_verified`). The rows say which corners walk at each
+rise; the figure marks the designs.
 """
 
 from __future__ import annotations
@@ -69,18 +73,83 @@ def envelope(quick=False, out=None, progress=None):
     raw, arg = unit.touchdown_margin(0.10, 0.362)
     res.add("10 cm stairs, small, torso vertical: best raw touchdown margin", None, raw + 1.0, "",
             f"min(cone / (M L), lift-off / L, descent / L) per rad/s at {arg}; > 0: admissible")  # fmt: skip
+    walked = walk_rows(res, quick, progress)
     res.settings.update(mus=[_mu(m) for m in MUS], margins=repr(Margins()), torso="vertical")
     res.notes.append(
         "Region = a necessary condition (impact admissibility of the held touchdown, geometry only). "
-        "The walk-verified region (20-step walks, CT exact and SMC at Table III's corners) is not "
-        "computed: see docs/planner.md, Status."
+        "Walk-verified designs: 20-step climbs of the tabulated in-motion stair designs (interpolated "
+        "rises between them in the full form), CT on the exact model and SMC on Table III's corners "
+        "(e_m = e_I = 0.45), mu = 0.66."
     )
     if out is not None:
-        _figure(region, out, res)
+        _figure(region, out, res, walked)
     return res
 
 
-def _figure(region, out, res):
+def verified_rises(name, tread, quick):
+    """The rises walked: every tabulated one and the midpoints between neighbours (quick: the middle one)."""
+    from ..gaits import stair_designs as SD
+
+    rises = SD.tabulated(name, tread)
+    if quick:
+        return [rises[len(rises) // 2]]
+    mids = [round(0.5 * (a + b), 4) for a, b in zip(rises[:-1], rises[1:], strict=True)]
+    return sorted(rises + mids)
+
+
+def walk_verified(name, rise, tread, steps=20):
+    """{case label: clean} of the table's design for ``rise`` on the exact model (CT) and the corners (SMC).
+
+    Clean (:func:`bipedlab.gaits.stair_designs.clean`): every one of ``steps`` touchdowns one stair
+    up with an admissible impact, and no slip, lift-off, scuff, penetration or trip recorded.
+    """
+    from ..gaits import stair_designs as SD
+    from ..gaits import stair_envelope as SE
+
+    M = models.get(name)
+    got = SE.case_margins(M, rise, tread, SD.stair_design(name, rise, tread), steps=steps)
+    return {label: bool(c) for label, (_, c, _) in got.items()}
+
+
+def walk_rows(res, quick, progress=None):
+    """Rows and points of the walk-verified region: {(name, tread): [(rise, {case: clean})]}."""
+    from ..gaits import stair_designs as SD
+
+    walked = {}
+    for name in BIPEDS:
+        short = name.split("-")[1]
+        treads = sorted({k[2] / 1000.0 for k in SD.STAIR_TABLE if k[0] == name and k[1] > 0})
+        for d in treads[:1] if quick else treads:
+            pts = []
+            for h in verified_rises(name, d, quick):
+                ok = walk_verified(name, h, d)
+                pts.append((h, ok))
+                if progress:
+                    progress(f"{name} tread {d} rise {h}: {ok}")
+            walked[(name, d)] = pts
+            ct = [h for h, ok in pts if ok["CT exact"]]
+            res.add(f"walk-verified rises up, CT exact, {short}, tread {d} m", None,
+                    _span(ct, len(pts)), "m",
+                    "20-step climbs of the tabulated designs (and midpoints)")  # fmt: skip
+            for corner in [c for c in pts[0][1] if c != "CT exact"]:
+                ok = [h for h, v in pts if v[corner]]
+                res.add(f"walk-verified rises up, {corner} 45 %, {short}, tread {d} m", None,
+                        _list(ok, len(pts)), "m",
+                        "Table III's e_m = e_I = 0.45, SMC with its bounds")  # fmt: skip
+    return walked
+
+
+def _span(rises, n):
+    if not rises:
+        return f"none of {n}"
+    return f"{min(rises):.3g}-{max(rises):.3g} ({len(rises)} of {n})"
+
+
+def _list(rises, n):
+    return f"{', '.join(f'{h:.3g}' for h in rises) or 'none'} ({len(rises)} of {n})"
+
+
+def _figure(region, out, res, walked=None):
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), constrained_layout=True, sharey=False)
@@ -94,10 +163,19 @@ def _figure(region, out, res):
             ax.plot(d, lo, style, marker="o", color=line.get_color())
             if mu == "0.66":
                 ax.fill_between(d, lo, hi, alpha=0.15, color=line.get_color())
+        for (n, d), pts in (walked or {}).items():
+            if n != name:
+                continue
+            for h, ok in pts:
+                corners = sum(v for k, v in ok.items() if k != "CT exact")
+                ax.plot([d], [h], "o" if ok["CT exact"] else "x", color="k", ms=3)
+                ax.annotate(f"{corners}/4", (d, h), xytext=(4, -2), textcoords="offset points", fontsize=6)
+        ax.plot([], [], "o", color="k", ms=3, label="walks 20 stairs, CT exact (n/4: SMC corners at 45 %)")
         ax.axhline(0.0, color="0.5", lw=0.6)
         ax.set(xlabel="tread (m)", ylabel="rise (m; < 0 down)", title=f"{name}: admissible held touchdown")
         ax.legend(fontsize=8)
     fig.savefig(out / "terrain_envelope.png", dpi=90)
     res.figures.append(("terrain_envelope.png", "Rise/tread region with an admissible held touchdown, torso "
-                        "vertical (Chevallereau eq. (20), (23)); shaded: mu = 0.66"))  # fmt: skip
+                        "vertical (Chevallereau eq. (20), (23)); shaded: mu = 0.66; markers: tabulated "
+                        "in-motion designs that walk 20 stairs"))  # fmt: skip
     plt.close(fig)

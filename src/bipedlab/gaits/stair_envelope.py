@@ -1,0 +1,278 @@
+"""Stair designs beyond the first table: walks under sliding mode at Table III's 45 %, a robust search.
+
+:mod:`bipedlab.gaits.stair_designs` searches each rise's in-motion design on the exact model under
+computed torque. Tzafestas et al. (1996, abstract and §4.4-4.5) claim sliding mode walks under
+Table III's uncertainty (e_m = e_I = 0.45) where computed torque does not; this module walks the
+designs on the four deterministic corners of that box (:data:`CORNERS`: every link heavy, every
+link light, torso heavy and legs light, torso light and legs heavy,
+:func:`bipedlab.models.uncertainty.perturb`) under the sliding mode whose bounds are Table III's,
+and searches designs whose worst margin over the exact model *and* the corners is positive
+(:func:`robust_margin`, :func:`search_robust`). It also holds the designs searched for other
+treads and for ``tzafestas-human`` (:data:`EXTRA_DESIGNS`, merged into
+:data:`~bipedlab.gaits.stair_designs.STAIR_TABLE`) and the robust table (:data:`ROBUST_TABLE`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+#: Table III's mass and inertia level (Tzafestas et al. 1996): the corners' plants.
+LEVEL = 0.45
+#: The four deterministic corners of the box (patterns of :func:`~bipedlab.models.uncertainty.perturb`).
+CORNERS = ("heavy", "light", "torso-heavy", "torso-light")
+
+#: The stair gait's options other than the searched ones that a model keeps at other values than
+#: :data:`~bipedlab.gaits.tzafestas.STAIR_DESIGN` (the small biped's): ``tzafestas-human``'s are
+#: that design's time and rates scaled dynamically (:func:`froude_scaled`, leg ratio 0.933 / 0.634).
+_R = 0.933 / 0.634
+MODEL_OPTIONS: dict = {
+    "tzafestas-human": dict(knee_rate=round(-2.6083 / math.sqrt(_R), 4),
+                            start_time=round(0.3 * math.sqrt(_R), 4)),
+}
+
+#: Designs searched for other treads and models (same layout as ``STAIR_TABLE``): merged into it.
+#: ``tzafestas-human`` at its natural tread (0.362 m scaled by the leg ratio, 0.533 m): seeded with
+#: the small biped's 10 cm design scaled dynamically (:func:`froude_scaled`, rise 0.147 m), found
+#: by :func:`search_robust` on the exact model alone (the failed-walk grading of :func:`graded_margin`;
+#: ``walk_margin``'s is flat there), then continued 5 mm apart (:func:`continue_designs`, scored on
+#: 8 steps for 0.12 and 0.15 m, 12 for the others); the stored margin is the 60-step one. 0.11 m
+#: is found (60-step margin 0.30) but the rise between it and 0.12 m, interpolated, trips, so it
+#: is left out; 0.10 and 0.17 m: no design (0.10: margin -1.6 from the 0.105 m design; 0.17: 0.305
+#: on 12 steps but it trips within 60).
+EXTRA_DESIGNS: dict = {
+    ("tzafestas-human", 12, 533):
+        ((0.2559, 0.3945, 1.3034, -3.1414, 0.3335, 0.1773, 0.7707, 0.8199, 0.6528, -0.0146), 0.3005),
+    ("tzafestas-human", 13, 533):
+        ((0.2362, 0.4435, 1.5324, -2.8347, 0.2503, 0.1908, 0.771, 0.8331, 0.7061, -0.0098), 0.297),
+    ("tzafestas-human", 14, 533):
+        ((0.2352, 0.523, 1.4966, -3.4189, 0.2458, 0.1763, 0.8106, 0.7955, 0.6685, -0.0029), 0.3003),
+    ("tzafestas-human", 15, 533):
+        ((0.2315, 0.5923, 1.4494, -3.778, 0.2086, 0.2353, 0.8087, 0.7546, 0.6364, -0.0016), 0.3012),
+    ("tzafestas-human", 16, 533):
+        ((0.2209, 0.6764, 1.2982, -3.6052, 0.1745, 0.2108, 0.8057, 0.7647, 0.6375, 0.0036), 0.3003),
+}
+
+#: The 45 % region (Tzafestas Table III, e_m = e_I = 0.45, lengths exact): at each tabulated
+#: (model, rise, tread) of ``STAIR_TABLE``, the corners on which the design climbs 20 stairs cleanly
+#: under the sliding mode (measured 2026-12-23, tests/test_stair_envelope.py rechecks it both ways).
+#: No design walks the torso-heavy or torso-light corner.
+REGION_45: dict = {
+    ("tzafestas-small", 5, 362): ("light",),
+    ("tzafestas-small", 6, 362): ("light",),
+    ("tzafestas-small", 7, 362): (),
+    ("tzafestas-small", 8, 362): ("heavy",),
+    ("tzafestas-small", 9, 362): ("heavy", "light"),
+    ("tzafestas-small", 10, 362): ("heavy", "light"),
+    ("tzafestas-small", 11, 362): ("heavy",),
+    ("tzafestas-human", 12, 533): ("heavy",),
+    ("tzafestas-human", 13, 533): ("heavy",),
+    ("tzafestas-human", 14, 533): ("heavy", "light"),
+    ("tzafestas-human", 15, 533): ("heavy",),
+    ("tzafestas-human", 16, 533): ("heavy",),
+}
+
+#: (model, rise in cm, tread in mm) -> (design, worst 20-step margin over the exact model under CT
+#: and the four corners under SMC): designs searched with the robust objective.
+ROBUST_TABLE: dict = {}
+
+
+def corner_plant(model, pattern):
+    """``model`` perturbed at Table III's e_m = e_I = 0.45 with ``pattern`` (lengths exact)."""
+    from ..models.uncertainty import perturb
+
+    return perturb(model, LEVEL, pattern=pattern)
+
+
+def simulate_case(model, rise, tread, options, *, plant=None, smc=False, steps=20, mu=None):
+    """Climb ``steps`` stairs with the stair gait at ``options``, designed on ``model``.
+
+    ``plant`` (default ``model``) is what is simulated; ``smc``: the sliding mode with Table III's
+    bounds (:class:`~bipedlab.control.SlidingMode` defaults: e_m = e_I = 0.45, e_l = 0.10,
+    e_d = 0.20, eta = 30, lambda = 150) instead of computed torque (lambda = 150). contact="record".
+    """
+    from ..control import ComputedTorque, SlidingMode
+    from ..sim import simulate
+    from ..terrain import Staircase
+    from . import stair_designs as SD
+    from .tzafestas import stair_gait
+
+    opts = {**SD.model_options(model.name), **dict(options)}
+    plan = stair_gait(model, rise, tread=tread + opts.pop("reach", 0.0), **opts)
+    law = SlidingMode if smc else ComputedTorque
+    ctrl = law(model, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs, blend=plan.blend)
+    terrain = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=0.2)
+    return simulate(model if plant is None else plant, ctrl, initial=(plan.theta0, plan.dtheta0),
+                    terrain=terrain, steps=steps, mu=SD.MU if mu is None else mu,
+                    contact="record")  # fmt: skip
+
+
+def cases(model):
+    """(label, plant, smc) of the robust objective: CT on the exact model, SMC on each corner."""
+    return [("CT exact", model, False)] + [(f"SMC {p}", corner_plant(model, p), True) for p in CORNERS]
+
+
+def case_margins(model, rise, tread, options, *, steps=20, which=None):
+    """{label: (walk margin, clean, result)} of ``options`` on each of :func:`cases` (or ``which``)."""
+    from . import stair_designs as SD
+
+    out = {}
+    for label, plant, smc in which or cases(model):
+        r = simulate_case(model, rise, tread, options, plant=plant, smc=smc, steps=steps)
+        out[label] = (graded_margin(r, rise, tread, steps), SD.clean(r, rise), r)
+    return out
+
+
+def graded_margin(result, rise, tread, steps) -> float:
+    """``walk_margin`` (:mod:`~bipedlab.gaits.stair_designs`) of a clean walk; else graded by how far it got.
+
+    A walk with a violation (slip, lift-off, scuff, trip, inadmissible impact) scores
+    -1 - (steps not made cleanly) + 0.4 (fraction of the step made before the first violation)
+    + 0.1 tanh(m / 5), m the violation's worst value (N over a tenth of the weight, or its margin):
+    unlike the saturated grading of ``walk_margin``, this still tells a search that the first
+    violation comes later or is smaller (the corners' plants violate one or two steps in).
+    """
+    from . import stair_designs as SD
+
+    m = SD.walk_margin(result, rise, tread, steps)
+    if m > -1.0 and SD.clean(result, rise):
+        return m
+    bad = sorted((e for k in SD._VIOLATIONS for e in result.events_of(k)), key=lambda e: e.time)
+    t_v = bad[0].time if bad else float(result.t[-1])
+    starts = [0.0] + [i.time for i in result.impacts]
+    k = sum(1 for i in result.impacts if i.time < t_v - 1e-9 and abs(i.step_height - rise) < 1e-6)
+    t0 = max(t for t in starts if t < t_v - 1e-9) if t_v > 1e-9 else 0.0  # the step it happened in
+    later = [t for t in starts if t > t0 + 1e-9]
+    period = (later[0] - t0) if later else 0.5
+    frac = min(max((t_v - t0) / max(period, 1e-3), 0.0), 1.0)
+    w = 0.1 * result.total_mass * result.gravity
+    v = 0.0
+    if bad and bad[0].kind.name in ("SLIP", "LIFTOFF"):
+        v = bad[0].value / w
+    elif bad and bad[0].kind.name == "INADMISSIBLE_IMPACT":
+        imp = min((i for i in result.impacts if abs(i.time - t_v) < 1e-6), key=lambda i: i.time, default=None)
+        v = 0.0 if imp is None else min(imp.margins[0] / 10.0, imp.margins[1] / 10.0, imp.margins[2] * 100.0)
+    return -1.0 - float(steps - k) + 0.4 * frac + 0.1 * math.tanh(v / 5.0)
+
+
+def robust_margin(model, rise, tread, options, *, steps=8, which=None) -> float:
+    """Worst :func:`~bipedlab.gaits.stair_designs.walk_margin` over the exact model and the corners."""
+    return min(m for m, _, _ in case_margins(model, rise, tread, options, steps=steps, which=which).values())
+
+
+def search_robust(model, rise, tread, warm, *, steps=8, maxiter=400, which=None, cap=None, hold=None,
+                  log=None):
+    """Nelder-Mead over :data:`~bipedlab.gaits.stair_designs.SEARCHED` maximising the worst margin.
+
+    The objective is the worst walk margin (:func:`graded_margin`) over ``which`` (default
+    :func:`cases`: CT exact, SMC on each corner), plus a twentieth of their mean (each capped at the
+    stair search's 0.3) so that the cases not yet the worst still pull, less the stair search's
+    torso-lean penalty once the worst margin is positive. ``cap`` replaces that 0.3 (a larger cap
+    keeps pushing the margins up: room for the uncertainty). ``hold``: {parameter name: value}
+    kept fixed (the torso lean, for the vertical-torso search of Tzafestas §4.3 (ii)).
+    Returns (x, worst margin, evaluations, seconds).
+    """
+    from scipy.optimize import minimize
+
+    from . import stair_designs as SD
+
+    which = which or cases(model)
+    t0 = time.perf_counter()
+    x0 = np.asarray(warm, float).copy()
+    for k, v in (hold or {}).items():
+        x0[SD.SEARCHED.index(k)] = v
+    free = [i for i, k in enumerate(SD.SEARCHED) if k not in (hold or {})]
+    best = {"f": -np.inf, "x": x0.copy(), "m": -np.inf}
+    n = [0]
+
+    def full(y):
+        x = x0.copy()
+        x[free] = y
+        return x
+
+    def f(y):
+        n[0] += 1
+        x = full(y)
+        try:
+            ms = [m for m, _, _ in case_margins(model, rise, tread, SD._options(x), steps=steps,
+                                                 which=which).values()]  # fmt: skip
+        except ValueError:  # no touchdown posture, or a parameter out of its domain
+            return 10.0
+        worst, top = min(ms), SD._ENOUGH if cap is None else cap
+        s = min(worst, top) + 0.05 * float(np.mean(np.minimum(ms, top)))
+        s -= SD._LEAN_WEIGHT * abs(x[1]) * (worst > 0)
+        if s > best["f"]:
+            best.update(f=s, x=x, m=worst)
+            if log:
+                log(f"    {n[0]}: worst {worst:.3f} ({', '.join(f'{v:.2f}' for v in ms)})")
+        return -s
+
+    y0 = x0[free]
+    simplex = [y0] + [y0 + np.eye(len(y0))[j] * SD._STEPS[i] for j, i in enumerate(free)]
+    minimize(f, y0, method="Nelder-Mead",
+             options=dict(initial_simplex=np.array(simplex), maxfev=maxiter, xatol=1e-3, fatol=1e-3))
+    return best["x"], best["m"], n[0], time.perf_counter() - t0
+
+
+def froude_scaled(x, small, large):
+    """A design of ``small`` scaled dynamically to ``large`` (equal Froude number, Alexander 1989).
+
+    With the leg-length ratio r = L_large / L_small: times times sqrt(r), rates divided by it,
+    lengths (``reach``) times r, angles and fractions unchanged.
+    """
+    from . import stair_designs as SD
+
+    r = sum(s.length for s in large.legs[0]) / sum(s.length for s in small.legs[0])
+    k = math.sqrt(r)
+    o = SD._options(x)
+    for name in ("stance_rate", "hip_rate", "start_rate"):
+        o[name] /= k
+    o["step_time"] *= k
+    o["reach"] *= r
+    return [o[name] for name in SD.SEARCHED]
+
+
+def continue_designs(model, tread, seed, rises, *, which=None, steps=8, maxiter=400, log=print):
+    """Continuation of :func:`search_robust` from ``seed`` = (rise, design) over ``rises`` (each side).
+
+    Rises above the seed's are searched upward, those below downward, each from the last design
+    found; a direction stops at the first rise whose worst margin is below
+    :data:`~bipedlab.gaits.stair_designs.MIN_MARGIN`. ``which`` (default: CT on the exact model
+    alone) are the cases scored (:func:`cases` for the robust table). Whole centimetres are kept
+    if the design, rounded to 4 decimals, walks
+    :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS` steps on the exact model under CT with a
+    positive margin and, for a robust search, 20 steps on every case of ``which`` cleanly.
+    Returns {key: (design, margin)}: the 60-step CT margin, or for a robust search the worst
+    20-step margin over ``which``.
+    """
+    from . import stair_designs as SD
+
+    which = which or [("CT exact", model, False)]
+    h0, x0 = seed
+    table = {}
+    for branch in (sorted(r for r in rises if r > h0 - 1e-9), sorted((r for r in rises if r < h0 - 1e-9),
+                                                                       reverse=True)):  # fmt: skip
+        warm = list(x0)
+        for rise in branch:
+            x, m, n, dt = search_robust(model, rise, tread, warm, steps=steps, maxiter=maxiter, which=which)
+            log(f"rise {rise:+.3f} m: margin {m:.3f}, torso lean {x[1]:.3f} rad, {n} simulations, {dt:.1f} s")
+            if m < SD.MIN_MARGIN:
+                break
+            warm = list(x)
+            if abs(rise * 100.0 - round(rise * 100.0)) > 1e-6:
+                continue
+            x4 = tuple(round(float(v), 4) for v in x)
+            r = SD.simulate_design(model, rise, tread, SD._options(x4), steps=SD.VERIFY_STEPS)
+            m_long = SD.walk_margin(r, rise, tread, SD.VERIFY_STEPS)
+            if len(which) > 1:
+                got = case_margins(model, rise, tread, SD._options(x4), steps=20, which=which)
+                ok = all(c for _, c, _ in got.values())
+                m_keep = min(v for v, _, _ in got.values())
+            else:
+                ok, m_keep = SD.clean(r, rise), m_long
+            log(f"    {SD.VERIFY_STEPS} steps: margin {m_long:.3f}; kept: {ok and m_long > 0.0}")
+            if ok and m_long > 0.0:
+                table[SD._key(model.name, rise, tread)] = (x4, round(float(m_keep), 4))
+    return table

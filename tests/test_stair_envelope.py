@@ -1,0 +1,126 @@
+"""The walk-verified stair envelope (issue 18): the tabulated designs climb 20 stairs, CT exact and SMC
+at Table III's corners, checked on the simulated trajectory; outside the table, refusals name it."""
+
+import numpy as np
+import pytest
+
+from bipedlab import models
+from bipedlab.gaits import stair_designs as SD
+from bipedlab.gaits import stair_envelope as SE
+
+MU = 0.66
+
+
+def _grid(name, tread):
+    """Every tabulated rise (up and, once tabulated, down) and the midpoints between neighbours."""
+    rises = SD.tabulated(name, tread)
+    mids = [round(0.5 * (a + b), 4) for a, b in zip(rises[:-1], rises[1:], strict=True)
+            if abs(b - a) < 0.0101]  # fmt: skip
+    return sorted(rises + mids)
+
+
+def _claimed(name, tread):
+    """(rise, case label) pairs the 45 % region claims, from REGION_45, and CT exact at every grid rise."""
+    out = [(h, "CT exact") for h in _grid(name, tread)]
+    for (n, cm, mm), corners in SE.REGION_45.items():
+        if n == name and mm == int(round(tread * 1000)):
+            out += [(cm / 100.0, f"SMC {c}") for c in corners]
+    return out
+
+
+def assert_clean_climb(r, rise, tread, steps=20):
+    """On the simulated trajectory: every touchdown one stair up on its tread, every impact admissible
+    (impulse upward, inside the friction cone, the trailing foot lifting off: Chevallereau et al.
+    2004, eq. (20), (23)), the reaction upward and inside the cone throughout, no contact event."""
+    assert r.status.success and r.n_steps == steps, r.status
+    assert [i.step_height for i in r.impacts] == pytest.approx([rise] * steps, abs=1e-9)
+    for i in r.impacts:
+        ix, iy = i.impulse[0], i.impulse[1]
+        assert iy > 0.0 and abs(ix) < MU * iy  # upward, inside the cone (recomputed, not the flag)
+        assert i.trailing_foot_velocity[1] > 0.0  # the old stance foot leaves the ground
+        assert i.admissible
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    ok = np.isfinite(fn)
+    assert np.all(fn[ok] > 0.0) and np.all(np.abs(ft[ok]) < MU * fn[ok])
+    for kind in ("slip", "liftoff", "scuff", "penetration", "trip", "inadmissible_impact"):
+        assert not r.events_of(kind), kind
+    edges = 0.2 + tread * np.arange(steps)  # each foot on its own tread, clear of riser and nose
+    x = np.array([i.foot[0] for i in r.impacts])
+    assert np.all(x > edges + 0.01) and np.all(x < edges + tread - 0.01)
+
+
+def _case(name, label):
+    M = models.get(name)
+    return {lab: (plant, smc) for lab, plant, smc in SE.cases(M)}[label]
+
+
+def _walk(name, rise, tread, label):
+    M = models.get(name)
+    plant, smc = _case(name, label)
+    opts = SD.stair_design(name, rise, tread)
+    return SE.simulate_case(M, rise, tread, opts, plant=plant, smc=smc, steps=20)
+
+
+def _all_claims():
+    out = []
+    for name in ("tzafestas-small", "tzafestas-human"):
+        for mm in sorted({k[2] for k in SD.STAIR_TABLE if k[0] == name}):
+            out += [(name, mm / 1000.0, h, lab) for h, lab in _claimed(name, mm / 1000.0)]
+    return out
+
+
+QUICK = [("tzafestas-small", 0.362, 0.085, "CT exact"), ("tzafestas-small", 0.362, 0.10, "SMC heavy"),
+         ("tzafestas-human", 0.533, 0.14, "CT exact")]  # fmt: skip
+
+
+@pytest.mark.parametrize("name, tread, rise, label", QUICK)
+def test_quick_grid_cases_climb_twenty_stairs_cleanly(name, tread, rise, label):
+    assert (rise, label) in _claimed(name, tread), "a quick case outside the claimed region"
+    assert_clean_climb(_walk(name, rise, tread, label), rise, tread)
+
+
+@pytest.mark.slow
+def test_the_grid_spans_at_least_eight_rises_per_biped():
+    for name, tread in (("tzafestas-small", 0.362), ("tzafestas-human", 0.533)):
+        assert len(_grid(name, tread)) >= 8, name
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name, tread, rise, label", _all_claims())
+def test_every_claimed_case_climbs_twenty_stairs_cleanly(name, tread, rise, label):
+    """The full grid: CT exact at every tabulated and interpolated rise, SMC at the 45 % region's pairs."""
+    assert_clean_climb(_walk(name, rise, tread, label), rise, tread)
+
+
+@pytest.mark.slow
+def test_the_45_percent_region_is_exactly_what_walks():
+    """REGION_45 is measured, not assumed: a corner it leaves out at a tabulated rise does not walk clean."""
+    for name, tread in (("tzafestas-small", 0.362), ("tzafestas-human", 0.533)):
+        for h in SD.tabulated(name, tread):
+            key = SD._key(name, h, tread)
+            assert key in SE.REGION_45, key
+            for c in SE.CORNERS:
+                r = _walk(name, h, tread, f"SMC {c}")
+                assert SD.clean(r, h) == (c in SE.REGION_45[key]), (name, h, c)
+
+
+def test_froude_scaling_keeps_angles_and_scales_times_rates_lengths():
+    small, human = models.get("tzafestas-small"), models.get("tzafestas-human")
+    x = SD.STAIR_TABLE[SD._key("tzafestas-small", 0.10, 0.362)][0]
+    y = SE.froude_scaled(x, small, human)
+    r = 0.933 / 0.634
+    o, p = SD._options(x), SD._options(y)
+    assert p["lean"] == o["lean"] and p["torso_lean"] == o["torso_lean"] and p["dip"] == o["dip"]
+    assert p["step_time"] == pytest.approx(o["step_time"] * np.sqrt(r))
+    assert p["stance_rate"] * p["step_time"] == pytest.approx(o["stance_rate"] * o["step_time"])
+    assert p["reach"] == pytest.approx(o["reach"] * r)
+
+
+def test_a_tread_or_rise_outside_the_tables_is_refused_naming_what_is_tabulated():
+    with pytest.raises(ValueError) as e:
+        SD.stair_design("tzafestas-small", 0.08, 0.25)
+    words = str(e.value)
+    assert "no stair design is tabulated at tread 0.25 m" in words and "tabulated: tread 0.362 m" in words
+    human = SD.tabulated("tzafestas-human", 0.533)
+    with pytest.raises(ValueError, match=rf"climbs {human[0]:.2f}-{human[-1]:.2f} m at tread 0.533 m"):
+        SD.stair_design("tzafestas-human", human[-1] + 0.02, 0.533)
