@@ -124,3 +124,21 @@ def test_a_tread_or_rise_outside_the_tables_is_refused_naming_what_is_tabulated(
     human = SD.tabulated("tzafestas-human", 0.533)
     with pytest.raises(ValueError, match=rf"climbs {human[0]:.2f}-{human[-1]:.2f} m at tread 0.533 m"):
         SD.stair_design("tzafestas-human", human[-1] + 0.02, 0.533)
+
+
+def test_the_least_lean_climbs_and_the_vertical_torso_does_not_at_10_cm():
+    """Tzafestas §4.3 (ii): the stair study's rows beside the old design (issue 20 item 4b)."""
+    from bipedlab.studies.base import StudyResult
+    from bipedlab.studies.tzafestas import _design_rows
+
+    res = StudyResult("x", "x")
+    _design_rows(res, 6)
+    rows = {r.quantity: r.ours for r in res.rows}
+    assert rows["stairs of 10 cm climbed, small, table's design (gaits.stair_designs)"] == 6
+    assert rows["stairs of 10 cm climbed, small, torso lean held at 0.36 rad"] == 6
+    assert rows["stairs of 10 cm climbed, small, torso lean held at 0 rad"] == 0  # first impact inadmissible
+    r = SE.simulate_case(models.get("tzafestas-small"), 0.10, 0.362, SD._options(SE.LEAN_DESIGNS[0.36]))
+    assert_clean_climb(r, 0.10, 0.362)
+    assert SD._options(SE.LEAN_DESIGNS[0.36])["torso_lean"] < 0.58
+    human = [q for q in rows if q.endswith("human, tread 0.533 m (its own design)")]
+    assert human and rows[human[0]] == 6

@@ -74,6 +74,21 @@ REGION_45: dict = {
     ("tzafestas-human", 16, 533): ("heavy",),
 }
 
+#: tzafestas-small, 10 cm stairs, tread 0.362 m: torso lean (rad, held, not searched) -> the design
+#: found with it (continuation in lean from 0.58 toward 0, 0.01 rad apart, :func:`search_robust`
+#: on the exact model with ``hold={"torso_lean": lean}``): Tzafestas §4.3 (ii) keeps the torso
+#: vertical; these are the least lean that climbs and the vertical torso's best attempt.
+#: Measured: 0.58 down to 0.36 rad every lean found a design (20-step margins 0.13-0.26; 0.52, 0.50
+#: and 0.40 below zero or unclean); 0.36 rad walks 60 stairs, margin 0.239 (the trailing foot's
+#: lift-off velocity, 2.5 mm/s, binds); 0.35 and 0.34 rad score 0.23 on 8 steps but slip within
+#: 20; from 0.33 rad down no design completes 8 steps. At 0 the first impact is inadmissible: the
+#: trailing foot is pushed down at 2.3 cm/s (Chevallereau eq. (20)), as the held-touchdown scan
+#: of ``terrain-envelope`` also finds for a vertical torso at 10 cm.
+LEAN_DESIGNS: dict = {
+    0.36: (0.2311, 0.36, 1.1606, -5.178, 0.6752, 0.1617, 0.8714, 0.7922, 0.6611, -0.006),
+    0.0: (0.2392, 0.0, 1.0578, -4.7376, 0.7036, 0.1966, 0.6114, 0.8344, 0.6897, -0.0082),
+}
+
 #: (model, rise in cm, tread in mm) -> (design, worst 20-step margin over the exact model under CT
 #: and the four corners under SMC): designs searched with the robust objective.
 ROBUST_TABLE: dict = {}
@@ -184,8 +199,8 @@ def search_robust(model, rise, tread, warm, *, steps=8, maxiter=400, which=None,
     for k, v in (hold or {}).items():
         x0[SD.SEARCHED.index(k)] = v
     free = [i for i, k in enumerate(SD.SEARCHED) if k not in (hold or {})]
-    best = {"f": -np.inf, "x": x0.copy(), "m": -np.inf}
     n = [0]
+    best = {"f": -np.inf, "x": x0.copy(), "m": -np.inf}
 
     def full(y):
         x = x0.copy()

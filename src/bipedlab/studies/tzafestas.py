@@ -435,6 +435,7 @@ def stairs(quick=False, out=None, progress=None):
             f"(lean, stance knee) = {posture}; >= 0: admissible with the planner's margins")  # fmt: skip
     res.add("planner: largest rise with an admissible held touchdown, small", None,
             planner.rise_limits(d)[1], "m", f"tread {d} m, mu = 0.66, torso vertical")  # fmt: skip
+    _design_rows(res, n)
     from .tzafestas_stairs_smc import stairs_rows
 
     stairs_rows(res, quick, progress)
@@ -449,6 +450,32 @@ def stairs(quick=False, out=None, progress=None):
     if out is not None:
         _stair_figures(runs["tzafestas-small"], out, res)
     return res
+
+
+def _design_rows(res, n):
+    """The searched stair designs beside the old one (issue 18, issue 20 item 4b): the table's design
+    (gaits/stair_designs.py), the least torso lean that climbs 10 cm and the vertical torso
+    (Tzafestas §4.3 (ii); gaits/stair_envelope.py ``LEAN_DESIGNS``), the human-sized biped's own design."""
+    from ..gaits import stair_designs as SD
+    from ..gaits import stair_envelope as SE
+
+    small = models.get("tzafestas-small")
+    d = Scenario.stair_tread
+    designs = [("table's design (gaits.stair_designs)", SD.STAIR_TABLE[SD._key(small.name, 0.10, d)][0])]
+    designs += [(f"torso lean held at {lean:g} rad", x) for lean, x in sorted(SE.LEAN_DESIGNS.items())]
+    for label, x in designs:
+        r = SD.simulate_design(small, 0.10, d, SD._options(x), steps=n)
+        res.add(f"stairs of 10 cm climbed, small, {label}", "a sequence, torso vertical (§4.3 (ii))",
+                stairs_climbed(r, 0.10), "", f"of {n}; walk margin {SD.walk_margin(r, 0.10, d, n):.3f} "
+                f"(> 0: every margin met; searched, CT exact, mu = 0.66)")  # fmt: skip
+    human = models.get("tzafestas-human")
+    rises = SD.tabulated(human.name, 0.533)
+    if rises:
+        h = rises[len(rises) // 2]
+        r = SD.simulate_design(human, h, 0.533, SD.stair_design(human.name, h, 0.533), steps=n)
+        res.add(f"stairs of {h:g} m climbed, human, tread 0.533 m (its own design)", None,
+                stairs_climbed(r, h), "",
+                f"of {n}; tabulated rises {rises[0]:g}-{rises[-1]:g} m (gaits.stair_envelope)")  # fmt: skip
 
 
 def _stair_figures(run, out, res):
