@@ -95,10 +95,13 @@ def test_every_claimed_case_climbs_twenty_stairs_cleanly(name, tread, rise, labe
 @pytest.mark.slow
 def test_the_45_percent_region_is_exactly_what_walks():
     """REGION_45 is measured, not assumed: a corner it leaves out at a tabulated rise does not walk clean."""
-    for name, tread in (("tzafestas-small", 0.362), ("tzafestas-human", 0.533)):
+    for name, mm in sorted({(k[0], k[2]) for k in SD.STAIR_TABLE}):
+        tread = mm / 1000.0
         for h in SD.tabulated(name, tread):
             key = SD._key(name, h, tread)
-            assert key in SE.REGION_45, key
+            if h < 0.0 and key not in SE.REGION_45:
+                continue  # a descent whose corners were not measured here: its CT walk is in the grid
+            assert key in SE.REGION_45, key  # every climb's corners measured
             for c in SE.CORNERS:
                 r = _walk(name, h, tread, f"SMC {c}")
                 assert SD.clean(r, h) == (c in SE.REGION_45[key]), (name, h, c)

@@ -88,20 +88,20 @@ def _range_words(model_name, tread):
     base = model_name.split("~")[0]
     if not rises:
         none = f"no stair design is tabulated at tread {tread} m"
-        return f"{base} at mu = {MU} ({none}{_elsewhere(base, tread)})"
+        return f"{base} at mu = {MU} ({none}){_elsewhere(base, tread, '; tabulated: ')}"
     climbs = f"climbs {rises[0]:.2f}-{rises[-1]:.2f} m at tread {tread} m"
-    return f"{base} at mu = {MU} ({climbs}{_elsewhere(base, tread)})"
+    return f"{base} at mu = {MU} ({climbs}){_elsewhere(base, tread, '; also tabulated: ')}"
 
 
-def _elsewhere(base, tread):
-    """'; tabulated: tread T m: rises a-b m, ...' for the model's other treads, or ''."""
+def _elsewhere(base, tread, lead):
+    """``lead`` + 'tread T m: rises a-b m, ...' for the model's other treads, or ''."""
     mm = int(round(tread * 1000.0))
     others = sorted({k[2] for k in STAIR_TABLE if k[0] == base and k[2] != mm})
     words = []
     for t in others:
         r = sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == base and k[2] == t)
         words.append(f"tread {t / 1000.0:g} m: rises {r[0]:.2f}-{r[-1]:.2f} m")
-    return f"; tabulated: {', '.join(words)}" if words else ""
+    return f"{lead}{', '.join(words)}" if words else ""
 
 
 def stair_design(model_name, rise, tread) -> dict:

@@ -53,6 +53,17 @@ EXTRA_DESIGNS: dict = {
         ((0.2315, 0.5923, 1.4494, -3.778, 0.2086, 0.2353, 0.8087, 0.7546, 0.6364, -0.0016), 0.3012),
     ("tzafestas-human", 16, 533):
         ((0.2209, 0.6764, 1.2982, -3.6052, 0.1745, 0.2108, 0.8057, 0.7647, 0.6375, 0.0036), 0.3003),
+    # tzafestas-small at other treads: continuation in tread at 0.08 m from the 0.362 m design
+    # (0.01 m apart, 300 simulations each), then in rise (5 mm apart would not help: 1 cm, 400
+    # simulations, 8 steps scored), kept where the 60-step walk has a positive margin.
+    # Tread 0.42 m: 0.09 m trips within 60 steps (gap, so 0.10 m, margin 0.052, is left out too),
+    # 0.11 m and 0.05 m: no design.
+    ("tzafestas-small", 6, 420):
+        ((0.343, 0.4658, 1.3448, -2.1361, 0.4352, 0.1685, 1.3073, 0.6683, 0.4596, -0.019), 0.2985),
+    ("tzafestas-small", 7, 420):
+        ((0.3356, 0.5111, 1.2189, -2.3318, 0.434, 0.1835, 1.3159, 0.6586, 0.4623, -0.0195), 0.0278),
+    ("tzafestas-small", 8, 420):
+        ((0.3242, 0.5248, 1.2619, -1.7634, 0.5423, 0.1612, 1.2617, 0.6368, 0.4732, -0.0216), 0.2808),
 }
 
 #: The 45 % region (Tzafestas Table III, e_m = e_I = 0.45, lengths exact): at each tabulated
@@ -72,6 +83,9 @@ REGION_45: dict = {
     ("tzafestas-human", 14, 533): ("heavy", "light"),
     ("tzafestas-human", 15, 533): ("heavy",),
     ("tzafestas-human", 16, 533): ("heavy",),
+    ("tzafestas-small", 6, 420): ("heavy",),
+    ("tzafestas-small", 7, 420): ("heavy",),
+    ("tzafestas-small", 8, 420): ("heavy",),
 }
 
 #: tzafestas-small, 10 cm stairs, tread 0.362 m: torso lean (rad, held, not searched) -> the design
@@ -178,7 +192,7 @@ def robust_margin(model, rise, tread, options, *, steps=8, which=None) -> float:
 
 
 def search_robust(model, rise, tread, warm, *, steps=8, maxiter=400, which=None, cap=None, hold=None,
-                  log=None):
+                  match=False, log=None):
     """Nelder-Mead over :data:`~bipedlab.gaits.stair_designs.SEARCHED` maximising the worst margin.
 
     The objective is the worst walk margin (:func:`graded_margin`) over ``which`` (default
@@ -186,7 +200,9 @@ def search_robust(model, rise, tread, warm, *, steps=8, maxiter=400, which=None,
     stair search's 0.3) so that the cases not yet the worst still pull, less the stair search's
     torso-lean penalty once the worst margin is positive. ``cap`` replaces that 0.3 (a larger cap
     keeps pushing the margins up: room for the uncertainty). ``hold``: {parameter name: value}
-    kept fixed (the torso lean, for the vertical-torso search of Tzafestas §4.3 (ii)).
+    kept fixed (the torso lean, for the vertical-torso search of Tzafestas §4.3 (ii)). ``match``:
+    first the stair search's secant on ``reach`` (the stride matched to the tread, on the exact
+    model), as a continuation in tread needs.
     Returns (x, worst margin, evaluations, seconds).
     """
     from scipy.optimize import minimize
@@ -200,6 +216,8 @@ def search_robust(model, rise, tread, warm, *, steps=8, maxiter=400, which=None,
         x0[SD.SEARCHED.index(k)] = v
     free = [i for i, k in enumerate(SD.SEARCHED) if k not in (hold or {})]
     n = [0]
+    if match:
+        x0 = SD._match_stride(model, rise, tread, x0, steps, n)
     best = {"f": -np.inf, "x": x0.copy(), "m": -np.inf}
 
     def full(y):

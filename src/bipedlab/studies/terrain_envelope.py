@@ -93,7 +93,8 @@ def verified_rises(name, tread, quick):
     rises = SD.tabulated(name, tread)
     if quick:
         return [rises[len(rises) // 2]]
-    mids = [round(0.5 * (a + b), 4) for a, b in zip(rises[:-1], rises[1:], strict=True)]
+    mids = [round(0.5 * (a + b), 4) for a, b in zip(rises[:-1], rises[1:], strict=True)
+            if b - a < 0.0101]  # not across a gap of the table (refused there)  # fmt: skip
     return sorted(rises + mids)
 
 
