@@ -1,0 +1,80 @@
+"""Recompute the designs of bipedlab.gaits.stair_envelope (other treads, tzafestas-human, torso leans).
+
+    python benchmarks/stair_envelope.py human              # Froude-scaled seed at 0.147 m, then 5 mm apart
+    python benchmarks/stair_envelope.py tread --tread 0.42 # continuation in tread at 0.08 m, then in rise
+    python benchmarks/stair_envelope.py lean               # 10 cm, torso lean held, 0.58 -> 0 by 0.01
+    python benchmarks/stair_envelope.py corners            # every tabulated design on Table III's corners
+
+Each prints what it found (margins, simulations, time) and, for the tables, the entries as Python.
+CPU: a design is 300-500 simulations of 8-12 steps (5-25 s); the human continuation ~5 min.
+"""
+
+import argparse
+import time
+
+from bipedlab import models
+from bipedlab.gaits import stair_designs as SD
+from bipedlab.gaits import stair_envelope as SE
+
+
+def _print(table):
+    for k in sorted(table, key=lambda k: k[1]):
+        print(f"    {k!r}:\n        {table[k]!r},")
+
+
+def human(a):
+    small, big = models.get("tzafestas-small"), models.get("tzafestas-human")
+    x = SE.froude_scaled(SD.STAIR_TABLE[SD._key(small.name, 0.10, 0.362)][0], small, big)
+    x, m, n, dt = SE.search_robust(big, 0.147, 0.533, x, maxiter=500, which=SE.cases(big)[:1])
+    print(f"seed 0.147 m: margin {m:.3f}, {n} simulations, {dt:.0f} s")
+    rises = [round(0.15 + 0.005 * k, 3) for k in range(7)] + [round(0.145 - 0.005 * k, 3) for k in range(9)]
+    _print(SE.continue_designs(big, 0.533, (0.147, x), rises, steps=12))
+
+
+def tread(a):
+    M = models.get("tzafestas-small")
+    x = list(SD.STAIR_TABLE[SD._key(M.name, 0.08, 0.362)][0])
+    step = 0.01 if a.tread > 0.362 else -0.005
+    d = 0.362
+    while abs(d - a.tread) > 1e-9:
+        d = round(d + step, 4)
+        x, m, n, dt = SE.search_robust(M, 0.08, d, x, maxiter=300, which=SE.cases(M)[:1], match=step < 0)
+        print(f"tread {d}: margin {m:.3f}, {n} simulations, {dt:.0f} s")
+        if m < SD.MIN_MARGIN:
+            return
+    _print(SE.continue_designs(M, a.tread, (0.08, x), [0.08, 0.09, 0.10, 0.11, 0.07, 0.06, 0.05]))
+
+
+def lean(a):
+    M = models.get("tzafestas-small")
+    x = list(SD.STAIR_TABLE[SD._key(M.name, 0.10, 0.362)][0])
+    for k in range(1, 59):
+        tl = round(0.58 - 0.01 * k, 2)
+        y, m, n, dt = SE.search_robust(M, 0.10, 0.362, x, maxiter=400, which=SE.cases(M)[:1],
+                                       hold={"torso_lean": tl})  # fmt: skip
+        r = SD.simulate_design(M, 0.10, 0.362, SD._options(y), steps=20)
+        print(f"lean {tl}: margin {m:.3f} (20 steps {SD.walk_margin(r, 0.10, 0.362, 20):.3f}), {dt:.0f} s",
+              [round(float(v), 4) for v in y])  # fmt: skip
+        if m >= SD.MIN_MARGIN:
+            x = list(y)
+
+
+def corners(a):
+    for name, mm in sorted({(k[0], k[2]) for k in SD.STAIR_TABLE}):
+        for h in SD.tabulated(name, mm / 1000.0):
+            got = SE.case_margins(models.get(name), h, mm / 1000.0, SD.stair_design(name, h, mm / 1000.0))
+            print(name, mm, h, {k: ("walks" if c else "fails", round(m, 3)) for k, (m, c, _) in got.items()})
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("what", choices=("human", "tread", "lean", "corners"))
+    ap.add_argument("--tread", type=float, default=0.42)
+    a = ap.parse_args()
+    t0 = time.perf_counter()
+    {"human": human, "tread": tread, "lean": lean, "corners": corners}[a.what](a)
+    print(f"# {time.perf_counter() - t0:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
