@@ -164,14 +164,18 @@ def _figure(region, out, res, walked=None):
             ax.plot(d, lo, style, marker="o", color=line.get_color())
             if mu == "0.66":
                 ax.fill_between(d, lo, hi, alpha=0.15, color=line.get_color())
+        colours = ("0.45", "tab:orange", "tab:red", "tab:purple", "k")  # by corners that walk, 0-4
         for (n, d), pts in (walked or {}).items():
             if n != name:
                 continue
             for h, ok in pts:
                 corners = sum(v for k, v in ok.items() if k != "CT exact")
-                ax.plot([d], [h], "o" if ok["CT exact"] else "x", color="k", ms=3)
-                ax.annotate(f"{corners}/4", (d, h), xytext=(4, -2), textcoords="offset points", fontsize=6)
-        ax.plot([], [], "o", color="k", ms=3, label="walks 20 stairs, CT exact (n/4: SMC corners at 45 %)")
+                ax.plot([d], [h], "o" if ok["CT exact"] else "x", color=colours[corners], ms=3.5)
+        seen = {sum(v for k, v in ok.items() if k != "CT exact")
+                for (n, _), pts in (walked or {}).items() if n == name for _, ok in pts}  # fmt: skip
+        for c in sorted(seen):
+            ax.plot([], [], "o", color=colours[c], ms=3.5,
+                    label=f"walks 20 stairs (CT exact), SMC 45 %: {c} of 4 corners")  # fmt: skip
         ax.axhline(0.0, color="0.5", lw=0.6)
         ax.set(xlabel="tread (m)", ylabel="rise (m; < 0 down)", title=f"{name}: admissible held touchdown")
         ax.legend(fontsize=8)
