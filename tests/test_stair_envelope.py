@@ -163,3 +163,16 @@ def test_terrain_envelope_quick_shows_the_walk_verified_designs(tmp_path):
             claimed = c in SE.REGION_45[SD._key(name, h, tread)]
             assert got.endswith("(1 of 1)" if claimed else "(0 of 1)"), (c, got)
     assert (tmp_path / "terrain_envelope.png").stat().st_size > 1000
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", sorted(SE.EXTRA_DESIGNS))
+def test_every_extra_design_still_scores_its_stored_60_step_margin(key):
+    """The generator's verification walk recomputed (CT, exact model): the added table is not stale."""
+    name, cm, mm = key
+    x, margin = SE.EXTRA_DESIGNS[key]
+    assert SD.STAIR_TABLE[key] == (x, margin)  # merged into the table stair_design reads
+    rise, tread = cm / 100.0, mm / 1000.0
+    r = SD.simulate_design(models.get(name), rise, tread, SD._options(x), steps=SD.VERIFY_STEPS)
+    m = SD.walk_margin(r, rise, tread, SD.VERIFY_STEPS)
+    assert m == pytest.approx(margin, abs=1e-4) and m > 0.0 and SD.clean(r, rise), key

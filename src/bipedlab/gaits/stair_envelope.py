@@ -7,9 +7,10 @@ designs on the four deterministic corners of that box (:data:`CORNERS`: every li
 link light, torso heavy and legs light, torso light and legs heavy,
 :func:`bipedlab.models.uncertainty.perturb`) under the sliding mode whose bounds are Table III's,
 and searches designs whose worst margin over the exact model *and* the corners is positive
-(:func:`robust_margin`, :func:`search_robust`). It also holds the designs searched for other
-treads and for ``tzafestas-human`` (:data:`EXTRA_DESIGNS`, merged into
-:data:`~bipedlab.gaits.stair_designs.STAIR_TABLE`) and the robust table (:data:`ROBUST_TABLE`).
+(:func:`robust_margin`, :func:`search_robust`; none was found that walks the torso corners, so
+the 45 % claim is the list :data:`REGION_45`, docs/decisions.md D34). It also holds the designs
+searched for other treads and for ``tzafestas-human`` (:data:`EXTRA_DESIGNS`, merged into
+:data:`~bipedlab.gaits.stair_designs.STAIR_TABLE`) and for held torso leans (:data:`LEAN_DESIGNS`).
 """
 
 from __future__ import annotations
@@ -102,10 +103,6 @@ LEAN_DESIGNS: dict = {
     0.36: (0.2311, 0.36, 1.1606, -5.178, 0.6752, 0.1617, 0.8714, 0.7922, 0.6611, -0.006),
     0.0: (0.2392, 0.0, 1.0578, -4.7376, 0.7036, 0.1966, 0.6114, 0.8344, 0.6897, -0.0082),
 }
-
-#: (model, rise in cm, tread in mm) -> (design, worst 20-step margin over the exact model under CT
-#: and the four corners under SMC): designs searched with the robust objective.
-ROBUST_TABLE: dict = {}
 
 
 def corner_plant(model, pattern):

@@ -10,8 +10,8 @@ the planner (:mod:`bipedlab.planning`) designs, and the limit it names when it r
 computed at mu = 0.66 (the papers' walks), mu = 1 and mu = infinity.
 
 Beside that region, the *walk-verified* one: the (rise, tread) of the in-motion stair designs
-tabulated for each biped (:data:`bipedlab.gaits.stair_designs.STAIR_TABLE`, the robust
-:data:`bipedlab.gaits.stair_envelope.ROBUST_TABLE`), each walked 20 stairs under computed torque
+tabulated for each biped (:data:`bipedlab.gaits.stair_designs.STAIR_TABLE`), each walked 20
+stairs under computed torque
 on the exact model and under the sliding mode on Table III's four corners (e_m = e_I = 0.45,
 :data:`bipedlab.gaits.stair_envelope.CORNERS`), every walk checked for admissible impacts and no
 slip, lift-off, scuff or trip (:func:`walk_verified`). The rows say which corners walk at each
