@@ -139,10 +139,12 @@ def test_the_least_lean_climbs_and_the_vertical_torso_does_not_at_10_cm():
     rows = {r.quantity: r.ours for r in res.rows}
     assert rows["stairs of 10 cm climbed, small, table's design (gaits.stair_designs)"] == 6
     assert rows["stairs of 10 cm climbed, small, torso lean held at 0.36 rad"] == 6
+    assert rows["stairs of 10 cm climbed, small, torso lean held at 0.335 rad"] == 6
     assert rows["stairs of 10 cm climbed, small, torso lean held at 0 rad"] == 0  # first impact inadmissible
-    r = SE.simulate_case(models.get("tzafestas-small"), 0.10, 0.362, SD._options(SE.LEAN_DESIGNS[0.36]))
+    least = min(lean for lean in SE.LEAN_DESIGNS if lean > 0.0)
+    r = SE.simulate_case(models.get("tzafestas-small"), 0.10, 0.362, SD._options(SE.LEAN_DESIGNS[least]))
     assert_clean_climb(r, 0.10, 0.362)
-    assert SD._options(SE.LEAN_DESIGNS[0.36])["torso_lean"] < 0.58
+    assert SD._options(SE.LEAN_DESIGNS[least])["torso_lean"] == least < 0.58
     human = [q for q in rows if q.endswith("human, tread 0.533 m (its own design)")]
     assert human and rows[human[0]] == 6
 

@@ -93,14 +93,17 @@ REGION_45: dict = {
 #: found with it (continuation in lean from 0.58 toward 0, 0.01 rad apart, :func:`search_robust`
 #: on the exact model with ``hold={"torso_lean": lean}``): Tzafestas §4.3 (ii) keeps the torso
 #: vertical; these are the least lean that climbs and the vertical torso's best attempt.
-#: Measured: 0.58 down to 0.36 rad every lean found a design (20-step margins 0.13-0.26; 0.52, 0.50
-#: and 0.40 below zero or unclean); 0.36 rad walks 60 stairs, margin 0.239 (the trailing foot's
-#: lift-off velocity, 2.5 mm/s, binds); 0.35 and 0.34 rad score 0.23 on 8 steps but slip within
-#: 20; from 0.33 rad down no design completes 8 steps. At 0 the first impact is inadmissible: the
+#: Measured: 0.58 down to 0.36 rad (scored on 8 steps) every lean found a design (20-step margins
+#: 0.13-0.26; 0.52, 0.50 and 0.40 below zero or unclean); 0.36 rad walks 60 stairs, margin 0.239
+#: (the trailing foot's lift-off velocity, 2.5 mm/s, binds). Continued from 0.36 by 5 mm, scored
+#: on 12 steps: 0.335 rad walks 60 stairs, margin 0.092 (0.35: 0.238; 0.34: slips by step 60);
+#: 0.33-0.32 rad slip within 60; on 8 steps from 0.33 rad down no design completes 8 steps. At 0
+#: the first impact is inadmissible: the
 #: trailing foot is pushed down at 2.3 cm/s (Chevallereau eq. (20)), as the held-touchdown scan
 #: of ``terrain-envelope`` also finds for a vertical torso at 10 cm.
 LEAN_DESIGNS: dict = {
     0.36: (0.2311, 0.36, 1.1606, -5.178, 0.6752, 0.1617, 0.8714, 0.7922, 0.6611, -0.006),
+    0.335: (0.2272, 0.335, 1.213, -4.3255, 0.6631, 0.1593, 0.829, 0.8812, 0.7215, -0.0071),
     0.0: (0.2392, 0.0, 1.0578, -4.7376, 0.7036, 0.1966, 0.6114, 0.8344, 0.6897, -0.0082),
 }
 
