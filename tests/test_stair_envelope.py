@@ -9,6 +9,7 @@ from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_envelope as SE
 
 MU = 0.66
+TREAD = 0.362
 
 
 def _grid(name, tread):
@@ -178,3 +179,15 @@ def test_every_extra_design_still_scores_its_stored_60_step_margin(key):
     r = SD.simulate_design(models.get(name), rise, tread, SD._options(x), steps=SD.VERIFY_STEPS)
     m = SD.walk_margin(r, rise, tread, SD.VERIFY_STEPS)
     assert m == pytest.approx(margin, abs=1e-4) and m > 0.0 and SD.clean(r, rise), key
+
+
+def test_graded_margin_keeps_a_clean_walks_stride_error_and_grades_a_failed_one():
+    """A clean walk off its tread scores its (continuous) walk margin; a failed one by how far it got."""
+    small = models.get("tzafestas-small")
+    x = SD._options(SD.STAIR_TABLE[SD._key("tzafestas-small", 0.05, TREAD)][0])
+    r = SE.simulate_case(small, 0.05, 0.355, x, steps=8)  # the 0.362 m design on 0.355 m treads
+    assert SD.clean(r, 0.05)
+    assert SE.graded_margin(r, 0.05, 0.355, 8) == SD.walk_margin(r, 0.05, 0.355, 8) < -1.0  # stride off
+    bad = SE.simulate_case(small, 0.05, TREAD, SD._options(SE.LEAN_DESIGNS[0.0]), steps=8)
+    g = SE.graded_margin(bad, 0.05, TREAD, 8)
+    assert not SD.clean(bad, 0.05) and -9.0 <= g < -1.0

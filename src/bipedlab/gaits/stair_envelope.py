@@ -166,8 +166,8 @@ def graded_margin(result, rise, tread, steps) -> float:
     from . import stair_designs as SD
 
     m = SD.walk_margin(result, rise, tread, steps)
-    if m > -1.0 and SD.clean(result, rise):
-        return m
+    if SD.clean(result, rise) and len(result.impacts) >= steps:
+        return m  # every step made cleanly: the margins (the stride's included) grade it already
     bad = sorted((e for k in SD._VIOLATIONS for e in result.events_of(k)), key=lambda e: e.time)
     t_v = bad[0].time if bad else float(result.t[-1])
     starts = [0.0] + [i.time for i in result.impacts]
