@@ -97,10 +97,9 @@ REGION_45: dict = {
 #: 0.13-0.26; 0.52, 0.50 and 0.40 below zero or unclean); 0.36 rad walks 60 stairs, margin 0.239
 #: (the trailing foot's lift-off velocity, 2.5 mm/s, binds). Continued from 0.36 by 5 mm, scored
 #: on 12 steps: 0.335 rad walks 60 stairs, margin 0.092 (0.35: 0.238; 0.34: slips by step 60);
-#: 0.33-0.315 rad score positive on 12 steps but fail within 60, 0.31 rad not even that; on 8 steps from 0.33 rad down no design completes 8 steps. At 0
-#: the first impact is inadmissible: the
-#: trailing foot is pushed down at 2.3 cm/s (Chevallereau eq. (20)), as the held-touchdown scan
-#: of ``terrain-envelope`` also finds for a vertical torso at 10 cm.
+#: 0.33-0.315 rad score positive on 12 steps but fail within 60, 0.31 rad not even that. At 0 the
+#: first impact is inadmissible: the trailing foot is pushed down at 2.3 cm/s (Chevallereau
+#: eq. (20)), as the held-touchdown scan of ``terrain-envelope`` also finds for a vertical torso.
 LEAN_DESIGNS: dict = {
     0.36: (0.2311, 0.36, 1.1606, -5.178, 0.6752, 0.1617, 0.8714, 0.7922, 0.6611, -0.006),
     0.335: (0.2272, 0.335, 1.213, -4.3255, 0.6631, 0.1593, 0.829, 0.8812, 0.7215, -0.0071),
