@@ -16,6 +16,17 @@
 #include "laws.h"
 #include "terrain.h"
 
+/* Inlined into its caller whatever the compiler's heuristics say: the 5-link copy of the
+ * substep is advance_n with constant sizes (numba's inline="always"). */
+#if defined(_MSC_VER)
+#define BL_ALWAYS_INLINE static __forceinline
+#else
+#define BL_ALWAYS_INLINE static inline __attribute__((always_inline))
+#endif
+
+/* math.pi (M_PI is not ISO C; MSVC hides it) */
+#define BL_PI 3.141592653589793
+
 /* Python's max(a, b) and min(a, b) as numba evaluates them (b if b > a else a): NaN
  * handling as in the reference, not fmax's. */
 static inline double py_max(double a, double b) { return b > a ? b : a; }
@@ -35,7 +46,7 @@ static inline double py_mod(double a, double b) {
 /* -- integrators ------------------------------------------------------------------------ */
 
 /* _core._rk4. W holds 5 rows of scratch (w_cols >= 2n); F may be xout. */
-static inline __attribute__((always_inline)) int rk4(const double *P, const double *x, const double *F, double h,
+BL_ALWAYS_INLINE int rk4(const double *P, const double *x, const double *F, double h,
                                                      int n, double *xout, double *W, int w_cols, double *s,
                                                      double *c, double *D, int d_cols, double *acc,
                                                      const double *s0, const double *c0) {
@@ -268,7 +279,7 @@ static void exchange(const double *Ps, int ps_cols, const double *T, const doubl
     for (int k = 0; k < n; k++) {
         int src = (int)RL[k];
         double v = RL[n + k] * th[src] + RL[2 * n + k];
-        if (RL[2 * n + k] != 0.0) v = py_mod(v + M_PI, 2.0 * M_PI) - M_PI;
+        if (RL[2 * n + k] != 0.0) v = py_mod(v + BL_PI, 2.0 * BL_PI) - BL_PI;
         x[k] = v;
         x[n + k] = RL[n + k] * dtp[src];
     }
@@ -390,7 +401,7 @@ static inline void monitor_state(const double *P, const double *T, const double 
 
 /* -- advancing one control period (_core.advance, _advance) ------------------------------ */
 
-static inline __attribute__((always_inline)) int advance_n(const double *Ps, int ps_cols, const double *T,
+BL_ALWAYS_INLINE int advance_n(const double *Ps, int ps_cols, const double *T,
                                                            const double *RL, const double *O, double *X, rows_t Ev,
                                                            rows_t Im, const double *tau, double t_target, int n,
                                                            int k, const ws_t *w) {
