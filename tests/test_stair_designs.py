@@ -10,6 +10,12 @@ from bipedlab.gaits import stair_designs as SD
 SMALL = models.get("tzafestas-small")
 TREAD = 0.362
 VIOLATIONS = ("SLIP", "LIFTOFF", "SCUFF", "PENETRATION", "TRIP", "INADMISSIBLE_IMPACT")
+#: Descents walked 20 steps: the tabulated ends and one interpolated between two entries.
+DESCENTS = (-0.01, -0.02, -0.015)
+#: Mixed staircases that walk: a seeded random one going down (rises drawn in the tabulated range,
+#: to the millimetre), and one going up by 1 cm after a few stairs of each rise.
+MIXED = (SD.random_staircase("tzafestas-small", TREAD, 10, seed=1),
+         (0.08, 0.08, 0.08, 0.08, 0.09, 0.09, 0.09, 0.09, 0.09, 0.10, 0.10, 0.10))
 
 
 def _walk(rise, steps=20):
@@ -17,6 +23,51 @@ def _walk(rise, steps=20):
                  steps=steps)
     assert s.gait_name() == "tzafestas-stairs"
     return s.run(contact="record")  # every violation logged, none ends the walk
+
+
+def _check_walk(r, rises, mu=0.66):
+    """Every step one stair as designed, on the simulated trajectory (not on the design).
+
+    Impacts: Chevallereau eq. (20), (23) recomputed from the recorded impulse and the trailing
+    foot's velocity; single support: the recorded reaction inside the cone and upward; clearance:
+    the swing foot, placed from the recorded angles and stance foot, never below the staircase.
+    Returns the worst margins (impulse cone N s, trailing-foot lift-off m/s, friction and normal
+    force over the weight).
+    """
+    from bipedlab.terrain import Staircase
+
+    n = len(rises)
+    assert r.status.name == "COMPLETED_STEPS" and r.n_steps == n, r.status
+    heights = np.cumsum(rises)
+    assert [i.step_height for i in r.impacts] == pytest.approx(list(rises), abs=1e-9)  # one stair each
+    assert [i.foot[1] for i in r.impacts] == pytest.approx(list(heights), abs=1e-9)
+    assert not any(r.events_of(k) for k in VIOLATIONS)
+    imp = np.array([i.impulse for i in r.impacts])
+    cone = np.minimum(imp[:, 0] + mu * imp[:, 1], -imp[:, 0] + mu * imp[:, 1])
+    lift = np.array([i.trailing_foot_velocity[1] for i in r.impacts])
+    assert np.all(imp[:, 1] > 0.0) and np.all(cone > 0.0)  # upward, inside the cone
+    assert np.all(lift > 0.0)  # the trailing foot lifts off
+    assert all(i.admissible for i in r.impacts)
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    ok = np.isfinite(fn)
+    w = r.total_mass * r.gravity
+    assert np.all(fn[ok] > 0.0) and np.all(np.abs(ft[ok]) < mu * fn[ok])
+    # Every foot lands on its own tread, clear of the riser and the nose.
+    edges = 0.2 + TREAD * np.arange(n)
+    x = np.array([i.foot[0] for i in r.impacts])
+    assert np.all(x > edges + 0.02) and np.all(x < edges + TREAD - 0.02)
+    # Clearance: the swing foot above the staircase at every sample but the touchdown instants.
+    stairs = Staircase(rises=tuple(rises), tread=TREAD, start=0.2)
+    gap = []
+    for k in range(0, len(r.t), 5):
+        if r.step[k] >= n:
+            continue
+        foot = r.foot[k] + SMALL.swing_foot(r.theta[k], int(r.stance[k]))
+        gap.append(foot[1] - stairs.height(foot[0]))
+    gap = np.array(gap)
+    assert np.all(gap > -1e-6), gap.min()
+    return dict(impulse=cone.min(), liftoff=lift.min(), friction=np.min(mu * fn[ok] - np.abs(ft[ok])) / w,
+                normal=np.min(fn[ok]) / w)
 
 
 @pytest.mark.parametrize("rise", [0.05, 0.08, 0.11, 0.075])  # 0.075: interpolated between two entries
@@ -36,6 +87,110 @@ def test_twenty_stairs_climb_with_every_impact_admissible_and_no_contact_violati
     treads = 0.2 + TREAD * np.arange(20)
     x = np.array([i.foot[0] for i in r.impacts])
     assert np.all(x > treads + 0.02) and np.all(x < treads + TREAD - 0.02)
+
+
+# -- descents (held touchdown one stair down, torso vertical) ------------------------------------
+@pytest.mark.parametrize("rise", DESCENTS)
+def test_twenty_stairs_descend_with_every_impact_admissible_and_no_contact_violation(rise):
+    """On the simulated trajectory (CT, lambda = 150, exact model, mu = 0.66), not on the design."""
+    r = _walk(rise)
+    m = _check_walk(r, (rise,) * 20)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0
+    # The torso vertical at every touchdown (Tzafestas §4.3 (ii)): the held posture, tracked.
+    assert max(abs(i.theta[2]) for i in r.impacts) < 0.01
+    # Held touchdowns land where designed: the stride is the tread at every step, to the tracking
+    # error (the in-motion climbs land up to 5 cm off it).
+    assert [i.step_length for i in r.impacts[1:]] == pytest.approx([TREAD] * 19, abs=1e-4)
+
+
+def test_the_descent_table_is_continuous_and_every_entry_still_scores_its_stored_margin():
+    down = SD.tabulated("tzafestas-small", TREAD, -1)
+    assert down[-1] == pytest.approx(-0.01) and np.allclose(np.diff(down), 0.01)
+    for rise in down:
+        x, margin = SD.STAIR_TABLE[SD._key("tzafestas-small", rise, TREAD)]
+        r = SD.simulate_design(SMALL, rise, TREAD, SD._options(x, rise), steps=SD.VERIFY_STEPS)
+        m = SD.walk_margin(r, rise, TREAD, SD.VERIFY_STEPS)
+        assert m == pytest.approx(margin, abs=1e-4) and m > 0.0 and SD.clean(r, rise), rise
+
+
+def test_descent_step_at_the_cycle_state_is_the_periodic_step():
+    """descent_step started at the cycle's post-impact state reproduces descent_gait's steady step."""
+    from bipedlab.gaits.tzafestas import _cycle, _descent_posture, descent_gait, descent_step
+
+    rise = -0.02
+    opts = SD.stair_design("tzafestas-small", rise, TREAD)
+    plan = descent_gait(SMALL, rise, tread=TREAD, **opts)
+    qh, qk = _descent_posture(SMALL, rise, TREAD, opts["swing_knee"])
+    T = opts["step_time"]
+    c = _cycle(SMALL, T, qh, qk, opts["swing_fraction"], opts["knee_fraction"], opts["knee_lift"],
+               opts["lift_fraction"], rise)  # fmt: skip
+    table = descent_step(SMALL, rise, c.theta_plus, c.dtheta_plus, tread=TREAD, **opts)
+    for t in np.linspace(0.0, 0.6, 13):
+        assert table(t)[0] == pytest.approx(plan.reference.tables[1](t)[0], abs=1e-9)
+
+
+def test_nose_clearance_sees_a_foot_that_grazes_the_nose():
+    """The descents' clearance margin: measured on the trajectory, lower for a lower knee lift."""
+    rise = -0.02
+    x = np.array(SD.STAIR_TABLE[SD._key("tzafestas-small", rise, TREAD)][0])
+    r = SD.simulate_design(SMALL, rise, TREAD, SD._options(x, rise), steps=4)
+    low = x.copy()
+    low[4] -= 0.2  # the swing knee lifted less
+    r_low = SD.simulate_design(SMALL, rise, TREAD, SD._options(low, rise), steps=4)
+    c, c_low = SD.nose_clearance(r, TREAD), SD.nose_clearance(r_low, TREAD)
+    assert c > SD.NOSE_CLEARANCE and c_low < c
+
+
+# -- mixed staircases (each step re-anchored at the state the previous one leaves) -----------------
+def _mixed(rises):
+    s = Scenario(model="tzafestas-small", terrain="stairs", stair_height=list(rises), steps=len(rises))
+    return s.run(contact="record")
+
+
+@pytest.mark.parametrize("rises", MIXED)
+def test_a_mixed_staircase_walks_every_stair_with_every_margin(rises):
+    m = _check_walk(_mixed(rises), rises)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+@pytest.mark.slow
+def test_a_seeded_random_mixed_staircase_of_50_steps():
+    rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=0)
+    down = SD.tabulated("tzafestas-small", TREAD, -1)
+    assert len(rises) == 50 and len(set(rises)) > 5 and all(down[0] <= r <= down[-1] for r in rises)
+    _check_walk(_mixed(rises), rises)
+
+
+def test_a_mixed_staircase_is_planned_once_and_cached():
+    import time
+
+    rises = MIXED[0][:4]
+    SD._mixed_plan.cache_clear()
+    t0 = time.perf_counter()
+    a = SD.mixed_staircase_gait(SMALL, rises, TREAD)
+    first = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    b = SD.mixed_staircase_gait(SMALL, rises, TREAD)
+    assert b is a and time.perf_counter() - t0 < first
+    assert len(a.reference.tables) == len(rises)
+
+
+@pytest.mark.parametrize("rises, words", [
+    ((0.05, 0.05, -0.01), "step 2 (onto a rise of -0.01 m from one of 0.05 m) would"),  # up to down
+    ((0.08, 0.11, 0.05), "step 1 (onto a rise of 0.11 m from one of 0.08 m) would"),  # a 3 cm jump
+    ((-0.01, -0.01, -0.02), "step 2 (onto a rise of -0.02 m from one of -0.01 m) would"),  # 1 cm down
+])
+def test_a_mixed_staircase_that_cannot_be_walked_is_refused_before_the_walk_naming_the_step(rises, words):
+    with pytest.raises(ValueError) as e:
+        SD.mixed_staircase_gait(SMALL, rises, TREAD)
+    assert words in str(e.value) and "on the nominal model" in str(e.value)
+
+
+def test_a_mixed_staircase_with_a_rise_beyond_the_table_is_refused_naming_it():
+    with pytest.raises(ValueError, match=r"stair_height\[2\] = 0.3: rise 0.3 m is beyond tzafestas-small"):
+        SD.mixed_staircase_gait(SMALL, (0.08, 0.09, 0.30), TREAD)
+    with pytest.raises(ValueError, match="steps 5 is more than the 3 stairs of stair_height"):
+        Scenario(terrain="stairs", stair_height=[0.08, 0.09, 0.10], steps=5).gait_plan(cache=False)
 
 
 def test_every_tabulated_entry_still_scores_its_stored_margin():
@@ -72,9 +227,10 @@ def test_interpolation_is_linear_between_tabulated_rises():
 
 
 @pytest.mark.parametrize("rise, words", [
-    (0.30, "rise 0.3 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m at tread 0.362 m)"),
-    (0.04, "rise 0.04 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m at tread 0.362 m)"),
-    (-0.05, "rise -0.05 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m"),
+    (0.30, "rise 0.3 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
+    (0.04, "rise 0.04 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
+    (-0.30, "rise -0.3 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends "),
+    (-0.30, "at tread 0.362 m): "),  # and why the descents end there
 ])
 def test_a_rise_outside_the_table_is_refused_naming_the_limit(rise, words):
     with pytest.raises(ValueError) as e:
@@ -90,9 +246,11 @@ def test_a_model_or_tread_without_designs_is_refused():
 
 
 @pytest.mark.parametrize("height, words", [
-    ("0.30", "rise 0.3 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m at tread 0.362 m)"),
-    ("-0.05", "(stairs down) is beyond tzafestas-small"),
-    ("0.08,0.10,0.09", "stair_height 0.08, 0.1, 0.09: a mixed staircase has no in-motion stair design"),
+    ("0.30", "rise 0.3 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
+    ("-0.30", "rise -0.3 m (stairs down) is beyond tzafestas-small"),
+    ("0.08,0.30", "stair_height[1] = 0.3: rise 0.3 m is beyond tzafestas-small"),
+    ("0.08,nan", "stair_height[1] must be a finite number, got nan"),
+    ("", "expected a rise or comma-separated rises (m), got ''"),
     ("0", "stair_height must be a nonzero finite number (up positive, down negative), got 0.0"),
     ("0.1,x", "expected a rise or comma-separated rises (m), got '0.1,x'"),
 ])

@@ -724,8 +724,12 @@ def _tzafestas_stairs(model, scenario: Scenario) -> GaitPlan:
     base = _tzafestas_base(model, "tzafestas-stairs", TZAFESTAS_STAIRS)
     rise = scenario.stair_height
     rises = rise if isinstance(rise, tuple) else (rise,)
-    # The in-motion design for each rise from the table (gaits/stair_designs.py); a rise outside it
-    # is refused, naming the range that climbs.
+    if len(rises) > 1 and isinstance(scenario.steps, int) and scenario.steps > len(rises):
+        raise ValueError(f"steps {scenario.steps} is more than the {len(rises)} stairs of stair_height: the "
+                         f"stair gaits walk one stair per step and design no landing")  # fmt: skip
+    # The design for each rise from the table (gaits/stair_designs.py): up in motion, down with a
+    # held touchdown; a rise outside it is refused, naming the range and the limit; a list of
+    # differing rises is planned step by step (stair_designs.mixed_staircase_gait).
     opts = {**TZAFESTAS_STAIRS[base], **scenario.gait_options}
     return staircase_gait(model, rises, scenario.stair_tread, **opts)
 

@@ -236,6 +236,11 @@ def _stairs(values, scenario):
     from .terrain import Staircase, Stairs
 
     rise, tread, count = values["stair_height"], values["stair_tread"], values["stair_count"]
+    # The stair gaits walk one stair per step and design no landing: a uniform flight has at
+    # least one stair per step of the walk, and one more (a list is the staircase as given).
+    steps = getattr(scenario, "steps", None)
+    if not isinstance(rise, tuple) and isinstance(steps, int) and steps >= count:
+        count = steps + 1
     if isinstance(rise, tuple) or rise < 0.0:  # a mixed staircase, or stairs down
         rises = rise if isinstance(rise, tuple) else (rise,) * count
         return Staircase(rises=rises, tread=tread, start=0.2)
@@ -291,7 +296,9 @@ register_terrain(
                            "list: one rise per stair (a mixed staircase)"),
         TerrainOption("stair_tread", 0.362, check=lambda v: check.positive("stair_tread", v),
                       help="stair depth, m (default 0.362)"),
-        TerrainOption("stair_count", 10, parse=int, check=_count, help="number of stairs (default 10)"),
+        TerrainOption("stair_count", 10, parse=int, check=_count,
+                      help="number of stairs (default 10; a uniform flight has at least one more than the "
+                           "walk's steps)"),
     ],
     description="a flight of stairs after 0.2 m of level ground (Tzafestas §4.3), up, down or mixed",
 )  # fmt: skip

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import time
+from functools import lru_cache
 
 import numpy as np
 
@@ -30,6 +31,20 @@ SEARCHED = ("lean", "torso_lean", "stance_rate", "hip_rate", "dip", "retract", "
             "knee_fraction", "step_time", "reach")
 #: Initial simplex steps of the search, one per searched parameter (rad, rad/s, 1, s, m).
 _STEPS = (0.02, 0.05, 0.15, 0.4, 0.03, 0.04, 0.1, 0.04, 0.02, 0.005)
+#: The parameters of :func:`~bipedlab.gaits.tzafestas.descent_gait` searched per rise going down
+#: (held touchdown one stair down, torso vertical): the swing knee's bend at touchdown (the
+#: stance leg's lean follows from the reach, :func:`~bipedlab.gaits.tzafestas.descent_lean`), step
+#: time, the swing's and the stance knee's fractions of it, the swing knee's lift and its instant,
+#: the starting posture's swing knee. A held touchdown lands where it is designed: no ``reach``.
+DESCENT_SEARCHED = ("swing_knee", "step_time", "swing_fraction", "knee_fraction", "knee_lift",
+                    "lift_fraction", "start_knee")
+_DESCENT_STEPS = (0.03, 0.03, 0.05, 0.05, 0.1, 0.05, 0.05)
+#: The least swing-knee bend at touchdown a descent may be searched at (rad): a straight swing
+#: leg is the edge of the reach, where the continuation to a deeper rise finds no posture.
+_MIN_SWING_KNEE = 0.05
+#: The level-ground walking design (tzafestas-small, tread 0.362 m) the descents are continued from:
+#: :func:`~bipedlab.gaits.tzafestas.descent_gait` at a 1 mm rise walks with margin 0.19.
+LEVEL_DESIGN = (0.20, 0.4, 0.6, 0.6, 0.7, 0.5, 0.2)
 
 #: What the table assumes: computed torque at this bandwidth on the exact model, this friction.
 BANDWIDTH, MU = 150.0, 0.66
@@ -70,6 +85,19 @@ STAIR_TABLE: dict = {
         ((0.219, 0.58, 1.8737, -4.6044, 0.1747, 0.268, 1.0793, 0.6832, 0.518, 0.0), 0.2305),
     ("tzafestas-small", 11, 362):
         ((0.2007, 0.6038, 1.9453, -4.9439, 0.222, 0.2741, 1.0625, 0.6585, 0.5162, -0.015), 0.2197),
+    # Descents (DESCENT_SEARCHED): held touchdown one stair down, torso vertical, continued from
+    # LEVEL_DESIGN 1 cm apart, scored on 10 steps and 3 on the periodic step, 200 simulations a search.
+    ("tzafestas-small", -1, 362):
+        ((0.0862, 0.3552, 0.5711, 0.5242, 0.8348, 0.4634, 0.441), 0.3715),
+    ("tzafestas-small", -2, 362):
+        ((0.1121, 0.3577, 0.5562, 0.7267, 0.7735, 0.4587, 0.4803), 0.3959),
+}
+
+#: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
+DESCENT_LIMIT: dict = {
+    ("tzafestas-small", 362): "at 0.03 m down the best design found keeps no margin (0.000): its swing foot "
+    "passes within 5 mm of the stance tread (NOSE_CLEARANCE) before the nose, the held touchdown needing "
+    "the swing leg extended one stair lower",
 }
 
 
@@ -77,43 +105,59 @@ def _key(model_name, rise, tread):
     return (model_name.split("~")[0], int(round(rise * 100.0)), int(round(tread * 1000.0)))
 
 
-def tabulated(model_name, tread):
-    """The tabulated rises (m, ascending) for ``model_name`` at ``tread``."""
+def searched(rise):
+    """The searched parameters of the design family for ``rise``: climbs in motion, descents held."""
+    return SEARCHED if rise > 0.0 else DESCENT_SEARCHED
+
+
+def tabulated(model_name, tread, sign=1):
+    """The tabulated rises (m, ascending) for ``model_name`` at ``tread``, up (``sign`` > 0) or down."""
     name, _, mm = _key(model_name, 0.0, tread)
-    return sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == name and k[2] == mm)
+    return sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == name and k[2] == mm and k[1] * sign > 0)
 
 
 def _range_words(model_name, tread):
-    rises = tabulated(model_name, tread)
+    up, down = tabulated(model_name, tread), tabulated(model_name, tread, -1)
     base = model_name.split("~")[0]
-    if not rises:
+    if not up and not down:
         return f"{base} at mu = {MU} (no stair design is tabulated at tread {tread} m)"
-    return f"{base} at mu = {MU} (climbs {rises[0]:.2f}-{rises[-1]:.2f} m at tread {tread} m)"
+    parts = ([f"climbs {up[0]:.2f}-{up[-1]:.2f} m"] if up else []) + (
+        [f"descends {down[-1]:.2f} to {down[0]:.2f} m"] if down else [])
+    return f"{base} at mu = {MU} ({', '.join(parts)} at tread {tread} m)"
 
 
 def stair_design(model_name, rise, tread) -> dict:
     """The stair gait's options for ``rise``: the table's entry, or the linear interpolation of two.
 
+    Positive rises are :func:`~bipedlab.gaits.tzafestas.stair_gait`'s options (:data:`SEARCHED`),
+    negative ones :func:`~bipedlab.gaits.tzafestas.descent_gait`'s (:data:`DESCENT_SEARCHED`); a
+    plan's cost is this lookup.
+
     Raises
     ------
     ValueError
-        If ``rise`` is outside the tabulated range, or between two tabulated rises that are not
-        1 cm apart (a gap where the search found no design), naming the range.
+        If ``rise`` is outside the tabulated range of its sign, or between two tabulated rises that
+        are not 1 cm apart (a gap where the search found no design), naming the range and, going
+        down, the reason (:data:`DESCENT_LIMIT`).
     """
     h = check.finite("stair_height", rise)
     d = check.positive("stair_tread", tread)
-    rises = tabulated(model_name, d)
+    sign = 1 if h > 0.0 else -1
+    rises = tabulated(model_name, d, sign)
     eps = 1e-9
-    if h < 0.0:
-        raise ValueError(f"rise {h:g} m (stairs down) is beyond {_range_words(model_name, d)}: "
-                         f"no in-motion descent design was found")  # fmt: skip
-    if not rises or h < rises[0] - eps or h > rises[-1] + eps:
-        raise ValueError(f"rise {h:g} m is beyond {_range_words(model_name, d)}")
-    k = int(np.searchsorted(rises, h - eps))
     name = model_name.split("~")[0]
+    if not rises or h < rises[0] - eps or h > rises[-1] + eps:
+        why = ""
+        if sign < 0 and rises and h < rises[0] - eps and (name, round(d * 1000)) in DESCENT_LIMIT:
+            why = f": {DESCENT_LIMIT[(name, round(d * 1000))]}"
+        elif sign < 0 and rises and h > rises[-1] + eps:
+            why = ": no design between level ground and the shallowest descent"
+        raise ValueError(f"rise {h:g} m{' (stairs down)' if sign < 0 else ''} is beyond "
+                         f"{_range_words(model_name, d)}{why}")  # fmt: skip
+    k = int(np.searchsorted(rises, h - eps))
     hi = rises[k]
     if abs(hi - h) < eps or k == 0:
-        return _options(STAIR_TABLE[_key(name, hi, d)][0])
+        return _options(STAIR_TABLE[_key(name, hi, d)][0], h)
     lo = rises[k - 1]
     if hi - lo > 0.0101:
         raise ValueError(f"rise {h:g} m falls in a gap of the designs ({lo:.2f} to {hi:.2f} m) of "
@@ -121,56 +165,238 @@ def stair_design(model_name, rise, tread) -> dict:
     a = (h - lo) / (hi - lo)
     x_lo, x_hi = (np.asarray(STAIR_TABLE[_key(name, r, d)][0]) for r in (lo, hi))
     x = (1 - a) * x_lo + a * x_hi
-    return _options(x)
+    return _options(x, h)
 
 
-def _options(x) -> dict:
-    return {k: float(v) for k, v in zip(SEARCHED, x, strict=True)}
+def _options(x, rise=1.0) -> dict:
+    return {k: float(v) for k, v in zip(searched(rise), x, strict=True)}
+
+
+def _gait(model, rise, tread, options):
+    """The family's gait for ``rise`` at ``options`` (a design's parameters, others overridden)."""
+    from .tzafestas import descent_gait, stair_gait
+
+    opts = dict(options)
+    if rise < 0.0:
+        return descent_gait(model, rise, tread=tread, **opts)
+    return stair_gait(model, rise, tread=tread + opts.pop("reach", 0.0), **opts)
 
 
 def staircase_gait(model, rises, tread, **overrides):
     """The stair gait for a flight of ``rises`` (one per stair), at the table's design for the rise.
 
-    A uniform flight is :func:`~bipedlab.gaits.tzafestas.stair_gait` at :func:`stair_design`'s
-    options; ``overrides`` replace them (a study's or a user's gait options).
+    A uniform flight up is :func:`~bipedlab.gaits.tzafestas.stair_gait` at :func:`stair_design`'s
+    options, down :func:`~bipedlab.gaits.tzafestas.descent_gait`; ``overrides`` replace them (a
+    study's or a user's gait options). A mixed flight is :func:`mixed_staircase_gait`.
 
     Raises
     ------
     ValueError
-        If a rise is outside the tabulated range (naming the range), or the rises differ: a
-        mixed staircase. Each design's reference starts from its own limit cycle's post-impact
-        state; started instead from the neighbouring rise's (0.09/0.10 m alternating, or rising
-        by 5 mm a stair), the stance foot slipped within 2 to 5 steps, so mixed flights are refused.
+        If a rise is outside the tabulated range (naming the range and the limit).
     """
-    from .tzafestas import stair_gait
-
     rises = tuple(check.finite(f"rises[{k}]", r) for k, r in enumerate(rises))
     if len(set(rises)) > 1:
-        raise ValueError(f"stair_height {', '.join(f'{r:g}' for r in rises)}: a mixed staircase has no "
-                         f"in-motion stair design (each is designed for one rise; the transitions between "
-                         f"them slip); {_range_words(model.name, tread)}, one rise per flight")  # fmt: skip
+        return mixed_staircase_gait(model, rises, tread, **overrides)
     opts = {**stair_design(model.name, rises[0], tread), **overrides}
-    return stair_gait(model, rises[0], tread=tread + opts.pop("reach", 0.0), **opts)
+    return _gait(model, rises[0], tread, opts)
+
+
+def mixed_staircase_gait(model, rises, tread, **overrides):
+    """A staircase of differing rises (either sign): each step re-anchored where the previous one left.
+
+    Step k's reference has the shape and the touchdown posture of the design for its own rise
+    (:func:`stair_design`, up: :func:`~bipedlab.gaits.tzafestas.stair_gait`, down:
+    :func:`~bipedlab.gaits.tzafestas.descent_step`), but starts at the post-impact state the step
+    before actually leaves, not at the periodic one of its own rise: started at its own rise's
+    periodic state, the step after a change of rise asks a jump of the rates that the controller
+    corrects at lambda = 150 with a burst of torque, and the stance foot slipped within 2 to 5
+    steps (docs/planner.md). That state is found by walking the plan, step by step, on the
+    controller's nominal model before the walk starts (Docs/decisions.md, D28, D33): computed
+    torque on the exact model tracks a reference that starts at the state exactly, so the
+    exactly tracked motion (Chevallereau et al. 2004 §III, the zero dynamics) is the simulated one.
+
+    The plan is cached by (model, rises, tread): building it costs one simulated step per stair
+    (about 10 ms each); the designs themselves are table lookups.
+
+    Raises
+    ------
+    ValueError
+        If a rise is outside the tabulated range (naming it, its index and the range), a gait
+        option is given (each step's options come from its rise's design), or a planned step does
+        not land one stair ahead on the nominal model (naming the step).
+    """
+    rises = tuple(check.finite(f"stair_height[{k}]", r) for k, r in enumerate(rises))
+    d = check.positive("stair_tread", tread)
+    if overrides:
+        raise ValueError(f"a mixed staircase takes no gait options (each step's come from its rise's "
+                         f"design), "
+                         f"got {', '.join(sorted(overrides))}")  # fmt: skip
+    for k, r in enumerate(rises):
+        try:
+            stair_design(model.name, r, d)
+        except ValueError as e:
+            raise ValueError(f"stair_height[{k}] = {r:g}: {e}") from None
+    return _mixed_plan(model, rises, d)
+
+
+#: The most a mixed staircase's design rise moves in one step (m), within a family: a step
+#: re-anchored after a change of rise slipped when its design jumped 2 cm or more, never at 1 cm.
+SLEW = 0.01
+
+
+def _design_rises(rises):
+    """The rise whose design each step of a mixed staircase uses: its own, approached at :data:`SLEW`
+    a step from the previous step's within a family (up or down); a change of sign takes its own."""
+    out = [rises[0]]
+    for r in rises[1:]:
+        p = out[-1]
+        out.append(r if (r > 0.0) != (p > 0.0) else min(max(r, p - SLEW), p + SLEW))
+    return out
+
+
+_EVENT_WORDS = dict(SLIP="slip", LIFTOFF="lift off", SCUFF="scuff", PENETRATION="penetrate the ground",
+                    INADMISSIBLE_IMPACT="land with an inadmissible impact", TRIP="trip")
+
+
+def _words(rises, n=6):
+    text = ", ".join(f"{r:g}" for r in rises[:n])
+    return text + (f", ... ({len(rises)} rises)" if len(rises) > n else "")
+
+
+@lru_cache(maxsize=32)
+def _mixed_plan(model, rises, tread):
+    from ..control.computed_torque import ComputedTorque
+    from ..sim import simulate
+    from ..sim.simulate import InitialState
+    from ..terrain import Staircase
+    from .plan import GaitPlan
+    from .reference import StepReference
+    from .tzafestas import descent_step, stair_gait
+
+    designs = [stair_design(model.name, r, tread) for r in _design_rises(rises)]
+    first = _gait(model, rises[0], tread, designs[0])
+    terrain = Staircase(rises=rises, tread=tread, start=0.2)
+    w = 0.1 * model.total_mass * model.gravity
+
+    def step(table, state, k):
+        """Simulate step k - 1 of the plan from ``state``: (result, worst support margin) or None."""
+        ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=first.outputs)
+        r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
+        if not r.impacts or abs(r.impacts[0].foot[1] - sum(rises[:k])) > 1e-6:
+            return r, None
+        if any(e.kind.name in _VIOLATIONS for e in r.events):
+            return r, None
+        fn, ft = r.reaction[:, 1], r.reaction[:, 0]
+        ok = np.isfinite(fn)
+        return r, float(min(np.min(MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
+
+    tables = []
+    state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
+    candidates = [first.reference.tables[0]]
+    for k in range(1, len(rises) + 1):
+        # Each candidate reference of this step walked on the nominal model; the clean one with the
+        # largest support margin is kept: the design's own step (started at its periodic state) or
+        # the one re-anchored at the state this step starts from.
+        tried = [(table, *step(table, state, k)) for table in candidates]
+        good = [t for t in tried if t[2] is not None]
+        if not good:
+            r = tried[-1][1]
+            where = (f"step {k - 1} (onto a rise of {rises[k - 1]:g} m from one of "
+                     f"{rises[k - 2] if k > 1 else 0.0:g} m)")  # fmt: skip
+            bad = sorted({_EVENT_WORDS[e.kind.name] for e in r.events if e.kind.name in _VIOLATIONS})
+            what = f"would {' and '.join(bad)}" if bad else f"does not land on stair {k}"
+            raise ValueError(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
+                             f"(contact monitors, Chevallereau eq. (13), (20)); "
+                             f"{_range_words(model.name, tread)}")  # fmt: skip
+        table, r, _ = max(good, key=lambda t: t[2])
+        tables.append(table)
+        if k == len(rises):
+            break
+        imp = r.impacts[0]
+        th, dth = model.relabel(imp.theta, imp.dtheta_plus)
+        opts = dict(designs[k])
+        own = _gait(model, rises[k], tread, opts).reference.tables[1]
+        if rises[k] < 0.0:
+            anchored = descent_step(model, rises[k], th, dth, tread=tread, **opts)
+        else:
+            reach = opts.pop("reach", 0.0)
+            anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
+            anchored = anchored.reference.tables[1]
+        candidates = [own, anchored]
+        state = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
+    return GaitPlan(StepReference(tuple(tables)), first.theta0, first.dtheta0, first.outputs, 0.0)
+
+
+def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None):
+    """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up).
+
+    Uniformly and independently (a seeded :func:`numpy.random.default_rng`), or, with ``step``
+    (m), as a random walk: each rise within ``step`` of the one before, reflected at the range's ends.
+    """
+    rises = tabulated(model_name, tread, sign)
+    if not rises:
+        raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
+                         f"{'down' if sign < 0 else 'up'}")  # fmt: skip
+    lo, hi = rises[0], rises[-1]
+    rng = np.random.default_rng(seed)
+    if step is None:
+        out = rng.uniform(lo, hi, n)
+    else:
+        out = [rng.uniform(lo, hi)]
+        for _ in range(n - 1):
+            r = out[-1] + rng.uniform(-step, step)
+            out.append(lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r)
+    return tuple(float(np.clip(round(float(r), 3), lo, hi)) for r in out)
 
 
 # -- the search -----------------------------------------------------------------------------------
 def simulate_design(model, rise, tread, options, *, steps=SCORE_STEPS, mu=MU):
-    """Climb (or descend) ``steps`` stairs of ``rise`` with the stair gait at ``options`` (CT, exact model).
+    """Climb (or descend) ``steps`` stairs of ``rise``, the family's gait at ``options`` (CT, exact model).
 
     Returns the :class:`~bipedlab.sim.result.Result` (contact="record": every violation logged).
     """
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..terrain import Staircase
-    from .tzafestas import stair_gait
 
-    opts = dict(options)
-    plan = stair_gait(model, rise, tread=tread + opts.pop("reach", 0.0), **opts)
+    plan = _gait(model, rise, tread, options)
     ct = ComputedTorque(model, plan.reference, bandwidth=BANDWIDTH, outputs=plan.outputs, blend=plan.blend)
     # The first riser 0.2 m ahead of the stance foot, as Scenario's stairs.
     terrain = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=0.2)
     return simulate(model, ct, initial=(plan.theta0, plan.dtheta0), terrain=terrain, steps=steps, mu=mu,
                     contact="record")  # fmt: skip
+
+#: Steps of the walk started on a descent's periodic step that its score also walks.
+CYCLE_STEPS = 3
+
+
+def simulate_cycle(model, rise, tread, options, *, steps=CYCLE_STEPS, mu=MU):
+    """A descent started on its periodic step (post-impact state of the cycle, the stance foot on the
+    first tread): the walk the starting step converges to, which the score's short walk reaches
+    only in part (the starting step lands off the cycle when no push lands on it)."""
+    from ..control.computed_torque import ComputedTorque
+    from ..sim import simulate
+    from ..sim.simulate import InitialState
+    from ..terrain import Staircase
+    from .reference import StepReference
+    from .tzafestas import _cycle, _descent_posture, descent_step
+
+    o = dict(options)
+    qh, qk = _descent_posture(model, rise, tread, o["swing_knee"])
+    T = o["step_time"]
+    c = _cycle(model, T, qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"], o["lift_fraction"],
+               rise)  # fmt: skip
+    table = descent_step(model, rise, c.theta_plus, c.dtheta_plus, tread=tread, **o)
+    ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=_outputs(model))
+    terrain = Staircase(rises=(rise,) * (steps + 3), tread=tread, start=0.2)
+    init = InitialState(c.theta_plus, c.dtheta_plus, 0, (tread, rise))
+    return simulate(model, ct, initial=init, terrain=terrain, steps=steps, mu=mu, contact="record")
+
+
+def _outputs(model):
+    from ..control.computed_torque import torso_vertical_outputs
+
+    return torso_vertical_outputs(model)
 
 
 _VIOLATIONS = ("SLIP", "LIFTOFF", "SCUFF", "PENETRATION", "INADMISSIBLE_IMPACT", "TRIP")
@@ -201,6 +427,8 @@ def walk_margin(result, rise, tread, steps, mu=MU) -> float:
     stride = np.mean([i.step_length for i in imps[-3:]])
     m_stride = (STRIDE_TOLERANCE - abs(stride - tread)) / STRIDE_TOLERANCE
     m = float(min(m_imp, m_sup, m_stride))
+    if rise < 0.0:  # going down, the swing foot passes over the stance tread and its nose
+        m = min(m, (nose_clearance(result, tread) - NOSE_CLEARANCE) / NOSE_CLEARANCE)
     others = sum(len(result.events_of(k)) for k in ("SCUFF", "PENETRATION", "TRIP"))
     if others:
         m = min(m, 0.0) - 0.1 * others
@@ -208,6 +436,39 @@ def walk_margin(result, rise, tread, steps, mu=MU) -> float:
     if short or not result.status.success:  # graded by what was made, so a search can climb out
         return -1.0 - float(short) + 0.5 * math.tanh(m)
     return m
+
+
+#: Least clearance of the swing foot over the stance tread going down (m, :func:`nose_clearance`):
+#: a design that grazes it lands short once its speed drifts (the descents' searches found designs
+#: whose 10-step walk was clean and whose 18th step landed on its own tread).
+NOSE_CLEARANCE = 0.005
+
+
+def nose_clearance(result, tread, start=0.2, window=0.02):
+    """Least clearance (m) of the swing foot over the stance tread going down: its height above that
+    tread while ahead of the lift-off and behind the tread's nose (the front edge of a staircase
+    whose first riser is at ``start``), and its distance from the nose's corner once past it
+    (within ``window``); negative inside the stair. The contact monitors see a foot that touches;
+    this sees one that grazes (a design with 0.5 mm to spare landed on its own tread once its speed
+    drifted by 0.5 %)."""
+    eng = result.model.engine
+    th = np.asarray(result.theta)
+    rel = np.empty((len(th), 2))
+    for stance in (0, 1):
+        rows = np.asarray(result.stance) == stance
+        if not rows.any():
+            continue
+        lay = eng.layout(stance)
+        row, fr = lay.row("swing_foot"), lay.frames
+        rel[rows, 0] = np.sin(th[rows]) @ (row * fr[:, 0])
+        rel[rows, 1] = np.cos(th[rows]) @ (row * fr[:, 1])
+    stance_x = result.foot[:, 0]
+    nose = np.where(stance_x < start, start, start + np.ceil((stance_x - start) / tread + 1e-9) * tread)
+    dx, dy = stance_x + rel[:, 0] - nose, rel[:, 1]  # the stance foot stands on the tread
+    over = (rel[:, 0] > -0.5 * tread) & (dx <= 0.0)
+    past = (dx > 0.0) & (dx < window)
+    gaps = np.concatenate([dy[over], np.hypot(dx[past], dy[past])])
+    return float(np.min(gaps)) if gaps.size else 0.0
 
 
 def clean(result, rise) -> bool:
@@ -218,11 +479,18 @@ def clean(result, rise) -> bool:
 
 def _score(model, rise, tread, x, steps):
     """The search's objective (maximised): the worst margin, capped, less a torso-lean penalty."""
+    if rise < 0.0 and x[0] < _MIN_SWING_KNEE:
+        return -10.0, -10.0
     try:
-        r = simulate_design(model, rise, tread, _options(x), steps=steps)
+        r = simulate_design(model, rise, tread, _options(x, rise), steps=steps)
     except ValueError:  # no touchdown posture or a parameter out of its domain
         return -10.0, -10.0
     m = walk_margin(r, rise, tread, steps)
+    if rise < 0.0:  # the descents keep the torso vertical: no lean to trade, the margin is all
+        if m > 0.0:  # and the periodic step itself, where the walk converges (~15 steps)
+            cyc = simulate_cycle(model, rise, tread, _options(x, rise))
+            m = min(m, walk_margin(cyc, rise, tread, CYCLE_STEPS))
+        return min(m, 1.0), m
     return min(m, _ENOUGH) - _LEAN_WEIGHT * abs(x[1]) * (m > 0), m
 
 
@@ -253,14 +521,42 @@ def _match_stride(model, rise, tread, x, steps, n, iters=6):
     return x
 
 
+def _rescue(model, rise, tread, x, steps, steps_, n):
+    """A warm start that fails its walk is replaced by the best of its coordinate neighbours.
+
+    A failed walk scores on a plateau (its margin saturates: the simplex does not move); one
+    parameter moved by 2 or 4 simplex steps either way often walks (going down, a starting step
+    whose swing foot touched the level ground before the first nose, cured by its knee lift).
+    """
+    best, fx = x, _score(model, rise, tread, x, steps)[0]
+    n[0] += 1
+    if fx >= 0.0:
+        return x
+    for i in range(len(x)):
+        for k in (2.0, -2.0, 4.0, -4.0):
+            y = x.copy()
+            y[i] += k * steps_[i]
+            n[0] += 1
+            fy = _score(model, rise, tread, y, steps)[0]
+            if fy > fx:
+                best, fx = y, fy
+    return best
+
+
 def search_design(model, rise, tread, warm, *, steps=SCORE_STEPS, maxiter=300):
-    """Nelder-Mead over :data:`SEARCHED` from ``warm``; returns (x, worst margin, evaluations, seconds)."""
+    """Nelder-Mead over :func:`searched` from ``warm``; returns (x, worst margin, evaluations, seconds).
+
+    Climbs first match the stride by a secant on ``reach``; descents land where designed.
+    """
     from scipy.optimize import minimize
 
     t0 = time.perf_counter()
     best = {"f": -np.inf, "x": np.asarray(warm, float), "m": -np.inf}
     n = [0]
-    warm = _match_stride(model, rise, tread, np.array(warm, float), steps, n)
+    if rise > 0.0:
+        warm = _match_stride(model, rise, tread, np.array(warm, float), steps, n)
+    steps_ = _STEPS if rise > 0.0 else _DESCENT_STEPS
+    warm = _rescue(model, rise, tread, np.asarray(warm, float), steps, steps_, n)
 
     def f(x):
         n[0] += 1
@@ -269,7 +565,7 @@ def search_design(model, rise, tread, warm, *, steps=SCORE_STEPS, maxiter=300):
             best.update(f=s, x=np.array(x), m=m)
         return -s
 
-    simplex = [np.asarray(warm, float)] + [np.asarray(warm, float) + np.eye(len(warm))[i] * _STEPS[i]
+    simplex = [np.asarray(warm, float)] + [np.asarray(warm, float) + np.eye(len(warm))[i] * steps_[i]
                                            for i in range(len(warm))]  # fmt: skip
     minimize(f, warm, method="Nelder-Mead",
              options=dict(initial_simplex=np.array(simplex), maxfev=maxiter, xatol=1e-3, fatol=1e-3))
@@ -303,7 +599,8 @@ def search_table(model, tread=0.362, *, rises=None, steps=SCORE_STEPS, maxiter=6
             if abs(rise) < 1e-9:
                 continue  # level ground: not a stair
             x, m, n, dt = search_design(model, rise, tread, warm, steps=steps, maxiter=maxiter)
-            log(f"rise {rise:+.3f} m: margin {m:.3f}, torso lean {x[1]:.3f} rad, {n} simulations, {dt:.1f} s")
+            what = f"torso lean {x[1]:.3f} rad" if rise > 0.0 else f"swing knee {x[0]:.3f} rad"
+            log(f"rise {rise:+.3f} m: margin {m:.3f}, {what}, {n} simulations, {dt:.1f} s")
             # Failing that, once more from each design found so far, nearest rise first.
             for h0, x0 in ([] if m >= MIN_MARGIN else sorted(found, key=lambda f: abs(f[0] - rise))):
                 if x0 is warm:
@@ -324,9 +621,9 @@ def search_table(model, tread=0.362, *, rises=None, steps=SCORE_STEPS, maxiter=6
                 continue  # a continuation point between two tabulated rises
             # Kept only if it also walks a long flight (the tests walk 20 steps), as tabulated.
             x4 = tuple(round(float(v), 4) for v in x)
-            m_long = walk_margin(simulate_design(model, rise, tread, _options(x4), steps=VERIFY_STEPS),
+            m_long = walk_margin(simulate_design(model, rise, tread, _options(x4, rise), steps=VERIFY_STEPS),
                                  rise, tread, VERIFY_STEPS)  # fmt: skip
-            log(f"    {VERIFY_STEPS} steps: margin {m_long:.3f}")
+            log(f"    {VERIFY_STEPS} steps: margin {m_long:.3f}, design {x4}")
             if m_long > 0.0:
                 table[_key(model.name, rise, tread)] = (x4, round(float(m_long), 4))
     return table

@@ -45,7 +45,7 @@ from .reference import PiecewisePolynomial, StepReference
 
 __all__ = [
     "touchdown_posture", "stair_posture", "walking_gait", "walking_cycle", "WalkingCycle", "stair_gait",
-    "plot_reference",
+    "descent_gait", "descent_lean", "descent_step", "plot_reference",
 ]
 
 #: Names of the outputs z = R_out theta that the references drive (torso-vertical outputs).
@@ -236,6 +236,35 @@ def _launched_step_table(start, rates, touchdown, t_swing, t_knee, knee_lift, li
     return _table([q1, torso, q3, q4])
 
 
+def _stance_fall_compiled(model, P, rp, Rinv, w, x0, dx0, x_td, t_hold, t_max, h, strict, floor):
+    """:func:`_stance_fall` by the compiled zero dynamics of the step planner (same RK4, same step)."""
+    from ..planning import _zero as Z
+
+    rec = np.empty((int(t_max / h) + 3, Z.REC_WIDTH))
+    outcome, t, dx, rows = Z.zero_dynamics(P, rp, Rinv, w, float(x0), float(dx0), float(x_td), float(t_hold),
+                                           float(t_max), h, rec)  # fmt: skip
+    if outcome == Z.STOPPED:
+        raise ValueError(f"the stance leg stops at t = {t:.3f} s before the touchdown angle {x_td:.4f}")
+    if outcome == Z.EARLY and not strict:
+        return None
+    if outcome == Z.EARLY:
+        raise ValueError(f"the stance leg reaches the touchdown angle at t = {t:.3f} s, before the reference "
+                         f"holds the touchdown posture (t = {t_hold:.3f} s)")  # fmt: skip
+    if outcome != Z.TOUCHDOWN:
+        raise ValueError(f"no touchdown within {t_max} s")
+    if strict:
+        r = rec[:rows]
+        pre = r[:, Z.REC_T] < t_hold
+        low = pre & (r[:, Z.REC_FOOT] > 0.0) & (r[:, Z.REC_FOOT + 1] < floor)
+        if np.any(low):
+            raise ValueError(
+                f"the swing foot reaches the ground at t = {r[low, Z.REC_T][0]:.3f} s, before the reference "
+                f"holds "
+                f"the touchdown posture (t = {t_hold:.3f} s)"
+            )
+    return t, dx
+
+
 @dataclass(frozen=True)
 class WalkingCycle:
     """The periodic step of the exactly tracked reference on the nominal model.
@@ -305,7 +334,32 @@ def _static_reaction_accels(model, R, theta, dtheta):
     return np.linalg.lstsq(J, target - f0, rcond=None)[0]
 
 
-def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=True):
+def _lifting_static_accels(model, R, theta, dtheta, lift=2.0):
+    """The least-norm output accelerations that make the ground reaction static, (0, M g), and
+    accelerate the swing foot upward at ``lift`` (m/s^2): the start of a re-anchored step.
+
+    As :func:`_static_reaction_accels`, with one more linear condition: right after an impact whose
+    trailing foot leaves the ground slowly (a change of rise), the static reaction alone may pull
+    that foot back into the tread it has just left.
+    """
+    eng = model.engine
+    n = R.shape[0] - 1
+
+    def rows(ddz):
+        ddth = _free_accel(model, R, theta, dtheta, ddz)
+        f = eng.ground_reaction(theta, dtheta, ddtheta=ddth)
+        a = eng.point_jacobian("swing_foot", theta) @ ddth
+        a = a + eng.point_bias_acceleration("swing_foot", theta, dtheta)
+        return np.array([f[0], f[1], a[1]])
+
+    f0 = rows(np.zeros(n))
+    J = np.column_stack([rows(np.eye(n)[k]) - f0 for k in range(n)])
+    target = np.array([0.0, model.total_mass * model.gravity, lift])
+    return np.linalg.lstsq(J, target - f0, rcond=None)[0]
+
+
+def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=True, floor=0.0,
+                 compiled=False):
     """Integrate the zero dynamics of an exactly tracked table until theta1 reaches ``x_td``.
 
     With z = z_d(t) imposed, the free coordinate x = theta1 (R's row 0) obeys the unactuated
@@ -314,7 +368,11 @@ def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=T
     the touchdown instant is refined by a secant on the last step's length.
 
     Returns (time, dx) at touchdown. Raises ValueError when the stance leg stops before
-    reaching x_td, or (``strict``) reaches it before every output is held (t < t_hold).
+    reaching x_td, or (``strict``) the swing foot, ahead of the stance foot, goes below ``floor``
+    (m, relative to the stance foot: 0, or the lower tread going down) before every output is held.
+    ``compiled``: the same RK4 in :func:`bipedlab.planning._zero.zero_dynamics` (compiled, ~100x
+    faster; the descents' searches build thousands of cycles), which also refuses a stance leg
+    reaching ``x_td`` before the hold.
     """
     from ..gaits.reference import StepReference, reference_eval
 
@@ -323,6 +381,12 @@ def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=T
     Rinv = np.linalg.inv(R)
     w = _unactuated_row(model)
     rp = StepReference((table,)).packed()
+    if compiled:
+        out = _stance_fall_compiled(model, P, rp, Rinv, w, x0, dx0, x_td, t_hold, t_max, h, strict, floor)
+        if out is not None:
+            return out
+        # x passed x_td before the hold and strict is off: the loop below (which ignores x_td
+        # until the hold) gives the value a secant iteration needs.
     nz = R.shape[0] - 1
     q, dq, ddq = np.empty(nz), np.empty(nz), np.empty(nz)
     n = R.shape[0]
@@ -356,7 +420,7 @@ def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=T
             # Before the hold the swing foot must stay above the ground once ahead of the stance foot.
             reference_eval(rp, t + h, 0, q, dq, ddq)
             foot = eng.swing_foot(Rinv @ np.concatenate(([xn], q)))
-            if strict and foot[0] > 0.0 and foot[1] < 0.0:
+            if strict and foot[0] > 0.0 and foot[1] < floor:
                 raise ValueError(
                     f"the swing foot reaches the ground at t = {t + h:.3f} s, before the reference holds "
                     f"the touchdown posture (t = {t_hold:.3f} s)"
@@ -380,7 +444,7 @@ def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=T
 
 
 def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.75, knee_fraction=1.0,
-                  knee_lift=None, lift_fraction=0.5, omega_guess=None, tol=1e-12):
+                  knee_lift=None, lift_fraction=0.5, omega_guess=None, tol=1e-12, rise=0.0):
     """The impact-consistent steady step: its start rates are those its own end produces.
 
     Before touchdown the outputs are held (§4.1 (iii)), so the pre-impact state is the
@@ -393,7 +457,9 @@ def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.
     cycle is the fixed point omega = g(omega) (found by secant iteration); the same idea as
     Chevallereau's impact-compatible path, eq. (22).
 
-    Parameters are those of :func:`walking_gait`; ``omega_guess`` starts the iteration.
+    Parameters are those of :func:`walking_gait`; ``omega_guess`` starts the iteration; ``rise``
+    (m): the next foothold's height above the stance foot (a uniform staircase; 0 on flat ground),
+    the touchdown posture being :func:`touchdown_posture` at that rise.
 
     Returns
     -------
@@ -413,7 +479,8 @@ def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.
     tsw = frac * T
     R = torso_vertical_outputs(model)
     Rinv = np.linalg.inv(R)
-    theta_td, _ = touchdown_posture(model, qh, qk)
+    h = check.finite("rise", rise)
+    theta_td, _ = touchdown_posture(model, qh, qk, h)
     x_td = float((R @ theta_td)[0])
     u_minus = Rinv[:, 0]  # dtheta_minus per unit omega
     th_plus, u_plus = model.relabel(theta_td, model.impact(theta_td, u_minus).dtheta)
@@ -429,7 +496,7 @@ def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.
 
     def g(omega, strict=False):
         return _stance_fall(model, table(omega), R, x_plus, omega * (R @ u_plus)[0], x_td,
-                            max(tsw, tkn), 10.0 * T, strict=strict)
+                            max(tsw, tkn), 10.0 * T, strict=strict, floor=min(h, 0.0), compiled=h != 0.0)
 
     leg = sum(s.length for s in model.legs[0])
     w0 = 1.2 * math.sqrt(leg / 0.634) if omega_guess is None else check.positive("omega_guess", omega_guess)
@@ -473,6 +540,7 @@ def walking_gait(
     start_knee=0.2,
     blend=0.0,
     post_impact_rates=True,
+    rise=0.0,
 ):
     """Steady walking on flat ground (Tzafestas §4.1, eq. (59)-(61), Fig. 6-8).
 
@@ -513,6 +581,10 @@ def walking_gait(
         periodic cycle (:func:`walking_cycle`), so that on the nominal model the tracking
         error is zero right after every impact. False: it starts at rest (the earlier gait,
         kept for comparison), and the impact leaves the joint rates up to ~7 rad/s off.
+    rise : float
+        Height of every next foothold above the stance foot (m; 0, the default, on flat ground;
+        negative: a uniform descending staircase, :func:`descent_gait`). The held touchdown posture
+        is :func:`touchdown_posture` at that rise, and the cycle is the fixed point on that staircase.
 
     Returns
     -------
@@ -536,7 +608,8 @@ def walking_gait(
     qh = check.positive("q_h", q_h)
     qk = check.nonnegative("q_k", q_k)
     lift = qk + 0.4 if knee_lift is None else check.nonnegative("knee_lift", knee_lift)
-    theta_td, _ = touchdown_posture(model, qh, qk)
+    h = check.finite("rise", rise)
+    theta_td, _ = touchdown_posture(model, qh, qk, h)
     phi = theta_td[0]
     tsw = frac * T
     touch = (0.0, qh, qk)
@@ -547,7 +620,7 @@ def walking_gait(
     if not isinstance(post_impact_rates, bool):
         raise ValueError(f"post_impact_rates must be True or False, got {post_impact_rates!r}")
     if post_impact_rates:
-        cycle = _cycle(model, T, qh, qk, frac, tkn / T, lift, lf)
+        cycle = _cycle(model, T, qh, qk, frac, tkn / T, lift, lf, h)
         R = torso_vertical_outputs(model)
         z_plus = (R @ cycle.theta_plus)[1:]
         start_z = (z_plus[0], z_plus[2], z_plus[3])
@@ -557,7 +630,7 @@ def walking_gait(
         steady = _step_table((qk, -phi, 0.0), touch, tsw, tkn, lift, lf)
     if post_impact_rates and start_rate is None:
         try:
-            start_rate = _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf)
+            start_rate = _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, min(h, 0.0))
         except ValueError:
             start_rate = None  # no such starting step: the default push (first impact off-cycle)
     theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, tsw, tkn, lift, lf)
@@ -567,7 +640,7 @@ def walking_gait(
     )  # fmt: skip
 
 
-def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf):
+def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, floor=0.0):
     """The upright start rate whose starting step touches down at the cycle's omega.
 
     The starting step (Fig. 8) then ends in the cycle's pre-impact state, so the first impact
@@ -580,7 +653,8 @@ def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf):
 
     def end_rate(w):
         _, _, table = _start(model, start_knee, w, touch, tsw, tkn, lift, lf)
-        return _stance_fall(model, table, R, 0.0, w, x_td, max(tsw, tkn), 20.0, strict=False)[1] - cycle.omega
+        return _stance_fall(model, table, R, 0.0, w, x_td, max(tsw, tkn), 20.0, strict=False,
+                            floor=floor, compiled=floor != 0.0)[1] - cycle.omega
 
     leg = sum(s.length for s in model.legs[0])
     a = 0.75 * math.sqrt(leg / 0.634)
@@ -595,16 +669,17 @@ def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf):
     else:
         raise ValueError(f"no start rate makes the starting step end at omega = {cycle.omega:.4f} rad/s")
     _, _, table = _start(model, start_knee, b, touch, tsw, tkn, lift, lf)
-    _stance_fall(model, table, R, 0.0, b, x_td, max(tsw, tkn), 20.0, strict=True)
+    _stance_fall(model, table, R, 0.0, b, x_td, max(tsw, tkn), 20.0, strict=True, floor=floor,
+                 compiled=floor != 0.0)
     return b
 
 
 @lru_cache(maxsize=64)
-def _cycle(model, step_time, q_h, q_k, swing_fraction, knee_fraction, knee_lift, lift_fraction):
+def _cycle(model, step_time, q_h, q_k, swing_fraction, knee_fraction, knee_lift, lift_fraction, rise=0.0):
     """:func:`walking_cycle`, cached: studies build the same gait for every run."""
     return walking_cycle(
         model, step_time=step_time, q_h=q_h, q_k=q_k, swing_fraction=swing_fraction,
-        knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction,
+        knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction, rise=rise,
     )  # fmt: skip
 
 
@@ -660,7 +735,31 @@ class _Match:
         return self.v0 * self.tau * h, self.v0 * dh, self.v0 * ddh / self.tau
 
 
-def _stair_table(z0, dz0, touch, *, torso_time, knee, swing, lift, lift_at, dip, descent, retract, match):
+_REANCHOR_ACCELS = True
+
+
+class _StartAccel:
+    """a0 tau^2 A(t/tau), A(s) = s^2 (1 - s)^3 / 2, zero outside [0, tau]: added to a reference, it sets
+    the acceleration at t = 0 to a0 more (zero value and rate there) and changes nothing from tau on."""
+
+    def __init__(self, a0, tau):
+        self.a0, self.tau, self.z0 = a0, tau, 0.0
+
+    def breaks(self):
+        return (0.0, self.tau)
+
+    def __call__(self, t):
+        s = min(max(t / self.tau, 0.0), 1.0)
+        A = 0.5 * s * s * (1.0 - s) ** 3
+        dA = s * (1.0 - s) ** 2 * (1.0 - 2.5 * s)
+        ddA = (1.0 - s) * (1.0 - 8.0 * s + 10.0 * s * s)
+        if s >= 1.0:
+            dA = ddA = 0.0
+        return self.a0 * self.tau**2 * A, self.a0 * self.tau * dA, self.a0 * ddA
+
+
+def _stair_table(z0, dz0, touch, *, torso_time, knee, swing, lift, lift_at, dip, descent, retract, match,
+                 accels=None):
     """One stair step's reference of z = [q1, theta3, q3, q4] (Tzafestas §4.3 (i)-(iii)).
 
     ``z0``, ``dz0``: outputs and rates the step starts from (the post-impact state, or the
@@ -670,17 +769,21 @@ def _stair_table(z0, dz0, touch, *, torso_time, knee, swing, lift, lift_at, dip,
     ``lift_at`` (clearance of the stair nose); over ``descent`` = (t0, t1) the hip falls back
     to q_h - retract[0] and the knee extends to q_k - retract[1]: the foot comes down onto the
     tread moving down and back, the touchdown happening in the fall (§4.3 (iii)). ``match``:
-    duration of the :class:`_Match` terms that start the reference at the rates ``dz0``.
+    duration of the :class:`_Match` terms that start the reference at the rates ``dz0``;
+    ``accels``: start accelerations added over the same time (:class:`_StartAccel`; the ramps and
+    the match terms start at zero acceleration).
     """
     qh, qk, lean_t = touch
     d0, d1 = descent
-    q1 = _Chain(z0[0], _Ramp(z0[0], 0.0, *knee), _Match(dz0[0], match))
-    torso = _Chain(z0[1], _Ramp(z0[1], lean_t, 0.0, torso_time), _Match(dz0[1], match))
+    a = (0.0,) * 4 if accels is None else accels
+    q1 = _Chain(z0[0], _Ramp(z0[0], 0.0, *knee), _Match(dz0[0], match), _StartAccel(a[0], match))
+    torso = _Chain(z0[1], _Ramp(z0[1], lean_t, 0.0, torso_time), _Match(dz0[1], match),
+                   _StartAccel(a[1], match))  # fmt: skip
     top = lean_t + qh + dip
     q3 = _Chain(z0[2], _Ramp(z0[2], top, 0.0, swing), _Ramp(top, lean_t + qh - retract[0], d0, d1),
-                _Match(dz0[2], match))  # fmt: skip
+                _Match(dz0[2], match), _StartAccel(a[2], match))  # fmt: skip
     q4 = _Chain(z0[3], _Ramp(z0[3], lift, 0.0, lift_at), _Ramp(lift, qk - retract[1], d0, d1),
-                _Match(dz0[3], match))  # fmt: skip
+                _Match(dz0[3], match), _StartAccel(a[3], match))  # fmt: skip
     return _table([q1, torso, q3, q4])
 
 
@@ -750,6 +853,7 @@ def stair_gait(
     start_knee_retract=STAIR_DESIGN["start_knee_retract"],
     start_knee=STAIR_DESIGN["start_knee"],
     start_rate=STAIR_DESIGN["start_rate"],
+    post_impact=None,
 ):
     """Stair climbing (Tzafestas §4.3, Fig. 20-23): one stair of height ``rise`` per step.
 
@@ -800,6 +904,10 @@ def stair_gait(
         The starting step (Fig. 8), from every link vertical but the swing shank
         (``start_knee``), the stance leg turning forward at ``start_rate``: its duration,
         torso-ramp, swing, lift and descent fractions, clearances and overshoots.
+    post_impact : (theta, dtheta), optional
+        Start the steady step there instead of at the designed touchdown's post-impact state
+        (relabelled, stance leg first): a step of a mixed staircase, re-anchored at the state the
+        previous stair's step leaves (:func:`bipedlab.gaits.stair_designs.mixed_staircase_gait`).
 
     Examples
     --------
@@ -827,13 +935,20 @@ def stair_gait(
              check.finite("knee_rate", knee_rate), 0.0)  # fmt: skip
     _, _, _, th_p, dth_p = stair_touchdown(model, h, d, lean, lean_t, rates)
     R_out = torso_vertical_outputs(model)
+    accels = None
+    if post_impact is not None:
+        th_p, dth_p = (np.asarray(v, float) for v in post_impact)
+        # Re-anchored at another rise's state, the step starts with the accelerations that make
+        # the ground reaction static (as the walking gait's steps): the ramps' zero start
+        # accelerations with these rates may ask a negative normal force.
+        accels = _lifting_static_accels(model, R_out, th_p, dth_p) if _REANCHOR_ACCELS else None
     touch = (qh, qk, lean_t)
     dip_ = check.nonnegative("dip", dip)
     steady = _stair_table(
         (R_out @ th_p)[1:], (R_out @ dth_p)[1:], touch, torso_time=sw * T, knee=(k0 * T, k1 * T),
         swing=sw * T, lift=qh + dip_, lift_at=_fraction("lift_fraction", lift_fraction) * sw * T, dip=dip_,
         descent=(d0 * T, d1 * T), match=_fraction("match_fraction", match_fraction) * T,
-        retract=(check.finite("retract", retract), check.finite("knee_retract", knee_retract)),
+        retract=(check.finite("retract", retract), check.finite("knee_retract", knee_retract)), accels=accels,
     )  # fmt: skip
     Ts = check.positive("start_time", start_time)
     ssw = _fraction("start_swing_fraction", start_swing_fraction)
@@ -853,6 +968,111 @@ def stair_gait(
     theta0 = np.array([0.0, 0.0, 0.0, 0.0, -knee0])
     dtheta0 = np.array([w0, w0, 0.0, 0.0, 0.0])
     return GaitPlan(StepReference((start, steady)), theta0, dtheta0, R_out, 0.0)
+
+
+def descent_lean(model, rise, tread, swing_knee):
+    """The stance-leg lean at which the swing leg, its knee bent by ``swing_knee``, reaches the foothold.
+
+    With the stance leg straight (length L = l1 + l2) at the angle phi from the vertical, the hip
+    is at L (sin phi, cos phi) from the stance foot; the swing leg with its knee bent by q_k spans
+    r = sqrt(l4^2 + l5^2 + 2 l4 l5 cos q_k) from the hip to the foot, which must be at (tread, rise):
+    tread sin(phi) + rise cos(phi) = (tread^2 + rise^2 + L^2 - r^2) / (2 L). The descents are
+    searched over q_k rather than phi, so that a design stays reachable as the rise deepens.
+    """
+    l1, l2, l4, l5 = _lengths(model)
+    h, d = check.finite("rise", rise), check.positive("tread", tread)
+    qk = check.nonnegative("swing_knee", swing_knee)
+    L = l1 + l2
+    r2 = l4 * l4 + l5 * l5 + 2.0 * l4 * l5 * math.cos(qk)
+    rho = math.hypot(d, h)
+    c = (d * d + h * h + L * L - r2) / (2.0 * L * rho)
+    if not -1.0 <= c <= 1.0:
+        raise ValueError(f"no touchdown posture for rise = {h} m, tread = {d} m with the swing knee at "
+                         f"{qk} rad: the foothold is out of the legs' reach")  # fmt: skip
+    return math.asin(c) - math.atan2(h, d)
+
+
+def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swing_fraction=0.6,
+                 knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, start_knee=0.2, start_rate=None):
+    """Walking down a uniform staircase: the level walking gait with its held touchdown one stair down.
+
+    Tzafestas et al. 1996 §4.1 (iii) hold the touchdown posture before the swing foot lands; here
+    that posture puts the swing foot ``rise`` (< 0) below and ``tread`` ahead of the stance foot,
+    with the stance leg straight, the swing knee bent by ``swing_knee`` (the stance leg's lean
+    follows, :func:`descent_lean`) and the torso vertical (§4.3 (ii)). The swing knee flexes to
+    ``knee_lift`` early in the swing, so that the foot passes over the nose of the stance tread
+    before the stance leg's rotation lowers it onto the next tread. Each step starts at the
+    post-impact state of the staircase's periodic step (:func:`walking_cycle` at ``rise``: the
+    fixed point of the step-to-step map, Chevallereau et al. 2004 eq. (22)), and the starting
+    step (Fig. 8) is pushed so that it lands on that cycle. A held touchdown lands where it is
+    designed, so the stride is the tread at any speed; its impact (Chevallereau eq. (20), (23))
+    depends on the posture alone.
+
+    Parameters
+    ----------
+    rise : float
+        Stair height (m), negative (down).
+    tread, swing_knee : float
+        Stair depth (m); the swing knee's bend at touchdown (rad, >= 0).
+    step_time, swing_fraction, knee_fraction, knee_lift, lift_fraction, start_knee, start_rate
+        As :func:`walking_gait`.
+
+    Returns
+    -------
+    GaitPlan
+    """
+    h = check.finite("rise", rise)
+    if not h < 0.0:
+        raise ValueError(f"descent_gait is for stairs down: rise must be negative, got {rise!r}")
+    qh, qk = _descent_posture(model, h, tread, swing_knee)
+    return walking_gait(
+        model, q_h=qh, q_k=qk, rise=h, step_time=step_time, swing_fraction=swing_fraction,
+        knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction, start_knee=start_knee,
+        start_rate=start_rate,
+    )  # fmt: skip
+
+
+def _descent_posture(model, rise, tread, swing_knee):
+    qh, qk = stair_posture(model, rise, tread, descent_lean(model, rise, tread, swing_knee))
+    if not qh > 0.0:
+        raise ValueError(f"no descent posture for rise = {rise} m with the swing knee at {swing_knee} rad: "
+                         f"the swing hip would be at {qh:.3f} rad, behind the vertical")  # fmt: skip
+    return qh, qk
+
+
+def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_knee=0.1, step_time=0.4,
+                 swing_fraction=0.6, knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, **_start):
+    """One step of :func:`descent_gait` started at a given post-impact state (a mixed staircase's step).
+
+    The reference leaves (theta_plus, dtheta_plus) (relabelled, stance leg first) at its outputs'
+    rates, with the start accelerations that make the ground reaction static
+    (:func:`_static_reaction_accels`), the torso returning to vertical from wherever the previous
+    step left it, and reaches the held touchdown posture one stair of ``rise`` down. Options as
+    :func:`descent_gait` (the starting step's are ignored).
+
+    Returns
+    -------
+    PiecewisePolynomial
+    """
+    from ..control.computed_torque import torso_vertical_outputs
+
+    h = check.finite("rise", rise)
+    qh, qk = _descent_posture(model, h, tread, swing_knee)
+    T = check.positive("step_time", step_time)
+    tsw = _fraction("swing_fraction", swing_fraction) * T
+    tkn = check.positive("knee_fraction", knee_fraction) * T
+    lift = check.nonnegative("knee_lift", knee_lift)
+    lf = _fraction("lift_fraction", lift_fraction)
+    R = torso_vertical_outputs(model)
+    th, dth = np.asarray(theta_plus, float), np.asarray(dtheta_plus, float)
+    z, dz = (R @ th)[1:], (R @ dth)[1:]
+    a = _static_reaction_accels(model, R, th, dth)
+    tm = lf * tsw
+    q1 = _Launch(z[0], 0.0, 0.0, tkn, dz[0], a[0])
+    torso = _Launch(z[1], 0.0, 0.0, tsw, dz[1], a[1])
+    q3 = _Launch(z[2], qh, 0.0, tsw, dz[2], a[2])
+    q4 = _Chain(z[3], _Launch(z[3], lift, 0.0, tm, dz[3], a[3]), _Launch(lift, qk, tm, tsw))
+    return _table([q1, torso, q3, q4])
 
 
 def _descent(field, value, swing):
