@@ -229,7 +229,8 @@ def test_interpolation_is_linear_between_tabulated_rises():
 @pytest.mark.parametrize("rise, words", [
     (0.30, "rise 0.3 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
     (0.04, "rise 0.04 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
-    (-0.30, "rise -0.3 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends "),
+    (-0.30, "rise -0.3 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, "
+            "descends "),
     (-0.30, "at tread 0.362 m): "),  # and why the descents end there
 ])
 def test_a_rise_outside_the_table_is_refused_naming_the_limit(rise, words):
@@ -263,6 +264,19 @@ def test_the_command_line_refuses_with_the_limit_exit_2(tmp_path, capsys, height
     err = capsys.readouterr().err
     assert code == 2 and words in err, err
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("height, steps", [("-0.02", "12"), ("0.08,0.08,0.09,0.09", "4")])
+def test_the_command_line_walks_down_and_a_list_exit_0(tmp_path, capsys, height, steps):
+    """A descent longer than the default 10 stairs (the flight is lengthened), and a mixed list."""
+    code = main(["walk", "--terrain", "stairs", "--stair-height", height, "--steps", steps,
+                 "--out", str(tmp_path / "x"), "--quiet", "--no-animation"])  # fmt: skip
+    assert code == 0, capsys.readouterr().err
+    import json
+
+    summary = json.loads((tmp_path / "x" / "summary.json").read_text())
+    assert summary["status"] == "completed_steps" and summary["steps"] == int(steps)
+    assert summary["all_impacts_admissible"]
 
 
 def test_a_uniform_list_is_one_flight_and_a_negative_height_builds_a_descending_staircase():

@@ -95,9 +95,9 @@ STAIR_TABLE: dict = {
 
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
 DESCENT_LIMIT: dict = {
-    ("tzafestas-small", 362): "at 0.03 m down the best design found keeps no margin (0.000): its swing foot "
-    "passes within 5 mm of the stance tread (NOSE_CLEARANCE) before the nose, the held touchdown needing "
-    "the swing leg extended one stair lower",
+    ("tzafestas-small", 362): "at 0.03 m down no design found keeps a margin (best -0.000): the stance "
+    "foot slips on the periodic step (friction margin below zero) while the swing foot passes within 5 mm "
+    "of the stance tread (NOSE_CLEARANCE)",
 }
 
 
