@@ -231,7 +231,7 @@ def test_interpolation_is_linear_between_tabulated_rises():
     (0.04, "rise 0.04 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
     (-0.30, "rise -0.3 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, "
             "descends "),
-    (-0.30, "at tread 0.362 m): "),  # and why the descents end there
+    (-0.30, "m: at 0.03 m down no design found keeps a margin"),  # and why the descents end there
 ])
 def test_a_rise_outside_the_table_is_refused_naming_the_limit(rise, words):
     with pytest.raises(ValueError) as e:

@@ -120,10 +120,23 @@ def _range_words(model_name, tread):
     up, down = tabulated(model_name, tread), tabulated(model_name, tread, -1)
     base = model_name.split("~")[0]
     if not up and not down:
-        return f"{base} at mu = {MU} (no stair design is tabulated at tread {tread} m)"
+        none = f"no stair design is tabulated at tread {tread} m"
+        return f"{base} at mu = {MU} ({none}){_elsewhere(base, tread, '; tabulated: ')}"
     parts = ([f"climbs {up[0]:.2f}-{up[-1]:.2f} m"] if up else []) + (
         [f"descends {down[-1]:.2f} to {down[0]:.2f} m"] if down else [])
-    return f"{base} at mu = {MU} ({', '.join(parts)} at tread {tread} m)"
+    words = f"{', '.join(parts)} at tread {tread} m"
+    return f"{base} at mu = {MU} ({words}){_elsewhere(base, tread, '; also tabulated: ')}"
+
+
+def _elsewhere(base, tread, lead):
+    """``lead`` + 'tread T m: rises a-b m, ...' for the model's other treads, or ''."""
+    mm = int(round(tread * 1000.0))
+    others = sorted({k[2] for k in STAIR_TABLE if k[0] == base and k[2] != mm})
+    words = []
+    for t in others:
+        r = sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == base and k[2] == t)
+        words.append(f"tread {t / 1000.0:g} m: rises {r[0]:.2f}-{r[-1]:.2f} m")
+    return f"{lead}{', '.join(words)}" if words else ""
 
 
 def stair_design(model_name, rise, tread) -> dict:
@@ -176,9 +189,9 @@ def _gait(model, rise, tread, options):
     """The family's gait for ``rise`` at ``options`` (a design's parameters, others overridden)."""
     from .tzafestas import descent_gait, stair_gait
 
-    opts = dict(options)
     if rise < 0.0:
-        return descent_gait(model, rise, tread=tread, **opts)
+        return descent_gait(model, rise, tread=tread, **dict(options))
+    opts = {**model_options(model.name), **dict(options)}
     return stair_gait(model, rise, tread=tread + opts.pop("reach", 0.0), **opts)
 
 
@@ -211,7 +224,7 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
     periodic state, the step after a change of rise asks a jump of the rates that the controller
     corrects at lambda = 150 with a burst of torque, and the stance foot slipped within 2 to 5
     steps (docs/planner.md). That state is found by walking the plan, step by step, on the
-    controller's nominal model before the walk starts (Docs/decisions.md, D28, D33): computed
+    controller's nominal model before the walk starts (docs/decisions.md, D28, D36): computed
     torque on the exact model tracks a reference that starts at the state exactly, so the
     exactly tracked motion (Chevallereau et al. 2004 §III, the zero dynamics) is the simulated one.
 
@@ -319,6 +332,7 @@ def _mixed_plan(model, rises, tread):
         if rises[k] < 0.0:
             anchored = descent_step(model, rises[k], th, dth, tread=tread, **opts)
         else:
+            opts = {**model_options(model.name), **opts}
             reach = opts.pop("reach", 0.0)
             anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
             anchored = anchored.reference.tables[1]
@@ -627,3 +641,16 @@ def search_table(model, tread=0.362, *, rises=None, steps=SCORE_STEPS, maxiter=6
             if m_long > 0.0:
                 table[_key(model.name, rise, tread)] = (x4, round(float(m_long), 4))
     return table
+
+
+# -- designs beyond the first table (gaits/stair_envelope.py: other treads, tzafestas-human) -----------
+def model_options(model_name) -> dict:
+    """The stair gait's options that a model keeps fixed besides :data:`SEARCHED` (none by default)."""
+    from .stair_envelope import MODEL_OPTIONS
+
+    return dict(MODEL_OPTIONS.get(model_name.split("~")[0], {}))
+
+
+from .stair_envelope import EXTRA_DESIGNS as _EXTRA  # noqa: E402
+
+STAIR_TABLE.update(_EXTRA)
