@@ -1,7 +1,10 @@
 """Recompute the in-motion stair designs (bipedlab.gaits.stair_designs.STAIR_TABLE).
 
     python benchmarks/stair_designs.py [--model tzafestas-small] [--tread 0.362] [--rises 0.08,0.09]
-           [--score-steps 8] [--maxiter 600]
+           [--score-steps 8] [--maxiter 600] [--seed-rise R] [--descend]
+
+The descents were made with ``--descend --score-steps 10 --maxiter 200`` (1 cm apart from level
+ground; -0.03 m and below: no design).
 
 Continuation from 0.10 m outward (1 cm apart by default); prints each design's margin, torso lean,
 simulations and time, then the table as Python to paste into stair_designs.py.
@@ -23,11 +26,18 @@ def main():
     ap.add_argument("--score-steps", type=int, default=8, help="steps of the scoring walk (default 8)")
     ap.add_argument("--seed-rise", type=float, default=None,
                     help="continue from the table's design at this rise (to extend the table)")
+    ap.add_argument("--descend", action="store_true",
+                    help="the descents: from level ground (LEVEL_DESIGN) down, 1 cm apart by default")
     a = ap.parse_args()
     rises = None if a.rises is None else [float(v) for v in a.rises.split(",")]
     t0 = time.perf_counter()
     seed = None
-    if a.seed_rise is not None:
+    if a.descend:
+        from bipedlab.gaits.stair_designs import LEVEL_DESIGN
+
+        seed = (0.0, LEVEL_DESIGN)
+        rises = rises or [round(-0.01 * k, 2) for k in range(1, 13)]
+    elif a.seed_rise is not None:
         from bipedlab.gaits.stair_designs import STAIR_TABLE, _key
 
         seed = (a.seed_rise, STAIR_TABLE[_key(a.model, a.seed_rise, a.tread)][0])

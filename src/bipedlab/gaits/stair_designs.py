@@ -590,18 +590,22 @@ def search_table(model, tread=0.362, *, rises=None, steps=SCORE_STEPS, maxiter=6
     """Continuation from 0.10 m outward over ``rises`` (default 5 mm apart): {key: (x, margin)}.
 
     ``seed`` = (rise, design): continue from that design instead (an entry of the table, to
-    extend it); default (0.10, :data:`~bipedlab.gaits.tzafestas.STAIR_DESIGN`). Each rise starts
-    from the design of its neighbour towards the seed's rise; a direction stops at the first
-    rise whose best design's margin is below :data:`MIN_MARGIN` (after further searches from each
+    extend it); default (0.10, :data:`~bipedlab.gaits.tzafestas.STAIR_DESIGN`); (0.0,
+    :data:`LEVEL_DESIGN`) continues the descents from level ground (rises of the seed's sign only).
+    Each rise starts from the design of its neighbour towards the seed's rise; a direction stops at
+    the first rise whose best design's margin is below :data:`MIN_MARGIN` (after further searches from each
     design found so far, nearest first). Whole centimetres are tabulated, if the design also walks
     :data:`VERIFY_STEPS` steps with every margin positive.
     """
     first = None
     from .tzafestas import STAIR_DESIGN
 
-    if rises is None:
-        rises = [round(0.005 * k, 3) for k in range(-20, 41)]  # continuation 5 mm apart
     h0, x10 = (0.10, [STAIR_DESIGN.get(k, 0.0) for k in SEARCHED]) if seed is None else seed
+    if rises is None:  # continuation 5 mm apart
+        rises = [round(0.005 * k, 3) for k in (range(1, 41) if h0 > 0.0 else range(-30, 0))]
+    # A family continues within its sign: the climbs' designs (SEARCHED) are not descents'
+    # (DESCENT_SEARCHED, continued from LEVEL_DESIGN at rise 0).
+    rises = [r for r in rises if (r > 0.0) == (h0 > 0.0) and r != 0.0]
     x10 = list(x10)
     found = [(h0, x10)]  # (rise, design), for restarts
     up = sorted(r for r in rises if r >= h0)
