@@ -10,6 +10,11 @@ are stored in :data:`STAIR_TABLE`, keyed by (model, rise rounded to 1 cm, tread)
 tabulated rises the parameters are interpolated linearly, outside the tabulated range a rise is
 refused with the range named (:func:`stair_design`). ``benchmarks/stair_designs.py`` recomputes
 the table (:func:`search_table`).
+
+Going down, the designs are of a second family (:func:`~bipedlab.gaits.tzafestas.descent_gait`:
+the held touchdown one stair down, torso vertical, :data:`DESCENT_SEARCHED`), continued from level
+ground, tabulated under negative rises. A staircase of differing rises is planned step by step on
+the nominal model before the walk (:func:`mixed_staircase_gait`).
 """
 
 from __future__ import annotations
