@@ -125,7 +125,8 @@ def test_estimate_behaviour_counts_switching_estimates():
 
 @pytest.mark.slow
 def test_exchange_cases_study_full(tmp_path):
-    """The 100-cycle form: the facts docs/reproductions/yang.md states (measured on 20 cycles)."""
+    """The 100-cycle form: the facts docs/reproductions/yang.md states (its table is this run:
+    2619 s on the shared 2-core machine, 2026-12-23)."""
     from bipedlab.studies import base
     from bipedlab.studies.yang import CASES
 
