@@ -28,6 +28,7 @@ import numpy as np
 from ..control import _laws as L
 from ..control.base import AbstractController, Measurement
 from ..sim import _core as C
+from ..sim import options as sim_options
 from ..sim.batch import advance_batch
 from ..sim.simulate import InitialState, TimedExchange, prepare
 from ..terrain import Flat, HeightFunction, Stairs
@@ -205,7 +206,9 @@ class ReturnMap:
         for bad in ("initial", "steps", "duration", "seed"):
             if bad in options:
                 raise ValueError(f"{bad} is set by the return map, not an option")
-        exchange = options.get("exchange", "touchdown")
+        sim_options.check_names(options.keys() - {"options"}, "ReturnMap")
+        grouped = options.get("options")
+        exchange = options.get("exchange", getattr(grouped, "exchange", sim_options.DEFAULTS["exchange"]))
         if exchange is None or exchange == "none":
             raise ValueError("exchange: the return map needs exchanges ('touchdown' or a TimedExchange)")
         #: A timed exchange (Yang §III) puts no constraint on the post-exchange state: the

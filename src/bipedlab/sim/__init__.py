@@ -1,6 +1,10 @@
 """The hybrid walking simulator."""
 
+from .options import SimOptions
 from .result import Event, EventKind, Impact, Result, Status
 from .simulate import InitialState, TimedExchange, simulate
 
-__all__ = ["simulate", "InitialState", "TimedExchange", "Result", "Status", "Event", "EventKind", "Impact"]
+__all__ = [
+    "simulate", "SimOptions", "InitialState", "TimedExchange", "Result", "Status", "Event", "EventKind",
+    "Impact",
+]  # fmt: skip

@@ -28,6 +28,7 @@ import numpy as np
 from ..dynamics import lanes_codegen as LC
 from . import _core as C
 from . import _lanes_loop
+from . import options as _opts
 from .result import Result
 from .simulate import InitialState, PreparedRun, prepare
 
@@ -94,8 +95,9 @@ def simulate_batch(
         :func:`advance_batch`): several times the throughput, Results equal to
         :func:`bipedlab.simulate`'s to rounding rather than bitwise.
     **options
-        Any other keyword of :func:`bipedlab.simulate` (terrain, steps, duration,
-        control_period, substep, method, mu, torque_noise, ...), common to all robots.
+        Any other option of :func:`bipedlab.simulate` (:data:`bipedlab.sim.options.OPTIONS`:
+        terrain, steps, duration, control_period, substep, method, mu, torque_noise, ...), or
+        ``options=SimOptions(...)``, common to all robots.
 
     Returns
     -------
@@ -109,6 +111,7 @@ def simulate_batch(
         On mismatched lengths or structures, a Python controller, or any argument that
         :func:`bipedlab.simulate` refuses (the message names the robot).
     """
+    _opts.check_names(options.keys() - {"options"}, "simulate_batch")
     plants, controllers = list(plants), list(controllers)
     if not plants:
         raise ValueError("plants is empty: give at least one robot")
@@ -137,7 +140,7 @@ def simulate_jobs(jobs: Sequence[tuple], *, threads: int | None = None, lanes: b
             plant, ctrl, kwargs = job
         except (TypeError, ValueError):
             raise ValueError(f"job {i} must be (plant, controller, keywords), got {job!r}") from None
-        if "python_loop" in kwargs:
+        if "python_loop" in kwargs or getattr(kwargs.get("options"), "python_loop", False):
             raise ValueError(f"job {i}: python_loop is for simulate; the batch runs the compiled loop only")
         try:
             runs.append(prepare(plant, ctrl, **kwargs))

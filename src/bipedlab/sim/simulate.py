@@ -14,25 +14,15 @@ from ..control import _laws as L
 from ..control.base import AbstractController, Measurement
 from ..terrain import AbstractTerrain, Flat, Stairs
 from . import _core as C
+from . import options as _opts
 from . import result as _metrics
+from .options import MAX_LOG_BYTES, MIN_PERIOD, SimOptions
 from .result import Event, EventKind, Impact, Result, Status
 
 __all__ = [
     "simulate", "prepare", "PreparedRun", "TimedExchange", "InitialState", "MIN_PERIOD", "MAX_LOG_BYTES",
-    "log_estimate",
+    "log_estimate", "SimOptions",
 ]
-
-#: The shortest control period and substep accepted (s). The loop locates its targets to
-#: 1e-12 s and compares times to 1e-13 s, and over a long walk (t ~ 1e4 s) the rounding of
-#: t itself is ~1e-12 s, so a period within a few decades of that is not resolved (1e-300 s
-#: never advances time); and at 1 us a simulated second already costs a million samples,
-#: a thousand times finer than the fastest dynamics of a walking biped (the impacts apart,
-#: which are events, not samples).
-MIN_PERIOD = 1e-6
-
-#: Default memory for one run's sample log (bytes); see ``max_log_bytes`` of :func:`simulate`.
-MAX_LOG_BYTES = 128 * 2**20
-
 
 @dataclass(frozen=True)
 class TimedExchange:
@@ -78,7 +68,8 @@ def _initial(model, initial) -> InitialState:
     return InitialState(th, dth, check.stance(initial.stance), initial.foot)
 
 
-def log_estimate(model, *, steps=None, duration=None, control_period=0.002, step_time=0.5, n_internal=0,
+def log_estimate(model, *, steps=None, duration=None, control_period=_opts.DEFAULTS["control_period"],
+                 step_time=0.5, n_internal=0,
                  max_log_bytes=None) -> dict:  # fmt: skip
     """How big a run's sample log would be, before running it.
 
@@ -127,55 +118,18 @@ def _numbers(field: str, value, shape: tuple) -> np.ndarray:
     return arr
 
 
-def _amplitudes(field, value, n):
-    if value is None:
-        return np.zeros(n)
-    try:
-        arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
-    except (ValueError, TypeError):
-        raise ValueError(f"{field} must be a number or {n} numbers, got {value!r}") from None
-    if not np.isfinite(arr).all() or np.any(arr < 0):
-        raise ValueError(f"{field} must be non-negative and finite, got {arr.tolist()}")
-    return arr
-
-
-def simulate(
-    model,
-    controller: AbstractController,
-    *,
-    initial=None,
-    terrain: AbstractTerrain | None = None,
-    steps: int | None = None,
-    duration: float | None = None,
-    control_period: float = 0.002,
-    substep: float = 0.0005,
-    method: str = "rk4",
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
-    exchange="touchdown",
-    mu: float | None = 0.66,
-    contact: str = "stop",
-    torque_limit=None,
-    torque_noise=None,
-    measurement_noise=None,
-    seed: int | None = None,
-    fall_hip_height: float | None = None,
-    fall_torso_angle: float = 1.2,
-    min_step_time: float = 0.05,
-    max_step_time: float = 5.0,
-    arm_distance: float = 0.0,
-    sensor_range: float | None = None,
-    event_tolerance: float = 1e-12,
-    max_wall_time: float | None = None,
-    python_loop: bool = False,
-    max_log_bytes: int = None,
-) -> Result:
+def simulate(model, controller: AbstractController, *, initial=None, options=None, **kwargs) -> Result:
     """Simulate a biped walking under a controller, step after step.
 
     Single support is integrated with the torques held between control samples; when the
     swing foot reaches the terrain moving downward, the impact map (Tzafestas eq. (18)-(20))
     is applied, the legs are exchanged, and the next step begins (Tzafestas §2.4, §4.1;
     Chevallereau §II.B.3-4).
+
+    The options (every parameter after ``initial``) are declared once, in
+    :data:`bipedlab.sim.options.OPTIONS`; they may be given as keywords, grouped in a
+    :class:`~bipedlab.sim.options.SimOptions` record (``options=``), or both (the keywords
+    override the record). Any other keyword is a TypeError.
 
     Parameters
     ----------
@@ -185,59 +139,9 @@ def simulate(
         A built-in controller runs inside the compiled loop; any other runs in Python.
     initial : InitialState or (theta, dtheta)
         Initial state in the stance labelling.
-    terrain : Flat, Stairs or HeightFunction
-        Default flat ground at height 0.
-    steps, duration : int, float
-        Stop after this many support exchanges and/or this simulated time; at least one.
-    control_period : float
-        Sampling period of the controller (zero-order hold), s; 2 ms as Tzafestas Table III.
-    substep : float
-        RK4 step, s (<= control_period).
-    method : {"rk4", "adaptive"}
-        Fixed-step RK4, or adaptive Dormand-Prince 5(4) with ``rtol``, ``atol`` for
-        reference runs.
-    exchange : "touchdown", TimedExchange or None
-        Touchdown-triggered support exchange (default), a time-triggered one, or none (a
-        single-support run).
-    mu : float or None
-        Friction coefficient of the contact monitors (0.66, Chevallereau §VI); None for
-        infinite friction.
-    contact : {"stop", "record"}
-        Whether a contact violation (slip, lift-off, inadmissible impact, a non-foot point
-        below the terrain) ends the run or is only recorded as an event.
-    torque_limit : float or array, optional
-        Saturation |tau_j| <= limit.
-    torque_noise : float or array, optional
-        Amplitude a_j of uniform noise in [-a_j, a_j] added to each torque at each sample
-        (the actuator noise of Yang §4.2).
-    measurement_noise : float or (float, float), optional
-        Standard deviation of Gaussian noise on the measured angles (and rates).
-    seed : int, optional
-        Seed of the noise streams (numpy SeedSequence); the run is deterministic.
-    fall_hip_height : float, optional
-        Hip height above the terrain under which the robot has fallen; default 30 % of the
-        leg length.
-    fall_torso_angle : float
-        |torso angle from vertical| beyond which the robot has fallen (rad).
-    min_step_time, max_step_time : float
-        Steps shorter than ``min_step_time`` five times in a row end the run as Zeno; a step
-        longer than ``max_step_time`` ends it as stalled.
-    arm_distance : float
-        The touchdown guard arms once the swing foot is this far ahead of the stance foot.
-    sensor_range : float, optional
-        How far ahead of the stance foot the terrain sensor looks; default half a leg.
-    event_tolerance : float
-        Touchdown times are located to this many seconds.
-    max_wall_time : float, optional
-        Wall-clock limit for Python controllers (status TIMEOUT).
-    python_loop : bool
-        Run a built-in controller through the Python path (for testing; same results).
-    max_log_bytes : int, optional
-        Memory for the sample log (default :data:`MAX_LOG_BYTES`, 128 MiB). A longer run
-        keeps every k-th sample (k a power of two, doubled each time the log fills; the final
-        sample always kept) and records k as ``result.settings["log_stride"]``: a
-        100000-step walk runs in bounded memory. Impacts and events are always kept whole;
-        the metrics of a decimated run are computed on the kept samples.
+<options>
+    options : SimOptions, optional
+        The options above as one record; a keyword given beside it overrides its field.
 
     Returns
     -------
@@ -248,22 +152,21 @@ def simulate(
     >>> import numpy as np
     >>> from bipedlab import models, simulate
     >>> from bipedlab.control import ComputedTorque
+    >>> from bipedlab.sim.options import SimOptions
     >>> m = models.get("tzafestas-small")
     >>> ct = ComputedTorque(m, [0.0, 0.0, 0.0, 0.0], bandwidth=50.0)
     >>> r = simulate(m, ct, initial=(np.zeros(5), np.zeros(5)), duration=0.1, exchange=None)
     >>> r.status.name
     'COMPLETED_DURATION'
+
+    The same run with its options grouped, one of them overridden:
+
+    >>> short = SimOptions(duration=0.1, exchange=None, mu=None)
+    >>> r = simulate(m, ct, initial=(np.zeros(5), np.zeros(5)), options=short, mu=0.66)
+    >>> r.settings["mu"], r.settings["duration"]
+    (0.66, 0.1)
     """
-    run = prepare(
-        model, controller, initial=initial, terrain=terrain, steps=steps, duration=duration,
-        control_period=control_period, substep=substep, method=method, rtol=rtol, atol=atol,
-        exchange=exchange, mu=mu, contact=contact, torque_limit=torque_limit,
-        torque_noise=torque_noise, measurement_noise=measurement_noise, seed=seed,
-        fall_hip_height=fall_hip_height, fall_torso_angle=fall_torso_angle,
-        min_step_time=min_step_time, max_step_time=max_step_time, arm_distance=arm_distance,
-        sensor_range=sensor_range, event_tolerance=event_tolerance, max_wall_time=max_wall_time,
-        python_loop=python_loop, max_log_bytes=max_log_bytes,
-    )  # fmt: skip
+    run = _prepare(model, controller, initial, options, kwargs, "simulate")
     run.advance()
     return run.finish()
 
@@ -486,56 +389,37 @@ class PreparedRun:
         )
 
 
-def prepare(
-    model,
-    controller: AbstractController,
-    *,
-    initial=None,
-    terrain: AbstractTerrain | None = None,
-    steps: int | None = None,
-    duration: float | None = None,
-    control_period: float = 0.002,
-    substep: float = 0.0005,
-    method: str = "rk4",
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
-    exchange="touchdown",
-    mu: float | None = 0.66,
-    contact: str = "stop",
-    torque_limit=None,
-    torque_noise=None,
-    measurement_noise=None,
-    seed: int | None = None,
-    fall_hip_height: float | None = None,
-    fall_torso_angle: float = 1.2,
-    min_step_time: float = 0.05,
-    max_step_time: float = 5.0,
-    arm_distance: float = 0.0,
-    sensor_range: float | None = None,
-    event_tolerance: float = 1e-12,
-    max_wall_time: float | None = None,
-    python_loop: bool = False,
-    max_log_bytes: int = None,
-) -> PreparedRun:
+def prepare(model, controller: AbstractController, *, initial=None, options=None, **kwargs) -> PreparedRun:
     """Validate the arguments of :func:`simulate` and pack its inputs and buffers.
 
     The first half of :func:`simulate` (which is ``prepare(...).advance()`` then
     ``.finish()``); :func:`bipedlab.sim.batch.simulate_batch` prepares many runs this way and
-    advances them together. Same parameters as :func:`simulate`; raises its ValueErrors.
+    advances them together. Same parameters as :func:`simulate` (the options as keywords
+    and/or ``options=SimOptions(...)``); raises its ValueErrors.
 
     The options that depend neither on the plant's parameters nor on the run's initial state,
     controller or seed (terrain, periods, method, exchange, limits, noise amplitudes, the
-    monitors' thresholds) are validated and packed once per set of values (:class:`_Options`)
-    and shared by the runs that repeat it exactly (a sweep's chunk): a set with any other
-    value, or a value not of a plain type, is validated afresh, so a bad option gets its
-    ValueError in every run that has it.
+    monitors' thresholds: :data:`bipedlab.sim.options.SHARED`) are validated and packed once
+    per set of values (:class:`_Options`) and shared by the runs that repeat it exactly (a
+    sweep's chunk): a set with any other value, or a value not of a plain type, is validated
+    afresh, so a bad option gets its ValueError in every run that has it.
     """
+    return _prepare(model, controller, initial, options, kwargs, "prepare")
+
+
+#: Places of the run's own options in :func:`~.options.resolve`'s list.
+_SEED, _MAX_WALL, _PY_LOOP, _LOG_BYTES = (
+    _opts.INDEX[k] for k in ("seed", "max_wall_time", "python_loop", "max_log_bytes")
+)
+
+
+def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> PreparedRun:
     wall0 = time.perf_counter()
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0):
-        raise ValueError(f"seed must be a non-negative integer or None, got {seed!r}")
-    log_bytes = MAX_LOG_BYTES if max_log_bytes is None else max_log_bytes
-    if isinstance(log_bytes, bool) or not isinstance(log_bytes, int | np.integer) or log_bytes < 2**16:
-        raise ValueError(f"max_log_bytes must be an integer >= 65536, got {max_log_bytes!r}")
+    values = _opts.resolve(options, kwargs, where)
+    seed = _opts.BY_NAME["seed"].validate(values[_SEED], model)
+    log_bytes = _opts.BY_NAME["max_log_bytes"].validate(values[_LOG_BYTES], model)
+    max_wall_time = _opts.BY_NAME["max_wall_time"].validate(values[_MAX_WALL], model)
+    python_loop = values[_PY_LOOP]
     if not isinstance(controller, AbstractController):
         raise ValueError(f"controller must be an AbstractController, got {type(controller).__name__}")
     eng = model.engine
@@ -543,17 +427,13 @@ def prepare(
     if controller.n_inputs != n_in:
         raise ValueError(f"controller drives {controller.n_inputs} joints, model {model.name!r} has {n_in}")
     init = _initial(model, initial)
-    values = (
-        terrain, steps, duration, control_period, substep, method, rtol, atol, exchange, mu, contact,
-        torque_limit, torque_noise, measurement_noise, fall_hip_height, fall_torso_angle,
-        min_step_time, max_step_time, arm_distance, sensor_range, event_tolerance,
-    )  # fmt: skip
+    values = _opts.shared(values)
     key = _options_key(n, n_in, model.leg_length, values)
     opts = None if key is None else _OPTIONS.get(key)
     if opts is None:
-        # Validated in the order the checks always ran (the initial state's position between
-        # the two halves), so a run with several bad inputs reports the same one.
-        opts = _Options.validate(model, eng, init, *values)
+        # Validated in the declaration's order, the initial state's position before the late
+        # options as always: a run with several bad inputs reports the same one, shared or not.
+        opts = _Options.validate(model, eng, init, values)
         fx, fy = opts.foot
         if key is not None:
             if len(_OPTIONS) >= _OPTIONS_KEPT:
@@ -669,108 +549,36 @@ class _Options:
         self.__dict__.update(fields)
 
     @classmethod
-    def validate(
-        cls, model, eng, init, terrain, steps, duration, control_period, substep, method, rtol, atol,
-        exchange, mu, contact, torque_limit, torque_noise, measurement_noise, fall_hip_height,
-        fall_torso_angle, min_step_time, max_step_time, arm_distance, sensor_range, event_tolerance,
-    ) -> _Options:  # fmt: skip
-        n, n_in = model.n_links, model.n_inputs
-        terrain = Flat() if terrain is None else terrain
-        if not isinstance(terrain, AbstractTerrain):
-            raise ValueError(f"terrain must be Flat, Stairs or HeightFunction, got {terrain!r}")
+    def validate(cls, model, eng, init, values: tuple) -> _Options:
+        """Validate the :data:`~.options.SHARED` options' ``values`` (in that order: each
+        option's own check, then those relating options, the initial state's position, the
+        ``late`` options) and pack ``O`` as declared (:func:`~.options.pack`)."""
+        n = model.n_links
+        v = _opts.validate_shared(values, model)
+        _opts.check_together(v)
+        raw = dict(zip(_opts.SHARED, values, strict=True))
+        terrain, dt, h = v["terrain"], v["control_period"], v["substep"]
+        t_end, steps = v["duration"], v["steps"]
+        ex_mode = v["exchange"][0]
         # A writeable copy: numba types a read-only array (HeightFunction's table) apart, and
         # would compile the whole loop once more for it.
         T = np.array(terrain.packed(), dtype=float)
-        dt = check.positive("control_period", control_period)
-        h = check.positive("substep", substep)
-        for field, v in (("control_period", dt), ("substep", h)):
-            if v < MIN_PERIOD:
-                raise ValueError(
-                    f"{field} must be at least {MIN_PERIOD:g} s, got {v!r}: the loop resolves times "
-                    "to ~1e-12 s, and a finer period is far below any time scale of a walking biped "
-                    "(a simulated second would cost over a million samples)"
-                )
-        if h > dt * (1 + 1e-12):
-            raise ValueError(f"substep ({h} s) must not exceed control_period ({dt} s)")
-        if method not in ("rk4", "adaptive"):
-            raise ValueError(f"method must be 'rk4' or 'adaptive', got {method!r}")
-        if steps is None and duration is None:
-            raise ValueError("give steps or duration (or both)")
-        if steps is not None and (not isinstance(steps, int | np.integer) or steps < 1):
-            raise ValueError(f"steps must be a positive integer, got {steps!r}")
-        t_end = math.inf if duration is None else check.positive("duration", duration)
-        if contact not in ("stop", "record"):
-            raise ValueError(f"contact must be 'stop' or 'record', got {contact!r}")
-        if exchange == "touchdown":
-            ex_mode, period = C.EX_TOUCHDOWN, 0.0
-        elif exchange is None or exchange == "none":
-            ex_mode, period = C.EX_NONE, 0.0
-        elif isinstance(exchange, TimedExchange):
-            ex_mode, period = C.EX_TIMED, exchange.period
-        else:
-            raise ValueError(f"exchange must be 'touchdown', a TimedExchange or None, got {exchange!r}")
-        if ex_mode == C.EX_NONE and steps is not None:
-            raise ValueError("steps needs support exchanges; with exchange=None give duration")
-        mu_v = -1.0 if mu is None else check.nonnegative("mu", mu)
-        limit = (
-            np.full(n_in, np.inf) if torque_limit is None else _amplitudes("torque_limit", torque_limit, n_in)
-        )
-        if np.any(limit == 0):
-            raise ValueError(f"torque_limit must be positive, got {limit.tolist()}")
-        tau_amp = _amplitudes("torque_noise", torque_noise, n_in)
-        if measurement_noise is None:
-            meas_sd = np.zeros(2 * n)
-        else:
-            sd = np.atleast_1d(np.asarray(measurement_noise, dtype=float))
-            if sd.size == 1:
-                sd = np.array([sd[0], 0.0])
-            if sd.shape != (2,) or not np.isfinite(sd).all() or np.any(sd < 0):
-                raise ValueError(
-                    "measurement_noise must be sigma or (sigma_theta, sigma_dtheta) >= 0, "
-                    f"got {measurement_noise!r}"
-                )
-            meas_sd = np.repeat(sd, n)
-        hip_min = (
-            0.3 * model.leg_length
-            if fall_hip_height is None
-            else check.finite("fall_hip_height", fall_hip_height)
-        )
-        torso_max = check.positive("fall_torso_angle", fall_torso_angle)
-        sensor = (
-            0.5 * model.leg_length
-            if sensor_range is None
-            else check.nonnegative("sensor_range", sensor_range)
-        )
+        limit, tau_amp, meas_sd = v["torque_limit"], v["torque_noise"], v["measurement_noise"]
 
         # Where the stance foot stands, and a check that the initial state is possible.
         foot = _check_position(eng, init, terrain, ex_mode)
+        v.update(_opts.validate_shared(values, model, late=True))
 
-        O = np.zeros(C.O_SIZE)
-        O[C.O_DT], O[C.O_H] = dt, h
-        O[C.O_METHOD] = C.RK4 if method == "rk4" else C.DOPRI5
-        O[C.O_RTOL], O[C.O_ATOL] = check.positive("rtol", rtol), check.positive("atol", atol)
-        O[C.O_MU], O[C.O_HIPMIN], O[C.O_TORSOMAX] = mu_v, hip_min, torso_max
-        O[C.O_EXCHANGE], O[C.O_PERIOD] = ex_mode, period
-        O[C.O_STEPS] = -1.0 if steps is None else float(steps)
-        O[C.O_TEND] = t_end
-        O[C.O_ARMD] = check.finite("arm_distance", arm_distance)
-        O[C.O_TTOL] = check.positive("event_tolerance", event_tolerance)
-        O[C.O_MINSTEP] = check.nonnegative("min_step_time", min_step_time)
-        O[C.O_MAXSTEP] = check.positive("max_step_time", max_step_time)
-        O[C.O_SENSOR] = sensor
-        O[C.O_MAXZENO] = 5.0
-        O[C.O_CONTACT_STOP] = 1.0 if contact == "stop" else 0.0
-        O[C.O_TORSO] = n // 2
-        O[C.O_DIRECTION] = 1.0
+        O = _opts.pack(v, n, C.O_SIZE)
         O.setflags(write=False)  # shared: prepare copies it
 
         capacity = int(min(t_end, 60.0) / dt) + 64 if math.isfinite(t_end) else 4096
         settings = dict(
-            control_period=dt, substep=h, method=method, mu=mu, contact=contact, steps=steps,
-            duration=duration, exchange=str(exchange), seed=None, terrain=repr(terrain),
-            torque_limit=None if torque_limit is None else limit.tolist(),
+            control_period=dt, substep=h, method=raw["method"], mu=raw["mu"], contact=raw["contact"],
+            steps=steps, duration=raw["duration"], exchange=str(raw["exchange"]), seed=None,
+            terrain=repr(terrain), torque_limit=None if raw["torque_limit"] is None else limit.tolist(),
             torque_noise=tau_amp.tolist(),
-            measurement_noise=None if measurement_noise is None else meas_sd[[0, n]].tolist(),
+            measurement_noise=None if raw["measurement_noise"] is None else meas_sd[[0, n]].tolist(),
             controller=None, model=None,
         )  # fmt: skip
         for a in (T, limit, tau_amp, meas_sd):
@@ -945,3 +753,9 @@ def _scratch(rows, n: int, n_in: int) -> tuple:
     if arrays is None or arrays[0].shape[0] < rows.shape[0]:
         arrays = cache[key] = _columns(max(rows.shape[0], 4096), *key)
     return arrays
+
+
+# The options' signature and documentation, from their one declaration (bipedlab.sim.options).
+simulate.__doc__ = simulate.__doc__.replace("<options>", _opts.parameters_doc())
+simulate.__signature__ = _opts.signature(simulate)
+prepare.__signature__ = _opts.signature(prepare)

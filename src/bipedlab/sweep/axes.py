@@ -31,25 +31,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..sim import options as _sim_options
+
 __all__ = ["Axis", "parse_axis", "check_target", "SIMULATE_OPTIONS", "INITIAL_TARGETS", "KINDS"]
 
 GRID_KINDS = ("values", "linspace")
 RANDOM_KINDS = ("uniform", "loguniform", "normal", "integers", "choice")
 KINDS = GRID_KINDS + RANDOM_KINDS
 
-#: Options of :func:`bipedlab.simulate` a sweep may set or vary (plain scalars only).
-SIMULATE_OPTIONS = (
-    "control_period",
-    "substep",
-    "method",
-    "contact",
-    "torque_noise",
-    "measurement_noise",
-    "max_step_time",
-    "min_step_time",
-    "fall_torso_angle",
-    "fall_hip_height",
-)
+#: Options of :func:`bipedlab.simulate` a sweep may set or vary (plain scalars only): those
+#: declared ``sweep`` in :data:`bipedlab.sim.options.OPTIONS`.
+SIMULATE_OPTIONS = _sim_options.SWEEPABLE
 INITIAL_TARGETS = ("speed_scale", "theta_offset", "dtheta_offset")
 
 # Scenario fields that are tables, not values: an axis varies one of their keys instead.
