@@ -411,14 +411,22 @@ def prepare(model, controller: AbstractController, *, initial=None, options=None
 _SEED, _MAX_WALL, _PY_LOOP, _LOG_BYTES = (
     _opts.INDEX[k] for k in ("seed", "max_wall_time", "python_loop", "max_log_bytes")
 )
+_CHECK_SEED, _CHECK_WALL, _CHECK_LOG_BYTES = (
+    _opts.BY_NAME[k].check for k in ("seed", "max_wall_time", "max_log_bytes")
+)
 
 
 def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> PreparedRun:
     wall0 = time.perf_counter()
     values = _opts.resolve(options, kwargs, where)
-    seed = _opts.BY_NAME["seed"].validate(values[_SEED], model)
-    log_bytes = _opts.BY_NAME["max_log_bytes"].validate(values[_LOG_BYTES], model)
-    max_wall_time = _opts.BY_NAME["max_wall_time"].validate(values[_MAX_WALL], model)
+    # The run's own options, their validators called only for a value given (a sweep's run
+    # pays ~0.5 us per call): None is each one's default.
+    seed, log_bytes, max_wall_time = values[_SEED], values[_LOG_BYTES], values[_MAX_WALL]
+    if seed is not None:
+        seed = _CHECK_SEED(seed, model)
+    log_bytes = MAX_LOG_BYTES if log_bytes is None else _CHECK_LOG_BYTES(log_bytes, model)
+    if max_wall_time is not None:
+        max_wall_time = _CHECK_WALL(max_wall_time, model)
     python_loop = values[_PY_LOOP]
     if not isinstance(controller, AbstractController):
         raise ValueError(f"controller must be an AbstractController, got {type(controller).__name__}")
