@@ -31,7 +31,8 @@ PUBLIC = {
     ],
     "bipedlab.models": ["BipedModel", "Joint", "Segment", "get", "names", "coordinates"],
     "bipedlab.sim": [
-        "simulate", "InitialState", "TimedExchange", "Result", "Status", "Event", "EventKind", "Impact",
+        "simulate", "SimOptions", "InitialState", "TimedExchange", "Result", "Status", "Event", "EventKind",
+        "Impact",
     ],
 }  # fmt: skip
 
