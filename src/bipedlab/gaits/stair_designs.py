@@ -229,7 +229,7 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
     periodic state, the step after a change of rise asks a jump of the rates that the controller
     corrects at lambda = 150 with a burst of torque, and the stance foot slipped within 2 to 5
     steps (docs/planner.md). That state is found by walking the plan, step by step, on the
-    controller's nominal model before the walk starts (docs/decisions.md, D28, D36): computed
+    controller's nominal model before the walk starts (docs/decisions.md, D28, D37): computed
     torque on the exact model tracks a reference that starts at the state exactly, so the
     exactly tracked motion (Chevallereau et al. 2004 §III, the zero dynamics) is the simulated one.
 
