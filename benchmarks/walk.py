@@ -152,7 +152,7 @@ ENGINES = ("bipedlab", "mujoco", "pinocchio")
 PLANTS = ("mujoco_plant", "pinocchio_plant", "bipedlab_plant")
 WARM = ("bipedlab_warm",)
 #: W1 on the numba core (BIPEDLAB_CORE=numba) in the same rounds, when the C core is built
-#: (then the rows above run on C): the two cores' speeds, same run (D33).
+#: (then the rows above run on C): the two cores' speeds, same run (D38).
 CORES = ("bipedlab_numba",)
 MJ_BODIES = ("stance_shank", "stance_thigh", "torso", "swing_thigh", "swing_shank")
 LABELS = {

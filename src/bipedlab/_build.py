@@ -1,4 +1,4 @@
-"""How the compiled core is built: the one extension of every ``_csrc/*.c`` (D27, D33).
+"""How the compiled core is built: the one extension of every ``_csrc/*.c`` (D27, D38).
 
 Read by ``setup.py`` (``pip install``, ``pip wheel``) by path, without importing bipedlab (the
 build environment has no numpy), and by ``python -m bipedlab._build`` for a checkout run from
@@ -10,7 +10,7 @@ Flags: ``-O3 -fno-math-errno`` (glibc's sin and cos need no errno), FMA contract
 infinities keep their IEEE meaning; link-time optimisation (``-flto``) and, on Linux,
 ``-fno-semantic-interposition``, so that the loop inlines the leaves' small functions across
 files as numba inlines them into ``advance`` (W1 measured the same speed as numba's with them,
-D33). ``-march=native`` for a build on the machine that runs it
+D38). ``-march=native`` for a build on the machine that runs it
 (FMA instructions exist only there); a portable build (``BIPEDLAB_PORTABLE=1``, set for the
 wheels by ``[tool.cibuildwheel]``) leaves it out.
 """
