@@ -130,10 +130,14 @@ def test_every_called_kernel_has_a_c_port():
 
 
 def test_every_law_kind_is_dispatched():
-    """The C dispatch names every kind _laws.py defines (EXTERNAL: the caller's torques)."""
-    text = (c_leaf.CSRC / "laws.h").read_text()
+    """The C dispatch names every kind _laws.py defines (EXTERNAL: the caller's torques, core.c),
+    with the values of the header generated from _laws.py (laws.h includes it)."""
+    header = (c_leaf.CSRC / "schema.h").read_text()
+    assert '#include "schema.h"' in (c_leaf.CSRC / "laws.h").read_text()
+    source = (c_leaf.CSRC / "laws.c").read_text() + (c_leaf.CSRC / "core.c").read_text()
     for name in ("PASSIVE", "PD", "COMPUTED_TORQUE", "EXTERNAL", "SLIDING_MODE"):
-        assert re.search(rf"#define BL_{name} {getattr(L, name)}\b", text)
+        assert re.search(rf"#define BL_{name} {getattr(L, name)}\b", header)
+        assert re.search(rf"\bBL_{name}\b", source), f"BL_{name} not dispatched"
 
 
 def test_prototypes_load(leaf):

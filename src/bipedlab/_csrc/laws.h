@@ -8,22 +8,9 @@
 #ifndef BIPEDLAB_LAWS_H
 #define BIPEDLAB_LAWS_H
 
-/* Law kinds (_laws.PASSIVE ... SLIDING_MODE). */
-#define BL_PASSIVE 0
-#define BL_PD 1
-#define BL_COMPUTED_TORQUE 2
-#define BL_EXTERNAL 3
-#define BL_SLIDING_MODE 4
-
-/* Measurement offsets (_laws.M_T ... M_THETA). */
-#define BL_M_T 0
-#define BL_M_TSTEP 1
-#define BL_M_STEP 2
-#define BL_M_STANCE 3
-#define BL_M_AHEAD 4
-#define BL_M_FOOTX 5
-#define BL_M_FOOTY 6
-#define BL_M_THETA 7
+/* Law kinds (_laws.PASSIVE ... SLIDING_MODE) and measurement offsets (_laws.M_T ... M_THETA):
+   generated into schema.h from control/_laws.py (sim/_gen_c.py), not written here again. */
+#include "schema.h"
 
 /* _laws.workspace_size: scratch floats bl_control_law needs. */
 static inline int bl_workspace_size(int n, int n_in) { return 2 * n_in + 6 * n + n * n; }
