@@ -10,6 +10,8 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 _SCENARIO_HELP = {
     "model": "catalogue model (default tzafestas-small)",
     "controller": "controller (default ct)",
@@ -107,6 +109,23 @@ def _scenario(args):
     return cli._walk_settings(args).scenario
 
 
+def _refuse_mixed_staircase(args) -> None:
+    """--stair-height as a list of different rises: refused with the return map's reason (a
+    mixed staircase has no step-to-step map). Entries that are not numbers are left to the
+    scenario, which names them."""
+    from .. import cli
+    from .section import refuse_mixed
+
+    value = getattr(args, cli._TERRAIN_DEST + "stair_height", None)  # parsed by the terrain's option
+    if value is None or getattr(args, "terrain", None) not in (None, "stairs"):
+        return
+    try:
+        rises = [float(r) for r in np.atleast_1d(value)]
+    except (TypeError, ValueError):
+        return
+    refuse_mixed(rises)
+
+
 def run(args) -> int:
     from .poincare import analyze, return_map
 
@@ -126,6 +145,7 @@ def run(args) -> int:
             from .. import _paths
 
             _paths.check_output_dir(args.out, "--out")  # before the analysis (minutes)
+        _refuse_mixed_staircase(args)  # before the scenario, which would plan the whole list
         sc = _scenario(args)
         res = analyze(sc, steps=steps, warmup=args.warmup, lead_in=args.lead_in)
     except (ValueError, OSError) as err:

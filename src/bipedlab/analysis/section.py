@@ -62,6 +62,18 @@ START_TREAD = 2
 FLIGHT_STAIRS = 100_000
 
 
+def refuse_mixed(rises) -> None:
+    """A ValueError naming the rises if they differ: a mixed staircase is invariant under no
+    shift, so it has no step-to-step map (the section's premise)."""
+    rises = sorted(set(rises))
+    if len(rises) > 1:
+        raise ValueError(
+            f"terrain: a mixed staircase (rises {', '.join(f'{r:g}' for r in rises)} m) is invariant "
+            "under no shift, so no step-to-step map repeats along it; the return map needs a uniform "
+            "flight (Stairs, or a Staircase of equal rises)"
+        )  # fmt: skip
+
+
 @dataclass(frozen=True)
 class Flight:
     """A uniform flight of stairs: rise ``rise`` (m, up positive), tread ``tread``, the first
@@ -79,12 +91,7 @@ class Flight:
             sign = 1.0 if terrain.direction == "up" else -1.0
             return cls(sign * terrain.rise, terrain.tread, terrain.start)
         rises = sorted(set(terrain.rises))
-        if len(rises) > 1:
-            raise ValueError(
-                f"terrain: a mixed staircase (rises {', '.join(f'{r:g}' for r in rises)} m) is invariant "
-                "under no shift, so no step-to-step map repeats along it; the return map needs a uniform "
-                "flight (Stairs, or a Staircase of equal rises)"
-            )  # fmt: skip
+        refuse_mixed(rises)
         return cls(rises[0], terrain.tread, terrain.start)
 
     def terrain(self) -> Stairs:
