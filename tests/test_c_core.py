@@ -23,6 +23,7 @@ from bipedlab import Status, TimedExchange, models, simulate
 from bipedlab import _ccore as CC
 from bipedlab.control import AbstractController, ComputedTorque, Passive
 from bipedlab.sim import _gen_c
+from test_sim import NaNAfter  # the same non-finite controller as the numba core's tests
 
 ROOT = Path(__file__).resolve().parent.parent
 BENCH = ROOT / "benchmarks"
@@ -137,16 +138,6 @@ def _same_run(a, b, tol=1e-9):
     for ea, eb in zip(a.events, b.events, strict=True):
         assert ea.time == pytest.approx(eb.time, abs=1e-9)
         assert ea.value == pytest.approx(eb.value, rel=1e-6, abs=1e-9)
-
-
-class NaNAfter(AbstractController):
-    n_inputs = 4
-
-    def __init__(self, t_bad):
-        self.t_bad = t_bad
-
-    def compute(self, m):
-        return np.full(4, np.nan) if m.t >= self.t_bad else np.zeros(4)
 
 
 class RaisesAt(AbstractController):

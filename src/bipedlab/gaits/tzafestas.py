@@ -737,9 +737,6 @@ class _Match:
         return self.v0 * self.tau * h, self.v0 * dh, self.v0 * ddh / self.tau
 
 
-_REANCHOR_ACCELS = True
-
-
 class _StartAccel:
     """a0 tau^2 A(t/tau), A(s) = s^2 (1 - s)^3 / 2, zero outside [0, tau]: added to a reference, it sets
     the acceleration at t = 0 to a0 more (zero value and rate there) and changes nothing from tau on."""
@@ -943,7 +940,7 @@ def stair_gait(
         # Re-anchored at another rise's state, the step starts with the accelerations that make
         # the ground reaction static (as the walking gait's steps): the ramps' zero start
         # accelerations with these rates may ask a negative normal force.
-        accels = _lifting_static_accels(model, R_out, th_p, dth_p) if _REANCHOR_ACCELS else None
+        accels = _lifting_static_accels(model, R_out, th_p, dth_p)
     touch = (qh, qk, lean_t)
     dip_ = check.nonnegative("dip", dip)
     steady = _stair_table(

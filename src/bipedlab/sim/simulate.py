@@ -232,9 +232,10 @@ class PreparedRun:
         r = self
         n, n_in, controller = r.n, r.n_in, r.controller
         n_cs = r.cs.shape[0]
+        drive = _drive()  # once per call: a Python controller re-enters the loop every sample
         while True:
             if code is None:
-                code = _drive()(
+                code = drive(
                     r.Ps, r.T, r.RL, r.O, r.limit, r.X, r.Lg, r.Ev, r.Im, r.kind, r.cp, r.cs, r.rp,
                     r.noise_meas, r.noise_tau, r.ext, r.meas, r.scratch,
                 )  # fmt: skip
