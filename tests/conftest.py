@@ -8,10 +8,20 @@ is collected and the 3-link loop is not in numba's disk cache, a child process c
 (tests/warm_lanes3.py) on the other core while this one runs the suite; the fixture waits
 for the child before the first such test, which then loads the cache. Without the child
 (a warm cache, or no such test collected) nothing changes: the test compiles what it needs.
+
+In parallel (``pytest -n auto``, pytest-xdist, the README's test command) there is no child:
+the workers are the second core. Instead the tests are grouped (``xdist_group``, scheduled
+with ``--dist loadgroup``, which this file switches on) so that work is done once:
+
+* the tests that share a fixture wider than a function (a module's simulated walk, the built
+  documentation site, the 3-link lane loop) run on one worker, which computes it once;
+* the tests marked ``numba`` (each runs numba's compiled original of the C core, or other
+  numba code, whose compile is minutes cold) run on one worker, which compiles it once.
 """
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import tempfile
@@ -34,8 +44,63 @@ def _cached() -> bool:
         return True
 
 
+def _parallel(config) -> bool:
+    """Whether this process is one of several (a pytest-xdist worker or its controller)."""
+    return bool(os.environ.get("PYTEST_XDIST_WORKER")) or bool(getattr(config.option, "numprocesses", 0))
+
+
+@pytest.hookimpl(tryfirst=True)  # before xdist's own configure reads the mode
+def pytest_configure(config):
+    # `-n N` alone means --dist load, which ignores xdist_group; the groups below need loadgroup.
+    if getattr(config.option, "dist", "no") == "load":
+        config.option.dist = "loadgroup"
+
+
+def _shared_fixtures(item) -> list[str]:
+    """The project's fixtures wider than a function that ``item`` uses, each with its
+    parameter where it has one (each parameter is its own fixture instance)."""
+    keys = []
+    params = getattr(getattr(item, "callspec", None), "params", {})
+    for name, defs in item._fixtureinfo.name2fixturedefs.items():
+        d = defs[-1]
+        if d.scope == "function" or not d.baseid:  # "": pytest's and plugins' own fixtures
+            continue
+        key = f"{d.baseid}::{name}"
+        if name in params and d.params is not None:
+            key += f"[{params[name]!r}]"
+        keys.append(key)
+    return keys
+
+
+def _group_for_parallel(items) -> None:
+    """Give each test that must share a worker the same ``xdist_group`` (see the module notes):
+    the tests linked by a shared fixture, transitively, form one group."""
+    parent: dict[str, str] = {}
+
+    def find(k):
+        while parent.setdefault(k, k) != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+
+    linked = []
+    for item in items:
+        keys = _shared_fixtures(item)
+        if item.get_closest_marker("numba") is not None:
+            keys.append("numba")
+        for k in keys[1:]:
+            parent[find(k)] = find(keys[0])
+        linked.append(keys)
+    for item, keys in zip(items, linked, strict=True):
+        if keys:
+            item.add_marker(pytest.mark.xdist_group(find(keys[0])))
+
+
 @pytest.hookimpl(trylast=True)  # after -k / -m deselection: only the tests that will run
 def pytest_collection_modifyitems(session, config, items):
+    if _parallel(config):
+        _group_for_parallel(items)
+        return  # no warm-up child: the other worker is the other core
     if config.option.collectonly or not any("three_link_lanes" in it.fixturenames for it in items):
         return
     if not _cached():

@@ -28,7 +28,10 @@ from test_sim import NaNAfter  # the same non-finite controller as the numba cor
 ROOT = Path(__file__).resolve().parent.parent
 BENCH = ROOT / "benchmarks"
 
-pytestmark = pytest.mark.skipif(CC.load() is None, reason="the compiled core is not built")
+pytestmark = [
+    pytest.mark.skipif(CC.load() is None, reason="the compiled core is not built"),
+    pytest.mark.numba,  # each run under numba too: with -n, on one worker, which compiles it once
+]
 
 
 @contextlib.contextmanager

@@ -37,6 +37,8 @@ from bipedlab.dynamics import kernels as K
 from bipedlab.dynamics.layout import HEADER, offsets
 from bipedlab.gaits.reference import PiecewisePolynomial, StepReference, reference_eval
 
+pytestmark = pytest.mark.numba  # the numba originals: with -n, on one worker, compiled once
+
 EPS = np.finfo(float).eps
 ULPS = 8 * EPS
 CATALOGUE = ("tzafestas-small", "tzafestas-human", "rabbit", "yang-kneeless", "compass-gait")

@@ -43,10 +43,11 @@ def test_quick_start_is_two_commands_the_first_is_the_walk():
     commands = re.findall(r"```bash\n(.*?)```", _section("Quick start"), re.S)
     assert [c.strip() for c in commands] == [
         "python3 -m venv .venv && .venv/bin/pip install -e . && .venv/bin/bipedlab walk",
-        'python3 -m venv .venv && .venv/bin/pip install -e ".[test]" && .venv/bin/pytest',
+        'python3 -m venv .venv && .venv/bin/pip install -e ".[test]" && .venv/bin/pytest -n auto',
     ]
     ci = (ROOT / ".ci" / "run").read_text()
     assert ".venv/bin/bipedlab walk" in ci and 'pip install -q -e ".[test]"' in ci
+    assert re.search(r"^\.venv/bin/pytest -n auto$", ci, re.M)  # the README's tests, as written
 
 
 def test_gallery_images_and_links_exist():

@@ -1,0 +1,81 @@
+"""The suite's parallel grouping (tests/conftest.py): with ``pytest -n``, the tests that share a
+fixture wider than a function, or numba's compile (the ``numba`` mark), get one
+``xdist_group``, so that one worker computes the fixture, or compiles, once."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import pytest
+
+import conftest
+
+
+class FakeItem:
+    """What the grouping reads of a collected test: its fixtures, parameters and marks."""
+
+    def __init__(self, fixtures=(), params=None, marks=()):
+        params = params or {}
+        defs = {
+            name: [SimpleNamespace(scope=scope, baseid=baseid, params=[1, 2] if name in params else None)]
+            for name, scope, baseid in fixtures
+        }
+        self._fixtureinfo = SimpleNamespace(name2fixturedefs=defs)
+        if params:
+            self.callspec = SimpleNamespace(params=params)
+        self.marks = [getattr(pytest.mark, m) for m in marks]
+
+    def iter_markers(self, name):
+        return (m.mark for m in self.marks if m.name == name)
+
+    def get_closest_marker(self, name):
+        return next(self.iter_markers(name), None)
+
+    def add_marker(self, mark):
+        self.marks.append(mark)
+
+    def group(self):
+        names = [m.args[0] for m in self.iter_markers("xdist_group")]
+        assert len(names) <= 1
+        return names[0] if names else None
+
+
+MOD = ("site", "module", "tests/test_a.py")
+
+
+def test_tests_sharing_a_module_fixture_share_a_group_and_others_have_none():
+    a, b = FakeItem([MOD]), FakeItem([MOD, ("tmp_path", "function", "")])
+    alone = FakeItem([("tmp_path", "function", ""), ("tmp_path_factory", "session", "")])  # pytest's own
+    conftest._group_for_parallel([a, b, alone])
+    assert a.group() == b.group() is not None
+    assert alone.group() is None
+
+
+def test_each_parameter_of_a_module_fixture_is_its_own_group():
+    items = [FakeItem([("case", "module", "tests/test_o.py")], params={"case": p}) for p in ("x", "y", "x")]
+    conftest._group_for_parallel(items)
+    assert items[0].group() == items[2].group() != items[1].group()
+
+
+def test_groups_are_joined_through_a_test_that_uses_both_fixtures():
+    other = ("walk", "module", "tests/test_a.py")
+    a, bridge, c = FakeItem([MOD]), FakeItem([MOD, other]), FakeItem([other])
+    conftest._group_for_parallel([a, bridge, c])
+    assert a.group() == bridge.group() == c.group() is not None
+
+
+def test_the_numba_mark_puts_tests_of_different_modules_together():
+    a, b = FakeItem(marks=["numba"]), FakeItem([MOD], marks=["numba"])
+    c = FakeItem([MOD])  # shares b's fixture: joins the numba group through it
+    conftest._group_for_parallel([a, b, c])
+    assert a.group() == b.group() == c.group() is not None
+
+
+def test_the_c_cores_comparisons_with_numba_are_marked():
+    """The real marks: the C core's comparisons with numba are marked, and so share a worker."""
+    import test_c_core
+    import test_c_leaf
+
+    for module in (test_c_core, test_c_leaf):
+        marks = module.pytestmark if isinstance(module.pytestmark, list) else [module.pytestmark]
+        assert any(m.name == "numba" for m in marks), module.__name__
