@@ -93,7 +93,23 @@ def _plants():
         out += [(f"{name}/{s}", eng.packed(s)) for s in (0, 1)]
     rng = np.random.default_rng(19)
     out += [(f"synthetic-{n}-{k}", _synthetic(rng, n, k)) for n, k in ((4, 3), (5, 3), (7, 6))]
+    # The 5-link / 4-input copies (D41): without the biped's zero couplings (the full block
+    # solve) and with them (the copy that leaves them out).
+    full = _synthetic(rng, 5, 4)
+    out += [("synthetic-5-4-coupled", full), ("synthetic-5-4-tree", _tree(full))]
     return out
+
+
+def _tree(P):
+    """P with the planar biped's zero couplings M_23 = M_24 = 0 (torso and swing leg side by side
+    on the hip), and the diagonal raised to the absolute row sums, so that D = M o g (|g| <= 1,
+    g_ii = 1) stays diagonally dominant, hence positive definite."""
+    P = P.copy()
+    o = offsets(5, 4)
+    M = P[o["M"] : o["M"] + 25].reshape(5, 5)
+    M[2, 3] = M[3, 2] = M[2, 4] = M[4, 2] = 0.0
+    M += np.diag(np.abs(M).sum(axis=1))
+    return P
 
 
 PLANTS = _plants()
@@ -454,6 +470,40 @@ def test_solvers(leaf):
     assert not K.schur5_solve_into(A.copy(), np.ones(5))
     assert leaf.schur5_solve_into(A.copy(), 5, np.ones(5)) == 0
     assert leaf.schur5_solve(A.copy(), 5, np.ones(5)) == -1
+
+
+def test_zero_coupling_derivative_falls_back_to_ldl(leaf):
+    """The 5-link derivative that leaves out the zero couplings (D41) declines an ill-conditioned
+    swing-leg block (det C below 1 % of its diagonal's product, as the full block solve does) and
+    solves by LDL^T: the accelerations still numba's, to the solve's rounding bound."""
+    P = _tree(_synthetic(np.random.default_rng(41), 5, 4))
+    o = offsets(5, 4)
+    M = P[o["M"] : o["M"] + 25].reshape(5, 5)
+    M[3:, :2] = 0.01  # weak couplings of the swing leg to the stance leg
+    M[:2, 3:] = 0.01
+    M[3, 3] = M[4, 4] = 1.0
+    M[3, 4] = M[4, 3] = 0.999  # the swing leg's 2 x 2 block nearly singular where g_34 = +-1
+    rng = np.random.default_rng(42)
+    declined = 0
+    for _ in range(50):
+        th, dth = _state(rng, 5)
+        # g_34 = a c3 c4 + b s3 s4 (a, b the frame signs' products): +-1 at th4 = th3 (a = b), -th3
+        a = P[o["sx"] + 3] * P[o["sx"] + 4]
+        b = P[o["sy"] + 3] * P[o["sy"] + 4]
+        th[4] = th[3] if a == b else -th[3]
+        th[4] += rng.normal(0.0, 1e-3)
+        x = np.concatenate([th, dth])
+        s, c = np.sin(th), np.cos(th)
+        D = _mass(P, s, c)
+        C = D[2:, 2:]
+        declined += np.linalg.det(C) < 1e-2 * np.prod(np.diag(C))
+        F = np.empty(10)
+        K.force_rows_into(P, rng.normal(0, 30, 4), F)
+        ref, out = np.empty(10), np.empty(10)
+        assert K.state_derivative_forced_into(P, x, s, c, F, ref, np.empty((5, 5)), np.empty(5))
+        assert leaf.state_derivative_forced_into(P, x, s, c, F, out, np.empty((5, 5)), 5, np.empty(5)) == 1
+        assert np.abs(out[5:] - ref[5:]).max() <= _solve_bound(D, ref[5:])
+    assert declined >= 40, declined  # the fallback was what ran
 
 
 @pytest.mark.parametrize("label,P", PLANTS, ids=IDS)

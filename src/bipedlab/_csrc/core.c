@@ -13,6 +13,7 @@
 
 #include "core.h"
 #include "kernels.h"
+#include "kernels_blocks.h"
 #include "laws.h"
 #include "terrain.h"
 
@@ -45,7 +46,16 @@ static inline double py_mod(double a, double b) {
 
 /* -- integrators ------------------------------------------------------------------------ */
 
-/* _core._rk4. W holds 5 rows of scratch (w_cols >= 2n); F may be xout. */
+/* The substep's derivative: the leaf's call (kernels.c), its block solve inside it. Inlined here
+ * (numba's _rk4_5 of D19, which compile time ruled out there) the substep ran 8-13 % slower in
+ * C, measured (D41): the leaf stays a call, as numba's. */
+BL_ALWAYS_INLINE int derivative(const double *P, const double *x, const double *s, const double *c,
+                                const double *F, double *dx, double *D, int d_cols, double *acc) {
+    return bl_state_derivative_forced_into(P, x, s, c, F, dx, D, d_cols, acc);
+}
+
+/* _core._rk4. W holds 5 rows of scratch (w_cols >= 2n); F may be xout. The stages' angle
+ * addition is inlined (it was a call: W1's loop 3 % faster, D41). */
 BL_ALWAYS_INLINE int rk4(const double *P, const double *x, const double *F, double h,
                                                      int n, double *xout, double *W, int w_cols, double *s,
                                                      double *c, double *D, int d_cols, double *acc,
@@ -53,16 +63,16 @@ BL_ALWAYS_INLINE int rk4(const double *P, const double *x, const double *F, doub
     double *k1 = W, *k2 = W + w_cols, *k3 = W + 2 * w_cols, *k4 = W + 3 * w_cols, *tmp = W + 4 * w_cols;
     int m = 2 * n;
     double a = 0.5 * h;
-    int ok = bl_state_derivative_forced_into(P, x, s0, c0, F, k1, D, d_cols, acc);
+    int ok = derivative(P, x, s0, c0, F, k1, D, d_cols, acc);
     for (int i = 0; i < m; i++) tmp[i] = x[i] + a * k1[i];
-    bl_shift_trig(s0, c0, tmp, k1, a, s, c, n);
-    ok &= bl_state_derivative_forced_into(P, tmp, s, c, F, k2, D, d_cols, acc);
+    shift_trig_(s0, c0, tmp, k1, a, s, c, n);
+    ok &= derivative(P, tmp, s, c, F, k2, D, d_cols, acc);
     for (int i = 0; i < m; i++) tmp[i] = x[i] + a * k2[i];
-    bl_shift_trig(s0, c0, tmp, k2, a, s, c, n);
-    ok &= bl_state_derivative_forced_into(P, tmp, s, c, F, k3, D, d_cols, acc);
+    shift_trig_(s0, c0, tmp, k2, a, s, c, n);
+    ok &= derivative(P, tmp, s, c, F, k3, D, d_cols, acc);
     for (int i = 0; i < m; i++) tmp[i] = x[i] + h * k3[i];
-    bl_shift_trig(s0, c0, tmp, k3, h, s, c, n);
-    ok &= bl_state_derivative_forced_into(P, tmp, s, c, F, k4, D, d_cols, acc);
+    shift_trig_(s0, c0, tmp, k3, h, s, c, n);
+    ok &= derivative(P, tmp, s, c, F, k4, D, d_cols, acc);
     for (int i = 0; i < m; i++) xout[i] = x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     return ok;
 }
@@ -411,7 +421,8 @@ BL_ALWAYS_INLINE int advance_n(const double *Ps, int ps_cols, const double *T,
     double *x = X + BL_X_STATE;
     int mode = (int)O[BL_O_EXCHANGE];
     int method = (int)O[BL_O_METHOD];
-    trig(x, n, s0, c0); /* invariant: s0, c0 hold sin, cos of x's angles */
+    /* invariant: s0, c0 hold sin, cos of x's angles (the driver computed them at the sample's
+     * start, for the law and for this advance: once per sample, D41) */
     /* The force rows (E tau, -g mu) of the held torques, once per call, into W[5]. */
     double *F = W + 5 * w_cols;
     if (method == BL_RK4) bl_force_rows(Ps + (ptrdiff_t)((int)X[BL_X_STANCE]) * ps_cols, tau, F, n, k);
@@ -481,7 +492,7 @@ BL_ALWAYS_INLINE int advance_n(const double *Ps, int ps_cols, const double *T,
         if (chained < BL_MAX_CHAIN) {
             double *dlt = W + 4 * w_cols; /* free: the integrator's stage scratch */
             for (int i = 0; i < n; i++) dlt[i] = xnew[i] - x[i];
-            bl_shift_trig(s0, c0, xnew, dlt, 1.0, s1, c1, n);
+            shift_trig_(s0, c0, xnew, dlt, 1.0, s1, c1, n);
             chained += 1;
         } else {
             trig(xnew, n, s1, c1);
@@ -561,6 +572,10 @@ static int advance(const double *Ps, int ps_cols, const double *T, const double 
         ws_t l = *w;
         l.s = s, l.c = c, l.D = D, l.acc = acc, l.s0 = s0, l.c0 = c0, l.xnew = xnew, l.xtry = xtry;
         l.pos = pos, l.vel = vel, l.W = W, l.s1 = s1, l.c1 = c1;
+        for (int i = 0; i < 5; i++) {
+            s0[i] = w->s0[i];
+            c0[i] = w->c0[i];
+        }
         l.d_cols = 5, l.w_cols = 10;
         return advance_n(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, 5, 4, &l);
     }
@@ -726,6 +741,15 @@ int bl_drive(const double *Ps, int ps_cols, const double *T, const double *RL, c
         if (X[BL_X_NLOG] + 2 > lg_rows || X[BL_X_NEV] + 8 > ev_rows || X[BL_X_NIMP] + 2 > im_rows || k >= nm_rows)
             return BL_BUFFER_FULL;
         measure(Ps, ps_cols, T, O, X, meas, noise_meas + (ptrdiff_t)k * nm_cols, n);
+        /* The sines and cosines of the state's angles, once per sample: the advance starts from
+         * them, and the law takes them when it measures these very angles (no noise: equal bit
+         * for bit, so the law computes what it would compute itself; D41). */
+        trig(X + BL_X_STATE, n, w.s0, w.c0);
+        int exact = 1;
+        for (int i = 0; i < n; i++) {
+            double a = meas[BL_M_THETA + i], b = X[BL_X_STATE + i];
+            exact &= a == b && signbit(a) == signbit(b); /* -0.0 + 0.0 is +0.0: its sine differs */
+        }
         if (kind == BL_EXTERNAL) {
             if (X[BL_X_HAVE_TAU] == 0.0) return BL_NEED_TAU;
             X[BL_X_HAVE_TAU] = 0.0;
@@ -736,7 +760,8 @@ int bl_drive(const double *Ps, int ps_cols, const double *T, const double *RL, c
                 e[j] = ext[3 * n_in + j];
             }
         } else {
-            bl_control_law(kind, cp, n_cp, cs, rp, meas, n, tau, qd, dqd, e, wk);
+            bl_control_law_trig(kind, cp, n_cp, cs, rp, meas, n, tau, qd, dqd, e, wk, exact ? w.s0 : NULL,
+                                exact ? w.c0 : NULL);
         }
         for (int j = 0; j < n_in; j++) {
             double v = tau[j] + noise_tau[(ptrdiff_t)k * nt_cols + j];

@@ -23,6 +23,8 @@
 #define BL_HEADER 4
 /* Largest |delta| for which the angle-addition stages use their series (kernels.SHIFT_MAX). */
 #define BL_SHIFT_MAX 0.05
+/* Largest |delta| for which the shorter series (to delta^5, delta^6) is used (D41). */
+#define BL_SHIFT_SHORT 0.006
 /* Smallest det / (product of the diagonal) the 5 x 5 block solve trusts (SCHUR_MIN_RATIO). */
 #define BL_SCHUR_MIN_RATIO 1e-2
 

@@ -9,6 +9,7 @@
 #include "laws.h"
 
 #include <math.h>
+#include <stddef.h>
 
 #include "kernels.h"
 #include "kernels_blocks.h"
@@ -117,6 +118,14 @@ void bl_tracking_errors(const double *cp, const double *rp, const double *meas, 
  */
 void bl_control_law(int kind, const double *cp, int n_cp, double *cs, const double *rp, const double *meas, int n,
                     double *tau, double *qd, double *dqd, double *e, double *wk) {
+    bl_control_law_trig(kind, cp, n_cp, cs, rp, meas, n, tau, qd, dqd, e, wk, NULL, NULL);
+}
+
+/* bl_control_law with the sines and cosines of the measured angles given (s, c; NULL: the law
+ * computes them): the loop's own when the measurement is the state, bit for bit (D41). */
+void bl_control_law_trig(int kind, const double *cp, int n_cp, double *cs, const double *rp, const double *meas,
+                         int n, double *tau, double *qd, double *dqd, double *e, double *wk, const double *s,
+                         const double *c) {
     int n_in = (int)cp[0];
     if (kind == BL_PASSIVE) {
         for (int j = 0; j < n_in; j++) {
@@ -135,7 +144,7 @@ void bl_control_law(int kind, const double *cp, int n_cp, double *cs, const doub
         return;
     }
     if (kind == BL_COMPUTED_TORQUE)
-        bl_computed_torque(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk + 2 * n_in);
+        bl_computed_torque_trig(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk + 2 * n_in, s, c);
     else if (kind == BL_SLIDING_MODE)
         bl_sliding_mode(cp, n_cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk + 2 * n_in);
 }
@@ -184,7 +193,8 @@ void bl_joint_pd(const double *cp, int n_cp, const double *meas, int n, const do
  * wk: 6 n + n*n floats.
  */
 HOT void computed_torque_(const double *cp, double *cs, const double *meas, int n, int n_in, const double *qd,
-                          const double *dqd, const double *ddqd, double *e, double *de, double *tau, double *wk) {
+                          const double *dqd, const double *ddqd, double *e, double *de, double *tau, double *wk,
+                          const double *s_th, const double *c_th) {
     int kp = 1 + n_in;
     int kd = kp + n_in;
     int base = kd + n_in;
@@ -206,7 +216,14 @@ HOT void computed_torque_(const double *cp, double *cs, const double *meas, int 
     double *T = wk + 5 * n;
     double *D = wk + 6 * n; /* n x n */
     output_errors_(cp, oRo, th, dth, n, n_in, qd, dqd, e, de);
-    trig_(th, s, c, n);
+    if (s_th) { /* the loop's sines and cosines of these very angles (bl_control_law_trig) */
+        for (int i = 0; i < n; i++) {
+            s[i] = s_th[i];
+            c[i] = c_th[i];
+        }
+    } else {
+        trig_(th, s, c, n);
+    }
     mass_lower_(P, s, c, D, n, n);
     for (int i = 0; i < n; i++) {
         for (int j = 0; j < i; j++) D[j * n + i] = D[i * n + j];
@@ -241,12 +258,18 @@ HOT void computed_torque_(const double *cp, double *cs, const double *meas, int 
 
 /* _laws.computed_torque: computed_torque_ with constant sizes for the catalogue's 5-link models,
  * as numba's copy (the compiler unrolls the loops over the links). */
+void bl_computed_torque_trig(const double *cp, double *cs, const double *meas, int n, const double *qd,
+                             const double *dqd, const double *ddqd, double *e, double *de, double *tau, double *wk,
+                             const double *s, const double *c) {
+    if (n == 5 && (int)cp[0] == 4)
+        computed_torque_(cp, cs, meas, 5, 4, qd, dqd, ddqd, e, de, tau, wk, s, c);
+    else
+        computed_torque_(cp, cs, meas, n, (int)cp[0], qd, dqd, ddqd, e, de, tau, wk, s, c);
+}
+
 void bl_computed_torque(const double *cp, double *cs, const double *meas, int n, const double *qd,
                         const double *dqd, const double *ddqd, double *e, double *de, double *tau, double *wk) {
-    if (n == 5 && (int)cp[0] == 4)
-        computed_torque_(cp, cs, meas, 5, 4, qd, dqd, ddqd, e, de, tau, wk);
-    else
-        computed_torque_(cp, cs, meas, n, (int)cp[0], qd, dqd, ddqd, e, de, tau, wk);
+    bl_computed_torque_trig(cp, cs, meas, n, qd, dqd, ddqd, e, de, tau, wk, NULL, NULL);
 }
 
 /* Told of every support exchange; the built-in laws keep no state across it. */

@@ -38,6 +38,13 @@ void bl_control_law(int kind, const double *cp, int n_cp, double *cs, const doub
                     double *tau, double *qd, double *dqd, double *e, double *wk);
 
 /* _laws.joint_pd: local decoupled PD (Tzafestas §4.2), tau_j = -(K_P e_j + K_D de_j) / g_j. */
+/* bl_control_law with s, c the sines and cosines of the measured angles meas[BL_M_THETA:][:n]
+ * (NULL, NULL: computed by the law). The loop passes its own when the measurement equals its
+ * state bit for bit (no noise), so that they are computed once per sample (D41). */
+void bl_control_law_trig(int kind, const double *cp, int n_cp, double *cs, const double *rp, const double *meas,
+                         int n, double *tau, double *qd, double *dqd, double *e, double *wk, const double *s,
+                         const double *c);
+
 void bl_joint_pd(const double *cp, int n_cp, const double *meas, int n, const double *qd, const double *dqd,
                  double *e, double *de, double *tau);
 
@@ -47,6 +54,11 @@ void bl_computed_torque(const double *cp, double *cs, const double *meas, int n,
                         const double *dqd, const double *ddqd, double *e, double *de, double *tau, double *wk);
 
 /* _laws.control_on_impact: the built-in laws keep no state across an exchange. */
+/* bl_computed_torque with the sines and cosines of the measured angles given (or NULL). */
+void bl_computed_torque_trig(const double *cp, double *cs, const double *meas, int n, const double *qd,
+                             const double *dqd, const double *ddqd, double *e, double *de, double *tau, double *wk,
+                             const double *s, const double *c);
+
 void bl_control_on_impact(int kind, const double *cp, double *cs);
 
 /* _laws._trig_factor: g_ab of D_ab = M_ab g_ab (1 on the diagonal). */
