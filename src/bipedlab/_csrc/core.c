@@ -812,6 +812,38 @@ int bl_drive(const double *Ps, int ps_cols, const double *T, const double *RL, c
     }
 }
 
+/* The plant alone, for the benchmarks (walk.py's "bipedlab plant only" row in C, D41): the torques
+ * taus (n_samples rows) replayed from x0 with the loop's own 5-link substep (the force rows once per
+ * sample, libm sines and cosines at the sample's start chained by angle addition over its substeps,
+ * rk4 with the same derivative), the stance foot pinned, workspaces on the stack as advance's; X
+ * (n_samples + 1 rows of 10) gets the state at each sample. No law, guard, monitors or log. 0 for a
+ * model that is not 5 links / 4 inputs. */
+int bl_plant_replay(const double *P, const double *taus, int n_samples, const double *x0, double h, int sub,
+                    double *X) {
+    if ((int)P[0] != 5 || (int)P[3] != 4) return 0;
+    const int n = 5;
+    double W[60], s[5], c[5], s0[5], c0[5], D[25], acc[5], x[10], xo[10], dl[5];
+    double *F = W + 50;
+    for (int i = 0; i < 2 * n; i++) x[i] = x0[i];
+    for (int k = 0; k < n_samples; k++) {
+        for (int i = 0; i < 2 * n; i++) X[(ptrdiff_t)k * 2 * n + i] = x[i];
+        bl_force_rows(P, taus + (ptrdiff_t)k * 4, F, 5, 4);
+        trig(x, n, s0, c0);
+        for (int j = 0; j < sub; j++) {
+            rk4(P, x, F, h, n, xo, W, 10, s, c, D, 5, acc, s0, c0);
+            for (int i = 0; i < n; i++) dl[i] = xo[i] - x[i];
+            shift_trig_(s0, c0, xo, dl, 1.0, s, c, n);
+            for (int i = 0; i < n; i++) {
+                s0[i] = s[i];
+                c0[i] = c[i];
+            }
+            for (int i = 0; i < 2 * n; i++) x[i] = xo[i];
+        }
+    }
+    for (int i = 0; i < 2 * n; i++) X[(ptrdiff_t)n_samples * 2 * n + i] = x[i];
+    return 1;
+}
+
 /* dynamics/engine.py's _checked_forward_dynamics: forward_dynamics_into behind a finiteness
  * check; 0 ok, 1 non-finite input, 2 singular. ws holds 2n + n*n floats (s, c, D). */
 int bl_checked_forward_dynamics(const double *P, const double *theta, const double *dtheta, const double *tau,

@@ -47,6 +47,10 @@ BL_EXPORT void bl_split_log(const double *rows, int rows_cols, int n_rows, int n
                             double *dtheta, double *tau, double *qd, double *dqd, double *e, double *internal,
                             int n_cs);
 
+/* The 5-link plant alone: torques replayed with the loop's substep (benchmarks; D41); 0 if not 5 / 4. */
+BL_EXPORT int bl_plant_replay(const double *P, const double *taus, int n_samples, const double *x0, double h, int sub,
+                              double *X);
+
 /* dynamics/engine.py's checked forward dynamics: 0 ok, 1 non-finite input, 2 singular. */
 BL_EXPORT int bl_checked_forward_dynamics(const double *P, const double *theta, const double *dtheta,
                                           const double *tau, double *out, double *ws, int n, int n_in);
