@@ -177,6 +177,7 @@ def _declare(lib) -> None:
         # laws.h, reference.h, terrain.h
         "bl_control_law": (None, [_I, _P, _I, _P, _P, _P, _I, _P, _P, _P, _P, _P]),
         "bl_reference_eval": (None, [_P, _D, _I, _P, _P, _P]),
+        "bl_reference_eval_at": (None, [_P, _D, _I, _D, _P, _P, _P]),
         "bl_terrain_height": (_D, [_P, _D]),
         "bl_terrain_slope": (_D, [_P, _D]),
     }
@@ -451,6 +452,21 @@ def reference_eval():
     if use_c():
         return _reference_eval
     from .gaits.reference import reference_eval as numba_eval
+
+    return numba_eval
+
+
+def _reference_eval_at(rp, t, step, x, q, dq, ddq):
+    """``gaits.reference.reference_eval_at`` in C."""
+    f = _lib.bl_reference_eval_at
+    f(_ptr(rp, "rp"), float(t), int(step), float(x), _ptr(q, "q"), _ptr(dq, "dq"), _ptr(ddq, "ddq"))
+
+
+def reference_eval_at():
+    """:func:`reference_eval` with the stance foot's position (landing feedback): C's or numba's."""
+    if use_c():
+        return _reference_eval_at
+    from .gaits.reference import reference_eval_at as numba_eval
 
     return numba_eval
 

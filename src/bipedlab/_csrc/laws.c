@@ -100,7 +100,7 @@ HOT void output_torques_(const double *cp, int oS, int oSo, int n, int n_in, con
 void bl_tracking_errors(const double *cp, const double *rp, const double *meas, int n, double *qd, double *dqd,
                         double *ddqd, double *e, double *de) {
     int n_in = (int)cp[0];
-    bl_reference_eval(rp, meas[BL_M_TSTEP], (int)meas[BL_M_STEP], qd, dqd, ddqd);
+    bl_reference_eval_at(rp, meas[BL_M_TSTEP], (int)meas[BL_M_STEP], meas[BL_M_FOOTX], qd, dqd, ddqd);
     int q0 = BL_M_THETA + 2 * n;
     for (int j = 0; j < n_in; j++) {
         int idx = (int)cp[1 + j];

@@ -6,4 +6,8 @@
  * step began (Tzafestas et al. 1996, §4.1: one table per step index, end values held). */
 void bl_reference_eval(const double *rp, double t, int step, double *q, double *dq, double *ddq);
 
+/* reference.reference_eval_at: the same with the stance foot at x (m), read by a reference with
+ * landing feedback (the step's table blended at the foot's place on its tread). */
+void bl_reference_eval_at(const double *rp, double t, int step, double x, double *q, double *dq, double *ddq);
+
 #endif

@@ -140,8 +140,11 @@ class GaitStability:
             lines.append(f"                             {abs(z):.6f}    {z.real:+.6f} {z.imag:+.6f}i")
         if "tread_offset" in self.extras:
             t = self.extras["tread_offset"]
-            lines.append(f"foot on the tread            multiplier {t['multiplier']:.6f} (carried: the state "
-                         f"does not depend on it, |dP/du| {t['feedback']:.1e})")
+            why = ("landing feedback: the reference reads it" if self.return_map is not None
+                   and getattr(self.return_map, "landing_feedback", False)
+                   else "carried: the state does not depend on it")  # fmt: skip
+            lines.append(f"foot on the tread            multiplier {t['multiplier']:.6f} ({why}, "
+                         f"|dP/du| {t['feedback']:.1e})")
             lines.append(f"                             drifts {1e3 * t['drift']:+.3f} mm a stair; climbs "
                          f"from u in [{t['window'][0]:.3f}, {t['window'][1]:.3f}] m: "
                          f"{t['stairs_to_edge']:.0f} stairs to its edge")

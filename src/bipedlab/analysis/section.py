@@ -305,8 +305,12 @@ class ReturnMap:
         self.state = controller_state(controller, adaptation=adaptation)
         self.m = len(self.state.names)
         self.dim = 2 * self.n + self.m + (self.flight is not None)
-        #: The tread offset (the last coordinate on stairs): carried, see the class notes.
-        self.carried = (self.dim - 1,) if self.flight is not None else ()
+        #: The tread offset (the last coordinate on stairs): carried, see the class notes, unless
+        #: the reference reads it (landing feedback, :class:`~bipedlab.gaits.reference.LandingFeedback`):
+        #: then u is a coordinate of the chart like any other, with its own multiplier.
+        ref = getattr(controller, "reference_signal", None)
+        self.landing_feedback = getattr(ref, "landing", None) is not None
+        self.carried = (self.dim - 1,) if self.flight is not None and not self.landing_feedback else ()
         #: Coordinates left out of the section (held at their values): the angle and rate of a
         #: torso whose centre of mass is at the hip (a compass gait's hip mass, models/compass.py),
         #: a free rotor decoupled from the legs, whose directions would be neutral (multipliers 1).
@@ -515,6 +519,9 @@ class ReturnMap:
         """How many distinct per-step tables the controller's reference has (1 without one):
         P runs the last (:data:`STEP_INDEX`), which serves every later step."""
         ref = getattr(self.controller, "reference_signal", None)
+        landing = getattr(ref, "landing", None)
+        if landing is not None:  # the grid tables serve every step from landing.first on
+            return landing.first + 1
         return len(getattr(ref, "tables", ())) or 1
 
     def walk(self, x, steps: int, stance: int = 0):

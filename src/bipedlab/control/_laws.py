@@ -18,7 +18,7 @@ import math
 from numba import njit
 
 from ..dynamics import kernels as K
-from ..gaits.reference import reference_eval
+from ..gaits.reference import reference_eval_at
 
 PASSIVE, PD, COMPUTED_TORQUE, EXTERNAL, SLIDING_MODE = 0, 1, 2, 3, 4
 #: Sliding mode's readings of the integral (cp's last two entries, see :func:`sliding_mode`):
@@ -125,7 +125,8 @@ def tracking_errors(cp, rp, meas, n, qd, dqd, ddqd, e, de):
     ``cp[1:1+n_in]`` holds the indices (into q) of the tracked joints.
     """
     n_in = int(cp[0])
-    reference_eval(rp, meas[M_TSTEP], int(meas[M_STEP]), qd, dqd, ddqd)
+    # The stance foot's position: a reference with landing feedback reads the foot's place on its tread.
+    reference_eval_at(rp, meas[M_TSTEP], int(meas[M_STEP]), meas[M_FOOTX], qd, dqd, ddqd)
     q0 = M_THETA + 2 * n
     for j in range(n_in):
         idx = int(cp[1 + j])

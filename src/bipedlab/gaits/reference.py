@@ -11,6 +11,7 @@ The compiled evaluator :func:`reference_eval` reads the packed array of
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,7 +19,7 @@ from numba import njit
 
 from .. import _validation as check
 
-__all__ = ["PiecewisePolynomial", "StepReference", "hold"]
+__all__ = ["PiecewisePolynomial", "StepReference", "LandingFeedback", "hold"]
 
 
 @dataclass(frozen=True)
@@ -122,13 +123,68 @@ def hold(values) -> PiecewisePolynomial:
 
 
 @dataclass(frozen=True)
+class LandingFeedback:
+    """Landing-point feedback on a uniform staircase: each step's table chosen by where the foot stands.
+
+    Tzafestas et al. (1996, §4.3) climb stairs "provided [the biped] has the means to measure
+    the height difference h each time"; here the step also measures where on its tread the new
+    stance foot stands, u (m from the tread's back edge, its riser; the foothold's distance), and
+    the steps from ``first`` on use the grid tables (``n_grid`` of them, designed for the
+    offsets ``u_lo + i du``), blended linearly at u: a step designed for offset u puts the next
+    foot back at the design's u* (:mod:`bipedlab.gaits.landing`).
+
+    Attributes
+    ----------
+    first : int
+        Index of the first grid table (the tables before it serve their step index as usual).
+    n_grid : int
+        Grid tables, ``tables[first : first + n_grid]``.
+    u_lo, du : float
+        Offset (m) of the first grid table and the grid's spacing.
+    edge, tread : float
+        x of a tread's back edge (m) and the tread (m): u = (x - edge) mod tread.
+    u_nominal : float
+        The offset a reference evaluated without a foot position (NaN) is read at.
+    """
+
+    first: int
+    n_grid: int
+    u_lo: float
+    du: float
+    edge: float
+    tread: float
+    u_nominal: float
+
+    def __post_init__(self):
+        if int(self.first) != self.first or self.first < 0:
+            raise ValueError(f"landing feedback's first table must be an index >= 0, got {self.first!r}")
+        if int(self.n_grid) != self.n_grid or self.n_grid < 2:
+            raise ValueError(f"landing feedback's n_grid must be an integer >= 2, got {self.n_grid!r}")
+        for name in ("u_lo", "edge", "u_nominal"):
+            check.finite(f"landing feedback's {name}", getattr(self, name))
+        check.positive("landing feedback's du", self.du)
+        check.positive("landing feedback's tread", self.tread)
+
+    def packed(self) -> np.ndarray:
+        return np.array([self.first, self.n_grid, self.u_lo, self.du, self.edge, self.tread, self.u_nominal],
+                        dtype=float)  # fmt: skip
+
+    def offsets(self) -> np.ndarray:
+        """The grid tables' offsets u (m)."""
+        return self.u_lo + self.du * np.arange(self.n_grid)
+
+
+@dataclass(frozen=True)
 class StepReference:
     """One table per step index; the last table serves every later step.
 
     ``StepReference((start, steady))`` feeds ``start`` at step 0 and ``steady`` afterwards.
+    With ``landing`` (:class:`LandingFeedback`) the steps from ``landing.first`` on blend the
+    grid tables at the stance foot's measured place on its tread (:func:`reference_eval_at`).
     """
 
     tables: tuple
+    landing: LandingFeedback | None = None
 
     def __post_init__(self):
         tables = tuple(self.tables)
@@ -136,6 +192,13 @@ class StepReference:
             raise ValueError("StepReference needs one or more PiecewisePolynomial tables")
         if len({t.n_joints for t in tables}) != 1:
             raise ValueError("every table of a StepReference must have the same number of joints")
+        lf = self.landing
+        if lf is not None:
+            if not isinstance(lf, LandingFeedback):
+                raise ValueError(f"landing must be a LandingFeedback, got {type(lf).__name__}")
+            if lf.first + lf.n_grid != len(tables):
+                raise ValueError(f"landing feedback's grid (tables {lf.first} to {lf.first + lf.n_grid - 1}) "
+                                 f"must end at the last of the {len(tables)} tables")  # fmt: skip
         object.__setattr__(self, "tables", tables)
 
     @property
@@ -144,12 +207,16 @@ class StepReference:
         return self.tables[0].n_joints
 
     def packed(self) -> np.ndarray:
-        """[n_tables, n_joints, degree, max_pieces, then per table: n_pieces, knots, coefficients]."""
+        """[n_tables, n_joints, degree, max_pieces, then per table: n_pieces, knots, coefficients].
+
+        With landing feedback, n_tables is negated and :meth:`LandingFeedback.packed` follows the tables.
+        """
         nj = self.n_joints
         deg = max(t.degree for t in self.tables)
         mp = max(t.knots.size - 1 for t in self.tables)
         stride = 1 + (mp + 1) + mp * nj * (deg + 1)
-        out = np.zeros(4 + stride * len(self.tables))
+        extra = 0 if self.landing is None else 7
+        out = np.zeros(4 + stride * len(self.tables) + extra)
         out[:4] = (len(self.tables), nj, deg, mp)
         for k, t in enumerate(self.tables):
             base = 4 + k * stride
@@ -160,6 +227,9 @@ class StepReference:
             c = np.zeros((mp, nj, deg + 1))
             c[:m, :, : t.degree + 1] = t.coefficients
             out[base + 2 + mp : base + stride] = c.ravel()
+        if self.landing is not None:
+            out[0] = -len(self.tables)
+            out[-extra:] = self.landing.packed()
         return out
 
 
@@ -174,22 +244,11 @@ def as_reference(ref, n_joints: int) -> StepReference:
     return ref
 
 
-@njit(cache=True, nogil=True, _nrt=False)
-def reference_eval(rp, t, step, q, dq, ddq):
-    """q_d, dq_d, ddq_d of a packed StepReference at time t since the step began.
-
-    Allocation-free (compiled without reference counting); the piece is found by bisection.
-    """
-    n_tables = int(rp[0])
-    nj = int(rp[1])
-    deg = int(rp[2])
-    mp = int(rp[3])
-    stride = 1 + (mp + 1) + mp * nj * (deg + 1)
-    k = step if step < n_tables else n_tables - 1
-    base = 4 + k * stride
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
+def _piece(rp, base, mp, t):
+    """(piece i, local time tau, held) of the table at ``base`` at time t (bisection)."""
     m = int(rp[base])
     kn = base + 1  # knots at rp[kn : kn + m + 1]
-    coef = base + 2 + mp
     # Outside [knots[0], knots[m]] the end values are held with zero rates; on the closed
     # interval the polynomial's own derivatives apply (so a step starts with its rates).
     hold_end = t > rp[kn + m]
@@ -211,16 +270,96 @@ def reference_eval(rp, t, step, q, dq, ddq):
                 hi = mid - 1
         i = lo
         tau = t - rp[kn + i]
-    held = hold_end or hold_start
+    return i, tau, hold_end or hold_start
+
+
+@njit(cache=True, nogil=True, _nrt=False, inline="always")
+def _horner(rp, off, deg, tau):
+    """Value and first two derivatives of sum_p rp[off + p] tau^p."""
+    v = 0.0
+    d1 = 0.0
+    d2 = 0.0
+    for p in range(deg, -1, -1):  # Horner for the value and both derivatives
+        d2 = d2 * tau + 2.0 * d1
+        d1 = d1 * tau + v
+        v = v * tau + rp[off + p]
+    return v, d1, d2
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def reference_eval(rp, t, step, q, dq, ddq):
+    """q_d, dq_d, ddq_d of a packed StepReference at time t since the step began.
+
+    Allocation-free (compiled without reference counting); the piece is found by bisection.
+    A reference with landing feedback is evaluated at its nominal offset
+    (:func:`reference_eval_at` with x = NaN).
+    """
+    reference_eval_at(rp, t, step, math.nan, q, dq, ddq)
+
+
+@njit(cache=True, nogil=True, _nrt=False)
+def reference_eval_at(rp, t, step, x, q, dq, ddq):
+    """:func:`reference_eval` with the stance foot at x (m): the landing feedback's measurement.
+
+    A plain reference (rp[0] > 0) ignores x. With landing feedback (rp[0] = -number of tables,
+    :class:`LandingFeedback`), steps from ``first`` on blend the two grid tables whose offsets
+    bracket u, the stance foot's place on its tread (x less the tread's back edge, modulo the
+    tread), linearly; u outside the grid takes the end table, a NaN x the nominal offset.
+    """
+    n_tables = int(rp[0])
+    feedback = n_tables < 0
+    if feedback:
+        n_tables = -n_tables
+    nj = int(rp[1])
+    deg = int(rp[2])
+    mp = int(rp[3])
+    stride = 1 + (mp + 1) + mp * nj * (deg + 1)
+    k = step if step < n_tables else n_tables - 1
+    k2 = k
+    a = 0.0
+    if feedback:
+        fb = 4 + n_tables * stride  # [first, n_grid, u_lo, du, edge, tread, u_nominal]
+        first = int(rp[fb])
+        if step >= first:
+            n_grid = int(rp[fb + 1])
+            u = rp[fb + 6]
+            if x == x:  # not NaN
+                u = x - rp[fb + 4]
+                u -= math.floor(u / rp[fb + 5]) * rp[fb + 5]
+            s = (u - rp[fb + 2]) / rp[fb + 3]
+            if s <= 0.0:
+                k = first
+                k2 = first
+            elif s >= n_grid - 1:
+                k = first + n_grid - 1
+                k2 = k
+            else:
+                i = int(math.floor(s))
+                a = s - i
+                k = first + i
+                k2 = k + 1
+    base = 4 + k * stride
+    i, tau, held = _piece(rp, base, mp, t)
+    coef = base + 2 + mp
+    if k2 == k:
+        for j in range(nj):
+            v, d1, d2 = _horner(rp, coef + (i * nj + j) * (deg + 1), deg, tau)
+            q[j] = v
+            dq[j] = 0.0 if held else d1
+            ddq[j] = 0.0 if held else d2
+        return
+    base2 = 4 + k2 * stride
+    i2, tau2, held2 = _piece(rp, base2, mp, t)
+    coef2 = base2 + 2 + mp
     for j in range(nj):
-        off = coef + (i * nj + j) * (deg + 1)
-        v = 0.0
-        d1 = 0.0
-        d2 = 0.0
-        for p in range(deg, -1, -1):  # Horner for the value and both derivatives
-            d2 = d2 * tau + 2.0 * d1
-            d1 = d1 * tau + v
-            v = v * tau + rp[off + p]
-        q[j] = v
-        dq[j] = 0.0 if held else d1
-        ddq[j] = 0.0 if held else d2
+        v, d1, d2 = _horner(rp, coef + (i * nj + j) * (deg + 1), deg, tau)
+        w, e1, e2 = _horner(rp, coef2 + (i2 * nj + j) * (deg + 1), deg, tau2)
+        if held:
+            d1 = 0.0
+            d2 = 0.0
+        if held2:
+            e1 = 0.0
+            e2 = 0.0
+        q[j] = (1.0 - a) * v + a * w
+        dq[j] = (1.0 - a) * d1 + a * e1
+        ddq[j] = (1.0 - a) * d2 + a * e2
