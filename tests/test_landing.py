@@ -221,3 +221,65 @@ def test_the_exact_model_climbs_200_stairs_with_the_foot_in_place(name, rise, tr
     r = LD.simulate_landing(M, rise, tread, steps=200)
     assert_clean_climb(r, rise, tread, 200)
     assert np.max(np.abs(LD.landing_offsets(r, tread) - des.target)) < 0.01
+
+
+@pytest.mark.skipif(_ccore.load() is None, reason="the compiled core is not built")
+def test_the_c_core_and_the_numba_fallback_walk_the_feedback_alike(monkeypatch):
+    """8 stairs at 7 cm with landing feedback: the same impacts and trajectory under both cores
+    (the numba loop compiles on first use: minutes cold)."""
+    out = {}
+    for name in ("c", "numba"):
+        monkeypatch.setenv(_ccore.ENV, name)
+        out[name] = LD.simulate_landing(SMALL, 0.07, TREAD, steps=8)
+    a, b = out["c"], out["numba"]
+    assert len(a.impacts) == len(b.impacts) == 8
+    assert [i.time for i in a.impacts] == pytest.approx([i.time for i in b.impacts], abs=1e-9)
+    assert np.allclose(a.theta, b.theta, atol=1e-9)
+    assert np.allclose(LD.landing_offsets(a, TREAD), LD.landing_offsets(b, TREAD), atol=1e-9)
+
+
+def test_the_return_map_gives_u_the_multiplier_the_law_sets():
+    """10 cm, CT on the exact model: with the reference reading u, the return map keeps u in its chart
+    (not carried, D33); the cycle is stable with u among its coordinates, and u's own row has
+    multiplier 1 - g (the grid's law), where the timed design's is exactly 1."""
+    from bipedlab.analysis.poincare import analyze
+    from bipedlab.control import ComputedTorque
+    from bipedlab.terrain import Stairs
+
+    plan, des = LD.landing_gait(SMALL, 0.10, TREAD)
+    ct = ComputedTorque(SMALL, plan.reference, bandwidth=150.0, outputs=plan.outputs)
+    res = analyze(plant=SMALL, controller=ct, initial=(plan.theta0, plan.dtheta0), mu=0.66,
+                  terrain=Stairs(rise=0.10, tread=TREAD, start=LD.START, count=21), control_period=0.002,
+                  substep=0.0005, steps=(1e-5,))  # fmt: skip
+    assert res.return_map.carried == () and res.return_map.landing_feedback
+    assert res.verdict == "stable" and res.spectral_radius < 0.8
+    t = res.extras["tread_offset"]
+    assert t["multiplier"] == pytest.approx(1.0 - des.gain, abs=0.03)
+    assert abs(t["drift"]) < 1e-6  # at the fixed point the foot stays where it lands
+    assert abs(res.fixed_point.x[-1] - des.target) < 0.005
+
+
+def test_the_command_line_climbs_with_landing_feedback_exit_0(tmp_path, capsys):
+    import json
+
+    from bipedlab.cli import main
+
+    code = main(["walk", "--terrain", "stairs", "--stair-height", "0.07", "--landing-feedback",
+                 "--steps", "30", "--out", str(tmp_path / "x"), "--quiet", "--no-animation"])  # fmt: skip
+    assert code == 0, capsys.readouterr().err
+    summary = json.loads((tmp_path / "x" / "summary.json").read_text())
+    assert summary["status"] == "completed_steps" and summary["steps"] == 30
+    assert summary["all_impacts_admissible"]
+
+
+@pytest.mark.parametrize("height, words", [
+    ("-0.01", "landing feedback is for a uniform flight of stairs up"),
+    ("0.08,0.09", "landing feedback is for a uniform flight of stairs up"),
+])  # fmt: skip
+def test_the_command_line_refuses_landing_feedback_off_a_uniform_climb(tmp_path, capsys, height, words):
+    from bipedlab.cli import main
+
+    code = main(["walk", "--terrain", "stairs", "--stair-height", height, "--landing-feedback",
+                 "--steps", "1", "--out", str(tmp_path / "x"), "--quiet"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2 and words in err, err

@@ -306,6 +306,9 @@ def _walk_settings(args):
         else:
             own = table.get("terrain_options")
             table["terrain_options"] = {**(own if isinstance(own, dict) else {}), name: value}
+    if getattr(args, "landing_feedback", False):  # the stair climb's landing feedback (gaits/landing.py)
+        own = table.get("gait_options")
+        table["gait_options"] = {**(own if isinstance(own, dict) else {}), "landing_feedback": True}
     merged = config.parse_settings(table)
     if loaded is None:
         return merged
@@ -437,6 +440,11 @@ def _add_walk_parser(sub) -> None:
         "--gait",
         help=f"gait (auto, {', '.join(scenario.gait_names())}); default auto: the model's for the terrain",
     )
+    p.add_argument(
+        "--landing-feedback", action="store_true",
+        help="stairs up (gait tzafestas-stairs, uniform rise): measure the foot's place on its tread at "
+        "each impact and time the step's fall to land back at the design's (docs/planner.md)",
+    )  # fmt: skip
     p.add_argument("--uncertainty", type=float, help="plant perturbation E (0.45 = 45 %%), Tzafestas 4.4")
     p.add_argument("--pattern", help="perturbation pattern (default heavy)")
     p.add_argument("--seed", type=int, help="seed of the random pattern and of any noise")

@@ -731,6 +731,10 @@ def _tzafestas_stairs(model, scenario: Scenario) -> GaitPlan:
     # held touchdown; a rise outside it is refused, naming the range and the limit; a list of
     # differing rises is planned step by step (stair_designs.mixed_staircase_gait).
     opts = {**TZAFESTAS_STAIRS[base], **scenario.gait_options}
+    if opts.pop("landing_feedback", False):
+        from .gaits.landing import scenario_landing_gait
+
+        return scenario_landing_gait(model, rises, scenario.stair_tread, opts)
     return staircase_gait(model, rises, scenario.stair_tread, **opts)
 
 

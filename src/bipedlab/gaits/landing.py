@@ -35,7 +35,7 @@ import numpy as np
 from .. import _validation as check
 
 __all__ = ["LandingDesign", "landing_gait", "stride_map", "simulate_landing", "landing_offsets",
-           "REGION_45_LANDING"]
+           "scenario_landing_gait", "REGION_45_LANDING"]
 
 #: The staircase's first riser (m ahead of the starting stance foot), as ``Scenario``'s stairs and
 #: :func:`~bipedlab.gaits.stair_designs.simulate_design`.
@@ -398,6 +398,22 @@ def simulate_landing(model, rise, tread, options=None, *, plant=None, smc=False,
     return simulate(model if plant is None else plant, ctrl, initial=(plan.theta0, plan.dtheta0),
                     terrain=terrain, steps=steps, mu=SD.MU if mu is None else mu,
                     contact=contact)  # fmt: skip
+
+
+def scenario_landing_gait(model, rises, tread, options):
+    """The ``tzafestas-stairs`` gait with ``landing_feedback`` (``bipedlab walk --landing-feedback``).
+
+    A uniform flight up only (each grid is designed for one rise); ``options`` may hold ``gain``.
+    """
+    rises = tuple(rises)
+    opts = dict(options)
+    gain = check.positive("gait_options.gain", opts.pop("gain", GAIN))
+    if opts:
+        raise ValueError(f"landing feedback takes no gait options but gain, got {', '.join(sorted(opts))}")
+    if len(set(rises)) != 1 or not rises[0] > 0.0:
+        raise ValueError(f"landing feedback is for a uniform flight of stairs up: stair_height must be one "
+                         f"positive rise, got {', '.join(f'{r:g}' for r in rises)}")  # fmt: skip
+    return landing_gait(model, rises[0], tread, gain=gain)[0]
 
 
 def landing_offsets(result, tread, start=START) -> np.ndarray:
