@@ -68,7 +68,8 @@ def main():
     except ValueError as e:
         print(f"refused before the walk ({time.perf_counter() - t0:.1f} s): {e}")
         return
-    print(f"plan: {time.perf_counter() - t0:.1f} s")
+    plan = time.perf_counter() - t0
+    print(f"plan: {plan:.1f} s ({1e3 * plan / len(rises):.0f} ms a step)")
     r = s.run(contact="record")
     for k, v in margins(r, rises).items():
         print(f"  {k:28s} {v}")

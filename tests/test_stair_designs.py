@@ -175,6 +175,17 @@ def test_a_mixed_staircase_is_planned_once_and_cached():
     assert len(a.reference.tables) == len(rises)
 
 
+@pytest.mark.parametrize("rise", [-0.015, 0.08])
+def test_a_mixed_staircase_s_cached_periodic_step_is_the_design_gait_s_own(rise):
+    # The plan skips the descent's starting-step search for the candidate it discards: the
+    # periodic table must not depend on that search.
+    opts = SD.stair_design("tzafestas-small", rise, TREAD)
+    full = SD._gait(SMALL, rise, TREAD, opts).reference.tables[1]
+    fast = SD._periodic_table(SMALL, rise, TREAD, tuple(sorted(opts.items())))
+    assert np.array_equal(fast.knots, full.knots)
+    assert np.array_equal(fast.coefficients, full.coefficients)
+
+
 @pytest.mark.parametrize("rises, words", [
     ((0.05, 0.05, -0.01), "step 2 (onto a rise of -0.01 m from one of 0.05 m) would"),  # up to down
     ((0.08, 0.11, 0.05), "step 1 (onto a rise of 0.11 m from one of 0.08 m) would"),  # a 3 cm jump

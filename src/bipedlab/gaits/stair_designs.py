@@ -234,7 +234,8 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
     exactly tracked motion (Chevallereau et al. 2004 §III, the zero dynamics) is the simulated one.
 
     The plan is cached by (model, rises, tread): building it costs one simulated step per stair
-    (about 10 ms each); the designs themselves are table lookups.
+    (a few ms each on the C core) and one periodic step per new design rise (cached); the designs
+    themselves are table lookups.
 
     Raises
     ------
@@ -333,7 +334,7 @@ def _mixed_plan(model, rises, tread):
         imp = r.impacts[0]
         th, dth = model.relabel(imp.theta, imp.dtheta_plus)
         opts = dict(designs[k])
-        own = _gait(model, rises[k], tread, opts).reference.tables[1]
+        own = _periodic_table(model, rises[k], tread, tuple(sorted(opts.items())))
         if rises[k] < 0.0:
             anchored = descent_step(model, rises[k], th, dth, tread=tread, **opts)
         else:
@@ -344,6 +345,21 @@ def _mixed_plan(model, rises, tread):
         candidates = [own, anchored]
         state = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
     return GaitPlan(StepReference(tuple(tables)), first.theta0, first.dtheta0, first.outputs, 0.0)
+
+
+@lru_cache(maxsize=256)
+def _periodic_table(model, rise, tread, options):
+    """The periodic step's table of the design ``options`` at ``rise``: a mixed staircase's
+    candidate "own" step, cached by what it depends on.
+
+    A descent's gait would otherwise also search the starting step's push (a secant over the zero
+    dynamics, ~0.15 s) that a mixed staircase never uses: its first step comes from the first
+    rise's full gait. Any push gives the same periodic table, so the secant is skipped by naming one.
+    """
+    opts = dict(options)
+    if rise < 0.0:
+        opts.setdefault("start_rate", 1.0)
+    return _gait(model, rise, tread, opts).reference.tables[1]
 
 
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None):
