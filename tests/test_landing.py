@@ -215,12 +215,13 @@ def test_the_45_percent_landing_region_both_ways(name, rise, tread, corner, clai
 @pytest.mark.parametrize("name,rise,tread", sorted({(n, cm / 100.0, mm / 1000.0)
                                                    for n, cm, mm in LD.REGION_45_LANDING}))  # fmt: skip
 def test_the_exact_model_climbs_200_stairs_with_the_foot_in_place(name, rise, tread):
-    """The exact model under CT on a long flight: every stair clean, the offset within 1 cm of u*."""
+    """The exact model under CT on a long flight: every stair clean, the offset within 1 cm of u*
+    from the first steady step on (u* may be that step's landing, not the starting step's)."""
     M = models.get(name)
     plan, des = LD.landing_gait(M, rise, tread)
     r = LD.simulate_landing(M, rise, tread, steps=200)
     assert_clean_climb(r, rise, tread, 200)
-    assert np.max(np.abs(LD.landing_offsets(r, tread) - des.target)) < 0.01
+    assert np.max(np.abs(LD.landing_offsets(r, tread)[1:] - des.target)) < 0.01
 
 
 @pytest.mark.skipif(_ccore.load() is None, reason="the compiled core is not built")
