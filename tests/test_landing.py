@@ -284,3 +284,22 @@ def test_the_command_line_refuses_landing_feedback_off_a_uniform_climb(tmp_path,
                  "--steps", "1", "--out", str(tmp_path / "x"), "--quiet"])  # fmt: skip
     err = capsys.readouterr().err
     assert code == 2 and words in err, err
+
+
+def test_the_envelope_studys_landing_rows_agree_with_the_stored_claim():
+    """terrain-envelope's quick form (CI) walks the middle tabulated rise with landing feedback: its
+    rows say the exact model climbs and the corners as REGION_45_LANDING claims."""
+    from bipedlab.studies.base import StudyResult
+    from bipedlab.studies.terrain_envelope import landing_rows
+
+    res = StudyResult("t", "t")
+    landing_rows(res, quick=True)
+    rows = {r.quantity: r.ours for r in res.rows}
+    for short, name, tread in (("small", "tzafestas-small", 0.362), ("human", "tzafestas-human", 0.533)):
+        rises = SD.tabulated(name, tread)
+        h = rises[len(rises) // 2]
+        assert rows[f"landing feedback: rises up, CT exact, {short}, tread {tread} m"].endswith("(1 of 1)")
+        for c in SE.CORNERS:
+            got = rows[f"landing feedback: rises up, SMC {c} 45 %, {short}, tread {tread} m"]
+            claimed = c in LD.REGION_45_LANDING[SD._key(name, h, tread)]
+            assert got.endswith("(1 of 1)" if claimed else "(0 of 1)"), (c, got)

@@ -15,7 +15,9 @@ stairs under computed torque
 on the exact model and under the sliding mode on Table III's four corners (e_m = e_I = 0.45,
 :data:`bipedlab.gaits.stair_envelope.CORNERS`), every walk checked for admissible impacts and no
 slip, lift-off, scuff or trip (:func:`walk_verified`). The rows say which corners walk at each
-rise; the figure marks the designs.
+rise; the figure marks the designs. The same climbs with landing-point feedback
+(:mod:`bipedlab.gaits.landing`: each step's fall timed from the foot's measured place on its tread)
+are rows of their own (:func:`landing_rows`).
 """
 
 from __future__ import annotations
@@ -74,6 +76,7 @@ def envelope(quick=False, out=None, progress=None):
     res.add("10 cm stairs, small, torso vertical: best raw touchdown margin", None, raw + 1.0, "",
             f"min(cone / (M L), lift-off / L, descent / L) per rad/s at {arg}; > 0: admissible")  # fmt: skip
     walked = walk_rows(res, quick, progress)
+    landing_rows(res, quick, progress)
     res.settings.update(mus=[_mu(m) for m in MUS], margins=repr(Margins()), torso="vertical")
     res.notes.append(
         "Region = a necessary condition (impact admissibility of the held touchdown, geometry only). "
@@ -138,6 +141,43 @@ def walk_rows(res, quick, progress=None):
                         _list(ok, len(pts)), "m",
                         "Table III's e_m = e_I = 0.45, SMC with its bounds")  # fmt: skip
     return walked
+
+
+def landing_rows(res, quick, progress=None):
+    """Rows of the same climbs with landing-point feedback (:mod:`bipedlab.gaits.landing`): the rises
+    (tabulated, and the midpoints in the full form) on which each case climbs 20 stairs cleanly,
+    CT on the exact model and SMC on Table III's corners; a rise whose feedback plan is refused
+    (the closed loop does not climb 60 stairs on the nominal model) is counted, not walked."""
+    from ..gaits import landing as LD
+    from ..gaits import stair_designs as SD
+    from ..gaits import stair_envelope as SE
+
+    for name in BIPEDS:
+        M = models.get(name)
+        short = name.split("-")[1]
+        treads = sorted({k[2] / 1000.0 for k in SD.STAIR_TABLE if k[0] == name and k[1] > 0})
+        for d in treads[:1] if quick else treads:
+            rises = verified_rises(name, d, quick)
+            ok, refused = {label: [] for label, _, _ in SE.cases(M)}, []
+            for h in rises:
+                try:
+                    LD.landing_gait(M, h, d)
+                except ValueError:
+                    refused.append(h)
+                    continue
+                for label, plant, smc in SE.cases(M):
+                    r = LD.simulate_landing(M, h, d, plant=plant, smc=smc, steps=20)
+                    if SD.clean(r, h) and len(r.impacts) >= 20:
+                        ok[label].append(h)
+                if progress:
+                    progress(f"{name} tread {d} rise {h}, landing feedback: {[k for k in ok if h in ok[k]]}")
+            note = "20-step climbs with landing feedback"
+            if refused:
+                note += f"; refused at {_list(refused, len(rises))}"
+            for label, hs in ok.items():
+                case = label if label == "CT exact" else f"{label} 45 %"
+                res.add(f"landing feedback: rises up, {case}, {short}, tread {d} m", None,
+                        _list(hs, len(rises)), "m", note)  # fmt: skip
 
 
 def _span(rises, n):
