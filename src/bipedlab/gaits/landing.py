@@ -41,8 +41,9 @@ __all__ = ["LandingDesign", "landing_gait", "stride_map", "simulate_landing", "l
 #: :func:`~bipedlab.gaits.stair_designs.simulate_design`.
 START = 0.2
 #: g, the fraction of the landing error corrected per step: the state carries a shift's effect into
-#: the next step's stride with the opposite sign (u's multiplier about 1 - 1.75 g at 10 cm), so g = 1
-#: overshoots (a period-two oscillation that grows at 7 cm) and 0.6 is near deadbeat.
+#: the next step's stride with the opposite sign (along a walk at 10 cm the landing error's ratio
+#: from stair to stair is about 1 - 1.75 g), so g = 1 overshoots (a period-two oscillation that
+#: grows at 7 cm) and 0.6 is near deadbeat.
 GAIN = 0.6
 #: Offsets of the grid tables around u* (m, each side) and their spacing (m).
 SPAN, SPACING = 0.08, 0.01
