@@ -25,7 +25,10 @@ ahead) touches down on a tread of uniform height wherever the foot stands on it,
 rest of the state does not depend on u: DP is block triangular, u's multiplier is exactly 1 and
 the foot drifts along the treads by L* - d per stair. The analysis finds the cycle of the rest of
 the state (``u`` held, :attr:`ReturnMap.carried`) and reports the drift and the window of
-offsets from which a step climbs (:func:`bipedlab.analysis.poincare.tread_offset`).
+offsets from which a step climbs (:func:`bipedlab.analysis.poincare.tread_offset`). A reference
+with landing-point feedback (:class:`~bipedlab.gaits.reference.LandingFeedback`,
+:mod:`bipedlab.gaits.landing`) reads u at every step: then u is a coordinate of the chart like the
+others, the fixed point includes it and ``tread_offset`` reports its row's multiplier (1 - gain).
 
 Each evaluation of P is one run of the simulator's compiled loop (:func:`bipedlab.sim.simulate.prepare`
 and ``advance``, i.e. ``simulate(initial=x, steps=1)`` with the controller's state restored);
