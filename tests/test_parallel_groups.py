@@ -75,7 +75,9 @@ def test_the_c_cores_comparisons_with_numba_are_marked():
     """The real marks: the C core's comparisons with numba are marked, and so share a worker."""
     import test_c_core
     import test_c_leaf
+    import test_landing
 
-    for module in (test_c_core, test_c_leaf):
-        marks = module.pytestmark if isinstance(module.pytestmark, list) else [module.pytestmark]
-        assert any(m.name == "numba" for m in marks), module.__name__
+    walk = test_landing.test_the_c_core_and_the_numba_fallback_walk_the_feedback_alike
+    for owner in (test_c_core, test_c_leaf, walk):
+        marks = owner.pytestmark if isinstance(owner.pytestmark, list) else [owner.pytestmark]
+        assert any(m.name == "numba" for m in marks), owner.__name__
