@@ -288,6 +288,10 @@ class StepPlanner:
         ends = np.minimum(np.hypot(*(foot[::2] - land).T), np.hypot(*(foot[::2] - start_foot).T))
         need = np.minimum(c, 0.2 * ends)  # the held approach descends at ~the lean (0.2-0.4 rad)
         out["swing-foot clearance"] = float(np.min(d - need)) / c if d.size else 0.0
+        # At the lift-off point both d and need are 0: the margin there is 0 up to rounding
+        # (+-1e-14, its sign set by the last bits of the foothold's rise), not a violation.
+        if abs(out["swing-foot clearance"]) < 1e-9:
+            out["swing-foot clearance"] = 0.0
         if d.size and np.min(below) < -1e-6:
             out["swing-foot clearance"] = min(out["swing-foot clearance"], float(np.min(below)) / c - 1.0)
         # Knees: no hyperextension (q1, q4 >= 0) along the reference, the touchdown bend bounded.
@@ -649,44 +653,67 @@ class StepPlanner:
     # -- the starting step (Fig. 8) --------------------------------------------------------------
     def start(self, foothold, target: Design, start_knee=0.25):
         """From every link vertical but the swing shank (bent by ``start_knee``), the stance leg
-        pushed forward at the rate whose step lands in ``target``'s touchdown at its omega."""
+        pushed forward at the rate whose step lands in ``target``'s touchdown at its omega.
+
+        The start's outputs move for at least 0.3 s from rest; where no push then reaches the
+        target's rate (the stance leg reaches the touchdown angle before the posture is held),
+        shorter floors are tried (0.26 s, 0.22 s, the target's own times), and where none
+        reaches it, the push whose rate comes closest (the transitions converge from there)."""
         k0 = float(start_knee)
         th0 = np.array([0.0, 0.0, 0.0, 0.0, -k0])
-        p = target.params.copy()
-        p[2] = max(p[2], 0.3)
-        p[3] = max(p[3], 0.3)
+        rates = 0.75 * math.sqrt(self.L / 0.634) * 1.1 ** np.arange(26)
+        best = None
+        for floor in (0.3, 0.26, 0.22, 0.0):
+            p = target.params.copy()
+            p[2] = max(p[2], floor)
+            p[3] = max(p[3], floor)
 
-        def run(w):
-            return self._run(p, target.torso, foothold, (th0, np.array([w, w, 0.0, 0.0, 0.0])), static=False)
+            def end(w, p=p):
+                r = self._run(p, target.torso, foothold, (th0, np.array([w, w, 0.0, 0.0, 0.0])), static=False)
+                if r is None or r[0] != Z.TOUCHDOWN:
+                    return None
+                return r[2] - target.omega
 
-        def end(w):
-            r = run(w)
-            if r is None or r[0] != Z.TOUCHDOWN:
-                return None
-            return r[2] - target.omega
-
-        a = 0.75 * math.sqrt(self.L / 0.634)
-        fa = end(a)
-        for _ in range(10):
-            if fa is not None:
-                break
-            a *= 1.2
-            fa = end(a)
-        if fa is None:
+            pts = []
+            for w in rates:
+                g = end(w)
+                if g is not None:
+                    pts.append((float(w), g))
+                elif pts:
+                    break  # past the touchdowns: the leg arrives before the posture is held
+            if not pts:
+                continue
+            bracket = next(((a, fa, b, fb) for (a, fa), (b, fb) in zip(pts, pts[1:], strict=False)
+                            if fa * fb <= 0.0), None)  # fmt: skip
+            if bracket is None:
+                w, g = min(pts, key=lambda v: abs(v[1]))
+                if best is None or abs(g) < best[0]:
+                    best = (abs(g), p, w)
+                continue
+            a, fa, b, fb = bracket
+            w = b if abs(fb) < abs(fa) else a
+            for _ in range(40):  # regula falsi, bisection where a trial has no touchdown
+                c = b - fb * (b - a) / (fb - fa) if fb != fa else 0.5 * (a + b)
+                fc = end(c)
+                if fc is None:
+                    c = 0.5 * (a + b)
+                    fc = end(c)
+                    if fc is None:
+                        break
+                w = c
+                if abs(fc) < 1e-8:
+                    break
+                if fc * fa > 0.0:
+                    a, fa = c, fc
+                else:
+                    b, fb = c, fc
+            best = (0.0, p, w)
+            break
+        if best is None:
             raise PlanRefused(f"no starting step from the upright posture reaches the first foothold "
                               f"({self._terrain_words(foothold.rise, foothold.distance, 0.0)})")
-        b = 1.05 * a
-        fb = end(b)
-        for _ in range(30):
-            if fb is None:
-                b = 0.5 * (a + b)
-                fb = end(b)
-                continue
-            if abs(fb) < 1e-8:
-                break
-            a, fa, b = b, fb, b - fb * (b - a) / (fb - fa)
-            fb = end(b)
-        r = run(b)
+        _, p, b = best
+        r = self._run(p, target.torso, foothold, (th0, np.array([b, b, 0.0, 0.0, 0.0])), static=False)
         out, t, dx, rec, table, th_td = r
         imp, th_next, u_next = self.impact_margins(th_td, foothold.slope_stance, foothold.slope_landing)
         marg = self._check(p, target.torso, foothold, rec, table, th_td, t, imp)

@@ -197,18 +197,22 @@ def _grid_for(planner, d, rises):
     return grid
 
 
-#: The walking family's settings on a ramp (Tzafestas eq. (60)-(61) with the foot ``slope x
-#: stride`` up; the level-ground gait's, scenario.TZAFESTAS_WALK): swing hip and knee at
-#: touchdown, swing and stance-knee times (s), swing-knee lift and its instant.
-_WALKING = dict(q_h=0.40, q_k=0.30, swing_time=0.24, knee_time=0.24, knee_lift=0.7, lift_fraction=0.5)
-SLOPE_WALK = {"tzafestas-small": dict(_WALKING), "tzafestas-human": dict(_WALKING)}
+#: The bipeds the ramp gait is for (its settings per grade: :data:`bipedlab.planning.ramps.RAMP_DESIGNS`).
+SLOPE_WALK = ("tzafestas-small", "tzafestas-human")
 
 
-def slope_design(planner: StepPlanner, slope, *, q_h, q_k, swing_time, knee_time, knee_lift, lift_fraction):
+def slope_design(planner: StepPlanner, slope, *, q_h, q_k, swing_time, knee_time, knee_lift, lift_fraction,
+                 stance_knee=0.0, torso=0.0, hip_raise=0.0):
     """The periodic held-posture step on a ramp: the touchdown posture of eq. (60)-(61) with
     the swing foot ``slope`` x stride up (the stride follows from the posture; a fixed-point
     iteration on the rise), and the step-to-step fixed point (Chevallereau eq. (22)). Raises
-    :class:`PlanRefused` when there is no periodic step or a margin is not met."""
+    :class:`PlanRefused` when there is no periodic step or a margin is not met.
+
+    ``stance_knee`` bends the stance knee at touchdown (the swing leg's inverse kinematics keeps
+    the stride), ``torso`` leans the torso forward (rad; Tzafestas §4.3 (ii) keeps it vertical:
+    on a climb a forward lean moves the centre of mass ahead of the stance foot, the gravity
+    torque that pays for the height gained), ``hip_raise`` lifts the swing hip at mid-swing.
+    """
     from ..gaits.tzafestas import touchdown_posture
     from .planner import _uniform_foothold
 
@@ -221,8 +225,8 @@ def slope_design(planner: StepPlanner, slope, *, q_h, q_k, swing_time, knee_time
             break
         rise = new
     fh = _uniform_foothold(rise, stride, s)
-    p = np.array([th[0], 0.0, swing_time, knee_time, knee_lift, lift_fraction, 0.0])
-    d, why, _ = planner._cycle(p, 0.0, fh, 1.2 * math.sqrt(planner.L / 0.634))
+    p = np.array([th[0], stance_knee, swing_time, knee_time, knee_lift, lift_fraction, hip_raise], float)
+    d, why, _ = planner._cycle(p, float(torso), fh, 1.2 * math.sqrt(planner.L / 0.634))
     if d is None:
         raise PlanRefused(f"slope {s:+.3f} has no periodic step for {planner.model.name} at mu = "
                           f"{planner._mu_words()} ({why}; stride {stride:.3f} m)")  # fmt: skip
@@ -232,20 +236,34 @@ def slope_design(planner: StepPlanner, slope, *, q_h, q_k, swing_time, knee_time
     return d, stride
 
 
-def plan_slope_walk(model, slope, *, steps=20, mu=0.66, margins=None, start_knee=0.2, **settings) -> WalkPlan:
+def plan_slope_walk(model, slope, *, steps=20, mu=0.66, margins=None, **settings) -> WalkPlan:
     """Plan ``steps`` steps up or down the ramp ``slope`` (rise over run): the periodic step
     (:func:`slope_design`), a starting step from the upright posture landing on it (Fig. 8),
     then each step planned from the designed post-impact state of the one before
-    (:meth:`StepPlanner.transition`) and the terrain ahead (:meth:`Foothold.from_terrain`)."""
+    (:meth:`StepPlanner.transition`) and the terrain ahead (:meth:`Foothold.from_terrain`).
+
+    The family's settings are the walk-verified ones of the biped at that grade
+    (:data:`bipedlab.planning.ramps.RAMP_DESIGNS`, interpolated between whole percents), overridden
+    by ``settings`` (keywords of :func:`slope_design`, and ``start_knee``: the starting step's
+    swing-knee bend). Without ``settings``, a grade beyond the walk-verified range is refused
+    before the first step, naming the limit (:data:`~bipedlab.planning.ramps.RAMP_LIMITS`).
+    """
     from ..control.computed_torque import torso_vertical_outputs
     from ..terrain import Slope
+    from . import ramps
 
     base = model.name.split("~")[0]
     if base not in SLOPE_WALK:
         raise ValueError(f"the ramp gait is for the 5-link bipeds {', '.join(SLOPE_WALK)}, not {base!r}")
+    s = check.finite("slope", slope)
     planner = planner_for(model, mu, Margins() if margins is None else margins)
-    target, stride = slope_design(planner, slope, **{**SLOPE_WALK[base], **settings})
-    terrain = Slope(float(slope))
+    table = ramps.ramp_settings(base, s)
+    if table is None and not settings:
+        _refuse_ramp(base, s, planner)
+    opts = {**ramps.WALKING, **(table or {}), **settings}
+    start_knee = opts.pop("start_knee")
+    target, stride = slope_design(planner, s, **opts)
+    terrain = Slope(s)
     designs, tables = [], []
     x = 0.0
     th0 = dth0 = state = None
@@ -266,6 +284,23 @@ def plan_slope_walk(model, slope, *, steps=20, mu=0.66, margins=None, start_knee
 
 
 # -- registrations: the ``slope`` terrain and the ``planned`` gait ----------------------------------
+def _refuse_ramp(name, slope, planner):
+    """Raise :class:`PlanRefused` for a grade outside the walk-verified range of ``name``."""
+    from . import ramps
+
+    grades = ramps.tabulated(name)
+    if not grades:
+        raise PlanRefused(f"slope {slope:+.3f}: no walk-verified ramp design for {name}")
+    (lo, why_lo), (hi, why_hi) = ramps.RAMP_LIMITS.get(name, ((grades[0], ""), (grades[-1], "")))
+    why = why_hi if slope > hi else why_lo
+    where = "beyond" if slope > hi or slope < lo else "inside a gap of"
+    raise PlanRefused(
+        f"slope {slope:+.3f} is {where} {name}'s ramps at mu = {planner._mu_words()} (walk-verified "
+        f"{lo:+.2f} to {hi:+.2f}, 20 steps, CT exact and SMC at Table III's 45 %"
+        + (f"; beyond: {why}" if why else "") + ")"
+    )
+
+
 def _slope_terrain(values, scenario):
     from ..terrain import Slope
 

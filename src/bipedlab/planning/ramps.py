@@ -1,0 +1,226 @@
+"""Ramp designs: the held-posture walking family's settings searched per (biped, slope), walk-verified.
+
+The ramp gait (:func:`bipedlab.planning.walk.plan_slope_walk`) is the planner's held-posture step
+(Tzafestas et al. 1996 §4.1 (iii)) with the touchdown posture of eq. (60)-(61) carried onto the
+ramp. One setting of the family does not walk every grade: going up, a symmetric held posture
+loses more of the stance rate at each impact than the fall to the touchdown returns (the
+step-to-step map g(omega) < omega at every rate, no fixed point, Chevallereau et al. 2004
+eq. (22)); a forward torso lean moves the centre of mass ahead of the stance foot and the gravity
+torque about it pays for the height. Going down, the margins of the simulated walk under the
+sliding mode on Table III's corners bind (the torso-heavy corner's first impact).
+
+So each (biped, slope in whole percent) has its own settings (:data:`RAMP_DESIGNS`), searched by
+Nelder-Mead on the *simulated* walk's worst margin (:func:`ramp_margin`) over computed torque on
+the exact model and the sliding mode on Table III's four corners (e_m = e_I = 0.45,
+:data:`bipedlab.gaits.stair_envelope.CORNERS`), as the stair designs are
+(:mod:`bipedlab.gaits.stair_envelope`), less a torso-lean penalty (the least lean that walks,
+§4.3 (ii)). A ramp between two tabulated grades walks the settings interpolated; beyond the
+table's range the planner refuses, naming the limit (:data:`RAMP_LIMITS`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: The searched settings, in this order (keywords of :func:`~bipedlab.planning.walk.slope_design`).
+SEARCHED = ("q_h", "q_k", "swing_time", "knee_time", "knee_lift", "lift_fraction", "stance_knee", "torso",
+            "hip_raise", "start_knee")  # fmt: skip
+_LO = np.array([0.2, 0.05, 0.18, 0.12, 0.2, 0.25, 0.0, -0.1, 0.0, 0.05])
+_HI = np.array([0.8, 0.7, 0.6, 0.6, 1.6, 0.75, 0.4, 0.6, 0.4, 0.5])
+_STEPS = np.array([0.04, 0.04, 0.03, 0.03, 0.1, 0.05, 0.03, 0.04, 0.03, 0.05])
+
+#: The level-ground walking gait's settings (scenario.TZAFESTAS_WALK), the searches' first seed.
+WALKING = dict(q_h=0.40, q_k=0.30, swing_time=0.24, knee_time=0.24, knee_lift=0.7, lift_fraction=0.5,
+               stance_knee=0.0, torso=0.0, hip_raise=0.0, start_knee=0.2)  # fmt: skip
+
+#: (model, slope in whole percent) -> settings (:data:`SEARCHED` order). Filled by
+#: :func:`search_ramp` (benchmarks/ramp_designs.py); see docs/planner.md "Ramps".
+RAMP_DESIGNS: dict = {}
+
+#: model -> ((lowest slope, its next grade's reason), (highest slope, its next grade's reason)):
+#: the walk-verified range of :data:`RAMP_DESIGNS` and why the next whole percent is not in it.
+RAMP_LIMITS: dict = {}
+
+#: Friction coefficient of the designs (the papers' walks).
+MU = 0.66
+#: Least swing-foot height above the ramp through mid-swing (m) that the margin grades against.
+CLEARANCE = 0.005
+
+
+def settings_of(x) -> dict:
+    return {k: float(v) for k, v in zip(SEARCHED, x, strict=True)}
+
+
+def vector_of(settings) -> np.ndarray:
+    return np.array([float({**WALKING, **settings}[k]) for k in SEARCHED])
+
+
+def tabulated(name):
+    """The whole-percent grades tabulated for ``name``, as slopes (sorted)."""
+    return sorted(k[1] / 100.0 for k in RAMP_DESIGNS if k[0] == name)
+
+
+def ramp_settings(name, slope):
+    """The tabulated settings at ``slope``, interpolated linearly between whole percents; None
+    outside the tabulated range (or where the two neighbours are not adjacent percents)."""
+    pcts = sorted(k[1] for k in RAMP_DESIGNS if k[0] == name)
+    if not pcts:
+        return None
+    x = 100.0 * float(slope)
+    if x < pcts[0] - 1e-9 or x > pcts[-1] + 1e-9:
+        return None
+    lo = max(p for p in pcts if p <= x + 1e-9)
+    hi = min(p for p in pcts if p >= x - 1e-9)
+    if hi - lo > 1:
+        return None
+    a, b = np.array(RAMP_DESIGNS[(name, lo)]), np.array(RAMP_DESIGNS[(name, hi)])
+    w = 0.0 if hi == lo else (x - lo) / (hi - lo)
+    return settings_of((1.0 - w) * a + w * b)
+
+
+def swing_clearance(result, terrain):
+    """Least swing-foot height (m) above ``terrain`` through each step's middle 70 % (the feet's
+    contacts excluded), on the simulated trajectory; +inf if no step has 10 samples."""
+    eng = result.model.engine
+    th = np.asarray(result.theta)
+    stance = np.asarray(result.stance)
+    rel = np.zeros((len(th), 2))
+    for leg in (0, 1):  # the swing foot relative to the stance foot, every row at once
+        rows = stance == leg
+        if rows.any():
+            lay = eng.layout(leg)
+            row, fr = lay.row("swing_foot"), lay.frames
+            rel[rows, 0] = np.sin(th[rows]) @ (row * fr[:, 0])
+            rel[rows, 1] = np.cos(th[rows]) @ (row * fr[:, 1])
+    foot = np.asarray(result.foot)[:, :2] + rel
+    gap = np.asarray(terrain.height(foot[:, 0]), dtype=float)
+    gap = foot[:, 1] - gap
+    step = np.asarray(result.step)
+    keep = np.zeros(len(th), dtype=bool)
+    for k in range(result.n_steps):
+        rows = np.flatnonzero(step == k)
+        if rows.size >= 10:
+            keep[rows[0] + int(0.15 * rows.size) : rows[-1] - int(0.15 * rows.size)] = True
+    return float(np.min(gap[keep])) if keep.any() else math.inf
+
+
+_VIOLATIONS = ("slip", "liftoff", "scuff", "penetration", "trip")
+
+
+def clean(result, steps) -> bool:
+    """``steps`` touchdowns, every impact admissible, no slip, lift-off, scuff, penetration or trip."""
+    made = bool(result.status.success) and result.n_steps >= steps and len(result.impacts) >= steps
+    return made and result.all_impacts_admissible() and not any(result.events_of(k) for k in _VIOLATIONS)
+
+
+def ramp_margin(result, slope, steps, mu=MU) -> float:
+    """Worst margin of a simulated ramp walk: positive only if every step is clean.
+
+    The smallest of: the impacts' Chevallereau eq. (20), (23) margins in the ramp's frame (impulse
+    cone margins / 10 N s, trailing-foot lift-off velocity / 1 cm/s); single support's friction and
+    normal-force margins in the ramp's frame (mu F_n - |F_t| and F_n, / 10 % of the weight;
+    contact="record" keeps them defined, and negative, through a violation); the swing foot's height
+    above the ramp through mid-swing over :data:`CLEARANCE`, less one. A scuff, penetration or trip
+    costs 0.1 each; a walk short of ``steps`` scores -1 - (steps not made) + tanh(margin) / 2.
+    """
+    from .planner import _local
+
+    imps = list(result.impacts)
+    if not imps:
+        return -1.0 - float(steps)
+    m_imp = min(min(i.margins[0] / 10.0, i.margins[1] / 10.0, i.margins[2] * 100.0) for i in imps)
+    ft, fn = _local(float(slope), result.reaction[:, 0], result.reaction[:, 1])
+    ok = np.isfinite(fn)
+    w = 0.1 * result.total_mass * result.gravity
+    m_sup = float(min(np.min(mu * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w if ok.any() else -1.0
+    from ..terrain import Slope
+
+    m_gap = swing_clearance(result, Slope(float(slope))) / CLEARANCE - 1.0
+    m = float(min(m_imp, m_sup, m_gap))
+    others = sum(len(result.events_of(k)) for k in ("scuff", "penetration", "trip"))
+    if others:
+        m = min(m, 0.0) - 0.1 * others
+    short = steps - len(imps)
+    if short > 0 or not result.status.success:
+        return -1.0 - float(max(short, 0)) + 0.5 * math.tanh(m)
+    return m
+
+
+def cases(model):
+    """(label, plant, smc) walked: CT on the exact model, the sliding mode on Table III's corners."""
+    from ..gaits.stair_envelope import CORNERS, corner_plant
+
+    return [("CT exact", model, False)] + [(f"SMC {p}", corner_plant(model, p), True) for p in CORNERS]
+
+
+def simulate_plan(model, wp, *, plant=None, smc=False, steps=20, mu=MU):
+    """Walk the planned ramp walk ``wp`` (designed on ``model``) on ``plant``: computed torque, or
+    the sliding mode with Table III's bounds (``smc``), bandwidth 150, contact="record"."""
+    from ..control import ComputedTorque, SlidingMode
+    from ..sim import simulate
+
+    law = SlidingMode if smc else ComputedTorque
+    ctrl = law(model, wp.reference, bandwidth=150.0, outputs=wp.outputs)
+    return simulate(model if plant is None else plant, ctrl, initial=(wp.theta0, wp.dtheta0),
+                    terrain=wp.terrain, steps=steps, mu=mu, contact="record")  # fmt: skip
+
+
+def case_margins(model, slope, settings, *, steps=20, which=None):
+    """{label: (ramp margin, clean, result)} of ``settings`` on each of :func:`cases` (or ``which``);
+    a plan the planner refuses gives every case -2 - steps (and result None)."""
+    from .planner import PlanRefused
+    from .walk import plan_slope_walk
+
+    which = which or cases(model)
+    try:
+        wp = plan_slope_walk(model, slope, steps=steps + 2, mu=MU, **settings)
+    except (PlanRefused, ValueError):
+        return {label: (-2.0 - steps, False, None) for label, _, _ in which}
+    out = {}
+    for label, plant, smc in which:
+        r = simulate_plan(model, wp, plant=plant, smc=smc, steps=steps)
+        out[label] = (ramp_margin(r, slope, steps), clean(r, steps), r)
+    return out
+
+
+#: The objective's cap on each case's margin and the torso lean's price (per rad, once positive).
+_CAP = 1.0
+_LEAN_WEIGHT = 0.1
+
+
+def objective(model, slope, x, *, steps=12, which=None):
+    """The search's score (maximised): the worst case's margin (capped) plus a twentieth of their
+    mean, less the torso lean's price once the worst is positive; and the worst margin itself."""
+    x = np.clip(np.asarray(x, dtype=float), _LO, _HI)
+    got = case_margins(model, slope, settings_of(x), steps=steps, which=which)
+    ms = [min(m, _CAP) for m, _, _ in got.values()]
+    worst = min(ms)
+    score = worst + np.mean(ms) / 20.0 - _LEAN_WEIGHT * abs(x[SEARCHED.index("torso")]) * (worst > 0)
+    return float(score), float(worst)
+
+
+def search_ramp(model, slope, warm=None, *, steps=12, maxiter=150, which=None, log=None):
+    """Nelder-Mead over :data:`SEARCHED` maximising :func:`objective` from ``warm`` (settings or
+    vector; default :data:`WALKING`). Returns (settings, score, worst margin, evaluations)."""
+    from scipy.optimize import minimize
+
+    x0 = vector_of(WALKING if warm is None else (warm if isinstance(warm, dict) else settings_of(warm)))
+    best = [None, -np.inf, -np.inf]
+    n = [0]
+
+    def f(x):
+        n[0] += 1
+        s, w = objective(model, slope, x, steps=steps, which=which)
+        if s > best[1]:
+            best[:] = [np.clip(x, _LO, _HI), s, w]
+            if log:
+                log(f"{model.name} slope {slope:+.3f} eval {n[0]}: score {s:.3f} worst {w:.3f} "
+                    f"x {np.round(best[0], 4).tolist()}")  # fmt: skip
+        return -s
+
+    simplex = np.vstack([x0] + [np.clip(x0 + e * _STEPS, _LO, _HI) for e in np.eye(len(x0))])
+    opts = dict(maxiter=maxiter, maxfev=maxiter, xatol=1e-3, fatol=1e-4, initial_simplex=simplex)
+    minimize(f, x0, method="Nelder-Mead", options=opts)
+    return settings_of(best[0]), best[1], best[2], n[0]
