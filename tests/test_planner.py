@@ -177,13 +177,6 @@ def test_planned_downhill_walk_on_the_simulated_trajectory(downhill, controller,
     assert np.allclose(np.diff(heights), -0.05 * wp.tread, atol=2e-3)
 
 
-def test_uphill_ramp_is_refused_before_the_walk_with_the_reason():
-    from bipedlab.planning.walk import plan_slope_walk
-
-    with pytest.raises(PlanRefused, match=r"slope \+0\.050 .*tzafestas-small at mu = 0\.66"):
-        plan_slope_walk(SMALL, 0.05, steps=5)
-
-
 def test_slope_terrain_and_planned_gait_through_the_scenario():
     from bipedlab.scenario import Scenario
 

@@ -35,9 +35,18 @@ _STEPS = np.array([0.04, 0.04, 0.03, 0.03, 0.1, 0.05, 0.03, 0.04, 0.03, 0.05])
 WALKING = dict(q_h=0.40, q_k=0.30, swing_time=0.24, knee_time=0.24, knee_lift=0.7, lift_fraction=0.5,
                stance_knee=0.0, torso=0.0, hip_raise=0.0, start_knee=0.2)  # fmt: skip
 
-#: (model, slope in whole percent) -> settings (:data:`SEARCHED` order). Filled by
-#: :func:`search_ramp` (benchmarks/ramp_designs.py); see docs/planner.md "Ramps".
-RAMP_DESIGNS: dict = {}
+#: (model, slope in whole percent) -> (settings in :data:`SEARCHED` order, the cases that walk
+#: 20 steps clean: "CT exact" and the corners of :data:`~bipedlab.gaits.stair_envelope.CORNERS`
+#: under the sliding mode). Found by benchmarks/ramp_designs.py (:func:`search_ramp`; the grades
+#: beyond +-5 % by continuation); see docs/planner.md "Ramps".
+RAMP_DESIGNS: dict = {
+    ("tzafestas-small", -5): ((0.389, 0.30357, 0.24016, 0.24458, 0.53131, 0.51598, 0.02257, -0.04509, 0.0086,
+                               0.21489), ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-small", 5): ((0.41468, 0.2894, 0.23558, 0.24317, 0.4944, 0.49541, 0.0, 0.12271, 0.01633,
+                              0.2025), ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-human", -5): ((0.42245, 0.30745, 0.26056, 0.2442, 0.48759, 0.52298, 0.0, -0.03489, 0.01716,
+                               0.20571), ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+}  # fmt: skip
 
 #: model -> ((lowest slope, its next grade's reason), (highest slope, its next grade's reason)):
 #: the walk-verified range of :data:`RAMP_DESIGNS` and why the next whole percent is not in it.
@@ -75,9 +84,16 @@ def ramp_settings(name, slope):
     hi = min(p for p in pcts if p >= x - 1e-9)
     if hi - lo > 1:
         return None
-    a, b = np.array(RAMP_DESIGNS[(name, lo)]), np.array(RAMP_DESIGNS[(name, hi)])
+    a, b = np.array(RAMP_DESIGNS[(name, lo)][0]), np.array(RAMP_DESIGNS[(name, hi)][0])
     w = 0.0 if hi == lo else (x - lo) / (hi - lo)
     return settings_of((1.0 - w) * a + w * b)
+
+
+def walks_on(name, slope):
+    """The cases (``"CT exact"`` and corner names) measured to walk the whole percent nearest
+    ``slope`` cleanly (:data:`RAMP_DESIGNS`); () where untabulated."""
+    entry = RAMP_DESIGNS.get((name, int(round(100.0 * float(slope)))))
+    return () if entry is None else tuple(entry[1])
 
 
 def swing_clearance(result, terrain):
@@ -115,37 +131,55 @@ def clean(result, steps) -> bool:
     return made and result.all_impacts_admissible() and not any(result.events_of(k) for k in _VIOLATIONS)
 
 
-def ramp_margin(result, slope, steps, mu=MU) -> float:
-    """Worst margin of a simulated ramp walk: positive only if every step is clean.
-
-    The smallest of: the impacts' Chevallereau eq. (20), (23) margins in the ramp's frame (impulse
-    cone margins / 10 N s, trailing-foot lift-off velocity / 1 cm/s); single support's friction and
-    normal-force margins in the ramp's frame (mu F_n - |F_t| and F_n, / 10 % of the weight;
-    contact="record" keeps them defined, and negative, through a violation); the swing foot's height
-    above the ramp through mid-swing over :data:`CLEARANCE`, less one. A scuff, penetration or trip
-    costs 0.1 each; a walk short of ``steps`` scores -1 - (steps not made) + tanh(margin) / 2.
-    """
+def ramp_terms(result, slope, mu=MU) -> dict:
+    """The terms of :func:`ramp_margin` by name (each >= 0 met), on the simulated walk."""
+    from ..terrain import Slope
     from .planner import _local
 
     imps = list(result.impacts)
-    if not imps:
-        return -1.0 - float(steps)
-    m_imp = min(min(i.margins[0] / 10.0, i.margins[1] / 10.0, i.margins[2] * 100.0) for i in imps)
+    out = {}
+    if imps:
+        out["impact cone (eq. (20))"] = min(min(i.margins[0], i.margins[1]) for i in imps) / 10.0
+        out["trailing-foot lift-off (eq. (23))"] = min(i.margins[2] for i in imps) * 100.0
     ft, fn = _local(float(slope), result.reaction[:, 0], result.reaction[:, 1])
     ok = np.isfinite(fn)
     w = 0.1 * result.total_mass * result.gravity
-    m_sup = float(min(np.min(mu * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w if ok.any() else -1.0
-    from ..terrain import Slope
+    out["friction in support"] = float(np.min(mu * fn[ok] - np.abs(ft[ok]))) / w if ok.any() else -1.0
+    out["no lift-off in support"] = float(np.min(fn[ok])) / w if ok.any() else -1.0
+    out["swing-foot clearance"] = swing_clearance(result, Slope(float(slope))) / CLEARANCE - 1.0
+    return out
 
-    m_gap = swing_clearance(result, Slope(float(slope))) / CLEARANCE - 1.0
-    m = float(min(m_imp, m_sup, m_gap))
+
+def ramp_margin(result, slope, steps, mu=MU) -> float:
+    """Worst margin of a simulated ramp walk: positive only if every step is clean.
+
+    The smallest of (:func:`ramp_terms`): the impacts' Chevallereau eq. (20), (23) margins in the
+    ramp's frame (impulse cone margins / 10 N s, trailing-foot lift-off velocity / 1 cm/s); single
+    support's friction and normal-force margins in the ramp's frame (mu F_n - |F_t| and F_n, / 10 %
+    of the weight; contact="record" keeps them defined, and negative, through a violation); the
+    swing foot's height above the ramp through mid-swing over :data:`CLEARANCE`, less one. A scuff,
+    penetration or trip costs 0.1 each; a walk short of ``steps`` scores
+    -1 - (steps not made) + tanh(margin) / 2.
+    """
+    if not result.impacts:
+        return -1.0 - float(steps)
+    m = float(min(ramp_terms(result, slope, mu).values()))
     others = sum(len(result.events_of(k)) for k in ("scuff", "penetration", "trip"))
     if others:
         m = min(m, 0.0) - 0.1 * others
-    short = steps - len(imps)
+    short = steps - len(result.impacts)
     if short > 0 or not result.status.success:
         return -1.0 - float(max(short, 0)) + 0.5 * math.tanh(m)
     return m
+
+
+def binding(result, slope, mu=MU) -> str:
+    """The term of :func:`ramp_terms` that binds (its name and value), or the walk's end."""
+    if result is None:
+        return "the planner refuses the settings"
+    terms = ramp_terms(result, slope, mu)
+    k = min(terms, key=terms.get)
+    return f"{k} {terms[k]:+.2f}"
 
 
 def cases(model):
@@ -177,12 +211,28 @@ def case_margins(model, slope, settings, *, steps=20, which=None):
     try:
         wp = plan_slope_walk(model, slope, steps=steps + 2, mu=MU, **settings)
     except (PlanRefused, ValueError):
-        return {label: (-2.0 - steps, False, None) for label, _, _ in which}
+        return {label: (refused_grade(model, slope, settings, steps), False, None) for label, _, _ in which}
     out = {}
     for label, plant, smc in which:
         r = simulate_plan(model, wp, plant=plant, smc=smc, steps=steps)
         out[label] = (ramp_margin(r, slope, steps), clean(r, steps), r)
     return out
+
+
+def refused_grade(model, slope, settings, steps):
+    """Below every walk's score, graded by the periodic step's design (its margin, or how close
+    its step-to-step map came to a fixed point) so that a search can climb out of a refusal."""
+    from .planner import PlanRefused, planner_for
+    from .walk import slope_design
+
+    opts = {k: v for k, v in {**WALKING, **settings}.items() if k != "start_knee"}
+    try:
+        g = slope_design(planner_for(model, MU), slope, grade=True, **opts)
+    except (PlanRefused, ValueError):
+        g = -6.0
+    if g >= 0.0:  # the periodic step is fine: the starting step or a transition refused
+        g = 0.0
+    return -2.0 - float(steps) + 0.2 * math.atan(g)
 
 
 #: The objective's cap on each case's margin and the torso lean's price (per rad, once positive).

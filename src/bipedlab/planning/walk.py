@@ -202,7 +202,7 @@ SLOPE_WALK = ("tzafestas-small", "tzafestas-human")
 
 
 def slope_design(planner: StepPlanner, slope, *, q_h, q_k, swing_time, knee_time, knee_lift, lift_fraction,
-                 stance_knee=0.0, torso=0.0, hip_raise=0.0):
+                 stance_knee=0.0, torso=0.0, hip_raise=0.0, grade=False):
     """The periodic held-posture step on a ramp: the touchdown posture of eq. (60)-(61) with
     the swing foot ``slope`` x stride up (the stride follows from the posture; a fixed-point
     iteration on the rise), and the step-to-step fixed point (Chevallereau eq. (22)). Raises
@@ -212,6 +212,9 @@ def slope_design(planner: StepPlanner, slope, *, q_h, q_k, swing_time, knee_time
     the stride), ``torso`` leans the torso forward (rad; Tzafestas §4.3 (ii) keeps it vertical:
     on a climb a forward lean moves the centre of mass ahead of the stance foot, the gravity
     torque that pays for the height gained), ``hip_raise`` lifts the swing hip at mid-swing.
+    ``grade``: return the design's smallest normalised margin, or where there is no periodic
+    step the planner's graded penalty (-6 to -2: how close the step-to-step map came), instead
+    of the design (a search's objective, which must not be flat where the planner refuses).
     """
     from ..gaits.tzafestas import touchdown_posture
     from .planner import _uniform_foothold
@@ -226,7 +229,9 @@ def slope_design(planner: StepPlanner, slope, *, q_h, q_k, swing_time, knee_time
         rise = new
     fh = _uniform_foothold(rise, stride, s)
     p = np.array([th[0], stance_knee, swing_time, knee_time, knee_lift, lift_fraction, hip_raise], float)
-    d, why, _ = planner._cycle(p, float(torso), fh, 1.2 * math.sqrt(planner.L / 0.634))
+    d, why, pen = planner._cycle(p, float(torso), fh, 1.2 * math.sqrt(planner.L / 0.634))
+    if grade:  # the design's own grade (a search's, where it refuses): its score, or how far off
+        return d.score if d is not None else pen
     if d is None:
         raise PlanRefused(f"slope {s:+.3f} has no periodic step for {planner.model.name} at mu = "
                           f"{planner._mu_words()} ({why}; stride {stride:.3f} m)")  # fmt: skip

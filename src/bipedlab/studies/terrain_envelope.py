@@ -60,7 +60,7 @@ def envelope(quick=False, out=None, progress=None):
                     progress(f"{name} mu={_mu(mu)} tread={d}: [{down:.3f}, {up:.3f}]")
         pl = StepPlanner(M, mu=0.66)
         d = treads_for(M, True)[0]
-        for s in (-0.05, 0.05):
+        for s in (-0.10, -0.05, 0.05, 0.10):
             m, _ = pl.touchdown_margin(s * d, d, slope=s)
             res.add(f"slope {s:+.2f}: best touchdown margin, {short}, mu = 0.66", None, m, "",
                     ">= 0: an admissible held touchdown exists on the ramp")  # fmt: skip
@@ -74,6 +74,7 @@ def envelope(quick=False, out=None, progress=None):
     res.add("10 cm stairs, small, torso vertical: best raw touchdown margin", None, raw + 1.0, "",
             f"min(cone / (M L), lift-off / L, descent / L) per rad/s at {arg}; > 0: admissible")  # fmt: skip
     walked = walk_rows(res, quick, progress)
+    ramps = slope_rows(res, quick, progress)
     res.settings.update(mus=[_mu(m) for m in MUS], margins=repr(Margins()), torso="vertical")
     res.notes.append(
         "Region = a necessary condition (impact admissibility of the held touchdown, geometry only). "
@@ -83,7 +84,76 @@ def envelope(quick=False, out=None, progress=None):
     )
     if out is not None:
         _figure(region, out, res, walked)
+        _slope_figure(ramps, out, res)
     return res
+
+
+def verified_slopes(name, quick):
+    """The grades walked: every tabulated whole percent (quick: -5 % and +5 %)."""
+    from ..planning import ramps as RP
+
+    grades = RP.tabulated(name)
+    return [g for g in grades if abs(abs(g) - 0.05) < 1e-9] if quick else grades
+
+
+def slope_verified(name, slope, steps=20):
+    """{case label: (clean, margin)} of the planner's ramp walk at ``slope`` (its tabulated settings):
+    CT on the exact model and the sliding mode on Table III's corners, ``steps`` steps."""
+    from ..planning import ramps as RP
+
+    got = RP.case_margins(models.get(name), slope, RP.ramp_settings(name, slope), steps=steps)
+    return {label: (bool(c), float(m)) for label, (m, c, _) in got.items()}
+
+
+def slope_rows(res, quick, progress=None):
+    """Rows of the walk-verified ramps: {name: [(slope, {case: clean})]}; the limit each side."""
+    from ..planning import ramps as RP
+
+    walked = {}
+    for name in BIPEDS:
+        short = name.split("-")[1]
+        pts = []
+        for s in verified_slopes(name, quick):
+            got = slope_verified(name, s)
+            pts.append((s, {k: c for k, (c, _) in got.items()}))
+            if progress:
+                progress(f"{name} slope {s:+.2f}: {got}")
+            clean = ", ".join(k for k, (c, _) in got.items() if c) or "none"
+            res.add(f"ramp {100 * s:+.0f} %, {short}: worst margin (CT exact, SMC corners)", None,
+                    min(m for _, m in got.values()), "", f"20 steps; clean: {clean}")  # fmt: skip
+        walked[name] = pts
+        ct = [s for s, ok in pts if ok["CT exact"]]
+        res.add(f"walk-verified slopes, CT exact, {short}", None, _span(ct, len(pts)), "",
+                "20-step ramp walks of the tabulated designs (planning.ramps), mu = 0.66")  # fmt: skip
+        for corner in [c for c in pts[0][1] if c != "CT exact"] if pts else []:
+            ok = [s for s, v in pts if v[corner]]
+            res.add(f"walk-verified slopes, {corner} 45 %, {short}", None, _list(ok, len(pts)), "",
+                    "Table III's e_m = e_I = 0.45, SMC with its bounds")  # fmt: skip
+        if name in RP.RAMP_LIMITS:
+            (lo, why_lo), (hi, why_hi) = RP.RAMP_LIMITS[name]
+            res.add(f"slope limits (refused beyond), {short}", None, f"{lo:+.2f} to {hi:+.2f}", "",
+                    f"below: {why_lo}; above: {why_hi}")  # fmt: skip
+    return walked
+
+
+def _slope_figure(walked, out, res):
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 2.8), constrained_layout=True, sharey=True)
+    for ax, name in zip(axes, BIPEDS, strict=True):
+        pts = walked.get(name, [])
+        labels = list(pts[0][1]) if pts else []
+        for j, label in enumerate(labels):
+            for s, ok in pts:
+                good = ok[label]
+                ax.plot([100 * s], [j], "o" if good else "x", color="tab:green" if good else "tab:red")
+        ax.set_yticks(range(len(labels)), labels)
+        ax.axvline(0.0, color="0.5", lw=0.6)
+        ax.set(xlabel="slope (%)", title=f"{name}: 20-step ramp walks (o clean, x not)")
+    fig.savefig(out / "slope_envelope.png", dpi=90)
+    res.figures.append(("slope_envelope.png", "Ramp grades walked 20 steps clean by the planner's tabulated "
+                        "designs: CT on the exact model, SMC on Table III's 45 % corners"))  # fmt: skip
+    plt.close(fig)
 
 
 def verified_rises(name, tread, quick):

@@ -1,0 +1,123 @@
+"""Search the ramp designs of bipedlab.planning.ramps (RAMP_DESIGNS) and walk-verify the slope envelope.
+
+    python benchmarks/ramp_designs.py search --model tzafestas-small --slope 0.05 --out designs.json
+    python benchmarks/ramp_designs.py envelope --model tzafestas-small --out designs.json
+
+``search``: seeds (the level walking gait with torso leans 0-0.3 rad and two swing-knee lifts)
+scored on CT exact and the four 45 % corners (20 steps), then Nelder-Mead from the best
+(:func:`bipedlab.planning.ramps.search_ramp`). ``envelope``: continuation in whole percents outward
+from the tabulated +-5 % designs to +-10 %: each grade first walks its neighbour's settings, and is
+searched only where a case fails. Both append one JSON line per grade to ``--out`` (resumable: a
+grade already there is skipped) with the settings, each case's margin and whether it walked clean.
+CPU: an evaluation is one plan (~1-2 s) and five 20-step walks (~0.5 s).
+"""
+
+import argparse
+import json
+import os
+import time
+
+import numpy as np
+
+from bipedlab import models
+from bipedlab.planning import ramps as RP
+
+
+def _done(path):
+    out = {}
+    if os.path.exists(path):
+        with open(path) as f:
+            for line in f:
+                rec = json.loads(line)
+                out[(rec["model"], rec["pct"])] = rec
+    return out
+
+
+def _record(path, model, pct, settings, how, dt, n):
+    got = RP.case_margins(model, pct / 100.0, settings, steps=20)
+    rec = dict(model=model.name, pct=pct, settings=[round(settings[k], 5) for k in RP.SEARCHED],
+               margins={k: round(m, 4) for k, (m, _, _) in got.items()},
+               clean={k: bool(c) for k, (_, c, _) in got.items()},
+               binding={k: RP.binding(r, pct / 100.0) for k, (_, _, r) in got.items()},
+               how=how, seconds=round(dt, 1),
+               evaluations=n)  # fmt: skip
+    with open(path, "a") as f:
+        f.write(json.dumps(rec) + "\n")
+    print(json.dumps(rec), flush=True)
+    return rec
+
+
+def _seeds(model, slope, warm=None):
+    seeds = []
+    if warm is not None:  # the neighbour's, its torso leaned a little more or less
+        seeds += [dict(warm)] + [{**warm, "torso": warm["torso"] + d} for d in (0.05, 0.1, -0.05)]
+    for tau in (0.0, 0.1, 0.2, 0.3, 0.4):
+        for lift, raise_ in ((0.5, 0.0), (0.7, 0.0), (1.0, 0.1)):
+            seeds.append({**RP.WALKING, "torso": tau, "knee_lift": lift, "hip_raise": raise_})
+    scored = [(RP.objective(model, slope, RP.vector_of(s), steps=20)[0], s) for s in seeds]
+    scored.sort(key=lambda v: -v[0])
+    return scored
+
+
+def search(model, pct, path, warm=None, maxiter=150):
+    slope = pct / 100.0
+    t = time.time()
+    scored = _seeds(model, slope, warm)
+    print(f"{model.name} {pct:+d} %: best seed {scored[0][0]:.3f}", flush=True)
+    s, score, worst, n = RP.search_ramp(model, slope, scored[0][1], steps=20, maxiter=maxiter, log=print)
+    if scored[0][0] > score:
+        s = scored[0][1]
+    return _record(path, model, pct, s, "search", time.time() - t, n + len(scored))
+
+
+def envelope(model, path, lo=-10, hi=10, maxiter=60):
+    """Continue in whole percents from the +-5 % designs: out to ``hi`` and ``lo`` (stopping where
+    CT exact fails after a search) and in to 0; a grade is searched only where its neighbour's
+    settings walk fewer cases cleanly than the neighbour did."""
+    done = _done(path)
+    for start, last, stop in ((5, hi, True), (5, 0, False), (-5, lo, True), (-5, -1, False)):
+        sign = 1 if last > start else -1
+        warm = done.get((model.name, start))
+        if warm is None:
+            print(f"{model.name}: no {start:+d} % design yet", flush=True)
+            continue
+        for pct in range(start + sign, last + sign, sign):
+            if (model.name, pct) in done:
+                warm = done[(model.name, pct)]
+                continue
+            t = time.time()
+            s = RP.settings_of(warm["settings"])
+            rec = _record(path, model, pct, s, "neighbour", time.time() - t, 1)
+            if sum(rec["clean"].values()) < sum(warm["clean"].values()) or not rec["clean"]["CT exact"]:
+                alt = search(model, pct, path, warm=s, maxiter=maxiter)
+                if sum(alt["clean"].values()) >= sum(rec["clean"].values()):
+                    rec = alt
+            done[(model.name, pct)] = rec
+            if stop and not rec["clean"]["CT exact"]:
+                print(f"{model.name}: {pct:+d} % fails CT exact, stopping this side", flush=True)
+                break
+            warm = rec
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("what", choices=("search", "envelope"))
+    ap.add_argument("--model", default="tzafestas-small")
+    ap.add_argument("--slope", type=float, default=0.05)
+    ap.add_argument("--out", default="ramp_designs.json")
+    ap.add_argument("--maxiter", type=int, default=150)
+    a = ap.parse_args()
+    M = models.get(a.model)
+    if a.what == "search":
+        pct = int(round(100 * a.slope))
+        if (M.name, pct) in _done(a.out):
+            print("done already")
+            return
+        search(M, pct, a.out, maxiter=a.maxiter)
+    else:
+        envelope(M, a.out, maxiter=a.maxiter)
+    np.set_printoptions(precision=4)
+
+
+if __name__ == "__main__":
+    main()
