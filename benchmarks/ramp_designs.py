@@ -51,9 +51,11 @@ def _seeds(model, slope, warm=None):
     seeds = []
     if warm is not None:  # the neighbour's, its torso leaned a little more or less
         seeds += [dict(warm)] + [{**warm, "torso": warm["torso"] + d} for d in (0.05, 0.1, -0.05)]
-    for tau in (0.0, 0.1, 0.2, 0.3, 0.4):
-        for lift, raise_ in ((0.5, 0.0), (0.7, 0.0), (1.0, 0.1)):
-            seeds.append({**RP.WALKING, "torso": tau, "knee_lift": lift, "hip_raise": raise_})
+    for tau in (0.0, 0.1, 0.2, 0.3):
+        for lift, raise_, q_h, t in ((0.5, 0.0, 0.4, 0.24), (0.7, 0.0, 0.4, 0.24), (1.0, 0.1, 0.4, 0.24),
+                                     (0.8, 0.0, 0.5, 0.3)):  # fmt: skip
+            seeds.append({**RP.WALKING, "torso": tau, "knee_lift": lift, "hip_raise": raise_, "q_h": q_h,
+                          "swing_time": t, "knee_time": t})  # fmt: skip
     scored = [(RP.objective(model, slope, RP.vector_of(s), steps=20)[0], s) for s in seeds]
     scored.sort(key=lambda v: -v[0])
     return scored
@@ -70,12 +72,13 @@ def search(model, pct, path, warm=None, maxiter=150):
     return _record(path, model, pct, s, "search", time.time() - t, n + len(scored))
 
 
-def envelope(model, path, lo=-10, hi=10, maxiter=60):
+def envelope(model, path, lo=-10, hi=10, maxiter=60, search_corners=False):
     """Continue in whole percents from the +-5 % designs: out to ``hi`` and ``lo`` (stopping where
     CT exact fails after a search) and in to 0; a grade is searched only where its neighbour's
-    settings walk fewer cases cleanly than the neighbour did."""
+    settings fail CT exact (or, with ``search_corners``, walk fewer cases cleanly than the
+    neighbour did: CPU allowing)."""
     done = _done(path)
-    for start, last, stop in ((5, hi, True), (5, 0, False), (-5, lo, True), (-5, -1, False)):
+    for start, last, stop in ((5, 0, False), (-5, -1, False), (5, hi, True), (-5, lo, True)):
         sign = 1 if last > start else -1
         warm = done.get((model.name, start))
         if warm is None:
@@ -88,7 +91,8 @@ def envelope(model, path, lo=-10, hi=10, maxiter=60):
             t = time.time()
             s = RP.settings_of(warm["settings"])
             rec = _record(path, model, pct, s, "neighbour", time.time() - t, 1)
-            if sum(rec["clean"].values()) < sum(warm["clean"].values()) or not rec["clean"]["CT exact"]:
+            if not rec["clean"]["CT exact"] or (search_corners and sum(rec["clean"].values())
+                                                 < sum(warm["clean"].values())):  # fmt: skip
                 alt = search(model, pct, path, warm=s, maxiter=maxiter)
                 if sum(alt["clean"].values()) >= sum(rec["clean"].values()):
                     rec = alt

@@ -768,7 +768,10 @@ def _uniform_foothold(rise, distance, slope):
     rise, d = float(rise), float(distance)
     if slope:
         s = float(slope)
-        xs = np.array([-0.3, d + 0.3])
+        # From behind the trailing foot (one stride back) to past the foothold: a shorter profile
+        # would be clamped under a long stride's trailing foot (the human-sized biped's 0.39 m),
+        # putting a foot that stands on the ramp "below" it.
+        xs = np.array([-d - 0.3, d + 0.3])
         return Foothold(s * d, d, np.column_stack([xs, s * xs]), s, s)
     # Stance foot mid-tread: risers at -d/2 (behind) and +d/2 (ahead), a small run-out past.
     eps = 1e-4

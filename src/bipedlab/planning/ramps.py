@@ -46,6 +46,8 @@ RAMP_DESIGNS: dict = {
                               0.2025), ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
     ("tzafestas-human", -5): ((0.42245, 0.30745, 0.26056, 0.2442, 0.48759, 0.52298, 0.0, -0.03489, 0.01716,
                                0.20571), ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-human", 5): ((0.45178, 0.25317, 0.24885, 0.2598, 0.59607, 0.49684, 0.00157, 0.20912, 0.01935,
+                              0.15093), ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
 }  # fmt: skip
 
 #: model -> ((lowest slope, its next grade's reason), (highest slope, its next grade's reason)):

@@ -273,7 +273,7 @@ def plan_slope_walk(model, slope, *, steps=20, mu=0.66, margins=None, **settings
     x = 0.0
     th0 = dth0 = state = None
     for k in range(int(steps)):
-        fh = Foothold.from_terrain(terrain, x, stride)
+        fh = Foothold.from_terrain(terrain, x, stride, behind=stride + 0.3)  # the trailing foot's too
         if k == 0:
             th0, dth0, step = planner.start(fh, target, start_knee)
         else:
