@@ -2,6 +2,7 @@
 
     python benchmarks/ramp_designs.py search --model tzafestas-small --slope 0.05 --out designs.json
     python benchmarks/ramp_designs.py envelope --model tzafestas-small --out designs.json
+    python benchmarks/ramp_designs.py fill --model tzafestas-small --out designs.json
 
 ``search``: seeds (the level walking gait with torso leans 0-0.3 rad and two swing-knee lifts)
 scored on CT exact and the four 45 % corners (20 steps), then Nelder-Mead from the best
@@ -23,19 +24,26 @@ from bipedlab import models
 from bipedlab.planning import ramps as RP
 
 
+def _rank(rec):
+    return (rec["clean"]["CT exact"], sum(rec["clean"].values()), min(rec["margins"].values()))
+
+
 def _done(path):
     out = {}
     if os.path.exists(path):
         with open(path) as f:
             for line in f:
                 rec = json.loads(line)
-                out[(rec["model"], rec["pct"])] = rec
+                k = (rec["model"], rec["pct"])
+                if k not in out or _rank(rec) >= _rank(out[k]):  # the best record per grade
+                    out[k] = rec
     return out
 
 
 def _record(path, model, pct, settings, how, dt, n):
+    settings = {k: round(float(settings[k]), 5) for k in RP.SEARCHED}  # walked as tabulated
     got = RP.case_margins(model, pct / 100.0, settings, steps=20)
-    rec = dict(model=model.name, pct=pct, settings=[round(settings[k], 5) for k in RP.SEARCHED],
+    rec = dict(model=model.name, pct=pct, settings=[settings[k] for k in RP.SEARCHED],
                margins={k: round(m, 4) for k, (m, _, _) in got.items()},
                clean={k: bool(c) for k, (_, c, _) in got.items()},
                binding={k: RP.binding(r, pct / 100.0) for k, (_, _, r) in got.items()},
@@ -103,9 +111,33 @@ def envelope(model, path, lo=-10, hi=10, maxiter=60, search_corners=False):
             warm = rec
 
 
+def fill(model, path):
+    """Where a grade's record walks fewer than all five cases, walk the other grades' settings there
+    (and the +-5 % designs' blend at its place between them) and record each: the table keeps the
+    best per grade. Cheap: one evaluation per candidate, no search."""
+    done = _done(path)
+    recs = {p: r for (m, p), r in done.items() if m == model.name}
+    for pct in sorted(recs, key=abs):
+        if all(recs[pct]["clean"].values()):
+            continue
+        cands = [p for p in recs if p != pct and abs(p - pct) <= 5 and all(recs[p]["clean"].values())]
+        tried = []
+        if 5 in recs and -5 in recs and -5 < pct < 5:
+            w = (pct + 5) / 10.0
+            x = (1 - w) * np.array(recs[-5]["settings"]) + w * np.array(recs[5]["settings"])
+            tried.append(("blend of -5 and +5 %", RP.settings_of(x)))
+        for p in sorted(cands, key=lambda p: abs(p - pct))[:3]:  # the nearest three (CPU)
+            tried.append((f"from {p:+d} %", RP.settings_of(recs[p]["settings"])))
+        for how, s in tried:
+            t = time.time()
+            rec = _record(path, model, pct, s, how, time.time() - t, 1)
+            if all(rec["clean"].values()):
+                break
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("what", choices=("search", "envelope"))
+    ap.add_argument("what", choices=("search", "envelope", "fill"))
     ap.add_argument("--model", default="tzafestas-small")
     ap.add_argument("--slope", type=float, default=0.05)
     ap.add_argument("--out", default="ramp_designs.json")
@@ -118,6 +150,8 @@ def main():
             print("done already")
             return
         search(M, pct, a.out, maxiter=a.maxiter)
+    elif a.what == "fill":
+        fill(M, a.out)
     else:
         envelope(M, a.out, maxiter=a.maxiter)
     np.set_printoptions(precision=4)

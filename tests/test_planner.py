@@ -124,7 +124,13 @@ def test_terrain_envelope_quick_study(tmp_path):
         up66 = rows[f"max rise, {short}, mu = 0.66, tread {0.362 if short == 'small' else 0.533} m"]
         upinf = rows[f"max rise, {short}, mu = inf, tread {0.362 if short == 'small' else 0.533} m"]
         assert 0.0 < up66 <= upinf
+        # The ramps' rows: -5 % and +5 % walked live (CT exact and the four 45 % corners), both
+        # clean under CT on the exact model, and the limit the planner refuses beyond.
+        assert rows[f"walk-verified slopes, CT exact, {short}"] == "-0.05-0.05 (2 of 2)"
+        assert rows[f"ramp -5 %, {short}: worst margin (CT exact, SMC corners)"] > 0.0
+        assert "to" in rows[f"slope limits (refused beyond), {short}"]
     assert (tmp_path / "terrain_envelope.png").is_file()
+    assert (tmp_path / "slope_envelope.png").is_file()
 
 
 @pytest.fixture(scope="module")

@@ -6,6 +6,8 @@ naming the limit; the CLI's exit codes."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -124,11 +126,11 @@ def test_a_ramp_beyond_the_range_is_refused_naming_the_limit(name):
     (lo, _), (hi, why) = RP.RAMP_LIMITS[name]
     assert lo < -0.05 and hi > 0.05  # the +-5 % of issue 18 inside
     M = models.get(name)
-    words = (rf"slope \+{hi + 0.01:.3f} is beyond {name}'s ramps at mu = 0\.66 "
-             rf"\(walk-verified {lo:+.2f} to {hi:+.2f}")
+    words = re.escape(f"slope {hi + 0.01:+.3f} is beyond {name}'s ramps at mu = 0.66 (walk-verified "
+                      f"{lo:+.2f} to {hi:+.2f}: 20 steps under CT on the exact model; beyond: ")
     with pytest.raises(PlanRefused, match=words):
         plan_slope_walk(M, round(hi + 0.01, 3), steps=5)
-    with pytest.raises(PlanRefused, match=rf"slope {lo - 0.01:+.3f} is beyond"):
+    with pytest.raises(PlanRefused, match=re.escape(f"slope {lo - 0.01:+.3f} is beyond")):
         plan_slope_walk(M, round(lo - 0.01, 3), steps=5)
 
 
@@ -139,8 +141,28 @@ def test_cli_walks_inside_and_refuses_outside(name, tmp_path, capsys):
     (lo, _), (hi, _) = RP.RAMP_LIMITS[name]
     base = ["walk", "--model", name, "--terrain", "slope", "--steps", "6", "--no-animation", "--quiet"]
     assert main(base + ["--slope", "0.05", "--out", str(tmp_path / "in")]) == 0
-    with pytest.raises(SystemExit) as exc:
-        main(base + ["--slope", f"{hi + 0.01:.2f}", "--out", str(tmp_path / "out")])
-    assert exc.value.code == 2
+    try:
+        code = main(base + ["--slope", f"{hi + 0.01:.2f}", "--out", str(tmp_path / "out")])
+    except SystemExit as exc:
+        code = exc.code
+    assert code == 2
     err = capsys.readouterr().err
     assert "is beyond" in err and "walk-verified" in err and "Traceback" not in err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", BIPEDS)
+def test_the_slope_envelope_is_walk_verified_both_ways(name):
+    """Every tabulated grade (the envelope's full form): CT exact walks 20 clean steps, and each
+    45 % corner walks exactly where RAMP_DESIGNS says it does (and fails where it says not)."""
+    from bipedlab.studies.terrain_envelope import slope_verified, verified_slopes
+
+    grades = verified_slopes(name, quick=False)
+    (lo, _), (hi, _) = RP.RAMP_LIMITS[name]
+    assert grades[0] == pytest.approx(lo) and grades[-1] == pytest.approx(hi)
+    assert np.allclose(np.diff(grades), 0.01)  # every whole percent between: no gap
+    for s in grades:
+        got = slope_verified(name, s)
+        assert got["CT exact"][0], (s, got)
+        for corner in CORNERS:
+            assert got[f"SMC {corner}"][0] == (corner in RP.walks_on(name, s)), (s, corner, got)

@@ -40,19 +40,142 @@ WALKING = dict(q_h=0.40, q_k=0.30, swing_time=0.24, knee_time=0.24, knee_lift=0.
 #: under the sliding mode). Found by benchmarks/ramp_designs.py (:func:`search_ramp`; the grades
 #: beyond +-5 % by continuation); see docs/planner.md "Ramps".
 RAMP_DESIGNS: dict = {
-    ("tzafestas-small", -5): ((0.389, 0.30357, 0.24016, 0.24458, 0.53131, 0.51598, 0.02257, -0.04509, 0.0086,
-                               0.21489), ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
-    ("tzafestas-small", 5): ((0.41468, 0.2894, 0.23558, 0.24317, 0.4944, 0.49541, 0.0, 0.12271, 0.01633,
-                              0.2025), ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
-    ("tzafestas-human", -5): ((0.42245, 0.30745, 0.26056, 0.2442, 0.48759, 0.52298, 0.0, -0.03489, 0.01716,
-                               0.20571), ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
-    ("tzafestas-human", 5): ((0.45178, 0.25317, 0.24885, 0.2598, 0.59607, 0.49684, 0.00157, 0.20912, 0.01935,
-                              0.15093), ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-small", -10): (
+        (0.37731, 0.3402, 0.27015, 0.27015, 0.46429, 0.5156, 0.0, -0.01967, 0.0, 0.242),
+        ("CT exact", "heavy", "light")),
+    ("tzafestas-small", -9): (
+        (0.389, 0.30357, 0.24016, 0.24458, 0.53131, 0.51598, 0.02257, -0.04509, 0.0086, 0.21489),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", -8): (
+        (0.389, 0.30357, 0.24016, 0.24458, 0.53131, 0.51598, 0.02257, -0.04509, 0.0086, 0.21489),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", -7): (
+        (0.389, 0.30357, 0.24016, 0.24458, 0.53131, 0.51598, 0.02257, -0.04509, 0.0086, 0.21489),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", -6): (
+        (0.389, 0.30357, 0.24016, 0.24458, 0.53131, 0.51598, 0.02257, -0.04509, 0.0086, 0.21489),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", -5): (
+        (0.389, 0.30357, 0.24016, 0.24458, 0.53131, 0.51598, 0.02257, -0.04509, 0.0086, 0.21489),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-small", -4): (
+        (0.389, 0.30357, 0.24016, 0.24458, 0.53131, 0.51598, 0.02257, -0.04509, 0.0086, 0.21489),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-small", -3): (
+        (0.389, 0.30357, 0.24016, 0.24458, 0.53131, 0.51598, 0.02257, -0.04509, 0.0086, 0.21489),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-small", -2): (
+        (0.389, 0.30357, 0.24016, 0.24458, 0.53131, 0.51598, 0.02257, -0.04509, 0.0086, 0.21489),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-small", -1): (
+        (0.389, 0.30357, 0.24016, 0.24458, 0.53131, 0.51598, 0.02257, -0.04509, 0.0086, 0.21489),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-small", 0): (
+        (0.40184, 0.29648, 0.23787, 0.24388, 0.51285, 0.5057, 0.01128, 0.03881, 0.01247, 0.2087),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-small", 1): (
+        (0.40441, 0.29507, 0.23741, 0.24373, 0.50916, 0.50364, 0.00903, 0.05559, 0.01324, 0.20746),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-small", 2): (
+        (0.40698, 0.29365, 0.23695, 0.24359, 0.50547, 0.50158, 0.00677, 0.07237, 0.01401, 0.20622),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-small", 3): (
+        (0.40954, 0.29223, 0.2365, 0.24345, 0.50178, 0.49952, 0.00451, 0.08915, 0.01478, 0.20498),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-small", 4): (
+        (0.41211, 0.29082, 0.23604, 0.24331, 0.49809, 0.49747, 0.00226, 0.10593, 0.01556, 0.20374),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-small", 5): (
+        (0.41468, 0.2894, 0.23558, 0.24317, 0.4944, 0.49541, 0.0, 0.12271, 0.01633, 0.2025),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-small", 6): (
+        (0.40774, 0.34975, 0.23979, 0.21944, 0.55646, 0.52333, 0.0, 0.15872, 0.02738, 0.1794),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", 7): (
+        (0.47529, 0.33726, 0.28594, 0.3121, 0.79027, 0.54657, 0.00399, 0.28926, 0.0, 0.18909),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", 8): (
+        (0.47529, 0.33726, 0.28594, 0.3121, 0.79027, 0.54657, 0.00399, 0.28926, 0.0, 0.18909),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", 9): (
+        (0.47469, 0.35796, 0.28797, 0.31412, 0.79702, 0.54994, 0.00601, 0.33756, 0.00202, 0.19246),
+        ("CT exact", "heavy", "light")),
+    ("tzafestas-small", 10): (
+        (0.51469, 0.35796, 0.28797, 0.31412, 0.79702, 0.54994, 0.00601, 0.33756, 0.00202, 0.19246),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", -10): (
+        (0.42245, 0.30745, 0.26056, 0.2442, 0.48759, 0.52298, 0.0, -0.03489, 0.01716, 0.20571),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", -9): (
+        (0.42245, 0.30745, 0.26056, 0.2442, 0.48759, 0.52298, 0.0, -0.03489, 0.01716, 0.20571),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", -8): (
+        (0.42245, 0.30745, 0.26056, 0.2442, 0.48759, 0.52298, 0.0, -0.03489, 0.01716, 0.20571),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", -7): (
+        (0.42245, 0.30745, 0.26056, 0.2442, 0.48759, 0.52298, 0.0, -0.03489, 0.01716, 0.20571),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", -6): (
+        (0.42245, 0.30745, 0.26056, 0.2442, 0.48759, 0.52298, 0.0, -0.03489, 0.01716, 0.20571),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", -5): (
+        (0.42245, 0.30745, 0.26056, 0.2442, 0.48759, 0.52298, 0.0, -0.03489, 0.01716, 0.20571),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-human", -4): (
+        (0.42245, 0.30745, 0.26056, 0.2442, 0.48759, 0.52298, 0.0, -0.03489, 0.01716, 0.20571),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-human", -3): (
+        (0.42245, 0.30745, 0.26056, 0.2442, 0.48759, 0.52298, 0.0, -0.03489, 0.01716, 0.20571),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-human", -2): (
+        (0.42245, 0.30745, 0.26056, 0.2442, 0.48759, 0.52298, 0.0, -0.03489, 0.01716, 0.20571),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-human", -1): (
+        (0.42245, 0.30745, 0.26056, 0.2442, 0.48759, 0.52298, 0.0, -0.03489, 0.01716, 0.20571),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-human", 0): (
+        (0.43712, 0.28031, 0.25471, 0.252, 0.54183, 0.50991, 0.00078, 0.08711, 0.01826, 0.17832),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-human", 1): (
+        (0.44005, 0.27488, 0.25353, 0.25356, 0.55268, 0.5073, 0.00094, 0.11152, 0.01847, 0.17284),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-human", 2): (
+        (0.44298, 0.26945, 0.25236, 0.25512, 0.56353, 0.50468, 0.0011, 0.13592, 0.01869, 0.16736),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-human", 3): (
+        (0.44591, 0.26403, 0.25119, 0.25668, 0.57437, 0.50207, 0.00126, 0.16032, 0.01891, 0.16189),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-human", 4): (
+        (0.44885, 0.2586, 0.25002, 0.25824, 0.58522, 0.49945, 0.00141, 0.18472, 0.01913, 0.15641),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-human", 5): (
+        (0.45178, 0.25317, 0.24885, 0.2598, 0.59607, 0.49684, 0.00157, 0.20912, 0.01935, 0.15093),
+        ("CT exact", "heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-human", 6): (
+        (0.44763, 0.27051, 0.24036, 0.27894, 0.54127, 0.52346, 0.0, 0.22556, 0.04113, 0.17121),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", 7): (
+        (0.451, 0.27723, 0.24788, 0.2745, 0.56633, 0.53599, 0.0, 0.25958, 0.04865, 0.18374),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", 8): (
+        (0.45913, 0.2845, 0.24606, 0.26998, 0.59491, 0.55028, 0.0, 0.29501, 0.05722, 0.19803),
+        ("CT exact", "heavy", "light", "torso-heavy")),
 }  # fmt: skip
 
 #: model -> ((lowest slope, its next grade's reason), (highest slope, its next grade's reason)):
-#: the walk-verified range of :data:`RAMP_DESIGNS` and why the next whole percent is not in it.
-RAMP_LIMITS: dict = {}
+#: the walk-verified range of :data:`RAMP_DESIGNS` (CT exact, 20 steps) and why the next whole
+#: percent is not in it ("not searched": the continuation stopped at +-10 %, issue 18's range).
+RAMP_LIMITS: dict = {
+    "tzafestas-small": (
+        (-0.10, "not searched beyond -10 %"),
+        (0.10, "not searched beyond +10 %"),
+    ),
+    "tzafestas-human": (
+        (-0.10, "not searched beyond -10 %"),
+        (0.08, "at +9 % no setting found walks CT exact (62 tried from the +8 % design): the periodic"
+               " step exists, but no starting step from the upright posture reaches the first foothold"),
+    ),
+}  # fmt: skip
 
 #: Friction coefficient of the designs (the papers' walks).
 MU = 0.66
@@ -159,14 +282,16 @@ def ramp_margin(result, slope, steps, mu=MU) -> float:
     ramp's frame (impulse cone margins / 10 N s, trailing-foot lift-off velocity / 1 cm/s); single
     support's friction and normal-force margins in the ramp's frame (mu F_n - |F_t| and F_n, / 10 %
     of the weight; contact="record" keeps them defined, and negative, through a violation); the
-    swing foot's height above the ramp through mid-swing over :data:`CLEARANCE`, less one. A scuff,
-    penetration or trip costs 0.1 each; a walk short of ``steps`` scores
-    -1 - (steps not made) + tanh(margin) / 2.
+    swing foot's height above the ramp through mid-swing over :data:`CLEARANCE`, less one. A slip,
+    lift-off, scuff, penetration or trip event recorded makes it <= 0 and costs 0.1 each; a walk
+    short of ``steps`` scores -1 - (steps not made) + tanh(margin) / 2.
     """
     if not result.impacts:
         return -1.0 - float(steps)
     m = float(min(ramp_terms(result, slope, mu).values()))
-    others = sum(len(result.events_of(k)) for k in ("scuff", "penetration", "trip"))
+    # The monitors' own verdicts too: a slip flagged between logged samples (the human biped's
+    # +6 % on the torso-light corner: two slips while the logged reaction kept 0.14 of margin).
+    others = sum(len(result.events_of(k)) for k in _VIOLATIONS)
     if others:
         m = min(m, 0.0) - 0.1 * others
     short = steps - len(result.impacts)
@@ -216,7 +341,11 @@ def case_margins(model, slope, settings, *, steps=20, which=None):
         return {label: (refused_grade(model, slope, settings, steps), False, None) for label, _, _ in which}
     out = {}
     for label, plant, smc in which:
-        r = simulate_plan(model, wp, plant=plant, smc=smc, steps=steps)
+        try:
+            r = simulate_plan(model, wp, plant=plant, smc=smc, steps=steps)
+        except ValueError:  # an impossible start (the bent swing foot below a steep ramp)
+            out[label] = (-2.0 - steps, False, None)
+            continue
         out[label] = (ramp_margin(r, slope, steps), clean(r, steps), r)
     return out
 

@@ -276,6 +276,10 @@ def plan_slope_walk(model, slope, *, steps=20, mu=0.66, margins=None, **settings
         fh = Foothold.from_terrain(terrain, x, stride, behind=stride + 0.3)  # the trailing foot's too
         if k == 0:
             th0, dth0, step = planner.start(fh, target, start_knee)
+            foot = model.engine.swing_foot(th0)
+            if foot[1] < float(terrain.height(foot[0])):
+                raise PlanRefused(f"slope {s:+.3f}: the starting posture's swing foot (knee bent "
+                                  f"{start_knee:.3f} rad) is below the ramp")  # fmt: skip
         else:
             step = planner.transition(state, fh, target)
             if step is None:
@@ -301,7 +305,7 @@ def _refuse_ramp(name, slope, planner):
     where = "beyond" if slope > hi or slope < lo else "inside a gap of"
     raise PlanRefused(
         f"slope {slope:+.3f} is {where} {name}'s ramps at mu = {planner._mu_words()} (walk-verified "
-        f"{lo:+.2f} to {hi:+.2f}, 20 steps, CT exact and SMC at Table III's 45 %"
+        f"{lo:+.2f} to {hi:+.2f}: 20 steps under CT on the exact model"
         + (f"; beyond: {why}" if why else "") + ")"
     )
 
