@@ -152,7 +152,7 @@ def _slope_figure(walked, out, res):
                 ax.plot([100 * s], [j], "o" if good else "x", color="tab:green" if good else "tab:red")
         ax.set_yticks(range(len(labels)), labels)
         ax.axvline(0.0, color="0.5", lw=0.6)
-        ax.set(xlabel="slope (%)", title=f"{name}: 20-step ramp walks (o clean, x not)")
+        ax.set(xlabel="slope (%)", title=f"{name} (o: 20 clean steps, x: not)")
     fig.savefig(out / "slope_envelope.png", dpi=90)
     res.figures.append(("slope_envelope.png", "Ramp grades walked 20 steps clean by the planner's tabulated "
                         "designs: CT on the exact model, SMC on Table III's 45 % corners"))  # fmt: skip
