@@ -113,20 +113,53 @@ def test_the_descent_table_is_continuous_and_every_entry_still_scores_its_stored
         assert m == pytest.approx(margin, abs=1e-4) and m > 0.0 and SD.clean(r, rise), rise
 
 
-def test_descent_step_at_the_cycle_state_is_the_periodic_step():
+@pytest.mark.parametrize("rise", [-0.02, -0.03])  # a straight stance leg at touchdown, a bent one
+def test_descent_step_at_the_cycle_state_is_the_periodic_step(rise):
     """descent_step started at the cycle's post-impact state reproduces descent_gait's steady step."""
     from bipedlab.gaits.tzafestas import _cycle, _descent_posture, descent_gait, descent_step
 
-    rise = -0.02
     opts = SD.stair_design("tzafestas-small", rise, TREAD)
     plan = descent_gait(SMALL, rise, tread=TREAD, **opts)
-    qh, qk = _descent_posture(SMALL, rise, TREAD, opts["swing_knee"])
+    ks = opts["stance_knee"]
+    qh, qk = _descent_posture(SMALL, rise, TREAD, opts["swing_knee"], ks)
     T = opts["step_time"]
     c = _cycle(SMALL, T, qh, qk, opts["swing_fraction"], opts["knee_fraction"], opts["knee_lift"],
-               opts["lift_fraction"], rise)  # fmt: skip
+               opts["lift_fraction"], rise, ks)  # fmt: skip
+    # The held posture (R theta_minus: stance knee, torso, swing hip, swing knee) is the design's.
+    z = SMALL.engine.layouts[0].R @ c.theta_minus
+    assert z[1] == pytest.approx(ks, abs=1e-12) and z[4] == pytest.approx(qk, abs=1e-12)
     table = descent_step(SMALL, rise, c.theta_plus, c.dtheta_plus, tread=TREAD, **opts)
     for t in np.linspace(0.0, 0.6, 13):
         assert table(t)[0] == pytest.approx(plan.reference.tables[1](t)[0], abs=1e-9)
+
+
+@pytest.mark.parametrize("rise, swing_knee, stance_knee", [
+    (-0.02, 0.112, 0.0), (-0.05, 0.10, 0.3), (-0.08, 0.20, 0.5), (-0.11, 0.15, 0.7)])
+def test_the_descent_posture_puts_the_swing_foot_on_the_foothold_with_both_knees_as_given(
+        rise, swing_knee, stance_knee):
+    """descent_posture's hip (two circles) checked by forward kinematics, and touchdown_posture inverts it."""
+    from bipedlab.gaits.tzafestas import descent_lean, descent_posture, touchdown_posture
+
+    th, qh, qk = descent_posture(SMALL, rise, TREAD, swing_knee, stance_knee)
+    (l1, l2), (l5, l4) = ((s.length for s in leg) for leg in SMALL.legs)
+    assert th[0] - th[1] == pytest.approx(stance_knee, abs=1e-12)  # stance knee q1 = theta1 - theta2
+    assert th[3] - th[4] == pytest.approx(swing_knee, abs=1e-9)  # swing knee q4 = theta4 - theta5
+    assert th[2] == 0.0 and qh == th[3]  # torso vertical
+    def up(a):
+        return np.array([np.sin(a), np.cos(a)])
+
+    def down(a):
+        return np.array([np.sin(a), -np.cos(a)])
+
+    hip = l1 * up(th[0]) + l2 * up(th[1])
+    foot = hip + l4 * down(th[3]) + l5 * down(th[4])  # the swing leg hangs from the hip
+    assert foot == pytest.approx([TREAD, rise], abs=1e-9)
+    assert SMALL.swing_foot(th) == pytest.approx([TREAD, rise], abs=1e-9)  # the engine agrees
+    assert hip[0] > 0.0  # the hip ahead of the stance foot (the upper intersection)
+    back, stride = touchdown_posture(SMALL, qh, qk, rise, stance_knee)
+    assert back == pytest.approx(th, abs=1e-9) and stride == pytest.approx(TREAD, abs=1e-9)
+    if stance_knee == 0.0:  # the straight-stance family's lean, as tabulated before
+        assert th[0] == pytest.approx(descent_lean(SMALL, rise, TREAD, swing_knee), abs=1e-9)
 
 
 def test_nose_clearance_sees_a_foot_that_grazes_the_nose():

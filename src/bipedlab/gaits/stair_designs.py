@@ -41,15 +41,17 @@ _STEPS = (0.02, 0.05, 0.15, 0.4, 0.03, 0.04, 0.1, 0.04, 0.02, 0.005)
 #: stance leg's lean follows from the reach, :func:`~bipedlab.gaits.tzafestas.descent_lean`), step
 #: time, the swing's and the stance knee's fractions of it, the swing knee's lift and its instant,
 #: the starting posture's swing knee. A held touchdown lands where it is designed: no ``reach``.
+#: ``stance_knee``: the stance knee's bend in the held posture (0 for the first designs, -0.01 and
+#: -0.02 m; the deeper ones lower the hip over the step with it, docs/decisions.md D44).
 DESCENT_SEARCHED = ("swing_knee", "step_time", "swing_fraction", "knee_fraction", "knee_lift",
-                    "lift_fraction", "start_knee")
-_DESCENT_STEPS = (0.03, 0.03, 0.05, 0.05, 0.1, 0.05, 0.05)
+                    "lift_fraction", "start_knee", "stance_knee")
+_DESCENT_STEPS = (0.03, 0.03, 0.05, 0.05, 0.1, 0.05, 0.05, 0.05)
 #: The least swing-knee bend at touchdown a descent may be searched at (rad): a straight swing
 #: leg is the edge of the reach, where the continuation to a deeper rise finds no posture.
 _MIN_SWING_KNEE = 0.05
 #: The level-ground walking design (tzafestas-small, tread 0.362 m) the descents are continued from:
 #: :func:`~bipedlab.gaits.tzafestas.descent_gait` at a 1 mm rise walks with margin 0.19.
-LEVEL_DESIGN = (0.20, 0.4, 0.6, 0.6, 0.7, 0.5, 0.2)
+LEVEL_DESIGN = (0.20, 0.4, 0.6, 0.6, 0.7, 0.5, 0.2, 0.0)
 
 #: What the table assumes: computed torque at this bandwidth on the exact model, this friction.
 BANDWIDTH, MU = 150.0, 0.66
@@ -93,9 +95,13 @@ STAIR_TABLE: dict = {
     # Descents (DESCENT_SEARCHED): held touchdown one stair down, torso vertical, continued from
     # LEVEL_DESIGN 1 cm apart, scored on 10 steps and 3 on the periodic step, 200 simulations a search.
     ("tzafestas-small", -1, 362):
-        ((0.0862, 0.3552, 0.5711, 0.5242, 0.8348, 0.4634, 0.441), 0.3715),
+        ((0.0862, 0.3552, 0.5711, 0.5242, 0.8348, 0.4634, 0.441, 0.0), 0.3715),
     ("tzafestas-small", -2, 362):
-        ((0.1121, 0.3577, 0.5562, 0.7267, 0.7735, 0.4587, 0.4803), 0.3959),
+        ((0.1121, 0.3577, 0.5562, 0.7267, 0.7735, 0.4587, 0.4803, 0.0), 0.3959),
+    # Deeper (D44): the stance knee bent in the held posture, continued from the -0.02 m entry 1 cm
+    # apart, scored on 10 steps and 3 on the periodic step, 150 simulations a search.
+    ("tzafestas-small", -3, 362):
+        ((0.1063, 0.4179, 0.4335, 0.7859, 0.6666, 0.4195, 0.4831, 0.227), 0.158),
 }
 
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
@@ -401,10 +407,11 @@ def simulate_cycle(model, rise, tread, options, *, steps=CYCLE_STEPS, mu=MU):
     from .tzafestas import _cycle, _descent_posture, descent_step
 
     o = dict(options)
-    qh, qk = _descent_posture(model, rise, tread, o["swing_knee"])
+    ks = o.get("stance_knee", 0.0)
+    qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     T = o["step_time"]
     c = _cycle(model, T, qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"], o["lift_fraction"],
-               rise)  # fmt: skip
+               rise, ks)  # fmt: skip
     table = descent_step(model, rise, c.theta_plus, c.dtheta_plus, tread=tread, **o)
     ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=_outputs(model))
     terrain = Staircase(rises=(rise,) * (steps + 3), tread=tread, start=0.2)
@@ -498,8 +505,8 @@ def clean(result, rise) -> bool:
 
 def _score(model, rise, tread, x, steps):
     """The search's objective (maximised): the worst margin, capped, less a torso-lean penalty."""
-    if rise < 0.0 and x[0] < _MIN_SWING_KNEE:
-        return -10.0, -10.0
+    if rise < 0.0 and (x[0] < _MIN_SWING_KNEE or (len(x) > 7 and x[7] < 0.0)):
+        return -10.0, -10.0  # a straight swing leg (the edge of the reach), a hyperextended stance knee
     try:
         r = simulate_design(model, rise, tread, _options(x, rise), steps=steps)
     except ValueError:  # no touchdown posture or a parameter out of its domain

@@ -45,7 +45,7 @@ from .reference import PiecewisePolynomial, StepReference
 
 __all__ = [
     "touchdown_posture", "stair_posture", "walking_gait", "walking_cycle", "WalkingCycle", "stair_gait",
-    "descent_gait", "descent_lean", "descent_step", "plot_reference",
+    "descent_gait", "descent_lean", "descent_posture", "descent_step", "plot_reference",
 ]
 
 #: Names of the outputs z = R_out theta that the references drive (torso-vertical outputs).
@@ -67,7 +67,7 @@ def _lengths(model):
     return shank.length, thigh.length, thigh_b.length, shank_b.length
 
 
-def touchdown_posture(model, q_h=0.52, q_k=0.52, rise=0.0):
+def touchdown_posture(model, q_h=0.52, q_k=0.52, rise=0.0, stance_knee=0.0):
     """The posture at touchdown and the stride, Tzafestas eq. (60)-(61) generalised.
 
     With the stance knee straight (q_rs1 = 0), the torso vertical, the swing hip at
@@ -81,6 +81,11 @@ def touchdown_posture(model, q_h=0.52, q_k=0.52, rise=0.0):
     phi = q_rs2. The paper writes q_rs2 for phi, the stance leg's angle from the vertical;
     with the torso vertical (theta3 = 0) it equals the stance hip's q2 = theta2 - theta3,
     which is why eq. (59) and (60) share the name.
+
+    With the stance knee bent by ``stance_knee`` = k (the descents that lower the hip over the
+    step, :func:`descent_gait`), the stance shank is at phi and the thigh at phi - k:
+    l1 cos(phi) + l2 cos(phi - k) replaces (l1 + l2) cos(phi), i.e. L_k cos(phi - psi) with
+    L_k = |l1 + l2 e^{ik}| and psi = arg(l1 + l2 e^{ik}), the forward root taken.
 
     Returns
     -------
@@ -100,15 +105,19 @@ def touchdown_posture(model, q_h=0.52, q_k=0.52, rise=0.0):
     qh = check.finite("q_h", q_h)
     qk = check.finite("q_k", q_k)
     h = check.finite("rise", rise)
-    c = (l4 * math.cos(qh) + l5 * math.cos(qh - qk) + h) / (l1 + l2)
+    k = check.nonnegative("stance_knee", stance_knee)
+    a, b = l1 + l2 * math.cos(k), l2 * math.sin(k)
+    Lk, psi = math.hypot(a, b), math.atan2(b, a)
+    c = (l4 * math.cos(qh) + l5 * math.cos(qh - qk) + h) / Lk
     if not 0.0 < c < 1.0:
+        leg = "a straight stance leg" if k == 0.0 else f"the stance knee at {k} rad"
         raise ValueError(
             f"no touchdown posture for q_h = {qh}, q_k = {qk}, rise = {h}: the swing foot cannot "
-            f"reach the stance foot's level + rise with a straight stance leg (cos phi = {c:.4g})"
+            f"reach the stance foot's level + rise with {leg} (cos phi = {c:.4g})"
         )
-    phi = math.acos(c)
-    stride = (l1 + l2) * math.sin(phi) + l4 * math.sin(qh) + l5 * math.sin(qh - qk)
-    return np.array([phi, phi, 0.0, qh, qh - qk]), stride
+    phi = psi + math.acos(c)
+    stride = l1 * math.sin(phi) + l2 * math.sin(phi - k) + l4 * math.sin(qh) + l5 * math.sin(qh - qk)
+    return np.array([phi, phi - k, 0.0, qh, qh - qk]), stride
 
 
 class _Ramp:
@@ -446,7 +455,7 @@ def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=T
 
 
 def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.75, knee_fraction=1.0,
-                  knee_lift=None, lift_fraction=0.5, omega_guess=None, tol=1e-12, rise=0.0):
+                  knee_lift=None, lift_fraction=0.5, omega_guess=None, tol=1e-12, rise=0.0, stance_knee=0.0):
     """The impact-consistent steady step: its start rates are those its own end produces.
 
     Before touchdown the outputs are held (§4.1 (iii)), so the pre-impact state is the
@@ -461,7 +470,8 @@ def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.
 
     Parameters are those of :func:`walking_gait`; ``omega_guess`` starts the iteration; ``rise``
     (m): the next foothold's height above the stance foot (a uniform staircase; 0 on flat ground),
-    the touchdown posture being :func:`touchdown_posture` at that rise.
+    the touchdown posture being :func:`touchdown_posture` at that rise; ``stance_knee`` (rad): the
+    stance knee's bend in the held touchdown posture (0: straight, the paper's q_rs1 = 0).
 
     Returns
     -------
@@ -482,13 +492,14 @@ def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.
     R = torso_vertical_outputs(model)
     Rinv = np.linalg.inv(R)
     h = check.finite("rise", rise)
-    theta_td, _ = touchdown_posture(model, qh, qk, h)
+    ks = check.nonnegative("stance_knee", stance_knee)
+    theta_td, _ = touchdown_posture(model, qh, qk, h, ks)
     x_td = float((R @ theta_td)[0])
     u_minus = Rinv[:, 0]  # dtheta_minus per unit omega
     th_plus, u_plus = model.relabel(theta_td, model.impact(theta_td, u_minus).dtheta)
     z_plus = (R @ th_plus)[1:]
     x_plus = float((R @ th_plus)[0])
-    touch = (0.0, qh, qk)
+    touch = (ks, qh, qk)
     start = (z_plus[0], z_plus[2], z_plus[3])
 
     def table(omega):
@@ -543,6 +554,7 @@ def walking_gait(
     blend=0.0,
     post_impact_rates=True,
     rise=0.0,
+    stance_knee=0.0,
 ):
     """Steady walking on flat ground (Tzafestas §4.1, eq. (59)-(61), Fig. 6-8).
 
@@ -587,6 +599,10 @@ def walking_gait(
         Height of every next foothold above the stance foot (m; 0, the default, on flat ground;
         negative: a uniform descending staircase, :func:`descent_gait`). The held touchdown posture
         is :func:`touchdown_posture` at that rise, and the cycle is the fixed point on that staircase.
+    stance_knee : float
+        The stance knee's bend in the held touchdown posture (rad, >= 0; 0, the default, is the
+        paper's q_rs1 = 0): the stance knee goes from the post-impact q_k to it over
+        ``knee_fraction`` of T (a descent lowers the hip over the step so, :func:`descent_gait`).
 
     Returns
     -------
@@ -611,10 +627,11 @@ def walking_gait(
     qk = check.nonnegative("q_k", q_k)
     lift = qk + 0.4 if knee_lift is None else check.nonnegative("knee_lift", knee_lift)
     h = check.finite("rise", rise)
-    theta_td, _ = touchdown_posture(model, qh, qk, h)
+    ks = check.nonnegative("stance_knee", stance_knee)
+    theta_td, _ = touchdown_posture(model, qh, qk, h, ks)
     phi = theta_td[0]
     tsw = frac * T
-    touch = (0.0, qh, qk)
+    touch = (ks, qh, qk)
     # After the impact the old swing leg stands with its knee at q_k and the old stance leg
     # (straight, at phi) swings from q3 = theta4 = -phi (relabelling, Tzafestas §2.4).
     tkn = check.positive("knee_fraction", knee_fraction) * T
@@ -622,7 +639,7 @@ def walking_gait(
     if not isinstance(post_impact_rates, bool):
         raise ValueError(f"post_impact_rates must be True or False, got {post_impact_rates!r}")
     if post_impact_rates:
-        cycle = _cycle(model, T, qh, qk, frac, tkn / T, lift, lf, h)
+        cycle = _cycle(model, T, qh, qk, frac, tkn / T, lift, lf, h, ks)
         R = torso_vertical_outputs(model)
         z_plus = (R @ cycle.theta_plus)[1:]
         start_z = (z_plus[0], z_plus[2], z_plus[3])
@@ -677,11 +694,13 @@ def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, flo
 
 
 @lru_cache(maxsize=64)
-def _cycle(model, step_time, q_h, q_k, swing_fraction, knee_fraction, knee_lift, lift_fraction, rise=0.0):
+def _cycle(model, step_time, q_h, q_k, swing_fraction, knee_fraction, knee_lift, lift_fraction, rise=0.0,
+           stance_knee=0.0):
     """:func:`walking_cycle`, cached: studies build the same gait for every run."""
     return walking_cycle(
         model, step_time=step_time, q_h=q_h, q_k=q_k, swing_fraction=swing_fraction,
         knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction, rise=rise,
+        stance_knee=stance_knee,
     )  # fmt: skip
 
 
@@ -992,7 +1011,8 @@ def descent_lean(model, rise, tread, swing_knee):
 
 
 def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swing_fraction=0.6,
-                 knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, start_knee=0.2, start_rate=None):
+                 knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, start_knee=0.2, start_rate=None,
+                 stance_knee=0.0):
     """Walking down a uniform staircase: the level walking gait with its held touchdown one stair down.
 
     Tzafestas et al. 1996 §4.1 (iii) hold the touchdown posture before the swing foot lands; here
@@ -1007,6 +1027,13 @@ def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swi
     designed, so the stride is the tread at any speed; its impact (Chevallereau eq. (20), (23))
     depends on the posture alone.
 
+    With ``stance_knee`` = k > 0 the held posture has the stance knee bent by k as well (the hip
+    lowered over the step, as people walk down stairs): the new stance leg lands nearly straight
+    and yields to k through the step, absorbing the height it descends, so that the swing leg
+    reaches the tread below without being extended over the stance tread and its nose; after the
+    impact the new swing leg starts with its knee already bent by k (clearance). The hip is where
+    the two legs' hip-to-foot spans meet (:func:`descent_posture`).
+
     Parameters
     ----------
     rise : float
@@ -1015,6 +1042,8 @@ def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swi
         Stair depth (m); the swing knee's bend at touchdown (rad, >= 0).
     step_time, swing_fraction, knee_fraction, knee_lift, lift_fraction, start_knee, start_rate
         As :func:`walking_gait`.
+    stance_knee : float
+        The stance knee's bend at touchdown (rad, >= 0; 0: straight, the paper's q_rs1 = 0).
 
     Returns
     -------
@@ -1023,16 +1052,56 @@ def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swi
     h = check.finite("rise", rise)
     if not h < 0.0:
         raise ValueError(f"descent_gait is for stairs down: rise must be negative, got {rise!r}")
-    qh, qk = _descent_posture(model, h, tread, swing_knee)
+    qh, qk = _descent_posture(model, h, tread, swing_knee, stance_knee)
     return walking_gait(
         model, q_h=qh, q_k=qk, rise=h, step_time=step_time, swing_fraction=swing_fraction,
         knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction, start_knee=start_knee,
-        start_rate=start_rate,
+        start_rate=start_rate, stance_knee=stance_knee,
     )  # fmt: skip
 
 
-def _descent_posture(model, rise, tread, swing_knee):
-    qh, qk = stair_posture(model, rise, tread, descent_lean(model, rise, tread, swing_knee))
+def descent_posture(model, rise, tread, swing_knee, stance_knee=0.0):
+    """The held descent touchdown: (theta, q_h, q_k) with both knees' bends given, torso vertical.
+
+    A leg of segments (a, b) with its knee bent by q spans r(q) = sqrt(a^2 + b^2 + 2 a b cos q)
+    from foot to hip. The hip is where the circle of radius r_stance(k) about the stance foot
+    (0, 0) meets the circle of radius r_swing(q_k) about the foothold (tread, rise), the upper
+    intersection; the stance shank is then at phi = (angle of the foot-to-hip line) + the shank's
+    angle from that line (law of cosines), the thigh at phi - k, and the swing leg's angles follow
+    by :func:`stair_posture`'s inverse kinematics from the hip. For k = 0 this is
+    :func:`descent_lean`'s posture.
+    """
+    l1, l2, l4, l5 = _lengths(model)
+    h, d = check.finite("rise", rise), check.positive("tread", tread)
+    qs = check.nonnegative("swing_knee", swing_knee)
+    k = check.nonnegative("stance_knee", stance_knee)
+    rs = math.sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * math.cos(k))
+    rw = math.sqrt(l4 * l4 + l5 * l5 + 2.0 * l4 * l5 * math.cos(qs))
+    rho = math.hypot(d, h)
+    a = (rs * rs - rw * rw + rho * rho) / (2.0 * rho)  # along the foot-to-foothold line
+    if not rho < rs + rw or a * a >= rs * rs:
+        raise ValueError(f"no touchdown posture for rise = {h} m, tread = {d} m with the knees at "
+                         f"{qs} (swing), {k} (stance) rad: the foothold is out of the legs' "
+                         f"reach")  # fmt: skip
+    up = math.sqrt(rs * rs - a * a)
+    ux, uy = d / rho, h / rho
+    px, py = a * ux - up * uy, a * uy + up * ux  # the upper intersection (left normal of the line)
+    g1 = math.acos(min(1.0, (l1 * l1 + rs * rs - l2 * l2) / (2.0 * l1 * rs)))
+    phi = math.atan2(px, py) + g1
+    dx, dy = d - px, py - h
+    r = math.hypot(dx, dy)
+    alpha = math.atan2(dx, dy)
+    beta = math.acos(max(-1.0, min(1.0, (l4 * l4 + r * r - l5 * l5) / (2.0 * l4 * r))))
+    th4 = alpha + beta
+    th5 = alpha - math.asin(max(-1.0, min(1.0, l4 * math.sin(beta) / l5)))
+    return np.array([phi, phi - k, 0.0, th4, th5]), th4, th4 - th5
+
+
+def _descent_posture(model, rise, tread, swing_knee, stance_knee=0.0):
+    if stance_knee == 0.0:  # the tabulated straight-stance designs, computed as they were found
+        qh, qk = stair_posture(model, rise, tread, descent_lean(model, rise, tread, swing_knee))
+    else:
+        _, qh, qk = descent_posture(model, rise, tread, swing_knee, stance_knee)
     if not qh > 0.0:
         raise ValueError(f"no descent posture for rise = {rise} m with the swing knee at {swing_knee} rad: "
                          f"the swing hip would be at {qh:.3f} rad, behind the vertical")  # fmt: skip
@@ -1040,7 +1109,8 @@ def _descent_posture(model, rise, tread, swing_knee):
 
 
 def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_knee=0.1, step_time=0.4,
-                 swing_fraction=0.6, knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, **_start):
+                 swing_fraction=0.6, knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, stance_knee=0.0,
+                 **_start):
     """One step of :func:`descent_gait` started at a given post-impact state (a mixed staircase's step).
 
     The reference leaves (theta_plus, dtheta_plus) (relabelled, stance leg first) at its outputs'
@@ -1056,7 +1126,8 @@ def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     from ..control.computed_torque import torso_vertical_outputs
 
     h = check.finite("rise", rise)
-    qh, qk = _descent_posture(model, h, tread, swing_knee)
+    qh, qk = _descent_posture(model, h, tread, swing_knee, stance_knee)
+    ks = check.nonnegative("stance_knee", stance_knee)
     T = check.positive("step_time", step_time)
     tsw = _fraction("swing_fraction", swing_fraction) * T
     tkn = check.positive("knee_fraction", knee_fraction) * T
@@ -1067,7 +1138,7 @@ def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     z, dz = (R @ th)[1:], (R @ dth)[1:]
     a = _static_reaction_accels(model, R, th, dth)
     tm = lf * tsw
-    q1 = _Launch(z[0], 0.0, 0.0, tkn, dz[0], a[0])
+    q1 = _Launch(z[0], ks, 0.0, tkn, dz[0], a[0])
     torso = _Launch(z[1], 0.0, 0.0, tsw, dz[1], a[1])
     q3 = _Launch(z[2], qh, 0.0, tsw, dz[2], a[2])
     q4 = _Chain(z[3], _Launch(z[3], lift, 0.0, tm, dz[3], a[3]), _Launch(lift, qk, tm, tsw))
