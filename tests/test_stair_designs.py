@@ -10,8 +10,9 @@ from bipedlab.gaits import stair_designs as SD
 SMALL = models.get("tzafestas-small")
 TREAD = 0.362
 VIOLATIONS = ("SLIP", "LIFTOFF", "SCUFF", "PENETRATION", "TRIP", "INADMISSIBLE_IMPACT")
-#: Descents walked 20 steps: the tabulated ends and one interpolated between two entries.
-DESCENTS = (-0.01, -0.02, -0.015)
+#: Descents walked 20 steps: tabulated ones (the stance knee straight at touchdown: -0.01, -0.02 m;
+#: bent, re-anchored and paced: -0.03 m) and interpolated ones (-0.025 m: between the two kinds).
+DESCENTS = (-0.01, -0.02, -0.015, -0.03, -0.025)
 #: Mixed staircases that walk: a seeded random one going down (rises drawn in the tabulated range,
 #: to the millimetre), and one going up by 1 cm after a few stairs of each rise.
 MIXED = (SD.random_staircase("tzafestas-small", TREAD, 10, seed=1),
@@ -113,12 +114,15 @@ def test_the_descent_table_is_continuous_and_every_entry_still_scores_its_stored
         assert m == pytest.approx(margin, abs=1e-4) and m > 0.0 and SD.clean(r, rise), rise
 
 
-@pytest.mark.parametrize("rise", [-0.02, -0.03])  # a straight stance leg at touchdown, a bent one
-def test_descent_step_at_the_cycle_state_is_the_periodic_step(rise):
+@pytest.mark.parametrize("stance_knee", [None, 0.55])  # the table's straight stance leg, a bent one
+def test_descent_step_at_the_cycle_state_is_the_periodic_step(stance_knee):
     """descent_step started at the cycle's post-impact state reproduces descent_gait's steady step."""
     from bipedlab.gaits.tzafestas import _cycle, _descent_posture, descent_gait, descent_step
 
+    rise = -0.02
     opts = SD.stair_design("tzafestas-small", rise, TREAD)
+    if stance_knee is not None:  # a held posture with the stance knee bent, the hip lowered (D44)
+        opts.update(stance_knee=stance_knee, step_time=0.45, knee_fraction=0.8)
     plan = descent_gait(SMALL, rise, tread=TREAD, **opts)
     ks = opts["stance_knee"]
     qh, qk = _descent_posture(SMALL, rise, TREAD, opts["swing_knee"], ks)

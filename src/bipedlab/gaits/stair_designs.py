@@ -98,10 +98,11 @@ STAIR_TABLE: dict = {
         ((0.0862, 0.3552, 0.5711, 0.5242, 0.8348, 0.4634, 0.441, 0.0), 0.3715),
     ("tzafestas-small", -2, 362):
         ((0.1121, 0.3577, 0.5562, 0.7267, 0.7735, 0.4587, 0.4803, 0.0), 0.3959),
-    # Deeper (D44): the stance knee bent in the held posture, continued from the -0.02 m entry 1 cm
-    # apart, scored on 10 steps and 3 on the periodic step, 150 simulations a search.
+    # The stance knee bent in the held posture (D44), walked re-anchored and paced (anchored_descent):
+    # found by search_table from the -0.02 m entry (10 steps and 3 on the periodic step, 183
+    # simulations), the margin its 60-step walk's, clean.
     ("tzafestas-small", -3, 362):
-        ((0.1063, 0.4179, 0.4335, 0.7859, 0.6666, 0.4195, 0.4831, 0.227), 0.158),
+        ((0.1063, 0.4179, 0.4335, 0.7859, 0.6666, 0.4195, 0.4831, 0.227), 0.1577),
 }
 
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
@@ -196,14 +197,77 @@ def _options(x, rise=1.0) -> dict:
     return {k: float(v) for k, v in zip(searched(rise), x, strict=True)}
 
 
-def _gait(model, rise, tread, options):
+#: Descents deeper than this (m) are planned step by step before the walk (D44): each steady step
+#: re-anchored at the post-impact state the step before leaves on the nominal model
+#: (:func:`anchored_descent`). The starting step lands off the periodic one and, at -0.04 m, the
+#: periodic step started from there scuffs the nose; re-anchored, each step starts where the
+#: biped is, and the steps converge to the periodic one.
+ANCHORED_BELOW = -0.0205
+#: Steps planned re-anchored; the periodic step (:func:`~bipedlab.gaits.tzafestas.descent_gait`'s
+#: steady one) serves every later step.
+ANCHOR_STEPS = 20
+
+
+def _gait(model, rise, tread, options, steps=ANCHOR_STEPS):
     """The family's gait for ``rise`` at ``options`` (a design's parameters, others overridden)."""
     from .tzafestas import descent_gait, stair_gait
 
+    if rise < ANCHORED_BELOW:
+        items = tuple(sorted(dict(options).items()))
+        return anchored_descent(model, rise, tread, items, min(steps, ANCHOR_STEPS))
     if rise < 0.0:
         return descent_gait(model, rise, tread=tread, **dict(options))
     opts = {**model_options(model.name), **dict(options)}
     return stair_gait(model, rise, tread=tread + opts.pop("reach", 0.0), **opts)
+
+
+@lru_cache(maxsize=64)
+def anchored_descent(model, rise, tread, options, steps=ANCHOR_STEPS):
+    """A uniform descent planned step by step: the starting step, then ``steps`` - 1 steady steps each
+    re-anchored at the post-impact state the one before leaves, then the periodic step.
+
+    Each steady step is :func:`~bipedlab.gaits.tzafestas.descent_step` (the design's shape and held
+    touchdown posture) started at that state, found by simulating the step before under computed
+    torque on the nominal model (which tracks a reference that starts at its state exactly: the
+    exactly tracked motion, Chevallereau et al. 2004 §III; docs/decisions.md D28, D37, D44). A held
+    touchdown leaves the same posture at every step, so the re-anchored steps differ from the
+    periodic one only by the stance rate, and converge to it. ``options``: the design's items
+    (a tuple, so the plan is cached). A step that does not land one stair down ends the plan there
+    (the rest is the periodic step; the walk then fails, which is what the score sees).
+    """
+    from ..control.computed_torque import ComputedTorque
+    from ..sim import simulate
+    from ..sim.simulate import InitialState
+    from ..terrain import Staircase
+    from .plan import GaitPlan
+    from .reference import StepReference
+    from .tzafestas import _cycle, _descent_posture, descent_gait, descent_step
+
+    o = dict(options)
+    plan = descent_gait(model, rise, tread=tread, **o)
+    start, periodic = plan.reference.tables
+    ks = o.get("stance_knee", 0.0)
+    qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
+    omega = _cycle(model, o["step_time"], qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"],
+                   o["lift_fraction"], rise, ks).omega  # fmt: skip
+    terrain = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=0.2)
+    tables = [start]
+    state = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
+    for k in range(1, steps):
+        ct = ComputedTorque(model, StepReference((tables[-1],)), bandwidth=BANDWIDTH, outputs=plan.outputs)
+        r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
+        if not r.impacts or abs(r.impacts[0].foot[1] - k * rise) > 1e-6:
+            break
+        imp = r.impacts[0]
+        th, dth = model.relabel(imp.theta, imp.dtheta_plus)
+        # The swing is timed: a biped arriving slower than the cycle's stance rate gets a step as
+        # much slower (and faster, faster), so that the swing foot keeps its place relative to the
+        # body's progress over the nose (the clearance moves ~8 mm per 0.16 rad/s otherwise).
+        pace = float(np.clip(omega / max(float(imp.dtheta_minus[0]), 1e-3), 0.7, 1.4))
+        paced = {**o, "step_time": o["step_time"] * pace}
+        tables.append(descent_step(model, rise, th, dth, tread=tread, **paced))
+        state = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
+    return GaitPlan(StepReference((*tables, periodic)), plan.theta0, plan.dtheta0, plan.outputs, 0.0)
 
 
 def staircase_gait(model, rises, tread, **overrides):
@@ -298,7 +362,7 @@ def _mixed_plan(model, rises, tread):
     from .tzafestas import descent_step, stair_gait
 
     designs = [stair_design(model.name, r, tread) for r in _design_rises(rises)]
-    first = _gait(model, rises[0], tread, designs[0])
+    first = _gait(model, rises[0], tread, designs[0], 1)  # its starting step
     terrain = Staircase(rises=rises, tread=tread, start=0.2)
     w = 0.1 * model.total_mass * model.gravity
 
@@ -339,7 +403,7 @@ def _mixed_plan(model, rises, tread):
         imp = r.impacts[0]
         th, dth = model.relabel(imp.theta, imp.dtheta_plus)
         opts = dict(designs[k])
-        own = _gait(model, rises[k], tread, opts).reference.tables[1]
+        own = _gait(model, rises[k], tread, opts, 1).reference.tables[-1]  # the periodic step
         if rises[k] < 0.0:
             anchored = descent_step(model, rises[k], th, dth, tread=tread, **opts)
         else:
@@ -384,7 +448,7 @@ def simulate_design(model, rise, tread, options, *, steps=SCORE_STEPS, mu=MU):
     from ..sim import simulate
     from ..terrain import Staircase
 
-    plan = _gait(model, rise, tread, options)
+    plan = _gait(model, rise, tread, options, steps)
     ct = ComputedTorque(model, plan.reference, bandwidth=BANDWIDTH, outputs=plan.outputs, blend=plan.blend)
     # The first riser 0.2 m ahead of the stance foot, as Scenario's stairs.
     terrain = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=0.2)
@@ -453,9 +517,14 @@ def walk_margin(result, rise, tread, steps, mu=MU) -> float:
     stride = np.mean([i.step_length for i in imps[-3:]])
     m_stride = (STRIDE_TOLERANCE - abs(stride - tread)) / STRIDE_TOLERANCE
     m = float(min(m_imp, m_sup, m_stride))
+    kinds = ("SCUFF", "PENETRATION", "TRIP")
     if rise < 0.0:  # going down, the swing foot passes over the stance tread and its nose
         m = min(m, (nose_clearance(result, tread) - NOSE_CLEARANCE) / NOSE_CLEARANCE)
-    others = sum(len(result.events_of(k)) for k in ("SCUFF", "PENETRATION", "TRIP"))
+        # and a slip or lift-off the reaction's samples miss (0.5 ms after an impact, where the
+        # sampled reaction is undefined) still counts (a -0.03 m design found without this slipped
+        # there at its first impact and was tabulated on a positive margin).
+        kinds += ("SLIP", "LIFTOFF", "INADMISSIBLE_IMPACT")
+    others = sum(len(result.events_of(k)) for k in kinds)
     if others:
         m = min(m, 0.0) - 0.1 * others
     short = steps - len(imps) + (len(result.impacts) - len(imps))
@@ -651,10 +720,10 @@ def search_table(model, tread=0.362, *, rises=None, steps=SCORE_STEPS, maxiter=6
                 continue  # a continuation point between two tabulated rises
             # Kept only if it also walks a long flight (the tests walk 20 steps), as tabulated.
             x4 = tuple(round(float(v), 4) for v in x)
-            m_long = walk_margin(simulate_design(model, rise, tread, _options(x4, rise), steps=VERIFY_STEPS),
-                                 rise, tread, VERIFY_STEPS)  # fmt: skip
+            r_long = simulate_design(model, rise, tread, _options(x4, rise), steps=VERIFY_STEPS)
+            m_long = walk_margin(r_long, rise, tread, VERIFY_STEPS)
             log(f"    {VERIFY_STEPS} steps: margin {m_long:.3f}, design {x4}")
-            if m_long > 0.0:
+            if m_long > 0.0 and (rise > 0.0 or clean(r_long, rise)):
                 table[_key(model.name, rise, tread)] = (x4, round(float(m_long), 4))
     return table
 

@@ -70,7 +70,7 @@ EXTRA_DESIGNS: dict = {
 #: The 45 % region (Tzafestas Table III, e_m = e_I = 0.45, lengths exact): at each tabulated
 #: (model, rise, tread) of ``STAIR_TABLE``, the corners on which the design climbs 20 stairs cleanly
 #: under the sliding mode (measured 2026-12-23, tests/test_stair_envelope.py rechecks it both ways).
-#: No design walks the torso-heavy or torso-light corner.
+#: No climb walks the torso-heavy or torso-light corner.
 REGION_45: dict = {
     ("tzafestas-small", 5, 362): ("light",),
     ("tzafestas-small", 6, 362): ("light",),
@@ -87,6 +87,11 @@ REGION_45: dict = {
     ("tzafestas-small", 6, 420): ("heavy",),
     ("tzafestas-small", 7, 420): ("heavy",),
     ("tzafestas-small", 8, 420): ("heavy",),
+    # Descents (held touchdown, torso vertical; measured 2026-12-23, D44): the torso-light corner
+    # slips at every rise; the torso-heavy one walks every tabulated descent.
+    ("tzafestas-small", -1, 362): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -2, 362): ("light", "torso-heavy"),
+    ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy"),
 }
 
 #: tzafestas-small, 10 cm stairs, tread 0.362 m: torso lean (rad, held, not searched) -> the design

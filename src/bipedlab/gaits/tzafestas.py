@@ -555,6 +555,7 @@ def walking_gait(
     post_impact_rates=True,
     rise=0.0,
     stance_knee=0.0,
+    start_scale=1.0,
 ):
     """Steady walking on flat ground (Tzafestas §4.1, eq. (59)-(61), Fig. 6-8).
 
@@ -603,6 +604,9 @@ def walking_gait(
         The stance knee's bend in the held touchdown posture (rad, >= 0; 0, the default, is the
         paper's q_rs1 = 0): the stance knee goes from the post-impact q_k to it over
         ``knee_fraction`` of T (a descent lowers the hip over the step so, :func:`descent_gait`).
+    start_scale : float
+        The starting step's swing and stance-knee times are the steady step's times this (> 0)
+        (1, the default): a slower start from the upright posture, gentler on the reaction.
 
     Returns
     -------
@@ -647,12 +651,15 @@ def walking_gait(
         steady = _launched_step_table(start_z, cycle.start_rates, touch, tsw, tkn, lift, lf, acc)
     else:
         steady = _step_table((qk, -phi, 0.0), touch, tsw, tkn, lift, lf)
+    k_s = check.positive("start_scale", start_scale)
+    s_tsw, s_tkn = k_s * tsw, k_s * tkn  # the starting step's swing and stance-knee times
     if post_impact_rates and start_rate is None:
         try:
-            start_rate = _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, min(h, 0.0))
+            start_rate = _matched_start_rate(model, cycle, start_knee, touch, s_tsw, s_tkn, lift, lf,
+                                             min(h, 0.0))  # fmt: skip
         except ValueError:
             start_rate = None  # no such starting step: the default push (first impact off-cycle)
-    theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, tsw, tkn, lift, lf)
+    theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, s_tsw, s_tkn, lift, lf)
     return GaitPlan(
         StepReference((start, steady)), theta0, dtheta0, torso_vertical_outputs(model),
         check.nonnegative("blend", blend),
@@ -1012,7 +1019,7 @@ def descent_lean(model, rise, tread, swing_knee):
 
 def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swing_fraction=0.6,
                  knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, start_knee=0.2, start_rate=None,
-                 stance_knee=0.0):
+                 stance_knee=0.0, start_scale=1.0):
     """Walking down a uniform staircase: the level walking gait with its held touchdown one stair down.
 
     Tzafestas et al. 1996 §4.1 (iii) hold the touchdown posture before the swing foot lands; here
@@ -1044,6 +1051,8 @@ def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swi
         As :func:`walking_gait`.
     stance_knee : float
         The stance knee's bend at touchdown (rad, >= 0; 0: straight, the paper's q_rs1 = 0).
+    start_scale : float
+        As :func:`walking_gait`: the starting step's times over the steady step's.
 
     Returns
     -------
@@ -1056,7 +1065,7 @@ def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swi
     return walking_gait(
         model, q_h=qh, q_k=qk, rise=h, step_time=step_time, swing_fraction=swing_fraction,
         knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction, start_knee=start_knee,
-        start_rate=start_rate, stance_knee=stance_knee,
+        start_rate=start_rate, stance_knee=stance_knee, start_scale=start_scale,
     )  # fmt: skip
 
 
@@ -1110,14 +1119,17 @@ def _descent_posture(model, rise, tread, swing_knee, stance_knee=0.0):
 
 def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_knee=0.1, step_time=0.4,
                  swing_fraction=0.6, knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, stance_knee=0.0,
-                 **_start):
+                 torso_fraction=None, **_start):
     """One step of :func:`descent_gait` started at a given post-impact state (a mixed staircase's step).
 
     The reference leaves (theta_plus, dtheta_plus) (relabelled, stance leg first) at its outputs'
     rates, with the start accelerations that make the ground reaction static
     (:func:`_static_reaction_accels`), the torso returning to vertical from wherever the previous
     step left it, and reaches the held touchdown posture one stair of ``rise`` down. Options as
-    :func:`descent_gait` (the starting step's are ignored).
+    :func:`descent_gait` (the starting step's are ignored); ``torso_fraction`` (of the step time,
+    default ``swing_fraction``): how long the torso takes to return to vertical. After a climb,
+    whose torso leans forward at touchdown (:func:`stair_gait`), a slower return is gentler on the
+    reaction; longer than the step, the torso lands still leaning and the next step goes on.
 
     Returns
     -------
@@ -1139,7 +1151,8 @@ def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     a = _static_reaction_accels(model, R, th, dth)
     tm = lf * tsw
     q1 = _Launch(z[0], ks, 0.0, tkn, dz[0], a[0])
-    torso = _Launch(z[1], 0.0, 0.0, tsw, dz[1], a[1])
+    tto = tsw if torso_fraction is None else check.positive("torso_fraction", torso_fraction) * T
+    torso = _Launch(z[1], 0.0, 0.0, tto, dz[1], a[1])
     q3 = _Launch(z[2], qh, 0.0, tsw, dz[2], a[2])
     q4 = _Chain(z[3], _Launch(z[3], lift, 0.0, tm, dz[3], a[3]), _Launch(lift, qk, tm, tsw))
     return _table([q1, torso, q3, q4])

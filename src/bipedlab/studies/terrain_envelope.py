@@ -74,6 +74,8 @@ def envelope(quick=False, out=None, progress=None):
     res.add("10 cm stairs, small, torso vertical: best raw touchdown margin", None, raw + 1.0, "",
             f"min(cone / (M L), lift-off / L, descent / L) per rad/s at {arg}; > 0: admissible")  # fmt: skip
     walked = walk_rows(res, quick, progress)
+    for key, pts in walk_rows_down(res, quick, progress).items():
+        walked.setdefault(key, []).extend(pts)
     res.settings.update(mus=[_mu(m) for m in MUS], margins=repr(Margins()), torso="vertical")
     res.notes.append(
         "Region = a necessary condition (impact admissibility of the held touchdown, geometry only). "
@@ -135,6 +137,44 @@ def walk_rows(res, quick, progress=None):
             for corner in [c for c in pts[0][1] if c != "CT exact"]:
                 ok = [h for h, v in pts if v[corner]]
                 res.add(f"walk-verified rises up, {corner} 45 %, {short}, tread {d} m", None,
+                        _list(ok, len(pts)), "m",
+                        "Table III's e_m = e_I = 0.45, SMC with its bounds")  # fmt: skip
+    return walked
+
+
+def walk_rows_down(res, quick, progress=None):
+    """The descents' rows and points (:func:`walk_rows` going down): {(name, tread): [(rise, {case: clean})]}.
+
+    The tabulated descents (held touchdown one stair down, docs/decisions.md D37, D44) and the
+    midpoints between neighbours, 20 steps each, CT on the exact model and SMC on Table III's corners;
+    quick: the deepest tabulated one.
+    """
+    from ..gaits import stair_designs as SD
+
+    walked = {}
+    for name in BIPEDS:
+        short = name.split("-")[1]
+        for d in sorted({k[2] / 1000.0 for k in SD.STAIR_TABLE if k[0] == name and k[1] < 0}):
+            rises = SD.tabulated(name, d, -1)
+            if quick:
+                rises = rises[:1]
+            else:
+                pairs = zip(rises[:-1], rises[1:], strict=True)
+                rises = sorted(rises + [round(0.5 * (a + b), 4) for a, b in pairs if b - a < 0.0101])
+            pts = []
+            for h in rises:
+                ok = walk_verified(name, h, d)
+                pts.append((h, ok))
+                if progress:
+                    progress(f"{name} tread {d} rise {h}: {ok}")
+            walked[(name, d)] = pts
+            ct = [h for h, ok in pts if ok["CT exact"]]
+            res.add(f"walk-verified rises down, CT exact, {short}, tread {d} m", None,
+                    _span(ct, len(pts)), "m",
+                    "20-step descents of the tabulated held-touchdown designs (and midpoints)")  # fmt: skip
+            for corner in [c for c in pts[0][1] if c != "CT exact"]:
+                ok = [h for h, v in pts if v[corner]]
+                res.add(f"walk-verified rises down, {corner} 45 %, {short}, tread {d} m", None,
                         _list(ok, len(pts)), "m",
                         "Table III's e_m = e_I = 0.45, SMC with its bounds")  # fmt: skip
     return walked
