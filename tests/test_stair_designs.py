@@ -10,13 +10,17 @@ from bipedlab.gaits import stair_designs as SD
 SMALL = models.get("tzafestas-small")
 TREAD = 0.362
 VIOLATIONS = ("SLIP", "LIFTOFF", "SCUFF", "PENETRATION", "TRIP", "INADMISSIBLE_IMPACT")
-#: Descents walked 20 steps: tabulated ones (the stance knee straight at touchdown: -0.01, -0.02 m;
-#: bent, re-anchored and paced: -0.03 m) and interpolated ones (-0.025 m: between the two kinds).
-DESCENTS = (-0.01, -0.02, -0.015, -0.03, -0.025)
+#: Descents walked 20 steps (quick): tabulated ones, the stance knee straight at touchdown (-0.01,
+#: -0.02 m) and bent, re-anchored and paced (-0.04 m, D44); the rest of the grid is slow: the other
+#: tabulated rise and the interpolated ones (-0.025 m: between the two kinds; -0.035 m is refused).
+DESCENTS = (-0.01, -0.02, -0.04)
+DESCENT_GRID = (-0.015, -0.025, -0.03)
 #: Mixed staircases that walk: a seeded random one going down (rises drawn in the tabulated range,
 #: to the millimetre), and one going up by 1 cm after a few stairs of each rise.
 MIXED = (SD.random_staircase("tzafestas-small", TREAD, 10, seed=1),
-         (0.08, 0.08, 0.08, 0.08, 0.09, 0.09, 0.09, 0.09, 0.09, 0.10, 0.10, 0.10))
+         (0.08, 0.08, 0.08, 0.08, 0.09, 0.09, 0.09, 0.09, 0.09, 0.10, 0.10, 0.10),
+         # down to up across the sign (D44), and whole-centimetre jumps down (paced re-anchoring)
+         (-0.01, -0.01, -0.02, -0.02, -0.03, -0.03, -0.02, 0.05, 0.06, 0.07))
 
 
 def _walk(rise, steps=20):
@@ -91,7 +95,8 @@ def test_twenty_stairs_climb_with_every_impact_admissible_and_no_contact_violati
 
 
 # -- descents (held touchdown one stair down, torso vertical) ------------------------------------
-@pytest.mark.parametrize("rise", DESCENTS)
+@pytest.mark.parametrize("rise", [*DESCENTS, *(pytest.param(r, marks=pytest.mark.slow)
+                                                for r in DESCENT_GRID)])  # fmt: skip
 def test_twenty_stairs_descend_with_every_impact_admissible_and_no_contact_violation(rise):
     """On the simulated trajectory (CT, lambda = 150, exact model, mu = 0.66), not on the design."""
     r = _walk(rise)
@@ -104,6 +109,7 @@ def test_twenty_stairs_descend_with_every_impact_admissible_and_no_contact_viola
     assert [i.step_length for i in r.impacts[1:]] == pytest.approx([TREAD] * 19, abs=1e-4)
 
 
+@pytest.mark.slow
 def test_the_descent_table_is_continuous_and_every_entry_still_scores_its_stored_margin():
     down = SD.tabulated("tzafestas-small", TREAD, -1)
     assert down[-1] == pytest.approx(-0.01) and np.allclose(np.diff(down), 0.01)
@@ -114,15 +120,13 @@ def test_the_descent_table_is_continuous_and_every_entry_still_scores_its_stored
         assert m == pytest.approx(margin, abs=1e-4) and m > 0.0 and SD.clean(r, rise), rise
 
 
-@pytest.mark.parametrize("stance_knee", [None, 0.55])  # the table's straight stance leg, a bent one
-def test_descent_step_at_the_cycle_state_is_the_periodic_step(stance_knee):
+@pytest.mark.parametrize("rise", [-0.02, -0.04])  # the stance leg straight at touchdown, bent (D44)
+def test_descent_step_at_the_cycle_state_is_the_periodic_step(rise):
     """descent_step started at the cycle's post-impact state reproduces descent_gait's steady step."""
     from bipedlab.gaits.tzafestas import _cycle, _descent_posture, descent_gait, descent_step
 
-    rise = -0.02
     opts = SD.stair_design("tzafestas-small", rise, TREAD)
-    if stance_knee is not None:  # a held posture with the stance knee bent, the hip lowered (D44)
-        opts.update(stance_knee=stance_knee, step_time=0.45, knee_fraction=0.8)
+    assert (opts["stance_knee"] > 0.5) == (rise < -0.03)
     plan = descent_gait(SMALL, rise, tread=TREAD, **opts)
     ks = opts["stance_knee"]
     qh, qk = _descent_posture(SMALL, rise, TREAD, opts["swing_knee"], ks)
@@ -215,7 +219,7 @@ def test_a_mixed_staircase_is_planned_once_and_cached():
 @pytest.mark.parametrize("rises, words", [
     ((0.05, 0.05, -0.01), "step 2 (onto a rise of -0.01 m from one of 0.05 m) would"),  # up to down
     ((0.08, 0.11, 0.05), "step 1 (onto a rise of 0.11 m from one of 0.08 m) would"),  # a 3 cm jump
-    ((-0.01, -0.01, -0.02), "step 2 (onto a rise of -0.02 m from one of -0.01 m) would"),  # 1 cm down
+    ((-0.01, -0.01, 0.05), "step 2 (onto a rise of 0.05 m from one of -0.01 m) would"),  # down to up
 ])
 def test_a_mixed_staircase_that_cannot_be_walked_is_refused_before_the_walk_naming_the_step(rises, words):
     with pytest.raises(ValueError) as e:
@@ -268,7 +272,8 @@ def test_interpolation_is_linear_between_tabulated_rises():
     (0.04, "rise 0.04 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
     (-0.30, "rise -0.3 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, "
             "descends "),
-    (-0.30, "m: at 0.03 m down no design found keeps a margin"),  # and why the descents end there
+    (-0.30, "m: at 0.05 m down no design found walks"),  # and why the descents end there
+    (-0.035, "falls in a gap of the designs (-0.04 to -0.03 m)"),  # two searches' designs: not interpolated
 ])
 def test_a_rise_outside_the_table_is_refused_naming_the_limit(rise, words):
     with pytest.raises(ValueError) as e:

@@ -103,13 +103,26 @@ STAIR_TABLE: dict = {
     # simulations), the margin its 60-step walk's, clean.
     ("tzafestas-small", -3, 362):
         ((0.1063, 0.4179, 0.4335, 0.7859, 0.6666, 0.4195, 0.4831, 0.227), 0.1577),
+    # -0.04 m and below: continued 1 cm apart from a -0.04 m start (stance knee 0.55, swing knee 0.10,
+    # step time 0.45 s, knee lift 0.9 at 0.35 of the swing, start knee 0.7: where the periodic step
+    # exists, docs/planner.md), Nelder-Mead on the graded margin (graded_margin of the 10-step walk,
+    # then the nose clearance and 3 steps on the periodic step), 60 simulations a rise.
+    ("tzafestas-small", -4, 362):
+        ((0.1232, 0.4423, 0.4023, 0.8081, 0.9141, 0.3519, 0.7229, 0.548), 0.4065),
 }
 
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
 DESCENT_LIMIT: dict = {
-    ("tzafestas-small", 362): "at 0.03 m down no design found keeps a margin (best -0.000): the stance "
-    "foot slips on the periodic step (friction margin below zero) while the swing foot passes within 5 mm "
-    "of the stance tread (NOSE_CLEARANCE)",
+    ("tzafestas-small", 362): "at 0.05 m down no design found walks (from the 0.04 m design no periodic "
+    "step; with the stance knee bent 0.7 rad the periodic step exists but the swing foot scuffs the upper "
+    "tread 1 cm before its nose while the stance knee yields)",
+}
+#: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
+#: interpolation does not walk (designs of different searches), refused between them.
+DESCENT_GAPS: dict = {
+    ("tzafestas-small", 362): [(-0.04, -0.03, "the -0.03 m design (stance knee 0.23 rad) and the -0.04 m "
+                                "one (0.55 rad) are of different searches; halfway no periodic step "
+                                "exists, and the -0.04 m search from -0.03 m found none")],
 }
 
 
@@ -184,6 +197,10 @@ def stair_design(model_name, rise, tread) -> dict:
     if abs(hi - h) < eps or k == 0:
         return _options(STAIR_TABLE[_key(name, hi, d)][0], h)
     lo = rises[k - 1]
+    for a, b, why in DESCENT_GAPS.get((name, round(d * 1000)), ()):
+        if abs(a - lo) < eps and abs(b - hi) < eps:
+            raise ValueError(f"rise {h:g} m falls in a gap of the designs ({lo:.2f} to {hi:.2f} m) of "
+                             f"{_range_words(model_name, d)}: {why}")  # fmt: skip
     if hi - lo > 0.0101:
         raise ValueError(f"rise {h:g} m falls in a gap of the designs ({lo:.2f} to {hi:.2f} m) of "
                          f"{_range_words(model_name, d)}")  # fmt: skip
@@ -241,15 +258,11 @@ def anchored_descent(model, rise, tread, options, steps=ANCHOR_STEPS):
     from ..terrain import Staircase
     from .plan import GaitPlan
     from .reference import StepReference
-    from .tzafestas import _cycle, _descent_posture, descent_gait, descent_step
+    from .tzafestas import descent_gait
 
     o = dict(options)
     plan = descent_gait(model, rise, tread=tread, **o)
     start, periodic = plan.reference.tables
-    ks = o.get("stance_knee", 0.0)
-    qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
-    omega = _cycle(model, o["step_time"], qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"],
-                   o["lift_fraction"], rise, ks).omega  # fmt: skip
     terrain = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=0.2)
     tables = [start]
     state = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
@@ -260,14 +273,30 @@ def anchored_descent(model, rise, tread, options, steps=ANCHOR_STEPS):
             break
         imp = r.impacts[0]
         th, dth = model.relabel(imp.theta, imp.dtheta_plus)
-        # The swing is timed: a biped arriving slower than the cycle's stance rate gets a step as
-        # much slower (and faster, faster), so that the swing foot keeps its place relative to the
-        # body's progress over the nose (the clearance moves ~8 mm per 0.16 rad/s otherwise).
-        pace = float(np.clip(omega / max(float(imp.dtheta_minus[0]), 1e-3), 0.7, 1.4))
-        paced = {**o, "step_time": o["step_time"] * pace}
-        tables.append(descent_step(model, rise, th, dth, tread=tread, **paced))
+        tables.append(paced_descent_step(model, rise, tread, o, th, dth, float(imp.dtheta_minus[0])))
         state = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
     return GaitPlan(StepReference((*tables, periodic)), plan.theta0, plan.dtheta0, plan.outputs, 0.0)
+
+
+def paced_descent_step(model, rise, tread, options, theta_plus, dtheta_plus, arrival_rate):
+    """:func:`~bipedlab.gaits.tzafestas.descent_step` from a post-impact state, its time paced.
+
+    The reference is indexed by time and the body's progress by the stance rate: a biped arriving
+    (stance rate ``arrival_rate`` just before the impact) slower than the periodic step's gets a
+    step as much slower (faster, faster; the ratio clipped to 0.7-1.4), so that the swing foot keeps
+    its place relative to the body over the nose (unpaced, the clearance moves ~8 mm per 0.16 rad/s
+    at -0.04 m, D44): a first-order, per-step version of a stance-angle indexed swing.
+    """
+    from .tzafestas import _cycle, _descent_posture, descent_step
+
+    o = dict(options)
+    ks = o.get("stance_knee", 0.0)
+    qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
+    omega = _cycle(model, o["step_time"], qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"],
+                   o["lift_fraction"], rise, ks).omega  # fmt: skip
+    pace = float(np.clip(omega / max(arrival_rate, 1e-3), 0.7, 1.4))
+    paced = {**o, "step_time": o["step_time"] * pace}
+    return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread, **paced)
 
 
 def staircase_gait(model, rises, tread, **overrides):
@@ -404,20 +433,26 @@ def _mixed_plan(model, rises, tread):
         th, dth = model.relabel(imp.theta, imp.dtheta_plus)
         opts = dict(designs[k])
         own = _gait(model, rises[k], tread, opts, 1).reference.tables[-1]  # the periodic step
+        paced = None
         if rises[k] < 0.0:
             anchored = descent_step(model, rises[k], th, dth, tread=tread, **opts)
+            try:  # and paced by the arrival's stance rate (D44)
+                paced = paced_descent_step(model, rises[k], tread, opts, th, dth, float(imp.dtheta_minus[0]))
+            except ValueError:  # the design's periodic step: none at this rise (interpolated)
+                paced = None
         else:
             opts = {**model_options(model.name), **opts}
             reach = opts.pop("reach", 0.0)
             anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
             anchored = anchored.reference.tables[1]
-        candidates = [own, anchored]
+        candidates = [own, anchored] + ([paced] if paced is not None else [])
         state = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
     return GaitPlan(StepReference(tuple(tables)), first.theta0, first.dtheta0, first.outputs, 0.0)
 
 
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None):
-    """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up).
+    """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up),
+    less its gaps (:data:`DESCENT_GAPS`).
 
     Uniformly and independently (a seeded :func:`numpy.random.default_rng`), or, with ``step``
     (m), as a random walk: each rise within ``step`` of the one before, reflected at the range's ends.
@@ -427,14 +462,27 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None):
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
                          f"{'down' if sign < 0 else 'up'}")  # fmt: skip
     lo, hi = rises[0], rises[-1]
+    gaps = DESCENT_GAPS.get((model_name.split("~")[0], int(round(tread * 1000))), ()) if sign < 0 else ()
+
+    def inside(r):  # not strictly inside a gap of the designs (refused there)
+        return not any(a + 1e-9 < round(r, 3) < b - 1e-9 for a, b, _ in gaps)
+
     rng = np.random.default_rng(seed)
     if step is None:
-        out = rng.uniform(lo, hi, n)
+        out = []
+        while len(out) < n:  # rejection: uniform over the range less its gaps
+            r = rng.uniform(lo, hi)
+            if inside(r):
+                out.append(r)
     else:
         out = [rng.uniform(lo, hi)]
-        for _ in range(n - 1):
+        while not inside(out[0]):
+            out[0] = rng.uniform(lo, hi)
+        while len(out) < n:
             r = out[-1] + rng.uniform(-step, step)
-            out.append(lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r)
+            r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
+            if inside(r):
+                out.append(r)
     return tuple(float(np.clip(round(float(r), 3), lo, hi)) for r in out)
 
 

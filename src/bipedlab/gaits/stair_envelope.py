@@ -92,6 +92,7 @@ REGION_45: dict = {
     ("tzafestas-small", -1, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -2, 362): ("light", "torso-heavy"),
     ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -4, 362): ("heavy", "light", "torso-heavy"),
 }
 
 #: tzafestas-small, 10 cm stairs, tread 0.362 m: torso lean (rad, held, not searched) -> the design

@@ -555,7 +555,6 @@ def walking_gait(
     post_impact_rates=True,
     rise=0.0,
     stance_knee=0.0,
-    start_scale=1.0,
 ):
     """Steady walking on flat ground (Tzafestas §4.1, eq. (59)-(61), Fig. 6-8).
 
@@ -604,9 +603,6 @@ def walking_gait(
         The stance knee's bend in the held touchdown posture (rad, >= 0; 0, the default, is the
         paper's q_rs1 = 0): the stance knee goes from the post-impact q_k to it over
         ``knee_fraction`` of T (a descent lowers the hip over the step so, :func:`descent_gait`).
-    start_scale : float
-        The starting step's swing and stance-knee times are the steady step's times this (> 0)
-        (1, the default): a slower start from the upright posture, gentler on the reaction.
 
     Returns
     -------
@@ -651,15 +647,12 @@ def walking_gait(
         steady = _launched_step_table(start_z, cycle.start_rates, touch, tsw, tkn, lift, lf, acc)
     else:
         steady = _step_table((qk, -phi, 0.0), touch, tsw, tkn, lift, lf)
-    k_s = check.positive("start_scale", start_scale)
-    s_tsw, s_tkn = k_s * tsw, k_s * tkn  # the starting step's swing and stance-knee times
     if post_impact_rates and start_rate is None:
         try:
-            start_rate = _matched_start_rate(model, cycle, start_knee, touch, s_tsw, s_tkn, lift, lf,
-                                             min(h, 0.0))  # fmt: skip
+            start_rate = _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, min(h, 0.0))
         except ValueError:
             start_rate = None  # no such starting step: the default push (first impact off-cycle)
-    theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, s_tsw, s_tkn, lift, lf)
+    theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, tsw, tkn, lift, lf)
     return GaitPlan(
         StepReference((start, steady)), theta0, dtheta0, torso_vertical_outputs(model),
         check.nonnegative("blend", blend),
@@ -1019,7 +1012,7 @@ def descent_lean(model, rise, tread, swing_knee):
 
 def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swing_fraction=0.6,
                  knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, start_knee=0.2, start_rate=None,
-                 stance_knee=0.0, start_scale=1.0):
+                 stance_knee=0.0):
     """Walking down a uniform staircase: the level walking gait with its held touchdown one stair down.
 
     Tzafestas et al. 1996 §4.1 (iii) hold the touchdown posture before the swing foot lands; here
@@ -1051,8 +1044,6 @@ def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swi
         As :func:`walking_gait`.
     stance_knee : float
         The stance knee's bend at touchdown (rad, >= 0; 0: straight, the paper's q_rs1 = 0).
-    start_scale : float
-        As :func:`walking_gait`: the starting step's times over the steady step's.
 
     Returns
     -------
@@ -1065,7 +1056,7 @@ def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swi
     return walking_gait(
         model, q_h=qh, q_k=qk, rise=h, step_time=step_time, swing_fraction=swing_fraction,
         knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction, start_knee=start_knee,
-        start_rate=start_rate, stance_knee=stance_knee, start_scale=start_scale,
+        start_rate=start_rate, stance_knee=stance_knee,
     )  # fmt: skip
 
 

@@ -160,7 +160,8 @@ def walk_rows_down(res, quick, progress=None):
                 rises = rises[:1]
             else:
                 pairs = zip(rises[:-1], rises[1:], strict=True)
-                rises = sorted(rises + [round(0.5 * (a + b), 4) for a, b in pairs if b - a < 0.0101])
+                mids = [round(0.5 * (a + b), 4) for a, b in pairs if b - a < 0.0101]
+                rises = sorted(rises + [h for h in mids if _designed(name, h, d)])  # not across a gap
             pts = []
             for h in rises:
                 ok = walk_verified(name, h, d)
@@ -178,6 +179,16 @@ def walk_rows_down(res, quick, progress=None):
                         _list(ok, len(pts)), "m",
                         "Table III's e_m = e_I = 0.45, SMC with its bounds")  # fmt: skip
     return walked
+
+
+def _designed(name, rise, tread):
+    from ..gaits import stair_designs as SD
+
+    try:
+        SD.stair_design(name, rise, tread)
+    except ValueError:
+        return False
+    return True
 
 
 def _span(rises, n):
