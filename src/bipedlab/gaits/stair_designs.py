@@ -451,8 +451,8 @@ def _mixed_plan(model, rises, tread):
 
 
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None):
-    """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up),
-    less its gaps (:data:`DESCENT_GAPS`).
+    """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
+    going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
 
     Uniformly and independently (a seeded :func:`numpy.random.default_rng`), or, with ``step``
     (m), as a random walk: each rise within ``step`` of the one before, reflected at the range's ends.
@@ -462,27 +462,17 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None):
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
                          f"{'down' if sign < 0 else 'up'}")  # fmt: skip
     lo, hi = rises[0], rises[-1]
-    gaps = DESCENT_GAPS.get((model_name.split("~")[0], int(round(tread * 1000))), ()) if sign < 0 else ()
-
-    def inside(r):  # not strictly inside a gap of the designs (refused there)
-        return not any(a + 1e-9 < round(r, 3) < b - 1e-9 for a, b, _ in gaps)
-
+    if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
+        gaps = DESCENT_GAPS.get((model_name.split("~")[0], int(round(tread * 1000))), ())
+        lo = max([lo] + [b for _, b, _ in gaps])
     rng = np.random.default_rng(seed)
     if step is None:
-        out = []
-        while len(out) < n:  # rejection: uniform over the range less its gaps
-            r = rng.uniform(lo, hi)
-            if inside(r):
-                out.append(r)
+        out = rng.uniform(lo, hi, n)
     else:
         out = [rng.uniform(lo, hi)]
-        while not inside(out[0]):
-            out[0] = rng.uniform(lo, hi)
-        while len(out) < n:
+        for _ in range(n - 1):
             r = out[-1] + rng.uniform(-step, step)
-            r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
-            if inside(r):
-                out.append(r)
+            out.append(lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r)
     return tuple(float(np.clip(round(float(r), 3), lo, hi)) for r in out)
 
 
