@@ -3,8 +3,10 @@
     python benchmarks/stair_designs.py [--model tzafestas-small] [--tread 0.362] [--rises 0.08,0.09]
            [--score-steps 8] [--maxiter 600] [--seed-rise R] [--descend]
 
-The descents were made with ``--descend --score-steps 10 --maxiter 200`` (1 cm apart from level
-ground; -0.03 m and below: no design).
+The descents -0.01 and -0.02 m were made with ``--descend --score-steps 10 --maxiter 200`` (1 cm
+apart from level ground), -0.03 m with ``--seed-rise=-0.02 --rises=-0.03 --score-steps 10
+--maxiter 150`` (the stance knee searched too, D44); -0.04 m by a Nelder-Mead on the graded margin
+from a start where the periodic step exists (docs/planner.md "Descents").
 
 Continuation from 0.10 m outward (1 cm apart by default); prints each design's margin, torso lean,
 simulations and time, then the table as Python to paste into stair_designs.py.

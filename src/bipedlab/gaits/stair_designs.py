@@ -13,8 +13,10 @@ the table (:func:`search_table`).
 
 Going down, the designs are of a second family (:func:`~bipedlab.gaits.tzafestas.descent_gait`:
 the held touchdown one stair down, torso vertical, :data:`DESCENT_SEARCHED`), continued from level
-ground, tabulated under negative rises. A staircase of differing rises is planned step by step on
-the nominal model before the walk (:func:`mixed_staircase_gait`).
+ground, tabulated under negative rises; below -0.02 m with the stance knee bent at touchdown and
+each steady step re-anchored and paced before the walk (:func:`anchored_descent`). A staircase of
+differing rises is planned step by step on the nominal model before the walk
+(:func:`mixed_staircase_gait`).
 """
 
 from __future__ import annotations
