@@ -10,7 +10,8 @@ scored on CT exact and the four 45 % corners (20 steps), then Nelder-Mead from t
 from the tabulated +-5 % designs to +-10 %: each grade first walks its neighbour's settings, and is
 searched only where a case fails. Both append one JSON line per grade to ``--out`` (resumable: a
 grade already there is skipped) with the settings, each case's margin and whether it walked clean.
-CPU: an evaluation is one plan (~1-2 s) and five 20-step walks (~0.5 s).
+CPU: an evaluation is one plan (~1-2 s) and five 20-step walks (~0.5 s). benchmarks/ramp_designs.jsonl
+is the log that RAMP_DESIGNS was read from (2026-12-23; the best record per grade).
 """
 
 import argparse
