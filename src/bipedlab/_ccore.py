@@ -407,19 +407,6 @@ class Kernels:
         )  # fmt: skip
 
 
-def checked_forward_dynamics(n: int, n_in: int):
-    """``engine._checked_forward_dynamics(n, n_in)`` in C: 0 ok, 1 non-finite input, 2 singular.
-    The arrays are the engine's fast path's (float64, shape checked there)."""
-    f = _lib.bl_checked_forward_dynamics
-
-    def checked(P, theta, dtheta, tau, out, ws):
-        if not (theta.flags.c_contiguous and dtheta.flags.c_contiguous and tau.flags.c_contiguous):
-            return 1  # the engine's checked path then copies them
-        return f(_addr(P), _addr(theta), _addr(dtheta), _addr(tau), _addr(out), _addr(ws), n, n_in)
-
-    return checked
-
-
 def _control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e, wk):
     """``control._laws.control_law`` in C."""
     _lib.bl_control_law(
@@ -476,6 +463,30 @@ def terrain_slope():
 
 
 _kernels = None
+_engine_calls = None
+
+#: The Engine's calls that the extension module defines (``_csrc/module.c``).
+ENGINE_CALLS = (
+    "mass_matrix", "bias", "gravity", "coriolis", "forward_dynamics", "forward_dynamics_generalized",
+    "flight_mass_matrix", "flight_bias", "impact", "ground_reaction", "regressor", "forward_dynamics_batch",
+    "mass_matrix_batch", "bias_batch", "impact_batch",
+)  # fmt: skip
+
+
+def engine_calls():
+    """The extension module whose METH_FASTCALL functions serve
+    :class:`~bipedlab.dynamics.engine.Engine` (the same library imported as a module, its
+    arrays read through the buffer protocol: ~0.3 us a call where ctypes costs several), or
+    None under numba or for a library built before them (a stale build: rebuild it)."""
+    global _engine_calls
+    if not use_c():
+        return None
+    if _engine_calls is None:
+        import importlib
+
+        mod = importlib.import_module(__package__ + "._ccore_lib")
+        _engine_calls = mod if all(hasattr(mod, f) for f in ENGINE_CALLS) else False
+    return _engine_calls or None
 
 
 def kernels():

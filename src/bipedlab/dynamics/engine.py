@@ -71,6 +71,11 @@ class Engine:
         self.layouts = (build(model, 0), build(model, 1))
         # The C kernels when the compiled core is built (bipedlab._ccore), else numba's.
         self.K = _ccore.kernels() or kernels
+        # The C core's Engine calls (the extension's METH_FASTCALL functions: they check the
+        # arrays and the stance themselves), or None under numba; each method below tries them
+        # first and validates in Python only when they decline (code 1: the error names the
+        # field) or the mass matrix is singular (code 2).
+        self._c = _ccore.engine_calls()
         self._P = tuple(lay.packed for lay in self.layouts)
         n = self.n
         # Functions of the structure only (R, the frames), shared by the engines of a sweep's
@@ -78,12 +83,10 @@ class Engine:
         self._S, relabel = _structural(model, self.layouts[0])
         self._relabel_perm, self._relabel_sign, self._relabel_shift = (a.copy() for a in relabel)
         self._ws = (np.empty(n), np.empty(n), np.empty((n, n)))
-        self._fd_checked = (
-            _ccore.checked_forward_dynamics(self.n, self.n_inputs)
-            if self.K is not kernels
-            else _checked_forward_dynamics(self.n, self.n_inputs)
-        )
+        # numba's fast forward dynamics (the C core's is self._c.forward_dynamics).
+        self._fd_checked = _checked_forward_dynamics(n, self.n_inputs) if self.K is kernels else _declined
         self._shape, self._shape_in = (self.n,), (self.n_inputs,)
+        self._square, self._flight_square = (n, n), (n + 2, n + 2)
         self._ws_flat = np.empty(2 * n + n * n)
 
     # -- helpers -----------------------------------------------------------------------
@@ -111,6 +114,11 @@ class Engine:
     # -- single support ----------------------------------------------------------------
     def mass_matrix(self, theta, stance=0):
         """Inertia matrix D(theta) of single support (Tzafestas et al. 1996, eq. (5), (7))."""
+        c = self._c
+        if c is not None:
+            D = np.empty(self._square)
+            if not c.mass_matrix(self._P, stance, theta, D):
+                return D
         th = self._state(theta)
         s, c = np.sin(th), np.cos(th)
         D = np.empty((self.n, self.n))
@@ -119,6 +127,11 @@ class Engine:
 
     def bias(self, theta, dtheta, stance=0):
         """h(theta, dtheta) + G(theta) of single support (Tzafestas et al. 1996, eq. (6), (8), (9))."""
+        c = self._c
+        if c is not None:
+            out = np.empty(self.n)
+            if not c.bias(self._P, stance, theta, dtheta, out):
+                return out
         th, dth = self._state(theta, dtheta)
         out = np.empty(self.n)
         self.K.bias_into(self.packed(stance), np.sin(th), np.cos(th), dth, out)
@@ -126,6 +139,11 @@ class Engine:
 
     def gravity(self, theta, stance=0):
         """G(theta), the gravity terms of single support (Tzafestas et al. 1996, eq. (9))."""
+        c = self._c
+        if c is not None:
+            out = np.empty(self.n)
+            if not c.gravity(self._P, stance, theta, out):
+                return out
         th = self._state(theta)
         out = np.empty(self.n)
         self.K.gravity_into(self.packed(stance), np.sin(th), out)
@@ -133,6 +151,11 @@ class Engine:
 
     def coriolis(self, theta, dtheta, stance=0):
         """Coriolis matrix C(theta, dtheta) with C dtheta = h and D_dot - 2C skew-symmetric."""
+        c = self._c
+        if c is not None:
+            C = np.empty(self._square)
+            if not c.coriolis(self._P, stance, theta, dtheta, C):
+                return C
         th, dth = self._state(theta, dtheta)
         C = np.empty((self.n, self.n))
         self.K.coriolis_into(self.packed(stance), np.sin(th), np.cos(th), dth, C)
@@ -151,9 +174,14 @@ class Engine:
 
     def forward_dynamics(self, theta, dtheta, tau, stance=0):
         """theta_ddot from D theta_ddot + h + G = E tau (Tzafestas et al. 1996, eq. (11))."""
-        # Fast path for well-formed float64 arrays: shape checked here, finiteness inside the
+        c = self._c
+        if c is not None:
+            out = np.empty(self.n)
+            if not c.forward_dynamics(self._P, stance, theta, dtheta, tau, out):
+                return out
+        # numba's fast path for well-formed float64 arrays: shape checked here, finiteness inside the
         # compiled call (an isfinite() per argument would cost more than the dynamics).
-        if (
+        elif (
             type(theta) is np.ndarray
             and type(dtheta) is np.ndarray
             and type(tau) is np.ndarray
@@ -179,6 +207,11 @@ class Engine:
 
     def forward_dynamics_generalized(self, theta, dtheta, force, stance=0):
         """theta_ddot from D theta_ddot + h + G = ``force`` (generalized forces on theta)."""
+        c = self._c
+        if c is not None:
+            out = np.empty(self.n)
+            if not c.forward_dynamics_generalized(self._P, stance, theta, dtheta, force, out):
+                return out
         th, dth = self._state(theta, dtheta)
         force = check.vector("force", force, self.n)
         out = np.empty(self.n)
@@ -321,6 +354,11 @@ class Engine:
     # -- flight and impact ---------------------------------------------------------------
     def flight_mass_matrix(self, theta, stance=0):
         """D_a in coordinates (theta, x_b, y_b), b the stance foot (Tzafestas eq. (15))."""
+        c = self._c
+        if c is not None:
+            Da = np.empty(self._flight_square)
+            if not c.flight_mass_matrix(self._P, stance, theta, Da):
+                return Da
         th = self._state(theta)
         Da = np.empty((self.n + 2, self.n + 2))
         self.K.flight_mass_matrix_into(self.packed(stance), np.sin(th), np.cos(th), Da)
@@ -328,6 +366,11 @@ class Engine:
 
     def flight_bias(self, theta, dtheta, stance=0):
         """h_a + G_a (Tzafestas eq. (14), (17))."""
+        c = self._c
+        if c is not None:
+            out = np.empty(self.n + 2)
+            if not c.flight_bias(self._P, stance, theta, dtheta, out):
+                return out
         th, dth = self._state(theta, dtheta)
         out = np.empty(self.n + 2)
         self.K.flight_bias_into(self.packed(stance), np.sin(th), np.cos(th), dth, out)
@@ -345,6 +388,11 @@ class Engine:
         """The impact map at support exchange (Tzafestas et al. 1996, eq. (18)-(20)): post-impact
         rates, the impulse and the trailing foot's velocity, in the old labelling.
         """
+        c = self._c
+        if c is not None:
+            dtp, imp, vb = np.empty(self.n), np.empty(2), np.empty(2)
+            if not c.impact(self._P, stance, theta, dtheta, dtp, imp, vb):
+                return ImpactResult(dtp, imp, vb, self.swing_foot_velocity(theta, dtheta, stance))
         th, dth = self._state(theta, dtheta)
         P = self.packed(stance)
         dtp, imp, vb, ok = self.K.impact(P, th, dth)
@@ -376,6 +424,14 @@ class Engine:
         Give either the joint torques ``tau`` (the accelerations follow from the dynamics)
         or the accelerations ``ddtheta``.
         """
+        c = self._c
+        if c is not None and (tau is None) != (ddtheta is None):
+            # The accelerations from forward_dynamics validate theta, dtheta and tau in the
+            # checked path's order (and raise where it would: a singular D).
+            ddth = ddtheta if tau is None else self.forward_dynamics(theta, dtheta, tau, stance)
+            out = np.empty(2)
+            if not c.ground_reaction(self._P, stance, theta, dtheta, ddth, out):
+                return out
         th, dth = self._state(theta, dtheta)
         if (tau is None) == (ddtheta is None):
             raise ValueError("ground_reaction needs exactly one of tau or ddtheta")
@@ -433,6 +489,12 @@ class Engine:
     def regressor(self, theta, dtheta, ddtheta, kind="symmetric", stance=0) -> np.ndarray:
         """Y(theta, dtheta, ddtheta) with D ddtheta + h + G = Y p, linear in the parameters p
         (Yang 1994, eq. (2), (9))."""
+        c = self._c
+        cols = self._columns.get(kind) if type(kind) is str else None
+        if c is not None and cols is not None:
+            Y = np.empty((self.n, cols.shape[0]))
+            if not c.regressor(self._P, stance, cols, theta, dtheta, ddtheta, Y):
+                return Y
         th, dth = self._state(theta, dtheta)
         ddth = check.vector("ddtheta", ddtheta, self.n)
         cols = self.regressor_columns(kind)
@@ -443,6 +505,11 @@ class Engine:
     # -- batched evaluation --------------------------------------------------------------
     def forward_dynamics_batch(self, theta, dtheta, tau, stance=0):
         """theta_ddot for N states at once (rows of NaN where D is singular)."""
+        c = self._c
+        if c is not None and type(theta) is np.ndarray and theta.ndim == 2:
+            out = np.empty((theta.shape[0], self.n))
+            if not c.forward_dynamics_batch(self._P, stance, theta, dtheta, tau, out):
+                return out
         th = check.batch("theta", theta, self.n)
         dth = check.batch("dtheta", dtheta, self.n)
         tau = check.batch("tau", tau, self.n_inputs)
@@ -457,6 +524,11 @@ class Engine:
 
     def mass_matrix_batch(self, theta, stance=0):
         """D(theta) for a batch of states, shape (k, n, n)."""
+        c = self._c
+        if c is not None and type(theta) is np.ndarray and theta.ndim == 2:
+            out = np.empty((theta.shape[0], self.n, self.n))
+            if not c.mass_matrix_batch(self._P, stance, theta, out):
+                return out
         th = check.batch("theta", theta, self.n)
         out = np.empty((th.shape[0], self.n, self.n))
         self.K.mass_matrix_batch(self.packed(stance), th, out)
@@ -464,6 +536,11 @@ class Engine:
 
     def bias_batch(self, theta, dtheta, stance=0):
         """h + G for a batch of states, shape (k, n)."""
+        c = self._c
+        if c is not None and type(theta) is np.ndarray and theta.ndim == 2:
+            out = np.empty((theta.shape[0], self.n))
+            if not c.bias_batch(self._P, stance, theta, dtheta, out):
+                return out
         th = check.batch("theta", theta, self.n)
         dth = check.batch("dtheta", dtheta, self.n)
         if th.shape != dth.shape:
@@ -474,6 +551,12 @@ class Engine:
 
     def impact_batch(self, theta, dtheta, stance=0):
         """(dtheta_plus, impulse, stance_foot_velocity) for N pre-impact states."""
+        c = self._c
+        if c is not None and type(theta) is np.ndarray and theta.ndim == 2:
+            N = theta.shape[0]
+            dtp, imp, vb = np.empty((N, self.n)), np.empty((N, 2)), np.empty((N, 2))
+            if not c.impact_batch(self._P, stance, theta, dtheta, dtp, imp, vb):
+                return dtp, imp, vb
         th = check.batch("theta", theta, self.n)
         dth = check.batch("dtheta", dtheta, self.n)
         if th.shape != dth.shape:
@@ -508,6 +591,11 @@ def _checked_forward_dynamics(n, n_in):
         return 0 if fdi(P, theta, dtheta, tau, out, s, c, D) else 2
 
     return checked
+
+
+def _declined(P, theta, dtheta, tau, out, ws):
+    """No fast path (the C core's Kernels without its extension's calls): the checked path."""
+    return 1
 
 
 def friction_margin(force, mu: float | None = 0.66) -> float:
