@@ -141,7 +141,9 @@ def main(argv=None) -> int:
         print(f"  {k:32s} {med[k]:8.2f} {min(ts):8.2f}")
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"core": core, "repeats": repeats, "number": number, "median_us": med}, fh, indent=1)
+            best = {k: min(ts) for k, ts in times.items()}
+            out = {"core": core, "repeats": repeats, "number": number, "median_us": med, "min_us": best}
+            json.dump(out, fh, indent=1)
     return 0
 
 

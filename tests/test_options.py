@@ -271,3 +271,50 @@ def test_the_batch_takes_the_grouped_form():
         assert ra.theta.tobytes() == rb.theta.tobytes()
     with pytest.raises(ValueError, match="python_loop is for simulate"):
         simulate_batch([MODEL], [_ct()], initial=X0, options=SimOptions(python_loop=True, **kw))
+
+
+# -- Result.settings, from the declaration --------------------------------------------------------
+def test_settings_record_every_option_and_only_the_declared_run_entries():
+    """A run's settings name every option (one missing from the table's records fails here) and,
+    besides, only the run's own entries (controller, model; log_stride once decimated)."""
+    for kwargs in ({"steps": 2}, {"duration": 0.1, "exchange": None, "method": "adaptive", "seed": 3}):
+        r = sim.prepare(MODEL, _ct(), initial=X0, **kwargs)
+        assert set(r.settings) == set(opts.NAMES) | {"controller", "model"}
+        assert set(r.settings) - set(opts.NAMES) <= set(opts.RUN_SETTINGS)
+    for o in opts.OPTIONS:
+        assert o.record in ("valid", "given") or callable(o.record), o.name
+
+
+def test_settings_hold_each_option_as_recorded_before_the_table_generated_them():
+    """The entries that Result.settings held when they were written by hand, for one run whose
+    every option is given (and the defaults), against values computed here from the inputs."""
+    ex = sim.TimedExchange(0.4)
+    given = dict(terrain=Stairs(rise=0.05, tread=0.4), steps=3, duration=2.5, control_period=0.001,
+                 substep=0.00025, method="adaptive", rtol=1e-9, atol=1e-11, exchange=ex, mu=None,
+                 contact="record", torque_limit=40, torque_noise=[0.1, 0.2, 0.3, 0.4],
+                 measurement_noise=(0.001, 0.01), seed=7, fall_hip_height=0.2, fall_torso_angle=1.0,
+                 min_step_time=0.01, max_step_time=4.0, arm_distance=-0.0, sensor_range=0.3,
+                 event_tolerance=1e-11, max_wall_time=60, python_loop=True, max_log_bytes=2**20)  # fmt: skip
+    assert set(given) == set(opts.NAMES)
+    for fresh in (True, False):
+        if fresh:
+            sim._OPTIONS.clear()
+        s = sim.prepare(MODEL, _ct(), initial=X0, **given).settings
+        assert s == {
+            **given, "terrain": repr(given["terrain"]), "exchange": str(ex), "torque_limit": [40.0] * 4,
+            "measurement_noise": [0.001, 0.01], "max_wall_time": 60.0,
+            "controller": "ComputedTorque", "model": "tzafestas-small",
+        }  # fmt: skip
+        assert math.copysign(1.0, s["arm_distance"]) == -1.0
+    d = sim.prepare(MODEL, _ct(), initial=X0, steps=2).settings
+    leg = MODEL.leg_length
+    assert d == {
+        **opts.DEFAULTS, "terrain": "Flat(level=0.0)", "steps": 2, "exchange": "touchdown",
+        "torque_noise": [0.0] * 4, "fall_hip_height": 0.3 * leg, "sensor_range": 0.5 * leg,
+        "max_log_bytes": opts.MAX_LOG_BYTES, "controller": "ComputedTorque", "model": "tzafestas-small",
+    }  # fmt: skip
+
+
+def test_the_settings_doc_lists_every_option():
+    doc = opts.settings_doc()
+    assert all(f"``{name}``" in doc for name in (*opts.NAMES, *opts.RUN_SETTINGS))

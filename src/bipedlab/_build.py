@@ -2,8 +2,9 @@
 
 Read by ``setup.py`` (``pip install``, ``pip wheel``) by path, without importing bipedlab (the
 build environment has no numpy), and by ``python -m bipedlab._build`` for a checkout run from
-its sources (``PYTHONPATH=src``), which builds the library in place. Standard library and
-setuptools only.
+its sources (``PYTHONPATH=src``), which builds the library in place after regenerating the
+ctypes signatures ``_csig.py`` from the headers (:func:`write_signatures`). Standard library
+and setuptools only.
 
 Flags: ``-O3 -fno-math-errno`` (glibc's sin and cos need no errno), FMA contraction allowed
 (``-ffp-contract=fast``: numba contracts too) and no other fast-math liberty, so NaN and
@@ -51,17 +52,74 @@ def link_flags() -> list[str]:
     return [*flags(), "-flto"]
 
 
+#: A prototype in a header: ``[BL_EXPORT] (void|int|double) bl_name(arguments);`` (a
+#: ``static inline`` function has a body, not a ``;``, and is not one).
+_PROTO = re.compile(r"^(?:BL_EXPORT\s+)?(void|int|double)\s+(bl_\w+)\s*\(([^;{)]*)\)\s*;", re.M)
+#: The ctypes letter of a C type: "p" any pointer, "i" int, "d" double, "" void.
+_KINDS = {"void": "", "int": "i", "double": "d"}
+
+
+def prototypes() -> dict[str, tuple[str, str]]:
+    """``{name: (return, arguments)}`` of every ``bl_*`` function the headers declare, each
+    type one letter of :data:`_KINDS` (``"p"`` for a pointer): what the ctypes declarations
+    (``_csig.py``) are generated from. A prototype declared twice must agree; a type that
+    is none of these is an error (extend ``_KINDS``, and ``_ccore``'s map, first)."""
+    out: dict[str, tuple[str, str]] = {}
+    for h in sorted(CSRC.glob("*.h")):
+        text = re.sub(r"/\*.*?\*/", " ", h.read_text(), flags=re.S)
+        for ret, name, args in _PROTO.findall(text):
+            kinds = ""
+            for arg in (a.strip() for a in " ".join(args.split()).split(",")):
+                if "*" in arg:
+                    kinds += "p"
+                    continue
+                ctype = " ".join(w for w in arg.split()[:-1] if w != "const")
+                if ctype not in _KINDS or ctype == "void":
+                    raise ValueError(f"{h.name}: {name}: argument {arg!r} has no ctypes kind")
+                kinds += _KINDS[ctype]
+            sig = (_KINDS[ret], kinds)
+            if out.setdefault(name, sig) != sig:
+                raise ValueError(f"{h.name}: {name} declared twice with different types")
+    return dict(sorted(out.items()))
+
+
 def exported() -> list[str]:
     """The ``bl_*`` functions the headers declare (not the ``static inline`` ones): the
     symbols a Windows DLL must export for ctypes to find them (elsewhere every non-static
     symbol is visible)."""
-    names = []
-    for h in sorted(CSRC.glob("*.h")):
-        for m in re.finditer(
-            r"^(?:BL_EXPORT\s+)?(?:int|void|double)\s+\**(bl_\w+)\s*\(", h.read_text(), re.M
-        ):
-            names.append(m.group(1))
-    return sorted(set(names))
+    return list(prototypes())
+
+
+#: The generated ctypes declarations (read by ``bipedlab._ccore``).
+SIGNATURES = CSRC.parent / "_csig.py"
+
+
+def signatures_source() -> str:
+    """The text of :data:`SIGNATURES`, generated from the headers (:func:`prototypes`)."""
+    lines = [
+        '"""The ctypes signatures of the compiled core\'s ``bl_*`` functions, generated from the',
+        "headers ``_csrc/*.h`` by ``bipedlab._build`` (``python -m bipedlab._build``, which builds",
+        "the library and rewrites this file; tests/test_c_interface.py regenerates it and compares): do",
+        'not edit.',
+        "",
+        '``SIGNATURES[name] = (return, arguments)``, one letter per type: ``p`` a pointer, ``i``',
+        '``int``, ``d`` ``double``; an empty return is ``void``.',
+        '"""',
+        "",
+        "SIGNATURES = {",
+    ]
+    lines += [f'    "{name}": ("{ret}", "{args}"),' for name, (ret, args) in prototypes().items()]
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+def write_signatures() -> bool:
+    """Rewrite :data:`SIGNATURES` from the headers; whether it changed."""
+    text = signatures_source()
+    if SIGNATURES.is_file() and SIGNATURES.read_text() == text:
+        return False
+    SIGNATURES.write_text(text)
+    return True
 
 
 def extension(root: Path, optional: bool = True):
@@ -105,4 +163,6 @@ def build_inplace() -> Path:
 
 
 if __name__ == "__main__":
+    if write_signatures():
+        print(f"rewrote {SIGNATURES.name} from the headers")
     print(build_inplace())

@@ -113,77 +113,22 @@ _I = ctypes.c_int
 _D = ctypes.c_double
 
 
+#: The ctypes type of each letter of the generated signatures (``_csig.py``).
+_KIND = {"p": _P, "i": _I, "d": _D, "": None}
+
+
 def _declare(lib) -> None:
-    """argtypes and restype of every function used from Python (core.h, kernels.h)."""
-    sig = {
-        "bl_drive": (
-            _I,
-            [
-                _P,
-                _I,
-                _P,
-                _P,
-                _P,
-                _P,
-                _P,
-                _P,
-                _I,
-                _I,
-                _P,
-                _I,
-                _I,
-                _P,
-                _I,
-                _I,
-                _I,
-                _P,
-                _I,
-                _P,
-                _I,
-                _P,
-                _P,
-                _I,
-                _I,
-                _P,
-                _I,
-                _P,
-                _P,
-                _P,
-                _I,
-            ],
-        ),
-        "bl_scratch_size": (_I, [_I, _I]),
-        "bl_checked_forward_dynamics": (_I, [_P, _P, _P, _P, _P, _P, _I, _I]),
-        "bl_split_log": (None, [_P, _I, _I, _I, _I] + [_P] * 12 + [_I]),
-        "bl_rk4_step": (_I, [_P, _P, _P, _D, _I, _P, _P, _I, _P, _P, _P, _I, _P, _P, _P]),
-        "bl_dopri_step": (_I, [_P, _P, _P, _D, _I, _D, _D, _P, _P, _I, _P, _P, _P, _I, _P, _P]),
-        # kernels.h (the leaf), for Engine.K
-        "bl_trig_into": (None, [_P, _I, _P, _P]),
-        "bl_mass_matrix_into": (None, [_P, _P, _P, _P, _I]),
-        "bl_bias_into": (None, [_P, _P, _P, _P, _P]),
-        "bl_gravity_into": (None, [_P, _P, _P]),
-        "bl_coriolis_into": (None, [_P, _P, _P, _P, _P, _I]),
-        "bl_forward_dynamics_into": (_I, [_P, _P, _P, _P, _P, _P, _P, _P, _I]),
-        "bl_forward_dynamics_generalized_into": (_I, [_P, _P, _P, _P, _P, _P, _P, _P, _I]),
-        "bl_flight_mass_matrix_into": (None, [_P, _P, _P, _P, _I]),
-        "bl_flight_bias_into": (None, [_P, _P, _P, _P, _P]),
-        "bl_impact": (_I, [_P, _P, _P, _P, _P, _P]),
-        "bl_ground_reaction_into": (None, [_P, _P, _P, _P, _P, _P]),
-        "bl_regressor_into": (None, [_P, _P, _I, _I, _P, _P, _P, _P, _P, _I]),
-        "bl_forward_dynamics_batch": (None, [_P, _P, _I, _I, _P, _I, _P, _I, _P, _I]),
-        "bl_mass_matrix_batch": (None, [_P, _P, _I, _I, _P]),
-        "bl_bias_batch": (None, [_P, _P, _I, _I, _P, _I, _P, _I]),
-        "bl_impact_batch": (None, [_P, _P, _I, _I, _P, _I, _P, _I, _P, _I, _P, _I]),
-        # laws.h, reference.h, terrain.h
-        "bl_control_law": (None, [_I, _P, _I, _P, _P, _P, _I, _P, _P, _P, _P, _P]),
-        "bl_reference_eval": (None, [_P, _D, _I, _P, _P, _P]),
-        "bl_terrain_height": (_D, [_P, _D]),
-        "bl_terrain_slope": (_D, [_P, _D]),
-    }
-    for name, (res, args) in sig.items():
-        f = getattr(lib, name)
-        f.restype = res
-        f.argtypes = args
+    """argtypes and restype of every ``bl_*`` function the headers declare, from their one
+    declaration: the headers themselves, through the generated ``_csig.SIGNATURES``
+    (``bipedlab._build.prototypes``; a test regenerates it and compares)."""
+    from ._csig import SIGNATURES
+
+    for name, (res, args) in SIGNATURES.items():
+        f = getattr(lib, name, None)
+        if f is None:  # declared, not built (a stale library: load() has warned)
+            continue
+        f.restype = _KIND[res]
+        f.argtypes = [_KIND[a] for a in args]
 
 
 def _ptr(a, name: str, dtype=_F64) -> int:

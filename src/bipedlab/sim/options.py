@@ -13,6 +13,8 @@ packed options record ``O`` (:data:`.schema.OPTIONS`) that it fills. From this t
   (:func:`signature`), and the refusal of any other keyword (:func:`resolve`);
 * the options' part of their numpydoc "Parameters" (:func:`parameters_doc`);
 * the packing of ``O`` (:func:`pack`), which ``simulate._Options`` calls;
+* the run's record of them, ``Result.settings`` (:func:`settings`: every option, each as its
+  ``record`` says);
 * the options a sweep may set (:data:`SWEEPABLE`, read by :mod:`bipedlab.sweep.axes`).
 
 The validators run in the table's order, then the checks that relate two options
@@ -85,9 +87,33 @@ class Option:
     shared: bool = True
     sweep: bool = False
     late: bool = False
+    #: How ``Result.settings`` records it: ``"valid"`` the validated value, ``"given"`` the value
+    #: as given, or ``record(given, valid, model)`` (a plain, JSON-friendly form).
+    record: Any = "valid"
+    #: The Python annotation (the stub's, ``simulate.pyi``; ``inspect.signature``'s); default
+    #: from ``type`` when that is a plain "float", "int" or "bool" (``| None`` if the default is).
+    hint: str | None = None
+
+    @property
+    def annotation(self) -> str:
+        """The option's annotation, as source text."""
+        if self.hint is not None:
+            return self.hint
+        if self.type not in ("float", "int", "bool"):
+            raise ValueError(f"option {self.name}: give a hint for its type {self.type!r}")
+        return self.type + (" | None" if self.default is None else "")
 
     def validate(self, value, model):
         return value if self.check is None else self.check(value, model)
+
+    def recorded(self, given, valid, model):
+        """The option's entry in ``Result.settings``."""
+        r = self.record
+        if r == "valid":
+            return valid
+        if r == "given":
+            return given
+        return r(given, valid, model)
 
 
 # -- validators (each names its option and the value) -------------------------------------------
@@ -238,12 +264,13 @@ def _method_code(method):
 #: Every option of :func:`bipedlab.simulate`, in its signature's order.
 OPTIONS: tuple[Option, ...] = (
     Option("terrain", None, "Flat, Stairs or HeightFunction",
-           "The ground; default flat ground at height 0.", check=_terrain),
+           "The ground; default flat ground at height 0.", check=_terrain,
+           record=lambda given, valid, model: repr(valid), hint="AbstractTerrain | None"),
     Option("steps", None, "int",
            "Stop after this many support exchanges; give ``steps`` and/or ``duration``.",
            check=_steps, packed=("steps",), encode=lambda v: (-1.0 if v is None else float(v),)),
     Option("duration", None, "float", "Stop at this simulated time; give ``steps`` and/or ``duration``.",
-           unit="s", check=_duration, packed=("tend",)),
+           unit="s", check=_duration, packed=("tend",), record="given"),
     Option("control_period", 0.002, "float",
            "Sampling period of the controller (zero-order hold); 2 ms as Tzafestas Table III. At least "
            ":data:`MIN_PERIOD`.", unit="s", check=_period("control_period"), packed=("dt",), sweep=True),
@@ -251,30 +278,40 @@ OPTIONS: tuple[Option, ...] = (
            unit="s", check=_period("substep"), packed=("h",), sweep=True),
     Option("method", "rk4", '{"rk4", "adaptive"}',
            "Fixed-step RK4, or adaptive Dormand-Prince 5(4) with ``rtol``, ``atol`` for reference runs.",
-           check=_one_of("method", ("rk4", "adaptive")), packed=("method",), encode=_method_code, sweep=True),
+           check=_one_of("method", ("rk4", "adaptive")), packed=("method",), encode=_method_code, sweep=True,
+           record="given", hint='Literal["rk4", "adaptive"]'),
     Option("rtol", 1e-10, "float", "Relative tolerance of the adaptive method.", check=_positive("rtol"),
            packed=("rtol",), late=True),
     Option("atol", 1e-12, "float", "Absolute tolerance of the adaptive method.", check=_positive("atol"),
            packed=("atol",), late=True),
     Option("exchange", "touchdown", '"touchdown", TimedExchange or None',
            "Touchdown-triggered support exchange (default), a time-triggered one, or none (a single-support "
-           "run).", check=_exchange, packed=("exchange", "period"), encode=lambda v: v),
+           "run).", check=_exchange, packed=("exchange", "period"), encode=lambda v: v,
+           record=lambda given, valid, model: str(given),
+           hint='Literal["touchdown", "none"] | TimedExchange | None'),
     Option("mu", 0.66, "float or None",
            "Friction coefficient of the contact monitors (0.66, Chevallereau §VI); None for infinite "
-           "friction.", check=_mu, packed=("mu",)),
+           "friction.", check=_mu, packed=("mu",), record="given",
+           hint="float | None"),
     Option("contact", "stop", '{"stop", "record"}',
            "Whether a contact violation (slip, lift-off, inadmissible impact, a non-foot point below the "
            "terrain) ends the run or is only recorded as an event.",
            check=_one_of("contact", ("stop", "record")), packed=("contact_stop",),
-           encode=lambda v: (1.0 if v == "stop" else 0.0,), sweep=True),
+           encode=lambda v: (1.0 if v == "stop" else 0.0,), sweep=True, record="given",
+           hint='Literal["stop", "record"]'),
     Option("torque_limit", None, "float or array", "Saturation |tau_j| <= limit, one number or one per "
-           "input; default none.", unit="N m", check=_torque_limit),
+           "input; default none.", unit="N m", check=_torque_limit,
+           record=lambda given, valid, model: None if given is None else valid.tolist(),
+           hint="ArrayLike | None"),
     Option("torque_noise", None, "float or array",
            "Amplitude a_j of uniform noise in [-a_j, a_j] added to each torque at each sample (the actuator "
-           "noise of Yang §4.2); default none.", unit="N m", check=_torque_noise, sweep=True),
+           "noise of Yang §4.2); default none.", unit="N m", check=_torque_noise, sweep=True,
+           record=lambda given, valid, model: valid.tolist(), hint="ArrayLike | None"),
     Option("measurement_noise", None, "float or (float, float)",
            "Standard deviation of Gaussian noise on the measured angles (and rates); default none.",
-           unit="rad, rad/s", check=_measurement_noise, sweep=True),
+           unit="rad, rad/s", check=_measurement_noise, sweep=True,
+           record=lambda given, valid, model: None if given is None else valid[[0, model.n_links]].tolist(),
+           hint="float | tuple[float, float] | None"),
     Option("seed", None, "int", "Seed of the noise streams (numpy SeedSequence); the run is deterministic.",
            check=_seed, shared=False),
     Option("fall_hip_height", None, "float",
@@ -298,7 +335,8 @@ OPTIONS: tuple[Option, ...] = (
     Option("max_wall_time", None, "float", "Wall-clock limit for Python controllers (status TIMEOUT).",
            unit="s", check=_max_wall_time, shared=False),
     Option("python_loop", False, "bool",
-           "Run a built-in controller through the Python path (for testing; same results).", shared=False),
+           "Run a built-in controller through the Python path (for testing; same results).", shared=False,
+           record="given"),
     Option("max_log_bytes", None, "int",
            "Memory for the sample log (default :data:`MAX_LOG_BYTES`, 128 MiB). A longer run keeps every "
            "k-th sample (k a power of two, doubled each time the log fills; the final sample always kept) "
@@ -318,8 +356,13 @@ _DEFAULT_VALUES: tuple = tuple(o.default for o in OPTIONS)
 #: The options validated once per set of values (``simulate._Options``), in order (terrain first).
 SHARED: tuple[str, ...] = tuple(o.name for o in OPTIONS if o.shared)
 _SHARED_ITEMS = operator.itemgetter(*(INDEX[name] for name in SHARED))
+#: The run's own options (validated per run, not shared), in order.
+OWN: tuple[str, ...] = tuple(o.name for o in OPTIONS if not o.shared)
 #: The options a sweep may set or vary (plain scalars; ``[simulate]``, ``simulate.NAME`` axes).
 SWEEPABLE: tuple[str, ...] = tuple(o.name for o in OPTIONS if o.sweep)
+#: The entries of ``Result.settings`` that are not options (who ran, on what; the log's stride
+#: when it was decimated).
+RUN_SETTINGS: tuple[str, ...] = ("controller", "model", "log_stride")
 
 _OFFSETS = schema.OPTIONS.offsets()
 _FILLED = {f for o in OPTIONS for f in o.packed}
@@ -420,6 +463,21 @@ def validate_shared(values: tuple, model, late: bool = False) -> dict:
     return out
 
 
+def settings(names, given: dict, valid: dict, model) -> dict:
+    """``Result.settings``' entries of the options ``names``: each as its ``record`` declares,
+    from the value given and the validated one (:meth:`Option.recorded`)."""
+    return {name: BY_NAME[name].recorded(given[name], valid[name], model) for name in names}
+
+
+def settings_doc(indent: str = "    ") -> str:
+    """What ``Result.settings`` holds, for a docstring: one line per option and run entry."""
+    how = {"valid": "as validated", "given": "as given"}
+    lines = [f"{indent}- ``{o.name}``: {how.get(o.record, 'in a plain form')}" for o in OPTIONS]
+    lines += [f"{indent}- ``controller``, ``model``: the controller's class name, the plant's name",
+              f"{indent}- ``log_stride``: every how many samples the log kept, when it was decimated"]
+    return "\n".join(lines)
+
+
 def check_together(valid: dict) -> None:
     """The checks that relate options (after each option's own)."""
     from . import _core as C
@@ -449,12 +507,16 @@ def pack(valid: dict, n: int, size: int) -> np.ndarray:
     return O
 
 
+#: The annotation of ``options=``.
+OPTIONS_HINT = "SimOptions | Mapping[str, Any] | None"
+
+
 def signature(func, leading: tuple[str, ...] = ("model", "controller")) -> inspect.Signature:
     """``func``'s signature with every option as a keyword (its default), then ``options``:
     what ``help`` and ``inspect`` show for a function that takes the options as ``**kwargs``."""
     own = inspect.signature(func)
     kw = inspect.Parameter.KEYWORD_ONLY
     params = [p for name, p in own.parameters.items() if p.kind != p.VAR_KEYWORD and name != "options"]
-    params += [inspect.Parameter(o.name, kw, default=o.default) for o in OPTIONS]
-    params.append(inspect.Parameter("options", kw, default=None))
+    params += [inspect.Parameter(o.name, kw, default=o.default, annotation=o.annotation) for o in OPTIONS]
+    params.append(inspect.Parameter("options", kw, default=None, annotation=OPTIONS_HINT))
     return own.replace(parameters=params)

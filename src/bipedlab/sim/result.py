@@ -130,6 +130,12 @@ class Result:
 
     Time series are sampled at every control sample (and at each impact), in the stance
     labelling of the step they belong to (``stance``, ``step`` columns tell which).
+
+    ``settings`` records how the run was made: every option of :func:`bipedlab.simulate`, each
+    as its declaration in :data:`bipedlab.sim.options.OPTIONS` records it (its ``record``: the
+    validated value, the value given, or a plain form such as the terrain's repr), then
+    ``controller`` (the class name) and ``model`` (the plant's name), and ``log_stride`` when
+    the log was decimated.
     """
 
     status: Status

@@ -420,6 +420,7 @@ def prepare(model, controller: AbstractController, *, initial=None, options=None
 _SEED, _MAX_WALL, _PY_LOOP, _LOG_BYTES = (
     _opts.INDEX[k] for k in ("seed", "max_wall_time", "python_loop", "max_log_bytes")
 )
+_OWN_INDEX = tuple((k, _opts.INDEX[k]) for k in _opts.OWN)
 _CHECK_SEED, _CHECK_WALL, _CHECK_LOG_BYTES = (
     _opts.BY_NAME[k].check for k in ("seed", "max_wall_time", "max_log_bytes")
 )
@@ -437,6 +438,11 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
     if max_wall_time is not None:
         max_wall_time = _CHECK_WALL(max_wall_time, model)
     python_loop = values[_PY_LOOP]
+    # The run's own options in Result.settings, each as declared (the shared ones: _Options).
+    own = _opts.settings(
+        _opts.OWN, {k: values[i] for k, i in _OWN_INDEX},
+        dict(seed=seed, max_wall_time=max_wall_time, python_loop=python_loop, max_log_bytes=log_bytes), model,
+    )  # fmt: skip
     if not isinstance(controller, AbstractController):
         raise ValueError(f"controller must be an AbstractController, got {type(controller).__name__}")
     eng = model.engine
@@ -514,7 +520,7 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
         "noise_meas": (capacity, 2 * n),
         "noise_tau": (capacity, n_in),
     }
-    settings = dict(opts.settings, seed=seed, controller=type(controller).__name__, model=model.name)
+    settings = {**opts.settings, **own, "controller": type(controller).__name__, "model": model.name}
     ext = np.zeros(4 * n_in)
     scratch = np.zeros(C.scratch_size(n, n_in))
     meas = np.zeros(L.M_THETA + 5 * n)
@@ -590,14 +596,7 @@ class _Options:
         O.setflags(write=False)  # shared: prepare copies it
 
         capacity = int(min(t_end, 60.0) / dt) + 64 if math.isfinite(t_end) else 4096
-        settings = dict(
-            control_period=dt, substep=h, method=raw["method"], mu=raw["mu"], contact=raw["contact"],
-            steps=steps, duration=raw["duration"], exchange=str(raw["exchange"]), seed=None,
-            terrain=repr(terrain), torque_limit=None if raw["torque_limit"] is None else limit.tolist(),
-            torque_noise=tau_amp.tolist(),
-            measurement_noise=None if raw["measurement_noise"] is None else meas_sd[[0, n]].tolist(),
-            controller=None, model=None,
-        )  # fmt: skip
+        settings = _opts.settings(_opts.SHARED, raw, v, model)  # each as its option declares
         for a in (T, limit, tau_amp, meas_sd):
             a.setflags(write=False)  # shared: prepare copies T and the limit, the noise reads the rest
         return cls(
