@@ -10,6 +10,7 @@ fails to load or to match here, not silently.
 from __future__ import annotations
 
 import ctypes
+import os
 import re
 import shutil
 import subprocess
@@ -27,8 +28,11 @@ _PROTO = re.compile(r"^(void|int|double)\s+(bl_\w+)\(([^;{]*?)\);", re.M | re.S)
 
 
 def compiler() -> str | None:
-    """The system C compiler (cc, gcc or clang), or None."""
-    for name in ("cc", "gcc", "clang"):
+    """The C compiler: $CC when set (``CC=clang``, as the package build reads it), else the
+    system's (cc, gcc or clang), or None."""
+    for name in (os.environ.get("CC", "").strip(), "cc", "gcc", "clang"):
+        if not name:
+            continue
         path = shutil.which(name)
         if path:
             return path

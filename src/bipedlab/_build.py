@@ -19,6 +19,7 @@ wheels by ``[tool.cibuildwheel]``) leaves it out.
 from __future__ import annotations
 
 import os
+import platform
 import re
 import sys
 from pathlib import Path
@@ -29,7 +30,16 @@ CSRC = Path(__file__).resolve().parent / "_csrc"
 
 
 def flags() -> list[str]:
-    """The compiler's flags for this platform and build."""
+    """The compiler's flags for this platform and build (GCC and clang alike; MSVC on Windows).
+
+    MSVC: ``/O2``; ``/fp:precise``, IEEE semantics (its default, written out: never
+    ``/fp:fast``); no contraction into FMAs (MSVC 2022 contracts only under ``/fp:contract``,
+    and x64 code without ``/arch:AVX2`` has no FMA instructions: a Windows build rounds like a
+    portable one, and agrees with numba to rounding, not bit for bit); ``/GL``, whole-program
+    optimisation (MSVC's ``-flto``), which obliges the link to ``/LTCG`` (:func:`link_flags`;
+    without it link.exe restarts itself with ``/LTCG`` and a warning). MSVC has no VLAs: the
+    sources take ``_alloca`` there (``STACK`` in kernels.c and module.c).
+    """
     if sys.platform == "win32":
         return ["/O2", "/fp:precise", "/GL"]
     out = ["-O3", "-fno-math-errno", "-ffp-contract=fast", "-std=gnu99", "-flto"]
@@ -39,7 +49,10 @@ def flags() -> list[str]:
         # leaves' angle addition and derivative are exported for the tests and Engine.K).
         out.append("-fno-semantic-interposition")
     if os.environ.get("BIPEDLAB_PORTABLE", "") in ("", "0"):
-        out.append("-march=native")
+        # This CPU's instructions (FMA among them). On 64-bit ARM the option is -mcpu=native:
+        # clang (Apple's included) refuses -march=native there, GCC takes both.
+        arm = platform.machine().lower() in ("arm64", "aarch64")
+        out.append("-mcpu=native" if arm else "-march=native")
     return out
 
 
@@ -49,7 +62,7 @@ def link_flags() -> list[str]:
     foot point) across files, as numba inlines them into ``advance``."""
     if sys.platform == "win32":
         return ["/LTCG"]
-    return [*flags(), "-flto"]
+    return flags()  # -flto among them: the link optimises with the compile's flags
 
 
 #: A prototype in a header: ``[BL_EXPORT] (void|int|double) bl_name(arguments);`` (a

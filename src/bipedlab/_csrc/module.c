@@ -441,7 +441,7 @@ static struct PyModuleDef bl_module = {
     PyModuleDef_HEAD_INIT, "_ccore_lib",
     "bipedlab's compiled core: the Engine's calls (the buffer protocol; codes 0 done, 1 not the fast "
     "path's arguments, 2 singular); the loop's bl_* functions are loaded with ctypes by bipedlab._ccore.",
-    -1, bl_methods,
+    -1, bl_methods, NULL, NULL, NULL, NULL,
 };
 
 PyMODINIT_FUNC PyInit__ccore_lib(void) { return PyModule_Create(&bl_module); }
