@@ -387,6 +387,21 @@ def reference_eval():
     return numba_eval
 
 
+def _reference_eval_at(rp, t, step, x, q, dq, ddq):
+    """``gaits.reference.reference_eval_at`` in C."""
+    f = _lib.bl_reference_eval_at
+    f(_ptr(rp, "rp"), float(t), int(step), float(x), _ptr(q, "q"), _ptr(dq, "dq"), _ptr(ddq, "ddq"))
+
+
+def reference_eval_at():
+    """:func:`reference_eval` with the stance foot's position (landing feedback): C's or numba's."""
+    if use_c():
+        return _reference_eval_at
+    from .gaits.reference import reference_eval_at as numba_eval
+
+    return numba_eval
+
+
 def terrain_height():
     """``terrain.terrain_height(T, x)`` that runs: C's when the core is built, else numba's."""
     if use_c():

@@ -49,6 +49,7 @@ SIGNATURES = {
     "bl_point": ("", "pipppppi"),
     "bl_point_into": ("", "pippppp"),
     "bl_reference_eval": ("", "pdippp"),
+    "bl_reference_eval_at": ("", "pdidppp"),
     "bl_regressor_into": ("", "ppiipppppi"),
     "bl_relative_into": ("", "ppp"),
     "bl_riser_near": ("i", "pdd"),

@@ -25,7 +25,10 @@ ahead) touches down on a tread of uniform height wherever the foot stands on it,
 rest of the state does not depend on u: DP is block triangular, u's multiplier is exactly 1 and
 the foot drifts along the treads by L* - d per stair. The analysis finds the cycle of the rest of
 the state (``u`` held, :attr:`ReturnMap.carried`) and reports the drift and the window of
-offsets from which a step climbs (:func:`bipedlab.analysis.poincare.tread_offset`).
+offsets from which a step climbs (:func:`bipedlab.analysis.poincare.tread_offset`). A reference
+with landing-point feedback (:class:`~bipedlab.gaits.reference.LandingFeedback`,
+:mod:`bipedlab.gaits.landing`) reads u at every step: then u is a coordinate of the chart like the
+others, the fixed point includes it and ``tread_offset`` reports its row's multiplier (1 - gain).
 
 Each evaluation of P is one run of the simulator's compiled loop (:func:`bipedlab.sim.simulate.prepare`
 and ``advance``, i.e. ``simulate(initial=x, steps=1)`` with the controller's state restored);
@@ -305,8 +308,12 @@ class ReturnMap:
         self.state = controller_state(controller, adaptation=adaptation)
         self.m = len(self.state.names)
         self.dim = 2 * self.n + self.m + (self.flight is not None)
-        #: The tread offset (the last coordinate on stairs): carried, see the class notes.
-        self.carried = (self.dim - 1,) if self.flight is not None else ()
+        #: The tread offset (the last coordinate on stairs): carried, see the class notes, unless
+        #: the reference reads it (landing feedback, :class:`~bipedlab.gaits.reference.LandingFeedback`):
+        #: then u is a coordinate of the chart like any other, with its own multiplier.
+        ref = getattr(controller, "reference_signal", None)
+        self.landing_feedback = getattr(ref, "landing", None) is not None
+        self.carried = (self.dim - 1,) if self.flight is not None and not self.landing_feedback else ()
         #: Coordinates left out of the section (held at their values): the angle and rate of a
         #: torso whose centre of mass is at the hip (a compass gait's hip mass, models/compass.py),
         #: a free rotor decoupled from the legs, whose directions would be neutral (multipliers 1).
@@ -515,6 +522,9 @@ class ReturnMap:
         """How many distinct per-step tables the controller's reference has (1 without one):
         P runs the last (:data:`STEP_INDEX`), which serves every later step."""
         ref = getattr(self.controller, "reference_signal", None)
+        landing = getattr(ref, "landing", None)
+        if landing is not None:  # the grid tables serve every step from landing.first on
+            return landing.first + 1
         return len(getattr(ref, "tables", ())) or 1
 
     def walk(self, x, steps: int, stance: int = 0):
