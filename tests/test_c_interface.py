@@ -77,7 +77,9 @@ def test_the_stub_declares_every_option_with_its_annotation_and_default_and_ever
 
     sim = importlib.import_module("bipedlab.sim.simulate")
     defs = _stub_functions()
-    assert set(sim.__all__) - {"MIN_PERIOD", "MAX_LOG_BYTES", "SimOptions"} <= set(defs)
+    assert set(sim.__all__) - {"MIN_PERIOD", "MAX_LOG_BYTES"} <= set(defs)
+    fields = [f.target.id for f in defs["SimOptions"].body if isinstance(f, ast.AnnAssign)]
+    assert fields == list(options.NAMES)  # the record's fields, in the table's order
     for name in ("simulate", "prepare"):
         args = defs[name].args
         runtime = inspect.signature(getattr(sim, name)).parameters

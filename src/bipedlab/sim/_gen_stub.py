@@ -34,12 +34,15 @@ from ..control.base import AbstractController
 from ..terrain import AbstractTerrain
 from .options import MAX_LOG_BYTES as MAX_LOG_BYTES
 from .options import MIN_PERIOD as MIN_PERIOD
-from .options import SimOptions as SimOptions
 from .result import Result
 
 __all__ = [
 {all}]
 
+# options.SimOptions is made by dataclasses.make_dataclass from the same table: written out here.
+@dataclass(frozen=True)
+class SimOptions:
+{fields}
 @dataclass(frozen=True)
 class TimedExchange:
     period: float
@@ -97,7 +100,8 @@ def generate() -> str:
     sim = importlib.import_module(__package__ + ".simulate")  # the module (the package exports the function)
 
     params = "".join(f"    {o.name}: {o.annotation} = {o.default!r},\n" for o in options.OPTIONS)
-    text = _HEAD.format(all="".join(f'    "{n}",\n' for n in sim.__all__),
+    fields = "".join(f"    {o.name}: {o.annotation} = {o.default!r}\n" for o in options.OPTIONS)
+    text = _HEAD.format(all="".join(f'    "{n}",\n' for n in sim.__all__), fields=fields,
                         control_period=options.DEFAULTS["control_period"])  # fmt: skip
     for name, returns, summary in (
         ("simulate", "Result", "Simulate a biped walking under a controller, step after step."),

@@ -11,7 +11,6 @@ from ..control.base import AbstractController
 from ..terrain import AbstractTerrain
 from .options import MAX_LOG_BYTES as MAX_LOG_BYTES
 from .options import MIN_PERIOD as MIN_PERIOD
-from .options import SimOptions as SimOptions
 from .result import Result
 
 __all__ = [
@@ -25,6 +24,35 @@ __all__ = [
     "log_estimate",
     "SimOptions",
 ]
+
+# options.SimOptions is made by dataclasses.make_dataclass from the same table: written out here.
+@dataclass(frozen=True)
+class SimOptions:
+    terrain: AbstractTerrain | None = None
+    steps: int | None = None
+    duration: float | None = None
+    control_period: float = 0.002
+    substep: float = 0.0005
+    method: Literal["rk4", "adaptive"] = 'rk4'
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    exchange: Literal["touchdown", "none"] | TimedExchange | None = 'touchdown'
+    mu: float | None = 0.66
+    contact: Literal["stop", "record"] = 'stop'
+    torque_limit: ArrayLike | None = None
+    torque_noise: ArrayLike | None = None
+    measurement_noise: float | tuple[float, float] | None = None
+    seed: int | None = None
+    fall_hip_height: float | None = None
+    fall_torso_angle: float = 1.2
+    min_step_time: float = 0.05
+    max_step_time: float = 5.0
+    arm_distance: float = 0.0
+    sensor_range: float | None = None
+    event_tolerance: float = 1e-12
+    max_wall_time: float | None = None
+    python_loop: bool = False
+    max_log_bytes: int | None = None
 
 @dataclass(frozen=True)
 class TimedExchange:
