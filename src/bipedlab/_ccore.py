@@ -3,11 +3,13 @@
 ``setup.py`` builds every ``_csrc/*.c`` into one shared library inside the package
 (``bipedlab/_ccore_lib.<abi>.so``, see :mod:`bipedlab._build`); this module loads it with
 :mod:`ctypes` and wraps its ``bl_*`` functions with the signatures of the numba functions they
-port (``sim._core.drive``, ``split_log``, the kernels ``Engine.K`` calls). ctypes rather than a
-CPython extension: the C side then needs no Python API (one C source for every Python
-version, and nothing to keep in step with numpy's C API), and the per-call cost (a few
-microseconds of argument conversion) is paid once per run by a built-in controller, and once
-per sample by a Python controller, whose own call costs more.
+port (``sim._core.drive``, ``split_log``, the kernels ``Engine.K`` calls), their prototypes
+generated from the C headers (``_csig.py``, by :func:`bipedlab._build.prototypes`). ctypes for
+the loop: its C side needs no Python API, and the per-call cost (a few microseconds of
+argument conversion) is paid once per run by a built-in controller, and once per sample by a
+Python controller, whose own call costs more. The Engine's calls, where those microseconds
+would be most of each call, are the same library's own Python functions (``_csrc/module.c``,
+:func:`engine_calls`: the buffer protocol, ``Python.h`` only, nothing of numpy's C API; D42).
 
 Which core runs: ``BIPEDLAB_CORE=c`` (the library, an error if it is missing),
 ``BIPEDLAB_CORE=numba`` (the numba functions, compiled on first use), unset: the library when
