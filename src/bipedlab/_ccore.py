@@ -3,11 +3,13 @@
 ``setup.py`` builds every ``_csrc/*.c`` into one shared library inside the package
 (``bipedlab/_ccore_lib.<abi>.so``, see :mod:`bipedlab._build`); this module loads it with
 :mod:`ctypes` and wraps its ``bl_*`` functions with the signatures of the numba functions they
-port (``sim._core.drive``, ``split_log``, the kernels ``Engine.K`` calls). ctypes rather than a
-CPython extension: the C side then needs no Python API (one C source for every Python
-version, and nothing to keep in step with numpy's C API), and the per-call cost (a few
-microseconds of argument conversion) is paid once per run by a built-in controller, and once
-per sample by a Python controller, whose own call costs more.
+port (``sim._core.drive``, ``split_log``, the kernels ``Engine.K`` calls), their prototypes
+generated from the C headers (``_csig.py``, by :func:`bipedlab._build.prototypes`). ctypes for
+the loop: its C side needs no Python API, and the per-call cost (a few microseconds of
+argument conversion) is paid once per run by a built-in controller, and once per sample by a
+Python controller, whose own call costs more. The Engine's calls, where those microseconds
+would be most of each call, are the same library's own Python functions (``_csrc/module.c``,
+:func:`engine_calls`: the buffer protocol, ``Python.h`` only, nothing of numpy's C API; D42).
 
 Which core runs: ``BIPEDLAB_CORE=c`` (the library, an error if it is missing),
 ``BIPEDLAB_CORE=numba`` (the numba functions, compiled on first use), unset: the library when
@@ -113,78 +115,22 @@ _I = ctypes.c_int
 _D = ctypes.c_double
 
 
+#: The ctypes type of each letter of the generated signatures (``_csig.py``).
+_KIND = {"p": _P, "i": _I, "d": _D, "": None}
+
+
 def _declare(lib) -> None:
-    """argtypes and restype of every function used from Python (core.h, kernels.h)."""
-    sig = {
-        "bl_drive": (
-            _I,
-            [
-                _P,
-                _I,
-                _P,
-                _P,
-                _P,
-                _P,
-                _P,
-                _P,
-                _I,
-                _I,
-                _P,
-                _I,
-                _I,
-                _P,
-                _I,
-                _I,
-                _I,
-                _P,
-                _I,
-                _P,
-                _I,
-                _P,
-                _P,
-                _I,
-                _I,
-                _P,
-                _I,
-                _P,
-                _P,
-                _P,
-                _I,
-            ],
-        ),
-        "bl_scratch_size": (_I, [_I, _I]),
-        "bl_checked_forward_dynamics": (_I, [_P, _P, _P, _P, _P, _P, _I, _I]),
-        "bl_split_log": (None, [_P, _I, _I, _I, _I] + [_P] * 12 + [_I]),
-        "bl_rk4_step": (_I, [_P, _P, _P, _D, _I, _P, _P, _I, _P, _P, _P, _I, _P, _P, _P]),
-        "bl_dopri_step": (_I, [_P, _P, _P, _D, _I, _D, _D, _P, _P, _I, _P, _P, _P, _I, _P, _P]),
-        # kernels.h (the leaf), for Engine.K
-        "bl_trig_into": (None, [_P, _I, _P, _P]),
-        "bl_mass_matrix_into": (None, [_P, _P, _P, _P, _I]),
-        "bl_bias_into": (None, [_P, _P, _P, _P, _P]),
-        "bl_gravity_into": (None, [_P, _P, _P]),
-        "bl_coriolis_into": (None, [_P, _P, _P, _P, _P, _I]),
-        "bl_forward_dynamics_into": (_I, [_P, _P, _P, _P, _P, _P, _P, _P, _I]),
-        "bl_forward_dynamics_generalized_into": (_I, [_P, _P, _P, _P, _P, _P, _P, _P, _I]),
-        "bl_flight_mass_matrix_into": (None, [_P, _P, _P, _P, _I]),
-        "bl_flight_bias_into": (None, [_P, _P, _P, _P, _P]),
-        "bl_impact": (_I, [_P, _P, _P, _P, _P, _P]),
-        "bl_ground_reaction_into": (None, [_P, _P, _P, _P, _P, _P]),
-        "bl_regressor_into": (None, [_P, _P, _I, _I, _P, _P, _P, _P, _P, _I]),
-        "bl_forward_dynamics_batch": (None, [_P, _P, _I, _I, _P, _I, _P, _I, _P, _I]),
-        "bl_mass_matrix_batch": (None, [_P, _P, _I, _I, _P]),
-        "bl_bias_batch": (None, [_P, _P, _I, _I, _P, _I, _P, _I]),
-        "bl_impact_batch": (None, [_P, _P, _I, _I, _P, _I, _P, _I, _P, _I, _P, _I]),
-        # laws.h, reference.h, terrain.h
-        "bl_control_law": (None, [_I, _P, _I, _P, _P, _P, _I, _P, _P, _P, _P, _P]),
-        "bl_reference_eval": (None, [_P, _D, _I, _P, _P, _P]),
-        "bl_reference_eval_at": (None, [_P, _D, _I, _D, _P, _P, _P]),
-        "bl_terrain_height": (_D, [_P, _D]),
-        "bl_terrain_slope": (_D, [_P, _D]),
-    }
-    for name, (res, args) in sig.items():
-        f = getattr(lib, name)
-        f.restype = res
-        f.argtypes = args
+    """argtypes and restype of every ``bl_*`` function the headers declare, from their one
+    declaration: the headers themselves, through the generated ``_csig.SIGNATURES``
+    (``bipedlab._build.prototypes``; a test regenerates it and compares)."""
+    from ._csig import SIGNATURES
+
+    for name, (res, args) in SIGNATURES.items():
+        f = getattr(lib, name, None)
+        if f is None:  # declared, not built (a stale library: load() has warned)
+            continue
+        f.restype = _KIND[res]
+        f.argtypes = [_KIND[a] for a in args]
 
 
 def _ptr(a, name: str, dtype=_F64) -> int:
@@ -408,19 +354,6 @@ class Kernels:
         )  # fmt: skip
 
 
-def checked_forward_dynamics(n: int, n_in: int):
-    """``engine._checked_forward_dynamics(n, n_in)`` in C: 0 ok, 1 non-finite input, 2 singular.
-    The arrays are the engine's fast path's (float64, shape checked there)."""
-    f = _lib.bl_checked_forward_dynamics
-
-    def checked(P, theta, dtheta, tau, out, ws):
-        if not (theta.flags.c_contiguous and dtheta.flags.c_contiguous and tau.flags.c_contiguous):
-            return 1  # the engine's checked path then copies them
-        return f(_addr(P), _addr(theta), _addr(dtheta), _addr(tau), _addr(out), _addr(ws), n, n_in)
-
-    return checked
-
-
 def _control_law(kind, cp, cs, rp, meas, n, tau, qd, dqd, e, wk):
     """``control._laws.control_law`` in C."""
     _lib.bl_control_law(
@@ -492,6 +425,30 @@ def terrain_slope():
 
 
 _kernels = None
+_engine_calls = None
+
+#: The Engine's calls that the extension module defines (``_csrc/module.c``).
+ENGINE_CALLS = (
+    "mass_matrix", "bias", "gravity", "coriolis", "forward_dynamics", "forward_dynamics_generalized",
+    "flight_mass_matrix", "flight_bias", "impact", "ground_reaction", "regressor", "forward_dynamics_batch",
+    "mass_matrix_batch", "bias_batch", "impact_batch",
+)  # fmt: skip
+
+
+def engine_calls():
+    """The extension module whose METH_FASTCALL functions serve
+    :class:`~bipedlab.dynamics.engine.Engine` (the same library imported as a module, its
+    arrays read through the buffer protocol: ~0.3 us a call where ctypes costs several), or
+    None under numba or for a library built before them (a stale build: rebuild it)."""
+    global _engine_calls
+    if not use_c():
+        return None
+    if _engine_calls is None:
+        import importlib
+
+        mod = importlib.import_module(__package__ + "._ccore_lib")
+        _engine_calls = mod if all(hasattr(mod, f) for f in ENGINE_CALLS) else False
+    return _engine_calls or None
 
 
 def kernels():
