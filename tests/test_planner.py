@@ -124,7 +124,13 @@ def test_terrain_envelope_quick_study(tmp_path):
         up66 = rows[f"max rise, {short}, mu = 0.66, tread {0.362 if short == 'small' else 0.533} m"]
         upinf = rows[f"max rise, {short}, mu = inf, tread {0.362 if short == 'small' else 0.533} m"]
         assert 0.0 < up66 <= upinf
+        # The ramps' rows: -5 % and +5 % walked live (CT exact and the four 45 % corners), both
+        # clean under CT on the exact model, and the limit the planner refuses beyond.
+        assert rows[f"walk-verified slopes, CT exact, {short}"] == "-0.05-0.05 (2 of 2)"
+        assert rows[f"ramp -5 %, {short}: worst margin (CT exact, SMC corners)"] > 0.0
+        assert "to" in rows[f"slope limits (refused beyond), {short}"]
     assert (tmp_path / "terrain_envelope.png").is_file()
+    assert (tmp_path / "slope_envelope.png").is_file()
 
 
 @pytest.fixture(scope="module")
@@ -175,13 +181,6 @@ def test_planned_downhill_walk_on_the_simulated_trajectory(downhill, controller,
     # Each touchdown one stride further down the ramp.
     heights = np.array([i.foot[1] for i in r.impacts])
     assert np.allclose(np.diff(heights), -0.05 * wp.tread, atol=2e-3)
-
-
-def test_uphill_ramp_is_refused_before_the_walk_with_the_reason():
-    from bipedlab.planning.walk import plan_slope_walk
-
-    with pytest.raises(PlanRefused, match=r"slope \+0\.050 .*tzafestas-small at mu = 0\.66"):
-        plan_slope_walk(SMALL, 0.05, steps=5)
 
 
 def test_slope_terrain_and_planned_gait_through_the_scenario():
