@@ -797,3 +797,94 @@ int bl_checked_forward_dynamics(const double *P, const double *theta, const doub
         if (!isfinite(tau[j])) return 1;
     return bl_forward_dynamics_into(P, theta, dtheta, tau, out, ws, ws + n, ws + 2 * n, n) ? 0 : 2;
 }
+
+/* ==== for the C lane loop (lanes.c, D40 (clanes)): the scalar loop's pieces, exported ====
+ * Thin wrappers and nothing new, so that the lane loop (a port of sim/_lanes_loop.py) runs
+ * each robot's samples, replays and hand-overs through the very functions bl_drive runs
+ * (declared in core_lanes.h; LTO inlines them into lanes.c). Ev, Im and Lg come as
+ * (pointer, cols, rows). */
+#include "core_lanes.h"
+
+void bl_lane_measure(const double *Ps, int ps_cols, const double *T, const double *O, const double *X,
+                     double *meas, const double *noise, int n) {
+    measure(Ps, ps_cols, T, O, X, meas, noise, n);
+}
+
+void bl_lane_log_row(double *X, double *Lgp, int lg_cols, int lg_rows, const double *tau, const double *qd,
+                     const double *dqd, const double *e, const double *cs, int n, int n_in, int n_cs) {
+    rows_t Lg = {Lgp, lg_cols, lg_rows};
+    log_row(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs);
+}
+
+void bl_lane_log_reaction(const double *Ps, int ps_cols, double *Lgp, int lg_cols, int lg_rows, int row,
+                          int stance, double *rr, const double *tau, int n, double *s, double *c, double *D,
+                          int d_cols, double *acc) {
+    rows_t Lg = {Lgp, lg_cols, lg_rows};
+    log_reaction(Ps, ps_cols, Lg, row, stance, rr, tau, n, s, c, D, d_cols, acc);
+}
+
+void bl_lane_accelerometer(const double *Ps, int ps_cols, double *X, const double *tau, int n, double *s,
+                           double *c, double *D, int d_cols, double *acc) {
+    accelerometer(Ps, ps_cols, X, tau, n, s, c, D, d_cols, acc);
+}
+
+void bl_lane_terminate(double *X, double *Evp, int ev_cols, int ev_rows, int status, int kind, double value) {
+    rows_t Ev = {Evp, ev_cols, ev_rows};
+    terminate(X, Ev, status, kind, value);
+}
+
+double bl_lane_guard(const double *P, const double *T, const double *X, const double *x, int n, double *pos,
+                     double *vel, const double *s, const double *c) {
+    return guard(P, T, X, x, n, pos, vel, s, c);
+}
+
+void bl_lane_monitor_contact(const double *P, const double *T, const double *O, double *X, double *Evp,
+                             int ev_cols, int ev_rows, const double *x, const double *acc0, int n, const double *s,
+                             const double *c, double *R) {
+    rows_t Ev = {Evp, ev_cols, ev_rows};
+    monitor_contact_on(P, T, O, X, Ev, x, acc0, n, s, c, R);
+}
+
+void bl_lane_monitor_state(const double *P, const double *T, const double *O, double *X, double *Evp, int ev_cols,
+                           int ev_rows, const double *x, int n, const double *s, const double *c, double *pos,
+                           double *vel) {
+    rows_t Ev = {Evp, ev_cols, ev_rows};
+    monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel);
+}
+
+/* advance on workspaces carved from the robot's scratch (bl_scratch_size floats) as bl_drive
+ * carves them (keep the two in step); rr (2) in and out: the sample's logged reaction. */
+int bl_lane_advance(const double *Ps, int ps_cols, const double *T, const double *RL, const double *O, double *X,
+                    double *Evp, int ev_cols, int ev_rows, double *Imp, int im_cols, int im_rows, const double *tau,
+                    double t_target, int n, double *scratch, double *rr) {
+    rows_t Ev = {Evp, ev_cols, ev_rows}, Im = {Imp, im_cols, im_rows};
+    ws_t w;
+    double *p = scratch;
+    w.D = p, p += n * n;
+    w.Da = p, p += (n + 2) * (n + 2);
+    w.Xw = p, p += 4 * (n + 2);
+    w.W = p, p += 16 * n;
+    w.d_cols = n, w.da_cols = n + 2, w.xw_cols = n + 2, w.w_cols = 2 * n;
+    w.s = p, p += n;
+    w.c = p, p += n;
+    w.acc = p, p += n;
+    w.s0 = p, p += n;
+    w.c0 = p, p += n;
+    w.xnew = p, p += 2 * n;
+    w.xtry = p, p += 2 * n;
+    w.pos = p, p += 2;
+    w.vel = p, p += 2;
+    w.s1 = p, p += n;
+    w.c1 = p, p += n;
+    w.buf = p, p += 2 * n;
+    w.dtp = p, p += n;
+    w.imp = p, p += 2;
+    w.vb = p, p += 2;
+    w.rr = p;
+    w.rr[0] = rr[0];
+    w.rr[1] = rr[1];
+    int code = advance(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, n, &w);
+    rr[0] = w.rr[0];
+    rr[1] = w.rr[1];
+    return code;
+}

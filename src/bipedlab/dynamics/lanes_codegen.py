@@ -18,6 +18,9 @@ pivot update as one multiply-subtract. Lanes agree with the scalar kernel to rou
 contraction and the regrouping round differently; tests/test_lanes.py: 1e-13).
 
 Regenerate with ``python -m bipedlab.dynamics.lanes_codegen > src/bipedlab/dynamics/_lanes_generated.py``.
+The same statements in C, for the C lane loop (``_csrc/lanes.c``, D40 (clanes)), with the lane
+layout and the lane plant's and loop's constants: ``python -m bipedlab.dynamics.lanes_codegen --c``
+writes ``_csrc/lanes_generated.h`` (:func:`c_header`; a test regenerates and compares).
 """
 
 from __future__ import annotations
@@ -288,5 +291,172 @@ def module_source() -> str:
     return "\n".join(parts)
 
 
+# -- the same kernels in C (_csrc/lanes_generated.h, for the C lane loop _csrc/lanes.c) ----------
+
+#: The C header the generator writes (``python -m bipedlab.dynamics.lanes_codegen --c``).
+C_HEADER = "lanes_generated.h"
+
+
+def _hex(v: float) -> str:
+    """A double exactly, as a C hex literal (parenthesised when negative, for any context)."""
+    h = float(v).hex()
+    return f"({h})" if h.startswith("-") else h
+
+
+def _c_statement(line: str, declared: set) -> str:
+    """One generated Python statement as C: ``x = e`` declares x (a double) the first time;
+    ``ok = ok and t`` becomes ``ok &= (t)`` (ok an int). The expressions are the same text:
+    the generator writes only products, sums, negations and comparisons, whose C reading is
+    Python's (left to right, the same parentheses), so the arithmetic is the same."""
+    name, op, expr = re.match(r"(\w+) ([-+]?=) (.*)", line).groups()
+    if name == "ok":
+        assert expr.startswith("ok and "), line
+        return f"ok &= ({expr[len('ok and '):]});"
+    if op == "=" and name not in declared:
+        declared.add(name)
+        return f"double {name} = {expr};"
+    return f"{name} {op} {expr};"
+
+
+def _c_loads(n: int, k: int, used: set, lanes: int, ind: str, declared: set) -> list:
+    par = layout(n, k)["par"]
+    out = []
+    for row, idx in enumerate(used_parameters(n, k)):
+        if f"p{idx}" in used:
+            declared.add(f"p{idx}")
+            out.append(f"{ind}const double p{idx} = B[{(par + row) * lanes} + r];")
+    return out
+
+
+def c_forces_source(n: int, k: int, lanes: int = LANES) -> str:
+    """C of ``bl_lane_forces_<n>_<k>(B)``: :func:`forces_source`'s statements, lane loop innermost."""
+    o = layout(n, k)
+    L = lanes
+    body = _forces_body(n, k)
+    declared: set = set()
+    src = [
+        f"/* forces_{n}_{k}: the force rows f = E tau and q = -g mu of {L} {n}-link robots in B. */",
+        f"static inline void bl_lane_forces_{n}_{k}(double *restrict B) {{",
+        f"    for (int r = 0; r < {L}; r++) {{",
+    ]
+    ind = "        "
+    src += _c_loads(n, k, _reads(body), L, ind, declared)
+    for j in range(k):
+        declared.add(f"t{j}")
+        src.append(f"{ind}const double t{j} = B[{(o['tau'] + j) * L} + r];")
+    src += [ind + _c_statement(line, declared) for line in body]
+    for i in range(n):
+        src.append(f"{ind}B[{(o['f'] + i) * L} + r] = f{i};")
+        src.append(f"{ind}B[{(o['q'] + i) * L} + r] = q{i};")
+    src += ["    }", "}"]
+    return "\n".join(src) + "\n"
+
+
+def c_function_source(n: int, k: int, lanes: int = LANES) -> str:
+    """C of ``bl_lane_derivative_<n>_<k>(B)``: :func:`function_source`'s statements."""
+    o = layout(n, k)
+    L = lanes
+    body = _body(n, k)
+    declared: set = set()
+    src = [
+        f"/* derivative_{n}_{k}: dx = (dtheta, theta_ddot) of {L} {n}-link robots, in place in B (its",
+        f" * force rows written by bl_lane_forces_{n}_{k}); the ok row 1.0 where D was positive definite. */",
+        f"static inline void bl_lane_derivative_{n}_{k}(double *restrict B) {{",
+        f"    for (int r = 0; r < {L}; r++) {{",
+    ]
+    ind = "        "
+    src += _c_loads(n, k, _reads(body), L, ind, declared)
+    for i in range(n):
+        for name, row in (("w", o["x"] + n + i), ("s", o["s"] + i), ("c", o["c"] + i), ("f", o["f"] + i),
+                          ("q", o["q"] + i)):  # fmt: skip
+            declared.add(f"{name}{i}")
+            src.append(f"{ind}double {name}{i} = B[{row * L} + r];")
+    src.append(f"{ind}int ok = 1;")
+    src += [ind + _c_statement(line, declared) for line in body]
+    for i in range(n):
+        src.append(f"{ind}B[{(o['dx'] + i) * L} + r] = w{i};")
+        src.append(f"{ind}B[{(o['dx'] + n + i) * L} + r] = b{i};")
+    src.append(f"{ind}B[{o['ok'] * L} + r] = ok ? 1.0 : 0.0;")
+    src += ["    }", "}"]
+    return "\n".join(src) + "\n"
+
+
+def c_header() -> str:
+    """The whole ``_csrc/lanes_generated.h``: the lane buffer's layout and the used-parameter
+    rows of each size, the lane kernels, and the constants of the lane plant and loop
+    (:mod:`bipedlab.dynamics.lanes`, :mod:`bipedlab.sim._lanes_loop`), so that the C side
+    writes none of them by hand. The state's slots come from ``schema.h``."""
+    import math
+
+    from ..sim import _core as C
+    from ..sim import _lanes_loop as LL
+    from . import kernels as K
+    from . import lanes as LN
+
+    if LL.X_NO_SCREEN != C.X_SPARE:
+        raise ValueError("_lanes_loop.X_NO_SCREEN is no longer X_SPARE: update c_header")
+    out = [
+        "/* GENERATED by ``python -m bipedlab.dynamics.lanes_codegen --c`` (dynamics/lanes_codegen.py):",
+        " * do not edit; tests/test_c_lanes.py regenerates it and compares. The lane-vectorised state",
+        " * derivatives of dynamics/_lanes_generated.py, the same statements in C, and the lane",
+        " * plant's and loop's constants (dynamics/lanes.py, sim/_lanes_loop.py). */",
+        "#ifndef BIPEDLAB_LANES_GENERATED_H",
+        "#define BIPEDLAB_LANES_GENERATED_H",
+        "",
+        "#include \"schema.h\"",
+        "",
+        f"#define BL_LANES {LANES}",
+        "/* lanes.MAX_CHAIN, SINCOS_MAX; kernels.SHIFT_MAX */",
+        f"#define BL_LANE_MAX_CHAIN {LN.MAX_CHAIN}",
+        f"#define BL_LANE_SINCOS_MAX {_hex(LN.SINCOS_MAX)}",
+        f"#define BL_LANE_SHIFT_MAX {_hex(K.SHIFT_MAX)}",
+        "/* lanes.sincos: Cody-Waite pi/2, 2/pi, the Taylor coefficients (sine k = 1..8, cosine k = 2..9) */",
+        f"#define BL_LANE_PIO2_HI {_hex(LN._PIO2_HI)}",
+        f"#define BL_LANE_PIO2_MID {_hex(LN._PIO2_MID)}",
+        f"#define BL_LANE_PIO2_LO {_hex(LN._PIO2_LO)}",
+        f"#define BL_LANE_TWO_OVER_PI {_hex(2.0 / math.pi)}",
+    ]
+    for i, v in enumerate(LN._SIN, 1):
+        out.append(f"#define BL_LANE_S{i} {_hex(v)}")
+    for i, v in enumerate(LN._COS, 2):
+        out.append(f"#define BL_LANE_C{i} {_hex(v)}")
+    out.append("/* lanes._shifted's reciprocals 1/3!, 1/5!, 1/7!, 1/9!, 1/4!, 1/6!, 1/8! */")
+    for name in ("_R3", "_R5", "_R7", "_R9", "_R4", "_R6", "_R8"):
+        out.append(f"#define BL_LANE{name} {_hex(getattr(LN, name))}")
+    out += [
+        "/* _lanes_loop: the screen's slack and watched-point capacity, its scalar rows, the",
+        " * state slot that turns the screen off */",
+        f"#define BL_LANE_SLACK {_hex(LL.SLACK)}",
+        f"#define BL_LANE_NW_MAX {LL.NW_MAX}",
+    ]
+    for name in ("S_MG", "S_FY", "S_HGT", "S_MU", "S_HIPMIN", "S_ARMD", "S_DIR", "S_ARMED", "S_GUARD",
+                 "S_APPLIES", "S_SIZE"):  # fmt: skip
+        out.append(f"#define BL_LANE_{name} {getattr(LL, name)}")
+    out += ["#define BL_LANE_X_NO_SCREEN BL_X_SPARE", ""]
+    for n, k in SIZES:
+        o = layout(n, k)
+        rows = used_parameters(n, k)
+        out.append(f"/* the lane buffer of the {n}-link, {k}-input size (layout()), in rows of BL_LANES */")
+        for key in ("x", "s", "c", "tau", "dx", "ok", "f", "q", "rows"):
+            out.append(f"#define BL_LANE_{key.upper()}_{n}_{k} {o[key]}")
+        out.append(f"#define BL_LANE_NPAR_{n}_{k} {len(rows)}")
+        out.append("/* the packed-parameter index of each parameter row (used_parameters) */")
+        out.append(f"static const int BL_LANE_PROW_{n}_{k}[{len(rows)}] = {{{', '.join(map(str, rows))}}};")
+        out.append("")
+        out.append(c_forces_source(n, k))
+        out.append(c_function_source(n, k))
+    out += ["#endif", ""]
+    return "\n".join(out)
+
+
 if __name__ == "__main__":  # pragma: no cover - the regeneration command
-    print(module_source(), end="")
+    import sys
+
+    if "--c" in sys.argv[1:]:
+        from pathlib import Path
+
+        path = Path(__file__).resolve().parent.parent / "_csrc" / C_HEADER
+        path.write_text(c_header())
+        print(f"wrote {path}")
+    else:
+        print(module_source(), end="")

@@ -26,7 +26,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numba
 import numpy as np
 
-from .. import _ccore
+from .. import _ccore, _ccore_lanes
 from ..dynamics import lanes_codegen as LC
 from . import _core as C
 from . import _lanes_loop
@@ -334,35 +334,42 @@ def _advance_part(runs: list[PreparedRun], lane_key, workspace: Workspace | None
     width = {k: np.array([r.shapes[k][1] for r in runs], dtype=np.int64) for k in ("Lg", "Im")}
     kinds = np.array([r.kind for r in runs], dtype=np.int64)
     codes = np.full(len(runs), -1, dtype=np.int64)
-    if lane_key is None and _ccore.use_c():
+    use_c = _ccore.use_c()
+    if lane_key is None and use_c:
         _drive_each_c(runs, stack, scratch, flats, codes)
         return
-    # Iterations handed out one at a time: runs (groups) that end early free their thread.
-    with numba.parallel_chunksize(1):
-        if lane_key is None:
+    if lane_key is None:
+        # Iterations handed out one at a time: runs that end early free their thread.
+        with numba.parallel_chunksize(1):
             C.drive_many(
                 stack["Ps"], *flats["T"], runs[0].RL, stack["O"], stack["limit"], stack["X"], *flats["Lg"],
                 width["Lg"], *flats["Ev"], *flats["Im"], width["Im"], kinds, *flats["cp"], *flats["cs"],
                 *flats["rp"], *flats["noise_meas"], *flats["noise_tau"], stack["ext"], stack["meas"], scratch,
                 codes,
             )  # fmt: skip
+    else:
+        dt, h = lane_key[:2]
+        n, k = runs[0].n, runs[0].n_in
+        lay = LC.layout(n, k)
+        groups, sizes = _lane_groups(len(runs), LC.LANES)
+        prow = np.array(LC.used_parameters(n, k), dtype=np.int64)
+        rowwise = {}  # the 2-D arrays stacked row-wise, offsets in rows (see _lanes_loop._views)
+        for name in ("Lg", "Ev", "Im", "noise_meas", "noise_tau"):
+            flat, off = flats[name]
+            w = runs[0].shapes[name][1]
+            rowwise[name] = (flat.reshape(-1, w), off // w)
+        args = (
+            groups, sizes, stack["Ps"], *flats["T"], runs[0].RL, stack["O"], stack["limit"], stack["X"],
+            *rowwise["Lg"], *rowwise["Ev"], *rowwise["Im"], kinds, *flats["cp"], *flats["cs"], *flats["rp"],
+            *rowwise["noise_meas"], *rowwise["noise_tau"], stack["ext"], stack["meas"], scratch, codes, prow,
+            lay["tau"], lay["rows"], int(round(dt / h)),
+        )  # fmt: skip
+        if use_c:
+            # The C lane loop (D40 (clanes)): the groups over Python threads, nothing compiled.
+            _ccore_lanes.drive_lanes(*args, threads=numba.get_num_threads())
         else:
-            dt, h = lane_key[:2]
-            n, k = runs[0].n, runs[0].n_in
-            lay = LC.layout(n, k)
-            groups, sizes = _lane_groups(len(runs), LC.LANES)
-            prow = np.array(LC.used_parameters(n, k), dtype=np.int64)
-            rowwise = {}  # the 2-D arrays stacked row-wise, offsets in rows (see _lanes_loop._views)
-            for name in ("Lg", "Ev", "Im", "noise_meas", "noise_tau"):
-                flat, off = flats[name]
-                w = runs[0].shapes[name][1]
-                rowwise[name] = (flat.reshape(-1, w), off // w)
-            _lanes_loop.drive_lanes(
-                groups, sizes, stack["Ps"], *flats["T"], runs[0].RL, stack["O"], stack["limit"], stack["X"],
-                *rowwise["Lg"], *rowwise["Ev"], *rowwise["Im"], kinds, *flats["cp"], *flats["cs"],
-                *flats["rp"], *rowwise["noise_meas"], *rowwise["noise_tau"], stack["ext"], stack["meas"],
-                scratch, codes, prow, lay["tau"], lay["rows"], int(round(dt / h)),
-            )  # fmt: skip
+            with numba.parallel_chunksize(1):  # groups that end early free their thread
+                _lanes_loop.drive_lanes(*args)
     for i, r in enumerate(runs):
         r.X = stack["X"][i]
         r.ext, r.meas, r.scratch = stack["ext"][i], stack["meas"][i], scratch[i]
