@@ -13,7 +13,8 @@ W1-like: tzafestas-small, computed torque (lambda = 150), the scenario's default
 * the batched path ``bipedlab.sim.batch`` (one compiled call advances many robots,
   ``numba.prange`` over them), in a child process allowed every core: ``simulate_batch`` on
   N prepared scenarios per thread count, without and with ``lanes`` (the plants of 8 robots
-  per SIMD instruction, ``bipedlab.sim._lanes_loop``), the compiled call alone
+  per SIMD instruction: numba's ``bipedlab.sim._lanes_loop`` and, when the C core is built,
+  C's ``_csrc/lanes.c``, in the same run), the compiled call alone
   (``advance_batch``: no ``prepare``, no ``finish``), and whole in-process sweeps
   (``run_sweep`` with ``workers=0``, whose chunks take the batched path, in lanes as sweeps do
   by default) with two chunk sizes. The local pool's workers also take the batched path for
@@ -121,9 +122,17 @@ def batched_child(n: int, repeats: int) -> None:
     ctrls = [b[1] for b in builds]
     initial = [b[2]["initial"] for b in builds]
     kw = {k: v for k, v in builds[0][2].items() if k != "initial"}
-    for lanes in (False, True):
+    from bipedlab import _ccore
+
+    # Without lanes on the default core; with lanes on numba's lane loop and, when the C core is
+    # built, on C's (D40), in the same run: the core is chosen per call (BIPEDLAB_CORE).
+    variants = [(False, None, "")]
+    variants += [(True, "numba", ", lanes (numba)"), (True, "c", ", lanes (C)")] if _ccore.load() else [
+        (True, None, ", lanes")]  # fmt: skip
+    for lanes, core, tag in variants:
+        if core is not None:
+            os.environ[_ccore.ENV] = core
         simulate_batch(plants, ctrls, initial=initial, lanes=lanes, **kw)  # compile / load the cache
-        tag = ", lanes" if lanes else ""
         for threads in range(1, numba.config.NUMBA_NUM_THREADS + 1):
             rates, kernel = [], []
             for _ in range(repeats):
@@ -137,6 +146,7 @@ def batched_child(n: int, repeats: int) -> None:
                 kernel.append(sum(r.finish().duration for r in runs) / wall)
             print(f"simulate_batch of {n}, {threads} thread(s){tag}\t{np.median(rates):.4g}", flush=True)
             print(f"  its compiled call alone{tag}\t{np.median(kernel):.4g}", flush=True)
+    os.environ.pop(_ccore.ENV, None)
     for chunk in (16, 64):
         end, marginal = sweep_rates(n, repeats, workers=0, chunk_size=chunk)
         name = f"sweep in-process, batched, chunks of {chunk}"

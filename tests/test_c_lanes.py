@@ -118,6 +118,18 @@ def test_c_lane_record_refuses_a_size_it_has_no_code_for():
         CL.rk4_record(z, z.copy(), 1e-3, 1, 4, 3, z.copy(), z.copy(), z.copy(), z.copy(), z.copy())
 
 
+def test_the_c_lane_loop_refuses_a_size_it_has_no_code_for():
+    """As the numba loop: a size without generated lane code (only 5/4 and 3/3) is refused
+    by name before anything runs."""
+    Ps = np.zeros((1, 2, 8))
+    Ps[0, 0, 0], Ps[0, 0, 3] = 4, 3
+    args = [None] * 34
+    args[2] = Ps
+    with pytest.raises(ValueError, match=r"\(5, 4\) and \(3, 3\), got \(4, 3\)"):
+        CL.drive_lanes(*args)
+    assert CL.SIZES == lanes_codegen.SIZES
+
+
 def test_c_sincos_is_within_two_ulps_of_libm_and_falls_back_beyond_its_range():
     rng = np.random.default_rng(5)
     x = np.concatenate([rng.uniform(-4, 4, 50000), rng.uniform(-1e5, 1e5, 50000), [0.0, -0.0, math.pi / 4]])
