@@ -9,8 +9,9 @@ threads. Each robot runs the same compiled :func:`~._core.drive` on its own memo
 :func:`bipedlab.simulate` would, so every Result is bitwise the one ``simulate`` returns
 (only ``Result.wall_time`` differs: it is the robot's share of the batch's wall time).
 With ``lanes=True`` the plants of up to 8 robots advance together in SIMD lanes
-(:mod:`._lanes_loop`): several times the throughput, Results equal to ``simulate``'s to
-rounding rather than bitwise.
+(:mod:`._lanes_loop`; on the C core its port ``_csrc/lanes.c``, :mod:`bipedlab._ccore_lanes`,
+the groups over Python threads): several times the throughput, Results equal to
+``simulate``'s to rounding rather than bitwise.
 
 Only built-in controllers (those with a compiled law, :meth:`AbstractController.compiled`)
 run in the batch; a Python controller needs the interpreter at every sample: use
