@@ -8,6 +8,7 @@ is collected and the 3-link loop is not in numba's disk cache, a child process c
 (tests/warm_lanes3.py) on the other core while this one runs the suite; the fixture waits
 for the child before the first such test, which then loads the cache. Without the child
 (a warm cache, or no such test collected) nothing changes: the test compiles what it needs.
+On the C core (D40) the lane loop is C and no child is started.
 """
 
 from __future__ import annotations
@@ -37,6 +38,10 @@ def _cached() -> bool:
 @pytest.hookimpl(trylast=True)  # after -k / -m deselection: only the tests that will run
 def pytest_collection_modifyitems(session, config, items):
     if config.option.collectonly or not any("three_link_lanes" in it.fixturenames for it in items):
+        return
+    from bipedlab import _ccore
+
+    if _ccore.use_c():  # the lane loop runs on C (D40): nothing of it to compile with numba
         return
     if not _cached():
         log = tempfile.TemporaryFile("w+")  # not a pipe: a full pipe would stall the child
