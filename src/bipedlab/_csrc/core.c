@@ -910,7 +910,8 @@ void bl_lane_monitor_state(const double *P, const double *T, const double *O, do
 }
 
 /* advance on workspaces carved from the robot's scratch (bl_scratch_size floats) as bl_drive
- * carves them (keep the two in step); rr (2) in and out: the sample's logged reaction. */
+ * carves them (keep the two in step), s0 and c0 set as bl_drive sets them; rr (2) in and out:
+ * the sample's logged reaction. */
 int bl_lane_advance(const double *Ps, int ps_cols, const double *T, const double *RL, const double *O, double *X,
                     double *Evp, int ev_cols, int ev_rows, double *Imp, int im_cols, int im_rows, const double *tau,
                     double t_target, int n, double *scratch, double *rr) {
@@ -940,6 +941,7 @@ int bl_lane_advance(const double *Ps, int ps_cols, const double *T, const double
     w.rr = p;
     w.rr[0] = rr[0];
     w.rr[1] = rr[1];
+    trig(X + BL_X_STATE, n, w.s0, w.c0); /* advance's invariant, which bl_drive sets at each sample (D41) */
     int code = advance(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, n, &w);
     rr[0] = w.rr[0];
     rr[1] = w.rr[1];
