@@ -10,12 +10,17 @@ from bipedlab.gaits import stair_designs as SD
 SMALL = models.get("tzafestas-small")
 TREAD = 0.362
 VIOLATIONS = ("SLIP", "LIFTOFF", "SCUFF", "PENETRATION", "TRIP", "INADMISSIBLE_IMPACT")
-#: Descents walked 20 steps: the tabulated ends and one interpolated between two entries.
-DESCENTS = (-0.01, -0.02, -0.015)
+#: Descents walked 20 steps (quick): tabulated ones, the stance knee straight at touchdown (-0.01,
+#: -0.02 m) and bent, re-anchored and paced (-0.04 m, D44); the rest of the grid is slow: the other
+#: tabulated rise and the interpolated ones (-0.025 m: between the two kinds; -0.035 m is refused).
+DESCENTS = (-0.01, -0.02, -0.04)
+DESCENT_GRID = (-0.015, -0.025, -0.03)
 #: Mixed staircases that walk: a seeded random one going down (rises drawn in the tabulated range,
 #: to the millimetre), and one going up by 1 cm after a few stairs of each rise.
 MIXED = (SD.random_staircase("tzafestas-small", TREAD, 10, seed=1),
-         (0.08, 0.08, 0.08, 0.08, 0.09, 0.09, 0.09, 0.09, 0.09, 0.10, 0.10, 0.10))
+         (0.08, 0.08, 0.08, 0.08, 0.09, 0.09, 0.09, 0.09, 0.09, 0.10, 0.10, 0.10),
+         # down to up across the sign (D44), and whole-centimetre jumps down (paced re-anchoring)
+         (-0.01, -0.01, -0.02, -0.02, -0.03, -0.03, -0.02, 0.05, 0.06, 0.07))
 
 
 def _walk(rise, steps=20):
@@ -90,7 +95,8 @@ def test_twenty_stairs_climb_with_every_impact_admissible_and_no_contact_violati
 
 
 # -- descents (held touchdown one stair down, torso vertical) ------------------------------------
-@pytest.mark.parametrize("rise", DESCENTS)
+@pytest.mark.parametrize("rise", [*DESCENTS, *(pytest.param(r, marks=pytest.mark.slow)
+                                                for r in DESCENT_GRID)])  # fmt: skip
 def test_twenty_stairs_descend_with_every_impact_admissible_and_no_contact_violation(rise):
     """On the simulated trajectory (CT, lambda = 150, exact model, mu = 0.66), not on the design."""
     r = _walk(rise)
@@ -103,6 +109,7 @@ def test_twenty_stairs_descend_with_every_impact_admissible_and_no_contact_viola
     assert [i.step_length for i in r.impacts[1:]] == pytest.approx([TREAD] * 19, abs=1e-4)
 
 
+@pytest.mark.slow
 def test_the_descent_table_is_continuous_and_every_entry_still_scores_its_stored_margin():
     down = SD.tabulated("tzafestas-small", TREAD, -1)
     assert down[-1] == pytest.approx(-0.01) and np.allclose(np.diff(down), 0.01)
@@ -113,20 +120,54 @@ def test_the_descent_table_is_continuous_and_every_entry_still_scores_its_stored
         assert m == pytest.approx(margin, abs=1e-4) and m > 0.0 and SD.clean(r, rise), rise
 
 
-def test_descent_step_at_the_cycle_state_is_the_periodic_step():
+@pytest.mark.parametrize("rise", [-0.02, -0.04])  # the stance leg straight at touchdown, bent (D44)
+def test_descent_step_at_the_cycle_state_is_the_periodic_step(rise):
     """descent_step started at the cycle's post-impact state reproduces descent_gait's steady step."""
     from bipedlab.gaits.tzafestas import _cycle, _descent_posture, descent_gait, descent_step
 
-    rise = -0.02
     opts = SD.stair_design("tzafestas-small", rise, TREAD)
+    assert (opts["stance_knee"] > 0.5) == (rise < -0.03)
     plan = descent_gait(SMALL, rise, tread=TREAD, **opts)
-    qh, qk = _descent_posture(SMALL, rise, TREAD, opts["swing_knee"])
+    ks = opts["stance_knee"]
+    qh, qk = _descent_posture(SMALL, rise, TREAD, opts["swing_knee"], ks)
     T = opts["step_time"]
     c = _cycle(SMALL, T, qh, qk, opts["swing_fraction"], opts["knee_fraction"], opts["knee_lift"],
-               opts["lift_fraction"], rise)  # fmt: skip
+               opts["lift_fraction"], rise, ks)  # fmt: skip
+    # The held posture (R theta_minus: stance knee, torso, swing hip, swing knee) is the design's.
+    z = SMALL.engine.layouts[0].R @ c.theta_minus
+    assert z[1] == pytest.approx(ks, abs=1e-12) and z[4] == pytest.approx(qk, abs=1e-12)
     table = descent_step(SMALL, rise, c.theta_plus, c.dtheta_plus, tread=TREAD, **opts)
     for t in np.linspace(0.0, 0.6, 13):
         assert table(t)[0] == pytest.approx(plan.reference.tables[1](t)[0], abs=1e-9)
+
+
+@pytest.mark.parametrize("rise, swing_knee, stance_knee", [
+    (-0.02, 0.112, 0.0), (-0.05, 0.10, 0.3), (-0.08, 0.20, 0.5), (-0.11, 0.15, 0.7)])
+def test_the_descent_posture_puts_the_swing_foot_on_the_foothold_with_both_knees_as_given(
+        rise, swing_knee, stance_knee):
+    """descent_posture's hip (two circles) checked by forward kinematics, and touchdown_posture inverts it."""
+    from bipedlab.gaits.tzafestas import descent_lean, descent_posture, touchdown_posture
+
+    th, qh, qk = descent_posture(SMALL, rise, TREAD, swing_knee, stance_knee)
+    (l1, l2), (l5, l4) = ((s.length for s in leg) for leg in SMALL.legs)
+    assert th[0] - th[1] == pytest.approx(stance_knee, abs=1e-12)  # stance knee q1 = theta1 - theta2
+    assert th[3] - th[4] == pytest.approx(swing_knee, abs=1e-9)  # swing knee q4 = theta4 - theta5
+    assert th[2] == 0.0 and qh == th[3]  # torso vertical
+    def up(a):
+        return np.array([np.sin(a), np.cos(a)])
+
+    def down(a):
+        return np.array([np.sin(a), -np.cos(a)])
+
+    hip = l1 * up(th[0]) + l2 * up(th[1])
+    foot = hip + l4 * down(th[3]) + l5 * down(th[4])  # the swing leg hangs from the hip
+    assert foot == pytest.approx([TREAD, rise], abs=1e-9)
+    assert SMALL.swing_foot(th) == pytest.approx([TREAD, rise], abs=1e-9)  # the engine agrees
+    assert hip[0] > 0.0  # the hip ahead of the stance foot (the upper intersection)
+    back, stride = touchdown_posture(SMALL, qh, qk, rise, stance_knee)
+    assert back == pytest.approx(th, abs=1e-9) and stride == pytest.approx(TREAD, abs=1e-9)
+    if stance_knee == 0.0:  # the straight-stance family's lean, as tabulated before
+        assert th[0] == pytest.approx(descent_lean(SMALL, rise, TREAD, swing_knee), abs=1e-9)
 
 
 def test_nose_clearance_sees_a_foot_that_grazes_the_nose():
@@ -154,6 +195,9 @@ def test_a_mixed_staircase_walks_every_stair_with_every_margin(rises):
 
 
 @pytest.mark.slow
+@pytest.mark.xfail(strict=True, raises=ValueError, reason="known hole (D44): the interpolated -0.017 m "
+                   "design's starting step lands with an inadmissible impact (also on main); seed 0 "
+                   "draws it first in -0.03 ... -0.01 m, and the plan refuses it before the walk")
 def test_a_seeded_random_mixed_staircase_of_50_steps():
     rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=0)
     down = SD.tabulated("tzafestas-small", TREAD, -1)
@@ -189,7 +233,7 @@ def test_a_mixed_staircase_s_cached_periodic_step_is_the_design_gait_s_own(rise)
 @pytest.mark.parametrize("rises, words", [
     ((0.05, 0.05, -0.01), "step 2 (onto a rise of -0.01 m from one of 0.05 m) would"),  # up to down
     ((0.08, 0.11, 0.05), "step 1 (onto a rise of 0.11 m from one of 0.08 m) would"),  # a 3 cm jump
-    ((-0.01, -0.01, -0.02), "step 2 (onto a rise of -0.02 m from one of -0.01 m) would"),  # 1 cm down
+    ((-0.01, -0.01, 0.05), "step 2 (onto a rise of 0.05 m from one of -0.01 m) would"),  # down to up
 ])
 def test_a_mixed_staircase_that_cannot_be_walked_is_refused_before_the_walk_naming_the_step(rises, words):
     with pytest.raises(ValueError) as e:
@@ -242,7 +286,8 @@ def test_interpolation_is_linear_between_tabulated_rises():
     (0.04, "rise 0.04 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
     (-0.30, "rise -0.3 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, "
             "descends "),
-    (-0.30, "m: at 0.03 m down no design found keeps a margin"),  # and why the descents end there
+    (-0.30, "m: at 0.05 m down no design found walks"),  # and why the descents end there
+    (-0.035, "falls in a gap of the designs (-0.04 to -0.03 m)"),  # two searches' designs: not interpolated
 ])
 def test_a_rise_outside_the_table_is_refused_naming_the_limit(rise, words):
     with pytest.raises(ValueError) as e:

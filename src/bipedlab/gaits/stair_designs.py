@@ -13,8 +13,10 @@ the table (:func:`search_table`).
 
 Going down, the designs are of a second family (:func:`~bipedlab.gaits.tzafestas.descent_gait`:
 the held touchdown one stair down, torso vertical, :data:`DESCENT_SEARCHED`), continued from level
-ground, tabulated under negative rises. A staircase of differing rises is planned step by step on
-the nominal model before the walk (:func:`mixed_staircase_gait`).
+ground, tabulated under negative rises; below -0.02 m with the stance knee bent at touchdown and
+each steady step re-anchored and paced before the walk (:func:`anchored_descent`). A staircase of
+differing rises is planned step by step on the nominal model before the walk
+(:func:`mixed_staircase_gait`).
 """
 
 from __future__ import annotations
@@ -41,15 +43,17 @@ _STEPS = (0.02, 0.05, 0.15, 0.4, 0.03, 0.04, 0.1, 0.04, 0.02, 0.005)
 #: stance leg's lean follows from the reach, :func:`~bipedlab.gaits.tzafestas.descent_lean`), step
 #: time, the swing's and the stance knee's fractions of it, the swing knee's lift and its instant,
 #: the starting posture's swing knee. A held touchdown lands where it is designed: no ``reach``.
+#: ``stance_knee``: the stance knee's bend in the held posture (0 for the first designs, -0.01 and
+#: -0.02 m; the deeper ones lower the hip over the step with it, docs/decisions.md D44).
 DESCENT_SEARCHED = ("swing_knee", "step_time", "swing_fraction", "knee_fraction", "knee_lift",
-                    "lift_fraction", "start_knee")
-_DESCENT_STEPS = (0.03, 0.03, 0.05, 0.05, 0.1, 0.05, 0.05)
+                    "lift_fraction", "start_knee", "stance_knee")
+_DESCENT_STEPS = (0.03, 0.03, 0.05, 0.05, 0.1, 0.05, 0.05, 0.05)
 #: The least swing-knee bend at touchdown a descent may be searched at (rad): a straight swing
 #: leg is the edge of the reach, where the continuation to a deeper rise finds no posture.
 _MIN_SWING_KNEE = 0.05
 #: The level-ground walking design (tzafestas-small, tread 0.362 m) the descents are continued from:
 #: :func:`~bipedlab.gaits.tzafestas.descent_gait` at a 1 mm rise walks with margin 0.19.
-LEVEL_DESIGN = (0.20, 0.4, 0.6, 0.6, 0.7, 0.5, 0.2)
+LEVEL_DESIGN = (0.20, 0.4, 0.6, 0.6, 0.7, 0.5, 0.2, 0.0)
 
 #: What the table assumes: computed torque at this bandwidth on the exact model, this friction.
 BANDWIDTH, MU = 150.0, 0.66
@@ -93,16 +97,34 @@ STAIR_TABLE: dict = {
     # Descents (DESCENT_SEARCHED): held touchdown one stair down, torso vertical, continued from
     # LEVEL_DESIGN 1 cm apart, scored on 10 steps and 3 on the periodic step, 200 simulations a search.
     ("tzafestas-small", -1, 362):
-        ((0.0862, 0.3552, 0.5711, 0.5242, 0.8348, 0.4634, 0.441), 0.3715),
+        ((0.0862, 0.3552, 0.5711, 0.5242, 0.8348, 0.4634, 0.441, 0.0), 0.3715),
     ("tzafestas-small", -2, 362):
-        ((0.1121, 0.3577, 0.5562, 0.7267, 0.7735, 0.4587, 0.4803), 0.3959),
+        ((0.1121, 0.3577, 0.5562, 0.7267, 0.7735, 0.4587, 0.4803, 0.0), 0.3959),
+    # The stance knee bent in the held posture (D44), walked re-anchored and paced (anchored_descent):
+    # found by search_table from the -0.02 m entry (10 steps and 3 on the periodic step, 183
+    # simulations), the margin its 60-step walk's, clean.
+    ("tzafestas-small", -3, 362):
+        ((0.1063, 0.4179, 0.4335, 0.7859, 0.6666, 0.4195, 0.4831, 0.227), 0.1577),
+    # -0.04 m and below: continued 1 cm apart from a -0.04 m start (stance knee 0.55, swing knee 0.10,
+    # step time 0.45 s, knee lift 0.9 at 0.35 of the swing, start knee 0.7: where the periodic step
+    # exists, docs/planner.md), Nelder-Mead on the graded margin (graded_margin of the 10-step walk,
+    # then the nose clearance and 3 steps on the periodic step), 60 simulations a rise.
+    ("tzafestas-small", -4, 362):
+        ((0.1232, 0.4423, 0.4023, 0.8081, 0.9141, 0.3519, 0.7229, 0.548), 0.4065),
 }
 
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
 DESCENT_LIMIT: dict = {
-    ("tzafestas-small", 362): "at 0.03 m down no design found keeps a margin (best -0.000): the stance "
-    "foot slips on the periodic step (friction margin below zero) while the swing foot passes within 5 mm "
-    "of the stance tread (NOSE_CLEARANCE)",
+    ("tzafestas-small", 362): "at 0.05 m down no design found walks (from the 0.04 m design no periodic "
+    "step; with the stance knee bent 0.7 rad the periodic step exists but the swing foot scuffs the upper "
+    "tread 1 cm before its nose while the stance knee yields)",
+}
+#: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
+#: interpolation does not walk (designs of different searches), refused between them.
+DESCENT_GAPS: dict = {
+    ("tzafestas-small", 362): [(-0.04, -0.03, "the -0.03 m design (stance knee 0.23 rad) and the -0.04 m "
+                                "one (0.55 rad) are of different searches; halfway no periodic step "
+                                "exists, and the -0.04 m search from -0.03 m found none")],
 }
 
 
@@ -177,6 +199,10 @@ def stair_design(model_name, rise, tread) -> dict:
     if abs(hi - h) < eps or k == 0:
         return _options(STAIR_TABLE[_key(name, hi, d)][0], h)
     lo = rises[k - 1]
+    for a, b, why in DESCENT_GAPS.get((name, round(d * 1000)), ()):
+        if abs(a - lo) < eps and abs(b - hi) < eps:
+            raise ValueError(f"rise {h:g} m falls in a gap of the designs ({lo:.2f} to {hi:.2f} m) of "
+                             f"{_range_words(model_name, d)}: {why}")  # fmt: skip
     if hi - lo > 0.0101:
         raise ValueError(f"rise {h:g} m falls in a gap of the designs ({lo:.2f} to {hi:.2f} m) of "
                          f"{_range_words(model_name, d)}")  # fmt: skip
@@ -190,14 +216,89 @@ def _options(x, rise=1.0) -> dict:
     return {k: float(v) for k, v in zip(searched(rise), x, strict=True)}
 
 
-def _gait(model, rise, tread, options):
+#: Descents deeper than this (m) are planned step by step before the walk (D44): each steady step
+#: re-anchored at the post-impact state the step before leaves on the nominal model
+#: (:func:`anchored_descent`). The starting step lands off the periodic one and, at -0.04 m, the
+#: periodic step started from there scuffs the nose; re-anchored, each step starts where the
+#: biped is, and the steps converge to the periodic one.
+ANCHORED_BELOW = -0.0205
+#: Steps planned re-anchored; the periodic step (:func:`~bipedlab.gaits.tzafestas.descent_gait`'s
+#: steady one) serves every later step.
+ANCHOR_STEPS = 20
+
+
+def _gait(model, rise, tread, options, steps=ANCHOR_STEPS):
     """The family's gait for ``rise`` at ``options`` (a design's parameters, others overridden)."""
     from .tzafestas import descent_gait, stair_gait
 
+    if rise < ANCHORED_BELOW:
+        items = tuple(sorted(dict(options).items()))
+        return anchored_descent(model, rise, tread, items, min(steps, ANCHOR_STEPS))
     if rise < 0.0:
         return descent_gait(model, rise, tread=tread, **dict(options))
     opts = {**model_options(model.name), **dict(options)}
     return stair_gait(model, rise, tread=tread + opts.pop("reach", 0.0), **opts)
+
+
+@lru_cache(maxsize=64)
+def anchored_descent(model, rise, tread, options, steps=ANCHOR_STEPS):
+    """A uniform descent planned step by step: the starting step, then ``steps`` - 1 steady steps each
+    re-anchored at the post-impact state the one before leaves, then the periodic step.
+
+    Each steady step is :func:`~bipedlab.gaits.tzafestas.descent_step` (the design's shape and held
+    touchdown posture) started at that state, found by simulating the step before under computed
+    torque on the nominal model (which tracks a reference that starts at its state exactly: the
+    exactly tracked motion, Chevallereau et al. 2004 §III; docs/decisions.md D28, D37, D44). A held
+    touchdown leaves the same posture at every step, so the re-anchored steps differ from the
+    periodic one only by the stance rate, and converge to it. ``options``: the design's items
+    (a tuple, so the plan is cached). A step that does not land one stair down ends the plan there
+    (the rest is the periodic step; the walk then fails, which is what the score sees).
+    """
+    from ..control.computed_torque import ComputedTorque
+    from ..sim import simulate
+    from ..sim.simulate import InitialState
+    from ..terrain import Staircase
+    from .plan import GaitPlan
+    from .reference import StepReference
+    from .tzafestas import descent_gait
+
+    o = dict(options)
+    plan = descent_gait(model, rise, tread=tread, **o)
+    start, periodic = plan.reference.tables
+    terrain = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=0.2)
+    tables = [start]
+    state = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
+    for k in range(1, steps):
+        ct = ComputedTorque(model, StepReference((tables[-1],)), bandwidth=BANDWIDTH, outputs=plan.outputs)
+        r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
+        if not r.impacts or abs(r.impacts[0].foot[1] - k * rise) > 1e-6:
+            break
+        imp = r.impacts[0]
+        th, dth = model.relabel(imp.theta, imp.dtheta_plus)
+        tables.append(paced_descent_step(model, rise, tread, o, th, dth, float(imp.dtheta_minus[0])))
+        state = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
+    return GaitPlan(StepReference((*tables, periodic)), plan.theta0, plan.dtheta0, plan.outputs, 0.0)
+
+
+def paced_descent_step(model, rise, tread, options, theta_plus, dtheta_plus, arrival_rate):
+    """:func:`~bipedlab.gaits.tzafestas.descent_step` from a post-impact state, its time paced.
+
+    The reference is indexed by time and the body's progress by the stance rate: a biped arriving
+    (stance rate ``arrival_rate`` just before the impact) slower than the periodic step's gets a
+    step as much slower (faster, faster; the ratio clipped to 0.7-1.4), so that the swing foot keeps
+    its place relative to the body over the nose (unpaced, the clearance moves ~8 mm per 0.16 rad/s
+    at -0.04 m, D44): a first-order, per-step version of a stance-angle indexed swing.
+    """
+    from .tzafestas import _cycle, _descent_posture, descent_step
+
+    o = dict(options)
+    ks = o.get("stance_knee", 0.0)
+    qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
+    omega = _cycle(model, o["step_time"], qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"],
+                   o["lift_fraction"], rise, ks).omega  # fmt: skip
+    pace = float(np.clip(omega / max(arrival_rate, 1e-3), 0.7, 1.4))
+    paced = {**o, "step_time": o["step_time"] * pace}
+    return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread, **paced)
 
 
 def staircase_gait(model, rises, tread, **overrides):
@@ -293,7 +394,7 @@ def _mixed_plan(model, rises, tread):
     from .tzafestas import descent_step, stair_gait
 
     designs = [stair_design(model.name, r, tread) for r in _design_rises(rises)]
-    first = _gait(model, rises[0], tread, designs[0])
+    first = _gait(model, rises[0], tread, designs[0], 1)  # its starting step
     terrain = Staircase(rises=rises, tread=tread, start=0.2)
     w = 0.1 * model.total_mass * model.gravity
 
@@ -335,14 +436,19 @@ def _mixed_plan(model, rises, tread):
         th, dth = model.relabel(imp.theta, imp.dtheta_plus)
         opts = dict(designs[k])
         own = _periodic_table(model, rises[k], tread, tuple(sorted(opts.items())))
+        paced = None
         if rises[k] < 0.0:
             anchored = descent_step(model, rises[k], th, dth, tread=tread, **opts)
+            try:  # and paced by the arrival's stance rate (D44)
+                paced = paced_descent_step(model, rises[k], tread, opts, th, dth, float(imp.dtheta_minus[0]))
+            except ValueError:  # the design's periodic step: none at this rise (interpolated)
+                paced = None
         else:
             opts = {**model_options(model.name), **opts}
             reach = opts.pop("reach", 0.0)
             anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
             anchored = anchored.reference.tables[1]
-        candidates = [own, anchored]
+        candidates = [own, anchored] + ([paced] if paced is not None else [])
         state = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
     return GaitPlan(StepReference(tuple(tables)), first.theta0, first.dtheta0, first.outputs, 0.0)
 
@@ -359,11 +465,12 @@ def _periodic_table(model, rise, tread, options):
     opts = dict(options)
     if rise < 0.0:
         opts.setdefault("start_rate", 1.0)
-    return _gait(model, rise, tread, opts).reference.tables[1]
+    return _gait(model, rise, tread, opts, 1).reference.tables[-1]  # re-anchored descents: the last
 
 
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None):
-    """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up).
+    """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
+    going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
 
     Uniformly and independently (a seeded :func:`numpy.random.default_rng`), or, with ``step``
     (m), as a random walk: each rise within ``step`` of the one before, reflected at the range's ends.
@@ -373,6 +480,9 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None):
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
                          f"{'down' if sign < 0 else 'up'}")  # fmt: skip
     lo, hi = rises[0], rises[-1]
+    if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
+        gaps = DESCENT_GAPS.get((model_name.split("~")[0], int(round(tread * 1000))), ())
+        lo = max([lo] + [b for _, b, _ in gaps])
     rng = np.random.default_rng(seed)
     if step is None:
         out = rng.uniform(lo, hi, n)
@@ -394,7 +504,7 @@ def simulate_design(model, rise, tread, options, *, steps=SCORE_STEPS, mu=MU):
     from ..sim import simulate
     from ..terrain import Staircase
 
-    plan = _gait(model, rise, tread, options)
+    plan = _gait(model, rise, tread, options, steps)
     ct = ComputedTorque(model, plan.reference, bandwidth=BANDWIDTH, outputs=plan.outputs, blend=plan.blend)
     # The first riser 0.2 m ahead of the stance foot, as Scenario's stairs.
     terrain = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=0.2)
@@ -417,10 +527,11 @@ def simulate_cycle(model, rise, tread, options, *, steps=CYCLE_STEPS, mu=MU):
     from .tzafestas import _cycle, _descent_posture, descent_step
 
     o = dict(options)
-    qh, qk = _descent_posture(model, rise, tread, o["swing_knee"])
+    ks = o.get("stance_knee", 0.0)
+    qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     T = o["step_time"]
     c = _cycle(model, T, qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"], o["lift_fraction"],
-               rise)  # fmt: skip
+               rise, ks)  # fmt: skip
     table = descent_step(model, rise, c.theta_plus, c.dtheta_plus, tread=tread, **o)
     ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=_outputs(model))
     terrain = Staircase(rises=(rise,) * (steps + 3), tread=tread, start=0.2)
@@ -462,9 +573,14 @@ def walk_margin(result, rise, tread, steps, mu=MU) -> float:
     stride = np.mean([i.step_length for i in imps[-3:]])
     m_stride = (STRIDE_TOLERANCE - abs(stride - tread)) / STRIDE_TOLERANCE
     m = float(min(m_imp, m_sup, m_stride))
+    kinds = ("SCUFF", "PENETRATION", "TRIP")
     if rise < 0.0:  # going down, the swing foot passes over the stance tread and its nose
         m = min(m, (nose_clearance(result, tread) - NOSE_CLEARANCE) / NOSE_CLEARANCE)
-    others = sum(len(result.events_of(k)) for k in ("SCUFF", "PENETRATION", "TRIP"))
+        # and a slip or lift-off the reaction's samples miss (0.5 ms after an impact, where the
+        # sampled reaction is undefined) still counts (a -0.03 m design found without this slipped
+        # there at its first impact and was tabulated on a positive margin).
+        kinds += ("SLIP", "LIFTOFF", "INADMISSIBLE_IMPACT")
+    others = sum(len(result.events_of(k)) for k in kinds)
     if others:
         m = min(m, 0.0) - 0.1 * others
     short = steps - len(imps) + (len(result.impacts) - len(imps))
@@ -514,8 +630,8 @@ def clean(result, rise) -> bool:
 
 def _score(model, rise, tread, x, steps):
     """The search's objective (maximised): the worst margin, capped, less a torso-lean penalty."""
-    if rise < 0.0 and x[0] < _MIN_SWING_KNEE:
-        return -10.0, -10.0
+    if rise < 0.0 and (x[0] < _MIN_SWING_KNEE or (len(x) > 7 and x[7] < 0.0)):
+        return -10.0, -10.0  # a straight swing leg (the edge of the reach), a hyperextended stance knee
     try:
         r = simulate_design(model, rise, tread, _options(x, rise), steps=steps)
     except ValueError:  # no touchdown posture or a parameter out of its domain
@@ -660,10 +776,10 @@ def search_table(model, tread=0.362, *, rises=None, steps=SCORE_STEPS, maxiter=6
                 continue  # a continuation point between two tabulated rises
             # Kept only if it also walks a long flight (the tests walk 20 steps), as tabulated.
             x4 = tuple(round(float(v), 4) for v in x)
-            m_long = walk_margin(simulate_design(model, rise, tread, _options(x4, rise), steps=VERIFY_STEPS),
-                                 rise, tread, VERIFY_STEPS)  # fmt: skip
+            r_long = simulate_design(model, rise, tread, _options(x4, rise), steps=VERIFY_STEPS)
+            m_long = walk_margin(r_long, rise, tread, VERIFY_STEPS)
             log(f"    {VERIFY_STEPS} steps: margin {m_long:.3f}, design {x4}")
-            if m_long > 0.0:
+            if m_long > 0.0 and (rise > 0.0 or clean(r_long, rise)):
                 table[_key(model.name, rise, tread)] = (x4, round(float(m_long), 4))
     return table
 
