@@ -1,4 +1,4 @@
-"""The lane loop on the C core (``_csrc/lanes.c``, D40 (clanes)): its ctypes declarations and wrappers.
+"""The lane loop on the C core (``_csrc/lanes.c``, D40 (clanes)): its ctypes wrappers.
 
 ``sim/batch.py`` calls :func:`drive_lanes` for ``advance_batch(..., lanes=True)`` when the
 compiled core is built (:func:`bipedlab._ccore.use_c`), in place of the numba
@@ -7,57 +7,27 @@ nothing compiled by numba. The groups run on Python threads (ctypes releases the
 each call), as the C batch without lanes runs its robots; each group is one call of
 ``bl_lanes_drive_group``, which advances its robots to the end of their runs.
 
-The declarations live here rather than in :func:`bipedlab._ccore._declare` so that the lane
-loop's interface is in one place, next to its wrappers.
+The prototypes come from ``_csrc/lanes.h`` like every other (``_csig.py``, D42).
 """
 
 from __future__ import annotations
 
-import ctypes
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
 from . import _ccore as CC
 
-_P = ctypes.c_void_p
-_I = ctypes.c_int
-_D = ctypes.c_double
-
 #: bl_lanes_drive_group's own return codes (lanes.h).
 OK, NO_SIZE, NO_MEMORY, BAD_SCRATCH = 0, 1, 2, 3
 #: The sizes (links, inputs) with generated lane code (lanes_codegen.SIZES).
 SIZES = ((5, 4), (3, 3))
 
-_declared = None
-
 
 def library():
-    """The C library with the lane loop's prototypes declared (None when it is not built)."""
-    global _declared
-    lib = CC.load()
-    if lib is None or _declared is lib:
-        return lib
-    sig = {
-        # members, count, Ps, ps_cols, T, t_off, RL, O, o_cols, LIM, lim_cols, X, x_cols, Lg, lg_off,
-        # lg_cols, Ev, ev_off, ev_cols, Im, im_off, im_cols, kinds, cp, cp_off, cs, cs_off, rp, rp_off,
-        # nm, nm_off, nm_cols, nt, nt_off, nt_cols, ext, ext_cols, meas, meas_cols, scratch,
-        # scratch_cols, codes, steps
-        "bl_lanes_drive_group": (
-            _I,
-            [_P, _I, _P, _I, _P, _P, _P, _P, _I, _P, _I, _P, _I, _P, _P, _I, _P, _P, _I, _P, _P, _I,
-             _P, _P, _P, _P, _P, _P, _P, _P, _P, _I, _P, _P, _I, _P, _I, _P, _I, _P, _I, _P, _I],
-        ),  # fmt: skip
-        "bl_lanes_rk4_record": (_I, [_P, _P, _D, _I, _I, _I, _P, _P, _P, _P, _P]),
-        "bl_lanes_screen": (_I, [_P, _P, _P, _P, _P, _P, _I, _I, _I, _P]),
-        "bl_lanes_sincos_into": (None, [_P, _I, _P, _P]),
-    }
-    for name, (res, args) in sig.items():
-        f = getattr(lib, name)
-        f.restype = res
-        f.argtypes = args
-    _declared = lib
-    return lib
+    """The C library (None when it is not built). Its lane functions' prototypes are declared
+    with every other's, from the headers (``lanes.h``, through the generated ``_csig.py``)."""
+    return CC.load()
 
 
 def _p(a, name, dtype=CC._F64) -> int:
