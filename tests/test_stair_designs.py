@@ -182,6 +182,44 @@ def test_nose_clearance_sees_a_foot_that_grazes_the_nose():
     assert c > SD.NOSE_CLEARANCE and c_low < c
 
 
+# -- the starting step (Fig. 8) of every descent lands one stair down, admissibly -------------------
+#: The descent range to the millimetre: -0.010 ... -0.030 m and -0.040 m (-0.031 ... -0.039 m is
+#: refused, DESCENT_GAPS).
+DESCENT_MM = tuple(-mm / 1000.0 for mm in (*range(10, 31), 40))
+START_SAMPLE = (-0.01, -0.016, -0.017, -0.023, -0.04)
+
+
+def _check_starting_step(rise):
+    m = _check_walk(_walk(rise, steps=1), (rise,))
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0
+
+
+@pytest.mark.parametrize("rise", START_SAMPLE)
+def test_a_descent_s_starting_step_lands_one_stair_down_admissibly(rise):
+    """On the simulated trajectory, checked by _check_walk (independently of starting_push's own test)."""
+    _check_starting_step(rise)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rise", DESCENT_MM)
+def test_every_descent_s_starting_step_lands_admissibly_swept_at_1_mm(rise):
+    _check_starting_step(rise)
+
+
+def test_the_push_that_ends_on_the_cycle_is_replaced_where_its_starting_step_does_not_land():
+    """-0.017 m (interpolated): the matched push (descent_gait's own) lands short, on the upper tread;
+    starting_push falls back to one that lands. At -0.01 m (tabulated) the matched push is kept."""
+    from bipedlab.gaits.tzafestas import descent_gait
+
+    for rise, replaced in ((-0.017, True), (-0.01, False)):
+        items = tuple(sorted(SD.stair_design(SMALL.name, rise, TREAD).items()))
+        matched = float(descent_gait(SMALL, rise, tread=TREAD, **dict(items)).dtheta0[0])
+        push = SD.starting_push(SMALL, rise, TREAD, items)
+        assert SD.starting_step_landing(SMALL, rise, TREAD, items, push)[0]
+        assert SD.starting_step_landing(SMALL, rise, TREAD, items, matched)[0] is not replaced
+        assert (abs(push - matched) > 1e-6) is replaced
+
+
 # -- mixed staircases (each step re-anchored at the state the previous one leaves) -----------------
 def _mixed(rises):
     s = Scenario(model="tzafestas-small", terrain="stairs", stair_height=list(rises), steps=len(rises))
@@ -195,9 +233,6 @@ def test_a_mixed_staircase_walks_every_stair_with_every_margin(rises):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, raises=ValueError, reason="known hole (D44): the interpolated -0.017 m "
-                   "design's starting step lands with an inadmissible impact (also on main); seed 0 "
-                   "draws it first in -0.03 ... -0.01 m, and the plan refuses it before the walk")
 def test_a_seeded_random_mixed_staircase_of_50_steps():
     rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=0)
     down = SD.tabulated("tzafestas-small", TREAD, -1)

@@ -231,6 +231,9 @@ def _gait(model, rise, tread, options, steps=ANCHOR_STEPS):
     """The family's gait for ``rise`` at ``options`` (a design's parameters, others overridden)."""
     from .tzafestas import descent_gait, stair_gait
 
+    if rise < 0.0 and dict(options).get("start_rate") is None:
+        items = tuple(sorted((k, v) for k, v in dict(options).items() if k != "start_rate"))
+        options = {**dict(options), "start_rate": starting_push(model, rise, tread, items)}
     if rise < ANCHORED_BELOW:
         items = tuple(sorted(dict(options).items()))
         return anchored_descent(model, rise, tread, items, min(steps, ANCHOR_STEPS))
@@ -238,6 +241,79 @@ def _gait(model, rise, tread, options, steps=ANCHOR_STEPS):
         return descent_gait(model, rise, tread=tread, **dict(options))
     opts = {**model_options(model.name), **dict(options)}
     return stair_gait(model, rise, tread=tread + opts.pop("reach", 0.0), **opts)
+
+
+def _default_push(model):
+    """Fig. 8's per-leg-length push (rad/s), as :func:`~bipedlab.gaits.tzafestas._start` gives it."""
+    leg = sum(s.length for s in model.legs[0])
+    return 0.75 * math.sqrt(leg / 0.634)
+
+
+def starting_step_landing(model, rise, tread, options, start_rate):
+    """The starting step (Fig. 8) of the descent design ``options`` pushed at ``start_rate``, walked on
+    the nominal model (computed torque, :data:`BANDWIDTH`, :data:`MU`): (lands, margin).
+
+    ``lands``: the swing foot touches down one stair down, on its tread 2 cm clear of the riser and
+    of the next nose, with no contact violation (slip, lift-off, scuff, penetration, trip) and an
+    admissible impact (Chevallereau et al. 2004 eq. (20), (23): impulse upward, inside the cone,
+    trailing foot lifting off). ``margin``: the impact's worst cone margin (N s / 10) and the
+    trailing foot's lift-off velocity (/ 1 cm/s), the smaller (negative when it does not land).
+    """
+    from ..control.computed_torque import ComputedTorque
+    from ..sim import simulate
+    from ..sim.simulate import InitialState
+    from ..terrain import Staircase
+    from .reference import StepReference
+    from .tzafestas import descent_gait
+
+    plan = descent_gait(model, rise, tread=tread, **{**dict(options), "start_rate": start_rate})
+    ct = ComputedTorque(model, StepReference(plan.reference.tables[:1]), bandwidth=BANDWIDTH,
+                        outputs=plan.outputs)  # fmt: skip
+    terrain = Staircase(rises=(rise,) * 3, tread=tread, start=0.2)
+    r = simulate(model, ct, initial=InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0)), terrain=terrain,
+                 steps=1, mu=MU, contact="record")  # fmt: skip
+    if not r.impacts:
+        return False, -1.0
+    imp = r.impacts[0]
+    cone = min(imp.impulse[0] + MU * imp.impulse[1], -imp.impulse[0] + MU * imp.impulse[1], imp.impulse[1])
+    margin = min(cone / 10.0, imp.trailing_foot_velocity[1] / 0.01)
+    x, y = imp.foot
+    lands = (abs(y - rise) < 1e-6 and 0.2 + 0.02 < x < 0.2 + tread - 0.02 and imp.admissible
+             and not any(e.kind.name in _VIOLATIONS for e in r.events))  # fmt: skip
+    return lands, (margin if lands else min(margin, -1e-3))
+
+
+#: Pushes tried, after the matched one and the default, for a starting step that lands (rad/s).
+_PUSHES = (0.6, 0.65, 0.7, 0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1)
+
+
+@lru_cache(maxsize=256)
+def starting_push(model, rise, tread, options):
+    """The push (start rate, rad/s) of a descent's starting step (Tzafestas et al. 1996 Fig. 8),
+    validated on the nominal model (:func:`starting_step_landing`).
+
+    First the rate whose starting step ends on the periodic cycle (the design's own,
+    :func:`~bipedlab.gaits.tzafestas.descent_gait` with no ``start_rate``); where that step does not
+    land one stair down admissibly, the default push, then :data:`_PUSHES`; the first that lands.
+    Why (docs/decisions.md D44, descfix): the matched push grows with the depth (0.83 rad/s at
+    -0.010 m, 1.26 at -0.017 m; beyond -0.017 m none exists and the default 0.75 served), and at
+    -0.016 and -0.017 m the biped then falls forward faster than the time-indexed swing moves the
+    foot: it comes down on the upper tread 1 cm before the nose, the trailing foot pushed into the
+    ground (an inadmissible impact). Where no push lands, the matched one is returned (the walk
+    then fails on its first step and a mixed plan refuses it, naming the step). ``options``: the
+    design's items without ``start_rate`` (a tuple: cached).
+    """
+    from .tzafestas import descent_gait
+
+    matched = float(descent_gait(model, rise, tread=tread, **dict(options)).dtheta0[0])
+    seen = []
+    for w in (matched, _default_push(model), *_PUSHES):
+        if any(abs(w - v) < 1e-9 for v in seen):
+            continue
+        seen.append(w)
+        if starting_step_landing(model, rise, tread, options, w)[0]:
+            return w
+    return matched
 
 
 @lru_cache(maxsize=64)
