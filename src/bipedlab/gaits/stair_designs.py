@@ -469,7 +469,8 @@ def _mixed_plan(model, rises, tread):
     from .reference import StepReference
     from .tzafestas import descent_step, stair_gait
 
-    designs = [stair_design(model.name, r, tread) for r in _design_rises(rises)]
+    design_rises = _design_rises(rises)
+    designs = [stair_design(model.name, r, tread) for r in design_rises]
     first = _gait(model, rises[0], tread, designs[0], 1)  # its starting step
     terrain = Staircase(rises=rises, tread=tread, start=0.2)
     w = 0.1 * model.total_mass * model.gravity
@@ -486,7 +487,23 @@ def _mixed_plan(model, rises, tread):
         ok = np.isfinite(fn)
         return r, float(min(np.min(MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
 
+    def _neighbour_steps(j):
+        """Step j re-anchored at ``th, dth`` (the state it starts from) with the shapes of the designs
+        of the step before's design rise and halfway to it (a descent's, not its own)."""
+        own, prev = design_rises[j], design_rises[j - 1]
+        out = []
+        if own >= 0.0 or prev >= 0.0:
+            return out
+        for dr in sorted({round(prev, 3), round(0.5 * (own + prev), 3)} - {round(own, 3)}):
+            try:
+                shape = stair_design(model.name, dr, tread)
+                out.append(descent_step(model, rises[j], th, dth, tread=tread, **shape))
+            except ValueError:  # a rise in a gap of the designs, or no posture with that shape
+                continue
+        return out
+
     tables = []
+    th = dth = None
     state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
     candidates = [first.reference.tables[0]]
     for k in range(1, len(rises) + 1):
@@ -495,6 +512,13 @@ def _mixed_plan(model, rises, tread):
         # the one re-anchored at the state this step starts from.
         tried = [(table, *step(table, state, k)) for table in candidates]
         good = [t for t in tried if t[2] is not None]
+        if not good and k > 1 and rises[k - 1] < 0.0:
+            # A descent whose own design's steps all slip from where the biped is (after a fast
+            # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase): the step re-anchored with
+            # the neighbouring designs' shapes (the previous step's, and halfway), one stair of its own
+            # rise down all the same.
+            tried += [(table, *step(table, state, k)) for table in _neighbour_steps(k - 1)]
+            good = [t for t in tried if t[2] is not None]
         if not good:
             r = tried[-1][1]
             where = (f"step {k - 1} (onto a rise of {rises[k - 1]:g} m from one of "
