@@ -240,6 +240,15 @@ def test_a_seeded_random_mixed_staircase_of_50_steps():
     _check_walk(_mixed(rises), rises)
 
 
+@pytest.mark.slow
+def test_a_seeded_random_mixed_staircase_of_100_steps_walks_where_a_step_needs_a_neighbouring_design():
+    """Seed 0's 100 rises: step 77 (-0.018 to -0.010 m, arriving at 1.86 rad/s) slips with every step
+    of the -0.010 m design; the plan re-anchors it with the previous design's shape (D44, descfix)."""
+    rises = SD.random_staircase("tzafestas-small", TREAD, 100, seed=0)
+    assert rises[76:78] == (-0.018, -0.01)
+    _check_walk(_mixed(rises), rises)
+
+
 def test_a_mixed_staircase_is_planned_once_and_cached():
     import time
 
