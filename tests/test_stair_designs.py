@@ -241,6 +241,13 @@ def test_a_seeded_random_mixed_staircase_of_50_steps():
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("seed", range(1, 10))
+def test_seeded_random_descents_of_50_steps_walk_at_other_seeds(seed):
+    rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=seed)
+    _check_walk(_mixed(rises), rises)
+
+
+@pytest.mark.slow
 def test_a_seeded_random_mixed_staircase_of_100_steps_walks_where_a_step_needs_a_neighbouring_design():
     """Seed 0's 100 rises: step 77 (-0.018 to -0.010 m, arriving at 1.86 rad/s) slips with every step
     of the -0.010 m design; the plan re-anchors it with the previous design's shape (D44, descfix)."""

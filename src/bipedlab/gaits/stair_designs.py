@@ -488,22 +488,30 @@ def _mixed_plan(model, rises, tread):
         return r, float(min(np.min(MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
 
     def _neighbour_steps(j):
-        """Step j re-anchored at ``th, dth`` (the state it starts from) with the shapes of the designs
-        of the step before's design rise and halfway to it (a descent's, not its own)."""
+        """Step j re-anchored at ``th, dth`` (the state it starts from, arriving at ``arrival``), plain
+        and paced, with the shapes of the neighbouring designs: the step before's design rise, halfway
+        to it, and the two tabulated descents about its own (a descent's, not its own design)."""
         own, prev = design_rises[j], design_rises[j - 1]
         out = []
         if own >= 0.0 or prev >= 0.0:
             return out
-        for dr in sorted({round(prev, 3), round(0.5 * (own + prev), 3)} - {round(own, 3)}):
+        table = tabulated(model.name, tread, -1)
+        near = [r for r in table if abs(r - own) < 0.0101]
+        for dr in sorted({round(prev, 3), round(0.5 * (own + prev), 3), *near} - {round(own, 3)}):
             try:
                 shape = stair_design(model.name, dr, tread)
-                out.append(descent_step(model, rises[j], th, dth, tread=tread, **shape))
-            except ValueError:  # a rise in a gap of the designs, or no posture with that shape
+            except ValueError:  # a rise in a gap of the designs
                 continue
+            for paced in (False, True):
+                try:
+                    out.append(paced_descent_step(model, rises[j], tread, shape, th, dth, arrival) if paced
+                               else descent_step(model, rises[j], th, dth, tread=tread, **shape))
+                except ValueError:  # no posture, or no periodic step to pace by, with that shape
+                    continue
         return out
 
     tables = []
-    th = dth = None
+    th = dth = arrival = None
     state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
     candidates = [first.reference.tables[0]]
     for k in range(1, len(rises) + 1):
@@ -515,8 +523,7 @@ def _mixed_plan(model, rises, tread):
         if not good and k > 1 and rises[k - 1] < 0.0:
             # A descent whose own design's steps all slip from where the biped is (after a fast
             # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase): the step re-anchored with
-            # the neighbouring designs' shapes (the previous step's, and halfway), one stair of its own
-            # rise down all the same.
+            # the neighbouring designs' shapes, one stair of its own rise down all the same.
             tried += [(table, *step(table, state, k)) for table in _neighbour_steps(k - 1)]
             good = [t for t in tried if t[2] is not None]
         if not good:
@@ -534,6 +541,7 @@ def _mixed_plan(model, rises, tread):
             break
         imp = r.impacts[0]
         th, dth = model.relabel(imp.theta, imp.dtheta_plus)
+        arrival = float(imp.dtheta_minus[0])
         opts = dict(designs[k])
         own = _periodic_table(model, rises[k], tread, tuple(sorted(opts.items())))
         paced = None
