@@ -14,7 +14,7 @@ VIOLATIONS = ("SLIP", "LIFTOFF", "SCUFF", "PENETRATION", "TRIP", "INADMISSIBLE_I
 #: -0.02 m) and bent, re-anchored and paced (-0.04 m, D44); the rest of the grid is slow: the other
 #: tabulated rise and the interpolated ones (-0.025 m: between the two kinds; -0.035 m is refused).
 DESCENTS = (-0.01, -0.02, -0.04)
-DESCENT_GRID = (-0.015, -0.025, -0.03)
+DESCENT_GRID = (-0.015, -0.017, -0.025, -0.03)  # -0.017: its starting step re-pushed (descfix)
 #: Mixed staircases that walk: a seeded random one going down (rises drawn in the tabulated range,
 #: to the millimetre), and one going up by 1 cm after a few stairs of each rise.
 MIXED = (SD.random_staircase("tzafestas-small", TREAD, 10, seed=1),
