@@ -8,6 +8,7 @@ is collected and the 3-link loop is not in numba's disk cache, a child process c
 (tests/warm_lanes3.py) on the other core while this one runs the suite; the fixture waits
 for the child before the first such test, which then loads the cache. Without the child
 (a warm cache, or no such test collected) nothing changes: the test compiles what it needs.
+On the C core (D40) the lane loop is C and no child is started.
 
 In parallel (``pytest -n auto``, pytest-xdist, the README's test command) there is no child:
 the workers are the second core. Instead the tests are grouped (``xdist_group``, scheduled
@@ -102,6 +103,10 @@ def pytest_collection_modifyitems(session, config, items):
         _group_for_parallel(items)
         return  # no warm-up child: the other worker is the other core
     if config.option.collectonly or not any("three_link_lanes" in it.fixturenames for it in items):
+        return
+    from bipedlab import _ccore
+
+    if _ccore.use_c():  # the lane loop runs on C (D40): nothing of it to compile with numba
         return
     if not _cached():
         log = tempfile.TemporaryFile("w+")  # not a pipe: a full pipe would stall the child

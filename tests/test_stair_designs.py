@@ -14,7 +14,7 @@ VIOLATIONS = ("SLIP", "LIFTOFF", "SCUFF", "PENETRATION", "TRIP", "INADMISSIBLE_I
 #: -0.02 m) and bent, re-anchored and paced (-0.04 m, D44); the rest of the grid is slow: the other
 #: tabulated rise and the interpolated ones (-0.025 m: between the two kinds; -0.035 m is refused).
 DESCENTS = (-0.01, -0.02, -0.04)
-DESCENT_GRID = (-0.015, -0.025, -0.03)
+DESCENT_GRID = (-0.015, -0.017, -0.025, -0.03)  # -0.017: its starting step re-pushed (descfix)
 #: Mixed staircases that walk: a seeded random one going down (rises drawn in the tabulated range,
 #: to the millimetre), and one going up by 1 cm after a few stairs of each rise.
 MIXED = (SD.random_staircase("tzafestas-small", TREAD, 10, seed=1),
@@ -182,6 +182,44 @@ def test_nose_clearance_sees_a_foot_that_grazes_the_nose():
     assert c > SD.NOSE_CLEARANCE and c_low < c
 
 
+# -- the starting step (Fig. 8) of every descent lands one stair down, admissibly -------------------
+#: The descent range to the millimetre: -0.010 ... -0.030 m and -0.040 m (-0.031 ... -0.039 m is
+#: refused, DESCENT_GAPS).
+DESCENT_MM = tuple(-mm / 1000.0 for mm in (*range(10, 31), 40))
+START_SAMPLE = (-0.01, -0.016, -0.017, -0.023, -0.04)
+
+
+def _check_starting_step(rise):
+    m = _check_walk(_walk(rise, steps=1), (rise,))
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0
+
+
+@pytest.mark.parametrize("rise", START_SAMPLE)
+def test_a_descent_s_starting_step_lands_one_stair_down_admissibly(rise):
+    """On the simulated trajectory, checked by _check_walk (independently of starting_push's own test)."""
+    _check_starting_step(rise)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rise", DESCENT_MM)
+def test_every_descent_s_starting_step_lands_admissibly_swept_at_1_mm(rise):
+    _check_starting_step(rise)
+
+
+def test_the_push_that_ends_on_the_cycle_is_replaced_where_its_starting_step_does_not_land():
+    """-0.017 m (interpolated): the matched push (descent_gait's own) lands short, on the upper tread;
+    starting_push falls back to one that lands. At -0.01 m (tabulated) the matched push is kept."""
+    from bipedlab.gaits.tzafestas import descent_gait
+
+    for rise, replaced in ((-0.017, True), (-0.01, False)):
+        items = tuple(sorted(SD.stair_design(SMALL.name, rise, TREAD).items()))
+        matched = float(descent_gait(SMALL, rise, tread=TREAD, **dict(items)).dtheta0[0])
+        push = SD.starting_push(SMALL, rise, TREAD, items)
+        assert SD.starting_step_landing(SMALL, rise, TREAD, items, push)[0]
+        assert SD.starting_step_landing(SMALL, rise, TREAD, items, matched)[0] is not replaced
+        assert (abs(push - matched) > 1e-6) is replaced
+
+
 # -- mixed staircases (each step re-anchored at the state the previous one leaves) -----------------
 def _mixed(rises):
     s = Scenario(model="tzafestas-small", terrain="stairs", stair_height=list(rises), steps=len(rises))
@@ -195,13 +233,26 @@ def test_a_mixed_staircase_walks_every_stair_with_every_margin(rises):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, raises=ValueError, reason="known hole (D44): the interpolated -0.017 m "
-                   "design's starting step lands with an inadmissible impact (also on main); seed 0 "
-                   "draws it first in -0.03 ... -0.01 m, and the plan refuses it before the walk")
 def test_a_seeded_random_mixed_staircase_of_50_steps():
     rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=0)
     down = SD.tabulated("tzafestas-small", TREAD, -1)
     assert len(rises) == 50 and len(set(rises)) > 5 and all(down[0] <= r <= down[-1] for r in rises)
+    _check_walk(_mixed(rises), rises)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(1, 10))
+def test_seeded_random_descents_of_50_steps_walk_at_other_seeds(seed):
+    rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=seed)
+    _check_walk(_mixed(rises), rises)
+
+
+@pytest.mark.slow
+def test_a_seeded_random_mixed_staircase_of_100_steps_walks_where_a_step_needs_a_neighbouring_design():
+    """Seed 0's 100 rises: step 77 (-0.018 to -0.010 m, arriving at 1.86 rad/s) slips with every step
+    of the -0.010 m design; the plan re-anchors it with the previous design's shape (D44, descfix)."""
+    rises = SD.random_staircase("tzafestas-small", TREAD, 100, seed=0)
+    assert rises[76:78] == (-0.018, -0.01)
     _check_walk(_mixed(rises), rises)
 
 
