@@ -178,3 +178,31 @@ def test_the_lane_loop_refuses_a_size_it_has_no_code_for():
     args[2] = Ps
     with pytest.raises(ValueError, match=r"\(5, 4\) and \(3, 3\), got \(4, 3\)"):
         _lanes_loop.drive_lanes(*args)
+
+
+def _ramp_pair(mu):
+    p, c, kw = Scenario(terrain="slope", terrain_options={"slope": -0.05}, steps=4).build()
+    kw["mu"] = mu
+    assert _lane_key(prepare(p, c, **kw)) is not None  # a run the lanes take
+    return simulate(p, c, **kw), simulate_jobs([(p, c, kw)], lanes=True)[0]
+
+
+@pytest.mark.parametrize("mu", [0.66, 0.12])
+def test_on_a_ramp_the_lanes_test_the_cone_in_the_ground_s_frame(mu):
+    """The replay's contact monitor is simulate's, in the frame of the ground under the stance
+    foot (D29): on a 5 % ramp the world frame's tangential force is off by ~5 % of the normal
+    one, which moves a slip's instant (mu = 0.12 slips) or flags one that is not there."""
+    a, b = _ramp_pair(mu)
+    assert_close(a, b)
+    assert (a.status == Status.SLIPPED) == (mu < 0.5), a.status
+
+
+@pytest.mark.slow
+@pytest.mark.numba
+def test_on_a_ramp_numba_s_lanes_test_the_cone_in_the_ground_s_frame_too():
+    from test_c_core import core
+
+    with core("numba"):
+        a, b = _ramp_pair(0.12)
+    assert_close(a, b)
+    assert a.status == Status.SLIPPED

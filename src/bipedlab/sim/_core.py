@@ -404,21 +404,12 @@ def _contact_checks(O, X, Ev, ft, fn):
 
 
 @njit(**_INLINE)
-def _monitor_contact(P, O, X, Ev, x, acc0, n, s, c, R):
-    """Ground reaction upward and inside the friction cone (Chevallereau eq. (11)-(13)), on
-    horizontal ground (the lanes' screen, flat terrain only).
-
-    s, c are the sines and cosines of x's angles.
-    """
-    K._ground_reaction(P, s, c, x[n:], acc0, R, n)
-    _contact_checks(O, X, Ev, R[0], R[1])
-
-
-@njit(**_INLINE)
 def _monitor_contact_on(P, T, O, X, Ev, x, acc0, n, s, c, R):
-    """:func:`_monitor_contact` against the local ground normal under the stance foot (a ramp,
-    a tabulated profile): the cone and lift-off tests on the reaction's normal and tangential
-    parts. ``R`` keeps the world components (the log's)."""
+    """Ground reaction upward and inside the friction cone (Chevallereau eq. (11)-(13)) against
+    the local ground normal under the stance foot (a ramp, a tabulated profile; on horizontal
+    ground the world frame): the cone and lift-off tests on the reaction's normal and
+    tangential parts. ``R`` keeps the world components (the log's); s, c are the sines and
+    cosines of x's angles."""
     K._ground_reaction(P, s, c, x[n:], acc0, R, n)
     ft, fn = _local_frame(terrain_slope(T, X[X_FX]), R[0], R[1])
     _contact_checks(O, X, Ev, ft, fn)

@@ -8,7 +8,7 @@ their samples side by side: each robot's sample begins as in ``drive``
 robots of the group are advanced together over the sample, one per SIMD lane
 (:func:`bipedlab.dynamics.lanes.rk4_record`, which records every substep), and each robot's
 substeps are replayed through the scalar loop's own monitors
-(:func:`~._core._monitor_contact`, :func:`~._core._guard`, :func:`~._core._monitor_state`)
+(:func:`~._core._monitor_contact_on`, :func:`~._core._guard`, :func:`~._core._monitor_state`)
 in the order :func:`~._core._advance` calls them. The hybrid logic thus still exists once.
 
 A robot whose substep is anything but routine — the touchdown guard crossing zero, a mass
@@ -119,7 +119,7 @@ def _replay(q, Ps, P, T, RL, O, X, Ev, Im, tau, t_next, n, ws, Rx, Ra, Rs, Rc, R
                 rr[1] = r1
             return code
         _gather(Ra, j, n, q, acc, n)
-        C._monitor_contact(P, O, X, Ev, x, acc, n, s0, c0, vel)
+        C._monitor_contact_on(P, T, O, X, Ev, x, acc, n, s0, c0, vel)
         if j == 0:
             rr[0] = vel[0]
             rr[1] = vel[1]
@@ -213,7 +213,7 @@ def _screen(M, Rx, Ra, Rs, Rc, Rok, steps, n, nw, bad):
 
     Per substep j, lane by lane: the positive-definiteness flag and a finite new state; the
     contact monitor at the substep's start (reaction upward, inside the friction cone:
-    :func:`_core._monitor_contact`); after it the watched points above the terrain, the hip
+    :func:`_core._monitor_contact_on`); after it the watched points above the terrain, the hip
     above its minimum (:func:`_core._monitor_state`) and the swing foot: armed, above the
     terrain (no touchdown); not armed, behind the arming distance and not scuffing. Each test
     is passed by more than :data:`SLACK` (or failed, or NaN: bad). Flat ground only
@@ -295,7 +295,7 @@ def _screen_lanes(M, Rx, Ra, Rs, Rc, Rok, steps, n, nw, bad):
 def _quiet(q, P, O, X, ws, Rx, Ra, Rs, Rc, t_next, n, steps):
     """The replay's outcome for a lane the screen passed, if its torso stays within bounds:
     the state after the last substep, the sample's logged reaction (the contact monitor's at
-    the first substep, :func:`_core._monitor_contact`'s own arithmetic), REACHED. Returns -1
+    the first substep, :func:`_core._monitor_contact_on`'s own arithmetic), REACHED. Returns -1
     (replay instead) if the torso angle leaves its bound at some substep."""
     s, c, D, acc, s0, c0, xnew, xtry, pos, vel, Da, Xw, W, s1, c1, buf, dtp, imp, vb, rr = ws
     L = LN.LANES
