@@ -86,7 +86,7 @@ def _min(a, b):
 
 
 def _reference(prm, rec, n, nw):
-    """Bad substeps per lane: the monitors' tests (``_core._monitor_contact``,
+    """Bad substeps per lane: the monitors' tests (``_core._monitor_contact_on``,
     ``_monitor_state``, the touchdown guard) with the margin SLACK, in numpy over the lanes."""
     _, Rs, Rc, Rx, Ra, Rok = rec
     S = LL.SLACK
