@@ -193,26 +193,30 @@ def walk_rows(res, quick, progress=None):
 
     walked = {}
     for name in BIPEDS:
-        short = name.split("-")[1]
         treads = sorted({k[2] / 1000.0 for k in SD.STAIR_TABLE if k[0] == name and k[1] > 0})
         for d in treads[:1] if quick else treads:
-            pts = []
-            for h in verified_rises(name, d, quick):
-                ok = walk_verified(name, h, d)
-                pts.append((h, ok))
-                if progress:
-                    progress(f"{name} tread {d} rise {h}: {ok}")
-            walked[(name, d)] = pts
-            ct = [h for h, ok in pts if ok["CT exact"]]
-            res.add(f"walk-verified rises up, CT exact, {short}, tread {d} m", None,
-                    _span(ct, len(pts)), "m",
-                    "20-step climbs of the tabulated designs (and midpoints)")  # fmt: skip
-            for corner in [c for c in pts[0][1] if c != "CT exact"]:
-                ok = [h for h, v in pts if v[corner]]
-                res.add(f"walk-verified rises up, {corner} 45 %, {short}, tread {d} m", None,
-                        _list(ok, len(pts)), "m",
-                        "Table III's e_m = e_I = 0.45, SMC with its bounds")  # fmt: skip
+            walked[(name, d)] = _walked_rows(res, name, d, verified_rises(name, d, quick), "up", progress,
+                                             "20-step climbs of the tabulated designs (and midpoints)")
     return walked
+
+
+def _walked_rows(res, name, d, rises, way, progress, note):
+    """Walk each rise (:func:`walk_verified`), add its CT-exact span and per-corner rows; the points."""
+    short = name.split("-")[1]
+    pts = []
+    for h in rises:
+        ok = walk_verified(name, h, d)
+        pts.append((h, ok))
+        if progress:
+            progress(f"{name} tread {d} rise {h}: {ok}")
+    ct = [h for h, ok in pts if ok["CT exact"]]
+    res.add(f"walk-verified rises {way}, CT exact, {short}, tread {d} m", None, _span(ct, len(pts)), "m",
+            note)
+    for corner in [c for c in pts[0][1] if c != "CT exact"]:
+        ok = [h for h, v in pts if v[corner]]
+        res.add(f"walk-verified rises {way}, {corner} 45 %, {short}, tread {d} m", None,
+                _list(ok, len(pts)), "m", "Table III's e_m = e_I = 0.45, SMC with its bounds")  # fmt: skip
+    return pts
 
 
 def walk_rows_down(res, quick, progress=None):
@@ -226,7 +230,6 @@ def walk_rows_down(res, quick, progress=None):
 
     walked = {}
     for name in BIPEDS:
-        short = name.split("-")[1]
         for d in sorted({k[2] / 1000.0 for k in SD.STAIR_TABLE if k[0] == name and k[1] < 0}):
             rises = SD.tabulated(name, d, -1)
             if quick:
@@ -235,22 +238,9 @@ def walk_rows_down(res, quick, progress=None):
                 pairs = zip(rises[:-1], rises[1:], strict=True)
                 mids = [round(0.5 * (a + b), 4) for a, b in pairs if b - a < 0.0101]
                 rises = sorted(rises + [h for h in mids if _designed(name, h, d)])  # not across a gap
-            pts = []
-            for h in rises:
-                ok = walk_verified(name, h, d)
-                pts.append((h, ok))
-                if progress:
-                    progress(f"{name} tread {d} rise {h}: {ok}")
-            walked[(name, d)] = pts
-            ct = [h for h, ok in pts if ok["CT exact"]]
-            res.add(f"walk-verified rises down, CT exact, {short}, tread {d} m", None,
-                    _span(ct, len(pts)), "m",
-                    "20-step descents of the tabulated held-touchdown designs (and midpoints)")  # fmt: skip
-            for corner in [c for c in pts[0][1] if c != "CT exact"]:
-                ok = [h for h, v in pts if v[corner]]
-                res.add(f"walk-verified rises down, {corner} 45 %, {short}, tread {d} m", None,
-                        _list(ok, len(pts)), "m",
-                        "Table III's e_m = e_I = 0.45, SMC with its bounds")  # fmt: skip
+            walked[(name, d)] = _walked_rows(res, name, d, rises, "down", progress,
+                                             "20-step descents of the tabulated held-touchdown designs "
+                                             "(and midpoints)")
     return walked
 
 
