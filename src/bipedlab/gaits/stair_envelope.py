@@ -130,32 +130,32 @@ def simulate_case(model, rise, tread, options, *, plant=None, smc=False, steps=2
     """
     if rise < 0.0:
         return simulate_descent_case(model, rise, tread, options, plant=plant, smc=smc, steps=steps, mu=mu)
-    from ..control import ComputedTorque, SlidingMode
-    from ..sim import simulate
-    from ..terrain import Staircase
     from . import stair_designs as SD
     from .tzafestas import stair_gait
 
     opts = {**SD.model_options(model.name), **dict(options)}
     plan = stair_gait(model, rise, tread=tread + opts.pop("reach", 0.0), **opts)
-    law = SlidingMode if smc else ComputedTorque
-    ctrl = law(model, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs, blend=plan.blend)
-    terrain = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=0.2)
-    return simulate(model if plant is None else plant, ctrl, initial=(plan.theta0, plan.dtheta0),
-                    terrain=terrain, steps=steps, mu=SD.MU if mu is None else mu,
-                    contact="record")  # fmt: skip
+    return _walk_plan(model, plan, rise, tread, plant, smc, steps, mu)
 
 
 def simulate_descent_case(model, rise, tread, options, *, plant=None, smc=False, steps=20, mu=None):
     """:func:`simulate_case` going down: :func:`~bipedlab.gaits.tzafestas.descent_gait` at ``options``
     (:data:`~bipedlab.gaits.stair_designs.DESCENT_SEARCHED`), designed on ``model``, simulated on
     ``plant``, under the sliding mode of Table III's bounds (``smc``) or computed torque."""
+    from . import stair_designs as SD
+
+    plan = SD._gait(model, rise, tread, options)
+    return _walk_plan(model, plan, rise, tread, plant, smc, steps, mu)
+
+
+def _walk_plan(model, plan, rise, tread, plant, smc, steps, mu):
+    """``plan`` (designed on ``model``) walked up or down a uniform flight on ``plant``, every violation
+    recorded: the sliding mode of Table III's bounds (``smc``) or computed torque."""
     from ..control import ComputedTorque, SlidingMode
     from ..sim import simulate
     from ..terrain import Staircase
     from . import stair_designs as SD
 
-    plan = SD._gait(model, rise, tread, options)
     law = SlidingMode if smc else ComputedTorque
     ctrl = law(model, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs, blend=plan.blend)
     terrain = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=0.2)
