@@ -691,18 +691,10 @@ int bl_scratch_size(int n, int n_in) {
     return 36 * n + 2 * n * n + (n + 2) * (n + 2) + 4 * (n + 2) + 10 + 6 * n_in;
 }
 
-int bl_drive(const double *Ps, int ps_cols, const double *T, const double *RL, const double *O, const double *LIM,
-             double *X, double *Lgp, int lg_cols, int lg_rows, double *Evp, int ev_cols, int ev_rows, double *Imp,
-             int im_cols, int im_rows, int kind, const double *cp, int n_cp, double *cs, int n_cs, double *rp,
-             const double *noise_meas, int nm_cols, int nm_rows, const double *noise_tau, int nt_cols,
-             const double *ext, double *meas, double *scratch, int n_scratch) {
-    int n = (int)Ps[0];
-    int n_in = (int)Ps[3];
-    if (n_scratch < bl_scratch_size(n, n_in)) return BL_BAD_SCRATCH; /* refuse rather than overrun */
-    rows_t Lg = {Lgp, lg_cols, lg_rows}, Ev = {Evp, ev_cols, ev_rows}, Im = {Imp, im_cols, im_rows};
-    /* _matrices, then _workspaces: the same carving of scratch as the numba loop. */
+/* _matrices, then _workspaces: the same carving of scratch as the numba loop (bl_drive's and
+ * the lanes' advance share it). Returns the first float after the workspaces. */
+static double *carve_workspaces(ws_t *wp, double *p, int n) {
     ws_t w;
-    double *p = scratch;
     w.D = p, p += n * n;
     w.Da = p, p += (n + 2) * (n + 2);
     w.Xw = p, p += 4 * (n + 2);
@@ -724,6 +716,21 @@ int bl_drive(const double *Ps, int ps_cols, const double *T, const double *RL, c
     w.imp = p, p += 2;
     w.vb = p, p += 2;
     w.rr = p, p += 2;
+    *wp = w;
+    return p;
+}
+
+int bl_drive(const double *Ps, int ps_cols, const double *T, const double *RL, const double *O, const double *LIM,
+             double *X, double *Lgp, int lg_cols, int lg_rows, double *Evp, int ev_cols, int ev_rows, double *Imp,
+             int im_cols, int im_rows, int kind, const double *cp, int n_cp, double *cs, int n_cs, double *rp,
+             const double *noise_meas, int nm_cols, int nm_rows, const double *noise_tau, int nt_cols,
+             const double *ext, double *meas, double *scratch, int n_scratch) {
+    int n = (int)Ps[0];
+    int n_in = (int)Ps[3];
+    if (n_scratch < bl_scratch_size(n, n_in)) return BL_BAD_SCRATCH; /* refuse rather than overrun */
+    rows_t Lg = {Lgp, lg_cols, lg_rows}, Ev = {Evp, ev_cols, ev_rows}, Im = {Imp, im_cols, im_rows};
+    ws_t w;
+    double *p = carve_workspaces(&w, scratch, n);
     double *wk = p;
     p += 2 * n_in + 6 * n + n * n; /* control-law scratch */
     double *tau = p;
@@ -909,36 +916,15 @@ void bl_lane_monitor_state(const double *P, const double *T, const double *O, do
     monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel);
 }
 
-/* advance on workspaces carved from the robot's scratch (bl_scratch_size floats) as bl_drive
- * carves them (keep the two in step), s0 and c0 set as bl_drive sets them; rr (2) in and out:
+/* advance on workspaces carved from the robot's scratch (bl_scratch_size floats) by
+ * carve_workspaces, as bl_drive carves them, s0 and c0 set as bl_drive sets them; rr (2) in and out:
  * the sample's logged reaction. */
 int bl_lane_advance(const double *Ps, int ps_cols, const double *T, const double *RL, const double *O, double *X,
                     double *Evp, int ev_cols, int ev_rows, double *Imp, int im_cols, int im_rows, const double *tau,
                     double t_target, int n, double *scratch, double *rr) {
     rows_t Ev = {Evp, ev_cols, ev_rows}, Im = {Imp, im_cols, im_rows};
     ws_t w;
-    double *p = scratch;
-    w.D = p, p += n * n;
-    w.Da = p, p += (n + 2) * (n + 2);
-    w.Xw = p, p += 4 * (n + 2);
-    w.W = p, p += 16 * n;
-    w.d_cols = n, w.da_cols = n + 2, w.xw_cols = n + 2, w.w_cols = 2 * n;
-    w.s = p, p += n;
-    w.c = p, p += n;
-    w.acc = p, p += n;
-    w.s0 = p, p += n;
-    w.c0 = p, p += n;
-    w.xnew = p, p += 2 * n;
-    w.xtry = p, p += 2 * n;
-    w.pos = p, p += 2;
-    w.vel = p, p += 2;
-    w.s1 = p, p += n;
-    w.c1 = p, p += n;
-    w.buf = p, p += 2 * n;
-    w.dtp = p, p += n;
-    w.imp = p, p += 2;
-    w.vb = p, p += 2;
-    w.rr = p;
+    carve_workspaces(&w, scratch, n);
     w.rr[0] = rr[0];
     w.rr[1] = rr[1];
     trig(X + BL_X_STATE, n, w.s0, w.c0); /* advance's invariant, which bl_drive sets at each sample (D41) */
