@@ -12,9 +12,10 @@ TREAD = 0.362
 VIOLATIONS = ("SLIP", "LIFTOFF", "SCUFF", "PENETRATION", "TRIP", "INADMISSIBLE_IMPACT")
 #: Descents walked 20 steps (quick): tabulated ones, the stance knee straight at touchdown (-0.01,
 #: -0.02 m) and bent, re-anchored and paced (-0.04 m, D44); the rest of the grid is slow: the other
-#: tabulated rise and the interpolated ones (-0.025 m: between the two kinds; -0.035 m is refused).
-DESCENTS = (-0.01, -0.02, -0.04)
-DESCENT_GRID = (-0.015, -0.017, -0.025, -0.03)  # -0.017: its starting step re-pushed (descfix)
+#: tabulated rise and the interpolated ones (-0.025 m: between the two kinds; -0.035 m: the gap of
+#: D44, closed by the -0.03 m design continued from -0.04 m, D47).
+DESCENTS = (-0.01, -0.02, -0.04, -0.05)  # -0.05 m: the stance knee's yield delayed (D47)
+DESCENT_GRID = (-0.015, -0.017, -0.025, -0.03, -0.035)  # -0.017: its starting step re-pushed (descfix)
 #: Mixed staircases that walk: a seeded random one going down (rises drawn in the tabulated range,
 #: to the millimetre), and one going up by 1 cm after a few stairs of each rise.
 MIXED = (SD.random_staircase("tzafestas-small", TREAD, 10, seed=1),
@@ -183,10 +184,10 @@ def test_nose_clearance_sees_a_foot_that_grazes_the_nose():
 
 
 # -- the starting step (Fig. 8) of every descent lands one stair down, admissibly -------------------
-#: The descent range to the millimetre: -0.010 ... -0.030 m and -0.040 m (-0.031 ... -0.039 m is
-#: refused, DESCENT_GAPS).
-DESCENT_MM = tuple(-mm / 1000.0 for mm in (*range(10, 31), 40))
-START_SAMPLE = (-0.01, -0.016, -0.017, -0.023, -0.04)
+#: The descent range to the millimetre: -0.010 ... -0.040 m (the gap of D44 closed, D47) and the
+#: delayed yield's -0.050 m (-0.041 ... -0.049 m is refused, DESCENT_GAPS).
+DESCENT_MM = tuple(-mm / 1000.0 for mm in (*range(10, 41), 50))
+START_SAMPLE = (-0.01, -0.016, -0.017, -0.023, -0.035, -0.04, -0.05)
 
 
 def _check_starting_step(rise):
@@ -338,7 +339,7 @@ def test_interpolation_is_linear_between_tabulated_rises():
     (-0.30, "rise -0.3 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, "
             "descends "),
     (-0.30, "m: at 0.05 m down no design found walks"),  # and why the descents end there
-    (-0.035, "falls in a gap of the designs (-0.04 to -0.03 m)"),  # two searches' designs: not interpolated
+    (-0.045, "falls in a gap of the designs (-0.05 to -0.04 m)"),  # yield from the impact, delayed
 ])
 def test_a_rise_outside_the_table_is_refused_naming_the_limit(rise, words):
     with pytest.raises(ValueError) as e:
@@ -397,3 +398,39 @@ def test_a_uniform_list_is_one_flight_and_a_negative_height_builds_a_descending_
     t = build(s, {"stair_height": -0.05, "stair_tread": 0.3, "stair_count": 3})
     assert isinstance(t, Staircase) and t.rises == (-0.05,) * 3
     assert t.height(0.2 + 0.3 * 2.5) == pytest.approx(-0.15)
+
+
+def test_a_gap_between_two_kinds_of_descent_design_is_refused_naming_it(monkeypatch):
+    """DESCENT_GAPS (empty for the small biped since D47): a listed gap is refused with its reason."""
+    monkeypatch.setitem(SD.DESCENT_GAPS, ("tzafestas-small", 362), [(-0.04, -0.03, "two searches")])
+    with pytest.raises(ValueError, match=r"falls in a gap of the designs \(-0.04 to -0.03 m\).*two searches"):
+        SD.stair_design("tzafestas-small", -0.035, TREAD)
+    SD.stair_design("tzafestas-small", -0.025, TREAD)  # outside the listed gap: interpolated
+
+
+def test_the_delayed_yield_holds_the_stance_knee_at_its_landing_bend_then_yields_to_the_held_one():
+    """yield_fraction (D47): the stance knee leaves the impact at its rate, is back at rest at its landing
+    bend at yield_fraction T, reaches the held bend at knee_fraction T; the other outputs are unchanged."""
+    from bipedlab.gaits.tzafestas import _cycle, _descent_posture, descent_step
+
+    rise = -0.04
+    opts = SD.stair_design("tzafestas-small", rise, TREAD)
+    assert opts["yield_fraction"] == 0.0  # a row from before the delayed yield reads as 0
+    ks, T = opts["stance_knee"], opts["step_time"]
+    qh, qk = _descent_posture(SMALL, rise, TREAD, opts["swing_knee"], ks)
+    c = _cycle(SMALL, T, qh, qk, opts["swing_fraction"], opts["knee_fraction"], opts["knee_lift"],
+               opts["lift_fraction"], rise, ks)  # fmt: skip
+    now = descent_step(SMALL, rise, c.theta_plus, c.dtheta_plus, tread=TREAD, **opts)
+    late = descent_step(SMALL, rise, c.theta_plus, c.dtheta_plus, tread=TREAD,
+                        **{**opts, "yield_fraction": 0.3})
+    z0, dz0 = now(0.0)[0][0], now(0.0)[1][0]
+    assert late(0.0)[0][0] == pytest.approx(z0, abs=1e-12) and late(0.0)[1][0] == pytest.approx(dz0, abs=1e-9)
+    q, dq = late(0.3 * T)[0][0], late(0.3 * T)[1][0]
+    assert q == pytest.approx(z0, abs=1e-12) and dq == pytest.approx(0.0, abs=1e-9)  # at rest, as landed
+    assert late(opts["knee_fraction"] * T)[0][0] == pytest.approx(ks, abs=1e-12)
+    ts = np.linspace(0.3 * T, opts["knee_fraction"] * T, 20)
+    assert np.all(np.diff([late(t)[0][0] for t in ts]) > 0.0)  # then it yields, monotonically
+    for t in np.linspace(0.0, T, 11):
+        assert late(t)[0][1:] == pytest.approx(now(t)[0][1:], abs=1e-12)  # torso and swing leg as before
+    with pytest.raises(ValueError, match="yield_fraction must be below knee_fraction"):
+        descent_step(SMALL, rise, c.theta_plus, c.dtheta_plus, tread=TREAD, **{**opts, "yield_fraction": 0.9})

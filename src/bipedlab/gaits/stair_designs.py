@@ -45,9 +45,12 @@ _STEPS = (0.02, 0.05, 0.15, 0.4, 0.03, 0.04, 0.1, 0.04, 0.02, 0.005)
 #: the starting posture's swing knee. A held touchdown lands where it is designed: no ``reach``.
 #: ``stance_knee``: the stance knee's bend in the held posture (0 for the first designs, -0.01 and
 #: -0.02 m; the deeper ones lower the hip over the step with it, docs/decisions.md D44).
+#: ``yield_fraction``: of the step time, when that knee starts yielding (0: at the impact, as
+#: every design to -0.04 m; the deeper ones wait until the swing foot is past the upper nose, D47).
+#: A table row of 8 values is a design from before the delayed yield (``yield_fraction`` 0).
 DESCENT_SEARCHED = ("swing_knee", "step_time", "swing_fraction", "knee_fraction", "knee_lift",
-                    "lift_fraction", "start_knee", "stance_knee")
-_DESCENT_STEPS = (0.03, 0.03, 0.05, 0.05, 0.1, 0.05, 0.05, 0.05)
+                    "lift_fraction", "start_knee", "stance_knee", "yield_fraction")
+_DESCENT_STEPS = (0.03, 0.03, 0.05, 0.05, 0.1, 0.05, 0.05, 0.05, 0.05)
 #: The least swing-knee bend at touchdown a descent may be searched at (rad): a straight swing
 #: leg is the edge of the reach, where the continuation to a deeper rise finds no posture.
 _MIN_SWING_KNEE = 0.05
@@ -100,17 +103,26 @@ STAIR_TABLE: dict = {
         ((0.0862, 0.3552, 0.5711, 0.5242, 0.8348, 0.4634, 0.441, 0.0), 0.3715),
     ("tzafestas-small", -2, 362):
         ((0.1121, 0.3577, 0.5562, 0.7267, 0.7735, 0.4587, 0.4803, 0.0), 0.3959),
-    # The stance knee bent in the held posture (D44), walked re-anchored and paced (anchored_descent):
-    # found by search_table from the -0.02 m entry (10 steps and 3 on the periodic step, 183
-    # simulations), the margin its 60-step walk's, clean.
+    # The stance knee bent in the held posture (D44), walked re-anchored and paced (anchored_descent).
+    # -0.04 m: from a start where the periodic step exists (stance knee 0.55, swing knee 0.10, step
+    # time 0.45 s, knee lift 0.9 at 0.35 of the swing, start knee 0.7, docs/planner.md), Nelder-Mead
+    # on the graded margin (graded_margin of the 10-step walk, then the nose clearance and 3 steps on
+    # the periodic step), 60 simulations. -0.03 m (D47, descent3): continued from the -0.04 m entry
+    # through -0.035 m (search_design, 10 steps and 3 on the periodic step, 133 simulations each;
+    # -0.035 m margin 0.418, stance knee 0.50), so that the two interpolate (the -0.03 m design of
+    # D44, stance knee 0.227 continued from -0.02 m, did not: no periodic step halfway); the margin
+    # its 60-step walk's, clean. Interpolated, -0.035 m walks 20 steps with margin 0.405, -0.025 m
+    # (between the straight stance of -0.02 m and this) with 0.201.
     ("tzafestas-small", -3, 362):
-        ((0.1063, 0.4179, 0.4335, 0.7859, 0.6666, 0.4195, 0.4831, 0.227), 0.1577),
-    # -0.04 m and below: continued 1 cm apart from a -0.04 m start (stance knee 0.55, swing knee 0.10,
-    # step time 0.45 s, knee lift 0.9 at 0.35 of the swing, start knee 0.7: where the periodic step
-    # exists, docs/planner.md), Nelder-Mead on the graded margin (graded_margin of the 10-step walk,
-    # then the nose clearance and 3 steps on the periodic step), 60 simulations a rise.
+        ((0.12, 0.4087, 0.4939, 0.966, 0.8116, 0.4661, 0.8699, 0.4524), 0.4043),
     ("tzafestas-small", -4, 362):
         ((0.1232, 0.4423, 0.4023, 0.8081, 0.9141, 0.3519, 0.7229, 0.548), 0.4065),
+    # -0.05 m and below (D47, descent3): the stance knee's yield delayed (yield_fraction, the ninth
+    # value) until the swing foot is past the upper nose. -0.05 m: search_design from the -0.04 m entry
+    # with the stance knee 0.7 and the yield at 0.3 of the step (10 steps and 3 on the periodic step,
+    # 187 simulations); each deeper rise continued from the one above, 1 cm apart.
+    ("tzafestas-small", -5, 362):
+        ((0.084, 0.4224, 0.4391, 0.8321, 0.987, 0.3728, 0.8431, 0.6455, 0.3578), 0.4731),
 }
 
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
@@ -120,11 +132,12 @@ DESCENT_LIMIT: dict = {
     "tread 1 cm before its nose while the stance knee yields)",
 }
 #: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
-#: interpolation does not walk (designs of different searches), refused between them.
+#: interpolation does not walk (designs of different searches), refused between them. The
+#: -0.03 to -0.04 m gap of D44 is closed by the -0.03 m design continued from -0.04 m (D47).
 DESCENT_GAPS: dict = {
-    ("tzafestas-small", 362): [(-0.04, -0.03, "the -0.03 m design (stance knee 0.23 rad) and the -0.04 m "
-                                "one (0.55 rad) are of different searches; halfway no periodic step "
-                                "exists, and the -0.04 m search from -0.03 m found none")],
+    ("tzafestas-small", 362): [(-0.05, -0.04, "the -0.04 m design yields from the impact on, the -0.05 m "
+                                "one from 0.36 of the step (D47); halfway the swing foot scuffs the upper "
+                                "tread")],
 }
 
 
@@ -207,13 +220,23 @@ def stair_design(model_name, rise, tread) -> dict:
         raise ValueError(f"rise {h:g} m falls in a gap of the designs ({lo:.2f} to {hi:.2f} m) of "
                          f"{_range_words(model_name, d)}")  # fmt: skip
     a = (h - lo) / (hi - lo)
-    x_lo, x_hi = (np.asarray(STAIR_TABLE[_key(name, r, d)][0]) for r in (lo, hi))
+    x_lo, x_hi = (_row(STAIR_TABLE[_key(name, r, d)][0], h) for r in (lo, hi))
     x = (1 - a) * x_lo + a * x_hi
     return _options(x, h)
 
 
+def _row(x, rise=1.0):
+    """A table row as an array of :func:`searched`'s length: a descent's row of 8 values (a design from
+    before the delayed yield, D47) takes ``yield_fraction`` = 0."""
+    x = np.asarray(x, float)
+    n = len(searched(rise))
+    if rise < 0.0 and len(x) == n - 1:
+        x = np.append(x, 0.0)
+    return x
+
+
 def _options(x, rise=1.0) -> dict:
-    return {k: float(v) for k, v in zip(searched(rise), x, strict=True)}
+    return {k: float(v) for k, v in zip(searched(rise), _row(x, rise), strict=True)}
 
 
 #: Descents deeper than this (m) are planned step by step before the walk (D44): each steady step
@@ -371,7 +394,7 @@ def paced_descent_step(model, rise, tread, options, theta_plus, dtheta_plus, arr
     ks = o.get("stance_knee", 0.0)
     qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     omega = _cycle(model, o["step_time"], qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"],
-                   o["lift_fraction"], rise, ks).omega  # fmt: skip
+                   o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0)).omega  # fmt: skip
     pace = float(np.clip(omega / max(arrival_rate, 1e-3), 0.7, 1.4))
     paced = {**o, "step_time": o["step_time"] * pace}
     return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread, **paced)
@@ -576,9 +599,15 @@ def _periodic_table(model, rise, tread, options):
     return _gait(model, rise, tread, opts, 1).reference.tables[-1]  # re-anchored descents: the last
 
 
+#: The deepest rise (m) a random descent (:func:`random_staircase`) draws: the range over which the
+#: mixed staircases were verified (D44; the deeper uniform descents of D47 are not mixed-verified).
+RANDOM_DESCENT_DEEPEST = -0.03
+
+
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
-    going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
+    going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`)
+    and no deeper than :data:`RANDOM_DESCENT_DEEPEST`.
 
     Uniformly and independently (a seeded :func:`numpy.random.default_rng`), or, with ``step``
     (m), as a random walk: each rise within ``step`` of the one before, reflected at the range's ends.
@@ -590,7 +619,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None):
     lo, hi = rises[0], rises[-1]
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
         gaps = DESCENT_GAPS.get((model_name.split("~")[0], int(round(tread * 1000))), ())
-        lo = max([lo] + [b for _, b, _ in gaps])
+        lo = max([lo, RANDOM_DESCENT_DEEPEST] + [b for _, b, _ in gaps])
     rng = np.random.default_rng(seed)
     if step is None:
         out = rng.uniform(lo, hi, n)
@@ -639,7 +668,7 @@ def simulate_cycle(model, rise, tread, options, *, steps=CYCLE_STEPS, mu=MU):
     qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     T = o["step_time"]
     c = _cycle(model, T, qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"], o["lift_fraction"],
-               rise, ks)  # fmt: skip
+               rise, ks, o.get("yield_fraction", 0.0))  # fmt: skip
     table = descent_step(model, rise, c.theta_plus, c.dtheta_plus, tread=tread, **o)
     ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=_outputs(model))
     terrain = Staircase(rises=(rise,) * (steps + 3), tread=tread, start=0.2)
@@ -738,8 +767,9 @@ def clean(result, rise) -> bool:
 
 def _score(model, rise, tread, x, steps):
     """The search's objective (maximised): the worst margin, capped, less a torso-lean penalty."""
-    if rise < 0.0 and (x[0] < _MIN_SWING_KNEE or (len(x) > 7 and x[7] < 0.0)):
-        return -10.0, -10.0  # a straight swing leg (the edge of the reach), a hyperextended stance knee
+    if rise < 0.0 and (x[0] < _MIN_SWING_KNEE or (len(x) > 7 and x[7] < 0.0) or (len(x) > 8 and x[8] < 0.0)):
+        # a straight swing leg (the edge of the reach), a hyperextended stance knee, a yield before the impact
+        return -10.0, -10.0
     try:
         r = simulate_design(model, rise, tread, _options(x, rise), steps=steps)
     except ValueError:  # no touchdown posture or a parameter out of its domain
@@ -810,6 +840,8 @@ def search_design(model, rise, tread, warm, *, steps=SCORE_STEPS, maxiter=300):
     from scipy.optimize import minimize
 
     t0 = time.perf_counter()
+    if rise < 0.0:
+        warm = _row(warm, rise)  # a design from before the delayed yield: yield_fraction 0
     best = {"f": -np.inf, "x": np.asarray(warm, float), "m": -np.inf}
     n = [0]
     if rise > 0.0:

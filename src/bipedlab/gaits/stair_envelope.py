@@ -87,12 +87,14 @@ REGION_45: dict = {
     ("tzafestas-small", 6, 420): ("heavy",),
     ("tzafestas-small", 7, 420): ("heavy",),
     ("tzafestas-small", 8, 420): ("heavy",),
-    # Descents (held touchdown, torso vertical; measured 2026-12-23, D44): the torso-light corner
-    # slips at every rise; the torso-heavy one walks every tabulated descent.
+    # Descents (held touchdown, torso vertical; measured 2026-12-23, D44, D47): the torso-light corner
+    # slips at every rise; the torso-heavy one walks every tabulated descent. -0.03 m: the design of
+    # D47 (continued from -0.04 m), measured again; -0.05 m: the delayed yield (D47).
     ("tzafestas-small", -1, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -2, 362): ("light", "torso-heavy"),
     ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -4, 362): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -5, 362): ("heavy", "light", "torso-heavy"),
 }
 
 #: tzafestas-small, 10 cm stairs, tread 0.362 m: torso lean (rad, held, not searched) -> the design

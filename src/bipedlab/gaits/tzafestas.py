@@ -169,18 +169,19 @@ def _table(signals, extra_breaks=()) -> PiecewisePolynomial:
     return PiecewisePolynomial.hermite(knots, data[:, :, 0].T, data[:, :, 1].T, data[:, :, 2].T)
 
 
-def _step_table(start, touchdown, t_swing, t_knee, knee_lift, lift_at=0.5):
+def _step_table(start, touchdown, t_swing, t_knee, knee_lift, lift_at=0.5, t_yield=0.0):
     """One walking step's reference of z = [q1, theta3, q3, q4].
 
     ``start``: (q1, q3, q4) the step begins from; ``touchdown``: (0, q_h, q_k). The stance
     knee straightens over [0, t_knee]; the swing hip goes forward over [0, t_swing]; the
     swing knee flexes to ``knee_lift`` by ``lift_at * t_swing`` and extends to q_k by
-    t_swing; all are then held (§4.1 (iii)). (Stair steps: :func:`_stair_table`.)
+    t_swing; all are then held (§4.1 (iii)). (Stair steps: :func:`_stair_table`.) ``t_yield``
+    (s, a descent's bent stance knee): the stance knee moves over [t_yield, t_knee] instead.
     """
     q1a, q3a, q4a = start
     q1b, q3b, q4b = touchdown
     tm = lift_at * t_swing
-    q1 = _Ramp(q1a, q1b, 0.0, t_knee)
+    q1 = _Ramp(q1a, q1b, 0.0, t_knee) if t_yield <= 0.0 else _knee_yield(q1a, q1b, t_yield, t_knee)
     torso = _Ramp(0.0, 0.0, 0.0, t_swing)
     q3 = _Ramp(q3a, q3b, 0.0, t_swing)
     q4 = _Chain(q4a, _Ramp(q4a, knee_lift, 0.0, tm), _Ramp(knee_lift, q4b, tm, t_swing))
@@ -226,7 +227,8 @@ class _Launch:
         )
 
 
-def _launched_step_table(start, rates, touchdown, t_swing, t_knee, knee_lift, lift_at, accels=(0.0,) * 4):
+def _launched_step_table(start, rates, touchdown, t_swing, t_knee, knee_lift, lift_at, accels=(0.0,) * 4,
+                         t_yield=0.0):
     """The steady walking step of z = [q1, theta3, q3, q4] leaving ``start`` at ``rates``.
 
     As the flat-ground ``_step_table``, but each output's first quintic starts at the
@@ -234,15 +236,32 @@ def _launched_step_table(start, rates, touchdown, t_swing, t_knee, knee_lift, li
     q_k over [0, t_knee], the torso returns to 0 over [0, t_swing] (the impact makes it
     rotate), the swing hip goes from -phi to q_h over [0, t_swing], the swing knee flexes to
     ``knee_lift`` by ``lift_at * t_swing`` and extends to q_k by t_swing; then all are held.
+    ``t_yield`` (s): the stance knee's move to its touchdown bend waits until then (:func:`_knee_yield`).
     """
     (q1a, q3a, q4a), (v1, v2, v3, v4), (a1, a2, a3, a4) = start, rates, accels
     q1b, q3b, q4b = touchdown
     tm = lift_at * t_swing
-    q1 = _Launch(q1a, q1b, 0.0, t_knee, v1, a1)
+    q1 = _knee_yield(q1a, q1b, t_yield, t_knee, v1, a1)
     torso = _Launch(0.0, 0.0, 0.0, t_swing, v2, a2)
     q3 = _Launch(q3a, q3b, 0.0, t_swing, v3, a3)
     q4 = _Chain(q4a, _Launch(q4a, knee_lift, 0.0, tm, v4, a4), _Launch(knee_lift, q4b, tm, t_swing))
     return _table([q1, torso, q3, q4])
+
+
+def _knee_yield(q1a, q1b, t_yield, t_knee, v1=0.0, a1=0.0):
+    """The stance knee from its post-impact bend ``q1a`` (rate ``v1``, acceleration ``a1``) to ``q1b``.
+
+    ``t_yield`` = 0: one quintic over [0, t_knee] (the walking gait's, Tzafestas §4.1). ``t_yield``
+    > 0 (a descent's delayed yield, docs/decisions.md D47): the knee absorbs the impact's rate and
+    comes back to rest at ``q1a`` by ``t_yield``, then yields to ``q1b`` over [t_yield, t_knee]: the hip
+    stays up while the swing foot is still behind the upper tread's nose.
+    """
+    if t_yield <= 0.0:
+        return _Launch(q1a, q1b, 0.0, t_knee, v1, a1)
+    if not t_yield < t_knee:
+        raise ValueError(f"yield_fraction must be below knee_fraction (the yield ends at the knee's "
+                         f"time, {t_knee:.4g} s), got a yield starting at {t_yield:.4g} s")  # fmt: skip
+    return _Chain(q1a, _Launch(q1a, q1a, 0.0, t_yield, v1, a1), _Ramp(q1a, q1b, t_yield, t_knee))
 
 
 def _stance_fall_compiled(model, P, rp, Rinv, w, x0, dx0, x_td, t_hold, t_max, h, strict, floor):
@@ -455,7 +474,8 @@ def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=T
 
 
 def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.75, knee_fraction=1.0,
-                  knee_lift=None, lift_fraction=0.5, omega_guess=None, tol=1e-12, rise=0.0, stance_knee=0.0):
+                  knee_lift=None, lift_fraction=0.5, omega_guess=None, tol=1e-12, rise=0.0, stance_knee=0.0,
+                  yield_fraction=0.0):
     """The impact-consistent steady step: its start rates are those its own end produces.
 
     Before touchdown the outputs are held (§4.1 (iii)), so the pre-impact state is the
@@ -471,7 +491,8 @@ def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.
     Parameters are those of :func:`walking_gait`; ``omega_guess`` starts the iteration; ``rise``
     (m): the next foothold's height above the stance foot (a uniform staircase; 0 on flat ground),
     the touchdown posture being :func:`touchdown_posture` at that rise; ``stance_knee`` (rad): the
-    stance knee's bend in the held touchdown posture (0: straight, the paper's q_rs1 = 0).
+    stance knee's bend in the held touchdown posture (0: straight, the paper's q_rs1 = 0);
+    ``yield_fraction``: of T, when the stance knee starts yielding to it (0: at the impact).
 
     Returns
     -------
@@ -493,6 +514,7 @@ def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.
     Rinv = np.linalg.inv(R)
     h = check.finite("rise", rise)
     ks = check.nonnegative("stance_knee", stance_knee)
+    t_yield = check.nonnegative("yield_fraction", yield_fraction) * T
     theta_td, _ = touchdown_posture(model, qh, qk, h, ks)
     x_td = float((R @ theta_td)[0])
     u_minus = Rinv[:, 0]  # dtheta_minus per unit omega
@@ -505,7 +527,7 @@ def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.
     def table(omega):
         dth = omega * u_plus
         acc = _static_reaction_accels(model, R, th_plus, dth)
-        return _launched_step_table(start, omega * (R @ u_plus)[1:], touch, tsw, tkn, lift, lf, acc)
+        return _launched_step_table(start, omega * (R @ u_plus)[1:], touch, tsw, tkn, lift, lf, acc, t_yield)
 
     def g(omega, strict=False):
         return _stance_fall(model, table(omega), R, x_plus, omega * (R @ u_plus)[0], x_td,
@@ -555,6 +577,7 @@ def walking_gait(
     post_impact_rates=True,
     rise=0.0,
     stance_knee=0.0,
+    yield_fraction=0.0,
 ):
     """Steady walking on flat ground (Tzafestas §4.1, eq. (59)-(61), Fig. 6-8).
 
@@ -603,6 +626,9 @@ def walking_gait(
         The stance knee's bend in the held touchdown posture (rad, >= 0; 0, the default, is the
         paper's q_rs1 = 0): the stance knee goes from the post-impact q_k to it over
         ``knee_fraction`` of T (a descent lowers the hip over the step so, :func:`descent_gait`).
+    yield_fraction : float
+        Fraction of T at which the stance knee starts moving to ``stance_knee`` (0, the default:
+        at the impact); it then moves until ``knee_fraction`` of T (:func:`descent_gait`).
 
     Returns
     -------
@@ -628,6 +654,7 @@ def walking_gait(
     lift = qk + 0.4 if knee_lift is None else check.nonnegative("knee_lift", knee_lift)
     h = check.finite("rise", rise)
     ks = check.nonnegative("stance_knee", stance_knee)
+    yf = check.nonnegative("yield_fraction", yield_fraction)
     theta_td, _ = touchdown_posture(model, qh, qk, h, ks)
     phi = theta_td[0]
     tsw = frac * T
@@ -639,27 +666,28 @@ def walking_gait(
     if not isinstance(post_impact_rates, bool):
         raise ValueError(f"post_impact_rates must be True or False, got {post_impact_rates!r}")
     if post_impact_rates:
-        cycle = _cycle(model, T, qh, qk, frac, tkn / T, lift, lf, h, ks)
+        cycle = _cycle(model, T, qh, qk, frac, tkn / T, lift, lf, h, ks, yf)
         R = torso_vertical_outputs(model)
         z_plus = (R @ cycle.theta_plus)[1:]
         start_z = (z_plus[0], z_plus[2], z_plus[3])
         acc = cycle.start_accels
-        steady = _launched_step_table(start_z, cycle.start_rates, touch, tsw, tkn, lift, lf, acc)
+        steady = _launched_step_table(start_z, cycle.start_rates, touch, tsw, tkn, lift, lf, acc, yf * T)
     else:
         steady = _step_table((qk, -phi, 0.0), touch, tsw, tkn, lift, lf)
     if post_impact_rates and start_rate is None:
         try:
-            start_rate = _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, min(h, 0.0))
+            start_rate = _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, min(h, 0.0),
+                                             yf * T)
         except ValueError:
             start_rate = None  # no such starting step: the default push (first impact off-cycle)
-    theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, tsw, tkn, lift, lf)
+    theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, tsw, tkn, lift, lf, yf * T)
     return GaitPlan(
         StepReference((start, steady)), theta0, dtheta0, torso_vertical_outputs(model),
         check.nonnegative("blend", blend),
     )  # fmt: skip
 
 
-def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, floor=0.0):
+def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, floor=0.0, t_yield=0.0):
     """The upright start rate whose starting step touches down at the cycle's omega.
 
     The starting step (Fig. 8) then ends in the cycle's pre-impact state, so the first impact
@@ -671,7 +699,7 @@ def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, flo
     x_td = float(cycle.theta_minus[0])
 
     def end_rate(w):
-        _, _, table = _start(model, start_knee, w, touch, tsw, tkn, lift, lf)
+        _, _, table = _start(model, start_knee, w, touch, tsw, tkn, lift, lf, t_yield)
         return _stance_fall(model, table, R, 0.0, w, x_td, max(tsw, tkn), 20.0, strict=False,
                             floor=floor, compiled=floor != 0.0)[1] - cycle.omega
 
@@ -687,7 +715,7 @@ def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, flo
         fb = end_rate(b)
     else:
         raise ValueError(f"no start rate makes the starting step end at omega = {cycle.omega:.4f} rad/s")
-    _, _, table = _start(model, start_knee, b, touch, tsw, tkn, lift, lf)
+    _, _, table = _start(model, start_knee, b, touch, tsw, tkn, lift, lf, t_yield)
     _stance_fall(model, table, R, 0.0, b, x_td, max(tsw, tkn), 20.0, strict=True, floor=floor,
                  compiled=floor != 0.0)
     return b
@@ -695,16 +723,16 @@ def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, flo
 
 @lru_cache(maxsize=64)
 def _cycle(model, step_time, q_h, q_k, swing_fraction, knee_fraction, knee_lift, lift_fraction, rise=0.0,
-           stance_knee=0.0):
+           stance_knee=0.0, yield_fraction=0.0):
     """:func:`walking_cycle`, cached: studies build the same gait for every run."""
     return walking_cycle(
         model, step_time=step_time, q_h=q_h, q_k=q_k, swing_fraction=swing_fraction,
         knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction, rise=rise,
-        stance_knee=stance_knee,
+        stance_knee=stance_knee, yield_fraction=yield_fraction,
     )  # fmt: skip
 
 
-def _start(model, start_knee, start_rate, touch, tsw, tkn, lift, lf):
+def _start(model, start_knee, start_rate, touch, tsw, tkn, lift, lf, t_yield=0.0):
     """Fig. 8: the starting posture, its rates and the starting step's reference.
 
     Stance leg, torso and swing thigh vertical, the swing knee flexed by ``start_knee``; the
@@ -716,7 +744,7 @@ def _start(model, start_knee, start_rate, touch, tsw, tkn, lift, lf):
     w = 0.75 * math.sqrt(leg / 0.634) if start_rate is None else check.finite("start_rate", start_rate)
     theta0 = np.array([0.0, 0.0, 0.0, 0.0, -k0])
     dtheta0 = np.array([w, w, 0.0, 0.0, 0.0])
-    return theta0, dtheta0, _step_table((0.0, 0.0, k0), touch, tsw, tkn, lift, lf)
+    return theta0, dtheta0, _step_table((0.0, 0.0, k0), touch, tsw, tkn, lift, lf, t_yield)
 
 
 #: The stair gait's design, found for ``tzafestas-small`` (rise 0.10 m) by a search in which
@@ -1012,7 +1040,7 @@ def descent_lean(model, rise, tread, swing_knee):
 
 def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swing_fraction=0.6,
                  knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, start_knee=0.2, start_rate=None,
-                 stance_knee=0.0):
+                 stance_knee=0.0, yield_fraction=0.0):
     """Walking down a uniform staircase: the level walking gait with its held touchdown one stair down.
 
     Tzafestas et al. 1996 §4.1 (iii) hold the touchdown posture before the swing foot lands; here
@@ -1032,7 +1060,11 @@ def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swi
     and yields to k through the step, absorbing the height it descends, so that the swing leg
     reaches the tread below without being extended over the stance tread and its nose; after the
     impact the new swing leg starts with its knee already bent by k (clearance). The hip is where
-    the two legs' hip-to-foot spans meet (:func:`descent_posture`).
+    the two legs' hip-to-foot spans meet (:func:`descent_posture`). With ``yield_fraction`` > 0
+    the yield is delayed (docs/decisions.md D47): the new stance knee stays at its landing bend
+    until that fraction of the step, while the swing foot passes over the upper tread's nose, and
+    yields to k over the rest of ``knee_fraction``; lowering the hip from the impact on brings the
+    swing foot down onto the upper tread before its nose below -0.04 m.
 
     Parameters
     ----------
@@ -1044,6 +1076,9 @@ def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swi
         As :func:`walking_gait`.
     stance_knee : float
         The stance knee's bend at touchdown (rad, >= 0; 0: straight, the paper's q_rs1 = 0).
+    yield_fraction : float
+        Fraction of the step time at which the stance knee starts yielding to ``stance_knee``
+        (>= 0, below ``knee_fraction``; 0, the default: at the impact).
 
     Returns
     -------
@@ -1056,7 +1091,7 @@ def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swi
     return walking_gait(
         model, q_h=qh, q_k=qk, rise=h, step_time=step_time, swing_fraction=swing_fraction,
         knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction, start_knee=start_knee,
-        start_rate=start_rate, stance_knee=stance_knee,
+        start_rate=start_rate, stance_knee=stance_knee, yield_fraction=yield_fraction,
     )  # fmt: skip
 
 
@@ -1110,7 +1145,7 @@ def _descent_posture(model, rise, tread, swing_knee, stance_knee=0.0):
 
 def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_knee=0.1, step_time=0.4,
                  swing_fraction=0.6, knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, stance_knee=0.0,
-                 torso_fraction=None, **_start):
+                 torso_fraction=None, yield_fraction=0.0, **_start):
     """One step of :func:`descent_gait` started at a given post-impact state (a mixed staircase's step).
 
     The reference leaves (theta_plus, dtheta_plus) (relabelled, stance leg first) at its outputs'
@@ -1141,7 +1176,7 @@ def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     z, dz = (R @ th)[1:], (R @ dth)[1:]
     a = _static_reaction_accels(model, R, th, dth)
     tm = lf * tsw
-    q1 = _Launch(z[0], ks, 0.0, tkn, dz[0], a[0])
+    q1 = _knee_yield(z[0], ks, check.nonnegative("yield_fraction", yield_fraction) * T, tkn, dz[0], a[0])
     tto = tsw if torso_fraction is None else check.positive("torso_fraction", torso_fraction) * T
     torso = _Launch(z[1], 0.0, 0.0, tto, dz[1], a[1])
     q3 = _Launch(z[2], qh, 0.0, tsw, dz[2], a[2])
