@@ -338,7 +338,8 @@ def test_interpolation_is_linear_between_tabulated_rises():
     (0.04, "rise 0.04 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
     (-0.30, "rise -0.3 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, "
             "descends "),
-    (-0.30, "m: at 0.05 m down no design found walks"),  # and why the descents end there
+    (-0.30, "m: below 0.05 m down no design found walks"),  # and why the descents end there
+    (-0.055, "its periodic step slips (friction margin -0.39"),  # what binds (D47)
     (-0.045, "falls in a gap of the designs (-0.05 to -0.04 m)"),  # yield from the impact, delayed
 ])
 def test_a_rise_outside_the_table_is_refused_naming_the_limit(rise, words):

@@ -86,6 +86,31 @@ def test_the_grid_spans_at_least_eight_rises_per_biped():
         assert len(_grid(name, tread)) >= 8, name
 
 
+def _grid_down(name, tread):
+    """The tabulated descents and the midpoints between neighbours that are designed (not in a gap)."""
+    rises = SD.tabulated(name, tread, -1)
+    mids = []
+    for a, b in zip(rises[:-1], rises[1:], strict=True):
+        try:
+            SD.stair_design(name, round(0.5 * (a + b), 4), tread)
+        except ValueError:
+            continue  # a gap between two kinds of design (DESCENT_GAPS): refused, not claimed
+        mids.append(round(0.5 * (a + b), 4))
+    return sorted(rises + mids)
+
+
+def test_the_descent_grid_spans_at_least_eight_rises_down():
+    """Issue 18: at least 8 rises down (D47: -0.01 ... -0.05 m, the midpoints but the refused -0.045 m)."""
+    grid = _grid_down("tzafestas-small", TREAD)
+    assert len(grid) >= 8 and grid[0] <= -0.05, grid
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rise", _grid_down("tzafestas-small", TREAD))
+def test_every_rise_of_the_descent_grid_walks_twenty_stairs_cleanly_on_the_exact_model(rise):
+    assert_clean_climb(_walk("tzafestas-small", rise, TREAD, "CT exact"), rise, TREAD)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name, tread, rise, label", _all_claims())
 def test_every_claimed_case_climbs_twenty_stairs_cleanly(name, tread, rise, label):

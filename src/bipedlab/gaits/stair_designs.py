@@ -127,17 +127,19 @@ STAIR_TABLE: dict = {
 
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
 DESCENT_LIMIT: dict = {
-    ("tzafestas-small", 362): "at 0.05 m down no design found walks (from the 0.04 m design no periodic "
-    "step; with the stance knee bent 0.7 rad the periodic step exists but the swing foot scuffs the upper "
-    "tread 1 cm before its nose while the stance knee yields)",
+    ("tzafestas-small", 362): "below 0.05 m down no design found walks: at 0.055 m the best (187 "
+    "simulations from the 0.05 m design, the stance knee's yield delayed) walks 10 steps clean with the "
+    "swing foot's nose clearance at its 5 mm floor, but its periodic step slips (friction margin -0.39 of "
+    "a tenth of the weight at mu = 0.66: 139 slips in 60 steps once the walk reaches it); at 0.06 m none "
+    "walks 10 steps",
 }
 #: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
 #: interpolation does not walk (designs of different searches), refused between them. The
 #: -0.03 to -0.04 m gap of D44 is closed by the -0.03 m design continued from -0.04 m (D47).
 DESCENT_GAPS: dict = {
     ("tzafestas-small", 362): [(-0.05, -0.04, "the -0.04 m design yields from the impact on, the -0.05 m "
-                                "one from 0.36 of the step (D47); halfway the swing foot scuffs the upper "
-                                "tread")],
+                                "one from 0.36 of the step (D47); halfway the stance foot slips from the "
+                                "first step on")],
 }
 
 
