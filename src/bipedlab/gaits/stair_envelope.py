@@ -7,8 +7,10 @@ designs on the four deterministic corners of that box (:data:`CORNERS`: every li
 link light, torso heavy and legs light, torso light and legs heavy,
 :func:`bipedlab.models.uncertainty.perturb`) under the sliding mode whose bounds are Table III's,
 and searches designs whose worst margin over the exact model *and* the corners is positive
-(:func:`robust_margin`, :func:`search_robust`; none was found that walks the torso corners, so
-the 45 % claim is the list :data:`REGION_45`, docs/decisions.md D34). It also holds the designs
+(:func:`robust_margin`, :func:`search_robust`; no climb was found that walks the torso corners, so
+the 45 % claim is the list :data:`REGION_45`, docs/decisions.md D34; one descent walks all four,
+:data:`ROBUST_DESIGNS`). :func:`corner_diagnosis` measures why a torso corner fails, against a law
+with a perfect model (:data:`TORSO_FAILURES`, D49). It also holds the designs
 searched for other treads and for ``tzafestas-human`` (:data:`EXTRA_DESIGNS`, merged into
 :data:`~bipedlab.gaits.stair_designs.STAIR_TABLE`) and for held torso leans (:data:`LEAN_DESIGNS`).
 """
@@ -70,7 +72,7 @@ EXTRA_DESIGNS: dict = {
 #: The 45 % region (Tzafestas Table III, e_m = e_I = 0.45, lengths exact): at each tabulated
 #: (model, rise, tread) of ``STAIR_TABLE``, the corners on which the design climbs 20 stairs cleanly
 #: under the sliding mode (measured 2026-12-23, tests/test_stair_envelope.py rechecks it both ways).
-#: No climb walks the torso-heavy or torso-light corner.
+#: No climb walks the torso-heavy or torso-light corner (why, per rise: :data:`TORSO_FAILURES`).
 REGION_45: dict = {
     ("tzafestas-small", 5, 362): ("light",),
     ("tzafestas-small", 6, 362): ("light",),
@@ -88,12 +90,75 @@ REGION_45: dict = {
     ("tzafestas-small", 7, 420): ("heavy",),
     ("tzafestas-small", 8, 420): ("heavy",),
     # Descents (held touchdown, torso vertical; measured 2026-12-23, D44): the torso-light corner
-    # slips at every rise; the torso-heavy one walks every tabulated descent.
+    # slips at every rise with the table's designs (at -0.01 m ROBUST_DESIGNS walks it, D49); the
+    # torso-heavy one walks every tabulated descent.
     ("tzafestas-small", -1, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -2, 362): ("light", "torso-heavy"),
     ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -4, 362): ("heavy", "light", "torso-heavy"),
 }
+
+#: Designs searched with the four corners in the objective (:func:`search_robust` over :func:`cases`:
+#: CT on the exact model and SMC on every corner, the worst graded margin), beside the table's
+#: design at the same key (not merged into ``STAIR_TABLE``: the exact model's claims stay the
+#: table's). ``(design, worst 20-step margin over the five cases)``; the design in the family's order
+#: (:data:`~bipedlab.gaits.stair_designs.DESCENT_SEARCHED` down). -0.01 m: from the table's -0.01 m
+#: design, 300 simulations of 10 steps on the five cases (95 s): the swing knee lands more bent
+#: (0.129 rad, against 0.086) and lifts less (0.495, against 0.835), which halves the swing's
+#: horizontal reaction the heavier legs of the torso-light corner add (the table's design needs
+#: mu = 0.75 there); its 60-step CT walk on the exact model has margin 0.300, its periodic step 0.347,
+#: the swing foot 6.5 mm over the nose. Not found (D49): -0.0125 m continued from it (worst -0.10,
+#: 300 simulations), -0.02 m from the table's design or from this one (worst -0.35 and -10).
+ROBUST_DESIGNS: dict = {
+    ("tzafestas-small", -1, 362): ((0.1291, 0.3592, 0.5602, 0.5589, 0.4952, 0.5023, 0.4616, 0.0), 0.2393),
+}
+
+#: The corners each :data:`ROBUST_DESIGNS` entry walks 20 stairs cleanly under SMC at 45 % (measured
+#: 2026-12-23, tests/test_corners.py rechecks it both ways).
+REGION_45_ROBUST: dict = {
+    ("tzafestas-small", -1, 362): ("heavy", "light", "torso-heavy", "torso-light"),
+}
+
+#: Why each tabulated design fails a torso corner it does not walk (``REGION_45``): the first violation
+#: under SMC at 45 % as (kind, step), measured with :func:`corner_diagnosis` (2026-12-23). At every
+#: one, computed torque with the corner's own model (a perfect law) fails too (D49), so none is the
+#: law's. Torso-light climbs: the first impact inadmissible at 0.07-0.11 m (the stance leg 0.02-0.03
+#: rad further over than on the exact model at touchdown, the trailing foot pushed down at
+#: 0.5-1.1 cm/s), a slip just after it at 0.05 and 0.06 m. Torso-heavy climbs: a scuff in step 1-2
+#: (strides 1-1.5 cm short of the exact model's) or, at 0.10 and 0.11 m, a slip 0.07 s after the
+#: first impact (the normal force falls to 0.3 % of the weight). Descents, torso-light: a slip (the
+#: friction the tracked motion needs on that plant: mu = 0.68-0.75 against 0.66, or the normal force
+#: below zero at -0.02 m).
+TORSO_FAILURES: dict = {
+    ("tzafestas-small", 5, 362): {"torso-heavy": ("SCUFF", 2), "torso-light": ("SLIP", 1)},
+    ("tzafestas-small", 6, 362): {"torso-heavy": ("SCUFF", 2), "torso-light": ("SLIP", 1)},
+    ("tzafestas-small", 7, 362): {"torso-heavy": ("SCUFF", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
+    ("tzafestas-small", 8, 362): {"torso-heavy": ("SCUFF", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
+    ("tzafestas-small", 9, 362): {"torso-heavy": ("SCUFF", 2), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
+    ("tzafestas-small", 10, 362): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
+    ("tzafestas-small", 11, 362): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
+    ("tzafestas-small", -1, 362): {"torso-light": ("SLIP", 1)},
+    ("tzafestas-small", -2, 362): {"torso-light": ("SLIP", 1)},
+    ("tzafestas-small", -3, 362): {"torso-light": ("SLIP", 3)},
+    ("tzafestas-small", -4, 362): {"torso-light": ("SLIP", 0)},
+}
+
+
+def robust_design(model_name, rise, tread) -> dict:
+    """The :data:`ROBUST_DESIGNS` entry at (model, rise, tread) as the family's options (a ValueError
+    naming the tabulated keys otherwise)."""
+    from . import stair_designs as SD
+
+    key = SD._key(model_name, rise, tread)
+    whole = abs(rise * 100.0 - key[1]) < 1e-6 and abs(tread * 1000.0 - key[2]) < 1e-6
+    if key not in ROBUST_DESIGNS or not whole:
+        have = ", ".join(f"{n} {cm / 100:g} m at tread {mm / 1000:g} m"
+                         for n, cm, mm in sorted(ROBUST_DESIGNS))  # fmt: skip
+        raise ValueError(f"no design robust to the 45 % corners at {model_name} rise {rise:g} m, tread "
+                         f"{tread:g} m; tabulated: {have}")  # fmt: skip
+    x = ROBUST_DESIGNS[key][0]
+    return dict(zip(SD.DESCENT_SEARCHED, x, strict=True)) if rise < 0.0 else SD._options(x)
+
 
 #: tzafestas-small, 10 cm stairs, tread 0.362 m: torso lean (rad, held, not searched) -> the design
 #: found with it (continuation in lean from 0.58 toward 0, 0.01 rad apart, :func:`search_robust`
@@ -120,44 +185,50 @@ def corner_plant(model, pattern):
     return perturb(model, LEVEL, pattern=pattern)
 
 
-def simulate_case(model, rise, tread, options, *, plant=None, smc=False, steps=20, mu=None):
+def simulate_case(model, rise, tread, options, *, plant=None, smc=False, steps=20, mu=None, estimate=None):
     """Climb ``steps`` stairs with the stair gait at ``options``, designed on ``model``.
 
     ``plant`` (default ``model``) is what is simulated; ``smc``: the sliding mode with Table III's
     bounds (:class:`~bipedlab.control.SlidingMode` defaults: e_m = e_I = 0.45, e_l = 0.10,
     e_d = 0.20, eta = 30, lambda = 150) instead of computed torque (lambda = 150). contact="record".
+    ``estimate``: the model the law computes with (default ``model``, the nominal one; the plant
+    itself gives computed torque with a perfect model, the ideal law of :func:`corner_diagnosis`).
     A negative ``rise`` walks down with the descents' gait (:func:`simulate_descent_case`).
     """
     if rise < 0.0:
-        return simulate_descent_case(model, rise, tread, options, plant=plant, smc=smc, steps=steps, mu=mu)
+        return simulate_descent_case(model, rise, tread, options, plant=plant, smc=smc, steps=steps, mu=mu,
+                                     estimate=estimate)  # fmt: skip
     from . import stair_designs as SD
     from .tzafestas import stair_gait
 
     opts = {**SD.model_options(model.name), **dict(options)}
     plan = stair_gait(model, rise, tread=tread + opts.pop("reach", 0.0), **opts)
-    return _walk_plan(model, plan, rise, tread, plant, smc, steps, mu)
+    return _walk_plan(model, plan, rise, tread, plant, smc, steps, mu, estimate)
 
 
-def simulate_descent_case(model, rise, tread, options, *, plant=None, smc=False, steps=20, mu=None):
+def simulate_descent_case(model, rise, tread, options, *, plant=None, smc=False, steps=20, mu=None,
+                          estimate=None):  # fmt: skip
     """:func:`simulate_case` going down: :func:`~bipedlab.gaits.tzafestas.descent_gait` at ``options``
     (:data:`~bipedlab.gaits.stair_designs.DESCENT_SEARCHED`), designed on ``model``, simulated on
     ``plant``, under the sliding mode of Table III's bounds (``smc``) or computed torque."""
     from . import stair_designs as SD
 
     plan = SD._gait(model, rise, tread, options)
-    return _walk_plan(model, plan, rise, tread, plant, smc, steps, mu)
+    return _walk_plan(model, plan, rise, tread, plant, smc, steps, mu, estimate)
 
 
-def _walk_plan(model, plan, rise, tread, plant, smc, steps, mu):
+def _walk_plan(model, plan, rise, tread, plant, smc, steps, mu, estimate=None):
     """``plan`` (designed on ``model``) walked up or down a uniform flight on ``plant``, every violation
-    recorded: the sliding mode of Table III's bounds (``smc``) or computed torque."""
+    recorded: the sliding mode of Table III's bounds (``smc``) or computed torque, computed with
+    ``estimate`` (default ``model``)."""
     from ..control import ComputedTorque, SlidingMode
     from ..sim import simulate
     from ..terrain import Staircase
     from . import stair_designs as SD
 
     law = SlidingMode if smc else ComputedTorque
-    ctrl = law(model, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs, blend=plan.blend)
+    ctrl = law(model if estimate is None else estimate, plan.reference, bandwidth=SD.BANDWIDTH,
+               outputs=plan.outputs, blend=plan.blend)  # fmt: skip
     terrain = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=0.2)
     return simulate(model if plant is None else plant, ctrl, initial=(plan.theta0, plan.dtheta0),
                     terrain=terrain, steps=steps, mu=SD.MU if mu is None else mu,
@@ -229,20 +300,27 @@ def search_robust(model, rise, tread, warm, *, steps=8, maxiter=400, which=None,
     kept fixed (the torso lean, for the vertical-torso search of Tzafestas §4.3 (ii)). ``match``:
     first the stair search's secant on ``reach`` (the stride matched to the tread, on the exact
     model), as a continuation in tread needs.
+    A negative ``rise`` searches the descents' :data:`~bipedlab.gaits.stair_designs.DESCENT_SEARCHED`
+    (``warm`` in that order; no lean to penalise, the swing knee kept at or above
+    ``_MIN_SWING_KNEE`` and the stance knee non-negative), the exact case's margin also bounded by
+    the swing foot's clearance over the stance tread's nose (``nose_clearance``, as the descents'
+    own search).
     Returns (x, worst margin, evaluations, seconds).
     """
     from scipy.optimize import minimize
 
     from . import stair_designs as SD
 
+    down = rise < 0.0
+    names, widths = (SD.DESCENT_SEARCHED, SD._DESCENT_STEPS) if down else (SD.SEARCHED, SD._STEPS)
     which = which or cases(model)
     t0 = time.perf_counter()
     x0 = np.asarray(warm, float).copy()
     for k, v in (hold or {}).items():
-        x0[SD.SEARCHED.index(k)] = v
-    free = [i for i, k in enumerate(SD.SEARCHED) if k not in (hold or {})]
+        x0[names.index(k)] = v
+    free = [i for i, k in enumerate(names) if k not in (hold or {})]
     n = [0]
-    if match:
+    if match and not down:
         x0 = SD._match_stride(model, rise, tread, x0, steps, n)
     best = {"f": -np.inf, "x": x0.copy(), "m": -np.inf}
 
@@ -251,17 +329,27 @@ def search_robust(model, rise, tread, warm, *, steps=8, maxiter=400, which=None,
         x[free] = y
         return x
 
+    def options(x):
+        return dict(zip(names, (float(v) for v in x), strict=True)) if down else SD._options(x)
+
     def f(y):
         n[0] += 1
         x = full(y)
+        if down and (x[0] < SD._MIN_SWING_KNEE or x[-1] < 0.0):
+            return 10.0
         try:
-            ms = [m for m, _, _ in case_margins(model, rise, tread, SD._options(x), steps=steps,
-                                                 which=which).values()]  # fmt: skip
+            got = case_margins(model, rise, tread, options(x), steps=steps, which=which)
         except ValueError:  # no touchdown posture, or a parameter out of its domain
             return 10.0
+        ms = [m for m, _, _ in got.values()]
+        if down and "CT exact" in got:
+            k = list(got).index("CT exact")
+            ms[k] = min(ms[k], (SD.nose_clearance(got["CT exact"][2], tread) - SD.NOSE_CLEARANCE)
+                        / SD.NOSE_CLEARANCE)  # fmt: skip
         worst, top = min(ms), SD._ENOUGH if cap is None else cap
         s = min(worst, top) + 0.05 * float(np.mean(np.minimum(ms, top)))
-        s -= SD._LEAN_WEIGHT * abs(x[1]) * (worst > 0)
+        if not down:
+            s -= SD._LEAN_WEIGHT * abs(x[1]) * (worst > 0)
         if s > best["f"]:
             best.update(f=s, x=x, m=worst)
             if log:
@@ -269,9 +357,10 @@ def search_robust(model, rise, tread, warm, *, steps=8, maxiter=400, which=None,
         return -s
 
     y0 = x0[free]
-    simplex = [y0] + [y0 + np.eye(len(y0))[j] * SD._STEPS[i] for j, i in enumerate(free)]
+    simplex = [y0] + [y0 + np.eye(len(y0))[j] * widths[i] for j, i in enumerate(free)]
+    tol = 1e-4 if down else 1e-3
     minimize(f, y0, method="Nelder-Mead",
-             options=dict(initial_simplex=np.array(simplex), maxfev=maxiter, xatol=1e-3, fatol=1e-3))
+             options=dict(initial_simplex=np.array(simplex), maxfev=maxiter, xatol=tol, fatol=tol))
     return best["x"], best["m"], n[0], time.perf_counter() - t0
 
 
@@ -335,3 +424,72 @@ def continue_designs(model, tread, seed, rises, *, which=None, steps=8, maxiter=
             if ok and m_long > 0.0:
                 table[SD._key(model.name, rise, tread)] = (x4, round(float(m_keep), 4))
     return table
+
+
+# -- why the torso corners fail (docs/decisions.md D49 (corners)) ---------------------------------------
+def first_violation(result):
+    """(kind, step, time) of the walk's first recorded violation (slip, lift-off, scuff, penetration,
+    trip, inadmissible impact), or None for a clean walk."""
+    from . import stair_designs as SD
+
+    bad = sorted((e for k in SD._VIOLATIONS for e in result.events_of(k)), key=lambda e: e.time)
+    return None if not bad else (bad[0].kind.name, int(bad[0].step), float(bad[0].time))
+
+
+def corner_diagnosis(model, rise, tread, pattern, options=None, *, steps=20):
+    """Why ``options`` (default: the tabulated design) fails on the 45 % corner ``pattern``, measured.
+
+    Walks the design on the corner's plant twice: under the sliding mode of Table III's bounds
+    computed with the nominal model (the claim's law), and under computed torque computed with the
+    plant itself (a law with a perfect model: tracking exact to integration). If the second fails
+    as the first (same kind, same step), no law tracking the same reference can walk that corner:
+    the failure is the reference's on that plant, not the law's gain or boundary layer. Returned
+    (dict): ``smc``, ``ideal`` (:func:`first_violation` of each), ``same`` (same kind and step),
+    ``exact`` (the first violation on the exact model under CT, None if it walks), and per law the
+    first impact (``stride``, stance-leg angle ``theta1``, the trailing foot's lift-off velocity
+    ``liftoff`` in m/s: Chevallereau et al. 2004, eq. (20)) beside the exact model's
+    (``exact_impact``); ``smc_error``: the largest tracking error (rad) before the first violation;
+    ``smc_surface``: the largest \\|s_i\\|/Phi_i there (> 1: outside the boundary layer, Tzafestas et
+    al. 1996, eq. (42)); ``ideal_mu``: the friction the ideal walk needs before its first violation
+    (max \\|F_t\\|/F_n where F_n > 0), ``ideal_normal``: its least F_n over the weight.
+    """
+    from . import stair_designs as SD
+
+    opts = dict(SD.stair_design(model.name, rise, tread) if options is None else options)
+    plant = corner_plant(model, pattern)
+    smc = simulate_case(model, rise, tread, opts, plant=plant, smc=True, steps=steps)
+    ideal = simulate_case(model, rise, tread, opts, plant=plant, smc=False, steps=steps, estimate=plant)
+    exact = simulate_case(model, rise, tread, opts, steps=steps)
+
+    def impact(r):
+        if not r.impacts:
+            return None
+        i = r.impacts[0]
+        return dict(stride=float(i.step_length), theta1=float(i.theta[0]), liftoff=float(i.margins[2]))
+
+    def before(r):
+        v = first_violation(r)
+        return r.t <= (v[2] if v else np.inf)
+
+    out = dict(smc=first_violation(smc), ideal=first_violation(ideal), exact=first_violation(exact),
+               smc_impact=impact(smc), ideal_impact=impact(ideal), exact_impact=impact(exact))  # fmt: skip
+    a, b = out["smc"], out["ideal"]
+    out["same"] = (a is None) == (b is None) and (a is None or a[:2] == b[:2])
+    sel = before(smc)
+    out["smc_error"] = float(np.nanmax(np.abs(smc.error[sel])))
+    names = list(smc.internal_names)
+    si = [j for j, n in enumerate(names) if n.startswith("surface")]
+    pi = [j for j, n in enumerate(names) if n.startswith("boundary_layer")]
+    if si and len(si) == len(pi):
+        ratio = np.abs(smc.internal[sel][:, si]) / np.maximum(smc.internal[sel][:, pi], 1e-12)
+        out["smc_surface"] = float(np.nanmax(ratio))
+    else:  # pragma: no cover - the law's internal layout changed
+        out["smc_surface"] = float("nan")
+    sel = before(ideal)
+    ft, fn = ideal.reaction[sel, 0], ideal.reaction[sel, 1]
+    ok = np.isfinite(fn) & (fn > 0.0)
+    out["ideal_mu"] = float(np.max(np.abs(ft[ok]) / fn[ok])) if ok.any() else float("inf")
+    w = ideal.total_mass * ideal.gravity
+    fin = np.isfinite(fn)
+    out["ideal_normal"] = float(np.min(fn[fin]) / w) if fin.any() else float("nan")
+    return out
