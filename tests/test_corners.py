@@ -83,6 +83,20 @@ def test_the_robust_descent_walks_the_torso_light_corner_where_the_tables_design
     assert SE.first_violation(old)[:2] == ("SLIP", 1)
 
 
+def test_the_robust_search_goes_down_on_the_descents_parameters_with_the_nose_clearance():
+    """search_robust at a negative rise searches DESCENT_SEARCHED and scores the exact case by the
+    lesser of its graded margin and the nose clearance's (a descent's own search, D44)."""
+    small = models.get(SMALL)
+    warm = SE.ROBUST_DESIGNS[(SMALL, -1, 362)][0]
+    which = SE.cases(small)[:1]
+    x, worst, n, _ = SE.search_robust(small, -0.01, TREAD, warm, steps=4, maxiter=4, which=which)
+    assert len(x) == len(SD.DESCENT_SEARCHED) and n <= 5
+    opts = dict(zip(SD.DESCENT_SEARCHED, (float(v) for v in x), strict=True))
+    (m, _, r), = SE.case_margins(small, -0.01, TREAD, opts, steps=4, which=which).values()
+    nose = (SD.nose_clearance(r, TREAD) - SD.NOSE_CLEARANCE) / SD.NOSE_CLEARANCE
+    assert worst == pytest.approx(min(m, nose), abs=1e-12)
+
+
 def test_a_robust_design_outside_the_table_is_refused_naming_what_is_tabulated():
     words = r"no design robust .* rise -0.02 m.*tabulated: tzafestas-small -0.01 m"
     with pytest.raises(ValueError, match=words):

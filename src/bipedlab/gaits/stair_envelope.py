@@ -103,10 +103,11 @@ REGION_45: dict = {
 #: design at the same key (not merged into ``STAIR_TABLE``: the exact model's claims stay the
 #: table's). ``(design, worst 20-step margin over the five cases)``; the design in the family's order
 #: (:data:`~bipedlab.gaits.stair_designs.DESCENT_SEARCHED` down). -0.01 m: from the table's -0.01 m
-#: design, 300 simulations of 10 steps on the five cases (95 s): the swing knee lands more bent
-#: (0.129 rad, against 0.086) and lifts less (0.495, against 0.835), which halves the swing's
-#: horizontal reaction the heavier legs of the torso-light corner add (the table's design needs
-#: mu = 0.75 there); its 60-step CT walk on the exact model has margin 0.300, its periodic step 0.347,
+#: design, 300 simulations of 10 steps on the five cases (83-95 s; its stance knee, 0.0008 rad, kept at
+#: 0 as the table's shallow descents): the swing knee lands more bent
+#: (0.129 rad, against 0.086) and lifts less (0.495, against 0.835), which cuts the peak horizontal
+#: reaction by 30 % (torso-light corner, perfect law: 0.53 of the weight against 0.76; the friction it
+#: needs 0.62 against 0.75, mu = 0.66); its 60-step CT walk on the exact model has margin 0.300, its periodic step 0.347,
 #: the swing foot 6.5 mm over the nose. Not found (D49): -0.0125 m continued from it (worst -0.10,
 #: 300 simulations), -0.02 m from the table's design or from this one (worst -0.35 and -10).
 ROBUST_DESIGNS: dict = {
