@@ -126,7 +126,8 @@ REGION_45_ROBUST: dict = {
 #: law's. Torso-light climbs: the first impact inadmissible at 0.07-0.11 m (the stance leg 0.02-0.03
 #: rad further over than on the exact model at touchdown, the trailing foot pushed down at
 #: 0.5-1.1 cm/s), a slip just after it at 0.05 and 0.06 m. Torso-heavy climbs: a scuff in step 1-2
-#: (strides 1-1.5 cm short of the exact model's) or, at 0.10 and 0.11 m, a slip 0.07 s after the
+#: (the first stride 0.9-1.7 cm short of the exact model's, the next ones 5-8 cm long: the steps
+#: speed up) or, at 0.10 and 0.11 m, a slip 0.07 s after the
 #: first impact (the normal force falls to 0.3 % of the weight). Descents, torso-light: a slip (the
 #: friction the tracked motion needs on that plant: mu = 0.68-0.75 against 0.66, or the normal force
 #: below zero at -0.02 m).
