@@ -107,9 +107,10 @@ REGION_45: dict = {
 #: 0 as the table's shallow descents): the swing knee lands more bent
 #: (0.129 rad, against 0.086) and lifts less (0.495, against 0.835), which cuts the peak horizontal
 #: reaction by 30 % (torso-light corner, perfect law: 0.53 of the weight against 0.76; the friction it
-#: needs 0.62 against 0.75, mu = 0.66); its 60-step CT walk on the exact model has margin 0.300, its periodic step 0.347,
-#: the swing foot 6.5 mm over the nose. Not found (D49): -0.0125 m continued from it (worst -0.10,
-#: 300 simulations), -0.02 m from the table's design or from this one (worst -0.35 and -10).
+#: needs 0.62 against 0.75, mu = 0.66); its 60-step CT walk on the exact model has margin 0.300,
+#: its periodic step 0.347, the swing foot 6.5 mm over the nose. Not found (D49): -0.0125 m
+#: continued from it (worst -0.10, 300 simulations), -0.02 m from the table's design or from this
+#: one (worst -0.35 and -10), -0.03 and -0.04 m from the table's (torso-light: 3 and 2 clean steps).
 ROBUST_DESIGNS: dict = {
     ("tzafestas-small", -1, 362): ((0.1291, 0.3592, 0.5602, 0.5589, 0.4952, 0.5023, 0.4616, 0.0), 0.2393),
 }
@@ -143,6 +144,20 @@ TORSO_FAILURES: dict = {
     ("tzafestas-small", -2, 362): {"torso-light": ("SLIP", 1)},
     ("tzafestas-small", -3, 362): {"torso-light": ("SLIP", 3)},
     ("tzafestas-small", -4, 362): {"torso-light": ("SLIP", 0)},
+    # The human-sized biped and the small one at tread 0.42 m fail the same two ways: torso-light's
+    # first impact inadmissible (the trailing foot pushed down at 0.6-1.4 cm/s), torso-heavy's slip
+    # in step 1 (human; the normal force below 1 % of the weight or negative) or its second impact
+    # inadmissible (0.42 m).
+    ("tzafestas-human", 12, 533): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
+    ("tzafestas-human", 13, 533): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
+    ("tzafestas-human", 14, 533): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
+    ("tzafestas-human", 15, 533): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
+    ("tzafestas-human", 16, 533): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
+    ("tzafestas-small", 6, 420): {"torso-heavy": ("SCUFF", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
+    ("tzafestas-small", 7, 420): {"torso-heavy": ("INADMISSIBLE_IMPACT", 2),
+                                  "torso-light": ("INADMISSIBLE_IMPACT", 1)},  # fmt: skip
+    ("tzafestas-small", 8, 420): {"torso-heavy": ("INADMISSIBLE_IMPACT", 2),
+                                  "torso-light": ("INADMISSIBLE_IMPACT", 1)},  # fmt: skip
 }
 
 
