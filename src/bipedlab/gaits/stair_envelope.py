@@ -146,8 +146,8 @@ TORSO_FAILURES: dict = {
     ("tzafestas-small", -4, 362): {"torso-light": ("SLIP", 0)},
     # The human-sized biped and the small one at tread 0.42 m fail the same two ways: torso-light's
     # first impact inadmissible (the trailing foot pushed down at 0.6-1.4 cm/s), torso-heavy's slip
-    # in step 1 (human; the normal force below 1 % of the weight or negative) or its second impact
-    # inadmissible (0.42 m).
+    # in step 1 (human; the normal force below 1 % of the weight or negative at 0.12-0.15 m) or its
+    # second impact inadmissible (0.42 m).
     ("tzafestas-human", 12, 533): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
     ("tzafestas-human", 13, 533): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
     ("tzafestas-human", 14, 533): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
