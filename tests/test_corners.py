@@ -142,3 +142,17 @@ def test_the_torso_corners_fail_as_recorded_and_a_perfect_law_fails_them_too(key
         assert d["ideal"] is not None, pattern
     walked = {c for c in ("torso-heavy", "torso-light") if c in SE.REGION_45[key]}
     assert walked | set(SE.TORSO_FAILURES[key]) == {"torso-heavy", "torso-light"}
+
+
+@pytest.mark.slow
+def test_the_uniform_corners_left_out_of_the_45_percent_region_walk_under_a_perfect_law():
+    """The heavy/light cases REGION_45 leaves out (tzafestas-small, tread 0.362 m) are the law's: computed
+    torque with the corner's own model walks each 20 stairs cleanly where the sliding mode does not."""
+    small = models.get(SMALL)
+    out = [(h, c) for h in SD.tabulated(SMALL, TREAD) + SD.tabulated(SMALL, TREAD, sign=-1)
+           for c in ("heavy", "light") if c not in SE.REGION_45[SD._key(SMALL, h, TREAD)]]  # fmt: skip
+    assert len(out) >= 6
+    for h, c in out:
+        plant = SE.corner_plant(small, c)
+        r = SE.simulate_case(small, h, TREAD, SD.stair_design(SMALL, h, TREAD), plant=plant, estimate=plant)
+        assert_clean_walk(r, h)
