@@ -144,8 +144,9 @@ TORSO_FAILURES: dict = {
     ("tzafestas-small", 11, 362): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
     ("tzafestas-small", -1, 362): {"torso-light": ("SLIP", 1)},
     ("tzafestas-small", -2, 362): {"torso-light": ("SLIP", 1)},
-    ("tzafestas-small", -3, 362): {"torso-light": ("SLIP", 3)},
+    ("tzafestas-small", -3, 362): {"torso-light": ("SLIP", 5)},  # D47's design (D44's: step 3)
     ("tzafestas-small", -4, 362): {"torso-light": ("SLIP", 0)},
+    ("tzafestas-small", -5, 362): {"torso-light": ("SLIP", 0)},  # the delayed yield (D47)
     # The human-sized biped and the small one at tread 0.42 m fail the same two ways: torso-light's
     # first impact inadmissible (the trailing foot pushed down at 0.6-1.4 cm/s), torso-heavy's slip
     # in step 1 (human; the normal force below 1 % of the weight or negative at 0.12-0.15 m) or its
@@ -176,7 +177,7 @@ def robust_design(model_name, rise, tread) -> dict:
         raise ValueError(f"no design robust to the 45 % corners at {model_name} rise {rise:g} m, tread "
                          f"{tread:g} m; tabulated: {have}")  # fmt: skip
     x = ROBUST_DESIGNS[key][0]
-    return dict(zip(SD.DESCENT_SEARCHED, x, strict=True)) if rise < 0.0 else SD._options(x)
+    return SD._options(x, rise)  # a descent's row of 8 values: yield_fraction 0 (D47)
 
 
 #: tzafestas-small, 10 cm stairs, tread 0.362 m: torso lean (rad, held, not searched) -> the design
@@ -334,7 +335,7 @@ def search_robust(model, rise, tread, warm, *, steps=8, maxiter=400, which=None,
     names, widths = (SD.DESCENT_SEARCHED, SD._DESCENT_STEPS) if down else (SD.SEARCHED, SD._STEPS)
     which = which or cases(model)
     t0 = time.perf_counter()
-    x0 = np.asarray(warm, float).copy()
+    x0 = (SD._row(warm, rise) if down else np.asarray(warm, float)).copy()  # 8 values down: yield 0 (D47)
     for k, v in (hold or {}).items():
         x0[names.index(k)] = v
     free = [i for i, k in enumerate(names) if k not in (hold or {})]
