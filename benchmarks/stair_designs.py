@@ -8,9 +8,9 @@ apart from level ground), -0.03 m with ``--seed-rise=-0.02 --rises=-0.03 --score
 --maxiter 150`` (the stance knee searched too, D44, since replaced); -0.04 m by a Nelder-Mead on the
 graded margin from a start where the periodic step exists (docs/planner.md "Descents"). D47
 (descent3): -0.03 m by ``--seed-rise=-0.04 --rises=-0.035,-0.03 --score-steps 10 --maxiter 100``
-(continued from -0.04 m, so that the two interpolate); -0.05 m by ``search_design`` from the -0.04 m
-entry with its stance knee set to 0.7 and the yield delayed to 0.3 of the step (``yield_fraction``,
-the ninth descent parameter), ``--maxiter 150``.
+(continued from -0.04 m, so that the two interpolate); -0.05 m by a call of ``search_design`` (10 steps,
+maxiter 150; no option of this script) from the -0.04 m entry with its stance knee set to 0.7 and
+the yield delayed to 0.3 of the step (``yield_fraction``, the ninth descent parameter).
 
 Continuation from 0.10 m outward (1 cm apart by default); prints each design's margin, torso lean,
 simulations and time, then the table as Python to paste into stair_designs.py.
