@@ -21,7 +21,10 @@ DESCENT_GRID = (-0.015, -0.017, -0.025, -0.03, -0.035)  # -0.017: its starting s
 MIXED = (SD.random_staircase("tzafestas-small", TREAD, 10, seed=1),
          (0.08, 0.08, 0.08, 0.08, 0.09, 0.09, 0.09, 0.09, 0.09, 0.10, 0.10, 0.10),
          # down to up across the sign (D44), and whole-centimetre jumps down (paced re-anchoring)
-         (-0.01, -0.01, -0.02, -0.02, -0.03, -0.03, -0.02, 0.05, 0.06, 0.07))
+         (-0.01, -0.01, -0.02, -0.02, -0.03, -0.03, -0.02, 0.05, 0.06, 0.07),
+         # whole centimetres down to the delayed yield's -0.05 m (D47: -0.03 -> -0.04 m slipped with
+         # D44's -0.03 m design; -0.04 -> -0.05 m crosses the gap between the two yields)
+         (-0.02, -0.03, -0.03, -0.04, -0.04, -0.05, -0.05, -0.05))
 
 
 def _walk(rise, steps=20):
