@@ -14,7 +14,7 @@ VIOLATIONS = ("SLIP", "LIFTOFF", "SCUFF", "PENETRATION", "TRIP", "INADMISSIBLE_I
 #: -0.02 m) and bent, re-anchored and paced (-0.04 m, D44); the rest of the grid is slow: the other
 #: tabulated rise and the interpolated ones (-0.025 m: between the two kinds; -0.035 m: the gap of
 #: D44, closed by the -0.03 m design continued from -0.04 m, D47).
-DESCENTS = (-0.01, -0.02, -0.04, -0.05)  # -0.05 m: the stance knee's yield delayed (D47)
+DESCENTS = (-0.01, -0.02, -0.04, -0.05, -0.06)  # -0.05, -0.06 m: the stance knee's yield delayed (D47)
 DESCENT_GRID = (-0.015, -0.017, -0.025, -0.03, -0.035)  # -0.017: its starting step re-pushed (descfix)
 #: Mixed staircases that walk: a seeded random one going down (rises drawn in the tabulated range,
 #: to the millimetre), and one going up by 1 cm after a few stairs of each rise.
@@ -188,9 +188,9 @@ def test_nose_clearance_sees_a_foot_that_grazes_the_nose():
 
 # -- the starting step (Fig. 8) of every descent lands one stair down, admissibly -------------------
 #: The descent range to the millimetre: -0.010 ... -0.040 m (the gap of D44 closed, D47) and the
-#: delayed yield's -0.050 m (-0.041 ... -0.049 m is refused, DESCENT_GAPS).
-DESCENT_MM = tuple(-mm / 1000.0 for mm in (*range(10, 41), 50))
-START_SAMPLE = (-0.01, -0.016, -0.017, -0.023, -0.035, -0.04, -0.05)
+#: delayed yield's -0.050 ... -0.060 m (-0.041 ... -0.049 m is refused, DESCENT_GAPS).
+DESCENT_MM = tuple(-mm / 1000.0 for mm in (*range(10, 41), *range(50, 61)))
+START_SAMPLE = (-0.01, -0.016, -0.017, -0.023, -0.035, -0.04, -0.05, -0.055, -0.06)
 
 
 def _check_starting_step(rise):
@@ -341,8 +341,9 @@ def test_interpolation_is_linear_between_tabulated_rises():
     (0.04, "rise 0.04 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
     (-0.30, "rise -0.3 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, "
             "descends "),
-    (-0.30, "m: below 0.05 m down no design found walks"),  # and why the descents end there
-    (-0.055, "its periodic step slips (friction margin -0.39"),  # what binds (D47)
+    (-0.30, "m: below 0.05 m down no design is tabulated"),  # and why the descents end there
+    (-0.06, "at 0.06 m none found walks"),  # what binds (D47)
+    (-0.055, "a 0.055 m design walks 60 steps clean"),  # found, not tabulated (whole centimetres)
     (-0.045, "falls in a gap of the designs (-0.05 to -0.04 m)"),  # yield from the impact, delayed
 ])
 def test_a_rise_outside_the_table_is_refused_naming_the_limit(rise, words):

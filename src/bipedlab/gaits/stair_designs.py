@@ -123,15 +123,21 @@ STAIR_TABLE: dict = {
     # 187 simulations); each deeper rise continued from the one above, 1 cm apart.
     ("tzafestas-small", -5, 362):
         ((0.084, 0.4224, 0.4391, 0.8321, 0.987, 0.3728, 0.8431, 0.6455, 0.3578), 0.4731),
+    # -0.06 m: scored on 20 steps (on 10 the steady step's slip, from about step 15 on, is not seen):
+    # a -0.055 m design from the -0.05 m one with step time 0.46 s and stance knee 0.72 (137
+    # simulations, 60 steps clean, margin 0.480; not tabulated, whole centimetres only), then -0.06 m
+    # from it with step time 0.44 s, stance knee 0.78, yield 0.4, swing knee 0.15 (137 simulations).
+    ("tzafestas-small", -6, 362):
+        ((0.1345, 0.4667, 0.4487, 0.7831, 1.1954, 0.3812, 0.9857, 0.7789, 0.3082), 0.4041),
 }
 
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
 DESCENT_LIMIT: dict = {
-    ("tzafestas-small", 362): "below 0.05 m down no design found walks: at 0.055 m the best (187 "
-    "simulations from the 0.05 m design, the stance knee's yield delayed) walks 10 steps clean with the "
-    "swing foot's nose clearance at its 5 mm floor, but its periodic step slips (friction margin -0.39 of "
-    "a tenth of the weight at mu = 0.66: 139 slips in 60 steps once the walk reaches it); at 0.06 m none "
-    "walks 10 steps",
+    ("tzafestas-small", 362): "below 0.05 m down no design is tabulated (the table holds whole centimetres; "
+    "a 0.055 m design walks 60 steps clean, D47): at 0.06 m none found walks (from the 0.055 m design 131 "
+    "simulations stay at -3.5; with the stance knee bent 0.78 rad and its yield at 0.4-0.6 of the step the "
+    "stance foot slips and lifts off in nearly every step; with the yield at the impact its periodic step "
+    "slips already at 0.055 m)",
 }
 #: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
 #: interpolation does not walk (designs of different searches), refused between them. The

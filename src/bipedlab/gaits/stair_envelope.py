@@ -92,12 +92,13 @@ REGION_45: dict = {
     # Descents (held touchdown, torso vertical; measured 2026-12-23, D44, D47): the torso-light corner
     # slips at every rise with the table's designs (at -0.01 m ROBUST_DESIGNS walks it, D49); the
     # torso-heavy one walks every tabulated descent. -0.03 m: the design of D47 (continued from
-    # -0.04 m), measured again; -0.05 m: the delayed yield (D47).
+    # -0.04 m), measured again; -0.05 and -0.06 m: the delayed yield (D47).
     ("tzafestas-small", -1, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -2, 362): ("light", "torso-heavy"),
     ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -4, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -5, 362): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -6, 362): ("heavy", "light", "torso-heavy"),
 }
 
 #: Designs searched with the four corners in the objective (:func:`search_robust` over :func:`cases`:
@@ -147,6 +148,7 @@ TORSO_FAILURES: dict = {
     ("tzafestas-small", -3, 362): {"torso-light": ("SLIP", 5)},  # D47's design (D44's: step 3)
     ("tzafestas-small", -4, 362): {"torso-light": ("SLIP", 0)},
     ("tzafestas-small", -5, 362): {"torso-light": ("SLIP", 0)},  # the delayed yield (D47)
+    ("tzafestas-small", -6, 362): {"torso-light": ("SLIP", 0)},
     # The human-sized biped and the small one at tread 0.42 m fail the same two ways: torso-light's
     # first impact inadmissible (the trailing foot pushed down at 0.6-1.4 cm/s), torso-heavy's slip
     # in step 1 (human; the normal force below 1 % of the weight or negative at 0.12-0.15 m) or its
