@@ -341,9 +341,8 @@ def test_interpolation_is_linear_between_tabulated_rises():
     (0.04, "rise 0.04 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
     (-0.30, "rise -0.3 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, "
             "descends "),
-    (-0.30, "m: below 0.05 m down no design is tabulated"),  # and why the descents end there
-    (-0.06, "at 0.06 m none found walks"),  # what binds (D47)
-    (-0.055, "a 0.055 m design walks 60 steps clean"),  # found, not tabulated (whole centimetres)
+    (-0.30, "m: below 0.06 m down no design found walks"),  # and why the descents end there
+    (-0.07, "a search at 0.065 m stays at -3.5"),  # what binds (D47)
     (-0.045, "falls in a gap of the designs (-0.05 to -0.04 m)"),  # yield from the impact, delayed
 ])
 def test_a_rise_outside_the_table_is_refused_naming_the_limit(rise, words):

@@ -133,11 +133,11 @@ STAIR_TABLE: dict = {
 
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
 DESCENT_LIMIT: dict = {
-    ("tzafestas-small", 362): "below 0.05 m down no design is tabulated (the table holds whole centimetres; "
-    "a 0.055 m design walks 60 steps clean, D47): at 0.06 m none found walks (from the 0.055 m design 131 "
-    "simulations stay at -3.5; with the stance knee bent 0.78 rad and its yield at 0.4-0.6 of the step the "
-    "stance foot slips and lifts off in nearly every step; with the yield at the impact its periodic step "
-    "slips already at 0.055 m)",
+    ("tzafestas-small", 362): "below 0.06 m down no design found walks: from the 0.06 m design (the stance "
+    "knee's yield delayed, D47) a search at 0.065 m stays at -3.5 (107 simulations, 20 steps scored: the "
+    "walk fails two steps short); at 0.07 m no start of 16 (stance knee 0.85-0.92 rad, yield at 0.3-0.4 "
+    "of the step) walks 30 steps without slipping, 28-85 slips, or it has no periodic step or trips by "
+    "step 3",
 }
 #: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
 #: interpolation does not walk (designs of different searches), refused between them. The
