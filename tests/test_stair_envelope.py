@@ -126,7 +126,10 @@ def test_a_tread_or_rise_outside_the_tables_is_refused_naming_what_is_tabulated(
     words = str(e.value)
     assert "no stair design is tabulated at tread 0.25 m" in words and "tabulated: tread 0.362 m" in words
     human = SD.tabulated("tzafestas-human", 0.533)
-    with pytest.raises(ValueError, match=rf"climbs {human[0]:.2f}-{human[-1]:.2f} m at tread 0.533 m"):
+    down = SD.tabulated("tzafestas-human", 0.533, -1)
+    words = (rf"climbs {human[0]:.2f}-{human[-1]:.2f} m, descends {down[-1]:.2f} to {down[0]:.2f} m "
+             "at tread 0.533 m")
+    with pytest.raises(ValueError, match=words):
         SD.stair_design("tzafestas-human", human[-1] + 0.02, 0.533)
 
 

@@ -118,6 +118,10 @@ DESCENT_LIMIT: dict = {
     ("tzafestas-small", 362): "at 0.05 m down no design found walks (from the 0.04 m design no periodic "
     "step; with the stance knee bent 0.7 rad the periodic step exists but the swing foot scuffs the upper "
     "tread 1 cm before its nose while the stance knee yields)",
+    ("tzafestas-human", 533): "at 0.09 m down no design found walks (the best of two 113-simulation searches "
+    "from the 0.08 m design slips on the periodic step 0.19 s after the impact, "
+    "the friction short by 76 N at mu = 0.66, and its swing foot clears the stance tread's nose by 2 mm of "
+    "the 5 mm asked)",
 }
 #: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
 #: interpolation does not walk (designs of different searches), refused between them.
@@ -160,10 +164,13 @@ def _elsewhere(base, tread, lead):
     mm = int(round(tread * 1000.0))
     others = sorted({k[2] for k in STAIR_TABLE if k[0] == base and k[2] != mm})
     words = []
-    for t in others:
-        r = sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == base and k[2] == t)
-        words.append(f"tread {t / 1000.0:g} m: rises {r[0]:.2f}-{r[-1]:.2f} m")
-    return f"{lead}{', '.join(words)}" if words else ""
+    for t in others:  # climbs and descents named apart (a range across level ground is not one)
+        up = sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == base and k[2] == t and k[1] > 0)
+        down = sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == base and k[2] == t and k[1] < 0)
+        parts = ([f"climbs {up[0]:.2f}-{up[-1]:.2f} m"] if up else []) + (
+            [f"descends {down[-1]:.2f} to {down[0]:.2f} m"] if down else [])
+        words.append(f"tread {t / 1000.0:g} m: {' and '.join(parts)}")
+    return f"{lead}{'; '.join(words)}" if words else ""
 
 
 def stair_design(model_name, rise, tread) -> dict:

@@ -54,6 +54,31 @@ EXTRA_DESIGNS: dict = {
         ((0.2315, 0.5923, 1.4494, -3.778, 0.2086, 0.2353, 0.8087, 0.7546, 0.6364, -0.0016), 0.3012),
     ("tzafestas-human", 16, 533):
         ((0.2209, 0.6764, 1.2982, -3.6052, 0.1745, 0.2108, 0.8057, 0.7647, 0.6375, 0.0036), 0.3003),
+    # tzafestas-human descents (DESCENT_SEARCHED: held touchdown one stair down, torso vertical):
+    # continued 1 cm apart from LEVEL_DESIGN with its step time scaled dynamically (x sqrt(0.933 /
+    # 0.634): 0.485 s), scored on 10 steps and 3 on the periodic step, 80 simulations a search
+    # (search_table, seed (0, that design)); the stance knee is searched from the first rise on (it
+    # bends 0.02-0.27 rad) and below -0.0205 m each steady step is re-anchored and paced
+    # (anchored_descent, D44). The stored margin is the 60-step walk's (clean); to -0.05 m the
+    # stride's own margin binds (held touchdowns land where designed, 1 - |stride error| / 2 mm).
+    ("tzafestas-human", -1, 533):
+        ((0.058, 0.5082, 0.6681, 0.6281, 0.7374, 0.5731, 0.268, 0.0163), 0.9997),
+    ("tzafestas-human", -2, 533):
+        ((0.0996, 0.4269, 0.6886, 0.6893, 0.8617, 0.5706, 0.3087, 0.0927), 0.9997),
+    ("tzafestas-human", -3, 533):
+        ((0.1655, 0.4454, 0.5963, 0.6561, 0.7596, 0.5919, 0.2726, 0.1928), 0.9998),
+    ("tzafestas-human", -4, 533):
+        ((0.2073, 0.4239, 0.5634, 0.6878, 0.6864, 0.5572, 0.2893, 0.2507), 0.9999),
+    ("tzafestas-human", -5, 533):
+        ((0.2453, 0.4119, 0.5779, 0.6988, 0.6659, 0.5313, 0.2639, 0.2681), 0.9939),
+    # -0.06 m and below: a second search_table from the first -0.06 m design (0.4561), 80 simulations
+    # a rise; its -0.06 m design (0.6603) replaces it (the -0.07 m one continues from it).
+    ("tzafestas-human", -6, 533):
+        ((0.2948, 0.4373, 0.5695, 0.7534, 0.6902, 0.4976, 0.2937, 0.3568), 0.6603),
+    ("tzafestas-human", -7, 533):
+        ((0.2877, 0.4477, 0.5522, 0.7803, 0.6533, 0.5116, 0.2915, 0.5994), 0.5621),
+    ("tzafestas-human", -8, 533):
+        ((0.2893, 0.4541, 0.558, 0.8009, 0.7437, 0.43, 0.3169, 0.6976), 0.3553),
     # tzafestas-small at other treads: continuation in tread at 0.08 m from the 0.362 m design
     # (0.01 m apart, 300 simulations each), then in rise (5 mm apart would not help: 1 cm, 400
     # simulations, 8 steps scored), kept where the 60-step walk has a positive margin.
@@ -93,6 +118,16 @@ REGION_45: dict = {
     ("tzafestas-small", -2, 362): ("light", "torso-heavy"),
     ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -4, 362): ("heavy", "light", "torso-heavy"),
+    # tzafestas-human's descents (measured 2026-12-24, D50 (human)): heavy, light and torso-heavy walk
+    # every tabulated rise; torso-light only -0.01 m (it slips within 0-5 steps at the others).
+    ("tzafestas-human", -1, 533): ("heavy", "light", "torso-heavy", "torso-light"),
+    ("tzafestas-human", -2, 533): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-human", -3, 533): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-human", -4, 533): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-human", -5, 533): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-human", -6, 533): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-human", -7, 533): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-human", -8, 533): ("heavy", "light", "torso-heavy"),
 }
 
 #: tzafestas-small, 10 cm stairs, tread 0.362 m: torso lean (rad, held, not searched) -> the design
