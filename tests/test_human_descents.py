@@ -105,6 +105,21 @@ def test_new_rows_are_in_the_table_and_have_their_45_percent_corners_measured():
         assert set(SE.REGION_45[key]) <= set(SE.CORNERS)
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("key", NEW_ROWS)
+def test_the_new_rows_45_percent_corners_are_exactly_what_walks(key):
+    """REGION_45 is measured, both ways: a corner it names walks 20 steps clean (SMC, Table III's
+    bounds), one it leaves out does not."""
+    name, cm, mm = key
+    rise, tread = cm / 100.0, mm / 1000.0
+    M = models.get(name)
+    opts = SD.stair_design(name, rise, tread)
+    for label, plant, smc in SE.cases(M)[1:]:
+        r = SE.simulate_case(M, rise, tread, opts, plant=plant, smc=smc, steps=20)
+        walks = SD.clean(r, rise) and len(r.impacts) == 20
+        assert walks == (label.split()[1] in SE.REGION_45[key]), (key, label)
+
+
 def test_a_human_descent_beyond_the_table_is_refused_with_the_measured_reason():
     deepest = _human_down()[0]
     with pytest.raises(ValueError) as e:
@@ -112,6 +127,22 @@ def test_a_human_descent_beyond_the_table_is_refused_with_the_measured_reason():
     words = str(e.value)
     assert f"descends {_human_down()[-1]:.2f} to {deepest:.2f} m at tread {HUMAN_TREAD} m" in words
     assert SD.DESCENT_LIMIT[(HUMAN, 533)] in words
+
+
+@pytest.mark.parametrize("tread, mm", [(0.42, 420), (0.30, 300)])
+def test_a_descent_beyond_another_tread_s_table_is_refused_with_the_measured_reason(tread, mm):
+    down = SD.tabulated("tzafestas-small", tread, -1)
+    with pytest.raises(ValueError) as e:
+        SD.stair_design("tzafestas-small", down[0] - 0.01, tread)
+    assert f"descends {down[-1]:.2f} to {down[0]:.2f} m at tread {tread:g} m" in str(e.value)
+    assert SD.DESCENT_LIMIT[("tzafestas-small", mm)] in str(e.value)
+
+
+def test_the_small_biped_descends_another_tread_cleanly():
+    """Tread 0.42 m, its deepest descent, and 0.30 m, its only one: 20 steps checked on the trajectory."""
+    for tread in (0.42, 0.30):
+        rise = SD.tabulated("tzafestas-small", tread, -1)[0]
+        check_descent(_walk("tzafestas-small", rise, tread), "tzafestas-small", rise, tread)
 
 
 def test_a_tread_without_designs_is_refused_naming_the_tabulated_treads():

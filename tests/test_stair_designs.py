@@ -349,8 +349,8 @@ def test_a_rise_outside_the_table_is_refused_naming_the_limit(rise, words):
 def test_a_model_or_tread_without_designs_is_refused():
     with pytest.raises(ValueError, match="tzafestas-human at mu = 0.66 \\(no stair design is tabulated"):
         SD.stair_design("tzafestas-human", 0.10, TREAD)
-    with pytest.raises(ValueError, match="no stair design is tabulated at tread 0.3 m"):
-        SD.stair_design("tzafestas-small", 0.10, 0.3)
+    with pytest.raises(ValueError, match="no stair design is tabulated at tread 0.25 m"):
+        SD.stair_design("tzafestas-small", 0.10, 0.25)
 
 
 @pytest.mark.parametrize("height, words", [

@@ -122,6 +122,12 @@ DESCENT_LIMIT: dict = {
     "from the 0.08 m design slips on the periodic step 0.19 s after the impact, "
     "the friction short by 76 N at mu = 0.66, and its swing foot clears the stance tread's nose by 2 mm of "
     "the 5 mm asked)",
+    ("tzafestas-small", 300): "at 0.02 m down no design found walks (the best of 93 simulations from the "
+    "0.01 m design clears the stance tread's nose by 2.4 mm of the 5 mm asked and slips on the periodic step "
+    "0.17 s after the impact; the 0.362 m tread's 0.02 m design continued in tread fails already at 0.33 m)",
+    ("tzafestas-small", 420): "at 0.07 m down no design found walks (searches from the 0.06 and 0.05 m "
+    "designs, 93 simulations each: the best scuffs the stance tread at every steady step and slips on the "
+    "periodic step 0.07 s after the impact)",
 }
 #: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
 #: interpolation does not walk (designs of different searches), refused between them.

@@ -92,6 +92,29 @@ EXTRA_DESIGNS: dict = {
         ((0.3242, 0.5248, 1.2619, -1.7634, 0.5423, 0.1612, 1.2617, 0.6368, 0.4732, -0.0216), 0.2808),
 }
 
+# tzafestas-small descents at other treads (DESCENT_SEARCHED): continuation in tread at -0.01 m
+# from the 0.362 m row (search_design, 3 cm apart, 10 steps scored), then in rise 1 cm apart
+# (search_table, 60 simulations a search; benchmarks/stair_designs.py --tread-path), kept where the
+# 60-step walk is clean. Tread 0.42 m (via 0.39 m): -0.01 to -0.06 m, the stance knee 0.05-0.45 rad.
+EXTRA_DESIGNS.update({
+    ("tzafestas-small", -1, 420):
+        ((0.0833, 0.5157, 0.5377, 0.6201, 0.4929, 0.7286, 0.5873, 0.0466), 0.3461),
+    ("tzafestas-small", -2, 420):
+        ((0.1061, 0.4803, 0.5388, 0.7479, 0.5105, 0.6975, 0.6353, 0.0612), 0.4244),
+    ("tzafestas-small", -3, 420):
+        ((0.1086, 0.4735, 0.4883, 0.816, 0.4847, 0.6776, 0.6796, 0.0839), 0.4849),
+    ("tzafestas-small", -4, 420):
+        ((0.1212, 0.4618, 0.4529, 0.8276, 0.5016, 0.6642, 0.7132, 0.1063), 0.5343),
+    ("tzafestas-small", -5, 420):
+        ((0.1298, 0.4435, 0.4059, 0.7471, 0.5285, 0.5714, 0.7381, 0.2105), 0.5353),
+    # continued from the -0.05 m row (--tread 0.42 --seed-rise=-0.05, 93 simulations)
+    ("tzafestas-small", -6, 420):
+        ((0.1404, 0.4337, 0.3925, 0.77, 0.6132, 0.4947, 0.7904, 0.4538), 0.5686),
+    # Tread 0.30 m (via 0.33 m): -0.01 m only.
+    ("tzafestas-small", -1, 300):
+        ((0.1265, 0.3344, 0.5674, 0.6953, 0.7898, 0.4793, 0.679, 0.045), 0.1522),
+})
+
 #: The 45 % region (Tzafestas Table III, e_m = e_I = 0.45, lengths exact): at each tabulated
 #: (model, rise, tread) of ``STAIR_TABLE``, the corners on which the design climbs 20 stairs cleanly
 #: under the sliding mode (measured 2026-12-23, tests/test_stair_envelope.py rechecks it both ways).
@@ -128,6 +151,15 @@ REGION_45: dict = {
     ("tzafestas-human", -6, 533): ("heavy", "light", "torso-heavy"),
     ("tzafestas-human", -7, 533): ("heavy", "light", "torso-heavy"),
     ("tzafestas-human", -8, 533): ("heavy", "light", "torso-heavy"),
+    # tzafestas-small's descents at other treads (measured 2026-12-24, D50 (human)): torso-light slips
+    # at the first step at every one.
+    ("tzafestas-small", -1, 420): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -2, 420): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -3, 420): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -4, 420): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -5, 420): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -6, 420): ("light", "torso-heavy"),  # heavy slips at step 6
+    ("tzafestas-small", -1, 300): ("heavy", "torso-heavy"),  # light slips at step 1
 }
 
 #: tzafestas-small, 10 cm stairs, tread 0.362 m: torso lean (rad, held, not searched) -> the design
