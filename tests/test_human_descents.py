@@ -20,6 +20,10 @@ NEW_ROWS = sorted(k for k in SD.STAIR_TABLE
                                                      and (k[1] < 0 or k[2] == 300)))  # fmt: skip
 
 
+def _row_id(key):
+    return f"{key[0]}:{key[1]}cm:{key[2]}mm"
+
+
 def _walk(name, rise, tread, steps=20):
     s = Scenario(model=name, terrain="stairs", stair_height=rise, stair_tread=tread, stair_count=steps + 2,
                  steps=steps)  # fmt: skip
@@ -87,7 +91,7 @@ def test_the_human_s_descent_grid_walks_every_tabulated_rise_and_midpoint():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("key", NEW_ROWS)
+@pytest.mark.parametrize("key", NEW_ROWS, ids=_row_id)
 def test_every_new_row_still_scores_its_stored_60_step_margin(key):
     """The generator's verification walk recomputed (CT, exact model, 60 steps, clean)."""
     name, cm, mm = key
@@ -106,7 +110,7 @@ def test_new_rows_are_in_the_table_and_have_their_45_percent_corners_measured():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("key", NEW_ROWS)
+@pytest.mark.parametrize("key", NEW_ROWS, ids=_row_id)
 def test_the_new_rows_45_percent_corners_are_exactly_what_walks(key):
     """REGION_45 is measured, both ways: a corner it names walks 20 steps clean (SMC, Table III's
     bounds), one it leaves out does not."""

@@ -124,7 +124,9 @@ def test_a_tread_or_rise_outside_the_tables_is_refused_naming_what_is_tabulated(
     with pytest.raises(ValueError) as e:
         SD.stair_design("tzafestas-small", 0.08, 0.25)
     words = str(e.value)
-    assert "no stair design is tabulated at tread 0.25 m" in words and "tabulated: tread 0.362 m" in words
+    assert "no stair design is tabulated at tread 0.25 m" in words and "; tabulated: tread " in words
+    for mm in sorted({k[2] for k in SD.STAIR_TABLE if k[0] == "tzafestas-small"}):  # every tabulated tread
+        assert f"tread {mm / 1000.0:g} m: " in words, mm
     human = SD.tabulated("tzafestas-human", 0.533)
     down = SD.tabulated("tzafestas-human", 0.533, -1)
     words = (rf"climbs {human[0]:.2f}-{human[-1]:.2f} m, descends {down[-1]:.2f} to {down[0]:.2f} m "
