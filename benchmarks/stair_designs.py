@@ -37,8 +37,8 @@ def main():
                     help="the descents: from level ground (LEVEL_DESIGN, its step time scaled dynamically "
                          "to the model's leg) down, 1 cm apart by default")
     ap.add_argument("--tread-path", default=None,
-                    help="comma-separated treads (m): continue the seed-rise design of tread 0.362 m through "
-                         "them (search_design at each), then search --rises at the last one")
+                    help="comma-separated treads (m): continue the seed-rise design of --tread through them "
+                         "(search_design at each), then search --rises at the last one")
     a = ap.parse_args()
     rises = None if a.rises is None else [float(v) for v in a.rises.split(",")]
     t0 = time.perf_counter()
@@ -54,10 +54,10 @@ def main():
         rises = rises or [round(-0.01 * k, 2) for k in range(1, 13)]
     elif a.tread_path is not None:
         if a.seed_rise is None:
-            ap.error("--tread-path needs --seed-rise (the 0.362 m row it continues from)")
+            ap.error("--tread-path needs --seed-rise (the --tread row it continues from)")
         from bipedlab.gaits.stair_designs import STAIR_TABLE, _key, search_design
 
-        x = list(STAIR_TABLE[_key(a.model, a.seed_rise, 0.362)][0])
+        x = list(STAIR_TABLE[_key(a.model, a.seed_rise, a.tread)][0])  # from --tread's row
         path = [float(v) for v in a.tread_path.split(",")]
         for d in path[:-1]:
             x, m, n, dt = search_design(models.get(a.model), a.seed_rise, d, x, steps=a.score_steps,

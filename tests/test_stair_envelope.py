@@ -181,7 +181,7 @@ def test_every_extra_design_still_scores_its_stored_60_step_margin(key):
     x, margin = SE.EXTRA_DESIGNS[key]
     assert SD.STAIR_TABLE[key] == (x, margin)  # merged into the table stair_design reads
     rise, tread = cm / 100.0, mm / 1000.0
-    r = SD.simulate_design(models.get(name), rise, tread, SD._options(x), steps=SD.VERIFY_STEPS)
+    r = SD.simulate_design(models.get(name), rise, tread, SD._options(x, rise), steps=SD.VERIFY_STEPS)
     m = SD.walk_margin(r, rise, tread, SD.VERIFY_STEPS)
     assert m == pytest.approx(margin, abs=1e-4) and m > 0.0 and SD.clean(r, rise), key
 
