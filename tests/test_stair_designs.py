@@ -282,7 +282,8 @@ def test_a_mixed_staircase_s_cached_periodic_step_is_the_design_gait_s_own(rise)
 
 
 @pytest.mark.parametrize("rises, words", [
-    ((0.05, 0.05, -0.01), "step 2 (onto a rise of -0.01 m from one of 0.05 m) would"),  # up to down
+    # up to down (the transition step lands, D48; the descent after it does not)
+    ((0.10, 0.10, -0.02, -0.03), "step 3 (onto a rise of -0.03 m from one of -0.02 m) would"),
     ((0.08, 0.11, 0.05), "step 1 (onto a rise of 0.11 m from one of 0.08 m) would"),  # a 3 cm jump
     ((-0.01, -0.01, 0.05), "step 2 (onto a rise of 0.05 m from one of -0.01 m) would"),  # down to up
 ])

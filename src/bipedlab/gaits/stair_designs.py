@@ -459,6 +459,43 @@ def _words(rises, n=6):
     return text + (f", ... ({len(rises)} rises)" if len(rises) > n else "")
 
 
+#: The climb -> descent transition steps a mixed staircase tries (D48): the parameters of
+#: :func:`~bipedlab.gaits.tzafestas.transit_step` (:data:`_TRANSIT_NAMES`), each re-anchored at the
+#: climb's post-impact state with the descent design's touchdown posture and walked on the nominal
+#: model. Found by ``benchmarks/transit_steps.py``: 800 random draws scored on climbs of 0.05-0.11 m
+#: (two stairs each) followed by descents of -0.01 to -0.04 m (the transition and the descent step
+#: after it clean), then a greedy cover of 66 such pairs, the best covering first (it alone: 42).
+TRANSITS = (
+    (0.631, 0.63, 0.615, 1.709, 0.228, 0.556, 0.435, 3.653),
+    (0.598, 0.658, 0.603, 1.347, 0.423, 0.447, 0.37, 2.57),
+    (0.554, 0.776, 0.801, 1.636, 0.293, 0.61, 0.416, 0.947),
+    (0.608, 0.616, 0.508, 1.065, 0.267, 0.475, 0.379, 3.474),
+    (0.905, 0.501, 0.406, 0.854, 0.429, 0.83, 0.13, 0.58),
+    (0.558, 0.8, 0.744, 1.513, 0.327, 0.417, 0.33, 0.681),
+    (0.629, 0.733, 0.629, 1.069, 0.229, 1.166, 0.426, 0.965),
+    (0.601, 0.638, 0.656, 1.488, 0.435, 0.621, 0.159, 3.739),
+)
+#: How many steps before the furthest one a mixed plan may change its choice of candidate (D48).
+BACKTRACK = 3
+_TRANSIT_NAMES = ("step_time", "swing_fraction", "knee_fraction", "knee_lift", "lift_fraction",
+                  "torso_fraction", "dip", "lift")
+
+
+def _transit_tables(model, rise, tread, design, th, dth, transits=None):
+    """The climb -> descent candidates for a step onto ``rise``: :data:`TRANSITS` at the design's posture."""
+    from .tzafestas import transit_step
+
+    out = []
+    posture = {k: design[k] for k in ("swing_knee", "stance_knee") if k in design}
+    for x in TRANSITS if transits is None else transits:
+        try:
+            out.append(transit_step(model, rise, th, dth, tread=tread, **posture,
+                                    **dict(zip(_TRANSIT_NAMES, x, strict=True))))  # fmt: skip
+        except ValueError:  # no posture
+            continue
+    return out
+
+
 @lru_cache(maxsize=32)
 def _mixed_plan(model, rises, tread):
     from ..control.computed_torque import ComputedTorque
@@ -487,7 +524,7 @@ def _mixed_plan(model, rises, tread):
         ok = np.isfinite(fn)
         return r, float(min(np.min(MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
 
-    def _neighbour_steps(j):
+    def _neighbour_steps(j, th, dth, arrival):
         """Step j re-anchored at ``th, dth`` (the state it starts from, arriving at ``arrival``), plain
         and paced, with the shapes of the neighbouring designs: the step before's design rise, halfway
         to it, and the two tabulated descents about its own (a descent's, not its own design)."""
@@ -510,55 +547,103 @@ def _mixed_plan(model, rises, tread):
                     continue
         return out
 
-    tables = []
-    th = dth = arrival = None
-    state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
-    candidates = [first.reference.tables[0]]
-    for k in range(1, len(rises) + 1):
-        # Each candidate reference of this step walked on the nominal model; the clean one with the
-        # largest support margin is kept: the design's own step (started at its periodic state) or
-        # the one re-anchored at the state this step starts from.
-        tried = [(table, *step(table, state, k)) for table in candidates]
-        good = [t for t in tried if t[2] is not None]
-        if not good and k > 1 and rises[k - 1] < 0.0:
-            # A descent whose own design's steps all slip from where the biped is (after a fast
-            # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase): the step re-anchored with
-            # the neighbouring designs' shapes, one stair of its own rise down all the same.
-            tried += [(table, *step(table, state, k)) for table in _neighbour_steps(k - 1)]
-            good = [t for t in tried if t[2] is not None]
-        if not good:
-            r = tried[-1][1]
-            where = (f"step {k - 1} (onto a rise of {rises[k - 1]:g} m from one of "
-                     f"{rises[k - 2] if k > 1 else 0.0:g} m)")  # fmt: skip
-            bad = sorted({_EVENT_WORDS[e.kind.name] for e in r.events if e.kind.name in _VIOLATIONS})
-            what = f"would {' and '.join(bad)}" if bad else f"does not land on stair {k}"
-            raise ValueError(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
-                             f"(contact monitors, Chevallereau eq. (13), (20)); "
-                             f"{_range_words(model.name, tread)}")  # fmt: skip
-        table, r, _ = max(good, key=lambda t: t[2])
-        tables.append(table)
-        if k == len(rises):
-            break
+    def candidates(k, r, state):
+        """Step k's candidate references, from the impact that ends ``r`` (step k - 1 from ``state``)."""
         imp = r.impacts[0]
         th, dth = model.relabel(imp.theta, imp.dtheta_plus)
         arrival = float(imp.dtheta_minus[0])
+        nxt = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
         opts = dict(designs[k])
+        if rises[k] < 0.0 < rises[k - 1]:  # climb -> descent: a step of its own (D48)
+            tables = _transit_tables(model, rises[k], tread, opts, th, dth)
+            rate = _cycle_rate(model, rises[k], tread, tuple(sorted(opts.items())))
+            return nxt, tables, (th, dth, arrival), rate
         own = _periodic_table(model, rises[k], tread, tuple(sorted(opts.items())))
-        paced = None
+        out = [own]
         if rises[k] < 0.0:
-            anchored = descent_step(model, rises[k], th, dth, tread=tread, **opts)
+            out.append(descent_step(model, rises[k], th, dth, tread=tread, **opts))
             try:  # and paced by the arrival's stance rate (D44)
-                paced = paced_descent_step(model, rises[k], tread, opts, th, dth, float(imp.dtheta_minus[0]))
+                out.append(paced_descent_step(model, rises[k], tread, opts, th, dth, arrival))
             except ValueError:  # the design's periodic step: none at this rise (interpolated)
-                paced = None
+                pass
         else:
             opts = {**model_options(model.name), **opts}
             reach = opts.pop("reach", 0.0)
             anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
-            anchored = anchored.reference.tables[1]
-        candidates = [own, anchored] + ([paced] if paced is not None else [])
-        state = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
+            out.append(anchored.reference.tables[1])
+        return nxt, out, (th, dth, arrival), None
+
+    def walk(k, state, tables, ctx, rate=None):
+        """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
+        rate nearest it first), and the last result tried."""
+        tried = [(table, *step(table, state, k)) for table in tables]
+        good = [t for t in tried if t[2] is not None]
+        if not good and k > 1 and rises[k - 1] < 0.0 and ctx is not None:
+            # A descent whose own design's steps all slip from where the biped is (after a fast
+            # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase): the step re-anchored with
+            # the neighbouring designs' shapes, one stair of its own rise down all the same.
+            more = [(table, *step(table, state, k)) for table in _neighbour_steps(k - 1, *ctx)]
+            tried += more
+            good = [t for t in more if t[2] is not None]
+        last = tried[-1][1] if tried else None
+        if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
+            return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)), last
+        return sorted(good, key=lambda t: -t[2]), last
+
+    state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
+    # frames[j]: (the state step j starts from, its clean candidates best first, the one in use)
+    good, last = walk(1, state, [first.reference.tables[0]], None)
+    frames = [[state, good, 0]]
+    fail, deepest = (1, last), 1  # the furthest step that failed (its count, its last result)
+    while True:
+        st, good, i = frames[-1]
+        if i >= len(good):
+            # This step's clean candidates are spent: the next best of the step before, within
+            # BACKTRACK steps of the furthest one reached (a transition step that lands clean may
+            # leave a state the descent after it cannot leave; bounded, so a plan stays cheap).
+            if len(frames) >= deepest - BACKTRACK + 2 and len(frames) > 1:
+                frames.pop()
+                frames[-1][2] += 1
+                continue
+            k, r = fail
+            where = (f"step {k - 1} (onto a rise of {rises[k - 1]:g} m from one of "
+                     f"{rises[k - 2] if k > 1 else 0.0:g} m)")  # fmt: skip
+            bad = sorted({_EVENT_WORDS[e.kind.name] for e in (r.events if r is not None else ())
+                          if e.kind.name in _VIOLATIONS})
+            what = f"would {' and '.join(bad)}" if bad else f"does not land on stair {k}"
+            raise ValueError(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
+                             f"(contact monitors, Chevallereau eq. (13), (20)); "
+                             f"{_range_words(model.name, tread)}")  # fmt: skip
+        k = len(frames)
+        if k == len(rises):
+            break
+        nxt, tables, ctx, rate = candidates(k, good[i][1], st)
+        good_next, last_next = walk(k + 1, nxt, tables, ctx, rate)
+        if good_next:
+            frames.append([nxt, good_next, 0])
+            deepest = max(deepest, len(frames))
+        else:
+            if k + 1 >= fail[0]:
+                fail = (k + 1, last_next)
+            frames[-1][2] += 1
+    tables = [f[1][f[2]][0] for f in frames]
     return GaitPlan(StepReference(tuple(tables)), first.theta0, first.dtheta0, first.outputs, 0.0)
+
+
+@lru_cache(maxsize=256)
+def _cycle_rate(model, rise, tread, options):
+    """The stance rate before touchdown on the periodic step of the descent design ``options``
+    (:func:`~bipedlab.gaits.tzafestas.walking_cycle`'s omega), or None where it has none."""
+    from .tzafestas import _cycle, _descent_posture
+
+    o = dict(options)
+    ks = o.get("stance_knee", 0.0)
+    try:
+        qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
+        return float(_cycle(model, o["step_time"], qh, qk, o["swing_fraction"], o["knee_fraction"],
+                            o["knee_lift"], o["lift_fraction"], rise, ks).omega)  # fmt: skip
+    except ValueError:
+        return None
 
 
 @lru_cache(maxsize=256)

@@ -45,7 +45,7 @@ from .reference import PiecewisePolynomial, StepReference
 
 __all__ = [
     "touchdown_posture", "stair_posture", "walking_gait", "walking_cycle", "WalkingCycle", "stair_gait",
-    "descent_gait", "descent_lean", "descent_posture", "descent_step", "plot_reference",
+    "descent_gait", "descent_lean", "descent_posture", "descent_step", "transit_step", "plot_reference",
 ]
 
 #: Names of the outputs z = R_out theta that the references drive (torso-vertical outputs).
@@ -1146,6 +1146,59 @@ def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     torso = _Launch(z[1], 0.0, 0.0, tto, dz[1], a[1])
     q3 = _Launch(z[2], qh, 0.0, tsw, dz[2], a[2])
     q4 = _Chain(z[3], _Launch(z[3], lift, 0.0, tm, dz[3], a[3]), _Launch(lift, qk, tm, tsw))
+    return _table([q1, torso, q3, q4])
+
+
+def transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_knee=0.1, stance_knee=0.0,
+                 step_time=0.55, swing_fraction=0.65, knee_fraction=0.65, knee_lift=1.2, lift_fraction=0.35,
+                 torso_fraction=0.9, dip=0.2, lift=2.0):
+    """The step from a climb onto a descent: from the climb's in-motion post-impact state on the top
+    stair to :func:`descent_step`'s held, torso-vertical touchdown one stair of ``rise`` (< 0) down.
+
+    The swing foot starts one stair below the stance foot (it was the previous stance foot), so it
+    must first rise over the stance tread's riser, pass over that tread, and come down over its nose
+    onto the tread below: a peak, which neither family's step has (a climb's foot only rises, a
+    descent's starts above the stance tread). So the swing knee flexes to ``knee_lift`` (higher than a
+    descent's) early, by ``lift_fraction`` of the swing, while the swing hip swings forward past the
+    touchdown angle by ``dip``; both then come to the held touchdown posture by ``swing_fraction``
+    of ``step_time``. The torso, leaning forward after the climb (Tzafestas et al. 1996 §4.3 (ii)
+    asks it vertical), returns to vertical over ``torso_fraction`` of the step, and the stance knee,
+    bent by the climb's impact, goes to its held bend ``stance_knee`` over ``knee_fraction``.
+
+    The reference leaves (theta_plus, dtheta_plus) (relabelled, stance leg first) at its outputs'
+    rates, with the start accelerations that make the ground reaction static and lift the trailing
+    foot at ``lift`` m/s^2 (the climb's impact leaves it slowly). ``swing_knee``, ``stance_knee``: the
+    descent design's touchdown posture (:func:`descent_posture`), so that the next step starts as a
+    descent's. Chosen and validated per step on the nominal model by the mixed staircase's planner
+    (:func:`bipedlab.gaits.stair_designs.mixed_staircase_gait`; docs/decisions.md D48).
+
+    Returns
+    -------
+    PiecewisePolynomial
+    """
+    from ..control.computed_torque import torso_vertical_outputs
+
+    h = check.finite("rise", rise)
+    if not h < 0.0:
+        raise ValueError(f"transit_step is for a step down after a climb: rise must be negative, "
+                         f"got {rise!r}")  # fmt: skip
+    ks = check.nonnegative("stance_knee", stance_knee)
+    qh, qk = _descent_posture(model, h, tread, swing_knee, ks)
+    T = check.positive("step_time", step_time)
+    tsw = _fraction("swing_fraction", swing_fraction) * T
+    tkn = check.positive("knee_fraction", knee_fraction) * T
+    tto = check.positive("torso_fraction", torso_fraction) * T
+    kl = check.nonnegative("knee_lift", knee_lift)
+    tm = _fraction("lift_fraction", lift_fraction) * tsw
+    over = check.finite("dip", dip)
+    R = torso_vertical_outputs(model)
+    th, dth = np.asarray(theta_plus, float), np.asarray(dtheta_plus, float)
+    z, dz = (R @ th)[1:], (R @ dth)[1:]
+    a = _lifting_static_accels(model, R, th, dth, check.finite("lift", lift))
+    q1 = _Launch(z[0], ks, 0.0, tkn, dz[0], a[0])
+    torso = _Launch(z[1], 0.0, 0.0, tto, dz[1], a[1])
+    q3 = _Chain(z[2], _Launch(z[2], qh + over, 0.0, tm, dz[2], a[2]), _Launch(qh + over, qh, tm, tsw))
+    q4 = _Chain(z[3], _Launch(z[3], kl, 0.0, tm, dz[3], a[3]), _Launch(kl, qk, tm, tsw))
     return _table([q1, torso, q3, q4])
 
 

@@ -1,0 +1,77 @@
+"""Mixed staircases of both signs (bipedlab.gaits.stair_designs.mixed_staircase_gait): the climb -> descent
+transition step, random staircases of either sign, long random descents (docs/decisions.md D48).
+
+Every walk is checked on the simulated trajectory (computed torque, lambda = 150, exact model,
+mu = 0.66) by test_stair_designs._check_walk: each impact admissible (Chevallereau eq. (20), (23)
+recomputed from the recorded impulse), the reaction inside the cone, no contact event, every foot on
+its own tread, the swing foot never below the staircase.
+"""
+
+import numpy as np
+import pytest
+
+from bipedlab.control.computed_torque import torso_vertical_outputs
+from bipedlab.gaits import stair_designs as SD
+from bipedlab.gaits.tzafestas import _descent_posture, transit_step
+from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
+
+#: Climbs followed by descents (the transition step, D48), and a landing back onto a climb.
+CLIMB_THEN_DESCENT = (
+    (0.05, 0.06, -0.02, -0.03),
+    (0.08, 0.08, -0.01, -0.02),
+    (0.06, 0.06, -0.04, -0.04),
+    (0.11, -0.01),
+    (0.06, 0.07, -0.02, 0.05, 0.06, -0.01, -0.02),  # up, down, up, down
+)
+
+
+@pytest.mark.parametrize("rises", CLIMB_THEN_DESCENT)
+def test_a_climb_then_a_descent_walks_every_stair_with_every_margin(rises):
+    m = _check_walk(_mixed(rises), rises)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+def test_the_transition_step_is_the_one_the_plan_uses_after_a_climb():
+    """Without a transition step (the descent's own candidates only) the same staircase is refused:
+    the step of its own is what makes it walk, not the backtracking."""
+    rises = (0.05, 0.06, -0.02, -0.03)
+    SD._mixed_plan.cache_clear()
+    saved = SD.TRANSITS
+    try:
+        SD.TRANSITS = ()
+        with pytest.raises(ValueError, match="step 2 .onto a rise of -0.02 m from one of 0.06 m."):
+            SD.mixed_staircase_gait(SMALL, rises, TREAD)
+    finally:
+        SD.TRANSITS = saved
+        SD._mixed_plan.cache_clear()
+    assert len(SD.mixed_staircase_gait(SMALL, rises, TREAD).reference.tables) == len(rises)
+
+
+def test_a_transition_step_starts_at_the_post_impact_state_and_ends_held_at_the_descent_posture():
+    """The reference's outputs and rates at t = 0 are the state's (R_out theta+, R_out dtheta+), and from
+    the end of the swing on it holds the descent design's touchdown: stance knee bend, torso vertical,
+    swing hip and knee at descent_posture's angles, at rest."""
+    rng = np.random.default_rng(3)
+    th = np.array([0.031, -0.751, 0.401, -0.26, -0.26]) + 0.01 * rng.standard_normal(5)
+    dth = np.array([3.183, -0.805, 1.03, -0.563, -2.306])
+    design = SD.stair_design(SMALL.name, -0.03, TREAD)
+    x = dict(zip(SD._TRANSIT_NAMES, SD.TRANSITS[0], strict=True))
+    table = transit_step(SMALL, -0.03, th, dth, tread=TREAD, swing_knee=design["swing_knee"],
+                         stance_knee=design["stance_knee"], **x)  # fmt: skip
+    R = torso_vertical_outputs(SMALL)
+    z, dz, _ = table(0.0)
+    assert z == pytest.approx((R @ th)[1:], abs=1e-9) and dz == pytest.approx((R @ dth)[1:], abs=1e-9)
+    qh, qk = _descent_posture(SMALL, -0.03, TREAD, design["swing_knee"], design["stance_knee"])
+    held = (design["stance_knee"], 0.0, qh, qk)
+    T = x["step_time"]
+    for t in (max(x["swing_fraction"], x["knee_fraction"], x["torso_fraction"]) * T, 1.5 * T):
+        z, dz, _ = table(t)
+        assert z == pytest.approx(held, abs=1e-9) and np.allclose(dz, 0.0, atol=1e-9)
+    # the peak: the swing knee flexes past the descent design's lift, early
+    knee = [table(t)[0][3] for t in np.linspace(0.0, x["swing_fraction"] * T, 50)]
+    assert max(knee) == pytest.approx(x["knee_lift"], abs=0.05) and max(knee) > design["knee_lift"]
+
+
+def test_a_transition_step_is_for_a_step_down():
+    with pytest.raises(ValueError, match="rise must be negative, got 0.02"):
+        transit_step(SMALL, 0.02, np.zeros(5), np.zeros(5))
