@@ -477,6 +477,17 @@ TRANSITS = (
 )
 #: How many steps before the furthest one a mixed plan may change its choice of candidate (D48).
 BACKTRACK = 3
+#: Least distance (m) from the swing foot to a stair's edge (the corner of a nose) a planned step
+#: must keep (D48): a plan whose step 31 cleared a riser's corner by a fraction of a millimetre on its
+#: own tripped on it, by 0.25 mm, in the walk (whose state differs from the plan's in the 5th digit).
+#: Not more: the -0.014 m descent's own starting step clears the nose by 2.0 mm.
+CORNER_CLEARANCE = 0.0015
+#: And each foot lands on its own tread at least this far (m) from its riser and its nose.
+FOOTHOLD_MARGIN = 0.02
+#: A mixed plan's foot placement (D48): a step starting more than this (m) off its foothold also gets
+#: candidates whose stride brings the next foot back onto it; the candidates are ranked by their
+#: support margin (in tenths of the weight) less PLACE_WEIGHT per metre of landing beyond it.
+PLACE_TOLERANCE, PLACE_WEIGHT = 0.004, 100.0
 _TRANSIT_NAMES = ("step_time", "swing_fraction", "knee_fraction", "knee_lift", "lift_fraction",
                   "torso_fraction", "dip", "lift")
 
@@ -520,6 +531,11 @@ def _mixed_plan(model, rises, tread):
             return r, None
         if any(e.kind.name in _VIOLATIONS for e in r.events):
             return r, None
+        if corner_clearance(r, rises, tread) < CORNER_CLEARANCE:
+            return r, None
+        edge = 0.2 + (k - 1) * tread  # the riser of the stair the foot lands on: on its tread, clear
+        if not edge + FOOTHOLD_MARGIN < r.impacts[0].foot[0] < edge + tread - FOOTHOLD_MARGIN:
+            return r, None
         fn, ft = r.reaction[:, 1], r.reaction[:, 0]
         ok = np.isfinite(fn)
         return r, float(min(np.min(MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
@@ -527,10 +543,24 @@ def _mixed_plan(model, rises, tread):
     def _neighbour_steps(j, th, dth, arrival):
         """Step j re-anchored at ``th, dth`` (the state it starts from, arriving at ``arrival``), plain
         and paced, with the shapes of the neighbouring designs: the step before's design rise, halfway
-        to it, and the two tabulated descents about its own (a descent's, not its own design)."""
+        to it, and the two tabulated designs about its own (a descent's, not its own design). Going up
+        (D48) the same, the climb re-anchored (its touchdown at its own rise, the shape another's)."""
         own, prev = design_rises[j], design_rises[j - 1]
         out = []
-        if own >= 0.0 or prev >= 0.0:
+        if own > 0.0:
+            table = tabulated(model.name, tread, 1)
+            near = [r for r in table if abs(r - own) < 0.0101]
+            for dr in sorted({*near, *((round(prev, 3), round(0.5 * (own + prev), 3)) if prev > 0.0 else ())}
+                             - {round(own, 3)}):  # fmt: skip
+                opts = {**model_options(model.name), **stair_design(model.name, dr, tread)}
+                reach = opts.pop("reach", 0.0)
+                try:
+                    out.append(stair_gait(model, rises[j], tread=tread + reach, post_impact=(th, dth),
+                                          **opts).reference.tables[1])  # fmt: skip
+                except ValueError:  # no touchdown posture with that shape
+                    continue
+            return out
+        if prev >= 0.0:
             return out
         table = tabulated(model.name, tread, -1)
         near = [r for r in table if abs(r - own) < 0.0101]
@@ -554,10 +584,17 @@ def _mixed_plan(model, rises, tread):
         arrival = float(imp.dtheta_minus[0])
         nxt = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
         opts = dict(designs[k])
+        # The stride that brings the foot back to its foothold, (k + 1) treads from the start: steps
+        # that land in motion (climbs, transitions) land a few mm long or short, and the drift adds up
+        # to a trip on a riser within ~40 stairs (D48).
+        stride = (k + 1) * tread - float(imp.foot[0])
+        placed = abs(stride - tread) > PLACE_TOLERANCE
         if rises[k] < 0.0 < rises[k - 1]:  # climb -> descent: a step of its own (D48)
             tables = _transit_tables(model, rises[k], tread, opts, th, dth)
+            if placed:
+                tables += _transit_tables(model, rises[k], stride, opts, th, dth)
             rate = _cycle_rate(model, rises[k], tread, tuple(sorted(opts.items())))
-            return nxt, tables, (th, dth, arrival), rate
+            return nxt, tables, (th, dth, arrival), rate, None
         own = _periodic_table(model, rises[k], tread, tuple(sorted(opts.items())))
         out = [own]
         if rises[k] < 0.0:
@@ -566,19 +603,37 @@ def _mixed_plan(model, rises, tread):
                 out.append(paced_descent_step(model, rises[k], tread, opts, th, dth, arrival))
             except ValueError:  # the design's periodic step: none at this rise (interpolated)
                 pass
+            if placed:  # a held touchdown lands where it is designed: back onto the foothold at once
+                try:
+                    out.append(descent_step(model, rises[k], th, dth, tread=stride, **opts))
+                except ValueError:  # no posture at that stride
+                    pass
         else:
             opts = {**model_options(model.name), **opts}
             reach = opts.pop("reach", 0.0)
             anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
             out.append(anchored.reference.tables[1])
-        return nxt, out, (th, dth, arrival), None
 
-    def walk(k, state, tables, ctx, rate=None):
+            def place(d):
+                """The climb re-anchored with its touchdown posture designed for a stride of ``d``."""
+                try:
+                    return stair_gait(model, rises[k], tread=d + reach, post_impact=(th, dth),
+                                      **opts).reference.tables[1]  # fmt: skip
+                except ValueError:  # no touchdown posture at that stride
+                    return None
+
+            return nxt, out, (th, dth, arrival), None, (place, stride)
+        return nxt, out, (th, dth, arrival), None, None
+
+    def walk(k, state, tables, ctx, rate=None, place=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
-        rate nearest it first), and the last result tried."""
+        rate nearest it first), and the last result tried. ``place``: (the step's reference for a
+        designed stride, the stride to its foothold), for a climb, which lands in motion: where the
+        best candidate lands more than PLACE_TOLERANCE off its foothold, the stride is corrected by
+        secant steps on the simulated landing (up to three)."""
         tried = [(table, *step(table, state, k)) for table in tables]
         good = [t for t in tried if t[2] is not None]
-        if not good and k > 1 and rises[k - 1] < 0.0 and ctx is not None:
+        if not good and k > 1 and ctx is not None:
             # A descent whose own design's steps all slip from where the biped is (after a fast
             # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase): the step re-anchored with
             # the neighbouring designs' shapes, one stair of its own rise down all the same.
@@ -586,9 +641,39 @@ def _mixed_plan(model, rises, tread):
             tried += more
             good = [t for t in more if t[2] is not None]
         last = tried[-1][1] if tried else None
+
+        def miss(t):  # where the foot landed from its foothold, k treads from the start (m)
+            return float(t[1].impacts[0].foot[0]) - k * tread
+
+        def off(t):  # how far past PLACE_TOLERANCE the foot landed from its foothold (m)
+            return max(0.0, abs(miss(t)) - PLACE_TOLERANCE)
+
+        if place is not None and good and min(off(t) for t in good) > 0.0:
+            make, d = place
+            seen = []  # (stride, miss) of the placed steps that landed on the stair
+            for _ in range(3):
+                table = make(d)
+                if table is None:
+                    break
+                t = (table, *step(table, state, k))
+                if t[1].impacts and abs(t[1].impacts[0].foot[1] - sum(rises[:k])) < 1e-6:
+                    seen.append((d, miss(t)))
+                if t[2] is not None:
+                    good.append(t)
+                    if off(t) == 0.0:
+                        break
+                if not seen:
+                    break
+                if len(seen) > 1 and abs(seen[-1][1] - seen[-2][1]) > 1e-6:  # secant
+                    (d0, e0), (d1, e1) = seen[-2:]
+                    d = d1 - e1 * (d1 - d0) / (e1 - e0)
+                else:
+                    d = seen[-1][0] - seen[-1][1]
+
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
-            return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)), last
-        return sorted(good, key=lambda t: -t[2]), last
+            return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
+                          + PLACE_WEIGHT * off(t)), last  # fmt: skip
+        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)), last
 
     state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
     # frames[j]: (the state step j starts from, its clean candidates best first, the one in use)
@@ -610,15 +695,19 @@ def _mixed_plan(model, rises, tread):
                      f"{rises[k - 2] if k > 1 else 0.0:g} m)")  # fmt: skip
             bad = sorted({_EVENT_WORDS[e.kind.name] for e in (r.events if r is not None else ())
                           if e.kind.name in _VIOLATIONS})
-            what = f"would {' and '.join(bad)}" if bad else f"does not land on stair {k}"
+            landed = r is not None and r.impacts and abs(r.impacts[0].foot[1] - sum(rises[:k])) < 1e-6
+            what = (f"would {' and '.join(bad)}" if bad else
+                    f"would land or pass within {CORNER_CLEARANCE * 1000:g} mm of a stair's edge or "
+                    f"{FOOTHOLD_MARGIN * 100:g} cm of its tread's ends" if landed
+                    else f"does not land on stair {k}")  # fmt: skip
             raise ValueError(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
                              f"(contact monitors, Chevallereau eq. (13), (20)); "
                              f"{_range_words(model.name, tread)}")  # fmt: skip
         k = len(frames)
         if k == len(rises):
             break
-        nxt, tables, ctx, rate = candidates(k, good[i][1], st)
-        good_next, last_next = walk(k + 1, nxt, tables, ctx, rate)
+        nxt, tables, ctx, rate, place = candidates(k, good[i][1], st)
+        good_next, last_next = walk(k + 1, nxt, tables, ctx, rate, place)
         if good_next:
             frames.append([nxt, good_next, 0])
             deepest = max(deepest, len(frames))
@@ -813,6 +902,30 @@ def nose_clearance(result, tread, start=0.2, window=0.02):
     past = (dx > 0.0) & (dx < window)
     gaps = np.concatenate([dy[over], np.hypot(dx[past], dy[past])])
     return float(np.min(gaps)) if gaps.size else 0.0
+
+
+def corner_clearance(result, rises, tread, start=0.2):
+    """Least distance (m) from the swing foot to an edge of the staircase of ``rises`` (first riser at
+    ``start``) over a simulated walk: the corners at the top of each riser, (start + i tread,
+    max(H_i, H_i+1)). The contact monitors see a foot that touches a riser (a trip); this sees one
+    that passes closer than the next walk's numerical differences."""
+    eng = result.model.engine
+    th = np.asarray(result.theta)
+    rel = np.empty((len(th), 2))
+    for stance in (0, 1):
+        rows = np.asarray(result.stance) == stance
+        if not rows.any():
+            continue
+        lay = eng.layout(stance)
+        row, fr = lay.row("swing_foot"), lay.frames
+        rel[rows, 0] = np.sin(th[rows]) @ (row * fr[:, 0])
+        rel[rows, 1] = np.cos(th[rows]) @ (row * fr[:, 1])
+    foot = np.asarray(result.foot)[:, :2] + rel
+    h = np.concatenate([[0.0], np.cumsum(rises)])
+    cx = start + tread * np.arange(len(rises))
+    cy = np.maximum(h[:-1], h[1:])
+    d = np.hypot(foot[:, :1] - cx[None, :], foot[:, 1:2] - cy[None, :])
+    return float(d.min()) if d.size else math.inf
 
 
 def clean(result, rise) -> bool:
