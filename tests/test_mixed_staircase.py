@@ -75,3 +75,69 @@ def test_a_transition_step_starts_at_the_post_impact_state_and_ends_held_at_the_
 def test_a_transition_step_is_for_a_step_down():
     with pytest.raises(ValueError, match="rise must be negative, got 0.02"):
         transit_step(SMALL, 0.02, np.zeros(5), np.zeros(5))
+
+
+def test_a_planned_step_keeps_its_swing_foot_clear_of_every_stair_edge():
+    """corner_clearance (the plan's check, D48) against the swing foot placed by the model's own
+    kinematics at every sample, and the walk's value above the plan's threshold."""
+    from bipedlab import Scenario
+    from test_stair_designs import SMALL as m
+
+    rises = CLIMB_THEN_DESCENT[0]
+    r = Scenario(model="tzafestas-small", terrain="stairs", stair_height=list(rises), steps=len(rises)).run(
+        contact="record")
+    h = np.concatenate([[0.0], np.cumsum(rises)])
+    cx, cy = 0.2 + TREAD * np.arange(len(rises)), np.maximum(h[:-1], h[1:])
+    feet = np.array([r.foot[k] + m.swing_foot(r.theta[k], int(r.stance[k])) for k in range(len(r.t))])
+    direct = np.min(np.hypot(feet[:, :1] - cx, feet[:, 1:] - cy))
+    assert SD.corner_clearance(r, rises, TREAD) == pytest.approx(direct, abs=1e-9)
+    assert direct > SD.CORNER_CLEARANCE
+
+
+def test_random_staircases_of_both_signs_alternate_flights_inside_the_mixed_region():
+    (dlo, dhi), (ulo, uhi) = SD.MIXED_REGION[("tzafestas-small", 362)]
+    rises = SD.random_staircase("tzafestas-small", TREAD, 200, seed=5, sign=0)
+    assert len(rises) == 200 and rises == SD.random_staircase("tzafestas-small", TREAD, 200, seed=5, sign=0)
+    assert all(dlo <= r <= dhi or ulo <= r <= uhi for r in rises)
+    signs = np.sign(rises)
+    runs = np.diff(np.flatnonzero(np.diff(signs) != 0))  # flight lengths (the inner ones)
+    assert runs.min() >= 1 and runs.max() <= 4 and len(runs) > 40
+    steps = np.abs(np.diff(rises))[signs[1:] == signs[:-1]]  # within a flight: a random walk of 1 cm
+    assert steps.max() <= SD.SLEW + 0.001 + 1e-9  # (rounded to the millimetre)
+    with pytest.raises(ValueError, match="no region of both signs is measured for tzafestas-small at tread"):
+        SD.random_staircase("tzafestas-small", 0.3, 5, sign=0)
+
+
+#: Seeded random staircases of both signs (random_staircase(sign=0)) whose first 12 stairs plan and walk
+#: (seeds 0-9 tried: 6 and 7; the others are refused before the walk at steps 1-10, docs/planner.md).
+BOTH_SIGNS_12 = (6, 7)
+
+
+@pytest.mark.parametrize("seed", BOTH_SIGNS_12)
+def test_a_seeded_random_staircase_of_both_signs_walks_every_stair_with_every_margin(seed):
+    rises = SD.random_staircase("tzafestas-small", TREAD, 12, seed=seed, sign=0)
+    assert any(r > 0 for r in rises) and any(r < 0 for r in rises)
+    m = _check_walk(_mixed(rises), rises)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+def test_the_command_line_walks_a_staircase_of_both_signs_exit_0(tmp_path, capsys):
+    import json
+
+    from bipedlab.cli import main
+
+    code = main(["walk", "--terrain", "stairs", "--stair-height", "0.05,0.06,-0.02,-0.03", "--steps", "4",
+                 "--out", str(tmp_path / "x"), "--quiet", "--no-animation"])  # fmt: skip
+    assert code == 0, capsys.readouterr().err
+    summary = json.loads((tmp_path / "x" / "summary.json").read_text())
+    assert summary["status"] == "completed_steps" and summary["steps"] == 4
+    assert summary["all_impacts_admissible"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(8))
+def test_seeded_random_descents_of_100_steps_plan_and_walk(seed):
+    """Seeds 2, 4 (and 5 with the foothold checks) were refused late before D48: the backtracking and
+    the foot placement pick another candidate a few steps before."""
+    rises = SD.random_staircase("tzafestas-small", TREAD, 100, seed=seed)
+    _check_walk(_mixed(rises), rises)

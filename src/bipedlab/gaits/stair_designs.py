@@ -750,22 +750,54 @@ def _periodic_table(model, rise, tread, options):
     return _gait(model, rise, tread, opts, 1).reference.tables[-1]  # re-anchored descents: the last
 
 
-def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None):
+#: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
+#: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
+#: changes of sign were measured to walk (D48). Down: from -0.015 m (a climb after a shallower descent
+#: lands short on its first stair and the next one trips); up: to 0.07 m (from a descent onto 0.08 m
+#: and more the first climb slips).
+MIXED_REGION: dict = {
+    ("tzafestas-small", 362): ((-0.03, -0.015), (0.05, 0.07)),
+}
+
+
+def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
     going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
 
     Uniformly and independently (a seeded :func:`numpy.random.default_rng`), or, with ``step``
     (m), as a random walk: each rise within ``step`` of the one before, reflected at the range's ends.
+
+    ``sign=0``: both signs, in flights that alternate up and down (the first one's sign drawn), each
+    of 1 to ``flight`` stairs (uniform), inside :data:`MIXED_REGION`: a flight's first rise uniform in
+    its sign's range, the next ones a random walk of ``step`` (default 0.01 m, :data:`SLEW`) in it.
     """
+    name, mm = model_name.split("~")[0], int(round(tread * 1000))
+    rng = np.random.default_rng(seed)
+    if sign == 0:
+        if (name, mm) not in MIXED_REGION:
+            raise ValueError(f"no region of both signs is measured for {model_name} at tread {tread} m "
+                             f"(MIXED_REGION)")  # fmt: skip
+        if int(flight) < 1:
+            raise ValueError(f"flight must be a positive number of stairs, got {flight!r}")
+        regions, walk = MIXED_REGION[(name, mm)], SLEW if step is None else float(step)
+        out, up = [], bool(rng.random() < 0.5)
+        while len(out) < n:
+            lo, hi = regions[up]
+            r = rng.uniform(lo, hi)
+            for _ in range(int(rng.integers(1, int(flight) + 1))):
+                out.append(float(np.clip(round(float(r), 3), lo, hi)))
+                r += rng.uniform(-walk, walk)
+                r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
+            up = not up
+        return tuple(out[:n])
     rises = tabulated(model_name, tread, sign)
     if not rises:
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
                          f"{'down' if sign < 0 else 'up'}")  # fmt: skip
     lo, hi = rises[0], rises[-1]
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
-        gaps = DESCENT_GAPS.get((model_name.split("~")[0], int(round(tread * 1000))), ())
+        gaps = DESCENT_GAPS.get((name, mm), ())
         lo = max([lo] + [b for _, b, _ in gaps])
-    rng = np.random.default_rng(seed)
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
