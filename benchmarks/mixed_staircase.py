@@ -51,7 +51,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=50)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--sign", type=int, default=-1, help="-1: rises down (default), +1: up")
+    ap.add_argument("--sign", type=int, default=-1,
+                    help="-1: rises down (default), +1: up, 0: both, in flights (random_staircase)")
     ap.add_argument("--step", type=float, default=None, help="a random walk of rises, each within this (m)")
     ap.add_argument("--rises", default=None, help="comma-separated rises instead of random ones")
     ap.add_argument("--gif", default=None, help="write the walk's animation here (viz.animate)")
@@ -69,7 +70,10 @@ def main():
         print(f"refused before the walk ({time.perf_counter() - t0:.1f} s): {e}")
         return
     plan = time.perf_counter() - t0
-    print(f"plan: {plan:.1f} s ({1e3 * plan / len(rises):.0f} ms a step)")
+    per = 1e3 * np.array(SD.PLAN_STEP_TIMES)
+    print(f"plan: {plan:.1f} s ({1e3 * plan / len(rises):.0f} ms a step on average; per step median "
+          f"{np.median(per):.0f} ms, 90th percentile {np.percentile(per, 90):.0f} ms, "
+          f"slowest {per.max():.0f} ms)")
     r = s.run(contact="record")
     for k, v in margins(r, rises).items():
         print(f"  {k:28s} {v}")

@@ -41,6 +41,9 @@ def main():
     ap.add_argument("--wide", action="store_true", help="step times 0.45-0.95 s")
     ap.add_argument("--climbs", default="0.05,0.06,0.07,0.08,0.09,0.10,0.11")
     ap.add_argument("--descents", default="-0.01,-0.02,-0.03,-0.04")
+    ap.add_argument("--prefixes", default="c,c",
+                    help="the stairs before the descent, '|'-separated, c the climb (e.g. 'c|c,c|-0.02,c')")
+    ap.add_argument("--save", default=None, help="write the draws and what they cover here (.npz)")
     ap.add_argument("--table", action="store_true", help="score stair_designs.TRANSITS instead of draws")
     a = ap.parse_args()
     m = models.get("tzafestas-small")
@@ -59,35 +62,42 @@ def main():
 
     pairs = []
     for c in (float(v) for v in a.climbs.split(",")):
-        plan = SD._mixed_plan(m, (c, c), TREAD)
-        for d in (float(v) for v in a.descents.split(",")):
-            terrain = Staircase(rises=(c, c, d, d, d), tread=TREAD, start=0.2)
-            ct = ComputedTorque(m, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
-            start = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
-            r = simulate(m, ct, initial=start, terrain=terrain, steps=2, mu=MU, contact="record")
-            imp = r.impacts[-1]
-            th, dth = m.relabel(imp.theta, imp.dtheta_plus)
-            pairs.append((c, d, terrain, InitialState(np.asarray(th), np.asarray(dth), 0, tuple(imp.foot))))
+        for pattern in a.prefixes.split("|"):
+            pre = tuple(c if v == "c" else float(v) for v in pattern.split(","))
+            try:
+                plan = SD._mixed_plan(m, pre, TREAD)
+            except ValueError:  # the prefix itself is refused
+                continue
+            for d in (float(v) for v in a.descents.split(",")):
+                terrain = Staircase(rises=(*pre, d, d, d), tread=TREAD, start=0.2)
+                ct = ComputedTorque(m, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
+                start = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
+                r = simulate(m, ct, initial=start, terrain=terrain, steps=len(pre), mu=MU, contact="record")
+                imp = r.impacts[-1]
+                th, dth = m.relabel(imp.theta, imp.dtheta_plus)
+                st = InitialState(np.asarray(th), np.asarray(dth), len(pre) % 2, tuple(imp.foot))
+                pairs.append((pre, d, terrain, st))
 
     def covers(x, pair):
-        c, d, terrain, st = pair
+        pre, d, terrain, st = pair
+        top = sum(pre)
         design = SD.stair_design(m.name, d, TREAD)
         tables = SD._transit_tables(m, d, TREAD, design, st.theta, st.dtheta, (tuple(x),))
         if not tables:
             return False
-        r, margin = run(tables[0], st, terrain, 2 * c + d)
+        r, margin = run(tables[0], st, terrain, top + d)
         if margin is None:
             return False
         imp = r.impacts[0]
         th, dth = m.relabel(imp.theta, imp.dtheta_plus)
-        st2 = InitialState(np.asarray(th), np.asarray(dth), 1, tuple(imp.foot))
+        st2 = InitialState(np.asarray(th), np.asarray(dth), 1 - st.stance, tuple(imp.foot))
         cands = [SD._periodic_table(m, d, TREAD, tuple(sorted(design.items()))),
                  descent_step(m, d, th, dth, tread=TREAD, **design)]
         try:
             cands.append(SD.paced_descent_step(m, d, TREAD, design, th, dth, float(imp.dtheta_minus[0])))
         except ValueError:
             pass
-        return any(run(t, st2, terrain, 2 * c + 2 * d)[1] is not None for t in cands)
+        return any(run(t, st2, terrain, top + 2 * d)[1] is not None for t in cands)
 
     if a.table:
         X = [np.array(x) for x in SD.TRANSITS]
@@ -109,6 +119,8 @@ def main():
         covered |= ok[i]
         print(f"    ({', '.join(f'{v:g}' for v in X[i])}),  # covers {ok[i].sum()}, {gain[i]} new")
     print("not covered:", [(p[0], p[1]) for p, c in zip(pairs, covered, strict=True) if not c] or "none")
+    if a.save:
+        np.savez(a.save, X=np.array(X), ok=ok)
 
 
 if __name__ == "__main__":

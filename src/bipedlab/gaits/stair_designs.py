@@ -488,6 +488,9 @@ FOOTHOLD_MARGIN = 0.02
 #: candidates whose stride brings the next foot back onto it; the candidates are ranked by their
 #: support margin (in tenths of the weight) less PLACE_WEIGHT per metre of landing beyond it.
 PLACE_TOLERANCE, PLACE_WEIGHT = 0.004, 100.0
+#: A climb's stride per unit of step time its fall is delayed by (m; D45 measured ~6 mm per 0.01 at
+#: 10 cm): the first guess of the plan's placing shift.
+FALL_STRIDE = 0.6
 _TRANSIT_NAMES = ("step_time", "swing_fraction", "knee_fraction", "knee_lift", "lift_fraction",
                   "torso_fraction", "dip", "lift")
 
@@ -505,6 +508,11 @@ def _transit_tables(model, rise, tread, design, th, dth, transits=None):
         except ValueError:  # no posture
             continue
     return out
+
+
+#: The wall time (s) each step of the last mixed plan cost until it was first reached (its candidates,
+#: the backtracking it needed), for ``benchmarks/mixed_staircase.py``.
+PLAN_STEP_TIMES: list = []
 
 
 @lru_cache(maxsize=32)
@@ -614,23 +622,26 @@ def _mixed_plan(model, rises, tread):
             anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
             out.append(anchored.reference.tables[1])
 
-            def place(d):
-                """The climb re-anchored with its touchdown posture designed for a stride of ``d``."""
+            def place(shift):
+                """The climb re-anchored with its fall (``descent``) delayed by ``shift`` of the step time."""
+                from .tzafestas import STAIR_DESIGN
+
+                d0, d1 = opts.get("descent", STAIR_DESIGN["descent"])
                 try:
-                    return stair_gait(model, rises[k], tread=d + reach, post_impact=(th, dth),
-                                      **opts).reference.tables[1]  # fmt: skip
-                except ValueError:  # no touchdown posture at that stride
+                    return stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth),
+                                      **{**opts, "descent": (d0 + shift, d1 + shift)}).reference.tables[1]
+                except ValueError:  # the fall would start before the swing ends
                     return None
 
-            return nxt, out, (th, dth, arrival), None, (place, stride)
+            return nxt, out, (th, dth, arrival), None, place
         return nxt, out, (th, dth, arrival), None, None
 
     def walk(k, state, tables, ctx, rate=None, place=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
-        rate nearest it first), and the last result tried. ``place``: (the step's reference for a
-        designed stride, the stride to its foothold), for a climb, which lands in motion: where the
-        best candidate lands more than PLACE_TOLERANCE off its foothold, the stride is corrected by
-        secant steps on the simulated landing (up to three)."""
+        rate nearest it first), and the last result tried. ``place``: a climb's reference with its
+        fall delayed by a shift (of the step time): a climb lands in motion, where its foot meets the
+        tread, so where the best candidate lands more than PLACE_TOLERANCE off its foothold, the fall
+        is shifted, by secant steps on the simulated landing (up to three; D45's handle)."""
         tried = [(table, *step(table, state, k)) for table in tables]
         good = [t for t in tried if t[2] is not None]
         if not good and k > 1 and ctx is not None:
@@ -649,15 +660,15 @@ def _mixed_plan(model, rises, tread):
             return max(0.0, abs(miss(t)) - PLACE_TOLERANCE)
 
         if place is not None and good and min(off(t) for t in good) > 0.0:
-            make, d = place
-            seen = []  # (stride, miss) of the placed steps that landed on the stair
+            x = -miss(min(good, key=off)) / FALL_STRIDE  # the best one's miss, undone by the fall's timing
+            seen = []  # (shift, miss) of the placed steps that landed on the stair
             for _ in range(3):
-                table = make(d)
+                table = place(x)
                 if table is None:
                     break
                 t = (table, *step(table, state, k))
                 if t[1].impacts and abs(t[1].impacts[0].foot[1] - sum(rises[:k])) < 1e-6:
-                    seen.append((d, miss(t)))
+                    seen.append((x, miss(t)))
                 if t[2] is not None:
                     good.append(t)
                     if off(t) == 0.0:
@@ -665,10 +676,10 @@ def _mixed_plan(model, rises, tread):
                 if not seen:
                     break
                 if len(seen) > 1 and abs(seen[-1][1] - seen[-2][1]) > 1e-6:  # secant
-                    (d0, e0), (d1, e1) = seen[-2:]
-                    d = d1 - e1 * (d1 - d0) / (e1 - e0)
+                    (x0, e0), (x1, e1) = seen[-2:]
+                    x = x1 - e1 * (x1 - x0) / (e1 - e0)
                 else:
-                    d = seen[-1][0] - seen[-1][1]
+                    x = seen[-1][0] - seen[-1][1] / FALL_STRIDE
 
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
@@ -680,6 +691,8 @@ def _mixed_plan(model, rises, tread):
     good, last = walk(1, state, [first.reference.tables[0]], None)
     frames = [[state, good, 0]]
     fail, deepest = (1, last), 1  # the furthest step that failed (its count, its last result)
+    PLAN_STEP_TIMES.clear()
+    clock = time.perf_counter()
     while True:
         st, good, i = frames[-1]
         if i >= len(good):
@@ -710,6 +723,9 @@ def _mixed_plan(model, rises, tread):
         good_next, last_next = walk(k + 1, nxt, tables, ctx, rate, place)
         if good_next:
             frames.append([nxt, good_next, 0])
+            if len(frames) > deepest:  # a step reached for the first time: its cost, backtracking included
+                PLAN_STEP_TIMES.append(time.perf_counter() - clock)
+                clock = time.perf_counter()
             deepest = max(deepest, len(frames))
         else:
             if k + 1 >= fail[0]:
