@@ -141,3 +141,17 @@ def test_seeded_random_descents_of_100_steps_plan_and_walk(seed):
     the foot placement pick another candidate a few steps before."""
     rises = SD.random_staircase("tzafestas-small", TREAD, 100, seed=seed)
     _check_walk(_mixed(rises), rises)
+
+
+#: Seeds of 0-9 whose 50-step staircase of both signs plans and walks (D48); the others are refused
+#: before the walk (at steps 1-40: mostly a climb within a flight after a descent, or the descent after a
+#: transition step), docs/planner.md.
+BOTH_SIGNS_50 = (0, 5)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", BOTH_SIGNS_50)
+def test_seeded_random_staircases_of_both_signs_of_50_steps_walk(seed):
+    rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=seed, sign=0)
+    assert sum(1 for a, b in zip(rises, rises[1:], strict=False) if (a > 0) != (b > 0)) > 15  # changes of sign
+    _check_walk(_mixed(rises), rises)

@@ -475,8 +475,9 @@ TRANSITS = (
     (0.629, 0.733, 0.629, 1.069, 0.229, 1.166, 0.426, 0.965),
     (0.601, 0.638, 0.656, 1.488, 0.435, 0.621, 0.159, 3.739),
 )
-#: How many steps before the furthest one a mixed plan may change its choice of candidate (D48).
-BACKTRACK = 3
+#: How many steps before the furthest one a mixed plan may change its choice of candidate (D48), while
+#: it has simulated fewer than SIM_BUDGET steps per stair (a refusal's cost; an average step takes 3-5).
+BACKTRACK, SIM_BUDGET = 6, 40
 #: Least distance (m) from the swing foot to a stair's edge (the corner of a nose) a planned step
 #: must keep (D48): a plan whose step 31 cleared a riser's corner by a fraction of a millimetre on its
 #: own tripped on it, by 0.25 mm, in the walk (whose state differs from the plan's in the 5th digit).
@@ -531,8 +532,11 @@ def _mixed_plan(model, rises, tread):
     terrain = Staircase(rises=rises, tread=tread, start=0.2)
     w = 0.1 * model.total_mass * model.gravity
 
+    sims = [0]  # steps simulated: the backtracking's budget
+
     def step(table, state, k):
         """Simulate step k - 1 of the plan from ``state``: (result, worst support margin) or None."""
+        sims[0] += 1
         ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=first.outputs)
         r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
         if not r.impacts or abs(r.impacts[0].foot[1] - sum(rises[:k])) > 1e-6:
@@ -699,7 +703,8 @@ def _mixed_plan(model, rises, tread):
             # This step's clean candidates are spent: the next best of the step before, within
             # BACKTRACK steps of the furthest one reached (a transition step that lands clean may
             # leave a state the descent after it cannot leave; bounded, so a plan stays cheap).
-            if len(frames) >= deepest - BACKTRACK + 2 and len(frames) > 1:
+            spare = sims[0] < SIM_BUDGET * len(rises)
+            if len(frames) >= deepest - BACKTRACK + 2 and len(frames) > 1 and spare:
                 frames.pop()
                 frames[-1][2] += 1
                 continue
