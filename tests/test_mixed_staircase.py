@@ -153,5 +153,6 @@ BOTH_SIGNS_50 = (0, 5)
 @pytest.mark.parametrize("seed", BOTH_SIGNS_50)
 def test_seeded_random_staircases_of_both_signs_of_50_steps_walk(seed):
     rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=seed, sign=0)
-    assert sum(1 for a, b in zip(rises, rises[1:], strict=False) if (a > 0) != (b > 0)) > 15  # changes of sign
+    changes = sum(1 for a, b in zip(rises, rises[1:], strict=False) if (a > 0) != (b > 0))
+    assert changes > 15
     _check_walk(_mixed(rises), rises)
