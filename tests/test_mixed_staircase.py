@@ -156,3 +156,28 @@ def test_seeded_random_staircases_of_both_signs_of_50_steps_walk(seed):
     changes = sum(1 for a, b in zip(rises, rises[1:], strict=False) if (a > 0) != (b > 0))
     assert changes > 15
     _check_walk(_mixed(rises), rises)
+
+
+def test_a_random_walk_of_both_signs_crosses_level_ground_in_one_step():
+    """random_staircase(sign=0, flight=None): one random walk of 1 cm over the region of both signs (the
+    descents next to level ground, the tabulated climbs), the gap taken in one step."""
+    down, up = SD.tabulated("tzafestas-small", TREAD, -1), SD.tabulated("tzafestas-small", TREAD)
+    rises = np.array(SD.random_staircase("tzafestas-small", TREAD, 400, seed=2, sign=0, flight=None))
+    assert np.all(((rises >= -0.03) & (rises <= down[-1])) | ((rises >= up[0]) & (rises <= up[-1])))
+    # the step between neighbours, with the gap (down[-1], up[0]) contracted, is at most 1 cm
+    contracted = np.where(rises > 0, rises - (up[0] - down[-1]), rises)
+    assert np.abs(np.diff(contracted)).max() <= SD.SLEW + 0.001 + 1e-9
+    assert (np.diff(np.sign(rises)) != 0).sum() > 10 and rises.max() > 0.1 and rises.min() < -0.029
+
+
+#: Seeds of 0-9 whose 50-step random walk of both signs plans and walks with changes of sign (2: ten,
+#: 3: three, 8: seven); 1, 4, 5 and 7 walk too (climbs only, or two changes); 0, 6 and 9 are refused.
+BOTH_SIGNS_WALK_50 = (2, 3, 8)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", BOTH_SIGNS_WALK_50)
+def test_seeded_random_walks_of_both_signs_of_50_steps_walk(seed):
+    rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=seed, sign=0, flight=None)
+    assert any(r > 0 for r in rises) and any(r < 0 for r in rises)
+    _check_walk(_mixed(rises), rises)

@@ -483,6 +483,8 @@ BACKTRACK, SIM_BUDGET = 6, 40
 #: own tripped on it, by 0.25 mm, in the walk (whose state differs from the plan's in the 5th digit).
 #: Not more: the -0.014 m descent's own starting step clears the nose by 2.0 mm.
 CORNER_CLEARANCE = 0.0015
+#: How many times a mixed plan walked whole may send its search back to a step that did not walk.
+MAX_VERIFY = 10
 #: And each foot lands on its own tread at least this far (m) from its riser and its nose.
 FOOTHOLD_MARGIN = 0.02
 #: A mixed plan's foot placement (D48): a step starting more than this (m) off its foothold also gets
@@ -690,6 +692,26 @@ def _mixed_plan(model, rises, tread):
                           + PLACE_WEIGHT * off(t)), last  # fmt: skip
         return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)), last
 
+    verified = [0]
+
+    def first_unplanned(tables):
+        """The whole plan walked on the nominal model: the first step that is not clean, or None."""
+        ct = ComputedTorque(model, StepReference(tuple(tables)), bandwidth=BANDWIDTH, outputs=first.outputs)
+        r = simulate(model, ct, initial=InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0)),
+                     terrain=terrain, steps=len(rises), mu=MU, contact="record")  # fmt: skip
+        steps = np.asarray(r.step)
+        worst = [j for j in range(len(rises)) if j >= len(r.impacts)]
+        worst += [e.step for e in r.events if e.kind.name in _VIOLATIONS]
+        for j, imp in enumerate(r.impacts[:len(rises)]):
+            edge = 0.2 + j * tread
+            on = edge + FOOTHOLD_MARGIN < imp.foot[0] < edge + tread - FOOTHOLD_MARGIN
+            if abs(imp.foot[1] - sum(rises[:j + 1])) > 1e-6 or not on:
+                worst.append(j)
+        ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+        low = np.isfinite(fn) & (np.minimum(MU * fn - np.abs(ft), fn) < 0.0)
+        worst += [int(j) for j in np.unique(steps[low])]
+        return min(worst) if worst else None
+
     state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
     # frames[j]: (the state step j starts from, its clean candidates best first, the one in use)
     good, last = walk(1, state, [first.reference.tables[0]], None)
@@ -723,13 +745,28 @@ def _mixed_plan(model, rises, tread):
                              f"{_range_words(model.name, tread)}")  # fmt: skip
         k = len(frames)
         if k == len(rises):
-            break
+            # The plan walked whole, as the walk will: each step above was simulated from its start
+            # state with the control period's grid restarted there, the walk's grid runs on through
+            # the impacts (a plan's step 9 slipped 8 ms after its impact in the walk, not alone).
+            bad = first_unplanned([f[1][f[2]][0] for f in frames])
+            if bad is None:
+                break
+            if verified[0] >= MAX_VERIFY:
+                raise ValueError(f"mixed staircase {_words(rises)}: step {bad} (onto a rise of "
+                                 f"{rises[bad]:g} m) does not walk as planned in the whole plan's walk on "
+                                 f"the nominal model after {MAX_VERIFY} re-plans; "
+                                 f"{_range_words(model.name, tread)}")  # fmt: skip
+            verified[0] += 1
+            del frames[bad + 1:]
+            frames[bad][2] += 1  # that step's next candidate, and the search goes on from there
+            deepest = bad + 1
+            continue
         nxt, tables, ctx, rate, place = candidates(k, good[i][1], st)
         good_next, last_next = walk(k + 1, nxt, tables, ctx, rate, place)
         if good_next:
             frames.append([nxt, good_next, 0])
-            if len(frames) > deepest:  # a step reached for the first time: its cost, backtracking included
-                PLAN_STEP_TIMES.append(time.perf_counter() - clock)
+            if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
+                PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
                 clock = time.perf_counter()
             deepest = max(deepest, len(frames))
         else:
@@ -781,6 +818,20 @@ MIXED_REGION: dict = {
 }
 
 
+def _drawn_range(model_name, tread, sign):
+    """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
+    contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`)."""
+    rises = tabulated(model_name, tread, sign)
+    if not rises:
+        raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
+                         f"{'down' if sign < 0 else 'up'}")  # fmt: skip
+    lo, hi = rises[0], rises[-1]
+    if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
+        gaps = DESCENT_GAPS.get((model_name.split("~")[0], int(round(tread * 1000))), ())
+        lo = max([lo] + [b for _, b, _ in gaps])
+    return lo, hi
+
+
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
     going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
@@ -791,9 +842,22 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     ``sign=0``: both signs, in flights that alternate up and down (the first one's sign drawn), each
     of 1 to ``flight`` stairs (uniform), inside :data:`MIXED_REGION`: a flight's first rise uniform in
     its sign's range, the next ones a random walk of ``step`` (default 0.01 m, :data:`SLEW`) in it.
+    With ``flight=None``: one random walk of ``step`` over the whole region of both signs (the
+    tabulated climbs and the descents' part next to level ground), the gap between them (level
+    ground) taken in one step: long flights, fewer changes of sign.
     """
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     rng = np.random.default_rng(seed)
+    if sign == 0 and flight is None:
+        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s) for s in (-1, 1))
+        walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
+        u, out = rng.uniform(0.0, span), []
+        for _ in range(n):
+            r = dlo + u if u <= dhi - dlo else ulo + (u - (dhi - dlo))
+            out.append(float(round(r, 3)))
+            u += rng.uniform(-walk, walk)
+            u = abs(u) if u < 0.0 else 2.0 * span - u if u > span else u
+        return tuple(out)
     if sign == 0:
         if (name, mm) not in MIXED_REGION:
             raise ValueError(f"no region of both signs is measured for {model_name} at tread {tread} m "
@@ -811,14 +875,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
                 r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
             up = not up
         return tuple(out[:n])
-    rises = tabulated(model_name, tread, sign)
-    if not rises:
-        raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
-                         f"{'down' if sign < 0 else 'up'}")  # fmt: skip
-    lo, hi = rises[0], rises[-1]
-    if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
-        gaps = DESCENT_GAPS.get((name, mm), ())
-        lo = max([lo] + [b for _, b, _ in gaps])
+    lo, hi = _drawn_range(model_name, tread, sign)
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
