@@ -1,6 +1,6 @@
 """A seeded random mixed staircase walked by tzafestas-small, with every margin; the README's animation.
 
-    python benchmarks/mixed_staircase.py [--steps 50] [--seed 0] [--sign -1] [--step M]
+    python benchmarks/mixed_staircase.py [--steps 50] [--seed 0] [--sign -1] [--step M] [--flight 4]
            [--rises 0.08,0.09,...] [--gif docs/img/mixed-staircase.gif]
 
 Rises drawn inside the tabulated range of their sign (``stair_designs.random_staircase``), or
@@ -53,6 +53,8 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--sign", type=int, default=-1,
                     help="-1: rises down (default), +1: up, 0: both, in flights (random_staircase)")
+    ap.add_argument("--flight", type=int, default=4,
+                    help="--sign 0: the longest flight (stairs); 0: one random walk over both signs")
     ap.add_argument("--step", type=float, default=None, help="a random walk of rises, each within this (m)")
     ap.add_argument("--rises", default=None, help="comma-separated rises instead of random ones")
     ap.add_argument("--gif", default=None, help="write the walk's animation here (viz.animate)")
@@ -60,7 +62,8 @@ def main():
     if a.rises:
         rises = tuple(float(v) for v in a.rises.split(","))
     else:
-        rises = SD.random_staircase("tzafestas-small", TREAD, a.steps, seed=a.seed, sign=a.sign, step=a.step)
+        rises = SD.random_staircase("tzafestas-small", TREAD, a.steps, seed=a.seed, sign=a.sign, step=a.step,
+                                    flight=a.flight or None)  # fmt: skip
     print("rises:", ", ".join(f"{r:g}" for r in rises))
     s = Scenario(model="tzafestas-small", terrain="stairs", stair_height=list(rises), steps=len(rises))
     t0 = time.perf_counter()
