@@ -137,8 +137,8 @@ def test_the_command_line_walks_a_staircase_of_both_signs_exit_0(tmp_path, capsy
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(8))
 def test_seeded_random_descents_of_100_steps_plan_and_walk(seed):
-    """Seeds 2, 4 (and 5 with the foothold checks) were refused late before D48: the backtracking and
-    the foot placement pick another candidate a few steps before."""
+    """Seeds 2 and 4 were refused late before D48 (a slip after deep stairs): the backtracking picks
+    another candidate a few steps before."""
     rises = SD.random_staircase("tzafestas-small", TREAD, 100, seed=seed)
     _check_walk(_mixed(rises), rises)
 
