@@ -5,6 +5,7 @@ Run from the repository root::
     python benchmarks/walk.py              # full run: 15 interleaved repeats
     python benchmarks/walk.py --quick      # smoke test: 3 repeats (numbers indicative only)
     python benchmarks/walk.py --json results.json
+    python benchmarks/walk.py --clock wall  # wall time instead of this process's CPU time
 
 What W1 is
 ----------
@@ -74,29 +75,34 @@ the checked trajectory bit for bit.
 
 How to read the output
 ----------------------
-Every run is timed with ``time.perf_counter`` around one whole closed-loop run (garbage
-collector off, one thread: the thread variables of numba, OpenMP, OpenBLAS and MKL are set
-to 1 before anything is imported), after warm-up (bipedlab's JIT compile or cache load, then
-the equivalence runs of all three). Rounds are interleaved (each round times every row once)
-so that a slow phase of a shared machine hits all rows alike. ``median`` is the median wall
-time per run over the repeats (min and max beside it; a ``!`` marks a spread (max - min) /
-median above 20 %). ``real time`` is simulated seconds per wall second (each loop's own
-simulated time: the walk's, and the peers' rounded up to whole 2 ms samples). ``bipedlab
-speed-up`` is the ratio of the real-time factors, bipedlab's over the loop's: how many times
-more simulated time per wall second. Targets: bipedlab >= 1000x real time, >= 30x the MuJoCo
-loop, >= 60x the Pinocchio loop. The "plant only" rows are information, not targets: the
-peers' loops with the controller replaced by replaying the torques the closed loop computed
-(the same trajectory), i.e. what their physics alone costs from Python; "bipedlab plant only"
-replays the Pinocchio loop's torques through bipedlab's own compiled substep (the simulator's
-RK4 arithmetic, no law, guard, monitors, log or Python; checked against Pinocchio's replay to
-the first touchdown). Its rate over the peers' loops, printed as the "ceiling", is the most
-that any bipedlab loop around this plant can reach against them. The line under the
-table gives bipedlab's fixed cost per ``simulate`` call (a one-sample run) and its cost per
-right-hand-side evaluation (4 per RK4 substep, 8000 per simulated second, plus the event
-location's) once that is subtracted. The equivalence block prints max |delta| between the
-three trajectories before bipedlab's first touchdown (integrators and laws are the same, so
-only rounding separates them).
-"""
+Every run is timed around one whole closed-loop run, by default in CPU time of this process
+(``time.process_time``; ``--clock wall``: ``time.perf_counter``, which a shared machine's other
+jobs inflate, row by row unevenly: D52), with the garbage collector off and one thread (the
+thread variables of numba, OpenMP, OpenBLAS and MKL are set to 1 before anything is imported),
+after warm-up (bipedlab's JIT compile or cache load, then the equivalence runs of all three).
+Rounds are interleaved (each round times every row once) so that a slow phase of a shared
+machine hits all rows alike. ``median`` is the median time per run over the repeats (min and
+max beside it; a ``!`` marks a spread (max - min) / median above 20 %). ``real time`` is
+simulated seconds per second of the clock (each loop's own simulated time: the walk's, and the
+peers' rounded up to whole 2 ms samples). ``bipedlab speed-up`` is the ratio of the real-time
+factors, bipedlab's over the loop's: how many times more simulated time per second. Targets:
+bipedlab >= 1000x real time, >= 30x the MuJoCo loop, >= 60x the Pinocchio loop. The "plant
+only" rows are information, not targets: the peers' loops with the controller replaced by
+replaying the torques the closed loop computed (the same trajectory), i.e. what their physics
+alone costs from Python; "bipedlab plant only" replays the Pinocchio loop's torques through
+numba's copy of bipedlab's compiled substep (the simulator's RK4 arithmetic, no law, guard,
+monitors, log or Python; checked against Pinocchio's replay to the first touchdown): the row
+issue 19's plant-only target was set against. When the C core is built, "bipedlab plant only
+(C)" replays the same torques through the C loop's own substep (``bl_plant_replay``), whose
+derivative leaves out the biped's zero couplings (D41): the like-for-like ceiling of the C
+loop, faster than numba's plant, so W1's ratio to it is the lower one; both ratios are printed.
+Their rates over the peers' loops, printed as the "ceiling", are the most that any bipedlab
+loop around these plants can reach against them. The line under the table gives bipedlab's
+fixed cost per ``simulate`` call (a one-sample run) and its cost per right-hand-side evaluation
+(4 per RK4 substep, 8000 per simulated second, plus the event location's) once that is
+subtracted. The equivalence block prints max |delta| between the three trajectories before
+bipedlab's first touchdown (integrators and laws are the same, so only rounding separates
+them). """
 
 from __future__ import annotations
 
@@ -150,6 +156,8 @@ TARGET_VS_PINOCCHIO = 60.0
 NOISY = 0.2
 ENGINES = ("bipedlab", "mujoco", "pinocchio")
 PLANTS = ("mujoco_plant", "pinocchio_plant", "bipedlab_plant")
+#: bipedlab's plant on the C core's own substep (bl_plant_replay), when the C core is built (D52).
+CPLANT = ("bipedlab_plant_c",)
 WARM = ("bipedlab_warm",)
 #: W1 on the numba core (BIPEDLAB_CORE=numba) in the same rounds, when the C core is built
 #: (then the rows above run on C): the two cores' speeds, same run (D38).
@@ -163,6 +171,7 @@ LABELS = {
     "mujoco_plant": "MuJoCo plant only",
     "pinocchio_plant": "Pinocchio plant only",
     "bipedlab_plant": "bipedlab plant only",
+    "bipedlab_plant_c": "bipedlab plant only (C)",
     "bipedlab_numba": "bipedlab, numba core",
 }
 
@@ -620,6 +629,24 @@ def _bipedlab_plant(P, taus, x0, h, sub, X):
     return X
 
 
+def run_bipedlab_plant_c(model, taus, theta0, dtheta0):
+    """The same replay through the C core's own substep (``bl_plant_replay``, 5 links / 4 inputs)."""
+    import ctypes
+
+    lib = _ccore.load()
+    d = ctypes.POINTER(ctypes.c_double)
+    f = lib.bl_plant_replay
+    f.restype, f.argtypes = ctypes.c_int, [d, d, ctypes.c_int, d, ctypes.c_double, ctypes.c_int, d]
+    P = np.ascontiguousarray(model.engine.packed(0))
+    taus = np.ascontiguousarray(taus, dtype=float)
+    X = np.empty((taus.shape[0] + 1, 2 * model.n_links))
+    x0 = np.concatenate([theta0, dtheta0]).astype(float)
+    ok = f(P.ctypes.data_as(d), taus.ctypes.data_as(d), taus.shape[0], x0.ctypes.data_as(d), H, SUB,
+           X.ctypes.data_as(d))  # fmt: skip
+    require(ok == 1, "bl_plant_replay: not a 5-link / 4-input model")
+    return X[:, : model.n_links]
+
+
 def run_bipedlab_plant(model, taus, theta0, dtheta0):
     """:func:`_bipedlab_plant` for ``model`` (stance leg 0), the angles at each sample."""
     X = np.empty((taus.shape[0] + 1, 2 * model.n_links))
@@ -658,8 +685,9 @@ def diagnose(traj, equivalence, k_check) -> str:
     return "\n".join(lines)
 
 
-def run(quick: bool, repeats: int | None = None, gait_name: str = "tzafestas") -> dict:
+def run(quick: bool, repeats: int | None = None, gait_name: str = "tzafestas", clock: str = "cpu") -> dict:
     repeats = repeats or (3 if quick else 15)
+    now = time.process_time if clock == "cpu" else time.perf_counter
     model = models.get(MODEL)
     ref, theta0, dtheta0, ct_kw = gait(model, gait_name)
     packed = PackedReference(ref)
@@ -718,6 +746,11 @@ def run(quick: bool, repeats: int | None = None, gait_name: str = "tzafestas") -
     b, p = plant["bipedlab_plant"][: k_check + 1], plant["pinocchio_plant"][: k_check + 1]
     err = float(np.max(np.abs(b - p)))
     require(err < CHECK_TOL, f"bipedlab_plant: off Pinocchio's replay before the touchdown by {err:.3g} rad")
+    c_core = _ccore.choice() == "c"
+    if c_core:
+        plant["bipedlab_plant_c"] = run_bipedlab_plant_c(model, traj["pinocchio"][1], theta0, dtheta0)
+        err = float(np.max(np.abs(plant["bipedlab_plant_c"][: k_check + 1] - p)))
+        require(err < CHECK_TOL, f"bipedlab_plant_c: off Pinocchio's replay by {err:.3g} rad")
 
     # Each round: bipedlab first (its caches cold after the previous round's peers), then
     # bipedlab again at once (warm: what the runs of a sweep see), its fixed cost (warm), the peers.
@@ -732,8 +765,9 @@ def run(quick: bool, repeats: int | None = None, gait_name: str = "tzafestas") -
         "bipedlab_plant": lambda: run_bipedlab_plant(model, traj["pinocchio"][1], theta0, dtheta0),
     }
     expected = {"bipedlab": r.theta, "bipedlab_warm": r.theta}
-    c_core = _ccore.choice() == "c"
     if c_core:
+        taus_pin = traj["pinocchio"][1]
+        runners["bipedlab_plant_c"] = lambda: run_bipedlab_plant_c(model, taus_pin, theta0, dtheta0)
         on_core("numba", lambda: run_bipedlab(model, ct, theta0, dtheta0, 0.01))  # compile or load numba's
         r_nb = on_core("numba", lambda: run_bipedlab(model, ct, theta0, dtheta0))
         runners["bipedlab_numba"] = lambda: on_core(
@@ -748,9 +782,9 @@ def run(quick: bool, repeats: int | None = None, gait_name: str = "tzafestas") -
     try:
         for _ in range(repeats):
             for key, runner in runners.items():
-                t0 = time.perf_counter()
+                t0 = now()
                 th = runner()
-                samples[key].append(time.perf_counter() - t0)
+                samples[key].append(now() - t0)
                 if key in expected:
                     require(np.array_equal(th, expected[key]), f"{key}: a timed run differs from the checked")
     finally:
@@ -758,7 +792,7 @@ def run(quick: bool, repeats: int | None = None, gait_name: str = "tzafestas") -
             gc.enable()
 
     med = {k: statistics.median(v) for k, v in samples.items()}
-    timed = ENGINES + PLANTS + WARM + (CORES if c_core else ())
+    timed = ENGINES + PLANTS + WARM + (CORES + CPLANT if c_core else ())
     simulated = {k: sim_walk if k.startswith("bipedlab") else sim_peers for k in timed}
     rtf = {k: simulated[k] / med[k] for k in timed}
     speedup = {k: rtf["bipedlab"] / rtf[k] for k in timed}
@@ -769,7 +803,8 @@ def run(quick: bool, repeats: int | None = None, gait_name: str = "tzafestas") -
         f"bipedlab >= {TARGET_VS_PINOCCHIO:g}x the Pinocchio loop": (vs_pin, TARGET_VS_PINOCCHIO),
     }
     return dict(
-        gait=gait_name, quick=quick, sim_walk=sim_walk, sim_peers=sim_peers, repeats=repeats, jit_s=jit_s,
+        gait=gait_name, quick=quick, clock=clock, load=os.getloadavg(),
+        sim_walk=sim_walk, sim_peers=sim_peers, repeats=repeats, jit_s=jit_s,
         samples=samples,
         median=med, rtf=rtf, speedup=speedup, targets=targets, equivalence=equivalence,
         model_errors=model_errs,
@@ -796,7 +831,11 @@ def report(res: dict) -> None:
         f"mujoco {mujoco.__version__}, pinocchio {pin.__version__}; {cpu_name()}, {os.cpu_count()} CPUs"
     )
     mode = "QUICK (smoke test; numbers indicative only)" if res["quick"] else "full"
-    print(f"mode: {mode}; {res['repeats']} interleaved repeats; bipedlab warm-up {res['jit_s']:.2f} s")
+    clock = "CPU time of this process" if res["clock"] == "cpu" else "wall time"
+    print(
+        f"mode: {mode}; {res['repeats']} interleaved repeats, {clock}; bipedlab warm-up "
+        f"{res['jit_s']:.2f} s; load average at the end {res['load'][0]:.2f}"
+    )
     print()
     print(f"model checks at 20 random states (max error; MuJoCo hinge sign probed: {res['hinge_sign']:+d}):")
     for key, e in res["model_errors"].items():
@@ -841,7 +880,7 @@ def report(res: dict) -> None:
         row(key)
     print("-" * len(head))
     print("information: the peers' plants alone (the closed loops' torques replayed, no controller)")
-    for key in PLANTS:
+    for key in PLANTS + (CPLANT if "bipedlab_plant_c" in res["rtf"] else ()):
         row(key)
     print("information: bipedlab run again right after its first run in each round (warm caches;")
     print("its speed-up column: the interleaved bipedlab over the warm one)")
@@ -867,6 +906,11 @@ def report(res: dict) -> None:
         f"{b / res['rtf']['pinocchio']:.1f}x the Pinocchio loop (what W1 would reach with its law, "
         f"guard, monitors, log and Python free; targets {TARGET_VS_MUJOCO:g}x, {TARGET_VS_PINOCCHIO:g}x)"
     )
+    rtf = res["rtf"]
+    ratios = [f"{rtf['bipedlab'] / rtf['bipedlab_plant']:.3f} of numba's plant (issue 19's row)"]
+    if "bipedlab_plant_c" in rtf:
+        ratios.append(f"{rtf['bipedlab'] / rtf['bipedlab_plant_c']:.3f} of the C plant (like for like)")
+    print(f"  bipedlab simulate() runs at {' and '.join(ratios)} (the speed, simulated s per second)")
     print("-" * len(head))
     per_fev = (res["median"]["bipedlab_warm"] - res["overhead"]) / res["nfev"]
     print(
@@ -905,7 +949,9 @@ def to_json(res: dict) -> dict:
             "pinocchio": pin.__version__,
         },
         "cpu": cpu_name(),
-        "wall_s": {k: {"median": v, "samples": res["samples"][k]} for k, v in res["median"].items()},
+        "clock": res["clock"],
+        "load_average": res["load"],
+        "seconds": {k: {"median": v, "samples": res["samples"][k]} for k, v in res["median"].items()},
         "real_time_factor": res["rtf"],
         "bipedlab_speedup": res["speedup"],
         "bipedlab_fixed_cost_s": res["overhead"],
@@ -926,10 +972,14 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, metavar="R", help="timed runs per loop (default 15, quick 3)")
     parser.add_argument("--json", metavar="PATH", help="also write the numbers to PATH as JSON")
     parser.add_argument("--gait", choices=GAITS, default="tzafestas", help="W1's gait (default tzafestas)")
+    parser.add_argument(
+        "--clock", choices=("cpu", "wall"), default="cpu",
+        help="time each run in this process's CPU time (default) or wall time",
+    )  # fmt: skip
     args = parser.parse_args(argv)
     if args.repeats is not None and args.repeats < 1:
         parser.error("--repeats must be >= 1")
-    res = run(args.quick, args.repeats, args.gait)
+    res = run(args.quick, args.repeats, args.gait, args.clock)
     report(res)
     if args.json:
         with open(args.json, "w") as f:

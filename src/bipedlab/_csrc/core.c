@@ -153,7 +153,7 @@ static inline void swing_foot(const double *P, const double *x, int n, double *p
 static inline double guard(const double *P, const double *T, const double *X, const double *x, int n, double *pos,
                            double *vel, const double *s, const double *c) {
     swing_foot(P, x, n, pos, vel, s, c);
-    return X[BL_X_FY] + pos[1] - bl_terrain_height(T, X[BL_X_FX] + pos[0]);
+    return X[BL_X_FY] + pos[1] - bl_terrain_height_at(T, X[BL_X_FX] + pos[0]);
 }
 
 /* _core._local_frame: (tangential, normal) parts of (fx, fy) on ground of slope dH/dx. */
@@ -243,8 +243,8 @@ static void exchange(const double *Ps, int ps_cols, const double *T, const doubl
     trig(x, n, s, c);
     swing_foot(P, x, n, pos, vel, s, c);
     double it, inn, unused, vn;
-    local_frame(bl_terrain_slope(T, X[BL_X_FX] + pos[0]), imp[0], imp[1], &it, &inn);
-    local_frame(bl_terrain_slope(T, X[BL_X_FX]), vb[0], vb[1], &unused, &vn);
+    local_frame(bl_terrain_slope_at(T, X[BL_X_FX] + pos[0]), imp[0], imp[1], &it, &inn);
+    local_frame(bl_terrain_slope_at(T, X[BL_X_FX]), vb[0], vb[1], &unused, &vn);
     double m1, m2;
     if (mu < 0.0) {
         m1 = inn;
@@ -298,7 +298,7 @@ static void exchange(const double *Ps, int ps_cols, const double *T, const doubl
     if (timed) {
         /* A timed exchange puts the new support point on the terrain below the swing foot
          * (Yang's constraints (17)-(18)). */
-        X[BL_X_FY] = bl_terrain_height(T, X[BL_X_FX]);
+        X[BL_X_FY] = bl_terrain_height_at(T, X[BL_X_FX]);
         if (i < Im.rows) Im.p[(ptrdiff_t)i * Im.cols + BL_IMP_FOOT + 1] = X[BL_X_FY];
     }
     X[BL_X_STANCE] = 1 - stance;
@@ -352,7 +352,7 @@ static inline void monitor_contact_on(const double *P, const double *T, const do
                                       double *R) {
     bl_ground_reaction(P, s, c, x + n, acc0, R, n);
     double ft, fn;
-    local_frame(bl_terrain_slope(T, X[BL_X_FX]), R[0], R[1], &ft, &fn);
+    local_frame(bl_terrain_slope_at(T, X[BL_X_FX]), R[0], R[1], &ft, &fn);
     contact_checks(O, X, Ev, ft, fn);
 }
 
@@ -372,7 +372,7 @@ static inline void monitor_state(const double *P, const double *T, const double 
             px += P[row + j] * P[4 + j] * s[j];
             py += P[row + j] * P[4 + n + j] * c[j];
         }
-        double depth = X[BL_X_FY] + py - bl_terrain_height(T, X[BL_X_FX] + px);
+        double depth = X[BL_X_FY] + py - bl_terrain_height_at(T, X[BL_X_FX] + px);
         deepest = py_min(deepest, depth);
     }
     int pen = deepest < -1e-9;
@@ -389,7 +389,7 @@ static inline void monitor_state(const double *P, const double *T, const double 
         hx += P[oh + j] * P[4 + j] * s[j];
         hy += P[oh + j] * P[4 + n + j] * c[j];
     }
-    double hip = X[BL_X_FY] + hy - bl_terrain_height(T, X[BL_X_FX] + hx);
+    double hip = X[BL_X_FY] + hy - bl_terrain_height_at(T, X[BL_X_FX] + hx);
     if (hip < O[BL_O_HIPMIN]) {
         terminate(X, Ev, BL_FELL, BL_EV_FALL, hip);
         return;
@@ -592,7 +592,7 @@ static void measure(const double *Ps, int ps_cols, const double *T, const double
     meas[BL_M_STEP] = X[BL_X_STEP];
     meas[BL_M_STANCE] = X[BL_X_STANCE];
     double fx = X[BL_X_FX];
-    meas[BL_M_AHEAD] = bl_terrain_height(T, fx + O[BL_O_SENSOR] * O[BL_O_DIRECTION]) - bl_terrain_height(T, fx);
+    meas[BL_M_AHEAD] = bl_terrain_height_at(T, fx + O[BL_O_SENSOR] * O[BL_O_DIRECTION]) - bl_terrain_height_at(T, fx);
     meas[BL_M_FOOTX] = fx;
     meas[BL_M_FOOTY] = X[BL_X_FY];
     for (int i = 0; i < 2 * n; i++) meas[BL_M_THETA + i] = X[BL_X_STATE + i] + noise[i];

@@ -353,6 +353,28 @@ HOT void rhs_rows_local(const double *P, const double *s, const double *c, const
     }
 }
 
+/* Every bias row (h + G)_i of bias_row_, with link j's factors formed once for all rows
+ * instead of once per row: the same arithmetic in the same order, so the same numbers (n <=
+ * LOCAL_MAX; computed torque's bias, D52). */
+HOT void bias_rows_local_(const double *P, const double *s, const double *c, const double *v, int off, double *b,
+                          int n) {
+    bl_offsets o = bl_off(n);
+    double U0[LOCAL_MAX], U1[LOCAL_MAX];
+    for (int j = 0; j < n; j++) bias_factors(P, s, c, v, off, n, j, &U0[j], &U1[j]);
+    for (int i = 0; i < n; i++) {
+        double gu = -P[1] * P[o.mu + i];
+        double gv = -0.0;
+        for (int j = 0; j < n; j++) {
+            if (j != i) {
+                double m = P[o.M + (i < j ? i : j) * n + (i < j ? j : i)];
+                gu += m * U0[j];
+                gv += m * U1[j];
+            }
+        }
+        b[i] = (P[o.sy + i] * s[i]) * gu - (P[o.sx + i] * c[i]) * gv;
+    }
+}
+
 /* kernels._state_derivative_forced_local: the constant-size derivative, D and acc on the
  * stack (the caller's untouched, as in numba). Rates are x[n : 2n]. */
 HOT int state_derivative_forced_local(const double *P, const double *x, const double *s,

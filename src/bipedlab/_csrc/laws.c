@@ -225,9 +225,12 @@ HOT void computed_torque_(const double *cp, double *cs, const double *meas, int 
         trig_(th, s, c, n);
     }
     mass_lower_(P, s, c, D, n, n);
-    for (int i = 0; i < n; i++) {
+    for (int i = 0; i < n; i++)
         for (int j = 0; j < i; j++) D[j * n + i] = D[i * n + j];
-        b[i] = bias_row_(P, s, c, dth, 0, n, i);
+    if (n <= LOCAL_MAX) { /* the constant-size copy: the links' factors once (same numbers, D52) */
+        bias_rows_local_(P, s, c, dth, 0, b, n);
+    } else {
+        for (int i = 0; i < n; i++) b[i] = bias_row_(P, s, c, dth, 0, n, i);
     }
     double tb = cp[oTb];
     double t = meas[BL_M_TSTEP];
