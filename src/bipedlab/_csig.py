@@ -41,6 +41,8 @@ SIGNATURES = {
     "bl_joint_pd": ("", "pipippppp"),
     "bl_lane_accelerometer": ("", "pippipppip"),
     "bl_lane_advance": ("i", "pipppppiipiipdipp"),
+    "bl_lane_begin_sample": ("i", "pipppppiipiiiipipippiipippppppppppppii"),
+    "bl_lane_end_sample": ("i", "ipipppiiiiippipppppppppii"),
     "bl_lane_guard": ("d", "ppppipppp"),
     "bl_lane_log_reaction": ("", "pipiiiippipppip"),
     "bl_lane_log_row": ("", "ppiipppppiii"),

@@ -584,7 +584,17 @@ static int advance(const double *Ps, int ps_cols, const double *T, const double 
 
 /* -- the driver ------------------------------------------------------------------------- */
 
-static void measure(const double *Ps, int ps_cols, const double *T, const double *O, const double *X, double *meas,
+/* bl_relative_into with n given (a constant in drive_n's 5-link copy): q = R theta, the same sums. */
+static inline void relative_(const double *P, const double *theta, double *q, int n) {
+    int o = bl_relative_map_offset(P);
+    for (int i = 0; i < n; i++) {
+        double acc = 0.0;
+        for (int j = 0; j < n; j++) acc += P[o + i * n + j] * theta[j];
+        q[i] = acc;
+    }
+}
+
+static inline void measure(const double *Ps, int ps_cols, const double *T, const double *O, const double *X, double *meas,
                     const double *noise, int n) {
     const double *P = Ps + (ptrdiff_t)((int)X[BL_X_STANCE]) * ps_cols;
     meas[BL_M_T] = X[BL_X_T];
@@ -596,12 +606,12 @@ static void measure(const double *Ps, int ps_cols, const double *T, const double
     meas[BL_M_FOOTX] = fx;
     meas[BL_M_FOOTY] = X[BL_X_FY];
     for (int i = 0; i < 2 * n; i++) meas[BL_M_THETA + i] = X[BL_X_STATE + i] + noise[i];
-    bl_relative_into(P, meas + BL_M_THETA, meas + BL_M_THETA + 2 * n);
-    bl_relative_into(P, meas + BL_M_THETA + n, meas + BL_M_THETA + 3 * n);
+    relative_(P, meas + BL_M_THETA, meas + BL_M_THETA + 2 * n, n);
+    relative_(P, meas + BL_M_THETA + n, meas + BL_M_THETA + 3 * n, n);
     for (int i = 0; i < n; i++) meas[BL_M_THETA + 4 * n + i] = X[BL_X_STATE + 2 * n + i];
 }
 
-static void log_row(double *X, rows_t Lg, const double *tau, const double *qd, const double *dqd, const double *e,
+static inline void log_row(double *X, rows_t Lg, const double *tau, const double *qd, const double *dqd, const double *e,
                     const double *cs, int n, int n_in, int n_cs) {
     int i = (int)X[BL_X_NLOG];
     double *row = Lg.p + (ptrdiff_t)i * Lg.cols;
@@ -720,13 +730,108 @@ static double *carve_workspaces(ws_t *wp, double *p, int n) {
     return p;
 }
 
-int bl_drive(const double *Ps, int ps_cols, const double *T, const double *RL, const double *O, const double *LIM,
-             double *X, double *Lgp, int lg_cols, int lg_rows, double *Evp, int ev_cols, int ev_rows, double *Imp,
-             int im_cols, int im_rows, int kind, const double *cp, int n_cp, double *cs, int n_cs, double *rp,
-             const double *noise_meas, int nm_cols, int nm_rows, const double *noise_tau, int nt_cols,
-             const double *ext, double *meas, double *scratch, int n_scratch) {
-    int n = (int)Ps[0];
-    int n_in = (int)Ps[3];
+/* _core._begin_sample: measure, control, limit, log (Tzafestas et al. 1996, section 4.2); the one
+ * copy that bl_drive and the lane loop (bl_lane_begin_sample) run. BL_GO: advance the plant;
+ * BL_DONE, BL_BUFFER_FULL or BL_NEED_TAU: hand that back. s0, c0 (or NULL): set to the sines and
+ * cosines of the state's angles, which the advance starts from and the law takes when it measures
+ * these very angles (D41); with NULL the law computes its own, the same numbers. s, c, D, acc:
+ * the accelerometer's scratch. */
+BL_ALWAYS_INLINE int begin_sample(const double *Ps, int ps_cols, const double *T, const double *O, const double *LIM,
+                                  double *X, rows_t Lg, rows_t Ev, int im_rows, int kind, const double *cp, int n_cp,
+                                  double *cs, int n_cs, double *rp, const double *noise_meas, int nm_cols,
+                                  int nm_rows, const double *noise_tau, int nt_cols, const double *ext, double *meas,
+                                  double *wk, double *tau, double *qd, double *dqd, double *e, double *rr,
+                                  double *s0, double *c0, double *s, double *c, double *D, int d_cols, double *acc,
+                                  int n, int n_in) {
+    if (X[BL_X_STATUS] != BL_RUNNING) return BL_DONE;
+    int k = (int)X[BL_X_K];
+    if (X[BL_X_NLOG] + 2 > Lg.rows || X[BL_X_NEV] + 8 > Ev.rows || X[BL_X_NIMP] + 2 > im_rows || k >= nm_rows)
+        return BL_BUFFER_FULL;
+    measure(Ps, ps_cols, T, O, X, meas, noise_meas + (ptrdiff_t)k * nm_cols, n);
+    /* The sines and cosines of the state's angles, once per sample: the advance starts from
+     * them, and the law takes them when it measures these very angles (no noise: equal bit
+     * for bit, so the law computes what it would compute itself; D41). */
+    int exact = 0;
+    if (s0) {
+        trig(X + BL_X_STATE, n, s0, c0);
+        exact = 1;
+        for (int i = 0; i < n; i++) {
+            double a = meas[BL_M_THETA + i], b = X[BL_X_STATE + i];
+            exact &= a == b && signbit(a) == signbit(b); /* -0.0 + 0.0 is +0.0: its sine differs */
+        }
+    }
+    if (kind == BL_EXTERNAL) {
+        if (X[BL_X_HAVE_TAU] == 0.0) return BL_NEED_TAU;
+        X[BL_X_HAVE_TAU] = 0.0;
+        for (int j = 0; j < n_in; j++) {
+            tau[j] = ext[j];
+            qd[j] = ext[n_in + j];
+            dqd[j] = ext[2 * n_in + j];
+            e[j] = ext[3 * n_in + j];
+        }
+    } else {
+        bl_control_law_trig(kind, cp, n_cp, cs, rp, meas, n, tau, qd, dqd, e, wk, exact ? s0 : NULL,
+                            exact ? c0 : NULL);
+    }
+    for (int j = 0; j < n_in; j++) {
+        double v = tau[j] + noise_tau[(ptrdiff_t)k * nt_cols + j];
+        tau[j] = py_min(py_max(v, -LIM[j]), LIM[j]);
+    }
+    X[BL_X_K] = k + 1;
+    if (!all_finite(tau, n_in)) {
+        log_row(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs);
+        double *last = Lg.p + (ptrdiff_t)((int)X[BL_X_NLOG] - 1) * Lg.cols;
+        last[BL_C_RX] = NAN;
+        last[BL_C_RY] = NAN;
+        terminate(X, Ev, BL_NONFINITE, BL_EV_NONFINITE, 0.0);
+        return BL_DONE;
+    }
+    log_row(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs);
+    rr[0] = NAN;
+    rr[1] = NAN;
+    if (O[BL_O_ACCEL] > 0.0) accelerometer(Ps, ps_cols, X, tau, n, s, c, D, d_cols, acc);
+    return BL_GO;
+}
+
+/* _core._end_sample: the log row's reaction, the grid, the law told of an impact, the final row;
+ * the one copy (bl_drive, bl_lane_end_sample). BL_DONE: the run ended; else BL_GO. */
+BL_ALWAYS_INLINE int end_sample(int code, const double *Ps, int ps_cols, const double *O, double *X, rows_t Lg,
+                                int row, int stance, int kind, const double *cp, double *cs, int n_cs, double *rr,
+                                double *tau, double *qd, double *dqd, double *e, double *s, double *c, double *D,
+                                int d_cols, double *acc, int n, int n_in) {
+    log_reaction(Ps, ps_cols, Lg, row, stance, rr, tau, n, s, c, D, d_cols, acc);
+    if (code == BL_REACHED) {
+        if (X[BL_X_T] >= (X[BL_X_GRID] + 1.0) * O[BL_O_DT] - 1e-12) X[BL_X_GRID] += 1.0;
+        if (X[BL_X_T] >= O[BL_O_TEND] - 1e-12) X[BL_X_STATUS] = BL_DONE_DURATION;
+    } else if (code == BL_IMPACT) {
+        X[BL_X_HADIMPACT] = 1.0;
+        if (kind != BL_EXTERNAL) bl_control_on_impact(kind, cp, cs);
+    }
+    if (X[BL_X_STATUS] != BL_RUNNING) {
+        /* Keep the final state: one last row, its torque, reference and error NaN. */
+        for (int j = 0; j < n_in; j++) {
+            tau[j] = NAN;
+            qd[j] = NAN;
+            dqd[j] = NAN;
+            e[j] = NAN;
+        }
+        log_row(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs);
+        double *last = Lg.p + (ptrdiff_t)((int)X[BL_X_NLOG] - 1) * Lg.cols;
+        last[BL_C_RX] = NAN;
+        last[BL_C_RY] = NAN;
+        return BL_DONE;
+    }
+    return BL_GO;
+}
+
+/* bl_drive's body, n links and n_in inputs (constants in the 5-link / 4-input copy: the sample's
+ * measurement, sines and cosines, checks and log row unrolled, D52). */
+BL_ALWAYS_INLINE int drive_n(const double *Ps, int ps_cols, const double *T, const double *RL, const double *O,
+                             const double *LIM, double *X, double *Lgp, int lg_cols, int lg_rows, double *Evp,
+                             int ev_cols, int ev_rows, double *Imp, int im_cols, int im_rows, int kind,
+                             const double *cp, int n_cp, double *cs, int n_cs, double *rp, const double *noise_meas,
+                             int nm_cols, int nm_rows, const double *noise_tau, int nt_cols, const double *ext,
+                             double *meas, double *scratch, int n_scratch, int n, int n_in) {
     if (n_scratch < bl_scratch_size(n, n_in)) return BL_BAD_SCRATCH; /* refuse rather than overrun */
     rows_t Lg = {Lgp, lg_cols, lg_rows}, Ev = {Evp, ev_cols, ev_rows}, Im = {Imp, im_cols, im_rows};
     ws_t w;
@@ -742,81 +847,36 @@ int bl_drive(const double *Ps, int ps_cols, const double *T, const double *RL, c
     double *e = p;
     double *rr = w.rr;
     for (;;) {
-        /* _begin_sample: measure, control, limit, log (Tzafestas et al. 1996, section 4.2). */
-        if (X[BL_X_STATUS] != BL_RUNNING) return BL_DONE;
-        int k = (int)X[BL_X_K];
-        if (X[BL_X_NLOG] + 2 > lg_rows || X[BL_X_NEV] + 8 > ev_rows || X[BL_X_NIMP] + 2 > im_rows || k >= nm_rows)
-            return BL_BUFFER_FULL;
-        measure(Ps, ps_cols, T, O, X, meas, noise_meas + (ptrdiff_t)k * nm_cols, n);
-        /* The sines and cosines of the state's angles, once per sample: the advance starts from
-         * them, and the law takes them when it measures these very angles (no noise: equal bit
-         * for bit, so the law computes what it would compute itself; D41). */
-        trig(X + BL_X_STATE, n, w.s0, w.c0);
-        int exact = 1;
-        for (int i = 0; i < n; i++) {
-            double a = meas[BL_M_THETA + i], b = X[BL_X_STATE + i];
-            exact &= a == b && signbit(a) == signbit(b); /* -0.0 + 0.0 is +0.0: its sine differs */
-        }
-        if (kind == BL_EXTERNAL) {
-            if (X[BL_X_HAVE_TAU] == 0.0) return BL_NEED_TAU;
-            X[BL_X_HAVE_TAU] = 0.0;
-            for (int j = 0; j < n_in; j++) {
-                tau[j] = ext[j];
-                qd[j] = ext[n_in + j];
-                dqd[j] = ext[2 * n_in + j];
-                e[j] = ext[3 * n_in + j];
-            }
-        } else {
-            bl_control_law_trig(kind, cp, n_cp, cs, rp, meas, n, tau, qd, dqd, e, wk, exact ? w.s0 : NULL,
-                                exact ? w.c0 : NULL);
-        }
-        for (int j = 0; j < n_in; j++) {
-            double v = tau[j] + noise_tau[(ptrdiff_t)k * nt_cols + j];
-            tau[j] = py_min(py_max(v, -LIM[j]), LIM[j]);
-        }
-        X[BL_X_K] = k + 1;
-        if (!all_finite(tau, n_in)) {
-            log_row(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs);
-            double *last = Lg.p + (ptrdiff_t)((int)X[BL_X_NLOG] - 1) * Lg.cols;
-            last[BL_C_RX] = NAN;
-            last[BL_C_RY] = NAN;
-            terminate(X, Ev, BL_NONFINITE, BL_EV_NONFINITE, 0.0);
-            return BL_DONE;
-        }
-        log_row(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs);
-        rr[0] = NAN;
-        rr[1] = NAN;
-        if (O[BL_O_ACCEL] > 0.0) accelerometer(Ps, ps_cols, X, tau, n, w.s, w.c, w.D, w.d_cols, w.acc);
+        int code = begin_sample(Ps, ps_cols, T, O, LIM, X, Lg, Ev, im_rows, kind, cp, n_cp, cs, n_cs, rp,
+                                noise_meas, nm_cols, nm_rows, noise_tau, nt_cols, ext, meas, wk, tau, qd, dqd, e, rr,
+                                w.s0, w.c0, w.s, w.c, w.D, w.d_cols, w.acc, n, n_in);
+        if (code != BL_GO) return code;
         /* the plant's advance to _next_sample_time */
         int row = (int)X[BL_X_NLOG] - 1;
         int stance = (int)X[BL_X_STANCE];
         double t_next = (X[BL_X_GRID] + 1.0) * O[BL_O_DT];
         if (t_next > O[BL_O_TEND]) t_next = O[BL_O_TEND];
-        int code = advance(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_next, n, &w);
-        /* _end_sample */
-        log_reaction(Ps, ps_cols, Lg, row, stance, rr, tau, n, w.s, w.c, w.D, w.d_cols, w.acc);
-        if (code == BL_REACHED) {
-            if (X[BL_X_T] >= (X[BL_X_GRID] + 1.0) * O[BL_O_DT] - 1e-12) X[BL_X_GRID] += 1.0;
-            if (X[BL_X_T] >= O[BL_O_TEND] - 1e-12) X[BL_X_STATUS] = BL_DONE_DURATION;
-        } else if (code == BL_IMPACT) {
-            X[BL_X_HADIMPACT] = 1.0;
-            if (kind != BL_EXTERNAL) bl_control_on_impact(kind, cp, cs);
-        }
-        if (X[BL_X_STATUS] != BL_RUNNING) {
-            /* Keep the final state: one last row, its torque, reference and error NaN. */
-            for (int j = 0; j < n_in; j++) {
-                tau[j] = NAN;
-                qd[j] = NAN;
-                dqd[j] = NAN;
-                e[j] = NAN;
-            }
-            log_row(X, Lg, tau, qd, dqd, e, cs, n, n_in, n_cs);
-            double *last = Lg.p + (ptrdiff_t)((int)X[BL_X_NLOG] - 1) * Lg.cols;
-            last[BL_C_RX] = NAN;
-            last[BL_C_RY] = NAN;
+        code = advance(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_next, n, &w);
+        if (end_sample(code, Ps, ps_cols, O, X, Lg, row, stance, kind, cp, cs, n_cs, rr, tau, qd, dqd, e, w.s, w.c,
+                       w.D, w.d_cols, w.acc, n, n_in) == BL_DONE)
             return BL_DONE;
-        }
     }
+}
+
+int bl_drive(const double *Ps, int ps_cols, const double *T, const double *RL, const double *O, const double *LIM,
+             double *X, double *Lgp, int lg_cols, int lg_rows, double *Evp, int ev_cols, int ev_rows, double *Imp,
+             int im_cols, int im_rows, int kind, const double *cp, int n_cp, double *cs, int n_cs, double *rp,
+             const double *noise_meas, int nm_cols, int nm_rows, const double *noise_tau, int nt_cols,
+             const double *ext, double *meas, double *scratch, int n_scratch) {
+    int n = (int)Ps[0];
+    int n_in = (int)Ps[3];
+    if (n == 5 && n_in == 4)
+        return drive_n(Ps, ps_cols, T, RL, O, LIM, X, Lgp, lg_cols, lg_rows, Evp, ev_cols, ev_rows, Imp, im_cols,
+                       im_rows, kind, cp, n_cp, cs, n_cs, rp, noise_meas, nm_cols, nm_rows, noise_tau, nt_cols, ext,
+                       meas, scratch, n_scratch, 5, 4);
+    return drive_n(Ps, ps_cols, T, RL, O, LIM, X, Lgp, lg_cols, lg_rows, Evp, ev_cols, ev_rows, Imp, im_cols, im_rows,
+                   kind, cp, n_cp, cs, n_cs, rp, noise_meas, nm_cols, nm_rows, noise_tau, nt_cols, ext, meas, scratch,
+                   n_scratch, n, n_in);
 }
 
 /* The plant alone, for the benchmarks (walk.py's "bipedlab plant only" row in C, D41): the torques
@@ -932,4 +992,28 @@ int bl_lane_advance(const double *Ps, int ps_cols, const double *T, const double
     rr[0] = w.rr[0];
     rr[1] = w.rr[1];
     return code;
+}
+
+/* _core._begin_sample for the lane loop: begin_sample without the shared sines and cosines (the
+ * lane's advance sets its own), the law computing its own (the same numbers). */
+int bl_lane_begin_sample(const double *Ps, int ps_cols, const double *T, const double *O, const double *LIM,
+                         double *X, double *Lgp, int lg_cols, int lg_rows, double *Evp, int ev_cols, int ev_rows,
+                         int im_rows, int kind, const double *cp, int n_cp, double *cs, int n_cs, double *rp,
+                         const double *noise_meas, int nm_cols, int nm_rows, const double *noise_tau, int nt_cols,
+                         const double *ext, double *meas, double *wk, double *tau, double *qd, double *dqd,
+                         double *e, double *rr, double *s, double *c, double *D, double *acc, int n, int n_in) {
+    rows_t Lg = {Lgp, lg_cols, lg_rows}, Ev = {Evp, ev_cols, ev_rows};
+    return begin_sample(Ps, ps_cols, T, O, LIM, X, Lg, Ev, im_rows, kind, cp, n_cp, cs, n_cs, rp, noise_meas,
+                        nm_cols, nm_rows, noise_tau, nt_cols, ext, meas, wk, tau, qd, dqd, e, rr, NULL, NULL, s, c,
+                        D, n, acc, n, n_in);
+}
+
+/* _core._end_sample for the lane loop. */
+int bl_lane_end_sample(int code, const double *Ps, int ps_cols, const double *O, double *X, double *Lgp, int lg_cols,
+                       int lg_rows, int row, int stance, int kind, const double *cp, double *cs, int n_cs, double *rr,
+                       double *tau, double *qd, double *dqd, double *e, double *s, double *c, double *D, double *acc,
+                       int n, int n_in) {
+    rows_t Lg = {Lgp, lg_cols, lg_rows};
+    return end_sample(code, Ps, ps_cols, O, X, Lg, row, stance, kind, cp, cs, n_cs, rr, tau, qd, dqd, e, s, c, D, n,
+                      acc, n, n_in);
 }

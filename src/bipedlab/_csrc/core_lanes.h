@@ -34,5 +34,17 @@ void bl_lane_monitor_state(const double *P, const double *T, const double *O, do
 int bl_lane_advance(const double *Ps, int ps_cols, const double *T, const double *RL, const double *O, double *X,
                     double *Evp, int ev_cols, int ev_rows, double *Imp, int im_cols, int im_rows, const double *tau,
                     double t_target, int n, double *scratch, double *rr);
+/* _core._begin_sample (bl_drive's own): BL_GO, or BL_DONE, BL_BUFFER_FULL, BL_NEED_TAU to hand back. */
+int bl_lane_begin_sample(const double *Ps, int ps_cols, const double *T, const double *O, const double *LIM,
+                         double *X, double *Lgp, int lg_cols, int lg_rows, double *Evp, int ev_cols, int ev_rows,
+                         int im_rows, int kind, const double *cp, int n_cp, double *cs, int n_cs, double *rp,
+                         const double *noise_meas, int nm_cols, int nm_rows, const double *noise_tau, int nt_cols,
+                         const double *ext, double *meas, double *wk, double *tau, double *qd, double *dqd,
+                         double *e, double *rr, double *s, double *c, double *D, double *acc, int n, int n_in);
+/* _core._end_sample (bl_drive's own): BL_DONE when the run ended, else BL_GO. */
+int bl_lane_end_sample(int code, const double *Ps, int ps_cols, const double *O, double *X, double *Lgp, int lg_cols,
+                       int lg_rows, int row, int stance, int kind, const double *cp, double *cs, int n_cs, double *rr,
+                       double *tau, double *qd, double *dqd, double *e, double *s, double *c, double *D, double *acc,
+                       int n, int n_in);
 
 #endif

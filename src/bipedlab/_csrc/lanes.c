@@ -430,74 +430,21 @@ static int all_finite(const double *x, int m) {
     return 1;
 }
 
-/* _core._begin_sample: measure, control, limit, log (Tzafestas et al. 1996, section 4.2). */
+/* _core._begin_sample: measure, control, limit, log (Tzafestas et al. 1996, section 4.2): the
+ * scalar loop's own (core.c's begin_sample, which bl_drive runs: written once). */
 static int begin_sample(robot_t *r, int n, int n_in, sample_t *sm, scratch_t *w) {
-    double *X = r->X;
-    if (X[BL_X_STATUS] != BL_RUNNING) return BL_DONE;
-    int k = (int)X[BL_X_K];
-    if (X[BL_X_NLOG] + 2 > r->lg_rows || X[BL_X_NEV] + 8 > r->ev_rows || X[BL_X_NIMP] + 2 > r->im_rows ||
-        k >= r->nm_rows)
-        return BL_BUFFER_FULL;
-    bl_lane_measure(r->Ps, r->ps_cols, r->T, r->O, X, r->meas, r->nm + (ptrdiff_t)k * r->nm_cols, n);
-    if (r->kind == BL_EXTERNAL) {
-        if (X[BL_X_HAVE_TAU] == 0.0) return BL_NEED_TAU;
-        X[BL_X_HAVE_TAU] = 0.0;
-        for (int j = 0; j < n_in; j++) {
-            sm->tau[j] = r->ext[j];
-            sm->qd[j] = r->ext[n_in + j];
-            sm->dqd[j] = r->ext[2 * n_in + j];
-            sm->e[j] = r->ext[3 * n_in + j];
-        }
-    } else {
-        bl_control_law(r->kind, r->cp, r->n_cp, r->cs, r->rp, r->meas, n, sm->tau, sm->qd, sm->dqd, sm->e, w->wk);
-    }
-    for (int j = 0; j < n_in; j++) {
-        double v = sm->tau[j] + r->nt[(ptrdiff_t)k * r->nt_cols + j];
-        sm->tau[j] = py_min(py_max(v, -r->LIM[j]), r->LIM[j]);
-    }
-    X[BL_X_K] = k + 1;
-    if (!all_finite(sm->tau, n_in)) {
-        bl_lane_log_row(X, r->Lg, r->lg_cols, r->lg_rows, sm->tau, sm->qd, sm->dqd, sm->e, r->cs, n, n_in, r->n_cs);
-        double *last = r->Lg + (ptrdiff_t)((int)X[BL_X_NLOG] - 1) * r->lg_cols;
-        last[BL_C_RX] = NAN;
-        last[BL_C_RY] = NAN;
-        bl_lane_terminate(X, r->Ev, r->ev_cols, r->ev_rows, BL_NONFINITE, BL_EV_NONFINITE, 0.0);
-        return BL_DONE;
-    }
-    bl_lane_log_row(X, r->Lg, r->lg_cols, r->lg_rows, sm->tau, sm->qd, sm->dqd, sm->e, r->cs, n, n_in, r->n_cs);
-    sm->rr[0] = NAN;
-    sm->rr[1] = NAN;
-    if (r->O[BL_O_ACCEL] > 0.0) bl_lane_accelerometer(r->Ps, r->ps_cols, X, sm->tau, n, w->s, w->c, w->D, n, w->acc);
-    return BL_GO;
+    return bl_lane_begin_sample(r->Ps, r->ps_cols, r->T, r->O, r->LIM, r->X, r->Lg, r->lg_cols, r->lg_rows, r->Ev,
+                                r->ev_cols, r->ev_rows, r->im_rows, r->kind, r->cp, r->n_cp, r->cs, r->n_cs, r->rp,
+                                r->nm, r->nm_cols, r->nm_rows, r->nt, r->nt_cols, r->ext, r->meas, w->wk, sm->tau,
+                                sm->qd, sm->dqd, sm->e, sm->rr, w->s, w->c, w->D, w->acc, n, n_in);
 }
 
-/* _core._end_sample: the log row's reaction, the grid, the law told of an impact, the final row. */
+/* _core._end_sample: the log row's reaction, the grid, the law told of an impact, the final row
+ * (core.c's end_sample, bl_drive's own). */
 static int end_sample(int code, robot_t *r, int n, int n_in, int row, int stance, sample_t *sm, scratch_t *w) {
-    double *X = r->X;
-    const double *O = r->O;
-    bl_lane_log_reaction(r->Ps, r->ps_cols, r->Lg, r->lg_cols, r->lg_rows, row, stance, sm->rr, sm->tau, n, w->s,
-                         w->c, w->D, n, w->acc);
-    if (code == BL_REACHED) {
-        if (X[BL_X_T] >= (X[BL_X_GRID] + 1.0) * O[BL_O_DT] - 1e-12) X[BL_X_GRID] += 1.0;
-        if (X[BL_X_T] >= O[BL_O_TEND] - 1e-12) X[BL_X_STATUS] = BL_DONE_DURATION;
-    } else if (code == BL_IMPACT) {
-        X[BL_X_HADIMPACT] = 1.0;
-        if (r->kind != BL_EXTERNAL) bl_control_on_impact(r->kind, r->cp, r->cs);
-    }
-    if (X[BL_X_STATUS] != BL_RUNNING) {
-        for (int j = 0; j < n_in; j++) {
-            sm->tau[j] = NAN;
-            sm->qd[j] = NAN;
-            sm->dqd[j] = NAN;
-            sm->e[j] = NAN;
-        }
-        bl_lane_log_row(X, r->Lg, r->lg_cols, r->lg_rows, sm->tau, sm->qd, sm->dqd, sm->e, r->cs, n, n_in, r->n_cs);
-        double *last = r->Lg + (ptrdiff_t)((int)X[BL_X_NLOG] - 1) * r->lg_cols;
-        last[BL_C_RX] = NAN;
-        last[BL_C_RY] = NAN;
-        return BL_DONE;
-    }
-    return BL_GO;
+    return bl_lane_end_sample(code, r->Ps, r->ps_cols, r->O, r->X, r->Lg, r->lg_cols, r->lg_rows, row, stance,
+                              r->kind, r->cp, r->cs, r->n_cs, sm->rr, sm->tau, sm->qd, sm->dqd, sm->e, w->s, w->c,
+                              w->D, w->acc, n, n_in);
 }
 
 /* ==== the replay and the quiet path (_lanes_loop._replay, _quiet) ========================== */
