@@ -472,6 +472,65 @@ def _words(rises, n=6):
     return text + (f", ... ({len(rises)} rises)" if len(rises) > n else "")
 
 
+#: The climb -> descent transition steps a mixed staircase tries (D48): the parameters of
+#: :func:`~bipedlab.gaits.tzafestas.transit_step` (:data:`_TRANSIT_NAMES`), each re-anchored at the
+#: climb's post-impact state with the descent design's touchdown posture and walked on the nominal
+#: model. Found by ``benchmarks/transit_steps.py``: 800 random draws scored on climbs of 0.05-0.11 m
+#: (two stairs each) followed by descents of -0.01 to -0.04 m (the transition and the descent step
+#: after it clean), then a greedy cover of 66 such pairs, the best covering first (it alone: 42).
+TRANSITS = (
+    (0.631, 0.63, 0.615, 1.709, 0.228, 0.556, 0.435, 3.653),
+    (0.598, 0.658, 0.603, 1.347, 0.423, 0.447, 0.37, 2.57),
+    (0.554, 0.776, 0.801, 1.636, 0.293, 0.61, 0.416, 0.947),
+    (0.608, 0.616, 0.508, 1.065, 0.267, 0.475, 0.379, 3.474),
+    (0.905, 0.501, 0.406, 0.854, 0.429, 0.83, 0.13, 0.58),
+    (0.558, 0.8, 0.744, 1.513, 0.327, 0.417, 0.33, 0.681),
+    (0.629, 0.733, 0.629, 1.069, 0.229, 1.166, 0.426, 0.965),
+    (0.601, 0.638, 0.656, 1.488, 0.435, 0.621, 0.159, 3.739),
+)
+#: How many steps before the furthest one a mixed plan may change its choice of candidate (D48), while
+#: it has simulated fewer than SIM_BUDGET steps per stair (a refusal's cost; an average step takes 3-5).
+BACKTRACK, SIM_BUDGET = 6, 40
+#: Least distance (m) from the swing foot to a stair's edge (the corner of a nose) a planned step
+#: must keep (D48): a plan whose step 31 cleared a riser's corner by a fraction of a millimetre on its
+#: own tripped on it, by 0.25 mm, in the walk (whose state differs from the plan's in the 5th digit).
+#: Not more: the -0.014 m descent's own starting step clears the nose by 2.0 mm.
+CORNER_CLEARANCE = 0.0015
+#: How many times a mixed plan walked whole may send its search back to a step that did not walk.
+MAX_VERIFY = 10
+#: And each foot lands on its own tread at least this far (m) from its riser and its nose.
+FOOTHOLD_MARGIN = 0.02
+#: A mixed plan's foot placement (D48): a step starting more than this (m) off its foothold also gets
+#: candidates whose stride brings the next foot back onto it; the candidates are ranked by their
+#: support margin (in tenths of the weight) less PLACE_WEIGHT per metre of landing beyond it.
+PLACE_TOLERANCE, PLACE_WEIGHT = 0.004, 100.0
+#: A climb's stride per unit of step time its fall is delayed by (m; D45 measured ~6 mm per 0.01 at
+#: 10 cm): the first guess of the plan's placing shift.
+FALL_STRIDE = 0.6
+_TRANSIT_NAMES = ("step_time", "swing_fraction", "knee_fraction", "knee_lift", "lift_fraction",
+                  "torso_fraction", "dip", "lift")
+
+
+def _transit_tables(model, rise, tread, design, th, dth, transits=None):
+    """The climb -> descent candidates for a step onto ``rise``: :data:`TRANSITS` at the design's posture."""
+    from .tzafestas import transit_step
+
+    out = []
+    posture = {k: design[k] for k in ("swing_knee", "stance_knee") if k in design}
+    for x in TRANSITS if transits is None else transits:
+        try:
+            out.append(transit_step(model, rise, th, dth, tread=tread, **posture,
+                                    **dict(zip(_TRANSIT_NAMES, x, strict=True))))  # fmt: skip
+        except ValueError:  # no posture
+            continue
+    return out
+
+
+#: The wall time (s) each step of the last mixed plan cost until it was first reached (its candidates,
+#: the backtracking it needed), for ``benchmarks/mixed_staircase.py``.
+PLAN_STEP_TIMES: list = []
+
+
 @lru_cache(maxsize=32)
 def _mixed_plan(model, rises, tread):
     from ..control.computed_torque import ComputedTorque
@@ -488,25 +547,47 @@ def _mixed_plan(model, rises, tread):
     terrain = Staircase(rises=rises, tread=tread, start=0.2)
     w = 0.1 * model.total_mass * model.gravity
 
+    sims = [0]  # steps simulated: the backtracking's budget
+
     def step(table, state, k):
         """Simulate step k - 1 of the plan from ``state``: (result, worst support margin) or None."""
+        sims[0] += 1
         ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=first.outputs)
         r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
         if not r.impacts or abs(r.impacts[0].foot[1] - sum(rises[:k])) > 1e-6:
             return r, None
         if any(e.kind.name in _VIOLATIONS for e in r.events):
             return r, None
+        if corner_clearance(r, rises, tread) < CORNER_CLEARANCE:
+            return r, None
+        edge = 0.2 + (k - 1) * tread  # the riser of the stair the foot lands on: on its tread, clear
+        if not edge + FOOTHOLD_MARGIN < r.impacts[0].foot[0] < edge + tread - FOOTHOLD_MARGIN:
+            return r, None
         fn, ft = r.reaction[:, 1], r.reaction[:, 0]
         ok = np.isfinite(fn)
         return r, float(min(np.min(MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
 
-    def _neighbour_steps(j):
+    def _neighbour_steps(j, th, dth, arrival):
         """Step j re-anchored at ``th, dth`` (the state it starts from, arriving at ``arrival``), plain
         and paced, with the shapes of the neighbouring designs: the step before's design rise, halfway
-        to it, and the two tabulated descents about its own (a descent's, not its own design)."""
+        to it, and the two tabulated designs about its own (a descent's, not its own design). Going up
+        (D48) the same, the climb re-anchored (its touchdown at its own rise, the shape another's)."""
         own, prev = design_rises[j], design_rises[j - 1]
         out = []
-        if own >= 0.0 or prev >= 0.0:
+        if own > 0.0:
+            table = tabulated(model.name, tread, 1)
+            near = [r for r in table if abs(r - own) < 0.0101]
+            for dr in sorted({*near, *((round(prev, 3), round(0.5 * (own + prev), 3)) if prev > 0.0 else ())}
+                             - {round(own, 3)}):  # fmt: skip
+                opts = {**model_options(model.name), **stair_design(model.name, dr, tread)}
+                reach = opts.pop("reach", 0.0)
+                try:
+                    out.append(stair_gait(model, rises[j], tread=tread + reach, post_impact=(th, dth),
+                                          **opts).reference.tables[1])  # fmt: skip
+                except ValueError:  # no touchdown posture with that shape
+                    continue
+            return out
+        if prev >= 0.0:
             return out
         table = tabulated(model.name, tread, -1)
         near = [r for r in table if abs(r - own) < 0.0101]
@@ -523,55 +604,206 @@ def _mixed_plan(model, rises, tread):
                     continue
         return out
 
-    tables = []
-    th = dth = arrival = None
-    state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
-    candidates = [first.reference.tables[0]]
-    for k in range(1, len(rises) + 1):
-        # Each candidate reference of this step walked on the nominal model; the clean one with the
-        # largest support margin is kept: the design's own step (started at its periodic state) or
-        # the one re-anchored at the state this step starts from.
-        tried = [(table, *step(table, state, k)) for table in candidates]
-        good = [t for t in tried if t[2] is not None]
-        if not good and k > 1 and rises[k - 1] < 0.0:
-            # A descent whose own design's steps all slip from where the biped is (after a fast
-            # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase): the step re-anchored with
-            # the neighbouring designs' shapes, one stair of its own rise down all the same.
-            tried += [(table, *step(table, state, k)) for table in _neighbour_steps(k - 1)]
-            good = [t for t in tried if t[2] is not None]
-        if not good:
-            r = tried[-1][1]
-            where = (f"step {k - 1} (onto a rise of {rises[k - 1]:g} m from one of "
-                     f"{rises[k - 2] if k > 1 else 0.0:g} m)")  # fmt: skip
-            bad = sorted({_EVENT_WORDS[e.kind.name] for e in r.events if e.kind.name in _VIOLATIONS})
-            what = f"would {' and '.join(bad)}" if bad else f"does not land on stair {k}"
-            raise ValueError(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
-                             f"(contact monitors, Chevallereau eq. (13), (20)); "
-                             f"{_range_words(model.name, tread)}")  # fmt: skip
-        table, r, _ = max(good, key=lambda t: t[2])
-        tables.append(table)
-        if k == len(rises):
-            break
+    def candidates(k, r, state):
+        """Step k's candidate references, from the impact that ends ``r`` (step k - 1 from ``state``)."""
         imp = r.impacts[0]
         th, dth = model.relabel(imp.theta, imp.dtheta_plus)
         arrival = float(imp.dtheta_minus[0])
+        nxt = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
         opts = dict(designs[k])
+        # The stride that brings the foot back to its foothold, (k + 1) treads from the start: steps
+        # that land in motion (climbs, transitions) land a few mm long or short, and the drift adds up
+        # to a trip on a riser within ~40 stairs (D48).
+        stride = (k + 1) * tread - float(imp.foot[0])
+        placed = abs(stride - tread) > PLACE_TOLERANCE
+        if rises[k] < 0.0 < rises[k - 1]:  # climb -> descent: a step of its own (D48)
+            tables = _transit_tables(model, rises[k], tread, opts, th, dth)
+            if placed:
+                tables += _transit_tables(model, rises[k], stride, opts, th, dth)
+            rate = _cycle_rate(model, rises[k], tread, tuple(sorted(opts.items())))
+            return nxt, tables, (th, dth, arrival), rate, None
         own = _periodic_table(model, rises[k], tread, tuple(sorted(opts.items())))
-        paced = None
+        out = [own]
         if rises[k] < 0.0:
-            anchored = descent_step(model, rises[k], th, dth, tread=tread, **opts)
+            out.append(descent_step(model, rises[k], th, dth, tread=tread, **opts))
             try:  # and paced by the arrival's stance rate (D44)
-                paced = paced_descent_step(model, rises[k], tread, opts, th, dth, float(imp.dtheta_minus[0]))
+                out.append(paced_descent_step(model, rises[k], tread, opts, th, dth, arrival))
             except ValueError:  # the design's periodic step: none at this rise (interpolated)
-                paced = None
+                pass
+            if placed:  # a held touchdown lands where it is designed: back onto the foothold at once
+                try:
+                    out.append(descent_step(model, rises[k], th, dth, tread=stride, **opts))
+                except ValueError:  # no posture at that stride
+                    pass
         else:
             opts = {**model_options(model.name), **opts}
             reach = opts.pop("reach", 0.0)
             anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
-            anchored = anchored.reference.tables[1]
-        candidates = [own, anchored] + ([paced] if paced is not None else [])
-        state = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
+            out.append(anchored.reference.tables[1])
+
+            def place(shift):
+                """The climb re-anchored with its fall (``descent``) delayed by ``shift`` of the step time."""
+                from .tzafestas import STAIR_DESIGN
+
+                d0, d1 = opts.get("descent", STAIR_DESIGN["descent"])
+                try:
+                    return stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth),
+                                      **{**opts, "descent": (d0 + shift, d1 + shift)}).reference.tables[1]
+                except ValueError:  # the fall would start before the swing ends
+                    return None
+
+            return nxt, out, (th, dth, arrival), None, place
+        return nxt, out, (th, dth, arrival), None, None
+
+    def walk(k, state, tables, ctx, rate=None, place=None):
+        """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
+        rate nearest it first), and the last result tried. ``place``: a climb's reference with its
+        fall delayed by a shift (of the step time): a climb lands in motion, where its foot meets the
+        tread, so where the best candidate lands more than PLACE_TOLERANCE off its foothold, the fall
+        is shifted, by secant steps on the simulated landing (up to three; D45's handle)."""
+        tried = [(table, *step(table, state, k)) for table in tables]
+        good = [t for t in tried if t[2] is not None]
+        if not good and k > 1 and ctx is not None:
+            # A descent whose own design's steps all slip from where the biped is (after a fast
+            # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase): the step re-anchored with
+            # the neighbouring designs' shapes, one stair of its own rise down all the same.
+            more = [(table, *step(table, state, k)) for table in _neighbour_steps(k - 1, *ctx)]
+            tried += more
+            good = [t for t in more if t[2] is not None]
+        last = tried[-1][1] if tried else None
+
+        def miss(t):  # where the foot landed from its foothold, k treads from the start (m)
+            return float(t[1].impacts[0].foot[0]) - k * tread
+
+        def off(t):  # how far past PLACE_TOLERANCE the foot landed from its foothold (m)
+            return max(0.0, abs(miss(t)) - PLACE_TOLERANCE)
+
+        if place is not None and good and min(off(t) for t in good) > 0.0:
+            x = -miss(min(good, key=off)) / FALL_STRIDE  # the best one's miss, undone by the fall's timing
+            seen = []  # (shift, miss) of the placed steps that landed on the stair
+            for _ in range(3):
+                table = place(x)
+                if table is None:
+                    break
+                t = (table, *step(table, state, k))
+                if t[1].impacts and abs(t[1].impacts[0].foot[1] - sum(rises[:k])) < 1e-6:
+                    seen.append((x, miss(t)))
+                if t[2] is not None:
+                    good.append(t)
+                    if off(t) == 0.0:
+                        break
+                if not seen:
+                    break
+                if len(seen) > 1 and abs(seen[-1][1] - seen[-2][1]) > 1e-6:  # secant
+                    (x0, e0), (x1, e1) = seen[-2:]
+                    x = x1 - e1 * (x1 - x0) / (e1 - e0)
+                else:
+                    x = seen[-1][0] - seen[-1][1] / FALL_STRIDE
+
+        if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
+            return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
+                          + PLACE_WEIGHT * off(t)), last  # fmt: skip
+        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)), last
+
+    verified = [0]
+
+    def first_unplanned(tables):
+        """The whole plan walked on the nominal model: the first step that is not clean, or None."""
+        ct = ComputedTorque(model, StepReference(tuple(tables)), bandwidth=BANDWIDTH, outputs=first.outputs)
+        r = simulate(model, ct, initial=InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0)),
+                     terrain=terrain, steps=len(rises), mu=MU, contact="record")  # fmt: skip
+        steps = np.asarray(r.step)
+        worst = [j for j in range(len(rises)) if j >= len(r.impacts)]
+        worst += [e.step for e in r.events if e.kind.name in _VIOLATIONS]
+        for j, imp in enumerate(r.impacts[:len(rises)]):
+            edge = 0.2 + j * tread
+            on = edge + FOOTHOLD_MARGIN < imp.foot[0] < edge + tread - FOOTHOLD_MARGIN
+            if abs(imp.foot[1] - sum(rises[:j + 1])) > 1e-6 or not on:
+                worst.append(j)
+        ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+        low = np.isfinite(fn) & (np.minimum(MU * fn - np.abs(ft), fn) < 0.0)
+        worst += [int(j) for j in np.unique(steps[low])]
+        return min(worst) if worst else None
+
+    state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
+    # frames[j]: (the state step j starts from, its clean candidates best first, the one in use)
+    good, last = walk(1, state, [first.reference.tables[0]], None)
+    frames = [[state, good, 0]]
+    fail, deepest = (1, last), 1  # the furthest step that failed (its count, its last result)
+    PLAN_STEP_TIMES.clear()
+    clock = time.perf_counter()
+    while True:
+        st, good, i = frames[-1]
+        if i >= len(good):
+            # This step's clean candidates are spent: the next best of the step before, within
+            # BACKTRACK steps of the furthest one reached (a transition step that lands clean may
+            # leave a state the descent after it cannot leave; bounded, so a plan stays cheap).
+            spare = sims[0] < SIM_BUDGET * len(rises)
+            if len(frames) >= deepest - BACKTRACK + 2 and len(frames) > 1 and spare:
+                frames.pop()
+                frames[-1][2] += 1
+                continue
+            k, r = fail
+            where = (f"step {k - 1} (onto a rise of {rises[k - 1]:g} m from one of "
+                     f"{rises[k - 2] if k > 1 else 0.0:g} m)")  # fmt: skip
+            bad = sorted({_EVENT_WORDS[e.kind.name] for e in (r.events if r is not None else ())
+                          if e.kind.name in _VIOLATIONS})
+            landed = r is not None and r.impacts and abs(r.impacts[0].foot[1] - sum(rises[:k])) < 1e-6
+            what = (f"would {' and '.join(bad)}" if bad else
+                    f"would land or pass within {CORNER_CLEARANCE * 1000:g} mm of a stair's edge or "
+                    f"{FOOTHOLD_MARGIN * 100:g} cm of its tread's ends" if landed
+                    else f"does not land on stair {k}")  # fmt: skip
+            raise ValueError(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
+                             f"(contact monitors, Chevallereau eq. (13), (20)); "
+                             f"{_range_words(model.name, tread)}")  # fmt: skip
+        k = len(frames)
+        if k == len(rises):
+            # The plan walked whole, as the walk will: each step above was simulated from its start
+            # state with the control period's grid restarted there, the walk's grid runs on through
+            # the impacts (a plan's step 9 slipped 8 ms after its impact in the walk, not alone).
+            bad = first_unplanned([f[1][f[2]][0] for f in frames])
+            if bad is None:
+                break
+            if verified[0] >= MAX_VERIFY:
+                raise ValueError(f"mixed staircase {_words(rises)}: step {bad} (onto a rise of "
+                                 f"{rises[bad]:g} m) does not walk as planned in the whole plan's walk on "
+                                 f"the nominal model after {MAX_VERIFY} re-plans; "
+                                 f"{_range_words(model.name, tread)}")  # fmt: skip
+            verified[0] += 1
+            del frames[bad + 1:]
+            frames[bad][2] += 1  # that step's next candidate, and the search goes on from there
+            deepest = bad + 1
+            continue
+        nxt, tables, ctx, rate, place = candidates(k, good[i][1], st)
+        good_next, last_next = walk(k + 1, nxt, tables, ctx, rate, place)
+        if good_next:
+            frames.append([nxt, good_next, 0])
+            if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
+                PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
+                clock = time.perf_counter()
+            deepest = max(deepest, len(frames))
+        else:
+            if k + 1 >= fail[0]:
+                fail = (k + 1, last_next)
+            frames[-1][2] += 1
+    tables = [f[1][f[2]][0] for f in frames]
     return GaitPlan(StepReference(tuple(tables)), first.theta0, first.dtheta0, first.outputs, 0.0)
+
+
+@lru_cache(maxsize=256)
+def _cycle_rate(model, rise, tread, options):
+    """The stance rate before touchdown on the periodic step of the descent design ``options``
+    (:func:`~bipedlab.gaits.tzafestas.walking_cycle`'s omega), or None where it has none."""
+    from .tzafestas import _cycle, _descent_posture
+
+    o = dict(options)
+    ks = o.get("stance_knee", 0.0)
+    try:
+        qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
+        return float(_cycle(model, o["step_time"], qh, qk, o["swing_fraction"], o["knee_fraction"],
+                            o["knee_lift"], o["lift_fraction"], rise, ks).omega)  # fmt: skip
+    except ValueError:
+        return None
 
 
 @lru_cache(maxsize=256)
@@ -589,13 +821,19 @@ def _periodic_table(model, rise, tread, options):
     return _gait(model, rise, tread, opts, 1).reference.tables[-1]  # re-anchored descents: the last
 
 
-def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None):
-    """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
-    going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
+#: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
+#: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
+#: changes of sign were measured to walk (D48). Down: from -0.015 m (a climb after a shallower descent
+#: lands short on its first stair and the next one trips); up: to 0.07 m (from a descent onto 0.08 m
+#: and more the first climb slips).
+MIXED_REGION: dict = {
+    ("tzafestas-small", 362): ((-0.03, -0.015), (0.05, 0.07)),
+}
 
-    Uniformly and independently (a seeded :func:`numpy.random.default_rng`), or, with ``step``
-    (m), as a random walk: each rise within ``step`` of the one before, reflected at the range's ends.
-    """
+
+def _drawn_range(model_name, tread, sign):
+    """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
+    contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`)."""
     rises = tabulated(model_name, tread, sign)
     if not rises:
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
@@ -604,7 +842,53 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None):
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
         gaps = DESCENT_GAPS.get((model_name.split("~")[0], int(round(tread * 1000))), ())
         lo = max([lo] + [b for _, b, _ in gaps])
+    return lo, hi
+
+
+def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4):
+    """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
+    going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
+
+    Uniformly and independently (a seeded :func:`numpy.random.default_rng`), or, with ``step``
+    (m), as a random walk: each rise within ``step`` of the one before, reflected at the range's ends.
+
+    ``sign=0``: both signs, in flights that alternate up and down (the first one's sign drawn), each
+    of 1 to ``flight`` stairs (uniform), inside :data:`MIXED_REGION`: a flight's first rise uniform in
+    its sign's range, the next ones a random walk of ``step`` (default 0.01 m, :data:`SLEW`) in it.
+    With ``flight=None``: one random walk of ``step`` over the whole region of both signs (the
+    tabulated climbs and the descents' part next to level ground), the gap between them (level
+    ground) taken in one step: long flights, fewer changes of sign.
+    """
+    name, mm = model_name.split("~")[0], int(round(tread * 1000))
     rng = np.random.default_rng(seed)
+    if sign == 0 and flight is None:
+        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s) for s in (-1, 1))
+        walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
+        u, out = rng.uniform(0.0, span), []
+        for _ in range(n):
+            r = dlo + u if u <= dhi - dlo else ulo + (u - (dhi - dlo))
+            out.append(float(round(r, 3)))
+            u += rng.uniform(-walk, walk)
+            u = abs(u) if u < 0.0 else 2.0 * span - u if u > span else u
+        return tuple(out)
+    if sign == 0:
+        if (name, mm) not in MIXED_REGION:
+            raise ValueError(f"no region of both signs is measured for {model_name} at tread {tread} m "
+                             f"(MIXED_REGION)")  # fmt: skip
+        if int(flight) < 1:
+            raise ValueError(f"flight must be a positive number of stairs, got {flight!r}")
+        regions, walk = MIXED_REGION[(name, mm)], SLEW if step is None else float(step)
+        out, up = [], bool(rng.random() < 0.5)
+        while len(out) < n:
+            lo, hi = regions[up]
+            r = rng.uniform(lo, hi)
+            for _ in range(int(rng.integers(1, int(flight) + 1))):
+                out.append(float(np.clip(round(float(r), 3), lo, hi)))
+                r += rng.uniform(-walk, walk)
+                r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
+            up = not up
+        return tuple(out[:n])
+    lo, hi = _drawn_range(model_name, tread, sign)
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
@@ -741,6 +1025,30 @@ def nose_clearance(result, tread, start=0.2, window=0.02):
     past = (dx > 0.0) & (dx < window)
     gaps = np.concatenate([dy[over], np.hypot(dx[past], dy[past])])
     return float(np.min(gaps)) if gaps.size else 0.0
+
+
+def corner_clearance(result, rises, tread, start=0.2):
+    """Least distance (m) from the swing foot to an edge of the staircase of ``rises`` (first riser at
+    ``start``) over a simulated walk: the corners at the top of each riser, (start + i tread,
+    max(H_i, H_i+1)). The contact monitors see a foot that touches a riser (a trip); this sees one
+    that passes closer than the next walk's numerical differences."""
+    eng = result.model.engine
+    th = np.asarray(result.theta)
+    rel = np.empty((len(th), 2))
+    for stance in (0, 1):
+        rows = np.asarray(result.stance) == stance
+        if not rows.any():
+            continue
+        lay = eng.layout(stance)
+        row, fr = lay.row("swing_foot"), lay.frames
+        rel[rows, 0] = np.sin(th[rows]) @ (row * fr[:, 0])
+        rel[rows, 1] = np.cos(th[rows]) @ (row * fr[:, 1])
+    foot = np.asarray(result.foot)[:, :2] + rel
+    h = np.concatenate([[0.0], np.cumsum(rises)])
+    cx = start + tread * np.arange(len(rises))
+    cy = np.maximum(h[:-1], h[1:])
+    d = np.hypot(foot[:, :1] - cx[None, :], foot[:, 1:2] - cy[None, :])
+    return float(d.min()) if d.size else math.inf
 
 
 def clean(result, rise) -> bool:

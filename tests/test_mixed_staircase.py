@@ -1,0 +1,183 @@
+"""Mixed staircases of both signs (bipedlab.gaits.stair_designs.mixed_staircase_gait): the climb -> descent
+transition step, random staircases of either sign, long random descents (docs/decisions.md D48).
+
+Every walk is checked on the simulated trajectory (computed torque, lambda = 150, exact model,
+mu = 0.66) by test_stair_designs._check_walk: each impact admissible (Chevallereau eq. (20), (23)
+recomputed from the recorded impulse), the reaction inside the cone, no contact event, every foot on
+its own tread, the swing foot never below the staircase.
+"""
+
+import numpy as np
+import pytest
+
+from bipedlab.control.computed_torque import torso_vertical_outputs
+from bipedlab.gaits import stair_designs as SD
+from bipedlab.gaits.tzafestas import _descent_posture, transit_step
+from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
+
+#: Climbs followed by descents (the transition step, D48), and a landing back onto a climb.
+CLIMB_THEN_DESCENT = (
+    (0.05, 0.06, -0.02, -0.03),
+    (0.08, 0.08, -0.01, -0.02),
+    (0.06, 0.06, -0.04, -0.04),
+    (0.11, -0.01),
+    (0.06, 0.07, -0.02, 0.05, 0.06, -0.01, -0.02),  # up, down, up, down
+)
+
+
+@pytest.mark.parametrize("rises", CLIMB_THEN_DESCENT)
+def test_a_climb_then_a_descent_walks_every_stair_with_every_margin(rises):
+    m = _check_walk(_mixed(rises), rises)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+def test_the_transition_step_is_the_one_the_plan_uses_after_a_climb():
+    """Without a transition step (the descent's own candidates only) the same staircase is refused:
+    the step of its own is what makes it walk, not the backtracking."""
+    rises = (0.05, 0.06, -0.02, -0.03)
+    SD._mixed_plan.cache_clear()
+    saved = SD.TRANSITS
+    try:
+        SD.TRANSITS = ()
+        with pytest.raises(ValueError, match="step 2 .onto a rise of -0.02 m from one of 0.06 m."):
+            SD.mixed_staircase_gait(SMALL, rises, TREAD)
+    finally:
+        SD.TRANSITS = saved
+        SD._mixed_plan.cache_clear()
+    assert len(SD.mixed_staircase_gait(SMALL, rises, TREAD).reference.tables) == len(rises)
+
+
+def test_a_transition_step_starts_at_the_post_impact_state_and_ends_held_at_the_descent_posture():
+    """The reference's outputs and rates at t = 0 are the state's (R_out theta+, R_out dtheta+), and from
+    the end of the swing on it holds the descent design's touchdown: stance knee bend, torso vertical,
+    swing hip and knee at descent_posture's angles, at rest."""
+    rng = np.random.default_rng(3)
+    th = np.array([0.031, -0.751, 0.401, -0.26, -0.26]) + 0.01 * rng.standard_normal(5)
+    dth = np.array([3.183, -0.805, 1.03, -0.563, -2.306])
+    design = SD.stair_design(SMALL.name, -0.03, TREAD)
+    x = dict(zip(SD._TRANSIT_NAMES, SD.TRANSITS[0], strict=True))
+    table = transit_step(SMALL, -0.03, th, dth, tread=TREAD, swing_knee=design["swing_knee"],
+                         stance_knee=design["stance_knee"], **x)  # fmt: skip
+    R = torso_vertical_outputs(SMALL)
+    z, dz, _ = table(0.0)
+    assert z == pytest.approx((R @ th)[1:], abs=1e-9) and dz == pytest.approx((R @ dth)[1:], abs=1e-9)
+    qh, qk = _descent_posture(SMALL, -0.03, TREAD, design["swing_knee"], design["stance_knee"])
+    held = (design["stance_knee"], 0.0, qh, qk)
+    T = x["step_time"]
+    for t in (max(x["swing_fraction"], x["knee_fraction"], x["torso_fraction"]) * T, 1.5 * T):
+        z, dz, _ = table(t)
+        assert z == pytest.approx(held, abs=1e-9) and np.allclose(dz, 0.0, atol=1e-9)
+    # the peak: the swing knee flexes past the descent design's lift, early
+    knee = [table(t)[0][3] for t in np.linspace(0.0, x["swing_fraction"] * T, 50)]
+    assert max(knee) == pytest.approx(x["knee_lift"], abs=0.05) and max(knee) > design["knee_lift"]
+
+
+def test_a_transition_step_is_for_a_step_down():
+    with pytest.raises(ValueError, match="rise must be negative, got 0.02"):
+        transit_step(SMALL, 0.02, np.zeros(5), np.zeros(5))
+
+
+def test_a_planned_step_keeps_its_swing_foot_clear_of_every_stair_edge():
+    """corner_clearance (the plan's check, D48) against the swing foot placed by the model's own
+    kinematics at every sample, and the walk's value above the plan's threshold."""
+    from bipedlab import Scenario
+    from test_stair_designs import SMALL as m
+
+    rises = CLIMB_THEN_DESCENT[0]
+    r = Scenario(model="tzafestas-small", terrain="stairs", stair_height=list(rises), steps=len(rises)).run(
+        contact="record")
+    h = np.concatenate([[0.0], np.cumsum(rises)])
+    cx, cy = 0.2 + TREAD * np.arange(len(rises)), np.maximum(h[:-1], h[1:])
+    feet = np.array([r.foot[k] + m.swing_foot(r.theta[k], int(r.stance[k])) for k in range(len(r.t))])
+    direct = np.min(np.hypot(feet[:, :1] - cx, feet[:, 1:] - cy))
+    assert SD.corner_clearance(r, rises, TREAD) == pytest.approx(direct, abs=1e-9)
+    assert direct > SD.CORNER_CLEARANCE
+
+
+def test_random_staircases_of_both_signs_alternate_flights_inside_the_mixed_region():
+    (dlo, dhi), (ulo, uhi) = SD.MIXED_REGION[("tzafestas-small", 362)]
+    rises = SD.random_staircase("tzafestas-small", TREAD, 200, seed=5, sign=0)
+    assert len(rises) == 200 and rises == SD.random_staircase("tzafestas-small", TREAD, 200, seed=5, sign=0)
+    assert all(dlo <= r <= dhi or ulo <= r <= uhi for r in rises)
+    signs = np.sign(rises)
+    runs = np.diff(np.flatnonzero(np.diff(signs) != 0))  # flight lengths (the inner ones)
+    assert runs.min() >= 1 and runs.max() <= 4 and len(runs) > 40
+    steps = np.abs(np.diff(rises))[signs[1:] == signs[:-1]]  # within a flight: a random walk of 1 cm
+    assert steps.max() <= SD.SLEW + 0.001 + 1e-9  # (rounded to the millimetre)
+    with pytest.raises(ValueError, match="no region of both signs is measured for tzafestas-small at tread"):
+        SD.random_staircase("tzafestas-small", 0.3, 5, sign=0)
+
+
+#: Seeded random staircases of both signs (random_staircase(sign=0)) whose first 12 stairs plan and walk
+#: (seeds 0-9 tried: 6 and 7; the others are refused before the walk at steps 1-10, docs/planner.md).
+BOTH_SIGNS_12 = (6, 7)
+
+
+@pytest.mark.parametrize("seed", BOTH_SIGNS_12)
+def test_a_seeded_random_staircase_of_both_signs_walks_every_stair_with_every_margin(seed):
+    rises = SD.random_staircase("tzafestas-small", TREAD, 12, seed=seed, sign=0)
+    assert any(r > 0 for r in rises) and any(r < 0 for r in rises)
+    m = _check_walk(_mixed(rises), rises)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+def test_the_command_line_walks_a_staircase_of_both_signs_exit_0(tmp_path, capsys):
+    import json
+
+    from bipedlab.cli import main
+
+    code = main(["walk", "--terrain", "stairs", "--stair-height", "0.05,0.06,-0.02,-0.03", "--steps", "4",
+                 "--out", str(tmp_path / "x"), "--quiet", "--no-animation"])  # fmt: skip
+    assert code == 0, capsys.readouterr().err
+    summary = json.loads((tmp_path / "x" / "summary.json").read_text())
+    assert summary["status"] == "completed_steps" and summary["steps"] == 4
+    assert summary["all_impacts_admissible"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(8))
+def test_seeded_random_descents_of_100_steps_plan_and_walk(seed):
+    """Seeds 2 and 4 were refused late before D48 (a slip after deep stairs): the backtracking picks
+    another candidate a few steps before."""
+    rises = SD.random_staircase("tzafestas-small", TREAD, 100, seed=seed)
+    _check_walk(_mixed(rises), rises)
+
+
+#: Seeds of 0-9 whose 50-step staircase of both signs plans and walks (D48); the others are refused
+#: before the walk (at steps 1-40: mostly a climb within a flight after a descent, or the descent after a
+#: transition step), docs/planner.md.
+BOTH_SIGNS_50 = (0, 5)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", BOTH_SIGNS_50)
+def test_seeded_random_staircases_of_both_signs_of_50_steps_walk(seed):
+    rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=seed, sign=0)
+    changes = sum(1 for a, b in zip(rises, rises[1:], strict=False) if (a > 0) != (b > 0))
+    assert changes > 15
+    _check_walk(_mixed(rises), rises)
+
+
+def test_a_random_walk_of_both_signs_crosses_level_ground_in_one_step():
+    """random_staircase(sign=0, flight=None): one random walk of 1 cm over the region of both signs (the
+    descents next to level ground, the tabulated climbs), the gap taken in one step."""
+    down, up = SD.tabulated("tzafestas-small", TREAD, -1), SD.tabulated("tzafestas-small", TREAD)
+    rises = np.array(SD.random_staircase("tzafestas-small", TREAD, 400, seed=2, sign=0, flight=None))
+    assert np.all(((rises >= -0.03) & (rises <= down[-1])) | ((rises >= up[0]) & (rises <= up[-1])))
+    # the step between neighbours, with the gap (down[-1], up[0]) contracted, is at most 1 cm
+    contracted = np.where(rises > 0, rises - (up[0] - down[-1]), rises)
+    assert np.abs(np.diff(contracted)).max() <= SD.SLEW + 0.001 + 1e-9
+    assert (np.diff(np.sign(rises)) != 0).sum() > 10 and rises.max() > 0.1 and rises.min() < -0.029
+
+
+#: Seeds of 0-9 whose 50-step random walk of both signs plans and walks with changes of sign (2: ten,
+#: 3: three, 8: seven); 1, 4, 5 and 7 walk too (climbs only, or two changes); 0, 6 and 9 are refused.
+BOTH_SIGNS_WALK_50 = (2, 3, 8)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", BOTH_SIGNS_WALK_50)
+def test_seeded_random_walks_of_both_signs_of_50_steps_walk(seed):
+    rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=seed, sign=0, flight=None)
+    assert any(r > 0 for r in rises) and any(r < 0 for r in rises)
+    _check_walk(_mixed(rises), rises)
