@@ -166,7 +166,7 @@ def _range_words(model_name, tread):
 
 
 def _elsewhere(base, tread, lead):
-    """``lead`` + 'tread T m: rises a-b m, ...' for the model's other treads, or ''."""
+    """``lead`` + 'tread T m: climbs a-b m and descends c to d m; ...' for the model's other treads, or ''."""
     mm = int(round(tread * 1000.0))
     others = sorted({k[2] for k in STAIR_TABLE if k[0] == base and k[2] != mm})
     words = []
