@@ -10,7 +10,13 @@ graded margin from a start where the periodic step exists (docs/planner.md "Desc
 (descent3): -0.03 m by ``--seed-rise=-0.04 --rises=-0.035,-0.03 --score-steps 10 --maxiter 100``
 (continued from -0.04 m, so that the two interpolate); -0.05 m by a call of ``search_design`` (10 steps,
 maxiter 150; no option of this script) from the -0.04 m entry with its stance knee set to 0.7 and
-the yield delayed to 0.3 of the step (``yield_fraction``, the ninth descent parameter).
+the yield delayed to 0.3 of the step (``yield_fraction``, the ninth descent parameter); -0.06 m
+likewise, scored on 20 steps, through -0.055 m (docs/planner.md). tzafestas-human's descents:
+``--model tzafestas-human --tread 0.533 --descend --score-steps 10 --maxiter 80
+--rises=-0.01,-0.02,-0.03,-0.04,-0.05,-0.06`` (LEVEL_DESIGN's step time scaled dynamically), then
+``--seed-rise=-0.06 --rises=-0.06,-0.07,-0.08,-0.09`` (same options) from its first -0.06 m design.
+The small biped's descents at other treads: ``--tread-path 0.39,0.42 --seed-rise=-0.01`` (a
+continuation in tread at the seed rise from the 0.362 m row, then in rise at the last tread).
 
 Continuation from 0.10 m outward (1 cm apart by default); prints each design's margin, torso lean,
 simulations and time, then the table as Python to paste into stair_designs.py.
@@ -33,7 +39,11 @@ def main():
     ap.add_argument("--seed-rise", type=float, default=None,
                     help="continue from the table's design at this rise (to extend the table)")
     ap.add_argument("--descend", action="store_true",
-                    help="the descents: from level ground (LEVEL_DESIGN) down, 1 cm apart by default")
+                    help="the descents: from level ground (LEVEL_DESIGN, its step time scaled dynamically "
+                         "to the model's leg) down, 1 cm apart by default")
+    ap.add_argument("--tread-path", default=None,
+                    help="comma-separated treads (m): continue the seed-rise design of --tread through them "
+                         "(search_design at each), then search --rises at the last one")
     a = ap.parse_args()
     rises = None if a.rises is None else [float(v) for v in a.rises.split(",")]
     t0 = time.perf_counter()
@@ -41,8 +51,25 @@ def main():
     if a.descend:
         from bipedlab.gaits.stair_designs import LEVEL_DESIGN
 
-        seed = (0.0, LEVEL_DESIGN)
+        leg = sum(s.length for s in models.get(a.model).legs[0])
+        small = sum(s.length for s in models.get("tzafestas-small").legs[0])
+        x = list(LEVEL_DESIGN)
+        x[1] *= (leg / small) ** 0.5  # equal Froude number: times scale with sqrt(leg length)
+        seed = (0.0, x)
         rises = rises or [round(-0.01 * k, 2) for k in range(1, 13)]
+    elif a.tread_path is not None:
+        if a.seed_rise is None:
+            ap.error("--tread-path needs --seed-rise (the --tread row it continues from)")
+        from bipedlab.gaits.stair_designs import STAIR_TABLE, _key, search_design
+
+        x = list(STAIR_TABLE[_key(a.model, a.seed_rise, a.tread)][0])  # from --tread's row
+        path = [float(v) for v in a.tread_path.split(",")]
+        for d in path[:-1]:
+            x, m, n, dt = search_design(models.get(a.model), a.seed_rise, d, x, steps=a.score_steps,
+                                        maxiter=a.maxiter)  # fmt: skip
+            print(f"tread {d:.3f} m, rise {a.seed_rise:+.3f} m: margin {m:.3f}, {n} simulations, {dt:.1f} s")
+        a.tread = path[-1]
+        seed = (a.seed_rise, x)
     elif a.seed_rise is not None:
         from bipedlab.gaits.stair_designs import STAIR_TABLE, _key
 

@@ -56,6 +56,32 @@ EXTRA_DESIGNS: dict = {
         ((0.2315, 0.5923, 1.4494, -3.778, 0.2086, 0.2353, 0.8087, 0.7546, 0.6364, -0.0016), 0.3012),
     ("tzafestas-human", 16, 533):
         ((0.2209, 0.6764, 1.2982, -3.6052, 0.1745, 0.2108, 0.8057, 0.7647, 0.6375, 0.0036), 0.3003),
+    # tzafestas-human descents (DESCENT_SEARCHED: held touchdown one stair down, torso vertical):
+    # continued 1 cm apart from LEVEL_DESIGN with its step time scaled dynamically (x sqrt(0.933 /
+    # 0.634): 0.485 s), scored on 10 steps and 3 on the periodic step, 80 simulations a search
+    # (search_table, seed (0, that design)); the stance knee is searched from the first rise on (it
+    # bends 0.02 rad at -0.01 m, 0.70 at -0.08 m) and below -0.0205 m each steady step is
+    # re-anchored and paced (anchored_descent, D44). The stored margin is the 60-step walk's (clean);
+    # to -0.05 m the stride's own margin binds (held touchdowns land where designed, 1 - |stride
+    # error| / 2 mm).
+    ("tzafestas-human", -1, 533):
+        ((0.058, 0.5082, 0.6681, 0.6281, 0.7374, 0.5731, 0.268, 0.0163), 0.9997),
+    ("tzafestas-human", -2, 533):
+        ((0.0996, 0.4269, 0.6886, 0.6893, 0.8617, 0.5706, 0.3087, 0.0927), 0.9997),
+    ("tzafestas-human", -3, 533):
+        ((0.1655, 0.4454, 0.5963, 0.6561, 0.7596, 0.5919, 0.2726, 0.1928), 0.9998),
+    ("tzafestas-human", -4, 533):
+        ((0.2073, 0.4239, 0.5634, 0.6878, 0.6864, 0.5572, 0.2893, 0.2507), 0.9999),
+    ("tzafestas-human", -5, 533):
+        ((0.2453, 0.4119, 0.5779, 0.6988, 0.6659, 0.5313, 0.2639, 0.2681), 0.9939),
+    # -0.06 m and below: a second search_table from the first -0.06 m design (0.4561), 80 simulations
+    # a rise; its -0.06 m design (0.6603) replaces it (the -0.07 m one continues from it).
+    ("tzafestas-human", -6, 533):
+        ((0.2948, 0.4373, 0.5695, 0.7534, 0.6902, 0.4976, 0.2937, 0.3568), 0.6603),
+    ("tzafestas-human", -7, 533):
+        ((0.2877, 0.4477, 0.5522, 0.7803, 0.6533, 0.5116, 0.2915, 0.5994), 0.5621),
+    ("tzafestas-human", -8, 533):
+        ((0.2893, 0.4541, 0.558, 0.8009, 0.7437, 0.43, 0.3169, 0.6976), 0.3553),
     # tzafestas-small at other treads: continuation in tread at 0.08 m from the 0.362 m design
     # (0.01 m apart, 300 simulations each), then in rise (5 mm apart would not help: 1 cm, 400
     # simulations, 8 steps scored), kept where the 60-step walk has a positive margin.
@@ -68,6 +94,29 @@ EXTRA_DESIGNS: dict = {
     ("tzafestas-small", 8, 420):
         ((0.3242, 0.5248, 1.2619, -1.7634, 0.5423, 0.1612, 1.2617, 0.6368, 0.4732, -0.0216), 0.2808),
 }
+
+# tzafestas-small descents at other treads (DESCENT_SEARCHED): continuation in tread at -0.01 m
+# from the 0.362 m row (search_design, 3 cm apart, 10 steps scored), then in rise 1 cm apart
+# (search_table, 60 simulations a search; benchmarks/stair_designs.py --tread-path), kept where the
+# 60-step walk is clean. Tread 0.42 m (via 0.39 m): -0.01 to -0.06 m, the stance knee 0.05-0.45 rad.
+EXTRA_DESIGNS.update({
+    ("tzafestas-small", -1, 420):
+        ((0.0833, 0.5157, 0.5377, 0.6201, 0.4929, 0.7286, 0.5873, 0.0466), 0.3461),
+    ("tzafestas-small", -2, 420):
+        ((0.1061, 0.4803, 0.5388, 0.7479, 0.5105, 0.6975, 0.6353, 0.0612), 0.4244),
+    ("tzafestas-small", -3, 420):
+        ((0.1086, 0.4735, 0.4883, 0.816, 0.4847, 0.6776, 0.6796, 0.0839), 0.4849),
+    ("tzafestas-small", -4, 420):
+        ((0.1212, 0.4618, 0.4529, 0.8276, 0.5016, 0.6642, 0.7132, 0.1063), 0.5343),
+    ("tzafestas-small", -5, 420):
+        ((0.1298, 0.4435, 0.4059, 0.7471, 0.5285, 0.5714, 0.7381, 0.2105), 0.5353),
+    # continued from the -0.05 m row (--tread 0.42 --seed-rise=-0.05, 93 simulations)
+    ("tzafestas-small", -6, 420):
+        ((0.1404, 0.4337, 0.3925, 0.77, 0.6132, 0.4947, 0.7904, 0.4538), 0.5686),
+    # Tread 0.30 m (via 0.33 m): -0.01 m only.
+    ("tzafestas-small", -1, 300):
+        ((0.1265, 0.3344, 0.5674, 0.6953, 0.7898, 0.4793, 0.679, 0.045), 0.1522),
+})
 
 #: The 45 % region (Tzafestas Table III, e_m = e_I = 0.45, lengths exact): at each tabulated
 #: (model, rise, tread) of ``STAIR_TABLE``, the corners on which the design climbs 20 stairs cleanly
@@ -99,6 +148,25 @@ REGION_45: dict = {
     ("tzafestas-small", -4, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -5, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -6, 362): ("heavy", "light", "torso-heavy"),
+    # tzafestas-human's descents (measured 2026-12-24, D50 (human)): heavy, light and torso-heavy walk
+    # every tabulated rise; torso-light only -0.01 m (it slips within 0-5 steps at the others).
+    ("tzafestas-human", -1, 533): ("heavy", "light", "torso-heavy", "torso-light"),
+    ("tzafestas-human", -2, 533): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-human", -3, 533): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-human", -4, 533): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-human", -5, 533): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-human", -6, 533): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-human", -7, 533): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-human", -8, 533): ("heavy", "light", "torso-heavy"),
+    # tzafestas-small's descents at other treads (measured 2026-12-24, D50 (human)): torso-light slips
+    # at the first step at every one.
+    ("tzafestas-small", -1, 420): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -2, 420): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -3, 420): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -4, 420): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -5, 420): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -6, 420): ("light", "torso-heavy"),  # heavy slips at step 6
+    ("tzafestas-small", -1, 300): ("heavy", "torso-heavy"),  # light slips at step 1
 }
 
 #: Designs searched with the four corners in the objective (:func:`search_robust` over :func:`cases`:
