@@ -12,19 +12,19 @@ TREAD = 0.362
 VIOLATIONS = ("SLIP", "LIFTOFF", "SCUFF", "PENETRATION", "TRIP", "INADMISSIBLE_IMPACT")
 #: Descents walked 20 steps (quick): tabulated ones, the stance knee straight at touchdown (-0.01,
 #: -0.02 m) and bent, re-anchored and paced (-0.04 m, D44); the rest of the grid is slow: the other
-#: tabulated rise and the interpolated ones (-0.025 m: between the two kinds; -0.035 m: the gap of
-#: D44, closed by the -0.03 m design continued from -0.04 m, D47).
+#: tabulated rise and the interpolated ones (-0.025 m: between the two kinds; -0.035 and -0.045 m are
+#: refused: gaps; -0.055 m between the two delayed-yield designs, D47).
 DESCENTS = (-0.01, -0.02, -0.04, -0.05, -0.06)  # -0.05, -0.06 m: the stance knee's yield delayed (D47)
-DESCENT_GRID = (-0.015, -0.017, -0.025, -0.03, -0.035)  # -0.017: its starting step re-pushed (descfix)
+DESCENT_GRID = (-0.015, -0.017, -0.025, -0.03, -0.055)  # -0.017: its starting step re-pushed (descfix)
 #: Mixed staircases that walk: a seeded random one going down (rises drawn in the tabulated range,
 #: to the millimetre), and one going up by 1 cm after a few stairs of each rise.
 MIXED = (SD.random_staircase("tzafestas-small", TREAD, 10, seed=1),
          (0.08, 0.08, 0.08, 0.08, 0.09, 0.09, 0.09, 0.09, 0.09, 0.10, 0.10, 0.10),
          # down to up across the sign (D44), and whole-centimetre jumps down (paced re-anchoring)
          (-0.01, -0.01, -0.02, -0.02, -0.03, -0.03, -0.02, 0.05, 0.06, 0.07),
-         # whole centimetres down to the delayed yield's -0.05 m (D47: -0.03 -> -0.04 m slipped with
-         # D44's -0.03 m design; -0.04 -> -0.05 m crosses the gap between the two yields)
-         (-0.02, -0.03, -0.03, -0.04, -0.04, -0.05, -0.05, -0.05))
+         # whole centimetres down to the delayed yield's -0.06 m (D47; -0.04 -> -0.05 m crosses the
+         # gap between the two yields)
+         (-0.04, -0.04, -0.05, -0.05, -0.06, -0.06))
 
 
 def _walk(rise, steps=20):
@@ -187,10 +187,10 @@ def test_nose_clearance_sees_a_foot_that_grazes_the_nose():
 
 
 # -- the starting step (Fig. 8) of every descent lands one stair down, admissibly -------------------
-#: The descent range to the millimetre: -0.010 ... -0.040 m (the gap of D44 closed, D47) and the
-#: delayed yield's -0.050 ... -0.060 m (-0.041 ... -0.049 m is refused, DESCENT_GAPS).
-DESCENT_MM = tuple(-mm / 1000.0 for mm in (*range(10, 41), *range(50, 61)))
-START_SAMPLE = (-0.01, -0.016, -0.017, -0.023, -0.035, -0.04, -0.05, -0.055, -0.06)
+#: The descent range to the millimetre: -0.010 ... -0.030 m, -0.040 m and the delayed yield's -0.050
+#: ... -0.060 m (-0.031 ... -0.039 and -0.041 ... -0.049 m are refused, DESCENT_GAPS).
+DESCENT_MM = tuple(-mm / 1000.0 for mm in (*range(10, 31), 40, *range(50, 61)))
+START_SAMPLE = (-0.01, -0.016, -0.017, -0.023, -0.04, -0.05, -0.055, -0.06)
 
 
 def _check_starting_step(rise):
@@ -346,6 +346,7 @@ def test_interpolation_is_linear_between_tabulated_rises():
     (-0.30, "m: below 0.06 m down no design found walks"),  # and why the descents end there
     (-0.07, "a search at 0.065 m stays at -3.5"),  # what binds (D47)
     (-0.045, "falls in a gap of the designs (-0.05 to -0.04 m)"),  # yield from the impact, delayed
+    (-0.035, "falls in a gap of the designs (-0.04 to -0.03 m)"),  # two searches' designs (D44)
 ])
 def test_a_rise_outside_the_table_is_refused_naming_the_limit(rise, words):
     with pytest.raises(ValueError) as e:

@@ -100,7 +100,7 @@ def _grid_down(name, tread):
 
 
 def test_the_descent_grid_spans_at_least_eight_rises_down():
-    """Issue 18: at least 8 rises down (D47: -0.01 ... -0.06 m, the midpoints but the refused -0.045 m)."""
+    """Issue 18: at least 8 rises down (D47: -0.01 ... -0.06 m, the midpoints but the refused gaps)."""
     grid = _grid_down("tzafestas-small", TREAD)
     assert len(grid) >= 8 and grid[0] <= -0.06, grid
 

@@ -107,14 +107,13 @@ STAIR_TABLE: dict = {
     # -0.04 m: from a start where the periodic step exists (stance knee 0.55, swing knee 0.10, step
     # time 0.45 s, knee lift 0.9 at 0.35 of the swing, start knee 0.7, docs/planner.md), Nelder-Mead
     # on the graded margin (graded_margin of the 10-step walk, then the nose clearance and 3 steps on
-    # the periodic step), 60 simulations. -0.03 m (D47, descent3): continued from the -0.04 m entry
-    # through -0.035 m (search_design, 10 steps and 3 on the periodic step, 133 simulations each;
-    # -0.035 m margin 0.418, stance knee 0.50), so that the two interpolate (the -0.03 m design of
-    # D44, stance knee 0.227 continued from -0.02 m, did not: no periodic step halfway); the margin
-    # its 60-step walk's, clean. Interpolated, -0.035 m walks 20 steps with margin 0.405, -0.025 m
-    # (between the straight stance of -0.02 m and this) with 0.201.
+    # the periodic step), 60 simulations. -0.03 m: found by search_table from the -0.02 m entry (10
+    # steps and 3 on the periodic step, 183 simulations). A -0.03 m design continued from -0.04 m
+    # closes the gap between them (D47: 60 steps clean, margin 0.404; -0.035 m interpolated clean)
+    # but is not tabulated: it changes the mixed staircases of both signs D48 verified (seed 0's
+    # 50-step flight is refused at step 33).
     ("tzafestas-small", -3, 362):
-        ((0.12, 0.4087, 0.4939, 0.966, 0.8116, 0.4661, 0.8699, 0.4524), 0.4043),
+        ((0.1063, 0.4179, 0.4335, 0.7859, 0.6666, 0.4195, 0.4831, 0.227), 0.1577),
     ("tzafestas-small", -4, 362):
         ((0.1232, 0.4423, 0.4023, 0.8081, 0.9141, 0.3519, 0.7229, 0.548), 0.4065),
     # -0.05 m and below (D47, descent3): the stance knee's yield delayed (yield_fraction, the ninth
@@ -150,10 +149,13 @@ DESCENT_LIMIT: dict = {
     "periodic step 0.07 s after the impact)",
 }
 #: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
-#: interpolation does not walk (designs of different searches), refused between them. The
-#: -0.03 to -0.04 m gap of D44 is closed by the -0.03 m design continued from -0.04 m (D47).
+#: interpolation does not walk (designs of different searches), refused between them.
 DESCENT_GAPS: dict = {
-    ("tzafestas-small", 362): [(-0.05, -0.04, "the -0.04 m design yields from the impact on, the -0.05 m "
+    ("tzafestas-small", 362): [(-0.04, -0.03, "the -0.03 m design (stance knee 0.23 rad) and the -0.04 m "
+                                "one (0.55 rad) are of different searches; halfway no periodic step "
+                                "exists (D44; a -0.03 m design continued from -0.04 m closes it but "
+                                "changes the verified mixed staircases, D47)"),
+                               (-0.05, -0.04, "the -0.04 m design yields from the impact on, the -0.05 m "
                                 "one from 0.36 of the step (D47); halfway the stance foot slips from the "
                                 "first step on")],
 }

@@ -140,8 +140,7 @@ REGION_45: dict = {
     ("tzafestas-small", 8, 420): ("heavy",),
     # Descents (held touchdown, torso vertical; measured 2026-12-23, D44, D47): the torso-light corner
     # slips at every rise with the table's designs (at -0.01 m ROBUST_DESIGNS walks it, D49); the
-    # torso-heavy one walks every tabulated descent. -0.03 m: the design of D47 (continued from
-    # -0.04 m), measured again; -0.05 and -0.06 m: the delayed yield (D47).
+    # torso-heavy one walks every tabulated descent. -0.05 and -0.06 m: the delayed yield (D47).
     ("tzafestas-small", -1, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -2, 362): ("light", "torso-heavy"),
     ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy"),
@@ -213,7 +212,7 @@ TORSO_FAILURES: dict = {
     ("tzafestas-small", 11, 362): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
     ("tzafestas-small", -1, 362): {"torso-light": ("SLIP", 1)},
     ("tzafestas-small", -2, 362): {"torso-light": ("SLIP", 1)},
-    ("tzafestas-small", -3, 362): {"torso-light": ("SLIP", 5)},  # D47's design (D44's: step 3)
+    ("tzafestas-small", -3, 362): {"torso-light": ("SLIP", 3)},
     ("tzafestas-small", -4, 362): {"torso-light": ("SLIP", 0)},
     ("tzafestas-small", -5, 362): {"torso-light": ("SLIP", 0)},  # the delayed yield (D47)
     ("tzafestas-small", -6, 362): {"torso-light": ("SLIP", 0)},
