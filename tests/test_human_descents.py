@@ -158,10 +158,20 @@ def test_a_tread_without_designs_is_refused_naming_the_tabulated_treads():
         assert f"tread {mm / 1000.0:g} m" in words, mm
 
 
+def test_a_scenario_takes_the_model_s_own_tread_unless_given():
+    assert Scenario(model=HUMAN, terrain="stairs").stair_tread == HUMAN_TREAD
+    assert Scenario(terrain="stairs").stair_tread == 0.362  # Tzafestas §4.3's
+    assert Scenario(model=HUMAN, terrain="stairs", stair_tread=0.5).stair_tread == 0.5
+    # replace keeps the resolved tread, as it keeps the resolved controller; "auto" resolves again
+    small = Scenario(terrain="stairs")
+    assert small.replace(model=HUMAN).stair_tread == 0.362
+    assert small.replace(model=HUMAN, stair_tread="auto").stair_tread == HUMAN_TREAD
+
+
 def test_the_command_line_walks_the_human_down_exit_0(tmp_path, capsys):
+    # No --stair-tread: the human's own tread (0.533 m), not the small biped's 0.362 m.
     code = main(["walk", "--model", HUMAN, "--terrain", "stairs", "--stair-height", "-0.02",
-                 "--stair-tread", str(HUMAN_TREAD), "--steps", "20", "--out", str(tmp_path / "x"), "--quiet",
-                 "--no-animation"])  # fmt: skip
+                 "--steps", "20", "--out", str(tmp_path / "x"), "--quiet", "--no-animation"])  # fmt: skip
     assert code == 0, capsys.readouterr().err
     import json
 

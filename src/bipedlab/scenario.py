@@ -53,6 +53,7 @@ __all__ = [
     "set_model_defaults",
     "MODEL_DEFAULTS",
     "AUTO_FIELDS",
+    "DEFAULT_STAIR_TREAD",
     "controller_names",
     "gait_names",
 ]
@@ -77,9 +78,11 @@ _ANY_SCOPE = (None, None, True)
 #: any other default such as Yang's infinite friction and gains). Models not listed: ``ct``,
 #: the newest gait registered for the terrain (and the model), mu 0.66, lambda 150.
 MODEL_DEFAULTS: dict[str, dict] = {}
+#: Stair depth in m where a model names none (Tzafestas et al. 1996, §4.3: the small biped's stairs).
+DEFAULT_STAIR_TREAD = 0.362
 _DEFAULT_MU = 0.66
 #: The fields whose default "auto" is resolved per model when a scenario is made.
-AUTO_FIELDS = ("controller", "bandwidth", "mu")
+AUTO_FIELDS = ("controller", "bandwidth", "mu", "stair_tread")
 _DEFAULT_BANDWIDTH = 150.0
 #: Gait plans already built, by (gait, model, model parameters, the scenario without the
 #: plant's draw): a sweep over plant uncertainty builds its reference once, not once per run
@@ -195,11 +198,13 @@ def register_controller(
 
 
 def set_model_defaults(model: str, **settings) -> None:
-    """What ``"auto"`` means for a catalogue model: ``controller``, ``gait``, ``mu``, ``bandwidth``."""
-    bad = set(settings) - {"controller", "gait", "mu", "bandwidth"}
+    """What ``"auto"`` means for a catalogue model: ``controller``, ``gait``, ``mu``, ``bandwidth``,
+    ``stair_tread``."""
+    bad = set(settings) - {"controller", "gait", "mu", "bandwidth", "stair_tread"}
     if bad:
         raise ValueError(
-            f"model defaults are controller, gait, mu and bandwidth, not {', '.join(sorted(bad))}"
+            "model defaults are controller, gait, mu, bandwidth and stair_tread, "
+            f"not {', '.join(sorted(bad))}"
         )
     MODEL_DEFAULTS[model] = {**MODEL_DEFAULTS.get(model, {}), **settings}
 
@@ -270,9 +275,13 @@ class Scenario:
     terrain : str
         A registered terrain (:func:`terrain_names`: ``flat``, ``stairs`` ...).
     stair_height, stair_tread : float
-        Stairs geometry in m (Tzafestas §4.3: 0.10 m rise). ``stair_height`` may be negative
-        (down) or a sequence, one rise per stair (a mixed staircase); the ``tzafestas-stairs``
-        gait walks only the rises its table holds (:mod:`bipedlab.gaits.stair_designs`).
+        Stairs geometry in m (Tzafestas §4.3: 0.10 m rise). ``stair_tread`` ``"auto"`` (the
+        default): the model's (:data:`MODEL_DEFAULTS`; :data:`DEFAULT_STAIR_TREAD`, Tzafestas's
+        0.362 m, for the small biped; 0.533 m for ``tzafestas-human``, the tread its stair designs
+        are tabulated at), resolved when the scenario is made, as ``controller`` is.
+        ``stair_height`` may be negative (down) or a sequence, one rise per stair (a mixed
+        staircase); the ``tzafestas-stairs`` gait walks only the rises its table holds
+        (:mod:`bipedlab.gaits.stair_designs`).
     stair_count : int
     steps, duration
         Stop after this many steps or seconds (duration wins when both are given).
@@ -300,7 +309,7 @@ class Scenario:
     seed: int | None = None
     terrain: str = "flat"
     stair_height: float = 0.10
-    stair_tread: float = 0.362
+    stair_tread: float | str = "auto"
     stair_count: int = 10
     steps: int | None = 20
     duration: float | None = None
@@ -320,6 +329,8 @@ class Scenario:
             object.__setattr__(self, "controller", defaults.get("controller", "ct"))
         if isinstance(self.mu, str) and self.mu == "auto":
             object.__setattr__(self, "mu", defaults.get("mu", _DEFAULT_MU))
+        if isinstance(self.stair_tread, str) and self.stair_tread == "auto":
+            object.__setattr__(self, "stair_tread", defaults.get("stair_tread", DEFAULT_STAIR_TREAD))
         if isinstance(self.bandwidth, str) and self.bandwidth == "auto":
             object.__setattr__(self, "bandwidth", defaults.get("bandwidth", _DEFAULT_BANDWIDTH))
         if self.controller not in _CONTROLLERS:
@@ -415,7 +426,7 @@ class Scenario:
         floats, ints = _FLOAT_FIELDS, _INT_FIELDS
         clean = {}
         for key, value in data.items():
-            if key in ("mu", "bandwidth") and value == "auto":
+            if key in ("mu", "bandwidth", "stair_tread") and value == "auto":
                 pass
             elif key == "stair_height" and isinstance(value, list | tuple):
                 value = tuple(value)  # a mixed staircase: one rise per stair (validated by the terrain)

@@ -295,7 +295,7 @@ register_terrain(
                       help="stair rise, m (default 0.10, Tzafestas §4.3); negative: down; a comma-separated "
                            "list: one rise per stair (a mixed staircase)"),
         TerrainOption("stair_tread", 0.362, check=lambda v: check.positive("stair_tread", v),
-                      help="stair depth, m (default 0.362)"),
+                      help="stair depth, m (default: the model's; 0.362, 0.533 for tzafestas-human)"),
         TerrainOption("stair_count", 10, parse=int, check=_count,
                       help="number of stairs (default 10; a uniform flight has at least one more than the "
                            "walk's steps)"),

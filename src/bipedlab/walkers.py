@@ -153,6 +153,9 @@ register_controller(
     description="Slotine-Li passivity-based adaptive control (Slotine & Li 1987)",
 )  # fmt: skip
 set_model_defaults("rabbit", controller="time-scaling", gait="chevallereau-path")
+# The human-sized biped's stairs: Tzafestas's 0.362 m scaled by the legs' ratio (0.933 / 0.634 m),
+# the tread its stair designs are tabulated at (gaits/stair_designs.py; docs/planner.md).
+set_model_defaults("tzafestas-human", stair_tread=0.533)
 # Yang's paper assumes the stance foot never slips (no friction model): infinite friction.
 # lambda = sqrt(10): Yang's gains K_p = 10 I, K_v = 6.325 I are K_p = lambda^2, K_v = 2 lambda.
 set_model_defaults(

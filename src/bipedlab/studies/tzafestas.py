@@ -18,7 +18,7 @@ from .. import models, papers
 from ..control import ComputedTorque, JointPD
 from ..control.pd import inertia_scaled_gains
 from ..gaits.tzafestas import STAIR_DESIGN, plot_reference, stair_gait, stair_touchdown, walking_gait
-from ..scenario import TZAFESTAS_STAIRS, TZAFESTAS_WALK, Scenario
+from ..scenario import DEFAULT_STAIR_TREAD, TZAFESTAS_STAIRS, TZAFESTAS_WALK
 from ..sim import simulate
 from ..terrain import Stairs
 from .base import StudyResult, register
@@ -340,7 +340,7 @@ def climb(name, rise=0.10, *, stairs=10, tread=None, **gait):
     opts = {**TZAFESTAS_STAIRS[name], **gait}
     if tread is not None:
         opts["tread"] = tread
-    tread = opts.pop("tread", Scenario.stair_tread)
+    tread = opts.pop("tread", DEFAULT_STAIR_TREAD)
     plan = stair_gait(M, rise, tread=tread, **opts)
     ct = ComputedTorque(M, plan.reference, bandwidth=150.0, outputs=plan.outputs, blend=plan.blend)
     # The first riser 0.2 m ahead of the stance foot (Stairs' default, as Scenario builds it):
@@ -404,7 +404,7 @@ def stairs(quick=False, out=None, progress=None):
     r = runs["tzafestas-small"][0]
     last = r.impacts[-min(3, len(r.impacts)):]
     res.add("stride on the limit cycle, small", None, float(np.mean([i.step_length for i in last])), "m",
-            f"tread {Scenario.stair_tread} m; last 3 steps")  # fmt: skip
+            f"tread {DEFAULT_STAIR_TREAD} m; last 3 steps")  # fmt: skip
     res.add("step time on the limit cycle, small", None, float(np.mean([i.step_duration for i in last])), "s")
     res.add("stance leg at touchdown, small", None, float(np.mean([i.theta[0] for i in last])), "rad",
             f"designed lean {STAIR_DESIGN['lean']}")  # fmt: skip
@@ -417,7 +417,7 @@ def stairs(quick=False, out=None, progress=None):
     tau = r.tau[np.isfinite(r.tau).all(axis=1)]
     res.add("rms torque, small", None, float(np.sqrt((tau**2).mean())), "N m")
     small = models.get("tzafestas-small")
-    lean, torso, d = STAIR_DESIGN["lean"], STAIR_DESIGN["torso_lean"], Scenario.stair_tread
+    lean, torso, d = STAIR_DESIGN["lean"], STAIR_DESIGN["torso_lean"], DEFAULT_STAIR_TREAD
     for label, args in (
         ("earlier design (lean 0.30, tread 0.40), torso vertical", (0.30, 0.40, 0.0)),
         (f"our posture (lean {lean}, tread {d}), torso vertical", (lean, d, 0.0)),
@@ -440,7 +440,7 @@ def stairs(quick=False, out=None, progress=None):
 
     stairs_rows(res, quick, progress)
     res.passed = stairs_climbed(r, 0.10) >= n
-    res.settings.update(stairs=n, rise=0.10, tread=Scenario.stair_tread, stairs_start=0.2, bandwidth=150.0,
+    res.settings.update(stairs=n, rise=0.10, tread=DEFAULT_STAIR_TREAD, stairs_start=0.2, bandwidth=150.0,
                         mu=0.66)  # fmt: skip
     res.notes.append(
         "Gait: stair_gait defaults (STAIR_DESIGN, found by a search under contact='stop'); the torso leans "
@@ -460,7 +460,7 @@ def _design_rows(res, n):
     from ..gaits import stair_envelope as SE
 
     small = models.get("tzafestas-small")
-    d = Scenario.stair_tread
+    d = DEFAULT_STAIR_TREAD
     designs = [("table's design (gaits.stair_designs)", SD.STAIR_TABLE[SD._key(small.name, 0.10, d)][0])]
     designs += [(f"torso lean held at {lean:g} rad", x) for lean, x in sorted(SE.LEAN_DESIGNS.items())]
     for label, x in designs:

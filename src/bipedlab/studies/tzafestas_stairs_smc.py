@@ -15,7 +15,7 @@ import numpy as np
 from .. import models
 from ..gaits.tzafestas import stair_gait
 from ..models.uncertainty import perturb
-from ..scenario import TZAFESTAS_STAIRS, Scenario
+from ..scenario import DEFAULT_STAIR_TREAD, TZAFESTAS_STAIRS
 from ..sim import simulate
 from ..terrain import Stairs
 
@@ -28,7 +28,7 @@ def climb_plant(plant, kind, levels, stairs, estimate_name="tzafestas-small"):
 
     est = models.get(estimate_name)
     opts = dict(TZAFESTAS_STAIRS[estimate_name])
-    tread = opts.pop("tread", Scenario.stair_tread)
+    tread = opts.pop("tread", DEFAULT_STAIR_TREAD)
     plan = stair_gait(est, RISE, tread=tread, **opts)
     terrain = Stairs(rise=RISE, tread=tread, start=0.2, count=stairs + 2)
     ctrl = controller(kind, est, plan, levels)
