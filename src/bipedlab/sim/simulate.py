@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import threading
 import time
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -479,8 +481,7 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
     X[C.X_STATE : C.X_STATE + n] = init.theta
     X[C.X_STATE + n : C.X_STATE + 2 * n] = init.dtheta
 
-    Ps = np.ascontiguousarray(np.stack([eng.packed(0), eng.packed(1)]))
-    RL = np.concatenate([eng._relabel_perm.astype(float), eng._relabel_sign, eng._relabel_shift])
+    Ps, RL = _plant_arrays(eng)
 
     controller.reset(model_info={"n_links": n, "n_inputs": n_in})
     compiled = None if python_loop else controller.compiled()
@@ -624,7 +625,7 @@ def _check_position(eng, init: InitialState, terrain, ex_mode) -> tuple:
         fy = terrain.level if flat else terrain.height(fx)
     lay = eng.layouts[init.stance]
     rows = _ground_rows(lay.point_names, ex_mode == C.EX_TIMED)
-    xy = (lay.A @ eng._units(init.theta, init.stance))[rows]
+    xy = _ground_points(eng, lay, init.theta, init.stance, rows)
     x = fx + xy[:, 0]
     if flat:
         ground = terrain.level
@@ -641,6 +642,52 @@ def _check_position(eng, init: InitialState, terrain, ex_mode) -> tuple:
             f"the terrain (initial theta = {init.theta.tolist()})"
         )
     return fx, fy
+
+
+#: The plant's packed arrays by engine (:func:`_plant_arrays`), weakly: a freed engine's go.
+_PLANT_ARRAYS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _plant_arrays(eng) -> tuple:
+    """``(Ps, RL)``: both stances' packed models stacked, and the relabelling (permutation,
+    signs, shifts) as floats, made once per engine and shared read-only by its runs.
+
+    An engine is its model's (a frozen description's cached property) and its packed arrays are
+    read-only: a changed model is a new model with a new engine, so the identity is the key.
+    Read-only also means the C core's address cache (``_ccore._readonly_address``) holds them.
+    """
+    hit = _PLANT_ARRAYS.get(eng)
+    if hit is None:
+        Ps = np.ascontiguousarray(np.stack([eng.packed(0), eng.packed(1)]))
+        RL = np.concatenate([eng._relabel_perm.astype(float), eng._relabel_sign, eng._relabel_shift])
+        Ps.setflags(write=False)
+        RL.setflags(write=False)
+        hit = _PLANT_ARRAYS[eng] = (Ps, RL)
+    return hit
+
+
+#: The initial state's points by (engine, stance, rows, angles' bytes): a sweep or benchmark
+#: repeats one initial state; a few kept, cleared when full.
+_POINTS: dict = {}
+_POINTS_KEPT = 64
+
+
+def _ground_points(eng, lay, theta: np.ndarray, stance: int, rows: np.ndarray) -> np.ndarray:
+    """The rows ``rows`` of the points of ``theta`` relative to the stance foot (read-only).
+
+    Keyed on the angles' bytes (a validated float64 vector: the same bytes are the same angles,
+    whatever array holds them) and the engine's identity, checked through a weak reference so a
+    freed engine's entry is never taken for a new one at the same address."""
+    key = (id(eng), stance, id(rows), theta.tobytes())
+    hit = _POINTS.get(key)
+    if hit is not None and hit[0]() is eng:
+        return hit[1]
+    xy = (lay.A @ eng._units(theta, stance))[rows]
+    xy.setflags(write=False)
+    if len(_POINTS) >= _POINTS_KEPT:
+        _POINTS.clear()
+    _POINTS[key] = (weakref.ref(eng), xy)
+    return xy
 
 
 _GROUND_ROWS: dict = {}
@@ -667,23 +714,24 @@ def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, se
     t, stance, step, foot, reaction, th, dth, tau, qd, dqd, e, internal = _split(
         rows, n, n_in, _columns(rows.shape[0], n, n_in, rows.shape[1] - C.log_width(n, n_in, 0))
     )
+    # The rows as Python numbers once (one tolist per table, not a numpy scalar per field:
+    # the same doubles), each impact's arrays as views into one private copy of its rows, and
+    # the records made without their frozen __init__'s per-field object.__setattr__
+    # (:func:`_record`): ~5 us an impact.
+    kinds = EventKind._value2member_map_
     events = tuple(
-        Event(float(r[0]), EventKind(int(r[1])), int(r[2]), float(r[3]), float(r[4]))
-        for r in Ev[: int(X[C.X_NEV])]
+        _event((r[0], kinds[int(r[1])], int(r[2]), r[3], r[4])) for r in Ev[: int(X[C.X_NEV])].tolist()
     )
-    impacts = []
-    for r in Im[: int(X[C.X_NIMP])]:
-        b = C.IMP_FIXED
-        impacts.append(
-            Impact(
-                time=float(r[_IMP_TIME]), step=int(r[1]), stance_before=int(r[2]),
-                foot=r[_IMP_FOOT_X : _IMP_FOOT_X + 2].copy(), step_length=float(r[5]),
-                step_height=float(r[6]), step_duration=float(r[7]), timed=bool(r[8]),
-                admissible=bool(r[_IMP_ADMISSIBLE]), margins=r[10:13].copy(), impulse=r[13:15].copy(),
-                trailing_foot_velocity=r[15:17].copy(), theta=r[b : b + n].copy(),
-                dtheta_minus=r[b + n : b + 2 * n].copy(), dtheta_plus=r[b + 2 * n : b + 3 * n].copy(),
-            )
-        )  # fmt: skip
+    im = Im[: int(X[C.X_NIMP])].copy()
+    b = C.IMP_FIXED
+    impacts = tuple(
+        _impact((
+            r[_IMP_TIME], int(r[1]), int(r[2]), v[_IMP_FOOT_X : _IMP_FOOT_X + 2], r[5], r[6], r[7],
+            bool(r[8]), bool(r[_IMP_ADMISSIBLE]), v[10:13], v[13:15], v[15:17], v[b : b + n],
+            v[b + n : b + 2 * n], v[b + 2 * n : b + 3 * n],
+        ))  # fmt: skip
+        for r, v in zip(im.tolist(), im)  # noqa: B905 - the same rows
+    )
     actuated = _actuated(model)
     return Result(
         status=Status(int(X[C.X_STATUS])),
@@ -701,7 +749,7 @@ def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, se
         foot=foot,
         reaction=reaction,
         events=events,
-        impacts=tuple(impacts),
+        impacts=impacts,
         model_name=model.name,
         total_mass=model.total_mass,
         gravity=model.gravity,
@@ -713,6 +761,26 @@ def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, se
         wall_time=wall_time,
         detail=detail,
     )
+
+
+def _record(cls):
+    """A maker of ``cls`` (a frozen dataclass without ``__post_init__`` or slots) from its
+    fields' values in declaration order, bypassing ``__init__``: the same object, its fields
+    set in its ``__dict__`` as ``__init__``'s ``object.__setattr__`` calls would."""
+    names = tuple(f.name for f in dataclasses.fields(cls))
+    if hasattr(cls, "__post_init__") or hasattr(cls, "__slots__"):  # pragma: no cover - a guard
+        raise TypeError(f"{cls.__name__} needs its __init__")
+    new = object.__new__
+
+    def make(values: tuple):
+        obj = new(cls)
+        obj.__dict__.update(zip(names, values, strict=True))
+        return obj
+
+    return make
+
+
+_event, _impact = _record(Event), _record(Impact)
 
 
 def _actuated(model) -> np.ndarray:
