@@ -11,6 +11,7 @@ from __future__ import annotations
 import pickle
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -52,7 +53,7 @@ def test_a_changed_plant_is_not_answered_from_the_cache():
     # The heavier plant's run in this process (after the cached one) equals a fresh process's.
     here = run(heavier)
     out = subprocess.run(
-        [sys.executable, "-c", FRESH.format(tests=str(__import__("pathlib").Path(__file__).parent))],
+        [sys.executable, "-c", FRESH.format(tests=str(Path(__file__).parent))],
         capture_output=True, check=True, timeout=300,
     )
     t, theta, tau, imp = pickle.loads(out.stdout)
