@@ -50,11 +50,28 @@ def _parallel(config) -> bool:
     return bool(os.environ.get("PYTEST_XDIST_WORKER")) or bool(getattr(config.option, "numprocesses", 0))
 
 
+#: The key of xdist's ``workerinput`` (the dict the controller hands each worker) that says the
+#: controller schedules by group.
+_LOADGROUP = "bipedlab_loadgroup"
+
+
 @pytest.hookimpl(tryfirst=True)  # before xdist's own configure reads the mode
 def pytest_configure(config):
     # `-n N` alone means --dist load, which ignores xdist_group; the groups below need loadgroup.
     if getattr(config.option, "dist", "no") == "load":
         config.option.dist = "loadgroup"
+    # A worker parses the command line itself, and xdist sets its `loadgroup` option from that
+    # parse (xdist.remote.setup_config): `-n N` alone gives it False, and a worker with False
+    # sends no group names, so the controller's loadgroup scheduler had no groups and spread
+    # every group over both workers (the numba compile and the docs site made twice, measured:
+    # D51). The controller says what it does through the worker's input instead.
+    if getattr(config, "workerinput", {}).get(_LOADGROUP):
+        config.option.loadgroup = True
+
+
+@pytest.hookimpl(optionalhook=True)  # an xdist hook: this file also runs without pytest-xdist
+def pytest_configure_node(node):
+    node.workerinput[_LOADGROUP] = node.config.getvalue("dist") == "loadgroup"
 
 
 def _shared_fixtures(item) -> list[str]:

@@ -4,6 +4,11 @@ fixture wider than a function, or numba's compile (the ``numba`` mark), get one
 
 from __future__ import annotations
 
+import importlib.util
+import os
+import subprocess
+import sys
+from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
@@ -81,3 +86,54 @@ def test_the_c_cores_comparisons_with_numba_are_marked():
     for owner in (test_c_core, test_c_leaf, walk):
         marks = owner.pytestmark if isinstance(owner.pytestmark, list) else [owner.pytestmark]
         assert any(m.name == "numba" for m in marks), owner.__name__
+
+
+GROUPED = """
+import os
+from pathlib import Path
+
+import pytest
+
+
+def record(kind):
+    with open(Path(os.environ["GROUPS_LOG"]) / f"{kind}-{os.getpid()}", "a") as f:
+        f.write(os.environ["PYTEST_XDIST_WORKER"] + "\\n")
+
+
+@pytest.fixture(scope="module")
+def shared():
+    return object()
+
+
+@pytest.mark.parametrize("i", range(8))
+def test_grouped(shared, i):
+    record("grouped")
+
+
+@pytest.mark.parametrize("i", range(8))
+def test_free(i):
+    record("free")
+"""
+
+
+@pytest.mark.skipif(importlib.util.find_spec("xdist") is None, reason="pytest-xdist is not installed")
+def test_under_n_2_a_group_runs_on_one_worker(tmp_path):
+    """The scheduling itself, in a pytest run of its own with `-n 2`: the tests sharing a module
+    fixture all run on one worker (they did not before D51: each worker parsed `-n 2` as no
+    loadgroup and sent no group names), while the ungrouped ones use both."""
+    (tmp_path / "conftest.py").write_text(Path(conftest.__file__).read_text())
+    (tmp_path / "test_g.py").write_text(GROUPED)
+    log = tmp_path / "log"
+    log.mkdir()
+    env = {**os.environ, "GROUPS_LOG": str(log)}
+    args = [sys.executable, "-m", "pytest", "-n", "2", "-q", "-p", "no:cacheprovider", "test_g.py"]
+    out = subprocess.run(args, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stdout + out.stderr
+
+    def workers(kind):
+        return [w for p in log.glob(f"{kind}-*") for w in p.read_text().split()]
+
+    grouped, free = workers("grouped"), workers("free")
+    assert len(grouped) == len(free) == 8
+    assert len(set(grouped)) == 1, grouped
+    assert set(free) == {"gw0", "gw1"}, free  # the check can fail: both workers took tests
