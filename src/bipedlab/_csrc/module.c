@@ -71,10 +71,13 @@ static void (*volatile imp_batch)(const double *, const double *, int, int, cons
 #define MAX_LINKS 64
 #define ANY (-1)
 
-/* The buffers one call holds, released together. */
+/* The buffers one call holds, released together. `bad` is set by the first view that is not
+ * what the fast path takes: every later view is then NULL at once, so that a function reads its
+ * arguments one after the other and tests `bad` once. */
 typedef struct {
     Py_buffer b[8];
     int count;
+    int bad;
 } views;
 
 static void release(views *vs) {
@@ -90,26 +93,33 @@ static int item_ok(const Py_buffer *v, int integer) {
     return integer ? (f[0] == 'l' || f[0] == 'q') : f[0] == 'd';
 }
 
+static void *refuse(views *vs) {
+    vs->bad = 1;
+    return NULL;
+}
+
 /* The data of `o` as a C-contiguous buffer of `ndim` dimensions, each equal to dims[i] (ANY:
- * any length), writable if asked; NULL (the error cleared) when it is not one. */
+ * any length), writable if asked; NULL (the error cleared, vs->bad set) when it is not one, or
+ * when an earlier view was not. */
 static void *view(views *vs, PyObject *o, int writable, int integer, int ndim, Py_ssize_t d0, Py_ssize_t d1,
                   Py_ssize_t d2) {
-    if (vs->count >= 8) return NULL;
+    if (vs->bad || vs->count >= 8) return refuse(vs);
     Py_buffer *v = &vs->b[vs->count];
     int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
     if (PyObject_GetBuffer(o, v, flags) != 0) {
         PyErr_Clear();
-        return NULL;
+        return refuse(vs);
     }
     vs->count++;
     Py_ssize_t want[3] = {d0, d1, d2};
-    if (!item_ok(v, integer) || v->ndim != ndim) return NULL;
+    if (!item_ok(v, integer) || v->ndim != ndim) return refuse(vs);
     for (int i = 0; i < ndim; i++)
-        if (want[i] != ANY && v->shape[i] != want[i]) return NULL;
+        if (want[i] != ANY && v->shape[i] != want[i]) return refuse(vs);
     return v->buf;
 }
 
-static Py_ssize_t rows(views *vs, int i) { return vs->b[i].shape[0]; }
+/* The first dimension of the last view taken (0 after a refused one). */
+static Py_ssize_t last_rows(const views *vs) { return vs->bad ? 0 : vs->b[vs->count - 1].shape[0]; }
 
 static int all_finite(const double *x, Py_ssize_t count) {
     for (Py_ssize_t i = 0; i < count; i++)
@@ -120,17 +130,17 @@ static int all_finite(const double *x, Py_ssize_t count) {
 /* P of the stance leg: Ps is the Engine's tuple of both packed arrays, stance the int 0 or 1
  * (a bool, a float or a numpy integer goes to the validated path). n and k from P's header. */
 static const double *packed(views *vs, PyObject *Ps, PyObject *stance, int *n, int *k) {
-    if (!PyTuple_CheckExact(Ps) || PyTuple_GET_SIZE(Ps) != 2 || !PyLong_CheckExact(stance)) return NULL;
+    if (!PyTuple_CheckExact(Ps) || PyTuple_GET_SIZE(Ps) != 2 || !PyLong_CheckExact(stance)) return refuse(vs);
     long st = PyLong_AsLong(stance);
     if (st != 0 && st != 1) {
         PyErr_Clear();
-        return NULL;
+        return refuse(vs);
     }
     const double *P = view(vs, PyTuple_GET_ITEM(Ps, st), 0, 0, 1, ANY, ANY, ANY);
-    if (P == NULL || vs->b[vs->count - 1].shape[0] < BL_HEADER) return NULL;
+    if (P == NULL || last_rows(vs) < BL_HEADER) return refuse(vs);
     *n = (int)P[0];
     *k = (int)P[3];
-    if (*n < 1 || *n > MAX_LINKS || *k < 0 || *k > *n) return NULL;
+    if (*n < 1 || *n > MAX_LINKS || *k < 0 || *k > *n) return refuse(vs);
     return P;
 }
 
@@ -140,80 +150,89 @@ static int nargs(Py_ssize_t got, Py_ssize_t want, const char *name) {
     return 0;
 }
 
+/* Every function's opening: the argument count, the views, P of the stance leg (arguments 0
+ * and 1) with its n links and k inputs. */
+#define OPEN(name, want)                                   \
+    if (!nargs(na, (want), (name))) return NULL;           \
+    views vs = {.count = 0, .bad = 0};                     \
+    int n = 0, k = 0;                                      \
+    const double *P = packed(&vs, a[0], a[1], &n, &k);     \
+    (void)P;                                               \
+    (void)k
+
 #define RO 0
 #define RW 1
+/* Argument i as a float64 vector of len items; OUT a writable one (d1 == 0) or (d0, d1) matrix. */
 #define VEC(i, len) view(&vs, a[i], RO, 0, 1, (len), ANY, ANY)
 #define OUT(i, d0, d1) view(&vs, a[i], RW, 0, ((d1) == 0 ? 1 : 2), (d0), ((d1) == 0 ? ANY : (d1)), ANY)
-#define DONE(code)            \
-    do {                      \
-        release(&vs);         \
+/* sin and cos of the n angles th, on the stack as s and c. */
+#define TRIG(th)   \
+    STACK(s, n);   \
+    STACK(c, n);   \
+    trig_into((th), n, s, c)
+#define DONE(code)                    \
+    do {                              \
+        release(&vs);                 \
         return PyLong_FromLong(code); \
     } while (0)
 
 /* ---- one state ------------------------------------------------------------------------- */
 
-/* mass_matrix(Ps, stance, theta, D): D(theta) (Tzafestas eq. (7)). */
-static PyObject *mass_matrix(PyObject *self, PyObject *const *a, Py_ssize_t na) {
-    if (!nargs(na, 4, "mass_matrix")) return NULL;
-    views vs = {.count = 0};
-    int n, k;
-    const double *P = packed(&vs, a[0], a[1], &n, &k);
-    const double *th = P ? VEC(2, n) : NULL;
-    double *D = th ? OUT(3, n, n) : NULL;
-    if (D == NULL || !all_finite(th, n)) DONE(1);
-    STACK(s, n);
-    STACK(c, n);
-    trig_into(th, n, s, c);
-    mass_matrix_into(P, s, c, D, n);
+/* mass_matrix(Ps, stance, theta, D): D(theta) (Tzafestas eq. (7)); flight_mass_matrix(Ps,
+ * stance, theta, Da): D_a, (n + 2) square (Tzafestas eq. (15)). */
+static PyObject *square(PyObject *const *a, Py_ssize_t na, int flight) {
+    OPEN(flight ? "flight_mass_matrix" : "mass_matrix", 4);
+    int m = n + (flight ? 2 : 0);
+    const double *th = VEC(2, n);
+    double *D = OUT(3, m, m);
+    if (vs.bad || !all_finite(th, n)) DONE(1);
+    TRIG(th);
+    (flight ? flight_mass_matrix_into : mass_matrix_into)(P, s, c, D, m);
     DONE(0);
 }
 
-/* bias(Ps, stance, theta, dtheta, out): h + G (Tzafestas eq. (6), (8), (9)). */
-static PyObject *bias(PyObject *self, PyObject *const *a, Py_ssize_t na) {
-    if (!nargs(na, 5, "bias")) return NULL;
-    views vs = {.count = 0};
-    int n, k;
-    const double *P = packed(&vs, a[0], a[1], &n, &k);
-    const double *th = P ? VEC(2, n) : NULL;
-    const double *dth = th ? VEC(3, n) : NULL;
-    double *out = dth ? OUT(4, n, 0) : NULL;
-    if (out == NULL || !all_finite(th, n) || !all_finite(dth, n)) DONE(1);
-    STACK(s, n);
-    STACK(c, n);
-    trig_into(th, n, s, c);
-    bias_into(P, s, c, dth, out);
+static PyObject *mass_matrix(PyObject *self, PyObject *const *a, Py_ssize_t na) { return square(a, na, 0); }
+
+static PyObject *flight_mass_matrix(PyObject *self, PyObject *const *a, Py_ssize_t na) {
+    return square(a, na, 1);
+}
+
+/* bias(Ps, stance, theta, dtheta, out): h + G (Tzafestas eq. (6), (8), (9)); flight_bias:
+ * h_a + G_a, n + 2 of them (Tzafestas eq. (14), (17)). */
+static PyObject *bias_of(PyObject *const *a, Py_ssize_t na, int flight) {
+    OPEN(flight ? "flight_bias" : "bias", 5);
+    const double *th = VEC(2, n);
+    const double *dth = VEC(3, n);
+    double *out = OUT(4, n + (flight ? 2 : 0), 0);
+    if (vs.bad || !all_finite(th, n) || !all_finite(dth, n)) DONE(1);
+    TRIG(th);
+    (flight ? flight_bias_into : bias_into)(P, s, c, dth, out);
     DONE(0);
 }
+
+static PyObject *bias(PyObject *self, PyObject *const *a, Py_ssize_t na) { return bias_of(a, na, 0); }
+
+static PyObject *flight_bias(PyObject *self, PyObject *const *a, Py_ssize_t na) { return bias_of(a, na, 1); }
 
 /* gravity(Ps, stance, theta, out): G (Tzafestas eq. (9)). */
 static PyObject *gravity(PyObject *self, PyObject *const *a, Py_ssize_t na) {
-    if (!nargs(na, 4, "gravity")) return NULL;
-    views vs = {.count = 0};
-    int n, k;
-    const double *P = packed(&vs, a[0], a[1], &n, &k);
-    const double *th = P ? VEC(2, n) : NULL;
-    double *out = th ? OUT(3, n, 0) : NULL;
-    if (out == NULL || !all_finite(th, n)) DONE(1);
-    STACK(s, n);
-    STACK(c, n);
-    trig_into(th, n, s, c);
+    OPEN("gravity", 4);
+    const double *th = VEC(2, n);
+    double *out = OUT(3, n, 0);
+    if (vs.bad || !all_finite(th, n)) DONE(1);
+    TRIG(th);
     gravity_into(P, s, out);
     DONE(0);
 }
 
 /* coriolis(Ps, stance, theta, dtheta, C): C with C dtheta = h. */
 static PyObject *coriolis(PyObject *self, PyObject *const *a, Py_ssize_t na) {
-    if (!nargs(na, 5, "coriolis")) return NULL;
-    views vs = {.count = 0};
-    int n, k;
-    const double *P = packed(&vs, a[0], a[1], &n, &k);
-    const double *th = P ? VEC(2, n) : NULL;
-    const double *dth = th ? VEC(3, n) : NULL;
-    double *C = dth ? OUT(4, n, n) : NULL;
-    if (C == NULL || !all_finite(th, n) || !all_finite(dth, n)) DONE(1);
-    STACK(s, n);
-    STACK(c, n);
-    trig_into(th, n, s, c);
+    OPEN("coriolis", 5);
+    const double *th = VEC(2, n);
+    const double *dth = VEC(3, n);
+    double *C = OUT(4, n, n);
+    if (vs.bad || !all_finite(th, n) || !all_finite(dth, n)) DONE(1);
+    TRIG(th);
     coriolis_into(P, s, c, dth, C, n);
     DONE(0);
 }
@@ -221,16 +240,13 @@ static PyObject *coriolis(PyObject *self, PyObject *const *a, Py_ssize_t na) {
 /* forward_dynamics(Ps, stance, theta, dtheta, tau, out): theta_ddot (Tzafestas eq. (11));
  * 2 if D is singular. forward_dynamics_generalized: the same with generalized forces (n). */
 static PyObject *fd(PyObject *const *a, Py_ssize_t na, int generalized) {
-    if (!nargs(na, 6, generalized ? "forward_dynamics_generalized" : "forward_dynamics")) return NULL;
-    views vs = {.count = 0};
-    int n, k;
-    const double *P = packed(&vs, a[0], a[1], &n, &k);
+    OPEN(generalized ? "forward_dynamics_generalized" : "forward_dynamics", 6);
     int m = generalized ? n : k;
-    const double *th = P ? VEC(2, n) : NULL;
-    const double *dth = th ? VEC(3, n) : NULL;
-    const double *f = dth ? VEC(4, m) : NULL;
-    double *out = f ? OUT(5, n, 0) : NULL;
-    if (out == NULL || !all_finite(th, n) || !all_finite(dth, n) || !all_finite(f, m)) DONE(1);
+    const double *th = VEC(2, n);
+    const double *dth = VEC(3, n);
+    const double *f = VEC(4, m);
+    double *out = OUT(5, n, 0);
+    if (vs.bad || !all_finite(th, n) || !all_finite(dth, n) || !all_finite(f, m)) DONE(1);
     STACK(s, n);
     STACK(c, n);
     STACK(D, n * n);
@@ -245,70 +261,29 @@ static PyObject *forward_dynamics_generalized(PyObject *self, PyObject *const *a
     return fd(a, na, 1);
 }
 
-/* flight_mass_matrix(Ps, stance, theta, Da): D_a (Tzafestas eq. (15)). */
-static PyObject *flight_mass_matrix(PyObject *self, PyObject *const *a, Py_ssize_t na) {
-    if (!nargs(na, 4, "flight_mass_matrix")) return NULL;
-    views vs = {.count = 0};
-    int n, k;
-    const double *P = packed(&vs, a[0], a[1], &n, &k);
-    const double *th = P ? VEC(2, n) : NULL;
-    double *Da = th ? OUT(3, n + 2, n + 2) : NULL;
-    if (Da == NULL || !all_finite(th, n)) DONE(1);
-    STACK(s, n);
-    STACK(c, n);
-    trig_into(th, n, s, c);
-    flight_mass_matrix_into(P, s, c, Da, n + 2);
-    DONE(0);
-}
-
-/* flight_bias(Ps, stance, theta, dtheta, out): h_a + G_a (Tzafestas eq. (14), (17)). */
-static PyObject *flight_bias(PyObject *self, PyObject *const *a, Py_ssize_t na) {
-    if (!nargs(na, 5, "flight_bias")) return NULL;
-    views vs = {.count = 0};
-    int n, k;
-    const double *P = packed(&vs, a[0], a[1], &n, &k);
-    const double *th = P ? VEC(2, n) : NULL;
-    const double *dth = th ? VEC(3, n) : NULL;
-    double *out = dth ? OUT(4, n + 2, 0) : NULL;
-    if (out == NULL || !all_finite(th, n) || !all_finite(dth, n)) DONE(1);
-    STACK(s, n);
-    STACK(c, n);
-    trig_into(th, n, s, c);
-    flight_bias_into(P, s, c, dth, out);
-    DONE(0);
-}
-
 /* impact(Ps, stance, theta, dtheta, dtheta_plus, impulse, base_velocity): the impact map
  * (Tzafestas eq. (18)-(20)); 2 if singular. */
 static PyObject *impact(PyObject *self, PyObject *const *a, Py_ssize_t na) {
-    if (!nargs(na, 7, "impact")) return NULL;
-    views vs = {.count = 0};
-    int n, k;
-    const double *P = packed(&vs, a[0], a[1], &n, &k);
-    const double *th = P ? VEC(2, n) : NULL;
-    const double *dth = th ? VEC(3, n) : NULL;
-    double *dtp = dth ? OUT(4, n, 0) : NULL;
-    double *imp = dtp ? OUT(5, 2, 0) : NULL;
-    double *vb = imp ? OUT(6, 2, 0) : NULL;
-    if (vb == NULL || !all_finite(th, n) || !all_finite(dth, n)) DONE(1);
+    OPEN("impact", 7);
+    const double *th = VEC(2, n);
+    const double *dth = VEC(3, n);
+    double *dtp = OUT(4, n, 0);
+    double *imp = OUT(5, 2, 0);
+    double *vb = OUT(6, 2, 0);
+    if (vs.bad || !all_finite(th, n) || !all_finite(dth, n)) DONE(1);
     DONE(impact_map(P, th, dth, dtp, imp, vb) ? 0 : 2);
 }
 
 /* ground_reaction(Ps, stance, theta, dtheta, ddtheta, out): the stance foot's reaction
  * (Chevallereau eq. (11)-(12)). */
 static PyObject *ground_reaction(PyObject *self, PyObject *const *a, Py_ssize_t na) {
-    if (!nargs(na, 6, "ground_reaction")) return NULL;
-    views vs = {.count = 0};
-    int n, k;
-    const double *P = packed(&vs, a[0], a[1], &n, &k);
-    const double *th = P ? VEC(2, n) : NULL;
-    const double *dth = th ? VEC(3, n) : NULL;
-    const double *ddth = dth ? VEC(4, n) : NULL;
-    double *out = ddth ? OUT(5, 2, 0) : NULL;
-    if (out == NULL || !all_finite(th, n) || !all_finite(dth, n) || !all_finite(ddth, n)) DONE(1);
-    STACK(s, n);
-    STACK(c, n);
-    trig_into(th, n, s, c);
+    OPEN("ground_reaction", 6);
+    const double *th = VEC(2, n);
+    const double *dth = VEC(3, n);
+    const double *ddth = VEC(4, n);
+    double *out = OUT(5, 2, 0);
+    if (vs.bad || !all_finite(th, n) || !all_finite(dth, n) || !all_finite(ddth, n)) DONE(1);
+    TRIG(th);
     ground_reaction_into(P, s, c, dth, ddth, out);
     DONE(0);
 }
@@ -316,47 +291,39 @@ static PyObject *ground_reaction(PyObject *self, PyObject *const *a, Py_ssize_t 
 /* regressor(Ps, stance, cols, theta, dtheta, ddtheta, Y): Y p = D ddtheta + h + G (Yang eq.
  * (2), (9)); cols the Engine's int64 (m, 3) columns, Y (n, m). */
 static PyObject *regressor(PyObject *self, PyObject *const *a, Py_ssize_t na) {
-    if (!nargs(na, 7, "regressor")) return NULL;
-    views vs = {.count = 0};
-    int n, k;
-    const double *P = packed(&vs, a[0], a[1], &n, &k);
-    const int64_t *cols = P ? view(&vs, a[2], RO, 1, 2, ANY, 3, ANY) : NULL;
-    Py_ssize_t m = cols ? rows(&vs, vs.count - 1) : 0;
-    const double *th = cols ? VEC(3, n) : NULL;
-    const double *dth = th ? VEC(4, n) : NULL;
-    const double *ddth = dth ? VEC(5, n) : NULL;
-    double *Y = ddth ? OUT(6, n, m) : NULL;
-    if (Y == NULL || m < 1 || m > INT_MAX || !all_finite(th, n) || !all_finite(dth, n) || !all_finite(ddth, n)) DONE(1);
+    OPEN("regressor", 7);
+    const int64_t *cols = view(&vs, a[2], RO, 1, 2, ANY, 3, ANY);
+    Py_ssize_t m = last_rows(&vs);
+    const double *th = VEC(3, n);
+    const double *dth = VEC(4, n);
+    const double *ddth = VEC(5, n);
+    double *Y = OUT(6, n, m);
+    if (vs.bad || m < 1 || m > INT_MAX || !all_finite(th, n) || !all_finite(dth, n) || !all_finite(ddth, n)) DONE(1);
     for (Py_ssize_t j = 0; j < m; j++) /* the kernel indexes with them */
         if (cols[3 * j] < 0 || cols[3 * j] >= n || cols[3 * j + 1] < 0 || cols[3 * j + 1] >= n) DONE(1);
-    STACK(s, n);
-    STACK(c, n);
-    trig_into(th, n, s, c);
+    TRIG(th);
     regressor_into(P, cols, 3, (int)m, s, c, dth, ddth, Y, (int)m);
     DONE(0);
 }
 
 /* ---- batches: the GIL released while they run ----------------------------------------- */
 
-/* The rows of a batch's (N, cols) input i, all finite; -1 if it is not one. */
+/* The rows of a batch's (N, cols) input, all finite; -1 if it is not one. */
 static Py_ssize_t batch_in(views *vs, PyObject *o, Py_ssize_t cols, const double **x) {
     *x = view(vs, o, RO, 0, 2, ANY, cols, ANY);
     if (*x == NULL) return -1;
-    Py_ssize_t N = vs->b[vs->count - 1].shape[0];
+    Py_ssize_t N = last_rows(vs);
     return (N <= INT_MAX && all_finite(*x, N * cols)) ? N : -1;
 }
 
 /* forward_dynamics_batch(Ps, stance, theta, dtheta, tau, out): rows of NaN where D is singular. */
 static PyObject *forward_dynamics_batch(PyObject *self, PyObject *const *a, Py_ssize_t na) {
-    if (!nargs(na, 6, "forward_dynamics_batch")) return NULL;
-    views vs = {.count = 0};
-    int n, k;
+    OPEN("forward_dynamics_batch", 6);
     const double *th, *dth, *tau;
-    const double *P = packed(&vs, a[0], a[1], &n, &k);
-    Py_ssize_t N = P ? batch_in(&vs, a[2], n, &th) : -1;
+    Py_ssize_t N = batch_in(&vs, a[2], n, &th);
     if (N < 0 || batch_in(&vs, a[3], n, &dth) != N || batch_in(&vs, a[4], k, &tau) != N) DONE(1);
     double *out = OUT(5, N, n);
-    if (out == NULL) DONE(1);
+    if (vs.bad) DONE(1);
     Py_BEGIN_ALLOW_THREADS
     fd_batch(P, th, n, (int)N, dth, n, tau, k, out, n);
     Py_END_ALLOW_THREADS
@@ -365,12 +332,9 @@ static PyObject *forward_dynamics_batch(PyObject *self, PyObject *const *a, Py_s
 
 /* mass_matrix_batch(Ps, stance, theta, out): out (N, n, n). */
 static PyObject *mass_matrix_batch(PyObject *self, PyObject *const *a, Py_ssize_t na) {
-    if (!nargs(na, 4, "mass_matrix_batch")) return NULL;
-    views vs = {.count = 0};
-    int n, k;
+    OPEN("mass_matrix_batch", 4);
     const double *th;
-    const double *P = packed(&vs, a[0], a[1], &n, &k);
-    Py_ssize_t N = P ? batch_in(&vs, a[2], n, &th) : -1;
+    Py_ssize_t N = batch_in(&vs, a[2], n, &th);
     double *out = N >= 0 ? view(&vs, a[3], RW, 0, 3, N, n, n) : NULL;
     if (out == NULL) DONE(1);
     Py_BEGIN_ALLOW_THREADS
@@ -381,15 +345,12 @@ static PyObject *mass_matrix_batch(PyObject *self, PyObject *const *a, Py_ssize_
 
 /* bias_batch(Ps, stance, theta, dtheta, out): out (N, n). */
 static PyObject *bias_batch(PyObject *self, PyObject *const *a, Py_ssize_t na) {
-    if (!nargs(na, 5, "bias_batch")) return NULL;
-    views vs = {.count = 0};
-    int n, k;
+    OPEN("bias_batch", 5);
     const double *th, *dth;
-    const double *P = packed(&vs, a[0], a[1], &n, &k);
-    Py_ssize_t N = P ? batch_in(&vs, a[2], n, &th) : -1;
+    Py_ssize_t N = batch_in(&vs, a[2], n, &th);
     if (N < 0 || batch_in(&vs, a[3], n, &dth) != N) DONE(1);
     double *out = OUT(4, N, n);
-    if (out == NULL) DONE(1);
+    if (vs.bad) DONE(1);
     Py_BEGIN_ALLOW_THREADS
     b_batch(P, th, n, (int)N, dth, n, out, n);
     Py_END_ALLOW_THREADS
@@ -399,17 +360,14 @@ static PyObject *bias_batch(PyObject *self, PyObject *const *a, Py_ssize_t na) {
 /* impact_batch(Ps, stance, theta, dtheta, dtheta_plus, impulse, base_velocity): rows of NaN
  * where the map is singular. */
 static PyObject *impact_batch(PyObject *self, PyObject *const *a, Py_ssize_t na) {
-    if (!nargs(na, 7, "impact_batch")) return NULL;
-    views vs = {.count = 0};
-    int n, k;
+    OPEN("impact_batch", 7);
     const double *th, *dth;
-    const double *P = packed(&vs, a[0], a[1], &n, &k);
-    Py_ssize_t N = P ? batch_in(&vs, a[2], n, &th) : -1;
+    Py_ssize_t N = batch_in(&vs, a[2], n, &th);
     if (N < 0 || batch_in(&vs, a[3], n, &dth) != N) DONE(1);
     double *dtp = OUT(4, N, n);
-    double *imp = dtp ? OUT(5, N, 2) : NULL;
-    double *vb = imp ? OUT(6, N, 2) : NULL;
-    if (vb == NULL) DONE(1);
+    double *imp = OUT(5, N, 2);
+    double *vb = OUT(6, N, 2);
+    if (vs.bad) DONE(1);
     Py_BEGIN_ALLOW_THREADS
     imp_batch(P, th, n, (int)N, dth, n, dtp, n, imp, 2, vb, 2);
     Py_END_ALLOW_THREADS
