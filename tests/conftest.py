@@ -167,3 +167,25 @@ def restore_registries():
     terrain_registry._TERRAINS.update(terrains)
     scenario._PLANS.clear()
     scenario._BUILT.clear()
+
+
+@pytest.fixture(scope="session")
+def quick_study(tmp_path_factory):
+    """``quick_study(name)``: the study's ``--quick`` form run once per process into one
+    results folder (``quick_study.root``, ``NAME/results.json`` each, as ``bipedlab study``
+    writes), then shared: ``(StudyResult, its folder)``. The tests of a study's quick form and
+    the report of every study (tests/test_report.py) read the same run instead of each running
+    it again (measured: D51); session-wide, so under ``-n`` they share one worker. A test must
+    not change the result or the folder it is given."""
+    from bipedlab import studies
+
+    root = tmp_path_factory.mktemp("quick-studies")
+    done = {}
+
+    def run(name):
+        if name not in done:
+            done[name] = studies.run(name, quick=True, out=root / name)
+        return done[name], root / name
+
+    run.root = root
+    return run

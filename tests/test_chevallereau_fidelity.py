@@ -63,8 +63,8 @@ def test_torque_bounds_follow_the_case_analysis(analysis):
         analysis.torque_bounds(-1.0)
 
 
-def test_path_study_torque_rows_quick(tmp_path):
-    res = studies.run("chevallereau-path", quick=True, out=tmp_path)
+def test_path_study_torque_rows_quick(quick_study):
+    res, _ = quick_study("chevallereau-path")
     rows = _rows(res)
     below = rows["simulated peak |tau|, one step from 0.99 x the 150 N m bound"].ours
     above = rows["simulated peak |tau|, one step from 1.01 x the 150 N m bound"].ours
@@ -97,8 +97,8 @@ def test_off_path_start_converges_within_the_bound_and_one_step(analysis):
     assert c["later"] < 1e-4  # tracking from the second step on (sampled: measured 1.5e-5)
 
 
-def test_finite_time_study_quick(tmp_path):
-    res = studies.run("chevallereau-finite-time", quick=True, out=tmp_path)
+def test_finite_time_study_quick(quick_study):
+    res, _ = quick_study("chevallereau-finite-time")
     assert res.passed
     rows = _rows(res)
     # measured: the transient from 0.05 rad needs ~1.1 kN m and leaves the friction cone
@@ -107,8 +107,8 @@ def test_finite_time_study_quick(tmp_path):
 
 
 # -- items 9 and 12: touchdown s, where the errors are ------------------------------------------
-def test_modelling_error_touchdown_and_error_location_quick(tmp_path):
-    res = studies.run("chevallereau-modelling-error", quick=True, out=tmp_path)
+def test_modelling_error_touchdown_and_error_location_quick(quick_study):
+    res, _ = quick_study("chevallereau-modelling-error")
     rows = _rows(res)
     td = rows["s at touchdown (controller's s when the swing foot lands)"]
     assert td.paper == 1.006
@@ -122,8 +122,8 @@ def test_modelling_error_touchdown_and_error_location_quick(tmp_path):
     assert rows["s at which each step's largest error occurs (median over steps)"].ours < 0.1
 
 
-def test_touchdown_s_on_the_exact_model(tmp_path):
-    res = studies.run("chevallereau-cycle", quick=True, out=tmp_path)
+def test_touchdown_s_on_the_exact_model(quick_study):
+    res, _ = quick_study("chevallereau-cycle")
     # exact model and start: the swing foot lands at s = 1 up to the sampled loop's error
     assert _rows(res)["s at touchdown, largest |s - 1| over the steps"].ours < 1e-3
 
@@ -139,8 +139,8 @@ def test_testbed_model_has_the_transcribed_parameters():
     assert fid.testbed_model(20.0).total_mass == pytest.approx(40.0)
 
 
-def test_parameters_study_quick(tmp_path):
-    res = studies.run("chevallereau-parameters", quick=True, out=tmp_path)
+def test_parameters_study_quick(quick_study):
+    res, _ = quick_study("chevallereau-parameters")
     rows = _rows(res)
     cat = rows["f(0+), catalogue (20 kg torso, Westervelt et al. 2003), our stored path"].ours
     tb = rows["f(0+), testbed (12 kg torso, Chevallereau et al. 2003), our stored path"].ours

@@ -20,15 +20,15 @@ def _rows(res):
     return {r.quantity: r for r in res.rows}
 
 
-def test_path_study_quick(tmp_path):
-    res = studies.run("chevallereau-path", quick=True, out=tmp_path)
+def test_path_study_quick(quick_study):
+    res, folder = quick_study("chevallereau-path")
     rows = _rows(res)
     assert rows["f(0+)"].paper == 18.30 and rows["s_dot_c (eq. (40))"].paper == 1.54
     # ours: a stable cycle inside the admissible interval (the corollary and §V.C)
     assert res.passed
     assert 0 < rows["f(0+)"].ours < rows["f(1-)"].ours
-    data = json.loads((tmp_path / "results.json").read_text())
-    assert len(data["rows"]) == len(res.rows) and (tmp_path / "chevallereau-f-phi.png").exists()
+    data = json.loads((folder / "results.json").read_text())
+    assert len(data["rows"]) == len(res.rows) and (folder / "chevallereau-f-phi.png").exists()
 
 
 def test_paper_numbers_are_consistent_with_each_other():
@@ -41,16 +41,16 @@ def test_paper_numbers_are_consistent_with_each_other():
     assert crit == pytest.approx(p["criterion"], rel=0.015)
 
 
-def test_cycle_study_quick(tmp_path):
-    res = studies.run("chevallereau-cycle", quick=True, out=tmp_path)
+def test_cycle_study_quick(quick_study):
+    res, folder = quick_study("chevallereau-cycle")
     rows = _rows(res)
     assert res.passed
     assert rows["max |s_dot(k+1) - (37)/(46) prediction| / prediction"].ours < 1e-4
-    assert (tmp_path / "chevallereau-fig9a.png").exists()
+    assert (folder / "chevallereau-fig9a.png").exists()
 
 
-def test_modelling_error_study_quick(tmp_path):
-    res = studies.run("chevallereau-modelling-error", quick=True, out=tmp_path)
+def test_modelling_error_study_quick(quick_study):
+    res, _ = quick_study("chevallereau-modelling-error")
     rows = _rows(res)
     assert rows["steps completed"].ours == 5
     assert rows["max tracking error"].paper == 0.005

@@ -13,6 +13,10 @@ from bipedlab.dynamics import kernels as K
 from bipedlab.dynamics import lanes, lanes_codegen
 from bipedlab.sim import _core
 
+# numba's lane plant (the fallback of a build without a compiler; the C one: tests/test_c_lanes.py)
+# and numba's rk4_step: with -n, on the numba group's worker, which compiles each once (D51).
+pytestmark = pytest.mark.numba
+
 
 def test_generated_module_is_the_generators_output():
     """The checked-in kernels cannot drift from their generator."""

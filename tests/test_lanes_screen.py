@@ -19,6 +19,8 @@ from bipedlab.sim import _lanes_loop as LL
 
 L = LN.LANES
 STEPS = 4
+# The numba lane loop's screen, compiled here: with -n, on the numba group's worker (D51).
+pytestmark = pytest.mark.numba
 
 
 @njit(cache=False)

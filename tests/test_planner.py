@@ -115,10 +115,8 @@ def test_the_planner_refuses_other_models():
         StepPlanner(models.get("yang-kneeless"))
 
 
-def test_terrain_envelope_quick_study(tmp_path):
-    from bipedlab.studies import run
-
-    r = run("terrain-envelope", quick=True, out=tmp_path)
+def test_terrain_envelope_quick_study(quick_study):
+    r, folder = quick_study("terrain-envelope")
     rows = {row.quantity: row.ours for row in r.rows}
     for short in ("small", "human"):
         up66 = rows[f"max rise, {short}, mu = 0.66, tread {0.362 if short == 'small' else 0.533} m"]
@@ -129,8 +127,8 @@ def test_terrain_envelope_quick_study(tmp_path):
         assert rows[f"walk-verified slopes, CT exact, {short}"] == "-0.05-0.05 (2 of 2)"
         assert rows[f"ramp -5 %, {short}: worst margin (CT exact, SMC corners)"] > 0.0
         assert "to" in rows[f"slope limits (refused beyond), {short}"]
-    assert (tmp_path / "terrain_envelope.png").is_file()
-    assert (tmp_path / "slope_envelope.png").is_file()
+    assert (folder / "terrain_envelope.png").is_file()
+    assert (folder / "slope_envelope.png").is_file()
 
 
 @pytest.fixture(scope="module")

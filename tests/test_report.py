@@ -199,13 +199,16 @@ def test_report_with_a_walk_loads_its_animation(registry, tmp_path):
 
 
 @needs_chromium
-def test_report_of_every_registered_study_loads_in_chromium(tmp_path):
-    """The real catalogue: each registered study runs once in its --quick form and has its
-    section, every image decodes, and the browser sees no error."""
+def test_report_of_every_registered_study_loads_in_chromium(tmp_path, quick_study):
+    """The real catalogue: each registered study's --quick form (run once, the run its own
+    tests check: the ``quick_study`` fixture) has its section, every image decodes, and the
+    browser sees no error."""
     import bipedlab.studies._load  # noqa: F401
     from bipedlab import studies
 
-    path, _ = report.write_report(tmp_path / "report.html", tmp_path / "res")
+    for name in studies.names():
+        quick_study(name)
+    path, _ = report.write_report(tmp_path / "report.html", quick_study.root)
     page = open_page(file_url(path), CHECK)
     assert page.loaded and page.errors == []
     assert page.value["sections"] == [f"study-{n}" for n in studies.names()]

@@ -7,9 +7,9 @@ import pytest
 from bipedlab import studies
 
 
-def test_stability_atlas_quick(tmp_path):
-    res = studies.run("stability-atlas", quick=True, out=tmp_path)
-    data = json.loads((tmp_path / "results.json").read_text())
+def test_stability_atlas_quick(quick_study):
+    res, folder = quick_study("stability-atlas")
+    data = json.loads((folder / "results.json").read_text())
     assert data["study"] == "stability-atlas" and data["passed"] is True
     rows = {r["quantity"]: r["ours"] for r in data["rows"]}
     ct = rows["Tzafestas gait, CT, lambda = 150, uncertainty 0 %: spectral radius"]
@@ -18,7 +18,7 @@ def test_stability_atlas_quick(tmp_path):
     for q, v in rows.items():
         if "basin fraction" in q:
             assert 0.0 <= v <= 1.0
-    assert (tmp_path / res.figures[0][0]).stat().st_size > 1000
+    assert (folder / res.figures[0][0]).stat().st_size > 1000
     assert any("SMC" in n for n in res.notes)
     # the stair design of the quick form (10 cm) and the planner's ramp walk: stable cycles, the
     # foot's place on the tread carried (multiplier 1) and its drift within the table's stride

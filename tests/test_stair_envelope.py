@@ -150,11 +150,10 @@ def test_the_least_lean_climbs_and_the_vertical_torso_does_not_at_10_cm():
     assert human and rows[human[0]] == 6
 
 
-def test_terrain_envelope_quick_shows_the_walk_verified_designs(tmp_path):
+def test_terrain_envelope_quick_shows_the_walk_verified_designs(quick_study):
     """The study's quick form (CI): the middle tabulated rise of each biped walked, rows per case."""
-    from bipedlab.studies import run
 
-    res = run("terrain-envelope", quick=True, out=tmp_path)
+    res, folder = quick_study("terrain-envelope")
     rows = {r.quantity: r.ours for r in res.rows}
     for short, name, tread in (("small", "tzafestas-small", 0.362), ("human", "tzafestas-human", 0.533)):
         rises = SD.tabulated(name, tread)
@@ -165,7 +164,7 @@ def test_terrain_envelope_quick_shows_the_walk_verified_designs(tmp_path):
             got = rows[f"walk-verified rises up, SMC {c} 45 %, {short}, tread {tread} m"]
             claimed = c in SE.REGION_45[SD._key(name, h, tread)]
             assert got.endswith("(1 of 1)" if claimed else "(0 of 1)"), (c, got)
-    assert (tmp_path / "terrain_envelope.png").stat().st_size > 1000
+    assert (folder / "terrain_envelope.png").stat().st_size > 1000
 
 
 @pytest.mark.slow

@@ -19,9 +19,9 @@ def _ate(rows, prefix):
     return next(r.ours for q, r in rows.items() if q.startswith(prefix))
 
 
-def test_ct_bandwidth_quick_writes_the_papers_numbers_beside_ours(tmp_path):
-    res = studies.run("tzafestas-ct-bandwidth", quick=True, out=tmp_path)
-    data = json.loads((tmp_path / "results.json").read_text())
+def test_ct_bandwidth_quick_writes_the_papers_numbers_beside_ours(quick_study):
+    res, folder = quick_study("tzafestas-ct-bandwidth")
+    data = json.loads((folder / "results.json").read_text())
     rows = _rows(res)
     papers = [r["paper"] for r in data["rows"]
               if r["quantity"].startswith("average tracking error") and "construction" not in r["quantity"]]
@@ -46,11 +46,11 @@ def test_ct_bandwidth_quick_writes_the_papers_numbers_beside_ours(tmp_path):
     ab = rows[f"error falls from lambda 100 to 150; to 200, measure sum |e_j|, {tag[1:-1]}"].ours
     assert float(sq.split("; ")[1]) > 8.0 > float(ab.split("; ")[1]) > 3.0
     assert {f for f, _ in res.figures} >= {"ct_errors.png", "ct_impact.png", "ct_stick.png"}
-    assert all((tmp_path / f).stat().st_size > 1000 for f, _ in res.figures)
+    assert all((folder / f).stat().st_size > 1000 for f, _ in res.figures)
 
 
-def test_pd_vs_ct_quick_pd_tracks_worse_than_ct_and_worse_on_the_human_sized_biped(tmp_path):
-    res = studies.run("tzafestas-pd-vs-ct", quick=True, out=tmp_path)
+def test_pd_vs_ct_quick_pd_tracks_worse_than_ct_and_worse_on_the_human_sized_biped(quick_study):
+    res, _ = quick_study("tzafestas-pd-vs-ct")
     rows = _rows(res)
     for tag in ("small, lambda=200", "human, lambda=150"):
         pd = rows[f"PD average tracking error, {tag}"].ours
@@ -74,8 +74,8 @@ def test_pd_vs_ct_quick_pd_tracks_worse_than_ct_and_worse_on_the_human_sized_bip
     assert 2.0 < rows[f"CT torque human / small (rms) {tag}"].ours < 10.0
 
 
-def test_stairs_quick_reports_what_each_biped_climbs(tmp_path):
-    res = studies.run("tzafestas-stairs", quick=True, out=tmp_path)
+def test_stairs_quick_reports_what_each_biped_climbs(quick_study):
+    res, folder = quick_study("tzafestas-stairs")
     rows = _rows(res)
     climbed = rows["stairs of 10 cm climbed, small"].ours
     assert climbed == 3 and res.passed
@@ -100,7 +100,7 @@ def test_stairs_quick_reports_what_each_biped_climbs(tmp_path):
     assert float(ratio.split(" to ")[0]) > 1.0
     assert rows["stairs: plants CT climbs and SMC does not (all levels, both boxes)"].ours == 0
     assert {f for f, _ in res.figures} == {"stairs_stick.png", "stairs_signals.png", "stairs_reference.png"}
-    assert all((tmp_path / f).stat().st_size > 1000 for f, _ in res.figures)
+    assert all((folder / f).stat().st_size > 1000 for f, _ in res.figures)
 
 
 def test_settling_time_of_a_known_exponential():

@@ -29,8 +29,8 @@ def _rows(res):
     return {r.quantity: r for r in res.rows}
 
 
-def test_pd_uncertainty_quick(tmp_path):
-    res = studies.run("tzafestas-pd-uncertainty", quick=True, out=tmp_path)
+def test_pd_uncertainty_quick(quick_study):
+    res, _ = quick_study("tzafestas-pd-uncertainty")
     rows = _rows(res)
     # measured: the inertia-scaled PD, stable at 2 ms but without gravity compensation, loses the
     # gait in the first step on every plant (0.1-0.26 rad of error), at every level

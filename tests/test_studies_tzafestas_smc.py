@@ -68,10 +68,10 @@ def test_smc_vs_ct_quick(tmp_path, capsys):
         rows[f"average tracking error, CT (heavy plant) {tag}"]["ours"])
 
 
-def test_uncertainty_sweep_quick(tmp_path):
-    res = run("tzafestas-uncertainty-sweep", quick=True, out=tmp_path)
-    _, rows = _rows(tmp_path)
-    runs = json.loads((tmp_path / "runs.json").read_text())
+def test_uncertainty_sweep_quick(quick_study):
+    res, folder = quick_study("tzafestas-uncertainty-sweep")
+    _, rows = _rows(folder)
+    runs = json.loads((folder / "runs.json").read_text())
     assert len(runs) == len(T.LEVELS_QUICK) * len(T.variants()) * (len(T.PATTERNS) + 2)
     _check_readings(rows, runs, T.LEVELS_QUICK)
     # The acceptance rows agree with the runs they summarise, plant by plant.

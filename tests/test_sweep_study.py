@@ -98,11 +98,11 @@ def _check_readings(rows, runs, levels, draws):
         assert rows[q]["ours"] == f"{order} of {n} levels"
 
 
-def test_quick_study_reports_mean_worst_and_fall_rate_per_level(tmp_path):
-    res = studies.run(mc.NAME, quick=True, out=tmp_path)
+def test_quick_study_reports_mean_worst_and_fall_rate_per_level(quick_study):
+    res, folder = quick_study(mc.NAME)
     assert res.settings["runs"] == len(res.settings["controllers"]) * 3 * 3
     assert len(res.settings["controllers"]) == len(mc.CONTROLLERS) + len(mc.READING_CONTROLLERS)
-    _check(tmp_path, quick=True)
+    _check(folder, quick=True)
 
 
 @pytest.mark.slow

@@ -239,17 +239,17 @@ def test_walk_rejects_bad_input():
 
 
 # -- the study ---------------------------------------------------------------------------------
-def test_study_quick_form_writes_its_rows_and_figures(tmp_path):
+def test_study_quick_form_writes_its_rows_and_figures(quick_study):
     """The CI form: 1 cycle per run; every row and figure is written."""
     from bipedlab.studies import base
     from bipedlab.studies import yang as study
 
     assert study.run is base.get("yang-adaptive").function
-    res = base.run("yang-adaptive", quick=True, out=tmp_path)
-    data = json.loads((tmp_path / "results.json").read_text())
+    res, folder = quick_study("yang-adaptive")
+    data = json.loads((folder / "results.json").read_text())
     assert data["quick"] is True and len(data["rows"]) == len(res.rows) > 60
     for f, _ in res.figures:
-        assert (tmp_path / f).stat().st_size > 1000
+        assert (folder / f).stat().st_size > 1000
     rows = {r["quantity"]: r for r in data["rows"]}
     assert all(r["ours"] == "yes" for q, r in rows.items() if "within their bounds" in q)
     # issue 20 item 7: the Slotine-Li finding leads the table

@@ -89,13 +89,12 @@ def test_floor_is_below_frozen_on_our_geometry():
 
 
 # -- issue 20 item 6: the ten cases under the continuous and reset exchanges -------------------
-def test_exchange_cases_study_quick(tmp_path):
+def test_exchange_cases_study_quick(quick_study):
     """The CI form (1 cycle, two cases): every row written; under ``reset`` the exchange torques
     are in the human range the paper shows (measured 38-65 N m against ~400 N m at the rigid
     impact, docs/reproductions/yang.md)."""
-    from bipedlab.studies import base
 
-    res = base.run("yang-exchange-cases", quick=True, out=tmp_path)
+    res, _ = quick_study("yang-exchange-cases")
     rows = {r.quantity: r for r in res.rows}
     assert len(rows) == len(res.rows) and len(rows) >= 20
     torque = rows["[reset] m2-25: peak |tau| in the 0.05 s after each exchange (median); whole cycles: "
