@@ -15,9 +15,13 @@ the workers are the second core. Instead the tests are grouped (``xdist_group``,
 with ``--dist loadgroup``, which this file switches on) so that work is done once:
 
 * the tests that share a fixture wider than a function (a module's simulated walk, the built
-  documentation site, the 3-link lane loop) run on one worker, which computes it once;
+  documentation site, the 3-link lane loop, each study's quick form: ``quick_study``) run on
+  one worker, which computes it once;
 * the tests marked ``numba`` (each runs numba's compiled original of the C core, or other
   numba code, whose compile is minutes cold) run on one worker, which compiles it once.
+
+The workers learn that the controller schedules by group from it (``pytest_configure_node``):
+a worker's own parse of ``-n N`` says no groups, and a worker without them sends none (D51).
 """
 
 from __future__ import annotations
