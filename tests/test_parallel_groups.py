@@ -120,7 +120,7 @@ def test_free(i):
 def test_under_n_2_a_group_runs_on_one_worker(tmp_path):
     """The scheduling itself, in a pytest run of its own with `-n 2`: the tests sharing a module
     fixture all run on one worker (they did not before D51: each worker parsed `-n 2` as no
-    loadgroup and sent no group names), while the ungrouped ones use both."""
+    loadgroup and sent no group names)."""
     (tmp_path / "conftest.py").write_text(Path(conftest.__file__).read_text())
     (tmp_path / "test_g.py").write_text(GROUPED)
     log = tmp_path / "log"
@@ -135,5 +135,7 @@ def test_under_n_2_a_group_runs_on_one_worker(tmp_path):
 
     grouped, free = workers("grouped"), workers("free")
     assert len(grouped) == len(free) == 8
+    # The check can fail: without the groups the 8 are units of their own and the first ones
+    # go to both workers (measured on the conftest before D51). Where the ungrouped ones run
+    # is the scheduler's choice (a loaded machine gave them all to one worker).
     assert len(set(grouped)) == 1, grouped
-    assert set(free) == {"gw0", "gw1"}, free  # the check can fail: both workers took tests
