@@ -124,9 +124,14 @@ def test_a_tread_or_rise_outside_the_tables_is_refused_naming_what_is_tabulated(
     with pytest.raises(ValueError) as e:
         SD.stair_design("tzafestas-small", 0.08, 0.25)
     words = str(e.value)
-    assert "no stair design is tabulated at tread 0.25 m" in words and "tabulated: tread 0.362 m" in words
+    assert "no stair design is tabulated at tread 0.25 m" in words and "; tabulated: tread " in words
+    for mm in sorted({k[2] for k in SD.STAIR_TABLE if k[0] == "tzafestas-small"}):  # every tabulated tread
+        assert f"tread {mm / 1000.0:g} m: " in words, mm
     human = SD.tabulated("tzafestas-human", 0.533)
-    with pytest.raises(ValueError, match=rf"climbs {human[0]:.2f}-{human[-1]:.2f} m at tread 0.533 m"):
+    down = SD.tabulated("tzafestas-human", 0.533, -1)
+    words = (rf"climbs {human[0]:.2f}-{human[-1]:.2f} m, descends {down[-1]:.2f} to {down[0]:.2f} m "
+             "at tread 0.533 m")
+    with pytest.raises(ValueError, match=words):
         SD.stair_design("tzafestas-human", human[-1] + 0.02, 0.533)
 
 
@@ -175,7 +180,7 @@ def test_every_extra_design_still_scores_its_stored_60_step_margin(key):
     x, margin = SE.EXTRA_DESIGNS[key]
     assert SD.STAIR_TABLE[key] == (x, margin)  # merged into the table stair_design reads
     rise, tread = cm / 100.0, mm / 1000.0
-    r = SD.simulate_design(models.get(name), rise, tread, SD._options(x), steps=SD.VERIFY_STEPS)
+    r = SD.simulate_design(models.get(name), rise, tread, SD._options(x, rise), steps=SD.VERIFY_STEPS)
     m = SD.walk_margin(r, rise, tread, SD.VERIFY_STEPS)
     assert m == pytest.approx(margin, abs=1e-4) and m > 0.0 and SD.clean(r, rise), key
 
