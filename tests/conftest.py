@@ -15,9 +15,13 @@ the workers are the second core. Instead the tests are grouped (``xdist_group``,
 with ``--dist loadgroup``, which this file switches on) so that work is done once:
 
 * the tests that share a fixture wider than a function (a module's simulated walk, the built
-  documentation site, the 3-link lane loop) run on one worker, which computes it once;
+  documentation site, the 3-link lane loop, each study's quick form: ``quick_study``) run on
+  one worker, which computes it once;
 * the tests marked ``numba`` (each runs numba's compiled original of the C core, or other
   numba code, whose compile is minutes cold) run on one worker, which compiles it once.
+
+The workers learn that the controller schedules by group from it (``pytest_configure_node``):
+a worker's own parse of ``-n N`` says no groups, and a worker without them sends none (D51).
 """
 
 from __future__ import annotations
@@ -50,11 +54,28 @@ def _parallel(config) -> bool:
     return bool(os.environ.get("PYTEST_XDIST_WORKER")) or bool(getattr(config.option, "numprocesses", 0))
 
 
+#: The key of xdist's ``workerinput`` (the dict the controller hands each worker) that says the
+#: controller schedules by group.
+_LOADGROUP = "bipedlab_loadgroup"
+
+
 @pytest.hookimpl(tryfirst=True)  # before xdist's own configure reads the mode
 def pytest_configure(config):
     # `-n N` alone means --dist load, which ignores xdist_group; the groups below need loadgroup.
     if getattr(config.option, "dist", "no") == "load":
         config.option.dist = "loadgroup"
+    # A worker parses the command line itself, and xdist sets its `loadgroup` option from that
+    # parse (xdist.remote.setup_config): `-n N` alone gives it False, and a worker with False
+    # sends no group names, so the controller's loadgroup scheduler had no groups and spread
+    # every group over both workers (the numba compile and the docs site made twice, measured:
+    # D51). The controller says what it does through the worker's input instead.
+    if getattr(config, "workerinput", {}).get(_LOADGROUP):
+        config.option.loadgroup = True
+
+
+@pytest.hookimpl(optionalhook=True)  # an xdist hook: this file also runs without pytest-xdist
+def pytest_configure_node(node):
+    node.workerinput[_LOADGROUP] = node.config.getvalue("dist") == "loadgroup"
 
 
 def _shared_fixtures(item) -> list[str]:
@@ -150,3 +171,25 @@ def restore_registries():
     terrain_registry._TERRAINS.update(terrains)
     scenario._PLANS.clear()
     scenario._BUILT.clear()
+
+
+@pytest.fixture(scope="session")
+def quick_study(tmp_path_factory):
+    """``quick_study(name)``: the study's ``--quick`` form run once per process into one
+    results folder (``quick_study.root``, ``NAME/results.json`` each, as ``bipedlab study``
+    writes), then shared: ``(StudyResult, its folder)``. The tests of a study's quick form and
+    the report of every study (tests/test_report.py) read the same run instead of each running
+    it again (measured: D51); session-wide, so under ``-n`` they share one worker. A test must
+    not change the result or the folder it is given."""
+    from bipedlab import studies
+
+    root = tmp_path_factory.mktemp("quick-studies")
+    done = {}
+
+    def run(name):
+        if name not in done:
+            done[name] = studies.run(name, quick=True, out=root / name)
+        return done[name], root / name
+
+    run.root = root
+    return run
