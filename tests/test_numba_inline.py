@@ -4,7 +4,6 @@ same IR as its block-by-block copy, in time linear in the callee's size."""
 from __future__ import annotations
 
 import copy
-import time
 
 import numpy as np
 from numba import njit
@@ -71,18 +70,9 @@ def test_the_shared_memo_copy_is_the_blockwise_copy_statement_for_statement():
     assert f_ir.blocks[label].body
 
 
-def test_the_shared_memo_copy_is_faster_on_a_many_block_body():
-    f_ir = run_frontend(K._ldl_solve.py_func)
-    t0 = time.process_time()
-    for _ in range(3):
-        _blockwise(f_ir)
-    slow = time.process_time() - t0
-    t0 = time.process_time()
-    for _ in range(3):
-        _shared(f_ir)
-    fast = time.process_time() - t0
-    assert fast < slow  # the scope copied once instead of once per block
-
+# The copy's speed (one scope copy for the whole body instead of one per block) is a timing, so
+# it is not asserted here (timed tests flake on shared machines; one did in CI under load): the
+# test above checks its cause, one shared scope (the compile time it saves: docs/decisions.md).
 
 def test_installed_at_import_and_inlined_code_still_computes_the_same():
     assert getattr(icc.InlineWorker.inline_ir, "_bipedlab_shared_memo", False)

@@ -61,7 +61,12 @@ from numba.np.arrayobj import make_array, populate_array
 
 from .layout import HEADER
 
-_JIT = dict(cache=True, nogil=True, error_model="numpy")
+#: ``fastmath=False`` stated, not left unset: numba gives a callee whose fastmath is unset its
+#: caller's (``inherit_if_not_set("fastmath")``), so a kernel compiled first inside a
+#: ``contract`` caller (the fallback loop's) was contracted and cached that way, and the same
+#: kernel called from Python then rounded differently by compile order (a clean clone's CI run
+#: failed tests/test_c_leaf.py's bit-for-bit check of ``impact``). Only :data:`_FUSED` contracts.
+_JIT = dict(cache=True, nogil=True, error_model="numpy", fastmath=False)
 #: Building blocks, inlined into their callers.
 _INLINE = dict(_JIT, inline="always")
 #: Entry points that allocate nothing: no reference counting (see "Performance notes").
