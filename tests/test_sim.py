@@ -508,3 +508,17 @@ def test_accelerometer_only_for_controllers_that_read_it(needs):
     for k in range(1, len(ctl.seen)):
         want = MODEL.forward_dynamics(r.theta[k - 1], r.dtheta[k - 1], r.tau[k - 1])
         assert np.allclose(dd[k], want, rtol=1e-12, atol=1e-12)
+
+
+def test_swing_foot_offsets_are_the_engine_s_swing_foot_at_every_sample():
+    """The whole log's swing-foot offsets (both stances at once) against the engine's one-state
+    forward kinematics, sample by sample, over a walk that changes stance."""
+    from bipedlab import Scenario
+
+    r = Scenario(steps=3).run()
+    assert set(np.unique(r.stance)) == {0, 1}
+    got = r.swing_foot_offsets()
+    eng = r.model.engine
+    want = np.array([eng.swing_foot(th, int(s)) for th, s in zip(r.theta, r.stance, strict=True)])
+    assert got.shape == (len(r.t), 2)
+    assert np.allclose(got, want, rtol=0.0, atol=1e-12)

@@ -1040,23 +1040,6 @@ def walk_margin(result, rise, tread, steps, mu=MU) -> float:
 NOSE_CLEARANCE = 0.005
 
 
-def _swing_foot_offset(result) -> np.ndarray:
-    """(samples, 2): the swing foot's place relative to the stance foot at every logged sample
-    (forward kinematics of the logged angles, through the stance's layout)."""
-    eng = result.model.engine
-    th = np.asarray(result.theta)
-    rel = np.empty((len(th), 2))
-    for stance in (0, 1):
-        rows = np.asarray(result.stance) == stance
-        if not rows.any():
-            continue
-        lay = eng.layout(stance)
-        row, fr = lay.row("swing_foot"), lay.frames
-        rel[rows, 0] = np.sin(th[rows]) @ (row * fr[:, 0])
-        rel[rows, 1] = np.cos(th[rows]) @ (row * fr[:, 1])
-    return rel
-
-
 def nose_clearance(result, tread, start=0.2, window=0.02):
     """Least clearance (m) of the swing foot over the stance tread going down: its height above that
     tread while ahead of the lift-off and behind the tread's nose (the front edge of a staircase
@@ -1064,7 +1047,7 @@ def nose_clearance(result, tread, start=0.2, window=0.02):
     (within ``window``); negative inside the stair. The contact monitors see a foot that touches;
     this sees one that grazes (a design with 0.5 mm to spare landed on its own tread once its speed
     drifted by 0.5 %)."""
-    rel = _swing_foot_offset(result)
+    rel = result.swing_foot_offsets()
     stance_x = result.foot[:, 0]
     nose = np.where(stance_x < start, start, start + np.ceil((stance_x - start) / tread + 1e-9) * tread)
     dx, dy = stance_x + rel[:, 0] - nose, rel[:, 1]  # the stance foot stands on the tread
@@ -1079,7 +1062,7 @@ def corner_clearance(result, rises, tread, start=0.2):
     ``start``) over a simulated walk: the corners at the top of each riser, (start + i tread,
     max(H_i, H_i+1)). The contact monitors see a foot that touches a riser (a trip); this sees one
     that passes closer than the next walk's numerical differences."""
-    rel = _swing_foot_offset(result)
+    rel = result.swing_foot_offsets()
     foot = np.asarray(result.foot)[:, :2] + rel
     h = np.concatenate([[0.0], np.cumsum(rises)])
     cx = start + tread * np.arange(len(rises))

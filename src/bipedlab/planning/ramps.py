@@ -224,22 +224,11 @@ def walks_on(name, slope):
 def swing_clearance(result, terrain):
     """Least swing-foot height (m) above ``terrain`` through each step's middle 70 % (the feet's
     contacts excluded), on the simulated trajectory; +inf if no step has 10 samples."""
-    eng = result.model.engine
-    th = np.asarray(result.theta)
-    stance = np.asarray(result.stance)
-    rel = np.zeros((len(th), 2))
-    for leg in (0, 1):  # the swing foot relative to the stance foot, every row at once
-        rows = stance == leg
-        if rows.any():
-            lay = eng.layout(leg)
-            row, fr = lay.row("swing_foot"), lay.frames
-            rel[rows, 0] = np.sin(th[rows]) @ (row * fr[:, 0])
-            rel[rows, 1] = np.cos(th[rows]) @ (row * fr[:, 1])
-    foot = np.asarray(result.foot)[:, :2] + rel
+    foot = np.asarray(result.foot)[:, :2] + result.swing_foot_offsets()
     gap = np.asarray(terrain.height(foot[:, 0]), dtype=float)
     gap = foot[:, 1] - gap
     step = np.asarray(result.step)
-    keep = np.zeros(len(th), dtype=bool)
+    keep = np.zeros(len(foot), dtype=bool)
     for k in range(result.n_steps):
         rows = np.flatnonzero(step == k)
         if rows.size >= 10:

@@ -189,6 +189,23 @@ class Result:
         """Simulated time from the first to the last sample (s)."""
         return duration(self.t)
 
+    def swing_foot_offsets(self) -> np.ndarray:
+        """(samples, 2): the swing foot relative to the stance foot at every logged sample, in m
+        (Tzafestas et al. 1996, eq. (1): each stance's layout applied to the logged angles, all
+        samples of a stance at once; ``Engine.swing_foot`` is one state's)."""
+        eng = self.model.engine
+        th = np.asarray(self.theta)
+        stance = np.asarray(self.stance)
+        rel = np.zeros((len(th), 2))
+        for leg in (0, 1):
+            rows = stance == leg
+            if rows.any():
+                lay = eng.layout(leg)
+                row, fr = lay.row("swing_foot"), lay.frames
+                rel[rows, 0] = np.sin(th[rows]) @ (row * fr[:, 0])
+                rel[rows, 1] = np.cos(th[rows]) @ (row * fr[:, 1])
+        return rel
+
     def events_of(self, kind) -> list:
         """The events of one kind (an :class:`EventKind` or its name), in time order."""
         if isinstance(kind, str):
