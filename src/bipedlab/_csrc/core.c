@@ -655,9 +655,12 @@ static void log_reaction(const double *Ps, int ps_cols, rows_t Lg, int row, int 
     }
 }
 
-void bl_split_log(const double *rows, int rows_cols, int n_rows, int n, int n_in, double *t, long long *stance,
-                  long long *step_, double *foot, double *reaction, double *theta, double *dtheta, double *tau,
-                  double *qd, double *dqd, double *e, double *internal, int n_cs) {
+/* bl_split_log's body, n links and n_in inputs (constants in the 5-link / 4-input copy below: the
+ * per-row copies unroll into straight stores, as drive_n's log row does, D57). */
+BL_ALWAYS_INLINE void split_n(const double *rows, int rows_cols, int n_rows, int n, int n_in, double *t,
+                              long long *stance, long long *step_, double *foot, double *reaction, double *theta,
+                              double *dtheta, double *tau, double *qd, double *dqd, double *e, double *internal,
+                              int n_cs) {
     for (int i = 0; i < n_rows; i++) {
         const double *r = rows + (ptrdiff_t)i * rows_cols;
         t[i] = r[BL_C_T];
@@ -683,6 +686,17 @@ void bl_split_log(const double *rows, int rows_cols, int n_rows, int n, int n_in
         o += 4 * n_in;
         for (int k = 0; k < n_cs; k++) internal[(ptrdiff_t)i * n_cs + k] = r[o + k];
     }
+}
+
+void bl_split_log(const double *rows, int rows_cols, int n_rows, int n, int n_in, double *t, long long *stance,
+                  long long *step_, double *foot, double *reaction, double *theta, double *dtheta, double *tau,
+                  double *qd, double *dqd, double *e, double *internal, int n_cs) {
+    if (n == 5 && n_in == 4)
+        split_n(rows, rows_cols, n_rows, 5, 4, t, stance, step_, foot, reaction, theta, dtheta, tau, qd, dqd, e,
+                internal, n_cs);
+    else
+        split_n(rows, rows_cols, n_rows, n, n_in, t, stance, step_, foot, reaction, theta, dtheta, tau, qd, dqd, e,
+                internal, n_cs);
 }
 
 static void accelerometer(const double *Ps, int ps_cols, double *X, const double *tau, int n, double *s, double *c,

@@ -54,21 +54,23 @@ class InitialState:
 def _initial(model, initial) -> InitialState:
     if initial is None:
         raise ValueError("initial must be given: an InitialState or (theta, dtheta)")
-    if not isinstance(initial, InitialState):
-        if isinstance(initial, dict):
-            initial = InitialState(**initial)
-        else:
-            try:
-                theta, dtheta = initial
-            except (TypeError, ValueError):
-                raise ValueError(
-                    f"initial must be an InitialState or (theta, dtheta), got {initial!r}"
-                ) from None
-            initial = InitialState(theta, dtheta)
+    if isinstance(initial, InitialState):
+        theta, dtheta, stance, foot = initial.theta, initial.dtheta, initial.stance, initial.foot
+    elif isinstance(initial, dict):
+        i = InitialState(**initial)
+        theta, dtheta, stance, foot = i.theta, i.dtheta, i.stance, i.foot
+    else:
+        # A pair: its fields straight from it, the defaults for the rest (no record made and
+        # unpacked again: the same validated values, ~3 us a run, D57).
+        try:
+            theta, dtheta = initial
+        except (TypeError, ValueError):
+            raise ValueError(f"initial must be an InitialState or (theta, dtheta), got {initial!r}") from None
+        stance, foot = 0, (0.0, None)
     n = model.n_links
-    th = check.vector("initial theta", initial.theta, n)
-    dth = check.vector("initial dtheta", initial.dtheta, n)
-    return InitialState(th, dth, check.stance(initial.stance), initial.foot)
+    th = check.vector("initial theta", theta, n)
+    dth = check.vector("initial dtheta", dtheta, n)
+    return _initial_state((th, dth, check.stance(stance), foot))
 
 
 def log_estimate(model, *, steps=None, duration=None, control_period=_opts.DEFAULTS["control_period"],
@@ -625,7 +627,12 @@ def _check_position(eng, init: InitialState, terrain, ex_mode) -> tuple:
         fy = terrain.level if flat else terrain.height(fx)
     lay = eng.layouts[init.stance]
     rows = _ground_rows(lay.point_names, ex_mode == C.EX_TIMED)
-    xy = _ground_points(eng, lay, init.theta, init.stance, rows)
+    xy, y_min = _ground_points(eng, lay, init.theta, init.stance, rows)
+    if flat and fy + y_min - terrain.level >= -1e-9:
+        # On flat ground the deepest point is the lowest: each depth is (fy + y) - level, rounded
+        # twice, and rounding is monotone, so the least depth is the lowest y's, the same float
+        # the vector below would hold there (D57). None below: nothing more to compute.
+        return fx, fy
     x = fx + xy[:, 0]
     if flat:
         ground = terrain.level
@@ -672,8 +679,9 @@ _POINTS: dict = {}
 _POINTS_KEPT = 64
 
 
-def _ground_points(eng, lay, theta: np.ndarray, stance: int, rows: np.ndarray) -> np.ndarray:
-    """The rows ``rows`` of the points of ``theta`` relative to the stance foot (read-only).
+def _ground_points(eng, lay, theta: np.ndarray, stance: int, rows: np.ndarray) -> tuple:
+    """The rows ``rows`` of the points of ``theta`` relative to the stance foot (read-only),
+    and the least of their heights (``inf`` for none).
 
     Keyed on the angles' bytes (a validated float64 vector: the same bytes are the same angles,
     whatever array holds them) and the engine's identity, checked through a weak reference so a
@@ -686,8 +694,9 @@ def _ground_points(eng, lay, theta: np.ndarray, stance: int, rows: np.ndarray) -
     xy.setflags(write=False)
     if len(_POINTS) >= _POINTS_KEPT:
         _POINTS.clear()
-    _POINTS[key] = (weakref.ref(eng), xy)
-    return xy
+    out = (xy, float(xy[:, 1].min()) if xy.shape[0] else math.inf)
+    _POINTS[key] = (weakref.ref(eng), out)
+    return out
 
 
 _GROUND_ROWS: dict = {}
@@ -734,7 +743,7 @@ def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, se
     )
     actuated = _actuated(model)
     return Result(
-        status=Status(int(X[C.X_STATUS])),
+        status=_STATUS[code] if (code := int(X[C.X_STATUS])) in _STATUS else Status(code),
         t=t,
         theta=th,
         dtheta=dth,
@@ -780,13 +789,30 @@ def _record(cls):
     return make
 
 
-_event, _impact = _record(Event), _record(Impact)
+_event, _impact, _initial_state = _record(Event), _record(Impact), _record(InitialState)
+
+
+#: The actuated joints' indices by model identity (:func:`_actuated`), each entry checked
+#: through a weak reference (a freed model's id may come back for another); a few kept.
+_ACTUATED: dict = {}
 
 
 def _actuated(model) -> np.ndarray:
-    """Indices of the actuated joints in q (Result.actuated)."""
-    return np.array([j for j, jt in enumerate(model.joints) if jt.actuated], dtype=int)
+    """Indices of the actuated joints in q (Result.actuated): a fresh copy of the model's,
+    formed once per model (a frozen description: its joints do not change; ~15 us a run in
+    the loop's wake, D57). By identity, not by the model's hash, which hashes every field."""
+    hit = _ACTUATED.get(id(model))
+    if hit is not None and hit[0]() is model:
+        return hit[1].copy()
+    act = np.array([j for j, jt in enumerate(model.joints) if jt.actuated], dtype=int)
+    if len(_ACTUATED) >= 64:
+        _ACTUATED.clear()
+    _ACTUATED[id(model)] = (weakref.ref(model), act)
+    return act.copy()
 
+
+#: A status code's member without the Enum call (~5 us in the loop's wake); Status() for any other.
+_STATUS = dict(Status._value2member_map_)
 
 #: Columns of an impact row (_core._impact) that the metrics read.
 _IMP_TIME, _IMP_FOOT_X, _IMP_ADMISSIBLE = 0, 3, 9
