@@ -140,6 +140,7 @@ def _same_run(a, b, tol=1e-9):
     assert [(e.kind, e.step) for e in a.events] == [(e.kind, e.step) for e in b.events]
     for ea, eb in zip(a.events, b.events, strict=True):
         assert ea.time == pytest.approx(eb.time, abs=1e-9)
+        assert ea.end_time == pytest.approx(eb.end_time, abs=1e-9)
         assert ea.value == pytest.approx(eb.value, rel=1e-6, abs=1e-9)
 
 
@@ -167,6 +168,12 @@ LEAN = np.array([0.05, 0.05, 0.0, 0.3, -0.2])
 RUNS = {
     "fell": lambda: simulate(MODEL, Passive(MODEL), initial=(LEAN, np.zeros(5)), duration=3.0, exchange=None,
                              contact="record"),
+    # The fall's thresholds off: a knee's penetration episode from 0.38 s on flat ground, its start,
+    # end and deepest value against numba's (which forms the watched points on every substep; the
+    # C loop skips them where their clearance proves them above, D57), then slips and lift-offs.
+    "penetration_episode": lambda: simulate(MODEL, Passive(MODEL), initial=(LEAN, np.zeros(5)), duration=0.8,
+                                            exchange=None, contact="record", fall_hip_height=-10,
+                                            fall_torso_angle=10),
     "slipped": lambda: walk(mu=0.05, contact="stop"),
     "liftoff": lambda: walk(mu=None, contact="stop", initial=(TH0, 4.0 * DTH0)),
     "inadmissible": lambda: simulate(MODEL, ComputedTorque(MODEL, np.array([0.0, 0.6, 0.6, 0.2]),

@@ -356,24 +356,64 @@ static inline void monitor_contact_on(const double *P, const double *T, const do
     contact_checks(O, X, Ev, ft, fn);
 }
 
+/* The watched points' and the hip's clearance on flat ground at the last state they were formed
+ * at, while the stance, its foot and the ground stay (within a step: bl_drive forgets it after an
+ * exchange): theta there, the least depth of the watched points `lowest`, the hip's height above
+ * the fall threshold `hip_margin`, and their reaches, the largest sum_j |a_kj sy_j| over the
+ * points and the hip's (D57). */
+typedef struct {
+    int valid;
+    double reach, lowest, hip_reach, hip_margin;
+    double th[LOCAL_MAX];
+} clearance_t;
+
+/* Whether, at the angles x, no watched point can be below the penetration threshold and the hip
+ * not below the fall threshold, from the clearance at th: on flat ground a point's height above
+ * the ground is FY + sum_j a_kj sy_j cos(theta_j) - level, and |cos a - cos b| <= |a - b|, so it
+ * has fallen by at most reach * max_j |x_j - th_j| since; with that below the clearance less
+ * 1e-10 m (the depths' rounding is ~1e-15 m) every computed depth is still above -1e-9 and the
+ * hip above its threshold: both checks' outcomes known, "not violated". NaN in x (never here:
+ * the substep is checked finite first) fails the test. */
+static inline int clear_of_ground(const clearance_t *cl, const double *x, int n) {
+    if (!cl || !cl->valid) return 0;
+    double d = 0.0;
+    for (int j = 0; j < n; j++) {
+        double e = fabs(x[j] - cl->th[j]);
+        d = (e > d || e != e) ? e : d;
+    }
+    return cl->reach * d < cl->lowest - 1e-10 && cl->hip_reach * d < cl->hip_margin - 1e-10;
+}
+
 static inline void monitor_state(const double *P, const double *T, const double *O, double *X, rows_t Ev,
                                  const double *x, int n, const double *s, const double *c, double *pos,
-                                 double *vel) {
+                                 double *vel, clearance_t *cl) {
     double t = X[BL_X_T];
-    /* Watched non-foot points (knees, hip, torso top) must stay above the terrain. */
-    int ow = bl_watched_offset(P);
+    /* Watched non-foot points (knees, hip, torso top) must stay above the terrain, and the hip
+     * above its fall height: formed on every substep, unless on flat ground the clearance they
+     * had at an earlier substep of this step proves both still met (clear_of_ground; then
+     * deepest stays 0.0, as the sums would leave it, the episode is told "not violated" and
+     * the hip passes, as they would). */
     double deepest = 0.0;
-    int count = (int)P[ow];
-    for (int k = 0; k < count; k++) {
-        double px = 0.0;
-        double py = 0.0;
-        int row = ow + 1 + k * n;
-        for (int j = 0; j < n; j++) {
-            px += P[row + j] * P[4 + j] * s[j];
-            py += P[row + j] * P[4 + n + j] * c[j];
+    int known = clear_of_ground(cl, x, n);
+    double lowest = INFINITY, reach = 0.0;
+    if (!known) {
+        int ow = bl_watched_offset(P);
+        int count = (int)P[ow];
+        for (int k = 0; k < count; k++) {
+            double px = 0.0;
+            double py = 0.0;
+            double r = 0.0;
+            int row = ow + 1 + k * n;
+            for (int j = 0; j < n; j++) {
+                px += P[row + j] * P[4 + j] * s[j];
+                py += P[row + j] * P[4 + n + j] * c[j];
+                r += fabs(P[row + j] * P[4 + n + j]);
+            }
+            double depth = X[BL_X_FY] + py - bl_terrain_height_at(T, X[BL_X_FX] + px);
+            deepest = py_min(deepest, depth);
+            lowest = py_min(lowest, depth);
+            reach = py_max(reach, r);
         }
-        double depth = X[BL_X_FY] + py - bl_terrain_height_at(T, X[BL_X_FX] + px);
-        deepest = py_min(deepest, depth);
     }
     int pen = deepest < -1e-9;
     episode(X, Ev, BL_X_ACT_PEN, BL_EV_PENETRATION, pen, t, deepest);
@@ -382,17 +422,29 @@ static inline void monitor_state(const double *P, const double *T, const double 
         return;
     }
     /* Hip height and torso angle: a fall ends the run. */
-    double hx = 0.0;
-    double hy = 0.0;
-    int oh = bl_off(n).hip;
-    for (int j = 0; j < n; j++) {
-        hx += P[oh + j] * P[4 + j] * s[j];
-        hy += P[oh + j] * P[4 + n + j] * c[j];
-    }
-    double hip = X[BL_X_FY] + hy - bl_terrain_height_at(T, X[BL_X_FX] + hx);
-    if (hip < O[BL_O_HIPMIN]) {
-        terminate(X, Ev, BL_FELL, BL_EV_FALL, hip);
-        return;
+    if (!known) {
+        double hx = 0.0;
+        double hy = 0.0;
+        double r = 0.0;
+        int oh = bl_off(n).hip;
+        for (int j = 0; j < n; j++) {
+            hx += P[oh + j] * P[4 + j] * s[j];
+            hy += P[oh + j] * P[4 + n + j] * c[j];
+            r += fabs(P[oh + j] * P[4 + n + j]);
+        }
+        double hip = X[BL_X_FY] + hy - bl_terrain_height_at(T, X[BL_X_FX] + hx);
+        if (hip < O[BL_O_HIPMIN]) {
+            terminate(X, Ev, BL_FELL, BL_EV_FALL, hip);
+            return;
+        }
+        if (cl && (int)T[0] == BL_FLAT && n <= LOCAL_MAX) {
+            cl->valid = 1;
+            cl->reach = reach;
+            cl->lowest = lowest;
+            cl->hip_reach = r;
+            cl->hip_margin = hip - O[BL_O_HIPMIN];
+            for (int j = 0; j < n; j++) cl->th[j] = x[j];
+        }
     }
     double torso = x[(int)O[BL_O_TORSO]];
     if (fabs(torso) > O[BL_O_TORSOMAX]) {
@@ -414,7 +466,7 @@ static inline void monitor_state(const double *P, const double *T, const double 
 BL_ALWAYS_INLINE int advance_n(const double *Ps, int ps_cols, const double *T,
                                                            const double *RL, const double *O, double *X, rows_t Ev,
                                                            rows_t Im, const double *tau, double t_target, int n,
-                                                           int k, const ws_t *w) {
+                                                           int k, const ws_t *w, clearance_t *cl) {
     double *s = w->s, *c = w->c, *D = w->D, *acc = w->acc, *s0 = w->s0, *c0 = w->c0, *xnew = w->xnew,
            *xtry = w->xtry, *pos = w->pos, *vel = w->vel, *W = w->W, *s1 = w->s1, *c1 = w->c1, *rr = w->rr;
     int d_cols = w->d_cols, w_cols = w->w_cols;
@@ -556,7 +608,7 @@ BL_ALWAYS_INLINE int advance_n(const double *Ps, int ps_cols, const double *T,
             exchange(Ps, ps_cols, T, RL, O, X, Ev, Im, n, 1, w);
             return X[BL_X_STATUS] == BL_RUNNING ? BL_IMPACT : BL_TERMINATED;
         }
-        monitor_state(P, T, O, X, Ev, x, n, s0, c0, pos, vel);
+        monitor_state(P, T, O, X, Ev, x, n, s0, c0, pos, vel, cl);
         if (X[BL_X_STATUS] != BL_RUNNING) return BL_TERMINATED;
     }
 }
@@ -565,7 +617,7 @@ BL_ALWAYS_INLINE int advance_n(const double *Ps, int ps_cols, const double *T,
  * substep's own workspaces on the stack, as _local_workspace5 does: stores into them cannot
  * alias the parameters, the options or the state), and with the sizes read at run time. */
 static int advance(const double *Ps, int ps_cols, const double *T, const double *RL, const double *O, double *X,
-                   rows_t Ev, rows_t Im, const double *tau, double t_target, int n, const ws_t *w) {
+                   rows_t Ev, rows_t Im, const double *tau, double t_target, int n, const ws_t *w, clearance_t *cl) {
     int k = (int)Ps[3];
     if (n == 5 && k == 4) {
         double s[5], c[5], D[25], acc[5], s0[5], c0[5], xnew[10], xtry[10], pos[2], vel[2], W[80], s1[5], c1[5];
@@ -577,9 +629,9 @@ static int advance(const double *Ps, int ps_cols, const double *T, const double 
             c0[i] = w->c0[i];
         }
         l.d_cols = 5, l.w_cols = 10;
-        return advance_n(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, 5, 4, &l);
+        return advance_n(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, 5, 4, &l, cl);
     }
-    return advance_n(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, n, k, w);
+    return advance_n(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, n, k, w, cl);
 }
 
 /* -- the driver ------------------------------------------------------------------------- */
@@ -860,6 +912,8 @@ BL_ALWAYS_INLINE int drive_n(const double *Ps, int ps_cols, const double *T, con
     p += n_in;
     double *e = p;
     double *rr = w.rr;
+    clearance_t cl; /* the monitors' clearance, kept over the samples of a step (D57) */
+    cl.valid = 0;
     for (;;) {
         int code = begin_sample(Ps, ps_cols, T, O, LIM, X, Lg, Ev, im_rows, kind, cp, n_cp, cs, n_cs, rp,
                                 noise_meas, nm_cols, nm_rows, noise_tau, nt_cols, ext, meas, wk, tau, qd, dqd, e, rr,
@@ -870,7 +924,8 @@ BL_ALWAYS_INLINE int drive_n(const double *Ps, int ps_cols, const double *T, con
         int stance = (int)X[BL_X_STANCE];
         double t_next = (X[BL_X_GRID] + 1.0) * O[BL_O_DT];
         if (t_next > O[BL_O_TEND]) t_next = O[BL_O_TEND];
-        code = advance(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_next, n, &w);
+        code = advance(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_next, n, &w, &cl);
+        if (code != BL_REACHED) cl.valid = 0; /* an exchange: a new stance, foot and P */
         if (end_sample(code, Ps, ps_cols, O, X, Lg, row, stance, kind, cp, cs, n_cs, rr, tau, qd, dqd, e, w.s, w.c,
                        w.D, w.d_cols, w.acc, n, n_in) == BL_DONE)
             return BL_DONE;
@@ -987,7 +1042,7 @@ void bl_lane_monitor_state(const double *P, const double *T, const double *O, do
                            int ev_rows, const double *x, int n, const double *s, const double *c, double *pos,
                            double *vel) {
     rows_t Ev = {Evp, ev_cols, ev_rows};
-    monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel);
+    monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel, NULL);
 }
 
 /* advance on workspaces carved from the robot's scratch (bl_scratch_size floats) by
@@ -1002,7 +1057,9 @@ int bl_lane_advance(const double *Ps, int ps_cols, const double *T, const double
     w.rr[0] = rr[0];
     w.rr[1] = rr[1];
     trig(X + BL_X_STATE, n, w.s0, w.c0); /* advance's invariant, which bl_drive sets at each sample (D41) */
-    int code = advance(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, n, &w);
+    clearance_t cl; /* per call: the lane loop keeps none between its calls */
+    cl.valid = 0;
+    int code = advance(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, n, &w, &cl);
     rr[0] = w.rr[0];
     rr[1] = w.rr[1];
     return code;
