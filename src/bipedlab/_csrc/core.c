@@ -358,30 +358,33 @@ static inline void monitor_contact_on(const double *P, const double *T, const do
 
 /* The watched points' and the hip's clearance on flat ground at the last state they were formed
  * at, while the stance, its foot and the ground stay (within a step: bl_drive forgets it after an
- * exchange): theta there, the least depth of the watched points `lowest`, the hip's height above
- * the fall threshold `hip_margin`, and their reaches, the largest sum_j |a_kj sy_j| over the
- * points and the hip's (D57). */
+ * exchange): theta there, and the largest change of any angle, `drift`, that cannot bring a
+ * watched point below the penetration threshold nor the hip below the fall threshold (D57). On
+ * flat ground a point's height above the ground is FY + sum_j a_kj sy_j cos(theta_j) - level and
+ * |cos a - cos b| <= |a - b|, so with every |theta_j - th_j| < drift it has fallen by less than
+ * reach * drift, reach = sum_j |a_kj sy_j|; drift = (clearance - 2e-10) / reach, the least over
+ * the points (clearance: the depth) and the hip (its height above the threshold), leaves 1e-10 m
+ * for the depths' rounding (~1e-15 m): every computed depth stays above -1e-9 and the hip above
+ * its threshold, both checks' outcomes known, "not violated". */
 typedef struct {
     int valid;
-    double reach, lowest, hip_reach, hip_margin;
+    double drift;
     double th[LOCAL_MAX];
 } clearance_t;
 
-/* Whether, at the angles x, no watched point can be below the penetration threshold and the hip
- * not below the fall threshold, from the clearance at th: on flat ground a point's height above
- * the ground is FY + sum_j a_kj sy_j cos(theta_j) - level, and |cos a - cos b| <= |a - b|, so it
- * has fallen by at most reach * max_j |x_j - th_j| since; with that below the clearance less
- * 1e-10 m (the depths' rounding is ~1e-15 m) every computed depth is still above -1e-9 and the
- * hip above its threshold: both checks' outcomes known, "not violated". NaN in x (never here:
- * the substep is checked finite first) fails the test. */
+/* Whether the angles x are within the clearance's drift of its th (a NaN fails the test). */
 static inline int clear_of_ground(const clearance_t *cl, const double *x, int n) {
     if (!cl || !cl->valid) return 0;
-    double d = 0.0;
-    for (int j = 0; j < n; j++) {
-        double e = fabs(x[j] - cl->th[j]);
-        d = (e > d || e != e) ? e : d;
-    }
-    return cl->reach * d < cl->lowest - 1e-10 && cl->hip_reach * d < cl->hip_margin - 1e-10;
+    int in = 1;
+    for (int j = 0; j < n; j++) in &= fabs(x[j] - cl->th[j]) < cl->drift;
+    return in;
+}
+
+/* The drift allowed by d so far and by one more point (or the hip) of this clearance and reach:
+ * the lesser; none (0.0) where the quotient is NaN (0 / 0). */
+static inline double least_drift(double d, double clearance, double reach) {
+    double a = (clearance - 2e-10) / reach;
+    return a != a ? 0.0 : (a < d ? a : d);
 }
 
 static inline void monitor_state(const double *P, const double *T, const double *O, double *X, rows_t Ev,
@@ -395,7 +398,7 @@ static inline void monitor_state(const double *P, const double *T, const double 
      * the hip passes, as they would). */
     double deepest = 0.0;
     int known = clear_of_ground(cl, x, n);
-    double lowest = INFINITY, reach = 0.0;
+    double drift = INFINITY;
     if (!known) {
         int ow = bl_watched_offset(P);
         int count = (int)P[ow];
@@ -411,8 +414,7 @@ static inline void monitor_state(const double *P, const double *T, const double 
             }
             double depth = X[BL_X_FY] + py - bl_terrain_height_at(T, X[BL_X_FX] + px);
             deepest = py_min(deepest, depth);
-            lowest = py_min(lowest, depth);
-            reach = py_max(reach, r);
+            drift = least_drift(drift, depth, r);
         }
     }
     int pen = deepest < -1e-9;
@@ -439,10 +441,7 @@ static inline void monitor_state(const double *P, const double *T, const double 
         }
         if (cl && (int)T[0] == BL_FLAT && n <= LOCAL_MAX) {
             cl->valid = 1;
-            cl->reach = reach;
-            cl->lowest = lowest;
-            cl->hip_reach = r;
-            cl->hip_margin = hip - O[BL_O_HIPMIN];
+            cl->drift = least_drift(drift, hip - O[BL_O_HIPMIN], r);
             for (int j = 0; j < n; j++) cl->th[j] = x[j];
         }
     }
