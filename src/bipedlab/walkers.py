@@ -31,6 +31,17 @@ The controllers:
     Computed torque on the same path: the time-scaling law with the feedback of eq. (52),
     K_p = lambda^2, K_v = 2 lambda from ``bandwidth`` (``kp``/``kv`` options override), as
     Chevallereau §VI.B.
+``path-tracking`` (tzafestas-small, tzafestas-human; ``tzafestas-stairs``, ``tzafestas``)
+    :class:`~bipedlab.control.path_tracking.PathTracking`, Chevallereau et al. 2004 §III.B, eq.
+    (28)-(31), on a geometric path of all five angles built from the gait itself
+    (:mod:`bipedlab.gaits.stair_path`): the gait's time-indexed reference is walked once on the
+    controller's nominal model under computed torque (lambda = 150, mu = 0.66), each of its first
+    ``path_steps`` (12) steps becomes a path q_r(s), s = t / T, smoothed on ``knots`` (8)
+    intervals; s_ddot from the unactuated row, s_dot projected (31) at each impact. The feedback
+    (``law``) is ``sliding-mode`` by default (Tzafestas et al. 1996's surface e_dot + lambda e,
+    boundary layer ``phi``, lambda = the scenario's bandwidth), or ``computed-torque`` (52) (K_p =
+    lambda^2, K_v = 2 lambda), or ``finite-time`` (27). ``controller_options``: ``law``, ``phi``,
+    ``k``, ``kp``, ``kv``, ``nu``, ``eps``, ``at_impact``, ``knots``, ``path_steps``.
 ``adaptive`` (yang-kneeless, ``yang``)
     :class:`~bipedlab.control.adaptive.AdaptiveInverseDynamics`, Yang §II, §IV.1: K_p =
     lambda^2, K_v = 2 lambda from ``bandwidth`` (Yang's K_p = 10, K_v = 6.325 are lambda =
@@ -115,6 +126,30 @@ def _path_ct(estimate, plan: GaitPlan, scenario):
     return TimeScaling(estimate, plan.path, **opts)
 
 
+def _path_tracking(estimate, plan: GaitPlan, scenario):
+    from . import _validation as check
+    from .control.path_tracking import PathTracking
+    from .gaits import stair_path
+    from .terrain import Staircase
+
+    opts = dict(scenario.controller_options)
+    knots = int(check.positive("controller_options knots", opts.pop("knots", stair_path.KNOTS)))
+    n = int(check.positive("controller_options path_steps", opts.pop("path_steps", 12)))
+    rise = scenario.stair_height
+    if scenario.terrain == "stairs":
+        if isinstance(rise, tuple) and len(set(rise)) > 1:
+            raise ValueError("controller 'path-tracking' walks a uniform flight: one stair_height")
+        rise = rise[0] if isinstance(rise, tuple) else rise
+        terrain = Staircase(rises=(rise,) * (n + 3), tread=scenario.stair_tread, start=0.2)
+    else:
+        terrain = scenario.terrain_object()
+    path, _ = stair_path.path_of_plan(estimate, plan, terrain, steps=n, knots=knots)
+    lam = scenario.bandwidth
+    opts.setdefault("law", "sliding-mode")
+    opts = {"lam": lam, "kp": lam**2, "kv": 2.0 * lam, **opts}
+    return PathTracking(estimate, path, **opts)
+
+
 def _adaptive(estimate, plan: GaitPlan, scenario):
     from .control.adaptive import AdaptiveInverseDynamics
 
@@ -143,6 +178,12 @@ register_controller(
 register_controller(
     "path-ct", _path_ct, models=("rabbit",), gaits=("chevallereau-path",),
     description="computed torque on the path q_r(s(t)) (Chevallereau §VI.B, eq. (52)), K_p = lambda^2",
+)  # fmt: skip
+register_controller(
+    "path-tracking", _path_tracking, models=("tzafestas-small", "tzafestas-human"),
+    gaits=("tzafestas-stairs", "tzafestas"),
+    description="path tracking of the gait's nominal motion q_r(s), s_ddot from the unactuated row "
+                "(Chevallereau §III.B, eq. (30)); law=sliding-mode (default), computed-torque, finite-time",
 )  # fmt: skip
 register_controller(
     "adaptive", _adaptive, models=("yang-kneeless",), gaits=("yang",),

@@ -1,0 +1,197 @@
+"""Geometric step paths q_r(s) of all five angles from a nominal walk (Chevallereau et al. 2004 §III.A).
+
+A time-indexed stair reference fails the torso corners of Table III's box even under a perfect-model
+law (docs/decisions.md D49): the unactuated stance-leg angle runs ahead of or behind the clock. A
+path-tracking law (:class:`~bipedlab.control.path_tracking.PathTracking`) instead follows a path
+q_r(s), s in [0, 1] a step, whose speed s_dot is whatever the unactuated row leaves (Chevallereau
+et al. 2004, eq. (21)-(24), (30)): the posture at s = 1 is the designed touchdown whatever the plant.
+
+The path of each step is the motion the nominal model makes under computed torque on the design's
+time-indexed reference (all five angles sampled at the control period, the engine's absolute angles
+in the stance labelling), reparametrised by s = (t - t_k) / T_k, T_k the nominal step's duration, and
+interpolated by a clamped cubic spline (C2, the end slopes T_k theta_dot exactly, so that eq. (22)'s
+continuity at the impact holds on the nominal: the post-impact rates lie along the next path's
+q_r'(0)). The starting step and the steps that converge to the periodic one each get their own
+path; every later step uses the last one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["StepPath", "SteppedPath", "nominal_path", "path_from_walk", "impact_continuity"]
+
+
+class StepPath:
+    """One step's path q_r(s) (five angles): a cubic spline in s on [0, 1], extrapolated beyond.
+
+    Parameters
+    ----------
+    spline : scipy spline (CubicSpline or BSpline) of s, values (n,)
+    duration : float
+        The nominal step time T (s): on the nominal motion s_dot = 1 / T.
+    """
+
+    def __init__(self, spline, duration):
+        self.duration = float(duration)
+        self._q = spline
+        self._dq = spline.derivative(1)
+        self._ddq = spline.derivative(2)
+
+    @classmethod
+    def fitted(cls, s, theta, slope0, slope1, duration, knots=None):
+        """Through the samples (``knots`` None: the clamped interpolating cubic, C2) or their least-squares
+        cubic spline on ``knots`` uniform intervals (:func:`smoothed`), both with the ends and the end
+        slopes q_r'(0) = ``slope0``, q_r'(1) = ``slope1`` exact."""
+        from scipy.interpolate import BSpline, CubicSpline
+
+        s = np.asarray(s, float)
+        theta = np.asarray(theta, float)
+        if s[0] != 0.0 or abs(s[-1] - 1.0) > 1e-12 or np.any(np.diff(s) <= 0.0):
+            raise ValueError("knots s must increase from 0 to 1")
+        slope0, slope1 = np.asarray(slope0, float), np.asarray(slope1, float)
+        if knots is None:
+            sp = CubicSpline(s, theta, axis=0, bc_type=((1, slope0), (1, slope1)), extrapolate=True)
+        else:
+            t, c = smoothed(s, theta, slope0, slope1, int(knots))
+            sp = BSpline(t, c, 3, extrapolate=True)
+        return cls(sp, duration)
+
+    def q(self, s):
+        return self._q(s)
+
+    def dq(self, s):
+        """dq_r/ds."""
+        return self._dq(s)
+
+    def ddq(self, s):
+        """d^2 q_r/ds^2."""
+        return self._ddq(s)
+
+
+class SteppedPath:
+    """The path of each step: ``paths[k]`` for step k, the last one for every later step."""
+
+    def __init__(self, paths):
+        self.paths = tuple(paths)
+        if not self.paths:
+            raise ValueError("a stepped path needs at least one step's path")
+
+    def step(self, k: int) -> StepPath:
+        return self.paths[min(max(int(k), 0), len(self.paths) - 1)]
+
+    def __len__(self):
+        return len(self.paths)
+
+
+def smoothed(s, theta, slope0, slope1, knots):
+    """Least-squares cubic spline of ``theta`` against ``s`` on ``knots`` uniform intervals, with q(0), q(1),
+    q'(0) = ``slope0`` and q'(1) = ``slope1`` held exactly (the KKT system of the constrained fit).
+
+    Returns the spline as (knot vector, coefficients) for :class:`scipy.interpolate.BSpline`.
+    """
+    from scipy.interpolate import BSpline
+
+    k = 3
+    t = np.r_[[0.0] * k, np.linspace(0.0, 1.0, knots + 1), [1.0] * k]
+    nb = len(t) - k - 1
+    basis = BSpline(t, np.eye(nb), k, extrapolate=True)
+    A = basis(s)
+    C = np.vstack([basis([0.0, 1.0]), basis.derivative(1)([0.0, 1.0])])
+    kkt = np.block([[A.T @ A, C.T], [C, np.zeros((4, 4))]])
+    rhs = np.vstack([A.T @ theta, np.vstack([theta[0], theta[-1], slope0, slope1])])
+    return t, np.linalg.solve(kkt, rhs)[:nb]
+
+
+def path_from_walk(model, result, knots=None) -> SteppedPath:
+    """The stepped path of a simulated walk: each step's five angles against s = (t - t_k) / T_k.
+
+    The step's first sample is the post-impact state in the new labelling (the log's sample at the
+    impact time); its last knot the pre-impact posture of the impact record, whose rates
+    (``dtheta_minus``) clamp the end: q_r'(1) = T_k theta_dot^-. The walk's last step, cut by the
+    end of the run, is not used.
+    """
+    starts = [0.0] + [float(i.time) for i in result.impacts]
+    paths = []
+    for k, imp in enumerate(result.impacts):
+        t0, t1 = starts[k], starts[k + 1]
+        T = t1 - t0
+        sel = (result.step == k) & (result.t >= t0 - 1e-12) & (result.t < t1 - 1e-9)
+        t, th, dth = result.t[sel], result.theta[sel], result.dtheta[sel]
+        if len(t) < 4 or abs(t[0] - t0) > 1e-9:
+            raise ValueError(f"step {k}: the log has no sample at its start (t = {t0:g} s)")
+        s = (t - t0) / T
+        if 1.0 - s[-1] < 0.25 * (s[1] - s[0]):  # a sample too close to the touchdown knot: drop it
+            s, th = s[:-1], th[:-1]
+        s = np.append(s, 1.0)
+        th = np.vstack([th, imp.theta])
+        paths.append(StepPath.fitted(s, th, T * dth[0], T * np.asarray(imp.dtheta_minus), T, knots))
+    return SteppedPath(paths)
+
+
+#: Uniform intervals of each step's least-squares path (:func:`smoothed`): 8 (about 50 ms of a 0.43 s
+#: step) smooths out the nominal walk's post-impact transient (computed torque's burst of torque
+#: settling the rates, 10-20 ms, whose normal force the interpolated path reproduces a few ms off and
+#: slips on: docs/decisions.md D54), while the path keeps the touchdown posture and eq. (22).
+KNOTS = 8
+
+
+def path_of_plan(model, plan, terrain, *, steps=20, knots=KNOTS, bandwidth=None, mu=None):
+    """The stepped path of ``plan`` walked ``steps + 1`` steps on ``terrain``, ``model``, computed torque.
+
+    Computed torque at the stair table's bandwidth (lambda = 150) and friction (mu = 0.66) by default.
+    Returns (path, result); a ValueError names the nominal walk's first violation if it is not clean.
+    """
+    from ..control import ComputedTorque
+    from ..sim import simulate
+    from . import stair_designs as SD
+    from . import stair_envelope as SE
+
+    ctrl = ComputedTorque(model, plan.reference, bandwidth=SD.BANDWIDTH if bandwidth is None else bandwidth,
+                          outputs=plan.outputs, blend=plan.blend)  # fmt: skip
+    r = simulate(model, ctrl, initial=(plan.theta0, plan.dtheta0), terrain=terrain, steps=steps + 1,
+                 mu=SD.MU if mu is None else mu, contact="record")  # fmt: skip
+    bad = SE.first_violation(r)
+    if bad is not None or not r.status.success or len(r.impacts) < steps:
+        raise ValueError(f"the nominal walk that gives the path is not clean: {bad or r.status.message}")
+    return SteppedPath(path_from_walk(model, r, knots).paths[:steps]), r
+
+
+def nominal_path(model, rise, tread, options=None, *, steps=20, knots=KNOTS):
+    """The stepped path of the tabulated stair design (or ``options``) at ``rise``: its nominal walk.
+
+    The design's gait (:func:`~bipedlab.gaits.stair_designs.staircase_gait`) is walked on ``model``
+    (:func:`path_of_plan`, a uniform flight from 0.2 m). Returns (path, plan, result).
+    """
+    from ..terrain import Staircase
+    from . import stair_designs as SD
+
+    opts = dict(SD.stair_design(model.name, rise, tread) if options is None else options)
+    plan = SD._gait(model, rise, tread, opts)
+    terrain = Staircase(rises=(rise,) * (steps + 3), tread=tread, start=0.2)
+    path, r = path_of_plan(model, plan, terrain, steps=steps, knots=knots)
+    if not all(abs(i.step_height - rise) < 1e-6 for i in r.impacts):
+        raise ValueError(f"the nominal walk at rise {rise:g} m does not climb one stair a step")
+    return path, plan, r
+
+
+def impact_continuity(model, path: SteppedPath, stance=0):
+    """Eq. (22) at each step's end on ``model``: the post-impact rates of q_r^k(1) moving along q_r^k'(1),
+    relabelled, against the next path's q_r^{k+1}'(0).
+
+    Returns an array (len(path) - 1, 2): the sine of the angle between the two vectors (0: the
+    post-impact velocity lies along the next path, s_dot continuous) and the ratio of s_dot after to
+    before (eq. (31)'s projection of the post-impact rates on q_r^{k+1}'(0), with s_dot^- = 1).
+    """
+    eng = model.engine
+    out = []
+    for k in range(len(path) - 1):
+        a, b = path.step(k), path.step(k + 1)
+        th, dth = a.q(1.0), a.dq(1.0)
+        dtp = eng.impact(th, dth, stance).dtheta
+        _, v = eng.relabel(th, dtp)
+        w = b.dq(0.0)
+        along = float(v @ w / (w @ w))
+        # the sine as the residual's norm (1 - cos^2 loses half the digits)
+        out.append((float(np.linalg.norm(v - along * w) / np.linalg.norm(v)), along))
+    return np.array(out)
