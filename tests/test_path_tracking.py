@@ -8,8 +8,6 @@ from bipedlab.control.path_tracking import PathTracking, unactuated_row
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_envelope as SE
 from bipedlab.gaits import stair_path as P
-from bipedlab.sim import simulate
-from bipedlab.terrain import Staircase
 
 TREAD = 0.362
 
@@ -110,24 +108,36 @@ def test_the_nominal_path_keeps_eq_22_at_every_impact_on_the_nominal_model(small
         assert np.allclose(path.step(k).q(1.0), imp.theta, atol=1e-12)
 
 
-def _walk(small, plant, path, plan, steps, law="sliding-mode"):
-    c = PathTracking(small, path, law=law)
-    terrain = Staircase(rises=(0.10,) * (steps + 2), tread=TREAD, start=0.2)
-    return simulate(plant, c, initial=(plan.theta0, plan.dtheta0), terrain=terrain, steps=steps, mu=SD.MU,
-                    contact="record")  # fmt: skip
+def test_the_bump_and_the_path_pieces_against_finite_differences(small, nominal):
+    """Bumped: zero with its slope at both ends, the amount at s = 1/2, and dq, ddq the derivatives of q
+    (central differences, an independent computation); likewise the spline path itself."""
+    path, _, _ = nominal
+    base = path.step(3).path  # a steady step's path under its torso bump
+    b = P.Bumped(base, 2, 0.1)
+    for s in (0.0, 1.0):
+        assert np.array_equal(b.q(s), base.q(s)) and np.array_equal(b.dq(s), base.dq(s))
+    assert b.q(0.5)[2] - base.q(0.5)[2] == pytest.approx(0.1, abs=1e-15)
+    h = 1e-5
+    for p in (b, path.step(0), path.step(5)):
+        for s in (0.13, 0.47, 0.77):  # off the knots (k / 8, k / 3): the cubic's third derivative jumps there
+            assert np.allclose((p.q(s + h) - p.q(s - h)) / (2 * h), p.dq(s), atol=1e-7)
+            assert np.allclose((p.dq(s + h) - p.dq(s - h)) / (2 * h), p.ddq(s), atol=1e-5)
 
 
-def test_the_heavy_corner_climbs_and_the_torso_heavy_one_speeds_up_along_the_path(small, nominal):
-    """10 cm, 6 stairs under the sliding-mode feedback at Table III's 45 %: the heavy corner climbs cleanly
-    with the nominal strides; on the torso-heavy corner the touchdowns land where the path puts them (the
-    stride within 1 mm of the nominal) but the steps speed up (the geometric path leaves the speed to the
-    unactuated row) and the foot slips in step 1 (D54)."""
+def test_the_10_cm_climb_walks_both_torso_corners_under_the_sliding_feedback(small, nominal):
+    """10 cm, 6 stairs, Table III's 45 %: on the torso-heavy and torso-light corners (which no timed
+    reference walks, D49) the path law with the nominal model climbs cleanly, every touchdown where the
+    path puts it (strides within 1 mm of the nominal walk's) while the step times differ (the speed is
+    the unactuated row's); without the torso bump the torso-heavy corner slips in step 1 (D54)."""
     path, plan, r = nominal
-    heavy = _walk(small, SE.corner_plant(small, "heavy"), path, plan, 6)
-    assert SD.clean(heavy, 0.10) and heavy.n_steps == 6
     strides = [i.step_length for i in r.impacts[:6]]
-    assert [i.step_length for i in heavy.impacts] == pytest.approx(strides, abs=2e-3)
-    th = _walk(small, SE.corner_plant(small, "torso-heavy"), path, plan, 6)
+    for pattern, faster in (("torso-heavy", True), ("torso-light", False)):
+        w = P.walk_path(small, 0.10, TREAD, plant=SE.corner_plant(small, pattern), path=(path, plan), steps=6)
+        assert SD.clean(w, 0.10) and w.n_steps == 6, SE.first_violation(w)
+        assert [i.step_length for i in w.impacts] == pytest.approx(strides, abs=1e-3)
+        assert (w.impacts[3].step_duration < 0.9 * r.impacts[3].step_duration) == faster
+        assert (w.impacts[3].step_duration > 1.1 * r.impacts[3].step_duration) == (not faster)
+    flat, plan0, _ = P.nominal_path(small, 0.10, TREAD, steps=8, torso_bump=0.0)
+    plant = SE.corner_plant(small, "torso-heavy")
+    th = P.walk_path(small, 0.10, TREAD, plant=plant, path=(flat, plan0), steps=6)
     assert SE.first_violation(th)[:2] == ("SLIP", 1)
-    assert th.impacts[0].step_length == pytest.approx(strides[0], abs=1e-3)
-    assert th.impacts[1].step_duration < 0.9 * r.impacts[1].step_duration

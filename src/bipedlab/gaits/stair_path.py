@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["StepPath", "SteppedPath", "nominal_path", "path_from_walk", "impact_continuity"]
+__all__ = ["StepPath", "SteppedPath", "Bumped", "nominal_path", "path_from_walk", "path_of_plan",
+           "impact_continuity", "walk_path"]
 
 
 class StepPath:
@@ -67,6 +68,38 @@ class StepPath:
     def ddq(self, s):
         """d^2 q_r/ds^2."""
         return self._ddq(s)
+
+
+class Bumped:
+    """A step's path with one angle raised by ``amount`` * 16 s^2 (1 - s)^2 (peak ``amount`` at s = 1/2).
+
+    The bump and its slope vanish at s = 0 and s = 1, so the touchdown posture, the post-impact start and
+    eq. (22) are those of the path itself; on the torso (``index`` 2) it leans the torso further forward
+    mid-step (D54: the torso-heavy corner's normal force).
+    """
+
+    def __init__(self, path, index, amount):
+        self.path, self.index, self.amount = path, int(index), float(amount)
+        self.duration = path.duration
+
+    def _b(self, s):
+        x = min(max(float(s), 0.0), 1.0)
+        return (16.0 * x * x * (1 - x) ** 2, 32.0 * x * (1 - x) * (1 - 2 * x),
+                32.0 * (1 - 6 * x + 6 * x * x))  # fmt: skip
+
+    def _add(self, base, j, s):
+        out = np.array(base, float)
+        out[self.index] += self.amount * self._b(s)[j]
+        return out
+
+    def q(self, s):
+        return self._add(self.path.q(s), 0, s)
+
+    def dq(self, s):
+        return self._add(self.path.dq(s), 1, s)
+
+    def ddq(self, s):
+        return self._add(self.path.ddq(s), 2, s)
 
 
 class SteppedPath:
@@ -129,6 +162,13 @@ def path_from_walk(model, result, knots=None) -> SteppedPath:
     return SteppedPath(paths)
 
 
+#: Intervals of the starting step's path: 3 (about 0.1 s of its 0.33 s) smooths its vertical bounce
+#: (the swing knee's lift and the torso's ramp), which the torso-light corner's faster starting motion
+#: (s_dot up 26 %) turns into a slip on 8 intervals (D54).
+START_KNOTS = 3
+#: The torso's mid-step lean added to every steady step's path (rad, :class:`Bumped`): without it the
+#: torso-heavy corner's steps speed up (0.43 -> 0.35 s) and its normal force falls below zero in step 1.
+TORSO_BUMP = 0.1
 #: Uniform intervals of each step's least-squares path (:func:`smoothed`): 8 (about 50 ms of a 0.43 s
 #: step) smooths out the nominal walk's post-impact transient (computed torque's burst of torque
 #: settling the rates, 10-20 ms, whose normal force the interpolated path reproduces a few ms off and
@@ -136,10 +176,13 @@ def path_from_walk(model, result, knots=None) -> SteppedPath:
 KNOTS = 8
 
 
-def path_of_plan(model, plan, terrain, *, steps=20, knots=KNOTS, bandwidth=None, mu=None):
+def path_of_plan(model, plan, terrain, *, steps=20, knots=KNOTS, start_knots=START_KNOTS,
+                 torso_bump=TORSO_BUMP, bandwidth=None, mu=None):  # fmt: skip
     """The stepped path of ``plan`` walked ``steps + 1`` steps on ``terrain``, ``model``, computed torque.
 
     Computed torque at the stair table's bandwidth (lambda = 150) and friction (mu = 0.66) by default.
+    The starting step's path is smoothed on ``start_knots`` intervals, the others on ``knots``, and
+    every step after the first has the torso bump ``torso_bump`` (:class:`Bumped`; 0: none).
     Returns (path, result); a ValueError names the nominal walk's first violation if it is not clean.
     """
     from ..control import ComputedTorque
@@ -154,10 +197,17 @@ def path_of_plan(model, plan, terrain, *, steps=20, knots=KNOTS, bandwidth=None,
     bad = SE.first_violation(r)
     if bad is not None or not r.status.success or len(r.impacts) < steps:
         raise ValueError(f"the nominal walk that gives the path is not clean: {bad or r.status.message}")
-    return SteppedPath(path_from_walk(model, r, knots).paths[:steps]), r
+    paths = list(path_from_walk(model, r, knots).paths[:steps])
+    if start_knots != knots:
+        paths[0] = path_from_walk(model, r, start_knots).paths[0]
+    torso = model.n_links // 2  # the engine's absolute angles: stance leg, torso, swing leg
+    if torso_bump:
+        paths[1:] = [Bumped(p, torso, torso_bump) for p in paths[1:]]
+    return SteppedPath(paths), r
 
 
-def nominal_path(model, rise, tread, options=None, *, steps=20, knots=KNOTS):
+def nominal_path(model, rise, tread, options=None, *, steps=20, knots=KNOTS, start_knots=START_KNOTS,
+                 torso_bump=TORSO_BUMP):  # fmt: skip
     """The stepped path of the tabulated stair design (or ``options``) at ``rise``: its nominal walk.
 
     The design's gait (:func:`~bipedlab.gaits.stair_designs.staircase_gait`) is walked on ``model``
@@ -169,7 +219,8 @@ def nominal_path(model, rise, tread, options=None, *, steps=20, knots=KNOTS):
     opts = dict(SD.stair_design(model.name, rise, tread) if options is None else options)
     plan = SD._gait(model, rise, tread, opts)
     terrain = Staircase(rises=(rise,) * (steps + 3), tread=tread, start=0.2)
-    path, r = path_of_plan(model, plan, terrain, steps=steps, knots=knots)
+    path, r = path_of_plan(model, plan, terrain, steps=steps, knots=knots, start_knots=start_knots,
+                           torso_bump=torso_bump)  # fmt: skip
     if not all(abs(i.step_height - rise) < 1e-6 for i in r.impacts):
         raise ValueError(f"the nominal walk at rise {rise:g} m does not climb one stair a step")
     return path, plan, r
@@ -195,3 +246,25 @@ def impact_continuity(model, path: SteppedPath, stance=0):
         # the sine as the residual's norm (1 - cos^2 loses half the digits)
         out.append((float(np.linalg.norm(v - along * w) / np.linalg.norm(v)), along))
     return np.array(out)
+
+
+def walk_path(model, rise, tread, *, plant=None, estimate=None, law="sliding-mode", steps=20, mu=None,
+              path=None, **options):  # fmt: skip
+    """Climb (or descend) ``steps`` stairs of ``rise`` on ``plant`` (default ``model``) under path tracking.
+
+    The path is :func:`nominal_path` of the tabulated design on ``model`` (or ``path`` = (path, plan));
+    the law (:class:`~bipedlab.control.path_tracking.PathTracking`, ``law``, ``options``) computes with
+    ``estimate`` (default ``model``: the nominal one; the plant itself for a perfect-model law); the
+    uniform flight starts 0.2 m ahead, contact="record", mu = 0.66 by default.
+    """
+    from ..control.path_tracking import PathTracking
+    from ..sim import simulate
+    from ..terrain import Staircase
+    from . import stair_designs as SD
+
+    path, plan = path if path is not None else nominal_path(model, rise, tread, steps=steps)[:2]
+    ctrl = PathTracking(model if estimate is None else estimate, path, law=law, **options)
+    terrain = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=0.2)
+    mu = SD.MU if mu is None else mu
+    return simulate(model if plant is None else plant, ctrl, initial=(plan.theta0, plan.dtheta0),
+                    terrain=terrain, steps=steps, mu=mu, contact="record")  # fmt: skip
