@@ -141,3 +141,25 @@ def test_the_10_cm_climb_walks_both_torso_corners_under_the_sliding_feedback(sma
     plant = SE.corner_plant(small, "torso-heavy")
     th = P.walk_path(small, 0.10, TREAD, plant=plant, path=(flat, plan0), steps=6)
     assert SE.first_violation(th)[:2] == ("SLIP", 1)
+
+
+def test_the_redirected_first_touchdown_is_admissible_on_every_corner_and_keeps_eq_22(small):
+    """11 cm: held on its path, the first touchdown pushes the torso-light corner's trailing foot down
+    (eq. (20)'s third margin negative: no law holding the path can land it); redirected (the swing leg's
+    rates at touchdown only), the trailing foot lifts off at >= 1 mm/s per unit s_dot on the exact model
+    and every corner, the cone margins keep half their values, and eq. (22) still holds on the nominal."""
+    path, _, _ = P.nominal_path(small, 0.11, TREAD, steps=4)
+    plants = {"exact": small, **{c: SE.corner_plant(small, c) for c in SE.CORNERS}}
+    before = {n: P.touchdown_margins(p, path) for n, p in plants.items()}
+    assert before["torso-light"][2] < 0.0 < before["exact"][2]
+    red, a = P.redirect_touchdown(small, path, plants, 0.001)
+    assert np.all(a[:3] == 0.0) and np.any(a[3:] != 0.0)
+    for n, p in plants.items():
+        after = P.touchdown_margins(p, red)
+        assert after[2] >= 0.001 - 1e-9
+        assert np.all(after[:2] >= 0.5 * before[n][:2] - 1e-9)
+    assert np.array_equal(red.step(0).q(1.0), path.step(0).q(1.0))
+    assert np.allclose(red.step(0).dq(1.0) - path.step(0).dq(1.0), a, atol=1e-12)
+    assert np.max(P.impact_continuity(small, red)[:, 0]) < 1e-9
+    with pytest.raises(ValueError, match="no touchdown rates"):
+        P.redirect_touchdown(small, path, plants, 10.0)

@@ -36,8 +36,9 @@ The controllers:
     (28)-(31), on a geometric path of all five angles built from the gait itself
     (:mod:`bipedlab.gaits.stair_path`): the gait's time-indexed reference is walked once on the
     controller's nominal model under computed torque (lambda = 150, mu = 0.66), each of its first
-    ``path_steps`` (12) steps becomes a path q_r(s), s = t / T, smoothed on ``knots`` (8)
-    intervals; s_ddot from the unactuated row, s_dot projected (31) at each impact. The feedback
+    ``path_steps`` (12) steps becomes a path q_r(s), s = t / T (on stairs with the tabulated rise's
+    settings, :func:`bipedlab.gaits.stair_path.design_path`; on level ground smoothed on ``knots``
+    (8) intervals); s_ddot from the unactuated row, s_dot projected (31) at each impact. The feedback
     (``law``) is ``sliding-mode`` by default (Tzafestas et al. 1996's surface e_dot + lambda e,
     boundary layer ``phi``, lambda = the scenario's bandwidth), or ``computed-torque`` (52) (K_p =
     lambda^2, K_v = 2 lambda), or ``finite-time`` (27). ``controller_options``: ``law``, ``phi``,
@@ -130,7 +131,6 @@ def _path_tracking(estimate, plan: GaitPlan, scenario):
     from . import _validation as check
     from .control.path_tracking import PathTracking
     from .gaits import stair_path
-    from .terrain import Staircase
 
     opts = dict(scenario.controller_options)
     knots = int(check.positive("controller_options knots", opts.pop("knots", stair_path.KNOTS)))
@@ -140,10 +140,9 @@ def _path_tracking(estimate, plan: GaitPlan, scenario):
         if isinstance(rise, tuple) and len(set(rise)) > 1:
             raise ValueError("controller 'path-tracking' walks a uniform flight: one stair_height")
         rise = rise[0] if isinstance(rise, tuple) else rise
-        terrain = Staircase(rises=(rise,) * (n + 3), tread=scenario.stair_tread, start=0.2)
+        path, _, _ = stair_path.design_path(estimate, rise, scenario.stair_tread, steps=n, plan=plan)
     else:
-        terrain = scenario.terrain_object()
-    path, _ = stair_path.path_of_plan(estimate, plan, terrain, steps=n, knots=knots)
+        path, _ = stair_path.path_of_plan(estimate, plan, scenario.terrain_object(), steps=n, knots=knots)
     lam = scenario.bandwidth
     opts.setdefault("law", "sliding-mode")
     opts = {"lam": lam, "kp": lam**2, "kv": 2.0 * lam, **opts}

@@ -20,7 +20,8 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["StepPath", "SteppedPath", "Bumped", "nominal_path", "path_from_walk", "path_of_plan",
-           "impact_continuity", "walk_path"]
+           "impact_continuity", "walk_path", "touchdown_margins", "Sloped", "redirect_touchdown",
+           "design_path", "PATH_SETTINGS"]
 
 
 class StepPath:
@@ -252,7 +253,7 @@ def walk_path(model, rise, tread, *, plant=None, estimate=None, law="sliding-mod
               path=None, **options):  # fmt: skip
     """Climb (or descend) ``steps`` stairs of ``rise`` on ``plant`` (default ``model``) under path tracking.
 
-    The path is :func:`nominal_path` of the tabulated design on ``model`` (or ``path`` = (path, plan));
+    The path is :func:`design_path` of the tabulated design on ``model`` (or ``path`` = (path, plan));
     the law (:class:`~bipedlab.control.path_tracking.PathTracking`, ``law``, ``options``) computes with
     ``estimate`` (default ``model``: the nominal one; the plant itself for a perfect-model law); the
     uniform flight starts 0.2 m ahead, contact="record", mu = 0.66 by default.
@@ -262,9 +263,140 @@ def walk_path(model, rise, tread, *, plant=None, estimate=None, law="sliding-mod
     from ..terrain import Staircase
     from . import stair_designs as SD
 
-    path, plan = path if path is not None else nominal_path(model, rise, tread, steps=steps)[:2]
+    path, plan = path if path is not None else design_path(model, rise, tread, steps=steps)[:2]
     ctrl = PathTracking(model if estimate is None else estimate, path, law=law, **options)
     terrain = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=0.2)
     mu = SD.MU if mu is None else mu
     return simulate(model if plant is None else plant, ctrl, initial=(plan.theta0, plan.dtheta0),
                     terrain=terrain, steps=steps, mu=mu, contact="record")  # fmt: skip
+
+
+def touchdown_margins(plant, path: SteppedPath, k=0, mu=0.66, stance=0):
+    """Chevallereau eq. (20)'s margins of step k's touchdown on ``plant``, tracked exactly along the path.
+
+    A law that holds the path lands at theta_r^k(1) moving along theta_r^k'(1) (times s_dot, which
+    scales the impulse and the trailing foot's velocity alike), whatever the plant: whether that impact
+    is admissible is the plant's impact map's, and no gain changes it. Returns
+    ``[Ix + mu Iy, -Ix + mu Iy, vy_trailing]`` per unit s_dot (positive: admissible).
+    """
+    p = path.step(k)
+    return plant.engine.impact(p.q(1.0), p.dq(1.0), stance).margins(mu)
+
+
+class Sloped:
+    """A step's path with its end slopes changed, the ends themselves kept: q_r(s) + a phi(s) + b psi(s).
+
+    phi(s) = s^2 (s - 1) (phi(0) = phi(1) = phi'(0) = 0, phi'(1) = 1) adds ``a`` to q_r'(1);
+    psi(s) = s (1 - s)^2 (psi(0) = psi(1) = psi'(1) = 0, psi'(0) = 1) adds ``b`` to q_r'(0).
+    """
+
+    def __init__(self, path, a=None, b=None):
+        self.path, self.duration = path, path.duration
+        n = len(path.q(0.0))
+        self.a = np.zeros(n) if a is None else np.asarray(a, float)
+        self.b = np.zeros(n) if b is None else np.asarray(b, float)
+
+    def _f(self, s, j):
+        x = float(s)
+        phi = (x * x * (x - 1), 3 * x * x - 2 * x, 6 * x - 2)[j]
+        psi = (x * (1 - x) ** 2, (1 - x) * (1 - 3 * x), 6 * x - 4)[j]
+        return self.a * phi + self.b * psi
+
+    def q(self, s):
+        return self.path.q(s) + self._f(s, 0)
+
+    def dq(self, s):
+        return self.path.dq(s) + self._f(s, 1)
+
+    def ddq(self, s):
+        return self.path.ddq(s) + self._f(s, 2)
+
+
+def redirect_touchdown(model, path: SteppedPath, plants, lift, *, k=0, links=(3, 4), mu=0.66, most=1.0):
+    """Step k's touchdown rates re-chosen so that its impact is admissible on every plant of ``plants``.
+
+    Eq. (20)'s margins at a fixed posture are linear in the pre-impact rates (the impact map is), so the
+    least change a of q_r^k'(1), on the swing leg's ``links`` only, that gives every plant a trailing
+    foot lifting off at ``lift`` (m/s per unit s_dot) or more and keeps the cone margins at least half
+    their unchanged values is a small quadratic programme (SLSQP); the swing foot must still arrive
+    moving down at half its speed or more, and no rate may change by more than ``most`` (rad per unit
+    s: at s_dot ~ 2.3 /s, about 2.3 rad/s). Step k + 1's start slope changes by the nominal impact map of
+    that change (times T_{k+1} / T_k), so eq. (22) still holds on ``model`` (:class:`Sloped`).
+
+    Returns (path, a); ValueError if no such change is found.
+    """
+    from scipy.optimize import minimize
+
+    p0, p1 = path.step(k), path.step(k + 1)
+    th, v0 = p0.q(1.0), p0.dq(1.0)
+    n = len(v0)
+    free = list(links)
+    rows = {}
+    for name, pl in plants.items():
+        eng = pl.engine
+        rows[name] = np.array([eng.impact(th, e, 0).margins(mu) for e in np.eye(n)]).T  # (3, n), linear
+
+    def full(y):
+        d = np.zeros(n)
+        d[free] = y
+        return d
+
+    cons = []
+    for a in rows.values():
+        lo = np.array([0.5 * (a[0] @ v0), 0.5 * (a[1] @ v0), lift])
+        cons.append({"type": "ineq", "fun": lambda y, a=a, lo=lo: a @ (v0 + full(y)) - lo})
+    down0 = model.engine.impact(th, v0, 0).swing_foot_velocity[1]
+
+    def arriving(y):  # the swing foot's vertical velocity before the impact, negative: moving down
+        return 0.5 * down0 - model.engine.impact(th, v0 + full(y), 0).swing_foot_velocity[1]
+
+    cons.append({"type": "ineq", "fun": arriving})
+    res = minimize(lambda y: y @ y, np.zeros(len(free)), constraints=cons, method="SLSQP",
+                   bounds=[(-most, most)] * len(free))  # fmt: skip
+    d = full(res.x)
+    if not res.success or min(float(np.min(c["fun"](res.x))) for c in cons) < -1e-9:
+        raise ValueError(f"no touchdown rates on links {links} lift the trailing foot at {lift:g} m/s on "
+                         "every plant")  # fmt: skip
+    _, dw = model.engine.relabel(th, model.engine.impact(th, d, 0).dtheta)  # linear in the rates
+    b = (p1.duration / p0.duration) * dw
+    paths = list(path.paths)
+    paths[k], paths[k + 1] = Sloped(p0, a=d), Sloped(p1, b=b)
+    return SteppedPath(paths), d
+
+
+#: Per tabulated (model, rise in cm, tread in mm): the path's settings that walk the most 45 % corners
+#: (:func:`design_path`; a small grid over ``start_knots`` 2-8, ``torso_bump`` 0-0.15 rad and ``lift``
+#: 0-3 mm/s, 6 steps scored on CT exact and the sliding feedback on the four corners, the first that
+#: walks all five kept if it also walks 20; D54). ``lift``: the first touchdown redirected
+#: (:func:`redirect_touchdown`) so that the trailing foot lifts off at ``lift`` m/s per unit s_dot on the
+#: exact model and on every corner (0: not redirected). Rises not listed take the defaults.
+PATH_SETTINGS: dict = {
+    ("tzafestas-small", 10, 362): dict(start_knots=3, torso_bump=0.1, lift=0.0),
+    ("tzafestas-small", 11, 362): dict(start_knots=3, torso_bump=0.1, lift=0.001),
+}
+
+
+def design_path(model, rise, tread, *, steps=20, plan=None):
+    """The path-tracked stair step at ``rise``: :data:`PATH_SETTINGS`' settings on the design's nominal walk.
+
+    ``plan`` (default: the tabulated design's gait, :func:`~bipedlab.gaits.stair_designs.staircase_gait`)
+    is walked on ``model`` (:func:`path_of_plan`) and, where the settings ask it, its first touchdown is
+    redirected over the exact model and Table III's four 45 % corners
+    (:func:`~bipedlab.gaits.stair_envelope.corner_plant`). Returns (path, plan, nominal result).
+    """
+    from ..terrain import Staircase
+    from . import stair_designs as SD
+    from . import stair_envelope as SE
+
+    key = SD._key(model.name.split("~")[0], rise, tread)
+    whole = abs(rise * 100.0 - key[1]) < 1e-6 and abs(tread * 1000.0 - key[2]) < 1e-6
+    opts = dict(PATH_SETTINGS.get(key, {}) if whole else {})
+    lift = opts.pop("lift", 0.0)
+    if plan is None:
+        plan = SD.staircase_gait(model, (rise,), tread)
+    terrain = Staircase(rises=(rise,) * (steps + 3), tread=tread, start=0.2)
+    path, r = path_of_plan(model, plan, terrain, steps=steps, **opts)
+    if lift > 0.0:
+        plants = {"exact": model, **{c: SE.corner_plant(model, c) for c in SE.CORNERS}}
+        path, _ = redirect_touchdown(model, path, plants, lift)
+    return path, plan, r
