@@ -163,3 +163,35 @@ def test_the_redirected_first_touchdown_is_admissible_on_every_corner_and_keeps_
     assert np.max(P.impact_continuity(small, red)[:, 0]) < 1e-9
     with pytest.raises(ValueError, match="no touchdown rates"):
         P.redirect_touchdown(small, path, plants, 10.0)
+
+
+def _assert_clean(r, rise, steps=20):
+    """On the simulated trajectory: every touchdown one stair of ``rise``, every impact admissible (the
+    impulse upward and in the cone, the trailing foot lifting off: Chevallereau et al. 2004, eq. (20)),
+    recomputed from the impulse; the reaction upward and in the cone at every sample; no event."""
+    assert r.status.success and r.n_steps == steps, r.status
+    assert [i.step_height for i in r.impacts] == pytest.approx([rise] * steps, abs=1e-9)
+    for i in r.impacts:
+        ix, iy = i.impulse
+        assert iy > 0.0 and abs(ix) < SD.MU * iy and i.trailing_foot_velocity[1] > 0.0
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    ok = np.isfinite(fn)
+    assert np.all(fn[ok] > 0.0) and np.all(np.abs(ft[ok]) < SD.MU * fn[ok])
+    for kind in ("slip", "liftoff", "scuff", "penetration", "trip", "inadmissible_impact"):
+        assert not r.events_of(kind), kind
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", sorted(SE.REGION_45_PATH))
+def test_region_45_path_both_ways(small, key):
+    """REGION_45_PATH rechecked both ways (20 stairs): the exact model under the computed-torque feedback
+    and every listed corner under the sliding feedback walk cleanly; every corner not listed does not."""
+    rise = key[1] / 100.0
+    path, plan, _ = P.design_path(small, rise, TREAD)
+    _assert_clean(P.walk_path(small, rise, TREAD, law="computed-torque", path=(path, plan)), rise)
+    for c in SE.CORNERS:
+        r = P.walk_path(small, rise, TREAD, plant=SE.corner_plant(small, c), path=(path, plan))
+        if c in SE.REGION_45_PATH[key]:
+            _assert_clean(r, rise)
+        else:
+            assert SE.first_violation(r) is not None or r.n_steps < 20, c

@@ -9,7 +9,8 @@ link light, torso heavy and legs light, torso light and legs heavy,
 and searches designs whose worst margin over the exact model *and* the corners is positive
 (:func:`robust_margin`, :func:`search_robust`; no climb was found that walks the torso corners, so
 the 45 % claim is the list :data:`REGION_45`, docs/decisions.md D34; one descent walks all four,
-:data:`ROBUST_DESIGNS`). :func:`corner_diagnosis` measures why a torso corner fails, against a law
+:data:`ROBUST_DESIGNS`; under path tracking of the design's nominal motion the list is
+:data:`REGION_45_PATH`, D54). :func:`corner_diagnosis` measures why a torso corner fails, against a law
 with a perfect model (:data:`TORSO_FAILURES`, D49). It also holds the designs
 searched for other treads and for ``tzafestas-human`` (:data:`EXTRA_DESIGNS`, merged into
 :data:`~bipedlab.gaits.stair_designs.STAIR_TABLE`) and for held torso leans (:data:`LEAN_DESIGNS`).
@@ -189,6 +190,31 @@ ROBUST_DESIGNS: dict = {
 #: 2026-12-23, tests/test_corners.py rechecks it both ways).
 REGION_45_ROBUST: dict = {
     ("tzafestas-small", -1, 362): ("heavy", "light", "torso-heavy", "torso-light"),
+}
+
+#: The 45 % region under path tracking (D54 (pathclimb)): at each key, the corners on which the
+#: path-tracked step (:func:`bipedlab.gaits.stair_path.design_path`, its :data:`~bipedlab.gaits.
+#: stair_path.PATH_SETTINGS`) climbs or descends 20 stairs cleanly under
+#: :class:`~bipedlab.control.path_tracking.PathTracking`'s sliding-mode feedback computed with the nominal
+#: model (measured 2026-12-24, tests/test_path_tracking.py -m slow rechecks it both ways; the exact model
+#: under its computed-torque feedback walks at every key). This is the claim "sliding mode at 45 % with a
+#: geometric reference"; :data:`REGION_45` is the timed reference's under :class:`~bipedlab.control.
+#: SlidingMode`. Not walked: torso-heavy at 0.05-0.09 m (a slip or lift-off in step 1, step 5 at
+#: 0.09 m: the steps speed up 20 %; computed torque with the corner's own model fails the same way),
+#: heavy at 0.05 and -0.01 m (the law's: the perfect law walks them), torso-light going down (a slip in
+#: step 1; the perfect law too).
+REGION_45_PATH: dict = {
+    ("tzafestas-small", 5, 362): ("light", "torso-light"),
+    ("tzafestas-small", 6, 362): ("heavy", "light", "torso-light"),
+    ("tzafestas-small", 7, 362): ("heavy", "light", "torso-light"),
+    ("tzafestas-small", 8, 362): ("heavy", "light", "torso-light"),
+    ("tzafestas-small", 9, 362): ("heavy", "light", "torso-light"),
+    ("tzafestas-small", 10, 362): ("heavy", "light", "torso-heavy", "torso-light"),
+    ("tzafestas-small", 11, 362): ("heavy", "light", "torso-heavy", "torso-light"),
+    ("tzafestas-small", -1, 362): ("light", "torso-heavy"),
+    ("tzafestas-small", -2, 362): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -4, 362): ("heavy", "light", "torso-heavy"),
 }
 
 #: Why each tabulated design fails a torso corner it does not walk (``REGION_45``): the first violation

@@ -371,8 +371,18 @@ def redirect_touchdown(model, path: SteppedPath, plants, lift, *, k=0, links=(3,
 #: (:func:`redirect_touchdown`) so that the trailing foot lifts off at ``lift`` m/s per unit s_dot on the
 #: exact model and on every corner (0: not redirected). Rises not listed take the defaults.
 PATH_SETTINGS: dict = {
-    ("tzafestas-small", 10, 362): dict(start_knots=3, torso_bump=0.1, lift=0.0),
-    ("tzafestas-small", 11, 362): dict(start_knots=3, torso_bump=0.1, lift=0.001),
+    ("tzafestas-small", 5, 362): dict(torso_bump=0.05),
+    ("tzafestas-small", 6, 362): dict(torso_bump=0.0),
+    ("tzafestas-small", 7, 362): dict(torso_bump=0.0, lift=0.001),
+    ("tzafestas-small", 8, 362): dict(torso_bump=0.0, lift=0.001),
+    ("tzafestas-small", 9, 362): dict(torso_bump=0.1, lift=0.001),
+    ("tzafestas-small", 10, 362): dict(torso_bump=0.1),
+    ("tzafestas-small", 11, 362): dict(torso_bump=0.1, lift=0.001),
+    # descents (held touchdown, torso vertical): 6 steps scored with the bump 0 and 0.1 only
+    ("tzafestas-small", -1, 362): dict(torso_bump=0.1),
+    ("tzafestas-small", -2, 362): dict(torso_bump=0.0),
+    ("tzafestas-small", -3, 362): dict(torso_bump=0.0),
+    ("tzafestas-small", -4, 362): dict(torso_bump=0.0),
 }
 
 
