@@ -165,6 +165,22 @@ def test_the_redirected_first_touchdown_is_admissible_on_every_corner_and_keeps_
         P.redirect_touchdown(small, path, plants, 10.0)
 
 
+def test_the_scenario_registers_path_tracking_for_the_tzafestas_bipeds():
+    """``bipedlab walk --controller path-tracking`` on 10 cm stairs at 45 % torso-light (4 stairs): clean;
+    the law is chosen by controller_options, a wrong one is refused naming it, RABBIT is refused."""
+    from bipedlab.scenario import Scenario
+
+    kw = dict(model="tzafestas-small", controller="path-tracking", terrain="stairs", stair_height=0.1,
+              steps=4, uncertainty=0.45, pattern="torso-light")  # fmt: skip
+    r = Scenario(**kw).run(contact="record")
+    assert r.n_steps == 4 and SE.first_violation(r) is None and r.all_impacts_admissible
+    assert r.settings["controller"] == "PathTracking"
+    with pytest.raises(ValueError, match="law must be one of"):
+        Scenario(**kw, controller_options={"law": "pd"}).run()
+    with pytest.raises(ValueError, match="path-tracking"):
+        Scenario(model="rabbit", controller="path-tracking")
+
+
 def _assert_clean(r, rise, steps=20):
     """On the simulated trajectory: every touchdown one stair of ``rise``, every impact admissible (the
     impulse upward and in the cone, the trailing foot lifting off: Chevallereau et al. 2004, eq. (20)),
