@@ -144,7 +144,8 @@ class PathTracking(AbstractController):
         return self.lam * de + self.k * np.clip(sigma / self.phi, -1.0, 1.0)
 
     def solve(self, theta, dtheta, stance, s, sdot):
-        """(tau, s_ddot, (theta_r, theta_r' s_dot, e)) of eq. (28)-(30) at a state and a path point."""
+        """(tau, s_ddot, (theta_r, theta_r' s_dot, e)) of Chevallereau et al. 2004, eq. (28)-(30), at a state
+        and a path point."""
         p = self.path.step(self.k_step)
         qr, dqr, ddqr = p.q(s), p.dq(s), p.ddq(s)
         e = qr - theta  # eq. (25)

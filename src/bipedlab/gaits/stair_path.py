@@ -60,6 +60,7 @@ class StepPath:
         return cls(sp, duration)
 
     def q(self, s):
+        """q_r(s)."""
         return self._q(s)
 
     def dq(self, s):
@@ -75,7 +76,7 @@ class Bumped:
     """A step's path with one angle raised by ``amount`` * 16 s^2 (1 - s)^2 (peak ``amount`` at s = 1/2).
 
     The bump and its slope vanish at s = 0 and s = 1, so the touchdown posture, the post-impact start and
-    eq. (22) are those of the path itself; on the torso (``index`` 2) it leans the torso further forward
+    Chevallereau et al.'s eq. (22) are those of the path itself; on the torso (``index`` 2) it leans the torso further forward
     mid-step (D54: the torso-heavy corner's normal force).
     """
 
@@ -94,12 +95,15 @@ class Bumped:
         return out
 
     def q(self, s):
+        """q_r(s) with the bump."""
         return self._add(self.path.q(s), 0, s)
 
     def dq(self, s):
+        """dq_r/ds with the bump's."""
         return self._add(self.path.dq(s), 1, s)
 
     def ddq(self, s):
+        """d^2 q_r/ds^2 with the bump's."""
         return self._add(self.path.ddq(s), 2, s)
 
 
@@ -112,6 +116,7 @@ class SteppedPath:
             raise ValueError("a stepped path needs at least one step's path")
 
     def step(self, k: int) -> StepPath:
+        """Step k's path (the last one for k beyond)."""
         return self.paths[min(max(int(k), 0), len(self.paths) - 1)]
 
     def __len__(self):
@@ -228,8 +233,10 @@ def nominal_path(model, rise, tread, options=None, *, steps=20, knots=KNOTS, sta
 
 
 def impact_continuity(model, path: SteppedPath, stance=0):
-    """Eq. (22) at each step's end on ``model``: the post-impact rates of q_r^k(1) moving along q_r^k'(1),
-    relabelled, against the next path's q_r^{k+1}'(0).
+    """Chevallereau et al. 2004, eq. (22), at each step's end on ``model``.
+
+    The post-impact rates of q_r^k(1) moving along q_r^k'(1), relabelled, against the next path's
+    q_r^{k+1}'(0).
 
     Returns an array (len(path) - 1, 2): the sine of the angle between the two vectors (0: the
     post-impact velocity lies along the next path, s_dot continuous) and the ratio of s_dot after to
@@ -303,20 +310,23 @@ class Sloped:
         return self.a * phi + self.b * psi
 
     def q(self, s):
+        """q_r(s) + a phi(s) + b psi(s)."""
         return self.path.q(s) + self._f(s, 0)
 
     def dq(self, s):
+        """Its s-derivative."""
         return self.path.dq(s) + self._f(s, 1)
 
     def ddq(self, s):
+        """Its second s-derivative."""
         return self.path.ddq(s) + self._f(s, 2)
 
 
 def redirect_touchdown(model, path: SteppedPath, plants, lift, *, k=0, links=(3, 4), mu=0.66, most=1.0):
     """Step k's touchdown rates re-chosen so that its impact is admissible on every plant of ``plants``.
 
-    Eq. (20)'s margins at a fixed posture are linear in the pre-impact rates (the impact map is), so the
-    least change a of q_r^k'(1), on the swing leg's ``links`` only, that gives every plant a trailing
+    Chevallereau et al. (2004) eq. (20)'s margins at a fixed posture are linear in the pre-impact rates
+    (the impact map is), so the least change a of q_r^k'(1), on the swing leg's ``links`` only, that gives every plant a trailing
     foot lifting off at ``lift`` (m/s per unit s_dot) or more and keeps the cone margins at least half
     their unchanged values is a small quadratic programme (SLSQP); the swing foot must still arrive
     moving down at half its speed or more, and no rate may change by more than ``most`` (rad per unit
