@@ -75,9 +75,9 @@ class StepPath:
 class Bumped:
     """A step's path with one angle raised by ``amount`` * 16 s^2 (1 - s)^2 (peak ``amount`` at s = 1/2).
 
-    The bump and its slope vanish at s = 0 and s = 1, so the touchdown posture, the post-impact start and
-    Chevallereau et al.'s eq. (22) are those of the path itself; on the torso (``index`` 2) it leans the torso further forward
-    mid-step (D54: the torso-heavy corner's normal force).
+    The bump and its slope vanish at s = 0 and s = 1, so the touchdown posture, the post-impact start
+    and Chevallereau et al.'s eq. (22) are those of the path itself; on the torso (``index`` 2) it
+    leans the torso further forward mid-step (D54: the torso-heavy corner's normal force).
     """
 
     def __init__(self, path, index, amount):
@@ -326,8 +326,8 @@ def redirect_touchdown(model, path: SteppedPath, plants, lift, *, k=0, links=(3,
     """Step k's touchdown rates re-chosen so that its impact is admissible on every plant of ``plants``.
 
     Chevallereau et al. (2004) eq. (20)'s margins at a fixed posture are linear in the pre-impact rates
-    (the impact map is), so the least change a of q_r^k'(1), on the swing leg's ``links`` only, that gives every plant a trailing
-    foot lifting off at ``lift`` (m/s per unit s_dot) or more and keeps the cone margins at least half
+    (the impact map is), so the least change a of q_r^k'(1), on the swing leg's ``links`` only, that
+    gives every plant a trailing foot lifting off at ``lift`` (m/s per unit s_dot) or more and keeps the cone margins at least half
     their unchanged values is a small quadratic programme (SLSQP); the swing foot must still arrive
     moving down at half its speed or more, and no rate may change by more than ``most`` (rad per unit
     s: at s_dot ~ 2.3 /s, about 2.3 rad/s). Step k + 1's start slope changes by the nominal impact map of
