@@ -327,11 +327,12 @@ def redirect_touchdown(model, path: SteppedPath, plants, lift, *, k=0, links=(3,
 
     Chevallereau et al. (2004) eq. (20)'s margins at a fixed posture are linear in the pre-impact rates
     (the impact map is), so the least change a of q_r^k'(1), on the swing leg's ``links`` only, that
-    gives every plant a trailing foot lifting off at ``lift`` (m/s per unit s_dot) or more and keeps
-    the cone margins at least half their unchanged values is a small quadratic programme (SLSQP); the swing foot must still arrive
-    moving down at half its speed or more, and no rate may change by more than ``most`` (rad per unit
-    s: at s_dot ~ 2.3 /s, about 2.3 rad/s). Step k + 1's start slope changes by the nominal impact map of
-    that change (times T_{k+1} / T_k), so eq. (22) still holds on ``model`` (:class:`Sloped`).
+    gives every plant a trailing foot lifting off at ``lift`` (m/s per unit s_dot) or more and keeps the
+    cone margins at least half their unchanged values is a small quadratic programme (SLSQP); the swing
+    foot must still arrive moving down at half its speed or more, and no rate may change by more than
+    ``most`` (rad per unit s: at s_dot ~ 2.3 /s, about 2.3 rad/s). Step k + 1's start slope changes by
+    the nominal impact map of that change (times T_{k+1} / T_k), so eq. (22) still holds on ``model``
+    (:class:`Sloped`).
 
     Returns (path, a); ValueError if no such change is found.
     """
