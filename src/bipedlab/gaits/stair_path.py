@@ -183,12 +183,13 @@ KNOTS = 8
 
 
 def path_of_plan(model, plan, terrain, *, steps=20, knots=KNOTS, start_knots=START_KNOTS,
-                 torso_bump=TORSO_BUMP, bandwidth=None, mu=None):  # fmt: skip
+                 torso_bump=TORSO_BUMP, stance_bump=0.0, bandwidth=None, mu=None):  # fmt: skip
     """The stepped path of ``plan`` walked ``steps + 1`` steps on ``terrain``, ``model``, computed torque.
 
     Computed torque at the stair table's bandwidth (lambda = 150) and friction (mu = 0.66) by default.
     The starting step's path is smoothed on ``start_knots`` intervals, the others on ``knots``, and
-    every step after the first has the torso bump ``torso_bump`` (:class:`Bumped`; 0: none).
+    every step after the first has the torso bump ``torso_bump`` and the stance shank's ``stance_bump``
+    (:class:`Bumped`; 0: none).
     Returns (path, result); a ValueError names the nominal walk's first violation if it is not clean.
     """
     from ..control import ComputedTorque
@@ -209,11 +210,13 @@ def path_of_plan(model, plan, terrain, *, steps=20, knots=KNOTS, start_knots=STA
     torso = model.n_links // 2  # the engine's absolute angles: stance leg, torso, swing leg
     if torso_bump:
         paths[1:] = [Bumped(p, torso, torso_bump) for p in paths[1:]]
+    if stance_bump:  # the stance shank (link 0) leaning further forward mid-step: the knee bends more
+        paths[1:] = [Bumped(p, 0, stance_bump) for p in paths[1:]]
     return SteppedPath(paths), r
 
 
 def nominal_path(model, rise, tread, options=None, *, steps=20, knots=KNOTS, start_knots=START_KNOTS,
-                 torso_bump=TORSO_BUMP):  # fmt: skip
+                 torso_bump=TORSO_BUMP, stance_bump=0.0):  # fmt: skip
     """The stepped path of the tabulated stair design (or ``options``) at ``rise``: its nominal walk.
 
     The design's gait (:func:`~bipedlab.gaits.stair_designs.staircase_gait`) is walked on ``model``
@@ -226,7 +229,7 @@ def nominal_path(model, rise, tread, options=None, *, steps=20, knots=KNOTS, sta
     plan = SD._gait(model, rise, tread, opts)
     terrain = Staircase(rises=(rise,) * (steps + 3), tread=tread, start=0.2)
     path, r = path_of_plan(model, plan, terrain, steps=steps, knots=knots, start_knots=start_knots,
-                           torso_bump=torso_bump)  # fmt: skip
+                           torso_bump=torso_bump, stance_bump=stance_bump)  # fmt: skip
     if not all(abs(i.step_height - rise) < 1e-6 for i in r.impacts):
         raise ValueError(f"the nominal walk at rise {rise:g} m does not climb one stair a step")
     return path, plan, r
@@ -378,15 +381,16 @@ def redirect_touchdown(model, path: SteppedPath, plants, lift, *, k=0, links=(3,
 #: Per tabulated (model, rise in cm, tread in mm): the path's settings that walk the most 45 % corners
 #: (:func:`design_path`; a small grid over ``start_knots`` 2-8, ``torso_bump`` 0-0.15 rad and ``lift``
 #: 0-3 mm/s, 6 steps scored on CT exact and the sliding feedback on the four corners, the first that
-#: walks all five kept if it also walks 20; D54). ``lift``: the first touchdown redirected
+#: walks all five kept if it also walks 20; then for torso-heavy at 0.05-0.09 m ``stance_bump``
+#: 0.02-0.1 rad with ``torso_bump`` -0.05-0.1, 20 steps; D54). ``lift``: the first touchdown redirected
 #: (:func:`redirect_touchdown`) so that the trailing foot lifts off at ``lift`` m/s per unit s_dot on the
 #: exact model and on every corner (0: not redirected). Rises not listed take the defaults.
 PATH_SETTINGS: dict = {
     ("tzafestas-small", 5, 362): dict(torso_bump=0.05),
-    ("tzafestas-small", 6, 362): dict(torso_bump=0.0),
+    ("tzafestas-small", 6, 362): dict(torso_bump=0.0, stance_bump=0.06),
     ("tzafestas-small", 7, 362): dict(torso_bump=0.0, lift=0.001),
-    ("tzafestas-small", 8, 362): dict(torso_bump=0.0, lift=0.001),
-    ("tzafestas-small", 9, 362): dict(torso_bump=0.1, lift=0.001),
+    ("tzafestas-small", 8, 362): dict(torso_bump=0.0, stance_bump=0.06, lift=0.001),
+    ("tzafestas-small", 9, 362): dict(torso_bump=0.05, stance_bump=0.06, lift=0.001),
     ("tzafestas-small", 10, 362): dict(torso_bump=0.1),
     ("tzafestas-small", 11, 362): dict(torso_bump=0.1, lift=0.001),
     # descents (held touchdown, torso vertical): 6 steps scored with the bump 0 and 0.1 only
