@@ -199,14 +199,14 @@ def _assert_clean(r, rise, steps=20):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("key", sorted(SE.REGION_45_PATH))
-def test_region_45_path_both_ways(small, key):
+def test_region_45_path_both_ways(key):
     """REGION_45_PATH rechecked both ways (20 stairs): the exact model under the computed-torque feedback
     and every listed corner under the sliding feedback walk cleanly; every corner not listed does not."""
-    rise = key[1] / 100.0
-    path, plan, _ = P.design_path(small, rise, TREAD)
-    _assert_clean(P.walk_path(small, rise, TREAD, law="computed-torque", path=(path, plan)), rise)
+    model, rise, tread = models.get(key[0]), key[1] / 100.0, key[2] / 1000.0
+    path, plan, _ = P.design_path(model, rise, tread)
+    _assert_clean(P.walk_path(model, rise, tread, law="computed-torque", path=(path, plan)), rise)
     for c in SE.CORNERS:
-        r = P.walk_path(small, rise, TREAD, plant=SE.corner_plant(small, c), path=(path, plan))
+        r = P.walk_path(model, rise, tread, plant=SE.corner_plant(model, c), path=(path, plan))
         if c in SE.REGION_45_PATH[key]:
             _assert_clean(r, rise)
         else:

@@ -199,7 +199,8 @@ REGION_45_ROBUST: dict = {
 #: model (measured 2026-12-24, tests/test_path_tracking.py -m slow rechecks it both ways; the exact model
 #: under its computed-torque feedback walks at every key). This is the claim "sliding mode at 45 % with a
 #: geometric reference"; :data:`REGION_45` is the timed reference's under :class:`~bipedlab.control.
-#: SlidingMode`. Not walked: torso-heavy at 0.05 and 0.07 m (a slip or lift-off in step 1: the steps
+#: SlidingMode`. tzafestas-human walks all four at every tabulated climb (0.12-0.16 m, tread 0.533 m).
+#: Not walked (the small biped): torso-heavy at 0.05 and 0.07 m (a slip or lift-off in step 1: the steps
 #: speed up 20 %; computed torque with the corner's own model fails the same way),
 #: heavy at 0.05 and -0.01 m (the law's: the perfect law walks them), torso-light going down (a slip in
 #: step 1; the perfect law too).
@@ -211,6 +212,7 @@ REGION_45_PATH: dict = {
     ("tzafestas-small", 9, 362): ("heavy", "light", "torso-heavy", "torso-light"),
     ("tzafestas-small", 10, 362): ("heavy", "light", "torso-heavy", "torso-light"),
     ("tzafestas-small", 11, 362): ("heavy", "light", "torso-heavy", "torso-light"),
+    **{("tzafestas-human", cm, 533): CORNERS for cm in range(12, 17)},
     ("tzafestas-small", -1, 362): ("light", "torso-heavy"),
     ("tzafestas-small", -2, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy"),
