@@ -520,6 +520,12 @@ TRANSITS = (
     (0.558, 0.8, 0.744, 1.513, 0.327, 0.417, 0.33, 0.681),
     (0.629, 0.733, 0.629, 1.069, 0.229, 1.166, 0.426, 0.965),
     (0.601, 0.638, 0.656, 1.488, 0.435, 0.621, 0.159, 3.739),
+    # D55: after the starting climb and after a one-stair climb flight (its climb a transition step)
+    (0.697, 0.606, 0.597, 1.169, 0.456, 0.461, 0.258, 0.153),
+    (0.448, 0.8, 0.741, 1.647, 0.231, 1.334, 0.382, 0.954),
+    (0.607, 0.501, 0.574, 1.22, 0.372, 0.987, 0.306, 3.825),
+    (0.693, 0.481, 0.581, 1.647, 0.402, 0.749, 0.33, 3.457),
+    (0.663, 0.631, 0.489, 1.059, 0.464, 0.561, 0.168, 2.64),
 )
 #: How many steps before the furthest one a mixed plan may change its choice of candidate (D48), while
 #: it has simulated fewer than SIM_BUDGET steps per stair (a refusal's cost; an average step takes 3-5).
@@ -554,6 +560,47 @@ def _transit_tables(model, rise, tread, design, th, dth, transits=None):
         try:
             out.append(transit_step(model, rise, th, dth, tread=tread, **posture,
                                     **dict(zip(_TRANSIT_NAMES, x, strict=True))))  # fmt: skip
+        except ValueError:  # no posture
+            continue
+    return out
+
+
+#: The descent -> climb transition steps a mixed staircase tries (D55): the parameters of
+#: :func:`~bipedlab.gaits.tzafestas.climb_transit_step` (:data:`_CLIMB_TRANSIT_NAMES`), each re-anchored
+#: at the descent's post-impact state with the climb design's touchdown posture and walked on the
+#: nominal model. Found by ``benchmarks/climb_transit_steps.py`` (a random search scored by the
+#: transition and the step after it, then a greedy cover).
+CLIMB_TRANSITS = (
+    (0.541, 0.481, 0.807, 0.781, -0.056, 0.587, 0.07, 0.529, 0.993, 0.12, 0.083, 0.177, 2.28),
+    (0.556, 0.58, 0.56, 0.428, 0.034, 0.637, 0.224, 0.699, 1.061, 0.301, 0.183, 0.273, 1.15),
+    (0.446, 0.627, 0.76, 0.595, 0.361, 0.615, 0.117, 0.772, 1.062, 0.103, 0.212, 0.12, 2.934),
+    (0.676, 0.556, 0.545, 0.434, 0.142, 0.422, 0.168, 0.669, 0.917, 0.17, 0.245, 0.388, 2.899),
+)
+#: And the climb after that one (D55): the same step's parameters, re-anchored at the first climb's
+#: post-impact state (which arrives faster than the climb's cycle), found by the same search started
+#: after the planned first climb.
+CLIMB_SECONDS = (
+    (0.56, 0.499, 0.613, 0.625, -0.023, 0.534, 0.068, 0.499, 0.791, 0.172, 0.063, 0.293, 0.08),
+    (0.535, 0.577, 0.601, 0.72, -0.099, 0.633, 0.276, 0.604, 0.888, 0.333, 0.147, 0.272, 1.268),
+)
+_CLIMB_TRANSIT_NAMES = ("step_time", "swing_fraction", "knee_fraction", "torso_fraction", "knee_lift",
+                        "lift_fraction", "dip", "descent_start", "descent_end", "retract", "knee_retract",
+                        "match_fraction", "lift")
+
+
+def _climb_transit_tables(model, rise, tread, design, th, dth, transits=None):
+    """The descent -> climb candidates for a step onto ``rise``: :data:`CLIMB_TRANSITS` at the design's
+    touchdown posture (its lean, its torso's lean; the tread lengthened by its ``reach``)."""
+    from .tzafestas import STAIR_DESIGN, climb_transit_step
+
+    out = []
+    posture = {k: design.get(k, STAIR_DESIGN[k]) for k in ("lean", "torso_lean")}
+    reach = design.get("reach", 0.0)
+    for x in CLIMB_TRANSITS if transits is None else transits:
+        p = dict(zip(_CLIMB_TRANSIT_NAMES, x, strict=True))
+        p["descent"] = (p.pop("descent_start"), p.pop("descent_end"))
+        try:
+            out.append(climb_transit_step(model, rise, th, dth, tread=tread + reach, **posture, **p))
         except ValueError:  # no posture
             continue
     return out
@@ -673,6 +720,10 @@ def _mixed_plan(model, rises, tread):
             reach = opts.pop("reach", 0.0)
             anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
             out.append(anchored.reference.tables[1])
+            if rises[k - 1] < 0.0:  # descent -> climb: a step of its own too (D55)
+                out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth)
+            elif k > 1 and rises[k - 2] < 0.0:  # and the climb after it
+                out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth, CLIMB_SECONDS)
 
             def place(shift):
                 """The climb re-anchored with its fall (``descent``) delayed by ``shift`` of the step time."""

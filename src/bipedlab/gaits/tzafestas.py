@@ -45,7 +45,8 @@ from .reference import PiecewisePolynomial, StepReference
 
 __all__ = [
     "touchdown_posture", "stair_posture", "walking_gait", "walking_cycle", "WalkingCycle", "stair_gait",
-    "descent_gait", "descent_lean", "descent_posture", "descent_step", "transit_step", "plot_reference",
+    "descent_gait", "descent_lean", "descent_posture", "descent_step", "transit_step", "climb_transit_step",
+    "plot_reference",
 ]
 
 #: Names of the outputs z = R_out theta that the references drive (torso-vertical outputs).
@@ -1235,6 +1236,62 @@ def transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     q3 = _Chain(z[2], _Launch(z[2], qh + over, 0.0, tm, dz[2], a[2]), _Launch(qh + over, qh, tm, tsw))
     q4 = _Chain(z[3], _Launch(z[3], kl, 0.0, tm, dz[3], a[3]), _Launch(kl, qk, tm, tsw))
     return _table([q1, torso, q3, q4])
+
+
+def climb_transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, lean=STAIR_DESIGN["lean"],
+                       torso_lean=STAIR_DESIGN["torso_lean"], step_time=0.5, swing_fraction=0.65,
+                       knee_fraction=0.6, torso_fraction=0.8, knee_lift=0.2, lift_fraction=0.6, dip=0.2,
+                       descent=(0.7, 1.0), retract=0.15, knee_retract=0.12, match_fraction=0.2, lift=2.0):
+    """The step from a descent onto a climb: from the descent's held, torso-vertical post-impact state
+    on the lower tread to :func:`stair_gait`'s in-motion, torso-leaning touchdown one stair of ``rise``
+    (> 0) up: the mirror of :func:`transit_step`.
+
+    After a descent the new stance leg has landed nearly straight, its knee yielding fast, the torso
+    upright, and the swing foot starts on the tread behind, above the stance foot; the climb's own step
+    starts instead from a bent stance knee that straightens to lift the body and a torso already leaning
+    (Tzafestas et al. 1996 §4.3 (i)-(iii)). So the step has the climb's shape (:func:`_stair_table`)
+    with its own timing: the stance knee absorbs the impact's rate and straightens by ``knee_fraction``
+    of ``step_time``, the torso leans forward to ``torso_lean`` over ``torso_fraction``, the swing hip
+    rises to the touchdown angle plus ``dip`` over ``swing_fraction`` while the swing knee flexes to
+    the hip's angle plus ``knee_lift`` by ``lift_fraction`` of the swing (clearing the riser ahead),
+    and over ``descent`` (fractions of the step time) both fall past the touchdown posture by
+    ``retract``, ``knee_retract``: the foot lands in that fall, moving down and back (§4.3 (iii)),
+    at the climb design's posture (``lean``, ``torso_lean``: :func:`stair_posture`).
+
+    The reference leaves (theta_plus, dtheta_plus) (relabelled, stance leg first) at its outputs' rates,
+    faded in over ``match_fraction`` of the step time, with the start accelerations that make the ground
+    reaction static and lift the trailing foot at ``lift`` m/s^2 (:func:`_lifting_static_accels`).
+    Chosen and validated per step on the nominal model by the mixed staircase's planner
+    (:func:`bipedlab.gaits.stair_designs.mixed_staircase_gait`; docs/decisions.md D55).
+
+    Returns
+    -------
+    PiecewisePolynomial
+    """
+    from ..control.computed_torque import torso_vertical_outputs
+
+    h = check.finite("rise", rise)
+    if not h > 0.0:
+        raise ValueError(f"climb_transit_step is for a step up after a descent: rise must be positive, "
+                         f"got {rise!r}")  # fmt: skip
+    d = check.positive("tread", tread)
+    T = check.positive("step_time", step_time)
+    sw = _fraction("swing_fraction", swing_fraction)
+    d0, d1 = _descent("descent", descent, sw)
+    lean_t = check.finite("torso_lean", torso_lean)
+    qh, qk = stair_posture(model, h, d, check.positive("lean", lean))
+    dip_ = check.nonnegative("dip", dip)
+    R = torso_vertical_outputs(model)
+    th, dth = np.asarray(theta_plus, float), np.asarray(dtheta_plus, float)
+    a = _lifting_static_accels(model, R, th, dth, check.finite("lift", lift))
+    return _stair_table(
+        (R @ th)[1:], (R @ dth)[1:], (qh, qk, lean_t), torso_time=check.positive("torso_fraction",
+        torso_fraction) * T, knee=(0.0, check.positive("knee_fraction", knee_fraction) * T), swing=sw * T,
+        lift=qh + dip_ + check.finite("knee_lift", knee_lift), dip=dip_,
+        lift_at=_fraction("lift_fraction", lift_fraction) * sw * T, descent=(d0 * T, d1 * T),
+        match=_fraction("match_fraction", match_fraction) * T,
+        retract=(check.finite("retract", retract), check.finite("knee_retract", knee_retract)), accels=a,
+    )  # fmt: skip
 
 
 def _descent(field, value, swing):
