@@ -678,7 +678,7 @@ def _mixed_plan(model, rises, tread):
                 continue
             for paced in (False, True):
                 try:
-                    out.append(paced_descent_step(model, rises[j], tread, shape, th, dth, arrival) if paced
+                    out.append(_paced(model, rises[j], tread, shape, th, dth, arrival) if paced
                                else descent_step(model, rises[j], th, dth, tread=tread, **shape))
                 except ValueError:  # no posture, or no periodic step to pace by, with that shape
                     continue
@@ -707,7 +707,7 @@ def _mixed_plan(model, rises, tread):
         if rises[k] < 0.0:
             out.append(descent_step(model, rises[k], th, dth, tread=tread, **opts))
             try:  # and paced by the arrival's stance rate (D44)
-                out.append(paced_descent_step(model, rises[k], tread, opts, th, dth, arrival))
+                out.append(_paced(model, rises[k], tread, opts, th, dth, arrival))
             except ValueError:  # the design's periodic step: none at this rise (interpolated)
                 pass
             if placed:  # a held touchdown lands where it is designed: back onto the foothold at once
@@ -874,20 +874,38 @@ def _mixed_plan(model, rises, tread):
     return GaitPlan(StepReference(tuple(tables)), first.theta0, first.dtheta0, first.outputs, 0.0)
 
 
-@lru_cache(maxsize=256)
-def _cycle_rate(model, rise, tread, options):
-    """The stance rate before touchdown on the periodic step of the descent design ``options``
-    (:func:`~bipedlab.gaits.tzafestas.walking_cycle`'s omega), or None where it has none."""
+def _design_cycle(model, rise, tread, options):
+    """The periodic step (:func:`~bipedlab.gaits.tzafestas.walking_cycle`) of the descent design
+    ``options`` (a dict), through the very cache entry its gait's (``descent_gait``) fills: each new
+    design rise of a mixed staircase costs one cycle (~60 ms), not one per use. ValueError if none."""
     from .tzafestas import _cycle, _descent_posture
 
     o = dict(options)
     ks = o.get("stance_knee", 0.0)
+    qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
+    T = o["step_time"]
+    return _cycle(model, T, qh, qk, o["swing_fraction"], o["knee_fraction"] * T / T, o["knee_lift"],
+                  o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0))  # as walking_gait keys it
+
+
+@lru_cache(maxsize=256)
+def _cycle_rate(model, rise, tread, options):
+    """The stance rate before touchdown on the periodic step of the descent design ``options``
+    (:func:`~bipedlab.gaits.tzafestas.walking_cycle`'s omega), or None where it has none."""
     try:
-        qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
-        return float(_cycle(model, o["step_time"], qh, qk, o["swing_fraction"], o["knee_fraction"],
-                            o["knee_lift"], o["lift_fraction"], rise, ks).omega)  # fmt: skip
+        return float(_design_cycle(model, rise, tread, dict(options)).omega)
     except ValueError:
         return None
+
+
+def _paced(model, rise, tread, options, theta_plus, dtheta_plus, arrival_rate):
+    """:func:`paced_descent_step` with its cycle from :func:`_design_cycle` (the same pace)."""
+    from .tzafestas import descent_step
+
+    omega = _design_cycle(model, rise, tread, options).omega
+    pace = float(np.clip(omega / max(arrival_rate, 1e-3), 0.7, 1.4))
+    paced = {**dict(options), "step_time": options["step_time"] * pace}
+    return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread, **paced)
 
 
 @lru_cache(maxsize=256)

@@ -387,6 +387,34 @@ def _lifting_static_accels(model, R, theta, dtheta, lift=2.0):
     return np.linalg.lstsq(J, target - f0, rcond=None)[0]
 
 
+#: (model, theta, dtheta) -> the reaction's and the swing foot's affine map of the output accelerations
+#: (:func:`_lifting_accels`): a transition step's candidates all start at one state.
+_LIFTING_SYSTEMS: dict = {}
+
+
+def _lifting_accels(model, R, theta, dtheta, lift=2.0):
+    """:func:`_lifting_static_accels`, its linear system kept per start state (the same numbers): a mixed
+    staircase tries a dozen transition steps from each post-impact state, which differ in ``lift``."""
+    key = (id(model), R.tobytes(), np.asarray(theta, float).tobytes(), np.asarray(dtheta, float).tobytes())
+    if key not in _LIFTING_SYSTEMS:
+        if len(_LIFTING_SYSTEMS) > 256:
+            _LIFTING_SYSTEMS.clear()
+        eng = model.engine
+        n = R.shape[0] - 1
+
+        def rows(ddz):
+            ddth = _free_accel(model, R, theta, dtheta, ddz)
+            f = eng.ground_reaction(theta, dtheta, ddtheta=ddth)
+            a = eng.point_jacobian("swing_foot", theta) @ ddth
+            a = a + eng.point_bias_acceleration("swing_foot", theta, dtheta)
+            return np.array([f[0], f[1], a[1]])
+
+        f0 = rows(np.zeros(n))
+        _LIFTING_SYSTEMS[key] = (f0, np.column_stack([rows(np.eye(n)[k]) - f0 for k in range(n)]))
+    f0, J = _LIFTING_SYSTEMS[key]
+    target = np.array([0.0, model.total_mass * model.gravity, lift])
+    return np.linalg.lstsq(J, target - f0, rcond=None)[0]
+
 def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=True, floor=0.0,
                  compiled=False):
     """Integrate the zero dynamics of an exactly tracked table until theta1 reaches ``x_td``.
@@ -1230,7 +1258,7 @@ def transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     R = torso_vertical_outputs(model)
     th, dth = np.asarray(theta_plus, float), np.asarray(dtheta_plus, float)
     z, dz = (R @ th)[1:], (R @ dth)[1:]
-    a = _lifting_static_accels(model, R, th, dth, check.finite("lift", lift))
+    a = _lifting_accels(model, R, th, dth, check.finite("lift", lift))
     q1 = _Launch(z[0], ks, 0.0, tkn, dz[0], a[0])
     torso = _Launch(z[1], 0.0, 0.0, tto, dz[1], a[1])
     q3 = _Chain(z[2], _Launch(z[2], qh + over, 0.0, tm, dz[2], a[2]), _Launch(qh + over, qh, tm, tsw))
@@ -1283,7 +1311,7 @@ def climb_transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, lea
     dip_ = check.nonnegative("dip", dip)
     R = torso_vertical_outputs(model)
     th, dth = np.asarray(theta_plus, float), np.asarray(dtheta_plus, float)
-    a = _lifting_static_accels(model, R, th, dth, check.finite("lift", lift))
+    a = _lifting_accels(model, R, th, dth, check.finite("lift", lift))
     return _stair_table(
         (R @ th)[1:], (R @ dth)[1:], (qh, qk, lean_t), torso_time=check.positive("torso_fraction",
         torso_fraction) * T, knee=(0.0, check.positive("knee_fraction", knee_fraction) * T), swing=sw * T,
