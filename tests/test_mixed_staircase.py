@@ -47,6 +47,58 @@ def test_the_transition_step_is_the_one_the_plan_uses_after_a_climb():
     assert len(SD.mixed_staircase_gait(SMALL, rises, TREAD).reference.tables) == len(rises)
 
 
+#: Down, up, down (the descent -> climb transition step, D55): seed 1's first four stairs of both signs.
+DOWN_UP_DOWN = (-0.016, 0.056, -0.018, -0.017)
+
+
+def test_a_descent_then_a_climb_then_a_descent_walks_by_the_climb_transition_step():
+    """Walked and checked on the simulated trajectory; without the descent -> climb transition steps (the
+    climb's own candidates only, re-anchored) the same staircase is refused at the climb."""
+    m = _check_walk(_mixed(DOWN_UP_DOWN), DOWN_UP_DOWN)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+    saved = SD.CLIMB_TRANSITS, SD.CLIMB_SECONDS
+    SD._mixed_plan.cache_clear()
+    try:
+        SD.CLIMB_TRANSITS = SD.CLIMB_SECONDS = ()
+        with pytest.raises(ValueError, match="step 1 .onto a rise of 0.056 m from one of -0.016 m."):
+            SD.mixed_staircase_gait(SMALL, DOWN_UP_DOWN, TREAD)
+    finally:
+        SD.CLIMB_TRANSITS, SD.CLIMB_SECONDS = saved
+        SD._mixed_plan.cache_clear()
+
+
+def test_a_climb_transition_step_starts_at_the_post_impact_state_and_lands_in_the_climb_posture():
+    """The reference's outputs and rates at t = 0 are the state's; its torso reaches the climb design's
+    lean and holds it, the stance knee straightens, and in the fall (from descent_start of the step
+    time) the swing hip and knee pass through the climb's touchdown posture (stair_posture) towards
+    their overshoot (retract, knee_retract), which they hold."""
+    from bipedlab.gaits.tzafestas import climb_transit_step, stair_posture
+
+    rng = np.random.default_rng(4)
+    th = np.array([-0.179, 0.112, 0.0, -0.348, -0.348]) + 0.01 * rng.standard_normal(5)
+    dth = np.array([1.65, -3.5, 1.4, 2.0, 2.9])
+    design = SD.stair_design(SMALL.name, 0.06, TREAD)
+    x = dict(zip(SD._CLIMB_TRANSIT_NAMES, SD.CLIMB_TRANSITS[0], strict=True))
+    d0, d1 = x.pop("descent_start"), x.pop("descent_end")
+    tread = TREAD + design["reach"]
+    table = climb_transit_step(SMALL, 0.06, th, dth, tread=tread, lean=design["lean"],
+                               torso_lean=design["torso_lean"], descent=(d0, d1), **x)  # fmt: skip
+    R = torso_vertical_outputs(SMALL)
+    z, dz, _ = table(0.0)
+    assert z == pytest.approx((R @ th)[1:], abs=1e-9) and dz == pytest.approx((R @ dth)[1:], abs=1e-9)
+    qh, qk = stair_posture(SMALL, 0.06, tread, design["lean"])
+    lean = design["torso_lean"]
+    z, dz, _ = table(1.2 * d1 * x["step_time"])
+    held = (0.0, lean, lean + qh - x["retract"], qk - x["knee_retract"])
+    assert z == pytest.approx(held, abs=1e-9) and np.allclose(dz, 0.0, atol=1e-9)
+    # in the fall the hip passes through the touchdown angle, falling
+    ts = np.linspace(d0, d1, 200) * x["step_time"]
+    hip = np.array([table(t)[0][2] for t in ts])
+    assert hip.max() > lean + qh > hip.min() and np.all(np.diff(hip) <= 1e-12)
+    with pytest.raises(ValueError, match="rise must be positive, got -0.02"):
+        climb_transit_step(SMALL, -0.02, th, dth)
+
+
 def test_a_transition_step_starts_at_the_post_impact_state_and_ends_held_at_the_descent_posture():
     """The reference's outputs and rates at t = 0 are the state's (R_out theta+, R_out dtheta+), and from
     the end of the swing on it holds the descent design's touchdown: stance knee bend, torso vertical,
@@ -135,6 +187,13 @@ def test_the_command_line_walks_a_staircase_of_both_signs_exit_0(tmp_path, capsy
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("rises", [(0.08, 0.11, 0.05), (-0.01, -0.01, 0.05)])
+def test_staircases_refused_before_the_climb_transition_steps_walk(rises):
+    """A 6 cm jump down within a climb, and -0.01 m onto 0.05 m, were refused before D55."""
+    _check_walk(_mixed(rises), rises)
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(8))
 def test_seeded_random_descents_of_100_steps_plan_and_walk(seed):
     """Seeds 2 and 4 were refused late before D48 (a slip after deep stairs): the backtracking picks
@@ -143,10 +202,10 @@ def test_seeded_random_descents_of_100_steps_plan_and_walk(seed):
     _check_walk(_mixed(rises), rises)
 
 
-#: Seeds of 0-9 whose 50-step staircase of both signs plans and walks (D48); the others are refused
-#: before the walk (at steps 1-40: mostly a climb within a flight after a descent, or the descent after a
-#: transition step), docs/planner.md.
-BOTH_SIGNS_50 = (0, 5)
+#: Seeds of 0-9 whose 50-step staircase of both signs plans and walks (D55; D48: 0 and 5); seed 8 is
+#: refused before the walk (step 2: the descent after the transition step from the starting climb, an
+#: inadmissible impact), docs/planner.md.
+BOTH_SIGNS_50 = (0, 1, 2, 3, 4, 5, 6, 7, 9)
 
 
 @pytest.mark.slow
@@ -170,14 +229,16 @@ def test_a_random_walk_of_both_signs_crosses_level_ground_in_one_step():
     assert (np.diff(np.sign(rises)) != 0).sum() > 10 and rises.max() > 0.1 and rises.min() < -0.029
 
 
-#: Seeds of 0-9 whose 50-step random walk of both signs plans and walks with changes of sign (2: ten,
-#: 3: three, 8: seven); 1, 4, 5 and 7 walk too (climbs only, or two changes); 0, 6 and 9 are refused.
-BOTH_SIGNS_WALK_50 = (2, 3, 8)
+#: Seeds of 0-9 whose 50-step random walk of both signs plans and walks (D55: all ten; before it 0, 6
+#: and 9 were refused, climbs at 0.06-0.11 m whose feet had drifted 7-14 cm along their treads); 2, 3 and
+#: 8 change sign 3-10 times, the others climb only or change sign twice.
+BOTH_SIGNS_WALK_50 = tuple(range(10))
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", BOTH_SIGNS_WALK_50)
 def test_seeded_random_walks_of_both_signs_of_50_steps_walk(seed):
     rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=seed, sign=0, flight=None)
-    assert any(r > 0 for r in rises) and any(r < 0 for r in rises)
+    if seed in (2, 3, 8):
+        assert any(r > 0 for r in rises) and any(r < 0 for r in rises)
     _check_walk(_mixed(rises), rises)

@@ -288,9 +288,10 @@ def test_a_mixed_staircase_s_cached_periodic_step_is_the_design_gait_s_own(rise)
 @pytest.mark.parametrize("rises, words", [
     # up to down (the transition step lands, D48; the descent after it does not)
     ((0.10, 0.10, -0.02, -0.03), "step 3 (onto a rise of -0.03 m from one of -0.02 m) would"),
-    # a 3 cm jump up lands (the neighbouring designs' shapes, D48); the 6 cm jump down after it does not
-    ((0.08, 0.11, 0.05), "step 2 (onto a rise of 0.05 m from one of 0.11 m) would"),
-    ((-0.01, -0.01, 0.05), "step 2 (onto a rise of 0.05 m from one of -0.01 m) would"),  # down to up
+    # up to a descent deeper than the transition steps were searched for (D55: (0.08, 0.11, 0.05) and
+    # (-0.01, -0.01, 0.05), refused here before, walk: test_mixed_staircase.py)
+    ((0.11, 0.11, -0.06), "step 2 (onto a rise of -0.06 m from one of 0.11 m) would"),
+    ((-0.01, -0.01, 0.11), "step 2 (onto a rise of 0.11 m from one of -0.01 m) would"),  # down to 11 cm up
 ])
 def test_a_mixed_staircase_that_cannot_be_walked_is_refused_before_the_walk_naming_the_step(rises, words):
     with pytest.raises(ValueError) as e:

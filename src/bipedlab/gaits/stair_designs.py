@@ -666,7 +666,10 @@ def _mixed_plan(model, rises, tread):
                                           **opts).reference.tables[1])  # fmt: skip
                 except ValueError:  # no touchdown posture with that shape
                     continue
-            return out
+            # and the transition steps' timings (D55): a climb within a flight whose re-anchored steps
+            # all slip or trip from where the one before left it
+            return out + _climb_transit_tables(model, rises[j], tread, designs[j], th, dth,
+                                               CLIMB_TRANSITS + CLIMB_SECONDS)
         if prev >= 0.0:
             return out
         table = tabulated(model.name, tread, -1)
@@ -730,9 +733,12 @@ def _mixed_plan(model, rises, tread):
                 from .tzafestas import STAIR_DESIGN
 
                 d0, d1 = opts.get("descent", STAIR_DESIGN["descent"])
+                moved = {**opts, "descent": (d0 + shift, d1 + shift)}
+                if d0 + shift < opts.get("swing_fraction", STAIR_DESIGN["swing_fraction"]):
+                    moved["swing_fraction"] = d0 + shift  # a fall that early: the swing ends with it (D55)
                 try:
                     return stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth),
-                                      **{**opts, "descent": (d0 + shift, d1 + shift)}).reference.tables[1]
+                                      **moved).reference.tables[1]
                 except ValueError:  # the fall would start before the swing ends
                     return None
 
@@ -830,10 +836,13 @@ def _mixed_plan(model, rises, tread):
             k, r = fail
             where = (f"step {k - 1} (onto a rise of {rises[k - 1]:g} m from one of "
                      f"{rises[k - 2] if k > 1 else 0.0:g} m)")  # fmt: skip
+            walked = isinstance(r, str)  # the furthest failure was the whole plan's walk (D55)
+            r = None if walked else r
             bad = sorted({_EVENT_WORDS[e.kind.name] for e in (r.events if r is not None else ())
                           if e.kind.name in _VIOLATIONS})
             landed = r is not None and r.impacts and abs(r.impacts[0].foot[1] - sum(rises[:k])) < 1e-6
-            what = (f"would {' and '.join(bad)}" if bad else
+            what = ("does not walk as planned in the whole plan's walk" if walked else
+                    f"would {' and '.join(bad)}" if bad else
                     f"would land or pass within {CORNER_CLEARANCE * 1000:g} mm of a stair's edge or "
                     f"{FOOTHOLD_MARGIN * 100:g} cm of its tread's ends" if landed
                     else f"does not land on stair {k}")  # fmt: skip
@@ -854,6 +863,8 @@ def _mixed_plan(model, rises, tread):
                                  f"the nominal model after {MAX_VERIFY} re-plans; "
                                  f"{_range_words(model.name, tread)}")  # fmt: skip
             verified[0] += 1
+            if bad + 1 >= fail[0]:  # a refusal names it, not a step the search passed long before
+                fail = (bad + 1, "walk")
             del frames[bad + 1:]
             frames[bad][2] += 1  # that step's next candidate, and the search goes on from there
             deepest = bad + 1
