@@ -56,7 +56,9 @@ def main():
     ap.add_argument("--flight", type=int, default=4,
                     help="--sign 0: the longest flight (stairs); 0: one random walk over both signs")
     ap.add_argument("--step", type=float, default=None, help="a random walk of rises, each within this (m)")
-    ap.add_argument("--rises", default=None, help="comma-separated rises instead of random ones")
+    ap.add_argument("--rises", default=None,
+                    help="comma-separated rises instead of random ones (--rises=-0.02,0.06 when the first is "
+                         "negative)")
     ap.add_argument("--gif", default=None, help="write the walk's animation here (viz.animate)")
     a = ap.parse_args()
     if a.rises:
@@ -73,10 +75,11 @@ def main():
         print(f"refused before the walk ({time.perf_counter() - t0:.1f} s): {e}")
         return
     plan = time.perf_counter() - t0
-    per = 1e3 * np.array(SD.PLAN_STEP_TIMES)
+    per, cpu = 1e3 * np.array(SD.PLAN_STEP_TIMES), 1e3 * np.array(SD.PLAN_STEP_CPU)
     print(f"plan: {plan:.1f} s ({1e3 * plan / len(rises):.0f} ms a step on average; per step median "
           f"{np.median(per):.0f} ms, 90th percentile {np.percentile(per, 90):.0f} ms, "
-          f"slowest {per.max():.0f} ms)")
+          f"slowest {per.max():.0f} ms; CPU time median {np.median(cpu):.0f} ms, 90th percentile "
+          f"{np.percentile(cpu, 90):.0f} ms)")
     r = s.run(contact="record")
     for k, v in margins(r, rises).items():
         print(f"  {k:28s} {v}")

@@ -205,7 +205,7 @@ def test_seeded_random_descents_of_100_steps_plan_and_walk(seed):
 #: Seeds of 0-9 whose 50-step staircase of both signs plans and walks (D55; D48: 0 and 5); seed 8 is
 #: refused before the walk (step 2: the descent after the transition step from the starting climb, an
 #: inadmissible impact), docs/planner.md.
-BOTH_SIGNS_50 = (0, 1, 2, 3, 4, 5, 6, 7, 9)
+BOTH_SIGNS_50 = tuple(range(10))
 
 
 @pytest.mark.slow

@@ -526,6 +526,7 @@ TRANSITS = (
     (0.607, 0.501, 0.574, 1.22, 0.372, 0.987, 0.306, 3.825),
     (0.693, 0.481, 0.581, 1.647, 0.402, 0.749, 0.33, 3.457),
     (0.663, 0.631, 0.489, 1.059, 0.464, 0.561, 0.168, 2.64),
+    (0.65, 0.566, 0.626, 1.29, 0.357, 0.906, 0.25, 3.407),  # after the starting climb, 0.06-0.08 m
 )
 #: How many steps before the furthest one a mixed plan may change its choice of candidate (D48), while
 #: it has simulated fewer than SIM_BUDGET steps per stair (a refusal's cost; an average step takes 3-5).
@@ -609,6 +610,8 @@ def _climb_transit_tables(model, rise, tread, design, th, dth, transits=None):
 #: The wall time (s) each step of the last mixed plan cost until it was first reached (its candidates,
 #: the backtracking it needed), for ``benchmarks/mixed_staircase.py``.
 PLAN_STEP_TIMES: list = []
+#: And their CPU time (s, this process): the wall time on a loaded machine is up to twice it.
+PLAN_STEP_CPU: list = []
 
 
 @lru_cache(maxsize=32)
@@ -821,7 +824,8 @@ def _mixed_plan(model, rises, tread):
     frames = [[state, good, 0]]
     fail, deepest = (1, last), 1  # the furthest step that failed (its count, its last result)
     PLAN_STEP_TIMES.clear()
-    clock = time.perf_counter()
+    PLAN_STEP_CPU.clear()
+    clock, cpu = time.perf_counter(), time.process_time()
     while True:
         st, good, i = frames[-1]
         if i >= len(good):
@@ -875,7 +879,8 @@ def _mixed_plan(model, rises, tread):
             frames.append([nxt, good_next, 0])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
-                clock = time.perf_counter()
+                PLAN_STEP_CPU.append(time.process_time() - cpu)
+                clock, cpu = time.perf_counter(), time.process_time()
             deepest = max(deepest, len(frames))
         else:
             if k + 1 >= fail[0]:
