@@ -614,6 +614,179 @@ PLAN_STEP_TIMES: list = []
 PLAN_STEP_CPU: list = []
 
 
+def _clean_margin(r, rises, tread, k, w):
+    """Step k - 1 of a mixed plan, simulated (``r``), checked as the plan checks a step: None unless it
+    lands one stair ahead, on its tread :data:`FOOTHOLD_MARGIN` clear of both ends, with no contact
+    event and the swing foot :data:`CORNER_CLEARANCE` clear of every edge; else its worst support
+    margin (friction and normal force, over ``w``)."""
+    if not r.impacts or abs(r.impacts[0].foot[1] - sum(rises[:k])) > 1e-6:
+        return None
+    if any(e.kind.name in _VIOLATIONS for e in r.events):
+        return None
+    if corner_clearance(r, rises, tread) < CORNER_CLEARANCE:
+        return None
+    edge = 0.2 + (k - 1) * tread  # the riser of the stair the foot lands on: on its tread, clear
+    if not edge + FOOTHOLD_MARGIN < r.impacts[0].foot[0] < edge + tread - FOOTHOLD_MARGIN:
+        return None
+    fn, ft = r.reaction[:, 1], r.reaction[:, 0]
+    ok = np.isfinite(fn)
+    return float(min(np.min(MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
+
+
+def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arrival):
+    """Step j re-anchored at ``th, dth`` (the state it starts from, arriving at ``arrival``), plain
+    and paced, with the shapes of the neighbouring designs: the step before's design rise, halfway
+    to it, and the two tabulated designs about its own (a descent's, not its own design). Going up
+    (D48) the same, the climb re-anchored (its touchdown at its own rise, the shape another's).
+    ``design_rises``, ``designs``: the plan's (:func:`_design_rises`, their designs)."""
+    from .tzafestas import descent_step, stair_gait
+
+    own, prev = design_rises[j], design_rises[j - 1]
+    out = []
+    if own > 0.0:
+        table = tabulated(model.name, tread, 1)
+        near = [r for r in table if abs(r - own) < 0.0101]
+        for dr in sorted({*near, *((round(prev, 3), round(0.5 * (own + prev), 3)) if prev > 0.0 else ())}
+                         - {round(own, 3)}):  # fmt: skip
+            opts = {**model_options(model.name), **stair_design(model.name, dr, tread)}
+            reach = opts.pop("reach", 0.0)
+            try:
+                out.append(stair_gait(model, rises[j], tread=tread + reach, post_impact=(th, dth),
+                                      **opts).reference.tables[1])  # fmt: skip
+            except ValueError:  # no touchdown posture with that shape
+                continue
+        # and the transition steps' timings (D55): a climb within a flight whose re-anchored steps
+        # all slip or trip from where the one before left it
+        return out + _climb_transit_tables(model, rises[j], tread, designs[j], th, dth,
+                                           CLIMB_TRANSITS + CLIMB_SECONDS)
+    if prev >= 0.0:
+        return out
+    table = tabulated(model.name, tread, -1)
+    near = [r for r in table if abs(r - own) < 0.0101]
+    for dr in sorted({round(prev, 3), round(0.5 * (own + prev), 3), *near} - {round(own, 3)}):
+        try:
+            shape = stair_design(model.name, dr, tread)
+        except ValueError:  # a rise in a gap of the designs
+            continue
+        for paced in (False, True):
+            try:
+                out.append(_paced(model, rises[j], tread, shape, th, dth, arrival) if paced
+                           else descent_step(model, rises[j], th, dth, tread=tread, **shape))
+            except ValueError:  # no posture, or no periodic step to pace by, with that shape
+                continue
+    return out
+
+
+def _first_unplanned(model, rises, tread, first, terrain, tables):
+    """The whole plan (``tables``, after the starting step ``first``'s state) walked on the nominal model
+    on ``terrain``: the first step that is not clean, or None."""
+    from ..control.computed_torque import ComputedTorque
+    from ..sim import simulate
+    from ..sim.simulate import InitialState
+    from .reference import StepReference
+
+    ct = ComputedTorque(model, StepReference(tuple(tables)), bandwidth=BANDWIDTH, outputs=first.outputs)
+    r = simulate(model, ct, initial=InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0)),
+                 terrain=terrain, steps=len(rises), mu=MU, contact="record")  # fmt: skip
+    steps = np.asarray(r.step)
+    worst = [j for j in range(len(rises)) if j >= len(r.impacts)]
+    worst += [e.step for e in r.events if e.kind.name in _VIOLATIONS]
+    for j, imp in enumerate(r.impacts[:len(rises)]):
+        edge = 0.2 + j * tread
+        on = edge + FOOTHOLD_MARGIN < imp.foot[0] < edge + tread - FOOTHOLD_MARGIN
+        if abs(imp.foot[1] - sum(rises[:j + 1])) > 1e-6 or not on:
+            worst.append(j)
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    low = np.isfinite(fn) & (np.minimum(MU * fn - np.abs(ft), fn) < 0.0)
+    worst += [int(j) for j in np.unique(steps[low])]
+    return min(worst) if worst else None
+
+
+def _refusal(model, rises, tread, k, r):
+    """The ValueError of a mixed plan refused at step k - 1, whose last try was ``r`` (a Result, None, or
+    "walk": the whole plan's walk failed there), naming the step and what went wrong."""
+    where = (f"step {k - 1} (onto a rise of {rises[k - 1]:g} m from one of "
+             f"{rises[k - 2] if k > 1 else 0.0:g} m)")  # fmt: skip
+    walked = isinstance(r, str)  # the furthest failure was the whole plan's walk (D55)
+    r = None if walked else r
+    bad = sorted({_EVENT_WORDS[e.kind.name] for e in (r.events if r is not None else ())
+                  if e.kind.name in _VIOLATIONS})
+    landed = r is not None and r.impacts and abs(r.impacts[0].foot[1] - sum(rises[:k])) < 1e-6
+    what = ("does not walk as planned in the whole plan's walk" if walked else
+            f"would {' and '.join(bad)}" if bad else
+            f"would land or pass within {CORNER_CLEARANCE * 1000:g} mm of a stair's edge or "
+            f"{FOOTHOLD_MARGIN * 100:g} cm of its tread's ends" if landed
+            else f"does not land on stair {k}")  # fmt: skip
+    return ValueError(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
+                      f"(contact monitors, Chevallereau eq. (13), (20)); "
+                      f"{_range_words(model.name, tread)}")  # fmt: skip
+
+
+def _step_candidates(model, rises, tread, designs, k, r, state):
+    """Step k's candidate references in a mixed plan, from the impact that ends ``r`` (step k - 1 from
+    ``state``; ``designs``: each step's design): (the state step k starts from, its tables, the
+    context of :func:`_neighbour_steps`, the descent cycle's stance rate a transition is ranked by or
+    None, a climb's placing function or None)."""
+    from ..sim.simulate import InitialState
+    from .tzafestas import descent_step, stair_gait
+
+    imp = r.impacts[0]
+    th, dth = model.relabel(imp.theta, imp.dtheta_plus)
+    arrival = float(imp.dtheta_minus[0])
+    nxt = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
+    opts = dict(designs[k])
+    # The stride that brings the foot back to its foothold, (k + 1) treads from the start: steps
+    # that land in motion (climbs, transitions) land a few mm long or short, and the drift adds up
+    # to a trip on a riser within ~40 stairs (D48).
+    stride = (k + 1) * tread - float(imp.foot[0])
+    placed = abs(stride - tread) > PLACE_TOLERANCE
+    if rises[k] < 0.0 < rises[k - 1]:  # climb -> descent: a step of its own (D48)
+        tables = _transit_tables(model, rises[k], tread, opts, th, dth)
+        if placed:
+            tables += _transit_tables(model, rises[k], stride, opts, th, dth)
+        rate = _cycle_rate(model, rises[k], tread, tuple(sorted(opts.items())))
+        return nxt, tables, (th, dth, arrival), rate, None
+    own = _periodic_table(model, rises[k], tread, tuple(sorted(opts.items())))
+    out = [own]
+    if rises[k] < 0.0:
+        out.append(descent_step(model, rises[k], th, dth, tread=tread, **opts))
+        try:  # and paced by the arrival's stance rate (D44)
+            out.append(_paced(model, rises[k], tread, opts, th, dth, arrival))
+        except ValueError:  # the design's periodic step: none at this rise (interpolated)
+            pass
+        if placed:  # a held touchdown lands where it is designed: back onto the foothold at once
+            try:
+                out.append(descent_step(model, rises[k], th, dth, tread=stride, **opts))
+            except ValueError:  # no posture at that stride
+                pass
+    else:
+        opts = {**model_options(model.name), **opts}
+        reach = opts.pop("reach", 0.0)
+        anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
+        out.append(anchored.reference.tables[1])
+        if rises[k - 1] < 0.0:  # descent -> climb: a step of its own too (D55)
+            out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth)
+        elif k > 1 and rises[k - 2] < 0.0:  # and the climb after it
+            out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth, CLIMB_SECONDS)
+
+        def place(shift):
+            """The climb re-anchored with its fall (``descent``) delayed by ``shift`` of the step time."""
+            from .tzafestas import STAIR_DESIGN
+
+            d0, d1 = opts.get("descent", STAIR_DESIGN["descent"])
+            moved = {**opts, "descent": (d0 + shift, d1 + shift)}
+            if d0 + shift < opts.get("swing_fraction", STAIR_DESIGN["swing_fraction"]):
+                moved["swing_fraction"] = d0 + shift  # a fall that early: the swing ends with it (D55)
+            try:
+                return stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth),
+                                  **moved).reference.tables[1]
+            except ValueError:  # the fall would start before the swing ends
+                return None
+
+        return nxt, out, (th, dth, arrival), None, place
+    return nxt, out, (th, dth, arrival), None, None
+
+
 @lru_cache(maxsize=32)
 def _mixed_plan(model, rises, tread):
     from ..control.computed_torque import ComputedTorque
@@ -622,7 +795,6 @@ def _mixed_plan(model, rises, tread):
     from ..terrain import Staircase
     from .plan import GaitPlan
     from .reference import StepReference
-    from .tzafestas import descent_step, stair_gait
 
     design_rises = _design_rises(rises)
     designs = [stair_design(model.name, r, tread) for r in design_rises]
@@ -637,116 +809,7 @@ def _mixed_plan(model, rises, tread):
         sims[0] += 1
         ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=first.outputs)
         r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
-        if not r.impacts or abs(r.impacts[0].foot[1] - sum(rises[:k])) > 1e-6:
-            return r, None
-        if any(e.kind.name in _VIOLATIONS for e in r.events):
-            return r, None
-        if corner_clearance(r, rises, tread) < CORNER_CLEARANCE:
-            return r, None
-        edge = 0.2 + (k - 1) * tread  # the riser of the stair the foot lands on: on its tread, clear
-        if not edge + FOOTHOLD_MARGIN < r.impacts[0].foot[0] < edge + tread - FOOTHOLD_MARGIN:
-            return r, None
-        fn, ft = r.reaction[:, 1], r.reaction[:, 0]
-        ok = np.isfinite(fn)
-        return r, float(min(np.min(MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
-
-    def _neighbour_steps(j, th, dth, arrival):
-        """Step j re-anchored at ``th, dth`` (the state it starts from, arriving at ``arrival``), plain
-        and paced, with the shapes of the neighbouring designs: the step before's design rise, halfway
-        to it, and the two tabulated designs about its own (a descent's, not its own design). Going up
-        (D48) the same, the climb re-anchored (its touchdown at its own rise, the shape another's)."""
-        own, prev = design_rises[j], design_rises[j - 1]
-        out = []
-        if own > 0.0:
-            table = tabulated(model.name, tread, 1)
-            near = [r for r in table if abs(r - own) < 0.0101]
-            for dr in sorted({*near, *((round(prev, 3), round(0.5 * (own + prev), 3)) if prev > 0.0 else ())}
-                             - {round(own, 3)}):  # fmt: skip
-                opts = {**model_options(model.name), **stair_design(model.name, dr, tread)}
-                reach = opts.pop("reach", 0.0)
-                try:
-                    out.append(stair_gait(model, rises[j], tread=tread + reach, post_impact=(th, dth),
-                                          **opts).reference.tables[1])  # fmt: skip
-                except ValueError:  # no touchdown posture with that shape
-                    continue
-            # and the transition steps' timings (D55): a climb within a flight whose re-anchored steps
-            # all slip or trip from where the one before left it
-            return out + _climb_transit_tables(model, rises[j], tread, designs[j], th, dth,
-                                               CLIMB_TRANSITS + CLIMB_SECONDS)
-        if prev >= 0.0:
-            return out
-        table = tabulated(model.name, tread, -1)
-        near = [r for r in table if abs(r - own) < 0.0101]
-        for dr in sorted({round(prev, 3), round(0.5 * (own + prev), 3), *near} - {round(own, 3)}):
-            try:
-                shape = stair_design(model.name, dr, tread)
-            except ValueError:  # a rise in a gap of the designs
-                continue
-            for paced in (False, True):
-                try:
-                    out.append(_paced(model, rises[j], tread, shape, th, dth, arrival) if paced
-                               else descent_step(model, rises[j], th, dth, tread=tread, **shape))
-                except ValueError:  # no posture, or no periodic step to pace by, with that shape
-                    continue
-        return out
-
-    def candidates(k, r, state):
-        """Step k's candidate references, from the impact that ends ``r`` (step k - 1 from ``state``)."""
-        imp = r.impacts[0]
-        th, dth = model.relabel(imp.theta, imp.dtheta_plus)
-        arrival = float(imp.dtheta_minus[0])
-        nxt = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
-        opts = dict(designs[k])
-        # The stride that brings the foot back to its foothold, (k + 1) treads from the start: steps
-        # that land in motion (climbs, transitions) land a few mm long or short, and the drift adds up
-        # to a trip on a riser within ~40 stairs (D48).
-        stride = (k + 1) * tread - float(imp.foot[0])
-        placed = abs(stride - tread) > PLACE_TOLERANCE
-        if rises[k] < 0.0 < rises[k - 1]:  # climb -> descent: a step of its own (D48)
-            tables = _transit_tables(model, rises[k], tread, opts, th, dth)
-            if placed:
-                tables += _transit_tables(model, rises[k], stride, opts, th, dth)
-            rate = _cycle_rate(model, rises[k], tread, tuple(sorted(opts.items())))
-            return nxt, tables, (th, dth, arrival), rate, None
-        own = _periodic_table(model, rises[k], tread, tuple(sorted(opts.items())))
-        out = [own]
-        if rises[k] < 0.0:
-            out.append(descent_step(model, rises[k], th, dth, tread=tread, **opts))
-            try:  # and paced by the arrival's stance rate (D44)
-                out.append(_paced(model, rises[k], tread, opts, th, dth, arrival))
-            except ValueError:  # the design's periodic step: none at this rise (interpolated)
-                pass
-            if placed:  # a held touchdown lands where it is designed: back onto the foothold at once
-                try:
-                    out.append(descent_step(model, rises[k], th, dth, tread=stride, **opts))
-                except ValueError:  # no posture at that stride
-                    pass
-        else:
-            opts = {**model_options(model.name), **opts}
-            reach = opts.pop("reach", 0.0)
-            anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
-            out.append(anchored.reference.tables[1])
-            if rises[k - 1] < 0.0:  # descent -> climb: a step of its own too (D55)
-                out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth)
-            elif k > 1 and rises[k - 2] < 0.0:  # and the climb after it
-                out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth, CLIMB_SECONDS)
-
-            def place(shift):
-                """The climb re-anchored with its fall (``descent``) delayed by ``shift`` of the step time."""
-                from .tzafestas import STAIR_DESIGN
-
-                d0, d1 = opts.get("descent", STAIR_DESIGN["descent"])
-                moved = {**opts, "descent": (d0 + shift, d1 + shift)}
-                if d0 + shift < opts.get("swing_fraction", STAIR_DESIGN["swing_fraction"]):
-                    moved["swing_fraction"] = d0 + shift  # a fall that early: the swing ends with it (D55)
-                try:
-                    return stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth),
-                                      **moved).reference.tables[1]
-                except ValueError:  # the fall would start before the swing ends
-                    return None
-
-            return nxt, out, (th, dth, arrival), None, place
-        return nxt, out, (th, dth, arrival), None, None
+        return r, _clean_margin(r, rises, tread, k, w)
 
     def walk(k, state, tables, ctx, rate=None, place=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
@@ -760,7 +823,8 @@ def _mixed_plan(model, rises, tread):
             # A descent whose own design's steps all slip from where the biped is (after a fast
             # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase): the step re-anchored with
             # the neighbouring designs' shapes, one stair of its own rise down all the same.
-            more = [(table, *step(table, state, k)) for table in _neighbour_steps(k - 1, *ctx)]
+            near = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
+            more = [(table, *step(table, state, k)) for table in near]
             tried += more
             good = [t for t in more if t[2] is not None]
         last = tried[-1][1] if tried else None
@@ -800,24 +864,6 @@ def _mixed_plan(model, rises, tread):
 
     verified = [0]
 
-    def first_unplanned(tables):
-        """The whole plan walked on the nominal model: the first step that is not clean, or None."""
-        ct = ComputedTorque(model, StepReference(tuple(tables)), bandwidth=BANDWIDTH, outputs=first.outputs)
-        r = simulate(model, ct, initial=InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0)),
-                     terrain=terrain, steps=len(rises), mu=MU, contact="record")  # fmt: skip
-        steps = np.asarray(r.step)
-        worst = [j for j in range(len(rises)) if j >= len(r.impacts)]
-        worst += [e.step for e in r.events if e.kind.name in _VIOLATIONS]
-        for j, imp in enumerate(r.impacts[:len(rises)]):
-            edge = 0.2 + j * tread
-            on = edge + FOOTHOLD_MARGIN < imp.foot[0] < edge + tread - FOOTHOLD_MARGIN
-            if abs(imp.foot[1] - sum(rises[:j + 1])) > 1e-6 or not on:
-                worst.append(j)
-        ft, fn = r.reaction[:, 0], r.reaction[:, 1]
-        low = np.isfinite(fn) & (np.minimum(MU * fn - np.abs(ft), fn) < 0.0)
-        worst += [int(j) for j in np.unique(steps[low])]
-        return min(worst) if worst else None
-
     state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
     # frames[j]: (the state step j starts from, its clean candidates best first, the one in use)
     good, last = walk(1, state, [first.reference.tables[0]], None)
@@ -837,28 +883,13 @@ def _mixed_plan(model, rises, tread):
                 frames.pop()
                 frames[-1][2] += 1
                 continue
-            k, r = fail
-            where = (f"step {k - 1} (onto a rise of {rises[k - 1]:g} m from one of "
-                     f"{rises[k - 2] if k > 1 else 0.0:g} m)")  # fmt: skip
-            walked = isinstance(r, str)  # the furthest failure was the whole plan's walk (D55)
-            r = None if walked else r
-            bad = sorted({_EVENT_WORDS[e.kind.name] for e in (r.events if r is not None else ())
-                          if e.kind.name in _VIOLATIONS})
-            landed = r is not None and r.impacts and abs(r.impacts[0].foot[1] - sum(rises[:k])) < 1e-6
-            what = ("does not walk as planned in the whole plan's walk" if walked else
-                    f"would {' and '.join(bad)}" if bad else
-                    f"would land or pass within {CORNER_CLEARANCE * 1000:g} mm of a stair's edge or "
-                    f"{FOOTHOLD_MARGIN * 100:g} cm of its tread's ends" if landed
-                    else f"does not land on stair {k}")  # fmt: skip
-            raise ValueError(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
-                             f"(contact monitors, Chevallereau eq. (13), (20)); "
-                             f"{_range_words(model.name, tread)}")  # fmt: skip
+            raise _refusal(model, rises, tread, *fail)
         k = len(frames)
         if k == len(rises):
             # The plan walked whole, as the walk will: each step above was simulated from its start
             # state with the control period's grid restarted there, the walk's grid runs on through
             # the impacts (a plan's step 9 slipped 8 ms after its impact in the walk, not alone).
-            bad = first_unplanned([f[1][f[2]][0] for f in frames])
+            bad = _first_unplanned(model, rises, tread, first, terrain, [f[1][f[2]][0] for f in frames])
             if bad is None:
                 break
             if verified[0] >= MAX_VERIFY:
@@ -873,7 +904,7 @@ def _mixed_plan(model, rises, tread):
             frames[bad][2] += 1  # that step's next candidate, and the search goes on from there
             deepest = bad + 1
             continue
-        nxt, tables, ctx, rate, place = candidates(k, good[i][1], st)
+        nxt, tables, ctx, rate, place = _step_candidates(model, rises, tread, designs, k, good[i][1], st)
         good_next, last_next = walk(k + 1, nxt, tables, ctx, rate, place)
         if good_next:
             frames.append([nxt, good_next, 0])
