@@ -242,3 +242,12 @@ def test_seeded_random_walks_of_both_signs_of_50_steps_walk(seed):
     if seed in (2, 3, 8):
         assert any(r > 0 for r in rises) and any(r < 0 for r in rises)
     _check_walk(_mixed(rises), rises)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("flight", [4, None])
+def test_seeded_random_staircases_of_both_signs_of_100_steps_walk(seed, flight):
+    """The issue's 100-step random staircase, of both signs (D55: seeds 0-3 each way plan in 1-4 s of CPU)."""
+    rises = SD.random_staircase("tzafestas-small", TREAD, 100, seed=seed, sign=0, flight=flight)
+    _check_walk(_mixed(rises), rises)
