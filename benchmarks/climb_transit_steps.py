@@ -12,6 +12,10 @@ periodic step, re-anchored) or a descent (the climb -> descent ``TRANSITS``), un
 transition is clean as the plan checks a step (no contact event, its foot 2 cm inside its tread, the
 swing foot 1.5 mm clear of every edge) and the step after it has a clean candidate. The draws are then
 chosen greedily, the one covering most uncovered triples first, and printed as the table's rows.
+``stair_designs.CLIMB_TRANSITS``: ``--draws 400 --seed 1 --descents=-0.015,-0.018,-0.02,-0.024,-0.027,-0.03
+--climbs 0.05,0.055,0.06,0.065,0.07`` (one row covered all 60 triples) and the three rows of a first
+40-draw run; ``CLIMB_SECONDS`` (the climb after the first): ``--draws 300 --seed 2
+--descents=-0.015,-0.02,-0.025,-0.03 --prefixes 'd,d,c|d,d,d,d,c'`` (two rows, 31 of 32 triples).
 """
 
 import argparse

@@ -13,6 +13,11 @@ table's rows. ``stair_designs.TRANSITS`` came from seeds 1 and 2 (``--wide``), 4
 0.05-0.11 m x -0.01 to -0.04 m, then the draws that covered a pair re-scored on 11 x 6 pairs at the
 millimetre (``--climbs 0.05,0.057,0.06,0.068,0.07,0.08,0.084,0.09,0.095,0.10,0.11
 --descents -0.01,-0.014,-0.02,-0.026,-0.03,-0.04``).
+D55's rows after short climb flights: ``--draws 300 --seed 3 --climbs 0.05,0.06,0.07
+--descents=-0.015,-0.02,-0.025,-0.03 --prefixes 'c|c,c|-0.02,c|-0.02,-0.02,c'``
+(five rows, 46 of 48 pairs) and after the starting climb ``--draws 800 --seed 11 --wide --climbs
+0.06,0.07,0.08 --descents=-0.015,-0.017,-0.02 --prefixes c`` (one row, 9 of 9); from 0.10-0.11 m
+climbs (``--draws 600 --seed 7 --wide --climbs 0.10,0.11 --prefixes 'c,c|c,c,c'``) none of 16 pairs.
 """
 
 import argparse

@@ -510,7 +510,8 @@ def _words(rises, n=6):
 #: climb's post-impact state with the descent design's touchdown posture and walked on the nominal
 #: model. Found by ``benchmarks/transit_steps.py``: 800 random draws scored on climbs of 0.05-0.11 m
 #: (two stairs each) followed by descents of -0.01 to -0.04 m (the transition and the descent step
-#: after it clean), then a greedy cover of 66 such pairs, the best covering first (it alone: 42).
+#: after it clean), then a greedy cover of 66 such pairs, the best covering first (it alone: 42). The last
+#: six (D55): the same search after the starting climb and after one-stair climb flights.
 TRANSITS = (
     (0.631, 0.63, 0.615, 1.709, 0.228, 0.556, 0.435, 3.653),
     (0.598, 0.658, 0.603, 1.347, 0.423, 0.447, 0.37, 2.57),
