@@ -187,6 +187,16 @@ def test_the_command_line_walks_a_staircase_of_both_signs_exit_0(tmp_path, capsy
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("rises", [(0.10, 0.10, -0.02, -0.03), (0.10, 0.10, -0.02, -0.03, -0.03, -0.02),
+                                   (0.10, 0.10, -0.01, -0.01), (0.11, 0.11, -0.01, -0.01),
+                                   (0.11, 0.11, -0.02, -0.03)])
+def test_descents_after_a_transition_from_a_high_climb_walk(rises):
+    """The descent after a transition step from 0.10-0.11 m, refused before D55: the transition arrives
+    slow and the descents after it are the step before's shape slowed (SETTLE_PACES)."""
+    _check_walk(_mixed(rises), rises)
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("rises", [(0.08, 0.11, 0.05), (-0.01, -0.01, 0.05)])
 def test_staircases_refused_before_the_climb_transition_steps_walk(rises):
     """A 6 cm jump down within a climb, and -0.01 m onto 0.05 m, were refused before D55."""

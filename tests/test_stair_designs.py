@@ -286,8 +286,9 @@ def test_a_mixed_staircase_s_cached_periodic_step_is_the_design_gait_s_own(rise)
 
 
 @pytest.mark.parametrize("rises, words", [
-    # up to down (the transition step lands, D48; the descent after it does not)
-    ((0.10, 0.10, -0.02, -0.03), "step 3 (onto a rise of -0.03 m from one of -0.02 m) would"),
+    # up to down (the transition step lands, D48; the descent after it does not; D55 walks
+    # (0.10, 0.10, -0.02, -0.03), refused here before: test_mixed_staircase.py)
+    ((0.11, 0.11, -0.03, -0.03), "step 3 (onto a rise of -0.03 m from one of -0.03 m) would"),
     # up to a descent deeper than the transition steps were searched for (D55: (0.08, 0.11, 0.05) and
     # (-0.01, -0.01, 0.05), refused here before, walk: test_mixed_staircase.py)
     ((0.11, 0.11, -0.06), "step 2 (onto a rise of -0.06 m from one of 0.11 m) would"),

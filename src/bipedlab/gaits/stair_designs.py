@@ -537,6 +537,9 @@ BACKTRACK, SIM_BUDGET = 6, 40
 #: own tripped on it, by 0.25 mm, in the walk (whose state differs from the plan's in the 5th digit).
 #: Not more: the -0.014 m descent's own starting step clears the nose by 2.0 mm.
 CORNER_CLEARANCE = 0.0015
+#: The descent after a climb -> descent transition step, the fallback's fixed paces of the step before's
+#: shape (D55): its step time times these.
+SETTLE_PACES = (1.1, 1.2, 1.3)
 #: How many times a mixed plan walked whole may send its search back to a step that did not walk.
 MAX_VERIFY = 10
 #: And each foot lands on its own tread at least this far (m) from its riser and its nose.
@@ -674,6 +677,19 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
                 out.append(_paced(model, rises[j], tread, shape, th, dth, arrival) if paced
                            else descent_step(model, rises[j], th, dth, tread=tread, **shape))
             except ValueError:  # no posture, or no periodic step to pace by, with that shape
+                continue
+    if prev < 0.0 and j > 1:
+        # The descents after a transition step from a high climb (D55): the transition arrives slow
+        # (0.03-0.75 rad/s from 0.10 m against the cycle's 2.2), where the pace by the cycle's rate
+        # (clipped at 1.4) lands the foot on the upper tread; the step before's shape slowed by
+        # SETTLE_PACES walked from there (0.10, 0.10, -0.02, -0.03: at 1.2), and the biped stays
+        # slower than the cycle for a few steps.
+        shape = designs[j - 1]
+        for pace in SETTLE_PACES:
+            try:
+                out.append(descent_step(model, rises[j], th, dth, tread=tread,
+                                        **{**shape, "step_time": shape["step_time"] * pace}))
+            except ValueError:  # no posture with that shape
                 continue
     return out
 
