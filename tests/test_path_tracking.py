@@ -211,3 +211,56 @@ def test_region_45_path_both_ways(key):
             _assert_clean(r, rise)
         else:
             assert SE.first_violation(r) is not None or r.n_steps < 20, c
+
+
+def _commanded(c, th, dth, s, sdot):
+    """The law's torques and its commanded accelerations theta_r' s_ddot + theta_r'' s_dot^2 + feedback."""
+    tau, sddot, (qr, dqr, e) = c.solve(th, dth, 0, s, sdot)
+    p = c.path.step(0)
+    k = c.k_last if c.gain == "box" else None
+    return tau, p.dq(s) * sddot + p.ddq(s) * sdot**2 + c.feedback(e, dqr - dth, k)
+
+
+def test_the_box_gain_covers_every_vertex_plant_and_is_eta_on_a_point_box(small):
+    """gain="box": k_i >= |theta_ddot_v,i - theta_ddot_c,i| + eta on every model of the box (its 16 vertices
+    and the four corner plants), the plant's acceleration from the engine's forward dynamics of the law's
+    torques (brute force, independent of the bound's algebra), at states off the path in and out of the
+    layer; with sigma = 0 (sat = 0) the bound is tight: k_i = max_v |error_v,i| + eta; on a point box (all
+    levels 0) the only model is the estimate and k = eta."""
+    from bipedlab.control.path_tracking import box_vertices
+
+    path = _hand_path()
+    p, s, sdot = path.step(0), 0.4, 2.3
+    verts = box_vertices(small)
+    assert len(verts) == 20 and len(box_vertices(small, 0.45, e_l=0.0, e_d=0.0)) == 4
+    corners = {round(v.torso.mass / small.torso.mass, 6) for v in verts[16:]}
+    assert corners == {round(1.45, 6), round(1 / 1.45, 6)}
+    assert all(v.legs[0][0].length == small.legs[0][0].length for v in verts[16:])
+    c = PathTracking(small, path, law="sliding-mode", gain="box")
+    rng = np.random.default_rng(3)
+    for phi in (1.0, 0.3, 0.1):  # |sigma / phi| up to ~0.1-0.6: sat carries k into the commanded acceleration
+        c.phi = phi
+        th, dth = p.q(s) + rng.normal(0, 5e-4, 5), p.dq(s) * sdot + rng.normal(0, 0.01, 5)
+        tau, acc_c = _commanded(c, th, dth, s, sdot)
+        assert c.gain_residual == 0.0 and 0.05 < c.gain_radius < 1.0
+        err = np.array([v.engine.forward_dynamics(th, dth, tau, 0) - acc_c for v in verts])
+        assert np.all(np.abs(err) + c.eta <= c.k_last + 1e-9)
+    # saturated far off the path, the entrywise bound gives no k (radius >= 1): k_max, counted
+    c.phi = 0.1
+    _commanded(c, p.q(s) + 0.01, p.dq(s) * sdot + 0.3, s, sdot)
+    assert c.gain_radius >= 1.0 and c.gain_infeasible == 1 and np.all(c.k_last == c.k_max)
+    # on the surface: sigma = 0, G = 0 and the bound is the vertices' own error
+    c.phi = 1.0
+    e = np.array([1e-3, -2e-3, 5e-4, 1e-3, -1e-3])
+    th, dth = p.q(s) - e, p.dq(s) * sdot + 150.0 * e  # de = -lam e
+    tau, acc_c = _commanded(c, th, dth, s, sdot)
+    err = np.array([v.engine.forward_dynamics(th, dth, tau, 0) - acc_c for v in verts])
+    assert np.allclose(c.k_last, np.max(np.abs(err), axis=0) + 30.0, rtol=1e-9, atol=1e-9)
+    assert np.min(c.k_last) > 40.0  # the 45 % box's error is not negligible here
+    point = PathTracking(small, path, law="sliding-mode", gain="box", e_m=0.0, e_l=0.0, e_d=0.0, eta=7.0)
+    _commanded(point, th + 0.01, dth, s, sdot)
+    assert np.allclose(point.k_last, 7.0, atol=1e-9)
+    with pytest.raises(ValueError, match="gain must be one of"):
+        PathTracking(small, path, law="sliding-mode", gain="interval")
+    with pytest.raises(ValueError, match="eta"):
+        PathTracking(small, path, law="sliding-mode", gain="box", eta=0.0)

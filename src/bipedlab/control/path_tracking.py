@@ -12,11 +12,14 @@ wrong, §VI.B), or kept.
 The feedback on the path error e = theta_r(s) - theta (25) is one of: the finite-time law (27) of
 Bhat & Bernstein, computed torque (52), or a sliding-mode feedback on Tzafestas et al.'s (1996)
 surface sigma = e_dot + lambda e with a boundary layer Phi (their eq. (42)): lambda e_dot + k
-sat(sigma / Phi).
+sat(sigma / Phi), whose switching amplitude k is a constant or sized from a parameter box
+(:meth:`PathTracking.box_gain`, Slotine & Li's construction for this law's structure).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import itertools
 import math
 
 import numpy as np
@@ -25,9 +28,47 @@ from .. import _validation as check
 from .base import AbstractController, Measurement
 from .time_scaling import finite_time_feedback
 
-__all__ = ["PathTracking", "unactuated_row"]
+__all__ = ["PathTracking", "box_vertices", "unactuated_row"]
 
 LAWS = ("finite-time", "computed-torque", "sliding-mode")
+GAINS = ("constant", "box")
+
+
+def box_vertices(model, e_m=0.45, e_I=None, e_l=0.10, e_d=0.20):
+    """Models at the vertices of the parameter box in four groups, with the mass-only corners.
+
+    The groups are the legs' masses and inertias (factor in [1/(1+e_m), 1+e_m], e_I for the
+    inertias), the torso's, every length (e_l) and every COM distance (e_d), as the patterns of
+    :func:`bipedlab.models.uncertainty.perturb` scale them (one factor per group, COM distances
+    clipped to their link); a group at level 0 is not split. When lengths or COM distances are
+    uncertain, the four mass corners with exact lengths (:func:`~bipedlab.models.uncertainty.perturb`'s
+    ``heavy`` ... ``torso-light``, Table III's corner plants) are added: they are not vertices then.
+    At Table III's levels (0.45, 0.45, 0.10, 0.20): 16 + 4 = 20 models.
+    """
+    e_m = check.nonnegative("e_m", e_m)
+    e_I = e_m if e_I is None else check.nonnegative("e_I", e_I)
+    e_l = check.nonnegative("e_l", e_l)
+    e_d = check.nonnegative("e_d", e_d)
+
+    def signs(level):
+        return (-1.0, 1.0) if level > 0 else (0.0,)
+
+    def scaled(seg, sm, sl, sd):
+        length = seg.length * (1.0 + e_l) ** sl
+        mass, inertia = seg.mass * (1.0 + e_m) ** sm, seg.inertia * (1.0 + e_I) ** sm
+        com = min(seg.com * (1.0 + e_d) ** sd, length)
+        return dataclasses.replace(seg, mass=mass, inertia=inertia, length=length, com=com)
+
+    combos = list(itertools.product(signs(max(e_m, e_I)), signs(max(e_m, e_I)), signs(e_l), signs(e_d)))
+    if e_l > 0 or e_d > 0:
+        combos += [(a, b, 0.0, 0.0) for a in signs(max(e_m, e_I)) for b in signs(max(e_m, e_I))]
+    out = []
+    for legs_s, torso_s, sl, sd in combos:
+        legs = tuple(tuple(scaled(g, legs_s, sl, sd) for g in leg) for leg in model.legs)
+        name = f"{model.name}~vertex{legs_s:+g}{torso_s:+g}{sl:+g}{sd:+g}"
+        torso = scaled(model.torso, torso_s, sl, sd)
+        out.append(dataclasses.replace(model, name=name, legs=legs, torso=torso))
+    return out
 
 
 def unactuated_row(input_matrix) -> np.ndarray:
@@ -63,25 +104,78 @@ class PathTracking(AbstractController):
         Gains of (52) (1/s^2, 1/s).
     lam, phi, k : float
         The sliding surface's lambda (1/s), the boundary layer (rad/s) and the switching amplitude
-        (rad/s^2); ``k`` defaults to lam * phi, so that inside the layer the feedback is computed
-        torque with a double pole at -lam.
+        (rad/s^2) of ``gain="constant"``; ``k`` defaults to lam * phi, so that inside the layer the
+        feedback is computed torque with a double pole at -lam.
+    gain : {"constant", "box"}
+        The sliding feedback's switching amplitude: the constant ``k`` (D54's law), or
+        k_i = F_i + eta sized at every sample from the parameter box (below).
+    eta : float
+        The sliding condition's margin (rad/s^2) of ``gain="box"`` (Tzafestas's Table III: 30).
+    e_m, e_I, e_l, e_d : float
+        The box ``gain="box"`` is sized for (:func:`box_vertices`; Table III: 0.45, 0.45 (e_I defaults
+        to e_m), 0.10, 0.20, :class:`~bipedlab.control.SlidingMode`'s defaults).
+    k_max : float
+        Cap on the box gain (rad/s^2), and its value where no k meets the condition (Notes).
     at_impact : {"project", "continue"}
         s_dot after the impact: eq. (31) from the post-impact rates, or kept.
     singular_tol : float
         Guard of §III.C on |w^T D theta_r'| (kg m^2).
+
+    Notes
+    -----
+    **The box gain** (``law="sliding-mode", gain="box"``): Slotine & Li's construction (k = F + eta, F a
+    bound on the model error of the closed loop's acceleration; Tzafestas et al. 1996, eq. (45)-(46),
+    (63) do it in their outputs with interval bounds of D and H) derived for this law. The controller
+    commands, with its model (D^, h^),
+
+        theta_ddot_c = theta_r' s_ddot + v,  v = theta_r'' s_dot^2 + lam e_dot + k o sat(sigma / Phi),
+        s_ddot = -w^T (D^ v + h^) / (w^T D^ theta_r')                                  (eq. (30))
+
+    so theta_ddot_c = c0 + P (k o sat) with P = I - theta_r' w^T D^ / (w^T D^ theta_r') (a projection: the
+    unactuated row fixes s_ddot) and c0 = P (theta_r'' s_dot^2 + lam e_dot) - theta_r' w^T h^ / (w^T D^
+    theta_r'). The torques make D^ theta_ddot_c + h^ = B tau exactly (w^T of it is zero, so it lies in
+    B's range), hence a plant (D, h) moves with
+
+        theta_ddot = D^-1 (D^ theta_ddot_c + h^ - h) = theta_ddot_c + Delta,
+        Delta(k) = D^-1 (D^ c0 + h^ - h) - c0 + (D^-1 D^ - I) P (k o sat) = A + G k.
+
+    With s_ddot the controller's own (integrated in s, s_dot), the path error's surface sigma = e_dot +
+    lam e obeys sigma_dot = theta_r' s_ddot + theta_r'' s_dot^2 - theta_ddot + lam e_dot = -k o sat(sigma
+    / Phi) - Delta, so outside the layer sigma_i sigma_dot_i <= -eta |sigma_i| (Tzafestas eq. (43)) holds
+    when k_i >= |Delta_i| + eta, for every model v of the box (:func:`box_vertices`), at the current
+    state and path point, with sat at the current sigma. k enters Delta through G (the commanded
+    acceleration carries k), so the condition is implicit; with k >= 0, |A_v + G_v k| <= |A_v| + |G_v| k
+    (entrywise), and with Abar = max_v |A_v|, Gbar = max_v |G_v| (entrywise over v)
+
+        k = (I - Gbar)^-1 (Abar + eta)
+
+    meets k_i >= |Delta_v,i(k)| + eta on every v at once; it exists and is >= 0 when Gbar's spectral
+    radius is below 1 (Perron-Frobenius: (I - Gbar)^-1 = sum Gbar^j >= 0). That is Slotine & Li's
+    condition that the input-gain error be below one (their beta, Tzafestas's (56)-(57)), here on the
+    projected D^-1 D^ - I; G vanishes inside the layer with sat. Where the radius is >= 1 the bound gives
+    no k (``gain_infeasible`` counts those samples; k = ``k_max`` there), and k is capped at ``k_max``
+    anyway. The bound is exact for the models v; it bounds the box only as far as
+    Delta's extremes over it lie at the vertices (Delta is not linear in the parameters: the vertices
+    of four parameter groups are a cheap stand-in for eq. (63)'s interval bounds). ``k_last`` holds the
+    last sample's k, ``gain_radius`` Gbar's radius, ``gain_residual`` max(max_v |Delta_v(k)| + eta - k)
+    (0 when the bound holds). Cost: one D, h and 5x5 solve (six right-hand sides) per model and sample
+    (20 models at Table III's levels: a 20-stair walk ~4 s instead of ~0.7 s).
     """
 
     n_inputs = 4
     internal_names = ("s", "sdot", "sddot")
 
     def __init__(self, estimate, path, *, law="computed-torque", nu=0.9, eps=0.02, kp=22500.0, kv=300.0,
-                 lam=150.0, phi=1.0, k=None, at_impact="project", singular_tol=1e-3):  # fmt: skip
+                 lam=150.0, phi=1.0, k=None, at_impact="project", singular_tol=1e-3, gain="constant",
+                 eta=30.0, e_m=0.45, e_I=None, e_l=0.10, e_d=0.20, k_max=1e4):  # fmt: skip
         if estimate.n_links != 5 or estimate.n_inputs != 4:
             raise ValueError(f"estimate must be a 5-link biped with 4 actuators, got {estimate.name!r}")
         if law not in LAWS:
             raise ValueError(f"law must be one of {', '.join(map(repr, LAWS))}, got {law!r}")
         if not 0.0 < float(nu) < 1.0:
             raise ValueError(f"nu must be in (0, 1), got {nu!r}")
+        if gain not in GAINS:
+            raise ValueError(f"gain must be one of {', '.join(map(repr, GAINS))}, got {gain!r}")
         if at_impact not in ("continue", "project"):
             raise ValueError(f"at_impact must be 'continue' or 'project', got {at_impact!r}")
         for name in ("q", "dq", "ddq"):
@@ -96,6 +190,10 @@ class PathTracking(AbstractController):
         self.phi = check.positive("phi", phi)
         self.k = self.lam * self.phi if k is None else check.positive("k", k)
         self.singular_tol = check.positive("singular_tol", singular_tol)
+        self.gain, self.eta = gain, check.positive("eta", eta)
+        self.k_max = check.positive("k_max", k_max)
+        self.levels = dict(e_m=e_m, e_I=e_I, e_l=e_l, e_d=e_d)
+        self._vertices = [v.engine for v in box_vertices(estimate, **self.levels)] if gain == "box" else []
         self._eng = estimate.engine
         B = np.asarray(self._eng.input_matrix, float)
         self._w = unactuated_row(B)
@@ -109,6 +207,10 @@ class PathTracking(AbstractController):
         self._t_last = None
         self.singular_hits = 0
         self._ref = None
+        self.k_last = np.full(5, math.nan)
+        self.gain_residual = 0.0
+        self.gain_radius = 0.0
+        self.gain_infeasible = 0
 
     def reset(self, model_info) -> None:
         self._reset_state()
@@ -134,14 +236,45 @@ class PathTracking(AbstractController):
         if self.at_impact == "project":
             self.sdot = self.project(m.dtheta, self.s)
 
-    def feedback(self, e, de):
-        """The correction added to q_ddot_d (rad/s^2, per angle)."""
+    def feedback(self, e, de, k=None):
+        """The correction added to q_ddot_d (rad/s^2, per angle); ``k`` overrides the sliding amplitude."""
         if self.law == "finite-time":
             return finite_time_feedback(e, de, self.nu, self.eps) / self.eps**2
         if self.law == "computed-torque":
             return self.kv * de + self.kp * e
         sigma = de + self.lam * e  # Tzafestas et al. 1996, eq. (42)'s surface
-        return self.lam * de + self.k * np.clip(sigma / self.phi, -1.0, 1.0)
+        return self.lam * de + (self.k if k is None else k) * np.clip(sigma / self.phi, -1.0, 1.0)
+
+    def box_gain(self, theta, dtheta, stance, D, h, dqr, a, sat, den):
+        """(k, residual): the switching amplitude k_i = max_v |Delta_v,i(k)| + eta (class Notes).
+
+        ``a`` = theta_r'' s_dot^2 + lam e_dot, ``sat`` = sat(sigma / Phi), ``den`` = w^T D^ theta_r'.
+        """
+        wD = self._w @ D
+        P = np.eye(5) - np.outer(dqr, wD) / den
+        c0 = P @ a - dqr * float(self._w @ h) / den
+        A, G = [], []
+        rhs0 = D @ c0 + h
+        for eng in self._vertices:
+            Dv = eng.mass_matrix(theta, stance)
+            hv = eng.bias(theta, dtheta, stance)
+            X = np.linalg.solve(Dv, np.column_stack([rhs0 - hv, D @ P * sat]))
+            A.append(X[:, 0] - c0)
+            G.append(X[:, 1:] - P * sat)
+        A, G = np.array(A), np.array(G)
+        # |A_v + G_v k| <= |A_v| + |G_v| k for k >= 0: k = (I - Gbar)^-1 (Abar + eta) meets every vertex's
+        # condition at once; it exists (k >= 0) when Gbar's spectral radius is below 1 (Perron-Frobenius).
+        Gbar = np.max(np.abs(G), axis=0)
+        rho = float(np.max(np.abs(np.linalg.eigvals(Gbar))))
+        self.gain_radius = rho
+        if rho < 1.0:
+            k = np.linalg.solve(np.eye(5) - Gbar, np.max(np.abs(A), axis=0) + self.eta)
+        else:  # the entrywise bound gives no k here (a k may exist, the bound cannot show it)
+            self.gain_infeasible += 1
+            k = np.full(5, self.k_max)
+        k = np.minimum(k, self.k_max)
+        residual = float(np.max(np.max(np.abs(A + G @ k), axis=0) + self.eta - k))
+        return k, max(residual, 0.0)
 
     def solve(self, theta, dtheta, stance, s, sdot):
         """(tau, s_ddot, (theta_r, theta_r' s_dot, e)) of Chevallereau et al. 2004, eq. (28)-(30), at a state
@@ -150,14 +283,20 @@ class PathTracking(AbstractController):
         qr, dqr, ddqr = p.q(s), p.dq(s), p.ddq(s)
         e = qr - theta  # eq. (25)
         de = dqr * sdot - dtheta
-        v = ddqr * sdot * sdot + self.feedback(e, de)  # eq. (28) without the s_ddot term
         D = self._eng.mass_matrix(theta, stance)
         h = self._eng.bias(theta, dtheta, stance)
-        Dv_h = D @ v + h
         den = float(self._w @ D @ dqr)  # N(q) dq_r/ds, eq. (30)
         if abs(den) < self.singular_tol:
             self.singular_hits += 1
             den = math.copysign(self.singular_tol, den if den != 0 else 1.0)
+        k = None
+        if self.law == "sliding-mode" and self.gain == "box":
+            sat = np.clip((de + self.lam * e) / self.phi, -1.0, 1.0)
+            k, self.gain_residual = self.box_gain(theta, dtheta, stance, D, h, dqr,
+                                                  ddqr * sdot * sdot + self.lam * de, sat, den)  # fmt: skip
+            self.k_last = k
+        v = ddqr * sdot * sdot + self.feedback(e, de, k)  # eq. (28) without the s_ddot term
+        Dv_h = D @ v + h
         sddot = -float(self._w @ Dv_h) / den  # first line of (30): the unactuated row
         tau = self._B_pinv @ (D @ (dqr * sddot) + Dv_h)  # the other four
         return tau, sddot, (qr, dqr * sdot, e)
