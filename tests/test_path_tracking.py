@@ -217,16 +217,17 @@ def _commanded(c, th, dth, s, sdot):
     """The law's torques and its commanded accelerations theta_r' s_ddot + theta_r'' s_dot^2 + feedback."""
     tau, sddot, (qr, dqr, e) = c.solve(th, dth, 0, s, sdot)
     p = c.path.step(0)
-    k = c.k_last if c.gain == "box" else None
-    return tau, p.dq(s) * sddot + p.ddq(s) * sdot**2 + c.feedback(e, dqr - dth, k)
+    k, phi = (c.k_last, c.phi_last) if c.gain == "box" else (None, None)
+    return tau, p.dq(s) * sddot + p.ddq(s) * sdot**2 + c.feedback(e, dqr - dth, k, phi)
 
 
 def test_the_box_gain_covers_every_vertex_plant_and_is_eta_on_a_point_box(small):
     """gain="box": k_i >= |theta_ddot_v,i - theta_ddot_c,i| + eta on every model of the box (its 16 vertices
     and the four corner plants), the plant's acceleration from the engine's forward dynamics of the law's
     torques (brute force, independent of the bound's algebra), at states off the path in and out of the
-    layer; with sigma = 0 (sat = 0) the bound is tight: k_i = max_v |error_v,i| + eta; on a point box (all
-    levels 0) the only model is the estimate and k = eta."""
+    layer, for both layers (balanced: Phi = k / lam; fixed: the implicit bound's closed form); with
+    sigma = 0 the bound is tight: k_i = max_v |error_v,i| + eta; on a point box (all levels 0) the only
+    model is the estimate and k = eta."""
     from bipedlab.control.path_tracking import box_vertices
 
     path = _hand_path()
@@ -236,31 +237,44 @@ def test_the_box_gain_covers_every_vertex_plant_and_is_eta_on_a_point_box(small)
     corners = {round(v.torso.mass / small.torso.mass, 6) for v in verts[16:]}
     assert corners == {round(1.45, 6), round(1 / 1.45, 6)}
     assert all(v.legs[0][0].length == small.legs[0][0].length for v in verts[16:])
-    c = PathTracking(small, path, law="sliding-mode", gain="box")
-    rng = np.random.default_rng(3)
-    for phi in (1.0, 0.3, 0.1):  # |sigma / phi| up to ~0.1-0.6: sat carries k into the commanded acceleration
-        c.phi = phi
-        th, dth = p.q(s) + rng.normal(0, 5e-4, 5), p.dq(s) * sdot + rng.normal(0, 0.01, 5)
+
+    def errors(c, th, dth):
         tau, acc_c = _commanded(c, th, dth, s, sdot)
-        assert c.gain_residual == 0.0 and 0.05 < c.gain_radius < 1.0
-        err = np.array([v.engine.forward_dynamics(th, dth, tau, 0) - acc_c for v in verts])
-        assert np.all(np.abs(err) + c.eta <= c.k_last + 1e-9)
-    # saturated far off the path, the entrywise bound gives no k (radius >= 1): k_max, counted
-    c.phi = 0.1
-    _commanded(c, p.q(s) + 0.01, p.dq(s) * sdot + 0.3, s, sdot)
-    assert c.gain_radius >= 1.0 and c.gain_infeasible == 1 and np.all(c.k_last == c.k_max)
-    # on the surface: sigma = 0, G = 0 and the bound is the vertices' own error
-    c.phi = 1.0
+        return np.array([v.engine.forward_dynamics(th, dth, tau, 0) - acc_c for v in verts])
+
+    rng = np.random.default_rng(3)
+    bal = PathTracking(small, path, law="sliding-mode", gain="box")
+    fixed = PathTracking(small, path, law="sliding-mode", gain="box", layer="fixed")
+    saturated = 0
+    for phi in (1.0, 0.3, 0.1):  # |sigma / phi| up to ~0.1-0.6: sat carries k into the commanded acceleration
+        fixed.phi = phi
+        th, dth = p.q(s) + rng.normal(0, 5e-4, 5), p.dq(s) * sdot + rng.normal(0, 0.01, 5)
+        err = errors(fixed, th, dth)
+        assert fixed.gain_residual == 0.0 and 0.05 < fixed.gain_radius < 1.0
+        assert np.all(np.abs(err) + fixed.eta <= fixed.k_last + 1e-9)
+        for scale in (1.0, 30.0):  # balanced: inside the layer and (x30) outside it on some angles
+            e, de = (th - p.q(s)) * scale, (dth - p.dq(s) * sdot) * scale
+            err = errors(bal, p.q(s) + e, p.dq(s) * sdot + de)
+            assert bal.gain_residual == 0.0 and np.allclose(bal.phi_last, bal.k_last / 150.0)
+            assert np.all(np.abs(err) + bal.eta <= bal.k_last + 1e-9)
+            saturated += np.sum(np.abs(de + 150.0 * e) > bal.phi_last)
+    assert saturated > 0
+    # saturated far off the path, the fixed layer's entrywise bound gives no k (radius >= 1): k_max, counted
+    fixed.phi = 0.1
+    _commanded(fixed, p.q(s) + 0.01, p.dq(s) * sdot + 0.3, s, sdot)
+    assert fixed.gain_radius >= 1.0 and fixed.gain_infeasible == 1 and np.all(fixed.k_last == fixed.k_max)
+    # on the surface: sigma = 0, the switching term vanishes and the bound is the vertices' own error
     e = np.array([1e-3, -2e-3, 5e-4, 1e-3, -1e-3])
     th, dth = p.q(s) - e, p.dq(s) * sdot + 150.0 * e  # de = -lam e
-    tau, acc_c = _commanded(c, th, dth, s, sdot)
-    err = np.array([v.engine.forward_dynamics(th, dth, tau, 0) - acc_c for v in verts])
-    assert np.allclose(c.k_last, np.max(np.abs(err), axis=0) + 30.0, rtol=1e-9, atol=1e-9)
-    assert np.min(c.k_last) > 40.0  # the 45 % box's error is not negligible here
+    for c in (bal, fixed):
+        err = errors(c, th, dth)
+        assert np.allclose(c.k_last, np.max(np.abs(err), axis=0) + 30.0, rtol=1e-9, atol=1e-9)
+        assert np.min(c.k_last) > 40.0  # the 45 % box's error is not negligible here
     point = PathTracking(small, path, law="sliding-mode", gain="box", e_m=0.0, e_l=0.0, e_d=0.0, eta=7.0)
     _commanded(point, th + 0.01, dth, s, sdot)
-    assert np.allclose(point.k_last, 7.0, atol=1e-9)
-    with pytest.raises(ValueError, match="gain must be one of"):
-        PathTracking(small, path, law="sliding-mode", gain="interval")
-    with pytest.raises(ValueError, match="eta"):
-        PathTracking(small, path, law="sliding-mode", gain="box", eta=0.0)
+    assert np.allclose(point.k_last, 7.0, atol=1e-9) and np.allclose(point.phi_last, 7.0 / 150.0)
+    bads = ((dict(gain="interval"), "gain must be one of"), (dict(eta=0.0), "eta"),
+            (dict(layer="wide"), "layer must be one of"), (dict(k_max=-1.0), "k_max"))  # fmt: skip
+    for bad, match in bads:
+        with pytest.raises(ValueError, match=match):
+            PathTracking(small, path, law="sliding-mode", **{"gain": "box", **bad})

@@ -32,6 +32,7 @@ __all__ = ["PathTracking", "box_vertices", "unactuated_row"]
 
 LAWS = ("finite-time", "computed-torque", "sliding-mode")
 GAINS = ("constant", "box")
+LAYERS = ("balanced", "fixed")
 
 
 def box_vertices(model, e_m=0.45, e_I=None, e_l=0.10, e_d=0.20):
@@ -115,7 +116,10 @@ class PathTracking(AbstractController):
         The box ``gain="box"`` is sized for (:func:`box_vertices`; Table III: 0.45, 0.45 (e_I defaults
         to e_m), 0.10, 0.20, :class:`~bipedlab.control.SlidingMode`'s defaults).
     k_max : float
-        Cap on the box gain (rad/s^2), and its value where no k meets the condition (Notes).
+        Cap on the box gain (rad/s^2), and the fixed layer's value where its bound gives no k (Notes).
+    layer : {"balanced", "fixed"}
+        The box gain's boundary layer: Phi_i = k_i / lam per angle (inside it the feedback is computed
+        torque with a double pole at -lam, as the constant gain's default), or the constant ``phi``.
     at_impact : {"project", "continue"}
         s_dot after the impact: eq. (31) from the post-impact rates, or kept.
     singular_tol : float
@@ -137,29 +141,39 @@ class PathTracking(AbstractController):
     B's range), hence a plant (D, h) moves with
 
         theta_ddot = D^-1 (D^ theta_ddot_c + h^ - h) = theta_ddot_c + Delta,
-        Delta(k) = D^-1 (D^ c0 + h^ - h) - c0 + (D^-1 D^ - I) P (k o sat) = A + G k.
+        Delta = D^-1 (D^ c0 + h^ - h) - c0 + (D^-1 D^ - I) P f = A + G f,  f = k o sat(sigma / Phi).
 
     With s_ddot the controller's own (integrated in s, s_dot), the path error's surface sigma = e_dot +
     lam e obeys sigma_dot = theta_r' s_ddot + theta_r'' s_dot^2 - theta_ddot + lam e_dot = -k o sat(sigma
     / Phi) - Delta, so outside the layer sigma_i sigma_dot_i <= -eta |sigma_i| (Tzafestas eq. (43)) holds
     when k_i >= |Delta_i| + eta, for every model v of the box (:func:`box_vertices`), at the current
-    state and path point, with sat at the current sigma. k enters Delta through G (the commanded
-    acceleration carries k), so the condition is implicit; with k >= 0, |A_v + G_v k| <= |A_v| + |G_v| k
-    (entrywise), and with Abar = max_v |A_v|, Gbar = max_v |G_v| (entrywise over v)
+    state and path point. k enters Delta through f (the commanded acceleration carries the switching
+    term), so the condition is implicit; two ways out (``layer``):
 
-        k = (I - Gbar)^-1 (Abar + eta)
+    * **balanced** (default), Phi_i = k_i / lam (Slotine & Li's balance of the layer with the gain,
+      Tzafestas's (45) frozen in time): then f_i = sign(sigma_i) min(k_i, lam |sigma_i|), |f| <= lam
+      |sigma| whatever k, and the explicit
 
-    meets k_i >= |Delta_v,i(k)| + eta on every v at once; it exists and is >= 0 when Gbar's spectral
-    radius is below 1 (Perron-Frobenius: (I - Gbar)^-1 = sum Gbar^j >= 0). That is Slotine & Li's
-    condition that the input-gain error be below one (their beta, Tzafestas's (56)-(57)), here on the
-    projected D^-1 D^ - I; G vanishes inside the layer with sat. Where the radius is >= 1 the bound gives
-    no k (``gain_infeasible`` counts those samples; k = ``k_max`` there), and k is capped at ``k_max``
-    anyway. The bound is exact for the models v; it bounds the box only as far as
-    Delta's extremes over it lie at the vertices (Delta is not linear in the parameters: the vertices
-    of four parameter groups are a cheap stand-in for eq. (63)'s interval bounds). ``k_last`` holds the
-    last sample's k, ``gain_radius`` Gbar's radius, ``gain_residual`` max(max_v |Delta_v(k)| + eta - k)
+          k_i = max_v (|A_v| + |G_v| lam |sigma|)_i + eta
+
+      bounds |Delta_v,i| + eta on every v, inside the layer and out; it always exists (capped at
+      ``k_max``). Inside the layer the feedback is lam e_dot + lam sigma: computed torque, double pole at
+      -lam, as the constant gain's default k = lam Phi.
+    * **fixed**, Phi = ``phi``, sat known at the current sigma: Delta_v = A_v + G_v (sat o k), and with
+      k >= 0, |A_v + G_v sat k| <= |A_v| + |G_v sat| k (entrywise); with Abar = max_v |A_v|, Gbar =
+      max_v |G_v sat| (entrywise over v), k = (I - Gbar)^-1 (Abar + eta) meets the condition on every v;
+      it exists and is >= 0 when Gbar's spectral radius is below 1 (Perron-Frobenius: (I - Gbar)^-1 =
+      sum Gbar^j >= 0), Slotine & Li's condition that the input-gain error be below one (their beta,
+      Tzafestas's (56)-(57)), here on the projected D^-1 D^ - I. Where the radius is >= 1 the bound gives
+      no k (``gain_infeasible`` counts those samples, ``gain_radius`` holds the radius; k = ``k_max``).
+
+    With sigma = 0 both give k_i = max_v |A_v,i| + eta, the vertices' own error. The bound is exact for
+    the models v; it bounds the box only as far as Delta's extremes over it lie at the vertices (Delta
+    is not linear in the parameters: the vertices of four parameter groups are a cheap stand-in for eq.
+    (63)'s interval bounds of every entry). ``k_last``, ``phi_last`` hold the last sample's k and Phi,
+    ``gain_residual`` max(max_v |Delta_v(k)| + eta - k) over the angles outside the layer
     (0 when the bound holds). Cost: one D, h and 5x5 solve (six right-hand sides) per model and sample
-    (20 models at Table III's levels: a 20-stair walk ~4 s instead of ~0.7 s).
+    (20 models at Table III's levels: a 20-stair walk ~3-12 s instead of ~0.7 s).
     """
 
     n_inputs = 4
@@ -167,7 +181,7 @@ class PathTracking(AbstractController):
 
     def __init__(self, estimate, path, *, law="computed-torque", nu=0.9, eps=0.02, kp=22500.0, kv=300.0,
                  lam=150.0, phi=1.0, k=None, at_impact="project", singular_tol=1e-3, gain="constant",
-                 eta=30.0, e_m=0.45, e_I=None, e_l=0.10, e_d=0.20, k_max=1e4):  # fmt: skip
+                 eta=30.0, e_m=0.45, e_I=None, e_l=0.10, e_d=0.20, k_max=1e4, layer="balanced"):  # fmt: skip
         if estimate.n_links != 5 or estimate.n_inputs != 4:
             raise ValueError(f"estimate must be a 5-link biped with 4 actuators, got {estimate.name!r}")
         if law not in LAWS:
@@ -176,6 +190,8 @@ class PathTracking(AbstractController):
             raise ValueError(f"nu must be in (0, 1), got {nu!r}")
         if gain not in GAINS:
             raise ValueError(f"gain must be one of {', '.join(map(repr, GAINS))}, got {gain!r}")
+        if layer not in LAYERS:
+            raise ValueError(f"layer must be one of {', '.join(map(repr, LAYERS))}, got {layer!r}")
         if at_impact not in ("continue", "project"):
             raise ValueError(f"at_impact must be 'continue' or 'project', got {at_impact!r}")
         for name in ("q", "dq", "ddq"):
@@ -192,6 +208,7 @@ class PathTracking(AbstractController):
         self.singular_tol = check.positive("singular_tol", singular_tol)
         self.gain, self.eta = gain, check.positive("eta", eta)
         self.k_max = check.positive("k_max", k_max)
+        self.layer = layer
         self.levels = dict(e_m=e_m, e_I=e_I, e_l=e_l, e_d=e_d)
         self._vertices = [v.engine for v in box_vertices(estimate, **self.levels)] if gain == "box" else []
         self._eng = estimate.engine
@@ -208,6 +225,7 @@ class PathTracking(AbstractController):
         self.singular_hits = 0
         self._ref = None
         self.k_last = np.full(5, math.nan)
+        self.phi_last = np.full(5, math.nan)
         self.gain_residual = 0.0
         self.gain_radius = 0.0
         self.gain_infeasible = 0
@@ -236,45 +254,59 @@ class PathTracking(AbstractController):
         if self.at_impact == "project":
             self.sdot = self.project(m.dtheta, self.s)
 
-    def feedback(self, e, de, k=None):
-        """The correction added to q_ddot_d (rad/s^2, per angle); ``k`` overrides the sliding amplitude."""
+    def feedback(self, e, de, k=None, phi=None):
+        """The correction added to q_ddot_d (rad/s^2, per angle); ``k``, ``phi`` override the sliding
+        amplitude and the layer (per angle: the box gain's)."""
         if self.law == "finite-time":
             return finite_time_feedback(e, de, self.nu, self.eps) / self.eps**2
         if self.law == "computed-torque":
             return self.kv * de + self.kp * e
         sigma = de + self.lam * e  # Tzafestas et al. 1996, eq. (42)'s surface
-        return self.lam * de + (self.k if k is None else k) * np.clip(sigma / self.phi, -1.0, 1.0)
+        k = self.k if k is None else k
+        return self.lam * de + k * np.clip(sigma / (self.phi if phi is None else phi), -1.0, 1.0)
 
-    def box_gain(self, theta, dtheta, stance, D, h, dqr, a, sat, den):
-        """(k, residual): the switching amplitude k_i = max_v |Delta_v,i(k)| + eta (class Notes).
+    def box_gain(self, theta, dtheta, stance, D, h, dqr, a, sigma, den):
+        """(k, Phi, residual): the switching amplitude k_i >= max_v |Delta_v,i| + eta and its layer (Notes).
 
-        ``a`` = theta_r'' s_dot^2 + lam e_dot, ``sat`` = sat(sigma / Phi), ``den`` = w^T D^ theta_r'.
+        ``a`` = theta_r'' s_dot^2 + lam e_dot, ``sigma`` = e_dot + lam e, ``den`` = w^T D^ theta_r'.
         """
         wD = self._w @ D
         P = np.eye(5) - np.outer(dqr, wD) / den
         c0 = P @ a - dqr * float(self._w @ h) / den
-        A, G = [], []
         rhs0 = D @ c0 + h
+        A, G = [], []  # Delta_v = A_v + G_v f, f = k o sat(sigma / Phi) the switching term
         for eng in self._vertices:
             Dv = eng.mass_matrix(theta, stance)
             hv = eng.bias(theta, dtheta, stance)
-            X = np.linalg.solve(Dv, np.column_stack([rhs0 - hv, D @ P * sat]))
+            X = np.linalg.solve(Dv, np.column_stack([rhs0 - hv, D @ P]))
             A.append(X[:, 0] - c0)
-            G.append(X[:, 1:] - P * sat)
+            G.append(X[:, 1:] - P)
         A, G = np.array(A), np.array(G)
-        # |A_v + G_v k| <= |A_v| + |G_v| k for k >= 0: k = (I - Gbar)^-1 (Abar + eta) meets every vertex's
-        # condition at once; it exists (k >= 0) when Gbar's spectral radius is below 1 (Perron-Frobenius).
-        Gbar = np.max(np.abs(G), axis=0)
-        rho = float(np.max(np.abs(np.linalg.eigvals(Gbar))))
-        self.gain_radius = rho
-        if rho < 1.0:
-            k = np.linalg.solve(np.eye(5) - Gbar, np.max(np.abs(A), axis=0) + self.eta)
-        else:  # the entrywise bound gives no k here (a k may exist, the bound cannot show it)
-            self.gain_infeasible += 1
-            k = np.full(5, self.k_max)
-        k = np.minimum(k, self.k_max)
-        residual = float(np.max(np.max(np.abs(A + G @ k), axis=0) + self.eta - k))
-        return k, max(residual, 0.0)
+        if self.layer == "balanced":
+            # Phi_i = k_i / lam: f_i = sign(sigma_i) min(k_i, lam |sigma_i|): |f| <= lam |sigma| whatever k.
+            k = np.max(np.abs(A) + np.abs(G) @ (self.lam * np.abs(sigma)), axis=0) + self.eta
+            k = np.minimum(k, self.k_max)
+            phi = k / self.lam
+        else:
+            sat = np.clip(sigma / self.phi, -1.0, 1.0)
+            Gs = G * sat  # the known sat: Delta_v = A_v + (G_v sat) k
+            # |A_v + Gs_v k| <= |A_v| + |Gs_v| k for k >= 0: k = (I - Gbar)^-1 (Abar + eta) meets every
+            # vertex's condition at once; it exists (k >= 0) when Gbar's spectral radius is below 1.
+            Gbar = np.max(np.abs(Gs), axis=0)
+            rho = float(np.max(np.abs(np.linalg.eigvals(Gbar))))
+            self.gain_radius = rho
+            if rho < 1.0:
+                k = np.linalg.solve(np.eye(5) - Gbar, np.max(np.abs(A), axis=0) + self.eta)
+            else:  # the entrywise bound gives no k here (a k may exist, the bound cannot show it)
+                self.gain_infeasible += 1
+                k = np.full(5, self.k_max)
+            k = np.minimum(k, self.k_max)
+            phi = np.full(5, self.phi)
+        f = k * np.clip(sigma / phi, -1.0, 1.0)
+        outside = np.abs(sigma) >= phi  # where the sliding condition is asked for
+        left = np.max(np.abs(A + G @ f), axis=0) + self.eta - k
+        residual = float(np.max(left[outside])) if np.any(outside) else 0.0
+        return k, phi, max(residual, 0.0)
 
     def solve(self, theta, dtheta, stance, s, sdot):
         """(tau, s_ddot, (theta_r, theta_r' s_dot, e)) of Chevallereau et al. 2004, eq. (28)-(30), at a state
@@ -289,13 +321,13 @@ class PathTracking(AbstractController):
         if abs(den) < self.singular_tol:
             self.singular_hits += 1
             den = math.copysign(self.singular_tol, den if den != 0 else 1.0)
-        k = None
+        k = phi = None
         if self.law == "sliding-mode" and self.gain == "box":
-            sat = np.clip((de + self.lam * e) / self.phi, -1.0, 1.0)
-            k, self.gain_residual = self.box_gain(theta, dtheta, stance, D, h, dqr,
-                                                  ddqr * sdot * sdot + self.lam * de, sat, den)  # fmt: skip
-            self.k_last = k
-        v = ddqr * sdot * sdot + self.feedback(e, de, k)  # eq. (28) without the s_ddot term
+            a = ddqr * sdot * sdot + self.lam * de
+            sigma = de + self.lam * e
+            k, phi, self.gain_residual = self.box_gain(theta, dtheta, stance, D, h, dqr, a, sigma, den)
+            self.k_last, self.phi_last = k, phi
+        v = ddqr * sdot * sdot + self.feedback(e, de, k, phi)  # eq. (28) without the s_ddot term
         Dv_h = D @ v + h
         sddot = -float(self._w @ Dv_h) / den  # first line of (30): the unactuated row
         tau = self._B_pinv @ (D @ (dqr * sddot) + Dv_h)  # the other four
