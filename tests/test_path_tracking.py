@@ -201,7 +201,9 @@ def _assert_clean(r, rise, steps=20):
 @pytest.mark.parametrize("key", sorted(SE.REGION_45_PATH))
 def test_region_45_path_both_ways(key):
     """REGION_45_PATH rechecked both ways (20 stairs): the exact model under the computed-torque feedback
-    and every listed corner under the sliding feedback walk cleanly; every corner not listed does not."""
+    and every listed corner under the sliding feedback (its default switching gain, sized from Table III's
+    box: D59; D54 measured the same lists under the constant gain) walk cleanly; every corner not listed
+    does not."""
     model, rise, tread = models.get(key[0]), key[1] / 100.0, key[2] / 1000.0
     path, plan, _ = P.design_path(model, rise, tread)
     _assert_clean(P.walk_path(model, rise, tread, law="computed-torque", path=(path, plan)), rise)

@@ -107,9 +107,9 @@ class PathTracking(AbstractController):
         The sliding surface's lambda (1/s), the boundary layer (rad/s) and the switching amplitude
         (rad/s^2) of ``gain="constant"``; ``k`` defaults to lam * phi, so that inside the layer the
         feedback is computed torque with a double pole at -lam.
-    gain : {"constant", "box"}
-        The sliding feedback's switching amplitude: the constant ``k`` (D54's law), or
-        k_i = F_i + eta sized at every sample from the parameter box (below).
+    gain : {"box", "constant"}
+        The sliding feedback's switching amplitude: k_i = F_i + eta sized at every sample from the
+        parameter box (Notes; the default), or the constant ``k`` (docs/decisions.md D54's law).
     eta : float
         The sliding condition's margin (rad/s^2) of ``gain="box"`` (Tzafestas's Table III: 30).
     e_m, e_I, e_l, e_d : float
@@ -180,7 +180,7 @@ class PathTracking(AbstractController):
     internal_names = ("s", "sdot", "sddot")
 
     def __init__(self, estimate, path, *, law="computed-torque", nu=0.9, eps=0.02, kp=22500.0, kv=300.0,
-                 lam=150.0, phi=1.0, k=None, at_impact="project", singular_tol=1e-3, gain="constant",
+                 lam=150.0, phi=1.0, k=None, at_impact="project", singular_tol=1e-3, gain="box",
                  eta=30.0, e_m=0.45, e_I=None, e_l=0.10, e_d=0.20, k_max=1e4, layer="balanced"):  # fmt: skip
         if estimate.n_links != 5 or estimate.n_inputs != 4:
             raise ValueError(f"estimate must be a 5-link biped with 4 actuators, got {estimate.name!r}")
