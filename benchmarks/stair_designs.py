@@ -17,6 +17,12 @@ likewise, scored on 20 steps, through -0.055 m (docs/planner.md). tzafestas-huma
 ``--seed-rise=-0.06 --rises=-0.06,-0.07,-0.08,-0.09`` (same options) from its first -0.06 m design.
 The small biped's descents at other treads: ``--tread-path 0.39,0.42 --seed-rise=-0.01`` (a
 continuation in tread at the seed rise from the 0.362 m row, then in rise at the last tread).
+D56 (deep): the rows of 10 values (the tenth the starting push, ``DESCENT_PUSH``) by ``--warm`` (a
+design of 9 or 10 values from a scan where the periodic step exists) ``--score-steps 20 --maxiter
+120``, e.g. ``--model tzafestas-human --tread 0.533 --rises=-0.09 --warm=0.2893,0.5,0.558,0.8009,
+0.95,0.35,0.5169,0.84,0,0.6``; where the midpoint towards the row above did not walk, again with
+``--neighbour=-0.08 --between 0.25,0.5,0.75`` (the worst score of the design and the interpolated
+ones at those fractions of the way to the neighbour's row; docs/decisions.md D56).
 
 Continuation from 0.10 m outward (1 cm apart by default); prints each design's margin, torso lean,
 simulations and time, then the table as Python to paste into stair_designs.py.
@@ -44,7 +50,15 @@ def main():
     ap.add_argument("--tread-path", default=None,
                     help="comma-separated treads (m): continue the seed-rise design of --tread through them "
                          "(search_design at each), then search --rises at the last one")
+    ap.add_argument("--warm", default=None,
+                    help="comma-separated design to start from (a descent: 9 values, or 10 with its push)")
+    ap.add_argument("--neighbour", type=float, default=None,
+                    help="with --warm: also score the designs interpolated towards this tabulated rise's "
+                         "row (--between), the worst of all")
+    ap.add_argument("--between", default="0.5", help="fractions of the way to --neighbour (default 0.5)")
     a = ap.parse_args()
+    if a.warm is not None:
+        return _warm_search(a)
     rises = None if a.rises is None else [float(v) for v in a.rises.split(",")]
     t0 = time.perf_counter()
     seed = None
@@ -81,6 +95,49 @@ def main():
     for k in sorted(table, key=lambda k: k[1]):
         print(f"    {k!r}: {table[k]!r},")
     print("}")
+
+
+def _warm_search(a):
+    """One design per rise from --warm (Nelder-Mead on the table's score), verified on 60 steps."""
+    import numpy as np
+    from scipy.optimize import minimize
+
+    from bipedlab.gaits import stair_designs as SD
+
+    model = models.get(a.model)
+    x0 = np.array([float(v) for v in a.warm.split(",")])
+    for rise in [float(v) for v in a.rises.split(",")]:
+        if a.neighbour is None:
+            x, m, n, dt = SD.search_design(model, rise, a.tread, x0, steps=a.score_steps, maxiter=a.maxiter)
+        else:
+            t0 = time.perf_counter()
+            xn = SD._with_push(a.model, a.neighbour, a.tread,
+                               SD.STAIR_TABLE[SD._key(a.model, a.neighbour, a.tread)][0])
+            fracs = [float(v) for v in a.between.split(",")]
+            best = {"s": -np.inf, "x": x0}
+
+            def f(x, xn=xn, fracs=fracs, rise=rise, best=best):
+                s = SD._score(model, rise, a.tread, x, a.score_steps)[0]
+                for fr in fracs if s > -5.0 else ():
+                    y = (1 - fr) * x + fr * (xn if len(x) == len(xn) else xn[:len(x)])
+                    h = rise + fr * (a.neighbour - rise)
+                    s = min(s, SD._score(model, h, a.tread, y, a.score_steps)[0])
+                if s > best["s"]:
+                    best.update(s=s, x=np.array(x))
+                return -s
+
+            steps_ = np.array(SD._DESCENT_STEPS[:len(x0)])
+            simplex = np.array([x0] + [x0 + np.eye(len(x0))[i] * steps_[i] for i in range(len(x0))])
+            res = minimize(f, x0, method="Nelder-Mead",
+                           options=dict(initial_simplex=simplex, maxfev=a.maxiter, xatol=1e-3, fatol=1e-3))
+            x, m, n, dt = best["x"], best["s"], res.nfev, time.perf_counter() - t0
+        x4 = tuple(round(float(v), 4) for v in x)
+        r = SD.simulate_design(model, rise, a.tread, SD._options(x4, rise), steps=SD.VERIFY_STEPS)
+        m60 = SD.walk_margin(r, rise, a.tread, SD.VERIFY_STEPS)
+        print(f"rise {rise:+.3f} m: score {m:.3f}, {n} evaluations, {dt:.0f} s; {SD.VERIFY_STEPS} steps: "
+              f"margin {m60:.4f}, clean {SD.clean(r, rise)}")
+        print(f"    {SD._key(a.model, rise, a.tread)!r}: ({x4!r}, {round(float(m60), 4)}),")
+        x0 = np.array(x4)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,8 @@ VIOLATIONS = ("SLIP", "LIFTOFF", "SCUFF", "PENETRATION", "TRIP", "INADMISSIBLE_I
 #: tabulated rise and the interpolated ones (-0.025 m: between the two kinds; -0.035 and -0.045 m are
 #: refused: gaps; -0.055 m between the two delayed-yield designs, D47).
 DESCENTS = (-0.01, -0.02, -0.04, -0.05, -0.06)  # -0.05, -0.06 m: the stance knee's yield delayed (D47)
-DESCENT_GRID = (-0.015, -0.017, -0.025, -0.03, -0.055)  # -0.017: its starting step re-pushed (descfix)
+#: -0.065 m: between the -0.06 m row (its push validated) and the -0.07 m one (its push stored, D56).
+DESCENT_GRID = (-0.015, -0.017, -0.025, -0.03, -0.055, -0.065, -0.07)  # -0.017: re-pushed (descfix)
 #: Mixed staircases that walk: a seeded random one going down (rises drawn in the tabulated range,
 #: to the millimetre), and one going up by 1 cm after a few stairs of each rise.
 MIXED = (SD.random_staircase("tzafestas-small", TREAD, 10, seed=1),
@@ -188,8 +189,8 @@ def test_nose_clearance_sees_a_foot_that_grazes_the_nose():
 
 # -- the starting step (Fig. 8) of every descent lands one stair down, admissibly -------------------
 #: The descent range to the millimetre: -0.010 ... -0.030 m, -0.040 m and the delayed yield's -0.050
-#: ... -0.060 m (-0.031 ... -0.039 and -0.041 ... -0.049 m are refused, DESCENT_GAPS).
-DESCENT_MM = tuple(-mm / 1000.0 for mm in (*range(10, 31), 40, *range(50, 61)))
+#: ... -0.070 m (-0.031 ... -0.039 and -0.041 ... -0.049 m are refused, DESCENT_GAPS).
+DESCENT_MM = tuple(-mm / 1000.0 for mm in (*range(10, 31), 40, *range(50, 71)))
 START_SAMPLE = (-0.01, -0.016, -0.017, -0.023, -0.04, -0.05, -0.055, -0.06)
 
 
@@ -343,8 +344,8 @@ def test_interpolation_is_linear_between_tabulated_rises():
     (0.04, "rise 0.04 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
     (-0.30, "rise -0.3 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, "
             "descends "),
-    (-0.30, "m: below 0.06 m down no design found walks"),  # and why the descents end there
-    (-0.07, "a search at 0.065 m stays at -3.5"),  # what binds (D47)
+    (-0.30, "m: below 0.07 m down no design found walks"),  # and why the descents end there
+    (-0.08, "needs |F_t|/F_n 0.52-0.61 at mu = 0.66"),  # what binds (D56): friction, then the nose
     (-0.045, "falls in a gap of the designs (-0.05 to -0.04 m)"),  # yield from the impact, delayed
     (-0.035, "falls in a gap of the designs (-0.04 to -0.03 m)"),  # two searches' designs (D44)
 ])
@@ -441,3 +442,30 @@ def test_the_delayed_yield_holds_the_stance_knee_at_its_landing_bend_then_yields
         assert late(t)[0][1:] == pytest.approx(now(t)[0][1:], abs=1e-12)  # torso and swing leg as before
     with pytest.raises(ValueError, match="yield_fraction must be below knee_fraction"):
         descent_step(SMALL, rise, c.theta_plus, c.dtheta_plus, tread=TREAD, **{**opts, "yield_fraction": 0.9})
+
+
+# -- a descent's own starting push (a row of 10 values, D56) ------------------------------------------
+def test_a_row_of_ten_values_carries_its_push_and_the_push_interpolates_with_a_validated_one():
+    """-0.07 m stores its push (the tenth value); -0.06 m stores none (the validated one, starting_push);
+    between them the push is interpolated like every other value."""
+    x7, x6 = (SD.STAIR_TABLE[SD._key(SMALL.name, h, TREAD)][0] for h in (-0.07, -0.06))
+    assert len(x7) == len(SD.DESCENT_SEARCHED) + 1 and len(x6) == len(SD.DESCENT_SEARCHED)
+    o7, o6 = SD.stair_design(SMALL.name, -0.07, TREAD), SD.stair_design(SMALL.name, -0.06, TREAD)
+    assert o7[SD.DESCENT_PUSH] == x7[-1] and SD.DESCENT_PUSH not in o6
+    p6 = SD.starting_push(SMALL, -0.06, TREAD, tuple(sorted(o6.items())))
+    mid = SD.stair_design(SMALL.name, -0.065, TREAD)
+    assert mid[SD.DESCENT_PUSH] == pytest.approx(0.5 * (p6 + x7[-1]))
+    assert mid["stance_knee"] == pytest.approx(0.5 * (x6[7] + x7[7]))
+
+
+def test_the_stored_push_is_what_lets_the_deep_human_descent_walk():
+    """tzafestas-human at -0.10 m: at the validated push (starting_push) the starting step arrives fast and
+    the first steady step scuffs the nose; at the row's own push the same 3 steps are clean (D56)."""
+    human = models.get("tzafestas-human")
+    opts = SD.stair_design(human.name, -0.10, 0.533)
+    auto = {k: v for k, v in opts.items() if k != SD.DESCENT_PUSH}
+    assert SD.DESCENT_PUSH in opts
+    own = SD.simulate_design(human, -0.10, 0.533, opts, steps=3)
+    validated = SD.simulate_design(human, -0.10, 0.533, auto, steps=3)
+    assert SD.clean(own, -0.10) and len(own.impacts) == 3
+    assert validated.events_of("SCUFF") and not SD.clean(validated, -0.10)

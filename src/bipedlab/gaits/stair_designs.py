@@ -47,10 +47,16 @@ _STEPS = (0.02, 0.05, 0.15, 0.4, 0.03, 0.04, 0.1, 0.04, 0.02, 0.005)
 #: -0.02 m; the deeper ones lower the hip over the step with it, docs/decisions.md D44).
 #: ``yield_fraction``: of the step time, when that knee starts yielding (0: at the impact, as
 #: every design to -0.04 m; the deeper ones wait until the swing foot is past the upper nose, D47).
-#: A table row of 8 values is a design from before the delayed yield (``yield_fraction`` 0).
+#: A table row of 8 values is a design from before the delayed yield (``yield_fraction`` 0). A row
+#: of 10 values carries its starting step's push too (``start_rate``, rad/s, :data:`DESCENT_PUSH`):
+#: the designs below -0.08 m for ``tzafestas-human`` (docs/decisions.md D56), whose starting step from
+#: the upright posture arrives too fast at the validated push (:func:`starting_push`) for the first
+#: steady step to clear the nose; the others take that validated push.
 DESCENT_SEARCHED = ("swing_knee", "step_time", "swing_fraction", "knee_fraction", "knee_lift",
                     "lift_fraction", "start_knee", "stance_knee", "yield_fraction")
-_DESCENT_STEPS = (0.03, 0.03, 0.05, 0.05, 0.1, 0.05, 0.05, 0.05, 0.05)
+#: The optional tenth value of a descent's row (and of its search vector, when the warm start has it).
+DESCENT_PUSH = "start_rate"
+_DESCENT_STEPS = (0.03, 0.03, 0.05, 0.05, 0.1, 0.05, 0.05, 0.05, 0.05, 0.05)
 #: The least swing-knee bend at touchdown a descent may be searched at (rad): a straight swing
 #: leg is the edge of the reach, where the continuation to a deeper rise finds no posture.
 _MIN_SWING_KNEE = 0.05
@@ -128,19 +134,27 @@ STAIR_TABLE: dict = {
     # from it with step time 0.44 s, stance knee 0.78, yield 0.4, swing knee 0.15 (137 simulations).
     ("tzafestas-small", -6, 362):
         ((0.1345, 0.4667, 0.4487, 0.7831, 1.1954, 0.3812, 0.9857, 0.7789, 0.3082), 0.4041),
+    # -0.07 m (D56 (deep)): a row of 10 values, the tenth the starting step's push (start_rate, rad/s,
+    # DESCENT_PUSH). From a scan of (stance knee, step time, push) where the periodic step exists
+    # (-0.065 m: k 0.83, T 0.467, push 0.7 walks 20 steps clean, margin 0.226; -0.07 m: k 0.88,
+    # T 0.475, push 0.65, margin -0.45), search_design scored on 20 steps and 3 on the periodic
+    # step, 171 simulations; its steady step needs |F_t|/F_n up to 0.62 (mu = 0.66).
+    ("tzafestas-small", -7, 362):
+        ((0.1348, 0.4788, 0.4422, 0.7825, 1.2027, 0.3973, 1.1946, 0.8787, 0.3016, 0.6771), 0.1431),
 }
 
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
 DESCENT_LIMIT: dict = {
-    ("tzafestas-small", 362): "below 0.06 m down no design found walks: from the 0.06 m design (the stance "
-    "knee's yield delayed, D47) a search at 0.065 m stays at -3.5 (107 simulations, 20 steps scored: the "
-    "walk fails two steps short); at 0.07 m no start of 16 (stance knee 0.85-0.92 rad, yield at 0.3-0.4 "
-    "of the step) walks 30 steps without slipping, 28-85 slips, or it has no periodic step or trips by "
-    "step 3",
-    ("tzafestas-human", 533): "at 0.09 m down no design found walks (the best of two 113-simulation searches "
-    "from the 0.08 m design slips on the periodic step 0.19 s after the impact, "
-    "the friction short by 76 N at mu = 0.66, and its swing foot clears the stance tread's nose by 2 mm of "
-    "the 5 mm asked)",
+    ("tzafestas-small", 362): "below 0.07 m down no design found walks: at 0.08 m, of 21 starts (stance knee "
+    "0.92-0.98 rad, step time 0.48-0.50 s, starting push 0.5-0.75 rad/s, yield at 0.30-0.42 of the step, "
+    "knee lift 1.20-1.35 rad) the periodic step exists only with the stance knee at 0.98 rad of those, "
+    "where it needs |F_t|/F_n 0.52-0.61 at mu = 0.66, and there the first steps scuff the nose, slip and "
+    "trip within 3 steps; the 0.07 m design's walk needs |F_t|/F_n 0.62 (D56)",
+    ("tzafestas-human", 533): "below 0.11 m down no design found walks: at 0.12 m, of 12 starts (stance "
+    "knee 1.00-1.09 rad, step time 0.55-0.59 s, starting push 0.5 rad/s) the periodic step exists from "
+    "1.03 rad on; the best walks 20 steps with no contact event but its swing foot clears the stance "
+    "tread's nose by 3.2 mm of the 5 mm asked (its periodic step needs |F_t|/F_n 0.32 at mu = 0.66; not "
+    "searched further, D56)",
     ("tzafestas-small", 300): "at 0.02 m down no design found walks (the best of 93 simulations from the "
     "0.01 m design clears the stance tread's nose by 2.4 mm of the 5 mm asked and slips on the periodic step "
     "0.17 s after the impact; the 0.362 m tread's 0.02 m design continued in tread fails already at 0.33 m)",
@@ -244,13 +258,29 @@ def stair_design(model_name, rise, tread) -> dict:
                          f"{_range_words(model_name, d)}")  # fmt: skip
     a = (h - lo) / (hi - lo)
     x_lo, x_hi = (_row(STAIR_TABLE[_key(name, r, d)][0], h) for r in (lo, hi))
+    if len(x_lo) != len(x_hi):  # one neighbour stores its push (D56), the other takes its validated one
+        x_lo, x_hi = (_with_push(name, r, d, x) for r, x in ((lo, x_lo), (hi, x_hi)))
     x = (1 - a) * x_lo + a * x_hi
     return _options(x, h)
 
 
+def _with_push(model_name, rise, tread, x):
+    """A descent's row with its starting push (:data:`DESCENT_PUSH`) as the tenth value: its own, or the
+    one :func:`starting_push` validates for it on the nominal model (a row that stores none), so that
+    the push interpolates between a row that stores it and one that does not (docs/decisions.md D56)."""
+    from .. import models
+
+    x = _row(x, rise)
+    if len(x) > len(DESCENT_SEARCHED):
+        return x
+    items = tuple(sorted(_options(x, rise).items()))
+    return np.append(x, starting_push(models.get(model_name), rise, tread, items))
+
+
 def _row(x, rise=1.0):
     """A table row as an array of :func:`searched`'s length: a descent's row of 8 values (a design from
-    before the delayed yield, D47) takes ``yield_fraction`` = 0."""
+    before the delayed yield, D47) takes ``yield_fraction`` = 0; one of 10 keeps its starting push
+    (:data:`DESCENT_PUSH`) as the tenth value."""
     x = np.asarray(x, float)
     n = len(searched(rise))
     if rise < 0.0 and len(x) == n - 1:
@@ -259,7 +289,11 @@ def _row(x, rise=1.0):
 
 
 def _options(x, rise=1.0) -> dict:
-    return {k: float(v) for k, v in zip(searched(rise), _row(x, rise), strict=True)}
+    x = _row(x, rise)
+    names = searched(rise)
+    if rise < 0.0 and len(x) == len(names) + 1:  # the design's own starting push (D56)
+        names = (*names, DESCENT_PUSH)
+    return {k: float(v) for k, v in zip(names, x, strict=True)}
 
 
 #: Descents deeper than this (m) are planned step by step before the walk (D44): each steady step

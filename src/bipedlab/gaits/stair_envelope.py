@@ -82,6 +82,19 @@ EXTRA_DESIGNS: dict = {
         ((0.2877, 0.4477, 0.5522, 0.7803, 0.6533, 0.5116, 0.2915, 0.5994), 0.5621),
     ("tzafestas-human", -8, 533):
         ((0.2893, 0.4541, 0.558, 0.8009, 0.7437, 0.43, 0.3169, 0.6976), 0.3553),
+    # -0.09 to -0.11 m (D56 (deep)): rows of 10 values, the tenth the starting step's push (start_rate,
+    # rad/s): at the validated push (starting_push, 0.91 rad/s) the starting step arrives at 2.3 rad/s
+    # against the cycle's 1.9 and the first steady step scuffs the nose; pushed at 0.6 it walks. Each
+    # from a scan of (stance knee, step time, push) where the periodic step exists, then search_design
+    # scored on 20 steps (and 3 on the periodic step), 120-190 simulations a search: -0.09 m from
+    # (k 0.84, T 0.50, push 0.6); -0.10 m via -0.095 m (margin 0.135, not tabulated) and a start at k
+    # 0.90, T 0.515; -0.11 m from k 0.98, T 0.56, push 0.5 (two searches).
+    ("tzafestas-human", -9, 533):
+        ((0.2893, 0.49, 0.558, 0.8181, 1.025, 0.35, 0.6185, 0.81, 0.0, 0.6375), 0.1472),
+    ("tzafestas-human", -10, 533):
+        ((0.2893, 0.505, 0.558, 0.8383, 0.9562, 0.4203, 0.718, 0.9, 0.0, 0.6475), 0.3738),
+    ("tzafestas-human", -11, 533):
+        ((0.2893, 0.5524, 0.558, 0.842, 0.9937, 0.3793, 0.5859, 0.98, 0.0, 0.5375), 0.1608),
     # tzafestas-small at other treads: continuation in tread at 0.08 m from the 0.362 m design
     # (0.01 m apart, 300 simulations each), then in rise (5 mm apart would not help: 1 cm, 400
     # simulations, 8 steps scored), kept where the 60-step walk has a positive margin.
@@ -147,6 +160,8 @@ REGION_45: dict = {
     ("tzafestas-small", -4, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -5, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -6, 362): ("heavy", "light", "torso-heavy"),
+    # -0.07 m (D56 (deep), measured 2026-12-24): torso-heavy no longer walks (nor torso-light).
+    ("tzafestas-small", -7, 362): ("heavy", "light"),
     # tzafestas-human's descents (measured 2026-12-24, D50 (human)): heavy, light and torso-heavy walk
     # every tabulated rise; torso-light only -0.01 m (it slips within 0-5 steps at the others).
     ("tzafestas-human", -1, 533): ("heavy", "light", "torso-heavy", "torso-light"),
@@ -157,6 +172,10 @@ REGION_45: dict = {
     ("tzafestas-human", -6, 533): ("heavy", "light", "torso-heavy"),
     ("tzafestas-human", -7, 533): ("heavy", "light", "torso-heavy"),
     ("tzafestas-human", -8, 533): ("heavy", "light", "torso-heavy"),
+    # -0.09 to -0.11 m (D56 (deep), measured 2026-12-24, each row's stored starting push): two corners each.
+    ("tzafestas-human", -9, 533): ("light", "torso-heavy"),
+    ("tzafestas-human", -10, 533): ("heavy", "light"),
+    ("tzafestas-human", -11, 533): ("heavy", "light"),
     # tzafestas-small's descents at other treads (measured 2026-12-24, D50 (human)): torso-light slips
     # at the first step at every one.
     ("tzafestas-small", -1, 420): ("heavy", "light", "torso-heavy"),
