@@ -356,24 +356,66 @@ static inline void monitor_contact_on(const double *P, const double *T, const do
     contact_checks(O, X, Ev, ft, fn);
 }
 
+/* The watched points' and the hip's clearance on flat ground at the last state they were formed
+ * at, while the stance, its foot and the ground stay (within a step: bl_drive forgets it after an
+ * exchange): theta there, and the largest change of any angle, `drift`, that cannot bring a
+ * watched point below the penetration threshold nor the hip below the fall threshold (D57). On
+ * flat ground a point's height above the ground is FY + sum_j a_kj sy_j cos(theta_j) - level and
+ * |cos a - cos b| <= |a - b|, so with every |theta_j - th_j| < drift it has fallen by less than
+ * reach * drift, reach = sum_j |a_kj sy_j|; drift = (clearance - 2e-10) / reach, the least over
+ * the points (clearance: the depth) and the hip (its height above the threshold), leaves 1e-10 m
+ * for the depths' rounding (~1e-15 m): every computed depth stays above -1e-9 and the hip above
+ * its threshold, both checks' outcomes known, "not violated". */
+typedef struct {
+    int valid;
+    double drift;
+    double th[LOCAL_MAX];
+} clearance_t;
+
+/* Whether the angles x are within the clearance's drift of its th (a NaN fails the test). */
+static inline int clear_of_ground(const clearance_t *cl, const double *x, int n) {
+    if (!cl || !cl->valid) return 0;
+    int in = 1;
+    for (int j = 0; j < n; j++) in &= fabs(x[j] - cl->th[j]) < cl->drift;
+    return in;
+}
+
+/* The drift allowed by d so far and by one more point (or the hip) of this clearance and reach:
+ * the lesser; none (0.0) where the quotient is NaN (0 / 0). */
+static inline double least_drift(double d, double clearance, double reach) {
+    double a = (clearance - 2e-10) / reach;
+    return a != a ? 0.0 : (a < d ? a : d);
+}
+
 static inline void monitor_state(const double *P, const double *T, const double *O, double *X, rows_t Ev,
                                  const double *x, int n, const double *s, const double *c, double *pos,
-                                 double *vel) {
+                                 double *vel, clearance_t *cl) {
     double t = X[BL_X_T];
-    /* Watched non-foot points (knees, hip, torso top) must stay above the terrain. */
-    int ow = bl_watched_offset(P);
+    /* Watched non-foot points (knees, hip, torso top) must stay above the terrain, and the hip
+     * above its fall height: formed on every substep, unless on flat ground the clearance they
+     * had at an earlier substep of this step proves both still met (clear_of_ground; then
+     * deepest stays 0.0, as the sums would leave it, the episode is told "not violated" and
+     * the hip passes, as they would). */
     double deepest = 0.0;
-    int count = (int)P[ow];
-    for (int k = 0; k < count; k++) {
-        double px = 0.0;
-        double py = 0.0;
-        int row = ow + 1 + k * n;
-        for (int j = 0; j < n; j++) {
-            px += P[row + j] * P[4 + j] * s[j];
-            py += P[row + j] * P[4 + n + j] * c[j];
+    int known = clear_of_ground(cl, x, n);
+    double drift = INFINITY;
+    if (!known) {
+        int ow = bl_watched_offset(P);
+        int count = (int)P[ow];
+        for (int k = 0; k < count; k++) {
+            double px = 0.0;
+            double py = 0.0;
+            double r = 0.0;
+            int row = ow + 1 + k * n;
+            for (int j = 0; j < n; j++) {
+                px += P[row + j] * P[4 + j] * s[j];
+                py += P[row + j] * P[4 + n + j] * c[j];
+                r += fabs(P[row + j] * P[4 + n + j]);
+            }
+            double depth = X[BL_X_FY] + py - bl_terrain_height_at(T, X[BL_X_FX] + px);
+            deepest = py_min(deepest, depth);
+            drift = least_drift(drift, depth, r);
         }
-        double depth = X[BL_X_FY] + py - bl_terrain_height_at(T, X[BL_X_FX] + px);
-        deepest = py_min(deepest, depth);
     }
     int pen = deepest < -1e-9;
     episode(X, Ev, BL_X_ACT_PEN, BL_EV_PENETRATION, pen, t, deepest);
@@ -382,17 +424,26 @@ static inline void monitor_state(const double *P, const double *T, const double 
         return;
     }
     /* Hip height and torso angle: a fall ends the run. */
-    double hx = 0.0;
-    double hy = 0.0;
-    int oh = bl_off(n).hip;
-    for (int j = 0; j < n; j++) {
-        hx += P[oh + j] * P[4 + j] * s[j];
-        hy += P[oh + j] * P[4 + n + j] * c[j];
-    }
-    double hip = X[BL_X_FY] + hy - bl_terrain_height_at(T, X[BL_X_FX] + hx);
-    if (hip < O[BL_O_HIPMIN]) {
-        terminate(X, Ev, BL_FELL, BL_EV_FALL, hip);
-        return;
+    if (!known) {
+        double hx = 0.0;
+        double hy = 0.0;
+        double r = 0.0;
+        int oh = bl_off(n).hip;
+        for (int j = 0; j < n; j++) {
+            hx += P[oh + j] * P[4 + j] * s[j];
+            hy += P[oh + j] * P[4 + n + j] * c[j];
+            r += fabs(P[oh + j] * P[4 + n + j]);
+        }
+        double hip = X[BL_X_FY] + hy - bl_terrain_height_at(T, X[BL_X_FX] + hx);
+        if (hip < O[BL_O_HIPMIN]) {
+            terminate(X, Ev, BL_FELL, BL_EV_FALL, hip);
+            return;
+        }
+        if (cl && (int)T[0] == BL_FLAT && n <= LOCAL_MAX) {
+            cl->valid = 1;
+            cl->drift = least_drift(drift, hip - O[BL_O_HIPMIN], r);
+            for (int j = 0; j < n; j++) cl->th[j] = x[j];
+        }
     }
     double torso = x[(int)O[BL_O_TORSO]];
     if (fabs(torso) > O[BL_O_TORSOMAX]) {
@@ -414,7 +465,7 @@ static inline void monitor_state(const double *P, const double *T, const double 
 BL_ALWAYS_INLINE int advance_n(const double *Ps, int ps_cols, const double *T,
                                                            const double *RL, const double *O, double *X, rows_t Ev,
                                                            rows_t Im, const double *tau, double t_target, int n,
-                                                           int k, const ws_t *w) {
+                                                           int k, const ws_t *w, clearance_t *cl) {
     double *s = w->s, *c = w->c, *D = w->D, *acc = w->acc, *s0 = w->s0, *c0 = w->c0, *xnew = w->xnew,
            *xtry = w->xtry, *pos = w->pos, *vel = w->vel, *W = w->W, *s1 = w->s1, *c1 = w->c1, *rr = w->rr;
     int d_cols = w->d_cols, w_cols = w->w_cols;
@@ -556,7 +607,7 @@ BL_ALWAYS_INLINE int advance_n(const double *Ps, int ps_cols, const double *T,
             exchange(Ps, ps_cols, T, RL, O, X, Ev, Im, n, 1, w);
             return X[BL_X_STATUS] == BL_RUNNING ? BL_IMPACT : BL_TERMINATED;
         }
-        monitor_state(P, T, O, X, Ev, x, n, s0, c0, pos, vel);
+        monitor_state(P, T, O, X, Ev, x, n, s0, c0, pos, vel, cl);
         if (X[BL_X_STATUS] != BL_RUNNING) return BL_TERMINATED;
     }
 }
@@ -565,7 +616,7 @@ BL_ALWAYS_INLINE int advance_n(const double *Ps, int ps_cols, const double *T,
  * substep's own workspaces on the stack, as _local_workspace5 does: stores into them cannot
  * alias the parameters, the options or the state), and with the sizes read at run time. */
 static int advance(const double *Ps, int ps_cols, const double *T, const double *RL, const double *O, double *X,
-                   rows_t Ev, rows_t Im, const double *tau, double t_target, int n, const ws_t *w) {
+                   rows_t Ev, rows_t Im, const double *tau, double t_target, int n, const ws_t *w, clearance_t *cl) {
     int k = (int)Ps[3];
     if (n == 5 && k == 4) {
         double s[5], c[5], D[25], acc[5], s0[5], c0[5], xnew[10], xtry[10], pos[2], vel[2], W[80], s1[5], c1[5];
@@ -577,9 +628,9 @@ static int advance(const double *Ps, int ps_cols, const double *T, const double 
             c0[i] = w->c0[i];
         }
         l.d_cols = 5, l.w_cols = 10;
-        return advance_n(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, 5, 4, &l);
+        return advance_n(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, 5, 4, &l, cl);
     }
-    return advance_n(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, n, k, w);
+    return advance_n(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, n, k, w, cl);
 }
 
 /* -- the driver ------------------------------------------------------------------------- */
@@ -655,9 +706,12 @@ static void log_reaction(const double *Ps, int ps_cols, rows_t Lg, int row, int 
     }
 }
 
-void bl_split_log(const double *rows, int rows_cols, int n_rows, int n, int n_in, double *t, long long *stance,
-                  long long *step_, double *foot, double *reaction, double *theta, double *dtheta, double *tau,
-                  double *qd, double *dqd, double *e, double *internal, int n_cs) {
+/* bl_split_log's body, n links and n_in inputs (constants in the 5-link / 4-input copy below: the
+ * per-row copies unroll into straight stores, as drive_n's log row does, D57). */
+BL_ALWAYS_INLINE void split_n(const double *rows, int rows_cols, int n_rows, int n, int n_in, double *t,
+                              long long *stance, long long *step_, double *foot, double *reaction, double *theta,
+                              double *dtheta, double *tau, double *qd, double *dqd, double *e, double *internal,
+                              int n_cs) {
     for (int i = 0; i < n_rows; i++) {
         const double *r = rows + (ptrdiff_t)i * rows_cols;
         t[i] = r[BL_C_T];
@@ -683,6 +737,17 @@ void bl_split_log(const double *rows, int rows_cols, int n_rows, int n, int n_in
         o += 4 * n_in;
         for (int k = 0; k < n_cs; k++) internal[(ptrdiff_t)i * n_cs + k] = r[o + k];
     }
+}
+
+void bl_split_log(const double *rows, int rows_cols, int n_rows, int n, int n_in, double *t, long long *stance,
+                  long long *step_, double *foot, double *reaction, double *theta, double *dtheta, double *tau,
+                  double *qd, double *dqd, double *e, double *internal, int n_cs) {
+    if (n == 5 && n_in == 4)
+        split_n(rows, rows_cols, n_rows, 5, 4, t, stance, step_, foot, reaction, theta, dtheta, tau, qd, dqd, e,
+                internal, n_cs);
+    else
+        split_n(rows, rows_cols, n_rows, n, n_in, t, stance, step_, foot, reaction, theta, dtheta, tau, qd, dqd, e,
+                internal, n_cs);
 }
 
 static void accelerometer(const double *Ps, int ps_cols, double *X, const double *tau, int n, double *s, double *c,
@@ -846,6 +911,8 @@ BL_ALWAYS_INLINE int drive_n(const double *Ps, int ps_cols, const double *T, con
     p += n_in;
     double *e = p;
     double *rr = w.rr;
+    clearance_t cl; /* the monitors' clearance, kept over the samples of a step (D57) */
+    cl.valid = 0;
     for (;;) {
         int code = begin_sample(Ps, ps_cols, T, O, LIM, X, Lg, Ev, im_rows, kind, cp, n_cp, cs, n_cs, rp,
                                 noise_meas, nm_cols, nm_rows, noise_tau, nt_cols, ext, meas, wk, tau, qd, dqd, e, rr,
@@ -856,7 +923,8 @@ BL_ALWAYS_INLINE int drive_n(const double *Ps, int ps_cols, const double *T, con
         int stance = (int)X[BL_X_STANCE];
         double t_next = (X[BL_X_GRID] + 1.0) * O[BL_O_DT];
         if (t_next > O[BL_O_TEND]) t_next = O[BL_O_TEND];
-        code = advance(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_next, n, &w);
+        code = advance(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_next, n, &w, &cl);
+        if (code != BL_REACHED) cl.valid = 0; /* an exchange: a new stance, foot and P */
         if (end_sample(code, Ps, ps_cols, O, X, Lg, row, stance, kind, cp, cs, n_cs, rr, tau, qd, dqd, e, w.s, w.c,
                        w.D, w.d_cols, w.acc, n, n_in) == BL_DONE)
             return BL_DONE;
@@ -973,7 +1041,7 @@ void bl_lane_monitor_state(const double *P, const double *T, const double *O, do
                            int ev_rows, const double *x, int n, const double *s, const double *c, double *pos,
                            double *vel) {
     rows_t Ev = {Evp, ev_cols, ev_rows};
-    monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel);
+    monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel, NULL);
 }
 
 /* advance on workspaces carved from the robot's scratch (bl_scratch_size floats) by
@@ -988,7 +1056,9 @@ int bl_lane_advance(const double *Ps, int ps_cols, const double *T, const double
     w.rr[0] = rr[0];
     w.rr[1] = rr[1];
     trig(X + BL_X_STATE, n, w.s0, w.c0); /* advance's invariant, which bl_drive sets at each sample (D41) */
-    int code = advance(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, n, &w);
+    clearance_t cl; /* per call: the lane loop keeps none between its calls */
+    cl.valid = 0;
+    int code = advance(Ps, ps_cols, T, RL, O, X, Ev, Im, tau, t_target, n, &w, &cl);
     rr[0] = w.rr[0];
     rr[1] = w.rr[1];
     return code;

@@ -544,7 +544,8 @@ def _words(rises, n=6):
 #: climb's post-impact state with the descent design's touchdown posture and walked on the nominal
 #: model. Found by ``benchmarks/transit_steps.py``: 800 random draws scored on climbs of 0.05-0.11 m
 #: (two stairs each) followed by descents of -0.01 to -0.04 m (the transition and the descent step
-#: after it clean), then a greedy cover of 66 such pairs, the best covering first (it alone: 42).
+#: after it clean), then a greedy cover of 66 such pairs, the best covering first (it alone: 42). The last
+#: six (D55): the same search after the starting climb and after one-stair climb flights.
 TRANSITS = (
     (0.631, 0.63, 0.615, 1.709, 0.228, 0.556, 0.435, 3.653),
     (0.598, 0.658, 0.603, 1.347, 0.423, 0.447, 0.37, 2.57),
@@ -554,6 +555,13 @@ TRANSITS = (
     (0.558, 0.8, 0.744, 1.513, 0.327, 0.417, 0.33, 0.681),
     (0.629, 0.733, 0.629, 1.069, 0.229, 1.166, 0.426, 0.965),
     (0.601, 0.638, 0.656, 1.488, 0.435, 0.621, 0.159, 3.739),
+    # D55: after the starting climb and after a one-stair climb flight (its climb a transition step)
+    (0.697, 0.606, 0.597, 1.169, 0.456, 0.461, 0.258, 0.153),
+    (0.448, 0.8, 0.741, 1.647, 0.231, 1.334, 0.382, 0.954),
+    (0.607, 0.501, 0.574, 1.22, 0.372, 0.987, 0.306, 3.825),
+    (0.693, 0.481, 0.581, 1.647, 0.402, 0.749, 0.33, 3.457),
+    (0.663, 0.631, 0.489, 1.059, 0.464, 0.561, 0.168, 2.64),
+    (0.65, 0.566, 0.626, 1.29, 0.357, 0.906, 0.25, 3.407),  # after the starting climb, 0.06-0.08 m
 )
 #: How many steps before the furthest one a mixed plan may change its choice of candidate (D48), while
 #: it has simulated fewer than SIM_BUDGET steps per stair (a refusal's cost; an average step takes 3-5).
@@ -563,6 +571,9 @@ BACKTRACK, SIM_BUDGET = 6, 40
 #: own tripped on it, by 0.25 mm, in the walk (whose state differs from the plan's in the 5th digit).
 #: Not more: the -0.014 m descent's own starting step clears the nose by 2.0 mm.
 CORNER_CLEARANCE = 0.0015
+#: The descent after a climb -> descent transition step, the fallback's fixed paces of the step before's
+#: shape (D55): its step time times these.
+SETTLE_PACES = (1.1, 1.2, 1.3)
 #: How many times a mixed plan walked whole may send its search back to a step that did not walk.
 MAX_VERIFY = 10
 #: And each foot lands on its own tread at least this far (m) from its riser and its nose.
@@ -593,9 +604,238 @@ def _transit_tables(model, rise, tread, design, th, dth, transits=None):
     return out
 
 
+#: The descent -> climb transition steps a mixed staircase tries (D55): the parameters of
+#: :func:`~bipedlab.gaits.tzafestas.climb_transit_step` (:data:`_CLIMB_TRANSIT_NAMES`), each re-anchored
+#: at the descent's post-impact state with the climb design's touchdown posture and walked on the
+#: nominal model. Found by ``benchmarks/climb_transit_steps.py`` (a random search scored by the
+#: transition and the step after it, then a greedy cover).
+CLIMB_TRANSITS = (
+    (0.541, 0.481, 0.807, 0.781, -0.056, 0.587, 0.07, 0.529, 0.993, 0.12, 0.083, 0.177, 2.28),
+    (0.556, 0.58, 0.56, 0.428, 0.034, 0.637, 0.224, 0.699, 1.061, 0.301, 0.183, 0.273, 1.15),
+    (0.446, 0.627, 0.76, 0.595, 0.361, 0.615, 0.117, 0.772, 1.062, 0.103, 0.212, 0.12, 2.934),
+    (0.676, 0.556, 0.545, 0.434, 0.142, 0.422, 0.168, 0.669, 0.917, 0.17, 0.245, 0.388, 2.899),
+)
+#: And the climb after that one (D55): the same step's parameters, re-anchored at the first climb's
+#: post-impact state (which arrives faster than the climb's cycle), found by the same search started
+#: after the planned first climb.
+CLIMB_SECONDS = (
+    (0.56, 0.499, 0.613, 0.625, -0.023, 0.534, 0.068, 0.499, 0.791, 0.172, 0.063, 0.293, 0.08),
+    (0.535, 0.577, 0.601, 0.72, -0.099, 0.633, 0.276, 0.604, 0.888, 0.333, 0.147, 0.272, 1.268),
+)
+_CLIMB_TRANSIT_NAMES = ("step_time", "swing_fraction", "knee_fraction", "torso_fraction", "knee_lift",
+                        "lift_fraction", "dip", "descent_start", "descent_end", "retract", "knee_retract",
+                        "match_fraction", "lift")
+
+
+def _climb_transit_tables(model, rise, tread, design, th, dth, transits=None):
+    """The descent -> climb candidates for a step onto ``rise``: :data:`CLIMB_TRANSITS` at the design's
+    touchdown posture (its lean, its torso's lean; the tread lengthened by its ``reach``)."""
+    from .tzafestas import STAIR_DESIGN, climb_transit_step
+
+    out = []
+    posture = {k: design.get(k, STAIR_DESIGN[k]) for k in ("lean", "torso_lean")}
+    reach = design.get("reach", 0.0)
+    for x in CLIMB_TRANSITS if transits is None else transits:
+        p = dict(zip(_CLIMB_TRANSIT_NAMES, x, strict=True))
+        p["descent"] = (p.pop("descent_start"), p.pop("descent_end"))
+        try:
+            out.append(climb_transit_step(model, rise, th, dth, tread=tread + reach, **posture, **p))
+        except ValueError:  # no posture
+            continue
+    return out
+
+
 #: The wall time (s) each step of the last mixed plan cost until it was first reached (its candidates,
 #: the backtracking it needed), for ``benchmarks/mixed_staircase.py``.
 PLAN_STEP_TIMES: list = []
+#: And their CPU time (s, this process): the wall time on a loaded machine is up to twice it.
+PLAN_STEP_CPU: list = []
+
+
+def _clean_margin(r, rises, tread, k, w):
+    """Step k - 1 of a mixed plan, simulated (``r``), checked as the plan checks a step: None unless it
+    lands one stair ahead, on its tread :data:`FOOTHOLD_MARGIN` clear of both ends, with no contact
+    event and the swing foot :data:`CORNER_CLEARANCE` clear of every edge; else its worst support
+    margin (friction and normal force, over ``w``)."""
+    if not r.impacts or abs(r.impacts[0].foot[1] - sum(rises[:k])) > 1e-6:
+        return None
+    if any(e.kind.name in _VIOLATIONS for e in r.events):
+        return None
+    if corner_clearance(r, rises, tread) < CORNER_CLEARANCE:
+        return None
+    edge = 0.2 + (k - 1) * tread  # the riser of the stair the foot lands on: on its tread, clear
+    if not edge + FOOTHOLD_MARGIN < r.impacts[0].foot[0] < edge + tread - FOOTHOLD_MARGIN:
+        return None
+    fn, ft = r.reaction[:, 1], r.reaction[:, 0]
+    ok = np.isfinite(fn)
+    return float(min(np.min(MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
+
+
+def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arrival):
+    """Step j re-anchored at ``th, dth`` (the state it starts from, arriving at ``arrival``), plain
+    and paced, with the shapes of the neighbouring designs: the step before's design rise, halfway
+    to it, and the two tabulated designs about its own (a descent's, not its own design). Going up
+    (D48) the same, the climb re-anchored (its touchdown at its own rise, the shape another's).
+    ``design_rises``, ``designs``: the plan's (:func:`_design_rises`, their designs)."""
+    from .tzafestas import descent_step, stair_gait
+
+    own, prev = design_rises[j], design_rises[j - 1]
+    out = []
+    if own > 0.0:
+        table = tabulated(model.name, tread, 1)
+        near = [r for r in table if abs(r - own) < 0.0101]
+        for dr in sorted({*near, *((round(prev, 3), round(0.5 * (own + prev), 3)) if prev > 0.0 else ())}
+                         - {round(own, 3)}):  # fmt: skip
+            opts = {**model_options(model.name), **stair_design(model.name, dr, tread)}
+            reach = opts.pop("reach", 0.0)
+            try:
+                out.append(stair_gait(model, rises[j], tread=tread + reach, post_impact=(th, dth),
+                                      **opts).reference.tables[1])  # fmt: skip
+            except ValueError:  # no touchdown posture with that shape
+                continue
+        # and the transition steps' timings (D55): a climb within a flight whose re-anchored steps
+        # all slip or trip from where the one before left it
+        return out + _climb_transit_tables(model, rises[j], tread, designs[j], th, dth,
+                                           CLIMB_TRANSITS + CLIMB_SECONDS)
+    if prev >= 0.0:
+        return out
+    table = tabulated(model.name, tread, -1)
+    near = [r for r in table if abs(r - own) < 0.0101]
+    for dr in sorted({round(prev, 3), round(0.5 * (own + prev), 3), *near} - {round(own, 3)}):
+        try:
+            shape = stair_design(model.name, dr, tread)
+        except ValueError:  # a rise in a gap of the designs
+            continue
+        for paced in (False, True):
+            try:
+                out.append(_paced(model, rises[j], tread, shape, th, dth, arrival) if paced
+                           else descent_step(model, rises[j], th, dth, tread=tread, **shape))
+            except ValueError:  # no posture, or no periodic step to pace by, with that shape
+                continue
+    if prev < 0.0 and j > 1:
+        # The descents after a transition step from a high climb (D55): the transition arrives slow
+        # (0.03-0.75 rad/s from 0.10 m against the cycle's 2.2), where the pace by the cycle's rate
+        # (clipped at 1.4) lands the foot on the upper tread; the step before's shape slowed by
+        # SETTLE_PACES walked from there (0.10, 0.10, -0.02, -0.03: at 1.2), and the biped stays
+        # slower than the cycle for a few steps.
+        shape = designs[j - 1]
+        for pace in SETTLE_PACES:
+            try:
+                out.append(descent_step(model, rises[j], th, dth, tread=tread,
+                                        **{**shape, "step_time": shape["step_time"] * pace}))
+            except ValueError:  # no posture with that shape
+                continue
+    return out
+
+
+def _first_unplanned(model, rises, tread, first, terrain, tables):
+    """The whole plan (``tables``, after the starting step ``first``'s state) walked on the nominal model
+    on ``terrain``: the first step that is not clean, or None."""
+    from ..control.computed_torque import ComputedTorque
+    from ..sim import simulate
+    from ..sim.simulate import InitialState
+    from .reference import StepReference
+
+    ct = ComputedTorque(model, StepReference(tuple(tables)), bandwidth=BANDWIDTH, outputs=first.outputs)
+    r = simulate(model, ct, initial=InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0)),
+                 terrain=terrain, steps=len(rises), mu=MU, contact="record")  # fmt: skip
+    steps = np.asarray(r.step)
+    worst = [j for j in range(len(rises)) if j >= len(r.impacts)]
+    worst += [e.step for e in r.events if e.kind.name in _VIOLATIONS]
+    for j, imp in enumerate(r.impacts[:len(rises)]):
+        edge = 0.2 + j * tread
+        on = edge + FOOTHOLD_MARGIN < imp.foot[0] < edge + tread - FOOTHOLD_MARGIN
+        if abs(imp.foot[1] - sum(rises[:j + 1])) > 1e-6 or not on:
+            worst.append(j)
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    low = np.isfinite(fn) & (np.minimum(MU * fn - np.abs(ft), fn) < 0.0)
+    worst += [int(j) for j in np.unique(steps[low])]
+    return min(worst) if worst else None
+
+
+def _refusal(model, rises, tread, k, r):
+    """The ValueError of a mixed plan refused at step k - 1, whose last try was ``r`` (a Result, None, or
+    "walk": the whole plan's walk failed there), naming the step and what went wrong."""
+    where = (f"step {k - 1} (onto a rise of {rises[k - 1]:g} m from one of "
+             f"{rises[k - 2] if k > 1 else 0.0:g} m)")  # fmt: skip
+    walked = isinstance(r, str)  # the furthest failure was the whole plan's walk (D55)
+    r = None if walked else r
+    bad = sorted({_EVENT_WORDS[e.kind.name] for e in (r.events if r is not None else ())
+                  if e.kind.name in _VIOLATIONS})
+    landed = r is not None and r.impacts and abs(r.impacts[0].foot[1] - sum(rises[:k])) < 1e-6
+    what = ("does not walk as planned in the whole plan's walk" if walked else
+            f"would {' and '.join(bad)}" if bad else
+            f"would land or pass within {CORNER_CLEARANCE * 1000:g} mm of a stair's edge or "
+            f"{FOOTHOLD_MARGIN * 100:g} cm of its tread's ends" if landed
+            else f"does not land on stair {k}")  # fmt: skip
+    return ValueError(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
+                      f"(contact monitors, Chevallereau eq. (13), (20)); "
+                      f"{_range_words(model.name, tread)}")  # fmt: skip
+
+
+def _step_candidates(model, rises, tread, designs, k, r, state):
+    """Step k's candidate references in a mixed plan, from the impact that ends ``r`` (step k - 1 from
+    ``state``; ``designs``: each step's design): (the state step k starts from, its tables, the
+    context of :func:`_neighbour_steps`, the descent cycle's stance rate a transition is ranked by or
+    None, a climb's placing function or None)."""
+    from ..sim.simulate import InitialState
+    from .tzafestas import descent_step, stair_gait
+
+    imp = r.impacts[0]
+    th, dth = model.relabel(imp.theta, imp.dtheta_plus)
+    arrival = float(imp.dtheta_minus[0])
+    nxt = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
+    opts = dict(designs[k])
+    # The stride that brings the foot back to its foothold, (k + 1) treads from the start: steps
+    # that land in motion (climbs, transitions) land a few mm long or short, and the drift adds up
+    # to a trip on a riser within ~40 stairs (D48).
+    stride = (k + 1) * tread - float(imp.foot[0])
+    placed = abs(stride - tread) > PLACE_TOLERANCE
+    if rises[k] < 0.0 < rises[k - 1]:  # climb -> descent: a step of its own (D48)
+        tables = _transit_tables(model, rises[k], tread, opts, th, dth)
+        if placed:
+            tables += _transit_tables(model, rises[k], stride, opts, th, dth)
+        rate = _cycle_rate(model, rises[k], tread, tuple(sorted(opts.items())))
+        return nxt, tables, (th, dth, arrival), rate, None
+    own = _periodic_table(model, rises[k], tread, tuple(sorted(opts.items())))
+    out = [own]
+    if rises[k] < 0.0:
+        out.append(descent_step(model, rises[k], th, dth, tread=tread, **opts))
+        try:  # and paced by the arrival's stance rate (D44)
+            out.append(_paced(model, rises[k], tread, opts, th, dth, arrival))
+        except ValueError:  # the design's periodic step: none at this rise (interpolated)
+            pass
+        if placed:  # a held touchdown lands where it is designed: back onto the foothold at once
+            try:
+                out.append(descent_step(model, rises[k], th, dth, tread=stride, **opts))
+            except ValueError:  # no posture at that stride
+                pass
+    else:
+        opts = {**model_options(model.name), **opts}
+        reach = opts.pop("reach", 0.0)
+        anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
+        out.append(anchored.reference.tables[1])
+        if rises[k - 1] < 0.0:  # descent -> climb: a step of its own too (D55)
+            out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth)
+        elif k > 1 and rises[k - 2] < 0.0:  # and the climb after it
+            out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth, CLIMB_SECONDS)
+
+        def place(shift):
+            """The climb re-anchored with its fall (``descent``) delayed by ``shift`` of the step time."""
+            from .tzafestas import STAIR_DESIGN
+
+            d0, d1 = opts.get("descent", STAIR_DESIGN["descent"])
+            moved = {**opts, "descent": (d0 + shift, d1 + shift)}
+            if d0 + shift < opts.get("swing_fraction", STAIR_DESIGN["swing_fraction"]):
+                moved["swing_fraction"] = d0 + shift  # a fall that early: the swing ends with it (D55)
+            try:
+                return stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth),
+                                  **moved).reference.tables[1]
+            except ValueError:  # the fall would start before the swing ends
+                return None
+
+        return nxt, out, (th, dth, arrival), None, place
+    return nxt, out, (th, dth, arrival), None, None
 
 
 @lru_cache(maxsize=32)
@@ -606,7 +846,6 @@ def _mixed_plan(model, rises, tread):
     from ..terrain import Staircase
     from .plan import GaitPlan
     from .reference import StepReference
-    from .tzafestas import descent_step, stair_gait
 
     design_rises = _design_rises(rises)
     designs = [stair_design(model.name, r, tread) for r in design_rises]
@@ -621,106 +860,7 @@ def _mixed_plan(model, rises, tread):
         sims[0] += 1
         ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=first.outputs)
         r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
-        if not r.impacts or abs(r.impacts[0].foot[1] - sum(rises[:k])) > 1e-6:
-            return r, None
-        if any(e.kind.name in _VIOLATIONS for e in r.events):
-            return r, None
-        if corner_clearance(r, rises, tread) < CORNER_CLEARANCE:
-            return r, None
-        edge = 0.2 + (k - 1) * tread  # the riser of the stair the foot lands on: on its tread, clear
-        if not edge + FOOTHOLD_MARGIN < r.impacts[0].foot[0] < edge + tread - FOOTHOLD_MARGIN:
-            return r, None
-        fn, ft = r.reaction[:, 1], r.reaction[:, 0]
-        ok = np.isfinite(fn)
-        return r, float(min(np.min(MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
-
-    def _neighbour_steps(j, th, dth, arrival):
-        """Step j re-anchored at ``th, dth`` (the state it starts from, arriving at ``arrival``), plain
-        and paced, with the shapes of the neighbouring designs: the step before's design rise, halfway
-        to it, and the two tabulated designs about its own (a descent's, not its own design). Going up
-        (D48) the same, the climb re-anchored (its touchdown at its own rise, the shape another's)."""
-        own, prev = design_rises[j], design_rises[j - 1]
-        out = []
-        if own > 0.0:
-            table = tabulated(model.name, tread, 1)
-            near = [r for r in table if abs(r - own) < 0.0101]
-            for dr in sorted({*near, *((round(prev, 3), round(0.5 * (own + prev), 3)) if prev > 0.0 else ())}
-                             - {round(own, 3)}):  # fmt: skip
-                opts = {**model_options(model.name), **stair_design(model.name, dr, tread)}
-                reach = opts.pop("reach", 0.0)
-                try:
-                    out.append(stair_gait(model, rises[j], tread=tread + reach, post_impact=(th, dth),
-                                          **opts).reference.tables[1])  # fmt: skip
-                except ValueError:  # no touchdown posture with that shape
-                    continue
-            return out
-        if prev >= 0.0:
-            return out
-        table = tabulated(model.name, tread, -1)
-        near = [r for r in table if abs(r - own) < 0.0101]
-        for dr in sorted({round(prev, 3), round(0.5 * (own + prev), 3), *near} - {round(own, 3)}):
-            try:
-                shape = stair_design(model.name, dr, tread)
-            except ValueError:  # a rise in a gap of the designs
-                continue
-            for paced in (False, True):
-                try:
-                    out.append(paced_descent_step(model, rises[j], tread, shape, th, dth, arrival) if paced
-                               else descent_step(model, rises[j], th, dth, tread=tread, **shape))
-                except ValueError:  # no posture, or no periodic step to pace by, with that shape
-                    continue
-        return out
-
-    def candidates(k, r, state):
-        """Step k's candidate references, from the impact that ends ``r`` (step k - 1 from ``state``)."""
-        imp = r.impacts[0]
-        th, dth = model.relabel(imp.theta, imp.dtheta_plus)
-        arrival = float(imp.dtheta_minus[0])
-        nxt = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
-        opts = dict(designs[k])
-        # The stride that brings the foot back to its foothold, (k + 1) treads from the start: steps
-        # that land in motion (climbs, transitions) land a few mm long or short, and the drift adds up
-        # to a trip on a riser within ~40 stairs (D48).
-        stride = (k + 1) * tread - float(imp.foot[0])
-        placed = abs(stride - tread) > PLACE_TOLERANCE
-        if rises[k] < 0.0 < rises[k - 1]:  # climb -> descent: a step of its own (D48)
-            tables = _transit_tables(model, rises[k], tread, opts, th, dth)
-            if placed:
-                tables += _transit_tables(model, rises[k], stride, opts, th, dth)
-            rate = _cycle_rate(model, rises[k], tread, tuple(sorted(opts.items())))
-            return nxt, tables, (th, dth, arrival), rate, None
-        own = _periodic_table(model, rises[k], tread, tuple(sorted(opts.items())))
-        out = [own]
-        if rises[k] < 0.0:
-            out.append(descent_step(model, rises[k], th, dth, tread=tread, **opts))
-            try:  # and paced by the arrival's stance rate (D44)
-                out.append(paced_descent_step(model, rises[k], tread, opts, th, dth, arrival))
-            except ValueError:  # the design's periodic step: none at this rise (interpolated)
-                pass
-            if placed:  # a held touchdown lands where it is designed: back onto the foothold at once
-                try:
-                    out.append(descent_step(model, rises[k], th, dth, tread=stride, **opts))
-                except ValueError:  # no posture at that stride
-                    pass
-        else:
-            opts = {**model_options(model.name), **opts}
-            reach = opts.pop("reach", 0.0)
-            anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
-            out.append(anchored.reference.tables[1])
-
-            def place(shift):
-                """The climb re-anchored with its fall (``descent``) delayed by ``shift`` of the step time."""
-                from .tzafestas import STAIR_DESIGN
-
-                d0, d1 = opts.get("descent", STAIR_DESIGN["descent"])
-                try:
-                    return stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth),
-                                      **{**opts, "descent": (d0 + shift, d1 + shift)}).reference.tables[1]
-                except ValueError:  # the fall would start before the swing ends
-                    return None
-
-            return nxt, out, (th, dth, arrival), None, place
-        return nxt, out, (th, dth, arrival), None, None
+        return r, _clean_margin(r, rises, tread, k, w)
 
     def walk(k, state, tables, ctx, rate=None, place=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
@@ -734,7 +874,8 @@ def _mixed_plan(model, rises, tread):
             # A descent whose own design's steps all slip from where the biped is (after a fast
             # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase): the step re-anchored with
             # the neighbouring designs' shapes, one stair of its own rise down all the same.
-            more = [(table, *step(table, state, k)) for table in _neighbour_steps(k - 1, *ctx)]
+            near = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
+            more = [(table, *step(table, state, k)) for table in near]
             tried += more
             good = [t for t in more if t[2] is not None]
         last = tried[-1][1] if tried else None
@@ -774,31 +915,14 @@ def _mixed_plan(model, rises, tread):
 
     verified = [0]
 
-    def first_unplanned(tables):
-        """The whole plan walked on the nominal model: the first step that is not clean, or None."""
-        ct = ComputedTorque(model, StepReference(tuple(tables)), bandwidth=BANDWIDTH, outputs=first.outputs)
-        r = simulate(model, ct, initial=InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0)),
-                     terrain=terrain, steps=len(rises), mu=MU, contact="record")  # fmt: skip
-        steps = np.asarray(r.step)
-        worst = [j for j in range(len(rises)) if j >= len(r.impacts)]
-        worst += [e.step for e in r.events if e.kind.name in _VIOLATIONS]
-        for j, imp in enumerate(r.impacts[:len(rises)]):
-            edge = 0.2 + j * tread
-            on = edge + FOOTHOLD_MARGIN < imp.foot[0] < edge + tread - FOOTHOLD_MARGIN
-            if abs(imp.foot[1] - sum(rises[:j + 1])) > 1e-6 or not on:
-                worst.append(j)
-        ft, fn = r.reaction[:, 0], r.reaction[:, 1]
-        low = np.isfinite(fn) & (np.minimum(MU * fn - np.abs(ft), fn) < 0.0)
-        worst += [int(j) for j in np.unique(steps[low])]
-        return min(worst) if worst else None
-
     state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
     # frames[j]: (the state step j starts from, its clean candidates best first, the one in use)
     good, last = walk(1, state, [first.reference.tables[0]], None)
     frames = [[state, good, 0]]
     fail, deepest = (1, last), 1  # the furthest step that failed (its count, its last result)
     PLAN_STEP_TIMES.clear()
-    clock = time.perf_counter()
+    PLAN_STEP_CPU.clear()
+    clock, cpu = time.perf_counter(), time.process_time()
     while True:
         st, good, i = frames[-1]
         if i >= len(good):
@@ -810,25 +934,13 @@ def _mixed_plan(model, rises, tread):
                 frames.pop()
                 frames[-1][2] += 1
                 continue
-            k, r = fail
-            where = (f"step {k - 1} (onto a rise of {rises[k - 1]:g} m from one of "
-                     f"{rises[k - 2] if k > 1 else 0.0:g} m)")  # fmt: skip
-            bad = sorted({_EVENT_WORDS[e.kind.name] for e in (r.events if r is not None else ())
-                          if e.kind.name in _VIOLATIONS})
-            landed = r is not None and r.impacts and abs(r.impacts[0].foot[1] - sum(rises[:k])) < 1e-6
-            what = (f"would {' and '.join(bad)}" if bad else
-                    f"would land or pass within {CORNER_CLEARANCE * 1000:g} mm of a stair's edge or "
-                    f"{FOOTHOLD_MARGIN * 100:g} cm of its tread's ends" if landed
-                    else f"does not land on stair {k}")  # fmt: skip
-            raise ValueError(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
-                             f"(contact monitors, Chevallereau eq. (13), (20)); "
-                             f"{_range_words(model.name, tread)}")  # fmt: skip
+            raise _refusal(model, rises, tread, *fail)
         k = len(frames)
         if k == len(rises):
             # The plan walked whole, as the walk will: each step above was simulated from its start
             # state with the control period's grid restarted there, the walk's grid runs on through
             # the impacts (a plan's step 9 slipped 8 ms after its impact in the walk, not alone).
-            bad = first_unplanned([f[1][f[2]][0] for f in frames])
+            bad = _first_unplanned(model, rises, tread, first, terrain, [f[1][f[2]][0] for f in frames])
             if bad is None:
                 break
             if verified[0] >= MAX_VERIFY:
@@ -837,17 +949,20 @@ def _mixed_plan(model, rises, tread):
                                  f"the nominal model after {MAX_VERIFY} re-plans; "
                                  f"{_range_words(model.name, tread)}")  # fmt: skip
             verified[0] += 1
+            if bad + 1 >= fail[0]:  # a refusal names it, not a step the search passed long before
+                fail = (bad + 1, "walk")
             del frames[bad + 1:]
             frames[bad][2] += 1  # that step's next candidate, and the search goes on from there
             deepest = bad + 1
             continue
-        nxt, tables, ctx, rate, place = candidates(k, good[i][1], st)
+        nxt, tables, ctx, rate, place = _step_candidates(model, rises, tread, designs, k, good[i][1], st)
         good_next, last_next = walk(k + 1, nxt, tables, ctx, rate, place)
         if good_next:
             frames.append([nxt, good_next, 0])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
-                clock = time.perf_counter()
+                PLAN_STEP_CPU.append(time.process_time() - cpu)
+                clock, cpu = time.perf_counter(), time.process_time()
             deepest = max(deepest, len(frames))
         else:
             if k + 1 >= fail[0]:
@@ -857,20 +972,38 @@ def _mixed_plan(model, rises, tread):
     return GaitPlan(StepReference(tuple(tables)), first.theta0, first.dtheta0, first.outputs, 0.0)
 
 
-@lru_cache(maxsize=256)
-def _cycle_rate(model, rise, tread, options):
-    """The stance rate before touchdown on the periodic step of the descent design ``options``
-    (:func:`~bipedlab.gaits.tzafestas.walking_cycle`'s omega), or None where it has none."""
+def _design_cycle(model, rise, tread, options):
+    """The periodic step (:func:`~bipedlab.gaits.tzafestas.walking_cycle`) of the descent design
+    ``options`` (a dict), through the very cache entry its gait's (``descent_gait``) fills: each new
+    design rise of a mixed staircase costs one cycle (~60 ms), not one per use. ValueError if none."""
     from .tzafestas import _cycle, _descent_posture
 
     o = dict(options)
     ks = o.get("stance_knee", 0.0)
+    qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
+    T = o["step_time"]
+    return _cycle(model, T, qh, qk, o["swing_fraction"], o["knee_fraction"] * T / T, o["knee_lift"],
+                  o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0))  # as walking_gait keys it
+
+
+@lru_cache(maxsize=256)
+def _cycle_rate(model, rise, tread, options):
+    """The stance rate before touchdown on the periodic step of the descent design ``options``
+    (:func:`~bipedlab.gaits.tzafestas.walking_cycle`'s omega), or None where it has none."""
     try:
-        qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
-        return float(_cycle(model, o["step_time"], qh, qk, o["swing_fraction"], o["knee_fraction"],
-                            o["knee_lift"], o["lift_fraction"], rise, ks).omega)  # fmt: skip
+        return float(_design_cycle(model, rise, tread, dict(options)).omega)
     except ValueError:
         return None
+
+
+def _paced(model, rise, tread, options, theta_plus, dtheta_plus, arrival_rate):
+    """:func:`paced_descent_step` with its cycle from :func:`_design_cycle` (the same pace)."""
+    from .tzafestas import descent_step
+
+    omega = _design_cycle(model, rise, tread, options).omega
+    pace = float(np.clip(omega / max(arrival_rate, 1e-3), 0.7, 1.4))
+    paced = {**dict(options), "step_time": options["step_time"] * pace}
+    return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread, **paced)
 
 
 @lru_cache(maxsize=256)

@@ -45,7 +45,8 @@ from .reference import PiecewisePolynomial, StepReference
 
 __all__ = [
     "touchdown_posture", "stair_posture", "walking_gait", "walking_cycle", "WalkingCycle", "stair_gait",
-    "descent_gait", "descent_lean", "descent_posture", "descent_step", "transit_step", "plot_reference",
+    "descent_gait", "descent_lean", "descent_posture", "descent_step", "transit_step", "climb_transit_step",
+    "plot_reference",
 ]
 
 #: Names of the outputs z = R_out theta that the references drive (torso-vertical outputs).
@@ -385,6 +386,34 @@ def _lifting_static_accels(model, R, theta, dtheta, lift=2.0):
     target = np.array([0.0, model.total_mass * model.gravity, lift])
     return np.linalg.lstsq(J, target - f0, rcond=None)[0]
 
+
+#: (model, theta, dtheta) -> the reaction's and the swing foot's affine map of the output accelerations
+#: (:func:`_lifting_accels`): a transition step's candidates all start at one state.
+_LIFTING_SYSTEMS: dict = {}
+
+
+def _lifting_accels(model, R, theta, dtheta, lift=2.0):
+    """:func:`_lifting_static_accels`, its linear system kept per start state (the same numbers): a mixed
+    staircase tries a dozen transition steps from each post-impact state, which differ in ``lift``."""
+    key = (id(model), R.tobytes(), np.asarray(theta, float).tobytes(), np.asarray(dtheta, float).tobytes())
+    if key not in _LIFTING_SYSTEMS:
+        if len(_LIFTING_SYSTEMS) > 256:
+            _LIFTING_SYSTEMS.clear()
+        eng = model.engine
+        n = R.shape[0] - 1
+
+        def rows(ddz):
+            ddth = _free_accel(model, R, theta, dtheta, ddz)
+            f = eng.ground_reaction(theta, dtheta, ddtheta=ddth)
+            a = eng.point_jacobian("swing_foot", theta) @ ddth
+            a = a + eng.point_bias_acceleration("swing_foot", theta, dtheta)
+            return np.array([f[0], f[1], a[1]])
+
+        f0 = rows(np.zeros(n))
+        _LIFTING_SYSTEMS[key] = (f0, np.column_stack([rows(np.eye(n)[k]) - f0 for k in range(n)]))
+    f0, J = _LIFTING_SYSTEMS[key]
+    target = np.array([0.0, model.total_mass * model.gravity, lift])
+    return np.linalg.lstsq(J, target - f0, rcond=None)[0]
 
 def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=True, floor=0.0,
                  compiled=False):
@@ -1229,12 +1258,68 @@ def transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     R = torso_vertical_outputs(model)
     th, dth = np.asarray(theta_plus, float), np.asarray(dtheta_plus, float)
     z, dz = (R @ th)[1:], (R @ dth)[1:]
-    a = _lifting_static_accels(model, R, th, dth, check.finite("lift", lift))
+    a = _lifting_accels(model, R, th, dth, check.finite("lift", lift))
     q1 = _Launch(z[0], ks, 0.0, tkn, dz[0], a[0])
     torso = _Launch(z[1], 0.0, 0.0, tto, dz[1], a[1])
     q3 = _Chain(z[2], _Launch(z[2], qh + over, 0.0, tm, dz[2], a[2]), _Launch(qh + over, qh, tm, tsw))
     q4 = _Chain(z[3], _Launch(z[3], kl, 0.0, tm, dz[3], a[3]), _Launch(kl, qk, tm, tsw))
     return _table([q1, torso, q3, q4])
+
+
+def climb_transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, lean=STAIR_DESIGN["lean"],
+                       torso_lean=STAIR_DESIGN["torso_lean"], step_time=0.5, swing_fraction=0.65,
+                       knee_fraction=0.6, torso_fraction=0.8, knee_lift=0.2, lift_fraction=0.6, dip=0.2,
+                       descent=(0.7, 1.0), retract=0.15, knee_retract=0.12, match_fraction=0.2, lift=2.0):
+    """The step from a descent onto a climb: from the descent's held, torso-vertical post-impact state
+    on the lower tread to :func:`stair_gait`'s in-motion, torso-leaning touchdown one stair of ``rise``
+    (> 0) up: the mirror of :func:`transit_step`.
+
+    After a descent the new stance leg has landed nearly straight, its knee yielding fast, the torso
+    upright, and the swing foot starts on the tread behind, above the stance foot; the climb's own step
+    starts instead from a bent stance knee that straightens to lift the body and a torso already leaning
+    (Tzafestas et al. 1996 §4.3 (i)-(iii)). So the step has the climb's shape (:func:`_stair_table`)
+    with its own timing: the stance knee absorbs the impact's rate and straightens by ``knee_fraction``
+    of ``step_time``, the torso leans forward to ``torso_lean`` over ``torso_fraction``, the swing hip
+    rises to the touchdown angle plus ``dip`` over ``swing_fraction`` while the swing knee flexes to
+    the hip's angle plus ``knee_lift`` by ``lift_fraction`` of the swing (clearing the riser ahead),
+    and over ``descent`` (fractions of the step time) both fall past the touchdown posture by
+    ``retract``, ``knee_retract``: the foot lands in that fall, moving down and back (§4.3 (iii)),
+    at the climb design's posture (``lean``, ``torso_lean``: :func:`stair_posture`).
+
+    The reference leaves (theta_plus, dtheta_plus) (relabelled, stance leg first) at its outputs' rates,
+    faded in over ``match_fraction`` of the step time, with the start accelerations that make the ground
+    reaction static and lift the trailing foot at ``lift`` m/s^2 (:func:`_lifting_static_accels`).
+    Chosen and validated per step on the nominal model by the mixed staircase's planner
+    (:func:`bipedlab.gaits.stair_designs.mixed_staircase_gait`; docs/decisions.md D55).
+
+    Returns
+    -------
+    PiecewisePolynomial
+    """
+    from ..control.computed_torque import torso_vertical_outputs
+
+    h = check.finite("rise", rise)
+    if not h > 0.0:
+        raise ValueError(f"climb_transit_step is for a step up after a descent: rise must be positive, "
+                         f"got {rise!r}")  # fmt: skip
+    d = check.positive("tread", tread)
+    T = check.positive("step_time", step_time)
+    sw = _fraction("swing_fraction", swing_fraction)
+    d0, d1 = _descent("descent", descent, sw)
+    lean_t = check.finite("torso_lean", torso_lean)
+    qh, qk = stair_posture(model, h, d, check.positive("lean", lean))
+    dip_ = check.nonnegative("dip", dip)
+    R = torso_vertical_outputs(model)
+    th, dth = np.asarray(theta_plus, float), np.asarray(dtheta_plus, float)
+    a = _lifting_accels(model, R, th, dth, check.finite("lift", lift))
+    return _stair_table(
+        (R @ th)[1:], (R @ dth)[1:], (qh, qk, lean_t), torso_time=check.positive("torso_fraction",
+        torso_fraction) * T, knee=(0.0, check.positive("knee_fraction", knee_fraction) * T), swing=sw * T,
+        lift=qh + dip_ + check.finite("knee_lift", knee_lift), dip=dip_,
+        lift_at=_fraction("lift_fraction", lift_fraction) * sw * T, descent=(d0 * T, d1 * T),
+        match=_fraction("match_fraction", match_fraction) * T,
+        retract=(check.finite("retract", retract), check.finite("knee_retract", knee_retract)), accels=a,
+    )  # fmt: skip
 
 
 def _descent(field, value, swing):
