@@ -19,7 +19,10 @@ from bipedlab.sweep.store import ResultStore
 
 psutil = pytest.importorskip("psutil")
 
-# 20 walks of 30 steps (~0.1 s each): long enough to kill a worker while runs are in flight.
+# 20 walks of 60 steps (~0.06 s each): long enough to kill a worker while runs are in flight.
+# The posture gait (Tzafestas §4.1, held touchdown posture): these tests are about processes,
+# not gaits, and its plan is made in ~0.01 s where the default gait's cycle search takes ~1.6 s
+# of CPU in every fresh process (each pool worker, each Dask worker, each restarted one: D58).
 SWEEP = """
 [sweep]
 name = "faults"
@@ -29,8 +32,9 @@ draws = 10
 [base]
 model = "tzafestas-small"
 controller = "ct"
+gait = "posture"
 pattern = "random"
-steps = 30
+steps = 60
 
 [[axes]]
 name = "uncertainty"
@@ -173,7 +177,7 @@ def test_a_run_that_always_kills_its_worker_becomes_an_error_row(tmp_path):
     config = load_config(
         {
             "sweep": {"seed": 5, "draws": 8},
-            "base": {"steps": 2, "pattern": "random", "uncertainty": 0.3},
+            "base": {"steps": 2, "gait": "posture", "pattern": "random", "uncertainty": 0.3},
         }
     )
     out = tmp_path / "poison.csv"
@@ -198,7 +202,7 @@ def raising_task(config, indices):
 
 @pytest.mark.parametrize("workers", [0, 1])
 def test_a_task_that_raises_is_an_error_row_not_a_crash(tmp_path, workers):
-    config = load_config({"sweep": {"seed": 5, "draws": 6}, "base": {"steps": 2}})
+    config = load_config({"sweep": {"seed": 5, "draws": 6}, "base": {"steps": 2, "gait": "posture"}})
     out = tmp_path / "raise.csv"
     summary = run_sweep(
         config, out, workers=workers, chunk_size=3, max_attempts=2, task=raising_task, progress=False
@@ -222,7 +226,7 @@ class _PoolThatBreaksAtSubmit:
 
     made = 0
 
-    def __init__(self, workers, mp_context=None, initializer=None, ok_submits=3):
+    def __init__(self, workers, mp_context=None, initializer=None, initargs=(), ok_submits=3):
         type(self).made += 1
         self.left = ok_submits if type(self).made == 1 else None
 
@@ -339,3 +343,44 @@ def test_killing_the_driver_alone_ends_its_workers_then_the_sweep_resumes(sweep_
     assert [r["run_index"] for r in rows] == list(range(N_RUNS))
     _, other, _ = killed_worker_rows
     assert physics(rows) == physics(other)
+
+
+ORPHAN = """
+import os, sys, time
+from pathlib import Path
+
+driver, log = int(sys.argv[1]), Path(sys.argv[2])
+t0 = time.monotonic()
+while os.getppid() == driver and time.monotonic() - t0 < 60:  # a worker still importing
+    time.sleep(0.01)
+from bipedlab.sweep.executors import _worker_init
+
+_worker_init(driver)
+log.write_text("the worker outlived its driver")
+time.sleep(60)
+"""
+
+
+def test_a_worker_whose_driver_died_while_it_was_starting_exits(tmp_path):
+    """The pool's initializer, run after the driver is gone (a spawned worker imports for ~1.5 s
+    before it runs; the driver can be killed meanwhile): the worker exits at once. It lived on
+    when it took ``os.getppid()``, by then init's pid, for the driver's (D58)."""
+    log, err = tmp_path / "survived", tmp_path / "stderr"
+    env = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    # The "driver": starts the worker with its own pid, says the worker's pid, exits at once.
+    driver = (
+        "import os, subprocess, sys; "
+        f"p = subprocess.Popen([sys.executable, '-c', {ORPHAN!r}, str(os.getpid()), {str(log)!r}], "
+        f"stderr=open({str(err)!r}, 'w')); "
+        "print(p.pid)"
+    )
+    out = subprocess.run([sys.executable, "-c", driver], env=env, capture_output=True, text=True, timeout=60)
+    worker = int(out.stdout)
+    t0 = time.monotonic()
+    while _alive([worker]) and time.monotonic() - t0 < 60:
+        time.sleep(0.05)
+    left = _alive([worker])
+    for pid in left:
+        os.kill(pid, signal.SIGKILL)
+    assert not left and not log.exists(), "the orphaned worker lived on"
+    assert err.read_text() == ""  # it exited by the initializer's check, not by an error

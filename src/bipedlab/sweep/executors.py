@@ -48,8 +48,9 @@ _SINGLE_THREAD = {
 WATCHDOG_PERIOD = 0.5
 
 
-def _die_with_parent() -> None:
-    """Make this worker exit when the process that started it dies, even by SIGKILL.
+def _die_with_parent(parent: int) -> None:
+    """Make this worker exit when the process that started it (pid ``parent``) dies, even by
+    SIGKILL.
 
     A killed driver (``kill -9`` of its pid alone, not its process group) leaves its pool
     workers reparented and idle forever, and they hold the resource tracker's pipe open, so it
@@ -57,8 +58,13 @@ def _die_with_parent() -> None:
     (``prctl(PR_SET_PDEATHSIG)``); everywhere, a daemon thread polls ``os.getppid()``, which
     changes when the parent is gone, and exits. The results already recorded are kept; a
     resumed sweep computes the rest.
+
+    ``parent`` is the driver's pid as the driver read it, not ``os.getppid()`` read here: a
+    spawned worker runs this only after its imports (~1.5 s), and a driver killed in that
+    time would make ``getppid()`` return the new parent (init), which the checks would then
+    take for the driver, and the worker would live on (D58: found when faster runs let the
+    driver be killed while its second worker was still starting).
     """
-    parent = os.getppid()
     if sys.platform.startswith("linux"):
         try:
             import ctypes
@@ -69,7 +75,7 @@ def _die_with_parent() -> None:
             libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
         except (OSError, AttributeError):  # pragma: no cover - no libc prctl: the watchdog only
             pass
-    if os.getppid() != parent:  # pragma: no cover - died between the two calls
+    if os.getppid() != parent:  # the driver died while this worker started: no signal will come
         os._exit(1)
     import threading
     import time
@@ -83,8 +89,8 @@ def _die_with_parent() -> None:
     threading.Thread(target=watch, name="bipedlab-parent-watchdog", daemon=True).start()
 
 
-def _worker_init() -> None:
-    _die_with_parent()
+def _worker_init(parent: int) -> None:
+    _die_with_parent(parent)
     # Forced, not setdefault: a parent started with NUMBA_NUM_THREADS > 1 would otherwise
     # hand it to every worker, and N workers x M threads would oversubscribe the cores.
     for var, value in _SINGLE_THREAD.items():
@@ -137,7 +143,9 @@ class LocalPool:
         retry: collections.deque = collections.deque()  # single runs that lost a worker
         attempts: collections.Counter = collections.Counter()
         while fresh or retry:
-            pool = ProcessPoolExecutor(self.workers, mp_context=ctx, initializer=_worker_init)
+            pool = ProcessPoolExecutor(
+                self.workers, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),)
+            )
             inflight: dict = {}
             failed: list[tuple[list[int], str, bool]] = []  # (runs, why, a dead worker?)
             alone = False  # a last-attempt run is in flight: submit nothing beside it
