@@ -11,6 +11,7 @@ Local pool
     ``concurrent.futures.ProcessPoolExecutor`` (spawned processes, one thread each). A dead
     worker breaks the whole pool (``BrokenProcessPool``): the pool is restarted and the runs
     not yet recorded are resubmitted one per task, each failed run's attempt count raised.
+    A task that raises breaks nothing: its runs are tried again one per task in the same pool.
     A run's last attempt runs alone in the pool, so a run is declared crashed only when it
     killed a worker by itself, never because a neighbour did. A ``submit`` that finds the
     pool already broken puts its chunk back, uncounted, and restarts the pool the same way.
@@ -142,12 +143,23 @@ class LocalPool:
         fresh = collections.deque(list(c) for c in chunks)
         retry: collections.deque = collections.deque()  # single runs that lost a worker
         attempts: collections.Counter = collections.Counter()
+
+        def settle(chunk, detail, dead):
+            """A chunk that failed: each of its runs tried again alone, or an error row."""
+            for i in chunk:
+                attempts[i] += 1
+                if attempts[i] >= max_attempts:
+                    why = _crash_message(attempts[i], detail, dead)
+                    record(error_rows(config, [i], attempts[i], why))
+                else:
+                    retry.append([i])
+
         while fresh or retry:
             pool = ProcessPoolExecutor(
                 self.workers, mp_context=ctx, initializer=_worker_init, initargs=(os.getpid(),)
             )
             inflight: dict = {}
-            failed: list[tuple[list[int], str, bool]] = []  # (runs, why, a dead worker?)
+            failed: list[tuple[list[int], str]] = []  # (runs, why) of a dead worker's pool
             alone = False  # a last-attempt run is in flight: submit nothing beside it
             broken = False  # submit found the pool broken
             try:
@@ -182,9 +194,11 @@ class LocalPool:
                         try:
                             rows = fut.result()
                         except BrokenProcessPool as err:
-                            failed.append((chunk, f"{type(err).__name__}: {err}", True))
+                            failed.append((chunk, f"{type(err).__name__}: {err}"))
                         except Exception as err:  # noqa: BLE001 - e.g. a result that cannot be sent back
-                            failed.append((chunk, f"{type(err).__name__}: {err}", False))
+                            # The task raised; its worker lives and the pool stays: no restart
+                            # (each cost a pool of fresh processes, ~1.5-3 s of CPU each: D58).
+                            settle(chunk, f"{type(err).__name__}: {err}", False)
                         else:
                             record(_with_attempts(rows, attempts))
                         alone = alone and bool(inflight)
@@ -192,23 +206,18 @@ class LocalPool:
                 for fut, chunk in inflight.items():
                     try:
                         rows = fut.result()
+                    except BrokenProcessPool as err:
+                        failed.append((chunk, f"{type(err).__name__}: {err}"))
                     except Exception as err:  # noqa: BLE001
-                        dead = isinstance(err, BrokenProcessPool)
-                        failed.append((chunk, f"{type(err).__name__}: {err}", dead))
+                        settle(chunk, f"{type(err).__name__}: {err}", False)
                     else:
                         record(_with_attempts(rows, attempts))
             finally:
                 pool.shutdown(wait=True, cancel_futures=True)
             if failed or broken:
                 self.restarts += 1
-            for chunk, detail, dead in failed:
-                for i in chunk:
-                    attempts[i] += 1
-                    if attempts[i] >= max_attempts:
-                        why = _crash_message(attempts[i], detail, dead)
-                        record(error_rows(config, [i], attempts[i], why))
-                    else:
-                        retry.append([i])
+            for chunk, detail in failed:
+                settle(chunk, detail, True)
 
     @staticmethod
     def _inline(task, config, chunks, record, max_attempts):
