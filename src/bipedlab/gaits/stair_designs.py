@@ -152,9 +152,9 @@ DESCENT_LIMIT: dict = {
     "trip within 3 steps; the 0.07 m design's walk needs |F_t|/F_n 0.62 (D56)",
     ("tzafestas-human", 533): "below 0.11 m down no design found walks: at 0.12 m, of 12 starts (stance "
     "knee 1.00-1.09 rad, step time 0.55-0.59 s, starting push 0.5 rad/s) the periodic step exists from "
-    "1.03 rad on; the best walks 20 steps with no contact event but its swing foot clears the stance "
-    "tread's nose by 3.2 mm of the 5 mm asked (its periodic step needs |F_t|/F_n 0.32 at mu = 0.66; not "
-    "searched further, D56)",
+    "1.03 rad on, needing |F_t|/F_n 0.32 at mu = 0.66; two 161-evaluation searches from the best reach a "
+    "60-step walk with no contact event whose swing foot clears the stance tread's nose by 4.5 mm of the "
+    "5 mm asked (margin -0.09; its walk needs |F_t|/F_n 0.60, D56)",
     ("tzafestas-small", 300): "at 0.02 m down no design found walks (the best of 93 simulations from the "
     "0.01 m design clears the stance tread's nose by 2.4 mm of the 5 mm asked and slips on the periodic step "
     "0.17 s after the impact; the 0.362 m tread's 0.02 m design continued in tread fails already at 0.33 m)",
