@@ -16,7 +16,6 @@ and P_l, carried from cycle to cycle).
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import solve_continuous_lyapunov
 
 from .. import _validation as check
 from ..gaits.reference import as_reference, reference_eval
@@ -116,6 +115,8 @@ class AdaptiveInverseDynamics(AbstractController):
             raise ValueError(f"gamma_inv must be non-negative, got {gamma_inv!r}")
         self.A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(self.kp), -np.diag(self.kv)]])
         self.Q = check.positive("Q", Q) * np.eye(2 * n)
+        from scipy.linalg import solve_continuous_lyapunov  # here: importing bipedlab skips scipy.linalg
+
         self.P = solve_continuous_lyapunov(self.A.T, -self.Q)  # A^T P + P A = -Q (eq. (16))
         self.PB = self.P[:, n:]  # P B with B = [0; I]
         nominal = [eng.parameters(kind, 0), eng.parameters(kind, 1)]

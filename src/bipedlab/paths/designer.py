@@ -23,7 +23,6 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.integrate import simpson
 
 from .. import _validation as check
 from ..models.coordinates import CHEVALLEREAU_EXCHANGE
@@ -258,6 +257,7 @@ def design_path(model, spec: GaitSpec | None = None, *, x0=None, maxiter=200) ->
             return (a["f"][0] / a["f"][-1]) ** 2
         return float(simpson(np.sum(path.ddq(_GRID) ** 2, axis=1), x=_GRID)) / 100.0
 
+    from scipy.integrate import simpson  # here, as minimize: importing bipedlab skips scipy.integrate
     from scipy.optimize import minimize  # here: importing bipedlab should not pay for scipy.optimize
 
     res = minimize(
