@@ -26,7 +26,7 @@ import numpy as np
 
 from .. import _validation as check
 from .base import AbstractController, Measurement
-from .time_scaling import finite_time_feedback
+from .time_scaling import TimeScaling, finite_time_feedback
 
 __all__ = ["PathTracking", "box_vertices", "unactuated_row"]
 
@@ -233,14 +233,8 @@ class PathTracking(AbstractController):
     def reset(self, model_info) -> None:
         self._reset_state()
 
-    def _advance(self, t):
-        """Carry (s, s_dot) to time t under the held s_ddot (exact for a constant input)."""
-        if self._t_last is not None:
-            dt = t - self._t_last
-            if dt > 0:
-                self.s += self.sdot * dt + 0.5 * self.sddot * dt * dt
-                self.sdot += self.sddot * dt
-        self._t_last = t
+    #: (s, s_dot) carried to time t under the held s_ddot: TimeScaling's own integrator.
+    _advance = TimeScaling._advance
 
     def project(self, dtheta, s, k=None) -> float:
         """Eq. (31): the s_dot minimising |theta_dot - theta_r'(s) s_dot|^2 on step k's path."""

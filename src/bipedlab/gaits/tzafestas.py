@@ -371,6 +371,14 @@ def _lifting_static_accels(model, R, theta, dtheta, lift=2.0):
     trailing foot leaves the ground slowly (a change of rise), the static reaction alone may pull
     that foot back into the tread it has just left.
     """
+    f0, J = _lifting_system(model, R, theta, dtheta)
+    target = np.array([0.0, model.total_mass * model.gravity, lift])
+    return np.linalg.lstsq(J, target - f0, rcond=None)[0]
+
+
+def _lifting_system(model, R, theta, dtheta):
+    """(f0, J): the ground reaction (fx, fy) and the swing foot's vertical acceleration at the
+    state, affine in the output accelerations z'' (f0 at z'' = 0, J its columns per output)."""
     eng = model.engine
     n = R.shape[0] - 1
 
@@ -382,9 +390,7 @@ def _lifting_static_accels(model, R, theta, dtheta, lift=2.0):
         return np.array([f[0], f[1], a[1]])
 
     f0 = rows(np.zeros(n))
-    J = np.column_stack([rows(np.eye(n)[k]) - f0 for k in range(n)])
-    target = np.array([0.0, model.total_mass * model.gravity, lift])
-    return np.linalg.lstsq(J, target - f0, rcond=None)[0]
+    return f0, np.column_stack([rows(np.eye(n)[k]) - f0 for k in range(n)])
 
 
 #: (model, theta, dtheta) -> the reaction's and the swing foot's affine map of the output accelerations
@@ -399,18 +405,7 @@ def _lifting_accels(model, R, theta, dtheta, lift=2.0):
     if key not in _LIFTING_SYSTEMS:
         if len(_LIFTING_SYSTEMS) > 256:
             _LIFTING_SYSTEMS.clear()
-        eng = model.engine
-        n = R.shape[0] - 1
-
-        def rows(ddz):
-            ddth = _free_accel(model, R, theta, dtheta, ddz)
-            f = eng.ground_reaction(theta, dtheta, ddtheta=ddth)
-            a = eng.point_jacobian("swing_foot", theta) @ ddth
-            a = a + eng.point_bias_acceleration("swing_foot", theta, dtheta)
-            return np.array([f[0], f[1], a[1]])
-
-        f0 = rows(np.zeros(n))
-        _LIFTING_SYSTEMS[key] = (f0, np.column_stack([rows(np.eye(n)[k]) - f0 for k in range(n)]))
+        _LIFTING_SYSTEMS[key] = _lifting_system(model, R, theta, dtheta)
     f0, J = _LIFTING_SYSTEMS[key]
     target = np.array([0.0, model.total_mass * model.gravity, lift])
     return np.linalg.lstsq(J, target - f0, rcond=None)[0]
