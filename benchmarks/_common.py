@@ -59,3 +59,19 @@ def pinocchio_chain(model, stance=0):
             T[i, p] -= slope[p]
             q0[i] -= offset[p]
     return pm, ids, T, q0
+
+
+def greedy_cover(rows, ok):
+    """Greedy set cover: pick the row covering the most cases not yet covered (ties to the row
+    covering most overall) until no row adds one, printing each pick as a table row. ``ok[i, j]``:
+    row i covers case j. Returns the covered mask (the transition-step searches, D48 and D55)."""
+    import numpy as np
+
+    covered = np.zeros(ok.shape[1], bool)
+    while True:
+        gain = (ok & ~covered).sum(1)
+        i = int(np.argmax(gain + 0.01 * ok.sum(1)))
+        if gain[i] == 0:
+            return covered
+        covered |= ok[i]
+        print(f"    ({', '.join(f'{v:g}' for v in rows[i])}),  # covers {ok[i].sum()}, {gain[i]} new")

@@ -23,6 +23,7 @@ import time
 
 import numpy as np
 
+from _common import greedy_cover
 from bipedlab import models
 from bipedlab.control.computed_torque import ComputedTorque, torso_vertical_outputs
 from bipedlab.gaits import stair_designs as SD
@@ -145,14 +146,7 @@ def main():
     t0 = time.perf_counter()
     ok = np.array([[covers(x, p) for p in triples] for x in X])
     print(f"{len(X)} draws x {len(triples)} triples in {time.perf_counter() - t0:.1f} s")
-    covered = np.zeros(len(triples), bool)
-    while True:
-        gain = (ok & ~covered).sum(1)
-        i = int(np.argmax(gain + 0.01 * ok.sum(1)))
-        if gain[i] == 0:
-            break
-        covered |= ok[i]
-        print(f"    ({', '.join(f'{v:g}' for v in X[i])}),  # covers {ok[i].sum()}, {gain[i]} new")
+    covered = greedy_cover(X, ok)
     print("not covered:", [p[0][:p[1] + 2] for p, c in zip(triples, covered, strict=True) if not c] or "none")
 
 

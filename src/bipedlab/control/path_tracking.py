@@ -18,13 +18,13 @@ sat(sigma / Phi), whose switching amplitude k is a constant or sized from a para
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import math
 
 import numpy as np
 
 from .. import _validation as check
+from ..models.uncertainty import scaled_model
 from .base import AbstractController, Measurement
 from .time_scaling import TimeScaling, finite_time_feedback
 
@@ -54,22 +54,16 @@ def box_vertices(model, e_m=0.45, e_I=None, e_l=0.10, e_d=0.20):
     def signs(level):
         return (-1.0, 1.0) if level > 0 else (0.0,)
 
-    def scaled(seg, sm, sl, sd):
-        length = seg.length * (1.0 + e_l) ** sl
-        mass, inertia = seg.mass * (1.0 + e_m) ** sm, seg.inertia * (1.0 + e_I) ** sm
-        com = min(seg.com * (1.0 + e_d) ** sd, length)
-        return dataclasses.replace(seg, mass=mass, inertia=inertia, length=length, com=com)
-
     combos = list(itertools.product(signs(max(e_m, e_I)), signs(max(e_m, e_I)), signs(e_l), signs(e_d)))
     if e_l > 0 or e_d > 0:
         combos += [(a, b, 0.0, 0.0) for a in signs(max(e_m, e_I)) for b in signs(max(e_m, e_I))]
-    out = []
-    for legs_s, torso_s, sl, sd in combos:
-        legs = tuple(tuple(scaled(g, legs_s, sl, sd) for g in leg) for leg in model.legs)
-        name = f"{model.name}~vertex{legs_s:+g}{torso_s:+g}{sl:+g}{sd:+g}"
-        torso = scaled(model.torso, torso_s, sl, sd)
-        out.append(dataclasses.replace(model, name=name, legs=legs, torso=torso))
-    return out
+    n_leg = sum(len(leg) for leg in model.legs)
+    levels = (e_m, e_I, e_l, e_d)
+    return [
+        scaled_model(model, levels, [legs_s, legs_s, sl, sd] * n_leg + [torso_s, torso_s, sl, sd],
+                     f"{model.name}~vertex{legs_s:+g}{torso_s:+g}{sl:+g}{sd:+g}")  # fmt: skip
+        for legs_s, torso_s, sl, sd in combos
+    ]
 
 
 def unactuated_row(input_matrix) -> np.ndarray:

@@ -64,7 +64,16 @@ def perturb(
             "torso-heavy": (-1.0, 1.0), "torso-light": (1.0, -1.0),
         }[pattern]  # fmt: skip
         signs = [legs_sign] * (count - 4) + [torso_sign] * 4
-    levels = (e_m, e_I, e_l, e_d)
+    tag = f"~e{e_m:g}-{pattern}" + (f"-{seed}" if seed is not None and pattern == "random" else "")
+    return scaled_model(model, (e_m, e_I, e_l, e_d), signs, model.name.split("~")[0] + tag)
+
+
+def scaled_model(model: BipedModel, levels, signs, name: str) -> BipedModel:
+    """``model`` with each parameter p scaled to p (1 + level)^sign: ``levels`` (e_m, e_I, e_l, e_d),
+    ``signs`` four per segment (mass, inertia, length, COM distance), the legs' segments first, then
+    the torso (COM distances clipped to their link). What :func:`perturb`'s patterns and the path
+    law's box vertices (:func:`bipedlab.control.path_tracking.box_vertices`) are made of."""
+    segments = [seg for leg in model.legs for seg in leg] + [model.torso]
 
     def scale(k: int, seg: Segment) -> Segment:
         fm, fi, fl, fd = (_factor(lv, signs[4 * k + j]) for j, lv in enumerate(levels))
@@ -75,9 +84,7 @@ def perturb(
     scaled = [scale(k, seg) for k, seg in enumerate(segments)]
     per_leg = len(model.legs[0])
     legs = tuple(tuple(scaled[i * per_leg : (i + 1) * per_leg]) for i in range(len(model.legs)))
-    torso = scaled[-1]
-    tag = f"~e{e_m:g}-{pattern}" + (f"-{seed}" if seed is not None and pattern == "random" else "")
-    return dataclasses.replace(model, name=model.name.split("~")[0] + tag, legs=legs, torso=torso)
+    return dataclasses.replace(model, name=name, legs=legs, torso=scaled[-1])
 
 
 def log_factor_bounds(level: float):
