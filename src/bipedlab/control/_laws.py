@@ -33,6 +33,9 @@ _JIT = dict(cache=True, nogil=True, error_model="numpy")
 _LEAF = dict(_JIT, _nrt=False)
 #: Bodies inlined into a leaf that fixes the model size (see :func:`computed_torque`).
 _INLINE = dict(_JIT, inline="always")
+#: The laws' shared pieces (output errors, blend weights, output torques): compiled once and
+#: called by each law, not inlined (docs/decisions.md D60); no contraction, stated.
+_BLOCK = dict(_LEAF, fastmath=False)
 
 
 def workspace_size(n: int, n_in: int) -> int:
@@ -40,7 +43,7 @@ def workspace_size(n: int, n_in: int) -> int:
     return 2 * n_in + 6 * n + n * n
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _output_errors(cp, oRo, th, dth, n, n_in, qd, dqd, e, de):
     """e = z - z_d, de = dz - dz_d of the tracked outputs z = R_out theta (q when R_out = R)."""
     for j in range(n_in):
@@ -54,7 +57,7 @@ def _output_errors(cp, oRo, th, dth, n, n_in, qd, dqd, e, de):
         de[j] = dz - dqd[j]
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _blend_weights(t, tb):
     """h0, h1 and their first two time derivatives at t in [0, T_b] (the step-start blend).
 
@@ -72,7 +75,7 @@ def _blend_weights(t, tb):
     return h0, h0d, h0dd, h1, h1d, h1dd
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _output_torques(cp, oS, oSo, n, n_in, D, b, qdd, acc, T, cs, tau):
     """Torques for the output accelerations qdd with the estimated D, b (Tzafestas (60a)-(60b)).
 

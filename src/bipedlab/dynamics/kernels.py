@@ -13,9 +13,13 @@ Performance notes
 The simulator evaluates :func:`state_derivative_into` four times per RK4 substep, so the hot
 entry points are written for speed, with the same arithmetic as the layout's formulas:
 
-* The building blocks (``_trig``, ``_mass_lower``, ``_bias_row``, ``_ldl_solve``, ...) are
-  inlined into the entry points at numba-IR level (``inline="always"``): a call between
-  compiled functions passes each array by value and brackets it with reference-count updates.
+* The small building blocks (``_dims``, ``_mass_entry``, ``_bias_row``, ...) and the
+  constant-size bodies are inlined into their callers at numba-IR level (``inline="always"``).
+  The larger ones (``_trig``, ``_mass_lower``, ``_ldl_solve``, ``_solve5``' pieces, the
+  accelerations, ...) are compiled once per signature, without reference counting
+  (``_BLOCK``), and called: inlined at IR level, every entry point typed and lowered their
+  bodies again: most of the numba core's cold compile. The calls cost the numba loop some
+  speed (docs/decisions.md D60, with the figures); the C core is the fast path (D38).
 * The entry points that allocate nothing are compiled without reference counting
   (``_nrt=False``, ``_LEAF``). numba's pruning of reference-count updates gives up on a body
   whose loops have unknown trip counts, and the atomic updates it leaves in
@@ -67,12 +71,18 @@ from .layout import HEADER
 #: kernel called from Python then rounded differently by compile order (a clean clone's CI run
 #: failed tests/test_c_leaf.py's bit-for-bit check of ``impact``). Only :data:`_FUSED` contracts.
 _JIT = dict(cache=True, nogil=True, error_model="numpy", fastmath=False)
-#: Building blocks, inlined into their callers.
+#: Small building blocks (a size, the offsets, one matrix entry or row) and the constant-size
+#: bodies (which put arrays on the caller's stack): inlined into their callers at numba-IR level.
 _INLINE = dict(_JIT, inline="always")
 #: Entry points that allocate nothing: no reference counting (see "Performance notes").
 _LEAF = dict(_JIT, _nrt=False)
 #: A leaf whose multiplies and adds LLVM may fuse into FMAs (no other fast-math liberty).
 _FUSED = dict(_LEAF, fastmath={"contract"})
+#: The larger building blocks (a matrix, a solve, a set of rows): compiled once per signature
+#: and called, not inlined (docs/decisions.md D60): each caller links the one compiled copy
+#: instead of typing and lowering the body again; a literal size argument still gives a
+#: constant-size copy (numba specialises on it). ``fastmath=False`` stated (see :data:`_JIT`).
+_BLOCK = dict(_LEAF)
 
 
 @njit(**_INLINE)
@@ -96,7 +106,7 @@ def _off(n):
 # -- building blocks (inlined into their callers) ------------------------------------------------
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _trig(theta, s, c, n):
     """s_i = sin(theta_i), c_i = cos(theta_i) for i < n."""
     for i in range(n):
@@ -122,7 +132,7 @@ def _shifted(si, ci, d):
     return si + (ci * sn - si * vs), ci - (si * sn + ci * vs)
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _shift_trig(s0, c0, theta, k, a, s, c, n):
     """s, c of theta_i = theta0_i + a k_i from s0, c0 of theta0, by angle addition.
 
@@ -165,7 +175,7 @@ def _mass_entry(P, s, c, n, i, j):
     return P[oM + i * n + j] * (ui_x * (P[osx + j] * c[j]) + ui_y * (P[osy + j] * s[j]))
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _mass_lower(P, s, c, D, n):
     """The diagonal and the lower triangle of D, all that the factorization reads.
 
@@ -239,7 +249,7 @@ def _force_row(P, tau, n, k, i):
     return acc
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _force_rows(P, tau, F, n, k):
     """F[:n] = E tau, F[n : 2n] = -g mu: the terms of the derivative's right-hand side that
     do not depend on the state (Tzafestas eq. (9), (10)).
@@ -262,7 +272,7 @@ def _rhs_row(P, s, c, v, off, f, q, n, i):
     return f + (P[osx + i] * c[i]) * gv - (P[osy + i] * s[i]) * gu
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _ldl_solve(A, b, n):
     """Factor A = L diag(d) L^T in place and solve A x = b (b becomes x). False if not SPD.
 
@@ -300,7 +310,7 @@ def _ldl_solve(A, b, n):
 SCHUR_MIN_RATIO = 1e-2
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _schur5_solve(A, b):
     """Solve A x = b for a 5 x 5 SPD A by a 2 + 3 block (Schur complement) elimination; b
     becomes x. Returns 1 if solved, -1 if A is not SPD (also for NaN), 0 if a block is too
@@ -400,7 +410,7 @@ def _solve5(A, b):
     return r > 0
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _ldl_back(L, b, n):
     """Solve diag(d) L^T x = y in place, the second half of an LDL^T solve.
 
@@ -414,7 +424,7 @@ def _ldl_back(L, b, n):
         b[i] = v
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _ldl_resolve(L, b, n):
     """Solve with a factor left by :func:`_ldl_solve`."""
     for i in range(n):
@@ -425,7 +435,7 @@ def _ldl_resolve(L, b, n):
     _ldl_back(L, b, n)
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _accelerations(P, s, c, v, off, tau, D, acc, n, k):
     """acc = D^-1 (E tau - h - G), rates v[off : off + n], s, c given. False if D is not SPD."""
     _mass_lower(P, s, c, D, n)
@@ -437,7 +447,7 @@ def _accelerations(P, s, c, v, off, tau, D, acc, n, k):
     return _ldl_solve(D, acc, n)
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _accelerations_forced(P, s, c, v, off, F, D, acc, n):
     """:func:`_accelerations` with the force rows F = (E tau, -g mu) given (:func:`_force_rows`)."""
     _mass_lower(P, s, c, D, n)
@@ -475,7 +485,7 @@ def bias_into(P, s, c, dtheta, out):
         out[i] = _bias_row(P, s, c, dtheta, 0, n, i)
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _state_derivative(P, x, s, c, tau, dx, D, acc, n, k):
     """dx = (dtheta, theta_ddot) for x = (theta, dtheta), s, c of theta given."""
     ok = _accelerations(P, s, c, x, n, tau, D, acc, n, k)
@@ -771,7 +781,7 @@ def point_into(P, row_offset, s, c, dtheta, pos, vel):
     _point(P, row_offset, s, c, dtheta, pos, vel, n)
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _point(P, row_offset, s, c, dtheta, pos, vel, n):
     """:func:`point_into` for n links (inlined where n is a constant)."""
     osx, osy, _, _, _, _, _ = _off(n)
@@ -800,7 +810,7 @@ def swing_foot(P, theta, dtheta):
     return pos, vel
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _flight_mass_matrix(P, s, c, Da, n):
     """D_a (Tzafestas eq. (15)), written in full."""
     osx, osy, oM, omu, _, _, _ = _off(n)
@@ -914,7 +924,7 @@ def impact(P, theta, dtheta):
     return dtp, imp, vb, ok
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _ground_reaction(P, s, c, dtheta, ddtheta, out, n):
     """R = m (a_G + g e_y) (Chevallereau eq. (11)-(12))."""
     osx, osy, _, omu, _, _, _ = _off(n)
@@ -1026,14 +1036,14 @@ def impact_batch(P, theta, dtheta, dtheta_plus, impulse, base_velocity):
             base_velocity[k, :] = np.nan
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def relative_map_offset(P):
     """Offset of R (q = R theta, row-major n x n) in the packed array."""
     n, k = _dims(P)
     return _off(n)[6] + n * k
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def watched_offset(P):
     """Offset of the watched-point block: count, then rows of A."""
     n, _ = _dims(P)

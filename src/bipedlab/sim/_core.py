@@ -37,14 +37,21 @@ from ..terrain import terrain_slope as _terrain_slope
 _JIT = dict(cache=True, nogil=True, error_model="numpy")
 #: Allocation-free functions: compiled without reference counting (see dynamics/kernels.py).
 _LEAF = dict(_JIT, _nrt=False)
-#: Pieces of the hot path, inlined at numba-IR level into their (leaf) callers, so that the
-#: model size reaching them is a constant there (see :func:`advance`).
+#: Pieces of the hot path inlined at numba-IR level into their (leaf) callers, so that the
+#: model size reaching them is a constant there (see :func:`advance`): the integrator, the
+#: substep's body, the driver's per-sample pieces (inlined once each).
 _INLINE = dict(_JIT, inline="always")
 #: The integrator's leaves: as _LEAF, and LLVM may fuse a multiply and an add into one FMA
 #: (``contract`` only: no reassociation, NaN and infinities keep their IEEE meaning). The
 #: rounding then differs from an unfused evaluation, deterministically; the substeps taken
 #: to locate an event (:func:`rk4_step`) use the same flags as :func:`advance`.
 _FUSED = dict(_LEAF, fastmath={"contract"})
+#: The substep's geometry and monitors (the guard, the swing foot, the contact and state checks):
+#: compiled once per signature and called from each copy of :func:`_advance` (and from the
+#: exchange and the lane loop), not inlined (docs/decisions.md D60). Their contraction is stated,
+#: as :func:`advance`'s: left unset, a callee takes the flags of whichever caller compiles it
+#: first (see dynamics/kernels.py, ``_JIT``).
+_BLOCK = dict(_FUSED)
 
 #: The terrain's height, inlined (the same Python function as ``terrain.terrain_height``):
 #: the monitors ask for it six times per substep, and on flat ground it is one load.
@@ -221,7 +228,7 @@ def _step(P, O, x, tau, F, h, n, xout, W, s, c, D, acc, s0, c0):
 # -- geometry -----------------------------------------------------------------------------
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _trig(x, n, s, c):
     for i in range(n):
         # Read once: the store to s[i] may alias x (numba cannot tell), and x[i] read twice
@@ -231,13 +238,13 @@ def _trig(x, n, s, c):
         c[i] = math.cos(v)
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _swing_foot(P, x, n, pos, vel, s, c):
     """Swing-foot position and velocity relative to the stance foot; s, c of x given."""
     K._point(P, K._off(n)[4], s, c, x[n:], pos, vel, n)
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _guard(P, T, X, x, n, pos, vel, s, c):
     """Swing-foot height above the terrain below it; s, c of x given."""
     _swing_foot(P, x, n, pos, vel, s, c)
@@ -384,7 +391,7 @@ def _exchange(Ps, T, RL, O, X, Ev, Im, n, timed, s, c, Da, Xw, pos, vel, buf, dt
 # -- monitors -----------------------------------------------------------------------------
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _contact_checks(O, X, Ev, ft, fn):
     """Lift-off (fn <= 0) and slip (|ft| > mu fn) of the reaction's tangential and normal parts."""
     t = X[X_T]
@@ -403,7 +410,7 @@ def _contact_checks(O, X, Ev, ft, fn):
             X[X_STATUS] = SLIPPED
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _monitor_contact_on(P, T, O, X, Ev, x, acc0, n, s, c, R):
     """Ground reaction upward and inside the friction cone (Chevallereau eq. (11)-(13)) against
     the local ground normal under the stance foot (a ramp, a tabulated profile; on horizontal
@@ -415,7 +422,7 @@ def _monitor_contact_on(P, T, O, X, Ev, x, acc0, n, s, c, R):
     _contact_checks(O, X, Ev, ft, fn)
 
 
-@njit(**_INLINE)
+@njit(**_BLOCK)
 def _monitor_state(P, T, O, X, Ev, x, n, s, c, pos, vel):
     """After each accepted substep: arming, penetration, scuffing, falls, stalls (s, c of x).
 
