@@ -24,7 +24,9 @@ import math
 import numpy as np
 
 from .. import _validation as check
+from ..gaits.stair_path import jet
 from ..models.uncertainty import scaled_model
+from ._box_gain import StackedDynamics
 from .base import AbstractController, Measurement
 from .time_scaling import TimeScaling, finite_time_feedback
 
@@ -33,6 +35,11 @@ __all__ = ["PathTracking", "box_vertices", "unactuated_row"]
 LAWS = ("finite-time", "computed-torque", "sliding-mode")
 GAINS = ("constant", "box")
 LAYERS = ("balanced", "fixed")
+
+
+def _sat(x):
+    """sat(x) = clip(x, -1, 1) entrywise (np.clip's numbers; two ufunc calls instead of its wrapper)."""
+    return np.minimum(np.maximum(x, -1.0), 1.0)
 
 
 def box_vertices(model, e_m=0.45, e_I=None, e_l=0.10, e_d=0.20):
@@ -205,6 +212,10 @@ class PathTracking(AbstractController):
         self.layer = layer
         self.levels = dict(e_m=e_m, e_I=e_I, e_l=e_l, e_d=e_d)
         self._vertices = [v.engine for v in box_vertices(estimate, **self.levels)] if gain == "box" else []
+        self._stack = StackedDynamics(self._vertices) if self._vertices else None
+        self._rhs = np.empty((len(self._vertices), 5, 6))  # box_errors' right-hand sides, reused
+        self._I5 = np.eye(5)
+        self._C, self._x6 = np.empty((5, 6)), np.ones(6)  # box gain scratch: [c0 | P]; (1, x)
         self._eng = estimate.engine
         B = np.asarray(self._eng.input_matrix, float)
         self._w = unactuated_row(B)
@@ -251,28 +262,50 @@ class PathTracking(AbstractController):
             return self.kv * de + self.kp * e
         sigma = de + self.lam * e  # Tzafestas et al. 1996, eq. (42)'s surface
         k = self.k if k is None else k
-        return self.lam * de + k * np.clip(sigma / (self.phi if phi is None else phi), -1.0, 1.0)
+        return self.lam * de + k * _sat(sigma / (self.phi if phi is None else phi))
+
+    def box_errors(self, theta, dtheta, stance, D, h, dqr, a, den):
+        """(A, G), arrays (m, 5) and (m, 5, 5): Delta_v = A_v + G_v f on each of the box's m models (Notes).
+
+        ``a`` = theta_r'' s_dot^2 + lam e_dot, ``den`` = w^T D^ theta_r'. Views of :meth:`_box_error_matrix`.
+        """
+        E = self._box_error_matrix(theta, dtheta, stance, D, h, dqr, a, den)
+        return E[:, :, 0], E[:, :, 1:]
+
+    def _box_error_matrix(self, theta, dtheta, stance, D, h, dqr, a, den):
+        """[A_v | G_v] for the m models, one (m, 5, 6) array: Delta_v = [A_v | G_v] (1, f).
+
+        One numpy pass for all models, the numbers of a loop over their engines to rounding: their D_v
+        and h_v from one set of trigonometric factors (:class:`~bipedlab.control._box_gain.StackedDynamics`),
+        then one batched solve with six right-hand sides, D_v^-1 [D^ c0 + h^ - h_v | D^ P] - [c0 | P].
+        """
+        C = self._C  # [c0 | P], the commanded acceleration's affine map in f: theta_ddot_c = c0 + P f
+        P = C[:, 1:]
+        np.multiply.outer(dqr, self._w @ D, out=P)
+        P /= -den
+        P += self._I5  # P = I - theta_r' w^T D^ / den
+        C[:, 0] = P @ a - dqr * float(self._w @ h) / den
+        DC = D @ C
+        DC[:, 0] += h
+        Dv, hv = self._stack.evaluate(theta, dtheta, stance)
+        rhs = self._rhs
+        rhs[:] = DC
+        rhs[:, :, 0] -= hv
+        return np.linalg.solve(Dv, rhs) - C
 
     def box_gain(self, theta, dtheta, stance, D, h, dqr, a, sigma, den):
         """(k, Phi, residual): the switching amplitude k_i >= max_v |Delta_v,i| + eta and its layer (Notes).
 
         ``a`` = theta_r'' s_dot^2 + lam e_dot, ``sigma`` = e_dot + lam e, ``den`` = w^T D^ theta_r'.
         """
-        wD = self._w @ D
-        P = np.eye(5) - np.outer(dqr, wD) / den
-        c0 = P @ a - dqr * float(self._w @ h) / den
-        rhs0 = D @ c0 + h
-        A, G = [], []  # Delta_v = A_v + G_v f, f = k o sat(sigma / Phi) the switching term
-        for eng in self._vertices:
-            Dv = eng.mass_matrix(theta, stance)
-            hv = eng.bias(theta, dtheta, stance)
-            X = np.linalg.solve(Dv, np.column_stack([rhs0 - hv, D @ P]))
-            A.append(X[:, 0] - c0)
-            G.append(X[:, 1:] - P)
-        A, G = np.array(A), np.array(G)
+        E = self._box_error_matrix(theta, dtheta, stance, D, h, dqr, a, den)
+        A, G = E[:, :, 0], E[:, :, 1:]
+        abs_sigma = np.abs(sigma)
         if self.layer == "balanced":
             # Phi_i = k_i / lam: f_i = sign(sigma_i) min(k_i, lam |sigma_i|): |f| <= lam |sigma| whatever k.
-            k = np.max(np.abs(A) + np.abs(G) @ (self.lam * np.abs(sigma)), axis=0) + self.eta
+            x = self._x6  # (1, lam |sigma|): |A_v| + |G_v| lam |sigma| = |E_v| x
+            np.multiply(abs_sigma, self.lam, out=x[1:])
+            k = (np.abs(E) @ x).max(axis=0) + self.eta
             k = np.minimum(k, self.k_max)
             phi = k / self.lam
         else:
@@ -290,17 +323,18 @@ class PathTracking(AbstractController):
                 k = np.full(5, self.k_max)
             k = np.minimum(k, self.k_max)
             phi = np.full(5, self.phi)
-        f = k * np.clip(sigma / phi, -1.0, 1.0)
-        outside = np.abs(sigma) >= phi  # where the sliding condition is asked for
-        left = np.max(np.abs(A + G @ f), axis=0) + self.eta - k
-        residual = float(np.max(left[outside])) if np.any(outside) else 0.0
-        return k, phi, max(residual, 0.0)
+        outside = abs_sigma >= phi  # where the sliding condition is asked for
+        if not outside.any():
+            return k, phi, 0.0
+        x = self._x6  # (1, f): A_v + G_v f = E_v x
+        np.multiply(k, _sat(sigma / phi), out=x[1:])
+        left = np.abs(E @ x).max(axis=0) + self.eta - k
+        return k, phi, max(float(left[outside].max()), 0.0)
 
     def solve(self, theta, dtheta, stance, s, sdot):
         """(tau, s_ddot, (theta_r, theta_r' s_dot, e)) of Chevallereau et al. 2004, eq. (28)-(30), at a state
         and a path point."""
-        p = self.path.step(self.k_step)
-        qr, dqr, ddqr = p.q(s), p.dq(s), p.ddq(s)
+        qr, dqr, ddqr = jet(self.path.step(self.k_step), s)
         e = qr - theta  # eq. (25)
         de = dqr * sdot - dtheta
         D = self._eng.mass_matrix(theta, stance)

@@ -17,11 +17,13 @@ path; every later step uses the last one.
 
 from __future__ import annotations
 
+from bisect import bisect_right
+
 import numpy as np
 
 __all__ = ["StepPath", "SteppedPath", "Bumped", "nominal_path", "path_from_walk", "path_of_plan",
            "impact_continuity", "walk_path", "touchdown_margins", "Sloped", "redirect_touchdown",
-           "design_path", "PATH_SETTINGS"]
+           "design_path", "PATH_SETTINGS", "jet"]
 
 
 class StepPath:
@@ -39,6 +41,13 @@ class StepPath:
         self._q = spline
         self._dq = spline.derivative(1)
         self._ddq = spline.derivative(2)
+        # Each cubic piece's Taylor coefficients at its left end (rows d^3, d^2, d, 1) for :meth:`jet`:
+        # (q^(3)/6, q''/2, q', q), evaluated from the right as the spline itself does at a breakpoint.
+        left = np.unique(np.asarray(spline.x if hasattr(spline, "x") else spline.t, float))[:-1]
+        self._left = [float(v) for v in left]
+        self._x = self._left[1:]  # the interior breakpoints: bisect picks the piece
+        self._c = np.stack([spline.derivative(3)(left) / 6.0, self._ddq(left) / 2.0, self._dq(left),
+                            spline(left)], axis=1)  # fmt: skip
 
     @classmethod
     def fitted(cls, s, theta, slope0, slope1, duration, knots=None):
@@ -70,6 +79,21 @@ class StepPath:
     def ddq(self, s):
         """d^2 q_r/ds^2."""
         return self._ddq(s)
+
+    def jet(self, s):
+        """(q_r, dq_r/ds, d^2 q_r/ds^2) at s as the rows of one (3, n) array, in one small product.
+
+        The spline's own cubic on the piece holding s (the end pieces beyond [0, 1], as ``q`` extrapolates),
+        from its Taylor coefficients at the piece's left end: the values of ``q``, ``dq``, ``ddq`` to
+        rounding, at a fraction of three spline calls' cost (the path-tracking law asks for all three at
+        every control sample).
+        """
+        s = float(s)
+        i = bisect_right(self._x, s)
+        d = s - self._left[i]
+        dd = d * d
+        basis = np.array([[dd * d, dd, d, 1.0], [3.0 * dd, 2.0 * d, 1.0, 0.0], [6.0 * d, 2.0, 0.0, 0.0]])
+        return basis @ self._c[i]
 
 
 class Bumped:
@@ -105,6 +129,16 @@ class Bumped:
     def ddq(self, s):
         """d^2 q_r/ds^2 with the bump's."""
         return self._add(self.path.ddq(s), 2, s)
+
+    def jet(self, s):
+        """(q_r, dq_r/ds, d^2 q_r/ds^2) with the bump's, as :meth:`StepPath.jet`."""
+        out = jet(self.path, s)
+        b0, b1, b2 = self._b(s)
+        a, i = self.amount, self.index
+        out[0, i] += a * b0
+        out[1, i] += a * b1
+        out[2, i] += a * b2
+        return out
 
 
 class SteppedPath:
@@ -323,6 +357,22 @@ class Sloped:
     def ddq(self, s):
         """Its second s-derivative."""
         return self.path.ddq(s) + self._f(s, 2)
+
+    def jet(self, s):
+        """(q_r, dq_r/ds, d^2 q_r/ds^2) with the slopes' terms, as :meth:`StepPath.jet`."""
+        out = jet(self.path, s)
+        for j in range(3):
+            out[j] += self._f(s, j)
+        return out
+
+
+def jet(path, s):
+    """(q, dq, ddq) of a step's path at s, a (3, n) array of the caller's: ``path.jet(s)`` where the path
+    has one (:meth:`StepPath.jet`), else its ``q``, ``dq``, ``ddq`` stacked."""
+    fast = getattr(path, "jet", None)
+    if fast is not None:
+        return fast(s)
+    return np.array([path.q(s), path.dq(s), path.ddq(s)], float)
 
 
 def redirect_touchdown(model, path: SteppedPath, plants, lift, *, k=0, links=(3, 4), mu=0.66, most=1.0):
