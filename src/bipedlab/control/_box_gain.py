@@ -40,6 +40,8 @@ class StackedDynamics:
         if not engines:
             raise ValueError("engines must hold at least one model's engine")
         n, k = engines[0].n, engines[0].n_inputs
+        if any(e.n != n or e.n_inputs != k for e in engines):
+            raise ValueError("the engines must share one structure (link frames, gravity, size)")
         o = offsets(n, k)
         self.n, self.count = n, len(engines)
         upper = np.triu(np.ones((n, n), bool), 1)
@@ -47,7 +49,7 @@ class StackedDynamics:
         for stance in (0, 1):
             P = np.array([e.packed(stance) for e in engines])
             frames = P[:, o["sx"] : o["M"]]
-            if np.any(frames != frames[0]) or np.any(P[:, 1] != P[0, 1]) or any(e.n != n for e in engines):
+            if np.any(frames != frames[0]) or np.any(P[:, 1] != P[0, 1]):
                 raise ValueError("the engines must share one structure (link frames, gravity, size)")
             M = P[:, o["M"] : o["mu"]].reshape(-1, n, n)
             # symmetric from the upper triangle, as the kernels read it (M is symmetric to rounding only)
