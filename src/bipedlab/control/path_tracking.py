@@ -336,24 +336,28 @@ class PathTracking(AbstractController):
         and a path point."""
         qr, dqr, ddqr = jet(self.path.step(self.k_step), s)
         e = qr - theta  # eq. (25)
-        de = dqr * sdot - dtheta
+        dqr_s = dqr * sdot
+        de = dqr_s - dtheta
         D = self._eng.mass_matrix(theta, stance)
         h = self._eng.bias(theta, dtheta, stance)
         den = float(self._w @ D @ dqr)  # N(q) dq_r/ds, eq. (30)
         if abs(den) < self.singular_tol:
             self.singular_hits += 1
             den = math.copysign(self.singular_tol, den if den != 0 else 1.0)
-        k = phi = None
+        dd = ddqr * sdot * sdot
         if self.law == "sliding-mode" and self.gain == "box":
-            a = ddqr * sdot * sdot + self.lam * de
+            lam_de = self.lam * de
             sigma = de + self.lam * e
+            a = dd + lam_de
             k, phi, self.gain_residual = self.box_gain(theta, dtheta, stance, D, h, dqr, a, sigma, den)
             self.k_last, self.phi_last = k, phi
-        v = ddqr * sdot * sdot + self.feedback(e, de, k, phi)  # eq. (28) without the s_ddot term
+            v = dd + (lam_de + k * _sat(sigma / phi))  # feedback(e, de, k, phi), its terms formed once
+        else:
+            v = dd + self.feedback(e, de)  # eq. (28) without the s_ddot term
         Dv_h = D @ v + h
         sddot = -float(self._w @ Dv_h) / den  # first line of (30): the unactuated row
         tau = self._B_pinv @ (D @ (dqr * sddot) + Dv_h)  # the other four
-        return tau, sddot, (qr, dqr * sdot, e)
+        return tau, sddot, (qr, dqr_s, e)
 
     def compute(self, m: Measurement) -> np.ndarray:
         if math.isnan(self.sdot):
