@@ -173,8 +173,11 @@ class PathTracking(AbstractController):
     is not linear in the parameters: the vertices of four parameter groups are a cheap stand-in for eq.
     (63)'s interval bounds of every entry). ``k_last``, ``phi_last`` hold the last sample's k and Phi,
     ``gain_residual`` max(max_v |Delta_v(k)| + eta - k) over the angles outside the layer
-    (0 when the bound holds). Cost: one D, h and 5x5 solve (six right-hand sides) per model and sample
-    (20 models at Table III's levels: a 20-stair walk ~3-12 s instead of ~0.7 s).
+    (0 when the bound holds). Cost: one D, h and 5x5 solve (six right-hand sides) per model and sample,
+    all models in one numpy pass (:meth:`box_errors`: D and h are linear in each model's inertia
+    coefficients and first mass moments, so the 20 models share one set of trigonometric factors; one
+    batched solve): a 20-stair walk ~1-2.6 s of CPU against ~0.3-0.9 s with the constant gain (it was
+    3-7 s with a loop over the models; docs/decisions.md D65 (pathfast)).
     """
 
     n_inputs = 4
