@@ -140,8 +140,11 @@ def test_the_path_jet_is_q_dq_ddq(small):
     theta = np.cumsum(rng.normal(0, 0.1, (12, 5)), axis=0)
     lsq = P.StepPath.fitted(s_k, theta, rng.normal(size=5), rng.normal(size=5), 0.4, knots=4)
     interp = P.StepPath(CubicSpline(s_k, theta, axis=0, bc_type="natural"), 0.4)
+    from scipy.interpolate import make_interp_spline
+
+    quintic = P.StepPath(make_interp_spline(s_k, theta, k=5), 0.4)  # not a cubic: jet evaluates it plainly
     paths = [lsq, interp, P.Bumped(lsq, 2, 0.1), P.Sloped(interp, a=rng.normal(size=5), b=rng.normal(size=5)),
-             _hand_path().step(0)]  # fmt: skip
+             _hand_path().step(0), quintic]  # fmt: skip
     for path in paths:
         for s in (-0.05, 0.0, 0.1, 0.25, 1 / 3, 0.5, 0.75, 0.999, 1.0, 1.04):
             J = P.jet(path, s)

@@ -14,7 +14,7 @@ so the models' (m, 5, 5) and (m, 5) arrays are a few broadcast products per samp
 engine calls. The products are the kernels' own (``dynamics/kernels.py``: ``_mass_entry``,
 ``_bias_sums``, ``_bias_row``, M read from its upper triangle); the sums over j are BLAS's and the
 compiled kernels contract to FMA, so the numbers agree with each model's engine to rounding (a few
-1e-16 relative; tests/test_path_tracking.py checks them against every model's engine).
+1e-16 relative; tests/test_path_tracking_fast.py checks them against every model's engine).
 """
 
 from __future__ import annotations

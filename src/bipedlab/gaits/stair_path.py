@@ -43,11 +43,14 @@ class StepPath:
         self._ddq = spline.derivative(2)
         # Each cubic piece's Taylor coefficients at its left end (rows d^3, d^2, d, 1) for :meth:`jet`:
         # (q^(3)/6, q''/2, q', q), evaluated from the right as the spline itself does at a breakpoint.
-        left = np.unique(np.asarray(spline.x if hasattr(spline, "x") else spline.t, float))[:-1]
-        self._left = [float(v) for v in left]
-        self._x = self._left[1:]  # the interior breakpoints: bisect picks the piece
-        self._c = np.stack([spline.derivative(3)(left) / 6.0, self._ddq(left) / 2.0, self._dq(left),
-                            spline(left)], axis=1)  # fmt: skip
+        cubic = getattr(spline, "k", None) == 3 or np.shape(getattr(spline, "c", ()))[:1] == (4,)
+        self._c = None
+        if cubic:
+            left = np.unique(np.asarray(spline.x if hasattr(spline, "x") else spline.t, float))[:-1]
+            self._left = [float(v) for v in left]
+            self._x = self._left[1:]  # the interior breakpoints: bisect picks the piece
+            self._c = np.stack([spline.derivative(3)(left) / 6.0, self._ddq(left) / 2.0, self._dq(left),
+                                spline(left)], axis=1)  # fmt: skip
 
     @classmethod
     def fitted(cls, s, theta, slope0, slope1, duration, knots=None):
@@ -88,6 +91,8 @@ class StepPath:
         rounding, at a fraction of three spline calls' cost (the path-tracking law asks for all three at
         every control sample).
         """
+        if self._c is None:  # not a cubic: the spline's own three evaluations
+            return np.array([self.q(s), self.dq(s), self.ddq(s)], float)
         s = float(s)
         i = bisect_right(self._x, s)
         d = s - self._left[i]
