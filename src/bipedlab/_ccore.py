@@ -185,6 +185,11 @@ _DRIVE_NAMES = (
 _last = threading.local()
 
 
+#: control._laws.EXTERNAL (a Python controller, which re-enters bl_drive every sample);
+#: tests/test_sim_caches.py checks it equal.
+_EXTERNAL = 3
+
+
 def _drive_args(arrays, kind):
     """bl_drive's arguments for these arrays: their addresses and sizes (checked)."""
     Ps, T, RL, O, LIM, X, Lg, Ev, Im, cp, cs, rp, nm, nt, ext, meas, scratch = arrays
@@ -205,6 +210,10 @@ def drive(Ps, T, RL, O, LIM, X, Lg, Ev, Im, kind, cp, cs, rp, noise_meas, noise_
     the cache keeps no run's buffers alive. (An array resized in place, ``ndarray.resize``,
     would keep a stale address: the buffers are grown by concatenation, as ever.)"""
     arrays = (Ps, T, RL, O, LIM, X, Lg, Ev, Im, cp, cs, rp, noise_meas, noise_tau, ext, meas, scratch)
+    if kind != _EXTERNAL:
+        # A compiled law's run calls once (again only when a buffer filled, with new buffers):
+        # nothing to keep (17 weak references, ~10 us in the loop's wake, D62).
+        return _lib.bl_drive(*_drive_args(arrays, kind))
     last = getattr(_last, "drive", None)
     if last is not None and last[1] == kind:
         for ref, a in zip(last[0], arrays):  # noqa: B905 - both of _DRIVE_NAMES' length
@@ -228,6 +237,16 @@ def split_log(rows, n, n_in, t, stance, step, foot, reaction, theta, dtheta, tau
         _ptr(theta, "theta"), _ptr(dtheta, "dtheta"), _ptr(tau, "tau"), _ptr(qd, "qd"), _ptr(dqd, "dqd"),
         _ptr(e, "e"), _ptr(internal, "internal"), internal.shape[1],
     )  # fmt: skip
+
+
+def log_block(rows, first: int, out) -> None:
+    """The log rows' columns ``[first, first + out.shape[1])`` into ``out`` (one Result field read
+    alone, D62): the same doubles as :func:`split_log`'s."""
+    if rows.shape[0] == 0:
+        return
+    _lib.bl_log_block(
+        _ptr(rows, "rows"), rows.shape[1], rows.shape[0], int(first), out.shape[1], _ptr(out, "out")
+    )
 
 
 def rk4_step(P, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):

@@ -57,6 +57,7 @@ SIGNATURES = {
     "bl_ldl_resolve": ("", "pipi"),
     "bl_ldl_solve": ("i", "pipi"),
     "bl_ldl_solve_into": ("i", "pipi"),
+    "bl_log_block": ("", "piiiip"),
     "bl_mass_entry": ("d", "pppiii"),
     "bl_mass_lower": ("", "ppppii"),
     "bl_mass_matrix_batch": ("", "ppiip"),

@@ -750,6 +750,16 @@ void bl_split_log(const double *rows, int rows_cols, int n_rows, int n, int n_in
                 internal, n_cs);
 }
 
+/* One block of the log's columns, [first, first + count), into out (m x count, C order): a column
+ * of the Result read alone (its lazy fields, D62), the same doubles as bl_split_log's. */
+void bl_log_block(const double *rows, int rows_cols, int n_rows, int first, int count, double *out) {
+    for (int i = 0; i < n_rows; i++) {
+        const double *r = rows + (ptrdiff_t)i * rows_cols + first;
+        double *o = out + (ptrdiff_t)i * count;
+        for (int k = 0; k < count; k++) o[k] = r[k];
+    }
+}
+
 static void accelerometer(const double *Ps, int ps_cols, double *X, const double *tau, int n, double *s, double *c,
                           double *D, int d_cols, double *acc) {
     const double *P = Ps + (ptrdiff_t)((int)X[BL_X_STANCE]) * ps_cols;

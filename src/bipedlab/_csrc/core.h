@@ -47,6 +47,9 @@ BL_EXPORT void bl_split_log(const double *rows, int rows_cols, int n_rows, int n
                             double *dtheta, double *tau, double *qd, double *dqd, double *e, double *internal,
                             int n_cs);
 
+/* The log's columns [first, first + count) into out (n_rows x count): one field of the Result (D62). */
+BL_EXPORT void bl_log_block(const double *rows, int rows_cols, int n_rows, int first, int count, double *out);
+
 /* The 5-link plant alone: torques replayed with the loop's substep (benchmarks; D41); 0 if not 5 / 4. */
 BL_EXPORT int bl_plant_replay(const double *P, const double *taus, int n_samples, const double *x0, double h, int sub,
                               double *X);

@@ -377,6 +377,58 @@ class Result:
 
         return result_html(self)
 
+    def __getstate__(self) -> dict:
+        # A pickle or copy holds every field as read (the deferred ones read here), never the
+        # run's buffers they would be read from.
+        state = dict(self.__dict__)
+        if state.pop(_SOURCE, None) is not None:
+            state.update((name, getattr(self, name)) for name in DEFERRED)
+        return state
+
+
+#: The fields of a :class:`Result` made by :func:`bipedlab.simulate` that are read from the run's
+#: buffers when first accessed (D62): the time series split from the sample log, the events and
+#: impacts from their tables, the joint map and the actuated joints. The same values as ever,
+#: bit for bit; a field never read is never formed (a walk whose angles alone are read pays for
+#: one copy of them, not for the twelve arrays and the records).
+DEFERRED = (
+    "t", "theta", "dtheta", "tau", "reference", "reference_rate", "error", "internal", "stance", "step",
+    "foot", "reaction", "events", "impacts", "joint_map", "actuated",
+)  # fmt: skip
+#: Where a deferred Result keeps what its deferred fields are read from (its ``__dict__``).
+_SOURCE = "_source"
+
+
+class _Deferred:
+    """A field of :class:`Result` read on first access from the result's ``_source`` (an object
+    with ``read(name)`` and ``left``, the count of deferred fields not read yet), then kept in the
+    instance's ``__dict__`` like any field: a non-data descriptor, so a field already there (given
+    to ``__init__``, or read once) is found first and this is not called again. The source is
+    dropped once every deferred field is read."""
+
+    __slots__ = ("name",)
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __get__(self, obj, cls=None):
+        if obj is None:
+            return self
+        d = obj.__dict__
+        src = d.get(_SOURCE)
+        if src is None:
+            raise AttributeError(f"{type(obj).__name__!r} object has no attribute {self.name!r}")
+        value = d[self.name] = src.read(self.name)
+        src.left -= 1
+        if not src.left:  # every deferred field read: the run's tables are no longer needed
+            del d[_SOURCE]
+        return value
+
+
+for _name in DEFERRED:
+    setattr(Result, _name, _Deferred(_name))
+del _name
+
 
 # -- the metrics: one definition, read by Result and by a sweep's row path -------------------
 # A sweep's row needs only these numbers: bipedlab.sim.simulate.PreparedRun.metrics computes

@@ -20,7 +20,8 @@ from . import _core as C
 from . import options as _opts
 from . import result as _metrics
 from .options import MAX_LOG_BYTES, MIN_PERIOD, SimOptions
-from .result import Event, EventKind, Impact, Result, Status
+from .result import _SOURCE, Event, EventKind, Impact, Result, Status
+from .result import DEFERRED as _DEFERRED
 
 __all__ = [
     "simulate", "prepare", "PreparedRun", "TimedExchange", "InitialState", "MIN_PERIOD", "MAX_LOG_BYTES",
@@ -68,9 +69,23 @@ def _initial(model, initial) -> InitialState:
             raise ValueError(f"initial must be an InitialState or (theta, dtheta), got {initial!r}") from None
         stance, foot = 0, (0.0, None)
     n = model.n_links
-    th = check.vector("initial theta", theta, n)
-    dth = check.vector("initial dtheta", dtheta, n)
+    th = _vector("initial theta", theta, n)
+    dth = _vector("initial dtheta", dtheta, n)
     return _initial_state((th, dth, check.stance(stance), foot))
+
+
+_F64 = np.dtype(np.float64)
+
+
+def _vector(field: str, value, n: int) -> np.ndarray:
+    """:func:`~bipedlab._validation.vector` of ``value``: a contiguous float64 vector of ``n``
+    finite numbers is returned as it is (the very array, as ``np.ascontiguousarray`` returns it),
+    checked finite on its Python floats (the same test as ``np.isfinite``, without numpy's ufunc
+    machinery, ~40 us in the loop's wake, D62); anything else goes through the check itself."""
+    if (type(value) is np.ndarray and value.dtype == _F64 and value.shape == (n,) and value.flags.c_contiguous
+            and all(map(math.isfinite, value.tolist()))):  # fmt: skip
+        return value
+    return check.vector(field, value, n)
 
 
 def log_estimate(model, *, steps=None, duration=None, control_period=_opts.DEFAULTS["control_period"],
@@ -208,13 +223,19 @@ class PreparedRun:
         if name in ("noise_meas", "noise_tau"):
             # Drawn here, at the first use: the stream's first block, as ever.
             self.noise_meas, self.noise_tau = self.noise(shapes["noise_meas"][0])
-        elif name == "Lg":
-            # Not zeroed (~25-80 us for W1's 4096 rows): the loop writes every column of each
-            # row it logs (_core._log, _log_reaction), and no row past X[X_NLOG] is read.
-            self.Lg = np.empty(shapes["Lg"])
         else:
-            setattr(self, name, np.zeros(shapes[name]))
+            # The log not zeroed (~25-80 us for W1's 4096 rows): the loop writes every column of
+            # each row it logs (_core._log, _log_reaction), and no row past X[X_NLOG] is read.
+            a = np.empty(shapes["Lg"]) if name == "Lg" else np.zeros(shapes[name])
+            setattr(self, name, a)
+            self._made[name] = a  # this run's own: its Result may read it later (finish)
         return self.__dict__[name]
+
+    def _owns_tables(self) -> bool:
+        """Whether the log, event and impact tables are arrays this run made (not a batch's
+        workspace, which the next chunk overwrites): only then may its Result read them later."""
+        d, made = self.__dict__, self._made
+        return all(made.get(k) is d.get(k) is not None for k in ("Lg", "Ev", "Im"))
 
     @property
     def noisy(self) -> bool:
@@ -234,6 +255,13 @@ class PreparedRun:
         buffers (by a batch): it is handled first, as if this loop had made that call.
         """
         r = self
+        if r.lent:
+            # finish() lent these tables to a Result that reads them later: it keeps them, this
+            # run goes on in copies (advance after finish, never in simulate()'s own flow).
+            for k in ("Lg", "Ev", "Im"):
+                setattr(r, k, r.__dict__[k].copy())
+                r._made[k] = r.__dict__[k]
+            r.lent = False
         n, n_in, controller = r.n, r.n_in, r.controller
         n_cs = r.cs.shape[0]
         drive = _drive()  # once per call: a Python controller re-enters the loop every sample
@@ -330,6 +358,10 @@ class PreparedRun:
             r.Ev = np.concatenate([r.Ev, np.zeros_like(r.Ev)])
         if X[C.X_NIMP] + 2 > r.Im.shape[0]:
             r.Im = np.concatenate([r.Im, np.zeros_like(r.Im)])
+        made = r._made
+        for k in ("Lg", "Ev", "Im"):
+            if k in made:  # grown from this run's own: the new array is its own too
+                made[k] = r.__dict__[k]
 
     def _decimate(self, final: bool) -> None:
         """Keep every ``stride``-th sample of the log: rows ``[0, kept)`` are samples 0,
@@ -396,10 +428,13 @@ class PreparedRun:
         """The :class:`Result` read from the buffers (``wall_time`` default: since prepare)."""
         r = self
         wall = time.perf_counter() - r.wall0 if wall_time is None else wall_time
-        return _result(
-            r.model, r.controller, r.X, r.Lg, r.Ev, r.Im, r.n, r.n_in, r.names, r.eng, wall, r.settings,
-            r.detail,
-        )
+        # The Result's series, events and impacts are read from this run's own tables when first
+        # accessed (D62), from a batch's workspace at once (the next chunk overwrites it).
+        deferred = r._owns_tables()
+        res = _result(r.model, r.X, r.Lg, r.Ev, r.Im, r.n, r.n_in, r.names, r.eng, wall, r.settings, r.detail,
+                      deferred)  # fmt: skip
+        r.lent = r.lent or deferred
+        return res
 
 
 def prepare(model, controller: AbstractController, *, initial=None, options=None, **kwargs) -> PreparedRun:
@@ -532,7 +567,7 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
         RL=RL, O=O, limit=opts.limit.copy(), X=X, shapes=shapes, kind=kind, cp=cp, cs=cs, rp=rp, ext=ext,
         meas=meas, scratch=scratch, noise=noise, noisy_meas=noisy_meas, noisy_tau=noisy_tau,
         settings=settings, wall0=wall0, max_wall_time=max_wall_time, log_rows=log_rows, stride=1, kept=0,
-        first_raw=0, detail="",
+        first_raw=0, detail="", _made={}, lent=False,
     )  # fmt: skip
 
 
@@ -716,59 +751,125 @@ def _ground_rows(names: tuple, timed: bool) -> np.ndarray:
     return rows
 
 
-def _result(model, controller, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, settings, detail="") -> Result:
-    rows = Lg[: int(X[C.X_NLOG])]
-    # Ground reaction at each sample under the applied torques (Chevallereau eq. (11)), logged
-    # by the loop (_core._log_reaction); NaN on the final row, which has no torques.
-    t, stance, step, foot, reaction, th, dth, tau, qd, dqd, e, internal = _split(
-        rows, n, n_in, _columns(rows.shape[0], n, n_in, rows.shape[1] - C.log_width(n, n_in, 0))
-    )
-    # The rows as Python numbers once (one tolist per table, not a numpy scalar per field:
-    # the same doubles), each impact's arrays as views into one private copy of its rows, and
-    # the records made without their frozen __init__'s per-field object.__setattr__
-    # (:func:`_record`): ~5 us an impact.
+def _result(model, X, Lg, Ev, Im, n, n_in, names, eng, wall_time, settings, detail="", deferred=False):
+    """The run's :class:`Result`: its status and settings at once, its series, events and
+    impacts (:data:`~.result.DEFERRED`) read from the tables by a :class:`_Tables` when first
+    accessed (``deferred``), else all of them now."""
+    src = _Tables(Lg[: int(X[C.X_NLOG])], n, n_in, Ev[: int(X[C.X_NEV])], Im[: int(X[C.X_NIMP])], model, eng)
+    res = _new_result(Result)
+    res.__dict__.update(
+        status=_STATUS[code] if (code := int(X[C.X_STATUS])) in _STATUS else Status(code),
+        internal_names=names, model_name=model.name, total_mass=model.total_mass, gravity=model.gravity,
+        model=model, settings=settings, n_function_evaluations=int(X[C.X_NFEV]), wall_time=wall_time,
+        detail=detail,
+    )  # fmt: skip
+    if deferred:
+        res.__dict__[_SOURCE] = src
+    else:
+        res.__dict__.update(src.read_all())
+    return res
+
+
+_new_result = object.__new__
+
+
+class _Tables:
+    """What a deferred :class:`Result` reads its fields from (:data:`~.result.DEFERRED`): the run's
+    log rows, event and impact rows (views of the run's own tables, which nothing writes after
+    :meth:`PreparedRun.finish`), the model and engine. Each field is formed as the eager Result's
+    was: a copy of its log columns (the same doubles as :func:`_split`'s), the records from one
+    ``tolist`` of their rows."""
+
+    __slots__ = ("rows", "n", "n_in", "ev", "im", "model", "eng", "left")
+
+    def __init__(self, rows, n, n_in, ev, im, model, eng):
+        self.rows, self.n, self.n_in, self.ev, self.im = rows, n, n_in, ev, im
+        self.model, self.eng = model, eng
+        self.left = len(_DEFERRED)
+
+    def _block(self, first: int, count: int) -> np.ndarray:
+        rows = self.rows
+        out = np.empty((rows.shape[0], count))
+        if not count:
+            return out
+        if _ccore.use_c():
+            _ccore.log_block(rows, first, out)  # one pass over the rows (numpy's strided copy: ~8x slower)
+        else:
+            out[...] = rows[:, first : first + count]
+        return out
+
+    def read(self, name: str):
+        """The field ``name`` of the Result."""
+        rows = self.rows
+        block = _block_of(name, self.n, self.n_in, rows.shape[1])
+        if block is not None:
+            return self._block(*block)
+        if name == "t":
+            return rows[:, C.C_T].copy()
+        if name in ("stance", "step"):
+            return rows[:, C.C_STANCE if name == "stance" else C.C_STEP].astype(int)  # int() truncates too
+        if name == "events":
+            return _events(self.ev)
+        if name == "impacts":
+            return _impacts(self.im, self.n)
+        if name == "joint_map":
+            return self.eng.layouts[0].R.copy()
+        if name == "actuated":
+            return _actuated(self.model)
+        raise AssertionError(name)  # pragma: no cover - DEFERRED's names only
+
+    def read_all(self) -> dict:
+        """Every deferred field, the series split in one sweep over the rows (:func:`_split`)."""
+        rows, n, n_in = self.rows, self.n, self.n_in
+        n_cs = rows.shape[1] - C.log_width(n, n_in, 0)
+        out = dict(zip(_SERIES, _split(rows, n, n_in, _columns(rows.shape[0], n, n_in, n_cs)), strict=True))
+        out.update(events=_events(self.ev), impacts=_impacts(self.im, n),
+                   joint_map=self.eng.layouts[0].R.copy(), actuated=_actuated(self.model))  # fmt: skip
+        return out
+
+
+#: The Result's series in :func:`_columns`' order.
+_SERIES = ("t", "stance", "step", "foot", "reaction", "theta", "dtheta", "tau", "reference", "reference_rate",
+           "error", "internal")  # fmt: skip
+#: The series that are blocks of log columns, in the log's order (:func:`_core.log_width`).
+_BLOCK_ORDER = (
+    "foot", "reaction", "theta", "dtheta", "tau", "reference", "reference_rate", "error", "internal",
+)  # fmt: skip
+
+
+def _block_of(name: str, n: int, n_in: int, width: int):
+    """(first column, count) of the series ``name`` in a log row of ``width`` columns (the layout
+    :func:`~._core.split_log` reads), None for a series that is not a block."""
+    if name not in _BLOCK_ORDER:
+        return None
+    sizes = (2, 2, n, n, n_in, n_in, n_in, n_in, width - C.log_width(n, n_in, 0))
+    first = C.C_FX
+    for k, size in zip(_BLOCK_ORDER, sizes, strict=True):
+        if k == name:
+            return first, size
+        first += size
+    raise AssertionError(name)  # pragma: no cover
+
+
+def _events(ev) -> tuple:
+    """The event records of the event rows: read from one ``tolist`` (Python floats, the same
+    doubles), made without their frozen ``__init__``'s per-field ``object.__setattr__``."""
     kinds = EventKind._value2member_map_
-    events = tuple(
-        _event((r[0], kinds[int(r[1])], int(r[2]), r[3], r[4])) for r in Ev[: int(X[C.X_NEV])].tolist()
-    )
-    im = Im[: int(X[C.X_NIMP])].copy()
+    return tuple(_event((r[0], kinds[int(r[1])], int(r[2]), r[3], r[4])) for r in ev.tolist())
+
+
+def _impacts(rows, n: int) -> tuple:
+    """The impact records of the impact rows, each one's arrays views into one private copy of
+    its rows (~5 us an impact)."""
+    im = rows.copy()
     b = C.IMP_FIXED
-    impacts = tuple(
+    return tuple(
         _impact((
             r[_IMP_TIME], int(r[1]), int(r[2]), v[_IMP_FOOT_X : _IMP_FOOT_X + 2], r[5], r[6], r[7],
             bool(r[8]), bool(r[_IMP_ADMISSIBLE]), v[10:13], v[13:15], v[15:17], v[b : b + n],
             v[b + n : b + 2 * n], v[b + 2 * n : b + 3 * n],
         ))  # fmt: skip
         for r, v in zip(im.tolist(), im)  # noqa: B905 - the same rows
-    )
-    actuated = _actuated(model)
-    return Result(
-        status=_STATUS[code] if (code := int(X[C.X_STATUS])) in _STATUS else Status(code),
-        t=t,
-        theta=th,
-        dtheta=dth,
-        tau=tau,
-        reference=qd,
-        reference_rate=dqd,
-        error=e,
-        internal=internal,
-        internal_names=names,
-        stance=stance,
-        step=step,
-        foot=foot,
-        reaction=reaction,
-        events=events,
-        impacts=impacts,
-        model_name=model.name,
-        total_mass=model.total_mass,
-        gravity=model.gravity,
-        model=model,
-        joint_map=eng.layouts[0].R.copy(),
-        actuated=actuated,
-        settings=settings,
-        n_function_evaluations=int(X[C.X_NFEV]),
-        wall_time=wall_time,
-        detail=detail,
     )
 
 
