@@ -26,6 +26,9 @@ from bipedlab.sim.batch import simulate_jobs
 from bipedlab.sim.result import DEFERRED
 from bipedlab.sim.simulate import prepare
 
+#: Deferred on the C core (its bl_log_block); numba's loop forms every field at once, as ever.
+pytestmark = pytest.mark.skipif(not _ccore.use_c(), reason="the C core defers the Result's fields")
+
 MODEL = models.get("tzafestas-small")
 A, KNEE, RATE = 0.25, 0.2, 1.4
 TH0 = np.array([-A, -A, 0.0, -A, -A - KNEE])
@@ -125,7 +128,6 @@ def test_a_run_advanced_after_finish_leaves_its_result_as_it_was():
         assert same(getattr(res, name), getattr(ref, name)), name
 
 
-@pytest.mark.skipif(not _ccore.use_c(), reason="the C core's batch path")
 def test_a_batchs_result_forms_its_fields_at_once():
     jobs = [(MODEL, controller(), dict(initial=(TH0, DTH0), **OPTS))]
     (res,) = simulate_jobs(jobs)

@@ -156,6 +156,22 @@ static inline double guard(const double *P, const double *T, const double *X, co
     return X[BL_X_FY] + pos[1] - bl_terrain_height_at(T, X[BL_X_FX] + pos[0]);
 }
 
+/* guard() without the swing foot's velocity, which only the trip test after a crossing reads
+ * (D62): the position's sums are point_'s, term for term, so g is the same number. */
+static inline double guard_at(const double *P, const double *T, const double *X, int n, double *pos,
+                              const double *s, const double *c) {
+    int row = bl_off(n).foot, sx = bl_off(n).sx, sy = bl_off(n).sy;
+    double px = 0.0, py = 0.0;
+    for (int j = 0; j < n; j++) {
+        double a = P[row + j];
+        px += a * P[sx + j] * s[j];
+        py += a * P[sy + j] * c[j];
+    }
+    pos[0] = px;
+    pos[1] = py;
+    return X[BL_X_FY] + py - bl_terrain_height_at(T, X[BL_X_FX] + px);
+}
+
 /* _core._local_frame: (tangential, normal) parts of (fx, fy) on ground of slope dH/dx. */
 static inline void local_frame(double slope, double fx, double fy, double *ft, double *fn) {
     if (slope == 0.0) {
@@ -553,8 +569,8 @@ BL_ALWAYS_INLINE int advance_n(const double *Ps, int ps_cols, const double *T,
         int g_known_next = 0;
         double g1 = 0.0;
         if (mode == BL_EX_TOUCHDOWN && X[BL_X_ARMED] > 0.0) {
-            double g0 = g_known ? g_x : guard(P, T, X, x, n, pos, vel, s0, c0);
-            g1 = guard(P, T, X, xnew, n, pos, vel, s1, c1);
+            double g0 = g_known ? g_x : guard_at(P, T, X, n, pos, s0, c0);
+            g1 = guard_at(P, T, X, n, pos, s1, c1);
             g_known_next = 1;
             if (g0 > 0.0 && g1 <= 0.0) {
                 /* Illinois false position on tau in (0, h]: the integrator's own trajectory. */
@@ -567,7 +583,7 @@ BL_ALWAYS_INLINE int advance_n(const double *Ps, int ps_cols, const double *T,
                     step(P, O, x, tau, F, m, n, xtry, W, w_cols, s, c, D, d_cols, acc, s0, c0);
                     X[BL_X_NFEV] += method == BL_RK4 ? 4 : 7;
                     trig(xtry, n, s1, c1);
-                    double gm = guard(P, T, X, xtry, n, pos, vel, s1, c1);
+                    double gm = guard_at(P, T, X, n, pos, s1, c1);
                     if (gm > 0.0) {
                         a = m;
                         ga = gm;

@@ -265,6 +265,7 @@ class PreparedRun:
         n, n_in, controller = r.n, r.n_in, r.controller
         n_cs = r.cs.shape[0]
         drive = _drive()  # once per call: a Python controller re-enters the loop every sample
+        r.ran_c = drive is _ccore.drive
         while True:
             if code is None:
                 code = drive(
@@ -429,8 +430,9 @@ class PreparedRun:
         r = self
         wall = time.perf_counter() - r.wall0 if wall_time is None else wall_time
         # The Result's series, events and impacts are read from this run's own tables when first
-        # accessed (D62), from a batch's workspace at once (the next chunk overwrites it).
-        deferred = r._owns_tables()
+        # accessed (D62), on the C core (its bl_log_block); from a batch's workspace (which the next
+        # chunk overwrites) or after numba's loop, at once.
+        deferred = r.ran_c and r._owns_tables()
         res = _result(r.model, r.X, r.Lg, r.Ev, r.Im, r.n, r.n_in, r.names, r.eng, wall, r.settings, r.detail,
                       deferred)  # fmt: skip
         r.lent = r.lent or deferred
@@ -567,7 +569,7 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
         RL=RL, O=O, limit=opts.limit.copy(), X=X, shapes=shapes, kind=kind, cp=cp, cs=cs, rp=rp, ext=ext,
         meas=meas, scratch=scratch, noise=noise, noisy_meas=noisy_meas, noisy_tau=noisy_tau,
         settings=settings, wall0=wall0, max_wall_time=max_wall_time, log_rows=log_rows, stride=1, kept=0,
-        first_raw=0, detail="", _made={}, lent=False,
+        first_raw=0, detail="", _made={}, lent=False, ran_c=False,
     )  # fmt: skip
 
 
@@ -792,10 +794,10 @@ class _Tables:
         out = np.empty((rows.shape[0], count))
         if not count:
             return out
-        if _ccore.use_c():
-            _ccore.log_block(rows, first, out)  # one pass over the rows (numpy's strided copy: ~8x slower)
-        else:
-            out[...] = rows[:, first : first + count]
+        # One pass over the rows in C (numpy's strided copy of a block: ~3x slower). The rows are a
+        # prefix of the run's own C-contiguous log, out a fresh array: their addresses need no check.
+        addr = _ccore._addr
+        _ccore._lib.bl_log_block(addr(rows), rows.shape[1], rows.shape[0], first, count, addr(out))
         return out
 
     def read(self, name: str):
