@@ -52,7 +52,7 @@ class InitialState:
     foot: tuple = (0.0, None)  # world x of the stance foot; y defaults to the terrain height
 
 
-def _initial(model, initial) -> InitialState:
+def _initial(model, initial, n=None) -> InitialState:
     if initial is None:
         raise ValueError("initial must be given: an InitialState or (theta, dtheta)")
     if isinstance(initial, InitialState):
@@ -68,7 +68,7 @@ def _initial(model, initial) -> InitialState:
         except (TypeError, ValueError):
             raise ValueError(f"initial must be an InitialState or (theta, dtheta), got {initial!r}") from None
         stance, foot = 0, (0.0, None)
-    n = model.n_links
+    n = model.n_links if n is None else n
     th = _vector("initial theta", theta, n)
     dth = _vector("initial dtheta", dtheta, n)
     return _initial_state((th, dth, check.stance(stance), foot))
@@ -462,6 +462,7 @@ _SEED, _MAX_WALL, _PY_LOOP, _LOG_BYTES = (
     _opts.INDEX[k] for k in ("seed", "max_wall_time", "python_loop", "max_log_bytes")
 )
 _OWN_INDEX = tuple((k, _opts.INDEX[k]) for k in _opts.OWN)
+_VALID_NAMES = ("seed", "max_wall_time", "python_loop", "max_log_bytes")
 _CHECK_SEED, _CHECK_WALL, _CHECK_LOG_BYTES = (
     _opts.BY_NAME[k].check for k in ("seed", "max_wall_time", "max_log_bytes")
 )
@@ -479,20 +480,27 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
     if max_wall_time is not None:
         max_wall_time = _CHECK_WALL(max_wall_time, model)
     python_loop = values[_PY_LOOP]
-    # The run's own options in Result.settings, each as declared (the shared ones: _Options).
-    own = _opts.settings(
-        _opts.OWN, {k: values[i] for k, i in _OWN_INDEX},
-        dict(seed=seed, max_wall_time=max_wall_time, python_loop=python_loop, max_log_bytes=log_bytes), model,
-    )  # fmt: skip
+    # The run's own options in Result.settings, each as declared (the shared ones: _Options);
+    # a set of plain values (and their validated forms) made once and merged into each Result's.
+    given = tuple(values[i] for _, i in _OWN_INDEX)
+    valid = (seed, max_wall_time, python_loop, log_bytes)
+    own_key = (given, valid) if _PLAIN.issuperset(map(type, given + valid)) else None
+    own = _OWN.get(own_key) if own_key is not None else None
+    if own is None:
+        own = _opts.settings(_opts.OWN, dict(zip(_opts.OWN, given, strict=True)),
+                             dict(zip(_VALID_NAMES, valid, strict=True)), model)  # fmt: skip
+        if own_key is not None:
+            if len(_OWN) >= _OPTIONS_KEPT:
+                _OWN.clear()
+            _OWN[own_key] = own
     if not isinstance(controller, AbstractController):
         raise ValueError(f"controller must be an AbstractController, got {type(controller).__name__}")
-    eng = model.engine
-    n, n_in = model.n_links, model.n_inputs
+    eng, n, n_in, leg_length = _facts(model)
     if controller.n_inputs != n_in:
         raise ValueError(f"controller drives {controller.n_inputs} joints, model {model.name!r} has {n_in}")
-    init = _initial(model, initial)
+    init = _initial(model, initial, n)
     values = _opts.shared(values)
-    key = _options_key(n, n_in, model.leg_length, values)
+    key = _options_key(n, n_in, leg_length, values)
     opts = None if key is None else _OPTIONS.get(key)
     if opts is None:
         # Validated in the declaration's order, the initial state's position before the late
@@ -505,18 +513,15 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
             _OPTIONS[key] = opts
     else:
         fx, fy = _check_position(eng, init, opts.terrain, opts.ex_mode)
-    h, steps = opts.h, opts.steps
+    steps = opts.steps
     O = opts.O.copy()
     # The accelerometer costs one more dynamics evaluation per sample: only for controllers
     # that read Measurement.ddtheta.
     O[C.O_ACCEL] = 1.0 if getattr(controller, "needs_acceleration", False) else 0.0
 
-    X = np.zeros(C.X_STATE + 3 * n)
-    X[C.X_STATE + 2 * n :] = np.nan  # no accelerometer reading before the first sample
+    X = opts.X.copy()  # the state's constant entries (_Options.validate), then the run's own
     X[C.X_STANCE] = init.stance
     X[C.X_FX], X[C.X_FY] = fx, fy
-    X[C.X_HLAST] = h
-    X[C.X_ACT_SLIP : C.X_ACT_SCUFF + 1] = -1.0
     X[C.X_STATE : C.X_STATE + n] = init.theta
     X[C.X_STATE + n : C.X_STATE + 2 * n] = init.dtheta
 
@@ -572,6 +577,9 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
         first_raw=0, detail="", _made={}, lent=False, ran_c=False,
     )  # fmt: skip
 
+
+#: The run's own options' Result.settings entries by (values given, validated), plain values only.
+_OWN: dict = {}
 
 #: Validated option sets by :func:`_options_key` (a few per process: one per set of values a
 #: sweep's chunk repeats); cleared when full.
@@ -634,13 +642,21 @@ class _Options:
 
         O = _opts.pack(v, n, C.O_SIZE)
         O.setflags(write=False)  # shared: prepare copies it
+        # The state's entries that depend on the options alone (prepare copies them, then sets
+        # the stance, the foot and the initial state): no accelerometer reading before the
+        # first sample, the first step size, no episode open.
+        X = np.zeros(C.X_STATE + 3 * n)
+        X[C.X_STATE + 2 * n :] = np.nan
+        X[C.X_HLAST] = h
+        X[C.X_ACT_SLIP : C.X_ACT_SCUFF + 1] = -1.0
+        X.setflags(write=False)
 
         capacity = int(min(t_end, 60.0) / dt) + 64 if math.isfinite(t_end) else 4096
         settings = _opts.settings(_opts.SHARED, raw, v, model)  # each as its option declares
         for a in (T, limit, tau_amp, meas_sd):
             a.setflags(write=False)  # shared: prepare copies T and the limit, the noise reads the rest
         return cls(
-            terrain=terrain, T=T, h=h, t_end=t_end, steps=steps, ex_mode=ex_mode, O=O, limit=limit,
+            terrain=terrain, T=T, h=h, t_end=t_end, steps=steps, ex_mode=ex_mode, O=O, X=X, limit=limit,
             tau_amp=tau_amp, meas_sd=meas_sd, noisy_meas=bool(meas_sd.any()),
             noisy_tau=bool(tau_amp.any()), capacity=capacity, settings=settings, foot=foot,
         )  # fmt: skip
@@ -912,6 +928,25 @@ def _actuated(model) -> np.ndarray:
         _ACTUATED.clear()
     _ACTUATED[id(model)] = (weakref.ref(model), act)
     return act.copy()
+
+
+#: (engine, n_links, n_inputs, leg_length) by model identity (:func:`_facts`), checked through a weak
+#: reference; a few kept.
+_FACTS: dict = {}
+
+
+def _facts(model) -> tuple:
+    """``(model.engine, model.n_links, model.n_inputs, model.leg_length)``, formed once per model (a
+    frozen description: sums over its joints and segments that do not change; ~10 us a run in the
+    loop's wake, D62)."""
+    hit = _FACTS.get(id(model))
+    if hit is not None and hit[0]() is model:
+        return hit[1]
+    out = (model.engine, model.n_links, model.n_inputs, model.leg_length)
+    if len(_FACTS) >= 64:
+        _FACTS.clear()
+    _FACTS[id(model)] = (weakref.ref(model), out)
+    return out
 
 
 #: A status code's member without the Enum call (~5 us in the loop's wake); Status() for any other.
