@@ -84,6 +84,10 @@ def test_each_deferred_field_is_the_logs_columns_bit_for_bit():
     run, res = finished()
     assert "_source" in res.__dict__  # nothing formed yet
     cols = log_columns(run)
+    assert same(res.theta, cols["theta"])  # the first series read: its block alone
+    assert "dtheta" not in res.__dict__
+    assert same(res.tau, cols["tau"])  # a second: every series left in one sweep
+    assert all(name in res.__dict__ for name in cols)
     assert res.theta.shape[0] > 100 and len(res.impacts) == 2  # a run with steps and impacts
     for name, want in cols.items():
         assert same(getattr(res, name), want), name

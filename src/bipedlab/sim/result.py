@@ -401,10 +401,11 @@ _SOURCE = "_source"
 
 class _Deferred:
     """A field of :class:`Result` read on first access from the result's ``_source`` (an object
-    with ``read(name)`` and ``left``, the count of deferred fields not read yet), then kept in the
-    instance's ``__dict__`` like any field: a non-data descriptor, so a field already there (given
-    to ``__init__``, or read once) is found first and this is not called again. The source is
-    dropped once every deferred field is read."""
+    with ``read(name, fields)``, which sets ``fields[name]`` and returns it, and ``left``, the
+    count of deferred fields not set yet), then kept in the instance's ``__dict__`` like any
+    field: a non-data descriptor, so a field already there (given to ``__init__``, or read once)
+    is found first and this is not called again. The source is dropped once every deferred field
+    is set."""
 
     __slots__ = ("name",)
 
@@ -418,8 +419,7 @@ class _Deferred:
         src = d.get(_SOURCE)
         if src is None:
             raise AttributeError(f"{type(obj).__name__!r} object has no attribute {self.name!r}")
-        value = d[self.name] = src.read(self.name)
-        src.left -= 1
+        value = src.read(self.name, d)  # sets d[name] (and perhaps others: then left counts them)
         if not src.left:  # every deferred field read: the run's tables are no longer needed
             del d[_SOURCE]
         return value

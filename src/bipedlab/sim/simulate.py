@@ -798,12 +798,13 @@ class _Tables:
     was: a copy of its log columns (the same doubles as :func:`_split`'s), the records from one
     ``tolist`` of their rows."""
 
-    __slots__ = ("rows", "n", "n_in", "ev", "im", "model", "eng", "left")
+    __slots__ = ("rows", "n", "n_in", "ev", "im", "model", "eng", "left", "series_read")
 
     def __init__(self, rows, n, n_in, ev, im, model, eng):
         self.rows, self.n, self.n_in, self.ev, self.im = rows, n, n_in, ev, im
         self.model, self.eng = model, eng
         self.left = len(_DEFERRED)
+        self.series_read = False
 
     def _block(self, first: int, count: int) -> np.ndarray:
         rows = self.rows
@@ -816,8 +817,27 @@ class _Tables:
         _ccore._lib.bl_log_block(addr(rows), rows.shape[1], rows.shape[0], first, count, addr(out))
         return out
 
-    def read(self, name: str):
-        """The field ``name`` of the Result."""
+    def read(self, name: str, fields: dict):
+        """The field ``name`` of the Result, set in its ``fields`` (its ``__dict__``): a series alone
+        if it is the first series read (a walk whose angles alone are read copies them alone), the
+        series not read yet in one sweep over the rows (:func:`_split`) if another was (a reader
+        of several pays what the eager Result paid, not one pass per series)."""
+        if name in _SERIES_SET:
+            if self.series_read:
+                rows, n, n_in = self.rows, self.n, self.n_in
+                n_cs = rows.shape[1] - C.log_width(n, n_in, 0)
+                cols = _split(rows, n, n_in, _columns(rows.shape[0], n, n_in, n_cs))
+                for k, v in zip(_SERIES, cols, strict=True):
+                    if k not in fields:
+                        fields[k] = v
+                        self.left -= 1
+                return fields[name]
+            self.series_read = True
+        value = fields[name] = self._one(name)
+        self.left -= 1
+        return value
+
+    def _one(self, name: str):
         rows = self.rows
         block = _block_of(name, self.n, self.n_in, rows.shape[1])
         if block is not None:
@@ -849,6 +869,7 @@ class _Tables:
 #: The Result's series in :func:`_columns`' order.
 _SERIES = ("t", "stance", "step", "foot", "reaction", "theta", "dtheta", "tau", "reference", "reference_rate",
            "error", "internal")  # fmt: skip
+_SERIES_SET = frozenset(_SERIES)
 #: The series that are blocks of log columns, in the log's order (:func:`_core.log_width`).
 _BLOCK_ORDER = (
     "foot", "reaction", "theta", "dtheta", "tau", "reference", "reference_rate", "error", "internal",
