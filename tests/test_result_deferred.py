@@ -158,3 +158,12 @@ def test_the_initial_vector_fast_path_refuses_what_the_check_refuses():
             continue
         with pytest.raises(ValueError, match=words.replace("(", r"\(").replace(")", r"\)")):
             simulate(MODEL, controller(), initial=(bad, DTH0), duration=0.004, exchange=None)
+
+
+def test_the_own_options_settings_are_each_runs_values_as_given():
+    # prepare keeps the own options' settings per set of plain values: 1 and True are equal keys,
+    # not equal records (python_loop is recorded as given).
+    short = dict(initial=(TH0, DTH0), duration=0.004, exchange=None)
+    first = simulate(MODEL, controller(), python_loop=True, **short).settings["python_loop"]
+    second = simulate(MODEL, controller(), python_loop=1, **short).settings["python_loop"]
+    assert first is True and type(second) is int and second == 1

@@ -484,7 +484,8 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
     # a set of plain values (and their validated forms) made once and merged into each Result's.
     given = tuple(values[i] for _, i in _OWN_INDEX)
     valid = (seed, max_wall_time, python_loop, log_bytes)
-    own_key = (given, valid) if _PLAIN.issuperset(map(type, given + valid)) else None
+    types = tuple(map(type, given + valid))  # 1, 1.0 and True are equal keys, not equal records
+    own_key = (given, valid, types) if _PLAIN.issuperset(types) else None
     own = _OWN.get(own_key) if own_key is not None else None
     if own is None:
         own = _opts.settings(_opts.OWN, dict(zip(_opts.OWN, given, strict=True)),
