@@ -116,8 +116,9 @@ STAIR_TABLE: dict = {
     # the periodic step), 60 simulations. -0.03 m: found by search_table from the -0.02 m entry (10
     # steps and 3 on the periodic step, 183 simulations). A -0.03 m design continued from -0.04 m
     # closes the gap between them (D47: 60 steps clean, margin 0.404; -0.035 m interpolated clean)
-    # but is not tabulated: it changes the mixed staircases of both signs D48 verified (seed 0's
-    # 50-step flight is refused at step 33).
+    # but replacing this row changes the mixed staircases of both signs D48 verified (seed 0's 50-step
+    # flight is refused at step 33): it is the gap's branch row instead (DESCENT_BRANCHES, D63), used
+    # only strictly between -0.04 and -0.03 m; likewise a -0.04 m one continued from -0.05 m.
     ("tzafestas-small", -3, 362):
         ((0.1063, 0.4179, 0.4335, 0.7859, 0.6666, 0.4195, 0.4831, 0.227), 0.1577),
     ("tzafestas-small", -4, 362):
@@ -163,16 +164,47 @@ DESCENT_LIMIT: dict = {
     "periodic step 0.07 s after the impact)",
 }
 #: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
-#: interpolation does not walk (designs of different searches), refused between them.
-DESCENT_GAPS: dict = {
-    ("tzafestas-small", 362): [(-0.04, -0.03, "the -0.03 m design (stance knee 0.23 rad) and the -0.04 m "
-                                "one (0.55 rad) are of different searches; halfway no periodic step "
-                                "exists (D44; a -0.03 m design continued from -0.04 m closes it but "
-                                "changes the verified mixed staircases, D47)"),
-                               (-0.05, -0.04, "the -0.04 m design yields from the impact on, the -0.05 m "
-                                "one from 0.36 of the step (D47); halfway the stance foot slips from the "
-                                "first step on")],
+#: interpolation does not walk (designs of different searches) and that no :data:`DESCENT_BRANCHES` row
+#: bridges, refused between them. None is left (D63 (gaps): tzafestas-small's two at tread 0.362 m,
+#: -0.031 ... -0.039 m and -0.041 ... -0.049 m, are bridged by branch rows); a listed gap wins over a
+#: branch (the refusal names its reason).
+DESCENT_GAPS: dict = {}
+
+# -- the gaps' branch rows (D63 (gaps)) -----------------------------------------------------------------
+#: (model, tread in mm) -> {(lower rise, upper rise) in cm: {end's rise in cm: (row, margin)}}: designs
+#: for one end of an interval between two tabulated descents of different searches, continued from the
+#: other end's family, so that the two interpolate. A branch row is used only for the rises strictly
+#: inside its interval (:func:`stair_design`): at the tabulated rises themselves, and for every other
+#: interval, the table's rows are unchanged, so every plan made from them (the uniform descents, the
+#: mixed and random staircases verified with them, D48, D55) is the same bit for bit. The margin is
+#: the row's 60-step verification walk's (:func:`walk_margin`, clean), as the table's.
+#:
+#: tzafestas-small, tread 0.362 m:
+#:
+#: * -0.04 ... -0.03 m: the -0.03 m table row (stance knee 0.227 rad, continued from -0.02 m, D44) and
+#:   the -0.04 m one (0.548 rad, from a start where the periodic step exists) interpolate to no periodic
+#:   step (g(omega) > omega) at -0.0325 and -0.035 m, the stance leg stopping at -0.0375 m. The branch
+#:   -0.03 m row is D47's: search_design continued from the -0.04 m row through -0.035 m (10 steps and 3
+#:   on the periodic step, 133 simulations each; stance knee 0.452 rad).
+#: * -0.05 ... -0.04 m: the -0.04 m row yields from the impact on, the -0.05 m one from 0.358 of the
+#:   step (D47); halfway the periodic step slips. The branch -0.04 m row is the delayed-yield family
+#:   continued up from the -0.05 m row through -0.045 m (search_design, 10 steps and 3 on the periodic
+#:   step, 170 simulations each, 250 s: -0.045 m margin 0.431; -0.04 m: stance knee 0.574 rad, the
+#:   yield from 0.535 of the step).
+DESCENT_BRANCHES: dict = {
+    ("tzafestas-small", 362): {
+        (-4, -3): {-3: ((0.12, 0.4087, 0.4939, 0.966, 0.8116, 0.4661, 0.8699, 0.4524), 0.4043)},
+        (-5, -4): {-4: ((0.1837, 0.3927, 0.6716, 0.9514, 1.0523, 0.342, 0.7564, 0.5739, 0.5347), 0.3404)},
+    },
 }
+
+
+def branch_rows(model_name, lo, hi, tread) -> dict:
+    """{rise (m): row} of the :data:`DESCENT_BRANCHES` rows for the rises strictly between the tabulated
+    ``lo`` and ``hi`` (m) at ``tread``: the ends whose table row is replaced there ({} if none)."""
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    rows = DESCENT_BRANCHES.get((name, mm), {}).get((int(round(lo * 100.0)), int(round(hi * 100.0))), {})
+    return {cm / 100.0: row for cm, (row, _) in rows.items()}
 
 
 def _key(model_name, rise, tread):
@@ -216,19 +248,22 @@ def _elsewhere(base, tread, lead):
     return f"{lead}{'; '.join(words)}" if words else ""
 
 
-def stair_design(model_name, rise, tread) -> dict:
+def stair_design(model_name, rise, tread, *, branches=True) -> dict:
     """The stair gait's options for ``rise``: the table's entry, or the linear interpolation of two.
 
     Positive rises are :func:`~bipedlab.gaits.tzafestas.stair_gait`'s options (:data:`SEARCHED`),
     negative ones :func:`~bipedlab.gaits.tzafestas.descent_gait`'s (:data:`DESCENT_SEARCHED`); a
-    plan's cost is this lookup.
+    plan's cost is this lookup. Strictly between two tabulated descents of different searches, an
+    end's row is its :data:`DESCENT_BRANCHES` row, continued from the other end's family (D63 (gaps));
+    ``branches=False``: the table's rows there too (a mixed plan's neighbouring shapes, as before the
+    branches: a rise strictly inside such an interval then raises, as it did).
 
     Raises
     ------
     ValueError
         If ``rise`` is outside the tabulated range of its sign, or between two tabulated rises that
-        are not 1 cm apart (a gap where the search found no design), naming the range and, going
-        down, the reason (:data:`DESCENT_LIMIT`).
+        are not 1 cm apart (a gap where the search found no design) or listed in
+        :data:`DESCENT_GAPS`, naming the range and, going down, the reason (:data:`DESCENT_LIMIT`).
     """
     h = check.finite("stair_height", rise)
     d = check.positive("stair_tread", tread)
@@ -256,8 +291,15 @@ def stair_design(model_name, rise, tread) -> dict:
     if hi - lo > 0.0101:
         raise ValueError(f"rise {h:g} m falls in a gap of the designs ({lo:.2f} to {hi:.2f} m) of "
                          f"{_range_words(model_name, d)}")  # fmt: skip
+    rows = {r: STAIR_TABLE[_key(name, r, d)][0] for r in (lo, hi)}
+    bridge = branch_rows(name, lo, hi, d)
+    if bridge and not branches:
+        raise ValueError(f"rise {h:g} m falls between two kinds of descent design ({lo:.2f} to {hi:.2f} m), "
+                         f"bridged by a branch row only (branches=False): "
+                         f"{_range_words(model_name, d)}")  # fmt: skip
+    rows.update(bridge)  # strictly inside the interval: the end continued from the other's family
     a = (h - lo) / (hi - lo)
-    x_lo, x_hi = (_row(STAIR_TABLE[_key(name, r, d)][0], h) for r in (lo, hi))
+    x_lo, x_hi = (_row(rows[r], h) for r in (lo, hi))
     if len(x_lo) != len(x_hi):  # one neighbour stores its push (D56), the other takes its validated one
         x_lo, x_hi = (_with_push(name, r, d, x) for r, x in ((lo, x_lo), (hi, x_hi)))
     x = (1 - a) * x_lo + a * x_hi
@@ -702,9 +744,9 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
     table = tabulated(model.name, tread, -1)
     near = [r for r in table if abs(r - own) < 0.0101]
     for dr in sorted({round(prev, 3), round(0.5 * (own + prev), 3), *near} - {round(own, 3)}):
-        try:
-            shape = stair_design(model.name, dr, tread)
-        except ValueError:  # a rise in a gap of the designs
+        try:  # the table's families' shapes, not the gaps' branch rows (D63): the plans stay as verified
+            shape = stair_design(model.name, dr, tread, branches=False)
+        except ValueError:  # a rise in a gap of the designs, or between two kinds bridged by a branch
             continue
         for paced in (False, True):
             try:
