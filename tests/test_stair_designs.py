@@ -12,8 +12,8 @@ TREAD = 0.362
 VIOLATIONS = ("SLIP", "LIFTOFF", "SCUFF", "PENETRATION", "TRIP", "INADMISSIBLE_IMPACT")
 #: Descents walked 20 steps (quick): tabulated ones, the stance knee straight at touchdown (-0.01,
 #: -0.02 m) and bent, re-anchored and paced (-0.04 m, D44); the rest of the grid is slow: the other
-#: tabulated rise and the interpolated ones (-0.025 m: between the two kinds; -0.035 and -0.045 m are
-#: refused: gaps; -0.055 m between the two delayed-yield designs, D47).
+#: tabulated rise and the interpolated ones (-0.025 m: between the two kinds; -0.055 m between the two
+#: delayed-yield designs, D47). The former gaps' rises (-0.035, -0.045 m, D63): tests/test_descent_gaps.py.
 DESCENTS = (-0.01, -0.02, -0.04, -0.05, -0.06)  # -0.05, -0.06 m: the stance knee's yield delayed (D47)
 #: -0.065 m: between the -0.06 m row (its push validated) and the -0.07 m one (its push stored, D56).
 DESCENT_GRID = (-0.015, -0.017, -0.025, -0.03, -0.055, -0.065, -0.07)  # -0.017: re-pushed (descfix)
@@ -188,9 +188,9 @@ def test_nose_clearance_sees_a_foot_that_grazes_the_nose():
 
 
 # -- the starting step (Fig. 8) of every descent lands one stair down, admissibly -------------------
-#: The descent range to the millimetre: -0.010 ... -0.030 m, -0.040 m and the delayed yield's -0.050
-#: ... -0.070 m (-0.031 ... -0.039 and -0.041 ... -0.049 m are refused, DESCENT_GAPS).
-DESCENT_MM = tuple(-mm / 1000.0 for mm in (*range(10, 31), 40, *range(50, 71)))
+#: The descent range to the millimetre: -0.010 ... -0.070 m (since D63 (gaps) -0.031 ... -0.039 and
+#: -0.041 ... -0.049 m too, by the branch rows).
+DESCENT_MM = tuple(-mm / 1000.0 for mm in range(10, 71))
 START_SAMPLE = (-0.01, -0.016, -0.017, -0.023, -0.04, -0.05, -0.055, -0.06)
 
 
@@ -348,8 +348,6 @@ def test_interpolation_is_linear_between_tabulated_rises():
             "descends "),
     (-0.30, "m: below 0.07 m down no design found walks"),  # and why the descents end there
     (-0.08, "needs |F_t|/F_n 0.52-0.61 at mu = 0.66"),  # what binds (D56): friction, then the nose
-    (-0.045, "falls in a gap of the designs (-0.05 to -0.04 m)"),  # yield from the impact, delayed
-    (-0.035, "falls in a gap of the designs (-0.04 to -0.03 m)"),  # two searches' designs (D44)
 ])
 def test_a_rise_outside_the_table_is_refused_naming_the_limit(rise, words):
     with pytest.raises(ValueError) as e:
@@ -411,7 +409,8 @@ def test_a_uniform_list_is_one_flight_and_a_negative_height_builds_a_descending_
 
 
 def test_a_gap_between_two_kinds_of_descent_design_is_refused_naming_it(monkeypatch):
-    """DESCENT_GAPS (empty for the small biped since D47): a listed gap is refused with its reason."""
+    """DESCENT_GAPS (empty since D63 (gaps): the branch rows bridge both): a listed gap is refused with its
+    reason."""
     monkeypatch.setitem(SD.DESCENT_GAPS, ("tzafestas-small", 362), [(-0.04, -0.03, "two searches")])
     with pytest.raises(ValueError, match=r"falls in a gap of the designs \(-0.04 to -0.03 m\).*two searches"):
         SD.stair_design("tzafestas-small", -0.035, TREAD)

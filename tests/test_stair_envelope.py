@@ -94,15 +94,18 @@ def _grid_down(name, tread):
         try:
             SD.stair_design(name, round(0.5 * (a + b), 4), tread)
         except ValueError:
-            continue  # a gap between two kinds of design (DESCENT_GAPS): refused, not claimed
+            continue  # a gap between two kinds of design (DESCENT_GAPS, none since D63): refused, not claimed
         mids.append(round(0.5 * (a + b), 4))
     return sorted(rises + mids)
 
 
 def test_the_descent_grid_spans_at_least_eight_rises_down():
-    """Issue 18: at least 8 rises down (D47: -0.01 ... -0.06 m, the midpoints but the refused gaps)."""
+    """Issue 18: at least 8 rises down (D47: -0.01 ... -0.06 m, the midpoints but the refused gaps; since
+    D63 (gaps) every midpoint: -0.035 and -0.045 m bridged by the branch rows)."""
     grid = _grid_down("tzafestas-small", TREAD)
     assert len(grid) >= 8 and grid[0] <= -0.06, grid
+    down = SD.tabulated("tzafestas-small", TREAD, -1)
+    assert -0.035 in grid and -0.045 in grid and len(grid) == 2 * len(down) - 1
 
 
 @pytest.mark.slow
