@@ -148,3 +148,25 @@ def test_the_former_gaps_walk_on_the_45_percent_corners_their_neighbours_walk(ri
             _check_walk(r, (rise,) * 20)
         else:
             assert not SD.clean(r, rise) and r.events_of("SLIP"), corner
+
+
+# -- mixed staircases through the former gaps ---------------------------------------------------------
+@pytest.mark.parametrize("rises", [
+    (-0.03, -0.035, -0.04, -0.045, -0.05),  # through both, each stair its own rise's design
+    # a 1.5 cm jump into the first: the design rise slews (-0.02, -0.03, -0.035), and the -0.03 m row has no
+    # periodic step at -0.035 m; before D63's guard that cycle search's error escaped the plan
+    (-0.02, -0.035, -0.035, -0.035),
+])
+def test_a_mixed_staircase_through_the_former_gaps_walks_every_stair(rises):
+    from test_stair_designs import _mixed
+
+    m = _check_walk(_mixed(rises), rises)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+@pytest.mark.slow
+def test_a_mixed_staircase_that_cannot_cross_a_former_gap_is_refused_naming_the_step():
+    """A 1.5 cm jump into the second interval: refused before the walk naming the step (before D63's guard,
+    "theta must be finite" from the slewed design's periodic step)."""
+    with pytest.raises(ValueError, match=r"step 1 \(onto a rise of -0.045 m from one of -0.03 m\) would"):
+        SD.mixed_staircase_gait(SMALL, (-0.03, -0.045, -0.045, -0.045), TREAD)

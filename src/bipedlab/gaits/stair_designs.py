@@ -839,8 +839,10 @@ def _step_candidates(model, rises, tread, designs, k, r, state):
             tables += _transit_tables(model, rises[k], stride, opts, th, dth)
         rate = _cycle_rate(model, rises[k], tread, tuple(sorted(opts.items())))
         return nxt, tables, (th, dth, arrival), rate, None
-    own = _periodic_table(model, rises[k], tread, tuple(sorted(opts.items())))
-    out = [own]
+    try:
+        out = [_periodic_table(model, rises[k], tread, tuple(sorted(opts.items())))]
+    except ValueError:  # no periodic step of this design at this rise (a design rise slewed towards it,
+        out = []  # across the former gaps, D63): the re-anchored candidates below still may walk
     if rises[k] < 0.0:
         out.append(descent_step(model, rises[k], th, dth, tread=tread, **opts))
         try:  # and paced by the arrival's stance rate (D44)
