@@ -23,6 +23,12 @@ design of 9 or 10 values from a scan where the periodic step exists) ``--score-s
 0.95,0.35,0.5169,0.84,0,0.6``; where the midpoint towards the row above did not walk, again with
 ``--neighbour=-0.08 --between 0.25,0.5,0.75`` (the worst score of the design and the interpolated
 ones at those fractions of the way to the neighbour's row; docs/decisions.md D56).
+D63 (gaps): the branch rows (``DESCENT_BRANCHES``, used only strictly inside their interval): -0.03 m
+is D47's -0.03 m design above; -0.04 m by two calls of ``search_design`` (10 steps scored, maxiter 133,
+170 simulations each): at -0.045 m from the -0.05 m row, then at -0.04 m from that design rounded to 4
+decimals (``--seed-rise=-0.05 --rises=-0.045,-0.04 --score-steps 10 --maxiter 133`` is the same
+continuation, the design passed on unrounded). Paste such a row into ``DESCENT_BRANCHES``, not
+``STAIR_TABLE``.
 
 Continuation from 0.10 m outward (1 cm apart by default); prints each design's margin, torso lean,
 simulations and time, then the table as Python to paste into stair_designs.py.

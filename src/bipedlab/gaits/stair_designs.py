@@ -14,7 +14,9 @@ the table (:func:`search_table`).
 Going down, the designs are of a second family (:func:`~bipedlab.gaits.tzafestas.descent_gait`:
 the held touchdown one stair down, torso vertical, :data:`DESCENT_SEARCHED`), continued from level
 ground, tabulated under negative rises; below -0.02 m with the stance knee bent at touchdown and
-each steady step re-anchored and paced before the walk (:func:`anchored_descent`). A staircase of
+each steady step re-anchored and paced before the walk (:func:`anchored_descent`); strictly between
+two tabulated descents of different searches, one end's row is replaced by a branch row continued
+from the other's family (:data:`DESCENT_BRANCHES`, docs/decisions.md D63). A staircase of
 differing rises is planned step by step on the nominal model before the walk
 (:func:`mixed_staircase_gait`).
 """
