@@ -351,15 +351,26 @@ def _keep_angles(X, Xo, count):
         Xo[j] = X[j]
 
 
+@njit(**_VEC)
+def _substep_block(B, X, Wk, okf, h, n, k):
+    """:func:`_substep` on the workspace Wk (:func:`_split`), compiled once per size and called
+    from both :func:`_rk4` and :func:`rk4_record` (docs/decisions.md D68): inlined, each
+    typed, lowered and optimised the same body again. Wk is split here, so that its rows are
+    still one array to LLVM; the flags are stated (``_VEC``), as its callers'.
+    """
+    k1, k2, k3, k4, S0, C0, _, _ = _split(Wk, n)
+    _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k)
+
+
 @njit(inline="always", **_VEC)
 def _rk4_sized(B, X, h, steps, okf, Wk, n, k):
-    k1, k2, k3, k4, S0, C0, _, Xo = _split(Wk, n)
+    _, _, _, _, S0, C0, _, Xo = _split(Wk, n)
     _forces(B, n, k)
     chained = -1
     for _ in range(steps):
         chained = _trig_of(X, Xo, S0, C0, chained, n * LANES)
         _keep_angles(X, Xo, n * LANES)
-        _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k)
+        _substep_block(B, X, Wk, okf, h, n, k)
 
 
 @njit(**_VEC)
@@ -407,7 +418,7 @@ def _split(Wk, n):
 def _record_sized(B, X, h, steps, Rx, Ra, Rs, Rc, Rok, Wk, n, k):
     L = LANES
     m = 2 * n
-    k1, k2, k3, k4, S0, C0, okf, Xo = _split(Wk, n)
+    k1, _, _, _, S0, C0, okf, Xo = _split(Wk, n)
     _forces(B, n, k)
     chained = -1
     for st in range(steps + 1):
@@ -422,7 +433,7 @@ def _record_sized(B, X, h, steps, Rx, Ra, Rs, Rc, Rok, Wk, n, k):
             break
         for r in range(L):
             okf[r] = 1.0
-        _substep(B, X, S0, C0, k1, k2, k3, k4, okf, h, n, k)
+        _substep_block(B, X, Wk, okf, h, n, k)
         for j in range(n * L):
             Ra[st * n * L + j] = k1[n * L + j]
         for r in range(L):

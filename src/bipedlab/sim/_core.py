@@ -291,11 +291,17 @@ def _terminate(X, Ev, status, kind, value):
 
 
 @njit(**_LEAF)
-def _exchange(Ps, T, RL, O, X, Ev, Im, n, timed, s, c, Da, Xw, pos, vel, buf, dtp, imp, vb):
+def _exchange(Ps, T, RL, O, X, Ev, Im, n, timed_flag, s, c, Da, Xw, pos, vel, buf, dtp, imp, vb):
     """Impact map, admissibility record, relabelling, new stance foot (Tzafestas §2.4).
 
-    ``buf`` (2n), ``dtp`` (n), ``imp``, ``vb`` (2) are scratch: nothing is allocated.
+    ``timed_flag`` is 1.0 for a timed exchange, 0.0 for a touchdown. ``buf`` (2n), ``dtp`` (n),
+    ``imp``, ``vb`` (2) are scratch: nothing is allocated.
+
+    Compiled once (docs/decisions.md D68): its callers pass n as a plain integer and the flag
+    as a float, where a literal bool and the literal size 5 made four specialisations of it,
+    the largest function of the core each, for a call taken once per step.
     """
+    timed = timed_flag != 0.0
     stance = int(X[X_STANCE])
     P = Ps[stance]
     x = X[X_STATE : X_STATE + 2 * n]
@@ -662,7 +668,8 @@ def _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws):
                     # The height jumped: the foot ran into a stair riser, not onto a tread.
                     _terminate(X, Ev, TRIPPED, EV_TRIP, gb)
                     return TERMINATED
-                _exchange(Ps, T, RL, O, X, Ev, Im, n, False, s, c, Da, Xw, pos, vel, buf, dtp, imp, vb)
+                # n + 0: a plain integer, not the literal 5, so one exchange compiles (D68).
+                _exchange(Ps, T, RL, O, X, Ev, Im, n + 0, 0.0, s, c, Da, Xw, pos, vel, buf, dtp, imp, vb)
                 return IMPACT if X[X_STATUS] == RUNNING else TERMINATED
         for i in range(2 * n):
             x[i] = xnew[i]
@@ -675,7 +682,7 @@ def _advance(Ps, T, RL, O, X, Ev, Im, tau, t_target, n, k, ws):
         X[X_T] = t + h
         if timed_hit:
             X[X_T] = X[X_TSTEP] + O[O_PERIOD]
-            _exchange(Ps, T, RL, O, X, Ev, Im, n, True, s, c, Da, Xw, pos, vel, buf, dtp, imp, vb)
+            _exchange(Ps, T, RL, O, X, Ev, Im, n + 0, 1.0, s, c, Da, Xw, pos, vel, buf, dtp, imp, vb)
             return IMPACT if X[X_STATUS] == RUNNING else TERMINATED
         _monitor_state(P, T, O, X, Ev, x, n, s0, c0, pos, vel)
         if X[X_STATUS] != RUNNING:
