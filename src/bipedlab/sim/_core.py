@@ -255,7 +255,7 @@ def _guard(P, T, X, x, n, pos, vel, s, c):
 
 
 @njit(**_LEAF)
-def _event(X, Ev, kind, t, value):
+def _event_at(X, Ev, kind, t, value):
     i = int(X[X_NEV])
     if i < Ev.shape[0]:
         Ev[i, 0] = t
@@ -268,12 +268,12 @@ def _event(X, Ev, kind, t, value):
 
 
 @njit(**_LEAF)
-def _episode(X, Ev, slot, kind, violated, t, value):
+def _episode_at(X, Ev, slot, kind, violated, t, value):
     """One event per contiguous violation: start time, worst (lowest) value, end time."""
     if violated:
         i = int(X[slot])
         if i < 0:
-            X[slot] = _event(X, Ev, kind, t, value)
+            X[slot] = _event_at(X, Ev, kind, t, value)
         elif i < Ev.shape[0]:
             Ev[i, 3] = min(Ev[i, 3], value)
             Ev[i, 4] = t
@@ -282,9 +282,29 @@ def _episode(X, Ev, slot, kind, violated, t, value):
 
 
 @njit(**_LEAF)
-def _terminate(X, Ev, status, kind, value):
+def _terminate_at(X, Ev, status, kind, value):
     X[X_STATUS] = status
-    _event(X, Ev, kind, X[X_T], value)
+    _event_at(X, Ev, kind, X[X_T], value)
+
+
+# The log's entry points, inlined: each passes its kind, status and slot on as a plain integer
+# (``+ 0``), where the literal constants of the call sites (EV_FALL, FELL, ...) made one compile
+# of the called function per constant, 22 in all, each a module the driver links (D68).
+
+
+@njit(**_INLINE)
+def _event(X, Ev, kind, t, value):
+    return _event_at(X, Ev, kind + 0, t, value)
+
+
+@njit(**_INLINE)
+def _episode(X, Ev, slot, kind, violated, t, value):
+    _episode_at(X, Ev, slot + 0, kind + 0, violated, t, value)
+
+
+@njit(**_INLINE)
+def _terminate(X, Ev, status, kind, value):
+    _terminate_at(X, Ev, status + 0, kind + 0, value)
 
 
 # -- support exchange -----------------------------------------------------------------------
