@@ -798,10 +798,18 @@ def _first_unplanned(model, rises, tread, first, terrain, tables):
 
 
 def _refusal(model, rises, tread, k, r):
-    """The ValueError of a mixed plan refused at step k - 1, whose last try was ``r`` (a Result, None, or
-    "walk": the whole plan's walk failed there), naming the step and what went wrong."""
+    """The :class:`~bipedlab.planning.PlanRefused` (a ValueError) of a mixed plan refused at step k - 1,
+    whose last try was ``r`` (a Result, None, "walk": the whole plan's walk failed there, or the
+    exception that building or simulating the step's candidates raised, D67), naming the step and what
+    went wrong."""
+    from ..planning.planner import PlanRefused
+
     where = (f"step {k - 1} (onto a rise of {rises[k - 1]:g} m from one of "
              f"{rises[k - 2] if k > 1 else 0.0:g} m)")  # fmt: skip
+    if isinstance(r, Exception):  # no candidate could be built or simulated from where the biped is
+        return PlanRefused(f"mixed staircase {_words(rises)}: {where} has no step to try from where the "
+                           f"step before leaves the biped ({type(r).__name__}: {r}) on the nominal model; "
+                           f"{_range_words(model.name, tread)}")  # fmt: skip
     walked = isinstance(r, str)  # the furthest failure was the whole plan's walk (D55)
     r = None if walked else r
     bad = sorted({_EVENT_WORDS[e.kind.name] for e in (r.events if r is not None else ())
@@ -812,7 +820,7 @@ def _refusal(model, rises, tread, k, r):
             f"would land or pass within {CORNER_CLEARANCE * 1000:g} mm of a stair's edge or "
             f"{FOOTHOLD_MARGIN * 100:g} cm of its tread's ends" if landed
             else f"does not land on stair {k}")  # fmt: skip
-    return ValueError(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
+    return PlanRefused(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
                       f"(contact monitors, Chevallereau eq. (13), (20)); "
                       f"{_range_words(model.name, tread)}")  # fmt: skip
 
@@ -846,7 +854,10 @@ def _step_candidates(model, rises, tread, designs, k, r, state):
     except ValueError:  # no periodic step of this design at this rise (a design rise slewed towards it,
         out = []  # across the former gaps, D63): the re-anchored candidates below still may walk
     if rises[k] < 0.0:
-        out.append(descent_step(model, rises[k], th, dth, tread=tread, **opts))
+        try:
+            out.append(descent_step(model, rises[k], th, dth, tread=tread, **opts))
+        except ValueError:  # no held touchdown from this state (D67): the others below still may walk
+            pass
         try:  # and paced by the arrival's stance rate (D44)
             out.append(_paced(model, rises[k], tread, opts, th, dth, arrival))
         except ValueError:  # the design's periodic step: none at this rise (interpolated)
@@ -859,8 +870,11 @@ def _step_candidates(model, rises, tread, designs, k, r, state):
     else:
         opts = {**model_options(model.name), **opts}
         reach = opts.pop("reach", 0.0)
-        anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
-        out.append(anchored.reference.tables[1])
+        try:
+            out.append(stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth),
+                                  **opts).reference.tables[1])  # fmt: skip
+        except ValueError:  # no touchdown posture from this state (D67): the transitions may still walk
+            pass
         if rises[k - 1] < 0.0:  # descent -> climb: a step of its own too (D55)
             out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth)
         elif k > 1 and rises[k - 2] < 0.0:  # and the climb after it
@@ -884,6 +898,12 @@ def _step_candidates(model, rises, tread, designs, k, r, state):
     return nxt, out, (th, dth, arrival), None, None
 
 
+#: What building or simulating a mixed plan's candidate step may raise from an unusual state (D67): no
+#: posture or touchdown (ValueError), a non-finite state (ValueError from the boundary checks), a
+#: singular matrix; caught per candidate or per step, so the search goes on or refuses naming the step.
+_FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError)
+
+
 @lru_cache(maxsize=32)
 def _mixed_plan(model, rises, tread):
     from ..control.computed_torque import ComputedTorque
@@ -894,8 +914,16 @@ def _mixed_plan(model, rises, tread):
     from .reference import StepReference
 
     design_rises = _design_rises(rises)
-    designs = [stair_design(model.name, r, tread) for r in design_rises]
-    first = _gait(model, rises[0], tread, designs[0], 1)  # its starting step
+    designs = []
+    for j, r in enumerate(design_rises):
+        try:
+            designs.append(stair_design(model.name, r, tread))
+        except ValueError as e:  # a slewed design rise without a design (none today: every one is inside)
+            raise _refusal(model, rises, tread, j + 1, e) from None
+    try:
+        first = _gait(model, rises[0], tread, designs[0], 1)  # its starting step
+    except _FAILURES as e:
+        raise _refusal(model, rises, tread, 1, e) from None
     terrain = Staircase(rises=rises, tread=tread, start=0.2)
     w = 0.1 * model.total_mass * model.gravity
 
@@ -904,9 +932,15 @@ def _mixed_plan(model, rises, tread):
     def step(table, state, k):
         """Simulate step k - 1 of the plan from ``state``: (result, worst support margin) or None."""
         sims[0] += 1
-        ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=first.outputs)
-        r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
-        return r, _clean_margin(r, rises, tread, k, w)
+        try:
+            ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=first.outputs)
+            r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
+            return r, _clean_margin(r, rises, tread, k, w)
+        except _FAILURES as e:  # a candidate that cannot be walked from this state (D67): not clean
+            errors.append(e)
+            return None, None
+
+    errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
     def walk(k, state, tables, ctx, rate=None, place=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
@@ -914,17 +948,18 @@ def _mixed_plan(model, rises, tread):
         fall delayed by a shift (of the step time): a climb lands in motion, where its foot meets the
         tread, so where the best candidate lands more than PLACE_TOLERANCE off its foothold, the fall
         is shifted, by secant steps on the simulated landing (up to three; D45's handle)."""
-        tried = [(table, *step(table, state, k)) for table in tables]
+        n0 = len(errors)
+        tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
         good = [t for t in tried if t[2] is not None]
         if not good and k > 1 and ctx is not None:
             # A descent whose own design's steps all slip from where the biped is (after a fast
             # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase): the step re-anchored with
             # the neighbouring designs' shapes, one stair of its own rise down all the same.
             near = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
-            more = [(table, *step(table, state, k)) for table in near]
+            more = [t for t in ((table, *step(table, state, k)) for table in near) if t[1] is not None]
             tried += more
             good = [t for t in more if t[2] is not None]
-        last = tried[-1][1] if tried else None
+        last = tried[-1][1] if tried else (errors[-1] if len(errors) > n0 else None)
 
         def miss(t):  # where the foot landed from its foothold, k treads from the start (m)
             return float(t[1].impacts[0].foot[0]) - k * tread
@@ -940,6 +975,8 @@ def _mixed_plan(model, rises, tread):
                 if table is None:
                     break
                 t = (table, *step(table, state, k))
+                if t[1] is None:
+                    break
                 if t[1].impacts and abs(t[1].impacts[0].foot[1] - sum(rises[:k])) < 1e-6:
                     seen.append((x, miss(t)))
                 if t[2] is not None:
@@ -986,11 +1023,16 @@ def _mixed_plan(model, rises, tread):
             # The plan walked whole, as the walk will: each step above was simulated from its start
             # state with the control period's grid restarted there, the walk's grid runs on through
             # the impacts (a plan's step 9 slipped 8 ms after its impact in the walk, not alone).
-            bad = _first_unplanned(model, rises, tread, first, terrain, [f[1][f[2]][0] for f in frames])
+            try:
+                bad = _first_unplanned(model, rises, tread, first, terrain, [f[1][f[2]][0] for f in frames])
+            except _FAILURES as e:  # the whole plan's walk cannot be simulated (D67)
+                raise _refusal(model, rises, tread, len(rises), e) from None
             if bad is None:
                 break
             if verified[0] >= MAX_VERIFY:
-                raise ValueError(f"mixed staircase {_words(rises)}: step {bad} (onto a rise of "
+                from ..planning.planner import PlanRefused
+
+                raise PlanRefused(f"mixed staircase {_words(rises)}: step {bad} (onto a rise of "
                                  f"{rises[bad]:g} m) does not walk as planned in the whole plan's walk on "
                                  f"the nominal model after {MAX_VERIFY} re-plans; "
                                  f"{_range_words(model.name, tread)}")  # fmt: skip
@@ -1001,8 +1043,11 @@ def _mixed_plan(model, rises, tread):
             frames[bad][2] += 1  # that step's next candidate, and the search goes on from there
             deepest = bad + 1
             continue
-        nxt, tables, ctx, rate, place = _step_candidates(model, rises, tread, designs, k, good[i][1], st)
-        good_next, last_next = walk(k + 1, nxt, tables, ctx, rate, place)
+        try:
+            nxt, tables, ctx, rate, place = _step_candidates(model, rises, tread, designs, k, good[i][1], st)
+            good_next, last_next = walk(k + 1, nxt, tables, ctx, rate, place)
+        except _FAILURES as e:  # building this step's candidates failed from this state (D67): as if
+            good_next, last_next = [], e  # none walked; the search goes on (another state, or a refusal)
         if good_next:
             frames.append([nxt, good_next, 0])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
@@ -1028,8 +1073,23 @@ def _design_cycle(model, rise, tread, options):
     ks = o.get("stance_knee", 0.0)
     qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     T = o["step_time"]
-    return _cycle(model, T, qh, qk, o["swing_fraction"], o["knee_fraction"] * T / T, o["knee_lift"],
-                  o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0))  # as walking_gait keys it
+    key = (model, T, qh, qk, o["swing_fraction"], o["knee_fraction"] * T / T, o["knee_lift"],
+           o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0))  # as walking_gait keys it
+    if key in _NO_CYCLE:  # searched before and none found: the cache below keeps only the cycles found
+        raise ValueError(_NO_CYCLE[key])
+    try:
+        return _cycle(*key)
+    except ValueError as e:
+        if len(_NO_CYCLE) > 1024:
+            _NO_CYCLE.clear()
+        _NO_CYCLE[key] = str(e)
+        raise
+
+
+#: The design cycles that were searched and do not exist (their key -> the search's message), D67: the
+#: cycle cache (an lru_cache) keeps no failures, and a mixed plan's neighbouring shapes asked the same
+#: missing cycle of ~1 s of search over and over (a 4-stair plan at tread 0.42 m: minutes).
+_NO_CYCLE: dict = {}
 
 
 @lru_cache(maxsize=256)
