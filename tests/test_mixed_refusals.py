@@ -134,7 +134,7 @@ def test_the_sweep_of_short_staircases_plans_or_refuses(quick, tmp_path):
 
 def test_a_missing_design_cycle_is_searched_once(monkeypatch):
     """A design cycle that does not exist is searched once (D67): the cycle cache keeps no failures, and
-    a 4-stair plan at tread 0.42 m asked the same missing cycle for minutes."""
+    a 4-stair plan at tread 0.42 m asked the same missing cycle for 40 s of CPU."""
     from bipedlab.gaits import tzafestas
 
     calls = []
@@ -155,8 +155,8 @@ def test_a_missing_design_cycle_is_searched_once(monkeypatch):
 
 @pytest.mark.slow
 def test_the_slow_staircase_at_tread_042_plans_in_seconds():
-    """(-0.03, 0.065, -0.015, -0.045) at tread 0.42 m: past 5 min of search before D67 (the missing
-    cycle asked again and again), about 3.5 s of CPU now, and it plans."""
+    """(-0.03, 0.065, -0.015, -0.045) at tread 0.42 m: 39.9 s of CPU before D67 (the missing cycle asked
+    again and again), about 3.5 s now, and it plans."""
     import time
 
     t = time.process_time()

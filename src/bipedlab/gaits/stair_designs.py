@@ -1088,7 +1088,7 @@ def _design_cycle(model, rise, tread, options):
 
 #: The design cycles that were searched and do not exist (their key -> the search's message), D67: the
 #: cycle cache (an lru_cache) keeps no failures, and a mixed plan's neighbouring shapes asked the same
-#: missing cycle of ~1 s of search over and over (a 4-stair plan at tread 0.42 m: minutes).
+#: missing cycle of ~1 s of search over and over (a 4-stair plan at tread 0.42 m: 40 s of CPU).
 _NO_CYCLE: dict = {}
 
 
