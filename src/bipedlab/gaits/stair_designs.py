@@ -38,6 +38,14 @@ SEARCHED = ("lean", "torso_lean", "stance_rate", "hip_rate", "dip", "retract", "
             "knee_fraction", "step_time", "reach")
 #: Initial simplex steps of the search, one per searched parameter (rad, rad/s, 1, s, m).
 _STEPS = (0.02, 0.05, 0.15, 0.4, 0.03, 0.04, 0.1, 0.04, 0.02, 0.005)
+#: A climb's row of 13 values searches the swing's timing too (docs/decisions.md D64 (tread30)): the
+#: swing hip's rise (``swing_fraction`` of the step time) and the fall that brings the foot down
+#: onto the tread (``descent`` = (start, end), fractions of the step time; the 10-value rows keep
+#: :data:`~bipedlab.gaits.tzafestas.STAIR_DESIGN`'s 0.6589 and (0.6822, 1.017)). An earlier fall meets the
+#: tread sooner, a shorter stride: ``reach`` alone cannot shorten the in-motion stride to a 0.30 m
+#: tread (the stance foot slips past ~0.02 m of it), the fall's timing can.
+STRIDE_SEARCHED = ("swing_fraction", "descent_start", "descent_end")
+_STRIDE_STEPS = (0.03, 0.03, 0.03)
 #: The parameters of :func:`~bipedlab.gaits.tzafestas.descent_gait` searched per rise going down
 #: (held touchdown one stair down, torso vertical): the swing knee's bend at touchdown (the
 #: stance leg's lean follows from the reach, :func:`~bipedlab.gaits.tzafestas.descent_lean`), step
@@ -162,6 +170,15 @@ DESCENT_LIMIT: dict = {
     "designs, 93 simulations each: the best scuffs the stance tread at every steady step and slips on the "
     "periodic step 0.07 s after the impact)",
 }
+#: (model, tread in mm) -> why no climb is tabulated there (or why the climbs stop), measured: the
+#: refusal's reason for a climb at that tread (docs/decisions.md D64 (tread30)).
+CLIMB_LIMIT: dict = {
+    ("tzafestas-small", 300): "no climb found at tread 0.3 m: the in-motion designs (their swing timing "
+    "searched too) continued in tread from 0.362 m at 0.08 m walk to 0.347 m and end at 0.3445 m, where the "
+    "stance foot slips just after the impact; a held touchdown (stride = tread) is admissible only with the "
+    "swing knee bent 0.5 rad or less, and there every step arrives slower than it started (at 0.05 m by "
+    "0.55 rad/s at best, torso vertical): no periodic held climb (D64)",
+}
 #: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
 #: interpolation does not walk (designs of different searches), refused between them.
 DESCENT_GAPS: dict = {
@@ -240,6 +257,8 @@ def stair_design(model_name, rise, tread) -> dict:
         why = ""
         if sign < 0 and rises and h < rises[0] - eps and (name, round(d * 1000)) in DESCENT_LIMIT:
             why = f": {DESCENT_LIMIT[(name, round(d * 1000))]}"
+        elif sign > 0 and (name, round(d * 1000)) in CLIMB_LIMIT:
+            why = f": {CLIMB_LIMIT[(name, round(d * 1000))]}"
         elif sign < 0 and rises and h > rises[-1] + eps:
             why = ": no design between level ground and the shallowest descent"
         raise ValueError(f"rise {h:g} m{' (stairs down)' if sign < 0 else ''} is beyond "
@@ -293,7 +312,12 @@ def _options(x, rise=1.0) -> dict:
     names = searched(rise)
     if rise < 0.0 and len(x) == len(names) + 1:  # the design's own starting push (D56)
         names = (*names, DESCENT_PUSH)
-    return {k: float(v) for k, v in zip(names, x, strict=True)}
+    if rise > 0.0 and len(x) == len(names) + len(STRIDE_SEARCHED):  # the swing's timing too (D64)
+        names = (*names, *STRIDE_SEARCHED)
+    o = {k: float(v) for k, v in zip(names, x, strict=True)}
+    if "descent_start" in o:
+        o["descent"] = (o.pop("descent_start"), o.pop("descent_end"))
+    return o
 
 
 #: Descents deeper than this (m) are planned step by step before the walk (D44): each steady step
@@ -1264,10 +1288,12 @@ def _score(model, rise, tread, x, steps):
 
 def _match_stride(model, rise, tread, x, steps, n, iters=6):
     """Secant on ``reach`` until the limit cycle's stride is the tread (a new rise's first-order effect)."""
+    i_reach = SEARCHED.index("reach")
+
     def err(reach):
         n[0] += 1
         y = x.copy()
-        y[-1] = reach
+        y[i_reach] = reach
         try:
             r = simulate_design(model, rise, tread, _options(y), steps=steps)
         except ValueError:
@@ -1275,7 +1301,7 @@ def _match_stride(model, rise, tread, x, steps, n, iters=6):
         imps = [i for i in r.impacts if abs(i.step_height - rise) < 1e-6][1:]
         return None if not imps else float(np.mean([i.step_length for i in imps[-3:]]) - tread)
 
-    a, ea = x[-1], err(x[-1])
+    a, ea = x[i_reach], err(x[i_reach])
     if ea is None:
         return x
     b = a + 1.5 * ea  # the stride shortens about 1.5 mm per mm of reach (tzafestas-small, 10 cm)
@@ -1285,7 +1311,7 @@ def _match_stride(model, rise, tread, x, steps, n, iters=6):
             break
         a, ea, b = b, eb, b - eb * (b - a) / (eb - ea)
     x = x.copy()
-    x[-1] = b if eb is not None else a
+    x[i_reach] = b if eb is not None else a
     return x
 
 
@@ -1325,7 +1351,7 @@ def search_design(model, rise, tread, warm, *, steps=SCORE_STEPS, maxiter=300):
     n = [0]
     if rise > 0.0:
         warm = _match_stride(model, rise, tread, np.array(warm, float), steps, n)
-    steps_ = _STEPS if rise > 0.0 else _DESCENT_STEPS
+    steps_ = (_STEPS + _STRIDE_STEPS if rise > 0.0 else _DESCENT_STEPS)[:len(warm)]
     warm = _rescue(model, rise, tread, np.asarray(warm, float), steps, steps_, n)
 
     def f(x):

@@ -132,6 +132,58 @@ EXTRA_DESIGNS.update({
         ((0.1265, 0.3344, 0.5674, 0.6953, 0.7898, 0.4793, 0.679, 0.045), 0.1522),
 })
 
+# tzafestas-small climbs at tread 0.35 m (docs/decisions.md D64 (tread30)): rows of 13 values, SEARCHED and
+# the swing's timing (stair_designs.STRIDE_SEARCHED: swing_fraction, the fall's start and end). From the
+# 0.362 m tread's 0.08 m row (the swing timing at STAIR_DESIGN's), search_design at each tread 5 mm apart
+# (0.357, 0.352 m; 8 steps scored, 300 simulations), at 0.35 m on 12, then search_table at 0.35 m from it
+# 5 mm apart (12 steps scored, 300 simulations a rise), kept where the 60-step walk has a positive margin.
+# 0.045 m: no design (best -0.62 after restarts from every design found); 0.125 m not searched.
+EXTRA_DESIGNS.update({
+    ("tzafestas-small", 5, 350):
+        ((0.2992, 0.3582, 1.1492, 1.5442, 0.3247, 0.164, 1.0641,
+          0.6553, 0.5056, 0.0492, 0.7038, 0.7266, 0.9782),
+         0.2457),
+    ("tzafestas-small", 6, 350):
+        ((0.2974, 0.3641, 0.9838, -1.052, 0.3256, 0.1602, 1.0864,
+          0.6462, 0.5042, 0.0395, 0.7071, 0.7188, 0.9743),
+         0.2618),
+    ("tzafestas-small", 7, 350):
+        ((0.2882, 0.3646, 0.9039, -2.665, 0.4502, 0.1622, 1.0749,
+          0.6449, 0.5126, 0.0323, 0.6838, 0.7057, 0.9864),
+         0.2627),
+    ("tzafestas-small", 8, 350):
+        ((0.2799, 0.4361, 0.9201, -2.9989, 0.5091, 0.1392, 1.1423,
+          0.6192, 0.4768, 0.0237, 0.688, 0.6883, 0.9955),
+         0.2706),
+    ("tzafestas-small", 9, 350):
+        ((0.2641, 0.4481, 0.5744, -2.6489, 0.528, 0.1676, 1.0846,
+          0.6257, 0.4843, 0.0167, 0.6748, 0.701, 1.0144),
+         0.2617),
+    ("tzafestas-small", 10, 350):
+        ((0.2482, 0.4798, 0.6186, -2.0641, 0.5306, 0.1831, 1.043,
+          0.6901, 0.4883, 0.0115, 0.6272, 0.6835, 1.0143),
+         0.2524),
+    ("tzafestas-small", 11, 350):
+        ((0.2348, 0.5036, 0.7707, -4.2204, 0.5628, 0.1613, 1.0068,
+          0.7563, 0.5021, 0.0062, 0.6398, 0.6632, 1.0268),
+         0.2426),
+    ("tzafestas-small", 12, 350):
+        ((0.2248, 0.5076, 0.719, -5.1402, 0.5743, 0.1901, 0.9429,
+          0.8187, 0.5098, 0.0023, 0.6314, 0.6965, 1.0343),
+         0.2277),
+})
+
+#: tzafestas-small, rise 0.08 m: the in-motion family's edge in tread (D64 (tread30)), the designs (13 values)
+#: of the tread continuation from the 0.362 m row, 2.5 mm apart from 0.347 m and scored on 20 steps: 0.347 m
+#: walks 20 stairs cleanly (margin 0.260); at 0.3445 m the best design (score 0.140 unrounded) slips just
+#: after its second impact once rounded to 4 decimals (the edge); at 0.342 m none walks (best -0.08).
+SHORT_TREAD_EDGE: dict = {
+    0.347: (0.2829, 0.4476, 0.6481, -3.1553, 0.3896, 0.1476, 1.1397,
+            0.5942, 0.4696, 0.0285, 0.6799, 0.7011, 0.9896),
+    0.3445: (0.28, 0.4456, 0.5433, -2.51, 0.5236, 0.1359, 1.1073,
+             0.6535, 0.4796, 0.0335, 0.6789, 0.6792, 0.9823),
+}
+
 #: The 45 % region (Tzafestas Table III, e_m = e_I = 0.45, lengths exact): at each tabulated
 #: (model, rise, tread) of ``STAIR_TABLE``, the corners on which the design climbs 20 stairs cleanly
 #: under the sliding mode (measured 2026-12-23, tests/test_stair_envelope.py rechecks it both ways).
