@@ -238,6 +238,15 @@ REGION_45: dict = {
     ("tzafestas-small", -5, 420): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -6, 420): ("light", "torso-heavy"),  # heavy slips at step 6
     ("tzafestas-small", -1, 300): ("heavy", "torso-heavy"),  # light slips at step 1
+    # tzafestas-small's climbs at tread 0.35 m (measured 2026-12-24, D64 (tread30)): no torso corner.
+    ("tzafestas-small", 5, 350): (),
+    ("tzafestas-small", 6, 350): ("light",),
+    ("tzafestas-small", 7, 350): ("heavy", "light"),
+    ("tzafestas-small", 8, 350): (),
+    ("tzafestas-small", 9, 350): ("heavy",),
+    ("tzafestas-small", 10, 350): ("heavy",),
+    ("tzafestas-small", 11, 350): ("heavy", "light"),
+    ("tzafestas-small", 12, 350): ("heavy",),
 }
 
 #: Designs searched with the four corners in the objective (:func:`search_robust` over :func:`cases`:

@@ -187,6 +187,15 @@ def walk_verified(name, rise, tread, steps=20):
     return {label: bool(c) for label, (_, c, _) in got.items()}
 
 
+def _quick_treads(name, treads):
+    """The quick form's tread: the model's own (0.362 m, 0.533 m for tzafestas-human) where it has climbs,
+    not the shortest tabulated (the small biped's 0.35 m rows, D64 (tread30), sort first)."""
+    from ..scenario import Scenario
+
+    own = Scenario(model=name, terrain="stairs").stair_tread
+    return [own] if any(abs(d - own) < 1e-9 for d in treads) else treads[:1]
+
+
 def walk_rows(res, quick, progress=None):
     """Rows and points of the walk-verified region: {(name, tread): [(rise, {case: clean})]}."""
     from ..gaits import stair_designs as SD
@@ -194,7 +203,7 @@ def walk_rows(res, quick, progress=None):
     walked = {}
     for name in BIPEDS:
         treads = sorted({k[2] / 1000.0 for k in SD.STAIR_TABLE if k[0] == name and k[1] > 0})
-        for d in treads[:1] if quick else treads:
+        for d in _quick_treads(name, treads) if quick else treads:
             walked[(name, d)] = _walked_rows(res, name, d, verified_rises(name, d, quick), "up", progress,
                                              "20-step climbs of the tabulated designs (and midpoints)")
     return walked
@@ -267,7 +276,7 @@ def landing_rows(res, quick, progress=None):
         M = models.get(name)
         short = name.split("-")[1]
         treads = sorted({k[2] / 1000.0 for k in SD.STAIR_TABLE if k[0] == name and k[1] > 0})
-        for d in treads[:1] if quick else treads:
+        for d in _quick_treads(name, treads) if quick else treads:
             rises = verified_rises(name, d, quick)
             ok, refused = {label: [] for label, _, _ in SE.cases(M)}, []
             for h in rises:
