@@ -116,3 +116,15 @@ def test_each_new_row_walks_sixty_stairs_with_its_stored_margin(key):
     r = SD.simulate_design(models.get(SMALL), rise, tread, SD._options(x), steps=SD.VERIFY_STEPS)
     assert SD.walk_margin(r, rise, tread, SD.VERIFY_STEPS) == pytest.approx(stored, abs=1e-3)
     assert_clean_climb(r, rise, tread, steps=SD.VERIFY_STEPS)
+
+
+def test_the_command_line_refuses_a_climb_at_tread_0_30_with_exit_2_and_the_reason(tmp_path, capsys):
+    from bipedlab.cli import main
+
+    code = main(["walk", "--terrain", "stairs", "--stair-tread", "0.30", "--stair-height", "0.08",
+                 "--steps", "4", "--out", str(tmp_path / "x"), "--quiet", "--no-animation"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert "no climb found at tread 0.3 m" in err and "no periodic held climb" in err
+    assert not (tmp_path / "x").exists()  # refused before the walk
+
