@@ -24,6 +24,13 @@ design of 9 or 10 values from a scan where the periodic step exists) ``--score-s
 ``--neighbour=-0.08 --between 0.25,0.5,0.75`` (the worst score of the design and the interpolated
 ones at those fractions of the way to the neighbour's row; docs/decisions.md D56).
 
+D64 (tread30), the short treads: the 0.35 m climbs by a tread path from the 0.362 m row at 0.08 m with
+STAIR_DESIGN's swing timing appended (13 values; ``search_design`` at 0.357 and 0.352 m on 8 steps, 0.35 m
+on 12, then ``search_table`` at 0.35 m); the 0.30 m climbs by ``--climb-treads`` (``continue_climb``:
+Nelder-Mead on ``climb_score``, 20 steps scored) from the 0.35 m row at 0.12 m, e.g. ``--seed-rise 0.12
+--warm <17 values> --climb-treads 0.3289,0.3277,...,0.30 --rises 0.12,0.115,... --score-steps 20
+--maxiter 500`` (docs/planner.md "Shorter treads" gives the path taken).
+
 Continuation from 0.10 m outward (1 cm apart by default); prints each design's margin, torso lean,
 simulations and time, then the table as Python to paste into stair_designs.py.
 """
@@ -56,7 +63,13 @@ def main():
                     help="with --warm: also score the designs interpolated towards this tabulated rise's "
                          "row (--between), the worst of all")
     ap.add_argument("--between", default="0.5", help="fractions of the way to --neighbour (default 0.5)")
+    ap.add_argument("--climb-treads", default=None,
+                    help="comma-separated treads (m): continue the climb design --warm (10, 13 or 17 values; "
+                         "or the --tread row at --seed-rise, STAIR_DESIGN's swing timing appended) through "
+                         "them at --seed-rise with continue_climb, then --rises at the last (D64)")
     a = ap.parse_args()
+    if a.climb_treads is not None:
+        return _climb_path(a)
     if a.warm is not None:
         return _warm_search(a)
     rises = None if a.rises is None else [float(v) for v in a.rises.split(",")]
@@ -95,6 +108,27 @@ def main():
     for k in sorted(table, key=lambda k: k[1]):
         print(f"    {k!r}: {table[k]!r},")
     print("}")
+
+
+def _climb_path(a):
+    """continue_climb: Nelder-Mead on climb_score through --climb-treads, then --rises (the short treads)."""
+    from bipedlab.gaits import stair_designs as SD
+    from bipedlab.gaits.tzafestas import STAIR_DESIGN
+
+    if a.seed_rise is None:
+        raise SystemExit("--climb-treads needs --seed-rise (the rise the tread continuation is made at)")
+    if a.warm is not None:
+        x = [float(v) for v in a.warm.split(",")]
+    else:
+        x = [*SD.STAIR_TABLE[SD._key(a.model, a.seed_rise, a.tread)][0], STAIR_DESIGN["swing_fraction"],
+             *STAIR_DESIGN["descent"]]  # fmt: skip
+    treads = [float(v) for v in a.climb_treads.split(",") if v]
+    rises = [] if a.rises is None else [float(v) for v in a.rises.split(",")]
+    table = SD.continue_climb(models.get(a.model), x, rise=a.seed_rise, treads=treads, rises=rises,
+                              tread=treads[-1] if treads else a.tread, steps=a.score_steps, maxiter=a.maxiter,
+                              log=lambda s: print(s, flush=True))  # fmt: skip
+    for k in sorted(table):
+        print(f"    {k!r}: {table[k]!r},")
 
 
 def _warm_search(a):

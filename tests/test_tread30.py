@@ -14,8 +14,8 @@ from test_stair_envelope import assert_clean_climb
 
 SMALL = "tzafestas-small"
 MU = 0.66
-#: The rows this work added (climbs of 13 values at treads other than 0.362 m).
-NEW_ROWS = sorted(k for k in SD.STAIR_TABLE if k[0] == SMALL and k[1] > 0 and len(SD.STAIR_TABLE[k][0]) == 13)
+#: The rows this work added (climbs of 13 or 17 values at treads other than 0.362 m).
+NEW_ROWS = sorted(k for k in SD.STAIR_TABLE if k[0] == SMALL and k[1] > 0 and len(SD.STAIR_TABLE[k][0]) > 10)
 
 
 def _row_id(key):
@@ -30,6 +30,10 @@ def test_a_row_of_13_values_sets_the_swing_timing_and_a_row_of_10_keeps_the_10_c
     o13 = SD._options(x13)
     assert {k: o13[k] for k in SD.SEARCHED} == o10
     assert o13["swing_fraction"] == 0.61 and o13["descent"] == (0.64, 0.97)
+    o17 = SD._options((*x13, 0.85, 1.3, 0.11, 0.13))  # and the starting step's fall
+    assert {k: o17[k] for k in o13} == o13
+    assert o17["start_descent"] == (0.85, 1.3)
+    assert (o17["start_retract"], o17["start_knee_retract"]) == (0.11, 0.13)
     assert STAIR_DESIGN["swing_fraction"] != 0.61  # so the option is not the default by chance
     # and the 13 values reach the gait: STAIR_DESIGN's own timing walks the 10-value row's walk exactly,
     # a later fall lands later

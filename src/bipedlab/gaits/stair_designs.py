@@ -46,6 +46,11 @@ _STEPS = (0.02, 0.05, 0.15, 0.4, 0.03, 0.04, 0.1, 0.04, 0.02, 0.005)
 #: tread (the stance foot slips past ~0.02 m of it), the fall's timing can.
 STRIDE_SEARCHED = ("swing_fraction", "descent_start", "descent_end")
 _STRIDE_STEPS = (0.03, 0.03, 0.03)
+#: A climb's row of 17 values searches the starting step's fall too (Fig. 8's step from the upright
+#: posture: ``start_descent`` = (start, end) and its hip and knee overshoots, ``start_retract``,
+#: ``start_knee_retract``): on the shortest treads its impact binds (the trailing foot grazes its tread).
+START_SEARCHED = ("start_descent_start", "start_descent_end", "start_retract", "start_knee_retract")
+_START_STEPS = (0.03, 0.03, 0.03, 0.03)
 #: The parameters of :func:`~bipedlab.gaits.tzafestas.descent_gait` searched per rise going down
 #: (held touchdown one stair down, torso vertical): the swing knee's bend at touchdown (the
 #: stance leg's lean follows from the reach, :func:`~bipedlab.gaits.tzafestas.descent_lean`), step
@@ -312,11 +317,12 @@ def _options(x, rise=1.0) -> dict:
     names = searched(rise)
     if rise < 0.0 and len(x) == len(names) + 1:  # the design's own starting push (D56)
         names = (*names, DESCENT_PUSH)
-    if rise > 0.0 and len(x) == len(names) + len(STRIDE_SEARCHED):  # the swing's timing too (D64)
-        names = (*names, *STRIDE_SEARCHED)
+    if rise > 0.0 and len(x) > len(names):  # the swing's timing too, and the starting step's fall (D64)
+        names = (*names, *STRIDE_SEARCHED, *START_SEARCHED)[:len(x)]
     o = {k: float(v) for k, v in zip(names, x, strict=True)}
-    if "descent_start" in o:
-        o["descent"] = (o.pop("descent_start"), o.pop("descent_end"))
+    for pair in ("descent", "start_descent"):
+        if f"{pair}_start" in o:
+            o[pair] = (o.pop(f"{pair}_start"), o.pop(f"{pair}_end"))
     return o
 
 
@@ -1351,7 +1357,7 @@ def search_design(model, rise, tread, warm, *, steps=SCORE_STEPS, maxiter=300):
     n = [0]
     if rise > 0.0:
         warm = _match_stride(model, rise, tread, np.array(warm, float), steps, n)
-    steps_ = (_STEPS + _STRIDE_STEPS if rise > 0.0 else _DESCENT_STEPS)[:len(warm)]
+    steps_ = (_STEPS + _STRIDE_STEPS + _START_STEPS if rise > 0.0 else _DESCENT_STEPS)[:len(warm)]
     warm = _rescue(model, rise, tread, np.asarray(warm, float), steps, steps_, n)
 
     def f(x):
@@ -1440,3 +1446,75 @@ def model_options(model_name) -> dict:
 from .stair_envelope import EXTRA_DESIGNS as _EXTRA  # noqa: E402
 
 STAIR_TABLE.update(_EXTRA)
+
+
+# -- short treads (docs/decisions.md D64 (tread30)): the swing's timing and the starting step's fall -------
+def climb_score(model, rise, tread, x, steps=20) -> float:
+    """A climb's objective for the short-tread continuations: :func:`walk_margin` capped at 0.3, less
+    0.1 per rad of torso lean; a walk that makes every step and whose only violations are scuffs is
+    graded by the deepest one (-0.1 a scuff + 100 x its depth in m, negative), so that a search sees a
+    graze grow shallower (on the shortest treads the starting step's trailing foot grazes its tread)."""
+    try:
+        r = simulate_design(model, rise, tread, _options(tuple(x), rise), steps=steps)
+    except ValueError:  # no touchdown posture or a parameter out of its domain
+        return -10.0
+    m = walk_margin(r, rise, tread, steps)
+    kinds = {k for k in _VIOLATIONS if r.events_of(k)}
+    if kinds and kinds <= {"SCUFF"} and len(r.impacts) >= steps:
+        scuffs = r.events_of("SCUFF")
+        return -0.1 * len(scuffs) + 100.0 * min(e.value for e in scuffs)
+    return min(m, _ENOUGH) - _LEAN_WEIGHT * abs(x[1]) * (m > 0)
+
+
+def _climb_search(model, rise, tread, x, steps, maxiter):
+    from scipy.optimize import minimize
+
+    best = {"f": -np.inf, "x": np.asarray(x, float)}
+
+    def f(y):
+        s = climb_score(model, rise, tread, y, steps)
+        if s > best["f"]:
+            best.update(f=s, x=np.array(y))
+        return -s
+
+    x = np.asarray(x, float)
+    st = np.array((_STEPS + _STRIDE_STEPS + _START_STEPS)[:len(x)])
+    simplex = np.array([x] + [x + np.eye(len(x))[i] * st[i] for i in range(len(x))])
+    minimize(f, x, method="Nelder-Mead", options=dict(initial_simplex=simplex, maxfev=maxiter, xatol=1e-4,
+                                                      fatol=1e-5))  # fmt: skip
+    return tuple(round(float(v), 4) for v in best["x"]), float(best["f"])
+
+
+def continue_climb(model, x, *, rise, treads=(), rises=(), tread=None, steps=20, maxiter=500, log=print):
+    """Continue a climb design (10, 13 or 17 values) in tread at ``rise``, then in rise at the last tread.
+
+    Each point: Nelder-Mead on :func:`climb_score` (``steps`` scored, ``maxiter`` simulations) from the
+    point before; a tread continuation stops at the first tread whose design does not walk ``steps``
+    stairs cleanly, a rise continuation at the first rise whose score is not positive. Whole centimetres
+    whose design walks :data:`VERIFY_STEPS` stairs cleanly with a positive margin are returned as table
+    rows {key: (design, 60-step margin)} (docs/decisions.md D64 (tread30)).
+    """
+    t0 = time.perf_counter()
+    d = tread
+    for d in treads:
+        y, s = _climb_search(model, rise, d, x, steps, maxiter)
+        r = simulate_design(model, rise, d, _options(y, rise), steps=steps)
+        ok = clean(r, rise) and len(r.impacts) >= steps
+        log(f"tread {d:.4f} m, rise {rise:+.3f} m: score {s:.3f}, {steps} steps clean {ok} "
+            f"[{time.perf_counter() - t0:.0f} s]\n    {y}")  # fmt: skip
+        if not ok:
+            return {}
+        x = y
+    table = {}
+    for h in rises:
+        y, s = _climb_search(model, h, d, x, steps, maxiter)
+        r = simulate_design(model, h, d, _options(y, h), steps=VERIFY_STEPS)
+        m = walk_margin(r, h, d, VERIFY_STEPS)
+        log(f"tread {d:.4f} m, rise {h:+.3f} m: score {s:.3f}, {VERIFY_STEPS} steps margin {m:.4f} clean "
+            f"{clean(r, h)} [{time.perf_counter() - t0:.0f} s]\n    {y}")  # fmt: skip
+        if s <= 0.0:
+            break
+        x = y
+        if abs(h * 100.0 - round(h * 100.0)) < 1e-6 and m > 0.0 and clean(r, h):
+            table[_key(model.name, h, d)] = (y, round(float(m), 4))
+    return table
