@@ -1482,7 +1482,7 @@ def _climb_search(model, rise, tread, x, steps, maxiter):
     simplex = np.array([x] + [x + np.eye(len(x))[i] * st[i] for i in range(len(x))])
     minimize(f, x, method="Nelder-Mead", options=dict(initial_simplex=simplex, maxfev=maxiter, xatol=1e-4,
                                                       fatol=1e-5))  # fmt: skip
-    return tuple(round(float(v), 4) for v in best["x"]), float(best["f"])
+    return tuple(round(float(v), 6) for v in best["x"]), float(best["f"])
 
 
 def continue_climb(model, x, *, rise, treads=(), rises=(), tread=None, steps=20, maxiter=500, log=print):
@@ -1492,7 +1492,8 @@ def continue_climb(model, x, *, rise, treads=(), rises=(), tread=None, steps=20,
     point before; a tread continuation stops at the first tread whose design does not walk ``steps``
     stairs cleanly, a rise continuation at the first rise whose score is not positive. Whole centimetres
     whose design walks :data:`VERIFY_STEPS` stairs cleanly with a positive margin are returned as table
-    rows {key: (design, 60-step margin)} (docs/decisions.md D64 (tread30)).
+    rows {key: (design, 60-step margin)} (docs/decisions.md D64 (tread30)). Designs are rounded to 6
+    decimals, not the table's usual 4: at 0.312 m rounding to 4 moved the steady stride by 3 mm.
     """
     t0 = time.perf_counter()
     d = tread
