@@ -105,11 +105,25 @@ def test_the_in_motion_family_s_edge_in_tread_is_where_the_stance_foot_slips():
     """The refusal's second measurement (rise 0.08 m): the tread continuation's design at 0.347 m climbs 20
     stairs cleanly; the one at 0.3445 m, its last, slips just after its second impact."""
     m = models.get(SMALL)
-    ok = SD.simulate_design(m, 0.08, 0.347, SD._options(SE.SHORT_TREAD_EDGE[0.347]), steps=20)
+    ok = SD.simulate_design(m, 0.08, 0.347, SD._options(SE.SHORT_TREAD_EDGE[(0.08, 0.347)]), steps=20)
     assert_clean_climb(ok, 0.08, 0.347)
-    edge = SD.simulate_design(m, 0.08, 0.3445, SD._options(SE.SHORT_TREAD_EDGE[0.3445]), steps=20)
+    edge = SD.simulate_design(m, 0.08, 0.3445, SD._options(SE.SHORT_TREAD_EDGE[(0.08, 0.3445)]), steps=20)
     first = SE.first_violation(edge)
     assert first is not None and first[:2] == ("SLIP", 2), first
+
+
+def test_at_tread_0_30_a_0_12_m_climb_walks_twenty_stairs_but_its_stride_does_not_settle():
+    """The refusal's third measurement: at 0.30 m the 0.12 m design of the tread continuation (17 values)
+    climbs 20 stairs cleanly on the trajectory, but its stride keeps shortening (not a periodic walk), so
+    the feet drift off their treads and it fails before the table's 60 stairs."""
+    m = models.get(SMALL)
+    x = SD._options(SE.SHORT_TREAD_EDGE[(0.12, 0.30)])
+    r = SD.simulate_design(m, 0.12, 0.30, x, steps=20)
+    assert_clean_climb(r, 0.12, 0.30)
+    long = SD.simulate_design(m, 0.12, 0.30, x, steps=SD.VERIFY_STEPS)
+    strides = [i.step_length for i in long.impacts]
+    assert SE.first_violation(long) is not None or len(strides) < SD.VERIFY_STEPS
+    assert strides[5] - strides[40] > 0.01  # shortening by more than a centimetre: no limit cycle
 
 
 @pytest.mark.slow
@@ -129,6 +143,6 @@ def test_the_command_line_refuses_a_climb_at_tread_0_30_with_exit_2_and_the_reas
                  "--steps", "4", "--out", str(tmp_path / "x"), "--quiet", "--no-animation"])  # fmt: skip
     err = capsys.readouterr().err
     assert code == 2, err
-    assert "no climb found at tread 0.3 m" in err and "no periodic held climb" in err
+    assert "no climb walks 60 stairs at tread 0.3 m" in err and "no periodic held climb" in err
     assert not (tmp_path / "x").exists()  # refused before the walk
 

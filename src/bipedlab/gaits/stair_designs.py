@@ -178,11 +178,13 @@ DESCENT_LIMIT: dict = {
 #: (model, tread in mm) -> why no climb is tabulated there (or why the climbs stop), measured: the
 #: refusal's reason for a climb at that tread (docs/decisions.md D64 (tread30)).
 CLIMB_LIMIT: dict = {
-    ("tzafestas-small", 300): "no climb found at tread 0.3 m: the in-motion designs (their swing timing "
-    "searched too) continued in tread from 0.362 m at 0.08 m walk to 0.347 m and end at 0.3445 m, where the "
-    "stance foot slips just after the impact; a held touchdown (stride = tread) is admissible only with the "
-    "swing knee bent 0.5 rad or less, and there every step arrives slower than it started (at 0.05 m by "
-    "0.55 rad/s at best, torso vertical): no periodic held climb (D64)",
+    ("tzafestas-small", 300): "no climb walks 60 stairs at tread 0.3 m: the in-motion designs, their swing "
+    "timing (and the starting step's fall) searched too, continued in tread from 0.35 m at 0.12 m reach "
+    "0.30 m and climb 20 stairs cleanly, but the stride does not settle (0.308 to 0.275 m over 49 steps) "
+    "and the feet drift off their treads; at 0.08 m the continuation ends at 0.3445 m, where the stance foot "
+    "slips just after the impact; a held touchdown (stride = tread) is admissible only with the swing knee "
+    "bent 0.5 rad or less, and there every step arrives slower than it started (at 0.05 m by 0.55 rad/s at "
+    "best, torso vertical): no periodic held climb (D64)",
 }
 #: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
 #: interpolation does not walk (designs of different searches), refused between them.

@@ -173,15 +173,22 @@ EXTRA_DESIGNS.update({
          0.2277),
 })
 
-#: tzafestas-small, rise 0.08 m: the in-motion family's edge in tread (D64 (tread30)), the designs (13 values)
-#: of the tread continuation from the 0.362 m row, 2.5 mm apart from 0.347 m and scored on 20 steps: 0.347 m
-#: walks 20 stairs cleanly (margin 0.260); at 0.3445 m the best design (score 0.140 unrounded) slips just
-#: after its second impact once rounded to 4 decimals (the edge); at 0.342 m none walks (best -0.08).
+#: tzafestas-small: the in-motion family's edge in tread (D64 (tread30)), (rise, tread) -> a design of the
+#: tread continuations (13 or 17 values). Rise 0.08 m, from the 0.362 m row 2.5 mm apart from 0.347 m, scored
+#: on 20 steps: 0.347 m walks 20 stairs cleanly (margin 0.260); at 0.3445 m the best design (score 0.140
+#: unrounded) slips just after its second impact once rounded to 4 decimals; at 0.342 m none walks (best
+#: -0.08). Rise 0.12 m, from the 0.35 m row (continue_climb, 20 steps scored, 13 values to 0.3301 m, then
+#: 17 with the starting step's fall, 1.2 then 0.6 mm apart): at 0.30 m it walks 20 stairs cleanly, but its
+#: stride does not settle (0.308 m at step 5 to 0.275 m at step 49, where it slips): not 60 (a search
+#: scored on 60 steps from it, 600 simulations, finds none).
 SHORT_TREAD_EDGE: dict = {
-    0.347: (0.2829, 0.4476, 0.6481, -3.1553, 0.3896, 0.1476, 1.1397,
-            0.5942, 0.4696, 0.0285, 0.6799, 0.7011, 0.9896),
-    0.3445: (0.28, 0.4456, 0.5433, -2.51, 0.5236, 0.1359, 1.1073,
-             0.6535, 0.4796, 0.0335, 0.6789, 0.6792, 0.9823),
+    (0.08, 0.347): (0.2829, 0.4476, 0.6481, -3.1553, 0.3896, 0.1476, 1.1397,
+                    0.5942, 0.4696, 0.0285, 0.6799, 0.7011, 0.9896),
+    (0.08, 0.3445): (0.28, 0.4456, 0.5433, -2.51, 0.5236, 0.1359, 1.1073,
+                     0.6535, 0.4796, 0.0335, 0.6789, 0.6792, 0.9823),
+    (0.12, 0.30): (0.194331, 0.500112, 1.377241, -1.955385, 0.634049, 0.193819,
+                   0.894678, 0.674564, 0.521399, 0.030943, 0.653638, 0.713561,
+                   1.016885, 0.940869, 1.372557, 0.214243, 0.189001),
 }
 
 #: The 45 % region (Tzafestas Table III, e_m = e_I = 0.45, lengths exact): at each tabulated
