@@ -146,3 +146,16 @@ def test_the_command_line_refuses_a_climb_at_tread_0_30_with_exit_2_and_the_reas
     assert "no climb walks 60 stairs at tread 0.3 m" in err and "no periodic held climb" in err
     assert not (tmp_path / "x").exists()  # refused before the walk
 
+
+
+def test_a_short_climb_row_interpolates_with_a_longer_one_as_it_walks():
+    """Rows of 10 and 13 values interpolate: the shorter row padded with STAIR_DESIGN's swing timing and
+    starting fall (what it walks with), so the padded row's options are that row's own walk."""
+    x10 = np.array(SD.STAIR_TABLE[(SMALL, 8, 362)][0])
+    padded = SD._climb_row(x10, 17)
+    want = {**SD._options(x10), "swing_fraction": STAIR_DESIGN["swing_fraction"],
+            "descent": STAIR_DESIGN["descent"], "start_descent": STAIR_DESIGN["start_descent"],
+            "start_retract": STAIR_DESIGN["start_retract"],
+            "start_knee_retract": STAIR_DESIGN["start_knee_retract"]}
+    assert SD._options(padded) == want
+    assert len(SD._climb_row(x10, 13)) == 13 and len(SD._climb_row(padded, 17)) == 17

@@ -284,10 +284,22 @@ def stair_design(model_name, rise, tread) -> dict:
                          f"{_range_words(model_name, d)}")  # fmt: skip
     a = (h - lo) / (hi - lo)
     x_lo, x_hi = (_row(STAIR_TABLE[_key(name, r, d)][0], h) for r in (lo, hi))
-    if len(x_lo) != len(x_hi):  # one neighbour stores its push (D56), the other takes its validated one
+    if len(x_lo) != len(x_hi) and h > 0.0:  # a climb row of 10 or 13 values beside a longer one (D64)
+        x_lo, x_hi = (_climb_row(x, max(len(x_lo), len(x_hi))) for x in (x_lo, x_hi))
+    elif len(x_lo) != len(x_hi):  # one neighbour stores its push (D56), the other takes its validated one
         x_lo, x_hi = (_with_push(name, r, d, x) for r, x in ((lo, x_lo), (hi, x_hi)))
     x = (1 - a) * x_lo + a * x_hi
     return _options(x, h)
+
+
+def _climb_row(x, n):
+    """A climb row padded to ``n`` values with :data:`~bipedlab.gaits.tzafestas.STAIR_DESIGN`'s swing timing
+    and starting fall (what a shorter row walks with), so that rows of 10, 13 and 17 values interpolate."""
+    from .tzafestas import STAIR_DESIGN as S
+
+    full = (S["swing_fraction"], *S["descent"], *S["start_descent"], S["start_retract"],
+            S["start_knee_retract"])
+    return np.concatenate([x, full[len(x) - len(SEARCHED):n - len(SEARCHED)]])
 
 
 def _with_push(model_name, rise, tread, x):
