@@ -67,6 +67,10 @@ def main():
                     help="comma-separated treads (m): continue the climb design --warm (10, 13 or 17 values; "
                          "or the --tread row at --seed-rise, STAIR_DESIGN's swing timing appended) through "
                          "them at --seed-rise with continue_climb, then --rises at the last (D64)")
+    ap.add_argument("--graded", action="store_true",
+                    help="with --climb-treads: a failed walk scored by graded_margin (how far it got)")
+    ap.add_argument("--simplex-scale", type=float, default=1.0,
+                    help="with --climb-treads: the simplex steps times this")
     a = ap.parse_args()
     if a.climb_treads is not None:
         return _climb_path(a)
@@ -126,7 +130,8 @@ def _climb_path(a):
     rises = [] if a.rises is None else [float(v) for v in a.rises.split(",")]
     table = SD.continue_climb(models.get(a.model), x, rise=a.seed_rise, treads=treads, rises=rises,
                               tread=treads[-1] if treads else a.tread, steps=a.score_steps, maxiter=a.maxiter,
-                              log=lambda s: print(s, flush=True))  # fmt: skip
+                              log=lambda s: print(s, flush=True), graded=a.graded,
+                              scale=a.simplex_scale)  # fmt: skip
     for k in sorted(table):
         print(f"    {k!r}: {table[k]!r},")
 

@@ -178,13 +178,13 @@ DESCENT_LIMIT: dict = {
 #: (model, tread in mm) -> why no climb is tabulated there (or why the climbs stop), measured: the
 #: refusal's reason for a climb at that tread (docs/decisions.md D64 (tread30)).
 CLIMB_LIMIT: dict = {
-    ("tzafestas-small", 300): "no climb walks 60 stairs at tread 0.3 m: the in-motion designs, their swing "
-    "timing (and the starting step's fall) searched too, continued in tread from 0.35 m at 0.12 m reach "
-    "0.30 m and climb 20 stairs cleanly, but the stride does not settle (0.308 to 0.275 m over 49 steps) "
-    "and the feet drift off their treads; at 0.08 m the continuation ends at 0.3445 m, where the stance foot "
-    "slips just after the impact; a held touchdown (stride = tread) is admissible only with the swing knee "
-    "bent 0.5 rad or less, and there every step arrives slower than it started (at 0.05 m by 0.55 rad/s at "
-    "best, torso vertical): no periodic held climb (D64)",
+    ("tzafestas-small", 300): "at tread 0.3 m only 0.12 m climbs (continued in tread from 0.35 m, the swing's"
+    " timing and the starting step's fall searched too, scored on 60 steps); 0.115 m: none from it (the walk "
+    "fails by step 17 of 60), and scored on 20 steps the stride does not settle (0.308 to 0.275 m over 49 "
+    "steps); at 0.08 m the tread continuation ends at 0.3445 m, where the stance foot slips just after the "
+    "impact; a held touchdown (stride = tread) is admissible only with the swing knee bent 0.5 rad or less, "
+    "and there every step arrives slower than it started (at 0.05 m by 0.55 rad/s at best, torso vertical): "
+    "no periodic held climb (D64)",
 }
 #: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
 #: interpolation does not walk (designs of different searches), refused between them.
@@ -1463,16 +1463,24 @@ STAIR_TABLE.update(_EXTRA)
 
 
 # -- short treads (docs/decisions.md D64 (tread30)): the swing's timing and the starting step's fall -------
-def climb_score(model, rise, tread, x, steps=20) -> float:
+def climb_score(model, rise, tread, x, steps=20, graded=False) -> float:
     """A climb's objective for the short-tread continuations: :func:`walk_margin` capped at 0.3, less
     0.1 per rad of torso lean; a walk that makes every step and whose only violations are scuffs is
     graded by the deepest one (-0.1 a scuff + 100 x its depth in m, negative), so that a search sees a
-    graze grow shallower (on the shortest treads the starting step's trailing foot grazes its tread)."""
+    graze grow shallower (on the shortest treads the starting step's trailing foot grazes its tread).
+    ``graded``: a walk that is not clean scores :func:`~bipedlab.gaits.stair_envelope.graded_margin`
+    instead (by how far it got: at 0.30 m the 60-step walks fail late, as the stride drifts) and the
+    lean is not traded."""
     try:
         r = simulate_design(model, rise, tread, _options(tuple(x), rise), steps=steps)
     except ValueError:  # no touchdown posture or a parameter out of its domain
-        return -10.0
+        return -100.0 if graded else -10.0
     m = walk_margin(r, rise, tread, steps)
+    if graded:
+        from .stair_envelope import graded_margin
+
+        whole = clean(r, rise) and len(r.impacts) >= steps
+        return min(m, _ENOUGH) if whole else graded_margin(r, rise, tread, steps)
     kinds = {k for k in _VIOLATIONS if r.events_of(k)}
     if kinds and kinds <= {"SCUFF"} and len(r.impacts) >= steps:
         scuffs = r.events_of("SCUFF")
@@ -1480,26 +1488,28 @@ def climb_score(model, rise, tread, x, steps=20) -> float:
     return min(m, _ENOUGH) - _LEAN_WEIGHT * abs(x[1]) * (m > 0)
 
 
-def _climb_search(model, rise, tread, x, steps, maxiter):
+def _climb_search(model, rise, tread, x, steps, maxiter, graded=False, scale=1.0):
     from scipy.optimize import minimize
 
     best = {"f": -np.inf, "x": np.asarray(x, float)}
 
     def f(y):
-        s = climb_score(model, rise, tread, y, steps)
+        s = climb_score(model, rise, tread, y, steps, graded)
         if s > best["f"]:
             best.update(f=s, x=np.array(y))
         return -s
 
     x = np.asarray(x, float)
-    st = np.array((_STEPS + _STRIDE_STEPS + _START_STEPS)[:len(x)])
+    st = scale * np.array((_STEPS + _STRIDE_STEPS + _START_STEPS)[:len(x)])
     simplex = np.array([x] + [x + np.eye(len(x))[i] * st[i] for i in range(len(x))])
-    minimize(f, x, method="Nelder-Mead", options=dict(initial_simplex=simplex, maxfev=maxiter, xatol=1e-4,
-                                                      fatol=1e-5))  # fmt: skip
+    tol = (1e-5, 1e-6) if graded else (1e-4, 1e-5)
+    minimize(f, x, method="Nelder-Mead", options=dict(initial_simplex=simplex, maxfev=maxiter, xatol=tol[0],
+                                                      fatol=tol[1]))  # fmt: skip
     return tuple(round(float(v), 6) for v in best["x"]), float(best["f"])
 
 
-def continue_climb(model, x, *, rise, treads=(), rises=(), tread=None, steps=20, maxiter=500, log=print):
+def continue_climb(model, x, *, rise, treads=(), rises=(), tread=None, steps=20, maxiter=500, log=print,
+                   graded=False, scale=1.0):
     """Continue a climb design (10, 13 or 17 values) in tread at ``rise``, then in rise at the last tread.
 
     Each point: Nelder-Mead on :func:`climb_score` (``steps`` scored, ``maxiter`` simulations) from the
@@ -1512,7 +1522,7 @@ def continue_climb(model, x, *, rise, treads=(), rises=(), tread=None, steps=20,
     t0 = time.perf_counter()
     d = tread
     for d in treads:
-        y, s = _climb_search(model, rise, d, x, steps, maxiter)
+        y, s = _climb_search(model, rise, d, x, steps, maxiter, graded, scale)
         r = simulate_design(model, rise, d, _options(y, rise), steps=steps)
         ok = clean(r, rise) and len(r.impacts) >= steps
         log(f"tread {d:.4f} m, rise {rise:+.3f} m: score {s:.3f}, {steps} steps clean {ok} "
@@ -1522,7 +1532,7 @@ def continue_climb(model, x, *, rise, treads=(), rises=(), tread=None, steps=20,
         x = y
     table = {}
     for h in rises:
-        y, s = _climb_search(model, h, d, x, steps, maxiter)
+        y, s = _climb_search(model, h, d, x, steps, maxiter, graded, scale)
         r = simulate_design(model, h, d, _options(y, h), steps=VERIFY_STEPS)
         m = walk_margin(r, h, d, VERIFY_STEPS)
         log(f"tread {d:.4f} m, rise {h:+.3f} m: score {s:.3f}, {VERIFY_STEPS} steps margin {m:.4f} clean "

@@ -173,6 +173,19 @@ EXTRA_DESIGNS.update({
          0.2277),
 })
 
+# tzafestas-small climbs at tread 0.30 m (D64 (tread30)): rows of 17 values (SEARCHED, the swing's timing,
+# the starting step's fall; rounded to 6 decimals). From the 0.35 m row at 0.12 m continued in tread
+# (continue_climb, 20 steps scored: 13 values to 0.3301 m, then 17, 1.2 then 0.6 mm apart) to 0.30 m, where
+# that design walks 20 stairs but not 60 (SHORT_TREAD_EDGE); then Nelder-Mead scored on 60 steps, a failed
+# walk graded by how far it got (graded_margin; 900 simulations, then continue_climb --graded, 300).
+# 0.115 m: none from it (best -43.7: the walk fails by step 17 of 60).
+EXTRA_DESIGNS.update({
+    ("tzafestas-small", 12, 300):
+        ((0.188345, 0.499544, 1.593592, -2.421038, 0.639309, 0.214185, 0.890901, 0.68305, 0.52257,
+          0.030944, 0.654316, 0.71114, 1.020295, 0.932085, 1.37052, 0.22637, 0.189101),
+         0.2636),
+})
+
 #: tzafestas-small: the in-motion family's edge in tread (D64 (tread30)), (rise, tread) -> a design of the
 #: tread continuations (13 or 17 values). Rise 0.08 m, from the 0.362 m row 2.5 mm apart from 0.347 m, scored
 #: on 20 steps: 0.347 m walks 20 stairs cleanly (margin 0.260); at 0.3445 m the best design (score 0.140
@@ -254,6 +267,7 @@ REGION_45: dict = {
     ("tzafestas-small", 10, 350): ("heavy",),
     ("tzafestas-small", 11, 350): ("heavy", "light"),
     ("tzafestas-small", 12, 350): ("heavy",),
+    ("tzafestas-small", 12, 300): ("heavy",),  # light slips in step 2, torso-heavy scuffs, torso-light slips
 }
 
 #: Designs searched with the four corners in the objective (:func:`search_robust` over :func:`cases`:
