@@ -64,8 +64,9 @@ def test_a_climb_at_tread_0_35_walks_twenty_stairs_cleanly():
 
 
 def test_the_climb_at_tread_0_30_walks_twenty_stairs_cleanly():
-    """The tabulated 0.12 m climb at 0.30 m, CT on the exact model, checked on the trajectory (impacts
-    admissible, reaction in the cone, no contact event, each foot 1 cm clear of its riser and nose)."""
+    """The tabulated 0.12 m climb at 0.30 m (the issue's short tread), CT on the exact model, checked on the
+    trajectory (impacts admissible, reaction in the cone, no contact event, each foot 1 cm clear of its riser
+    and nose)."""
     r = SE.simulate_case(models.get(SMALL), 0.12, 0.30, SD.stair_design(SMALL, 0.12, 0.30), steps=20)
     assert_clean_climb(r, 0.12, 0.30)
     assert SD.corner_clearance(r, (0.12,) * 22, 0.30) > 0.005
@@ -75,7 +76,7 @@ def test_a_climb_at_tread_0_30_is_refused_with_the_measured_limit():
     with pytest.raises(ValueError) as e:
         SD.stair_design(SMALL, 0.08, 0.30)
     words = str(e.value)
-    assert "rise 0.08 m is beyond tzafestas-small" in words and "(climbs 0.12-0.12 m, descends" in words
+    assert "rise 0.08 m is beyond tzafestas-small" in words and "(climbs 0.11-0.12 m, descends" in words
     assert SD.CLIMB_LIMIT[(SMALL, 300)] in words
     assert "tread 0.35 m: climbs" in words  # the nearest tread that climbs is named
 
@@ -151,7 +152,7 @@ def test_the_command_line_refuses_a_climb_at_tread_0_30_with_exit_2_and_the_reas
                  "--steps", "4", "--out", str(tmp_path / "x"), "--quiet", "--no-animation"])  # fmt: skip
     err = capsys.readouterr().err
     assert code == 2, err
-    assert "climbs 0.12-0.12 m" in err and "no periodic held climb" in err
+    assert "climbs 0.11-0.12 m" in err and "no periodic held climb" in err
     assert not (tmp_path / "x").exists()  # refused before the walk
 
 

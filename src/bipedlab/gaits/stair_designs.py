@@ -178,13 +178,14 @@ DESCENT_LIMIT: dict = {
 #: (model, tread in mm) -> why no climb is tabulated there (or why the climbs stop), measured: the
 #: refusal's reason for a climb at that tread (docs/decisions.md D64 (tread30)).
 CLIMB_LIMIT: dict = {
-    ("tzafestas-small", 300): "at tread 0.3 m only 0.12 m climbs (continued in tread from 0.35 m, the swing's"
-    " timing and the starting step's fall searched too, scored on 60 steps); 0.115 m: none from it (the walk "
-    "fails by step 17 of 60), and scored on 20 steps the stride does not settle (0.308 to 0.275 m over 49 "
-    "steps); at 0.08 m the tread continuation ends at 0.3445 m, where the stance foot slips just after the "
-    "impact; a held touchdown (stride = tread) is admissible only with the swing knee bent 0.5 rad or less, "
-    "and there every step arrives slower than it started (at 0.05 m by 0.55 rad/s at best, torso vertical): "
-    "no periodic held climb (D64)",
+    ("tzafestas-small", 300): (
+        "at tread 0.3 m 0.11-0.12 m climb (continued in tread from 0.35 m at 0.12 m, the swing's timing and"
+        " the starting step's fall searched too, scored on 60 steps); 0.10 m and 0.13 m: none from their "
+        "neighbours (the walks fail before 60 steps); at 0.08 m the tread continuation ends at 0.3445 m, "
+        "where the stance foot slips just after the impact; a held touchdown (stride = tread) is admissible"
+        " only with the swing knee bent 0.5 rad or less, and there every step arrives slower than it "
+        "started (at 0.05 m by 0.55 rad/s at best, torso vertical): no periodic held climb (D64)"
+    ),
 }
 #: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
 #: interpolation does not walk (designs of different searches), refused between them.

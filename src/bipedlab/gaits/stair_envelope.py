@@ -178,8 +178,14 @@ EXTRA_DESIGNS.update({
 # (continue_climb, 20 steps scored: 13 values to 0.3301 m, then 17, 1.2 then 0.6 mm apart) to 0.30 m, where
 # that design walks 20 stairs but not 60 (SHORT_TREAD_EDGE); then Nelder-Mead scored on 60 steps, a failed
 # walk graded by how far it got (graded_margin; 900 simulations, then continue_climb --graded, 300).
-# 0.115 m: none from it (best -43.7: the walk fails by step 17 of 60).
+# 0.115 m: none from it (best -43.7: the walk fails by step 17 of 60); from the 0.125 m design (0.1225, 0.125
+# walk 60) via 0.1175 m, 0.115 m walks, and from it 0.11 and 0.105 m (400 simulations a rise); 0.10 m: none
+# (best -3.6), 0.13 m: none from the 0.125 m design (best -0.58).
 EXTRA_DESIGNS.update({
+    ("tzafestas-small", 11, 300):
+        ((0.18849, 0.500734, 1.644285, -2.349314, 0.651345, 0.201017, 0.849112, 0.686977, 0.517143,
+          0.033727, 0.657771, 0.712452, 1.030967, 0.935713, 1.372432, 0.232813, 0.203136),
+         0.2773),
     ("tzafestas-small", 12, 300):
         ((0.188345, 0.499544, 1.593592, -2.421038, 0.639309, 0.214185, 0.890901, 0.68305, 0.52257,
           0.030944, 0.654316, 0.71114, 1.020295, 0.932085, 1.37052, 0.22637, 0.189101),
@@ -267,6 +273,7 @@ REGION_45: dict = {
     ("tzafestas-small", 10, 350): ("heavy",),
     ("tzafestas-small", 11, 350): ("heavy", "light"),
     ("tzafestas-small", 12, 350): ("heavy",),
+    ("tzafestas-small", 11, 300): (),
     ("tzafestas-small", 12, 300): ("heavy",),  # light slips in step 2, torso-heavy scuffs, torso-light slips
 }
 
