@@ -198,8 +198,9 @@ EXTRA_DESIGNS.update({
 #: unrounded) slips just after its second impact once rounded to 4 decimals; at 0.342 m none walks (best
 #: -0.08). Rise 0.12 m, from the 0.35 m row (continue_climb, 20 steps scored, 13 values to 0.3301 m, then
 #: 17 with the starting step's fall, 1.2 then 0.6 mm apart): at 0.30 m it walks 20 stairs cleanly, but its
-#: stride does not settle (0.308 m at step 5 to 0.275 m at step 49, where it slips): not 60 (a search
-#: scored on 60 steps from it, 600 simulations, finds none).
+#: stride does not settle (0.308 m at step 5 to 0.275 m at step 49, where it slips): not 60 (scored on 60
+#: steps with walk_margin's flat failure grade, 600 simulations find none; graded by how far the walk got,
+#: the 0.12 m row at 0.30 m above).
 SHORT_TREAD_EDGE: dict = {
     (0.08, 0.347): (0.2829, 0.4476, 0.6481, -3.1553, 0.3896, 0.1476, 1.1397,
                     0.5942, 0.4696, 0.0285, 0.6799, 0.7011, 0.9896),
