@@ -44,6 +44,11 @@ def flags() -> list[str]:
         return ["/O2", "/fp:precise", "/GL"]
     out = ["-O3", "-fno-math-errno", "-ffp-contract=fast", "-std=gnu99", "-flto"]
     if sys.platform.startswith("linux"):
+        # The link-time optimisation's partitions compiled in parallel, one job per core (GCC's
+        # -flto=auto; plain -flto compiles its 4 partitions one after another, ~14 s of the
+        # install's ~16 s of C build on one core): the same partitions, so the same library,
+        # byte for byte (D61). clang takes -flto=auto as -flto.
+        out[out.index("-flto")] = "-flto=auto"
         # ELF: let GCC inline the exported functions into their callers (without it an
         # exported function of a -fPIC library may be interposed, so is never inlined; the
         # leaves' angle addition and derivative are exported for the tests and Engine.K).
