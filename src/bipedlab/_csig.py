@@ -85,6 +85,7 @@ SIGNATURES = {
     "bl_smc_diagonal_interval": ("", "pppippippp"),
     "bl_solve5": ("i", "pip"),
     "bl_split_log": ("", "piiiippppppppppppi"),
+    "bl_stance_fall": ("i", "ppppddddddidp"),
     "bl_state_derivative_forced_into": ("i", "pppppppip"),
     "bl_state_derivative_fused_into": ("i", "pppppppip"),
     "bl_state_derivative_into": ("i", "pppppppip"),

@@ -410,8 +410,33 @@ def _lifting_accels(model, R, theta, dtheta, lift=2.0):
     target = np.array([0.0, model.total_mass * model.gravity, lift])
     return np.linalg.lstsq(J, target - f0, rcond=None)[0]
 
+def _stance_fall_c(lib, P, rp, Rinv, w, x0, dx0, x_td, t_hold, t_max, h, strict, floor):
+    """The loop of :func:`_stance_fall` in one call of the compiled core (``bl_stance_fall``,
+    ``_csrc/zero_dynamics.c``: the same RK4, secant and checks, to rounding; D61)."""
+    from .. import _ccore as CC
+
+    out = np.zeros(2)
+    Rinv, w = np.ascontiguousarray(Rinv, dtype=float), np.ascontiguousarray(w, dtype=float)
+    code = lib.bl_stance_fall(
+        CC._ptr(P, "P"), CC._ptr(rp, "rp"), CC._ptr(Rinv, "Rinv"), CC._ptr(w, "w"), float(x0),
+        float(dx0), float(x_td), float(t_hold), float(t_max), float(h), int(bool(strict)), float(floor),
+        CC._ptr(out, "out"),
+    )  # fmt: skip
+    if code == 0:
+        return float(out[0]), float(out[1])
+    if code == 1:
+        raise ValueError(f"the swing foot reaches the ground at t = {out[0]:.3f} s, before the reference "
+                         f"holds the touchdown posture (t = {t_hold:.3f} s)")  # fmt: skip
+    if code == 2:
+        raise ValueError(f"the stance leg stops at theta1 = {out[0]:.4f} rad before the touchdown angle "
+                         f"{x_td:.4f}")  # fmt: skip
+    if code == 3:
+        raise ValueError(f"no touchdown within {t_max} s")
+    raise ValueError(f"the compiled zero dynamics take at most 16 links, got {int(P[0])}")
+
+
 def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=True, floor=0.0,
-                 compiled=False):
+                 compiled=False, in_c=None):
     """Integrate the zero dynamics of an exactly tracked table until theta1 reaches ``x_td``.
 
     With z = z_d(t) imposed, the free coordinate x = theta1 (R's row 0) obeys the unactuated
@@ -424,7 +449,9 @@ def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=T
     (m, relative to the stance foot: 0, or the lower tread going down) before every output is held.
     ``compiled``: the same RK4 in :func:`bipedlab.planning._zero.zero_dynamics` (compiled, ~100x
     faster; the descents' searches build thousands of cycles), which also refuses a stance leg
-    reaching ``x_td`` before the hold.
+    reaching ``x_td`` before the hold. ``in_c``: run the loop below in the compiled core
+    (:func:`_stance_fall_c`, one call for the whole step; the walking cycle's search made ~27000
+    Python calls through ctypes, ~1.4 s in each fresh process); None (default): when it is built.
     """
     from .. import _ccore
     from ..gaits.reference import StepReference
@@ -441,6 +468,10 @@ def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=T
             return out
         # x passed x_td before the hold and strict is off: the loop below (which ignores x_td
         # until the hold) gives the value a secant iteration needs.
+    if in_c is None:
+        in_c = _ccore.use_c()
+    if in_c:
+        return _stance_fall_c(_ccore.load(), P, rp, Rinv, w, x0, dx0, x_td, t_hold, t_max, h, strict, floor)
     nz = R.shape[0] - 1
     q, dq, ddq = np.empty(nz), np.empty(nz), np.empty(nz)
     n = R.shape[0]
