@@ -43,14 +43,14 @@ def test_quick_start_is_two_commands_the_first_is_the_walk():
     commands = re.findall(r"```bash\n(.*?)```", _section("Quick start"), re.S)
     assert [c.strip() for c in commands] == [
         "python3 -m venv .venv && .venv/bin/pip install -e . && .venv/bin/bipedlab walk",
-        'python3 -m venv .venv && .venv/bin/pip install -e ".[test]" && .venv/bin/pytest -n auto',
+        'python3 -m venv .venv && .venv/bin/pip install --no-compile -e ".[test]"'
+        " && .venv/bin/pytest -n auto",
     ]
     ci = (ROOT / ".ci" / "run").read_text()
-    assert ".venv/bin/bipedlab walk" in ci and 'pip install -q -e ".[test]"' in ci
+    assert ".venv/bin/bipedlab walk" in ci and 'pip install -q --no-compile -e ".[test]"' in ci
     assert re.search(r"^\.venv/bin/pytest -n auto$", ci, re.M)  # the README's tests, as written
-    # The install line is the README's, quiet, with byte-compiling off (D61): PIP_COMPILE=0, pip's
-    # --no-compile; PIP_NO_COMPILE=1 would mean the opposite (pip reads it as compile = 1).
-    assert re.search(r'^PIP_COMPILE=0 \.venv/bin/pip install -q -e "\.\[test\]"$', ci, re.M)
+    # The install line is the README's, quiet (D61: --no-compile in both)
+    assert re.search(r'^\.venv/bin/pip install -q --no-compile -e "\.\[test\]"$', ci, re.M)
 
 
 def test_gallery_images_and_links_exist():
