@@ -26,6 +26,17 @@ def measurement_array(m: Measurement) -> np.ndarray:
     return out
 
 
+def _fingerprint(parts) -> tuple:
+    """The values ``parts`` hold: each array's dtype, shape and bytes (a few us for W1's 14 parts)."""
+    return tuple((p.dtype, p.shape, p.tobytes()) if isinstance(p, np.ndarray) else p for p in parts)
+
+
+def _reference_fingerprint(ref) -> tuple:
+    """The values a :class:`StepReference`'s packing reads: its tables' arrays and its landing feedback."""
+    return (tuple((t.knots.shape, t.knots.tobytes(), t.coefficients.dtype, t.coefficients.shape,
+                   t.coefficients.tobytes()) for t in ref.tables), ref.landing)  # fmt: skip
+
+
 class CompiledController(AbstractController):
     """A controller whose law is one of the compiled kinds of :mod:`._laws`."""
 
@@ -42,12 +53,30 @@ class CompiledController(AbstractController):
         self.kd = gains("kd", kd, self.n_inputs)
         self._cs = np.zeros(max(len(self.internal_names), 1))
 
+    def _cp_parts(self) -> list:
+        """The law's parameters in the loop's order (``_laws``): arrays and plain numbers."""
+        return [self.n_inputs, self.joint_indices, self.kp, self.kd]
+
     def _cp(self) -> np.ndarray:
-        return np.concatenate([[self.n_inputs], self.joint_indices, self.kp, self.kd])
+        return np.concatenate([p if isinstance(p, np.ndarray) else (p,) for p in self._cp_parts()])
 
     def compiled(self):
-        rp = self.reference_signal.packed() if self.reference_signal is not None else np.zeros(8)
-        return self.kind, self._cp(), self._cs.copy(), rp
+        """(kind, cp, cs, rp): the law's parameters and reference packed once, while their sources hold.
+
+        The packing (``_cp`` and :meth:`StepReference.packed`) cost 50-90 us per run in W1's flow
+        (D62); it is redone only when a source differs from the one packed, by value, not by
+        identity: the gains, the output maps and the reference's tables are writeable arrays a user
+        may change in place between runs (D66). The copies returned are the caller's own.
+        """
+        parts = self._cp_parts()
+        ref = self.reference_signal
+        key = (_fingerprint(parts), None if ref is None else _reference_fingerprint(ref))
+        cached = self.__dict__.get("_packed")
+        if cached is None or cached[0] != key:
+            cp = np.concatenate([p if isinstance(p, np.ndarray) else (p,) for p in parts])
+            rp = ref.packed() if ref is not None else np.zeros(8)
+            cached = self._packed = (key, cp, rp)
+        return self.kind, cached[1].copy(), self._cs.copy(), cached[2].copy()
 
     def reset(self, model_info=None) -> None:
         self._cs = np.zeros(max(len(self.internal_names), 1))

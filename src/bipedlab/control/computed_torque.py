@@ -61,11 +61,9 @@ class ComputedTorque(CompiledController):
         self._S, self._R_out, self._S_out = output_maps(eng, outputs, bool(unact))
         self._P = (eng.packed(0), eng.packed(1))
 
-    def _cp(self) -> np.ndarray:
-        return np.concatenate(
-            [super()._cp(), [self._P[0].size], self._S.ravel(), self._S_out.ravel(), self._R_out.ravel(),
-             [self.blend], self._P[0], self._P[1]]
-        )  # fmt: skip
+    def _cp_parts(self) -> list:
+        return super()._cp_parts() + [self._P[0].size, self._S.ravel(), self._S_out.ravel(),
+                                      self._R_out.ravel(), self.blend, self._P[0], self._P[1]]  # fmt: skip
 
 
 def torso_vertical_outputs(model) -> np.ndarray:

@@ -73,9 +73,9 @@ class JointPD(CompiledController):
                 )
             self._outputs = np.column_stack([R_out[idx], g]).ravel()
 
-    def _cp(self) -> np.ndarray:
-        base = super()._cp()
-        return base if self._outputs is None else np.concatenate([base, self._outputs])
+    def _cp_parts(self) -> list:
+        base = super()._cp_parts()
+        return base if self._outputs is None else base + [self._outputs]
 
 
 def inertia_scaled_gains(model, bandwidth, *, outputs=None, posture=None):

@@ -212,13 +212,13 @@ class SlidingMode(CompiledController):
         i = self._slot("boundary_layer1")
         self._cs[i : i + self.n_inputs] = -1.0  # Phi not initialised: Phi(0) at the first sample
 
-    def _cp(self) -> np.ndarray:
+    def _cp_parts(self) -> list:
         frac = -1.0 if self.integral_fraction is None else self.integral_fraction
-        return np.concatenate(
-            [super()._cp(), [self._P[0].size], self._S.ravel(), self._S_out.ravel(), self._R_out.ravel(),
-             [self.blend, self.bandwidth, self.eta, frac], self._P[0], self._P[1], self._box[0],
-             self._box[1], [INTEGRAL_RESET[self.integral_reset], INTEGRAL_OUTSIDE[self.integral_outside]]]
-        )  # fmt: skip
+        return super()._cp_parts() + [
+            self._P[0].size, self._S.ravel(), self._S_out.ravel(), self._R_out.ravel(),
+            self.blend, self.bandwidth, self.eta, frac, self._P[0], self._P[1], self._box[0],
+            self._box[1], INTEGRAL_RESET[self.integral_reset], INTEGRAL_OUTSIDE[self.integral_outside],
+        ]  # fmt: skip
 
     def internal(self, result, name: str) -> np.ndarray:
         """Columns ``name1..nameN`` of ``result.internal`` (e.g. ``"surface"``), shape (T, n_inputs)."""
