@@ -28,13 +28,13 @@ def measurement_array(m: Measurement) -> np.ndarray:
 
 def _fingerprint(parts) -> tuple:
     """The values ``parts`` hold: each array's dtype, shape and bytes (a few us for W1's 14 parts)."""
-    return tuple((p.dtype, p.shape, p.tobytes()) if isinstance(p, np.ndarray) else p for p in parts)
+    return tuple([(p.dtype, p.shape, p.tobytes()) if isinstance(p, np.ndarray) else p for p in parts])
 
 
 def _reference_fingerprint(ref) -> tuple:
     """The values a :class:`StepReference`'s packing reads: its tables' arrays and its landing feedback."""
-    return (tuple((t.knots.shape, t.knots.tobytes(), t.coefficients.dtype, t.coefficients.shape,
-                   t.coefficients.tobytes()) for t in ref.tables), ref.landing)  # fmt: skip
+    return (tuple([(t.knots.shape, t.knots.tobytes(), t.coefficients.dtype, t.coefficients.shape,
+                    t.coefficients.tobytes()) for t in ref.tables]), ref.landing)  # fmt: skip
 
 
 class CompiledController(AbstractController):
