@@ -132,6 +132,85 @@ EXTRA_DESIGNS.update({
         ((0.1265, 0.3344, 0.5674, 0.6953, 0.7898, 0.4793, 0.679, 0.045), 0.1522),
 })
 
+# tzafestas-small climbs at tread 0.35 m (docs/decisions.md D64 (tread30)): rows of 13 values, SEARCHED and
+# the swing's timing (stair_designs.STRIDE_SEARCHED: swing_fraction, the fall's start and end). From the
+# 0.362 m tread's 0.08 m row (the swing timing at STAIR_DESIGN's), search_design at each tread 5 mm apart
+# (0.357, 0.352 m; 8 steps scored, 300 simulations), at 0.35 m on 12, then search_table at 0.35 m from it
+# 5 mm apart (12 steps scored, 300 simulations a rise), kept where the 60-step walk has a positive margin.
+# 0.045 m: no design (best -0.62 after restarts from every design found); 0.125 m not searched.
+EXTRA_DESIGNS.update({
+    ("tzafestas-small", 5, 350):
+        ((0.2992, 0.3582, 1.1492, 1.5442, 0.3247, 0.164, 1.0641,
+          0.6553, 0.5056, 0.0492, 0.7038, 0.7266, 0.9782),
+         0.2457),
+    ("tzafestas-small", 6, 350):
+        ((0.2974, 0.3641, 0.9838, -1.052, 0.3256, 0.1602, 1.0864,
+          0.6462, 0.5042, 0.0395, 0.7071, 0.7188, 0.9743),
+         0.2618),
+    ("tzafestas-small", 7, 350):
+        ((0.2882, 0.3646, 0.9039, -2.665, 0.4502, 0.1622, 1.0749,
+          0.6449, 0.5126, 0.0323, 0.6838, 0.7057, 0.9864),
+         0.2627),
+    ("tzafestas-small", 8, 350):
+        ((0.2799, 0.4361, 0.9201, -2.9989, 0.5091, 0.1392, 1.1423,
+          0.6192, 0.4768, 0.0237, 0.688, 0.6883, 0.9955),
+         0.2706),
+    ("tzafestas-small", 9, 350):
+        ((0.2641, 0.4481, 0.5744, -2.6489, 0.528, 0.1676, 1.0846,
+          0.6257, 0.4843, 0.0167, 0.6748, 0.701, 1.0144),
+         0.2617),
+    ("tzafestas-small", 10, 350):
+        ((0.2482, 0.4798, 0.6186, -2.0641, 0.5306, 0.1831, 1.043,
+          0.6901, 0.4883, 0.0115, 0.6272, 0.6835, 1.0143),
+         0.2524),
+    ("tzafestas-small", 11, 350):
+        ((0.2348, 0.5036, 0.7707, -4.2204, 0.5628, 0.1613, 1.0068,
+          0.7563, 0.5021, 0.0062, 0.6398, 0.6632, 1.0268),
+         0.2426),
+    ("tzafestas-small", 12, 350):
+        ((0.2248, 0.5076, 0.719, -5.1402, 0.5743, 0.1901, 0.9429,
+          0.8187, 0.5098, 0.0023, 0.6314, 0.6965, 1.0343),
+         0.2277),
+})
+
+# tzafestas-small climbs at tread 0.30 m (D64 (tread30)): rows of 17 values (SEARCHED, the swing's timing,
+# the starting step's fall; rounded to 6 decimals). From the 0.35 m row at 0.12 m continued in tread
+# (continue_climb, 20 steps scored: 13 values to 0.3301 m, then 17, 1.2 then 0.6 mm apart) to 0.30 m, where
+# that design walks 20 stairs but not 60 (SHORT_TREAD_EDGE); then Nelder-Mead scored on 60 steps, a failed
+# walk graded by how far it got (graded_margin; 900 simulations, then continue_climb --graded, 300).
+# 0.115 m: none from it (best -43.7: the walk fails by step 17 of 60); from the 0.125 m design (0.1225, 0.125
+# walk 60) via 0.1175 m, 0.115 m walks, and from it 0.11 and 0.105 m (400 simulations a rise); 0.10 m: none
+# (best -3.6), 0.13 m: none from the 0.125 m design (best -0.58).
+EXTRA_DESIGNS.update({
+    ("tzafestas-small", 11, 300):
+        ((0.18849, 0.500734, 1.644285, -2.349314, 0.651345, 0.201017, 0.849112, 0.686977, 0.517143,
+          0.033727, 0.657771, 0.712452, 1.030967, 0.935713, 1.372432, 0.232813, 0.203136),
+         0.2773),
+    ("tzafestas-small", 12, 300):
+        ((0.188345, 0.499544, 1.593592, -2.421038, 0.639309, 0.214185, 0.890901, 0.68305, 0.52257,
+          0.030944, 0.654316, 0.71114, 1.020295, 0.932085, 1.37052, 0.22637, 0.189101),
+         0.2636),
+})
+
+#: tzafestas-small: the in-motion family's edge in tread (D64 (tread30)), (rise, tread) -> a design of the
+#: tread continuations (13 or 17 values). Rise 0.08 m, from the 0.362 m row 2.5 mm apart from 0.347 m, scored
+#: on 20 steps: 0.347 m walks 20 stairs cleanly (margin 0.260); at 0.3445 m the best design (score 0.140
+#: unrounded) slips just after its second impact once rounded to 4 decimals; at 0.342 m none walks (best
+#: -0.08). Rise 0.12 m, from the 0.35 m row (continue_climb, 20 steps scored, 13 values to 0.3301 m, then
+#: 17 with the starting step's fall, 1.2 then 0.6 mm apart): at 0.30 m it walks 20 stairs cleanly, but its
+#: stride does not settle (0.308 m at step 5 to 0.275 m at step 49, where it slips): not 60 (scored on 60
+#: steps with walk_margin's flat failure grade, 600 simulations find none; graded by how far the walk got,
+#: the 0.12 m row at 0.30 m above).
+SHORT_TREAD_EDGE: dict = {
+    (0.08, 0.347): (0.2829, 0.4476, 0.6481, -3.1553, 0.3896, 0.1476, 1.1397,
+                    0.5942, 0.4696, 0.0285, 0.6799, 0.7011, 0.9896),
+    (0.08, 0.3445): (0.28, 0.4456, 0.5433, -2.51, 0.5236, 0.1359, 1.1073,
+                     0.6535, 0.4796, 0.0335, 0.6789, 0.6792, 0.9823),
+    (0.12, 0.30): (0.194331, 0.500112, 1.377241, -1.955385, 0.634049, 0.193819,
+                   0.894678, 0.674564, 0.521399, 0.030943, 0.653638, 0.713561,
+                   1.016885, 0.940869, 1.372557, 0.214243, 0.189001),
+}
+
 #: The 45 % region (Tzafestas Table III, e_m = e_I = 0.45, lengths exact): at each tabulated
 #: (model, rise, tread) of ``STAIR_TABLE``, the corners on which the design climbs 20 stairs cleanly
 #: under the sliding mode (measured 2026-12-23, tests/test_stair_envelope.py rechecks it both ways).
@@ -186,6 +265,17 @@ REGION_45: dict = {
     ("tzafestas-small", -5, 420): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -6, 420): ("light", "torso-heavy"),  # heavy slips at step 6
     ("tzafestas-small", -1, 300): ("heavy", "torso-heavy"),  # light slips at step 1
+    # tzafestas-small's climbs at tread 0.35 m (measured 2026-12-24, D64 (tread30)): no torso corner.
+    ("tzafestas-small", 5, 350): (),
+    ("tzafestas-small", 6, 350): ("light",),
+    ("tzafestas-small", 7, 350): ("heavy", "light"),
+    ("tzafestas-small", 8, 350): (),
+    ("tzafestas-small", 9, 350): ("heavy",),
+    ("tzafestas-small", 10, 350): ("heavy",),
+    ("tzafestas-small", 11, 350): ("heavy", "light"),
+    ("tzafestas-small", 12, 350): ("heavy",),
+    ("tzafestas-small", 11, 300): (),
+    ("tzafestas-small", 12, 300): ("heavy",),  # light slips in step 2, torso-heavy scuffs, torso-light slips
 }
 
 #: Designs searched with the four corners in the objective (:func:`search_robust` over :func:`cases`:
