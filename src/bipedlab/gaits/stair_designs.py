@@ -40,6 +40,19 @@ SEARCHED = ("lean", "torso_lean", "stance_rate", "hip_rate", "dip", "retract", "
             "knee_fraction", "step_time", "reach")
 #: Initial simplex steps of the search, one per searched parameter (rad, rad/s, 1, s, m).
 _STEPS = (0.02, 0.05, 0.15, 0.4, 0.03, 0.04, 0.1, 0.04, 0.02, 0.005)
+#: A climb's row of 13 values searches the swing's timing too (docs/decisions.md D64 (tread30)): the
+#: swing hip's rise (``swing_fraction`` of the step time) and the fall that brings the foot down
+#: onto the tread (``descent`` = (start, end), fractions of the step time; the 10-value rows keep
+#: :data:`~bipedlab.gaits.tzafestas.STAIR_DESIGN`'s 0.6589 and (0.6822, 1.017)). An earlier fall meets the
+#: tread sooner, a shorter stride: ``reach`` alone cannot shorten the in-motion stride to a 0.30 m
+#: tread (the stance foot slips past ~0.02 m of it), the fall's timing can.
+STRIDE_SEARCHED = ("swing_fraction", "descent_start", "descent_end")
+_STRIDE_STEPS = (0.03, 0.03, 0.03)
+#: A climb's row of 17 values searches the starting step's fall too (Fig. 8's step from the upright
+#: posture: ``start_descent`` = (start, end) and its hip and knee overshoots, ``start_retract``,
+#: ``start_knee_retract``): on the shortest treads its impact binds (the trailing foot grazes its tread).
+START_SEARCHED = ("start_descent_start", "start_descent_end", "start_retract", "start_knee_retract")
+_START_STEPS = (0.03, 0.03, 0.03, 0.03)
 #: The parameters of :func:`~bipedlab.gaits.tzafestas.descent_gait` searched per rise going down
 #: (held touchdown one stair down, torso vertical): the swing knee's bend at touchdown (the
 #: stance leg's lean follows from the reach, :func:`~bipedlab.gaits.tzafestas.descent_lean`), step
@@ -165,6 +178,18 @@ DESCENT_LIMIT: dict = {
     "designs, 93 simulations each: the best scuffs the stance tread at every steady step and slips on the "
     "periodic step 0.07 s after the impact)",
 }
+#: (model, tread in mm) -> why no climb is tabulated there (or why the climbs stop), measured: the
+#: refusal's reason for a climb at that tread (docs/decisions.md D64 (tread30)).
+CLIMB_LIMIT: dict = {
+    ("tzafestas-small", 300): (
+        "at tread 0.3 m 0.11-0.12 m climb (continued in tread from 0.35 m at 0.12 m, the swing's timing and"
+        " the starting step's fall searched too, scored on 60 steps); 0.10 m and 0.13 m: none from their "
+        "neighbours (the walks fail before 60 steps); at 0.08 m the tread continuation ends at 0.3445 m, "
+        "where the stance foot slips just after the impact; a held touchdown (stride = tread) is admissible"
+        " only with the swing knee bent 0.5 rad or less, and there every step arrives slower than it "
+        "started (at 0.05 m by 0.55 rad/s at best, torso vertical): no periodic held climb (D64)"
+    ),
+}
 #: (model, tread in mm) -> [(lower rise, upper rise, why)]: neighbouring tabulated descents whose
 #: interpolation does not walk (designs of different searches) and that no :data:`DESCENT_BRANCHES` row
 #: bridges, refused between them. None is left (D63 (gaps): tzafestas-small's two at tread 0.362 m,
@@ -277,6 +302,8 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
         why = ""
         if sign < 0 and rises and h < rises[0] - eps and (name, round(d * 1000)) in DESCENT_LIMIT:
             why = f": {DESCENT_LIMIT[(name, round(d * 1000))]}"
+        elif sign > 0 and (name, round(d * 1000)) in CLIMB_LIMIT:
+            why = f": {CLIMB_LIMIT[(name, round(d * 1000))]}"
         elif sign < 0 and rises and h > rises[-1] + eps:
             why = ": no design between level ground and the shallowest descent"
         raise ValueError(f"rise {h:g} m{' (stairs down)' if sign < 0 else ''} is beyond "
@@ -302,10 +329,22 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
     rows.update(bridge)  # strictly inside the interval: the end continued from the other's family
     a = (h - lo) / (hi - lo)
     x_lo, x_hi = (_row(rows[r], h) for r in (lo, hi))
-    if len(x_lo) != len(x_hi):  # one neighbour stores its push (D56), the other takes its validated one
+    if len(x_lo) != len(x_hi) and h > 0.0:  # a climb row of 10 or 13 values beside a longer one (D64)
+        x_lo, x_hi = (_climb_row(x, max(len(x_lo), len(x_hi))) for x in (x_lo, x_hi))
+    elif len(x_lo) != len(x_hi):  # one neighbour stores its push (D56), the other takes its validated one
         x_lo, x_hi = (_with_push(name, r, d, x) for r, x in ((lo, x_lo), (hi, x_hi)))
     x = (1 - a) * x_lo + a * x_hi
     return _options(x, h)
+
+
+def _climb_row(x, n):
+    """A climb row padded to ``n`` values with :data:`~bipedlab.gaits.tzafestas.STAIR_DESIGN`'s swing timing
+    and starting fall (what a shorter row walks with), so that rows of 10, 13 and 17 values interpolate."""
+    from .tzafestas import STAIR_DESIGN as S
+
+    full = (S["swing_fraction"], *S["descent"], *S["start_descent"], S["start_retract"],
+            S["start_knee_retract"])
+    return np.concatenate([x, full[len(x) - len(SEARCHED):n - len(SEARCHED)]])
 
 
 def _with_push(model_name, rise, tread, x):
@@ -337,7 +376,13 @@ def _options(x, rise=1.0) -> dict:
     names = searched(rise)
     if rise < 0.0 and len(x) == len(names) + 1:  # the design's own starting push (D56)
         names = (*names, DESCENT_PUSH)
-    return {k: float(v) for k, v in zip(names, x, strict=True)}
+    if rise > 0.0 and len(x) > len(names):  # the swing's timing too, and the starting step's fall (D64)
+        names = (*names, *STRIDE_SEARCHED, *START_SEARCHED)[:len(x)]
+    o = {k: float(v) for k, v in zip(names, x, strict=True)}
+    for pair in ("descent", "start_descent"):
+        if f"{pair}_start" in o:
+            o[pair] = (o.pop(f"{pair}_start"), o.pop(f"{pair}_end"))
+    return o
 
 
 #: Descents deeper than this (m) are planned step by step before the walk (D44): each steady step
@@ -798,10 +843,18 @@ def _first_unplanned(model, rises, tread, first, terrain, tables):
 
 
 def _refusal(model, rises, tread, k, r):
-    """The ValueError of a mixed plan refused at step k - 1, whose last try was ``r`` (a Result, None, or
-    "walk": the whole plan's walk failed there), naming the step and what went wrong."""
+    """The :class:`~bipedlab.planning.PlanRefused` (a ValueError) of a mixed plan refused at step k - 1,
+    whose last try was ``r`` (a Result, None, "walk": the whole plan's walk failed there, or the
+    exception that building or simulating the step's candidates raised, D67), naming the step and what
+    went wrong."""
+    from ..planning.planner import PlanRefused
+
     where = (f"step {k - 1} (onto a rise of {rises[k - 1]:g} m from one of "
              f"{rises[k - 2] if k > 1 else 0.0:g} m)")  # fmt: skip
+    if isinstance(r, Exception):  # no candidate could be built or simulated from where the biped is
+        return PlanRefused(f"mixed staircase {_words(rises)}: {where} has no step to try from where the "
+                           f"step before leaves the biped ({type(r).__name__}: {r}) on the nominal model; "
+                           f"{_range_words(model.name, tread)}")  # fmt: skip
     walked = isinstance(r, str)  # the furthest failure was the whole plan's walk (D55)
     r = None if walked else r
     bad = sorted({_EVENT_WORDS[e.kind.name] for e in (r.events if r is not None else ())
@@ -812,7 +865,7 @@ def _refusal(model, rises, tread, k, r):
             f"would land or pass within {CORNER_CLEARANCE * 1000:g} mm of a stair's edge or "
             f"{FOOTHOLD_MARGIN * 100:g} cm of its tread's ends" if landed
             else f"does not land on stair {k}")  # fmt: skip
-    return ValueError(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
+    return PlanRefused(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
                       f"(contact monitors, Chevallereau eq. (13), (20)); "
                       f"{_range_words(model.name, tread)}")  # fmt: skip
 
@@ -846,7 +899,10 @@ def _step_candidates(model, rises, tread, designs, k, r, state):
     except ValueError:  # no periodic step of this design at this rise (a design rise slewed towards it,
         out = []  # across the former gaps, D63): the re-anchored candidates below still may walk
     if rises[k] < 0.0:
-        out.append(descent_step(model, rises[k], th, dth, tread=tread, **opts))
+        try:
+            out.append(descent_step(model, rises[k], th, dth, tread=tread, **opts))
+        except ValueError:  # no held touchdown from this state (D67): the others below still may walk
+            pass
         try:  # and paced by the arrival's stance rate (D44)
             out.append(_paced(model, rises[k], tread, opts, th, dth, arrival))
         except ValueError:  # the design's periodic step: none at this rise (interpolated)
@@ -859,8 +915,11 @@ def _step_candidates(model, rises, tread, designs, k, r, state):
     else:
         opts = {**model_options(model.name), **opts}
         reach = opts.pop("reach", 0.0)
-        anchored = stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth), **opts)
-        out.append(anchored.reference.tables[1])
+        try:
+            out.append(stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth),
+                                  **opts).reference.tables[1])  # fmt: skip
+        except ValueError:  # no touchdown posture from this state (D67): the transitions may still walk
+            pass
         if rises[k - 1] < 0.0:  # descent -> climb: a step of its own too (D55)
             out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth)
         elif k > 1 and rises[k - 2] < 0.0:  # and the climb after it
@@ -884,6 +943,12 @@ def _step_candidates(model, rises, tread, designs, k, r, state):
     return nxt, out, (th, dth, arrival), None, None
 
 
+#: What building or simulating a mixed plan's candidate step may raise from an unusual state (D67): no
+#: posture or touchdown (ValueError), a non-finite state (ValueError from the boundary checks), a
+#: singular matrix; caught per candidate or per step, so the search goes on or refuses naming the step.
+_FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError)
+
+
 @lru_cache(maxsize=32)
 def _mixed_plan(model, rises, tread):
     from ..control.computed_torque import ComputedTorque
@@ -894,8 +959,16 @@ def _mixed_plan(model, rises, tread):
     from .reference import StepReference
 
     design_rises = _design_rises(rises)
-    designs = [stair_design(model.name, r, tread) for r in design_rises]
-    first = _gait(model, rises[0], tread, designs[0], 1)  # its starting step
+    designs = []
+    for j, r in enumerate(design_rises):
+        try:
+            designs.append(stair_design(model.name, r, tread))
+        except ValueError as e:  # a slewed design rise without a design (none today: every one is inside)
+            raise _refusal(model, rises, tread, j + 1, e) from None
+    try:
+        first = _gait(model, rises[0], tread, designs[0], 1)  # its starting step
+    except _FAILURES as e:
+        raise _refusal(model, rises, tread, 1, e) from None
     terrain = Staircase(rises=rises, tread=tread, start=0.2)
     w = 0.1 * model.total_mass * model.gravity
 
@@ -904,9 +977,15 @@ def _mixed_plan(model, rises, tread):
     def step(table, state, k):
         """Simulate step k - 1 of the plan from ``state``: (result, worst support margin) or None."""
         sims[0] += 1
-        ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=first.outputs)
-        r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
-        return r, _clean_margin(r, rises, tread, k, w)
+        try:
+            ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=first.outputs)
+            r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
+            return r, _clean_margin(r, rises, tread, k, w)
+        except _FAILURES as e:  # a candidate that cannot be walked from this state (D67): not clean
+            errors.append(e)
+            return None, None
+
+    errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
     def walk(k, state, tables, ctx, rate=None, place=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
@@ -914,17 +993,18 @@ def _mixed_plan(model, rises, tread):
         fall delayed by a shift (of the step time): a climb lands in motion, where its foot meets the
         tread, so where the best candidate lands more than PLACE_TOLERANCE off its foothold, the fall
         is shifted, by secant steps on the simulated landing (up to three; D45's handle)."""
-        tried = [(table, *step(table, state, k)) for table in tables]
+        n0 = len(errors)
+        tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
         good = [t for t in tried if t[2] is not None]
         if not good and k > 1 and ctx is not None:
             # A descent whose own design's steps all slip from where the biped is (after a fast
             # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase): the step re-anchored with
             # the neighbouring designs' shapes, one stair of its own rise down all the same.
             near = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
-            more = [(table, *step(table, state, k)) for table in near]
+            more = [t for t in ((table, *step(table, state, k)) for table in near) if t[1] is not None]
             tried += more
             good = [t for t in more if t[2] is not None]
-        last = tried[-1][1] if tried else None
+        last = tried[-1][1] if tried else (errors[-1] if len(errors) > n0 else None)
 
         def miss(t):  # where the foot landed from its foothold, k treads from the start (m)
             return float(t[1].impacts[0].foot[0]) - k * tread
@@ -940,6 +1020,8 @@ def _mixed_plan(model, rises, tread):
                 if table is None:
                     break
                 t = (table, *step(table, state, k))
+                if t[1] is None:
+                    break
                 if t[1].impacts and abs(t[1].impacts[0].foot[1] - sum(rises[:k])) < 1e-6:
                     seen.append((x, miss(t)))
                 if t[2] is not None:
@@ -986,11 +1068,16 @@ def _mixed_plan(model, rises, tread):
             # The plan walked whole, as the walk will: each step above was simulated from its start
             # state with the control period's grid restarted there, the walk's grid runs on through
             # the impacts (a plan's step 9 slipped 8 ms after its impact in the walk, not alone).
-            bad = _first_unplanned(model, rises, tread, first, terrain, [f[1][f[2]][0] for f in frames])
+            try:
+                bad = _first_unplanned(model, rises, tread, first, terrain, [f[1][f[2]][0] for f in frames])
+            except _FAILURES as e:  # the whole plan's walk cannot be simulated (D67)
+                raise _refusal(model, rises, tread, len(rises), e) from None
             if bad is None:
                 break
             if verified[0] >= MAX_VERIFY:
-                raise ValueError(f"mixed staircase {_words(rises)}: step {bad} (onto a rise of "
+                from ..planning.planner import PlanRefused
+
+                raise PlanRefused(f"mixed staircase {_words(rises)}: step {bad} (onto a rise of "
                                  f"{rises[bad]:g} m) does not walk as planned in the whole plan's walk on "
                                  f"the nominal model after {MAX_VERIFY} re-plans; "
                                  f"{_range_words(model.name, tread)}")  # fmt: skip
@@ -1001,8 +1088,11 @@ def _mixed_plan(model, rises, tread):
             frames[bad][2] += 1  # that step's next candidate, and the search goes on from there
             deepest = bad + 1
             continue
-        nxt, tables, ctx, rate, place = _step_candidates(model, rises, tread, designs, k, good[i][1], st)
-        good_next, last_next = walk(k + 1, nxt, tables, ctx, rate, place)
+        try:
+            nxt, tables, ctx, rate, place = _step_candidates(model, rises, tread, designs, k, good[i][1], st)
+            good_next, last_next = walk(k + 1, nxt, tables, ctx, rate, place)
+        except _FAILURES as e:  # building this step's candidates failed from this state (D67): as if
+            good_next, last_next = [], e  # none walked; the search goes on (another state, or a refusal)
         if good_next:
             frames.append([nxt, good_next, 0])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
@@ -1028,8 +1118,23 @@ def _design_cycle(model, rise, tread, options):
     ks = o.get("stance_knee", 0.0)
     qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     T = o["step_time"]
-    return _cycle(model, T, qh, qk, o["swing_fraction"], o["knee_fraction"] * T / T, o["knee_lift"],
-                  o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0))  # as walking_gait keys it
+    key = (model, T, qh, qk, o["swing_fraction"], o["knee_fraction"] * T / T, o["knee_lift"],
+           o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0))  # as walking_gait keys it
+    if key in _NO_CYCLE:  # searched before and none found: the cache below keeps only the cycles found
+        raise ValueError(_NO_CYCLE[key])
+    try:
+        return _cycle(*key)
+    except ValueError as e:
+        if len(_NO_CYCLE) > 1024:
+            _NO_CYCLE.clear()
+        _NO_CYCLE[key] = str(e)
+        raise
+
+
+#: The design cycles that were searched and do not exist (their key -> the search's message), D67: the
+#: cycle cache (an lru_cache) keeps no failures, and a mixed plan's neighbouring shapes asked the same
+#: missing cycle of ~1 s of search over and over (a 4-stair plan at tread 0.42 m: 40 s of CPU).
+_NO_CYCLE: dict = {}
 
 
 @lru_cache(maxsize=256)
@@ -1310,10 +1415,12 @@ def _score(model, rise, tread, x, steps):
 
 def _match_stride(model, rise, tread, x, steps, n, iters=6):
     """Secant on ``reach`` until the limit cycle's stride is the tread (a new rise's first-order effect)."""
+    i_reach = SEARCHED.index("reach")
+
     def err(reach):
         n[0] += 1
         y = x.copy()
-        y[-1] = reach
+        y[i_reach] = reach
         try:
             r = simulate_design(model, rise, tread, _options(y), steps=steps)
         except ValueError:
@@ -1321,7 +1428,7 @@ def _match_stride(model, rise, tread, x, steps, n, iters=6):
         imps = [i for i in r.impacts if abs(i.step_height - rise) < 1e-6][1:]
         return None if not imps else float(np.mean([i.step_length for i in imps[-3:]]) - tread)
 
-    a, ea = x[-1], err(x[-1])
+    a, ea = x[i_reach], err(x[i_reach])
     if ea is None:
         return x
     b = a + 1.5 * ea  # the stride shortens about 1.5 mm per mm of reach (tzafestas-small, 10 cm)
@@ -1331,7 +1438,7 @@ def _match_stride(model, rise, tread, x, steps, n, iters=6):
             break
         a, ea, b = b, eb, b - eb * (b - a) / (eb - ea)
     x = x.copy()
-    x[-1] = b if eb is not None else a
+    x[i_reach] = b if eb is not None else a
     return x
 
 
@@ -1371,7 +1478,7 @@ def search_design(model, rise, tread, warm, *, steps=SCORE_STEPS, maxiter=300):
     n = [0]
     if rise > 0.0:
         warm = _match_stride(model, rise, tread, np.array(warm, float), steps, n)
-    steps_ = _STEPS if rise > 0.0 else _DESCENT_STEPS
+    steps_ = (_STEPS + _STRIDE_STEPS + _START_STEPS if rise > 0.0 else _DESCENT_STEPS)[:len(warm)]
     warm = _rescue(model, rise, tread, np.asarray(warm, float), steps, steps_, n)
 
     def f(x):
@@ -1460,3 +1567,86 @@ def model_options(model_name) -> dict:
 from .stair_envelope import EXTRA_DESIGNS as _EXTRA  # noqa: E402
 
 STAIR_TABLE.update(_EXTRA)
+
+
+# -- short treads (docs/decisions.md D64 (tread30)): the swing's timing and the starting step's fall -------
+def climb_score(model, rise, tread, x, steps=20, graded=False) -> float:
+    """A climb's objective for the short-tread continuations: :func:`walk_margin` capped at 0.3, less
+    0.1 per rad of torso lean; a walk that makes every step and whose only violations are scuffs is
+    graded by the deepest one (-0.1 a scuff + 100 x its depth in m, negative), so that a search sees a
+    graze grow shallower (on the shortest treads the starting step's trailing foot grazes its tread).
+    ``graded``: a walk that is not clean scores :func:`~bipedlab.gaits.stair_envelope.graded_margin`
+    instead (by how far it got: at 0.30 m the 60-step walks fail late, as the stride drifts) and the
+    lean is not traded."""
+    try:
+        r = simulate_design(model, rise, tread, _options(tuple(x), rise), steps=steps)
+    except ValueError:  # no touchdown posture or a parameter out of its domain
+        return -100.0 if graded else -10.0
+    m = walk_margin(r, rise, tread, steps)
+    if graded:
+        from .stair_envelope import graded_margin
+
+        whole = clean(r, rise) and len(r.impacts) >= steps
+        return min(m, _ENOUGH) if whole else graded_margin(r, rise, tread, steps)
+    kinds = {k for k in _VIOLATIONS if r.events_of(k)}
+    if kinds and kinds <= {"SCUFF"} and len(r.impacts) >= steps:
+        scuffs = r.events_of("SCUFF")
+        return -0.1 * len(scuffs) + 100.0 * min(e.value for e in scuffs)
+    return min(m, _ENOUGH) - _LEAN_WEIGHT * abs(x[1]) * (m > 0)
+
+
+def _climb_search(model, rise, tread, x, steps, maxiter, graded=False, scale=1.0):
+    from scipy.optimize import minimize
+
+    best = {"f": -np.inf, "x": np.asarray(x, float)}
+
+    def f(y):
+        s = climb_score(model, rise, tread, y, steps, graded)
+        if s > best["f"]:
+            best.update(f=s, x=np.array(y))
+        return -s
+
+    x = np.asarray(x, float)
+    st = scale * np.array((_STEPS + _STRIDE_STEPS + _START_STEPS)[:len(x)])
+    simplex = np.array([x] + [x + np.eye(len(x))[i] * st[i] for i in range(len(x))])
+    tol = (1e-5, 1e-6) if graded else (1e-4, 1e-5)
+    minimize(f, x, method="Nelder-Mead", options=dict(initial_simplex=simplex, maxfev=maxiter, xatol=tol[0],
+                                                      fatol=tol[1]))  # fmt: skip
+    return tuple(round(float(v), 6) for v in best["x"]), float(best["f"])
+
+
+def continue_climb(model, x, *, rise, treads=(), rises=(), tread=None, steps=20, maxiter=500, log=print,
+                   graded=False, scale=1.0):
+    """Continue a climb design (10, 13 or 17 values) in tread at ``rise``, then in rise at the last tread.
+
+    Each point: Nelder-Mead on :func:`climb_score` (``steps`` scored, ``maxiter`` simulations) from the
+    point before; a tread continuation stops at the first tread whose design does not walk ``steps``
+    stairs cleanly, a rise continuation at the first rise whose score is not positive. Whole centimetres
+    whose design walks :data:`VERIFY_STEPS` stairs cleanly with a positive margin are returned as table
+    rows {key: (design, 60-step margin)} (docs/decisions.md D64 (tread30)). Designs are rounded to 6
+    decimals, not the table's usual 4: at 0.312 m rounding to 4 moved the steady stride by 3 mm.
+    """
+    t0 = time.perf_counter()
+    d = tread
+    for d in treads:
+        y, s = _climb_search(model, rise, d, x, steps, maxiter, graded, scale)
+        r = simulate_design(model, rise, d, _options(y, rise), steps=steps)
+        ok = clean(r, rise) and len(r.impacts) >= steps
+        log(f"tread {d:.4f} m, rise {rise:+.3f} m: score {s:.3f}, {steps} steps clean {ok} "
+            f"[{time.perf_counter() - t0:.0f} s]\n    {y}")  # fmt: skip
+        if not ok:
+            return {}
+        x = y
+    table = {}
+    for h in rises:
+        y, s = _climb_search(model, h, d, x, steps, maxiter, graded, scale)
+        r = simulate_design(model, h, d, _options(y, h), steps=VERIFY_STEPS)
+        m = walk_margin(r, h, d, VERIFY_STEPS)
+        log(f"tread {d:.4f} m, rise {h:+.3f} m: score {s:.3f}, {VERIFY_STEPS} steps margin {m:.4f} clean "
+            f"{clean(r, h)} [{time.perf_counter() - t0:.0f} s]\n    {y}")  # fmt: skip
+        if s <= 0.0:
+            break
+        x = y
+        if abs(h * 100.0 - round(h * 100.0)) < 1e-6 and m > 0.0 and clean(r, h):
+            table[_key(model.name, h, d)] = (y, round(float(m), 4))
+    return table
