@@ -28,7 +28,7 @@ import numpy as np  # noqa: E402
 from bipedlab import _ccore  # noqa: E402
 
 S = importlib.import_module("bipedlab.sim.simulate")
-from w1_python_ab import w1  # noqa: E402
+from w1_python_ab import flow_pieces, w1  # noqa: E402
 
 NOW = time.process_time_ns
 PIECES = ("compiled", "prepare", "advance", "finish", "theta", "simulate", "plant")
@@ -74,18 +74,9 @@ def main(argv=None) -> int:
                 t0 = NOW()
                 f(ptr[0], ptr[1], taus.shape[0], ptr[2], 0.0005, 4, ptr[3])
                 out[tag]["plant"].append(NOW() - t0)
-                t0 = NOW()
-                r = S.prepare(m, c, **kw)
-                t1 = NOW()
-                r.advance()
-                t2 = NOW()
-                res = r.finish()
-                t3 = NOW()
-                th = res.theta
-                t4 = NOW()
-                for k, v in zip(PIECES[1:], (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t4 - t0), strict=False):
+                pieces = flow_pieces(S.prepare, m, c, kw)
+                for k, v in zip(PIECES[1:], pieces, strict=False):
                     out[tag][k].append(v)
-                del r, res, th
     finally:
         gc.enable()
     med = {tag: {k: statistics.median(v) / 1e3 for k, v in o.items()} for tag, o in out.items()}

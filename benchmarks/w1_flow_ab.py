@@ -28,7 +28,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from bipedlab import _ccore  # noqa: E402
-from w1_python_ab import load, w1  # noqa: E402
+from w1_python_ab import flow_pieces, load, w1  # noqa: E402
 
 NOW = time.process_time_ns
 PIECES = ("prepare", "advance", "finish", "theta", "simulate", "plant")
@@ -64,18 +64,9 @@ def main(argv=None) -> int:
                 f(ptr[0], ptr[1], taus.shape[0], ptr[2], 0.0005, 4, ptr[3])
                 t1 = NOW()
                 out[tag]["plant"].append(t1 - t0)
-                t0 = NOW()
-                r = s.prepare(m, ct, **kw)
-                t1 = NOW()
-                r.advance()
-                t2 = NOW()
-                res = r.finish()
-                t3 = NOW()
-                th = res.theta
-                t4 = NOW()
-                for k, v in zip(PIECES, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t4 - t0), strict=False):
+                pieces = flow_pieces(s.prepare, m, ct, kw)
+                for k, v in zip(PIECES, pieces, strict=False):
                     out[tag][k].append(v)
-                del r, res, th
     finally:
         gc.enable()
     med = {tag: {k: statistics.median(v) for k, v in o.items()} for tag, o in out.items()}

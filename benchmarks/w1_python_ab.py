@@ -47,6 +47,21 @@ def w1():
     return m, ct, kw
 
 
+def flow_pieces(prepare, model, controller, kw):
+    """One W1 in its real sequence, timed piece by piece (CPU ns): prepare, advance, finish,
+    the first read of ``theta``, and the whole ``simulate()`` they make up."""
+    t0 = NOW()
+    r = prepare(model, controller, **kw)
+    t1 = NOW()
+    r.advance()
+    t2 = NOW()
+    res = r.finish()
+    t3 = NOW()
+    res.theta  # noqa: B018 - the first read forms the series (D62)
+    t4 = NOW()
+    return (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t4 - t0)
+
+
 def load(path: str):
     """``path`` (a version of sim/simulate.py) executed as a module of the package bipedlab.sim."""
     mod = types.ModuleType("bipedlab.sim.simulate")
