@@ -239,16 +239,6 @@ def split_log(rows, n, n_in, t, stance, step, foot, reaction, theta, dtheta, tau
     )  # fmt: skip
 
 
-def log_block(rows, first: int, out) -> None:
-    """The log rows' columns ``[first, first + out.shape[1])`` into ``out`` (one Result field read
-    alone, D62): the same doubles as :func:`split_log`'s."""
-    if rows.shape[0] == 0:
-        return
-    _lib.bl_log_block(
-        _ptr(rows, "rows"), rows.shape[1], rows.shape[0], int(first), out.shape[1], _ptr(out, "out")
-    )
-
-
 def rk4_step(P, x, tau, h, n, xout, W, s, c, D, acc, s0, c0):
     """``sim._core.rk4_step`` in C."""
     return bool(_lib.bl_rk4_step(

@@ -37,6 +37,11 @@ def _reference_fingerprint(ref) -> tuple:
                     t.coefficients.tobytes()) for t in ref.tables]), ref.landing)  # fmt: skip
 
 
+
+def _pack(parts) -> np.ndarray:
+    """The law's parameters (arrays and plain numbers, ``_cp_parts``) as one packed array."""
+    return np.concatenate([p if isinstance(p, np.ndarray) else (p,) for p in parts])
+
 class CompiledController(AbstractController):
     """A controller whose law is one of the compiled kinds of :mod:`._laws`."""
 
@@ -58,7 +63,7 @@ class CompiledController(AbstractController):
         return [self.n_inputs, self.joint_indices, self.kp, self.kd]
 
     def _cp(self) -> np.ndarray:
-        return np.concatenate([p if isinstance(p, np.ndarray) else (p,) for p in self._cp_parts()])
+        return _pack(self._cp_parts())
 
     def compiled(self):
         """(kind, cp, cs, rp): the law's parameters and reference packed once, while their sources hold.
@@ -73,7 +78,7 @@ class CompiledController(AbstractController):
         key = (_fingerprint(parts), None if ref is None else _reference_fingerprint(ref))
         cached = self.__dict__.get("_packed")
         if cached is None or cached[0] != key:
-            cp = np.concatenate([p if isinstance(p, np.ndarray) else (p,) for p in parts])
+            cp = _pack(parts)
             rp = ref.packed() if ref is not None else np.zeros(8)
             cached = self._packed = (key, cp, rp)
         return self.kind, cached[1].copy(), self._cs.copy(), cached[2].copy()

@@ -302,7 +302,6 @@ class PathTracking(AbstractController):
         ``a`` = theta_r'' s_dot^2 + lam e_dot, ``sigma`` = e_dot + lam e, ``den`` = w^T D^ theta_r'.
         """
         E = self._box_error_matrix(theta, dtheta, stance, D, h, dqr, a, den)
-        A, G = E[:, :, 0], E[:, :, 1:]
         abs_sigma = np.abs(sigma)
         if self.layer == "balanced":
             # Phi_i = k_i / lam: f_i = sign(sigma_i) min(k_i, lam |sigma_i|): |f| <= lam |sigma| whatever k.
@@ -312,6 +311,7 @@ class PathTracking(AbstractController):
             k = np.minimum(k, self.k_max)
             phi = k / self.lam
         else:
+            A, G = E[:, :, 0], E[:, :, 1:]  # the fixed layer's bound reads the two parts apart
             sat = np.clip(sigma / self.phi, -1.0, 1.0)
             Gs = G * sat  # the known sat: Delta_v = A_v + (G_v sat) k
             # |A_v + Gs_v k| <= |A_v| + |Gs_v| k for k >= 0: k = (I - Gbar)^-1 (Abar + eta) meets every

@@ -103,7 +103,7 @@ def _off(n):
     return sx, sy, M, mu, foot, hip, E
 
 
-# -- building blocks (inlined into their callers) ------------------------------------------------
+# -- building blocks (small ones inlined, larger ones _BLOCK: compiled once and called, D60) -----
 
 
 @njit(**_BLOCK)

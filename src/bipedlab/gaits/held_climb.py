@@ -68,16 +68,17 @@ def held_step_map(model, rise, tread, swing_knee, stance_knee=0.0, *, step_time=
     x_td = float((R @ theta_td)[0])
     u_minus = np.linalg.inv(R)[:, 0]
     th_plus, u_plus = model.relabel(theta_td, model.impact(theta_td, u_minus).dtheta)
-    z_plus = (R @ th_plus)[1:]
+    z_th, z_u = R @ th_plus, R @ u_plus  # the outputs after the impact, per unit rate for u
+    z_plus = z_th[1:]
     start, touch = (z_plus[0], z_plus[2], z_plus[3]), (stance_knee, qh, qk)
     tsw, tkn = swing_fraction * step_time, knee_fraction * step_time
     out = []
     for w in rates:
         acc = _static_reaction_accels(model, R, th_plus, w * u_plus)
-        rates_plus = w * (R @ u_plus)[1:]
+        rates_plus = w * z_u[1:]
         table = _launched_step_table(start, rates_plus, touch, tsw, tkn, knee_lift, lift_fraction, acc)
         try:
-            t, g = _stance_fall(model, table, R, float((R @ th_plus)[0]), w * float((R @ u_plus)[0]), x_td,
+            t, g = _stance_fall(model, table, R, float(z_th[0]), w * float(z_u[0]), x_td,
                                 max(tsw, tkn), 10.0 * step_time, strict=True, floor=0.0, compiled=True)
         except ValueError:  # the stance leg stops, or arrives before the hold, or the foot scuffs
             out.append((float(w), None, None))

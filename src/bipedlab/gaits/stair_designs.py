@@ -1641,12 +1641,12 @@ def continue_climb(model, x, *, rise, treads=(), rises=(), tread=None, steps=20,
     for h in rises:
         y, s = _climb_search(model, h, d, x, steps, maxiter, graded, scale)
         r = simulate_design(model, h, d, _options(y, h), steps=VERIFY_STEPS)
-        m = walk_margin(r, h, d, VERIFY_STEPS)
+        m, ok = walk_margin(r, h, d, VERIFY_STEPS), clean(r, h)
         log(f"tread {d:.4f} m, rise {h:+.3f} m: score {s:.3f}, {VERIFY_STEPS} steps margin {m:.4f} clean "
-            f"{clean(r, h)} [{time.perf_counter() - t0:.0f} s]\n    {y}")  # fmt: skip
+            f"{ok} [{time.perf_counter() - t0:.0f} s]\n    {y}")  # fmt: skip
         if s <= 0.0:
             break
         x = y
-        if abs(h * 100.0 - round(h * 100.0)) < 1e-6 and m > 0.0 and clean(r, h):
+        if abs(h * 100.0 - round(h * 100.0)) < 1e-6 and m > 0.0 and ok:
             table[_key(model.name, h, d)] = (y, round(float(m), 4))
     return table

@@ -458,11 +458,9 @@ def prepare(model, controller: AbstractController, *, initial=None, options=None
 
 
 #: Places of the run's own options in :func:`~.options.resolve`'s list.
-_SEED, _MAX_WALL, _PY_LOOP, _LOG_BYTES = (
-    _opts.INDEX[k] for k in ("seed", "max_wall_time", "python_loop", "max_log_bytes")
-)
-_OWN_INDEX = tuple((k, _opts.INDEX[k]) for k in _opts.OWN)
 _VALID_NAMES = ("seed", "max_wall_time", "python_loop", "max_log_bytes")
+_SEED, _MAX_WALL, _PY_LOOP, _LOG_BYTES = (_opts.INDEX[k] for k in _VALID_NAMES)
+_OWN_INDEX = tuple((k, _opts.INDEX[k]) for k in _opts.OWN)
 _CHECK_SEED, _CHECK_WALL, _CHECK_LOG_BYTES = (
     _opts.BY_NAME[k].check for k in ("seed", "max_wall_time", "max_log_bytes")
 )
@@ -496,7 +494,7 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
             _OWN[own_key] = own
     if not isinstance(controller, AbstractController):
         raise ValueError(f"controller must be an AbstractController, got {type(controller).__name__}")
-    eng, n, n_in, leg_length = _facts(model)
+    eng, n, n_in, leg_length, _ = _facts(model)
     if controller.n_inputs != n_in:
         raise ValueError(f"controller drives {controller.n_inputs} joints, model {model.name!r} has {n_in}")
     init = _initial(model, initial, n)
@@ -825,10 +823,7 @@ class _Tables:
         of several pays what the eager Result paid, not one pass per series)."""
         if name in _SERIES_SET:
             if self.series_read:
-                rows, n, n_in = self.rows, self.n, self.n_in
-                n_cs = rows.shape[1] - C.log_width(n, n_in, 0)
-                cols = _split(rows, n, n_in, _columns(rows.shape[0], n, n_in, n_cs))
-                for k, v in zip(_SERIES, cols, strict=True):
+                for k, v in self._series().items():
                     if k not in fields:
                         fields[k] = v
                         self.left -= 1
@@ -857,12 +852,16 @@ class _Tables:
             return _actuated(self.model)
         raise AssertionError(name)  # pragma: no cover - DEFERRED's names only
 
-    def read_all(self) -> dict:
-        """Every deferred field, the series split in one sweep over the rows (:func:`_split`)."""
+    def _series(self) -> dict:
+        """Every series, split in one sweep over the rows (:func:`_split`)."""
         rows, n, n_in = self.rows, self.n, self.n_in
         n_cs = rows.shape[1] - C.log_width(n, n_in, 0)
-        out = dict(zip(_SERIES, _split(rows, n, n_in, _columns(rows.shape[0], n, n_in, n_cs)), strict=True))
-        out.update(events=_events(self.ev), impacts=_impacts(self.im, n),
+        return dict(zip(_SERIES, _split(rows, n, n_in, _columns(rows.shape[0], n, n_in, n_cs)), strict=True))
+
+    def read_all(self) -> dict:
+        """Every deferred field, the series split in one sweep over the rows (:func:`_split`)."""
+        out = self._series()
+        out.update(events=_events(self.ev), impacts=_impacts(self.im, self.n),
                    joint_map=self.eng.layouts[0].R.copy(), actuated=_actuated(self.model))  # fmt: skip
         return out
 
@@ -933,38 +932,26 @@ def _record(cls):
 _event, _impact, _initial_state = _record(Event), _record(Impact), _record(InitialState)
 
 
-#: The actuated joints' indices by model identity (:func:`_actuated`), each entry checked
-#: through a weak reference (a freed model's id may come back for another); a few kept.
-_ACTUATED: dict = {}
-
-
 def _actuated(model) -> np.ndarray:
-    """Indices of the actuated joints in q (Result.actuated): a fresh copy of the model's,
-    formed once per model (a frozen description: its joints do not change; ~15 us a run in
-    the loop's wake, D57). By identity, not by the model's hash, which hashes every field."""
-    hit = _ACTUATED.get(id(model))
-    if hit is not None and hit[0]() is model:
-        return hit[1].copy()
-    act = np.array([j for j, jt in enumerate(model.joints) if jt.actuated], dtype=int)
-    if len(_ACTUATED) >= 64:
-        _ACTUATED.clear()
-    _ACTUATED[id(model)] = (weakref.ref(model), act)
-    return act.copy()
+    """Indices of the actuated joints in q (Result.actuated): a fresh copy of the model's, formed
+    once per model with its other facts (:func:`_facts`; ~15 us a run in the loop's wake, D57)."""
+    return _facts(model)[4].copy()
 
 
-#: (engine, n_links, n_inputs, leg_length) by model identity (:func:`_facts`), checked through a weak
-#: reference; a few kept.
+#: (engine, n_links, n_inputs, leg_length, actuated joints) by model identity (:func:`_facts`),
+#: checked through a weak reference (a freed model's id may come back for another); a few kept.
 _FACTS: dict = {}
 
 
 def _facts(model) -> tuple:
-    """``(model.engine, model.n_links, model.n_inputs, model.leg_length)``, formed once per model (a
-    frozen description: sums over its joints and segments that do not change; ~10 us a run in the
-    loop's wake, D62)."""
+    """``(model.engine, model.n_links, model.n_inputs, model.leg_length, actuated)``, formed once per
+    model (a frozen description: sums over its joints and segments that do not change; ~10 us a run
+    in the loop's wake, D62). By identity, not by the model's hash, which hashes every field."""
     hit = _FACTS.get(id(model))
     if hit is not None and hit[0]() is model:
         return hit[1]
-    out = (model.engine, model.n_links, model.n_inputs, model.leg_length)
+    act = np.array([j for j, jt in enumerate(model.joints) if jt.actuated], dtype=int)
+    out = (model.engine, model.n_links, model.n_inputs, model.leg_length, act)
     if len(_FACTS) >= 64:
         _FACTS.clear()
     _FACTS[id(model)] = (weakref.ref(model), out)
