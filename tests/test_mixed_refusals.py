@@ -18,7 +18,7 @@ from bipedlab.planning import PlanRefused
 
 SMALL = models.get("tzafestas-small")
 TREAD = 0.362
-RANGE = "tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends -0.01 to -0.07 m at tread 0.362 m)"
+RANGE = "tzafestas-small at mu = 0.66 (climbs 0-0.11 m, descends 0 to -0.07 m at tread 0.362 m)"
 
 
 @pytest.fixture(autouse=True)

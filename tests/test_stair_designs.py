@@ -342,9 +342,8 @@ def test_interpolation_is_linear_between_tabulated_rises():
 
 
 @pytest.mark.parametrize("rise, words", [
-    (0.30, "rise 0.3 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
-    (0.04, "rise 0.04 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
-    (-0.30, "rise -0.3 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, "
+    (0.30, "rise 0.3 m is beyond tzafestas-small at mu = 0.66 (climbs 0-0.11 m, descends"),
+    (-0.30, "rise -0.3 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0-0.11 m, "
             "descends "),
     (-0.30, "m: below 0.07 m down no design found walks"),  # and why the descents end there
     (-0.08, "needs |F_t|/F_n 0.52-0.61 at mu = 0.66"),  # what binds (D56): friction, then the nose
@@ -363,7 +362,7 @@ def test_a_model_or_tread_without_designs_is_refused():
 
 
 @pytest.mark.parametrize("height, words", [
-    ("0.30", "rise 0.3 m is beyond tzafestas-small at mu = 0.66 (climbs 0.05-0.11 m, descends"),
+    ("0.30", "rise 0.3 m is beyond tzafestas-small at mu = 0.66 (climbs 0-0.11 m, descends"),
     ("-0.30", "rise -0.3 m (stairs down) is beyond tzafestas-small"),
     ("0.08,0.30", "stair_height[1] = 0.3: rise 0.3 m is beyond tzafestas-small"),
     ("0.08,nan", "stair_height[1] must be a finite number, got nan"),

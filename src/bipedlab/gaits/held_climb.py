@@ -85,3 +85,36 @@ def held_step_map(model, rise, tread, swing_knee, stance_knee=0.0, *, step_time=
             continue
         out.append((float(w), float(g), float(t)))
     return out
+
+
+def held_climb_gait(model, rise, *, tread=0.362, swing_knee=0.4, step_time=0.45, swing_fraction=0.6,
+                    knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, start_knee=0.4, start_rate=None,
+                    stance_knee=0.0, yield_fraction=0.0):
+    """A low climb as a held touchdown: :func:`~bipedlab.gaits.tzafestas.descent_gait`'s gait one stair *up*.
+
+    The held posture (:func:`held_posture`: the swing foot ``rise`` up and ``tread`` ahead, torso
+    vertical, Tzafestas et al. 1996 §4.1 (iii), §4.3 (ii)) and the periodic step of
+    :func:`~bipedlab.gaits.tzafestas.walking_gait` at that rise (the fixed point of the step-to-step
+    map, Chevallereau et al. 2004 eq. (22)). At a short tread no such climb is periodic with an
+    admissible impact (this module's measurements, docs/decisions.md D64); at tread 0.362 m and rises
+    below ~1.2 cm it is, with the swing knee at 0.4 rad (docs/decisions.md D69 (lowsmall)): the stance
+    knee, landing bent by ``swing_knee``, straightens through the step and lifts the body the rise.
+    Options as :func:`~bipedlab.gaits.tzafestas.descent_gait` (``start_rate`` None: the push whose
+    starting step lands on the cycle).
+
+    Returns
+    -------
+    GaitPlan
+    """
+    from .. import _validation as check
+    from .tzafestas import _descent_posture, walking_gait
+
+    h = check.finite("rise", rise)
+    if not h > 0.0:
+        raise ValueError(f"held_climb_gait is for stairs up: rise must be positive, got {rise!r}")
+    qh, qk = _descent_posture(model, h, tread, swing_knee, stance_knee)
+    return walking_gait(
+        model, q_h=qh, q_k=qk, rise=h, step_time=step_time, swing_fraction=swing_fraction,
+        knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction, start_knee=start_knee,
+        start_rate=start_rate, stance_knee=stance_knee, yield_fraction=yield_fraction,
+    )  # fmt: skip

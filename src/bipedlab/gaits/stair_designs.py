@@ -159,6 +159,30 @@ STAIR_TABLE: dict = {
         ((0.1348, 0.4788, 0.4422, 0.7825, 1.2027, 0.3973, 1.1946, 0.8787, 0.3016, 0.6771), 0.1431),
 }
 
+# -- low stairs (docs/decisions.md D69 (lowsmall)): tzafestas-small at tread 0.362 m, |rise| < 0.05 m ------
+# The in-motion climbs 0.01-0.04 m (rows of 17 values: SEARCHED, the swing's timing and the starting step's
+# fall, D64), continued down from the 0.05 m row: 2.5 mm apart with the swing's timing searched (13 values,
+# search_design, 12 steps scored) to 0.04 m (the branch row below), with the starting step's fall too (17) to
+# 0.0375 m; then 1.25 mm apart scored on 20 steps (800 simulations a rise), where the torso lean falls from
+# 0.30 to 0.04 rad at 0.03 m and to 0 (Tzafestas §4.3 (ii): vertical) from 0.0225 m on. The 0.04 m row is
+# that low-lean family continued back up from 0.03 m (2.5 mm apart, 20 steps, 600 simulations a rise); the
+# 0.01 m row, scored on 60 steps (climb_score(graded=True), 250 simulations), from the 20-step design (which
+# slipped at step 53). Rounded to 4 decimals (0.02, 0.03 m) or 6; the margin is the 60-step walk's.
+STAIR_TABLE.update({
+    ("tzafestas-small", 1, 362):
+        ((0.314146, -0.000656, 1.52458, -3.361341, 1.32365, 0.14611, 0.821145, 1.263568, 0.627329, 0.005708,
+          0.608581, 0.626132, 1.06764, 0.785223, 1.193883, 0.167177, 0.186051), 0.0985),
+    ("tzafestas-small", 2, 362):
+        ((0.3143, 0.0, 1.5938, -3.9776, 0.8169, 0.1571, 0.8272, 1.2157, 0.6295, 0.004, 0.5494, 0.6606, 1.0492,
+          0.7995, 1.2068, 0.1733, 0.1674), 0.3288),
+    ("tzafestas-small", 3, 362):
+        ((0.3106, 0.0409, 1.2441, -5.6722, 0.7548, 0.1527, 0.91, 1.2739, 0.5947, 0.0057, 0.4957, 0.7864,
+          1.0845, 0.7761, 1.1168, 0.1459, 0.1668), 0.311),
+    ("tzafestas-small", 4, 362):
+        ((0.298022, 0.048302, 0.673558, -4.541387, 0.785642, 0.151139, 0.848496, 1.370048, 0.595706, 0.002306,
+          0.445783, 0.840903, 1.182737, 0.760725, 1.105773, 0.157116, 0.161261), 0.3003),
+})
+
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
 DESCENT_LIMIT: dict = {
     ("tzafestas-small", 362): "below 0.07 m down no design found walks: at 0.08 m, of 21 starts (stance knee "
@@ -227,11 +251,95 @@ DESCENT_BRANCHES: dict = {
 
 
 def branch_rows(model_name, lo, hi, tread) -> dict:
-    """{rise (m): row} of the :data:`DESCENT_BRANCHES` rows for the rises strictly between the tabulated
-    ``lo`` and ``hi`` (m) at ``tread``: the ends whose table row is replaced there ({} if none)."""
+    """{rise (m): row} of the :data:`DESCENT_BRANCHES` (and :data:`CLIMB_BRANCHES`) rows for the rises
+    strictly between the tabulated ``lo`` and ``hi`` (m) at ``tread``: the ends whose table row is replaced
+    there ({} if none)."""
     name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
-    rows = DESCENT_BRANCHES.get((name, mm), {}).get((int(round(lo * 100.0)), int(round(hi * 100.0))), {})
+    span = (int(round(lo * 100.0)), int(round(hi * 100.0)))
+    rows = {**DESCENT_BRANCHES.get((name, mm), {}).get(span, {}),
+            **CLIMB_BRANCHES.get((name, mm), {}).get(span, {})}  # the climbs' (D69 (lowsmall))
     return {cm / 100.0: row for cm, (row, _) in rows.items()}
+
+
+# -- low stairs (D69 (lowsmall)), continued: the climbs' branch row, the rises within 1 cm of level ground --
+# 0.04 ... 0.05 m: the 0.05 m row (torso lean 0.35 rad) and the 0.04 m one (0.05 rad, the low-lean family)
+# are of different searches; strictly between them the 0.04 m end is the 13-value design continued down
+# from the 0.05 m row (2.5 mm apart, 12 steps scored, 613 simulations at 0.04 m; lean 0.32 rad).
+#: (model, tread in mm) -> {(lower cm, upper cm): {cm: (row, margin)}}: :data:`DESCENT_BRANCHES`' climbs.
+CLIMB_BRANCHES: dict = {
+    ("tzafestas-small", 362): {
+        (4, 5): {4: ((0.301, 0.3157, 1.214, -0.4267, 0.6235, 0.14, 1.0451, 0.8653, 0.4751, 0.0287, 0.6997,
+                      0.6999, 1.0299), 0.1649)},
+    },
+}
+
+#: (model, tread in mm) -> {rise (m): (row, margin)}: the designs within 1 cm of level ground
+#: (docs/decisions.md D69 (lowsmall)), all of the held-touchdown family (:data:`DESCENT_SEARCHED`; rows of
+#: 9 values, the climbs' 10 with their push; torso vertical, Tzafestas et al. 1996 §4.1 (iii), §4.3 (ii)),
+#: looked up by :func:`near_level_design` for 0 < |rise| < 0.01 m; from +-0.01 m on, :data:`STAIR_TABLE`.
+#: Going down, continued from the -0.01 m table row towards level ground (search_design, 10 steps and 3 on
+#: the periodic step scored, 200 simulations a rise): the periodic step needs a bent swing knee as the drop
+#: vanishes (the -0.01 m row's 0.086 rad has none from -0.0025 m up). Going up, a held climb
+#: (:func:`~bipedlab.gaits.held_climb.held_climb_gait`), from a grid at 0.005 m (swing knee 0.4-0.6, stance
+#: knee 0-0.1, step time 0.4-0.5 s), then Nelder-Mead (20 steps scored, 200 simulations a rise): the
+#: in-motion family, continued 1.25 mm apart below 0.01 m, walks 20 stairs but slips within 60 (steps 21-33).
+#: The 0.01 m held row is an end only strictly below 0.01 m. The innermost row serves the rises between it
+#: and level ground. The climbs store their starting push (:data:`DESCENT_PUSH`, 1.0 rad/s): below 1 mm no
+#: push lands the starting step on the cycle, and the default 0.75 rad/s lifts the stance foot off in step 1
+#: (0.9-1.0 rad/s walk from 0.01 mm to 2.5 mm). Margins: the 60-step walk's (:func:`walk_margin`, clean); the
+#: held climbs' bind at the impact (the trailing foot lifts off at ~1 mm/s, Chevallereau et al. 2004,
+#: eq. (20)).
+NEAR_LEVEL: dict = {
+    ("tzafestas-small", 362): {
+        -0.0075: ((0.1012, 0.3627, 0.5711, 0.5242, 0.8348, 0.46965, 0.441, 0.00625, 0.0), 0.3246),
+        -0.005: ((0.1012, 0.4827, 0.5711, 0.526544, 0.8348, 0.46965, 0.441, 0.053906, 0.0), 0.2865),
+        -0.0025: ((0.2212, 0.4827, 0.5711, 0.576544, 0.8348, 0.46965, 0.441, 0.053906, 0.0), 0.198),
+        -0.001: ((0.2212, 0.4827, 0.5711, 0.626348, 0.8348, 0.46965, 0.441, 0.054102, 0.0), 0.1848),
+        0.001: ((0.4, 0.45, 0.60625, 0.617578, 0.775, 0.5, 0.4, 0.038672, 0.0, 1.0), 0.1069),
+        0.0025: ((0.4, 0.45, 0.6, 0.617188, 0.7, 0.5, 0.4, 0.032813, 0.0, 1.0), 0.1042),
+        0.005: ((0.4, 0.45, 0.6, 0.615234, 0.7, 0.5, 0.4, 0.034766, 0.0, 1.0), 0.095),
+        0.0075: ((0.4, 0.45, 0.6, 0.664066, 0.7, 0.5, 0.4, 0.035934, 0.0, 1.0), 0.086),
+        0.01: ((0.4, 0.45, 0.6, 0.712504, 0.7, 0.5, 0.4, 0.037496, 0.0, 1.0), 0.0768),
+    },
+}
+#: Below 1 cm the rises are tabulated to the tenth of a millimetre (:data:`NEAR_LEVEL`'s keys).
+_NEAR = 0.01
+
+
+def near_level_design(model_name, rise, tread):
+    """The held-touchdown design for 0 < |``rise``| < 0.01 m (:data:`NEAR_LEVEL`), or None where none is held.
+
+    Linear between the neighbouring rows of the rise's sign, the -0.01 m :data:`STAIR_TABLE` row the
+    outer end going down (the same family), :data:`NEAR_LEVEL`'s 0.01 m row going up (the table's is in
+    motion); between the innermost row and level ground, the innermost row. A rise at 1 cm or more is
+    not looked up here, so every design there, and every plan made from it, is as before.
+    """
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    rows = NEAR_LEVEL.get((name, mm))
+    if not rows or not 0.0 < abs(rise) < _NEAR - 1e-9:
+        return None
+    sign = 1.0 if rise > 0.0 else -1.0
+    pts = {r: row for r, (row, _) in rows.items() if r * sign > 0.0}
+    outer = _key(name, sign * _NEAR, tread)
+    if sign < 0.0 and outer in STAIR_TABLE:
+        pts.setdefault(-_NEAR, STAIR_TABLE[outer][0])
+    if not pts:
+        return None
+    hs = sorted(pts, key=abs)
+    if abs(rise) <= abs(hs[0]):
+        return _options(pts[hs[0]], -1.0)
+    if abs(rise) > abs(hs[-1]):
+        return None
+    k = next(i for i in range(1, len(hs)) if abs(rise) <= abs(hs[i]) + 1e-12)
+    lo, hi = hs[k - 1], hs[k]
+    a = (rise - lo) / (hi - lo)
+    x = (1.0 - a) * _row(pts[lo], -1.0) + a * _row(pts[hi], -1.0)
+    return _options(x, -1.0)
+
+
+def held_climb(options) -> bool:
+    """Whether a climb's ``options`` are held-touchdown ones (:data:`NEAR_LEVEL`) rather than in motion."""
+    return "swing_knee" in dict(options)
 
 
 def _key(model_name, rise, tread):
@@ -255,8 +363,12 @@ def _range_words(model_name, tread):
     if not up and not down:
         none = f"no stair design is tabulated at tread {tread} m"
         return f"{base} at mu = {MU} ({none}){_elsewhere(base, tread, '; tabulated: ')}"
-    parts = ([f"climbs {up[0]:.2f}-{up[-1]:.2f} m"] if up else []) + (
-        [f"descends {down[-1]:.2f} to {down[0]:.2f} m"] if down else [])
+    near = NEAR_LEVEL.get((base, int(round(tread * 1000.0))), {})
+    # within 1 cm of level ground held rows (D69 (lowsmall)): the range then starts at level ground
+    top, shallow = ("0" if any(r > 0.0 for r in near) else f"{up[0]:.2f}" if up else ""), (
+        "0" if any(r < 0.0 for r in near) else f"{down[-1]:.2f}" if down else "")
+    parts = ([f"climbs {top}-{up[-1]:.2f} m"] if up else []) + (
+        [f"descends {shallow} to {down[0]:.2f} m"] if down else [])
     words = f"{', '.join(parts)} at tread {tread} m"
     return f"{base} at mu = {MU} ({words}){_elsewhere(base, tread, '; also tabulated: ')}"
 
@@ -283,7 +395,8 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
     plan's cost is this lookup. Strictly between two tabulated descents of different searches, an
     end's row is its :data:`DESCENT_BRANCHES` row, continued from the other end's family (D63 (gaps));
     ``branches=False``: the table's rows there too (a mixed plan's neighbouring shapes, as before the
-    branches: a rise strictly inside such an interval then raises, as it did).
+    branches: a rise strictly inside such an interval then raises, as it did). Within 1 cm of level
+    ground, :func:`near_level_design` (held touchdowns of either sign, D69 (lowsmall)), where it holds rows.
 
     Raises
     ------
@@ -294,6 +407,9 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
     """
     h = check.finite("stair_height", rise)
     d = check.positive("stair_tread", tread)
+    near = near_level_design(model_name, h, d)  # 0 < |rise| < 1 cm (D69 (lowsmall))
+    if near is not None:
+        return near
     sign = 1 if h > 0.0 else -1
     rises = tabulated(model_name, d, sign)
     eps = 1e-9
@@ -323,7 +439,8 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
     rows = {r: STAIR_TABLE[_key(name, r, d)][0] for r in (lo, hi)}
     bridge = branch_rows(name, lo, hi, d)
     if bridge and not branches:
-        raise ValueError(f"rise {h:g} m falls between two kinds of descent design ({lo:.2f} to {hi:.2f} m), "
+        raise ValueError(f"rise {h:g} m falls between two kinds of {'climb' if h > 0 else 'descent'} design "
+                         f"({lo:.2f} to {hi:.2f} m), "
                          f"bridged by a branch row only (branches=False): "
                          f"{_range_words(model_name, d)}")  # fmt: skip
     rows.update(bridge)  # strictly inside the interval: the end continued from the other's family
@@ -408,6 +525,10 @@ def _gait(model, rise, tread, options, steps=ANCHOR_STEPS):
         return anchored_descent(model, rise, tread, items, min(steps, ANCHOR_STEPS))
     if rise < 0.0:
         return descent_gait(model, rise, tread=tread, **dict(options))
+    if held_climb(options):  # a climb within 1 cm of level ground (NEAR_LEVEL, D69 (lowsmall))
+        from .held_climb import held_climb_gait
+
+        return held_climb_gait(model, rise, tread=tread, **dict(options))
     opts = {**model_options(model.name), **dict(options)}
     return stair_gait(model, rise, tread=tread + opts.pop("reach", 0.0), **opts)
 
@@ -598,9 +719,12 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
                          f"got {', '.join(sorted(overrides))}")  # fmt: skip
     for k, r in enumerate(rises):
         try:
-            stair_design(model.name, r, d)
+            design = stair_design(model.name, r, d)
         except ValueError as e:
             raise ValueError(f"stair_height[{k}] = {r:g}: {e}") from None
+        if r > 0.0 and held_climb(design):  # its steps are in-motion climbs and held descents
+            raise ValueError(f"stair_height[{k}] = {r:g}: a climb below {_NEAR:g} m is a held touchdown "
+                             f"(D69), which a mixed staircase does not plan; uniform, it walks")  # fmt: skip
     return _mixed_plan(model, rises, d)
 
 
@@ -1176,6 +1300,10 @@ def _periodic_table(model, rise, tread, options):
 #: range over which the mixed staircases were verified (D44; the deeper uniform descents of D47 are
 #: not verified as random staircases).
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.03}
+#: (model, tread in mm) -> the lowest rise (m) a random climb draws: the range over which the random
+#: staircases were verified (D48, D55), so that the low climbs tabulated since (0.01-0.04 m, D69 (lowsmall))
+#: leave every seeded staircase as it was.
+RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
 
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
 #: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
@@ -1190,12 +1318,14 @@ MIXED_REGION: dict = {
 def _drawn_range(model_name, tread, sign):
     """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
     contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`) and no deeper than
-    :data:`RANDOM_DESCENT_DEEPEST`."""
+    :data:`RANDOM_DESCENT_DEEPEST`; going up no lower than :data:`RANDOM_CLIMB_LOWEST`."""
     rises = tabulated(model_name, tread, sign)
     if not rises:
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
                          f"{'down' if sign < 0 else 'up'}")  # fmt: skip
     lo, hi = rises[0], rises[-1]
+    if sign > 0:
+        lo = max(lo, RANDOM_CLIMB_LOWEST.get((model_name.split("~")[0], int(round(tread * 1000))), lo))
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
         gaps = DESCENT_GAPS.get((model_name.split("~")[0], int(round(tread * 1000))), ())
         deepest = RANDOM_DESCENT_DEEPEST.get((model_name.split("~")[0], int(round(tread * 1000))), lo)

@@ -419,9 +419,12 @@ def simulate_case(model, rise, tread, options, *, plant=None, smc=False, steps=2
     e_d = 0.20, eta = 30, lambda = 150) instead of computed torque (lambda = 150). contact="record".
     ``estimate``: the model the law computes with (default ``model``, the nominal one; the plant
     itself gives computed torque with a perfect model, the ideal law of :func:`corner_diagnosis`).
-    A negative ``rise`` walks down with the descents' gait (:func:`simulate_descent_case`).
+    A negative ``rise`` walks down with the descents' gait (:func:`simulate_descent_case`), as does a held
+    climb's design (within 1 cm of level ground, :func:`~bipedlab.gaits.stair_designs.near_level_design`).
     """
-    if rise < 0.0:
+    from .stair_designs import held_climb
+
+    if rise < 0.0 or held_climb(options):
         return simulate_descent_case(model, rise, tread, options, plant=plant, smc=smc, steps=steps, mu=mu,
                                      estimate=estimate)  # fmt: skip
     from . import stair_designs as SD
