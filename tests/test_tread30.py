@@ -49,7 +49,8 @@ def test_a_row_of_13_values_sets_the_swing_timing_and_a_row_of_10_keeps_the_10_c
 
 def test_the_new_tread_s_climbs_are_tabulated_in_their_own_rows():
     assert NEW_ROWS, "no climb rows of 13 values"
-    assert all(k[2] != 362 for k in NEW_ROWS)  # the 0.362 m rows are untouched
+    # the 0.362 m rows are untouched (but the low climbs, D69 (lowsmall): tests/test_low_stairs.py)
+    assert all(k[2] != 362 or k[1] < 5 for k in NEW_ROWS)
     assert all(m > 0.0 for k in NEW_ROWS for m in [SD.STAIR_TABLE[k][1]])
 
 

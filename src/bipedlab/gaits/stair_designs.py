@@ -337,6 +337,13 @@ def near_level_design(model_name, rise, tread):
     return _options(x, -1.0)
 
 
+def near_level_rises(model_name, tread, sign=1):
+    """The :data:`NEAR_LEVEL` rises (m, ascending) of ``sign`` within 1 cm of level ground (the 0.01 m
+    held end, used only below it, left out): the rises the walk-verified envelope samples there."""
+    rows = NEAR_LEVEL.get((model_name.split("~")[0], int(round(tread * 1000.0))), {})
+    return sorted(r for r in rows if r * sign > 0.0 and abs(r) < _NEAR - 1e-9)
+
+
 def held_climb(options) -> bool:
     """Whether a climb's ``options`` are held-touchdown ones (:data:`NEAR_LEVEL`) rather than in motion."""
     return "swing_knee" in dict(options)

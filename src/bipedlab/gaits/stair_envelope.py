@@ -277,6 +277,22 @@ REGION_45: dict = {
     ("tzafestas-small", 11, 300): (),
     ("tzafestas-small", 12, 300): ("heavy",),  # light slips in step 2, torso-heavy scuffs, torso-light slips
 }
+# tzafestas-small's low climbs at tread 0.362 m (D69 (lowsmall), measured 2026-12-24): heavy only; light slips
+# in steps 1-18, torso-heavy's first impact is inadmissible, torso-light slips in steps 0-2.
+REGION_45.update({("tzafestas-small", cm, 362): ("heavy",) for cm in (1, 2, 3, 4)})
+#: :data:`REGION_45` within 1 cm of level ground: {(model, tread in mm): {rise (m): corners}} at the
+#: :data:`~bipedlab.gaits.stair_designs.NEAR_LEVEL` rows (held touchdowns, torso vertical; D69 (lowsmall),
+#: measured 2026-12-24): the descents from -0.005 m walk all four corners (-0.0075 m: torso-light slips in
+#: step 1), the held climbs all but torso-heavy (the swing foot scuffs in step 1), the first climbs that walk
+#: a torso corner.
+REGION_45_NEAR: dict = {
+    ("tzafestas-small", 362): {
+        -0.0075: ("heavy", "light", "torso-heavy"),
+        -0.005: CORNERS, -0.0025: CORNERS, -0.001: CORNERS,
+        0.001: ("heavy", "light", "torso-light"), 0.0025: ("heavy", "light", "torso-light"),
+        0.005: ("heavy", "light", "torso-light"), 0.0075: ("heavy", "light", "torso-light"),
+    },
+}
 
 #: Designs searched with the four corners in the objective (:func:`search_robust` over :func:`cases`:
 #: CT on the exact model and SMC on every corner, the worst graded margin), beside the table's

@@ -162,12 +162,14 @@ def _slope_figure(walked, out, res):
 
 
 def verified_rises(name, tread, quick):
-    """The rises walked: every tabulated one and the midpoints between neighbours (quick: the middle one)."""
+    """The rises walked: every tabulated one (and the held ones within 1 cm of level ground) and the midpoints
+    between neighbours (quick: the middle tabulated one)."""
     from ..gaits import stair_designs as SD
 
     rises = SD.tabulated(name, tread)
     if quick:
         return [rises[len(rises) // 2]]
+    rises = SD.near_level_rises(name, tread) + rises  # within 1 cm of level ground (D69 (lowsmall))
     mids = [round(0.5 * (a + b), 4) for a, b in zip(rises[:-1], rises[1:], strict=True)
             if b - a < 0.0101]  # not across a gap of the table (refused there)  # fmt: skip
     return sorted(rises + mids)
@@ -244,6 +246,7 @@ def walk_rows_down(res, quick, progress=None):
             if quick:
                 rises = rises[:1]
             else:
+                rises = rises + SD.near_level_rises(name, d, -1)  # within 1 cm of level ground (D69)
                 pairs = zip(rises[:-1], rises[1:], strict=True)
                 mids = [round(0.5 * (a + b), 4) for a, b in pairs if b - a < 0.0101]
                 rises = sorted(rises + [h for h in mids if _designed(name, h, d)])  # not across a gap
