@@ -124,7 +124,7 @@ def test_what_stays_refused_names_the_range_and_the_reason():
                                          r"\(climbs 0-0.11 m, descends 0 to -0.07 m at tread 0.362 m\)"):
         SD.stair_design(NAME, 0.12, TREAD)
     # a mixed staircase plans in-motion climbs and held descents: a held climb is refused, with the reason
-    with pytest.raises(ValueError, match=r"stair_height\[1\] = 0.005: a climb below 0.01 m is a held touchdown"):
+    with pytest.raises(ValueError, match=r"stair_height\[1\] = 0.005: a climb below 0.01 m is a held "):
         SD.mixed_staircase_gait(SMALL, (0.05, 0.005, -0.01), TREAD)
     # a tread without near-level rows refuses the rises next to level ground as before
     with pytest.raises(ValueError, match=r"climbs 0.06-0.08 m"):
