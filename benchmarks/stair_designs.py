@@ -37,6 +37,17 @@ Nelder-Mead on ``climb_score``, 20 steps scored) from the 0.35 m row at 0.12 m, 
 --warm <17 values> --climb-treads 0.3289,0.3277,...,0.30 --rises 0.12,0.115,... --score-steps 20
 --maxiter 500`` (docs/planner.md "Shorter treads" gives the path taken).
 
+D69 (lowsmall), the low stairs at tread 0.362 m: the in-motion climbs 0.0475-0.04 m by ``--seed-rise 0.05`` 's
+row with the swing's timing appended, ``--warm <13 values> --rises 0.0475,0.045,0.0425,0.04 --score-steps 12
+--maxiter 600`` (search_design chained), 0.0375 m with the starting step's fall appended (17 values), then
+``--score-steps 20 --maxiter 800`` 1.25 mm apart to 0.01 m (and from 0.03 m back up to 0.04 m, the table's
+low-lean row); the 0.01 m row by ``--seed-rise 0.01 --warm <17 values> --climb-treads= --rises 0.01
+--score-steps 60 --maxiter 250 --graded`` (continue_climb). The near-level descents by ``--warm <the -0.01 m
+row, 9 values> --rises=-0.0075,-0.005,-0.0025,-0.001 --score-steps 10 --maxiter 200``; the held climbs by
+``--held --warm 0.4,0.45,0.6,0.6,0.7,0.5,0.4,0,0,1.0 --rises 0.005,0.0075,0.01`` (and 0.0025, 0.001 from the
+same start; a grid at 0.005 m gave it), 20 steps scored, 200 simulations a rise. Paste those into
+``NEAR_LEVEL``.
+
 Continuation from 0.10 m outward (1 cm apart by default); prints each design's margin, torso lean,
 simulations and time, then the table as Python to paste into stair_designs.py.
 """
@@ -77,7 +88,12 @@ def main():
                     help="with --climb-treads: a failed walk scored by graded_margin (how far it got)")
     ap.add_argument("--simplex-scale", type=float, default=1.0,
                     help="with --climb-treads: the simplex steps times this")
+    ap.add_argument("--held", action="store_true",
+                    help="with --warm (DESCENT_SEARCHED, 9 values or 10 with the push): held climbs "
+                         "(held_climb_gait) through --rises, Nelder-Mead on the walk margin (D69)")
     a = ap.parse_args()
+    if a.held:
+        return _held_search(a)
     if a.climb_treads is not None:
         return _climb_path(a)
     if a.warm is not None:
@@ -183,6 +199,49 @@ def _warm_search(a):
               f"margin {m60:.4f}, clean {SD.clean(r, rise)}")
         print(f"    {SD._key(a.model, rise, a.tread)!r}: ({x4!r}, {round(float(m60), 4)}),")
         x0 = np.array(x4)
+
+
+def _held_search(a):
+    """Held climbs (held_climb_gait, NEAR_LEVEL's rows): Nelder-Mead on the walk margin, chained."""
+    import numpy as np
+    from scipy.optimize import minimize
+
+    from bipedlab.gaits import stair_designs as SD
+
+    model = models.get(a.model)
+    x = np.array([float(v) for v in a.warm.split(",")])
+
+    def score(h, y, steps):
+        if y[0] < 0.05 or y[7] < 0.0 or y[8] < 0.0:  # a straight swing knee, a bent-back stance knee
+            return -10.0
+        try:
+            r = SD.simulate_design(model, h, a.tread, SD._options(y, -1.0), steps=steps)
+        except (ValueError, ArithmeticError):
+            return -10.0
+        return min(SD.walk_margin(r, h, a.tread, steps), 1.0)
+
+    for h in [float(v) for v in a.rises.split(",")]:
+        t0, best = time.perf_counter(), {"s": score(h, x, a.score_steps), "x": x.copy()}
+
+        def f(y, h=h, best=best):
+            s = score(h, y, a.score_steps)
+            if s > best["s"]:
+                best.update(s=s, x=np.array(y))
+            return -s
+
+        st = np.array(SD._DESCENT_STEPS[:len(x)])
+        simplex = np.array([x] + [x + np.eye(len(x))[i] * st[i] for i in range(len(x))])
+        opts = dict(initial_simplex=simplex, maxfev=a.maxiter, xatol=1e-3, fatol=1e-3)
+        minimize(f, x, method="Nelder-Mead", options=opts)
+        x = best["x"]
+        x6 = tuple(round(float(v), 6) for v in x)
+        r = SD.simulate_design(model, h, a.tread, SD._options(x6, -1.0), steps=SD.VERIFY_STEPS)
+        m60 = SD.walk_margin(r, h, a.tread, SD.VERIFY_STEPS)
+        print(f"rise {h:+.4f} m: score {best['s']:.3f}, {time.perf_counter() - t0:.0f} s; {SD.VERIFY_STEPS} "
+              f"steps: margin {m60:.4f}, clean {SD.clean(r, h)}")
+        print(f"    {h!r}: ({x6!r}, {round(float(m60), 4)}),")
+        if best["s"] < SD.MIN_MARGIN:
+            break
 
 
 if __name__ == "__main__":
