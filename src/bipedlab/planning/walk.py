@@ -317,8 +317,16 @@ def _slope_terrain(values, scenario):
 
 
 def _planned_gait(model, scenario):
-    """The planner's walk on the scenario's ramp (:func:`plan_slope_walk`), at the scenario's mu."""
+    """The planner's walk at the scenario's mu: on its ramp (:func:`plan_slope_walk`), or over any
+    other terrain registered for this gait (``bumps``, a user's height function) by
+    :func:`bipedlab.planning.terrain_walk.plan_terrain_walk`."""
     steps = scenario.steps if scenario.steps is not None else 40
+    if scenario.terrain != "slope":
+        from .terrain_walk import plan_terrain_walk
+
+        wp = plan_terrain_walk(model, scenario.terrain_object(), steps=steps + 2, mu=scenario.mu,
+                               **scenario.gait_options)  # fmt: skip
+        return wp.gait_plan()
     slope = dict(scenario.terrain_options).get("slope", 0.05)
     wp = plan_slope_walk(model, slope, steps=steps + 2, mu=scenario.mu, **scenario.gait_options)
     return wp.gait_plan()
@@ -331,7 +339,8 @@ def _register():
 
     register_gait(
         "planned", _planned_gait, terrains=("slope",), models=tuple(SLOPE_WALK),
-        description="the step planner (bipedlab.planning): held-posture steps planned on the ramp ahead",
+        description="the step planner (bipedlab.planning): held-posture steps planned on the ramp or the "
+                    "profile ahead",
     )  # fmt: skip
     register_terrain(
         "slope", _slope_terrain,
@@ -339,6 +348,9 @@ def _register():
                                help="ramp grade, rise over run, either sign (default 0.05)")],
         description="a ramp y = slope x (contact monitors use its normal)",
     )  # fmt: skip
+    from .terrain_walk import register_bumps
+
+    register_bumps()
 
 
 def _slope_value(v):
