@@ -196,7 +196,8 @@ def local_step(model, terrain, x, grade=0.0, *, iterations=60, tol=1e-12):
     return s, d, rise, ramps.ramp_settings(base, s)
 
 
-def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_knee=None) -> TerrainWalkPlan:
+def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_knee=None,
+                      strict=True) -> TerrainWalkPlan:
     """Plan ``steps`` steps over ``terrain`` (any :class:`bipedlab.terrain.AbstractTerrain` with
     a gentle enough profile: a :class:`~bipedlab.terrain.HeightFunction`, a ramp), the stance
     foot starting at x = 0 upright (Fig. 8).
@@ -213,7 +214,9 @@ def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_
         Before any step is walked, naming the step, its local grade and rise, what failed and the
         limit: a local grade outside the walk-verified ramp range
         (:data:`~bipedlab.planning.ramps.RAMP_LIMITS`), no periodic design at the grade, or a step
-        whose transition misses a margin.
+        whose transition misses a margin. ``strict=False`` keeps a step whose transition misses a
+        margin (its ``Design`` says which) instead of refusing: to measure how conservative a
+        refusal is by walking it; the ``planned`` gait never does.
     """
     from ..control.computed_torque import torso_vertical_outputs
     from . import ramps
@@ -281,7 +284,7 @@ def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_
             step = planner.transition(state, fh, target)
             if step is None:
                 raise PlanRefused(f"{where(k, x, s, rise, d)}: no touchdown from the planned state; {limit}")
-            if not step.feasible:
+            if strict and not step.feasible:
                 raise PlanRefused(f"{where(k, x, s, rise, d)} has no admissible step from the state the "
                                   f"step before leaves (binding: {step.binding}, margin {step.score:.2f}); "
                                   f"{limit}")  # fmt: skip
