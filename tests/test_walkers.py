@@ -265,7 +265,8 @@ def test_gait_plan_lives_in_gaits_and_the_old_name_still_imports():
 
     assert GaitPlan is Plan is Old
     assert isinstance(Scenario(steps=1).gait_plan(), GaitPlan)
-    assert sc.TERRAINS == ("flat", "stairs", "slope")  # slope: the step planner's ramp (bipedlab.planning)
+    # slope: the step planner's ramp, bumps: its user terrain (bipedlab.planning)
+    assert sc.TERRAINS == ("flat", "stairs", "slope", "bumps")
 
 
 # -- sweeps ----------------------------------------------------------------------------------

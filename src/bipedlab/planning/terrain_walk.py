@@ -277,17 +277,15 @@ def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_
             # ramps: the foot leaves the ground there): its impact, and the foot never below.
             hard = {m: v for m, v in step.margins.items() if not m.startswith("swing-foot")}
             if min(hard.values()) < 0.0 or step.margins["swing-foot clearance"] < -1.0:
-                name = min(step.margins, key=step.margins.get)
                 raise PlanRefused(f"{where(k, x, s, rise, d)}: the starting step is not admissible "
-                                  f"(binding: {name}, margin {step.margins[name]:.2f}); {limit}")  # fmt: skip
+                                  f"({_failed(step)}); {limit}")  # fmt: skip
         else:
             step = planner.transition(state, fh, target)
             if step is None:
                 raise PlanRefused(f"{where(k, x, s, rise, d)}: no touchdown from the planned state; {limit}")
             if strict and not step.feasible:
                 raise PlanRefused(f"{where(k, x, s, rise, d)} has no admissible step from the state the "
-                                  f"step before leaves (binding: {step.binding}, margin {step.score:.2f}); "
-                                  f"{limit}")  # fmt: skip
+                                  f"step before leaves ({_failed(step)}); {limit}")  # fmt: skip
         designs.append(step)
         tables.append(step.table)
         grades.append(s)
@@ -299,6 +297,17 @@ def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_
     return TerrainWalkPlan(StepReference(tuple(tables)), th0, dth0, torso_vertical_outputs(model), terrain,
                            tuple(designs), tuple(rises), float(np.mean(strides)), tuple(grades),
                            tuple(strides), tuple(xs))  # fmt: skip
+
+
+def _failed(step):
+    """The binding constraint of a refused step, in words (the clearance's two ways of failing)."""
+    name = min(step.margins, key=step.margins.get)
+    v = step.margins[name]
+    out = f"binding: {name}, margin {v:.2f}"
+    if name == "swing-foot clearance":
+        out += (": the swing foot passes below the ground before the foothold" if v < -1.0 else
+                ": the swing foot passes closer to the ground than the clearance")  # fmt: skip
+    return out
 
 
 # -- the registered terrain ``bumps`` (walked by the ``planned`` gait) --------------------------
