@@ -203,9 +203,20 @@ def test_the_random_profile_is_seeded_and_smooth():
 
 # -- the envelope sample (D74 (rough)): measured with benchmarks/rough_envelope.py --------------
 #: (model, A, L): walks 20 steps clean on CT exact (measured).
-WALKS = []
-#: (model, A, L, words of the refusal).
-REFUSED = []
+WALKS = [("tzafestas-small", 0.03, 2.0), ("tzafestas-human", 0.03, 3.0)]
+#: (model, A, L, words of the refusal): refused before the walk, as measured.
+REFUSED = [
+    ("tzafestas-small", 0.05, 3.0, r"step 9 \(.*local grade -10\.17%.*\) is beyond tzafestas-small's ramps"),
+    ("tzafestas-human", 0.02, 1.0, r"step 2 \(.*\) is beyond tzafestas-human's ramps: .*grades -10% to \+8%"),
+    ("tzafestas-small", 0.02, 0.5, r"step 3 \(.*\) has no admissible step .*binding: swing-foot clearance"),
+    ("tzafestas-human", 0.02, 0.5, r"step 1 \(.*\): the starting step is not admissible .*below the ground"),
+]
+#: (model, A, L, corners that walk 20 steps clean under the sliding mode at 45 %; the others fail).
+CORNER_WALKS = [
+    ("tzafestas-small", 0.02, 2.0, ("heavy", "light", "torso-heavy", "torso-light")),
+    ("tzafestas-small", 0.03, 2.0, ("heavy", "light", "torso-heavy")),
+    ("tzafestas-human", 0.02, 1.5, ("heavy", "light", "torso-heavy")),
+]
 
 
 @pytest.mark.slow
@@ -221,3 +232,36 @@ def test_envelope_sample_walks(name, A, L):
 def test_envelope_sample_refused(name, A, L, words):
     with pytest.raises(PlanRefused, match=words):
         planned(name, (A, L, 0.5), 20)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name, A, L, walks", CORNER_WALKS)
+def test_envelope_sample_under_sliding_mode_on_the_corners(name, A, L, walks):
+    """Each 45 % corner walks where measured (checked on the trajectory) and fails where not."""
+    from bipedlab.gaits.stair_envelope import CORNERS, corner_plant
+
+    wp = planned(name, (A, L, 0.5), 20)
+    M = models.get(name)
+    for corner in CORNERS:
+        r = RP.simulate_plan(M, wp, plant=corner_plant(M, corner), smc=True, steps=20)
+        if corner in walks:
+            assert_clean_over_profile(r, M, wp.terrain, 20)
+        else:
+            assert not RP.clean(r, 20), corner
+
+
+@pytest.mark.slow
+def test_random_profiles_walk_or_are_refused_as_measured():
+    """Seeded random profiles (three sines summing to 2 cm, wavelengths 0.9-2.4 m): the human-sized
+    biped walks seed 1 on CT exact and all four corners; the small biped's seed 1 is refused."""
+    from bipedlab.gaits.stair_envelope import CORNERS, corner_plant
+
+    M = models.get("tzafestas-human")
+    terrain = TW.random_profile(1, 0.02, 1.5)
+    wp = TW.plan_terrain_walk(M, terrain, steps=22)
+    assert_clean_over_profile(RP.simulate_plan(M, wp, steps=20), M, terrain, 20, wp)
+    for corner in CORNERS:
+        r = RP.simulate_plan(M, wp, plant=corner_plant(M, corner), smc=True, steps=20)
+        assert_clean_over_profile(r, M, terrain, 20)
+    with pytest.raises(PlanRefused, match=r"step 8 \(.*\) has no admissible step"):
+        TW.plan_terrain_walk(models.get("tzafestas-small"), terrain, steps=22)
