@@ -169,6 +169,15 @@ def test_bad_bump_options_are_refused_at_the_boundary(opts, words):
         Scenario(model="tzafestas-small", terrain="bumps", terrain_options=opts)
 
 
+def test_a_ramp_setting_is_not_an_option_of_the_walk_over_bumps():
+    from bipedlab.scenario import Scenario
+
+    s = Scenario(model="tzafestas-small", terrain="bumps", steps=2, gait_options={"q_h": 0.4})
+    words = "gait_options 'q_h': not options of the planned walk over terrain 'bumps' (its option there: "
+    with pytest.raises(ValueError, match=re.escape(words + "start_knee)")):
+        s.gait_plan(cache=False)
+
+
 def test_bad_bump_options_exit_2_on_the_cli(tmp_path, capsys):
     from bipedlab.cli import main
 

@@ -324,6 +324,10 @@ def _planned_gait(model, scenario):
     if scenario.terrain != "slope":
         from .terrain_walk import plan_terrain_walk
 
+        bad = sorted(set(scenario.gait_options) - {"start_knee"})
+        if bad:  # each step's settings are the ramp table's at its grade: only the start's knee is free
+            raise ValueError(f"gait_options {', '.join(map(repr, bad))}: not options of the planned walk "
+                             f"over terrain {scenario.terrain!r} (its option there: start_knee)")  # fmt: skip
         wp = plan_terrain_walk(model, scenario.terrain_object(), steps=steps + 2, mu=scenario.mu,
                                **scenario.gait_options)  # fmt: skip
         return wp.gait_plan()
