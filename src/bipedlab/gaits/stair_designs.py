@@ -252,13 +252,23 @@ def tabulated(model_name, tread, sign=1):
 def _range_words(model_name, tread):
     up, down = tabulated(model_name, tread), tabulated(model_name, tread, -1)
     base = model_name.split("~")[0]
-    if not up and not down:
+    blended = {s: tread_range(base, tread, s) for s in (1, -1) if not (up if s > 0 else down)}
+    if not up and not down and not any(blended.values()):
         none = f"no stair design is tabulated at tread {tread} m"
         return f"{base} at mu = {MU} ({none}){_elsewhere(base, tread, '; tabulated: ')}"
-    parts = ([f"climbs {up[0]:.2f}-{up[-1]:.2f} m"] if up else []) + (
-        [f"descends {down[-1]:.2f} to {down[0]:.2f} m"] if down else [])
+    parts = []
+    for s, rises in ((1, up), (-1, down)):
+        if rises:
+            parts.append(f"climbs {rises[0]:.2f}-{rises[-1]:.2f} m" if s > 0
+                         else f"descends {rises[-1]:.2f} to {rises[0]:.2f} m")  # fmt: skip
+        elif blended.get(s):  # an untabulated tread between rows: the blend's range there (D72)
+            lo, hi = blended[s][:2]
+            rows = " and ".join(f"{t:g}" for t in tread_neighbours(base, tread, s))
+            parts.append((f"climbs {lo:.2f}-{hi:.2f} m" if s > 0 else f"descends {hi:.2f} to {lo:.2f} m")
+                         + f" (blended from treads {rows} m)")
     words = f"{', '.join(parts)} at tread {tread} m"
-    return f"{base} at mu = {MU} ({words}){_elsewhere(base, tread, '; also tabulated: ')}"
+    lead = "; also tabulated: " if up or down else "; tabulated: "
+    return f"{base} at mu = {MU} ({words}){_elsewhere(base, tread, lead)}"
 
 
 def _elsewhere(base, tread, lead):
@@ -298,6 +308,8 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
     rises = tabulated(model_name, d, sign)
     eps = 1e-9
     name = model_name.split("~")[0]
+    if not rises and tread_range(name, d, sign):  # an untabulated tread between two rows (D72)
+        return tread_design(model_name, h, d, branches=branches)
     if not rises or h < rises[0] - eps or h > rises[-1] + eps:
         why = ""
         if sign < 0 and rises and h < rises[0] - eps and (name, round(d * 1000)) in DESCENT_LIMIT:
@@ -306,6 +318,8 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
             why = f": {CLIMB_LIMIT[(name, round(d * 1000))]}"
         elif sign < 0 and rises and h > rises[-1] + eps:
             why = ": no design between level ground and the shallowest descent"
+        elif not rises:
+            why = _unwalked_between(name, d, sign)
         raise ValueError(f"rise {h:g} m{' (stairs down)' if sign < 0 else ''} is beyond "
                          f"{_range_words(model_name, d)}{why}")  # fmt: skip
     k = int(np.searchsorted(rises, h - eps))
@@ -383,6 +397,261 @@ def _options(x, rise=1.0) -> dict:
         if f"{pair}_start" in o:
             o[pair] = (o.pop(f"{pair}_start"), o.pop(f"{pair}_end"))
     return o
+
+
+# -- treads between the tabulated ones (docs/decisions.md D72 (treadgrid)) ------------------------------
+#: (model, lower tread, upper tread in mm, sign) -> ((shallowest, steepest) rise (m) or None, why): where
+#: the blend of two neighbouring treads' rows was walked and failed (docs/decisions.md D72 (treadgrid)),
+#: the rises of that sign designed strictly between the two treads: the verified range (None: none), and
+#: ``why`` it is narrower than the rises both treads have (what the blend did beyond it).
+TREAD_LIMITS: dict = {
+    ("tzafestas-small", 300, 350, 1): (
+        None, "at 0.31-0.34 m the blend of the 0.11-0.12 m climbs fails within 17-56 steps (an inadmissible "
+        "impact, the feet drifted onto a riser; 0.12 m at 0.34 m walks 60 stairs with its stride 1.8 mm off "
+        "the tread)"),
+    ("tzafestas-small", 300, 362, -1): (
+        None, "the blend at -0.01 m walks 60 stairs with no contact event but passes the stance tread's nose "
+        "1.2-4.8 mm clear at 0.33-0.35 m (5 mm asked)"),
+    ("tzafestas-small", 362, 400, -1): (
+        (-0.03, -0.01), "below -0.03 m the 0.362 m rows are of another search (the stance knee bent "
+        "0.23-0.88 rad, from -0.05 m its yield delayed) than the 0.40 m ones, and the blend has no periodic "
+        "step or its stance leg stops before the touchdown (-0.035 m at 0.37-0.39 m)"),
+}
+#: (model, lower tread, upper tread in mm, sign) -> [(a, b, why)]: rises strictly between ``a`` and ``b`` (m)
+#: refused at every tread strictly between the two (D72): there the blend was walked and fails, though
+#: both ends of the band walk.
+TREAD_HOLES: dict = {
+    ("tzafestas-small", 362, 400, -1): [(
+        -0.02, -0.01, "strictly between -0.01 and -0.02 m the blend passes the stance tread's nose 0.7-4.8 "
+        "mm clear (5 mm asked; at 0.365-0.395 m, -0.0125 and -0.015 m), as the 0.362 m rows' own "
+        "interpolation does (0.84 mm at -0.015 m)")],
+    ("tzafestas-small", 400, 420, -1): [(
+        -0.02, -0.01, "strictly between -0.01 and -0.02 m the blend passes the stance tread's nose 4.85 "
+        "mm clear at -0.015 m, 0.41 m (5 mm asked)")],
+}
+#: (model, lower tread, upper tread in mm, sign) -> {end's tread in mm: {rise in cm: (row, margin)}}: the
+#: rows one end of an interval between two treads takes instead of its table rows, continued in tread from
+#: the other end's, so that the two ends are of one search and blend (D72; as :data:`DESCENT_BRANCHES` in
+#: rise, D63). Used only strictly between the two treads: at the end's tread itself its table rows, and
+#: every plan made from them, are unchanged. The margin is the row's 60-step walk's (clean).
+#:
+#: tzafestas-small, climbs between 0.35 and 0.362 m: the 0.35 m rows (13 values, D64) and the 0.362 m ones
+#: (10 values, continued in rise from 0.10 m) blend only at 0.075-0.09 m (at 0.05-0.07 m the stance foot
+#: slips in step 1-2, at 0.095-0.11 m the walk trips or slips before 60 steps). The 0.362 m end is the
+#: 0.35 m rows continued in tread at each rise (search_design at 0.356 m, then 0.362 m, 12 steps scored,
+#: 150 simulations, 3-7 s each; 0.08 m at 0.362 m from the mean of the 0.07 and 0.09 m branch rows, 204
+#: simulations: from 0.356 m it found none, best -0.10).
+TREAD_BRANCHES: dict = {
+    ("tzafestas-small", 350, 362, 1): {
+        362: {
+            5: ((0.3048, 0.3441, 1.2065, 1.6324, 0.334, 0.1696, 1.0818, 0.6476, 0.5035, 0.0337, 0.708, 0.7218, 0.9819),
+                0.2598),
+            6: ((0.3008, 0.353, 1.0329, -1.0111, 0.3182, 0.1495, 1.1006, 0.6909, 0.5032, 0.0216, 0.7103, 0.7121, 0.9744),
+                0.2724),
+            7: ((0.2886, 0.3638, 0.9047, -2.5937, 0.4617, 0.163, 1.0743, 0.6532, 0.5118, 0.0145, 0.6824, 0.6984, 0.9877),
+                0.2694),
+            8: ((0.2752, 0.4115, 0.8532, -2.6041, 0.4945, 0.1512, 1.1005, 0.6691, 0.4991, 0.0075, 0.6766, 0.6939, 1.0021),
+                0.2691),
+            9: ((0.2587, 0.4566, 0.7326, -2.6259, 0.5287, 0.1602, 1.0901, 0.6545, 0.4907, 0.0011, 0.6631, 0.6992, 1.0221),
+                0.2624),
+            10: ((0.2447, 0.4776, 0.946, -1.9085, 0.5389, 0.1801, 1.064, 0.6807, 0.4938, -0.0059, 0.6267, 0.6791, 1.0215),
+                0.2517),
+            11: ((0.2317, 0.5135, 0.7455, -4.5364, 0.565, 0.1519, 1.0454, 0.7849, 0.5101, -0.0073, 0.6284, 0.6734, 1.0295),
+                0.2496),
+        },
+    },
+}
+
+
+#: The small biped's climbs at tread 0.42 m end where the rows do (docs/decisions.md D50 (human)): the
+#: refusal's reason at that tread and at the treads blended from it.
+CLIMB_LIMIT[("tzafestas-small", 420)] = (
+    "at tread 0.42 m 0.06-0.08 m climb (continued in tread at 0.08 m from 0.362 m, then in rise 1 cm apart, "
+    "400 simulations a rise): the 0.09 m design trips within 60 steps, at 0.05 and 0.11 m none was found")
+
+
+def tread_neighbours(model_name, tread, sign=1):
+    """(lower, upper) tabulated treads (m) with rows of ``sign`` either side of ``tread``, or None.
+
+    A tread is tabulated when it rounds to a tabulated millimetre (:func:`tabulated`); one strictly
+    between two such treads of the same biped and sign is blended from them (:func:`tread_design`).
+    """
+    name, _, mm = _key(model_name, 0.0, tread)
+    treads = sorted({k[2] for k in STAIR_TABLE if k[0] == name and k[1] * sign > 0})
+    if mm in treads:
+        return None
+    below, above = [t for t in treads if t < mm], [t for t in treads if t > mm]
+    return (below[-1] / 1000.0, above[0] / 1000.0) if below and above else None
+
+
+def tread_range(model_name, tread, sign=1):
+    """(lower, upper, why lower, why upper): the rises (m) of ``sign`` designed at an untabulated
+    ``tread`` between two rows, and why each end is where it is; None if ``tread`` is not between two
+    treads with rows of ``sign``.
+
+    The range is where both neighbouring treads have rows (a blend needs both), cut where a blend was
+    walked and failed (:data:`TREAD_LIMITS`).
+    """
+    pair = tread_neighbours(model_name, tread, sign)
+    if pair is None:
+        return None
+    name = model_name.split("~")[0]
+    limits = DESCENT_LIMIT if sign < 0 else CLIMB_LIMIT
+
+    def end(pick, word):  # the binding neighbour(s) of one end, |rise| picked by ``pick``
+        r = [pick(tabulated(name, t, sign), key=abs) for t in pair]
+        v = (max if pick is min else min)(r, key=abs)
+        at = [t for t, x in zip(pair, r, strict=True) if abs(x - v) < 1e-9]
+        why = f"the rows at tread {' and '.join(f'{t:g}' for t in at)} m {word} at {v:.2f} m"
+        if word == "start" and sign < 0:
+            return v, f"{why}: no design between level ground and the shallowest descent"
+        return v, why + "".join(f" ({limits[(name, round(t * 1000))]})" for t in at
+                                if (name, round(t * 1000)) in limits)  # fmt: skip
+
+    (shallow, why_near), (steep, why_far) = end(min, "start"), end(max, "end")
+    cut = TREAD_LIMITS.get((name, round(pair[0] * 1000), round(pair[1] * 1000), sign))
+    if cut is not None:
+        walked, why = cut
+        if walked is None:
+            return None
+        if abs(walked[0] - shallow) > 1e-9:
+            shallow, why_near = walked[0], why
+        if abs(walked[1] - steep) > 1e-9:
+            steep, why_far = walked[1], why
+    return (shallow, steep, why_near, why_far) if sign > 0 else (steep, shallow, why_far, why_near)
+
+
+def _unwalked_between(name, tread, sign):
+    """Why no rise of ``sign`` is designed at ``tread`` between two rows (:data:`TREAD_LIMITS`), or ''."""
+    pair = tread_neighbours(name, tread, sign)
+    cut = pair and TREAD_LIMITS.get((name, round(pair[0] * 1000), round(pair[1] * 1000), sign))
+    if not cut or cut[0] is not None:
+        return ""
+    way = "climb" if sign > 0 else "descent"
+    return f"; no {way} is designed strictly between treads {pair[0]:g} and {pair[1]:g} m: {cut[1]}"
+
+
+def tread_design(model_name, rise, tread, *, branches=True) -> dict:
+    """The design at an untabulated ``tread`` between two tabulated ones: their designs at ``rise`` blended.
+
+    Each neighbouring tread's design at ``rise`` is :func:`stair_design`'s there (itself linear in the
+    rise between rows 1 cm apart), so the result is bilinear in (rise, tread) over the four rows around
+    (rise, tread), linear in tread at a tabulated rise. The two rows are of one family (climbs in
+    motion, descents held); a value one row lacks is what that row walks with: a climb's swing timing
+    and starting fall :data:`~bipedlab.gaits.tzafestas.STAIR_DESIGN`'s (:func:`_climb_row`), a descent's
+    starting push the one :func:`starting_push` validates for it (:func:`_with_push`). Whether the
+    blend walks is measured, not implied: docs/decisions.md D72 (treadgrid).
+
+    Raises
+    ------
+    ValueError
+        If ``rise`` is outside :func:`tread_range` at ``tread``, naming that range and why it ends.
+    """
+    h, d = float(rise), float(tread)
+    sign = 1 if h > 0.0 else -1
+    name = model_name.split("~")[0]
+    lo_d, hi_d = tread_neighbours(name, d, sign)
+    lo, hi, why_lo, why_hi = tread_range(name, d, sign)
+    if h < lo - 1e-9 or h > hi + 1e-9:
+        raise ValueError(f"rise {h:g} m{' (stairs down)' if sign < 0 else ''} is beyond "
+                         f"{_range_words(model_name, d)}: {why_lo if h < lo else why_hi}")  # fmt: skip
+    for a, b, why in TREAD_HOLES.get((name, round(lo_d * 1000), round(hi_d * 1000), sign), ()):
+        if min(a, b) + 1e-9 < h < max(a, b) - 1e-9:
+            raise ValueError(f"rise {h:g} m{' (stairs down)' if sign < 0 else ''} falls in a gap of the "
+                             f"designs blended at tread {d:g} m ({_range_words(model_name, d)}): {why}")
+    a = (d - lo_d) / (hi_d - lo_d)
+    bridge = TREAD_BRANCHES.get((name, round(lo_d * 1000), round(hi_d * 1000), sign), {})
+    ends = [_branch_design(bridge[round(t * 1000)], h) if round(t * 1000) in bridge
+            else stair_design(name, h, t, branches=branches) for t in (lo_d, hi_d)]  # fmt: skip
+    if sign > 0:
+        from .tzafestas import STAIR_DESIGN
+
+        fills = [dict(STAIR_DESIGN)] * 2
+    else:
+        from .. import models
+
+        m = models.get(name)
+        fills = [{DESCENT_PUSH: starting_push(m, h, t, tuple(sorted(o.items())))} if DESCENT_PUSH not in o
+                 else {} for t, o in zip((lo_d, hi_d), ends, strict=True)]  # fmt: skip
+    out = {}
+    for k in dict.fromkeys([*ends[0], *ends[1]]):
+        u, v = (o[k] if k in o else f[k] for o, f in zip(ends, fills, strict=True))
+        if isinstance(u, tuple):
+            out[k] = tuple(float((1 - a) * p + a * q) for p, q in zip(u, v, strict=True))
+        else:
+            out[k] = float((1 - a) * u + a * v)
+    if sign > 0:  # the in-motion stride is not linear in the blend: ``reach`` matched to the tread
+        out["reach"] = matched_reach(name, h, d, tuple(sorted(out.items())))
+    return out
+
+
+def _branch_design(rows, rise):
+    """The design at ``rise`` from :data:`TREAD_BRANCHES` rows {rise in cm: (row, margin)}: the row, or the
+    linear interpolation of the two whole centimetres around it (rows padded to one length as the table's)."""
+    cms = sorted(rows)
+    cm = rise * 100.0
+    lo = max((c for c in cms if c <= cm + 1e-6), default=None)
+    hi = min((c for c in cms if c >= cm - 1e-6), default=None)
+    if lo is None or hi is None or hi - lo > 1:
+        raise ValueError(f"rise {rise:g} m is outside the tread branch rows ({cms[0] / 100:g} to "
+                         f"{cms[-1] / 100:g} m, 1 cm apart)")  # fmt: skip
+    x_lo, x_hi = (_row(rows[c][0], rise) for c in (lo, hi))
+    n = max(len(x_lo), len(x_hi))
+    if rise > 0.0:
+        x_lo, x_hi = _climb_row(x_lo, n), _climb_row(x_hi, n)
+    w = 0.0 if hi == lo else (cm - lo) / (hi - lo)
+    return _options((1 - w) * x_lo + w * x_hi, rise)
+
+
+#: Steps of the nominal walk whose last :data:`STRIDE_MEAN` strides :func:`matched_reach` matches to
+#: the tread (an even count: a blended climb's stride alternates long and short by a few mm).
+MATCH_STEPS, STRIDE_MEAN = 12, 4
+
+
+@lru_cache(maxsize=512)
+def matched_reach(model_name, rise, tread, items) -> float:
+    """``reach`` (m) of the climb design ``items`` for which its limit cycle's stride is ``tread``.
+
+    A blend of two treads' climbs lands in motion where the foot meets the tread, not at the designed
+    posture, and its stride is off the tread by up to 6.5 mm (tzafestas-small, 0.06 m at 0.37 m): a
+    long flight drifts the feet that much per stair onto a riser or a nose. As the table's own search
+    does for a new rise (:func:`_match_stride`), a secant on ``reach`` on the nominal model under
+    computed torque (:func:`simulate_design`, :data:`MATCH_STEPS` steps, the mean of the last
+    :data:`STRIDE_MEAN` strides) brings it within 0.2 mm, in 2-4 walks (~0.1 s; cached). A blend whose
+    stride is within the table's :data:`STRIDE_TOLERANCE` keeps its ``reach`` (the rows themselves are
+    off by up to that: between 0.35 and 0.362 m, where the stance foot's margin against slipping in
+    step 2 is thin, matched exactly the 0.05-0.06 m blends slip there, as they are they walk). If the
+    walk fails, the blend's own ``reach`` is kept (and the walk it plans fails its verification).
+    """
+    from .. import models
+
+    model, o = models.get(model_name), dict(items)
+
+    def err(reach):
+        try:
+            r = simulate_design(model, rise, tread, {**o, "reach": reach}, steps=MATCH_STEPS)
+        except ValueError:
+            return None
+        imps = [i for i in r.impacts if abs(i.step_height - rise) < 1e-6]
+        if len(imps) < MATCH_STEPS or not r.status.success:
+            return None
+        return float(np.mean([i.step_length for i in imps[-STRIDE_MEAN:]]) - tread)
+
+    a = o["reach"]
+    ea = err(a)
+    if ea is None or abs(ea) <= STRIDE_TOLERANCE:  # within the table's own tolerance: the blend as it is
+        return a
+    best = (abs(ea), a)
+    b = a + 1.5 * ea  # the stride shortens about 1.5 mm per mm of reach (as _match_stride)
+    for _ in range(6):
+        eb = err(b)
+        if eb is None:
+            break
+        best = min(best, (abs(eb), b))
+        if abs(eb) < 2e-4 or eb == ea:
+            break
+        a, ea, b = b, eb, b - eb * (b - a) / (eb - ea)
+    return float(best[1])
 
 
 #: Descents deeper than this (m) are planned step by step before the walk (D44): each steady step

@@ -192,6 +192,29 @@ EXTRA_DESIGNS.update({
          0.2636),
 })
 
+# tzafestas-small descents at tread 0.40 m (docs/decisions.md D72 (treadgrid)): the 0.42 m rows continued
+# in tread, each at its own rise (search_design from the 0.42 m row at tread 0.40 m, 10 steps scored and 3
+# on the periodic step, 100-137 simulations, 9-52 s each), kept where the 60-step walk is clean (the stored
+# margin). Between 0.362 and 0.42 m the two treads' rows blend only to -0.03 m (below it the 0.362 m rows
+# are of another search, the stance knee bent 0.23-0.88 rad and from -0.05 m its yield delayed: the blend
+# has no periodic step or the stance leg stops); these rows are of the 0.42 m family, so that 0.40-0.42 m
+# blends to -0.06 m. The same continuation on to 0.39 m fails at -0.04 m (best -0.10) and to 0.38 m at
+# -0.05 m (best -0.90).
+EXTRA_DESIGNS.update({
+    ("tzafestas-small", -1, 400):
+        ((0.0833, 0.5157, 0.5377, 0.6654, 0.4929, 0.7286, 0.5873, 0.0513, 0.0), 0.3601),
+    ("tzafestas-small", -2, 400):
+        ((0.1323, 0.4803, 0.5388, 0.7479, 0.5105, 0.6975, 0.6353, 0.0612, 0.0), 0.3922),
+    ("tzafestas-small", -3, 400):
+        ((0.1386, 0.4735, 0.4883, 0.816, 0.4847, 0.6776, 0.6796, 0.0839, 0.0), 0.4263),
+    ("tzafestas-small", -4, 400):
+        ((0.1364, 0.4618, 0.4529, 0.7276, 0.5016, 0.6642, 0.7253, 0.1188, 0.0), 0.2748),
+    ("tzafestas-small", -5, 400):
+        ((0.1523, 0.4435, 0.4059, 0.7596, 0.5285, 0.5714, 0.7381, 0.4105, 0.0), 0.4942),
+    ("tzafestas-small", -6, 400):
+        ((0.1409, 0.4337, 0.4175, 0.7708, 0.6132, 0.5134, 0.7904, 0.5585, 0.0), 0.1872),
+})
+
 #: tzafestas-small: the in-motion family's edge in tread (D64 (tread30)), (rise, tread) -> a design of the
 #: tread continuations (13 or 17 values). Rise 0.08 m, from the 0.362 m row 2.5 mm apart from 0.347 m, scored
 #: on 20 steps: 0.347 m walks 20 stairs cleanly (margin 0.260); at 0.3445 m the best design (score 0.140

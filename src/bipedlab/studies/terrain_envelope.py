@@ -161,11 +161,43 @@ def _slope_figure(walked, out, res):
     plt.close(fig)
 
 
-def verified_rises(name, tread, quick):
-    """The rises walked: every tabulated one and the midpoints between neighbours (quick: the middle one)."""
+#: Where between two neighbouring tabulated treads the full form walks (fractions of the way): the
+#: designs there are the two treads' blended (:func:`bipedlab.gaits.stair_designs.tread_design`, D72).
+BETWEEN_TREADS = (0.25, 0.5, 0.75)
+
+
+def verified_treads(name, sign, quick):
+    """The treads walked for rises of ``sign``: every tabulated one and, in the full form, the
+    :data:`BETWEEN_TREADS` points between neighbouring ones at which a range of rises is designed
+    (rounded to the millimetre; none where :data:`~bipedlab.gaits.stair_designs.TREAD_LIMITS` says no
+    blend walks)."""
     from ..gaits import stair_designs as SD
 
-    rises = SD.tabulated(name, tread)
+    tab = sorted({k[2] / 1000.0 for k in SD.STAIR_TABLE if k[0] == name and k[1] * sign > 0})
+    if quick:
+        return tab
+    pairs = zip(tab[:-1], tab[1:], strict=True)
+    between = {round(a + f * (b - a), 3) for a, b in pairs for f in BETWEEN_TREADS}
+    return sorted(tab + [t for t in between if SD.tread_range(name, t, sign)])
+
+
+def designed_rises(name, tread, sign=1):
+    """The rises of ``sign`` designed at ``tread`` (ascending): the tabulated ones, or at a tread between
+    two rows every whole centimetre of :func:`~bipedlab.gaits.stair_designs.tread_range` (D72)."""
+    from ..gaits import stair_designs as SD
+
+    rises = SD.tabulated(name, tread, sign)
+    got = None if rises else SD.tread_range(name, tread, sign)
+    if got:
+        lo, hi = (round(v * 100.0) for v in got[:2])
+        rises = [cm / 100.0 for cm in range(lo, hi + 1)]
+    return rises
+
+
+def verified_rises(name, tread, quick):
+    """The rises walked: every tabulated one and the midpoints between neighbours (quick: the middle one);
+    at a tread between two rows, the whole centimetres of its blended range and their midpoints."""
+    rises = designed_rises(name, tread)
     if quick:
         return [rises[len(rises) // 2]]
     mids = [round(0.5 * (a + b), 4) for a, b in zip(rises[:-1], rises[1:], strict=True)
@@ -203,9 +235,12 @@ def walk_rows(res, quick, progress=None):
     walked = {}
     for name in BIPEDS:
         treads = sorted({k[2] / 1000.0 for k in SD.STAIR_TABLE if k[0] == name and k[1] > 0})
-        for d in _quick_treads(name, treads) if quick else treads:
-            walked[(name, d)] = _walked_rows(res, name, d, verified_rises(name, d, quick), "up", progress,
-                                             "20-step climbs of the tabulated designs (and midpoints)")
+        for d in _quick_treads(name, treads) if quick else verified_treads(name, 1, quick):
+            note = "20-step climbs of the tabulated designs (and midpoints)"
+            if not SD.tabulated(name, d):
+                note = "20-step climbs of the designs blended in tread (D72; and midpoints)"
+            rises = verified_rises(name, d, quick)
+            walked[(name, d)] = _walked_rows(res, name, d, rises, "up", progress, note)
     return walked
 
 
@@ -239,16 +274,17 @@ def walk_rows_down(res, quick, progress=None):
 
     walked = {}
     for name in BIPEDS:
-        for d in sorted({k[2] / 1000.0 for k in SD.STAIR_TABLE if k[0] == name and k[1] < 0}):
-            rises = SD.tabulated(name, d, -1)
+        for d in verified_treads(name, -1, quick):
+            rises = designed_rises(name, d, -1)
             if quick:
                 rises = rises[:1]
             else:
                 pairs = zip(rises[:-1], rises[1:], strict=True)
                 mids = [round(0.5 * (a + b), 4) for a, b in pairs if b - a < 0.0101]
                 rises = sorted(rises + [h for h in mids if _designed(name, h, d)])  # not across a gap
+            kind = "tabulated" if SD.tabulated(name, d, -1) else "blended in tread (D72)"
             walked[(name, d)] = _walked_rows(res, name, d, rises, "down", progress,
-                                             "20-step descents of the tabulated held-touchdown designs "
+                                             f"20-step descents of the {kind} held-touchdown designs "
                                              "(and midpoints)")
     return walked
 
@@ -310,6 +346,20 @@ def _list(rises, n):
     return f"{', '.join(f'{h:.3g}' for h in rises) or 'none'} ({len(rises)} of {n})"
 
 
+def walked_region(walked, name, sign):
+    """The walk-verified region of ``name`` for rises of ``sign`` in (tread, rise): runs of consecutive
+    walked treads, each a list of (tread, lowest, highest rise walked clean under CT on the exact model);
+    a run ends at a tread where no rise of that sign walks or is designed (a gap in tread, D72)."""
+    runs, run = [], []
+    for d in sorted({d for (n, d) in walked if n == name}):
+        hs = [h for h, ok in walked[(name, d)] if ok["CT exact"] and h * sign > 0]
+        if hs:
+            run.append((d, min(hs), max(hs)))
+        elif run:  # nothing of this sign walks (or is designed) at this tread: the region has a gap
+            runs, run = [*runs, run], []
+    return [*runs, run] if run else runs
+
+
 def _figure(region, out, res, walked=None):
     import matplotlib.pyplot as plt
 
@@ -331,6 +381,12 @@ def _figure(region, out, res, walked=None):
             for h, ok in pts:
                 corners = sum(v for k, v in ok.items() if k != "CT exact")
                 ax.plot([d], [h], "o" if ok["CT exact"] else "x", color=colours[corners], ms=3.5)
+        for sign, colour in ((1, "tab:green"), (-1, "tab:blue")):
+            for k, run in enumerate(walked_region(walked or {}, name, sign)):
+                d, lo, hi = (np.array(v) for v in zip(*run, strict=True))
+                way = "up" if sign > 0 else "down"
+                ax.fill_between(d, lo, hi, color=colour, alpha=0.25, lw=0,
+                                label=None if k else f"walk-verified ({way}, CT exact)")  # fmt: skip
         seen = {sum(v for k, v in ok.items() if k != "CT exact")
                 for (n, _), pts in (walked or {}).items() if n == name for _, ok in pts}  # fmt: skip
         for c in sorted(seen):
