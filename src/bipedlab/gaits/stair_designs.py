@@ -413,21 +413,26 @@ TREAD_LIMITS: dict = {
         None, "the blend at -0.01 m walks 60 stairs with no contact event but passes the stance tread's nose "
         "1.2-4.8 mm clear at 0.33-0.35 m (5 mm asked)"),
     ("tzafestas-small", 362, 400, -1): (
-        (-0.03, -0.01), "below -0.03 m the 0.362 m rows are of another search (the stance knee bent "
+        (-0.01, -0.03), "below -0.03 m the 0.362 m rows are of another search (the stance knee bent "
         "0.23-0.88 rad, from -0.05 m its yield delayed) than the 0.40 m ones, and the blend has no periodic "
         "step or its stance leg stops before the touchdown (-0.035 m at 0.37-0.39 m)"),
 }
-#: (model, lower tread, upper tread in mm, sign) -> [(a, b, why)]: rises strictly between ``a`` and ``b`` (m)
-#: refused at every tread strictly between the two (D72): there the blend was walked and fails, though
-#: both ends of the band walk.
+#: (model, lower tread, upper tread in mm, sign) -> [(rise a, rise b, tread a, tread b, why)]: the rises
+#: strictly between ``a`` and ``b`` at the treads strictly between ``tread a`` and ``tread b`` (m) are
+#: refused (D72): there the blend was walked and fails, though the band's edges walk.
 TREAD_HOLES: dict = {
     ("tzafestas-small", 362, 400, -1): [(
-        -0.02, -0.01, "strictly between -0.01 and -0.02 m the blend passes the stance tread's nose 0.7-4.8 "
-        "mm clear (5 mm asked; at 0.365-0.395 m, -0.0125 and -0.015 m), as the 0.362 m rows' own "
-        "interpolation does (0.84 mm at -0.015 m)")],
+        -0.02, -0.01, 0.362, 0.40, "strictly between -0.01 and -0.02 m the blend passes the stance tread's "
+        "nose 0.7-4.8 mm clear (5 mm asked; -0.0125 and -0.015 m at 0.365-0.395 m), as the 0.362 m rows' "
+        "own interpolation does (0.84 mm at -0.015 m)")],
     ("tzafestas-small", 400, 420, -1): [(
-        -0.02, -0.01, "strictly between -0.01 and -0.02 m the blend passes the stance tread's nose 4.85 "
-        "mm clear at -0.015 m, 0.41 m (5 mm asked)")],
+        -0.02, -0.01, 0.40, 0.42, "strictly between -0.01 and -0.02 m the blend passes the stance tread's "
+        "nose 4.85 mm clear at -0.015 m, 0.41 m (5 mm asked)")],
+    ("tzafestas-small", 362, 420, 1): [(
+        0.0595, 0.0725, 0.362, 0.366, "at treads 0.362-0.366 m the 0.06-0.07 m blends slip in step 2 (at "
+        "0.363 and 0.364 m every 2.5 mm of rise, at 0.365 m 0.065 m: the starting step lands 3 cm long, the "
+        "next one short; the 0.362 m rows' own 0.065 m interpolation walks with its stride 2.2 mm off the "
+        "tread, beyond the table's 2 mm)")],
 }
 #: (model, lower tread, upper tread in mm, sign) -> {end's tread in mm: {rise in cm: (row, margin)}}: the
 #: rows one end of an interval between two treads takes instead of its table rows, continued in tread from
@@ -442,24 +447,22 @@ TREAD_HOLES: dict = {
 #: 150 simulations, 3-7 s each; 0.08 m at 0.362 m from the mean of the 0.07 and 0.09 m branch rows, 204
 #: simulations: from 0.356 m it found none, best -0.10).
 TREAD_BRANCHES: dict = {
-    ("tzafestas-small", 350, 362, 1): {
-        362: {
-            5: ((0.3048, 0.3441, 1.2065, 1.6324, 0.334, 0.1696, 1.0818, 0.6476, 0.5035, 0.0337, 0.708, 0.7218, 0.9819),
-                0.2598),
-            6: ((0.3008, 0.353, 1.0329, -1.0111, 0.3182, 0.1495, 1.1006, 0.6909, 0.5032, 0.0216, 0.7103, 0.7121, 0.9744),
-                0.2724),
-            7: ((0.2886, 0.3638, 0.9047, -2.5937, 0.4617, 0.163, 1.0743, 0.6532, 0.5118, 0.0145, 0.6824, 0.6984, 0.9877),
-                0.2694),
-            8: ((0.2752, 0.4115, 0.8532, -2.6041, 0.4945, 0.1512, 1.1005, 0.6691, 0.4991, 0.0075, 0.6766, 0.6939, 1.0021),
-                0.2691),
-            9: ((0.2587, 0.4566, 0.7326, -2.6259, 0.5287, 0.1602, 1.0901, 0.6545, 0.4907, 0.0011, 0.6631, 0.6992, 1.0221),
-                0.2624),
-            10: ((0.2447, 0.4776, 0.946, -1.9085, 0.5389, 0.1801, 1.064, 0.6807, 0.4938, -0.0059, 0.6267, 0.6791, 1.0215),
-                0.2517),
-            11: ((0.2317, 0.5135, 0.7455, -4.5364, 0.565, 0.1519, 1.0454, 0.7849, 0.5101, -0.0073, 0.6284, 0.6734, 1.0295),
-                0.2496),
-        },
-    },
+    ("tzafestas-small", 350, 362, 1): {362: {
+        5: ((0.3048, 0.3441, 1.2065, 1.6324, 0.334, 0.1696, 1.0818,
+             0.6476, 0.5035, 0.0337, 0.708, 0.7218, 0.9819), 0.2598),
+        6: ((0.3008, 0.353, 1.0329, -1.0111, 0.3182, 0.1495, 1.1006,
+             0.6909, 0.5032, 0.0216, 0.7103, 0.7121, 0.9744), 0.2724),
+        7: ((0.2886, 0.3638, 0.9047, -2.5937, 0.4617, 0.163, 1.0743,
+             0.6532, 0.5118, 0.0145, 0.6824, 0.6984, 0.9877), 0.2694),
+        8: ((0.2752, 0.4115, 0.8532, -2.6041, 0.4945, 0.1512, 1.1005,
+             0.6691, 0.4991, 0.0075, 0.6766, 0.6939, 1.0021), 0.2691),
+        9: ((0.2587, 0.4566, 0.7326, -2.6259, 0.5287, 0.1602, 1.0901,
+             0.6545, 0.4907, 0.0011, 0.6631, 0.6992, 1.0221), 0.2624),
+        10: ((0.2447, 0.4776, 0.946, -1.9085, 0.5389, 0.1801, 1.064,
+             0.6807, 0.4938, -0.0059, 0.6267, 0.6791, 1.0215), 0.2517),
+        11: ((0.2317, 0.5135, 0.7455, -4.5364, 0.565, 0.1519, 1.0454,
+             0.7849, 0.5101, -0.0073, 0.6284, 0.6734, 1.0295), 0.2496),
+    }},
 }
 
 
@@ -514,6 +517,7 @@ def tread_range(model_name, tread, sign=1):
         walked, why = cut
         if walked is None:
             return None
+        walked = sorted(walked, key=abs)  # (shallowest, steepest)
         if abs(walked[0] - shallow) > 1e-9:
             shallow, why_near = walked[0], why
         if abs(walked[1] - steep) > 1e-9:
@@ -555,8 +559,8 @@ def tread_design(model_name, rise, tread, *, branches=True) -> dict:
     if h < lo - 1e-9 or h > hi + 1e-9:
         raise ValueError(f"rise {h:g} m{' (stairs down)' if sign < 0 else ''} is beyond "
                          f"{_range_words(model_name, d)}: {why_lo if h < lo else why_hi}")  # fmt: skip
-    for a, b, why in TREAD_HOLES.get((name, round(lo_d * 1000), round(hi_d * 1000), sign), ()):
-        if min(a, b) + 1e-9 < h < max(a, b) - 1e-9:
+    for a, b, t_a, t_b, why in TREAD_HOLES.get((name, round(lo_d * 1000), round(hi_d * 1000), sign), ()):
+        if min(a, b) + 1e-9 < h < max(a, b) - 1e-9 and t_a + 1e-9 < d < t_b - 1e-9:
             raise ValueError(f"rise {h:g} m{' (stairs down)' if sign < 0 else ''} falls in a gap of the "
                              f"designs blended at tread {d:g} m ({_range_words(model_name, d)}): {why}")
     a = (d - lo_d) / (hi_d - lo_d)
