@@ -536,20 +536,14 @@ def _unwalked_between(name, tread, sign):
 
 
 def tread_design(model_name, rise, tread, *, branches=True) -> dict:
-    """The design at an untabulated ``tread`` between two tabulated ones: their designs at ``rise`` blended.
-
-    Each neighbouring tread's design at ``rise`` is :func:`stair_design`'s there (itself linear in the
-    rise between rows 1 cm apart), so the result is bilinear in (rise, tread) over the four rows around
-    (rise, tread), linear in tread at a tabulated rise. The two rows are of one family (climbs in
-    motion, descents held); a value one row lacks is what that row walks with: a climb's swing timing
-    and starting fall :data:`~bipedlab.gaits.tzafestas.STAIR_DESIGN`'s (:func:`_climb_row`), a descent's
-    starting push the one :func:`starting_push` validates for it (:func:`_with_push`). Whether the
-    blend walks is measured, not implied: docs/decisions.md D72 (treadgrid).
+    """The design at an untabulated ``tread`` between two tabulated ones (:func:`tread_blend`), inside the
+    range walked there.
 
     Raises
     ------
     ValueError
-        If ``rise`` is outside :func:`tread_range` at ``tread``, naming that range and why it ends.
+        If ``rise`` is outside :func:`tread_range` at ``tread`` (naming that range and why it ends), or
+        inside a :data:`TREAD_HOLES` band (naming what the blend did there).
     """
     h, d = float(rise), float(tread)
     sign = 1 if h > 0.0 else -1
@@ -563,6 +557,28 @@ def tread_design(model_name, rise, tread, *, branches=True) -> dict:
         if min(a, b) + 1e-9 < h < max(a, b) - 1e-9 and t_a + 1e-9 < d < t_b - 1e-9:
             raise ValueError(f"rise {h:g} m{' (stairs down)' if sign < 0 else ''} falls in a gap of the "
                              f"designs blended at tread {d:g} m ({_range_words(model_name, d)}): {why}")
+    return tread_blend(name, h, d, branches=branches)
+
+
+def tread_blend(model_name, rise, tread, *, branches=True, match=True) -> dict:
+    """The two neighbouring treads' designs at ``rise`` blended linearly in the tread (no range check).
+
+    Each neighbouring tread's design at ``rise`` is :func:`stair_design`'s there (itself linear in the
+    rise between rows 1 cm apart), or, strictly inside an interval with :data:`TREAD_BRANCHES`, that end's
+    branch rows interpolated in rise: so the result is bilinear in (rise, tread) over the four rows around
+    (rise, tread), linear in tread at a tabulated rise. The two ends are of one family (climbs in motion,
+    descents held); a value one end lacks is what it walks with: a climb's swing timing and starting fall
+    :data:`~bipedlab.gaits.tzafestas.STAIR_DESIGN`'s (as :func:`_climb_row` pads), a descent's starting
+    push the one :func:`starting_push` validates for it (as :func:`_with_push`; where neither end stores
+    a push, the blend stores none and its own is validated at ``tread`` when it is walked). A climb's
+    ``reach`` is then matched to the tread (:func:`matched_reach`; ``match=False``: the blend's own).
+    Whether the blend walks is measured, not implied: docs/decisions.md D72 (treadgrid),
+    :data:`TREAD_LIMITS`, :data:`TREAD_HOLES`.
+    """
+    h, d = float(rise), float(tread)
+    sign = 1 if h > 0.0 else -1
+    name = model_name.split("~")[0]
+    lo_d, hi_d = tread_neighbours(name, d, sign)
     a = (d - lo_d) / (hi_d - lo_d)
     bridge = TREAD_BRANCHES.get((name, round(lo_d * 1000), round(hi_d * 1000), sign), {})
     ends = [_branch_design(bridge[round(t * 1000)], h) if round(t * 1000) in bridge
@@ -571,12 +587,14 @@ def tread_design(model_name, rise, tread, *, branches=True) -> dict:
         from .tzafestas import STAIR_DESIGN
 
         fills = [dict(STAIR_DESIGN)] * 2
-    else:
+    elif any(DESCENT_PUSH in o for o in ends):  # one end stores its push (D56), the other its validated one
         from .. import models
 
         m = models.get(name)
         fills = [{DESCENT_PUSH: starting_push(m, h, t, tuple(sorted(o.items())))} if DESCENT_PUSH not in o
                  else {} for t, o in zip((lo_d, hi_d), ends, strict=True)]  # fmt: skip
+    else:  # neither stores one: the blend's own push is validated at its tread, as a row's (_gait)
+        fills = [{}, {}]
     out = {}
     for k in dict.fromkeys([*ends[0], *ends[1]]):
         u, v = (o[k] if k in o else f[k] for o, f in zip(ends, fills, strict=True))
@@ -584,7 +602,7 @@ def tread_design(model_name, rise, tread, *, branches=True) -> dict:
             out[k] = tuple(float((1 - a) * p + a * q) for p, q in zip(u, v, strict=True))
         else:
             out[k] = float((1 - a) * u + a * v)
-    if sign > 0:  # the in-motion stride is not linear in the blend: ``reach`` matched to the tread
+    if sign > 0 and match:  # the in-motion stride is not linear in the blend: ``reach`` matched to the tread
         out["reach"] = matched_reach(name, h, d, tuple(sorted(out.items())))
     return out
 
