@@ -301,6 +301,37 @@ REGION_45: dict = {
     ("tzafestas-small", 12, 300): ("heavy",),  # light slips in step 2, torso-heavy scuffs, torso-light slips
 }
 
+# tzafestas-small's descents at tread 0.40 m (D72 (treadgrid), measured 2026-12-24): torso-light slips in the
+# first step (or before the first impact) at every one, heavy slips at step 10-11 at -0.04 and -0.06 m.
+REGION_45.update({
+    ("tzafestas-small", -1, 400): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -2, 400): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -3, 400): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -4, 400): ("light", "torso-heavy"),
+    ("tzafestas-small", -5, 400): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -6, 400): ("light", "torso-heavy"),
+})
+
+#: The 45 % corners at a sample of untabulated treads (D72 (treadgrid)): (rise, tread) (m) -> the corners on
+#: which the design blended in tread (:func:`~bipedlab.gaits.stair_designs.tread_design`) walks 20
+#: stairs cleanly under the sliding mode of Table III's bounds (measured 2026-12-24;
+#: tests/test_tread_grid.py -m slow rechecks it both ways; CT on the exact model walks at every one). As
+#: at the tabulated treads: no climb walks a torso corner (torso-heavy scuffs in step 2, torso-light's
+#: first impact is inadmissible or it slips in step 1), and torso-light slips in step 0-2 going down.
+REGION_45_TREADS: dict = {
+    (0.06, 0.39): ("heavy", "light"),
+    (0.07, 0.39): ("heavy",),  # light scuffs in step 1
+    (0.08, 0.39): ("heavy", "light"),
+    (0.05, 0.356): ("heavy", "light"),
+    (0.08, 0.356): ("heavy", "light"),
+    (0.11, 0.356): ("heavy",),  # light slips at step 11
+    (-0.01, 0.39): ("heavy", "light", "torso-heavy"),
+    (-0.02, 0.39): ("light", "torso-heavy"),  # heavy slips in step 1
+    (-0.03, 0.39): ("heavy", "light", "torso-heavy"),
+    (-0.04, 0.41): ("heavy", "light", "torso-heavy"),
+    (-0.06, 0.41): ("light", "torso-heavy"),  # heavy slips at step 8
+}
+
 #: Designs searched with the four corners in the objective (:func:`search_robust` over :func:`cases`:
 #: CT on the exact model and SMC on every corner, the worst graded margin), beside the table's
 #: design at the same key (not merged into ``STAIR_TABLE``: the exact model's claims stay the
