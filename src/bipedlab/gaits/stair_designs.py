@@ -470,7 +470,9 @@ TREAD_BRANCHES: dict = {
 #: refusal's reason at that tread and at the treads blended from it.
 CLIMB_LIMIT[("tzafestas-small", 420)] = (
     "at tread 0.42 m 0.06-0.08 m climb (continued in tread at 0.08 m from 0.362 m, then in rise 1 cm apart, "
-    "400 simulations a rise): the 0.09 m design trips within 60 steps, at 0.05 and 0.11 m none was found")
+    "400 simulations a rise): the 0.09 m design trips within 60 steps (with the swing's timing searched too, "
+    "from the 0.08 m row, 0.085 m walks 60 stairs and 0.09 m none, best -0.10, a scuff: D64), at 0.05 and "
+    "0.11 m none was found")
 
 
 def tread_neighbours(model_name, tread, sign=1):
