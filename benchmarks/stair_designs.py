@@ -37,6 +37,12 @@ Nelder-Mead on ``climb_score``, 20 steps scored) from the 0.35 m row at 0.12 m, 
 --warm <17 values> --climb-treads 0.3289,0.3277,...,0.30 --rises 0.12,0.115,... --score-steps 20
 --maxiter 500`` (docs/planner.md "Shorter treads" gives the path taken).
 
+D72 (treadgrid), rows for the treads between: ``--rows-from 0.42 --tread-path 0.40 --rises=-0.01,...,-0.06
+--score-steps 10 --maxiter 100`` (each rise's row at 0.42 m continued in tread through the path by
+``search_design``, each kept where its 60-step walk is clean: the 0.40 m descents), ``--rows-from 0.35
+--tread-path 0.356,0.362 --rises 0.05,...,0.11 --score-steps 12 --maxiter 150 --branch`` (printed as
+``TREAD_BRANCHES`` rows: the 0.35-0.362 m climbs' 0.362 m end).
+
 Continuation from 0.10 m outward (1 cm apart by default); prints each design's margin, torso lean,
 simulations and time, then the table as Python to paste into stair_designs.py.
 """
@@ -77,7 +83,14 @@ def main():
                     help="with --climb-treads: a failed walk scored by graded_margin (how far it got)")
     ap.add_argument("--simplex-scale", type=float, default=1.0,
                     help="with --climb-treads: the simplex steps times this")
+    ap.add_argument("--rows-from", type=float, default=None,
+                    help="with --tread-path and --rises: continue each rise's row at this tread through "
+                         "the treads (search_design at each), rows at the last one where 60 steps are clean")
+    ap.add_argument("--branch", action="store_true",
+                    help="with --rows-from: print the rows as TREAD_BRANCHES' {rise in cm: (row, margin)}")
     a = ap.parse_args()
+    if a.rows_from is not None:
+        return _rows_in_tread(a)
     if a.climb_treads is not None:
         return _climb_path(a)
     if a.warm is not None:
@@ -118,6 +131,36 @@ def main():
     for k in sorted(table, key=lambda k: k[1]):
         print(f"    {k!r}: {table[k]!r},")
     print("}")
+
+
+def _rows_in_tread(a):
+    """Each rise's row at --rows-from continued through --tread-path (D72 (treadgrid)), one rise at a time."""
+    import numpy as np
+
+    from bipedlab.gaits import stair_designs as SD
+
+    if a.tread_path is None or a.rises is None:
+        raise SystemExit("--rows-from needs --tread-path and --rises")
+    model = models.get(a.model)
+    path = [float(v) for v in a.tread_path.split(",")]
+    rows = {}
+    for h in [float(v) for v in a.rises.split(",")]:
+        x = np.array(SD._row(SD.STAIR_TABLE[SD._key(a.model, h, a.rows_from)][0], h), float)
+        for d in path:
+            x, m, n, dt = SD.search_design(model, h, d, x, steps=a.score_steps, maxiter=a.maxiter)
+            print(f"rise {h:+.3f} m, tread {d:.3f} m: score {m:.4f}, {n} simulations, {dt:.1f} s", flush=True)
+            if m < SD.MIN_MARGIN:
+                break
+        else:
+            x4 = tuple(round(float(v), 4) for v in x)
+            r = SD.simulate_design(model, h, path[-1], SD._options(x4, h), steps=SD.VERIFY_STEPS)
+            m60 = SD.walk_margin(r, h, path[-1], SD.VERIFY_STEPS)
+            print(f"    {SD.VERIFY_STEPS} steps: margin {m60:.4f}, clean {SD.clean(r, h)}")
+            if SD.clean(r, h) and m60 > 0.0:
+                rows[h] = (x4, round(float(m60), 4))
+    for h, row in sorted(rows.items()):
+        key = int(round(h * 100.0)) if a.branch else SD._key(a.model, h, path[-1])
+        print(f"    {key!r}: {row!r},")
 
 
 def _climb_path(a):
