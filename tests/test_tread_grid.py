@@ -83,6 +83,19 @@ def test_the_design_between_treads_is_bilinear_in_rise_and_tread_and_its_reach_m
     assert abs(_stride(on, SD.STRIDE_MEAN) - d) < 2e-4
 
 
+def test_a_shallow_descent_between_the_0_30_and_0_362_m_rows_clears_the_nose():
+    """-0.01 m at 0.34 m: the 0.30 m row blended with its own family continued to 0.362 m (TREAD_BRANCHES)
+    clears the nose by 5 mm or more; blended with the 0.362 m table row instead it grazes it."""
+    m = models.get(SMALL)
+    r = SE.simulate_case(m, -0.01, 0.34, SD.stair_design(SMALL, -0.01, 0.34), steps=20)
+    assert_clean_descent(r, -0.01, 0.34)
+    a = (0.34 - 0.30) / 0.062
+    lo, hi = (SD.stair_design(SMALL, -0.01, t) for t in (0.30, 0.362))
+    plain = {k: (1 - a) * lo[k] + a * hi[k] for k in lo}
+    r = SE.simulate_case(m, -0.01, 0.34, plain, steps=20)
+    assert SD.nose_clearance(r, 0.34) < SD.NOSE_CLEARANCE
+
+
 def test_a_tabulated_tread_keeps_its_rows_and_a_branch_row_is_used_only_strictly_inside_its_interval():
     x = SD.STAIR_TABLE[(SMALL, 8, 362)][0]
     assert SD.stair_design(SMALL, 0.08, 0.362) == SD._options(x)  # the 0.362 m rows untouched
@@ -149,8 +162,8 @@ def test_the_envelope_samples_treads_between_rows_and_its_region_has_the_gaps_in
     down = TE.verified_treads(SMALL, -1, quick=False)
     assert {0.353, 0.356, 0.359, 0.377, 0.391, 0.405}.issubset(up)  # between 0.35/0.362 and 0.362/0.42
     assert not [d for d in up if 0.30 < d < 0.35]  # no climb blend walks there (TREAD_LIMITS)
-    assert {0.371, 0.381, 0.391, 0.405, 0.41, 0.415}.issubset(down)
-    assert not [d for d in down if 0.30 < d < 0.362]  # nor a descent blend
+    assert {0.316, 0.331, 0.346, 0.371, 0.381, 0.391, 0.405, 0.41, 0.415}.issubset(down)
+    assert TE.designed_rises(SMALL, 0.331, -1) == [-0.01]  # the 0.30 m tread's only descent
     assert all(SD.tabulated(SMALL, d) for d in TE.verified_treads(SMALL, 1, quick=True))
     assert TE.designed_rises(SMALL, 0.39, -1) == [-0.03, -0.02, -0.01]
     ok, bad = {"CT exact": True}, {"CT exact": False}

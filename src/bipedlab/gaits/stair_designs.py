@@ -409,9 +409,6 @@ TREAD_LIMITS: dict = {
         None, "at 0.31-0.34 m the blend of the 0.11-0.12 m climbs fails within 17-56 steps (an inadmissible "
         "impact, the feet drifted onto a riser; 0.12 m at 0.34 m walks 60 stairs with its stride 1.8 mm off "
         "the tread)"),
-    ("tzafestas-small", 300, 362, -1): (
-        None, "the blend at -0.01 m walks 60 stairs with no contact event but passes the stance tread's nose "
-        "1.2-4.8 mm clear at 0.33-0.35 m (5 mm asked)"),
     ("tzafestas-small", 362, 400, -1): (
         (-0.01, -0.03), "below -0.03 m the 0.362 m rows are of another search (the stance knee bent "
         "0.23-0.88 rad, from -0.05 m its yield delayed) than the 0.40 m ones, and the blend has no periodic "
@@ -446,7 +443,17 @@ TREAD_HOLES: dict = {
 #: 0.35 m rows continued in tread at each rise (search_design at 0.356 m, then 0.362 m, 12 steps scored,
 #: 150 simulations, 3-7 s each; 0.08 m at 0.362 m from the mean of the 0.07 and 0.09 m branch rows, 204
 #: simulations: from 0.356 m it found none, best -0.10).
+#:
+#: Descents between 0.30 and 0.362 m (-0.01 m, the 0.30 m tread's only row): the two treads' rows blend to a
+#: walk with no contact event that passes the stance tread's nose 1.2-4.8 mm clear at 0.33-0.35 m (5 mm
+#: asked). The 0.362 m end is the 0.30 m row continued in tread (search_design at 0.315, 0.33, 0.345,
+#: 0.355 and 0.362 m, 10 steps and 3 on the periodic step, 101-137 simulations, 15-22 s each; 60-step
+#: margins 0.293, 0.289, 0.300, 0.307, 0.311; the 0.362 m row continued the other way grazes the nose
+#: already at 0.345 m, 4.0 mm, margin -0.20).
 TREAD_BRANCHES: dict = {
+    ("tzafestas-small", 300, 362, -1): {362: {
+        -1: ((0.1415, 0.3344, 0.6674, 0.8953, 0.7898, 0.4793, 0.7228, 0.0596, 0.0), 0.311),
+    }},
     ("tzafestas-small", 350, 362, 1): {362: {
         5: ((0.3048, 0.3441, 1.2065, 1.6324, 0.334, 0.1696, 1.0818,
              0.6476, 0.5035, 0.0337, 0.708, 0.7218, 0.9819), 0.2598),
