@@ -196,10 +196,10 @@ def _sample():
 
 @pytest.mark.slow
 def test_every_sampled_rise_and_tread_walks_twenty_stairs_cleanly():
-    """The D72 sample (146 pairs at 21 untabulated treads, 92 up and 54 down), CT on the exact model, 20
+    """The D72 sample (150 pairs at 18 untabulated treads, 92 up and 58 down), CT on the exact model, 20
     steps each checked on the trajectory; the pairs refused are the TREAD_HOLES bands' (9, -0.015 m)."""
     inside, refused = _sample()
-    assert len(inside) >= 140 and all(h == -0.015 for h, _ in refused), refused
+    assert len(inside) >= 150 and all(h == -0.015 for h, _ in refused), refused
     m = models.get(SMALL)
     for h, d in inside:
         r = SE.simulate_case(m, h, d, SD.stair_design(SMALL, h, d), steps=20)

@@ -325,6 +325,8 @@ REGION_45_TREADS: dict = {
     (0.05, 0.356): ("heavy", "light"),
     (0.08, 0.356): ("heavy", "light"),
     (0.11, 0.356): ("heavy",),  # light slips at step 11
+    (-0.01, 0.331): ("heavy", "light", "torso-heavy"),  # between 0.30 and 0.362 m (a branch row)
+    (-0.01, 0.346): ("heavy", "light", "torso-heavy"),
     (-0.01, 0.39): ("heavy", "light", "torso-heavy"),
     (-0.02, 0.39): ("light", "torso-heavy"),  # heavy slips in step 1
     (-0.03, 0.39): ("heavy", "light", "torso-heavy"),
