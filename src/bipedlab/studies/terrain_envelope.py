@@ -202,7 +202,7 @@ def verified_rises(name, tread, quick):
         return [rises[len(rises) // 2]]
     mids = [round(0.5 * (a + b), 4) for a, b in zip(rises[:-1], rises[1:], strict=True)
             if b - a < 0.0101]  # not across a gap of the table (refused there)  # fmt: skip
-    return sorted(rises + mids)
+    return [h for h in sorted(rises + mids) if _designed(name, h, tread)]  # not in a blend's hole (D72)
 
 
 def walk_verified(name, rise, tread, steps=20):
