@@ -61,12 +61,7 @@ def parse_settings(table: Mapping, *, source: str | None = None) -> WalkSettings
     if not isinstance(table, Mapping):
         raise ValueError(f"the walk settings{where} must be a table, got {type(table).__name__}")
     accepted = accepted_keys()
-    for key in table:
-        if key not in accepted:
-            raise ValueError(
-                f"unknown key {key!r} in the walk settings{where}; accepted: {', '.join(accepted)}"
-            )
-    data = dict(table)
+    data = _lift_terrain_options(dict(table), accepted, where)
     if "lambda" in data:
         if "bandwidth" in data:
             raise ValueError(f"give lambda or bandwidth{where}, not both (they are the same gain)")
@@ -79,6 +74,29 @@ def parse_settings(table: Mapping, *, source: str | None = None) -> WalkSettings
     except ValueError as err:
         raise ValueError(f"{err}{where}") from None
     return WalkSettings(scenario, out, source, dict(table))
+
+
+def _lift_terrain_options(data: dict, accepted, where) -> dict:
+    """Move a registered terrain's option written at the top level (``slope = 0.05``) into
+    ``terrain_options``; any other unknown key is an error naming it and the accepted ones."""
+    from . import terrain_registry
+
+    known = terrain_registry.options()
+    for key in list(data):
+        if key in accepted:
+            continue
+        if key not in known:
+            extra = ", ".join(sorted(set(known) - set(accepted)))
+            raise ValueError(f"unknown key {key!r} in the walk settings{where}; accepted: "
+                             f"{', '.join(accepted)} (and a terrain's option: {extra})")  # fmt: skip
+        table = data.setdefault("terrain_options", {})
+        if not isinstance(table, Mapping):
+            break  # Scenario names the malformed table
+        if key in table:
+            raise ValueError(f"terrain option {key!r} given twice{where} (at the top level and in "
+                             f"[terrain_options])")  # fmt: skip
+        data["terrain_options"] = {**table, key: data.pop(key)}
+    return data
 
 
 def load(path) -> WalkSettings:
