@@ -133,6 +133,13 @@ def test_what_stays_refused_names_the_range_and_the_reason():
         SD.stair_design(NAME, -0.005, 0.42)
 
 
+def test_landing_feedback_refuses_a_held_climb():
+    from bipedlab.gaits.landing import landing_gait
+
+    with pytest.raises(ValueError, match="rise 0.005 m is a held touchdown"):
+        landing_gait(SMALL, 0.005, TREAD)
+
+
 def test_the_held_climb_gait_refuses_a_descent():
     from bipedlab.gaits.held_climb import held_climb_gait
 

@@ -15,6 +15,9 @@ held climb needs (docs/decisions.md D64 (tread30)):
 * a fixed point of the step-to-step map omega -> g(omega) of the exactly tracked zero dynamics
   (Chevallereau eq. (22); :func:`held_step_map`): the rate the stance leg arrives at the next
   touchdown from a step started on the post-impact state of a touchdown at rate omega.
+
+At the small biped's own tread (0.362 m) both hold within 1 cm of level ground: there the low climbs
+are held touchdowns (:func:`held_climb_gait`, docs/decisions.md D69 (lowsmall)).
 """
 
 from __future__ import annotations

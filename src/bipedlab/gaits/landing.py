@@ -242,6 +242,9 @@ def landing_gait(model, rise, tread, options=None, *, start=START, gain=GAIN, sp
     h = check.positive("rise", rise)
     d = check.positive("tread", tread)
     opts = SD.stair_design(model.name, h, d) if options is None else dict(options)
+    if SD.held_climb(opts):  # within 1 cm of level ground (D69 (lowsmall)): no in-motion landing to correct
+        raise ValueError(f"landing feedback is for the in-motion climbs: rise {h:g} m is a held touchdown "
+                         f"(below 0.01 m), which lands where it is designed")  # fmt: skip
     g = check.positive("gain", gain)
     if not g < 2.0:
         raise ValueError(f"gain must be in (0, 2) (|1 - gain| < 1: a contraction), got {gain!r}")

@@ -18,7 +18,10 @@ each steady step re-anchored and paced before the walk (:func:`anchored_descent`
 two tabulated descents of different searches, one end's row is replaced by a branch row continued
 from the other's family (:data:`DESCENT_BRANCHES`, docs/decisions.md D63). A staircase of
 differing rises is planned step by step on the nominal model before the walk
-(:func:`mixed_staircase_gait`).
+(:func:`mixed_staircase_gait`). Within 1 cm of level ground either way the designs are held touchdowns
+(:data:`NEAR_LEVEL`, :func:`near_level_design`: a climb there is
+:func:`~bipedlab.gaits.held_climb.held_climb_gait`), tabulated to the tenth of a millimetre
+(docs/decisions.md D69 (lowsmall)).
 """
 
 from __future__ import annotations
