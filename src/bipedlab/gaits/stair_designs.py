@@ -1205,7 +1205,10 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
     out = []
     if own > 0.0:
         table = tabulated(model.name, tread, 1)
-        near = [r for r in table if abs(r - own) < 0.0101]
+        # the low climbs (D69 (lowsmall), below RANDOM_CLIMB_LOWEST) are not neighbours of the verified ones:
+        # the 0.04 m row beside a 0.05 m climb would add a candidate the verified plans did not have
+        low = RANDOM_CLIMB_LOWEST.get((model.name.split("~")[0], int(round(tread * 1000))), 0.0)
+        near = [r for r in table if abs(r - own) < 0.0101 and (r < low - 1e-9) == (own < low - 1e-9)]
         for dr in sorted({*near, *((round(prev, 3), round(0.5 * (own + prev), 3)) if prev > 0.0 else ())}
                          - {round(own, 3)}):  # fmt: skip
             opts = {**model_options(model.name), **stair_design(model.name, dr, tread)}
