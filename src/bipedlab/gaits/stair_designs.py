@@ -170,11 +170,14 @@ STAIR_TABLE: dict = {
 # 0.30 to 0.04 rad at 0.03 m and to 0 (Tzafestas §4.3 (ii): vertical) from 0.0225 m on. The 0.04 m row is
 # that low-lean family continued back up from 0.03 m (2.5 mm apart, 20 steps, 600 simulations a rise); the
 # 0.01 m row, scored on 60 steps (climb_score(graded=True), 250 simulations), from the 20-step design (which
-# slipped at step 53). Rounded to 4 decimals (0.02, 0.03 m) or 6; the margin is the 60-step walk's.
+# slipped at step 53), then Nelder-Mead (150 simulations, half the simplex steps) on the worst of its own
+# 60-step margin and the 20-step margins of its interpolations at 1/4, 1/2, 3/4 of the way to the 0.02 m
+# row (before, those strode 2.2-2.4 mm off the tread). Rounded to 4 decimals (0.02, 0.03 m) or 6; the margin
+# is the 60-step walk's.
 STAIR_TABLE.update({
     ("tzafestas-small", 1, 362):
-        ((0.314146, -0.000656, 1.52458, -3.361341, 1.32365, 0.14611, 0.821145, 1.263568, 0.627329, 0.005708,
-          0.608581, 0.626132, 1.06764, 0.785223, 1.193883, 0.167177, 0.186051), 0.0985),
+        ((0.314077, -0.001748, 1.528271, -3.324489, 1.324539, 0.146197, 0.821141, 1.264753, 0.627922, 0.00574,
+          0.61697, 0.627021, 1.068529, 0.78448, 1.193198, 0.167183, 0.185748), 0.0827),
     ("tzafestas-small", 2, 362):
         ((0.3143, 0.0, 1.5938, -3.9776, 0.8169, 0.1571, 0.8272, 1.2157, 0.6295, 0.004, 0.5494, 0.6606, 1.0492,
           0.7995, 1.2068, 0.1733, 0.1674), 0.3288),
@@ -267,12 +270,14 @@ def branch_rows(model_name, lo, hi, tread) -> dict:
 # -- low stairs (D69 (lowsmall)), continued: the climbs' branch row, the rises within 1 cm of level ground --
 # 0.04 ... 0.05 m: the 0.05 m row (torso lean 0.35 rad) and the 0.04 m one (0.05 rad, the low-lean family)
 # are of different searches; strictly between them the 0.04 m end is the 13-value design continued down
-# from the 0.05 m row (2.5 mm apart, 12 steps scored, 613 simulations at 0.04 m; lean 0.32 rad).
+# from the 0.05 m row (2.5 mm apart, 12 steps scored, 613 simulations at 0.04 m; lean 0.32 rad), then
+# Nelder-Mead (200 simulations) on the worst of its 60-step margin and its interpolations towards the 0.05 m
+# row at 1/4, 1/2, 3/4 (20 steps each; before, their stride was 2.3 mm off the tread).
 #: (model, tread in mm) -> {(lower cm, upper cm): {cm: (row, margin)}}: :data:`DESCENT_BRANCHES`' climbs.
 CLIMB_BRANCHES: dict = {
     ("tzafestas-small", 362): {
-        (4, 5): {4: ((0.301, 0.3157, 1.214, -0.4267, 0.6235, 0.14, 1.0451, 0.8653, 0.4751, 0.0287, 0.6997,
-                      0.6999, 1.0299), 0.1649)},
+        (4, 5): {4: ((0.300825, 0.314735, 1.215405, -0.343638, 0.624707, 0.134129, 1.044768, 0.862217,
+                      0.474676, 0.028385, 0.701979, 0.705776, 1.031434), 0.1202)},
     },
 }
 

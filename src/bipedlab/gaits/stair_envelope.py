@@ -300,9 +300,11 @@ REGION_45: dict = {
     ("tzafestas-small", 11, 300): (),
     ("tzafestas-small", 12, 300): ("heavy",),  # light slips in step 2, torso-heavy scuffs, torso-light slips
 }
-# tzafestas-small's low climbs at tread 0.362 m (D69 (lowsmall), measured 2026-12-24): heavy only; light slips
-# in steps 1-18, torso-heavy's first impact is inadmissible, torso-light slips in steps 0-2.
-REGION_45.update({("tzafestas-small", cm, 362): ("heavy",) for cm in (1, 2, 3, 4)})
+# tzafestas-small's low climbs at tread 0.362 m (D69 (lowsmall), measured 2026-12-24): heavy only at
+# 0.02-0.04 m (at 0.01 m it slips in step 2); light slips in steps 1-18, torso-heavy's first impact is
+# inadmissible, torso-light slips in steps 0-2.
+REGION_45.update({("tzafestas-small", cm, 362): ("heavy",) for cm in (2, 3, 4)})
+REGION_45[("tzafestas-small", 1, 362)] = ()
 #: :data:`REGION_45` within 1 cm of level ground: {(model, tread in mm): {rise (m): corners}} at the
 #: :data:`~bipedlab.gaits.stair_designs.NEAR_LEVEL` rows (held touchdowns, torso vertical; D69 (lowsmall),
 #: measured 2026-12-24): the descents from -0.005 m walk all four corners (-0.0075 m: torso-light slips in
