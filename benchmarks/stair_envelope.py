@@ -4,6 +4,7 @@
     python benchmarks/stair_envelope.py tread --tread 0.42 # continuation in tread at 0.08 m, then in rise
     python benchmarks/stair_envelope.py lean               # 10 cm, torso lean held, 0.58 -> 0 by 0.01
     python benchmarks/stair_envelope.py corners            # every tabulated design on Table III's corners
+    python benchmarks/stair_envelope.py robust-down        # descents robust to the 45 % corners (D71)
 
 Each prints what it found (margins, simulations, time) and, for the tables, the entries as Python.
 CPU: a design is 300-500 simulations of 8-12 steps (5-25 s); the human continuation ~5 min.
@@ -66,13 +67,29 @@ def corners(a):
             print(name, mm, h, {k: ("walks" if c else "fails", round(m, 3)) for k, (m, c, _) in got.items()})
 
 
+def robust_down(a):
+    """D71 (robustdown): from the -0.03 m branch row of DESCENT_BRANCHES with the start loaded to 1.6
+    weights (it walks all five cases as it is), continued 5 mm apart up to -0.015 m and down to -0.06 m,
+    150 simulations of 20 stairs on the five cases a rise (recorded_margin)."""
+    M = models.get("tzafestas-small")
+    row = SD.DESCENT_BRANCHES[("tzafestas-small", 362)][(-4, -3)][-3][0]
+    seed = [*SD._row(row, -0.03), 1.6]
+    kept, m20, m60, _ = SE.verify_robust(M, -0.03, 0.362, seed)
+    print(f"seed -0.03 m: kept {kept}, worst of five {m20:.3f}, 60 on CT exact {m60:.3f}")
+    rises = [round(-0.015 - 0.005 * k, 3) for k in range(10)]
+    table = SE.continue_robust_descents(M, 0.362, (-0.03, seed), rises)
+    if kept:
+        table[SD._key(M.name, -0.03, 0.362)] = (tuple(round(float(v), 4) for v in seed), round(m20, 4))
+    _print(table)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=("human", "tread", "lean", "corners"))
+    ap.add_argument("what", choices=("human", "tread", "lean", "corners", "robust-down"))
     ap.add_argument("--tread", type=float, default=0.42)
     a = ap.parse_args()
     t0 = time.perf_counter()
-    {"human": human, "tread": tread, "lean": lean, "corners": corners}[a.what](a)
+    {"human": human, "tread": tread, "lean": lean, "corners": corners, "robust-down": robust_down}[a.what](a)
     print(f"# {time.perf_counter() - t0:.0f} s")
 
 

@@ -98,9 +98,9 @@ def test_the_robust_search_goes_down_on_the_descents_parameters_with_the_nose_cl
 
 
 def test_a_robust_design_outside_the_table_is_refused_naming_what_is_tabulated():
-    words = r"no design robust .* rise -0.02 m.*tabulated: tzafestas-small -0.01 m"
+    words = r"no design robust .* rise -0.07 m.*tabulated: tzafestas-small at tread 0.362 m: -0.01, "
     with pytest.raises(ValueError, match=words):
-        SE.robust_design(SMALL, -0.02, TREAD)
+        SE.robust_design(SMALL, -0.07, TREAD)
     with pytest.raises(ValueError, match="no design robust"):
         SE.robust_design(SMALL, -0.012, TREAD)  # not a whole centimetre: not the -0.01 m entry
 

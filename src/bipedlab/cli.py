@@ -306,9 +306,10 @@ def _walk_settings(args):
         else:
             own = table.get("terrain_options")
             table["terrain_options"] = {**(own if isinstance(own, dict) else {}), name: value}
-    if getattr(args, "landing_feedback", False):  # the stair climb's landing feedback (gaits/landing.py)
-        own = table.get("gait_options")
-        table["gait_options"] = {**(own if isinstance(own, dict) else {}), "landing_feedback": True}
+    for flag in ("landing_feedback", "robust_design"):  # the stair gait's (gaits/landing.py, stair_envelope)
+        if getattr(args, flag, False):
+            own = table.get("gait_options")
+            table["gait_options"] = {**(own if isinstance(own, dict) else {}), flag: True}
     merged = config.parse_settings(table)
     if loaded is None:
         return merged
@@ -444,6 +445,11 @@ def _add_walk_parser(sub) -> None:
         "--landing-feedback", action="store_true",
         help="stairs up (gait tzafestas-stairs, uniform rise): measure the foot's place on its tread at "
         "each impact and time the step's fall to land back at the design's (docs/planner.md)",
+    )  # fmt: skip
+    p.add_argument(
+        "--robust-design", action="store_true",
+        help="stairs (gait tzafestas-stairs, uniform rise): the design searched with Table III's 45 %% "
+        "corners in the objective, where one is tabulated (docs/planner.md, \"The torso corners\")",
     )  # fmt: skip
     p.add_argument("--uncertainty", type=float, help="plant perturbation E (0.45 = 45 %%), Tzafestas 4.4")
     p.add_argument("--pattern", help="perturbation pattern (default heavy)")

@@ -742,6 +742,12 @@ def _tzafestas_stairs(model, scenario: Scenario) -> GaitPlan:
     # held touchdown; a rise outside it is refused, naming the range and the limit; a list of
     # differing rises is planned step by step (stair_designs.mixed_staircase_gait).
     opts = {**TZAFESTAS_STAIRS[base], **scenario.gait_options}
+    if opts.pop("robust_design", False):  # the design searched with the 45 % corners (D49, D71)
+        from .gaits.stair_envelope import robust_staircase_gait
+
+        if opts:
+            raise ValueError(f"robust_design takes no other gait option, got {', '.join(sorted(opts))}")
+        return robust_staircase_gait(model, rises, scenario.stair_tread)
     if opts.pop("landing_feedback", False):
         from .gaits.landing import scenario_landing_gait
 

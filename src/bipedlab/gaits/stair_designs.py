@@ -540,7 +540,8 @@ def paced_descent_step(model, rise, tread, options, theta_plus, dtheta_plus, arr
     ks = o.get("stance_knee", 0.0)
     qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     omega = _cycle(model, o["step_time"], qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"],
-                   o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0)).omega  # fmt: skip
+                   o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0),
+                   o.get("start_load", 1.0)).omega  # fmt: skip
     pace = float(np.clip(omega / max(arrival_rate, 1e-3), 0.7, 1.4))
     paced = {**o, "step_time": o["step_time"] * pace}
     return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread, **paced)
@@ -1119,7 +1120,8 @@ def _design_cycle(model, rise, tread, options):
     qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     T = o["step_time"]
     key = (model, T, qh, qk, o["swing_fraction"], o["knee_fraction"] * T / T, o["knee_lift"],
-           o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0))  # as walking_gait keys it
+           o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0),
+           o.get("start_load", 1.0))  # as walking_gait keys it
     if key in _NO_CYCLE:  # searched before and none found: the cache below keeps only the cycles found
         raise ValueError(_NO_CYCLE[key])
     try:
@@ -1294,7 +1296,7 @@ def simulate_cycle(model, rise, tread, options, *, steps=CYCLE_STEPS, mu=MU):
     qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     T = o["step_time"]
     c = _cycle(model, T, qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"], o["lift_fraction"],
-               rise, ks, o.get("yield_fraction", 0.0))  # fmt: skip
+               rise, ks, o.get("yield_fraction", 0.0), o.get("start_load", 1.0))  # fmt: skip
     table = descent_step(model, rise, c.theta_plus, c.dtheta_plus, tread=tread, **o)
     ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=_outputs(model))
     terrain = Staircase(rises=(rise,) * (steps + 3), tread=tread, start=0.2)

@@ -291,14 +291,45 @@ REGION_45: dict = {
 #: its periodic step 0.347, the swing foot 6.5 mm over the nose. Not found (D49): -0.0125 m
 #: continued from it (worst -0.10, 300 simulations), -0.02 m from the table's design or from this
 #: one (worst -0.35 and -10), -0.03 and -0.04 m from the table's (torso-light: 3 and 2 clean steps).
+#:
+#: Deeper (D71 (robustdown)): rows of 10 values, :data:`ROBUST_SEARCHED` (the tenth ``start_load``).
+#: What binds on torso-light: each step's first sample after the impact. That corner's cycle is ~5 %
+#: faster than the exact model's (stance rate 1.97 against 1.87 rad/s at -0.03 m), so it lands away
+#: from the reference's start, and the sliding mode's correction in the first 2 ms unloads the foot
+#: (F_n 0.35 of the weight, F_t 0.26: |F_t|/F_n 0.74 at mu = 0.66), growing step by step as the walk
+#: converges to that cycle (a slip at step 7 of 20); the perfect law does not see it (0.35 there) and
+#: fails later, mid-step. A step-start blend (0.01-0.08 s) leaves it (-0.28 on the grade below). The
+#: handle that moves it: the start accelerations asked for a loaded start, (0, start_load M g) on the
+#: nominal model instead of the static (0, M g) (:func:`~bipedlab.gaits.tzafestas.descent_gait`). And
+#: the grade: :func:`graded_margin` is flat across such a slip (the step it falls in), so the searches
+#: score :func:`recorded_margin` (the friction the recorded walk lacked), 20 stairs on the five cases.
+#: -0.03 m: the table's -0.03 m branch row (DESCENT_BRANCHES, stance knee 0.45 rad) with start_load
+#: 1.6 walks the five cases as it is (1.0: torso-light slips; 1.3: slips; 2.0: no step); -0.025 and
+#: -0.02 m continued from it (:func:`continue_robust_descents`, 150 simulations a rise, ~95 s each;
+#: -0.025 m worst 0.240, not tabulated: whole centimetres). -0.015 m from it: none (the bent-knee
+#: posture has no periodic step there).
 ROBUST_DESIGNS: dict = {
     ("tzafestas-small", -1, 362): ((0.1291, 0.3592, 0.5602, 0.5589, 0.4952, 0.5023, 0.4616, 0.0), 0.2393),
+    ("tzafestas-small", -2, 362):
+        ((0.135, 0.4087, 0.5064, 0.966, 0.8116, 0.4661, 0.8887, 0.4524, 0.0, 1.6875), 0.213),
+    ("tzafestas-small", -3, 362):
+        ((0.12, 0.4087, 0.4939, 0.966, 0.8116, 0.4661, 0.8699, 0.4524, 0.0, 1.6), 0.1785),
 }
 
+#: (model, lower rise, upper rise in cm, tread in mm) of neighbouring :data:`ROBUST_DESIGNS` rows whose
+#: linear interpolation walks all five cases at the midpoint (20 stairs, measured): :func:`robust_design`
+#: interpolates strictly between them and refuses between any others. Measured 2026-12-24: -0.025 m walks
+#: (worst 0.155, torso-light); -0.015 m, between D49's straight-stance row and the bent-knee -0.02 m one,
+#: does not (torso-light slips in step 1).
+ROBUST_INTERPOLATED: frozenset = frozenset({("tzafestas-small", -3, -2, 362)})
+
 #: The corners each :data:`ROBUST_DESIGNS` entry walks 20 stairs cleanly under SMC at 45 % (measured
-#: 2026-12-23, tests/test_corners.py rechecks it both ways).
+#: 2026-12-23 and, the rows below -0.01 m, 2026-12-24; tests/test_corners.py and
+#: tests/test_robust_descents.py recheck them both ways).
 REGION_45_ROBUST: dict = {
     ("tzafestas-small", -1, 362): ("heavy", "light", "torso-heavy", "torso-light"),
+    ("tzafestas-small", -2, 362): ("heavy", "light", "torso-heavy", "torso-light"),
+    ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy", "torso-light"),
 }
 
 #: The 45 % region under path tracking (D54 (pathclimb)): at each key, the corners on which the
@@ -370,20 +401,101 @@ TORSO_FAILURES: dict = {
 }
 
 
-def robust_design(model_name, rise, tread) -> dict:
-    """The :data:`ROBUST_DESIGNS` entry at (model, rise, tread) as the family's options (a ValueError
-    naming the tabulated keys otherwise)."""
+#: A robust descent row's parameters: the descents' (:data:`~bipedlab.gaits.stair_designs.DESCENT_SEARCHED`),
+#: then ``start_load`` (:func:`~bipedlab.gaits.tzafestas.descent_gait`: the ground reaction each steady
+#: step's start accelerations ask, in weights; 1, static, where the row stops before it) and
+#: ``start_rate`` (the starting step's push; where the row stops before it, the push
+#: :func:`~bipedlab.gaits.stair_designs.starting_push` validates on the nominal model). D71 (robustdown).
+#: (The descents' names written out: stair_designs imports this module.)
+ROBUST_SEARCHED = ("swing_knee", "step_time", "swing_fraction", "knee_fraction", "knee_lift", "lift_fraction",
+                   "start_knee", "stance_knee", "yield_fraction", "start_load", "start_rate")
+_ROBUST_STEPS = (0.03, 0.03, 0.05, 0.05, 0.1, 0.05, 0.05, 0.05, 0.05, 0.1, 0.05)
+
+
+def robust_options(x) -> dict:
+    """A robust descent row (:data:`ROBUST_SEARCHED` order; 8 values: ``yield_fraction`` 0, D47) as
+    :func:`~bipedlab.gaits.tzafestas.descent_gait`'s options."""
     from . import stair_designs as SD
 
-    key = SD._key(model_name, rise, tread)
-    whole = abs(rise * 100.0 - key[1]) < 1e-6 and abs(tread * 1000.0 - key[2]) < 1e-6
-    if key not in ROBUST_DESIGNS or not whole:
-        have = ", ".join(f"{n} {cm / 100:g} m at tread {mm / 1000:g} m"
-                         for n, cm, mm in sorted(ROBUST_DESIGNS))  # fmt: skip
-        raise ValueError(f"no design robust to the 45 % corners at {model_name} rise {rise:g} m, tread "
-                         f"{tread:g} m; tabulated: {have}")  # fmt: skip
-    x = ROBUST_DESIGNS[key][0]
-    return SD._options(x, rise)  # a descent's row of 8 values: yield_fraction 0 (D47)
+    x = np.asarray(x, float)
+    if len(x) == len(SD.DESCENT_SEARCHED) - 1:
+        x = np.append(x, 0.0)
+    if not len(SD.DESCENT_SEARCHED) <= len(x) <= len(ROBUST_SEARCHED):
+        raise ValueError(f"a robust descent row has {len(SD.DESCENT_SEARCHED) - 1} to {len(ROBUST_SEARCHED)} "
+                         f"values, got {len(x)}")  # fmt: skip
+    return {k: float(v) for k, v in zip(ROBUST_SEARCHED, x, strict=False)}
+
+
+def robust_design(model_name, rise, tread) -> dict:
+    """The :data:`ROBUST_DESIGNS` entry at (model, rise, tread) as the family's options; strictly between
+    two entries 1 cm apart that :data:`ROBUST_INTERPOLATED` lists, their linear interpolation (as
+    :func:`~bipedlab.gaits.stair_designs.stair_design` interpolates the table's rows).
+
+    Raises
+    ------
+    ValueError
+        Anywhere else, naming the rise, the tread and the tabulated entries (and the interpolated spans).
+    """
+    from . import stair_designs as SD
+
+    name = model_name.split("~")[0]
+    key = SD._key(name, rise, tread)
+    mm = key[2]
+    whole = abs(rise * 100.0 - key[1]) < 1e-6 and abs(tread * 1000.0 - mm) < 1e-6
+    if key in ROBUST_DESIGNS and whole:
+        return robust_options(ROBUST_DESIGNS[key][0])
+    lo, hi = math.floor(rise * 100.0 + 1e-9), math.ceil(rise * 100.0 - 1e-9)
+    if (name, lo, hi, mm) in ROBUST_INTERPOLATED and abs(tread * 1000.0 - mm) < 1e-6:
+        a = rise * 100.0 - lo
+        rows = [_robust_row(ROBUST_DESIGNS[(name, c, mm)][0]) for c in (lo, hi)]
+        return robust_options((1.0 - a) * rows[0] + a * rows[1])
+    raise ValueError(f"no design robust to the 45 % corners at {name} rise {rise:g} m, tread {tread:g} m; "
+                     f"tabulated: {_robust_words(name, mm)}")  # fmt: skip
+
+
+def _robust_words(name, mm):
+    """'M at tread T m: -0.01, -0.02 m; ...' for every model and tread of :data:`ROBUST_DESIGNS`, and the
+    spans :data:`ROBUST_INTERPOLATED` lists at ``name``'s tread ``mm``."""
+    parts = []
+    for n, t in sorted({(k[0], k[2]) for k in ROBUST_DESIGNS}):
+        cms = sorted((k[1] for k in ROBUST_DESIGNS if (k[0], k[2]) == (n, t)), reverse=True)
+        parts.append(f"{n} at tread {t / 1000:g} m: {', '.join(f'{c / 100:g}' for c in cms)} m")
+    spans = [f"{b / 100:g} to {a / 100:g} m" for n, a, b, t in sorted(ROBUST_INTERPOLATED, reverse=True)
+             if (n, t) == (name, mm)]  # fmt: skip
+    return "; ".join(parts) + (f" (interpolated between: {', '.join(spans)})" if spans else "")
+
+
+def _robust_row(x):
+    """A robust row at full length (:data:`ROBUST_SEARCHED` but the push): its missing ``yield_fraction``
+    0 and ``start_load`` 1, the values a shorter row walks with, so that rows of 8 and 10 interpolate."""
+    o = {"yield_fraction": 0.0, "start_load": 1.0, **robust_options(x)}
+    return np.array([o[k] for k in ROBUST_SEARCHED[:10]])
+
+
+def robust_staircase_gait(model, rises, tread):
+    """The stair gait for a uniform flight at its :data:`ROBUST_DESIGNS` design (the CLI's
+    ``--robust-design``, the gait option ``robust_design``): what :func:`simulate_case` walks.
+
+    The same family and plan as the table's design at that rise (a held descent, re-anchored and
+    paced below :data:`~bipedlab.gaits.stair_designs.ANCHORED_BELOW`), at the design searched with
+    the 45 % corners in the objective. A row of 9 values takes the starting push validated for it on
+    the nominal model (:func:`~bipedlab.gaits.stair_designs.starting_push`), one of 10 its own.
+
+    Raises
+    ------
+    ValueError
+        For a list of differing rises, or a rise with no robust design (naming the rise, the tread and
+        the tabulated entries).
+    """
+    from .. import _validation as check
+    from . import stair_designs as SD
+
+    rises = tuple(check.finite(f"stair_height[{k}]", r) for k, r in enumerate(rises))
+    if len(set(rises)) > 1:
+        raise ValueError(f"the robust designs are for a uniform flight of stairs: got stair_height "
+                         f"{', '.join(f'{r:g}' for r in rises[:6])}{', ...' if len(rises) > 6 else ''}")
+    opts = robust_design(model.name, rises[0], check.positive("stair_tread", tread))
+    return SD._gait(model, rises[0], tread, opts)
 
 
 #: tzafestas-small, 10 cm stairs, tread 0.362 m: torso lean (rad, held, not searched) -> the design
@@ -466,14 +578,16 @@ def cases(model):
     return [("CT exact", model, False)] + [(f"SMC {p}", corner_plant(model, p), True) for p in CORNERS]
 
 
-def case_margins(model, rise, tread, options, *, steps=20, which=None):
-    """{label: (walk margin, clean, result)} of ``options`` on each of :func:`cases` (or ``which``)."""
+def case_margins(model, rise, tread, options, *, steps=20, which=None, grade=None):
+    """{label: (walk margin, clean, result)} of ``options`` on each of :func:`cases` (or ``which``);
+    ``grade`` (default :func:`graded_margin`): the margin of a walk, (result, rise, tread, steps)."""
     from . import stair_designs as SD
 
+    grade = grade or graded_margin
     out = {}
     for label, plant, smc in which or cases(model):
         r = simulate_case(model, rise, tread, options, plant=plant, smc=smc, steps=steps)
-        out[label] = (graded_margin(r, rise, tread, steps), SD.clean(r, rise), r)
+        out[label] = (grade(r, rise, tread, steps), SD.clean(r, rise), r)
     return out
 
 
@@ -509,13 +623,44 @@ def graded_margin(result, rise, tread, steps) -> float:
     return -1.0 - float(steps - k) + 0.4 * frac + 0.1 * math.tanh(v / 5.0)
 
 
+#: Violations a recorded walk carries on through (contact="record" holds the foot), which
+#: :func:`recorded_margin` grades by the reaction's own margins rather than by the step they fall in.
+_GRADED_ON = ("SLIP", "LIFTOFF")
+
+
+def recorded_margin(result, rise, tread, steps) -> float:
+    """:func:`graded_margin`, but a walk that slips or lifts off and still makes every step graded by how far.
+
+    With ``contact="record"`` the simulated foot is held through a slip or a lift-off, so a walk that
+    violates only those two still makes its ``steps`` stairs, and its support margins (mu F_n - |F_t|
+    and F_n over a tenth of the weight, :func:`~bipedlab.gaits.stair_designs.walk_margin`) stay defined:
+    negative by how much friction or pull it lacked. That is a continuous grade where
+    :func:`graded_margin`'s (steps made cleanly) is flat: the torso-light corner going down slips a few
+    steps in, at the same step for every nearby design (docs/decisions.md D71). Such a walk scores the
+    smaller of that margin and -0.05 (negative: the walk is not clean); every other walk scores
+    :func:`graded_margin`'s.
+    """
+    from . import stair_designs as SD
+
+    bad = {e.kind.name for k in SD._VIOLATIONS for e in result.events_of(k)}
+    made = [i for i in result.impacts if abs(i.step_height - rise) < 1e-6 and i.admissible]
+    if not bad or not bad <= set(_GRADED_ON) or len(made) < steps or len(result.impacts) != len(made):
+        return graded_margin(result, rise, tread, steps)
+    m = SD.walk_margin(result, rise, tread, steps)  # its support margins, then -0.1 per recorded event
+    ft, fn = result.reaction[:, 0], result.reaction[:, 1]
+    ok = np.isfinite(fn)
+    w = 0.1 * result.total_mass * result.gravity
+    m_sup = float(min(np.min(SD.MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
+    return min(m_sup, -0.05) if m_sup < 0.0 else min(m, -0.05)
+
+
 def robust_margin(model, rise, tread, options, *, steps=8, which=None) -> float:
     """Worst :func:`~bipedlab.gaits.stair_designs.walk_margin` over the exact model and the corners."""
     return min(m for m, _, _ in case_margins(model, rise, tread, options, steps=steps, which=which).values())
 
 
 def search_robust(model, rise, tread, warm, *, steps=8, maxiter=400, which=None, cap=None, hold=None,
-                  match=False, log=None):
+                  match=False, log=None, grade=None):
     """Nelder-Mead over :data:`~bipedlab.gaits.stair_designs.SEARCHED` maximising the worst margin.
 
     The objective is the worst walk margin (:func:`graded_margin`) over ``which`` (default
@@ -531,6 +676,10 @@ def search_robust(model, rise, tread, warm, *, steps=8, maxiter=400, which=None,
     ``_MIN_SWING_KNEE`` and the stance knee non-negative), the exact case's margin also bounded by
     the swing foot's clearance over the stance tread's nose (``nose_clearance``, as the descents'
     own search).
+    ``grade``: each walk's margin (default :func:`graded_margin`; :func:`recorded_margin` grades a walk
+    that only slips by the friction it lacked, D71). A ``warm`` descent row longer than
+    :data:`~bipedlab.gaits.stair_designs.DESCENT_SEARCHED` is a robust row (:data:`ROBUST_SEARCHED`): its
+    start's load and, in an eleventh value, its starting step's push are searched too.
     Returns (x, worst margin, evaluations, seconds).
     """
     from scipy.optimize import minimize
@@ -542,6 +691,8 @@ def search_robust(model, rise, tread, warm, *, steps=8, maxiter=400, which=None,
     which = which or cases(model)
     t0 = time.perf_counter()
     x0 = (SD._row(warm, rise) if down else np.asarray(warm, float)).copy()  # 8 values down: yield 0 (D47)
+    if down and len(x0) > len(names):  # a robust row: the start's load, then its push, searched too (D71)
+        names, widths = ROBUST_SEARCHED[:len(x0)], _ROBUST_STEPS
     for k, v in (hold or {}).items():
         x0[names.index(k)] = v
     free = [i for i, k in enumerate(names) if k not in (hold or {})]
@@ -556,15 +707,15 @@ def search_robust(model, rise, tread, warm, *, steps=8, maxiter=400, which=None,
         return x
 
     def options(x):
-        return dict(zip(names, (float(v) for v in x), strict=True)) if down else SD._options(x)
+        return robust_options(x) if down else SD._options(x)
 
     def f(y):
         n[0] += 1
         x = full(y)
-        if down and (x[0] < SD._MIN_SWING_KNEE or x[-1] < 0.0):
-            return 10.0
+        if down and (x[0] < SD._MIN_SWING_KNEE or min(x[7:9]) < 0.0 or min(x[9:], default=1.0) <= 0.0):
+            return 10.0  # a straight swing leg, a hyperextended stance knee, an early yield, no load or push
         try:
-            got = case_margins(model, rise, tread, options(x), steps=steps, which=which)
+            got = case_margins(model, rise, tread, options(x), steps=steps, which=which, grade=grade)
         except ValueError:  # no touchdown posture, or a parameter out of its domain
             return 10.0
         ms = [m for m, _, _ in got.values()]
@@ -649,6 +800,54 @@ def continue_designs(model, tread, seed, rises, *, which=None, steps=8, maxiter=
             log(f"    {SD.VERIFY_STEPS} steps: margin {m_long:.3f}; kept: {ok and m_long > 0.0}")
             if ok and m_long > 0.0:
                 table[SD._key(model.name, rise, tread)] = (x4, round(float(m_keep), 4))
+    return table
+
+
+def verify_robust(model, rise, tread, x, *, steps=20, long=None):
+    """A robust descent row ``x`` (:data:`ROBUST_SEARCHED` order) checked as :data:`ROBUST_DESIGNS` asks:
+    ``steps`` stairs clean on every one of :func:`cases` (CT exact, SMC on each 45 % corner) and
+    ``long`` (default :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS`) on the exact model under CT,
+    clean with a positive margin. Returns (kept, worst ``steps``-stair margin over the five, the long
+    walk's margin, {label: (margin, clean)})."""
+    from . import stair_designs as SD
+
+    o = robust_options(x)
+    got = case_margins(model, rise, tread, o, steps=steps)
+    n = SD.VERIFY_STEPS if long is None else long
+    r = simulate_case(model, rise, tread, o, steps=n)
+    m_long = SD.walk_margin(r, rise, tread, n)
+    kept = all(c for _, c, _ in got.values()) and SD.clean(r, rise) and m_long > 0.0
+    return kept, min(v for v, _, _ in got.values()), m_long, {k: (v, c) for k, (v, c, _) in got.items()}
+
+
+def continue_robust_descents(model, tread, seed, rises, *, steps=20, maxiter=150, log=print):
+    """Continuation of :func:`search_robust` over descents from ``seed`` = (rise, robust row), each rise
+    from the last design found (shallower rises upward, deeper downward), scored by
+    :func:`recorded_margin` on ``steps`` stairs of the five :func:`cases`; a direction stops at the
+    first rise whose worst margin is negative. Whole centimetres are kept where :func:`verify_robust`
+    passes on the row rounded to 4 decimals. Returns {key: (row, worst 20-stair margin)} (D71)."""
+    from . import stair_designs as SD
+
+    h0, x0 = seed
+    table = {}
+    for branch in (sorted(r for r in rises if r > h0 + 1e-9), sorted((r for r in rises if r < h0 - 1e-9),
+                                                                       reverse=True)):  # fmt: skip
+        warm = list(x0)
+        for rise in branch:
+            x, worst, n, dt = search_robust(model, rise, tread, warm, steps=steps, maxiter=maxiter,
+                                            grade=recorded_margin)  # fmt: skip
+            x4 = tuple(round(float(v), 4) for v in x)
+            log(f"rise {rise:+.4f} m: worst {worst:.3f}, {n} simulations, {dt:.0f} s: {list(x4)}")
+            if worst < 0.0:
+                break
+            warm = list(x)
+            if abs(rise * 100.0 - round(rise * 100.0)) > 1e-6:
+                continue
+            kept, m20, m60, _ = verify_robust(model, rise, tread, x4)
+            log(f"    20 stairs: worst of five {m20:.3f}; {SD.VERIFY_STEPS} on CT exact: {m60:.3f}; "
+                f"kept {kept}")
+            if kept:
+                table[SD._key(model.name, rise, tread)] = (x4, round(float(m20), 4))
     return table
 
 

@@ -343,9 +343,10 @@ def _free_accel(model, R, theta, dtheta, ddz):
     return Rinv @ np.concatenate(([ddx], ddz))
 
 
-def _static_reaction_accels(model, R, theta, dtheta):
+def _static_reaction_accels(model, R, theta, dtheta, load=1.0):
     """The least-norm output accelerations at (theta, dtheta) that make the ground reaction
-    (0, M g), its static value (zero centre-of-mass acceleration).
+    (0, M g), its static value (zero centre-of-mass acceleration); ``load`` != 1: (0, load M g), the
+    centre of mass accelerating upward at (load - 1) g (a descent's loaded start, docs/decisions.md D71).
 
     The reaction is affine in the outputs' accelerations (Chevallereau eq. (11)-(14), with the
     free coordinate's acceleration from the unactuated row), so two linear conditions on four
@@ -359,7 +360,7 @@ def _static_reaction_accels(model, R, theta, dtheta):
     for k in range(n):
         ddth = _free_accel(model, R, theta, dtheta, np.eye(n)[k])
         J[:, k] = eng.ground_reaction(theta, dtheta, ddtheta=ddth) - f0
-    target = np.array([0.0, model.total_mass * model.gravity])
+    target = np.array([0.0, load * model.total_mass * model.gravity])
     return np.linalg.lstsq(J, target - f0, rcond=None)[0]
 
 
@@ -530,7 +531,7 @@ def _stance_fall(model, table, R, x0, dx0, x_td, t_hold, t_max, h=1e-3, strict=T
 
 def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.75, knee_fraction=1.0,
                   knee_lift=None, lift_fraction=0.5, omega_guess=None, tol=1e-12, rise=0.0, stance_knee=0.0,
-                  yield_fraction=0.0):
+                  yield_fraction=0.0, start_load=1.0):
     """The impact-consistent steady step: its start rates are those its own end produces.
 
     Before touchdown the outputs are held (§4.1 (iii)), so the pre-impact state is the
@@ -547,7 +548,8 @@ def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.
     (m): the next foothold's height above the stance foot (a uniform staircase; 0 on flat ground),
     the touchdown posture being :func:`touchdown_posture` at that rise; ``stance_knee`` (rad): the
     stance knee's bend in the held touchdown posture (0: straight, the paper's q_rs1 = 0);
-    ``yield_fraction``: of T, when the stance knee starts yielding to it (0: at the impact).
+    ``yield_fraction``: of T, when the stance knee starts yielding to it (0: at the impact);
+    ``start_load``: the ground reaction the start accelerations ask, (0, ``start_load`` M g) (1: static).
 
     Returns
     -------
@@ -570,6 +572,7 @@ def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.
     h = check.finite("rise", rise)
     ks = check.nonnegative("stance_knee", stance_knee)
     t_yield = check.nonnegative("yield_fraction", yield_fraction) * T
+    load = check.positive("start_load", start_load)
     theta_td, _ = touchdown_posture(model, qh, qk, h, ks)
     x_td = float((R @ theta_td)[0])
     u_minus = Rinv[:, 0]  # dtheta_minus per unit omega
@@ -581,7 +584,7 @@ def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.
 
     def table(omega):
         dth = omega * u_plus
-        acc = _static_reaction_accels(model, R, th_plus, dth)
+        acc = _static_reaction_accels(model, R, th_plus, dth, load)
         return _launched_step_table(start, omega * (R @ u_plus)[1:], touch, tsw, tkn, lift, lf, acc, t_yield)
 
     def g(omega, strict=False):
@@ -612,7 +615,7 @@ def walking_cycle(model, *, step_time=0.4, q_h=0.52, q_k=0.52, swing_fraction=0.
     else:
         raise ValueError(f"no periodic step found (omega = {b}, g(omega) = {gb})")
     t_step, _ = g(b, strict=True)
-    acc = _static_reaction_accels(model, R, th_plus, b * u_plus)
+    acc = _static_reaction_accels(model, R, th_plus, b * u_plus, load)
     return WalkingCycle(theta_td, b * u_minus, th_plus, b * u_plus, b, b * (R @ u_plus)[1:], acc, t_step)
 
 
@@ -633,6 +636,7 @@ def walking_gait(
     rise=0.0,
     stance_knee=0.0,
     yield_fraction=0.0,
+    start_load=1.0,
 ):
     """Steady walking on flat ground (Tzafestas §4.1, eq. (59)-(61), Fig. 6-8).
 
@@ -684,6 +688,10 @@ def walking_gait(
     yield_fraction : float
         Fraction of T at which the stance knee starts moving to ``stance_knee`` (0, the default:
         at the impact); it then moves until ``knee_fraction`` of T (:func:`descent_gait`).
+    start_load : float
+        The ground reaction the steady step's start accelerations ask, as a multiple of the weight
+        (1, the default: static, :func:`_static_reaction_accels`; above 1 a loaded start,
+        :func:`descent_gait`).
 
     Returns
     -------
@@ -721,7 +729,8 @@ def walking_gait(
     if not isinstance(post_impact_rates, bool):
         raise ValueError(f"post_impact_rates must be True or False, got {post_impact_rates!r}")
     if post_impact_rates:
-        cycle = _cycle(model, T, qh, qk, frac, tkn / T, lift, lf, h, ks, yf)
+        load = check.positive("start_load", start_load)
+        cycle = _cycle(model, T, qh, qk, frac, tkn / T, lift, lf, h, ks, yf, load)
         R = torso_vertical_outputs(model)
         z_plus = (R @ cycle.theta_plus)[1:]
         start_z = (z_plus[0], z_plus[2], z_plus[3])
@@ -778,12 +787,12 @@ def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, flo
 
 @lru_cache(maxsize=64)
 def _cycle(model, step_time, q_h, q_k, swing_fraction, knee_fraction, knee_lift, lift_fraction, rise=0.0,
-           stance_knee=0.0, yield_fraction=0.0):
+           stance_knee=0.0, yield_fraction=0.0, start_load=1.0):
     """:func:`walking_cycle`, cached: studies build the same gait for every run."""
     return walking_cycle(
         model, step_time=step_time, q_h=q_h, q_k=q_k, swing_fraction=swing_fraction,
         knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction, rise=rise,
-        stance_knee=stance_knee, yield_fraction=yield_fraction,
+        stance_knee=stance_knee, yield_fraction=yield_fraction, start_load=start_load,
     )  # fmt: skip
 
 
@@ -1095,7 +1104,7 @@ def descent_lean(model, rise, tread, swing_knee):
 
 def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swing_fraction=0.6,
                  knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, start_knee=0.2, start_rate=None,
-                 stance_knee=0.0, yield_fraction=0.0):
+                 stance_knee=0.0, yield_fraction=0.0, start_load=1.0):
     """Walking down a uniform staircase: the level walking gait with its held touchdown one stair down.
 
     Tzafestas et al. 1996 §4.1 (iii) hold the touchdown posture before the swing foot lands; here
@@ -1134,6 +1143,12 @@ def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swi
     yield_fraction : float
         Fraction of the step time at which the stance knee starts yielding to ``stance_knee``
         (>= 0, below ``knee_fraction``; 0, the default: at the impact).
+    start_load : float
+        The ground reaction each steady step's start accelerations ask, (0, ``start_load`` M g) on the
+        nominal model (1, the default: static). Above 1 the step starts loaded, the centre of mass
+        decelerating its fall: right after the impact the sliding mode's correction of a plant that
+        arrives faster than the nominal one (Table III's torso-light corner) unloads the foot for a
+        sample, and the extra load is what keeps it in the cone (docs/decisions.md D71 (robustdown)).
 
     Returns
     -------
@@ -1146,7 +1161,7 @@ def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swi
     return walking_gait(
         model, q_h=qh, q_k=qk, rise=h, step_time=step_time, swing_fraction=swing_fraction,
         knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction, start_knee=start_knee,
-        start_rate=start_rate, stance_knee=stance_knee, yield_fraction=yield_fraction,
+        start_rate=start_rate, stance_knee=stance_knee, yield_fraction=yield_fraction, start_load=start_load,
     )  # fmt: skip
 
 
@@ -1200,7 +1215,7 @@ def _descent_posture(model, rise, tread, swing_knee, stance_knee=0.0):
 
 def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_knee=0.1, step_time=0.4,
                  swing_fraction=0.6, knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, stance_knee=0.0,
-                 torso_fraction=None, yield_fraction=0.0, **_start):
+                 torso_fraction=None, yield_fraction=0.0, start_load=1.0, **_start):
     """One step of :func:`descent_gait` started at a given post-impact state (a mixed staircase's step).
 
     The reference leaves (theta_plus, dtheta_plus) (relabelled, stance leg first) at its outputs'
@@ -1229,7 +1244,7 @@ def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     R = torso_vertical_outputs(model)
     th, dth = np.asarray(theta_plus, float), np.asarray(dtheta_plus, float)
     z, dz = (R @ th)[1:], (R @ dth)[1:]
-    a = _static_reaction_accels(model, R, th, dth)
+    a = _static_reaction_accels(model, R, th, dth, check.positive("start_load", start_load))
     tm = lf * tsw
     q1 = _knee_yield(z[0], ks, check.nonnegative("yield_fraction", yield_fraction) * T, tkn, dz[0], a[0])
     tto = tsw if torso_fraction is None else check.positive("torso_fraction", torso_fraction) * T
