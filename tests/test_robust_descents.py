@@ -15,6 +15,7 @@ TREAD = 0.362
 SMALL = "tzafestas-small"
 #: The rows this branch adds (D71); -0.01 m is D49's.
 NEW = sorted((k for k in SE.ROBUST_DESIGNS if k[0] == SMALL and k[1] < -1), key=lambda k: k[1])
+DEEPEST = NEW[0] if NEW else None
 
 
 def assert_clean_descent(r, rise, steps):
@@ -38,8 +39,8 @@ def assert_clean_descent(r, rise, steps):
 def test_a_new_robust_descent_walks_the_torso_light_corner_where_the_tables_design_slips():
     """The deepest new row descends 12 stairs cleanly on the torso-light corner under the sliding mode
     of Table III's bounds (checked on the trajectory); the table's design at that rise slips there."""
-    assert NEW, "no robust descent beyond -0.01 m is tabulated"
-    name, cm, mm = NEW[-1]
+    assert DEEPEST, "no robust descent beyond -0.01 m is tabulated"
+    name, cm, mm = DEEPEST
     rise, small = cm / 100.0, models.get(SMALL)
     plant = SE.corner_plant(small, "torso-light")
     r = SE.simulate_case(small, rise, TREAD, SE.robust_design(SMALL, rise, TREAD), plant=plant, smc=True,
@@ -106,7 +107,7 @@ def test_the_gait_option_plans_what_the_robust_walks_were_measured_with():
     reference tables, hence the same walk."""
     from bipedlab.scenario import Scenario
 
-    name, cm, _ = NEW[-1] if NEW else (SMALL, -1, 362)
+    name, cm, _ = DEEPEST or (SMALL, -1, 362)
     rise, small = cm / 100.0, models.get(SMALL)
     sc = Scenario(model=SMALL, terrain="stairs", stair_height=rise, gait_options={"robust_design": True},
                   steps=3)  # fmt: skip

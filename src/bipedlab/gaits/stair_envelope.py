@@ -314,6 +314,8 @@ ROBUST_DESIGNS: dict = {
         ((0.135, 0.4087, 0.5064, 0.966, 0.8116, 0.4661, 0.8887, 0.4524, 0.0, 1.6875), 0.213),
     ("tzafestas-small", -3, 362):
         ((0.12, 0.4087, 0.4939, 0.966, 0.8116, 0.4661, 0.8699, 0.4524, 0.0, 1.6), 0.1785),
+    ("tzafestas-small", -4, 362):
+        ((0.1283, 0.4004, 0.587, 0.9133, 0.9874, 0.4899, 0.742, 0.5861, 0.5053, 1.3066), 0.274),
 }
 
 #: (model, lower rise, upper rise in cm, tread in mm) of neighbouring :data:`ROBUST_DESIGNS` rows whose
@@ -330,6 +332,7 @@ REGION_45_ROBUST: dict = {
     ("tzafestas-small", -1, 362): ("heavy", "light", "torso-heavy", "torso-light"),
     ("tzafestas-small", -2, 362): ("heavy", "light", "torso-heavy", "torso-light"),
     ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy", "torso-light"),
+    ("tzafestas-small", -4, 362): ("heavy", "light", "torso-heavy", "torso-light"),
 }
 
 #: The 45 % region under path tracking (D54 (pathclimb)): at each key, the corners on which the
