@@ -74,17 +74,27 @@ def test_the_recorded_grade_is_continuous_through_a_slip_and_the_graded_one_wher
 
 
 def test_the_robust_rows_interpolate_only_where_the_midpoint_was_walked():
-    """Strictly inside a span of ROBUST_INTERPOLATED the design is the rows' linear interpolation (the
-    search's own parameter order, ROBUST_SEARCHED); between other rows 1 cm apart it is refused."""
+    """Strictly inside a span of ROBUST_INTERPOLATED the design is the rows' linear interpolation, value by
+    value, the starting push too: a row that stores none takes the push its own walk uses (the one
+    starting_push validates for it on the nominal model); between other rows 1 cm apart it is refused."""
     assert SE.ROBUST_SEARCHED[:len(SD.DESCENT_SEARCHED)] == SD.DESCENT_SEARCHED
+    small = models.get(SMALL)
     for name, lo, hi, mm in SE.ROBUST_INTERPOLATED:
-        a, b = (SE.robust_design(name, c / 100.0, mm / 1000.0) for c in (lo, hi))
+        ends = []
+        for c in (lo, hi):
+            own = SE.robust_design(name, c / 100.0, mm / 1000.0)
+            push = own.get("start_rate")
+            if push is None:  # what its walk is planned with (stair_designs._gait)
+                push = SD.starting_push(small, c / 100.0, mm / 1000.0, tuple(sorted(own.items())))
+            ends.append({"yield_fraction": 0.0, "start_load": 1.0, **own, "start_rate": push})
         mid = SE.robust_design(name, (lo + 0.25 * (hi - lo)) / 100.0, mm / 1000.0)
-        assert set(mid) == set(a) == set(b)
+        assert set(mid) == set(SE.ROBUST_SEARCHED)
         for k in mid:
-            assert mid[k] == pytest.approx(0.75 * a[k] + 0.25 * b[k], abs=1e-12), k
-    with pytest.raises(ValueError, match=r"rise -0.015 m.*\(interpolated between: -0.02 to -0.03 m\)"):
+            assert mid[k] == pytest.approx(0.75 * ends[0][k] + 0.25 * ends[1][k], abs=1e-12), k
+    with pytest.raises(ValueError, match=r"rise -0.015 m.*\(interpolated between: .*-0.02 to -0.03 m"):
         SE.robust_design(SMALL, -0.015, TREAD)
+    with pytest.raises(ValueError, match="no design robust"):
+        SE.robust_design(SMALL, -0.035, TREAD)  # two families: the midpoint does not walk
 
 
 def test_the_walk_flag_refuses_a_rise_with_no_robust_design_naming_it_and_the_rows(tmp_path, capsys):

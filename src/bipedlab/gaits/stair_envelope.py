@@ -316,14 +316,20 @@ ROBUST_DESIGNS: dict = {
         ((0.12, 0.4087, 0.4939, 0.966, 0.8116, 0.4661, 0.8699, 0.4524, 0.0, 1.6), 0.1785),
     ("tzafestas-small", -4, 362):
         ((0.1283, 0.4004, 0.587, 0.9133, 0.9874, 0.4899, 0.742, 0.5861, 0.5053, 1.3066), 0.274),
+    ("tzafestas-small", -5, 362):
+        ((0.1187, 0.3971, 0.6094, 0.9378, 1.0464, 0.4503, 0.7899, 0.6754, 0.4839, 1.3425, 0.6), 0.1782),
 }
 
 #: (model, lower rise, upper rise in cm, tread in mm) of neighbouring :data:`ROBUST_DESIGNS` rows whose
 #: linear interpolation walks all five cases at the midpoint (20 stairs, measured): :func:`robust_design`
-#: interpolates strictly between them and refuses between any others. Measured 2026-12-24: -0.025 m walks
-#: (worst 0.155, torso-light); -0.015 m, between D49's straight-stance row and the bent-knee -0.02 m one,
-#: does not (torso-light slips in step 1).
-ROBUST_INTERPOLATED: frozenset = frozenset({("tzafestas-small", -3, -2, 362)})
+#: interpolates strictly between them (every value, the starting push too) and refuses between any others.
+#: Measured 2026-12-24: -0.025 m (worst 0.155, torso-light) and -0.045 m (0.236, torso-heavy) walk;
+#: -0.015 m, between D49's straight-stance row and the bent-knee -0.02 m one, does not (torso-light slips
+#: in step 1), nor -0.035 m (the -0.03 and -0.04 m rows are of two families: every case fails).
+ROBUST_INTERPOLATED: frozenset = frozenset({
+    ("tzafestas-small", -3, -2, 362),
+    ("tzafestas-small", -5, -4, 362),
+})
 
 #: The corners each :data:`ROBUST_DESIGNS` entry walks 20 stairs cleanly under SMC at 45 % (measured
 #: 2026-12-23 and, the rows below -0.01 m, 2026-12-24; tests/test_corners.py and
@@ -333,6 +339,7 @@ REGION_45_ROBUST: dict = {
     ("tzafestas-small", -2, 362): ("heavy", "light", "torso-heavy", "torso-light"),
     ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy", "torso-light"),
     ("tzafestas-small", -4, 362): ("heavy", "light", "torso-heavy", "torso-light"),
+    ("tzafestas-small", -5, 362): ("heavy", "light", "torso-heavy", "torso-light"),
 }
 
 #: The 45 % region under path tracking (D54 (pathclimb)): at each key, the corners on which the
@@ -450,7 +457,7 @@ def robust_design(model_name, rise, tread) -> dict:
     lo, hi = math.floor(rise * 100.0 + 1e-9), math.ceil(rise * 100.0 - 1e-9)
     if (name, lo, hi, mm) in ROBUST_INTERPOLATED and abs(tread * 1000.0 - mm) < 1e-6:
         a = rise * 100.0 - lo
-        rows = [_robust_row(ROBUST_DESIGNS[(name, c, mm)][0]) for c in (lo, hi)]
+        rows = [_robust_row(name, c, mm) for c in (lo, hi)]
         return robust_options((1.0 - a) * rows[0] + a * rows[1])
     raise ValueError(f"no design robust to the 45 % corners at {name} rise {rise:g} m, tread {tread:g} m; "
                      f"tabulated: {_robust_words(name, mm)}")  # fmt: skip
@@ -468,11 +475,20 @@ def _robust_words(name, mm):
     return "; ".join(parts) + (f" (interpolated between: {', '.join(spans)})" if spans else "")
 
 
-def _robust_row(x):
-    """A robust row at full length (:data:`ROBUST_SEARCHED` but the push): its missing ``yield_fraction``
-    0 and ``start_load`` 1, the values a shorter row walks with, so that rows of 8 and 10 interpolate."""
-    o = {"yield_fraction": 0.0, "start_load": 1.0, **robust_options(x)}
-    return np.array([o[k] for k in ROBUST_SEARCHED[:10]])
+def _robust_row(name, cm, mm):
+    """The :data:`ROBUST_DESIGNS` row at (name, cm, mm) at full length (:data:`ROBUST_SEARCHED`): a missing
+    ``yield_fraction`` 0, ``start_load`` 1 and starting push the one validated for the row on the nominal
+    model (:func:`~bipedlab.gaits.stair_designs.starting_push`), what a shorter row walks with, so that
+    rows of 8, 10 and 11 values interpolate (the push too: a rounded row's validated push can jump)."""
+    from .. import models
+    from . import stair_designs as SD
+
+    own = robust_options(ROBUST_DESIGNS[(name, cm, mm)][0])
+    o = {"yield_fraction": 0.0, "start_load": 1.0, **own}
+    if "start_rate" not in o:
+        items = tuple(sorted(own.items()))
+        o["start_rate"] = SD.starting_push(models.get(name), cm / 100.0, mm / 1000.0, items)
+    return np.array([o[k] for k in ROBUST_SEARCHED])
 
 
 def robust_staircase_gait(model, rises, tread):
