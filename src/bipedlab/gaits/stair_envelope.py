@@ -8,8 +8,9 @@ link light, torso heavy and legs light, torso light and legs heavy,
 :func:`bipedlab.models.uncertainty.perturb`) under the sliding mode whose bounds are Table III's,
 and searches designs whose worst margin over the exact model *and* the corners is positive
 (:func:`robust_margin`, :func:`search_robust`; no climb was found that walks the torso corners, so
-the 45 % claim is the list :data:`REGION_45`, docs/decisions.md D34; one descent walks all four,
-:data:`ROBUST_DESIGNS`; under path tracking of the design's nominal motion the list is
+the 45 % claim is the list :data:`REGION_45`, docs/decisions.md D34; descents that walk all four,
+:data:`ROBUST_DESIGNS`, -0.01 to -0.05 m, the steady step's start loaded below -0.01 m, D49, D71;
+under path tracking of the design's nominal motion the list is
 :data:`REGION_45_PATH`, D54). :func:`corner_diagnosis` measures why a torso corner fails, against a law
 with a perfect model (:data:`TORSO_FAILURES`, D49). It also holds the designs
 searched for other treads and for ``tzafestas-human`` (:data:`EXTRA_DESIGNS`, merged into
@@ -232,7 +233,7 @@ REGION_45: dict = {
     ("tzafestas-small", 7, 420): ("heavy",),
     ("tzafestas-small", 8, 420): ("heavy",),
     # Descents (held touchdown, torso vertical; measured 2026-12-23, D44, D47): the torso-light corner
-    # slips at every rise with the table's designs (at -0.01 m ROBUST_DESIGNS walks it, D49); the
+    # slips at every rise with the table's designs (ROBUST_DESIGNS walk it at -0.01 ... -0.05 m, D71); the
     # torso-heavy one walks every tabulated descent. -0.05 and -0.06 m: the delayed yield (D47).
     ("tzafestas-small", -1, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -2, 362): ("light", "torso-heavy"),
@@ -288,9 +289,10 @@ REGION_45: dict = {
 #: (0.129 rad, against 0.086) and lifts less (0.495, against 0.835), which cuts the peak horizontal
 #: reaction by 30 % (torso-light corner, perfect law: 0.53 of the weight against 0.76; the friction it
 #: needs 0.62 against 0.75, mu = 0.66); its 60-step CT walk on the exact model has margin 0.300,
-#: its periodic step 0.347, the swing foot 6.5 mm over the nose. Not found (D49): -0.0125 m
-#: continued from it (worst -0.10, 300 simulations), -0.02 m from the table's design or from this
-#: one (worst -0.35 and -10), -0.03 and -0.04 m from the table's (torso-light: 3 and 2 clean steps).
+#: its periodic step 0.347, the swing foot 6.5 mm over the nose. Not found with these parameters
+#: (D49): -0.0125 m continued from it (worst -0.10, 300 simulations), -0.02 m from the table's design
+#: or from this one (worst -0.35 and -10), -0.03 and -0.04 m from the table's (torso-light: 3 and 2
+#: clean steps); with the start loaded (below) -0.02 to -0.05 m are found.
 #:
 #: Deeper (D71 (robustdown)): rows of 10 values, :data:`ROBUST_SEARCHED` (the tenth ``start_load``).
 #: What binds on torso-light: each step's first sample after the impact. That corner's cycle is ~5 %
@@ -307,7 +309,13 @@ REGION_45: dict = {
 #: 1.6 walks the five cases as it is (1.0: torso-light slips; 1.3: slips; 2.0: no step); -0.025 and
 #: -0.02 m continued from it (:func:`continue_robust_descents`, 150 simulations a rise, ~95 s each;
 #: -0.025 m worst 0.240, not tabulated: whole centimetres). -0.015 m from it: none (the bent-knee
-#: posture has no periodic step there).
+#: posture has no periodic step there). -0.04 m: the delayed-yield -0.04 m branch row with start_load
+#: 1.2, 300 simulations (worst 0.274). -0.05 m: continued from it via -0.045 m (200 + 200 + 300
+#: simulations), a row of 11 values: its starting push stored (0.6 rad/s; rounded, the validated push
+#: jumps to 0.75 and the light and torso-heavy corners' starting steps slip). The stored margin is the
+#: worst 20-stair one over the five cases; every row walks 60 stairs on CT exact, clean (margins 0.309,
+#: 0.317, 0.313, 0.251 for -0.02 ... -0.05 m). Not found: -0.035 m (the -0.03 and -0.04 m rows are
+#: of two families), -0.055 m (from the -0.05 m row the stance leg stops before touchdown).
 ROBUST_DESIGNS: dict = {
     ("tzafestas-small", -1, 362): ((0.1291, 0.3592, 0.5602, 0.5589, 0.4952, 0.5023, 0.4616, 0.0), 0.2393),
     ("tzafestas-small", -2, 362):
