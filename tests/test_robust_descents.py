@@ -65,8 +65,9 @@ def test_the_recorded_grade_is_continuous_through_a_slip_and_the_graded_one_wher
     ok = np.isfinite(fn)
     w = 0.1 * r.total_mass * r.gravity
     own = min(np.min(MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok])) / w
-    assert own < 0.0
-    assert SE.recorded_margin(r, -0.02, TREAD, 6) == pytest.approx(min(own, -0.05), rel=1e-12)
+    events = min(e.value for k in ("slip", "liftoff") for e in r.events_of(k)) / w
+    assert own < 0.0 and events < 0.0
+    assert SE.recorded_margin(r, -0.02, TREAD, 6) == pytest.approx(min(own, events) - 0.05, rel=1e-12)
     assert SE.graded_margin(r, -0.02, TREAD, 6) < -1.0  # the step count's grade: flat across a slip's size
     clean = SE.simulate_case(small, -0.02, TREAD, opts, steps=6)
     assert SD.clean(clean, -0.02)

@@ -720,8 +720,9 @@ def recorded_margin(result, rise, tread, steps) -> float:
     negative by how much friction or pull it lacked. That is a continuous grade where
     :func:`graded_margin`'s (steps made cleanly) is flat: the torso-light corner going down slips a few
     steps in, at the same step for every nearby design (docs/decisions.md D71). Such a walk scores the
-    smaller of that margin and -0.05 (negative: the walk is not clean); every other walk scores
-    :func:`graded_margin`'s.
+    least of those margins, of its slip and lift-off events' own margins (the events the reaction's
+    samples miss, right after an impact) and 0, less 0.05 (negative: the walk is not clean); every
+    other walk scores :func:`graded_margin`'s.
     """
     from . import stair_designs as SD
 
@@ -729,12 +730,13 @@ def recorded_margin(result, rise, tread, steps) -> float:
     made = [i for i in result.impacts if abs(i.step_height - rise) < 1e-6 and i.admissible]
     if not bad or not bad <= set(_GRADED_ON) or len(made) < steps or len(result.impacts) != len(made):
         return graded_margin(result, rise, tread, steps)
-    m = SD.walk_margin(result, rise, tread, steps)  # its support margins, then -0.1 per recorded event
     ft, fn = result.reaction[:, 0], result.reaction[:, 1]
     ok = np.isfinite(fn)
     w = 0.1 * result.total_mass * result.gravity
     m_sup = float(min(np.min(SD.MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
-    return min(m_sup, -0.05) if m_sup < 0.0 else min(m, -0.05)
+    # an event the reaction's samples miss (within 0.5 ms of an impact) by its own margin (N, negative)
+    m_ev = min(float(e.value) for k in _GRADED_ON for e in result.events_of(k)) / w
+    return min(m_sup, m_ev, 0.0) - 0.05
 
 
 def robust_margin(model, rise, tread, options, *, steps=8, which=None) -> float:
