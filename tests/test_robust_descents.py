@@ -14,8 +14,8 @@ MU = 0.66
 TREAD = 0.362
 SMALL = "tzafestas-small"
 #: The rows this branch adds (D71); -0.01 m is D49's.
-NEW = sorted((k for k in SE.ROBUST_DESIGNS if k[0] == SMALL and k[1] < -1), key=lambda k: k[1])
-DEEPEST = NEW[0] if NEW else None
+NEW = sorted((k for k in SE.ROBUST_DESIGNS if k != (SMALL, -1, 362)), key=lambda k: (k[0], k[1]))
+DEEPEST = min((k for k in NEW if k[0] == SMALL), key=lambda k: k[1], default=None)
 
 
 def assert_clean_descent(r, rise, steps):
@@ -79,14 +79,13 @@ def test_the_robust_rows_interpolate_only_where_the_midpoint_was_walked():
     value, the starting push too: a row that stores none takes the push its own walk uses (the one
     starting_push validates for it on the nominal model); between other rows 1 cm apart it is refused."""
     assert SE.ROBUST_SEARCHED[:len(SD.DESCENT_SEARCHED)] == SD.DESCENT_SEARCHED
-    small = models.get(SMALL)
     for name, lo, hi, mm in SE.ROBUST_INTERPOLATED:
-        ends = []
+        biped, ends = models.get(name), []
         for c in (lo, hi):
             own = SE.robust_design(name, c / 100.0, mm / 1000.0)
             push = own.get("start_rate")
             if push is None:  # what its walk is planned with (stair_designs._gait)
-                push = SD.starting_push(small, c / 100.0, mm / 1000.0, tuple(sorted(own.items())))
+                push = SD.starting_push(biped, c / 100.0, mm / 1000.0, tuple(sorted(own.items())))
             ends.append({"yield_fraction": 0.0, "start_load": 1.0, **own, "start_rate": push})
         mid = SE.robust_design(name, (lo + 0.25 * (hi - lo)) / 100.0, mm / 1000.0)
         assert set(mid) == set(SE.ROBUST_SEARCHED)
@@ -137,16 +136,16 @@ def test_every_new_robust_descent_walks_exactly_the_corners_it_claims_and_60_on_
     """REGION_45_ROBUST both ways (20 stairs under SMC at 45 %: clean on each claimed corner, not on the
     others) and the row's 60-step walk on the exact model under CT clean with a positive margin."""
     name, cm, mm = key
-    rise, small = cm / 100.0, models.get(name)
-    opts = SE.robust_design(name, rise, mm / 1000.0)
+    rise, tread, biped = cm / 100.0, mm / 1000.0, models.get(name)
+    opts = SE.robust_design(name, rise, tread)
     for p in SE.CORNERS:
-        r = SE.simulate_case(small, rise, TREAD, opts, plant=SE.corner_plant(small, p), smc=True)
+        r = SE.simulate_case(biped, rise, tread, opts, plant=SE.corner_plant(biped, p), smc=True)
         assert SD.clean(r, rise) == (p in SE.REGION_45_ROBUST[key]), p
         if p in SE.REGION_45_ROBUST[key]:
             assert_clean_descent(r, rise, 20)
-    r = SE.simulate_case(small, rise, TREAD, opts, steps=SD.VERIFY_STEPS)
+    r = SE.simulate_case(biped, rise, tread, opts, steps=SD.VERIFY_STEPS)
     assert_clean_descent(r, rise, SD.VERIFY_STEPS)
-    assert SD.walk_margin(r, rise, TREAD, SD.VERIFY_STEPS) > 0.0
+    assert SD.walk_margin(r, rise, tread, SD.VERIFY_STEPS) > 0.0
 
 
 @pytest.mark.slow

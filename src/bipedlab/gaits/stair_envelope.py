@@ -382,6 +382,20 @@ ROBUST_DESIGNS: dict = {
         ((0.1283, 0.4004, 0.587, 0.9133, 0.9874, 0.4899, 0.742, 0.5861, 0.5053, 1.3066), 0.274),
     ("tzafestas-small", -5, 362):
         ((0.1187, 0.3971, 0.6094, 0.9378, 1.0464, 0.4503, 0.7899, 0.6754, 0.4839, 1.3425, 0.6), 0.1782),
+    # -0.06 m: from the table's -0.06 m row with start_load 1.3 (250 simulations: the search sat on
+    # recorded_margin's former cap), then from its best with the push 0.6 stored, graded by the slip
+    # events' own margins too (250 more; 60 stairs on CT exact 0.436).
+    ("tzafestas-small", -6, 362):
+        ((0.0766, 0.487, 0.481, 0.816, 1.165, 0.3822, 1.0199, 0.7903, 0.361, 1.2791, 0.6196), 0.301),
+    # tzafestas-human (tread 0.533 m): the table's rows (EXTRA_DESIGNS) slip on torso-light within 0-5
+    # steps and a load alone does not move them (start_load 1.2-1.6: -0.68 ... -1.7); a one-parameter
+    # scan about the -0.02 m row does: the swing knee lifted less (knee_lift 0.10 rad lower) with the
+    # swing 0.05 of the step longer (swing_fraction) walks all five cases at -0.02 and -0.03 m as is
+    # (start unloaded: rows of 9 values; 60 stairs on CT exact 0.689 and 0.645).
+    ("tzafestas-human", -2, 533):
+        ((0.0996, 0.4269, 0.7386, 0.6893, 0.7617, 0.5706, 0.3087, 0.0927, 0.0), 0.5728),
+    ("tzafestas-human", -3, 533):
+        ((0.1655, 0.4454, 0.6463, 0.6561, 0.6596, 0.5919, 0.2726, 0.1928, 0.0), 0.582),
 }
 
 #: (model, lower rise, upper rise in cm, tread in mm) of neighbouring :data:`ROBUST_DESIGNS` rows whose
@@ -393,6 +407,7 @@ ROBUST_DESIGNS: dict = {
 ROBUST_INTERPOLATED: frozenset = frozenset({
     ("tzafestas-small", -3, -2, 362),
     ("tzafestas-small", -5, -4, 362),
+    ("tzafestas-human", -3, -2, 533),  # -0.025 m: all five clean, worst 0.603
 })
 
 #: The corners each :data:`ROBUST_DESIGNS` entry walks 20 stairs cleanly under SMC at 45 % (measured
@@ -404,6 +419,9 @@ REGION_45_ROBUST: dict = {
     ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy", "torso-light"),
     ("tzafestas-small", -4, 362): ("heavy", "light", "torso-heavy", "torso-light"),
     ("tzafestas-small", -5, 362): ("heavy", "light", "torso-heavy", "torso-light"),
+    ("tzafestas-small", -6, 362): ("heavy", "light", "torso-heavy", "torso-light"),
+    ("tzafestas-human", -2, 533): ("heavy", "light", "torso-heavy", "torso-light"),
+    ("tzafestas-human", -3, 533): ("heavy", "light", "torso-heavy", "torso-light"),
 }
 
 #: The 45 % region under path tracking (D54 (pathclimb)): at each key, the corners on which the
@@ -531,7 +549,7 @@ def _robust_words(name, mm):
     """'M at tread T m: -0.01, -0.02 m; ...' for every model and tread of :data:`ROBUST_DESIGNS`, and the
     spans :data:`ROBUST_INTERPOLATED` lists at ``name``'s tread ``mm``."""
     parts = []
-    for n, t in sorted({(k[0], k[2]) for k in ROBUST_DESIGNS}):
+    for n, t in sorted({(k[0], k[2]) for k in ROBUST_DESIGNS}, key=lambda g: (g[0] != name, g)):  # own first
         cms = sorted((k[1] for k in ROBUST_DESIGNS if (k[0], k[2]) == (n, t)), reverse=True)
         parts.append(f"{n} at tread {t / 1000:g} m: {', '.join(f'{c / 100:g}' for c in cms)} m")
     spans = [f"{b / 100:g} to {a / 100:g} m" for n, a, b, t in sorted(ROBUST_INTERPOLATED, reverse=True)
