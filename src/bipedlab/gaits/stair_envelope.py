@@ -396,6 +396,10 @@ ROBUST_DESIGNS: dict = {
         ((0.0996, 0.4269, 0.7386, 0.6893, 0.7617, 0.5706, 0.3087, 0.0927, 0.0), 0.5728),
     ("tzafestas-human", -3, 533):
         ((0.1655, 0.4454, 0.6463, 0.6561, 0.6596, 0.5919, 0.2726, 0.1928, 0.0), 0.582),
+    # -0.04 m: that change alone still slips (torso-light, step 3); with start_load 1.3 searched
+    # (search_robust, recorded_margin, 200 simulations) the swing knee lands 0.03 rad more bent.
+    ("tzafestas-human", -4, 533):
+        ((0.2373, 0.4239, 0.6134, 0.6878, 0.5864, 0.5572, 0.2893, 0.2507, 0.0, 1.3), 0.659),
 }
 
 #: (model, lower rise, upper rise in cm, tread in mm) of neighbouring :data:`ROBUST_DESIGNS` rows whose
@@ -408,6 +412,7 @@ ROBUST_INTERPOLATED: frozenset = frozenset({
     ("tzafestas-small", -3, -2, 362),
     ("tzafestas-small", -5, -4, 362),
     ("tzafestas-human", -3, -2, 533),  # -0.025 m: all five clean, worst 0.603
+    ("tzafestas-human", -4, -3, 533),  # -0.035 m: worst 0.719
 })
 
 #: The corners each :data:`ROBUST_DESIGNS` entry walks 20 stairs cleanly under SMC at 45 % (measured
@@ -422,6 +427,7 @@ REGION_45_ROBUST: dict = {
     ("tzafestas-small", -6, 362): ("heavy", "light", "torso-heavy", "torso-light"),
     ("tzafestas-human", -2, 533): ("heavy", "light", "torso-heavy", "torso-light"),
     ("tzafestas-human", -3, 533): ("heavy", "light", "torso-heavy", "torso-light"),
+    ("tzafestas-human", -4, 533): ("heavy", "light", "torso-heavy", "torso-light"),
 }
 
 #: The 45 % region under path tracking (D54 (pathclimb)): at each key, the corners on which the
