@@ -400,19 +400,25 @@ ROBUST_DESIGNS: dict = {
     # (search_robust, recorded_margin, 200 simulations) the swing knee lands 0.03 rad more bent.
     ("tzafestas-human", -4, 533):
         ((0.2373, 0.4239, 0.6134, 0.6878, 0.5864, 0.5572, 0.2893, 0.2507, 0.0, 1.3), 0.659),
+    # -0.05 m: continued from it via -0.045 m (continue_robust_descents, 200 simulations a rise; -0.045 m
+    # worst 0.398), the stance knee bent 0.09 rad more; thin (60 stairs on CT exact 0.186).
+    ("tzafestas-human", -5, 533):
+        ((0.2432, 0.4239, 0.6134, 0.6878, 0.5864, 0.5574, 0.2893, 0.3382, 0.0, 1.305), 0.0423),
 }
 
 #: (model, lower rise, upper rise in cm, tread in mm) of neighbouring :data:`ROBUST_DESIGNS` rows whose
 #: linear interpolation walks all five cases at the midpoint (20 stairs, measured): :func:`robust_design`
 #: interpolates strictly between them (every value, the starting push too) and refuses between any others.
-#: Measured 2026-12-24: -0.025 m (worst 0.155, torso-light) and -0.045 m (0.236, torso-heavy) walk;
-#: -0.015 m, between D49's straight-stance row and the bent-knee -0.02 m one, does not (torso-light slips
-#: in step 1), nor -0.035 m (the -0.03 and -0.04 m rows are of two families: every case fails).
+#: Measured 2026-12-24, tzafestas-small: -0.025 m (worst 0.155, torso-light) and -0.045 m (0.236,
+#: torso-heavy) walk; -0.015 m, between D49's straight-stance row and the bent-knee -0.02 m one, does not
+#: (torso-light slips in step 1), nor -0.035 m (the -0.03 and -0.04 m rows are of two families: every
+#: case fails), and -0.055 m has no periodic step.
 ROBUST_INTERPOLATED: frozenset = frozenset({
     ("tzafestas-small", -3, -2, 362),
     ("tzafestas-small", -5, -4, 362),
     ("tzafestas-human", -3, -2, 533),  # -0.025 m: all five clean, worst 0.603
     ("tzafestas-human", -4, -3, 533),  # -0.035 m: worst 0.719
+    ("tzafestas-human", -5, -4, 533),  # -0.045 m: worst 0.367
 })
 
 #: The corners each :data:`ROBUST_DESIGNS` entry walks 20 stairs cleanly under SMC at 45 % (measured
@@ -428,6 +434,7 @@ REGION_45_ROBUST: dict = {
     ("tzafestas-human", -2, 533): ("heavy", "light", "torso-heavy", "torso-light"),
     ("tzafestas-human", -3, 533): ("heavy", "light", "torso-heavy", "torso-light"),
     ("tzafestas-human", -4, 533): ("heavy", "light", "torso-heavy", "torso-light"),
+    ("tzafestas-human", -5, 533): ("heavy", "light", "torso-heavy", "torso-light"),
 }
 
 #: The 45 % region under path tracking (D54 (pathclimb)): at each key, the corners on which the
