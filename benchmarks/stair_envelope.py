@@ -5,6 +5,7 @@
     python benchmarks/stair_envelope.py lean               # 10 cm, torso lean held, 0.58 -> 0 by 0.01
     python benchmarks/stair_envelope.py corners            # every tabulated design on Table III's corners
     python benchmarks/stair_envelope.py robust-down        # descents robust to the 45 % corners (D71)
+    python benchmarks/stair_envelope.py robust-down-human  # the same for tzafestas-human (D71)
 
 Each prints what it found (margins, simulations, time) and, for the tables, the entries as Python.
 CPU: a design is 300-500 simulations of 8-12 steps (5-25 s); the human continuation ~5 min.
@@ -83,13 +84,39 @@ def robust_down(a):
     _print(table)
 
 
+def robust_down_human(a):
+    """D71 (robustdown), tzafestas-human at tread 0.533 m: the table's -0.02 and -0.03 m rows with the swing
+    knee lifted 0.10 rad less and the swing 0.05 of the step longer (verified as they are); -0.04 m that
+    change with start_load 1.3, searched (200 simulations); then continued to -0.045 and -0.05 m."""
+    M = models.get("tzafestas-human")
+    table = {}
+    for cm in (-2, -3, -4):
+        x = list(SD._row(SD.STAIR_TABLE[("tzafestas-human", cm, 533)][0], cm / 100.0))
+        x[2], x[4] = round(x[2] + 0.05, 4), round(x[4] - 0.10, 4)
+        if cm == -4:
+            x, worst, n, dt = SE.search_robust(M, -0.04, 0.533, x + [1.3], steps=20, maxiter=200,
+                                               grade=SE.recorded_margin)  # fmt: skip
+            x = [round(float(v), 4) for v in x]
+            print(f"-0.04 m: search worst {worst:.3f}, {n} simulations, {dt:.0f} s")
+        kept, m20, m60, _ = SE.verify_robust(M, cm / 100.0, 0.533, x)
+        print(f"{cm / 100:g} m: kept {kept}, worst of five {m20:.3f}, 60 on CT exact {m60:.3f}")
+        if kept:
+            table[SD._key(M.name, cm / 100.0, 0.533)] = (tuple(x), round(m20, 4))
+    seed = table.get(("tzafestas-human", -4, 533))
+    if seed:
+        more = SE.continue_robust_descents(M, 0.533, (-0.04, list(seed[0])), [-0.045, -0.05], maxiter=200)
+        table.update(more)
+    _print(table)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=("human", "tread", "lean", "corners", "robust-down"))
+    ap.add_argument("what", choices=("human", "tread", "lean", "corners", "robust-down", "robust-down-human"))
     ap.add_argument("--tread", type=float, default=0.42)
     a = ap.parse_args()
     t0 = time.perf_counter()
-    {"human": human, "tread": tread, "lean": lean, "corners": corners, "robust-down": robust_down}[a.what](a)
+    {"human": human, "tread": tread, "lean": lean, "corners": corners, "robust-down": robust_down,
+     "robust-down-human": robust_down_human}[a.what](a)
     print(f"# {time.perf_counter() - t0:.0f} s")
 
 
