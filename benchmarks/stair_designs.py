@@ -77,7 +77,13 @@ def main():
                     help="with --climb-treads: a failed walk scored by graded_margin (how far it got)")
     ap.add_argument("--simplex-scale", type=float, default=1.0,
                     help="with --climb-treads: the simplex steps times this")
+    ap.add_argument("--climb-neighbour", type=float, default=None,
+                    help="climbs: re-search each of --rises (from its table row, or --warm for the first) "
+                         "scoring the worst of the design and its interpolations (--between) towards the "
+                         "row one step nearer this tabulated rise, the rows chained (D70 (lowhuman))")
     a = ap.parse_args()
+    if a.climb_neighbour is not None:
+        return _climb_between(a)
     if a.climb_treads is not None:
         return _climb_path(a)
     if a.warm is not None:
@@ -183,6 +189,61 @@ def _warm_search(a):
               f"margin {m60:.4f}, clean {SD.clean(r, rise)}")
         print(f"    {SD._key(a.model, rise, a.tread)!r}: ({x4!r}, {round(float(m60), 4)}),")
         x0 = np.array(x4)
+
+
+def _climb_between(a):
+    """Climb rows that interpolate: each of --rises (in the order given) searched by Nelder-Mead on the worst
+    of the table's score (``_score``, --score-steps) at its rise and at the designs interpolated towards its
+    neighbour (--climb-neighbour's row for the first, then the row found before it) at --between; verified
+    on 60 steps (margin >= MIN_MARGIN, clean) and at the interpolated rises on 20 (clean, margin > 0)."""
+    import numpy as np
+    from scipy.optimize import minimize
+
+    from bipedlab.gaits import stair_designs as SD
+
+    model = models.get(a.model)
+    fracs = [float(v) for v in a.between.split(",")]
+    h_n = a.climb_neighbour
+    x_n = np.array(SD.STAIR_TABLE[SD._key(a.model, h_n, a.tread)][0], float)
+    for j, rise in enumerate(float(v) for v in a.rises.split(",")):
+        t0 = time.perf_counter()
+        if j == 0 and a.warm is not None:
+            x0 = np.array([float(v) for v in a.warm.split(",")])
+        else:
+            x0 = np.array(SD.STAIR_TABLE[SD._key(a.model, rise, a.tread)][0], float)
+        best = {"s": -np.inf, "x": x0}
+
+        def f(x, x_n=x_n, h_n=h_n, rise=rise, best=best):
+            # the raw margins, capped (_score's lean penalty, applied to positive margins only, would make
+            # a barrier at 0 that a worst-of search starting below it does not cross)
+            s = min(SD._score(model, rise, a.tread, x, a.score_steps)[1], SD._ENOUGH)
+            for fr in fracs if s > -5.0 else ():  # a failed walk too (else it outscores the others)
+                s = min(s, SD._score(model, rise + fr * (h_n - rise), a.tread, (1 - fr) * x + fr * x_n,
+                                     a.score_steps)[1])  # fmt: skip
+            if s > best["s"]:
+                best.update(s=s, x=np.array(x))
+            return -s
+
+        st = a.simplex_scale * np.array(SD._STEPS[:len(x0)])
+        simplex = np.array([x0] + [x0 + np.eye(len(x0))[i] * st[i] for i in range(len(x0))])
+        res = minimize(f, x0, method="Nelder-Mead",
+                       options=dict(initial_simplex=simplex, maxfev=a.maxiter, xatol=1e-4, fatol=1e-4))
+        x4 = tuple(round(float(v), 4) for v in best["x"])
+        r = SD.simulate_design(model, rise, a.tread, SD._options(x4, rise), steps=SD.VERIFY_STEPS)
+        m60 = SD.walk_margin(r, rise, a.tread, SD.VERIFY_STEPS)
+        mids = []
+        for fr in (0.25, 0.5, 0.75):
+            h = rise + fr * (h_n - rise)
+            y = (1 - fr) * np.array(x4) + fr * x_n
+            rm = SD.simulate_design(model, h, a.tread, SD._options(y, h), steps=20)
+            mids.append((round(h, 4), round(SD.walk_margin(rm, h, a.tread, 20), 3), SD.clean(rm, h)))
+        print(f"rise {rise:+.3f} m (towards {h_n:.3f}): score {best['s']:.3f}, {res.nfev} evaluations, "
+              f"{time.perf_counter() - t0:.0f} s; {SD.VERIFY_STEPS} steps: margin {m60:.4f}, clean "
+              f"{SD.clean(r, rise)}; between {mids}", flush=True)  # fmt: skip
+        print(f"    {SD._key(a.model, rise, a.tread)!r}: ({x4!r}, {round(float(m60), 4)}),", flush=True)
+        if best["s"] <= 0.0:
+            break
+        h_n, x_n = rise, np.array(x4)
 
 
 if __name__ == "__main__":

@@ -109,6 +109,37 @@ EXTRA_DESIGNS: dict = {
         ((0.3242, 0.5248, 1.2619, -1.7634, 0.5423, 0.1612, 1.2617, 0.6368, 0.4732, -0.0216), 0.2808),
 }
 
+# tzafestas-human climbs below 0.12 m (docs/decisions.md D70 (lowhuman)), SEARCHED's 10 values: the in-motion
+# family continued downward from the 0.12 m row 5 mm apart (search_table seeded with it, 12 steps scored, 600
+# simulations a rise: ``benchmarks/stair_designs.py --model tzafestas-human --tread 0.533 --seed-rise 0.12
+# --rises 0.115,0.11,...,0.01 --score-steps 12``, 485 s) reaches 0.03 m, but its rows do not interpolate
+# (the limit cycle's stride 2-6 mm off the tread between them, a slip at 0.1125 and 0.115 m): each row was
+# then searched again from it, top down, on the worst of its own 12-step margin and its midpoint's towards
+# the row above (``--climb-neighbour 0.12 --rises 0.11,0.10,...,0.03 --between 0.5``; 0.04 and 0.03 m
+# scored on 20 steps, on 12 the 0.04 m row's 60-step margin was 0.004). Every row walks 60 stairs clean
+# (margin >= MIN_MARGIN); every quarter point between neighbours 20 (margin >= 0). The torso lean falls with
+# the rise (0.354 rad at 0.11 m, 0 at 0.03 m).
+EXTRA_DESIGNS.update({
+    ("tzafestas-human", 3, 533):
+        ((0.3413, 0.0, 0.9127, 0.7509, 0.2101, 0.1574, 0.6446, 0.9795, 0.9502, 0.0443), 0.3782),
+    ("tzafestas-human", 4, 533):
+        ((0.3412, 0.0169, 0.2943, 0.2652, 0.2847, 0.1442, 0.6381, 1.18, 0.9132, 0.0417), 0.3058),
+    ("tzafestas-human", 5, 533):
+        ((0.3266, 0.0713, 0.412, -0.7324, 0.5316, 0.1508, 0.6556, 0.9357, 0.8565, 0.0363), 0.3744),
+    ("tzafestas-human", 6, 533):
+        ((0.3232, 0.1039, 0.0179, -2.0593, 0.4375, 0.1521, 0.6501, 1.0196, 0.841, 0.0368), 0.3027),
+    ("tzafestas-human", 7, 533):
+        ((0.3157, 0.1617, 0.104, -2.1014, 0.4791, 0.1227, 0.6517, 0.7539, 0.7987, 0.0277), 0.5094),
+    ("tzafestas-human", 8, 533):
+        ((0.3072, 0.1868, 0.2043, -3.8101, 0.5567, 0.1401, 0.6889, 0.8028, 0.7663, 0.0232), 0.1156),
+    ("tzafestas-human", 9, 533):
+        ((0.3009, 0.2475, 0.0114, -2.2153, 0.4791, 0.132, 0.701, 0.5469, 0.7304, 0.0155), 0.3021),
+    ("tzafestas-human", 10, 533):
+        ((0.2826, 0.3128, 0.5256, -3.9867, 0.5243, 0.1482, 0.7464, 0.4864, 0.6816, 0.0009), 0.3622),
+    ("tzafestas-human", 11, 533):
+        ((0.2659, 0.3543, 0.9244, -4.699, 0.4342, 0.1699, 0.7683, 0.6688, 0.6629, -0.0073), 0.3033),
+})
+
 # tzafestas-small descents at other treads (DESCENT_SEARCHED): continuation in tread at -0.01 m
 # from the 0.362 m row (search_design, 3 cm apart, 10 steps scored), then in rise 1 cm apart
 # (search_table, 60 simulations a search; benchmarks/stair_designs.py --tread-path), kept where the
