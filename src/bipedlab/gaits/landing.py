@@ -72,6 +72,16 @@ REGION_45_LANDING: dict = {
     ("tzafestas-human", 14, 533): ("heavy", "light"),
     ("tzafestas-human", 15, 533): ("heavy",),
     ("tzafestas-human", 16, 533): ("heavy",),
+    # tzafestas-human below 0.12 m (D70 (lowhuman), measured 2026-12-24): 0.03, 0.06 and 0.11 m refused (no
+    # plan climbs 60 stairs on the nominal model); no torso corner.
+    ("tzafestas-human", 1, 533): ("heavy", "light"),
+    ("tzafestas-human", 2, 533): ("heavy",),
+    ("tzafestas-human", 4, 533): ("heavy",),
+    ("tzafestas-human", 5, 533): ("heavy", "light"),
+    ("tzafestas-human", 7, 533): ("heavy", "light"),
+    ("tzafestas-human", 8, 533): ("heavy", "light"),
+    ("tzafestas-human", 9, 533): ("heavy",),
+    ("tzafestas-human", 10, 533): ("heavy",),
 }
 
 

@@ -120,6 +120,12 @@ EXTRA_DESIGNS: dict = {
 # (margin >= MIN_MARGIN); every quarter point between neighbours 20 (margin >= 0). The torso lean falls with
 # the rise (0.354 rad at 0.11 m, 0 at 0.03 m).
 EXTRA_DESIGNS.update({
+    ("tzafestas-human", 1, 533):
+        ((0.345309, -0.001487, 0.887579, -0.347621, 0.304963, 0.143778, 0.626515, 0.904393, 0.888425,
+          0.050934, 0.678013, 0.691901, 1.02007),
+         0.4779),
+    ("tzafestas-human", 2, 533):
+        ((0.3444, 0.0, 0.8822, -0.2111, 0.221, 0.1496, 0.637, 0.8223, 0.9367, 0.0506), 0.7053),
     ("tzafestas-human", 3, 533):
         ((0.3413, 0.0, 0.9127, 0.7509, 0.2101, 0.1574, 0.6446, 0.9795, 0.9502, 0.0443), 0.3782),
     ("tzafestas-human", 4, 533):
@@ -245,7 +251,8 @@ SHORT_TREAD_EDGE: dict = {
 #: The 45 % region (Tzafestas Table III, e_m = e_I = 0.45, lengths exact): at each tabulated
 #: (model, rise, tread) of ``STAIR_TABLE``, the corners on which the design climbs 20 stairs cleanly
 #: under the sliding mode (measured 2026-12-23, tests/test_stair_envelope.py rechecks it both ways).
-#: No climb walks the torso-heavy or torso-light corner (why, per rise: :data:`TORSO_FAILURES`).
+#: No climb walks the torso-light corner and one the torso-heavy one (tzafestas-human at 0.05 m, D70
+#: (lowhuman); why the others fail, per rise: :data:`TORSO_FAILURES`).
 REGION_45: dict = {
     ("tzafestas-small", 5, 362): ("light",),
     ("tzafestas-small", 6, 362): ("light",),
@@ -259,6 +266,21 @@ REGION_45: dict = {
     ("tzafestas-human", 14, 533): ("heavy", "light"),
     ("tzafestas-human", 15, 533): ("heavy",),
     ("tzafestas-human", 16, 533): ("heavy",),
+    # tzafestas-human's climbs below 0.12 m (D70 (lowhuman), measured 2026-12-24): heavy at every one; light
+    # at 0.06, 0.07, 0.10, 0.11 m (a slip in step 3-17 at the others); torso-light slips in step 1-2 to
+    # 0.07 m, its first impact inadmissible above; torso-heavy slips in step 3-5 to 0.06 m, scuffs or lands
+    # inadmissibly above, and walks at 0.05 m: the only climb of either biped on a torso corner.
+    ("tzafestas-human", 1, 533): ("heavy",),
+    ("tzafestas-human", 2, 533): ("heavy",),
+    ("tzafestas-human", 3, 533): ("heavy",),
+    ("tzafestas-human", 4, 533): ("heavy",),
+    ("tzafestas-human", 5, 533): ("heavy", "torso-heavy"),
+    ("tzafestas-human", 6, 533): ("heavy", "light"),
+    ("tzafestas-human", 7, 533): ("heavy", "light"),
+    ("tzafestas-human", 8, 533): ("heavy",),
+    ("tzafestas-human", 9, 533): ("heavy",),
+    ("tzafestas-human", 10, 533): ("heavy", "light"),
+    ("tzafestas-human", 11, 533): ("heavy", "light"),
     ("tzafestas-small", 6, 420): ("heavy",),
     ("tzafestas-small", 7, 420): ("heavy",),
     ("tzafestas-small", 8, 420): ("heavy",),
@@ -339,7 +361,7 @@ REGION_45_ROBUST: dict = {
 #: model (measured 2026-12-24, tests/test_path_tracking.py -m slow rechecks it both ways; the exact model
 #: under its computed-torque feedback walks at every key). This is the claim "sliding mode at 45 % with a
 #: geometric reference"; :data:`REGION_45` is the timed reference's under :class:`~bipedlab.control.
-#: SlidingMode`. tzafestas-human walks all four at every tabulated climb (0.12-0.16 m, tread 0.533 m).
+#: SlidingMode`. tzafestas-human walks all four at every tabulated climb (0.01-0.16 m, tread 0.533 m).
 #: Not walked (the small biped): torso-heavy at 0.05 and 0.07 m (a slip or lift-off in step 1: the steps
 #: speed up 20 %; computed torque with the corner's own model fails the same way),
 #: heavy at 0.05 and -0.01 m (the law's: the perfect law walks them), torso-light going down (a slip in
@@ -353,6 +375,8 @@ REGION_45_PATH: dict = {
     ("tzafestas-small", 10, 362): ("heavy", "light", "torso-heavy", "torso-light"),
     ("tzafestas-small", 11, 362): ("heavy", "light", "torso-heavy", "torso-light"),
     **{("tzafestas-human", cm, 533): CORNERS for cm in range(12, 17)},
+    # and 0.01-0.11 m (D70 (lowhuman), measured 2026-12-24, PATH_SETTINGS' redirection of the first touchdown)
+    **{("tzafestas-human", cm, 533): CORNERS for cm in range(1, 12)},
     ("tzafestas-small", -1, 362): ("light", "torso-heavy"),
     ("tzafestas-small", -2, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy"),

@@ -449,8 +449,9 @@ PATH_SETTINGS: dict = {
     ("tzafestas-small", 10, 362): dict(torso_bump=0.1),
     ("tzafestas-small", 11, 362): dict(torso_bump=0.1, lift=0.001),
     # tzafestas-human at its tread (the defaults with the first touchdown redirected: the torso-light
-    # map pushes the trailing foot down at 2.4 mm/s per unit s_dot at 0.14 m otherwise)
-    **{("tzafestas-human", cm, 533): dict(lift=0.001) for cm in range(12, 17)},
+    # map pushes the trailing foot down at 2.4 mm/s per unit s_dot at 0.14 m otherwise); 0.01-0.11 m the
+    # same (D70 (lowhuman): without the redirection torso-light's first impact is inadmissible at 0.08 m)
+    **{("tzafestas-human", cm, 533): dict(lift=0.001) for cm in range(1, 17)},
     # descents (held touchdown, torso vertical): 6 steps scored with the bump 0 and 0.1 only
     ("tzafestas-small", -1, 362): dict(torso_bump=0.1),
     ("tzafestas-small", -2, 362): dict(torso_bump=0.0),
