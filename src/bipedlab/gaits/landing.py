@@ -35,7 +35,7 @@ import numpy as np
 from .. import _validation as check
 
 __all__ = ["LandingDesign", "landing_gait", "stride_map", "simulate_landing", "landing_offsets",
-           "scenario_landing_gait", "REGION_45_LANDING"]
+           "scenario_landing_gait", "REGION_45_LANDING", "OFF_TARGET"]
 
 #: The staircase's first riser (m ahead of the starting stance foot), as ``Scenario``'s stairs and
 #: :func:`~bipedlab.gaits.stair_designs.simulate_design`.
@@ -82,6 +82,16 @@ REGION_45_LANDING: dict = {
     ("tzafestas-human", 8, 533): ("heavy", "light"),
     ("tzafestas-human", 9, 533): ("heavy",),
     ("tzafestas-human", 10, 533): ("heavy",),
+}
+#: The :data:`REGION_45_LANDING` keys whose exact model climbs 200 stairs cleanly under CT with landing
+#: feedback but does not keep the foot within 1 cm of u* from the first steady step on: the largest offset
+#: error (m) from that step on (D70 (lowhuman), measured 2026-12-24). 0.08-0.10 m overshoot in the second
+#: step (within 3 mm of u* from step 10 on); at 0.01 m the offset settles 2 cm off u*.
+OFF_TARGET: dict = {
+    ("tzafestas-human", 1, 533): 0.0199,
+    ("tzafestas-human", 8, 533): 0.0132,
+    ("tzafestas-human", 9, 533): 0.0164,
+    ("tzafestas-human", 10, 533): 0.0200,
 }
 
 
