@@ -46,6 +46,8 @@ MODEL_OPTIONS: dict = {
 #: is found (60-step margin 0.30) but the rise between it and 0.12 m, interpolated, trips, so it
 #: is left out; 0.10 and 0.17 m: no design (0.10: margin -1.6 from the 0.105 m design; 0.17: 0.305
 #: on 12 steps but it trips within 60).
+#: Since D70 (lowhuman): 0.01-0.11 m, continued from the 0.12 m row and searched to interpolate (the
+#: block after this dict).
 EXTRA_DESIGNS: dict = {
     ("tzafestas-human", 12, 533):
         ((0.2559, 0.3945, 1.3034, -3.1414, 0.3335, 0.1773, 0.7707, 0.8199, 0.6528, -0.0146), 0.3005),
