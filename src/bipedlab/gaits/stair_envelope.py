@@ -119,8 +119,11 @@ EXTRA_DESIGNS: dict = {
 # then searched again from it, top down, on the worst of its own 12-step margin and its midpoint's towards
 # the row above (``--climb-neighbour 0.12 --rises 0.11,0.10,...,0.03 --between 0.5``; 0.04 and 0.03 m
 # scored on 20 steps, on 12 the 0.04 m row's 60-step margin was 0.004). Every row walks 60 stairs clean
-# (margin >= MIN_MARGIN); every quarter point between neighbours 20 (margin >= 0). The torso lean falls with
-# the rise (0.354 rad at 0.11 m, 0 at 0.03 m).
+# (margin >= MIN_MARGIN); every millimetre from 0.010 to 0.141 m walks 20 (margin >= 0). The torso lean
+# falls with the rise (0.354 rad at 0.11 m, 0 at 0.02-0.03 m). 0.02 m: search_design from the 0.03 m row
+# 2.5 mm apart (12 steps scored); 0.01 m (13 values, the swing's timing searched too, D64): from there to
+# 0.0175 m, then continue_climb (20 steps scored, 400 simulations a rise) to 0.015 m and 1 mm apart,
+# graded, to 0.01 m (with 10 values the stance foot slips ~10 ms after each impact at 0.015 m).
 EXTRA_DESIGNS.update({
     ("tzafestas-human", 1, 533):
         ((0.345309, -0.001487, 0.887579, -0.347621, 0.304963, 0.143778, 0.626515, 0.904393, 0.888425,
