@@ -37,6 +37,14 @@ Nelder-Mead on ``climb_score``, 20 steps scored) from the 0.35 m row at 0.12 m, 
 --warm <17 values> --climb-treads 0.3289,0.3277,...,0.30 --rises 0.12,0.115,... --score-steps 20
 --maxiter 500`` (docs/planner.md "Shorter treads" gives the path taken).
 
+D70 (lowhuman), the human's climbs below 0.12 m: ``--model tzafestas-human --tread 0.533 --seed-rise 0.12
+--rises 0.115,0.11,...,0.01 --score-steps 12`` (to 0.03 m, rows that do not interpolate), then each row again
+top down on the worst of its own margin and its midpoint's towards the row above (``--climb-neighbour 0.12
+--rises 0.11,0.10,...,0.05 --between 0.5 --score-steps 12``; ``--climb-neighbour 0.05 --rises 0.04,0.03
+--score-steps 20``); 0.02 m by ``search_design`` from the 0.03 m row via 0.025 and 0.0225 m; 0.01 m via
+0.0175 m, then ``--climb-treads "" --seed-rise 0.0175 --warm <13 values> --rises 0.0175,0.016,0.015
+--score-steps 20 --maxiter 400`` and ``--graded`` 1 mm apart from 0.015 m (docs/decisions.md D70).
+
 Continuation from 0.10 m outward (1 cm apart by default); prints each design's margin, torso lean,
 simulations and time, then the table as Python to paste into stair_designs.py.
 """
