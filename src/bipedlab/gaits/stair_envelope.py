@@ -422,6 +422,17 @@ TORSO_FAILURES: dict = {
     ("tzafestas-human", 14, 533): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
     ("tzafestas-human", 15, 533): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
     ("tzafestas-human", 16, 533): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
+    # The human's climbs below 0.12 m (D70 (lowhuman), measured 2026-12-24; the perfect law fails each too):
+    # torso-light slips in step 1-2 to 0.07 m, its first impact inadmissible above; torso-heavy slips in
+    # step 3-5 to 0.06 m (walks at 0.05 m), lands inadmissibly at 0.07 m, scuffs above.
+    **{("tzafestas-human", cm, 533): {"torso-heavy": ("SLIP", 3), "torso-light": ("SLIP", 1)}
+       for cm in (1, 2, 3)},
+    ("tzafestas-human", 4, 533): {"torso-heavy": ("SLIP", 3), "torso-light": ("SLIP", 2)},
+    ("tzafestas-human", 5, 533): {"torso-light": ("SLIP", 2)},
+    ("tzafestas-human", 6, 533): {"torso-heavy": ("SLIP", 5), "torso-light": ("SLIP", 2)},
+    ("tzafestas-human", 7, 533): {"torso-heavy": ("INADMISSIBLE_IMPACT", 9), "torso-light": ("SLIP", 2)},
+    **{("tzafestas-human", cm, 533): {"torso-heavy": ("SCUFF", s), "torso-light": ("INADMISSIBLE_IMPACT", 1)}
+       for cm, s in ((8, 4), (9, 3), (10, 2), (11, 2))},
     ("tzafestas-small", 6, 420): {"torso-heavy": ("SCUFF", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
     ("tzafestas-small", 7, 420): {"torso-heavy": ("INADMISSIBLE_IMPACT", 2),
                                   "torso-light": ("INADMISSIBLE_IMPACT", 1)},  # fmt: skip
