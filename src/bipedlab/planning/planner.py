@@ -750,17 +750,38 @@ def _local(slope, fx, fy):
 
 
 def _polyline_distance(pts, poly):
-    """Distance of each point to a polyline (m,2)."""
+    """Distance of each point to a polyline (m,2).
+
+    A terrain profile's x never decreases along it, so each point needs only the segments whose
+    x-span meets [x - r, x + r], r the distance to the nearest vertex by x (a point of the polyline,
+    so no nearer segment lies outside): the same per-segment distances, over ~50 segments instead of
+    the ~450 of a step's profile (the planner's clearance check was most of a terrain step's plan).
+    """
     if pts.size == 0:
         return np.zeros(0)
-    a = poly[:-1][None, :, :]
-    b = poly[1:][None, :, :]
+    xs = poly[:, 0]
+    if np.any(np.diff(xs) < 0.0):
+        return np.min(_segment_distance(pts, poly[:-1][None, :, :], poly[1:][None, :, :]), axis=1)
+    i = np.clip(np.searchsorted(xs, pts[:, 0]), 1, len(xs) - 1)
+    r = np.minimum(np.hypot(*(pts - poly[i - 1]).T), np.hypot(*(pts - poly[i]).T))
+    r = r * (1.0 + 1e-9) + 1e-12  # rounding: the nearest segment's computed distance may exceed r by ulps
+    lo = np.searchsorted(xs[1:], pts[:, 0] - r, side="left")
+    hi = np.maximum(np.searchsorted(xs[:-1], pts[:, 0] + r, side="right"), lo + 1)
+    idx = lo[:, None] + np.arange(int(np.max(hi - lo)))[None, :]
+    outside = idx >= hi[:, None]
+    idx = np.minimum(idx, len(xs) - 2)
+    d = _segment_distance(pts, poly[idx], poly[idx + 1])
+    return np.min(np.where(outside, np.inf, d), axis=1)
+
+
+def _segment_distance(pts, a, b):
+    """Distance of each point (n,2) to segments a-b ((n or 1, k, 2)): (n, k)."""
     p = pts[:, None, :]
     ab = b - a
     L2 = np.maximum(np.sum(ab * ab, axis=2), 1e-18)
     t = np.clip(np.sum((p - a) * ab, axis=2) / L2, 0.0, 1.0)
     q = a + t[..., None] * ab
-    return np.min(np.hypot(*(p - q).transpose(2, 0, 1)), axis=1)
+    return np.hypot(*(p - q).transpose(2, 0, 1))
 
 
 def _uniform_foothold(rise, distance, slope):
