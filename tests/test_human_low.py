@@ -49,12 +49,13 @@ def assert_clean_climb(r, rise, steps):
 
 
 def test_the_human_climbs_every_centimetre_from_0_01_to_0_16_m_at_its_tread():
-    """The table's range (the refusal's words name it): 0.01-0.16 m, 1 cm apart, no gap."""
+    """The table's range (the refusal's words name it): 0.01-0.16 m, 1 cm apart, no gap (from level ground
+    to 0.01 m the held rows, D77 (humannear): the words' range starts at 0)."""
     up = SD.tabulated(NAME, TREAD)
     assert up == pytest.approx([cm / 100.0 for cm in range(1, 17)])
     for h in (0.0105, 0.055, 0.0999, 0.115):  # between rows: interpolated, not refused
         assert set(SD.stair_design(NAME, h, TREAD)) >= set(SD.SEARCHED)
-    words = r"climbs 0\.01-0\.16 m, descends -0\.01 to -0\.11 m at tread 0\.533"
+    words = r"climbs 0-0\.16 m, descends 0 to -0\.11 m at tread 0\.533"
     with pytest.raises(ValueError, match=words):
         SD.stair_design(NAME, 0.17, TREAD)
 

@@ -309,6 +309,24 @@ NEAR_LEVEL: dict = {
         0.0075: ((0.4, 0.45, 0.6, 0.664066, 0.7, 0.5, 0.4, 0.035934, 0.0, 1.0), 0.086),
         0.01: ((0.4, 0.45, 0.6, 0.712504, 0.7, 0.5, 0.4, 0.037496, 0.0, 1.0), 0.0768),
     },
+    # tzafestas-human at tread 0.533 m (docs/decisions.md D77 (humannear)): the small biped's held-climb start
+    # (D69's grid point at 0.005 m, unsearched) walks 60 stairs clean at every row of either sign, the
+    # trailing foot's lift-off no longer binding (margins 0.27-0.40). Going down its -0.0099 m walk slips
+    # within 60 stairs, so the held -0.01 m end is the small biped's -0.0025 m row with its push (60 stairs
+    # at -0.01 m, margin 0.752), used only strictly inside (-0.01, 0); the human's own -0.01 m table row
+    # (swing knee 0.058 rad) stops before touchdown at every rise from -0.009 m up.
+    ("tzafestas-human", 533): {
+        -0.01: ((0.2212, 0.4827, 0.5711, 0.576544, 0.8348, 0.46965, 0.441, 0.053906, 0.0, 1.0), 0.7521),
+        -0.0075: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.4006),
+        -0.005: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.3926),
+        -0.0025: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.3736),
+        -0.001: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.3621),
+        0.001: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.3466),
+        0.0025: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.3349),
+        0.005: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.3151),
+        0.0075: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.2949),
+        0.01: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.2742),
+    },
 }
 #: Below 1 cm the rises are tabulated to the tenth of a millimetre (:data:`NEAR_LEVEL`'s keys).
 _NEAR = 0.01

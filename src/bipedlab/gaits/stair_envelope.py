@@ -376,6 +376,10 @@ REGION_45_NEAR: dict = {
         0.001: ("heavy", "light", "torso-light"), 0.0025: ("heavy", "light", "torso-light"),
         0.005: ("heavy", "light", "torso-light"), 0.0075: ("heavy", "light", "torso-light"),
     },
+    # tzafestas-human at tread 0.533 m (D77 (humannear), measured 2026-12-24): every row walks all four
+    # corners (20 stairs clean, no slip, lift-off, scuff or inadmissible impact).
+    ("tzafestas-human", 533): {
+        r: CORNERS for r in (-0.0075, -0.005, -0.0025, -0.001, 0.001, 0.0025, 0.005, 0.0075)},
 }
 
 # tzafestas-small's descents at tread 0.40 m (D72 (treadgrid), measured 2026-12-24): torso-light slips in the

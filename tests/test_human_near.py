@@ -1,0 +1,130 @@
+"""tzafestas-human within 1 cm of level ground (docs/decisions.md D77 (humannear)): at tread 0.533 m every
+rise in (-0.01, +0.01) m walks by held touchdowns of either sign (NEAR_LEVEL's human rows, D69's
+mechanism), so the human walks every rise from -0.11 to +0.16 m."""
+
+import numpy as np
+import pytest
+
+from bipedlab import Scenario, models
+from bipedlab.gaits import stair_designs as SD
+from bipedlab.gaits import stair_envelope as SE
+from bipedlab.terrain import Staircase
+
+NAME, TREAD, MU = "tzafestas-human", 0.533, 0.66
+HUMAN = models.get(NAME)
+NEAR = SD.NEAR_LEVEL[(NAME, 533)]
+#: Midpoints between neighbouring rows (and towards the 1 cm ends), and a fine sample near level ground.
+MIDPOINTS = (0.0099, 0.00875, 0.00625, 0.00375, 0.00175, -0.00175, -0.00375, -0.00625, -0.008125, -0.00875,
+             -0.009375, -0.0099, -0.00999)
+FINE = (0.0005, 0.0001, 0.00001, -0.00001, -0.0001, -0.0005)
+
+
+def check_walk(r, rise, steps):
+    """On the simulated trajectory: every step one stair of ``rise`` on its own tread (2 cm clear of riser
+    and nose), every impact admissible (Chevallereau et al. 2004, eq. (20), (23), recomputed from the
+    recorded impulse and the trailing foot's velocity), the reaction upward and inside the cone through
+    single support, no contact event, the swing foot never below the staircase and clear of its corners."""
+    assert r.status.name == "COMPLETED_STEPS" and r.n_steps == steps, r.status
+    assert [i.step_height for i in r.impacts] == pytest.approx([rise] * steps, abs=1e-9)
+    assert [i.foot[1] for i in r.impacts] == pytest.approx(list(rise * np.arange(1, steps + 1)), abs=1e-9)
+    for kind in ("slip", "liftoff", "scuff", "penetration", "trip", "inadmissible_impact"):
+        assert not r.events_of(kind), kind
+    imp = np.array([i.impulse for i in r.impacts])
+    assert np.all(imp[:, 1] > 0.0) and np.all(np.abs(imp[:, 0]) < MU * imp[:, 1])
+    assert all(i.trailing_foot_velocity[1] > 0.0 for i in r.impacts)
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    ok = np.isfinite(fn)
+    assert np.all(fn[ok] > 0.0) and np.all(np.abs(ft[ok]) < MU * fn[ok])
+    edges = 0.2 + TREAD * np.arange(steps)
+    x = np.array([i.foot[0] for i in r.impacts])
+    assert np.all(x > edges + 0.02) and np.all(x < edges + TREAD - 0.02)
+    stairs = Staircase(rises=(rise,) * (steps + 2), tread=TREAD, start=0.2)
+    gaps = []
+    for k in range(0, len(r.t), 5):
+        if r.step[k] < steps:
+            foot = r.foot[k] + HUMAN.swing_foot(r.theta[k], int(r.stance[k]))
+            gaps.append(foot[1] - stairs.height(foot[0]))
+    assert min(gaps) > -1e-6
+    assert SD.corner_clearance(r, (rise,) * (steps + 2), TREAD) > SD.CORNER_CLEARANCE
+    if rise < 0.0:
+        assert SD.nose_clearance(r, TREAD) > 0.0
+
+
+def _walk(rise, steps=20):
+    s = Scenario(model=NAME, terrain="stairs", stair_height=rise, stair_count=steps + 2, steps=steps)
+    return s.run(contact="record")
+
+
+@pytest.mark.parametrize("rise", [0.005, -0.005])
+def test_a_near_level_stair_walks_on_the_trajectory(rise):
+    """+-0.005 m, refused before D77: held touchdowns, 10 stairs (quick), on the Scenario path."""
+    check_walk(_walk(rise, 10), rise, 10)
+
+
+def test_within_a_centimetre_the_lookup_is_the_human_s_held_rows_interpolated():
+    """The lookup computed from the rows: linear between the rows of the rise's sign (the held -0.01 m end
+    going down, not the table's in-motion-family row), the innermost row from it to level ground; from 1 cm
+    on the table's rows, as before."""
+    for h in (0.00175, 0.00625, -0.00375, -0.00875):
+        hs = sorted((r for r in NEAR if r * h > 0.0), key=abs)
+        k = next(i for i in range(1, len(hs)) if abs(h) <= abs(hs[i]))
+        lo, hi = hs[k - 1], hs[k]
+        a = (h - lo) / (hi - lo)
+        want = SD._options((1 - a) * np.array(NEAR[lo][0]) + a * np.array(NEAR[hi][0]), -1.0)
+        got = SD.stair_design(NAME, h, TREAD)
+        assert got.keys() == want.keys() and all(got[n] == pytest.approx(want[n]) for n in want), h
+    assert SD.stair_design(NAME, 0.0004, TREAD) == SD._options(NEAR[0.001][0], -1.0)
+    assert SD.stair_design(NAME, -0.0004, TREAD) == SD._options(NEAR[-0.001][0], -1.0)
+    for h in (0.01, -0.01, 0.015, -0.015):
+        assert SD.near_level_design(NAME, h, TREAD) is None
+    for h in (0.01, -0.01):  # the 1 cm rows are the table's (in motion going up), not the held ends
+        assert SD.stair_design(NAME, h, TREAD) == SD._options(SD.STAIR_TABLE[SD._key(NAME, h, TREAD)][0], h)
+    assert not SD.held_climb(SD.stair_design(NAME, 0.01, TREAD))
+    assert SD.held_climb(SD.stair_design(NAME, 0.0099, TREAD))
+
+
+def test_the_table_s_descent_row_is_no_end_for_the_sliver():
+    """Why the held -0.01 m end is not the table's row: the human's -0.01 m row (swing knee 0.058 rad)
+    stops before touchdown at -0.009 m (one step, quick)."""
+    table = SD.STAIR_TABLE[SD._key(NAME, -0.01, TREAD)][0]
+    with pytest.raises(ValueError, match="the stance leg stops"):
+        SD.simulate_design(HUMAN, -0.009, TREAD, SD._options(table, -0.01), steps=20)
+
+
+# -- the rows' verifications (slow) -----------------------------------------------------------------------
+@pytest.mark.slow
+@pytest.mark.parametrize("rise", sorted(NEAR))
+def test_every_human_near_level_row_walks_sixty_stairs_at_its_stored_margin(rise):
+    x, margin = NEAR[rise]
+    r = SD.simulate_design(HUMAN, rise, TREAD, SD._options(x, -1.0), steps=SD.VERIFY_STEPS)
+    m = SD.walk_margin(r, rise, TREAD, SD.VERIFY_STEPS)
+    assert m == pytest.approx(margin, abs=1e-4) and m >= SD.MIN_MARGIN
+    check_walk(r, rise, SD.VERIFY_STEPS)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rise", MIDPOINTS + FINE)
+def test_every_human_midpoint_and_the_fine_sample_walk_twenty_stairs_cleanly(rise):
+    r = _walk(rise, 20)
+    check_walk(r, rise, 20)
+    assert SD.walk_margin(r, rise, TREAD, 20) >= SD.MIN_MARGIN
+
+
+@pytest.mark.slow
+def test_the_climbs_design_slips_at_the_descents_end():
+    """Why the descents' -0.01 m end is another row: the held climbs' design, walked at -0.0099 m, is not
+    clean within 60 stairs."""
+    r = SD.simulate_design(HUMAN, -0.0099, TREAD, SD._options(NEAR[-0.0075][0], -1.0), steps=SD.VERIFY_STEPS)
+    assert SD.walk_margin(r, -0.0099, TREAD, SD.VERIFY_STEPS) < 0.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rise", sorted(SE.REGION_45_NEAR[(NAME, 533)]))
+def test_the_human_s_45_percent_corners_are_exactly_what_walks(rise):
+    """REGION_45_NEAR both ways: a listed corner walks 20 stairs cleanly under the sliding mode of Table III's
+    bounds, an unlisted one does not."""
+    claimed = SE.REGION_45_NEAR[(NAME, 533)][rise]
+    opts = SD.stair_design(NAME, rise, TREAD)
+    for c in SE.CORNERS:
+        r = SE.simulate_case(HUMAN, rise, TREAD, opts, plant=SE.corner_plant(HUMAN, c), smc=True, steps=20)
+        assert (SD.clean(r, rise) and len(r.impacts) == 20) == (c in claimed), c
