@@ -129,7 +129,8 @@ def test_a_human_descent_beyond_the_table_is_refused_with_the_measured_reason():
     with pytest.raises(ValueError) as e:
         SD.stair_design(HUMAN, deepest - 0.01, HUMAN_TREAD)
     words = str(e.value)
-    assert f"descends {_human_down()[-1]:.2f} to {deepest:.2f} m at tread {HUMAN_TREAD} m" in words
+    # from level ground (the held rows within 1 cm, D77 (humannear))
+    assert f"descends 0 to {deepest:.2f} m at tread {HUMAN_TREAD} m" in words
     assert SD.DESCENT_LIMIT[(HUMAN, 533)] in words
 
 

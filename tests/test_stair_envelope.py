@@ -157,8 +157,8 @@ def test_a_tread_or_rise_outside_the_tables_is_refused_naming_what_is_tabulated(
         assert f"tread {mm / 1000.0:g} m: " in words, mm
     human = SD.tabulated("tzafestas-human", 0.533)
     down = SD.tabulated("tzafestas-human", 0.533, -1)
-    words = (rf"climbs {human[0]:.2f}-{human[-1]:.2f} m, descends {down[-1]:.2f} to {down[0]:.2f} m "
-             "at tread 0.533 m")
+    assert human[0] == down[-1] * -1 == 0.01  # from level ground to 1 cm the held rows (D77 (humannear))
+    words = rf"climbs 0-{human[-1]:.2f} m, descends 0 to {down[0]:.2f} m at tread 0.533 m"
     with pytest.raises(ValueError, match=words):
         SD.stair_design("tzafestas-human", human[-1] + 0.02, 0.533)
 
