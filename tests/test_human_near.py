@@ -91,6 +91,25 @@ def test_the_table_s_descent_row_is_no_end_for_the_sliver():
         SD.simulate_design(HUMAN, -0.009, TREAD, SD._options(table, -0.01), steps=20)
 
 
+def test_a_held_climb_is_refused_where_it_is_not_planned():
+    """As D69's: a mixed staircase plans no held climb, nor does the landing feedback, each naming why."""
+    from bipedlab.gaits.landing import landing_gait
+
+    with pytest.raises(ValueError, match=r"stair_height\[1\] = 0.005: a climb below 0.01 m is a held "):
+        SD.mixed_staircase_gait(HUMAN, (0.05, 0.005, -0.01), TREAD)
+    with pytest.raises(ValueError, match="rise 0.005 m is a held touchdown"):
+        landing_gait(HUMAN, 0.005, TREAD)
+
+
+@pytest.mark.slow
+def test_the_command_line_walks_the_rise_it_refused(tmp_path):
+    """The brief's report: `--model tzafestas-human --stair-height 0.005` was refused; it walks."""
+    from bipedlab.cli import main
+
+    assert main(["walk", "--model", NAME, "--terrain", "stairs", "--stair-height=0.005", "--steps", "3",
+                 "--quiet", "--no-animation", "--out", str(tmp_path / "w")]) == 0  # fmt: skip
+
+
 # -- the rows' verifications (slow) -----------------------------------------------------------------------
 @pytest.mark.slow
 @pytest.mark.parametrize("rise", sorted(NEAR))
