@@ -166,3 +166,80 @@ def test_the_slope_envelope_is_walk_verified_both_ways(name):
         assert got["CT exact"][0], (s, got)
         for corner in CORNERS:
             assert got[f"SMC {corner}"][0] == (corner in RP.walks_on(name, s)), (s, corner, got)
+
+
+# -- beyond +-10 % (issue 18's feasible region "of slope", D75 (ramps)) ------------------------------
+#: The grades tabulated since the continuation went past +-10 % (the human biped's past +8 %).
+_BEFORE = {"tzafestas-small": (-0.10, 0.10), "tzafestas-human": (-0.10, 0.08)}
+
+
+def new_grades(name):
+    lo, hi = _BEFORE[name]
+    return [g for g in RP.tabulated(name) if g < lo - 1e-9 or g > hi + 1e-9]
+
+
+def test_the_range_is_wider_than_the_searched_one_and_each_end_says_what_binds():
+    """Each biped's range reaches past where the work used to stop, and each end's words are a
+    measured reason (the quantity that binds and its value), not where the search stopped."""
+    for name in BIPEDS:
+        (lo, why_lo), (hi, why_hi) = RP.RAMP_LIMITS[name]
+        assert RP.tabulated(name)[0] == pytest.approx(lo) and RP.tabulated(name)[-1] == pytest.approx(hi)
+        assert new_grades(name), name
+        for why in (why_lo, why_hi):
+            assert "not searched" not in why and re.search(r"[-+]?\d+\.\d+", why), why
+            assert "necessary" in why, why  # beside the necessary condition's verdict there
+
+
+def _steepest_quick():
+    """The new grade checked in CI: the small biped's lowest (its descent is the cheapest plan)."""
+    return "tzafestas-small", RP.tabulated("tzafestas-small")[0]
+
+
+def test_the_steepest_descent_walks_clean_under_computed_torque():
+    name, slope = _steepest_quick()
+    assert slope < -0.10
+    assert_clean_ramp_walk(walk(name, slope), name, slope)
+
+
+def test_the_human_climb_past_eight_percent_starts_and_walks():
+    """+9 %: refused before (no starting step from the upright posture reached the first
+    foothold); the continuation's secant predictor found settings whose start does."""
+    name = "tzafestas-human"
+    assert 0.09 in [round(g, 2) for g in RP.tabulated(name)]
+    assert_clean_ramp_walk(walk(name, 0.09), name, 0.09)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name, slope", [(n, g) for n in BIPEDS for g in new_grades(n)])
+def test_the_new_grades_walk_as_tabulated(name, slope):
+    """CT exact 20 clean steps at every new grade, and each 45 % corner exactly as the table says."""
+    from bipedlab.studies.terrain_envelope import slope_verified
+
+    assert_clean_ramp_walk(walk(name, slope), name, slope)
+    got = slope_verified(name, slope)
+    for corner in CORNERS:
+        assert got[f"SMC {corner}"][0] == (corner in RP.walks_on(name, slope)), (slope, corner, got)
+
+
+@pytest.mark.parametrize("name", BIPEDS)
+@pytest.mark.parametrize("side", (0, 1))
+def test_beyond_the_new_limit_the_refusal_names_the_measured_reason(name, side):
+    """A grade half a percent past each end is refused with that end's reason; and the best
+    settings found at the next whole percent (RAMP_BEYOND) fail there as the reason says: the
+    planner refuses them naming the binding constraint, or the walk is not clean."""
+    limit, why = RP.RAMP_LIMITS[name][side]
+    sign = 1 if side else -1
+    M = models.get(name)
+    with pytest.raises(PlanRefused, match=re.escape(f"beyond: {why}")):
+        plan_slope_walk(M, round(limit + sign * 0.005, 4), steps=5)
+    pct = int(round(100 * limit)) + sign
+    settings = RP.settings_of(RP.RAMP_BEYOND[(name, pct)])
+    words = RP.refusal(M, pct / 100.0, settings)
+    if words is not None:
+        binds = re.search(r"binding: (.+), margin", words) or re.search(r"(no touchdown posture)", words)
+        assert binds and binds.group(1) in why, (words, why)
+    else:
+        got = RP.case_margins(M, pct / 100.0, settings, steps=20, which=RP.cases(M)[:1])
+        m, ok, r = got["CT exact"]
+        assert not (ok and m > 0.0)
+        assert RP.binding(r, pct / 100.0).rsplit(" ", 1)[0] in why, (RP.binding(r, pct / 100.0), why)

@@ -28,7 +28,9 @@ import numpy as np
 SEARCHED = ("q_h", "q_k", "swing_time", "knee_time", "knee_lift", "lift_fraction", "stance_knee", "torso",
             "hip_raise", "start_knee")  # fmt: skip
 _LO = np.array([0.2, 0.05, 0.18, 0.12, 0.2, 0.25, 0.0, -0.1, 0.0, 0.05])
-_HI = np.array([0.8, 0.7, 0.6, 0.6, 1.6, 0.75, 0.4, 0.6, 0.4, 0.5])
+# The torso's bound 0.9 rad, the swing hip's 1.0 and knee's 0.9 (0.6, 0.8, 0.7 until the climbs
+# beyond +10 %, which reached them: the swing leg folds to reach the foothold up the ramp).
+_HI = np.array([1.0, 0.9, 0.6, 0.6, 1.6, 0.75, 0.4, 0.9, 0.4, 0.5])
 _STEPS = np.array([0.04, 0.04, 0.03, 0.03, 0.1, 0.05, 0.03, 0.04, 0.03, 0.05])
 
 #: The level-ground walking gait's settings (scenario.TZAFESTAS_WALK), the searches' first seed.
@@ -40,6 +42,18 @@ WALKING = dict(q_h=0.40, q_k=0.30, swing_time=0.24, knee_time=0.24, knee_lift=0.
 #: under the sliding mode). Found by benchmarks/ramp_designs.py (:func:`search_ramp`; the grades
 #: beyond +-5 % by continuation); see docs/planner.md "Ramps".
 RAMP_DESIGNS: dict = {
+    ("tzafestas-small", -14): (
+        (0.38725, 0.3196, 0.23693, 0.25329, 0.40682, 0.5779, 0.0, -0.02031, 0.08438, 0.36801),
+        ("CT exact", "heavy", "light")),
+    ("tzafestas-small", -13): (
+        (0.38725, 0.3196, 0.23693, 0.25329, 0.40682, 0.5779, 0.0, -0.07031, 0.05438, 0.36801),
+        ("CT exact", "heavy", "light")),
+    ("tzafestas-small", -12): (
+        (0.39591, 0.32756, 0.26535, 0.25782, 0.4665, 0.51525, 0.0, -0.00416, 0.01737, 0.32173),
+        ("CT exact", "heavy", "light")),
+    ("tzafestas-small", -11): (
+        (0.37731, 0.3402, 0.27015, 0.27015, 0.46429, 0.5156, 0.0, -0.01967, 0.0, 0.242),
+        ("CT exact", "heavy", "light")),
     ("tzafestas-small", -10): (
         (0.37731, 0.3402, 0.27015, 0.27015, 0.46429, 0.5156, 0.0, -0.01967, 0.0, 0.242),
         ("CT exact", "heavy", "light")),
@@ -103,6 +117,54 @@ RAMP_DESIGNS: dict = {
     ("tzafestas-small", 10): (
         (0.51469, 0.35796, 0.28797, 0.31412, 0.79702, 0.54994, 0.00601, 0.33756, 0.00202, 0.19246),
         ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", 11): (
+        (0.61966, 0.41566, 0.2643, 0.25054, 0.95245, 0.53651, 0.07495, 0.59404, 0.0, 0.07225),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", 12): (
+        (0.61966, 0.41566, 0.2643, 0.25054, 0.95245, 0.53651, 0.07495, 0.59404, 0.0, 0.07225),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", 13): (
+        (0.72264, 0.49052, 0.2692, 0.3374, 0.74108, 0.59507, 0.07658, 0.6, 0.01704, 0.05),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", 14): (
+        (0.76994, 0.58225, 0.26096, 0.33311, 0.76538, 0.5759, 0.09839, 0.6, 0.0121, 0.06848),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", 15): (
+        (0.8, 0.67951, 0.26809, 0.34701, 0.80068, 0.53021, 0.12752, 0.59726, 0.00066, 0.1173),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", 16): (
+        (0.8, 0.7, 0.28432, 0.36015, 0.8333, 0.50529, 0.15716, 0.66652, 0.01354, 0.15407),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", 17): (
+        (0.8236, 0.79826, 0.30659, 0.36103, 0.87733, 0.54221, 0.22929, 0.70738, 0.04213, 0.21225),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-small", 18): (
+        (0.83549, 0.89836, 0.30044, 0.37085, 1.01739, 0.52471, 0.3372, 0.78413, 0.06409, 0.30457),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", -18): (
+        (0.41095, 0.37811, 0.24364, 0.27812, 0.70148, 0.71887, 0.0, -0.1, 0.06542, 0.37706),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", -17): (
+        (0.42021, 0.37182, 0.24725, 0.2694, 0.69344, 0.69428, 0.0, -0.03664, 0.06299, 0.35321),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", -16): (
+        (0.42141, 0.34772, 0.23797, 0.25655, 0.62104, 0.6149, 0.0, -0.01262, 0.07105, 0.31983),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", -15): (
+        (0.41764, 0.31754, 0.23153, 0.25689, 0.56788, 0.56153, 0.0, -0.04034, 0.07499, 0.29809),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", -14): (
+        (0.42326, 0.30827, 0.23536, 0.25692, 0.53851, 0.53837, 0.0, 0.00026, 0.07944, 0.28402),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", -13): (
+        (0.42326, 0.30827, 0.23536, 0.25692, 0.53851, 0.53837, 0.0, 0.00026, 0.07944, 0.28402),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", -12): (
+        (0.41503, 0.29438, 0.24253, 0.25989, 0.51732, 0.53511, 0.0, 0.00021, 0.06073, 0.29713),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", -11): (
+        (0.4068, 0.28049, 0.2497, 0.26286, 0.49613, 0.53185, 0.0, 0.00016, 0.04202, 0.31024),
+        ("CT exact", "heavy", "light", "torso-heavy")),
     ("tzafestas-human", -10): (
         (0.42245, 0.30745, 0.26056, 0.2442, 0.48759, 0.52298, 0.0, -0.03489, 0.01716, 0.20571),
         ("CT exact", "heavy", "light", "torso-heavy")),
@@ -160,21 +222,83 @@ RAMP_DESIGNS: dict = {
     ("tzafestas-human", 8): (
         (0.45913, 0.2845, 0.24606, 0.26998, 0.59491, 0.55028, 0.0, 0.29501, 0.05722, 0.19803),
         ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", 9): (
+        (0.46726, 0.29177, 0.24424, 0.26546, 0.62349, 0.56457, 0.0, 0.33044, 0.06579, 0.21232),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", 10): (
+        (0.55004, 0.40904, 0.29531, 0.27806, 0.66137, 0.5518, 0.0, 0.30837, 0.05537, 0.27359),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", 11): (
+        (0.60872, 0.41649, 0.29167, 0.31406, 0.72594, 0.46522, 0.07003, 0.57165, 0.04689, 0.29331),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", 12): (
+        (0.69065, 0.58907, 0.34957, 0.30102, 0.87022, 0.41825, 0.16305, 0.86647, 0.0558, 0.25087),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", 13): (
+        (0.69065, 0.58907, 0.34957, 0.30102, 0.87022, 0.41825, 0.16305, 0.86647, 0.0558, 0.25087),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", 14): (
+        (0.75293, 0.67512, 0.34224, 0.29077, 0.80414, 0.41534, 0.21026, 0.87005, 0.0753, 0.27621),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", 15): (
+        (0.79579, 0.79232, 0.35739, 0.29908, 0.77929, 0.4066, 0.29084, 0.87839, 0.12764, 0.30141),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", 16): (
+        (0.79579, 0.79232, 0.35739, 0.29908, 0.77929, 0.4066, 0.29084, 0.87839, 0.12764, 0.30141),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", 17): (
+        (0.83399, 0.88542, 0.34174, 0.31754, 0.78871, 0.3942, 0.34276, 0.87119, 0.13765, 0.33097),
+        ("CT exact", "heavy", "light", "torso-heavy")),
+    ("tzafestas-human", 18): (
+        (0.841, 0.88353, 0.35008, 0.32616, 0.80304, 0.3812, 0.34129, 0.9, 0.15053, 0.31427),
+        ("CT exact", "heavy", "light", "torso-heavy")),
 }  # fmt: skip
 
 #: model -> ((lowest slope, its next grade's reason), (highest slope, its next grade's reason)):
 #: the walk-verified range of :data:`RAMP_DESIGNS` (CT exact, 20 steps) and why the next whole
-#: percent is not in it ("not searched": the continuation stopped at +-10 %, issue 18's range).
+#: percent is not in it: what binds on the best settings found there (benchmarks/ramp_designs.py
+#: ``limits``; the settings are :data:`RAMP_BEYOND`), and beside it the necessary condition of the
+#: study ``terrain-envelope`` (the best held touchdown's margin at the grade, Chevallereau et al.
+#: 2004 eq. (20), (23); >= 0 admissible): it holds far beyond every limit here, so what ends each
+#: range is the family's step, not the impact's geometry (D75 (ramps) in docs/decisions.md).
 RAMP_LIMITS: dict = {
     "tzafestas-small": (
-        (-0.10, "not searched beyond -10 %"),
-        (0.10, "not searched beyond +10 %"),
+        (-0.14, "at -15 % no setting found walks CT exact (174 searched by continuation from -14 %): the"
+                " best periodic step misses the planner's trailing-foot margin (binding: trailing foot"
+                " lift-off (eq. (23)), margin -0.03); the necessary condition holds there (best held"
+                " touchdown margin +12.8); at -14 % the walk asks a friction ratio of 0.44 (mu = 0.66)"),
+        (0.18, "at +19 % no setting found walks CT exact (104 searched from +18 %): no touchdown posture"
+               " reaches the foothold (Tzafestas eq. (60), stance leg straight: cos phi = 1.004 with the"
+               " swing knee at the search's bound q_k = 0.9 rad, the torso leaning 0.86 of 0.9 rad); the"
+               " necessary condition holds there (best held touchdown margin +8.9); at +18 % the walk asks"
+               " a friction ratio of 0.52 (the planner's 0.8 mu = 0.53): the search's bound ends it"),
     ),
     "tzafestas-human": (
-        (-0.10, "not searched beyond -10 %"),
-        (0.08, "at +9 % no setting found walks CT exact (62 tried from the +8 % design): the periodic"
-               " step exists, but no starting step from the upright posture reaches the first foothold"),
+        (-0.18, "at -19 % no setting found walks CT exact (174 searched from -18 %): the best periodic step"
+                " unloads the stance foot to 0.28 of the weight in single support (binding: no lift-off"
+                " in single support, margin -0.08; the planner keeps 0.3), the torso at the search's"
+                " bound -0.1 rad; the necessary condition holds there (best held touchdown margin +13.5);"
+                " at -18 % the walk asks a friction ratio of 0.50 (mu = 0.66)"),
+        (0.18, "at +19 % no setting found walks CT exact (104 searched from +18 %): the best periodic step"
+               " leaves the friction cone the planner keeps (binding: reaction in the friction cone,"
+               " margin -0.47; |F_t| <= 0.8 mu F_n), the torso at the search's bound 0.9 rad; the"
+               " necessary condition holds there (best held touchdown margin +9.5); at +18 % the walk"
+               " asks a friction ratio of 0.55 (mu = 0.66)"),
     ),
+}  # fmt: skip
+
+#: (model, whole percent) -> the best settings found at the first grade outside each end of
+#: :data:`RAMP_LIMITS` (the continuation's last search; :data:`SEARCHED` order): the settings whose
+#: failure the limit's words describe (tests/test_slopes.py re-measures it).
+RAMP_BEYOND: dict = {
+    ("tzafestas-small", -15):
+        (0.3844, 0.32313, 0.23244, 0.26229, 0.45961, 0.58028, 0.0004, 0.08962, 0.11036, 0.36565),
+    ("tzafestas-small", 19):
+        (0.84738, 0.9, 0.29429, 0.38067, 1.15745, 0.50721, 0.4, 0.86088, 0.08605, 0.39689),
+    ("tzafestas-human", -19):
+        (0.40581, 0.3798, 0.2417, 0.27366, 0.71016, 0.73311, 0.0, -0.1, 0.07208, 0.43155),
+    ("tzafestas-human", 19):
+        (0.91275, 0.9, 0.36513, 0.35462, 0.85431, 0.38791, 0.275, 0.9, 0.16699, 0.313),
 }  # fmt: skip
 
 #: Friction coefficient of the designs (the papers' walks).
@@ -264,6 +388,19 @@ def ramp_terms(result, slope, mu=MU) -> dict:
     return out
 
 
+def friction_used(result, slope) -> float:
+    """The largest friction ratio |F_t| / F_n that single support asks of the stance foot, in the
+    ramp's frame, on the simulated walk (the walk slips where it exceeds mu; standing still on the
+    ramp asks |slope|): inf where the normal force is not positive."""
+    from .planner import _local
+
+    ft, fn = _local(float(slope), result.reaction[:, 0], result.reaction[:, 1])
+    ok = np.isfinite(fn)
+    if not ok.any() or np.min(fn[ok]) <= 0.0:
+        return math.inf
+    return float(np.max(np.abs(ft[ok]) / fn[ok]))
+
+
 def ramp_margin(result, slope, steps, mu=MU) -> float:
     """Worst margin of a simulated ramp walk: positive only if every step is clean.
 
@@ -337,6 +474,20 @@ def case_margins(model, slope, settings, *, steps=20, which=None):
             continue
         out[label] = (ramp_margin(r, slope, steps), clean(r, steps), r)
     return out
+
+
+def refusal(model, slope, settings, steps=20):
+    """The planner's words where it refuses ``settings`` at ``slope`` (the periodic step, the
+    starting step or a transition: :class:`~bipedlab.planning.planner.PlanRefused`, or the touchdown
+    posture out of the leg's reach), or None where it plans the walk."""
+    from .planner import PlanRefused
+    from .walk import plan_slope_walk
+
+    try:
+        plan_slope_walk(model, slope, steps=steps + 2, mu=MU, **settings)
+    except (PlanRefused, ValueError) as exc:
+        return str(exc)
+    return None
 
 
 def refused_grade(model, slope, settings, steps):
