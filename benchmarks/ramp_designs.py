@@ -12,6 +12,17 @@ searched only where a case fails. Both append one JSON line per grade to ``--out
 grade already there is skipped) with the settings, each case's margin and whether it walked clean.
 CPU: an evaluation is one plan (~1-2 s) and five 20-step walks (~0.5 s). benchmarks/ramp_designs.jsonl
 is the log that RAMP_DESIGNS was read from (2026-12-23; the best record per grade).
+
+Beyond +-10 % (2026-12-24, D75 (ramps) in docs/decisions.md): ``envelope --lo -25 --hi 25 --sides
+up|down [--retry]`` continues outward from the last logged grade until one fails after a search;
+a failing neighbour is followed by the secant (the last two grades extrapolated) before the
+search, which scores CT exact alone there; a grade is taken only where CT exact walks clean with a
+positive margin. ``limits`` prints what binds at each end (the refusal or binding term, the
+friction ratio the end's walk asks, and ``terrain-envelope``'s necessary condition at both).
+
+    python benchmarks/ramp_designs.py envelope --model tzafestas-human --out benchmarks/ramp_designs.jsonl \
+        --lo -25 --hi 25 --maxiter 150 --retry --sides up
+    python benchmarks/ramp_designs.py limits --model tzafestas-human --out benchmarks/ramp_designs.jsonl
 """
 
 import argparse
