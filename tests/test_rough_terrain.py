@@ -215,11 +215,13 @@ def test_the_random_profile_is_seeded_and_smooth():
 
 # -- the envelope sample (D74 (rough)): measured with benchmarks/rough_envelope.py --------------
 #: (model, A, L): walks 20 steps clean on CT exact (measured).
-WALKS = [("tzafestas-small", 0.03, 2.0), ("tzafestas-human", 0.03, 3.0)]
+#: The small biped's 5 cm bumps of 3 m (steepest chord -10.17 %) were refused beyond the ramps'
+#: -10 % until D75 (ramps) widened them; they walk since (measured 2026-12-24).
+WALKS = [("tzafestas-small", 0.03, 2.0), ("tzafestas-human", 0.03, 3.0), ("tzafestas-small", 0.05, 3.0)]
 #: (model, A, L, words of the refusal): refused before the walk, as measured.
 REFUSED = [
-    ("tzafestas-small", 0.05, 3.0, r"step 9 \(.*local grade -10\.17%.*\) is beyond tzafestas-small's ramps"),
-    ("tzafestas-human", 0.02, 1.0, r"step 2 \(.*\) is beyond tzafestas-human's ramps: .*grades -10% to \+8%"),
+    # Refused beyond the ramps' +8 % until D75 (ramps); since, at the same step for its clearance.
+    ("tzafestas-human", 0.02, 1.0, r"step 2 \(.*\) has no admissible step .*binding: swing-foot clearance"),
     ("tzafestas-small", 0.02, 0.5, r"step 3 \(.*\) has no admissible step .*binding: swing-foot clearance"),
     ("tzafestas-human", 0.02, 0.5, r"step 1 \(.*\): the starting step is not admissible .*below the ground"),
 ]
