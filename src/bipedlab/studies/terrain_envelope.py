@@ -368,18 +368,21 @@ def walked_region(walked, name, sign):
 def _figure(region, out, res, walked=None):
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), constrained_layout=True, sharey=False)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5.2), layout="constrained", sharey=False)
     for ax, name in zip(axes, BIPEDS, strict=True):
-        for mu, style in (("0.66", "-"), ("1", "--"), ("inf", ":")):
+        lines = (("0.66", "-", "tab:brown"), ("1", "--", "tab:olive"), ("inf", ":", "tab:cyan"))
+        for mu, style, colour in lines:
             pts = sorted((d, lo, hi) for (n, m, d), (lo, hi) in region.items() if n == name and m == mu)
             if not pts:
                 continue
             d, lo, hi = (np.array(v) for v in zip(*pts, strict=True))
-            line = ax.plot(d, hi, style, marker="o", label=f"mu = {mu}")[0]
-            ax.plot(d, lo, style, marker="o", color=line.get_color())
-            if mu == "0.66":
-                ax.fill_between(d, lo, hi, alpha=0.15, color=line.get_color())
-        colours = ("0.45", "tab:orange", "tab:red", "tab:purple", "k")  # by corners that walk, 0-4
+            label = f"held touchdown admissible, mu = {mu}"
+            ax.plot(d, hi, style, marker="o", ms=3, color=colour, label=label)
+            ax.plot(d, lo, style, marker="o", ms=3, color=colour)
+            if mu == "0.66":  # the necessary condition's region, grey: the walked bands are drawn over it
+                ax.fill_between(d, lo, hi, alpha=0.18, color="0.6", lw=0,
+                                label="necessary-condition region, mu = 0.66")  # fmt: skip
+        colours = ("0.45", "gold", "tab:red", "tab:purple", "k")  # by corners that walk, 0-4
         for (n, d), pts in (walked or {}).items():
             if n != name:
                 continue
@@ -390,7 +393,7 @@ def _figure(region, out, res, walked=None):
             for k, run in enumerate(walked_region(walked or {}, name, sign)):
                 d, lo, hi = (np.array(v) for v in zip(*run, strict=True))
                 way = "up" if sign > 0 else "down"
-                ax.fill_between(d, lo, hi, color=colour, alpha=0.25, lw=0,
+                ax.fill_between(d, lo, hi, color=colour, alpha=0.35, lw=0,
                                 label=None if k else f"walk-verified ({way}, CT exact)")  # fmt: skip
         seen = {sum(v for k, v in ok.items() if k != "CT exact")
                 for (n, _), pts in (walked or {}).items() if n == name for _, ok in pts}  # fmt: skip
@@ -398,9 +401,14 @@ def _figure(region, out, res, walked=None):
             ax.plot([], [], "o", color=colours[c], ms=3.5,
                     label=f"walks 20 stairs (CT exact), SMC 45 %: {c} of 4 corners")  # fmt: skip
         ax.axhline(0.0, color="0.5", lw=0.6)
-        ax.set(xlabel="tread (m)", ylabel="rise (m; < 0 down)", title=f"{name}: admissible held touchdown")
-        ax.legend(fontsize=8)
-    fig.savefig(out / "terrain_envelope.png", dpi=90)
+        ax.set(xlabel="tread (m)", ylabel="rise (m; < 0 down)", title=f"{name}: the (rise, tread) envelope")
+    # One legend under both panels (the panels share their entries), clear of the data.
+    handles = {}
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            handles.setdefault(lab, h)
+    fig.legend(list(handles.values()), list(handles), loc="outside lower center", ncol=3, fontsize=8)
+    fig.savefig(out / "terrain_envelope.png", dpi=100)
     res.figures.append(("terrain_envelope.png", "Rise/tread region with an admissible held touchdown, torso "
                         "vertical (Chevallereau eq. (20), (23)); shaded: mu = 0.66; markers: tabulated "
                         "in-motion designs that walk 20 stairs"))  # fmt: skip
