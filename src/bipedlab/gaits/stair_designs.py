@@ -609,14 +609,30 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
 SLEW = 0.01
 
 
-def _design_rises(rises):
+def _design_rises(rises, junctions=()):
     """The rise whose design each step of a mixed staircase uses: its own, approached at :data:`SLEW`
-    a step from the previous step's within a family (up or down); a change of sign takes its own."""
+    a step from the previous step's within a family (up or down); a change of sign takes its own.
+
+    ``junctions`` (m): the tabulated rises where two families of designs meet (:func:`_junctions`): a
+    design rise that would cross one stops on it for a step (D73): its own row, which each side's
+    family interpolates to, so that a step never takes a shape halfway into the other family."""
     out = [rises[0]]
     for r in rises[1:]:
         p = out[-1]
-        out.append(r if (r > 0.0) != (p > 0.0) else min(max(r, p - SLEW), p + SLEW))
+        if (r > 0.0) != (p > 0.0):
+            out.append(r)
+            continue
+        d = min(max(r, p - SLEW), p + SLEW)
+        crossed = [j for j in junctions if min(p, d) + 1e-9 < j < max(p, d) - 1e-9]
+        out.append(min(crossed, key=lambda j: abs(j - p)) if crossed else d)
     return out
+
+
+def _junctions(model_name, tread):
+    """The tabulated descents where a :data:`DESCENT_BRANCHES` interval meets its neighbour (m): the ends
+    of the branch intervals, whose two sides interpolate between designs of different families."""
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    return tuple(sorted({cm / 100.0 for key in DESCENT_BRANCHES.get((name, mm), {}) for cm in key}))
 
 
 _EVENT_WORDS = dict(SLIP="slip", LIFTOFF="lift off", SCUFF="scuff", PENETRATION="penetrate the ground",
@@ -660,6 +676,11 @@ BACKTRACK, SIM_BUDGET = 6, 40
 #: own tripped on it, by 0.25 mm, in the walk (whose state differs from the plan's in the 5th digit).
 #: Not more: the -0.014 m descent's own starting step clears the nose by 2.0 mm.
 CORNER_CLEARANCE = 0.0015
+#: And the least (m) a step that joins a descent deeper than DEEP_BELOW (m) keeps (D73): the table's own
+#: -0.05 m design passes 0.98 mm from the nose in its second step planned alone (1.5 mm in its 20-step
+#: walk, -0.07 m's 1.7 mm), and walks 60 steps clean; the whole plan's walk (:func:`_first_unplanned`)
+#: still sends back any step that trips in it.
+DEEP_CORNER_CLEARANCE, DEEP_BELOW = 0.0008, -0.045
 #: The descent after a climb -> descent transition step, the fallback's fixed paces of the step before's
 #: shape (D55): its step time times these.
 SETTLE_PACES = (1.1, 1.2, 1.3)
@@ -750,7 +771,8 @@ def _clean_margin(r, rises, tread, k, w):
         return None
     if any(e.kind.name in _VIOLATIONS for e in r.events):
         return None
-    if corner_clearance(r, rises, tread) < CORNER_CLEARANCE:
+    deep = min(rises[k - 1], rises[k - 2] if k > 1 else 0.0) < DEEP_BELOW
+    if corner_clearance(r, rises, tread) < (DEEP_CORNER_CLEARANCE if deep else CORNER_CLEARANCE):
         return None
     edge = 0.2 + (k - 1) * tread  # the riser of the stair the foot lands on: on its tread, clear
     if not edge + FOOTHOLD_MARGIN < r.impacts[0].foot[0] < edge + tread - FOOTHOLD_MARGIN:
@@ -813,6 +835,31 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
                 out.append(descent_step(model, rises[j], th, dth, tread=tread,
                                         **{**shape, "step_time": shape["step_time"] * pace}))
             except ValueError:  # no posture with that shape
+                continue
+    return out
+
+
+def _wide_steps(model, rises, tread, j, th, dth, arrival):
+    """Step j (a descent after a descent) re-anchored at ``th, dth`` with the shape of every tabulated
+    descent design (the table's rows, :func:`stair_design` with ``branches=False``), plain and paced by
+    ``arrival``: the last candidates of a descent whose own and neighbouring designs' steps all fail
+    (D73). A jump of several centimetres between descents leaves the biped at a stance rate the
+    neighbouring designs were not made for (2.6 rad/s after -0.047 m, against the -0.04 m cycle's
+    2.2): a design of another depth (its stance-knee bend, its timing) lands it."""
+    from .tzafestas import descent_step
+
+    out = []
+    for dr in tabulated(model.name, tread, -1):
+        try:
+            shape = stair_design(model.name, dr, tread, branches=False)
+        except ValueError:  # no design there
+            continue
+        shape = {k: v for k, v in shape.items() if k != DESCENT_PUSH}
+        for paced in (False, True):
+            try:
+                out.append(_paced(model, rises[j], tread, shape, th, dth, arrival) if paced
+                           else descent_step(model, rises[j], th, dth, tread=tread, **shape))
+            except ValueError:  # no posture, or no periodic step to pace by, with that shape
                 continue
     return out
 
@@ -958,7 +1005,7 @@ def _mixed_plan(model, rises, tread):
     from .plan import GaitPlan
     from .reference import StepReference
 
-    design_rises = _design_rises(rises)
+    design_rises = _design_rises(rises, _junctions(model.name, tread))
     designs = []
     for j, r in enumerate(design_rises):
         try:
@@ -987,23 +1034,35 @@ def _mixed_plan(model, rises, tread):
 
     errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
-    def walk(k, state, tables, ctx, rate=None, place=None):
+    def walk(k, state, tables, ctx, rate=None, place=None, tiers=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
-        rate nearest it first), and the last result tried. ``place``: a climb's reference with its
-        fall delayed by a shift (of the step time): a climb lands in motion, where its foot meets the
-        tread, so where the best candidate lands more than PLACE_TOLERANCE off its foothold, the fall
-        is shifted, by secant steps on the simulated landing (up to three; D45's handle)."""
+        rate nearest it first), the last result tried and the fallback tiers tried. ``place``: a climb's
+        reference with its fall delayed by a shift (of the step time): a climb lands in motion, where
+        its foot meets the tread, so where the best candidate lands more than PLACE_TOLERANCE off its
+        foothold, the fall is shifted, by secant steps on the simulated landing (up to three; D45's
+        handle). The fallback tiers ("near": the neighbouring designs' shapes; "wide": every tabulated
+        descent's, D73) are tried where ``tables`` leave no clean candidate, or, given ``tiers``, those
+        tiers alone (a step whose clean candidates the backtracking has spent, D73)."""
         n0 = len(errors)
         tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
         good = [t for t in tried if t[2] is not None]
-        if not good and k > 1 and ctx is not None:
-            # A descent whose own design's steps all slip from where the biped is (after a fast
-            # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase): the step re-anchored with
-            # the neighbouring designs' shapes, one stair of its own rise down all the same.
-            near = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
-            more = [t for t in ((table, *step(table, state, k)) for table in near) if t[1] is not None]
+        used = set()
+        for tier in ("near", "wide"):
+            if (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or ctx is None:
+                continue
+            if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0):
+                continue
+            # near: a descent whose own design's steps all slip from where the biped is (after a fast
+            # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase), the step re-anchored with the
+            # neighbouring designs' shapes, one stair of its own rise down all the same; wide: a descent
+            # between very different ones (D73: after -0.047 m, arriving at 2.6 rad/s, a -0.04 m stair
+            # walks only with the shallow designs' straight stance), every tabulated descent's shape.
+            used.add(tier)
+            tabs = (_neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx) if tier == "near"
+                    else _wide_steps(model, rises, tread, k - 1, *ctx))  # fmt: skip
+            more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
             tried += more
-            good = [t for t in more if t[2] is not None]
+            good += [t for t in more if t[2] is not None]
         last = tried[-1][1] if tried else (errors[-1] if len(errors) > n0 else None)
 
         def miss(t):  # where the foot landed from its foothold, k treads from the start (m)
@@ -1038,21 +1097,32 @@ def _mixed_plan(model, rises, tread):
 
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
-                          + PLACE_WEIGHT * off(t)), last  # fmt: skip
-        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)), last
+                          + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
+        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)), last, used
 
     verified = [0]
 
     state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
     # frames[j]: (the state step j starts from, its clean candidates best first, the one in use)
-    good, last = walk(1, state, [first.reference.tables[0]], None)
-    frames = [[state, good, 0]]
+    good, last, _ = walk(1, state, [first.reference.tables[0]], None)
+    # frames[j][3]: what step j's spare tiers need (its context, its rate, the tiers not yet tried), or None
+    frames = [[state, good, 0, None]]
     fail, deepest = (1, last), 1  # the furthest step that failed (its count, its last result)
     PLAN_STEP_TIMES.clear()
     PLAN_STEP_CPU.clear()
     clock, cpu = time.perf_counter(), time.process_time()
     while True:
-        st, good, i = frames[-1]
+        st, good, i, spare_tiers = frames[-1]
+        if i >= len(good) and spare_tiers is not None and sims[0] < SIM_BUDGET * len(rises):
+            # This step's clean candidates are spent: first its fallback tiers that it did not need
+            # (D73): a step between very different descents may leave a state only another shape of
+            # the step before's lets the next step leave.
+            frames[-1][3] = None
+            ctx_, rate_, rest = spare_tiers
+            more, _, _ = walk(len(frames), st, [], ctx_, rate_, None, rest)
+            if more:
+                frames[-1][1] = good + more
+                continue
         if i >= len(good):
             # This step's clean candidates are spent: the next best of the step before, within
             # BACKTRACK steps of the furthest one reached (a transition step that lands clean may
@@ -1090,11 +1160,13 @@ def _mixed_plan(model, rises, tread):
             continue
         try:
             nxt, tables, ctx, rate, place = _step_candidates(model, rises, tread, designs, k, good[i][1], st)
-            good_next, last_next = walk(k + 1, nxt, tables, ctx, rate, place)
+            good_next, last_next, used = walk(k + 1, nxt, tables, ctx, rate, place)
         except _FAILURES as e:  # building this step's candidates failed from this state (D67): as if
-            good_next, last_next = [], e  # none walked; the search goes on (another state, or a refusal)
+            good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
+            ctx = None  # a refusal)
         if good_next:
-            frames.append([nxt, good_next, 0])
+            rest = {"near", "wide"} - used
+            frames.append([nxt, good_next, 0, (ctx, rate, rest) if rest and ctx is not None else None])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
                 PLAN_STEP_CPU.append(time.process_time() - cpu)
