@@ -64,7 +64,8 @@ def check(r, rises):
         return f"the swing foot {gap * 1000:.2f} mm below the staircase", None
     w = r.total_mass * r.gravity
     return None, dict(cone=float(cone.min()), lift=float(lift.min()),
-                      friction=float(np.min(MU * fn[ok] - np.abs(ft[ok])) / w), normal=float(np.min(fn[ok]) / w))
+                      friction=float(np.min(MU * fn[ok] - np.abs(ft[ok])) / w),
+                      normal=float(np.min(fn[ok]) / w))
 
 
 class _Limit(Exception):
@@ -134,7 +135,8 @@ def main():
     for seed, rises in todo:
         t0 = resource.getrusage(resource.RUSAGE_SELF).ru_utime
         line = run(rises, a.timeout)
-        print(f"seed {seed}: {line} [{resource.getrusage(resource.RUSAGE_SELF).ru_utime - t0:.0f} s]", flush=True)
+        spent = resource.getrusage(resource.RUSAGE_SELF).ru_utime - t0
+        print(f"seed {seed}: {line} [{spent:.0f} s]", flush=True)
         if line.startswith(("REFUSED", "WALK FAILS", "TIMEOUT")):
             print("   rises:", ", ".join(f"{r:g}" for r in rises), flush=True)
 

@@ -841,24 +841,30 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
 
 def _wide_steps(model, rises, tread, j, th, dth, arrival):
     """Step j (a descent after a descent) re-anchored at ``th, dth`` with the shape of every tabulated
-    descent design (the table's rows, :func:`stair_design` with ``branches=False``), plain and paced by
-    ``arrival``: the last candidates of a descent whose own and neighbouring designs' steps all fail
-    (D73). A jump of several centimetres between descents leaves the biped at a stance rate the
+    descent design (the table's rows, :func:`stair_design` with ``branches=False``, and the
+    :data:`DESCENT_BRANCHES` rows), plain and paced by ``arrival`` (after a transition step also slowed
+    by :data:`SETTLE_PACES`): the last candidates of a descent whose own and neighbouring designs' steps
+    all fail (D73). A jump of several centimetres between descents leaves the biped at a stance rate the
     neighbouring designs were not made for (2.6 rad/s after -0.047 m, against the -0.04 m cycle's
     2.2): a design of another depth (its stance-knee bend, its timing) lands it."""
     from .tzafestas import descent_step
 
     out = []
-    for dr in tabulated(model.name, tread, -1):
+    name, mm = model.name.split("~")[0], int(round(tread * 1000.0))
+    branches = [_options(row, -1.0) for rows in DESCENT_BRANCHES.get((name, mm), {}).values()
+                for row, _ in rows.values()]  # and the branch rows' (D63): the other family at a junction
+    for dr in (*tabulated(model.name, tread, -1), *branches):
         try:
-            shape = stair_design(model.name, dr, tread, branches=False)
+            shape = dr if isinstance(dr, dict) else stair_design(model.name, dr, tread, branches=False)
         except ValueError:  # no design there
             continue
         shape = {k: v for k, v in shape.items() if k != DESCENT_PUSH}
-        for paced in (False, True):
+        # after a transition step (it arrives nearly stalled, D55) also slowed by SETTLE_PACES
+        for pace in (None, 1.0, *(SETTLE_PACES if j > 1 and rises[j - 2] > 0.0 else ())):
             try:
-                out.append(_paced(model, rises[j], tread, shape, th, dth, arrival) if paced
-                           else descent_step(model, rises[j], th, dth, tread=tread, **shape))
+                out.append(_paced(model, rises[j], tread, shape, th, dth, arrival) if pace is None
+                           else descent_step(model, rises[j], th, dth, tread=tread,
+                                             **{**shape, "step_time": shape["step_time"] * pace}))
             except ValueError:  # no posture, or no periodic step to pace by, with that shape
                 continue
     return out
@@ -1058,8 +1064,8 @@ def _mixed_plan(model, rises, tread):
             # between very different ones (D73: after -0.047 m, arriving at 2.6 rad/s, a -0.04 m stair
             # walks only with the shallow designs' straight stance), every tabulated descent's shape.
             used.add(tier)
-            tabs = (_neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx) if tier == "near"
-                    else _wide_steps(model, rises, tread, k - 1, *ctx))  # fmt: skip
+            tabs = (_neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
+                    if tier == "near" else _wide_steps(model, rises, tread, k - 1, *ctx))  # fmt: skip
             more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
             tried += more
             good += [t for t in more if t[2] is not None]
