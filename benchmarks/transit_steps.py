@@ -51,6 +51,9 @@ def main():
                     help="the stairs before the descent, '|'-separated, c the climb (e.g. 'c|c,c|-0.02,c')")
     ap.add_argument("--save", default=None, help="write the draws and what they cover here (.npz)")
     ap.add_argument("--table", action="store_true", help="score stair_designs.TRANSITS instead of draws")
+    ap.add_argument("--alone", action="store_true",
+                    help="a draw covers a pair when the transition alone is clean (the descent after it "
+                         "left to the plan's fallback candidates; D73)")
     a = ap.parse_args()
     m = models.get("tzafestas-small")
     R = torso_vertical_outputs(m)
@@ -94,6 +97,8 @@ def main():
         r, margin = run(tables[0], st, terrain, top + d)
         if margin is None:
             return False
+        if a.alone:
+            return True
         imp = r.impacts[0]
         th, dth = m.relabel(imp.theta, imp.dtheta_plus)
         st2 = InitialState(np.asarray(th), np.asarray(dth), 1 - st.stance, tuple(imp.foot))

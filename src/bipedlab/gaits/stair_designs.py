@@ -668,6 +668,15 @@ TRANSITS = (
     (0.663, 0.631, 0.489, 1.059, 0.464, 0.561, 0.168, 2.64),
     (0.65, 0.566, 0.626, 1.29, 0.357, 0.906, 0.25, 3.407),  # after the starting climb, 0.06-0.08 m
 )
+#: More climb -> descent transition steps (D73), tried only after :data:`TRANSITS` (where none of those
+#: is clean, or the backtracking has spent the clean ones), so that every plan TRANSITS made is unchanged.
+#: From ``benchmarks/transit_steps.py --alone`` (a draw covers a pair where the transition alone is clean;
+#: the descent after it is left to the plan's fallback candidates): 2000 draws (``--seed 22 --wide``) from
+#: 0.11 m onto -0.04 m (two stairs each) gave 10 clean transitions; with this one the plan walks
+#: (0.11, 0.11, -0.04, -0.04), with each of the other nine the descent after it fails.
+LATE_TRANSITS = (
+    (0.5, 0.885, 0.78, 1.348, 0.333, 0.494, 0.421, 3.861),  # 0.11 m onto -0.04 m
+)
 #: How many steps before the furthest one a mixed plan may change its choice of candidate (D48), while
 #: it has simulated fewer than SIM_BUDGET steps per stair (a refusal's cost; an average step takes 3-5).
 BACKTRACK, SIM_BUDGET = 6, 40
@@ -1053,10 +1062,12 @@ def _mixed_plan(model, rises, tread):
         tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
         good = [t for t in tried if t[2] is not None]
         used = set()
-        for tier in ("near", "wide"):
+        for tier in ("near", "wide", "late"):
             if (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or ctx is None:
                 continue
             if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0):
+                continue
+            if (tier == "late") != (rate is not None):  # a climb -> descent transition: LATE_TRANSITS
                 continue
             # near: a descent whose own design's steps all slip from where the biped is (after a fast
             # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase), the step re-anchored with the
@@ -1064,8 +1075,12 @@ def _mixed_plan(model, rises, tread):
             # between very different ones (D73: after -0.047 m, arriving at 2.6 rad/s, a -0.04 m stair
             # walks only with the shallow designs' straight stance), every tabulated descent's shape.
             used.add(tier)
-            tabs = (_neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
-                    if tier == "near" else _wide_steps(model, rises, tread, k - 1, *ctx))  # fmt: skip
+            if tier == "near":
+                tabs = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
+            elif tier == "wide":
+                tabs = _wide_steps(model, rises, tread, k - 1, *ctx)
+            else:
+                tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
             more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
             tried += more
             good += [t for t in more if t[2] is not None]
@@ -1171,7 +1186,7 @@ def _mixed_plan(model, rises, tread):
             good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
             ctx = None  # a refusal)
         if good_next:
-            rest = {"near", "wide"} - used
+            rest = {"near", "wide", "late"} - used
             frames.append([nxt, good_next, 0, (ctx, rate, rest) if rest and ctx is not None else None])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
