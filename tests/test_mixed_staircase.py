@@ -36,13 +36,13 @@ def test_the_transition_step_is_the_one_the_plan_uses_after_a_climb():
     the step of its own is what makes it walk, not the backtracking."""
     rises = (0.05, 0.06, -0.02, -0.03)
     SD._mixed_plan.cache_clear()
-    saved = SD.TRANSITS
+    saved = SD.TRANSITS, SD.LATE_TRANSITS
     try:
-        SD.TRANSITS = ()
+        SD.TRANSITS = SD.LATE_TRANSITS = ()  # (D73's late ones, tried after TRANSITS, too)
         with pytest.raises(ValueError, match="step 2 .onto a rise of -0.02 m from one of 0.06 m."):
             SD.mixed_staircase_gait(SMALL, rises, TREAD)
     finally:
-        SD.TRANSITS = saved
+        SD.TRANSITS, SD.LATE_TRANSITS = saved
         SD._mixed_plan.cache_clear()
     assert len(SD.mixed_staircase_gait(SMALL, rises, TREAD).reference.tables) == len(rises)
 
@@ -232,11 +232,12 @@ def test_a_random_walk_of_both_signs_crosses_level_ground_in_one_step():
     descents next to level ground, the tabulated climbs), the gap taken in one step."""
     down, up = SD.tabulated("tzafestas-small", TREAD, -1), SD.tabulated("tzafestas-small", TREAD)
     rises = np.array(SD.random_staircase("tzafestas-small", TREAD, 400, seed=2, sign=0, flight=None))
-    assert np.all(((rises >= -0.03) & (rises <= down[-1])) | ((rises >= up[0]) & (rises <= up[-1])))
+    deepest = SD.RANDOM_DESCENT_DEEPEST[("tzafestas-small", 362)]
+    assert np.all(((rises >= deepest) & (rises <= down[-1])) | ((rises >= up[0]) & (rises <= up[-1])))
     # the step between neighbours, with the gap (down[-1], up[0]) contracted, is at most 1 cm
     contracted = np.where(rises > 0, rises - (up[0] - down[-1]), rises)
     assert np.abs(np.diff(contracted)).max() <= SD.SLEW + 0.001 + 1e-9
-    assert (np.diff(np.sign(rises)) != 0).sum() > 10 and rises.max() > 0.1 and rises.min() < -0.029
+    assert (np.diff(np.sign(rises)) != 0).sum() > 10 and rises.max() > 0.1 and rises.min() < deepest + 0.001
 
 
 #: Seeds of 0-9 whose 50-step random walk of both signs plans and walks (D55: all ten; before it 0, 6

@@ -256,7 +256,7 @@ def test_seeded_random_descents_of_50_steps_walk_at_other_seeds(seed):
 def test_a_seeded_random_mixed_staircase_of_100_steps_walks_where_a_step_needs_a_neighbouring_design():
     """Seed 0's 100 rises: step 77 (-0.018 to -0.010 m, arriving at 1.86 rad/s) slips with every step
     of the -0.010 m design; the plan re-anchors it with the previous design's shape (D44, descfix)."""
-    rises = SD.random_staircase("tzafestas-small", TREAD, 100, seed=0)
+    rises = SD.random_staircase("tzafestas-small", TREAD, 100, seed=0, deepest=-0.03)  # the range before D73
     assert rises[76:78] == (-0.018, -0.01)
     _check_walk(_mixed(rises), rises)
 
@@ -287,9 +287,9 @@ def test_a_mixed_staircase_s_cached_periodic_step_is_the_design_gait_s_own(rise)
 
 
 @pytest.mark.parametrize("rises, words", [
-    # up to down (the transition step lands, D48; the descent after it does not; D55 walks
-    # (0.10, 0.10, -0.02, -0.03), refused here before: test_mixed_staircase.py)
-    ((0.11, 0.11, -0.03, -0.03), "step 3 (onto a rise of -0.03 m from one of -0.03 m) would"),
+    # up to down (D55 walks (0.10, 0.10, -0.02, -0.03), D73 (0.11, 0.11, -0.03, -0.03), both refused here
+    # before: test_mixed_staircase.py, test_mixed_wide.py); from 0.10 m onto -0.05 m no transition lands
+    ((0.10, 0.10, -0.05, -0.05), "step 2 (onto a rise of -0.05 m from one of 0.1 m) would"),
     # up to a descent deeper than the transition steps were searched for (D55: (0.08, 0.11, 0.05) and
     # (-0.01, -0.01, 0.05), refused here before, walk: test_mixed_staircase.py)
     ((0.11, 0.11, -0.06), "step 2 (onto a rise of -0.06 m from one of 0.11 m) would"),

@@ -1266,24 +1266,26 @@ def _periodic_table(model, rise, tread, options):
 
 
 #: (model, tread in mm) -> the deepest rise (m) a random descent (:func:`random_staircase`) draws: the
-#: range over which the mixed staircases were verified (D44; the deeper uniform descents of D47 are
-#: not verified as random staircases).
-RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.03}
+#: range over which the random staircases were verified (D44: -0.03 m; D73: -0.04 m, 50 uniform draws at
+#: seeds 0-9, 100 at seeds 0-7 and 50-step random walks of 1 cm at seeds 0-9 plan and walk; to -0.045 m
+#: seeds 0, 3, 6 of 0-9 are refused, to -0.05 m all ten, a step after a jump of 3 cm or more up out of
+#: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9).
+RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
 
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
 #: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
-#: changes of sign were measured to walk (D48). Down: from -0.015 m (a climb after a shallower descent
-#: lands short on its first stair and the next one trips); up: to 0.07 m (from a descent onto 0.08 m
-#: and more the first climb slips).
+#: changes of sign were measured to walk (D48: -0.03 ... -0.015 and 0.05 ... 0.07 m; D73: the whole
+#: descent range the random descents draw, -0.04 ... -0.01 m, and climbs to 0.10 m: 50-step flights
+#: at seeds 0-9 walk; with climbs to 0.11 m seeds 0, 3, 9 are refused, with descents to -0.05 m seed 6).
 MIXED_REGION: dict = {
-    ("tzafestas-small", 362): ((-0.03, -0.015), (0.05, 0.07)),
+    ("tzafestas-small", 362): ((-0.04, -0.01), (0.05, 0.10)),
 }
 
 
-def _drawn_range(model_name, tread, sign):
+def _drawn_range(model_name, tread, sign, deepest=None):
     """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
     contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`) and no deeper than
-    :data:`RANDOM_DESCENT_DEEPEST`."""
+    ``deepest`` (default :data:`RANDOM_DESCENT_DEEPEST`)."""
     rises = tabulated(model_name, tread, sign)
     if not rises:
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
@@ -1291,12 +1293,14 @@ def _drawn_range(model_name, tread, sign):
     lo, hi = rises[0], rises[-1]
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
         gaps = DESCENT_GAPS.get((model_name.split("~")[0], int(round(tread * 1000))), ())
-        deepest = RANDOM_DESCENT_DEEPEST.get((model_name.split("~")[0], int(round(tread * 1000))), lo)
+        if deepest is None:
+            deepest = RANDOM_DESCENT_DEEPEST.get((model_name.split("~")[0], int(round(tread * 1000))), lo)
         lo = max([lo, deepest] + [b for _, b, _ in gaps])
     return lo, hi
 
 
-def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4):
+def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
+                     region=None):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
     going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
 
@@ -1309,11 +1313,15 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     With ``flight=None``: one random walk of ``step`` over the whole region of both signs (the
     tabulated climbs and the descents' part next to level ground), the gap between them (level
     ground) taken in one step: long flights, fewer changes of sign.
+
+    ``deepest`` (m): the deepest descent drawn instead of :data:`RANDOM_DESCENT_DEEPEST`'s; ``region``:
+    ((down lo, down hi), (up lo, up hi)) instead of :data:`MIXED_REGION`'s (the staircases verified
+    before D73 are drawn with ``deepest=-0.03`` and ``region=((-0.03, -0.015), (0.05, 0.07))``).
     """
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     rng = np.random.default_rng(seed)
     if sign == 0 and flight is None:
-        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s) for s in (-1, 1))
+        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest) for s in (-1, 1))
         walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
         u, out = rng.uniform(0.0, span), []
         for _ in range(n):
@@ -1323,12 +1331,13 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
             u = abs(u) if u < 0.0 else 2.0 * span - u if u > span else u
         return tuple(out)
     if sign == 0:
-        if (name, mm) not in MIXED_REGION:
+        if region is None and (name, mm) not in MIXED_REGION:
             raise ValueError(f"no region of both signs is measured for {model_name} at tread {tread} m "
                              f"(MIXED_REGION)")  # fmt: skip
         if int(flight) < 1:
             raise ValueError(f"flight must be a positive number of stairs, got {flight!r}")
-        regions, walk = MIXED_REGION[(name, mm)], SLEW if step is None else float(step)
+        regions = MIXED_REGION[(name, mm)] if region is None else region
+        walk = SLEW if step is None else float(step)
         out, up = [], bool(rng.random() < 0.5)
         while len(out) < n:
             lo, hi = regions[up]
@@ -1339,7 +1348,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
                 r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
             up = not up
         return tuple(out[:n])
-    lo, hi = _drawn_range(model_name, tread, sign)
+    lo, hi = _drawn_range(model_name, tread, sign, deepest)
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:

@@ -1,0 +1,101 @@
+"""Random staircases over the wider region (docs/decisions.md D73): descents to -0.04 m at random, both
+signs over -0.04 ... -0.01 m and 0.05 ... 0.10 m, and the transitions from 0.10-0.11 m climbs onto -0.03
+and -0.04 m descents.
+
+Every walk is checked on the simulated trajectory (computed torque, lambda = 150, exact model,
+mu = 0.66) by test_stair_designs._check_walk: each impact admissible (Chevallereau eq. (20), (23)
+recomputed from the recorded impulse), the reaction inside the cone, no contact event, every foot on
+its own tread, the swing foot never below the staircase.
+"""
+
+import numpy as np
+import pytest
+
+from bipedlab.gaits import stair_designs as SD
+from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
+
+KEY = ("tzafestas-small", 362)
+#: The region verified before D73 (D44, D48): the staircases drawn in it stay verified.
+OLD_DEEPEST, OLD_REGION = -0.03, ((-0.03, -0.015), (0.05, 0.07))
+
+
+def test_random_descents_are_drawn_down_to_the_verified_depth():
+    rises = np.array(SD.random_staircase(KEY[0], TREAD, 400, seed=3))
+    deepest = SD.RANDOM_DESCENT_DEEPEST[KEY]
+    assert deepest <= -0.04 and rises.min() >= deepest and rises.min() < deepest + 0.002
+    assert rises.max() <= -0.01
+    walk = np.array(SD.random_staircase(KEY[0], TREAD, 400, seed=3, step=0.01))
+    assert walk.min() >= deepest and np.abs(np.diff(walk)).max() <= 0.01 + 0.001 + 1e-9
+    old = np.array(SD.random_staircase(KEY[0], TREAD, 400, seed=3, deepest=OLD_DEEPEST))
+    assert old.min() >= OLD_DEEPEST and old.min() < OLD_DEEPEST + 0.002
+    (dlo, dhi), (ulo, uhi) = SD.MIXED_REGION[KEY]
+    both = np.array(SD.random_staircase(KEY[0], TREAD, 400, seed=3, sign=0))
+    assert np.all(((both >= dlo) & (both <= dhi)) | ((both >= ulo) & (both <= uhi)))
+    assert both.min() < dlo + 0.002 and both.max() > uhi - 0.002 and uhi >= 0.10 and dlo <= -0.04
+    old = np.array(SD.random_staircase(KEY[0], TREAD, 400, seed=3, sign=0, region=OLD_REGION))
+    assert old.min() >= -0.03 and old.max() <= 0.07
+
+
+def test_a_design_rise_stops_on_a_junction_of_two_families():
+    """The design rise moves by SLEW a step, and does not cross a tabulated descent where two
+    DESCENT_BRANCHES intervals (two families of designs) meet: it stops on its row for a step."""
+    junctions = SD._junctions(SMALL.name, TREAD)
+    assert junctions == (-0.05, -0.04, -0.03)
+    out = SD._design_rises((-0.037, -0.046, -0.046, -0.02, -0.02, 0.06, -0.03), junctions)
+    assert out == pytest.approx([-0.037, -0.04, -0.046, -0.04, -0.03, 0.06, -0.03])
+    # without junctions, SLEW alone
+    assert SD._design_rises((-0.037, -0.046, -0.046), ()) == pytest.approx([-0.037, -0.046, -0.046])
+    assert SD._junctions(SMALL.name, 0.42) == ()
+
+
+def test_a_random_descent_of_10_steps_below_the_old_range_walks_every_stair_with_every_margin():
+    rises = SD.random_staircase(KEY[0], TREAD, 10, seed=4)
+    assert min(rises) < OLD_DEEPEST  # a stair the old range did not draw
+    m = _check_walk(_mixed(rises), rises)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(10))
+@pytest.mark.parametrize("step", [None, 0.01])
+def test_seeded_random_descents_of_50_steps_over_the_wider_range_walk(seed, step):
+    rises = SD.random_staircase(KEY[0], TREAD, 50, seed=seed, step=step)
+    assert min(rises) < -0.035 or step is not None
+    _check_walk(_mixed(rises), rises)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(10))
+@pytest.mark.parametrize("flight", [4, None])
+def test_the_staircases_verified_before_d73_still_walk(seed, flight):
+    """The random descents and both-signs staircases of the old region (D44, D48, D55), planned with the
+    D73 planner (junctions, the wide tier, the spent steps' tiers, LATE_TRANSITS)."""
+    _check_walk(_mixed(r := SD.random_staircase(KEY[0], TREAD, 50, seed=seed, deepest=OLD_DEEPEST)), r)
+    r = SD.random_staircase(KEY[0], TREAD, 50, seed=seed, sign=0, flight=flight, deepest=OLD_DEEPEST,
+                            region=OLD_REGION)  # fmt: skip
+    _check_walk(_mixed(r), r)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rises", [(0.10, 0.10, -0.03, -0.03), (0.10, 0.10, -0.03, -0.03, -0.03, -0.03),
+                                   (0.11, 0.11, -0.03, -0.03), (0.11, 0.11, -0.04, -0.04),
+                                   (0.10, 0.10, -0.04, -0.04)])
+def test_the_transitions_refused_before_d73_walk(rises):
+    """0.10 m onto -0.03 m and 0.11 m onto -0.03 and -0.04 m (refused by D55: the descent after the
+    transition scuffed, or no transition landed): the wide tier slowed by SETTLE_PACES after the
+    transition, and for 0.11 -> -0.04 m a LATE_TRANSITS row."""
+    _check_walk(_mixed(rises), rises)
+
+
+@pytest.mark.slow
+def test_the_late_transition_is_what_walks_0_11_onto_minus_0_04():
+    rises = (0.11, 0.11, -0.04, -0.04)
+    SD._mixed_plan.cache_clear()
+    saved = SD.LATE_TRANSITS
+    try:
+        SD.LATE_TRANSITS = ()
+        with pytest.raises(ValueError, match=r"step 2 \(onto a rise of -0.04 m from one of 0.11 m\)"):
+            SD.mixed_staircase_gait(SMALL, rises, TREAD)
+    finally:
+        SD.LATE_TRANSITS = saved
+        SD._mixed_plan.cache_clear()
