@@ -57,23 +57,26 @@ def test_a_random_descent_of_10_steps_below_the_old_range_walks_every_stair_with
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(10))
-@pytest.mark.parametrize("step", [None, 0.01])
-def test_seeded_random_descents_of_50_steps_over_the_wider_range_walk(seed, step):
-    rises = SD.random_staircase(KEY[0], TREAD, 50, seed=seed, step=step)
-    assert min(rises) < -0.035 or step is not None
+def test_seeded_random_walks_of_descents_of_50_steps_over_the_wider_range_walk(seed):
+    """Random walks of 1 cm (the uniform draws over the same range: test_stair_designs.py's 50-step random
+    descents at seeds 0-9, and test_mixed_staircase.py's 100-step ones at seeds 0-7, draw in it too)."""
+    rises = SD.random_staircase(KEY[0], TREAD, 50, seed=seed, step=0.01)
     _check_walk(_mixed(rises), rises)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(10))
-@pytest.mark.parametrize("flight", [4, None])
-def test_the_staircases_verified_before_d73_still_walk(seed, flight):
-    """The random descents and both-signs staircases of the old region (D44, D48, D55), planned with the
-    D73 planner (junctions, the wide tier, the spent steps' tiers, LATE_TRANSITS)."""
-    _check_walk(_mixed(r := SD.random_staircase(KEY[0], TREAD, 50, seed=seed, deepest=OLD_DEEPEST)), r)
-    r = SD.random_staircase(KEY[0], TREAD, 50, seed=seed, sign=0, flight=flight, deepest=OLD_DEEPEST,
-                            region=OLD_REGION)  # fmt: skip
-    _check_walk(_mixed(r), r)
+@pytest.mark.parametrize("kind", ["down", "flights", "walk"])
+def test_the_staircases_verified_before_d73_still_walk(seed, kind):
+    """The random descents and both-signs staircases of the old region (D44, D48, D55: 50 steps, seeds
+    0-9), planned with the D73 planner (junctions, the wide tier, the spent steps' tiers, LATE_TRANSITS)."""
+    if kind == "down":
+        rises = SD.random_staircase(KEY[0], TREAD, 50, seed=seed, deepest=OLD_DEEPEST)
+    else:
+        flight = 4 if kind == "flights" else None
+        rises = SD.random_staircase(KEY[0], TREAD, 50, seed=seed, sign=0, flight=flight, deepest=OLD_DEEPEST,
+                                    region=OLD_REGION)  # fmt: skip
+    _check_walk(_mixed(rises), rises)
 
 
 @pytest.mark.slow
