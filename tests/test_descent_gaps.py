@@ -167,6 +167,7 @@ def test_a_mixed_staircase_through_the_former_gaps_walks_every_stair(rises):
 @pytest.mark.slow
 def test_a_mixed_staircase_that_cannot_cross_a_former_gap_is_refused_naming_the_step():
     """A 1.5 cm jump into the second interval: refused before the walk naming the step (before D63's guard,
-    "theta must be finite" from the slewed design's periodic step)."""
-    with pytest.raises(ValueError, match=r"step 1 \(onto a rise of -0.045 m from one of -0.03 m\) would"):
+    "theta must be finite" from the slewed design's periodic step; until D73 at step 1, whose design rise
+    now stops on the -0.04 m row, a junction of two families, and lands: refused at step 2)."""
+    with pytest.raises(ValueError, match=r"step 2 \(onto a rise of -0.045 m from one of -0.045 m\) would"):
         SD.mixed_staircase_gait(SMALL, (-0.03, -0.045, -0.045, -0.045), TREAD)

@@ -161,7 +161,8 @@ def test_random_staircases_of_both_signs_alternate_flights_inside_the_mixed_regi
 
 
 #: Seeded random staircases of both signs (random_staircase(sign=0)) whose first 12 stairs plan and walk
-#: (seeds 0-9 tried: 6 and 7; the others are refused before the walk at steps 1-10, docs/planner.md).
+#: (D48: seeds 0-9 tried, 6 and 7 walked; since D73 drawn in the wider MIXED_REGION, and all of 0-9 walk
+#: their 50 stairs, below).
 BOTH_SIGNS_12 = (6, 7)
 
 
@@ -212,9 +213,8 @@ def test_seeded_random_descents_of_100_steps_plan_and_walk(seed):
     _check_walk(_mixed(rises), rises)
 
 
-#: Seeds of 0-9 whose 50-step staircase of both signs plans and walks (D55; D48: 0 and 5); seed 8 is
-#: refused before the walk (step 2: the descent after the transition step from the starting climb, an
-#: inadmissible impact), docs/planner.md.
+#: Seeds of 0-9 whose 50-step staircase of both signs plans and walks (D55; D48: 0 and 5); since D73 drawn
+#: in MIXED_REGION's -0.04 ... -0.01 / 0.05 ... 0.10 m (the old region's: tests/test_mixed_wide.py).
 BOTH_SIGNS_50 = tuple(range(10))
 
 
