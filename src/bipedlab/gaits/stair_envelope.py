@@ -46,6 +46,8 @@ MODEL_OPTIONS: dict = {
 #: is found (60-step margin 0.30) but the rise between it and 0.12 m, interpolated, trips, so it
 #: is left out; 0.10 and 0.17 m: no design (0.10: margin -1.6 from the 0.105 m design; 0.17: 0.305
 #: on 12 steps but it trips within 60).
+#: Since D70 (lowhuman): 0.01-0.11 m, continued from the 0.12 m row and searched to interpolate (the
+#: block after this dict).
 EXTRA_DESIGNS: dict = {
     ("tzafestas-human", 12, 533):
         ((0.2559, 0.3945, 1.3034, -3.1414, 0.3335, 0.1773, 0.7707, 0.8199, 0.6528, -0.0146), 0.3005),
@@ -108,6 +110,46 @@ EXTRA_DESIGNS: dict = {
     ("tzafestas-small", 8, 420):
         ((0.3242, 0.5248, 1.2619, -1.7634, 0.5423, 0.1612, 1.2617, 0.6368, 0.4732, -0.0216), 0.2808),
 }
+
+# tzafestas-human climbs below 0.12 m (docs/decisions.md D70 (lowhuman)), SEARCHED's 10 values: the in-motion
+# family continued downward from the 0.12 m row 5 mm apart (search_table seeded with it, 12 steps scored, 600
+# simulations a rise: ``benchmarks/stair_designs.py --model tzafestas-human --tread 0.533 --seed-rise 0.12
+# --rises 0.115,0.11,...,0.01 --score-steps 12``, 485 s) reaches 0.03 m, but its rows do not interpolate
+# (the limit cycle's stride 2-6 mm off the tread between them, a slip at 0.1125 and 0.115 m): each row was
+# then searched again from it, top down, on the worst of its own 12-step margin and its midpoint's towards
+# the row above (``--climb-neighbour 0.12 --rises 0.11,0.10,...,0.03 --between 0.5``; 0.04 and 0.03 m
+# scored on 20 steps, on 12 the 0.04 m row's 60-step margin was 0.004). Every row walks 60 stairs clean
+# (margin >= MIN_MARGIN); every millimetre from 0.010 to 0.141 m walks 20 (margin >= 0). The torso lean
+# falls with the rise (0.354 rad at 0.11 m, 0 at 0.02-0.03 m). 0.02 m: search_design from the 0.03 m row
+# 2.5 mm apart (12 steps scored); 0.01 m (13 values, the swing's timing searched too, D64): from there to
+# 0.0175 m, then continue_climb (20 steps scored, 400 simulations a rise) to 0.015 m and 1 mm apart,
+# graded, to 0.01 m (with 10 values the stance foot slips ~10 ms after each impact at 0.015 m).
+EXTRA_DESIGNS.update({
+    ("tzafestas-human", 1, 533):
+        ((0.345309, -0.001487, 0.887579, -0.347621, 0.304963, 0.143778, 0.626515, 0.904393, 0.888425,
+          0.050934, 0.678013, 0.691901, 1.02007),
+         0.4779),
+    ("tzafestas-human", 2, 533):
+        ((0.3444, 0.0, 0.8822, -0.2111, 0.221, 0.1496, 0.637, 0.8223, 0.9367, 0.0506), 0.7053),
+    ("tzafestas-human", 3, 533):
+        ((0.3413, 0.0, 0.9127, 0.7509, 0.2101, 0.1574, 0.6446, 0.9795, 0.9502, 0.0443), 0.3782),
+    ("tzafestas-human", 4, 533):
+        ((0.3412, 0.0169, 0.2943, 0.2652, 0.2847, 0.1442, 0.6381, 1.18, 0.9132, 0.0417), 0.3058),
+    ("tzafestas-human", 5, 533):
+        ((0.3266, 0.0713, 0.412, -0.7324, 0.5316, 0.1508, 0.6556, 0.9357, 0.8565, 0.0363), 0.3744),
+    ("tzafestas-human", 6, 533):
+        ((0.3232, 0.1039, 0.0179, -2.0593, 0.4375, 0.1521, 0.6501, 1.0196, 0.841, 0.0368), 0.3027),
+    ("tzafestas-human", 7, 533):
+        ((0.3157, 0.1617, 0.104, -2.1014, 0.4791, 0.1227, 0.6517, 0.7539, 0.7987, 0.0277), 0.5094),
+    ("tzafestas-human", 8, 533):
+        ((0.3072, 0.1868, 0.2043, -3.8101, 0.5567, 0.1401, 0.6889, 0.8028, 0.7663, 0.0232), 0.1156),
+    ("tzafestas-human", 9, 533):
+        ((0.3009, 0.2475, 0.0114, -2.2153, 0.4791, 0.132, 0.701, 0.5469, 0.7304, 0.0155), 0.3021),
+    ("tzafestas-human", 10, 533):
+        ((0.2826, 0.3128, 0.5256, -3.9867, 0.5243, 0.1482, 0.7464, 0.4864, 0.6816, 0.0009), 0.3622),
+    ("tzafestas-human", 11, 533):
+        ((0.2659, 0.3543, 0.9244, -4.699, 0.4342, 0.1699, 0.7683, 0.6688, 0.6629, -0.0073), 0.3033),
+})
 
 # tzafestas-small descents at other treads (DESCENT_SEARCHED): continuation in tread at -0.01 m
 # from the 0.362 m row (search_design, 3 cm apart, 10 steps scored), then in rise 1 cm apart
@@ -192,6 +234,29 @@ EXTRA_DESIGNS.update({
          0.2636),
 })
 
+# tzafestas-small descents at tread 0.40 m (docs/decisions.md D72 (treadgrid)): the 0.42 m rows continued
+# in tread, each at its own rise (search_design from the 0.42 m row at tread 0.40 m, 10 steps scored and 3
+# on the periodic step, 100-137 simulations, 9-52 s each), kept where the 60-step walk is clean (the stored
+# margin). Between 0.362 and 0.42 m the two treads' rows blend only to -0.03 m (below it the 0.362 m rows
+# are of another search, the stance knee bent 0.23-0.88 rad and from -0.05 m its yield delayed: the blend
+# has no periodic step or the stance leg stops); these rows are of the 0.42 m family, so that 0.40-0.42 m
+# blends to -0.06 m. The same continuation on to 0.39 m fails at -0.04 m (best -0.10) and to 0.38 m at
+# -0.05 m (best -0.90).
+EXTRA_DESIGNS.update({
+    ("tzafestas-small", -1, 400):
+        ((0.0833, 0.5157, 0.5377, 0.6654, 0.4929, 0.7286, 0.5873, 0.0513, 0.0), 0.3601),
+    ("tzafestas-small", -2, 400):
+        ((0.1323, 0.4803, 0.5388, 0.7479, 0.5105, 0.6975, 0.6353, 0.0612, 0.0), 0.3922),
+    ("tzafestas-small", -3, 400):
+        ((0.1386, 0.4735, 0.4883, 0.816, 0.4847, 0.6776, 0.6796, 0.0839, 0.0), 0.4263),
+    ("tzafestas-small", -4, 400):
+        ((0.1364, 0.4618, 0.4529, 0.7276, 0.5016, 0.6642, 0.7253, 0.1188, 0.0), 0.2748),
+    ("tzafestas-small", -5, 400):
+        ((0.1523, 0.4435, 0.4059, 0.7596, 0.5285, 0.5714, 0.7381, 0.4105, 0.0), 0.4942),
+    ("tzafestas-small", -6, 400):
+        ((0.1409, 0.4337, 0.4175, 0.7708, 0.6132, 0.5134, 0.7904, 0.5585, 0.0), 0.1872),
+})
+
 #: tzafestas-small: the in-motion family's edge in tread (D64 (tread30)), (rise, tread) -> a design of the
 #: tread continuations (13 or 17 values). Rise 0.08 m, from the 0.362 m row 2.5 mm apart from 0.347 m, scored
 #: on 20 steps: 0.347 m walks 20 stairs cleanly (margin 0.260); at 0.3445 m the best design (score 0.140
@@ -214,7 +279,8 @@ SHORT_TREAD_EDGE: dict = {
 #: The 45 % region (Tzafestas Table III, e_m = e_I = 0.45, lengths exact): at each tabulated
 #: (model, rise, tread) of ``STAIR_TABLE``, the corners on which the design climbs 20 stairs cleanly
 #: under the sliding mode (measured 2026-12-23, tests/test_stair_envelope.py rechecks it both ways).
-#: No climb walks the torso-heavy or torso-light corner (why, per rise: :data:`TORSO_FAILURES`).
+#: No climb walks the torso-light corner and one the torso-heavy one (tzafestas-human at 0.05 m, D70
+#: (lowhuman); why the others fail, per rise: :data:`TORSO_FAILURES`).
 REGION_45: dict = {
     ("tzafestas-small", 5, 362): ("light",),
     ("tzafestas-small", 6, 362): ("light",),
@@ -228,6 +294,21 @@ REGION_45: dict = {
     ("tzafestas-human", 14, 533): ("heavy", "light"),
     ("tzafestas-human", 15, 533): ("heavy",),
     ("tzafestas-human", 16, 533): ("heavy",),
+    # tzafestas-human's climbs below 0.12 m (D70 (lowhuman), measured 2026-12-24): heavy at every one; light
+    # at 0.06, 0.07, 0.10, 0.11 m (a slip in step 3-17 at the others); torso-light slips in step 1-2 to
+    # 0.07 m, its first impact inadmissible above; torso-heavy slips in step 3-5 to 0.06 m, scuffs or lands
+    # inadmissibly above, and walks at 0.05 m: the only climb of either biped on a torso corner.
+    ("tzafestas-human", 1, 533): ("heavy",),
+    ("tzafestas-human", 2, 533): ("heavy",),
+    ("tzafestas-human", 3, 533): ("heavy",),
+    ("tzafestas-human", 4, 533): ("heavy",),
+    ("tzafestas-human", 5, 533): ("heavy", "torso-heavy"),
+    ("tzafestas-human", 6, 533): ("heavy", "light"),
+    ("tzafestas-human", 7, 533): ("heavy", "light"),
+    ("tzafestas-human", 8, 533): ("heavy",),
+    ("tzafestas-human", 9, 533): ("heavy",),
+    ("tzafestas-human", 10, 533): ("heavy", "light"),
+    ("tzafestas-human", 11, 533): ("heavy", "light"),
     ("tzafestas-small", 6, 420): ("heavy",),
     ("tzafestas-small", 7, 420): ("heavy",),
     ("tzafestas-small", 8, 420): ("heavy",),
@@ -278,6 +359,39 @@ REGION_45: dict = {
     ("tzafestas-small", 12, 300): ("heavy",),  # light slips in step 2, torso-heavy scuffs, torso-light slips
 }
 
+# tzafestas-small's descents at tread 0.40 m (D72 (treadgrid), measured 2026-12-24): torso-light slips in the
+# first step (or before the first impact) at every one, heavy slips at step 10-11 at -0.04 and -0.06 m.
+REGION_45.update({
+    ("tzafestas-small", -1, 400): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -2, 400): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -3, 400): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -4, 400): ("light", "torso-heavy"),
+    ("tzafestas-small", -5, 400): ("heavy", "light", "torso-heavy"),
+    ("tzafestas-small", -6, 400): ("light", "torso-heavy"),
+})
+
+#: The 45 % corners at a sample of untabulated treads (D72 (treadgrid)): (rise, tread) (m) -> the corners on
+#: which the design blended in tread (:func:`~bipedlab.gaits.stair_designs.tread_design`) walks 20
+#: stairs cleanly under the sliding mode of Table III's bounds (measured 2026-12-24;
+#: tests/test_tread_grid.py -m slow rechecks it both ways; CT on the exact model walks at every one). As
+#: at the tabulated treads: no climb walks a torso corner (torso-heavy scuffs in step 2, torso-light's
+#: first impact is inadmissible or it slips in step 1), and torso-light slips in step 0-2 going down.
+REGION_45_TREADS: dict = {
+    (0.06, 0.39): ("heavy", "light"),
+    (0.07, 0.39): ("heavy",),  # light scuffs in step 1
+    (0.08, 0.39): ("heavy", "light"),
+    (0.05, 0.356): ("heavy", "light"),
+    (0.08, 0.356): ("heavy", "light"),
+    (0.11, 0.356): ("heavy",),  # light slips at step 11
+    (-0.01, 0.331): ("heavy", "light", "torso-heavy"),  # between 0.30 and 0.362 m (a branch row)
+    (-0.01, 0.346): ("heavy", "light", "torso-heavy"),
+    (-0.01, 0.39): ("heavy", "light", "torso-heavy"),
+    (-0.02, 0.39): ("light", "torso-heavy"),  # heavy slips in step 1
+    (-0.03, 0.39): ("heavy", "light", "torso-heavy"),
+    (-0.04, 0.41): ("heavy", "light", "torso-heavy"),
+    (-0.06, 0.41): ("light", "torso-heavy"),  # heavy slips at step 8
+}
+
 #: Designs searched with the four corners in the objective (:func:`search_robust` over :func:`cases`:
 #: CT on the exact model and SMC on every corner, the worst graded margin), beside the table's
 #: design at the same key (not merged into ``STAIR_TABLE``: the exact model's claims stay the
@@ -308,7 +422,7 @@ REGION_45_ROBUST: dict = {
 #: model (measured 2026-12-24, tests/test_path_tracking.py -m slow rechecks it both ways; the exact model
 #: under its computed-torque feedback walks at every key). This is the claim "sliding mode at 45 % with a
 #: geometric reference"; :data:`REGION_45` is the timed reference's under :class:`~bipedlab.control.
-#: SlidingMode`. tzafestas-human walks all four at every tabulated climb (0.12-0.16 m, tread 0.533 m).
+#: SlidingMode`. tzafestas-human walks all four at every tabulated climb (0.01-0.16 m, tread 0.533 m).
 #: Not walked (the small biped): torso-heavy at 0.05 and 0.07 m (a slip or lift-off in step 1: the steps
 #: speed up 20 %; computed torque with the corner's own model fails the same way),
 #: heavy at 0.05 and -0.01 m (the law's: the perfect law walks them), torso-light going down (a slip in
@@ -322,6 +436,8 @@ REGION_45_PATH: dict = {
     ("tzafestas-small", 10, 362): ("heavy", "light", "torso-heavy", "torso-light"),
     ("tzafestas-small", 11, 362): ("heavy", "light", "torso-heavy", "torso-light"),
     **{("tzafestas-human", cm, 533): CORNERS for cm in range(12, 17)},
+    # and 0.01-0.11 m (D70 (lowhuman), measured 2026-12-24, PATH_SETTINGS' redirection of the first touchdown)
+    **{("tzafestas-human", cm, 533): CORNERS for cm in range(1, 12)},
     ("tzafestas-small", -1, 362): ("light", "torso-heavy"),
     ("tzafestas-small", -2, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy"),
@@ -362,6 +478,17 @@ TORSO_FAILURES: dict = {
     ("tzafestas-human", 14, 533): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
     ("tzafestas-human", 15, 533): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
     ("tzafestas-human", 16, 533): {"torso-heavy": ("SLIP", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
+    # The human's climbs below 0.12 m (D70 (lowhuman), measured 2026-12-24; the perfect law fails each too):
+    # torso-light slips in step 1-2 to 0.07 m, its first impact inadmissible above; torso-heavy slips in
+    # step 3-5 to 0.06 m (walks at 0.05 m), lands inadmissibly at 0.07 m, scuffs above.
+    **{("tzafestas-human", cm, 533): {"torso-heavy": ("SLIP", 3), "torso-light": ("SLIP", 1)}
+       for cm in (1, 2, 3)},
+    ("tzafestas-human", 4, 533): {"torso-heavy": ("SLIP", 3), "torso-light": ("SLIP", 2)},
+    ("tzafestas-human", 5, 533): {"torso-light": ("SLIP", 2)},
+    ("tzafestas-human", 6, 533): {"torso-heavy": ("SLIP", 5), "torso-light": ("SLIP", 2)},
+    ("tzafestas-human", 7, 533): {"torso-heavy": ("INADMISSIBLE_IMPACT", 9), "torso-light": ("SLIP", 2)},
+    **{("tzafestas-human", cm, 533): {"torso-heavy": ("SCUFF", s), "torso-light": ("INADMISSIBLE_IMPACT", 1)}
+       for cm, s in ((8, 4), (9, 3), (10, 2), (11, 2))},
     ("tzafestas-small", 6, 420): {"torso-heavy": ("SCUFF", 1), "torso-light": ("INADMISSIBLE_IMPACT", 1)},
     ("tzafestas-small", 7, 420): {"torso-heavy": ("INADMISSIBLE_IMPACT", 2),
                                   "torso-light": ("INADMISSIBLE_IMPACT", 1)},  # fmt: skip
