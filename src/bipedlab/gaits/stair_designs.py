@@ -18,7 +18,10 @@ each steady step re-anchored and paced before the walk (:func:`anchored_descent`
 two tabulated descents of different searches, one end's row is replaced by a branch row continued
 from the other's family (:data:`DESCENT_BRANCHES`, docs/decisions.md D63). A staircase of
 differing rises is planned step by step on the nominal model before the walk
-(:func:`mixed_staircase_gait`).
+(:func:`mixed_staircase_gait`). Within 1 cm of level ground either way the designs are held touchdowns
+(:data:`NEAR_LEVEL`, :func:`near_level_design`: a climb there is
+:func:`~bipedlab.gaits.held_climb.held_climb_gait`), tabulated to the tenth of a millimetre
+(docs/decisions.md D69 (lowsmall)).
 """
 
 from __future__ import annotations
@@ -159,6 +162,33 @@ STAIR_TABLE: dict = {
         ((0.1348, 0.4788, 0.4422, 0.7825, 1.2027, 0.3973, 1.1946, 0.8787, 0.3016, 0.6771), 0.1431),
 }
 
+# -- low stairs (docs/decisions.md D69 (lowsmall)): tzafestas-small at tread 0.362 m, |rise| < 0.05 m ------
+# The in-motion climbs 0.01-0.04 m (rows of 17 values: SEARCHED, the swing's timing and the starting step's
+# fall, D64), continued down from the 0.05 m row: 2.5 mm apart with the swing's timing searched (13 values,
+# search_design, 12 steps scored) to 0.04 m (the branch row below), with the starting step's fall too (17) to
+# 0.0375 m; then 1.25 mm apart scored on 20 steps (800 simulations a rise), where the torso lean falls from
+# 0.30 to 0.04 rad at 0.03 m and to 0 (Tzafestas §4.3 (ii): vertical) from 0.0225 m on. The 0.04 m row is
+# that low-lean family continued back up from 0.03 m (2.5 mm apart, 20 steps, 600 simulations a rise); the
+# 0.01 m row, scored on 60 steps (climb_score(graded=True), 250 simulations), from the 20-step design (which
+# slipped at step 53), then Nelder-Mead (150 simulations, half the simplex steps) on the worst of its own
+# 60-step margin and the 20-step margins of its interpolations at 1/4, 1/2, 3/4 of the way to the 0.02 m
+# row (before, those strode 2.2-2.4 mm off the tread). Rounded to 4 decimals (0.02, 0.03 m) or 6; the margin
+# is the 60-step walk's.
+STAIR_TABLE.update({
+    ("tzafestas-small", 1, 362):
+        ((0.314077, -0.001748, 1.528271, -3.324489, 1.324539, 0.146197, 0.821141, 1.264753, 0.627922, 0.00574,
+          0.61697, 0.627021, 1.068529, 0.78448, 1.193198, 0.167183, 0.185748), 0.0827),
+    ("tzafestas-small", 2, 362):
+        ((0.3143, 0.0, 1.5938, -3.9776, 0.8169, 0.1571, 0.8272, 1.2157, 0.6295, 0.004, 0.5494, 0.6606, 1.0492,
+          0.7995, 1.2068, 0.1733, 0.1674), 0.3288),
+    ("tzafestas-small", 3, 362):
+        ((0.3106, 0.0409, 1.2441, -5.6722, 0.7548, 0.1527, 0.91, 1.2739, 0.5947, 0.0057, 0.4957, 0.7864,
+          1.0845, 0.7761, 1.1168, 0.1459, 0.1668), 0.311),
+    ("tzafestas-small", 4, 362):
+        ((0.298022, 0.048302, 0.673558, -4.541387, 0.785642, 0.151139, 0.848496, 1.370048, 0.595706, 0.002306,
+          0.445783, 0.840903, 1.182737, 0.760725, 1.105773, 0.157116, 0.161261), 0.3003),
+})
+
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
 DESCENT_LIMIT: dict = {
     ("tzafestas-small", 362): "below 0.07 m down no design found walks: at 0.08 m, of 21 starts (stance knee "
@@ -227,11 +257,104 @@ DESCENT_BRANCHES: dict = {
 
 
 def branch_rows(model_name, lo, hi, tread) -> dict:
-    """{rise (m): row} of the :data:`DESCENT_BRANCHES` rows for the rises strictly between the tabulated
-    ``lo`` and ``hi`` (m) at ``tread``: the ends whose table row is replaced there ({} if none)."""
+    """{rise (m): row} of the :data:`DESCENT_BRANCHES` (and :data:`CLIMB_BRANCHES`) rows for the rises
+    strictly between the tabulated ``lo`` and ``hi`` (m) at ``tread``: the ends whose table row is replaced
+    there ({} if none)."""
     name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
-    rows = DESCENT_BRANCHES.get((name, mm), {}).get((int(round(lo * 100.0)), int(round(hi * 100.0))), {})
+    span = (int(round(lo * 100.0)), int(round(hi * 100.0)))
+    rows = {**DESCENT_BRANCHES.get((name, mm), {}).get(span, {}),
+            **CLIMB_BRANCHES.get((name, mm), {}).get(span, {})}  # the climbs' (D69 (lowsmall))
     return {cm / 100.0: row for cm, (row, _) in rows.items()}
+
+
+# -- low stairs (D69 (lowsmall)), continued: the climbs' branch row, the rises within 1 cm of level ground --
+# 0.04 ... 0.05 m: the 0.05 m row (torso lean 0.35 rad) and the 0.04 m one (0.05 rad, the low-lean family)
+# are of different searches; strictly between them the 0.04 m end is the 13-value design continued down
+# from the 0.05 m row (2.5 mm apart, 12 steps scored, 613 simulations at 0.04 m; lean 0.32 rad), then
+# Nelder-Mead (200 simulations) on the worst of its 60-step margin and its interpolations towards the 0.05 m
+# row at 1/4, 1/2, 3/4 (20 steps each; before, their stride was 2.3 mm off the tread).
+#: (model, tread in mm) -> {(lower cm, upper cm): {cm: (row, margin)}}: :data:`DESCENT_BRANCHES`' climbs.
+CLIMB_BRANCHES: dict = {
+    ("tzafestas-small", 362): {
+        (4, 5): {4: ((0.300825, 0.314735, 1.215405, -0.343638, 0.624707, 0.134129, 1.044768, 0.862217,
+                      0.474676, 0.028385, 0.701979, 0.705776, 1.031434), 0.1202)},
+    },
+}
+
+#: (model, tread in mm) -> {rise (m): (row, margin)}: the designs within 1 cm of level ground
+#: (docs/decisions.md D69 (lowsmall)), all of the held-touchdown family (:data:`DESCENT_SEARCHED`; rows of
+#: 9 values, the climbs' 10 with their push; torso vertical, Tzafestas et al. 1996 §4.1 (iii), §4.3 (ii)),
+#: looked up by :func:`near_level_design` for 0 < |rise| < 0.01 m; from +-0.01 m on, :data:`STAIR_TABLE`.
+#: Going down, continued from the -0.01 m table row towards level ground (search_design, 10 steps and 3 on
+#: the periodic step scored, 200 simulations a rise): the periodic step needs a bent swing knee as the drop
+#: vanishes (the -0.01 m row's 0.086 rad has none from -0.0025 m up). Going up, a held climb
+#: (:func:`~bipedlab.gaits.held_climb.held_climb_gait`), from a grid at 0.005 m (swing knee 0.4-0.6, stance
+#: knee 0-0.1, step time 0.4-0.5 s), then Nelder-Mead (20 steps scored, 200 simulations a rise): the
+#: in-motion family, continued 1.25 mm apart below 0.01 m, walks 20 stairs but slips within 60 (steps 21-33).
+#: The 0.01 m held row is an end only strictly below 0.01 m. The innermost row serves the rises between it
+#: and level ground. The climbs store their starting push (:data:`DESCENT_PUSH`, 1.0 rad/s): below 1 mm no
+#: push lands the starting step on the cycle, and the default 0.75 rad/s lifts the stance foot off in step 1
+#: (0.9-1.0 rad/s walk from 0.01 mm to 2.5 mm). Margins: the 60-step walk's (:func:`walk_margin`, clean); the
+#: held climbs' bind at the impact (the trailing foot lifts off at ~1 mm/s, Chevallereau et al. 2004,
+#: eq. (20)).
+NEAR_LEVEL: dict = {
+    ("tzafestas-small", 362): {
+        -0.0075: ((0.1012, 0.3627, 0.5711, 0.5242, 0.8348, 0.46965, 0.441, 0.00625, 0.0), 0.3246),
+        -0.005: ((0.1012, 0.4827, 0.5711, 0.526544, 0.8348, 0.46965, 0.441, 0.053906, 0.0), 0.2865),
+        -0.0025: ((0.2212, 0.4827, 0.5711, 0.576544, 0.8348, 0.46965, 0.441, 0.053906, 0.0), 0.198),
+        -0.001: ((0.2212, 0.4827, 0.5711, 0.626348, 0.8348, 0.46965, 0.441, 0.054102, 0.0), 0.1848),
+        0.001: ((0.4, 0.45, 0.60625, 0.617578, 0.775, 0.5, 0.4, 0.038672, 0.0, 1.0), 0.1069),
+        0.0025: ((0.4, 0.45, 0.6, 0.617188, 0.7, 0.5, 0.4, 0.032813, 0.0, 1.0), 0.1042),
+        0.005: ((0.4, 0.45, 0.6, 0.615234, 0.7, 0.5, 0.4, 0.034766, 0.0, 1.0), 0.095),
+        0.0075: ((0.4, 0.45, 0.6, 0.664066, 0.7, 0.5, 0.4, 0.035934, 0.0, 1.0), 0.086),
+        0.01: ((0.4, 0.45, 0.6, 0.712504, 0.7, 0.5, 0.4, 0.037496, 0.0, 1.0), 0.0768),
+    },
+}
+#: Below 1 cm the rises are tabulated to the tenth of a millimetre (:data:`NEAR_LEVEL`'s keys).
+_NEAR = 0.01
+
+
+def near_level_design(model_name, rise, tread):
+    """The held-touchdown design for 0 < |``rise``| < 0.01 m (:data:`NEAR_LEVEL`), or None where none is held.
+
+    Linear between the neighbouring rows of the rise's sign, the -0.01 m :data:`STAIR_TABLE` row the
+    outer end going down (the same family), :data:`NEAR_LEVEL`'s 0.01 m row going up (the table's is in
+    motion); between the innermost row and level ground, the innermost row. A rise at 1 cm or more is
+    not looked up here, so every design there, and every plan made from it, is as before.
+    """
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    rows = NEAR_LEVEL.get((name, mm))
+    if not rows or not 0.0 < abs(rise) < _NEAR - 1e-9:
+        return None
+    sign = 1.0 if rise > 0.0 else -1.0
+    pts = {r: row for r, (row, _) in rows.items() if r * sign > 0.0}
+    outer = _key(name, sign * _NEAR, tread)
+    if sign < 0.0 and outer in STAIR_TABLE:
+        pts.setdefault(-_NEAR, STAIR_TABLE[outer][0])
+    if not pts:
+        return None
+    hs = sorted(pts, key=abs)
+    if abs(rise) <= abs(hs[0]):
+        return _options(pts[hs[0]], -1.0)
+    if abs(rise) > abs(hs[-1]):
+        return None
+    k = next(i for i in range(1, len(hs)) if abs(rise) <= abs(hs[i]) + 1e-12)
+    lo, hi = hs[k - 1], hs[k]
+    a = (rise - lo) / (hi - lo)
+    x = (1.0 - a) * _row(pts[lo], -1.0) + a * _row(pts[hi], -1.0)
+    return _options(x, -1.0)
+
+
+def near_level_rises(model_name, tread, sign=1):
+    """The :data:`NEAR_LEVEL` rises (m, ascending) of ``sign`` within 1 cm of level ground (the 0.01 m
+    held end, used only below it, left out): the rises the walk-verified envelope samples there."""
+    rows = NEAR_LEVEL.get((model_name.split("~")[0], int(round(tread * 1000.0))), {})
+    return sorted(r for r in rows if r * sign > 0.0 and abs(r) < _NEAR - 1e-9)
+
+
+def held_climb(options) -> bool:
+    """Whether a climb's ``options`` are held-touchdown ones (:data:`NEAR_LEVEL`) rather than in motion."""
+    return "swing_knee" in dict(options)
 
 
 def _key(model_name, rise, tread):
@@ -256,11 +379,14 @@ def _range_words(model_name, tread):
     if not up and not down and not any(blended.values()):
         none = f"no stair design is tabulated at tread {tread} m"
         return f"{base} at mu = {MU} ({none}){_elsewhere(base, tread, '; tabulated: ')}"
+    near = NEAR_LEVEL.get((base, int(round(tread * 1000.0))), {})
     parts = []
     for s, rises in ((1, up), (-1, down)):
+        # within 1 cm of level ground held rows (D69 (lowsmall)): the range then starts at level ground
+        inner = "0" if any(r * s > 0.0 for r in near) else None
         if rises:
-            parts.append(f"climbs {rises[0]:.2f}-{rises[-1]:.2f} m" if s > 0
-                         else f"descends {rises[-1]:.2f} to {rises[0]:.2f} m")  # fmt: skip
+            parts.append(f"climbs {inner or f'{rises[0]:.2f}'}-{rises[-1]:.2f} m" if s > 0
+                         else f"descends {inner or f'{rises[-1]:.2f}'} to {rises[0]:.2f} m")  # fmt: skip
         elif blended.get(s):  # an untabulated tread between rows: the blend's range there (D72)
             lo, hi = blended[s][:2]
             rows = " and ".join(f"{t:g}" for t in tread_neighbours(base, tread, s))
@@ -293,7 +419,8 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
     plan's cost is this lookup. Strictly between two tabulated descents of different searches, an
     end's row is its :data:`DESCENT_BRANCHES` row, continued from the other end's family (D63 (gaps));
     ``branches=False``: the table's rows there too (a mixed plan's neighbouring shapes, as before the
-    branches: a rise strictly inside such an interval then raises, as it did).
+    branches: a rise strictly inside such an interval then raises, as it did). Within 1 cm of level
+    ground, :func:`near_level_design` (held touchdowns of either sign, D69 (lowsmall)), where it holds rows.
 
     Raises
     ------
@@ -304,6 +431,9 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
     """
     h = check.finite("stair_height", rise)
     d = check.positive("stair_tread", tread)
+    near = near_level_design(model_name, h, d)  # 0 < |rise| < 1 cm (D69 (lowsmall))
+    if near is not None:
+        return near
     sign = 1 if h > 0.0 else -1
     rises = tabulated(model_name, d, sign)
     eps = 1e-9
@@ -337,7 +467,8 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
     rows = {r: STAIR_TABLE[_key(name, r, d)][0] for r in (lo, hi)}
     bridge = branch_rows(name, lo, hi, d)
     if bridge and not branches:
-        raise ValueError(f"rise {h:g} m falls between two kinds of descent design ({lo:.2f} to {hi:.2f} m), "
+        raise ValueError(f"rise {h:g} m falls between two kinds of {'climb' if h > 0 else 'descent'} design "
+                         f"({lo:.2f} to {hi:.2f} m), "
                          f"bridged by a branch row only (branches=False): "
                          f"{_range_words(model_name, d)}")  # fmt: skip
     rows.update(bridge)  # strictly inside the interval: the end continued from the other's family
@@ -708,6 +839,10 @@ def _gait(model, rise, tread, options, steps=ANCHOR_STEPS):
         return anchored_descent(model, rise, tread, items, min(steps, ANCHOR_STEPS))
     if rise < 0.0:
         return descent_gait(model, rise, tread=tread, **dict(options))
+    if held_climb(options):  # a climb within 1 cm of level ground (NEAR_LEVEL, D69 (lowsmall))
+        from .held_climb import held_climb_gait
+
+        return held_climb_gait(model, rise, tread=tread, **dict(options))
     opts = {**model_options(model.name), **dict(options)}
     return stair_gait(model, rise, tread=tread + opts.pop("reach", 0.0), **opts)
 
@@ -840,7 +975,8 @@ def paced_descent_step(model, rise, tread, options, theta_plus, dtheta_plus, arr
     ks = o.get("stance_knee", 0.0)
     qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     omega = _cycle(model, o["step_time"], qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"],
-                   o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0)).omega  # fmt: skip
+                   o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0),
+                   o.get("start_load", 1.0)).omega  # fmt: skip
     pace = float(np.clip(omega / max(arrival_rate, 1e-3), 0.7, 1.4))
     paced = {**o, "step_time": o["step_time"] * pace}
     return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread, **paced)
@@ -898,9 +1034,12 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
                          f"got {', '.join(sorted(overrides))}")  # fmt: skip
     for k, r in enumerate(rises):
         try:
-            stair_design(model.name, r, d)
+            design = stair_design(model.name, r, d)
         except ValueError as e:
             raise ValueError(f"stair_height[{k}] = {r:g}: {e}") from None
+        if r > 0.0 and held_climb(design):  # its steps are in-motion climbs and held descents
+            raise ValueError(f"stair_height[{k}] = {r:g}: a climb below {_NEAR:g} m is a held touchdown "
+                             f"(D69), which a mixed staircase does not plan; uniform, it walks")  # fmt: skip
     return _mixed_plan(model, rises, d)
 
 
@@ -1103,7 +1242,10 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
     out = []
     if own > 0.0:
         table = tabulated(model.name, tread, 1)
-        near = [r for r in table if abs(r - own) < 0.0101]
+        # the low climbs (D69 (lowsmall), below RANDOM_CLIMB_LOWEST) are not neighbours of the verified ones:
+        # the 0.04 m row beside a 0.05 m climb would add a candidate the verified plans did not have
+        low = RANDOM_CLIMB_LOWEST.get((model.name.split("~")[0], int(round(tread * 1000))), 0.0)
+        near = [r for r in table if abs(r - own) < 0.0101 and (r < low - 1e-9) == (own < low - 1e-9)]
         for dr in sorted({*near, *((round(prev, 3), round(0.5 * (own + prev), 3)) if prev > 0.0 else ())}
                          - {round(own, 3)}):  # fmt: skip
             opts = {**model_options(model.name), **stair_design(model.name, dr, tread)}
@@ -1512,7 +1654,8 @@ def _design_cycle(model, rise, tread, options):
     qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     T = o["step_time"]
     key = (model, T, qh, qk, o["swing_fraction"], o["knee_fraction"] * T / T, o["knee_lift"],
-           o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0))  # as walking_gait keys it
+           o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0),
+           o.get("start_load", 1.0))  # as walking_gait keys it
     if key in _NO_CYCLE:  # searched before and none found: the cache below keeps only the cycles found
         raise ValueError(_NO_CYCLE[key])
     try:
@@ -1571,6 +1714,10 @@ def _periodic_table(model, rise, tread, options):
 #: seeds 0, 3, 6 of 0-9 are refused, to -0.05 m all ten, a step after a jump of 3 cm or more up out of
 #: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9).
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
+#: (model, tread in mm) -> the lowest rise (m) a random climb draws: the range over which the random
+#: staircases were verified (D48, D55), so that the low climbs tabulated since (0.01-0.04 m, D69 (lowsmall))
+#: leave every seeded staircase as it was.
+RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
 
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
 #: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
@@ -1585,12 +1732,15 @@ MIXED_REGION: dict = {
 def _drawn_range(model_name, tread, sign, deepest=None):
     """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
     contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`) and no deeper than
-    ``deepest`` (default :data:`RANDOM_DESCENT_DEEPEST`)."""
+    ``deepest`` (default :data:`RANDOM_DESCENT_DEEPEST`); going up no lower than
+    :data:`RANDOM_CLIMB_LOWEST`."""
     rises = tabulated(model_name, tread, sign)
     if not rises:
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
                          f"{'down' if sign < 0 else 'up'}")  # fmt: skip
     lo, hi = rises[0], rises[-1]
+    if sign > 0:
+        lo = max(lo, RANDOM_CLIMB_LOWEST.get((model_name.split("~")[0], int(round(tread * 1000))), lo))
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
         gaps = DESCENT_GAPS.get((model_name.split("~")[0], int(round(tread * 1000))), ())
         if deepest is None:
@@ -1696,7 +1846,7 @@ def simulate_cycle(model, rise, tread, options, *, steps=CYCLE_STEPS, mu=MU):
     qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     T = o["step_time"]
     c = _cycle(model, T, qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"], o["lift_fraction"],
-               rise, ks, o.get("yield_fraction", 0.0))  # fmt: skip
+               rise, ks, o.get("yield_fraction", 0.0), o.get("start_load", 1.0))  # fmt: skip
     table = descent_step(model, rise, c.theta_plus, c.dtheta_plus, tread=tread, **o)
     ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=_outputs(model))
     terrain = Staircase(rises=(rise,) * (steps + 3), tread=tread, start=0.2)
