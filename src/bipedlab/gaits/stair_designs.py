@@ -1066,14 +1066,30 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
 SLEW = 0.01
 
 
-def _design_rises(rises):
+def _design_rises(rises, junctions=()):
     """The rise whose design each step of a mixed staircase uses: its own, approached at :data:`SLEW`
-    a step from the previous step's within a family (up or down); a change of sign takes its own."""
+    a step from the previous step's within a family (up or down); a change of sign takes its own.
+
+    ``junctions`` (m): the tabulated rises where two families of designs meet (:func:`_junctions`): a
+    design rise that would cross one stops on it for a step (D73): its own row, which each side's
+    family interpolates to, so that a step never takes a shape halfway into the other family."""
     out = [rises[0]]
     for r in rises[1:]:
         p = out[-1]
-        out.append(r if (r > 0.0) != (p > 0.0) else min(max(r, p - SLEW), p + SLEW))
+        if (r > 0.0) != (p > 0.0):
+            out.append(r)
+            continue
+        d = min(max(r, p - SLEW), p + SLEW)
+        crossed = [j for j in junctions if min(p, d) + 1e-9 < j < max(p, d) - 1e-9]
+        out.append(min(crossed, key=lambda j: abs(j - p)) if crossed else d)
     return out
+
+
+def _junctions(model_name, tread):
+    """The tabulated descents where a :data:`DESCENT_BRANCHES` interval meets its neighbour (m): the ends
+    of the branch intervals, whose two sides interpolate between designs of different families."""
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    return tuple(sorted({cm / 100.0 for key in DESCENT_BRANCHES.get((name, mm), {}) for cm in key}))
 
 
 _EVENT_WORDS = dict(SLIP="slip", LIFTOFF="lift off", SCUFF="scuff", PENETRATION="penetrate the ground",
@@ -1109,6 +1125,15 @@ TRANSITS = (
     (0.663, 0.631, 0.489, 1.059, 0.464, 0.561, 0.168, 2.64),
     (0.65, 0.566, 0.626, 1.29, 0.357, 0.906, 0.25, 3.407),  # after the starting climb, 0.06-0.08 m
 )
+#: More climb -> descent transition steps (D73), tried only after :data:`TRANSITS` (where none of those
+#: is clean, or the backtracking has spent the clean ones), so that every plan TRANSITS made is unchanged.
+#: From ``benchmarks/transit_steps.py --alone`` (a draw covers a pair where the transition alone is clean;
+#: the descent after it is left to the plan's fallback candidates): 2000 draws (``--seed 22 --wide``) from
+#: 0.11 m onto -0.04 m (two stairs each) gave 10 clean transitions; with this one the plan walks
+#: (0.11, 0.11, -0.04, -0.04), with each of the other nine the descent after it fails.
+LATE_TRANSITS = (
+    (0.5, 0.885, 0.78, 1.348, 0.333, 0.494, 0.421, 3.861),  # 0.11 m onto -0.04 m
+)
 #: How many steps before the furthest one a mixed plan may change its choice of candidate (D48), while
 #: it has simulated fewer than SIM_BUDGET steps per stair (a refusal's cost; an average step takes 3-5).
 BACKTRACK, SIM_BUDGET = 6, 40
@@ -1117,6 +1142,11 @@ BACKTRACK, SIM_BUDGET = 6, 40
 #: own tripped on it, by 0.25 mm, in the walk (whose state differs from the plan's in the 5th digit).
 #: Not more: the -0.014 m descent's own starting step clears the nose by 2.0 mm.
 CORNER_CLEARANCE = 0.0015
+#: And the least (m) a step that joins a descent deeper than DEEP_BELOW (m) keeps (D73): the table's own
+#: -0.05 m design passes 0.98 mm from the nose in its second step planned alone (1.5 mm in its 20-step
+#: walk, -0.07 m's 1.7 mm), and walks 60 steps clean; the whole plan's walk (:func:`_first_unplanned`)
+#: still sends back any step that trips in it.
+DEEP_CORNER_CLEARANCE, DEEP_BELOW = 0.0008, -0.045
 #: The descent after a climb -> descent transition step, the fallback's fixed paces of the step before's
 #: shape (D55): its step time times these.
 SETTLE_PACES = (1.1, 1.2, 1.3)
@@ -1207,7 +1237,8 @@ def _clean_margin(r, rises, tread, k, w):
         return None
     if any(e.kind.name in _VIOLATIONS for e in r.events):
         return None
-    if corner_clearance(r, rises, tread) < CORNER_CLEARANCE:
+    deep = min(rises[k - 1], rises[k - 2] if k > 1 else 0.0) < DEEP_BELOW
+    if corner_clearance(r, rises, tread) < (DEEP_CORNER_CLEARANCE if deep else CORNER_CLEARANCE):
         return None
     edge = 0.2 + (k - 1) * tread  # the riser of the stair the foot lands on: on its tread, clear
     if not edge + FOOTHOLD_MARGIN < r.impacts[0].foot[0] < edge + tread - FOOTHOLD_MARGIN:
@@ -1273,6 +1304,37 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
                 out.append(descent_step(model, rises[j], th, dth, tread=tread,
                                         **{**shape, "step_time": shape["step_time"] * pace}))
             except ValueError:  # no posture with that shape
+                continue
+    return out
+
+
+def _wide_steps(model, rises, tread, j, th, dth, arrival):
+    """Step j (a descent after a descent) re-anchored at ``th, dth`` with the shape of every tabulated
+    descent design (the table's rows, :func:`stair_design` with ``branches=False``, and the
+    :data:`DESCENT_BRANCHES` rows), plain and paced by ``arrival`` (after a transition step also slowed
+    by :data:`SETTLE_PACES`): the last candidates of a descent whose own and neighbouring designs' steps
+    all fail (D73). A jump of several centimetres between descents leaves the biped at a stance rate the
+    neighbouring designs were not made for (2.6 rad/s after -0.047 m, against the -0.04 m cycle's
+    2.2): a design of another depth (its stance-knee bend, its timing) lands it."""
+    from .tzafestas import descent_step
+
+    out = []
+    name, mm = model.name.split("~")[0], int(round(tread * 1000.0))
+    branches = [_options(row, -1.0) for rows in DESCENT_BRANCHES.get((name, mm), {}).values()
+                for row, _ in rows.values()]  # and the branch rows' (D63): the other family at a junction
+    for dr in (*tabulated(model.name, tread, -1), *branches):
+        try:
+            shape = dr if isinstance(dr, dict) else stair_design(model.name, dr, tread, branches=False)
+        except ValueError:  # no design there
+            continue
+        shape = {k: v for k, v in shape.items() if k != DESCENT_PUSH}
+        # after a transition step (it arrives nearly stalled, D55) also slowed by SETTLE_PACES
+        for pace in (None, 1.0, *(SETTLE_PACES if j > 1 and rises[j - 2] > 0.0 else ())):
+            try:
+                out.append(_paced(model, rises[j], tread, shape, th, dth, arrival) if pace is None
+                           else descent_step(model, rises[j], th, dth, tread=tread,
+                                             **{**shape, "step_time": shape["step_time"] * pace}))
+            except ValueError:  # no posture, or no periodic step to pace by, with that shape
                 continue
     return out
 
@@ -1418,7 +1480,7 @@ def _mixed_plan(model, rises, tread):
     from .plan import GaitPlan
     from .reference import StepReference
 
-    design_rises = _design_rises(rises)
+    design_rises = _design_rises(rises, _junctions(model.name, tread))
     designs = []
     for j, r in enumerate(design_rises):
         try:
@@ -1447,23 +1509,41 @@ def _mixed_plan(model, rises, tread):
 
     errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
-    def walk(k, state, tables, ctx, rate=None, place=None):
+    def walk(k, state, tables, ctx, rate=None, place=None, tiers=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
-        rate nearest it first), and the last result tried. ``place``: a climb's reference with its
-        fall delayed by a shift (of the step time): a climb lands in motion, where its foot meets the
-        tread, so where the best candidate lands more than PLACE_TOLERANCE off its foothold, the fall
-        is shifted, by secant steps on the simulated landing (up to three; D45's handle)."""
+        rate nearest it first), the last result tried and the fallback tiers tried. ``place``: a climb's
+        reference with its fall delayed by a shift (of the step time): a climb lands in motion, where
+        its foot meets the tread, so where the best candidate lands more than PLACE_TOLERANCE off its
+        foothold, the fall is shifted, by secant steps on the simulated landing (up to three; D45's
+        handle). The fallback tiers ("near": the neighbouring designs' shapes; "wide": every tabulated
+        descent's, D73) are tried where ``tables`` leave no clean candidate, or, given ``tiers``, those
+        tiers alone (a step whose clean candidates the backtracking has spent, D73)."""
         n0 = len(errors)
         tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
         good = [t for t in tried if t[2] is not None]
-        if not good and k > 1 and ctx is not None:
-            # A descent whose own design's steps all slip from where the biped is (after a fast
-            # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase): the step re-anchored with
-            # the neighbouring designs' shapes, one stair of its own rise down all the same.
-            near = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
-            more = [t for t in ((table, *step(table, state, k)) for table in near) if t[1] is not None]
+        used = set()
+        for tier in ("near", "wide", "late"):
+            if (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or ctx is None:
+                continue
+            if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0):
+                continue
+            if (tier == "late") != (rate is not None):  # a climb -> descent transition: LATE_TRANSITS
+                continue
+            # near: a descent whose own design's steps all slip from where the biped is (after a fast
+            # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase), the step re-anchored with the
+            # neighbouring designs' shapes, one stair of its own rise down all the same; wide: a descent
+            # between very different ones (D73: after -0.047 m, arriving at 2.6 rad/s, a -0.04 m stair
+            # walks only with the shallow designs' straight stance), every tabulated descent's shape.
+            used.add(tier)
+            if tier == "near":
+                tabs = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
+            elif tier == "wide":
+                tabs = _wide_steps(model, rises, tread, k - 1, *ctx)
+            else:
+                tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
+            more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
             tried += more
-            good = [t for t in more if t[2] is not None]
+            good += [t for t in more if t[2] is not None]
         last = tried[-1][1] if tried else (errors[-1] if len(errors) > n0 else None)
 
         def miss(t):  # where the foot landed from its foothold, k treads from the start (m)
@@ -1498,21 +1578,32 @@ def _mixed_plan(model, rises, tread):
 
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
-                          + PLACE_WEIGHT * off(t)), last  # fmt: skip
-        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)), last
+                          + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
+        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)), last, used
 
     verified = [0]
 
     state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
     # frames[j]: (the state step j starts from, its clean candidates best first, the one in use)
-    good, last = walk(1, state, [first.reference.tables[0]], None)
-    frames = [[state, good, 0]]
+    good, last, _ = walk(1, state, [first.reference.tables[0]], None)
+    # frames[j][3]: what step j's spare tiers need (its context, its rate, the tiers not yet tried), or None
+    frames = [[state, good, 0, None]]
     fail, deepest = (1, last), 1  # the furthest step that failed (its count, its last result)
     PLAN_STEP_TIMES.clear()
     PLAN_STEP_CPU.clear()
     clock, cpu = time.perf_counter(), time.process_time()
     while True:
-        st, good, i = frames[-1]
+        st, good, i, spare_tiers = frames[-1]
+        if i >= len(good) and spare_tiers is not None and sims[0] < SIM_BUDGET * len(rises):
+            # This step's clean candidates are spent: first its fallback tiers that it did not need
+            # (D73): a step between very different descents may leave a state only another shape of
+            # the step before's lets the next step leave.
+            frames[-1][3] = None
+            ctx_, rate_, rest = spare_tiers
+            more, _, _ = walk(len(frames), st, [], ctx_, rate_, None, rest)
+            if more:
+                frames[-1][1] = good + more
+                continue
         if i >= len(good):
             # This step's clean candidates are spent: the next best of the step before, within
             # BACKTRACK steps of the furthest one reached (a transition step that lands clean may
@@ -1550,11 +1641,13 @@ def _mixed_plan(model, rises, tread):
             continue
         try:
             nxt, tables, ctx, rate, place = _step_candidates(model, rises, tread, designs, k, good[i][1], st)
-            good_next, last_next = walk(k + 1, nxt, tables, ctx, rate, place)
+            good_next, last_next, used = walk(k + 1, nxt, tables, ctx, rate, place)
         except _FAILURES as e:  # building this step's candidates failed from this state (D67): as if
-            good_next, last_next = [], e  # none walked; the search goes on (another state, or a refusal)
+            good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
+            ctx = None  # a refusal)
         if good_next:
-            frames.append([nxt, good_next, 0])
+            rest = {"near", "wide", "late"} - used
+            frames.append([nxt, good_next, 0, (ctx, rate, rest) if rest and ctx is not None else None])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
                 PLAN_STEP_CPU.append(time.process_time() - cpu)
@@ -1634,9 +1727,11 @@ def _periodic_table(model, rise, tread, options):
 
 
 #: (model, tread in mm) -> the deepest rise (m) a random descent (:func:`random_staircase`) draws: the
-#: range over which the mixed staircases were verified (D44; the deeper uniform descents of D47 are
-#: not verified as random staircases).
-RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.03}
+#: range over which the random staircases were verified (D44: -0.03 m; D73: -0.04 m, 50 uniform draws at
+#: seeds 0-9, 100 at seeds 0-7 and 50-step random walks of 1 cm at seeds 0-9 plan and walk; to -0.045 m
+#: seeds 0, 3, 6 of 0-9 are refused, to -0.05 m all ten, a step after a jump of 3 cm or more up out of
+#: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9).
+RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
 #: (model, tread in mm) -> the lowest rise (m) a random climb draws: the range over which the random
 #: staircases were verified (D48, D55), so that the low climbs tabulated since (0.01-0.04 m, D69 (lowsmall))
 #: leave every seeded staircase as it was.
@@ -1644,18 +1739,19 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
 
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
 #: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
-#: changes of sign were measured to walk (D48). Down: from -0.015 m (a climb after a shallower descent
-#: lands short on its first stair and the next one trips); up: to 0.07 m (from a descent onto 0.08 m
-#: and more the first climb slips).
+#: changes of sign were measured to walk (D48: -0.03 ... -0.015 and 0.05 ... 0.07 m; D73: the whole
+#: descent range the random descents draw, -0.04 ... -0.01 m, and climbs to 0.10 m: 50-step flights
+#: at seeds 0-9 walk; with climbs to 0.11 m seeds 0, 3, 9 are refused, with descents to -0.05 m seed 6).
 MIXED_REGION: dict = {
-    ("tzafestas-small", 362): ((-0.03, -0.015), (0.05, 0.07)),
+    ("tzafestas-small", 362): ((-0.04, -0.01), (0.05, 0.10)),
 }
 
 
-def _drawn_range(model_name, tread, sign):
+def _drawn_range(model_name, tread, sign, deepest=None):
     """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
     contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`) and no deeper than
-    :data:`RANDOM_DESCENT_DEEPEST`; going up no lower than :data:`RANDOM_CLIMB_LOWEST`."""
+    ``deepest`` (default :data:`RANDOM_DESCENT_DEEPEST`); going up no lower than
+    :data:`RANDOM_CLIMB_LOWEST`."""
     rises = tabulated(model_name, tread, sign)
     if not rises:
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
@@ -1665,12 +1761,14 @@ def _drawn_range(model_name, tread, sign):
         lo = max(lo, RANDOM_CLIMB_LOWEST.get((model_name.split("~")[0], int(round(tread * 1000))), lo))
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
         gaps = DESCENT_GAPS.get((model_name.split("~")[0], int(round(tread * 1000))), ())
-        deepest = RANDOM_DESCENT_DEEPEST.get((model_name.split("~")[0], int(round(tread * 1000))), lo)
+        if deepest is None:
+            deepest = RANDOM_DESCENT_DEEPEST.get((model_name.split("~")[0], int(round(tread * 1000))), lo)
         lo = max([lo, deepest] + [b for _, b, _ in gaps])
     return lo, hi
 
 
-def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4):
+def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
+                     region=None):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
     going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
 
@@ -1683,11 +1781,15 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     With ``flight=None``: one random walk of ``step`` over the whole region of both signs (the
     tabulated climbs and the descents' part next to level ground), the gap between them (level
     ground) taken in one step: long flights, fewer changes of sign.
+
+    ``deepest`` (m): the deepest descent drawn instead of :data:`RANDOM_DESCENT_DEEPEST`'s; ``region``:
+    ((down lo, down hi), (up lo, up hi)) instead of :data:`MIXED_REGION`'s (the staircases verified
+    before D73 are drawn with ``deepest=-0.03`` and ``region=((-0.03, -0.015), (0.05, 0.07))``).
     """
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     rng = np.random.default_rng(seed)
     if sign == 0 and flight is None:
-        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s) for s in (-1, 1))
+        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest) for s in (-1, 1))
         walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
         u, out = rng.uniform(0.0, span), []
         for _ in range(n):
@@ -1697,12 +1799,13 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
             u = abs(u) if u < 0.0 else 2.0 * span - u if u > span else u
         return tuple(out)
     if sign == 0:
-        if (name, mm) not in MIXED_REGION:
+        if region is None and (name, mm) not in MIXED_REGION:
             raise ValueError(f"no region of both signs is measured for {model_name} at tread {tread} m "
                              f"(MIXED_REGION)")  # fmt: skip
         if int(flight) < 1:
             raise ValueError(f"flight must be a positive number of stairs, got {flight!r}")
-        regions, walk = MIXED_REGION[(name, mm)], SLEW if step is None else float(step)
+        regions = MIXED_REGION[(name, mm)] if region is None else region
+        walk = SLEW if step is None else float(step)
         out, up = [], bool(rng.random() < 0.5)
         while len(out) < n:
             lo, hi = regions[up]
@@ -1713,7 +1816,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
                 r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
             up = not up
         return tuple(out[:n])
-    lo, hi = _drawn_range(model_name, tread, sign)
+    lo, hi = _drawn_range(model_name, tread, sign, deepest)
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
