@@ -65,7 +65,7 @@ def test_a_branch_row_is_used_strictly_inside_its_interval_and_nowhere_else():
     """At the tabulated rises and in every other interval the table's rows, as before the branches; inside,
     the branch end interpolated with the table's other end (each computed here from the rows)."""
     rows = SD.DESCENT_BRANCHES[(NAME, 362)]
-    assert set(rows) == {(-4, -3), (-5, -4)}
+    assert set(rows) == {(-4, -3), (-5, -4), (-2, -1)}  # -0.02 ... -0.01 m: D80 (band), tests/test_band.py
     down = SD.tabulated(NAME, TREAD, -1)
     assert down == pytest.approx([-0.07, -0.06, -0.05, -0.04, -0.03, -0.02, -0.01])  # no branch rise listed
     for h in down:  # a tabulated rise: its own row, never a branch's
@@ -78,6 +78,8 @@ def test_a_branch_row_is_used_strictly_inside_its_interval_and_nowhere_else():
                 continue
             plain = _interpolated(h, lo, _table(lo), hi, _table(hi))
             key = (round(lo, 2), round(hi, 2))
+            if key == (-0.02, -0.01):  # its branch row stores its push (D80 (band)): tests/test_band.py
+                continue
             if key not in BRIDGED:
                 assert got == pytest.approx(plain), h
                 continue

@@ -124,8 +124,8 @@ def test_a_rise_outside_the_range_at_an_untabulated_tread_is_refused_naming_it_a
         SD.stair_design(SMALL, -0.04, 0.38)
     assert SD.TREAD_LIMITS[(SMALL, 362, 400, -1)][1] in str(e.value)
     with pytest.raises(ValueError) as e:  # a band inside the range where the blend fails
-        SD.stair_design(SMALL, -0.015, 0.38)
-    assert "falls in a gap of the designs blended at tread 0.38 m" in str(e.value)
+        SD.stair_design(SMALL, -0.015, 0.398)
+    assert "falls in a gap of the designs blended at tread 0.398 m" in str(e.value)
     assert SD.TREAD_HOLES[(SMALL, 362, 400, -1)][0][4] in str(e.value)
     with pytest.raises(ValueError) as e:  # an interval where no blend walks
         SD.stair_design(SMALL, 0.11, 0.32)
@@ -215,9 +215,9 @@ def test_every_sampled_rise_and_tread_walks_twenty_stairs_cleanly():
 def test_the_refusals_inside_the_ranges_are_what_the_blend_does_there():
     """Each TREAD_HOLES band and TREAD_LIMITS cut is measured: the blend walked there fails as recorded."""
     m = models.get(SMALL)
-    r = SE.simulate_case(m, -0.015, 0.37, SD.tread_blend(SMALL, -0.015, 0.37), steps=20)
-    assert SD.nose_clearance(r, 0.37) < SD.NOSE_CLEARANCE  # grazes the nose (0.7 mm)
-    r = SE.simulate_case(m, 0.065, 0.364, SD.tread_blend(SMALL, 0.065, 0.364), steps=20)
+    r = SE.simulate_case(m, -0.013, 0.398, SD.tread_blend(SMALL, -0.013, 0.398), steps=20)
+    assert SD.nose_clearance(r, 0.398) < SD.NOSE_CLEARANCE  # grazes the nose (4.87 mm, D80 (band))
+    r = SE.simulate_case(m, 0.063, 0.363, SD.tread_blend(SMALL, 0.063, 0.363), steps=20)
     assert SE.first_violation(r)[:2] == ("SLIP", 2)
     with pytest.raises(ValueError):  # no periodic step, or the stance leg stops before the touchdown
         SE.simulate_case(m, -0.035, 0.38, SD.tread_blend(SMALL, -0.035, 0.38), steps=20)

@@ -248,8 +248,15 @@ DESCENT_GAPS: dict = {}
 #:   continued up from the -0.05 m row through -0.045 m (search_design, 10 steps and 3 on the periodic
 #:   step, 170 simulations each, 250 s: -0.045 m margin 0.431; -0.04 m: stance knee 0.574 rad, the
 #:   yield from 0.535 of the step).
+#: * -0.02 ... -0.01 m (D80 (band)): the table's rows interpolated walk clean but pass the stance tread's
+#:   nose 0.84 mm clear at -0.015 m (5 mm asked): beyond -0.013 m no push lands the starting step on the
+#:   cycle and the default 0.75 rad/s serves, above it the matched push (1.0-1.08 rad/s) hurries the fall.
+#:   The branch -0.01 m row is the -0.02 m row continued up through -0.015 m (search_design, 20 steps and 3
+#:   on the periodic step, 151 simulations each, 31 s), its starting push stored (the tenth value, D56):
+#:   the default 0.75 rad/s, what the -0.02 m row validates, so that the push does not switch inside.
 DESCENT_BRANCHES: dict = {
     ("tzafestas-small", 362): {
+        (-2, -1): {-1: ((0.1346, 0.3727, 0.5562, 0.7267, 0.7985, 0.4712, 0.4803, 0.0125, 0.0, 0.75), 0.3174)},
         (-4, -3): {-3: ((0.12, 0.4087, 0.4939, 0.966, 0.8116, 0.4661, 0.8699, 0.4524), 0.4043)},
         (-5, -4): {-4: ((0.1837, 0.3927, 0.6716, 0.9514, 1.0523, 0.342, 0.7564, 0.5739, 0.5347), 0.3404)},
     },
@@ -274,8 +281,13 @@ def branch_rows(model_name, lo, hi, tread) -> dict:
 # Nelder-Mead (200 simulations) on the worst of its 60-step margin and its interpolations towards the 0.05 m
 # row at 1/4, 1/2, 3/4 (20 steps each; before, their stride was 2.3 mm off the tread).
 #: (model, tread in mm) -> {(lower cm, upper cm): {cm: (row, margin)}}: :data:`DESCENT_BRANCHES`' climbs.
+#: 0.06 ... 0.07 m (D80 (band)): the table's rows interpolated stride 2.2 mm long at 0.065 m (2 mm allowed);
+#: strictly between them the 0.07 m end is its table row re-searched (Nelder-Mead, 200 simulations, 74 s) on
+#: the worst of its 20-step margin and its interpolations towards the 0.06 m row at 0.2, 0.35, 0.5, 0.65 and
+#: 0.8 of the way (``--climb-neighbour 0.06``): 60-step margin 0.271, 0.263-0.269 at 0.0625-0.0675 m.
 CLIMB_BRANCHES: dict = {
     ("tzafestas-small", 362): {
+        (6, 7): {7: ((0.2806, 0.4263, 1.4068, -2.7858, 0.421, 0.1499, 1.159, 0.5594, 0.4669, 0.0118), 0.271)},
         (4, 5): {4: ((0.300825, 0.314735, 1.215405, -0.343638, 0.624707, 0.134129, 1.044768, 0.862217,
                       0.474676, 0.028385, 0.701979, 0.705776, 1.031434), 0.1202)},
     },
@@ -568,17 +580,16 @@ TREAD_LIMITS: dict = {
 #: refused (D72): there the blend was walked and fails, though the band's edges walk.
 TREAD_HOLES: dict = {
     ("tzafestas-small", 362, 400, -1): [(
-        -0.02, -0.01, 0.362, 0.40, "strictly between -0.01 and -0.02 m the blend passes the stance tread's "
-        "nose 0.7-4.8 mm clear (5 mm asked; -0.0125 and -0.015 m at 0.365-0.395 m), as the 0.362 m rows' "
-        "own interpolation does (0.84 mm at -0.015 m)")],
+        -0.02, -0.01, 0.395, 0.40, "strictly between -0.01 and -0.02 m the blend passes the stance tread's "
+        "nose 4.87 mm clear (5 mm asked) at -0.013 m, 0.398 m (at 0.362-0.395 m, with the 0.362 m end's "
+        "branch row, D80 (band), every rise walks to the table's margins)")],
     ("tzafestas-small", 400, 420, -1): [(
         -0.02, -0.01, 0.40, 0.42, "strictly between -0.01 and -0.02 m the blend passes the stance tread's "
         "nose 4.85 mm clear at -0.015 m, 0.41 m (5 mm asked)")],
     ("tzafestas-small", 362, 420, 1): [(
-        0.0595, 0.0725, 0.362, 0.366, "at treads 0.362-0.366 m the 0.06-0.07 m blends slip in step 2 (at "
-        "0.363 and 0.364 m every 2.5 mm of rise, at 0.365 m 0.065 m: the starting step lands 3 cm long, the "
-        "next one short; the 0.362 m rows' own 0.065 m interpolation walks with its stride 2.2 mm off the "
-        "tread, beyond the table's 2 mm)")],
+        0.0595, 0.0725, 0.362, 0.365, "at treads 0.362-0.365 m the 0.06-0.065 m blends slip in step 2 (0.062 "
+        "m at 0.364 m, 0.063 and 0.065 m at 0.363 m, the 0.362 m end's 0.06-0.07 m branch row included, D80 "
+        "(band); from 0.3648 m on every rise walks)")],
 }
 #: (model, lower tread, upper tread in mm, sign) -> {end's tread in mm: {rise in cm: (row, margin)}}: the
 #: rows one end of an interval between two treads takes instead of its table rows, continued in tread from
