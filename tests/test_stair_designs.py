@@ -212,12 +212,16 @@ def test_every_descent_s_starting_step_lands_admissibly_swept_at_1_mm(rise):
 
 
 def test_the_push_that_ends_on_the_cycle_is_replaced_where_its_starting_step_does_not_land():
-    """-0.017 m (interpolated): the matched push (descent_gait's own) lands short, on the upper tread;
+    """-0.017 m (the table's -0.01 and -0.02 m rows interpolated, as stair_design did before the branch row
+    that stores its push, D80 (band)): the matched push (descent_gait's own) lands short, on the upper tread;
     starting_push falls back to one that lands. At -0.01 m (tabulated) the matched push is kept."""
     from bipedlab.gaits.tzafestas import descent_gait
 
+    lo, hi = (np.asarray(SD.STAIR_TABLE[SD._key(SMALL.name, h, TREAD)][0]) for h in (-0.02, -0.01))
+    designs = {-0.017: SD._options(0.7 * lo + 0.3 * hi, -0.017),
+               -0.01: SD.stair_design(SMALL.name, -0.01, TREAD)}
     for rise, replaced in ((-0.017, True), (-0.01, False)):
-        items = tuple(sorted(SD.stair_design(SMALL.name, rise, TREAD).items()))
+        items = tuple(sorted(designs[rise].items()))
         matched = float(descent_gait(SMALL, rise, tread=TREAD, **dict(items)).dtheta0[0])
         push = SD.starting_push(SMALL, rise, TREAD, items)
         assert SD.starting_step_landing(SMALL, rise, TREAD, items, push)[0]

@@ -263,6 +263,13 @@ DESCENT_BRANCHES: dict = {
 }
 
 
+#: (model, tread in mm) -> the :data:`DESCENT_BRANCHES` intervals whose branch row continues the other end's
+#: own family (D80 (band)), not a design of another family: their ends are no :func:`_junctions` and
+#: :func:`_wide_steps` does not offer the row as a shape (so that every mixed plan whose design rises stay
+#: outside the interval is the same as before it, bit for bit).
+BAND_BRANCHES: dict = {("tzafestas-small", 362): {(-2, -1)}}
+
+
 def branch_rows(model_name, lo, hi, tread) -> dict:
     """{rise (m): row} of the :data:`DESCENT_BRANCHES` (and :data:`CLIMB_BRANCHES`) rows for the rises
     strictly between the tabulated ``lo`` and ``hi`` (m) at ``tread``: the ends whose table row is replaced
@@ -1100,7 +1107,9 @@ def _junctions(model_name, tread):
     """The tabulated descents where a :data:`DESCENT_BRANCHES` interval meets its neighbour (m): the ends
     of the branch intervals, whose two sides interpolate between designs of different families."""
     name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
-    return tuple(sorted({cm / 100.0 for key in DESCENT_BRANCHES.get((name, mm), {}) for cm in key}))
+    band = BAND_BRANCHES.get((name, mm), set())
+    return tuple(sorted({cm / 100.0 for key in DESCENT_BRANCHES.get((name, mm), {}) if key not in band
+                         for cm in key}))
 
 
 _EVENT_WORDS = dict(SLIP="slip", LIFTOFF="lift off", SCUFF="scuff", PENETRATION="penetrate the ground",
@@ -1331,8 +1340,9 @@ def _wide_steps(model, rises, tread, j, th, dth, arrival):
 
     out = []
     name, mm = model.name.split("~")[0], int(round(tread * 1000.0))
-    branches = [_options(row, -1.0) for rows in DESCENT_BRANCHES.get((name, mm), {}).values()
-                for row, _ in rows.values()]  # and the branch rows' (D63): the other family at a junction
+    band = BAND_BRANCHES.get((name, mm), set())
+    branches = [_options(row, -1.0) for key, rows in DESCENT_BRANCHES.get((name, mm), {}).items()
+                if key not in band for row, _ in rows.values()]  # the branch rows' (D63): the other family
     for dr in (*tabulated(model.name, tread, -1), *branches):
         try:
             shape = dr if isinstance(dr, dict) else stair_design(model.name, dr, tread, branches=False)
