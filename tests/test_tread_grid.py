@@ -197,9 +197,10 @@ def _sample():
 @pytest.mark.slow
 def test_every_sampled_rise_and_tread_walks_twenty_stairs_cleanly():
     """The D72 sample (150 pairs at 18 untabulated treads, 92 up and 58 down), CT on the exact model, 20
-    steps each checked on the trajectory; the pairs refused are the TREAD_HOLES bands' (9, -0.015 m)."""
+    steps each checked on the trajectory; the pairs refused are the TREAD_HOLES bands' (3, -0.015 m at
+    0.405-0.415 m; since D80 (band) the 0.362-0.40 m band walks here: 156 pairs, 9 refused before)."""
     inside, refused = _sample()
-    assert len(inside) >= 150 and all(h == -0.015 for h, _ in refused), refused
+    assert len(inside) >= 156 and all(h == -0.015 for h, _ in refused), refused
     m = models.get(SMALL)
     for h, d in inside:
         r = SE.simulate_case(m, h, d, SD.stair_design(SMALL, h, d), steps=20)
