@@ -413,6 +413,10 @@ TREAD_LIMITS: dict = {
         (-0.01, -0.03), "below -0.03 m the 0.362 m rows are of another search (the stance knee bent "
         "0.23-0.88 rad, from -0.05 m its yield delayed) than the 0.40 m ones, and the blend has no periodic "
         "step or its stance leg stops before the touchdown (-0.035 m at 0.37-0.39 m)"),
+    ("tzafestas-human", 500, 533, 1): (
+        None, "at 0.505-0.525 m the blend of the 0.07-0.12 m climbs strides 2-7.5 mm long on its limit cycle "
+        "(20-step margins -0.2 to -2.8 at 0.08 and 0.10 m; matched_reach does not bring it back), 0.12 m "
+        "at 0.515 m slips in step 2 (D76 (humantread))"),
 }
 #: (model, lower tread, upper tread in mm, sign) -> [(rise a, rise b, tread a, tread b, why)]: the rises
 #: strictly between ``a`` and ``b`` at the treads strictly between ``tread a`` and ``tread b`` (m) are

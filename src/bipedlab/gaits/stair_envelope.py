@@ -846,3 +846,85 @@ def corner_diagnosis(model, rise, tread, pattern, options=None, *, steps=20):
     fin = np.isfinite(fn)
     out["ideal_normal"] = float(np.min(fn[fin]) / w) if fin.any() else float("nan")
     return out
+
+
+#: tzafestas-human at treads 0.50 and 0.56 m (D76 (humantread), measured 2026-12-24, CT lambda = 150 on the
+#: exact model, mu = 0.66): each rise's 0.533 m row continued in tread by search_design (10 steps scored, 150
+#: simulations a tread, the tread step 4 mm grown by 1.5 up to 8 mm while the score is >= MIN_MARGIN, halved
+#: otherwise, given up below 1 mm; 0.07 m at 0.50 m in rise from the 0.08 m row there, via 0.075 m; 0.11 m
+#: at 0.50 m in one step from 0.533 m, the continued one walking 60 stairs at margin -0.077). Kept where the
+#: 60-step walk is clean with margin >= MIN_MARGIN (the stored one). Not found: 0.05-0.06 m at 0.50 m
+#: (0.06 m stalls at 0.5075 m, best -2.5, and from 0.07 m at 0.50 m best -0.16; 0.05 m walks 60 stairs
+#: at 0.50 m, margin 0.086, but is left out: 0.06 m between is not found), 0.10-0.12 m at 0.56 m (stall at
+#: 0.551, 0.547, 0.544 m, best -0.4 to -0.6; 0.10 m from the 0.09 m row there: best -0.16).
+EXTRA_DESIGNS.update({
+    ('tzafestas-human', -5, 500):
+        ((0.2641, 0.4128, 0.5782, 0.7465, 0.666, 0.5438, 0.2639, 0.3135, 0.0), 0.2844),
+    ('tzafestas-human', -4, 500):
+        ((0.2336, 0.4535, 0.564, 0.7232, 0.6864, 0.5885, 0.2893, 0.2757, 0.0), 0.9036),
+    ('tzafestas-human', -3, 500):
+        ((0.203, 0.4454, 0.5963, 0.7436, 0.7596, 0.5919, 0.2726, 0.2553, 0.0), 0.9569),
+    ('tzafestas-human', -2, 500):
+        ((0.1446, 0.4381, 0.6886, 0.7018, 0.9555, 0.5706, 0.3337, 0.1646, 0.0), 0.9997),
+    ('tzafestas-human', -1, 500):
+        ((0.0955, 0.5084, 0.6778, 0.6281, 0.9218, 0.5924, 0.274, 0.0762, 0.0), 0.9996),
+    ('tzafestas-human', 7, 500):
+        ((0.2986, 0.1873, 0.3327, 0.9, 0.6917, 0.1482, 0.692, 1.0216, 0.7699, 0.0617), 0.5531),
+    ('tzafestas-human', 8, 500):
+        ((0.2989, 0.1933, 0.1828, -0.6436, 0.6871, 0.1441, 0.697, 0.9946, 0.7684, 0.0582), 0.2049),
+    ('tzafestas-human', 9, 500):
+        ((0.2943, 0.2429, 0.0161, -5.153, 0.5705, 0.1342, 0.7028, 0.6588, 0.7478, 0.0518), 0.3039),
+    ('tzafestas-human', 10, 500):
+        ((0.2795, 0.3066, 0.2944, 5.5452, 0.7387, 0.1368, 0.7522, 0.6628, 0.687, 0.043), 0.2884),
+    ('tzafestas-human', 11, 500):
+        ((0.2666, 0.3527, 0.3856, -4.6743, 0.4353, 0.168, 0.7649, 0.6907, 0.6637, 0.0352), 0.3159),
+    ('tzafestas-human', 12, 500):
+        ((0.2551, 0.3783, 0.568, -0.6191, 0.3685, 0.1806, 0.7485, 0.995, 0.6592, 0.0289), 0.2251),
+    ('tzafestas-human', -5, 560):
+        ((0.2472, 0.4476, 0.6527, 0.6988, 0.7659, 0.5438, 0.2639, 0.2681, 0.0), 1.0),
+    ('tzafestas-human', -4, 560):
+        ((0.2073, 0.4259, 0.5759, 0.7025, 0.6864, 0.572, 0.3393, 0.3551, 0.0), 1.0),
+    ('tzafestas-human', -3, 560):
+        ((0.1655, 0.4454, 0.5963, 0.6561, 0.7596, 0.595, 0.3413, 0.3334, 0.0), 0.9999),
+    ('tzafestas-human', -2, 560):
+        ((0.0996, 0.4419, 0.7261, 0.7143, 0.8744, 0.5832, 0.3087, 0.2362, 0.0), 0.9999),
+    ('tzafestas-human', -1, 560):
+        ((0.118, 0.5082, 0.6806, 0.7892, 0.8123, 0.5731, 0.268, 0.0552, 0.0), 0.9721),
+    ('tzafestas-human', 5, 560):
+        ((0.328, 0.0761, 0.4872, -0.9139, 0.5835, 0.1455, 0.6643, 0.8607, 0.8597, 0.0056), 0.3108),
+    ('tzafestas-human', 6, 560):
+        ((0.3198, 0.1115, 0.3974, 3.2129, 0.463, 0.144, 0.66, 0.995, 0.8463, 0.002), 0.3073),
+    ('tzafestas-human', 7, 560):
+        ((0.3125, 0.1606, 0.1179, -4.2296, 0.5761, 0.1227, 0.6475, 0.828, 0.8068, -0.007), 0.1656),
+    ('tzafestas-human', 8, 560):
+        ((0.3018, 0.2052, 0.5118, -2.1773, 0.52, 0.1315, 0.694, 0.8501, 0.767, -0.0131), 0.2995),
+    ('tzafestas-human', 9, 560):
+        ((0.3004, 0.2571, 0.0449, -2.1393, 0.5054, 0.1209, 0.6903, 0.5848, 0.7345, -0.0173), 0.3064),
+})
+
+# Their 45 % corners (D76, 20 stairs under SMC at Table III's bounds): descents heavy, light, torso-heavy at
+# each, torso-light at -0.01 m only (a slip in step 0-5 below); climbs heavy at each, light at 0.07-0.10 m
+# (0.50 m) and 0.05, 0.09 m (0.56 m), no torso corner (an inadmissible impact, a slip or a scuff in step 1-3).
+REGION_45.update({
+    ('tzafestas-human', -5, 500): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -4, 500): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -3, 500): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -2, 500): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -1, 500): ('heavy', 'light', 'torso-heavy', 'torso-light'),
+    ('tzafestas-human', 7, 500): ('heavy', 'light'),
+    ('tzafestas-human', 8, 500): ('heavy', 'light'),
+    ('tzafestas-human', 9, 500): ('heavy', 'light'),
+    ('tzafestas-human', 10, 500): ('heavy', 'light'),
+    ('tzafestas-human', 11, 500): ('heavy',),
+    ('tzafestas-human', 12, 500): ('heavy',),
+    ('tzafestas-human', -5, 560): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -4, 560): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -3, 560): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -2, 560): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -1, 560): ('heavy', 'light', 'torso-heavy', 'torso-light'),
+    ('tzafestas-human', 5, 560): ('heavy', 'light'),
+    ('tzafestas-human', 6, 560): ('heavy',),
+    ('tzafestas-human', 7, 560): ('heavy',),
+    ('tzafestas-human', 8, 560): ('heavy',),
+    ('tzafestas-human', 9, 560): ('heavy', 'light'),
+})

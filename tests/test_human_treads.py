@@ -1,0 +1,153 @@
+"""The human-sized biped's treads other than 0.533 m (issue 18's region in (rise, tread), docs/decisions.md
+D76 (humantread)): rows at treads 0.50 and 0.56 m continued in tread from the 0.533 m ones, and the treads
+between blended from them (D72 (treadgrid)), walked and checked on the simulated trajectory; a rise
+without a row at the new tread is refused there naming the range."""
+
+import numpy as np
+import pytest
+
+from bipedlab import models
+from bipedlab.gaits import stair_designs as SD
+from bipedlab.gaits import stair_envelope as SE
+from test_stair_envelope import assert_clean_climb
+from test_tread_grid import assert_clean_descent
+
+HUMAN = "tzafestas-human"
+#: The rows this work added: the human's treads other than its natural 0.533 m.
+NEW_ROWS = sorted(k for k in SD.STAIR_TABLE if k[0] == HUMAN and k[2] != 533)
+#: The blend sample walked 20 stairs (D76): halfway between the rows, every whole centimetre designed there.
+SAMPLE_TREADS = (0.515, 0.545)
+
+
+def _row_id(key):
+    return f"{key[1]}cm:{key[2]}mm"
+
+
+def _stride(r, n=3):
+    return float(np.mean([i.step_length for i in r.impacts[-n:]]))
+
+
+# -- quick (the default run) --------------------------------------------------------------------------------
+def test_a_climb_at_an_untabulated_human_tread_walks_twenty_stairs_cleanly():
+    """0.07 m at 0.545 m (between the 0.533 m rows and the new 0.56 m ones), CT on the exact model, on the
+    trajectory: impacts admissible, reaction in the cone, no contact event, each foot 1 cm clear of riser
+    and nose, the swing foot 5 mm clear of every stair corner, and the stride on the tread."""
+    assert not SD.tabulated(HUMAN, 0.545) and SD.tread_neighbours(HUMAN, 0.545) == (0.533, 0.56)
+    r = SE.simulate_case(models.get(HUMAN), 0.07, 0.545, SD.stair_design(HUMAN, 0.07, 0.545), steps=20)
+    assert_clean_climb(r, 0.07, 0.545)
+    assert SD.corner_clearance(r, (0.07,) * 22, 0.545) > 0.005
+    assert abs(_stride(r) - 0.545) < SD.STRIDE_TOLERANCE
+    assert SD.walk_margin(r, 0.07, 0.545, 20) > 0.0
+
+
+def test_a_descent_at_an_untabulated_human_tread_walks_twenty_stairs_cleanly():
+    """-0.03 m at 0.515 m (between the new 0.50 m rows and the 0.533 m ones), held touchdowns, CT on the
+    exact model: admissible impacts, the reaction in the cone, no event, the swing foot clear of the nose."""
+    assert SD.tread_neighbours(HUMAN, 0.515, -1) == (0.50, 0.533)
+    r = SE.simulate_case(models.get(HUMAN), -0.03, 0.515, SD.stair_design(HUMAN, -0.03, 0.515), steps=20)
+    assert_clean_descent(r, -0.03, 0.515)
+    assert SD.walk_margin(r, -0.03, 0.515, 20) > 0.0
+
+
+def test_the_new_rows_are_contiguous_centimetres_with_their_corners_measured():
+    """Each new tread's rows of one sign are whole centimetres 1 cm apart (the lookup interpolates only
+    between such), each with its stored 60-step margin at least the table's and its 45 % corners measured."""
+    assert {k[2] for k in NEW_ROWS} >= {500, 560}
+    for mm in {k[2] for k in NEW_ROWS}:
+        for sign in (1, -1):
+            cms = sorted(k[1] for k in NEW_ROWS if k[2] == mm and k[1] * sign > 0)
+            assert cms == list(range(cms[0], cms[-1] + 1)) if cms else True, (mm, sign, cms)
+    for key in NEW_ROWS:
+        assert SD.STAIR_TABLE[key][1] >= SD.MIN_MARGIN, key
+        assert key in SE.REGION_45 and set(SE.REGION_45[key]) <= set(SE.CORNERS), key
+
+
+def test_a_rise_beyond_the_new_tread_s_rows_is_refused_naming_the_range():
+    """At a new tread and between it and 0.533 m, a rise with no row there is refused, naming the range
+    at that tread (from the table) and why it ends, not walked; the climbs between 0.50 and 0.533 m, whose
+    blend was walked and strides long (D76), are refused saying so."""
+    up = SD.tabulated(HUMAN, 0.56)
+    with pytest.raises(ValueError, match=rf"climbs {up[0]:.2f}-{up[-1]:.2f} m, .* at tread 0.56 m"):
+        SD.stair_design(HUMAN, up[-1] + 0.02, 0.56)
+    lo, hi = SD.tread_range(HUMAN, 0.545)[:2]
+    assert (lo, hi) == (max(up[0], 0.01), min(up[-1], 0.16))  # where both 0.533 and 0.56 m have rows
+    blended = rf"climbs {lo:.2f}-{hi:.2f} m \(blended from treads 0.533 and 0.56 m\)"
+    with pytest.raises(ValueError, match=blended):
+        SD.stair_design(HUMAN, hi + 0.01, 0.545)
+    assert SD.tread_range(HUMAN, 0.515) is None and SD.tread_range(HUMAN, 0.515, -1)
+    with pytest.raises(ValueError, match="no climb is designed strictly between treads 0.5 and 0.533 m"):
+        SD.stair_design(HUMAN, 0.09, 0.515)
+    with pytest.raises(ValueError, match="tread 0.47 m"):
+        SD.stair_design(HUMAN, 0.10, 0.47)  # below the shortest tread with rows: no neighbours
+
+
+def test_the_command_line_walks_the_issue_s_human_tread(tmp_path, capsys):
+    """`bipedlab walk --model tzafestas-human --terrain stairs --stair-height 0.10 --stair-tread 0.50`
+    (refused before D76) walks, exit 0, every impact admissible."""
+    import json
+
+    from bipedlab.cli import main
+
+    out = tmp_path / "ok"
+    code = main(["walk", "--model", HUMAN, "--terrain", "stairs", "--stair-tread", "0.50", "--stair-height",
+                 "0.10", "--steps", "6", "--out", str(out), "--quiet", "--no-animation"])  # fmt: skip
+    assert code == 0, capsys.readouterr().err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["steps"] == 6 and summary["all_impacts_admissible"], summary
+
+
+# -- slow (-m slow) ----------------------------------------------------------------------------------------
+@pytest.mark.slow
+@pytest.mark.parametrize("key", NEW_ROWS, ids=_row_id)
+def test_each_new_row_walks_sixty_stairs_with_its_stored_margin(key):
+    """The generator's verification walk recomputed (CT, exact model, 60 steps): clean on the trajectory,
+    its margin the stored one and at least :data:`~bipedlab.gaits.stair_designs.MIN_MARGIN`."""
+    _, cm, mm = key
+    x, stored = SD.STAIR_TABLE[key]
+    h, d = cm / 100.0, mm / 1000.0
+    r = SD.simulate_design(models.get(HUMAN), h, d, SD._options(x, h), steps=SD.VERIFY_STEPS)
+    m = SD.walk_margin(r, h, d, SD.VERIFY_STEPS)
+    assert m == pytest.approx(stored, abs=1e-4) and m >= SD.MIN_MARGIN, key
+    if h > 0.0:
+        assert_clean_climb(r, h, d, steps=SD.VERIFY_STEPS)
+    else:
+        assert_clean_descent(r, h, d, steps=SD.VERIFY_STEPS)
+
+
+def _sample():
+    out = []
+    for d in SAMPLE_TREADS:
+        for sign in (1, -1):
+            rng = SD.tread_range(HUMAN, d, sign)
+            if rng:
+                out += [(cm / 100.0, d) for cm in range(round(rng[0] * 100), round(rng[1] * 100) + 1)]
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rise, tread", _sample())
+def test_the_blend_between_the_human_s_treads_walks_twenty_stairs_cleanly(rise, tread):
+    """Halfway between the rows, every whole centimetre designed there: 20 stairs, CT on the exact model,
+    clean on the trajectory with a positive margin (a climb's stride on the tread)."""
+    r = SE.simulate_case(models.get(HUMAN), rise, tread, SD.stair_design(HUMAN, rise, tread), steps=20)
+    assert SD.walk_margin(r, rise, tread, 20) > 0.0
+    if rise > 0.0:
+        assert_clean_climb(r, rise, tread)
+        assert abs(_stride(r) - tread) < SD.STRIDE_TOLERANCE
+    else:
+        assert_clean_descent(r, rise, tread)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", NEW_ROWS, ids=_row_id)
+def test_the_new_rows_45_percent_corners_are_exactly_what_walks(key):
+    """REGION_45 measured both ways at the new rows: a corner it names walks 20 stairs clean (SMC, Table
+    III's bounds), one it leaves out does not."""
+    _, cm, mm = key
+    h, d = cm / 100.0, mm / 1000.0
+    M = models.get(HUMAN)
+    opts = SD.stair_design(HUMAN, h, d)
+    for label, plant, smc in SE.cases(M)[1:]:
+        r = SE.simulate_case(M, h, d, opts, plant=plant, smc=smc, steps=20)
+        walks = SD.clean(r, h) and len(r.impacts) == 20
+        assert walks == (label.split()[1] in SE.REGION_45[key]), (key, label)
