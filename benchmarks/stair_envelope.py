@@ -4,6 +4,8 @@
     python benchmarks/stair_envelope.py tread --tread 0.42 # continuation in tread at 0.08 m, then in rise
     python benchmarks/stair_envelope.py lean               # 10 cm, torso lean held, 0.58 -> 0 by 0.01
     python benchmarks/stair_envelope.py corners            # every tabulated design on Table III's corners
+    python benchmarks/stair_envelope.py robust-down        # descents robust to the 45 % corners (D71)
+    python benchmarks/stair_envelope.py robust-down-human  # the same for tzafestas-human (D71)
 
 Each prints what it found (margins, simulations, time) and, for the tables, the entries as Python.
 CPU: a design is 300-500 simulations of 8-12 steps (5-25 s); the human continuation ~5 min.
@@ -66,13 +68,55 @@ def corners(a):
             print(name, mm, h, {k: ("walks" if c else "fails", round(m, 3)) for k, (m, c, _) in got.items()})
 
 
+def robust_down(a):
+    """D71 (robustdown): from the -0.03 m branch row of DESCENT_BRANCHES with the start loaded to 1.6
+    weights (it walks all five cases as it is), continued 5 mm apart up to -0.015 m and down to -0.06 m,
+    150 simulations of 20 stairs on the five cases a rise (recorded_margin)."""
+    M = models.get("tzafestas-small")
+    row = SD.DESCENT_BRANCHES[("tzafestas-small", 362)][(-4, -3)][-3][0]
+    seed = [*SD._row(row, -0.03), 1.6]
+    kept, m20, m60, _ = SE.verify_robust(M, -0.03, 0.362, seed)
+    print(f"seed -0.03 m: kept {kept}, worst of five {m20:.3f}, 60 on CT exact {m60:.3f}")
+    rises = [round(-0.015 - 0.005 * k, 3) for k in range(10)]
+    table = SE.continue_robust_descents(M, 0.362, (-0.03, seed), rises)
+    if kept:
+        table[SD._key(M.name, -0.03, 0.362)] = (tuple(round(float(v), 4) for v in seed), round(m20, 4))
+    _print(table)
+
+
+def robust_down_human(a):
+    """D71 (robustdown), tzafestas-human at tread 0.533 m: the table's -0.02 and -0.03 m rows with the swing
+    knee lifted 0.10 rad less and the swing 0.05 of the step longer (verified as they are); -0.04 m that
+    change with start_load 1.3, searched (200 simulations); then continued to -0.045 and -0.05 m."""
+    M = models.get("tzafestas-human")
+    table = {}
+    for cm in (-2, -3, -4):
+        x = list(SD._row(SD.STAIR_TABLE[("tzafestas-human", cm, 533)][0], cm / 100.0))
+        x[2], x[4] = round(x[2] + 0.05, 4), round(x[4] - 0.10, 4)
+        if cm == -4:
+            x, worst, n, dt = SE.search_robust(M, -0.04, 0.533, x + [1.3], steps=20, maxiter=200,
+                                               grade=SE.recorded_margin)  # fmt: skip
+            x = [round(float(v), 4) for v in x]
+            print(f"-0.04 m: search worst {worst:.3f}, {n} simulations, {dt:.0f} s")
+        kept, m20, m60, _ = SE.verify_robust(M, cm / 100.0, 0.533, x)
+        print(f"{cm / 100:g} m: kept {kept}, worst of five {m20:.3f}, 60 on CT exact {m60:.3f}")
+        if kept:
+            table[SD._key(M.name, cm / 100.0, 0.533)] = (tuple(x), round(m20, 4))
+    seed = table.get(("tzafestas-human", -4, 533))
+    if seed:
+        more = SE.continue_robust_descents(M, 0.533, (-0.04, list(seed[0])), [-0.045, -0.05], maxiter=200)
+        table.update(more)
+    _print(table)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=("human", "tread", "lean", "corners"))
+    ap.add_argument("what", choices=("human", "tread", "lean", "corners", "robust-down", "robust-down-human"))
     ap.add_argument("--tread", type=float, default=0.42)
     a = ap.parse_args()
     t0 = time.perf_counter()
-    {"human": human, "tread": tread, "lean": lean, "corners": corners}[a.what](a)
+    {"human": human, "tread": tread, "lean": lean, "corners": corners, "robust-down": robust_down,
+     "robust-down-human": robust_down_human}[a.what](a)
     print(f"# {time.perf_counter() - t0:.0f} s")
 
 

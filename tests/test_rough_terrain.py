@@ -132,7 +132,9 @@ def test_too_steep_a_bump_is_refused_before_the_walk_naming_the_step_and_the_lim
     from bipedlab.cli import main
 
     M = models.get("tzafestas-small")
-    terrain = TW.bumps(0.03, 1.0, 0.5)  # steepest grade 2 pi A / L = 19 %
+    # Steepest grade 2 pi A / L = 34 %, its chord over a stride past the ramps' +18 % (D75 (ramps); at
+    # A = 3 cm, L = 1 m, 19 %, the chord stays inside the wider range).
+    terrain = TW.bumps(0.08, 1.5, 0.5)
     (lo, _), (hi, _) = RP.RAMP_LIMITS["tzafestas-small"]
     words = (r"step (\d+) \(stance foot at x = ([0-9.]+) m: local grade ([+-][0-9.]+)%, rise [+-][0-9.]+ m "
              r"over a stride of ([0-9.]+) m\) is beyond tzafestas-small's ramps: the limit: local grades "
@@ -144,8 +146,9 @@ def test_too_steep_a_bump_is_refused_before_the_walk_naming_the_step_and_the_lim
     chord = (terrain.height(float(x) + float(d)) - terrain.height(float(x))) / float(d)
     assert chord == pytest.approx(float(grade) / 100.0, abs=2e-4) and chord > hi
     assert int(k) > 1
-    code = main(["walk", "--model", "tzafestas-small", "--terrain", "bumps", "--bump-amplitude", "0.03",
-                 "--steps", "6", "--no-animation", "--quiet", "--out", str(tmp_path)])  # fmt: skip
+    code = main(["walk", "--model", "tzafestas-small", "--terrain", "bumps", "--bump-amplitude", "0.08",
+                 "--bump-wavelength", "1.5", "--steps", "6", "--no-animation", "--quiet",
+                 "--out", str(tmp_path)])  # fmt: skip
     assert code == 2
     msg = capsys.readouterr().err
     assert re.search(words, msg) and "Traceback" not in msg
@@ -212,11 +215,13 @@ def test_the_random_profile_is_seeded_and_smooth():
 
 # -- the envelope sample (D74 (rough)): measured with benchmarks/rough_envelope.py --------------
 #: (model, A, L): walks 20 steps clean on CT exact (measured).
-WALKS = [("tzafestas-small", 0.03, 2.0), ("tzafestas-human", 0.03, 3.0)]
+#: The small biped's 5 cm bumps of 3 m (steepest chord -10.17 %) were refused beyond the ramps'
+#: -10 % until D75 (ramps) widened them; they walk since (measured 2026-12-24).
+WALKS = [("tzafestas-small", 0.03, 2.0), ("tzafestas-human", 0.03, 3.0), ("tzafestas-small", 0.05, 3.0)]
 #: (model, A, L, words of the refusal): refused before the walk, as measured.
 REFUSED = [
-    ("tzafestas-small", 0.05, 3.0, r"step 9 \(.*local grade -10\.17%.*\) is beyond tzafestas-small's ramps"),
-    ("tzafestas-human", 0.02, 1.0, r"step 2 \(.*\) is beyond tzafestas-human's ramps: .*grades -10% to \+8%"),
+    # Refused beyond the ramps' +8 % until D75 (ramps); since, at the same step for its clearance.
+    ("tzafestas-human", 0.02, 1.0, r"step 2 \(.*\) has no admissible step .*binding: swing-foot clearance"),
     ("tzafestas-small", 0.02, 0.5, r"step 3 \(.*\) has no admissible step .*binding: swing-foot clearance"),
     ("tzafestas-human", 0.02, 0.5, r"step 1 \(.*\): the starting step is not admissible .*below the ground"),
 ]

@@ -18,7 +18,10 @@ each steady step re-anchored and paced before the walk (:func:`anchored_descent`
 two tabulated descents of different searches, one end's row is replaced by a branch row continued
 from the other's family (:data:`DESCENT_BRANCHES`, docs/decisions.md D63). A staircase of
 differing rises is planned step by step on the nominal model before the walk
-(:func:`mixed_staircase_gait`).
+(:func:`mixed_staircase_gait`). Within 1 cm of level ground either way the designs are held touchdowns
+(:data:`NEAR_LEVEL`, :func:`near_level_design`: a climb there is
+:func:`~bipedlab.gaits.held_climb.held_climb_gait`), tabulated to the tenth of a millimetre
+(docs/decisions.md D69 (lowsmall)).
 """
 
 from __future__ import annotations
@@ -159,6 +162,33 @@ STAIR_TABLE: dict = {
         ((0.1348, 0.4788, 0.4422, 0.7825, 1.2027, 0.3973, 1.1946, 0.8787, 0.3016, 0.6771), 0.1431),
 }
 
+# -- low stairs (docs/decisions.md D69 (lowsmall)): tzafestas-small at tread 0.362 m, |rise| < 0.05 m ------
+# The in-motion climbs 0.01-0.04 m (rows of 17 values: SEARCHED, the swing's timing and the starting step's
+# fall, D64), continued down from the 0.05 m row: 2.5 mm apart with the swing's timing searched (13 values,
+# search_design, 12 steps scored) to 0.04 m (the branch row below), with the starting step's fall too (17) to
+# 0.0375 m; then 1.25 mm apart scored on 20 steps (800 simulations a rise), where the torso lean falls from
+# 0.30 to 0.04 rad at 0.03 m and to 0 (Tzafestas §4.3 (ii): vertical) from 0.0225 m on. The 0.04 m row is
+# that low-lean family continued back up from 0.03 m (2.5 mm apart, 20 steps, 600 simulations a rise); the
+# 0.01 m row, scored on 60 steps (climb_score(graded=True), 250 simulations), from the 20-step design (which
+# slipped at step 53), then Nelder-Mead (150 simulations, half the simplex steps) on the worst of its own
+# 60-step margin and the 20-step margins of its interpolations at 1/4, 1/2, 3/4 of the way to the 0.02 m
+# row (before, those strode 2.2-2.4 mm off the tread). Rounded to 4 decimals (0.02, 0.03 m) or 6; the margin
+# is the 60-step walk's.
+STAIR_TABLE.update({
+    ("tzafestas-small", 1, 362):
+        ((0.314077, -0.001748, 1.528271, -3.324489, 1.324539, 0.146197, 0.821141, 1.264753, 0.627922, 0.00574,
+          0.61697, 0.627021, 1.068529, 0.78448, 1.193198, 0.167183, 0.185748), 0.0827),
+    ("tzafestas-small", 2, 362):
+        ((0.3143, 0.0, 1.5938, -3.9776, 0.8169, 0.1571, 0.8272, 1.2157, 0.6295, 0.004, 0.5494, 0.6606, 1.0492,
+          0.7995, 1.2068, 0.1733, 0.1674), 0.3288),
+    ("tzafestas-small", 3, 362):
+        ((0.3106, 0.0409, 1.2441, -5.6722, 0.7548, 0.1527, 0.91, 1.2739, 0.5947, 0.0057, 0.4957, 0.7864,
+          1.0845, 0.7761, 1.1168, 0.1459, 0.1668), 0.311),
+    ("tzafestas-small", 4, 362):
+        ((0.298022, 0.048302, 0.673558, -4.541387, 0.785642, 0.151139, 0.848496, 1.370048, 0.595706, 0.002306,
+          0.445783, 0.840903, 1.182737, 0.760725, 1.105773, 0.157116, 0.161261), 0.3003),
+})
+
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
 DESCENT_LIMIT: dict = {
     ("tzafestas-small", 362): "below 0.07 m down no design found walks: at 0.08 m, of 21 starts (stance knee "
@@ -227,11 +257,122 @@ DESCENT_BRANCHES: dict = {
 
 
 def branch_rows(model_name, lo, hi, tread) -> dict:
-    """{rise (m): row} of the :data:`DESCENT_BRANCHES` rows for the rises strictly between the tabulated
-    ``lo`` and ``hi`` (m) at ``tread``: the ends whose table row is replaced there ({} if none)."""
+    """{rise (m): row} of the :data:`DESCENT_BRANCHES` (and :data:`CLIMB_BRANCHES`) rows for the rises
+    strictly between the tabulated ``lo`` and ``hi`` (m) at ``tread``: the ends whose table row is replaced
+    there ({} if none)."""
     name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
-    rows = DESCENT_BRANCHES.get((name, mm), {}).get((int(round(lo * 100.0)), int(round(hi * 100.0))), {})
+    span = (int(round(lo * 100.0)), int(round(hi * 100.0)))
+    rows = {**DESCENT_BRANCHES.get((name, mm), {}).get(span, {}),
+            **CLIMB_BRANCHES.get((name, mm), {}).get(span, {})}  # the climbs' (D69 (lowsmall))
     return {cm / 100.0: row for cm, (row, _) in rows.items()}
+
+
+# -- low stairs (D69 (lowsmall)), continued: the climbs' branch row, the rises within 1 cm of level ground --
+# 0.04 ... 0.05 m: the 0.05 m row (torso lean 0.35 rad) and the 0.04 m one (0.05 rad, the low-lean family)
+# are of different searches; strictly between them the 0.04 m end is the 13-value design continued down
+# from the 0.05 m row (2.5 mm apart, 12 steps scored, 613 simulations at 0.04 m; lean 0.32 rad), then
+# Nelder-Mead (200 simulations) on the worst of its 60-step margin and its interpolations towards the 0.05 m
+# row at 1/4, 1/2, 3/4 (20 steps each; before, their stride was 2.3 mm off the tread).
+#: (model, tread in mm) -> {(lower cm, upper cm): {cm: (row, margin)}}: :data:`DESCENT_BRANCHES`' climbs.
+CLIMB_BRANCHES: dict = {
+    ("tzafestas-small", 362): {
+        (4, 5): {4: ((0.300825, 0.314735, 1.215405, -0.343638, 0.624707, 0.134129, 1.044768, 0.862217,
+                      0.474676, 0.028385, 0.701979, 0.705776, 1.031434), 0.1202)},
+    },
+}
+
+#: (model, tread in mm) -> {rise (m): (row, margin)}: the designs within 1 cm of level ground
+#: (docs/decisions.md D69 (lowsmall)), all of the held-touchdown family (:data:`DESCENT_SEARCHED`; rows of
+#: 9 values, the climbs' 10 with their push; torso vertical, Tzafestas et al. 1996 §4.1 (iii), §4.3 (ii)),
+#: looked up by :func:`near_level_design` for 0 < |rise| < 0.01 m; from +-0.01 m on, :data:`STAIR_TABLE`.
+#: Going down, continued from the -0.01 m table row towards level ground (search_design, 10 steps and 3 on
+#: the periodic step scored, 200 simulations a rise): the periodic step needs a bent swing knee as the drop
+#: vanishes (the -0.01 m row's 0.086 rad has none from -0.0025 m up). Going up, a held climb
+#: (:func:`~bipedlab.gaits.held_climb.held_climb_gait`), from a grid at 0.005 m (swing knee 0.4-0.6, stance
+#: knee 0-0.1, step time 0.4-0.5 s), then Nelder-Mead (20 steps scored, 200 simulations a rise): the
+#: in-motion family, continued 1.25 mm apart below 0.01 m, walks 20 stairs but slips within 60 (steps 21-33).
+#: The 0.01 m held row is an end only strictly below 0.01 m. The innermost row serves the rises between it
+#: and level ground. The climbs store their starting push (:data:`DESCENT_PUSH`, 1.0 rad/s): below 1 mm no
+#: push lands the starting step on the cycle, and the default 0.75 rad/s lifts the stance foot off in step 1
+#: (0.9-1.0 rad/s walk from 0.01 mm to 2.5 mm). Margins: the 60-step walk's (:func:`walk_margin`, clean); the
+#: held climbs' bind at the impact (the trailing foot lifts off at ~1 mm/s, Chevallereau et al. 2004,
+#: eq. (20)).
+NEAR_LEVEL: dict = {
+    ("tzafestas-small", 362): {
+        -0.0075: ((0.1012, 0.3627, 0.5711, 0.5242, 0.8348, 0.46965, 0.441, 0.00625, 0.0), 0.3246),
+        -0.005: ((0.1012, 0.4827, 0.5711, 0.526544, 0.8348, 0.46965, 0.441, 0.053906, 0.0), 0.2865),
+        -0.0025: ((0.2212, 0.4827, 0.5711, 0.576544, 0.8348, 0.46965, 0.441, 0.053906, 0.0), 0.198),
+        -0.001: ((0.2212, 0.4827, 0.5711, 0.626348, 0.8348, 0.46965, 0.441, 0.054102, 0.0), 0.1848),
+        0.001: ((0.4, 0.45, 0.60625, 0.617578, 0.775, 0.5, 0.4, 0.038672, 0.0, 1.0), 0.1069),
+        0.0025: ((0.4, 0.45, 0.6, 0.617188, 0.7, 0.5, 0.4, 0.032813, 0.0, 1.0), 0.1042),
+        0.005: ((0.4, 0.45, 0.6, 0.615234, 0.7, 0.5, 0.4, 0.034766, 0.0, 1.0), 0.095),
+        0.0075: ((0.4, 0.45, 0.6, 0.664066, 0.7, 0.5, 0.4, 0.035934, 0.0, 1.0), 0.086),
+        0.01: ((0.4, 0.45, 0.6, 0.712504, 0.7, 0.5, 0.4, 0.037496, 0.0, 1.0), 0.0768),
+    },
+    # tzafestas-human at tread 0.533 m (docs/decisions.md D77 (humannear)): the small biped's held-climb start
+    # (D69's grid point at 0.005 m, unsearched) walks 60 stairs clean at every row of either sign, the
+    # trailing foot's lift-off no longer binding (margins 0.27-0.40). Going down its -0.0099 m walk slips
+    # within 60 stairs, so the held -0.01 m end is the small biped's -0.0025 m row with its push (60 stairs
+    # at -0.01 m, margin 0.752), used only strictly inside (-0.01, 0); the human's own -0.01 m table row
+    # (swing knee 0.058 rad) stops before touchdown at every rise from -0.009 m up.
+    ("tzafestas-human", 533): {
+        -0.01: ((0.2212, 0.4827, 0.5711, 0.576544, 0.8348, 0.46965, 0.441, 0.053906, 0.0, 1.0), 0.7521),
+        -0.0075: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.4006),
+        -0.005: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.3926),
+        -0.0025: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.3736),
+        -0.001: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.3621),
+        0.001: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.3466),
+        0.0025: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.3349),
+        0.005: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.3151),
+        0.0075: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.2949),
+        0.01: ((0.4, 0.45, 0.6, 0.6, 0.7, 0.5, 0.4, 0.0, 0.0, 1.0), 0.2742),
+    },
+}
+#: Below 1 cm the rises are tabulated to the tenth of a millimetre (:data:`NEAR_LEVEL`'s keys).
+_NEAR = 0.01
+
+
+def near_level_design(model_name, rise, tread):
+    """The held-touchdown design for 0 < |``rise``| < 0.01 m (:data:`NEAR_LEVEL`), or None where none is held.
+
+    Linear between the neighbouring rows of the rise's sign, the -0.01 m :data:`STAIR_TABLE` row the
+    outer end going down (the same family), :data:`NEAR_LEVEL`'s 0.01 m row going up (the table's is in
+    motion); between the innermost row and level ground, the innermost row. A rise at 1 cm or more is
+    not looked up here, so every design there, and every plan made from it, is as before.
+    """
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    rows = NEAR_LEVEL.get((name, mm))
+    if not rows or not 0.0 < abs(rise) < _NEAR - 1e-9:
+        return None
+    sign = 1.0 if rise > 0.0 else -1.0
+    pts = {r: row for r, (row, _) in rows.items() if r * sign > 0.0}
+    outer = _key(name, sign * _NEAR, tread)
+    if sign < 0.0 and outer in STAIR_TABLE:
+        pts.setdefault(-_NEAR, STAIR_TABLE[outer][0])
+    if not pts:
+        return None
+    hs = sorted(pts, key=abs)
+    if abs(rise) <= abs(hs[0]):
+        return _options(pts[hs[0]], -1.0)
+    if abs(rise) > abs(hs[-1]):
+        return None
+    k = next(i for i in range(1, len(hs)) if abs(rise) <= abs(hs[i]) + 1e-12)
+    lo, hi = hs[k - 1], hs[k]
+    a = (rise - lo) / (hi - lo)
+    x = (1.0 - a) * _row(pts[lo], -1.0) + a * _row(pts[hi], -1.0)
+    return _options(x, -1.0)
+
+
+def near_level_rises(model_name, tread, sign=1):
+    """The :data:`NEAR_LEVEL` rises (m, ascending) of ``sign`` within 1 cm of level ground (the 0.01 m
+    held end, used only below it, left out): the rises the walk-verified envelope samples there."""
+    rows = NEAR_LEVEL.get((model_name.split("~")[0], int(round(tread * 1000.0))), {})
+    return sorted(r for r in rows if r * sign > 0.0 and abs(r) < _NEAR - 1e-9)
+
+
+def held_climb(options) -> bool:
+    """Whether a climb's ``options`` are held-touchdown ones (:data:`NEAR_LEVEL`) rather than in motion."""
+    return "swing_knee" in dict(options)
 
 
 def _key(model_name, rise, tread):
@@ -256,11 +397,14 @@ def _range_words(model_name, tread):
     if not up and not down and not any(blended.values()):
         none = f"no stair design is tabulated at tread {tread} m"
         return f"{base} at mu = {MU} ({none}){_elsewhere(base, tread, '; tabulated: ')}"
+    near = NEAR_LEVEL.get((base, int(round(tread * 1000.0))), {})
     parts = []
     for s, rises in ((1, up), (-1, down)):
+        # within 1 cm of level ground held rows (D69 (lowsmall)): the range then starts at level ground
+        inner = "0" if any(r * s > 0.0 for r in near) else None
         if rises:
-            parts.append(f"climbs {rises[0]:.2f}-{rises[-1]:.2f} m" if s > 0
-                         else f"descends {rises[-1]:.2f} to {rises[0]:.2f} m")  # fmt: skip
+            parts.append(f"climbs {inner or f'{rises[0]:.2f}'}-{rises[-1]:.2f} m" if s > 0
+                         else f"descends {inner or f'{rises[-1]:.2f}'} to {rises[0]:.2f} m")  # fmt: skip
         elif blended.get(s):  # an untabulated tread between rows: the blend's range there (D72)
             lo, hi = blended[s][:2]
             rows = " and ".join(f"{t:g}" for t in tread_neighbours(base, tread, s))
@@ -293,7 +437,8 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
     plan's cost is this lookup. Strictly between two tabulated descents of different searches, an
     end's row is its :data:`DESCENT_BRANCHES` row, continued from the other end's family (D63 (gaps));
     ``branches=False``: the table's rows there too (a mixed plan's neighbouring shapes, as before the
-    branches: a rise strictly inside such an interval then raises, as it did).
+    branches: a rise strictly inside such an interval then raises, as it did). Within 1 cm of level
+    ground, :func:`near_level_design` (held touchdowns of either sign, D69 (lowsmall)), where it holds rows.
 
     Raises
     ------
@@ -304,6 +449,9 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
     """
     h = check.finite("stair_height", rise)
     d = check.positive("stair_tread", tread)
+    near = near_level_design(model_name, h, d)  # 0 < |rise| < 1 cm (D69 (lowsmall))
+    if near is not None:
+        return near
     sign = 1 if h > 0.0 else -1
     rises = tabulated(model_name, d, sign)
     eps = 1e-9
@@ -337,7 +485,8 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
     rows = {r: STAIR_TABLE[_key(name, r, d)][0] for r in (lo, hi)}
     bridge = branch_rows(name, lo, hi, d)
     if bridge and not branches:
-        raise ValueError(f"rise {h:g} m falls between two kinds of descent design ({lo:.2f} to {hi:.2f} m), "
+        raise ValueError(f"rise {h:g} m falls between two kinds of {'climb' if h > 0 else 'descent'} design "
+                         f"({lo:.2f} to {hi:.2f} m), "
                          f"bridged by a branch row only (branches=False): "
                          f"{_range_words(model_name, d)}")  # fmt: skip
     rows.update(bridge)  # strictly inside the interval: the end continued from the other's family
@@ -712,6 +861,10 @@ def _gait(model, rise, tread, options, steps=ANCHOR_STEPS):
         return anchored_descent(model, rise, tread, items, min(steps, ANCHOR_STEPS))
     if rise < 0.0:
         return descent_gait(model, rise, tread=tread, **dict(options))
+    if held_climb(options):  # a climb within 1 cm of level ground (NEAR_LEVEL, D69 (lowsmall))
+        from .held_climb import held_climb_gait
+
+        return held_climb_gait(model, rise, tread=tread, **dict(options))
     opts = {**model_options(model.name), **dict(options)}
     return stair_gait(model, rise, tread=tread + opts.pop("reach", 0.0), **opts)
 
@@ -844,7 +997,8 @@ def paced_descent_step(model, rise, tread, options, theta_plus, dtheta_plus, arr
     ks = o.get("stance_knee", 0.0)
     qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     omega = _cycle(model, o["step_time"], qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"],
-                   o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0)).omega  # fmt: skip
+                   o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0),
+                   o.get("start_load", 1.0)).omega  # fmt: skip
     pace = float(np.clip(omega / max(arrival_rate, 1e-3), 0.7, 1.4))
     paced = {**o, "step_time": o["step_time"] * pace}
     return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread, **paced)
@@ -902,9 +1056,12 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
                          f"got {', '.join(sorted(overrides))}")  # fmt: skip
     for k, r in enumerate(rises):
         try:
-            stair_design(model.name, r, d)
+            design = stair_design(model.name, r, d)
         except ValueError as e:
             raise ValueError(f"stair_height[{k}] = {r:g}: {e}") from None
+        if r > 0.0 and held_climb(design):  # its steps are in-motion climbs and held descents
+            raise ValueError(f"stair_height[{k}] = {r:g}: a climb below {_NEAR:g} m is a held touchdown "
+                             f"(D69), which a mixed staircase does not plan; uniform, it walks")  # fmt: skip
     return _mixed_plan(model, rises, d)
 
 
@@ -913,14 +1070,30 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
 SLEW = 0.01
 
 
-def _design_rises(rises):
+def _design_rises(rises, junctions=()):
     """The rise whose design each step of a mixed staircase uses: its own, approached at :data:`SLEW`
-    a step from the previous step's within a family (up or down); a change of sign takes its own."""
+    a step from the previous step's within a family (up or down); a change of sign takes its own.
+
+    ``junctions`` (m): the tabulated rises where two families of designs meet (:func:`_junctions`): a
+    design rise that would cross one stops on it for a step (D73): its own row, which each side's
+    family interpolates to, so that a step never takes a shape halfway into the other family."""
     out = [rises[0]]
     for r in rises[1:]:
         p = out[-1]
-        out.append(r if (r > 0.0) != (p > 0.0) else min(max(r, p - SLEW), p + SLEW))
+        if (r > 0.0) != (p > 0.0):
+            out.append(r)
+            continue
+        d = min(max(r, p - SLEW), p + SLEW)
+        crossed = [j for j in junctions if min(p, d) + 1e-9 < j < max(p, d) - 1e-9]
+        out.append(min(crossed, key=lambda j: abs(j - p)) if crossed else d)
     return out
+
+
+def _junctions(model_name, tread):
+    """The tabulated descents where a :data:`DESCENT_BRANCHES` interval meets its neighbour (m): the ends
+    of the branch intervals, whose two sides interpolate between designs of different families."""
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    return tuple(sorted({cm / 100.0 for key in DESCENT_BRANCHES.get((name, mm), {}) for cm in key}))
 
 
 _EVENT_WORDS = dict(SLIP="slip", LIFTOFF="lift off", SCUFF="scuff", PENETRATION="penetrate the ground",
@@ -956,6 +1129,15 @@ TRANSITS = (
     (0.663, 0.631, 0.489, 1.059, 0.464, 0.561, 0.168, 2.64),
     (0.65, 0.566, 0.626, 1.29, 0.357, 0.906, 0.25, 3.407),  # after the starting climb, 0.06-0.08 m
 )
+#: More climb -> descent transition steps (D73), tried only after :data:`TRANSITS` (where none of those
+#: is clean, or the backtracking has spent the clean ones), so that every plan TRANSITS made is unchanged.
+#: From ``benchmarks/transit_steps.py --alone`` (a draw covers a pair where the transition alone is clean;
+#: the descent after it is left to the plan's fallback candidates): 2000 draws (``--seed 22 --wide``) from
+#: 0.11 m onto -0.04 m (two stairs each) gave 10 clean transitions; with this one the plan walks
+#: (0.11, 0.11, -0.04, -0.04), with each of the other nine the descent after it fails.
+LATE_TRANSITS = (
+    (0.5, 0.885, 0.78, 1.348, 0.333, 0.494, 0.421, 3.861),  # 0.11 m onto -0.04 m
+)
 #: How many steps before the furthest one a mixed plan may change its choice of candidate (D48), while
 #: it has simulated fewer than SIM_BUDGET steps per stair (a refusal's cost; an average step takes 3-5).
 BACKTRACK, SIM_BUDGET = 6, 40
@@ -964,6 +1146,11 @@ BACKTRACK, SIM_BUDGET = 6, 40
 #: own tripped on it, by 0.25 mm, in the walk (whose state differs from the plan's in the 5th digit).
 #: Not more: the -0.014 m descent's own starting step clears the nose by 2.0 mm.
 CORNER_CLEARANCE = 0.0015
+#: And the least (m) a step that joins a descent deeper than DEEP_BELOW (m) keeps (D73): the table's own
+#: -0.05 m design passes 0.98 mm from the nose in its second step planned alone (1.5 mm in its 20-step
+#: walk, -0.07 m's 1.7 mm), and walks 60 steps clean; the whole plan's walk (:func:`_first_unplanned`)
+#: still sends back any step that trips in it.
+DEEP_CORNER_CLEARANCE, DEEP_BELOW = 0.0008, -0.045
 #: The descent after a climb -> descent transition step, the fallback's fixed paces of the step before's
 #: shape (D55): its step time times these.
 SETTLE_PACES = (1.1, 1.2, 1.3)
@@ -1054,7 +1241,8 @@ def _clean_margin(r, rises, tread, k, w):
         return None
     if any(e.kind.name in _VIOLATIONS for e in r.events):
         return None
-    if corner_clearance(r, rises, tread) < CORNER_CLEARANCE:
+    deep = min(rises[k - 1], rises[k - 2] if k > 1 else 0.0) < DEEP_BELOW
+    if corner_clearance(r, rises, tread) < (DEEP_CORNER_CLEARANCE if deep else CORNER_CLEARANCE):
         return None
     edge = 0.2 + (k - 1) * tread  # the riser of the stair the foot lands on: on its tread, clear
     if not edge + FOOTHOLD_MARGIN < r.impacts[0].foot[0] < edge + tread - FOOTHOLD_MARGIN:
@@ -1076,7 +1264,10 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
     out = []
     if own > 0.0:
         table = tabulated(model.name, tread, 1)
-        near = [r for r in table if abs(r - own) < 0.0101]
+        # the low climbs (D69 (lowsmall), below RANDOM_CLIMB_LOWEST) are not neighbours of the verified ones:
+        # the 0.04 m row beside a 0.05 m climb would add a candidate the verified plans did not have
+        low = RANDOM_CLIMB_LOWEST.get((model.name.split("~")[0], int(round(tread * 1000))), 0.0)
+        near = [r for r in table if abs(r - own) < 0.0101 and (r < low - 1e-9) == (own < low - 1e-9)]
         for dr in sorted({*near, *((round(prev, 3), round(0.5 * (own + prev), 3)) if prev > 0.0 else ())}
                          - {round(own, 3)}):  # fmt: skip
             opts = {**model_options(model.name), **stair_design(model.name, dr, tread)}
@@ -1117,6 +1308,37 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
                 out.append(descent_step(model, rises[j], th, dth, tread=tread,
                                         **{**shape, "step_time": shape["step_time"] * pace}))
             except ValueError:  # no posture with that shape
+                continue
+    return out
+
+
+def _wide_steps(model, rises, tread, j, th, dth, arrival):
+    """Step j (a descent after a descent) re-anchored at ``th, dth`` with the shape of every tabulated
+    descent design (the table's rows, :func:`stair_design` with ``branches=False``, and the
+    :data:`DESCENT_BRANCHES` rows), plain and paced by ``arrival`` (after a transition step also slowed
+    by :data:`SETTLE_PACES`): the last candidates of a descent whose own and neighbouring designs' steps
+    all fail (D73). A jump of several centimetres between descents leaves the biped at a stance rate the
+    neighbouring designs were not made for (2.6 rad/s after -0.047 m, against the -0.04 m cycle's
+    2.2): a design of another depth (its stance-knee bend, its timing) lands it."""
+    from .tzafestas import descent_step
+
+    out = []
+    name, mm = model.name.split("~")[0], int(round(tread * 1000.0))
+    branches = [_options(row, -1.0) for rows in DESCENT_BRANCHES.get((name, mm), {}).values()
+                for row, _ in rows.values()]  # and the branch rows' (D63): the other family at a junction
+    for dr in (*tabulated(model.name, tread, -1), *branches):
+        try:
+            shape = dr if isinstance(dr, dict) else stair_design(model.name, dr, tread, branches=False)
+        except ValueError:  # no design there
+            continue
+        shape = {k: v for k, v in shape.items() if k != DESCENT_PUSH}
+        # after a transition step (it arrives nearly stalled, D55) also slowed by SETTLE_PACES
+        for pace in (None, 1.0, *(SETTLE_PACES if j > 1 and rises[j - 2] > 0.0 else ())):
+            try:
+                out.append(_paced(model, rises[j], tread, shape, th, dth, arrival) if pace is None
+                           else descent_step(model, rises[j], th, dth, tread=tread,
+                                             **{**shape, "step_time": shape["step_time"] * pace}))
+            except ValueError:  # no posture, or no periodic step to pace by, with that shape
                 continue
     return out
 
@@ -1262,7 +1484,7 @@ def _mixed_plan(model, rises, tread):
     from .plan import GaitPlan
     from .reference import StepReference
 
-    design_rises = _design_rises(rises)
+    design_rises = _design_rises(rises, _junctions(model.name, tread))
     designs = []
     for j, r in enumerate(design_rises):
         try:
@@ -1291,23 +1513,41 @@ def _mixed_plan(model, rises, tread):
 
     errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
-    def walk(k, state, tables, ctx, rate=None, place=None):
+    def walk(k, state, tables, ctx, rate=None, place=None, tiers=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
-        rate nearest it first), and the last result tried. ``place``: a climb's reference with its
-        fall delayed by a shift (of the step time): a climb lands in motion, where its foot meets the
-        tread, so where the best candidate lands more than PLACE_TOLERANCE off its foothold, the fall
-        is shifted, by secant steps on the simulated landing (up to three; D45's handle)."""
+        rate nearest it first), the last result tried and the fallback tiers tried. ``place``: a climb's
+        reference with its fall delayed by a shift (of the step time): a climb lands in motion, where
+        its foot meets the tread, so where the best candidate lands more than PLACE_TOLERANCE off its
+        foothold, the fall is shifted, by secant steps on the simulated landing (up to three; D45's
+        handle). The fallback tiers ("near": the neighbouring designs' shapes; "wide": every tabulated
+        descent's, D73) are tried where ``tables`` leave no clean candidate, or, given ``tiers``, those
+        tiers alone (a step whose clean candidates the backtracking has spent, D73)."""
         n0 = len(errors)
         tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
         good = [t for t in tried if t[2] is not None]
-        if not good and k > 1 and ctx is not None:
-            # A descent whose own design's steps all slip from where the biped is (after a fast
-            # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase): the step re-anchored with
-            # the neighbouring designs' shapes, one stair of its own rise down all the same.
-            near = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
-            more = [t for t in ((table, *step(table, state, k)) for table in near) if t[1] is not None]
+        used = set()
+        for tier in ("near", "wide", "late"):
+            if (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or ctx is None:
+                continue
+            if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0):
+                continue
+            if (tier == "late") != (rate is not None):  # a climb -> descent transition: LATE_TRANSITS
+                continue
+            # near: a descent whose own design's steps all slip from where the biped is (after a fast
+            # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase), the step re-anchored with the
+            # neighbouring designs' shapes, one stair of its own rise down all the same; wide: a descent
+            # between very different ones (D73: after -0.047 m, arriving at 2.6 rad/s, a -0.04 m stair
+            # walks only with the shallow designs' straight stance), every tabulated descent's shape.
+            used.add(tier)
+            if tier == "near":
+                tabs = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
+            elif tier == "wide":
+                tabs = _wide_steps(model, rises, tread, k - 1, *ctx)
+            else:
+                tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
+            more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
             tried += more
-            good = [t for t in more if t[2] is not None]
+            good += [t for t in more if t[2] is not None]
         last = tried[-1][1] if tried else (errors[-1] if len(errors) > n0 else None)
 
         def miss(t):  # where the foot landed from its foothold, k treads from the start (m)
@@ -1342,21 +1582,32 @@ def _mixed_plan(model, rises, tread):
 
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
-                          + PLACE_WEIGHT * off(t)), last  # fmt: skip
-        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)), last
+                          + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
+        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)), last, used
 
     verified = [0]
 
     state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
     # frames[j]: (the state step j starts from, its clean candidates best first, the one in use)
-    good, last = walk(1, state, [first.reference.tables[0]], None)
-    frames = [[state, good, 0]]
+    good, last, _ = walk(1, state, [first.reference.tables[0]], None)
+    # frames[j][3]: what step j's spare tiers need (its context, its rate, the tiers not yet tried), or None
+    frames = [[state, good, 0, None]]
     fail, deepest = (1, last), 1  # the furthest step that failed (its count, its last result)
     PLAN_STEP_TIMES.clear()
     PLAN_STEP_CPU.clear()
     clock, cpu = time.perf_counter(), time.process_time()
     while True:
-        st, good, i = frames[-1]
+        st, good, i, spare_tiers = frames[-1]
+        if i >= len(good) and spare_tiers is not None and sims[0] < SIM_BUDGET * len(rises):
+            # This step's clean candidates are spent: first its fallback tiers that it did not need
+            # (D73): a step between very different descents may leave a state only another shape of
+            # the step before's lets the next step leave.
+            frames[-1][3] = None
+            ctx_, rate_, rest = spare_tiers
+            more, _, _ = walk(len(frames), st, [], ctx_, rate_, None, rest)
+            if more:
+                frames[-1][1] = good + more
+                continue
         if i >= len(good):
             # This step's clean candidates are spent: the next best of the step before, within
             # BACKTRACK steps of the furthest one reached (a transition step that lands clean may
@@ -1394,11 +1645,13 @@ def _mixed_plan(model, rises, tread):
             continue
         try:
             nxt, tables, ctx, rate, place = _step_candidates(model, rises, tread, designs, k, good[i][1], st)
-            good_next, last_next = walk(k + 1, nxt, tables, ctx, rate, place)
+            good_next, last_next, used = walk(k + 1, nxt, tables, ctx, rate, place)
         except _FAILURES as e:  # building this step's candidates failed from this state (D67): as if
-            good_next, last_next = [], e  # none walked; the search goes on (another state, or a refusal)
+            good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
+            ctx = None  # a refusal)
         if good_next:
-            frames.append([nxt, good_next, 0])
+            rest = {"near", "wide", "late"} - used
+            frames.append([nxt, good_next, 0, (ctx, rate, rest) if rest and ctx is not None else None])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
                 PLAN_STEP_CPU.append(time.process_time() - cpu)
@@ -1423,7 +1676,8 @@ def _design_cycle(model, rise, tread, options):
     qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     T = o["step_time"]
     key = (model, T, qh, qk, o["swing_fraction"], o["knee_fraction"] * T / T, o["knee_lift"],
-           o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0))  # as walking_gait keys it
+           o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0),
+           o.get("start_load", 1.0))  # as walking_gait keys it
     if key in _NO_CYCLE:  # searched before and none found: the cache below keeps only the cycles found
         raise ValueError(_NO_CYCLE[key])
     try:
@@ -1477,37 +1731,48 @@ def _periodic_table(model, rise, tread, options):
 
 
 #: (model, tread in mm) -> the deepest rise (m) a random descent (:func:`random_staircase`) draws: the
-#: range over which the mixed staircases were verified (D44; the deeper uniform descents of D47 are
-#: not verified as random staircases).
-RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.03}
+#: range over which the random staircases were verified (D44: -0.03 m; D73: -0.04 m, 50 uniform draws at
+#: seeds 0-9, 100 at seeds 0-7 and 50-step random walks of 1 cm at seeds 0-9 plan and walk; to -0.045 m
+#: seeds 0, 3, 6 of 0-9 are refused, to -0.05 m all ten, a step after a jump of 3 cm or more up out of
+#: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9).
+RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
+#: (model, tread in mm) -> the lowest rise (m) a random climb draws: the range over which the random
+#: staircases were verified (D48, D55), so that the low climbs tabulated since (0.01-0.04 m, D69 (lowsmall))
+#: leave every seeded staircase as it was.
+RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
 
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
 #: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
-#: changes of sign were measured to walk (D48). Down: from -0.015 m (a climb after a shallower descent
-#: lands short on its first stair and the next one trips); up: to 0.07 m (from a descent onto 0.08 m
-#: and more the first climb slips).
+#: changes of sign were measured to walk (D48: -0.03 ... -0.015 and 0.05 ... 0.07 m; D73: the whole
+#: descent range the random descents draw, -0.04 ... -0.01 m, and climbs to 0.10 m: 50-step flights
+#: at seeds 0-9 walk; with climbs to 0.11 m seeds 0, 3, 9 are refused, with descents to -0.05 m seed 6).
 MIXED_REGION: dict = {
-    ("tzafestas-small", 362): ((-0.03, -0.015), (0.05, 0.07)),
+    ("tzafestas-small", 362): ((-0.04, -0.01), (0.05, 0.10)),
 }
 
 
-def _drawn_range(model_name, tread, sign):
+def _drawn_range(model_name, tread, sign, deepest=None):
     """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
     contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`) and no deeper than
-    :data:`RANDOM_DESCENT_DEEPEST`."""
+    ``deepest`` (default :data:`RANDOM_DESCENT_DEEPEST`); going up no lower than
+    :data:`RANDOM_CLIMB_LOWEST`."""
     rises = tabulated(model_name, tread, sign)
     if not rises:
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
                          f"{'down' if sign < 0 else 'up'}")  # fmt: skip
     lo, hi = rises[0], rises[-1]
+    if sign > 0:
+        lo = max(lo, RANDOM_CLIMB_LOWEST.get((model_name.split("~")[0], int(round(tread * 1000))), lo))
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
         gaps = DESCENT_GAPS.get((model_name.split("~")[0], int(round(tread * 1000))), ())
-        deepest = RANDOM_DESCENT_DEEPEST.get((model_name.split("~")[0], int(round(tread * 1000))), lo)
+        if deepest is None:
+            deepest = RANDOM_DESCENT_DEEPEST.get((model_name.split("~")[0], int(round(tread * 1000))), lo)
         lo = max([lo, deepest] + [b for _, b, _ in gaps])
     return lo, hi
 
 
-def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4):
+def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
+                     region=None):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
     going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
 
@@ -1520,11 +1785,15 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     With ``flight=None``: one random walk of ``step`` over the whole region of both signs (the
     tabulated climbs and the descents' part next to level ground), the gap between them (level
     ground) taken in one step: long flights, fewer changes of sign.
+
+    ``deepest`` (m): the deepest descent drawn instead of :data:`RANDOM_DESCENT_DEEPEST`'s; ``region``:
+    ((down lo, down hi), (up lo, up hi)) instead of :data:`MIXED_REGION`'s (the staircases verified
+    before D73 are drawn with ``deepest=-0.03`` and ``region=((-0.03, -0.015), (0.05, 0.07))``).
     """
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     rng = np.random.default_rng(seed)
     if sign == 0 and flight is None:
-        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s) for s in (-1, 1))
+        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest) for s in (-1, 1))
         walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
         u, out = rng.uniform(0.0, span), []
         for _ in range(n):
@@ -1534,12 +1803,13 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
             u = abs(u) if u < 0.0 else 2.0 * span - u if u > span else u
         return tuple(out)
     if sign == 0:
-        if (name, mm) not in MIXED_REGION:
+        if region is None and (name, mm) not in MIXED_REGION:
             raise ValueError(f"no region of both signs is measured for {model_name} at tread {tread} m "
                              f"(MIXED_REGION)")  # fmt: skip
         if int(flight) < 1:
             raise ValueError(f"flight must be a positive number of stairs, got {flight!r}")
-        regions, walk = MIXED_REGION[(name, mm)], SLEW if step is None else float(step)
+        regions = MIXED_REGION[(name, mm)] if region is None else region
+        walk = SLEW if step is None else float(step)
         out, up = [], bool(rng.random() < 0.5)
         while len(out) < n:
             lo, hi = regions[up]
@@ -1550,7 +1820,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
                 r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
             up = not up
         return tuple(out[:n])
-    lo, hi = _drawn_range(model_name, tread, sign)
+    lo, hi = _drawn_range(model_name, tread, sign, deepest)
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
@@ -1598,7 +1868,7 @@ def simulate_cycle(model, rise, tread, options, *, steps=CYCLE_STEPS, mu=MU):
     qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     T = o["step_time"]
     c = _cycle(model, T, qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"], o["lift_fraction"],
-               rise, ks, o.get("yield_fraction", 0.0))  # fmt: skip
+               rise, ks, o.get("yield_fraction", 0.0), o.get("start_load", 1.0))  # fmt: skip
     table = descent_step(model, rise, c.theta_plus, c.dtheta_plus, tread=tread, **o)
     ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=_outputs(model))
     terrain = Staircase(rises=(rise,) * (steps + 3), tread=tread, start=0.2)
