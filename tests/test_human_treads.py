@@ -77,6 +77,8 @@ def test_a_rise_beyond_the_new_tread_s_rows_is_refused_naming_the_range():
     assert SD.tread_range(HUMAN, 0.515) is None and SD.tread_range(HUMAN, 0.515, -1)
     with pytest.raises(ValueError, match="no climb is designed strictly between treads 0.5 and 0.533 m"):
         SD.stair_design(HUMAN, 0.09, 0.515)
+    with pytest.raises(ValueError, match="at -0.06 m the blend of the two treads' rows has no periodic step"):
+        SD.stair_design(HUMAN, -0.06, 0.515)  # 0.50 m has a -0.06 m row, but the blend there does not walk
     with pytest.raises(ValueError, match="tread 0.47 m"):
         SD.stair_design(HUMAN, 0.10, 0.47)  # below the shortest tread with rows: no neighbours
 

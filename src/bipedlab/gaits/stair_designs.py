@@ -566,6 +566,10 @@ TREAD_LIMITS: dict = {
         None, "at 0.505-0.525 m the blend of the 0.07-0.12 m climbs strides 2-7.5 mm long on its limit cycle "
         "(20-step margins -0.2 to -2.8 at 0.08 and 0.10 m; matched_reach does not bring it back), 0.12 m "
         "at 0.515 m slips in step 2 (D76 (humantread))"),
+    ("tzafestas-human", 500, 533, -1): (
+        (-0.01, -0.05), "at -0.06 m the blend of the two treads' rows has no periodic step or the stance leg "
+        "reaches its touchdown angle before the reference holds the touchdown posture (0.505-0.525 m, D76 "
+        "(humantread))"),
 }
 #: (model, lower tread, upper tread in mm, sign) -> [(rise a, rise b, tread a, tread b, why)]: the rises
 #: strictly between ``a`` and ``b`` at the treads strictly between ``tread a`` and ``tread b`` (m) are

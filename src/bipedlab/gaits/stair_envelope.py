@@ -1140,8 +1140,17 @@ def corner_diagnosis(model, rise, tread, pattern, options=None, *, steps=20):
 #: 60-step walk is clean with margin >= MIN_MARGIN (the stored one). Not found: 0.05-0.06 m at 0.50 m
 #: (0.06 m stalls at 0.5075 m, best -2.5, and from 0.07 m at 0.50 m best -0.16; 0.05 m walks 60 stairs
 #: at 0.50 m, margin 0.086, but is left out: 0.06 m between is not found), 0.10-0.12 m at 0.56 m (stall at
-#: 0.551, 0.547, 0.544 m, best -0.4 to -0.6; 0.10 m from the 0.09 m row there: best -0.16).
+#: 0.551, 0.547, 0.544 m, best -0.4 to -0.6; 0.10 m from the 0.09 m row there: best -0.16), -0.07 and -0.08 m
+#: at 0.50 m (stall at 0.519 and 0.531 m, best -0.07, -0.10).
 EXTRA_DESIGNS.update({
+    ('tzafestas-human', -8, 560):
+        ((0.2896, 0.4903, 0.5581, 0.8025, 0.7468, 0.469, 0.4639, 0.6976, 0.0), 0.877),
+    ('tzafestas-human', -7, 560):
+        ((0.2882, 0.4871, 0.5522, 0.7905, 0.6533, 0.5116, 0.4165, 0.601, 0.0), 0.9014),
+    ('tzafestas-human', -6, 560):
+        ((0.2948, 0.4411, 0.5695, 0.8469, 0.6902, 0.4976, 0.2937, 0.3615, 0.0), 0.8864),
+    ('tzafestas-human', -6, 500):
+        ((0.2646, 0.4228, 0.5754, 0.8104, 0.741, 0.4992, 0.3187, 0.5664, 0.0), 0.3274),
     ('tzafestas-human', -5, 500):
         ((0.2641, 0.4128, 0.5782, 0.7465, 0.666, 0.5438, 0.2639, 0.3135, 0.0), 0.2844),
     ('tzafestas-human', -4, 500):
@@ -1187,9 +1196,13 @@ EXTRA_DESIGNS.update({
 })
 
 # Their 45 % corners (D76, 20 stairs under SMC at Table III's bounds): descents heavy, light, torso-heavy at
-# each, torso-light at -0.01 m only (a slip in step 0-5 below); climbs heavy at each, light at 0.07-0.10 m
+# each, torso-light at -0.01 m only (a slip in step 0-8 below); climbs heavy at each, light at 0.07-0.10 m
 # (0.50 m) and 0.05, 0.09 m (0.56 m), no torso corner (an inadmissible impact, a slip or a scuff in step 1-3).
 REGION_45.update({
+    ('tzafestas-human', -8, 560): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -7, 560): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -6, 560): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -6, 500): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -5, 500): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -4, 500): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -3, 500): ('heavy', 'light', 'torso-heavy'),
