@@ -4,6 +4,7 @@ checked against a perfect law, and the design robust to all four corners where o
 import numpy as np
 import pytest
 
+import stair_checks
 from bipedlab import models
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_envelope as SE
@@ -14,20 +15,9 @@ SMALL = "tzafestas-small"
 
 
 def assert_clean_walk(r, rise, tread=TREAD, steps=20):
-    """On the simulated trajectory: every touchdown one stair of ``rise``, every impact admissible
-    (impulse upward and inside the cone, the trailing foot lifting off: Chevallereau et al. 2004,
-    eq. (20), (23)), recomputed from the impulse; the reaction upward and inside the cone; no event."""
-    assert r.status.success and r.n_steps == steps, r.status
-    assert [i.step_height for i in r.impacts] == pytest.approx([rise] * steps, abs=1e-9)
-    for i in r.impacts:
-        ix, iy = i.impulse[0], i.impulse[1]
-        assert iy > 0.0 and abs(ix) < MU * iy
-        assert i.trailing_foot_velocity[1] > 0.0
-    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
-    ok = np.isfinite(fn)
-    assert np.all(fn[ok] > 0.0) and np.all(np.abs(ft[ok]) < MU * fn[ok])
-    for kind in ("slip", "liftoff", "scuff", "penetration", "trip", "inadmissible_impact"):
-        assert not r.events_of(kind), kind
+    """On the simulated trajectory: every touchdown one stair of ``rise``, every impact admissible, the
+    reaction inside the cone, no event (:func:`stair_checks.assert_contacts_clean`)."""
+    stair_checks.assert_contacts_clean(r, rise, steps, MU)
 
 
 def test_a_perfect_law_fails_the_torso_corners_as_the_sliding_mode_does_at_10_cm():

@@ -8,9 +8,9 @@ foot's distance to every stair edge, each foothold on its own tread), and the co
 
 import json
 
-import numpy as np
 import pytest
 
+import stair_checks
 from bipedlab import models
 from bipedlab.cli import main
 from bipedlab.gaits import stair_designs as SD
@@ -27,24 +27,12 @@ def _walk(rise, steps=20):
 
 def assert_clean_climb(r, rise, steps):
     """Every touchdown one stair up, on its own tread 1 cm clear of riser and nose; every impact admissible
-    (impulse upward and inside the cone at mu = 0.66, the trailing foot lifting off: recomputed from the
-    impulse and the foot's velocity, not the flag alone); the reaction upward and inside the cone throughout;
-    no contact event; the swing foot never within CORNER_CLEARANCE of a stair's edge."""
-    assert r.status.success and r.n_steps == steps, r.status
-    assert [i.step_height for i in r.impacts] == pytest.approx([rise] * steps, abs=1e-9)
-    for i in r.impacts:
-        ix, iy = i.impulse[0], i.impulse[1]
-        assert iy > 0.0 and abs(ix) < MU * iy
-        assert i.trailing_foot_velocity[1] > 0.0
-        assert i.admissible
-    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
-    ok = np.isfinite(fn)
-    assert np.all(fn[ok] > 0.0) and np.all(np.abs(ft[ok]) < MU * fn[ok])
-    for kind in ("slip", "liftoff", "scuff", "penetration", "trip", "inadmissible_impact"):
-        assert not r.events_of(kind), kind
-    edges = 0.2 + TREAD * np.arange(steps)
-    x = np.array([i.foot[0] for i in r.impacts])
-    assert np.all(x > edges + 0.01) and np.all(x < edges + TREAD - 0.01)
+    (recomputed, and the run's flag too); the reaction inside the cone; no contact event
+    (:func:`stair_checks.assert_contacts_clean`); the swing foot never within CORNER_CLEARANCE of a
+    stair's edge."""
+    stair_checks.assert_contacts_clean(r, rise, steps, MU)
+    assert all(i.admissible for i in r.impacts)
+    stair_checks.assert_on_treads(r, steps, TREAD, 0.01)
     assert SD.corner_clearance(r, (rise,) * (steps + 2), TREAD) > SD.CORNER_CLEARANCE
 
 

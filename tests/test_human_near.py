@@ -5,10 +5,10 @@ mechanism), so the human walks every rise from -0.11 to +0.16 m."""
 import numpy as np
 import pytest
 
+import stair_checks
 from bipedlab import Scenario, models
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_envelope as SE
-from bipedlab.terrain import Staircase
 
 NAME, TREAD, MU = "tzafestas-human", 0.533, 0.66
 HUMAN = models.get(NAME)
@@ -24,30 +24,11 @@ def check_walk(r, rise, steps):
     and nose), every impact admissible (Chevallereau et al. 2004, eq. (20), (23), recomputed from the
     recorded impulse and the trailing foot's velocity), the reaction upward and inside the cone through
     single support, no contact event, the swing foot never below the staircase and clear of its corners."""
-    assert r.status.name == "COMPLETED_STEPS" and r.n_steps == steps, r.status
-    assert [i.step_height for i in r.impacts] == pytest.approx([rise] * steps, abs=1e-9)
+    assert r.status.name == "COMPLETED_STEPS", r.status
     assert [i.foot[1] for i in r.impacts] == pytest.approx(list(rise * np.arange(1, steps + 1)), abs=1e-9)
-    for kind in ("slip", "liftoff", "scuff", "penetration", "trip", "inadmissible_impact"):
-        assert not r.events_of(kind), kind
-    imp = np.array([i.impulse for i in r.impacts])
-    assert np.all(imp[:, 1] > 0.0) and np.all(np.abs(imp[:, 0]) < MU * imp[:, 1])
-    assert all(i.trailing_foot_velocity[1] > 0.0 for i in r.impacts)
-    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
-    ok = np.isfinite(fn)
-    assert np.all(fn[ok] > 0.0) and np.all(np.abs(ft[ok]) < MU * fn[ok])
-    edges = 0.2 + TREAD * np.arange(steps)
-    x = np.array([i.foot[0] for i in r.impacts])
-    assert np.all(x > edges + 0.02) and np.all(x < edges + TREAD - 0.02)
-    stairs = Staircase(rises=(rise,) * (steps + 2), tread=TREAD, start=0.2)
-    gaps = []
-    for k in range(0, len(r.t), 5):
-        if r.step[k] < steps:
-            foot = r.foot[k] + HUMAN.swing_foot(r.theta[k], int(r.stance[k]))
-            gaps.append(foot[1] - stairs.height(foot[0]))
-    assert min(gaps) > -1e-6
-    assert SD.corner_clearance(r, (rise,) * (steps + 2), TREAD) > SD.CORNER_CLEARANCE
-    if rise < 0.0:
-        assert SD.nose_clearance(r, TREAD) > 0.0
+    stair_checks.assert_contacts_clean(r, rise, steps, MU)
+    stair_checks.assert_on_treads(r, steps, TREAD, 0.02)
+    stair_checks.assert_over_staircase(r, rise, steps, TREAD, HUMAN)
 
 
 def _walk(rise, steps=20):

@@ -6,6 +6,7 @@ rechecked both ways, and the walk's ``--robust-design`` flag."""
 import numpy as np
 import pytest
 
+import stair_checks
 from bipedlab import models
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_envelope as SE
@@ -20,20 +21,9 @@ DEEPEST = min((k for k in NEW if k[0] == SMALL), key=lambda k: k[1], default=Non
 
 def assert_clean_descent(r, rise, steps):
     """On the simulated trajectory, recomputed from the impulses and the reaction: every touchdown one
-    stair of ``rise`` down, every impact admissible (impulse upward and inside the cone at mu, the
-    trailing foot lifting off: Chevallereau et al. 2004, eq. (20), (23)), the support reaction upward
-    and inside the cone throughout, and no contact event recorded."""
-    assert r.status.success and r.n_steps == steps, r.status
-    assert [i.step_height for i in r.impacts] == pytest.approx([rise] * steps, abs=1e-9)
-    for i in r.impacts:
-        ix, iy = i.impulse[0], i.impulse[1]
-        assert iy > 0.0 and abs(ix) < MU * iy, (ix, iy)
-        assert i.trailing_foot_velocity[1] > 0.0
-    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
-    ok = np.isfinite(fn)
-    assert np.all(fn[ok] > 0.0) and np.all(np.abs(ft[ok]) < MU * fn[ok])
-    for kind in ("slip", "liftoff", "scuff", "penetration", "trip", "inadmissible_impact"):
-        assert not r.events_of(kind), kind
+    stair of ``rise`` down, every impact admissible, the support reaction inside the cone, no contact
+    event (:func:`stair_checks.assert_contacts_clean`)."""
+    stair_checks.assert_contacts_clean(r, rise, steps, MU)
 
 
 def test_a_new_robust_descent_walks_the_torso_light_corner_where_the_tables_design_slips():

@@ -7,6 +7,7 @@ with the limit named."""
 import numpy as np
 import pytest
 
+import stair_checks
 from bipedlab import models
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_envelope as SE
@@ -18,26 +19,13 @@ MU = 0.66
 
 
 def assert_clean_descent(r, rise, tread, steps=20):
-    """On the simulated trajectory going down: every touchdown one stair down on its tread, every impact
-    admissible (impulse upward and inside the cone, recomputed; the trailing foot lifting off:
-    Chevallereau et al. 2004, eq. (20), (23)), the reaction inside the cone, no contact event, and the
-    swing foot 5 mm clear of the stance tread's nose (the table's :data:`~bipedlab.gaits.stair_designs.
-    NOSE_CLEARANCE`)."""
-    assert r.status.success and r.n_steps == steps, r.status
-    assert [i.step_height for i in r.impacts] == pytest.approx([rise] * steps, abs=1e-9)
-    for i in r.impacts:
-        ix, iy = i.impulse[0], i.impulse[1]
-        assert iy > 0.0 and abs(ix) < MU * iy
-        assert i.trailing_foot_velocity[1] > 0.0
-    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
-    ok = np.isfinite(fn)
-    assert np.all(fn[ok] > 0.0) and np.all(np.abs(ft[ok]) < MU * fn[ok])
-    for kind in ("slip", "liftoff", "scuff", "penetration", "trip", "inadmissible_impact"):
-        assert not r.events_of(kind), kind
+    """On the simulated trajectory going down: every touchdown one stair down on its tread 1 cm clear of
+    riser and nose, every impact admissible, the reaction inside the cone, no contact event
+    (:func:`stair_checks.assert_contacts_clean`), and the swing foot 5 mm clear of the stance tread's
+    nose (the table's :data:`~bipedlab.gaits.stair_designs.NOSE_CLEARANCE`)."""
+    stair_checks.assert_contacts_clean(r, rise, steps, MU)
     assert SD.nose_clearance(r, tread) >= SD.NOSE_CLEARANCE
-    edges = 0.2 + tread * np.arange(steps)  # each foot on its own tread, clear of its riser and nose
-    x = np.array([i.foot[0] for i in r.impacts])
-    assert np.all(x > edges + 0.01) and np.all(x < edges + tread - 0.01)
+    stair_checks.assert_on_treads(r, steps, tread, 0.01)
 
 
 def _stride(r, n=3):

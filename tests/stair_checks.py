@@ -1,0 +1,53 @@
+"""Checks of a stair walk on its simulated trajectory, shared by the stair tests.
+
+Each is recomputed from what the run recorded (the impulses, the trailing foot's velocity, the
+reaction, the feet), not read from the run's own flags alone.
+"""
+
+import numpy as np
+import pytest
+
+from bipedlab.gaits import stair_designs as SD
+from bipedlab.terrain import Staircase
+
+#: The contact events a clean walk records none of.
+EVENTS = ("slip", "liftoff", "scuff", "penetration", "trip", "inadmissible_impact")
+
+
+def assert_contacts_clean(r, rise, steps, mu):
+    """Every touchdown one stair of ``rise``; every impact admissible (impulse upward and inside the cone
+    at ``mu``, the trailing foot lifting off: Chevallereau et al. 2004, eq. (20), (23)); the support
+    reaction upward and inside the cone throughout; no contact event."""
+    assert r.status.success and r.n_steps == steps, r.status
+    assert [i.step_height for i in r.impacts] == pytest.approx([rise] * steps, abs=1e-9)
+    for i in r.impacts:
+        ix, iy = i.impulse[0], i.impulse[1]
+        assert iy > 0.0 and abs(ix) < mu * iy, (ix, iy)
+        assert i.trailing_foot_velocity[1] > 0.0
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    ok = np.isfinite(fn)
+    assert np.all(fn[ok] > 0.0) and np.all(np.abs(ft[ok]) < mu * fn[ok])
+    for kind in EVENTS:
+        assert not r.events_of(kind), kind
+
+
+def assert_on_treads(r, steps, tread, clear, start=0.2):
+    """Each touchdown on its own tread (stairs from ``start``), ``clear`` (m) from its riser and nose."""
+    edges = start + tread * np.arange(steps)
+    x = np.array([i.foot[0] for i in r.impacts])
+    assert np.all(x > edges + clear) and np.all(x < edges + tread - clear), x - edges
+
+
+def assert_over_staircase(r, rise, steps, tread, model, start=0.2):
+    """The swing foot never below the staircase (sampled every 5th record) and clear of its corners
+    (:data:`~bipedlab.gaits.stair_designs.CORNER_CLEARANCE`); going down, over the stance tread's nose."""
+    stairs = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=start)
+    gaps = []
+    for k in range(0, len(r.t), 5):
+        if r.step[k] < steps:
+            foot = r.foot[k] + model.swing_foot(r.theta[k], int(r.stance[k]))
+            gaps.append(foot[1] - stairs.height(foot[0]))
+    assert min(gaps) > -1e-6
+    assert SD.corner_clearance(r, (rise,) * (steps + 2), tread) > SD.CORNER_CLEARANCE
+    if rise < 0.0:
+        assert SD.nose_clearance(r, tread) > 0.0
