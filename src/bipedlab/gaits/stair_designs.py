@@ -1308,6 +1308,26 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
     return out
 
 
+def _junction_designs(model_name, tread, design_rises, designs):
+    """``designs`` with each climb whose design rise is the lower end of a :data:`CLIMB_BRANCHES` interval
+    and that a step beside it crosses (the other end or beyond) taking the branch row (the lower end
+    continued from the upper end's family, D69 (lowsmall)), its own rise's: so that the step across the
+    junction starts from, or leaves, a state of one family (D78 (lowmixed)). A plan that crosses no
+    junction keeps its designs (every plan verified before)."""
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    out = list(designs)
+    for (lo, hi), rows in CLIMB_BRANCHES.get((name, mm), {}).items():
+        for cm, (row, _) in rows.items():
+            end, other = cm / 100.0, (hi if cm == lo else lo) / 100.0
+            for j, r in enumerate(design_rises):
+                if abs(r - end) > 1e-9:
+                    continue
+                beside = [design_rises[i] for i in (j - 1, j + 1) if 0 <= i < len(design_rises)]
+                if any(b > 0.0 and (b - end) * (other - end) >= (other - end) ** 2 - 1e-9 for b in beside):
+                    out[j] = _options(row, r)
+    return out
+
+
 def _wide_steps(model, rises, tread, j, th, dth, arrival):
     """Step j (a descent after a descent) re-anchored at ``th, dth`` with the shape of every tabulated
     descent design (the table's rows, :func:`stair_design` with ``branches=False``, and the
@@ -1473,6 +1493,30 @@ _FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError)
 
 @lru_cache(maxsize=32)
 def _mixed_plan(model, rises, tread):
+    """The mixed plan (:func:`mixed_staircase_gait`): the search with each step's own design; where it is
+    refused and a climb beside a junction of the climb families could take the branch row
+    (:func:`_junction_designs`, D78 (lowmixed)), the search again with those designs. A plan the first
+    search finds is the one found before (bit for bit); the second search's refusal is the one reported
+    where it got no further than the first."""
+    from ..planning.planner import PlanRefused
+
+    try:
+        return _mixed_search(model, rises, tread, False)
+    except PlanRefused as first:
+        design_rises = _design_rises(rises, _junctions(model.name, tread))
+        try:
+            plain = [stair_design(model.name, r, tread) for r in design_rises]
+        except ValueError:  # a design rise without a design: refused as it was
+            raise first from None
+        if _junction_designs(model.name, tread, design_rises, plain) == plain:
+            raise
+        try:
+            return _mixed_search(model, rises, tread, True)
+        except PlanRefused:
+            raise first from None
+
+
+def _mixed_search(model, rises, tread, junction):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -1487,6 +1531,8 @@ def _mixed_plan(model, rises, tread):
             designs.append(stair_design(model.name, r, tread))
         except ValueError as e:  # a slewed design rise without a design (none today: every one is inside)
             raise _refusal(model, rises, tread, j + 1, e) from None
+    if junction:  # the retry across a junction of the climb families (D78 (lowmixed))
+        designs = _junction_designs(model.name, tread, design_rises, designs)
     try:
         first = _gait(model, rises[0], tread, designs[0], 1)  # its starting step
     except _FAILURES as e:
