@@ -78,8 +78,8 @@ def test_low_climbs_mix_with_the_rest(rises):
 
 @pytest.mark.slow
 def test_a_plan_the_first_search_finds_is_the_one_it_found_before():
-    """A verified staircase crossing the junction (it walked before D78) keeps its plan bit for bit: the
-    retry's designs are not used where each step's own design plans."""
+    """A staircase crossing the junction that planned before D78 keeps its plan bit for bit: the retry's
+    designs (with which it plans too, otherwise) are not used where each step's own designs plan."""
     rises = (0.06, 0.05, 0.04, 0.05, 0.06)
     SD._mixed_plan.cache_clear()
     plan = SD.mixed_staircase_gait(SMALL, rises, TREAD)
