@@ -1336,6 +1336,13 @@ def _junction_designs(model_name, tread, design_rises, designs):
     return out
 
 
+#: Where the "wide" tier (:func:`_wide_steps`) is tried: the (model, tread in mm) it was measured at
+#: (D73, tread 0.362 m). At tread 0.42 m it sends (-0.03, 0.065, -0.015, -0.045), which plans without it
+#: (tests/test_mixed_refusals.py), into a refusal at step 3: its extra candidates rank first and leave a
+#: state the search then cannot leave within its budget.
+WIDE_TIER = {("tzafestas-small", 362)}
+
+
 def _wide_steps(model, rises, tread, j, th, dth, arrival):
     """Step j (a descent after a descent) re-anchored at ``th, dth`` with the shape of every tabulated
     descent design (the table's rows, :func:`stair_design` with ``branches=False``, and the
@@ -1563,6 +1570,8 @@ def _mixed_search(model, rises, tread, junction):
 
     errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
+    wide = _key(model.name, 0.0, tread)[::2] in WIDE_TIER  # (model, tread mm)
+
     def walk(k, state, tables, ctx, rate=None, place=None, tiers=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
         rate nearest it first), the last result tried and the fallback tiers tried. ``place``: a climb's
@@ -1579,7 +1588,7 @@ def _mixed_search(model, rises, tread, junction):
         for tier in ("near", "wide", "late"):
             if (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or ctx is None:
                 continue
-            if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0):
+            if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and wide):
                 continue
             if (tier == "late") != (rate is not None):  # a climb -> descent transition: LATE_TRANSITS
                 continue
