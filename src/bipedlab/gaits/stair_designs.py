@@ -263,11 +263,12 @@ DESCENT_BRANCHES: dict = {
 }
 
 
-#: (model, tread in mm) -> the :data:`DESCENT_BRANCHES` intervals whose branch row continues the other end's
-#: own family (D80 (band)), not a design of another family: their ends are no :func:`_junctions` and
-#: :func:`_wide_steps` does not offer the row as a shape (so that every mixed plan whose design rises stay
-#: outside the interval is the same as before it, bit for bit).
-BAND_BRANCHES: dict = {("tzafestas-small", 362): {(-2, -1)}}
+#: (model, tread in mm) -> the :data:`DESCENT_BRANCHES` and :data:`CLIMB_BRANCHES` intervals whose branch row
+#: continues the other end's own family (D80 (band)), not a design of another family: their ends are no
+#: :func:`_junctions`, :func:`_wide_steps` does not offer the row as a shape and :func:`_junction_designs`
+#: does not retry with it (so that every mixed plan whose design rises stay outside the interval is the same
+#: as before it, bit for bit, and so is every refusal).
+BAND_BRANCHES: dict = {("tzafestas-small", 362): {(-2, -1), (6, 7)}}
 
 
 def branch_rows(model_name, lo, hi, tread) -> dict:
@@ -1344,7 +1345,10 @@ def _junction_designs(model_name, tread, design_rises, designs):
     junction keeps its designs (every plan verified before)."""
     name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
     out = list(designs)
+    band = BAND_BRANCHES.get((name, mm), set())
     for (lo, hi), rows in CLIMB_BRANCHES.get((name, mm), {}).items():
+        if (lo, hi) in band:  # one family (D80 (band)): no junction to cross
+            continue
         for cm, (row, _) in rows.items():
             end, other = cm / 100.0, (hi if cm == lo else lo) / 100.0
             for j, r in enumerate(design_rises):
