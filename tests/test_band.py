@@ -105,3 +105,17 @@ def test_a_band_is_no_junction_of_two_families_for_the_mixed_plans():
     got = SD._junction_designs(NAME, TREAD, rises, designs)
     assert got[:3] == designs[:3]  # 0.07 m beside 0.06 m keeps its table row
     assert got[4] != designs[4]  # while the 0.04 ... 0.05 m junction (D69) still takes its branch row
+
+
+@pytest.mark.parametrize("rise", [-0.015, 0.065])
+def test_the_mixed_plans_keep_the_table_s_rows_inside_the_bands(rise):
+    """bands=False (what mixed_staircase_gait plans with, its plans verified before D80): the table's two
+    rows interpolated, computed here; the uniform flight's lookup takes the branch row."""
+    lo, hi = (np.floor(rise * 100) / 100, np.ceil(rise * 100) / 100)
+    x_lo, x_hi = (np.asarray(SD.STAIR_TABLE[SD._key(NAME, h, TREAD)][0]) for h in (lo, hi))
+    a = (rise - lo) / (hi - lo)
+    keys = SD.SEARCHED if rise > 0 else SD.DESCENT_SEARCHED
+    got = SD.stair_design(NAME, rise, TREAD, bands=False)
+    assert [got[k] for k in keys[:len(x_lo)]] == pytest.approx(list((1 - a) * x_lo + a * x_hi))
+    assert SD.stair_design(NAME, rise, TREAD, branches=False) == got
+    assert SD.stair_design(NAME, rise, TREAD) != got

@@ -449,7 +449,7 @@ def _elsewhere(base, tread, lead):
     return f"{lead}{'; '.join(words)}" if words else ""
 
 
-def stair_design(model_name, rise, tread, *, branches=True) -> dict:
+def stair_design(model_name, rise, tread, *, branches=True, bands=True) -> dict:
     """The stair gait's options for ``rise``: the table's entry, or the linear interpolation of two.
 
     Positive rises are :func:`~bipedlab.gaits.tzafestas.stair_gait`'s options (:data:`SEARCHED`),
@@ -459,6 +459,8 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
     ``branches=False``: the table's rows there too (a mixed plan's neighbouring shapes, as before the
     branches: a rise strictly inside such an interval then raises, as it did). Within 1 cm of level
     ground, :func:`near_level_design` (held touchdowns of either sign, D69 (lowsmall)), where it holds rows.
+    Inside a :data:`BAND_BRANCHES` interval (D80 (band)) ``bands=False`` or ``branches=False``: the table's
+    rows interpolated, as before its branch row (what the mixed staircases plan with, their plans verified).
 
     Raises
     ------
@@ -504,6 +506,9 @@ def stair_design(model_name, rise, tread, *, branches=True) -> dict:
                          f"{_range_words(model_name, d)}")  # fmt: skip
     rows = {r: STAIR_TABLE[_key(name, r, d)][0] for r in (lo, hi)}
     bridge = branch_rows(name, lo, hi, d)
+    span = (int(round(lo * 100.0)), int(round(hi * 100.0)))
+    if span in BAND_BRANCHES.get((name, round(d * 1000)), set()) and not (branches and bands):
+        bridge = {}  # one family (D80 (band)): the table's rows, as the mixed plans had them
     if bridge and not branches:
         raise ValueError(f"rise {h:g} m falls between two kinds of {'climb' if h > 0 else 'descent'} design "
                          f"({lo:.2f} to {hi:.2f} m), "
@@ -1079,7 +1084,7 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
                          f"got {', '.join(sorted(overrides))}")  # fmt: skip
     for k, r in enumerate(rises):
         try:
-            design = stair_design(model.name, r, d)
+            design = stair_design(model.name, r, d, bands=False)
         except ValueError as e:
             raise ValueError(f"stair_height[{k}] = {r:g}: {e}") from None
         if r > 0.0 and held_climb(design):  # its steps are in-motion climbs and held descents
@@ -1295,7 +1300,7 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
         near = [r for r in table if abs(r - own) < 0.0101 and (r < low - 1e-9) == (own < low - 1e-9)]
         for dr in sorted({*near, *((round(prev, 3), round(0.5 * (own + prev), 3)) if prev > 0.0 else ())}
                          - {round(own, 3)}):  # fmt: skip
-            opts = {**model_options(model.name), **stair_design(model.name, dr, tread)}
+            opts = {**model_options(model.name), **stair_design(model.name, dr, tread, bands=False)}
             reach = opts.pop("reach", 0.0)
             try:
                 out.append(stair_gait(model, rises[j], tread=tread + reach, post_impact=(th, dth),
@@ -1545,7 +1550,7 @@ def _mixed_plan(model, rises, tread):
     except PlanRefused as first:
         design_rises = _design_rises(rises, _junctions(model.name, tread))
         try:
-            plain = [stair_design(model.name, r, tread) for r in design_rises]
+            plain = [stair_design(model.name, r, tread, bands=False) for r in design_rises]
         except ValueError:  # a design rise without a design: refused as it was
             raise first from None
         if _junction_designs(model.name, tread, design_rises, plain) == plain:
@@ -1568,7 +1573,7 @@ def _mixed_search(model, rises, tread, junction):
     designs = []
     for j, r in enumerate(design_rises):
         try:
-            designs.append(stair_design(model.name, r, tread))
+            designs.append(stair_design(model.name, r, tread, bands=False))  # D80: the plans as verified
         except ValueError as e:  # a slewed design rise without a design (none today: every one is inside)
             raise _refusal(model, rises, tread, j + 1, e) from None
     if junction:  # the retry across a junction of the climb families (D78 (lowmixed))
