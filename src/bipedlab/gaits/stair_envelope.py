@@ -540,6 +540,13 @@ REGION_45_PATH: dict = {
     **{("tzafestas-human", cm, 533): CORNERS for cm in range(12, 17)},
     # and 0.01-0.11 m (D70 (lowhuman), measured 2026-12-24, PATH_SETTINGS' redirection of the first touchdown)
     **{("tzafestas-human", cm, 533): CORNERS for cm in range(1, 12)},
+    # the small biped's low climbs (D79 (pathheavy), measured 2026-12-24, PATH_SETTINGS): torso-heavy's first
+    # impact inadmissible at 0.01-0.04 m (the trailing foot pushed down, no redirection lifts it);
+    # torso-light slips in step 2 at 0.01 m, in step 0-1 at 0.03-0.04 m
+    ("tzafestas-small", 1, 362): ("heavy", "light"),
+    ("tzafestas-small", 2, 362): ("heavy", "light", "torso-light"),
+    ("tzafestas-small", 3, 362): ("heavy", "light"),
+    ("tzafestas-small", 4, 362): ("heavy", "light"),
     ("tzafestas-small", -1, 362): ("light", "torso-heavy"),
     ("tzafestas-small", -2, 362): ("heavy", "light", "torso-heavy"),
     ("tzafestas-small", -3, 362): ("heavy", "light", "torso-heavy"),

@@ -437,7 +437,11 @@ def redirect_touchdown(model, path: SteppedPath, plants, lift, *, k=0, links=(3,
 #: (:func:`design_path`; a small grid over ``start_knots`` 2-8, ``torso_bump`` 0-0.15 rad and ``lift``
 #: 0-3 mm/s, 6 steps scored on CT exact and the sliding feedback on the four corners, the first that
 #: walks all five kept if it also walks 20; then for torso-heavy at 0.05-0.09 m ``stance_bump``
-#: 0.02-0.1 rad with ``torso_bump`` -0.05-0.1, 20 steps; D54). ``lift``: the first touchdown redirected
+#: 0.02-0.1 rad with ``torso_bump`` -0.05-0.1, 20 steps; D54). Torso-heavy at 0.05 and 0.07 m is still
+#: not found with other handles (D79 (pathheavy)): ``knots`` 5-20, ``start_knots`` 2-8, the nominal
+#: walk's bandwidth, the law's lambda, a reparametrised timing (no effect: the motion is the geometric
+#: path's), or the path of a plant moved 0.15-0.2 toward torso-heavy (torso-heavy walks; the exact model
+#: and torso-light slip in step 1). ``lift``: the first touchdown redirected
 #: (:func:`redirect_touchdown`) so that the trailing foot lifts off at ``lift`` m/s per unit s_dot on the
 #: exact model and on every corner (0: not redirected). Rises not listed take the defaults.
 PATH_SETTINGS: dict = {
@@ -448,6 +452,16 @@ PATH_SETTINGS: dict = {
     ("tzafestas-small", 9, 362): dict(torso_bump=0.05, stance_bump=0.06, lift=0.001),
     ("tzafestas-small", 10, 362): dict(torso_bump=0.1),
     ("tzafestas-small", 11, 362): dict(torso_bump=0.1, lift=0.001),
+    # the low climbs (D69 (lowsmall) rows; D79 (pathheavy), measured 2026-12-24, 20 stairs): 0.01 and 0.02 m
+    # the defaults; 0.03 and 0.04 m 5 intervals a step (on 8 or 12, with the torso bump 0-0.15 rad or the
+    # starting step on 8, the exact model itself slips in step 1-2). No redirection helps torso-heavy there:
+    # its map pushes the trailing foot down at 2.1-6.4 mm/s per unit s_dot, and no change of the swing
+    # leg's touchdown rates (nor of all five's, but at 0.01 m, where the exact model then slips in step 0)
+    # lifts it.
+    ("tzafestas-small", 1, 362): dict(),
+    ("tzafestas-small", 2, 362): dict(),
+    ("tzafestas-small", 3, 362): dict(knots=5),
+    ("tzafestas-small", 4, 362): dict(knots=5),
     # tzafestas-human at its tread (the defaults with the first touchdown redirected: the torso-light
     # map pushes the trailing foot down at 2.4 mm/s per unit s_dot at 0.14 m otherwise); 0.01-0.11 m the
     # same (D70 (lowhuman): without the redirection torso-light's first impact is inadmissible at 0.08 m)
