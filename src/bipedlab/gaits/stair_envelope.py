@@ -526,7 +526,9 @@ REGION_45_ROBUST: dict = {
 #: geometric reference"; :data:`REGION_45` is the timed reference's under :class:`~bipedlab.control.
 #: SlidingMode`. tzafestas-human walks all four at every tabulated climb (0.01-0.16 m, tread 0.533 m).
 #: Not walked (the small biped): torso-heavy at 0.05 and 0.07 m (a slip or lift-off in step 1: the steps
-#: speed up 20 %; computed torque with the corner's own model fails the same way),
+#: speed up 20 %; computed torque with the corner's own model fails the same way; D79 (pathheavy): nor
+#: with other smoothing, gains, timing or a path of a plant moved toward torso-heavy), at 0.01-0.04 m
+#: (D79: the first impact inadmissible), torso-light at 0.01, 0.03 and 0.04 m,
 #: heavy at 0.05 and -0.01 m (the law's: the perfect law walks them), torso-light going down (a slip in
 #: step 1; the perfect law too).
 REGION_45_PATH: dict = {
