@@ -153,3 +153,26 @@ def test_the_new_rows_45_percent_corners_are_exactly_what_walks(key):
         r = SE.simulate_case(M, h, d, opts, plant=plant, smc=smc, steps=20)
         walks = SD.clean(r, h) and len(r.impacts) == 20
         assert walks == (label.split()[1] in SE.REGION_45[key]), (key, label)
+
+
+def test_the_gap_between_the_0_50_m_descent_rows_is_refused_naming_it():
+    """-0.055 m at tread 0.50 m: the -0.05 and -0.06 m rows walk, their interpolation has no touchdown
+    (found by the full terrain-envelope study): refused by the lookup, naming the gap, not raised from
+    inside the touchdown search."""
+    with pytest.raises(ValueError, match=r"rise -0.055 m falls in a gap of the designs \(-0.06 to -0.05 m\)"):
+        SD.stair_design(HUMAN, -0.055, 0.50)
+    assert SD.stair_design(HUMAN, -0.05, 0.50) and SD.stair_design(HUMAN, -0.06, 0.50)
+
+
+def test_a_design_that_does_not_step_is_refused_naming_the_rise_and_range(monkeypatch):
+    """Where a looked-up design's starting step cannot be built, the flight is refused as a PlanRefused
+    naming the rise, the tread and the range (never the touchdown search's bare words alone)."""
+    from bipedlab.planning import PlanRefused
+
+    def no_touchdown(*args, **kwargs):
+        raise ValueError("no touchdown within 4.2 s")
+
+    monkeypatch.setattr(SD, "_gait", no_touchdown)
+    words = r"rise -0.03 m at tread 0.5 m: the design for it does not walk from its starting step "
+    with pytest.raises(PlanRefused, match=words + r"\(no touchdown within 4.2 s\); tzafestas-human"):
+        SD.staircase_gait(models.get(HUMAN), (-0.03,) * 4, 0.50)

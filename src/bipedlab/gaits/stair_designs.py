@@ -225,7 +225,14 @@ CLIMB_LIMIT: dict = {
 #: bridges, refused between them. None is left (D63 (gaps): tzafestas-small's two at tread 0.362 m,
 #: -0.031 ... -0.039 m and -0.041 ... -0.049 m, are bridged by branch rows); a listed gap wins over a
 #: branch (the refusal names its reason).
-DESCENT_GAPS: dict = {}
+DESCENT_GAPS: dict = {
+    # tzafestas-human at tread 0.50 m (D76 (humantread)): the -0.05 and -0.06 m rows walk 60 steps each,
+    # but their interpolation has no touchdown (the stance leg stops before the swing foot meets the lower
+    # tread: at -0.055 m the fall runs out at 4.2 s), found by the full terrain-envelope study.
+    ("tzafestas-human", 500): ((-0.06, -0.05, "the design interpolated between the -0.05 and -0.06 m rows "
+                                "has no touchdown (the stance leg stops before the swing foot meets the "
+                                "lower tread, D76 (humantread))"),),
+}
 
 # -- the gaps' branch rows (D63 (gaps)) -----------------------------------------------------------------
 #: (model, tread in mm) -> {(lower rise, upper rise) in cm: {end's rise in cm: (row, margin)}}: designs
@@ -1048,7 +1055,13 @@ def staircase_gait(model, rises, tread, **overrides):
     if len(set(rises)) > 1:
         return mixed_staircase_gait(model, rises, tread, **overrides)
     opts = {**stair_design(model.name, rises[0], tread), **overrides}
-    return _gait(model, rises[0], tread, opts)
+    from ..planning.planner import PlanRefused
+
+    try:
+        return _gait(model, rises[0], tread, opts)
+    except (ValueError, ArithmeticError) as err:  # a design that exists but does not step from its start
+        raise PlanRefused(f"rise {rises[0]:g} m at tread {tread:g} m: the design for it does not walk from "
+                          f"its starting step ({err}); {_range_words(model.name, tread)}") from None
 
 
 def mixed_staircase_gait(model, rises, tread, **overrides):
