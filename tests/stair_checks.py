@@ -51,3 +51,13 @@ def assert_over_staircase(r, rise, steps, tread, model, start=0.2):
     assert SD.corner_clearance(r, (rise,) * (steps + 2), tread) > SD.CORNER_CLEARANCE
     if rise < 0.0:
         assert SD.nose_clearance(r, tread) > 0.0
+
+
+def assert_clean_flight(r, rise, steps, tread, model, mu):
+    """The whole check of a uniform flight on its trajectory: completed, every foot at its stair's height,
+    :func:`assert_contacts_clean`, each touchdown 2 cm inside its tread, :func:`assert_over_staircase`."""
+    assert r.status.name == "COMPLETED_STEPS", r.status
+    assert [i.foot[1] for i in r.impacts] == pytest.approx(list(rise * np.arange(1, steps + 1)), abs=1e-9)
+    assert_contacts_clean(r, rise, steps, mu)
+    assert_on_treads(r, steps, tread, 0.02)
+    assert_over_staircase(r, rise, steps, tread, model)

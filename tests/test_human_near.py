@@ -20,15 +20,10 @@ FINE = (0.0005, 0.0001, 0.00001, -0.00001, -0.0001, -0.0005)
 
 
 def check_walk(r, rise, steps):
-    """On the simulated trajectory: every step one stair of ``rise`` on its own tread (2 cm clear of riser
-    and nose), every impact admissible (Chevallereau et al. 2004, eq. (20), (23), recomputed from the
-    recorded impulse and the trailing foot's velocity), the reaction upward and inside the cone through
-    single support, no contact event, the swing foot never below the staircase and clear of its corners."""
-    assert r.status.name == "COMPLETED_STEPS", r.status
-    assert [i.foot[1] for i in r.impacts] == pytest.approx(list(rise * np.arange(1, steps + 1)), abs=1e-9)
-    stair_checks.assert_contacts_clean(r, rise, steps, MU)
-    stair_checks.assert_on_treads(r, steps, TREAD, 0.02)
-    stair_checks.assert_over_staircase(r, rise, steps, TREAD, HUMAN)
+    """On the simulated trajectory (:func:`stair_checks.assert_clean_flight`): every step one stair of
+    ``rise`` 2 cm inside its own tread, every impact admissible (Chevallereau et al. 2004, eq. (20), (23)),
+    the reaction inside the cone, no contact event, the swing foot over the staircase and its corners."""
+    stair_checks.assert_clean_flight(r, rise, steps, TREAD, HUMAN, MU)
 
 
 def _walk(rise, steps=20):
