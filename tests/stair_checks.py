@@ -61,3 +61,26 @@ def assert_clean_flight(r, rise, steps, tread, model, mu):
     assert_contacts_clean(r, rise, steps, mu)
     assert_on_treads(r, steps, tread, 0.02)
     assert_over_staircase(r, rise, steps, tread, model)
+
+
+def assert_corners_as_claimed(name, rise, tread, options, claimed, steps=20):
+    """Table III's 45 % corners measured both ways: each corner in ``claimed`` walks ``steps`` stairs
+    clean under the sliding mode (:func:`~bipedlab.gaits.stair_envelope.cases`), each other one does not."""
+    from bipedlab import models
+    from bipedlab.gaits import stair_envelope as SE
+
+    M = models.get(name)
+    for label, plant, smc in SE.cases(M)[1:]:
+        r = SE.simulate_case(M, rise, tread, options, plant=plant, smc=smc, steps=steps)
+        walks = SD.clean(r, rise) and len(r.impacts) == steps
+        assert walks == (label.split()[1] in claimed), (name, rise, tread, label)
+
+
+def assert_row_at_its_margin(model, rise, tread, row, check):
+    """A held near-level row ``(x, margin)`` walks the table's 60 stairs at its stored margin (to 1e-4),
+    at least :data:`~bipedlab.gaits.stair_designs.MIN_MARGIN`, and passes ``check(r, rise, steps)``."""
+    x, margin = row
+    r = SD.simulate_design(model, rise, tread, SD._options(x, -1.0), steps=SD.VERIFY_STEPS)
+    m = SD.walk_margin(r, rise, tread, SD.VERIFY_STEPS)
+    assert m == pytest.approx(margin, abs=1e-4) and m >= SD.MIN_MARGIN
+    check(r, rise, SD.VERIFY_STEPS)

@@ -5,6 +5,7 @@ recomputed; rises and treads beyond the table are refused naming what is tabulat
 import numpy as np
 import pytest
 
+import stair_checks
 from bipedlab import Scenario, models
 from bipedlab.cli import main
 from bipedlab.gaits import stair_designs as SD
@@ -116,12 +117,8 @@ def test_the_new_rows_45_percent_corners_are_exactly_what_walks(key):
     bounds), one it leaves out does not."""
     name, cm, mm = key
     rise, tread = cm / 100.0, mm / 1000.0
-    M = models.get(name)
     opts = SD.stair_design(name, rise, tread)
-    for label, plant, smc in SE.cases(M)[1:]:
-        r = SE.simulate_case(M, rise, tread, opts, plant=plant, smc=smc, steps=20)
-        walks = SD.clean(r, rise) and len(r.impacts) == 20
-        assert walks == (label.split()[1] in SE.REGION_45[key]), (key, label)
+    stair_checks.assert_corners_as_claimed(name, rise, tread, opts, SE.REGION_45[key])
 
 
 def test_a_human_descent_beyond_the_table_is_refused_with_the_measured_reason():

@@ -6,6 +6,7 @@ without a row at the new tread is refused there naming the range."""
 import numpy as np
 import pytest
 
+import stair_checks
 from bipedlab import models
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_envelope as SE
@@ -147,12 +148,7 @@ def test_the_new_rows_45_percent_corners_are_exactly_what_walks(key):
     III's bounds), one it leaves out does not."""
     _, cm, mm = key
     h, d = cm / 100.0, mm / 1000.0
-    M = models.get(HUMAN)
-    opts = SD.stair_design(HUMAN, h, d)
-    for label, plant, smc in SE.cases(M)[1:]:
-        r = SE.simulate_case(M, h, d, opts, plant=plant, smc=smc, steps=20)
-        walks = SD.clean(r, h) and len(r.impacts) == 20
-        assert walks == (label.split()[1] in SE.REGION_45[key]), (key, label)
+    stair_checks.assert_corners_as_claimed(HUMAN, h, d, SD.stair_design(HUMAN, h, d), SE.REGION_45[key])
 
 
 def test_the_gap_between_the_0_50_m_descent_rows_is_refused_naming_it():

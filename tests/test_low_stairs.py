@@ -146,11 +146,7 @@ def test_the_climb_branch_row_walks_sixty_stairs_at_its_stored_margin():
 @pytest.mark.slow
 @pytest.mark.parametrize("rise", sorted(r for r in NEAR))
 def test_every_near_level_row_walks_sixty_stairs_at_its_stored_margin(rise):
-    x, margin = NEAR[rise]
-    r = SD.simulate_design(SMALL, rise, TREAD, SD._options(x, -1.0), steps=SD.VERIFY_STEPS)
-    m = SD.walk_margin(r, rise, TREAD, SD.VERIFY_STEPS)
-    assert m == pytest.approx(margin, abs=1e-4) and m >= SD.MIN_MARGIN
-    check_walk(r, rise, SD.VERIFY_STEPS)
+    stair_checks.assert_row_at_its_margin(SMALL, rise, TREAD, NEAR[rise], check_walk)
 
 
 @pytest.mark.slow
