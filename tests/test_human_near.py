@@ -115,7 +115,4 @@ def test_the_human_s_45_percent_corners_are_exactly_what_walks(rise):
     """REGION_45_NEAR both ways: a listed corner walks 20 stairs cleanly under the sliding mode of Table III's
     bounds, an unlisted one does not."""
     claimed = SE.REGION_45_NEAR[(NAME, 533)][rise]
-    opts = SD.stair_design(NAME, rise, TREAD)
-    for c in SE.CORNERS:
-        r = SE.simulate_case(HUMAN, rise, TREAD, opts, plant=SE.corner_plant(HUMAN, c), smc=True, steps=20)
-        assert (SD.clean(r, rise) and len(r.impacts) == 20) == (c in claimed), c
+    stair_checks.assert_corners_as_claimed(NAME, rise, TREAD, SD.stair_design(NAME, rise, TREAD), claimed)

@@ -162,7 +162,4 @@ def test_the_45_percent_corners_are_exactly_what_walks(rise):
     the sliding mode of Table III's bounds, an unlisted one does not."""
     claimed = (SE.REGION_45_NEAR[(NAME, 362)][rise] if abs(rise) < 0.01
                else SE.REGION_45[SD._key(NAME, rise, TREAD)])  # fmt: skip
-    opts = SD.stair_design(NAME, rise, TREAD)
-    for c in SE.CORNERS:
-        r = SE.simulate_case(SMALL, rise, TREAD, opts, plant=SE.corner_plant(SMALL, c), smc=True, steps=20)
-        assert (SD.clean(r, rise) and len(r.impacts) == 20) == (c in claimed), c
+    stair_checks.assert_corners_as_claimed(NAME, rise, TREAD, SD.stair_design(NAME, rise, TREAD), claimed)

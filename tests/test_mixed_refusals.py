@@ -145,7 +145,7 @@ def test_a_missing_design_cycle_is_searched_once(monkeypatch):
         calls.append(key)
         raise ValueError("g(omega) > omega: no periodic step")
 
-    monkeypatch.setattr(tzafestas, "_cycle", no_cycle)
+    monkeypatch.setattr(tzafestas, "_cycle_found", no_cycle)
     SD._NO_CYCLE.clear()
     opts = SD.stair_design("tzafestas-small", -0.02, TREAD)
     for _ in range(3):

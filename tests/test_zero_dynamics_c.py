@@ -19,7 +19,7 @@ MODEL = models.get("tzafestas-small")
 @pytest.fixture(scope="module")
 def steady():
     """The default gait's steady step at its cycle: (table, R, x_plus, dx_plus, x_td, t_hold, T)."""
-    T._cycle.cache_clear()
+    T._cycle_found.cache_clear()
     c = T.walking_cycle(MODEL)
     R = torso_vertical_outputs(MODEL)
     plan = T.walking_gait(MODEL)
@@ -74,10 +74,10 @@ def test_the_default_gait_is_the_same_on_either_loop(monkeypatch):
     for in_c in (False, True):
         real = T._stance_fall
         monkeypatch.setattr(T, "_stance_fall", lambda *a, _c=in_c, _f=real, **k: _f(*a, **{"in_c": _c, **k}))
-        T._cycle.cache_clear()
+        T._cycle_found.cache_clear()
         plans.append((T.walking_cycle(MODEL), T.walking_gait(MODEL)))
         monkeypatch.undo()
-    T._cycle.cache_clear()
+    T._cycle_found.cache_clear()
     (cp, gp), (cc, gc) = plans
     assert cc.omega == pytest.approx(cp.omega, rel=1e-13)
     assert cc.step_time == pytest.approx(cp.step_time, rel=1e-12)

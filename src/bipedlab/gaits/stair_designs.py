@@ -33,6 +33,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _validation as check
+from .tzafestas import _NO_CYCLE  # noqa: F401  (the missing cycles' cache, cleared by tests)
 
 #: The parameters of :func:`~bipedlab.gaits.tzafestas.stair_gait` searched per rise; the others
 #: keep their 10 cm values (:data:`~bipedlab.gaits.tzafestas.STAIR_DESIGN`).
@@ -1780,21 +1781,7 @@ def _design_cycle(model, rise, tread, options):
     key = (model, T, qh, qk, o["swing_fraction"], o["knee_fraction"] * T / T, o["knee_lift"],
            o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0),
            o.get("start_load", 1.0))  # as walking_gait keys it
-    if key in _NO_CYCLE:  # searched before and none found: the cache below keeps only the cycles found
-        raise ValueError(_NO_CYCLE[key])
-    try:
-        return _cycle(*key)
-    except ValueError as e:
-        if len(_NO_CYCLE) > 1024:
-            _NO_CYCLE.clear()
-        _NO_CYCLE[key] = str(e)
-        raise
-
-
-#: The design cycles that were searched and do not exist (their key -> the search's message), D67: the
-#: cycle cache (an lru_cache) keeps no failures, and a mixed plan's neighbouring shapes asked the same
-#: missing cycle of ~1 s of search over and over (a 4-stair plan at tread 0.42 m: 40 s of CPU).
-_NO_CYCLE: dict = {}
+    return _cycle(*key)  # a missing cycle is searched once (tzafestas._NO_CYCLE, D67)
 
 
 @lru_cache(maxsize=256)
@@ -1863,12 +1850,13 @@ def _drawn_range(model_name, tread, sign, deepest=None):
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
                          f"{'down' if sign < 0 else 'up'}")  # fmt: skip
     lo, hi = rises[0], rises[-1]
+    key = _key(model_name, 0.0, tread)[::2]  # (model, tread in mm)
     if sign > 0:
-        lo = max(lo, RANDOM_CLIMB_LOWEST.get((model_name.split("~")[0], int(round(tread * 1000))), lo))
+        lo = max(lo, RANDOM_CLIMB_LOWEST.get(key, lo))
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
-        gaps = DESCENT_GAPS.get((model_name.split("~")[0], int(round(tread * 1000))), ())
+        gaps = DESCENT_GAPS.get(key, ())
         if deepest is None:
-            deepest = RANDOM_DESCENT_DEEPEST.get((model_name.split("~")[0], int(round(tread * 1000))), lo)
+            deepest = RANDOM_DESCENT_DEEPEST.get(key, lo)
         lo = max([lo, deepest] + [b for _, b, _ in gaps])
     return lo, hi
 

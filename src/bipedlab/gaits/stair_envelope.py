@@ -694,8 +694,9 @@ def robust_staircase_gait(model, rises, tread):
 
     The same family and plan as the table's design at that rise (a held descent, re-anchored and
     paced below :data:`~bipedlab.gaits.stair_designs.ANCHORED_BELOW`), at the design searched with
-    the 45 % corners in the objective. A row of 9 values takes the starting push validated for it on
-    the nominal model (:func:`~bipedlab.gaits.stair_designs.starting_push`), one of 10 its own.
+    the 45 % corners in the objective. Rows of 8 to 10 values take the starting push validated for them
+    on the nominal model (:func:`~bipedlab.gaits.stair_designs.starting_push`, through ``_gait``); a row
+    of 11 stores its own.
 
     Raises
     ------
@@ -1024,17 +1025,17 @@ def continue_designs(model, tread, seed, rises, *, which=None, steps=8, maxiter=
     return table
 
 
-def verify_robust(model, rise, tread, x, *, steps=20, long=None):
+def verify_robust(model, rise, tread, x, *, steps=20):
     """A robust descent row ``x`` (:data:`ROBUST_SEARCHED` order) checked as :data:`ROBUST_DESIGNS` asks:
     ``steps`` stairs clean on every one of :func:`cases` (CT exact, SMC on each 45 % corner) and
-    ``long`` (default :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS`) on the exact model under CT,
+    :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS` on the exact model under CT,
     clean with a positive margin. Returns (kept, worst ``steps``-stair margin over the five, the long
     walk's margin, {label: (margin, clean)})."""
     from . import stair_designs as SD
 
     o = robust_options(x)
     got = case_margins(model, rise, tread, o, steps=steps)
-    n = SD.VERIFY_STEPS if long is None else long
+    n = SD.VERIFY_STEPS
     r = simulate_case(model, rise, tread, o, steps=n)
     m_long = SD.walk_margin(r, rise, tread, n)
     kept = all(c for _, c, _ in got.values()) and SD.clean(r, rise) and m_long > 0.0

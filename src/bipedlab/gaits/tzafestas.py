@@ -785,9 +785,30 @@ def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, flo
     return b
 
 
+def _cycle(*key):
+    """:func:`walking_cycle` at ``key`` (the arguments of :func:`_cycle_found`), cached both ways: a cycle
+    found (an lru_cache) and one searched and not found (:data:`_NO_CYCLE`)."""
+    if key in _NO_CYCLE:  # searched before and none found: the lru_cache keeps only the cycles found
+        raise ValueError(_NO_CYCLE[key])
+    try:
+        return _cycle_found(*key)
+    except ValueError as e:
+        if len(_NO_CYCLE) > 1024:
+            _NO_CYCLE.clear()
+        _NO_CYCLE[key] = str(e)
+        raise
+
+
+#: The cycles that were searched and do not exist (their key -> the search's message), D67: the lru_cache
+#: keeps no failures, and a mixed plan's neighbouring shapes asked the same missing cycle of ~1 s of search
+#: over and over (a 4-stair plan at tread 0.42 m: 40 s of CPU). Here, not in one caller, since every
+#: caller (the gaits, the paced steps, the design cycles) asks the same.
+_NO_CYCLE: dict = {}
+
+
 @lru_cache(maxsize=64)
-def _cycle(model, step_time, q_h, q_k, swing_fraction, knee_fraction, knee_lift, lift_fraction, rise=0.0,
-           stance_knee=0.0, yield_fraction=0.0, start_load=1.0):
+def _cycle_found(model, step_time, q_h, q_k, swing_fraction, knee_fraction, knee_lift, lift_fraction,
+                 rise=0.0, stance_knee=0.0, yield_fraction=0.0, start_load=1.0):
     """:func:`walking_cycle`, cached: studies build the same gait for every run."""
     return walking_cycle(
         model, step_time=step_time, q_h=q_h, q_k=q_k, swing_fraction=swing_fraction,

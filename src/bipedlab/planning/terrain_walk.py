@@ -170,7 +170,7 @@ def local_step(model, terrain, x, grade=0.0, *, iterations=60, tol=1e-12):
         d = new
     # Bisection: the sign changes of F on a 2 mm grid from 0.3 to 1.2 leg lengths, the root
     # nearest the first stride (the one the iteration started from) taken.
-    leg = sum(seg.length for seg in model.legs[0])
+    leg = model.leg_length
     grid = np.arange(0.3 * leg, 1.2 * leg, 2e-3)
     vals = [F(g) for g in grid]
     roots = []
@@ -234,7 +234,7 @@ def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_
         # ramps.CLEARANCE), not the planner's default 1.5 % of the leg: those designs meet the
         # latter with ~0 to spare on the ramp itself (its binding margin there), so any curvature
         # of the ground would refuse them on a fraction of a millimetre (D74 (rough)).
-        leg = sum(seg.length for seg in model.legs[0])
+        leg = model.leg_length
         margins = Margins(clearance=ramps.CLEARANCE / leg)
     planner = planner_for(model, mu, margins)
     (lo, why_lo), (hi, why_hi) = ramps.RAMP_LIMITS[base]
@@ -290,7 +290,7 @@ def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_
         tables.append(step.table)
         grades.append(s)
         strides.append(stride)
-        rises.append(float(terrain.height(x + stride)) - float(terrain.height(x)))
+        rises.append(fh.rise)  # the foothold's height over the stance foot, as Foothold.from_terrain reads it
         xs.append(x)
         state = (step.theta_plus, step.dtheta_plus)
         x += stride

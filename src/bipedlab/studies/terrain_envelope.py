@@ -238,8 +238,8 @@ def walk_rows(res, quick, progress=None):
 
     walked = {}
     for name in BIPEDS:
-        treads = sorted({k[2] / 1000.0 for k in SD.STAIR_TABLE if k[0] == name and k[1] > 0})
-        for d in _quick_treads(name, treads) if quick else verified_treads(name, 1, quick):
+        treads = verified_treads(name, 1, quick)
+        for d in _quick_treads(name, treads) if quick else treads:
             note = "20-step climbs of the tabulated designs (and midpoints)"
             if not SD.tabulated(name, d):
                 note = "20-step climbs of the designs blended in tread (D72; and midpoints)"
