@@ -84,3 +84,18 @@ def assert_row_at_its_margin(model, rise, tread, row, check):
     m = SD.walk_margin(r, rise, tread, SD.VERIFY_STEPS)
     assert m == pytest.approx(margin, abs=1e-4) and m >= SD.MIN_MARGIN
     check(r, rise, SD.VERIFY_STEPS)
+
+
+def assert_clean_descent(r, rise, tread, steps=20, mu=0.66):
+    """On the simulated trajectory going down: every touchdown one stair down on its tread 1 cm clear of
+    riser and nose, every impact admissible, the reaction inside the cone, no contact event
+    (:func:`stair_checks.assert_contacts_clean`), and the swing foot 5 mm clear of the stance tread's
+    nose (the table's :data:`~bipedlab.gaits.stair_designs.NOSE_CLEARANCE`)."""
+    assert_contacts_clean(r, rise, steps, mu)
+    assert SD.nose_clearance(r, tread) >= SD.NOSE_CLEARANCE
+    assert_on_treads(r, steps, tread, 0.01)
+
+
+def stride(r, n=3):
+    """The mean step length of the last ``n`` touchdowns (m): the settled stride."""
+    return float(np.mean([i.step_length for i in r.impacts[-n:]]))

@@ -3,7 +3,6 @@ D76 (humantread)): rows at treads 0.50 and 0.56 m continued in tread from the 0.
 between blended from them (D72 (treadgrid)), walked and checked on the simulated trajectory; a rise
 without a row at the new tread is refused there naming the range."""
 
-import numpy as np
 import pytest
 
 import stair_checks
@@ -11,7 +10,6 @@ from bipedlab import models
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_envelope as SE
 from test_stair_envelope import assert_clean_climb
-from test_tread_grid import assert_clean_descent
 
 HUMAN = "tzafestas-human"
 #: The rows this work added: the human's treads other than its natural 0.533 m.
@@ -24,10 +22,6 @@ def _row_id(key):
     return f"{key[1]}cm:{key[2]}mm"
 
 
-def _stride(r, n=3):
-    return float(np.mean([i.step_length for i in r.impacts[-n:]]))
-
-
 # -- quick (the default run) --------------------------------------------------------------------------------
 def test_a_climb_at_an_untabulated_human_tread_walks_twenty_stairs_cleanly():
     """0.07 m at 0.545 m (between the 0.533 m rows and the new 0.56 m ones), CT on the exact model, on the
@@ -37,7 +31,7 @@ def test_a_climb_at_an_untabulated_human_tread_walks_twenty_stairs_cleanly():
     r = SE.simulate_case(models.get(HUMAN), 0.07, 0.545, SD.stair_design(HUMAN, 0.07, 0.545), steps=20)
     assert_clean_climb(r, 0.07, 0.545)
     assert SD.corner_clearance(r, (0.07,) * 22, 0.545) > 0.005
-    assert abs(_stride(r) - 0.545) < SD.STRIDE_TOLERANCE
+    assert abs(stair_checks.stride(r) - 0.545) < SD.STRIDE_TOLERANCE
     assert SD.walk_margin(r, 0.07, 0.545, 20) > 0.0
 
 
@@ -46,7 +40,7 @@ def test_a_descent_at_an_untabulated_human_tread_walks_twenty_stairs_cleanly():
     exact model: admissible impacts, the reaction in the cone, no event, the swing foot clear of the nose."""
     assert SD.tread_neighbours(HUMAN, 0.515, -1) == (0.50, 0.533)
     r = SE.simulate_case(models.get(HUMAN), -0.03, 0.515, SD.stair_design(HUMAN, -0.03, 0.515), steps=20)
-    assert_clean_descent(r, -0.03, 0.515)
+    stair_checks.assert_clean_descent(r, -0.03, 0.515)
     assert SD.walk_margin(r, -0.03, 0.515, 20) > 0.0
 
 
@@ -114,7 +108,7 @@ def test_each_new_row_walks_sixty_stairs_with_its_stored_margin(key):
     if h > 0.0:
         assert_clean_climb(r, h, d, steps=SD.VERIFY_STEPS)
     else:
-        assert_clean_descent(r, h, d, steps=SD.VERIFY_STEPS)
+        stair_checks.assert_clean_descent(r, h, d, steps=SD.VERIFY_STEPS)
 
 
 def _sample():
@@ -136,9 +130,9 @@ def test_the_blend_between_the_human_s_treads_walks_twenty_stairs_cleanly(rise, 
     assert SD.walk_margin(r, rise, tread, 20) > 0.0
     if rise > 0.0:
         assert_clean_climb(r, rise, tread)
-        assert abs(_stride(r) - tread) < SD.STRIDE_TOLERANCE
+        assert abs(stair_checks.stride(r) - tread) < SD.STRIDE_TOLERANCE
     else:
-        assert_clean_descent(r, rise, tread)
+        stair_checks.assert_clean_descent(r, rise, tread)
 
 
 @pytest.mark.slow

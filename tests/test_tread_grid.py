@@ -18,20 +18,6 @@ SMALL = "tzafestas-small"
 MU = 0.66
 
 
-def assert_clean_descent(r, rise, tread, steps=20):
-    """On the simulated trajectory going down: every touchdown one stair down on its tread 1 cm clear of
-    riser and nose, every impact admissible, the reaction inside the cone, no contact event
-    (:func:`stair_checks.assert_contacts_clean`), and the swing foot 5 mm clear of the stance tread's
-    nose (the table's :data:`~bipedlab.gaits.stair_designs.NOSE_CLEARANCE`)."""
-    stair_checks.assert_contacts_clean(r, rise, steps, MU)
-    assert SD.nose_clearance(r, tread) >= SD.NOSE_CLEARANCE
-    stair_checks.assert_on_treads(r, steps, tread, 0.01)
-
-
-def _stride(r, n=3):
-    return float(np.mean([i.step_length for i in r.impacts[-n:]]))
-
-
 # -- quick (the default run) --------------------------------------------------------------------------------
 def test_a_climb_at_an_untabulated_tread_walks_twenty_stairs_cleanly():
     """0.08 m at 0.39 m (between the 0.362 and 0.42 m rows), CT on the exact model, on the trajectory:
@@ -41,13 +27,13 @@ def test_a_climb_at_an_untabulated_tread_walks_twenty_stairs_cleanly():
     r = SE.simulate_case(models.get(SMALL), 0.08, 0.39, SD.stair_design(SMALL, 0.08, 0.39), steps=20)
     assert_clean_climb(r, 0.08, 0.39)
     assert SD.corner_clearance(r, (0.08,) * 22, 0.39) > 0.005
-    assert abs(_stride(r) - 0.39) < SD.STRIDE_TOLERANCE
+    assert abs(stair_checks.stride(r) - 0.39) < SD.STRIDE_TOLERANCE
 
 
 def test_a_descent_at_an_untabulated_tread_walks_twenty_stairs_cleanly():
     """-0.03 m at 0.38 m (between the 0.362 and 0.40 m rows), held touchdowns, CT on the exact model."""
     r = SE.simulate_case(models.get(SMALL), -0.03, 0.38, SD.stair_design(SMALL, -0.03, 0.38), steps=20)
-    assert_clean_descent(r, -0.03, 0.38)
+    stair_checks.assert_clean_descent(r, -0.03, 0.38)
 
 
 def test_the_design_between_treads_is_bilinear_in_rise_and_tread_and_its_reach_matches_the_stride():
@@ -67,8 +53,8 @@ def test_the_design_between_treads_is_bilinear_in_rise_and_tread_and_its_reach_m
     steps = SD.MATCH_STEPS
     off = SD.simulate_design(m, h, d, want, steps=steps)
     on = SD.simulate_design(m, h, d, got, steps=steps)
-    assert abs(_stride(off, SD.STRIDE_MEAN) - d) > SD.STRIDE_TOLERANCE
-    assert abs(_stride(on, SD.STRIDE_MEAN) - d) < 2e-4
+    assert abs(stair_checks.stride(off, SD.STRIDE_MEAN) - d) > SD.STRIDE_TOLERANCE
+    assert abs(stair_checks.stride(on, SD.STRIDE_MEAN) - d) < 2e-4
 
 
 def test_a_shallow_descent_between_the_0_30_and_0_362_m_rows_clears_the_nose():
@@ -76,7 +62,7 @@ def test_a_shallow_descent_between_the_0_30_and_0_362_m_rows_clears_the_nose():
     clears the nose by 5 mm or more; blended with the 0.362 m table row instead it grazes it."""
     m = models.get(SMALL)
     r = SE.simulate_case(m, -0.01, 0.34, SD.stair_design(SMALL, -0.01, 0.34), steps=20)
-    assert_clean_descent(r, -0.01, 0.34)
+    stair_checks.assert_clean_descent(r, -0.01, 0.34)
     a = (0.34 - 0.30) / 0.062
     lo, hi = (SD.stair_design(SMALL, -0.01, t) for t in (0.30, 0.362))
     plain = {k: (1 - a) * lo[k] + a * hi[k] for k in lo}
@@ -195,9 +181,9 @@ def test_every_sampled_rise_and_tread_walks_twenty_stairs_cleanly():
         if h > 0.0:
             assert_clean_climb(r, h, d)
             assert SD.corner_clearance(r, (h,) * 22, d) > 0.005, (h, d)
-            assert abs(_stride(r) - d) < SD.STRIDE_TOLERANCE, (h, d)
+            assert abs(stair_checks.stride(r) - d) < SD.STRIDE_TOLERANCE, (h, d)
         else:
-            assert_clean_descent(r, h, d)
+            stair_checks.assert_clean_descent(r, h, d)
 
 
 @pytest.mark.slow
@@ -221,7 +207,7 @@ def test_each_new_row_at_tread_0_40_walks_sixty_stairs_with_its_stored_margin(cm
     h = cm / 100.0
     r = SD.simulate_design(models.get(SMALL), h, 0.40, SD._options(x, h), steps=SD.VERIFY_STEPS)
     assert SD.walk_margin(r, h, 0.40, SD.VERIFY_STEPS) == pytest.approx(stored, abs=1e-3)
-    assert_clean_descent(r, h, 0.40, steps=SD.VERIFY_STEPS)
+    stair_checks.assert_clean_descent(r, h, 0.40, steps=SD.VERIFY_STEPS)
 
 
 @pytest.mark.slow
