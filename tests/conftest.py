@@ -156,13 +156,20 @@ def three_link_lanes(pytestconfig):
 @pytest.fixture
 def restore_registries():
     """Put the scenario's registries back as they were after a test that registers its own
-    (a guide's "my-ct", say): later tests list what is registered and must see the built-ins."""
+    (a guide's "my-ct", say): later tests list what is registered and must see the built-ins. The
+    stair table too (a guide's designs for its own biped)."""
     from bipedlab import scenario, terrain_registry
+    from bipedlab.gaits import stair_designs, stair_envelope
 
     names = ("_GAITS", "_GAIT_MODELS", "_CONTROLLERS", "_CONTROLLER_SCOPE", "MODEL_DEFAULTS")
     saved = {name: dict(getattr(scenario, name)) for name in names}
     terrains = dict(terrain_registry._TERRAINS)
+    # and the stair table (a guide's designs for its own biped, gaits.stair_homotopy)
+    tables = [(t, dict(t)) for t in (stair_designs.STAIR_TABLE, stair_envelope.MODEL_OPTIONS)]
     yield
+    for table, value in tables:
+        table.clear()
+        table.update(value)
     for name, value in saved.items():
         registry = getattr(scenario, name)
         registry.clear()

@@ -1,0 +1,363 @@
+"""Stair designs for a biped of your own: a catalogue design continued to its parameters.
+
+The stair tables of :mod:`bipedlab.gaits.stair_designs` hold designs searched for the two bipeds of
+Tzafestas et al. (1996, Table I and its human-sized scaling). A researcher's own five-link biped
+(a :class:`~bipedlab.models.BipedModel` with the same joints and other numbers) has no table, and a
+catalogue design does not walk it: the small biped's 10 cm climb, on a copy whose torso is 30 %
+heavier, lifts the trailing foot at its first impact (20-step margin -17.5). A search from that design
+is a search from far away. This module continues the design instead (a homotopy in the model's
+parameters, as the tables themselves were continued in rise and tread, docs/decisions.md D72): along
+the straight line, in logarithm, from the source biped's masses, lengths, centres of mass and inertias
+to the target's, each point's design searched (:func:`~bipedlab.gaits.stair_designs.search_design`,
+Nelder-Mead on the walk's worst margin) from the point before. The step along the line adapts: it
+halves where a point's best design falls below the table's margin and grows after each success, so a
+sensitive climb takes short steps where the design changes fast.
+
+A design found at the target is kept as the tables keep theirs: it must also walk
+:data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS` stairs on the exact model under computed torque with
+every impact admissible, no contact event and a positive worst margin. :func:`register_stair_designs`
+then puts the rows into the table under the model's name, and every stair gait of bipedlab walks it:
+:func:`~bipedlab.gaits.stair_designs.staircase_gait`, the interpolation between whole centimetres, the
+terrain-envelope's checks. docs/planner.md, "Stairs for your own biped".
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import _validation as check
+
+__all__ = ["ContinuedDesign", "StairDesigns", "model_path", "continue_design", "design_stairs",
+           "register_stair_designs", "continue_in_rise", "CATALOGUE_SOURCES"]  # fmt: skip
+
+#: The catalogue bipeds a design can be continued from (the ones with stair tables).
+CATALOGUE_SOURCES = ("tzafestas-small", "tzafestas-human")
+#: The first step along the line (a fraction of the way), the least before the continuation gives up,
+#: and the growth after a success.
+FIRST_STEP, LEAST_STEP, GROWTH = 0.25, 1.0 / 64.0, 1.5
+#: Simulations of each point's search (Nelder-Mead, :func:`~bipedlab.gaits.stair_designs.search_design`).
+MAXITER = 120
+
+
+@dataclass(frozen=True)
+class ContinuedDesign:
+    """One rise's design continued to a model: the table row and how it was found.
+
+    ``row``: the design's parameters in the table's layout (rounded to 4 decimals, as the tables);
+    ``margin``: the worst margin of its :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS`-stair walk;
+    ``path``: the fractions of the way at which a design was found (the last is 1); ``from_rise``: where
+    the continuation in the model stalled and the design was continued in rise on the model itself
+    instead, the rise (m) of the design it started from (None otherwise).
+    """
+
+    model: str
+    source: str
+    rise: float
+    tread: float
+    row: tuple
+    margin: float
+    path: tuple
+    simulations: int
+    cpu_seconds: float
+    from_rise: float | None = None
+
+    @property
+    def key(self):
+        """The table's key: (model, rise in cm, tread in mm)."""
+        return (self.model.split("~")[0], int(round(self.rise * 100.0)), int(round(self.tread * 1000.0)))
+
+
+@dataclass(frozen=True)
+class StairDesigns:
+    """The designs :func:`design_stairs` found (``designs``) and the rises it could not continue
+    (``refused``: rise -> why, naming where along the way and what failed)."""
+
+    model: str
+    source: str
+    tread: float
+    designs: tuple = ()
+    refused: dict = field(default_factory=dict)
+
+    @property
+    def rows(self) -> dict:
+        """The found designs as table rows: {(model, cm, mm): (row, margin)}."""
+        return {d.key: (d.row, d.margin) for d in self.designs}
+
+
+def _structure(model):
+    legs = tuple(tuple(s.name for s in leg) for leg in model.legs)
+    return legs, model.torso.name, tuple(model.joints), tuple(model.swing_frame)
+
+
+def _source_for(model, source):
+    """The source biped: the one named, or the catalogue biped whose leg length is nearest in ratio."""
+    from .. import models
+
+    if source is not None:
+        src = models.get(source) if isinstance(source, str) else source
+        if src.name.split("~")[0] not in CATALOGUE_SOURCES:
+            raise ValueError(f"source {src.name!r} has no stair table to continue from; one of "
+                             f"{', '.join(CATALOGUE_SOURCES)}")  # fmt: skip
+    else:
+        cands = [models.get(n) for n in CATALOGUE_SOURCES]
+        src = min(cands, key=lambda m: abs(math.log(m.leg_length / model.leg_length)))
+    if _structure(src) != _structure(model):
+        raise ValueError(f"model {model.name!r} is not a five-link biped of the source's kind "
+                         f"({src.name}: legs {_structure(src)[0]}, torso, the same joints and swing frame); "
+                         f"a stair design is continued only between bipeds of one structure")  # fmt: skip
+    if model.name.split("~")[0] in CATALOGUE_SOURCES:
+        raise ValueError(f"model {model.name!r} is a catalogue biped: its stair table exists "
+                         f"(gaits/stair_designs.py); give your own model another name")  # fmt: skip
+    return src
+
+
+def model_path(source, target, t):
+    """The biped a fraction ``t`` of the way from ``source`` to ``target``: every segment's mass, length,
+    centre of mass and inertia, and gravity, interpolated in logarithm (p = p_s^(1-t) p_t^t).
+
+    In logarithm a scale factor is walked evenly, every parameter stays positive, and the centre of mass
+    stays on its link (com/length is interpolated the same way, between two ratios of at most 1). Named
+    ``<source>~toward-<target>-<t>``: the stair gaits read the source's fixed options
+    (:func:`~bipedlab.gaits.stair_designs.model_options`) by the name before the ``~``.
+    """
+    t = float(t)
+
+    def mix(a, b):
+        return float(a ** (1.0 - t) * b**t)
+
+    def seg(s, g):
+        length = mix(s.length, g.length)
+        ratio = min(mix(s.com / s.length, g.com / g.length), 1.0) if s.com > 0 and g.com > 0 else 0.0
+        com = ratio * length if ratio > 0 else (1.0 - t) * s.com + t * g.com
+        return dataclasses.replace(g, mass=mix(s.mass, g.mass), length=length, com=com,
+                                   inertia=mix(s.inertia, g.inertia))  # fmt: skip
+
+    legs = tuple(tuple(seg(a, b) for a, b in zip(la, lb, strict=True))
+                 for la, lb in zip(source.legs, target.legs, strict=True))  # fmt: skip
+    return dataclasses.replace(target, name=f"{source.name}~toward-{target.name}-{t:.4f}", legs=legs,
+                               torso=seg(source.torso, target.torso),
+                               gravity=mix(source.gravity, target.gravity))  # fmt: skip
+
+
+def _vector(options, rise):
+    """A design's options as the search's vector (the table's layout): the inverse of the table's rows."""
+    from . import stair_designs as SD
+
+    o = dict(options)
+    if rise < 0.0:
+        x = [o.get(k, 0.0) for k in SD.DESCENT_SEARCHED]
+        return tuple(x + ([o[SD.DESCENT_PUSH]] if o.get(SD.DESCENT_PUSH) is not None else []))
+    x = [o[k] for k in SD.SEARCHED]
+    if "descent" in o:  # the swing's timing (rows of 13 values, D64)
+        x += [o["swing_fraction"], *o["descent"]]
+    if "start_descent" in o:  # and the starting step's fall (17 values)
+        x += [*o["start_descent"], o["start_retract"], o["start_knee_retract"]]
+    return tuple(x)
+
+
+def _source_design(src, rise, tread):
+    """The source's design at (rise, tread) as a vector; a descent with its starting push as its tenth
+    value (the push is continued too: a row of 10 values interpolates with no lookup of the model)."""
+    from . import stair_designs as SD
+
+    opts = SD.stair_design(src.name, rise, tread)
+    if rise > 0.0 and SD.held_climb(opts):
+        raise ValueError(f"rise {rise:g} m is within {SD._NEAR:g} m of level ground, where {src.name}'s "
+                         f"design is a held touchdown (NEAR_LEVEL): not continued")  # fmt: skip
+    x = _vector(opts, rise)
+    if rise < 0.0 and len(x) == len(SD.DESCENT_SEARCHED):
+        items = tuple(sorted(opts.items()))
+        x = (*x, SD.starting_push(src, rise, tread, items))
+    return x
+
+
+def _verify(model, rise, tread, row):
+    """The table's standard: the design walks VERIFY_STEPS stairs clean with a positive worst margin."""
+    from . import stair_designs as SD
+
+    r = SD.simulate_design(model, rise, tread, SD._options(row, rise), steps=SD.VERIFY_STEPS)
+    return SD.walk_margin(r, rise, tread, SD.VERIFY_STEPS), SD.clean(r, rise)
+
+
+def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=None) -> ContinuedDesign:
+    """Continue the source biped's stair design for (``rise``, ``tread``) to ``model``.
+
+    Parameters
+    ----------
+    model : BipedModel
+        Your five-link biped (Tzafestas et al. 1996's structure: point feet, knees, a torso; other
+        numbers, another name).
+    rise, tread : float
+        The stair (m): up if ``rise`` > 0, down if < 0, at least 1 cm from level ground.
+    source : str or BipedModel, optional
+        The catalogue biped to continue from; default the one whose leg length is nearest.
+    maxiter : int
+        Simulations of each point's search.
+    log : callable, optional
+        Called with one line per point of the path.
+
+    Returns
+    -------
+    ContinuedDesign
+
+    Raises
+    ------
+    PlanRefused
+        Where the continuation stalls (the step along the line halved below :data:`LEAST_STEP`) or the
+        found design does not walk :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS` stairs clean,
+        naming how far along the way it got and the best margin there.
+    ValueError
+        If the model is not of the source's structure, is a catalogue biped, or the source has no design
+        at (rise, tread) (naming its range).
+    """
+    from ..planning.planner import PlanRefused
+    from . import stair_designs as SD
+
+    h = check.finite("stair_height", rise)
+    d = check.positive("stair_tread", tread)
+    if isinstance(maxiter, bool) or not isinstance(maxiter, int) or maxiter < 1:
+        raise ValueError(f"maxiter must be a positive integer, got {maxiter!r}")
+    src = _source_for(model, source)
+    if abs(h) < SD._NEAR - 1e-9:
+        raise ValueError(f"stair_height {h:g}: within {SD._NEAR:g} m of level ground the designs are held "
+                         f"touchdowns (NEAR_LEVEL), which are not continued to another model")  # fmt: skip
+    x = np.asarray(_source_design(src, h, d), float)
+    t0, n = time.process_time(), 0
+    t, step, path, best = 0.0, FIRST_STEP, [], -math.inf
+    while t < 1.0 - 1e-12:
+        u = min(1.0, t + step)
+        y, m, k, _ = SD.search_design(model_path(src, model, u), h, d, x, maxiter=maxiter)
+        n += k
+        if log is not None:
+            log(f"{src.name} -> {model.name}, rise {h:+.3f} m: {100 * u:5.1f} % of the way, margin {m:.3f}"
+                f"{'' if m >= SD.MIN_MARGIN else ' (below the table margin: step halved)'}")  # fmt: skip
+        if m >= SD.MIN_MARGIN:
+            t, x, step = u, np.asarray(y, float), min(GROWTH * step, 1.0)
+            path.append(round(t, 4))
+            continue
+        best = max(best, m)
+        step /= 2.0
+        if step < LEAST_STEP:
+            raise PlanRefused(f"rise {h:g} m at tread {d:g} m: {src.name}'s design continued toward "
+                              f"{model.name} stalls {100 * t:.1f} % of the way (the next {200 * step:.2g} % "
+                              f"finds no design with margin {SD.MIN_MARGIN}; best {best:.3f}, "
+                              f"{n} simulations)")  # fmt: skip
+    row = tuple(round(float(v), 4) for v in x)
+    margin, ok = _verify(model_path(src, model, 1.0), h, d, row)
+    if not (ok and margin > 0.0):
+        raise PlanRefused(f"rise {h:g} m at tread {d:g} m: {src.name}'s design continued to {model.name} "
+                          f"does not walk {SD.VERIFY_STEPS} stairs clean (margin {margin:.3f})")  # fmt: skip
+    return ContinuedDesign(model.name, src.name, h, d, row, round(float(margin), 4), tuple(path), n,
+                           time.process_time() - t0)  # fmt: skip
+
+
+def continue_in_rise(
+    model, rise, tread, design: ContinuedDesign, *, maxiter=MAXITER, log=None
+) -> ContinuedDesign:
+    """Continue ``design`` (found for ``model`` at another rise of the same sign) to ``rise`` on ``model``
+    itself, 5 mm at a time, as the tables were continued in rise
+    (:func:`~bipedlab.gaits.stair_designs.search_table`): the second route of :func:`design_stairs`,
+    where the continuation in the model stalls.
+
+    Raises
+    ------
+    PlanRefused
+        Where a point 5 mm along finds no design with the table's margin, or the design at ``rise`` does not
+        walk :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS` stairs clean.
+    """
+    from ..planning.planner import PlanRefused
+    from . import stair_designs as SD
+
+    h = check.finite("stair_height", rise)
+    if h * design.rise <= 0.0:
+        raise ValueError(f"stair_height {h:g}: a climb's design is continued to climbs, a descent's to "
+                         f"descents (got one from {design.rise:g} m)")  # fmt: skip
+    src = _source_for(model, design.source)
+    target = model_path(src, model, 1.0)
+    x, t0, n = np.asarray(design.row, float), time.process_time(), 0
+    points = np.linspace(design.rise, h, max(1, int(round(abs(h - design.rise) / 0.005))) + 1)[1:]
+    for r in points:
+        y, m, k, _ = SD.search_design(target, float(r), tread, x, maxiter=maxiter)
+        n += k
+        if log is not None:
+            log(f"{model.name}: rise {design.rise:+.3f} -> {r:+.3f} m, margin {m:.3f}")
+        if m < SD.MIN_MARGIN:
+            raise PlanRefused(f"rise {h:g} m at tread {tread:g} m: the {design.rise:g} m design of "
+                              f"{model.name} continued in rise finds no design at {r:.3f} m (best margin "
+                              f"{m:.3f} of {SD.MIN_MARGIN})")  # fmt: skip
+        x = np.asarray(y, float)
+    row = tuple(round(float(v), 4) for v in x)
+    margin, ok = _verify(target, h, tread, row)
+    if not (ok and margin > 0.0):
+        raise PlanRefused(f"rise {h:g} m at tread {tread:g} m: the {design.rise:g} m design of "
+                          f"{model.name} continued in rise does not walk {SD.VERIFY_STEPS} stairs clean "
+                          f"(margin {margin:.3f})")  # fmt: skip
+    return ContinuedDesign(model.name, src.name, h, float(tread), row, round(float(margin), 4), (1.0,), n,
+                           time.process_time() - t0, design.rise)  # fmt: skip
+
+
+def design_stairs(model, rises, tread, *, source=None, maxiter=MAXITER, log=None) -> StairDesigns:
+    """Stair designs for ``model`` at ``rises`` (whole centimetres, so that the table interpolates between
+    them): each continued from the source biped's (:func:`continue_design`); where that stalls, continued in
+    rise on ``model`` from the nearest rise of its sign found so far (:func:`continue_in_rise`), until no
+    more is found. Returns the designs and, for each rise left, why (:class:`StairDesigns`)."""
+    from ..planning.planner import PlanRefused
+
+    src = _source_for(model, source)
+    rises = tuple(check.finite(f"rises[{k}]", r) for k, r in enumerate(rises))
+    for k, r in enumerate(rises):
+        if abs(r) < 0.005:
+            raise ValueError(f"rises[{k}] = {r:g}: level ground is not a stair (the table's rows start 1 cm "
+                             f"from it)")  # fmt: skip
+        if abs(r * 100.0 - round(r * 100.0)) > 1e-6:
+            raise ValueError(f"rises[{k}] = {r:g}: a table row is a whole centimetre (the table interpolates "
+                             f"between rows 1 cm apart)")  # fmt: skip
+    found, refused = [], {}
+    for r in rises:
+        try:
+            found.append(continue_design(model, r, tread, source=src, maxiter=maxiter, log=log))
+        except PlanRefused as e:
+            refused[r] = str(e)
+        except ValueError as e:  # the source has no design there: nothing to continue (its range named)
+            refused[r] = f"rise {r:g} m at tread {tread:g} m: {e}"
+
+    def nearest(r):
+        return sorted((d for d in found if d.rise * r > 0), key=lambda d: abs(d.rise - r))
+
+    progress = True
+    while refused and progress:  # the second route, from the nearest found rise of the same sign
+        progress = False
+        for r in sorted(refused, key=lambda r: min([abs(r - d.rise) for d in nearest(r)] or [1.0])):
+            near = nearest(r)
+            if not near:
+                continue
+            try:
+                found.append(continue_in_rise(model, r, tread, near[0], maxiter=maxiter, log=log))
+            except PlanRefused as e:
+                refused[r] = f"{refused[r]}; {e}"
+                continue
+            del refused[r]
+            progress = True
+    found.sort(key=lambda d: d.rise)
+    return StairDesigns(model.name, src.name, float(tread), tuple(found), refused)
+
+
+def register_stair_designs(model, designs: StairDesigns) -> None:
+    """Put ``designs`` into the stair table under ``model``'s name, and give the model its source's fixed
+    gait options: from then on every stair gait walks ``model`` at those rises (and between rows 1 cm
+    apart), as it walks the catalogue bipeds."""
+    from . import stair_designs as SD
+    from .stair_envelope import MODEL_OPTIONS
+
+    if not isinstance(designs, StairDesigns) or designs.model != model.name:
+        raise ValueError(f"designs must be design_stairs's result for model {model.name!r}, got "
+                         f"{getattr(designs, 'model', designs)!r}")  # fmt: skip
+    _source_for(model, designs.source)  # the same structure, not a catalogue name
+    if designs.source in MODEL_OPTIONS:
+        MODEL_OPTIONS[model.name] = dict(MODEL_OPTIONS[designs.source])
+    SD.STAIR_TABLE.update(designs.rows)

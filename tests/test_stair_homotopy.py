@@ -1,0 +1,131 @@
+"""Stair designs for a biped of one's own (gaits/stair_homotopy.py): a catalogue design continued along
+the straight line in the model's parameters, then walked by the stair gaits like a catalogue row.
+
+Each walk is checked on its simulated trajectory (tests/stair_checks.py), not on the design's own flags.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from bipedlab import models
+from bipedlab.control.computed_torque import ComputedTorque
+from bipedlab.gaits import stair_designs as SD
+from bipedlab.gaits import stair_homotopy as H
+from bipedlab.sim import simulate
+from bipedlab.terrain import Staircase
+from stair_checks import assert_clean_flight
+
+SMALL = models.get("tzafestas-small")
+MU = 0.66
+
+
+def heavy_torso(factor=1.3, name="my-biped"):
+    """The small biped with its torso ``factor`` times heavier, under another name: a user's own biped."""
+    return dataclasses.replace(SMALL.perturbed(mass={"torso": factor}), name=name)
+
+
+def walk(model, rise, tread, steps=20):
+    plan = SD.staircase_gait(model, (rise,), tread)
+    ct = ComputedTorque(model, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs, blend=plan.blend)
+    stairs = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=0.2)
+    return simulate(model, ct, initial=(plan.theta0, plan.dtheta0), terrain=stairs, steps=steps, mu=MU,
+                    contact="record")  # fmt: skip
+
+
+def test_the_path_runs_from_the_source_to_the_target_in_logarithm():
+    target = dataclasses.replace(SMALL.perturbed(mass={"torso": 1.3}, length={"shank": 1.1}, com=0.9,
+                                                 inertia=1.4), name="mine", gravity=9.7)  # fmt: skip
+    ends = H.model_path(SMALL, target, 0.0), H.model_path(SMALL, target, 1.0)
+    for end, ref in zip(ends, (SMALL, target), strict=True):
+        for a, b in zip(end.links(), ref.links(), strict=True):
+            assert (a.mass, a.length, a.com, a.inertia) == pytest.approx((b.mass, b.length, b.com, b.inertia))
+        assert end.gravity == pytest.approx(ref.gravity)
+    mid = H.model_path(SMALL, target, 0.5)
+    assert mid.torso.mass == pytest.approx(math.sqrt(SMALL.torso.mass * target.torso.mass))
+    shanks = SMALL.legs[0][0].length, target.legs[0][0].length
+    assert mid.legs[0][0].length == pytest.approx(math.sqrt(shanks[0] * shanks[1]))
+    for t in np.linspace(0.0, 1.0, 7):
+        for s in H.model_path(SMALL, target, t).links():
+            assert 0.0 <= s.com <= s.length
+    # named for the stair gaits' fixed options: the source's, before the '~'
+    assert mid.name.split("~")[0] == "tzafestas-small"
+
+
+@pytest.mark.parametrize("cm, mm", [(10, 362), (5, 362), (12, 300), (-1, 362), (-4, 362), (-7, 362),
+                                    (-6, 362), (11, 350), (-9, 533)])  # fmt: skip
+def test_a_design_vector_is_its_table_row(cm, mm):
+    """The search's vector read back from a design's options is the table row itself (rows of 10, 13 and
+    17 values up; 8, 9 and 10 down, an 8-value row taking yield_fraction 0)."""
+    name = "tzafestas-human" if mm == 533 else "tzafestas-small"
+    row = SD.STAIR_TABLE[(name, cm, mm)][0]
+    rise = cm / 100.0
+    x = H._vector(SD._options(row, rise), rise)
+    assert x == pytest.approx(tuple(SD._row(row, rise)))
+
+
+def test_refusals_name_the_field_and_the_value():
+    with pytest.raises(ValueError, match="not a five-link biped of the source's kind"):
+        H.continue_design(dataclasses.replace(models.get("yang-kneeless"), name="mine"), 0.1, 0.362)
+    with pytest.raises(ValueError, match="'tzafestas-small' is a catalogue biped"):
+        H.continue_design(SMALL, 0.1, 0.362)
+    with pytest.raises(ValueError, match="within 0.01 m of level ground"):
+        H.continue_design(heavy_torso(), 0.005, 0.362)
+    with pytest.raises(ValueError, match=r"rises\[1\] = 0.055: a table row is a whole centimetre"):
+        H.design_stairs(heavy_torso(), (0.05, 0.055), 0.362)
+    with pytest.raises(ValueError, match=r"rises\[0\] = 0: level ground is not a stair"):
+        H.design_stairs(heavy_torso(), (0.0,), 0.362)
+    with pytest.raises(ValueError, match="source 'rabbit' has no stair table"):
+        H.continue_design(heavy_torso(), 0.1, 0.362, source="rabbit")
+    with pytest.raises(ValueError, match="maxiter must be a positive integer, got 0"):
+        H.continue_design(heavy_torso(), 0.1, 0.362, maxiter=0)
+    with pytest.raises(ValueError, match="rise 0.2 m is beyond tzafestas-small"):
+        H.continue_design(heavy_torso(), 0.2, 0.362)
+    with pytest.raises(ValueError, match="design_stairs's result for model 'my-biped'"):
+        H.register_stair_designs(heavy_torso(), {("my-biped", 10, 362): ((0.0,) * 10, 0.2)})
+
+
+def test_the_nearest_source_is_by_leg_length():
+    longer = dataclasses.replace(models.get("tzafestas-human").perturbed(mass=0.9), name="tall")
+    assert H._source_for(longer, None).name == "tzafestas-human"
+    assert H._source_for(heavy_torso(), None).name == "tzafestas-small"
+
+
+@pytest.mark.usefixtures("restore_registries")
+def test_a_heavier_torso_climbs_by_the_continued_design():
+    """The small biped's 11 cm climb does not walk a copy whose torso is 30 % heavier; continued along the
+    way it does, 20 stairs clean on the simulated trajectory, through the ordinary stair gait."""
+    mine, rise, tread = heavy_torso(), 0.11, 0.362
+    source_row = SD.STAIR_TABLE[("tzafestas-small", 11, 362)][0]
+    r0 = SD.simulate_design(mine, rise, tread, SD._options(source_row, rise), steps=20)
+    assert not SD.clean(r0, rise)  # the catalogue's design alone fails it: the continuation is the work
+    d = H.continue_design(mine, rise, tread)
+    assert d.path[-1] == 1.0 and d.margin > 0.0 and d.key == ("my-biped", 11, 362)
+    designs = H.StairDesigns("my-biped", "tzafestas-small", tread, (d,))
+    H.register_stair_designs(mine, designs)
+    r = walk(mine, rise, tread)
+    assert_clean_flight(r, rise, 20, tread, mine, MU)
+    assert SD.walk_margin(r, rise, tread, 20) > 0.0
+
+
+#: Measured (docs/guide/adding-a-model.md, "Stairs for your own biped"): the rises designed for the small
+#: biped with a 30 % heavier torso at tread 0.362 m.
+HEAVY_TORSO_WALKS = (0.06, 0.07, 0.08, 0.09, 0.10, 0.11, -0.01, -0.02, -0.03, -0.05)
+
+
+@pytest.mark.slow
+@pytest.mark.usefixtures("restore_registries")
+def test_a_table_for_a_heavier_torso_walks_every_designed_rise():
+    mine, tread = heavy_torso(), 0.362
+    designs = H.design_stairs(mine, (0.05, *HEAVY_TORSO_WALKS), tread)
+    assert {d.rise for d in designs.designs} >= set(HEAVY_TORSO_WALKS)
+    for rise, why in designs.refused.items():
+        assert f"rise {rise:g} m at tread 0.362 m" in why and "stalls" in why
+    H.register_stair_designs(mine, designs)
+    rows = sorted(d.rise for d in designs.designs)
+    pairs = zip(rows[:-1], rows[1:], strict=True)
+    between = [(a + b) / 2.0 for a, b in pairs if abs(b - a) < 0.0101 and a * b > 0.0]
+    for rise in rows + between:  # each row, and between two rows 1 cm apart (the table's interpolation)
+        assert_clean_flight(walk(mine, rise, tread), rise, 20, tread, mine, MU)
