@@ -165,7 +165,8 @@ def restore_registries():
     saved = {name: dict(getattr(scenario, name)) for name in names}
     terrains = dict(terrain_registry._TERRAINS)
     # and the stair table (a guide's designs for its own biped, gaits.stair_homotopy)
-    tables = [(t, dict(t)) for t in (stair_designs.STAIR_TABLE, stair_envelope.MODEL_OPTIONS)]
+    tables = [(t, dict(t)) for t in (stair_designs.STAIR_TABLE, stair_designs.DESCENT_GAPS,
+                                                  stair_envelope.MODEL_OPTIONS)]
     yield
     for table, value in tables:
         table.clear()

@@ -16,7 +16,7 @@ from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_homotopy as H
 from bipedlab.sim import simulate
 from bipedlab.terrain import Staircase
-from stair_checks import assert_clean_flight
+from stair_checks import assert_clean_descent, assert_clean_flight, assert_over_staircase
 
 SMALL = models.get("tzafestas-small")
 MU = 0.66
@@ -111,21 +111,52 @@ def test_a_heavier_torso_climbs_by_the_continued_design():
 
 
 #: Measured (docs/guide/adding-a-model.md, "Stairs for your own biped"): the rises designed for the small
-#: biped with a 30 % heavier torso at tread 0.362 m.
-HEAVY_TORSO_WALKS = (0.06, 0.07, 0.08, 0.09, 0.10, 0.11, -0.01, -0.02, -0.03, -0.05)
+#: biped with a 30 % heavier torso at tread 0.362 m (0.05-0.07 m stall: refused, naming where).
+HEAVY_TORSO_WALKS = (0.08, 0.09, 0.10, 0.11, -0.01, -0.02, -0.03, -0.04, -0.05)
 
 
 @pytest.mark.slow
 @pytest.mark.usefixtures("restore_registries")
 def test_a_table_for_a_heavier_torso_walks_every_designed_rise():
     mine, tread = heavy_torso(), 0.362
-    designs = H.design_stairs(mine, (0.05, *HEAVY_TORSO_WALKS), tread)
+    designs = H.design_stairs(mine, (0.05, 0.06, 0.07, *HEAVY_TORSO_WALKS), tread)
     assert {d.rise for d in designs.designs} >= set(HEAVY_TORSO_WALKS)
     for rise, why in designs.refused.items():
         assert f"rise {rise:g} m at tread 0.362 m" in why and "stalls" in why
     H.register_stair_designs(mine, designs)
-    rows = sorted(d.rise for d in designs.designs)
-    pairs = zip(rows[:-1], rows[1:], strict=True)
-    between = [(a + b) / 2.0 for a, b in pairs if abs(b - a) < 0.0101 and a * b > 0.0]
-    for rise in rows + between:  # each row, and between two rows 1 cm apart (the table's interpolation)
-        assert_clean_flight(walk(mine, rise, tread), rise, 20, tread, mine, MU)
+    rows = [d.rise for d in designs.designs]
+    pairs = [(a, b) for a, b in zip(rows[:-1], rows[1:], strict=True) if b - a < 0.0101 and a * b > 0.0]
+    for rise in rows + [(a + b) / 2.0 for a, b in pairs if (a, b) not in designs.gaps]:
+        r = walk(mine, rise, tread)  # each row, and between two rows 1 cm apart
+        if rise > 0.0:
+            assert_clean_flight(r, rise, 20, tread, mine, MU)
+        else:  # going down: the table's standard, the nose cleared by 5 mm, each foot 1 cm on its tread
+            assert_clean_descent(r, rise, tread)
+            assert_over_staircase(r, rise, 20, tread, mine)
+    for a, b in designs.gaps:
+        with pytest.raises(ValueError, match="falls in a gap of the designs"):
+            SD.staircase_gait(mine, ((a + b) / 2.0,), tread)
+
+#: Three climb rows found for heavy_torso() (measured: docs/guide/adding-a-model.md): 0.09 m continued in rise
+#: from the 0.08 m row, 0.10 and 0.11 m continued in the model from the small biped's rows.
+HEAVY_TORSO_ROWS = {
+    0.09: (0.2787, 0.4377, 0.6249, -4.3275, 0.4608, 0.1673, 1.1346, 0.581, 0.4706, 0.0193),
+    0.10: (0.2497, 0.5211, 1.3697, 0.944, 0.1402, 0.2649, 1.1153, 0.7785, 0.5143, 0.0306),
+    0.11: (0.2313, 0.5511, 1.6829, -3.6922, 0.1872, 0.2857, 1.129, 0.7344, 0.513, 0.0183),
+}
+
+
+@pytest.mark.usefixtures("restore_registries")
+def test_rows_of_different_continuations_leave_a_gap_the_table_refuses():
+    """0.09 m (continued in rise) and 0.10 m (continued in the model) interpolate to a design that trips at
+    0.095 m: the interval is a gap, refused naming why; 0.10-0.11 m (one continuation) walks between."""
+    mine, tread = heavy_torso(), 0.362
+    rows = tuple(H.ContinuedDesign("my-biped", "tzafestas-small", h, tread, x, 0.2, (1.0,), 0, 0.0)
+                 for h, x in HEAVY_TORSO_ROWS.items())  # fmt: skip
+    designs = H.StairDesigns("my-biped", "tzafestas-small", tread, rows)
+    gaps = H._unwalked_midpoints(mine, SMALL, designs, None)
+    assert set(gaps) == {(0.09, 0.10)} and "each found by its own search" in gaps[(0.09, 0.10)]
+    H.register_stair_designs(mine, dataclasses.replace(designs, gaps=gaps))
+    with pytest.raises(ValueError, match=r"rise 0.095 m falls in a gap of the designs \(0.09 to 0.10 m\)"):
+        SD.staircase_gait(mine, (0.095,), tread)
+    assert_clean_flight(walk(mine, 0.105, tread), 0.105, 20, tread, mine, MU)

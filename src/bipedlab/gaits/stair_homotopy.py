@@ -74,14 +74,17 @@ class ContinuedDesign:
 
 @dataclass(frozen=True)
 class StairDesigns:
-    """The designs :func:`design_stairs` found (``designs``) and the rises it could not continue
-    (``refused``: rise -> why, naming where along the way and what failed)."""
+    """The designs :func:`design_stairs` found (``designs``), the rises it could not continue
+    (``refused``: rise -> why, naming where along the way and what failed), and the intervals between two
+    rows 1 cm apart whose interpolation does not walk (``gaps``: (lower, upper) -> why; the two rows come
+    from different continuations, and the table refuses a rise strictly between them)."""
 
     model: str
     source: str
     tread: float
     designs: tuple = ()
     refused: dict = field(default_factory=dict)
+    gaps: dict = field(default_factory=dict)
 
     @property
     def rows(self) -> dict:
@@ -329,13 +332,14 @@ def design_stairs(model, rises, tread, *, source=None, maxiter=MAXITER, log=None
     def nearest(r):
         return sorted((d for d in found if d.rise * r > 0), key=lambda d: abs(d.rise - r))
 
-    progress = True
+    progress, tried = True, set()
     while refused and progress:  # the second route, from the nearest found rise of the same sign
         progress = False
         for r in sorted(refused, key=lambda r: min([abs(r - d.rise) for d in nearest(r)] or [1.0])):
             near = nearest(r)
-            if not near:
+            if not near or (near[0].rise, r) in tried:
                 continue
+            tried.add((near[0].rise, r))
             try:
                 found.append(continue_in_rise(model, r, tread, near[0], maxiter=maxiter, log=log))
             except PlanRefused as e:
@@ -344,13 +348,58 @@ def design_stairs(model, rises, tread, *, source=None, maxiter=MAXITER, log=None
             del refused[r]
             progress = True
     found.sort(key=lambda d: d.rise)
-    return StairDesigns(model.name, src.name, float(tread), tuple(found), refused)
+    designs = StairDesigns(model.name, src.name, float(tread), tuple(found), refused)
+    return dataclasses.replace(designs, gaps=_unwalked_midpoints(model, src, designs, log))
+
+
+#: Stairs walked at the midpoint between two rows 1 cm apart to accept their interpolation.
+MIDPOINT_STEPS = 20
+
+
+def _unwalked_midpoints(model, src, designs, log):
+    """The intervals between two rows 1 cm apart whose midpoint, designed by the table's own interpolation
+    (:func:`~bipedlab.gaits.stair_designs.stair_design`), does not walk :data:`MIDPOINT_STEPS` stairs clean
+    on ``model``: two rows of separate searches may interpolate to a design of neither family (the
+    catalogue's own case, D63 (gaps))."""
+    from . import stair_designs as SD
+
+    rises = [d.rise for d in designs.designs]
+    pairs = [(a, b) for a, b in zip(rises[:-1], rises[1:], strict=True) if b - a < 0.0101 and a * b > 0.0]
+    if not pairs:
+        return {}
+    target, gaps = model_path(src, model, 1.0), {}
+    saved = {k: SD.STAIR_TABLE[k] for k in designs.rows if k in SD.STAIR_TABLE}
+    SD.STAIR_TABLE.update(designs.rows)  # the lookup the walks will make, for the check's while
+    try:
+        for a, b in pairs:
+            h = round((a + b) / 2.0, 4)
+            try:
+                options = SD.stair_design(model.name, h, designs.tread)
+                r = SD.simulate_design(target, h, designs.tread, options, steps=MIDPOINT_STEPS)
+            except ValueError as e:  # the interpolated design has no posture or no touchdown
+                gaps[(a, b)] = f"the design interpolated at {h:g} m between the rows does not step ({e})"
+                continue
+            ok = SD.clean(r, h) and len(r.impacts) == MIDPOINT_STEPS
+            if log is not None:
+                log(f"{model.name}: {h:+.3f} m between the rows, {MIDPOINT_STEPS} stairs clean: {ok}")
+            if not ok:
+                kinds = sorted({e.kind.name.lower() for e in r.events if e.kind.name in SD._VIOLATIONS})
+                gaps[(a, b)] = (f"the rows at {a:g} and {b:g} m, each found by its own search, interpolate "
+                                f"at {h:g} m to a design that does not walk {MIDPOINT_STEPS} stairs clean "
+                                f"({', '.join(kinds) or 'no contact event'}; {r.status.name.lower()} after "
+                                f"{len(r.impacts)} steps)")
+    finally:
+        for k in designs.rows:
+            SD.STAIR_TABLE.pop(k, None)
+        SD.STAIR_TABLE.update(saved)
+    return gaps
 
 
 def register_stair_designs(model, designs: StairDesigns) -> None:
     """Put ``designs`` into the stair table under ``model``'s name, and give the model its source's fixed
     gait options: from then on every stair gait walks ``model`` at those rises (and between rows 1 cm
-    apart), as it walks the catalogue bipeds."""
+    apart), as it walks the catalogue bipeds; a rise inside one of ``designs.gaps`` is refused, naming why
+    (:data:`~bipedlab.gaits.stair_designs.DESCENT_GAPS`, which holds the gaps of either sign)."""
     from . import stair_designs as SD
     from .stair_envelope import MODEL_OPTIONS
 
@@ -361,3 +410,7 @@ def register_stair_designs(model, designs: StairDesigns) -> None:
     if designs.source in MODEL_OPTIONS:
         MODEL_OPTIONS[model.name] = dict(MODEL_OPTIONS[designs.source])
     SD.STAIR_TABLE.update(designs.rows)
+    key = (model.name.split("~")[0], int(round(designs.tread * 1000.0)))
+    old = [g for g in SD.DESCENT_GAPS.get(key, ()) if (g[0], g[1]) not in designs.gaps]
+    # the table's listed gaps (either sign): a rise strictly inside one is refused with its reason
+    SD.DESCENT_GAPS[key] = (*old, *((a, b, why) for (a, b), why in sorted(designs.gaps.items())))
