@@ -62,6 +62,13 @@ row, 9 values> --rises=-0.0075,-0.005,-0.0025,-0.001 --score-steps 10 --maxiter 
 same start; a grid at 0.005 m gave it), 20 steps scored, 200 simulations a rise. Paste those into
 ``NEAR_LEVEL``.
 
+D85 (smalldeep), the small biped below -0.07 m at tread 0.362 m: ``--deep --seed-rise=-0.07
+--rises=-0.075 --score-steps 20 --maxiter 600`` (the -0.07 m row continued: at each rise the stance knee
+first moved to keep the periodic step's stance rate, then Nelder-Mead on the walk margin graded by each
+event's size, the scored walk's and 3 steps on the periodic step's, designs rounded to 4 decimals);
+``--cycle-only`` scores the periodic step alone (``--warm <10 values> --seed-rise=-0.075
+--rises=-0.08,-0.085,-0.09``: how deep it walks; D85 gives the starts taken and what each search reached).
+
 Continuation from 0.10 m outward (1 cm apart by default); prints each design's margin, torso lean,
 simulations and time, then the table as Python to paste into stair_designs.py.
 """
@@ -114,7 +121,14 @@ def main():
                          "the treads (search_design at each), rows at the last one where 60 steps are clean")
     ap.add_argument("--branch", action="store_true",
                     help="with --rows-from: print the rows as TREAD_BRANCHES' {rise in cm: (row, margin)}")
+    ap.add_argument("--deep", action="store_true",
+                    help="descents beyond the table (D85): continue --warm (or the row at --seed-rise) "
+                         "through --rises, the stance knee kept on the periodic step's stance rate, "
+                         "Nelder-Mead on the graded margin of the scored walk and the periodic step")
+    ap.add_argument("--cycle-only", action="store_true", help="with --deep: score the periodic step alone")
     a = ap.parse_args()
+    if a.deep:
+        return _deep_search(a)
     if a.held:
         return _held_search(a)
     if a.climb_neighbour is not None:
@@ -354,6 +368,115 @@ def _held_search(a):
         print(f"    {h!r}: ({x6!r}, {round(float(m60), 4)}),")
         if best["s"] < SD.MIN_MARGIN:
             break
+
+
+def _deep_score(model, rise, tread, x, steps, sim=None):
+    """:func:`~bipedlab.gaits.stair_designs.walk_margin` with its event penalty graded by each event's size
+    (a scuff by its depth per 5 mm, a slip or lift-off by its force per tenth of the weight), so that a
+    search sees a 1 mm scuff become a 0.5 mm one (the table's score counts 0.1 an event: a plateau); a walk
+    cut short, or a design without a periodic step, scores below -5."""
+    import numpy as np
+
+    from bipedlab.gaits import stair_designs as SD
+
+    x = np.round(np.asarray(x, float), 4)  # the table's rounding: the optimum is a row
+    if x[0] < SD._MIN_SWING_KNEE or x[7] < 0.0 or x[8] < 0.0:
+        return -30.0
+    try:
+        r = (sim or SD.simulate_design)(model, rise, tread, SD._options(x, rise), steps=steps)
+    except (ValueError, ArithmeticError):
+        return -30.0
+    m = SD.walk_margin(r, rise, tread, steps)
+    off = any(abs(i.step_height - rise) > 1e-6 for i in r.impacts)
+    if len(r.impacts) < steps or not r.status.success or off:
+        return m - 5.0
+    events = [e for k in SD._VIOLATIONS for e in r.events_of(k)]
+    if not events:
+        return min(m, 1.0)
+    w = 0.1 * r.total_mass * r.gravity
+    pen = 0.0
+    for e in events:
+        if e.kind.name in ("SCUFF", "PENETRATION"):
+            pen += 0.02 + 0.05 * abs(e.value) / SD.NOSE_CLEARANCE
+        elif e.kind.name in ("SLIP", "LIFTOFF"):
+            pen += 0.02 + 0.05 * min(abs(e.value) / w, 20.0)
+        else:
+            pen += 0.3
+    return min(m + 0.1 * len(events), 0.0) - pen
+
+
+def _deep_search(a):
+    """The descents beyond the table (D85 (smalldeep)), one rise at a time from the design before."""
+    import numpy as np
+    from scipy.optimize import minimize
+
+    from bipedlab.gaits import stair_designs as SD
+    from bipedlab.gaits.tzafestas import _cycle, _descent_posture
+
+    model = models.get(a.model)
+    h0 = a.seed_rise
+    x = (np.array([float(v) for v in a.warm.split(",")]) if a.warm is not None
+         else SD._with_push(a.model, h0, a.tread, SD.STAIR_TABLE[SD._key(a.model, h0, a.tread)][0]))
+
+    def omega(h, y):
+        o = SD._options(y, h)
+        try:
+            qh, qk = _descent_posture(model, h, a.tread, o["swing_knee"], o["stance_knee"])
+            return _cycle(model, o["step_time"], qh, qk, o["swing_fraction"], o["knee_fraction"],
+                          o["knee_lift"], o["lift_fraction"], h, o["stance_knee"], o["yield_fraction"],
+                          1.0).omega  # fmt: skip
+        except (ValueError, ArithmeticError):
+            return None
+
+    def score(h, y):
+        s = _deep_score(model, h, a.tread, y, 3, SD.simulate_cycle)
+        if not a.cycle_only and s > -5.0:
+            s = min(s, _deep_score(model, h, a.tread, y, a.score_steps))
+        return s
+
+    w0 = omega(h0, x)
+    for h in [float(v) for v in a.rises.split(",")]:
+        t0 = time.perf_counter()
+        # The periodic step exists in a band of stance knee ~0.1 rad wide that moves ~0.008 rad per mm of
+        # rise: the predictor keeps the stance rate (omega) of the design before.
+        cands = []
+        for k in np.arange(x[7] - 0.05, x[7] + 0.2, 0.01):
+            y = x.copy()
+            y[7] = k
+            w = omega(h, y)
+            if w is not None:
+                cands.append((abs(w - w0), y))
+        if not cands:
+            print(f"rise {h:+.4f} m: no periodic step within 0.2 rad of stance knee {x[7]:.3f}")
+            break
+        y0 = min(cands, key=lambda c: c[0])[1]
+        best = {"s": score(h, y0), "x": y0}
+
+        def f(y, h=h, best=best):
+            s = score(h, y)
+            if s > best["s"]:
+                best.update(s=s, x=np.array(y))
+            return -s
+
+        st = np.array(SD._DESCENT_STEPS[:len(y0)])
+        simplex = np.array([y0] + [y0 + np.eye(len(y0))[i] * st[i] for i in range(len(y0))])
+        minimize(f, y0, method="Nelder-Mead",
+                 options=dict(initial_simplex=simplex, maxfev=a.maxiter, xatol=1e-4, fatol=1e-4))
+        x4 = np.round(best["x"], 4)
+        cyc = SD.simulate_cycle(model, h, a.tread, SD._options(x4, h))
+        fn, ft = cyc.reaction[:, 1], cyc.reaction[:, 0]
+        ok = np.isfinite(fn) & (fn > 0.0)
+        m_cyc, ratio = SD.walk_margin(cyc, h, a.tread, SD.CYCLE_STEPS), np.max(np.abs(ft[ok]) / fn[ok])
+        print(f"rise {h:+.4f} m: score {best['s']:.3f}, {time.perf_counter() - t0:.0f} s; periodic step: "
+              f"margin {m_cyc:.3f}, |F_t|/F_n {ratio:.3f}, F_n min {fn[ok].min():.1f} N", flush=True)
+        if not a.cycle_only:
+            r = SD.simulate_design(model, h, a.tread, SD._options(x4, h), steps=SD.VERIFY_STEPS)
+            m60 = SD.walk_margin(r, h, a.tread, SD.VERIFY_STEPS)
+            print(f"    {SD.VERIFY_STEPS} steps: margin {m60:.4f}, clean {SD.clean(r, h)}")
+        print(f"    {tuple(float(v) for v in x4)!r}", flush=True)
+        if best["s"] <= 0.0 and a.cycle_only:
+            break
+        x, h0, w0 = x4, h, omega(h, x4)
 
 
 if __name__ == "__main__":

@@ -192,11 +192,14 @@ STAIR_TABLE.update({
 
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
 DESCENT_LIMIT: dict = {
-    ("tzafestas-small", 362): "below 0.07 m down no design found walks: at 0.08 m, of 21 starts (stance knee "
-    "0.92-0.98 rad, step time 0.48-0.50 s, starting push 0.5-0.75 rad/s, yield at 0.30-0.42 of the step, "
-    "knee lift 1.20-1.35 rad) the periodic step exists only with the stance knee at 0.98 rad of those, "
-    "where it needs |F_t|/F_n 0.52-0.61 at mu = 0.66, and there the first steps scuff the nose, slip and "
-    "trip within 3 steps; the 0.07 m design's walk needs |F_t|/F_n 0.62 (D56)",
+    ("tzafestas-small", 362): "below 0.07 m down no design found walks, and what binds is the starting step "
+    "from the upright posture, not the periodic step (D85): continued from the 0.07 m row (the stance knee "
+    "kept on the periodic step's stance rate, 0.93-1.06 rad), the periodic step walks clean to 0.085 m (at "
+    "0.08 m margin 0.47, |F_t|/F_n 0.56 at mu = 0.66), but the starting step's stance knee yields from "
+    "straight to the held bend and unloads the stance foot: its least normal force is 17 N of the weight's "
+    "292 N at 0.07 m, 10 N at 0.075 m (where the first steady step still scuffs the upper tread's edge by "
+    "0.3 mm) and 1.5 N at 0.08 m, where it slips and the walk trips at step 2 (a slower push leaves the "
+    "first steady steps scuffing that edge); at 0.09 m the periodic step itself scuffs it by 4.4 mm",
     ("tzafestas-human", 533): "below 0.11 m down no design found walks: at 0.12 m, of 12 starts (stance "
     "knee 1.00-1.09 rad, step time 0.55-0.59 s, starting push 0.5 rad/s) the periodic step exists from "
     "1.03 rad on, needing |F_t|/F_n 0.32 at mu = 0.66; two 161-evaluation searches from the best reach a "
@@ -204,7 +207,9 @@ DESCENT_LIMIT: dict = {
     "5 mm asked (margin -0.09; its walk needs |F_t|/F_n 0.60, D56)",
     ("tzafestas-small", 300): "at 0.02 m down no design found walks (the best of 93 simulations from the "
     "0.01 m design clears the stance tread's nose by 2.4 mm of the 5 mm asked and slips on the periodic step "
-    "0.17 s after the impact; the 0.362 m tread's 0.02 m design continued in tread fails already at 0.33 m)",
+    "0.17 s after the impact; the 0.362 m tread's 0.02 m design continued in tread fails already at 0.33 m; "
+    "continued 2.5 mm from the 0.01 m row with the periodic step and each event's size scored (250 "
+    "simulations, D85), at 0.0125 m the best slips once in 60 steps and clears the nose by 4.2 mm)",
     ("tzafestas-small", 420): "at 0.07 m down no design found walks (searches from the 0.06 and 0.05 m "
     "designs, 93 simulations each: the best scuffs the stance tread at every steady step and slips on the "
     "periodic step 0.07 s after the impact)",
