@@ -160,3 +160,57 @@ def test_rows_of_different_continuations_leave_a_gap_the_table_refuses():
     with pytest.raises(ValueError, match=r"rise 0.095 m falls in a gap of the designs \(0.09 to 0.10 m\)"):
         SD.staircase_gait(mine, (0.095,), tread)
     assert_clean_flight(walk(mine, 0.105, tread), 0.105, 20, tread, mine, MU)
+
+
+def test_a_stepping_stone_is_a_rise_between_the_asked_one_and_the_middle():
+    """The third route reaches a lone rise from rises nearer the middle of its family, never past the middle
+    nor one asked itself (tried already): with none such it says so, running no search."""
+    mine = heavy_torso()
+    why = H._by_stepping_stone(mine, 0.10, 0.362, SMALL, (0.10,), 10, None)
+    assert why == "no stepping stone between it and the middle of the family"
+    why = H._by_stepping_stone(mine, 0.06, 0.362, SMALL, (0.06, 0.07), 10, None)  # 0.07 asked: tried
+    assert why == "no stepping stone between it and the middle of the family"
+    assert H.score_steps(0.06) == H.LOW_CLIMB_STEPS and H.score_steps(0.08) == SD.SCORE_STEPS
+    assert H.score_steps(-0.03) == SD.SCORE_STEPS
+
+
+def random_copy(base, size, seed, name):
+    """``base`` with every segment's mass, length, com and inertia times a log-uniform factor within
+    +-``size`` (the legs alike), the com kept on its link: benchmarks/stair_homotopy.py's sample."""
+    rng, span = np.random.default_rng(seed), math.log1p(size)
+    f = {w: {s: float(math.exp(rng.uniform(-span, span))) for s in ("shank", "thigh", "torso")}
+         for w in ("mass", "length", "com", "inertia")}  # fmt: skip
+    m = base.perturbed(**f)
+
+    def on_link(s):
+        return dataclasses.replace(s, com=min(s.com, 0.95 * s.length))
+
+    return dataclasses.replace(m, name=name, legs=tuple(tuple(on_link(s) for s in leg) for leg in m.legs),
+                               torso=on_link(m.torso))  # fmt: skip
+
+
+#: (size, seed, rise) of the slow sample: random copies of the small biped within +-size.
+SAMPLE = [(0.2, 1, 0.10), (0.2, 1, -0.03), (0.3, 2, 0.09), (0.1, 3, 0.06)]
+
+
+@pytest.mark.slow
+@pytest.mark.usefixtures("restore_registries")
+@pytest.mark.parametrize("size, seed, rise", SAMPLE)
+def test_a_sampled_biped_walks_its_design_or_the_refusal_names_the_stall(size, seed, rise):
+    """A user's biped from the benchmark's sample: each rise asked is designed, and walks 20 stairs clean on
+    the simulated trajectory through the ordinary stair gait, or is refused naming where it stalled."""
+    mine, tread = random_copy(SMALL, size, seed, f"mine-{seed}"), 0.362
+    designs = H.design_stairs(mine, (rise,), tread)
+    if not designs.designs:
+        why = designs.refused[rise]
+        assert why.startswith(f"rise {rise:g} m at tread 0.362 m")
+        assert "stalls" in why or "does not walk 60 stairs clean" in why
+        return
+    assert designs.designs[0].margin > 0.0 and not designs.refused
+    H.register_stair_designs(mine, designs)
+    r = walk(mine, rise, tread)
+    if rise > 0.0:
+        assert_clean_flight(r, rise, 20, tread, mine, MU)
+    else:
+        assert_clean_descent(r, rise, tread)
+        assert_over_staircase(r, rise, 20, tread, mine)

@@ -42,6 +42,29 @@ CATALOGUE_SOURCES = ("tzafestas-small", "tzafestas-human")
 FIRST_STEP, LEAST_STEP, GROWTH = 0.25, 1.0 / 64.0, 1.5
 #: Simulations of each point's search (Nelder-Mead, :func:`~bipedlab.gaits.stair_designs.search_design`).
 MAXITER = 120
+#: Climbs below LOW_CLIMB (m) are scored on LOW_CLIMB_STEPS steps, as the catalogue's own low rows were
+#: (their start transient settles later; 8 steps let a design that trips at the tenth pass).
+LOW_CLIMB, LOW_CLIMB_STEPS = 0.075, 12
+#: Where the step along the way reaches LEAST_STEP and still fails, one last search of RESCUE_ITER times
+#: the simulations from the last design before the continuation gives up (a stall near the end of the way
+#: is often a search cut short, not a family ending).
+RESCUE_ITER = 3
+#: The rise step of :func:`continue_in_rise` (m): it starts at RISE_STEP, halves where a point fails,
+#: grows back after a success, and gives up below LEAST_RISE_STEP.
+RISE_STEP, LEAST_RISE_STEP = 0.005, 0.00125
+#: A rise asked alone whose continuation in the model stalls is reached in rise from the nearest rises of
+#: its sign (1 cm at a time, toward the middle of the family: MIDDLE) that continue, at most STONES of them.
+MIDDLE, STONES = {1: 0.10, -1: -0.03}, 3
+#: A design found at the target that does not walk VERIFY_STEPS stairs is searched once more, scored on
+#: LONG_SCORE_STEPS steps (the later trip inside the score).
+LONG_SCORE_STEPS = 20
+
+
+def score_steps(rise):
+    """The steps a design at ``rise`` is scored on: LOW_CLIMB_STEPS below LOW_CLIMB, else the tables' 8."""
+    from . import stair_designs as SD
+
+    return LOW_CLIMB_STEPS if 0.0 < rise < LOW_CLIMB else SD.SCORE_STEPS
 
 
 @dataclass(frozen=True)
@@ -230,12 +253,17 @@ def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=Non
         raise ValueError(f"stair_height {h:g}: within {SD._NEAR:g} m of level ground the designs are held "
                          f"touchdowns (NEAR_LEVEL), which are not continued to another model")  # fmt: skip
     x = np.asarray(_source_design(src, h, d), float)
+    steps_ = score_steps(h)
     t0, n = time.process_time(), 0
     t, step, path, best = 0.0, FIRST_STEP, [], -math.inf
     while t < 1.0 - 1e-12:
         u = min(1.0, t + step)
-        y, m, k, _ = SD.search_design(model_path(src, model, u), h, d, x, maxiter=maxiter)
+        y, m, k, _ = SD.search_design(model_path(src, model, u), h, d, x, steps=steps_, maxiter=maxiter)
         n += k
+        if m < SD.MIN_MARGIN and step / 2.0 < LEAST_STEP:  # the last try: a longer search, same point
+            y, m, k, _ = SD.search_design(model_path(src, model, u), h, d, x, steps=steps_,
+                                          maxiter=RESCUE_ITER * maxiter)  # fmt: skip
+            n += k
         if log is not None:
             log(f"{src.name} -> {model.name}, rise {h:+.3f} m: {100 * u:5.1f} % of the way, margin {m:.3f}"
                 f"{'' if m >= SD.MIN_MARGIN else ' (below the table margin: step halved)'}")  # fmt: skip
@@ -248,13 +276,24 @@ def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=Non
         if step < LEAST_STEP:
             raise PlanRefused(f"rise {h:g} m at tread {d:g} m: {src.name}'s design continued toward "
                               f"{model.name} stalls {100 * t:.1f} % of the way (the next {200 * step:.2g} % "
-                              f"finds no design with margin {SD.MIN_MARGIN}; best {best:.3f}, "
-                              f"{n} simulations)")  # fmt: skip
+                              f"finds no design with margin {SD.MIN_MARGIN}, nor a search {RESCUE_ITER}x "
+                              f"as long; best {best:.3f}, {n} simulations)")  # fmt: skip
     row = tuple(round(float(v), 4) for v in x)
     margin, ok = _verify(model_path(src, model, 1.0), h, d, row)
-    if not (ok and margin > 0.0):
-        raise PlanRefused(f"rise {h:g} m at tread {d:g} m: {src.name}'s design continued to {model.name} "
-                          f"does not walk {SD.VERIFY_STEPS} stairs clean (margin {margin:.3f})")  # fmt: skip
+    if not (ok and margin > 0.0):  # a design that trips after the scored steps: scored on more, once
+        y, m, k, _ = SD.search_design(model_path(src, model, 1.0), h, d, x, steps=LONG_SCORE_STEPS,
+                                      maxiter=maxiter)  # fmt: skip
+        n += k
+        first, row = margin, tuple(round(float(v), 4) for v in y)
+        margin, ok = _verify(model_path(src, model, 1.0), h, d, row)
+        if log is not None:
+            log(f"{model.name}, rise {h:+.3f} m: re-scored on {LONG_SCORE_STEPS} steps, "
+                f"{SD.VERIFY_STEPS}-stair margin {first:.3f} -> {margin:.3f}")  # fmt: skip
+        if not (ok and margin > 0.0):
+            raise PlanRefused(f"rise {h:g} m at tread {d:g} m: {src.name}'s design continued to {model.name} "
+                              f"does not walk {SD.VERIFY_STEPS} stairs clean (margin {first:.3f}; searched "
+                              f"again on {LONG_SCORE_STEPS} steps: {margin:.3f}, {m:.3f} on "
+                              f"those)")  # fmt: skip
     return ContinuedDesign(model.name, src.name, h, d, row, round(float(margin), 4), tuple(path), n,
                            time.process_time() - t0)  # fmt: skip
 
@@ -263,15 +302,16 @@ def continue_in_rise(
     model, rise, tread, design: ContinuedDesign, *, maxiter=MAXITER, log=None
 ) -> ContinuedDesign:
     """Continue ``design`` (found for ``model`` at another rise of the same sign) to ``rise`` on ``model``
-    itself, 5 mm at a time, as the tables were continued in rise
-    (:func:`~bipedlab.gaits.stair_designs.search_table`): the second route of :func:`design_stairs`,
-    where the continuation in the model stalls.
+    itself, as the tables were continued in rise (:func:`~bipedlab.gaits.stair_designs.search_table`): the
+    second route of :func:`design_stairs`, where the continuation in the model stalls. The rise step starts
+    at :data:`RISE_STEP` (5 mm), halves where a point finds no design and grows back after a success.
 
     Raises
     ------
     PlanRefused
-        Where a point 5 mm along finds no design with the table's margin, or the design at ``rise`` does not
-        walk :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS` stairs clean.
+        Where the rise step halves below :data:`LEAST_RISE_STEP` with no design of the table's margin, or
+        the design at ``rise`` does not walk :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS` stairs
+        clean.
     """
     from ..planning.planner import PlanRefused
     from . import stair_designs as SD
@@ -283,17 +323,22 @@ def continue_in_rise(
     src = _source_for(model, design.source)
     target = model_path(src, model, 1.0)
     x, t0, n = np.asarray(design.row, float), time.process_time(), 0
-    points = np.linspace(design.rise, h, max(1, int(round(abs(h - design.rise) / 0.005))) + 1)[1:]
-    for r in points:
-        y, m, k, _ = SD.search_design(target, float(r), tread, x, maxiter=maxiter)
+    r, step, sign = design.rise, RISE_STEP, 1.0 if h > design.rise else -1.0
+    while abs(h - r) > 1e-9:  # the rise step adapts as the step along the way does
+        u = round(r + sign * min(step, abs(h - r)), 5)
+        y, m, k, _ = SD.search_design(target, u, tread, x, steps=score_steps(u), maxiter=maxiter)
         n += k
         if log is not None:
-            log(f"{model.name}: rise {design.rise:+.3f} -> {r:+.3f} m, margin {m:.3f}")
-        if m < SD.MIN_MARGIN:
+            log(f"{model.name}: rise {design.rise:+.3f} -> {u:+.4f} m, margin {m:.3f}")
+        if m >= SD.MIN_MARGIN:
+            r, x, step = u, np.asarray(y, float), min(GROWTH * step, RISE_STEP)
+            continue
+        step /= 2.0
+        if step < LEAST_RISE_STEP - 1e-12:
             raise PlanRefused(f"rise {h:g} m at tread {tread:g} m: the {design.rise:g} m design of "
-                              f"{model.name} continued in rise finds no design at {r:.3f} m (best margin "
-                              f"{m:.3f} of {SD.MIN_MARGIN})")  # fmt: skip
-        x = np.asarray(y, float)
+                              f"{model.name} continued in rise stalls at {r:.4f} m (the next "
+                              f"{2000 * step:.2g} mm finds no design: best margin {m:.3f} of "
+                              f"{SD.MIN_MARGIN})")  # fmt: skip
     row = tuple(round(float(v), 4) for v in x)
     margin, ok = _verify(target, h, tread, row)
     if not (ok and margin > 0.0):
@@ -308,7 +353,10 @@ def design_stairs(model, rises, tread, *, source=None, maxiter=MAXITER, log=None
     """Stair designs for ``model`` at ``rises`` (whole centimetres, so that the table interpolates between
     them): each continued from the source biped's (:func:`continue_design`); where that stalls, continued in
     rise on ``model`` from the nearest rise of its sign found so far (:func:`continue_in_rise`), until no
-    more is found. Returns the designs and, for each rise left, why (:class:`StairDesigns`)."""
+    more is found; a rise with none of its sign found, from a stepping stone (a rise nearer the middle of
+    the family continued in the model, then in rise). The midpoint between two rows 1 cm apart is walked,
+    and a gap between rows of separate searches mended where one row continued to the other's rise walks
+    it. Returns the designs and, for each rise left, why (:class:`StairDesigns`)."""
     from ..planning.planner import PlanRefused
 
     src = _source_for(model, source)
@@ -347,9 +395,77 @@ def design_stairs(model, rises, tread, *, source=None, maxiter=MAXITER, log=None
                 continue
             del refused[r]
             progress = True
+    for r in sorted(refused, key=abs):  # the third route: a rise asked with none of its sign found
+        if any(d.rise * r > 0 for d in found):
+            continue
+        why = _by_stepping_stone(model, r, tread, src, rises, maxiter, log)
+        if isinstance(why, ContinuedDesign):
+            found.append(why)
+            del refused[r]
+        else:
+            refused[r] = f"{refused[r]}; {why}"
     found.sort(key=lambda d: d.rise)
     designs = StairDesigns(model.name, src.name, float(tread), tuple(found), refused)
-    return dataclasses.replace(designs, gaps=_unwalked_midpoints(model, src, designs, log))
+    designs = dataclasses.replace(designs, gaps=_unwalked_midpoints(model, src, designs, log))
+    return _mend_gaps(model, src, designs, maxiter, log)
+
+
+def _by_stepping_stone(model, rise, tread, src, asked, maxiter, log):
+    """``rise`` reached in rise from a rise of its sign 1 cm, 2 cm ... nearer the middle of the family
+    (:data:`MIDDLE`) whose continuation in the model succeeds, at most :data:`STONES` tried: the design, or
+    why not (a sentence). The stone's own design is not kept (it was not asked for)."""
+    from ..planning.planner import PlanRefused
+
+    sign = 1 if rise > 0 else -1
+    toward = 1.0 if MIDDLE[sign] > rise else -1.0
+    tried = []
+    for k in range(1, STONES + 1):
+        stone = round(rise + toward * 0.01 * k, 2)
+        if (stone - MIDDLE[sign]) * toward > 1e-9 or stone in asked:
+            break  # past the middle, or asked itself (and so tried already)
+        try:
+            d = continue_design(model, stone, tread, source=src, maxiter=maxiter, log=log)
+        except (PlanRefused, ValueError) as e:
+            tried.append(f"{stone:g} m ({str(e).split(': ', 1)[-1].split(' (')[0]})")
+            continue
+        try:
+            return continue_in_rise(model, rise, tread, d, maxiter=maxiter, log=log)
+        except PlanRefused as e:
+            return f"from the {stone:g} m design (continued in the model): {str(e).split(': ', 1)[-1]}"
+    return ("no rise nearer the middle continues to serve as a stone: " + "; ".join(tried)) if tried else (
+        "no stepping stone between it and the middle of the family")
+
+
+def _mend_gaps(model, src, designs, maxiter, log):
+    """Each gap between two rows of separate searches, mended where one row continued in rise to the other
+    rise walks the midpoint: the rows then come from one family. The row replaced is the lonelier one
+    (with no other row 1 cm away) first; a replacement is kept only where it opens no gap of its own."""
+    from ..planning.planner import PlanRefused
+
+    for a, b in sorted(designs.gaps):
+        by_rise = {d.rise: d for d in designs.designs}
+        if a not in by_rise or b not in by_rise:
+            continue
+
+        def lonely(h, other, rows=tuple(by_rise)):
+            return not any(abs(abs(x - h) - 0.01) < 1e-4 and x != other and x * h > 0 for x in rows)
+
+        order = [(a, b), (b, a)] if lonely(b, a) or not lonely(a, b) else [(b, a), (a, b)]
+        for keep, replace in order:
+            try:
+                new = continue_in_rise(model, replace, designs.tread, by_rise[keep], maxiter=maxiter, log=log)
+            except PlanRefused:
+                continue
+            trial = dataclasses.replace(designs, designs=tuple(new if d.rise == replace else d
+                                                               for d in designs.designs))  # fmt: skip
+            gaps = _unwalked_midpoints(model, src, trial, log)
+            if (a, b) not in gaps and set(gaps) <= set(designs.gaps):
+                if log is not None:
+                    log(f"{model.name}: the gap {a:g}-{b:g} m mended by the {keep:g} m row continued to "
+                        f"{replace:g} m")
+                designs = dataclasses.replace(trial, gaps=gaps)
+                break
+    return designs
 
 
 #: Stairs walked at the midpoint between two rows 1 cm apart to accept their interpolation.
