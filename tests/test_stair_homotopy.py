@@ -214,3 +214,24 @@ def test_a_sampled_biped_walks_its_design_or_the_refusal_names_the_stall(size, s
     else:
         assert_clean_descent(r, rise, tread)
         assert_over_staircase(r, rise, 20, tread, mine)
+
+
+@pytest.mark.slow
+@pytest.mark.usefixtures("restore_registries")
+def test_a_gap_between_separate_searches_is_mended_from_one_family():
+    """The 0.09 m row (continued in rise) and the 0.10 m row (in the model) trip between them; the 0.09 m
+    row, the lonelier, replaced by the 0.10 m row continued in rise to 0.09 m, the rows are one family and
+    0.095 m walks 20 stairs clean on the simulated trajectory."""
+    mine, tread = heavy_torso(), 0.362
+    rows = tuple(H.ContinuedDesign("my-biped", "tzafestas-small", h, tread, x, 0.2, (1.0,), 0, 0.0)
+                 for h, x in HEAVY_TORSO_ROWS.items())  # fmt: skip
+    designs = H.StairDesigns("my-biped", "tzafestas-small", tread, rows)
+    designs = dataclasses.replace(designs, gaps=H._unwalked_midpoints(mine, SMALL, designs, None))
+    assert set(designs.gaps) == {(0.09, 0.10)}
+    mended = H._mend_gaps(mine, SMALL, designs, H.MAXITER, None)
+    assert not mended.gaps
+    new = {d.rise: d for d in mended.designs}[0.09]
+    assert new.from_rise == 0.10 and new.margin > 0.0 and new.row != HEAVY_TORSO_ROWS[0.09]
+    H.register_stair_designs(mine, mended)
+    for rise in (0.09, 0.095):
+        assert_clean_flight(walk(mine, rise, tread), rise, 20, tread, mine, MU)

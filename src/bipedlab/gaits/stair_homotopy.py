@@ -10,8 +10,11 @@ parameters, as the tables themselves were continued in rise and tread, docs/deci
 the straight line, in logarithm, from the source biped's masses, lengths, centres of mass and inertias
 to the target's, each point's design searched (:func:`~bipedlab.gaits.stair_designs.search_design`,
 Nelder-Mead on the walk's worst margin) from the point before. The step along the line adapts: it
-halves where a point's best design falls below the table's margin and grows after each success, so a
-sensitive climb takes short steps where the design changes fast.
+halves where a point's best design falls below :data:`PATH_MARGIN` (the target's, below the table's
+margin) and grows after each success, so a sensitive climb takes short steps where the design changes
+fast. Where the model's way stalls, the rise is reached in rise instead, from another rise's design on
+the model (:func:`continue_in_rise`), and :func:`design_stairs` mends the gaps between rows of separate
+searches by continuing one row to the other's rise.
 
 A design found at the target is kept as the tables keep theirs: it must also walk
 :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS` stairs on the exact model under computed torque with
@@ -42,6 +45,10 @@ CATALOGUE_SOURCES = ("tzafestas-small", "tzafestas-human")
 FIRST_STEP, LEAST_STEP, GROWTH = 0.25, 1.0 / 64.0, 1.5
 #: Simulations of each point's search (Nelder-Mead, :func:`~bipedlab.gaits.stair_designs.search_design`).
 MAXITER = 120
+#: The margin a point on the way must reach to be stepped from (its design walks the scored steps with
+#: room); only the target's design must reach the table's MIN_MARGIN (a narrow waist of the family on
+#: the way is passed rather than stalled at).
+PATH_MARGIN = 0.01
 #: Climbs below LOW_CLIMB (m) are scored on LOW_CLIMB_STEPS steps, as the catalogue's own low rows were
 #: (their start transient settles later; 8 steps let a design that trips at the tenth pass).
 LOW_CLIMB, LOW_CLIMB_STEPS = 0.075, 12
@@ -234,9 +241,11 @@ def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=Non
     Raises
     ------
     PlanRefused
-        Where the continuation stalls (the step along the line halved below :data:`LEAST_STEP`) or the
-        found design does not walk :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS` stairs clean,
-        naming how far along the way it got and the best margin there.
+        Where the continuation stalls (the step along the line halved below :data:`LEAST_STEP`, and a
+        search :data:`RESCUE_ITER` times as long there fails too) or the found design, searched again on
+        :data:`LONG_SCORE_STEPS` steps where it trips, does not walk
+        :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS` stairs clean, naming how far along the way it
+        got and the best margin there.
     ValueError
         If the model is not of the source's structure, is a catalogue biped, or the source has no design
         at (rise, tread) (naming its range).
@@ -260,14 +269,15 @@ def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=Non
         u = min(1.0, t + step)
         y, m, k, _ = SD.search_design(model_path(src, model, u), h, d, x, steps=steps_, maxiter=maxiter)
         n += k
-        if m < SD.MIN_MARGIN and step / 2.0 < LEAST_STEP:  # the last try: a longer search, same point
+        need = SD.MIN_MARGIN if u >= 1.0 else PATH_MARGIN
+        if m < need and step / 2.0 < LEAST_STEP:  # the last try: a longer search, same point
             y, m, k, _ = SD.search_design(model_path(src, model, u), h, d, x, steps=steps_,
                                           maxiter=RESCUE_ITER * maxiter)  # fmt: skip
             n += k
         if log is not None:
             log(f"{src.name} -> {model.name}, rise {h:+.3f} m: {100 * u:5.1f} % of the way, margin {m:.3f}"
-                f"{'' if m >= SD.MIN_MARGIN else ' (below the table margin: step halved)'}")  # fmt: skip
-        if m >= SD.MIN_MARGIN:
+                f"{'' if m >= need else f' (below {need}: step halved)'}")  # fmt: skip
+        if m >= need:
             t, x, step = u, np.asarray(y, float), min(GROWTH * step, 1.0)
             path.append(round(t, 4))
             continue
@@ -276,7 +286,7 @@ def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=Non
         if step < LEAST_STEP:
             raise PlanRefused(f"rise {h:g} m at tread {d:g} m: {src.name}'s design continued toward "
                               f"{model.name} stalls {100 * t:.1f} % of the way (the next {200 * step:.2g} % "
-                              f"finds no design with margin {SD.MIN_MARGIN}, nor a search {RESCUE_ITER}x "
+                              f"finds no design with margin {need}, nor a search {RESCUE_ITER}x "
                               f"as long; best {best:.3f}, {n} simulations)")  # fmt: skip
     row = tuple(round(float(v), 4) for v in x)
     margin, ok = _verify(model_path(src, model, 1.0), h, d, row)
