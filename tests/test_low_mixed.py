@@ -29,8 +29,8 @@ def _refused_without_the_junction_designs(rises, match):
     SD._mixed_plan.cache_clear()
     try:
         SD._junction_designs = lambda name, tread, design_rises, designs: list(designs)
-        with pytest.raises(ValueError, match=match):
-            SD.mixed_staircase_gait(SMALL, rises, TREAD)
+        with pytest.raises(ValueError, match=match):  # the search alone: without D82's paced retry
+            SD._mixed_plan(SMALL, tuple(rises), TREAD)
     finally:
         SD._junction_designs = saved
         SD._mixed_plan.cache_clear()

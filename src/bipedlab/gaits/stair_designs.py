@@ -1104,7 +1104,18 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
         if r > 0.0 and held_climb(design):  # its steps are in-motion climbs and held descents
             raise ValueError(f"stair_height[{k}] = {r:g}: a climb below {_NEAR:g} m is a held touchdown "
                              f"(D69), which a mixed staircase does not plan; uniform, it walks")  # fmt: skip
-    return _mixed_plan(model, rises, d)
+    try:
+        return _mixed_plan(model, rises, d)
+    except ValueError:  # a climbs-only staircase refused: searched again with the paced climbs (D82)
+        if not all(r > 0.0 for r in rises):
+            raise
+        from ._mixed_climbs import climb_plan
+
+        try:
+            return climb_plan(model, rises, d)
+        except ValueError:
+            pass
+        raise
 
 
 #: The most a mixed staircase's design rise moves in one step (m), within a family: a step
@@ -1308,9 +1319,9 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
     out = []
     if own > 0.0:
         table = tabulated(model.name, tread, 1)
-        # the low climbs (D69 (lowsmall), below RANDOM_CLIMB_LOWEST) are not neighbours of the verified ones:
+        # the low climbs (D69 (lowsmall), below LOW_CLIMB_FAMILY) are not neighbours of the verified ones:
         # the 0.04 m row beside a 0.05 m climb would add a candidate the verified plans did not have
-        low = RANDOM_CLIMB_LOWEST.get((model.name.split("~")[0], int(round(tread * 1000))), 0.0)
+        low = LOW_CLIMB_FAMILY.get((model.name.split("~")[0], int(round(tread * 1000))), 0.0)
         near = [r for r in table if abs(r - own) < 0.0101 and (r < low - 1e-9) == (own < low - 1e-9)]
         for dr in sorted({*near, *((round(prev, 3), round(0.5 * (own + prev), 3)) if prev > 0.0 else ())}
                          - {round(own, 3)}):  # fmt: skip
@@ -1575,7 +1586,7 @@ def _mixed_plan(model, rises, tread):
             raise first from None
 
 
-def _mixed_search(model, rises, tread, junction):
+def _mixed_search(model, rises, tread, junction, paced=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -1629,8 +1640,13 @@ def _mixed_search(model, rises, tread, junction):
         tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
         good = [t for t in tried if t[2] is not None]
         used = set()
-        for tier in ("near", "wide", "late"):
-            if (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or ctx is None:
+        for tier in ("near", "wide", "late", *(("paced",) if paced else ())):  # paced: D82 (mixclimb)
+            if tier == "paced":  # D82 (mixclimb): a climb after a climb, also where the clean ones land off
+                from ._mixed_climbs import paced_wanted
+
+                if not paced_wanted(rises, tread, k, good, tiers, ctx):
+                    continue
+            elif (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or not ctx:
                 continue
             if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and wide):
                 continue
@@ -1646,6 +1662,10 @@ def _mixed_search(model, rises, tread, junction):
                 tabs = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
             elif tier == "wide":
                 tabs = _wide_steps(model, rises, tread, k - 1, *ctx)
+            elif tier == "paced":  # a climb's pace and fall searched at its state (D82 (mixclimb))
+                from ._mixed_climbs import paced_climbs
+
+                tabs = paced_climbs(model, rises[k - 1], tread, designs[k - 1], *ctx[:2])
             else:
                 tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
             more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
@@ -1753,7 +1773,7 @@ def _mixed_search(model, rises, tread, junction):
             good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
             ctx = None  # a refusal)
         if good_next:
-            rest = {"near", "wide", "late"} - used
+            rest = {"near", "wide", "late", *(("paced",) if paced else ())} - used
             frames.append([nxt, good_next, 0, (ctx, rate, rest) if rest and ctx is not None else None])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
@@ -1829,6 +1849,13 @@ RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
 #: staircases were verified (D48, D55), so that the low climbs tabulated since (0.01-0.04 m, D69 (lowsmall))
 #: leave every seeded staircase as it was.
 RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
+#: (model, tread in mm) -> the lowest climb (m) a random walk of both signs (``sign=0, flight=None``) draws:
+#: RANDOM_CLIMB_LOWEST's value where those walks were verified (D55, D73), kept when it moved (D82).
+BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
+#: (model, tread in mm) -> the rise (m) below which the climbs are the low family (D69 (lowsmall)), whose rows
+#: are not neighbours of the others' in a mixed plan (:func:`_neighbour_steps`; D78 read it from
+#: RANDOM_CLIMB_LOWEST).
+LOW_CLIMB_FAMILY: dict = {("tzafestas-small", 362): 0.05}
 
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
 #: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
@@ -1840,11 +1867,11 @@ MIXED_REGION: dict = {
 }
 
 
-def _drawn_range(model_name, tread, sign, deepest=None):
+def _drawn_range(model_name, tread, sign, deepest=None, lowest=None):
     """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
     contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`) and no deeper than
     ``deepest`` (default :data:`RANDOM_DESCENT_DEEPEST`); going up no lower than
-    :data:`RANDOM_CLIMB_LOWEST`."""
+    :data:`RANDOM_CLIMB_LOWEST` (or ``lowest``, m)."""
     rises = tabulated(model_name, tread, sign)
     if not rises:
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
@@ -1852,7 +1879,7 @@ def _drawn_range(model_name, tread, sign, deepest=None):
     lo, hi = rises[0], rises[-1]
     key = _key(model_name, 0.0, tread)[::2]  # (model, tread in mm)
     if sign > 0:
-        lo = max(lo, RANDOM_CLIMB_LOWEST.get(key, lo))
+        lo = max(lo, RANDOM_CLIMB_LOWEST.get(key, lo) if lowest is None else lowest)
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
         gaps = DESCENT_GAPS.get(key, ())
         if deepest is None:
@@ -1862,7 +1889,7 @@ def _drawn_range(model_name, tread, sign, deepest=None):
 
 
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
-                     region=None):
+                     region=None, lowest=None):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
     going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
 
@@ -1879,11 +1906,14 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     ``deepest`` (m): the deepest descent drawn instead of :data:`RANDOM_DESCENT_DEEPEST`'s; ``region``:
     ((down lo, down hi), (up lo, up hi)) instead of :data:`MIXED_REGION`'s (the staircases verified
     before D73 are drawn with ``deepest=-0.03`` and ``region=((-0.03, -0.015), (0.05, 0.07))``).
+    ``lowest`` (m): going up (``sign=+1``), the lowest climb drawn instead of :data:`RANDOM_CLIMB_LOWEST`'s
+    (no lower than the tabulated climbs; D82 (mixclimb)).
     """
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     rng = np.random.default_rng(seed)
     if sign == 0 and flight is None:
-        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest) for s in (-1, 1))
+        low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm))
+        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest, low) for s in (-1, 1))
         walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
         u, out = rng.uniform(0.0, span), []
         for _ in range(n):
@@ -1910,7 +1940,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
                 r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
             up = not up
         return tuple(out[:n])
-    lo, hi = _drawn_range(model_name, tread, sign, deepest)
+    lo, hi = _drawn_range(model_name, tread, sign, deepest, lowest if sign > 0 else None)
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:

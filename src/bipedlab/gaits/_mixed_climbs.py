@@ -1,0 +1,107 @@
+"""Random climbs in a mixed staircase: a climb's step searched over its pace and its fall's timing.
+
+A climb of the in-motion family (:func:`~bipedlab.gaits.tzafestas.stair_gait`; Tzafestas et al. 1996,
+§4.3 (iii)) lands where its foot meets the tread, which the dynamics decide: re-anchored at the state
+the step before leaves (:func:`~bipedlab.gaits.stair_designs.mixed_staircase_gait`), a low climb
+(0.01-0.04 m, the low-lean family) from another rise's state strides 3-4 cm short, and the foot drifts
+back along the treads until a step trips on a riser or lands inadmissibly (the trailing foot not
+lifting, Chevallereau et al. 2004, eq. (23)) some stairs later. The fall's timing alone, the
+plan's placing handle (D45), brings the foot forward only by making the impact inadmissible: a later
+fall lands the swing foot with the stance leg further past the vertical. The step time is the other
+handle: the reference's timing slowed by 10 % lands the same shape 5-6 cm further on, with the
+trailing foot lifting (measured from the state a 0.036 m starting step leaves, onto 0.032 m: the
+design's own step lands 0.10 m from the riser and slips, slowed by 10 % with the fall 0.03 of the step
+earlier it lands 0.14 m, clean).
+
+:func:`paced_climbs` is that search, a grid over the two (:data:`CLIMB_PACES` x :data:`CLIMB_SHIFTS`)
+on the step's own design re-anchored at the actual post-impact state: the last tier of candidates a
+climb after a climb gets (the "paced" tier of the plan's search), tried only in the plan's retry
+(:func:`climb_plan`) after the search as it was refuses, so every plan that walked before is
+unchanged (docs/decisions.md D82 (mixclimb)).
+"""
+
+from __future__ import annotations
+
+import itertools
+from functools import lru_cache
+
+#: The step time's factors the "paced" tier tries (slower first: the low climbs re-anchored land short).
+CLIMB_PACES = (1.1, 1.05, 1.15, 0.95, 1.2, 0.9)
+#: And the fall's shifts (fractions of the step time; D45's handle, ~6 mm of stride per 0.01 at 10 cm).
+CLIMB_SHIFTS = (-0.03, 0.0, -0.06, 0.03)
+CLIMB_MATCHES = (1.0, 2.0)
+
+
+def paced_climbs(model, rise, tread, design, th, dth):
+    """A climb onto ``rise`` re-anchored at ``th, dth`` (the post-impact state it starts from) with its
+    design's shape (``design``: :func:`~bipedlab.gaits.stair_designs.stair_design`'s options), its step
+    time scaled by each of :data:`CLIMB_PACES` and its fall (``descent``) shifted by each of
+    :data:`CLIMB_SHIFTS`: the steady step tables, in that order (pace outer). A fall shifted before
+    the swing's end ends the swing with it (as the plan's placing does, D55); a combination with no
+    touchdown posture or an impossible timing is skipped."""
+    from .stair_designs import model_options, stair_design
+
+    shapes = [dict(design)]
+    own = stair_design(model.name, rise, tread, bands=False)
+    if own != shapes[0]:  # a design rise slewed towards the stair's (SLEW): its own rise's shape too
+        shapes.append(own)
+    out = []
+    for shape in shapes:
+        out += _paced(model, rise, tread, {**model_options(model.name), **shape}, th, dth)
+    return out
+
+
+def _paced(model, rise, tread, opts, th, dth):
+    from .tzafestas import STAIR_DESIGN, stair_gait
+
+    reach = opts.pop("reach", 0.0)
+    d0, d1 = opts.get("descent", STAIR_DESIGN["descent"])
+    swing = opts.get("swing_fraction", STAIR_DESIGN["swing_fraction"])
+    match = opts.get("match_fraction", STAIR_DESIGN["match_fraction"])
+    out = []
+    for fade, pace, shift in itertools.product(CLIMB_MATCHES, CLIMB_PACES, CLIMB_SHIFTS):
+        moved = {**opts, "step_time": opts.get("step_time", STAIR_DESIGN["step_time"]) * pace,
+                 "descent": (d0 + shift, d1 + shift), "match_fraction": match * fade}  # fmt: skip
+        if d0 + shift < swing:
+            moved["swing_fraction"] = d0 + shift
+        try:
+            out.append(stair_gait(model, rise, tread=tread + reach, post_impact=(th, dth),
+                                  **moved).reference.tables[1])  # fmt: skip
+        except ValueError:  # no posture, or a fall outside the step
+            continue
+    return out
+
+
+@lru_cache(maxsize=32)
+def climb_plan(model, rises, tread):
+    """The retry of a refused staircase of climbs only: the plan's search (``_mixed_search``) with the
+    "paced" tier (:func:`paced_climbs`) after the others, each step's own design, then, where a climb
+    beside the 0.04 <-> 0.05 m junction takes the branch row (D78 (lowmixed)), with those designs.
+    Raises the last search's :class:`~bipedlab.planning.PlanRefused` if none plans."""
+    from . import stair_designs as sd
+
+    design_rises = sd._design_rises(rises, sd._junctions(model.name, tread))
+    plain = [sd.stair_design(model.name, r, tread, bands=False) for r in design_rises]
+    junction = sd._junction_designs(model.name, tread, design_rises, plain) != plain
+    try:
+        return sd._mixed_search(model, rises, tread, False, paced=True)
+    except sd._FAILURES:
+        if not junction:
+            raise
+    return sd._mixed_search(model, rises, tread, True, paced=True)
+
+
+#: The paced tier also runs where every clean candidate lands more than this (m) from its foothold: a low
+#: climb walks 0.11-0.12 m from its riser (the foothold is 0.162 m), drifted further back it trips later.
+PACED_OFF = 0.05
+
+
+def paced_wanted(rises, tread, k, good, tiers, ctx):
+    """Whether the plan's search tries the paced tier for step k - 1: a climb after a climb, where no
+    candidate is clean or every clean one lands more than :data:`PACED_OFF` from its foothold (k treads
+    from the start), or where the backtracking asks for its spare tiers (``tiers``) and it is one."""
+    if k < 2 or ctx is None or not (rises[k - 1] > 0.0 and rises[k - 2] > 0.0):
+        return False
+    if tiers is not None:
+        return "paced" in tiers
+    return not good or min(abs(float(t[1].impacts[0].foot[0]) - k * tread) for t in good) > PACED_OFF

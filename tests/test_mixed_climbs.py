@@ -1,0 +1,114 @@
+"""Random climbs over the whole climb range at tread 0.362 m (docs/decisions.md D82 (mixclimb)): the plan's
+retry with the paced climbs (a climb's step time and fall searched at the actual post-impact state).
+
+Every walk is checked on the simulated trajectory (computed torque, lambda = 150, exact model, mu = 0.66)
+by test_stair_designs._check_walk: each impact admissible (Chevallereau eq. (20), (23) recomputed from the
+recorded impulse), the reaction inside the cone, no contact event, every foot on its own tread, the swing
+foot never below the staircase.
+"""
+
+import numpy as np
+import pytest
+
+from bipedlab.gaits import _mixed_climbs as MC
+from bipedlab.gaits import stair_designs as SD
+from bipedlab.planning.planner import PlanRefused
+from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
+
+NAME = "tzafestas-small"
+#: A 1 cm random walk of climbs from 0.01 m (seed 2's first ten stairs): refused by the search as it was
+#: (step 4, onto 0.032 m from 0.03 m: every candidate lands inadmissibly or trips, the feet drifted 7-11 cm
+#: back along the treads), planned by the retry.
+LOW_WALK = SD.random_staircase(NAME, TREAD, 10, seed=2, sign=1, step=0.01, lowest=0.01)
+
+
+def _margins_positive(m):
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+def test_a_random_walk_of_low_climbs_is_refused_as_before_and_walks_by_the_paced_climbs():
+    assert min(LOW_WALK) < 0.04 and max(LOW_WALK) < 0.05  # the low family's climbs only
+    SD._mixed_plan.cache_clear()
+    MC.climb_plan.cache_clear()
+    with pytest.raises(PlanRefused, match=r"step \d+ \(onto a rise of 0.0\d+ m from one of 0.0\d+ m\)"):
+        SD._mixed_plan(SMALL, LOW_WALK, TREAD)  # the search without the paced tier
+    plan = SD.mixed_staircase_gait(SMALL, LOW_WALK, TREAD)
+    assert plan is MC.climb_plan(SMALL, LOW_WALK, TREAD)  # the retry's plan
+    _margins_positive(_check_walk(_mixed(LOW_WALK), LOW_WALK))
+
+
+def test_a_paced_climb_starts_at_the_state_and_is_the_design_s_step_retimed():
+    """Each table of the tier starts at the post-impact state it is given (outputs and rates), and the
+    tables of one fall's shift and fade last the design's timing times their pace (every break of the
+    step is a fraction of its step time): the grid is what it claims."""
+    from bipedlab.control.computed_torque import torso_vertical_outputs
+
+    first = SD._gait(SMALL, 0.03, TREAD, SD.stair_design(NAME, 0.03, TREAD), 1)
+    th, dth = first.theta0 + np.array([0.05, 0.05, 0.0, -0.1, 0.2]), first.dtheta0 + 0.3
+    design = SD.stair_design(NAME, 0.032, TREAD)
+    tables = MC.paced_climbs(SMALL, 0.032, TREAD, design, th, dth)
+    grid = [(f, p, s) for f in MC.CLIMB_MATCHES for p in MC.CLIMB_PACES for s in MC.CLIMB_SHIFTS]
+    assert len(tables) == len(grid)
+    R = torso_vertical_outputs(SMALL)
+    for table in tables:
+        z, dz, _ = table(0.0)
+        assert z == pytest.approx((R @ th)[1:], abs=1e-9) and dz == pytest.approx((R @ dth)[1:], abs=1e-9)
+    base = {(f, s): t.duration / p for (f, p, s), t in zip(grid, tables, strict=True) if p == 1.1}
+    for (f, p, s), t in zip(grid, tables, strict=True):
+        assert t.duration / p == pytest.approx(base[(f, s)], rel=1e-9)
+    # the fall's shifts and the fades change the step: no two tables alike
+    ts = np.linspace(0.0, 0.6, 61)
+    sampled = [np.concatenate([np.ravel(t(x)[0]) for x in ts]) for t in tables]
+    assert min(np.abs(a - b).max() for i, a in enumerate(sampled) for b in sampled[i + 1:]) > 1e-4
+
+
+def test_a_plan_the_search_finds_is_unchanged_and_no_other_sign_is_retried():
+    rises = (0.05, 0.06, 0.07, 0.06)
+    SD._mixed_plan.cache_clear()
+    assert SD.mixed_staircase_gait(SMALL, rises, TREAD) is SD._mixed_plan(SMALL, rises, TREAD)
+    # a staircase of both signs refused is refused as before, with the search's own reason
+    with pytest.raises(PlanRefused, match=r"step 2 .onto a rise of 0.11 m from one of -0.01 m."):
+        SD.mixed_staircase_gait(SMALL, (-0.01, -0.01, 0.11), TREAD)
+
+
+def test_random_climbs_draw_from_lowest_and_the_walks_of_both_signs_keep_theirs():
+    lo = SD.random_staircase(NAME, TREAD, 400, seed=4, sign=1, lowest=0.01)
+    assert min(lo) == pytest.approx(0.01, abs=0.001) and max(lo) <= 0.11
+    # the same draws as before D82 where lowest is the value RANDOM_CLIMB_LOWEST had (0.05 m)
+    rng = np.random.default_rng(4)
+    before = tuple(float(np.clip(round(float(r), 3), 0.05, 0.11)) for r in rng.uniform(0.05, 0.11, 50))
+    assert SD.random_staircase(NAME, TREAD, 50, seed=4, sign=1, lowest=0.05) == before
+    # the random walks of both signs still draw their climbs from 0.05 m (BOTH_SIGNS_CLIMB_LOWEST)
+    both = np.array(SD.random_staircase(NAME, TREAD, 400, seed=2, sign=0, flight=None))
+    assert both[both > 0].min() >= 0.05 and both.max() > 0.1
+
+
+#: Seeds of 0-9 whose 50 uniform climbs (to the mm) from 0.05 m plan and walk (all ten; the search as before).
+UNIFORM_FROM_5CM = tuple(range(10))
+#: And from 0.01 m (D82: 3 and 8 by the retry; 7 refused at step 39, 0.093 -> 0.025 m: every candidate
+#: from the fast arrival of a 9.3 cm climb strides 0.26-0.5 m onto a 2.5 cm stair and slips or lifts off).
+UNIFORM_FROM_1CM = (0, 1, 2, 3, 4, 5, 6, 8, 9)
+#: And 1 cm random walks from 0.01 m (D82: all ten; 2, 3, 8 by the retry).
+WALK_FROM_1CM = tuple(range(10))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", UNIFORM_FROM_5CM)
+def test_uniform_random_climbs_from_5cm_of_50_steps_walk(seed):
+    rises = SD.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, lowest=0.05)
+    assert max(abs(np.diff(rises))) > 0.04  # jumps of several centimetres
+    _margins_positive(_check_walk(_mixed(rises), rises))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", UNIFORM_FROM_1CM)
+def test_uniform_random_climbs_from_1cm_of_50_steps_walk(seed):
+    rises = SD.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, lowest=0.01)
+    _margins_positive(_check_walk(_mixed(rises), rises))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", WALK_FROM_1CM)
+def test_random_walks_of_climbs_from_1cm_of_50_steps_walk(seed):
+    rises = SD.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, step=0.01, lowest=0.01)
+    _margins_positive(_check_walk(_mixed(rises), rises))
