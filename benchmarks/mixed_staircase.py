@@ -1,7 +1,7 @@
 """A seeded random mixed staircase walked by tzafestas-small, with every margin; the README's animation.
 
     python benchmarks/mixed_staircase.py [--steps 50] [--seed 0] [--sign -1] [--step M] [--flight 4]
-           [--rises 0.08,0.09,...] [--gif docs/img/mixed-staircase.gif]
+           [--lowest M] [--rises 0.08,0.09,...] [--gif docs/img/mixed-staircase.gif]
 
 Rises drawn inside the tabulated range of their sign (``stair_designs.random_staircase``), or
 given; the plan (``mixed_staircase_gait``) is made before the walk, then the walk is simulated
@@ -56,6 +56,8 @@ def main():
     ap.add_argument("--flight", type=int, default=4,
                     help="--sign 0: the longest flight (stairs); 0: one random walk over both signs")
     ap.add_argument("--step", type=float, default=None, help="a random walk of rises, each within this (m)")
+    ap.add_argument("--lowest", type=float, default=None,
+                    help="--sign 1: the lowest climb drawn (m) instead of RANDOM_CLIMB_LOWEST's (D82)")
     ap.add_argument("--rises", default=None,
                     help="comma-separated rises instead of random ones (--rises=-0.02,0.06 when the first is "
                          "negative)")
@@ -65,7 +67,7 @@ def main():
         rises = tuple(float(v) for v in a.rises.split(","))
     else:
         rises = SD.random_staircase("tzafestas-small", TREAD, a.steps, seed=a.seed, sign=a.sign, step=a.step,
-                                    flight=a.flight or None)  # fmt: skip
+                                    flight=a.flight or None, lowest=a.lowest)  # fmt: skip
     print("rises:", ", ".join(f"{r:g}" for r in rises))
     s = Scenario(model="tzafestas-small", terrain="stairs", stair_height=list(rises), steps=len(rises))
     t0 = time.perf_counter()

@@ -91,8 +91,10 @@ def test_from_a_centimetre_on_every_lookup_is_the_table_s_as_before():
 
 
 def test_random_staircases_still_draw_their_climbs_where_they_were_verified():
-    assert SD._drawn_range(NAME, TREAD, 1) == (0.05, 0.11)
-    assert min(SD.random_staircase(NAME, TREAD, 200, seed=3, sign=1)) >= 0.05
+    lowest = SD.RANDOM_CLIMB_LOWEST[(NAME, 362)]  # 0.05 m until D82 (mixclimb), 0.02 m since
+    assert SD._drawn_range(NAME, TREAD, 1) == (lowest, 0.11) and lowest == 0.02
+    assert min(SD.random_staircase(NAME, TREAD, 200, seed=3, sign=1)) >= lowest
+    assert min(SD.random_staircase(NAME, TREAD, 200, seed=3, sign=1, lowest=0.05)) >= 0.05
 
 
 def test_what_stays_refused_names_the_range_and_the_reason():

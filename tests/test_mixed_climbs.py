@@ -85,9 +85,12 @@ def test_random_climbs_draw_from_lowest_and_the_walks_of_both_signs_keep_theirs(
 
 #: Seeds of 0-9 whose 50 uniform climbs (to the mm) from 0.05 m plan and walk (all ten; the search as before).
 UNIFORM_FROM_5CM = tuple(range(10))
-#: And from 0.01 m (D82: 3 and 8 by the retry; 7 refused at step 39, 0.093 -> 0.025 m: every candidate
-#: from the fast arrival of a 9.3 cm climb strides 0.26-0.5 m onto a 2.5 cm stair and slips or lifts off).
-UNIFORM_FROM_1CM = (0, 1, 2, 3, 4, 5, 6, 8, 9)
+#: And from RANDOM_CLIMB_LOWEST (0.02 m since D82): all ten (1 and 3 by the retry).
+UNIFORM_DRAWN = tuple(range(10))
+#: And from 0.01 m (D82: 3 by the retry; 7 refused at step 39, 0.093 -> 0.025 m: from the fast arrival of
+#: a 9.3 cm climb nearly every candidate lands 9.5-34 cm past its foothold and slips or lifts off; 8 refused,
+#: the retry at step 17, 0.036 -> 0.069 m).
+UNIFORM_FROM_1CM = (0, 1, 2, 3, 4, 5, 6, 9)
 #: And 1 cm random walks from 0.01 m (D82: all ten; 2, 3, 8 by the retry).
 WALK_FROM_1CM = tuple(range(10))
 
@@ -97,6 +100,14 @@ WALK_FROM_1CM = tuple(range(10))
 def test_uniform_random_climbs_from_5cm_of_50_steps_walk(seed):
     rises = SD.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, lowest=0.05)
     assert max(abs(np.diff(rises))) > 0.04  # jumps of several centimetres
+    _margins_positive(_check_walk(_mixed(rises), rises))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", UNIFORM_DRAWN)
+def test_random_climbs_as_drawn_of_50_steps_walk(seed):
+    rises = SD.random_staircase(NAME, TREAD, 50, seed=seed, sign=1)
+    assert min(rises) < 0.03  # low climbs drawn (RANDOM_CLIMB_LOWEST)
     _margins_positive(_check_walk(_mixed(rises), rises))
 
 

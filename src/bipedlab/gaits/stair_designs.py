@@ -1081,7 +1081,9 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
 
     The plan is cached by (model, rises, tread): building it costs one simulated step per stair
     (a few ms each on the C core) and one periodic step per new design rise (cached); the designs
-    themselves are table lookups.
+    themselves are table lookups. A staircase of climbs only that this search refuses is searched
+    again with one more tier, the climb's step time, fall and rate fade gridded at its actual
+    post-impact state (:func:`bipedlab.gaits._mixed_climbs.climb_plan`, docs/decisions.md D82).
 
     Raises
     ------
@@ -1845,10 +1847,12 @@ def _periodic_table(model, rise, tread, options):
 #: seeds 0, 3, 6 of 0-9 are refused, to -0.05 m all ten, a step after a jump of 3 cm or more up out of
 #: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9).
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
-#: (model, tread in mm) -> the lowest rise (m) a random climb draws: the range over which the random
-#: staircases were verified (D48, D55), so that the low climbs tabulated since (0.01-0.04 m, D69 (lowsmall))
-#: leave every seeded staircase as it was.
-RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
+#: (model, tread in mm) -> the lowest rise (m) a random climb (``sign=+1``) draws: the range over which the
+#: random climbs were verified. 0.05 m until D82 (mixclimb), so that the low climbs tabulated since D69
+#: (lowsmall) left every seeded staircase as it was; 0.02 m since: 50 uniform draws walk at seeds 0-9 (as
+#: from 0.04 m; from 0.03 m 9 of 10, from 0.01 m 8 of 10; 1 cm random walks from 0.02 m 8 of 10, from
+#: 0.01 m all ten), with the retry's paced climbs (:mod:`bipedlab.gaits._mixed_climbs`).
+RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: (model, tread in mm) -> the lowest climb (m) a random walk of both signs (``sign=0, flight=None``) draws:
 #: RANDOM_CLIMB_LOWEST's value where those walks were verified (D55, D73), kept when it moved (D82).
 BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
