@@ -436,16 +436,23 @@ def _range_words(model_name, tread):
         # within 1 cm of level ground held rows (D69 (lowsmall)): the range then starts at level ground
         inner = "0" if any(r * s > 0.0 for r in near) else None
         if rises:
-            parts.append(f"climbs {inner or f'{rises[0]:.2f}'}-{rises[-1]:.2f} m" if s > 0
-                         else f"descends {inner or f'{rises[-1]:.2f}'} to {rises[0]:.2f} m")  # fmt: skip
+            parts.append(_span(inner or f"{rises[0]:.2f}", f"{rises[-1]:.2f}", True) if s > 0
+                         else _span(inner or f"{rises[-1]:.2f}", f"{rises[0]:.2f}", False))  # fmt: skip
         elif blended.get(s):  # an untabulated tread between rows: the blend's range there (D72)
             lo, hi = blended[s][:2]
             rows = " and ".join(f"{t:g}" for t in tread_neighbours(base, tread, s))
-            parts.append((f"climbs {lo:.2f}-{hi:.2f} m" if s > 0 else f"descends {hi:.2f} to {lo:.2f} m")
-                         + f" (blended from treads {rows} m)")
+            span = _span(f"{lo:.2f}", f"{hi:.2f}", True) if s > 0 else _span(f"{hi:.2f}", f"{lo:.2f}", False)
+            parts.append(f"{span} (blended from treads {rows} m)")
     words = f"{', '.join(parts)} at tread {tread} m"
     lead = "; also tabulated: " if up or down else "; tabulated: "
     return f"{base} at mu = {MU} ({words}){_elsewhere(base, tread, lead)}"
+
+
+def _span(first, last, up):
+    """'climbs a-b m' / 'descends a to b m', or 'climbs a m' where the range is one rise."""
+    if first == last:
+        return f"{'climbs' if up else 'descends'} {first} m"
+    return f"climbs {first}-{last} m" if up else f"descends {first} to {last} m"
 
 
 def _elsewhere(base, tread, lead):
@@ -456,8 +463,8 @@ def _elsewhere(base, tread, lead):
     for t in others:  # climbs and descents named apart (a range across level ground is not one)
         up = sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == base and k[2] == t and k[1] > 0)
         down = sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == base and k[2] == t and k[1] < 0)
-        parts = ([f"climbs {up[0]:.2f}-{up[-1]:.2f} m"] if up else []) + (
-            [f"descends {down[-1]:.2f} to {down[0]:.2f} m"] if down else [])
+        parts = ([_span(f"{up[0]:.2f}", f"{up[-1]:.2f}", True)] if up else []) + (
+            [_span(f"{down[-1]:.2f}", f"{down[0]:.2f}", False)] if down else [])
         words.append(f"tread {t / 1000.0:g} m: {' and '.join(parts)}")
     return f"{lead}{'; '.join(words)}" if words else ""
 
