@@ -192,11 +192,14 @@ STAIR_TABLE.update({
 
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
 DESCENT_LIMIT: dict = {
-    ("tzafestas-small", 362): "below 0.07 m down no design found walks: at 0.08 m, of 21 starts (stance knee "
-    "0.92-0.98 rad, step time 0.48-0.50 s, starting push 0.5-0.75 rad/s, yield at 0.30-0.42 of the step, "
-    "knee lift 1.20-1.35 rad) the periodic step exists only with the stance knee at 0.98 rad of those, "
-    "where it needs |F_t|/F_n 0.52-0.61 at mu = 0.66, and there the first steps scuff the nose, slip and "
-    "trip within 3 steps; the 0.07 m design's walk needs |F_t|/F_n 0.62 (D56)",
+    ("tzafestas-small", 362): "below 0.07 m down no design found walks, and what binds is the starting step "
+    "from the upright posture, not the periodic step (D85): continued from the 0.07 m row (the stance knee "
+    "kept on the periodic step's stance rate, 0.93-1.06 rad), the periodic step walks clean to 0.085 m (at "
+    "0.08 m margin 0.47, |F_t|/F_n 0.56 at mu = 0.66), but the starting step's stance knee yields from "
+    "straight to the held bend and unloads the stance foot: its least normal force is 17 N of the weight's "
+    "292 N at 0.07 m, 10 N at 0.075 m (where the first steady step still scuffs the upper tread's edge by "
+    "0.3 mm) and 1.5 N at 0.08 m, where it slips and the walk trips at step 2 (a slower push leaves the "
+    "first steady steps scuffing that edge); at 0.09 m the periodic step itself scuffs it by 4.4 mm",
     ("tzafestas-human", 533): "below 0.11 m down no design found walks: at 0.12 m, of 12 starts (stance "
     "knee 1.00-1.09 rad, step time 0.55-0.59 s, starting push 0.5 rad/s) the periodic step exists from "
     "1.03 rad on, needing |F_t|/F_n 0.32 at mu = 0.66; two 161-evaluation searches from the best reach a "
@@ -204,7 +207,9 @@ DESCENT_LIMIT: dict = {
     "5 mm asked (margin -0.09; its walk needs |F_t|/F_n 0.60, D56)",
     ("tzafestas-small", 300): "at 0.02 m down no design found walks (the best of 93 simulations from the "
     "0.01 m design clears the stance tread's nose by 2.4 mm of the 5 mm asked and slips on the periodic step "
-    "0.17 s after the impact; the 0.362 m tread's 0.02 m design continued in tread fails already at 0.33 m)",
+    "0.17 s after the impact; the 0.362 m tread's 0.02 m design continued in tread fails already at 0.33 m; "
+    "continued 2.5 mm from the 0.01 m row with the periodic step and each event's size scored (250 "
+    "simulations, D85), at 0.0125 m the best slips once in 60 steps and clears the nose by 4.2 mm)",
     ("tzafestas-small", 420): "at 0.07 m down no design found walks (searches from the 0.06 and 0.05 m "
     "designs, 93 simulations each: the best scuffs the stance tread at every steady step and slips on the "
     "periodic step 0.07 s after the impact)",
@@ -431,16 +436,23 @@ def _range_words(model_name, tread):
         # within 1 cm of level ground held rows (D69 (lowsmall)): the range then starts at level ground
         inner = "0" if any(r * s > 0.0 for r in near) else None
         if rises:
-            parts.append(f"climbs {inner or f'{rises[0]:.2f}'}-{rises[-1]:.2f} m" if s > 0
-                         else f"descends {inner or f'{rises[-1]:.2f}'} to {rises[0]:.2f} m")  # fmt: skip
+            parts.append(_span(inner or f"{rises[0]:.2f}", f"{rises[-1]:.2f}", True) if s > 0
+                         else _span(inner or f"{rises[-1]:.2f}", f"{rises[0]:.2f}", False))  # fmt: skip
         elif blended.get(s):  # an untabulated tread between rows: the blend's range there (D72)
             lo, hi = blended[s][:2]
             rows = " and ".join(f"{t:g}" for t in tread_neighbours(base, tread, s))
-            parts.append((f"climbs {lo:.2f}-{hi:.2f} m" if s > 0 else f"descends {hi:.2f} to {lo:.2f} m")
-                         + f" (blended from treads {rows} m)")
+            span = _span(f"{lo:.2f}", f"{hi:.2f}", True) if s > 0 else _span(f"{hi:.2f}", f"{lo:.2f}", False)
+            parts.append(f"{span} (blended from treads {rows} m)")
     words = f"{', '.join(parts)} at tread {tread} m"
     lead = "; also tabulated: " if up or down else "; tabulated: "
     return f"{base} at mu = {MU} ({words}){_elsewhere(base, tread, lead)}"
+
+
+def _span(first, last, up):
+    """'climbs a-b m' / 'descends a to b m', or 'climbs a m' where the range is one rise."""
+    if first == last:
+        return f"{'climbs' if up else 'descends'} {first} m"
+    return f"climbs {first}-{last} m" if up else f"descends {first} to {last} m"
 
 
 def _elsewhere(base, tread, lead):
@@ -451,8 +463,8 @@ def _elsewhere(base, tread, lead):
     for t in others:  # climbs and descents named apart (a range across level ground is not one)
         up = sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == base and k[2] == t and k[1] > 0)
         down = sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == base and k[2] == t and k[1] < 0)
-        parts = ([f"climbs {up[0]:.2f}-{up[-1]:.2f} m"] if up else []) + (
-            [f"descends {down[-1]:.2f} to {down[0]:.2f} m"] if down else [])
+        parts = ([_span(f"{up[0]:.2f}", f"{up[-1]:.2f}", True)] if up else []) + (
+            [_span(f"{down[-1]:.2f}", f"{down[0]:.2f}", False)] if down else [])
         words.append(f"tread {t / 1000.0:g} m: {' and '.join(parts)}")
     return f"{lead}{'; '.join(words)}" if words else ""
 
