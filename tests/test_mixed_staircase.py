@@ -231,7 +231,7 @@ def test_a_random_walk_of_both_signs_crosses_level_ground_in_one_step():
     """random_staircase(sign=0, flight=None): one random walk of 1 cm over the region of both signs (the
     descents next to level ground, the tabulated climbs), the gap taken in one step."""
     down, up = SD.tabulated("tzafestas-small", TREAD, -1), SD.tabulated("tzafestas-small", TREAD)
-    up = [SD._drawn_range("tzafestas-small", TREAD, 1)[0], up[-1]]  # verified climbs (RANDOM_CLIMB_LOWEST)
+    up = [SD.BOTH_SIGNS_CLIMB_LOWEST[("tzafestas-small", 362)], up[-1]]  # their verified climbs (D82)
     rises = np.array(SD.random_staircase("tzafestas-small", TREAD, 400, seed=2, sign=0, flight=None))
     deepest = SD.RANDOM_DESCENT_DEEPEST[("tzafestas-small", 362)]
     assert np.all(((rises >= deepest) & (rises <= down[-1])) | ((rises >= up[0]) & (rises <= up[-1])))
