@@ -351,10 +351,19 @@ def continue_in_rise(
                               f"{SD.MIN_MARGIN})")  # fmt: skip
     row = tuple(round(float(v), 4) for v in x)
     margin, ok = _verify(target, h, tread, row)
-    if not (ok and margin > 0.0):
-        raise PlanRefused(f"rise {h:g} m at tread {tread:g} m: the {design.rise:g} m design of "
-                          f"{model.name} continued in rise does not walk {SD.VERIFY_STEPS} stairs clean "
-                          f"(margin {margin:.3f})")  # fmt: skip
+    if not (ok and margin > 0.0):  # a design that trips after the scored steps: scored on more, once
+        y, m, k, _ = SD.search_design(target, h, tread, x, steps=LONG_SCORE_STEPS, maxiter=maxiter)
+        n += k
+        first, row = margin, tuple(round(float(v), 4) for v in y)
+        margin, ok = _verify(target, h, tread, row)
+        if log is not None:
+            log(f"{model.name}, rise {h:+.3f} m: re-scored on {LONG_SCORE_STEPS} steps, "
+                f"{SD.VERIFY_STEPS}-stair margin {first:.3f} -> {margin:.3f}")  # fmt: skip
+        if not (ok and margin > 0.0):
+            raise PlanRefused(f"rise {h:g} m at tread {tread:g} m: the {design.rise:g} m design of "
+                              f"{model.name} continued in rise does not walk {SD.VERIFY_STEPS} stairs clean "
+                              f"(margin {first:.3f}; searched again on {LONG_SCORE_STEPS} steps: "
+                              f"{margin:.3f})")  # fmt: skip
     return ContinuedDesign(model.name, src.name, h, float(tread), row, round(float(margin), 4), (1.0,), n,
                            time.process_time() - t0, design.rise)  # fmt: skip
 
