@@ -111,7 +111,8 @@ def test_a_heavier_torso_climbs_by_the_continued_design():
 
 
 #: Measured (docs/guide/adding-a-model.md, "Stairs for your own biped"): the rises designed for the small
-#: biped with a 30 % heavier torso at tread 0.362 m (0.05-0.07 m stall: refused, naming where).
+#: biped with a 30 % heavier torso at tread 0.362 m (D86; since D87 0.06 and 0.07 m are found too, 0.05 m
+#: stalls: refused, naming where).
 HEAVY_TORSO_WALKS = (0.08, 0.09, 0.10, 0.11, -0.01, -0.02, -0.03, -0.04, -0.05)
 
 
