@@ -269,7 +269,8 @@ def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=Non
         u = min(1.0, t + step)
         y, m, k, _ = SD.search_design(model_path(src, model, u), h, d, x, steps=steps_, maxiter=maxiter)
         n += k
-        need = SD.MIN_MARGIN if u >= 1.0 else PATH_MARGIN
+        # descents keep D86's rule (every point at the table's margin): they walk the line in 3 points
+        need = SD.MIN_MARGIN if u >= 1.0 or h < 0.0 else PATH_MARGIN
         if m < need and step / 2.0 < LEAST_STEP:  # the last try: a longer search, same point
             y, m, k, _ = SD.search_design(model_path(src, model, u), h, d, x, steps=steps_,
                                           maxiter=RESCUE_ITER * maxiter)  # fmt: skip
@@ -290,20 +291,21 @@ def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=Non
                               f"as long; best {best:.3f}, {n} simulations)")  # fmt: skip
     row = tuple(round(float(v), 4) for v in x)
     margin, ok = _verify(model_path(src, model, 1.0), h, d, row)
-    if not (ok and margin > 0.0):  # a design that trips after the scored steps: scored on more, once
+    first, again = margin, ""
+    if not (ok and margin > 0.0) and h > 0.0:  # a climb that trips after the scored steps: scored on more
         y, m, k, _ = SD.search_design(model_path(src, model, 1.0), h, d, x, steps=LONG_SCORE_STEPS,
                                       maxiter=maxiter)  # fmt: skip
         n += k
-        first, row = margin, tuple(round(float(v), 4) for v in y)
+        row = tuple(round(float(v), 4) for v in y)
         margin, ok = _verify(model_path(src, model, 1.0), h, d, row)
+        again = f"; searched again on {LONG_SCORE_STEPS} steps: {margin:.3f}, {m:.3f} on those"
         if log is not None:
             log(f"{model.name}, rise {h:+.3f} m: re-scored on {LONG_SCORE_STEPS} steps, "
                 f"{SD.VERIFY_STEPS}-stair margin {first:.3f} -> {margin:.3f}")  # fmt: skip
-        if not (ok and margin > 0.0):
-            raise PlanRefused(f"rise {h:g} m at tread {d:g} m: {src.name}'s design continued to {model.name} "
-                              f"does not walk {SD.VERIFY_STEPS} stairs clean (margin {first:.3f}; searched "
-                              f"again on {LONG_SCORE_STEPS} steps: {margin:.3f}, {m:.3f} on "
-                              f"those)")  # fmt: skip
+    if not (ok and margin > 0.0):
+        raise PlanRefused(f"rise {h:g} m at tread {d:g} m: {src.name}'s design continued to {model.name} "
+                          f"does not walk {SD.VERIFY_STEPS} stairs clean (margin {first:.3f}"
+                          f"{again})")  # fmt: skip
     return ContinuedDesign(model.name, src.name, h, d, row, round(float(margin), 4), tuple(path), n,
                            time.process_time() - t0)  # fmt: skip
 
