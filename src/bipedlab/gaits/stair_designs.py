@@ -33,6 +33,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _validation as check
+from . import _mixed_transit
 from .tzafestas import _NO_CYCLE  # noqa: F401  (the missing cycles' cache, cleared by tests)
 
 #: The parameters of :func:`~bipedlab.gaits.tzafestas.stair_gait` searched per rise; the others
@@ -1568,14 +1569,14 @@ def _mixed_plan(model, rises, tread):
         except ValueError:  # a design rise without a design: refused as it was
             raise first from None
         if _junction_designs(model.name, tread, design_rises, plain) == plain:
-            raise
+            return _mixed_transit.retry(model, rises, tread, first)  # D83 (mixtransit): the posed tier
         try:
             return _mixed_search(model, rises, tread, True)
         except PlanRefused:
-            raise first from None
+            return _mixed_transit.retry(model, rises, tread, first)
 
 
-def _mixed_search(model, rises, tread, junction):
+def _mixed_search(model, rises, tread, junction, posed=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -1629,12 +1630,12 @@ def _mixed_search(model, rises, tread, junction):
         tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
         good = [t for t in tried if t[2] is not None]
         used = set()
-        for tier in ("near", "wide", "late"):
+        for tier in ("near", "wide", "late", *(("posed",) if posed else ())):  # posed: D83 (mixtransit)
             if (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or ctx is None:
                 continue
             if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and wide):
                 continue
-            if (tier == "late") != (rate is not None):  # a climb -> descent transition: LATE_TRANSITS
+            if tier != "posed" and (tier == "late") != (rate is not None):  # climb -> descent: LATE_TRANSITS
                 continue
             # near: a descent whose own design's steps all slip from where the biped is (after a fast
             # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase), the step re-anchored with the
@@ -1646,6 +1647,8 @@ def _mixed_search(model, rises, tread, junction):
                 tabs = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
             elif tier == "wide":
                 tabs = _wide_steps(model, rises, tread, k - 1, *ctx)
+            elif tier == "posed":
+                tabs = _mixed_transit.posed_steps(model, rises, tread, designs, k - 1, *ctx)
             else:
                 tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
             more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
@@ -1753,7 +1756,7 @@ def _mixed_search(model, rises, tread, junction):
             good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
             ctx = None  # a refusal)
         if good_next:
-            rest = {"near", "wide", "late"} - used
+            rest = {"near", "wide", "late", *(("posed",) if posed else ())} - used
             frames.append([nxt, good_next, 0, (ctx, rate, rest) if rest and ctx is not None else None])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
