@@ -24,6 +24,8 @@ Each candidate is simulated and checked by the plan exactly as its own candidate
 
 from __future__ import annotations
 
+#: The tiers a refused plan's second search adds, tried in this order after the plan's own (D83).
+TIERS = ("posed", "searched")
 #: The paces (times the design's step time) of the posed tier's descents after a transition step.
 POSED_PACES = (0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
 
@@ -96,6 +98,13 @@ def _posed_climbs(model, rise, tread, design, th, dth, SD, transits):
     return out
 
 
+def steps(tier, model, rises, tread, designs, j, th, dth, arrival, state, outputs):
+    """Step j's candidates of ``tier`` (:data:`TIERS`): :func:`posed_steps` or :func:`searched_steps`."""
+    if tier == "posed":
+        return posed_steps(model, rises, tread, designs, j, th, dth, arrival)
+    return searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, outputs)
+
+
 def retry(model, rises, tread, refused):
     """The plan searched again with the posed tier (:func:`posed_steps`), or ``refused`` (the first
     search's :class:`~bipedlab.planning.PlanRefused`) raised where it is refused too."""
@@ -106,3 +115,191 @@ def retry(model, rises, tread, refused):
         return SD._mixed_search(model, rises, tread, False, posed=True)
     except PlanRefused:
         raise refused from None
+
+
+# -- the searched step: a transition designed for the state the biped is actually in ---------------
+#: The searched tier's budget: simulated steps of one search (each ~2-5 ms on the C core), and the
+#: starts it takes (the best-scoring posed candidates).
+SEARCH_EVALS, SEARCH_STARTS = 160, 3
+#: The search stops at a clean step whose score (the worst margin, :func:`step_score`) reaches this.
+SEARCH_ENOUGH = 0.1
+#: The least clearance (m) of the swing foot over the staircase (its height above the tread below it)
+#: the score asks for between 10 % and 85 % of the step: a foot that grazes a tread scuffs.
+SWING_GAP = 0.003
+
+
+def step_score(model, r, rises, tread, k):
+    """A continuous worst margin (positive: clean as the plan checks it) of step k - 1 of a mixed plan,
+    simulated (``r``, contact="record"): the smallest of the touchdown impact's margins (Chevallereau
+    et al. 2004, eq. (20), (23): the impulse cone's two sides / 10 N s, the trailing foot's lift-off
+    velocity / 1 cm/s), the support margin (friction and normal force / 10 % of the weight), the
+    swing foot's distance from every stair's edge over the plan's corner clearance, its height over the
+    treads (:data:`SWING_GAP`), and the foothold's distance from its tread's ends over the foothold
+    margin; each recorded contact event costs 0.1 more. A step that lands on another stair scores
+    below -1, one that does not land below -2: a simplex climbs out of those plateaus by how far off
+    they are."""
+    from . import stair_designs as SD
+
+    height = sum(rises[:k])
+    if not r.impacts:
+        return -3.0
+    imp = r.impacts[0]
+    if abs(imp.foot[1] - height) > 1e-6:
+        return -1.0 - min(1.0, abs(imp.foot[1] - height) / 0.05)
+    import numpy as np
+
+    w = 0.1 * model.total_mass * model.gravity
+    fn, ft = r.reaction[:, 1], r.reaction[:, 0]
+    ok = np.isfinite(fn)
+    sup = float(min(np.min(SD.MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
+    deep = min(rises[k - 1], rises[k - 2] if k > 1 else 0.0) < SD.DEEP_BELOW
+    need = SD.DEEP_CORNER_CLEARANCE if deep else SD.CORNER_CLEARANCE
+    corner = (SD.corner_clearance(r, rises, tread) - need) / need
+    edge = 0.2 + (k - 1) * tread
+    x = float(imp.foot[0])
+    place = (min(x - edge, edge + tread - x) - SD.FOOTHOLD_MARGIN) / SD.FOOTHOLD_MARGIN
+    foot = np.asarray(r.foot)[:, :2] + r.swing_foot_offsets()
+    t = np.asarray(r.t)
+    mid = (t > t[0] + 0.1 * (imp.time - t[0])) & (t < t[0] + 0.85 * (imp.time - t[0]))
+    h = np.concatenate([[0.0], np.cumsum(rises)])
+    i = np.clip(np.floor((foot[mid, 0] - 0.2) / tread).astype(int) + 1, 0, len(rises))
+    gap = float(np.min(foot[mid, 1] - h[i])) if mid.any() else SWING_GAP
+    m = min(imp.margins[0] / 10.0, imp.margins[1] / 10.0, imp.margins[2] * 100.0, sup, corner, place,
+            (gap - SWING_GAP) / SWING_GAP)  # fmt: skip
+    bad = sum(1 for e in r.events if e.kind.name in SD._VIOLATIONS)
+    return float(min(m, 0.0) - 0.1 * bad if bad else m)
+
+
+def searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, outputs):
+    """Step j designed for the state it starts from (``th, dth``; ``state``: the plan's InitialState of
+    the step, its stance leg and foot): a Nelder-Mead over the step's handful of parameters (a climb ->
+    descent transition's :data:`~bipedlab.gaits.stair_designs._TRANSIT_NAMES`, a descent's timing and
+    knees, a descent -> climb transition's :data:`~bipedlab.gaits.stair_designs._CLIMB_TRANSIT_NAMES`),
+    each try simulated from ``state`` under computed torque on the nominal model (``outputs``) and
+    scored by :func:`step_score`, started from the best-scoring posed candidates
+    (:data:`SEARCH_STARTS` of them, :data:`SEARCH_EVALS` simulated steps in all). Returns the clean
+    tables it found (the best last found first; the plan checks each as its own candidates)."""
+    import numpy as np
+
+    from ..control.computed_torque import ComputedTorque
+    from ..sim import simulate
+    from ..terrain import Staircase
+    from . import stair_designs as SD
+    from .reference import StepReference
+
+    kind = _kind(rises, j)
+    if kind is None:
+        return []
+    build, starts = _parametrised(model, rises, tread, designs, j, th, dth, kind, SD)
+    if not starts:
+        return []
+    terrain = Staircase(rises=rises, tread=tread, start=0.2)
+    w = 0.1 * model.total_mass * model.gravity
+    spent, found = [0], []
+
+    def score(x):
+        spent[0] += 1
+        try:
+            table = build(x)
+            ct = ComputedTorque(model, StepReference((table,)), bandwidth=SD.BANDWIDTH, outputs=outputs)
+            r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=SD.MU, contact="record")
+        except SD._FAILURES:  # no posture, a parameter out of its domain, a state that cannot be simulated
+            return -10.0
+        s = step_score(model, r, rises, tread, j + 1)
+        if s > 0.0 and SD._clean_margin(r, rises, tread, j + 1, w) is not None:
+            found.append((s, table))
+        return s
+
+    scored = sorted(((score(x), i) for i, x in enumerate(starts)), reverse=True)
+    spent[0] = 0  # the starts' scores were the posed tier's candidates again: the budget is the simplex's
+    if found and max(s for s, _ in found) >= SEARCH_ENOUGH:
+        return [t for _, t in sorted(found, key=lambda f: -f[0])]
+    from scipy.optimize import minimize
+
+    for _, i in scored[:SEARCH_STARTS]:
+        left = SEARCH_EVALS - spent[0]
+        if left <= 10:
+            break
+        x0 = np.asarray(starts[i], float)
+        simplex = np.vstack([x0] + [x0 + np.eye(len(x0))[n] * max(0.05 * abs(x0[n]), 0.02)
+                                    for n in range(len(x0))])  # fmt: skip
+        minimize(lambda x: -score(x), x0, method="Nelder-Mead",
+                 options=dict(maxfev=left, initial_simplex=simplex, xatol=1e-4, fatol=1e-4))  # fmt: skip
+        if found and max(s for s, _ in found) >= SEARCH_ENOUGH:
+            break
+    return [t for _, t in sorted(found, key=lambda f: -f[0])[:4]]
+
+
+def _kind(rises, j):
+    if j < 1:
+        return None
+    r, p = rises[j], rises[j - 1]
+    if r < 0.0 < p:
+        return "transit"
+    if r < 0.0 and p < 0.0 and j > 1 and rises[j - 2] > 0.0:
+        return "descent"
+    if r > 0.0 > p:
+        return "climb"
+    return None
+
+
+def _parametrised(model, rises, tread, designs, j, th, dth, kind, SD):
+    """(build: parameters -> table, starting parameter vectors) of step j's searched tier."""
+    from .tzafestas import climb_transit_step, descent_step, transit_step
+
+    rise = rises[j]
+    if kind == "transit":
+        rows = [designs[j], *_descent_rows(model, tread, SD)]
+        starts = []
+        for row in rows:
+            posture = {k: row[k] for k in ("swing_knee", "stance_knee") if k in row}
+            for x in SD.TRANSITS + SD.LATE_TRANSITS:
+                starts.append((*x, posture.get("swing_knee", 0.1), posture.get("stance_knee", 0.0)))
+        names = SD._TRANSIT_NAMES
+
+        def build(x):
+            p = dict(zip(names, x[:-2], strict=True))
+            return transit_step(model, rise, th, dth, tread=tread, swing_knee=float(x[-2]),
+                                stance_knee=max(0.0, float(x[-1])), **p)  # fmt: skip
+
+        return build, starts
+    if kind == "descent":
+        names = ("swing_knee", "step_time", "swing_fraction", "knee_fraction", "knee_lift", "lift_fraction",
+                 "stance_knee", "yield_fraction")  # fmt: skip
+        starts = []
+        for row in _descent_rows(model, tread, SD):
+            for pace in (1.0, 1.2, 1.4):
+                x = [row.get(n, 0.0) for n in names]
+                x[1] *= pace
+                starts.append(tuple(x))
+
+        def build(x):
+            p = dict(zip(names, (float(v) for v in x), strict=True))
+            p["stance_knee"], p["yield_fraction"] = max(0.0, p["stance_knee"]), max(0.0, p["yield_fraction"])
+            return descent_step(model, rise, th, dth, tread=tread, **p)
+
+        return build, starts
+    names = SD._CLIMB_TRANSIT_NAMES
+    rows = []
+    for cr in SD.tabulated(model.name, tread, 1):
+        try:
+            row = SD.stair_design(model.name, cr, tread, bands=False)
+        except ValueError:
+            continue
+        if not SD.held_climb(row):
+            rows.append(row)
+    from .tzafestas import STAIR_DESIGN
+
+    starts = []
+    for row in [designs[j], *rows]:
+        for x in SD.CLIMB_TRANSITS + SD.CLIMB_SECONDS:
+            starts.append((*x, row.get("lean", STAIR_DESIGN["lean"]),
+                           row.get("torso_lean", STAIR_DESIGN["torso_lean"]), row.get("reach", 0.0)))
+
+    def build(x):
+        p = dict(zip(names, (float(v) for v in x[:-3]), strict=True))
+        p["descent"] = (p.pop("descent_start"), p.pop("descent_end"))
+        return climb_transit_step(model, rise, th, dth, tread=tread + float(x[-1]), lean=float(x[-3]),
+                                  torso_lean=float(x[-2]), **p)  # fmt: skip
+
+    return build, starts

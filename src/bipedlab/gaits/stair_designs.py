@@ -1630,12 +1630,12 @@ def _mixed_search(model, rises, tread, junction, posed=False):
         tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
         good = [t for t in tried if t[2] is not None]
         used = set()
-        for tier in ("near", "wide", "late", *(("posed",) if posed else ())):  # posed: D83 (mixtransit)
+        for tier in ("near", "wide", "late", *(_mixed_transit.TIERS if posed else ())):  # D83 (mixtransit)
             if (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or ctx is None:
                 continue
             if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and wide):
                 continue
-            if tier != "posed" and (tier == "late") != (rate is not None):  # climb -> descent: LATE_TRANSITS
+            if tier not in _mixed_transit.TIERS and (tier == "late") != (rate is not None):  # LATE_TRANSITS
                 continue
             # near: a descent whose own design's steps all slip from where the biped is (after a fast
             # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase), the step re-anchored with the
@@ -1647,8 +1647,9 @@ def _mixed_search(model, rises, tread, junction, posed=False):
                 tabs = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
             elif tier == "wide":
                 tabs = _wide_steps(model, rises, tread, k - 1, *ctx)
-            elif tier == "posed":
-                tabs = _mixed_transit.posed_steps(model, rises, tread, designs, k - 1, *ctx)
+            elif tier in _mixed_transit.TIERS:
+                tabs = _mixed_transit.steps(tier, model, rises, tread, designs, k - 1, *ctx, state,
+                                            first.outputs)  # fmt: skip
             else:
                 tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
             more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
@@ -1756,7 +1757,7 @@ def _mixed_search(model, rises, tread, junction, posed=False):
             good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
             ctx = None  # a refusal)
         if good_next:
-            rest = {"near", "wide", "late", *(("posed",) if posed else ())} - used
+            rest = {"near", "wide", "late", *(_mixed_transit.TIERS if posed else ())} - used
             frames.append([nxt, good_next, 0, (ctx, rate, rest) if rest and ctx is not None else None])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
