@@ -106,21 +106,35 @@ def steps(tier, model, rises, tread, designs, j, th, dth, arrival, state, output
 
 
 def retry(model, rises, tread, refused):
-    """The plan searched again with the posed tier (:func:`posed_steps`), or ``refused`` (the first
-    search's :class:`~bipedlab.planning.PlanRefused`) raised where it is refused too."""
+    """The plan searched again with the tiers :data:`TIERS` (:func:`posed_steps`, :func:`searched_steps`);
+    where that is refused too, the refusal of the search that got further (``refused``: the first
+    search's :class:`~bipedlab.planning.PlanRefused`; on a tie, it)."""
     from ..planning.planner import PlanRefused
     from . import stair_designs as SD
 
+    _searches[0] = 0
     try:
         return SD._mixed_search(model, rises, tread, False, posed=True)
-    except PlanRefused:
-        raise refused from None
+    except PlanRefused as again:
+        raise (again if _furthest(again) > _furthest(refused) else refused) from None
+
+
+def _furthest(refusal):
+    """The step a mixed plan's refusal names (its message's first "step k"), or -1."""
+    import re
+
+    m = re.search(r"step (\d+)", str(refusal))
+    return int(m.group(1)) if m else -1
 
 
 # -- the searched step: a transition designed for the state the biped is actually in ---------------
 #: The searched tier's budget: simulated steps of one search (each ~2-5 ms on the C core), and the
 #: starts it takes (the best-scoring posed candidates).
 SEARCH_EVALS, SEARCH_STARTS = 160, 3
+#: And the most searches one plan's second search runs (a refusal's cost: each backtracking frame
+#: that reaches the tier would search again).
+MAX_SEARCHES = 8
+_searches = [0]
 #: The search stops at a clean step whose score (the worst margin, :func:`step_score`) reaches this.
 SEARCH_ENOUGH = 0.1
 #: The least clearance (m) of the swing foot over the staircase (its height above the tread below it)
@@ -137,15 +151,18 @@ def step_score(model, r, rises, tread, k):
     treads (:data:`SWING_GAP`), and the foothold's distance from its tread's ends over the foothold
     margin; each recorded contact event costs 0.1 more. A step that lands on another stair scores
     below -1, one that does not land below -2: a simplex climbs out of those plateaus by how far off
-    they are."""
+    they are (a landing on its tread, however bad, scores above -1)."""
     from . import stair_designs as SD
 
     height = sum(rises[:k])
     if not r.impacts:
         return -3.0
     imp = r.impacts[0]
-    if abs(imp.foot[1] - height) > 1e-6:
-        return -1.0 - min(1.0, abs(imp.foot[1] - height) / 0.05)
+    edge = 0.2 + (k - 1) * tread  # the riser of the stair the foot must land on
+    x = float(imp.foot[0])
+    if abs(imp.foot[1] - height) > 1e-6:  # graded by how far (along the staircase) it is off its tread
+        lo, hi = edge + SD.FOOTHOLD_MARGIN, edge + tread - SD.FOOTHOLD_MARGIN
+        return -1.0 - min(1.0, max(lo - x, x - hi, 0.0) / 0.2)
     import numpy as np
 
     w = 0.1 * model.total_mass * model.gravity
@@ -155,8 +172,6 @@ def step_score(model, r, rises, tread, k):
     deep = min(rises[k - 1], rises[k - 2] if k > 1 else 0.0) < SD.DEEP_BELOW
     need = SD.DEEP_CORNER_CLEARANCE if deep else SD.CORNER_CLEARANCE
     corner = (SD.corner_clearance(r, rises, tread) - need) / need
-    edge = 0.2 + (k - 1) * tread
-    x = float(imp.foot[0])
     place = (min(x - edge, edge + tread - x) - SD.FOOTHOLD_MARGIN) / SD.FOOTHOLD_MARGIN
     foot = np.asarray(r.foot)[:, :2] + r.swing_foot_offsets()
     t = np.asarray(r.t)
@@ -167,7 +182,10 @@ def step_score(model, r, rises, tread, k):
     m = min(imp.margins[0] / 10.0, imp.margins[1] / 10.0, imp.margins[2] * 100.0, sup, corner, place,
             (gap - SWING_GAP) / SWING_GAP)  # fmt: skip
     bad = sum(1 for e in r.events if e.kind.name in SD._VIOLATIONS)
-    return float(min(m, 0.0) - 0.1 * bad if bad else m)
+    m = float(min(m, 0.0) - 0.1 * bad if bad else m)
+    # a landing on its tread, however bad, above any landing off it: its negative margins squashed
+    # into (-1, 0) (monotone, so the simplex still climbs them)
+    return m if m > 0.0 else float(np.expm1(m))
 
 
 def searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, outputs):
@@ -188,8 +206,9 @@ def searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, out
     from .reference import StepReference
 
     kind = _kind(rises, j)
-    if kind is None:
+    if kind is None or _searches[0] >= MAX_SEARCHES:
         return []
+    _searches[0] += 1
     build, starts = _parametrised(model, rises, tread, designs, j, th, dth, kind, SD)
     if not starts:
         return []
