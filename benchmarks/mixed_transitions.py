@@ -2,6 +2,7 @@
 
     python benchmarks/mixed_transitions.py [--climbs 0.01-0.11] [--descents -0.07--0.01] [--order both]
            [--timeout 120] [--out grid.jsonl]
+    python benchmarks/mixed_transitions.py --flights 0-9 [--region -0.04,-0.01,0.05,0.11] [--steps 50]
 
 For every whole centimetre c of climb (default 0.01 ... 0.11 m) and d of descent (-0.07 ... -0.01 m),
 the staircases (c, c, d, d) (climb -> descent) and (d, d, c, c) (descent -> climb), 154 in all, each
@@ -13,6 +14,11 @@ own tread 2 cm clear of its ends, the swing foot above the staircase). Prints on
 (walks, with the worst margins; refused, with the planner's reason; the walk's first failure; the time
 limit) and the two grids, climb -> descent and descent -> climb, as tables of W (walks) / R (refused) /
 F (plans but the walk fails) / T (time limit). ``--out``: one JSON line a staircase.
+
+``--flights``: instead, the seeded random staircases of both signs (``random_staircase(..., sign=0)``, 50
+steps) at those seeds, drawn in ``--region`` (``MIXED_REGION``'s down and up parts for the run), each
+planned, walked and checked as above (``mixed_wide.run``), with whether its plan needed the second search
+(``_mixed_transit.retry``: the posed and searched tiers, D83) and how many searches it ran.
 """
 
 import argparse
@@ -22,7 +28,9 @@ import resource
 
 import numpy as np
 
-from mixed_wide import run
+from bipedlab.gaits import _mixed_transit as MT
+from bipedlab.gaits import stair_designs as SD
+from mixed_wide import KEY, TREAD, run, seeds
 
 
 def centimetres(text):
@@ -49,7 +57,12 @@ def main():
     ap.add_argument("--order", choices=("both", "up-down", "down-up"), default="both")
     ap.add_argument("--timeout", type=float, default=120.0, help="CPU seconds a plan may take")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--flights", default=None, help="seeds (0-9): the random flights of both signs instead")
+    ap.add_argument("--region", default=None, help="--flights: MIXED_REGION for the run, down lo,hi,up lo,hi")
+    ap.add_argument("--steps", type=int, default=50)
     a = ap.parse_args()
+    if a.flights:
+        return flights(a)
     climbs, descents = centimetres(a.climbs), centimetres(a.descents)
     orders = {"both": ("up-down", "down-up"), "up-down": ("up-down",), "down-up": ("down-up",)}[a.order]
     grid = {}
@@ -79,6 +92,26 @@ def main():
         print(f"walks: {int(n.sum())} of {n.size}")
     if out:
         out.close()
+
+
+def flights(a):
+    """The seeded flights of both signs (``--flights``): one line a seed, and the count that walk."""
+    if a.region:
+        v = [float(x) for x in a.region.split(",")]
+        SD.MIXED_REGION[KEY] = ((v[0], v[1]), (v[2], v[3]))
+    walked = 0
+    for seed in seeds(a.flights):
+        rises = SD.random_staircase(KEY[0], TREAD, a.steps, seed=seed, sign=0)
+        MT.RETRIED.clear()
+        t0 = resource.getrusage(resource.RUSAGE_SELF).ru_utime
+        line = run(rises, a.timeout)
+        spent = resource.getrusage(resource.RUSAGE_SELF).ru_utime - t0
+        second = f"; second search {MT.RETRIED[-1][1]} after {MT.RETRIED[-1][2]}" if MT.RETRIED else ""
+        walked += line.startswith("WALKS")
+        print(f"seed {seed}: {line}{second} [{spent:.0f} s]", flush=True)
+        if not line.startswith("WALKS"):
+            print("   rises:", ", ".join(f"{r:g}" for r in rises), flush=True)
+    print(f"region {SD.MIXED_REGION[KEY]}: {walked} of {len(seeds(a.flights))} walk")
 
 
 if __name__ == "__main__":

@@ -12,8 +12,8 @@ bit for bit, and a refused staircase costs a second search):
   leaves the cone, or the swing foot scuffs the nose); landed with a shallow design's straighter
   stance leg on the same deep stair, the same transitions land clean, and the descent after it is a
   descent between different designs, which the plan's wide tier already handles;
-* a descent after a transition step: every tabulated descent design's shape at a wider range of
-  paces (:data:`POSED_PACES`), the transition leaving the biped slower or faster than any design's
+* the two descents after a transition step: every tabulated descent design's shape at a wider range
+  of paces (:data:`POSED_PACES`), the transition leaving the biped slower or faster than any design's
   cycle;
 * a descent -> climb transition step (:func:`~bipedlab.gaits.tzafestas.climb_transit_step`) and the
   climb after it with the touchdown posture (``lean``, ``torso_lean``, ``reach``) of every tabulated
@@ -40,8 +40,8 @@ def posed_steps(model, rises, tread, designs, j, th, dth, arrival):
     r, p = rises[j], rises[j - 1]
     if r < 0.0 < p:  # climb -> descent: the tabulated transitions at every descent design's posture
         return _posed_transits(model, r, tread, designs[j], th, dth, SD)
-    if r < 0.0 and p < 0.0 and j > 1 and rises[j - 2] > 0.0:  # the descent after a transition step
-        return _posed_descents(model, r, tread, th, dth, SD)
+    if r < 0.0 and p < 0.0 and j > 1 and (rises[j - 2] > 0.0 or (j > 2 and rises[j - 3] > 0.0)):
+        return _posed_descents(model, r, tread, th, dth, SD)  # the two descents after a transition step
     if r > 0.0 > p:  # descent -> climb
         return _posed_climbs(model, r, tread, designs[j], th, dth, SD, SD.CLIMB_TRANSITS + SD.CLIMB_SECONDS)
     if r > 0.0 and p > 0.0 and j > 1 and rises[j - 2] < 0.0:  # the climb after a descent -> climb one
@@ -99,24 +99,43 @@ def _posed_climbs(model, rise, tread, design, th, dth, SD, transits):
 
 
 def steps(tier, model, rises, tread, designs, j, th, dth, arrival, state, outputs):
-    """Step j's candidates of ``tier`` (:data:`TIERS`): :func:`posed_steps` or :func:`searched_steps`."""
+    """Step j's candidates of ``tier`` (:data:`TIERS`): :func:`posed_steps` or :func:`searched_steps`;
+    none before the step the second search starts its tiers at (:func:`retry`)."""
+    if j < _from[0]:
+        return []
     if tier == "posed":
         return posed_steps(model, rises, tread, designs, j, th, dth, arrival)
     return searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, outputs)
 
 
 def retry(model, rises, tread, refused):
-    """The plan searched again with the tiers :data:`TIERS` (:func:`posed_steps`, :func:`searched_steps`);
-    where that is refused too, the refusal of the search that got further (``refused``: the first
-    search's :class:`~bipedlab.planning.PlanRefused`; on a tie, it)."""
+    """The plan searched again with the tiers :data:`TIERS` (:func:`posed_steps`, :func:`searched_steps`)
+    at the steps from :data:`~bipedlab.gaits.stair_designs.BACKTRACK` before the one the refusal names
+    on (the steps before it plan as the first search planned them: tiers there send the search down another
+    path, which may get less far), refused again further on once more from there, and then with the
+    tiers at every step, up to :data:`RETRIES` searches (each search is path-dependent: of the 50-step
+    flights measured, one plans only the first way, another only the second). Where every one is
+    refused, the refusal that got furthest (``refused``: the first search's
+    :class:`~bipedlab.planning.PlanRefused`; on a tie, the earlier)."""
     from ..planning.planner import PlanRefused
     from . import stair_designs as SD
 
-    _searches[0] = 0
-    try:
-        return SD._mixed_search(model, rises, tread, False, posed=True)
-    except PlanRefused as again:
-        raise (again if _furthest(again) > _furthest(refused) else refused) from None
+    best, starts, n = refused, [max(1, _furthest(refused) - SD.BACKTRACK), 1], 0
+    while starts and n < RETRIES:
+        _from[0], n = starts.pop(0), n + 1
+        _searches[0] = 0
+        _step_searches.clear()
+        try:
+            plan = SD._mixed_search(model, rises, tread, False, posed=True)
+        except PlanRefused as again:
+            if _furthest(again) > _furthest(best):  # further: once more from BACKTRACK before it
+                best = again
+                starts.insert(0, max(1, _furthest(again) - SD.BACKTRACK))
+            continue
+        RETRIED.append((rises, "planned", n))
+        return plan
+    RETRIED.append((rises, "refused", n))
+    raise best from None
 
 
 def _furthest(refusal):
@@ -131,10 +150,15 @@ def _furthest(refusal):
 #: The searched tier's budget: simulated steps of one search (each ~2-5 ms on the C core), and the
 #: starts it takes (the best-scoring posed candidates).
 SEARCH_EVALS, SEARCH_STARTS = 160, 3
-#: And the most searches one plan's second search runs (a refusal's cost: each backtracking frame
-#: that reaches the tier would search again).
-MAX_SEARCHES = 8
+#: And the most searches one plan's second search runs, in all and at one step (a refusal's cost: each
+#: backtracking frame that reaches the tier would search again).
+MAX_SEARCHES, MAX_STEP_SEARCHES = 16, 2
 _searches = [0]
+_step_searches: dict = {}
+#: How many searches :func:`retry` runs at most, and the step the current one starts its tiers at.
+RETRIES, _from = 4, [1]
+#: (rises, "planned" or "refused", second searches run) of each retry this process ran (for the benchmarks).
+RETRIED: list = []
 #: The search stops at a clean step whose score (the worst margin, :func:`step_score`) reaches this.
 SEARCH_ENOUGH = 0.1
 #: The least clearance (m) of the swing foot over the staircase (its height above the tread below it)
@@ -206,9 +230,10 @@ def searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, out
     from .reference import StepReference
 
     kind = _kind(rises, j)
-    if kind is None or _searches[0] >= MAX_SEARCHES:
+    if kind is None or _searches[0] >= MAX_SEARCHES or _step_searches.get(j, 0) >= MAX_STEP_SEARCHES:
         return []
     _searches[0] += 1
+    _step_searches[j] = _step_searches.get(j, 0) + 1
     build, starts = _parametrised(model, rises, tread, designs, j, th, dth, kind, SD)
     if not starts:
         return []
@@ -255,11 +280,9 @@ def _kind(rises, j):
     r, p = rises[j], rises[j - 1]
     if r < 0.0 < p:
         return "transit"
-    if r < 0.0 and p < 0.0 and j > 1 and rises[j - 2] > 0.0:
+    if r < 0.0 and p < 0.0:  # a descent after a descent
         return "descent"
-    if r > 0.0 > p:
-        return "climb"
-    return None
+    return "climb"  # a climb after a descent, or after a climb
 
 
 def _parametrised(model, rises, tread, designs, j, th, dth, kind, SD):
