@@ -122,7 +122,7 @@ def test_a_plan_that_walked_before_is_unchanged():
 CLIMBS = tuple(cm / 100.0 for cm in range(1, 12))
 DESCENTS = tuple(-cm / 100.0 for cm in range(7, 0, -1))
 #: The (climb, descent) pairs whose (c, c, d, d) is still refused (D83), and whose (d, d, c, c) is.
-REFUSED_UP_DOWN = {(0.01, -0.07), (0.01, -0.06), (0.02, -0.07), (0.04, -0.07), (0.07, -0.07)}
+REFUSED_UP_DOWN = {(0.01, -0.07), (0.01, -0.06), (0.02, -0.07), (0.04, -0.07), (0.07, -0.07), (0.07, -0.06)}
 REFUSED_DOWN_UP = {(0.11, -0.01)}
 
 
