@@ -118,6 +118,13 @@ def test_a_plan_that_walked_before_is_unchanged():
         SD._mixed_plan.cache_clear()
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("rises", [(0.11, 0.11, -0.06), (-0.01, -0.01, 0.11)])
+def test_staircases_refused_before_d83_walk(rises):
+    """tests/test_stair_designs.py's refusals before D83: an 11 cm climb onto -0.06 m, -0.01 m onto 0.11 m."""
+    _margins_positive(_check_walk(_mixed(rises), rises))
+
+
 # -- the change-of-sign grid (benchmarks/mixed_transitions.py), measured 2026-12-24 -----------------------
 CLIMBS = tuple(cm / 100.0 for cm in range(1, 12))
 DESCENTS = tuple(-cm / 100.0 for cm in range(7, 0, -1))

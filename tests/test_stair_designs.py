@@ -291,13 +291,14 @@ def test_a_mixed_staircase_s_cached_periodic_step_is_the_design_gait_s_own(rise)
 
 
 @pytest.mark.parametrize("rises, words", [
-    # up to down (D55 walks (0.10, 0.10, -0.02, -0.03), D73 (0.11, 0.11, -0.03, -0.03), both refused here
-    # before: test_mixed_staircase.py, test_mixed_wide.py); from 0.10 m onto -0.05 m no transition lands
-    ((0.10, 0.10, -0.05, -0.05), "step 2 (onto a rise of -0.05 m from one of 0.1 m) would"),
-    # up to a descent deeper than the transition steps were searched for (D55: (0.08, 0.11, 0.05) and
-    # (-0.01, -0.01, 0.05), refused here before, walk: test_mixed_staircase.py)
-    ((0.11, 0.11, -0.06), "step 2 (onto a rise of -0.06 m from one of 0.11 m) would"),
-    ((-0.01, -0.01, 0.11), "step 2 (onto a rise of 0.11 m from one of -0.01 m) would"),  # down to 11 cm up
+    # up to down (D55 walks (0.10, 0.10, -0.02, -0.03), D73 (0.11, 0.11, -0.03, -0.03), D83 (0.10, 0.10,
+    # -0.05, -0.05) and (0.11, 0.11, -0.06), all refused here before: test_mixed_staircase.py,
+    # test_mixed_wide.py, test_mixed_transitions.py); from 0.07 m onto -0.07 m no transition lands, and
+    # from 0.01 m onto -0.06 m the second search's transitions leave no clean descent after them (D83)
+    ((0.07, 0.07, -0.07, -0.07), "step 2 (onto a rise of -0.07 m from one of 0.07 m) would"),
+    ((0.01, 0.01, -0.06, -0.06), "step 2 (onto a rise of -0.06 m from one of 0.01 m) would"),
+    # down to 11 cm up (D83 walks (-0.01, -0.01, 0.11), refused here before; two stairs of 0.11 m trip)
+    ((-0.01, -0.01, 0.11, 0.11), "step 2 (onto a rise of 0.11 m from one of -0.01 m) would"),
 ])
 def test_a_mixed_staircase_that_cannot_be_walked_is_refused_before_the_walk_naming_the_step(rises, words):
     with pytest.raises(ValueError) as e:

@@ -101,11 +101,17 @@ def _posed_climbs(model, rise, tread, design, th, dth, SD, transits):
 def steps(tier, model, rises, tread, designs, j, th, dth, arrival, state, outputs):
     """Step j's candidates of ``tier`` (:data:`TIERS`): :func:`posed_steps` or :func:`searched_steps`;
     none before the step the second search starts its tiers at (:func:`retry`)."""
-    if j < _from[0]:
+    if j < _from[0] or not near_change_of_sign(rises, j):
         return []
     if tier == "posed":
         return posed_steps(model, rises, tread, designs, j, th, dth, arrival)
     return searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, outputs)
+
+
+def near_change_of_sign(rises, j):
+    """Whether step j is a change of sign or one of the two steps after one (the steps the tiers are for:
+    a staircase of one sign, and the steps of a flight further from a change, are the other tiers')."""
+    return any((rises[i] > 0.0) != (rises[i - 1] > 0.0) for i in range(max(1, j - 2), j + 1))
 
 
 def retry(model, rises, tread, refused):
@@ -114,12 +120,16 @@ def retry(model, rises, tread, refused):
     on (the steps before it plan as the first search planned them: tiers there send the search down another
     path, which may get less far), refused again further on once more from there, and then with the
     tiers at every step, up to :data:`RETRIES` searches (each search is path-dependent: of the 50-step
-    flights measured, one plans only the first way, another only the second). Where every one is
-    refused, the refusal that got furthest (``refused``: the first search's
-    :class:`~bipedlab.planning.PlanRefused`; on a tie, the earlier)."""
+    flights measured, one plans only the first way, another only the second). Only for a staircase of
+    both signs, the tiers only at a change of sign and the two steps after it
+    (:func:`near_change_of_sign`). Where every one is refused, ``refused`` (the first search's
+    :class:`~bipedlab.planning.PlanRefused`, unchanged; the furthest refusal of the second search is
+    kept in :data:`RETRIED`)."""
     from ..planning.planner import PlanRefused
     from . import stair_designs as SD
 
+    if all((r > 0.0) == (rises[0] > 0.0) for r in rises):  # one sign: no change of sign to search
+        raise refused
     best, starts, n = refused, [max(1, _furthest(refused) - SD.BACKTRACK), 1], 0
     while starts and n < RETRIES:
         _from[0], n = starts.pop(0), n + 1
@@ -134,8 +144,8 @@ def retry(model, rises, tread, refused):
             continue
         RETRIED.append((rises, "planned", n))
         return plan
-    RETRIED.append((rises, "refused", n))
-    raise best from None
+    RETRIED.append((rises, "refused", n, str(best)))
+    raise refused from None
 
 
 def _furthest(refusal):
@@ -157,7 +167,8 @@ _searches = [0]
 _step_searches: dict = {}
 #: How many searches :func:`retry` runs at most, and the step the current one starts its tiers at.
 RETRIES, _from = 4, [1]
-#: (rises, "planned" or "refused", second searches run) of each retry this process ran (for the benchmarks).
+#: (rises, "planned" or "refused", second searches run[, the furthest refusal]) of each retry this process
+#: ran (for the benchmarks).
 RETRIED: list = []
 #: The search stops at a clean step whose score (the worst margin, :func:`step_score`) reaches this.
 SEARCH_ENOUGH = 0.1
