@@ -1557,7 +1557,9 @@ def _mixed_plan(model, rises, tread):
     refused and a climb beside a junction of the climb families could take the branch row
     (:func:`_junction_designs`, D78 (lowmixed)), the search again with those designs. A plan the first
     search finds is the one found before (bit for bit); the second search's refusal is the one reported
-    where it got no further than the first."""
+    where it got no further than the first. Refused still, a staircase of both signs is searched again
+    with the posed and searched steps at its changes of sign (:func:`._mixed_transit.retry`, D83
+    (mixtransit)); refused then too, the first refusal is reported."""
     from ..planning.planner import PlanRefused
 
     try:
@@ -1838,7 +1840,9 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
 #: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
 #: changes of sign were measured to walk (D48: -0.03 ... -0.015 and 0.05 ... 0.07 m; D73: the whole
 #: descent range the random descents draw, -0.04 ... -0.01 m, and climbs to 0.10 m: 50-step flights
-#: at seeds 0-9 walk; with climbs to 0.11 m seeds 0, 3, 9 are refused, with descents to -0.05 m seed 6).
+#: at seeds 0-9 walk; with climbs to 0.11 m seeds 0, 3, 9 are refused, with descents to -0.05 m seed 6;
+#: D83 (mixtransit), with the second search: climbs to 0.11 m 9 of 10 (seed 0), descents to -0.05 m 9 of
+#: 10 (seed 2), climbs from 0.01 m 8 of 10 (seeds 6, 8): not widened).
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.04, -0.01), (0.05, 0.10)),
 }
