@@ -193,11 +193,14 @@ STAIR_TABLE.update({
 
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
 DESCENT_LIMIT: dict = {
-    ("tzafestas-small", 362): "below 0.07 m down no design found walks: at 0.08 m, of 21 starts (stance knee "
-    "0.92-0.98 rad, step time 0.48-0.50 s, starting push 0.5-0.75 rad/s, yield at 0.30-0.42 of the step, "
-    "knee lift 1.20-1.35 rad) the periodic step exists only with the stance knee at 0.98 rad of those, "
-    "where it needs |F_t|/F_n 0.52-0.61 at mu = 0.66, and there the first steps scuff the nose, slip and "
-    "trip within 3 steps; the 0.07 m design's walk needs |F_t|/F_n 0.62 (D56)",
+    ("tzafestas-small", 362): "below 0.07 m down no design found walks, and what binds is the starting step "
+    "from the upright posture, not the periodic step (D85): continued from the 0.07 m row (the stance knee "
+    "kept on the periodic step's stance rate, 0.93-1.06 rad), the periodic step walks clean to 0.085 m (at "
+    "0.08 m margin 0.47, |F_t|/F_n 0.56 at mu = 0.66), but the starting step's stance knee yields from "
+    "straight to the held bend and unloads the stance foot: its least normal force is 17 N of the weight's "
+    "292 N at 0.07 m, 10 N at 0.075 m (where the first steady step still scuffs the upper tread's edge by "
+    "0.3 mm) and 1.5 N at 0.08 m, where it slips and the walk trips at step 2 (a slower push leaves the "
+    "first steady steps scuffing that edge); at 0.09 m the periodic step itself scuffs it by 4.4 mm",
     ("tzafestas-human", 533): "below 0.11 m down no design found walks: at 0.12 m, of 12 starts (stance "
     "knee 1.00-1.09 rad, step time 0.55-0.59 s, starting push 0.5 rad/s) the periodic step exists from "
     "1.03 rad on, needing |F_t|/F_n 0.32 at mu = 0.66; two 161-evaluation searches from the best reach a "
@@ -205,7 +208,9 @@ DESCENT_LIMIT: dict = {
     "5 mm asked (margin -0.09; its walk needs |F_t|/F_n 0.60, D56)",
     ("tzafestas-small", 300): "at 0.02 m down no design found walks (the best of 93 simulations from the "
     "0.01 m design clears the stance tread's nose by 2.4 mm of the 5 mm asked and slips on the periodic step "
-    "0.17 s after the impact; the 0.362 m tread's 0.02 m design continued in tread fails already at 0.33 m)",
+    "0.17 s after the impact; the 0.362 m tread's 0.02 m design continued in tread fails already at 0.33 m; "
+    "continued 2.5 mm from the 0.01 m row with the periodic step and each event's size scored (250 "
+    "simulations, D85), at 0.0125 m the best slips once in 60 steps and clears the nose by 4.2 mm)",
     ("tzafestas-small", 420): "at 0.07 m down no design found walks (searches from the 0.06 and 0.05 m "
     "designs, 93 simulations each: the best scuffs the stance tread at every steady step and slips on the "
     "periodic step 0.07 s after the impact)",
@@ -432,16 +437,23 @@ def _range_words(model_name, tread):
         # within 1 cm of level ground held rows (D69 (lowsmall)): the range then starts at level ground
         inner = "0" if any(r * s > 0.0 for r in near) else None
         if rises:
-            parts.append(f"climbs {inner or f'{rises[0]:.2f}'}-{rises[-1]:.2f} m" if s > 0
-                         else f"descends {inner or f'{rises[-1]:.2f}'} to {rises[0]:.2f} m")  # fmt: skip
+            parts.append(_span(inner or f"{rises[0]:.2f}", f"{rises[-1]:.2f}", True) if s > 0
+                         else _span(inner or f"{rises[-1]:.2f}", f"{rises[0]:.2f}", False))  # fmt: skip
         elif blended.get(s):  # an untabulated tread between rows: the blend's range there (D72)
             lo, hi = blended[s][:2]
             rows = " and ".join(f"{t:g}" for t in tread_neighbours(base, tread, s))
-            parts.append((f"climbs {lo:.2f}-{hi:.2f} m" if s > 0 else f"descends {hi:.2f} to {lo:.2f} m")
-                         + f" (blended from treads {rows} m)")
+            span = _span(f"{lo:.2f}", f"{hi:.2f}", True) if s > 0 else _span(f"{hi:.2f}", f"{lo:.2f}", False)
+            parts.append(f"{span} (blended from treads {rows} m)")
     words = f"{', '.join(parts)} at tread {tread} m"
     lead = "; also tabulated: " if up or down else "; tabulated: "
     return f"{base} at mu = {MU} ({words}){_elsewhere(base, tread, lead)}"
+
+
+def _span(first, last, up):
+    """'climbs a-b m' / 'descends a to b m', or 'climbs a m' where the range is one rise."""
+    if first == last:
+        return f"{'climbs' if up else 'descends'} {first} m"
+    return f"climbs {first}-{last} m" if up else f"descends {first} to {last} m"
 
 
 def _elsewhere(base, tread, lead):
@@ -452,8 +464,8 @@ def _elsewhere(base, tread, lead):
     for t in others:  # climbs and descents named apart (a range across level ground is not one)
         up = sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == base and k[2] == t and k[1] > 0)
         down = sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == base and k[2] == t and k[1] < 0)
-        parts = ([f"climbs {up[0]:.2f}-{up[-1]:.2f} m"] if up else []) + (
-            [f"descends {down[-1]:.2f} to {down[0]:.2f} m"] if down else [])
+        parts = ([_span(f"{up[0]:.2f}", f"{up[-1]:.2f}", True)] if up else []) + (
+            [_span(f"{down[-1]:.2f}", f"{down[0]:.2f}", False)] if down else [])
         words.append(f"tread {t / 1000.0:g} m: {' and '.join(parts)}")
     return f"{lead}{'; '.join(words)}" if words else ""
 
@@ -1082,7 +1094,9 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
 
     The plan is cached by (model, rises, tread): building it costs one simulated step per stair
     (a few ms each on the C core) and one periodic step per new design rise (cached); the designs
-    themselves are table lookups.
+    themselves are table lookups. A staircase of climbs only that this search refuses is searched
+    again with one more tier, the climb's step time, fall and rate fade gridded at its actual
+    post-impact state (:func:`bipedlab.gaits._mixed_climbs.climb_plan`, docs/decisions.md D82).
 
     Raises
     ------
@@ -1105,7 +1119,18 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
         if r > 0.0 and held_climb(design):  # its steps are in-motion climbs and held descents
             raise ValueError(f"stair_height[{k}] = {r:g}: a climb below {_NEAR:g} m is a held touchdown "
                              f"(D69), which a mixed staircase does not plan; uniform, it walks")  # fmt: skip
-    return _mixed_plan(model, rises, d)
+    try:
+        return _mixed_plan(model, rises, d)
+    except ValueError:  # a climbs-only staircase refused: searched again with the paced climbs (D82)
+        if not all(r > 0.0 for r in rises):
+            raise
+        from ._mixed_climbs import climb_plan
+
+        try:
+            return climb_plan(model, rises, d)
+        except ValueError:
+            pass
+        raise
 
 
 #: The most a mixed staircase's design rise moves in one step (m), within a family: a step
@@ -1309,9 +1334,9 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
     out = []
     if own > 0.0:
         table = tabulated(model.name, tread, 1)
-        # the low climbs (D69 (lowsmall), below RANDOM_CLIMB_LOWEST) are not neighbours of the verified ones:
+        # the low climbs (D69 (lowsmall), below LOW_CLIMB_FAMILY) are not neighbours of the verified ones:
         # the 0.04 m row beside a 0.05 m climb would add a candidate the verified plans did not have
-        low = RANDOM_CLIMB_LOWEST.get((model.name.split("~")[0], int(round(tread * 1000))), 0.0)
+        low = LOW_CLIMB_FAMILY.get((model.name.split("~")[0], int(round(tread * 1000))), 0.0)
         near = [r for r in table if abs(r - own) < 0.0101 and (r < low - 1e-9) == (own < low - 1e-9)]
         for dr in sorted({*near, *((round(prev, 3), round(0.5 * (own + prev), 3)) if prev > 0.0 else ())}
                          - {round(own, 3)}):  # fmt: skip
@@ -1578,7 +1603,7 @@ def _mixed_plan(model, rises, tread):
             return _mixed_transit.retry(model, rises, tread, first)
 
 
-def _mixed_search(model, rises, tread, junction, posed=False):
+def _mixed_search(model, rises, tread, junction, paced=False, posed=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -1632,8 +1657,14 @@ def _mixed_search(model, rises, tread, junction, posed=False):
         tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
         good = [t for t in tried if t[2] is not None]
         used = set()
-        for tier in ("near", "wide", "late", *(_mixed_transit.TIERS if posed else ())):  # D83 (mixtransit)
-            if (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or ctx is None:
+        for tier in ("near", "wide", "late", *(("paced",) if paced else ()),  # paced: D82 (mixclimb)
+                     *(_mixed_transit.TIERS if posed else ())):  # posed, searched: D83 (mixtransit)
+            if tier == "paced":  # D82 (mixclimb): a climb after a climb, also where the clean ones land off
+                from ._mixed_climbs import paced_wanted
+
+                if not paced_wanted(rises, tread, k, good, tiers, ctx):
+                    continue
+            elif (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or not ctx:
                 continue
             if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and wide):
                 continue
@@ -1652,6 +1683,10 @@ def _mixed_search(model, rises, tread, junction, posed=False):
             elif tier in _mixed_transit.TIERS:
                 tabs = _mixed_transit.steps(tier, model, rises, tread, designs, k - 1, *ctx, state,
                                             first.outputs)  # fmt: skip
+            elif tier == "paced":  # a climb's pace and fall searched at its state (D82 (mixclimb))
+                from ._mixed_climbs import paced_climbs
+
+                tabs = paced_climbs(model, rises[k - 1], tread, designs[k - 1], *ctx[:2])
             else:
                 tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
             more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
@@ -1759,7 +1794,8 @@ def _mixed_search(model, rises, tread, junction, posed=False):
             good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
             ctx = None  # a refusal)
         if good_next:
-            rest = {"near", "wide", "late", *(_mixed_transit.TIERS if posed else ())} - used
+            rest = {"near", "wide", "late", *(("paced",) if paced else ()),
+                    *(_mixed_transit.TIERS if posed else ())} - used
             frames.append([nxt, good_next, 0, (ctx, rate, rest) if rest and ctx is not None else None])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
@@ -1831,10 +1867,19 @@ def _periodic_table(model, rise, tread, options):
 #: seeds 0, 3, 6 of 0-9 are refused, to -0.05 m all ten, a step after a jump of 3 cm or more up out of
 #: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9).
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
-#: (model, tread in mm) -> the lowest rise (m) a random climb draws: the range over which the random
-#: staircases were verified (D48, D55), so that the low climbs tabulated since (0.01-0.04 m, D69 (lowsmall))
-#: leave every seeded staircase as it was.
-RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
+#: (model, tread in mm) -> the lowest rise (m) a random climb (``sign=+1``) draws: the range over which the
+#: random climbs were verified. 0.05 m until D82 (mixclimb), so that the low climbs tabulated since D69
+#: (lowsmall) left every seeded staircase as it was; 0.02 m since: 50 uniform draws walk at seeds 0-9 (as
+#: from 0.04 m; from 0.03 m 9 of 10, from 0.01 m 8 of 10; 1 cm random walks from 0.02 m 8 of 10, from
+#: 0.01 m all ten), with the retry's paced climbs (:mod:`bipedlab.gaits._mixed_climbs`).
+RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
+#: (model, tread in mm) -> the lowest climb (m) a random walk of both signs (``sign=0, flight=None``) draws:
+#: RANDOM_CLIMB_LOWEST's value where those walks were verified (D55, D73), kept when it moved (D82).
+BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
+#: (model, tread in mm) -> the rise (m) below which the climbs are the low family (D69 (lowsmall)), whose rows
+#: are not neighbours of the others' in a mixed plan (:func:`_neighbour_steps`; D78 read it from
+#: RANDOM_CLIMB_LOWEST).
+LOW_CLIMB_FAMILY: dict = {("tzafestas-small", 362): 0.05}
 
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
 #: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
@@ -1848,11 +1893,11 @@ MIXED_REGION: dict = {
 }
 
 
-def _drawn_range(model_name, tread, sign, deepest=None):
+def _drawn_range(model_name, tread, sign, deepest=None, lowest=None):
     """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
     contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`) and no deeper than
     ``deepest`` (default :data:`RANDOM_DESCENT_DEEPEST`); going up no lower than
-    :data:`RANDOM_CLIMB_LOWEST`."""
+    :data:`RANDOM_CLIMB_LOWEST` (or ``lowest``, m)."""
     rises = tabulated(model_name, tread, sign)
     if not rises:
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
@@ -1860,7 +1905,7 @@ def _drawn_range(model_name, tread, sign, deepest=None):
     lo, hi = rises[0], rises[-1]
     key = _key(model_name, 0.0, tread)[::2]  # (model, tread in mm)
     if sign > 0:
-        lo = max(lo, RANDOM_CLIMB_LOWEST.get(key, lo))
+        lo = max(lo, RANDOM_CLIMB_LOWEST.get(key, lo) if lowest is None else lowest)
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
         gaps = DESCENT_GAPS.get(key, ())
         if deepest is None:
@@ -1870,7 +1915,7 @@ def _drawn_range(model_name, tread, sign, deepest=None):
 
 
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
-                     region=None):
+                     region=None, lowest=None):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
     going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
 
@@ -1887,11 +1932,14 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     ``deepest`` (m): the deepest descent drawn instead of :data:`RANDOM_DESCENT_DEEPEST`'s; ``region``:
     ((down lo, down hi), (up lo, up hi)) instead of :data:`MIXED_REGION`'s (the staircases verified
     before D73 are drawn with ``deepest=-0.03`` and ``region=((-0.03, -0.015), (0.05, 0.07))``).
+    ``lowest`` (m): going up (``sign=+1``), the lowest climb drawn instead of :data:`RANDOM_CLIMB_LOWEST`'s
+    (no lower than the tabulated climbs; D82 (mixclimb)).
     """
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     rng = np.random.default_rng(seed)
     if sign == 0 and flight is None:
-        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest) for s in (-1, 1))
+        low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm))
+        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest, low) for s in (-1, 1))
         walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
         u, out = rng.uniform(0.0, span), []
         for _ in range(n):
@@ -1918,7 +1966,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
                 r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
             up = not up
         return tuple(out[:n])
-    lo, hi = _drawn_range(model_name, tread, sign, deepest)
+    lo, hi = _drawn_range(model_name, tread, sign, deepest, lowest if sign > 0 else None)
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
