@@ -295,10 +295,13 @@ def test_a_mixed_staircase_s_cached_periodic_step_is_the_design_gait_s_own(rise)
     # -0.05, -0.05) and (0.11, 0.11, -0.06), all refused here before: test_mixed_staircase.py,
     # test_mixed_wide.py, test_mixed_transitions.py); from 0.07 m onto -0.07 m no transition lands, and
     # from 0.01 m onto -0.06 m the second search's transitions leave no clean descent after them (D83)
+    # (a refusal runs the second search too: 1.2-3.2 s of CPU, so the other two are slow)
     ((0.07, 0.07, -0.07, -0.07), "step 2 (onto a rise of -0.07 m from one of 0.07 m) would"),
-    ((0.01, 0.01, -0.06, -0.06), "step 2 (onto a rise of -0.06 m from one of 0.01 m) would"),
+    pytest.param((0.01, 0.01, -0.06, -0.06), "step 2 (onto a rise of -0.06 m from one of 0.01 m) would",
+                 marks=pytest.mark.slow),
     # down to 11 cm up (D83 walks (-0.01, -0.01, 0.11), refused here before; two stairs of 0.11 m trip)
-    ((-0.01, -0.01, 0.11, 0.11), "step 2 (onto a rise of 0.11 m from one of -0.01 m) would"),
+    pytest.param((-0.01, -0.01, 0.11, 0.11), "step 2 (onto a rise of 0.11 m from one of -0.01 m) would",
+                 marks=pytest.mark.slow),
 ])
 def test_a_mixed_staircase_that_cannot_be_walked_is_refused_before_the_walk_naming_the_step(rises, words):
     with pytest.raises(ValueError) as e:

@@ -131,8 +131,13 @@ def retry(model, rises, tread, refused):
     if all((r > 0.0) == (rises[0] > 0.0) for r in rises):  # one sign: no change of sign to search
         raise refused
     best, starts, n = refused, [max(1, _furthest(refused) - SD.BACKTRACK), 1], 0
+    tried = set()
     while starts and n < RETRIES:
+        if starts[0] in tried:  # the same search again (a short staircase: both starts at step 1)
+            starts.pop(0)
+            continue
         _from[0], n = starts.pop(0), n + 1
+        tried.add(_from[0])
         _searches[0] = 0
         _step_searches.clear()
         try:
