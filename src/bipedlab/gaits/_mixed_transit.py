@@ -19,6 +19,11 @@ bit for bit, and a refused staircase costs a second search):
   climb after it with the touchdown posture (``lean``, ``torso_lean``, ``reach``) of every tabulated
   climb design.
 
+And after it the **searched tier** (:func:`searched_steps`): where the posed candidates leave a step none
+clean, the step designed for the state it starts from, a small Nelder-Mead over its parameters scored on
+the step simulated from that state (:func:`step_score`). Both only at a change of sign and the two steps
+after it, in a staircase of both signs (the one-sign staircases have their own retries).
+
 Each candidate is simulated and checked by the plan exactly as its own candidates are.
 """
 
