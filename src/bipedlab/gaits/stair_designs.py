@@ -1552,7 +1552,25 @@ _FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError)
 
 @lru_cache(maxsize=32)
 def _mixed_plan(model, rises, tread):
-    """The mixed plan (:func:`mixed_staircase_gait`): the search with each step's own design; where it is
+    """The mixed plan (:func:`mixed_staircase_gait`): :func:`_mixed_tabled`'s; where it is refused, the
+    search again with the "deep" tier (:mod:`._mixed_deep`, D81 (mixdeep)), its refusal the first's."""
+    from ..planning.planner import PlanRefused
+    from ._mixed_deep import DEEP_TIER
+
+    try:
+        return _mixed_tabled(model, rises, tread)
+    except PlanRefused as first:
+        deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
+        if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
+            raise
+        try:
+            return _mixed_search(model, rises, tread, False, deep=True)
+        except PlanRefused:
+            raise first from None
+
+
+def _mixed_tabled(model, rises, tread):
+    """The mixed plan of the tabulated shapes: the search with each step's own design; where it is
     refused and a climb beside a junction of the climb families could take the branch row
     (:func:`_junction_designs`, D78 (lowmixed)), the search again with those designs. A plan the first
     search finds is the one found before (bit for bit); the second search's refusal is the one reported
@@ -1575,7 +1593,7 @@ def _mixed_plan(model, rises, tread):
             raise first from None
 
 
-def _mixed_search(model, rises, tread, junction):
+def _mixed_search(model, rises, tread, junction, deep=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -1615,6 +1633,9 @@ def _mixed_search(model, rises, tread, junction):
     errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
     wide = _key(model.name, 0.0, tread)[::2] in WIDE_TIER  # (model, tread mm)
+    from ._mixed_deep import DEEP_BUDGET, deep_tried, haste
+
+    budget = (DEEP_BUDGET if deep else SIM_BUDGET) * len(rises)  # the deep retry's (D81)
 
     def walk(k, state, tables, ctx, rate=None, place=None, tiers=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
@@ -1629,10 +1650,12 @@ def _mixed_search(model, rises, tread, junction):
         tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
         good = [t for t in tried if t[2] is not None]
         used = set()
-        for tier in ("near", "wide", "late"):
+        for tier in ("near", "wide", "deep", "late"):
             if (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or ctx is None:
                 continue
             if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and wide):
+                continue
+            if tier == "deep" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and deep):
                 continue
             if (tier == "late") != (rate is not None):  # a climb -> descent transition: LATE_TRANSITS
                 continue
@@ -1646,9 +1669,12 @@ def _mixed_search(model, rises, tread, junction):
                 tabs = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
             elif tier == "wide":
                 tabs = _wide_steps(model, rises, tread, k - 1, *ctx)
-            else:
+            elif tier == "late":
                 tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
-            more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
+            if tier == "deep":  # a step searched for this state, simulated as drawn (D81 (mixdeep))
+                more = deep_tried(model, rises, tread, k - 1, *ctx, lambda t: (t, *step(t, state, k)))
+            else:
+                more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
             tried += more
             good += [t for t in more if t[2] is not None]
         last = tried[-1][1] if tried else (errors[-1] if len(errors) > n0 else None)
@@ -1686,7 +1712,8 @@ def _mixed_search(model, rises, tread, junction):
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
                           + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
-        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)), last, used
+        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)
+                      + (haste(t[1]) if deep else 0.0)), last, used  # D81: the deep retry brakes
 
     verified = [0]
 
@@ -1701,7 +1728,7 @@ def _mixed_search(model, rises, tread, junction):
     clock, cpu = time.perf_counter(), time.process_time()
     while True:
         st, good, i, spare_tiers = frames[-1]
-        if i >= len(good) and spare_tiers is not None and sims[0] < SIM_BUDGET * len(rises):
+        if i >= len(good) and spare_tiers is not None and sims[0] < budget:
             # This step's clean candidates are spent: first its fallback tiers that it did not need
             # (D73): a step between very different descents may leave a state only another shape of
             # the step before's lets the next step leave.
@@ -1715,7 +1742,7 @@ def _mixed_search(model, rises, tread, junction):
             # This step's clean candidates are spent: the next best of the step before, within
             # BACKTRACK steps of the furthest one reached (a transition step that lands clean may
             # leave a state the descent after it cannot leave; bounded, so a plan stays cheap).
-            spare = sims[0] < SIM_BUDGET * len(rises)
+            spare = sims[0] < budget
             if len(frames) >= deepest - BACKTRACK + 2 and len(frames) > 1 and spare:
                 frames.pop()
                 frames[-1][2] += 1
@@ -1753,7 +1780,7 @@ def _mixed_search(model, rises, tread, junction):
             good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
             ctx = None  # a refusal)
         if good_next:
-            rest = {"near", "wide", "late"} - used
+            rest = {"near", "wide", "late", *(("deep",) if deep else ())} - used
             frames.append([nxt, good_next, 0, (ctx, rate, rest) if rest and ctx is not None else None])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included

@@ -1,0 +1,90 @@
+"""The "deep" tier of a mixed staircase's plan: a descent step searched for the state the biped is in.
+
+A random descent over the small biped's whole range (-0.07 ... -0.01 m, docs/decisions.md D81 (mixdeep))
+jumps by several centimetres between stairs, up and down. After such a jump the tabulated shapes,
+re-anchored at the post-impact state (:func:`~bipedlab.gaits.tzafestas.descent_step`), put the foot
+down on the stance tread before its nose, scuff the nose or slip: they were designed for the periodic
+step of their own rise. This tier searches the held descent step's own parameters for the actual
+post-impact state instead: the swing knee's bend at touchdown, the step time, the swing's and the
+stance knee's fractions of it, the swing knee's lift and its instant, the stance knee's bend at
+touchdown and the instant it starts yielding (:data:`DEEP_NAMES`). The held touchdown posture is
+the actual rise's (Tzafestas et al. 1996 §4.3: the height difference measured each step), the torso
+vertical (§4.3 (ii)), and every candidate is simulated for the step from the state on the nominal
+model and kept only if clean (the mixed plan's check: admissible impact, Chevallereau et al. 2004
+eq. (20), (23), no contact event, the foot on its tread and clear of every edge).
+
+The search is a seeded random search in the box :data:`DEEP_LO` ... :data:`DEEP_HI`, preceded by the
+sets that covered the most measured refusals (:data:`DEEP_COVER`): it stops at :data:`DEEP_ENOUGH`
+clean steps or after :data:`DEEP_DRAWS` draws. What the plan then ranks and backtracks over is the
+mixed plan's (:func:`~bipedlab.gaits.stair_designs._mixed_search`); the tier is tried only in the
+retry of a plan refused without it, so a plan that walked before is unchanged bit for bit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: The held descent step's parameters the tier searches (:func:`~bipedlab.gaits.tzafestas.descent_step`).
+DEEP_NAMES = ("swing_knee", "step_time", "swing_fraction", "knee_fraction", "knee_lift", "lift_fraction",
+              "stance_knee", "yield_fraction")
+#: The box the random draws come from: the descent table's rows span swing knee 0.08-0.14 rad, step time
+#: 0.35-0.48 s, knee fraction 0.5-0.8, stance knee 0-0.9 rad, yield 0-0.36; after a jump the clean steps
+#: were slower (0.7-1.1 s, the knee yielding over the whole step; D81), hence the wider box.
+DEEP_LO = (0.06, 0.35, 0.35, 0.5, 0.6, 0.3, 0.0, 0.0)
+DEEP_HI = (0.3, 1.2, 0.7, 1.2, 1.6, 0.55, 1.1, 0.8)
+#: Tried first, in order: the draws of a 500-draw search (``benchmarks/mixed_deep.py``) that covered
+#: the most refused states of the uniform random descents over -0.07 ... -0.01 m (D81).
+DEEP_COVER = (
+    (0.279, 1.005, 0.391, 0.893, 1.207, 0.52, 0.568, 0.49),
+)
+#: The tier stops at this many clean steps (the backtracking's alternatives) or this many random draws.
+DEEP_ENOUGH, DEEP_DRAWS = 3, 60
+#: The deep retry's budget (simulated steps a stair; the tabled search's is ``SIM_BUDGET``, 40): the
+#: searched steps cost up to ``DEEP_DRAWS`` each.
+DEEP_BUDGET = 80
+#: Over consecutive deep stairs the biped gathers speed (arriving at 2.9 rad/s after -0.057 m against the
+#: -0.06 m cycle's 2.27), and from a fast arrival no step is clean: the stance foot slips 2-30 ms after
+#: the impact (400 draws, none clean; D81). So the deep retry ranks a clean step arriving faster than
+#: ``DEEP_CALM`` (rad/s) lower, by ``DEEP_HASTE`` (of the support margin, in tenths of the weight) per
+#: rad/s, and a deep step arriving faster than ``DEEP_FASTEST`` does not count as one of the tier's clean.
+DEEP_CALM, DEEP_HASTE, DEEP_FASTEST = 2.2, 5.0, 2.5
+#: Where the tier is tried: the (model, tread in mm) it was measured at.
+DEEP_TIER = {("tzafestas-small", 362)}
+
+
+def deep_options(k, rises):
+    """The parameter sets the tier tries for step ``k`` of the staircase ``rises``, in order: the cover's,
+    then :data:`DEEP_DRAWS` random draws seeded by the step and its two rises (a plan is reproducible)."""
+    seed = (k, int(round(rises[k] * 1e4)), int(round(rises[k - 1] * 1e4)) if k else 0)
+    rng = np.random.default_rng([abs(s) for s in seed])
+    draws = rng.uniform(DEEP_LO, DEEP_HI, (DEEP_DRAWS, len(DEEP_LO)))
+    for x in (*DEEP_COVER, *draws):
+        yield dict(zip(DEEP_NAMES, (float(v) for v in x), strict=True))
+
+
+def deep_tried(model, rises, tread, j, th, dth, arrival, try_table):
+    """Step j (a descent after a descent) searched from its post-impact state ``th, dth``: the tried
+    candidates as ``try_table(table)`` returns them ((table, result, margin or None); result None: could
+    not be simulated), drawn until :data:`DEEP_ENOUGH` are clean. ``arrival``: the stance rate before
+    the impact that left the state (unused by the draws; the plan's context)."""
+    from .tzafestas import descent_step
+
+    tried, clean = [], 0
+    for opts in deep_options(j, rises):
+        try:
+            table = descent_step(model, rises[j], th, dth, tread=tread, **opts)
+        except ValueError:  # no held touchdown posture with these knees at this rise
+            continue
+        t = try_table(table)
+        if t[1] is None:
+            continue
+        tried.append(t)
+        clean += t[2] is not None and float(t[1].impacts[0].dtheta_minus[0]) <= DEEP_FASTEST
+        if clean >= DEEP_ENOUGH:
+            break
+    return tried
+
+
+def haste(result):
+    """The deep retry's penalty on a clean step ``result`` that arrives fast (:data:`DEEP_CALM`)."""
+    return DEEP_HASTE * max(0.0, float(result.impacts[0].dtheta_minus[0]) - DEEP_CALM)
