@@ -62,11 +62,15 @@ def deep_options(k, rises):
         yield dict(zip(DEEP_NAMES, (float(v) for v in x), strict=True))
 
 
-def deep_tried(model, rises, tread, j, th, dth, arrival, try_table):
+def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, try_next=None):
     """Step j (a descent after a descent) searched from its post-impact state ``th, dth``: the tried
     candidates as ``try_table(table)`` returns them ((table, result, margin or None); result None: could
-    not be simulated), drawn until :data:`DEEP_ENOUGH` are clean. ``arrival``: the stance rate before
-    the impact that left the state (unused by the draws; the plan's context)."""
+    not be simulated), drawn until :data:`DEEP_ENOUGH` are clean and arrive no faster than
+    :data:`DEEP_FASTEST`. ``arrival``: the stance rate before the impact that left the state (the plan's
+    context). Given ``state`` (step j's :class:`~bipedlab.sim.simulate.InitialState`) and ``try_next``
+    (``try_next(table, state)``: step j + 1 simulated, (result, margin or None)), each clean step is
+    also scored by the step after it (:func:`_leaves`): one that leaves no clean next step among the
+    next rise's own design and :data:`LOOK_DRAWS` draws ranks after every one that does."""
     from .tzafestas import descent_step
 
     tried, clean = [], 0
@@ -78,13 +82,55 @@ def deep_tried(model, rises, tread, j, th, dth, arrival, try_table):
         t = try_table(table)
         if t[1] is None:
             continue
+        if t[2] is not None and try_next is not None and not _leaves(model, rises, tread, j, t[1], state,
+                                                                     try_next):
+            t = (t[0], t[1], t[2] - DEAD_END)
         tried.append(t)
-        clean += t[2] is not None and float(t[1].impacts[0].dtheta_minus[0]) <= DEEP_FASTEST
+        clean += t[2] is not None and t[2] > -DEAD_END / 2 and not hasty(t[1])
         if clean >= DEEP_ENOUGH:
             break
     return tried
 
 
+#: The draws of the next step a deep step's lookahead tries (:func:`_leaves`), and the rank (support
+#: margin, tenths of the weight) a deep step leaving none loses.
+LOOK_DRAWS, DEAD_END = 12, 100.0
+
+
+def _leaves(model, rises, tread, j, r, state, try_next):
+    """Whether step j's clean result ``r`` leaves a clean step j + 1: the next rise's own design
+    re-anchored, else one of :data:`LOOK_DRAWS` of the tier's draws (True where no step j + 1 is a
+    descent: the plan's own candidates decide)."""
+    from ..sim.simulate import InitialState
+    from .stair_designs import stair_design
+    from .tzafestas import descent_step
+
+    if j + 1 >= len(rises) or rises[j + 1] >= 0.0:
+        return True
+    imp = r.impacts[0]
+    th, dth = model.relabel(imp.theta, imp.dtheta_plus)
+    nxt = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
+    try:
+        own = [{k: v for k, v in stair_design(model.name, rises[j + 1], tread).items() if k != "start_rate"}]
+    except ValueError:
+        own = []
+    draws = deep_options(j + 1, rises)
+    for opts in (*own, *(next(draws) for _ in range(LOOK_DRAWS))):
+        try:
+            table = descent_step(model, rises[j + 1], th, dth, tread=tread, **opts)
+        except ValueError:
+            continue
+        out = try_next(table, nxt)
+        if out[1] is not None:
+            return True
+    return False
+
 def haste(result):
     """The deep retry's penalty on a clean step ``result`` that arrives fast (:data:`DEEP_CALM`)."""
     return DEEP_HASTE * max(0.0, float(result.impacts[0].dtheta_minus[0]) - DEEP_CALM)
+
+
+def hasty(result):
+    """Whether a clean step ``result`` arrives faster than :data:`DEEP_FASTEST`: in the deep retry, a step
+    whose clean candidates all do also gets the deep tier (a slower one, to brake)."""
+    return float(result.impacts[0].dtheta_minus[0]) > DEEP_FASTEST

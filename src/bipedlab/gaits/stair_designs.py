@@ -1633,7 +1633,7 @@ def _mixed_search(model, rises, tread, junction, deep=False):
     errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
     wide = _key(model.name, 0.0, tread)[::2] in WIDE_TIER  # (model, tread mm)
-    from ._mixed_deep import DEEP_BUDGET, deep_tried, haste
+    from ._mixed_deep import DEEP_BUDGET, deep_tried, haste, hasty
 
     budget = (DEEP_BUDGET if deep else SIM_BUDGET) * len(rises)  # the deep retry's (D81)
 
@@ -1651,7 +1651,8 @@ def _mixed_search(model, rises, tread, junction, deep=False):
         good = [t for t in tried if t[2] is not None]
         used = set()
         for tier in ("near", "wide", "deep", "late"):
-            if (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or ctx is None:
+            done = good and not (tier == "deep" and deep and all(hasty(t[1]) for t in good))  # D81: brake
+            if (tiers is None and done) or (tiers is not None and tier not in tiers) or k < 2 or ctx is None:
                 continue
             if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and wide):
                 continue
@@ -1672,7 +1673,8 @@ def _mixed_search(model, rises, tread, junction, deep=False):
             elif tier == "late":
                 tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
             if tier == "deep":  # a step searched for this state, simulated as drawn (D81 (mixdeep))
-                more = deep_tried(model, rises, tread, k - 1, *ctx, lambda t: (t, *step(t, state, k)))
+                more = deep_tried(model, rises, tread, k - 1, *ctx, lambda t: (t, *step(t, state, k)), state,
+                                  lambda t, s: step(t, s, k + 1))
             else:
                 more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
             tried += more
