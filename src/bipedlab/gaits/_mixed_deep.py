@@ -41,7 +41,7 @@ DEEP_COVER = (
 DEEP_ENOUGH, DEEP_DRAWS = 3, 60
 #: The deep retry's budget (simulated steps a stair; the tabled search's is ``SIM_BUDGET``, 40): the
 #: searched steps cost up to ``DEEP_DRAWS`` each.
-DEEP_BUDGET = 80
+DEEP_BUDGET = 150
 #: Over consecutive deep stairs the biped gathers speed (arriving at 2.9 rad/s after -0.057 m against the
 #: -0.06 m cycle's 2.27), and from a fast arrival no step is clean: the stance foot slips 2-30 ms after
 #: the impact (400 draws, none clean; D81). So the deep retry ranks a clean step arriving faster than
@@ -52,13 +52,42 @@ DEEP_CALM, DEEP_HASTE, DEEP_FASTEST = 2.2, 5.0, 2.5
 DEEP_TIER = {("tzafestas-small", 362)}
 
 
-def deep_options(k, rises):
+def _rows(model_name, tread):
+    """The shapes of the tabulated descents (each row, and the branch rows of D63) as vectors of
+    :data:`DEEP_NAMES`: the centres of the tier's local draws."""
+    from .stair_designs import BAND_BRANCHES, DESCENT_BRANCHES, _options, stair_design, tabulated
+
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    band = BAND_BRANCHES.get((name, mm), set())
+    shapes = [stair_design(model_name, r, tread, branches=False) for r in tabulated(model_name, tread, -1)]
+    shapes += [_options(row, -1.0) for key, rows in DESCENT_BRANCHES.get((name, mm), {}).items()
+               if key not in band for row, _ in rows.values()]  # fmt: skip
+    return np.array([[o.get(n, 0.0) for n in DEEP_NAMES] for o in shapes])
+
+
+#: The local draws' spread: each parameter of a tabulated row scaled by 1 + this times a standard normal
+#: draw, the step time by a uniform draw of :data:`DEEP_PACES` (the tabulated shapes re-anchored walk
+#: only paced, D44, and after a jump the clean steps were the slow ones, D81).
+DEEP_SPREAD, DEEP_PACES = 0.12, (0.8, 2.0)
+
+
+def deep_options(k, rises, model_name="tzafestas-small", tread=0.362):
     """The parameter sets the tier tries for step ``k`` of the staircase ``rises``, in order: the cover's,
-    then :data:`DEEP_DRAWS` random draws seeded by the step and its two rises (a plan is reproducible)."""
+    then :data:`DEEP_DRAWS` random draws seeded by the step and its two rises (a plan is reproducible),
+    alternately about a tabulated row (:data:`DEEP_SPREAD`, :data:`DEEP_PACES`) and uniform in the box."""
     seed = (k, int(round(rises[k] * 1e4)), int(round(rises[k - 1] * 1e4)) if k else 0)
     rng = np.random.default_rng([abs(s) for s in seed])
-    draws = rng.uniform(DEEP_LO, DEEP_HI, (DEEP_DRAWS, len(DEEP_LO)))
-    for x in (*DEEP_COVER, *draws):
+    rows = _rows(model_name, tread)
+    for x in DEEP_COVER:
+        yield dict(zip(DEEP_NAMES, (float(v) for v in x), strict=True))
+    for i in range(DEEP_DRAWS):
+        if i % 2:
+            x = rng.uniform(DEEP_LO, DEEP_HI)
+        else:
+            x = rows[rng.integers(len(rows))] * (1.0 + DEEP_SPREAD * rng.standard_normal(len(DEEP_NAMES)))
+            x[1] *= rng.uniform(*DEEP_PACES)
+            x = np.clip(x, 0.0, None)
+            x[6] = min(x[6], 1.2)  # the stance knee within what a posture takes
         yield dict(zip(DEEP_NAMES, (float(v) for v in x), strict=True))
 
 
@@ -74,7 +103,7 @@ def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, 
     from .tzafestas import descent_step
 
     tried, clean = [], 0
-    for opts in deep_options(j, rises):
+    for opts in deep_options(j, rises, model.name, tread):
         try:
             table = descent_step(model, rises[j], th, dth, tread=tread, **opts)
         except ValueError:  # no held touchdown posture with these knees at this rise
@@ -94,7 +123,7 @@ def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, 
 
 #: The draws of the next step a deep step's lookahead tries (:func:`_leaves`), and the rank (support
 #: margin, tenths of the weight) a deep step leaving none loses.
-LOOK_DRAWS, DEAD_END = 12, 100.0
+LOOK_DRAWS, DEAD_END = 6, 100.0
 
 
 def _leaves(model, rises, tread, j, r, state, try_next):
@@ -114,7 +143,7 @@ def _leaves(model, rises, tread, j, r, state, try_next):
         own = [{k: v for k, v in stair_design(model.name, rises[j + 1], tread).items() if k != "start_rate"}]
     except ValueError:
         own = []
-    draws = deep_options(j + 1, rises)
+    draws = deep_options(j + 1, rises, model.name, tread)
     for opts in (*own, *(next(draws) for _ in range(LOOK_DRAWS))):
         try:
             table = descent_step(model, rises[j + 1], th, dth, tread=tread, **opts)
