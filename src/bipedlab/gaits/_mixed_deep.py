@@ -32,8 +32,8 @@ DEEP_NAMES = ("swing_knee", "step_time", "swing_fraction", "knee_fraction", "kne
 #: were slower (0.7-1.1 s, the knee yielding over the whole step; D81), hence the wider box.
 DEEP_LO = (0.06, 0.35, 0.35, 0.5, 0.6, 0.3, 0.0, 0.0)
 DEEP_HI = (0.3, 1.2, 0.7, 1.2, 1.6, 0.55, 1.1, 0.8)
-#: Tried first, in order: the draws of a 500-draw search (``benchmarks/mixed_deep.py``) that covered
-#: the most refused states of the uniform random descents over -0.07 ... -0.01 m (D81).
+#: Tried first: the draw of a 500-draw search in the box that was clean from the most (8 of 9) states
+#: the tabled plan refused the uniform random descents over -0.07 ... -0.01 m at (seeds 0-9, D81).
 DEEP_COVER = (
     (0.279, 1.005, 0.391, 0.893, 1.207, 0.52, 0.568, 0.49),
 )

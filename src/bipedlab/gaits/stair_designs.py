@@ -1852,8 +1852,10 @@ def _periodic_table(model, rise, tread, options):
 #: range over which the random staircases were verified (D44: -0.03 m; D73: -0.04 m, 50 uniform draws at
 #: seeds 0-9, 100 at seeds 0-7 and 50-step random walks of 1 cm at seeds 0-9 plan and walk; to -0.045 m
 #: seeds 0, 3, 6 of 0-9 are refused, to -0.05 m all ten, a step after a jump of 3 cm or more up out of
-#: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9).
-RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
+#: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9; D81 (mixdeep):
+#: -0.045 m, the same staircases at every seed with the deep tier's retry, and the 1 cm walks to -0.07 m at
+#: 10 of 10; to -0.05 m 8 of 10 uniform draws walk, a jump up out of a deep stair slipping).
+RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
 #: (model, tread in mm) -> the lowest rise (m) a random climb draws: the range over which the random
 #: staircases were verified (D48, D55), so that the low climbs tabulated since (0.01-0.04 m, D69 (lowsmall))
 #: leave every seeded staircase as it was.
@@ -1912,6 +1914,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     rng = np.random.default_rng(seed)
     if sign == 0 and flight is None:
+        if deepest is None and (name, mm) in MIXED_REGION:  # the region of both signs' depth, not the random
+            deepest = MIXED_REGION[(name, mm)][0][0]  # descents' (D81 (mixdeep) moved that one deeper)
         (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest) for s in (-1, 1))
         walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
         u, out = rng.uniform(0.0, span), []

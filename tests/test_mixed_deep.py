@@ -1,0 +1,92 @@
+"""Random descents over more of the small biped's descent range: the "deep" tier of the mixed plan
+(docs/decisions.md D81 (mixdeep), bipedlab.gaits._mixed_deep): where the plan of the tabulated shapes is
+refused, the search again with a held descent step searched for the post-impact state.
+
+Every walk is checked on the simulated trajectory (computed torque, lambda = 150, exact model,
+mu = 0.66) by test_stair_designs._check_walk: each impact admissible (Chevallereau eq. (20), (23)
+recomputed from the recorded impulse), the reaction inside the cone, no contact event, every foot on
+its own tread, the swing foot never below the staircase.
+"""
+
+import numpy as np
+import pytest
+
+from bipedlab.gaits import _mixed_deep as MD
+from bipedlab.gaits import stair_designs as SD
+from bipedlab.planning import PlanRefused
+from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
+
+KEY = ("tzafestas-small", 362)
+#: The deepest random descent verified before D81 (D73): the tabled plan's.
+OLD_DEEPEST = -0.04
+#: A 10-step uniform random descent over the whole range (-0.07 ... -0.01 m) that the tabled plan refuses
+#: at step 2 (-0.011 -> -0.051 m) and the deep retry plans in ~1.2 s of CPU (quick). No 10-step staircase
+#: drawn to -0.045 m at seeds 0-9 needs the retry (their first refusals come later).
+QUICK_SEED = 8
+
+
+def test_the_deep_draws_are_reproducible_and_inside_what_a_step_takes():
+    rises = SD.random_staircase(KEY[0], TREAD, 12, seed=2, deepest=-0.07)
+    a = list(MD.deep_options(5, rises))
+    b = list(MD.deep_options(5, rises))
+    assert a == b and len(a) == len(MD.DEEP_COVER) + MD.DEEP_DRAWS
+    assert a != list(MD.deep_options(6, rises))  # seeded by the step and its rises
+    x = np.array([[o[n] for n in MD.DEEP_NAMES] for o in a])
+    assert np.all(x >= 0.0) and np.all(x[:, 6] <= 1.2)
+    box = x[len(MD.DEEP_COVER) + 1::2]  # every other draw is uniform in the box
+    assert np.all(box >= MD.DEEP_LO) and np.all(box <= MD.DEEP_HI)
+    assert MD.haste(_Arrival(MD.DEEP_CALM - 0.1)) == 0.0
+    assert MD.haste(_Arrival(MD.DEEP_CALM + 0.2)) == pytest.approx(0.2 * MD.DEEP_HASTE)
+    assert MD.hasty(_Arrival(MD.DEEP_FASTEST + 0.01)) and not MD.hasty(_Arrival(MD.DEEP_FASTEST - 0.01))
+
+
+class _Arrival:
+    """A result whose one impact arrives at ``rate`` (rad/s)."""
+
+    def __init__(self, rate):
+        imp = type("Impact", (), {"dtheta_minus": np.array([rate, 0.0, 0.0, 0.0, 0.0])})
+        self.impacts = (imp,)
+
+
+def test_random_descents_are_drawn_down_to_the_new_depth():
+    deepest = SD.RANDOM_DESCENT_DEEPEST[KEY]
+    assert deepest < OLD_DEEPEST
+    rises = np.array(SD.random_staircase(KEY[0], TREAD, 400, seed=3))
+    assert rises.min() >= deepest and rises.min() < deepest + 0.002 and rises.max() <= -0.01
+
+
+def test_a_10_step_random_descent_over_the_whole_range_is_walked_by_the_deep_tier():
+    """Refused by the tabulated shapes (a jump of 4 cm down: the foot comes down on the stance tread before
+    its nose), planned by the retry with the searched step, and walked clean."""
+    rises = SD.random_staircase(KEY[0], TREAD, 10, seed=QUICK_SEED, deepest=-0.07)
+    assert min(rises) < SD.RANDOM_DESCENT_DEEPEST[KEY] and max(np.abs(np.diff(rises))) > 0.03
+    SD._mixed_plan.cache_clear()
+    try:
+        with pytest.raises(PlanRefused, match="on the nominal model"):
+            SD._mixed_tabled(SMALL, rises, TREAD)
+        m = _check_walk(_mixed(rises), rises)
+    finally:
+        SD._mixed_plan.cache_clear()
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(10))
+def test_seeded_uniform_random_descents_of_50_steps_in_the_new_range_walk(seed):
+    rises = SD.random_staircase(KEY[0], TREAD, 50, seed=seed)
+    _check_walk(_mixed(rises), rises)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(8))
+def test_seeded_uniform_random_descents_of_100_steps_in_the_new_range_walk(seed):
+    rises = SD.random_staircase(KEY[0], TREAD, 100, seed=seed)
+    _check_walk(_mixed(rises), rises)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(10))
+def test_seeded_random_walks_of_1_cm_down_to_the_deepest_row_walk(seed):
+    """Over the whole tabulated range -0.07 ... -0.01 m; seed 7 was refused at step 29 before D81."""
+    rises = SD.random_staircase(KEY[0], TREAD, 50, seed=seed, step=0.01, deepest=-0.07)
+    _check_walk(_mixed(rises), rises)
