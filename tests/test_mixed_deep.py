@@ -70,6 +70,19 @@ def test_a_10_step_random_descent_over_the_whole_range_is_walked_by_the_deep_tie
     assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
 
 
+def test_the_d67_staircase_with_a_7_cm_middle_stair_now_walks():
+    """(-0.02, -0.07, -0.02): refused at step 2 (D67, D73: the foot slipped onto -0.02 m after -0.07 m),
+    planned by the deep retry since D81."""
+    rises = (-0.02, -0.07, -0.02)
+    SD._mixed_plan.cache_clear()
+    try:
+        with pytest.raises(PlanRefused, match=r"step 2 \(onto a rise of -0.02 m from one of -0.07 m\)"):
+            SD._mixed_tabled(SMALL, rises, TREAD)
+        _check_walk(_mixed(rises), rises)
+    finally:
+        SD._mixed_plan.cache_clear()
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(10))
 def test_seeded_uniform_random_descents_of_50_steps_in_the_new_range_walk(seed):

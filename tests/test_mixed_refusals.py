@@ -37,22 +37,24 @@ def _refused(rises, tread=TREAD, model=SMALL):
 
 def test_the_reported_staircase_is_refused_naming_the_step():
     """``--stair-height=-0.03,-0.05,-0.03`` (D63's report: "dtheta must be finite" on main before it) was
-    refused naming step 2 (D67); since D73 (the wide tier) it plans. A staircase of the same shape with a
-    7 cm middle stair is refused, naming step 2 and the two rises it joins, and the range."""
+    refused naming step 2 (D67); since D73 (the wide tier) it plans, and since D81 (the deep tier) so does
+    the same shape with a 7 cm middle stair (tests/test_mixed_deep.py walks it). A staircase still refused
+    (no transition from a 10 cm climb onto -0.05 m) is refused naming step 2, the two rises it joins and
+    the range."""
     assert len(SD.mixed_staircase_gait(SMALL, (-0.03, -0.05, -0.03), TREAD).reference.tables) == 3
-    msg = _refused((-0.02, -0.07, -0.02))
-    assert msg.startswith("mixed staircase -0.02, -0.07, -0.02: step 2 (onto a rise of -0.02 m from one "
-                          "of -0.07 m)")  # fmt: skip
+    msg = _refused((0.10, 0.10, -0.05, -0.05))
+    assert msg.startswith("mixed staircase 0.1, 0.1, -0.05, -0.05: step 2 (onto a rise of -0.05 m from one "
+                          "of 0.1 m)")  # fmt: skip
     assert RANGE in msg and "must be finite" not in msg
 
 
 def test_the_reported_staircase_on_the_command_line_exits_2(capsys):
     from bipedlab import cli
 
-    rc = cli.main(["walk", "--terrain", "stairs", "--stair-height=-0.02,-0.07,-0.02", "--steps", "3"])
+    rc = cli.main(["walk", "--terrain", "stairs", "--stair-height=0.1,0.1,-0.05,-0.05", "--steps", "4"])
     err = capsys.readouterr().err
     assert rc == 2
-    assert "step 2 (onto a rise of -0.02 m" in err and "Traceback" not in err and "must be finite" not in err
+    assert "step 2 (onto a rise of -0.05 m" in err and "Traceback" not in err and "must be finite" not in err
 
 
 def _failing_simulate(monkeypatch, fails):

@@ -233,7 +233,7 @@ def test_a_random_walk_of_both_signs_crosses_level_ground_in_one_step():
     down, up = SD.tabulated("tzafestas-small", TREAD, -1), SD.tabulated("tzafestas-small", TREAD)
     up = [SD._drawn_range("tzafestas-small", TREAD, 1)[0], up[-1]]  # verified climbs (RANDOM_CLIMB_LOWEST)
     rises = np.array(SD.random_staircase("tzafestas-small", TREAD, 400, seed=2, sign=0, flight=None))
-    deepest = SD.RANDOM_DESCENT_DEEPEST[("tzafestas-small", 362)]
+    deepest = SD.MIXED_REGION[("tzafestas-small", 362)][0][0]  # its depth (D81: not the random descents')
     assert np.all(((rises >= deepest) & (rises <= down[-1])) | ((rises >= up[0]) & (rises <= up[-1])))
     # the step between neighbours, with the gap (down[-1], up[0]) contracted, is at most 1 cm
     contracted = np.where(rises > 0, rises - (up[0] - down[-1]), rises)
