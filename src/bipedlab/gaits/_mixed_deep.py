@@ -24,6 +24,9 @@ from __future__ import annotations
 
 import numpy as np
 
+#: What building a drawn step may raise from an unusual state (as the mixed plan's ``_FAILURES``, D67).
+_FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError)
+
 #: The held descent step's parameters the tier searches (:func:`~bipedlab.gaits.tzafestas.descent_step`).
 DEEP_NAMES = ("swing_knee", "step_time", "swing_fraction", "knee_fraction", "knee_lift", "lift_fraction",
               "stance_knee", "yield_fraction")
@@ -106,7 +109,7 @@ def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, 
     for opts in deep_options(j, rises, model.name, tread):
         try:
             table = descent_step(model, rises[j], th, dth, tread=tread, **opts)
-        except ValueError:  # no held touchdown posture with these knees at this rise
+        except _FAILURES:  # no held touchdown posture with these knees at this rise, a singular start
             continue
         t = try_table(table)
         if t[1] is None:
@@ -147,7 +150,7 @@ def _leaves(model, rises, tread, j, r, state, try_next):
     for opts in (*own, *(next(draws) for _ in range(LOOK_DRAWS))):
         try:
             table = descent_step(model, rises[j + 1], th, dth, tread=tread, **opts)
-        except ValueError:
+        except _FAILURES:  # as in deep_tried
             continue
         out = try_next(table, nxt)
         if out[1] is not None:
