@@ -136,7 +136,8 @@ def test_a_descent_beyond_another_tread_s_table_is_refused_with_the_measured_rea
     down = SD.tabulated("tzafestas-small", tread, -1)
     with pytest.raises(ValueError) as e:
         SD.stair_design("tzafestas-small", down[0] - 0.01, tread)
-    assert f"descends {down[-1]:.2f} to {down[0]:.2f} m at tread {tread:g} m" in str(e.value)
+    span = f"{down[0]:.2f} m" if len(down) == 1 else f"{down[-1]:.2f} to {down[0]:.2f} m"  # one row: no range
+    assert f"descends {span} at tread {tread:g} m" in str(e.value)
     assert SD.DESCENT_LIMIT[("tzafestas-small", mm)] in str(e.value)
 
 
