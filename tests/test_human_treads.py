@@ -3,6 +3,7 @@ D76 (humantread)): rows at treads 0.50 and 0.56 m continued in tread from the 0.
 between blended from them (D72 (treadgrid)), walked and checked on the simulated trajectory; a rise
 without a row at the new tread is refused there naming the range."""
 
+import numpy as np
 import pytest
 
 import stair_checks
@@ -16,6 +17,10 @@ HUMAN = "tzafestas-human"
 NEW_ROWS = sorted(k for k in SD.STAIR_TABLE if k[0] == HUMAN and k[2] != 533)
 #: The blend sample walked 20 stairs (D76): halfway between the rows, every whole centimetre designed there.
 SAMPLE_TREADS = (0.515, 0.545)
+#: The climbs between 0.50 and 0.533 m (D84 (humanmid)): the interval's 0.533 m end is branch rows.
+MID = (HUMAN, 500, 533, 1)
+#: Their sample, walked 20 stairs: every 5 mm strictly between the two treads.
+MID_TREADS = (0.505, 0.51, 0.515, 0.52, 0.525, 0.53)
 
 
 def _row_id(key):
@@ -44,6 +49,44 @@ def test_a_descent_at_an_untabulated_human_tread_walks_twenty_stairs_cleanly():
     assert SD.walk_margin(r, -0.03, 0.515, 20) > 0.0
 
 
+def test_a_climb_between_the_0_50_and_0_533_m_rows_walks_twenty_stairs_cleanly():
+    """0.10 m at 0.515 m (refused before D84: the blend's stance foot slipped in step 2), CT on the exact
+    model, on the trajectory; the design is the 0.50 m row blended with the 0.533 m end's branch row (not
+    the 0.533 m table row), its reach matched to the tread."""
+    h, d = 0.10, 0.515
+    a = (d - 0.50) / (0.533 - 0.50)
+    lo = np.array(SD.STAIR_TABLE[(HUMAN, 10, 500)][0])
+    hi = np.array(SD.TREAD_BRANCHES[MID][533][10][0])
+    assert np.abs(hi - np.array(SD.STAIR_TABLE[(HUMAN, 10, 533)][0])).max() > 1.0  # another row (hip_rate)
+    want = SD._options((1 - a) * lo + a * hi)
+    got = SD.stair_design(HUMAN, h, d)
+    for k in set(want) - {"reach"}:
+        assert got[k] == pytest.approx(want[k], abs=1e-12), k
+    r = SE.simulate_case(models.get(HUMAN), h, d, got, steps=20)
+    assert_clean_climb(r, h, d)
+    assert SD.corner_clearance(r, (h,) * 22, d) > 0.005
+    assert abs(stair_checks.stride(r) - d) < SD.STRIDE_TOLERANCE
+    assert SD.walk_margin(r, h, d, 20) > 0.0
+
+
+def test_the_reach_matching_backs_off_a_secant_step_whose_walk_fails(monkeypatch):
+    """The blend of the two treads' table rows at 0.10 m, 0.515 m strides 7.6 mm long; the secant's first
+    step (1.5 mm of reach per mm of stride, the small biped's) overshoots: the human's stride moves ~5 mm per
+    mm of reach, and that walk fails. Before D84 the matching gave up there and kept the long stride; now it
+    halves the step back and the matched stride is within 0.2 mm of the tread."""
+    monkeypatch.delitem(SD.TREAD_BRANCHES, MID)  # the plain blend of the table rows (as D76 walked it)
+    h, d, m = 0.10, 0.515, models.get(HUMAN)
+    o = SD.tread_blend(HUMAN, h, d, match=False)
+    own = SD.simulate_design(m, h, d, o, steps=SD.MATCH_STEPS)
+    err = stair_checks.stride(own, SD.STRIDE_MEAN) - d
+    assert err > 2 * SD.STRIDE_TOLERANCE
+    first = SD.simulate_design(m, h, d, {**o, "reach": o["reach"] + 1.5 * err}, steps=SD.MATCH_STEPS)
+    assert not first.status.success or first.n_steps < SD.MATCH_STEPS  # the first secant step's walk fails
+    reach = SD.matched_reach(HUMAN, h, d, tuple(sorted(o.items())))
+    on = SD.simulate_design(m, h, d, {**o, "reach": reach}, steps=SD.MATCH_STEPS)
+    assert abs(stair_checks.stride(on, SD.STRIDE_MEAN) - d) < 2e-4
+
+
 def test_the_new_rows_are_contiguous_centimetres_with_their_corners_measured():
     """Each new tread's rows of one sign are whole centimetres 1 cm apart (the lookup interpolates only
     between such), each with its stored 60-step margin at least the table's and its 45 % corners measured."""
@@ -59,8 +102,8 @@ def test_the_new_rows_are_contiguous_centimetres_with_their_corners_measured():
 
 def test_a_rise_beyond_the_new_tread_s_rows_is_refused_naming_the_range():
     """At a new tread and between it and 0.533 m, a rise with no row there is refused, naming the range
-    at that tread (from the table) and why it ends, not walked; the climbs between 0.50 and 0.533 m, whose
-    blend was walked and strides long (D76), are refused saying so."""
+    at that tread (from the table) and why it ends, not walked (the climbs between 0.50 and 0.533 m, refused
+    as a whole before D84, end where the 0.50 m rows do)."""
     up = SD.tabulated(HUMAN, 0.56)
     with pytest.raises(ValueError, match=rf"climbs {up[0]:.2f}-{up[-1]:.2f} m, .* at tread 0.56 m"):
         SD.stair_design(HUMAN, up[-1] + 0.02, 0.56)
@@ -69,9 +112,12 @@ def test_a_rise_beyond_the_new_tread_s_rows_is_refused_naming_the_range():
     blended = rf"climbs {lo:.2f}-{hi:.2f} m \(blended from treads 0.533 and 0.56 m\)"
     with pytest.raises(ValueError, match=blended):
         SD.stair_design(HUMAN, hi + 0.01, 0.545)
-    assert SD.tread_range(HUMAN, 0.515) is None and SD.tread_range(HUMAN, 0.515, -1)
-    with pytest.raises(ValueError, match="no climb is designed strictly between treads 0.5 and 0.533 m"):
-        SD.stair_design(HUMAN, 0.09, 0.515)
+    assert SD.tread_range(HUMAN, 0.515)[:2] == (0.07, 0.12)  # the 0.50 m rows' range (D84: walked)
+    with pytest.raises(ValueError, match=r"climbs 0.07-0.12 m \(blended from treads 0.5 and 0.533 m\).*: the "
+                                         r"rows at tread 0.5 m end at 0.12 m"):
+        SD.stair_design(HUMAN, 0.13, 0.515)
+    with pytest.raises(ValueError, match=r"the rows at tread 0.5 m start at 0.07 m"):
+        SD.stair_design(HUMAN, 0.06, 0.515)
     with pytest.raises(ValueError, match="at -0.06 m the blend of the two treads' rows has no periodic step"):
         SD.stair_design(HUMAN, -0.06, 0.515)  # 0.50 m has a -0.06 m row, but the blend there does not walk
     with pytest.raises(ValueError, match="tread 0.47 m"):
@@ -133,6 +179,36 @@ def test_the_blend_between_the_human_s_treads_walks_twenty_stairs_cleanly(rise, 
         assert abs(stair_checks.stride(r) - tread) < SD.STRIDE_TOLERANCE
     else:
         stair_checks.assert_clean_descent(r, rise, tread)
+
+
+def _mid_sample():
+    lo, hi = (round(v * 200) for v in SD.tread_range(HUMAN, 0.515)[:2])
+    return [(k / 200.0, d) for d in MID_TREADS for k in range(lo, hi + 1)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rise, tread", _mid_sample())
+def test_every_climb_between_0_50_and_0_533_m_walks_twenty_stairs_cleanly(rise, tread):
+    """D84's sample: every whole centimetre 0.07-0.12 m and the midpoints at every 5 mm strictly between the
+    0.50 and 0.533 m treads (66 pairs), CT on the exact model, 20 stairs clean on the trajectory: margin
+    positive, the swing foot 5 mm clear of every stair corner, the stride on the tread."""
+    r = SE.simulate_case(models.get(HUMAN), rise, tread, SD.stair_design(HUMAN, rise, tread), steps=20)
+    assert SD.walk_margin(r, rise, tread, 20) > 0.0
+    assert_clean_climb(r, rise, tread)
+    assert SD.corner_clearance(r, (rise,) * 22, tread) > 0.005
+    assert abs(stair_checks.stride(r) - tread) < SD.STRIDE_TOLERANCE
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("cm", sorted(SD.TREAD_BRANCHES[MID][533]))
+def test_the_0_533_m_end_s_branch_rows_walk_sixty_stairs_with_their_stored_margin(cm):
+    """Each branch row walks 60 stairs at 0.533 m itself, clean, at its stored margin >= MIN_MARGIN."""
+    x, stored = SD.TREAD_BRANCHES[MID][533][cm]
+    h = cm / 100.0
+    r = SD.simulate_design(models.get(HUMAN), h, 0.533, SD._options(x, h), steps=SD.VERIFY_STEPS)
+    m = SD.walk_margin(r, h, 0.533, SD.VERIFY_STEPS)
+    assert m == pytest.approx(stored, abs=1e-4) and m >= SD.MIN_MARGIN, cm
+    assert_clean_climb(r, h, 0.533, steps=SD.VERIFY_STEPS)
 
 
 @pytest.mark.slow

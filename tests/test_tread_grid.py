@@ -196,8 +196,8 @@ def test_the_refusals_inside_the_ranges_are_what_the_blend_does_there():
     assert SE.first_violation(r)[:2] == ("SLIP", 2)
     with pytest.raises(ValueError):  # no periodic step, or the stance leg stops before the touchdown
         SE.simulate_case(m, -0.035, 0.38, SD.tread_blend(SMALL, -0.035, 0.38), steps=20)
-    r = SE.simulate_case(m, 0.11, 0.32, SD.tread_blend(SMALL, 0.11, 0.32), steps=60)
-    assert SE.first_violation(r) is not None or r.n_steps < 60
+    r = SE.simulate_case(m, 0.11, 0.305, SD.tread_blend(SMALL, 0.11, 0.305), steps=60)
+    assert SE.first_violation(r) is not None or r.n_steps < 60  # at 0.31-0.349 m it walks since D84
 
 
 @pytest.mark.slow

@@ -588,17 +588,13 @@ def _options(x, rise=1.0) -> dict:
 #: ``why`` it is narrower than the rises both treads have (what the blend did beyond it).
 TREAD_LIMITS: dict = {
     ("tzafestas-small", 300, 350, 1): (
-        None, "at 0.31-0.34 m the blend of the 0.11-0.12 m climbs fails within 17-56 steps (an inadmissible "
-        "impact, the feet drifted onto a riser; 0.12 m at 0.34 m walks 60 stairs with its stride 1.8 mm off "
-        "the tread)"),
+        None, "at 0.301-0.305 m the blend of the 0.11-0.12 m climbs strides 5.5-15 mm short and trips or "
+        "slips within 25-53 steps (at 0.31-0.349 m, its reach matched since D84 (humanmid), it walks 60 "
+        "stairs but for 0.12 m at 0.32 m, its stride 2.1 mm long; before D84 it failed there too)"),
     ("tzafestas-small", 362, 400, -1): (
         (-0.01, -0.03), "below -0.03 m the 0.362 m rows are of another search (the stance knee bent "
         "0.23-0.88 rad, from -0.05 m its yield delayed) than the 0.40 m ones, and the blend has no periodic "
         "step or its stance leg stops before the touchdown (-0.035 m at 0.37-0.39 m)"),
-    ("tzafestas-human", 500, 533, 1): (
-        None, "at 0.505-0.525 m the blend of the 0.07-0.12 m climbs strides 2-7.5 mm long on its limit cycle "
-        "(20-step margins -0.2 to -2.8 at 0.08 and 0.10 m; matched_reach does not bring it back), 0.12 m "
-        "at 0.515 m slips in step 2 (D76 (humantread))"),
     ("tzafestas-human", 500, 533, -1): (
         (-0.01, -0.05), "at -0.06 m the blend of the two treads' rows has no periodic step or the stance leg "
         "reaches its touchdown angle before the reference holds the touchdown posture (0.505-0.525 m, D76 "
@@ -639,7 +635,24 @@ TREAD_HOLES: dict = {
 #: 0.355 and 0.362 m, 10 steps and 3 on the periodic step, 101-137 simulations, 15-22 s each; 60-step
 #: margins 0.293, 0.289, 0.300, 0.307, 0.311; the 0.362 m row continued the other way grazes the nose
 #: already at 0.345 m, 4.0 mm, margin -0.20).
+#:
+#: tzafestas-human, climbs between 0.50 and 0.533 m (D84 (humanmid)): the 0.50 m rows (the 0.533 m ones
+#: continued in tread, D76) and the 0.533 m rows blend, their reach matched, to a walk whose stance foot
+#: slips in step 2 at 34 of 66 sampled pairs (0.505-0.53 m). The 0.533 m end is the 0.50 m rows continued
+#: in tread (search_design, 12 steps scored: 0.08 m at 0.51, 0.52, 0.533 m; 0.09-0.12 m 4-8 mm apart),
+#: then searched again (0.07 m: from the 0.533 m table row) on the worst of its own 12-step walk and of the
+#: interval's blends a quarter, half and three quarters of the way (benchmarks/human_treads.py
+#: ``blend_branch``, Nelder-Mead, 200 evaluations, 30-170 s a rise; the 0.07 and 0.09 m blends with
+#: their reach matched as planned, the others with the blend's own).
 TREAD_BRANCHES: dict = {
+    ("tzafestas-human", 500, 533, 1): {533: {
+        7: ((0.3132, 0.1486, 0.023, -2.0023, 0.5656, 0.1317, 0.66, 0.6852, 0.8068, 0.0226), 0.3075),
+        8: ((0.305, 0.2029, 0.3265, -0.2011, 0.6503, 0.127, 0.6706, 1.0846, 0.7776, 0.0299), 0.4831),
+        9: ((0.2848, 0.2217, 0.0007, -5.002, 0.6222, 0.1232, 0.6737, 0.6524, 0.6994, -0.0221), 0.324),
+        10: ((0.2782, 0.282, 0.2318, 6.1078, 0.7501, 0.1417, 0.726, 0.7116, 0.7092, 0.0009), 0.2233),
+        11: ((0.2699, 0.3335, 0.5184, -4.786, 0.4532, 0.1589, 0.7323, 0.7365, 0.6711, -0.0084), 0.3319),
+        12: ((0.2492, 0.3702, 0.9961, -0.4714, 0.3912, 0.1696, 0.7568, 1.0389, 0.671, -0.0192), 0.1802),
+    }},
     ("tzafestas-small", 300, 362, -1): {362: {
         -1: ((0.1415, 0.3344, 0.6674, 0.8953, 0.7898, 0.4793, 0.7228, 0.0596, 0.0), 0.311),
     }},
@@ -826,6 +839,8 @@ def _branch_design(rows, rise):
 #: Steps of the nominal walk whose last :data:`STRIDE_MEAN` strides :func:`matched_reach` matches to
 #: the tread (an even count: a blended climb's stride alternates long and short by a few mm).
 MATCH_STEPS, STRIDE_MEAN = 12, 4
+#: Halvings of a secant step of :func:`matched_reach` whose walk fails before it gives up (D84 (humanmid)).
+MATCH_BACKTRACKS = 4
 
 
 @lru_cache(maxsize=512)
@@ -862,9 +877,14 @@ def matched_reach(model_name, rise, tread, items) -> float:
     if ea is None or abs(ea) <= STRIDE_TOLERANCE:  # within the table's own tolerance: the blend as it is
         return a
     best = (abs(ea), a)
-    b = a + 1.5 * ea  # the stride shortens about 1.5 mm per mm of reach (as _match_stride)
+    b = a + 1.5 * ea  # the first step as _match_stride's (the small biped's stride: ~0.7 mm per mm of reach)
     for _ in range(6):
         eb = err(b)
+        for _ in range(MATCH_BACKTRACKS):  # overshot into a walk that fails (the human's stride moves ~5 mm
+            if eb is not None:  # per mm of reach, D84 (humanmid)): halve the step back towards ``a``
+                break
+            b = 0.5 * (a + b)
+            eb = err(b)
         if eb is None:
             break
         best = min(best, (abs(eb), b))
