@@ -855,8 +855,13 @@ def matched_reach(model_name, rise, tread, items) -> float:
     :data:`STRIDE_MEAN` strides) brings it within 0.2 mm, in 2-4 walks (~0.1 s; cached). A blend whose
     stride is within the table's :data:`STRIDE_TOLERANCE` keeps its ``reach`` (the rows themselves are
     off by up to that: between 0.35 and 0.362 m, where the stance foot's margin against slipping in
-    step 2 is thin, matched exactly the 0.05-0.06 m blends slip there, as they are they walk). If the
-    walk fails, the blend's own ``reach`` is kept (and the walk it plans fails its verification).
+    step 2 is thin, matched exactly the 0.05-0.06 m blends slip there, as they are they walk). The first
+    secant step is sized for the small biped (1.5 mm of reach per mm of stride; its stride moves 1.0-1.2 mm
+    per mm of reach); the human-sized biped's moves 5-8 mm, so that step overshoots into a walk that fails:
+    a step whose walk fails is halved back towards the last reach that walked, up to
+    :data:`MATCH_BACKTRACKS` times (D84 (humanmid); before, the matching stopped there and kept a stride
+    7.6 mm long, tzafestas-human 0.10 m at 0.515 m). If the blend's own walk fails, its ``reach`` is kept
+    (and the walk it plans fails its verification).
     """
     from .. import models
 
@@ -877,10 +882,10 @@ def matched_reach(model_name, rise, tread, items) -> float:
     if ea is None or abs(ea) <= STRIDE_TOLERANCE:  # within the table's own tolerance: the blend as it is
         return a
     best = (abs(ea), a)
-    b = a + 1.5 * ea  # the first step as _match_stride's (the small biped's stride: ~0.7 mm per mm of reach)
+    b = a + 1.5 * ea  # the first step as _match_stride's (sized for the small biped)
     for _ in range(6):
         eb = err(b)
-        for _ in range(MATCH_BACKTRACKS):  # overshot into a walk that fails (the human's stride moves ~5 mm
+        for _ in range(MATCH_BACKTRACKS):  # overshot into a walk that fails (the human's stride moves 5-8 mm
             if eb is not None:  # per mm of reach, D84 (humanmid)): halve the step back towards ``a``
                 break
             b = 0.5 * (a + b)
