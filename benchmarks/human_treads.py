@@ -38,9 +38,13 @@ def _verified(model, h, d, x, branch=False):
     return ok
 
 
-def in_tread(model, h, target, step0=0.004, start=0.533, steps=10):
-    """The ``start`` m row at ``h`` continued to tread ``target`` (m): the design, or None where it stalls."""
+def in_tread(model, h, target, step0=0.004, start=0.533, steps=10, values=None):
+    """The ``start`` m row at ``h`` continued to tread ``target`` (m): the design, or None where it stalls.
+    ``values`` = 13 or 17: a climb's row padded with STAIR_DESIGN's swing timing (and starting fall) and those
+    searched too (D64)."""
     x = np.array(SD._row(SD.STAIR_TABLE[SD._key(HUMAN, h, start)][0], h), float)
+    if values and h > 0.0:
+        x = SD._climb_row(x, values)
     d, step = start, step0
     while abs(d - target) > 1e-9:
         nd = round(d + np.sign(target - d) * min(step, abs(target - d)), 4)
@@ -112,6 +116,8 @@ def main():
                     help="continue the row at --tread and this rise in rise instead (0.5 cm apart)")
     ap.add_argument("--start-tread", type=float, default=0.533, help="the tread whose rows are continued")
     ap.add_argument("--score-steps", type=int, default=10, help="steps scored by search_design")
+    ap.add_argument("--values", type=int, default=None, choices=(13, 17),
+                    help="climbs: search the swing's timing too (13) and the starting step's fall (17)")
     ap.add_argument("--branch", action="store_true",
                     help="print TREAD_BRANCHES rows {rise in cm: (row, margin)}")
     ap.add_argument("--blend-branch", action="store_true",
@@ -136,15 +142,17 @@ def main():
                 rows[cm] = (tuple(round(float(v), 4) for v in x), 0.0)
     elif a.from_rise is None:
         for h in rises:
-            x = in_tread(model, h, a.tread, start=a.start_tread, steps=a.score_steps)
+            x = in_tread(model, h, a.tread, start=a.start_tread, steps=a.score_steps, values=a.values)
             if x is not None:
                 _verified(model, h, a.tread, x, a.branch)
     else:
         h = a.from_rise
         x = np.array(SD._row(SD.STAIR_TABLE[SD._key(HUMAN, h, a.tread)][0], h), float)
+        if a.values and h > 0.0:
+            x = SD._climb_row(x, a.values)
         for tgt in rises:
             for hh in (round((h + tgt) / 2, 4), tgt):
-                y, m, _, _ = SD.search_design(model, hh, a.tread, x, steps=10, maxiter=200)
+                y, m, _, _ = SD.search_design(model, hh, a.tread, x, steps=a.score_steps, maxiter=200)
                 print(f"  rise {hh:+.4f} m: score {m:.3f}", flush=True)
                 if m < SD.MIN_MARGIN:
                     return print(f"rise {tgt:+.3f} m at {a.tread} m: failed")

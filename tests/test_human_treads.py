@@ -112,12 +112,13 @@ def test_a_rise_beyond_the_new_tread_s_rows_is_refused_naming_the_range():
     blended = rf"climbs {lo:.2f}-{hi:.2f} m \(blended from treads 0.533 and 0.56 m\)"
     with pytest.raises(ValueError, match=blended):
         SD.stair_design(HUMAN, hi + 0.01, 0.545)
-    assert SD.tread_range(HUMAN, 0.515)[:2] == (0.07, 0.12)  # the 0.50 m rows' range (D84: walked)
-    with pytest.raises(ValueError, match=r"climbs 0.07-0.12 m \(blended from treads 0.5 and 0.533 m\).*: the "
-                                         r"rows at tread 0.5 m end at 0.12 m"):
-        SD.stair_design(HUMAN, 0.13, 0.515)
-    with pytest.raises(ValueError, match=r"the rows at tread 0.5 m start at 0.07 m"):
-        SD.stair_design(HUMAN, 0.06, 0.515)
+    at_50 = SD.tabulated(HUMAN, 0.50)
+    assert SD.tread_range(HUMAN, 0.515)[:2] == (at_50[0], at_50[-1])  # the 0.50 m rows' range (D84: walked)
+    blended = rf"climbs {at_50[0]:.2f}-{at_50[-1]:.2f} m \(blended from treads 0.5 and 0.533 m\)"
+    with pytest.raises(ValueError, match=blended + rf".*: the rows at tread 0.5 m end at {at_50[-1]:.2f} m"):
+        SD.stair_design(HUMAN, at_50[-1] + 0.01, 0.515)
+    with pytest.raises(ValueError, match=rf"the rows at tread 0.5 m start at {at_50[0]:.2f} m"):
+        SD.stair_design(HUMAN, at_50[0] - 0.01, 0.515)
     with pytest.raises(ValueError, match="at -0.06 m the blend of the two treads' rows has no periodic step"):
         SD.stair_design(HUMAN, -0.06, 0.515)  # 0.50 m has a -0.06 m row, but the blend there does not walk
     with pytest.raises(ValueError, match="tread 0.47 m"):

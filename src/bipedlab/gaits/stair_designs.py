@@ -640,12 +640,17 @@ TREAD_HOLES: dict = {
 #: continued in tread, D76) and the 0.533 m rows blend, their reach matched, to a walk whose stance foot
 #: slips in step 2 at 34 of 66 sampled pairs (0.505-0.53 m). The 0.533 m end is the 0.50 m rows continued
 #: in tread (search_design, 12 steps scored: 0.08 m at 0.51, 0.52, 0.533 m; 0.09-0.12 m 4-8 mm apart),
-#: then searched again (0.07 m: from the 0.533 m table row) on the worst of its own 12-step walk and of the
+#: then searched again (0.05-0.07 m: from the 0.533 m table row, 0.05-0.06 m with the swing's timing and
+#: the starting step's fall appended, 17 values) on the worst of its own 12-step walk and of the
 #: interval's blends a quarter, half and three quarters of the way (benchmarks/human_treads.py
-#: ``blend_branch``, Nelder-Mead, 200 evaluations, 30-170 s a rise; the 0.07 and 0.09 m blends with
+#: ``blend_branch``, Nelder-Mead, 200 evaluations, 30-170 s a rise; the 0.05-0.07 and 0.09 m blends with
 #: their reach matched as planned, the others with the blend's own).
 TREAD_BRANCHES: dict = {
     ("tzafestas-human", 500, 533, 1): {533: {
+        5: ((0.3268, 0.0688, 0.4049, -0.7468, 0.5352, 0.1523, 0.6624, 0.9361, 0.8569, 0.037,
+             0.6536, 0.6846, 1.0219, 0.8403, 1.3005, 0.1099, 0.129), 0.3045),
+        6: ((0.3232, 0.1036, 0.0292, -2.11, 0.4422, 0.1517, 0.6496, 1.0229, 0.8421, 0.0369,
+             0.6607, 0.693, 1.0173, 0.8392, 1.3073, 0.1106, 0.1314), 0.3057),
         7: ((0.3132, 0.1486, 0.023, -2.0023, 0.5656, 0.1317, 0.66, 0.6852, 0.8068, 0.0226), 0.3075),
         8: ((0.305, 0.2029, 0.3265, -0.2011, 0.6503, 0.127, 0.6706, 1.0846, 0.7776, 0.0299), 0.4831),
         9: ((0.2848, 0.2217, 0.0007, -5.002, 0.6222, 0.1232, 0.6737, 0.6524, 0.6994, -0.0221), 0.324),
@@ -682,6 +687,25 @@ CLIMB_LIMIT[("tzafestas-small", 420)] = (
     "400 simulations a rise): the 0.09 m design trips within 60 steps (with the swing's timing searched too, "
     "from the 0.08 m row, 0.085 m walks 60 stairs and 0.09 m none, best -0.10, a scuff: D64), at 0.05 and "
     "0.11 m none was found")
+
+
+#: The human-sized biped's rows at treads 0.50 and 0.56 m end where their searches did (D76 (humantread), D84
+#: (humanmid)): the refusal's reason there and at the treads blended from them.
+CLIMB_LIMIT[("tzafestas-human", 560)] = (
+    "at tread 0.56 m 0.05-0.09 m climb (the 0.533 m rows continued in tread); above 0.09 m none was found "
+    "(0.10 m continued in tread stalls at 0.551-0.553 m, the swing's timing searched too; continued in rise "
+    "from the 0.09 m row it scores -0.00 at 0.10 m, and with the starting step's fall searched too the "
+    "impact at 0.0975 m is inadmissible in step 4); below 0.05 m not searched (D76, D84)")
+CLIMB_LIMIT[("tzafestas-human", 500)] = (
+    "at tread 0.5 m 0.05-0.12 m climb (0.07-0.12 m the 0.533 m rows continued in tread, 0.05-0.06 m the "
+    "0.07 m row continued in rise); below 0.05 m and above 0.12 m not searched (D76, D84)")
+DESCENT_LIMIT[("tzafestas-human", 500)] = (
+    "below 0.06 m down no design found walks at tread 0.5 m: the 0.533 m rows at 0.07 and 0.08 m continued "
+    "in tread stall at 0.519-0.521 m and 0.531 m, and the 0.06 m row continued in rise has an inadmissible "
+    "first impact at 0.065 m (D76, D84)")
+DESCENT_LIMIT[("tzafestas-human", 560)] = (
+    "below 0.11 m down not searched at tread 0.56 m: the 0.533 m rows it is continued from end at 0.11 m "
+    "(D84)")
 
 
 def tread_neighbours(model_name, tread, sign=1):

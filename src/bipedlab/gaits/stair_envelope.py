@@ -1235,3 +1235,38 @@ REGION_45.update({
     ('tzafestas-human', 8, 560): ('heavy',),
     ('tzafestas-human', 9, 560): ('heavy', 'light'),
 })
+
+#: tzafestas-human, more rows at treads 0.50 and 0.56 m (D84 (humanmid), measured 2026-12-24, CT lambda = 150
+#: on the exact model, mu = 0.66), each kept where its 60-step walk is clean with margin >= MIN_MARGIN (the
+#: stored one). Climbs at 0.50 m: the 0.07 m row continued in rise (search_design, 12 steps scored, 250
+#: simulations a rise, 2.5 mm apart) with the swing's timing appended (13 values) to 0.06 m (0.0525 m then
+#: slips in step 1, best -0.27), then from the 0.06 m row with the starting step's fall appended too (17
+#: values, 300 simulations, 0.0575, 0.055, 0.0535, 0.052, 0.051, 0.05 m) to 0.05 m; the rows between walk 60
+#: stairs every 2.5 mm (margins 0.45-0.68; D76's 0.05 m row, from 0.533 m in tread, does not interpolate
+#: with the 0.06 m one: a slip in step 17-22). Descents at 0.56 m: each rise's 0.533 m row continued in tread
+#: as D76's (10 steps scored, 150 simulations a tread, 0.537, 0.543, 0.551, 0.559, 0.56 m; 50-110 s a rise
+#: at load 6 on 2 cores). Their 45 % corners (20 stairs, SMC at Table III's bounds): the climbs heavy only
+#: (light slips in step 1-2, the torso corners in step 1-2); the descents heavy and light; torso-heavy at
+#: -0.09 m (a slip in step 8 at -0.10 m, step 4 at -0.11 m); torso-light at -0.11 m only (a slip in step 0
+#: at -0.09 m, step 11 at -0.10 m).
+EXTRA_DESIGNS.update({
+    ('tzafestas-human', 5, 500):
+        ((0.3064, 0.1295, 0.3722, 6.5753, 0.7478, 0.1577, 0.6864, 1.0593, 0.7811, 0.0678, 0.64, 0.7047,
+          1.0302, 0.7663, 1.2773, 0.1095, 0.1281), 0.4498),
+    ('tzafestas-human', 6, 500):
+        ((0.2997, 0.1751, 0.3096, 7.2902, 0.6821, 0.1507, 0.6774, 1.0137, 0.7702, 0.0643, 0.6637, 0.7,
+          1.0194), 0.6458),
+    ('tzafestas-human', -9, 560):
+        ((0.2968, 0.49, 0.558, 0.8697, 1.0297, 0.3551, 0.6748, 0.81, 0.0, 0.7375), 0.7757),
+    ('tzafestas-human', -10, 560):
+        ((0.2923, 0.5205, 0.5582, 0.8758, 0.9562, 0.4203, 0.893, 0.9, 0.0, 0.6477), 0.729),
+    ('tzafestas-human', -11, 560):
+        ((0.2893, 0.5899, 0.558, 0.8889, 0.9937, 0.3793, 0.9265, 0.98, 0.0, 0.5375), 0.6662),
+})
+REGION_45.update({
+    ('tzafestas-human', 5, 500): ('heavy',),
+    ('tzafestas-human', 6, 500): ('heavy',),
+    ('tzafestas-human', -9, 560): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -10, 560): ('heavy', 'light'),
+    ('tzafestas-human', -11, 560): ('heavy', 'light', 'torso-light'),
+})
