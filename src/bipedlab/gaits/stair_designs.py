@@ -238,6 +238,10 @@ DESCENT_GAPS: dict = {
     ("tzafestas-human", 500): ((-0.06, -0.05, "the design interpolated between the -0.05 and -0.06 m rows "
                                 "has no touchdown (the stance leg stops before the swing foot meets the "
                                 "lower tread, D76 (humantread))"),),
+    # tzafestas-human at tread 0.47 m (D84 (humanmid)): the -0.01 and -0.02 m rows walk 60 steps each, their
+    # interpolation at -0.015 and -0.0175 m slips in step 1 (-0.0125 and -0.019 m walk 20 stairs).
+    ("tzafestas-human", 470): ((-0.02, -0.01, "the design interpolated between the -0.01 and -0.02 m rows "
+                                "slips in step 1 at -0.015 and -0.0175 m (D84 (humanmid))"),),
 }
 
 # -- the gaps' branch rows (D63 (gaps)) -----------------------------------------------------------------
@@ -715,6 +719,12 @@ DESCENT_LIMIT[("tzafestas-human", 500)] = (
     "below 0.06 m down no design found walks at tread 0.5 m: the 0.533 m rows at 0.07 and 0.08 m continued "
     "in tread stall at 0.519-0.521 m and 0.531 m, and the 0.06 m row continued in rise has an inadmissible "
     "first impact at 0.065 m (D76, D84)")
+CLIMB_LIMIT[("tzafestas-human", 470)] = (
+    "at tread 0.47 m no climb was found: the 0.50 m rows at 0.08-0.10 m continued in tread stall at "
+    "0.486-0.498 m, with the swing's timing searched too at 0.489-0.492 m (D84)")
+DESCENT_LIMIT[("tzafestas-human", 470)] = (
+    "below 0.04 m down no design found walks at tread 0.47 m: the 0.50 m row at 0.05 m continued in tread "
+    "stalls at 0.483 m (D84)")
 DESCENT_LIMIT[("tzafestas-human", 560)] = (
     "below 0.11 m down not searched at tread 0.56 m: the 0.533 m rows it is continued from end at 0.11 m "
     "(D84)")

@@ -1248,7 +1248,11 @@ REGION_45.update({
 #: at load 6 on 2 cores). Their 45 % corners (20 stairs, SMC at Table III's bounds): the climbs heavy only
 #: (light slips in step 1-2, the torso corners in step 1-2); the descents heavy and light; torso-heavy at
 #: -0.09 m (a slip in step 8 at -0.10 m, step 4 at -0.11 m); torso-light at -0.11 m only (a slip in step 0
-#: at -0.09 m, step 11 at -0.10 m).
+#: at -0.09 m, step 11 at -0.10 m). Descents at 0.47 m, -0.01 to -0.04 m: the 0.50 m rows continued in
+#: tread the same way (0.496, 0.49, 0.482, 0.474, 0.47 m; 60-150 s a rise), corners heavy, light and
+#: torso-heavy (torso-light slips in step 0); -0.05 m stalls at 0.483 m (best -0.02); no climb at 0.47 m:
+#: the 0.50 m rows continued in tread stall at 0.486-0.498 m (0.08-0.10 m, best -0.14 to -0.25; with the
+#: swing's timing searched too, 0.08 and 0.10 m stall at 0.492 and 0.489 m).
 EXTRA_DESIGNS.update({
     ('tzafestas-human', 5, 500):
         ((0.3064, 0.1295, 0.3722, 6.5753, 0.7478, 0.1577, 0.6864, 1.0593, 0.7811, 0.0678, 0.64, 0.7047,
@@ -1256,6 +1260,14 @@ EXTRA_DESIGNS.update({
     ('tzafestas-human', 6, 500):
         ((0.2997, 0.1751, 0.3096, 7.2902, 0.6821, 0.1507, 0.6774, 1.0137, 0.7702, 0.0643, 0.6637, 0.7,
           1.0194), 0.6458),
+    ('tzafestas-human', -1, 470):
+        ((0.1105, 0.5084, 0.6966, 0.6593, 1.0718, 0.6166, 0.274, 0.1012, 0.0), 0.9386),
+    ('tzafestas-human', -2, 470):
+        ((0.1755, 0.4381, 0.6886, 0.7682, 0.9993, 0.5706, 0.3376, 0.2333, 0.0), 0.8945),
+    ('tzafestas-human', -3, 470):
+        ((0.218, 0.4601, 0.5963, 0.8221, 0.7596, 0.5919, 0.2726, 0.3803, 0.0), 0.8109),
+    ('tzafestas-human', -4, 470):
+        ((0.2186, 0.4535, 0.564, 0.8291, 0.6871, 0.5885, 0.2893, 0.4819, 0.0), 0.5581),
     ('tzafestas-human', -9, 560):
         ((0.2968, 0.49, 0.558, 0.8697, 1.0297, 0.3551, 0.6748, 0.81, 0.0, 0.7375), 0.7757),
     ('tzafestas-human', -10, 560):
@@ -1266,6 +1278,10 @@ EXTRA_DESIGNS.update({
 REGION_45.update({
     ('tzafestas-human', 5, 500): ('heavy',),
     ('tzafestas-human', 6, 500): ('heavy',),
+    ('tzafestas-human', -1, 470): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -2, 470): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -3, 470): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -4, 470): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -9, 560): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -10, 560): ('heavy', 'light'),
     ('tzafestas-human', -11, 560): ('heavy', 'light', 'torso-light'),
