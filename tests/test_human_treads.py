@@ -16,7 +16,7 @@ HUMAN = "tzafestas-human"
 #: The rows this work added: the human's treads other than its natural 0.533 m.
 NEW_ROWS = sorted(k for k in SD.STAIR_TABLE if k[0] == HUMAN and k[2] != 533)
 #: The blend sample walked 20 stairs (D76, D84): halfway between the rows, every whole centimetre there.
-SAMPLE_TREADS = (0.485, 0.515, 0.545)
+SAMPLE_TREADS = (0.485, 0.515, 0.545, 0.58)
 #: The climbs between 0.50 and 0.533 m (D84 (humanmid)): the interval's 0.533 m end is branch rows.
 MID = (HUMAN, 500, 533, 1)
 #: Their sample, walked 20 stairs: every 5 mm strictly between the two treads.
@@ -90,7 +90,7 @@ def test_the_reach_matching_backs_off_a_secant_step_whose_walk_fails(monkeypatch
 def test_the_new_rows_are_contiguous_centimetres_with_their_corners_measured():
     """Each new tread's rows of one sign are whole centimetres 1 cm apart (the lookup interpolates only
     between such), each with its stored 60-step margin at least the table's and its 45 % corners measured."""
-    assert {k[2] for k in NEW_ROWS} >= {470, 500, 560}
+    assert {k[2] for k in NEW_ROWS} >= {470, 500, 560, 600}
     for mm in {k[2] for k in NEW_ROWS}:
         for sign in (1, -1):
             cms = sorted(k[1] for k in NEW_ROWS if k[2] == mm and k[1] * sign > 0)

@@ -725,6 +725,8 @@ CLIMB_LIMIT[("tzafestas-human", 470)] = (
 DESCENT_LIMIT[("tzafestas-human", 470)] = (
     "below 0.04 m down no design found walks at tread 0.47 m: the 0.50 m row at 0.05 m continued in tread "
     "stalls at 0.483 m (D84)")
+CLIMB_LIMIT[("tzafestas-human", 600)] = "at tread 0.6 m no climb was searched (D84)"
+DESCENT_LIMIT[("tzafestas-human", 600)] = "below 0.04 m down not searched at tread 0.6 m (D84)"
 DESCENT_LIMIT[("tzafestas-human", 560)] = (
     "below 0.11 m down not searched at tread 0.56 m: the 0.533 m rows it is continued from end at 0.11 m "
     "(D84)")

@@ -1252,7 +1252,9 @@ REGION_45.update({
 #: tread the same way (0.496, 0.49, 0.482, 0.474, 0.47 m; 60-150 s a rise), corners heavy, light and
 #: torso-heavy (torso-light slips in step 0); -0.05 m stalls at 0.483 m (best -0.02); no climb at 0.47 m:
 #: the 0.50 m rows continued in tread stall at 0.486-0.498 m (0.08-0.10 m, best -0.14 to -0.25; with the
-#: swing's timing searched too, 0.08 and 0.10 m stall at 0.492 and 0.489 m).
+#: swing's timing searched too, 0.08 and 0.10 m stall at 0.492 and 0.489 m). Descents at 0.60 m, -0.01 to
+#: -0.04 m: the 0.56 m rows continued in tread (0.564, 0.57, 0.578, 0.586, 0.594, 0.60 m; 75-110 s a rise),
+#: corners heavy and light, torso-heavy but at -0.02 m; no climb searched at 0.60 m.
 EXTRA_DESIGNS.update({
     ('tzafestas-human', 5, 500):
         ((0.3064, 0.1295, 0.3722, 6.5753, 0.7478, 0.1577, 0.6864, 1.0593, 0.7811, 0.0678, 0.64, 0.7047,
@@ -1268,6 +1270,14 @@ EXTRA_DESIGNS.update({
         ((0.218, 0.4601, 0.5963, 0.8221, 0.7596, 0.5919, 0.2726, 0.3803, 0.0), 0.8109),
     ('tzafestas-human', -4, 470):
         ((0.2186, 0.4535, 0.564, 0.8291, 0.6871, 0.5885, 0.2893, 0.4819, 0.0), 0.5581),
+    ('tzafestas-human', -1, 600):
+        ((0.238, 0.5082, 0.6806, 0.8877, 0.6123, 0.7731, 0.268, 0.0567, 0.0), 0.7322),
+    ('tzafestas-human', -2, 600):
+        ((0.0996, 0.4752, 0.773, 0.7268, 0.912, 0.6707, 0.3649, 0.2588, 0.0), 0.9999),
+    ('tzafestas-human', -3, 600):
+        ((0.1655, 0.4604, 0.5963, 0.7811, 0.7596, 0.6044, 0.421, 0.3521, 0.0), 1.0),
+    ('tzafestas-human', -4, 600):
+        ((0.24, 0.4995, 0.5877, 0.7025, 0.9084, 0.572, 0.3393, 0.3552, 0.0), 1.0),
     ('tzafestas-human', -9, 560):
         ((0.2968, 0.49, 0.558, 0.8697, 1.0297, 0.3551, 0.6748, 0.81, 0.0, 0.7375), 0.7757),
     ('tzafestas-human', -10, 560):
@@ -1278,6 +1288,10 @@ EXTRA_DESIGNS.update({
 REGION_45.update({
     ('tzafestas-human', 5, 500): ('heavy',),
     ('tzafestas-human', 6, 500): ('heavy',),
+    ('tzafestas-human', -1, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -2, 600): ('heavy', 'light'),
+    ('tzafestas-human', -3, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -4, 600): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -1, 470): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -2, 470): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -3, 470): ('heavy', 'light', 'torso-heavy'),
