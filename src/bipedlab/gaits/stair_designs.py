@@ -33,6 +33,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _validation as check
+from . import _mixed_transit
 from .tzafestas import _NO_CYCLE  # noqa: F401  (the missing cycles' cache, cleared by tests)
 
 #: The parameters of :func:`~bipedlab.gaits.tzafestas.stair_gait` searched per rise; the others
@@ -1638,11 +1639,31 @@ _FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError)
 
 @lru_cache(maxsize=32)
 def _mixed_plan(model, rises, tread):
-    """The mixed plan (:func:`mixed_staircase_gait`): the search with each step's own design; where it is
+    """The mixed plan (:func:`mixed_staircase_gait`): :func:`_mixed_tabled`'s; where it is refused, the
+    search again with the "deep" tier (:mod:`._mixed_deep`, D81 (mixdeep)), its refusal the first's."""
+    from ..planning.planner import PlanRefused
+    from ._mixed_deep import DEEP_TIER
+
+    try:
+        return _mixed_tabled(model, rises, tread)
+    except PlanRefused as first:
+        deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
+        if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
+            raise
+        try:
+            return _mixed_search(model, rises, tread, False, deep=True)
+        except PlanRefused:
+            raise first from None
+
+
+def _mixed_tabled(model, rises, tread):
+    """The mixed plan of the tabulated shapes: the search with each step's own design; where it is
     refused and a climb beside a junction of the climb families could take the branch row
     (:func:`_junction_designs`, D78 (lowmixed)), the search again with those designs. A plan the first
     search finds is the one found before (bit for bit); the second search's refusal is the one reported
-    where it got no further than the first."""
+    where it got no further than the first. Refused still, a staircase of both signs is searched again
+    with the posed and searched steps at its changes of sign (:func:`._mixed_transit.retry`, D83
+    (mixtransit)); refused then too, the first refusal is reported."""
     from ..planning.planner import PlanRefused
 
     try:
@@ -1654,14 +1675,14 @@ def _mixed_plan(model, rises, tread):
         except ValueError:  # a design rise without a design: refused as it was
             raise first from None
         if _junction_designs(model.name, tread, design_rises, plain) == plain:
-            raise
+            return _mixed_transit.retry(model, rises, tread, first)  # D83 (mixtransit): the posed tier
         try:
             return _mixed_search(model, rises, tread, True)
         except PlanRefused:
-            raise first from None
+            return _mixed_transit.retry(model, rises, tread, first)
 
 
-def _mixed_search(model, rises, tread, junction, paced=False):
+def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -1701,6 +1722,9 @@ def _mixed_search(model, rises, tread, junction, paced=False):
     errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
     wide = _key(model.name, 0.0, tread)[::2] in WIDE_TIER  # (model, tread mm)
+    from ._mixed_deep import DEEP_BUDGET, deep_tried, haste, hasty
+
+    budget = (DEEP_BUDGET if deep else SIM_BUDGET) * len(rises)  # the deep retry's (D81)
 
     def walk(k, state, tables, ctx, rate=None, place=None, tiers=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
@@ -1715,17 +1739,21 @@ def _mixed_search(model, rises, tread, junction, paced=False):
         tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
         good = [t for t in tried if t[2] is not None]
         used = set()
-        for tier in ("near", "wide", "late", *(("paced",) if paced else ())):  # paced: D82 (mixclimb)
+        for tier in ("near", "wide", "deep", "late", *(("paced",) if paced else ()),  # paced: D82 (mixclimb)
+                     *(_mixed_transit.TIERS if posed else ())):  # posed, searched: D83 (mixtransit)
+            done = good and not (tier == "deep" and deep and all(hasty(t[1]) for t in good))  # D81: brake
             if tier == "paced":  # D82 (mixclimb): a climb after a climb, also where the clean ones land off
                 from ._mixed_climbs import paced_wanted
 
                 if not paced_wanted(rises, tread, k, good, tiers, ctx):
                     continue
-            elif (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or not ctx:
+            elif (tiers is None and done) or (tiers is not None and tier not in tiers) or k < 2 or not ctx:
                 continue
             if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and wide):
                 continue
-            if (tier == "late") != (rate is not None):  # a climb -> descent transition: LATE_TRANSITS
+            if tier == "deep" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and deep):
+                continue
+            if tier not in _mixed_transit.TIERS and (tier == "late") != (rate is not None):  # LATE_TRANSITS
                 continue
             # near: a descent whose own design's steps all slip from where the biped is (after a fast
             # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase), the step re-anchored with the
@@ -1737,13 +1765,20 @@ def _mixed_search(model, rises, tread, junction, paced=False):
                 tabs = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
             elif tier == "wide":
                 tabs = _wide_steps(model, rises, tread, k - 1, *ctx)
+            elif tier in _mixed_transit.TIERS:
+                tabs = _mixed_transit.steps(tier, model, rises, tread, designs, k - 1, *ctx, state,
+                                            first.outputs)  # fmt: skip
             elif tier == "paced":  # a climb's pace and fall searched at its state (D82 (mixclimb))
                 from ._mixed_climbs import paced_climbs
 
                 tabs = paced_climbs(model, rises[k - 1], tread, designs[k - 1], *ctx[:2])
-            else:
+            elif tier == "late":
                 tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
-            more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
+            if tier == "deep":  # a step searched for this state, simulated as drawn (D81 (mixdeep))
+                more = deep_tried(model, rises, tread, k - 1, *ctx, lambda t: (t, *step(t, state, k)), state,
+                                  lambda t, s: step(t, s, k + 1))
+            else:
+                more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
             tried += more
             good += [t for t in more if t[2] is not None]
         last = tried[-1][1] if tried else (errors[-1] if len(errors) > n0 else None)
@@ -1781,7 +1816,8 @@ def _mixed_search(model, rises, tread, junction, paced=False):
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
                           + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
-        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)), last, used
+        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)
+                      + (haste(t[1]) if deep else 0.0)), last, used  # D81: the deep retry brakes
 
     verified = [0]
 
@@ -1796,7 +1832,7 @@ def _mixed_search(model, rises, tread, junction, paced=False):
     clock, cpu = time.perf_counter(), time.process_time()
     while True:
         st, good, i, spare_tiers = frames[-1]
-        if i >= len(good) and spare_tiers is not None and sims[0] < SIM_BUDGET * len(rises):
+        if i >= len(good) and spare_tiers is not None and sims[0] < budget:
             # This step's clean candidates are spent: first its fallback tiers that it did not need
             # (D73): a step between very different descents may leave a state only another shape of
             # the step before's lets the next step leave.
@@ -1810,7 +1846,7 @@ def _mixed_search(model, rises, tread, junction, paced=False):
             # This step's clean candidates are spent: the next best of the step before, within
             # BACKTRACK steps of the furthest one reached (a transition step that lands clean may
             # leave a state the descent after it cannot leave; bounded, so a plan stays cheap).
-            spare = sims[0] < SIM_BUDGET * len(rises)
+            spare = sims[0] < budget
             if len(frames) >= deepest - BACKTRACK + 2 and len(frames) > 1 and spare:
                 frames.pop()
                 frames[-1][2] += 1
@@ -1848,7 +1884,9 @@ def _mixed_search(model, rises, tread, junction, paced=False):
             good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
             ctx = None  # a refusal)
         if good_next:
-            rest = {"near", "wide", "late", *(("paced",) if paced else ())} - used
+            rest = {"near", "wide", "late", *(("paced",) if paced else ()),
+                    *(_mixed_transit.TIERS if posed else ()),
+                    *(("deep",) if deep else ())} - used  # deep: D81 (mixdeep)
             frames.append([nxt, good_next, 0, (ctx, rate, rest) if rest and ctx is not None else None])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
@@ -1918,8 +1956,10 @@ def _periodic_table(model, rise, tread, options):
 #: range over which the random staircases were verified (D44: -0.03 m; D73: -0.04 m, 50 uniform draws at
 #: seeds 0-9, 100 at seeds 0-7 and 50-step random walks of 1 cm at seeds 0-9 plan and walk; to -0.045 m
 #: seeds 0, 3, 6 of 0-9 are refused, to -0.05 m all ten, a step after a jump of 3 cm or more up out of
-#: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9).
-RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
+#: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9; D81 (mixdeep):
+#: -0.045 m, the same staircases at every seed with the deep tier's retry, and the 1 cm walks to -0.07 m at
+#: 10 of 10; to -0.05 m 8 of 10 uniform draws walk, a jump up out of a deep stair slipping).
+RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
 #: (model, tread in mm) -> the lowest rise (m) a random climb (``sign=+1``) draws: the range over which the
 #: random climbs were verified. 0.05 m until D82 (mixclimb), so that the low climbs tabulated since D69
 #: (lowsmall) left every seeded staircase as it was; 0.02 m since: 50 uniform draws walk at seeds 0-9 (as
@@ -1933,12 +1973,17 @@ BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
 #: are not neighbours of the others' in a mixed plan (:func:`_neighbour_steps`; D78 read it from
 #: RANDOM_CLIMB_LOWEST).
 LOW_CLIMB_FAMILY: dict = {("tzafestas-small", 362): 0.05}
+#: (model, tread in mm) -> the deepest descent (m) a random walk of both signs (``sign=0, flight=None``)
+#: draws: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D73), kept when it moved (D81).
+BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
 
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
 #: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
 #: changes of sign were measured to walk (D48: -0.03 ... -0.015 and 0.05 ... 0.07 m; D73: the whole
 #: descent range the random descents draw, -0.04 ... -0.01 m, and climbs to 0.10 m: 50-step flights
-#: at seeds 0-9 walk; with climbs to 0.11 m seeds 0, 3, 9 are refused, with descents to -0.05 m seed 6).
+#: at seeds 0-9 walk; with climbs to 0.11 m seeds 0, 3, 9 are refused, with descents to -0.05 m seed 6;
+#: D83 (mixtransit), with the second search: climbs to 0.11 m 9 of 10 (seed 0), descents to -0.05 m 9 of
+#: 10 (seed 2), climbs from 0.01 m 8 of 10 (seeds 6, 8): not widened).
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.04, -0.01), (0.05, 0.10)),
 }
@@ -1990,6 +2035,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     rng = np.random.default_rng(seed)
     if sign == 0 and flight is None:
         low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm))
+        if deepest is None:  # its own depth, not the random descents' (D81 (mixdeep) moved that one)
+            deepest = BOTH_SIGNS_DESCENT_DEEPEST.get((name, mm))
         (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest, low) for s in (-1, 1))
         walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
         u, out = rng.uniform(0.0, span), []

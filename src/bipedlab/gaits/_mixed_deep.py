@@ -1,0 +1,168 @@
+"""The "deep" tier of a mixed staircase's plan: a descent step searched for the state the biped is in.
+
+A random descent over the small biped's whole range (-0.07 ... -0.01 m, docs/decisions.md D81 (mixdeep))
+jumps by several centimetres between stairs, up and down. After such a jump the tabulated shapes,
+re-anchored at the post-impact state (:func:`~bipedlab.gaits.tzafestas.descent_step`), put the foot
+down on the stance tread before its nose, scuff the nose or slip: they were designed for the periodic
+step of their own rise. This tier searches the held descent step's own parameters for the actual
+post-impact state instead: the swing knee's bend at touchdown, the step time, the swing's and the
+stance knee's fractions of it, the swing knee's lift and its instant, the stance knee's bend at
+touchdown and the instant it starts yielding (:data:`DEEP_NAMES`). The held touchdown posture is
+the actual rise's (Tzafestas et al. 1996 §4.3: the height difference measured each step), the torso
+vertical (§4.3 (ii)), and every candidate is simulated for the step from the state on the nominal
+model and kept only if clean (the mixed plan's check: admissible impact, Chevallereau et al. 2004
+eq. (20), (23), no contact event, the foot on its tread and clear of every edge).
+
+The search is a seeded random search in the box :data:`DEEP_LO` ... :data:`DEEP_HI`, preceded by the
+sets that covered the most measured refusals (:data:`DEEP_COVER`): it stops at :data:`DEEP_ENOUGH`
+clean steps or after :data:`DEEP_DRAWS` draws. What the plan then ranks and backtracks over is the
+mixed plan's (:func:`~bipedlab.gaits.stair_designs._mixed_search`); the tier is tried only in the
+retry of a plan refused without it, so a plan that walked before is unchanged bit for bit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: What building a drawn step may raise from an unusual state (as the mixed plan's ``_FAILURES``, D67).
+_FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError)
+
+#: The held descent step's parameters the tier searches (:func:`~bipedlab.gaits.tzafestas.descent_step`).
+DEEP_NAMES = ("swing_knee", "step_time", "swing_fraction", "knee_fraction", "knee_lift", "lift_fraction",
+              "stance_knee", "yield_fraction")
+#: The box the random draws come from: the descent table's rows span swing knee 0.08-0.14 rad, step time
+#: 0.35-0.48 s, knee fraction 0.5-0.8, stance knee 0-0.9 rad, yield 0-0.36; after a jump the clean steps
+#: were slower (0.7-1.1 s, the knee yielding over the whole step; D81), hence the wider box.
+DEEP_LO = (0.06, 0.35, 0.35, 0.5, 0.6, 0.3, 0.0, 0.0)
+DEEP_HI = (0.3, 1.2, 0.7, 1.2, 1.6, 0.55, 1.1, 0.8)
+#: Tried first: the draw of a 500-draw search in the box that was clean from the most (8 of 9) states
+#: the tabled plan refused the uniform random descents over -0.07 ... -0.01 m at (seeds 0-9, D81).
+DEEP_COVER = (
+    (0.279, 1.005, 0.391, 0.893, 1.207, 0.52, 0.568, 0.49),
+)
+#: The tier stops at this many clean steps (the backtracking's alternatives) or this many random draws.
+DEEP_ENOUGH, DEEP_DRAWS = 3, 60
+#: The deep retry's budget (simulated steps a stair; the tabled search's is ``SIM_BUDGET``, 40): the
+#: searched steps cost up to ``DEEP_DRAWS`` each.
+DEEP_BUDGET = 150
+#: Over consecutive deep stairs the biped gathers speed (arriving at 2.9 rad/s after -0.057 m against the
+#: -0.06 m cycle's 2.27), and from a fast arrival no step is clean: the stance foot slips 2-30 ms after
+#: the impact (400 draws, none clean; D81). So the deep retry ranks a clean step arriving faster than
+#: ``DEEP_CALM`` (rad/s) lower, by ``DEEP_HASTE`` (of the support margin, in tenths of the weight) per
+#: rad/s, and a deep step arriving faster than ``DEEP_FASTEST`` does not count as one of the tier's clean.
+DEEP_CALM, DEEP_HASTE, DEEP_FASTEST = 2.2, 5.0, 2.5
+#: Where the tier is tried: the (model, tread in mm) it was measured at.
+DEEP_TIER = {("tzafestas-small", 362)}
+
+
+def _rows(model_name, tread):
+    """The shapes of the tabulated descents (each row, and the branch rows of D63) as vectors of
+    :data:`DEEP_NAMES`: the centres of the tier's local draws."""
+    from .stair_designs import BAND_BRANCHES, DESCENT_BRANCHES, _options, stair_design, tabulated
+
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    band = BAND_BRANCHES.get((name, mm), set())
+    shapes = [stair_design(model_name, r, tread, branches=False) for r in tabulated(model_name, tread, -1)]
+    shapes += [_options(row, -1.0) for key, rows in DESCENT_BRANCHES.get((name, mm), {}).items()
+               if key not in band for row, _ in rows.values()]  # fmt: skip
+    return np.array([[o.get(n, 0.0) for n in DEEP_NAMES] for o in shapes])
+
+
+#: The local draws' spread: each parameter of a tabulated row scaled by 1 + this times a standard normal
+#: draw, the step time by a uniform draw of :data:`DEEP_PACES` (the tabulated shapes re-anchored walk
+#: only paced, D44, and after a jump the clean steps were the slow ones, D81).
+DEEP_SPREAD, DEEP_PACES = 0.12, (0.8, 2.0)
+
+
+def deep_options(k, rises, model_name="tzafestas-small", tread=0.362):
+    """The parameter sets the tier tries for step ``k`` of the staircase ``rises``, in order: the cover's,
+    then :data:`DEEP_DRAWS` random draws seeded by the step and its two rises (a plan is reproducible),
+    alternately about a tabulated row (:data:`DEEP_SPREAD`, :data:`DEEP_PACES`) and uniform in the box."""
+    seed = (k, int(round(rises[k] * 1e4)), int(round(rises[k - 1] * 1e4)) if k else 0)
+    rng = np.random.default_rng([abs(s) for s in seed])
+    rows = _rows(model_name, tread)
+    for x in DEEP_COVER:
+        yield dict(zip(DEEP_NAMES, (float(v) for v in x), strict=True))
+    for i in range(DEEP_DRAWS):
+        if i % 2:
+            x = rng.uniform(DEEP_LO, DEEP_HI)
+        else:
+            x = rows[rng.integers(len(rows))] * (1.0 + DEEP_SPREAD * rng.standard_normal(len(DEEP_NAMES)))
+            x[1] *= rng.uniform(*DEEP_PACES)
+            x = np.clip(x, 0.0, None)
+            x[6] = min(x[6], 1.2)  # the stance knee within what a posture takes
+        yield dict(zip(DEEP_NAMES, (float(v) for v in x), strict=True))
+
+
+def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, try_next=None):
+    """Step j (a descent after a descent) searched from its post-impact state ``th, dth``: the tried
+    candidates as ``try_table(table)`` returns them ((table, result, margin or None); result None: could
+    not be simulated), drawn until :data:`DEEP_ENOUGH` are clean and arrive no faster than
+    :data:`DEEP_FASTEST`. ``arrival``: the stance rate before the impact that left the state (the plan's
+    context). Given ``state`` (step j's :class:`~bipedlab.sim.simulate.InitialState`) and ``try_next``
+    (``try_next(table, state)``: step j + 1 simulated, (result, margin or None)), each clean step is
+    also scored by the step after it (:func:`_leaves`): one that leaves no clean next step among the
+    next rise's own design and :data:`LOOK_DRAWS` draws ranks after every one that does."""
+    from .tzafestas import descent_step
+
+    tried, clean = [], 0
+    for opts in deep_options(j, rises, model.name, tread):
+        try:
+            table = descent_step(model, rises[j], th, dth, tread=tread, **opts)
+        except _FAILURES:  # no held touchdown posture with these knees at this rise, a singular start
+            continue
+        t = try_table(table)
+        if t[1] is None:
+            continue
+        if t[2] is not None and try_next is not None and not _leaves(model, rises, tread, j, t[1], state,
+                                                                     try_next):
+            t = (t[0], t[1], t[2] - DEAD_END)
+        tried.append(t)
+        clean += t[2] is not None and t[2] > -DEAD_END / 2 and not hasty(t[1])
+        if clean >= DEEP_ENOUGH:
+            break
+    return tried
+
+
+#: The draws of the next step a deep step's lookahead tries (:func:`_leaves`), and the rank (support
+#: margin, tenths of the weight) a deep step leaving none loses.
+LOOK_DRAWS, DEAD_END = 6, 100.0
+
+
+def _leaves(model, rises, tread, j, r, state, try_next):
+    """Whether step j's clean result ``r`` leaves a clean step j + 1: the next rise's own design
+    re-anchored, else one of :data:`LOOK_DRAWS` of the tier's draws (True where no step j + 1 is a
+    descent: the plan's own candidates decide)."""
+    from ..sim.simulate import InitialState
+    from .stair_designs import stair_design
+    from .tzafestas import descent_step
+
+    if j + 1 >= len(rises) or rises[j + 1] >= 0.0:
+        return True
+    imp = r.impacts[0]
+    th, dth = model.relabel(imp.theta, imp.dtheta_plus)
+    nxt = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
+    try:
+        own = [{k: v for k, v in stair_design(model.name, rises[j + 1], tread).items() if k != "start_rate"}]
+    except ValueError:
+        own = []
+    draws = deep_options(j + 1, rises, model.name, tread)
+    for opts in (*own, *(next(draws) for _ in range(LOOK_DRAWS))):
+        try:
+            table = descent_step(model, rises[j + 1], th, dth, tread=tread, **opts)
+        except _FAILURES:  # as in deep_tried
+            continue
+        out = try_next(table, nxt)
+        if out[1] is not None:
+            return True
+    return False
+
+def haste(result):
+    """The deep retry's penalty on a clean step ``result`` that arrives fast (:data:`DEEP_CALM`)."""
+    return DEEP_HASTE * max(0.0, float(result.impacts[0].dtheta_minus[0]) - DEEP_CALM)
+
+
+def hasty(result):
+    """Whether a clean step ``result`` arrives faster than :data:`DEEP_FASTEST`: in the deep retry, a step
+    whose clean candidates all do also gets the deep tier (a slower one, to brake)."""
+    return float(result.impacts[0].dtheta_minus[0]) > DEEP_FASTEST
