@@ -1235,3 +1235,68 @@ REGION_45.update({
     ('tzafestas-human', 8, 560): ('heavy',),
     ('tzafestas-human', 9, 560): ('heavy', 'light'),
 })
+
+#: tzafestas-human, more rows at treads 0.50 and 0.56 m (D84 (humanmid), measured 2026-12-24, CT lambda = 150
+#: on the exact model, mu = 0.66), each kept where its 60-step walk is clean with margin >= MIN_MARGIN (the
+#: stored one). Climbs at 0.50 m: the 0.07 m row continued in rise (search_design, 12 steps scored, 250
+#: simulations a rise, 2.5 mm apart) with the swing's timing appended (13 values) to 0.06 m (0.0525 m then
+#: slips in step 1, best -0.27), then from the 0.06 m row with the starting step's fall appended too (17
+#: values, 300 simulations, 0.0575, 0.055, 0.0535, 0.052, 0.051, 0.05 m) to 0.05 m; the rows between walk 60
+#: stairs every 2.5 mm (margins 0.45-0.68; D76's 0.05 m row, from 0.533 m in tread, does not interpolate
+#: with the 0.06 m one: a slip in step 17-22). Descents at 0.56 m: each rise's 0.533 m row continued in tread
+#: as D76's (10 steps scored, 150 simulations a tread, 0.537, 0.543, 0.551, 0.559, 0.56 m; 50-110 s a rise
+#: at load 6 on 2 cores). Their 45 % corners (20 stairs, SMC at Table III's bounds): the climbs heavy only
+#: (light slips in step 1-2, the torso corners in step 1-2); the descents heavy and light; torso-heavy at
+#: -0.09 m (a slip in step 8 at -0.10 m, step 4 at -0.11 m); torso-light at -0.11 m only (a slip in step 0
+#: at -0.09 m, step 11 at -0.10 m). Descents at 0.47 m, -0.01 to -0.04 m: the 0.50 m rows continued in
+#: tread the same way (0.496, 0.49, 0.482, 0.474, 0.47 m; 60-150 s a rise), corners heavy, light and
+#: torso-heavy (torso-light slips in step 0); -0.05 m stalls at 0.483 m (best -0.02); no climb at 0.47 m:
+#: the 0.50 m rows continued in tread stall at 0.486-0.498 m (0.08-0.10 m, best -0.14 to -0.25; with the
+#: swing's timing searched too, 0.08 and 0.10 m stall at 0.492 and 0.489 m). Descents at 0.60 m, -0.01 to
+#: -0.04 m: the 0.56 m rows continued in tread (0.564, 0.57, 0.578, 0.586, 0.594, 0.60 m; 75-110 s a rise),
+#: corners heavy and light, torso-heavy but at -0.02 m; no climb searched at 0.60 m.
+EXTRA_DESIGNS.update({
+    ('tzafestas-human', 5, 500):
+        ((0.3064, 0.1295, 0.3722, 6.5753, 0.7478, 0.1577, 0.6864, 1.0593, 0.7811, 0.0678, 0.64, 0.7047,
+          1.0302, 0.7663, 1.2773, 0.1095, 0.1281), 0.4498),
+    ('tzafestas-human', 6, 500):
+        ((0.2997, 0.1751, 0.3096, 7.2902, 0.6821, 0.1507, 0.6774, 1.0137, 0.7702, 0.0643, 0.6637, 0.7,
+          1.0194), 0.6458),
+    ('tzafestas-human', -1, 470):
+        ((0.1105, 0.5084, 0.6966, 0.6593, 1.0718, 0.6166, 0.274, 0.1012, 0.0), 0.9386),
+    ('tzafestas-human', -2, 470):
+        ((0.1755, 0.4381, 0.6886, 0.7682, 0.9993, 0.5706, 0.3376, 0.2333, 0.0), 0.8945),
+    ('tzafestas-human', -3, 470):
+        ((0.218, 0.4601, 0.5963, 0.8221, 0.7596, 0.5919, 0.2726, 0.3803, 0.0), 0.8109),
+    ('tzafestas-human', -4, 470):
+        ((0.2186, 0.4535, 0.564, 0.8291, 0.6871, 0.5885, 0.2893, 0.4819, 0.0), 0.5581),
+    ('tzafestas-human', -1, 600):
+        ((0.238, 0.5082, 0.6806, 0.8877, 0.6123, 0.7731, 0.268, 0.0567, 0.0), 0.7322),
+    ('tzafestas-human', -2, 600):
+        ((0.0996, 0.4752, 0.773, 0.7268, 0.912, 0.6707, 0.3649, 0.2588, 0.0), 0.9999),
+    ('tzafestas-human', -3, 600):
+        ((0.1655, 0.4604, 0.5963, 0.7811, 0.7596, 0.6044, 0.421, 0.3521, 0.0), 1.0),
+    ('tzafestas-human', -4, 600):
+        ((0.24, 0.4995, 0.5877, 0.7025, 0.9084, 0.572, 0.3393, 0.3552, 0.0), 1.0),
+    ('tzafestas-human', -9, 560):
+        ((0.2968, 0.49, 0.558, 0.8697, 1.0297, 0.3551, 0.6748, 0.81, 0.0, 0.7375), 0.7757),
+    ('tzafestas-human', -10, 560):
+        ((0.2923, 0.5205, 0.5582, 0.8758, 0.9562, 0.4203, 0.893, 0.9, 0.0, 0.6477), 0.729),
+    ('tzafestas-human', -11, 560):
+        ((0.2893, 0.5899, 0.558, 0.8889, 0.9937, 0.3793, 0.9265, 0.98, 0.0, 0.5375), 0.6662),
+})
+REGION_45.update({
+    ('tzafestas-human', 5, 500): ('heavy',),
+    ('tzafestas-human', 6, 500): ('heavy',),
+    ('tzafestas-human', -1, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -2, 600): ('heavy', 'light'),
+    ('tzafestas-human', -3, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -4, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -1, 470): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -2, 470): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -3, 470): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -4, 470): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -9, 560): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -10, 560): ('heavy', 'light'),
+    ('tzafestas-human', -11, 560): ('heavy', 'light', 'torso-light'),
+})
