@@ -33,6 +33,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _validation as check
+from . import _mixed_transit
 from .tzafestas import _NO_CYCLE  # noqa: F401  (the missing cycles' cache, cleared by tests)
 
 #: The parameters of :func:`~bipedlab.gaits.tzafestas.stair_gait` searched per rise; the others
@@ -238,6 +239,10 @@ DESCENT_GAPS: dict = {
     ("tzafestas-human", 500): ((-0.06, -0.05, "the design interpolated between the -0.05 and -0.06 m rows "
                                 "has no touchdown (the stance leg stops before the swing foot meets the "
                                 "lower tread, D76 (humantread))"),),
+    # tzafestas-human at tread 0.47 m (D84 (humanmid)): the -0.01 and -0.02 m rows walk 60 steps each, their
+    # interpolation at -0.015 and -0.0175 m slips in step 1 (-0.0125 and -0.019 m walk 20 stairs).
+    ("tzafestas-human", 470): ((-0.02, -0.01, "the design interpolated between the -0.01 and -0.02 m rows "
+                                "slips in step 1 at -0.015 and -0.0175 m (D84 (humanmid))"),),
 }
 
 # -- the gaps' branch rows (D63 (gaps)) -----------------------------------------------------------------
@@ -600,17 +605,13 @@ def _options(x, rise=1.0) -> dict:
 #: ``why`` it is narrower than the rises both treads have (what the blend did beyond it).
 TREAD_LIMITS: dict = {
     ("tzafestas-small", 300, 350, 1): (
-        None, "at 0.31-0.34 m the blend of the 0.11-0.12 m climbs fails within 17-56 steps (an inadmissible "
-        "impact, the feet drifted onto a riser; 0.12 m at 0.34 m walks 60 stairs with its stride 1.8 mm off "
-        "the tread)"),
+        None, "at 0.301-0.305 m the blend of the 0.11-0.12 m climbs strides 5.5-15 mm short and trips or "
+        "slips within 25-53 steps (at 0.31-0.349 m, its reach matched since D84 (humanmid), it walks 60 "
+        "stairs but for 0.12 m at 0.32 m, its stride 2.1 mm long; before D84 it failed there too)"),
     ("tzafestas-small", 362, 400, -1): (
         (-0.01, -0.03), "below -0.03 m the 0.362 m rows are of another search (the stance knee bent "
         "0.23-0.88 rad, from -0.05 m its yield delayed) than the 0.40 m ones, and the blend has no periodic "
         "step or its stance leg stops before the touchdown (-0.035 m at 0.37-0.39 m)"),
-    ("tzafestas-human", 500, 533, 1): (
-        None, "at 0.505-0.525 m the blend of the 0.07-0.12 m climbs strides 2-7.5 mm long on its limit cycle "
-        "(20-step margins -0.2 to -2.8 at 0.08 and 0.10 m; matched_reach does not bring it back), 0.12 m "
-        "at 0.515 m slips in step 2 (D76 (humantread))"),
     ("tzafestas-human", 500, 533, -1): (
         (-0.01, -0.05), "at -0.06 m the blend of the two treads' rows has no periodic step or the stance leg "
         "reaches its touchdown angle before the reference holds the touchdown posture (0.505-0.525 m, D76 "
@@ -651,7 +652,29 @@ TREAD_HOLES: dict = {
 #: 0.355 and 0.362 m, 10 steps and 3 on the periodic step, 101-137 simulations, 15-22 s each; 60-step
 #: margins 0.293, 0.289, 0.300, 0.307, 0.311; the 0.362 m row continued the other way grazes the nose
 #: already at 0.345 m, 4.0 mm, margin -0.20).
+#:
+#: tzafestas-human, climbs between 0.50 and 0.533 m (D84 (humanmid)): the 0.50 m rows (the 0.533 m ones
+#: continued in tread, D76) and the 0.533 m rows blend, their reach matched, to a walk whose stance foot
+#: slips in step 2 at 34 of 66 sampled pairs (0.505-0.53 m). The 0.533 m end is the 0.50 m rows continued
+#: in tread (search_design, 12 steps scored: 0.08 m at 0.51, 0.52, 0.533 m; 0.09-0.12 m 4-8 mm apart),
+#: then searched again (0.05-0.07 m: from the 0.533 m table row, 0.05-0.06 m with the swing's timing and
+#: the starting step's fall appended, 17 values) on the worst of its own 12-step walk and of the
+#: interval's blends a quarter, half and three quarters of the way (benchmarks/human_treads.py
+#: ``blend_branch``, Nelder-Mead, 200 evaluations, 30-170 s a rise; the 0.05-0.07 and 0.09 m blends with
+#: their reach matched as planned, the others with the blend's own).
 TREAD_BRANCHES: dict = {
+    ("tzafestas-human", 500, 533, 1): {533: {
+        5: ((0.3268, 0.0688, 0.4049, -0.7468, 0.5352, 0.1523, 0.6624, 0.9361, 0.8569, 0.037,
+             0.6536, 0.6846, 1.0219, 0.8403, 1.3005, 0.1099, 0.129), 0.3045),
+        6: ((0.3232, 0.1036, 0.0292, -2.11, 0.4422, 0.1517, 0.6496, 1.0229, 0.8421, 0.0369,
+             0.6607, 0.693, 1.0173, 0.8392, 1.3073, 0.1106, 0.1314), 0.3057),
+        7: ((0.3132, 0.1486, 0.023, -2.0023, 0.5656, 0.1317, 0.66, 0.6852, 0.8068, 0.0226), 0.3075),
+        8: ((0.305, 0.2029, 0.3265, -0.2011, 0.6503, 0.127, 0.6706, 1.0846, 0.7776, 0.0299), 0.4831),
+        9: ((0.2848, 0.2217, 0.0007, -5.002, 0.6222, 0.1232, 0.6737, 0.6524, 0.6994, -0.0221), 0.324),
+        10: ((0.2782, 0.282, 0.2318, 6.1078, 0.7501, 0.1417, 0.726, 0.7116, 0.7092, 0.0009), 0.2233),
+        11: ((0.2699, 0.3335, 0.5184, -4.786, 0.4532, 0.1589, 0.7323, 0.7365, 0.6711, -0.0084), 0.3319),
+        12: ((0.2492, 0.3702, 0.9961, -0.4714, 0.3912, 0.1696, 0.7568, 1.0389, 0.671, -0.0192), 0.1802),
+    }},
     ("tzafestas-small", 300, 362, -1): {362: {
         -1: ((0.1415, 0.3344, 0.6674, 0.8953, 0.7898, 0.4793, 0.7228, 0.0596, 0.0), 0.311),
     }},
@@ -681,6 +704,33 @@ CLIMB_LIMIT[("tzafestas-small", 420)] = (
     "400 simulations a rise): the 0.09 m design trips within 60 steps (with the swing's timing searched too, "
     "from the 0.08 m row, 0.085 m walks 60 stairs and 0.09 m none, best -0.10, a scuff: D64), at 0.05 and "
     "0.11 m none was found")
+
+
+#: The human-sized biped's rows at treads 0.50 and 0.56 m end where their searches did (D76 (humantread), D84
+#: (humanmid)): the refusal's reason there and at the treads blended from them.
+CLIMB_LIMIT[("tzafestas-human", 560)] = (
+    "at tread 0.56 m 0.05-0.09 m climb (the 0.533 m rows continued in tread); above 0.09 m none was found "
+    "(0.10 m continued in tread stalls at 0.551-0.553 m, the swing's timing searched too; continued in rise "
+    "from the 0.09 m row it scores -0.00 at 0.10 m, and with the starting step's fall searched too the "
+    "impact at 0.0975 m is inadmissible in step 4); below 0.05 m not searched (D76, D84)")
+CLIMB_LIMIT[("tzafestas-human", 500)] = (
+    "at tread 0.5 m 0.05-0.12 m climb (0.07-0.12 m the 0.533 m rows continued in tread, 0.05-0.06 m the "
+    "0.07 m row continued in rise); below 0.05 m and above 0.12 m not searched (D76, D84)")
+DESCENT_LIMIT[("tzafestas-human", 500)] = (
+    "below 0.06 m down no design found walks at tread 0.5 m: the 0.533 m rows at 0.07 and 0.08 m continued "
+    "in tread stall at 0.519-0.521 m and 0.531 m, and the 0.06 m row continued in rise has an inadmissible "
+    "first impact at 0.065 m (D76, D84)")
+CLIMB_LIMIT[("tzafestas-human", 470)] = (
+    "at tread 0.47 m no climb was found: the 0.50 m rows at 0.08-0.10 m continued in tread stall at "
+    "0.486-0.498 m, with the swing's timing searched too at 0.489-0.492 m (D84)")
+DESCENT_LIMIT[("tzafestas-human", 470)] = (
+    "below 0.04 m down no design found walks at tread 0.47 m: the 0.50 m row at 0.05 m continued in tread "
+    "stalls at 0.483 m (D84)")
+CLIMB_LIMIT[("tzafestas-human", 600)] = "at tread 0.6 m no climb was searched (D84)"
+DESCENT_LIMIT[("tzafestas-human", 600)] = "below 0.04 m down not searched at tread 0.6 m (D84)"
+DESCENT_LIMIT[("tzafestas-human", 560)] = (
+    "below 0.11 m down not searched at tread 0.56 m: the 0.533 m rows it is continued from end at 0.11 m "
+    "(D84)")
 
 
 def tread_neighbours(model_name, tread, sign=1):
@@ -838,6 +888,8 @@ def _branch_design(rows, rise):
 #: Steps of the nominal walk whose last :data:`STRIDE_MEAN` strides :func:`matched_reach` matches to
 #: the tread (an even count: a blended climb's stride alternates long and short by a few mm).
 MATCH_STEPS, STRIDE_MEAN = 12, 4
+#: Halvings of a secant step of :func:`matched_reach` whose walk fails before it gives up (D84 (humanmid)).
+MATCH_BACKTRACKS = 4
 
 
 @lru_cache(maxsize=512)
@@ -852,8 +904,13 @@ def matched_reach(model_name, rise, tread, items) -> float:
     :data:`STRIDE_MEAN` strides) brings it within 0.2 mm, in 2-4 walks (~0.1 s; cached). A blend whose
     stride is within the table's :data:`STRIDE_TOLERANCE` keeps its ``reach`` (the rows themselves are
     off by up to that: between 0.35 and 0.362 m, where the stance foot's margin against slipping in
-    step 2 is thin, matched exactly the 0.05-0.06 m blends slip there, as they are they walk). If the
-    walk fails, the blend's own ``reach`` is kept (and the walk it plans fails its verification).
+    step 2 is thin, matched exactly the 0.05-0.06 m blends slip there, as they are they walk). The first
+    secant step is sized for the small biped (1.5 mm of reach per mm of stride; its stride moves 1.0-1.2 mm
+    per mm of reach); the human-sized biped's moves 5-8 mm, so that step overshoots into a walk that fails:
+    a step whose walk fails is halved back towards the last reach that walked, up to
+    :data:`MATCH_BACKTRACKS` times (D84 (humanmid); before, the matching stopped there and kept a stride
+    7.6 mm long, tzafestas-human 0.10 m at 0.515 m). If the blend's own walk fails, its ``reach`` is kept
+    (and the walk it plans fails its verification).
     """
     from .. import models
 
@@ -874,9 +931,14 @@ def matched_reach(model_name, rise, tread, items) -> float:
     if ea is None or abs(ea) <= STRIDE_TOLERANCE:  # within the table's own tolerance: the blend as it is
         return a
     best = (abs(ea), a)
-    b = a + 1.5 * ea  # the stride shortens about 1.5 mm per mm of reach (as _match_stride)
+    b = a + 1.5 * ea  # the first step as _match_stride's (sized for the small biped)
     for _ in range(6):
         eb = err(b)
+        for _ in range(MATCH_BACKTRACKS):  # overshot into a walk that fails (the human's stride moves 5-8 mm
+            if eb is not None:  # per mm of reach, D84 (humanmid)): halve the step back towards ``a``
+                break
+            b = 0.5 * (a + b)
+            eb = err(b)
         if eb is None:
             break
         best = min(best, (abs(eb), b))
@@ -1577,11 +1639,31 @@ _FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError)
 
 @lru_cache(maxsize=32)
 def _mixed_plan(model, rises, tread):
-    """The mixed plan (:func:`mixed_staircase_gait`): the search with each step's own design; where it is
+    """The mixed plan (:func:`mixed_staircase_gait`): :func:`_mixed_tabled`'s; where it is refused, the
+    search again with the "deep" tier (:mod:`._mixed_deep`, D81 (mixdeep)), its refusal the first's."""
+    from ..planning.planner import PlanRefused
+    from ._mixed_deep import DEEP_TIER
+
+    try:
+        return _mixed_tabled(model, rises, tread)
+    except PlanRefused as first:
+        deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
+        if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
+            raise
+        try:
+            return _mixed_search(model, rises, tread, False, deep=True)
+        except PlanRefused:
+            raise first from None
+
+
+def _mixed_tabled(model, rises, tread):
+    """The mixed plan of the tabulated shapes: the search with each step's own design; where it is
     refused and a climb beside a junction of the climb families could take the branch row
     (:func:`_junction_designs`, D78 (lowmixed)), the search again with those designs. A plan the first
     search finds is the one found before (bit for bit); the second search's refusal is the one reported
-    where it got no further than the first."""
+    where it got no further than the first. Refused still, a staircase of both signs is searched again
+    with the posed and searched steps at its changes of sign (:func:`._mixed_transit.retry`, D83
+    (mixtransit)); refused then too, the first refusal is reported."""
     from ..planning.planner import PlanRefused
 
     try:
@@ -1593,14 +1675,14 @@ def _mixed_plan(model, rises, tread):
         except ValueError:  # a design rise without a design: refused as it was
             raise first from None
         if _junction_designs(model.name, tread, design_rises, plain) == plain:
-            raise
+            return _mixed_transit.retry(model, rises, tread, first)  # D83 (mixtransit): the posed tier
         try:
             return _mixed_search(model, rises, tread, True)
         except PlanRefused:
-            raise first from None
+            return _mixed_transit.retry(model, rises, tread, first)
 
 
-def _mixed_search(model, rises, tread, junction, paced=False):
+def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -1640,6 +1722,9 @@ def _mixed_search(model, rises, tread, junction, paced=False):
     errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
     wide = _key(model.name, 0.0, tread)[::2] in WIDE_TIER  # (model, tread mm)
+    from ._mixed_deep import DEEP_BUDGET, deep_tried, haste, hasty
+
+    budget = (DEEP_BUDGET if deep else SIM_BUDGET) * len(rises)  # the deep retry's (D81)
 
     def walk(k, state, tables, ctx, rate=None, place=None, tiers=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
@@ -1654,17 +1739,21 @@ def _mixed_search(model, rises, tread, junction, paced=False):
         tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
         good = [t for t in tried if t[2] is not None]
         used = set()
-        for tier in ("near", "wide", "late", *(("paced",) if paced else ())):  # paced: D82 (mixclimb)
+        for tier in ("near", "wide", "deep", "late", *(("paced",) if paced else ()),  # paced: D82 (mixclimb)
+                     *(_mixed_transit.TIERS if posed else ())):  # posed, searched: D83 (mixtransit)
+            done = good and not (tier == "deep" and deep and all(hasty(t[1]) for t in good))  # D81: brake
             if tier == "paced":  # D82 (mixclimb): a climb after a climb, also where the clean ones land off
                 from ._mixed_climbs import paced_wanted
 
                 if not paced_wanted(rises, tread, k, good, tiers, ctx):
                     continue
-            elif (tiers is None and good) or (tiers is not None and tier not in tiers) or k < 2 or not ctx:
+            elif (tiers is None and done) or (tiers is not None and tier not in tiers) or k < 2 or not ctx:
                 continue
             if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and wide):
                 continue
-            if (tier == "late") != (rate is not None):  # a climb -> descent transition: LATE_TRANSITS
+            if tier == "deep" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and deep):
+                continue
+            if tier not in _mixed_transit.TIERS and (tier == "late") != (rate is not None):  # LATE_TRANSITS
                 continue
             # near: a descent whose own design's steps all slip from where the biped is (after a fast
             # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase), the step re-anchored with the
@@ -1676,13 +1765,20 @@ def _mixed_search(model, rises, tread, junction, paced=False):
                 tabs = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
             elif tier == "wide":
                 tabs = _wide_steps(model, rises, tread, k - 1, *ctx)
+            elif tier in _mixed_transit.TIERS:
+                tabs = _mixed_transit.steps(tier, model, rises, tread, designs, k - 1, *ctx, state,
+                                            first.outputs)  # fmt: skip
             elif tier == "paced":  # a climb's pace and fall searched at its state (D82 (mixclimb))
                 from ._mixed_climbs import paced_climbs
 
                 tabs = paced_climbs(model, rises[k - 1], tread, designs[k - 1], *ctx[:2])
-            else:
+            elif tier == "late":
                 tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
-            more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
+            if tier == "deep":  # a step searched for this state, simulated as drawn (D81 (mixdeep))
+                more = deep_tried(model, rises, tread, k - 1, *ctx, lambda t: (t, *step(t, state, k)), state,
+                                  lambda t, s: step(t, s, k + 1))
+            else:
+                more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
             tried += more
             good += [t for t in more if t[2] is not None]
         last = tried[-1][1] if tried else (errors[-1] if len(errors) > n0 else None)
@@ -1720,7 +1816,8 @@ def _mixed_search(model, rises, tread, junction, paced=False):
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
                           + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
-        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)), last, used
+        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)
+                      + (haste(t[1]) if deep else 0.0)), last, used  # D81: the deep retry brakes
 
     verified = [0]
 
@@ -1735,7 +1832,7 @@ def _mixed_search(model, rises, tread, junction, paced=False):
     clock, cpu = time.perf_counter(), time.process_time()
     while True:
         st, good, i, spare_tiers = frames[-1]
-        if i >= len(good) and spare_tiers is not None and sims[0] < SIM_BUDGET * len(rises):
+        if i >= len(good) and spare_tiers is not None and sims[0] < budget:
             # This step's clean candidates are spent: first its fallback tiers that it did not need
             # (D73): a step between very different descents may leave a state only another shape of
             # the step before's lets the next step leave.
@@ -1749,7 +1846,7 @@ def _mixed_search(model, rises, tread, junction, paced=False):
             # This step's clean candidates are spent: the next best of the step before, within
             # BACKTRACK steps of the furthest one reached (a transition step that lands clean may
             # leave a state the descent after it cannot leave; bounded, so a plan stays cheap).
-            spare = sims[0] < SIM_BUDGET * len(rises)
+            spare = sims[0] < budget
             if len(frames) >= deepest - BACKTRACK + 2 and len(frames) > 1 and spare:
                 frames.pop()
                 frames[-1][2] += 1
@@ -1787,7 +1884,9 @@ def _mixed_search(model, rises, tread, junction, paced=False):
             good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
             ctx = None  # a refusal)
         if good_next:
-            rest = {"near", "wide", "late", *(("paced",) if paced else ())} - used
+            rest = {"near", "wide", "late", *(("paced",) if paced else ()),
+                    *(_mixed_transit.TIERS if posed else ()),
+                    *(("deep",) if deep else ())} - used  # deep: D81 (mixdeep)
             frames.append([nxt, good_next, 0, (ctx, rate, rest) if rest and ctx is not None else None])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
@@ -1857,8 +1956,10 @@ def _periodic_table(model, rise, tread, options):
 #: range over which the random staircases were verified (D44: -0.03 m; D73: -0.04 m, 50 uniform draws at
 #: seeds 0-9, 100 at seeds 0-7 and 50-step random walks of 1 cm at seeds 0-9 plan and walk; to -0.045 m
 #: seeds 0, 3, 6 of 0-9 are refused, to -0.05 m all ten, a step after a jump of 3 cm or more up out of
-#: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9).
-RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
+#: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9; D81 (mixdeep):
+#: -0.045 m, the same staircases at every seed with the deep tier's retry, and the 1 cm walks to -0.07 m at
+#: 10 of 10; to -0.05 m 8 of 10 uniform draws walk, a jump up out of a deep stair slipping).
+RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
 #: (model, tread in mm) -> the lowest rise (m) a random climb (``sign=+1``) draws: the range over which the
 #: random climbs were verified. 0.05 m until D82 (mixclimb), so that the low climbs tabulated since D69
 #: (lowsmall) left every seeded staircase as it was; 0.02 m since: 50 uniform draws walk at seeds 0-9 (as
@@ -1872,12 +1973,17 @@ BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
 #: are not neighbours of the others' in a mixed plan (:func:`_neighbour_steps`; D78 read it from
 #: RANDOM_CLIMB_LOWEST).
 LOW_CLIMB_FAMILY: dict = {("tzafestas-small", 362): 0.05}
+#: (model, tread in mm) -> the deepest descent (m) a random walk of both signs (``sign=0, flight=None``)
+#: draws: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D73), kept when it moved (D81).
+BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
 
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
 #: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
 #: changes of sign were measured to walk (D48: -0.03 ... -0.015 and 0.05 ... 0.07 m; D73: the whole
 #: descent range the random descents draw, -0.04 ... -0.01 m, and climbs to 0.10 m: 50-step flights
-#: at seeds 0-9 walk; with climbs to 0.11 m seeds 0, 3, 9 are refused, with descents to -0.05 m seed 6).
+#: at seeds 0-9 walk; with climbs to 0.11 m seeds 0, 3, 9 are refused, with descents to -0.05 m seed 6;
+#: D83 (mixtransit), with the second search: climbs to 0.11 m 9 of 10 (seed 0), descents to -0.05 m 9 of
+#: 10 (seed 2), climbs from 0.01 m 8 of 10 (seeds 6, 8): not widened).
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.04, -0.01), (0.05, 0.10)),
 }
@@ -1929,6 +2035,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     rng = np.random.default_rng(seed)
     if sign == 0 and flight is None:
         low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm))
+        if deepest is None:  # its own depth, not the random descents' (D81 (mixdeep) moved that one)
+            deepest = BOTH_SIGNS_DESCENT_DEEPEST.get((name, mm))
         (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest, low) for s in (-1, 1))
         walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
         u, out = rng.uniform(0.0, span), []
