@@ -124,3 +124,23 @@ def test_uniform_random_climbs_from_1cm_of_50_steps_walk(seed):
 def test_random_walks_of_climbs_from_1cm_of_50_steps_walk(seed):
     rises = SD.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, step=0.01, lowest=0.01)
     _margins_positive(_check_walk(_mixed(rises), rises))
+
+
+# -- D82's addendum (lowjunction): the climbs' last retry, the design rise stopped on the 0.04 m junction --
+
+
+def test_the_climb_junction_is_the_branch_row_s_end_and_a_design_rise_stops_on_it():
+    assert SD._climb_junctions(NAME, TREAD) == (0.04,)  # (6, 7) is one family (BAND_BRANCHES): no junction
+    stops = SD._junctions(NAME, TREAD) + SD._climb_junctions(NAME, TREAD)
+    # 0.037 -> 0.049 slews to 0.047, across 0.04: stopped there for a step, then on (within SLEW of 0.04)
+    assert SD._design_rises((0.037, 0.049, 0.06), stops) == pytest.approx([0.037, 0.04, 0.05])
+    assert SD._design_rises((0.037, 0.049, 0.06), SD._junctions(NAME, TREAD)) == pytest.approx([0.037, 0.047,
+                                                                                                 0.057])
+    # the branch row (the 0.04 m end continued from the 0.05 m family) where a climb arrives on 0.04 m from
+    # inside the interval and while it stays there; not where it arrives from below
+    rises = [0.044, 0.04, 0.04, 0.038, 0.04]
+    plain = [SD.stair_design(NAME, r, TREAD, bands=False) for r in rises]
+    row = SD._options(SD.CLIMB_BRANCHES[(NAME, 362)][(4, 5)][4][0], 0.04)
+    inside = SD._junction_designs(NAME, TREAD, rises, plain, inside=True)
+    assert [d == row for d in inside] == [False, True, True, False, False]
+    assert SD._junction_designs(NAME, TREAD, rises, plain) == plain  # D78's retry: no crossing, no change

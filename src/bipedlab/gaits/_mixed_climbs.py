@@ -85,10 +85,42 @@ def climb_plan(model, rises, tread):
     junction = sd._junction_designs(model.name, tread, design_rises, plain) != plain
     try:
         return sd._mixed_search(model, rises, tread, False, paced=True)
-    except sd._FAILURES:
-        if not junction:
-            raise
-    return sd._mixed_search(model, rises, tread, True, paced=True)
+    except sd._FAILURES as e:
+        first = e
+    if junction:
+        try:
+            return sd._mixed_search(model, rises, tread, True, paced=True)
+        except sd._FAILURES as e:
+            first = e
+    return _stopped_plan(model, rises, tread, first)
+
+
+def _stopped_plan(model, rises, tread, refusal):
+    """The climbs' last retry (D82's addendum (lowjunction)): the design rises stopped for a step on the
+    junction of the climb families (0.04 m, :func:`~bipedlab.gaits.stair_designs._climb_junctions`) as the
+    descents' are (D73), with each step's own design, then with the junction's branch row where the step
+    arrives on it from inside the interval or a step beside it crosses it (``_junction_designs``,
+    ``inside``). Only where it changes the design rises or the designs; raises ``refusal`` (the search's
+    before it) if none plans, so a refusal reads as it did."""
+    from . import stair_designs as sd
+
+    junctions = sd._junctions(model.name, tread)
+    stopped = sd._design_rises(rises, tuple(sorted(junctions + sd._climb_junctions(model.name, tread))))
+    try:
+        plain = [sd.stair_design(model.name, r, tread, bands=False) for r in stopped]
+    except ValueError:  # a design rise without a design: refused as it was
+        raise refusal from None
+    tries = []
+    if stopped != sd._design_rises(rises, junctions):  # else the searches before searched these
+        tries.append(False)
+    if sd._junction_designs(model.name, tread, stopped, plain, inside=True) != plain:
+        tries.append("inside")
+    for junction in tries:
+        try:
+            return sd._mixed_search(model, rises, tread, junction, paced=True, stop=True)
+        except sd._FAILURES:
+            continue
+    raise refusal
 
 
 #: The paced tier also runs where every clean candidate lands more than this (m) from its foothold: a low

@@ -1166,6 +1166,18 @@ def _junctions(model_name, tread):
                          for cm in key}))
 
 
+def _climb_junctions(model_name, tread):
+    """The tabulated climbs where two families of climb designs meet (m): the end of each
+    :data:`CLIMB_BRANCHES` interval whose table row the branch row replaces (0.04 m at tread 0.362 m:
+    below it the low-lean family, D69 (lowsmall)), except the one-family :data:`BAND_BRANCHES`. Where
+    :func:`_design_rises` is given them, a climb's design rise that would cross one stops on it for a step,
+    as the descents' do (D73): only in the climbs' last retry (D82's addendum (lowjunction))."""
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    band = BAND_BRANCHES.get((name, mm), set())
+    return tuple(sorted({cm / 100.0 for key, rows in CLIMB_BRANCHES.get((name, mm), {}).items()
+                         if key not in band for cm in rows}))
+
+
 _EVENT_WORDS = dict(SLIP="slip", LIFTOFF="lift off", SCUFF="scuff", PENETRATION="penetrate the ground",
                     INADMISSIBLE_IMPACT="land with an inadmissible impact", TRIP="trip")
 
@@ -1382,12 +1394,17 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
     return out
 
 
-def _junction_designs(model_name, tread, design_rises, designs):
+def _junction_designs(model_name, tread, design_rises, designs, inside=False):
     """``designs`` with each climb whose design rise is the lower end of a :data:`CLIMB_BRANCHES` interval
     and that a step beside it crosses (the other end or beyond) taking the branch row (the lower end
     continued from the upper end's family, D69 (lowsmall)), its own rise's: so that the step across the
     junction starts from, or leaves, a state of one family (D78 (lowmixed)). A plan that crosses no
-    junction keeps its designs (every plan verified before)."""
+    junction keeps its designs (every plan verified before).
+
+    ``inside``: also where the step before it takes a design rise strictly inside the interval (not only at
+    the other end or beyond), or is on the junction with the branch row: a climb arriving on the junction
+    from the interval's family keeps it while it stays there. The climbs' last retry (D82's addendum
+    (lowjunction)), with the design rises stopped on the junction (:func:`_climb_junctions`)."""
     name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
     out = list(designs)
     band = BAND_BRANCHES.get((name, mm), set())
@@ -1400,7 +1417,12 @@ def _junction_designs(model_name, tread, design_rises, designs):
                 if abs(r - end) > 1e-9:
                     continue
                 beside = [design_rises[i] for i in (j - 1, j + 1) if 0 <= i < len(design_rises)]
-                if any(b > 0.0 and (b - end) * (other - end) >= (other - end) ** 2 - 1e-9 for b in beside):
+                past = [b > 0.0 and (b - end) * (other - end) >= (other - end) ** 2 - 1e-9 for b in beside]
+                if inside and j > 0:  # arriving from inside the interval, or after a step that did
+                    b = design_rises[j - 1]
+                    past.append(b > 0.0 and (b - end) * (other - end) > 1e-9
+                                or abs(b - end) <= 1e-9 and out[j - 1] == _options(row, b))
+                if any(past):
                     out[j] = _options(row, r)
     return out
 
@@ -1621,7 +1643,7 @@ def _mixed_tabled(model, rises, tread):
             return _mixed_transit.retry(model, rises, tread, first)
 
 
-def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False):
+def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -1629,15 +1651,18 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     from .plan import GaitPlan
     from .reference import StepReference
 
-    design_rises = _design_rises(rises, _junctions(model.name, tread))
+    junctions = _junctions(model.name, tread)
+    if stop:  # the climbs' junction stop (D82's addendum (lowjunction)): only in the climbs' last retry
+        junctions = tuple(sorted(junctions + _climb_junctions(model.name, tread)))
+    design_rises = _design_rises(rises, junctions)
     designs = []
     for j, r in enumerate(design_rises):
         try:
             designs.append(stair_design(model.name, r, tread, bands=False))  # D80: the plans as verified
         except ValueError as e:  # a slewed design rise without a design (none today: every one is inside)
             raise _refusal(model, rises, tread, j + 1, e) from None
-    if junction:  # the retry across a junction of the climb families (D78 (lowmixed))
-        designs = _junction_designs(model.name, tread, design_rises, designs)
+    if junction:  # the retry across a junction of the climb families (D78; "inside": lowjunction)
+        designs = _junction_designs(model.name, tread, design_rises, designs, inside=junction == "inside")
     try:
         first = _gait(model, rises[0], tread, designs[0], 1)  # its starting step
     except _FAILURES as e:
