@@ -144,3 +144,21 @@ def test_the_climb_junction_is_the_branch_row_s_end_and_a_design_rise_stops_on_i
     inside = SD._junction_designs(NAME, TREAD, rises, plain, inside=True)
     assert [d == row for d in inside] == [False, True, True, False, False]
     assert SD._junction_designs(NAME, TREAD, rises, plain) == plain  # D78's retry: no crossing, no change
+
+
+#: A 1 cm random walk of climbs from 0.02 m refused by every search before the junction stop (D82: seed 8,
+#: the retry refused; plans with the design rises stopped on 0.04 m at steps 12, 20, 42 and 46).
+STOPPED_WALK = SD.random_staircase(NAME, TREAD, 50, seed=8, sign=1, step=0.01, lowest=0.02)
+
+
+@pytest.mark.slow
+def test_a_walk_refused_before_the_junction_stop_walks_with_it():
+    stops = SD._junctions(NAME, TREAD) + SD._climb_junctions(NAME, TREAD)
+    assert SD._design_rises(STOPPED_WALK, stops) != SD._design_rises(STOPPED_WALK, SD._junctions(NAME, TREAD))
+    SD._mixed_plan.cache_clear()
+    MC.climb_plan.cache_clear()
+    with pytest.raises(PlanRefused):
+        SD._mixed_search(SMALL, STOPPED_WALK, TREAD, False, paced=True)  # D82's retry without the stop
+    plan = SD.mixed_staircase_gait(SMALL, STOPPED_WALK, TREAD)
+    assert plan is MC.climb_plan(SMALL, STOPPED_WALK, TREAD)
+    _margins_positive(_check_walk(_mixed(STOPPED_WALK), STOPPED_WALK))

@@ -1662,7 +1662,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         except ValueError as e:  # a slewed design rise without a design (none today: every one is inside)
             raise _refusal(model, rises, tread, j + 1, e) from None
     if junction:  # the retry across a junction of the climb families (D78; "inside": lowjunction)
-        designs = _junction_designs(model.name, tread, design_rises, designs, inside=junction == "inside")
+        inside = {"inside": True} if junction == "inside" else {}  # D78's call as it was otherwise
+        designs = _junction_designs(model.name, tread, design_rises, designs, **inside)
     try:
         first = _gait(model, rises[0], tread, designs[0], 1)  # its starting step
     except _FAILURES as e:
