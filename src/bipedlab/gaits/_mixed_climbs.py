@@ -76,7 +76,8 @@ def _paced(model, rise, tread, opts, th, dth):
 def climb_plan(model, rises, tread):
     """The retry of a refused staircase of climbs only: the plan's search (``_mixed_search``) with the
     "paced" tier (:func:`paced_climbs`) after the others, each step's own design, then, where a climb
-    beside the 0.04 <-> 0.05 m junction takes the branch row (D78 (lowmixed)), with those designs.
+    beside the 0.04 <-> 0.05 m junction takes the branch row (D78 (lowmixed)), with those designs, then
+    with the design rises stopped on that junction (:func:`_stopped_plan`, D82's addendum (lowjunction)).
     Raises the last search's :class:`~bipedlab.planning.PlanRefused` if none plans."""
     from . import stair_designs as sd
 
