@@ -1,18 +1,18 @@
-"""The descent -> climb transition steps (``stair_designs.CLIMB_TRANSITS``): random search, greedy cover.
+"""The descent -> climb transition steps (``mixed_staircase.CLIMB_TRANSITS``): random search, greedy cover.
 
     python benchmarks/climb_transit_steps.py [--draws 300] [--seed 1] [--descents ...] [--climbs ...]
 
 The mirror of ``benchmarks/transit_steps.py``. For each (descent, climb, next) triple the biped walks
 two stairs of the descent (the mixed plan, on the nominal model) and its post-impact state on the
 lower tread is kept. Each random draw of ``climb_transit_step``'s parameters
-(``stair_designs._CLIMB_TRANSIT_NAMES``, inside the box below) is walked from there onto the climb,
+(``mixed_staircase._CLIMB_TRANSIT_NAMES``, inside the box below) is walked from there onto the climb,
 then the step after it: the next climb of the flight (the plan's own candidates: the design's
 periodic step, re-anchored) or a descent (the climb -> descent ``TRANSITS``), under computed torque
 (lambda = 150, exact model, mu = 0.66, every violation recorded). A draw covers a triple when the
 transition is clean as the plan checks a step (no contact event, its foot 2 cm inside its tread, the
 swing foot 1.5 mm clear of every edge) and the step after it has a clean candidate. The draws are then
 chosen greedily, the one covering most uncovered triples first, and printed as the table's rows.
-``stair_designs.CLIMB_TRANSITS``: ``--draws 400 --seed 1 --descents=-0.015,-0.018,-0.02,-0.024,-0.027,-0.03
+``mixed_staircase.CLIMB_TRANSITS``: ``--draws 400 --seed 1 --descents=-0.015,-0.018,-0.02,-0.024,-0.027,-0.03
 --climbs 0.05,0.055,0.06,0.065,0.07`` (one row covered all 60 triples) and the three rows of a first
 40-draw run; ``CLIMB_SECONDS`` (the climb after the first): ``--draws 300 --seed 2
 --descents=-0.015,-0.02,-0.025,-0.03 --prefixes 'd,d,c|d,d,d,d,c'`` (two rows, 31 of 32 triples).
@@ -26,6 +26,7 @@ import numpy as np
 from _common import greedy_cover
 from bipedlab import models
 from bipedlab.control.computed_torque import ComputedTorque, torso_vertical_outputs
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits.reference import StepReference
 from bipedlab.gaits.tzafestas import stair_gait
@@ -58,7 +59,7 @@ def main():
                     help="the stairs before the climb, '|'-separated: d the descent, c the climb less 5 mm "
                          "(e.g. 'd,d|d,d,c': the first climb after a descent, the second)")
     ap.add_argument("--second-too", action="store_true",
-                    help="the next climb's candidates include stair_designs.CLIMB_SECONDS")
+                    help="the next climb's candidates include mixed_staircase.CLIMB_SECONDS")
     ap.add_argument("--table", default=None, help="score this table of stair_designs instead of draws")
     a = ap.parse_args()
     m = models.get("tzafestas-small")
@@ -74,10 +75,10 @@ def main():
             return r, None
         if any(e.kind.name in SD._VIOLATIONS for e in r.events):
             return r, None
-        if SD.corner_clearance(r, rises, TREAD) < SD.CORNER_CLEARANCE:
+        if SD.corner_clearance(r, rises, TREAD) < MS.CORNER_CLEARANCE:
             return r, None
         edge = 0.2 + (k - 1) * TREAD
-        if not edge + SD.FOOTHOLD_MARGIN < r.impacts[0].foot[0] < edge + TREAD - SD.FOOTHOLD_MARGIN:
+        if not edge + MS.FOOTHOLD_MARGIN < r.impacts[0].foot[0] < edge + TREAD - MS.FOOTHOLD_MARGIN:
             return r, None
         fn, ft = r.reaction[:, 1], r.reaction[:, 0]
         ok = np.isfinite(fn)
@@ -95,7 +96,7 @@ def main():
                 # 'd': the descent, 'c': the climb itself less 5 mm (the flight's climb before it)
                 pre = tuple(d if v == "d" else round(c - 0.005, 3) for v in pattern.split(","))
                 try:
-                    plan = SD._mixed_plan(m, pre, TREAD)
+                    plan = MS._mixed_plan(m, pre, TREAD)
                 except ValueError:  # the prefix itself is refused
                     continue
                 nexts = []
@@ -118,7 +119,7 @@ def main():
         rises, n, st = triple
         c, nx = rises[n], rises[n + 1]
         design = SD.stair_design(m.name, c, TREAD)
-        tables = SD._climb_transit_tables(m, c, TREAD, design, st.theta, st.dtheta, (tuple(x),))
+        tables = MS._climb_transit_tables(m, c, TREAD, design, st.theta, st.dtheta, (tuple(x),))
         if not tables:
             return False
         r, margin = run(tables[0], st, rises, n + 1)
@@ -130,12 +131,12 @@ def main():
             opts = {**SD.model_options(m.name), **nd}
             reach = opts.pop("reach", 0.0)
             anchored = stair_gait(m, nx, tread=TREAD + reach, post_impact=(th, dth), **opts)
-            cands = [SD._periodic_table(m, nx, TREAD, tuple(sorted(nd.items()))),
+            cands = [MS._periodic_table(m, nx, TREAD, tuple(sorted(nd.items()))),
                      anchored.reference.tables[1]]
             if a.second_too:
-                cands += SD._climb_transit_tables(m, nx, TREAD, nd, th, dth, SD.CLIMB_SECONDS)
+                cands += MS._climb_transit_tables(m, nx, TREAD, nd, th, dth, MS.CLIMB_SECONDS)
         else:
-            cands = SD._transit_tables(m, nx, TREAD, nd, th, dth)
+            cands = MS._transit_tables(m, nx, TREAD, nd, th, dth)
         return any(run(t, st2, rises, n + 2)[1] is not None for t in cands)
 
     if a.table:

@@ -5,7 +5,7 @@
 For each biped at its tabulated tread (tzafestas-small at 0.362 and 0.42 m, tzafestas-human at 0.533 m),
 ``--per-model`` staircases of 2-4 stairs drawn from the tabulated rises of both signs, the midpoints
 between neighbouring ones (the interpolated designs, the former gaps), and just outside each range
-(weighted 0.15: most stairs are inside), each planned by ``stair_designs.mixed_staircase_gait`` (the
+(weighted 0.15: most stairs are inside), each planned by ``mixed_staircase.mixed_staircase_gait`` (the
 planner the ``walk --terrain stairs`` command uses) and classified: ``plans``; ``refused`` (a
 ``PlanRefused``, or the boundary's ``stair_height[k] = ...`` ValueError naming the range); ``raw`` (any
 other exception: its type and message); ``slow`` (past ``--limit`` s of wall time). One JSON line per
@@ -22,6 +22,7 @@ from collections import Counter
 import numpy as np
 
 from bipedlab import models
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.planning import PlanRefused
 
@@ -58,14 +59,14 @@ def _alarm(signum, frame):
 
 def classify(model, rises, tread, limit):
     """(kind, message, CPU s) of planning ``rises``."""
-    SD._mixed_plan.cache_clear()
+    MS._mixed_plan.cache_clear()
     t0 = time.process_time()
     signal.signal(signal.SIGALRM, _alarm)
     signal.alarm(int(limit))
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            SD.mixed_staircase_gait(model, rises, tread)
+            MS.mixed_staircase_gait(model, rises, tread)
         out = ("plans", "")
     except PlanRefused as e:
         out = ("refused", str(e))

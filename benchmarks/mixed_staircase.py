@@ -3,7 +3,7 @@
     python benchmarks/mixed_staircase.py [--steps 50] [--seed 0] [--sign -1] [--step M] [--flight 4]
            [--lowest M] [--rises 0.08,0.09,...] [--gif docs/img/mixed-staircase.gif]
 
-Rises drawn inside the tabulated range of their sign (``stair_designs.random_staircase``), or
+Rises drawn inside the tabulated range of their sign (``mixed_staircase.random_staircase``), or
 given; the plan (``mixed_staircase_gait``) is made before the walk, then the walk is simulated
 (computed torque, lambda = 150, exact model, mu = 0.66, every violation recorded) and its worst
 margins printed: the impulses' friction-cone margins (Chevallereau eq. (20)), the trailing foot's
@@ -17,6 +17,7 @@ import time
 import numpy as np
 
 from bipedlab import Scenario
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.terrain import Staircase
 
@@ -66,7 +67,7 @@ def main():
     if a.rises:
         rises = tuple(float(v) for v in a.rises.split(","))
     else:
-        rises = SD.random_staircase("tzafestas-small", TREAD, a.steps, seed=a.seed, sign=a.sign, step=a.step,
+        rises = MS.random_staircase("tzafestas-small", TREAD, a.steps, seed=a.seed, sign=a.sign, step=a.step,
                                     flight=a.flight or None, lowest=a.lowest)  # fmt: skip
     print("rises:", ", ".join(f"{r:g}" for r in rises))
     s = Scenario(model="tzafestas-small", terrain="stairs", stair_height=list(rises), steps=len(rises))
@@ -77,7 +78,7 @@ def main():
         print(f"refused before the walk ({time.perf_counter() - t0:.1f} s): {e}")
         return
     plan = time.perf_counter() - t0
-    per, cpu = 1e3 * np.array(SD.PLAN_STEP_TIMES), 1e3 * np.array(SD.PLAN_STEP_CPU)
+    per, cpu = 1e3 * np.array(MS.PLAN_STEP_TIMES), 1e3 * np.array(MS.PLAN_STEP_CPU)
     print(f"plan: {plan:.1f} s ({1e3 * plan / len(rises):.0f} ms a step on average; per step median "
           f"{np.median(per):.0f} ms, 90th percentile {np.percentile(per, 90):.0f} ms, "
           f"slowest {per.max():.0f} ms; CPU time median {np.median(cpu):.0f} ms, 90th percentile "

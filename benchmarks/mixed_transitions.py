@@ -29,7 +29,7 @@ import resource
 import numpy as np
 
 from bipedlab.gaits import _mixed_transit as MT
-from bipedlab.gaits import stair_designs as SD
+from bipedlab.gaits import mixed_staircase as MS
 from mixed_wide import KEY, TREAD, run, seeds
 
 
@@ -98,10 +98,10 @@ def flights(a):
     """The seeded flights of both signs (``--flights``): one line a seed, and the count that walk."""
     if a.region:
         v = [float(x) for x in a.region.split(",")]
-        SD.MIXED_REGION[KEY] = ((v[0], v[1]), (v[2], v[3]))
+        MS.MIXED_REGION[KEY] = ((v[0], v[1]), (v[2], v[3]))
     walked = 0
     for seed in seeds(a.flights):
-        rises = SD.random_staircase(KEY[0], TREAD, a.steps, seed=seed, sign=0)
+        rises = MS.random_staircase(KEY[0], TREAD, a.steps, seed=seed, sign=0)
         MT.RETRIED.clear()
         t0 = resource.getrusage(resource.RUSAGE_SELF).ru_utime
         line = run(rises, a.timeout)
@@ -111,7 +111,7 @@ def flights(a):
         print(f"seed {seed}: {line}{second} [{spent:.0f} s]", flush=True)
         if not line.startswith("WALKS"):
             print("   rises:", ", ".join(f"{r:g}" for r in rises), flush=True)
-    print(f"region {SD.MIXED_REGION[KEY]}: {walked} of {len(seeds(a.flights))} walk")
+    print(f"region {MS.MIXED_REGION[KEY]}: {walked} of {len(seeds(a.flights))} walk")
 
 
 if __name__ == "__main__":

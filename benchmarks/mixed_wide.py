@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from bipedlab import Scenario
-from bipedlab.gaits import stair_designs as SD
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.terrain import Staircase
 
 MU, TREAD, KEY = 0.66, 0.362, ("tzafestas-small", 362)
@@ -78,7 +78,7 @@ def _alarm(*_):
 
 def run(rises, limit):
     """Plan (CPU-limited) and walk ``rises``: one line of text."""
-    SD._mixed_plan.cache_clear()
+    MS._mixed_plan.cache_clear()
     s = Scenario(model="tzafestas-small", terrain="stairs", stair_height=list(rises), steps=len(rises))
     c0 = time.process_time()
     signal.signal(signal.SIGVTALRM, _alarm)
@@ -86,13 +86,13 @@ def run(rises, limit):
     try:
         s.gait_plan(cache=False)
     except _Limit:
-        return f"TIMEOUT after {limit:.0f} s CPU (reached step {len(SD.PLAN_STEP_CPU)})"
+        return f"TIMEOUT after {limit:.0f} s CPU (reached step {len(MS.PLAN_STEP_CPU)})"
     except ValueError as e:
         return f"REFUSED ({time.process_time() - c0:.1f} s CPU): {e}"
     finally:
         signal.setitimer(signal.ITIMER_VIRTUAL, 0)
     plan = time.process_time() - c0
-    cpu = 1e3 * np.array(SD.PLAN_STEP_CPU)
+    cpu = 1e3 * np.array(MS.PLAN_STEP_CPU)
     head = (f"plan {plan:.1f} s CPU, per step median {np.median(cpu):.0f} ms, "
             f"p90 {np.percentile(cpu, 90):.0f} ms")  # fmt: skip
     why, m = check(s.run(contact="record"), rises)
@@ -123,14 +123,14 @@ def main():
     ap.add_argument("--rises", default=None, help="one staircase, comma-separated (--rises=-0.02,...)")
     a = ap.parse_args()
     if a.deepest is not None:
-        SD.RANDOM_DESCENT_DEEPEST[KEY] = a.deepest
+        MS.RANDOM_DESCENT_DEEPEST[KEY] = a.deepest
     if a.mixed:
         v = [float(x) for x in a.mixed.split(",")]
-        SD.MIXED_REGION[KEY] = ((v[0], v[1]), (v[2], v[3]))
+        MS.MIXED_REGION[KEY] = ((v[0], v[1]), (v[2], v[3]))
     if a.rises:
         todo = [("given", tuple(float(x) for x in a.rises.split(",")))]
     else:
-        todo = [(seed, SD.random_staircase(KEY[0], TREAD, a.steps, seed=seed, sign=a.sign, step=a.step,
+        todo = [(seed, MS.random_staircase(KEY[0], TREAD, a.steps, seed=seed, sign=a.sign, step=a.step,
                                            flight=a.flight or None)) for seed in seeds(a.seeds)]  # fmt: skip
     for seed, rises in todo:
         t0 = resource.getrusage(resource.RUSAGE_SELF).ru_utime

@@ -1,15 +1,15 @@
-"""The climb -> descent transition steps (``stair_designs.TRANSITS``): a random search and a greedy cover.
+"""The climb -> descent transition steps (``mixed_staircase.TRANSITS``): a random search and a greedy cover.
 
     python benchmarks/transit_steps.py [--draws 400] [--seed 1] [--wide] [--climbs 0.05,...] [--descents ...]
 
 For each (climb, descent) pair the biped climbs two stairs of the climb (the mixed plan, on the
 nominal model) and its post-impact state on the top stair is kept. Each random draw of
-``transit_step``'s parameters (``stair_designs._TRANSIT_NAMES``, inside the box below; ``--wide``:
+``transit_step``'s parameters (``mixed_staircase._TRANSIT_NAMES``, inside the box below; ``--wide``:
 step times to 0.95 s) is walked from there, and then the descent step after it (the plan's own
 candidates: the design's periodic step, re-anchored, paced), under computed torque (lambda = 150,
 exact model, mu = 0.66, every violation recorded). A draw covers a pair when both steps are clean.
 The draws are then chosen greedily, the one covering most uncovered pairs first, and printed as the
-table's rows. ``stair_designs.TRANSITS`` came from seeds 1 and 2 (``--wide``), 400 draws each, on
+table's rows. ``mixed_staircase.TRANSITS`` came from seeds 1 and 2 (``--wide``), 400 draws each, on
 0.05-0.11 m x -0.01 to -0.04 m, then the draws that covered a pair re-scored on 11 x 6 pairs at the
 millimetre (``--climbs 0.05,0.057,0.06,0.068,0.07,0.08,0.084,0.09,0.095,0.10,0.11
 --descents -0.01,-0.014,-0.02,-0.026,-0.03,-0.04``).
@@ -28,6 +28,7 @@ import numpy as np
 from _common import greedy_cover
 from bipedlab import models
 from bipedlab.control.computed_torque import ComputedTorque, torso_vertical_outputs
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits.reference import StepReference
 from bipedlab.gaits.tzafestas import descent_step
@@ -50,7 +51,7 @@ def main():
     ap.add_argument("--prefixes", default="c,c",
                     help="the stairs before the descent, '|'-separated, c the climb (e.g. 'c|c,c|-0.02,c')")
     ap.add_argument("--save", default=None, help="write the draws and what they cover here (.npz)")
-    ap.add_argument("--table", action="store_true", help="score stair_designs.TRANSITS instead of draws")
+    ap.add_argument("--table", action="store_true", help="score mixed_staircase.TRANSITS instead of draws")
     ap.add_argument("--alone", action="store_true",
                     help="a draw covers a pair when the transition alone is clean (the descent after it "
                          "left to the plan's fallback candidates; D73)")
@@ -74,7 +75,7 @@ def main():
         for pattern in a.prefixes.split("|"):
             pre = tuple(c if v == "c" else float(v) for v in pattern.split(","))
             try:
-                plan = SD._mixed_plan(m, pre, TREAD)
+                plan = MS._mixed_plan(m, pre, TREAD)
             except ValueError:  # the prefix itself is refused
                 continue
             for d in (float(v) for v in a.descents.split(",")):
@@ -91,7 +92,7 @@ def main():
         pre, d, terrain, st = pair
         top = sum(pre)
         design = SD.stair_design(m.name, d, TREAD)
-        tables = SD._transit_tables(m, d, TREAD, design, st.theta, st.dtheta, (tuple(x),))
+        tables = MS._transit_tables(m, d, TREAD, design, st.theta, st.dtheta, (tuple(x),))
         if not tables:
             return False
         r, margin = run(tables[0], st, terrain, top + d)
@@ -102,7 +103,7 @@ def main():
         imp = r.impacts[0]
         th, dth = m.relabel(imp.theta, imp.dtheta_plus)
         st2 = InitialState(np.asarray(th), np.asarray(dth), 1 - st.stance, tuple(imp.foot))
-        cands = [SD._periodic_table(m, d, TREAD, tuple(sorted(design.items()))),
+        cands = [MS._periodic_table(m, d, TREAD, tuple(sorted(design.items()))),
                  descent_step(m, d, th, dth, tread=TREAD, **design)]
         try:
             cands.append(SD.paced_descent_step(m, d, TREAD, design, th, dth, float(imp.dtheta_minus[0])))
@@ -111,7 +112,7 @@ def main():
         return any(run(t, st2, terrain, top + 2 * d)[1] is not None for t in cands)
 
     if a.table:
-        X = [np.array(x) for x in SD.TRANSITS]
+        X = [np.array(x) for x in MS.TRANSITS]
     else:
         rng = np.random.default_rng(a.seed)
         lo, hi = LO.copy(), HI.copy()

@@ -7,6 +7,7 @@ reaction, the feet), not read from the run's own flags alone.
 import numpy as np
 import pytest
 
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.terrain import Staircase
 
@@ -40,7 +41,7 @@ def assert_on_treads(r, steps, tread, clear, start=0.2):
 
 def assert_over_staircase(r, rise, steps, tread, model, start=0.2):
     """The swing foot never below the staircase (sampled every 5th record) and clear of its corners
-    (:data:`~bipedlab.gaits.stair_designs.CORNER_CLEARANCE`); going down, over the stance tread's nose."""
+    (:data:`~bipedlab.gaits.mixed_staircase.CORNER_CLEARANCE`); going down, over the stance tread's nose."""
     stairs = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=start)
     gaps = []
     for k in range(0, len(r.t), 5):
@@ -48,7 +49,7 @@ def assert_over_staircase(r, rise, steps, tread, model, start=0.2):
             foot = r.foot[k] + model.swing_foot(r.theta[k], int(r.stance[k]))
             gaps.append(foot[1] - stairs.height(foot[0]))
     assert min(gaps) > -1e-6
-    assert SD.corner_clearance(r, (rise,) * (steps + 2), tread) > SD.CORNER_CLEARANCE
+    assert SD.corner_clearance(r, (rise,) * (steps + 2), tread) > MS.CORNER_CLEARANCE
     if rise < 0.0:
         assert SD.nose_clearance(r, tread) > 0.0
 

@@ -9,6 +9,7 @@ rows, so every plan made from them is unchanged."""
 import numpy as np
 import pytest
 
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from test_low_stairs import check_walk
 from test_stair_designs import SMALL, TREAD
@@ -97,12 +98,12 @@ def test_the_branch_rows_walk_sixty_stairs_at_their_stored_margin(band):
 def test_a_band_is_no_junction_of_two_families_for_the_mixed_plans():
     """The band rows continue one end's own family: the mixed plans neither stop a design rise on the band's
     ends nor retry a climb beside 0.07 m with the branch row (D73, D78): plans outside the bands as before."""
-    junctions = SD._junctions(NAME, TREAD)
+    junctions = MS._junctions(NAME, TREAD)
     assert -0.03 in junctions and -0.01 not in junctions and -0.02 not in junctions
-    assert SD._design_rises((-0.025, -0.005)) == SD._design_rises((-0.025, -0.005), junctions)
+    assert MS._design_rises((-0.025, -0.005)) == MS._design_rises((-0.025, -0.005), junctions)
     rises = (0.06, 0.07, 0.06, 0.05, 0.04)
     designs = [SD.stair_design(NAME, r, TREAD) for r in rises]
-    got = SD._junction_designs(NAME, TREAD, rises, designs)
+    got = MS._junction_designs(NAME, TREAD, rises, designs)
     assert got[:3] == designs[:3]  # 0.07 m beside 0.06 m keeps its table row
     assert got[4] != designs[4]  # while the 0.04 ... 0.05 m junction (D69) still takes its branch row
 

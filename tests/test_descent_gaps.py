@@ -9,6 +9,7 @@ the staircase), and the swing foot's clearance over the stance tread's nose."""
 import numpy as np
 import pytest
 
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_envelope as SE
 from test_stair_designs import SMALL, TREAD, _check_walk, _walk
@@ -172,4 +173,4 @@ def test_a_mixed_staircase_that_cannot_cross_a_former_gap_is_refused_naming_the_
     "theta must be finite" from the slewed design's periodic step; until D73 at step 1, whose design rise
     now stops on the -0.04 m row, a junction of two families, and lands: refused at step 2)."""
     with pytest.raises(ValueError, match=r"step 2 \(onto a rise of -0.045 m from one of -0.045 m\) would"):
-        SD.mixed_staircase_gait(SMALL, (-0.03, -0.045, -0.045, -0.045), TREAD)
+        MS.mixed_staircase_gait(SMALL, (-0.03, -0.045, -0.045, -0.045), TREAD)

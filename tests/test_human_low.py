@@ -13,6 +13,7 @@ import pytest
 import stair_checks
 from bipedlab import models
 from bipedlab.cli import main
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_envelope as SE
 
@@ -33,7 +34,7 @@ def assert_clean_climb(r, rise, steps):
     stair_checks.assert_contacts_clean(r, rise, steps, MU)
     assert all(i.admissible for i in r.impacts)
     stair_checks.assert_on_treads(r, steps, TREAD, 0.01)
-    assert SD.corner_clearance(r, (rise,) * (steps + 2), TREAD) > SD.CORNER_CLEARANCE
+    assert SD.corner_clearance(r, (rise,) * (steps + 2), TREAD) > MS.CORNER_CLEARANCE
 
 
 def test_the_human_climbs_every_centimetre_from_0_01_to_0_16_m_at_its_tread():

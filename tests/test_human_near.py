@@ -7,6 +7,7 @@ import pytest
 
 import stair_checks
 from bipedlab import Scenario, models
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_envelope as SE
 
@@ -72,7 +73,7 @@ def test_a_held_climb_is_refused_where_it_is_not_planned():
     from bipedlab.gaits.landing import landing_gait
 
     with pytest.raises(ValueError, match=r"stair_height\[1\] = 0.005: a climb below 0.01 m is a held "):
-        SD.mixed_staircase_gait(HUMAN, (0.05, 0.005, -0.01), TREAD)
+        MS.mixed_staircase_gait(HUMAN, (0.05, 0.005, -0.01), TREAD)
     with pytest.raises(ValueError, match="rise 0.005 m is a held touchdown"):
         landing_gait(HUMAN, 0.005, TREAD)
 

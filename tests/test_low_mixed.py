@@ -10,6 +10,7 @@ foot never below the staircase.
 import numpy as np
 import pytest
 
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
 
@@ -25,15 +26,15 @@ def _margins_positive(m):
 def _refused_without_the_junction_designs(rises, match):
     """Without the retry's designs (each step its own rise's, as before D78) the staircase is refused
     where it crosses the junction: the branch row beside it is what makes it walk."""
-    saved = SD._junction_designs
-    SD._mixed_plan.cache_clear()
+    saved = MS._junction_designs
+    MS._mixed_plan.cache_clear()
     try:
-        SD._junction_designs = lambda name, tread, design_rises, designs: list(designs)
+        MS._junction_designs = lambda name, tread, design_rises, designs: list(designs)
         with pytest.raises(ValueError, match=match):  # the search alone: without D82's paced retry
-            SD._mixed_plan(SMALL, tuple(rises), TREAD)
+            MS._mixed_plan(SMALL, tuple(rises), TREAD)
     finally:
-        SD._junction_designs = saved
-        SD._mixed_plan.cache_clear()
+        MS._junction_designs = saved
+        MS._mixed_plan.cache_clear()
 
 
 def test_a_climb_across_the_junction_walks_and_without_the_branch_row_is_refused():
@@ -45,11 +46,11 @@ def test_the_junction_designs_take_the_branch_row_only_beside_a_step_across():
     name = SMALL.name
     rises = (0.03, 0.04, 0.04, 0.05)
     designs = [SD.stair_design(name, r, TREAD) for r in rises]
-    out = SD._junction_designs(name, TREAD, rises, designs)
+    out = MS._junction_designs(name, TREAD, rises, designs)
     branch = SD._options(SD.CLIMB_BRANCHES[(name, 362)][(4, 5)][4][0], 0.04)
     assert out[:2] == designs[:2] and out[3] == designs[3]  # the step beside no crossing keeps its own
     assert out[2] == branch and out[2] != designs[2]
-    assert SD._junction_designs(name, TREAD, (0.05, 0.06, -0.02), designs[:3]) == designs[:3]
+    assert MS._junction_designs(name, TREAD, (0.05, 0.06, -0.02), designs[:3]) == designs[:3]
 
 
 @pytest.mark.slow
@@ -81,10 +82,10 @@ def test_a_plan_the_first_search_finds_is_the_one_it_found_before():
     """A staircase crossing the junction that planned before D78 keeps its plan bit for bit: the retry's
     designs (with which it plans too, otherwise) are not used where each step's own designs plan."""
     rises = (0.06, 0.05, 0.04, 0.05, 0.06)
-    SD._mixed_plan.cache_clear()
-    plan = SD.mixed_staircase_gait(SMALL, rises, TREAD)
-    before = SD._mixed_search(SMALL, rises, TREAD, False)
-    retry = SD._mixed_search(SMALL, rises, TREAD, True)
+    MS._mixed_plan.cache_clear()
+    plan = MS.mixed_staircase_gait(SMALL, rises, TREAD)
+    before = MS._mixed_search(SMALL, rises, TREAD, False)
+    retry = MS._mixed_search(SMALL, rises, TREAD, True)
     same = [_same(a, b) for a, b in zip(plan.reference.tables, before.reference.tables, strict=True)]
     assert all(same) and len(same) == len(rises)
     assert not all(_same(a, b) for a, b in zip(before.reference.tables, retry.reference.tables, strict=True))

@@ -8,6 +8,7 @@ import pytest
 import stair_checks
 from bipedlab import Scenario, models
 from bipedlab.cli import main
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_envelope as SE
 
@@ -91,10 +92,10 @@ def test_from_a_centimetre_on_every_lookup_is_the_table_s_as_before():
 
 
 def test_random_staircases_still_draw_their_climbs_where_they_were_verified():
-    lowest = SD.RANDOM_CLIMB_LOWEST[(NAME, 362)]  # 0.05 m until D82 (mixclimb), 0.02 m since
-    assert SD._drawn_range(NAME, TREAD, 1) == (lowest, 0.11) and lowest == 0.02
-    assert min(SD.random_staircase(NAME, TREAD, 200, seed=3, sign=1)) >= lowest
-    assert min(SD.random_staircase(NAME, TREAD, 200, seed=3, sign=1, lowest=0.05)) >= 0.05
+    lowest = MS.RANDOM_CLIMB_LOWEST[(NAME, 362)]  # 0.05 m until D82 (mixclimb), 0.02 m since
+    assert MS._drawn_range(NAME, TREAD, 1) == (lowest, 0.11) and lowest == 0.02
+    assert min(MS.random_staircase(NAME, TREAD, 200, seed=3, sign=1)) >= lowest
+    assert min(MS.random_staircase(NAME, TREAD, 200, seed=3, sign=1, lowest=0.05)) >= 0.05
 
 
 def test_what_stays_refused_names_the_range_and_the_reason():
@@ -103,7 +104,7 @@ def test_what_stays_refused_names_the_range_and_the_reason():
         SD.stair_design(NAME, 0.12, TREAD)
     # a mixed staircase plans in-motion climbs and held descents: a held climb is refused, with the reason
     with pytest.raises(ValueError, match=r"stair_height\[1\] = 0.005: a climb below 0.01 m is a held "):
-        SD.mixed_staircase_gait(SMALL, (0.05, 0.005, -0.01), TREAD)
+        MS.mixed_staircase_gait(SMALL, (0.05, 0.005, -0.01), TREAD)
     # a tread without near-level rows refuses the rises next to level ground as before
     with pytest.raises(ValueError, match=r"climbs 0.06-0.08 m"):
         SD.stair_design(NAME, 0.005, 0.42)

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from bipedlab.gaits import _mixed_climbs as MC
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.planning.planner import PlanRefused
 from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
@@ -19,7 +20,7 @@ NAME = "tzafestas-small"
 #: A 1 cm random walk of climbs from 0.01 m (seed 2's first ten stairs): refused by the search as it was
 #: (step 4, onto 0.032 m from 0.03 m: every candidate lands inadmissibly or trips, the feet drifted 7-11 cm
 #: back along the treads), planned by the retry.
-LOW_WALK = SD.random_staircase(NAME, TREAD, 10, seed=2, sign=1, step=0.01, lowest=0.01)
+LOW_WALK = MS.random_staircase(NAME, TREAD, 10, seed=2, sign=1, step=0.01, lowest=0.01)
 
 
 def _margins_positive(m):
@@ -28,11 +29,11 @@ def _margins_positive(m):
 
 def test_a_random_walk_of_low_climbs_is_refused_as_before_and_walks_by_the_paced_climbs():
     assert min(LOW_WALK) < 0.04 and max(LOW_WALK) < 0.05  # the low family's climbs only
-    SD._mixed_plan.cache_clear()
+    MS._mixed_plan.cache_clear()
     MC.climb_plan.cache_clear()
     with pytest.raises(PlanRefused, match=r"step \d+ \(onto a rise of 0.0\d+ m from one of 0.0\d+ m\)"):
-        SD._mixed_plan(SMALL, LOW_WALK, TREAD)  # the search without the paced tier
-    plan = SD.mixed_staircase_gait(SMALL, LOW_WALK, TREAD)
+        MS._mixed_plan(SMALL, LOW_WALK, TREAD)  # the search without the paced tier
+    plan = MS.mixed_staircase_gait(SMALL, LOW_WALK, TREAD)
     assert plan is MC.climb_plan(SMALL, LOW_WALK, TREAD)  # the retry's plan
     _margins_positive(_check_walk(_mixed(LOW_WALK), LOW_WALK))
 
@@ -64,23 +65,23 @@ def test_a_paced_climb_starts_at_the_state_and_is_the_design_s_step_retimed():
 
 def test_a_plan_the_search_finds_is_unchanged_and_no_other_sign_is_retried():
     rises = (0.05, 0.06, 0.07, 0.06)
-    SD._mixed_plan.cache_clear()
-    assert SD.mixed_staircase_gait(SMALL, rises, TREAD) is SD._mixed_plan(SMALL, rises, TREAD)
+    MS._mixed_plan.cache_clear()
+    assert MS.mixed_staircase_gait(SMALL, rises, TREAD) is MS._mixed_plan(SMALL, rises, TREAD)
     # a staircase of both signs refused is refused as before, with the search's own reason ((-0.01, -0.01,
     # 0.11) walks since D83 (mixtransit); this one is refused by it too, at ~1.2 s of CPU the cheapest)
     with pytest.raises(PlanRefused, match=r"step 2 .onto a rise of -0.07 m from one of 0.07 m."):
-        SD.mixed_staircase_gait(SMALL, (0.07, 0.07, -0.07, -0.07), TREAD)
+        MS.mixed_staircase_gait(SMALL, (0.07, 0.07, -0.07, -0.07), TREAD)
 
 
 def test_random_climbs_draw_from_lowest_and_the_walks_of_both_signs_keep_theirs():
-    lo = SD.random_staircase(NAME, TREAD, 400, seed=4, sign=1, lowest=0.01)
+    lo = MS.random_staircase(NAME, TREAD, 400, seed=4, sign=1, lowest=0.01)
     assert min(lo) == pytest.approx(0.01, abs=0.001) and max(lo) <= 0.11
     # the same draws as before D82 where lowest is the value RANDOM_CLIMB_LOWEST had (0.05 m)
     rng = np.random.default_rng(4)
     before = tuple(float(np.clip(round(float(r), 3), 0.05, 0.11)) for r in rng.uniform(0.05, 0.11, 50))
-    assert SD.random_staircase(NAME, TREAD, 50, seed=4, sign=1, lowest=0.05) == before
+    assert MS.random_staircase(NAME, TREAD, 50, seed=4, sign=1, lowest=0.05) == before
     # the random walks of both signs still draw their climbs from 0.05 m (BOTH_SIGNS_CLIMB_LOWEST)
-    both = np.array(SD.random_staircase(NAME, TREAD, 400, seed=2, sign=0, flight=None))
+    both = np.array(MS.random_staircase(NAME, TREAD, 400, seed=2, sign=0, flight=None))
     assert both[both > 0].min() >= 0.05 and both.max() > 0.1
 
 
@@ -99,7 +100,7 @@ WALK_FROM_1CM = tuple(range(10))
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", UNIFORM_FROM_5CM)
 def test_uniform_random_climbs_from_5cm_of_50_steps_walk(seed):
-    rises = SD.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, lowest=0.05)
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, lowest=0.05)
     assert max(abs(np.diff(rises))) > 0.04  # jumps of several centimetres
     _margins_positive(_check_walk(_mixed(rises), rises))
 
@@ -107,7 +108,7 @@ def test_uniform_random_climbs_from_5cm_of_50_steps_walk(seed):
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", UNIFORM_DRAWN)
 def test_random_climbs_as_drawn_of_50_steps_walk(seed):
-    rises = SD.random_staircase(NAME, TREAD, 50, seed=seed, sign=1)
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1)
     assert min(rises) < 0.03  # low climbs drawn (RANDOM_CLIMB_LOWEST)
     _margins_positive(_check_walk(_mixed(rises), rises))
 
@@ -115,14 +116,14 @@ def test_random_climbs_as_drawn_of_50_steps_walk(seed):
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", UNIFORM_FROM_1CM)
 def test_uniform_random_climbs_from_1cm_of_50_steps_walk(seed):
-    rises = SD.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, lowest=0.01)
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, lowest=0.01)
     _margins_positive(_check_walk(_mixed(rises), rises))
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", WALK_FROM_1CM)
 def test_random_walks_of_climbs_from_1cm_of_50_steps_walk(seed):
-    rises = SD.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, step=0.01, lowest=0.01)
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, step=0.01, lowest=0.01)
     _margins_positive(_check_walk(_mixed(rises), rises))
 
 
@@ -130,35 +131,35 @@ def test_random_walks_of_climbs_from_1cm_of_50_steps_walk(seed):
 
 
 def test_the_climb_junction_is_the_branch_row_s_end_and_a_design_rise_stops_on_it():
-    assert SD._climb_junctions(NAME, TREAD) == (0.04,)  # (6, 7) is one family (BAND_BRANCHES): no junction
-    stops = SD._junctions(NAME, TREAD) + SD._climb_junctions(NAME, TREAD)
+    assert MS._climb_junctions(NAME, TREAD) == (0.04,)  # (6, 7) is one family (BAND_BRANCHES): no junction
+    stops = MS._junctions(NAME, TREAD) + MS._climb_junctions(NAME, TREAD)
     # 0.037 -> 0.049 slews to 0.047, across 0.04: stopped there for a step, then on (within SLEW of 0.04)
-    assert SD._design_rises((0.037, 0.049, 0.06), stops) == pytest.approx([0.037, 0.04, 0.05])
-    assert SD._design_rises((0.037, 0.049, 0.06), SD._junctions(NAME, TREAD)) == pytest.approx([0.037, 0.047,
+    assert MS._design_rises((0.037, 0.049, 0.06), stops) == pytest.approx([0.037, 0.04, 0.05])
+    assert MS._design_rises((0.037, 0.049, 0.06), MS._junctions(NAME, TREAD)) == pytest.approx([0.037, 0.047,
                                                                                                  0.057])
     # the branch row (the 0.04 m end continued from the 0.05 m family) where a climb arrives on 0.04 m from
     # inside the interval and while it stays there; not where it arrives from below
     rises = [0.044, 0.04, 0.04, 0.038, 0.04]
     plain = [SD.stair_design(NAME, r, TREAD, bands=False) for r in rises]
     row = SD._options(SD.CLIMB_BRANCHES[(NAME, 362)][(4, 5)][4][0], 0.04)
-    inside = SD._junction_designs(NAME, TREAD, rises, plain, inside=True)
+    inside = MS._junction_designs(NAME, TREAD, rises, plain, inside=True)
     assert [d == row for d in inside] == [False, True, True, False, False]
-    assert SD._junction_designs(NAME, TREAD, rises, plain) == plain  # D78's retry: no crossing, no change
+    assert MS._junction_designs(NAME, TREAD, rises, plain) == plain  # D78's retry: no crossing, no change
 
 
 #: A 1 cm random walk of climbs from 0.02 m refused by every search before the junction stop (D82: seed 8,
 #: the retry refused; plans with the design rises stopped on 0.04 m at steps 12, 20, 42 and 46).
-STOPPED_WALK = SD.random_staircase(NAME, TREAD, 50, seed=8, sign=1, step=0.01, lowest=0.02)
+STOPPED_WALK = MS.random_staircase(NAME, TREAD, 50, seed=8, sign=1, step=0.01, lowest=0.02)
 
 
 @pytest.mark.slow
 def test_a_walk_refused_before_the_junction_stop_walks_with_it():
-    stops = SD._junctions(NAME, TREAD) + SD._climb_junctions(NAME, TREAD)
-    assert SD._design_rises(STOPPED_WALK, stops) != SD._design_rises(STOPPED_WALK, SD._junctions(NAME, TREAD))
-    SD._mixed_plan.cache_clear()
+    stops = MS._junctions(NAME, TREAD) + MS._climb_junctions(NAME, TREAD)
+    assert MS._design_rises(STOPPED_WALK, stops) != MS._design_rises(STOPPED_WALK, MS._junctions(NAME, TREAD))
+    MS._mixed_plan.cache_clear()
     MC.climb_plan.cache_clear()
     with pytest.raises(PlanRefused):
-        SD._mixed_search(SMALL, STOPPED_WALK, TREAD, False, paced=True)  # D82's retry without the stop
-    plan = SD.mixed_staircase_gait(SMALL, STOPPED_WALK, TREAD)
+        MS._mixed_search(SMALL, STOPPED_WALK, TREAD, False, paced=True)  # D82's retry without the stop
+    plan = MS.mixed_staircase_gait(SMALL, STOPPED_WALK, TREAD)
     assert plan is MC.climb_plan(SMALL, STOPPED_WALK, TREAD)
     _margins_positive(_check_walk(_mixed(STOPPED_WALK), STOPPED_WALK))

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from bipedlab.gaits import _mixed_deep as MD
-from bipedlab.gaits import stair_designs as SD
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.planning import PlanRefused
 from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
 
@@ -26,7 +26,7 @@ QUICK_SEED = 8
 
 
 def test_the_deep_draws_are_reproducible_and_inside_what_a_step_takes():
-    rises = SD.random_staircase(KEY[0], TREAD, 12, seed=2, deepest=-0.07)
+    rises = MS.random_staircase(KEY[0], TREAD, 12, seed=2, deepest=-0.07)
     a = list(MD.deep_options(5, rises))
     b = list(MD.deep_options(5, rises))
     assert a == b and len(a) == len(MD.DEEP_COVER) + MD.DEEP_DRAWS
@@ -49,24 +49,24 @@ class _Arrival:
 
 
 def test_random_descents_are_drawn_down_to_the_new_depth():
-    deepest = SD.RANDOM_DESCENT_DEEPEST[KEY]
+    deepest = MS.RANDOM_DESCENT_DEEPEST[KEY]
     assert deepest < OLD_DEEPEST
-    rises = np.array(SD.random_staircase(KEY[0], TREAD, 400, seed=3))
+    rises = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3))
     assert rises.min() >= deepest and rises.min() < deepest + 0.002 and rises.max() <= -0.01
 
 
 def test_a_10_step_random_descent_over_the_whole_range_is_walked_by_the_deep_tier():
     """Refused by the tabulated shapes (a jump of 4 cm down: the foot comes down on the stance tread before
     its nose), planned by the retry with the searched step, and walked clean."""
-    rises = SD.random_staircase(KEY[0], TREAD, 10, seed=QUICK_SEED, deepest=-0.07)
-    assert min(rises) < SD.RANDOM_DESCENT_DEEPEST[KEY] and max(np.abs(np.diff(rises))) > 0.03
-    SD._mixed_plan.cache_clear()
+    rises = MS.random_staircase(KEY[0], TREAD, 10, seed=QUICK_SEED, deepest=-0.07)
+    assert min(rises) < MS.RANDOM_DESCENT_DEEPEST[KEY] and max(np.abs(np.diff(rises))) > 0.03
+    MS._mixed_plan.cache_clear()
     try:
         with pytest.raises(PlanRefused, match="on the nominal model"):
-            SD._mixed_tabled(SMALL, rises, TREAD)
+            MS._mixed_tabled(SMALL, rises, TREAD)
         m = _check_walk(_mixed(rises), rises)
     finally:
-        SD._mixed_plan.cache_clear()
+        MS._mixed_plan.cache_clear()
     assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
 
 
@@ -74,26 +74,26 @@ def test_the_d67_staircase_with_a_7_cm_middle_stair_now_walks():
     """(-0.02, -0.07, -0.02): refused at step 2 (D67, D73: the foot slipped onto -0.02 m after -0.07 m),
     planned by the deep retry since D81."""
     rises = (-0.02, -0.07, -0.02)
-    SD._mixed_plan.cache_clear()
+    MS._mixed_plan.cache_clear()
     try:
         with pytest.raises(PlanRefused, match=r"step 2 \(onto a rise of -0.02 m from one of -0.07 m\)"):
-            SD._mixed_tabled(SMALL, rises, TREAD)
+            MS._mixed_tabled(SMALL, rises, TREAD)
         _check_walk(_mixed(rises), rises)
     finally:
-        SD._mixed_plan.cache_clear()
+        MS._mixed_plan.cache_clear()
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(10))
 def test_seeded_uniform_random_descents_of_50_steps_in_the_new_range_walk(seed):
-    rises = SD.random_staircase(KEY[0], TREAD, 50, seed=seed)
+    rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed)
     _check_walk(_mixed(rises), rises)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(8))
 def test_seeded_uniform_random_descents_of_100_steps_in_the_new_range_walk(seed):
-    rises = SD.random_staircase(KEY[0], TREAD, 100, seed=seed)
+    rises = MS.random_staircase(KEY[0], TREAD, 100, seed=seed)
     _check_walk(_mixed(rises), rises)
 
 
@@ -101,5 +101,5 @@ def test_seeded_uniform_random_descents_of_100_steps_in_the_new_range_walk(seed)
 @pytest.mark.parametrize("seed", range(10))
 def test_seeded_random_walks_of_1_cm_down_to_the_deepest_row_walk(seed):
     """Over the whole tabulated range -0.07 ... -0.01 m; seed 7 was refused at step 29 before D81."""
-    rises = SD.random_staircase(KEY[0], TREAD, 50, seed=seed, step=0.01, deepest=-0.07)
+    rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed, step=0.01, deepest=-0.07)
     _check_walk(_mixed(rises), rises)

@@ -13,6 +13,7 @@ import json
 import pytest
 
 from bipedlab import models
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.planning import PlanRefused
 
@@ -24,14 +25,14 @@ RANGE = "tzafestas-small at mu = 0.66 (climbs 0-0.11 m, descends 0 to -0.07 m at
 @pytest.fixture(autouse=True)
 def _fresh_plans():
     """Each test plans anew (the plans are cached by staircase; an injected failure must be reached)."""
-    SD._mixed_plan.cache_clear()
+    MS._mixed_plan.cache_clear()
     yield
-    SD._mixed_plan.cache_clear()
+    MS._mixed_plan.cache_clear()
 
 
 def _refused(rises, tread=TREAD, model=SMALL):
     with pytest.raises(PlanRefused) as err:
-        SD.mixed_staircase_gait(model, rises, tread)
+        MS.mixed_staircase_gait(model, rises, tread)
     return str(err.value)
 
 
@@ -41,7 +42,7 @@ def test_the_reported_staircase_is_refused_naming_the_step():
     the same shape with a 7 cm middle stair (tests/test_mixed_deep.py walks it), and since D83 the 10 cm
     climbs onto -0.05 m. A staircase still refused (no clean transition from a 7 cm climb onto -0.07 m, D83's
     grid) is refused naming step 2, the two rises it joins and the range."""
-    assert len(SD.mixed_staircase_gait(SMALL, (-0.03, -0.05, -0.03), TREAD).reference.tables) == 3
+    assert len(MS.mixed_staircase_gait(SMALL, (-0.03, -0.05, -0.03), TREAD).reference.tables) == 3
     msg = _refused((0.07, 0.07, -0.07, -0.07))
     assert msg.startswith("mixed staircase 0.07, 0.07, -0.07, -0.07: step 2 (onto a rise of -0.07 m from one "
                           "of 0.07 m)")  # fmt: skip
@@ -108,7 +109,7 @@ def test_a_failing_candidate_builder_skips_the_candidate(monkeypatch, builder):
 
     monkeypatch.setattr(tzafestas, builder, failing)
     try:
-        plan = SD.mixed_staircase_gait(SMALL, rises, TREAD)
+        plan = MS.mixed_staircase_gait(SMALL, rises, TREAD)
     except PlanRefused as err:
         assert str(err).startswith(f"mixed staircase {rises[0]:g}, {rises[1]:g}: step 1")
     else:
@@ -152,7 +153,7 @@ def test_a_missing_design_cycle_is_searched_once(monkeypatch):
     opts = SD.stair_design("tzafestas-small", -0.02, TREAD)
     for _ in range(3):
         with pytest.raises(ValueError, match="no periodic step"):
-            SD._design_cycle(SMALL, -0.02, TREAD, opts)
+            MS._design_cycle(SMALL, -0.02, TREAD, opts)
     assert len(calls) == 1
     SD._NO_CYCLE.clear()
 
@@ -164,5 +165,5 @@ def test_the_slow_staircase_at_tread_042_plans_in_seconds():
     import time
 
     t = time.process_time()
-    plan = SD.mixed_staircase_gait(SMALL, (-0.03, 0.065, -0.015, -0.045), 0.42)
+    plan = MS.mixed_staircase_gait(SMALL, (-0.03, 0.065, -0.015, -0.045), 0.42)
     assert len(plan.reference.tables) == 4 and time.process_time() - t < 30.0

@@ -1,4 +1,4 @@
-"""Mixed staircases of both signs (bipedlab.gaits.stair_designs.mixed_staircase_gait): the climb -> descent
+"""Mixed staircases of both signs (bipedlab.gaits.mixed_staircase.mixed_staircase_gait): the climb -> descent
 transition step, random staircases of either sign, long random descents (docs/decisions.md D48).
 
 Every walk is checked on the simulated trajectory (computed torque, lambda = 150, exact model,
@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from bipedlab.control.computed_torque import torso_vertical_outputs
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits.tzafestas import _descent_posture, transit_step
 from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
@@ -35,16 +36,16 @@ def test_the_transition_step_is_the_one_the_plan_uses_after_a_climb():
     """Without a transition step (the descent's own candidates only) the same staircase is refused:
     the step of its own is what makes it walk, not the backtracking."""
     rises = (0.05, 0.06, -0.02, -0.03)
-    SD._mixed_plan.cache_clear()
-    saved = SD.TRANSITS, SD.LATE_TRANSITS
+    MS._mixed_plan.cache_clear()
+    saved = MS.TRANSITS, MS.LATE_TRANSITS
     try:
-        SD.TRANSITS = SD.LATE_TRANSITS = ()  # (D73's late ones, tried after TRANSITS, too)
+        MS.TRANSITS = MS.LATE_TRANSITS = ()  # (D73's late ones, tried after TRANSITS, too)
         with pytest.raises(ValueError, match="step 2 .onto a rise of -0.02 m from one of 0.06 m."):
-            SD.mixed_staircase_gait(SMALL, rises, TREAD)
+            MS.mixed_staircase_gait(SMALL, rises, TREAD)
     finally:
-        SD.TRANSITS, SD.LATE_TRANSITS = saved
-        SD._mixed_plan.cache_clear()
-    assert len(SD.mixed_staircase_gait(SMALL, rises, TREAD).reference.tables) == len(rises)
+        MS.TRANSITS, MS.LATE_TRANSITS = saved
+        MS._mixed_plan.cache_clear()
+    assert len(MS.mixed_staircase_gait(SMALL, rises, TREAD).reference.tables) == len(rises)
 
 
 #: Down, up, down (the descent -> climb transition step, D55): seed 1's first four stairs of both signs.
@@ -56,15 +57,15 @@ def test_a_descent_then_a_climb_then_a_descent_walks_by_the_climb_transition_ste
     climb's own candidates only, re-anchored) the same staircase is refused at the climb."""
     m = _check_walk(_mixed(DOWN_UP_DOWN), DOWN_UP_DOWN)
     assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
-    saved = SD.CLIMB_TRANSITS, SD.CLIMB_SECONDS
-    SD._mixed_plan.cache_clear()
+    saved = MS.CLIMB_TRANSITS, MS.CLIMB_SECONDS
+    MS._mixed_plan.cache_clear()
     try:
-        SD.CLIMB_TRANSITS = SD.CLIMB_SECONDS = ()
+        MS.CLIMB_TRANSITS = MS.CLIMB_SECONDS = ()
         with pytest.raises(ValueError, match="step 1 .onto a rise of 0.056 m from one of -0.016 m."):
-            SD.mixed_staircase_gait(SMALL, DOWN_UP_DOWN, TREAD)
+            MS.mixed_staircase_gait(SMALL, DOWN_UP_DOWN, TREAD)
     finally:
-        SD.CLIMB_TRANSITS, SD.CLIMB_SECONDS = saved
-        SD._mixed_plan.cache_clear()
+        MS.CLIMB_TRANSITS, MS.CLIMB_SECONDS = saved
+        MS._mixed_plan.cache_clear()
 
 
 def test_a_climb_transition_step_starts_at_the_post_impact_state_and_lands_in_the_climb_posture():
@@ -78,7 +79,7 @@ def test_a_climb_transition_step_starts_at_the_post_impact_state_and_lands_in_th
     th = np.array([-0.179, 0.112, 0.0, -0.348, -0.348]) + 0.01 * rng.standard_normal(5)
     dth = np.array([1.65, -3.5, 1.4, 2.0, 2.9])
     design = SD.stair_design(SMALL.name, 0.06, TREAD)
-    x = dict(zip(SD._CLIMB_TRANSIT_NAMES, SD.CLIMB_TRANSITS[0], strict=True))
+    x = dict(zip(MS._CLIMB_TRANSIT_NAMES, MS.CLIMB_TRANSITS[0], strict=True))
     d0, d1 = x.pop("descent_start"), x.pop("descent_end")
     tread = TREAD + design["reach"]
     table = climb_transit_step(SMALL, 0.06, th, dth, tread=tread, lean=design["lean"],
@@ -107,7 +108,7 @@ def test_a_transition_step_starts_at_the_post_impact_state_and_ends_held_at_the_
     th = np.array([0.031, -0.751, 0.401, -0.26, -0.26]) + 0.01 * rng.standard_normal(5)
     dth = np.array([3.183, -0.805, 1.03, -0.563, -2.306])
     design = SD.stair_design(SMALL.name, -0.03, TREAD)
-    x = dict(zip(SD._TRANSIT_NAMES, SD.TRANSITS[0], strict=True))
+    x = dict(zip(MS._TRANSIT_NAMES, MS.TRANSITS[0], strict=True))
     table = transit_step(SMALL, -0.03, th, dth, tread=TREAD, swing_knee=design["swing_knee"],
                          stance_knee=design["stance_knee"], **x)  # fmt: skip
     R = torso_vertical_outputs(SMALL)
@@ -143,21 +144,21 @@ def test_a_planned_step_keeps_its_swing_foot_clear_of_every_stair_edge():
     feet = np.array([r.foot[k] + m.swing_foot(r.theta[k], int(r.stance[k])) for k in range(len(r.t))])
     direct = np.min(np.hypot(feet[:, :1] - cx, feet[:, 1:] - cy))
     assert SD.corner_clearance(r, rises, TREAD) == pytest.approx(direct, abs=1e-9)
-    assert direct > SD.CORNER_CLEARANCE
+    assert direct > MS.CORNER_CLEARANCE
 
 
 def test_random_staircases_of_both_signs_alternate_flights_inside_the_mixed_region():
-    (dlo, dhi), (ulo, uhi) = SD.MIXED_REGION[("tzafestas-small", 362)]
-    rises = SD.random_staircase("tzafestas-small", TREAD, 200, seed=5, sign=0)
-    assert len(rises) == 200 and rises == SD.random_staircase("tzafestas-small", TREAD, 200, seed=5, sign=0)
+    (dlo, dhi), (ulo, uhi) = MS.MIXED_REGION[("tzafestas-small", 362)]
+    rises = MS.random_staircase("tzafestas-small", TREAD, 200, seed=5, sign=0)
+    assert len(rises) == 200 and rises == MS.random_staircase("tzafestas-small", TREAD, 200, seed=5, sign=0)
     assert all(dlo <= r <= dhi or ulo <= r <= uhi for r in rises)
     signs = np.sign(rises)
     runs = np.diff(np.flatnonzero(np.diff(signs) != 0))  # flight lengths (the inner ones)
     assert runs.min() >= 1 and runs.max() <= 4 and len(runs) > 40
     steps = np.abs(np.diff(rises))[signs[1:] == signs[:-1]]  # within a flight: a random walk of 1 cm
-    assert steps.max() <= SD.SLEW + 0.001 + 1e-9  # (rounded to the millimetre)
+    assert steps.max() <= MS.SLEW + 0.001 + 1e-9  # (rounded to the millimetre)
     with pytest.raises(ValueError, match="no region of both signs is measured for tzafestas-small at tread"):
-        SD.random_staircase("tzafestas-small", 0.3, 5, sign=0)
+        MS.random_staircase("tzafestas-small", 0.3, 5, sign=0)
 
 
 #: Seeded random staircases of both signs (random_staircase(sign=0)) whose first 12 stairs plan and walk
@@ -168,7 +169,7 @@ BOTH_SIGNS_12 = (6, 7)
 
 @pytest.mark.parametrize("seed", BOTH_SIGNS_12)
 def test_a_seeded_random_staircase_of_both_signs_walks_every_stair_with_every_margin(seed):
-    rises = SD.random_staircase("tzafestas-small", TREAD, 12, seed=seed, sign=0)
+    rises = MS.random_staircase("tzafestas-small", TREAD, 12, seed=seed, sign=0)
     assert any(r > 0 for r in rises) and any(r < 0 for r in rises)
     m = _check_walk(_mixed(rises), rises)
     assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
@@ -209,7 +210,7 @@ def test_staircases_refused_before_the_climb_transition_steps_walk(rises):
 def test_seeded_random_descents_of_100_steps_plan_and_walk(seed):
     """Seeds 2 and 4 were refused late before D48 (a slip after deep stairs): the backtracking picks
     another candidate a few steps before."""
-    rises = SD.random_staircase("tzafestas-small", TREAD, 100, seed=seed)
+    rises = MS.random_staircase("tzafestas-small", TREAD, 100, seed=seed)
     _check_walk(_mixed(rises), rises)
 
 
@@ -221,7 +222,7 @@ BOTH_SIGNS_50 = tuple(range(10))
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", BOTH_SIGNS_50)
 def test_seeded_random_staircases_of_both_signs_of_50_steps_walk(seed):
-    rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=seed, sign=0)
+    rises = MS.random_staircase("tzafestas-small", TREAD, 50, seed=seed, sign=0)
     changes = sum(1 for a, b in zip(rises, rises[1:], strict=False) if (a > 0) != (b > 0))
     assert changes > 15
     _check_walk(_mixed(rises), rises)
@@ -231,13 +232,13 @@ def test_a_random_walk_of_both_signs_crosses_level_ground_in_one_step():
     """random_staircase(sign=0, flight=None): one random walk of 1 cm over the region of both signs (the
     descents next to level ground, the tabulated climbs), the gap taken in one step."""
     down, up = SD.tabulated("tzafestas-small", TREAD, -1), SD.tabulated("tzafestas-small", TREAD)
-    up = [SD.BOTH_SIGNS_CLIMB_LOWEST[("tzafestas-small", 362)], up[-1]]  # their verified climbs (D82)
-    rises = np.array(SD.random_staircase("tzafestas-small", TREAD, 400, seed=2, sign=0, flight=None))
-    deepest = SD.BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-small", 362)]  # its own depth (D81)
+    up = [MS.BOTH_SIGNS_CLIMB_LOWEST[("tzafestas-small", 362)], up[-1]]  # their verified climbs (D82)
+    rises = np.array(MS.random_staircase("tzafestas-small", TREAD, 400, seed=2, sign=0, flight=None))
+    deepest = MS.BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-small", 362)]  # its own depth (D81)
     assert np.all(((rises >= deepest) & (rises <= down[-1])) | ((rises >= up[0]) & (rises <= up[-1])))
     # the step between neighbours, with the gap (down[-1], up[0]) contracted, is at most 1 cm
     contracted = np.where(rises > 0, rises - (up[0] - down[-1]), rises)
-    assert np.abs(np.diff(contracted)).max() <= SD.SLEW + 0.001 + 1e-9
+    assert np.abs(np.diff(contracted)).max() <= MS.SLEW + 0.001 + 1e-9
     assert (np.diff(np.sign(rises)) != 0).sum() > 10 and rises.max() > 0.1 and rises.min() < deepest + 0.001
 
 
@@ -250,7 +251,7 @@ BOTH_SIGNS_WALK_50 = tuple(range(10))
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", BOTH_SIGNS_WALK_50)
 def test_seeded_random_walks_of_both_signs_of_50_steps_walk(seed):
-    rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=seed, sign=0, flight=None)
+    rises = MS.random_staircase("tzafestas-small", TREAD, 50, seed=seed, sign=0, flight=None)
     if seed in (2, 3, 8):
         assert any(r > 0 for r in rises) and any(r < 0 for r in rises)
     _check_walk(_mixed(rises), rises)
@@ -261,5 +262,5 @@ def test_seeded_random_walks_of_both_signs_of_50_steps_walk(seed):
 @pytest.mark.parametrize("flight", [4, None])
 def test_seeded_random_staircases_of_both_signs_of_100_steps_walk(seed, flight):
     """The issue's 100-step random staircase, of both signs (D55: seeds 0-3 each way plan in 1-4 s of CPU)."""
-    rises = SD.random_staircase("tzafestas-small", TREAD, 100, seed=seed, sign=0, flight=flight)
+    rises = MS.random_staircase("tzafestas-small", TREAD, 100, seed=seed, sign=0, flight=flight)
     _check_walk(_mixed(rises), rises)

@@ -12,6 +12,7 @@ import pytest
 
 from bipedlab.control.computed_torque import ComputedTorque
 from bipedlab.gaits import _mixed_transit as MT
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits.reference import StepReference
 from bipedlab.planning import PlanRefused
@@ -32,19 +33,19 @@ def _margins_positive(m):
 def test_a_climb_onto_a_deep_descent_walks_and_without_the_second_search_is_refused():
     _margins_positive(_check_walk(_mixed(FORMERLY_REFUSED), FORMERLY_REFUSED))
     saved = MT.retry
-    SD._mixed_plan.cache_clear()
+    MS._mixed_plan.cache_clear()
     try:
         MT.retry = lambda model, rises, tread, refused: (_ for _ in ()).throw(refused)
         with pytest.raises(PlanRefused, match=r"step 2 \(onto a rise of -0.05 m from one of 0.09 m\)"):
-            SD.mixed_staircase_gait(SMALL, FORMERLY_REFUSED, TREAD)
+            MS.mixed_staircase_gait(SMALL, FORMERLY_REFUSED, TREAD)
     finally:
         MT.retry = saved
-        SD._mixed_plan.cache_clear()
+        MS._mixed_plan.cache_clear()
 
 
 def _state_on_top(rises):
     """The post-impact state on the top of the climbs ``rises`` (their plan walked on the nominal model)."""
-    plan = SD._mixed_plan(SMALL, rises, TREAD)
+    plan = MS._mixed_plan(SMALL, rises, TREAD)
     ct = ComputedTorque(SMALL, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
     r = simulate(SMALL, ct, initial=InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0)),
                  terrain=Staircase(rises=rises, tread=TREAD, start=0.2), steps=len(rises), mu=SD.MU,
@@ -66,12 +67,12 @@ def test_the_step_score_is_positive_on_a_clean_step_and_below_zero_on_a_failed_o
     seen = {True: 0, False: 0}
     for dr in (-0.05, -0.03):
         posture = SD.stair_design(SMALL.name, dr, TREAD, bands=False)
-        for table in SD._transit_tables(SMALL, -0.05, TREAD, posture, state.theta, state.dtheta,
-                                        SD.TRANSITS + SD.LATE_TRANSITS):  # fmt: skip
+        for table in MS._transit_tables(SMALL, -0.05, TREAD, posture, state.theta, state.dtheta,
+                                        MS.TRANSITS + MS.LATE_TRANSITS):  # fmt: skip
             ct = ComputedTorque(SMALL, StepReference((table,)), bandwidth=SD.BANDWIDTH, outputs=outputs)
             r = simulate(SMALL, ct, initial=state, terrain=terrain, steps=1, mu=SD.MU, contact="record")
             s = MT.step_score(SMALL, r, rises, TREAD, 3)
-            ok = SD._clean_margin(r, rises, TREAD, 3, w) is not None
+            ok = MS._clean_margin(r, rises, TREAD, 3, w) is not None
             if ok:
                 assert s > 0.0
             if any(e.kind.name in SD._VIOLATIONS for e in r.events):
@@ -94,10 +95,10 @@ def test_the_searched_tier_finds_a_clean_transition_where_no_tabulated_one_lands
     def clean(table):
         ct = ComputedTorque(SMALL, StepReference((table,)), bandwidth=SD.BANDWIDTH, outputs=outputs)
         r = simulate(SMALL, ct, initial=state, terrain=terrain, steps=1, mu=SD.MU, contact="record")
-        return SD._clean_margin(r, rises, TREAD, 3, w) is not None
+        return MS._clean_margin(r, rises, TREAD, 3, w) is not None
 
-    own = SD._transit_tables(SMALL, -0.06, TREAD, designs[2], state.theta, state.dtheta,
-                             SD.TRANSITS + SD.LATE_TRANSITS)  # fmt: skip
+    own = MS._transit_tables(SMALL, -0.06, TREAD, designs[2], state.theta, state.dtheta,
+                             MS.TRANSITS + MS.LATE_TRANSITS)  # fmt: skip
     posed = MT.posed_steps(SMALL, rises, TREAD, designs, 2, state.theta, state.dtheta, 0.0)
     assert posed and not any(clean(t) for t in own + posed)
     MT._searches[0] = 0
@@ -108,14 +109,14 @@ def test_the_searched_tier_finds_a_clean_transition_where_no_tabulated_one_lands
 def test_a_plan_that_walked_before_is_unchanged():
     """The second search runs only on a refusal: a staircase the first search plans never reaches it."""
     rises = (0.05, 0.06, -0.02, -0.03)
-    SD._mixed_plan.cache_clear()
+    MS._mixed_plan.cache_clear()
     saved = MT.retry
     try:
         MT.retry = lambda *a: pytest.fail("the second search ran on a plan the first one found")
-        SD.mixed_staircase_gait(SMALL, rises, TREAD)
+        MS.mixed_staircase_gait(SMALL, rises, TREAD)
     finally:
         MT.retry = saved
-        SD._mixed_plan.cache_clear()
+        MS._mixed_plan.cache_clear()
 
 
 @pytest.mark.slow
@@ -156,6 +157,6 @@ def test_the_grid_descent_then_climb_walks(c, d):
 @pytest.mark.parametrize("rises", [(c, c, d, d) for c, d in sorted(REFUSED_UP_DOWN)]
                          + [(d, d, c, c) for c, d in sorted(REFUSED_DOWN_UP)])  # fmt: skip
 def test_the_grid_refusals_are_clear(rises):
-    SD._mixed_plan.cache_clear()
+    MS._mixed_plan.cache_clear()
     with pytest.raises(PlanRefused, match=r"mixed staircase .*: step \d \(onto a rise of .* m from one of"):
-        SD.mixed_staircase_gait(SMALL, rises, TREAD)
+        MS.mixed_staircase_gait(SMALL, rises, TREAD)

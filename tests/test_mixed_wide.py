@@ -11,7 +11,7 @@ its own tread, the swing foot never below the staircase.
 import numpy as np
 import pytest
 
-from bipedlab.gaits import stair_designs as SD
+from bipedlab.gaits import mixed_staircase as MS
 from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
 
 KEY = ("tzafestas-small", 362)
@@ -20,36 +20,36 @@ OLD_DEEPEST, OLD_REGION = -0.03, ((-0.03, -0.015), (0.05, 0.07))
 
 
 def test_random_descents_are_drawn_down_to_the_verified_depth():
-    rises = np.array(SD.random_staircase(KEY[0], TREAD, 400, seed=3))
-    deepest = SD.RANDOM_DESCENT_DEEPEST[KEY]
+    rises = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3))
+    deepest = MS.RANDOM_DESCENT_DEEPEST[KEY]
     assert deepest <= -0.04 and rises.min() >= deepest and rises.min() < deepest + 0.002
     assert rises.max() <= -0.01
-    walk = np.array(SD.random_staircase(KEY[0], TREAD, 400, seed=3, step=0.01))
+    walk = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3, step=0.01))
     assert walk.min() >= deepest and np.abs(np.diff(walk)).max() <= 0.01 + 0.001 + 1e-9
-    old = np.array(SD.random_staircase(KEY[0], TREAD, 400, seed=3, deepest=OLD_DEEPEST))
+    old = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3, deepest=OLD_DEEPEST))
     assert old.min() >= OLD_DEEPEST and old.min() < OLD_DEEPEST + 0.002
-    (dlo, dhi), (ulo, uhi) = SD.MIXED_REGION[KEY]
-    both = np.array(SD.random_staircase(KEY[0], TREAD, 400, seed=3, sign=0))
+    (dlo, dhi), (ulo, uhi) = MS.MIXED_REGION[KEY]
+    both = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3, sign=0))
     assert np.all(((both >= dlo) & (both <= dhi)) | ((both >= ulo) & (both <= uhi)))
     assert both.min() < dlo + 0.002 and both.max() > uhi - 0.002 and uhi >= 0.10 and dlo <= -0.04
-    old = np.array(SD.random_staircase(KEY[0], TREAD, 400, seed=3, sign=0, region=OLD_REGION))
+    old = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3, sign=0, region=OLD_REGION))
     assert old.min() >= -0.03 and old.max() <= 0.07
 
 
 def test_a_design_rise_stops_on_a_junction_of_two_families():
     """The design rise moves by SLEW a step, and does not cross a tabulated descent where two
     DESCENT_BRANCHES intervals (two families of designs) meet: it stops on its row for a step."""
-    junctions = SD._junctions(SMALL.name, TREAD)
+    junctions = MS._junctions(SMALL.name, TREAD)
     assert junctions == (-0.05, -0.04, -0.03)
-    out = SD._design_rises((-0.037, -0.046, -0.046, -0.02, -0.02, 0.06, -0.03), junctions)
+    out = MS._design_rises((-0.037, -0.046, -0.046, -0.02, -0.02, 0.06, -0.03), junctions)
     assert out == pytest.approx([-0.037, -0.04, -0.046, -0.04, -0.03, 0.06, -0.03])
     # without junctions, SLEW alone
-    assert SD._design_rises((-0.037, -0.046, -0.046), ()) == pytest.approx([-0.037, -0.046, -0.046])
-    assert SD._junctions(SMALL.name, 0.42) == ()
+    assert MS._design_rises((-0.037, -0.046, -0.046), ()) == pytest.approx([-0.037, -0.046, -0.046])
+    assert MS._junctions(SMALL.name, 0.42) == ()
 
 
 def test_a_random_descent_of_10_steps_below_the_old_range_walks_every_stair_with_every_margin():
-    rises = SD.random_staircase(KEY[0], TREAD, 10, seed=4)
+    rises = MS.random_staircase(KEY[0], TREAD, 10, seed=4)
     assert min(rises) < OLD_DEEPEST  # a stair the old range did not draw
     m = _check_walk(_mixed(rises), rises)
     assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
@@ -60,7 +60,7 @@ def test_a_random_descent_of_10_steps_below_the_old_range_walks_every_stair_with
 def test_seeded_random_walks_of_descents_of_50_steps_over_the_wider_range_walk(seed):
     """Random walks of 1 cm (the uniform draws over the same range: test_stair_designs.py's 50-step random
     descents at seeds 0-9, and test_mixed_staircase.py's 100-step ones at seeds 0-7, draw in it too)."""
-    rises = SD.random_staircase(KEY[0], TREAD, 50, seed=seed, step=0.01)
+    rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed, step=0.01)
     _check_walk(_mixed(rises), rises)
 
 
@@ -71,10 +71,10 @@ def test_the_staircases_verified_before_d73_still_walk(seed, kind):
     """The random descents and both-signs staircases of the old region (D44, D48, D55: 50 steps, seeds
     0-9), planned with the D73 planner (junctions, the wide tier, the spent steps' tiers, LATE_TRANSITS)."""
     if kind == "down":
-        rises = SD.random_staircase(KEY[0], TREAD, 50, seed=seed, deepest=OLD_DEEPEST)
+        rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed, deepest=OLD_DEEPEST)
     else:
         flight = 4 if kind == "flights" else None
-        rises = SD.random_staircase(KEY[0], TREAD, 50, seed=seed, sign=0, flight=flight, deepest=OLD_DEEPEST,
+        rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed, sign=0, flight=flight, deepest=OLD_DEEPEST,
                                     region=OLD_REGION)  # fmt: skip
     _check_walk(_mixed(rises), rises)
 
@@ -93,12 +93,12 @@ def test_the_transitions_refused_before_d73_walk(rises):
 @pytest.mark.slow
 def test_the_late_transition_is_what_walks_0_11_onto_minus_0_04():
     rises = (0.11, 0.11, -0.04, -0.04)
-    SD._mixed_plan.cache_clear()
-    saved = SD.LATE_TRANSITS
+    MS._mixed_plan.cache_clear()
+    saved = MS.LATE_TRANSITS
     try:
-        SD.LATE_TRANSITS = ()
+        MS.LATE_TRANSITS = ()
         with pytest.raises(ValueError, match=r"step 2 \(onto a rise of -0.04 m from one of 0.11 m\)"):
-            SD.mixed_staircase_gait(SMALL, rises, TREAD)
+            MS.mixed_staircase_gait(SMALL, rises, TREAD)
     finally:
-        SD.LATE_TRANSITS = saved
-        SD._mixed_plan.cache_clear()
+        MS.LATE_TRANSITS = saved
+        MS._mixed_plan.cache_clear()

@@ -5,6 +5,7 @@ import pytest
 
 from bipedlab import Scenario, models
 from bipedlab.cli import main
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 
 SMALL = models.get("tzafestas-small")
@@ -19,7 +20,7 @@ DESCENTS = (-0.01, -0.02, -0.04, -0.05, -0.06)  # -0.05, -0.06 m: the stance kne
 DESCENT_GRID = (-0.015, -0.017, -0.025, -0.03, -0.055, -0.065, -0.07)  # -0.017: re-pushed (descfix)
 #: Mixed staircases that walk: a seeded random one going down (rises drawn in the tabulated range,
 #: to the millimetre), and one going up by 1 cm after a few stairs of each rise.
-MIXED = (SD.random_staircase("tzafestas-small", TREAD, 10, seed=1),
+MIXED = (MS.random_staircase("tzafestas-small", TREAD, 10, seed=1),
          (0.08, 0.08, 0.08, 0.08, 0.09, 0.09, 0.09, 0.09, 0.09, 0.10, 0.10, 0.10),
          # down to up across the sign (D44), and whole-centimetre jumps down (paced re-anchoring)
          (-0.01, -0.01, -0.02, -0.02, -0.03, -0.03, -0.02, 0.05, 0.06, 0.07),
@@ -243,7 +244,7 @@ def test_a_mixed_staircase_walks_every_stair_with_every_margin(rises):
 
 @pytest.mark.slow
 def test_a_seeded_random_mixed_staircase_of_50_steps():
-    rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=0)
+    rises = MS.random_staircase("tzafestas-small", TREAD, 50, seed=0)
     down = SD.tabulated("tzafestas-small", TREAD, -1)
     assert len(rises) == 50 and len(set(rises)) > 5 and all(down[0] <= r <= down[-1] for r in rises)
     _check_walk(_mixed(rises), rises)
@@ -252,7 +253,7 @@ def test_a_seeded_random_mixed_staircase_of_50_steps():
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(1, 10))
 def test_seeded_random_descents_of_50_steps_walk_at_other_seeds(seed):
-    rises = SD.random_staircase("tzafestas-small", TREAD, 50, seed=seed)
+    rises = MS.random_staircase("tzafestas-small", TREAD, 50, seed=seed)
     _check_walk(_mixed(rises), rises)
 
 
@@ -260,7 +261,7 @@ def test_seeded_random_descents_of_50_steps_walk_at_other_seeds(seed):
 def test_a_seeded_random_mixed_staircase_of_100_steps_walks_where_a_step_needs_a_neighbouring_design():
     """Seed 0's 100 rises: step 77 (-0.018 to -0.010 m, arriving at 1.86 rad/s) slips with every step
     of the -0.010 m design; the plan re-anchors it with the previous design's shape (D44, descfix)."""
-    rises = SD.random_staircase("tzafestas-small", TREAD, 100, seed=0, deepest=-0.03)  # the range before D73
+    rises = MS.random_staircase("tzafestas-small", TREAD, 100, seed=0, deepest=-0.03)  # the range before D73
     assert rises[76:78] == (-0.018, -0.01)
     _check_walk(_mixed(rises), rises)
 
@@ -269,12 +270,12 @@ def test_a_mixed_staircase_is_planned_once_and_cached():
     import time
 
     rises = MIXED[0][:4]
-    SD._mixed_plan.cache_clear()
+    MS._mixed_plan.cache_clear()
     t0 = time.perf_counter()
-    a = SD.mixed_staircase_gait(SMALL, rises, TREAD)
+    a = MS.mixed_staircase_gait(SMALL, rises, TREAD)
     first = time.perf_counter() - t0
     t0 = time.perf_counter()
-    b = SD.mixed_staircase_gait(SMALL, rises, TREAD)
+    b = MS.mixed_staircase_gait(SMALL, rises, TREAD)
     assert b is a and time.perf_counter() - t0 < first
     assert len(a.reference.tables) == len(rises)
 
@@ -285,7 +286,7 @@ def test_a_mixed_staircase_s_cached_periodic_step_is_the_design_gait_s_own(rise)
     # periodic table must not depend on that search.
     opts = SD.stair_design("tzafestas-small", rise, TREAD)
     full = SD._gait(SMALL, rise, TREAD, opts).reference.tables[1]
-    fast = SD._periodic_table(SMALL, rise, TREAD, tuple(sorted(opts.items())))
+    fast = MS._periodic_table(SMALL, rise, TREAD, tuple(sorted(opts.items())))
     assert np.array_equal(fast.knots, full.knots)
     assert np.array_equal(fast.coefficients, full.coefficients)
 
@@ -305,13 +306,13 @@ def test_a_mixed_staircase_s_cached_periodic_step_is_the_design_gait_s_own(rise)
 ])
 def test_a_mixed_staircase_that_cannot_be_walked_is_refused_before_the_walk_naming_the_step(rises, words):
     with pytest.raises(ValueError) as e:
-        SD.mixed_staircase_gait(SMALL, rises, TREAD)
+        MS.mixed_staircase_gait(SMALL, rises, TREAD)
     assert words in str(e.value) and "on the nominal model" in str(e.value)
 
 
 def test_a_mixed_staircase_with_a_rise_beyond_the_table_is_refused_naming_it():
     with pytest.raises(ValueError, match=r"stair_height\[2\] = 0.3: rise 0.3 m is beyond tzafestas-small"):
-        SD.mixed_staircase_gait(SMALL, (0.08, 0.09, 0.30), TREAD)
+        MS.mixed_staircase_gait(SMALL, (0.08, 0.09, 0.30), TREAD)
     with pytest.raises(ValueError, match="steps 5 is more than the 3 stairs of stair_height"):
         Scenario(terrain="stairs", stair_height=[0.08, 0.09, 0.10], steps=5).gait_plan(cache=False)
 

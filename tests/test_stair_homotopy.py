@@ -12,6 +12,7 @@ import pytest
 
 from bipedlab import models
 from bipedlab.control.computed_torque import ComputedTorque
+from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_homotopy as H
 from bipedlab.sim import simulate
@@ -33,7 +34,7 @@ def assert_descends(r, rise, tread, steps=20):
     deep descents' bound, DEEP_CORNER_CLEARANCE (the catalogue's own -0.05 m row passes 1.49 mm from one
     as its foot lifts off, under the 1.5 mm the mixed plans ask of other steps)."""
     assert_clean_descent(r, rise, tread, steps)
-    assert SD.corner_clearance(r, (rise,) * (steps + 2), tread) > SD.DEEP_CORNER_CLEARANCE
+    assert SD.corner_clearance(r, (rise,) * (steps + 2), tread) > MS.DEEP_CORNER_CLEARANCE
 
 
 def walk(model, rise, tread, steps=20):

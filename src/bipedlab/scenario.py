@@ -740,7 +740,7 @@ def _tzafestas_stairs(model, scenario: Scenario) -> GaitPlan:
                          f"stair gaits walk one stair per step and design no landing")  # fmt: skip
     # The design for each rise from the table (gaits/stair_designs.py): up in motion, down with a
     # held touchdown; a rise outside it is refused, naming the range and the limit; a list of
-    # differing rises is planned step by step (stair_designs.mixed_staircase_gait).
+    # differing rises is planned step by step (mixed_staircase.mixed_staircase_gait).
     opts = {**TZAFESTAS_STAIRS[base], **scenario.gait_options}
     if opts.pop("robust_design", False):  # the design searched with the 45 % corners (D49, D71)
         from .gaits.stair_envelope import robust_staircase_gait

@@ -2,7 +2,7 @@
 
 A climb of the in-motion family (:func:`~bipedlab.gaits.tzafestas.stair_gait`; Tzafestas et al. 1996,
 §4.3 (iii)) lands where its foot meets the tread, which the dynamics decide: re-anchored at the state
-the step before leaves (:func:`~bipedlab.gaits.stair_designs.mixed_staircase_gait`), a low climb
+the step before leaves (:func:`~bipedlab.gaits.mixed_staircase.mixed_staircase_gait`), a low climb
 (0.01-0.04 m, the low-lean family) from another rise's state strides 3-4 cm short, and the foot drifts
 back along the treads until a step trips on a riser or lands inadmissibly (the trailing foot not
 lifting, Chevallereau et al. 2004, eq. (23)) some stairs later. The fall's timing alone, the
@@ -79,47 +79,49 @@ def climb_plan(model, rises, tread):
     beside the 0.04 <-> 0.05 m junction takes the branch row (D78 (lowmixed)), with those designs, then
     with the design rises stopped on that junction (:func:`_stopped_plan`, D82's addendum (lowjunction)).
     Raises the last search's :class:`~bipedlab.planning.PlanRefused` if none plans."""
+    from . import mixed_staircase as ms
     from . import stair_designs as sd
 
-    design_rises = sd._design_rises(rises, sd._junctions(model.name, tread))
+    design_rises = ms._design_rises(rises, ms._junctions(model.name, tread))
     plain = [sd.stair_design(model.name, r, tread, bands=False) for r in design_rises]
-    junction = sd._junction_designs(model.name, tread, design_rises, plain) != plain
+    junction = ms._junction_designs(model.name, tread, design_rises, plain) != plain
     try:
-        return sd._mixed_search(model, rises, tread, False, paced=True)
-    except sd._FAILURES as e:
+        return ms._mixed_search(model, rises, tread, False, paced=True)
+    except ms._FAILURES as e:
         first = e
     if junction:
         try:
-            return sd._mixed_search(model, rises, tread, True, paced=True)
-        except sd._FAILURES as e:
+            return ms._mixed_search(model, rises, tread, True, paced=True)
+        except ms._FAILURES as e:
             first = e
     return _stopped_plan(model, rises, tread, first)
 
 
 def _stopped_plan(model, rises, tread, refusal):
     """The climbs' last retry (D82's addendum (lowjunction)): the design rises stopped for a step on the
-    junction of the climb families (0.04 m, :func:`~bipedlab.gaits.stair_designs._climb_junctions`) as the
+    junction of the climb families (0.04 m, :func:`~bipedlab.gaits.mixed_staircase._climb_junctions`) as the
     descents' are (D73), with each step's own design, then with the junction's branch row where the step
     arrives on it from inside the interval or a step beside it crosses it (``_junction_designs``,
     ``inside``). Only where it changes the design rises or the designs; raises ``refusal`` (the search's
     before it) if none plans, so a refusal reads as it did."""
+    from . import mixed_staircase as ms
     from . import stair_designs as sd
 
-    junctions = sd._junctions(model.name, tread)
-    stopped = sd._design_rises(rises, tuple(sorted(junctions + sd._climb_junctions(model.name, tread))))
+    junctions = ms._junctions(model.name, tread)
+    stopped = ms._design_rises(rises, tuple(sorted(junctions + ms._climb_junctions(model.name, tread))))
     try:
         plain = [sd.stair_design(model.name, r, tread, bands=False) for r in stopped]
     except ValueError:  # a design rise without a design: refused as it was
         raise refusal from None
     tries = []
-    if stopped != sd._design_rises(rises, junctions):  # else the searches before searched these
+    if stopped != ms._design_rises(rises, junctions):  # else the searches before searched these
         tries.append(False)
-    if sd._junction_designs(model.name, tread, stopped, plain, inside=True) != plain:
+    if ms._junction_designs(model.name, tread, stopped, plain, inside=True) != plain:
         tries.append("inside")
     for junction in tries:
         try:
-            return sd._mixed_search(model, rises, tread, junction, paced=True, stop=True)
-        except sd._FAILURES:
+            return ms._mixed_search(model, rises, tread, junction, paced=True, stop=True)
+        except ms._FAILURES:
             continue
     raise refusal
 

@@ -16,7 +16,7 @@ eq. (20), (23), no contact event, the foot on its tread and clear of every edge)
 The search is a seeded random search in the box :data:`DEEP_LO` ... :data:`DEEP_HI`, preceded by the
 sets that covered the most measured refusals (:data:`DEEP_COVER`): it stops at :data:`DEEP_ENOUGH`
 clean steps or after :data:`DEEP_DRAWS` draws. What the plan then ranks and backtracks over is the
-mixed plan's (:func:`~bipedlab.gaits.stair_designs._mixed_search`); the tier is tried only in the
+mixed plan's (:func:`~bipedlab.gaits.mixed_staircase._mixed_search`); the tier is tried only in the
 retry of a plan refused without it, so a plan that walked before is unchanged bit for bit.
 """
 

@@ -1,6 +1,6 @@
 """The changes of sign of a mixed staircase beyond the tabulated transition steps (D83 (mixtransit)).
 
-A mixed plan (:func:`bipedlab.gaits.stair_designs.mixed_staircase_gait`) that its search refuses is
+A mixed plan (:func:`bipedlab.gaits.mixed_staircase.mixed_staircase_gait`) that its search refuses is
 searched once more with one more tier of candidates, the **posed tier**, tried at a step only where
 every earlier tier left it no clean candidate (so every plan that walked before is the one it was,
 bit for bit, and a refused staircase costs a second search):
@@ -38,6 +38,7 @@ POSED_PACES = (0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
 def posed_steps(model, rises, tread, designs, j, th, dth, arrival):
     """Step j's posed-tier candidates (tables) from the post-impact state ``th, dth`` (arriving at
     ``arrival`` rad/s); ``designs``: the plan's design of each step. Empty where the tier has none."""
+    from . import mixed_staircase as MS
     from . import stair_designs as SD
 
     if j < 1:
@@ -48,9 +49,9 @@ def posed_steps(model, rises, tread, designs, j, th, dth, arrival):
     if r < 0.0 and p < 0.0 and j > 1 and (rises[j - 2] > 0.0 or (j > 2 and rises[j - 3] > 0.0)):
         return _posed_descents(model, r, tread, th, dth, SD)  # the two descents after a transition step
     if r > 0.0 > p:  # descent -> climb
-        return _posed_climbs(model, r, tread, designs[j], th, dth, SD, SD.CLIMB_TRANSITS + SD.CLIMB_SECONDS)
+        return _posed_climbs(model, r, tread, designs[j], th, dth, SD, MS.CLIMB_TRANSITS + MS.CLIMB_SECONDS)
     if r > 0.0 and p > 0.0 and j > 1 and rises[j - 2] < 0.0:  # the climb after a descent -> climb one
-        return _posed_climbs(model, r, tread, designs[j], th, dth, SD, SD.CLIMB_SECONDS + SD.CLIMB_TRANSITS)
+        return _posed_climbs(model, r, tread, designs[j], th, dth, SD, MS.CLIMB_SECONDS + MS.CLIMB_TRANSITS)
     return []
 
 
@@ -65,12 +66,13 @@ def _descent_rows(model, tread, SD):
 
 
 def _posed_transits(model, rise, tread, design, th, dth, SD):
+    from . import mixed_staircase as MS
     out = []
     own = tuple(design.get(k, 0.0) for k in ("swing_knee", "stance_knee"))
     for row in _descent_rows(model, tread, SD):
         if tuple(row.get(k, 0.0) for k in ("swing_knee", "stance_knee")) == own:  # tried by the plan already
             continue
-        out += SD._transit_tables(model, rise, tread, row, th, dth, SD.TRANSITS + SD.LATE_TRANSITS)
+        out += MS._transit_tables(model, rise, tread, row, th, dth, MS.TRANSITS + MS.LATE_TRANSITS)
     return out
 
 
@@ -90,6 +92,7 @@ def _posed_descents(model, rise, tread, th, dth, SD):
 
 
 def _posed_climbs(model, rise, tread, design, th, dth, SD, transits):
+    from . import mixed_staircase as MS
     out = []
     own = tuple(design.get(k) for k in ("lean", "torso_lean", "reach"))
     for cr in SD.tabulated(model.name, tread, 1):
@@ -99,7 +102,7 @@ def _posed_climbs(model, rise, tread, design, th, dth, SD, transits):
             continue
         if SD.held_climb(row) or tuple(row.get(k) for k in ("lean", "torso_lean", "reach")) == own:
             continue
-        out += SD._climb_transit_tables(model, rise, tread, row, th, dth, transits)
+        out += MS._climb_transit_tables(model, rise, tread, row, th, dth, transits)
     return out
 
 
@@ -121,7 +124,7 @@ def near_change_of_sign(rises, j):
 
 def retry(model, rises, tread, refused):
     """The plan searched again with the tiers :data:`TIERS` (:func:`posed_steps`, :func:`searched_steps`)
-    at the steps from :data:`~bipedlab.gaits.stair_designs.BACKTRACK` before the one the refusal names
+    at the steps from :data:`~bipedlab.gaits.mixed_staircase.BACKTRACK` before the one the refusal names
     on (the steps before it plan as the first search planned them: tiers there send the search down another
     path, which may get less far), refused again further on once more from there, and then with the
     tiers at every step, up to :data:`RETRIES` searches (each search is path-dependent: of the 50-step
@@ -131,11 +134,11 @@ def retry(model, rises, tread, refused):
     :class:`~bipedlab.planning.PlanRefused`, unchanged; the furthest refusal of the second search is
     kept in :data:`RETRIED`)."""
     from ..planning.planner import PlanRefused
-    from . import stair_designs as SD
+    from . import mixed_staircase as MS
 
     if all((r > 0.0) == (rises[0] > 0.0) for r in rises):  # one sign: no change of sign to search
         raise refused
-    best, starts, n = refused, [max(1, _furthest(refused) - SD.BACKTRACK), 1], 0
+    best, starts, n = refused, [max(1, _furthest(refused) - MS.BACKTRACK), 1], 0
     tried = set()
     while starts and n < RETRIES:
         if starts[0] in tried:  # the same search again (a short staircase: both starts at step 1)
@@ -146,11 +149,11 @@ def retry(model, rises, tread, refused):
         _searches[0] = 0
         _step_searches.clear()
         try:
-            plan = SD._mixed_search(model, rises, tread, False, posed=True)
+            plan = MS._mixed_search(model, rises, tread, False, posed=True)
         except PlanRefused as again:
             if _furthest(again) > _furthest(best):  # further: once more from BACKTRACK before it
                 best = again
-                starts.insert(0, max(1, _furthest(again) - SD.BACKTRACK))
+                starts.insert(0, max(1, _furthest(again) - MS.BACKTRACK))
             continue
         RETRIED.append((rises, "planned", n))
         return plan
@@ -197,6 +200,7 @@ def step_score(model, r, rises, tread, k):
     margin; each recorded contact event costs 0.1 more. A step that lands on another stair scores
     below -1, one that does not land below -2: a simplex climbs out of those plateaus by how far off
     they are (a landing on its tread, however bad, scores above -1)."""
+    from . import mixed_staircase as MS
     from . import stair_designs as SD
 
     height = sum(rises[:k])
@@ -206,7 +210,7 @@ def step_score(model, r, rises, tread, k):
     edge = 0.2 + (k - 1) * tread  # the riser of the stair the foot must land on
     x = float(imp.foot[0])
     if abs(imp.foot[1] - height) > 1e-6:  # graded by how far (along the staircase) it is off its tread
-        lo, hi = edge + SD.FOOTHOLD_MARGIN, edge + tread - SD.FOOTHOLD_MARGIN
+        lo, hi = edge + MS.FOOTHOLD_MARGIN, edge + tread - MS.FOOTHOLD_MARGIN
         return -1.0 - min(1.0, max(lo - x, x - hi, 0.0) / 0.2)
     import numpy as np
 
@@ -214,10 +218,10 @@ def step_score(model, r, rises, tread, k):
     fn, ft = r.reaction[:, 1], r.reaction[:, 0]
     ok = np.isfinite(fn)
     sup = float(min(np.min(SD.MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
-    deep = min(rises[k - 1], rises[k - 2] if k > 1 else 0.0) < SD.DEEP_BELOW
-    need = SD.DEEP_CORNER_CLEARANCE if deep else SD.CORNER_CLEARANCE
+    deep = min(rises[k - 1], rises[k - 2] if k > 1 else 0.0) < MS.DEEP_BELOW
+    need = MS.DEEP_CORNER_CLEARANCE if deep else MS.CORNER_CLEARANCE
     corner = (SD.corner_clearance(r, rises, tread) - need) / need
-    place = (min(x - edge, edge + tread - x) - SD.FOOTHOLD_MARGIN) / SD.FOOTHOLD_MARGIN
+    place = (min(x - edge, edge + tread - x) - MS.FOOTHOLD_MARGIN) / MS.FOOTHOLD_MARGIN
     foot = np.asarray(r.foot)[:, :2] + r.swing_foot_offsets()
     t = np.asarray(r.t)
     mid = (t > t[0] + 0.1 * (imp.time - t[0])) & (t < t[0] + 0.85 * (imp.time - t[0]))
@@ -236,8 +240,8 @@ def step_score(model, r, rises, tread, k):
 def searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, outputs):
     """Step j designed for the state it starts from (``th, dth``; ``state``: the plan's InitialState of
     the step, its stance leg and foot): a Nelder-Mead over the step's handful of parameters (a climb ->
-    descent transition's :data:`~bipedlab.gaits.stair_designs._TRANSIT_NAMES`, a descent's timing and
-    knees, a descent -> climb transition's :data:`~bipedlab.gaits.stair_designs._CLIMB_TRANSIT_NAMES`),
+    descent transition's :data:`~bipedlab.gaits.mixed_staircase._TRANSIT_NAMES`, a descent's timing and
+    knees, a descent -> climb transition's :data:`~bipedlab.gaits.mixed_staircase._CLIMB_TRANSIT_NAMES`),
     each try simulated from ``state`` under computed torque on the nominal model (``outputs``) and
     scored by :func:`step_score`, started from the best-scoring posed candidates
     (:data:`SEARCH_STARTS` of them, :data:`SEARCH_EVALS` simulated steps in all). Returns the clean
@@ -247,6 +251,7 @@ def searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, out
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..terrain import Staircase
+    from . import mixed_staircase as MS
     from . import stair_designs as SD
     from .reference import StepReference
 
@@ -268,10 +273,10 @@ def searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, out
             table = build(x)
             ct = ComputedTorque(model, StepReference((table,)), bandwidth=SD.BANDWIDTH, outputs=outputs)
             r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=SD.MU, contact="record")
-        except SD._FAILURES:  # no posture, a parameter out of its domain, a state that cannot be simulated
+        except MS._FAILURES:  # no posture, a parameter out of its domain, a state that cannot be simulated
             return -10.0
         s = step_score(model, r, rises, tread, j + 1)
-        if s > 0.0 and SD._clean_margin(r, rises, tread, j + 1, w) is not None:
+        if s > 0.0 and MS._clean_margin(r, rises, tread, j + 1, w) is not None:
             found.append((s, table))
         return s
 
@@ -308,6 +313,7 @@ def _kind(rises, j):
 
 def _parametrised(model, rises, tread, designs, j, th, dth, kind, SD):
     """(build: parameters -> table, starting parameter vectors) of step j's searched tier."""
+    from . import mixed_staircase as MS
     from .tzafestas import climb_transit_step, descent_step, transit_step
 
     rise = rises[j]
@@ -316,9 +322,9 @@ def _parametrised(model, rises, tread, designs, j, th, dth, kind, SD):
         starts = []
         for row in rows:
             posture = {k: row[k] for k in ("swing_knee", "stance_knee") if k in row}
-            for x in SD.TRANSITS + SD.LATE_TRANSITS:
+            for x in MS.TRANSITS + MS.LATE_TRANSITS:
                 starts.append((*x, posture.get("swing_knee", 0.1), posture.get("stance_knee", 0.0)))
-        names = SD._TRANSIT_NAMES
+        names = MS._TRANSIT_NAMES
 
         def build(x):
             p = dict(zip(names, x[:-2], strict=True))
@@ -342,7 +348,7 @@ def _parametrised(model, rises, tread, designs, j, th, dth, kind, SD):
             return descent_step(model, rise, th, dth, tread=tread, **p)
 
         return build, starts
-    names = SD._CLIMB_TRANSIT_NAMES
+    names = MS._CLIMB_TRANSIT_NAMES
     rows = []
     for cr in SD.tabulated(model.name, tread, 1):
         try:
@@ -355,7 +361,7 @@ def _parametrised(model, rises, tread, designs, j, th, dth, kind, SD):
 
     starts = []
     for row in [designs[j], *rows]:
-        for x in SD.CLIMB_TRANSITS + SD.CLIMB_SECONDS:
+        for x in MS.CLIMB_TRANSITS + MS.CLIMB_SECONDS:
             starts.append((*x, row.get("lean", STAIR_DESIGN["lean"]),
                            row.get("torso_lean", STAIR_DESIGN["torso_lean"]), row.get("reach", 0.0)))
 

@@ -1038,7 +1038,7 @@ def stair_gait(
     post_impact : (theta, dtheta), optional
         Start the steady step there instead of at the designed touchdown's post-impact state
         (relabelled, stance leg first): a step of a mixed staircase, re-anchored at the state the
-        previous stair's step leaves (:func:`bipedlab.gaits.stair_designs.mixed_staircase_gait`).
+        previous stair's step leaves (:func:`bipedlab.gaits.mixed_staircase.mixed_staircase_gait`).
 
     Examples
     --------
@@ -1296,7 +1296,7 @@ def transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     foot at ``lift`` m/s^2 (the climb's impact leaves it slowly). ``swing_knee``, ``stance_knee``: the
     descent design's touchdown posture (:func:`descent_posture`), so that the next step starts as a
     descent's. Chosen and validated per step on the nominal model by the mixed staircase's planner
-    (:func:`bipedlab.gaits.stair_designs.mixed_staircase_gait`; docs/decisions.md D48).
+    (:func:`bipedlab.gaits.mixed_staircase.mixed_staircase_gait`; docs/decisions.md D48).
 
     Returns
     -------
@@ -1352,7 +1352,7 @@ def climb_transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, lea
     faded in over ``match_fraction`` of the step time, with the start accelerations that make the ground
     reaction static and lift the trailing foot at ``lift`` m/s^2 (:func:`_lifting_static_accels`).
     Chosen and validated per step on the nominal model by the mixed staircase's planner
-    (:func:`bipedlab.gaits.stair_designs.mixed_staircase_gait`; docs/decisions.md D55).
+    (:func:`bipedlab.gaits.mixed_staircase.mixed_staircase_gait`; docs/decisions.md D55).
 
     Returns
     -------

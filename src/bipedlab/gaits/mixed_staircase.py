@@ -1,0 +1,1005 @@
+"""Mixed staircases: a staircase of differing rises, either sign, planned step by step before the walk.
+
+Each step takes the design of its own rise from the stair table (:mod:`bipedlab.gaits.stair_designs`,
+interpolated; within a family the design's rise moves at most :data:`SLEW` a step) and is re-anchored at
+the post-impact state the step before actually leaves; its candidates (the design's own step, paced and
+placed ones, the transition steps at a change of sign, the neighbouring designs' shapes, and where those
+are refused the retries of :mod:`._mixed_deep`, :mod:`._mixed_climbs` and :mod:`._mixed_transit`) are
+walked on the controller's nominal model under computed torque, which tracks a reference that starts at
+its state exactly (the exactly tracked motion, Chevallereau et al. 2004 §III), and a clean one is kept;
+the search backtracks where a step has none, and refuses before the walk, naming the step, where no plan
+exists (docs/planner.md "Mixed staircases"; docs/decisions.md D28, D37, D44, D48, D55, D73, D78, D81-D83).
+Seeded random staircases over the verified region: :func:`random_staircase`.
+"""
+
+from __future__ import annotations
+
+import time
+from functools import lru_cache
+
+import numpy as np
+
+from .. import _validation as check
+from . import _mixed_transit
+from .stair_designs import (
+    _NEAR,
+    _VIOLATIONS,
+    BAND_BRANCHES,
+    BANDWIDTH,
+    CLIMB_BRANCHES,
+    DESCENT_BRANCHES,
+    DESCENT_GAPS,
+    DESCENT_PUSH,
+    MU,
+    _gait,
+    _key,
+    _options,
+    _range_words,
+    corner_clearance,
+    held_climb,
+    model_options,
+    stair_design,
+    tabulated,
+)
+
+
+def mixed_staircase_gait(model, rises, tread, **overrides):
+    """A staircase of differing rises (either sign): each step re-anchored where the previous one left.
+
+    Step k's reference has the shape and the touchdown posture of the design for its own rise
+    (:func:`stair_design`, up: :func:`~bipedlab.gaits.tzafestas.stair_gait`, down:
+    :func:`~bipedlab.gaits.tzafestas.descent_step`), but starts at the post-impact state the step
+    before actually leaves, not at the periodic one of its own rise: started at its own rise's
+    periodic state, the step after a change of rise asks a jump of the rates that the controller
+    corrects at lambda = 150 with a burst of torque, and the stance foot slipped within 2 to 5
+    steps (docs/planner.md). That state is found by walking the plan, step by step, on the
+    controller's nominal model before the walk starts (docs/decisions.md, D28, D37): computed
+    torque on the exact model tracks a reference that starts at the state exactly, so the
+    exactly tracked motion (Chevallereau et al. 2004 §III, the zero dynamics) is the simulated one.
+
+    The plan is cached by (model, rises, tread): building it costs one simulated step per stair
+    (a few ms each on the C core) and one periodic step per new design rise (cached); the designs
+    themselves are table lookups. A staircase of climbs only that this search refuses is searched
+    again with one more tier, the climb's step time, fall and rate fade gridded at its actual
+    post-impact state (:func:`bipedlab.gaits._mixed_climbs.climb_plan`, docs/decisions.md D82).
+
+    Raises
+    ------
+    ValueError
+        If a rise is outside the tabulated range (naming it, its index and the range), a gait
+        option is given (each step's options come from its rise's design), or a planned step does
+        not land one stair ahead on the nominal model (naming the step).
+    """
+    rises = tuple(check.finite(f"stair_height[{k}]", r) for k, r in enumerate(rises))
+    d = check.positive("stair_tread", tread)
+    if overrides:
+        raise ValueError(f"a mixed staircase takes no gait options (each step's come from its rise's "
+                         f"design), "
+                         f"got {', '.join(sorted(overrides))}")  # fmt: skip
+    for k, r in enumerate(rises):
+        try:
+            design = stair_design(model.name, r, d, bands=False)
+        except ValueError as e:
+            raise ValueError(f"stair_height[{k}] = {r:g}: {e}") from None
+        if r > 0.0 and held_climb(design):  # its steps are in-motion climbs and held descents
+            raise ValueError(f"stair_height[{k}] = {r:g}: a climb below {_NEAR:g} m is a held touchdown "
+                             f"(D69), which a mixed staircase does not plan; uniform, it walks")  # fmt: skip
+    try:
+        return _mixed_plan(model, rises, d)
+    except ValueError:  # a climbs-only staircase refused: searched again with the paced climbs (D82)
+        if not all(r > 0.0 for r in rises):
+            raise
+        from ._mixed_climbs import climb_plan
+
+        try:
+            return climb_plan(model, rises, d)
+        except ValueError:
+            pass
+        raise
+
+
+#: The most a mixed staircase's design rise moves in one step (m), within a family: a step
+#: re-anchored after a change of rise slipped when its design jumped 2 cm or more, never at 1 cm.
+SLEW = 0.01
+
+
+def _design_rises(rises, junctions=()):
+    """The rise whose design each step of a mixed staircase uses: its own, approached at :data:`SLEW`
+    a step from the previous step's within a family (up or down); a change of sign takes its own.
+
+    ``junctions`` (m): the tabulated rises where two families of designs meet (:func:`_junctions`): a
+    design rise that would cross one stops on it for a step (D73): its own row, which each side's
+    family interpolates to, so that a step never takes a shape halfway into the other family."""
+    out = [rises[0]]
+    for r in rises[1:]:
+        p = out[-1]
+        if (r > 0.0) != (p > 0.0):
+            out.append(r)
+            continue
+        d = min(max(r, p - SLEW), p + SLEW)
+        crossed = [j for j in junctions if min(p, d) + 1e-9 < j < max(p, d) - 1e-9]
+        out.append(min(crossed, key=lambda j: abs(j - p)) if crossed else d)
+    return out
+
+
+def _junctions(model_name, tread):
+    """The tabulated descents where a :data:`DESCENT_BRANCHES` interval meets its neighbour (m): the ends
+    of the branch intervals, whose two sides interpolate between designs of different families."""
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    band = BAND_BRANCHES.get((name, mm), set())
+    return tuple(sorted({cm / 100.0 for key in DESCENT_BRANCHES.get((name, mm), {}) if key not in band
+                         for cm in key}))
+
+
+def _climb_junctions(model_name, tread):
+    """The tabulated climbs where two families of climb designs meet (m): the end of each
+    :data:`CLIMB_BRANCHES` interval whose table row the branch row replaces (0.04 m at tread 0.362 m:
+    below it the low-lean family, D69 (lowsmall)), except the one-family :data:`BAND_BRANCHES`. Where
+    :func:`_design_rises` is given them, a climb's design rise that would cross one stops on it for a step,
+    as the descents' do (D73): only in the climbs' last retry (D82's addendum (lowjunction))."""
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    band = BAND_BRANCHES.get((name, mm), set())
+    return tuple(sorted({cm / 100.0 for key, rows in CLIMB_BRANCHES.get((name, mm), {}).items()
+                         if key not in band for cm in rows}))
+
+
+_EVENT_WORDS = dict(SLIP="slip", LIFTOFF="lift off", SCUFF="scuff", PENETRATION="penetrate the ground",
+                    INADMISSIBLE_IMPACT="land with an inadmissible impact", TRIP="trip")
+
+
+def _words(rises, n=6):
+    text = ", ".join(f"{r:g}" for r in rises[:n])
+    return text + (f", ... ({len(rises)} rises)" if len(rises) > n else "")
+
+
+#: The climb -> descent transition steps a mixed staircase tries (D48): the parameters of
+#: :func:`~bipedlab.gaits.tzafestas.transit_step` (:data:`_TRANSIT_NAMES`), each re-anchored at the
+#: climb's post-impact state with the descent design's touchdown posture and walked on the nominal
+#: model. Found by ``benchmarks/transit_steps.py``: 800 random draws scored on climbs of 0.05-0.11 m
+#: (two stairs each) followed by descents of -0.01 to -0.04 m (the transition and the descent step
+#: after it clean), then a greedy cover of 66 such pairs, the best covering first (it alone: 42). The last
+#: six (D55): the same search after the starting climb and after one-stair climb flights.
+TRANSITS = (
+    (0.631, 0.63, 0.615, 1.709, 0.228, 0.556, 0.435, 3.653),
+    (0.598, 0.658, 0.603, 1.347, 0.423, 0.447, 0.37, 2.57),
+    (0.554, 0.776, 0.801, 1.636, 0.293, 0.61, 0.416, 0.947),
+    (0.608, 0.616, 0.508, 1.065, 0.267, 0.475, 0.379, 3.474),
+    (0.905, 0.501, 0.406, 0.854, 0.429, 0.83, 0.13, 0.58),
+    (0.558, 0.8, 0.744, 1.513, 0.327, 0.417, 0.33, 0.681),
+    (0.629, 0.733, 0.629, 1.069, 0.229, 1.166, 0.426, 0.965),
+    (0.601, 0.638, 0.656, 1.488, 0.435, 0.621, 0.159, 3.739),
+    # D55: after the starting climb and after a one-stair climb flight (its climb a transition step)
+    (0.697, 0.606, 0.597, 1.169, 0.456, 0.461, 0.258, 0.153),
+    (0.448, 0.8, 0.741, 1.647, 0.231, 1.334, 0.382, 0.954),
+    (0.607, 0.501, 0.574, 1.22, 0.372, 0.987, 0.306, 3.825),
+    (0.693, 0.481, 0.581, 1.647, 0.402, 0.749, 0.33, 3.457),
+    (0.663, 0.631, 0.489, 1.059, 0.464, 0.561, 0.168, 2.64),
+    (0.65, 0.566, 0.626, 1.29, 0.357, 0.906, 0.25, 3.407),  # after the starting climb, 0.06-0.08 m
+)
+#: More climb -> descent transition steps (D73), tried only after :data:`TRANSITS` (where none of those
+#: is clean, or the backtracking has spent the clean ones), so that every plan TRANSITS made is unchanged.
+#: From ``benchmarks/transit_steps.py --alone`` (a draw covers a pair where the transition alone is clean;
+#: the descent after it is left to the plan's fallback candidates): 2000 draws (``--seed 22 --wide``) from
+#: 0.11 m onto -0.04 m (two stairs each) gave 10 clean transitions; with this one the plan walks
+#: (0.11, 0.11, -0.04, -0.04), with each of the other nine the descent after it fails.
+LATE_TRANSITS = (
+    (0.5, 0.885, 0.78, 1.348, 0.333, 0.494, 0.421, 3.861),  # 0.11 m onto -0.04 m
+)
+#: How many steps before the furthest one a mixed plan may change its choice of candidate (D48), while
+#: it has simulated fewer than SIM_BUDGET steps per stair (a refusal's cost; an average step takes 3-5).
+BACKTRACK, SIM_BUDGET = 6, 40
+#: Least distance (m) from the swing foot to a stair's edge (the corner of a nose) a planned step
+#: must keep (D48): a plan whose step 31 cleared a riser's corner by a fraction of a millimetre on its
+#: own tripped on it, by 0.25 mm, in the walk (whose state differs from the plan's in the 5th digit).
+#: Not more: the -0.014 m descent's own starting step clears the nose by 2.0 mm.
+CORNER_CLEARANCE = 0.0015
+#: And the least (m) a step that joins a descent deeper than DEEP_BELOW (m) keeps (D73): the table's own
+#: -0.05 m design passes 0.98 mm from the nose in its second step planned alone (1.5 mm in its 20-step
+#: walk, -0.07 m's 1.7 mm), and walks 60 steps clean; the whole plan's walk (:func:`_first_unplanned`)
+#: still sends back any step that trips in it.
+DEEP_CORNER_CLEARANCE, DEEP_BELOW = 0.0008, -0.045
+#: The descent after a climb -> descent transition step, the fallback's fixed paces of the step before's
+#: shape (D55): its step time times these.
+SETTLE_PACES = (1.1, 1.2, 1.3)
+#: How many times a mixed plan walked whole may send its search back to a step that did not walk.
+MAX_VERIFY = 10
+#: And each foot lands on its own tread at least this far (m) from its riser and its nose.
+FOOTHOLD_MARGIN = 0.02
+#: A mixed plan's foot placement (D48): a step starting more than this (m) off its foothold also gets
+#: candidates whose stride brings the next foot back onto it; the candidates are ranked by their
+#: support margin (in tenths of the weight) less PLACE_WEIGHT per metre of landing beyond it.
+PLACE_TOLERANCE, PLACE_WEIGHT = 0.004, 100.0
+#: A climb's stride per unit of step time its fall is delayed by (m; D45 measured ~6 mm per 0.01 at
+#: 10 cm): the first guess of the plan's placing shift.
+FALL_STRIDE = 0.6
+_TRANSIT_NAMES = ("step_time", "swing_fraction", "knee_fraction", "knee_lift", "lift_fraction",
+                  "torso_fraction", "dip", "lift")
+
+
+def _transit_tables(model, rise, tread, design, th, dth, transits=None):
+    """The climb -> descent candidates for a step onto ``rise``: :data:`TRANSITS` at the design's posture."""
+    from .tzafestas import transit_step
+
+    out = []
+    posture = {k: design[k] for k in ("swing_knee", "stance_knee") if k in design}
+    for x in TRANSITS if transits is None else transits:
+        try:
+            out.append(transit_step(model, rise, th, dth, tread=tread, **posture,
+                                    **dict(zip(_TRANSIT_NAMES, x, strict=True))))  # fmt: skip
+        except ValueError:  # no posture
+            continue
+    return out
+
+
+#: The descent -> climb transition steps a mixed staircase tries (D55): the parameters of
+#: :func:`~bipedlab.gaits.tzafestas.climb_transit_step` (:data:`_CLIMB_TRANSIT_NAMES`), each re-anchored
+#: at the descent's post-impact state with the climb design's touchdown posture and walked on the
+#: nominal model. Found by ``benchmarks/climb_transit_steps.py`` (a random search scored by the
+#: transition and the step after it, then a greedy cover).
+CLIMB_TRANSITS = (
+    (0.541, 0.481, 0.807, 0.781, -0.056, 0.587, 0.07, 0.529, 0.993, 0.12, 0.083, 0.177, 2.28),
+    (0.556, 0.58, 0.56, 0.428, 0.034, 0.637, 0.224, 0.699, 1.061, 0.301, 0.183, 0.273, 1.15),
+    (0.446, 0.627, 0.76, 0.595, 0.361, 0.615, 0.117, 0.772, 1.062, 0.103, 0.212, 0.12, 2.934),
+    (0.676, 0.556, 0.545, 0.434, 0.142, 0.422, 0.168, 0.669, 0.917, 0.17, 0.245, 0.388, 2.899),
+)
+#: And the climb after that one (D55): the same step's parameters, re-anchored at the first climb's
+#: post-impact state (which arrives faster than the climb's cycle), found by the same search started
+#: after the planned first climb.
+CLIMB_SECONDS = (
+    (0.56, 0.499, 0.613, 0.625, -0.023, 0.534, 0.068, 0.499, 0.791, 0.172, 0.063, 0.293, 0.08),
+    (0.535, 0.577, 0.601, 0.72, -0.099, 0.633, 0.276, 0.604, 0.888, 0.333, 0.147, 0.272, 1.268),
+)
+_CLIMB_TRANSIT_NAMES = ("step_time", "swing_fraction", "knee_fraction", "torso_fraction", "knee_lift",
+                        "lift_fraction", "dip", "descent_start", "descent_end", "retract", "knee_retract",
+                        "match_fraction", "lift")
+
+
+def _climb_transit_tables(model, rise, tread, design, th, dth, transits=None):
+    """The descent -> climb candidates for a step onto ``rise``: :data:`CLIMB_TRANSITS` at the design's
+    touchdown posture (its lean, its torso's lean; the tread lengthened by its ``reach``)."""
+    from .tzafestas import STAIR_DESIGN, climb_transit_step
+
+    out = []
+    posture = {k: design.get(k, STAIR_DESIGN[k]) for k in ("lean", "torso_lean")}
+    reach = design.get("reach", 0.0)
+    for x in CLIMB_TRANSITS if transits is None else transits:
+        p = dict(zip(_CLIMB_TRANSIT_NAMES, x, strict=True))
+        p["descent"] = (p.pop("descent_start"), p.pop("descent_end"))
+        try:
+            out.append(climb_transit_step(model, rise, th, dth, tread=tread + reach, **posture, **p))
+        except ValueError:  # no posture
+            continue
+    return out
+
+
+#: The wall time (s) each step of the last mixed plan cost until it was first reached (its candidates,
+#: the backtracking it needed), for ``benchmarks/mixed_staircase.py``.
+PLAN_STEP_TIMES: list = []
+#: And their CPU time (s, this process): the wall time on a loaded machine is up to twice it.
+PLAN_STEP_CPU: list = []
+
+
+def _clean_margin(r, rises, tread, k, w):
+    """Step k - 1 of a mixed plan, simulated (``r``), checked as the plan checks a step: None unless it
+    lands one stair ahead, on its tread :data:`FOOTHOLD_MARGIN` clear of both ends, with no contact
+    event and the swing foot :data:`CORNER_CLEARANCE` clear of every edge; else its worst support
+    margin (friction and normal force, over ``w``)."""
+    if not r.impacts or abs(r.impacts[0].foot[1] - sum(rises[:k])) > 1e-6:
+        return None
+    if any(e.kind.name in _VIOLATIONS for e in r.events):
+        return None
+    deep = min(rises[k - 1], rises[k - 2] if k > 1 else 0.0) < DEEP_BELOW
+    if corner_clearance(r, rises, tread) < (DEEP_CORNER_CLEARANCE if deep else CORNER_CLEARANCE):
+        return None
+    edge = 0.2 + (k - 1) * tread  # the riser of the stair the foot lands on: on its tread, clear
+    if not edge + FOOTHOLD_MARGIN < r.impacts[0].foot[0] < edge + tread - FOOTHOLD_MARGIN:
+        return None
+    fn, ft = r.reaction[:, 1], r.reaction[:, 0]
+    ok = np.isfinite(fn)
+    return float(min(np.min(MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
+
+
+def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arrival):
+    """Step j re-anchored at ``th, dth`` (the state it starts from, arriving at ``arrival``), plain
+    and paced, with the shapes of the neighbouring designs: the step before's design rise, halfway
+    to it, and the two tabulated designs about its own (a descent's, not its own design). Going up
+    (D48) the same, the climb re-anchored (its touchdown at its own rise, the shape another's).
+    ``design_rises``, ``designs``: the plan's (:func:`_design_rises`, their designs)."""
+    from .tzafestas import descent_step, stair_gait
+
+    own, prev = design_rises[j], design_rises[j - 1]
+    out = []
+    if own > 0.0:
+        table = tabulated(model.name, tread, 1)
+        # the low climbs (D69 (lowsmall), below LOW_CLIMB_FAMILY) are not neighbours of the verified ones:
+        # the 0.04 m row beside a 0.05 m climb would add a candidate the verified plans did not have
+        low = LOW_CLIMB_FAMILY.get((model.name.split("~")[0], int(round(tread * 1000))), 0.0)
+        near = [r for r in table if abs(r - own) < 0.0101 and (r < low - 1e-9) == (own < low - 1e-9)]
+        for dr in sorted({*near, *((round(prev, 3), round(0.5 * (own + prev), 3)) if prev > 0.0 else ())}
+                         - {round(own, 3)}):  # fmt: skip
+            opts = {**model_options(model.name), **stair_design(model.name, dr, tread, bands=False)}
+            reach = opts.pop("reach", 0.0)
+            try:
+                out.append(stair_gait(model, rises[j], tread=tread + reach, post_impact=(th, dth),
+                                      **opts).reference.tables[1])  # fmt: skip
+            except ValueError:  # no touchdown posture with that shape
+                continue
+        # and the transition steps' timings (D55): a climb within a flight whose re-anchored steps
+        # all slip or trip from where the one before left it
+        return out + _climb_transit_tables(model, rises[j], tread, designs[j], th, dth,
+                                           CLIMB_TRANSITS + CLIMB_SECONDS)
+    if prev >= 0.0:
+        return out
+    table = tabulated(model.name, tread, -1)
+    near = [r for r in table if abs(r - own) < 0.0101]
+    for dr in sorted({round(prev, 3), round(0.5 * (own + prev), 3), *near} - {round(own, 3)}):
+        try:  # the table's families' shapes, not the gaps' branch rows (D63): the plans stay as verified
+            shape = stair_design(model.name, dr, tread, branches=False)
+        except ValueError:  # a rise in a gap of the designs, or between two kinds bridged by a branch
+            continue
+        for paced in (False, True):
+            try:
+                out.append(_paced(model, rises[j], tread, shape, th, dth, arrival) if paced
+                           else descent_step(model, rises[j], th, dth, tread=tread, **shape))
+            except ValueError:  # no posture, or no periodic step to pace by, with that shape
+                continue
+    if prev < 0.0 and j > 1:
+        # The descents after a transition step from a high climb (D55): the transition arrives slow
+        # (0.03-0.75 rad/s from 0.10 m against the cycle's 2.2), where the pace by the cycle's rate
+        # (clipped at 1.4) lands the foot on the upper tread; the step before's shape slowed by
+        # SETTLE_PACES walked from there (0.10, 0.10, -0.02, -0.03: at 1.2), and the biped stays
+        # slower than the cycle for a few steps.
+        shape = designs[j - 1]
+        for pace in SETTLE_PACES:
+            try:
+                out.append(descent_step(model, rises[j], th, dth, tread=tread,
+                                        **{**shape, "step_time": shape["step_time"] * pace}))
+            except ValueError:  # no posture with that shape
+                continue
+    return out
+
+
+def _junction_designs(model_name, tread, design_rises, designs, inside=False):
+    """``designs`` with each climb whose design rise is the lower end of a :data:`CLIMB_BRANCHES` interval
+    and that a step beside it crosses (the other end or beyond) taking the branch row (the lower end
+    continued from the upper end's family, D69 (lowsmall)), its own rise's: so that the step across the
+    junction starts from, or leaves, a state of one family (D78 (lowmixed)). A plan that crosses no
+    junction keeps its designs (every plan verified before).
+
+    ``inside``: also where the step before it takes a design rise strictly inside the interval (not only at
+    the other end or beyond), or is on the junction with the branch row: a climb arriving on the junction
+    from the interval's family keeps it while it stays there. The climbs' last retry (D82's addendum
+    (lowjunction)), with the design rises stopped on the junction (:func:`_climb_junctions`)."""
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    out = list(designs)
+    band = BAND_BRANCHES.get((name, mm), set())
+    for (lo, hi), rows in CLIMB_BRANCHES.get((name, mm), {}).items():
+        if (lo, hi) in band:  # one family (D80 (band)): no junction to cross
+            continue
+        for cm, (row, _) in rows.items():
+            end, other = cm / 100.0, (hi if cm == lo else lo) / 100.0
+            for j, r in enumerate(design_rises):
+                if abs(r - end) > 1e-9:
+                    continue
+                beside = [design_rises[i] for i in (j - 1, j + 1) if 0 <= i < len(design_rises)]
+                past = [b > 0.0 and (b - end) * (other - end) >= (other - end) ** 2 - 1e-9 for b in beside]
+                if inside and j > 0:  # arriving from inside the interval, or after a step that did
+                    b = design_rises[j - 1]
+                    past.append(b > 0.0 and (b - end) * (other - end) > 1e-9
+                                or abs(b - end) <= 1e-9 and out[j - 1] == _options(row, b))
+                if any(past):
+                    out[j] = _options(row, r)
+    return out
+
+
+#: Where the "wide" tier (:func:`_wide_steps`) is tried: the (model, tread in mm) it was measured at
+#: (D73, tread 0.362 m). At tread 0.42 m it sends (-0.03, 0.065, -0.015, -0.045), which plans without it
+#: (tests/test_mixed_refusals.py), into a refusal at step 3: its extra candidates rank first and leave a
+#: state the search then cannot leave within its budget.
+WIDE_TIER = {("tzafestas-small", 362)}
+
+
+def _wide_steps(model, rises, tread, j, th, dth, arrival):
+    """Step j (a descent after a descent) re-anchored at ``th, dth`` with the shape of every tabulated
+    descent design (the table's rows, :func:`stair_design` with ``branches=False``, and the
+    :data:`DESCENT_BRANCHES` rows), plain and paced by ``arrival`` (after a transition step also slowed
+    by :data:`SETTLE_PACES`): the last candidates of a descent whose own and neighbouring designs' steps
+    all fail (D73). A jump of several centimetres between descents leaves the biped at a stance rate the
+    neighbouring designs were not made for (2.6 rad/s after -0.047 m, against the -0.04 m cycle's
+    2.2): a design of another depth (its stance-knee bend, its timing) lands it."""
+    from .tzafestas import descent_step
+
+    out = []
+    name, mm = model.name.split("~")[0], int(round(tread * 1000.0))
+    band = BAND_BRANCHES.get((name, mm), set())
+    branches = [_options(row, -1.0) for key, rows in DESCENT_BRANCHES.get((name, mm), {}).items()
+                if key not in band for row, _ in rows.values()]  # the branch rows' (D63): the other family
+    for dr in (*tabulated(model.name, tread, -1), *branches):
+        try:
+            shape = dr if isinstance(dr, dict) else stair_design(model.name, dr, tread, branches=False)
+        except ValueError:  # no design there
+            continue
+        shape = {k: v for k, v in shape.items() if k != DESCENT_PUSH}
+        # after a transition step (it arrives nearly stalled, D55) also slowed by SETTLE_PACES
+        for pace in (None, 1.0, *(SETTLE_PACES if j > 1 and rises[j - 2] > 0.0 else ())):
+            try:
+                out.append(_paced(model, rises[j], tread, shape, th, dth, arrival) if pace is None
+                           else descent_step(model, rises[j], th, dth, tread=tread,
+                                             **{**shape, "step_time": shape["step_time"] * pace}))
+            except ValueError:  # no posture, or no periodic step to pace by, with that shape
+                continue
+    return out
+
+
+def _first_unplanned(model, rises, tread, first, terrain, tables):
+    """The whole plan (``tables``, after the starting step ``first``'s state) walked on the nominal model
+    on ``terrain``: the first step that is not clean, or None."""
+    from ..control.computed_torque import ComputedTorque
+    from ..sim import simulate
+    from ..sim.simulate import InitialState
+    from .reference import StepReference
+
+    ct = ComputedTorque(model, StepReference(tuple(tables)), bandwidth=BANDWIDTH, outputs=first.outputs)
+    r = simulate(model, ct, initial=InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0)),
+                 terrain=terrain, steps=len(rises), mu=MU, contact="record")  # fmt: skip
+    steps = np.asarray(r.step)
+    worst = [j for j in range(len(rises)) if j >= len(r.impacts)]
+    worst += [e.step for e in r.events if e.kind.name in _VIOLATIONS]
+    for j, imp in enumerate(r.impacts[:len(rises)]):
+        edge = 0.2 + j * tread
+        on = edge + FOOTHOLD_MARGIN < imp.foot[0] < edge + tread - FOOTHOLD_MARGIN
+        if abs(imp.foot[1] - sum(rises[:j + 1])) > 1e-6 or not on:
+            worst.append(j)
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    low = np.isfinite(fn) & (np.minimum(MU * fn - np.abs(ft), fn) < 0.0)
+    worst += [int(j) for j in np.unique(steps[low])]
+    return min(worst) if worst else None
+
+
+def _refusal(model, rises, tread, k, r):
+    """The :class:`~bipedlab.planning.PlanRefused` (a ValueError) of a mixed plan refused at step k - 1,
+    whose last try was ``r`` (a Result, None, "walk": the whole plan's walk failed there, or the
+    exception that building or simulating the step's candidates raised, D67), naming the step and what
+    went wrong."""
+    from ..planning.planner import PlanRefused
+
+    where = (f"step {k - 1} (onto a rise of {rises[k - 1]:g} m from one of "
+             f"{rises[k - 2] if k > 1 else 0.0:g} m)")  # fmt: skip
+    if isinstance(r, Exception):  # no candidate could be built or simulated from where the biped is
+        return PlanRefused(f"mixed staircase {_words(rises)}: {where} has no step to try from where the "
+                           f"step before leaves the biped ({type(r).__name__}: {r}) on the nominal model; "
+                           f"{_range_words(model.name, tread)}")  # fmt: skip
+    walked = isinstance(r, str)  # the furthest failure was the whole plan's walk (D55)
+    r = None if walked else r
+    bad = sorted({_EVENT_WORDS[e.kind.name] for e in (r.events if r is not None else ())
+                  if e.kind.name in _VIOLATIONS})
+    landed = r is not None and r.impacts and abs(r.impacts[0].foot[1] - sum(rises[:k])) < 1e-6
+    what = ("does not walk as planned in the whole plan's walk" if walked else
+            f"would {' and '.join(bad)}" if bad else
+            f"would land or pass within {CORNER_CLEARANCE * 1000:g} mm of a stair's edge or "
+            f"{FOOTHOLD_MARGIN * 100:g} cm of its tread's ends" if landed
+            else f"does not land on stair {k}")  # fmt: skip
+    return PlanRefused(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
+                      f"(contact monitors, Chevallereau eq. (13), (20)); "
+                      f"{_range_words(model.name, tread)}")  # fmt: skip
+
+
+def _step_candidates(model, rises, tread, designs, k, r, state):
+    """Step k's candidate references in a mixed plan, from the impact that ends ``r`` (step k - 1 from
+    ``state``; ``designs``: each step's design): (the state step k starts from, its tables, the
+    context of :func:`_neighbour_steps`, the descent cycle's stance rate a transition is ranked by or
+    None, a climb's placing function or None)."""
+    from ..sim.simulate import InitialState
+    from .tzafestas import descent_step, stair_gait
+
+    imp = r.impacts[0]
+    th, dth = model.relabel(imp.theta, imp.dtheta_plus)
+    arrival = float(imp.dtheta_minus[0])
+    nxt = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
+    opts = dict(designs[k])
+    # The stride that brings the foot back to its foothold, (k + 1) treads from the start: steps
+    # that land in motion (climbs, transitions) land a few mm long or short, and the drift adds up
+    # to a trip on a riser within ~40 stairs (D48).
+    stride = (k + 1) * tread - float(imp.foot[0])
+    placed = abs(stride - tread) > PLACE_TOLERANCE
+    if rises[k] < 0.0 < rises[k - 1]:  # climb -> descent: a step of its own (D48)
+        tables = _transit_tables(model, rises[k], tread, opts, th, dth)
+        if placed:
+            tables += _transit_tables(model, rises[k], stride, opts, th, dth)
+        rate = _cycle_rate(model, rises[k], tread, tuple(sorted(opts.items())))
+        return nxt, tables, (th, dth, arrival), rate, None
+    try:
+        out = [_periodic_table(model, rises[k], tread, tuple(sorted(opts.items())))]
+    except ValueError:  # no periodic step of this design at this rise (a design rise slewed towards it,
+        out = []  # across the former gaps, D63): the re-anchored candidates below still may walk
+    if rises[k] < 0.0:
+        try:
+            out.append(descent_step(model, rises[k], th, dth, tread=tread, **opts))
+        except ValueError:  # no held touchdown from this state (D67): the others below still may walk
+            pass
+        try:  # and paced by the arrival's stance rate (D44)
+            out.append(_paced(model, rises[k], tread, opts, th, dth, arrival))
+        except ValueError:  # the design's periodic step: none at this rise (interpolated)
+            pass
+        if placed:  # a held touchdown lands where it is designed: back onto the foothold at once
+            try:
+                out.append(descent_step(model, rises[k], th, dth, tread=stride, **opts))
+            except ValueError:  # no posture at that stride
+                pass
+    else:
+        opts = {**model_options(model.name), **opts}
+        reach = opts.pop("reach", 0.0)
+        try:
+            out.append(stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth),
+                                  **opts).reference.tables[1])  # fmt: skip
+        except ValueError:  # no touchdown posture from this state (D67): the transitions may still walk
+            pass
+        if rises[k - 1] < 0.0:  # descent -> climb: a step of its own too (D55)
+            out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth)
+        elif k > 1 and rises[k - 2] < 0.0:  # and the climb after it
+            out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth, CLIMB_SECONDS)
+
+        def place(shift):
+            """The climb re-anchored with its fall (``descent``) delayed by ``shift`` of the step time."""
+            from .tzafestas import STAIR_DESIGN
+
+            d0, d1 = opts.get("descent", STAIR_DESIGN["descent"])
+            moved = {**opts, "descent": (d0 + shift, d1 + shift)}
+            if d0 + shift < opts.get("swing_fraction", STAIR_DESIGN["swing_fraction"]):
+                moved["swing_fraction"] = d0 + shift  # a fall that early: the swing ends with it (D55)
+            try:
+                return stair_gait(model, rises[k], tread=tread + reach, post_impact=(th, dth),
+                                  **moved).reference.tables[1]
+            except ValueError:  # the fall would start before the swing ends
+                return None
+
+        return nxt, out, (th, dth, arrival), None, place
+    return nxt, out, (th, dth, arrival), None, None
+
+
+#: What building or simulating a mixed plan's candidate step may raise from an unusual state (D67): no
+#: posture or touchdown (ValueError), a non-finite state (ValueError from the boundary checks), a
+#: singular matrix; caught per candidate or per step, so the search goes on or refuses naming the step.
+_FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError)
+
+
+@lru_cache(maxsize=32)
+def _mixed_plan(model, rises, tread):
+    """The mixed plan (:func:`mixed_staircase_gait`): :func:`_mixed_tabled`'s; where it is refused, the
+    search again with the "deep" tier (:mod:`._mixed_deep`, D81 (mixdeep)), its refusal the first's."""
+    from ..planning.planner import PlanRefused
+    from ._mixed_deep import DEEP_TIER
+
+    try:
+        return _mixed_tabled(model, rises, tread)
+    except PlanRefused as first:
+        deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
+        if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
+            raise
+        try:
+            return _mixed_search(model, rises, tread, False, deep=True)
+        except PlanRefused:
+            raise first from None
+
+
+def _mixed_tabled(model, rises, tread):
+    """The mixed plan of the tabulated shapes: the search with each step's own design; where it is
+    refused and a climb beside a junction of the climb families could take the branch row
+    (:func:`_junction_designs`, D78 (lowmixed)), the search again with those designs. A plan the first
+    search finds is the one found before (bit for bit); the second search's refusal is the one reported
+    where it got no further than the first. Refused still, a staircase of both signs is searched again
+    with the posed and searched steps at its changes of sign (:func:`._mixed_transit.retry`, D83
+    (mixtransit)); refused then too, the first refusal is reported."""
+    from ..planning.planner import PlanRefused
+
+    try:
+        return _mixed_search(model, rises, tread, False)
+    except PlanRefused as first:
+        design_rises = _design_rises(rises, _junctions(model.name, tread))
+        try:
+            plain = [stair_design(model.name, r, tread, bands=False) for r in design_rises]
+        except ValueError:  # a design rise without a design: refused as it was
+            raise first from None
+        if _junction_designs(model.name, tread, design_rises, plain) == plain:
+            return _mixed_transit.retry(model, rises, tread, first)  # D83 (mixtransit): the posed tier
+        try:
+            return _mixed_search(model, rises, tread, True)
+        except PlanRefused:
+            return _mixed_transit.retry(model, rises, tread, first)
+
+
+def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False):
+    from ..control.computed_torque import ComputedTorque
+    from ..sim import simulate
+    from ..sim.simulate import InitialState
+    from ..terrain import Staircase
+    from .plan import GaitPlan
+    from .reference import StepReference
+
+    junctions = _junctions(model.name, tread)
+    if stop:  # the climbs' junction stop (D82's addendum (lowjunction)): only in the climbs' last retry
+        junctions = tuple(sorted(junctions + _climb_junctions(model.name, tread)))
+    design_rises = _design_rises(rises, junctions)
+    designs = []
+    for j, r in enumerate(design_rises):
+        try:
+            designs.append(stair_design(model.name, r, tread, bands=False))  # D80: the plans as verified
+        except ValueError as e:  # a slewed design rise without a design (none today: every one is inside)
+            raise _refusal(model, rises, tread, j + 1, e) from None
+    if junction:  # the retry across a junction of the climb families (D78; "inside": lowjunction)
+        inside = {"inside": True} if junction == "inside" else {}  # D78's call as it was otherwise
+        designs = _junction_designs(model.name, tread, design_rises, designs, **inside)
+    try:
+        first = _gait(model, rises[0], tread, designs[0], 1)  # its starting step
+    except _FAILURES as e:
+        raise _refusal(model, rises, tread, 1, e) from None
+    terrain = Staircase(rises=rises, tread=tread, start=0.2)
+    w = 0.1 * model.total_mass * model.gravity
+
+    sims = [0]  # steps simulated: the backtracking's budget
+
+    def step(table, state, k):
+        """Simulate step k - 1 of the plan from ``state``: (result, worst support margin) or None."""
+        sims[0] += 1
+        try:
+            ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=first.outputs)
+            r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
+            return r, _clean_margin(r, rises, tread, k, w)
+        except _FAILURES as e:  # a candidate that cannot be walked from this state (D67): not clean
+            errors.append(e)
+            return None, None
+
+    errors = []  # the exceptions of the candidates that could not be simulated (D67)
+
+    wide = _key(model.name, 0.0, tread)[::2] in WIDE_TIER  # (model, tread mm)
+    from ._mixed_deep import DEEP_BUDGET, deep_tried, haste, hasty
+
+    budget = (DEEP_BUDGET if deep else SIM_BUDGET) * len(rises)  # the deep retry's (D81)
+
+    def walk(k, state, tables, ctx, rate=None, place=None, tiers=None):
+        """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
+        rate nearest it first), the last result tried and the fallback tiers tried. ``place``: a climb's
+        reference with its fall delayed by a shift (of the step time): a climb lands in motion, where
+        its foot meets the tread, so where the best candidate lands more than PLACE_TOLERANCE off its
+        foothold, the fall is shifted, by secant steps on the simulated landing (up to three; D45's
+        handle). The fallback tiers ("near": the neighbouring designs' shapes; "wide": every tabulated
+        descent's, D73) are tried where ``tables`` leave no clean candidate, or, given ``tiers``, those
+        tiers alone (a step whose clean candidates the backtracking has spent, D73)."""
+        n0 = len(errors)
+        tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
+        good = [t for t in tried if t[2] is not None]
+        used = set()
+        for tier in ("near", "wide", "deep", "late", *(("paced",) if paced else ()),  # paced: D82 (mixclimb)
+                     *(_mixed_transit.TIERS if posed else ())):  # posed, searched: D83 (mixtransit)
+            done = good and not (tier == "deep" and deep and all(hasty(t[1]) for t in good))  # D81: brake
+            if tier == "paced":  # D82 (mixclimb): a climb after a climb, also where the clean ones land off
+                from ._mixed_climbs import paced_wanted
+
+                if not paced_wanted(rises, tread, k, good, tiers, ctx):
+                    continue
+            elif (tiers is None and done) or (tiers is not None and tier not in tiers) or k < 2 or not ctx:
+                continue
+            if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and wide):
+                continue
+            if tier == "deep" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and deep):
+                continue
+            if tier not in _mixed_transit.TIERS and (tier == "late") != (rate is not None):  # LATE_TRANSITS
+                continue
+            # near: a descent whose own design's steps all slip from where the biped is (after a fast
+            # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase), the step re-anchored with the
+            # neighbouring designs' shapes, one stair of its own rise down all the same; wide: a descent
+            # between very different ones (D73: after -0.047 m, arriving at 2.6 rad/s, a -0.04 m stair
+            # walks only with the shallow designs' straight stance), every tabulated descent's shape.
+            used.add(tier)
+            if tier == "near":
+                tabs = _neighbour_steps(model, rises, tread, design_rises, designs, k - 1, *ctx)
+            elif tier == "wide":
+                tabs = _wide_steps(model, rises, tread, k - 1, *ctx)
+            elif tier in _mixed_transit.TIERS:
+                tabs = _mixed_transit.steps(tier, model, rises, tread, designs, k - 1, *ctx, state,
+                                            first.outputs)  # fmt: skip
+            elif tier == "paced":  # a climb's pace and fall searched at its state (D82 (mixclimb))
+                from ._mixed_climbs import paced_climbs
+
+                tabs = paced_climbs(model, rises[k - 1], tread, designs[k - 1], *ctx[:2])
+            elif tier == "late":
+                tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
+            if tier == "deep":  # a step searched for this state, simulated as drawn (D81 (mixdeep))
+                more = deep_tried(model, rises, tread, k - 1, *ctx, lambda t: (t, *step(t, state, k)), state,
+                                  lambda t, s: step(t, s, k + 1))
+            else:
+                more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
+            tried += more
+            good += [t for t in more if t[2] is not None]
+        last = tried[-1][1] if tried else (errors[-1] if len(errors) > n0 else None)
+
+        def miss(t):  # where the foot landed from its foothold, k treads from the start (m)
+            return float(t[1].impacts[0].foot[0]) - k * tread
+
+        def off(t):  # how far past PLACE_TOLERANCE the foot landed from its foothold (m)
+            return max(0.0, abs(miss(t)) - PLACE_TOLERANCE)
+
+        if place is not None and good and min(off(t) for t in good) > 0.0:
+            x = -miss(min(good, key=off)) / FALL_STRIDE  # the best one's miss, undone by the fall's timing
+            seen = []  # (shift, miss) of the placed steps that landed on the stair
+            for _ in range(3):
+                table = place(x)
+                if table is None:
+                    break
+                t = (table, *step(table, state, k))
+                if t[1] is None:
+                    break
+                if t[1].impacts and abs(t[1].impacts[0].foot[1] - sum(rises[:k])) < 1e-6:
+                    seen.append((x, miss(t)))
+                if t[2] is not None:
+                    good.append(t)
+                    if off(t) == 0.0:
+                        break
+                if not seen:
+                    break
+                if len(seen) > 1 and abs(seen[-1][1] - seen[-2][1]) > 1e-6:  # secant
+                    (x0, e0), (x1, e1) = seen[-2:]
+                    x = x1 - e1 * (x1 - x0) / (e1 - e0)
+                else:
+                    x = seen[-1][0] - seen[-1][1] / FALL_STRIDE
+
+        if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
+            return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
+                          + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
+        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)
+                      + (haste(t[1]) if deep else 0.0)), last, used  # D81: the deep retry brakes
+
+    verified = [0]
+
+    state = InitialState(first.theta0, first.dtheta0, 0, (0.0, 0.0))
+    # frames[j]: (the state step j starts from, its clean candidates best first, the one in use)
+    good, last, _ = walk(1, state, [first.reference.tables[0]], None)
+    # frames[j][3]: what step j's spare tiers need (its context, its rate, the tiers not yet tried), or None
+    frames = [[state, good, 0, None]]
+    fail, deepest = (1, last), 1  # the furthest step that failed (its count, its last result)
+    PLAN_STEP_TIMES.clear()
+    PLAN_STEP_CPU.clear()
+    clock, cpu = time.perf_counter(), time.process_time()
+    while True:
+        st, good, i, spare_tiers = frames[-1]
+        if i >= len(good) and spare_tiers is not None and sims[0] < budget:
+            # This step's clean candidates are spent: first its fallback tiers that it did not need
+            # (D73): a step between very different descents may leave a state only another shape of
+            # the step before's lets the next step leave.
+            frames[-1][3] = None
+            ctx_, rate_, rest = spare_tiers
+            more, _, _ = walk(len(frames), st, [], ctx_, rate_, None, rest)
+            if more:
+                frames[-1][1] = good + more
+                continue
+        if i >= len(good):
+            # This step's clean candidates are spent: the next best of the step before, within
+            # BACKTRACK steps of the furthest one reached (a transition step that lands clean may
+            # leave a state the descent after it cannot leave; bounded, so a plan stays cheap).
+            spare = sims[0] < budget
+            if len(frames) >= deepest - BACKTRACK + 2 and len(frames) > 1 and spare:
+                frames.pop()
+                frames[-1][2] += 1
+                continue
+            raise _refusal(model, rises, tread, *fail)
+        k = len(frames)
+        if k == len(rises):
+            # The plan walked whole, as the walk will: each step above was simulated from its start
+            # state with the control period's grid restarted there, the walk's grid runs on through
+            # the impacts (a plan's step 9 slipped 8 ms after its impact in the walk, not alone).
+            try:
+                bad = _first_unplanned(model, rises, tread, first, terrain, [f[1][f[2]][0] for f in frames])
+            except _FAILURES as e:  # the whole plan's walk cannot be simulated (D67)
+                raise _refusal(model, rises, tread, len(rises), e) from None
+            if bad is None:
+                break
+            if verified[0] >= MAX_VERIFY:
+                from ..planning.planner import PlanRefused
+
+                raise PlanRefused(f"mixed staircase {_words(rises)}: step {bad} (onto a rise of "
+                                 f"{rises[bad]:g} m) does not walk as planned in the whole plan's walk on "
+                                 f"the nominal model after {MAX_VERIFY} re-plans; "
+                                 f"{_range_words(model.name, tread)}")  # fmt: skip
+            verified[0] += 1
+            if bad + 1 >= fail[0]:  # a refusal names it, not a step the search passed long before
+                fail = (bad + 1, "walk")
+            del frames[bad + 1:]
+            frames[bad][2] += 1  # that step's next candidate, and the search goes on from there
+            deepest = bad + 1
+            continue
+        try:
+            nxt, tables, ctx, rate, place = _step_candidates(model, rises, tread, designs, k, good[i][1], st)
+            good_next, last_next, used = walk(k + 1, nxt, tables, ctx, rate, place)
+        except _FAILURES as e:  # building this step's candidates failed from this state (D67): as if
+            good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
+            ctx = None  # a refusal)
+        if good_next:
+            rest = {"near", "wide", "late", *(("paced",) if paced else ()),
+                    *(_mixed_transit.TIERS if posed else ()),
+                    *(("deep",) if deep else ())} - used  # deep: D81 (mixdeep)
+            frames.append([nxt, good_next, 0, (ctx, rate, rest) if rest and ctx is not None else None])
+            if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
+                PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
+                PLAN_STEP_CPU.append(time.process_time() - cpu)
+                clock, cpu = time.perf_counter(), time.process_time()
+            deepest = max(deepest, len(frames))
+        else:
+            if k + 1 >= fail[0]:
+                fail = (k + 1, last_next)
+            frames[-1][2] += 1
+    tables = [f[1][f[2]][0] for f in frames]
+    return GaitPlan(StepReference(tuple(tables)), first.theta0, first.dtheta0, first.outputs, 0.0)
+
+
+def _design_cycle(model, rise, tread, options):
+    """The periodic step (:func:`~bipedlab.gaits.tzafestas.walking_cycle`) of the descent design
+    ``options`` (a dict), through the very cache entry its gait's (``descent_gait``) fills: each new
+    design rise of a mixed staircase costs one cycle (~60 ms), not one per use. ValueError if none."""
+    from .tzafestas import _cycle, _descent_posture
+
+    o = dict(options)
+    ks = o.get("stance_knee", 0.0)
+    qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
+    T = o["step_time"]
+    key = (model, T, qh, qk, o["swing_fraction"], o["knee_fraction"] * T / T, o["knee_lift"],
+           o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0),
+           o.get("start_load", 1.0))  # as walking_gait keys it
+    return _cycle(*key)  # a missing cycle is searched once (tzafestas._NO_CYCLE, D67)
+
+
+@lru_cache(maxsize=256)
+def _cycle_rate(model, rise, tread, options):
+    """The stance rate before touchdown on the periodic step of the descent design ``options``
+    (:func:`~bipedlab.gaits.tzafestas.walking_cycle`'s omega), or None where it has none."""
+    try:
+        return float(_design_cycle(model, rise, tread, dict(options)).omega)
+    except ValueError:
+        return None
+
+
+def _paced(model, rise, tread, options, theta_plus, dtheta_plus, arrival_rate):
+    """:func:`paced_descent_step` with its cycle from :func:`_design_cycle` (the same pace)."""
+    from .tzafestas import descent_step
+
+    omega = _design_cycle(model, rise, tread, options).omega
+    pace = float(np.clip(omega / max(arrival_rate, 1e-3), 0.7, 1.4))
+    paced = {**dict(options), "step_time": options["step_time"] * pace}
+    return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread, **paced)
+
+
+@lru_cache(maxsize=256)
+def _periodic_table(model, rise, tread, options):
+    """The periodic step's table of the design ``options`` at ``rise``: a mixed staircase's
+    candidate "own" step, cached by what it depends on.
+
+    A descent's gait would otherwise also search the starting step's push (a secant over the zero
+    dynamics, ~0.15 s) that a mixed staircase never uses: its first step comes from the first
+    rise's full gait. Any push gives the same periodic table, so the secant is skipped by naming one.
+    """
+    opts = dict(options)
+    if rise < 0.0:
+        opts.setdefault("start_rate", 1.0)
+    return _gait(model, rise, tread, opts, 1).reference.tables[-1]  # re-anchored descents: the last
+
+
+#: (model, tread in mm) -> the deepest rise (m) a random descent (:func:`random_staircase`) draws: the
+#: range over which the random staircases were verified (D44: -0.03 m; D73: -0.04 m, 50 uniform draws at
+#: seeds 0-9, 100 at seeds 0-7 and 50-step random walks of 1 cm at seeds 0-9 plan and walk; to -0.045 m
+#: seeds 0, 3, 6 of 0-9 are refused, to -0.05 m all ten, a step after a jump of 3 cm or more up out of
+#: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9; D81 (mixdeep):
+#: -0.045 m, the same staircases at every seed with the deep tier's retry, and the 1 cm walks to -0.07 m at
+#: 10 of 10; to -0.05 m 8 of 10 uniform draws walk, a jump up out of a deep stair slipping).
+RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
+#: (model, tread in mm) -> the lowest rise (m) a random climb (``sign=+1``) draws: the range over which the
+#: random climbs were verified. 0.05 m until D82 (mixclimb), so that the low climbs tabulated since D69
+#: (lowsmall) left every seeded staircase as it was; 0.02 m since: 50 uniform draws walk at seeds 0-9 (as
+#: from 0.04 m; from 0.03 m 9 of 10, from 0.01 m 8 of 10; 1 cm random walks from 0.02 m 8 of 10, from
+#: 0.01 m all ten), with the retry's paced climbs (:mod:`bipedlab.gaits._mixed_climbs`).
+RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
+#: (model, tread in mm) -> the lowest climb (m) a random walk of both signs (``sign=0, flight=None``) draws:
+#: RANDOM_CLIMB_LOWEST's value where those walks were verified (D55, D73), kept when it moved (D82).
+BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
+#: (model, tread in mm) -> the rise (m) below which the climbs are the low family (D69 (lowsmall)), whose rows
+#: are not neighbours of the others' in a mixed plan (:func:`_neighbour_steps`; D78 read it from
+#: RANDOM_CLIMB_LOWEST).
+LOW_CLIMB_FAMILY: dict = {("tzafestas-small", 362): 0.05}
+#: (model, tread in mm) -> the deepest descent (m) a random walk of both signs (``sign=0, flight=None``)
+#: draws: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D73), kept when it moved (D81).
+BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
+
+#: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
+#: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
+#: changes of sign were measured to walk (D48: -0.03 ... -0.015 and 0.05 ... 0.07 m; D73: the whole
+#: descent range the random descents draw, -0.04 ... -0.01 m, and climbs to 0.10 m: 50-step flights
+#: at seeds 0-9 walk; with climbs to 0.11 m seeds 0, 3, 9 are refused, with descents to -0.05 m seed 6;
+#: D83 (mixtransit), with the second search: climbs to 0.11 m 9 of 10 (seed 0), descents to -0.05 m 9 of
+#: 10 (seed 2), climbs from 0.01 m 8 of 10 (seeds 6, 8): not widened).
+MIXED_REGION: dict = {
+    ("tzafestas-small", 362): ((-0.04, -0.01), (0.05, 0.10)),
+}
+
+
+def _drawn_range(model_name, tread, sign, deepest=None, lowest=None):
+    """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
+    contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`) and no deeper than
+    ``deepest`` (default :data:`RANDOM_DESCENT_DEEPEST`); going up no lower than
+    :data:`RANDOM_CLIMB_LOWEST` (or ``lowest``, m)."""
+    rises = tabulated(model_name, tread, sign)
+    if not rises:
+        raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
+                         f"{'down' if sign < 0 else 'up'}")  # fmt: skip
+    lo, hi = rises[0], rises[-1]
+    key = _key(model_name, 0.0, tread)[::2]  # (model, tread in mm)
+    if sign > 0:
+        lo = max(lo, RANDOM_CLIMB_LOWEST.get(key, lo) if lowest is None else lowest)
+    if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
+        gaps = DESCENT_GAPS.get(key, ())
+        if deepest is None:
+            deepest = RANDOM_DESCENT_DEEPEST.get(key, lo)
+        lo = max([lo, deepest] + [b for _, b, _ in gaps])
+    return lo, hi
+
+
+def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
+                     region=None, lowest=None):
+    """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
+    going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
+
+    Uniformly and independently (a seeded :func:`numpy.random.default_rng`), or, with ``step``
+    (m), as a random walk: each rise within ``step`` of the one before, reflected at the range's ends.
+
+    ``sign=0``: both signs, in flights that alternate up and down (the first one's sign drawn), each
+    of 1 to ``flight`` stairs (uniform), inside :data:`MIXED_REGION`: a flight's first rise uniform in
+    its sign's range, the next ones a random walk of ``step`` (default 0.01 m, :data:`SLEW`) in it.
+    With ``flight=None``: one random walk of ``step`` over the whole region of both signs (the
+    tabulated climbs and the descents' part next to level ground), the gap between them (level
+    ground) taken in one step: long flights, fewer changes of sign.
+
+    ``deepest`` (m): the deepest descent drawn instead of :data:`RANDOM_DESCENT_DEEPEST`'s; ``region``:
+    ((down lo, down hi), (up lo, up hi)) instead of :data:`MIXED_REGION`'s (the staircases verified
+    before D73 are drawn with ``deepest=-0.03`` and ``region=((-0.03, -0.015), (0.05, 0.07))``).
+    ``lowest`` (m): going up (``sign=+1``), the lowest climb drawn instead of :data:`RANDOM_CLIMB_LOWEST`'s
+    (no lower than the tabulated climbs; D82 (mixclimb)).
+    """
+    name, mm = model_name.split("~")[0], int(round(tread * 1000))
+    rng = np.random.default_rng(seed)
+    if sign == 0 and flight is None:
+        low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm))
+        if deepest is None:  # its own depth, not the random descents' (D81 (mixdeep) moved that one)
+            deepest = BOTH_SIGNS_DESCENT_DEEPEST.get((name, mm))
+        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest, low) for s in (-1, 1))
+        walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
+        u, out = rng.uniform(0.0, span), []
+        for _ in range(n):
+            r = dlo + u if u <= dhi - dlo else ulo + (u - (dhi - dlo))
+            out.append(float(round(r, 3)))
+            u += rng.uniform(-walk, walk)
+            u = abs(u) if u < 0.0 else 2.0 * span - u if u > span else u
+        return tuple(out)
+    if sign == 0:
+        if region is None and (name, mm) not in MIXED_REGION:
+            raise ValueError(f"no region of both signs is measured for {model_name} at tread {tread} m "
+                             f"(MIXED_REGION)")  # fmt: skip
+        if int(flight) < 1:
+            raise ValueError(f"flight must be a positive number of stairs, got {flight!r}")
+        regions = MIXED_REGION[(name, mm)] if region is None else region
+        walk = SLEW if step is None else float(step)
+        out, up = [], bool(rng.random() < 0.5)
+        while len(out) < n:
+            lo, hi = regions[up]
+            r = rng.uniform(lo, hi)
+            for _ in range(int(rng.integers(1, int(flight) + 1))):
+                out.append(float(np.clip(round(float(r), 3), lo, hi)))
+                r += rng.uniform(-walk, walk)
+                r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
+            up = not up
+        return tuple(out[:n])
+    lo, hi = _drawn_range(model_name, tread, sign, deepest, lowest if sign > 0 else None)
+    if step is None:
+        out = rng.uniform(lo, hi, n)
+    else:
+        out = [rng.uniform(lo, hi)]
+        for _ in range(n - 1):
+            r = out[-1] + rng.uniform(-step, step)
+            out.append(lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r)
+    return tuple(float(np.clip(round(float(r), 3), lo, hi)) for r in out)
