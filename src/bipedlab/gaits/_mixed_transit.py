@@ -333,8 +333,8 @@ def _parametrised(model, rises, tread, designs, j, th, dth, kind, SD):
 
         return build, starts
     if kind == "descent":
-        names = ("swing_knee", "step_time", "swing_fraction", "knee_fraction", "knee_lift", "lift_fraction",
-                 "stance_knee", "yield_fraction")  # fmt: skip
+        from ._mixed_deep import DEEP_NAMES as names  # a held descent step's own parameters (D81)
+
         starts = []
         for row in _descent_rows(model, tread, SD):
             for pace in (1.0, 1.2, 1.4):

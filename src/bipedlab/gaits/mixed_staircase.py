@@ -656,6 +656,12 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
 
     budget = (DEEP_BUDGET if deep else SIM_BUDGET) * len(rises)  # the deep retry's (D81)
 
+    # The fallback tiers, in the order tried: the neighbouring designs' shapes, the wide tier (D73), the deep
+    # tier's searched descents (D81 (mixdeep)), the late transitions (D73), the paced climbs (D82 (mixclimb)),
+    # the posed and searched steps (D83 (mixtransit)); each retry's own only in its search.
+    tiers_order = ("near", "wide", *(("deep",) if deep else ()), "late", *(("paced",) if paced else ()),
+                   *(_mixed_transit.TIERS if posed else ()))
+
     def walk(k, state, tables, ctx, rate=None, place=None, tiers=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
         rate nearest it first), the last result tried and the fallback tiers tried. ``place``: a climb's
@@ -669,8 +675,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         tried = [t for t in ((table, *step(table, state, k)) for table in tables) if t[1] is not None]
         good = [t for t in tried if t[2] is not None]
         used = set()
-        for tier in ("near", "wide", "deep", "late", *(("paced",) if paced else ()),  # paced: D82 (mixclimb)
-                     *(_mixed_transit.TIERS if posed else ())):  # posed, searched: D83 (mixtransit)
+        for tier in tiers_order:
             done = good and not (tier == "deep" and deep and all(hasty(t[1]) for t in good))  # D81: brake
             if tier == "paced":  # D82 (mixclimb): a climb after a climb, also where the clean ones land off
                 from ._mixed_climbs import paced_wanted
@@ -681,7 +686,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 continue
             if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and wide):
                 continue
-            if tier == "deep" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and deep):
+            if tier == "deep" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0):
                 continue
             if tier not in _mixed_transit.TIERS and (tier == "late") != (rate is not None):  # LATE_TRANSITS
                 continue
@@ -814,9 +819,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
             good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
             ctx = None  # a refusal)
         if good_next:
-            rest = {"near", "wide", "late", *(("paced",) if paced else ()),
-                    *(_mixed_transit.TIERS if posed else ()),
-                    *(("deep",) if deep else ())} - used  # deep: D81 (mixdeep)
+            rest = set(tiers_order) - used
             frames.append([nxt, good_next, 0, (ctx, rate, rest) if rest and ctx is not None else None])
             if len(frames) > len(PLAN_STEP_TIMES) + 1:  # reached for the first time: its cost, backtracking
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included

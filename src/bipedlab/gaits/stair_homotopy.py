@@ -99,7 +99,9 @@ class ContinuedDesign:
     @property
     def key(self):
         """The table's key: (model, rise in cm, tread in mm)."""
-        return (self.model.split("~")[0], int(round(self.rise * 100.0)), int(round(self.tread * 1000.0)))
+        from .stair_designs import _key
+
+        return _key(self.model, self.rise, self.tread)
 
 
 @dataclass(frozen=True)
@@ -203,10 +205,7 @@ def _source_design(src, rise, tread):
         raise ValueError(f"rise {rise:g} m is within {SD._NEAR:g} m of level ground, where {src.name}'s "
                          f"design is a held touchdown (NEAR_LEVEL): not continued")  # fmt: skip
     x = _vector(opts, rise)
-    if rise < 0.0 and len(x) == len(SD.DESCENT_SEARCHED):
-        items = tuple(sorted(opts.items()))
-        x = (*x, SD.starting_push(src, rise, tread, items))
-    return x
+    return tuple(SD._with_push(src.name, rise, tread, x)) if rise < 0.0 else x
 
 
 def _verify(model, rise, tread, row):
@@ -267,13 +266,13 @@ def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=Non
     t, step, path, best = 0.0, FIRST_STEP, [], -math.inf
     while t < 1.0 - 1e-12:
         u = min(1.0, t + step)
-        y, m, k, _ = SD.search_design(model_path(src, model, u), h, d, x, steps=steps_, maxiter=maxiter)
+        point = model_path(src, model, u)
+        y, m, k, _ = SD.search_design(point, h, d, x, steps=steps_, maxiter=maxiter)
         n += k
         # descents keep D86's rule (every point at the table's margin): they walk the line in 3 points
         need = SD.MIN_MARGIN if u >= 1.0 or h < 0.0 else PATH_MARGIN
         if m < need and step / 2.0 < LEAST_STEP:  # the last try: a longer search, same point
-            y, m, k, _ = SD.search_design(model_path(src, model, u), h, d, x, steps=steps_,
-                                          maxiter=RESCUE_ITER * maxiter)  # fmt: skip
+            y, m, k, _ = SD.search_design(point, h, d, x, steps=steps_, maxiter=RESCUE_ITER * maxiter)
             n += k
         if log is not None:
             log(f"{src.name} -> {model.name}, rise {h:+.3f} m: {100 * u:5.1f} % of the way, margin {m:.3f}"
@@ -289,15 +288,14 @@ def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=Non
                               f"{model.name} stalls {100 * t:.1f} % of the way (the next {200 * step:.2g} % "
                               f"finds no design with margin {need}, nor a search {RESCUE_ITER}x "
                               f"as long; best {best:.3f}, {n} simulations)")  # fmt: skip
-    row = tuple(round(float(v), 4) for v in x)
-    margin, ok = _verify(model_path(src, model, 1.0), h, d, row)
+    row, target = tuple(round(float(v), 4) for v in x), model_path(src, model, 1.0)
+    margin, ok = _verify(target, h, d, row)
     first, again = margin, ""
     if not (ok and margin > 0.0) and h > 0.0:  # a climb that trips after the scored steps: scored on more
-        y, m, k, _ = SD.search_design(model_path(src, model, 1.0), h, d, x, steps=LONG_SCORE_STEPS,
-                                      maxiter=maxiter)  # fmt: skip
+        y, m, k, _ = SD.search_design(target, h, d, x, steps=LONG_SCORE_STEPS, maxiter=maxiter)
         n += k
         row = tuple(round(float(v), 4) for v in y)
-        margin, ok = _verify(model_path(src, model, 1.0), h, d, row)
+        margin, ok = _verify(target, h, d, row)
         again = f"; searched again on {LONG_SCORE_STEPS} steps: {margin:.3f}, {m:.3f} on those"
         if log is not None:
             log(f"{model.name}, rise {h:+.3f} m: re-scored on {LONG_SCORE_STEPS} steps, "
@@ -547,7 +545,7 @@ def register_stair_designs(model, designs: StairDesigns) -> None:
     if designs.source in MODEL_OPTIONS:
         MODEL_OPTIONS[model.name] = dict(MODEL_OPTIONS[designs.source])
     SD.STAIR_TABLE.update(designs.rows)
-    key = (model.name.split("~")[0], int(round(designs.tread * 1000.0)))
+    key = SD._key(model.name, 0.0, designs.tread)[::2]  # (model, tread in mm)
     old = [g for g in SD.DESCENT_GAPS.get(key, ()) if (g[0], g[1]) not in designs.gaps]
     # the table's listed gaps (either sign): a rise strictly inside one is refused with its reason
     SD.DESCENT_GAPS[key] = (*old, *((a, b, why) for (a, b), why in sorted(designs.gaps.items())))
