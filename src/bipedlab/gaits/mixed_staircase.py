@@ -86,7 +86,7 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
                              f"(D69), which a mixed staircase does not plan; uniform, it walks")  # fmt: skip
     try:
         return _mixed_plan(model, rises, d)
-    except ValueError:  # a climbs-only staircase refused: searched again with the paced climbs (D82)
+    except ValueError as first:  # a climbs-only staircase refused: searched again with the paced climbs (D82)
         if not all(r > 0.0 for r in rises):
             raise
         from ._mixed_climbs import climb_plan
@@ -94,8 +94,7 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
         try:
             return climb_plan(model, rises, d)
         except ValueError:
-            pass
-        raise
+            raise first from None  # the first search's refusal, as before the retry
 
 
 #: The most a mixed staircase's design rise moves in one step (m), within a family: a step
