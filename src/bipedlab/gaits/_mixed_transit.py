@@ -106,10 +106,10 @@ def _posed_climbs(model, rise, tread, design, th, dth, SD, transits):
     return out
 
 
-def steps(tier, model, rises, tread, designs, j, th, dth, arrival, state, outputs):
+def steps(tier, model, rises, tread, designs, j, th, dth, arrival, state, outputs, start):
     """Step j's candidates of ``tier`` (:data:`TIERS`): :func:`posed_steps` or :func:`searched_steps`;
-    none before the step the second search starts its tiers at (:func:`retry`)."""
-    if j < _from[0] or not near_change_of_sign(rises, j):
+    none before ``start``, the step the second search starts its tiers at (:func:`retry`)."""
+    if j < start or not near_change_of_sign(rises, j):
         return []
     if tier == "posed":
         return posed_steps(model, rises, tread, designs, j, th, dth, arrival)
@@ -144,12 +144,12 @@ def retry(model, rises, tread, refused):
         if starts[0] in tried:  # the same search again (a short staircase: both starts at step 1)
             starts.pop(0)
             continue
-        _from[0], n = starts.pop(0), n + 1
-        tried.add(_from[0])
+        start, n = starts.pop(0), n + 1
+        tried.add(start)
         _searches[0] = 0
         _step_searches.clear()
         try:
-            plan = MS._mixed_search(model, rises, tread, False, posed=True)
+            plan = MS._mixed_search(model, rises, tread, False, posed=start)
         except PlanRefused as again:
             if _furthest(again) > _furthest(best):  # further: once more from BACKTRACK before it
                 best = again
@@ -178,8 +178,8 @@ SEARCH_EVALS, SEARCH_STARTS = 160, 3
 MAX_SEARCHES, MAX_STEP_SEARCHES = 16, 2
 _searches = [0]
 _step_searches: dict = {}
-#: How many searches :func:`retry` runs at most, and the step the current one starts its tiers at.
-RETRIES, _from = 4, [1]
+#: How many searches :func:`retry` runs at most.
+RETRIES = 4
 #: (rises, "planned" or "refused", second searches run[, the furthest refusal]) of each retry this process
 #: ran (for the benchmarks).
 RETRIED: list = []

@@ -701,7 +701,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 tabs = _wide_steps(model, rises, tread, k - 1, *ctx)
             elif tier in _mixed_transit.TIERS:
                 tabs = _mixed_transit.steps(tier, model, rises, tread, designs, k - 1, *ctx, state,
-                                            first.outputs)  # fmt: skip
+                                            first.outputs, posed)  # fmt: skip
             elif tier == "paced":  # a climb's pace and fall searched at its state (D82 (mixclimb))
                 from ._mixed_climbs import paced_climbs
 
