@@ -36,6 +36,16 @@ def test_a_descent_at_an_untabulated_tread_walks_twenty_stairs_cleanly():
     stair_checks.assert_clean_descent(r, -0.03, 0.38)
 
 
+def test_a_climb_between_the_0_30_and_0_35_m_rows_walks_twenty_stairs_cleanly():
+    """0.11 m at 0.33 m (refused before D72 addendum (tread3035)): the two treads' rows blended, the reach
+    matched, CT on the exact model, checked on the trajectory as at 0.39 m."""
+    assert SD.tread_neighbours(SMALL, 0.33) == (0.30, 0.35)
+    r = SE.simulate_case(models.get(SMALL), 0.11, 0.33, SD.stair_design(SMALL, 0.11, 0.33), steps=20)
+    assert_clean_climb(r, 0.11, 0.33)
+    assert SD.corner_clearance(r, (0.11,) * 22, 0.33) > 0.005
+    assert abs(stair_checks.stride(r) - 0.33) < SD.STRIDE_TOLERANCE
+
+
 def test_the_design_between_treads_is_bilinear_in_rise_and_tread_and_its_reach_matches_the_stride():
     """At 0.075 m, 0.39 m: every value but ``reach`` is the bilinear blend of the four rows around it (0.07
     and 0.08 m at 0.362 and 0.42 m); ``reach`` is the one whose nominal limit cycle strides the tread: the
@@ -101,11 +111,18 @@ def test_a_rise_outside_the_range_at_an_untabulated_tread_is_refused_naming_it_a
         SD.stair_design(SMALL, -0.015, 0.398)
     assert "falls in a gap of the designs blended at tread 0.398 m" in str(e.value)
     assert SD.TREAD_HOLES[(SMALL, 362, 400, -1)][0][4] in str(e.value)
-    with pytest.raises(ValueError) as e:  # an interval where no blend walks
-        SD.stair_design(SMALL, 0.11, 0.32)
+    with pytest.raises(ValueError) as e:  # the part of an interval where the blend trips (TREAD_SPANS)
+        SD.stair_design(SMALL, 0.11, 0.302)
     words = str(e.value)
-    assert "no climb is designed strictly between treads 0.3 and 0.35 m" in words
-    assert SD.TREAD_LIMITS[(SMALL, 300, 350, 1)][1] in words
+    assert "no climb is designed at tread 0.302 m: between treads 0.3 and 0.35 m the blend walks from " \
+        "0.308 m to the 0.35 m row only" in words
+    assert SD.TREAD_SPANS[(SMALL, 300, 350, 1)][1] in words and "climbs" not in words.split(";")[0]
+    assert SD.tread_range(SMALL, 0.302, 1) is None and SD.tread_range(SMALL, 0.308, 1)[:2] == (0.11, 0.12)
+    with pytest.raises(ValueError) as e:  # and the band at 0.12 m near 0.32 m whose stride drifts long
+        SD.stair_design(SMALL, 0.12, 0.32)
+    assert "falls in a gap of the designs blended at tread 0.32 m" in str(e.value)
+    assert SD.TREAD_HOLES[(SMALL, 300, 350, 1)][0][4] in str(e.value)
+    SD.stair_design(SMALL, 0.117, 0.32), SD.stair_design(SMALL, 0.12, 0.317)  # the band's walked edges
     for d in (0.37, 0.39, 0.41):  # the walked range is the blended one at every tread inside
         assert SD.tread_range(SMALL, d, 1)[:2] == (0.06, 0.08)
 
@@ -135,7 +152,9 @@ def test_the_envelope_samples_treads_between_rows_and_its_region_has_the_gaps_in
     up = TE.verified_treads(SMALL, 1, quick=False)
     down = TE.verified_treads(SMALL, -1, quick=False)
     assert {0.353, 0.356, 0.359, 0.377, 0.391, 0.405}.issubset(up)  # between 0.35/0.362 and 0.362/0.42
-    assert not [d for d in up if 0.30 < d < 0.35]  # no climb blend walks there (TREAD_LIMITS)
+    (first, _), _ = SD.TREAD_SPANS[(SMALL, 300, 350, 1)]
+    assert [d for d in up if 0.30 < d < 0.35] == [0.312, 0.325, 0.337]  # all inside the walked span
+    assert first < 0.312 and not [d for d in up if 0.30 < d < first]
     assert {0.316, 0.331, 0.346, 0.371, 0.381, 0.391, 0.405, 0.41, 0.415}.issubset(down)
     assert TE.designed_rises(SMALL, 0.331, -1) == [-0.01]  # the 0.30 m tread's only descent
     assert all(SD.tabulated(SMALL, d) for d in TE.verified_treads(SMALL, 1, quick=True))
@@ -219,3 +238,42 @@ def test_the_45_percent_corners_at_the_sample_are_exactly_what_walks(key):
     walks = tuple(c for c in SE.CORNERS if got[f"SMC {c}"][1])
     assert got["CT exact"][1]
     assert walks == SE.REGION_45_TREADS[key]
+
+
+#: The fine sample between the 0.30 and 0.35 m climb rows (D72 addendum (tread3035)): every 5 mm of tread
+#: from 0.305 m and the last millimetre before the 0.35 m row, at the rises both rows have and the midpoint.
+FINE_TREADS = [round(0.305 + 0.005 * i, 3) for i in range(9)] + [0.349]
+FINE_RISES = (0.11, 0.115, 0.12)
+
+
+@pytest.mark.slow
+def test_the_climbs_between_the_0_30_and_0_35_m_rows_walk_where_designed_and_fail_where_refused():
+    """Each designed pair of the fine sample walks 20 stairs clean on the trajectory, a few 60 to a positive
+    margin; the refused ones are exactly the tread below TREAD_SPANS' first (0.305 m) and the TREAD_HOLES
+    band (0.12 m at 0.32 m), and there the blend walked fails 60 stairs (a trip, or its stride off)."""
+    m = models.get(SMALL)
+    refused = []
+    for d in FINE_TREADS:
+        for h in FINE_RISES:
+            try:
+                opts = SD.stair_design(SMALL, h, d)
+            except ValueError:
+                refused.append((h, d))
+                continue
+            r = SE.simulate_case(m, h, d, opts, steps=20)
+            assert_clean_climb(r, h, d)
+            assert SD.corner_clearance(r, (h,) * 22, d) > 0.005, (h, d)
+            assert abs(stair_checks.stride(r) - d) < SD.STRIDE_TOLERANCE, (h, d)
+    assert refused == [(h, 0.305) for h in FINE_RISES] + [(0.12, 0.32)]
+    steps = SD.VERIFY_STEPS
+    for h, d in ((0.11, 0.308), (0.115, 0.31), (0.12, 0.33), (0.12, 0.349)):  # 60 stairs at a few
+        r = SD.simulate_design(m, h, d, SD.stair_design(SMALL, h, d), steps=steps)
+        assert SD.walk_margin(r, h, d, steps) > 0.0, (h, d)
+        assert_clean_climb(r, h, d, steps=steps)
+    for h, d in refused:
+        r = SD.simulate_design(m, h, d, SD.tread_blend(SMALL, h, d), steps=steps)
+        assert SD.walk_margin(r, h, d, steps) < 0.0, (h, d)
+        if d == 0.305:  # trips or slips before 60 stairs
+            assert r.n_steps < steps or SE.first_violation(r) is not None
+        else:  # walks, its stride drifting long
+            assert stair_checks.stride(r) - d > SD.STRIDE_TOLERANCE

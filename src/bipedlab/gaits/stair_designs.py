@@ -604,10 +604,6 @@ def _options(x, rise=1.0) -> dict:
 #: the rises of that sign designed strictly between the two treads: the verified range (None: none), and
 #: ``why`` it is narrower than the rises both treads have (what the blend did beyond it).
 TREAD_LIMITS: dict = {
-    ("tzafestas-small", 300, 350, 1): (
-        None, "at 0.301-0.305 m the blend of the 0.11-0.12 m climbs strides 5.5-15 mm short and trips or "
-        "slips within 25-53 steps (at 0.31-0.349 m, its reach matched since D84 (humanmid), it walks 60 "
-        "stairs but for 0.12 m at 0.32 m, its stride 2.1 mm long; before D84 it failed there too)"),
     ("tzafestas-small", 362, 400, -1): (
         (-0.01, -0.03), "below -0.03 m the 0.362 m rows are of another search (the stance knee bent "
         "0.23-0.88 rad, from -0.05 m its yield delayed) than the 0.40 m ones, and the blend has no periodic "
@@ -616,6 +612,23 @@ TREAD_LIMITS: dict = {
         (-0.01, -0.05), "at -0.06 m the blend of the two treads' rows has no periodic step or the stance leg "
         "reaches its touchdown angle before the reference holds the touchdown posture (0.505-0.525 m, D76 "
         "(humantread))"),
+}
+#: (model, lower tread, upper tread in mm, sign) -> ((first, last) tread (m), why): where the blend was
+#: walked at fine treads and fails near one end of the interval, the treads strictly between the two rows
+#: at which rises of that sign are designed (from ``first`` to ``last`` inclusive; an end equal to a row's
+#: tread: up to that row), and ``why`` none is outside them (docs/decisions.md D72 addendum (tread3035)).
+#: Inside the span the rises are :func:`tread_range`'s (its :data:`TREAD_LIMITS` cut, if any).
+#:
+#: tzafestas-small, climbs between 0.30 and 0.35 m (0.11-0.12 m, the 0.30 m tread's rows): every 1 mm of
+#: tread 0.301-0.31 m and 5 mm on to 0.349 m at 0.11, 0.115 and 0.12 m, 60 steps each on the simulated
+#: trajectory (the reach matched, D84 (humanmid)): from 0.308 m each walks, margins 0.12-0.27 but for
+#: the :data:`TREAD_HOLES` band at 0.12 m near 0.32 m.
+TREAD_SPANS: dict = {
+    ("tzafestas-small", 300, 350, 1): (
+        (0.308, 0.35), "at 0.301-0.305 m the blend of the 0.11-0.12 m climbs strides 0.9-4.6 mm short and "
+        "slips or trips within 25-53 steps; at 0.306-0.307 m it walks 60 stairs, its stride drifting 1.4-4.8 "
+        "mm short (0.11 m at 0.307 m: 2.3 mm, margin -0.13); from 0.308 m it walks (D72 addendum "
+        "(tread3035))"),
 }
 #: (model, lower tread, upper tread in mm, sign) -> [(rise a, rise b, tread a, tread b, why)]: the rises
 #: strictly between ``a`` and ``b`` at the treads strictly between ``tread a`` and ``tread b`` (m) are
@@ -628,6 +641,11 @@ TREAD_HOLES: dict = {
     ("tzafestas-small", 400, 420, -1): [(
         -0.02, -0.01, 0.40, 0.42, "strictly between -0.01 and -0.02 m the blend passes the stance tread's "
         "nose 4.85 mm clear at -0.015 m, 0.41 m (5 mm asked)")],
+    ("tzafestas-small", 300, 350, 1): [(
+        0.117, 0.125, 0.317, 0.322, "above 0.117 m, to the 0.12 m end, at treads 0.318-0.3212 m the blend "
+        "walks 60 stairs with its stride up to 2.13 mm long (2 mm allowed: 0.119-0.12 m; 0.12 m at 0.32 m "
+        "2.06 mm, margin -0.03, D84 (humanmid); 0.118 m there 2.00 mm, margin 0.001); 0.117 m there and "
+        "0.12 m at 0.317 and 0.322 m walk (D72 addendum (tread3035))")],
     ("tzafestas-small", 362, 420, 1): [(
         0.0595, 0.0725, 0.362, 0.365, "at treads 0.362-0.365 m the 0.06-0.065 m blends slip in step 2 (0.062 "
         "m at 0.364 m, 0.063 and 0.065 m at 0.363 m, the 0.362 m end's 0.06-0.07 m branch row included, D80 "
@@ -753,12 +771,15 @@ def tread_range(model_name, tread, sign=1):
     treads with rows of ``sign``.
 
     The range is where both neighbouring treads have rows (a blend needs both), cut where a blend was
-    walked and failed (:data:`TREAD_LIMITS`).
+    walked and failed (:data:`TREAD_LIMITS`); None too at a tread outside the interval's verified
+    :data:`TREAD_SPANS`.
     """
     pair = tread_neighbours(model_name, tread, sign)
     if pair is None:
         return None
     name = model_name.split("~")[0]
+    if _outside_span(name, tread, pair, sign):
+        return None
     limits = DESCENT_LIMIT if sign < 0 else CLIMB_LIMIT
 
     def end(pick, word):  # the binding neighbour(s) of one end, |rise| picked by ``pick``
@@ -785,13 +806,33 @@ def tread_range(model_name, tread, sign=1):
     return (shallow, steep, why_near, why_far) if sign > 0 else (steep, shallow, why_far, why_near)
 
 
+def _outside_span(name, tread, pair, sign):
+    """The :data:`TREAD_SPANS` entry ((first, last), why) of the interval ``pair`` if ``tread`` is outside
+    its verified treads, else None."""
+    span = TREAD_SPANS.get((name, round(pair[0] * 1000), round(pair[1] * 1000), sign))
+    if span is None:
+        return None
+    (first, last), _ = span
+    return span if tread < first - 1e-9 or tread > last + 1e-9 else None
+
+
 def _unwalked_between(name, tread, sign):
-    """Why no rise of ``sign`` is designed at ``tread`` between two rows (:data:`TREAD_LIMITS`), or ''."""
+    """Why no rise of ``sign`` is designed at ``tread`` between two rows (:data:`TREAD_LIMITS`,
+    :data:`TREAD_SPANS`), or ''."""
     pair = tread_neighbours(name, tread, sign)
-    cut = pair and TREAD_LIMITS.get((name, round(pair[0] * 1000), round(pair[1] * 1000), sign))
-    if not cut or cut[0] is not None:
+    if not pair:
         return ""
     way = "climb" if sign > 0 else "descent"
+    span = _outside_span(name, tread, pair, sign)
+    if span is not None:
+        (first, last), why = span
+        walks = (f"from {first:g} m" if first > pair[0] + 1e-9 else f"from the {pair[0]:g} m row") + (
+            f" to {last:g} m" if last < pair[1] - 1e-9 else f" to the {pair[1]:g} m row")
+        return (f"; no {way} is designed at tread {tread:g} m: between treads {pair[0]:g} and {pair[1]:g} m "
+                f"the blend walks {walks} only: {why}")
+    cut = TREAD_LIMITS.get((name, round(pair[0] * 1000), round(pair[1] * 1000), sign))
+    if not cut or cut[0] is not None:
+        return ""
     return f"; no {way} is designed strictly between treads {pair[0]:g} and {pair[1]:g} m: {cut[1]}"
 
 
