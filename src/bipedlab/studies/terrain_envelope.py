@@ -170,7 +170,7 @@ def verified_treads(name, sign, quick):
     """The treads walked for rises of ``sign``: every tabulated one and, in the full form, the
     :data:`BETWEEN_TREADS` points between neighbouring ones at which a range of rises is designed
     (rounded to the millimetre; none where :data:`~bipedlab.gaits.stair_designs.TREAD_LIMITS` says no
-    blend walks)."""
+    blend walks, or outside a :data:`~bipedlab.gaits.stair_designs.TREAD_SPANS` span)."""
     from ..gaits import stair_designs as SD
 
     tab = sorted({k[2] / 1000.0 for k in SD.STAIR_TABLE if k[0] == name and k[1] * sign > 0})
