@@ -208,6 +208,26 @@ def _source_design(src, rise, tread):
     return tuple(SD._with_push(src.name, rise, tread, x)) if rise < 0.0 else x
 
 
+def _verified(target, h, d, x, maxiter, log, name, rescore=True):
+    """The design ``x`` rounded as a table row and walked :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS`
+    stairs on ``target`` (:func:`_verify`); where that walk is not clean with a positive margin and
+    ``rescore``, searched once more from itself scored on :data:`LONG_SCORE_STEPS` steps and walked again.
+    Returns (row, margin, clean, the first walk's margin, the new search's score or None, simulations)."""
+    from . import stair_designs as SD
+
+    row = tuple(round(float(v), 4) for v in x)
+    margin, ok = _verify(target, h, d, row)
+    first, score, n = margin, None, 0
+    if not (ok and margin > 0.0) and rescore:
+        y, score, n, _ = SD.search_design(target, h, d, x, steps=LONG_SCORE_STEPS, maxiter=maxiter)
+        row = tuple(round(float(v), 4) for v in y)
+        margin, ok = _verify(target, h, d, row)
+        if log is not None:
+            log(f"{name}, rise {h:+.3f} m: re-scored on {LONG_SCORE_STEPS} steps, "
+                f"{SD.VERIFY_STEPS}-stair margin {first:.3f} -> {margin:.3f}")  # fmt: skip
+    return row, margin, ok, first, score, n
+
+
 def _verify(model, rise, tread, row):
     """The table's standard: the design walks VERIFY_STEPS stairs clean with a positive worst margin."""
     from . import stair_designs as SD
@@ -288,18 +308,11 @@ def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=Non
                               f"{model.name} stalls {100 * t:.1f} % of the way (the next {200 * step:.2g} % "
                               f"finds no design with margin {need}, nor a search {RESCUE_ITER}x "
                               f"as long; best {best:.3f}, {n} simulations)")  # fmt: skip
-    row, target = tuple(round(float(v), 4) for v in x), model_path(src, model, 1.0)
-    margin, ok = _verify(target, h, d, row)
-    first, again = margin, ""
-    if not (ok and margin > 0.0) and h > 0.0:  # a climb that trips after the scored steps: scored on more
-        y, m, k, _ = SD.search_design(target, h, d, x, steps=LONG_SCORE_STEPS, maxiter=maxiter)
-        n += k
-        row = tuple(round(float(v), 4) for v in y)
-        margin, ok = _verify(target, h, d, row)
-        again = f"; searched again on {LONG_SCORE_STEPS} steps: {margin:.3f}, {m:.3f} on those"
-        if log is not None:
-            log(f"{model.name}, rise {h:+.3f} m: re-scored on {LONG_SCORE_STEPS} steps, "
-                f"{SD.VERIFY_STEPS}-stair margin {first:.3f} -> {margin:.3f}")  # fmt: skip
+    # a climb that trips after the scored steps is scored on more (descents keep D86's rule)
+    row, margin, ok, first, m, k = _verified(model_path(src, model, 1.0), h, d, x, maxiter, log, model.name,
+                                             rescore=h > 0.0)  # fmt: skip
+    n += k
+    again = "" if m is None else f"; searched again on {LONG_SCORE_STEPS} steps: {margin:.3f}, {m:.3f} there"
     if not (ok and margin > 0.0):
         raise PlanRefused(f"rise {h:g} m at tread {d:g} m: {src.name}'s design continued to {model.name} "
                           f"does not walk {SD.VERIFY_STEPS} stairs clean (margin {first:.3f}"
@@ -349,21 +362,13 @@ def continue_in_rise(
                               f"{model.name} continued in rise stalls at {r:.4f} m (the next "
                               f"{2000 * step:.2g} mm finds no design: best margin {m:.3f} of "
                               f"{SD.MIN_MARGIN})")  # fmt: skip
-    row = tuple(round(float(v), 4) for v in x)
-    margin, ok = _verify(target, h, tread, row)
-    if not (ok and margin > 0.0):  # a design that trips after the scored steps: scored on more, once
-        y, m, k, _ = SD.search_design(target, h, tread, x, steps=LONG_SCORE_STEPS, maxiter=maxiter)
-        n += k
-        first, row = margin, tuple(round(float(v), 4) for v in y)
-        margin, ok = _verify(target, h, tread, row)
-        if log is not None:
-            log(f"{model.name}, rise {h:+.3f} m: re-scored on {LONG_SCORE_STEPS} steps, "
-                f"{SD.VERIFY_STEPS}-stair margin {first:.3f} -> {margin:.3f}")  # fmt: skip
-        if not (ok and margin > 0.0):
-            raise PlanRefused(f"rise {h:g} m at tread {tread:g} m: the {design.rise:g} m design of "
-                              f"{model.name} continued in rise does not walk {SD.VERIFY_STEPS} stairs clean "
-                              f"(margin {first:.3f}; searched again on {LONG_SCORE_STEPS} steps: "
-                              f"{margin:.3f})")  # fmt: skip
+    row, margin, ok, first, _, k = _verified(target, h, tread, x, maxiter, log, model.name)
+    n += k
+    if not (ok and margin > 0.0):  # also after a search scored on more steps, once
+        raise PlanRefused(f"rise {h:g} m at tread {tread:g} m: the {design.rise:g} m design of "
+                          f"{model.name} continued in rise does not walk {SD.VERIFY_STEPS} stairs clean "
+                          f"(margin {first:.3f}; searched again on {LONG_SCORE_STEPS} steps: "
+                          f"{margin:.3f})")  # fmt: skip
     return ContinuedDesign(model.name, src.name, h, float(tread), row, round(float(margin), 4), (1.0,), n,
                            time.process_time() - t0, design.rise)  # fmt: skip
 
