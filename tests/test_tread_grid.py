@@ -165,6 +165,12 @@ def test_the_envelope_samples_treads_between_rows_and_its_region_has_the_gaps_in
     runs = TE.walked_region(walked, SMALL, 1)
     assert runs == [[(0.35, 0.05, 0.12), (0.356, 0.05, 0.11)], [(0.39, 0.06, 0.08)]]
     assert TE.walked_region(walked, SMALL, -1) == [[(0.362, -0.01, -0.01)]]
+    # no climb is designed halfway between 0.30 and 0.312 m (TREAD_SPANS): a gap; a tread walked going down
+    # only (0.316 m) does not end the climbs' run
+    walked = {(SMALL, 0.30): [(0.11, ok)], (SMALL, 0.312): [(0.11, ok)], (SMALL, 0.316): [(-0.01, ok)],
+              (SMALL, 0.325): [(0.12, ok)]}
+    runs = TE.walked_region(walked, SMALL, 1)
+    assert runs == [[(0.30, 0.11, 0.11)], [(0.312, 0.11, 0.11), (0.325, 0.12, 0.12)]]
 
 
 # -- slow: the sample, the new rows, the corners -----------------------------------------------------------

@@ -354,14 +354,24 @@ def _list(rises, n):
 def walked_region(walked, name, sign):
     """The walk-verified region of ``name`` for rises of ``sign`` in (tread, rise): runs of consecutive
     walked treads, each a list of (tread, lowest, highest rise walked clean under CT on the exact model);
-    a run ends at a tread where no rise of that sign walks or is designed (a gap in tread, D72)."""
+    a run ends at a tread where a rise of that sign was walked and none walks clean, and between two
+    treads where none of that sign is designed halfway (a gap in tread, D72: 0.30-0.308 m going up). A
+    tread where no rise of that sign was walked (one sampled for the other sign only) ends nothing."""
+    from ..gaits import stair_designs as SD
+
+    def designed(d):
+        return bool(SD.tabulated(name, d, sign)) or SD.tread_range(name, d, sign) is not None
+
     runs, run = [], []
     for d in sorted({d for (n, d) in walked if n == name}):
-        hs = [h for h, ok in walked[(name, d)] if ok["CT exact"] and h * sign > 0]
+        tried = [(h, ok) for h, ok in walked[(name, d)] if h * sign > 0]
+        if not tried:
+            continue
+        hs = [h for h, ok in tried if ok["CT exact"]]
+        if run and (not hs or not designed(round((run[-1][0] + d) / 2.0, 4))):
+            runs, run = [*runs, run], []  # the region has a gap in tread here
         if hs:
             run.append((d, min(hs), max(hs)))
-        elif run:  # nothing of this sign walks (or is designed) at this tread: the region has a gap
-            runs, run = [*runs, run], []
     return [*runs, run] if run else runs
 
 
