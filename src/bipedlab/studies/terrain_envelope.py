@@ -400,11 +400,17 @@ def _figure(region, out, res, walked=None):
                 corners = sum(v for k, v in ok.items() if k != "CT exact")
                 ax.plot([d], [h], "o" if ok["CT exact"] else "x", color=colours[corners], ms=3.5)
         for sign, colour in ((1, "tab:green"), (-1, "tab:blue")):
-            for k, run in enumerate(walked_region(walked or {}, name, sign)):
-                d, lo, hi = (np.array(v) for v in zip(*run, strict=True))
-                way = "up" if sign > 0 else "down"
-                ax.fill_between(d, lo, hi, color=colour, alpha=0.35, lw=0,
-                                label=None if k else f"walk-verified ({way}, CT exact)")  # fmt: skip
+            way, labelled = "up" if sign > 0 else "down", False
+            for run in walked_region(walked or {}, name, sign):
+                # between two walked treads, only the rises both walk: the range is not linear in tread
+                # (at 0.362 m every rise, just beside it only a few), so no wedge claims what was not walked
+                for (d0, lo0, hi0), (d1, lo1, hi1) in zip(run[:-1], run[1:], strict=True):
+                    lo, hi = max(lo0, lo1), min(hi0, hi1)
+                    if hi < lo:
+                        continue
+                    label = None if labelled else f"walk-verified ({way}, CT exact)"
+                    ax.fill_between([d0, d1], [lo, lo], [hi, hi], color=colour, alpha=0.35, lw=0, label=label)
+                    labelled = True
         seen = {sum(v for k, v in ok.items() if k != "CT exact")
                 for (n, _), pts in (walked or {}).items() if n == name for _, ok in pts}  # fmt: skip
         for c in sorted(seen):
