@@ -97,6 +97,15 @@ def assert_clean_descent(r, rise, tread, steps=20, mu=0.66):
     assert_on_treads(r, steps, tread, 0.01)
 
 
+def scenario_walk(name, rise, steps=20):
+    """``steps`` stairs of ``rise`` walked by ``name`` through :class:`bipedlab.Scenario` (the command line's
+    path), every contact event recorded."""
+    from bipedlab import Scenario
+
+    s = Scenario(model=name, terrain="stairs", stair_height=rise, stair_count=steps + 2, steps=steps)
+    return s.run(contact="record")
+
+
 def stride(r, n=3):
     """The mean step length of the last ``n`` touchdowns (m): the settled stride."""
     return float(np.mean([i.step_length for i in r.impacts[-n:]]))

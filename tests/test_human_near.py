@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import stair_checks
-from bipedlab import Scenario, models
+from bipedlab import models
 from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_envelope as SE
@@ -28,8 +28,7 @@ def check_walk(r, rise, steps):
 
 
 def _walk(rise, steps=20):
-    s = Scenario(model=NAME, terrain="stairs", stair_height=rise, stair_count=steps + 2, steps=steps)
-    return s.run(contact="record")
+    return stair_checks.scenario_walk(NAME, rise, steps)
 
 
 @pytest.mark.parametrize("rise", [0.005, -0.005])
