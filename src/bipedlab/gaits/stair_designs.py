@@ -726,10 +726,10 @@ CLIMB_LIMIT[("tzafestas-small", 420)] = (
 #: The human-sized biped's rows at treads 0.50 and 0.56 m end where their searches did (D76 (humantread), D84
 #: (humanmid)): the refusal's reason there and at the treads blended from them.
 CLIMB_LIMIT[("tzafestas-human", 560)] = (
-    "at tread 0.56 m 0.05-0.09 m climb (the 0.533 m rows continued in tread); above 0.09 m none was found "
-    "(0.10 m continued in tread stalls at 0.551-0.553 m, the swing's timing searched too; continued in rise "
-    "from the 0.09 m row it scores -0.00 at 0.10 m, and with the starting step's fall searched too the "
-    "impact at 0.0975 m is inadmissible in step 4); below 0.05 m not searched (D76, D84)")
+    "at tread 0.56 m 0.05-0.12 m climb (0.05-0.09 m the 0.533 m rows continued in tread; 0.10-0.12 m the "
+    "0.09 m row continued in rise, the swing's timing and the starting step's fall searched too, D93); above "
+    "0.12 m not searched (at 0.12 m the trailing foot lifts off at 1.8 mm/s, margin 0.17, D93); below 0.05 m "
+    "not searched (D76, D84)")
 CLIMB_LIMIT[("tzafestas-human", 500)] = (
     "at tread 0.5 m 0.05-0.12 m climb (0.07-0.12 m the 0.533 m rows continued in tread, 0.05-0.06 m the "
     "0.07 m row continued in rise); below 0.05 m and above 0.12 m not searched (D76, D84)")

@@ -1300,3 +1300,32 @@ REGION_45.update({
     ('tzafestas-human', -10, 560): ('heavy', 'light'),
     ('tzafestas-human', -11, 560): ('heavy', 'light', 'torso-light'),
 })
+
+#: tzafestas-human, climbs 0.10-0.12 m at tread 0.56 m (D93 (humanedge), measured 2026-12-24, CT lambda = 150
+#: on the exact model, mu = 0.66): the 0.09 m row there continued in rise with the swing's timing and the
+#: starting step's fall appended (17 values, as D64; search_design, 12 steps scored, 300 simulations a point,
+#: the rise step 2.5 mm adaptive: halved after a point scoring below MIN_MARGIN, x1.5 after one above, given
+#: up below 0.3 mm), each kept where its 60-step walk is clean with margin >= MIN_MARGIN (the stored one).
+#: D84 stopped at 0.0975-0.10 m with 300 fewer simulations a point and 2.5-5 mm steps; here 0.10 m came via
+#: 0.0925, 0.0963, 0.0988 m, 0.11 m via 0.1025, 0.1063, 0.1091 m, 0.12 m via 0.1125, 0.1163-0.1196 m. The
+#: margin binds at the trailing foot's lift-off (Chevallereau et al. 2004, eq. (20)): 2.8-3.0 mm/s at 0.10
+#: and 0.11 m, 1.8 mm/s at 0.12 m (margin 0.17).
+EXTRA_DESIGNS.update({
+    ('tzafestas-human', 10, 560):
+        ((0.2996, 0.2765, 0.1195, -4.3265, 0.5103, 0.1221, 0.6719, 0.5881, 0.7383, -0.0177, 0.622, 0.78,
+          1.0173, 0.9775, 1.2923, 0.1056, 0.131), 0.2759),
+    ('tzafestas-human', 11, 560):
+        ((0.2955, 0.3104, 0.1632, -4.0306, 0.5046, 0.1252, 0.647, 0.6435, 0.7351, -0.0139, 0.6449, 0.7915,
+          1.0226, 1.0117, 1.3404, 0.1023, 0.1243), 0.2963),
+    ('tzafestas-human', 12, 560):
+        ((0.2882, 0.3328, 0.1294, -6.5347, 0.5048, 0.1153, 0.6023, 0.6998, 0.7381, -0.019, 0.5714, 0.7951,
+          1.0168, 1.0833, 1.3782, 0.0935, 0.1144), 0.1708),
+})
+# Their 45 % corners (D93, 20 stairs under SMC at Table III's bounds): 0.10 and 0.11 m heavy (light slips at
+# step 4 and 8), 0.12 m light (heavy slips in step 0); torso-heavy: an inadmissible impact in step 1, then
+# slips and scuffs; torso-light: the first impact inadmissible.
+REGION_45.update({
+    ('tzafestas-human', 10, 560): ('heavy',),
+    ('tzafestas-human', 11, 560): ('heavy',),
+    ('tzafestas-human', 12, 560): ('light',),
+})
