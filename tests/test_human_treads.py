@@ -140,6 +140,29 @@ def test_the_command_line_walks_the_issue_s_human_tread(tmp_path, capsys):
     assert summary["steps"] == 6 and summary["all_impacts_admissible"], summary
 
 
+def test_a_0_56_m_climb_above_0_09_m_walks_twenty_stairs_cleanly():
+    """0.11 m at tread 0.56 m (refused before D93 (humanedge): no row above 0.09 m there), the row looked up,
+    CT on the exact model, on the trajectory: impacts admissible (recomputed), reaction in the cone, no
+    contact event, each foot 1 cm clear of riser and nose, the swing foot 5 mm clear of every stair corner,
+    the stride on the tread, and the trailing foot lifting off at every impact (what binds at 0.12 m)."""
+    assert {0.10, 0.11, 0.12} <= set(SD.tabulated(HUMAN, 0.56))
+    r = SE.simulate_case(models.get(HUMAN), 0.11, 0.56, SD.stair_design(HUMAN, 0.11, 0.56), steps=20)
+    assert_clean_climb(r, 0.11, 0.56)
+    assert SD.corner_clearance(r, (0.11,) * 22, 0.56) > 0.005
+    assert abs(stair_checks.stride(r) - 0.56) < SD.STRIDE_TOLERANCE
+    assert min(i.trailing_foot_velocity[1] for i in r.impacts) > 0.002  # > 2 mm/s up, each impact
+    assert SD.walk_margin(r, 0.11, 0.56, 20) >= SD.MIN_MARGIN
+
+
+def test_a_0_56_m_climb_beyond_the_new_rows_is_refused_naming_what_binds():
+    """0.13 m at 0.56 m: beyond the rows (0.05-0.12 m since D93), refused before the walk naming the range
+    and what was measured at the end (the trailing foot's lift-off)."""
+    with pytest.raises(ValueError, match=r"climbs 0.05-0.12 m, .*at tread 0.56 m.*above 0.12 m not searched "
+                                         r"\(at 0.12 m the trailing foot lifts off at 1.8 mm/s"):
+        SD.stair_design(HUMAN, 0.13, 0.56)
+    assert SD.tread_range(HUMAN, 0.545)[:2] == (0.05, 0.12)  # the 0.533-0.56 m blend to the new end
+
+
 # -- slow (-m slow) ----------------------------------------------------------------------------------------
 @pytest.mark.slow
 @pytest.mark.parametrize("key", NEW_ROWS, ids=_row_id)
@@ -243,3 +266,22 @@ def test_a_design_that_does_not_step_is_refused_naming_the_rise_and_range(monkey
     words = r"rise -0.03 m at tread 0.5 m: the design for it does not walk from its starting step "
     with pytest.raises(PlanRefused, match=words + r"\(no touchdown within 4.2 s\); tzafestas-human"):
         SD.staircase_gait(models.get(HUMAN), (-0.03,) * 4, 0.50)
+
+
+#: D93 (humanedge): the 0.56 m climbs 0.10-0.12 m, the rows' rise midpoints at 0.56 m and the 0.533-0.56 m
+#: blends at three treads, every 5 mm of 0.09-0.12 m.
+EDGE_56 = ([(k / 400.0, 0.56) for k in range(36, 49) if k % 4] +
+           [(k / 200.0, d) for d in (0.54, 0.545, 0.55) for k in range(18, 25)])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rise, tread", EDGE_56)
+def test_the_0_56_m_climbs_to_0_12_m_blend_in_rise_and_tread(rise, tread):
+    """Between the new rows (every 2.5 mm at 0.56 m) and towards 0.533 m (0.54, 0.545, 0.55 m): 20 stairs, CT
+    on the exact model, clean on the trajectory, margin positive, the stride on the tread, the swing foot
+    5 mm clear of every corner."""
+    r = SE.simulate_case(models.get(HUMAN), rise, tread, SD.stair_design(HUMAN, rise, tread), steps=20)
+    assert SD.walk_margin(r, rise, tread, 20) > 0.0
+    assert_clean_climb(r, rise, tread)
+    assert SD.corner_clearance(r, (rise,) * 22, tread) > 0.005
+    assert abs(stair_checks.stride(r) - tread) < SD.STRIDE_TOLERANCE
