@@ -743,7 +743,11 @@ CLIMB_LIMIT[("tzafestas-human", 470)] = (
 DESCENT_LIMIT[("tzafestas-human", 470)] = (
     "below 0.04 m down no design found walks at tread 0.47 m: the 0.50 m row at 0.05 m continued in tread "
     "stalls at 0.483 m (D84)")
-CLIMB_LIMIT[("tzafestas-human", 600)] = "at tread 0.6 m no climb was searched (D84)"
+CLIMB_LIMIT[("tzafestas-human", 600)] = (
+    "at tread 0.6 m no climb was found (D93): the 0.56 m rows continued in tread (the swing's timing and the "
+    "starting step's fall searched too, 12 steps scored) stall at 0.565 m at 0.10 m, where the trailing foot "
+    "no longer lifts off at the impact (Chevallereau et al. 2004, eq. (20)), and at 0.574 m at 0.06 m, where "
+    "the stance foot unloads and slips after the impact")
 DESCENT_LIMIT[("tzafestas-human", 600)] = "below 0.04 m down not searched at tread 0.6 m (D84)"
 DESCENT_LIMIT[("tzafestas-human", 560)] = (
     "below 0.11 m down not searched at tread 0.56 m: the 0.533 m rows it is continued from end at 0.11 m "
@@ -819,9 +823,9 @@ def _unwalked_between(name, tread, sign):
     """Why no rise of ``sign`` is designed at ``tread`` between two rows (:data:`TREAD_LIMITS`,
     :data:`TREAD_SPANS`), or ''."""
     pair = tread_neighbours(name, tread, sign)
-    if not pair:
-        return ""
     way = "climb" if sign > 0 else "descent"
+    if not pair:
+        return _no_neighbour(name, tread, sign, way)
     span = _outside_span(name, tread, pair, sign)
     if span is not None:
         (first, last), why = span
@@ -833,6 +837,24 @@ def _unwalked_between(name, tread, sign):
     if not cut or cut[0] is not None:
         return ""
     return f"; no {way} is designed strictly between treads {pair[0]:g} and {pair[1]:g} m: {cut[1]}"
+
+
+def _no_neighbour(name, tread, sign, way):
+    """Why no rise of ``sign`` is designed at an untabulated ``tread`` between two tabulated treads of which
+    one has no rows of that sign (no blend): that tread's :data:`CLIMB_LIMIT` / :data:`DESCENT_LIMIT`, or ''
+    (D93 (humanedge): the human's climbs at 0.56-0.60 m and 0.47-0.50 m)."""
+    mm = int(round(tread * 1000.0))
+    treads = sorted({k[2] for k in STAIR_TABLE if k[0] == name})
+    below, above = [t for t in treads if t < mm], [t for t in treads if t > mm]
+    if not below or not above:
+        return ""
+    limits = CLIMB_LIMIT if sign > 0 else DESCENT_LIMIT
+    ends = [t for t in (below[-1], above[0]) if not tabulated(name, t / 1000.0, sign) and (name, t) in limits]
+    if not ends:
+        return ""
+    why = "; ".join(limits[(name, t)] for t in ends)
+    return (f"; no {way} is designed at tread {tread:g} m: between treads {below[-1] / 1000.0:g} and "
+            f"{above[0] / 1000.0:g} m only one has {way}s to blend: {why}")
 
 
 def tread_design(model_name, rise, tread, *, branches=True) -> dict:

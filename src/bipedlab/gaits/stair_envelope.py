@@ -1329,3 +1329,26 @@ REGION_45.update({
     ('tzafestas-human', 11, 560): ('heavy',),
     ('tzafestas-human', 12, 560): ('light',),
 })
+
+#: tzafestas-human, descents -0.05 ... -0.08 m at tread 0.60 m (D93 (humanedge), measured 2026-12-24, CT
+#: lambda = 150 on the exact model, mu = 0.66): the -0.04 m row there continued in rise (search_design, 10
+#: steps and 3 on the periodic step scored, 200 simulations a point, 5 mm apart, 32-56 s a point at load 7),
+#: each kept where its 60-step walk is clean with margin >= MIN_MARGIN (the stored one).
+EXTRA_DESIGNS.update({
+    ('tzafestas-human', -5, 600):
+        ((0.2545, 0.5145, 0.6006, 0.7025, 0.9844, 0.572, 0.3393, 0.3552, 0.0), 0.9999),
+    ('tzafestas-human', -6, 600):
+        ((0.2638, 0.5295, 0.6201, 0.7025, 1.063, 0.572, 0.3393, 0.3558, 0.0), 0.9998),
+    ('tzafestas-human', -7, 600):
+        ((0.2976, 0.5295, 0.6261, 0.7033, 1.0635, 0.572, 0.3393, 0.387, 0.0), 0.9881),
+    ('tzafestas-human', -8, 600):
+        ((0.3276, 0.5295, 0.6276, 0.708, 1.0635, 0.572, 0.3393, 0.4183, 0.0), 0.9318),
+})
+# Their 45 % corners (D93, 20 stairs, SMC at Table III's bounds): heavy, light and torso-heavy at each;
+# torso-light slips (from step 0 at -0.05 m to step 3 at -0.08 m).
+REGION_45.update({
+    ('tzafestas-human', -5, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -6, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -7, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -8, 600): ('heavy', 'light', 'torso-heavy'),
+})
