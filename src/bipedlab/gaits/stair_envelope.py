@@ -1330,7 +1330,7 @@ REGION_45.update({
     ('tzafestas-human', 12, 560): ('light',),
 })
 
-#: tzafestas-human, descents -0.05 ... -0.08 m at tread 0.60 m (D93 (humanedge), measured 2026-12-24, CT
+#: tzafestas-human, descents -0.05 ... -0.10 m at tread 0.60 m (D93 (humanedge), measured 2026-12-24, CT
 #: lambda = 150 on the exact model, mu = 0.66): the -0.04 m row there continued in rise (search_design, 10
 #: steps and 3 on the periodic step scored, 200 simulations a point, 5 mm apart, 32-56 s a point at load 7),
 #: each kept where its 60-step walk is clean with margin >= MIN_MARGIN (the stored one).
@@ -1343,12 +1343,18 @@ EXTRA_DESIGNS.update({
         ((0.2976, 0.5295, 0.6261, 0.7033, 1.0635, 0.572, 0.3393, 0.387, 0.0), 0.9881),
     ('tzafestas-human', -8, 600):
         ((0.3276, 0.5295, 0.6276, 0.708, 1.0635, 0.572, 0.3393, 0.4183, 0.0), 0.9318),
+    ('tzafestas-human', -9, 600):
+        ((0.3698, 0.5295, 0.6385, 0.7088, 1.0635, 0.572, 0.3393, 0.5183, 0.0), 0.8136),
+    ('tzafestas-human', -10, 600):
+        ((0.3988, 0.4976, 0.6433, 0.7088, 1.0635, 0.572, 0.3393, 0.5183, 0.0), 0.448),
 })
 # Their 45 % corners (D93, 20 stairs, SMC at Table III's bounds): heavy, light and torso-heavy at each;
-# torso-light slips (from step 0 at -0.05 m to step 3 at -0.08 m).
+# torso-light slips (in step 0-6).
 REGION_45.update({
     ('tzafestas-human', -5, 600): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -6, 600): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -7, 600): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -8, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -9, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -10, 600): ('heavy', 'light', 'torso-heavy'),
 })
