@@ -186,6 +186,20 @@ def test_beyond_the_0_60_m_descents_the_refusal_names_what_binds():
     assert SD.stair_design(HUMAN, -0.08, 0.58)
 
 
+def test_a_0_50_m_descent_below_0_06_m_is_refused_naming_friction():
+    """-0.07 m at tread 0.50 m and -0.065 m there: refused before the walk, naming what binds (D93: the
+    friction the deeper designs need, |F_t|/F_n 0.65-0.92 against mu = 0.66), and what the -0.06 m row needs
+    is recomputed on its walk: below mu, so the row itself is inside the cone."""
+    words = r"descends -0.01 to -0.06 m at tread 0.5 m.*what binds is friction"
+    for h in (-0.07, -0.065):
+        with pytest.raises(ValueError, match=words):
+            SD.stair_design(HUMAN, h, 0.50)
+    r = SE.simulate_case(models.get(HUMAN), -0.06, 0.50, SD.stair_design(HUMAN, -0.06, 0.50), steps=20)
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    ok = np.isfinite(fn)
+    assert 0.5 < np.max(np.abs(ft[ok]) / fn[ok]) < SD.MU  # the -0.06 m row: 0.57 of 0.66
+
+
 # -- slow (-m slow) ----------------------------------------------------------------------------------------
 @pytest.mark.slow
 @pytest.mark.parametrize("key", NEW_ROWS, ids=_row_id)

@@ -739,9 +739,11 @@ CLIMB_LIMIT[("tzafestas-human", 500)] = (
     "at tread 0.5 m 0.05-0.12 m climb (0.07-0.12 m the 0.533 m rows continued in tread, 0.05-0.06 m the "
     "0.07 m row continued in rise); below 0.05 m and above 0.12 m not searched (D76, D84)")
 DESCENT_LIMIT[("tzafestas-human", 500)] = (
-    "below 0.06 m down no design found walks at tread 0.5 m: the 0.533 m rows at 0.07 and 0.08 m continued "
-    "in tread stall at 0.519-0.521 m and 0.531 m, and the 0.06 m row continued in rise has an inadmissible "
-    "first impact at 0.065 m (D76, D84)")
+    "below 0.06 m down no design found walks at tread 0.5 m, and what binds is friction (D93): the -0.06 m "
+    "row needs |F_t|/F_n 0.57 of mu = 0.66; continued in rise with its starting push searched too it stalls "
+    "at -0.0606 m, the best walk slipping at |F_t|/F_n 0.65; at mu = 1 the same search reaches -0.065 m, "
+    "whose design needs 0.92 (it slips at mu = 0.66); the 0.533 m rows continued in tread stall at "
+    "0.519-0.531 m (-0.07, -0.08 m, D76, D84) and at 0.529 m (-0.09 m: a slip, |F_t|/F_n 0.71, D93)")
 CLIMB_LIMIT[("tzafestas-human", 470)] = (
     "at tread 0.47 m no climb was found: the 0.50 m rows at 0.08-0.10 m continued in tread stall at "
     "0.486-0.498 m, with the swing's timing searched too at 0.489-0.492 m (D84)")
