@@ -200,6 +200,19 @@ def test_a_0_50_m_descent_below_0_06_m_is_refused_naming_friction():
     assert 0.5 < np.max(np.abs(ft[ok]) / fn[ok]) < SD.MU  # the -0.06 m row: 0.57 of 0.66
 
 
+def test_a_0_47_m_descent_below_0_04_m_is_refused_naming_friction_and_the_nose():
+    """-0.05 m at 0.47 m and between 0.47 and 0.50 m (0.485 m): refused naming what the continuation's
+    stall measured (D93: the slip and the nose), and the -0.04 m row's own friction need recomputed."""
+    words = r"below 0.04 m down .* at tread 0.47 m, and what binds is friction, with the nose"
+    for d in (0.47, 0.485):
+        with pytest.raises(ValueError, match=r"descends -0.01 to -0.04 m.*" + words):
+            SD.stair_design(HUMAN, -0.05, d)
+    r = SE.simulate_case(models.get(HUMAN), -0.04, 0.47, SD.stair_design(HUMAN, -0.04, 0.47), steps=20)
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    ok = np.isfinite(fn)
+    assert np.max(np.abs(ft[ok]) / fn[ok]) < SD.MU
+
+
 # -- slow (-m slow) ----------------------------------------------------------------------------------------
 @pytest.mark.slow
 @pytest.mark.parametrize("key", NEW_ROWS, ids=_row_id)

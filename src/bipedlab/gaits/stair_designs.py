@@ -748,8 +748,10 @@ CLIMB_LIMIT[("tzafestas-human", 470)] = (
     "at tread 0.47 m no climb was found: the 0.50 m rows at 0.08-0.10 m continued in tread stall at "
     "0.486-0.498 m, with the swing's timing searched too at 0.489-0.492 m (D84)")
 DESCENT_LIMIT[("tzafestas-human", 470)] = (
-    "below 0.04 m down no design found walks at tread 0.47 m: the 0.50 m row at 0.05 m continued in tread "
-    "stalls at 0.483 m (D84)")
+    "below 0.04 m down no design found walks at tread 0.47 m, and what binds is friction, with the nose "
+    "(D93): the -0.04 m row needs |F_t|/F_n 0.51 of mu = 0.66; continued in rise it stalls at -0.044 m, the "
+    "best walks at -0.046 and -0.047 m slipping at |F_t|/F_n 0.69-0.75, their swing foot 4.7-5.0 mm over the "
+    "stance tread's nose (5 mm asked); the 0.50 m row at 0.05 m continued in tread stalls at 0.483 m (D84)")
 CLIMB_LIMIT[("tzafestas-human", 600)] = (
     "at tread 0.6 m no climb was found (D93): the 0.56 m rows continued in tread (the swing's timing and the "
     "starting step's fall searched too, 12 steps scored) stall at 0.565 m at 0.10 m, where the trailing foot "
