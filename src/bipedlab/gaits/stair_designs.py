@@ -745,8 +745,10 @@ DESCENT_LIMIT[("tzafestas-human", 500)] = (
     "whose design needs 0.92 (it slips at mu = 0.66); the 0.533 m rows continued in tread stall at "
     "0.519-0.531 m (-0.07, -0.08 m, D76, D84) and at 0.529 m (-0.09 m: a slip, |F_t|/F_n 0.71, D93)")
 CLIMB_LIMIT[("tzafestas-human", 470)] = (
-    "at tread 0.47 m no climb was found: the 0.50 m rows at 0.08-0.10 m continued in tread stall at "
-    "0.486-0.498 m, with the swing's timing searched too at 0.489-0.492 m (D84)")
+    "at tread 0.47 m no climb was found, and what binds is friction (D93): the 0.50 m row at 0.08 m continued"
+    " in tread with the swing's timing and the starting step's fall searched too (17 values, 12 steps scored)"
+    " stalls at 0.482 m, its best walks at 0.479-0.481 m slipping at |F_t|/F_n 0.66-0.71 of mu = 0.66 with "
+    "the stride 1-3 mm long; D84's continuations at 0.08-0.10 m stalled at 0.486-0.498 m")
 DESCENT_LIMIT[("tzafestas-human", 470)] = (
     "below 0.04 m down no design found walks at tread 0.47 m, and what binds is friction, with the nose "
     "(D93): the -0.04 m row needs |F_t|/F_n 0.51 of mu = 0.66; continued in rise it stalls at -0.044 m, the "
