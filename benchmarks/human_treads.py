@@ -12,6 +12,23 @@ halved after one that is not, given up below 1 mm. The second continues the row 
 printed as an ``EXTRA_DESIGNS`` row where it is clean with margin >= MIN_MARGIN. ``--start-tread``
 continues another tread's rows (D84 (humanmid)); ``--branch`` prints them as ``TREAD_BRANCHES`` rows
 ``{rise in cm: (row, margin)}``; ``--score-steps`` the steps scored (default 10).
+
+D93 (humanedge): ``--adaptive STEP`` continues one row (``--from-rise`` at ``--tread``, or ``--start-tread``'s
+row at the first rise) straight to each target of ``--rises`` in rise, or with ``--in-tread`` to ``--tread``,
+by points STEP m apart at first, the step halved after a point scoring below MIN_MARGIN and x1.5 after one
+above (at most 2 STEP), given up below STEP / 4; ``--maxiter`` simulations a point. The rows of D93:
+
+    --tread 0.56 --from-rise 0.09 --rises 0.10 --values 17 --score-steps 12 --maxiter 300
+        --adaptive 0.0025 --floor 8.33         (0.56 m climbs 0.10 m; 0.11 and 0.12 m from the 0.10 m design
+                                               with --adaptive 0.005 --floor 8, by the same loop in a scratch
+                                               driver)
+    --tread 0.60 --from-rise=-0.04 --rises=-0.05,...,-0.11 --maxiter 200 --adaptive 0.005
+                                               (0.60 m descents -0.05 ... -0.10 m; stalls at -0.106 m)
+and its stalls: ``--tread 0.50 --from-rise=-0.06 --rises=-0.07 --push --adaptive 0.0025`` (-0.0606 m),
+``--tread 0.47 --from-rise=-0.04 --rises=-0.05 --adaptive 0.005`` (-0.044 m), ``--in-tread --start-tread
+0.56 --tread 0.60 --rises 0.10 --values 17 --score-steps 12 --maxiter 300 --adaptive 0.005`` (0.565 m; 0.06 m
+with 0.004: 0.574 m), ``--in-tread --start-tread 0.50 --tread 0.47 --rises 0.08 ... --adaptive 0.004``
+(0.482 m), ``--in-tread --tread 0.50 --rises=-0.09 --adaptive 0.004`` (0.529 m).
 """
 
 import argparse
@@ -57,6 +74,37 @@ def in_tread(model, h, target, step0=0.004, start=0.533, steps=10, values=None):
         if step < 0.001:
             print(f"rise {h:+.3f} m: stalled at tread {d:.4f} m (to {nd:.4f} m: best {m:.3f})", flush=True)
             return None
+    return x
+
+
+def adaptive(model, start, target, x, step, *, steps=10, maxiter=200, floor=4.0):
+    """Continue design ``x`` from (rise, tread) ``start`` to ``target`` along the segment (D93): points
+    ``step`` (a fraction of the segment) apart at first, halved after a point scoring below MIN_MARGIN,
+    x1.5 after one above (at most 2 ``step``), given up below ``step`` / ``floor``. Returns (x, the last point
+    reached)."""
+    (h0, d0), (h1, d1) = start, target
+    s, ds, x = 0.0, step, np.asarray(x, float)
+    while s < 1.0 - 1e-12:
+        ns = min(1.0, s + ds)
+        h, d = round(h0 + ns * (h1 - h0), 5), round(d0 + ns * (d1 - d0), 5)
+        y, m, n, dt = SD.search_design(model, h, d, x, steps=steps, maxiter=maxiter)
+        print(f"  ({h:+.5f} m, {d:.5f} m): score {m:.3f} ({n} simulations, {dt:.0f} s)", flush=True)
+        if m >= SD.MIN_MARGIN:
+            x, s, ds = y, ns, min(ds * 1.5, 2 * step)
+            continue
+        ds /= 2
+        if ds < step / floor - 1e-12:
+            print(f"  stalled at ({h0 + s * (h1 - h0):+.5f} m, {d0 + s * (d1 - d0):.5f} m)", flush=True)
+            break
+    return x, (h0 + s * (h1 - h0), d0 + s * (d1 - d0))
+
+
+def _start_row(h, tread, values=None, push=False):
+    x = np.array(SD._row(SD.STAIR_TABLE[SD._key(HUMAN, h, tread)][0], h), float)
+    if values and h > 0.0:
+        x = SD._climb_row(x, values)
+    if push and h < 0.0 and len(x) == len(SD.DESCENT_SEARCHED):
+        x = SD._with_push(HUMAN, h, tread, x)
     return x
 
 
@@ -124,10 +172,37 @@ def main():
                     help="search the branch rows at --tread (the interval's upper tread; --start-tread the "
                          "lower) again on the interval's blends (blend_branch; warm: the stored branch row, "
                          "else the table's)")
+    ap.add_argument("--adaptive", type=float, default=None,
+                    help="D93: the adaptive continuation, its first step (m; see the docstring)")
+    ap.add_argument("--in-tread", action="store_true",
+                    help="with --adaptive: in tread, --start-tread to --tread")
+    ap.add_argument("--floor", type=float, default=4.0,
+                    help="with --adaptive: given up below the first step / this (default 4)")
+    ap.add_argument("--maxiter", type=int, default=200, help="with --adaptive: simulations a point")
+    ap.add_argument("--push", action="store_true",
+                    help="with --adaptive, a descent: the starting push appended and searched (D56)")
     a = ap.parse_args()
     model, t0 = models.get(HUMAN), time.perf_counter()
     rises = [float(v) for v in a.rises.split(",")]
-    if a.blend_branch:
+    if a.adaptive is not None:
+        for h in rises if a.in_tread else [None]:
+            if a.in_tread:
+                x = _start_row(h, a.start_tread, a.values, a.push)
+                x, (_, d) = adaptive(model, (h, a.start_tread), (h, a.tread), x,
+                                     a.adaptive / abs(a.tread - a.start_tread), steps=a.score_steps,
+                                     maxiter=a.maxiter, floor=a.floor)
+                if abs(d - a.tread) < 1e-9:
+                    _verified(model, h, a.tread, x)
+                continue
+            h0 = a.from_rise
+            x = _start_row(h0, a.tread, a.values, a.push)
+            for tgt in rises:
+                x, (h, _) = adaptive(model, (h0, a.tread), (tgt, a.tread), x, a.adaptive / abs(tgt - h0),
+                                     steps=a.score_steps, maxiter=a.maxiter, floor=a.floor)
+                if abs(h - tgt) > 1e-9 or not _verified(model, tgt, a.tread, x):
+                    break
+                h0 = tgt
+    elif a.blend_branch:
         if a.tread <= a.start_tread:
             ap.error("--blend-branch: --tread must be the interval's upper tread, above --start-tread")
         key = (HUMAN, round(a.start_tread * 1000), round(a.tread * 1000), 1)

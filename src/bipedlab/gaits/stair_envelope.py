@@ -1304,8 +1304,9 @@ REGION_45.update({
 #: tzafestas-human, climbs 0.10-0.12 m at tread 0.56 m (D93 (humanedge), measured 2026-12-24, CT lambda = 150
 #: on the exact model, mu = 0.66): the 0.09 m row there continued in rise with the swing's timing and the
 #: starting step's fall appended (17 values, as D64; search_design, 12 steps scored, 300 simulations a point,
-#: the rise step 2.5 mm adaptive: halved after a point scoring below MIN_MARGIN, x1.5 after one above, given
-#: up below 0.3 mm), each kept where its 60-step walk is clean with margin >= MIN_MARGIN (the stored one).
+#: the rise step 2.5 mm (to 0.10 m) or 5 mm (on) at first, adaptive: halved after a point scoring below
+#: MIN_MARGIN, x1.5 after one above, given up below an eighth; benchmarks/human_treads.py --adaptive), each
+#: kept where its 60-step walk is clean with margin >= MIN_MARGIN (the stored one).
 #: D84 stopped at 0.0975-0.10 m with 300 fewer simulations a point and 2.5-5 mm steps; here 0.10 m came via
 #: 0.0925, 0.0963, 0.0988 m, 0.11 m via 0.1025, 0.1063, 0.1091 m, 0.12 m via 0.1125, 0.1163-0.1196 m. The
 #: margin binds at the trailing foot's lift-off (Chevallereau et al. 2004, eq. (20)): 2.8-3.0 mm/s at 0.10
@@ -1332,7 +1333,8 @@ REGION_45.update({
 
 #: tzafestas-human, descents -0.05 ... -0.10 m at tread 0.60 m (D93 (humanedge), measured 2026-12-24, CT
 #: lambda = 150 on the exact model, mu = 0.66): the -0.04 m row there continued in rise (search_design, 10
-#: steps and 3 on the periodic step scored, 200 simulations a point, 5 mm apart, 32-56 s a point at load 7),
+#: steps and 3 on the periodic step scored, 200 simulations a point, 5 mm apart at first, adaptive as above,
+#: given up below a quarter; 20-75 s a point at load 7; below -0.10 m it stalls at -0.106 m),
 #: each kept where its 60-step walk is clean with margin >= MIN_MARGIN (the stored one).
 EXTRA_DESIGNS.update({
     ('tzafestas-human', -5, 600):
