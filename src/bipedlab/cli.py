@@ -47,6 +47,12 @@ def _print_table(rows: list[dict]) -> None:
 
 
 def cmd_models(args) -> int:
+    if args.show is not None:
+        if args.name is not None:
+            print(f"bipedlab: error: give the model once (NAME {args.name!r} or --show {args.show!r})",
+                  file=sys.stderr)  # fmt: skip
+            return 2
+        args.name = args.show
     if args.name is None:
         if args.json:
             out = [
@@ -65,10 +71,15 @@ def cmd_models(args) -> int:
             print()
         return 0
     try:
-        model = models.get(args.name)
+        model = models.resolve(args.name)  # a catalogue name or a model file (read and checked)
     except ValueError as err:
         print(f"bipedlab: error: {err}", file=sys.stderr)
         return 2
+    if args.toml:
+        # a catalogue model is written under another name: its own is refused when read back
+        own_name = f"my-{model.name}" if model.name in models.names() else None
+        sys.stdout.write(models.to_toml(model, name=own_name))
+        return 0
     n = model.n_links
     theta = _floats(args.state, "--state") if args.state else np.zeros(n)
     dtheta = _floats(args.rates, "--rates") if args.rates else np.zeros(n)
@@ -102,6 +113,9 @@ def cmd_models(args) -> int:
         swing_foot=foot.tolist(),
         links=_model_table(model),
     )
+    own = models.registered().get(model.name)
+    if own is not None:  # a model of one's own: where it came from, what it walks as, all of it as data
+        report.update(file=own[1], walks_as=own[0], notes=model.notes, description=model.to_mapping())
     if model.name.startswith("yang-kneeless"):
         from .models import yang
 
@@ -114,6 +128,9 @@ def cmd_models(args) -> int:
         return 0
     np.set_printoptions(precision=6, suppress=True, linewidth=120)
     print(f"{model.name}  ({model.source})")
+    if own is not None:
+        print(f"read from {own[1] or 'a mapping'}; walks as {own[0] or 'nothing of the catalogue'}"
+              + (f"\nnotes: {model.notes}" if model.notes else ""))  # fmt: skip
     _print_table(report["links"])
     print(f"coordinates: {', '.join(model.angle_names)}   stance leg: {args.stance}")
     print(f"theta  = {theta}\ndtheta = {dtheta}")
@@ -143,7 +160,7 @@ def cmd_export_model(args) -> int:
     from . import _paths, export
 
     try:
-        model = models.get(args.name)
+        model = models.resolve(args.name)  # a catalogue name or a model file
         if args.out is not None:
             _paths.check_output_file(args.out, "--out")
         text = export.export(model, args.format, args.base)
@@ -285,6 +302,8 @@ def _walk_settings(args):
     if args.config:
         loaded = config.load(args.config)
         table = dict(loaded.table)
+        if "model" in table:  # a model file (relative to the config) or [model] table: read and registered
+            table["model"] = loaded.scenario.model
         if "lambda" in table:
             table["bandwidth"] = table.pop("lambda")
     for option, key in _WALK_OPTIONS.items():
@@ -343,6 +362,36 @@ def _print_walk_summary(s: dict, out) -> None:
     print(f"  outputs in {out}/")
 
 
+def _own_model_notice(scenario, args) -> None:
+    """Say which file a model of one's own came from and which catalogue model it walks as."""
+    own = models.registered().get(scenario.model)
+    if own is None or args.quiet:
+        return
+    base, path = own
+    print(f"bipedlab walk: model {scenario.model}" + (f" from {path}" if path else "")
+          + (f", walking as {base} (its controllers, gaits and defaults)" if base else ""), file=sys.stderr)
+
+
+def _own_stairs(scenario, args) -> None:
+    """A model of one's own on the stair gait: the table rows it lacks designed, or read from the design
+    cache (bipedlab.design_cache), and registered. A refused design is a usage error (exit 2)."""
+    from . import design_cache
+
+    if scenario.model not in models.registered() or scenario.terrain != "stairs":
+        return
+    if scenario.gait_name() != "tzafestas-stairs":
+        return
+    rise = scenario.stair_height
+    rises = rise if isinstance(rise, tuple) else (rise,)
+
+    def say(text):
+        print(f"bipedlab walk: {text}", file=sys.stderr)
+
+    design_cache.ensure_stairs(models.get(scenario.model), rises, scenario.stair_tread,
+                               cache=not args.no_design_cache, notice=say,
+                               log=None if args.quiet else (lambda line: say(f"  {line}")))  # fmt: skip
+
+
 def cmd_walk(args) -> int:
     from . import _limits
     from .walk import walk as walk_job
@@ -351,6 +400,8 @@ def cmd_walk(args) -> int:
         settings = _walk_settings(args)
         out = settings.out or "out/walk"
         _limits.before_walk(settings.scenario, out)  # output path, period, size: before any work
+        _own_model_notice(settings.scenario, args)
+        _own_stairs(settings.scenario, args)
         done = walk_job(
             settings.scenario,
             out,
@@ -427,7 +478,11 @@ def _add_walk_parser(sub) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--config", help="TOML file holding the same settings (options given here override it)")
-    p.add_argument("--model", help=f"catalogue model ({', '.join(models.names())}); default tzafestas-small")
+    p.add_argument(
+        "--model",
+        help=f"catalogue model ({', '.join(models.names())}) or a model file (.toml or .json, "
+        "docs/guide/adding-a-model.md); default tzafestas-small",
+    )
     p.add_argument(
         "--controller",
         help=f"controller (auto, {', '.join(scenario.controller_names())}); default auto: the model's "
@@ -471,6 +526,11 @@ def _add_walk_parser(sub) -> None:
         help="controller sampling period, s (default 0.002; local PD at lambda^2 gains needs ~2e-5)",
     )  # fmt: skip
     p.add_argument("--out", help="output directory (default out/walk)")
+    p.add_argument(
+        "--no-design-cache", action="store_true",
+        help="stairs for a model file: design its stair rows again and keep nothing (default: read and "
+        "write them in $BIPEDLAB_CACHE, else the user cache directory, e.g. ~/.cache/bipedlab)",
+    )  # fmt: skip
     p.add_argument("--no-animation", action="store_true", help="skip the GIF/MP4 (the slowest output)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary table")
     p.set_defaults(func=cmd_walk)
@@ -492,8 +552,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"bipedlab {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     _add_walk_parser(sub)
-    p = sub.add_parser("models", help="list the model catalogue, or evaluate one model's dynamics")
-    p.add_argument("name", nargs="?", help="model name (omit to list the catalogue)")
+    p = sub.add_parser(
+        "models", help="list the model catalogue, or evaluate one model's dynamics (a catalogue name or file)"
+    )
+    p.add_argument("name", nargs="?", help="model name or model file (omit to list the catalogue)")
+    p.add_argument("--show", metavar="MODEL", help="the model to show: a catalogue name or a model file "
+                   "(.toml/.json, docs/guide/adding-a-model.md), read and checked")  # fmt: skip
+    p.add_argument("--toml", action="store_true",
+                   help="print the model's full description as a model file (to start your own)")  # fmt: skip
     p.add_argument("--state", help="link angles theta, comma-separated (rad); default zeros")
     p.add_argument("--rates", help="link rates dtheta, comma-separated (rad/s); default zeros")
     p.add_argument("--stance", type=int, default=0, choices=(0, 1), help="physical leg in support")
@@ -505,7 +571,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Write a planar model (x-z plane, z up, revolute joints about +y) of a catalogue "
         "biped; joint coordinates q = T theta, see bipedlab.export.coordinate_map.",
     )
-    p.add_argument("name", help="model name (see 'bipedlab models')")
+    p.add_argument("name", help="model name (see 'bipedlab models') or model file")
     p.add_argument("--format", required=True, help="mjcf or urdf")
     p.add_argument(
         "--base", default="pinned", help="pinned (stance foot on a world hinge, default) or floating"

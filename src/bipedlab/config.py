@@ -6,6 +6,11 @@ A config file is a flat TOML table whose keys are the fields of
 directory; ``controller_options`` and ``gait_options`` are sub-tables. Unknown keys, wrong
 types and out-of-range values are errors that name the key and what is accepted.
 
+``model`` is a catalogue name, a model file (``model = "my-biped.toml"``, a path relative to the
+config file) or the model itself, inline: a ``[model]`` table holding what a model file holds
+(:mod:`bipedlab.models.files`); a file or table is read, checked and registered under its name,
+and the scenario names it.
+
 Examples
 --------
 >>> settings = parse_settings({"model": "tzafestas-small", "lambda": 100, "steps": 4})
@@ -24,6 +29,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import models as _models
 from .scenario import Scenario
 
 __all__ = ["WalkSettings", "accepted_keys", "load", "parse_settings"]
@@ -69,6 +75,10 @@ def parse_settings(table: Mapping, *, source: str | None = None) -> WalkSettings
     out = data.pop("out", None)
     if out is not None and not isinstance(out, str):
         raise ValueError(f"out must be a directory path (a string){where}, got {out!r}")
+    if "model" in data and not (isinstance(data["model"], str) and _models.known(data["model"])):
+        # a model file (relative to the config file) or an inline [model] table: read, checked and
+        # registered, and the scenario names it (bipedlab.models.resolve)
+        data["model"] = _models.resolve(data["model"], relative_to=source).name
     try:
         scenario = Scenario.from_mapping(data)
     except ValueError as err:

@@ -320,9 +320,13 @@ class Scenario:
     terrain_options: Mapping = field(default_factory=dict)
 
     def __post_init__(self):
-        if self.model not in _models._CATALOGUE:
-            raise ValueError(f"unknown model {self.model!r}; known: {', '.join(_models.names())}")
-        defaults = MODEL_DEFAULTS.get(self.model, {})
+        if not _models.known(self.model):
+            own = _models.registered()
+            own = f" (registered: {', '.join(own)})" if own else ""
+            raise ValueError(f"unknown model {self.model!r}; known: {', '.join(_models.names())}{own}")
+        # A model registered from a file walks as its base (bipedlab.models.base_of): its defaults,
+        # controllers and gaits.
+        defaults = MODEL_DEFAULTS.get(_models.base_of(self.model), {})
         if isinstance(self.stair_height, list):  # one rise per stair, kept hashable
             object.__setattr__(self, "stair_height", tuple(self.stair_height))
         if self.controller == "auto":
@@ -368,7 +372,7 @@ class Scenario:
     def _check_combination(self) -> None:
         """Refuse a model / controller / gait / terrain that do not go together, naming them."""
         c_models, c_gaits, _ = controller_scope(self.controller)
-        if c_models is not None and self.model not in c_models:
+        if c_models is not None and _models.base_of(self.model) not in c_models:
             raise ValueError(
                 f"controller {self.controller!r} does not drive model {self.model!r} (it drives "
                 f"{', '.join(c_models)}; for {self.model} use {_controllers_for(self.model)})"
@@ -376,7 +380,7 @@ class Scenario:
         gait = self.gait_name()
         terrains = gait_terrains(gait)
         g_models = _GAIT_MODELS.get(gait)
-        if g_models is not None and self.model not in g_models:
+        if g_models is not None and _models.base_of(self.model) not in g_models:
             raise ValueError(f"gait {gait!r} is for model {', '.join(g_models)}, not {self.model!r}")
         if self.terrain not in terrains:
             raise ValueError(
@@ -480,7 +484,7 @@ class Scenario:
         terrain, else the newest registered gait for the terrain and the model."""
         if self.gait != "auto":
             return self.gait
-        default = MODEL_DEFAULTS.get(self.model, {}).get("gait")
+        default = MODEL_DEFAULTS.get(_models.base_of(self.model), {}).get("gait")
         if default in _GAITS and self.terrain in gait_terrains(default):
             return default
         for name in reversed(list(_GAITS)):
@@ -580,13 +584,14 @@ _NUMBER_OR_TABLE_FIELDS = _FLOAT_FIELDS | _INT_FIELDS | _TABLE_FIELDS
 
 
 def _controllers_for(model: str) -> str:
-    names = [c for c in _CONTROLLERS if controller_scope(c)[0] is None or model in controller_scope(c)[0]]
+    base = _models.base_of(model)
+    names = [c for c in _CONTROLLERS if controller_scope(c)[0] is None or base in controller_scope(c)[0]]
     return ", ".join(names) or "none"
 
 
 def _walks(gait: str, model: str) -> bool:
     models = _GAIT_MODELS.get(gait)
-    return models is None or model in models
+    return models is None or _models.base_of(model) in models
 
 
 def gait_terrains(gait: str) -> tuple:
@@ -613,7 +618,7 @@ def _posture(model, scenario: Scenario) -> GaitPlan:
     from .control.computed_torque import torso_vertical_outputs
     from .gaits.posture import posture_gait
 
-    base = model.name.split("~")[0]
+    base = _models.base_of(model)
     if base not in _POSTURE:
         raise ValueError(f"gait 'posture' is for the 5-link bipeds {', '.join(_POSTURE)}, not {base!r}")
     opts = {**_POSTURE[base], **scenario.gait_options}
@@ -711,7 +716,7 @@ TZAFESTAS_STAIRS = {
 
 
 def _tzafestas_base(model, gait: str, table: dict) -> str:
-    base = model.name.split("~")[0]
+    base = _models.base_of(model)  # a model of your own (bipedlab.models.load) walks as its base
     if base not in table:
         raise ValueError(f"gait {gait!r} is for the 5-link bipeds {', '.join(table)}, not {base!r}")
     return base

@@ -212,6 +212,42 @@ class BipedModel:
         st, sw = self.legs[stance], self.legs[1 - stance]
         return tuple(st) + (self.torso,) + tuple(reversed(sw))
 
+    # -- as data -----------------------------------------------------------------------
+    def to_mapping(self) -> dict:
+        """The full description as plain data (str, float, int, bool, lists, dicts): what
+        :func:`bipedlab.models.from_mapping` reads back to an equal model, and what a model
+        file (TOML or JSON, docs/guide/adding-a-model.md) holds. The ground joint's ``inner``
+        is left out (TOML has no null; absent means the ground).
+
+        Examples
+        --------
+        >>> from bipedlab import models
+        >>> m = models.get("tzafestas-small")
+        >>> models.from_mapping(m.to_mapping(), register_it=False) == m
+        True
+        """
+
+        def seg(s):
+            return dict(name=s.name, mass=s.mass, length=s.length, com=s.com, inertia=s.inertia)
+
+        def joint(j):
+            out = dict(name=j.name, outer=j.outer, sign=j.sign, actuated=j.actuated)
+            if j.inner is not None:
+                out["inner"] = j.inner
+            return out
+
+        return dict(
+            name=self.name,
+            legs=[[seg(s) for s in leg] for leg in self.legs],
+            torso=seg(self.torso),
+            joints=[joint(j) for j in self.joints],
+            swing_frame=list(self.swing_frame),
+            gravity=self.gravity,
+            source=self.source,
+            notes=self.notes,
+            angle_names=list(self.angle_names),
+        )
+
     # -- derived model -----------------------------------------------------------------
     def perturbed(self, *, mass=1.0, inertia=1.0, length=1.0, com=1.0) -> BipedModel:
         """Return a new model with parameters scaled.
