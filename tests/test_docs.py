@@ -29,7 +29,10 @@ PUBLIC = {
         "AbstractController", "Measurement", "Passive", "JointPD", "ComputedTorque", "SlidingMode",
         "TimeScaling", "AdaptiveInverseDynamics", "SlotineLi", "bandwidth_gains",
     ],
-    "bipedlab.models": ["BipedModel", "Joint", "Segment", "get", "names", "coordinates"],
+    "bipedlab.models": [
+        "BipedModel", "Joint", "Segment", "get", "names", "coordinates", "load", "from_mapping", "register",
+        "registered", "resolve", "base_of", "to_toml", "known",
+    ],
     "bipedlab.sim": [
         "simulate", "SimOptions", "InitialState", "TimedExchange", "Result", "Status", "Event", "EventKind",
         "Impact",
