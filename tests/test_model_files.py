@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +16,8 @@ from bipedlab.cli import main
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits.stair_homotopy import ContinuedDesign, StairDesigns
 from bipedlab.models import files
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "models"
 
 HEAVY = """\
 # tzafestas-small with a heavier torso and longer shank in leg 1
@@ -173,6 +176,16 @@ def test_bad_files_and_bad_json(tmp_path):
         models.load(tmp_path / "absent.toml")
 
 
+def test_the_example_files_load():
+    heavy = models.load(EXAMPLES / "heavy-torso-small.toml")
+    base = models.get("tzafestas-small")
+    assert heavy.torso.mass == pytest.approx(1.05 * base.torso.mass, rel=1e-12) and heavy.legs == base.legs
+    walker = models.load(EXAMPLES / "my-walker.json")
+    assert walker.n_links == 3 and walker.n_inputs == 2 and models.base_of(walker) == "my-walker"
+    D = walker.mass_matrix([0.2, 0.1, -0.3])
+    assert np.allclose(D, D.T) and np.all(np.linalg.eigvalsh(D) > 0)
+
+
 # -- the command line ----------------------------------------------------------------------------------
 def test_cli_walks_a_model_file_on_flat_ground(tmp_path, capsys):
     p = write(tmp_path, SYMMETRIC)
@@ -187,17 +200,18 @@ def test_cli_walks_a_model_file_on_flat_ground(tmp_path, capsys):
     cat = Scenario(model="tzafestas-small", steps=3).run()
     assert own.duration == pytest.approx(s["duration"], abs=1e-9)
     assert not np.allclose(own.tau[: len(cat.tau) // 2], cat.tau[: len(cat.tau) // 2])
-    # legs of two lengths: Tzafestas's gait (one posture for both legs) has no touchdown; refused, exit 2
+    # legs of two builds: Tzafestas's gait (one posture for both legs) is refused, naming how, exit 2
     asym = write(tmp_path, HEAVY, "asym.toml")
     code = main(["walk", "--model", str(asym), "--steps", "3",
                  "--no-animation", "--quiet", "--out", str(out)])
-    assert code == 2 and "touchdown" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert code == 2 and "two legs are alike" in err and "shank.length 0.332 / 0.35" in err
 
 
 def test_cli_model_neither_name_nor_file_names_both(tmp_path, capsys):
     assert main(["walk", "--model", "nao", "--steps", "1", "--out", str(tmp_path / "w")]) == 2
     err = capsys.readouterr().err
-    assert "neither a catalogue model" in err and "tzafestas-small" in err and "model file" in err
+    assert "unknown model 'nao'; known:" in err and "tzafestas-small" in err and "no model file 'nao'" in err
     assert main(["walk", "--model", str(tmp_path / "nao.toml"), "--out", str(tmp_path / "w")]) == 2
     assert "no such model file" in capsys.readouterr().err
     bad = write(tmp_path, 'base = "tzafestas-small"\n[torso]\nmass = -1.0')
@@ -357,9 +371,9 @@ def test_the_cache_is_not_inside_the_package(monkeypatch):
 # -- slow: the real design and walk from the command line ---------------------------------------------
 @pytest.mark.slow
 def test_cli_designs_stairs_for_a_heavier_torso_file_model_and_walks_them(tmp_path, monkeypatch, capsys):
-    """A 5 % heavier torso than tzafestas-small's, at 0.10 m: designed (no cache yet), registered, walked
-    10 stairs from the command line (exit 0); the walk checked on its trajectory; a second walk reads the
-    cached row instead of designing it (the designer's calls counted)."""
+    """examples/models/heavy-torso-small.toml (a 5 % heavier torso than tzafestas-small's) at 0.10 m: designed
+    (no cache yet), registered, walked 10 stairs from the command line (exit 0); the walk checked on its
+    trajectory; a second walk reads the cached row instead of designing it (the designer's calls counted)."""
     from bipedlab.gaits import stair_homotopy
     from stair_checks import assert_clean_flight, scenario_walk
 
@@ -372,8 +386,7 @@ def test_cli_designs_stairs_for_a_heavier_torso_file_model_and_walks_them(tmp_pa
         return real(*a, **k)
 
     monkeypatch.setattr(stair_homotopy, "design_stairs", counted)
-    text = f'name = "torso5-small"\nbase = "tzafestas-small"\n[torso]\nmass = {14.79 * 1.05!r}\n'
-    p = write(tmp_path, text)
+    p = EXAMPLES / "heavy-torso-small.toml"  # the guide's example file: torso 5 % heavier
     out = tmp_path / "walk"
     argv = ["walk", "--model", str(p), "--terrain", "stairs", "--stair-height", "0.10", "--steps", "10",
             "--stair-count", "12", "--no-animation", "--quiet", "--out", str(out)]  # fmt: skip
@@ -381,12 +394,12 @@ def test_cli_designs_stairs_for_a_heavier_torso_file_model_and_walks_them(tmp_pa
     assert calls == [[0.10]]
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] == "completed_steps" and s["steps"] == 10 and s["gait"] == "tzafestas-stairs"
-    m = models.get("torso5-small")
-    r = scenario_walk("torso5-small", 0.10, steps=10)  # the command line's scenario, every event recorded
+    m = models.get("heavy-torso-small")
+    r = scenario_walk("heavy-torso-small", 0.10, steps=10)  # the command line's scenario, events recorded
     npz = np.load(out / "result.npz")
     assert np.allclose(npz["theta"], r.theta, atol=1e-12)  # it is the walk the command line made
     assert_clean_flight(r, 0.10, 10, 0.362, m, 0.66)
     # again, as a new process would: the row is read from the cache, not designed
-    del SD.STAIR_TABLE[SD._key("torso5-small", 0.10, 0.362)]
+    del SD.STAIR_TABLE[SD._key("heavy-torso-small", 0.10, 0.362)]
     assert main(argv) == 0
     assert calls == [[0.10]] and "read from the cache" in capsys.readouterr().err

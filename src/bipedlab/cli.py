@@ -372,6 +372,16 @@ def _own_model_notice(scenario, args) -> None:
           + (f", walking as {base} (its controllers, gaits and defaults)" if base else ""), file=sys.stderr)
 
 
+def _no_base_hint(spec) -> str:
+    """For a refused walk of a model file that walks as no catalogue model: why nothing drives it."""
+    lost = [n for n, (base, path) in models.registered().items() if base is None and spec in (n, path)]
+    if not lost:
+        return ""
+    return (f" ({lost[0]}: no catalogue model has its structure (segment names, joints, swing frame), so "
+            "no gait or controller of bipedlab's is made for it; simulate it with your own: "
+            "docs/guide/your-own-controller.md)")
+
+
 def _own_stairs(scenario, args) -> None:
     """A model of one's own on the stair gait: the table rows it lacks designed, or read from the design
     cache (bipedlab.design_cache), and registered. A refused design is a usage error (exit 2)."""
@@ -410,7 +420,7 @@ def cmd_walk(args) -> int:
             progress=_progress_enabled(args),
         )
     except ValueError as err:
-        print(f"bipedlab: error: {err}", file=sys.stderr)
+        print(f"bipedlab: error: {err}{_no_base_hint(args.model)}", file=sys.stderr)
         return 2
     if not args.quiet:
         _print_walk_summary(done.summary, out)

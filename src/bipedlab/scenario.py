@@ -719,6 +719,14 @@ def _tzafestas_base(model, gait: str, table: dict) -> str:
     base = _models.base_of(model)  # a model of your own (bipedlab.models.load) walks as its base
     if base not in table:
         raise ValueError(f"gait {gait!r} is for the 5-link bipeds {', '.join(table)}, not {base!r}")
+    if model.legs[0] != model.legs[1]:
+        # The gait holds one touchdown posture and one swing for both legs (Tzafestas §4.1): with legs of
+        # two builds it finds no touchdown, or walks a step and falls (measured on +-10-20 % copies).
+        diff = [f"{s.name}.{k} {getattr(s, k):g} / {getattr(t, k):g}"
+                for s, t in zip(*model.legs, strict=True)
+                for k in ("mass", "length", "com", "inertia") if getattr(s, k) != getattr(t, k)]  # fmt: skip
+        raise ValueError(f"gait {gait!r} walks a biped whose two legs are alike; {model.name}'s differ "
+                         f"(leg0 / leg1: {', '.join(diff)})")  # fmt: skip
     return base
 
 

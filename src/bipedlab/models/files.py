@@ -452,8 +452,9 @@ def resolve(spec, *, relative_to=None) -> BipedModel:
             raise ValueError(f"model {str(spec)!r}: no such model file ({str(path)!r} does not exist)")
         return load(path)
     own = f", {', '.join(_OWN)}" if _OWN else ""
-    raise ValueError(f"model {spec!r} is neither a catalogue model ({', '.join(names())}{own}) nor a model "
-                     f"file (no file {str(path)!r}; a model file ends {' or '.join(SUFFIXES)})")  # fmt: skip
+    ends = " or ".join(SUFFIXES)
+    raise ValueError(f"unknown model {spec!r}; known: {', '.join(names())}{own} (the catalogue), and no "
+                     f"model file {str(path)!r} (a model file ends {ends})")  # fmt: skip
 
 
 # -- writing ------------------------------------------------------------------------------------
