@@ -253,7 +253,9 @@ class Scenario:
     Attributes
     ----------
     model : str
-        A catalogue name (``bipedlab models``).
+        A catalogue name (``bipedlab models``), or the name of a model registered beside the catalogue
+        (:func:`bipedlab.models.load` of a model file): it walks as its base
+        (:func:`bipedlab.models.base_of`), with its base's defaults, controllers and gaits.
     controller : str
         A registered controller (:func:`controller_names`), or ``"auto"`` (the default): the
         model's (:data:`MODEL_DEFAULTS`; ``ct`` for the Tzafestas bipeds), resolved when the
