@@ -135,3 +135,18 @@ def test_study_unknown_name(toy_studies, capsys):
     assert main(["study", "nope"]) == 2
     err = capsys.readouterr().err
     assert "unknown study 'nope'" in err and "toy-1" in err
+
+
+def test_walk_on_a_listed_staircase_walks_every_stair_by_default():
+    """``--stair-height a,b,c`` without ``--steps``: the walk is the staircase's length (one stair per
+    step), not the default 20 steps that the stair gaits would refuse; given steps are kept."""
+    from bipedlab.cli import _walk_settings, build_parser
+
+    def steps(*argv):
+        return _walk_settings(build_parser().parse_args(["walk", *argv])).scenario.steps
+
+    listed = ("--terrain", "stairs", "--stair-height", "0.03,0.07,-0.02,-0.05,0.1")
+    assert steps(*listed) == 5
+    assert steps(*listed, "--steps", "3") == 3
+    assert steps("--terrain", "stairs", "--stair-height", "0.08") == 20  # a uniform flight: the default
+    assert steps("--stair-height", "0.03,0.07") == 20  # flat ground: the rises are not a staircase walked

@@ -293,7 +293,8 @@ register_terrain(
     options=[
         TerrainOption("stair_height", 0.10, parse=parse_rises, check=stair_height,
                       help="stair rise, m (default 0.10, Tzafestas §4.3); negative: down; a comma-separated "
-                           "list: one rise per stair (a mixed staircase)"),
+                           "list: one rise per stair (a mixed staircase, walked stair by stair by "
+                           "default)"),
         TerrainOption("stair_tread", 0.362, check=lambda v: check.positive("stair_tread", v),
                       help="stair depth, m (default: the model's; 0.362, 0.533 for tzafestas-human)"),
         TerrainOption("stair_count", 10, parse=int, check=_count,
