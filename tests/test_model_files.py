@@ -307,6 +307,11 @@ def test_rows_for_a_rise():
     assert design_cache.rows_for([0.10]) == (0.10,)
     assert design_cache.rows_for([0.105, 0.10]) == (0.10, 0.11)
     assert design_cache.rows_for([-0.035]) == (-0.04, -0.03)
+    m = models.from_mapping({"name": "l-small", "base": "tzafestas-small", "torso": {"mass": 15.5}})
+    calls = []
+    with pytest.raises(design_cache.DesignRefused, match="within 1 cm of level ground"):
+        design_cache.ensure_stairs(m, [0.005], 0.362, designer=counting_designer(calls))
+    assert calls == []
 
 
 def test_a_cached_row_is_read_back_instead_of_designed_again(tmp_path, monkeypatch):

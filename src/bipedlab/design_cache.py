@@ -164,6 +164,12 @@ def ensure_stairs(model, rises, tread, *, cache=True, notice=None, log=None, des
     from .gaits.stair_homotopy import register_stair_designs
 
     tread = float(tread)
+    level = [r for r in rises if abs(float(r)) < 0.01 - 1e-9]
+    if level:  # the catalogue's near-level steps are held touchdowns of their own table (NEAR_LEVEL, D69)
+        raise DesignRefused(f"no stair design for {model.name} at rise {level[0]:g} m: within 1 cm of "
+                            "level ground the stair gaits walk held touchdowns of the catalogue's own table, "
+                            "which design_stairs does not continue to another biped (rises from 0.01 m "
+                            "either way)")  # fmt: skip
     need = rows_for(rises)
     missing = tuple(r for r in need if SD._key(model.name, r, tread) not in SD.STAIR_TABLE)
     if not missing:
