@@ -233,6 +233,9 @@ def test_cli_models_show_and_toml(tmp_path, capsys):
     text = capsys.readouterr().out
     mine = models.from_mapping(tomllib.loads(text))  # a start for one's own: it reads back, renamed
     assert mine.name == "my-tzafestas-small" and mine.legs == models.get("tzafestas-small").legs
+    urdf = tmp_path / "heavy.urdf"  # export-model takes the file too: the torso's mass is the file's
+    assert main(["export-model", str(p), "--format", "urdf", "--out", str(urdf)]) == 0
+    assert '<mass value="16.0"/>' in urdf.read_text() and '<mass value="14.79"/>' not in urdf.read_text()
 
 
 def test_config_holds_the_model_inline_or_as_a_file_relative_to_it(tmp_path):
