@@ -365,6 +365,25 @@ def test_a_refused_design_is_refused_with_its_words_and_exits_2(tmp_path, monkey
     err = capsys.readouterr().err
     assert code == 2 and "stalls 40.0 % of the way" in err and "no stair design for r2-small" in err
     assert calls[-1][:2] == ("r2-small", (0.12,)) and not (tmp_path / "w" / "summary.json").exists()
+    n = len(calls)  # again: the refusal is read from the cache; with --no-design-cache designed anew
+    assert main(["walk", "--model", str(p), "--terrain", "stairs", "--stair-height", "0.12", "--steps", "2",
+                 "--no-animation", "--out", str(tmp_path / "w")]) == 2  # fmt: skip
+    assert len(calls) == n and "a cached refusal" in capsys.readouterr().err
+    assert main(["walk", "--model", str(p), "--terrain", "stairs", "--stair-height", "0.12", "--steps", "2",
+                 "--no-animation", "--no-design-cache", "--out", str(tmp_path / "w")]) == 2  # fmt: skip
+    assert len(calls) == n + 1 and "stalls 40.0 %" in capsys.readouterr().err
+
+
+def test_an_unreadable_cache_file_is_designed_again(tmp_path, monkeypatch):
+    monkeypatch.setenv("BIPEDLAB_CACHE", str(tmp_path))
+    m = models.from_mapping({"name": "u-small", "base": "tzafestas-small", "torso": {"mass": 15.5}})
+    calls, lines = [], []
+    design_cache.ensure_stairs(m, [0.10], 0.362, designer=counting_designer(calls))
+    (path,) = (tmp_path / "stair-designs").glob("*.json")
+    path.write_text('{"format": 1, "designs": [', encoding="utf-8")  # half a file
+    del SD.STAIR_TABLE[SD._key("u-small", 0.10, 0.362)]
+    design_cache.ensure_stairs(m, [0.10], 0.362, designer=counting_designer(calls), log=lines.append)
+    assert len(calls) == 2 and "unreadable" in lines[0] and json.loads(path.read_text())["designs"]
 
 
 def test_the_cache_is_not_inside_the_package(monkeypatch):
