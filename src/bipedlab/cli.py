@@ -362,12 +362,16 @@ def _print_walk_summary(s: dict, out) -> None:
 
 def cmd_walk(args) -> int:
     from . import _limits
+    from .gaits.region45 import corner_note
     from .walk import walk as walk_job
 
     try:
         settings = _walk_settings(args)
         out = settings.out or "out/walk"
         _limits.before_walk(settings.scenario, out)  # output path, period, size: before any work
+        note = corner_note(settings.scenario)  # a perturbed stair walk against the 45 % claims
+        if note and not args.quiet:
+            print(f"bipedlab walk: {note}")
         done = walk_job(
             settings.scenario,
             out,
@@ -384,7 +388,8 @@ def cmd_walk(args) -> int:
         r = done.result
         print(
             f"bipedlab: the walk ended early ({r.status.name.lower()}) after {r.n_steps} steps at "
-            f"t = {r.duration:.3f} s: {r.message} The outputs up to that point are in {out}/.",
+            f"t = {r.duration:.3f} s: {r.message} The outputs up to that point are in {out}/."
+            + (f" ({note[len('note: '):]})" if note else ""),
             file=sys.stderr,
         )
         return 1
