@@ -421,6 +421,7 @@ def _own_stairs(scenario, args) -> None:
 
 def cmd_walk(args) -> int:
     from . import _limits
+    from .gaits.region45 import corner_note
     from .walk import walk as walk_job
 
     try:
@@ -429,6 +430,9 @@ def cmd_walk(args) -> int:
         _limits.before_walk(settings.scenario, out)  # output path, period, size: before any work
         _own_model_notice(settings.scenario, args)
         _own_stairs(settings.scenario, args)
+        note = corner_note(settings.scenario)  # a perturbed stair walk against the 45 % claims
+        if note and not args.quiet:
+            print(f"bipedlab walk: {note}")
         done = walk_job(
             settings.scenario,
             out,
@@ -445,7 +449,8 @@ def cmd_walk(args) -> int:
         r = done.result
         print(
             f"bipedlab: the walk ended early ({r.status.name.lower()}) after {r.n_steps} steps at "
-            f"t = {r.duration:.3f} s: {r.message} The outputs up to that point are in {out}/.",
+            f"t = {r.duration:.3f} s: {r.message} The outputs up to that point are in {out}/."
+            + (f" ({note[len('note: '):]})" if note else ""),
             file=sys.stderr,
         )
         return 1
