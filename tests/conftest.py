@@ -157,7 +157,7 @@ def three_link_lanes(pytestconfig):
 def restore_registries():
     """Put the scenario's registries back as they were after a test that registers its own
     (a guide's "my-ct", say): later tests list what is registered and must see the built-ins. The
-    stair table too (a guide's designs for its own biped)."""
+    stair table too (a guide's designs for its own biped), and the models read from files."""
     from bipedlab import scenario, terrain_registry
     from bipedlab.gaits import stair_designs, stair_envelope
 
@@ -165,8 +165,10 @@ def restore_registries():
     saved = {name: dict(getattr(scenario, name)) for name in names}
     terrains = dict(terrain_registry._TERRAINS)
     # and the stair table (a guide's designs for its own biped, gaits.stair_homotopy)
+    from bipedlab.models import files
+
     tables = [(t, dict(t)) for t in (stair_designs.STAIR_TABLE, stair_designs.DESCENT_GAPS,
-                                                  stair_envelope.MODEL_OPTIONS)]
+                                                  stair_envelope.MODEL_OPTIONS, files._OWN)]
     yield
     for table, value in tables:
         table.clear()

@@ -135,14 +135,18 @@ class SweepConfig:
     fixed_seed: bool = False  # [base] sets seed: every run uses it
     lanes: bool = True  # [sweep] lanes: plants in SIMD lanes (see the module)
     auto: tuple = ()  # [base] fields left to the model (Scenario's "auto"): resolved per run's model
+    #: The models of one's own the sweep walks (a model file or an inline ``[base.model]`` table, as a walk
+    #: config takes them): {name: full description with its base}, registered wherever a run is made.
+    models: dict = field(default_factory=dict)
 
     # -- parsing -------------------------------------------------------------------------
     @classmethod
-    def from_mapping(cls, data, max_runs: int | None = None) -> SweepConfig:
+    def from_mapping(cls, data, max_runs: int | None = None, *, source=None) -> SweepConfig:
         """Validate a sweep given as a dict (a parsed TOML file); errors name the entry.
 
         The runs are counted from the file before any grid is made: a sweep of more than
-        ``max_runs`` runs (default :data:`bipedlab._limits.MAX_SWEEP_RUNS`) is refused.
+        ``max_runs`` runs (default :data:`bipedlab._limits.MAX_SWEEP_RUNS`) is refused. ``source``: the
+        sweep file's path, which model files named in it are relative to.
         """
         from .._limits import check_run_count
         from ..scenario import Scenario
@@ -170,6 +174,12 @@ class SweepConfig:
             raise ValueError(f"[sweep] lanes must be true or false, got {lanes!r}")
 
         base_in = data.get("base", {})
+        raw_axes = data.get("axes", [])
+        own: dict = {}
+        if isinstance(base_in, dict) and "model" in base_in:
+            base_in = {**base_in, "model": _own_model("[base] model", base_in["model"], source, own)}
+        if isinstance(raw_axes, list):
+            raw_axes = [_own_model_axis(f"axes[{k}]", t, source, own) for k, t in enumerate(raw_axes)]
         try:
             base = Scenario.from_mapping(base_in).to_dict()
         except ValueError as err:
@@ -204,7 +214,6 @@ class SweepConfig:
             if not isinstance(value, bool | int | float | str):
                 raise ValueError(f"[simulate] {key} must be a number or a string, got {value!r}")
 
-        raw_axes = data.get("axes", [])
         if not isinstance(raw_axes, list):
             raise ValueError("axes must be an array of tables ([[axes]] entries)")
         # Counted before anything is made: a linspace of 1e9 values would be 8 GB.
@@ -217,7 +226,7 @@ class SweepConfig:
             seen.add(axis.name)
             axes.append(axis)
         fixed_seed = isinstance(base_in, dict) and "seed" in base_in and base_in["seed"] is not None
-        cfg = cls(seed, base, tuple(axes), draws, name, init, dict(sim), fixed_seed, lanes, auto)
+        cfg = cls(seed, base, tuple(axes), draws, name, init, dict(sim), fixed_seed, lanes, auto, own)
         cfg._check_values()
         return cfg
 
@@ -252,6 +261,8 @@ class SweepConfig:
             "simulate": dict(sorted(self.simulate.items())),
             "axes": [a.to_json() for a in self.axes],
         }
+        if self.models:  # a model of one's own: its numbers decide the physics, not only its name
+            out["models"] = self.models
         if self._varies_model:  # only then does "auto" decide anything the base does not say
             out["auto"] = [k for k in self.auto if not any(a.name == k for a in self.axes)]
         return out
@@ -287,6 +298,8 @@ class SweepConfig:
 
     def _scenario(self, changes: dict, seed):
         from ..scenario import Scenario
+
+        _register_models(self.models)  # in a worker process, the sweep's own models are registered here
 
         mapping = {k: (dict(v) if isinstance(v, dict) else v) for k, v in self.base.items()}
         if "model" in changes:  # the base's resolved defaults were its own model's
@@ -364,6 +377,53 @@ def _count_runs(raw_axes: list) -> int:
     return count
 
 
+def _own_model(where: str, spec, source, own: dict):
+    """A sweep's model value: a catalogue (or registered) name as it is; a model file (relative to the sweep
+    file) or an inline table read, checked and registered (:func:`bipedlab.models.resolve`), kept in ``own``
+    as its full description and base, and named."""
+    from .. import models
+    from ..models.files import registered
+
+    if isinstance(spec, str) and models.known(spec) and spec not in registered():
+        return spec
+    try:
+        model = models.resolve(spec, relative_to=source)
+    except ValueError as err:
+        raise ValueError(f"{where}: {err}") from None
+    own[model.name] = _description(model, registered()[model.name][0])
+    return model.name
+
+
+def _description(model, base) -> dict:
+    """A registered model as the data that registers it again: its full description, and its base."""
+    return {**model.to_mapping(), **({"base": base} if base else {})}
+
+
+def _own_model_axis(where: str, table, source, own: dict):
+    """An axis over ``model`` with its model files read (:func:`_own_model`); other axes as they are."""
+    if not isinstance(table, dict) or table.get("name") != "model":
+        return table
+    out = dict(table)
+    for kind in ("values", "choice"):
+        if isinstance(out.get(kind), list):
+            out[kind] = [_own_model(f"{where} {kind}[{k}]", v, source, own) for k, v in enumerate(out[kind])]
+    return out
+
+
+def _register_models(own: dict) -> None:
+    """Register each of ``own`` (name -> full description) not registered as it is: a sweep's worker
+    process starts with the catalogue alone."""
+    if not own:
+        return
+    from .. import models
+    from ..models.files import _OWN
+
+    for name, description in own.items():
+        held = _OWN.get(name)
+        if held is None or _description(held.model, held.base) != description:
+            models.from_mapping(description)
+
+
 def load_config(source, max_runs: int | None = None) -> SweepConfig:
     """A :class:`SweepConfig` from a TOML file path, a TOML string or a dict (``max_runs``:
     see :meth:`SweepConfig.from_mapping`)."""
@@ -387,4 +447,4 @@ def load_config(source, max_runs: int | None = None) -> SweepConfig:
     except tomllib.TOMLDecodeError as err:
         name = str(path) if path else "<string>"
         raise ValueError(f"sweep file {name!r} is not valid TOML: {err}") from None
-    return SweepConfig.from_mapping(data, max_runs)
+    return SweepConfig.from_mapping(data, max_runs, source=str(path) if path is not None else None)
