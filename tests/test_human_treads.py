@@ -167,23 +167,20 @@ def test_a_0_60_m_descent_below_0_04_m_walks_twenty_stairs_cleanly():
     """-0.07 m at tread 0.60 m (refused before D93 (humanedge): the rows there ended at -0.04 m), held
     touchdowns, CT on the exact model, on the trajectory: admissible impacts, the reaction in the cone, no
     contact event, each foot on its tread, the swing foot 5 mm clear of the stance tread's nose."""
-    assert {-0.05, -0.06, -0.07, -0.08, -0.09, -0.10} <= set(SD.tabulated(HUMAN, 0.60, -1))
+    assert {-0.05, -0.06, -0.07, -0.08, -0.09, -0.10, -0.11} <= set(SD.tabulated(HUMAN, 0.60, -1))
     r = SE.simulate_case(models.get(HUMAN), -0.07, 0.60, SD.stair_design(HUMAN, -0.07, 0.60), steps=20)
     stair_checks.assert_clean_descent(r, -0.07, 0.60)
     assert SD.walk_margin(r, -0.07, 0.60, 20) >= SD.MIN_MARGIN
 
 
 def test_beyond_the_0_60_m_descents_the_refusal_names_what_binds():
-    """-0.11 m at 0.60 m: refused naming the friction and the nose at the continuation's stall; -0.09 m
-    between 0.56 and 0.60 m (both treads have rows there, of two searches): refused naming the blend's
-    failure, while -0.08 m there is designed."""
-    with pytest.raises(ValueError, match=r"descends -0.01 to -0.10 m at tread 0.6 m.*stalls at -0.106 m, "
-                                         r"where the best walk's stance foot slips \(\|F_t\|/F_n 0.67"):
-        SD.stair_design(HUMAN, -0.11, 0.60)
-    with pytest.raises(ValueError, match=r"below -0.08 m the 0.56 m rows .* are of two searches"):
-        SD.stair_design(HUMAN, -0.09, 0.58)
-    assert SD.tread_range(HUMAN, 0.58, -1)[:2] == (-0.08, -0.01)
-    assert SD.stair_design(HUMAN, -0.08, 0.58)
+    """-0.12 m at 0.60 m: refused naming where the rows end and what the other family's stall measured (the
+    slip and the nose); -0.09 ... -0.11 m between 0.56 and 0.60 m designed (both ends of one search, D93)."""
+    with pytest.raises(ValueError, match=r"descends -0.01 to -0.11 m at tread 0.6 m.*stalls at -0.106 m, "
+                                         r"where its best walk's stance foot slips \(\|F_t\|/F_n 0.67"):
+        SD.stair_design(HUMAN, -0.12, 0.60)
+    assert SD.tread_range(HUMAN, 0.58, -1)[:2] == (-0.11, -0.01)
+    assert SD.stair_design(HUMAN, -0.095, 0.58)
 
 
 def test_a_0_50_m_descent_below_0_06_m_is_refused_naming_friction():
@@ -337,10 +334,10 @@ def test_the_0_56_m_climbs_to_0_12_m_blend_in_rise_and_tread(rise, tread):
     assert abs(stair_checks.stride(r) - tread) < SD.STRIDE_TOLERANCE
 
 
-#: D93: the 0.60 m descents -0.05 ... -0.10 m, every 5 mm there, and the 0.56-0.60 m blends at three treads
-#: every 5 mm of -0.08 ... -0.04 m (below -0.08 m refused there: TREAD_LIMITS).
-EDGE_60 = ([(-k / 200.0, 0.60) for k in range(9, 21) if k % 2] +
-           [(-k / 200.0, d) for d in (0.57, 0.58, 0.59) for k in range(8, 17)])
+#: D93: the 0.60 m descents -0.05 ... -0.11 m, every 5 mm there, and the 0.56-0.60 m blends at three treads
+#: every 5 mm of -0.11 ... -0.04 m.
+EDGE_60 = ([(-k / 200.0, 0.60) for k in range(9, 23) if k % 2] +
+           [(-k / 200.0, d) for d in (0.57, 0.58, 0.59) for k in range(8, 23)])
 
 
 @pytest.mark.slow

@@ -611,11 +611,6 @@ TREAD_LIMITS: dict = {
         (-0.01, -0.05), "at -0.06 m the blend of the two treads' rows has no periodic step or the stance leg "
         "reaches its touchdown angle before the reference holds the touchdown posture (0.505-0.525 m, D76 "
         "(humantread))"),
-    ("tzafestas-human", 560, 600, -1): (
-        (-0.01, -0.08), "below -0.08 m the 0.56 m rows (the 0.533 m ones continued in tread, with their "
-        "starting push) and the 0.60 m ones (its -0.04 m row continued in rise) are of two searches, and "
-        "their blend has no periodic step or its stance leg stops before the touchdown (-0.09 ... -0.10 m at "
-        "0.57-0.59 m, D93 (humanedge))"),
 }
 #: (model, lower tread, upper tread in mm, sign) -> ((first, last) tread (m), why): where the blend was
 #: walked at fine treads and fails near one end of the interval, the treads strictly between the two rows
@@ -760,9 +755,10 @@ CLIMB_LIMIT[("tzafestas-human", 600)] = (
     "no longer lifts off at the impact (Chevallereau et al. 2004, eq. (20)), and at 0.574 m at 0.06 m, where "
     "the stance foot unloads and slips after the impact")
 DESCENT_LIMIT[("tzafestas-human", 600)] = (
-    "below 0.10 m down no design found walks at tread 0.6 m: the -0.04 m row continued in rise (D93) stalls "
-    "at -0.106 m, where the best walk's stance foot slips (|F_t|/F_n 0.67 at mu = 0.66) and its swing foot "
-    "clears the stance tread's nose by 4.7 mm of the 5 mm asked")
+    "below 0.11 m down not searched at tread 0.6 m: the 0.56 m rows that its -0.09 ... -0.11 m rows are "
+    "continued from end at 0.11 m (D93); the other family there, the -0.04 m row continued in rise, stalls at"
+    " -0.106 m, where its best walk's stance foot slips (|F_t|/F_n 0.67 at mu = 0.66) and its swing foot "
+    "clears the stance tread's nose by 4.7 mm of the 5 mm asked (D93)")
 DESCENT_LIMIT[("tzafestas-human", 560)] = (
     "below 0.11 m down not searched at tread 0.56 m: the 0.533 m rows it is continued from end at 0.11 m "
     "(D84)")

@@ -1331,7 +1331,7 @@ REGION_45.update({
     ('tzafestas-human', 12, 560): ('light',),
 })
 
-#: tzafestas-human, descents -0.05 ... -0.10 m at tread 0.60 m (D93 (humanedge), measured 2026-12-24, CT
+#: tzafestas-human, descents -0.05 ... -0.08 m at tread 0.60 m (D93 (humanedge), measured 2026-12-24, CT
 #: lambda = 150 on the exact model, mu = 0.66): the -0.04 m row there continued in rise (search_design, 10
 #: steps and 3 on the periodic step scored, 200 simulations a point, 5 mm apart at first, adaptive as above,
 #: given up below a quarter; 20-75 s a point at load 7; below -0.10 m it stalls at -0.106 m),
@@ -1345,18 +1345,27 @@ EXTRA_DESIGNS.update({
         ((0.2976, 0.5295, 0.6261, 0.7033, 1.0635, 0.572, 0.3393, 0.387, 0.0), 0.9881),
     ('tzafestas-human', -8, 600):
         ((0.3276, 0.5295, 0.6276, 0.708, 1.0635, 0.572, 0.3393, 0.4183, 0.0), 0.9318),
+    # -0.09 m and below: the 0.56 m rows (the 0.533 m deep family, their starting push stored, D56, D84)
+    # continued in tread (search_design, 10 steps and 3 on the periodic step, 150 simulations a point, 5 mm
+    # apart at first: 0.565, 0.5725, 0.5825, 0.5925, 0.60 m), so that the 0.56-0.60 m blend is of one search
+    # there. The -0.04 m row continued in rise also reached -0.09 and -0.10 m (margins 0.814, 0.448) but its
+    # rows and the 0.56 m ones blend to no periodic step at 0.57-0.59 m; it stalls at -0.106 m.
     ('tzafestas-human', -9, 600):
-        ((0.3698, 0.5295, 0.6385, 0.7088, 1.0635, 0.572, 0.3393, 0.5183, 0.0), 0.8136),
+        ((0.2968, 0.52, 0.558, 0.9322, 1.0297, 0.3676, 0.7678, 0.81, 0.0, 0.7695), 0.7953),
     ('tzafestas-human', -10, 600):
-        ((0.3988, 0.4976, 0.6433, 0.7088, 1.0635, 0.572, 0.3393, 0.5183, 0.0), 0.448),
+        ((0.2923, 0.5355, 0.5582, 0.9508, 0.9562, 0.4203, 1.018, 0.9, 0.0, 0.5633), 0.755),
+    ('tzafestas-human', -11, 600):
+        ((0.2893, 0.6161, 0.558, 0.8889, 0.9937, 0.3793, 0.979, 0.98, 0.0, 0.4708), 0.7078),
 })
-# Their 45 % corners (D93, 20 stairs, SMC at Table III's bounds): heavy, light and torso-heavy at each;
-# torso-light slips (in step 0-6).
+# Their 45 % corners (D93, 20 stairs, SMC at Table III's bounds): heavy and light at each; torso-heavy at
+# -0.05 ... -0.09 m (a slip in step 4-6 at -0.10, -0.11 m); torso-light at -0.10 and -0.11 m (a slip in step
+# 0-6 above).
 REGION_45.update({
     ('tzafestas-human', -5, 600): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -6, 600): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -7, 600): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -8, 600): ('heavy', 'light', 'torso-heavy'),
     ('tzafestas-human', -9, 600): ('heavy', 'light', 'torso-heavy'),
-    ('tzafestas-human', -10, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -10, 600): ('heavy', 'light', 'torso-light'),
+    ('tzafestas-human', -11, 600): ('heavy', 'light', 'torso-light'),
 })
