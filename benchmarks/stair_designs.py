@@ -69,6 +69,14 @@ event's size, the scored walk's and 3 steps on the periodic step's, designs roun
 ``--cycle-only`` scores the periodic step alone (``--warm <10 values> --seed-rise=-0.075
 --rises=-0.08,-0.085,-0.09``: how deep it walks; D85 gives the starts taken and what each search reached).
 
+D92 (crouch), the rows below -0.07 m (``DEEP_DESCENTS``): ``--crouch --warm <10 values> --rises=R``
+(``--warm``
+a D85 design with its push): a scan of the crouch (the starting posture's stance-knee bend), the push and the
+pacing's gain, then Nelder-Mead over the 12 values (``--maxiter`` evaluations from each of the best
+``--starts``) on the worst of the 20-step walk and ``--cycle-steps`` on the periodic step; a walk that makes
+its stairs scores its margin with each event's size (D85's) and the swing foot's clearance of the stairs'
+edges (1.5 mm asked), one that does not by how many stairs it made; ``--warm`` with 12 values skips the scan.
+
 Continuation from 0.10 m outward (1 cm apart by default); prints each design's margin, torso lean,
 simulations and time, then the table as Python to paste into stair_designs.py.
 """
@@ -126,7 +134,14 @@ def main():
                          "through --rises, the stance knee kept on the periodic step's stance rate, "
                          "Nelder-Mead on the graded margin of the scored walk and the periodic step")
     ap.add_argument("--cycle-only", action="store_true", help="with --deep: score the periodic step alone")
+    ap.add_argument("--crouch", action="store_true",
+                    help="descents beyond the table from a crouched start (D92): --warm (10 values: scan the "
+                         "crouch, the push and the pacing's gain; 12: from it) at each of --rises")
+    ap.add_argument("--cycle-steps", type=int, default=20, help="with --crouch: steps on the periodic step")
+    ap.add_argument("--starts", type=int, default=2, help="with --crouch: searches from the scan's best")
     a = ap.parse_args()
+    if a.crouch:
+        return _crouch_search(a)
     if a.deep:
         return _deep_search(a)
     if a.held:
@@ -477,6 +492,105 @@ def _deep_search(a):
         if best["s"] <= 0.0 and a.cycle_only:
             break
         x, h0, w0 = x4, h, omega(h, x4)
+
+
+def _crouch_score(model, rise, tread, y, steps, cycle_steps=20):
+    """The crouched searches' score (D92): a walk that makes its ``steps`` stairs scores
+    :func:`~bipedlab.gaits.stair_designs.walk_margin` with each event's penalty graded by its size (D85's,
+    :func:`_deep_score`) less 0.3, clean ones (its least distance to a stair's edge - 1.5 mm) / 5 mm; one that
+    does not, -2 - 3 (stairs not made) / ``steps`` - tanh(the events' size up to the first bad stair) / 2, so
+    that a search sees a walk get further; ``cycle_steps`` on the periodic step scored so first (below 0:
+    that score - 5)."""
+    import math
+
+    import numpy as np
+
+    from bipedlab.gaits import stair_designs as SD
+
+    y = np.round(np.asarray(y, float), 4)
+    if y[0] < SD._MIN_SWING_KNEE or min(y[7], y[8], y[10]) < 0.0 or y[9] <= 0.0 or y[11] <= 0.0:
+        return -30.0
+
+    def graded(r, n):
+        m = SD.walk_margin(r, rise, tread, n)
+        w = 0.1 * r.total_mass * r.gravity
+        bad = [k for k, i in enumerate(r.impacts) if abs(i.step_height - rise) > 1e-6 or not i.admissible]
+        events = [e for k in SD._VIOLATIONS for e in r.events_of(k)]
+
+        def pen(e):
+            if e.kind.name in ("SCUFF", "PENETRATION"):
+                return 0.02 + 0.05 * abs(e.value) / SD.NOSE_CLEARANCE
+            if e.kind.name in ("SLIP", "LIFTOFF"):
+                return 0.02 + 0.05 * min(abs(e.value) / w, 20.0)
+            return 0.3
+
+        if len(r.impacts) >= n and r.status.success and not bad:
+            if events:  # below every clean walk (whose edge term is above -0.3)
+                return min(m + 0.1 * len(events), 0.0) - sum(map(pen, events)) - 0.3
+            edge = SD.corner_clearance(r, (rise,) * (n + 3), tread)
+            return min(m, 1.0, (edge - 0.0015) / 0.005)
+        first = min(bad + [len(r.impacts)])
+        return -2.0 - 3.0 * (n - first) / n - 0.5 * math.tanh(sum(pen(e) for e in events if e.step <= first))
+
+    o = SD._options(y, rise)
+    try:
+        s = graded(SD.simulate_cycle(model, rise, tread, o, steps=cycle_steps), cycle_steps)
+        if s < 0.0:
+            return s - 5.0
+        return min(s, graded(SD.simulate_design(model, rise, tread, o, steps=steps), steps))
+    except (ValueError, ArithmeticError):
+        return -30.0
+
+
+def _crouch_search(a):
+    """Crouched starts below the table (D92 (crouch)): at each of ``--rises``, from ``--warm``."""
+    import itertools
+    import json
+
+    import numpy as np
+    from scipy.optimize import minimize
+
+    from bipedlab.gaits import stair_designs as SD
+
+    model = models.get(a.model)
+    warm = np.array([float(v) for v in a.warm.split(",")])
+    steps = a.score_steps if a.score_steps != 8 else 20  # the deep descents are scored on 20 (D47)
+    simplex_steps = np.array([*SD._DESCENT_STEPS, 0.1, 0.2])
+
+    def score(h, y):
+        return _crouch_score(model, h, a.tread, y, steps, a.cycle_steps)
+
+    for h in [float(v) for v in a.rises.split(",")]:
+        t0 = time.perf_counter()
+        if len(warm) == 12:
+            starts = [warm]
+        else:  # scan the start: crouch (rad), push (rad/s), the pacing's gain
+            scan = []
+            for c, w, g in itertools.product((0.0, 0.1, 0.15, 0.2), (0.5, 0.55, 0.6), (1.3, 1.5)):
+                y = np.append(warm[:10], [c, g])
+                y[9] = w
+                scan.append((score(h, y), y))
+            scan.sort(key=lambda e: -e[0])
+            starts = [y for _, y in scan[:a.starts]]
+            print(f"rise {h:+.4f} m: scan best {scan[0][0]:.3f}", flush=True)
+        for y0 in starts:
+            best = {"s": score(h, y0), "x": y0}
+
+            def f(y, h=h, best=best):
+                s = score(h, y)
+                if s > best["s"]:
+                    best.update(s=s, x=np.array(y))
+                return -s
+
+            simplex = np.array([y0] + [y0 + np.eye(12)[i] * simplex_steps[i] for i in range(12)])
+            minimize(f, y0, method="Nelder-Mead",
+                     options=dict(initial_simplex=simplex, maxfev=a.maxiter, xatol=1e-5, fatol=1e-5))
+            x4 = np.round(best["x"], 4)
+            r = SD.simulate_design(model, h, a.tread, SD._options(x4, h), steps=SD.VERIFY_STEPS)
+            m60 = SD.walk_margin(r, h, a.tread, SD.VERIFY_STEPS)
+            print(f"rise {h:+.4f} m: score {best['s']:.4f}, {time.perf_counter() - t0:.0f} s; "
+                  f"{SD.VERIFY_STEPS} steps: margin {m60:.4f}, clean {SD.clean(r, h)}", flush=True)
+            print(f"    {json.dumps(x4.tolist())}", flush=True)
 
 
 if __name__ == "__main__":

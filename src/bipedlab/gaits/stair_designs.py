@@ -75,6 +75,15 @@ DESCENT_SEARCHED = ("swing_knee", "step_time", "swing_fraction", "knee_fraction"
                     "lift_fraction", "start_knee", "stance_knee", "yield_fraction")
 #: The optional tenth value of a descent's row (and of its search vector, when the warm start has it).
 DESCENT_PUSH = "start_rate"
+#: The optional eleventh value (after the push): the starting posture's stance-knee bend (rad,
+#: :func:`~bipedlab.gaits.tzafestas.crouched_posture`), a crouched start for the descents below -0.07 m
+#: (docs/decisions.md D92 (crouch)); a row of 10 values or fewer starts upright (0).
+DESCENT_CROUCH = "start_crouch"
+#: The optional twelfth: the pacing's gain of the re-anchored steps (:func:`paced_descent_step`: the step
+#: time times (omega / arrival rate) ** gain; 1 in a shorter row, as D44 paced them), D92 (crouch).
+DESCENT_PACE = "pace_gain"
+#: The options a descent's plan reads that are not :func:`~bipedlab.gaits.tzafestas.descent_gait`'s.
+_PLAN_ONLY = (DESCENT_PACE,)
 _DESCENT_STEPS = (0.03, 0.03, 0.05, 0.05, 0.1, 0.05, 0.05, 0.05, 0.05, 0.05)
 #: The least swing-knee bend at touchdown a descent may be searched at (rad): a straight swing
 #: leg is the edge of the reach, where the continuation to a deeper rise finds no posture.
@@ -427,8 +436,10 @@ def tabulated(model_name, tread, sign=1):
     return sorted(k[1] / 100.0 for k in STAIR_TABLE if k[0] == name and k[2] == mm and k[1] * sign > 0)
 
 
-def _range_words(model_name, tread):
+def _range_words(model_name, tread, deep=False):
     up, down = tabulated(model_name, tread), tabulated(model_name, tread, -1)
+    if deep and down and deep_rises(model_name, tread):  # a uniform flight's: the crouched starts' too (D92)
+        down = [min(deep_rises(model_name, tread)), *down]
     base = model_name.split("~")[0]
     blended = {s: tread_range(base, tread, s) for s in (1, -1) if not (up if s > 0 else down)}
     if not up and not down and not any(blended.values()):
@@ -440,8 +451,9 @@ def _range_words(model_name, tread):
         # within 1 cm of level ground held rows (D69 (lowsmall)): the range then starts at level ground
         inner = "0" if any(r * s > 0.0 for r in near) else None
         if rises:
+            deepest = f"{rises[0]:g}" if deep else f"{rises[0]:.2f}"  # the crouched rows: to the millimetre
             parts.append(_span(inner or f"{rises[0]:.2f}", f"{rises[-1]:.2f}", True) if s > 0
-                         else _span(inner or f"{rises[-1]:.2f}", f"{rises[0]:.2f}", False))  # fmt: skip
+                         else _span(inner or f"{rises[-1]:.2f}", deepest, False))  # fmt: skip
         elif blended.get(s):  # an untabulated tread between rows: the blend's range there (D72)
             lo, hi = blended[s][:2]
             rows = " and ".join(f"{t:g}" for t in tread_neighbours(base, tread, s))
@@ -504,9 +516,19 @@ def stair_design(model_name, rise, tread, *, branches=True, bands=True) -> dict:
     name = model_name.split("~")[0]
     if not rises and tread_range(name, d, sign):  # an untabulated tread between two rows (D72)
         return tread_design(model_name, h, d, branches=branches)
+    uniform = branches and bands
+    if sign < 0 and rises and h < rises[0] - eps and uniform:  # below the table: a crouched start (D92)
+        deep = deep_design(model_name, h, d)
+        if deep is not None:
+            return deep
     if not rises or h < rises[0] - eps or h > rises[-1] + eps:
         why = ""
-        if sign < 0 and rises and h < rises[0] - eps and (name, round(d * 1000)) in DESCENT_LIMIT:
+        deep_end = min(deep_rises(name, d), default=None)
+        if sign < 0 and rises and deep_end is not None and h >= deep_end - eps and not uniform:
+            why = (f": below {rises[0]:.2f} m only a uniform flight descends (its starting step from a "
+                   f"crouched posture, to {deep_end:g} m, D92 (crouch)); a mixed staircase's steps start "
+                   f"from the step before, whose designs end at {rises[0]:.2f} m")
+        elif sign < 0 and rises and h < rises[0] - eps and (name, round(d * 1000)) in DESCENT_LIMIT:
             why = f": {DESCENT_LIMIT[(name, round(d * 1000))]}"
         elif sign > 0 and (name, round(d * 1000)) in CLIMB_LIMIT:
             why = f": {CLIMB_LIMIT[(name, round(d * 1000))]}"
@@ -514,8 +536,8 @@ def stair_design(model_name, rise, tread, *, branches=True, bands=True) -> dict:
             why = ": no design between level ground and the shallowest descent"
         elif not rises:
             why = _unwalked_between(name, d, sign)
-        raise ValueError(f"rise {h:g} m{' (stairs down)' if sign < 0 else ''} is beyond "
-                         f"{_range_words(model_name, d)}{why}")  # fmt: skip
+        words = _range_words(model_name, d, deep=uniform and sign < 0)
+        raise ValueError(f"rise {h:g} m{' (stairs down)' if sign < 0 else ''} is beyond {words}{why}")
     k = int(np.searchsorted(rises, h - eps))
     hi = rises[k]
     if abs(hi - h) < eps or k == 0:
@@ -547,6 +569,75 @@ def stair_design(model_name, rise, tread, *, branches=True, bands=True) -> dict:
         x_lo, x_hi = (_with_push(name, r, d, x) for r, x in ((lo, x_lo), (hi, x_hi)))
     x = (1 - a) * x_lo + a * x_hi
     return _options(x, h)
+
+
+# -- below the table's deepest descent: a crouched start (docs/decisions.md D92 (crouch)) ------------------
+#: (model, tread in mm) -> {rise (m): (row, margin)}: descents deeper than :data:`STAIR_TABLE`'s deepest at
+#: that tread (rows of 12 values: :data:`DESCENT_SEARCHED`, the push :data:`DESCENT_PUSH`, the starting
+#: posture's crouch :data:`DESCENT_CROUCH` and the pacing's gain :data:`DESCENT_PACE`). Looked up by
+#: :func:`deep_design` for uniform flights only (:func:`stair_design` with ``branches`` and ``bands``):
+#: a mixed staircase's steps are planned from the step before, and its plans (and :func:`tabulated`, which
+#: they read) are unchanged. A row at the table's deepest rise is the upper end of the first interval
+#: strictly inside it only (a branch row, as :data:`DESCENT_BRANCHES`'): at that rise itself the table's row
+#: walks, as before. The margin is the row's 60-step verification walk's (:func:`walk_margin`, clean).
+#:
+#: tzafestas-small, tread 0.362 m (docs/decisions.md D92 (crouch)): D85's designs (continued from the -0.07 m
+#: row, the stance knee kept on the periodic step's stance rate) failed on the way onto the periodic step: the
+#: starting step from standing arrives at 1.7 rad/s (the cycle's 2.3), the biped then slows over the vertical
+#: more than in proportion, and the first steady step paced in proportion (D44) comes down on the upper
+#: tread's edge or on its own tread. Paced by the ratio to the power ~1.5 (``pace_gain``) it walks from
+#: arrivals of 1.6-1.8 rad/s; the crouch (0.13 rad) keeps the starting step's stance foot loaded (1.5 N
+#: upright at -0.08 m). The -0.08 m row: ``benchmarks/stair_designs.py --crouch`` from D85's -0.08 m design
+#: with the push 0.55 rad/s, the crouch 0.15 rad and the gain 1.5 (Nelder-Mead, 400 evaluations, ~190 s).
+#: The others are that design with only its stance knee moved with the periodic step's band (0.008 rad per mm
+#: of rise, D85): -0.075 m (k 0.9369) and the -0.07 m branch end (k 0.8969), so that the rows interpolate
+#: (D85's -0.075 m design and the table's -0.07 m row have no periodic step between them: g(omega) > omega).
+DEEP_DESCENTS: dict = {
+    ("tzafestas-small", 362): {
+        -0.07: ((0.1379, 0.4924, 0.4639, 0.8169, 1.3347, 0.4223, 1.4084, 0.8969, 0.3254, 0.5481, 0.1257,
+                 1.5365), 0.3565),
+        -0.075: ((0.1379, 0.4924, 0.4639, 0.8169, 1.3347, 0.4223, 1.4084, 0.9369, 0.3254, 0.5481, 0.1257,
+                  1.5365), 0.3595),
+        -0.08: ((0.1379, 0.4924, 0.4639, 0.8169, 1.3347, 0.4223, 1.4084, 0.9769, 0.3254, 0.5481, 0.1257,
+                 1.5365), 0.3382),
+    },
+}
+
+
+def deep_rises(model_name, tread):
+    """The :data:`DEEP_DESCENTS` rises (m, ascending) at ``tread`` below the table's deepest descent there ([]
+    where none): the rises a uniform flight descends to beyond :func:`tabulated`'s."""
+    rows = DEEP_DESCENTS.get((model_name.split("~")[0], int(round(tread * 1000.0))), {})
+    down = tabulated(model_name, tread, -1)
+    return sorted(r for r in rows if down and r < down[0] - 1e-9)
+
+
+def _deep_row(model_name, rise, tread, x):
+    """A descent row as the 12 values of a crouched row: its push validated where it stores none
+    (:func:`_with_push`), an upright start (crouch 0) at the steady step's pace (1) where it has neither."""
+    x = _with_push(model_name, rise, tread, x)
+    return np.concatenate([x, (0.0, 1.0)[len(x) - len(DESCENT_SEARCHED) - 1:]])
+
+
+def deep_design(model_name, rise, tread):
+    """The crouched-start design for ``rise`` between the table's deepest descent and the deepest
+    :data:`DEEP_DESCENTS` row at ``tread`` (linear between neighbouring rows, the table's deepest row the
+    upper end), or None outside that span (docs/decisions.md D92 (crouch))."""
+    name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
+    rows = DEEP_DESCENTS.get((name, mm))
+    down = tabulated(name, tread, -1)
+    if not rows or not down or not min(rows) - 1e-9 <= rise < down[0] - 1e-9:
+        return None
+    # the table's deepest row the upper end, or its branch row here (strictly inside the first interval)
+    pts = {down[0]: STAIR_TABLE[_key(name, down[0], tread)][0], **{r: row for r, (row, _) in rows.items()}}
+    hs = sorted(pts)  # ascending: the deepest first
+    k = next(i for i in range(1, len(hs)) if rise <= hs[i] + 1e-12)
+    lo, hi = hs[k - 1], hs[k]
+    if abs(rise - lo) < 1e-9:
+        return _options(pts[lo], rise)
+    a = (rise - lo) / (hi - lo)
+    x = (1.0 - a) * _deep_row(name, lo, tread, pts[lo]) + a * _deep_row(name, hi, tread, pts[hi])
+    return _options(x, rise)
 
 
 def _climb_row(x, n):
@@ -588,6 +679,8 @@ def _options(x, rise=1.0) -> dict:
     names = searched(rise)
     if rise < 0.0 and len(x) == len(names) + 1:  # the design's own starting push (D56)
         names = (*names, DESCENT_PUSH)
+    elif rise < 0.0 and len(x) in (len(names) + 2, len(names) + 3):  # a crouched start, its pacing (D92)
+        names = (*names, DESCENT_PUSH, DESCENT_CROUCH, DESCENT_PACE)[:len(x)]
     if rise > 0.0 and len(x) > len(names):  # the swing's timing too, and the starting step's fall (D64)
         names = (*names, *STRIDE_SEARCHED, *START_SEARCHED)[:len(x)]
     o = {k: float(v) for k, v in zip(names, x, strict=True)}
@@ -1010,13 +1103,18 @@ def _gait(model, rise, tread, options, steps=ANCHOR_STEPS):
         items = tuple(sorted(dict(options).items()))
         return anchored_descent(model, rise, tread, items, min(steps, ANCHOR_STEPS))
     if rise < 0.0:
-        return descent_gait(model, rise, tread=tread, **dict(options))
+        return descent_gait(model, rise, tread=tread, **_gait_options(options))
     if held_climb(options):  # a climb within 1 cm of level ground (NEAR_LEVEL, D69 (lowsmall))
         from .held_climb import held_climb_gait
 
         return held_climb_gait(model, rise, tread=tread, **dict(options))
     opts = {**model_options(model.name), **dict(options)}
     return stair_gait(model, rise, tread=tread + opts.pop("reach", 0.0), **opts)
+
+
+def _gait_options(options) -> dict:
+    """A descent design's options without those its plan alone reads (:data:`_PLAN_ONLY`): the gait's."""
+    return {k: v for k, v in dict(options).items() if k not in _PLAN_ONLY}
 
 
 def _default_push(model):
@@ -1042,7 +1140,7 @@ def starting_step_landing(model, rise, tread, options, start_rate):
     from .reference import StepReference
     from .tzafestas import descent_gait
 
-    plan = descent_gait(model, rise, tread=tread, **{**dict(options), "start_rate": start_rate})
+    plan = descent_gait(model, rise, tread=tread, **{**_gait_options(options), "start_rate": start_rate})
     ct = ComputedTorque(model, StepReference(plan.reference.tables[:1]), bandwidth=BANDWIDTH,
                         outputs=plan.outputs)  # fmt: skip
     terrain = Staircase(rises=(rise,) * 3, tread=tread, start=0.2)
@@ -1081,7 +1179,7 @@ def starting_push(model, rise, tread, options):
     """
     from .tzafestas import descent_gait
 
-    matched = float(descent_gait(model, rise, tread=tread, **dict(options)).dtheta0[0])
+    matched = float(descent_gait(model, rise, tread=tread, **_gait_options(options)).dtheta0[0])
     seen = []
     for w in (matched, _default_push(model), *_PUSHES):
         if any(abs(w - v) < 1e-9 for v in seen):
@@ -1115,7 +1213,7 @@ def anchored_descent(model, rise, tread, options, steps=ANCHOR_STEPS):
     from .tzafestas import descent_gait
 
     o = dict(options)
-    plan = descent_gait(model, rise, tread=tread, **o)
+    plan = descent_gait(model, rise, tread=tread, **_gait_options(o))
     start, periodic = plan.reference.tables
     terrain = Staircase(rises=(rise,) * (steps + 2), tread=tread, start=0.2)
     tables = [start]
@@ -1139,7 +1237,10 @@ def paced_descent_step(model, rise, tread, options, theta_plus, dtheta_plus, arr
     (stance rate ``arrival_rate`` just before the impact) slower than the periodic step's gets a
     step as much slower (faster, faster; the ratio clipped to 0.7-1.4), so that the swing foot keeps
     its place relative to the body over the nose (unpaced, the clearance moves ~8 mm per 0.16 rad/s
-    at -0.04 m, D44): a first-order, per-step version of a stance-angle indexed swing.
+    at -0.04 m, D44): a first-order, per-step version of a stance-angle indexed swing. A design's
+    ``pace_gain`` (:data:`DESCENT_PACE`, the rows below -0.07 m, D92 (crouch)) raises the ratio to that power:
+    below -0.07 m a biped arriving at 1.7 rad/s from its starting step (the cycle's 2.3) slows over the
+    vertical more than in proportion, and the swing paced in proportion lands on its own tread.
     """
     from .tzafestas import _cycle, _descent_posture, descent_step
 
@@ -1150,6 +1251,9 @@ def paced_descent_step(model, rise, tread, options, theta_plus, dtheta_plus, arr
                    o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0),
                    o.get("start_load", 1.0)).omega  # fmt: skip
     pace = float(np.clip(omega / max(arrival_rate, 1e-3), 0.7, 1.4))
+    gain = o.pop(DESCENT_PACE, 1.0)
+    if gain != 1.0:  # a crouched row's (D92): a slow arrival stalls over the vertical unless paced more
+        pace = pace ** check.positive(DESCENT_PACE, gain)
     paced = {**o, "step_time": o["step_time"] * pace}
     return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread, **paced)
 

@@ -637,6 +637,7 @@ def walking_gait(
     stance_knee=0.0,
     yield_fraction=0.0,
     start_load=1.0,
+    start_crouch=0.0,
 ):
     """Steady walking on flat ground (Tzafestas §4.1, eq. (59)-(61), Fig. 6-8).
 
@@ -692,11 +693,16 @@ def walking_gait(
         The ground reaction the steady step's start accelerations ask, as a multiple of the weight
         (1, the default: static, :func:`_static_reaction_accels`; above 1 a loaded start,
         :func:`descent_gait`).
+    start_crouch : float
+        The stance knee's bend in the starting posture (rad; 0, the default: Fig. 8's upright posture).
+        Above 0 the biped starts crouched (:func:`crouched_posture`: the centre of mass over the stance
+        foot), so that a starting step whose held posture bends the stance knee need not yield it from
+        straight (docs/decisions.md D92 (crouch)).
 
     Returns
     -------
     GaitPlan
-        reference: StepReference (starting step, steady step); theta0 upright; outputs:
+        reference: StepReference (starting step, steady step); theta0 upright (or crouched); outputs:
         torso-vertical R_out.
 
     Examples
@@ -741,17 +747,19 @@ def walking_gait(
     if post_impact_rates and start_rate is None:
         try:
             start_rate = _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, min(h, 0.0),
-                                             yf * T)
+                                             yf * T, start_crouch)
         except ValueError:
             start_rate = None  # no such starting step: the default push (first impact off-cycle)
-    theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, tsw, tkn, lift, lf, yf * T)
+    theta0, dtheta0, start = _start(model, start_knee, start_rate, touch, tsw, tkn, lift, lf, yf * T,
+                                    start_crouch)
     return GaitPlan(
         StepReference((start, steady)), theta0, dtheta0, torso_vertical_outputs(model),
         check.nonnegative("blend", blend),
     )  # fmt: skip
 
 
-def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, floor=0.0, t_yield=0.0):
+def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, floor=0.0, t_yield=0.0,
+                        crouch=0.0):
     """The upright start rate whose starting step touches down at the cycle's omega.
 
     The starting step (Fig. 8) then ends in the cycle's pre-impact state, so the first impact
@@ -763,8 +771,8 @@ def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, flo
     x_td = float(cycle.theta_minus[0])
 
     def end_rate(w):
-        _, _, table = _start(model, start_knee, w, touch, tsw, tkn, lift, lf, t_yield)
-        return _stance_fall(model, table, R, 0.0, w, x_td, max(tsw, tkn), 20.0, strict=False,
+        th0, _, table = _start(model, start_knee, w, touch, tsw, tkn, lift, lf, t_yield, crouch)
+        return _stance_fall(model, table, R, float(th0[0]), w, x_td, max(tsw, tkn), 20.0, strict=False,
                             floor=floor, compiled=floor != 0.0)[1] - cycle.omega
 
     leg = sum(s.length for s in model.legs[0])
@@ -779,8 +787,8 @@ def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, flo
         fb = end_rate(b)
     else:
         raise ValueError(f"no start rate makes the starting step end at omega = {cycle.omega:.4f} rad/s")
-    _, _, table = _start(model, start_knee, b, touch, tsw, tkn, lift, lf, t_yield)
-    _stance_fall(model, table, R, 0.0, b, x_td, max(tsw, tkn), 20.0, strict=True, floor=floor,
+    th0, _, table = _start(model, start_knee, b, touch, tsw, tkn, lift, lf, t_yield, crouch)
+    _stance_fall(model, table, R, float(th0[0]), b, x_td, max(tsw, tkn), 20.0, strict=True, floor=floor,
                  compiled=floor != 0.0)
     return b
 
@@ -817,19 +825,99 @@ def _cycle_found(model, step_time, q_h, q_k, swing_fraction, knee_fraction, knee
     )  # fmt: skip
 
 
-def _start(model, start_knee, start_rate, touch, tsw, tkn, lift, lf, t_yield=0.0):
+def _start(model, start_knee, start_rate, touch, tsw, tkn, lift, lf, t_yield=0.0, crouch=0.0):
     """Fig. 8: the starting posture, its rates and the starting step's reference.
 
     Stance leg, torso and swing thigh vertical, the swing knee flexed by ``start_knee``; the
     stance leg rotating forward at ``start_rate`` with the torso and the swing leg not
-    rotating (every output rate zero at t = 0).
+    rotating (every output rate zero at t = 0). ``crouch`` > 0: the stance knee bent by it
+    (:func:`crouched_posture`), the stance leg rotating forward as one body at ``start_rate``
+    (its knee's rate zero); the starting step's stance knee then moves from ``crouch`` to the
+    held posture's bend.
     """
     k0 = check.nonnegative("start_knee", start_knee)
     leg = sum(s.length for s in model.legs[0])
     w = 0.75 * math.sqrt(leg / 0.634) if start_rate is None else check.finite("start_rate", start_rate)
-    theta0 = np.array([0.0, 0.0, 0.0, 0.0, -k0])
+    c = check.nonnegative("start_crouch", crouch)
+    theta0 = np.array([0.0, 0.0, 0.0, 0.0, -k0]) if c == 0.0 else crouched_posture(model, c, k0)
     dtheta0 = np.array([w, w, 0.0, 0.0, 0.0])
-    return theta0, dtheta0, _step_table((0.0, 0.0, k0), touch, tsw, tkn, lift, lf, t_yield)
+    return theta0, dtheta0, _step_table((c, 0.0, k0), touch, tsw, tkn, lift, lf, t_yield)
+
+
+#: The most the starting posture's stance knee may be bent (rad, a right angle): beyond it the biped
+#: does not stand but squats, and the thigh's torque to hold it grows without bound as the thigh levels.
+START_CROUCH_MAX = 0.5 * math.pi
+#: How far from over the stance foot the crouched posture's centre of mass may be (m): the point foot
+#: has no support polygon, so standing still means the centre of mass above the foot.
+START_COM_TOLERANCE = 1e-6
+#: The least height of the swing foot above the tread in the starting posture (m): both feet on one tread.
+START_FOOT_CLEARANCE = 0.005
+
+
+def crouched_posture(model, crouch, start_knee):
+    """The starting posture with the stance knee bent by ``crouch`` (rad), standing still on the first tread.
+
+    As Fig. 8's upright posture (Tzafestas et al. 1996), torso and swing thigh vertical and the swing knee
+    flexed by ``start_knee``, but the stance shank at ``a`` and the thigh at ``a - crouch``, ``a`` chosen so
+    that the whole biped's centre of mass is over the stance foot (a point foot: the only posture that stands
+    without a push). The posture is checked (:func:`check_start_posture`) before it is returned.
+
+    Returns
+    -------
+    ndarray (5,)
+        Absolute angles [a, a - crouch, 0, 0, -start_knee].
+
+    Raises
+    ------
+    ValueError
+        Naming ``start_crouch`` where the knee is outside [0, :data:`START_CROUCH_MAX`], and the posture
+        where the swing foot is not :data:`START_FOOT_CLEARANCE` above the tread.
+    """
+    from scipy.optimize import brentq
+
+    c = check.nonnegative("start_crouch", crouch)
+    if not c <= START_CROUCH_MAX:
+        raise ValueError(f"start_crouch must be at most {START_CROUCH_MAX:.4f} rad (the knee at a right "
+                         f"angle), got {crouch!r}")  # fmt: skip
+    k0 = check.nonnegative("start_knee", start_knee)
+
+    def com_x(a):
+        return float(model.engine.points(np.array([a, a - c, 0.0, 0.0, -k0]))["com"][0])
+
+    # the shank upright puts the hip (and the centre of mass) behind the foot, the thigh upright ahead
+    a = brentq(com_x, -0.5, c + 0.5, xtol=1e-12)
+    theta = np.array([a, a - c, 0.0, 0.0, -k0])
+    check_start_posture(model, theta)
+    return theta
+
+
+def check_start_posture(model, theta) -> dict:
+    """The starting posture's static check: (stance knee bend, centre of mass's offset, swing foot's height).
+
+    The stance knee bent within [0, :data:`START_CROUCH_MAX`] (no hyperextension), the centre of mass over
+    the stance foot within :data:`START_COM_TOLERANCE` (standing still on a point foot; the push then starts
+    the walk, Fig. 8), the swing foot at least :data:`START_FOOT_CLEARANCE` above the tread. The positions
+    are the model's kinematics (Tzafestas et al. 1996 eq. (1), (3), (4)).
+
+    Raises
+    ------
+    ValueError
+        Naming the check that fails and its value.
+    """
+    th = np.asarray(theta, float)
+    knee = float(th[0] - th[1])
+    pts = model.engine.points(th)
+    com, foot = float(pts["com"][0]), float(pts["swing_foot"][1])
+    if not 0.0 <= knee <= START_CROUCH_MAX:
+        raise ValueError(f"starting posture: the stance knee is bent {knee:.4f} rad, outside "
+                         f"[0, {START_CROUCH_MAX:.4f}]")  # fmt: skip
+    if not abs(com) <= START_COM_TOLERANCE:
+        raise ValueError(f"starting posture: the centre of mass is {com * 1000.0:.3f} mm from over the "
+                         f"stance foot")  # fmt: skip
+    if not foot >= START_FOOT_CLEARANCE:
+        raise ValueError(f"starting posture: the swing foot is {foot * 1000.0:.1f} mm above the tread "
+                         f"({START_FOOT_CLEARANCE * 1000.0:g} mm asked): bend start_knee more")  # fmt: skip
+    return {"stance_knee": knee, "com_offset": com, "swing_foot_height": foot}
 
 
 #: The stair gait's design, found for ``tzafestas-small`` (rise 0.10 m) by a search in which
@@ -1125,7 +1213,7 @@ def descent_lean(model, rise, tread, swing_knee):
 
 def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swing_fraction=0.6,
                  knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, start_knee=0.2, start_rate=None,
-                 stance_knee=0.0, yield_fraction=0.0, start_load=1.0):
+                 stance_knee=0.0, yield_fraction=0.0, start_load=1.0, start_crouch=0.0):
     """Walking down a uniform staircase: the level walking gait with its held touchdown one stair down.
 
     Tzafestas et al. 1996 §4.1 (iii) hold the touchdown posture before the swing foot lands; here
@@ -1170,6 +1258,10 @@ def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swi
         decelerating its fall: right after the impact the sliding mode's correction of a plant that
         arrives faster than the nominal one (Table III's torso-light corner) unloads the foot for a
         sample, and the extra load is what keeps it in the cone (docs/decisions.md D71 (robustdown)).
+    start_crouch : float
+        The starting posture's stance-knee bend (rad; 0, the default: upright, Fig. 8): a crouched start
+        (:func:`crouched_posture`) for the deep descents, whose starting step from upright unloads the
+        stance foot yielding its knee to ``stance_knee`` (docs/decisions.md D85, D92 (crouch)).
 
     Returns
     -------
@@ -1183,6 +1275,7 @@ def descent_gait(model, rise, *, tread=0.362, swing_knee=0.1, step_time=0.4, swi
         model, q_h=qh, q_k=qk, rise=h, step_time=step_time, swing_fraction=swing_fraction,
         knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction, start_knee=start_knee,
         start_rate=start_rate, stance_knee=stance_knee, yield_fraction=yield_fraction, start_load=start_load,
+        start_crouch=start_crouch,
     )  # fmt: skip
 
 
