@@ -135,18 +135,31 @@ def test_the_deepest_row_walks_20_stairs_on_the_trajectory_from_its_crouched_sta
     assert _starting_step(r) > 0.1 * r.total_mass * r.gravity
 
 
-def test_paced_in_proportion_the_first_steady_step_comes_down_on_the_upper_edge():
-    """What bound at -0.075 m (D92): the same row paced as the table's (gain 1, D44) scuffs the upper
-    tread's edge in its first steady step and does not make its third stair clean."""
+def _deepest_with(index, value, steps=3):
+    """The deepest row with its value ``index`` replaced, walked ``steps`` stairs."""
     row = list(ROWS[DEEPEST][0])
-    row[11] = 1.0
-    r = SD.simulate_design(models.get(SMALL), DEEPEST, TREAD, SD._options(row, DEEPEST), steps=3)
+    row[index] = value
+    return SD.simulate_design(models.get(SMALL), DEEPEST, TREAD, SD._options(row, DEEPEST), steps=steps)
+
+
+def test_paced_in_proportion_the_first_steady_step_comes_down_short():
+    """Without the row's pacing gain (1, the table's D44 pacing) the deepest row's first steady step scuffs
+    the upper tread's edge and lands on its own tread, and the walk does not make its third stair."""
+    r = _deepest_with(11, 1.0)
     assert [e.step for e in r.events_of("scuff")][:1] == [1]
-    assert not SD.clean(r, DEEPEST)
+    assert len(r.impacts) < 3 or abs(r.impacts[1].foot[1] - 2 * DEEPEST) > 1e-6
+
+
+def test_from_the_upright_posture_the_starting_step_lifts_the_stance_foot_off():
+    """Without the row's crouch (0: Fig. 8's upright posture) the deepest row's starting step unloads the
+    stance foot to a lift-off (the crouched start's least normal force is above a tenth of the weight)."""
+    r = _deepest_with(10, 0.0)
+    assert _starting_step(r) < 0.0 and [e.step for e in r.events_of("liftoff")][:1] == [0]
+    assert _starting_step(_deepest_with(10, ROWS[DEEPEST][0][10])) > 0.1 * r.total_mass * r.gravity
 
 
 # -- beyond it: refused, naming what binds ----------------------------------------------------------------
-@pytest.mark.parametrize("rise", [-0.08, -0.10])
+@pytest.mark.parametrize("rise", [-0.085, -0.10])
 def test_a_descent_below_the_rows_is_refused_naming_what_binds(rise):
     with pytest.raises(ValueError) as e:
         SD.stair_design(SMALL, rise, TREAD)
@@ -162,6 +175,20 @@ def test_a_mixed_staircase_keeps_the_table_s_end_naming_why():
         with pytest.raises(ValueError, match="only a uniform flight descends") as e:
             SD.stair_design(SMALL, DEEPEST, TREAD, **kw)
         assert "descends 0 to -0.07 m at tread 0.362 m" in str(e.value)
+
+
+#: The best of D92's six searches at -0.085 m (from the -0.08 m row; 12 values, as DEEP_DESCENTS' rows).
+BEST_085 = (0.1382, 0.5016, 0.4664, 0.821, 1.3506, 0.4295, 1.4205, 1.0186, 0.3169, 0.5413, 0.1913, 1.6712)
+
+
+def test_at_0_085_m_the_best_found_slips_in_its_starting_step():
+    """The refusal's claim: the best design found at -0.085 m asks more friction of its starting step than
+    mu = 0.66 gives (|F_t|/F_n 0.70) and slips there, its stance foot still loaded (a crouched start)."""
+    r = SD.simulate_design(models.get(SMALL), -0.085, TREAD, SD._options(BEST_085, -0.085), steps=2)
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    start = np.isfinite(fn) & (r.t < r.impacts[0].time)
+    assert 0.68 < np.max(np.abs(ft[start]) / fn[start]) < 0.72 and fn[start].min() > 0.1 * 292.0
+    assert [e.step for e in r.events_of("slip")][:1] == [0]
 
 
 def test_the_cli_refuses_it_before_the_walk(capsys):
@@ -240,9 +267,28 @@ def test_each_deep_row_walks_60_stairs_at_its_margin(rise):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("rise", [-0.071, -0.072, -0.0725, -0.073, -0.074])
+@pytest.mark.parametrize("rise", [-0.071, -0.0725, -0.074, -0.076, -0.0775, -0.079])
 def test_between_the_table_and_the_deepest_row_every_millimetre_walks(rise):
-    """The lookup between -0.07 m (its branch end) and the deepest row, 20 stairs on the trajectory."""
+    """The lookup between -0.07 m (its branch end) and the deepest row, 20 stairs on the trajectory (the
+    -0.0725 and -0.0775 m midpoints among them)."""
     r = SD.simulate_design(models.get(SMALL), rise, TREAD, SD.stair_design(SMALL, rise, TREAD), steps=20)
     assert SD.walk_margin(r, rise, TREAD, 20) >= SD.MIN_MARGIN
     stair_checks.assert_clean_flight(r, rise, 20, TREAD, models.get(SMALL), SD.MU)
+
+
+@pytest.mark.slow
+def test_at_0_085_m_the_best_found_grazes_the_upper_edge_within_60_stairs():
+    r = SD.simulate_design(models.get(SMALL), -0.085, TREAD, SD._options(BEST_085, -0.085),
+                           steps=SD.VERIFY_STEPS)
+    assert len(r.impacts) == SD.VERIFY_STEPS and all(i.admissible for i in r.impacts)
+    assert [e.step for e in r.events_of("scuff")] == [5] and -0.003 < r.events_of("scuff")[0].value < 0.0
+    assert SD.corner_clearance(r, (-0.085,) * (SD.VERIFY_STEPS + 2), TREAD) < 0.0005
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rise", [-0.075, -0.08])
+def test_the_45_percent_corners_as_claimed(rise):
+    """SMC at Table III's 45 % corners, 20 stairs (D92): heavy and light walk, torso-heavy scuffs the upper
+    tread's edge, torso-light slips in the starting step."""
+    stair_checks.assert_corners_as_claimed(SMALL, rise, TREAD, SD.stair_design(SMALL, rise, TREAD),
+                                           ("heavy", "light"))

@@ -201,14 +201,12 @@ STAIR_TABLE.update({
 
 #: (model, tread in mm) -> why the descents stop where the table ends (the refusal's reason).
 DESCENT_LIMIT: dict = {
-    ("tzafestas-small", 362): "below 0.07 m down no design found walks, and what binds is the starting step "
-    "from the upright posture, not the periodic step (D85): continued from the 0.07 m row (the stance knee "
-    "kept on the periodic step's stance rate, 0.93-1.06 rad), the periodic step walks clean to 0.085 m (at "
-    "0.08 m margin 0.47, |F_t|/F_n 0.56 at mu = 0.66), but the starting step's stance knee yields from "
-    "straight to the held bend and unloads the stance foot: its least normal force is 17 N of the weight's "
-    "292 N at 0.07 m, 10 N at 0.075 m (where the first steady step still scuffs the upper tread's edge by "
-    "0.3 mm) and 1.5 N at 0.08 m, where it slips and the walk trips at step 2 (a slower push leaves the "
-    "first steady steps scuffing that edge); at 0.09 m the periodic step itself scuffs it by 4.4 mm",
+    ("tzafestas-small", 362): "below 0.08 m down no design found walks (D92): continued from the 0.08 m row "
+    "(a crouched start, its stance knee bent 0.13 rad, and the steps after it paced by (omega / arrival) ** "
+    "1.5), at 0.085 m the best of six searches slips in the starting step (|F_t|/F_n 0.70 at mu = 0.66 as "
+    "its swing leg goes forward) and its steady steps pass the upper tread's edge within 0.3 mm (a 2.3 mm "
+    "scuff at step 5); a starting step from standing arrives at 1.7 rad/s against the periodic step's 2.3, "
+    "and at 0.09 m the periodic step itself scuffs that edge by 4.4 mm at every step (D85)",
     ("tzafestas-human", 533): "below 0.11 m down no design found walks: at 0.12 m, of 12 starts (stance "
     "knee 1.00-1.09 rad, step time 0.55-0.59 s, starting push 0.5 rad/s) the periodic step exists from "
     "1.03 rad on, needing |F_t|/F_n 0.32 at mu = 0.66; two 161-evaluation searches from the best reach a "
