@@ -177,22 +177,21 @@ def test_a_mixed_staircase_keeps_the_table_s_end_naming_why():
         assert "descends 0 to -0.07 m at tread 0.362 m" in str(e.value)
 
 
-#: The best of D92's eight searches at -0.085 m (from the -0.08 m row; 12 values, as DEEP_DESCENTS' rows),
+#: The best of D92's ten searches at -0.085 m (from the -0.08 m row; 12 values, as DEEP_DESCENTS' rows),
 #: and the best of the searches that slip in the starting step.
-BEST_085 = (0.1382, 0.5016, 0.4664, 0.821, 1.3506, 0.4295, 1.42, 1.0186, 0.3169, 0.5, 0.1, 1.6712)
+BEST_085 = (0.1382, 0.5015, 0.4667, 0.8209, 1.3539, 0.4289, 1.4227, 1.0187, 0.3167, 0.5027, 0.1053, 1.6785)
 SLIPS_085 = (0.1382, 0.5016, 0.4664, 0.821, 1.3506, 0.4295, 1.4205, 1.0186, 0.3169, 0.5413, 0.1913, 1.6712)
 
 
 def test_at_0_085_m_the_best_found_scuffs_the_upper_edge_in_its_transient():
     """The refusal's claim: the best design found at -0.085 m makes its first 7 stairs with every impact
-    admissible and its starting step inside the cone, but steady steps 4 and 6 scuff the upper tread's edge
-    (1.6 and 0.7 mm); the next best asks |F_t|/F_n 0.70 of its starting step (mu = 0.66) and slips there."""
+    admissible and its starting step inside the cone, but steady step 4 scuffs the upper tread's edge
+    (0.2 mm); another asks |F_t|/F_n 0.70 of its starting step (mu = 0.66) and slips there."""
     M = models.get(SMALL)
     r = SD.simulate_design(M, -0.085, TREAD, SD._options(BEST_085, -0.085), steps=7)
     assert len(r.impacts) == 7 and all(i.admissible for i in r.impacts)
     events = [e for k in stair_checks.EVENTS for e in r.events_of(k)]
-    assert [(e.kind.name, e.step) for e in events] == [("SCUFF", 4), ("SCUFF", 6)]
-    assert all(-0.002 < e.value < 0.0 for e in events)
+    assert [(e.kind.name, e.step) for e in events] == [("SCUFF", 4)] and -0.0005 < events[0].value < 0.0
     r = SD.simulate_design(M, -0.085, TREAD, SD._options(SLIPS_085, -0.085), steps=2)
     ft, fn = r.reaction[:, 0], r.reaction[:, 1]
     start = np.isfinite(fn) & (r.t < r.impacts[0].time)
@@ -287,17 +286,16 @@ def test_between_the_table_and_the_deepest_row_every_millimetre_walks(rise):
 
 @pytest.mark.slow
 def test_at_0_085_m_only_the_transient_scuffs_within_60_stairs():
-    """The best at -0.085 m over 60 stairs: those two scuffs only; its periodic step alone walks 60 stairs
-    clean, passing the upper tread's edge 1.1 mm clear (the transient's slower arrivals are what bind)."""
+    """The best at -0.085 m over 60 stairs: that scuff only; its periodic step alone walks 60 stairs clean,
+    but passes the upper tread's edge only 0.2 mm clear (no margin left for the transient's slow arrivals)."""
     M = models.get(SMALL)
     o = SD._options(BEST_085, -0.085)
     r = SD.simulate_design(M, -0.085, TREAD, o, steps=SD.VERIFY_STEPS)
     assert len(r.impacts) == SD.VERIFY_STEPS and all(i.admissible for i in r.impacts)
-    assert [(e.kind.name, e.step) for k in stair_checks.EVENTS for e in r.events_of(k)] == [
-        ("SCUFF", 4), ("SCUFF", 6)]
+    assert [(e.kind.name, e.step) for k in stair_checks.EVENTS for e in r.events_of(k)] == [("SCUFF", 4)]
     c = SD.simulate_cycle(M, -0.085, TREAD, o, steps=SD.VERIFY_STEPS)
     stair_checks.assert_contacts_clean(c, -0.085, SD.VERIFY_STEPS, SD.MU)
-    assert 0.0005 < SD.corner_clearance(c, (-0.085,) * (SD.VERIFY_STEPS + 3), TREAD) < 0.0015
+    assert 0.0 < SD.corner_clearance(c, (-0.085,) * (SD.VERIFY_STEPS + 3), TREAD) < 0.0005
 
 
 @pytest.mark.slow

@@ -355,7 +355,7 @@ def test_interpolation_is_linear_between_tabulated_rises():
     (-0.30, "rise -0.3 m (stairs down) is beyond tzafestas-small at mu = 0.66 (climbs 0-0.11 m, "
             "descends "),
     (-0.30, "m: below 0.08 m down no design found walks"),  # and why the descents end there
-    (-0.085, "at 0.085 m the best of eight searches walks 60 stairs"),  # what binds (D92 (crouch))
+    (-0.085, "at 0.085 m the best of ten searches walks 60 stairs"),  # what binds (D92 (crouch))
 ])
 def test_a_rise_outside_the_table_is_refused_naming_the_limit(rise, words):
     with pytest.raises(ValueError) as e:

@@ -203,11 +203,11 @@ STAIR_TABLE.update({
 DESCENT_LIMIT: dict = {
     ("tzafestas-small", 362): "below 0.08 m down no design found walks (D92): continued from the 0.08 m row "
     "(a crouched start, its stance knee bent 0.13 rad, and the steps after it paced by (omega / arrival) ** "
-    "1.5), at 0.085 m the best of eight searches walks 60 stairs, every impact admissible and its starting "
-    "step inside the cone at mu = 0.66, but its steady steps 4 and 6, still arriving slower than the "
-    "periodic step (which alone walks 60 stairs clean, 1.1 mm from the upper tread's edge), scuff that edge "
-    "by 1.6 and 0.7 mm (the others slip in the starting step, |F_t|/F_n 0.70); at 0.09 m the periodic step "
-    "itself scuffs that edge by 4.4 mm at every step (D85)",
+    "1.5), at 0.085 m the best of ten searches walks 60 stairs, every impact admissible and its starting "
+    "step inside the cone at mu = 0.66, but its steady step 4, still arriving slower than the periodic step, "
+    "scuffs the upper tread's edge (0.2 mm deep), and its periodic step alone passes that edge 0.2 mm clear "
+    "(most others slip in the starting step, |F_t|/F_n 0.70); at 0.09 m the periodic step itself scuffs "
+    "that edge by 4.4 mm at every step (D85)",
     ("tzafestas-human", 533): "below 0.11 m down no design found walks: at 0.12 m, of 12 starts (stance "
     "knee 1.00-1.09 rad, step time 0.55-0.59 s, starting push 0.5 rad/s) the periodic step exists from "
     "1.03 rad on, needing |F_t|/F_n 0.32 at mu = 0.66; two 161-evaluation searches from the best reach a "
