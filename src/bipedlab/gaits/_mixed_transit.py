@@ -269,6 +269,7 @@ def searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, out
 
     def score(x):
         spent[0] += 1
+        MS._mixed_budget.draw()  # the plan's budget (D89 (budget))
         try:
             table = build(x)
             ct = ComputedTorque(model, StepReference((table,)), bandwidth=SD.BANDWIDTH, outputs=outputs)

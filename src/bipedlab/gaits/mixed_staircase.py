@@ -20,7 +20,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _validation as check
-from . import _mixed_transit
+from . import _mixed_budget, _mixed_transit
 from .stair_designs import (
     _NEAR,
     _VIOLATIONS,
@@ -43,7 +43,7 @@ from .stair_designs import (
 )
 
 
-def mixed_staircase_gait(model, rises, tread, **overrides):
+def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides):
     """A staircase of differing rises (either sign): each step re-anchored where the previous one left.
 
     Step k's reference has the shape and the touchdown posture of the design for its own rise
@@ -63,12 +63,18 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
     again with one more tier, the climb's step time, fall and rate fade gridded at its actual
     post-impact state (:func:`bipedlab.gaits._mixed_climbs.climb_plan`, docs/decisions.md D82).
 
+    ``retry_budget``: the simulated steps the retries of a refused plan may spend in all (None: the
+    default, :func:`bipedlab.gaits._mixed_budget.limit_for`; D89 (budget)); spent, the plan is refused
+    with the plain search's refusal and a clause naming it. Counted in steps, not seconds: a plan or a
+    refusal is the same on any machine.
+
     Raises
     ------
     ValueError
         If a rise is outside the tabulated range (naming it, its index and the range), a gait
-        option is given (each step's options come from its rise's design), or a planned step does
-        not land one stair ahead on the nominal model (naming the step).
+        option is given (each step's options come from its rise's design), ``retry_budget`` is not a
+        whole number >= 0, or a planned step does not land one stair ahead on the nominal model
+        (naming the step).
     """
     rises = tuple(check.finite(f"stair_height[{k}]", r) for k, r in enumerate(rises))
     d = check.positive("stair_tread", tread)
@@ -84,17 +90,22 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
         if r > 0.0 and held_climb(design):  # its steps are in-motion climbs and held descents
             raise ValueError(f"stair_height[{k}] = {r:g}: a climb below {_NEAR:g} m is a held touchdown "
                              f"(D69), which a mixed staircase does not plan; uniform, it walks")  # fmt: skip
-    try:
-        return _mixed_plan(model, rises, d)
-    except ValueError as first:  # a climbs-only staircase refused: searched again with the paced climbs (D82)
-        if not all(r > 0.0 for r in rises):
-            raise
-        from ._mixed_climbs import climb_plan
-
+    budget = _mixed_budget.check(retry_budget)
+    budget = _mixed_budget.limit_for(len(rises)) if budget is None else budget
+    with _mixed_budget.budgeted(budget) as spent:  # one budget over every retry (D89 (budget))
         try:
-            return climb_plan(model, rises, d)
-        except ValueError:
-            raise first from None  # the first search's refusal, as before the retry
+            return _mixed_plan(model, rises, d)
+        except ValueError as first:  # a climbs-only staircase refused: searched again with the paced climbs
+            if not all(r > 0.0 for r in rises):  # (D82)
+                raise
+            from ._mixed_climbs import climb_plan
+
+            try:
+                return climb_plan(model, rises, d)
+            except ValueError:
+                raise first from None  # the first search's refusal, as before the retry
+        except _mixed_budget.BudgetSpent:
+            raise _mixed_budget.spent_refusal(spent) from None
 
 
 #: The most a mixed staircase's design rise moves in one step (m), within a family: a step
@@ -594,6 +605,7 @@ def _mixed_tabled(model, rises, tread):
     try:
         return _mixed_search(model, rises, tread, False)
     except PlanRefused as first:
+        _mixed_budget.refused(first)  # the retries below draw from the plan's budget (D89 (budget))
         design_rises = _design_rises(rises, _junctions(model.name, tread))
         try:
             plain = [stair_design(model.name, r, tread, bands=False) for r in design_rises]
@@ -628,6 +640,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     if junction:  # the retry across a junction of the climb families (D78; "inside": lowjunction)
         inside = {"inside": True} if junction == "inside" else {}  # D78's call as it was otherwise
         designs = _junction_designs(model.name, tread, design_rises, designs, **inside)
+    if _mixed_budget.begin(_mixed_budget.label(junction, paced, posed, deep, stop), designs[0]):
+        raise _mixed_budget.first_refusal()  # refused at its starting step, which this retry keeps (D89)
     try:
         first = _gait(model, rises[0], tread, designs[0], 1)  # its starting step
     except _FAILURES as e:
@@ -640,6 +654,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     def step(table, state, k):
         """Simulate step k - 1 of the plan from ``state``: (result, worst support margin) or None."""
         sims[0] += 1
+        _mixed_budget.draw(1, k - 1)  # the plan's budget (D89 (budget)): a retry's step spent, or it stops
         try:
             ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=first.outputs)
             r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
@@ -791,6 +806,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
             # The plan walked whole, as the walk will: each step above was simulated from its start
             # state with the control period's grid restarted there, the walk's grid runs on through
             # the impacts (a plan's step 9 slipped 8 ms after its impact in the walk, not alone).
+            _mixed_budget.draw(len(rises), len(rises))  # the whole plan walked: as many steps (D89)
             try:
                 bad = _first_unplanned(model, rises, tread, first, terrain, [f[1][f[2]][0] for f in frames])
             except _FAILURES as e:  # the whole plan's walk cannot be simulated (D67)
