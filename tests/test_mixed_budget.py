@@ -8,6 +8,8 @@ recorded impulse), the reaction inside the cone, no contact event, every foot on
 foot never below the staircase.
 """
 
+import re
+
 import numpy as np
 import pytest
 
@@ -20,6 +22,7 @@ from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
 #: Refused by the plain search at step 2 (-0.07 -> -0.02 m, the foot slips), planned by the deep retry
 #: (tests/test_mixed_deep.py): ~0.4 s of CPU.
 DEEP = (-0.02, -0.07, -0.02)
+NAME = "tzafestas-small"
 FIRST = "mixed staircase -0.02, -0.07, -0.02: step 2 (onto a rise of -0.02 m from one of -0.07 m)"
 
 
@@ -70,6 +73,19 @@ def test_the_retries_count_deterministically_and_a_budget_one_short_refuses_with
         _plan(DEEP, retry_budget=0)
 
 
+def test_the_climbs_retry_draws_from_the_same_budget():
+    """A 1 cm walk of low climbs refused by the plain search and planned by the paced climbs' retry
+    (tests/test_mixed_climbs.py, LOW_WALK): with a budget too small for that retry, refused with the
+    plain search's words and the clause; the deep or transit retries never ran (one sign, climbs)."""
+    rises = MS.random_staircase(NAME, TREAD, 10, seed=2, sign=1, step=0.01, lowest=0.01)
+    with pytest.raises(PlanRefused) as err:
+        _plan(rises, retry_budget=50)
+    b = MB.LAST[0]
+    assert set(b.by) <= {"plain", "junction", "paced", "stopped"} and b.spent == 51
+    assert str(err.value) == f"{b.first}; its retries were stopped when they had spent their budget of 50 " \
+        "simulated steps (retry_budget)"
+
+
 def test_without_the_budget_clause_a_refusal_reads_as_before():
     """A staircase every retry refuses within the budget: the first refusal, no clause."""
     with pytest.raises(PlanRefused) as err:
@@ -112,23 +128,43 @@ def test_a_refusal_at_the_starting_step_runs_no_retry(monkeypatch):
     assert MB.LAST[0].spent == 0 and MB.LAST[0].by == {"plain": 1}
 
 
-# -- slow: the refusals measured before the budget, and the retries' plans ----------------------------
+def test_a_search_that_would_repeat_a_refused_one_step_for_step_is_not_run():
+    """The rule of _mixed_budget.begin: an earlier search with the same tiers, refused, whose design rises and
+    designs agree at every step it simulated and the one after, is what a later one would repeat."""
+    rises = [0.05, 0.06, 0.07, 0.08]
+    d = [{"step_time": 0.5 + 0.01 * j} for j in range(4)]
+    plain = (False, False, False)
+    with MB.budgeted(1000) as b:
+        assert MB.begin("plain", plain, rises, d) is None
+        MB.draw(1, 0)
+        MB.draw(1, 1)  # it simulated steps 0 and 1 (built 2), then was refused
+        refusal = MB.noted(PlanRefused("refused at step 1"))
+        assert MB.begin("junction", plain, rises, [*d[:3], {"step_time": 9.0}]) is refusal  # differs past 2
+        assert b.skipped == ["junction"]
+        assert MB.begin("junction", plain, rises, [*d[:2], {"step_time": 9.0}, d[3]]) is None  # at step 2
+        assert MB.begin("junction", plain, [*rises[:2], 0.065, 0.08], d) is None  # a design rise at step 2
+        assert MB.begin("paced", (True, False, False), rises, d) is None  # another tier
+    assert MB._current[0] is None  # the budget ends with its plan
 
-NAME = "tzafestas-small"
+
+# -- slow: the refusals measured before the budget, and the retries' plans ----------------------------
 
 
 @pytest.mark.slow
 def test_the_seed_7_climbs_from_1cm_are_refused_within_the_budget():
-    """50 uniform climbs from 0.01 m at seed 7 (D82: refused at step 39): before D89 every retry in turn
-    (paced, stopped) spent ~119 s of CPU; now the retries stop at the budget, and the refusal is the plain
-    search's (step 39, 0.093 -> 0.025 m) with the clause."""
+    """50 uniform climbs from 0.01 m at seed 7, refused: before D89 every retry in turn (the junction
+    designs, the paced climbs, the stopped design rises) ran to its own bound, 26166 simulated steps and
+    ~100 s of CPU; now a retry that would repeat one before it is not run, the others stop at the
+    budget, and the refusal is the plain search's with the clause."""
     rises = MS.random_staircase(NAME, TREAD, 50, seed=7, sign=1, lowest=0.01)
     with pytest.raises(PlanRefused) as err:
         _plan(rises)
     b = MB.LAST[0]
-    assert b.limit == MB.limit_for(50) and b.spent <= b.limit + len(rises)  # the last draw: a whole walk
-    assert sum(b.by.values()) <= b.by["plain"] + b.limit + len(rises)
-    assert str(err.value).startswith(f"mixed staircase {MS._words(rises)}: step 39 (onto a rise of 0.025 m")
+    assert b.limit == MB.limit_for(50) and b.limit < b.spent <= b.limit + len(rises)  # stopped by it
+    assert sum(b.by.values()) <= b.by["plain"] + b.limit + len(rises) < 26166 / 2
+    assert str(err.value).startswith(str(b.first) + "; its retries were stopped")
+    words = re.escape(MS._words(rises))
+    assert re.match(rf"mixed staircase {words}: step \d+ \(onto a rise of", str(b.first))
 
 
 @pytest.mark.slow

@@ -23,9 +23,11 @@ from __future__ import annotations
 from contextlib import contextmanager
 
 #: The retries' budget (simulated steps) per stair of the staircase, at least :data:`RETRY_LEAST` and at
-#: most :data:`RETRY_MOST` (a one-step simulation of the small biped is ~2-5 ms of CPU on the C core, a
-#: candidate's build as much again): measured in D89 (benchmarks/mixed_budget.py).
-RETRY_PER_STAIR, RETRY_LEAST, RETRY_MOST = 400, 4000, 40000
+#: most :data:`RETRY_MOST` (D89, ``benchmarks/mixed_budget.py``; a simulated step of a plan, its candidate's
+#: build included, costs ~3.5-4.5 ms of CPU on the C core). The most a retried plan of the tests spent:
+#: 113.5 a stair (100 uniform descents, seed 3, the deep retry: 11350), 109 (50, seed 3: 5461), 93 (the
+#: junction stop's 1 cm walk: 4663), 395 for 3 stairs (a transit retry); 150 a stair leaves a third more.
+RETRY_PER_STAIR, RETRY_LEAST, RETRY_MOST = 150, 2000, 30000
 
 
 class BudgetSpent(Exception):
@@ -42,11 +44,15 @@ class Budget:
         self.first = None  # the plain search's refusal
         self.reached = -1  # the furthest step the plain search simulated (its index; the whole plan: n)
         self.start = None  # the plain search's design of the starting step
+        self.searches = []  # each search's tiers, design rises, designs, reach and refusal (:func:`begin`)
+        self.skipped = []  # the searches not run: they would have repeated one before them
 
     def draw(self, search, n=1, step=None):
         """Count ``n`` simulated steps of ``search``; raise :class:`BudgetSpent` where a retry passes the
         limit. ``step``: the index of the step simulated (the plain search's reach)."""
         self.by[search] = self.by.get(search, 0) + n
+        if step is not None and self.searches:
+            self.searches[-1]["reach"] = max(self.searches[-1]["reach"], step)
         if search == "plain":
             if step is not None:
                 self.reached = max(self.reached, step)
@@ -77,21 +83,46 @@ def label(junction=False, paced=False, posed=False, deep=False, stop=False):
     return "junction" if junction else "plain"
 
 
-def begin(search, start_design):
-    """A search starts: count what follows against ``search``. True where it cannot change the plain
-    search's refusal, so need not run: the plain search was refused at the starting step, simulating no
-    other, and this search starts from the same design (every retry's tiers begin at step 1)."""
+def begin(search, flags, design_rises, designs):
+    """A search starts: count what follows against ``search`` (:func:`label`). Returns a refusal the search
+    would only repeat, so need not run (the caller raises it), or None:
+
+    * the plain search was refused at the starting step, simulating no other, and this one starts from
+      the same design (every retry's tiers begin at step 1): its refusal;
+    * an earlier search of the plan with the same tiers (``flags``: paced, posed, deep) and the same design
+      rises and designs at every step it simulated and the one after (its reach; the steps beyond it were
+      never built) was refused: this one is the same search step for step, and its refusal is that one's
+      (the climbs' stopped and junction retries where their design rises or designs change only past the
+      step where the searches before them stopped)."""
     _search[0] = search
     b = _current[0]
     if b is None:
-        return False
+        return None
+    b.searches.append(dict(flags=flags, rises=list(design_rises), designs=list(designs), reach=-1,
+                           refusal=None))  # fmt: skip
     if search == "plain":
-        b.start = start_design
-        return False
+        b.start = designs[0]
+        return None
     # Refused at step 0 with no later step simulated: step 0's one candidate (the starting step of its
     # design, no tier before step 1) is all a retry could change, and with the same design it cannot.
-    return (b.first is not None and str(b.first).split(": ", 1)[-1].startswith("step 0 (")
-            and b.reached <= 0 and start_design == b.start)
+    if (b.first is not None and str(b.first).split(": ", 1)[-1].startswith("step 0 (")
+            and b.reached <= 0 and designs[0] == b.start):
+        return b.first
+    for e in b.searches[:-1]:
+        n = e["reach"] + 2  # the steps it built: those it simulated and the one after
+        if (e["refusal"] is not None and e["flags"] == flags and e["rises"][:n] == list(design_rises[:n])
+                and e["designs"][:n] == list(designs[:n])):
+            b.skipped.append(search)
+            return e["refusal"]
+    return None
+
+
+def noted(refusal):
+    """``refusal`` (a search's :class:`~bipedlab.planning.PlanRefused`), kept as the search under way's."""
+    b = _current[0]
+    if b is not None and b.searches and b.searches[-1]["refusal"] is None:
+        b.searches[-1]["refusal"] = refusal
+    return refusal
 
 
 def draw(n=1, step=None):
@@ -144,11 +175,6 @@ def budgeted(limit):
         yield b
     finally:
         _current[0], _search[0] = None, saved
-
-
-def first_refusal():
-    """The plain search's refusal of the plan under way (raised again by a retry that cannot change it)."""
-    return _current[0].first
 
 
 def spent_refusal(b):

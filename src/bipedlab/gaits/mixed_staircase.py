@@ -94,17 +94,18 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides)
     budget = _mixed_budget.limit_for(len(rises)) if budget is None else budget
     with _mixed_budget.budgeted(budget) as spent:  # one budget over every retry (D89 (budget))
         try:
-            return _mixed_plan(model, rises, d)
-        except ValueError as first:  # a climbs-only staircase refused: searched again with the paced climbs
-            if not all(r > 0.0 for r in rises):  # (D82)
-                raise
-            from ._mixed_climbs import climb_plan
-
             try:
-                return climb_plan(model, rises, d)
-            except ValueError:
-                raise first from None  # the first search's refusal, as before the retry
-        except _mixed_budget.BudgetSpent:
+                return _mixed_plan(model, rises, d)
+            except ValueError as first:  # a climbs-only staircase refused: searched again with the paced
+                if not all(r > 0.0 for r in rises):  # climbs (D82)
+                    raise
+                from ._mixed_climbs import climb_plan
+
+                try:
+                    return climb_plan(model, rises, d)
+                except ValueError:
+                    raise first from None  # the first search's refusal, as before the retry
+        except _mixed_budget.BudgetSpent:  # spent in any retry, the climbs' too
             raise _mixed_budget.spent_refusal(spent) from None
 
 
@@ -640,12 +641,14 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     if junction:  # the retry across a junction of the climb families (D78; "inside": lowjunction)
         inside = {"inside": True} if junction == "inside" else {}  # D78's call as it was otherwise
         designs = _junction_designs(model.name, tread, design_rises, designs, **inside)
-    if _mixed_budget.begin(_mixed_budget.label(junction, paced, posed, deep, stop), designs[0]):
-        raise _mixed_budget.first_refusal()  # refused at its starting step, which this retry keeps (D89)
+    same = _mixed_budget.begin(_mixed_budget.label(junction, paced, posed, deep, stop), (paced, posed, deep),
+                               design_rises, designs)
+    if same is not None:  # D89 (budget): this search would repeat one refused before it, step for step
+        raise same
     try:
         first = _gait(model, rises[0], tread, designs[0], 1)  # its starting step
     except _FAILURES as e:
-        raise _refusal(model, rises, tread, 1, e) from None
+        raise _mixed_budget.noted(_refusal(model, rises, tread, 1, e)) from None
     terrain = Staircase(rises=rises, tread=tread, start=0.2)
     w = 0.1 * model.total_mass * model.gravity
 
@@ -800,7 +803,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 frames.pop()
                 frames[-1][2] += 1
                 continue
-            raise _refusal(model, rises, tread, *fail)
+            raise _mixed_budget.noted(_refusal(model, rises, tread, *fail))
         k = len(frames)
         if k == len(rises):
             # The plan walked whole, as the walk will: each step above was simulated from its start
@@ -810,7 +813,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
             try:
                 bad = _first_unplanned(model, rises, tread, first, terrain, [f[1][f[2]][0] for f in frames])
             except _FAILURES as e:  # the whole plan's walk cannot be simulated (D67)
-                raise _refusal(model, rises, tread, len(rises), e) from None
+                raise _mixed_budget.noted(_refusal(model, rises, tread, len(rises), e)) from None
             if bad is None:
                 break
             if verified[0] >= MAX_VERIFY:
