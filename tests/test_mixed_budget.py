@@ -103,6 +103,20 @@ def test_a_bad_budget_is_refused_naming_the_field(bad):
     assert not isinstance(err.value, PlanRefused)  # refused at the boundary, before any plan
 
 
+def test_the_budget_from_a_config_file_on_the_command_line(tmp_path, capsys):
+    from bipedlab import cli
+
+    cfg = tmp_path / "walk.toml"
+    text = 'model = "tzafestas-small"\nterrain = "stairs"\nstair_height = [-0.02, -0.07, -0.02]\nsteps = 3\n'
+    cfg.write_text(text + "[gait_options]\nretry_budget = 10\n")
+    assert cli.main(["walk", "--config", str(cfg)]) == 2
+    err = capsys.readouterr().err
+    assert FIRST in err and "budget of 10 simulated steps (retry_budget)" in err and "Traceback" not in err
+    cfg.write_text(text + "[gait_options]\nretry_budget = -3\n")
+    assert cli.main(["walk", "--config", str(cfg)]) == 2
+    assert "retry_budget must be >= 0 simulated steps, got -3" in capsys.readouterr().err
+
+
 def test_the_default_budget_scales_with_the_stairs_and_is_capped():
     assert MB.limit_for(1) == MB.RETRY_LEAST
     assert MB.limit_for(50) == min(max(50 * MB.RETRY_PER_STAIR, MB.RETRY_LEAST), MB.RETRY_MOST)
