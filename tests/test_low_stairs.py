@@ -99,8 +99,8 @@ def test_random_staircases_still_draw_their_climbs_where_they_were_verified():
 
 def test_what_stays_refused_names_the_range_and_the_reason():
     with pytest.raises(ValueError, match=r"rise 0.12 m is beyond tzafestas-small at mu = 0.66 "
-                                         r"\(climbs 0-0.11 m, descends 0 to -0.07 m at tread 0.362 m\)"):
-        SD.stair_design(NAME, 0.12, TREAD)
+                                         r"\(climbs 0-0.11 m, descends 0 to -0.08 m at tread 0.362 m\)"):
+        SD.stair_design(NAME, 0.12, TREAD)  # a uniform flight: its range, crouched descents included (D92)
     # a mixed staircase plans in-motion climbs and held descents: a held climb is refused, with the reason
     with pytest.raises(ValueError, match=r"stair_height\[1\] = 0.005: a climb below 0.01 m is a held "):
         MS.mixed_staircase_gait(SMALL, (0.05, 0.005, -0.01), TREAD)

@@ -535,7 +535,7 @@ def stair_design(model_name, rise, tread, *, branches=True, bands=True) -> dict:
             why = ": no design between level ground and the shallowest descent"
         elif not rises:
             why = _unwalked_between(name, d, sign)
-        words = _range_words(model_name, d, deep=uniform and sign < 0)
+        words = _range_words(model_name, d, deep=uniform)  # a uniform flight: its crouched descents too
         raise ValueError(f"rise {h:g} m{' (stairs down)' if sign < 0 else ''} is beyond {words}{why}")
     k = int(np.searchsorted(rises, h - eps))
     hi = rises[k]
