@@ -187,6 +187,8 @@ def designed_rises(name, tread, sign=1):
     from ..gaits import stair_designs as SD
 
     rises = SD.tabulated(name, tread, sign)
+    if rises and sign < 0:  # a uniform flight's deeper rows, from a crouched start (D92 (crouch))
+        rises = sorted(SD.deep_rises(name, tread) + rises)
     got = None if rises else SD.tread_range(name, tread, sign)
     if got:
         lo, hi = (round(v * 100.0) for v in got[:2])
