@@ -20,7 +20,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _validation as check
-from . import _mixed_transit
+from . import _mixed_cross, _mixed_transit
 from .stair_designs import (
     _NEAR,
     _VIOLATIONS,
@@ -574,11 +574,11 @@ def _mixed_plan(model, rises, tread):
     except PlanRefused as first:
         deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
         if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
-            raise
+            return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
         try:
             return _mixed_search(model, rises, tread, False, deep=True)
         except PlanRefused:
-            raise first from None
+            return _mixed_cross.retry(model, rises, tread, first)
 
 
 def _mixed_tabled(model, rises, tread):
@@ -607,7 +607,8 @@ def _mixed_tabled(model, rises, tread):
             return _mixed_transit.retry(model, rises, tread, first)
 
 
-def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False):
+def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
+                  cross=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -659,7 +660,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     # tier's searched descents (D81 (mixdeep)), the late transitions (D73), the paced climbs (D82 (mixclimb)),
     # the posed and searched steps (D83 (mixtransit)); each retry's own only in its search.
     tiers_order = ("near", "wide", *(("deep",) if deep else ()), "late", *(("paced",) if paced else ()),
-                   *(_mixed_transit.TIERS if posed else ()))
+                   *(_mixed_transit.TIERS if posed else ()), *(("cross",) if cross else ()))  # D91: cross
 
     def walk(k, state, tables, ctx, rate=None, place=None, tiers=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
@@ -676,6 +677,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         used = set()
         for tier in tiers_order:
             done = good and not (tier == "deep" and deep and all(hasty(t[1]) for t in good))  # D81: brake
+            done = done and not (tier == "cross" and _mixed_cross.wanted(rises, k - 1))  # D91: a pair
             if tier == "paced":  # D82 (mixclimb): a climb after a climb, also where the clean ones land off
                 from ._mixed_climbs import paced_wanted
 
@@ -687,7 +689,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 continue
             if tier == "deep" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0):
                 continue
-            if tier not in _mixed_transit.TIERS and (tier == "late") != (rate is not None):  # LATE_TRANSITS
+            if tier not in (*_mixed_transit.TIERS, "cross") and (tier == "late") != (rate is not None):
                 continue
             # near: a descent whose own design's steps all slip from where the biped is (after a fast
             # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase), the step re-anchored with the
@@ -708,7 +710,12 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 tabs = paced_climbs(model, rises[k - 1], tread, designs[k - 1], *ctx[:2])
             elif tier == "late":
                 tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
-            if tier == "deep":  # a step searched for this state, simulated as drawn (D81 (mixdeep))
+            if tier == "cross":  # a change of sign searched with the step after it (D91 (lowcross))
+                from ._mixed_cross import cross_tried
+
+                more = cross_tried(model, rises, tread, designs, k - 1, *ctx, state,
+                                   lambda t: (t, *step(t, state, k)), lambda t, s: step(t, s, k + 1))
+            elif tier == "deep":  # a step searched for this state, simulated as drawn (D81 (mixdeep))
                 more = deep_tried(model, rises, tread, k - 1, *ctx, lambda t: (t, *step(t, state, k)), state,
                                   lambda t, s: step(t, s, k + 1))
             else:
@@ -747,6 +754,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 else:
                     x = seen[-1][0] - seen[-1][1] / FALL_STRIDE
 
+        if cross and any(_mixed_cross.paired(t) for t in good):  # D91 (lowcross): the paired steps alone
+            return [t for t in good if _mixed_cross.paired(t)], last, used
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
                           + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
