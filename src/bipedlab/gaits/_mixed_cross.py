@@ -34,7 +34,7 @@ TIER = "cross"
 #: The joint search's budget: pair evaluations of one search (each one transition and up to
 #: ``len(next_tables)`` next steps simulated, ~5-8 steps), the starts it takes (the posed transitions
 #: scoring best alone), and the most searches one retry runs (in all, and at one step).
-CROSS_EVALS, CROSS_STARTS, MAX_CROSS, MAX_STEP_CROSS = 90, 3, 6, 2
+CROSS_EVALS, CROSS_STARTS, MAX_CROSS, MAX_STEP_CROSS = 150, 6, 6, 2
 #: The search stops at a clean pair whose worse score reaches this.
 CROSS_ENOUGH = 0.05
 #: The paces (times the step time) of the next step's design re-anchored at the transition's state, beside
@@ -46,7 +46,7 @@ DEBUG = None
 #: And every tabulated descent design's shape re-anchored there at these paces (a descent after it).
 NEXT_SHAPE_PACES = (1.0, 1.2, 1.4)
 #: The transitions scored as pairs before the simplex: the best-scoring alone of the searched tier's starts.
-PAIR_STARTS = 16
+PAIR_STARTS = 60
 _step_searches: dict = {}
 #: (step, the next step's start state rounded) -> the next-step tables that made a kept pair clean.
 _KEPT: dict = {}
