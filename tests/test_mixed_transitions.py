@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from bipedlab.control.computed_torque import ComputedTorque
+from bipedlab.gaits import _mixed_cross as MX
 from bipedlab.gaits import _mixed_transit as MT
 from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
@@ -32,14 +33,15 @@ def _margins_positive(m):
 
 def test_a_climb_onto_a_deep_descent_walks_and_without_the_second_search_is_refused():
     _margins_positive(_check_walk(_mixed(FORMERLY_REFUSED), FORMERLY_REFUSED))
-    saved = MT.retry
+    saved, cross = MT.retry, MX.retry
     MS._mixed_plan.cache_clear()
-    try:
+    try:  # without the second search (and without D91's cross retry after it)
         MT.retry = lambda model, rises, tread, refused: (_ for _ in ()).throw(refused)
+        MX.retry = MT.retry
         with pytest.raises(PlanRefused, match=r"step 2 \(onto a rise of -0.05 m from one of 0.09 m\)"):
             MS.mixed_staircase_gait(SMALL, FORMERLY_REFUSED, TREAD)
     finally:
-        MT.retry = saved
+        MT.retry, MX.retry = saved, cross
         MS._mixed_plan.cache_clear()
 
 
@@ -130,7 +132,8 @@ def test_staircases_refused_before_d83_walk(rises):
 CLIMBS = tuple(cm / 100.0 for cm in range(1, 12))
 DESCENTS = tuple(-cm / 100.0 for cm in range(7, 0, -1))
 #: The (climb, descent) pairs whose (c, c, d, d) is still refused (D83), and whose (d, d, c, c) is.
-REFUSED_UP_DOWN = {(0.01, -0.07), (0.01, -0.06), (0.02, -0.07), (0.04, -0.07), (0.07, -0.07), (0.07, -0.06)}
+#: D91 (lowcross): (0.02, -0.07) and (0.07, -0.06) walk by the cross tier (tests/test_mixed_cross.py).
+REFUSED_UP_DOWN = {(0.01, -0.07), (0.01, -0.06), (0.04, -0.07), (0.07, -0.07)}
 REFUSED_DOWN_UP = {(0.11, -0.01)}
 
 

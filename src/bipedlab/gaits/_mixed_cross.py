@@ -182,10 +182,16 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
         return s
 
     single = sorted(((alone(x)[1], i) for i, x in enumerate(starts)), reverse=True)
+    if not single or single[0][0] <= 0.0:  # no start's transition clean alone: no pair to search from
+        SEARCHED.append((j, 0, -10.0, 0, -10.0))
+        return []
     scored = sorted(((pair(starts[i]), i) for _, i in single[:PAIR_STARTS]), reverse=True)
     scored = [(v, starts[i]) for v, i in scored]
-    if found and max(f[0] for f in found) >= CROSS_ENOUGH:
-        scored = []  # a start's pair is good enough: no simplex
+    opening = scored[0][0] if scored else -10.0  # the best start's pair score
+    if found and max(f[0] for f in found) >= CROSS_ENOUGH or opening <= -3.0:
+        # a start's pair is good enough, or no start's transition is clean (the pair's search starts from
+        # a clean transition: the transition alone was searched by the second search's searched tier)
+        scored = []
     from scipy.optimize import minimize
 
     spent, _seen = [0], []
@@ -215,7 +221,7 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
         if found and max(f[0] for f in found) >= CROSS_ENOUGH:
             break
     best = max([-10.0] + [-o for o in _seen])
-    SEARCHED.append((j, spent[0], best, len(found)))
+    SEARCHED.append((j, spent[0], best, len(found), opening))
     out = []
     for _, t, nexts in sorted(found, key=lambda f: -f[0])[:4]:
         imp = t[1].impacts[0]
@@ -260,8 +266,6 @@ def retry(model, rises, tread, refused):
         _step_searches.clear()
         _KEPT.clear()
         _PAIRED.clear()
-        MT._searches[0] = 0  # the searched tier's own budget, spent by the second search before
-        MT._step_searches.clear()
         try:
             plan = MS._mixed_search(model, rises, tread, False, posed=1, cross=True)
         except PlanRefused as again:

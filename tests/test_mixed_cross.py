@@ -1,0 +1,92 @@
+"""A change of sign searched over two steps at once (docs/decisions.md D91 (lowcross)): the cross tier of a
+refused mixed plan's last retry (bipedlab.gaits._mixed_cross).
+
+Every walk is checked on the simulated trajectory (computed torque, lambda = 150, exact model, mu = 0.66)
+by test_stair_designs._check_walk: each impact admissible (Chevallereau eq. (20), (23) recomputed from the
+recorded impulse), the reaction inside the cone, no contact event, every foot on its own tread, the swing
+foot never below the staircase.
+"""
+
+import pytest
+
+from bipedlab.control.computed_torque import ComputedTorque
+from bipedlab.gaits import _mixed_cross as MX
+from bipedlab.gaits import _mixed_transit as MT
+from bipedlab.gaits import mixed_staircase as MS
+from bipedlab.gaits import stair_designs as SD
+from bipedlab.planning import PlanRefused
+from bipedlab.sim import simulate
+from bipedlab.sim.simulate import InitialState
+from bipedlab.terrain import Staircase
+from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
+
+#: Two 7 cm climbs onto two -0.06 m descents: refused by every search before D91 (the second search's
+#: transitions land, the descent after each slips or lands inadmissibly, arriving at 4.5-4.9 rad/s).
+FORMERLY_REFUSED = (0.07, 0.07, -0.06, -0.06)
+#: The grid's (c, c, d, d) rows the cross tier turned (D91): with those above, 149 of the 154 walk.
+TURNED = ((0.07, 0.07, -0.06, -0.06), (0.02, 0.02, -0.07, -0.07))
+
+
+def _margins_positive(m):
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+def _walk(plan, rises):
+    """The plan walked as ``bipedlab walk`` walks it (computed torque on the exact model, mu = 0.66)."""
+    ct = ComputedTorque(SMALL, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
+    return simulate(SMALL, ct, initial=InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0)),
+                    terrain=Staircase(rises=rises, tread=TREAD, start=0.2), steps=len(rises), mu=SD.MU,
+                    contact="record")  # fmt: skip
+
+
+def test_the_cross_retry_walks_a_formerly_refused_change_of_sign():
+    """The retry alone (its search aimed at the change of sign before the refused step 3): it plans, the
+    transition it chose is one of its clean pairs (the step after it clean from the state it leaves), and the
+    plan walks every stair clean on the trajectory."""
+    refused = PlanRefused("mixed staircase 0.07, 0.07, -0.06, -0.06: step 3 (onto a rise of -0.06 m from one "
+                          "of -0.06 m) would land with an inadmissible impact")  # fmt: skip
+    MX.CROSSED.clear()
+    MX.SEARCHED.clear()
+    plan = MX.retry(SMALL, FORMERLY_REFUSED, TREAD, refused)
+    assert MX.CROSSED[-1][:2] == (FORMERLY_REFUSED, "planned")
+    assert MX.SEARCHED and MX.SEARCHED[0][0] == 2 and MX.SEARCHED[0][3] > 0  # step 2: clean pairs found
+    assert len(plan.reference.tables) == len(FORMERLY_REFUSED)
+    _margins_positive(_check_walk(_walk(plan, FORMERLY_REFUSED), FORMERLY_REFUSED))
+
+
+def test_the_retry_aims_at_the_changes_of_sign_before_the_refused_step():
+    assert MX.aims((0.07, 0.07, -0.06, -0.06), 3) == {2}
+    assert MX.aims((0.07, 0.07, -0.06, -0.06), 2) == {2}
+    assert MX.aims((0.07, 0.07, -0.06, -0.06), -1) == frozenset()
+    assert MX.aims((0.05, -0.02, -0.02, -0.02, 0.05, 0.05), 4) == {4}  # step 1 is 3 steps before
+    assert MX.aims((0.05, -0.02, -0.02, -0.02, 0.05, 0.05), 3) == {1}
+    assert MX.aims((0.05, 0.06, 0.07), 2) == frozenset()  # one sign: no change to aim at
+    with pytest.raises(PlanRefused, match="first"):  # one sign: the refusal as it was, nothing searched
+        MX.retry(SMALL, (0.05, 0.06, 0.07), TREAD, PlanRefused("first"))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rises", TURNED)
+def test_the_grid_rows_the_cross_tier_turned_walk_and_are_refused_without_it(rises):
+    MS._mixed_plan.cache_clear()
+    _margins_positive(_check_walk(_mixed(rises), rises))
+    assert MX.CROSSED[-1][:2] == (rises, "planned")
+    saved = MX.retry
+    MS._mixed_plan.cache_clear()
+    try:
+        MX.retry = lambda model, rises, tread, refused: (_ for _ in ()).throw(refused)
+        with pytest.raises(PlanRefused, match=r"mixed staircase .*: step [23] \(onto a rise of -0.0[67] m"):
+            MS.mixed_staircase_gait(SMALL, rises, TREAD)
+    finally:
+        MX.retry = saved
+        MS._mixed_plan.cache_clear()
+
+
+@pytest.mark.slow
+def test_a_plan_the_second_search_finds_is_not_the_cross_retry_s():
+    """(0.09, 0.09, -0.05, -0.05) plans by D83's second search: the cross retry is not reached."""
+    MS._mixed_plan.cache_clear()
+    MX.CROSSED.clear()
+    MS.mixed_staircase_gait(SMALL, (0.09, 0.09, -0.05, -0.05), TREAD)
+    assert not MX.CROSSED and MT.RETRIED[-1][1] == "planned"
+    MS._mixed_plan.cache_clear()
