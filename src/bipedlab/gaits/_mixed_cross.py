@@ -20,9 +20,9 @@ score of the step after it among a few candidates re-anchored at the state the t
 next steps that made them so (:data:`_KEPT`), which it returns as the next step's candidates where the
 plan asks it there (the plan checks each as its own candidates, and the whole plan's walk checks all).
 
-Only in the plan's last retry (:func:`retry`), after the search, the junction retry and the second
-search of :mod:`._mixed_transit` have all refused: every plan that walked before is unchanged bit for
-bit. Every simulation goes through the plan's ``step`` closure (counted in its ``sims``).
+Only in the plan's last retry (:func:`retry`), after the search, the junction retry, the second search
+of :mod:`._mixed_transit` and the deep retry have all refused: every plan that walked before is unchanged
+bit for bit. Every simulation goes through the plan's ``step`` closure (counted in its ``sims``).
 """
 
 from __future__ import annotations
