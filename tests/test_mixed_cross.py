@@ -18,12 +18,12 @@ from bipedlab.planning import PlanRefused
 from bipedlab.sim import simulate
 from bipedlab.sim.simulate import InitialState
 from bipedlab.terrain import Staircase
-from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
+from test_stair_designs import SMALL, TREAD, _check_walk
 
 #: Two 7 cm climbs onto two -0.06 m descents: refused by every search before D91 (the second search's
 #: transitions land, the descent after each slips or lands inadmissibly, arriving at 4.5-4.9 rad/s).
 FORMERLY_REFUSED = (0.07, 0.07, -0.06, -0.06)
-#: The grid's (c, c, d, d) rows the cross tier turned (D91): with those above, 149 of the 154 walk.
+#: The grid's (c, c, d, d) rows the cross tier turned (D91), given the retry budget they need.
 TURNED = ((0.07, 0.07, -0.06, -0.06), (0.02, 0.02, -0.07, -0.07))
 
 
@@ -65,18 +65,24 @@ def test_the_retry_aims_at_the_changes_of_sign_before_the_refused_step():
         MX.retry(SMALL, (0.05, 0.06, 0.07), TREAD, PlanRefused("first"))
 
 
+#: The retries' budget (simulated steps, D89 (budget)) the turned rows need: 3030-3760 spent (the cross
+#: search 1510-3170 of it), above the default's 2000 for 4 stairs, under which they are refused.
+TURNED_BUDGET = 4000
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("rises", TURNED)
 def test_the_grid_rows_the_cross_tier_turned_walk_and_are_refused_without_it(rises):
     MS._mixed_plan.cache_clear()
-    _margins_positive(_check_walk(_mixed(rises), rises))
+    plan = MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=TURNED_BUDGET)
     assert MX.CROSSED[-1][:2] == (rises, "planned")
+    _margins_positive(_check_walk(_walk(plan, rises), rises))
     saved = MX.retry
     MS._mixed_plan.cache_clear()
     try:
         MX.retry = lambda model, rises, tread, refused: (_ for _ in ()).throw(refused)
         with pytest.raises(PlanRefused, match=r"mixed staircase .*: step [23] \(onto a rise of -0.0[67] m"):
-            MS.mixed_staircase_gait(SMALL, rises, TREAD)
+            MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=TURNED_BUDGET)
     finally:
         MX.retry = saved
         MS._mixed_plan.cache_clear()
