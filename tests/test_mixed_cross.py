@@ -10,6 +10,7 @@ foot never below the staircase.
 import pytest
 
 from bipedlab.control.computed_torque import ComputedTorque
+from bipedlab.gaits import _mixed_budget as MB
 from bipedlab.gaits import _mixed_cross as MX
 from bipedlab.gaits import _mixed_transit as MT
 from bipedlab.gaits import mixed_staircase as MS
@@ -66,15 +67,17 @@ def test_the_retry_aims_at_the_changes_of_sign_before_the_refused_step():
 
 
 #: The retries' budget (simulated steps, D89 (budget)) the turned rows need: 3030-3760 spent (the cross
-#: search 1510-3170 of it), above the default's 2000 for 4 stairs, under which they are refused.
+#: search 1510-3170 of it), above D89's floor of 2000 for 4 stairs (under which they are refused), within
+#: the floor since D91 (4000): they plan under the default budget.
 TURNED_BUDGET = 4000
+assert MB.limit_for(len(TURNED[0])) >= TURNED_BUDGET
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("rises", TURNED)
 def test_the_grid_rows_the_cross_tier_turned_walk_and_are_refused_without_it(rises):
     MS._mixed_plan.cache_clear()
-    plan = MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=TURNED_BUDGET)
+    plan = MS.mixed_staircase_gait(SMALL, rises, TREAD)  # the default budget (D91's floor)
     assert MX.CROSSED[-1][:2] == (rises, "planned")
     _margins_positive(_check_walk(_walk(plan, rises), rises))
     saved = MX.retry

@@ -27,7 +27,9 @@ from contextlib import contextmanager
 #: build included, costs ~3.5-4.5 ms of CPU on the C core). The most a retried plan of the tests spent:
 #: 113.5 a stair (100 uniform descents, seed 3, the deep retry: 11350), 109 (50, seed 3: 5461), 93 (the
 #: junction stop's 1 cm walk: 4663), 395 for 3 stairs (a transit retry); 150 a stair leaves a third more.
-RETRY_PER_STAIR, RETRY_LEAST, RETRY_MOST = 150, 2000, 30000
+#: The floor, 4000 since D91 (lowcross; 2000 in D89): the cross tier's two grid rows spend 3030 and 3760
+#: for 4 stairs; a refused 4-stair staircase then costs at most ~12 s of CPU (D91).
+RETRY_PER_STAIR, RETRY_LEAST, RETRY_MOST = 150, 4000, 30000
 
 
 class BudgetSpent(Exception):
