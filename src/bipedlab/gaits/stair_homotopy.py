@@ -65,6 +65,14 @@ MIDDLE, STONES = {1: 0.10, -1: -0.03}, 3
 #: A design found at the target that does not walk VERIFY_STEPS stairs is searched once more, scored on
 #: LONG_SCORE_STEPS steps (the later trip inside the score).
 LONG_SCORE_STEPS = 20
+#: A climb's search vector grows where a point fails (docs/decisions.md D95 (homotopy2)): a row of 10
+#: values (the swing's timing frozen at :data:`~bipedlab.gaits.tzafestas.STAIR_DESIGN`'s) is searched again
+#: with the swing's timing free (13 values, D64), one of 13 with the starting step's fall free too (17).
+#: A 10-value design continued far from its biped stalls at a margin of -0.000: the stride is put back on
+#: the tread by ``reach`` alone, and the new stance foot then slips just after the first impact (the
+#: friction term of :func:`~bipedlab.gaits.stair_designs.walk_margin` binds); the fall's timing shortens
+#: the stride without it. The freed search has FREED_ITER times the simulations (more dimensions).
+FREED_LENGTHS, FREED_ITER = (13, 17), 3
 
 
 def score_steps(rise):
@@ -208,6 +216,156 @@ def _source_design(src, rise, tread):
     return tuple(SD._with_push(src.name, rise, tread, x)) if rise < 0.0 else x
 
 
+def _freed(x, rise):
+    """The climb vector ``x`` with the next group of the swing's timing free (:data:`FREED_LENGTHS`: 10 -> 13,
+    13 -> 17 values, the new ones at the values a shorter row walks with, so the design is unchanged), or
+    None where all are free already or ``rise`` is a descent (its rows have no such group)."""
+    from . import stair_designs as SD
+
+    longer = [n for n in FREED_LENGTHS if n > len(x)]
+    if rise <= 0.0 or not longer:
+        return None
+    return SD._climb_row(np.asarray(x, float), longer[0])
+
+
+def binding_terms(result, rise, tread, steps, mu=None) -> dict:
+    """The terms of :func:`~bipedlab.gaits.stair_designs.walk_margin` one by one, each scaled as it is there:
+    ``impulse`` (the impacts' cone margins, Chevallereau et al. 2004, eq. (20), / 10 N s), ``liftoff`` (the
+    trailing foot's vertical velocity at each impact / 1 cm/s), ``friction`` (mu F_n - |F_t| over the
+    support phases / 10 % of the weight), ``normal`` (F_n, likewise), ``stride`` (the limit cycle's stride
+    within STRIDE_TOLERANCE of the tread, as a fraction), ``nose`` (going down only) and ``events`` (the
+    count of contact events the margin is docked 0.1 for). Which term is the least says what binds where a
+    continuation stalls (``walk_margin`` is their minimum for a walk that made its steps)."""
+    from . import stair_designs as SD
+
+    mu = SD.MU if mu is None else mu
+    imps = [i for i in result.impacts if abs(i.step_height - rise) < 1e-6]
+    if not imps:
+        return {"steps made": 0}
+    ft, fn = result.reaction[:, 0], result.reaction[:, 1]
+    ok = np.isfinite(fn)
+    w = 0.1 * result.total_mass * result.gravity
+    stride = float(np.mean([i.step_length for i in imps[-3:]]))
+    out = {"impulse": min(min(i.margins[0], i.margins[1]) / 10.0 for i in imps),
+           "liftoff": min(i.margins[2] * 100.0 for i in imps),
+           "friction": float(np.min(mu * fn[ok] - np.abs(ft[ok]))) / w,
+           "normal": float(np.min(fn[ok])) / w,
+           "stride": (SD.STRIDE_TOLERANCE - abs(stride - tread)) / SD.STRIDE_TOLERANCE}  # fmt: skip
+    if rise < 0.0:
+        out["nose"] = (SD.nose_clearance(result, tread) - SD.NOSE_CLEARANCE) / SD.NOSE_CLEARANCE
+    kinds = ("SCUFF", "PENETRATION", "TRIP")
+    kinds += ("SLIP", "LIFTOFF", "INADMISSIBLE_IMPACT") if rise < 0.0 else ()
+    out["events"] = sum(len(result.events_of(k)) for k in kinds)
+    return out
+
+
+def _binding(model, rise, tread, x, steps):
+    """The least term of the walk of design ``x`` (:func:`binding_terms`), as words for a refusal."""
+    from . import stair_designs as SD
+
+    try:
+        r = SD.simulate_design(model, rise, tread, SD._options(x, rise), steps=steps)
+    except ValueError as e:
+        return f"no walk ({e})"
+    t = binding_terms(r, rise, tread, steps)
+    t.pop("events", None)
+    k = min(t, key=t.get)
+    return f"{k} {t[k]:.3f}"
+
+
+#: The stride corrector (:func:`stride_by_timing`): stop within STRIDE_FIT (m) of the tread, after at most
+#: TIMING_ITERS walks; the swing hip's rise ends at least TIMING_GAP (of the step time) before the fall.
+STRIDE_FIT, TIMING_ITERS, TIMING_GAP = 2e-4, 6, 1e-3
+#: The fall's end moves this much per unit of the corrector's parameter past the swing hip's room: the
+#: stride shortens about 1.7 mm per 0.01 of ``swing_fraction`` and 8 mm per 0.01 of ``descent_end``
+#: (tzafestas-small's 0.10 m climb, toward a +-20 % copy), so one unit moves the stride alike on both.
+END_PER_UNIT = 0.2
+
+
+def _timing(x, s):
+    """The climb vector ``x`` (13 or more values) moved ``s`` along the corrector's path: ``swing_fraction``
+    up by ``s`` until it meets the fall's start (less TIMING_GAP), then ``descent_end`` earlier by
+    END_PER_UNIT per unit past it; ``s`` < 0 delays the swing hip's rise (a longer stride)."""
+    from . import stair_designs as SD
+
+    n = len(SD.SEARCHED)
+    y = np.array(x, float)
+    room = y[n + 1] - TIMING_GAP - y[n]
+    y[n] += min(s, room)
+    if s > room:
+        y[n + 2] -= END_PER_UNIT * (s - room)
+    return y
+
+
+def stride_by_timing(model, rise, tread, x, steps, *, iters=TIMING_ITERS):
+    """The climb design ``x`` with its limit cycle's stride put back on the tread by the swing's timing: a
+    secant on :func:`_timing`'s parameter (the swing hip's rise earlier, then the fall's end earlier).
+
+    Where a continuation stalls at a margin of -0.000, the search's own corrector (a secant on ``reach``,
+    :func:`~bipedlab.gaits.stair_designs.search_design`) puts the stride on the tread by a longer reach,
+    and the new stance foot slips just after the first impact: the friction term and the stride term
+    of :func:`~bipedlab.gaits.stair_designs.walk_margin` trade against each other at a kink the simplex
+    does not leave. The fall's timing shortens the stride with the stance foot's friction to spare
+    (docs/decisions.md D64's observation, D95 (homotopy2)). ``x`` of 10 values is first given its swing's
+    timing (:func:`_freed`). Returns (design, stride error in m or None where no walk made its steps,
+    walks)."""
+    from . import stair_designs as SD
+
+    x = np.asarray(x, float)
+    if len(x) < FREED_LENGTHS[0]:
+        x = _freed(x, rise)
+    walks = [0]
+
+    def err(s):
+        walks[0] += 1
+        try:
+            r = SD.simulate_design(model, rise, tread, SD._options(_timing(x, s), rise), steps=steps)
+        except ValueError:
+            return None
+        imps = [i for i in r.impacts if abs(i.step_height - rise) < 1e-6][1:]
+        return None if len(imps) < 3 else float(np.mean([i.step_length for i in imps[-3:]]) - tread)
+
+    a, ea = 0.0, err(0.0)
+    if ea is None or abs(ea) < STRIDE_FIT:
+        return x, ea, walks[0]
+    b = a + ea / 0.17  # the stride shortens about 0.17 m per unit (1.7 mm per 0.01 of swing_fraction)
+    eb = None
+    for _ in range(iters):
+        eb = err(b)
+        if eb is None or abs(eb) < STRIDE_FIT or eb == ea:
+            break
+        a, ea, b = b, eb, b - eb * (b - a) / (eb - ea)
+    if eb is None or abs(eb) > abs(ea):
+        return _timing(x, a), ea, walks[0]
+    return _timing(x, b), eb, walks[0]
+
+
+def _search_point(point, h, d, x, steps, maxiter, need, log):
+    """One point's search from ``x``; where its best is below ``need`` and ``h`` is a climb, searched again
+    from ``x`` with the stride put back on the tread by the swing's timing (:func:`stride_by_timing`,
+    which frees it in a row of 10 values), and where that fails too, with the starting step's fall free
+    as well (:func:`_freed`, FREED_ITER times as long); the best is kept. Returns (design, margin,
+    simulations)."""
+    from . import stair_designs as SD
+
+    y, m, n, _ = SD.search_design(point, h, d, x, steps=steps, maxiter=maxiter)
+    if m >= need or h <= 0.0:
+        return y, m, n
+    z, e, k = stride_by_timing(point, h, d, x, steps)
+    y2, m2, k2, _ = SD.search_design(point, h, d, z, steps=steps, maxiter=maxiter)
+    n += k + k2
+    tried = f"stride by timing ({'no walk' if e is None else f'{1000 * e:+.1f} mm'}) {m2:.3f}"
+    if m2 < need and (w := _freed(z, h)) is not None:
+        y3, m3, k3, _ = SD.search_design(point, h, d, w, steps=steps, maxiter=FREED_ITER * maxiter)
+        n += k3
+        tried += f"; with {len(w)} free {m3:.3f}"
+        if m3 > m2:
+            y2, m2 = y3, m3
+    if log is not None:
+        log(f"{point.name}, rise {h:+.3f} m: {len(x)} values {m:.3f}; {tried}")
+    return (y2, m2, n) if m2 > m else (y, m, n)
+
+
 def _verified(target, h, d, x, maxiter, log, name, rescore=True):
     """The design ``x`` rounded as a table row and walked :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS`
     stairs on ``target`` (:func:`_verify`); where that walk is not clean with a positive margin and
@@ -283,14 +441,14 @@ def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=Non
     x = np.asarray(_source_design(src, h, d), float)
     steps_ = score_steps(h)
     t0, n = time.process_time(), 0
-    t, step, path, best = 0.0, FIRST_STEP, [], -math.inf
+    t, step, path, best, best_at = 0.0, FIRST_STEP, [], -math.inf, None
     while t < 1.0 - 1e-12:
         u = min(1.0, t + step)
         point = model_path(src, model, u)
-        y, m, k, _ = SD.search_design(point, h, d, x, steps=steps_, maxiter=maxiter)
-        n += k
         # descents keep D86's rule (every point at the table's margin): they walk the line in 3 points
         need = SD.MIN_MARGIN if u >= 1.0 or h < 0.0 else PATH_MARGIN
+        y, m, k = _search_point(point, h, d, x, steps_, maxiter, need, log)
+        n += k
         if m < need and step / 2.0 < LEAST_STEP:  # the last try: a longer search, same point
             y, m, k, _ = SD.search_design(point, h, d, x, steps=steps_, maxiter=RESCUE_ITER * maxiter)
             n += k
@@ -301,13 +459,16 @@ def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=Non
             t, x, step = u, np.asarray(y, float), min(GROWTH * step, 1.0)
             path.append(round(t, 4))
             continue
-        best = max(best, m)
+        if m > best:
+            best, best_at = m, (point, y)
         step /= 2.0
         if step < LEAST_STEP:
+            binds = _binding(best_at[0], h, d, best_at[1], steps_)
             raise PlanRefused(f"rise {h:g} m at tread {d:g} m: {src.name}'s design continued toward "
                               f"{model.name} stalls {100 * t:.1f} % of the way (the next {200 * step:.2g} % "
                               f"finds no design with margin {need}, nor a search {RESCUE_ITER}x "
-                              f"as long; best {best:.3f}, {n} simulations)")  # fmt: skip
+                              f"as long; best {best:.3f}, least term there: {binds}; "
+                              f"{n} simulations)")  # fmt: skip
     # a climb that trips after the scored steps is scored on more (descents keep D86's rule)
     row, margin, ok, first, m, k = _verified(model_path(src, model, 1.0), h, d, x, maxiter, log, model.name,
                                              rescore=h > 0.0)  # fmt: skip
@@ -349,7 +510,7 @@ def continue_in_rise(
     r, step, sign = design.rise, RISE_STEP, 1.0 if h > design.rise else -1.0
     while abs(h - r) > 1e-9:  # the rise step adapts as the step along the way does
         u = round(r + sign * min(step, abs(h - r)), 5)
-        y, m, k, _ = SD.search_design(target, u, tread, x, steps=score_steps(u), maxiter=maxiter)
+        y, m, k = _search_point(target, u, tread, x, score_steps(u), maxiter, SD.MIN_MARGIN, log)
         n += k
         if log is not None:
             log(f"{model.name}: rise {design.rise:+.3f} -> {u:+.4f} m, margin {m:.3f}")
