@@ -15,6 +15,7 @@ from bipedlab.control.computed_torque import ComputedTorque
 from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits import stair_homotopy as H
+from bipedlab.planning.planner import PlanRefused
 from bipedlab.sim import simulate
 from bipedlab.terrain import Staircase
 from stair_checks import assert_clean_descent, assert_clean_flight
@@ -244,3 +245,87 @@ def test_a_gap_between_separate_searches_is_mended_from_one_family():
     H.register_stair_designs(mine, mended)
     for rise in (0.09, 0.095):
         assert_clean_flight(walk(mine, rise, tread), rise, 20, tread, mine, MU)
+
+
+def _stride_error(model, rise, tread, x, steps=8):
+    """The limit cycle's stride less the tread (m), recomputed from a fresh walk's impacts (the last three
+    steps of ``steps``, as walk_margin reads it)."""
+    r = SD.simulate_design(model, rise, tread, SD._options(x, rise), steps=steps)
+    imps = [i for i in r.impacts if abs(i.step_height - rise) < 1e-6]
+    assert len(imps) == steps
+    return float(np.mean([i.step_length for i in imps[-3:]])) - tread, r
+
+
+def test_the_timing_path_moves_the_swing_hip_then_the_fall_and_keeps_their_order():
+    n = len(SD.SEARCHED)
+    x = H._freed(np.array(SD.STAIR_TABLE[("tzafestas-small", 10, 362)][0]), 0.10)
+    assert len(x) == 13 and H._freed(x, 0.10).shape == (17,) and H._freed(x, -0.03) is None
+    assert H._freed(H._freed(x, 0.10), 0.10) is None
+    room = x[n + 1] - H.TIMING_GAP - x[n]
+    for s in (-0.05, 0.0, 0.5 * room, room, room + 0.01, room + 0.1):
+        y = H._timing(x, s)
+        assert np.array_equal(y[:n], x[:n]) and y[n + 1] == x[n + 1]  # reach and the rest untouched
+        assert y[n] <= y[n + 1] - H.TIMING_GAP + 1e-12  # the hip's rise ends before the fall
+        assert y[n] == pytest.approx(x[n] + min(s, room))
+        assert y[n + 2] == pytest.approx(x[n + 2] - H.END_PER_UNIT * max(s - room, 0.0))
+
+
+def test_the_stride_corrector_puts_the_stride_back_on_the_tread_by_the_timing_alone():
+    """The small biped's 0.10 m design with its swing hip's rise 0.04 of the step later (a stride ~4 mm
+    long, over STRIDE_TOLERANCE): the corrector brings the stride within STRIDE_FIT of the tread, checked
+    on a fresh walk, moving only the swing's timing, and the walk's least term is not the stride."""
+    rise, tread, n = 0.10, 0.362, len(SD.SEARCHED)
+    x = H._freed(np.array(SD.STAIR_TABLE[("tzafestas-small", 10, 362)][0]), rise)
+    x[n] -= 0.04
+    before, _ = _stride_error(SMALL, rise, tread, x)
+    assert abs(before) > SD.STRIDE_TOLERANCE
+    y, e, walks = H.stride_by_timing(SMALL, rise, tread, x, 8)
+    after, r = _stride_error(SMALL, rise, tread, y)
+    assert abs(after) < H.STRIDE_FIT and after == pytest.approx(e, abs=1e-9) and walks <= H.TIMING_ITERS + 1
+    assert np.array_equal(y[:n], x[:n]) and y[n] <= y[n + 1] - H.TIMING_GAP + 1e-12
+    terms = H.binding_terms(r, rise, tread, 8)
+    assert terms["stride"] > 0.8 and terms["friction"] > 0.0 and terms["events"] == 0
+    # the terms are walk_margin's: their least is its value for a walk that made its steps
+    least = min(v for k, v in terms.items() if k != "events")
+    assert least == pytest.approx(SD.walk_margin(r, rise, tread, 8))
+
+
+def benchmark_copy(size, draw, seed=86):
+    """The ``draw``-th random copy of the small biped in benchmarks/stair_homotopy.py's default sample
+    (seed 86, one copy per size of 0.1, 0.2, 0.3 in turn): ``size`` its bound, the draws before it taken."""
+    rng = np.random.default_rng(seed)
+    for s in (0.1, 0.2, 0.3)[:draw]:
+        rng.uniform(-math.log1p(s), math.log1p(s), 12)  # a copy's 12 factors (4 kinds x 3 segments)
+    span = math.log1p(size)
+    f = {w: {s: float(math.exp(rng.uniform(-span, span))) for s in ("shank", "thigh", "torso")}
+         for w in ("mass", "length", "com", "inertia")}  # fmt: skip
+    m = SMALL.perturbed(**f)
+
+    def on_link(s):
+        return dataclasses.replace(s, com=min(s.com, 0.95 * s.length))
+
+    return dataclasses.replace(m, name=f"my-small-{size:.2f}-0", torso=on_link(m.torso),
+                               legs=tuple(tuple(on_link(s) for s in leg) for leg in m.legs))  # fmt: skip
+
+
+@pytest.mark.slow
+@pytest.mark.usefixtures("restore_registries")
+def test_a_20_percent_copy_climbs_10_cm_where_the_plain_search_stalls_on_friction(monkeypatch):
+    """The +-20 % copy of the benchmark's sample (D87: refused, stalls at 84.4 % with best margin -0.000) at
+    0.10 m: with the stride corrector (D95 (homotopy2)) its design is found and walks 20 stairs clean on
+    the simulated trajectory through the ordinary stair gait; with each point searched as before (the
+    search alone), it stalls, and the refusal names the friction term as the one that binds."""
+    mine, rise, tread = benchmark_copy(0.2, 1), 0.10, 0.362
+    assert mine.torso.mass != SMALL.torso.mass
+    designs = H.design_stairs(mine, (rise,), tread)
+    assert not designs.refused and designs.designs[0].margin > 0.0 and len(designs.designs[0].row) >= 13
+    H.register_stair_designs(mine, designs)
+    assert_clean_flight(walk(mine, rise, tread), rise, 20, tread, mine, MU)
+
+    def plain(point, h, d, x, steps, maxiter, need, log):
+        y, m, n, _ = SD.search_design(point, h, d, x, steps=steps, maxiter=maxiter)
+        return y, m, n
+
+    monkeypatch.setattr(H, "_search_point", plain)
+    with pytest.raises(PlanRefused, match=r"stalls .* least term there: friction -0\.0"):
+        H.continue_design(mine, rise, tread)
