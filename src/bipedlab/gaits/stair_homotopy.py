@@ -12,9 +12,12 @@ to the target's, each point's design searched (:func:`~bipedlab.gaits.stair_desi
 Nelder-Mead on the walk's worst margin) from the point before. The step along the line adapts: it
 halves where a point's best design falls below :data:`PATH_MARGIN` (the target's, below the table's
 margin) and grows after each success, so a sensitive climb takes short steps where the design changes
-fast. Where the model's way stalls, the rise is reached in rise instead, from another rise's design on
-the model (:func:`continue_in_rise`), and :func:`design_stairs` mends the gaps between rows of separate
-searches by continuing one row to the other's rise.
+fast. A climb's point that fails is searched again with its stride put back on the tread by the swing's
+timing (:func:`stride_by_timing`) rather than by the reach alone, which makes the stance foot slip just
+after the first impact (the friction term of the walk's margin binding at -0.000, D95 (homotopy2)); and
+with the starting step's fall free too. Where the model's way stalls, the rise is reached in rise
+instead, from another rise's design on the model (:func:`continue_in_rise`), and :func:`design_stairs`
+mends the gaps between rows of separate searches by continuing one row to the other's rise.
 
 A design found at the target is kept as the tables keep theirs: it must also walk
 :data:`~bipedlab.gaits.stair_designs.VERIFY_STEPS` stairs on the exact model under computed torque with
@@ -36,7 +39,8 @@ import numpy as np
 from .. import _validation as check
 
 __all__ = ["ContinuedDesign", "StairDesigns", "model_path", "continue_design", "design_stairs",
-           "register_stair_designs", "continue_in_rise", "CATALOGUE_SOURCES"]  # fmt: skip
+           "register_stair_designs", "continue_in_rise", "stride_by_timing", "binding_terms",
+           "CATALOGUE_SOURCES"]  # fmt: skip
 
 #: The catalogue bipeds a design can be continued from (the ones with stair tables).
 CATALOGUE_SOURCES = ("tzafestas-small", "tzafestas-human")
