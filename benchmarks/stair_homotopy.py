@@ -3,6 +3,7 @@
     nice python benchmarks/stair_homotopy.py                       # the default sample (small)
     nice python benchmarks/stair_homotopy.py --random 2 --sizes 0.1,0.3 --rises 0.06,0.10,-0.03
     nice python benchmarks/stair_homotopy.py --single torso-mass-1.3 --rises 0.05,0.06,0.07
+    nice python benchmarks/stair_homotopy.py --random 3 --single none --rises 0.06,0.10 --plain  # before D95
 
 A seeded sample of bipeds: copies of tzafestas-small (tread 0.362 m) whose every segment's mass, length,
 centre of mass and inertia is multiplied by a log-uniform factor within +-``size`` (the legs kept alike:
@@ -83,7 +84,17 @@ def main(argv=None):
     ap.add_argument("--human", type=int, default=0, help="tzafestas-human copies (±10 %%, tread 0.533 m)")
     ap.add_argument("--rises", default="0.06,0.10,-0.03", help="comma-separated rises (m, whole cm)")
     ap.add_argument("--maxiter", type=int, default=H.MAXITER)
+    ap.add_argument("--plain", action="store_true",
+                    help="each point searched alone, as before D95 (no stride corrector, no freed timing)")
     a = ap.parse_args(argv)
+    if a.plain:  # the search alone at every point: the code before the stride corrector, for comparison
+        from bipedlab.gaits import stair_designs as SD
+
+        def plain(point, h, d, x, steps, maxiter, need, log):
+            y, m, n, _ = SD.search_design(point, h, d, x, steps=steps, maxiter=maxiter)
+            return y, m, n
+
+        H._search_point = plain
     a.sizes = [float(s) for s in a.sizes.split(",") if s]
     a.single = [] if a.single in ("", "none") else a.single.split(",")
     for s in a.single:
