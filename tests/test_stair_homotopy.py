@@ -285,9 +285,12 @@ def test_the_stride_corrector_puts_the_stride_back_on_the_tread_by_the_timing_al
     assert np.array_equal(y[:n], x[:n]) and y[n] <= y[n + 1] - H.TIMING_GAP + 1e-12
     terms = H.binding_terms(r, rise, tread, 8)
     assert terms["stride"] > 0.8 and terms["friction"] > 0.0 and terms["events"] == 0
-    # the terms are walk_margin's: their least is its value for a walk that made its steps
+    # the terms are walk_margin's and the edges' clearance: their least is the climb's margin
     least = min(v for k, v in terms.items() if k != "events")
-    assert least == pytest.approx(SD.walk_margin(r, rise, tread, 8))
+    assert least == pytest.approx(H.climb_margin(r, rise, tread, 8))
+    assert least == pytest.approx(min(SD.walk_margin(r, rise, tread, 8), terms["corner"]))
+    corner = SD.corner_clearance(r, (rise,) * 10, tread)
+    assert terms["corner"] == pytest.approx(corner / H.CORNER_CLEARANCE - 1.0) and corner > 0.0
 
 
 def benchmark_copy(size, draw, seed=86):

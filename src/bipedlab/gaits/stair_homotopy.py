@@ -237,9 +237,10 @@ def binding_terms(result, rise, tread, steps, mu=None) -> dict:
     ``impulse`` (the impacts' cone margins, Chevallereau et al. 2004, eq. (20), / 10 N s), ``liftoff`` (the
     trailing foot's vertical velocity at each impact / 1 cm/s), ``friction`` (mu F_n - |F_t| over the
     support phases / 10 % of the weight), ``normal`` (F_n, likewise), ``stride`` (the limit cycle's stride
-    within STRIDE_TOLERANCE of the tread, as a fraction), ``nose`` (going down only) and ``events`` (the
-    count of contact events the margin is docked 0.1 for). Which term is the least says what binds where a
-    continuation stalls (``walk_margin`` is their minimum for a walk that made its steps)."""
+    within STRIDE_TOLERANCE of the tread, as a fraction), ``nose`` (going down) or ``corner`` (going up:
+    the edges' clearance of :func:`climb_margin`), and ``events`` (the count of contact events the margin
+    is docked 0.1 for). Which term is the least says what binds where a continuation stalls; for a walk
+    that made its steps their least is :func:`climb_margin` (``walk_margin`` going down)."""
     from . import stair_designs as SD
 
     mu = SD.MU if mu is None else mu
@@ -257,6 +258,9 @@ def binding_terms(result, rise, tread, steps, mu=None) -> dict:
            "stride": (SD.STRIDE_TOLERANCE - abs(stride - tread)) / SD.STRIDE_TOLERANCE}  # fmt: skip
     if rise < 0.0:
         out["nose"] = (SD.nose_clearance(result, tread) - SD.NOSE_CLEARANCE) / SD.NOSE_CLEARANCE
+    else:
+        c = SD.corner_clearance(result, (rise,) * (steps + 2), tread)
+        out["corner"] = (c - CORNER_CLEARANCE) / CORNER_CLEARANCE
     kinds = ("SCUFF", "PENETRATION", "TRIP")
     kinds += ("SLIP", "LIFTOFF", "INADMISSIBLE_IMPACT") if rise < 0.0 else ()
     out["events"] = sum(len(result.events_of(k)) for k in kinds)
@@ -350,17 +354,16 @@ def _search_point(point, h, d, x, steps, maxiter, need, log):
     which frees it in a row of 10 values), and where that fails too, with the starting step's fall free
     as well (:func:`_freed`, FREED_ITER times as long); the best is kept. Returns (design, margin,
     simulations)."""
-    from . import stair_designs as SD
 
-    y, m, n, _ = SD.search_design(point, h, d, x, steps=steps, maxiter=maxiter)
+    y, m, n, _ = search_point(point, h, d, x, steps=steps, maxiter=maxiter)
     if m >= need or h <= 0.0:
         return y, m, n
     z, e, k = stride_by_timing(point, h, d, x, steps)
-    y2, m2, k2, _ = SD.search_design(point, h, d, z, steps=steps, maxiter=maxiter)
+    y2, m2, k2, _ = search_point(point, h, d, z, steps=steps, maxiter=maxiter)
     n += k + k2
     tried = f"stride by timing ({'no walk' if e is None else f'{1000 * e:+.1f} mm'}) {m2:.3f}"
     if m2 < need and (w := _freed(z, h)) is not None:
-        y3, m3, k3, _ = SD.search_design(point, h, d, w, steps=steps, maxiter=FREED_ITER * maxiter)
+        y3, m3, k3, _ = search_point(point, h, d, w, steps=steps, maxiter=FREED_ITER * maxiter)
         n += k3
         tried += f"; with {len(w)} free {m3:.3f}"
         if m3 > m2:
@@ -381,7 +384,7 @@ def _verified(target, h, d, x, maxiter, log, name, rescore=True):
     margin, ok = _verify(target, h, d, row)
     first, score, n = margin, None, 0
     if not (ok and margin > 0.0) and rescore:
-        y, score, n, _ = SD.search_design(target, h, d, x, steps=LONG_SCORE_STEPS, maxiter=maxiter)
+        y, score, n, _ = search_point(target, h, d, x, steps=LONG_SCORE_STEPS, maxiter=maxiter)
         row = tuple(round(float(v), 4) for v in y)
         margin, ok = _verify(target, h, d, row)
         if log is not None:
@@ -391,11 +394,76 @@ def _verified(target, h, d, x, maxiter, log, name, rescore=True):
 
 
 def _verify(model, rise, tread, row):
-    """The table's standard: the design walks VERIFY_STEPS stairs clean with a positive worst margin."""
+    """The table's standard: the design walks VERIFY_STEPS stairs clean with a positive worst margin (a
+    climb's by :func:`climb_margin`: every stair edge passed by :data:`CORNER_CLEARANCE` too)."""
     from . import stair_designs as SD
 
     r = SD.simulate_design(model, rise, tread, SD._options(row, rise), steps=SD.VERIFY_STEPS)
-    return SD.walk_margin(r, rise, tread, SD.VERIFY_STEPS), SD.clean(r, rise)
+    return climb_margin(r, rise, tread, SD.VERIFY_STEPS), SD.clean(r, rise)
+
+
+#: The least distance (m) a climb's swing foot may pass a stair's edge at: the mixed staircases'
+#: :data:`~bipedlab.gaits.mixed_staircase.CORNER_CLEARANCE`, which the stair tests ask of every flight.
+#: :func:`~bipedlab.gaits.stair_designs.walk_margin` sees a foot that touches an edge (a trip event), not
+#: one that grazes it: a +-20 % copy's 0.10 m design found by the search alone passed one 0.14 mm away
+#: in its 20-stair walk (D95 (homotopy2)), the catalogue's own 0.10 m row 26 mm.
+CORNER_CLEARANCE = 0.0015
+
+
+def climb_margin(result, rise, tread, steps) -> float:
+    """:func:`~bipedlab.gaits.stair_designs.walk_margin`, and for a climb that made its steps the least
+    distance of the swing foot from a stair's edge (:func:`~bipedlab.gaits.stair_designs.corner_clearance`)
+    as one more term, (clearance - CORNER_CLEARANCE) / CORNER_CLEARANCE (as the descents' nose)."""
+    from . import stair_designs as SD
+
+    m = SD.walk_margin(result, rise, tread, steps)
+    if rise <= 0.0 or m <= -1.0:  # a descent's own terms; a walk that fell keeps its grading
+        return m
+    c = SD.corner_clearance(result, (rise,) * (steps + 2), tread)
+    return min(m, (c - CORNER_CLEARANCE) / CORNER_CLEARANCE)
+
+
+def _climb_score(model, rise, tread, x, steps):
+    """:func:`~bipedlab.gaits.stair_designs.search_design`'s objective for a climb, its margin
+    :func:`climb_margin`: the worst margin, capped, less the torso-lean penalty (Tzafestas et al. 1996,
+    §4.3 (ii) keeps the torso vertical)."""
+    from . import stair_designs as SD
+
+    try:
+        r = SD.simulate_design(model, rise, tread, SD._options(x, rise), steps=steps)
+    except ValueError:  # no touchdown posture or a parameter out of its domain
+        return -10.0, -10.0
+    m = climb_margin(r, rise, tread, steps)
+    return min(m, SD._ENOUGH) - SD._LEAN_WEIGHT * abs(x[1]) * (m > 0), m
+
+
+def search_point(model, rise, tread, warm, *, steps, maxiter):
+    """:func:`~bipedlab.gaits.stair_designs.search_design` (the stride matched by a secant on ``reach``, a
+    failing warm start replaced by its best coordinate neighbour, then Nelder-Mead), a climb's objective
+    with the stair edges' clearance in it (:func:`_climb_score`). Returns (x, margin, evaluations, s)."""
+    from scipy.optimize import minimize
+
+    from . import stair_designs as SD
+
+    if rise < 0.0:
+        return SD.search_design(model, rise, tread, warm, steps=steps, maxiter=maxiter)
+    t0, n = time.perf_counter(), [0]
+    best = {"f": -np.inf, "x": np.asarray(warm, float), "m": -np.inf}
+    warm = SD._match_stride(model, rise, tread, np.array(warm, float), steps, n)
+    steps_ = (SD._STEPS + SD._STRIDE_STEPS + SD._START_STEPS)[:len(warm)]
+    warm = SD._rescue(model, rise, tread, np.asarray(warm, float), steps, steps_, n)
+
+    def f(x):
+        n[0] += 1
+        s, m = _climb_score(model, rise, tread, x, steps)
+        if s > best["f"]:
+            best.update(f=s, x=np.array(x), m=m)
+        return -s
+
+    simplex = [warm] + [warm + np.eye(len(warm))[i] * steps_[i] for i in range(len(warm))]
+    minimize(f, warm, method="Nelder-Mead",
+             options=dict(initial_simplex=np.array(simplex), maxfev=maxiter, xatol=1e-3, fatol=1e-3))
+    return best["x"], best["m"], n[0], time.perf_counter() - t0
 
 
 def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=None) -> ContinuedDesign:
@@ -454,7 +522,7 @@ def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=Non
         y, m, k = _search_point(point, h, d, x, steps_, maxiter, need, log)
         n += k
         if m < need and step / 2.0 < LEAST_STEP:  # the last try: a longer search, same point
-            y, m, k, _ = SD.search_design(point, h, d, x, steps=steps_, maxiter=RESCUE_ITER * maxiter)
+            y, m, k, _ = search_point(point, h, d, x, steps=steps_, maxiter=RESCUE_ITER * maxiter)
             n += k
         if log is not None:
             log(f"{src.name} -> {model.name}, rise {h:+.3f} m: {100 * u:5.1f} % of the way, margin {m:.3f}"
