@@ -20,7 +20,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _validation as check
-from . import _mixed_transit
+from . import _mixed_budget, _mixed_cross, _mixed_transit
 from .stair_designs import (
     _NEAR,
     _VIOLATIONS,
@@ -43,7 +43,7 @@ from .stair_designs import (
 )
 
 
-def mixed_staircase_gait(model, rises, tread, **overrides):
+def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides):
     """A staircase of differing rises (either sign): each step re-anchored where the previous one left.
 
     Step k's reference has the shape and the touchdown posture of the design for its own rise
@@ -63,12 +63,18 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
     again with one more tier, the climb's step time, fall and rate fade gridded at its actual
     post-impact state (:func:`bipedlab.gaits._mixed_climbs.climb_plan`, docs/decisions.md D82).
 
+    ``retry_budget``: the simulated steps the retries of a refused plan may spend in all (None: the
+    default, :func:`bipedlab.gaits._mixed_budget.limit_for`; D89 (budget)); spent, the plan is refused
+    with the plain search's refusal and a clause naming it. Counted in steps, not seconds: a plan or a
+    refusal is the same on any machine.
+
     Raises
     ------
     ValueError
         If a rise is outside the tabulated range (naming it, its index and the range), a gait
-        option is given (each step's options come from its rise's design), or a planned step does
-        not land one stair ahead on the nominal model (naming the step).
+        option is given (each step's options come from its rise's design), ``retry_budget`` is not a
+        whole number >= 0, or a planned step does not land one stair ahead on the nominal model
+        (naming the step).
     """
     rises = tuple(check.finite(f"stair_height[{k}]", r) for k, r in enumerate(rises))
     d = check.positive("stair_tread", tread)
@@ -84,17 +90,23 @@ def mixed_staircase_gait(model, rises, tread, **overrides):
         if r > 0.0 and held_climb(design):  # its steps are in-motion climbs and held descents
             raise ValueError(f"stair_height[{k}] = {r:g}: a climb below {_NEAR:g} m is a held touchdown "
                              f"(D69), which a mixed staircase does not plan; uniform, it walks")  # fmt: skip
-    try:
-        return _mixed_plan(model, rises, d)
-    except ValueError as first:  # a climbs-only staircase refused: searched again with the paced climbs (D82)
-        if not all(r > 0.0 for r in rises):
-            raise
-        from ._mixed_climbs import climb_plan
-
+    budget = _mixed_budget.check(retry_budget)
+    budget = _mixed_budget.limit_for(len(rises)) if budget is None else budget
+    with _mixed_budget.budgeted(budget) as spent:  # one budget over every retry (D89 (budget))
         try:
-            return climb_plan(model, rises, d)
-        except ValueError:
-            raise first from None  # the first search's refusal, as before the retry
+            try:
+                return _mixed_plan(model, rises, d)
+            except ValueError as first:  # a climbs-only staircase refused: searched again with the paced
+                if not all(r > 0.0 for r in rises):  # climbs (D82)
+                    raise
+                from ._mixed_climbs import climb_plan
+
+                try:
+                    return climb_plan(model, rises, d)
+                except ValueError:
+                    raise first from None  # the first search's refusal, as before the retry
+        except _mixed_budget.BudgetSpent:  # spent in any retry, the climbs' too
+            raise _mixed_budget.spent_refusal(spent) from None
 
 
 #: The most a mixed staircase's design rise moves in one step (m), within a family: a step
@@ -574,11 +586,11 @@ def _mixed_plan(model, rises, tread):
     except PlanRefused as first:
         deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
         if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
-            raise
+            return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
         try:
             return _mixed_search(model, rises, tread, False, deep=True)
         except PlanRefused:
-            raise first from None
+            return _mixed_cross.retry(model, rises, tread, first)
 
 
 def _mixed_tabled(model, rises, tread):
@@ -594,6 +606,7 @@ def _mixed_tabled(model, rises, tread):
     try:
         return _mixed_search(model, rises, tread, False)
     except PlanRefused as first:
+        _mixed_budget.refused(first)  # the retries below draw from the plan's budget (D89 (budget))
         design_rises = _design_rises(rises, _junctions(model.name, tread))
         try:
             plain = [stair_design(model.name, r, tread, bands=False) for r in design_rises]
@@ -607,7 +620,8 @@ def _mixed_tabled(model, rises, tread):
             return _mixed_transit.retry(model, rises, tread, first)
 
 
-def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False):
+def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
+                  cross=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -628,10 +642,14 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     if junction:  # the retry across a junction of the climb families (D78; "inside": lowjunction)
         inside = {"inside": True} if junction == "inside" else {}  # D78's call as it was otherwise
         designs = _junction_designs(model.name, tread, design_rises, designs, **inside)
+    same = _mixed_budget.begin("cross" if cross else _mixed_budget.label(junction, paced, posed, deep, stop),
+                               (paced, posed, deep, *((True,) if cross else ())), design_rises, designs)
+    if same is not None:  # D89 (budget): this search would repeat one refused before it, step for step
+        raise same
     try:
         first = _gait(model, rises[0], tread, designs[0], 1)  # its starting step
     except _FAILURES as e:
-        raise _refusal(model, rises, tread, 1, e) from None
+        raise _mixed_budget.noted(_refusal(model, rises, tread, 1, e)) from None
     terrain = Staircase(rises=rises, tread=tread, start=0.2)
     w = 0.1 * model.total_mass * model.gravity
 
@@ -640,6 +658,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     def step(table, state, k):
         """Simulate step k - 1 of the plan from ``state``: (result, worst support margin) or None."""
         sims[0] += 1
+        _mixed_budget.draw(1, k - 1)  # the plan's budget (D89 (budget)): a retry's step spent, or it stops
         try:
             ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=first.outputs)
             r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
@@ -659,7 +678,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     # tier's searched descents (D81 (mixdeep)), the late transitions (D73), the paced climbs (D82 (mixclimb)),
     # the posed and searched steps (D83 (mixtransit)); each retry's own only in its search.
     tiers_order = ("near", "wide", *(("deep",) if deep else ()), "late", *(("paced",) if paced else ()),
-                   *(_mixed_transit.TIERS if posed else ()))
+                   *(_mixed_transit.TIERS if posed else ()), *(("cross",) if cross else ()))  # D91: cross
 
     def walk(k, state, tables, ctx, rate=None, place=None, tiers=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
@@ -676,6 +695,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         used = set()
         for tier in tiers_order:
             done = good and not (tier == "deep" and deep and all(hasty(t[1]) for t in good))  # D81: brake
+            done = done and not (tier == "cross" and _mixed_cross.wanted(rises, k - 1))  # D91: a pair
             if tier == "paced":  # D82 (mixclimb): a climb after a climb, also where the clean ones land off
                 from ._mixed_climbs import paced_wanted
 
@@ -687,7 +707,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 continue
             if tier == "deep" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0):
                 continue
-            if tier not in _mixed_transit.TIERS and (tier == "late") != (rate is not None):  # LATE_TRANSITS
+            if tier not in (*_mixed_transit.TIERS, "cross") and (tier == "late") != (rate is not None):
                 continue
             # near: a descent whose own design's steps all slip from where the biped is (after a fast
             # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase), the step re-anchored with the
@@ -708,7 +728,12 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 tabs = paced_climbs(model, rises[k - 1], tread, designs[k - 1], *ctx[:2])
             elif tier == "late":
                 tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
-            if tier == "deep":  # a step searched for this state, simulated as drawn (D81 (mixdeep))
+            if tier == "cross":  # a change of sign searched with the step after it (D91 (lowcross))
+                from ._mixed_cross import cross_tried
+
+                more = cross_tried(model, rises, tread, designs, k - 1, *ctx, state,
+                                   lambda t: (t, *step(t, state, k)), lambda t, s: step(t, s, k + 1))
+            elif tier == "deep":  # a step searched for this state, simulated as drawn (D81 (mixdeep))
                 more = deep_tried(model, rises, tread, k - 1, *ctx, lambda t: (t, *step(t, state, k)), state,
                                   lambda t, s: step(t, s, k + 1))
             else:
@@ -747,6 +772,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 else:
                     x = seen[-1][0] - seen[-1][1] / FALL_STRIDE
 
+        if cross and any(_mixed_cross.paired(t) for t in good):  # D91 (lowcross): the paired steps alone
+            return [t for t in good if _mixed_cross.paired(t)], last, used
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
                           + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
@@ -785,16 +812,17 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 frames.pop()
                 frames[-1][2] += 1
                 continue
-            raise _refusal(model, rises, tread, *fail)
+            raise _mixed_budget.noted(_refusal(model, rises, tread, *fail))
         k = len(frames)
         if k == len(rises):
             # The plan walked whole, as the walk will: each step above was simulated from its start
             # state with the control period's grid restarted there, the walk's grid runs on through
             # the impacts (a plan's step 9 slipped 8 ms after its impact in the walk, not alone).
+            _mixed_budget.draw(len(rises), len(rises))  # the whole plan walked: as many steps (D89)
             try:
                 bad = _first_unplanned(model, rises, tread, first, terrain, [f[1][f[2]][0] for f in frames])
             except _FAILURES as e:  # the whole plan's walk cannot be simulated (D67)
-                raise _refusal(model, rises, tread, len(rises), e) from None
+                raise _mixed_budget.noted(_refusal(model, rises, tread, len(rises), e)) from None
             if bad is None:
                 break
             if verified[0] >= MAX_VERIFY:
