@@ -306,6 +306,15 @@ def test_the_cache_key_changes_with_the_version(monkeypatch):
     assert design_cache.design_key(m, [0.10], 0.362, "tzafestas-small") != key
 
 
+def test_the_cache_key_changes_with_the_designers_revision(monkeypatch):
+    from bipedlab.gaits import stair_homotopy
+
+    m = models.get("tzafestas-small")
+    key = design_cache.design_key(m, [0.10], 0.362, "tzafestas-small")
+    monkeypatch.setattr(stair_homotopy, "REVISION", stair_homotopy.REVISION + 1)
+    assert design_cache.design_key(m, [0.10], 0.362, "tzafestas-small") != key
+
+
 def test_rows_for_a_rise():
     assert design_cache.rows_for([0.10]) == (0.10,)
     assert design_cache.rows_for([0.105, 0.10]) == (0.10, 0.11)

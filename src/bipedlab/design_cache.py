@@ -61,9 +61,13 @@ def _physics(model) -> dict:
 def design_key(model, rises, tread, source) -> str:
     """The cache key of the rows at ``rises`` (m) and ``tread`` (m) for ``model`` continued from ``source``
     (a catalogue name): a SHA-256 of the model's physical parameters, the source, the rises, the tread and
-    bipedlab's version."""
-    data = dict(format=FORMAT, version=__version__, source=str(source), physics=_physics(model),
-                rises=sorted(round(float(r), 6) for r in rises), tread=round(float(tread), 6))  # fmt: skip
+    bipedlab's version and the designer's revision (``stair_homotopy.REVISION``: a design change between
+    releases makes its designs again)."""
+    from .gaits.stair_homotopy import REVISION
+
+    data = dict(format=FORMAT, version=__version__, revision=REVISION, source=str(source),
+                physics=_physics(model), rises=sorted(round(float(r), 6) for r in rises),
+                tread=round(float(tread), 6))  # fmt: skip
     text = json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 

@@ -42,6 +42,10 @@ __all__ = ["ContinuedDesign", "StairDesigns", "model_path", "continue_design", "
            "register_stair_designs", "continue_in_rise", "stride_by_timing", "binding_terms",
            "CATALOGUE_SOURCES"]  # fmt: skip
 
+#: The designer's revision: raised whenever a change to this module can change what a design comes out as
+#: (or whether it is refused), so that designs cached on disk (bipedlab.design_cache) are made again.
+#: 1: D86/D87; 2: D95 (homotopy2), the stride corrector and the edge clearance.
+REVISION = 2
 #: The catalogue bipeds a design can be continued from (the ones with stair tables).
 CATALOGUE_SOURCES = ("tzafestas-small", "tzafestas-human")
 #: The first step along the line (a fraction of the way), the least before the continuation gives up,
