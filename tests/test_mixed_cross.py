@@ -77,6 +77,7 @@ assert MB.limit_for(len(TURNED[0])) >= TURNED_BUDGET
 @pytest.mark.parametrize("rises", TURNED)
 def test_the_grid_rows_the_cross_tier_turned_walk_and_are_refused_without_it(rises):
     MS._mixed_plan.cache_clear()
+    MX.CROSSED.clear()  # what this plan records, not an earlier test's
     plan = MS.mixed_staircase_gait(SMALL, rises, TREAD)  # the default budget (D91's floor)
     assert MX.CROSSED[-1][:2] == (rises, "planned")
     _margins_positive(_check_walk(_walk(plan, rises), rises))
@@ -96,6 +97,7 @@ def test_a_plan_the_second_search_finds_is_not_the_cross_retry_s():
     """(0.09, 0.09, -0.05, -0.05) plans by D83's second search: the cross retry is not reached."""
     MS._mixed_plan.cache_clear()
     MX.CROSSED.clear()
+    MT.RETRIED.clear()
     MS.mixed_staircase_gait(SMALL, (0.09, 0.09, -0.05, -0.05), TREAD)
-    assert not MX.CROSSED and MT.RETRIED[-1][1] == "planned"
+    assert not MX.CROSSED and MT.RETRIED[-1][:2] == ((0.09, 0.09, -0.05, -0.05), "planned")
     MS._mixed_plan.cache_clear()

@@ -332,3 +332,25 @@ def test_a_20_percent_copy_climbs_10_cm_where_the_plain_search_stalls_on_frictio
     monkeypatch.setattr(H, "_search_point", plain)
     with pytest.raises(PlanRefused, match=r"stalls .* least term there: friction -0\.0"):
         H.continue_design(mine, rise, tread)
+
+
+def test_the_edge_clearance_is_the_mixed_plans_and_the_stair_tests():
+    """One clearance of a stair edge for every climb: the homotopy's copy is the mixed planner's number."""
+    assert H.CORNER_CLEARANCE == MS.CORNER_CLEARANCE
+
+
+def test_registering_a_name_again_drops_every_design_registered_under_it(restore_registries):
+    """A model file edited and read again under its name: the rows, gaps and gait options designed for the
+    old numbers go with it, so no stale gap refuses a rise of the new biped."""
+    from bipedlab.gaits.stair_envelope import MODEL_OPTIONS
+
+    a = models.from_mapping({"name": "regapped", "base": "tzafestas-small", "torso": {"mass": 15.0}})
+    SD.STAIR_TABLE[("regapped", -3, 362)] = SD.STAIR_TABLE[("tzafestas-small", -3, 362)]
+    SD.DESCENT_GAPS[("regapped", 362)] = ((-0.04, -0.03, "a gap of the old numbers"),)
+    MODEL_OPTIONS["regapped"] = dict(MODEL_OPTIONS.get("tzafestas-small", {}))
+    models.from_mapping({"name": "regapped", "base": "tzafestas-small", "torso": {"mass": 15.0}})  # the same
+    assert ("regapped", -3, 362) in SD.STAIR_TABLE and ("regapped", 362) in SD.DESCENT_GAPS
+    models.from_mapping({"name": "regapped", "base": "tzafestas-small", "torso": {"mass": 16.0}})  # changed
+    assert a.torso.mass == 15.0 and models.get("regapped").torso.mass == 16.0
+    assert not any(k[0] == "regapped" for k in (*SD.STAIR_TABLE, *SD.DESCENT_GAPS))
+    assert "regapped" not in MODEL_OPTIONS

@@ -41,8 +41,6 @@ CROSS_ENOUGH = 0.05
 #: the plan's own candidates: after a transition the biped arrives slower or faster than the design's cycle.
 NEXT_PACES = (0.9, 1.1, 1.2, 1.35)
 _searches = [0]
-#: Set to a list to record the best pair's (transition score, next score, results) (for the benchmarks).
-DEBUG = None
 #: And every tabulated descent design's shape re-anchored there at these paces (a descent after it).
 NEXT_SHAPE_PACES = (1.0, 1.2, 1.4)
 #: The transitions scored as pairs before the simplex: the best-scoring alone of the searched tier's starts.
@@ -70,7 +68,7 @@ def paired(t):
     return id(t[0]) in _PAIRED
 
 
-def wanted(rises, j):
+def wanted(j):
     """Whether the retry's search designs step j with the tier even where it has clean candidates: a change
     of sign the retry aims at (:data:`_AT`), or the step after one (where the kept next steps come in)."""
     return j in _AT or j - 1 in _AT
@@ -141,7 +139,6 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
     _step_searches[j] = _step_searches.get(j, 0) + 1
     kind = "transit" if rises[j] < 0.0 else "climb"
     build, starts = MT._parametrised(model, rises, tread, designs, j, th, dth, kind, SD)
-    w = 0.1 * model.total_mass * model.gravity
     found = []
 
     def alone(x):
@@ -168,10 +165,8 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
             if r2 is None:
                 continue
             s2 = MT.step_score(model, r2, rises, tread, j + 2)
-            if s2 > best and DEBUG is not None:
-                DEBUG[:] = [s, s2, t[1], r2]
             best = max(best, s2)
-            if s2 > 0.0 and m2 is not None and _clean(r2, rises, tread, j + 2, w):
+            if s2 > 0.0 and m2 is not None:  # m2: the plan's step() margin, None unless clean
                 good.append((s2, table))
                 if s2 >= CROSS_ENOUGH:  # enough: the rest of the next step's candidates are not needed
                     break
@@ -194,20 +189,19 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
         scored = []
     from scipy.optimize import minimize
 
-    spent, _seen = [0], []
+    _seen = []  # the objective's values, one per pair evaluation of the simplex
 
     class _Enough(Exception):
         pass
 
     def objective(x):
-        spent[0] += 1
         _seen.append(-pair(x))
         if found and max(f[0] for f in found) >= CROSS_ENOUGH:
             raise _Enough  # a clean pair good enough: the simplex stops here
         return _seen[-1]
 
     for _, x0 in scored[:CROSS_STARTS]:
-        left = CROSS_EVALS - spent[0]
+        left = CROSS_EVALS - len(_seen)
         if left <= 10:
             break
         x0 = np.asarray(x0, float)
@@ -218,10 +212,8 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
                      options=dict(maxfev=left, initial_simplex=simplex, xatol=1e-4, fatol=1e-4))  # fmt: skip
         except _Enough:
             break
-        if found and max(f[0] for f in found) >= CROSS_ENOUGH:
-            break
     best = max([-10.0] + [-o for o in _seen])
-    SEARCHED.append((j, spent[0], best, len(found), opening))
+    SEARCHED.append((j, len(_seen), best, len(found), opening))
     out = []
     for _, t, nexts in sorted(found, key=lambda f: -f[0])[:4]:
         imp = t[1].impacts[0]
@@ -230,13 +222,6 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
         _PAIRED.add(id(t[0]))
         out.append(t)
     return out
-
-
-def _clean(r, rises, tread, k, w):
-    """Step k - 1's result ``r`` clean as the plan checks it (its ``_clean_margin``)."""
-    from . import mixed_staircase as MS
-
-    return MS._clean_margin(r, rises, tread, k, w) is not None
 
 
 def retry(model, rises, tread, refused):
@@ -252,8 +237,8 @@ def retry(model, rises, tread, refused):
     if not any(is_change(rises, j) for j in range(len(rises) - 1)):
         raise refused
     cpu = time.process_time()
-    furthest = MT._furthest(MT.RETRIED[-1][3] if MT.RETRIED and MT.RETRIED[-1][0] == rises
-                            and MT.RETRIED[-1][1] == "refused" else refused)  # fmt: skip
+    # where D83's retry got furthest (it hands its furthest refusal on with the first one it raises)
+    furthest = MT._furthest(getattr(refused, "furthest_refusal", refused))
     tried = set()
     for _ in range(RETRIES):
         at = aims(rises, furthest)
@@ -264,12 +249,11 @@ def retry(model, rises, tread, refused):
         _AT.update(at)
         _searches[0] = 0
         _step_searches.clear()
-        _KEPT.clear()
-        _PAIRED.clear()
         try:
             plan = MS._mixed_search(model, rises, tread, False, posed=1, cross=True)
         except PlanRefused as again:
-            furthest = max(furthest, MT._furthest(again)) if MT._furthest(again) > furthest else -1
+            f = MT._furthest(again)
+            furthest = f if f > furthest else -1  # no further: the next aim would be the same
             continue
         finally:
             _KEPT.clear()

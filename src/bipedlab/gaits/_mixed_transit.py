@@ -158,6 +158,7 @@ def retry(model, rises, tread, refused):
         RETRIED.append((rises, "planned", n))
         return plan
     RETRIED.append((rises, "refused", n, str(best)))
+    refused.furthest_refusal = best  # the refusal that got furthest: where a later retry aims (D91)
     raise refused from None
 
 

@@ -642,8 +642,9 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     if junction:  # the retry across a junction of the climb families (D78; "inside": lowjunction)
         inside = {"inside": True} if junction == "inside" else {}  # D78's call as it was otherwise
         designs = _junction_designs(model.name, tread, design_rises, designs, **inside)
-    same = _mixed_budget.begin("cross" if cross else _mixed_budget.label(junction, paced, posed, deep, stop),
-                               (paced, posed, deep, *((True,) if cross else ())), design_rises, designs)
+    search = _mixed_cross.TIER if cross else _mixed_budget.label(junction, paced, posed, deep, stop)
+    flags = (paced, posed, deep, *((True,) if cross else ()))
+    same = _mixed_budget.begin(search, flags, design_rises, designs)
     if same is not None:  # D89 (budget): this search would repeat one refused before it, step for step
         raise same
     try:
@@ -678,7 +679,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     # tier's searched descents (D81 (mixdeep)), the late transitions (D73), the paced climbs (D82 (mixclimb)),
     # the posed and searched steps (D83 (mixtransit)); each retry's own only in its search.
     tiers_order = ("near", "wide", *(("deep",) if deep else ()), "late", *(("paced",) if paced else ()),
-                   *(_mixed_transit.TIERS if posed else ()), *(("cross",) if cross else ()))  # D91: cross
+                   *(_mixed_transit.TIERS if posed else ()),
+                   *((_mixed_cross.TIER,) if cross else ()))  # D91 (lowcross): the cross tier, last
 
     def walk(k, state, tables, ctx, rate=None, place=None, tiers=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
@@ -695,7 +697,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         used = set()
         for tier in tiers_order:
             done = good and not (tier == "deep" and deep and all(hasty(t[1]) for t in good))  # D81: brake
-            done = done and not (tier == "cross" and _mixed_cross.wanted(rises, k - 1))  # D91: a pair
+            done = done and not (tier == _mixed_cross.TIER and _mixed_cross.wanted(k - 1))  # D91: a pair
             if tier == "paced":  # D82 (mixclimb): a climb after a climb, also where the clean ones land off
                 from ._mixed_climbs import paced_wanted
 
@@ -707,7 +709,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 continue
             if tier == "deep" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0):
                 continue
-            if tier not in (*_mixed_transit.TIERS, "cross") and (tier == "late") != (rate is not None):
+            searched = (*_mixed_transit.TIERS, _mixed_cross.TIER)
+            if tier not in searched and (tier == "late") != (rate is not None):
                 continue
             # near: a descent whose own design's steps all slip from where the biped is (after a fast
             # arrival: -0.018 to -0.010 m in seed 0's 100-step staircase), the step re-anchored with the
@@ -728,7 +731,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 tabs = paced_climbs(model, rises[k - 1], tread, designs[k - 1], *ctx[:2])
             elif tier == "late":
                 tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
-            if tier == "cross":  # a change of sign searched with the step after it (D91 (lowcross))
+            if tier == _mixed_cross.TIER:  # a change of sign searched with the step after it (D91 (lowcross))
                 from ._mixed_cross import cross_tried
 
                 more = cross_tried(model, rises, tread, designs, k - 1, *ctx, state,

@@ -1523,10 +1523,12 @@ def _rescue(model, rise, tread, x, steps, steps_, n):
     return best
 
 
-def search_design(model, rise, tread, warm, *, steps=SCORE_STEPS, maxiter=300):
+def search_design(model, rise, tread, warm, *, steps=SCORE_STEPS, maxiter=300, score=None):
     """Nelder-Mead over :func:`searched` from ``warm``; returns (x, worst margin, evaluations, seconds).
 
-    Climbs first match the stride by a secant on ``reach``; descents land where designed.
+    Climbs first match the stride by a secant on ``reach``; descents land where designed. ``score``:
+    ``(model, rise, tread, x, steps) -> (objective, margin)`` in place of the table's (``_score``), e.g. a
+    user biped's climb with the stair edges' clearance in it (``stair_homotopy._climb_score``).
     """
     from scipy.optimize import minimize
 
@@ -1540,9 +1542,11 @@ def search_design(model, rise, tread, warm, *, steps=SCORE_STEPS, maxiter=300):
     steps_ = (_STEPS + _STRIDE_STEPS + _START_STEPS if rise > 0.0 else _DESCENT_STEPS)[:len(warm)]
     warm = _rescue(model, rise, tread, np.asarray(warm, float), steps, steps_, n)
 
+    score = _score if score is None else score
+
     def f(x):
         n[0] += 1
-        s, m = _score(model, rise, tread, x, steps)
+        s, m = score(model, rise, tread, x, steps)
         if s > best["f"]:
             best.update(f=s, x=np.array(x), m=m)
         return -s

@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validation as check
+from ..models.files import _structure
 
 __all__ = ["ContinuedDesign", "StairDesigns", "model_path", "continue_design", "design_stairs",
            "register_stair_designs", "continue_in_rise", "stride_by_timing", "binding_terms",
@@ -138,11 +139,6 @@ class StairDesigns:
     def rows(self) -> dict:
         """The found designs as table rows: {(model, cm, mm): (row, margin)}."""
         return {d.key: (d.row, d.margin) for d in self.designs}
-
-
-def _structure(model):
-    legs = tuple(tuple(s.name for s in leg) for leg in model.legs)
-    return legs, model.torso.name, tuple(model.joints), tuple(model.swing_frame)
 
 
 def _source_for(model, source):
@@ -407,7 +403,8 @@ def _verify(model, rise, tread, row):
 
 
 #: The least distance (m) a climb's swing foot may pass a stair's edge at: the mixed staircases'
-#: :data:`~bipedlab.gaits.mixed_staircase.CORNER_CLEARANCE`, which the stair tests ask of every flight.
+#: :data:`~bipedlab.gaits.mixed_staircase.CORNER_CLEARANCE`, which the stair tests ask of every flight
+#: (the same number, kept here so that importing bipedlab.gaits stays light; a test pins the two together).
 #: :func:`~bipedlab.gaits.stair_designs.walk_margin` sees a foot that touches an edge (a trip event), not
 #: one that grazes it: a +-20 % copy's 0.10 m design found by the search alone passed one 0.14 mm away
 #: in its 20-stair walk (D95 (homotopy2)), the catalogue's own 0.10 m row 26 mm.
@@ -445,29 +442,10 @@ def search_point(model, rise, tread, warm, *, steps, maxiter):
     """:func:`~bipedlab.gaits.stair_designs.search_design` (the stride matched by a secant on ``reach``, a
     failing warm start replaced by its best coordinate neighbour, then Nelder-Mead), a climb's objective
     with the stair edges' clearance in it (:func:`_climb_score`). Returns (x, margin, evaluations, s)."""
-    from scipy.optimize import minimize
-
     from . import stair_designs as SD
 
-    if rise < 0.0:
-        return SD.search_design(model, rise, tread, warm, steps=steps, maxiter=maxiter)
-    t0, n = time.perf_counter(), [0]
-    best = {"f": -np.inf, "x": np.asarray(warm, float), "m": -np.inf}
-    warm = SD._match_stride(model, rise, tread, np.array(warm, float), steps, n)
-    steps_ = (SD._STEPS + SD._STRIDE_STEPS + SD._START_STEPS)[:len(warm)]
-    warm = SD._rescue(model, rise, tread, np.asarray(warm, float), steps, steps_, n)
-
-    def f(x):
-        n[0] += 1
-        s, m = _climb_score(model, rise, tread, x, steps)
-        if s > best["f"]:
-            best.update(f=s, x=np.array(x), m=m)
-        return -s
-
-    simplex = [warm] + [warm + np.eye(len(warm))[i] * steps_[i] for i in range(len(warm))]
-    minimize(f, warm, method="Nelder-Mead",
-             options=dict(initial_simplex=np.array(simplex), maxfev=maxiter, xatol=1e-3, fatol=1e-3))
-    return best["x"], best["m"], n[0], time.perf_counter() - t0
+    score = _climb_score if rise > 0.0 else None  # a descent: the table's own objective
+    return SD.search_design(model, rise, tread, warm, steps=steps, maxiter=maxiter, score=score)
 
 
 def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=None) -> ContinuedDesign:
@@ -791,3 +769,16 @@ def register_stair_designs(model, designs: StairDesigns) -> None:
     old = [g for g in SD.DESCENT_GAPS.get(key, ()) if (g[0], g[1]) not in designs.gaps]
     # the table's listed gaps (either sign): a rise strictly inside one is refused with its reason
     SD.DESCENT_GAPS[key] = (*old, *((a, b, why) for (a, b), why in sorted(designs.gaps.items())))
+
+
+def unregister_stair_designs(name: str) -> None:
+    """Undo :func:`register_stair_designs` for model ``name``: its rows, its gaps (at every tread) and its
+    gait options go (a model registered again under that name with other numbers, whose designs they were
+    not)."""
+    from . import stair_designs as SD
+    from .stair_envelope import MODEL_OPTIONS
+
+    for table in (SD.STAIR_TABLE, SD.DESCENT_GAPS):
+        for key in [k for k in table if k[0] == name]:
+            del table[key]
+    MODEL_OPTIONS.pop(name, None)

@@ -769,9 +769,11 @@ def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, flo
 
     R = torso_vertical_outputs(model)
     x_td = float(cycle.theta_minus[0])
+    # the posture and the starting step's reference do not depend on the rate: made once, not per secant step
+    th0, _, table = _start(model, start_knee, None, touch, tsw, tkn, lift, lf, t_yield, crouch)
 
     def end_rate(w):
-        th0, _, table = _start(model, start_knee, w, touch, tsw, tkn, lift, lf, t_yield, crouch)
+        w = check.finite("start_rate", w)  # as _start checked it
         return _stance_fall(model, table, R, float(th0[0]), w, x_td, max(tsw, tkn), 20.0, strict=False,
                             floor=floor, compiled=floor != 0.0)[1] - cycle.omega
 
@@ -787,7 +789,6 @@ def _matched_start_rate(model, cycle, start_knee, touch, tsw, tkn, lift, lf, flo
         fb = end_rate(b)
     else:
         raise ValueError(f"no start rate makes the starting step end at omega = {cycle.omega:.4f} rad/s")
-    th0, _, table = _start(model, start_knee, b, touch, tsw, tkn, lift, lf, t_yield, crouch)
     _stance_fall(model, table, R, float(th0[0]), b, x_td, max(tsw, tkn), 20.0, strict=True, floor=floor,
                  compiled=floor != 0.0)
     return b

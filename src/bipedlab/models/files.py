@@ -384,26 +384,22 @@ def register(model: BipedModel, *, base: str | None = None, path: str | None = N
     :class:`~bipedlab.Scenario`'s ``model``, ``bipedlab walk --model``), walking as ``base`` walks
     (its controllers, gaits and defaults; None: inferred from the structure, :func:`infer_base`).
 
-    Registering a name again replaces the model; the stair rows registered under that name for other
-    parameters are dropped (they were designed for the old numbers).
+    Registering a name again replaces the model; the stair designs registered under that name for other
+    parameters (rows, gaps, gait options: :func:`~bipedlab.gaits.stair_homotopy.unregister_stair_designs`)
+    are dropped: they were designed for the old numbers.
     """
     if not isinstance(model, BipedModel):
         raise ValueError(f"register takes a BipedModel, got {type(model).__name__}")
     _check_name(_Context(f"model {model.name!r}"), model.name)
     old = _OWN.get(model.name)
     if old is not None and old.model != model:
-        _drop_stair_rows(model.name)
+        import sys
+
+        homotopy = sys.modules.get("bipedlab.gaits.stair_homotopy")  # none registered if never imported
+        if homotopy is not None:
+            homotopy.unregister_stair_designs(model.name)
     _OWN[model.name] = _Registered(model, infer_base(model) if base is None else base, path)
     return model
-
-
-def _drop_stair_rows(name):
-    import sys
-
-    sd = sys.modules.get("bipedlab.gaits.stair_designs")  # nothing registered if it was never imported
-    if sd is not None:
-        for key in [k for k in sd.STAIR_TABLE if k[0] == name]:
-            del sd.STAIR_TABLE[key]
 
 
 def registered() -> dict:
