@@ -329,27 +329,10 @@ def _walk_settings(args):
         if getattr(args, flag, False):
             own = table.get("gait_options")
             table["gait_options"] = {**(own if isinstance(own, dict) else {}), flag: True}
-    listed = _listed_stairs(table)
-    if listed and "steps" not in table and "duration" not in table:  # a staircase given stair by stair
-        table["steps"] = listed
     merged = config.parse_settings(table)
     if loaded is None:
         return merged
     return config.WalkSettings(merged.scenario, merged.out, loaded.source, loaded.table)
-
-
-def _listed_stairs(table) -> int | None:
-    """The number of stairs of a staircase listed stair by stair (``--stair-height 0.05,-0.03,...``), or
-    None: the stair gaits walk one stair per step, so such a walk's default length is the staircase's, not
-    20 steps (the default is validated with the rest, so a malformed list is refused by its own field)."""
-    if table.get("terrain") != "stairs":
-        return None
-    rise = table.get("stair_height")
-    if isinstance(rise, str) and "," in rise:
-        return len(rise.split(","))
-    if isinstance(rise, list | tuple) and len(rise) > 1:
-        return len(rise)
-    return None
 
 
 def _print_walk_summary(s: dict, out) -> None:

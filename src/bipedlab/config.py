@@ -79,11 +79,29 @@ def parse_settings(table: Mapping, *, source: str | None = None) -> WalkSettings
         # a model file (relative to the config file) or an inline [model] table: read, checked and
         # registered, and the scenario names it (bipedlab.models.resolve)
         data["model"] = _models.resolve(data["model"], relative_to=source).name
+    listed = _listed_stairs(data)
+    if listed and "steps" not in data and "duration" not in data:  # a staircase given stair by stair
+        data["steps"] = listed
     try:
         scenario = Scenario.from_mapping(data)
     except ValueError as err:
         raise ValueError(f"{err}{where}") from None
     return WalkSettings(scenario, out, source, dict(table))
+
+
+def _listed_stairs(data) -> int | None:
+    """The number of stairs of a staircase listed stair by stair (``stair_height = [0.05, -0.03, ...]``,
+    ``--stair-height 0.05,-0.03,...``), or None: the stair gaits walk one stair per step, so such a walk's
+    default length is the staircase's, not 20 steps (the default is validated with the rest, so a malformed
+    list is refused by its own field)."""
+    if data.get("terrain") != "stairs":
+        return None
+    rise = data.get("stair_height")
+    if isinstance(rise, str) and "," in rise:
+        return len(rise.split(","))
+    if isinstance(rise, list | tuple) and len(rise) > 1:
+        return len(rise)
+    return None
 
 
 def _lift_terrain_options(data: dict, accepted, where) -> dict:

@@ -168,7 +168,7 @@ def ensure_stairs(model, rises, tread, *, cache=True, notice=None, log=None, des
     from .gaits.stair_homotopy import register_stair_designs
 
     tread = float(tread)
-    level = [r for r in rises if abs(float(r)) < 0.01 - 1e-9]
+    level = [r for r in rises if abs(float(r)) < SD._NEAR - 1e-9]  # the near-level bound, 1 cm
     if level:  # the catalogue's near-level steps are held touchdowns of their own table (NEAR_LEVEL, D69)
         raise DesignRefused(f"no stair design for {model.name} at rise {level[0]:g} m: within 1 cm of "
                             "level ground the stair gaits walk held touchdowns of the catalogue's own table, "

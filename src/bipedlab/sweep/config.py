@@ -378,13 +378,13 @@ def _count_runs(raw_axes: list) -> int:
 
 
 def _own_model(where: str, spec, source, own: dict):
-    """A sweep's model value: a catalogue (or registered) name as it is; a model file (relative to the sweep
-    file) or an inline table read, checked and registered (:func:`bipedlab.models.resolve`), kept in ``own``
-    as its full description and base, and named."""
+    """A sweep's model value: a catalogue name as it is; a model registered beside it, a model file (relative
+    to the sweep file) or an inline table read, checked and registered (:func:`bipedlab.models.resolve`), kept
+    in ``own`` as its full description and base, and named."""
     from .. import models
     from ..models.files import registered
 
-    if isinstance(spec, str) and models.known(spec) and spec not in registered():
+    if isinstance(spec, str) and spec in models.names():  # the catalogue (a registered name is not one)
         return spec
     try:
         model = models.resolve(spec, relative_to=source)
@@ -420,8 +420,17 @@ def _register_models(own: dict) -> None:
 
     for name, description in own.items():
         held = _OWN.get(name)
+        last = _CHECKED.get(name)
+        if held is not None and last is not None and last[0] is held and last[1] is description:
+            continue  # this description compared with this registration already (every run of a sweep asks)
         if held is None or _description(held.model, held.base) != description:
             models.from_mapping(description)
+        _CHECKED[name] = (_OWN[name], description)
+
+
+#: name -> (the registration, the sweep's description of it) :func:`_register_models` last found to match:
+#: the full comparison once per registration and sweep, not once per run.
+_CHECKED: dict = {}
 
 
 def load_config(source, max_runs: int | None = None) -> SweepConfig:
