@@ -1382,33 +1382,51 @@ def walk_margin(result, rise, tread, steps, mu=MU) -> float:
     ``rise``; a scuff, penetration or trip event costs 0.1 each. A walk that ends before
     ``steps`` (a fall, a trip) scores -1 - (steps not made) + tanh(that margin) / 2.
     """
+    terms = margin_terms(result, rise, tread, mu)
+    if terms is None:
+        return -1.0 - float(steps)
+    m = float(min(v for k, v in terms.items() if k not in ("events", "steps made")))
+    if terms["events"]:
+        m = min(m, 0.0) - 0.1 * terms["events"]
+    made = terms["steps made"]
+    short = steps - made + (len(result.impacts) - made)
+    if short or not result.status.success:  # graded by what was made, so a search can climb out
+        return -1.0 - float(short) + 0.5 * math.tanh(m)
+    return m
+
+
+def margin_terms(result, rise, tread, mu=MU) -> dict | None:
+    """:func:`walk_margin`'s terms one by one, each scaled as it is there, or None where no touchdown is one
+    stair of ``rise``: ``impulse`` (the impacts' cone margins, Chevallereau et al. 2004, eq. (20), / 10 N s),
+    ``liftoff`` (the trailing foot's vertical velocity at each impact, eq. (23), / 1 cm/s), ``friction``
+    (mu F_n - |F_t| over the support phases / 10 % of the weight), ``normal`` (F_n, likewise), ``stride``
+    (the limit cycle's stride within :data:`STRIDE_TOLERANCE` of the tread, as a fraction), ``nose`` (going
+    down), ``events`` (the contact events the margin is docked 0.1 for) and ``steps made`` (the touchdowns
+    one stair of ``rise``)."""
     imps = [i for i in result.impacts if abs(i.step_height - rise) < 1e-6]
     if not imps:
-        return -1.0 - float(steps)
-    m_imp = min(min(i.margins[0] / 10.0, i.margins[1] / 10.0, i.margins[2] * 100.0) for i in imps)
+        return None
     ft, fn = result.reaction[:, 0], result.reaction[:, 1]
     ok = np.isfinite(fn)
     w = 0.1 * result.total_mass * result.gravity
-    m_sup = float(min(np.min(mu * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
     # The limit cycle's stride must be the tread: a stride off by d drifts the feet d per stair
     # towards a riser or a nose, which a long flight trips on (a 8 mm shortfall trips in 23 steps).
     stride = np.mean([i.step_length for i in imps[-3:]])
-    m_stride = (STRIDE_TOLERANCE - abs(stride - tread)) / STRIDE_TOLERANCE
-    m = float(min(m_imp, m_sup, m_stride))
+    terms = {"impulse": min(min(i.margins[0] / 10.0, i.margins[1] / 10.0) for i in imps),
+             "liftoff": min(i.margins[2] * 100.0 for i in imps),
+             "friction": float(np.min(mu * fn[ok] - np.abs(ft[ok]))) / w,
+             "normal": float(np.min(fn[ok])) / w,
+             "stride": float((STRIDE_TOLERANCE - abs(stride - tread)) / STRIDE_TOLERANCE)}  # fmt: skip
     kinds = ("SCUFF", "PENETRATION", "TRIP")
     if rise < 0.0:  # going down, the swing foot passes over the stance tread and its nose
-        m = min(m, (nose_clearance(result, tread) - NOSE_CLEARANCE) / NOSE_CLEARANCE)
+        terms["nose"] = (nose_clearance(result, tread) - NOSE_CLEARANCE) / NOSE_CLEARANCE
         # and a slip or lift-off the reaction's samples miss (0.5 ms after an impact, where the
         # sampled reaction is undefined) still counts (a -0.03 m design found without this slipped
         # there at its first impact and was tabulated on a positive margin).
         kinds += ("SLIP", "LIFTOFF", "INADMISSIBLE_IMPACT")
-    others = sum(len(result.events_of(k)) for k in kinds)
-    if others:
-        m = min(m, 0.0) - 0.1 * others
-    short = steps - len(imps) + (len(result.impacts) - len(imps))
-    if short or not result.status.success:  # graded by what was made, so a search can climb out
-        return -1.0 - float(short) + 0.5 * math.tanh(m)
-    return m
+    terms["events"] = sum(len(result.events_of(k)) for k in kinds)
+    terms["steps made"] = len(imps)
+    return terms
 
 
 #: Least clearance of the swing foot over the stance tread going down (m, :func:`nose_clearance`):

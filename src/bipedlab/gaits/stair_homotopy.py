@@ -243,27 +243,13 @@ def binding_terms(result, rise, tread, steps, mu=None) -> dict:
     that made its steps their least is :func:`climb_margin` (``walk_margin`` going down)."""
     from . import stair_designs as SD
 
-    mu = SD.MU if mu is None else mu
-    imps = [i for i in result.impacts if abs(i.step_height - rise) < 1e-6]
-    if not imps:
+    out = SD.margin_terms(result, rise, tread, SD.MU if mu is None else mu)
+    if out is None:
         return {"steps made": 0}
-    ft, fn = result.reaction[:, 0], result.reaction[:, 1]
-    ok = np.isfinite(fn)
-    w = 0.1 * result.total_mass * result.gravity
-    stride = float(np.mean([i.step_length for i in imps[-3:]]))
-    out = {"impulse": min(min(i.margins[0], i.margins[1]) / 10.0 for i in imps),
-           "liftoff": min(i.margins[2] * 100.0 for i in imps),
-           "friction": float(np.min(mu * fn[ok] - np.abs(ft[ok]))) / w,
-           "normal": float(np.min(fn[ok])) / w,
-           "stride": (SD.STRIDE_TOLERANCE - abs(stride - tread)) / SD.STRIDE_TOLERANCE}  # fmt: skip
-    if rise < 0.0:
-        out["nose"] = (SD.nose_clearance(result, tread) - SD.NOSE_CLEARANCE) / SD.NOSE_CLEARANCE
-    else:
+    del out["steps made"]
+    if rise > 0.0:
         c = SD.corner_clearance(result, (rise,) * (steps + 2), tread)
         out["corner"] = (c - CORNER_CLEARANCE) / CORNER_CLEARANCE
-    kinds = ("SCUFF", "PENETRATION", "TRIP")
-    kinds += ("SLIP", "LIFTOFF", "INADMISSIBLE_IMPACT") if rise < 0.0 else ()
-    out["events"] = sum(len(result.events_of(k)) for k in kinds)
     return out
 
 
