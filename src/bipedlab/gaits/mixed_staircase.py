@@ -20,7 +20,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _validation as check
-from . import _mixed_transit
+from . import _mixed_pair, _mixed_transit
 from .stair_designs import (
     _NEAR,
     _VIOLATIONS,
@@ -578,6 +578,11 @@ def _mixed_plan(model, rises, tread):
         try:
             return _mixed_search(model, rises, tread, False, deep=True)
         except PlanRefused:
+            if _key(model.name, 0.0, tread)[::2] not in _mixed_pair.PAIR_TIER:
+                raise first from None
+        try:  # D90 (deepjoint): and again with two descents searched jointly where a step has none
+            return _mixed_search(model, rises, tread, False, deep=True, pair=True)
+        except PlanRefused:
             raise first from None
 
 
@@ -607,7 +612,8 @@ def _mixed_tabled(model, rises, tread):
             return _mixed_transit.retry(model, rises, tread, first)
 
 
-def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False):
+def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
+                  pair=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -654,6 +660,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     from ._mixed_deep import DEEP_BUDGET, deep_tried, haste, hasty
 
     budget = (DEEP_BUDGET if deep else SIM_BUDGET) * len(rises)  # the deep retry's (D81)
+    pairs = _mixed_pair.Pairs() if pair else None  # D90 (deepjoint): the joint search's clean steps
 
     # The fallback tiers, in the order tried: the neighbouring designs' shapes, the wide tier (D73), the deep
     # tier's searched descents (D81 (mixdeep)), the late transitions (D73), the paced climbs (D82 (mixclimb)),
@@ -813,6 +820,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
             continue
         try:
             nxt, tables, ctx, rate, place = _step_candidates(model, rises, tread, designs, k, good[i][1], st)
+            if pairs is not None:  # D90: a step the joint search found clean from here, tried first
+                tables = pairs.remembered(nxt) + tables
             good_next, last_next, used = walk(k + 1, nxt, tables, ctx, rate, place)
         except _FAILURES as e:  # building this step's candidates failed from this state (D67): as if
             good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
@@ -828,6 +837,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         else:
             if k + 1 >= fail[0]:
                 fail = (k + 1, last_next)
+            if pairs is not None and sims[0] < budget:  # D90: step k - 1 searched jointly with this one
+                _mixed_pair.splice(frames[-1], model, rises, tread, k - 1, step, pairs)
             frames[-1][2] += 1
     tables = [f[1][f[2]][0] for f in frames]
     return GaitPlan(StepReference(tuple(tables)), first.theta0, first.dtheta0, first.outputs, 0.0)

@@ -1,0 +1,140 @@
+"""Two descents of a mixed staircase searched jointly: the deep stair's step chosen for the step after it.
+
+A uniform random descent over the small biped's range (-0.07 ... -0.01 m, tread 0.362 m) that the deep
+retry (:mod:`._mixed_deep`, docs/decisions.md D81 (mixdeep)) refuses is refused at a step ``k`` that no
+candidate leaves clean from any of the clean candidates of step ``k - 1``: after a deep stair, a jump of
+3 cm or more *up* (-0.065 then -0.03 m) slips 30-45 ms after the impact whatever step ``k`` is searched
+for the post-impact state, because step ``k - 1`` arrives on the deep stair too fast. Each of step
+``k - 1``'s candidates was chosen for itself (and, in the deep tier, for the next rise's own design and a
+few draws). This module searches step ``k - 1`` *jointly* with step ``k``: each drawn held descent step
+``k - 1`` (the deep tier's parameters, :data:`~._mixed_deep.DEEP_NAMES`, the actual rise's touchdown
+posture, torso vertical, Tzafestas et al. 1996 §4.3 (ii)) is simulated from its state on the nominal model
+and, where clean, step ``k`` is drawn from where it lands (:data:`PAIR_NEXT` draws); a step ``k - 1`` is
+kept only where some step ``k`` after it is clean, and the clean step ``k`` is remembered for the state it
+starts from (:class:`Pairs`), so that the plan's search, going on, tries it first. Clean means what it
+means for every candidate of the plan: the impact admissible (Chevallereau et al. 2004 eq. (20), (23)), no
+contact event, the foot on its tread and clear of every edge.
+
+Used only in a retry of a plan that the deep retry refuses (:func:`~.mixed_staircase._mixed_plan`), where
+a step has no clean candidate from the candidate of the step before in use; every plan made without it is
+unchanged bit for bit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._mixed_deep import _FAILURES, DEEP_HI, DEEP_LO, DEEP_NAMES, _rows
+
+#: How many draws of step k - 1 the joint search simulates, how many of the clean ones (the slowest
+#: arrivals on the deep stair first) it searches step k after, and how many draws of step k after each.
+PAIR_DRAWS, PAIR_TRY, PAIR_NEXT = 60, 6, 16
+#: The joint search stops at this many clean pairs (the backtracking's alternatives).
+PAIR_ENOUGH = 2
+#: The local draws about a tabulated row: each parameter scaled by 1 + this times a standard normal draw,
+#: the step time by a uniform draw of :data:`PAIR_PACES` (slower than the table's: the deep stair's step
+#: must land slowly enough for the jump after it, D81).
+PAIR_SPREAD, PAIR_PACES = 0.15, (0.8, 2.2)
+#: Where the joint search is tried: the (model, tread in mm) it was measured at.
+PAIR_TIER = {("tzafestas-small", 362)}
+
+
+def pair_options(j, rises, model_name="tzafestas-small", tread=0.362, salt=0, n=PAIR_DRAWS):
+    """``n`` parameter sets of the held descent step ``j`` of ``rises``, seeded by the step, its rise and
+    the next (and ``salt``: step k - 1's and step k's draws differ): alternately about a tabulated row and
+    uniform in the deep tier's box (:data:`~._mixed_deep.DEEP_LO` ... :data:`~._mixed_deep.DEEP_HI`)."""
+    nxt = rises[j + 1] if j + 1 < len(rises) else 0.0
+    seed = (salt, j, int(round(abs(rises[j]) * 1e4)), int(round(abs(nxt) * 1e4)))
+    rng = np.random.default_rng(seed)
+    rows = _rows(model_name, tread)
+    for i in range(n):
+        if i % 2:
+            x = rng.uniform(DEEP_LO, DEEP_HI)
+        else:
+            x = rows[rng.integers(len(rows))] * (1.0 + PAIR_SPREAD * rng.standard_normal(len(DEEP_NAMES)))
+            x[1] *= rng.uniform(*PAIR_PACES)
+            x = np.clip(x, 0.0, None)
+            x[6] = min(x[6], 1.2)  # the stance knee within what a posture takes
+        yield dict(zip(DEEP_NAMES, (float(v) for v in x), strict=True))
+
+
+def _key(state):
+    """What a remembered step is keyed by: the state it starts from, exactly (the plan's simulations are
+    deterministic: the same candidate from the same state lands in the same state, to the bit)."""
+    th, dth = np.asarray(state.theta, float), np.asarray(state.dtheta, float)
+    return int(state.stance), th.tobytes(), dth.tobytes()
+
+
+class Pairs:
+    """The steps k the joint search found clean, by the state each starts from, and the frames (step k - 1,
+    its state) already searched (each once)."""
+
+    def __init__(self):
+        self.next, self.searched = {}, set()
+
+    def remembered(self, state):
+        """The clean steps (tables) the joint search found from ``state``: tried first there."""
+        return list(self.next.get(_key(state), ()))
+
+
+def wanted(rises, j):
+    """Whether step j (a descent after a descent, onto a descent) is searched jointly with step j + 1."""
+    return 1 < j + 1 < len(rises) and rises[j] < 0.0 and rises[j - 1] < 0.0 and rises[j + 1] < 0.0
+
+
+def pair_tried(model, rises, tread, j, state, try_table, try_next, pairs):
+    """Step j searched jointly with step j + 1 from step j's start ``state`` (an InitialState):
+    ``try_table(table)`` simulates step j ((table, result, margin or None)), ``try_next(table, state)``
+    step j + 1 ((result, margin or None)). Returns the clean pairs' steps j as (table, result, margin)
+    (margin: the worse of the pair's), best first; each one's clean step j + 1 is remembered in ``pairs``
+    for the state it starts from."""
+    from ..sim.simulate import InitialState
+    from .tzafestas import descent_step
+
+    key = (j, _key(state))
+    if key in pairs.searched:
+        return []
+    pairs.searched.add(key)
+    th0, dth0 = state.theta, state.dtheta  # relabelled already: stance leg first (the plan's states)
+    landed = []  # step j's clean draws
+    for opts in pair_options(j, rises, model.name, tread):
+        try:
+            table = descent_step(model, rises[j], th0, dth0, tread=tread, **opts)
+        except _FAILURES:  # no held touchdown posture with these knees at this rise
+            continue
+        t = try_table(table)
+        if t[2] is not None:
+            landed.append(t)
+    # the slowest arrivals on the stair first: a fast one leaves no clean step after it (D81, D90)
+    landed.sort(key=lambda t: float(t[1].impacts[0].dtheta_minus[0]))
+    out = []
+    for t in landed[:PAIR_TRY]:
+        imp = t[1].impacts[0]
+        th, dth = model.relabel(imp.theta, imp.dtheta_plus)
+        nxt = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
+        for opts2 in pair_options(j + 1, rises, model.name, tread, salt=1, n=PAIR_NEXT):
+            try:
+                table2 = descent_step(model, rises[j + 1], th, dth, tread=tread, **opts2)
+            except _FAILURES:
+                continue
+            m2 = try_next(table2, nxt)[1]
+            if m2 is not None:
+                pairs.next.setdefault(_key(nxt), []).append(table2)
+                out.append((t[0], t[1], min(t[2], m2)))
+                break
+        if len(out) >= PAIR_ENOUGH:
+            break
+    return sorted(out, key=lambda t: -t[2])
+
+
+def splice(frame, model, rises, tread, j, step, pairs):
+    """Where step j + 1 has no clean candidate from step j's candidate in use: step j (``frame``: the
+    plan's [its start state, its clean candidates best first, the one in use, ...]) searched jointly
+    with step j + 1 (:func:`pair_tried`; ``step(table, state, count)``: the plan's counted simulation of
+    step count - 1), its clean pairs put next in line."""
+    if not wanted(rises, j):
+        return
+    st, good, i = frame[0], frame[1], frame[2]
+    new = pair_tried(model, rises, tread, j, st, lambda t: (t, *step(t, st, j + 1)),
+                     lambda t, s: step(t, s, j + 2), pairs)
+    frame[1] = good[:i + 1] + new + good[i + 1:]
