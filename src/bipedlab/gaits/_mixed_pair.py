@@ -58,6 +58,23 @@ def pair_options(j, rises, model_name="tzafestas-small", tread=0.362, salt=0, n=
         yield dict(zip(DEEP_NAMES, (float(v) for v in x), strict=True))
 
 
+#: The paces (times its step time) of step k's own design tried first after each step k - 1.
+OWN_PACES = (1.0, 1.2, 1.4)
+
+
+def _own(model_name, rise, tread):
+    """Step k's own design (its rise's, the table's family, the starting step's push left out) at
+    :data:`OWN_PACES`: the shapes step k's own candidates start from, before the draws."""
+    from .stair_designs import DESCENT_PUSH, stair_design
+
+    try:
+        o = {k: v for k, v in stair_design(model_name, rise, tread, branches=False).items()
+             if k != DESCENT_PUSH}
+    except ValueError:  # no design at this rise
+        return []
+    return [{**o, "step_time": o["step_time"] * p} for p in OWN_PACES]
+
+
 def _key(state):
     """What a remembered step is keyed by: the state it starts from, exactly (the plan's simulations are
     deterministic: the same candidate from the same state lands in the same state, to the bit)."""
@@ -112,7 +129,8 @@ def pair_tried(model, rises, tread, j, state, try_table, try_next, pairs):
         imp = t[1].impacts[0]
         th, dth = model.relabel(imp.theta, imp.dtheta_plus)
         nxt = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
-        for opts2 in pair_options(j + 1, rises, model.name, tread, salt=1, n=PAIR_NEXT):
+        for opts2 in (*_own(model.name, rises[j + 1], tread),
+                      *pair_options(j + 1, rises, model.name, tread, salt=1, n=PAIR_NEXT)):
             try:
                 table2 = descent_step(model, rises[j + 1], th, dth, tread=tread, **opts2)
             except _FAILURES:

@@ -1,0 +1,91 @@
+"""Random descents deeper than the deep tier's: two descents of the mixed plan searched jointly
+(docs/decisions.md D90 (deepjoint), bipedlab.gaits._mixed_pair): where the deep retry is refused, the
+search once more, a step with no clean candidate sending the step before it into a joint search.
+
+Every walk is checked on the simulated trajectory (computed torque, lambda = 150, exact model,
+mu = 0.66) by test_stair_designs._check_walk: each impact admissible (Chevallereau eq. (20), (23)
+recomputed from the recorded impulse), the reaction inside the cone, no contact event, every foot on
+its own tread, the swing foot never below the staircase.
+"""
+
+import numpy as np
+import pytest
+
+from bipedlab.gaits import _mixed_pair as MP
+from bipedlab.gaits import mixed_staircase as MS
+from bipedlab.planning import PlanRefused
+from test_stair_designs import TREAD, _check_walk, _mixed
+
+KEY = ("tzafestas-small", 362)
+#: The deepest random descent verified before D90 (D81 (mixdeep)).
+OLD_DEEPEST = -0.045
+#: An 8-step uniform random descent over the whole range (-0.07 ... -0.01 m): after the -0.067 m stair a jump
+#: of 2 cm up (-0.047 m), then -0.045 m; refused by the tabled plan and by the deep retry, planned by the
+#: joint search (~5 s of CPU for the three searches; quick).
+QUICK_SEED = 5
+
+
+def test_the_joint_draws_are_reproducible_and_differ_between_the_two_steps():
+    rises = MS.random_staircase(KEY[0], TREAD, 12, seed=2, deepest=-0.07)
+    a = list(MP.pair_options(5, rises))
+    assert a == list(MP.pair_options(5, rises)) and len(a) == MP.PAIR_DRAWS
+    assert a != list(MP.pair_options(5, rises, salt=1)) and a != list(MP.pair_options(6, rises))
+    x = np.array([[o[n] for n in MP.DEEP_NAMES] for o in a])
+    assert np.all(x >= 0.0) and np.all(x[:, 6] <= 1.2)
+    box = x[1::2]  # every other draw is uniform in the deep tier's box
+    assert np.all(box >= MP.DEEP_LO) and np.all(box <= MP.DEEP_HI)
+    own = MP._own(KEY[0], -0.03, TREAD)
+    assert [o["step_time"] / own[0]["step_time"] for o in own] == pytest.approx(MP.OWN_PACES)
+
+
+def test_only_a_descent_between_descents_is_searched_jointly():
+    rises = (-0.02, -0.05, -0.02, 0.05, -0.03)
+    assert [MP.wanted(rises, j) for j in range(len(rises))] == [False, True, False, False, False]
+
+
+def test_random_descents_are_drawn_down_to_the_new_depth():
+    deepest = MS.RANDOM_DESCENT_DEEPEST[KEY]
+    assert deepest < OLD_DEEPEST
+    rises = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3))
+    assert rises.min() >= deepest and rises.min() < deepest + 0.002 and rises.max() <= -0.01
+
+
+def test_a_deep_stair_then_a_shallower_one_refused_by_the_deep_retry_walks_by_the_joint_search(monkeypatch):
+    """The plan's own chain of searches, recorded: the tabled search and the deep retry refuse it (from the
+    deep stair's clean steps no step onto the shallower ones is clean), the joint search plans it, and the
+    plan walks clean."""
+    rises = MS.random_staircase(KEY[0], TREAD, 8, seed=QUICK_SEED, deepest=-0.07)
+    assert min(rises) < MS.RANDOM_DESCENT_DEEPEST[KEY] and max(np.diff(rises)) > 0.015  # deep, then up
+    searched, search = [], MS._mixed_search
+
+    def recorded(*args, **kw):
+        try:
+            out = search(*args, **kw)
+        except PlanRefused:
+            searched.append((kw.get("deep", False), kw.get("pair", False), "refused"))
+            raise
+        searched.append((kw.get("deep", False), kw.get("pair", False), "planned"))
+        return out
+
+    monkeypatch.setattr(MS, "_mixed_search", recorded)
+    MS._mixed_plan.cache_clear()
+    try:
+        m = _check_walk(_mixed(rises), rises)
+    finally:
+        MS._mixed_plan.cache_clear()
+    assert searched == [(False, False, "refused"), (True, False, "refused"), (True, True, "planned")]
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(10))
+def test_seeded_uniform_random_descents_of_50_steps_in_the_new_range_walk(seed):
+    rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed)
+    _check_walk(_mixed(rises), rises)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(8))
+def test_seeded_uniform_random_descents_of_100_steps_in_the_new_range_walk(seed):
+    rises = MS.random_staircase(KEY[0], TREAD, 100, seed=seed)
+    _check_walk(_mixed(rises), rises)
