@@ -19,6 +19,8 @@ from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
 KEY = ("tzafestas-small", 362)
 #: The deepest random descent verified before D81 (D73): the tabled plan's.
 OLD_DEEPEST = -0.04
+#: The depth D81 verified its 50- and 100-step staircases at (deeper since D90 (deepjoint)).
+D81_DEEPEST = -0.045
 #: A 10-step uniform random descent over the whole range (-0.07 ... -0.01 m) that the tabled plan refuses
 #: at step 2 (-0.011 -> -0.051 m) and the deep retry plans in ~1.2 s of CPU (quick). No 10-step staircase
 #: drawn to -0.045 m at seeds 0-9 needs the retry (their first refusals come later).
@@ -86,14 +88,14 @@ def test_the_d67_staircase_with_a_7_cm_middle_stair_now_walks():
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(10))
 def test_seeded_uniform_random_descents_of_50_steps_in_the_new_range_walk(seed):
-    rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed)
+    rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed, deepest=D81_DEEPEST)  # D81's staircases
     _check_walk(_mixed(rises), rises)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(8))
 def test_seeded_uniform_random_descents_of_100_steps_in_the_new_range_walk(seed):
-    rises = MS.random_staircase(KEY[0], TREAD, 100, seed=seed)
+    rises = MS.random_staircase(KEY[0], TREAD, 100, seed=seed, deepest=D81_DEEPEST)  # D81's staircases
     _check_walk(_mixed(rises), rises)
 
 

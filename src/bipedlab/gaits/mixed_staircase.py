@@ -901,8 +901,11 @@ def _periodic_table(model, rise, tread, options):
 #: seeds 0, 3, 6 of 0-9 are refused, to -0.05 m all ten, a step after a jump of 3 cm or more up out of
 #: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9; D81 (mixdeep):
 #: -0.045 m, the same staircases at every seed with the deep tier's retry, and the 1 cm walks to -0.07 m at
-#: 10 of 10; to -0.05 m 8 of 10 uniform draws walk, a jump up out of a deep stair slipping).
-RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
+#: 10 of 10; to -0.05 m 8 of 10 uniform draws walk, a jump up out of a deep stair slipping; D90 (deepjoint):
+#: -0.0475 m, 50 uniform draws at seeds 0-9, 100 at seeds 0-7 and the 1 cm walks at seeds 0-9, with the joint
+#: search's retry, :mod:`._mixed_pair`; to -0.05 m the 50-step draws walk at all ten, the 100-step ones at
+#: 6 of 8 and the 1 cm walks not at seed 7, the retry's budget spent; to -0.06 m seed 0 is refused).
+RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.0475}
 #: (model, tread in mm) -> the lowest rise (m) a random climb (``sign=+1``) draws: the range over which the
 #: random climbs were verified. 0.05 m until D82 (mixclimb), so that the low climbs tabulated since D69
 #: (lowsmall) left every seeded staircase as it was; 0.02 m since: 50 uniform draws walk at seeds 0-9 (as
