@@ -89,3 +89,13 @@ def test_seeded_uniform_random_descents_of_50_steps_in_the_new_range_walk(seed):
 def test_seeded_uniform_random_descents_of_100_steps_in_the_new_range_walk(seed):
     rises = MS.random_staircase(KEY[0], TREAD, 100, seed=seed)
     _check_walk(_mixed(rises), rises)
+
+
+def test_the_random_walks_of_descents_keep_the_depth_they_were_verified_at():
+    """The 1 cm walks to -0.0475 m are refused at seeds 7 and 9 (D90): they draw to D81's -0.045 m, the
+    uniform draws deeper."""
+    walk = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3, step=0.01))
+    assert MS.RANDOM_WALK_DESCENT_DEEPEST[KEY] == OLD_DEEPEST > MS.RANDOM_DESCENT_DEEPEST[KEY]
+    assert walk.min() >= OLD_DEEPEST and walk.min() < OLD_DEEPEST + 0.002
+    deeper = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3, step=0.01, deepest=-0.07))
+    assert deeper.min() < OLD_DEEPEST - 0.01  # an explicit depth still draws deeper

@@ -902,10 +902,14 @@ def _periodic_table(model, rise, tread, options):
 #: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9; D81 (mixdeep):
 #: -0.045 m, the same staircases at every seed with the deep tier's retry, and the 1 cm walks to -0.07 m at
 #: 10 of 10; to -0.05 m 8 of 10 uniform draws walk, a jump up out of a deep stair slipping; D90 (deepjoint):
-#: -0.0475 m, 50 uniform draws at seeds 0-9, 100 at seeds 0-7 and the 1 cm walks at seeds 0-9, with the joint
-#: search's retry, :mod:`._mixed_pair`; to -0.05 m the 50-step draws walk at all ten, the 100-step ones at
-#: 6 of 8 and the 1 cm walks not at seed 7, the retry's budget spent; to -0.06 m seed 0 is refused).
+#: -0.0475 m, 50 uniform draws at seeds 0-9 and 100 at seeds 0-7, with the joint search's retry,
+#: :mod:`._mixed_pair`; to -0.05 m the 50-step draws walk at all ten, the 100-step ones at 6 of 8, the
+#: retry's budget spent; to -0.06 m seed 0 is refused; the 1 cm walks keep RANDOM_WALK_DESCENT_DEEPEST).
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.0475}
+#: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
+#: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
+#: moved (D90 (deepjoint): the 1 cm walks to -0.0475 m are refused at seeds 7 and 9 of 0-9, to -0.05 m at 7).
+RANDOM_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
 #: (model, tread in mm) -> the lowest rise (m) a random climb (``sign=+1``) draws: the range over which the
 #: random climbs were verified. 0.05 m until D82 (mixclimb), so that the low climbs tabulated since D69
 #: (lowsmall) left every seeded staircase as it was; 0.02 m since: 50 uniform draws walk at seeds 0-9 (as
@@ -971,7 +975,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     tabulated climbs and the descents' part next to level ground), the gap between them (level
     ground) taken in one step: long flights, fewer changes of sign.
 
-    ``deepest`` (m): the deepest descent drawn instead of :data:`RANDOM_DESCENT_DEEPEST`'s; ``region``:
+    ``deepest`` (m): the deepest descent drawn instead of :data:`RANDOM_DESCENT_DEEPEST`'s (a random walk's
+    default: :data:`RANDOM_WALK_DESCENT_DEEPEST`'s, D90 (deepjoint)); ``region``:
     ((down lo, down hi), (up lo, up hi)) instead of :data:`MIXED_REGION`'s (the staircases verified
     before D73 are drawn with ``deepest=-0.03`` and ``region=((-0.03, -0.015), (0.05, 0.07))``).
     ``lowest`` (m): going up (``sign=+1``), the lowest climb drawn instead of :data:`RANDOM_CLIMB_LOWEST`'s
@@ -1010,6 +1015,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
                 r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
             up = not up
         return tuple(out[:n])
+    if sign < 0 and step is not None and deepest is None:  # the random walks' own depth (D90 (deepjoint))
+        deepest = RANDOM_WALK_DESCENT_DEEPEST.get((name, mm))
     lo, hi = _drawn_range(model_name, tread, sign, deepest, lowest if sign > 0 else None)
     if step is None:
         out = rng.uniform(lo, hi, n)
