@@ -140,6 +140,76 @@ def test_the_command_line_walks_the_issue_s_human_tread(tmp_path, capsys):
     assert summary["steps"] == 6 and summary["all_impacts_admissible"], summary
 
 
+def test_a_0_56_m_climb_above_0_09_m_walks_twenty_stairs_cleanly():
+    """0.11 m at tread 0.56 m (refused before D93 (humanedge): no row above 0.09 m there), the row looked up,
+    CT on the exact model, on the trajectory: impacts admissible (recomputed), reaction in the cone, no
+    contact event, each foot 1 cm clear of riser and nose, the swing foot 5 mm clear of every stair corner,
+    the stride on the tread, and the trailing foot lifting off at every impact (what binds at 0.12 m)."""
+    assert {0.10, 0.11, 0.12} <= set(SD.tabulated(HUMAN, 0.56))
+    r = SE.simulate_case(models.get(HUMAN), 0.11, 0.56, SD.stair_design(HUMAN, 0.11, 0.56), steps=20)
+    assert_clean_climb(r, 0.11, 0.56)
+    assert SD.corner_clearance(r, (0.11,) * 22, 0.56) > 0.005
+    assert abs(stair_checks.stride(r) - 0.56) < SD.STRIDE_TOLERANCE
+    assert min(i.trailing_foot_velocity[1] for i in r.impacts) > 0.002  # > 2 mm/s up, each impact
+    assert SD.walk_margin(r, 0.11, 0.56, 20) >= SD.MIN_MARGIN
+
+
+def test_a_0_56_m_climb_beyond_the_new_rows_is_refused_naming_what_binds():
+    """0.13 m at 0.56 m: beyond the rows (0.05-0.12 m since D93), refused before the walk naming the range
+    and what was measured at the end (the trailing foot's lift-off)."""
+    with pytest.raises(ValueError, match=r"climbs 0.05-0.12 m, .*at tread 0.56 m.*above 0.12 m not searched "
+                                         r"\(at 0.12 m the trailing foot lifts off at 1.8 mm/s"):
+        SD.stair_design(HUMAN, 0.13, 0.56)
+    assert SD.tread_range(HUMAN, 0.545)[:2] == (0.05, 0.12)  # the 0.533-0.56 m blend to the new end
+
+
+def test_a_0_60_m_descent_below_0_04_m_walks_twenty_stairs_cleanly():
+    """-0.07 m at tread 0.60 m (refused before D93 (humanedge): the rows there ended at -0.04 m), held
+    touchdowns, CT on the exact model, on the trajectory: admissible impacts, the reaction in the cone, no
+    contact event, each foot on its tread, the swing foot 5 mm clear of the stance tread's nose."""
+    assert {-0.05, -0.06, -0.07, -0.08, -0.09, -0.10, -0.11} <= set(SD.tabulated(HUMAN, 0.60, -1))
+    r = SE.simulate_case(models.get(HUMAN), -0.07, 0.60, SD.stair_design(HUMAN, -0.07, 0.60), steps=20)
+    stair_checks.assert_clean_descent(r, -0.07, 0.60)
+    assert SD.walk_margin(r, -0.07, 0.60, 20) >= SD.MIN_MARGIN
+
+
+def test_beyond_the_0_60_m_descents_the_refusal_names_what_binds():
+    """-0.12 m at 0.60 m: refused naming where the rows end and what the other family's stall measured (the
+    slip and the nose); -0.09 ... -0.11 m between 0.56 and 0.60 m designed (both ends of one search, D93)."""
+    with pytest.raises(ValueError, match=r"descends -0.01 to -0.11 m at tread 0.6 m.*stalls at -0.106 m, "
+                                         r"where its best walk's stance foot slips \(\|F_t\|/F_n 0.67"):
+        SD.stair_design(HUMAN, -0.12, 0.60)
+    assert SD.tread_range(HUMAN, 0.58, -1)[:2] == (-0.11, -0.01)
+    assert SD.stair_design(HUMAN, -0.095, 0.58)
+
+
+def test_a_0_50_m_descent_below_0_06_m_is_refused_naming_friction():
+    """-0.07 m at tread 0.50 m and -0.065 m there: refused before the walk, naming what binds (D93: the
+    friction the deeper designs need, |F_t|/F_n 0.65-0.92 against mu = 0.66), and what the -0.06 m row needs
+    is recomputed on its walk: below mu, so the row itself is inside the cone."""
+    words = r"descends -0.01 to -0.06 m at tread 0.5 m.*what binds is friction"
+    for h in (-0.07, -0.065):
+        with pytest.raises(ValueError, match=words):
+            SD.stair_design(HUMAN, h, 0.50)
+    r = SE.simulate_case(models.get(HUMAN), -0.06, 0.50, SD.stair_design(HUMAN, -0.06, 0.50), steps=20)
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    ok = np.isfinite(fn)
+    assert 0.5 < np.max(np.abs(ft[ok]) / fn[ok]) < SD.MU  # the -0.06 m row: 0.57 of 0.66
+
+
+def test_a_0_47_m_descent_below_0_04_m_is_refused_naming_friction_and_the_nose():
+    """-0.05 m at 0.47 m and between 0.47 and 0.50 m (0.485 m): refused naming what the continuation's
+    stall measured (D93: the slip and the nose), and the -0.04 m row's own friction need recomputed."""
+    words = r"below 0.04 m down .* at tread 0.47 m, and what binds is friction, with the nose"
+    for d in (0.47, 0.485):
+        with pytest.raises(ValueError, match=r"descends -0.01 to -0.04 m.*" + words):
+            SD.stair_design(HUMAN, -0.05, d)
+    r = SE.simulate_case(models.get(HUMAN), -0.04, 0.47, SD.stair_design(HUMAN, -0.04, 0.47), steps=20)
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    ok = np.isfinite(fn)
+    assert np.max(np.abs(ft[ok]) / fn[ok]) < SD.MU
+
+
 # -- slow (-m slow) ----------------------------------------------------------------------------------------
 @pytest.mark.slow
 @pytest.mark.parametrize("key", NEW_ROWS, ids=_row_id)
@@ -243,3 +313,37 @@ def test_a_design_that_does_not_step_is_refused_naming_the_rise_and_range(monkey
     words = r"rise -0.03 m at tread 0.5 m: the design for it does not walk from its starting step "
     with pytest.raises(PlanRefused, match=words + r"\(no touchdown within 4.2 s\); tzafestas-human"):
         SD.staircase_gait(models.get(HUMAN), (-0.03,) * 4, 0.50)
+
+
+#: D93 (humanedge): the 0.56 m climbs 0.10-0.12 m, the rows' rise midpoints at 0.56 m and the 0.533-0.56 m
+#: blends at three treads, every 5 mm of 0.09-0.12 m.
+EDGE_56 = ([(k / 400.0, 0.56) for k in range(36, 49) if k % 4] +
+           [(k / 200.0, d) for d in (0.54, 0.545, 0.55) for k in range(18, 25)])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rise, tread", EDGE_56)
+def test_the_0_56_m_climbs_to_0_12_m_blend_in_rise_and_tread(rise, tread):
+    """Between the new rows (every 2.5 mm at 0.56 m) and towards 0.533 m (0.54, 0.545, 0.55 m): 20 stairs, CT
+    on the exact model, clean on the trajectory, margin positive, the stride on the tread, the swing foot
+    5 mm clear of every corner."""
+    r = SE.simulate_case(models.get(HUMAN), rise, tread, SD.stair_design(HUMAN, rise, tread), steps=20)
+    assert SD.walk_margin(r, rise, tread, 20) > 0.0
+    assert_clean_climb(r, rise, tread)
+    assert SD.corner_clearance(r, (rise,) * 22, tread) > 0.005
+    assert abs(stair_checks.stride(r) - tread) < SD.STRIDE_TOLERANCE
+
+
+#: D93: the 0.60 m descents -0.05 ... -0.11 m, every 5 mm there, and the 0.56-0.60 m blends at three treads
+#: every 5 mm of -0.11 ... -0.04 m.
+EDGE_60 = ([(-k / 200.0, 0.60) for k in range(9, 23) if k % 2] +
+           [(-k / 200.0, d) for d in (0.57, 0.58, 0.59) for k in range(8, 23)])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rise, tread", EDGE_60)
+def test_the_0_60_m_descents_blend_in_rise_and_tread(rise, tread):
+    """20 stairs, CT on the exact model, clean on the trajectory, a positive margin, the nose 5 mm clear."""
+    r = SE.simulate_case(models.get(HUMAN), rise, tread, SD.stair_design(HUMAN, rise, tread), steps=20)
+    assert SD.walk_margin(r, rise, tread, 20) > 0.0
+    stair_checks.assert_clean_descent(r, rise, tread)

@@ -1300,3 +1300,72 @@ REGION_45.update({
     ('tzafestas-human', -10, 560): ('heavy', 'light'),
     ('tzafestas-human', -11, 560): ('heavy', 'light', 'torso-light'),
 })
+
+#: tzafestas-human, climbs 0.10-0.12 m at tread 0.56 m (D93 (humanedge), measured 2026-12-24, CT lambda = 150
+#: on the exact model, mu = 0.66): the 0.09 m row there continued in rise with the swing's timing and the
+#: starting step's fall appended (17 values, as D64; search_design, 12 steps scored, 300 simulations a point,
+#: the rise step 2.5 mm (to 0.10 m) or 5 mm (on) at first, adaptive: halved after a point scoring below
+#: MIN_MARGIN, x1.5 after one above, given up below an eighth; benchmarks/human_treads.py --adaptive), each
+#: kept where its 60-step walk is clean with margin >= MIN_MARGIN (the stored one).
+#: D84 stopped at 0.0975-0.10 m with 300 fewer simulations a point and 2.5-5 mm steps; here 0.10 m came via
+#: 0.0925, 0.0963, 0.0988 m, 0.11 m via 0.1025, 0.1063, 0.1091 m, 0.12 m via 0.1125, 0.1163-0.1196 m. The
+#: margin binds at the trailing foot's lift-off (Chevallereau et al. 2004, eq. (20)): 2.8-3.0 mm/s at 0.10
+#: and 0.11 m, 1.8 mm/s at 0.12 m (margin 0.17).
+EXTRA_DESIGNS.update({
+    ('tzafestas-human', 10, 560):
+        ((0.2996, 0.2765, 0.1195, -4.3265, 0.5103, 0.1221, 0.6719, 0.5881, 0.7383, -0.0177, 0.622, 0.78,
+          1.0173, 0.9775, 1.2923, 0.1056, 0.131), 0.2759),
+    ('tzafestas-human', 11, 560):
+        ((0.2955, 0.3104, 0.1632, -4.0306, 0.5046, 0.1252, 0.647, 0.6435, 0.7351, -0.0139, 0.6449, 0.7915,
+          1.0226, 1.0117, 1.3404, 0.1023, 0.1243), 0.2963),
+    ('tzafestas-human', 12, 560):
+        ((0.2882, 0.3328, 0.1294, -6.5347, 0.5048, 0.1153, 0.6023, 0.6998, 0.7381, -0.019, 0.5714, 0.7951,
+          1.0168, 1.0833, 1.3782, 0.0935, 0.1144), 0.1708),
+})
+# Their 45 % corners (D93, 20 stairs under SMC at Table III's bounds): 0.10 and 0.11 m heavy (light slips at
+# step 4 and 8), 0.12 m light (heavy slips in step 0); torso-heavy: an inadmissible impact in step 1, then
+# slips and scuffs; torso-light: the first impact inadmissible.
+REGION_45.update({
+    ('tzafestas-human', 10, 560): ('heavy',),
+    ('tzafestas-human', 11, 560): ('heavy',),
+    ('tzafestas-human', 12, 560): ('light',),
+})
+
+#: tzafestas-human, descents -0.05 ... -0.08 m at tread 0.60 m (D93 (humanedge), measured 2026-12-24, CT
+#: lambda = 150 on the exact model, mu = 0.66): the -0.04 m row there continued in rise (search_design, 10
+#: steps and 3 on the periodic step scored, 200 simulations a point, 5 mm apart at first, adaptive as above,
+#: given up below a quarter; 20-75 s a point at load 7; below -0.10 m it stalls at -0.106 m),
+#: each kept where its 60-step walk is clean with margin >= MIN_MARGIN (the stored one).
+EXTRA_DESIGNS.update({
+    ('tzafestas-human', -5, 600):
+        ((0.2545, 0.5145, 0.6006, 0.7025, 0.9844, 0.572, 0.3393, 0.3552, 0.0), 0.9999),
+    ('tzafestas-human', -6, 600):
+        ((0.2638, 0.5295, 0.6201, 0.7025, 1.063, 0.572, 0.3393, 0.3558, 0.0), 0.9998),
+    ('tzafestas-human', -7, 600):
+        ((0.2976, 0.5295, 0.6261, 0.7033, 1.0635, 0.572, 0.3393, 0.387, 0.0), 0.9881),
+    ('tzafestas-human', -8, 600):
+        ((0.3276, 0.5295, 0.6276, 0.708, 1.0635, 0.572, 0.3393, 0.4183, 0.0), 0.9318),
+    # -0.09 m and below: the 0.56 m rows (the 0.533 m deep family, their starting push stored, D56, D84)
+    # continued in tread (search_design, 10 steps and 3 on the periodic step, 150 simulations a point, 5 mm
+    # apart at first: 0.565, 0.5725, 0.5825, 0.5925, 0.60 m), so that the 0.56-0.60 m blend is of one search
+    # there. The -0.04 m row continued in rise also reached -0.09 and -0.10 m (margins 0.814, 0.448) but its
+    # rows and the 0.56 m ones blend to no periodic step at 0.57-0.59 m; it stalls at -0.106 m.
+    ('tzafestas-human', -9, 600):
+        ((0.2968, 0.52, 0.558, 0.9322, 1.0297, 0.3676, 0.7678, 0.81, 0.0, 0.7695), 0.7953),
+    ('tzafestas-human', -10, 600):
+        ((0.2923, 0.5355, 0.5582, 0.9508, 0.9562, 0.4203, 1.018, 0.9, 0.0, 0.5633), 0.755),
+    ('tzafestas-human', -11, 600):
+        ((0.2893, 0.6161, 0.558, 0.8889, 0.9937, 0.3793, 0.979, 0.98, 0.0, 0.4708), 0.7078),
+})
+# Their 45 % corners (D93, 20 stairs, SMC at Table III's bounds): heavy and light at each; torso-heavy at
+# -0.05 ... -0.09 m (a slip in step 4-6 at -0.10, -0.11 m); torso-light at -0.10 and -0.11 m (a slip in step
+# 0-6 above).
+REGION_45.update({
+    ('tzafestas-human', -5, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -6, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -7, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -8, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -9, 600): ('heavy', 'light', 'torso-heavy'),
+    ('tzafestas-human', -10, 600): ('heavy', 'light', 'torso-light'),
+    ('tzafestas-human', -11, 600): ('heavy', 'light', 'torso-light'),
+})
