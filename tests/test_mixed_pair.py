@@ -14,7 +14,7 @@ import pytest
 from bipedlab.gaits import _mixed_pair as MP
 from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.planning import PlanRefused
-from test_stair_designs import TREAD, _check_walk, _mixed
+from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
 
 KEY = ("tzafestas-small", 362)
 #: The deepest random descent verified before D90 (D81 (mixdeep)).
@@ -23,6 +23,9 @@ OLD_DEEPEST = -0.045
 #: of 2 cm up (-0.047 m), then -0.045 m; refused by the tabled plan and by the deep retry, planned by the
 #: joint search (~5 s of CPU for the three searches; quick).
 QUICK_SEED = 5
+#: The retries' budget (simulated steps, D89 (budget)) it is planned with: the default for 8 stairs, 2000, is
+#: spent by the deep retry and the joint search before the plan is made.
+QUICK_BUDGET = 3000
 
 
 def test_the_joint_draws_are_reproducible_and_differ_between_the_two_steps():
@@ -70,6 +73,9 @@ def test_a_deep_stair_then_a_shallower_one_refused_by_the_deep_retry_walks_by_th
     monkeypatch.setattr(MS, "_mixed_search", recorded)
     MS._mixed_plan.cache_clear()
     try:
+        # D89's default retry budget for 8 stairs (2000 simulated steps) is spent before the joint search
+        # ends; with QUICK_BUDGET the plan is made, cached, and the walk below walks it
+        MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=QUICK_BUDGET)
         m = _check_walk(_mixed(rises), rises)
     finally:
         MS._mixed_plan.cache_clear()
