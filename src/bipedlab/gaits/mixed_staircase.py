@@ -934,9 +934,10 @@ def _periodic_table(model, rise, tread, options):
 #: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9; D81 (mixdeep):
 #: -0.045 m, the same staircases at every seed with the deep tier's retry, and the 1 cm walks to -0.07 m at
 #: 10 of 10; to -0.05 m 8 of 10 uniform draws walk, a jump up out of a deep stair slipping; D90 (deepjoint):
-#: -0.0475 m, 50 uniform draws at seeds 0-9 and 100 at seeds 0-7, with the joint search's retry,
-#: :mod:`._mixed_pair`; to -0.05 m the 50-step draws walk at all ten, the 100-step ones at 6 of 8, the
-#: retry's budget spent; to -0.06 m seed 0 is refused; the 1 cm walks keep RANDOM_WALK_DESCENT_DEEPEST).
+#: -0.0475 m, 50 uniform draws at seeds 0-9 and 100 at seeds 0-7 (planned by the plain search and the deep
+#: retry); with the joint search's retry (:mod:`._mixed_pair`) to -0.05 m the 50-step draws walk at all ten,
+#: the 100-step ones at 6 of 8, the retry's budget spent; to -0.06 m seed 0 is refused; the 1 cm walks
+#: keep RANDOM_WALK_DESCENT_DEEPEST).
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.0475}
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
 #: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
