@@ -61,9 +61,13 @@ def _physics(model) -> dict:
 def design_key(model, rises, tread, source) -> str:
     """The cache key of the rows at ``rises`` (m) and ``tread`` (m) for ``model`` continued from ``source``
     (a catalogue name): a SHA-256 of the model's physical parameters, the source, the rises, the tread and
-    bipedlab's version."""
-    data = dict(format=FORMAT, version=__version__, source=str(source), physics=_physics(model),
-                rises=sorted(round(float(r), 6) for r in rises), tread=round(float(tread), 6))  # fmt: skip
+    bipedlab's version and the designer's revision (``stair_homotopy.REVISION``: a design change between
+    releases makes its designs again)."""
+    from .gaits.stair_homotopy import REVISION
+
+    data = dict(format=FORMAT, version=__version__, revision=REVISION, source=str(source),
+                physics=_physics(model), rises=sorted(round(float(r), 6) for r in rises),
+                tread=round(float(tread), 6))  # fmt: skip
     text = json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
@@ -164,7 +168,7 @@ def ensure_stairs(model, rises, tread, *, cache=True, notice=None, log=None, des
     from .gaits.stair_homotopy import register_stair_designs
 
     tread = float(tread)
-    level = [r for r in rises if abs(float(r)) < 0.01 - 1e-9]
+    level = [r for r in rises if abs(float(r)) < SD._NEAR - 1e-9]  # the near-level bound, 1 cm
     if level:  # the catalogue's near-level steps are held touchdowns of their own table (NEAR_LEVEL, D69)
         raise DesignRefused(f"no stair design for {model.name} at rise {level[0]:g} m: within 1 cm of "
                             "level ground the stair gaits walk held touchdowns of the catalogue's own table, "
