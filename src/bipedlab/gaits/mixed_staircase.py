@@ -650,16 +650,10 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     if junction:  # the retry across a junction of the climb families (D78; "inside": lowjunction)
         inside = {"inside": True} if junction == "inside" else {}  # D78's call as it was otherwise
         designs = _junction_designs(model.name, tread, design_rises, designs, **inside)
-<<<<<<< HEAD
-    same = _mixed_budget.begin("cross" if cross else "pair" if pair  # D90 (deepjoint): counted as its own
-                               else _mixed_budget.label(junction, paced, posed, deep, stop),
-                               (paced, posed, deep, *((True,) if cross else ()),
-                                *(("pair",) if pair else ())), design_rises, designs)
-=======
     search = _mixed_cross.TIER if cross else _mixed_budget.label(junction, paced, posed, deep, stop)
-    flags = (paced, posed, deep, *((True,) if cross else ()))
+    search = "pair" if pair else search  # D90 (deepjoint): the joint retry counted as a search of its own
+    flags = (paced, posed, deep, *((True,) if cross else ()), *(("pair",) if pair else ()))
     same = _mixed_budget.begin(search, flags, design_rises, designs)
->>>>>>> main
     if same is not None:  # D89 (budget): this search would repeat one refused before it, step for step
         raise same
     try:
