@@ -20,7 +20,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _validation as check
-from . import _mixed_budget, _mixed_cross, _mixed_transit
+from . import _mixed_budget, _mixed_cross, _mixed_pair, _mixed_transit
 from .stair_designs import (
     _NEAR,
     _VIOLATIONS,
@@ -590,7 +590,15 @@ def _mixed_plan(model, rises, tread):
         try:
             return _mixed_search(model, rises, tread, False, deep=True)
         except PlanRefused:
-            return _mixed_cross.retry(model, rises, tread, first)
+            try:
+                return _mixed_cross.retry(model, rises, tread, first)
+            except PlanRefused:
+                if _key(model.name, 0.0, tread)[::2] not in _mixed_pair.PAIR_TIER:
+                    raise
+        try:  # D90 (deepjoint): and again with two descents searched jointly where a step has none
+            return _mixed_search(model, rises, tread, False, deep=True, pair=True)
+        except PlanRefused:
+            raise first from None
 
 
 def _mixed_tabled(model, rises, tread):
@@ -621,7 +629,7 @@ def _mixed_tabled(model, rises, tread):
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
-                  cross=False):
+                  cross=False, pair=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -643,7 +651,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         inside = {"inside": True} if junction == "inside" else {}  # D78's call as it was otherwise
         designs = _junction_designs(model.name, tread, design_rises, designs, **inside)
     search = _mixed_cross.TIER if cross else _mixed_budget.label(junction, paced, posed, deep, stop)
-    flags = (paced, posed, deep, *((True,) if cross else ()))
+    search = "pair" if pair else search  # D90 (deepjoint): the joint retry counted as a search of its own
+    flags = (paced, posed, deep, *((True,) if cross else ()), *(("pair",) if pair else ()))
     same = _mixed_budget.begin(search, flags, design_rises, designs)
     if same is not None:  # D89 (budget): this search would repeat one refused before it, step for step
         raise same
@@ -674,6 +683,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     from ._mixed_deep import DEEP_BUDGET, deep_tried, haste, hasty
 
     budget = (DEEP_BUDGET if deep else SIM_BUDGET) * len(rises)  # the deep retry's (D81)
+    pairs = _mixed_pair.Pairs() if pair else None  # D90 (deepjoint): the joint search's clean steps
 
     # The fallback tiers, in the order tried: the neighbouring designs' shapes, the wide tier (D73), the deep
     # tier's searched descents (D81 (mixdeep)), the late transitions (D73), the paced climbs (D82 (mixclimb)),
@@ -844,6 +854,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
             continue
         try:
             nxt, tables, ctx, rate, place = _step_candidates(model, rises, tread, designs, k, good[i][1], st)
+            if pairs is not None:  # D90: a step the joint search found clean from here, tried first
+                tables = pairs.remembered(nxt) + tables
             good_next, last_next, used = walk(k + 1, nxt, tables, ctx, rate, place)
         except _FAILURES as e:  # building this step's candidates failed from this state (D67): as if
             good_next, last_next, used = [], e, set()  # none walked; the search goes on (another state, or
@@ -859,6 +871,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         else:
             if k + 1 >= fail[0]:
                 fail = (k + 1, last_next)
+            if pairs is not None and sims[0] < budget:  # D90: step k - 1 searched jointly with this one
+                _mixed_pair.splice(frames[-1], model, rises, tread, k - 1, step, pairs)
             frames[-1][2] += 1
     tables = [f[1][f[2]][0] for f in frames]
     return GaitPlan(StepReference(tuple(tables)), first.theta0, first.dtheta0, first.outputs, 0.0)
@@ -921,8 +935,16 @@ def _periodic_table(model, rise, tread, options):
 #: seeds 0, 3, 6 of 0-9 are refused, to -0.05 m all ten, a step after a jump of 3 cm or more up out of
 #: the delayed-yield descents; the random walks of 1 cm to -0.07 m walk at 9 of seeds 0-9; D81 (mixdeep):
 #: -0.045 m, the same staircases at every seed with the deep tier's retry, and the 1 cm walks to -0.07 m at
-#: 10 of 10; to -0.05 m 8 of 10 uniform draws walk, a jump up out of a deep stair slipping).
-RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
+#: 10 of 10; to -0.05 m 8 of 10 uniform draws walk, a jump up out of a deep stair slipping; D90 (deepjoint):
+#: -0.0475 m, 50 uniform draws at seeds 0-9 and 100 at seeds 0-7 (planned by the plain search and the deep
+#: retry); with the joint search's retry (:mod:`._mixed_pair`) to -0.05 m the 50-step draws walk at all ten,
+#: the 100-step ones at 6 of 8, the retry's budget spent; to -0.06 m seed 0 is refused; the 1 cm walks
+#: keep RANDOM_WALK_DESCENT_DEEPEST).
+RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.0475}
+#: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
+#: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
+#: moved (D90 (deepjoint): the 1 cm walks to -0.0475 m are refused at seeds 7 and 9 of 0-9, to -0.05 m at 7).
+RANDOM_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
 #: (model, tread in mm) -> the lowest rise (m) a random climb (``sign=+1``) draws: the range over which the
 #: random climbs were verified. 0.05 m until D82 (mixclimb), so that the low climbs tabulated since D69
 #: (lowsmall) left every seeded staircase as it was; 0.02 m since: 50 uniform draws walk at seeds 0-9 (as
@@ -988,7 +1010,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     tabulated climbs and the descents' part next to level ground), the gap between them (level
     ground) taken in one step: long flights, fewer changes of sign.
 
-    ``deepest`` (m): the deepest descent drawn instead of :data:`RANDOM_DESCENT_DEEPEST`'s; ``region``:
+    ``deepest`` (m): the deepest descent drawn instead of :data:`RANDOM_DESCENT_DEEPEST`'s (a random walk's
+    default: :data:`RANDOM_WALK_DESCENT_DEEPEST`'s, D90 (deepjoint)); ``region``:
     ((down lo, down hi), (up lo, up hi)) instead of :data:`MIXED_REGION`'s (the staircases verified
     before D73 are drawn with ``deepest=-0.03`` and ``region=((-0.03, -0.015), (0.05, 0.07))``).
     ``lowest`` (m): going up (``sign=+1``), the lowest climb drawn instead of :data:`RANDOM_CLIMB_LOWEST`'s
@@ -1027,6 +1050,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
                 r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
             up = not up
         return tuple(out[:n])
+    if sign < 0 and step is not None and deepest is None:  # the random walks' own depth (D90 (deepjoint))
+        deepest = RANDOM_WALK_DESCENT_DEEPEST.get((name, mm))
     lo, hi = _drawn_range(model_name, tread, sign, deepest, lowest if sign > 0 else None)
     if step is None:
         out = rng.uniform(lo, hi, n)
