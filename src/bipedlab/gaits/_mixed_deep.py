@@ -84,14 +84,21 @@ def deep_options(k, rises, model_name="tzafestas-small", tread=0.362):
     for x in DEEP_COVER:
         yield dict(zip(DEEP_NAMES, (float(v) for v in x), strict=True))
     for i in range(DEEP_DRAWS):
-        if i % 2:
-            x = rng.uniform(DEEP_LO, DEEP_HI)
-        else:
-            x = rows[rng.integers(len(rows))] * (1.0 + DEEP_SPREAD * rng.standard_normal(len(DEEP_NAMES)))
-            x[1] *= rng.uniform(*DEEP_PACES)
-            x = np.clip(x, 0.0, None)
-            x[6] = min(x[6], 1.2)  # the stance knee within what a posture takes
-        yield dict(zip(DEEP_NAMES, (float(v) for v in x), strict=True))
+        yield drawn(rng, rows, i, DEEP_SPREAD, DEEP_PACES)
+
+
+def drawn(rng, rows, i, spread, paces) -> dict:
+    """Draw ``i`` of a held descent step's parameters from ``rng``: odd draws uniform in the box
+    (:data:`DEEP_LO` ... :data:`DEEP_HI`), even ones about a tabulated row of ``rows`` (each value times
+    1 + ``spread`` N(0, 1), the step time times U(``paces``)), the stance knee within what a posture takes."""
+    if i % 2:
+        x = rng.uniform(DEEP_LO, DEEP_HI)
+    else:
+        x = rows[rng.integers(len(rows))] * (1.0 + spread * rng.standard_normal(len(DEEP_NAMES)))
+        x[1] *= rng.uniform(*paces)
+        x = np.clip(x, 0.0, None)
+        x[6] = min(x[6], 1.2)  # the stance knee within what a posture takes
+    return dict(zip(DEEP_NAMES, (float(v) for v in x), strict=True))
 
 
 def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, try_next=None):

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._mixed_deep import _FAILURES, DEEP_HI, DEEP_LO, DEEP_NAMES, _rows
+from ._mixed_deep import _FAILURES, _rows, drawn
 
 #: How many draws of step k - 1 the joint search simulates, how many of the clean ones (the slowest
 #: arrivals on the deep stair first) it searches step k after, and how many draws of step k after each.
@@ -48,14 +48,7 @@ def pair_options(j, rises, model_name="tzafestas-small", tread=0.362, salt=0, n=
     rng = np.random.default_rng(seed)
     rows = _rows(model_name, tread)
     for i in range(n):
-        if i % 2:
-            x = rng.uniform(DEEP_LO, DEEP_HI)
-        else:
-            x = rows[rng.integers(len(rows))] * (1.0 + PAIR_SPREAD * rng.standard_normal(len(DEEP_NAMES)))
-            x[1] *= rng.uniform(*PAIR_PACES)
-            x = np.clip(x, 0.0, None)
-            x[6] = min(x[6], 1.2)  # the stance knee within what a posture takes
-        yield dict(zip(DEEP_NAMES, (float(v) for v in x), strict=True))
+        yield drawn(rng, rows, i, PAIR_SPREAD, PAIR_PACES)  # as the deep tier draws, about its own spread
 
 
 #: The paces (times its step time) of step k's own design tried first after each step k - 1.
