@@ -676,9 +676,7 @@ def _row(x, rise=1.0):
 def _options(x, rise=1.0) -> dict:
     x = _row(x, rise)
     names = searched(rise)
-    if rise < 0.0 and len(x) == len(names) + 1:  # the design's own starting push (D56)
-        names = (*names, DESCENT_PUSH)
-    elif rise < 0.0 and len(x) in (len(names) + 2, len(names) + 3):  # a crouched start, its pacing (D92)
+    if rise < 0.0 and len(x) > len(names):  # the starting push (D56), a crouched start and its pacing (D92)
         names = (*names, DESCENT_PUSH, DESCENT_CROUCH, DESCENT_PACE)[:len(x)]
     if rise > 0.0 and len(x) > len(names):  # the swing's timing too, and the starting step's fall (D64)
         names = (*names, *STRIDE_SEARCHED, *START_SEARCHED)[:len(x)]
