@@ -11,6 +11,7 @@ its own tread, the swing foot never below the staircase.
 import numpy as np
 import pytest
 
+from bipedlab.gaits import _mixed_deep as MD
 from bipedlab.gaits import _mixed_pair as MP
 from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.planning import PlanRefused
@@ -33,10 +34,10 @@ def test_the_joint_draws_are_reproducible_and_differ_between_the_two_steps():
     a = list(MP.pair_options(5, rises))
     assert a == list(MP.pair_options(5, rises)) and len(a) == MP.PAIR_DRAWS
     assert a != list(MP.pair_options(5, rises, salt=1)) and a != list(MP.pair_options(6, rises))
-    x = np.array([[o[n] for n in MP.DEEP_NAMES] for o in a])
+    x = np.array([[o[n] for n in MD.DEEP_NAMES] for o in a])
     assert np.all(x >= 0.0) and np.all(x[:, 6] <= 1.2)
     box = x[1::2]  # every other draw is uniform in the deep tier's box
-    assert np.all(box >= MP.DEEP_LO) and np.all(box <= MP.DEEP_HI)
+    assert np.all(box >= MD.DEEP_LO) and np.all(box <= MD.DEEP_HI)
     own = MP._own(KEY[0], -0.03, TREAD)
     assert [o["step_time"] / own[0]["step_time"] for o in own] == pytest.approx(MP.OWN_PACES)
 
