@@ -77,11 +77,10 @@ def test_a_deep_stair_then_a_shallower_one_refused_by_the_deep_retry_walks_by_th
         # D89's default retry budget for 8 stairs (2000 simulated steps) is spent before the joint search
         # ends; with QUICK_BUDGET the plan is made, cached, and the walk below walks it
         MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=QUICK_BUDGET)
-        m = _check_walk(_mixed(rises), rises)
+        _check_walk(_mixed(rises), rises)  # every impact admissible, the reaction in the cone, no event
     finally:
         MS._mixed_plan.cache_clear()
     assert searched == [(False, False, "refused"), (True, False, "refused"), (True, True, "planned")]
-    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
 
 
 @pytest.mark.slow

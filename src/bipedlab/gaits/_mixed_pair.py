@@ -35,8 +35,6 @@ PAIR_ENOUGH = 2
 #: the step time by a uniform draw of :data:`PAIR_PACES` (slower than the table's: the deep stair's step
 #: must land slowly enough for the jump after it, D81).
 PAIR_SPREAD, PAIR_PACES = 0.15, (0.8, 2.2)
-#: Where the joint search is tried: the (model, tread in mm) it was measured at.
-PAIR_TIER = {("tzafestas-small", 362)}
 
 
 def pair_options(j, rises, model_name="tzafestas-small", tread=0.362, salt=0, n=PAIR_DRAWS):
@@ -118,12 +116,14 @@ def pair_tried(model, rises, tread, j, state, try_table, try_next, pairs):
     # the slowest arrivals on the stair first: a fast one leaves no clean step after it (D81, D90)
     landed.sort(key=lambda t: float(t[1].impacts[0].dtheta_minus[0]))
     out = []
+    # the next step's options do not depend on the landing: made once (its own design, then the draws)
+    nexts = [*_own(model.name, rises[j + 1], tread), *pair_options(j + 1, rises, model.name, tread, salt=1,
+                                                                  n=PAIR_NEXT)]
     for t in landed[:PAIR_TRY]:
         imp = t[1].impacts[0]
         th, dth = model.relabel(imp.theta, imp.dtheta_plus)
         nxt = InitialState(np.asarray(th), np.asarray(dth), 1 - state.stance, tuple(imp.foot))
-        for opts2 in (*_own(model.name, rises[j + 1], tread),
-                      *pair_options(j + 1, rises, model.name, tread, salt=1, n=PAIR_NEXT)):
+        for opts2 in nexts:
             try:
                 table2 = descent_step(model, rises[j + 1], th, dth, tread=tread, **opts2)
             except _FAILURES:

@@ -593,8 +593,8 @@ def _mixed_plan(model, rises, tread):
             try:
                 return _mixed_cross.retry(model, rises, tread, first)
             except PlanRefused:
-                if _key(model.name, 0.0, tread)[::2] not in _mixed_pair.PAIR_TIER:
-                    raise
+                if not any(_mixed_pair.wanted(rises, j) for j in range(1, len(rises) - 1)):
+                    raise  # no descent between descents: the joint search would repeat the deep one's
         try:  # D90 (deepjoint): and again with two descents searched jointly where a step has none
             return _mixed_search(model, rises, tread, False, deep=True, pair=True)
         except PlanRefused:
@@ -650,8 +650,9 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     if junction:  # the retry across a junction of the climb families (D78; "inside": lowjunction)
         inside = {"inside": True} if junction == "inside" else {}  # D78's call as it was otherwise
         designs = _junction_designs(model.name, tread, design_rises, designs, **inside)
-    search = _mixed_cross.TIER if cross else _mixed_budget.label(junction, paced, posed, deep, stop)
-    search = "pair" if pair else search  # D90 (deepjoint): the joint retry counted as a search of its own
+    # D90 (deepjoint): the joint retry counted as a search of its own, as D91's cross retry
+    search = "pair" if pair else _mixed_cross.TIER if cross else _mixed_budget.label(junction, paced, posed,
+                                                                                   deep, stop)
     flags = (paced, posed, deep, *((True,) if cross else ()), *(("pair",) if pair else ()))
     same = _mixed_budget.begin(search, flags, design_rises, designs)
     if same is not None:  # D89 (budget): this search would repeat one refused before it, step for step
