@@ -62,3 +62,24 @@ def test_a_walk_outside_the_claims_says_so_before_and_in_its_failure(tmp_path, c
     out, err = capsys.readouterr()
     assert code == 1 and "bipedlab walk: note: outside the verified 45 % region" in out
     assert "ended early (slipped)" in err and "(outside the verified 45 % region" in err
+
+
+def test_the_ramps_claims_read_back_and_the_slope_note_places_a_walk():
+    from bipedlab.planning import ramps
+
+    for (name, pct), (_, cases) in ramps.RAMP_DESIGNS.items():
+        assert R.slope_corners(name, pct / 100) == tuple(c for c in cases if c in SE.CORNERS), (name, pct)
+    assert R.slope_corners("tzafestas-small", 0.055) is None  # between whole percents: not measured
+    assert R.slope_corners("tzafestas-small", 0.5) is None  # beyond the table
+
+    def note(slope, **kw):
+        ramp = Scenario(terrain="slope", terrain_options={"slope": slope}, uncertainty=0.45, **kw)
+        return R.corner_note(ramp)
+
+    assert "torso-light" not in ramps.walks_on("tzafestas-small", 0.08)
+    assert note(0.08, controller="smc", pattern="torso-light").startswith("note: outside the verified 45 %")
+    assert "torso-light" in ramps.walks_on("tzafestas-small", 0.05)
+    assert note(0.05, controller="smc", pattern="torso-light").startswith("note: inside the verified 45 %")
+    assert "was not measured at 45 %" in note(0.055, controller="smc", pattern="heavy")
+    assert "made for sliding mode" in note(0.08, pattern="heavy")  # computed torque: no claim
+    assert R.corner_note(Scenario(terrain="slope", terrain_options={"slope": 0.05})) is None  # exact model

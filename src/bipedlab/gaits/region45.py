@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from . import stair_envelope as SE
 
-__all__ = ["DESIGNS", "verified_corners", "corner_note"]
+__all__ = ["DESIGNS", "verified_corners", "slope_corners", "corner_note"]
 
 #: The design kinds with a 45 % claim: the timed reference under sliding mode (``smc``), the design
 #: searched with the corners in its objective (``--robust-design``), the geometric path under path
@@ -78,6 +78,39 @@ def verified_corners(model_name: str, rise: float, tread: float, design: str = "
     return None
 
 
+def slope_corners(model_name: str, slope: float):
+    """The corners on which the ramp gait was verified to walk 20 steps of ``slope`` at 45 % under sliding
+    mode (:data:`bipedlab.planning.ramps.RAMP_DESIGNS`, measured at whole percents), or None where ``slope``
+    is not a whole percent tabulated (a grade between two is walked with their settings blended, not
+    measured on the corners)."""
+    from ..planning import ramps
+
+    pct = round(100.0 * float(slope))
+    if abs(100.0 * float(slope) - pct) > 1e-6 or (model_name, pct) not in ramps.RAMP_DESIGNS:
+        return None
+    return tuple(c for c in ramps.walks_on(model_name, slope) if c in SE.CORNERS)
+
+
+def _slope_note(scenario) -> str | None:
+    from ..terrain_registry import values
+
+    slope = values(scenario).get("slope")
+    if slope is None:
+        return None
+    where = f"{scenario.model} on a {100.0 * slope:g} % ramp"
+    if scenario.controller != "smc":
+        return (f"note: the ramps' 45 % claims are made for sliding mode (--controller smc), not "
+                f"{scenario.controller!r} ({where})")  # fmt: skip
+    corners = slope_corners(scenario.model, slope)
+    if corners is None:
+        return f"note: the ramp gait was not measured at 45 % for {where} (measured at whole percents)"
+    if scenario.pattern in corners:
+        return (f"note: inside the verified 45 % region: the ramp gait under sliding mode walks "
+                f"{scenario.pattern}, {where}")  # fmt: skip
+    return (f"note: outside the verified 45 % region: for {where}, the ramp gait under sliding mode walks "
+            f"{', '.join(corners) if corners else 'no corner'}, not {scenario.pattern}")  # fmt: skip
+
+
 def _design_of(scenario):
     """The design kind a scenario's stair walk uses, or None where no 45 % claim is made for its law."""
     opts = scenario.gait_options or {}
@@ -100,13 +133,18 @@ def corner_note(scenario) -> str | None:
     this rise, for its design, and which other designs walk that corner there.
     """
     rise = scenario.stair_height
-    if scenario.terrain != "stairs" or scenario.uncertainty == 0.0 or isinstance(rise, tuple):
+    if scenario.uncertainty == 0.0 or scenario.terrain not in ("stairs", "slope"):
         return None
-    where = f"{scenario.model} on {rise:g} m stairs at tread {scenario.stair_tread:g} m"
+    if scenario.terrain == "stairs" and isinstance(rise, tuple):
+        return None
+    where = (f"{scenario.model} on {rise:g} m stairs at tread {scenario.stair_tread:g} m"
+             if scenario.terrain == "stairs" else f"{scenario.model} on its ramp")
     if abs(scenario.uncertainty - 0.45) > 1e-12 or scenario.pattern not in SE.CORNERS:
         return (f"note: the 45 % claims are measured at uncertainty 0.45 on the four corners "
                 f"({', '.join(SE.CORNERS)}); uncertainty {scenario.uncertainty:g} pattern "
                 f"{scenario.pattern!r} is not a measured case ({where})")  # fmt: skip
+    if scenario.terrain == "slope":
+        return _slope_note(scenario)
     design = _design_of(scenario)
     tread = scenario.stair_tread
     others = [d for d in DESIGNS if d != design
