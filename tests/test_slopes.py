@@ -243,3 +243,17 @@ def test_beyond_the_new_limit_the_refusal_names_the_measured_reason(name, side):
         m, ok, r = got["CT exact"]
         assert not (ok and m > 0.0)
         assert RP.binding(r, pct / 100.0).rsplit(" ", 1)[0] in why, (RP.binding(r, pct / 100.0), why)
+
+
+@pytest.mark.parametrize("slope", (-0.05, 0.05))
+def test_a_model_file_walks_its_bases_ramp_settings_planned_for_itself(slope, restore_registries):
+    """A biped of one's own (examples/models/heavy-torso-small.toml, the torso 5 % heavier) walks the ramp
+    gait with its base's tabulated settings, each step planned for its own dynamics: 20 steps clean, as the
+    catalogue biped's are checked."""
+    from pathlib import Path
+
+    own = models.load(Path(__file__).parents[1] / "examples" / "models" / "heavy-torso-small.toml")
+    assert models.base_of(own.name) == "tzafestas-small" and own != models.get("tzafestas-small")
+    r = walk(own.name, slope)
+    assert_clean_ramp_walk(r, own.name, slope)
+    assert r.model.torso.mass == own.torso.mass  # the walk is the file model's, not its base's

@@ -137,9 +137,10 @@ def local_step(model, terrain, x, grade=0.0, *, iterations=60, tol=1e-12):
     reaches, to name the grade). Raises PlanRefused where no stride lands on the ground.
     """
     from ..gaits.tzafestas import touchdown_posture
+    from ..models import base_of
     from . import ramps
 
-    base = model.name.split("~")[0]
+    base = base_of(model.name)  # a model of one's own: its base's ramp table
     y0 = float(terrain.height(x))
     grades = ramps.tabulated(base)
     lo, hi = grades[0], grades[-1]
@@ -219,9 +220,10 @@ def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_
         refusal is by walking it; the ``planned`` gait never does.
     """
     from ..control.computed_torque import torso_vertical_outputs
+    from ..models import base_of
     from . import ramps
 
-    base = model.name.split("~")[0]
+    base = base_of(model.name)  # a model of one's own walks its base's settings (planned for itself)
     if base not in SLOPE_WALK:
         raise ValueError(f"the planned walk is for the 5-link bipeds {', '.join(SLOPE_WALK)}, not {base!r}")
     steps = int(steps)

@@ -254,10 +254,11 @@ def plan_slope_walk(model, slope, *, steps=20, mu=0.66, margins=None, **settings
     before the first step, naming the limit (:data:`~bipedlab.planning.ramps.RAMP_LIMITS`).
     """
     from ..control.computed_torque import torso_vertical_outputs
+    from ..models import base_of
     from ..terrain import Slope
     from . import ramps
 
-    base = model.name.split("~")[0]
+    base = base_of(model.name)  # a model of one's own walks its base's settings (planned for itself)
     if base not in SLOPE_WALK:
         raise ValueError(f"the ramp gait is for the 5-link bipeds {', '.join(SLOPE_WALK)}, not {base!r}")
     s = check.finite("slope", slope)
