@@ -423,13 +423,14 @@ def _deep_score(model, rise, tread, x, steps, sim=None):
 def _deep_search(a):
     """The descents beyond the table (D85 (smalldeep)), one rise at a time from the design before."""
     import numpy as np
-    from scipy.optimize import minimize
 
     from bipedlab.gaits import stair_designs as SD
     from bipedlab.gaits.tzafestas import _cycle, _descent_posture
 
     model = models.get(a.model)
     h0 = a.seed_rise
+    if h0 is None:  # the predictor keeps the stance rate of the design at the rise it was made for
+        raise SystemExit("--deep needs --seed-rise: the rise of --warm's design (or of the table's row)")
     x = (np.array([float(v) for v in a.warm.split(",")]) if a.warm is not None
          else SD._with_push(a.model, h0, a.tread, SD.STAIR_TABLE[SD._key(a.model, h0, a.tread)][0]))
 
@@ -465,18 +466,7 @@ def _deep_search(a):
             print(f"rise {h:+.4f} m: no periodic step within 0.2 rad of stance knee {x[7]:.3f}")
             break
         y0 = min(cands, key=lambda c: c[0])[1]
-        best = {"s": score(h, y0), "x": y0}
-
-        def f(y, h=h, best=best):
-            s = score(h, y)
-            if s > best["s"]:
-                best.update(s=s, x=np.array(y))
-            return -s
-
-        st = np.array(SD._DESCENT_STEPS[:len(y0)])
-        simplex = np.array([y0] + [y0 + np.eye(len(y0))[i] * st[i] for i in range(len(y0))])
-        minimize(f, y0, method="Nelder-Mead",
-                 options=dict(initial_simplex=simplex, maxfev=a.maxiter, xatol=1e-4, fatol=1e-4))
+        best = _maximised(lambda y, h=h: score(h, y), y0, SD._DESCENT_STEPS[:len(y0)], a.maxiter, 1e-4)
         x4 = np.round(best["x"], 4)
         cyc = SD.simulate_cycle(model, h, a.tread, SD._options(x4, h))
         fn, ft = cyc.reaction[:, 1], cyc.reaction[:, 0]
@@ -492,6 +482,28 @@ def _deep_search(a):
         if best["s"] <= 0.0 and a.cycle_only:
             break
         x, h0, w0 = x4, h, omega(h, x4)
+
+
+def _maximised(score, y0, steps, maxfev, tol):
+    """Nelder-Mead maximising ``score(y)`` from ``y0``, the initial simplex ``y0`` moved by ``steps`` along
+    each axis: {"s": the best score seen, "x": its design} (the best seen, not the simplex's last point)."""
+    import numpy as np
+    from scipy.optimize import minimize
+
+    y0 = np.asarray(y0, float)
+    best = {"s": score(y0), "x": y0}
+
+    def f(y):
+        s = score(y)
+        if s > best["s"]:
+            best.update(s=s, x=np.array(y))
+        return -s
+
+    st = np.asarray(steps, float)
+    simplex = np.array([y0] + [y0 + np.eye(len(y0))[i] * st[i] for i in range(len(y0))])
+    minimize(f, y0, method="Nelder-Mead", options=dict(initial_simplex=simplex, maxfev=maxfev, xatol=tol,
+                                                        fatol=tol))  # fmt: skip
+    return best
 
 
 def _crouch_score(model, rise, tread, y, steps, cycle_steps=20):
@@ -548,7 +560,6 @@ def _crouch_search(a):
     import json
 
     import numpy as np
-    from scipy.optimize import minimize
 
     from bipedlab.gaits import stair_designs as SD
 
@@ -574,17 +585,7 @@ def _crouch_search(a):
             starts = [y for _, y in scan[:a.starts]]
             print(f"rise {h:+.4f} m: scan best {scan[0][0]:.3f}", flush=True)
         for y0 in starts:
-            best = {"s": score(h, y0), "x": y0}
-
-            def f(y, h=h, best=best):
-                s = score(h, y)
-                if s > best["s"]:
-                    best.update(s=s, x=np.array(y))
-                return -s
-
-            simplex = np.array([y0] + [y0 + np.eye(12)[i] * simplex_steps[i] for i in range(12)])
-            minimize(f, y0, method="Nelder-Mead",
-                     options=dict(initial_simplex=simplex, maxfev=a.maxiter, xatol=1e-5, fatol=1e-5))
+            best = _maximised(lambda y, h=h: score(h, y), y0, simplex_steps[:12], a.maxiter, 1e-5)
             x4 = np.round(best["x"], 4)
             r = SD.simulate_design(model, h, a.tread, SD._options(x4, h), steps=SD.VERIFY_STEPS)
             m60 = SD.walk_margin(r, h, a.tread, SD.VERIFY_STEPS)
