@@ -1470,8 +1470,10 @@ def clean(result, rise) -> bool:
     return result.status.success and heights and not any(result.events_of(k) for k in _VIOLATIONS)
 
 
-def _score(model, rise, tread, x, steps):
-    """The search's objective (maximised): the worst margin, capped, less a torso-lean penalty."""
+def _score(model, rise, tread, x, steps, margin=None):
+    """The search's objective (maximised): the worst margin, capped, less a torso-lean penalty. ``margin``:
+    the scored walk's margin in place of :func:`walk_margin` (a user biped's climb with the stair edges'
+    clearance in it, ``stair_homotopy.climb_margin``)."""
     if rise < 0.0 and (x[0] < _MIN_SWING_KNEE or (len(x) > 7 and x[7] < 0.0) or (len(x) > 8 and x[8] < 0.0)):
         # a straight swing leg (the edge of the reach), a hyperextended stance knee, a yield before the impact
         return -10.0, -10.0
@@ -1479,7 +1481,7 @@ def _score(model, rise, tread, x, steps):
         r = simulate_design(model, rise, tread, _options(x, rise), steps=steps)
     except ValueError:  # no touchdown posture or a parameter out of its domain
         return -10.0, -10.0
-    m = walk_margin(r, rise, tread, steps)
+    m = (walk_margin if margin is None else margin)(r, rise, tread, steps)
     if rise < 0.0:  # the descents keep the torso vertical: no lean to trade, the margin is all
         if m > 0.0:  # and the periodic step itself, where the walk converges (~15 steps)
             cyc = simulate_cycle(model, rise, tread, _options(x, rise))
@@ -1539,12 +1541,13 @@ def _rescue(model, rise, tread, x, steps, steps_, n):
     return best
 
 
-def search_design(model, rise, tread, warm, *, steps=SCORE_STEPS, maxiter=300, score=None):
+def search_design(model, rise, tread, warm, *, steps=SCORE_STEPS, maxiter=300, margin=None):
     """Nelder-Mead over :func:`searched` from ``warm``; returns (x, worst margin, evaluations, seconds).
 
-    Climbs first match the stride by a secant on ``reach``; descents land where designed. ``score``:
-    ``(model, rise, tread, x, steps) -> (objective, margin)`` in place of the table's (``_score``), e.g. a
-    user biped's climb with the stair edges' clearance in it (``stair_homotopy._climb_score``).
+    Climbs first match the stride by a secant on ``reach``; descents land where designed. ``margin``: the
+    objective's margin of the scored walk in place of :func:`walk_margin` (:func:`_score`; the warm start's
+    rescue keeps the table's), e.g. a user biped's climb with the stair edges' clearance in it
+    (``stair_homotopy.climb_margin``).
     """
     from scipy.optimize import minimize
 
@@ -1558,11 +1561,9 @@ def search_design(model, rise, tread, warm, *, steps=SCORE_STEPS, maxiter=300, s
     steps_ = (_STEPS + _STRIDE_STEPS + _START_STEPS if rise > 0.0 else _DESCENT_STEPS)[:len(warm)]
     warm = _rescue(model, rise, tread, np.asarray(warm, float), steps, steps_, n)
 
-    score = _score if score is None else score
-
     def f(x):
         n[0] += 1
-        s, m = score(model, rise, tread, x, steps)
+        s, m = _score(model, rise, tread, x, steps, margin)
         if s > best["f"]:
             best.update(f=s, x=np.array(x), m=m)
         return -s

@@ -410,28 +410,14 @@ def climb_margin(result, rise, tread, steps) -> float:
     return min(m, (c - CORNER_CLEARANCE) / CORNER_CLEARANCE)
 
 
-def _climb_score(model, rise, tread, x, steps):
-    """:func:`~bipedlab.gaits.stair_designs.search_design`'s objective for a climb, its margin
-    :func:`climb_margin`: the worst margin, capped, less the torso-lean penalty (Tzafestas et al. 1996,
-    §4.3 (ii) keeps the torso vertical)."""
-    from . import stair_designs as SD
-
-    try:
-        r = SD.simulate_design(model, rise, tread, SD._options(x, rise), steps=steps)
-    except ValueError:  # no touchdown posture or a parameter out of its domain
-        return -10.0, -10.0
-    m = climb_margin(r, rise, tread, steps)
-    return min(m, SD._ENOUGH) - SD._LEAN_WEIGHT * abs(x[1]) * (m > 0), m
-
-
 def search_point(model, rise, tread, warm, *, steps, maxiter):
     """:func:`~bipedlab.gaits.stair_designs.search_design` (the stride matched by a secant on ``reach``, a
     failing warm start replaced by its best coordinate neighbour, then Nelder-Mead), a climb's objective
-    with the stair edges' clearance in it (:func:`_climb_score`). Returns (x, margin, evaluations, s)."""
+    with the stair edges' clearance in it (:func:`climb_margin`). Returns (x, margin, evaluations, s)."""
     from . import stair_designs as SD
 
-    score = _climb_score if rise > 0.0 else None  # a descent: the table's own objective
-    return SD.search_design(model, rise, tread, warm, steps=steps, maxiter=maxiter, score=score)
+    margin = climb_margin if rise > 0.0 else None  # a descent: the table's own objective
+    return SD.search_design(model, rise, tread, warm, steps=steps, maxiter=maxiter, margin=margin)
 
 
 def continue_design(model, rise, tread, *, source=None, maxiter=MAXITER, log=None) -> ContinuedDesign:
