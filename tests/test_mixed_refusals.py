@@ -56,6 +56,10 @@ def test_the_reported_staircase_on_the_command_line_exits_2(capsys):
     err = capsys.readouterr().err
     assert rc == 2
     assert "step 2 (onto a rise of -0.07 m" in err and "Traceback" not in err and "must be finite" not in err
+    # the uniform range it names is wider than where mixed staircases were verified: that region too
+    (_, _), (up_lo, up_hi) = MS.MIXED_REGION[("tzafestas-small", 362)]
+    assert "both signs are verified at random over" in err
+    assert f"{up_lo:g}-{up_hi:g} m up (MIXED_REGION" in err
 
 
 def _failing_simulate(monkeypatch, fails):

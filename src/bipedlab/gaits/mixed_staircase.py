@@ -492,7 +492,20 @@ def _refusal(model, rises, tread, k, r):
             else f"does not land on stair {k}")  # fmt: skip
     return PlanRefused(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
                       f"(contact monitors, Chevallereau eq. (13), (20)); "
-                      f"{_range_words(model.name, tread)}")  # fmt: skip
+                      f"{_range_words(model.name, tread)}{_region_words(model.name, tread)}")  # fmt: skip
+
+
+def _region_words(model_name, tread):
+    """'; staircases of both signs verified at random inside ...' (:data:`MIXED_REGION`), or ''.
+
+    The uniform range the refusal names is wider than the region where mixed staircases were verified:
+    a user told "climbs 0-0.11 m" should also learn that a mixed list is only verified inside it."""
+    region = MIXED_REGION.get(_key(model_name, 0.0, tread)[::2])
+    if region is None:
+        return ""
+    (dlo, dhi), (ulo, uhi) = region
+    return (f"; staircases of both signs are verified at random over {dhi:g} to {dlo:g} m down and "
+            f"{ulo:g}-{uhi:g} m up (MIXED_REGION; docs/planner.md, 'Mixed staircases')")
 
 
 def _step_candidates(model, rises, tread, designs, k, r, state):
