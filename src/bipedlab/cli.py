@@ -335,7 +335,7 @@ def _walk_settings(args):
     return config.WalkSettings(merged.scenario, merged.out, loaded.source, loaded.table)
 
 
-def _print_walk_summary(s: dict, out) -> None:
+def _print_walk_summary(s: dict, out=None) -> None:
     def num(v, fmt):
         return "n/a" if v is None else format(v, fmt)
 
@@ -359,7 +359,8 @@ def _print_walk_summary(s: dict, out) -> None:
     ]
     for name, value in rows:
         print(f"  {name:<24}{value}")
-    print(f"  outputs in {out}/")
+    if out is not None:
+        print(f"  outputs in {out}/")
 
 
 def _own_model_notice(scenario, args) -> None:
@@ -402,6 +403,12 @@ def _own_stairs(scenario, args) -> None:
                                log=None if args.quiet else (lambda line: say(f"  {line}")))  # fmt: skip
 
 
+def _summary_first(summary: dict, *, animation: bool) -> None:
+    """The result before the figures (D103): the table as soon as the walk is simulated."""
+    _print_walk_summary(summary)
+    print("  writing the figures" + (" and the animation" if animation else "") + " ...", flush=True)
+
+
 def cmd_walk(args) -> int:
     from . import _limits
     from .gaits.region45 import corner_note
@@ -422,12 +429,13 @@ def cmd_walk(args) -> int:
             config=settings if settings.source else None,
             animation=not args.no_animation,
             progress=_progress_enabled(args),
+            on_summary=None if args.quiet else (lambda s: _summary_first(s, animation=not args.no_animation)),
         )
     except ValueError as err:
         print(f"bipedlab: error: {err}{_no_base_hint(args.model)}", file=sys.stderr)
         return 2
     if not args.quiet:
-        _print_walk_summary(done.summary, out)
+        print(f"  outputs in {out}/")
     if not done.success:
         r = done.result
         print(

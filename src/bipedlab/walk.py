@@ -210,6 +210,7 @@ def walk(
     fps: float = 15.0,
     progress: bool = False,
     mp4: bool | None = None,
+    on_summary=None,
 ) -> WalkOutcome:
     """Simulate ``scenario`` and write its figures, animation, event table and summary to ``out``.
 
@@ -230,6 +231,9 @@ def walk(
         Show a progress bar (tqdm) over the stages and the animation frames.
     mp4 : bool, optional
         Also write ``walk.mp4``; default: when ``ffmpeg`` is on the PATH.
+    on_summary : callable, optional
+        ``on_summary(summary)`` once the walk is simulated and its data files written, before
+        the figures and the animation (the command line prints its table there, D103).
 
     Returns
     -------
@@ -272,6 +276,8 @@ def walk(
     result.to_npz(out / "result.npz")
     files += [out / "summary.json", out / "events.csv", out / "result.npz"]
     bar.update()
+    if on_summary is not None:
+        on_summary(info)
 
     from . import viz
     from .viz.style import save

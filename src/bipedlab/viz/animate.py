@@ -2,11 +2,19 @@
 
 The camera follows the hip; one frame every ``1/fps`` seconds of simulated time, so the
 animation plays in real time. Pillow (a matplotlib dependency) writes the GIF.
+
+The frames are drawn once each (D103): what never changes on screen (the white page, the
+legend) is rendered once, and each frame redraws only the world's artists (the ground and its
+marks move with the camera, the stick figure, the COM trail, the caption) and grabs the Agg
+buffer directly. matplotlib's ``FuncAnimation`` + ``PillowWriter`` drew every frame twice, the
+legend's layout included (three quarters of the time), and Pillow chose a palette per frame;
+here one adaptive palette, chosen from a few frames, serves them all.
 """
 
 from __future__ import annotations
 
 import shutil
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +22,13 @@ import numpy as np
 from . import style
 from .plots import com_positions
 from .stick import stick_parts, terrain_profile
+
+#: Margin (m) around the view within which a static line is drawn (its antialiased edge).
+_CULL = 0.05
+#: The caption's text up to here (the model's name and this) is the same in every frame.
+CAPTION_SPLIT = "   t ="
+#: Frames sampled to choose the GIF's palette (the first, evenly spaced ones, the last).
+PALETTE_SAMPLES = 5
 
 
 def frame_indices(result, fps: float) -> np.ndarray:
@@ -43,7 +58,7 @@ def animate(result, path, *, model=None, terrain=None, fps: float = 15.0, dpi: i
     fps : float
         Frames per second of simulated time (real-time playback).
     dpi : int
-        Resolution (72: 360 x 302 pixels; a 20-step GIF of about 0.4 MB).
+        Resolution (72: 360 x 302 pixels; a 20-step GIF of about 0.6 MB).
     progress : callable, optional
         ``progress(frame_number, total)`` after each frame (e.g. a tqdm bar's update).
 
@@ -51,33 +66,76 @@ def animate(result, path, *, model=None, terrain=None, fps: float = 15.0, dpi: i
     -------
     Path
     """
-    import matplotlib.pyplot as plt
-    from matplotlib import animation
-
     path = Path(path)
     if path.suffix not in (".gif", ".mp4"):
         raise ValueError(f"animation path must end in .gif or .mp4, got {str(path)!r}")
     if path.suffix == ".mp4" and shutil.which("ffmpeg") is None:
         raise ValueError("writing .mp4 needs ffmpeg on the PATH; write a .gif instead")
-    with plt.rc_context(style.RC):
-        fig, anim, _ = stick_animation(result, model=model, terrain=terrain, fps=fps)
-        if path.suffix == ".gif":
-            writer = animation.PillowWriter(fps=fps)
-        else:
-            writer = animation.FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
-        anim.save(path, writer=writer, dpi=dpi, progress_callback=progress)
-        plt.close(fig)
+    import matplotlib
+
+    with matplotlib.rc_context(style.RC):  # the house style, read at drawing time too
+        movie = StickMovie(result, model=model, terrain=terrain, fps=fps, dpi=dpi)
+        try:
+            if path.suffix == ".gif":
+                _write_gif(movie, path, fps, progress)
+            else:
+                _write_mp4(movie, path, fps, progress)
+        finally:
+            movie.close()
     return path
 
 
-def stick_animation(result, *, model=None, terrain=None, fps: float = 15.0):
-    """The figure and matplotlib ``FuncAnimation`` of the walk, and its number of frames.
+def _write_gif(movie, path: Path, fps: float, progress) -> None:
+    from PIL import Image
 
-    :func:`animate` writes it to a file; :meth:`bipedlab.sim.Result.animate` shows it inline in
-    a notebook (:func:`bipedlab.viz.notebook.animate_inline`).
+    n = len(movie)
+    picks = np.unique(np.linspace(0, n - 1, min(PALETTE_SAMPLES, n)).round().astype(int))
+    # One palette for every frame: the picture's colours (the page, four artists' colours and
+    # their antialiased blends) are the same in every frame, so a few frames show them all.
+    swatch = Image.fromarray(np.concatenate([movie.frame(k) for k in picks]))
+    palette = swatch.quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    frames = []
+    for k in range(n):
+        frames.append(Image.fromarray(movie.frame(k)).quantize(palette=palette, dither=Image.Dither.NONE))
+        if progress is not None:
+            progress(k, n)
+    # As matplotlib's PillowWriter wrote it: one frame per 1/fps s, looping.
+    frames[0].save(path, save_all=True, append_images=frames[1:], duration=int(1000 / fps), loop=0)
+
+
+def _write_mp4(movie, path: Path, fps: float, progress) -> None:
+    h, w = movie.size
+    # The arguments of matplotlib's FFMpegWriter (libx264, yuv420p), raw RGB frames on stdin.
+    cmd = [
+        shutil.which("ffmpeg"), "-y", "-loglevel", "error", "-f", "rawvideo", "-vcodec", "rawvideo",
+        "-s", f"{w}x{h}", "-pix_fmt", "rgb24", "-framerate", str(fps), "-i", "pipe:",
+        "-vcodec", "libx264", "-pix_fmt", "yuv420p", str(path),
+    ]  # fmt: skip
+    proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+    n = len(movie)
+    try:
+        for k in range(n):
+            proc.stdin.write(movie.frame(k).tobytes())
+            if progress is not None:
+                progress(k, n)
+    except BrokenPipeError:
+        pass  # ffmpeg stopped early: its message follows
+    finally:
+        proc.stdin.close()
+        err = proc.stderr.read().decode(errors="replace")
+        proc.wait()
+    if proc.returncode != 0:
+        raise RuntimeError(f"ffmpeg failed writing {path} (exit {proc.returncode}): {err.strip()[-500:]}")
+
+
+def _scene(result, model=None, terrain=None, fps: float = 15.0):
+    """The animation's figure (a plain Agg figure, no pyplot), its Axes, the artists that change
+    at every frame, and ``update(k)``, which moves them and the camera to frame ``k``.
+
+    Returns ``(fig, ax, moving, update, n_frames)``; the caption is the last of ``moving``.
     """
-    import matplotlib.pyplot as plt
-    from matplotlib import animation
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     model = model if model is not None else result.model
     idx = frame_indices(result, fps)
@@ -85,47 +143,178 @@ def stick_animation(result, *, model=None, terrain=None, fps: float = 15.0):
     height = float(np.ptp(stick_parts(result, model, 0)[1][:, 1])) + float(hips[0, 1] - result.foot[0, 1])
     base = hips[:, 1] - (hips[0, 1] - result.foot[0, 1])  # ground level under the hip, continuous
     gx, gy = terrain_profile(result, terrain)
-    with plt.rc_context(style.RC):
-        fig, ax = plt.subplots(figsize=(5.0, 4.2))
-        fig.subplots_adjust(0, 0, 1, 1)  # no layout engine: it would re-run at every frame
-        ax.plot(gx, gy, color=style.GROUND, lw=1.2)
-        stance = ax.plot([], [], "-o", ms=2.5, lw=2.2, color=style.STANCE, label="stance leg")[0]
-        swing = ax.plot([], [], "-o", ms=2.5, lw=2.2, color=style.SWING, label="swing leg")[0]
-        torso = ax.plot([], [], "-", lw=2.6, color=style.TORSO, label="torso")[0]
-        com = ax.plot([], [], "o", ms=5, color=style.COM, label="COM")[0]
-        trail = ax.plot([], [], "-", lw=0.8, color=style.COM, alpha=0.6)[0]
-        label = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=8)
-        # No axes, ticks or tick labels: re-laying them out at every frame of a moving camera
-        # was 90 % of the writing time. A ground mark every 0.5 m (a longer one every metre)
-        # gives the scale and shows the motion instead.
-        ax.set_axis_off()
-        ax.set_aspect("equal")
-        for xm in np.arange(np.ceil(gx[0] * 2) / 2, gx[-1], 0.5):
-            ym = float(np.interp(xm, gx, gy))
-            ax.plot(
-                [xm, xm],
-                [ym, ym - (0.06 if abs(xm - round(xm)) < 1e-9 else 0.03)],
-                color=style.GROUND,
-                lw=0.8,
-            )
-        ax.legend(loc="upper left", bbox_to_anchor=(0.0, 0.91), ncol=4, fontsize=7)
-        com_xy = com_positions(result, model)[idx]
+    fig = Figure(figsize=(5.0, 4.2))
+    FigureCanvasAgg(fig)
+    fig.subplots_adjust(0, 0, 1, 1)  # no layout engine: it would re-run at every frame
+    ax = fig.add_subplot()
+    ax.plot(gx, gy, color=style.GROUND, lw=1.2)
+    stance = ax.plot([], [], "-o", ms=2.5, lw=2.2, color=style.STANCE, label="stance leg")[0]
+    swing = ax.plot([], [], "-o", ms=2.5, lw=2.2, color=style.SWING, label="swing leg")[0]
+    torso = ax.plot([], [], "-", lw=2.6, color=style.TORSO, label="torso")[0]
+    com = ax.plot([], [], "o", ms=5, color=style.COM, label="COM")[0]
+    trail = ax.plot([], [], "-", lw=0.8, color=style.COM, alpha=0.6)[0]
+    label = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=8)
+    # No axes, ticks or tick labels: re-laying them out at every frame of a moving camera
+    # was 90 % of the writing time. A ground mark every 0.5 m (a longer one every metre)
+    # gives the scale and shows the motion instead.
+    ax.set_axis_off()
+    ax.set_aspect("equal")
+    for xm in np.arange(np.ceil(gx[0] * 2) / 2, gx[-1], 0.5):
+        ym = float(np.interp(xm, gx, gy))
+        ax.plot(
+            [xm, xm],
+            [ym, ym - (0.06 if abs(xm - round(xm)) < 1e-9 else 0.03)],
+            color=style.GROUND,
+            lw=0.8,
+        )
+    ax.legend(loc="upper left", bbox_to_anchor=(0.0, 0.91), ncol=4, fontsize=7)
+    com_xy = com_positions(result, model)[idx]
 
-        def draw(k):
-            i = idx[k]
-            leg0, top, leg1 = stick_parts(result, model, i)
-            stance.set_data(*leg0.T)
-            torso.set_data(*top.T)
-            swing.set_data(*leg1.T)
-            com.set_data([com_xy[k, 0]], [com_xy[k, 1]])
-            trail.set_data(*com_xy[: k + 1].T)
-            ax.set_xlim(hips[k, 0] - 0.8, hips[k, 0] + 0.8)
-            ax.set_ylim(base[k] - 0.1, base[k] + height + 0.3)  # room for the labels
-            label.set_text(
-                f"{result.model_name}   t = {result.t[i]:5.2f} s   step {int(result.step[i])}"
-                "   (ground marks 0.5 m)"
-            )
-            return stance, torso, swing, com, trail, label
+    def update(k):
+        i = idx[k]
+        leg0, top, leg1 = stick_parts(result, model, i)
+        stance.set_data(*leg0.T)
+        torso.set_data(*top.T)
+        swing.set_data(*leg1.T)
+        com.set_data([com_xy[k, 0]], [com_xy[k, 1]])
+        trail.set_data(*com_xy[: k + 1].T)
+        ax.set_xlim(hips[k, 0] - 0.8, hips[k, 0] + 0.8)
+        ax.set_ylim(base[k] - 0.1, base[k] + height + 0.3)  # room for the labels
+        label.set_text(
+            f"{result.model_name}{CAPTION_SPLIT} {result.t[i]:5.2f} s   step {int(result.step[i])}"
+            "   (ground marks 0.5 m)"
+        )
+        return stance, torso, swing, com, trail, label
 
-        anim = animation.FuncAnimation(fig, draw, frames=len(idx), blit=False)
-    return fig, anim, len(idx)
+    # What moves on screen: everything but the legend (fixed in the Axes' corner), in the
+    # order Axes.draw draws it (by zorder, then as added).
+    moving = sorted((a for a in ax.get_children() if a in ax.lines or a is label), key=lambda a: a.zorder)
+    return fig, ax, moving, update, len(idx)
+
+
+class StickMovie:
+    """The animation's frames as RGB arrays, each drawn once (see the module's notes).
+
+    ``frame(k)`` is the (height, width, 3) uint8 picture of frame ``k`` of
+    :func:`frame_indices`, the same picture as :func:`stick_animation`'s frame ``k`` saved at
+    ``dpi`` (up to antialiasing where the figure crosses the legend).
+    """
+
+    def __init__(self, result, *, model=None, terrain=None, fps: float = 15.0, dpi: int = 72):
+        import matplotlib
+
+        with matplotlib.rc_context(style.RC):
+            fig, ax, moving, update, n = _scene(result, model, terrain, fps)
+        self.fig, self._ax, self._update, self._n = fig, ax, update, n
+        fig.set_dpi(dpi)
+        canvas = fig.canvas
+        changing = update(0)
+        self._label = label = moving[-1]
+        # The caption's head (the model's name, "t =") is the same in every frame: drawn once,
+        # with the legend, and only its tail at each frame. Glyphs are placed at sub-pixel
+        # positions from the text's origin, so the tail drawn from the head's advance, on the
+        # same baseline, is the same picture as the whole caption (checked: no pixel differs).
+        head, self._cut = self._caption_parts(label, canvas)
+        self._tail = self._cut[1]
+        moving = moving[:-1] + [self._tail]
+        label.set_visible(False)
+        # The overlay: the legend and the caption's head, once, on a transparent page; laid
+        # over every frame (Axes.draw draws them after the lines).
+        for a in moving:
+            a.set_visible(False)
+        fig.patch.set_alpha(0.0)
+        canvas.draw()
+        layer = np.asarray(canvas.buffer_rgba()).astype(np.float32) / 255.0
+        rows, cols = np.nonzero(layer[..., 3] > 0)
+        if rows.size:
+            self._box = (slice(rows.min(), rows.max() + 1), slice(cols.min(), cols.max() + 1))
+            cut = layer[self._box]
+            self._over_rgb, self._over_alpha = cut[..., :3], cut[..., 3:]
+        else:
+            self._box = None
+        # The page: white, as the figure's patch.
+        ax.get_legend().set_visible(False)
+        head.set_visible(False)
+        fig.patch.set_alpha(1.0)
+        canvas.draw()
+        self._page = canvas.copy_from_bbox(fig.bbox)
+        for a in moving:
+            a.set_visible(True)
+        self._moving = moving
+        self.size = np.asarray(canvas.buffer_rgba()).shape[:2]
+        # The x range of each static line (the ground marks): those out of view are skipped.
+        static = [a for a in moving if a not in changing and a in ax.lines]
+        self._spans = [
+            (float(np.min(a.get_xdata())), float(np.max(a.get_xdata()))) if a in static else (-np.inf, np.inf)
+            for a in moving
+        ]
+
+    @staticmethod
+    def _caption_parts(label, canvas):
+        """Two texts drawing ``label`` as one: its head (up to :data:`CAPTION_SPLIT`) and tail."""
+        from matplotlib.backends.backend_agg import get_hinting_flag
+        from matplotlib.font_manager import findfont, get_font
+        from matplotlib.transforms import offset_copy
+
+        ax, fig = label.axes, label.figure
+        text = label.get_text()
+        split = text.index(CAPTION_SPLIT) + len(CAPTION_SPLIT)
+        prop = label.get_fontproperties()
+        renderer = canvas.get_renderer()
+        # The whole caption is top-aligned: its baseline lies the line's ascent below the top
+        # (matplotlib's line height: at least that of "lp").
+        _, h, d = renderer.get_text_width_height_descent(text, prop, False)
+        _, h_lp, d_lp = renderer.get_text_width_height_descent("lp", prop, False)
+        baseline = offset_copy(label.get_transform(), fig, y=-(max(h, h_lp) - max(d, d_lp)), units="dots")
+        font = get_font(findfont(prop))
+        font.set_size(prop.get_size_in_points(), fig.dpi)
+        # The pen position after the head: where the next glyph goes (FreeType's 26.6 pixels).
+        pens = np.asarray(font.set_text(text[:split] + "0", 0.0, flags=get_hinting_flag()))
+        advance = float(pens[-1, 0]) / 64
+        x, y = label.get_position()
+        style_ = dict(fontproperties=prop, color=label.get_color(), va="baseline")
+        head = ax.text(x, y, text[:split], transform=baseline, **style_)
+        after = offset_copy(baseline, fig, x=advance, units="dots")
+        tail = ax.text(x, y, text[split:], transform=after, **style_)
+        return head, (split, tail)
+
+    def __len__(self) -> int:
+        return self._n
+
+    def frame(self, k: int) -> np.ndarray:
+        """The RGB picture of frame ``k`` (a new array)."""
+        canvas, ax = self.fig.canvas, self._ax
+        self._update(k)
+        self._tail.set_text(self._label.get_text()[self._cut[0]:])
+        ax.apply_aspect()  # what Axes.draw does first: the equal-aspect box of these limits
+        canvas.restore_region(self._page)
+        x0, x1 = ax.get_xlim()
+        for a, (lo, hi) in zip(self._moving, self._spans, strict=True):
+            if hi >= x0 - _CULL and lo <= x1 + _CULL:  # a ground mark out of view draws nothing
+                ax.draw_artist(a)
+        rgb = np.array(np.asarray(canvas.buffer_rgba())[..., :3])
+        if self._box is not None:  # the legend and the caption's head over it (straight alpha)
+            under = rgb[self._box].astype(np.float32) / 255.0
+            over = self._over_rgb * self._over_alpha + under * (1.0 - self._over_alpha)
+            rgb[self._box] = np.rint(over * 255.0).astype(np.uint8)
+        return rgb
+
+    def close(self) -> None:
+        """Release the figure."""
+        self.fig.clear()
+
+
+def stick_animation(result, *, model=None, terrain=None, fps: float = 15.0):
+    """The figure and matplotlib ``FuncAnimation`` of the walk, and its number of frames.
+
+    :func:`animate` writes the same frames without it (:class:`StickMovie`, each frame drawn
+    once); :meth:`bipedlab.sim.Result.animate` shows it inline in a notebook
+    (:func:`bipedlab.viz.notebook.animate_inline`).
+    """
+    import matplotlib
+    from matplotlib import animation
+
+    with matplotlib.rc_context(style.RC):
+        fig, _, _, update, n = _scene(result, model, terrain, fps)
+        anim = animation.FuncAnimation(fig, update, frames=n, blit=False)
+    return fig, anim, n
