@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
+from matplotlib.collections import LineCollection
+from matplotlib.colors import to_rgba
 
 from . import style
 from .style import new_axes, styled
@@ -47,12 +49,19 @@ def plot_stick(result, model=None, ax=None, every: float = 0.05, terrain=None):
     ax = new_axes(ax, figsize=(min(max(4.0, 2.2 * width), 14.0), 3.2))
     times = np.arange(result.t[0], result.t[-1] + 1e-12, every)
     idx = np.unique(np.searchsorted(result.t, times).clip(0, result.t.size - 1))
+    # One collection of every figure's three polylines, in the order separate lines would be
+    # drawn (each with its own colour and alpha): the same picture as one Line2D per polyline,
+    # at a fraction of the cost (hundreds of artists made and laid out, D103).
+    paths, colors = [], []
     for k, i in enumerate(idx):
         alpha = 0.35 + 0.65 * k / max(len(idx) - 1, 1)
-        stance, torso, swing = stick_parts(result, model, i)
-        ax.plot(*stance.T, "-", lw=0.7, color=style.STANCE, alpha=alpha)
-        ax.plot(*torso.T, "-", lw=0.7, color=style.TORSO, alpha=alpha)
-        ax.plot(*swing.T, "-", lw=0.7, color=style.SWING, alpha=alpha)
+        parts = stick_parts(result, model, i)
+        for part, color in zip(parts, (style.STANCE, style.TORSO, style.SWING), strict=True):
+            paths.append(part)
+            colors.append(to_rgba(color, alpha))
+    sticks = LineCollection(paths, colors=colors, linewidths=0.7, capstyle="projecting", joinstyle="round")
+    ax.add_collection(sticks, autolim=True)
+    ax.autoscale_view()
     ax.plot(*terrain_profile(result, terrain), color=style.GROUND, lw=1.0)
     ax.plot([], [], color=style.STANCE, label="stance leg")
     ax.plot([], [], color=style.SWING, label="swing leg")

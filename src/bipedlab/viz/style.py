@@ -57,7 +57,13 @@ def new_axes(ax=None, figsize=(7.0, 3.5)):
 
 
 def save(fig, path) -> None:
-    """Write ``fig`` to ``path`` under the house style and release it."""
-    with matplotlib.rc_context(RC):
+    """Write ``fig`` to ``path`` under the house style and release it.
+
+    A figure under constrained layout (:func:`new_axes`) is written as laid out: the tight
+    bounding box would lay it out and draw it once more only to trim a few pixels (D103). One
+    with equal axes (a stick diagram) is still trimmed: its page has bands of white to lose.
+    """
+    constrained = fig.get_layout_engine() is not None and all(ax.get_aspect() == "auto" for ax in fig.axes)
+    with matplotlib.rc_context({**RC, "savefig.bbox": None} if constrained else RC):
         fig.savefig(path)
     plt.close(fig)
