@@ -104,3 +104,101 @@ def test_animation_writes_a_gif_frame_per_sample_time(result, tmp_path):
         assert im.n_frames == len(idx)
     with pytest.raises(ValueError, match="must end in .gif or .mp4, got"):
         animate(result, tmp_path / "a.avi")
+
+
+def _funcanimation_frame(fig, anim, k, dpi):
+    """Frame ``k`` as matplotlib's FuncAnimation + PillowWriter grabbed it: a full draw of the
+    figure saved as raw RGBA (no tight box, as Animation.save forces)."""
+    import io
+
+    import matplotlib
+
+    from bipedlab.viz import style
+
+    anim._func(k)
+    buf = io.BytesIO()
+    with matplotlib.rc_context({**style.RC, "savefig.bbox": None}):
+        fig.savefig(buf, format="rgba", dpi=dpi)
+    w, h = (round(v * dpi) for v in fig.get_size_inches())
+    return np.frombuffer(buf.getvalue(), np.uint8).reshape(int(h), int(w), 4)[..., :3]
+
+
+@pytest.mark.filterwarnings("ignore:Animation was deleted")
+def test_animation_frames_are_the_full_draws_pictures(result):
+    # The blitted frames (page and overlay once, the moving artists per frame) against full
+    # draws of the same figure: measured, 0.1-0.2 % of the pixels differ, by at most two
+    # levels of 255 (the overlay's compositing rounding); a missed or misplaced artist or
+    # caption word changes hundreds. Steps counted from 8: the caption's numbers grow a digit
+    # (its end moves) within the walk.
+    import dataclasses
+
+    from bipedlab.viz.animate import StickMovie, stick_animation, style
+
+    result = dataclasses.replace(result, step=result.step + 8)
+    dpi = 40
+    movie = StickMovie(result, fps=20.0, dpi=dpi)
+    assert movie._parts is not None  # the caption's words drawn once (else slower, same picture)
+    fig, anim, n = stick_animation(result, fps=20.0)
+    assert len(movie) == n
+    for k in (0, n // 2, n - 1):
+        new, old = movie.frame(k), _funcanimation_frame(fig, anim, k, dpi)
+        assert new.shape == old.shape == (*movie.size, 3)
+        diff = np.abs(new.astype(int) - old.astype(int)).max(axis=2)
+        assert (diff > 0).mean() < 0.005 and (diff > 2).mean() < 0.001, k
+        stance = np.array([int(style.STANCE[j : j + 2], 16) for j in (1, 3, 5)])
+        assert (np.abs(new.astype(int) - stance).max(axis=2) < 8).sum() > 10  # the leg is drawn
+    assert not np.array_equal(movie.frame(0), movie.frame(n - 1))  # the figure moves
+    movie.close()
+
+
+@pytest.mark.filterwarnings("ignore:Animation was deleted")
+def test_gif_frames_keep_the_picture_with_one_palette(result, tmp_path):
+    from PIL import Image
+
+    from bipedlab.viz.animate import StickMovie, animate
+
+    animate(result, tmp_path / "a.gif", fps=20.0, dpi=40)
+    movie = StickMovie(result, fps=20.0, dpi=40)
+    with Image.open(tmp_path / "a.gif") as im:
+        assert im.info["duration"] == 50 and im.info["loop"] == 0  # real time, looping
+        for k in (0, im.n_frames - 1):
+            im.seek(k)
+            got = np.asarray(im.convert("RGB")).astype(int)
+            diff = np.abs(got - movie.frame(k).astype(int)).max(axis=2)
+            assert np.mean(diff) < 2.0 and (diff > 16).mean() < 0.01, k  # the palette's rounding
+
+
+def _fake_ffmpeg(tmp_path, body: str) -> str:
+    """A directory holding an ``ffmpeg`` that runs ``body`` (Python; argv and stdin as given)."""
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    exe = bin_dir / "ffmpeg"
+    exe.write_text(f"#!{sys.executable}\nimport sys\n{body}\n")
+    exe.chmod(0o755)
+    return str(bin_dir)
+
+
+def test_mp4_pipes_every_frame_to_ffmpeg(result, tmp_path, monkeypatch):
+    # No ffmpeg here: a stand-in records what it was given (the real one encodes it).
+    from bipedlab.viz.animate import StickMovie, animate
+
+    body = (
+        "data = sys.stdin.buffer.read()\n"
+        "open(sys.argv[-1], 'w').write(str(len(data)) + '\\n' + ' '.join(sys.argv[1:]))"
+    )
+    monkeypatch.setenv("PATH", _fake_ffmpeg(tmp_path, body), prepend=":")
+    animate(result, tmp_path / "a.mp4", fps=20.0, dpi=40)
+    nbytes, args = (tmp_path / "a.mp4").read_text().split("\n")
+    movie = StickMovie(result, fps=20.0, dpi=40)
+    h, w = movie.size
+    assert int(nbytes) == len(movie) * h * w * 3
+    assert f"-s {w}x{h} -pix_fmt rgb24 -framerate 20.0" in args and "libx264 -pix_fmt yuv420p" in args
+
+
+def test_mp4_names_ffmpegs_failure(result, tmp_path, monkeypatch):
+    from bipedlab.viz.animate import animate
+
+    body = "sys.stdin.buffer.read(10)\nsys.stderr.write('Unknown encoder libx264')\nsys.exit(3)"
+    monkeypatch.setenv("PATH", _fake_ffmpeg(tmp_path, body), prepend=":")
+    with pytest.raises(RuntimeError, match=r"ffmpeg failed .*exit 3.*Unknown encoder libx264"):
+        animate(result, tmp_path / "a.mp4", fps=20.0, dpi=40)

@@ -27,6 +27,9 @@ from .stick import stick_parts, terrain_profile
 _CULL = 0.05
 #: The caption's text up to here (the model's name and this) is the same in every frame.
 CAPTION_SPLIT = "   t ="
+#: ... and from here on.
+CAPTION_END = "   (ground marks 0.5 m)"
+_DIGITS = str.maketrans("123456789", "000000000")
 #: Frames sampled to choose the GIF's palette (the first, evenly spaced ones, the last).
 PALETTE_SAMPLES = 5
 
@@ -86,21 +89,67 @@ def animate(result, path, *, model=None, terrain=None, fps: float = 15.0, dpi: i
 
 
 def _write_gif(movie, path: Path, fps: float, progress) -> None:
-    from PIL import Image
-
     n = len(movie)
     picks = np.unique(np.linspace(0, n - 1, min(PALETTE_SAMPLES, n)).round().astype(int))
     # One palette for every frame: the picture's colours (the page, four artists' colours and
     # their antialiased blends) are the same in every frame, so a few frames show them all.
-    swatch = Image.fromarray(np.concatenate([movie.frame(k) for k in picks]))
-    palette = swatch.quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    palette = GifPalette(np.concatenate([movie.frame(k) for k in picks]))
     frames = []
     for k in range(n):
-        frames.append(Image.fromarray(movie.frame(k)).quantize(palette=palette, dither=Image.Dither.NONE))
+        frames.append(palette.image(movie.frame(k)))
         if progress is not None:
             progress(k, n)
     # As matplotlib's PillowWriter wrote it: one frame per 1/fps s, looping.
     frames[0].save(path, save_all=True, append_images=frames[1:], duration=int(1000 / fps), loop=0)
+
+
+def _packed(rgb: np.ndarray) -> np.ndarray:
+    rgb = rgb.reshape(-1, 3).astype(np.uint32)
+    return (rgb[:, 0] << 16) | (rgb[:, 1] << 8) | rgb[:, 2]
+
+
+class GifPalette:
+    """One GIF palette for a whole animation, chosen from sample frames' pixels.
+
+    The ``exact`` most frequent colours are kept as they are (the page's white, the artists'
+    own colours: a median cut would average them into a grey page), the rest of the 256 come
+    from a median cut of the samples (the antialiased blends). Each pixel then takes its
+    nearest palette colour, exactly (Pillow's own mapping to a given palette is approximate:
+    it turned the white page into (252, 252, 252)), looked up once per distinct colour.
+    """
+
+    def __init__(self, pixels: np.ndarray, exact: int = 32):
+        from PIL import Image
+
+        colours, counts = np.unique(_packed(pixels), return_counts=True)
+        common = colours[np.argsort(counts, kind="stable")[::-1][:exact]]
+        table = [((c >> 16) & 255, (c >> 8) & 255, c & 255) for c in common.tolist()]
+        if colours.size > len(table):
+            cut = Image.fromarray(pixels).quantize(256 - len(table), method=Image.Quantize.MEDIANCUT)
+            flat = cut.getpalette()[: 3 * (256 - len(table))]
+            table += [tuple(flat[j : j + 3]) for j in range(0, len(flat), 3)]
+        self.colours = np.array(table, dtype=np.int32)
+        self._lut = np.full(1 << 24, -1, dtype=np.int16)  # colour -> palette index, as met
+
+    def indices(self, rgb: np.ndarray) -> np.ndarray:
+        """The palette index of each pixel of ``rgb`` (h, w, 3), as uint8 of shape (h, w)."""
+        packed = _packed(rgb)
+        idx = self._lut[packed]
+        new = np.unique(packed[idx < 0])
+        if new.size:
+            c = np.stack([(new >> 16) & 255, (new >> 8) & 255, new & 255], axis=1).astype(np.int32)
+            d = ((c[:, None, :] - self.colours[None, :, :]) ** 2).sum(axis=2)
+            self._lut[new] = np.argmin(d, axis=1)
+            idx = self._lut[packed]
+        return idx.astype(np.uint8).reshape(rgb.shape[:2])
+
+    def image(self, rgb: np.ndarray):
+        """``rgb`` as a Pillow "P" image on this palette."""
+        from PIL import Image
+
+        im = Image.fromarray(self.indices(rgb), mode="P")
+        im.putpalette(self.colours.astype(np.uint8).ravel().tolist())
+        return im
 
 
 def _write_mp4(movie, path: Path, fps: float, progress) -> None:
@@ -182,7 +231,7 @@ def _scene(result, model=None, terrain=None, fps: float = 15.0):
         ax.set_ylim(base[k] - 0.1, base[k] + height + 0.3)  # room for the labels
         label.set_text(
             f"{result.model_name}{CAPTION_SPLIT} {result.t[i]:5.2f} s   step {int(result.step[i])}"
-            "   (ground marks 0.5 m)"
+            f"{CAPTION_END}"
         )
         return stance, torso, swing, com, trail, label
 
@@ -197,7 +246,8 @@ class StickMovie:
 
     ``frame(k)`` is the (height, width, 3) uint8 picture of frame ``k`` of
     :func:`frame_indices`, the same picture as :func:`stick_animation`'s frame ``k`` saved at
-    ``dpi`` (up to antialiasing where the figure crosses the legend).
+    ``dpi``, up to rounding where the overlay (the legend, the caption's fixed words) is laid
+    over it (measured: 0.1 % of the pixels, by one level of 255).
     """
 
     def __init__(self, result, *, model=None, terrain=None, fps: float = 15.0, dpi: int = 72):
@@ -210,38 +260,26 @@ class StickMovie:
         canvas = fig.canvas
         changing = update(0)
         self._label = label = moving[-1]
-        # The caption's head (the model's name, "t =") is the same in every frame: drawn once,
-        # with the legend, and only its tail at each frame. Glyphs are placed at sub-pixel
-        # positions from the text's origin, so the tail drawn from the head's advance, on the
-        # same baseline, is the same picture as the whole caption (checked: no pixel differs).
-        head, self._cut = self._caption_parts(label, canvas)
-        self._tail = self._cut[1]
-        moving = moving[:-1] + [self._tail]
-        label.set_visible(False)
-        # The overlay: the legend and the caption's head, once, on a transparent page; laid
-        # over every frame (Axes.draw draws them after the lines).
-        for a in moving:
-            a.set_visible(False)
-        fig.patch.set_alpha(0.0)
-        canvas.draw()
-        layer = np.asarray(canvas.buffer_rgba()).astype(np.float32) / 255.0
-        rows, cols = np.nonzero(layer[..., 3] > 0)
-        if rows.size:
-            self._box = (slice(rows.min(), rows.max() + 1), slice(cols.min(), cols.max() + 1))
-            cut = layer[self._box]
-            self._over_rgb, self._over_alpha = cut[..., :3], cut[..., 3:]
-        else:
-            self._box = None
+        # The caption's words (the model's name, "t =", the ground marks' note) are the same in
+        # every frame: drawn with the legend, in the overlay, and only the numbers at each
+        # frame, when the parts draw the very pixels of the whole caption (else the whole
+        # caption at each frame).
+        self._parts = self._caption_parts(label, canvas)
+        if self._parts is not None:
+            moving = moving[:-1] + [self._parts["middle"]]
+            label.set_visible(False)
+        self._moving = moving
+        self.size = (int(fig.bbox.height), int(fig.bbox.width))
         # The page: white, as the figure's patch.
-        ax.get_legend().set_visible(False)
-        head.set_visible(False)
-        fig.patch.set_alpha(1.0)
+        for a in ax.get_children():
+            a.set_visible(a is ax.patch and a.get_visible())
         canvas.draw()
         self._page = canvas.copy_from_bbox(fig.bbox)
-        for a in moving:
+        for a in ax.get_children():
             a.set_visible(True)
-        self._moving = moving
-        self.size = np.asarray(canvas.buffer_rgba()).shape[:2]
+        label.set_visible(self._parts is None)
+        self._key = None
+        self._overlay()
         # The x range of each static line (the ground marks): those out of view are skipped.
         static = [a for a in moving if a not in changing and a in ax.lines]
         self._spans = [
@@ -249,34 +287,92 @@ class StickMovie:
             for a in moving
         ]
 
+    def _overlay(self) -> None:
+        """Render what lies over every frame (the legend, the caption's words) on a transparent
+        page: Axes.draw draws them after the lines."""
+        fig, canvas = self.fig, self.fig.canvas
+        hidden = [a for a in self._moving + [self._ax.patch] if a.get_visible()]
+        for a in hidden:
+            a.set_visible(False)
+        fig.patch.set_alpha(0.0)
+        canvas.draw()
+        fig.patch.set_alpha(1.0)
+        for a in hidden:
+            a.set_visible(True)
+        layer = np.asarray(canvas.buffer_rgba()).astype(np.float32) / 255.0
+        rows, cols = np.nonzero(layer[..., 3] > 0)
+        self._box = None
+        if rows.size:
+            self._box = (slice(rows.min(), rows.max() + 1), slice(cols.min(), cols.max() + 1))
+            cut = layer[self._box]
+            self._over_rgb, self._over_alpha = cut[..., :3], cut[..., 3:]
+
     @staticmethod
     def _caption_parts(label, canvas):
-        """Two texts drawing ``label`` as one: its head (up to :data:`CAPTION_SPLIT`) and tail."""
+        """Three texts drawing ``label`` as one: its head (up to :data:`CAPTION_SPLIT`), middle
+        (the numbers) and end (:data:`CAPTION_END`); None where they would not draw the same
+        pixels.
+
+        Glyphs are placed at sub-pixel positions from the text's origin, so each part drawn on
+        the caption's baseline from the pen position after the parts before it is the whole
+        caption's picture; the whole and the parts are drawn once here, alone, and compared,
+        so a matplotlib that lays text out otherwise costs time, never a different picture.
+        """
         from matplotlib.backends.backend_agg import get_hinting_flag
         from matplotlib.font_manager import findfont, get_font
-        from matplotlib.transforms import offset_copy
 
         ax, fig = label.axes, label.figure
         text = label.get_text()
+        if CAPTION_SPLIT not in text or not text.endswith(CAPTION_END) or label.get_rotation() != 0:
+            return None
         split = text.index(CAPTION_SPLIT) + len(CAPTION_SPLIT)
-        prop = label.get_fontproperties()
-        renderer = canvas.get_renderer()
-        # The whole caption is top-aligned: its baseline lies the line's ascent below the top
-        # (matplotlib's line height: at least that of "lp").
-        _, h, d = renderer.get_text_width_height_descent(text, prop, False)
-        _, h_lp, d_lp = renderer.get_text_width_height_descent("lp", prop, False)
-        baseline = offset_copy(label.get_transform(), fig, y=-(max(h, h_lp) - max(d, d_lp)), units="dots")
-        font = get_font(findfont(prop))
-        font.set_size(prop.get_size_in_points(), fig.dpi)
-        # The pen position after the head: where the next glyph goes (FreeType's 26.6 pixels).
-        pens = np.asarray(font.set_text(text[:split] + "0", 0.0, flags=get_hinting_flag()))
-        advance = float(pens[-1, 0]) / 64
-        x, y = label.get_position()
-        style_ = dict(fontproperties=prop, color=label.get_color(), va="baseline")
-        head = ax.text(x, y, text[:split], transform=baseline, **style_)
-        after = offset_copy(baseline, fig, x=advance, units="dots")
-        tail = ax.text(x, y, text[split:], transform=after, **style_)
-        return head, (split, tail)
+        shown = [a for a in ax.get_children() if a is not label and a.get_visible()]
+        for a in shown:
+            a.set_visible(False)
+        made = []
+        try:
+            renderer = canvas.get_renderer()
+            # Where Text.draw puts the (single) line's baseline, in the Axes' equal-aspect box
+            # (the same box in every frame: the camera's view has the same size throughout).
+            ax.apply_aspect()
+            _, info, _ = label._get_layout(renderer)
+            posx, posy = label.get_transform().transform(label.get_unitless_position())
+            x0, y0 = info[0][2][0] + posx, info[0][2][1] + posy
+            prop = label.get_fontproperties()
+            font = get_font(findfont(prop))
+
+            def pen(before: str) -> float:
+                """x of the glyph after ``before`` (FreeType's 26.6 pixels)."""
+                font.set_size(prop.get_size_in_points(), fig.dpi)
+                pens = np.asarray(font.set_text(before + "0", 0.0, flags=get_hinting_flag()))
+                return x0 + float(pens[-1, 0]) / 64
+
+            kw = dict(fontproperties=prop, color=label.get_color(), va="baseline", ha="left", transform=None)
+            canvas.draw()
+            whole = np.array(canvas.buffer_rgba())
+            end = len(text) - len(CAPTION_END)
+            made = [
+                ax.text(x0, y0, text[:split], **kw),
+                ax.text(pen(text[:split]), y0, text[split:end], **kw),
+                ax.text(pen(text[:end]), y0, CAPTION_END, **kw),
+            ]
+            label.set_visible(False)
+            canvas.draw()
+            parts = np.array(canvas.buffer_rgba())
+            label.set_visible(True)
+            if not np.array_equal(whole, parts):
+                raise ValueError("the caption's parts draw other pixels")
+            widths = np.diff([pen("0123456789"[:j]) for j in range(11)])  # each digit's advance
+            parts = dict(zip(("head", "middle", "end"), made, strict=True))
+            tabular = bool(np.allclose(widths, widths[0], rtol=0, atol=1e-9))
+            return {**parts, "split": split, "pen": pen, "tabular": tabular}
+        except Exception:  # a matplotlib that lays text out otherwise: the whole caption each frame
+            for a in made:
+                a.remove()
+            return None
+        finally:
+            for a in shown:
+                a.set_visible(True)
 
     def __len__(self) -> int:
         return self._n
@@ -285,7 +381,17 @@ class StickMovie:
         """The RGB picture of frame ``k`` (a new array)."""
         canvas, ax = self.fig.canvas, self._ax
         self._update(k)
-        self._tail.set_text(self._label.get_text()[self._cut[0]:])
+        if self._parts is not None:
+            text, split = self._label.get_text(), self._parts["split"]
+            middle = text[split : len(text) - len(CAPTION_END)]
+            self._parts["middle"].set_text(middle)
+            # The end's place: the same for numbers of as many digits where the digits are all
+            # as wide (tabular figures, as DejaVu Sans's), else looked up for each number.
+            key = middle.translate(_DIGITS) if self._parts["tabular"] else middle
+            if key != self._key:  # the numbers grew (9.99 s -> 10.00 s): the end moves
+                self._parts["end"].set_x(self._parts["pen"](text[: len(text) - len(CAPTION_END)]))
+                self._key = key
+                self._overlay()
         ax.apply_aspect()  # what Axes.draw does first: the equal-aspect box of these limits
         canvas.restore_region(self._page)
         x0, x1 = ax.get_xlim()
@@ -293,7 +399,7 @@ class StickMovie:
             if hi >= x0 - _CULL and lo <= x1 + _CULL:  # a ground mark out of view draws nothing
                 ax.draw_artist(a)
         rgb = np.array(np.asarray(canvas.buffer_rgba())[..., :3])
-        if self._box is not None:  # the legend and the caption's head over it (straight alpha)
+        if self._box is not None:  # the overlay over it ("over" compositing, straight alpha)
             under = rgb[self._box].astype(np.float32) / 255.0
             over = self._over_rgb * self._over_alpha + under * (1.0 - self._over_alpha)
             rgb[self._box] = np.rint(over * 255.0).astype(np.uint8)
