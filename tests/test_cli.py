@@ -155,3 +155,24 @@ def test_walk_on_a_listed_staircase_walks_every_stair_by_default():
     assert parse_settings({"terrain": "stairs", "stair_height": [0.05, 0.06, -0.02]}).scenario.steps == 3
     timed = parse_settings({"terrain": "stairs", "stair_height": [0.05, 0.06], "duration": 2.0}).scenario
     assert timed.steps == 20 and timed.duration == 2.0  # a duration given: the default left, duration wins
+
+
+def test_walk_prints_its_result_before_drawing_the_figures(tmp_path, capsys, monkeypatch):
+    # D103: the summary table is the result, seen in a second or two; the figures and the
+    # animation (seconds) come after it. What stdout held when the first figure was saved:
+    from bipedlab.viz import style
+
+    seen = []
+    real_save = style.save
+
+    def save(fig, path):
+        seen.append(capsys.readouterr().out)
+        real_save(fig, path)
+
+    monkeypatch.setattr(style, "save", save)
+    assert main(["walk", "--steps", "2", "--out", str(tmp_path / "w")]) == 0
+    before, after = seen[0], capsys.readouterr().out
+    assert before.startswith("bipedlab walk: tzafestas-small")
+    assert "average tracking error" in before and "writing the figures and the animation" in before
+    assert "outputs in" not in before and after.strip() == f"outputs in {tmp_path / 'w'}/"
+    assert len(seen) == 5 and (tmp_path / "w" / "walk.gif").stat().st_size > 1000
