@@ -17,6 +17,12 @@ empty), then times, each in its own process:
    (``--workers 0``), lanes on (the sweeps' default): the lane loop's compile on top of the
    walk's.
 
+``--readme N`` times instead the README's first command's walk, ``bipedlab walk`` on its
+defaults (20 steps on flat ground, the figures and the GIF), N times after the build: each
+run's wall and CPU time and the wall time until its summary table was printed (the first
+result a user sees, D103), then their medians. ``--source DIR`` copies DIR instead of this
+tree (e.g. ``git archive main | tar -x -C DIR``: the before of a change).
+
 Each line gives wall time and CPU time (user + system of the child, ``getrusage``). On the
 shared 2-core machines wall time moves with the other agents' load; CPU time much less.
 
@@ -25,6 +31,7 @@ Usage::
     python benchmarks/cold_start.py            # steps 2-4 on this interpreter
     python benchmarks/cold_start.py --venv     # and step 1
     python benchmarks/cold_start.py --no-sweep --json out.json
+    python benchmarks/cold_start.py --readme 5  # the README walk, medians of 5
 """
 
 from __future__ import annotations
@@ -34,6 +41,7 @@ import json
 import os
 import resource
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -62,14 +70,18 @@ linspace = [0.05, 0.3, 8]
 """
 
 
-def copy_sources(dest: Path) -> None:
-    """Copy the tree's tracked and untracked-not-ignored files (no caches, no build outputs)."""
+def copy_sources(dest: Path, root: Path = ROOT) -> None:
+    """Copy the tree's tracked and untracked-not-ignored files (no caches, no build outputs);
+    a ``root`` that is no git work tree (an archive's files) is copied whole, less caches."""
+    if not (root / ".git").exists():
+        shutil.copytree(root, dest, ignore=shutil.ignore_patterns("__pycache__", "*.so", "build"))
+        return
     out = subprocess.run(
         ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
-        cwd=ROOT, check=True, capture_output=True,
+        cwd=root, check=True, capture_output=True,
     ).stdout.decode()
     for rel in filter(None, out.split("\0")):
-        src = ROOT / rel
+        src = root / rel
         if not src.is_file():  # deleted in the working tree
             continue
         dst = dest / rel
@@ -92,6 +104,28 @@ def timed(label: str, cmd: list[str], env: dict, cwd: Path, results: list) -> No
     print(f"{label:<44s} wall {wall:7.1f} s   CPU {cpu:7.1f} s", flush=True)
 
 
+def timed_readme_walk(cmd: list[str], env: dict, cwd: Path) -> dict:
+    """One README walk: wall and CPU time, and the wall time until the summary's last row."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    w0 = time.perf_counter()
+    proc = subprocess.Popen(cmd, env=env, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first = None
+    lines = []
+    for line in proc.stdout:
+        lines.append(line)
+        if first is None and "all impacts admissible" in line:
+            first = time.perf_counter() - w0
+    err = proc.stderr.read()
+    proc.wait()
+    wall = time.perf_counter() - w0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode != 0:
+        sys.stderr.write("".join(lines)[-4000:] + err[-4000:])
+        raise SystemExit(f"README walk: exit {proc.returncode}")
+    cpu = (r1.ru_utime + r1.ru_stime) - (r0.ru_utime + r0.ru_stime)
+    return {"what": "README walk", "wall_s": wall, "cpu_s": cpu, "summary_s": first}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--venv", action="store_true", help="also time pip install -e . into a fresh venv")
@@ -99,13 +133,18 @@ def main(argv=None) -> int:
     ap.add_argument("--numba", action="store_true", help="the numba core (BIPEDLAB_CORE=numba), no C build")
     ap.add_argument("--keep", help="make the copy here and keep it (default: a temporary directory)")
     ap.add_argument("--json", help="write the figures here")
+    ap.add_argument("--readme", type=int, metavar="N",
+                    help="time the README's walk (bipedlab walk, defaults, GIF included) N times instead")
+    ap.add_argument("--source", help="copy this directory instead of the working tree")
     args = ap.parse_args(argv)
+    if args.readme is not None and args.readme < 1:
+        ap.error(f"--readme must be at least 1, got {args.readme}")
 
     tmp = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="bipedlab-cold-"))
     tree = tmp / "bipedlab"
     if tree.exists():
         raise SystemExit(f"{tree} exists: give --keep a fresh directory")
-    copy_sources(tree)
+    copy_sources(tree, Path(args.source).resolve() if args.source else ROOT)
     env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_") and k != "PYTHONPATH"}
     env["MPLBACKEND"] = "Agg"
     env["BIPEDLAB_COMPILE_NOTICE"] = "1"  # the one line the first compile prints, recorded below
@@ -124,6 +163,21 @@ def main(argv=None) -> int:
                 timed("build the compiled core (C)", [py, "-m", "bipedlab._build"], env, tree, results)
         if args.numba:
             env["BIPEDLAB_CORE"] = "numba"
+        if args.readme:
+            readme = [py, "-m", "bipedlab.cli", "walk"]
+            for k in range(args.readme):
+                shutil.rmtree(tmp / "out", ignore_errors=True)
+                r = timed_readme_walk(readme, env, tmp)
+                results.append(r)
+                summary = "n/a" if r["summary_s"] is None else f"{r['summary_s']:.1f} s"
+                print(f"README walk {k + 1}: wall {r['wall_s']:6.1f} s   CPU {r['cpu_s']:6.1f} s   "
+                      f"summary printed at {summary}", flush=True)
+            runs = [r for r in results if r["what"] == "README walk"]
+            med = {key: statistics.median(r[key] for r in runs if r[key] is not None)
+                   for key in ("wall_s", "cpu_s", "summary_s") if any(r[key] is not None for r in runs)}
+            print("README walk, median of " + str(len(runs)) + ": "
+                  + "   ".join(f"{key[:-2]} {v:.1f} s" for key, v in med.items()), flush=True)
+            return 0
         walk = [py, "-m", "bipedlab.cli", "walk", "--steps", "10", "--no-animation", "--quiet"]
         timed("first walk (cold)", walk + ["--out", str(tmp / "walk1")], env, tmp, results)
         timed("second walk (warm)", walk + ["--out", str(tmp / "walk2")], env, tmp, results)
