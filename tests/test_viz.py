@@ -178,8 +178,10 @@ def _fake_ffmpeg(tmp_path, body: str) -> str:
     return str(bin_dir)
 
 
-def test_mp4_pipes_every_frame_to_ffmpeg(result, tmp_path, monkeypatch):
-    # No ffmpeg here: a stand-in records what it was given (the real one encodes it).
+@pytest.mark.parametrize("dpi", [40, 41])
+def test_mp4_pipes_every_frame_to_ffmpeg(result, tmp_path, monkeypatch, dpi):
+    # No ffmpeg here: a stand-in records what it was given (the real one encodes it). At 41 dpi
+    # the frame is 205 pixels wide: yuv420p needs even sides, a white column is added.
     from bipedlab.viz.animate import StickMovie, animate
 
     body = (
@@ -187,10 +189,12 @@ def test_mp4_pipes_every_frame_to_ffmpeg(result, tmp_path, monkeypatch):
         "open(sys.argv[-1], 'w').write(str(len(data)) + '\\n' + ' '.join(sys.argv[1:]))"
     )
     monkeypatch.setenv("PATH", _fake_ffmpeg(tmp_path, body), prepend=":")
-    animate(result, tmp_path / "a.mp4", fps=20.0, dpi=40)
+    animate(result, tmp_path / "a.mp4", fps=20.0, dpi=dpi)
     nbytes, args = (tmp_path / "a.mp4").read_text().split("\n")
-    movie = StickMovie(result, fps=20.0, dpi=40)
+    movie = StickMovie(result, fps=20.0, dpi=dpi)
     h, w = movie.size
+    assert (w % 2 == 1) == (dpi == 41)
+    h, w = h + h % 2, w + w % 2
     assert int(nbytes) == len(movie) * h * w * 3
     assert f"-s {w}x{h} -pix_fmt rgb24 -framerate 20.0" in args and "libx264 -pix_fmt yuv420p" in args
 

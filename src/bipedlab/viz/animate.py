@@ -154,6 +154,10 @@ class GifPalette:
 
 def _write_mp4(movie, path: Path, fps: float, progress) -> None:
     h, w = movie.size
+    # yuv420p halves the chroma planes: an odd side gets a white row or column (matplotlib's
+    # FFMpegWriter resized the figure instead).
+    pad = ((0, h % 2), (0, w % 2), (0, 0))
+    h, w = h + h % 2, w + w % 2
     # The arguments of matplotlib's FFMpegWriter (libx264, yuv420p), raw RGB frames on stdin.
     cmd = [
         shutil.which("ffmpeg"), "-y", "-loglevel", "error", "-f", "rawvideo", "-vcodec", "rawvideo",
@@ -164,7 +168,7 @@ def _write_mp4(movie, path: Path, fps: float, progress) -> None:
     n = len(movie)
     try:
         for k in range(n):
-            proc.stdin.write(movie.frame(k).tobytes())
+            proc.stdin.write(np.pad(movie.frame(k), pad, constant_values=255).tobytes())
             if progress is not None:
                 progress(k, n)
     except BrokenPipeError:
