@@ -66,7 +66,22 @@ def staircases():
     ] + [(f"deep-50-seed{s}", rs(NAME, TREAD, 50, seed=s), "50 uniform descents to -0.045 m (D81: 0, 3, 6 by "
           "the deep retry)") for s in (0, 3, 6)] + [
         (f"deep-100-seed{s}", rs(NAME, TREAD, 100, seed=s), "100 uniform descents to -0.045 m (D81)")
-        for s in range(8)]
+        for s in range(8)] + [
+        # D97 (refusefast): the cross tier's turned grid rows (D91), the joint search's quick staircase (D90)
+        # and the refusals of the joint retry measured in D90 (to -0.05 and -0.06 m)
+        ("turned-0.07/-0.06", (0.07, 0.07, -0.06, -0.06), "accepted by the cross retry (D91)"),
+        ("turned-0.02/-0.07", (0.02, 0.02, -0.07, -0.07), "accepted by the cross retry (D91)"),
+        ("pair-8-seed5", rs(NAME, TREAD, 8, seed=5, deepest=-0.07),
+         "accepted by the joint retry with retry_budget=3000 (D90, tests/test_mixed_pair.py)"),
+        ("pair-100-0.05-seed2", rs(NAME, TREAD, 100, seed=2, deepest=-0.05),
+         "refused: 100 uniform descents to -0.05 m, seed 2 (D90: the joint retry's budget spent)"),
+        ("pair-100-0.05-seed7", rs(NAME, TREAD, 100, seed=7, deepest=-0.05),
+         "refused: 100 uniform descents to -0.05 m, seed 7 (D90)"),
+        ("pair-walk-0.05-seed7", rs(NAME, TREAD, 50, seed=7, step=0.01, deepest=-0.05),
+         "refused: a 50-step 1 cm walk of descents to -0.05 m, seed 7 (D90)"),
+        ("pair-50-0.06-seed0", rs(NAME, TREAD, 50, seed=0, deepest=-0.06),
+         "refused: 50 uniform descents to -0.06 m, seed 0 (D90)"),
+    ]
 
 
 def plan(model, rises, budget):
@@ -86,6 +101,7 @@ def plan(model, rises, budget):
     b = MB.LAST[0]
     steps = np.asarray(MS.PLAN_STEP_CPU) * 1e3
     return dict(n=len(rises), outcome=outcome, sims=dict(b.by), retry_sims=b.spent, limit=b.limit,
+                repeats=dict(b.repeats),
                 cpu_s=round(cpu, 2), wall_s=round(wall, 2),
                 step_ms_median=round(float(np.median(steps)), 1) if steps.size else None,
                 step_ms_p90=round(float(np.percentile(steps, 90)), 1) if steps.size else None,
@@ -98,6 +114,7 @@ def main(argv=None):
     ap.add_argument("--budget", default=None, help="the retries' budget (simulated steps), or none")
     ap.add_argument("--out", default=None, help="append one JSON line per staircase here")
     ap.add_argument("--list", action="store_true")
+    ap.add_argument("--no-memo", action="store_true", help="each search simulates afresh (before D97)")
     a = ap.parse_args(argv)
     cases = staircases()
     if a.list:
@@ -111,17 +128,19 @@ def main(argv=None):
             raise SystemExit(f"--only: no staircase named {', '.join(sorted(unknown))} (--list)")
         cases = [c for c in cases if c[0] in want]
     budget = 10**12 if a.budget == "none" else None if a.budget is None else int(a.budget)
+    MB.MEMO = not a.no_memo
     model = models.get(NAME)
     MS.mixed_staircase_gait(model, (0.05, 0.06), TREAD)  # warm: the C core, the first designs' cycles
     rows = []
     print(f"{'staircase':20s} {'n':>3s} {'outcome':26s} {'cpu s':>7s} {'step ms':>13s}  simulated steps")
     for name, rises, _ in cases:
-        row = {"name": name, "budget": a.budget or "default", **plan(model, rises, budget)}
+        row = {"name": name, "budget": a.budget or "default", "memo": MB.MEMO, **plan(model, rises, budget)}
         rows.append(row)
         sims = " ".join(f"{k}={v}" for k, v in row["sims"].items())
         step = f"{row['step_ms_median']}/{row['step_ms_p90']}"
         print(f"{name:20s} {row['n']:3d} {row['outcome']:26s} {row['cpu_s']:7.2f} {step:>13s}  {sims} "
-              f"(retries {row['retry_sims']})", flush=True)  # fmt: skip
+              f"(retries {row['retry_sims']}; repeats {sum(row['repeats'].values())}: "
+              f"{' '.join(f'{k}={v}' for k, v in row['repeats'].items())})", flush=True)  # fmt: skip
         if a.out:
             with open(a.out, "a") as f:
                 f.write(json.dumps({**row, "rises": list(rises)}) + "\n")

@@ -28,17 +28,21 @@ FIRST = "mixed staircase -0.02, -0.07, -0.02: step 2 (onto a rise of -0.02 m fro
 
 @pytest.fixture(autouse=True)
 def _fresh_plans():
-    """Each test plans anew (a plan found is cached by staircase, whatever budget found it)."""
+    """Each test plans anew (a plan found is cached by staircase, whatever budget found it; what its retries
+    needed is kept too, D97 (refusefast))."""
     MS._mixed_plan.cache_clear()
     MC.climb_plan.cache_clear()
+    MB._NEEDED.clear()
     yield
     MS._mixed_plan.cache_clear()
     MC.climb_plan.cache_clear()
+    MB._NEEDED.clear()
 
 
 def _plan(rises, **kw):
     MS._mixed_plan.cache_clear()
     MC.climb_plan.cache_clear()
+    MB._NEEDED.clear()
     return MS.mixed_staircase_gait(SMALL, rises, TREAD, **kw)
 
 
@@ -158,7 +162,7 @@ def test_a_search_that_would_repeat_a_refused_one_step_for_step_is_not_run():
         assert MB.begin("junction", plain, rises, [*d[:2], {"step_time": 9.0}, d[3]]) is None  # at step 2
         assert MB.begin("junction", plain, [*rises[:2], 0.065, 0.08], d) is None  # a design rise at step 2
         assert MB.begin("paced", (True, False, False), rises, d) is None  # another tier
-    assert MB._current[0] is None  # the budget ends with its plan
+    assert MB.current() is None  # the budget ends with its plan
 
 
 # -- slow: the refusals measured before the budget, and the retries' plans ----------------------------

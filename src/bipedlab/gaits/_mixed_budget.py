@@ -20,7 +20,12 @@ leaves every plan as it was, bit for bit (:data:`RETRY_PER_STAIR` was sized so: 
 
 from __future__ import annotations
 
+import functools
 from contextlib import contextmanager
+from contextvars import ContextVar
+from dataclasses import fields, is_dataclass
+
+import numpy as np
 
 #: The retries' budget (simulated steps) per stair of the staircase, at least :data:`RETRY_LEAST` and at
 #: most :data:`RETRY_MOST` (D89, ``benchmarks/mixed_budget.py``; a simulated step of a plan, its candidate's
@@ -33,42 +38,82 @@ RETRY_PER_STAIR, RETRY_LEAST, RETRY_MOST = 150, 4000, 30000
 
 
 class BudgetSpent(Exception):
-    """The retries' budget is spent. Not a ValueError: no retry's ``except`` catches it, so the plan stops
-    where it is (:func:`budgeted` turns it into the first refusal)."""
+    """The retries' budget is spent (``args[0]``: the :class:`Budget`). Not a ValueError: no retry's
+    ``except`` catches it, so the plan stops where it is (``mixed_staircase_gait`` turns it into the first
+    refusal of the plan whose budget it is; a plan inside it passes it on)."""
 
 
 class Budget:
     """The simulated steps of one plan: ``limit`` for the retries (None: no limit), the count of each
-    search (``by``, keyed by :func:`label`), the first refusal and how far the plain search simulated."""
+    search (``by``, keyed by :func:`label`), the first refusal, each search's record (:func:`begin`), and
+    the plan's memo of simulations and builds (D97 (refusefast)). ``parent``: the budget of the plan this
+    one is planned inside (its draws count there too)."""
 
-    def __init__(self, limit):
-        self.limit, self.spent, self.by = limit, 0, {}
+    def __init__(self, limit, parent=None):
+        self.limit, self.spent, self.by, self.parent = limit, 0, {}, parent
+        self.search = "plain"  # the search under way (:func:`label`): what :meth:`draw` counts against
         self.first = None  # the plain search's refusal
-        self.reached = -1  # the furthest step the plain search simulated (its index; the whole plan: n)
-        self.start = None  # the plain search's design of the starting step
-        self.searches = []  # each search's tiers, design rises, designs, reach and refusal (:func:`begin`)
+        self.searches = []  # each search's name, tiers, design rises, designs, reach, refusal (:func:`begin`)
         self.skipped = []  # the searches not run: they would have repeated one before them
+        self.memo = {}  # D97 (refusefast): each simulation of the plan, by what it depends on (sim_key)
+        self.repeats = {}  # the steps each search drew from the memo, not simulated (:meth:`recall`)
+        self.builds = {}  # and each candidate step built (:func:`kept`), by its builder and arguments
+        self.rebuilt = 0  # the builds drawn from it, not built again
 
-    def draw(self, search, n=1, step=None):
-        """Count ``n`` simulated steps of ``search``; raise :class:`BudgetSpent` where a retry passes the
-        limit. ``step``: the index of the step simulated (the plain search's reach)."""
-        self.by[search] = self.by.get(search, 0) + n
+    @property
+    def reached(self):
+        """The furthest step the plain search simulated (its index; the whole plan: n), -1 before any."""
+        plain = self.searches[0] if self.searches and self.searches[0]["search"] == "plain" else None
+        return -1 if plain is None else plain["reach"]
+
+    @property
+    def start(self):
+        """The plain search's design of the starting step (None before it began)."""
+        plain = self.searches[0] if self.searches and self.searches[0]["search"] == "plain" else None
+        return None if plain is None else plain["designs"][0]
+
+    def _reach(self, step):
         if step is not None and self.searches:
             self.searches[-1]["reach"] = max(self.searches[-1]["reach"], step)
-        if search == "plain":
-            if step is not None:
-                self.reached = max(self.reached, step)
-            return
-        self.spent += n
-        if self.limit is not None and self.spent > self.limit:
-            raise BudgetSpent(search)
+
+    def draw(self, n=1, step=None, search=None):
+        """Count ``n`` simulated steps of ``search`` (default: the one under way); raise
+        :class:`BudgetSpent` where a retry passes the limit (this plan's, or that of a plan it is inside).
+        ``step``: the index of the step simulated (the search's reach)."""
+        search = self.search if search is None else search
+        self.by[search] = self.by.get(search, 0) + n
+        self._reach(step)
+        if search != "plain":
+            self.spent += n
+            if self.limit is not None and self.spent > self.limit:
+                raise BudgetSpent(self)
+        if self.parent is not None:  # a plan inside a plan: the outer one's budget counts it too
+            self.parent.draw(n, None, search)
+
+    def recall(self, key, n=1, step=None):
+        """The kept outcome of the simulation ``key`` (:func:`sim_key`), counted as ``n`` repeated steps of
+        the search under way (not drawn from the budget; ``step`` moves its reach as :meth:`draw` does), or
+        None where it was not simulated yet."""
+        kept = self.memo.get(key)
+        if kept is not None:
+            self.repeats[self.search] = self.repeats.get(self.search, 0) + n
+            self._reach(step)
+        return kept
 
 
-#: The budget of the plan under way (None: none, the searches count nothing, as when a test calls a
-#: search directly).
-_current: list = [None]
-#: The search under way (:func:`label`): what :func:`draw` counts against.
-_search: list = ["plain"]
+#: Whether a plan keeps its one-step simulations for its later searches (D97 (refusefast)); False: each
+#: search simulates afresh, as before D97 (``benchmarks/mixed_budget.py --no-memo``, the tests' comparison).
+MEMO = True
+
+#: The budget of the plan under way (None: none, the searches count nothing, as when a test calls a search
+#: directly). A context variable: each thread (and each asyncio task) has its own, so two plans made at
+#: once in two threads count apart; a plan inside a plan's search has its own, whose parent is the outer.
+_CURRENT: ContextVar = ContextVar("mixed_budget", default=None)
+
+
+def current():
+    """The :class:`Budget` of the plan under way in this thread, or None."""
+    return _CURRENT.get()
 
 
 def label(junction=False, paced=False, posed=False, deep=False, stop=False):
@@ -96,14 +141,13 @@ def begin(search, flags, design_rises, designs):
       never built) was refused: this one is the same search step for step, and its refusal is that one's
       (the climbs' stopped and junction retries where their design rises or designs change only past the
       step where the searches before them stopped)."""
-    _search[0] = search
-    b = _current[0]
+    b = _CURRENT.get()
     if b is None:
         return None
-    b.searches.append(dict(flags=flags, rises=list(design_rises), designs=list(designs), reach=-1,
-                           refusal=None))  # fmt: skip
+    b.search = search
+    b.searches.append(dict(search=search, flags=flags, rises=list(design_rises), designs=list(designs),
+                           reach=-1, refusal=None))  # fmt: skip
     if search == "plain":
-        b.start = designs[0]
         return None
     # Refused at step 0 with no later step simulated: step 0's one candidate (the starting step of its
     # design, no tier before step 1) is all a retry could change, and with the same design it cannot.
@@ -121,7 +165,7 @@ def begin(search, flags, design_rises, designs):
 
 def noted(refusal):
     """``refusal`` (a search's :class:`~bipedlab.planning.PlanRefused`), kept as the search under way's."""
-    b = _current[0]
+    b = _CURRENT.get()
     if b is not None and b.searches and b.searches[-1]["refusal"] is None:
         b.searches[-1]["refusal"] = refusal
     return refusal
@@ -129,14 +173,147 @@ def noted(refusal):
 
 def draw(n=1, step=None):
     """Count ``n`` simulated steps of the search under way (a no-op with no budget under way)."""
-    b = _current[0]
+    b = _CURRENT.get()
     if b is not None:
-        b.draw(_search[0], n, step)
+        b.draw(n, step)
+
+
+def _bytes(a):
+    """An array's exact identity: its dtype, shape and bytes (None: None)."""
+    if a is None:
+        return None
+    a = np.asarray(a)
+    return a.dtype.str, a.shape, a.tobytes()
+
+
+def _floats(xs):
+    """A tuple of floats (or None) exactly: each float's hex (which tells -0.0 from 0.0)."""
+    return tuple(None if x is None else float(x).hex() for x in xs)
+
+
+def sim_key(model, rises, tread, outputs, table, state, k):
+    """What a mixed plan's one-step simulation (``mixed_staircase._mixed_search``'s ``step``) depends on,
+    exactly (D97 (refusefast)): the plan's model, rises and tread (its terrain, its support weight), the
+    outputs tracked (the starting step's), the reference table's knots and coefficients (their bytes), the
+    start state's angles, rates, stance and foot (their bytes) and the step's index ``k``; the controller's
+    bandwidth, the friction and the checks are the module's constants. Two keys equal: the same simulation,
+    bit for bit (the C core is deterministic)."""
+    return (model, tuple(rises), float(tread).hex(), _bytes(outputs), _bytes(table.knots),
+            _bytes(table.coefficients), _bytes(state.theta), _bytes(state.dtheta), int(state.stance),
+            _floats(state.foot), int(k))  # fmt: skip
+
+
+def walk_key(model, rises, tread, first, tables):
+    """What a mixed plan's whole-plan verification walk (``mixed_staircase._first_unplanned``) depends on,
+    exactly: the plan's model, rises and tread, the starting step's state and outputs, every step's table."""
+    return ("walk", model, tuple(rises), float(tread).hex(), _bytes(first.outputs), _bytes(first.theta0),
+            _bytes(first.dtheta0), tuple((_bytes(t.knots), _bytes(t.coefficients)) for t in tables))
+
+
+def frozen(result):
+    """``result`` (a :class:`~bipedlab.sim.result.Result`, or None) with its arrays and its impacts' arrays
+    made read-only: a kept simulation is handed to every search that repeats it, and none may change it."""
+    if result is None:
+        return None
+    for obj in (result, *result.impacts):
+        for f in fields(obj):
+            v = getattr(obj, f.name)
+            if isinstance(v, np.ndarray):
+                v.flags.writeable = False
+    return result
+
+
+def recall(key, n=1, step=None):
+    """The kept outcome of the simulation ``key`` of the plan under way (``n`` simulated steps: counted as
+    repeats, :meth:`Budget.recall`), or None: not simulated yet, or no plan under way (no memo; a search
+    called directly)."""
+    b = _CURRENT.get()
+    return None if b is None or not MEMO else b.recall(key, n, step)
+
+
+def keep(key, outcome):
+    """Keep ``outcome`` (a tuple: a simulation's result, margin, exception, ...) of the simulation ``key`` for
+    the plan under way, each :class:`~bipedlab.sim.result.Result` in it read-only (:func:`frozen`)."""
+    b = _CURRENT.get()
+    if b is not None and MEMO:
+        b.memo[key] = tuple(frozen(x) if hasattr(x, "impacts") else x for x in outcome)
+
+
+def _exact(x):
+    """``x`` (an argument of a step's builder) as an exact, hashable key: arrays by their bytes, floats by
+    their hex, each value tagged with its type (True is not 1, 0.5 not float32(0.5)); TypeError where a
+    value has no such key (the build is then made afresh)."""
+    if isinstance(x, np.ndarray):
+        return ("array", x.dtype.str, x.shape, x.tobytes())
+    if isinstance(x, (float, np.floating)):
+        return (type(x).__name__, float(x).hex())
+    if isinstance(x, (tuple, list)):
+        return (type(x).__name__, tuple(_exact(v) for v in x))
+    if isinstance(x, dict):
+        return ("dict", tuple(sorted((k, _exact(v)) for k, v in x.items())))
+    hash(x)  # the model, a string, an int, a bool, None: themselves (TypeError if unhashable)
+    return (type(x).__name__, x)
+
+
+def _freeze(x, seen):
+    """Make every array reachable from ``x`` through tuples, lists and the gaits' dataclasses (a gait, its
+    reference, its tables) read-only; a model or any other object is left as it is."""
+    if id(x) in seen:
+        return
+    seen.add(id(x))
+    if isinstance(x, np.ndarray):
+        x.flags.writeable = False
+    elif isinstance(x, (tuple, list)):
+        for v in x:
+            _freeze(v, seen)
+    elif is_dataclass(x) and not isinstance(x, type) and type(x).__module__.startswith("bipedlab.gaits"):
+        for f in fields(x):
+            _freeze(getattr(x, f.name), seen)
+
+
+#: What a step's builder may raise from an unusual state (as ``mixed_staircase._FAILURES``): kept and raised
+#: again to a search that repeats the build.
+_BUILD_FAILURES = (ValueError, ArithmeticError)
+
+
+def kept(build):
+    """``build`` (a builder of a candidate step: ``tzafestas.stair_gait``, ``descent_step``, ...) made once
+    per plan for each set of arguments (D97 (refusefast)): a retry of a mixed plan builds the same
+    candidates from the same states as the searches before it, so each build (its result, or the
+    ValueError it raised) is kept in the plan's :class:`Budget` and handed to every later call with equal
+    arguments (:func:`_exact`), its arrays read-only. Outside a plan (no budget under way), or with an
+    argument that has no exact key, it builds as before."""
+
+    @functools.wraps(build)
+    def kept_build(*args, **kwargs):
+        b = _CURRENT.get()
+        if b is None or not MEMO:
+            return build(*args, **kwargs)
+        try:
+            key = (build.__module__, build.__qualname__, _exact(args), _exact(kwargs))
+        except TypeError:  # an argument with no exact key: built afresh
+            return build(*args, **kwargs)
+        hit = b.builds.get(key)
+        if hit is not None:
+            b.rebuilt += 1
+            if hit[0]:
+                return hit[1]
+            raise hit[1]
+        try:
+            out = build(*args, **kwargs)
+        except _BUILD_FAILURES as e:
+            b.builds[key] = (False, e)
+            raise
+        _freeze(out, set())
+        b.builds[key] = (True, out)
+        return out
+
+    return kept_build
 
 
 def refused(first):
     """The plain search refused with ``first``: the retries draw from the budget from now on."""
-    b = _current[0]
+    b = _CURRENT.get()
     if b is not None and b.first is None:
         b.first = first
 
@@ -165,18 +342,46 @@ LAST: list = [None]
 
 @contextmanager
 def budgeted(limit):
-    """A plan under the retries' budget ``limit``: yields its :class:`Budget`. Nested (a plan inside a
-    plan's search), the outer one counts."""
-    if _current[0] is not None:
-        yield _current[0]
-        return
-    b = Budget(limit)
-    _current[0], LAST[0] = b, b
-    saved = _search[0]
+    """A plan under the retries' budget ``limit``: yields its :class:`Budget`, the plan under way in this
+    thread until the block ends. Nested (a plan inside a plan's search), the inner plan has a budget of its
+    own (its searches, its memo, its first refusal), whose draws also count against the outer one's."""
+    outer = _CURRENT.get()
+    b = Budget(limit, parent=outer)
+    if outer is None:
+        LAST[0] = b
+    token = _CURRENT.set(b)
     try:
         yield b
     finally:
-        _current[0], _search[0] = None, saved
+        _CURRENT.reset(token)
+
+
+#: (model, rises, tread) -> (the retries' steps a cached plan needed, the plain search's refusal): D97
+#: (refusefast). ``mixed_staircase._mixed_plan`` and ``_mixed_climbs.climb_plan`` cache a plan by staircase,
+#: whatever budget found it; the count is deterministic, so a plan whose retries spent S steps is found
+#: under any budget >= S and refused under any smaller one, with the plain search's refusal and the clause
+#: (:func:`spent_refusal`): :func:`needed` gives that refusal instead of the cached plan. A refusal is never
+#: cached (an lru_cache keeps no exception), so a larger budget always searches again.
+_NEEDED: dict = {}
+
+
+def found(model, rises, tread, b):
+    """The plan of ``b`` was found (or taken from the cache): remember what its retries spent. A plan taken
+    from a cache (no search began) keeps what its search spent when it was made."""
+    if b.searches and b.parent is None:
+        if len(_NEEDED) >= 4096:  # bounded: the oldest go (a plan then found again costs its search)
+            _NEEDED.pop(next(iter(_NEEDED)))
+        _NEEDED[(model, tuple(rises), float(tread))] = (b.spent, b.first)
+
+
+def needed(model, rises, tread, limit):
+    """The refusal of a cached plan of ``rises`` whose retries spent more than ``limit``, or None."""
+    got = _NEEDED.get((model, tuple(rises), float(tread)))
+    if got is None or got[0] <= limit:
+        return None
+    b = Budget(limit)
+    b.first = got[1]
+    return spent_refusal(b)
 
 
 def spent_refusal(b):

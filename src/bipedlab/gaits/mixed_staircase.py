@@ -92,21 +92,28 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides)
                              f"(D69), which a mixed staircase does not plan; uniform, it walks")  # fmt: skip
     budget = _mixed_budget.check(retry_budget)
     budget = _mixed_budget.limit_for(len(rises)) if budget is None else budget
+    needed = _mixed_budget.needed(model, rises, d, budget)  # D97: a cached plan its budget could not find
+    if needed is not None:
+        raise needed
     with _mixed_budget.budgeted(budget) as spent:  # one budget over every retry (D89 (budget))
         try:
             try:
-                return _mixed_plan(model, rises, d)
+                plan = _mixed_plan(model, rises, d)
             except ValueError as first:  # a climbs-only staircase refused: searched again with the paced
                 if not all(r > 0.0 for r in rises):  # climbs (D82)
                     raise
                 from ._mixed_climbs import climb_plan
 
                 try:
-                    return climb_plan(model, rises, d)
+                    plan = climb_plan(model, rises, d)
                 except ValueError:
                     raise first from None  # the first search's refusal, as before the retry
-        except _mixed_budget.BudgetSpent:  # spent in any retry, the climbs' too
+        except _mixed_budget.BudgetSpent as e:  # spent in any retry, the climbs' too
+            if e.args[0] is not spent:  # an outer plan's budget (this plan is inside its search): its own
+                raise
             raise _mixed_budget.spent_refusal(spent) from None
+        _mixed_budget.found(model, rises, d, spent)
+        return plan
 
 
 #: The most a mixed staircase's design rise moves in one step (m), within a family: a step
@@ -669,14 +676,24 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     def step(table, state, k):
         """Simulate step k - 1 of the plan from ``state``: (result, worst support margin) or None."""
         sims[0] += 1
-        _mixed_budget.draw(1, k - 1)  # the plan's budget (D89 (budget)): a retry's step spent, or it stops
-        try:
-            ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH, outputs=first.outputs)
-            r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
-            return r, _clean_margin(r, rises, tread, k, w)
-        except _FAILURES as e:  # a candidate that cannot be walked from this state (D67): not clean
-            errors.append(e)
+        # D97 (refusefast): a simulation an earlier search of this plan made (or this one) is recalled,
+        # not repeated: the same outcome, bit for bit, and no step of the budget drawn
+        key = _mixed_budget.sim_key(model, rises, tread, first.outputs, table, state, k)
+        kept = _mixed_budget.recall(key, 1, k - 1)
+        if kept is None:
+            _mixed_budget.draw(1, k - 1)  # the plan's budget (D89 (budget)): a retry's step spent, or stops
+            try:
+                ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH,
+                                    outputs=first.outputs)
+                r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
+                kept = (r, _clean_margin(r, rises, tread, k, w), None)
+            except _FAILURES as e:  # a candidate that cannot be walked from this state (D67): not clean
+                kept = (None, None, e)
+            _mixed_budget.keep(key, kept)
+        if kept[2] is not None:
+            errors.append(kept[2])
             return None, None
+        return kept[0], kept[1]
 
     errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
@@ -832,10 +849,18 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
             # The plan walked whole, as the walk will: each step above was simulated from its start
             # state with the control period's grid restarted there, the walk's grid runs on through
             # the impacts (a plan's step 9 slipped 8 ms after its impact in the walk, not alone).
-            _mixed_budget.draw(len(rises), len(rises))  # the whole plan walked: as many steps (D89)
-            try:
-                bad = _first_unplanned(model, rises, tread, first, terrain, [f[1][f[2]][0] for f in frames])
-            except _FAILURES as e:  # the whole plan's walk cannot be simulated (D67)
+            plan = [f[1][f[2]][0] for f in frames]
+            key = _mixed_budget.walk_key(model, rises, tread, first, plan)  # D97: walked before, recalled
+            kept = _mixed_budget.recall(key, len(rises), len(rises))
+            if kept is None:
+                _mixed_budget.draw(len(rises), len(rises))  # the whole plan walked: as many steps (D89)
+                try:
+                    kept = (_first_unplanned(model, rises, tread, first, terrain, plan), None)
+                except _FAILURES as e:  # the whole plan's walk cannot be simulated (D67)
+                    kept = (None, e)
+                _mixed_budget.keep(key, kept)
+            bad, e = kept
+            if e is not None:
                 raise _mixed_budget.noted(_refusal(model, rises, tread, len(rises), e)) from None
             if bad is None:
                 break

@@ -40,6 +40,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _validation as check
+from . import _mixed_budget
 from .plan import GaitPlan
 from .reference import PiecewisePolynomial, StepReference
 
@@ -1042,6 +1043,7 @@ def stair_touchdown(model, rise, tread, lean, torso_lean, rates):
     return theta, dtheta, impact, np.asarray(theta_plus), np.asarray(dtheta_plus)
 
 
+@_mixed_budget.kept  # D97 (refusefast): built once per mixed plan
 def stair_gait(
     model,
     rise=0.10,
@@ -1328,6 +1330,7 @@ def _descent_posture(model, rise, tread, swing_knee, stance_knee=0.0):
     return qh, qk
 
 
+@_mixed_budget.kept  # D97 (refusefast): built once per mixed plan
 def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_knee=0.1, step_time=0.4,
                  swing_fraction=0.6, knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, stance_knee=0.0,
                  torso_fraction=None, yield_fraction=0.0, start_load=1.0, **_start):
@@ -1369,6 +1372,7 @@ def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     return _table([q1, torso, q3, q4])
 
 
+@_mixed_budget.kept  # D97 (refusefast): built once per mixed plan
 def transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_knee=0.1, stance_knee=0.0,
                  step_time=0.55, swing_fraction=0.65, knee_fraction=0.65, knee_lift=1.2, lift_fraction=0.35,
                  torso_fraction=0.9, dip=0.2, lift=2.0):
@@ -1422,6 +1426,7 @@ def transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     return _table([q1, torso, q3, q4])
 
 
+@_mixed_budget.kept  # D97 (refusefast): built once per mixed plan
 def climb_transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, lean=STAIR_DESIGN["lean"],
                        torso_lean=STAIR_DESIGN["torso_lean"], step_time=0.5, swing_fraction=0.65,
                        knee_fraction=0.6, torso_fraction=0.8, knee_lift=0.2, lift_fraction=0.6, dip=0.2,

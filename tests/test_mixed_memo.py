@@ -1,0 +1,166 @@
+"""A mixed plan's memo of its simulations and builds (docs/decisions.md D97 (refusefast),
+bipedlab.gaits._mixed_budget): a retry that repeats what an earlier search of the same plan simulated or
+built is handed the kept outcome, so every plan is the one made without the memo, bit for bit, and the
+retries' budget counts only the steps simulated anew.
+
+The comparisons are against the planner with the memo off (``_mixed_budget.MEMO = False``: every search
+simulates and builds afresh, as before D97), not against stored numbers.
+"""
+
+import threading
+
+import numpy as np
+import pytest
+
+from bipedlab.gaits import _mixed_budget as MB
+from bipedlab.gaits import _mixed_climbs as MC
+from bipedlab.gaits import mixed_staircase as MS
+from bipedlab.planning import PlanRefused
+from test_stair_designs import SMALL, TREAD
+
+#: Planned by the deep retry after the plain search's refusal (tests/test_mixed_budget.py): ~0.3 s.
+DEEP = (-0.02, -0.07, -0.02)
+#: Planned by the transit retry (D83): ~0.7 s.
+TRANSIT = (0.09, 0.09, -0.05, -0.05)
+
+
+@pytest.fixture(autouse=True)
+def _fresh():
+    MS._mixed_plan.cache_clear()
+    MC.climb_plan.cache_clear()
+    MB._NEEDED.clear()
+    yield
+    MB.MEMO = True
+    MS._mixed_plan.cache_clear()
+    MC.climb_plan.cache_clear()
+    MB._NEEDED.clear()
+
+
+def _plan(rises, memo, **kw):
+    MB.MEMO = memo
+    MS._mixed_plan.cache_clear()
+    MC.climb_plan.cache_clear()
+    MB._NEEDED.clear()
+    try:
+        return MS.mixed_staircase_gait(SMALL, rises, TREAD, **kw), MB.LAST[0]
+    finally:
+        MB.MEMO = True
+
+
+def _same_plan(a, b):
+    assert len(a.reference.tables) == len(b.reference.tables)
+    for x, y in zip(a.reference.tables, b.reference.tables, strict=True):
+        assert np.array_equal(x.knots, y.knots) and np.array_equal(x.coefficients, y.coefficients)
+    assert np.array_equal(a.theta0, b.theta0) and np.array_equal(a.dtheta0, b.dtheta0)
+
+
+@pytest.mark.parametrize("rises", [DEEP, TRANSIT], ids=["deep", "transit"])
+def test_the_memo_leaves_every_plan_as_it_was_and_counts_only_new_simulations(rises):
+    fresh, b0 = _plan(rises, memo=False)
+    kept, b1 = _plan(rises, memo=True)
+    _same_plan(fresh, kept)  # bit for bit
+    assert not b0.repeats and b0.rebuilt == 0  # the memo off: nothing recalled
+    # each search made the same calls of its step closure: those simulated anew and those recalled
+    assert set(b0.by) == set(b1.by)
+    for search, n in b0.by.items():
+        assert n == b1.by[search] + b1.repeats.get(search, 0), search
+    retried = sum(v for k, v in b1.repeats.items() if k != "plain")
+    assert retried > 0 and b1.spent == b0.spent - retried < b0.spent  # the budget counts the new ones
+    assert b1.rebuilt > 0  # and the retries' candidates were built once
+
+
+def test_a_kept_simulation_is_the_fresh_one_and_cannot_be_changed(monkeypatch):
+    """The memo's premise: a one-step simulation is a function of what its key holds (the C core is
+    deterministic), so the kept result is what simulating again gives; kept results are read-only."""
+    import bipedlab.sim as sim
+
+    real, calls = sim.simulate, []
+
+    def recorded(model, controller, *, initial, steps, **kw):
+        r = real(model, controller, initial=initial, steps=steps, **kw)
+        if steps == 1 and len(calls) < 6:
+            calls.append((model, controller, initial, kw, r))
+        return r
+
+    monkeypatch.setattr(sim, "simulate", recorded)
+    _plan(DEEP, memo=True)
+    monkeypatch.setattr(sim, "simulate", real)
+    assert len(calls) == 6
+    for model, controller, initial, kw, r in calls:
+        again = real(model, controller, initial=initial, steps=1, **kw)
+        for name in ("t", "theta", "dtheta", "tau", "reaction"):
+            assert np.array_equal(getattr(r, name), getattr(again, name), equal_nan=True), name
+        assert [i.foot.tobytes() for i in r.impacts] == [i.foot.tobytes() for i in again.impacts]
+        with pytest.raises(ValueError, match="read-only"):  # kept: frozen for every later search
+            r.theta[0, 0] = 0.0
+        with pytest.raises(ValueError, match="read-only"):
+            r.impacts[0].dtheta_plus[0] = 0.0
+
+
+def test_the_key_is_exact():
+    """Equal inputs (copies) give equal keys; a state one ulp off, the other sign of zero, another step
+    index or another staircase give another."""
+    from bipedlab.sim.simulate import InitialState
+
+    plan = MS.mixed_staircase_gait(SMALL, (-0.02, -0.02), TREAD)
+    table = plan.reference.tables[1]
+    st = InitialState(np.array(plan.theta0), np.array(plan.dtheta0), 0, (0.0, 0.0))
+
+    def key(t=table, s=st, k=2, rises=(-0.02, -0.02)):
+        return MB.sim_key(SMALL, rises, TREAD, plan.outputs, t, s, k)
+
+    copy = type(table)(np.array(table.knots), np.array(table.coefficients))
+    assert key(copy, InitialState(st.theta.copy(), st.dtheta.copy(), 0, (0.0, 0.0))) == key()
+    ulp = st.theta.copy()
+    ulp[0] = np.nextafter(ulp[0], 1.0)
+    assert key(s=InitialState(ulp, st.dtheta, 0, (0.0, 0.0))) != key()
+    assert key(s=InitialState(st.theta, st.dtheta, 0, (-0.0, 0.0))) != key()
+    assert key(s=InitialState(st.theta, st.dtheta, 1, (0.0, 0.0))) != key()
+    assert key(k=1) != key() and key(rises=(-0.02, -0.021)) != key()
+    assert MB._exact(True) != MB._exact(1) and MB._exact(0.5) != MB._exact(np.float32(0.5))
+
+
+def test_a_cached_plan_is_refused_under_a_budget_that_could_not_have_found_it():
+    """The count is deterministic: a plan whose retries spent S steps is found under any budget >= S and
+    refused under a smaller one, with the words a fresh search under that budget gives."""
+    plan, b = _plan(DEEP, memo=True)
+    need = b.spent
+    with pytest.raises(PlanRefused) as fresh:  # searched afresh one step short
+        _plan(DEEP, memo=True, retry_budget=need - 1)
+    MS._mixed_plan.cache_clear()
+    MS.mixed_staircase_gait(SMALL, DEEP, TREAD, retry_budget=need)  # found and cached again
+    with pytest.raises(PlanRefused) as cached:  # the cached plan, one step short: refused, not returned
+        MS.mixed_staircase_gait(SMALL, DEEP, TREAD, retry_budget=need - 1)
+    assert str(cached.value) == str(fresh.value)
+    assert f"budget of {need - 1} simulated steps (retry_budget)" in str(cached.value)
+    _same_plan(MS.mixed_staircase_gait(SMALL, DEEP, TREAD, retry_budget=need), plan)  # enough: the plan
+
+
+def test_a_plan_inside_a_plan_has_its_own_record_and_counts_against_both():
+    with MB.budgeted(10) as outer:
+        MB.begin("deep", (False, False, True), [-0.02], [{}])
+        MB.draw(4, 1)
+        with MB.budgeted(None) as inner:
+            assert MB.current() is inner and inner.parent is outer
+            MB.begin("plain", (False, False, False), [0.05], [{}])
+            MB.draw(3, 0)  # the inner plan's plain search: counted, draws nothing
+            MB.begin("paced", (True, False, False), [0.05], [{}])
+            MB.draw(5, 2)
+            with pytest.raises(MB.BudgetSpent) as spent:  # the outer budget's, 4 + 5 + 2 > 10
+                MB.draw(2, 3)
+            assert spent.value.args[0] is outer
+        assert MB.current() is outer
+        assert outer.searches[-1]["search"] == "deep" and outer.searches[-1]["reach"] == 1  # its own record
+        assert inner.reached == 0 and inner.start == {} and inner.spent == 7
+        assert outer.spent == 11 and outer.by == {"deep": 4, "plain": 3, "paced": 7}
+    assert MB.current() is None
+
+
+def test_each_thread_has_its_own_plan_under_way():
+    seen = []
+    with MB.budgeted(5) as b:
+        t = threading.Thread(target=lambda: seen.append(MB.current()))
+        t.start()
+        t.join()
+        assert MB.current() is b
+    assert seen == [None]
