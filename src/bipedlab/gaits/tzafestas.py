@@ -1008,6 +1008,30 @@ def _stair_table(z0, dz0, touch, *, torso_time, knee, swing, lift, lift_at, dip,
     return _table([q1, torso, q3, q4])
 
 
+#: The starting steps' tables :func:`_start_stair_table` built, by their exact arguments (at most 256).
+_START_TABLES: dict = {}
+
+
+def _start_stair_table(*args, **kwargs):
+    """The starting step's :func:`_stair_table` of :func:`stair_gait`, cached by its arguments exactly
+    (every float by its hex, so 0.0 is not -0.0), its arrays read-only: it does not depend on
+    ``post_impact``, and a mixed plan's re-anchored climbs (D48, D82) build thousands of gaits of one design
+    whose starting step is the same (D97 (refusefast): a third of their build)."""
+
+    def exact(x):
+        return tuple(exact(v) for v in x) if isinstance(x, tuple) else float(x).hex()
+
+    key = (exact(args), tuple(sorted((k, exact(v)) for k, v in kwargs.items())))
+    table = _START_TABLES.get(key)
+    if table is None:
+        table = _stair_table(*args, **kwargs)
+        table.knots.flags.writeable = table.coefficients.flags.writeable = False  # shared by every caller
+        if len(_START_TABLES) >= 256:
+            _START_TABLES.pop(next(iter(_START_TABLES)))
+        _START_TABLES[key] = table
+    return table
+
+
 def stair_touchdown(model, rise, tread, lean, torso_lean, rates):
     """The designed stair touchdown and its impact (Tzafestas eq. (18)-(20), Chevallereau (20)).
 
@@ -1163,7 +1187,7 @@ def stair_gait(
         # Re-anchored at another rise's state, the step starts with the accelerations that make
         # the ground reaction static (as the walking gait's steps): the ramps' zero start
         # accelerations with these rates may ask a negative normal force.
-        accels = _lifting_static_accels(model, R_out, th_p, dth_p)
+        accels = _lifting_accels(model, R_out, th_p, dth_p)  # D97: its system kept per state (the same)
     touch = (qh, qk, lean_t)
     dip_ = check.nonnegative("dip", dip)
     steady = _stair_table(
@@ -1177,7 +1201,7 @@ def stair_gait(
     sd0, sd1 = _descent("start_descent", start_descent, ssw)
     knee0 = check.nonnegative("start_knee", start_knee)
     sdip = check.nonnegative("start_dip", start_dip)
-    start = _stair_table(
+    start = _start_stair_table(
         (0.0, 0.0, 0.0, knee0), (0.0, 0.0, 0.0, 0.0), touch, knee=(0.0, Ts),
         torso_time=check.positive("start_torso_fraction", start_torso_fraction) * Ts, swing=ssw * Ts,
         lift=qh + sdip + check.nonnegative("start_knee_lift", start_knee_lift), dip=sdip,
