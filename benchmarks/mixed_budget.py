@@ -101,7 +101,7 @@ def plan(model, rises, budget):
     b = MB.LAST[0]
     steps = np.asarray(MS.PLAN_STEP_CPU) * 1e3
     return dict(n=len(rises), outcome=outcome, sims=dict(b.by), retry_sims=b.spent, limit=b.limit,
-                repeats=dict(b.repeats),
+                repeats=dict(getattr(b, "repeats", {})),  # D97's memo (none before it)
                 cpu_s=round(cpu, 2), wall_s=round(wall, 2),
                 step_ms_median=round(float(np.median(steps)), 1) if steps.size else None,
                 step_ms_p90=round(float(np.percentile(steps, 90)), 1) if steps.size else None,

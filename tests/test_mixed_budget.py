@@ -172,17 +172,20 @@ def test_a_search_that_would_repeat_a_refused_one_step_for_step_is_not_run():
 def test_the_seed_7_climbs_from_1cm_are_refused_within_the_budget():
     """50 uniform climbs from 0.01 m at seed 7, refused: before D89 every retry in turn (the junction
     designs, the paced climbs, the stopped design rises) ran to its own bound, 26166 simulated steps and
-    ~100 s of CPU; now a retry that would repeat one before it is not run, the others stop at the
-    budget, and the refusal is the plain search's with the clause."""
+    ~100 s of CPU; D89: a retry that would repeat one before it is not run, the others stop at the budget;
+    D97 (refusefast): the paced retry re-simulates much of the plain search's, recalled from the plan's memo
+    and not counted, so it ends its search inside the budget and the refusal is the plain search's own."""
     rises = MS.random_staircase(NAME, TREAD, 50, seed=7, sign=1, lowest=0.01)
     with pytest.raises(PlanRefused) as err:
         _plan(rises)
     b = MB.LAST[0]
-    assert b.limit == MB.limit_for(50) and b.limit < b.spent <= b.limit + len(rises)  # stopped by it
+    assert b.limit == MB.limit_for(50) and b.spent <= b.limit + len(rises)
     assert sum(b.by.values()) <= b.by["plain"] + b.limit + len(rises) < 26166 / 2
-    assert str(err.value).startswith(str(b.first) + "; its retries were stopped")
+    assert sum(b.repeats.values()) > 0  # the memo recalled what the retries repeated
+    first = str(b.first)
+    assert str(err.value) == first or str(err.value).startswith(first + "; its retries were stopped")
     words = re.escape(MS._words(rises))
-    assert re.match(rf"mixed staircase {words}: step \d+ \(onto a rise of", str(b.first))
+    assert re.match(rf"mixed staircase {words}: step \d+ \(onto a rise of", first)
 
 
 @pytest.mark.slow

@@ -164,3 +164,28 @@ def test_each_thread_has_its_own_plan_under_way():
         t.join()
         assert MB.current() is b
     assert seen == [None]
+
+
+def test_a_build_is_kept_for_its_plan_only_and_read_only():
+    """A candidate step built twice with equal arguments inside one plan is built once (the same table, its
+    arrays read-only); a build that failed fails again with the same words; outside a plan (or in the next
+    plan) it is built afresh, and equal to the kept one."""
+    from bipedlab.gaits import tzafestas as TZ
+
+    plan = MS.mixed_staircase_gait(SMALL, (-0.02, -0.02), TREAD)
+    th, dth = np.array(plan.theta0), np.array(plan.dtheta0)
+    with MB.budgeted(None) as b:
+        a = TZ.descent_step(SMALL, -0.02, th, dth, tread=TREAD)
+        again = TZ.descent_step(SMALL, -0.02, th.copy(), dth.copy(), tread=TREAD)
+        assert again is a and b.rebuilt == 1 and len(b.builds) == 1
+        assert TZ.descent_step(SMALL, -0.02, th, dth, tread=TREAD, step_time=0.41) is not a  # another key
+        with pytest.raises(ValueError, match="read-only"):
+            a.coefficients[0, 0, 0] = 1.0
+        with pytest.raises(ValueError) as e1:
+            TZ.descent_step(SMALL, -0.02, th, dth, tread=TREAD, swing_knee=-1.0)
+        with pytest.raises(ValueError) as e2:
+            TZ.descent_step(SMALL, -0.02, th, dth, tread=TREAD, swing_knee=-1.0)
+        assert str(e1.value) == str(e2.value) and b.rebuilt == 2
+    fresh = TZ.descent_step(SMALL, -0.02, th, dth, tread=TREAD)  # no plan under way: built afresh
+    assert fresh is not a and fresh.coefficients.flags.writeable
+    assert np.array_equal(fresh.knots, a.knots) and np.array_equal(fresh.coefficients, a.coefficients)

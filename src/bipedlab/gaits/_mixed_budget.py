@@ -16,6 +16,23 @@ The count is deterministic: simulated steps, not seconds, so a plan (or a refusa
 machine and under any load. The plain search is counted too (for the benchmark) but draws nothing: its
 own bound is as it was, and a plan it finds is unchanged. A budget large enough that no retry reaches it
 leaves every plan as it was, bit for bit (:data:`RETRY_PER_STAIR` was sized so: docs/decisions.md D89).
+
+**The plan's memo** (D97 (refusefast)). The retries search the same staircase again from step 1, and where
+their designs and tiers agree with an earlier search's they simulate the same steps from the same states:
+each one-step simulation of a plan (the ``step`` closure of ``mixed_staircase._mixed_search``, through which
+the deep tier's look-ahead and the cross tier's pairs go too) is kept in the plan's :class:`Budget`, keyed
+by what it depends on exactly (:func:`sim_key`: the reference table's bytes, the start state's bytes, the
+step's index, the plan's model, rises, tread and outputs), and a search that asks for it again is handed
+the kept result and margin (its arrays read-only) instead of simulating; so are the whole-plan walks
+(:func:`walk_key`) and the candidate steps' builds (:func:`kept`, ``tzafestas.stair_gait``,
+``descent_step``, ``transit_step``, ``climb_transit_step``). Every plan and every refusal's words are those
+of the planner without it, bit for bit; the budget counts only the steps simulated anew (a recalled one
+is counted in ``repeats``), so a retry that repeats its predecessors reaches further for the same budget.
+Not kept: the searched tier's simplex (``_mixed_transit``'s ``score``, which draws from the budget itself).
+
+The budget's state is a context variable (:func:`current`): each thread has its own plan under way, and a
+plan inside a plan's search has a :class:`Budget` of its own whose draws count against the outer one's
+too. The memo lives and dies with its plan: nothing is shared between plans or threads.
 """
 
 from __future__ import annotations
@@ -34,6 +51,9 @@ import numpy as np
 #: junction stop's 1 cm walk: 4663), 395 for 3 stairs (a transit retry); 150 a stair leaves a third more.
 #: The floor, 4000 since D91 (lowcross; 2000 in D89): the cross tier's two grid rows spend 3030 and 3760
 #: for 4 stairs; a refused 4-stair staircase then costs at most ~12 s of CPU (D91).
+#: D97 (refusefast), the memo counting only new simulations: re-measured on what the accepted retried plans
+#: now spend anew, and kept: the most is 110 a stair (50 uniform descents to -0.0475 m, seed 6, the deep
+#: retry: 5503, was 6301 with its repeats), so 150 still leaves a third; the floor's grid rows 2109 and 2984.
 RETRY_PER_STAIR, RETRY_LEAST, RETRY_MOST = 150, 4000, 30000
 
 

@@ -344,6 +344,10 @@ def _free_accel(model, R, theta, dtheta, ddz):
     return Rinv @ np.concatenate(([ddx], ddz))
 
 
+#: (model, R, theta, dtheta) -> (model, f0, J) of :func:`_static_reaction_accels` (at most ~256 states).
+_STATIC_SYSTEMS: dict = {}
+
+
 def _static_reaction_accels(model, R, theta, dtheta, load=1.0):
     """The least-norm output accelerations at (theta, dtheta) that make the ground reaction
     (0, M g), its static value (zero centre-of-mass acceleration); ``load`` != 1: (0, load M g), the
@@ -354,13 +358,21 @@ def _static_reaction_accels(model, R, theta, dtheta, load=1.0):
     accelerations: right after the impact the post-impact rates alone would need a negative
     normal force (the shank's centripetal term exceeds g), which the reference must not ask.
     """
-    eng = model.engine
-    n = R.shape[0] - 1
-    f0 = eng.ground_reaction(theta, dtheta, ddtheta=_free_accel(model, R, theta, dtheta, np.zeros(n)))
-    J = np.empty((2, n))
-    for k in range(n):
-        ddth = _free_accel(model, R, theta, dtheta, np.eye(n)[k])
-        J[:, k] = eng.ground_reaction(theta, dtheta, ddtheta=ddth) - f0
+    # D97 (refusefast): the affine map kept per state (the same numbers): a mixed plan builds dozens of
+    # re-anchored descents (paces, shapes, drawn steps) from each post-impact state
+    key = (id(model), R.tobytes(), np.asarray(theta, float).tobytes(), np.asarray(dtheta, float).tobytes())
+    if key not in _STATIC_SYSTEMS:
+        eng = model.engine
+        n = R.shape[0] - 1
+        f0 = eng.ground_reaction(theta, dtheta, ddtheta=_free_accel(model, R, theta, dtheta, np.zeros(n)))
+        J = np.empty((2, n))
+        for k in range(n):
+            ddth = _free_accel(model, R, theta, dtheta, np.eye(n)[k])
+            J[:, k] = eng.ground_reaction(theta, dtheta, ddtheta=ddth) - f0
+        if len(_STATIC_SYSTEMS) > 256:
+            _STATIC_SYSTEMS.clear()
+        _STATIC_SYSTEMS[key] = (model, f0, J)  # the model kept with it: its id stays its own
+    _, f0, J = _STATIC_SYSTEMS[key]
     target = np.array([0.0, load * model.total_mass * model.gravity])
     return np.linalg.lstsq(J, target - f0, rcond=None)[0]
 
