@@ -189,3 +189,36 @@ def test_a_build_is_kept_for_its_plan_only_and_read_only():
     fresh = TZ.descent_step(SMALL, -0.02, th, dth, tread=TREAD)  # no plan under way: built afresh
     assert fresh is not a and fresh.coefficients.flags.writeable
     assert np.array_equal(fresh.knots, a.knots) and np.array_equal(fresh.coefficients, a.coefficients)
+
+
+# -- slow: the costliest refusal measured and the retried plan that spends most -----------------------
+
+
+@pytest.mark.slow
+def test_a_100_step_refusal_stops_within_its_budget_of_new_simulations():
+    """100 uniform descents to -0.05 m at seed 2 (D90: refused, the joint retry's budget spent, ~75 s of
+    CPU): the retries simulate at most the budget anew (a step past it), whatever they recall, and the
+    refusal is the plain search's with the clause."""
+    rises = MS.random_staircase("tzafestas-small", TREAD, 100, seed=2, deepest=-0.05)
+    with pytest.raises(PlanRefused) as err:
+        _plan(rises, memo=True)
+    b = MB.LAST[0]
+    assert b.limit == MB.limit_for(100) and b.spent <= b.limit + len(rises)
+    assert sum(v for k, v in b.by.items() if k != "plain") == b.spent  # only the new ones counted
+    assert sum(b.repeats.values()) > 0
+    assert str(err.value).startswith(str(b.first))
+
+
+@pytest.mark.slow
+def test_the_retried_plan_that_spends_most_is_found_under_the_default_budget_and_walks():
+    """50 uniform descents at seed 6 (the deep retry, D81/D90): of the retried plans measured for D97 the
+    one that spends most anew a stair (docs/decisions.md D97); planned under the default budget, it walks
+    clean on the trajectory (test_stair_designs._check_walk)."""
+    from test_stair_designs import _check_walk, _mixed
+
+    rises = MS.random_staircase("tzafestas-small", TREAD, 50, seed=6)
+    _plan(rises, memo=True)
+    b = MB.LAST[0]
+    assert 0 < b.spent <= b.limit == MB.limit_for(50)
+    assert 3 * b.limit >= 4 * b.spent  # the budget leaves a third more than it spends (D89's rule)
+    _check_walk(_mixed(rises), rises)
