@@ -167,9 +167,9 @@ def test_each_thread_has_its_own_plan_under_way():
 
 
 def test_a_build_is_kept_for_its_plan_only_and_read_only():
-    """A candidate step built twice with equal arguments inside one plan is built once (the same table, its
-    arrays read-only); a build that failed fails again with the same words; outside a plan (or in the next
-    plan) it is built afresh, and equal to the kept one."""
+    """A candidate step built twice with equal arguments inside one plan is built once (its arrays shared
+    and read-only, each caller its own table object); a build that failed fails again with the same words;
+    outside a plan (or in the next plan) it is built afresh, and equal to the kept one."""
     from bipedlab.gaits import tzafestas as TZ
 
     plan = MS.mixed_staircase_gait(SMALL, (-0.02, -0.02), TREAD)
@@ -177,7 +177,8 @@ def test_a_build_is_kept_for_its_plan_only_and_read_only():
     with MB.budgeted(None) as b:
         a = TZ.descent_step(SMALL, -0.02, th, dth, tread=TREAD)
         again = TZ.descent_step(SMALL, -0.02, th.copy(), dth.copy(), tread=TREAD)
-        assert again is a and b.rebuilt == 1 and len(b.builds) == 1
+        assert b.rebuilt == 1 and len(b.builds) == 1  # built once: the same arrays, a new object (an
+        assert again is not a and again.coefficients is a.coefficients  # identity may tell candidates apart)
         assert TZ.descent_step(SMALL, -0.02, th, dth, tread=TREAD, step_time=0.41) is not a  # another key
         with pytest.raises(ValueError, match="read-only"):
             a.coefficients[0, 0, 0] = 1.0

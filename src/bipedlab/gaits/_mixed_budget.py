@@ -37,7 +37,9 @@ too. The memo lives and dies with its plan: nothing is shared between plans or t
 
 from __future__ import annotations
 
+import copy
 import functools
+from collections import OrderedDict
 from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import fields, is_dataclass
@@ -75,7 +77,8 @@ class Budget:
         self.first = None  # the plain search's refusal
         self.searches = []  # each search's name, tiers, design rises, designs, reach, refusal (:func:`begin`)
         self.skipped = []  # the searches not run: they would have repeated one before them
-        self.memo = {}  # D97 (refusefast): each simulation of the plan, by what it depends on (sim_key)
+        self.memo = OrderedDict()  # D97 (refusefast): the simulations by what they depend on (sim_key),
+        self.memo_bytes = 0  # the least recently recalled first, at most MEMO_BYTES of results kept
         self.repeats = {}  # the steps each search drew from the memo, not simulated (:meth:`recall`)
         self.builds = {}  # and each candidate step built (:func:`kept`), by its builder and arguments
         self.rebuilt = 0  # the builds drawn from it, not built again
@@ -116,10 +119,26 @@ class Budget:
         None where it was not simulated yet."""
         kept = self.memo.get(key)
         if kept is not None:
+            self.memo.move_to_end(key)
             self.repeats[self.search] = self.repeats.get(self.search, 0) + n
             self._reach(step)
         return kept
 
+    def keep(self, key, outcome):
+        """Keep ``outcome`` of the simulation ``key``; past :data:`MEMO_BYTES` of kept results the least
+        recently recalled go (a later repeat of one is simulated, and counted, again: the same result)."""
+        size = sum(_nbytes(x) for x in outcome)
+        self.memo[key] = (outcome, size)
+        self.memo_bytes += size
+        while self.memo_bytes > MEMO_BYTES and len(self.memo) > 1:
+            _, (_, gone) = self.memo.popitem(last=False)
+            self.memo_bytes -= gone
+
+
+#: The most bytes of simulated results one plan keeps (D97): a one-step result of tzafestas-small is ~78 kB,
+#: so ~13 000 of them, about what a refused 50-stair plan simulates (plain search and retries); a longer one
+#: forgets the least recently recalled.
+MEMO_BYTES = 1 << 30
 
 #: Whether a plan keeps its one-step simulations for its later searches (D97 (refusefast)); False: each
 #: search simulates afresh, as before D97 (``benchmarks/mixed_budget.py --no-memo``, the tests' comparison).
@@ -230,6 +249,13 @@ def walk_key(model, rises, tread, first, tables):
             _bytes(first.dtheta0), tuple((_bytes(t.knots), _bytes(t.coefficients)) for t in tables))
 
 
+def _nbytes(x):
+    """The bytes of a result's arrays (0 for anything else)."""
+    if not hasattr(x, "impacts"):
+        return 0
+    return sum(v.nbytes for f in fields(x) if isinstance(v := getattr(x, f.name), np.ndarray))
+
+
 def frozen(result):
     """``result`` (a :class:`~bipedlab.sim.result.Result`, or None) with its arrays and its impacts' arrays
     made read-only: a kept simulation is handed to every search that repeats it, and none may change it."""
@@ -248,7 +274,8 @@ def recall(key, n=1, step=None):
     repeats, :meth:`Budget.recall`), or None: not simulated yet, or no plan under way (no memo; a search
     called directly)."""
     b = _CURRENT.get()
-    return None if b is None or not MEMO else b.recall(key, n, step)
+    got = None if b is None or not MEMO else b.recall(key, n, step)
+    return None if got is None else got[0]
 
 
 def keep(key, outcome):
@@ -256,7 +283,7 @@ def keep(key, outcome):
     the plan under way, each :class:`~bipedlab.sim.result.Result` in it read-only (:func:`frozen`)."""
     b = _CURRENT.get()
     if b is not None and MEMO:
-        b.memo[key] = tuple(frozen(x) if hasattr(x, "impacts") else x for x in outcome)
+        b.keep(key, tuple(frozen(x) if hasattr(x, "impacts") else x for x in outcome))
 
 
 def _exact(x):
@@ -291,6 +318,23 @@ def _freeze(x, seen):
             _freeze(getattr(x, f.name), seen)
 
 
+def _fresh(x):
+    """A new object for each of ``x``'s gaits' dataclasses (a gait, its reference, its tables), their arrays
+    shared (read-only): a kept build handed to a later caller is equal to the first caller's, not the same
+    object, since a search may tell candidates apart by identity (``_mixed_cross.paired``)."""
+    if is_dataclass(x) and not isinstance(x, type) and type(x).__module__.startswith("bipedlab.gaits"):
+        y = copy.copy(x)
+        for f in fields(x):
+            v = getattr(x, f.name)
+            w = _fresh(v)
+            if w is not v:
+                object.__setattr__(y, f.name, w)
+        return y
+    if isinstance(x, (tuple, list)):
+        return type(x)(_fresh(v) for v in x)
+    return x
+
+
 #: What a step's builder may raise from an unusual state (as ``mixed_staircase._FAILURES``): kept and raised
 #: again to a search that repeats the build.
 _BUILD_FAILURES = (ValueError, ArithmeticError)
@@ -301,8 +345,8 @@ def kept(build):
     per plan for each set of arguments (D97 (refusefast)): a retry of a mixed plan builds the same
     candidates from the same states as the searches before it, so each build (its result, or the
     ValueError it raised) is kept in the plan's :class:`Budget` and handed to every later call with equal
-    arguments (:func:`_exact`), its arrays read-only. Outside a plan (no budget under way), or with an
-    argument that has no exact key, it builds as before."""
+    arguments (:func:`_exact`), its arrays read-only and shared, its objects new (:func:`_fresh`). Outside
+    a plan (no budget under way), or with an argument that has no exact key, it builds as before."""
 
     @functools.wraps(build)
     def kept_build(*args, **kwargs):
@@ -317,7 +361,7 @@ def kept(build):
         if hit is not None:
             b.rebuilt += 1
             if hit[0]:
-                return hit[1]
+                return _fresh(hit[1])
             raise hit[1]
         try:
             out = build(*args, **kwargs)

@@ -33,6 +33,7 @@ rates included. The rise is built into the reference from the known stair geomet
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -1041,7 +1042,7 @@ def _start_stair_table(*args, **kwargs):
         if len(_START_TABLES) >= 256:
             _START_TABLES.pop(next(iter(_START_TABLES)))
         _START_TABLES[key] = table
-    return table
+    return copy.copy(table)  # its own object (a candidate may be told apart by identity), the arrays shared
 
 
 def stair_touchdown(model, rise, tread, lean, torso_lean, rates):
