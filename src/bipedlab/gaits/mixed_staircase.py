@@ -940,7 +940,8 @@ def _periodic_table(model, rise, tread, options):
 #: -0.0475 m, 50 uniform draws at seeds 0-9 and 100 at seeds 0-7 (planned by the plain search and the deep
 #: retry); with the joint search's retry (:mod:`._mixed_pair`) to -0.05 m the 50-step draws walk at all ten,
 #: the 100-step ones at 6 of 8, the retry's budget spent; to -0.06 m seed 0 is refused; the 1 cm walks
-#: keep RANDOM_WALK_DESCENT_DEEPEST).
+#: keep RANDOM_WALK_DESCENT_DEEPEST). D98 (deep05): under D89's one budget, to -0.05 m, 50 steps 8 of 10 and
+#: 100 steps 6 of 8: the deep retry spends the whole budget, the joint retry never runs (kept at -0.0475 m).
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.0475}
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
 #: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
