@@ -17,14 +17,24 @@ empty), then times, each in its own process:
    (``--workers 0``), lanes on (the sweeps' default): the lane loop's compile on top of the
    walk's.
 
+Then, the copy warm (built, its cache filled), each ``--repeat`` times (default 5), the median:
+
+5. ``python -c "import bipedlab"``: the import alone (numba is not imported by it, nor by a
+   walk on the C core: ``bipedlab._jit``; the line after says whether that holds);
+6. the README's first command, ``bipedlab walk`` on its defaults (20 steps, the figures and
+   the animation: the first result a user sees).
+
 Each line gives wall time and CPU time (user + system of the child, ``getrusage``). On the
 shared 2-core machines wall time moves with the other agents' load; CPU time much less.
+``--rev REV`` times the sources of a git revision instead of the working tree (the figures
+before a change: ``--rev main``).
 
 Usage::
 
     python benchmarks/cold_start.py            # steps 2-4 on this interpreter
     python benchmarks/cold_start.py --venv     # and step 1
     python benchmarks/cold_start.py --no-sweep --json out.json
+    python benchmarks/cold_start.py --no-sweep --rev main   # the same, on main's sources
 """
 
 from __future__ import annotations
@@ -34,8 +44,10 @@ import json
 import os
 import resource
 import shutil
+import statistics
 import subprocess
 import sys
+import tarfile
 import tempfile
 import time
 from pathlib import Path
@@ -62,8 +74,16 @@ linspace = [0.05, 0.3, 8]
 """
 
 
-def copy_sources(dest: Path) -> None:
-    """Copy the tree's tracked and untracked-not-ignored files (no caches, no build outputs)."""
+def copy_sources(dest: Path, rev: str | None = None) -> None:
+    """Copy the tree's tracked and untracked-not-ignored files (no caches, no build outputs),
+    or, given ``rev``, the files of that git revision."""
+    if rev is not None:
+        dest.mkdir(parents=True)
+        archive = subprocess.run(["git", "archive", "--format=tar", rev], cwd=ROOT, check=True,
+                                 capture_output=True).stdout
+        with tarfile.open(fileobj=__import__("io").BytesIO(archive)) as tar:
+            tar.extractall(dest, filter="data")
+        return
     out = subprocess.run(
         ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
         cwd=ROOT, check=True, capture_output=True,
@@ -92,6 +112,37 @@ def timed(label: str, cmd: list[str], env: dict, cwd: Path, results: list) -> No
     print(f"{label:<44s} wall {wall:7.1f} s   CPU {cpu:7.1f} s", flush=True)
 
 
+def repeated(label: str, cmd: list[str], env: dict, cwd: Path, results: list, times: int) -> None:
+    """:func:`timed` ``times`` times; the line and the record give the medians."""
+    runs: list = []
+    for _ in range(times):
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        w0 = time.perf_counter()
+        proc = subprocess.run(cmd, env=env, cwd=cwd, capture_output=True, text=True)
+        wall = time.perf_counter() - w0
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        if proc.returncode != 0:
+            sys.stderr.write(proc.stdout[-4000:] + proc.stderr[-4000:])
+            raise SystemExit(f"{label}: exit {proc.returncode}")
+        runs.append((wall, (r1.ru_utime + r1.ru_stime) - (r0.ru_utime + r0.ru_stime)))
+    wall = statistics.median(w for w, _ in runs)
+    cpu = statistics.median(c for _, c in runs)
+    results.append({"what": label, "wall_s": wall, "cpu_s": cpu, "runs": runs})
+    print(f"{label:<44s} wall {wall:7.2f} s   CPU {cpu:7.2f} s   (median of {times})", flush=True)
+
+
+#: Which heavy modules a process has imported: after ``import bipedlab``, and after a walk.
+PROBE = """\
+import sys
+import bipedlab
+heavy = ("numba", "llvmlite", "matplotlib")
+print("import bipedlab:", [m for m in heavy if m in sys.modules])
+from bipedlab.cli import main
+rc = main(["walk", "--steps", "2", "--no-animation", "--quiet", "--out", sys.argv[1]])
+print("a 2-step walk:", [m for m in heavy[:2] if m in sys.modules])
+"""
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--venv", action="store_true", help="also time pip install -e . into a fresh venv")
@@ -99,13 +150,15 @@ def main(argv=None) -> int:
     ap.add_argument("--numba", action="store_true", help="the numba core (BIPEDLAB_CORE=numba), no C build")
     ap.add_argument("--keep", help="make the copy here and keep it (default: a temporary directory)")
     ap.add_argument("--json", help="write the figures here")
+    ap.add_argument("--repeat", type=int, default=5, help="runs of the warm import and README walk (median)")
+    ap.add_argument("--rev", help="time this git revision's sources instead of the working tree")
     args = ap.parse_args(argv)
 
     tmp = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="bipedlab-cold-"))
     tree = tmp / "bipedlab"
     if tree.exists():
         raise SystemExit(f"{tree} exists: give --keep a fresh directory")
-    copy_sources(tree)
+    copy_sources(tree, args.rev)
     env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_") and k != "PYTHONPATH"}
     env["MPLBACKEND"] = "Agg"
     env["BIPEDLAB_COMPILE_NOTICE"] = "1"  # the one line the first compile prints, recorded below
@@ -133,6 +186,14 @@ def main(argv=None) -> int:
                      "--out", str(tmp / "rows.csv"), "--no-progress"]
             timed("first sweep, 64 runs, lanes (cold)", sweep, env, tmp, results)
             timed("the same sweep again (warm)", sweep + ["--overwrite"], env, tmp, results)
+        if args.repeat > 0:
+            repeated("import bipedlab (warm)", [py, "-c", "import bipedlab"], env, tmp, results, args.repeat)
+            probe = subprocess.run([py, "-c", PROBE, str(tmp / "probe")], env=env, cwd=tmp,
+                                   capture_output=True, text=True)
+            said = "; ".join(probe.stdout.splitlines()[:2]) if probe.returncode == 0 else probe.stderr[-300:]
+            print(f"  of numba, llvmlite, matplotlib, imported by {said}", flush=True)
+            readme = [py, "-m", "bipedlab.cli", "walk", "--out", str(tmp / "readme")]
+            repeated("bipedlab walk, README defaults (warm)", readme, env, tmp, results, args.repeat)
         first = next(r for r in results if r["what"].startswith("first walk"))
         if first["stderr"]:
             print(f"the first walk said (stderr): {first['stderr'].splitlines()[0]}")

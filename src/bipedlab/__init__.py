@@ -14,11 +14,9 @@ bipedlab does not import matplotlib.
 
 from __future__ import annotations
 
-from . import _numba_cache, _numba_inline
+from . import _jit, _numba_cache  # noqa: F401  (_jit: numba's decorators, applied when numba is imported)
 
 _numba_cache.ensure_fresh()
-_numba_cache.install_compile_notice()
-_numba_inline.install()
 
 from . import control, gaits, models, terrain  # noqa: E402
 from ._version import __version__  # noqa: E402

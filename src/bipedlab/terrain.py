@@ -12,9 +12,9 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
 from . import _validation as check
+from ._jit import njit
 
 FLAT, STAIRS, TABLE, STAIRCASE, SLOPE = 0, 1, 2, 3, 4
 

@@ -15,8 +15,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from .._jit import njit
 from ..dynamics import kernels as K
 from ..gaits.reference import reference_eval_at
 

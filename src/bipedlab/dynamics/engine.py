@@ -12,10 +12,10 @@ from dataclasses import dataclass
 from functools import cache, cached_property
 
 import numpy as np
-from numba import njit
 
 from .. import _ccore
 from .. import _validation as check
+from .._jit import njit
 from . import kernels
 from .layout import Layout, build
 

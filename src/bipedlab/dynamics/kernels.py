@@ -58,11 +58,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, types
-from numba.core import cgutils
-from numba.extending import intrinsic
-from numba.np.arrayobj import make_array, populate_array
 
+from .._jit import cgutils, intrinsic, make_array, njit, populate_array, types
 from .layout import HEADER
 
 #: ``fastmath=False`` stated, not left unset: numba gives a callee whose fastmath is unset its

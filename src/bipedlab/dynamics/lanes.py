@@ -26,8 +26,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from .._jit import njit
 from . import _lanes_generated as gen
 from .kernels import SHIFT_MAX
 from .lanes_codegen import LANES, SIZES, ZERO_PAIRS, layout, tree_zeros_hold, used_parameters

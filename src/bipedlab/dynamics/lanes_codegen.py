@@ -277,7 +277,7 @@ def module_source() -> str:
         "Lane-vectorised state derivatives; see :mod:`bipedlab.dynamics.lanes_codegen`.",
         '"""',
         "",
-        "from numba import njit",
+        "from .._jit import njit",
         "",
         "# FMA contraction as the scalar integrator's kernel; no other fast-math liberty.",
         '_VEC = dict(cache=True, nogil=True, error_model="numpy", _nrt=False, fastmath={"contract"})',

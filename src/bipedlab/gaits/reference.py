@@ -15,9 +15,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from .. import _validation as check
+from .._jit import njit
 
 __all__ = ["PiecewisePolynomial", "StepReference", "LandingFeedback", "hold"]
 

@@ -10,8 +10,8 @@ constraint checks).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .._jit import njit
 from ..dynamics import kernels as K
 from ..gaits.reference import reference_eval
 

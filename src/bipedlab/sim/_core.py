@@ -26,8 +26,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
 
+from .._jit import njit, prange
 from ..control import _laws as L
 from ..dynamics import kernels as K
 from ..terrain import riser_near

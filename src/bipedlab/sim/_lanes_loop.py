@@ -33,8 +33,8 @@ and cosine from a polynomial instead of libm; the two agree to rounding per subs
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
 
+from .._jit import njit, prange
 from ..dynamics import kernels as K
 from ..dynamics import lanes as LN
 from ..dynamics import lanes_codegen as LC

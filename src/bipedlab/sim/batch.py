@@ -24,10 +24,10 @@ import time
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 
-import numba
 import numpy as np
 
 from .. import _ccore, _ccore_lanes
+from .._jit import numba  # numba's threads, numba imported on first use
 from ..dynamics import lanes_codegen as LC
 from . import _core as C
 from . import _lanes_loop

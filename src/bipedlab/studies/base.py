@@ -79,15 +79,16 @@ def _clean(v):
 def provenance() -> dict:
     import platform
 
-    import numba
     import numpy
     import scipy
+
+    from .._jit import numba_version  # the installed version: importing numba costs 0.4 s
 
     return {
         "bipedlab": __version__,
         "numpy": numpy.__version__,
         "scipy": scipy.__version__,
-        "numba": numba.__version__,
+        "numba": numba_version(),
         "python": platform.python_version(),
         "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
     }

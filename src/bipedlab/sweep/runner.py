@@ -67,16 +67,16 @@ PROVENANCE_COLUMNS = (
 @functools.cache
 def provenance() -> dict:
     """Versions of bipedlab and the numerical stack in *this* process (the worker's)."""
-    import numba
     import scipy
 
+    from .._jit import numba_version
     from .._version import __version__
 
     return {
         "bipedlab_version": __version__,
         "numpy_version": np.__version__,
         "scipy_version": scipy.__version__,
-        "numba_version": numba.__version__,
+        "numba_version": numba_version(),
         "python_version": platform.python_version(),
     }
 

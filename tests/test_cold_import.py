@@ -1,0 +1,130 @@
+"""A first result without numba: ``import bipedlab`` and a walk on the C core import neither numba
+nor llvmlite (bipedlab._jit, docs/compiled-core.md "Cold start"), and once numba is imported the
+compiled modules hold numba's own dispatchers, as when the decorators were numba's.
+
+Each check runs in a fresh interpreter: this one has imported numba long ago.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from bipedlab import _ccore
+
+SRC = str(Path(__file__).resolve().parent.parent / "src")
+
+
+def _run(code: str, **env) -> str:
+    full = {**os.environ, "PYTHONPATH": SRC + os.pathsep + os.environ.get("PYTHONPATH", ""), **env}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=full, timeout=300)
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-3000:]
+    return out.stdout
+
+
+_NO_C = "the C core is not built here (python -m bipedlab._build): the walk runs on numba, which it imports"
+
+
+@pytest.mark.skipif(_ccore.library_path() is None or _ccore.load() is None, reason=_NO_C)
+def test_import_and_a_default_walk_on_the_c_core_import_no_numba():
+    code = (
+        "import sys\n"
+        "import bipedlab\n"
+        "heavy = [m for m in ('numba', 'llvmlite', 'matplotlib', 'scipy') if m in sys.modules]\n"
+        "print('after import:', heavy)\n"
+        "r = bipedlab.Scenario(steps=3).run()\n"
+        "from bipedlab.studies.base import provenance\n"
+        "from importlib.metadata import version\n"
+        "p = provenance()\n"
+        "print('walk:', int(r.status), r.n_steps, p['numba'] == version('numba'))\n"
+        "print('after walk:', [m for m in ('numba', 'llvmlite') if m in sys.modules])\n"
+    )
+    out = _run(code, BIPEDLAB_CORE="c")
+    assert "after import: []" in out, out
+    assert "walk: 1 3 True" in out, out  # the walk ran its steps and the summary still names numba's version
+    assert "after walk: []" in out, out
+
+
+_CHECK_DISPATCHERS = """
+import sys
+import bipedlab
+from bipedlab import _jit
+from bipedlab.dynamics import kernels as K
+from bipedlab.sim import _core
+{before}
+import numba
+from numba.core import inline_closurecall as icc
+from numba.core.registry import CPUDispatcher
+from numba.extending import intrinsic
+assert _jit.active()
+left = []
+def visit(where, value, depth=0):
+    if isinstance(value, (_jit.Lazy, _jit.LazyName)):
+        left.append(where)
+    elif type(value) is tuple and depth < 3:
+        for i, v in enumerate(value):
+            visit(f"{{where}}[{{i}}]", v, depth + 1)
+for name, mod in list(sys.modules.items()):
+    if name.startswith("bipedlab"):
+        for k, v in list(vars(mod).items()):
+            visit(f"{{name}}.{{k}}", v)
+print("stand-ins left:", left)
+print("dispatchers:", all(isinstance(f, CPUDispatcher) for f in
+      (K._trig, K.forward_dynamics_into, _core.advance, _core.terrain_height, _core.K._solve5)))
+print("inline kept:", _core.terrain_height.targetoptions.get("inline"), K._dims.targetoptions.get("inline"))
+print("same py_func:", _core.terrain_height.py_func is bipedlab.terrain.terrain_height.py_func)
+print("types:", K.types is numba.core.types, _core.prange is numba.prange)
+print("intrinsic:", type(K._stack_matrix).__name__ if hasattr(K, "_stack_matrix") else "n/a")
+print("inliner patched:", getattr(icc.InlineWorker.inline_ir, "_bipedlab_shared_memo", False))
+@_jit.njit(cache=False)
+def late(x):
+    return K._dims(x)
+print("late:", type(late).__name__)
+"""
+
+
+@pytest.mark.parametrize("before", ["", "assert 'numba' not in sys.modules", "import numba"],
+                         ids=["import-bipedlab", "lazy-then-numba", "numba-first"])
+def test_once_numba_is_imported_every_module_holds_numbas_dispatchers(before):
+    """After numba's import (by anyone), numba reads real dispatchers in every compiled module's
+    globals: no stand-in is left, inlining options and Python functions are the decorators', the
+    numba names are numba's, the inliner's faster copy is installed, and later decorators are
+    numba's own. ``numba-first``: numba imported before bipedlab, the decorators numba's from
+    the start."""
+    code = _CHECK_DISPATCHERS.format(before=before)
+    if before.startswith("import numba"):
+        code = "import numba\n" + code
+    out = _run(code)
+    assert "stand-ins left: []" in out, out
+    assert "dispatchers: True" in out, out
+    assert "inline kept: always always" in out, out
+    assert "same py_func: True" in out, out
+    assert "types: True True" in out, out
+    assert "inliner patched: True" in out, out
+    assert "late: CPUDispatcher" in out, out
+
+
+def test_a_stand_in_calls_numba_and_gives_the_python_functions_result():
+    """A stand-in called from Python imports numba, compiles (or loads from the cache) and gives
+    what the Python function gives; it pickles by name, as numba's dispatchers do."""
+    code = (
+        "import pickle, sys\n"
+        "import numpy as np\n"
+        "from bipedlab import terrain, _jit\n"
+        "f = terrain.terrain_height\n"
+        "print('lazy:', isinstance(f, _jit.Lazy), 'numba' in sys.modules)\n"
+        "T = terrain.Stairs(rise=0.1, tread=0.362).packed()\n"
+        "xs = np.linspace(-0.5, 2.0, 23)\n"
+        "got = [f(T, x) for x in xs]\n"
+        "want = [f.py_func(T, x) for x in xs]\n"
+        "print('numba:', 'numba' in sys.modules, _jit.active(), got == want, len(set(got)) > 2)\n"
+        "print('pickle:', pickle.loads(pickle.dumps(f)) is terrain.terrain_height)\n"
+    )
+    out = _run(code, BIPEDLAB_CORE="numba")
+    assert "lazy: True False" in out, out
+    assert "numba: True True True True" in out, out
+    assert "pickle: True" in out, out
