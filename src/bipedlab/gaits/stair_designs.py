@@ -1092,22 +1092,45 @@ def matched_reach(model_name, rise, tread, items) -> float:
     ea = err(a)
     if ea is None or abs(ea) <= STRIDE_TOLERANCE:  # within the table's own tolerance: the blend as it is
         return a
+    # the first step as _match_stride's (sized for the small biped); a step that overshoots into a walk
+    # that fails (the human's stride moves 5-8 mm per mm of reach, D84 (humanmid)) is halved back
+    *_, best = stride_secant(err, a, ea, a + 1.5 * ea, iters=6, fit=2e-4, backtracks=MATCH_BACKTRACKS)
+    return float(best[1])
+
+
+def stride_secant(err, a, ea, b, *, iters, fit, backtracks=0):
+    """The secant that puts a design's stride on the tread, shared by its three correctors.
+
+    ``err(s)`` is the stride's error (m) at the parameter ``s`` (None where the walk fails), ``ea`` its
+    value at ``a`` and ``b`` the first trial. Up to ``iters`` walks: each stops the search when its
+    error is within ``fit``, equals the last (no slope) or is None (a failed walk, first halved back
+    towards ``a`` up to ``backtracks`` times); else the next trial is the secant's root. Used by
+    :func:`_match_stride` and :func:`matched_reach` (on ``reach``) and
+    :func:`bipedlab.gaits.stair_homotopy.stride_by_timing` (on the swing's timing).
+
+    Returns
+    -------
+    (a, ea, b, eb, best)
+        The last two trials (``b`` the last tried, or after ``iters`` walks the secant's untried next
+        one, ``eb`` None where no walk was made or the last failed) and ``best``, the (abs(error),
+        parameter) of the smallest error met, ``a`` included.
+    """
     best = (abs(ea), a)
-    b = a + 1.5 * ea  # the first step as _match_stride's (sized for the small biped)
-    for _ in range(6):
+    eb = None
+    for _ in range(iters):
         eb = err(b)
-        for _ in range(MATCH_BACKTRACKS):  # overshot into a walk that fails (the human's stride moves 5-8 mm
-            if eb is not None:  # per mm of reach, D84 (humanmid)): halve the step back towards ``a``
+        for _ in range(backtracks):
+            if eb is not None:
                 break
             b = 0.5 * (a + b)
             eb = err(b)
         if eb is None:
             break
         best = min(best, (abs(eb), b))
-        if abs(eb) < 2e-4 or eb == ea:
+        if abs(eb) < fit or eb == ea:
             break
         a, ea, b = b, eb, b - eb * (b - a) / (eb - ea)
-    return float(best[1])
+    return a, ea, b, eb, best
 
 
 #: Descents deeper than this (m) are planned step by step before the walk (D44): each steady step
@@ -1508,12 +1531,8 @@ def _match_stride(model, rise, tread, x, steps, n, iters=6):
     a, ea = x[i_reach], err(x[i_reach])
     if ea is None:
         return x
-    b = a + 1.5 * ea  # the stride shortens about 1.5 mm per mm of reach (tzafestas-small, 10 cm)
-    for _ in range(iters):
-        eb = err(b)
-        if eb is None or abs(eb) < 2e-4 or eb == ea:
-            break
-        a, ea, b = b, eb, b - eb * (b - a) / (eb - ea)
+    # the first step: the stride shortens about 1.5 mm per mm of reach (tzafestas-small, 10 cm)
+    a, ea, b, eb, _ = stride_secant(err, a, ea, a + 1.5 * ea, iters=iters, fit=2e-4)
     x = x.copy()
     x[i_reach] = b if eb is not None else a
     return x

@@ -322,13 +322,8 @@ def stride_by_timing(model, rise, tread, x, steps, *, iters=TIMING_ITERS):
     a, ea = 0.0, err(0.0)
     if ea is None or abs(ea) < STRIDE_FIT:
         return x, ea, walks[0]
-    b = a + ea / 0.17  # the stride shortens about 0.17 m per unit (1.7 mm per 0.01 of swing_fraction)
-    eb = None
-    for _ in range(iters):
-        eb = err(b)
-        if eb is None or abs(eb) < STRIDE_FIT or eb == ea:
-            break
-        a, ea, b = b, eb, b - eb * (b - a) / (eb - ea)
+    # the first step: the stride shortens about 0.17 m per unit (1.7 mm per 0.01 of swing_fraction)
+    a, ea, b, eb, _ = SD.stride_secant(err, a, ea, a + ea / 0.17, iters=iters, fit=STRIDE_FIT)
     if eb is None or abs(eb) > abs(ea):
         return _timing(x, a), ea, walks[0]
     return _timing(x, b), eb, walks[0]
