@@ -108,6 +108,7 @@ def test_once_numba_is_imported_every_module_holds_numbas_dispatchers(before):
     assert "late: CPUDispatcher" in out, out
 
 
+@pytest.mark.numba  # compiles terrain_height cold in a clean clone (~1.3 s of CPU): the numba group's worker
 def test_a_stand_in_calls_numba_and_gives_the_python_functions_result():
     """A stand-in called from Python imports numba, compiles (or loads from the cache) and gives
     what the Python function gives; it pickles by name, as numba's dispatchers do."""
