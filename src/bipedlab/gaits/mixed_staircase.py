@@ -499,7 +499,20 @@ def _refusal(model, rises, tread, k, r):
             else f"does not land on stair {k}")  # fmt: skip
     return PlanRefused(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
                       f"(contact monitors, Chevallereau eq. (13), (20)); "
-                      f"{_range_words(model.name, tread)}")  # fmt: skip
+                      f"{_range_words(model.name, tread)}{_region_words(model.name, tread)}")  # fmt: skip
+
+
+def _region_words(model_name, tread):
+    """'; staircases of both signs verified at random inside ...' (:data:`MIXED_REGION`), or ''.
+
+    The uniform range the refusal names is wider than the region where mixed staircases were verified:
+    a user told "climbs 0-0.11 m" should also learn that a mixed list is only verified inside it."""
+    region = MIXED_REGION.get(_key(model_name, 0.0, tread)[::2])
+    if region is None:
+        return ""
+    (dlo, dhi), (ulo, uhi) = region
+    return (f"; staircases of both signs are verified at random over {dhi:g} to {dlo:g} m down and "
+            f"{ulo:g}-{uhi:g} m up (MIXED_REGION; docs/planner.md, 'Mixed staircases')")
 
 
 def _step_candidates(model, rises, tread, designs, k, r, state):
@@ -965,7 +978,8 @@ def _periodic_table(model, rise, tread, options):
 #: -0.0475 m, 50 uniform draws at seeds 0-9 and 100 at seeds 0-7 (planned by the plain search and the deep
 #: retry); with the joint search's retry (:mod:`._mixed_pair`) to -0.05 m the 50-step draws walk at all ten,
 #: the 100-step ones at 6 of 8, the retry's budget spent; to -0.06 m seed 0 is refused; the 1 cm walks
-#: keep RANDOM_WALK_DESCENT_DEEPEST).
+#: keep RANDOM_WALK_DESCENT_DEEPEST). D98 (deep05): under D89's one budget, to -0.05 m, 50 steps 8 of 10 and
+#: 100 steps 6 of 8: the deep retry spends the whole budget, the joint retry never runs (kept at -0.0475 m).
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.0475}
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
 #: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
