@@ -969,9 +969,12 @@ BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
 #: descent range the random descents draw, -0.04 ... -0.01 m, and climbs to 0.10 m: 50-step flights
 #: at seeds 0-9 walk; with climbs to 0.11 m seeds 0, 3, 9 are refused, with descents to -0.05 m seed 6;
 #: D83 (mixtransit), with the second search: climbs to 0.11 m 9 of 10 (seed 0), descents to -0.05 m 9 of
-#: 10 (seed 2), climbs from 0.01 m 8 of 10 (seeds 6, 8): not widened).
+#: 10 (seed 2), climbs from 0.01 m 8 of 10 (seeds 6, 8): not widened; D100 (cross2), re-measured after
+#: D89-D91: descents to -0.045 m at all ten (so -0.045 m since), to -0.0475 m 9 of 10, to -0.05 m 8 of 10;
+#: climbs to 0.105 m all ten, to 0.11 m 9 of 10, but both widenings together 9 of 10 (seed 0: the climbs'
+#: limit kept at 0.10 m); climbs from 0.01 or 0.02 m 7 of 10).
 MIXED_REGION: dict = {
-    ("tzafestas-small", 362): ((-0.04, -0.01), (0.05, 0.10)),
+    ("tzafestas-small", 362): ((-0.045, -0.01), (0.05, 0.10)),
 }
 
 
