@@ -126,3 +126,67 @@ def test_a_change_of_sign_from_the_widened_descents_walks(seed):
     assert any((a > 0) != (b > 0) and min(a, b) < OLD_MIXED_DEEPEST  # a change of sign at a widened descent
                for a, b in zip(rises, rises[1:], strict=False))  # fmt: skip
     _margins_positive(_check_walk(_mixed(rises), rises))
+
+
+# -- D100 (cross2): where the pair search finds no clean pair, the descent after the transition searched --
+#: The grid's (c, c, d, d) rows refused by D91's cross tier (best pair scores -0.91, -0.77) that the search of
+#: the next descent turns, and the retries' budget they spend (5389, 5228 simulated steps: above the floor of
+#: 4000 for 4 stairs, so refused by default).
+NEXT_TURNED = ((0.01, 0.01, -0.06, -0.06), (0.01, 0.01, -0.07, -0.07))
+NEXT_BUDGET = 5600
+
+
+class _Result:
+    """A stand-in for a simulated step: ``s`` is the score step_score gives it."""
+
+    def __init__(self, s):
+        self.s = s
+
+
+def test_the_next_descent_is_searched_for_the_best_transitions_states_within_its_evaluations(monkeypatch):
+    """next_searched's logic alone (no simulation): the NEXT_SEARCHED best transitions by pair score, each
+    searched from its own next state, at most NEXT_EVALS simplex evaluations beside the starts; a clean next
+    step (scored > 0 and clean by the plan's check) gives the pair min(transition alone, next)."""
+    starts = [(0.1 * i, 1.0) for i in range(5)]
+    monkeypatch.setattr(MT, "_parametrised", lambda *a: ((lambda x: tuple(x)), starts))
+    monkeypatch.setattr(MT, "step_score", lambda model, r, *a: r.s)
+    calls = {}
+
+    def try_next(table, nxt):  # state "good": clean once x0 passes 0.55; state "bad": never clean
+        calls[nxt.name] = calls.get(nxt.name, 0) + 1
+        s = table[0] - 0.55 if nxt.name == "good" else -0.5 - abs(table[0])
+        return _Result(s), (0.1 if s > 0.0 else None)
+
+    class State:
+        def __init__(self, name):
+            self.name, self.theta, self.dtheta = name, (0.0,), (0.0,)
+
+    near = [(-0.3, 0.2, ("t-good",), State("good")), (-0.2, 0.3, ("t-bad",), State("bad")),
+            (-0.9, 0.1, ("t-worst",), State("worst")), (-0.95, 0.1, ("t-4",), State("fourth"))]
+    MX.NEXT_FOUND.clear()
+    out = MX.next_searched(SMALL, (0.01, 0.01, -0.07, -0.07), TREAD, None, 1, near, try_next)
+    assert set(calls) == {"good", "bad", "worst"}  # the three best by pair score, not the fourth
+    assert all(n <= len(starts) + MX.NEXT_EVALS for n in calls.values())
+    assert calls["bad"] > len(starts)  # no clean start: its simplex ran
+    assert len(out) == 1 and out[0][1] == ("t-good",)
+    assert all(t[0] > 0.55 for t in out[0][2])  # the clean next tables only, the best first
+    assert out[0][0] == pytest.approx(min(0.2, out[0][2][0][0] - 0.55))  # min(alone, the best next)
+    assert MX.NEXT_FOUND[-1][:3] == (1, 3, 1)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rises", NEXT_TURNED)
+def test_the_grid_rows_the_next_descent_search_turns_walk(rises):
+    MS._mixed_plan.cache_clear()
+    MX.CROSSED.clear()
+    MX.NEXT_FOUND.clear()
+    try:
+        plan = MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=NEXT_BUDGET)
+        assert MX.CROSSED[-1][:2] == (rises, "planned")
+        assert MX.NEXT_FOUND and MX.NEXT_FOUND[0][0] == 2 and MX.NEXT_FOUND[0][2] > 0  # the next search's
+        _margins_positive(_check_walk(_walk(plan, rises), rises))
+        MS._mixed_plan.cache_clear()
+        with pytest.raises(PlanRefused, match=r"step 2 \(onto a rise of -0.0[67] m from one of 0.01 m\)"):
+            MS.mixed_staircase_gait(SMALL, rises, TREAD)  # the default budget (4000) is spent first
+    finally:
+        MS._mixed_plan.cache_clear()

@@ -20,6 +20,11 @@ score of the step after it among a few candidates re-anchored at the state the t
 next steps that made them so (:data:`_KEPT`), which it returns as the next step's candidates where the
 plan asks it there (the plan checks each as its own candidates, and the whole plan's walk checks all).
 
+Where the pair search ends with no clean pair onto a descent, the descent after the transition is searched
+in turn for the states the best transitions leave (:func:`next_searched`, D100 (cross2)): the pair search
+varies the transition and tries fixed next steps; from the states 0.01 m climbs onto -0.06/-0.07 m leave,
+none of those is clean, a held descent designed for the state is.
+
 Only in the plan's last retry (:func:`retry`), after the search, the junction retry, the second search
 of :mod:`._mixed_transit` and the deep retry have all refused: every plan that walked before is unchanged
 bit for bit. Every simulation goes through the plan's ``step`` closure (counted in its ``sims``).
@@ -151,6 +156,8 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
             return None, -10.0
         return t, MT.step_score(model, t[1], rises, tread, j + 1)
 
+    near = []  # (pair score, transition, the next step's start state) of the transitions clean alone (D100)
+
     def pair(x):
         t, s = alone(x)
         if t is None or s <= 0.0 or t[2] is None:  # the transition itself not clean: below every clean one
@@ -159,6 +166,7 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
             nxt, tables = next_tables(model, rises, tread, designs, j + 1, t[1], state)
         except (ValueError, ArithmeticError, np.linalg.LinAlgError):
             return -3.0
+        s_alone = s
         best, good = -3.0, []
         for table in tables:
             r2, m2 = try_next(table, nxt)
@@ -171,6 +179,7 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
                 if s2 >= CROSS_ENOUGH:  # enough: the rest of the next step's candidates are not needed
                     break
         s = min(s, best)
+        near.append((s, s_alone, t, nxt))
         if good:
             good.sort(key=lambda g: -g[0])
             found.append((s, t, [g[1] for g in good]))
@@ -214,6 +223,8 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
             break
     best = max([-10.0] + [-o for o in _seen])
     SEARCHED.append((j, len(_seen), best, len(found), opening))
+    if not found and rises[j] < 0.0 and rises[j + 1] < 0.0:  # D100 (cross2): no clean pair; the descent
+        found += next_searched(model, rises, tread, designs, j, near, try_next)  # after it searched instead
     out = []
     for _, t, nexts in sorted(found, key=lambda f: -f[0])[:4]:
         imp = t[1].impacts[0]
@@ -221,6 +232,86 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
         _KEPT[_key(j + 1, th2, dth2)] = nexts
         _PAIRED.add(id(t[0]))
         out.append(t)
+    return out
+
+
+#: D100 (cross2): where the pair search finds no clean pair onto a descent, the descent after the transition
+#: is searched for the state each of the best transitions leaves (their number), a Nelder-Mead over the held
+#: descent step's own parameters (:data:`~bipedlab.gaits._mixed_deep.DEEP_NAMES`) of at most
+#: :data:`NEXT_EVALS` simulated steps each, from the best :data:`NEXT_STARTS` of every tabulated design's
+#: shape at three paces.
+NEXT_SEARCHED, NEXT_EVALS, NEXT_STARTS = 3, 100, 2
+#: (step, transitions searched after, clean next steps found, the best next score) of each such search.
+NEXT_FOUND: list = []
+
+
+def next_searched(model, rises, tread, designs, j, near, try_next):
+    """The clean pairs ((pair score, transition, [next table])) found by searching step j + 1 (a descent
+    after the transition j) for the state each of the :data:`NEXT_SEARCHED` best transitions of ``near``
+    ((pair score, alone score, transition, next start state)) leaves; each try is ``try_next`` (the plan's
+    ``step`` closure) and scored by :func:`~bipedlab.gaits._mixed_transit.step_score`."""
+    from scipy.optimize import minimize
+
+    from . import _mixed_transit as MT
+    from . import stair_designs as SD
+
+    out, best = [], -10.0
+    done = set()
+    for _, s_alone, t, nxt in sorted(near, key=lambda n: -n[0]):
+        if len(done) >= NEXT_SEARCHED:
+            break
+        key = id(t[0])
+        if key in done:
+            continue
+        done.add(key)
+        th, dth = nxt.theta, nxt.dtheta
+        build, starts = MT._parametrised(model, rises, tread, designs, j + 1, th, dth, "descent", SD)
+        clean = []
+
+        def score(x, nxt=nxt, build=build, clean=clean):
+            try:
+                table = build(x)
+            except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+                return -10.0
+            r2, m2 = try_next(table, nxt)
+            if r2 is None:
+                return -10.0
+            s2 = MT.step_score(model, r2, rises, tread, j + 2)
+            if s2 > 0.0 and m2 is not None:
+                clean.append((s2, table))
+            return s2
+
+        scored = sorted(((score(x), i) for i, x in enumerate(starts)), reverse=True)
+        evals = [0]
+
+        class _Clean(Exception):
+            pass
+
+        def objective(x, evals=evals, clean=clean):
+            evals[0] += 1
+            v = score(x)
+            if clean:
+                raise _Clean
+            return -v
+
+        for v, i in scored[:NEXT_STARTS]:
+            best = max(best, v)
+            if clean or NEXT_EVALS - evals[0] <= 10:
+                break
+            x0 = np.asarray(starts[i], float)
+            simplex = np.vstack([x0] + [x0 + np.eye(len(x0))[n] * max(0.05 * abs(x0[n]), 0.02)
+                                        for n in range(len(x0))])  # fmt: skip
+            try:
+                minimize(objective, x0, method="Nelder-Mead",
+                         options=dict(maxfev=NEXT_EVALS - evals[0], initial_simplex=simplex, xatol=1e-4,
+                                      fatol=1e-4))  # fmt: skip
+            except _Clean:
+                break
+        if clean:
+            clean.sort(key=lambda c: -c[0])
+            best = max(best, clean[0][0])
+            out.append((min(s_alone, clean[0][0]), t, [c[1] for c in clean]))
+    NEXT_FOUND.append((j, len(done), len(out), best))
     return out
 
 
