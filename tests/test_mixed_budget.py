@@ -28,17 +28,21 @@ FIRST = "mixed staircase -0.02, -0.07, -0.02: step 2 (onto a rise of -0.02 m fro
 
 @pytest.fixture(autouse=True)
 def _fresh_plans():
-    """Each test plans anew (a plan found is cached by staircase, whatever budget found it)."""
+    """Each test plans anew (a plan found is cached by staircase, whatever budget found it; what its retries
+    needed is kept too, D97 (refusefast))."""
     MS._mixed_plan.cache_clear()
     MC.climb_plan.cache_clear()
+    MB._NEEDED.clear()
     yield
     MS._mixed_plan.cache_clear()
     MC.climb_plan.cache_clear()
+    MB._NEEDED.clear()
 
 
 def _plan(rises, **kw):
     MS._mixed_plan.cache_clear()
     MC.climb_plan.cache_clear()
+    MB._NEEDED.clear()
     return MS.mixed_staircase_gait(SMALL, rises, TREAD, **kw)
 
 
@@ -158,7 +162,7 @@ def test_a_search_that_would_repeat_a_refused_one_step_for_step_is_not_run():
         assert MB.begin("junction", plain, rises, [*d[:2], {"step_time": 9.0}, d[3]]) is None  # at step 2
         assert MB.begin("junction", plain, [*rises[:2], 0.065, 0.08], d) is None  # a design rise at step 2
         assert MB.begin("paced", (True, False, False), rises, d) is None  # another tier
-    assert MB._current[0] is None  # the budget ends with its plan
+    assert MB.current() is None  # the budget ends with its plan
 
 
 # -- slow: the refusals measured before the budget, and the retries' plans ----------------------------
@@ -168,17 +172,20 @@ def test_a_search_that_would_repeat_a_refused_one_step_for_step_is_not_run():
 def test_the_seed_7_climbs_from_1cm_are_refused_within_the_budget():
     """50 uniform climbs from 0.01 m at seed 7, refused: before D89 every retry in turn (the junction
     designs, the paced climbs, the stopped design rises) ran to its own bound, 26166 simulated steps and
-    ~100 s of CPU; now a retry that would repeat one before it is not run, the others stop at the
-    budget, and the refusal is the plain search's with the clause."""
+    ~100 s of CPU; D89: a retry that would repeat one before it is not run, the others stop at the budget;
+    D97 (refusefast): the paced retry re-simulates much of the plain search's, recalled from the plan's memo
+    and not counted, so it ends its search inside the budget and the refusal is the plain search's own."""
     rises = MS.random_staircase(NAME, TREAD, 50, seed=7, sign=1, lowest=0.01)
     with pytest.raises(PlanRefused) as err:
         _plan(rises)
     b = MB.LAST[0]
-    assert b.limit == MB.limit_for(50) and b.limit < b.spent <= b.limit + len(rises)  # stopped by it
+    assert b.limit == MB.limit_for(50) and b.spent <= b.limit + len(rises)
     assert sum(b.by.values()) <= b.by["plain"] + b.limit + len(rises) < 26166 / 2
-    assert str(err.value).startswith(str(b.first) + "; its retries were stopped")
+    assert sum(b.repeats.values()) > 0  # the memo recalled what the retries repeated
+    first = str(b.first)
+    assert str(err.value) == first or str(err.value).startswith(first + "; its retries were stopped")
     words = re.escape(MS._words(rises))
-    assert re.match(rf"mixed staircase {words}: step \d+ \(onto a rise of", str(b.first))
+    assert re.match(rf"mixed staircase {words}: step \d+ \(onto a rise of", first)
 
 
 @pytest.mark.slow
