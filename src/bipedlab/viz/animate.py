@@ -4,11 +4,13 @@ The camera follows the hip; one frame every ``1/fps`` seconds of simulated time,
 animation plays in real time. Pillow (a matplotlib dependency) writes the GIF.
 
 The frames are drawn once each (D103): what never changes on screen (the white page, the
-legend) is rendered once, and each frame redraws only the world's artists (the ground and its
-marks move with the camera, the stick figure, the COM trail, the caption) and grabs the Agg
-buffer directly. matplotlib's ``FuncAnimation`` + ``PillowWriter`` drew every frame twice, the
-legend's layout included (three quarters of the time), and Pillow chose a palette per frame;
-here one adaptive palette, chosen from a few frames, serves them all.
+legend, the caption's words) is rendered once, and each frame redraws only what moves (the
+ground and its marks under the moving camera, the stick figure, the COM and its trail, the
+caption's numbers) and grabs the Agg buffer directly. matplotlib's ``FuncAnimation`` +
+``PillowWriter`` drew every frame twice, the legend's layout and the caption's glyphs each
+time, and Pillow chose a palette per frame; here one palette, chosen from a few frames,
+serves them all. :func:`stick_animation` (for notebooks) is the same figure as a
+``FuncAnimation``.
 """
 
 from __future__ import annotations
@@ -61,7 +63,7 @@ def animate(result, path, *, model=None, terrain=None, fps: float = 15.0, dpi: i
     fps : float
         Frames per second of simulated time (real-time playback).
     dpi : int
-        Resolution (72: 360 x 302 pixels; a 20-step GIF of about 0.6 MB).
+        Resolution (72: 360 x 302 pixels; a 20-step GIF of about 0.5 MB).
     progress : callable, optional
         ``progress(frame_number, total)`` after each frame (e.g. a tqdm bar's update).
 
