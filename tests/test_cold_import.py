@@ -87,18 +87,15 @@ print("late:", type(late).__name__)
 """
 
 
-@pytest.mark.parametrize("before", ["", "assert 'numba' not in sys.modules", "import numba"],
-                         ids=["import-bipedlab", "lazy-then-numba", "numba-first"])
-def test_once_numba_is_imported_every_module_holds_numbas_dispatchers(before):
+@pytest.mark.parametrize("first", ["", "import numba\n"], ids=["lazy-then-numba", "numba-first"])
+def test_once_numba_is_imported_every_module_holds_numbas_dispatchers(first):
     """After numba's import (by anyone), numba reads real dispatchers in every compiled module's
     globals: no stand-in is left, inlining options and Python functions are the decorators', the
     numba names are numba's, the inliner's faster copy is installed, and later decorators are
     numba's own. ``numba-first``: numba imported before bipedlab, the decorators numba's from
     the start."""
-    code = _CHECK_DISPATCHERS.format(before=before)
-    if before.startswith("import numba"):
-        code = "import numba\n" + code
-    out = _run(code)
+    before = "" if first else "assert 'numba' not in sys.modules"
+    out = _run(first + _CHECK_DISPATCHERS.format(before=before))
     assert "stand-ins left: []" in out, out
     assert "dispatchers: True" in out, out
     assert "inline kept: always always" in out, out
@@ -111,7 +108,7 @@ def test_once_numba_is_imported_every_module_holds_numbas_dispatchers(before):
 @pytest.mark.numba  # compiles terrain_height cold in a clean clone (~1.3 s of CPU): the numba group's worker
 def test_a_stand_in_calls_numba_and_gives_the_python_functions_result():
     """A stand-in called from Python imports numba, compiles (or loads from the cache) and gives
-    what the Python function gives; it pickles by name, as numba's dispatchers do."""
+    what the Python function gives; pickled then (numba's form), it loads as the module's dispatcher."""
     code = (
         "import pickle, sys\n"
         "import numpy as np\n"
@@ -129,3 +126,100 @@ def test_a_stand_in_calls_numba_and_gives_the_python_functions_result():
     assert "lazy: True False" in out, out
     assert "numba: True True True True" in out, out
     assert "pickle: True" in out, out
+
+
+def test_numba_imports_after_bipedlab_beside_another_librarys_lazy_proxy():
+    """The swap at numba's import walks every loaded module's globals; an object there whose
+    ``__class__`` raises (a lazy proxy, as Django's settings before configuration) must not
+    break the user's ``import numba``, nor stop the swap."""
+    code = (
+        "import sys, types\n"
+        "class Proxy:\n"
+        "    @property\n"
+        "    def __class__(self):\n"
+        "        raise RuntimeError('settings are not configured')\n"
+        "user = types.ModuleType('user_settings')\n"
+        "user.settings = Proxy()\n"
+        "sys.modules['user_settings'] = user\n"
+        "import bipedlab\n"
+        "from bipedlab import _jit\n"
+        "from bipedlab.sim import _core\n"
+        "import numba\n"
+        "from numba.core.registry import CPUDispatcher\n"
+        "print('swapped:', _jit.active(), isinstance(_core.advance, CPUDispatcher))\n"
+    )
+    assert "swapped: True True" in _run(code)
+
+
+def test_a_failing_swap_warns_and_numba_still_imports():
+    """A bipedlab bug in the swap must not break numba's import: a warning says what failed,
+    and the stand-ins, left as they are, raise the error when called."""
+    code = (
+        "import sys, warnings\n"
+        "import numpy as np\n"
+        "from bipedlab import _jit, _numba_inline, terrain\n"
+        "def broken():\n"
+        "    raise RuntimeError('a bipedlab bug')\n"
+        "_numba_inline.install = broken\n"
+        "with warnings.catch_warnings(record=True) as said:\n"
+        "    warnings.simplefilter('always')\n"
+        "    import numba\n"
+        "print('imported:', 'numba' in sys.modules, _jit.active(),\n"
+        "      ['a bipedlab bug' in str(w.message) for w in said if w.category is RuntimeWarning])\n"
+        "try:\n"
+        "    terrain.terrain_height(np.zeros(4), 0.0)\n"
+        "except RuntimeError as exc:\n"
+        "    print('call:', exc)\n"
+    )
+    out = _run(code)
+    assert "imported: True False [True]" in out, out
+    assert "call: a bipedlab bug" in out, out
+
+
+def test_stand_ins_pickle_by_name_only_where_the_name_leads_back_to_them():
+    """A module-level stand-in pickles by name without importing numba; a closure's
+    (``engine._checked_forward_dynamics``) and a re-decorated function's (``sim/_core.py``'s
+    inlined ``terrain_height``, the Python function of ``bipedlab.terrain``'s) pickle as numba's
+    dispatchers do, and load as those dispatchers, options included."""
+    code = (
+        "import pickle, sys\n"
+        "from bipedlab import _jit, terrain\n"
+        "from bipedlab.dynamics import engine\n"
+        "from bipedlab.sim import _core\n"
+        "named = terrain.terrain_height\n"
+        "print('by name:', pickle.loads(pickle.dumps(named)) is named, 'numba' in sys.modules)\n"
+        "held = [engine._checked_forward_dynamics(3, 2), _core.terrain_height]  # a list: not swapped\n"
+        "print('stand-ins:', [type(f) is _jit.Lazy for f in held])\n"
+        "back = [pickle.loads(pickle.dumps(f)) for f in held]\n"
+        "print('loaded:', [b is f.dispatcher() for b, f in zip(back, held)])\n"
+        "print('inlined:', back[1].py_func is terrain.terrain_height.py_func,\n"
+        "      back[1].targetoptions.get('inline'))\n"
+    )
+    out = _run(code)
+    assert "by name: True False" in out, out
+    assert "stand-ins: [True, True]" in out, out
+    assert "loaded: [True, True]" in out, out
+    assert "inlined: True always" in out, out
+
+
+def test_numba_found_by_another_meta_path_finder_is_watched_too():
+    """numba found by a finder other than ``PathFinder`` (an editable install's or a bundler's,
+    on ``sys.meta_path``): its import still swaps the dispatchers in."""
+    code = (
+        "import importlib.machinery, os, sys\n"
+        "site = [p for p in sys.path if p and os.path.isfile(os.path.join(p, 'numba', '__init__.py'))]\n"
+        "class Editable:  # top-level packages from `site`, which sys.path no longer names\n"
+        "    def find_spec(self, name, path=None, target=None):\n"
+        "        return None if path is not None else importlib.machinery.PathFinder.find_spec(name, site)\n"
+        "for p in site:\n"
+        "    sys.path.remove(p)\n"
+        "sys.meta_path.append(Editable())\n"
+        "import bipedlab\n"
+        "from bipedlab import _jit\n"
+        "print('before:', 'numba' in sys.modules, _jit.active(), bool(site))\n"
+        "import numba\n"
+        "print('after:', os.path.dirname(os.path.dirname(numba.__file__)) in site, _jit.active())\n"
+    )
+    out = _run(code)
+    assert "before: False False True" in out, out
+    assert "after: True True" in out, out

@@ -29,9 +29,9 @@ from __future__ import annotations
 
 import functools
 import importlib
-import importlib.machinery
 import sys
 import threading
+import warnings
 
 __all__ = ["Lazy", "LazyName", "activate", "active", "intrinsic", "njit", "numba_version"]
 
@@ -61,10 +61,7 @@ class Lazy:
     def _make(self):
         """The numba object (numba imported: called from :func:`activate`)."""
         if self._target is None:
-            decorate = _numba_decorator(self._decorator)
-            if self._args or self._kwargs:
-                decorate = decorate(*self._args, **self._kwargs)
-            self._target = decorate(self.py_func)  # bare ``@njit``: numba's bare form too
+            self._target = _apply(self._decorator, self.py_func, self._args, self._kwargs)
         return self._target
 
     def dispatcher(self):
@@ -82,8 +79,19 @@ class Lazy:
         return getattr(self.dispatcher(), name)
 
     def __reduce__(self):
-        # pickled by name, as numba's dispatchers are: the receiver's module holds the object
-        return (_by_name, (self.py_func.__module__, self.py_func.__qualname__))
+        # By name only where the name leads back to this very stand-in (a module-level function,
+        # numba not imported yet: the receiver's module makes its own, no numba needed). A
+        # closure's (qualname with ``<locals>``) would not load, and a re-decoration of another
+        # module's function (sim/_core.py's inlined terrain_height) would load as the other
+        # module's, without its options: those pickle by value, numba's own form (the Python
+        # function and the options), as the dispatchers did before the stand-ins.
+        try:
+            named = _by_name(self.py_func.__module__, self.py_func.__qualname__) is self
+        except (AttributeError, ImportError):
+            named = False
+        if named:
+            return (_by_name, (self.py_func.__module__, self.py_func.__qualname__))
+        return self.dispatcher().__reduce__()
 
     def __repr__(self):
         return f"<bipedlab lazy {self._decorator} {self.py_func.__module__}.{self.py_func.__qualname__}>"
@@ -127,21 +135,26 @@ class LazyName:
 
 def _decorator(kind: str, args: tuple, kwargs: dict):
     """numba's ``njit(...)``/``intrinsic(...)`` call forms: bare on a function, or with options."""
-    if len(args) == 1 and not kwargs and callable(args[0]) and not isinstance(args[0], str):
+    if len(args) == 1 and not kwargs and callable(args[0]):  # a signature string is not callable
         return _wrap(kind, args[0], (), {})
     return lambda func: _wrap(kind, func, args, kwargs)
 
 
 def _wrap(kind: str, func, args: tuple, kwargs: dict):
-    if isinstance(func, Lazy):  # ``njit(**opts)(other.py_func)`` style, given the stand-in
-        func = func.py_func
     with _lock:
         if _active:
-            decorate = _numba_decorator(kind)
-            return (decorate(*args, **kwargs) if args or kwargs else decorate)(func)
+            return _apply(kind, func, args, kwargs)
         lazy = Lazy(func, kind, args, kwargs)
         _pending.append(lazy)
         return lazy
+
+
+def _apply(kind: str, func, args: tuple, kwargs: dict):
+    """numba's decorator ``kind`` applied to ``func`` with the options given (numba imported)."""
+    decorate = _numba_decorator(kind)
+    if args or kwargs:
+        decorate = decorate(*args, **kwargs)
+    return decorate(func)  # no options: numba's bare form (``@njit``), as the module wrote it
 
 
 def _numba_decorator(kind: str):
@@ -188,12 +201,18 @@ def active() -> bool:
 
 
 def _real(value, made: dict):
-    """``value`` with its stand-ins replaced (tuples rebuilt), or ``value`` itself."""
-    if isinstance(value, Lazy):
+    """``value`` with its stand-ins replaced (tuples rebuilt), or ``value`` itself.
+
+    Exact type checks, never ``isinstance``: that reads ``value.__class__``, which some other
+    libraries' lazy objects compute and raise from (Django's settings before configuration),
+    and the namespaces searched are every loaded module's.
+    """
+    kind = type(value)
+    if kind is Lazy:
         return value._make()
-    if isinstance(value, LazyName):
+    if kind is LazyName:
         return value.resolve()
-    if type(value) is tuple and value:
+    if kind is tuple and value:
         key = id(value)
         if key not in made:
             items = tuple(_real(v, made) for v in value)
@@ -207,16 +226,19 @@ def _replace_references() -> None:
     closures for its numba object, so that numba, reading globals at compile time, sees its own."""
     made: dict = {}
     for module in list(sys.modules.values()):
-        try:
-            namespace = vars(module)
-        except TypeError:
+        try:  # the instance's own __dict__: a lazy module's __getattribute__ would load it
+            namespace = object.__getattribute__(module, "__dict__")
+        except Exception:  # no namespace (slots), or a proxy that refuses: nothing of ours there
+            continue
+        if type(namespace) is not dict:
             continue
         try:
             items = list(namespace.items())
         except RuntimeError:  # a namespace changing under us (another thread importing)
             continue
         for name, value in items:
-            if isinstance(value, (Lazy, LazyName)) or (type(value) is tuple and value):
+            kind = type(value)
+            if kind is Lazy or kind is LazyName or kind is tuple:  # exact types: see _real
                 real = _real(value, made)
                 if real is not value:
                     namespace[name] = real
@@ -253,22 +275,44 @@ def activate() -> None:
 
 
 class _NumbaWatch:
-    """A meta-path finder that only watches: once ``numba`` has executed, :func:`activate`."""
+    """A meta-path finder that only watches: once ``numba`` has executed, :func:`activate`.
+
+    numba's spec comes from the finders after this one, in their order (``PathFinder``, or one
+    that an application bundler or an editable install put on ``sys.meta_path``), so numba is
+    found where it would be without the watch.
+    """
 
     def find_spec(self, name, path=None, target=None):
         if name != "numba":
             return None
-        spec = importlib.machinery.PathFinder.find_spec(name, path)
+        spec = None
+        for finder in list(sys.meta_path):
+            find = getattr(finder, "find_spec", None)
+            if finder is self or find is None:
+                continue
+            spec = find(name, path, target)
+            if spec is not None:
+                break
         if spec is None or spec.loader is None or not hasattr(spec.loader, "exec_module"):
             return spec
         execute = spec.loader.exec_module
 
         def exec_module(module):
+            if module.__name__ != "numba":  # a loader that loads other modules too (one for all)
+                return execute(module)
             execute(module)
             _unwatch()
-            activate()
+            try:
+                activate()
+            except Exception as exc:  # a bipedlab bug must not break numba's import
+                # the stand-ins stay; the first one called runs activate() again and raises
+                warnings.warn(f"bipedlab could not swap in numba's dispatchers at numba's import: "
+                              f"{type(exc).__name__}: {exc}", RuntimeWarning, stacklevel=2)
 
-        spec.loader.exec_module = exec_module
+        try:
+            spec.loader.exec_module = exec_module
+        except (AttributeError, TypeError):  # a loader that takes no attributes: unwatched
+            pass  # (the stand-ins still make their numba objects when first used)
         return spec
 
 
