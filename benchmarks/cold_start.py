@@ -40,6 +40,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import os
 import resource
@@ -81,7 +82,7 @@ def copy_sources(dest: Path, rev: str | None = None) -> None:
         dest.mkdir(parents=True)
         archive = subprocess.run(["git", "archive", "--format=tar", rev], cwd=ROOT, check=True,
                                  capture_output=True).stdout
-        with tarfile.open(fileobj=__import__("io").BytesIO(archive)) as tar:
+        with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
             tar.extractall(dest, filter="data")
         return
     out = subprocess.run(
@@ -97,34 +98,30 @@ def copy_sources(dest: Path, rev: str | None = None) -> None:
         shutil.copy2(src, dst)
 
 
-def timed(label: str, cmd: list[str], env: dict, cwd: Path, results: list) -> None:
-    """Run ``cmd``, record its wall and CPU time (this process's children, before and after)."""
+def _measure(label: str, cmd: list[str], env: dict, cwd: Path) -> tuple[float, float, str]:
+    """Run ``cmd`` once: its wall time, CPU time (this process's children, before and after)
+    and stderr; a failure stops the benchmark with the command's output."""
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     w0 = time.perf_counter()
     proc = subprocess.run(cmd, env=env, cwd=cwd, capture_output=True, text=True)
     wall = time.perf_counter() - w0
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (r1.ru_utime + r1.ru_stime) - (r0.ru_utime + r0.ru_stime)
     if proc.returncode != 0:
         sys.stderr.write(proc.stdout[-4000:] + proc.stderr[-4000:])
         raise SystemExit(f"{label}: exit {proc.returncode}")
-    results.append({"what": label, "wall_s": wall, "cpu_s": cpu, "stderr": proc.stderr.strip()[-500:]})
+    return wall, (r1.ru_utime + r1.ru_stime) - (r0.ru_utime + r0.ru_stime), proc.stderr
+
+
+def timed(label: str, cmd: list[str], env: dict, cwd: Path, results: list) -> None:
+    """Run ``cmd`` once and record its wall and CPU time (:func:`_measure`)."""
+    wall, cpu, stderr = _measure(label, cmd, env, cwd)
+    results.append({"what": label, "wall_s": wall, "cpu_s": cpu, "stderr": stderr.strip()[-500:]})
     print(f"{label:<44s} wall {wall:7.1f} s   CPU {cpu:7.1f} s", flush=True)
 
 
 def repeated(label: str, cmd: list[str], env: dict, cwd: Path, results: list, times: int) -> None:
-    """:func:`timed` ``times`` times; the line and the record give the medians."""
-    runs: list = []
-    for _ in range(times):
-        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        w0 = time.perf_counter()
-        proc = subprocess.run(cmd, env=env, cwd=cwd, capture_output=True, text=True)
-        wall = time.perf_counter() - w0
-        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        if proc.returncode != 0:
-            sys.stderr.write(proc.stdout[-4000:] + proc.stderr[-4000:])
-            raise SystemExit(f"{label}: exit {proc.returncode}")
-        runs.append((wall, (r1.ru_utime + r1.ru_stime) - (r0.ru_utime + r0.ru_stime)))
+    """:func:`_measure` ``times`` times; the line and the record give the medians."""
+    runs = [_measure(label, cmd, env, cwd)[:2] for _ in range(times)]
     wall = statistics.median(w for w, _ in runs)
     cpu = statistics.median(c for _, c in runs)
     results.append({"what": label, "wall_s": wall, "cpu_s": cpu, "runs": runs})

@@ -96,13 +96,15 @@ def _worker_init(parent: int) -> None:
     # hand it to every worker, and N workers x M threads would oversubscribe the cores.
     for var, value in _SINGLE_THREAD.items():
         os.environ[var] = value
-    # A spawned worker has imported numba before this runs (its __main__, then this module,
-    # are imported first), so numba read the parent's thread count already. Left so, the
-    # worker's threads start with the old count, and its first compile after that reloads
-    # the config, sees the changed variable and raises "Cannot set NUMBA_NUM_THREADS to a
-    # different value once the threads have been launched" (what a cold cache did to every
-    # pooled run). So: reload the config now, before any thread starts; then use one
-    # thread (numba sized its thread pool at import, so the count is set, not the pool).
+    # A spawned worker imports its __main__ (the parent's script) and this module before this
+    # runs. bipedlab no longer imports numba there (bipedlab._jit), so numba, imported later,
+    # reads the variables set above; but a __main__ that imports numba itself has had numba
+    # read the parent's thread count already. Left so, the worker's threads start with the
+    # old count, and its first compile after that reloads the config, sees the changed
+    # variable and raises "Cannot set NUMBA_NUM_THREADS to a different value once the threads
+    # have been launched" (what a cold cache did to every pooled run). So, numba imported:
+    # reload the config now, before any thread starts; then use one thread (numba sized its
+    # thread pool at import, so the count is set, not the pool).
     if "numba" in sys.modules:
         import numba
         from numba.core import config
