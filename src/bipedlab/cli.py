@@ -382,24 +382,25 @@ def _no_base_hint(spec) -> str:
             "docs/guide/your-own-controller.md)")
 
 
-def _own_stairs(scenario, args) -> None:
-    """A model of one's own on the stair gait: the table rows it lacks designed, or read from the design
-    cache (bipedlab.design_cache), and registered. A refused design is a usage error (exit 2)."""
+def _own_walk(settings, args):
+    """A model of one's own made ready to walk (bipedlab.design_cache.prepare_walk): on stairs the table rows
+    it lacks designed or read from the design cache and registered, on flat ground the gait's settings that
+    walk it, and the walk checked on its nominal model, so that what would fail during the walk is refused
+    before it, a usage error (exit 2). The settings, with the scenario to walk."""
+    import dataclasses
+
     from . import design_cache
 
-    if scenario.model not in models.registered() or scenario.terrain != "stairs":
-        return
-    if scenario.gait_name() != "tzafestas-stairs":
-        return
-    rise = scenario.stair_height
-    rises = rise if isinstance(rise, tuple) else (rise,)
+    if settings.scenario.model not in models.registered():
+        return settings
 
     def say(text):
         print(f"bipedlab walk: {text}", file=sys.stderr)
 
-    design_cache.ensure_stairs(models.get(scenario.model), rises, scenario.stair_tread,
-                               cache=not args.no_design_cache, notice=say,
-                               log=None if args.quiet else (lambda line: say(f"  {line}")))  # fmt: skip
+    log = None if args.quiet else (lambda line: say(f"  {line}"))
+    cache = not args.no_design_cache
+    scenario = design_cache.prepare_walk(settings.scenario, cache=cache, notice=say, log=log)
+    return dataclasses.replace(settings, scenario=scenario)
 
 
 def cmd_walk(args) -> int:
@@ -412,7 +413,7 @@ def cmd_walk(args) -> int:
         out = settings.out or "out/walk"
         _limits.before_walk(settings.scenario, out)  # output path, period, size: before any work
         _own_model_notice(settings.scenario, args)
-        _own_stairs(settings.scenario, args)
+        settings = _own_walk(settings, args)
         note = corner_note(settings.scenario)  # a perturbed stair walk against the 45 % claims
         if note and not args.quiet:
             print(f"bipedlab walk: {note}")

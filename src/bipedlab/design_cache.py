@@ -29,7 +29,8 @@ from pathlib import Path
 
 from ._version import __version__
 
-__all__ = ["cache_dir", "design_key", "rows_for", "stair_designs_for", "ensure_stairs", "DesignRefused"]
+__all__ = ["cache_dir", "design_key", "rows_for", "stair_designs_for", "ensure_stairs", "DesignRefused",
+           "prepare_walk", "flat_settings", "dry_run", "violation", "FLAT_GRID"]
 
 #: The cache file's layout (bumped when it changes: an old file is then designed again, not misread).
 FORMAT = 1
@@ -199,3 +200,159 @@ def ensure_stairs(model, rises, tread, *, cache=True, notice=None, log=None, des
         again = " (a cached refusal: --no-design-cache designs again)" if hit else ""
         raise DesignRefused(f"no stair design for {model.name} at tread {tread:g} m{again}: {detail}")
     return designs
+
+
+# -- the rest of a walk of one's own biped: flat ground's settings and the check before the walk ---------
+#: Flat ground for a model of one's own walks the ``tzafestas`` gait at its base's settings
+#: (``scenario.TZAFESTAS_WALK``); where they do not walk it clean, the settings of this grid, nearest the
+#: base's first (in steps of the grid), until one does. Measured (D102 (ownbiped2)): 4 of 8 copies of
+#: tzafestas-small within x0.7-1.3 per segment slip just after the first impact at the base's settings
+#: (the stance foot's normal force falls to 5-50 N); each walks 20 steps clean at 12-19 of these 108.
+FLAT_GRID = {
+    "step_time": (0.35, 0.4, 0.45, 0.5),  # s, the nominal step time T (Tzafestas §4.1)
+    "swing_fraction": (0.5, 0.6, 0.7),  # of T, the swing hip's swing
+    "q_h": (0.3, 0.4, 0.5),  # rad, the swing hip at touchdown
+    "q_k": (0.2, 0.3, 0.4),  # rad, the swing knee at touchdown
+}
+
+
+def _clean(result, steps) -> bool:
+    """The walk made its steps (or its duration), every impact admissible, no contact event but touchdowns."""
+    from .sim.result import EventKind
+
+    done = result.status.success
+    made = steps is None or result.n_steps == steps
+    quiet = all(e.kind in (EventKind.TOUCHDOWN, EventKind.EXCHANGE) for e in result.events)
+    return done and made and quiet and all(i.admissible for i in result.impacts)
+
+
+def _nominal(scenario):
+    """The scenario on its nominal model (uncertainty 0): what the gait was made for."""
+    return dataclasses.replace(scenario, uncertainty=0.0) if scenario.uncertainty else scenario
+
+
+def dry_run(scenario):
+    """The scenario walked on its nominal model with every contact event recorded (not stopped at)."""
+    return _nominal(scenario).run(contact="record")
+
+
+def violation(result, mu) -> str:
+    """The first thing wrong with a walk (:func:`dry_run`'s), in words naming the limit: the first contact
+    event (its step, its time and what it measured), an inadmissible impact (Chevallereau et al. 2004,
+    eq. (20)), or the status where the walk ended early."""
+    import numpy as np
+
+    from .sim.result import EventKind
+
+    bad = [e for e in result.events if e.kind not in (EventKind.TOUCHDOWN, EventKind.EXCHANGE)]
+    if bad:
+        e = bad[0]
+        at = f"at step {e.step + 1} (t = {e.time:.3f} s)"
+        if e.kind == EventKind.SLIP:
+            ft, fn = result.reaction[:, 0], result.reaction[:, 1]
+            ok = np.isfinite(fn) & (fn > 0.0)
+            need = float(np.max(np.abs(ft[ok]) / fn[ok])) if ok.any() else math.inf
+            return (f"the stance foot slips {at}: the reaction leaves the friction cone (needs |F_t|/F_n up "
+                    f"to {need:.3g}, mu = {mu:g}; least normal force {float(np.min(fn[ok])):.3g} N)")
+        if e.kind == EventKind.LIFTOFF:
+            return f"the stance foot lifts off {at} (vertical reaction {e.value:.3g} N, must stay > 0)"
+        if e.kind == EventKind.INADMISSIBLE_IMPACT:
+            return (f"an impact is inadmissible {at} (Chevallereau et al. 2004, eq. (20); margin "
+                    f"{e.value:.3g})")
+        return f"{e.kind.name.lower().replace('_', ' ')} {at} (value {e.value:.3g})"
+    if any(not i.admissible for i in result.impacts):
+        k = next(k for k, i in enumerate(result.impacts) if not i.admissible)
+        return f"impact {k + 1} is inadmissible (Chevallereau et al. 2004, eq. (20))"
+    return f"it ends early ({result.status.name.lower()} after {result.n_steps} steps: {result.message})"
+
+
+def flat_settings(scenario):
+    """The ``tzafestas`` gait's settings that walk ``scenario`` (flat ground, a model of one's own) clean on
+    its nominal model: ``{}`` where its base's do, else the :data:`FLAT_GRID` point nearest the base's that
+    does (its steps, or its duration).
+
+    Raises
+    ------
+    DesignRefused
+        Neither the base's settings nor any of the grid walk it; the message names what fails at the base's.
+    """
+    import itertools
+
+    from . import models
+    from .scenario import TZAFESTAS_WALK
+
+    base = models.base_of(scenario.model)
+    steps = None if scenario.duration is not None else scenario.steps
+    first = dry_run(scenario)
+    if _clean(first, steps):
+        return {}
+    own = TZAFESTAS_WALK[base]
+    grid = [dict(zip(FLAT_GRID, p, strict=True)) for p in itertools.product(*FLAT_GRID.values())]
+
+    def spacing(k):
+        v = FLAT_GRID[k]
+        return (max(v) - min(v)) / (len(v) - 1) if len(v) > 1 else 1.0
+
+    def distance(point):  # in steps of the grid from the base's settings
+        return sum(abs(v - own[k]) / spacing(k) for k, v in point.items())
+
+    for point in sorted(grid, key=distance):
+        if all(abs(v - own[k]) < 1e-12 for k, v in point.items()):
+            continue  # the base's own settings, walked above
+        try:
+            r = dry_run(dataclasses.replace(scenario, gait_options=point))
+        except ValueError:  # no touchdown at these settings (the gait's own refusal): the next point
+            continue
+        if _clean(r, steps):
+            return point
+    words = ", ".join(f"{k} {v[0]:g}-{v[-1]:g}" for k, v in FLAT_GRID.items())
+    raise DesignRefused(f"no flat-ground gait for {scenario.model}: the tzafestas gait at {base}'s settings "
+                        f"does not walk it ({violation(first, scenario.mu)}), nor do any of the "
+                        f"{len(grid)} settings tried ({words}; design_cache.FLAT_GRID)")  # fmt: skip
+
+
+def prepare_walk(scenario, *, cache=True, notice=None, log=None):
+    """A walk of a model of one's own made ready, as ``bipedlab walk`` makes it: the scenario to walk.
+
+    On stairs (the ``tzafestas-stairs`` gait) the table rows it lacks are designed or read from the cache
+    (:func:`ensure_stairs`); on flat ground (the ``tzafestas`` gait, no gait options given) the settings
+    are its base's or the nearest of :data:`FLAT_GRID` that walks it (:func:`flat_settings`, put into the
+    scenario's ``gait_options``). Then the walk is checked on the nominal model (:func:`dry_run`), so that
+    a gait that would fail during the walk is refused before it: every design and setting bipedlab makes
+    for its own bipeds is checked on them, and one that is not clean is no walk to show. A catalogue
+    model's scenario is returned as it is.
+
+    Raises
+    ------
+    DesignRefused
+        A stair row refused, no flat setting, or the nominal walk not clean (naming the step, the time and
+        the limit: :func:`violation`).
+    """
+    from . import models
+
+    if scenario.model not in models.registered():
+        return scenario
+    model = models.get(scenario.model)
+    gait = scenario.gait_name()
+    if scenario.terrain == "stairs" and gait == "tzafestas-stairs":
+        rise = scenario.stair_height
+        rises = rise if isinstance(rise, tuple) else (rise,)
+        ensure_stairs(model, rises, scenario.stair_tread, cache=cache, notice=notice, log=log)
+    if gait == "tzafestas" and not scenario.gait_options:
+        point = flat_settings(scenario)
+        if point:
+            scenario = dataclasses.replace(scenario, gait_options=point)
+            if notice is not None:
+                notice(f"{model.name} does not walk clean at {models.base_of(model)}'s flat-ground "
+                       f"settings; walking it at " + ", ".join(f"{k} = {v:g}" for k, v in point.items())
+                       + " (design_cache.FLAT_GRID, the nearest that walks it clean)")  # fmt: skip
+        return scenario  # flat_settings walked it clean already
+    r = dry_run(scenario)
+    steps = None if scenario.duration is not None else scenario.steps
+    if not _clean(r, steps):
+        what = "stairs " + (", ".join(f"{h:+g}" for h in scenario.stair_height)
+                            if isinstance(scenario.stair_height, tuple) else f"{scenario.stair_height:+g} m")
+        where = what if scenario.terrain == "stairs" else f"terrain {scenario.terrain}"
+        raise DesignRefused(f"{model.name} would not walk {where} with the {gait} gait (checked on its "
+                            f"nominal model before the walk): {violation(r, scenario.mu)}")  # fmt: skip
+    return scenario

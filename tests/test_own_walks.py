@@ -1,0 +1,144 @@
+"""What a biped of one's own walks (docs/decisions.md D102 (ownbiped2), benchmarks/own_models_envelope.py):
+flat ground at its base's settings or the nearest that walks it (design_cache.flat_settings), every walk
+checked on the nominal model before it is walked (design_cache.prepare_walk), and the refusals' words for
+what bipedlab does not do for its own bipeds. The slow tests walk sampled copies up and down stairs,
+checked on the trajectory (tests/stair_checks.py)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from bipedlab import Scenario, design_cache, models
+from bipedlab.cli import main
+from bipedlab.gaits import stair_designs as SD
+from bipedlab.models import files
+
+#: A copy of tzafestas-small within x0.7-1.3 per segment (benchmarks/own_models_envelope.py, seed 102,
+#: copy 4): at the base's flat-ground settings its stance foot slips just after the first impact.
+SLIPPER = """\
+name = "{name}"
+base = "tzafestas-small"
+[torso]
+mass = 17.13062921534651
+length = 0.4005592103765912
+com = 0.23242324552715785
+inertia = 0.02522670306132977
+[shank]
+mass = 2.268608882087302
+length = 0.35641699845508384
+com = 0.2029000382771411
+inertia = 0.025724956996799758
+[thigh]
+mass = 3.8312606744334627
+length = 0.233958966588785
+com = 0.18282886130779225
+inertia = 0.026739400530390447
+"""
+
+
+@pytest.fixture(autouse=True)
+def _own_registry():
+    """Each test's registrations and stair rows undone after it (the registries are process-wide)."""
+    from bipedlab.gaits.stair_envelope import MODEL_OPTIONS
+
+    registries = (files._OWN, SD.STAIR_TABLE, SD.DESCENT_GAPS, MODEL_OPTIONS)
+    saved = [dict(r) for r in registries]
+    yield
+    for registry, old in zip(registries, saved, strict=True):
+        registry.clear()
+        registry.update(old)
+
+
+def slipper(tmp_path, name="slip-small"):
+    p = tmp_path / f"{name}.toml"
+    p.write_text(SLIPPER.format(name=name), encoding="utf-8")
+    return p
+
+
+def assert_clean_on_its_trajectory(r, steps, mu=0.66):
+    """Recomputed from what the run recorded: the steps made, every impulse upward and inside the cone
+    (Chevallereau et al. 2004, eq. (20)), the trailing foot lifting off, the support reaction upward and
+    inside the cone at every sample."""
+    assert r.status.success and r.n_steps == steps, r.status
+    for i in r.impacts:
+        assert i.impulse[1] > 0.0 and abs(i.impulse[0]) < mu * i.impulse[1]
+        assert i.trailing_foot_velocity[1] > 0.0
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    ok = np.isfinite(fn)
+    assert ok.sum() > 100 and np.all(fn[ok] > 0.0) and np.all(np.abs(ft[ok]) < mu * fn[ok])
+
+
+# -- flat ground --------------------------------------------------------------------------------------
+def test_a_copy_that_slips_at_its_bases_settings_walks_at_the_nearest_that_holds(tmp_path):
+    m = models.load(slipper(tmp_path))
+    s = Scenario(model=m.name, steps=20)
+    before = design_cache.dry_run(s)
+    assert before.events_of("slip")  # the base's settings: the stance foot slips
+    words = design_cache.violation(before, 0.66)
+    assert "slips at step" in words and "mu = 0.66" in words
+    point = design_cache.flat_settings(s)
+    assert point and set(point) == set(design_cache.FLAT_GRID)
+    assert all(v in design_cache.FLAT_GRID[k] for k, v in point.items())
+    ready = design_cache.prepare_walk(s)
+    assert dict(ready.gait_options) == point
+    assert_clean_on_its_trajectory(ready.run(contact="record"), 20)
+
+
+def test_a_copy_that_walks_at_its_bases_settings_keeps_them(tmp_path):
+    m = models.from_mapping({"name": "mild-small", "base": "tzafestas-small", "torso": {"mass": 15.5}})
+    s = Scenario(model=m.name, steps=20)
+    assert design_cache.flat_settings(s) == {} and design_cache.prepare_walk(s) == s
+    c = Scenario(model="tzafestas-small", steps=20)  # a catalogue model: untouched, nothing walked
+    assert design_cache.prepare_walk(c) is c
+
+
+def test_no_flat_setting_is_refused_naming_what_fails_and_the_cli_exits_2(tmp_path, monkeypatch, capsys):
+    small = models.get("tzafestas-small")
+    from bipedlab.scenario import TZAFESTAS_WALK
+
+    base = TZAFESTAS_WALK["tzafestas-small"]
+    monkeypatch.setattr(design_cache, "FLAT_GRID", {k: (base[k],) for k in ("step_time", "swing_fraction",
+                                                                            "q_h", "q_k")})  # fmt: skip
+    p = slipper(tmp_path)
+    with pytest.raises(design_cache.DesignRefused) as err:
+        design_cache.flat_settings(Scenario(model=models.load(p).name, steps=20))
+    text = str(err.value)
+    assert "no flat-ground gait for slip-small" in text and "tzafestas-small's settings" in text
+    assert "slips at step" in text and "mu = 0.66" in text and "step_time 0.4-0.4" in text
+    out = tmp_path / "w"
+    code = main(["walk", "--model", str(p), "--steps", "20", "--no-animation", "--out", str(out)])
+    assert code == 2 and "no flat-ground gait for slip-small" in capsys.readouterr().err
+    assert not (out / "summary.json").exists() and small is models.get("tzafestas-small")
+
+
+def test_the_cli_walks_the_slipping_copy_at_the_settings_it_names(tmp_path, capsys):
+    p = slipper(tmp_path)
+    out = tmp_path / "w"
+    code = main(["walk", "--model", str(p), "--steps", "20", "--no-animation", "--quiet", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "completed_steps" and s["steps"] == 20 and s["all_impacts_admissible"]
+    opts = s["settings"]["gait_options"]
+    assert opts and "walking it at " + ", ".join(f"{k} = {v:g}" for k, v in opts.items()) in err
+
+
+# -- the check before the walk ------------------------------------------------------------------------
+def test_a_walk_that_would_fail_is_refused_before_it_naming_the_step_and_the_limit(tmp_path, capsys):
+    """The slipping copy at its base's settings, asked explicitly (gait options given: no search), and at a
+    friction below what its walk needs: refused before the walk (exit 2), naming the step and mu."""
+    p = slipper(tmp_path)
+    m = models.load(p)
+    s = Scenario(model=m.name, steps=20, gait_options={"q_h": 0.40})
+    words = r"would not walk terrain flat .*slips at step 2 \(t = 0.305 s\).*mu = 0.66"
+    with pytest.raises(design_cache.DesignRefused, match=words):
+        design_cache.prepare_walk(s)
+    out = tmp_path / "w"
+    code = main(["walk", "--model", str(p), "--steps", "20", "--mu", "0.2", "--no-animation",
+                 "--out", str(out)])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2 and "no flat-ground gait for slip-small" in err and "mu = 0.2" in err, err
+    assert not (out / "summary.json").exists()
