@@ -142,3 +142,68 @@ def test_a_walk_that_would_fail_is_refused_before_it_naming_the_step_and_the_lim
     err = capsys.readouterr().err
     assert code == 2 and "no flat-ground gait for slip-small" in err and "mu = 0.2" in err, err
     assert not (out / "summary.json").exists()
+
+
+
+# -- what bipedlab does not do for its own bipeds: refused before any design ------------------------------
+def test_the_robust_designs_are_refused_for_an_own_biped_before_any_design(tmp_path, monkeypatch, capsys):
+    """--robust-design reads ROBUST_DESIGNS, searched for the catalogue bipeds only: refused naming the flag,
+    the bipeds it holds and the model, before a stair row is designed (the designer is never called)."""
+    from bipedlab.gaits import stair_homotopy
+
+    calls = []
+    monkeypatch.setattr(stair_homotopy, "design_stairs", lambda *a, **k: calls.append(a))
+    monkeypatch.setenv("BIPEDLAB_CACHE", str(tmp_path / "cache"))
+    p = slipper(tmp_path, "rob-small")
+    code = main(["walk", "--model", str(p), "--terrain", "stairs", "--stair-height", "0.10",
+                 "--robust-design", "--no-animation", "--out", str(tmp_path / "w")])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 2 and calls == [], err
+    assert "robust_design (--robust-design)" in err and "catalogue bipeds only" in err
+    assert "tzafestas-small" in err and "(rob-small, walking as tzafestas-small)" in err
+
+# -- slow: sampled copies up and down stairs, designed as the command line designs them ------------------
+#: Two of benchmarks/own_models_envelope.py's copies (seed 102): #0 within x0.8-1.2, #5 within x0.7-1.3.
+#: (mass kg, length m, com m, inertia kg m^2) of each segment.
+COPIES = {
+    "own20-102-0": {
+        "torso": (12.62499466155263, 0.4930668302521363, 0.2861005064425976, 0.036870105663308735),
+        "shank": (2.012518027817281, 0.35061693567297264, 0.1995981953078067, 0.03186323544782099),
+        "thigh": (6.062952441896839, 0.30378489366396927, 0.23739481756522104, 0.03949083850416217),
+    },
+    "own30-102-5": {
+        "torso": (12.948049899856404, 0.48189314257333754, 0.27961700865366496, 0.04065749699898237),
+        "shank": (1.9377445640671347, 0.34413710639281053, 0.19590937683205178, 0.03481993171344684),
+        "thigh": (4.402877729149928, 0.2979044132041692, 0.2327994752191521, 0.04244432223163814),
+    },
+}
+
+
+def copy_model(name):
+    fields = ("mass", "length", "com", "inertia")
+    data = {"name": name, "base": "tzafestas-small",
+            **{seg: dict(zip(fields, v, strict=True)) for seg, v in COPIES[name].items()}}  # fmt: skip
+    return models.from_mapping(data)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(COPIES))
+@pytest.mark.parametrize("rise", (0.10, -0.04))
+def test_a_sampled_copy_walks_stairs_up_and_down_clean_on_its_trajectory(name, rise, tmp_path, monkeypatch):
+    """The rows designed for the copy (design_cache.prepare_walk, as the command line: ~5-15 s of CPU a
+    rise), then 20 stairs walked through Scenario and checked on the trajectory: every touchdown on its
+    own stair, inside its tread, every impact admissible, the reaction in the cone, no contact event, the
+    feet clear of the staircase (going up) or of the nose (going down)."""
+    from stair_checks import assert_clean_descent, assert_clean_flight, scenario_walk
+
+    monkeypatch.setenv("BIPEDLAB_CACHE", str(tmp_path))
+    m = copy_model(name)
+    s = Scenario(model=name, terrain="stairs", stair_height=rise, stair_count=22, steps=20)
+    assert design_cache.prepare_walk(s) == s  # designed, registered and checked; nothing changed
+    assert SD._key(name, rise, 0.362) in SD.STAIR_TABLE
+    r = scenario_walk(name, rise)
+    if rise > 0:
+        assert_clean_flight(r, rise, 20, 0.362, m, 0.66)
+    else:
+        assert [i.foot[1] for i in r.impacts] == pytest.approx(list(rise * np.arange(1, 21)), abs=1e-9)
+        assert_clean_descent(r, rise, 0.362)

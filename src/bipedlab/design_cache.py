@@ -334,6 +334,16 @@ def prepare_walk(scenario, *, cache=True, notice=None, log=None):
         return scenario
     model = models.get(scenario.model)
     gait = scenario.gait_name()
+    if gait == "tzafestas-stairs" and (scenario.gait_options or {}).get("robust_design"):
+        from .gaits.stair_envelope import ROBUST_DESIGNS
+
+        held = ", ".join(sorted({k[0] for k in ROBUST_DESIGNS}))
+        raise DesignRefused(f"robust_design (--robust-design): the designs robust to Tzafestas et al.'s "
+                            f"Table III 45 % corners are searched for the catalogue bipeds only ({held}: "
+                            f"stair_envelope.ROBUST_DESIGNS); none is made for a model of one's own "
+                            f"({model.name}, walking as {models.base_of(model)}): walk its stairs without it "
+                            f"(the rows designed for it), or search one with "
+                            f"bipedlab.gaits.stair_envelope.search_robust")  # fmt: skip
     if scenario.terrain == "stairs" and gait == "tzafestas-stairs":
         rise = scenario.stair_height
         rises = rise if isinstance(rise, tuple) else (rise,)
