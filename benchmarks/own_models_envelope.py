@@ -10,8 +10,9 @@ The sample: copies of tzafestas-small written as model files (``base = "tzafesta
 its own log-uniform factor (the centre of mass moves with the length: com/length is kept), the two legs
 alike; ``--copies`` of them (default 8) split between the two spans x0.8-1.2 and x0.7-1.3, drawn from
 ``--seed``. Each file is read by :func:`bipedlab.models.load` (registered, walking as its base) and every
-case is walked as ``bipedlab walk --model FILE`` walks it: the stair rows the walk reads designed (or read
-from the design cache) by :func:`bipedlab.design_cache.ensure_stairs`, then :class:`bipedlab.Scenario`
+case is walked as a fresh ``bipedlab walk --model FILE`` walks it (no stair row registered before it): made
+ready by :func:`bipedlab.design_cache.prepare_walk` (the stair rows the walk reads designed, or read from
+the design cache, flat ground's settings, the check on the nominal model), then :class:`bipedlab.Scenario`
 run with every contact event recorded. The cases: flat ground 20 steps; 20 stairs up 0.05, 0.08, 0.10,
 0.12 m and down -0.02, -0.04, -0.06 m (tread 0.362 m); a mixed staircase of five stairs (0.05, 0.08, 0.10,
 -0.04, -0.02 m) walked stair by stair; ramps of +-5 % (20 steps); and the stair options the catalogue's
@@ -117,9 +118,11 @@ def walk_case(model, case, *, cache=True, plain=False) -> dict:
     """One case walked as ``bipedlab walk`` walks it (:func:`bipedlab.design_cache.prepare_walk`; ``plain``:
     as before D102, the stair rows designed and nothing checked); the outcome as a dict (the module's doc)."""
     from bipedlab import design_cache
+    from bipedlab.gaits.stair_homotopy import unregister_stair_designs
 
     t0 = time.process_time()
     out = {"model": model.name, "case": case, "checked": not plain}
+    unregister_stair_designs(model.name)  # each walk as a fresh `bipedlab walk` makes it: rows from the cache
     try:
         s = scenario_of(model.name, case)
         if not plain:
@@ -180,7 +183,10 @@ def main(argv=None):
     args = p.parse_args(argv)
     if args.table:
         rows = [json.loads(line) for line in Path(args.table).read_text().splitlines() if line.strip()]
-        print(table(rows))
+        for checked, title in ((False, "as before D102 (--plain)"), (True, "made ready by prepare_walk")):
+            part = [r for r in rows if r.get("checked", False) == checked]
+            if part:
+                print(f"{title}:\n{table(part)}\n")
         return 0
     from bipedlab import models
 

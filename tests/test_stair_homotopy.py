@@ -354,3 +354,23 @@ def test_registering_a_name_again_drops_every_design_registered_under_it(restore
     assert a.torso.mass == 15.0 and models.get("regapped").torso.mass == 16.0
     assert not any(k[0] == "regapped" for k in (*SD.STAIR_TABLE, *SD.DESCENT_GAPS))
     assert "regapped" not in MODEL_OPTIONS
+
+
+def test_a_refusal_names_the_contact_events_or_the_early_end_where_they_bind():
+    """A margin docked for contact events, or graded for a walk that ended early, is not the least term of
+    binding_terms: the refusal's words name that cause first (D102 (ownbiped2): a refusal read 'best -0.100,
+    least term there: impulse 0.157', the 0.1 a contact event cost left unsaid). The catalogue's 0.10 m row:
+    on its own biped the words are the least term alone; on copies with a heavier torso it trips."""
+    options = SD.stair_design("tzafestas-small", 0.10, 0.362)
+    clean = SD.simulate_design(SMALL, 0.10, 0.362, options, steps=8)
+    terms = H.binding_terms(clean, 0.10, 0.362, 8)
+    k = min((t for t in terms if t != "events"), key=terms.get)
+    assert terms["events"] == 0 and H.binding_words(clean, 0.10, 0.362, 8) == f"{k} {terms[k]:.3f}"
+    assert H.climb_margin(clean, 0.10, 0.362, 8) == pytest.approx(terms[k])
+    r = SD.simulate_design(heavy_torso(1.15), 0.10, 0.362, options, steps=8)
+    terms, words = H.binding_terms(r, 0.10, 0.362, 8), H.binding_words(r, 0.10, 0.362, 8)
+    assert H.climb_margin(r, 0.10, 0.362, 8) < -1.0  # graded by the stairs made, not by a term
+    made = sum(abs(i.step_height - 0.10) < 1e-6 for i in r.impacts)
+    assert made < 8 and words.startswith(f"the walk ends after {made} of 8 stairs")
+    n = terms["events"]
+    assert n >= 1 and f"{n} contact event" in words and "trip" in words and "the least term" in words

@@ -15,6 +15,13 @@ else the user's cache directory (``$XDG_CACHE_HOME/bipedlab`` or ``~/.cache/bipe
 ``~/Library/Caches/bipedlab`` on macOS, ``%LOCALAPPDATA%\\bipedlab\\Cache`` on Windows); never the
 package's own directory. A refusal is kept too (the design is deterministic): ``cache=False``
 (``--no-design-cache``) designs again and writes nothing.
+
+The rest of a walk of one's own biped is made ready here too (:func:`prepare_walk`, what ``bipedlab walk``
+calls, docs/decisions.md D102 (ownbiped2)): on flat ground the ``tzafestas`` gait walks at its base's
+settings, or at the nearest point of a small grid of settings that walks it clean (:func:`flat_settings`);
+and every walk is first walked on the nominal model, so that one that would slip, lift a foot or end early
+is refused before it, naming the step, the time and the limit (:func:`violation`). The robust designs
+(``--robust-design``), searched for the catalogue bipeds only, are refused by name.
 """
 
 from __future__ import annotations

@@ -40,7 +40,7 @@ from .. import _validation as check
 from ..models.files import _structure
 
 __all__ = ["ContinuedDesign", "StairDesigns", "model_path", "continue_design", "design_stairs",
-           "register_stair_designs", "continue_in_rise", "stride_by_timing", "binding_terms",
+           "register_stair_designs", "continue_in_rise", "stride_by_timing", "binding_terms", "binding_words",
            "CATALOGUE_SOURCES"]  # fmt: skip
 
 #: The designer's revision: raised whenever a change to this module can change what a design comes out as
@@ -261,10 +261,32 @@ def _binding(model, rise, tread, x, steps):
         r = SD.simulate_design(model, rise, tread, SD._options(x, rise), steps=steps)
     except ValueError as e:
         return f"no walk ({e})"
-    t = binding_terms(r, rise, tread, steps)
-    t.pop("events", None)
+    return binding_words(r, rise, tread, steps)
+
+
+def binding_words(result, rise, tread, steps) -> str:
+    """What binds in a walk (:func:`binding_terms`), as words for a refusal: the least term and its value;
+    before it, the contact events the margin is docked 0.1 for (kinds and first step) where there are any,
+    and the steps made where the walk ends early (a margin below every term has one of these causes)."""
+    from . import stair_designs as SD
+
+    t = binding_terms(result, rise, tread, steps)
+    if "steps made" in t:
+        return f"no touchdown one stair of {rise:+g} m (the walk made {len(result.impacts)} impacts)"
+    words = []
+    made = sum(abs(i.step_height - rise) < 1e-6 for i in result.impacts)
+    if made < steps or not result.status.success:
+        words.append(f"the walk ends after {made} of {steps} stairs ({result.status.name.lower()})")
+    n = t.pop("events", 0)
+    if n:
+        counted = SD._VIOLATIONS if rise < 0.0 else ("SCUFF", "PENETRATION", "TRIP")  # margin_terms' kinds
+        bad = [e for e in result.events if e.kind.name in counted]
+        kinds = ", ".join(dict.fromkeys(e.kind.name.lower() for e in bad)) or "contact"
+        first = f", the first at step {bad[0].step + 1}" if bad else ""
+        words.append(f"{n} contact event{'s' if n > 1 else ''} ({kinds}{first}; 0.1 off the margin each)")
     k = min(t, key=t.get)
-    return f"{k} {t[k]:.3f}"
+    words.append(f"{k} {t[k]:.3f}" if not words else f"the least term {k} {t[k]:.3f}")
+    return ", ".join(words)
 
 
 #: The stride corrector (:func:`stride_by_timing`): stop within STRIDE_FIT (m) of the tread, after at most
