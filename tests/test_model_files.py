@@ -439,3 +439,28 @@ def test_cli_designs_stairs_for_a_heavier_torso_file_model_and_walks_them(tmp_pa
     del SD.STAIR_TABLE[SD._key("heavy-torso-small", 0.10, 0.362)]
     assert main(argv) == 0
     assert calls == [[0.10]] and "read from the cache" in capsys.readouterr().err
+
+
+def test_a_staircase_of_rises_walked_alone_before_reads_their_rows(tmp_path, monkeypatch):
+    """The rows of a staircase of several rises are joined from the cache files of each rise designed alone
+    (the designer not called); where one of them was refused alone, the set is designed together (D86's
+    second route may reach it from another row of the set)."""
+    monkeypatch.setenv("BIPEDLAB_CACHE", str(tmp_path))
+    m = models.from_mapping({"name": "j-small", "base": "tzafestas-small", "torso": {"mass": 15.5}})
+    calls = []
+    for r in (0.10, 0.08):
+        design_cache.ensure_stairs(m, [r], 0.362, designer=counting_designer(calls))
+    assert [c[1] for c in calls] == [(0.10,), (0.08,)]
+    for r in (0.10, 0.08):
+        del SD.STAIR_TABLE[SD._key("j-small", r, 0.362)]
+    notes = []
+    got = design_cache.ensure_stairs(m, [0.08, 0.10], 0.362, notice=notes.append,
+                                     designer=counting_designer(calls))  # fmt: skip
+    assert len(calls) == 2 and "read from the cache: 2 of 2 rows" in notes[-1]
+    assert [d.rise for d in got.designs] == [0.08, 0.10]
+    assert SD.STAIR_TABLE[SD._key("j-small", 0.08, 0.362)][0] == small_row(0.08)[0]
+    with pytest.raises(design_cache.DesignRefused):
+        design_cache.ensure_stairs(m, [0.06], 0.362, designer=counting_designer(calls, refuse=0.06))
+    del SD.STAIR_TABLE[SD._key("j-small", 0.10, 0.362)]
+    design_cache.ensure_stairs(m, [0.06, 0.10], 0.362, designer=counting_designer(calls))  # the set designed
+    assert calls[-1][1] == (0.06, 0.10) and len(calls) == 4

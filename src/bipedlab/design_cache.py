@@ -123,8 +123,9 @@ def _from_json(data, model):
 
 def stair_designs_for(model, rises, tread, *, cache=True, log=None, designer=None):
     """The designs of ``model`` at ``rises`` (whole centimetres) and ``tread``: read from the cache where
-    a file of their key exists, else designed (``designer``, default
-    :func:`bipedlab.gaits.design_stairs`) and, with ``cache``, written there.
+    a file of their key exists, or joined from the files of each rise designed alone where all are found
+    and their rows 1 cm apart walk the midpoint (:func:`_from_singles`), else designed (``designer``,
+    default :func:`bipedlab.gaits.design_stairs`); with ``cache``, written there.
 
     Returns
     -------
@@ -142,7 +143,10 @@ def stair_designs_for(model, rises, tread, *, cache=True, log=None, designer=Non
         except (OSError, ValueError, KeyError, TypeError) as err:  # unreadable or another layout: design
             if log is not None:
                 log(f"the cached design {path} is unreadable ({err}); designing again")
-    designs = (designer or design_stairs)(model, list(rises), tread, log=log)
+    designs = _from_singles(model, rises, tread, source, log) if path is not None and len(rises) > 1 else None
+    hit = designs is not None
+    if designs is None:
+        designs = (designer or design_stairs)(model, list(rises), tread, log=log)
     if path is not None:
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -153,7 +157,30 @@ def stair_designs_for(model, rises, tread, *, cache=True, log=None, designer=Non
             if log is not None:
                 log(f"the design was not cached ({path}: {err.strerror})")
             path = None
-    return designs, path, False
+    return designs, path, hit
+
+
+def _from_singles(model, rises, tread, source, log):
+    """The rows at ``rises`` joined from the cache files of each rise designed alone (a staircase of several
+    rises, after a walk of each), or None where one is missing or refused (the set is designed together
+    then: :func:`~bipedlab.gaits.design_stairs` may reach a rise refused alone from another row of the set)
+    or where two rows 1 cm apart do not walk their midpoint (the set's design mends such a gap)."""
+    from . import models
+    from .gaits.stair_homotopy import StairDesigns, _unwalked_midpoints
+
+    found = []
+    for r in rises:
+        p = cache_dir() / "stair-designs" / f"{design_key(model, [r], tread, source)}.json"
+        try:
+            one = _from_json(json.loads(p.read_text(encoding="utf-8")), model)
+        except (OSError, ValueError, KeyError, TypeError):  # none, unreadable or another layout
+            return None
+        if one.refused or one.gaps or len(one.designs) != 1:
+            return None
+        found.append(one.designs[0])
+    joined = StairDesigns(model.name, source, float(tread), tuple(sorted(found, key=lambda d: d.rise)))
+    gaps = _unwalked_midpoints(model, models.get(source), joined, log)
+    return None if gaps else joined
 
 
 def ensure_stairs(model, rises, tread, *, cache=True, notice=None, log=None, designer=None):
