@@ -163,7 +163,7 @@ def test_the_robust_designs_are_refused_for_an_own_biped_before_any_design(tmp_p
     assert "tzafestas-small" in err and "(rob-small, walking as tzafestas-small)" in err
 
 # -- slow: sampled copies up and down stairs, designed as the command line designs them ------------------
-#: Two of benchmarks/own_models_envelope.py's copies (seed 102): #0 within x0.8-1.2, #5 within x0.7-1.3.
+#: Two of benchmarks/own_models_envelope.py's copies (seed 102): #0 within x0.8-1.2, #4 within x0.7-1.3.
 #: (mass kg, length m, com m, inertia kg m^2) of each segment.
 COPIES = {
     "own20-102-0": {
@@ -171,10 +171,10 @@ COPIES = {
         "shank": (2.012518027817281, 0.35061693567297264, 0.1995981953078067, 0.03186323544782099),
         "thigh": (6.062952441896839, 0.30378489366396927, 0.23739481756522104, 0.03949083850416217),
     },
-    "own30-102-5": {
-        "torso": (12.948049899856404, 0.48189314257333754, 0.27961700865366496, 0.04065749699898237),
-        "shank": (1.9377445640671347, 0.34413710639281053, 0.19590937683205178, 0.03481993171344684),
-        "thigh": (4.402877729149928, 0.2979044132041692, 0.2327994752191521, 0.04244432223163814),
+    "own30-102-4": {  # SLIPPER: slips on flat ground at its base's settings
+        "torso": (17.13062921534651, 0.4005592103765912, 0.23242324552715785, 0.02522670306132977),
+        "shank": (2.268608882087302, 0.35641699845508384, 0.2029000382771411, 0.025724956996799758),
+        "thigh": (3.8312606744334627, 0.233958966588785, 0.18282886130779225, 0.026739400530390447),
     },
 }
 
