@@ -441,26 +441,32 @@ def test_cli_designs_stairs_for_a_heavier_torso_file_model_and_walks_them(tmp_pa
     assert calls == [[0.10]] and "read from the cache" in capsys.readouterr().err
 
 
-def test_a_staircase_of_rises_walked_alone_before_reads_their_rows(tmp_path, monkeypatch):
-    """The rows of a staircase of several rises are joined from the cache files of each rise designed alone
-    (the designer not called); where one of them was refused alone, the set is designed together (D86's
+def test_a_staircase_reads_each_rises_row_and_the_rows_between(tmp_path, monkeypatch):
+    """A listed staircase reads every whole centimetre between two successive rises of one sign (the mixed
+    plans try the designs halfway between a step's rise and the one before), each row its rise's own design:
+    read from the cache where that rise was designed alone before, else designed alone (and cached), the
+    midpoints of rows 1 cm apart walked; where a rise is refused alone, the set is designed together (D86's
     second route may reach it from another row of the set)."""
+    assert design_cache.rows_for((0.05, 0.08, 0.10, -0.04, -0.02)) == (-0.04, -0.03, -0.02, 0.05, 0.06, 0.07,
+                                                                       0.08, 0.09, 0.10)  # fmt: skip
+    assert design_cache.rows_for((0.06, -0.03, 0.06)) == (-0.03, 0.06)  # no row between signs
     monkeypatch.setenv("BIPEDLAB_CACHE", str(tmp_path))
-    m = models.from_mapping({"name": "j-small", "base": "tzafestas-small", "torso": {"mass": 15.5}})
+    m = models.from_mapping({"name": "j-small", "base": "tzafestas-small"})  # the catalogue's numbers
     calls = []
     for r in (0.10, 0.08):
         design_cache.ensure_stairs(m, [r], 0.362, designer=counting_designer(calls))
-    assert [c[1] for c in calls] == [(0.10,), (0.08,)]
     for r in (0.10, 0.08):
         del SD.STAIR_TABLE[SD._key("j-small", r, 0.362)]
     notes = []
     got = design_cache.ensure_stairs(m, [0.08, 0.10], 0.362, notice=notes.append,
                                      designer=counting_designer(calls))  # fmt: skip
-    assert len(calls) == 2 and "read from the cache: 2 of 2 rows" in notes[-1]
-    assert [d.rise for d in got.designs] == [0.08, 0.10]
-    assert SD.STAIR_TABLE[SD._key("j-small", 0.08, 0.362)][0] == small_row(0.08)[0]
-    with pytest.raises(design_cache.DesignRefused):
-        design_cache.ensure_stairs(m, [0.06], 0.362, designer=counting_designer(calls, refuse=0.06))
-    del SD.STAIR_TABLE[SD._key("j-small", 0.10, 0.362)]
-    design_cache.ensure_stairs(m, [0.06, 0.10], 0.362, designer=counting_designer(calls))  # the set designed
-    assert calls[-1][1] == (0.06, 0.10) and len(calls) == 4
+    assert [c[1] for c in calls] == [(0.10,), (0.08,), (0.09,)]  # only the row between designed, alone
+    assert "designed: 3 of 3 rows" in notes[-1] and [d.rise for d in got.designs] == [0.08, 0.09, 0.10]
+    assert SD.STAIR_TABLE[SD._key("j-small", 0.09, 0.362)][0] == small_row(0.09)[0]
+    for r in (0.08, 0.09, 0.10):
+        del SD.STAIR_TABLE[SD._key("j-small", r, 0.362)]
+    design_cache.ensure_stairs(m, [0.10, 0.08], 0.362, notice=notes.append, designer=counting_designer(calls))
+    assert len(calls) == 3 and "read from the cache: 3 of 3 rows" in notes[-1]  # the set's own file
+    with pytest.raises(design_cache.DesignRefused, match="stalls 40.0 %"):
+        design_cache.ensure_stairs(m, [0.06, 0.07], 0.362, designer=counting_designer(calls, refuse=0.06))
+    assert [c[1] for c in calls[3:]] == [(0.06,), (0.06, 0.07)]  # refused alone: the set designed together

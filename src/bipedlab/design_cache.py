@@ -82,7 +82,8 @@ def design_key(model, rises, tread, source) -> str:
 
 def rows_for(rises) -> tuple:
     """The table rows (whole centimetres, m) a walk of ``rises`` reads: a whole-centimetre rise its own
-    row, another the two rows 1 cm apart around it (the table interpolates between them)."""
+    row, another the two rows 1 cm apart around it (the table interpolates between them); for a listed
+    staircase, also every whole centimetre between two successive rises of one sign (D102 (ownbiped2))."""
     rows = set()
     for r in rises:
         cm = float(r) * 100.0
@@ -90,6 +91,15 @@ def rows_for(rises) -> tuple:
             rows.add(round(cm) / 100.0)
         else:
             rows |= {math.floor(cm) / 100.0, math.ceil(cm) / 100.0}
+    # A listed staircase: the mixed plans try each step with the designs between its rise and the one
+    # before (halfway, and the rows 1 cm about it: gaits/mixed_staircase.py), which must be rows of the
+    # table, as the catalogue's are; every whole centimetre between two successive rises of one sign.
+    rises = [float(r) for r in rises]
+    for a, b in zip(rises[:-1], rises[1:], strict=True):
+        if a * b > 0.0:
+            lo, hi = sorted((a, b))
+            cms = range(math.ceil(lo * 100.0 - 1e-6), math.floor(hi * 100.0 + 1e-6) + 1)
+            rows |= {c / 100.0 for c in cms}
     return tuple(sorted(r for r in rows if r != 0.0))
 
 
@@ -143,8 +153,9 @@ def stair_designs_for(model, rises, tread, *, cache=True, log=None, designer=Non
         except (OSError, ValueError, KeyError, TypeError) as err:  # unreadable or another layout: design
             if log is not None:
                 log(f"the cached design {path} is unreadable ({err}); designing again")
-    designs = _from_singles(model, rises, tread, source, log) if path is not None and len(rises) > 1 else None
-    hit = designs is not None
+    designs, hit = None, False
+    if path is not None and len(rises) > 1:
+        designs, hit = _from_singles(model, rises, tread, source, log, designer)
     if designs is None:
         designs = (designer or design_stairs)(model, list(rises), tread, log=log)
     if path is not None:
@@ -160,27 +171,26 @@ def stair_designs_for(model, rises, tread, *, cache=True, log=None, designer=Non
     return designs, path, hit
 
 
-def _from_singles(model, rises, tread, source, log):
-    """The rows at ``rises`` joined from the cache files of each rise designed alone (a staircase of several
-    rises, after a walk of each), or None where one is missing or refused (the set is designed together
-    then: :func:`~bipedlab.gaits.design_stairs` may reach a rise refused alone from another row of the set)
-    or where two rows 1 cm apart do not walk their midpoint (the set's design mends such a gap)."""
+def _from_singles(model, rises, tread, source, log, designer):
+    """The rows at ``rises`` joined from each rise's own design (read from its cache file, else designed
+    alone and cached: a staircase's rows are then shared with the walks of each rise and of other
+    staircases), and whether all were read: (StairDesigns or None, bool). None where a rise is refused
+    alone (the set is then designed together: :func:`~bipedlab.gaits.design_stairs` may reach it from
+    another row of the set) or where two rows 1 cm apart do not walk their midpoint (the set's design mends
+    such a gap)."""
     from . import models
     from .gaits.stair_homotopy import StairDesigns, _unwalked_midpoints
 
-    found = []
+    found, read = [], True
     for r in rises:
-        p = cache_dir() / "stair-designs" / f"{design_key(model, [r], tread, source)}.json"
-        try:
-            one = _from_json(json.loads(p.read_text(encoding="utf-8")), model)
-        except (OSError, ValueError, KeyError, TypeError):  # none, unreadable or another layout
-            return None
+        one, _, hit = stair_designs_for(model, [r], tread, log=log, designer=designer)
+        read = read and hit
         if one.refused or one.gaps or len(one.designs) != 1:
-            return None
+            return None, False
         found.append(one.designs[0])
     joined = StairDesigns(model.name, source, float(tread), tuple(sorted(found, key=lambda d: d.rise)))
     gaps = _unwalked_midpoints(model, models.get(source), joined, log)
-    return None if gaps else joined
+    return (None, False) if gaps else (joined, read)
 
 
 def ensure_stairs(model, rises, tread, *, cache=True, notice=None, log=None, designer=None):
