@@ -175,6 +175,7 @@ def main(argv=None):
     p.add_argument("--copies", type=int, default=8)
     p.add_argument("--seed", type=int, default=102)
     p.add_argument("--cases", help="comma-separated cases (default all: " + ", ".join(CASES) + ")")
+    p.add_argument("--models", help="comma-separated copies to walk (default all), e.g. own20-102-0")
     p.add_argument("--out", default="benchmarks/own_models_envelope.jsonl")
     p.add_argument("--no-design-cache", action="store_true")
     p.add_argument("--plain", action="store_true", help="as before D102: the stair rows designed, the walk "
@@ -204,7 +205,9 @@ def main(argv=None):
                 done.add((r["model"], r["case"], r.get("checked", False)))  # none: before D102
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        bipeds = [(models.load(path), span) for name, span, path in sample(copies, args.seed, tmp)]
+        picked = set(args.models.split(",")) if args.models else None
+        bipeds = [(models.load(path), span) for name, span, path in sample(copies, args.seed, tmp)
+                  if picked is None or name in picked]  # fmt: skip
         # case by case, every copy (a run cut short has each case for all of them); the mixed staircase
         # after the rises it reads, the gait options after the 0.10 m row
         for case in cases:
