@@ -337,8 +337,8 @@ def flat_settings(scenario):
         v = FLAT_GRID[k]
         return (max(v) - min(v)) / (len(v) - 1) if len(v) > 1 else 1.0
 
-    def distance(point):  # in steps of the grid from the base's settings
-        return sum(abs(v - own[k]) / spacing(k) for k, v in point.items())
+    def distance(point):  # in steps of the grid from the base's settings; rounded, so that ties keep the
+        return round(sum(abs(v - own[k]) / spacing(k) for k, v in point.items()), 9)  # grid's order
 
     for point in sorted(grid, key=distance):
         if all(abs(v - own[k]) < 1e-12 for k, v in point.items()):
