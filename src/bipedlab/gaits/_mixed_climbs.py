@@ -77,8 +77,9 @@ def climb_plan(model, rises, tread):
     """The retry of a refused staircase of climbs only: the plan's search (``_mixed_search``) with the
     "paced" tier (:func:`paced_climbs`) after the others, each step's own design, then, where a climb
     beside the 0.04 <-> 0.05 m junction takes the branch row (D78 (lowmixed)), with those designs, then
-    with the design rises stopped on that junction (:func:`_stopped_plan`, D82's addendum (lowjunction)).
-    Raises the last search's :class:`~bipedlab.planning.PlanRefused` if none plans."""
+    with the design rises stopped on that junction (:func:`_stopped_plan`, D82's addendum (lowjunction)),
+    then with the jumps searched with the step after each (:func:`bipedlab.gaits._mixed_jump.retry`, D99
+    (jumpclimb)). Raises the last search's :class:`~bipedlab.planning.PlanRefused` if none plans."""
     from . import mixed_staircase as ms
     from . import stair_designs as sd
 
@@ -94,7 +95,12 @@ def climb_plan(model, rises, tread):
             return ms._mixed_search(model, rises, tread, True, paced=True)
         except ms._FAILURES as e:
             first = e
-    return _stopped_plan(model, rises, tread, first)
+    try:
+        return _stopped_plan(model, rises, tread, first)
+    except ms._FAILURES as e:  # D99 (jumpclimb): the last retry, the jumps searched with the step after each
+        from ._mixed_jump import retry
+
+        return retry(model, rises, tread, e)
 
 
 def _stopped_plan(model, rises, tread, refusal):

@@ -20,7 +20,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _validation as check
-from . import _mixed_budget, _mixed_cross, _mixed_pair, _mixed_transit
+from . import _mixed_budget, _mixed_cross, _mixed_jump, _mixed_pair, _mixed_transit
 from .stair_designs import (
     _NEAR,
     _VIOLATIONS,
@@ -629,7 +629,7 @@ def _mixed_tabled(model, rises, tread):
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
-                  cross=False, pair=False):
+                  cross=False, pair=False, jump=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -654,6 +654,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     search = "pair" if pair else _mixed_cross.TIER if cross else _mixed_budget.label(junction, paced, posed,
                                                                                    deep, stop)
     flags = (paced, posed, deep, *((True,) if cross else ()), *(("pair",) if pair else ()))
+    if jump:  # D99 (jumpclimb): the jump retry a search of its own, each of its aims another search
+        search, flags = _mixed_jump.TIER, (*flags, _mixed_jump.TIER, tuple(sorted(_mixed_jump._AT)))
     same = _mixed_budget.begin(search, flags, design_rises, designs)
     if same is not None:  # D89 (budget): this search would repeat one refused before it, step for step
         raise same
@@ -683,7 +685,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     wide = _key(model.name, 0.0, tread)[::2] in WIDE_TIER  # (model, tread mm)
     from ._mixed_deep import DEEP_BUDGET, deep_tried, haste, hasty
 
-    budget = (DEEP_BUDGET if deep else SIM_BUDGET) * len(rises)  # the deep retry's (D81)
+    budget = (DEEP_BUDGET if deep else _mixed_jump.JUMP_BUDGET if jump else SIM_BUDGET) * len(rises)  # D81/99
     pairs = _mixed_pair.Pairs() if pair else None  # D90 (deepjoint): the joint search's clean steps
 
     # The fallback tiers, in the order tried: the neighbouring designs' shapes, the wide tier (D73), the deep
@@ -691,7 +693,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     # the posed and searched steps (D83 (mixtransit)); each retry's own only in its search.
     tiers_order = ("near", "wide", *(("deep",) if deep else ()), "late", *(("paced",) if paced else ()),
                    *(_mixed_transit.TIERS if posed else ()),
-                   *((_mixed_cross.TIER,) if cross else ()))  # D91 (lowcross): the cross tier, last
+                   *((_mixed_cross.TIER,) if cross else ()),  # D91 (lowcross): the cross tier, last
+                   *((_mixed_jump.TIER,) if jump else ()))  # D99 (jumpclimb): the jump tier, after it
 
     def walk(k, state, tables, ctx, rate=None, place=None, tiers=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
@@ -709,6 +712,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         for tier in tiers_order:
             done = good and not (tier == "deep" and deep and all(hasty(t[1]) for t in good))  # D81: brake
             done = done and not (tier == _mixed_cross.TIER and _mixed_cross.wanted(k - 1))  # D91: a pair
+            done = done and not (tier == _mixed_jump.TIER and _mixed_jump.wanted(k - 1))  # D99: a jump's pair
             if tier == "paced":  # D82 (mixclimb): a climb after a climb, also where the clean ones land off
                 from ._mixed_climbs import paced_wanted
 
@@ -720,7 +724,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 continue
             if tier == "deep" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0):
                 continue
-            searched = (*_mixed_transit.TIERS, _mixed_cross.TIER)
+            searched = (*_mixed_transit.TIERS, _mixed_cross.TIER, _mixed_jump.TIER)
             if tier not in searched and (tier == "late") != (rate is not None):
                 continue
             # near: a descent whose own design's steps all slip from where the biped is (after a fast
@@ -747,6 +751,10 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
 
                 more = cross_tried(model, rises, tread, designs, k - 1, *ctx, state,
                                    lambda t: (t, *step(t, state, k)), lambda t, s: step(t, s, k + 1))
+            elif tier == _mixed_jump.TIER:  # a jump searched with the step after it (D99 (jumpclimb))
+                more = _mixed_jump.jump_tried(model, rises, tread, designs, k - 1, *ctx, state,
+                                              lambda t: (t, *step(t, state, k)),
+                                              lambda t, s: step(t, s, k + 1))  # fmt: skip
             elif tier == "deep":  # a step searched for this state, simulated as drawn (D81 (mixdeep))
                 more = deep_tried(model, rises, tread, k - 1, *ctx, lambda t: (t, *step(t, state, k)), state,
                                   lambda t, s: step(t, s, k + 1))
@@ -788,6 +796,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
 
         if cross and any(_mixed_cross.paired(t) for t in good):  # D91 (lowcross): the paired steps alone
             return [t for t in good if _mixed_cross.paired(t)], last, used
+        if jump and any(_mixed_jump.paired(t) for t in good):  # D99 (jumpclimb): the paired jumps alone
+            return [t for t in good if _mixed_jump.paired(t)], last, used
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
                           + PLACE_WEIGHT * off(t)), last, used  # fmt: skip

@@ -1,0 +1,306 @@
+"""A large same-sign jump searched over two steps at once: the jump and the climb after it (D99 (jumpclimb)).
+
+A uniformly random staircase of climbs from 0.01 m
+(:func:`~bipedlab.gaits.mixed_staircase.random_staircase`) has jumps of 5-9 cm between neighbouring
+rises. The plan (:func:`~bipedlab.gaits.mixed_staircase.mixed_staircase_gait`) designs each step for the
+state the step before leaves and scores it by that step alone: after a jump from a low stair onto a high
+one (seed 7: 0.011 -> 0.092 m) the jump lands clean, but every candidate of the climb after it slips,
+and the paced retry (:mod:`._mixed_climbs`) spends the retries' budget backtracking there. As at a change
+of sign (:mod:`._mixed_cross`, D91), the jump must be chosen for the pair.
+
+The **jump tier** (:func:`jump_tried`) is that search for a climb after a climb whose rise differs from
+the one before by at least :data:`JUMP`: the jump's candidates (the paced climbs of :mod:`._mixed_climbs`
+and the parametrised climb steps of the searched tier, :func:`~bipedlab.gaits._mixed_transit._parametrised`)
+simulated alone, the best :data:`PAIR_STARTS` scored as pairs with the step after it (the worse of the
+jump's :func:`~bipedlab.gaits._mixed_transit.step_score` and the best score of the next step's candidates,
+:func:`~bipedlab.gaits._mixed_cross.next_tables`), then a Nelder-Mead over the parametrised step's
+parameters from the best pairs where no pair is clean enough. The jumps whose pair is clean are the step's
+only candidates in that search, best first, and the next steps that made them clean are returned as the
+next step's candidates (:data:`_KEPT`). Every simulation goes through the plan's ``step`` closure (counted
+in its ``sims`` and drawn from the retries' budget, :mod:`._mixed_budget`).
+
+It runs only in the last retry of a staircase of climbs (:func:`retry`, called by
+:func:`~bipedlab.gaits._mixed_climbs.climb_plan` where every search before it refused), aimed at the
+jumps just before the step the refusal names: every plan that walked before is unchanged bit for bit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: The tier's name in the plan's ``tiers_order`` (tried after every other one).
+TIER = "jump"
+#: A climb after a climb whose rise differs from the one before by at least this (m) is a jump.
+JUMP = 0.02
+#: The retry's search's own backtracking bound (simulated steps a stair; the plain search's SIM_BUDGET is
+#: 40): the tier's pair searches spend ~100-1000 steps where they run.
+JUMP_BUDGET = 100
+#: The jump's candidates paired (the best alone), the pair evaluations of the simplex, its starts.
+PAIR_STARTS, JUMP_EVALS, JUMP_STARTS = 24, 40, 2
+#: Whether the retry's search also has the paced climbs' tier (:mod:`._mixed_climbs`, D82).
+PACED = True
+#: The pairs whose next climb also gets the paced grid (:func:`~bipedlab.gaits._mixed_climbs.paced_climbs`).
+NEXT_PACED = 4
+#: The search stops at a clean pair whose worse score reaches this.
+JUMP_ENOUGH = 0.05
+#: The most searches one retry runs, in all and at one step.
+MAX_JUMP, MAX_STEP_JUMP = 12, 2
+#: How many steps before the refused step a climb the retry aims at may be (and how many more where a
+#: search got no further than the one before it); the searches a retry runs.
+AIM_BEFORE, AIM_WIDER, RETRIES = 2, 2, 6
+
+_searches = [0]
+LOG: list = []
+_step_searches: dict = {}
+#: (step, its start state rounded) -> the next-step tables that made a kept pair clean.
+_KEPT: dict = {}
+#: The ids of the step tables the tier returned for a clean pair.
+_PAIRED: set = set()
+#: (step, its start state rounded) -> what the tier returned there: a later search of the same retry, which
+#: repeats the one before it up to its refusal, takes it as found (no step simulated again).
+_DONE: dict = {}
+#: The jumps the retry's search designs with the tier.
+_AT: set = set()
+#: (rises, "planned" or "refused", CPU seconds) of each retry this process ran (for the benchmarks).
+JUMPED: list = []
+#: (step, pair evaluations, best pair score, clean pairs found) of each search (for the benchmarks).
+SEARCHED: list = []
+
+
+def _key(j, th, dth):
+    return (j, tuple(np.round(np.asarray(th, float), 9)), tuple(np.round(np.asarray(dth, float), 9)))
+
+
+def is_jump(rises, j):
+    """Whether step j (onto ``rises[j]``) is a climb after a climb that changes the rise by :data:`JUMP`."""
+    return (j >= 1 and rises[j] > 0.0 and rises[j - 1] > 0.0
+            and abs(rises[j] - rises[j - 1]) >= JUMP - 1e-9)  # fmt: skip
+
+
+def near_jump(rises, j):
+    """Whether the tier designs step j: a climb after a climb that is a jump or the step before one
+    (a jump that no candidate lands clean is chosen for by the step before it)."""
+    return (j >= 1 and j + 1 < len(rises) and rises[j] > 0.0 and rises[j - 1] > 0.0
+            and (is_jump(rises, j) or is_jump(rises, j + 1)))  # fmt: skip
+
+
+def paired(t):
+    """Whether the plan's candidate ``t`` ((table, result, margin)) is one the tier found in a clean pair."""
+    return id(t[0]) in _PAIRED
+
+
+def wanted(j):
+    """Whether the retry's search designs step j with the tier even where it has clean candidates."""
+    return j in _AT or j - 1 in _AT
+
+
+def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_table, try_next):
+    """Step j (a jump, :func:`is_jump`) searched with the step after it, from its post-impact state
+    ``th, dth`` (``state``: its InitialState): the tried jumps as ``try_table(table)`` returns them
+    ((table, result, margin or None)), those in clean pairs only (best pair first). ``try_next(table,
+    state)``: step j + 1 simulated, (result, margin or None). At the step after a jump the tier chose: the
+    next steps kept with it (:data:`_KEPT`) that start at ``th, dth``."""
+    from . import _mixed_climbs as MC
+    from . import _mixed_cross as MX
+    from . import _mixed_transit as MT
+    from . import stair_designs as SD
+
+    kept = _KEPT.get(_key(j, th, dth))
+    before = []
+    if kept:  # the step after a jump the tier chose: the next steps that made its pair clean
+        _PAIRED.update(id(table) for table in kept)
+        before = [t for t in (try_table(table) for table in kept) if t[1] is not None]
+    if not near_jump(rises, j) or j not in _AT:
+        return before
+    done = _DONE.get(_key(j, th, dth))
+    if done is not None:  # searched from this very state by an earlier search of the retry: its outcome
+        return before + done
+    if _searches[0] >= MAX_JUMP or _step_searches.get(j, 0) >= MAX_STEP_JUMP:
+        return before
+    _searches[0] += 1
+    _step_searches[j] = _step_searches.get(j, 0) + 1
+    build, starts = MT._parametrised(model, rises, tread, designs, j, th, dth, "climb", SD)
+    found = []
+    paced_left = [NEXT_PACED]
+
+    def scored(t):
+        return MT.step_score(model, t[1], rises, tread, j + 1)
+
+    def pair(t, s):
+        """The pair score of the tried jump ``t`` (alone: ``s``); a clean pair is kept in ``found``."""
+        if t is None or s <= 0.0 or t[2] is None:  # the jump itself not clean: below every clean one
+            return s - 3.0 if s <= 0.0 else -3.0
+        try:
+            nxt, tables = MX.next_tables(model, rises, tread, designs, j + 1, t[1], state)
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+            return -3.0
+        best, good = -3.0, []
+
+        def tried(tables):
+            nonlocal best
+            for table in tables:
+                r2, m2 = try_next(table, nxt)
+                if r2 is None:
+                    continue
+                s2 = MT.step_score(model, r2, rises, tread, j + 2)
+                best = max(best, s2)
+                if s2 > 0.0 and m2 is not None:
+                    good.append((s2, table))
+                    if s2 >= JUMP_ENOUGH:
+                        return
+
+        tried(tables)
+        if not good and rises[j + 1] > 0.0 and paced_left[0] > 0:
+            # the next climb's own pace and fall searched at the jump's state too (D82's grid: 10 % of pace
+            # moves a low climb's landing 5-6 cm), for the first few jumps whose next step is not clean
+            paced_left[0] -= 1
+            try:
+                tried(MC.paced_climbs(model, rises[j + 1], tread, designs[j + 1], nxt.theta, nxt.dtheta))
+            except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+                pass
+        s = min(s, best)
+        if good:
+            good.sort(key=lambda g: -g[0])
+            found.append((s, t, [g[1] for g in good]))
+        return s
+
+    # the jump's candidates, the paced climbs (its own design retimed) then the parametrised steps, each
+    # kind's clean ones paired as they come (a clean pair is most often the first or second one tried:
+    # the grid is not walked past a pair good enough), at most PAIR_STARTS // 2 pairs of each kind
+    try:
+        paced = MC.paced_climbs(model, rises[j], tread, designs[j], th, dth)
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+        paced = []
+    tried, pairs = [], []
+
+    def enough():
+        return found and max(f[0] for f in found) >= JUMP_ENOUGH
+
+    for kind in (paced, starts):
+        n = 0
+        for item in kind:
+            if enough():
+                break
+            x = None if kind is paced else item
+            try:
+                t = try_table(item if x is None else build(x))
+            except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+                continue
+            if t[1] is None:
+                continue
+            tried.append(t)
+            s = scored(t)
+            if s > 0.0 and t[2] is not None and n < PAIR_STARTS // 2:
+                n += 1
+                pairs.append((pair(t, s), x))
+    if not pairs:  # no jump clean alone: no pair to search from
+        SEARCHED.append((j, 0, -10.0, 0))
+        _DONE[_key(j, th, dth)] = tried
+        return before + tried
+    seen = []
+    if not enough():
+        from scipy.optimize import minimize
+
+        class _Enough(Exception):
+            pass
+
+        def objective(x):
+            try:
+                t = try_table(build(x))
+            except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+                seen.append(10.0)
+                return 10.0
+            seen.append(10.0 if t[1] is None else -pair(t, scored(t)))
+            if enough():
+                raise _Enough
+            return seen[-1]
+
+        for _, x0 in sorted((p for p in pairs if p[1] is not None), key=lambda p: -p[0])[:JUMP_STARTS]:
+            left = JUMP_EVALS - len(seen)
+            if left <= 10:
+                break
+            x0 = np.asarray(x0, float)
+            simplex = np.vstack([x0] + [x0 + np.eye(len(x0))[n] * max(0.05 * abs(x0[n]), 0.02)
+                                        for n in range(len(x0))])  # fmt: skip
+            try:
+                minimize(objective, x0, method="Nelder-Mead",
+                         options=dict(maxfev=left, initial_simplex=simplex, xatol=1e-4, fatol=1e-4))
+            except _Enough:
+                break
+    best = max([-10.0] + [p[0] for p in pairs] + [-o for o in seen])
+    SEARCHED.append((j, len(pairs) + len(seen), best, len(found)))
+    out = []
+    for _, t, nexts in sorted(found, key=lambda f: -f[0])[:4]:
+        imp = t[1].impacts[0]
+        th2, dth2 = model.relabel(imp.theta, imp.dtheta_plus)
+        _KEPT[_key(j + 1, th2, dth2)] = nexts
+        _PAIRED.add(id(t[0]))
+        out.append(t)
+    _DONE[_key(j, th, dth)] = out
+    return before + out  # also the steps a pair before it kept (a pair of their own)
+
+
+def aims(rises, furthest, before=None):
+    """The climbs near a jump (:func:`near_jump`) at most ``before`` (default :data:`AIM_BEFORE`) steps
+    before the step ``furthest`` a refusal names, that step included (frozenset; empty where ``furthest``
+    is -1)."""
+    if furthest < 0:
+        return frozenset()
+    before = AIM_BEFORE if before is None else before
+    return frozenset(j for j in range(max(1, furthest - before), min(furthest, len(rises) - 2) + 1)
+                     if near_jump(rises, j))
+
+
+def retry(model, rises, tread, refused):
+    """The plan of a staircase of climbs searched once more with the jump tier after every other one
+    (and the paced climbs' tier, :data:`PACED`), aimed at the climbs near a jump before the furthest
+    refusal so far, the aims of each search kept in the next; where a search gets no further, once more
+    with the aims :data:`AIM_WIDER` steps further back. The last retry of a staircase of climbs that
+    every search before refused. Raises ``refused`` (the refusal of the search before, unchanged) where
+    it too is refused; the retry's own refusals are in :data:`LOG`."""
+    import time
+
+    from ..planning.planner import PlanRefused
+    from . import _mixed_transit as MT
+    from . import mixed_staircase as MS
+
+    if not any(is_jump(rises, j) for j in range(1, len(rises))):
+        raise refused
+    cpu = time.process_time()
+    furthest = MT._furthest(getattr(refused, "furthest_refusal", refused))
+    at, before, widened = frozenset(), AIM_BEFORE, False
+    try:
+        for _ in range(RETRIES):
+            more = aims(rises, furthest, before)
+            if not more - at:
+                break
+            at = at | more
+            _AT.clear()
+            _AT.update(at)
+            _searches[0] = 0
+            _step_searches.clear()
+            try:
+                plan = MS._mixed_search(model, rises, tread, False, paced=PACED, jump=True)
+            except PlanRefused as again:
+                LOG.append(str(again))
+                f = MT._furthest(again)
+                if f > furthest:
+                    furthest, before = f, AIM_BEFORE
+                elif not widened:  # no further: the climbs a few steps further back too, once
+                    furthest, before, widened = f, AIM_BEFORE + AIM_WIDER, True
+                else:
+                    break
+                continue
+            JUMPED.append((rises, "planned", time.process_time() - cpu))
+            return plan
+    finally:
+        _AT.clear()
+        _clear()
+    JUMPED.append((rises, "refused", time.process_time() - cpu))
+    raise refused from None
+
+
+def _clear():
+    _KEPT.clear()
+    _PAIRED.clear()
+    _DONE.clear()
