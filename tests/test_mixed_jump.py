@@ -52,3 +52,56 @@ def test_jumps_and_the_climbs_the_retry_aims_at():
     with pytest.raises(PlanRefused) as e:
         MJ.retry(SMALL, walk, TREAD, refused)
     assert e.value is refused
+
+
+#: Seed 8's stairs 12-15 of the 50 uniform climbs from 0.01 m: a 6.2 cm jump onto 0.091 m from a 0.029 m
+#: stair. The plain search refuses the jump (a trip), and so do the paced, junction and stopped retries
+#: (D82); the jump retry plans it: the step before the jump chosen with it (D99 (jumpclimb)).
+SHORT_JUMP = MS.random_staircase(NAME, TREAD, 50, seed=8, sign=1, lowest=0.01)[12:16]
+
+
+def test_the_jump_retry_walks_a_formerly_refused_jump():
+    """The retry alone (aimed at the climbs before the refused step 2): it plans, with clean pairs found at
+    the step before the jump, and the plan walks every stair clean on the trajectory."""
+    assert SHORT_JUMP == (0.028, 0.029, 0.091, 0.052)
+    refused = PlanRefused("mixed staircase 0.028, 0.029, 0.091, 0.052: step 2 (onto a rise of 0.091 m "
+                          "from one of 0.029 m) would trip")  # fmt: skip
+    MJ.JUMPED.clear()
+    MJ.SEARCHED.clear()
+    plan = MJ.retry(SMALL, SHORT_JUMP, TREAD, refused)
+    assert MJ.JUMPED[-1][:2] == (SHORT_JUMP, "planned")
+    assert any(s[0] in (1, 2) and s[3] > 0 for s in MJ.SEARCHED)  # a clean pair at the jump or before it
+    assert not MJ._KEPT and not MJ._PAIRED and not MJ._DONE  # the retry's memory cleared
+    assert len(plan.reference.tables) == len(SHORT_JUMP)
+    _margins_positive(_check_walk(_walk(plan, SHORT_JUMP), SHORT_JUMP))
+
+
+@pytest.mark.slow
+def test_the_short_jump_was_refused_by_every_retry_before_the_jump_retry():
+    saved = MJ.retry
+    MS._mixed_plan.cache_clear()
+    MC.climb_plan.cache_clear()
+    try:
+        MJ.retry = lambda model, rises, tread, refused: (_ for _ in ()).throw(refused)
+        with pytest.raises(PlanRefused, match=r"step 2 \(onto a rise of 0.091 m from one of 0.029 m\)"):
+            MS.mixed_staircase_gait(SMALL, SHORT_JUMP, TREAD)
+    finally:
+        MJ.retry = saved
+        MS._mixed_plan.cache_clear()
+        MC.climb_plan.cache_clear()
+    plan = MS.mixed_staircase_gait(SMALL, SHORT_JUMP, TREAD)  # by the jump retry, under the default budget
+    _margins_positive(_check_walk(_walk(plan, SHORT_JUMP), SHORT_JUMP))
+
+
+#: The retries' budget seed 8's plan needs (D99: the paced 2738, stopped 4671 and jump 2991 simulated steps,
+#: 10400 in all, over the default 7500 for 50 stairs), with a tenth more.
+SEED8_BUDGET = 11500
+
+
+@pytest.mark.slow
+def test_uniform_climbs_from_1cm_seed_8_walk_by_the_jump_retry_given_its_budget():
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=8, sign=1, lowest=0.01)
+    MS._mixed_plan.cache_clear()
+    MC.climb_plan.cache_clear()
+    plan = MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=SEED8_BUDGET)
+    _margins_positive(_check_walk(_walk(plan, rises), rises))

@@ -36,11 +36,11 @@ JUMP = 0.02
 #: 40): the tier's pair searches spend ~100-1000 steps where they run.
 JUMP_BUDGET = 100
 #: The jump's candidates paired (the best alone), the pair evaluations of the simplex, its starts.
-PAIR_STARTS, JUMP_EVALS, JUMP_STARTS = 24, 40, 2
+PAIR_STARTS, JUMP_EVALS, JUMP_STARTS = 12, 24, 2
 #: Whether the retry's search also has the paced climbs' tier (:mod:`._mixed_climbs`, D82).
 PACED = True
 #: The pairs whose next climb also gets the paced grid (:func:`~bipedlab.gaits._mixed_climbs.paced_climbs`).
-NEXT_PACED = 4
+NEXT_PACED = 2
 #: The search stops at a clean pair whose worse score reaches this.
 JUMP_ENOUGH = 0.05
 #: The most searches one retry runs, in all and at one step.
