@@ -54,23 +54,23 @@ def test_jumps_and_the_climbs_the_retry_aims_at():
     assert e.value is refused
 
 
-#: Seed 8's stairs 12-15 of the 50 uniform climbs from 0.01 m: a 6.2 cm jump onto 0.091 m from a 0.029 m
-#: stair. The plain search refuses the jump (a trip), and so do the paced, junction and stopped retries
-#: (D82); the jump retry plans it: the step before the jump chosen with it (D99 (jumpclimb)).
-SHORT_JUMP = MS.random_staircase(NAME, TREAD, 50, seed=8, sign=1, lowest=0.01)[12:16]
+#: Seed 8's stairs 13-17 of the 50 uniform climbs from 0.01 m: a 6.2 cm jump onto 0.091 m from a 0.029 m
+#: stair. The plain search refuses the jump (a trip), and so do the paced and stopped retries (D82); the
+#: jump retry plans it, the jump chosen with the climb after it (D99 (jumpclimb)).
+SHORT_JUMP = MS.random_staircase(NAME, TREAD, 50, seed=8, sign=1, lowest=0.01)[13:18]
 
 
 def test_the_jump_retry_walks_a_formerly_refused_jump():
-    """The retry alone (aimed at the climbs before the refused step 2): it plans, with clean pairs found at
-    the step before the jump, and the plan walks every stair clean on the trajectory."""
-    assert SHORT_JUMP == (0.028, 0.029, 0.091, 0.052)
-    refused = PlanRefused("mixed staircase 0.028, 0.029, 0.091, 0.052: step 2 (onto a rise of 0.091 m "
+    """The retry alone (aimed at the climbs up to the refused step 1): it plans, with a clean pair found at
+    the jump, and the plan walks every stair clean on the trajectory."""
+    assert SHORT_JUMP == (0.029, 0.091, 0.052, 0.036, 0.069)
+    refused = PlanRefused("mixed staircase 0.029, 0.091, 0.052, 0.036, 0.069: step 1 (onto a rise of 0.091 m "
                           "from one of 0.029 m) would trip")  # fmt: skip
     MJ.JUMPED.clear()
     MJ.SEARCHED.clear()
     plan = MJ.retry(SMALL, SHORT_JUMP, TREAD, refused)
     assert MJ.JUMPED[-1][:2] == (SHORT_JUMP, "planned")
-    assert any(s[0] in (1, 2) and s[3] > 0 for s in MJ.SEARCHED)  # a clean pair at the jump or before it
+    assert any(s[0] == 1 and s[3] > 0 for s in MJ.SEARCHED)  # a clean pair at the jump
     assert not MJ._KEPT and not MJ._PAIRED and not MJ._DONE  # the retry's memory cleared
     assert len(plan.reference.tables) == len(SHORT_JUMP)
     _margins_positive(_check_walk(_walk(plan, SHORT_JUMP), SHORT_JUMP))
@@ -83,7 +83,7 @@ def test_the_short_jump_was_refused_by_every_retry_before_the_jump_retry():
     MC.climb_plan.cache_clear()
     try:
         MJ.retry = lambda model, rises, tread, refused: (_ for _ in ()).throw(refused)
-        with pytest.raises(PlanRefused, match=r"step 2 \(onto a rise of 0.091 m from one of 0.029 m\)"):
+        with pytest.raises(PlanRefused, match=r"step 1 \(onto a rise of 0.091 m from one of 0.029 m\)"):
             MS.mixed_staircase_gait(SMALL, SHORT_JUMP, TREAD)
     finally:
         MJ.retry = saved
