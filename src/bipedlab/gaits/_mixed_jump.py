@@ -8,20 +8,22 @@ one (seed 7: 0.011 -> 0.092 m) the jump lands clean, but every candidate of the 
 and the paced retry (:mod:`._mixed_climbs`) spends the retries' budget backtracking there. As at a change
 of sign (:mod:`._mixed_cross`, D91), the jump must be chosen for the pair.
 
-The **jump tier** (:func:`jump_tried`) is that search for a climb after a climb whose rise differs from
-the one before by at least :data:`JUMP`: the jump's candidates (the paced climbs of :mod:`._mixed_climbs`
-and the parametrised climb steps of the searched tier, :func:`~bipedlab.gaits._mixed_transit._parametrised`)
-simulated alone, the best :data:`PAIR_STARTS` scored as pairs with the step after it (the worse of the
-jump's :func:`~bipedlab.gaits._mixed_transit.step_score` and the best score of the next step's candidates,
-:func:`~bipedlab.gaits._mixed_cross.next_tables`), then a Nelder-Mead over the parametrised step's
-parameters from the best pairs where no pair is clean enough. The jumps whose pair is clean are the step's
-only candidates in that search, best first, and the next steps that made them clean are returned as the
-next step's candidates (:data:`_KEPT`). Every simulation goes through the plan's ``step`` closure (counted
-in its ``sims`` and drawn from the retries' budget, :mod:`._mixed_budget`).
+The **jump tier** (:func:`jump_tried`) is that search at a climb after a climb that is a jump (its rise
+differs from the one before by at least :data:`JUMP`) or the step before one (:func:`near_jump`): the
+step's candidates (the paced climbs of :mod:`._mixed_climbs`, then the parametrised climb steps of the
+searched tier, :func:`~bipedlab.gaits._mixed_transit._parametrised`) simulated in turn, each clean one
+scored as a pair as it comes (the worse of its :func:`~bipedlab.gaits._mixed_transit.step_score` and the
+best score of the next step's candidates, :func:`~bipedlab.gaits._mixed_cross.next_tables`), at most
+:data:`PAIR_STARTS`, then a Nelder-Mead over the parametrised step's parameters from the best pairs where
+no pair is good enough. The steps whose pair is clean are the step's only candidates in that search, and
+the next steps that made them clean are returned as the next step's candidates (:data:`_KEPT`). Every
+simulation goes through the plan's ``step`` closure (counted in its ``sims`` and drawn from the retries'
+budget, :mod:`._mixed_budget`).
 
 It runs only in the last retry of a staircase of climbs (:func:`retry`, called by
 :func:`~bipedlab.gaits._mixed_climbs.climb_plan` where every search before it refused), aimed at the
-jumps just before the step the refusal names: every plan that walked before is unchanged bit for bit.
+climbs near a jump just before the step the refusal names: every plan that walked before is unchanged bit
+for bit (docs/decisions.md D99 (jumpclimb)).
 """
 
 from __future__ import annotations
@@ -35,7 +37,8 @@ JUMP = 0.02
 #: The retry's search's own backtracking bound (simulated steps a stair; the plain search's SIM_BUDGET is
 #: 40): the tier's pair searches spend ~100-1000 steps where they run.
 JUMP_BUDGET = 100
-#: The jump's candidates paired (the best alone), the pair evaluations of the simplex, its starts.
+#: The step's clean candidates paired (half of them of each kind, as they come), the pair evaluations of
+#: the simplex, its starts.
 PAIR_STARTS, JUMP_EVALS, JUMP_STARTS = 12, 24, 2
 #: Whether the retry's search also has the paced climbs' tier (:mod:`._mixed_climbs`, D82).
 PACED = True
@@ -50,6 +53,7 @@ MAX_JUMP, MAX_STEP_JUMP = 12, 2
 AIM_BEFORE, AIM_WIDER, RETRIES = 2, 2, 6
 
 _searches = [0]
+#: The refusals of the retry's own searches (for the benchmarks: how far each got).
 LOG: list = []
 _step_searches: dict = {}
 #: (step, its start state rounded) -> the next-step tables that made a kept pair clean.
@@ -95,9 +99,10 @@ def wanted(j):
 
 
 def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_table, try_next):
-    """Step j (a jump, :func:`is_jump`) searched with the step after it, from its post-impact state
-    ``th, dth`` (``state``: its InitialState): the tried jumps as ``try_table(table)`` returns them
-    ((table, result, margin or None)), those in clean pairs only (best pair first). ``try_next(table,
+    """Step j (a climb near a jump, :func:`near_jump`) searched with the step after it, from its post-impact
+    state ``th, dth`` (``state``: its InitialState): the tried steps as ``try_table(table)`` returns them
+    ((table, result, margin or None)): those in clean pairs (best pair first), or, where no candidate is
+    clean alone, all that were tried. ``try_next(table,
     state)``: step j + 1 simulated, (result, margin or None). At the step after a jump the tier chose: the
     next steps kept with it (:data:`_KEPT`) that start at ``th, dth``."""
     from . import _mixed_climbs as MC
