@@ -963,7 +963,8 @@ def _periodic_table(model, rise, tread, options):
 #: -0.0475 m, 50 uniform draws at seeds 0-9 and 100 at seeds 0-7 (planned by the plain search and the deep
 #: retry); with the joint search's retry (:mod:`._mixed_pair`) to -0.05 m the 50-step draws walk at all ten,
 #: the 100-step ones at 6 of 8, the retry's budget spent; to -0.06 m seed 0 is refused; the 1 cm walks
-#: keep RANDOM_WALK_DESCENT_DEEPEST).
+#: keep RANDOM_WALK_DESCENT_DEEPEST). D98 (deep05): under D89's one budget, to -0.05 m, 50 steps 8 of 10 and
+#: 100 steps 6 of 8: the deep retry spends the whole budget, the joint retry never runs (kept at -0.0475 m).
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.0475}
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
 #: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
@@ -994,9 +995,12 @@ BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
 #: descent range the random descents draw, -0.04 ... -0.01 m, and climbs to 0.10 m: 50-step flights
 #: at seeds 0-9 walk; with climbs to 0.11 m seeds 0, 3, 9 are refused, with descents to -0.05 m seed 6;
 #: D83 (mixtransit), with the second search: climbs to 0.11 m 9 of 10 (seed 0), descents to -0.05 m 9 of
-#: 10 (seed 2), climbs from 0.01 m 8 of 10 (seeds 6, 8): not widened).
+#: 10 (seed 2), climbs from 0.01 m 8 of 10 (seeds 6, 8): not widened; D100 (cross2), re-measured after
+#: D89-D91: descents to -0.045 m at all ten (so -0.045 m since), to -0.0475 m 9 of 10, to -0.05 m 8 of 10;
+#: climbs to 0.105 m all ten, to 0.11 m 9 of 10, but both widenings together 9 of 10 (seed 0: the climbs'
+#: limit kept at 0.10 m); climbs from 0.01 or 0.02 m 7 of 10).
 MIXED_REGION: dict = {
-    ("tzafestas-small", 362): ((-0.04, -0.01), (0.05, 0.10)),
+    ("tzafestas-small", 362): ((-0.045, -0.01), (0.05, 0.10)),
 }
 
 
