@@ -33,6 +33,7 @@ rates included. The rise is built into the reference from the known stair geomet
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -40,6 +41,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _validation as check
+from . import _mixed_budget
 from .plan import GaitPlan
 from .reference import PiecewisePolynomial, StepReference
 
@@ -343,6 +345,10 @@ def _free_accel(model, R, theta, dtheta, ddz):
     return Rinv @ np.concatenate(([ddx], ddz))
 
 
+#: (model, R, theta, dtheta) -> (model, f0, J) of :func:`_static_reaction_accels` (at most ~256 states).
+_STATIC_SYSTEMS: dict = {}
+
+
 def _static_reaction_accels(model, R, theta, dtheta, load=1.0):
     """The least-norm output accelerations at (theta, dtheta) that make the ground reaction
     (0, M g), its static value (zero centre-of-mass acceleration); ``load`` != 1: (0, load M g), the
@@ -353,13 +359,21 @@ def _static_reaction_accels(model, R, theta, dtheta, load=1.0):
     accelerations: right after the impact the post-impact rates alone would need a negative
     normal force (the shank's centripetal term exceeds g), which the reference must not ask.
     """
-    eng = model.engine
-    n = R.shape[0] - 1
-    f0 = eng.ground_reaction(theta, dtheta, ddtheta=_free_accel(model, R, theta, dtheta, np.zeros(n)))
-    J = np.empty((2, n))
-    for k in range(n):
-        ddth = _free_accel(model, R, theta, dtheta, np.eye(n)[k])
-        J[:, k] = eng.ground_reaction(theta, dtheta, ddtheta=ddth) - f0
+    # D97 (refusefast): the affine map kept per state (the same numbers): a mixed plan builds dozens of
+    # re-anchored descents (paces, shapes, drawn steps) from each post-impact state
+    key = (id(model), R.tobytes(), np.asarray(theta, float).tobytes(), np.asarray(dtheta, float).tobytes())
+    if key not in _STATIC_SYSTEMS:
+        eng = model.engine
+        n = R.shape[0] - 1
+        f0 = eng.ground_reaction(theta, dtheta, ddtheta=_free_accel(model, R, theta, dtheta, np.zeros(n)))
+        J = np.empty((2, n))
+        for k in range(n):
+            ddth = _free_accel(model, R, theta, dtheta, np.eye(n)[k])
+            J[:, k] = eng.ground_reaction(theta, dtheta, ddtheta=ddth) - f0
+        if len(_STATIC_SYSTEMS) > 256:
+            _STATIC_SYSTEMS.clear()
+        _STATIC_SYSTEMS[key] = (model, f0, J)  # the model kept with it: its id stays its own
+    _, f0, J = _STATIC_SYSTEMS[key]
     target = np.array([0.0, load * model.total_mass * model.gravity])
     return np.linalg.lstsq(J, target - f0, rcond=None)[0]
 
@@ -1007,6 +1021,30 @@ def _stair_table(z0, dz0, touch, *, torso_time, knee, swing, lift, lift_at, dip,
     return _table([q1, torso, q3, q4])
 
 
+#: The starting steps' tables :func:`_start_stair_table` built, by their exact arguments (at most 256).
+_START_TABLES: dict = {}
+
+
+def _start_stair_table(*args, **kwargs):
+    """The starting step's :func:`_stair_table` of :func:`stair_gait`, cached by its arguments exactly
+    (every float by its hex, so 0.0 is not -0.0), its arrays read-only: it does not depend on
+    ``post_impact``, and a mixed plan's re-anchored climbs (D48, D82) build thousands of gaits of one design
+    whose starting step is the same (D97 (refusefast): a third of their build)."""
+
+    def exact(x):
+        return tuple(exact(v) for v in x) if isinstance(x, tuple) else float(x).hex()
+
+    key = (exact(args), tuple(sorted((k, exact(v)) for k, v in kwargs.items())))
+    table = _START_TABLES.get(key)
+    if table is None:
+        table = _stair_table(*args, **kwargs)
+        table.knots.flags.writeable = table.coefficients.flags.writeable = False  # shared by every caller
+        if len(_START_TABLES) >= 256:
+            _START_TABLES.pop(next(iter(_START_TABLES)))
+        _START_TABLES[key] = table
+    return copy.copy(table)  # its own object (a candidate may be told apart by identity), the arrays shared
+
+
 def stair_touchdown(model, rise, tread, lean, torso_lean, rates):
     """The designed stair touchdown and its impact (Tzafestas eq. (18)-(20), Chevallereau (20)).
 
@@ -1042,6 +1080,7 @@ def stair_touchdown(model, rise, tread, lean, torso_lean, rates):
     return theta, dtheta, impact, np.asarray(theta_plus), np.asarray(dtheta_plus)
 
 
+@_mixed_budget.kept  # D97 (refusefast): built once per mixed plan
 def stair_gait(
     model,
     rise=0.10,
@@ -1161,7 +1200,7 @@ def stair_gait(
         # Re-anchored at another rise's state, the step starts with the accelerations that make
         # the ground reaction static (as the walking gait's steps): the ramps' zero start
         # accelerations with these rates may ask a negative normal force.
-        accels = _lifting_static_accels(model, R_out, th_p, dth_p)
+        accels = _lifting_accels(model, R_out, th_p, dth_p)  # D97: its system kept per state (the same)
     touch = (qh, qk, lean_t)
     dip_ = check.nonnegative("dip", dip)
     steady = _stair_table(
@@ -1175,7 +1214,7 @@ def stair_gait(
     sd0, sd1 = _descent("start_descent", start_descent, ssw)
     knee0 = check.nonnegative("start_knee", start_knee)
     sdip = check.nonnegative("start_dip", start_dip)
-    start = _stair_table(
+    start = _start_stair_table(
         (0.0, 0.0, 0.0, knee0), (0.0, 0.0, 0.0, 0.0), touch, knee=(0.0, Ts),
         torso_time=check.positive("start_torso_fraction", start_torso_fraction) * Ts, swing=ssw * Ts,
         lift=qh + sdip + check.nonnegative("start_knee_lift", start_knee_lift), dip=sdip,
@@ -1328,6 +1367,7 @@ def _descent_posture(model, rise, tread, swing_knee, stance_knee=0.0):
     return qh, qk
 
 
+@_mixed_budget.kept  # D97 (refusefast): built once per mixed plan
 def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_knee=0.1, step_time=0.4,
                  swing_fraction=0.6, knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, stance_knee=0.0,
                  torso_fraction=None, yield_fraction=0.0, start_load=1.0, **_start):
@@ -1369,6 +1409,7 @@ def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     return _table([q1, torso, q3, q4])
 
 
+@_mixed_budget.kept  # D97 (refusefast): built once per mixed plan
 def transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_knee=0.1, stance_knee=0.0,
                  step_time=0.55, swing_fraction=0.65, knee_fraction=0.65, knee_lift=1.2, lift_fraction=0.35,
                  torso_fraction=0.9, dip=0.2, lift=2.0):
@@ -1422,6 +1463,7 @@ def transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     return _table([q1, torso, q3, q4])
 
 
+@_mixed_budget.kept  # D97 (refusefast): built once per mixed plan
 def climb_transit_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, lean=STAIR_DESIGN["lean"],
                        torso_lean=STAIR_DESIGN["torso_lean"], step_time=0.5, swing_fraction=0.65,
                        knee_fraction=0.6, torso_fraction=0.8, knee_lift=0.2, lift_fraction=0.6, dip=0.2,
