@@ -94,7 +94,7 @@ def test_the_short_jump_was_refused_by_every_retry_before_the_jump_retry():
 
 
 #: The retries' budget seed 8's plan needs (D99: the paced 2738, stopped 4671 and jump 2991 simulated steps,
-#: 10400 in all, over the default 7500 for 50 stairs), with a tenth more.
+#: 10400 in all, over the default 7500 for 50 stairs; 9026 new ones with D97's memo), with a tenth more.
 SEED8_BUDGET = 11500
 
 
