@@ -335,12 +335,13 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
         near = [r for r in table if abs(r - own) < 0.0101 and (r < low - 1e-9) == (own < low - 1e-9)]
         for dr in sorted({*near, *((round(prev, 3), round(0.5 * (own + prev), 3)) if prev > 0.0 else ())}
                          - {round(own, 3)}):  # fmt: skip
-            opts = {**model_options(model.name), **stair_design(model.name, dr, tread, bands=False)}
-            reach = opts.pop("reach", 0.0)
-            try:
+            try:  # a neighbour without a design (an own biped's rows more than 1 cm apart, D102): skipped,
+                # as the descents' neighbours are, not the whole staircase refused
+                opts = {**model_options(model.name), **stair_design(model.name, dr, tread, bands=False)}
+                reach = opts.pop("reach", 0.0)
                 out.append(stair_gait(model, rises[j], tread=tread + reach, post_impact=(th, dth),
                                       **opts).reference.tables[1])  # fmt: skip
-            except ValueError:  # no touchdown posture with that shape
+            except ValueError:  # no design there, or no touchdown posture with that shape
                 continue
         # and the transition steps' timings (D55): a climb within a flight whose re-anchored steps
         # all slip or trip from where the one before left it
