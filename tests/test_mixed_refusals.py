@@ -171,3 +171,27 @@ def test_the_slow_staircase_at_tread_042_plans_in_seconds():
     t = time.process_time()
     plan = MS.mixed_staircase_gait(SMALL, (-0.03, 0.065, -0.015, -0.045), 0.42)
     assert len(plan.reference.tables) == 4 and time.process_time() - t < 30.0
+
+
+def test_a_climb_neighbour_without_a_design_is_skipped(monkeypatch):
+    """A climb's neighbouring shapes (the step before's design rise, halfway to it, the rows about its own)
+    where one has no design (an own biped's rows designed more than 1 cm apart, D102) are skipped: the
+    others are still returned, as a descent's neighbours are, instead of the ValueError refusing the plan."""
+    model = SMALL
+    rises, tread = (0.06, 0.08), TREAD
+    design_rises = MS._design_rises(rises, MS._junctions(model.name, tread))
+    designs = [MS.stair_design(model.name, r, tread, bands=False) for r in design_rises]
+    gait = MS._gait(model, rises[1], tread, designs[1], 1)
+    th, dth = gait.theta0, gait.dtheta0  # a plausible post-impact state: the design gait's start
+    full = MS._neighbour_steps(model, rises, tread, design_rises, designs, 1, th, dth, 1.5)
+    real, halfway = MS.stair_design, round(0.5 * (design_rises[0] + design_rises[1]), 3)
+    assert halfway not in MS.tabulated(model.name, tread)  # a shape of its own, no table row
+
+    def missing_halfway(name, rise, *a, **kw):
+        if abs(rise - halfway) < 1e-9:
+            raise ValueError(f"rise {halfway} m falls in a gap of the designs")
+        return real(name, rise, *a, **kw)
+
+    monkeypatch.setattr(MS, "stair_design", missing_halfway)
+    fewer = MS._neighbour_steps(model, rises, tread, design_rises, designs, 1, th, dth, 1.5)
+    assert 0 < len(fewer) < len(full)
