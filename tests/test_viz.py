@@ -123,7 +123,6 @@ def _funcanimation_frame(fig, anim, k, dpi):
     return np.frombuffer(buf.getvalue(), np.uint8).reshape(int(h), int(w), 4)[..., :3]
 
 
-@pytest.mark.filterwarnings("ignore:Animation was deleted")
 def test_animation_frames_are_the_full_draws_pictures(result):
     # The blitted frames (page and overlay once, the moving artists per frame) against full
     # draws of the same figure: measured, 0.1-0.2 % of the pixels differ, by at most two
@@ -139,6 +138,7 @@ def test_animation_frames_are_the_full_draws_pictures(result):
     movie = StickMovie(result, fps=20.0, dpi=dpi)
     assert movie._parts is not None  # the caption's words drawn once (else slower, same picture)
     fig, anim, n = stick_animation(result, fps=20.0)
+    anim._draw_was_started = True  # drawn by hand below: no "deleted without rendering" warning
     assert len(movie) == n
     for k in (0, n // 2, n - 1):
         new, old = movie.frame(k), _funcanimation_frame(fig, anim, k, dpi)
@@ -151,7 +151,6 @@ def test_animation_frames_are_the_full_draws_pictures(result):
     movie.close()
 
 
-@pytest.mark.filterwarnings("ignore:Animation was deleted")
 def test_gif_frames_keep_the_picture_with_one_palette(result, tmp_path):
     from PIL import Image
 
