@@ -40,8 +40,6 @@ JUMP_BUDGET = 100
 #: The step's clean candidates paired (half of them of each kind, as they come), the pair evaluations of
 #: the simplex, its starts.
 PAIR_STARTS, JUMP_EVALS, JUMP_STARTS = 12, 24, 2
-#: Whether the retry's search also has the paced climbs' tier (:mod:`._mixed_climbs`, D82).
-PACED = True
 #: The pairs whose next climb also gets the paced grid (:func:`~bipedlab.gaits._mixed_climbs.paced_climbs`).
 NEXT_PACED = 2
 #: The search stops at a clean pair whose worse score reaches this.
@@ -53,8 +51,6 @@ MAX_JUMP, MAX_STEP_JUMP = 12, 2
 AIM_BEFORE, AIM_WIDER, RETRIES = 2, 2, 6
 
 _searches = [0]
-#: The refusals of the retry's own searches (for the benchmarks: how far each got).
-LOG: list = []
 _step_searches: dict = {}
 #: (step, its start state rounded) -> the next-step tables that made a kept pair clean.
 _KEPT: dict = {}
@@ -115,7 +111,7 @@ def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_tab
     if kept:  # the step after a jump the tier chose: the next steps that made its pair clean
         _PAIRED.update(id(table) for table in kept)
         before = [t for t in (try_table(table) for table in kept) if t[1] is not None]
-    if not near_jump(rises, j) or j not in _AT:
+    if j not in _AT:  # the aims (:func:`aims`) are climbs near a jump only
         return before
     done = _DONE.get(_key(j, th, dth))
     if done is not None:  # searched from this very state by an earlier search of the retry: its outcome
@@ -258,11 +254,11 @@ def aims(rises, furthest, before=None):
 
 def retry(model, rises, tread, refused):
     """The plan of a staircase of climbs searched once more with the jump tier after every other one
-    (and the paced climbs' tier, :data:`PACED`), aimed at the climbs near a jump before the furthest
+    (and the paced climbs' tier, :mod:`._mixed_climbs`), aimed at the climbs near a jump before the furthest
     refusal so far, the aims of each search kept in the next; where a search gets no further, once more
     with the aims :data:`AIM_WIDER` steps further back. The last retry of a staircase of climbs that
     every search before refused. Raises ``refused`` (the refusal of the search before, unchanged) where
-    it too is refused; the retry's own refusals are in :data:`LOG`."""
+    it too is refused."""
     import time
 
     from ..planning.planner import PlanRefused
@@ -285,9 +281,8 @@ def retry(model, rises, tread, refused):
             _searches[0] = 0
             _step_searches.clear()
             try:
-                plan = MS._mixed_search(model, rises, tread, False, paced=PACED, jump=True)
+                plan = MS._mixed_search(model, rises, tread, False, paced=True, jump=True)
             except PlanRefused as again:
-                LOG.append(str(again))
                 f = MT._furthest(again)
                 if f > furthest:
                     furthest, before = f, AIM_BEFORE
