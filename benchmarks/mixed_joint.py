@@ -40,7 +40,7 @@ def _logged_splices(log):
     tried = MP.pair_tried
 
     def pair_tried(model, rises, tread, j, state, try_table, try_next, pairs):
-        b = MB._current[0]
+        b = MB.current()
         s0 = b.spent if b is not None else 0
         rates, nexts = [], [0]
 

@@ -192,6 +192,82 @@ def test_a_build_is_kept_for_its_plan_only_and_read_only():
     assert np.array_equal(fresh.knots, a.knots) and np.array_equal(fresh.coefficients, a.coefficients)
 
 
+def test_the_memo_is_freed_when_its_plan_ends(monkeypatch):
+    """A plan's memo (up to MEMO_BYTES of results, and every build) lives only while its plan is under way:
+    once the plan ends no kept simulation is reachable (its weak reference dies), only the counts stay; the
+    staircase's record of what the retries needed keeps the first refusal's words, not the exception."""
+    import gc
+    import weakref
+
+    kept_results = []
+    real = MB.Budget.keep
+
+    def keep(self, key, outcome):
+        kept_results.extend(weakref.ref(x) for x in outcome if hasattr(x, "impacts"))
+        return real(self, key, outcome)
+
+    monkeypatch.setattr(MB.Budget, "keep", keep)
+    _plan(DEEP, memo=True)
+    b = MB.LAST[0]
+    assert kept_results and b.spent > 0 and b.rebuilt > 0 and sum(b.repeats.values()) > 0  # the counts stay
+    assert not b.memo and b.memo_bytes == 0 and not b.builds
+    gc.collect()
+    assert [r for r in kept_results if r() is not None] == []
+    (needed,) = MB._NEEDED.values()
+    assert needed == (b.spent, str(b.first)) and isinstance(needed[1], str)
+
+
+def test_a_kept_failure_is_raised_again_without_the_frames_it_was_raised_through():
+    """A build that failed is kept without its traceback (which holds every frame it was raised through,
+    and grew with each raise again), and raised again to each caller with only the frames above it."""
+    from bipedlab.gaits import tzafestas as TZ
+
+    plan = MS.mixed_staircase_gait(SMALL, (-0.02, -0.02), TREAD)
+    th, dth = np.array(plan.theta0), np.array(plan.dtheta0)
+
+    def depth(tb):
+        n = 0
+        while tb is not None:
+            n, tb = n + 1, tb.tb_next
+        return n
+
+    depths, words = [], set()
+    with MB.budgeted(None) as b:
+        for _ in range(3):
+            with pytest.raises(ValueError) as e:
+                TZ.descent_step(SMALL, -0.02, th, dth, tread=TREAD, swing_knee=-1.0)
+            depths.append(depth(e.value.__traceback__))
+            words.add(str(e.value))
+        ((ok, kept),) = b.builds.values()
+        assert not ok and kept.__traceback__ is not None  # the last raise's own frames only, until the next
+    assert len(set(depths)) == 1 and len(words) == 1 and b.rebuilt == 2
+
+
+def test_a_state_s_linear_system_is_kept_by_the_model_s_value():
+    """The tzafestas caches of a state's affine map (the static reaction, the lifting step) key the model by
+    value and keep it: a model of another gravity at the same state gets its own map, the one computed
+    afresh, and an equal model's copy the same."""
+    import dataclasses
+
+    from bipedlab.gaits import tzafestas as TZ
+
+    plan = MS.mixed_staircase_gait(SMALL, (-0.02, -0.02), TREAD)
+    th, dth = np.array(plan.theta0), np.array(plan.dtheta0)
+    R = np.eye(len(th))
+    other = dataclasses.replace(SMALL, gravity=9.0)
+    for cache, compute, accels in ((TZ._STATIC_SYSTEMS, TZ._static_system, TZ._static_reaction_accels),
+                                   (TZ._LIFTING_SYSTEMS, TZ._lifting_system, TZ._lifting_accels)):
+        a, b = accels(SMALL, R, th, dth), accels(other, R, th, dth)
+        assert not np.array_equal(a, b)
+        assert any(k[0] is other for k in cache)  # the key keeps the model (its id is never reused)
+        for model in (SMALL, other, dataclasses.replace(other)):
+            got = TZ._kept_system(cache, compute, model, R, th, dth)
+            for x, y in zip(got, compute(model, R, th, dth), strict=True):
+                assert np.array_equal(x, y)
+        cache.clear()
+        np.testing.assert_array_equal(accels(other, R, th, dth), b)  # computed again: the same
+
+
 # -- slow: the costliest refusal measured and the retried plan that spends most -----------------------
 
 

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import copy
 import functools
+import sys
 from collections import OrderedDict
 from contextlib import contextmanager
 from contextvars import ContextVar
@@ -362,12 +363,14 @@ def kept(build):
             b.rebuilt += 1
             if hit[0]:
                 return _fresh(hit[1])
-            raise hit[1]
+            raise hit[1].with_traceback(None)  # its traceback would grow with each raise (and keep frames)
         try:
             out = build(*args, **kwargs)
         except _BUILD_FAILURES as e:
+            # kept, and raised, without the frames it was raised through (the builder's, which it would
+            # hold while kept; each raise again would add its own): e itself, hence no "from"
             b.builds[key] = (False, e)
-            raise
+            raise e.with_traceback(None)  # noqa: B904
         _freeze(out, set())
         b.builds[key] = (True, out)
         return out
@@ -418,9 +421,20 @@ def budgeted(limit):
         yield b
     finally:
         _CURRENT.reset(token)
+        # the memo is the plan's only (up to MEMO_BYTES of results and every build): freed as it ends, the
+        # counts kept (LAST holds the last plan's Budget for the benchmark and the tests)
+        b.memo.clear()
+        b.memo_bytes = 0
+        b.builds.clear()
+        # and its searches' refusals kept without the frames they were raised through (each search's, its
+        # candidates' results with them); the words stay. Not the refusal this plan raises: the caller's.
+        raised = sys.exc_info()[1]
+        for e in (b.first, *(s["refusal"] for s in b.searches)):
+            if e is not None and e is not raised:
+                e.with_traceback(None)
 
 
-#: (model, rises, tread) -> (the retries' steps a cached plan needed, the plain search's refusal): D97
+#: (model, rises, tread) -> (the retries' steps a cached plan needed, the plain search's refusal's words): D97
 #: (refusefast). ``mixed_staircase._mixed_plan`` and ``_mixed_climbs.climb_plan`` cache a plan by staircase,
 #: whatever budget found it; the count is deterministic, so a plan whose retries spent S steps is found
 #: under any budget >= S and refused under any smaller one, with the plain search's refusal and the clause
@@ -435,7 +449,8 @@ def found(model, rises, tread, b):
     if b.searches and b.parent is None:
         if len(_NEEDED) >= 4096:  # bounded: the oldest go (a plan then found again costs its search)
             _NEEDED.pop(next(iter(_NEEDED)))
-        _NEEDED[(model, tuple(rises), float(tread))] = (b.spent, b.first)
+        # the refusal's words only (spent_refusal formats it): not the exception, its traceback and frames
+        _NEEDED[(model, tuple(rises), float(tread))] = (b.spent, None if b.first is None else str(b.first))
 
 
 def needed(model, rises, tread, limit):

@@ -214,8 +214,7 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
         if left <= 10:
             break
         x0 = np.asarray(x0, float)
-        simplex = np.vstack([x0] + [x0 + np.eye(len(x0))[n] * max(0.05 * abs(x0[n]), 0.02)
-                                    for n in range(len(x0))])  # fmt: skip
+        simplex = MT._simplex(x0)
         try:
             minimize(objective, x0, method="Nelder-Mead",
                      options=dict(maxfev=left, initial_simplex=simplex, xatol=1e-4, fatol=1e-4))  # fmt: skip
@@ -256,14 +255,11 @@ def next_searched(model, rises, tread, designs, j, near, try_next):
     from . import stair_designs as SD
 
     out, best = [], -10.0
-    done = set()
+    searched = 0  # the transitions searched after (each of near's is its own: pair() builds it afresh)
     for _, s_alone, t, nxt in sorted(near, key=lambda n: -n[0]):
-        if len(done) >= NEXT_SEARCHED:
+        if searched >= NEXT_SEARCHED:
             break
-        key = id(t[0])
-        if key in done:
-            continue
-        done.add(key)
+        searched += 1
         th, dth = nxt.theta, nxt.dtheta
         build, starts = MT._parametrised(model, rises, tread, designs, j + 1, th, dth, "descent", SD)
         clean = []
@@ -299,8 +295,7 @@ def next_searched(model, rises, tread, designs, j, near, try_next):
             if clean or NEXT_EVALS - evals[0] <= 10:
                 break
             x0 = np.asarray(starts[i], float)
-            simplex = np.vstack([x0] + [x0 + np.eye(len(x0))[n] * max(0.05 * abs(x0[n]), 0.02)
-                                        for n in range(len(x0))])  # fmt: skip
+            simplex = MT._simplex(x0)
             try:
                 minimize(objective, x0, method="Nelder-Mead",
                          options=dict(maxfev=NEXT_EVALS - evals[0], initial_simplex=simplex, xatol=1e-4,
@@ -311,7 +306,7 @@ def next_searched(model, rises, tread, designs, j, near, try_next):
             clean.sort(key=lambda c: -c[0])
             best = max(best, clean[0][0])
             out.append((min(s_alone, clean[0][0]), t, [c[1] for c in clean]))
-    NEXT_FOUND.append((j, len(done), len(out), best))
+    NEXT_FOUND.append((j, searched, len(out), best))
     return out
 
 

@@ -293,13 +293,21 @@ def searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, out
         if left <= 10:
             break
         x0 = np.asarray(starts[i], float)
-        simplex = np.vstack([x0] + [x0 + np.eye(len(x0))[n] * max(0.05 * abs(x0[n]), 0.02)
-                                    for n in range(len(x0))])  # fmt: skip
+        simplex = _simplex(x0)
         minimize(lambda x: -score(x), x0, method="Nelder-Mead",
                  options=dict(maxfev=left, initial_simplex=simplex, xatol=1e-4, fatol=1e-4))  # fmt: skip
         if found and max(s for s, _ in found) >= SEARCH_ENOUGH:
             break
     return [t for _, t in sorted(found, key=lambda f: -f[0])[:4]]
+
+
+def _simplex(x0):
+    """The initial simplex of a Nelder-Mead search from ``x0`` (of the searched tier here, the cross tier's
+    pairs and its next descents, :mod:`._mixed_cross`): ``x0`` and one vertex per parameter, that one moved
+    by 5 % of its value, at least 0.02."""
+    import numpy as np
+
+    return np.vstack([x0] + [x0 + np.eye(len(x0))[n] * max(0.05 * abs(x0[n]), 0.02) for n in range(len(x0))])
 
 
 def _kind(rises, j):

@@ -701,7 +701,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
                 kept = (r, _clean_margin(r, rises, tread, k, w), None)
             except _FAILURES as e:  # a candidate that cannot be walked from this state (D67): not clean
-                kept = (None, None, e)
+                kept = (None, None, e.with_traceback(None))  # kept (D97) without the frames it held
             _mixed_budget.keep(key, kept)
         if kept[2] is not None:
             errors.append(kept[2])
@@ -870,7 +870,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 try:
                     kept = (_first_unplanned(model, rises, tread, first, terrain, plan), None)
                 except _FAILURES as e:  # the whole plan's walk cannot be simulated (D67)
-                    kept = (None, e)
+                    kept = (None, e.with_traceback(None))  # kept (D97) without its frames
                 _mixed_budget.keep(key, kept)
             bad, e = kept
             if e is not None:

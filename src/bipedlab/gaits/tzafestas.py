@@ -345,8 +345,24 @@ def _free_accel(model, R, theta, dtheta, ddz):
     return Rinv @ np.concatenate(([ddx], ddz))
 
 
-#: (model, R, theta, dtheta) -> (model, f0, J) of :func:`_static_reaction_accels` (at most ~256 states).
+#: (model, R, theta, dtheta) -> (f0, J) of :func:`_static_reaction_accels` (at most ~256 states).
 _STATIC_SYSTEMS: dict = {}
+
+
+def _kept_system(cache, compute, model, R, theta, dtheta):
+    """``compute(model, R, theta, dtheta)`` (an affine map of the output accelerations at a state), kept in
+    ``cache`` by the model (a frozen dataclass: hashed and compared by value, and kept alive by the key) and
+    the bytes of R and the state, at most ~256 states (then the cache starts afresh). The value found or
+    made is returned as it is, not read back from ``cache`` (another thread may clear it meanwhile)."""
+    r, th, dth = (np.asarray(x, float) for x in (R, theta, dtheta))  # for the key only: compute gets them
+    key = (model, r.shape, r.tobytes(), th.tobytes(), dth.tobytes())
+    got = cache.get(key)
+    if got is None:
+        got = compute(model, R, theta, dtheta)
+        if len(cache) > 256:
+            cache.clear()
+        cache[key] = got
+    return got
 
 
 def _static_reaction_accels(model, R, theta, dtheta, load=1.0):
@@ -361,21 +377,22 @@ def _static_reaction_accels(model, R, theta, dtheta, load=1.0):
     """
     # D97 (refusefast): the affine map kept per state (the same numbers): a mixed plan builds dozens of
     # re-anchored descents (paces, shapes, drawn steps) from each post-impact state
-    key = (id(model), R.tobytes(), np.asarray(theta, float).tobytes(), np.asarray(dtheta, float).tobytes())
-    if key not in _STATIC_SYSTEMS:
-        eng = model.engine
-        n = R.shape[0] - 1
-        f0 = eng.ground_reaction(theta, dtheta, ddtheta=_free_accel(model, R, theta, dtheta, np.zeros(n)))
-        J = np.empty((2, n))
-        for k in range(n):
-            ddth = _free_accel(model, R, theta, dtheta, np.eye(n)[k])
-            J[:, k] = eng.ground_reaction(theta, dtheta, ddtheta=ddth) - f0
-        if len(_STATIC_SYSTEMS) > 256:
-            _STATIC_SYSTEMS.clear()
-        _STATIC_SYSTEMS[key] = (model, f0, J)  # the model kept with it: its id stays its own
-    _, f0, J = _STATIC_SYSTEMS[key]
+    f0, J = _kept_system(_STATIC_SYSTEMS, _static_system, model, R, theta, dtheta)
     target = np.array([0.0, load * model.total_mass * model.gravity])
     return np.linalg.lstsq(J, target - f0, rcond=None)[0]
+
+
+def _static_system(model, R, theta, dtheta):
+    """(f0, J): the ground reaction (fx, fy) at the state, affine in the output accelerations z'' (f0 at
+    z'' = 0, J its columns per output; Chevallereau eq. (11)-(14))."""
+    eng = model.engine
+    n = R.shape[0] - 1
+    f0 = eng.ground_reaction(theta, dtheta, ddtheta=_free_accel(model, R, theta, dtheta, np.zeros(n)))
+    J = np.empty((2, n))
+    for k in range(n):
+        ddth = _free_accel(model, R, theta, dtheta, np.eye(n)[k])
+        J[:, k] = eng.ground_reaction(theta, dtheta, ddtheta=ddth) - f0
+    return f0, J
 
 
 def _lifting_static_accels(model, R, theta, dtheta, lift=2.0):
@@ -408,7 +425,7 @@ def _lifting_system(model, R, theta, dtheta):
     return f0, np.column_stack([rows(np.eye(n)[k]) - f0 for k in range(n)])
 
 
-#: (model, theta, dtheta) -> the reaction's and the swing foot's affine map of the output accelerations
+#: (model, R, theta, dtheta) -> the reaction's and the swing foot's affine map of the output accelerations
 #: (:func:`_lifting_accels`): a transition step's candidates all start at one state.
 _LIFTING_SYSTEMS: dict = {}
 
@@ -416,12 +433,7 @@ _LIFTING_SYSTEMS: dict = {}
 def _lifting_accels(model, R, theta, dtheta, lift=2.0):
     """:func:`_lifting_static_accels`, its linear system kept per start state (the same numbers): a mixed
     staircase tries a dozen transition steps from each post-impact state, which differ in ``lift``."""
-    key = (id(model), R.tobytes(), np.asarray(theta, float).tobytes(), np.asarray(dtheta, float).tobytes())
-    if key not in _LIFTING_SYSTEMS:
-        if len(_LIFTING_SYSTEMS) > 256:
-            _LIFTING_SYSTEMS.clear()
-        _LIFTING_SYSTEMS[key] = _lifting_system(model, R, theta, dtheta)
-    f0, J = _LIFTING_SYSTEMS[key]
+    f0, J = _kept_system(_LIFTING_SYSTEMS, _lifting_system, model, R, theta, dtheta)
     target = np.array([0.0, model.total_mass * model.gravity, lift])
     return np.linalg.lstsq(J, target - f0, rcond=None)[0]
 
@@ -1030,17 +1042,13 @@ def _start_stair_table(*args, **kwargs):
     (every float by its hex, so 0.0 is not -0.0), its arrays read-only: it does not depend on
     ``post_impact``, and a mixed plan's re-anchored climbs (D48, D82) build thousands of gaits of one design
     whose starting step is the same (D97 (refusefast): a third of their build)."""
-
-    def exact(x):
-        return tuple(exact(v) for v in x) if isinstance(x, tuple) else float(x).hex()
-
-    key = (exact(args), tuple(sorted((k, exact(v)) for k, v in kwargs.items())))
+    key = (_mixed_budget._exact(args), _mixed_budget._exact(kwargs))  # exact: each float by its hex, typed
     table = _START_TABLES.get(key)
     if table is None:
         table = _stair_table(*args, **kwargs)
         table.knots.flags.writeable = table.coefficients.flags.writeable = False  # shared by every caller
         if len(_START_TABLES) >= 256:
-            _START_TABLES.pop(next(iter(_START_TABLES)))
+            _START_TABLES.pop(next(iter(_START_TABLES), None), None)
         _START_TABLES[key] = table
     return copy.copy(table)  # its own object (a candidate may be told apart by identity), the arrays shared
 
