@@ -33,7 +33,7 @@ Not kept: the searched tier's simplex (``_mixed_transit``'s ``score``, which dra
 The budget's state is a context variable (:func:`current`): each thread has its own plan under way, and a
 plan inside a plan's search has a :class:`Budget` of its own whose draws count against the outer one's
 too. The memo lives and dies with its plan: nothing is shared between plans or threads, and when the plan
-ends its memo and builds are freed (its counts stay; D102 (memofix)).
+ends its memo and builds are freed (its counts stay; D103 (memofix)).
 """
 
 from __future__ import annotations
@@ -140,7 +140,7 @@ class Budget:
 #: The most bytes of simulated results one plan keeps (D97): a one-step result of tzafestas-small is ~78 kB,
 #: so ~13 000 of them, about what a refused 50-stair plan simulates (plain search and retries); a longer one
 #: forgets the least recently recalled. Per plan under way, so per planning thread (n threads planning at
-#: once: up to n of these); freed when the plan ends (:func:`budgeted`, D102 (memofix)).
+#: once: up to n of these); freed when the plan ends (:func:`budgeted`, D103 (memofix)).
 MEMO_BYTES = 1 << 30
 
 #: Whether a plan keeps its one-step simulations for its later searches (D97 (refusefast)); False: each
