@@ -32,13 +32,15 @@ Not kept: the searched tier's simplex (``_mixed_transit``'s ``score``, which dra
 
 The budget's state is a context variable (:func:`current`): each thread has its own plan under way, and a
 plan inside a plan's search has a :class:`Budget` of its own whose draws count against the outer one's
-too. The memo lives and dies with its plan: nothing is shared between plans or threads.
+too. The memo lives and dies with its plan: nothing is shared between plans or threads, and when the plan
+ends its memo and builds are freed (its counts stay; D104 (memofix)).
 """
 
 from __future__ import annotations
 
 import copy
 import functools
+import sys
 from collections import OrderedDict
 from contextlib import contextmanager
 from contextvars import ContextVar
@@ -137,7 +139,8 @@ class Budget:
 
 #: The most bytes of simulated results one plan keeps (D97): a one-step result of tzafestas-small is ~78 kB,
 #: so ~13 000 of them, about what a refused 50-stair plan simulates (plain search and retries); a longer one
-#: forgets the least recently recalled.
+#: forgets the least recently recalled. Per plan under way, so per planning thread (n threads planning at
+#: once: up to n of these); freed when the plan ends (:func:`budgeted`, D104 (memofix)).
 MEMO_BYTES = 1 << 30
 
 #: Whether a plan keeps its one-step simulations for its later searches (D97 (refusefast)); False: each
@@ -362,12 +365,14 @@ def kept(build):
             b.rebuilt += 1
             if hit[0]:
                 return _fresh(hit[1])
-            raise hit[1]
+            raise hit[1].with_traceback(None)  # its traceback would grow with each raise (and keep frames)
         try:
             out = build(*args, **kwargs)
         except _BUILD_FAILURES as e:
+            # kept, and raised, without the frames it was raised through (the builder's, which it would
+            # hold while kept; each raise again would add its own): e itself, hence no "from"
             b.builds[key] = (False, e)
-            raise
+            raise e.with_traceback(None)  # noqa: B904
         _freeze(out, set())
         b.builds[key] = (True, out)
         return out
@@ -418,9 +423,20 @@ def budgeted(limit):
         yield b
     finally:
         _CURRENT.reset(token)
+        # the memo is the plan's only (up to MEMO_BYTES of results and every build): freed as it ends, the
+        # counts kept (LAST holds the last plan's Budget for the benchmark and the tests)
+        b.memo.clear()
+        b.memo_bytes = 0
+        b.builds.clear()
+        # and its searches' refusals kept without the frames they were raised through (each search's, its
+        # candidates' results with them); the words stay. Not the refusal this plan raises: the caller's.
+        raised = sys.exc_info()[1]
+        for e in (b.first, *(s["refusal"] for s in b.searches)):
+            if e is not None and e is not raised:
+                e.with_traceback(None)
 
 
-#: (model, rises, tread) -> (the retries' steps a cached plan needed, the plain search's refusal): D97
+#: (model, rises, tread) -> (the retries' steps a cached plan needed, the plain search's refusal's words): D97
 #: (refusefast). ``mixed_staircase._mixed_plan`` and ``_mixed_climbs.climb_plan`` cache a plan by staircase,
 #: whatever budget found it; the count is deterministic, so a plan whose retries spent S steps is found
 #: under any budget >= S and refused under any smaller one, with the plain search's refusal and the clause
@@ -435,7 +451,8 @@ def found(model, rises, tread, b):
     if b.searches and b.parent is None:
         if len(_NEEDED) >= 4096:  # bounded: the oldest go (a plan then found again costs its search)
             _NEEDED.pop(next(iter(_NEEDED)))
-        _NEEDED[(model, tuple(rises), float(tread))] = (b.spent, b.first)
+        # the refusal's words only (spent_refusal formats it): not the exception, its traceback and frames
+        _NEEDED[(model, tuple(rises), float(tread))] = (b.spent, None if b.first is None else str(b.first))
 
 
 def needed(model, rises, tread, limit):
