@@ -67,16 +67,70 @@ def _key(j, th, dth):
     return (j, tuple(np.round(np.asarray(th, float), 9)), tuple(np.round(np.asarray(dth, float), 9)))
 
 
-def paired(t):
+def paired(t, ids=None):
     """Whether the plan's candidate ``t`` ((table, result, margin)) is one the tier found in a clean pair
-    (or the step after it that made the pair clean)."""
-    return id(t[0]) in _PAIRED
+    (or the step after it that made the pair clean). ``ids``: a pair tier's own ids (default this tier's,
+    :data:`_PAIRED`; the jump tier's, :mod:`._mixed_jump`, D99)."""
+    return id(t[0]) in (_PAIRED if ids is None else ids)
 
 
-def wanted(j):
+def wanted(j, at=None):
     """Whether the retry's search designs step j with the tier even where it has clean candidates: a change
-    of sign the retry aims at (:data:`_AT`), or the step after one (where the kept next steps come in)."""
-    return j in _AT or j - 1 in _AT
+    of sign the retry aims at (``at``, default :data:`_AT`; a pair tier's own aims), or the step after one
+    (where the kept next steps come in)."""
+    at = _AT if at is None else at
+    return j in at or j - 1 in at
+
+
+def _simplex_search(objective, starts, evals, enough):
+    """The Nelder-Mead of a pair search (this tier's and the jump tier's, :mod:`._mixed_jump`): from each
+    of ``starts`` in turn (the initial simplex :func:`~bipedlab.gaits._mixed_transit._simplex`), minimising
+    ``objective`` (minus the pair score) within ``evals`` evaluations in all (a start with 10 or fewer left
+    is not run), stopped where ``enough()`` holds after an evaluation. Returns the objective's values, one
+    per evaluation (none where ``enough()`` already holds)."""
+    from scipy.optimize import minimize
+
+    from . import _mixed_transit as MT
+
+    seen = []
+    if enough():
+        return seen
+
+    class _Enough(Exception):
+        pass
+
+    def counted(x):
+        seen.append(objective(x))
+        if enough():
+            raise _Enough  # a clean pair good enough: the simplex stops here
+        return seen[-1]
+
+    for x0 in starts:
+        left = evals - len(seen)
+        if left <= 10:
+            break
+        x0 = np.asarray(x0, float)
+        try:
+            minimize(counted, x0, method="Nelder-Mead",
+                     options=dict(maxfev=left, initial_simplex=MT._simplex(x0), xatol=1e-4,
+                                  fatol=1e-4))  # fmt: skip
+        except _Enough:
+            break
+    return seen
+
+
+def _keep(model, j, found, kept, ids):
+    """The steps j of the four best clean pairs of ``found`` ((pair score, tried step, [next table])), best
+    first; each one's next tables kept in ``kept`` under the state it leaves (:func:`_key` of step j + 1) and
+    its table's id added to ``ids`` (a pair tier's :data:`_KEPT` and :data:`_PAIRED`)."""
+    out = []
+    for _, t, nexts in sorted(found, key=lambda f: -f[0])[:4]:
+        imp = t[1].impacts[0]
+        th2, dth2 = model.relabel(imp.theta, imp.dtheta_plus)
+        kept[_key(j + 1, th2, dth2)] = nexts
+        ids.add(id(t[0]))
+        out.append(t)
+    return out
 
 
 def is_change(rises, j):
@@ -196,42 +250,14 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
         # a start's pair is good enough, or no start's transition is clean (the pair's search starts from
         # a clean transition: the transition alone was searched by the second search's searched tier)
         scored = []
-    from scipy.optimize import minimize
-
-    _seen = []  # the objective's values, one per pair evaluation of the simplex
-
-    class _Enough(Exception):
-        pass
-
-    def objective(x):
-        _seen.append(-pair(x))
-        if found and max(f[0] for f in found) >= CROSS_ENOUGH:
-            raise _Enough  # a clean pair good enough: the simplex stops here
-        return _seen[-1]
-
-    for _, x0 in scored[:CROSS_STARTS]:
-        left = CROSS_EVALS - len(_seen)
-        if left <= 10:
-            break
-        x0 = np.asarray(x0, float)
-        simplex = MT._simplex(x0)
-        try:
-            minimize(objective, x0, method="Nelder-Mead",
-                     options=dict(maxfev=left, initial_simplex=simplex, xatol=1e-4, fatol=1e-4))  # fmt: skip
-        except _Enough:
-            break
+    # the objective's values, one per pair evaluation of the simplex
+    _seen = _simplex_search(lambda x: -pair(x), [x0 for _, x0 in scored[:CROSS_STARTS]], CROSS_EVALS,
+                            lambda: found and max(f[0] for f in found) >= CROSS_ENOUGH)  # fmt: skip
     best = max([-10.0] + [-o for o in _seen])
     SEARCHED.append((j, len(_seen), best, len(found), opening))
     if not found and rises[j] < 0.0 and rises[j + 1] < 0.0:  # D100 (cross2): no clean pair; the descent
         found += next_searched(model, rises, tread, designs, j, near, try_next)  # after it searched instead
-    out = []
-    for _, t, nexts in sorted(found, key=lambda f: -f[0])[:4]:
-        imp = t[1].impacts[0]
-        th2, dth2 = model.relabel(imp.theta, imp.dtheta_plus)
-        _KEPT[_key(j + 1, th2, dth2)] = nexts
-        _PAIRED.add(id(t[0]))
-        out.append(t)
-    return out
+    return _keep(model, j, found, _KEPT, _PAIRED)
 
 
 #: D100 (cross2): where the pair search finds no clean pair onto a descent, the descent after the transition

@@ -28,7 +28,13 @@ for bit (docs/decisions.md D99 (jumpclimb)).
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
+
+from ._mixed_cross import _keep, _key, _simplex_search
+from ._mixed_cross import paired as _paired
+from ._mixed_cross import wanted as _wanted
 
 #: The tier's name in the plan's ``tiers_order`` (tried after every other one).
 TIER = "jump"
@@ -67,10 +73,6 @@ JUMPED: list = []
 SEARCHED: list = []
 
 
-def _key(j, th, dth):
-    return (j, tuple(np.round(np.asarray(th, float), 9)), tuple(np.round(np.asarray(dth, float), 9)))
-
-
 def is_jump(rises, j):
     """Whether step j (onto ``rises[j]``) is a climb after a climb that changes the rise by :data:`JUMP`."""
     return (j >= 1 and rises[j] > 0.0 and rises[j - 1] > 0.0
@@ -84,14 +86,12 @@ def near_jump(rises, j):
             and (is_jump(rises, j) or is_jump(rises, j + 1)))  # fmt: skip
 
 
-def paired(t):
-    """Whether the plan's candidate ``t`` ((table, result, margin)) is one the tier found in a clean pair."""
-    return id(t[0]) in _PAIRED
-
-
-def wanted(j):
-    """Whether the retry's search designs step j with the tier even where it has clean candidates."""
-    return j in _AT or j - 1 in _AT
+#: Whether the plan's candidate ``t`` ((table, result, margin)) is one the tier found in a clean pair
+#: (:func:`~bipedlab.gaits._mixed_cross.paired`, this tier's :data:`_PAIRED`).
+paired = partial(_paired, ids=_PAIRED)
+#: Whether the retry's search designs step j with the tier even where it has clean candidates (a jump it
+#: aims at or the step after one: :func:`~bipedlab.gaits._mixed_cross.wanted`, this tier's :data:`_AT`).
+wanted = partial(_wanted, at=_AT)
 
 
 def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_table, try_next):
@@ -198,45 +198,19 @@ def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_tab
         SEARCHED.append((j, 0, -10.0, 0))
         _DONE[_key(j, th, dth)] = tried
         return before + tried
-    seen = []
-    if not enough():
-        from scipy.optimize import minimize
 
-        class _Enough(Exception):
-            pass
+    def objective(x):
+        try:
+            t = try_table(build(x))
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+            return 10.0  # no step built: found unchanged, so the search is not yet enough
+        return 10.0 if t[1] is None else -pair(t, scored(t))
 
-        def objective(x):
-            try:
-                t = try_table(build(x))
-            except (ValueError, ArithmeticError, np.linalg.LinAlgError):
-                seen.append(10.0)
-                return 10.0
-            seen.append(10.0 if t[1] is None else -pair(t, scored(t)))
-            if enough():
-                raise _Enough
-            return seen[-1]
-
-        for _, x0 in sorted((p for p in pairs if p[1] is not None), key=lambda p: -p[0])[:JUMP_STARTS]:
-            left = JUMP_EVALS - len(seen)
-            if left <= 10:
-                break
-            x0 = np.asarray(x0, float)
-            simplex = np.vstack([x0] + [x0 + np.eye(len(x0))[n] * max(0.05 * abs(x0[n]), 0.02)
-                                        for n in range(len(x0))])  # fmt: skip
-            try:
-                minimize(objective, x0, method="Nelder-Mead",
-                         options=dict(maxfev=left, initial_simplex=simplex, xatol=1e-4, fatol=1e-4))
-            except _Enough:
-                break
+    x0s = [p[1] for p in sorted((p for p in pairs if p[1] is not None), key=lambda p: -p[0])[:JUMP_STARTS]]
+    seen = _simplex_search(objective, x0s, JUMP_EVALS, enough)
     best = max([-10.0] + [p[0] for p in pairs] + [-o for o in seen])
     SEARCHED.append((j, len(pairs) + len(seen), best, len(found)))
-    out = []
-    for _, t, nexts in sorted(found, key=lambda f: -f[0])[:4]:
-        imp = t[1].impacts[0]
-        th2, dth2 = model.relabel(imp.theta, imp.dtheta_plus)
-        _KEPT[_key(j + 1, th2, dth2)] = nexts
-        _PAIRED.add(id(t[0]))
-        out.append(t)
+    out = _keep(model, j, found, _KEPT, _PAIRED)
     _DONE[_key(j, th, dth)] = out
     return before + out  # also the steps a pair before it kept (a pair of their own)
 

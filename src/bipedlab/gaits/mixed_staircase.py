@@ -726,6 +726,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                    *(_mixed_transit.TIERS if posed else ()),
                    *((_mixed_cross.TIER,) if cross else ()),  # D91 (lowcross): the cross tier, last
                    *((_mixed_jump.TIER,) if jump else ()))  # D99 (jumpclimb): the jump tier, after it
+    # the tiers searched with the step after (their own aims, kept next steps and paired steps)
+    paired_tiers = (*((_mixed_cross,) if cross else ()), *((_mixed_jump,) if jump else ()))
 
     def walk(k, state, tables, ctx, rate=None, place=None, tiers=None):
         """Step k - 1's clean candidates, best support margin first (with ``rate``: the arrival's stance
@@ -742,8 +744,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         used = set()
         for tier in tiers_order:
             done = good and not (tier == "deep" and deep and all(hasty(t[1]) for t in good))  # D81: brake
-            done = done and not (tier == _mixed_cross.TIER and _mixed_cross.wanted(k - 1))  # D91: a pair
-            done = done and not (tier == _mixed_jump.TIER and _mixed_jump.wanted(k - 1))  # D99: a jump's pair
+            # D91/D99: a change of sign's or a jump's pair is searched even where the step has clean ones
+            done = done and not any(tier == m.TIER and m.wanted(k - 1) for m in paired_tiers)
             if tier == "paced":  # D82 (mixclimb): a climb after a climb, also where the clean ones land off
                 from ._mixed_climbs import paced_wanted
 
@@ -825,10 +827,9 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 else:
                     x = seen[-1][0] - seen[-1][1] / FALL_STRIDE
 
-        if cross and any(_mixed_cross.paired(t) for t in good):  # D91 (lowcross): the paired steps alone
-            return [t for t in good if _mixed_cross.paired(t)], last, used
-        if jump and any(_mixed_jump.paired(t) for t in good):  # D99 (jumpclimb): the paired jumps alone
-            return [t for t in good if _mixed_jump.paired(t)], last, used
+        for m in paired_tiers:  # D91 (lowcross), D99 (jumpclimb): the paired steps alone
+            if any(m.paired(t) for t in good):
+                return [t for t in good if m.paired(t)], last, used
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
                           + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
