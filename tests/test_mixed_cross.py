@@ -103,26 +103,30 @@ def test_a_plan_the_second_search_finds_is_not_the_cross_retry_s():
     MS._mixed_plan.cache_clear()
 
 
-# -- D100 (cross2): MIXED_REGION's descents to -0.045 m (re-measured on main after D89-D91) -----------------
-#: The region's descents before D100 (D73): the widened part is what lies below it.
-OLD_MIXED_DEEPEST = -0.04
+# -- D100 (cross2): MIXED_REGION's descents to -0.045 m (re-measured after D89-D91); -0.05 m since D104 ------
+#: The region's descents before D100 (D73) and before D104 (region3, D100's): the widened parts lie below.
+OLD_MIXED_DEEPEST, D100_MIXED_DEEPEST = -0.04, -0.045
+#: The region D100 set (its staircases below are drawn in it, as they were verified).
+D100_REGION = ((-0.045, -0.01), (0.05, 0.10))
 
 
 def test_the_flights_of_both_signs_draw_into_the_widened_descents():
     """The 50-step flights of seeds 0-9 (test_mixed_staircase.py's slow BOTH_SIGNS_50, which walks them all)
-    draw below the region before D100 at most seeds, so that test verifies the widened part."""
+    draw below D100's region at most seeds (and below D73's at all), so that test verifies the widened part
+    (D104 (region3): descents to -0.05 m)."""
     (dlo, dhi), (ulo, uhi) = MS.MIXED_REGION[(SMALL.name, 362)]
-    assert dlo == -0.045 and (ulo, uhi) == (0.05, 0.10)
+    assert dlo == -0.05 and (ulo, uhi) == (0.05, 0.10)
     deepest = [min(MS.random_staircase(SMALL.name, TREAD, 50, seed=s, sign=0)) for s in range(10)]
-    assert all(d >= dlo for d in deepest)
-    assert sum(d < OLD_MIXED_DEEPEST for d in deepest) >= 6 and min(deepest) < dlo + 0.001
+    assert all(d >= dlo for d in deepest) and all(d < OLD_MIXED_DEEPEST for d in deepest)
+    assert sum(d < D100_MIXED_DEEPEST for d in deepest) >= 6 and min(deepest) < dlo + 0.001
 
 
 @pytest.mark.parametrize("seed", [0, 9])
 def test_a_change_of_sign_from_the_widened_descents_walks(seed):
-    """Seed 0's first 6 stairs climb 0.096 m out of a -0.045 m stair, seed 9's descend -0.044 m after a
-    0.099 m climb: both below the region before D100, each walked clean on the trajectory."""
-    rises = MS.random_staircase(SMALL.name, TREAD, 6, seed=seed, sign=0)
+    """Seed 0's first 6 stairs (drawn in D100's region) climb 0.096 m out of a -0.045 m stair, seed 9's
+    descend -0.044 m after a 0.099 m climb: both below the region before D100, each walked clean on the
+    trajectory."""
+    rises = MS.random_staircase(SMALL.name, TREAD, 6, seed=seed, sign=0, region=D100_REGION)
     assert any((a > 0) != (b > 0) and min(a, b) < OLD_MIXED_DEEPEST  # a change of sign at a widened descent
                for a, b in zip(rises, rises[1:], strict=False))  # fmt: skip
     _margins_positive(_check_walk(_mixed(rises), rises))

@@ -1011,9 +1011,15 @@ BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
 #: 10 (seed 2), climbs from 0.01 m 8 of 10 (seeds 6, 8): not widened; D100 (cross2), re-measured after
 #: D89-D91: descents to -0.045 m at all ten (so -0.045 m since), to -0.0475 m 9 of 10, to -0.05 m 8 of 10;
 #: climbs to 0.105 m all ten, to 0.11 m 9 of 10, but both widenings together 9 of 10 (seed 0: the climbs'
-#: limit kept at 0.10 m); climbs from 0.01 or 0.02 m 7 of 10).
+#: limit kept at 0.10 m); climbs from 0.01 or 0.02 m 7 of 10); D104 (region3), re-measured with D97's memo
+#: (the retries' budget counting only new simulations): descents to -0.05 m with climbs to 0.10 m at all
+#: ten (seeds 2 and 8 by the transit and deep retries, 6874 and 7316 new steps of the 7500: within 8 and
+#: 2.5 % of the budget; plan 1.7-28.4 s of CPU) and 100 steps at seeds 0-3 (seed 0: 11169 of 15000), so
+#: -0.05 m since; climbs to 0.11 m with descents to -0.045 m all ten at 50 steps but 100 steps not at seed 2
+#: (step 94, budget), and with descents to -0.05 m 9 of 10 (seed 9, step 4, budget): the climbs kept at
+#: 0.10 m.
 MIXED_REGION: dict = {
-    ("tzafestas-small", 362): ((-0.045, -0.01), (0.05, 0.10)),
+    ("tzafestas-small", 362): ((-0.05, -0.01), (0.05, 0.10)),
 }
 
 
