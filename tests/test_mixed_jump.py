@@ -9,30 +9,14 @@ foot never below the staircase.
 
 import pytest
 
-from bipedlab.control.computed_torque import ComputedTorque
 from bipedlab.gaits import _mixed_climbs as MC
 from bipedlab.gaits import _mixed_jump as MJ
 from bipedlab.gaits import mixed_staircase as MS
-from bipedlab.gaits import stair_designs as SD
 from bipedlab.planning import PlanRefused
-from bipedlab.sim import simulate
-from bipedlab.sim.simulate import InitialState
-from bipedlab.terrain import Staircase
+from test_mixed_cross import _margins_positive, _walk  # the cross tier's walk, as the walk walks it
 from test_stair_designs import SMALL, TREAD, _check_walk
 
 NAME = "tzafestas-small"
-
-
-def _margins_positive(m):
-    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
-
-
-def _walk(plan, rises):
-    """The plan walked as ``bipedlab walk`` walks it (computed torque on the exact model, mu = 0.66)."""
-    ct = ComputedTorque(SMALL, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
-    return simulate(SMALL, ct, initial=InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0)),
-                    terrain=Staircase(rises=rises, tread=TREAD, start=0.2), steps=len(rises), mu=SD.MU,
-                    contact="record")  # fmt: skip
 
 
 def test_jumps_and_the_climbs_the_retry_aims_at():
