@@ -303,8 +303,8 @@ def searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, out
 
 def _simplex(x0):
     """The initial simplex of a Nelder-Mead search from ``x0`` (of the searched tier here, the cross tier's
-    pairs and its next descents, :mod:`._mixed_cross`): ``x0`` and one vertex per parameter, that one moved
-    by 5 % of its value, at least 0.02."""
+    pairs and its next descents, :mod:`._mixed_cross`, and the jump tier's, :mod:`._mixed_jump`): ``x0``
+    and one vertex per parameter, that one moved by 5 % of its value, at least 0.02."""
     import numpy as np
 
     return np.vstack([x0] + [x0 + np.eye(len(x0))[n] * max(0.05 * abs(x0[n]), 0.02) for n in range(len(x0))])
