@@ -299,3 +299,18 @@ def test_the_retried_plan_that_spends_most_is_found_under_the_default_budget_and
     assert 0 < b.spent <= b.limit == MB.limit_for(50)
     assert 3 * b.limit >= 4 * b.spent  # the budget leaves a third more than it spends (D89's rule)
     _check_walk(_mixed(rises), rises)
+
+
+def test_the_retries_logs_keep_only_their_latest_entries():
+    """The retries' module logs (for the benchmarks) are bounded: a sweep's worker plans thousands of
+    staircases, and a list appended at every retried plan grew without end."""
+    from collections import deque
+
+    from bipedlab.gaits import _mixed_cross as MX
+    from bipedlab.gaits import _mixed_jump as MJ
+    from bipedlab.gaits import _mixed_transit as MT
+
+    logs = {"RETRIED": MT.RETRIED, "CROSSED": MX.CROSSED, "cross SEARCHED": MX.SEARCHED,
+            "NEXT_FOUND": MX.NEXT_FOUND, "JUMPED": MJ.JUMPED, "jump SEARCHED": MJ.SEARCHED}  # fmt: skip
+    for name, log in logs.items():
+        assert isinstance(log, deque) and log.maxlen == MT.LOG_LENGTH, name

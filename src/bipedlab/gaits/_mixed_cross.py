@@ -32,7 +32,11 @@ bit for bit. Every simulation goes through the plan's ``step`` closure (counted 
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
+
+from ._mixed_transit import LOG_LENGTH
 
 #: The tier's name in the plan's ``tiers_order`` (tried after every other one).
 TIER = "cross"
@@ -57,10 +61,10 @@ _KEPT: dict = {}
 _PAIRED: set = set()
 #: The changes of sign the retry's search designs with the tier (:func:`retry`).
 _AT: set = set()
-#: (rises, "planned" or "refused", CPU seconds) of each retry this process ran (for the benchmarks).
-CROSSED: list = []
+#: (rises, "planned" or "refused", CPU seconds) of the latest LOG_LENGTH retries (for the benchmarks).
+CROSSED: deque = deque(maxlen=LOG_LENGTH)
 #: (step, pair evaluations, the best pair score, clean pairs found) of each joint search (for the benchmarks).
-SEARCHED: list = []
+SEARCHED: deque = deque(maxlen=LOG_LENGTH)
 
 
 def _key(j, th, dth):
@@ -267,7 +271,7 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
 #: shape at three paces.
 NEXT_SEARCHED, NEXT_EVALS, NEXT_STARTS = 3, 100, 2
 #: (step, transitions searched after, clean next steps found, the best next score) of each such search.
-NEXT_FOUND: list = []
+NEXT_FOUND: deque = deque(maxlen=LOG_LENGTH)
 
 
 def next_searched(model, rises, tread, designs, j, near, try_next):

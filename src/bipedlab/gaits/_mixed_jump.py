@@ -28,6 +28,7 @@ for bit (docs/decisions.md D99 (jumpclimb)).
 
 from __future__ import annotations
 
+from collections import deque
 from functools import partial
 
 import numpy as np
@@ -35,6 +36,7 @@ import numpy as np
 from ._mixed_cross import _keep, _key, _simplex_search
 from ._mixed_cross import paired as _paired
 from ._mixed_cross import wanted as _wanted
+from ._mixed_transit import LOG_LENGTH
 
 #: The tier's name in the plan's ``tiers_order`` (tried after every other one).
 TIER = "jump"
@@ -67,10 +69,10 @@ _PAIRED: set = set()
 _DONE: dict = {}
 #: The jumps the retry's search designs with the tier.
 _AT: set = set()
-#: (rises, "planned" or "refused", CPU seconds) of each retry this process ran (for the benchmarks).
-JUMPED: list = []
+#: (rises, "planned" or "refused", CPU seconds) of the latest LOG_LENGTH retries (for the benchmarks).
+JUMPED: deque = deque(maxlen=LOG_LENGTH)
 #: (step, pair evaluations, best pair score, clean pairs found) of each search (for the benchmarks).
-SEARCHED: list = []
+SEARCHED: deque = deque(maxlen=LOG_LENGTH)
 
 
 def is_jump(rises, j):

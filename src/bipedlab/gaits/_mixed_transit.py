@@ -29,6 +29,8 @@ Each candidate is simulated and checked by the plan exactly as its own candidate
 
 from __future__ import annotations
 
+from collections import deque
+
 #: The tiers a refused plan's second search adds, tried in this order after the plan's own (D83).
 TIERS = ("posed", "searched")
 #: The paces (times the design's step time) of the posed tier's descents after a transition step.
@@ -180,10 +182,12 @@ MAX_SEARCHES, MAX_STEP_SEARCHES = 16, 2
 _searches = [0]
 _step_searches: dict = {}
 #: How many searches :func:`retry` runs at most.
+#: The most entries the retries' logs keep (the latest): a sweep's process plans thousands of staircases.
+LOG_LENGTH = 256
 RETRIES = 4
 #: (rises, "planned" or "refused", second searches run[, the furthest refusal]) of each retry this process
-#: ran (for the benchmarks).
-RETRIED: list = []
+#: ran (for the benchmarks; the latest :data:`LOG_LENGTH`).
+RETRIED: deque = deque(maxlen=LOG_LENGTH)
 #: The search stops at a clean step whose score (the worst margin, :func:`step_score`) reaches this.
 SEARCH_ENOUGH = 0.1
 #: The least clearance (m) of the swing foot over the staircase (its height above the tread below it)
