@@ -181,6 +181,27 @@ def next_tables(model, rises, tread, designs, j, r, state):
     return nxt, tables
 
 
+def scored_next(model, rises, tread, j, tables, nxt, try_next, enough, good):
+    """The best :func:`~bipedlab.gaits._mixed_transit.step_score` of step j + 1's candidate ``tables``, each
+    simulated from ``nxt`` by ``try_next`` (-3.0 where none simulates); the clean ones appended to ``good``
+    as (score, table), stopping at the first whose score reaches ``enough`` (the rest are not needed). The
+    pair score of the cross and jump tiers (:mod:`._mixed_jump`)."""
+    from . import _mixed_transit as MT
+
+    best = -3.0
+    for table in tables:
+        r2, m2 = try_next(table, nxt)
+        if r2 is None:
+            continue
+        s2 = MT.step_score(model, r2, rises, tread, j + 2)
+        best = max(best, s2)
+        if s2 > 0.0 and m2 is not None:  # m2: the plan's step() margin, None unless clean
+            good.append((s2, table))
+            if s2 >= enough:
+                break
+    return best
+
+
 def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_table, try_next):
     """Step j (a change of sign) searched with the step after it, from its post-impact state ``th, dth``
     (``state``: its InitialState): the tried transitions as ``try_table(table)`` returns them ((table,
@@ -224,19 +245,8 @@ def cross_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_ta
             nxt, tables = next_tables(model, rises, tread, designs, j + 1, t[1], state)
         except (ValueError, ArithmeticError, np.linalg.LinAlgError):
             return -3.0
-        s_alone = s
-        best, good = -3.0, []
-        for table in tables:
-            r2, m2 = try_next(table, nxt)
-            if r2 is None:
-                continue
-            s2 = MT.step_score(model, r2, rises, tread, j + 2)
-            best = max(best, s2)
-            if s2 > 0.0 and m2 is not None:  # m2: the plan's step() margin, None unless clean
-                good.append((s2, table))
-                if s2 >= CROSS_ENOUGH:  # enough: the rest of the next step's candidates are not needed
-                    break
-        s = min(s, best)
+        s_alone, good = s, []
+        s = min(s, scored_next(model, rises, tread, j, tables, nxt, try_next, CROSS_ENOUGH, good))
         near.append((s, s_alone, t, nxt))
         if good:
             good.sort(key=lambda g: -g[0])

@@ -137,28 +137,16 @@ def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_tab
             nxt, tables = MX.next_tables(model, rises, tread, designs, j + 1, t[1], state)
         except (ValueError, ArithmeticError, np.linalg.LinAlgError):
             return -3.0
-        best, good = -3.0, []
-
-        def tried(tables):
-            nonlocal best
-            for table in tables:
-                r2, m2 = try_next(table, nxt)
-                if r2 is None:
-                    continue
-                s2 = MT.step_score(model, r2, rises, tread, j + 2)
-                best = max(best, s2)
-                if s2 > 0.0 and m2 is not None:
-                    good.append((s2, table))
-                    if s2 >= JUMP_ENOUGH:
-                        return
-
-        tried(tables)
+        good = []
+        best = MX.scored_next(model, rises, tread, j, tables, nxt, try_next, JUMP_ENOUGH, good)
         if not good and rises[j + 1] > 0.0 and paced_left[0] > 0:
             # the next climb's own pace and fall searched at the jump's state too (D82's grid: 10 % of pace
             # moves a low climb's landing 5-6 cm), for the first few jumps whose next step is not clean
             paced_left[0] -= 1
             try:
-                tried(MC.paced_climbs(model, rises[j + 1], tread, designs[j + 1], nxt.theta, nxt.dtheta))
+                paced = MC.paced_climbs(model, rises[j + 1], tread, designs[j + 1], nxt.theta, nxt.dtheta)
+                again = MX.scored_next(model, rises, tread, j, paced, nxt, try_next, JUMP_ENOUGH, good)
+                best = max(best, again)
             except (ValueError, ArithmeticError, np.linalg.LinAlgError):
                 pass
         s = min(s, best)
