@@ -149,7 +149,8 @@ def test_walk_on_a_listed_staircase_walks_every_stair_by_default():
     assert steps(*listed) == 5
     assert steps(*listed, "--steps", "3") == 3
     assert steps("--terrain", "stairs", "--stair-height", "0.08") == 20  # a uniform flight: the default
-    assert steps("--stair-height", "0.03,0.07") == 20  # flat ground: the rises are not a staircase walked
+    with pytest.raises(ValueError, match="--stair-height is an option of terrain stairs"):
+        steps("--stair-height", "0.03,0.07")  # flat ground: a stairs flag is refused, not ignored (D111)
     from bipedlab.config import parse_settings  # a config file's table (or Python's) the same way
 
     assert parse_settings({"terrain": "stairs", "stair_height": [0.05, 0.06, -0.02]}).scenario.steps == 3

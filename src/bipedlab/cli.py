@@ -83,6 +83,13 @@ def cmd_models(args) -> int:
     n = model.n_links
     theta = _floats(args.state, "--state") if args.state else np.zeros(n)
     dtheta = _floats(args.rates, "--rates") if args.rates else np.zeros(n)
+    for flag, values in (("--state", theta), ("--rates", dtheta)):
+        if values.shape != (n,):  # named as the option, with the model's coordinates
+            names = ", ".join(model.angle_names)
+            print(f"bipedlab: error: {flag} must hold {n} numbers ({model.name}'s {names}), "
+                  f"got {values.size}",
+                  file=sys.stderr)  # fmt: skip
+            return 2
     try:
         D = model.mass_matrix(theta, args.stance)
         G = model.gravity_vector(theta, args.stance)
@@ -316,10 +323,11 @@ def _walk_settings(args):
     from .terrain_registry import options as terrain_options
 
     fields = set(Scenario.fields())
-    for name in terrain_options():
+    for name, opt in terrain_options().items():
         value = getattr(args, _TERRAIN_DEST + name, None)
         if value is None:
             continue
+        _check_terrain_flag(opt, value, table.get("terrain", "flat"))
         if name in fields:
             table[name] = value
         else:
@@ -330,9 +338,40 @@ def _walk_settings(args):
             own = table.get("gait_options")
             table["gait_options"] = {**(own if isinstance(own, dict) else {}), flag: True}
     merged = config.parse_settings(table)
+    _check_stair_flags(args, merged.scenario)
     if loaded is None:
         return merged
     return config.WalkSettings(merged.scenario, merged.out, loaded.source, loaded.table)
+
+
+def _check_terrain_flag(opt, value, terrain) -> None:
+    """A terrain's flag given for a walk on another terrain (``--stair-height 0.05`` on flat ground)
+    is refused, naming the flag and the terrain it belongs to: the walk would otherwise ignore it
+    (a stair field) or name a ``terrain_options`` key the user never wrote. Its value is checked
+    first, so that a bad value is named as such."""
+    from .terrain_registry import owners
+
+    opt.validate(value)
+    mine = owners(opt.name)
+    if not isinstance(terrain, str) or terrain in mine:
+        return
+    from .terrain_registry import terrain_names
+
+    if terrain not in terrain_names():
+        return  # an unknown terrain: the scenario names it and the known ones
+    raise ValueError(f"{opt.flag} is an option of terrain {', '.join(mine)}, and this walk's terrain is "
+                     f"{terrain!r} (add --terrain {mine[0]})")  # fmt: skip
+
+
+def _check_stair_flags(args, scenario) -> None:
+    """``--landing-feedback`` and ``--robust-design`` belong to the stair gait: elsewhere they are
+    refused naming the flag, the gait and the terrain (not by the gait's factory's keyword error)."""
+    for flag in ("landing_feedback", "robust_design"):
+        if getattr(args, flag, False) and scenario.gait_name() != "tzafestas-stairs":
+            raise ValueError(
+                f"--{flag.replace('_', '-')} is for stairs (--terrain stairs, gait tzafestas-stairs), not "
+                f"gait {scenario.gait_name()!r} on terrain {scenario.terrain!r}"
+            )
 
 
 def _print_walk_summary(s: dict, out=None) -> None:
@@ -442,11 +481,24 @@ def cmd_walk(args) -> int:
         print(
             f"bipedlab: the walk ended early ({r.status.name.lower()}) after {r.n_steps} steps at "
             f"t = {r.duration:.3f} s: {r.message} The outputs up to that point are in {out}/."
-            + (f" ({note[len('note: '):]})" if note else ""),
+            + (f" ({note[len('note: '):]})" if note else "") + _pd_hint(settings.scenario),
             file=sys.stderr,
         )
         return 1
     return 0
+
+
+#: The control period local PD's literal gains need (Tzafestas §4.2; docs/reproductions/tzafestas.md).
+PD_PERIOD = 2e-5
+
+
+def _pd_hint(scenario) -> str:
+    """For local PD at the default sampling, which ends every walk at once: the period it needs."""
+    if scenario.controller != "pd" or scenario.control_period <= PD_PERIOD:
+        return ""
+    return (f" (local PD at the literal gains K_P = lambda^2, K_D = 2 lambda (Tzafestas §4.2) needs a "
+            f"control period of about {PD_PERIOD:g} s; this walk's is {scenario.control_period:g} s: "
+            f"try --control-period {PD_PERIOD:g})")  # fmt: skip
 
 
 #: Namespace prefix of the terrains' options (their flags come from bipedlab.terrain_registry).
@@ -531,7 +583,10 @@ def _add_walk_parser(sub) -> None:
         "corners in the objective, where one is tabulated (docs/planner.md, \"The torso corners\")",
     )  # fmt: skip
     p.add_argument("--uncertainty", type=float, help="plant perturbation E (0.45 = 45 %%), Tzafestas 4.4")
-    p.add_argument("--pattern", help="perturbation pattern (default heavy)")
+    from .models.uncertainty import PATTERNS
+
+    p.add_argument("--pattern", help=f"perturbation pattern ({', '.join(PATTERNS)}; default heavy; random "
+                   "needs --seed)")  # fmt: skip
     p.add_argument("--seed", type=int, help="seed of the random pattern and of any noise")
     p.add_argument("--terrain", help=f"terrain ({', '.join(scenario.terrain_names())}); default flat")
     for name, opt in terrain_options().items():
@@ -543,7 +598,8 @@ def _add_walk_parser(sub) -> None:
     p.add_argument("--duration", type=float, help="simulated seconds (instead of --steps)")
     p.add_argument(
         "--mu", type=float,
-        help="friction coefficient of the contact monitor (default 0.66; infinite for yang-kneeless)",
+        help="friction coefficient of the contact monitor (default 0.66; infinite for yang-kneeless and "
+        "compass-gait; inf: infinite friction)",
     )  # fmt: skip
     p.add_argument(
         "--control-period", dest="control_period", type=float,

@@ -288,7 +288,8 @@ class Scenario:
     steps, duration
         Stop after this many steps or seconds (duration wins when both are given).
     mu : float, None or "auto"
-        Friction coefficient of the contact monitor (None: infinite friction). ``"auto"`` (the
+        Friction coefficient of the contact monitor (None, or ``math.inf``, which is stored as
+        None: infinite friction; ``--mu inf`` and ``mu = inf`` in a TOML file). ``"auto"`` (the
         default): the model's (0.66, Chevallereau §VI; None for Yang's biped, whose paper
         assumes the stance foot never slips), resolved when the scenario is made.
     control_period : float
@@ -358,6 +359,8 @@ class Scenario:
             check.positive("duration", self.duration)
         if self.steps is None and self.duration is None:
             raise ValueError("give steps or duration")
+        if _is_infinite_friction(self.mu):  # --mu inf, mu = inf in TOML: the monitor's None
+            object.__setattr__(self, "mu", None)
         if self.mu is not None:
             check.positive("mu", self.mu)
         check.positive("control_period", self.control_period)
@@ -377,7 +380,7 @@ class Scenario:
         if c_models is not None and _models.base_of(self.model) not in c_models:
             raise ValueError(
                 f"controller {self.controller!r} does not drive model {self.model!r} (it drives "
-                f"{', '.join(c_models)}; for {self.model} use {_controllers_for(self.model)})"
+                f"{', '.join(c_models)}; for {self.model} {_controllers_for(self.model)})"
             )
         gait = self.gait_name()
         terrains = gait_terrains(gait)
@@ -492,10 +495,12 @@ class Scenario:
         for name in reversed(list(_GAITS)):
             if self.terrain in gait_terrains(name) and _walks(name, self.model):
                 return name
-        walks = sorted(t for g in _GAITS if _walks(g, self.model) for t in gait_terrains(g))
+        own = {g: gait_terrains(g) for g in _GAITS if _walks(g, self.model)}
+        walks = sorted(dict.fromkeys(t for terrains in own.values() for t in terrains))
+        gaits = ", ".join(f"{g} ({'/'.join(t)})" for g, t in own.items()) or "none"
         raise ValueError(
             f"no registered gait walks model {self.model!r} on terrain {self.terrain!r} (it walks on: "
-            f"{', '.join(dict.fromkeys(walks)) or 'nothing'}); gaits: {', '.join(gait_names())}"
+            f"{', '.join(walks) or 'nothing'}; its gaits: {gaits})"
         )
 
     def gait_plan(self, *, cache: bool = True) -> GaitPlan:
@@ -588,7 +593,12 @@ _NUMBER_OR_TABLE_FIELDS = _FLOAT_FIELDS | _INT_FIELDS | _TABLE_FIELDS
 def _controllers_for(model: str) -> str:
     base = _models.base_of(model)
     names = [c for c in _CONTROLLERS if controller_scope(c)[0] is None or base in controller_scope(c)[0]]
-    return ", ".join(names) or "none"
+    return "use " + ", ".join(names) if names else "no registered controller drives it"
+
+
+def _is_infinite_friction(mu) -> bool:
+    """+inf as a friction coefficient: no friction limit, the contact monitor's ``mu=None``."""
+    return isinstance(mu, float | int | np.floating) and not isinstance(mu, bool) and mu == float("inf")
 
 
 def _walks(gait: str, model: str) -> bool:

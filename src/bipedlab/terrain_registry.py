@@ -271,10 +271,16 @@ def stair_height(value):
 def parse_rises(text):
     """``--stair-height`` text: one rise, or a comma-separated list (a mixed staircase)."""
     parts = [p.strip() for p in str(text).split(",")]
-    try:
-        rises = tuple(float(p) for p in parts)
-    except ValueError:
-        raise ValueError(f"expected a rise or comma-separated rises (m), got {text!r}") from None
+    rises = []
+    for k, part in enumerate(parts):
+        try:
+            rises.append(float(part))
+        except ValueError:
+            what = "is empty" if not part else f"is {part!r}, not a number"
+            where = f"entry {k + 1} of {len(parts)}" if len(parts) > 1 else "the rise"
+            raise ValueError(f"expected a rise or comma-separated rises (m), got {text!r}: {where} "
+                             f"{what}") from None  # fmt: skip
+    rises = tuple(rises)
     return rises if len(rises) > 1 else rises[0]
 
 

@@ -1,0 +1,122 @@
+"""``bipedlab walk`` just outside its envelope, as a new user tries it (D111, docs/guide/command-line.md
+"What a walk outside the envelope says"): each case is refused before any work, exit 2, with one line
+naming the option and the value, or walks and says how it ended."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from bipedlab.cli import _pd_hint, _walk_settings, build_parser, main
+from bipedlab.config import parse_settings
+from bipedlab.scenario import Scenario
+from bipedlab.terrain_registry import parse_rises
+
+
+def cli(capsys, *args):
+    """(exit code, stderr) of ``bipedlab ARGS`` in this process."""
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as exc:  # argparse's usage errors
+        code = exc.code
+    return code, capsys.readouterr().err
+
+
+def refused(code, err, *words):
+    assert code == 2, err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and "error" in lines[0] and "Traceback" not in err, err
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+
+
+def settings(*argv):
+    return _walk_settings(build_parser().parse_args(["walk", *map(str, argv)])).scenario
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--slope", "0.05"], ["--slope is an option of terrain slope", "terrain is 'flat'",
+                           "add --terrain slope"]),
+    (["--stair-height", "0.05"], ["--stair-height is an option of terrain stairs", "add --terrain stairs"]),
+    (["--terrain", "slope", "--stair-count", "4"], ["--stair-count is an option of terrain stairs",
+                                                     "terrain is 'slope'"]),
+    (["--terrain", "stairs", "--bump-amplitude", "0.02"], ["--bump-amplitude is an option of terrain bumps"]),
+    # the value is named first when it is bad whatever the terrain
+    (["--stair-tread", "0"], ["stair_tread must be a positive finite number, got 0.0"]),
+    (["--slope", "nan"], ["slope must be a finite number, got nan"]),
+    (["--landing-feedback"], ["--landing-feedback is for stairs", "gait 'tzafestas' on terrain 'flat'"]),
+    (["--terrain", "slope", "--robust-design"], ["--robust-design is for stairs", "gait 'planned'"]),
+])  # fmt: skip
+def test_a_flag_of_another_terrain_or_gait_is_refused_naming_it(tmp_path, capsys, no_work, args, words):
+    code, err = cli(capsys, "walk", "--steps", "2", "--quiet", "--out", tmp_path / "o", *args)
+    refused(code, err, *words)
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """The walk itself must not start: every case here is refused at the boundary."""
+    import importlib
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the walk started")
+
+    monkeypatch.setattr(importlib.import_module("bipedlab.walk"), "walk", refuse)  # the module
+
+
+def test_the_terrain_of_a_config_file_owns_the_flag(tmp_path):
+    cfg = tmp_path / "w.toml"
+    cfg.write_text('terrain = "slope"\nsteps = 2\n')
+    assert settings("--config", cfg, "--slope", "0.03").terrain_options == {"slope": 0.03}
+    assert settings("--terrain", "stairs", "--stair-height", "-0.03").stair_height == -0.03
+
+
+def test_mu_inf_is_infinite_friction_everywhere():
+    """``--mu inf`` (and ``mu = inf`` in TOML) was refused as "must be a positive finite number",
+    leaving no way to ask for the friction-free contact the papers' constructions use."""
+    assert Scenario(mu=math.inf).mu is None and Scenario(mu=math.inf) == Scenario(mu=None)
+    assert settings("--mu", "inf", "--steps", "2").mu is None
+    import tomllib
+
+    assert parse_settings(tomllib.loads("mu = inf\nsteps = 2\n")).scenario.mu is None
+    for bad in (-math.inf, math.nan, 0.0):
+        with pytest.raises(ValueError, match="mu must be a positive finite number"):
+            Scenario(mu=bad)
+
+
+@pytest.mark.parametrize("text, words", [
+    ("0.05,,0.06", "entry 2 of 3 is empty"),
+    ("0.05,0.06,", "entry 3 of 3 is empty"),
+    ("0.05,x", "entry 2 of 2 is 'x', not a number"),
+    ("ten", "the rise is 'ten', not a number"),
+])  # fmt: skip
+def test_a_malformed_rise_list_names_its_entry(text, words):
+    with pytest.raises(ValueError, match="expected a rise or comma-separated rises") as exc:
+        parse_rises(text)
+    assert words in str(exc.value)
+    assert parse_rises(" 0.05 , -0.02 ") == (0.05, -0.02)  # spaces are fine
+
+
+def test_models_state_of_the_wrong_size_names_the_option(capsys):
+    code, err = cli(capsys, "models", "tzafestas-small", "--state", "1,2")
+    refused(code, err, "--state must hold 5 numbers", "theta1", "got 2")
+    code, err = cli(capsys, "models", "rabbit", "--rates", "1,2,3,4,5,6")
+    refused(code, err, "--rates must hold 5 numbers", "got 6")
+
+
+def test_a_model_on_a_terrain_none_of_its_gaits_walks_names_its_gaits(tmp_path, capsys):
+    code, err = cli(capsys, "walk", "--model", "rabbit", "--terrain", "stairs", "--out", tmp_path)
+    refused(code, err, "it walks on: flat; its gaits: chevallereau-path (flat))")
+    assert "posture" not in err  # not every registered gait: the model's
+
+
+def test_local_pd_at_the_default_period_ends_with_the_period_it_needs(tmp_path, capsys):
+    """``--controller pd`` at the default 2 ms lifts off at t = 0.004 s (Tzafestas §4.2's gains need
+    ~2e-5 s); the refusal now says so, where before it only said "reduce vertical accelerations"."""
+    assert _pd_hint(Scenario()) == "" and _pd_hint(Scenario(controller="pd", control_period=2e-5)) == ""
+    code, err = cli(capsys, "walk", "--controller", "pd", "--steps", "1", "--no-animation", "--quiet",
+                    "--out", tmp_path / "pd")  # fmt: skip
+    assert code == 1 and "the walk ended early (liftoff)" in err, err
+    assert "try --control-period 2e-05" in err and "this walk's is 0.002 s" in err
+    assert (tmp_path / "pd" / "summary.json").exists()  # its data kept
