@@ -58,7 +58,7 @@ def test_models_bad_input(capsys):
     assert main(["models", "nao"]) == 2
     assert "unknown model 'nao'" in capsys.readouterr().err
     assert main(["models", "rabbit", "--state", "0,0"]) == 2
-    assert "theta must have shape (5,)" in capsys.readouterr().err
+    assert "--state must hold 5 numbers" in capsys.readouterr().err  # the option named (D111)
 
 
 def test_console_script_runs():

@@ -120,3 +120,23 @@ def test_local_pd_at_the_default_period_ends_with_the_period_it_needs(tmp_path, 
     assert code == 1 and "the walk ended early (liftoff)" in err, err
     assert "try --control-period 2e-05" in err and "this walk's is 0.002 s" in err
     assert (tmp_path / "pd" / "summary.json").exists()  # its data kept
+
+
+def test_a_study_that_misses_its_acceptance_says_so_with_its_exit_1(tmp_path, capsys, monkeypatch):
+    """``bipedlab study yang-adaptive --quick`` exits 1 (Yang's 10x acceptance is not met: its notes
+    say why); the output listed the rows and nothing said what the 1 meant."""
+    from bipedlab.studies import StudyResult, base
+
+    def toy(quick, out, progress):
+        res = StudyResult("toy-missed", "a study whose check fails")
+        res.add("answer", 42.0, 41.0)
+        res.notes.append("the answer is off by one.")
+        res.passed = False
+        return res
+
+    base.names()  # the study modules imported first, so that the toy is removed after
+    monkeypatch.setitem(base._REGISTRY, "toy-missed", base.Study("toy-missed", "toy", "none", toy))
+    code, err = cli(capsys, "study", "toy-missed", "--out", tmp_path)
+    assert code == 1
+    assert err.strip() == ("bipedlab: study toy-missed did not meet its acceptance checks (exit 1): "
+                           "the answer is off by one.")  # fmt: skip

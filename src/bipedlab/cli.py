@@ -234,6 +234,10 @@ def cmd_study(args) -> int:
         print(f"{name}: {len(res.rows)} rows -> {out or 'out/' + name}/results.json")
         for row in res.rows:
             print(f"  {row.quantity:<48} paper {row.paper!s:>10}  ours {row.ours!s:>10} {row.unit}")
+        if res.passed is False:  # exit 1 said why: the study's acceptance and its own notes
+            why = " ".join(str(n) for n in res.notes) or "see the rows above"
+            print(f"bipedlab: study {name} did not meet its acceptance checks (exit 1): {why}",
+                  file=sys.stderr)  # fmt: skip
         failed += res.passed is False
     return 1 if failed else 0
 
