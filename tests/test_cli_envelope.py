@@ -140,3 +140,16 @@ def test_a_study_that_misses_its_acceptance_says_so_with_its_exit_1(tmp_path, ca
     assert code == 1
     assert err.strip() == ("bipedlab: study toy-missed did not meet its acceptance checks (exit 1): "
                            "the answer is off by one.")  # fmt: skip
+
+
+def test_a_walk_that_ends_early_is_told_in_the_command_s_words():
+    """The simulator's advice "pass contact='record'" is a Python argument no walk option sets."""
+    from bipedlab.cli import _for_the_command
+    from bipedlab.sim.result import Status
+
+    told = {s: _for_the_command(s.message) for s in Status}
+    assert not any("ass contact=" in m for m in told.values())
+    assert "or run it from Python with Scenario.run(contact='record') to continue" in told[Status.LIFTOFF]
+    slipped = told[Status.SLIPPED]
+    assert slipped.startswith("The stance foot would slip") and "Raise `mu` (--mu)" in slipped
+    assert told[Status.FELL] == Status.FELL.message  # nothing to say differently

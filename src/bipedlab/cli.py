@@ -484,12 +484,26 @@ def cmd_walk(args) -> int:
         r = done.result
         print(
             f"bipedlab: the walk ended early ({r.status.name.lower()}) after {r.n_steps} steps at "
-            f"t = {r.duration:.3f} s: {r.message} The outputs up to that point are in {out}/."
+            f"t = {r.duration:.3f} s: {_for_the_command(r.message)} The outputs up to that point are in "
+            f"{out}/."
             + (f" ({note[len('note: '):]})" if note else "") + _pd_hint(settings.scenario),
             file=sys.stderr,
         )
         return 1
     return 0
+
+
+def _for_the_command(message: str) -> str:
+    """A status message in the command's words: the simulator's advice to "pass contact='record'" is
+    an argument of the Python API that no walk option sets, so it is said as such."""
+    import re
+
+    def say(match):
+        run = "run" if match.group(1) == "p" else "Run"
+        return f"{run} it from Python with Scenario.run(contact='record')"
+
+    message = re.sub(r"([Pp])ass contact='record'", say, message)
+    return message.replace("Raise `mu`", "Raise `mu` (--mu)")
 
 
 #: The control period local PD's literal gains need (Tzafestas §4.2; docs/reproductions/tzafestas.md).
