@@ -153,3 +153,20 @@ def test_a_walk_that_ends_early_is_told_in_the_command_s_words():
     slipped = told[Status.SLIPPED]
     assert slipped.startswith("The stance foot would slip") and "Raise `mu` (--mu)" in slipped
     assert told[Status.FELL] == Status.FELL.message  # nothing to say differently
+
+
+def test_a_profile_too_long_to_tabulate_is_refused_in_a_readable_number(capsys, tmp_path):
+    """``--bump-start 1e300`` printed a 300-digit point count and asked to "raise resolution", a setting
+    the command does not have."""
+    from bipedlab.terrain import MAX_TABLE_POINTS, HeightFunction
+
+    code, err = cli(capsys, "walk", "--terrain", "bumps", "--bump-start", "1e300", "--steps", "2",
+                    "--quiet", "--out", tmp_path / "o")  # fmt: skip
+    refused(code, err, "terrain table of about 1e+303 points (x from -2 to 1e+300 m every 0.001 m)",
+            "is too large (at most 5e+06)")  # fmt: skip
+    assert len(err) < 300
+    res = 0.5  # exact in binary: the largest table still made, and one point more refused
+    table = HeightFunction(lambda x: 0 * x, 0.0, (MAX_TABLE_POINTS - 1) * res, res).packed()
+    assert table.size == 4 + MAX_TABLE_POINTS  # [kind, x_min, resolution, count, heights...]
+    with pytest.raises(ValueError, match="is too large"):
+        HeightFunction(lambda x: 0 * x, 0.0, MAX_TABLE_POINTS * res, res)

@@ -178,6 +178,10 @@ class Slope(AbstractTerrain):
         return np.array([SLOPE, self.start, self.slope])
 
 
+#: The most points a :class:`HeightFunction` tabulates (40 MB of heights).
+MAX_TABLE_POINTS = 5_000_000
+
+
 @dataclass(frozen=True)
 class HeightFunction(AbstractTerrain):
     """A user profile y = f(x), tabulated on [x_min, x_max] at ``resolution`` (m).
@@ -199,9 +203,12 @@ class HeightFunction(AbstractTerrain):
         res = check.positive("terrain resolution", self.resolution)
         if hi <= lo:
             raise ValueError(f"terrain x_max ({hi}) must exceed x_min ({lo})")
-        count = int(math.ceil((hi - lo) / res)) + 1
-        if count > 5_000_000:
-            raise ValueError(f"terrain table of {count} points is too large; raise resolution")
+        span = (hi - lo) / res  # a float first: x_max = 1e300 would make a 300-digit int of it
+        if not span <= MAX_TABLE_POINTS - 1:  # the table is ceil(span) + 1 points
+            raise ValueError(f"terrain table of about {span + 1:.3g} points (x from {lo:g} to {hi:g} m every "
+                             f"{res:g} m) is too large (at most {MAX_TABLE_POINTS:.0e}): shorten the "
+                             "profile's range or raise its resolution")  # fmt: skip
+        count = int(math.ceil(span)) + 1
         xs = lo + res * np.arange(count)
         try:
             ys = np.asarray(self.function(xs), dtype=float)
