@@ -220,7 +220,7 @@ def test_a_registered_terrain_is_usable_by_scenario_cli_and_config(raised_floor,
     assert "floor_level must be a finite number" in capsys.readouterr().err
     assert main(["walk", "--floor-level", "0.1", "--quiet", "--out", str(tmp_path / "y")]) == 2
     err = capsys.readouterr().err
-    assert "terrain_options key 'floor_level' is not an option of terrain 'flat'" in err
+    assert "--floor-level is an option of terrain raised-floor, and this walk's terrain is 'flat'" in err
     cfg = tmp_path / "c.toml"
     cfg.write_text('terrain = "raised-floor"\nsteps = 1\n[terrain_options]\nfloor_levl = 0.1\n')
     assert main(["walk", "--config", str(cfg), "--quiet", "--out", str(tmp_path / "z")]) == 2
