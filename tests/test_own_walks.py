@@ -71,6 +71,20 @@ def assert_clean_on_its_trajectory(r, steps, mu=0.66):
     assert ok.sum() > 100 and np.all(fn[ok] > 0.0) and np.all(np.abs(ft[ok]) < mu * fn[ok])
 
 
+def _counted(monkeypatch):
+    """Every simulation from here on counted (Scenario.run and bipedlab walk call bipedlab.sim.simulate)."""
+    import bipedlab.sim
+
+    calls, real = [], bipedlab.sim.simulate
+
+    def simulate(*args, **kwargs):
+        calls.append(kwargs.get("contact", "stop"))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(bipedlab.sim, "simulate", simulate)
+    return calls
+
+
 # -- flat ground --------------------------------------------------------------------------------------
 def test_a_copy_that_slips_at_its_bases_settings_walks_at_the_nearest_that_holds(tmp_path):
     m = models.load(slipper(tmp_path))
@@ -114,10 +128,13 @@ def test_no_flat_setting_is_refused_naming_what_fails_and_the_cli_exits_2(tmp_pa
     assert not (out / "summary.json").exists() and small is models.get("tzafestas-small")
 
 
-def test_the_cli_walks_the_slipping_copy_at_the_settings_it_names(tmp_path, capsys):
+def test_the_cli_walks_the_slipping_copy_at_the_settings_it_names(tmp_path, capsys, monkeypatch):
+    """... and walks the search's clean walk at them, not simulating it again (D110 (ownreuse))."""
     p = slipper(tmp_path)
     out = tmp_path / "w"
+    calls = _counted(monkeypatch)
     code = main(["walk", "--model", str(p), "--steps", "20", "--no-animation", "--quiet", "--out", str(out)])
+    assert len(calls) == 2  # the base's settings (a slip), the first grid point (clean: the walk)
     err = capsys.readouterr().err
     assert code == 0, err
     s = json.loads((out / "summary.json").read_text())
@@ -127,22 +144,98 @@ def test_the_cli_walks_the_slipping_copy_at_the_settings_it_names(tmp_path, caps
 
 
 # -- the check before the walk ------------------------------------------------------------------------
-def test_a_walk_that_would_fail_is_refused_before_it_naming_the_step_and_the_limit(tmp_path, capsys):
-    """The slipping copy at its base's settings, asked explicitly (gait options given: no search), and at a
-    friction below what its walk needs: refused before the walk (exit 2), naming the step and mu."""
+def test_bipedlabs_own_settings_that_fail_are_refused_before_the_walk(tmp_path, capsys):
+    """The slipping copy at a friction below what its walk needs, flat ground's settings bipedlab's own (no
+    gait options): refused before the walk (exit 2), naming mu, nothing written."""
     p = slipper(tmp_path)
-    m = models.load(p)
-    s = Scenario(model=m.name, steps=20, gait_options={"q_h": 0.40})
-    words = r"would not walk terrain flat .*slips at step 2 \(t = 0.305 s\).*mu = 0.66"
-    with pytest.raises(design_cache.DesignRefused, match=words):
-        design_cache.prepare_walk(s)
     out = tmp_path / "w"
     code = main(["walk", "--model", str(p), "--steps", "20", "--mu", "0.2", "--no-animation",
                  "--out", str(out)])  # fmt: skip
     err = capsys.readouterr().err
     assert code == 2 and "no flat-ground gait for slip-small" in err and "mu = 0.2" in err, err
+    assert "gait options of your own (a config file's gait_options) are walked as given" in err
     assert not (out / "summary.json").exists()
 
+
+def test_the_users_gait_options_that_slip_are_walked_to_the_slip_exit_1(tmp_path, capsys, monkeypatch):
+    """The slipping copy at its base's settings given as gait options in a config file (D110 (ownreuse)):
+    the user's walk, walked as asked: the check's finding said before it (step, time, mu), the walk ending
+    with its own status and events, its outputs written, exit 1 as for any walk that falls. Simulated twice:
+    the check (which is the walk: reused) and the dry run that words the finding."""
+    slipper(tmp_path)
+    cfg = tmp_path / "walk.toml"
+    cfg.write_text('model = "slip-small.toml"\nsteps = 20\n[gait_options]\nq_h = 0.40\n', encoding="utf-8")
+    calls = _counted(monkeypatch)
+    out = tmp_path / "w"
+    code = main(["walk", "--config", str(cfg), "--no-animation", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 1, err
+    assert "note: with the gait options given (q_h = 0.4) slip-small does not walk terrain flat clean" in err
+    assert "slips at step 2 (t = 0.305 s)" in err and "mu = 0.66" in err and "walked as asked" in err
+    assert "the walk ended early (slipped) after 1 steps" in err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "slipped" and s["steps"] == 1 and s["settings"]["gait_options"] == {"q_h": 0.4}
+    assert [e["kind"] for e in s["events"]] == ["slip"] and (out / "events.csv").is_file()
+    assert calls == ["stop", "record"]
+
+
+#: A copy whose swing knee, at these gait options, lifts too little: the swing foot passes 1.2 mm below the
+#: ground in every step (a scuff) and the walk goes on, every impact admissible.
+SCUFFER = """\
+steps = 4
+[model]
+name = "scuff-small"
+base = "tzafestas-small"
+[model.torso]
+mass = 15.5295
+[gait_options]
+knee_lift = 0.3
+lift_fraction = 0.7
+"""
+
+
+def test_the_users_gait_options_that_scuff_are_walked_as_asked_the_scuffs_said(tmp_path, monkeypatch):
+    """A scuff is a contact event the walk survives (D110 (ownreuse)): the user's walk (a config file's model
+    and gait options, read as bipedlab walk reads them) is made ready, not refused; the check's finding
+    names the first scuff, its depth and the count; the check is the walk, complete (the command line's exit
+    0) with the scuffs in its events, simulated once. Refused where bipedlab chose the settings (_clean)."""
+    from bipedlab import config
+
+    cfg = tmp_path / "walk.toml"
+    cfg.write_text(SCUFFER, encoding="utf-8")
+    s = config.load(str(cfg)).scenario
+    calls, said = _counted(monkeypatch), []
+    ready = design_cache.ready_walk(s, notice=said.append)
+    assert calls == ["stop"] and ready.scenario == s
+    r = ready.result
+    assert r.status.success and r.n_steps == 4 and all(i.admissible for i in r.impacts)
+    assert [e.kind.name for e in r.events if e.kind.name not in ("TOUCHDOWN", "EXCHANGE")] == ["SCUFF"] * 3
+    assert not design_cache._clean(r, 4)
+    assert ready.finding.startswith("the swing foot scuffs the ground at step 2 (t = 0.349 s), 1.2 mm below")
+    assert "3 scuffs in the walk, no other contact event" in ready.finding
+    assert said == [f"note: with the gait options given (knee_lift = 0.3, lift_fraction = 0.7) scuff-small "
+                    f"does not walk terrain flat clean on its nominal model: {ready.finding}; walked as "
+                    f"asked (bipedlab refuses only the settings it chooses)"]  # fmt: skip
+
+
+def test_a_clean_own_walk_is_its_check_bit_for_bit_and_a_perturbed_one_is_not_reused():
+    """The check's result (contact events ending it, as the walk's) against a fresh Scenario.run(): every
+    time series byte for byte, the events, the impacts, the status (D110 (ownreuse)). With uncertainty the
+    plant is another robot: nothing reused."""
+    m = models.from_mapping({"name": "mild-small", "base": "tzafestas-small", "torso": {"mass": 15.5}})
+    s = Scenario(model=m.name, steps=4)
+    ready = design_cache.ready_walk(s)
+    fresh = s.run()
+    got = ready.result
+    assert ready.scenario == s and ready.finding is None and got is not fresh
+    assert got.status == fresh.status and got.n_steps == 4 and got.events == fresh.events
+    for name in ("t", "theta", "dtheta", "tau", "reference", "error", "foot", "reaction", "stance", "step"):
+        assert getattr(got, name).tobytes() == getattr(fresh, name).tobytes(), name
+    assert [(i.time, i.impulse.tobytes()) for i in got.impacts] == [(i.time, i.impulse.tobytes())
+                                                                      for i in fresh.impacts]  # fmt: skip
+    assert got.settings == fresh.settings
+    shaken = design_cache.ready_walk(s.replace(uncertainty=0.1, seed=3))
+    assert shaken.result is None and shaken.scenario.uncertainty == 0.1
 
 
 # -- what bipedlab does not do for its own bipeds: refused before any design ------------------------------

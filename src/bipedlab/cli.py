@@ -384,24 +384,26 @@ def _no_base_hint(spec) -> str:
 
 
 def _own_walk(settings, args):
-    """A model of one's own made ready to walk (bipedlab.design_cache.prepare_walk): on stairs the table rows
+    """A model of one's own made ready to walk (bipedlab.design_cache.ready_walk): on stairs the table rows
     it lacks designed or read from the design cache and registered, on flat ground the gait's settings that
-    walk it, and the walk checked on its nominal model, so that what would fail during the walk is refused
-    before it, a usage error (exit 2). The settings, with the scenario to walk."""
+    walk it, and the walk checked on its nominal model, so that what would fail during the walk with the
+    settings bipedlab chose is refused before it, a usage error (exit 2); gait options the user gave are
+    walked as given, the check's finding said. (The settings with the scenario to walk, the walk itself
+    where the check simulated it, else None: D110 (ownreuse).)"""
     import dataclasses
 
     from . import design_cache
 
     if settings.scenario.model not in models.registered():
-        return settings
+        return settings, None
 
     def say(text):
         print(f"bipedlab walk: {text}", file=sys.stderr)
 
     log = None if args.quiet else (lambda line: say(f"  {line}"))
     cache = not args.no_design_cache
-    scenario = design_cache.prepare_walk(settings.scenario, cache=cache, notice=say, log=log)
-    return dataclasses.replace(settings, scenario=scenario)
+    ready = design_cache.ready_walk(settings.scenario, cache=cache, notice=say, log=log)
+    return dataclasses.replace(settings, scenario=ready.scenario), ready.result
 
 
 def _summary_first(summary: dict, *, animation: bool) -> None:
@@ -420,7 +422,7 @@ def cmd_walk(args) -> int:
         out = settings.out or "out/walk"
         _limits.before_walk(settings.scenario, out)  # output path, period, size: before any work
         _own_model_notice(settings.scenario, args)
-        settings = _own_walk(settings, args)
+        settings, simulated = _own_walk(settings, args)  # the walk itself, where its check simulated it
         note = corner_note(settings.scenario)  # a perturbed stair walk against the 45 % claims
         if note and not args.quiet:
             print(f"bipedlab walk: {note}")
@@ -428,6 +430,7 @@ def cmd_walk(args) -> int:
             settings.scenario,
             out,
             config=settings if settings.source else None,
+            simulated=simulated,
             animation=not args.no_animation,
             progress=_progress_enabled(args),
             on_summary=None if args.quiet else (lambda s: _summary_first(s, animation=not args.no_animation)),

@@ -21,7 +21,11 @@ calls, docs/decisions.md D102 (ownbiped2)): on flat ground the ``tzafestas`` gai
 settings, or at the nearest point of a small grid of settings that walks it clean (:func:`flat_settings`);
 and every walk is first walked on the nominal model, so that one that would slip, lift a foot or end early
 is refused before it, naming the step, the time and the limit (:func:`violation`). The robust designs
-(``--robust-design``), searched for the catalogue bipeds only, are refused by name.
+(``--robust-design``), searched for the catalogue bipeds only, are refused by name. That check walks the
+walk as ``bipedlab walk`` does (its contact events ending it): where the plant is the nominal model (no
+uncertainty) its result is the walk itself, bit for bit, and is walked, not simulated again
+(:func:`ready_walk`); gait options the user gave are walked as given, the check's finding said (D110
+(ownreuse)).
 """
 
 from __future__ import annotations
@@ -37,7 +41,8 @@ from pathlib import Path
 from ._version import __version__
 
 __all__ = ["cache_dir", "design_key", "rows_for", "stair_designs_for", "ensure_stairs", "DesignRefused",
-           "prepare_walk", "flat_settings", "dry_run", "violation", "FLAT_GRID"]
+           "prepare_walk", "ready_walk", "ReadyWalk", "users_options", "flat_settings", "dry_run",
+           "violation", "FLAT_GRID"]
 
 #: The cache file's layout (bumped when it changes: an old file is then designed again, not misread).
 FORMAT = 1
@@ -280,6 +285,27 @@ def dry_run(scenario):
     return _nominal(scenario).run(contact="record")
 
 
+def _check(scenario):
+    """The scenario walked on its nominal model as ``bipedlab walk`` walks it: a slip, a lift-off, an
+    inadmissible impact or a penetration ends it (``contact="stop"``, the simulator's default). Until such
+    an event it is :func:`dry_run`'s walk, bit for bit (the flag only stops the run: measured on 8 walks of 4
+    model files, D110 (ownreuse)), so it is clean exactly where the dry run is; and with no uncertainty it
+    is the walk itself (:func:`_as_walk`)."""
+    return _nominal(scenario).run()
+
+
+def _as_walk(scenario, result):
+    """:func:`_check`'s result as the walk's own: where the plant is the nominal model (no uncertainty) the
+    walk is that very simulation; else None (the perturbed plant is simulated by the walk)."""
+    return result if scenario.uncertainty == 0.0 else None
+
+
+def _words(scenario, result) -> str:
+    """:func:`violation` of :func:`_check`'s ``result``: read on the dry run (every event recorded, the
+    worst friction over the whole walk), which is ``result`` itself where nothing stopped it."""
+    return violation(result if result.status.success else dry_run(scenario), scenario.mu)
+
+
 def violation(result, mu) -> str:
     """The first thing wrong with a walk (:func:`dry_run`'s), in words naming the limit: the first contact
     event (its step, its time and what it measured), an inadmissible impact (Chevallereau et al. 2004,
@@ -303,6 +329,14 @@ def violation(result, mu) -> str:
         if e.kind == EventKind.INADMISSIBLE_IMPACT:
             return (f"an impact is inadmissible {at} (Chevallereau et al. 2004, eq. (20); margin "
                     f"{e.value:.3g})")
+        if e.kind == EventKind.SCUFF:
+            n = sum(1 for b in bad if b.kind == EventKind.SCUFF)
+            return (f"the swing foot scuffs the ground {at}, {-e.value * 1000.0:.2g} mm below its surface (a "
+                    f"contact the simulator does not model: the foot passes through; {n} scuff"
+                    f"{'s' if n > 1 else ''} in the walk, no other contact event)"
+                    if n == len(bad) else
+                    f"the swing foot scuffs the ground {at}, {-e.value * 1000.0:.2g} mm below its surface, "
+                    f"and {len(bad) - n} other contact events follow")  # fmt: skip
         return f"{e.kind.name.lower().replace('_', ' ')} {at} (value {e.value:.3g})"
     if any(not i.admissible for i in result.impacts):
         k = next(k for k, i in enumerate(result.impacts) if not i.admissible)
@@ -320,6 +354,11 @@ def flat_settings(scenario):
     DesignRefused
         Neither the base's settings nor any of the grid walk it; the message names what fails at the base's.
     """
+    return _flat_search(scenario)[0]
+
+
+def _flat_search(scenario):
+    """:func:`flat_settings`'s point, with the clean walk (:func:`_check`) that chose it: (point, Result)."""
     import itertools
 
     from . import models
@@ -327,9 +366,9 @@ def flat_settings(scenario):
 
     base = models.base_of(scenario.model)
     steps = None if scenario.duration is not None else scenario.steps
-    first = dry_run(scenario)
+    first = _check(scenario)
     if _clean(first, steps):
-        return {}
+        return {}, first
     own = TZAFESTAS_WALK[base]
     grid = [dict(zip(FLAT_GRID, p, strict=True)) for p in itertools.product(*FLAT_GRID.values())]
 
@@ -344,38 +383,82 @@ def flat_settings(scenario):
         if all(abs(v - own[k]) < 1e-12 for k, v in point.items()):
             continue  # the base's own settings, walked above
         try:
-            r = dry_run(dataclasses.replace(scenario, gait_options=point))
+            r = _check(dataclasses.replace(scenario, gait_options=point))
         except ValueError:  # no touchdown at these settings (the gait's own refusal): the next point
             continue
         if _clean(r, steps):
-            return point
+            return point, r
     words = ", ".join(f"{k} {v[0]:g}-{v[-1]:g}" for k, v in FLAT_GRID.items())
     raise DesignRefused(f"no flat-ground gait for {scenario.model}: the tzafestas gait at {base}'s settings "
-                        f"does not walk it ({violation(first, scenario.mu)}), nor do any of the "
-                        f"{len(grid)} settings tried ({words}; design_cache.FLAT_GRID)")  # fmt: skip
+                        f"does not walk it ({_words(scenario, first)}), nor do any of the "
+                        f"{len(grid)} settings tried ({words}; design_cache.FLAT_GRID){_YOURS}")  # fmt: skip
+
+
+#: Said with a refusal of bipedlab's own settings: the user's are walked.
+_YOURS = "; gait options of your own (a config file's gait_options) are walked as given"
+#: Gait options that pick one of bipedlab's designs rather than set the gait: a walk with only these is still
+#: bipedlab's (the stair rows designed for the model; the landing feedback, which checks its own plan).
+_DESIGN_FLAGS = frozenset(("landing_feedback", "robust_design"))
+
+
+def users_options(scenario) -> dict:
+    """The gait options of ``scenario`` that set the gait (the user's), :data:`_DESIGN_FLAGS` left out."""
+    return {k: v for k, v in (scenario.gait_options or {}).items() if k not in _DESIGN_FLAGS}
+
+
+@dataclasses.dataclass(frozen=True)
+class ReadyWalk:
+    """A walk made ready by :func:`ready_walk`.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        The scenario to walk (flat ground's settings put into its ``gait_options``).
+    result : Result or None
+        The walk itself, simulated by the check (:func:`_check`: the nominal model is the plant, the contact
+        events end it as in any walk): walk it instead of simulating it again. None where the walk was not
+        simulated (a catalogue model, or a perturbed plant: ``uncertainty`` > 0).
+    finding : str or None
+        Where the user's gait options do not walk clean on the nominal model, what the check found
+        (:func:`violation`): the walk is walked as asked, and this is said before it.
+    """
+
+    scenario: object
+    result: object = None
+    finding: str | None = None
 
 
 def prepare_walk(scenario, *, cache=True, notice=None, log=None):
-    """A walk of a model of one's own made ready, as ``bipedlab walk`` makes it: the scenario to walk.
+    """A walk of a model of one's own made ready, as ``bipedlab walk`` makes it: the scenario to walk
+    (:func:`ready_walk`'s, without the simulated walk)."""
+    return ready_walk(scenario, cache=cache, notice=notice, log=log).scenario
+
+
+def ready_walk(scenario, *, cache=True, notice=None, log=None) -> ReadyWalk:
+    """A walk of a model of one's own made ready, as ``bipedlab walk`` makes it.
 
     On stairs (the ``tzafestas-stairs`` gait) the table rows it lacks are designed or read from the cache
     (:func:`ensure_stairs`); on flat ground (the ``tzafestas`` gait, no gait options given) the settings
     are its base's or the nearest of :data:`FLAT_GRID` that walks it (:func:`flat_settings`, put into the
-    scenario's ``gait_options``). Then the walk is checked on the nominal model (:func:`dry_run`), so that
-    a gait that would fail during the walk is refused before it: every design and setting bipedlab makes
-    for its own bipeds is checked on them, and one that is not clean is no walk to show. A catalogue
-    model's scenario is returned as it is.
+    scenario's ``gait_options``). Then the walk is checked on the nominal model, walked as the walk walks it
+    (:func:`_check`), so that a gait bipedlab chose that would fail during the walk is refused before it:
+    every design and setting bipedlab makes for its own bipeds is checked on them, and one that is not clean
+    (a slip, a lift-off, a scuff, a trip, an inadmissible impact, an early end) is no walk to show. Gait
+    options the user gave (:func:`users_options`) are the user's walk: walked as given, the check's finding
+    kept in ``finding`` and said (``notice``); the walk ends with its own status and events. Where the plant
+    is the nominal model the check's simulation is the walk (``result``, D110 (ownreuse)). A catalogue
+    model's scenario is returned as it is, nothing simulated.
 
     Raises
     ------
     DesignRefused
-        A stair row refused, no flat setting, or the nominal walk not clean (naming the step, the time and
-        the limit: :func:`violation`).
+        A stair row refused, no flat setting, or bipedlab's nominal walk not clean (naming the step, the
+        time and the limit: :func:`violation`).
     """
     from . import models
 
     if scenario.model not in models.registered():
-        return scenario
+        return ReadyWalk(scenario)
     model = models.get(scenario.model)
     gait = scenario.gait_name()
     if gait == "tzafestas-stairs" and (scenario.gait_options or {}).get("robust_design"):
@@ -393,20 +476,28 @@ def prepare_walk(scenario, *, cache=True, notice=None, log=None):
         rises = rise if isinstance(rise, tuple) else (rise,)
         ensure_stairs(model, rises, scenario.stair_tread, cache=cache, notice=notice, log=log)
     if gait == "tzafestas" and not scenario.gait_options:
-        point = flat_settings(scenario)
+        point, r = _flat_search(scenario)
         if point:
             scenario = dataclasses.replace(scenario, gait_options=point)
             if notice is not None:
                 notice(f"{model.name} does not walk clean at {models.base_of(model)}'s flat-ground "
                        f"settings; walking it at " + ", ".join(f"{k} = {v:g}" for k, v in point.items())
                        + " (design_cache.FLAT_GRID, the nearest that walks it clean)")  # fmt: skip
-        return scenario  # flat_settings walked it clean already
-    r = dry_run(scenario)
+        return ReadyWalk(scenario, _as_walk(scenario, r))  # flat_settings walked it clean already
+    r = _check(scenario)
     steps = None if scenario.duration is not None else scenario.steps
-    if not _clean(r, steps):
-        what = "stairs " + (", ".join(f"{h:+g}" for h in scenario.stair_height)
-                            if isinstance(scenario.stair_height, tuple) else f"{scenario.stair_height:+g} m")
-        where = what if scenario.terrain == "stairs" else f"terrain {scenario.terrain}"
+    if _clean(r, steps):
+        return ReadyWalk(scenario, _as_walk(scenario, r))
+    what = "stairs " + (", ".join(f"{h:+g}" for h in scenario.stair_height)
+                        if isinstance(scenario.stair_height, tuple) else f"{scenario.stair_height:+g} m")
+    where = what if scenario.terrain == "stairs" else f"terrain {scenario.terrain}"
+    found = _words(scenario, r)
+    yours = users_options(scenario)
+    if not yours:
         raise DesignRefused(f"{model.name} would not walk {where} with the {gait} gait (checked on its "
-                            f"nominal model before the walk): {violation(r, scenario.mu)}")  # fmt: skip
-    return scenario
+                            f"nominal model before the walk): {found}{_YOURS}")  # fmt: skip
+    if notice is not None:
+        given = ", ".join(f"{k} = {v!r}" for k, v in sorted(yours.items()))
+        notice(f"note: with the gait options given ({given}) {model.name} does not walk {where} clean on its "
+               f"nominal model: {found}; walked as asked (bipedlab refuses only the settings it chooses)")
+    return ReadyWalk(scenario, _as_walk(scenario, r), found)

@@ -211,6 +211,7 @@ def walk(
     progress: bool = False,
     mp4: bool | None = None,
     on_summary=None,
+    simulated=None,
 ) -> WalkOutcome:
     """Simulate ``scenario`` and write its figures, animation, event table and summary to ``out``.
 
@@ -234,6 +235,10 @@ def walk(
     on_summary : callable, optional
         ``on_summary(summary)`` once the walk is simulated and its data files written, before
         the figures and the animation (the command line prints its table there, D103).
+    simulated : Result, optional
+        The walk already simulated: ``scenario``'s own simulation (that of ``Scenario.run()``), used
+        instead of simulating it again. The command line passes the check of a model of one's own
+        (:func:`bipedlab.design_cache.ready_walk`), which is that simulation bit for bit (D110).
 
     Returns
     -------
@@ -265,7 +270,14 @@ def walk(
     bar = tqdm(total=2 + len(FIGURES), desc="simulating", unit="stage", disable=not progress, leave=False)
     from .sim import simulate
 
-    result = simulate(plant, controller, **sim_options)  # what Scenario.run does
+    if simulated is None:
+        result = simulate(plant, controller, **sim_options)  # what Scenario.run does
+    elif simulated.model_name != plant.name:
+        raise ValueError(
+            f"simulated: a walk of {simulated.model_name!r}, not of this scenario's {plant.name!r}"
+        )
+    else:
+        result = simulated
     bar.update()
     out.mkdir(parents=True, exist_ok=True)
     files = []

@@ -20,14 +20,17 @@ run in the batch; a Python controller needs the interpreter at every sample: use
 
 from __future__ import annotations
 
+import os
+import sys
 import time
+import warnings
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
 from .. import _ccore, _ccore_lanes
-from .._jit import numba  # numba's threads, numba imported on first use
+from .._jit import numba  # numba's threads on the numba core, numba imported on first use
 from ..dynamics import lanes_codegen as LC
 from . import _core as C
 from . import _lanes_loop
@@ -92,7 +95,9 @@ def simulate_batch(
     seed : int, None, or a sequence of N
         One seed for all (every robot then draws the same noise), or each robot's.
     threads : int, optional
-        Threads of the call (default ``numba.get_num_threads()``, i.e. NUMBA_NUM_THREADS).
+        Threads of the call, 1 to NUMBA_NUM_THREADS (default ``numba.get_num_threads()``, i.e.
+        NUMBA_NUM_THREADS; on the C core with numba not imported, the same number read without
+        importing it: :func:`_thread_limit`).
     lanes : bool, default False
         Advance the plants of the runs that allow it in SIMD lanes (see
         :func:`advance_batch`): several times the throughput, Results equal to
@@ -305,26 +310,56 @@ def advance_batch(
     if not runs:
         return
     _check_structure(runs)
-    limit = numba.config.NUMBA_NUM_THREADS
+    use_c = _ccore.use_c()
+    # On the C core nothing numba compiled runs: the robots go over Python threads, and the
+    # count is read without importing numba (D110 (ownreuse)), unless numba is imported already
+    # (then its own count, which numba.set_num_threads may have changed: a sweep's worker sets 1).
+    on_numba = not use_c or "numba" in sys.modules
+    limit, default = (numba.config.NUMBA_NUM_THREADS, None) if on_numba else (_thread_limit(),) * 2
     if threads is None:
-        threads = numba.get_num_threads()
+        threads = numba.get_num_threads() if on_numba else default
     if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or not 1 <= threads <= limit:
         raise ValueError(f"threads must be an integer in 1..{limit} (NUMBA_NUM_THREADS), got {threads!r}")
+    threads = int(threads)
     parts: dict = {}
     for r in runs:
         parts.setdefault(_lane_key(r) if lanes else None, []).append(r)
+    if use_c:
+        for i, (key, part) in enumerate(parts.items()):
+            _advance_part(part, key, None if workspace is None else workspace.part(i), threads=threads)
+        return
     previous = numba.get_num_threads()
-    numba.set_num_threads(int(threads))
+    numba.set_num_threads(threads)
     try:
         for i, (key, part) in enumerate(parts.items()):
-            _advance_part(part, key, None if workspace is None else workspace.part(i))
+            _advance_part(part, key, None if workspace is None else workspace.part(i), threads=threads)
     finally:
         numba.set_num_threads(previous)
 
 
-def _advance_part(runs: list[PreparedRun], lane_key, workspace: Workspace | None = None) -> None:
+def _thread_limit() -> int:
+    """NUMBA_NUM_THREADS as numba reads it at its import, without importing numba: the environment
+    variable where it is set to an integer, else the CPUs this process may run on
+    (``os.sched_getaffinity``, else ``os.cpu_count()``), numba's own rule (``numba.core.config``).
+    The batch's thread count on the C core, where numba is not imported (D110 (ownreuse))."""
+    text = os.environ.get("NUMBA_NUM_THREADS")
+    if text is not None:
+        try:
+            return int(text)
+        except ValueError:  # numba warns and takes its default; so does the batch
+            warnings.warn(f"NUMBA_NUM_THREADS = {text!r} is not an integer: the CPU count is used",
+                          RuntimeWarning, stacklevel=3)  # fmt: skip
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _advance_part(runs: list[PreparedRun], lane_key, workspace: Workspace | None = None, *,
+                  threads: int = 1) -> None:  # fmt: skip
     """One compiled call for ``runs``: :func:`~._core.drive_many`, or with ``lane_key``
-    (control period, substep) :func:`~._lanes_loop.drive_lanes`."""
+    (control period, substep) :func:`~._lanes_loop.drive_lanes`; on the C core their ports over
+    ``threads`` Python threads (on numba, numba's count, set by :func:`advance_batch`)."""
     stack = {k: np.stack([getattr(r, k) for r in runs]) for k in ("Ps", "O", "limit", "X", "ext", "meas")}
     scratch = np.zeros((len(runs), runs[0].scratch.shape[0]))
     flats = {k: _flat([getattr(r, k) for r in runs]) for k in ("T", "cp", "cs", "rp")}
@@ -337,7 +372,7 @@ def _advance_part(runs: list[PreparedRun], lane_key, workspace: Workspace | None
     codes = np.full(len(runs), -1, dtype=np.int64)
     use_c = _ccore.use_c()
     if lane_key is None and use_c:
-        _drive_each_c(runs, stack, scratch, flats, codes)
+        _drive_each_c(runs, stack, scratch, flats, codes, threads)
         return
     if lane_key is None:
         # Iterations handed out one at a time: runs that end early free their thread.
@@ -367,7 +402,7 @@ def _advance_part(runs: list[PreparedRun], lane_key, workspace: Workspace | None
         )  # fmt: skip
         if use_c:
             # The C lane loop (D40 (clanes)): the groups over Python threads, nothing compiled.
-            _ccore_lanes.drive_lanes(*args, threads=numba.get_num_threads())
+            _ccore_lanes.drive_lanes(*args, threads=threads)
         else:
             with numba.parallel_chunksize(1):  # groups that end early free their thread
                 _lanes_loop.drive_lanes(*args)
@@ -380,9 +415,9 @@ def _advance_part(runs: list[PreparedRun], lane_key, workspace: Workspace | None
             r.advance(int(codes[i]))
 
 
-def _drive_each_c(runs, stack, scratch, flats, codes) -> None:
+def _drive_each_c(runs, stack, scratch, flats, codes, threads) -> None:
     """``drive_many`` on the C core: each robot's own ``drive`` on its views of the batch's
-    arrays, the robots spread over ``numba.get_num_threads()`` Python threads (ctypes
+    arrays, the robots spread over ``threads`` Python threads (ctypes
     releases the GIL for the call). Each robot runs the very function ``simulate`` runs, on
     its own memory: the results are those of N separate runs, bit for bit, as with numba."""
     for i, r in enumerate(runs):
@@ -398,7 +433,7 @@ def _drive_each_c(runs, stack, scratch, flats, codes) -> None:
             r.noise_tau, r.ext, r.meas, r.scratch,
         )  # fmt: skip
 
-    threads = min(numba.get_num_threads(), len(runs))
+    threads = min(threads, len(runs))
     if threads > 1:
         with ThreadPoolExecutor(max_workers=threads) as pool:
             list(pool.map(one, range(len(runs))))
