@@ -223,3 +223,38 @@ def test_numba_found_by_another_meta_path_finder_is_watched_too():
     out = _run(code)
     assert "before: False False True" in out, out
     assert "after: True True" in out, out
+
+
+@pytest.mark.skipif(_ccore.library_path() is None or _ccore.load() is None, reason=_NO_C)
+def test_a_batch_on_the_c_core_imports_no_numba_and_counts_threads_as_numba_would():
+    """A batch and its lanes on the C core (sim/batch.py, D110 (ownreuse)): the robots over Python threads,
+    their count NUMBA_NUM_THREADS read without numba (here 3), a count outside 1..3 refused as before; the
+    Results bitwise those of simulate one by one; and numba, imported afterwards, reads the same limit."""
+    code = (
+        "import sys\n"
+        "import bipedlab\n"
+        "from bipedlab import Scenario, simulate\n"
+        "from bipedlab.sim import batch\n"
+        "jobs = [Scenario(steps=2).build(), Scenario(steps=2, controller='smc').build()]\n"
+        "got = batch.simulate_jobs(jobs)\n"
+        "lanes = batch.simulate_jobs(jobs, threads=2, lanes=True)\n"
+        "want = [simulate(p, c, **kw) for p, c, kw in jobs]\n"
+        "same = all(a.status == b.status and a.theta.tobytes() == b.theta.tobytes()\n"
+        "           and a.tau.tobytes() == b.tau.tobytes() and a.events == b.events\n"
+        "           for a, b in zip(got, want))\n"
+        "print('batch:', same, [r.n_steps for r in lanes], batch._thread_limit())\n"
+        "for bad in (4, 0, True, 2.0):\n"
+        "    try:\n"
+        "        batch.simulate_jobs(jobs[:1], threads=bad)\n"
+        "    except ValueError as err:\n"
+        "        print('refused:', err)\n"
+        "print('numba:', 'numba' in sys.modules)\n"
+        "import numba\n"
+        "print('numba limit:', numba.config.NUMBA_NUM_THREADS)\n"
+    )
+    out = _run(code, BIPEDLAB_CORE="c", NUMBA_NUM_THREADS="3")
+    assert "batch: True [2, 2] 3" in out, out
+    for bad in ("4", "0", "True", "2.0"):
+        assert f"refused: threads must be an integer in 1..3 (NUMBA_NUM_THREADS), got {bad}\n" in out, out
+    assert "numba: False" in out, out
+    assert "numba limit: 3" in out, out

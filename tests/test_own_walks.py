@@ -218,10 +218,10 @@ def test_the_users_gait_options_that_scuff_are_walked_as_asked_the_scuffs_said(t
                     f"asked (bipedlab refuses only the settings it chooses)"]  # fmt: skip
 
 
-def test_a_clean_own_walk_is_its_check_bit_for_bit_and_a_perturbed_one_is_not_reused():
+def test_a_clean_own_walk_is_its_check_bit_for_bit_and_a_perturbed_one_is_not_reused(tmp_path):
     """The check's result (contact events ending it, as the walk's) against a fresh Scenario.run(): every
     time series byte for byte, the events, the impacts, the status (D110 (ownreuse)). With uncertainty the
-    plant is another robot: nothing reused."""
+    plant is another robot: nothing reused. A walk given another model's simulation refuses it."""
     m = models.from_mapping({"name": "mild-small", "base": "tzafestas-small", "torso": {"mass": 15.5}})
     s = Scenario(model=m.name, steps=4)
     ready = design_cache.ready_walk(s)
@@ -236,6 +236,11 @@ def test_a_clean_own_walk_is_its_check_bit_for_bit_and_a_perturbed_one_is_not_re
     assert got.settings == fresh.settings
     shaken = design_cache.ready_walk(s.replace(uncertainty=0.1, seed=3))
     assert shaken.result is None and shaken.scenario.uncertainty == 0.1
+    from bipedlab.walk import walk
+
+    with pytest.raises(ValueError, match="simulated: a walk of 'mild-small', not of this scenario's"):
+        walk(Scenario(steps=2), tmp_path / "w", simulated=got, animation=False)
+    assert not (tmp_path / "w").exists()
 
 
 # -- what bipedlab does not do for its own bipeds: refused before any design ------------------------------
