@@ -1,9 +1,13 @@
-"""Seeded 50-step flights of both signs drawn in a given region, planned with the memo and walked (D104).
+"""Seeded 50-step staircases of both signs drawn in a given region, planned with the memo and walked (D104).
 
     python benchmarks/mixed_region.py --region -0.045,-0.01,0.05,0.11 [--seeds 0-9] [--steps 50]
            [--out rows.jsonl]
+    python benchmarks/mixed_region.py --walk [--deepest -0.05] [--lowest 0.05] [--seeds 0-9] [--steps 50]
 
-Each staircase is ``random_staircase(..., sign=0, region=...)`` (tzafestas-small, tread 0.362 m), planned
+Each staircase is ``random_staircase(..., sign=0, region=...)`` (tzafestas-small, tread 0.362 m: flights
+of 1-4 stairs) or, with ``--walk``, ``random_staircase(..., sign=0, flight=None, deepest=..., lowest=...)``
+(one random walk of 1 cm over both signs' ranges; ``--deepest`` / ``--lowest`` default to
+``BOTH_SIGNS_DESCENT_DEEPEST`` / ``BOTH_SIGNS_CLIMB_LOWEST``, D109), planned
 cold by ``mixed_staircase.mixed_staircase_gait`` (the planner's own retry budget, D97's memo on), and an
 accepted plan is walked (computed torque on the exact model, mu = 0.66, every contact event recorded) and
 checked on the trajectory by tests/test_stair_designs._check_walk, as tests/test_mixed_cross.py's slow
@@ -63,17 +67,34 @@ def one(rises):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--region", required=True, help="down lo,hi,up lo,hi (m)")
+    ap.add_argument("--region", default=None, help="down lo,hi,up lo,hi (m): flights drawn in it")
+    ap.add_argument("--walk", action="store_true", help="one random walk of both signs (flight=None)")
+    ap.add_argument("--deepest", type=float, default=None, help="with --walk: the deepest descent (m)")
+    ap.add_argument("--lowest", type=float, default=None, help="with --walk: the lowest climb (m)")
     ap.add_argument("--seeds", default="0-9")
     ap.add_argument("--steps", type=int, default=50)
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
-    v = [float(x) for x in a.region.split(",")]
-    region = ((v[0], v[1]), (v[2], v[3]))
+    if a.walk == (a.region is not None):
+        ap.error("give either --region (flights) or --walk (one random walk of both signs)")
+    if a.walk:
+        key = (SMALL.name, int(round(TREAD * 1000)))
+        deepest = MS.BOTH_SIGNS_DESCENT_DEEPEST[key] if a.deepest is None else a.deepest
+        lowest = MS.BOTH_SIGNS_CLIMB_LOWEST[key] if a.lowest is None else a.lowest
+        region, label = dict(deepest=deepest, lowest=lowest), f"walk {deepest:g}/{lowest:g}"
+    else:
+        v = [float(x) for x in a.region.split(",")]
+        region, label = ((v[0], v[1]), (v[2], v[3])), a.region
     for seed in seeds(a.seeds):
-        rises = MS.random_staircase(SMALL.name, TREAD, a.steps, seed=seed, sign=0, region=region)
-        row = dict(region=region, steps=a.steps, seed=seed, **one(rises))
-        print(f"{a.region} n={a.steps} seed {seed}: {row['outcome']} {row.get('walk', '')}"
+        if a.walk:
+            rises = MS.random_staircase(SMALL.name, TREAD, a.steps, seed=seed, sign=0, flight=None, **region)
+        else:
+            rises = MS.random_staircase(SMALL.name, TREAD, a.steps, seed=seed, sign=0, region=region)
+        changes = sum(1 for x, y in zip(rises, rises[1:], strict=False) if (x > 0) != (y > 0))
+        row = dict(region=region, steps=a.steps, seed=seed, changes=changes, deepest_drawn=min(rises),
+                   lowest_climb=min([r for r in rises if r > 0], default=None), **one(rises))
+        print(f"{label} n={a.steps} seed {seed} ({changes} changes, {min(rises):g} ... {max(rises):g}):"
+              f" {row['outcome']} {row.get('walk', '')}"
               f" cpu {row['cpu_s']} s new {row['new_retry']}/{row['limit']} recalled {row['recalled']}"
               f" sims {row['sims']}"
               f" {row.get('margins', '')} {row['refusal'][:160]}", flush=True)

@@ -1078,12 +1078,13 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     ((down lo, down hi), (up lo, up hi)) instead of :data:`MIXED_REGION`'s (the staircases verified
     before D73 are drawn with ``deepest=-0.03`` and ``region=((-0.03, -0.015), (0.05, 0.07))``).
     ``lowest`` (m): going up (``sign=+1``), the lowest climb drawn instead of :data:`RANDOM_CLIMB_LOWEST`'s
-    (no lower than the tabulated climbs; D82 (mixclimb)).
+    (no lower than the tabulated climbs; D82 (mixclimb)); in a random walk of both signs (``sign=0,
+    flight=None``), instead of :data:`BOTH_SIGNS_CLIMB_LOWEST`'s (D109 (bothsigns)).
     """
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     rng = np.random.default_rng(seed)
     if sign == 0 and flight is None:
-        low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm))
+        low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm)) if lowest is None else lowest
         if deepest is None:  # its own depth, not the random descents' (D81 (mixdeep) moved that one)
             deepest = BOTH_SIGNS_DESCENT_DEEPEST.get((name, mm))
         (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest, low) for s in (-1, 1))
