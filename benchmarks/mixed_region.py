@@ -40,13 +40,14 @@ def seeds(text):
     return out
 
 
-def one(rises):
-    """Plan ``rises`` cold and walk an accepted plan: a row."""
+def one(rises, retry_budget=None):
+    """Plan ``rises`` cold (the retries' budget ``retry_budget`` simulated steps, None: the planner's own)
+    and walk an accepted plan: a row."""
     MS._mixed_plan.cache_clear()
     MC.climb_plan.cache_clear()
     cpu = time.process_time()
     try:
-        plan = MS.mixed_staircase_gait(SMALL, rises, TREAD)
+        plan = MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=retry_budget)
         outcome, words = "accepted", ""
     except PlanRefused as e:
         plan, words = None, str(e)
@@ -74,6 +75,9 @@ def main():
     ap.add_argument("--seeds", default="0-9")
     ap.add_argument("--steps", type=int, default=50)
     ap.add_argument("--out", default=None)
+    ap.add_argument("--retry-budget", type=int, default=None,
+                    help="the retries' budget (simulated steps) instead of the planner's own: for learning "
+                         "what a refusal needs, never a measured region's")
     a = ap.parse_args()
     if a.walk == (a.region is not None):
         ap.error("give either --region (flights) or --walk (one random walk of both signs)")
@@ -92,7 +96,7 @@ def main():
             rises = MS.random_staircase(SMALL.name, TREAD, a.steps, seed=seed, sign=0, region=region)
         changes = sum(1 for x, y in zip(rises, rises[1:], strict=False) if (x > 0) != (y > 0))
         row = dict(region=region, steps=a.steps, seed=seed, changes=changes, deepest_drawn=min(rises),
-                   lowest_climb=min([r for r in rises if r > 0], default=None), **one(rises))
+                   lowest_climb=min([r for r in rises if r > 0], default=None), **one(rises, a.retry_budget))
         print(f"{label} n={a.steps} seed {seed} ({changes} changes, {min(rises):g} ... {max(rises):g}):"
               f" {row['outcome']} {row.get('walk', '')}"
               f" cpu {row['cpu_s']} s new {row['new_retry']}/{row['limit']} recalled {row['recalled']}"
