@@ -1,6 +1,6 @@
 """Seeded 50-step staircases of both signs drawn in a given region, planned with the memo and walked (D104).
 
-    python benchmarks/mixed_region.py --region -0.045,-0.01,0.05,0.11 [--seeds 0-9] [--steps 50]
+    python benchmarks/mixed_region.py --region=-0.045,-0.01,0.05,0.11 [--seeds 0-9] [--steps 50]
            [--out rows.jsonl]
     python benchmarks/mixed_region.py --walk [--deepest -0.05] [--lowest 0.05] [--seeds 0-9] [--steps 50]
 

@@ -244,16 +244,32 @@ def test_a_random_walk_of_both_signs_crosses_level_ground_in_one_step():
 
 
 #: Seeds of 0-9 whose 50-step random walk of both signs plans and walks (D55: all ten; before it 0, 6
-#: and 9 were refused, climbs at 0.06-0.11 m whose feet had drifted 7-14 cm along their treads); 2, 3 and
-#: 8 change sign 3-10 times, the others climb only or change sign twice.
+#: and 9 were refused, climbs at 0.06-0.11 m whose feet had drifted 7-14 cm along their treads). Since D109
+#: (bothsigns) drawn to BOTH_SIGNS_DESCENT_DEEPEST's -0.05 m (D73-D109: -0.04 m): seeds 2, 3 and 8 descend
+#: below -0.045 m and change sign 2-4 times, 1, 6 and 7 change sign 2-4 times at -0.01 ... -0.02 m, the
+#: others climb only.
 BOTH_SIGNS_WALK_50 = tuple(range(10))
+#: The deepest descent the random walks of both signs drew before D109 (D73's -0.04 m).
+D73_BOTH_SIGNS_DEEPEST = -0.04
+
+
+def test_the_random_walks_of_both_signs_draw_into_the_widened_descents():
+    """The 50-step walks of seeds 0-9 (the slow test below walks them all) draw below D73's -0.04 m at three
+    seeds, to the region's -0.05 m (D109 (bothsigns)), so that test verifies the widened part; their climbs
+    still start at BOTH_SIGNS_CLIMB_LOWEST's 0.05 m."""
+    deepest = MS.BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-small", 362)]
+    assert deepest == -0.05 and MS.BOTH_SIGNS_CLIMB_LOWEST[("tzafestas-small", 362)] == 0.05
+    walks = [MS.random_staircase("tzafestas-small", TREAD, 50, seed=s, sign=0, flight=None) for s in range(10)]
+    below = [s for s, w in enumerate(walks) if min(w) < D73_BOTH_SIGNS_DEEPEST]
+    assert below == [2, 3, 8] and min(min(w) for w in walks) == pytest.approx(deepest)
+    assert all(min(w) >= deepest and min(r for r in w if r > 0) >= 0.05 for w in walks)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", BOTH_SIGNS_WALK_50)
 def test_seeded_random_walks_of_both_signs_of_50_steps_walk(seed):
     rises = MS.random_staircase("tzafestas-small", TREAD, 50, seed=seed, sign=0, flight=None)
-    if seed in (2, 3, 8):
+    if seed in (1, 2, 3, 6, 7, 8):
         assert any(r > 0 for r in rises) and any(r < 0 for r in rises)
     _check_walk(_mixed(rises), rises)
 
@@ -262,6 +278,8 @@ def test_seeded_random_walks_of_both_signs_of_50_steps_walk(seed):
 @pytest.mark.parametrize("seed", range(4))
 @pytest.mark.parametrize("flight", [4, None])
 def test_seeded_random_staircases_of_both_signs_of_100_steps_walk(seed, flight):
-    """The issue's 100-step random staircase, of both signs (D55: seeds 0-3 each way plan in 1-4 s of CPU)."""
+    """The issue's 100-step random staircase, of both signs (D55: seeds 0-3 each way plan in 1-4 s of CPU;
+    the random walks drawn to -0.05 m since D109 (bothsigns): seed 2 by the deep retry, 4083 new steps of
+    the 15000)."""
     rises = MS.random_staircase("tzafestas-small", TREAD, 100, seed=seed, sign=0, flight=flight)
     _check_walk(_mixed(rises), rises)

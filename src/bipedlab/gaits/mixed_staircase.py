@@ -1006,15 +1006,24 @@ RANDOM_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
 #: 10400 simulated steps of retries (the default is 7500), seed 7 not at all.
 RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: (model, tread in mm) -> the lowest climb (m) a random walk of both signs (``sign=0, flight=None``) draws:
-#: RANDOM_CLIMB_LOWEST's value where those walks were verified (D55, D73), kept when it moved (D82).
+#: RANDOM_CLIMB_LOWEST's value where those walks were verified (D55, D73), kept when it moved (D82). D109
+#: (bothsigns), re-measured with D97's memo (50 steps, seeds 0-9, descents to -0.05 m): from 0.04 m 9 of
+#: 10 (seed 8: step 28, -0.049 -> -0.047 m, budget), from 0.03 m 9 of 10 (seed 8: step 3, 0.035 -> 0.041 m
+#: out of a descent, the retries exhausted), from 0.02 m 9 of 10 (seed 8: step 4, 0.034 -> 0.042 m, no
+#: retry reaches it): kept at 0.05 m.
 BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
 #: (model, tread in mm) -> the rise (m) below which the climbs are the low family (D69 (lowsmall)), whose rows
 #: are not neighbours of the others' in a mixed plan (:func:`_neighbour_steps`; D78 read it from
 #: RANDOM_CLIMB_LOWEST).
 LOW_CLIMB_FAMILY: dict = {("tzafestas-small", 362): 0.05}
 #: (model, tread in mm) -> the deepest descent (m) a random walk of both signs (``sign=0, flight=None``)
-#: draws: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D73), kept when it moved (D81).
-BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
+#: draws: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D73), kept when it moved (D81);
+#: before D97's memo, to -0.045 and -0.0475 m seed 8 was refused. D109 (bothsigns), re-measured with the
+#: memo (climbs from 0.05 m): to -0.05 m all ten 50-step walks of seeds 0-9 plan and walk (seeds 2, 8 by
+#: the deep retry, 2385 and 1410 new steps of the 7500; seeds 2, 3, 8 draw below -0.045 m) and the 100-step
+#: ones at seeds 0-3 (seed 2: 4083 of 15000), so -0.05 m since; to -0.045 m 9 of 10 (seed 8: step 33,
+#: -0.038 -> -0.042 m after nine stairs of -0.038 ... -0.044 m, budget): each depth draws other walks.
+BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.05}
 
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
 #: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
