@@ -259,7 +259,8 @@ def test_the_random_walks_of_both_signs_draw_into_the_widened_descents():
     still start at BOTH_SIGNS_CLIMB_LOWEST's 0.05 m."""
     deepest = MS.BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-small", 362)]
     assert deepest == -0.05 and MS.BOTH_SIGNS_CLIMB_LOWEST[("tzafestas-small", 362)] == 0.05
-    walks = [MS.random_staircase("tzafestas-small", TREAD, 50, seed=s, sign=0, flight=None) for s in range(10)]
+    walks = [MS.random_staircase("tzafestas-small", TREAD, 50, seed=s, sign=0, flight=None)
+             for s in range(10)]
     below = [s for s, w in enumerate(walks) if min(w) < D73_BOTH_SIGNS_DEEPEST]
     assert below == [2, 3, 8] and min(min(w) for w in walks) == pytest.approx(deepest)
     assert all(min(w) >= deepest and min(r for r in w if r > 0) >= 0.05 for w in walks)
