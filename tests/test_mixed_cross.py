@@ -108,15 +108,23 @@ def test_a_plan_the_second_search_finds_is_not_the_cross_retry_s():
 OLD_MIXED_DEEPEST, D100_MIXED_DEEPEST = -0.04, -0.045
 #: The region D100 set (its staircases below are drawn in it, as they were verified).
 D100_REGION = ((-0.045, -0.01), (0.05, 0.10))
+#: The region's lowest climb before D108 (lowclimbmix).
+D104_CLIMB_LOWEST = 0.05
 
 
 def test_the_flights_of_both_signs_draw_into_the_widened_descents():
     """The 50-step flights of seeds 0-9 (test_mixed_staircase.py's slow BOTH_SIGNS_50, which walks them all)
     draw below D100's region at most seeds (and below D73's at all), so that test verifies the widened part
-    (D104 (region3): descents to -0.05 m)."""
+    (D104 (region3): descents to -0.05 m; D108 (lowclimbmix): climbs from 0.04 m)."""
     (dlo, dhi), (ulo, uhi) = MS.MIXED_REGION[(SMALL.name, 362)]
-    assert dlo == -0.05 and (ulo, uhi) == (0.05, 0.10)
-    deepest = [min(MS.random_staircase(SMALL.name, TREAD, 50, seed=s, sign=0)) for s in range(10)]
+    assert dlo == -0.05 and (ulo, uhi) == (0.04, 0.10)
+    flights = [MS.random_staircase(SMALL.name, TREAD, 50, seed=s, sign=0) for s in range(10)]
+    # and into the widened climbs (D108 (lowclimbmix): from 0.04 m, 0.05 m before): the lowest climb of
+    # most flights is below 0.05 m, and one is on the 0.04 m junction of the climb families
+    lowest = [min(r for r in rises if r > 0.0) for rises in flights]
+    assert all(x >= ulo for x in lowest) and sum(x < D104_CLIMB_LOWEST for x in lowest) >= 6
+    assert min(lowest) < ulo + 0.001
+    deepest = [min(rises) for rises in flights]
     assert all(d >= dlo for d in deepest) and all(d < OLD_MIXED_DEEPEST for d in deepest)
     assert sum(d < D100_MIXED_DEEPEST for d in deepest) >= 6 and min(deepest) < dlo + 0.001
 

@@ -216,7 +216,8 @@ def test_seeded_random_descents_of_100_steps_plan_and_walk(seed):
 
 #: Seeds of 0-9 whose 50-step staircase of both signs plans and walks (D55; D48: 0 and 5); since D73 drawn
 #: in MIXED_REGION's -0.04 ... -0.01 / 0.05 ... 0.10 m (the old region's: tests/test_mixed_wide.py), since
-#: D100 -0.045 ... -0.01 / 0.05 ... 0.10 m, since D104 (region3) -0.05 ... -0.01 / 0.05 ... 0.10 m.
+#: D100 -0.045 ... -0.01 / 0.05 ... 0.10 m, since D104 (region3) -0.05 ... -0.01 / 0.05 ... 0.10 m, since D108
+#: (lowclimbmix) -0.05 ... -0.01 / 0.04 ... 0.10 m (and the 100-step flights below, and BOTH_SIGNS_12).
 BOTH_SIGNS_50 = tuple(range(10))
 
 
