@@ -1,6 +1,6 @@
 """Seeded 50-step flights of both signs drawn in a given region, planned with the memo and walked (D104).
 
-    python benchmarks/mixed_region.py --region -0.045,-0.01,0.05,0.11 [--seeds 0-9] [--steps 50]
+    python benchmarks/mixed_region.py --region=-0.045,-0.01,0.05,0.11 [--seeds 0-9] [--steps 50]
            [--out rows.jsonl]
 
 Each staircase is ``random_staircase(..., sign=0, region=...)`` (tzafestas-small, tread 0.362 m), planned
@@ -63,7 +63,7 @@ def one(rises):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--region", required=True, help="down lo,hi,up lo,hi (m)")
+    ap.add_argument("--region", required=True, help="down lo,hi,up lo,hi (m): --region=...")
     ap.add_argument("--seeds", default="0-9")
     ap.add_argument("--steps", type=int, default=50)
     ap.add_argument("--out", default=None)
