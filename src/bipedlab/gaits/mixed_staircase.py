@@ -1034,8 +1034,9 @@ BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.04}
 #: 0.10 m. D108 (lowclimbmix), the low climbs re-measured with the memo (descents to -0.05 m, climbs to
 #: 0.10 m): climbs from 0.04 m at all ten at 50 steps (seed 6 by the transit and deep retries at 7293 new
 #: steps of the 7500, within 3 %) and 100 steps at seeds 0-3 (at most 5688 of 15000), so 0.04 m since; from
-#: 0.03 m 7 of 10 (seeds 2, 6 budget, 3 at step 1: 0.047 -> -0.046 m), from 0.02 m 7 of 10 (seed 2 at
-#: step 1, 0.044 -> 0.036 m across the 0.04 m junction of the climb families, 3 at step 1, 8 budget).
+#: 0.035 m 8 of 10 (seeds 3, 9: neither at a low climb), from 0.03 m 7 of 10 (seeds 2, 6 budget, 3 at step 1:
+#: 0.047 -> -0.046 m), from 0.02 m 7 of 10 (seed 2 at step 1, 0.044 -> 0.036 m across the 0.04 m junction of
+#: the climb families, 3 at step 1, 8 budget).
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.10)),
 }
