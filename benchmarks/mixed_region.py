@@ -68,7 +68,7 @@ def one(rises, retry_budget=None):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--region", default=None, help="down lo,hi,up lo,hi (m): flights drawn in it (--region=...)")
+    ap.add_argument("--region", default=None, help="down lo,hi,up lo,hi (m): flights in it (--region=...)")
     ap.add_argument("--walk", action="store_true", help="one random walk of both signs (flight=None)")
     ap.add_argument("--deepest", type=float, default=None, help="with --walk: the deepest descent (m)")
     ap.add_argument("--lowest", type=float, default=None, help="with --walk: the lowest climb (m)")
