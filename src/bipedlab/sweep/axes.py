@@ -85,11 +85,14 @@ def check_target(where: str, name) -> str:
     return name
 
 
-def _scalar(where: str, value):
-    """A plain TOML scalar (bool, int, float, str), finite."""
+def _scalar(where: str, value, infinite: bool = False):
+    """A plain TOML scalar (bool, int, float, str), finite (``infinite``: +inf allowed too, the friction
+    coefficient's "no friction limit", as ``--mu inf`` and ``mu = inf`` in a scenario's TOML)."""
     if isinstance(value, bool | str):
         return value
     if isinstance(value, int | float):
+        if infinite and value == math.inf:
+            return value
         if isinstance(value, float) and not math.isfinite(value):
             raise ValueError(f"{where}: values must be finite, got {value!r}")
         return value
@@ -158,7 +161,9 @@ class Axis:
         raise TypeError(f"axis {self.name!r} is a grid, not a random draw")
 
     def to_json(self) -> dict:
-        spec = list(self.spec)
+        # +inf (only a friction axis takes it: no friction limit) as TOML spells it, since strict JSON
+        # (the sweep's canonical form, whose hash keys the rows) has no infinity
+        spec = ["inf" if isinstance(v, float) and v == math.inf else v for v in self.spec]
         return {"name": self.name, self.kind: spec}
 
 
@@ -183,7 +188,7 @@ def parse_axis(where: str, table) -> Axis:
             raise ValueError(f"{where}: {kind} must be a list, got {spec!r}")
         if not spec:
             raise ValueError(f"{where}: {kind} is empty")
-        values = _homogeneous(where, [_scalar(where, v) for v in spec])
+        values = _homogeneous(where, [_scalar(where, v, infinite=name == "mu") for v in spec])
         return Axis(name, kind, tuple(values))
     if kind == "linspace":
         if not isinstance(spec, list) or len(spec) != 3:
