@@ -279,3 +279,13 @@ def test_random_profiles_walk_or_are_refused_as_measured():
         assert_clean_over_profile(r, M, terrain, 20)
     with pytest.raises(PlanRefused, match=r"step 8 \(.*\) has no admissible step"):
         TW.plan_terrain_walk(models.get("tzafestas-small"), terrain, steps=22)
+
+
+def test_bumps_the_height_table_cannot_resolve_are_refused_naming_the_wavelength():
+    # at 1e-6 m a 1 mm table reads level ground: the "bumps" walked exit 0 as a flat walk (D113)
+    with pytest.raises(ValueError, match=r"bump_wavelength must be at least 0\.02 m .*got 1e-06"):
+        TW.bumps(0.01, 1e-6)
+    assert TW.bumps(0.01, 0.02) is not None  # 20 samples a wavelength: tabulated
+    with pytest.raises(ValueError, match=r"bump_wavelength must be at least 0\.02 m .*its shortest sine"):
+        TW.random_profile(3, 0.01, 0.0125)  # its sines 0.6-1.6 x 0.0125 m: the shortest below 0.02 m
+    assert TW.random_profile(3, 0.01, 0.034) is not None  # every sine at least 0.6 x 0.034 > 0.02 m

@@ -63,6 +63,7 @@ def bumps(amplitude=0.02, wavelength=1.0, start=0.5, *, length=20.0, resolution=
     from ..terrain import HeightFunction
 
     a, lam, x0 = _bump_values(amplitude, wavelength, start)
+    _resolved("bump_wavelength", lam, lam, resolution)
     k = 2.0 * math.pi / lam
 
     def h(x):
@@ -87,6 +88,7 @@ def random_profile(seed, amplitude=0.02, wavelength=1.5, start=0.5, *, count=3, 
     if n < 1:
         raise ValueError(f"random profile count must be a positive integer, got {count!r}")
     lams = lam * rng.uniform(0.6, 1.6, n)
+    _resolved("bump_wavelength", lam, float(lams.min()), resolution)
     phases = rng.uniform(0.0, 2.0 * math.pi, n)
     amps = rng.uniform(0.5, 1.0, n)
     amps *= a / amps.sum()
@@ -111,6 +113,23 @@ def _amplitude(value):
 
 def _wavelength(value):
     return check.positive("bump_wavelength", value)
+
+
+#: The fewest table samples a wavelength of the ground spans: linear interpolation between samples h apart
+#: misses a sine of wavelength L by up to A (pi h / L)^2 / 2, 1.2 % of its amplitude at 20 samples, while a
+#: wavelength near the sample spacing aliases (at 1e-6 m a 1 mm table reads level ground, and a walk
+#: "over" such bumps would be a flat walk under another name).
+SAMPLES_PER_WAVELENGTH = 20
+
+
+def _resolved(field, value, shortest, resolution):
+    """Refuse a profile whose shortest wavelength ``shortest`` (m) the table of ``resolution`` (m) cannot
+    represent (:data:`SAMPLES_PER_WAVELENGTH`), naming ``field`` and its ``value``."""
+    need = SAMPLES_PER_WAVELENGTH * float(resolution)
+    if shortest < need:
+        what = "" if shortest == value else f" (its shortest sine {shortest:.3g} m)"
+        raise ValueError(f"{field} must be at least {need:g} m ({SAMPLES_PER_WAVELENGTH} samples of the "
+                         f"{resolution:g} m height table) to be walked as bumps, got {value!r}{what}")  # fmt: skip
 
 
 def _start(value):
