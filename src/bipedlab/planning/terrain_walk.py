@@ -128,8 +128,9 @@ def _resolved(field, value, shortest, resolution):
     need = SAMPLES_PER_WAVELENGTH * float(resolution)
     if shortest < need:
         what = "" if shortest == value else f" (its shortest sine {shortest:.3g} m)"
-        raise ValueError(f"{field} must be at least {need:g} m ({SAMPLES_PER_WAVELENGTH} samples of the "
-                         f"{resolution:g} m height table) to be walked as bumps, got {value!r}{what}")  # fmt: skip
+        samples = f"{SAMPLES_PER_WAVELENGTH} samples of the {resolution:g} m height table"
+        raise ValueError(f"{field} must be at least {need:g} m ({samples}) to be walked as bumps, "
+                         f"got {value!r}{what}")  # fmt: skip
 
 
 def _start(value):
