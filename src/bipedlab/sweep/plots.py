@@ -134,8 +134,12 @@ def plot_results(path, folder, *, x=None, metric="average_tracking_error", by=No
     curves: dict = {}
     for d in table:
         curves.setdefault(d["by"], []).append(d)
-    categorical = isinstance(table[0]["x"], str | bool)
-    labels = sorted({d["x"] for d in table}, key=str)
+    values = {d["x"] for d in table}
+    # An infinite value (a friction axis's inf: no friction limit, D113) has no place on a numeric axis:
+    # matplotlib drops the point without a word, so such an axis is drawn as evenly spaced labels.
+    infinite = any(isinstance(v, float) and not math.isfinite(v) for v in values)
+    categorical = isinstance(table[0]["x"], str | bool) or infinite
+    labels = sorted(values) if infinite else sorted(values, key=str)
 
     def xs(ds):
         return [labels.index(d["x"]) for d in ds] if categorical else [d["x"] for d in ds]
