@@ -307,3 +307,16 @@ def test_sweep_simulate_many_keeps_each_structure_in_its_own_buffers(mixed_jobs,
             rows = runner.simulate_many(jobs, lanes=lanes, metrics=True)
             for a, (row, _) in zip(expected, rows, strict=True):
                 assert same_metrics(row, a.metrics())
+
+
+@pytest.mark.parametrize("text", ["0", "-3"])
+def test_a_non_positive_numba_num_threads_is_named_on_the_c_core(monkeypatch, text):
+    """numba refuses NUMBA_NUM_THREADS below 1 at its import; the C core's count read without numba
+    names the variable (it said "threads must be an integer in 1..0, got 0" of threads never given)."""
+    from bipedlab.sim import batch
+
+    monkeypatch.setenv("NUMBA_NUM_THREADS", text)
+    with pytest.raises(ValueError, match=rf"NUMBA_NUM_THREADS must be a positive integer, got '{text}'"):
+        batch._thread_limit()
+    monkeypatch.setenv("NUMBA_NUM_THREADS", "2")
+    assert batch._thread_limit() == 2

@@ -39,7 +39,8 @@ def test_a_plot_against_a_mu_axis_of_inf_draws_the_frictionless_point(tmp_path, 
     from bipedlab.sweep.plots import plot_results
 
     rows = ["run_index,status,success,mu,average_tracking_error"]
-    rows += [f"{i},completed_steps,True,{mu},{0.001 * (i + 1)}" for i, mu in enumerate(("1.0", "0.66", "inf"))]
+    mus = ("1.0", "0.66", "inf")
+    rows += [f"{i},completed_steps,True,{mu},{0.001 * (i + 1)}" for i, mu in enumerate(mus)]
     path = tmp_path / "mu.csv"
     path.write_text("\n".join(rows) + "\n")
     drawn, ticks = [], []

@@ -345,10 +345,14 @@ def _thread_limit() -> int:
     text = os.environ.get("NUMBA_NUM_THREADS")
     if text is not None:
         try:
-            return int(text)
+            count = int(text)
         except ValueError:  # numba warns and takes its default; so does the batch
             warnings.warn(f"NUMBA_NUM_THREADS = {text!r} is not an integer: the CPU count is used",
                           RuntimeWarning, stacklevel=3)  # fmt: skip
+        else:
+            if count < 1:  # numba refuses it at its import; the batch names it, not "threads 1..0"
+                raise ValueError(f"NUMBA_NUM_THREADS must be a positive integer, got {text!r}")
+            return count
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # not on Linux
