@@ -57,8 +57,9 @@ def bumps(amplitude=0.02, wavelength=1.0, start=0.5, *, length=20.0, resolution=
     """Sinusoidal ground from level: H(x) = A (1 - cos(2 pi (x - start) / L)) for x >= start,
     0 before (peak-to-peak 2A; the steepest grade 2 pi A / L; the join at ``start`` is smooth).
 
-    ``amplitude`` A (m, finite, |A| <= 0.25; negative: a dip first), ``wavelength`` L (m, > 0),
-    ``start`` (m, finite), tabulated to ``length`` m (a :class:`bipedlab.terrain.HeightFunction`).
+    ``amplitude`` A (m, finite, |A| <= 0.25; negative: a dip first), ``wavelength`` L (m, at
+    least ``SAMPLES_PER_WAVELENGTH`` samples of ``resolution``: 0.02 m at 1 mm), ``start`` (m,
+    finite), tabulated to ``length`` m (a :class:`bipedlab.terrain.HeightFunction`).
     """
     from ..terrain import HeightFunction
 
@@ -362,7 +363,8 @@ def register_bumps():
                           help="bumps: sinusoid amplitude A, m (default 0.01; H = A (1 - cos(2 pi (x - start)"
                                " / L)): peak-to-peak 2A; |A| <= 0.25)"),
             TerrainOption("bump_wavelength", 1.0, check=_wavelength,
-                          help="bumps: wavelength L, m (default 1.0; steepest grade 2 pi A / L)"),
+                          help="bumps: wavelength L, m (default 1.0; at least 0.02 m; steepest grade 2 pi A /"
+                               " L)"),
             TerrainOption("bump_start", 0.5, check=_start,
                           help="bumps: x where the bumps begin, m (default 0.5; level before)"),
             TerrainOption("bump_seed", None, parse=int, check=_seed,
