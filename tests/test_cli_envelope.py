@@ -111,9 +111,16 @@ def test_a_model_on_a_terrain_none_of_its_gaits_walks_names_its_gaits(tmp_path, 
     assert "posture" not in err  # not every registered gait: the model's
 
 
-def test_local_pd_at_the_default_period_ends_with_the_period_it_needs(tmp_path, capsys):
+def test_local_pd_at_the_default_period_ends_with_the_period_it_needs(tmp_path, capsys, monkeypatch):
     """``--controller pd`` at the default 2 ms lifts off at t = 0.004 s (Tzafestas §4.2's gains need
-    ~2e-5 s); the refusal now says so, where before it only said "reduce vertical accelerations"."""
+    ~2e-5 s); the refusal now says so, where before it only said "reduce vertical accelerations".
+    (The figures are released unwritten: drawing them was 2.5 of the test's 3.7 s, and they say
+    nothing of the message.)"""
+    import matplotlib.pyplot as plt
+
+    from bipedlab.viz import style
+
+    monkeypatch.setattr(style, "save", lambda fig, path: plt.close(fig))
     assert _pd_hint(Scenario()) == "" and _pd_hint(Scenario(controller="pd", control_period=2e-5)) == ""
     code, err = cli(capsys, "walk", "--controller", "pd", "--steps", "1", "--no-animation", "--quiet",
                     "--out", tmp_path / "pd")  # fmt: skip
