@@ -289,3 +289,13 @@ def test_bumps_the_height_table_cannot_resolve_are_refused_naming_the_wavelength
     with pytest.raises(ValueError, match=r"bump_wavelength must be at least 0\.02 m .*its shortest sine"):
         TW.random_profile(3, 0.01, 0.0125)  # its sines 0.6-1.6 x 0.0125 m: the shortest below 0.02 m
     assert TW.random_profile(3, 0.01, 0.034) is not None  # every sine at least 0.6 x 0.034 > 0.02 m
+
+
+def test_a_steep_bump_at_infinite_friction_names_the_mu_the_ramp_range_was_verified_at():
+    """The ramp range is walk-verified at ramps.MU (0.66); at mu = inf the refusal said "the walk-verified
+    ramp range of tzafestas-small at mu = inf", a walk nobody made."""
+    M = models.get("tzafestas-small")
+    words = (r"the walk-verified ramp range of tzafestas-small at mu = 0\.66 \(20 steps under CT on the "
+             r"exact model; this walk's mu = inf\)")
+    with pytest.raises(PlanRefused, match=words):
+        TW.plan_terrain_walk(M, TW.bumps(0.08, 1.5, 0.5), steps=12, mu=None)
