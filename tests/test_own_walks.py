@@ -240,6 +240,12 @@ def test_a_clean_own_walk_is_its_check_bit_for_bit_and_a_perturbed_one_is_not_re
 
     with pytest.raises(ValueError, match="simulated: a walk of 'mild-small', not of this scenario's"):
         walk(Scenario(steps=2), tmp_path / "w", simulated=got, animation=False)
+    # the same model walked otherwise: another walk's outputs would be written under this one's settings
+    for other, words in ((s.replace(steps=3), "its steps 4, this scenario's 3"),
+                         (s.replace(mu=None), "its mu 0.66, this scenario's None"),
+                         (s.replace(controller="smc"), "its controller ComputedTorque, this scenario's")):
+        with pytest.raises(ValueError, match=rf"simulated: not this scenario's walk \({words}"):
+            walk(other, tmp_path / "w", simulated=got, animation=False)
     assert not (tmp_path / "w").exists()
 
 

@@ -201,6 +201,22 @@ def _with_options(scenario: Scenario, build):
         ) from None
 
 
+#: The simulator's settings a Result records as given that a walk given ``simulated`` checks against its own.
+_SAME = ("steps", "duration", "mu", "control_period", "substep", "seed")
+
+
+def _unlike(result, controller, sim_options) -> str:
+    """Where ``result`` (recorded settings) is not the simulation of ``controller`` with ``sim_options``:
+    the first setting that differs, in words; else ``""``. (The model is checked by name before.)"""
+    got = result.settings or {}
+    for key in _SAME:
+        if key in got and got[key] != sim_options.get(key):
+            return f"its {key} {got[key]!r}, this scenario's {sim_options.get(key)!r}"
+    if "controller" in got and got["controller"] != type(controller).__name__:
+        return f"its controller {got['controller']}, this scenario's {type(controller).__name__}"
+    return ""
+
+
 def walk(
     scenario: Scenario | None = None,
     out="out/walk",
@@ -238,7 +254,9 @@ def walk(
     simulated : Result, optional
         The walk already simulated: ``scenario``'s own simulation (that of ``Scenario.run()``), used
         instead of simulating it again. The command line passes the check of a model of one's own
-        (:func:`bipedlab.design_cache.ready_walk`), which is that simulation bit for bit (D110).
+        (:func:`bipedlab.design_cache.ready_walk`), which is that simulation bit for bit (D110). One
+        of another model, or whose recorded steps, duration, mu, control period, substep, seed or
+        controller differ from the scenario's, is refused (ValueError).
 
     Returns
     -------
@@ -276,6 +294,8 @@ def walk(
         raise ValueError(
             f"simulated: a walk of {simulated.model_name!r}, not of this scenario's {plant.name!r}"
         )
+    elif unlike := _unlike(simulated, controller, sim_options):
+        raise ValueError(f"simulated: not this scenario's walk ({unlike})")
     else:
         result = simulated
     bar.update()
