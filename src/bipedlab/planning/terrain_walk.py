@@ -57,8 +57,9 @@ def bumps(amplitude=0.02, wavelength=1.0, start=0.5, *, length=20.0, resolution=
     """Sinusoidal ground from level: H(x) = A (1 - cos(2 pi (x - start) / L)) for x >= start,
     0 before (peak-to-peak 2A; the steepest grade 2 pi A / L; the join at ``start`` is smooth).
 
-    ``amplitude`` A (m, finite, |A| <= 0.25; negative: a dip first), ``wavelength`` L (m, > 0),
-    ``start`` (m, finite), tabulated to ``length`` m (a :class:`bipedlab.terrain.HeightFunction`).
+    ``amplitude`` A (m, finite, |A| <= 0.25; negative: a dip first), ``wavelength`` L (m, at
+    least ``SAMPLES_PER_WAVELENGTH`` samples of ``resolution``: 0.02 m at 1 mm), ``start`` (m,
+    finite), tabulated to ``length`` m (a :class:`bipedlab.terrain.HeightFunction`).
     """
     from ..terrain import HeightFunction
 
@@ -260,8 +261,10 @@ def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_
         margins = Margins(clearance=ramps.CLEARANCE / leg)
     planner = planner_for(model, mu, margins)
     (lo, why_lo), (hi, why_hi) = ramps.RAMP_LIMITS[base]
+    # The range was walk-verified at ramps.MU whatever this walk's mu (with --mu inf it said "at mu = inf").
+    other = "" if planner.mu == ramps.MU else f"; this walk's mu = {planner._mu_words()}"
     limit = (f"the limit: local grades {lo:+.0%} to {hi:+.0%}, the walk-verified ramp range of {base} "
-             f"at mu = {planner._mu_words()} (20 steps under CT on the exact model)")  # fmt: skip
+             f"at mu = {ramps.MU:g} (20 steps under CT on the exact model{other})")  # fmt: skip
 
     def where(k, x, s, rise, d):
         return (f"step {k + 1} (stance foot at x = {x:.3f} m: local grade {s:+.2%}, rise {rise:+.4f} m "
@@ -362,7 +365,8 @@ def register_bumps():
                           help="bumps: sinusoid amplitude A, m (default 0.01; H = A (1 - cos(2 pi (x - start)"
                                " / L)): peak-to-peak 2A; |A| <= 0.25)"),
             TerrainOption("bump_wavelength", 1.0, check=_wavelength,
-                          help="bumps: wavelength L, m (default 1.0; steepest grade 2 pi A / L)"),
+                          help="bumps: wavelength L, m (default 1.0; at least 0.02 m; steepest grade 2 pi A /"
+                               " L)"),
             TerrainOption("bump_start", 0.5, check=_start,
                           help="bumps: x where the bumps begin, m (default 0.5; level before)"),
             TerrainOption("bump_seed", None, parse=int, check=_seed,
