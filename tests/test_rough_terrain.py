@@ -299,3 +299,15 @@ def test_a_steep_bump_at_infinite_friction_names_the_mu_the_ramp_range_was_verif
              r"exact model; this walk's mu = inf\)")
     with pytest.raises(PlanRefused, match=words):
         TW.plan_terrain_walk(M, TW.bumps(0.08, 1.5, 0.5), steps=12, mu=None)
+
+
+@pytest.mark.parametrize(("mu", "beside"), [(None, "; this walk's mu = inf"), (0.66, "")])
+def test_a_ramp_beyond_the_range_names_the_mu_it_was_verified_at_and_the_walk_s_beside(mu, beside):
+    """As the bumps' refusal above (D113): the ramp range is walk-verified at ramps.MU, and at mu = inf
+    the slope's refusal said "beyond tzafestas-small's ramps at mu = inf (walk-verified ...)"."""
+    from bipedlab.planning.walk import plan_slope_walk
+
+    words = (r"slope \+0\.300 is beyond tzafestas-small's ramps at mu = 0\.66 \(walk-verified -0\.14 to "
+             rf"\+0\.18: 20 steps under CT on the exact model{re.escape(beside)}(;|\))")
+    with pytest.raises(PlanRefused, match=words):
+        plan_slope_walk(models.get("tzafestas-small"), 0.3, steps=3, mu=mu)
