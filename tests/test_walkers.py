@@ -41,8 +41,11 @@ def yang_walk(tmp_path_factory):
 
 # -- the two walks --------------------------------------------------------------------------
 @pytest.mark.parametrize("which", ["rabbit_walk", "yang_walk"])
-def test_walk_of_each_new_model_exits_0_and_writes_every_output(which, request):
-    code, out, s = request.getfixturevalue(which)
+def test_walk_of_each_new_model_exits_0_and_writes_every_output(which, rabbit_walk, yang_walk):
+    # Both fixtures named (not request.getfixturevalue): tests/conftest.py groups the tests of a
+    # module-scoped fixture on one worker from the fixtures a test names, and a fixture looked up
+    # by name inside the test escaped it, so under -n 2 each walk ran twice (D112).
+    code, out, s = {"rabbit_walk": rabbit_walk, "yang_walk": yang_walk}[which]
     assert code == 0
     for name in OUTPUTS:
         assert (out / name).stat().st_size > 1000, name
