@@ -20,6 +20,11 @@ with ``--dist loadgroup``, which this file switches on) so that work is done onc
 * the tests marked ``numba`` (each runs numba's compiled original of the C core, or other
   numba code, whose compile is minutes cold) run on one worker, which compiles it once.
 
+The grouping reads the fixtures a test names in its signature: a shared fixture looked up
+inside the test (``request.getfixturevalue``) is invisible to it, and such a test may run on
+the other worker and compute the fixture there again (tests/test_walkers.py's two walks ran
+twice that way: D112). Name the fixture instead.
+
 The workers learn that the controller schedules by group from it (``pytest_configure_node``):
 a worker's own parse of ``-n N`` says no groups, and a worker without them sends none (D51).
 """
