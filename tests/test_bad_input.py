@@ -212,23 +212,34 @@ def _peak_rss(pid) -> int:
     raise AssertionError("no VmHWM")
 
 
+def _cpu_seconds(pid) -> float:
+    """User + system CPU seconds the process ``pid`` has used (/proc/PID/stat, fields 14-15)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs /proc")
-def test_a_100000_step_walk_runs_in_bounded_memory(tmp_path):
+@pytest.mark.parametrize("cpu", [10.0, pytest.param(40.0, marks=pytest.mark.slow)])
+def test_a_100000_step_walk_runs_in_bounded_memory(tmp_path, cpu):
     """The walk is announced with its log estimate, then runs with a flat memory use: under
-    a 3 GB cap the old growing log died (MemoryError) after ~2e6 samples, ~5 s of simulation
-    here; now the process walks on (or completes) with its peak resident memory well under the
-    cap. Watched for 25 s (not a speed test: a slower machine only watches fewer samples)."""
+    a 3 GB cap the old growing log died (MemoryError, exit 1) after 4.9 s of the walk's CPU
+    (D112: measured with the log budget lifted, its peak 1.46 GB); now the process walks on
+    (or completes) with its peak resident memory well under the cap. Watched until the walk
+    has used ``cpu`` seconds of CPU, twice and eight times that (not wall time: on a loaded
+    machine a 25 s watch saw fewer samples, on an idle one it cost 25 s of CPU), at most
+    120 s of wall."""
     proc = start("walk", "--steps", "100000", "--no-animation", "--quiet", "--out", tmp_path / "o",
                  limit=3_000_000_000)  # fmt: skip
-    peak = 0
+    peak = used = 0.0
     try:
         t0 = time.monotonic()
-        while time.monotonic() - t0 < 25 and proc.poll() is None:
+        while time.monotonic() - t0 < 120 and used < cpu and proc.poll() is None:
             try:
                 peak = max(peak, _peak_rss(proc.pid))
+                used = _cpu_seconds(proc.pid)
             except OSError:  # it ended between poll and read
                 break
-            time.sleep(0.5)
+            time.sleep(0.25)
         code = proc.poll()
     finally:
         proc.kill()
