@@ -1,0 +1,112 @@
+"""The mixed planner's plans and refusals, bit for bit: a checker for speed-ups that change nothing (D107).
+
+    python benchmarks/plan_bits.py [--only NAME,...] [--out plans.json] [--against before.json]
+
+Plans (does not walk) staircases of ``benchmarks/mixed_budget.py`` (its ``staircases()``), accepted and
+refused, and records for each what a change of speed must leave alone: the outcome, the refusal's words,
+the budget's counts (simulated steps by search, spent, repeats, builds recalled, the searches run and
+skipped, each one's reach and refusal) and, for an accepted plan, the SHA-256 of every reference table's
+knots and coefficients (dtype, shape and bytes) and of the initial state and outputs. Run it on the code
+before the change (``--out``) and after (``--against`` that file): any difference is printed and the exit
+status is 1. Also printed: each staircase's CPU seconds and its accepted plan's per-step CPU median
+(``mixed_staircase.PLAN_STEP_CPU``), which are not compared (they are the point of the change).
+"""
+
+import argparse
+import hashlib
+import json
+import pathlib
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+
+from bipedlab import models  # noqa: E402
+from bipedlab.gaits import _mixed_budget as MB  # noqa: E402
+from bipedlab.gaits import _mixed_climbs as MC  # noqa: E402
+from bipedlab.gaits import mixed_staircase as MS  # noqa: E402
+from bipedlab.planning import PlanRefused  # noqa: E402
+from mixed_budget import NAME, TREAD, staircases  # noqa: E402
+
+#: The staircases checked by default: accepted and refused, each retry's (mixed_budget's names).
+CASES = ("deep-3", "transit-0.09/-0.05", "paced-drawn-seed1", "turned-0.02/-0.07", "grid-0.04/-0.07",
+         "climbs-1cm-seed7", "deep-50-seed6", "pair-8-seed5", "pair-100-0.05-seed2")  # fmt: skip
+
+
+def _digest(*arrays):
+    h = hashlib.sha256()
+    for a in arrays:
+        if a is None:
+            h.update(b"None")
+            continue
+        a = np.asarray(a)
+        h.update(f"{a.dtype.str}{a.shape}".encode())
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
+
+
+def record(model, rises):
+    """What planning ``rises`` afresh gives (the compared fields) and what it cost (not compared)."""
+    MS._mixed_plan.cache_clear()
+    MC.climb_plan.cache_clear()
+    MB._NEEDED.clear()
+    MS.PLAN_STEP_CPU.clear()
+    cpu = time.process_time()
+    try:
+        plan = MS.mixed_staircase_gait(model, rises, TREAD)
+        out = dict(outcome="accepted", refusal="",
+                   tables=[_digest(t.knots, t.coefficients) for t in plan.reference.tables],
+                   start=_digest(plan.theta0, plan.dtheta0, plan.outputs))  # fmt: skip
+    except PlanRefused as e:
+        out = dict(outcome="refused", refusal=str(e), tables=[], start="")
+    cpu = time.process_time() - cpu
+    b = MB.LAST[0]
+    out.update(by=dict(b.by), spent=b.spent, limit=b.limit, repeats=dict(b.repeats), rebuilt=b.rebuilt,
+               skipped=list(b.skipped),
+               searches=[[s["search"], s["reach"], None if s["refusal"] is None else str(s["refusal"])]
+                         for s in b.searches])  # fmt: skip
+    steps = np.asarray(MS.PLAN_STEP_CPU) * 1e3
+    cost = dict(cpu_s=round(cpu, 2), step_ms_median=round(float(np.median(steps)), 2) if steps.size else None)
+    return out, cost
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", default=None, help="comma-separated names (benchmarks/mixed_budget.py --list)")
+    ap.add_argument("--out", default=None, help="write the records here (JSON)")
+    ap.add_argument("--against", default=None, help="compare with the records of this file (JSON)")
+    a = ap.parse_args(argv)
+    want = a.only.split(",") if a.only else list(CASES)
+    cases = {name: rises for name, rises, _ in staircases()}
+    unknown = set(want) - set(cases)
+    if unknown:
+        raise SystemExit(f"--only: no staircase named {', '.join(sorted(unknown))}")
+    before = json.loads(pathlib.Path(a.against).read_text()) if a.against else None
+    model = models.get(NAME)
+    MS.mixed_staircase_gait(model, (0.05, 0.06), TREAD)  # warm: the C core, the first designs' cycles
+    records, costs, differ = {}, {}, []
+    for name in want:
+        records[name], costs[name] = record(model, cases[name])
+        r, c = records[name], costs[name]
+        line = f"{name:22s} {r['outcome']:9s} cpu {c['cpu_s']:7.2f} s  step median {c['step_ms_median']} ms"
+        if before is not None:
+            if name not in before["records"]:
+                line += "  (not in --against)"
+            else:
+                bad = sorted(k for k in r if r[k] != before["records"][name].get(k))
+                line += f"  was {before['costs'][name]['cpu_s']:.2f} s, " + (
+                    f"DIFFERS in {', '.join(bad)}" if bad else "identical")
+                differ += [(name, k) for k in bad]
+        print(line, flush=True)
+    if a.out:
+        pathlib.Path(a.out).write_text(json.dumps(dict(records=records, costs=costs), indent=1))
+    if before is not None:
+        print("all identical" if not differ else f"{len(differ)} differences: {differ}")
+        return 1 if differ else 0
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
