@@ -259,12 +259,13 @@ def test_a_state_s_linear_system_is_kept_by_the_model_s_value():
                                    (TZ._LIFTING_SYSTEMS, TZ._lifting_system, TZ._lifting_accels)):
         a, b = accels(SMALL, R, th, dth), accels(other, R, th, dth)
         assert not np.array_equal(a, b)
-        assert any(k[0] is other for k in cache)  # the key keeps the model (its id is never reused)
+        assert any(k[0].x is other for k in cache)  # the key keeps the model (its id is never reused)
         for model in (SMALL, other, dataclasses.replace(other)):
             got = TZ._kept_system(cache, compute, model, R, th, dth)
             for x, y in zip(got, compute(model, R, th, dth), strict=True):
                 assert np.array_equal(x, y)
         cache.clear()
+        TZ._ACCELS.clear()  # and the solutions kept (D107)
         np.testing.assert_array_equal(accels(other, R, th, dth), b)  # computed again: the same
 
 

@@ -240,7 +240,7 @@ def sim_key(model, rises, tread, outputs, table, state, k):
     start state's angles, rates, stance and foot (their bytes) and the step's index ``k``; the controller's
     bandwidth, the friction and the checks are the module's constants. Two keys equal: the same simulation,
     bit for bit (the C core is deterministic)."""
-    return (model, tuple(rises), float(tread).hex(), _bytes(outputs), _bytes(table.knots),
+    return (_hashed(model), tuple(rises), float(tread).hex(), _bytes(outputs), _bytes(table.knots),
             _bytes(table.coefficients), _bytes(state.theta), _bytes(state.dtheta), int(state.stance),
             _floats(state.foot), int(k))  # fmt: skip
 
@@ -248,8 +248,9 @@ def sim_key(model, rises, tread, outputs, table, state, k):
 def walk_key(model, rises, tread, first, tables):
     """What a mixed plan's whole-plan verification walk (``mixed_staircase._first_unplanned``) depends on,
     exactly: the plan's model, rises and tread, the starting step's state and outputs, every step's table."""
-    return ("walk", model, tuple(rises), float(tread).hex(), _bytes(first.outputs), _bytes(first.theta0),
-            _bytes(first.dtheta0), tuple((_bytes(t.knots), _bytes(t.coefficients)) for t in tables))
+    return ("walk", _hashed(model), tuple(rises), float(tread).hex(), _bytes(first.outputs),
+            _bytes(first.theta0), _bytes(first.dtheta0),
+            tuple((_bytes(t.knots), _bytes(t.coefficients)) for t in tables))  # fmt: skip
 
 
 def _nbytes(x):
@@ -289,10 +290,56 @@ def keep(key, outcome):
         b.keep(key, tuple(frozen(x) if hasattr(x, "impacts") else x for x in outcome))
 
 
+class _Hashed:
+    """``x`` with its hash kept, as a key: equal to another exactly where ``x ==`` the other's, hashed as
+    ``x`` is (so a key holding it finds what a key holding ``x`` found). For the plan's model: a frozen
+    dataclass hashes its fields anew at every call (~15 us for tzafestas-small), and every simulation's key
+    and every build's holds it (D107 (refusespeed))."""
+
+    __slots__ = ("x", "h")
+
+    def __init__(self, x):
+        self.x, self.h = x, hash(x)  # TypeError where x is unhashable, as hash(x)
+
+    def __hash__(self):
+        return self.h
+
+    def __eq__(self, other):
+        return type(other) is _Hashed and (self.x is other.x or self.x == other.x)
+
+
+#: id(x) -> (x, its :class:`_Hashed`): the models of the plans under way (a few; cleared past 64). The
+#: entry holds x, so its id is not reused while the entry lives; a lookup checks the identity all the same.
+_HASHED: dict = {}
+
+
+def _hashed(x):
+    """``x``'s :class:`_Hashed` key, made once per object (a frozen dataclass's hash does not change)."""
+    got = _HASHED.get(id(x))
+    if got is not None and got[0] is x:
+        return got[1]
+    w = _Hashed(x)
+    if len(_HASHED) >= 64:
+        _HASHED.clear()
+    _HASHED[id(x)] = (x, w)
+    return w
+
+
 def _exact(x):
     """``x`` (an argument of a step's builder) as an exact, hashable key: arrays by their bytes, floats by
     their hex, each value tagged with its type (True is not 1, 0.5 not float32(0.5)); TypeError where a
     value has no such key (the build is then made afresh)."""
+    t = type(x)  # D107 (refusespeed): the common types first, with the keys the checks below give them
+    if t is float or t is np.float64:
+        return (t.__name__, float.hex(x))
+    if t is tuple or t is list:
+        return (t.__name__, tuple(map(_exact, x)))
+    if t is dict:
+        return ("dict", tuple(sorted([(k, _exact(v)) for k, v in x.items()])))
+    if t is str or t is int or t is bool or x is None:
+        return (t.__name__, x)
+    if is_dataclass(x) and not isinstance(x, type):  # a model (frozen: hashable), its hash kept
+        return (t.__name__, _hashed(x))
     if isinstance(x, np.ndarray):
         return ("array", x.dtype.str, x.shape, x.tobytes())
     if isinstance(x, (float, np.floating)):

@@ -85,26 +85,28 @@ class PiecewisePolynomial:
             )
         m, nj = t.size - 1, q.shape[1]
         deg = 3 if a is None else 5
-        C = np.zeros((m, nj, deg + 1))
-        for i in range(m):
-            h = t[i + 1] - t[i]
-            if a is None:
-                # cubic: match q, v at both ends
-                A = np.array([[1, 0, 0, 0], [0, 1, 0, 0], [1, h, h**2, h**3], [0, 1, 2 * h, 3 * h**2]])
-                rhs = np.stack([q[i], v[i], q[i + 1], v[i + 1]])
-            else:
-                A = np.array(
-                    [
-                        [1, 0, 0, 0, 0, 0],
-                        [0, 1, 0, 0, 0, 0],
-                        [0, 0, 2, 0, 0, 0],
-                        [1, h, h**2, h**3, h**4, h**5],
-                        [0, 1, 2 * h, 3 * h**2, 4 * h**3, 5 * h**4],
-                        [0, 0, 2, 6 * h, 12 * h**2, 20 * h**3],
-                    ]
-                )
-                rhs = np.stack([q[i], v[i], a[i], q[i + 1], v[i + 1], a[i + 1]])
-            C[i] = np.linalg.solve(A, rhs).T
+        # Every piece's conditions (rows: the value, rate (and acceleration) at its start, then at its
+        # end) solved in one stacked call, each piece's matrix entries made by the scalar operations of
+        # the per-piece loop this replaced, and each system solved by the same LAPACK call (numpy's
+        # stacked solve loops over them): the same coefficients, bit for bit, with one call's overhead
+        # instead of m (D107 (refusespeed): a third of a candidate step's build).
+        A = np.zeros((m, deg + 1, deg + 1))
+        A[:, 0, 0] = A[:, 1, 1] = 1.0
+        if a is None:
+            for i in range(m):
+                h = t[i + 1] - t[i]
+                A[i, 2] = (1, h, h**2, h**3)
+                A[i, 3] = (0, 1, 2 * h, 3 * h**2)
+            rhs = np.stack([q[:-1], v[:-1], q[1:], v[1:]], axis=1)
+        else:
+            A[:, 2, 2] = 2.0
+            for i in range(m):
+                h = t[i + 1] - t[i]
+                A[i, 3] = (1, h, h**2, h**3, h**4, h**5)
+                A[i, 4] = (0, 1, 2 * h, 3 * h**2, 4 * h**3, 5 * h**4)
+                A[i, 5] = (0, 0, 2, 6 * h, 12 * h**2, 20 * h**3)
+            rhs = np.stack([q[:-1], v[:-1], a[:-1], q[1:], v[1:], a[1:]], axis=1)
+        C = np.linalg.solve(A, rhs).transpose(0, 2, 1) if m else np.zeros((0, nj, deg + 1))
         return cls(t, C)
 
     def __call__(self, t):

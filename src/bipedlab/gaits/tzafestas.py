@@ -155,10 +155,16 @@ class _Chain:
         return tuple(t for r in self.ramps for t in r.breaks())
 
     def __call__(self, t):
-        out = np.array([self.z0, 0.0, 0.0])
+        # The same IEEE operations in the same order as the arrays' form it replaces (out = [z0, 0, 0];
+        # out += r(t) - (r.z0, 0, 0) per ramp), on floats: a quarter of a stair step's build went to
+        # the small arrays (D107 (refusespeed)); x - 0.0 is x exactly, so only the value's is kept.
+        v, dv, ddv = float(self.z0), 0.0, 0.0
         for r in self.ramps:
-            out += np.array(r(t)) - (r.z0, 0.0, 0.0)
-        return tuple(out)
+            a, b, c = r(t)
+            v += a - r.z0
+            dv += b
+            ddv += c
+        return v, dv, ddv
 
 
 def _table(signals, extra_breaks=()) -> PiecewisePolynomial:
@@ -354,8 +360,7 @@ def _kept_system(cache, compute, model, R, theta, dtheta):
     ``cache`` by the model (a frozen dataclass: hashed and compared by value, and kept alive by the key) and
     the bytes of R and the state, at most ~256 states (then the cache starts afresh). The value found or
     made is returned as it is, not read back from ``cache`` (another thread may clear it meanwhile)."""
-    r, th, dth = (np.asarray(x, float) for x in (R, theta, dtheta))  # for the key only: compute gets them
-    key = (model, r.shape, r.tobytes(), th.tobytes(), dth.tobytes())
+    key = _state_key(model, R, theta, dtheta)
     got = cache.get(key)
     if got is None:
         got = compute(model, R, theta, dtheta)
@@ -363,6 +368,36 @@ def _kept_system(cache, compute, model, R, theta, dtheta):
             cache.clear()
         cache[key] = got
     return got
+
+
+def _state_key(model, R, theta, dtheta):
+    """(model, R, theta, dtheta) exactly, as a key: the model by value (its hash kept, D107 (refusespeed):
+    a frozen dataclass hashes its fields at every call), the arrays by their bytes."""
+    r, th, dth = (np.asarray(x, float) for x in (R, theta, dtheta))  # for the key only: compute gets them
+    return (_mixed_budget._hashed(model), r.shape, r.tobytes(), th.tobytes(), dth.tobytes())
+
+
+#: (the map's name, :func:`_state_key`, the target's last entry's hex) -> the least-norm output accelerations
+#: solved for it (read-only; at most ~1024): D107 (refusespeed). A mixed plan's descents build dozens of
+#: steps (shapes, paces, drawn steps) from each post-impact state at one load, and the least-squares solve
+#: was a tenth of their build; the same system and target give the same solution, bit for bit.
+_ACCELS: dict = {}
+
+
+def _solved(name, system, model, R, theta, dtheta, target):
+    """The least-norm z'' with ``f0 + J z'' = target`` for the kept ``system`` (``_static_system`` or
+    ``_lifting_system``) at the state, kept in :data:`_ACCELS` by the state and the target's last entry
+    (its others are fixed by the model and ``name``); a copy, the caller's own."""
+    key = (name, _state_key(model, R, theta, dtheta), float(target[-1]).hex())
+    got = _ACCELS.get(key)
+    if got is None:
+        f0, J = _kept_system(*system, model, R, theta, dtheta)
+        got = np.linalg.lstsq(J, target - f0, rcond=None)[0]
+        got.flags.writeable = False
+        if len(_ACCELS) > 1024:
+            _ACCELS.clear()
+        _ACCELS[key] = got
+    return got.copy()
 
 
 def _static_reaction_accels(model, R, theta, dtheta, load=1.0):
@@ -377,9 +412,8 @@ def _static_reaction_accels(model, R, theta, dtheta, load=1.0):
     """
     # D97 (refusefast): the affine map kept per state (the same numbers): a mixed plan builds dozens of
     # re-anchored descents (paces, shapes, drawn steps) from each post-impact state
-    f0, J = _kept_system(_STATIC_SYSTEMS, _static_system, model, R, theta, dtheta)
     target = np.array([0.0, load * model.total_mass * model.gravity])
-    return np.linalg.lstsq(J, target - f0, rcond=None)[0]
+    return _solved("static", (_STATIC_SYSTEMS, _static_system), model, R, theta, dtheta, target)
 
 
 def _static_system(model, R, theta, dtheta):
@@ -433,9 +467,8 @@ _LIFTING_SYSTEMS: dict = {}
 def _lifting_accels(model, R, theta, dtheta, lift=2.0):
     """:func:`_lifting_static_accels`, its linear system kept per start state (the same numbers): a mixed
     staircase tries a dozen transition steps from each post-impact state, which differ in ``lift``."""
-    f0, J = _kept_system(_LIFTING_SYSTEMS, _lifting_system, model, R, theta, dtheta)
     target = np.array([0.0, model.total_mass * model.gravity, lift])
-    return np.linalg.lstsq(J, target - f0, rcond=None)[0]
+    return _solved("lifting", (_LIFTING_SYSTEMS, _lifting_system), model, R, theta, dtheta, target)
 
 def _stance_fall_c(lib, P, rp, Rinv, w, x0, dx0, x_td, t_hold, t_max, h, strict, floor):
     """The loop of :func:`_stance_fall` in one call of the compiled core (``bl_stance_fall``,
@@ -841,10 +874,13 @@ def _cycle(*key):
 _NO_CYCLE: dict = {}
 
 
-@lru_cache(maxsize=64)
+@lru_cache(maxsize=1024)
 def _cycle_found(model, step_time, q_h, q_k, swing_fraction, knee_fraction, knee_lift, lift_fraction,
                  rise=0.0, stance_knee=0.0, yield_fraction=0.0, start_load=1.0):
-    """:func:`walking_cycle`, cached: studies build the same gait for every run."""
+    """:func:`walking_cycle`, cached: studies build the same gait for every run, and a mixed plan's descents
+    ask the cycles of their designs, neighbours, drawn shapes and paces over and over. 1024 (64 before D107
+    (refusespeed)): a refused 100-stair plan (descents to -0.05 m, seed 2) asks 245 distinct cycles 2627
+    times, and at 64 found 482 of them (237 again, evicted meanwhile: a fifth of its CPU)."""
     return walking_cycle(
         model, step_time=step_time, q_h=q_h, q_k=q_k, swing_fraction=swing_fraction,
         knee_fraction=knee_fraction, knee_lift=knee_lift, lift_fraction=lift_fraction, rise=rise,
@@ -1088,6 +1124,29 @@ def stair_touchdown(model, rise, tread, lean, torso_lean, rates):
     return theta, dtheta, impact, np.asarray(theta_plus), np.asarray(dtheta_plus)
 
 
+#: The designed touchdowns' post-impact states :func:`_designed_start` found, by their exact arguments
+#: (at most 256).
+_DESIGNED_STARTS: dict = {}
+
+
+def _designed_start(model, rise, tread, lean, torso_lean, rates):
+    """:func:`stair_touchdown`'s post-impact state (theta_plus, dtheta_plus), read-only, kept by its
+    arguments exactly (the model, each float by its hex): :func:`stair_gait` finds it at every call, also
+    where a re-anchored step (``post_impact``) then starts elsewhere, and a mixed plan's climbs build
+    thousands of gaits of one design (D107 (refusespeed): a tenth of their build). A touchdown that
+    raises is not kept: it raises again at every call, as before."""
+    key = (_mixed_budget._hashed(model), _mixed_budget._exact((rise, tread, lean, torso_lean, rates)))
+    got = _DESIGNED_STARTS.get(key)
+    if got is None:
+        _, _, _, th_p, dth_p = stair_touchdown(model, rise, tread, lean, torso_lean, rates)
+        th_p.flags.writeable = dth_p.flags.writeable = False  # shared by every caller
+        got = (th_p, dth_p)
+        if len(_DESIGNED_STARTS) >= 256:
+            _DESIGNED_STARTS.pop(next(iter(_DESIGNED_STARTS), None), None)
+        _DESIGNED_STARTS[key] = got
+    return got
+
+
 @_mixed_budget.kept  # D97 (refusefast): built once per mixed plan
 def stair_gait(
     model,
@@ -1200,7 +1259,7 @@ def stair_gait(
     qh, qk = stair_posture(model, h, d, check.positive("lean", lean))
     rates = (check.positive("stance_rate", stance_rate), check.finite("hip_rate", hip_rate),
              check.finite("knee_rate", knee_rate), 0.0)  # fmt: skip
-    _, _, _, th_p, dth_p = stair_touchdown(model, h, d, lean, lean_t, rates)
+    th_p, dth_p = _designed_start(model, h, d, lean, lean_t, rates)
     R_out = torso_vertical_outputs(model)
     accels = None
     if post_impact is not None:
