@@ -10,6 +10,7 @@ import numpy as np
 from bipedlab.gaits import _mixed_budget as MB
 from bipedlab.gaits import tzafestas as TZ
 from bipedlab.gaits.reference import PiecewisePolynomial
+from bipedlab.terrain import Staircase
 from test_stair_designs import SMALL
 
 
@@ -59,6 +60,27 @@ def test_the_kept_hash_keys_equal_models_equal_and_others_apart():
     assert MB._exact(other) != MB._exact(SMALL)
     assert MB._exact((SMALL, 0.5, -0.0)) != MB._exact((SMALL, 0.5, 0.0))  # a zero's sign, as before
     assert MB._exact({"a": 1.0}) != MB._exact({"a": 1})
+
+
+def test_a_staircases_options_are_shared_by_value_and_kept_apart_by_any_field():
+    """The simulator's validated option sets are shared by staircases equal in every field (D107): one
+    rise, its zero's sign, the tread or the start changed gives another set."""
+    import importlib
+
+    sim = importlib.import_module("bipedlab.sim.simulate")
+
+    def key(terrain):
+        given = {"terrain": terrain, "steps": 1, "contact": "record"}
+        values = sim._opts.shared(sim._opts.resolve(None, given))
+        return sim._options_key(5, 4, 0.8, values)
+
+    base = Staircase(rises=(0.05, -0.02, 0.0), tread=0.362, start=0.2)
+    assert key(Staircase(rises=(0.05, -0.02, 0.0), tread=0.362, start=0.2)) == key(base) is not None
+    for other in (Staircase(rises=(0.05, -0.021, 0.0), tread=0.362, start=0.2),
+                  Staircase(rises=(0.05, -0.02, -0.0), tread=0.362, start=0.2),
+                  Staircase(rises=(0.05, -0.02, 0.0), tread=0.36, start=0.2),
+                  Staircase(rises=(0.05, -0.02, 0.0), tread=0.362, start=0.25)):  # fmt: skip
+        assert key(other) != key(base)
 
 
 def test_the_kept_start_accelerations_are_the_fresh_solve_s_and_keyed_by_the_load_and_lift():

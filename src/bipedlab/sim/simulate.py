@@ -15,7 +15,7 @@ from .. import _ccore
 from .. import _validation as check
 from ..control import _laws as L
 from ..control.base import AbstractController, Measurement
-from ..terrain import AbstractTerrain, Flat, Stairs
+from ..terrain import AbstractTerrain, Flat, Staircase, Stairs
 from . import _core as C
 from . import options as _opts
 from . import result as _metrics
@@ -598,8 +598,11 @@ def _options_key(n: int, n_in: int, leg_length: float, values: tuple):
         tkey = None
     elif type(terrain) is Flat:
         tkey = (Flat, terrain.level, math.copysign(1.0, terrain.level))
-    elif type(terrain) is Stairs:
-        tkey = (Stairs, repr(terrain))  # every field (-0.0 apart from 0.0), as the settings hold it
+    elif type(terrain) is Stairs or type(terrain) is Staircase:
+        # every field (-0.0 apart from 0.0), as the settings hold it; a Staircase too (D107 (refusespeed):
+        # a mixed plan simulates thousands of one-step runs on its staircase, each validated anew before:
+        # ~0.8 ms of a ~4 ms step)
+        tkey = (type(terrain), repr(terrain))
     else:
         return None
     types = tuple(map(type, rest))
