@@ -74,17 +74,27 @@ def test_a_kept_simulation_is_the_fresh_one_and_cannot_be_changed(monkeypatch):
     deterministic), so the kept result is what simulating again gives; kept results are read-only."""
     import bipedlab.sim as sim
 
-    real, calls = sim.simulate, []
+    real, calls, kept = sim.simulate, [], {}
+    real_keep = MB.keep
 
     def recorded(model, controller, *, initial, steps, **kw):
         r = real(model, controller, initial=initial, steps=steps, **kw)
-        if steps == 1 and len(calls) < 6:
+        if steps == 1:
             calls.append((model, controller, initial, kw, r))
         return r
 
+    def keeping(key, outcome):  # the results the memo keeps, by identity (held: no id reused)
+        kept.update((id(x), x) for x in outcome if hasattr(x, "impacts"))
+        return real_keep(key, outcome)
+
     monkeypatch.setattr(sim, "simulate", recorded)
+    monkeypatch.setattr(MB, "keep", keeping)
     _plan(DEEP, memo=True)
     monkeypatch.setattr(sim, "simulate", real)
+    # The one-step simulations the memo kept (not every one-step run: a process's first plan also
+    # simulates outside the memo, e.g. its starting push's search, and those stay writable as before;
+    # the test read the first six of any kind and failed when it ran first in its process).
+    calls = [c for c in calls if id(c[-1]) in kept][:6]
     assert len(calls) == 6
     for model, controller, initial, kw, r in calls:
         again = real(model, controller, initial=initial, steps=1, **kw)
