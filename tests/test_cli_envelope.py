@@ -177,3 +177,17 @@ def test_a_profile_too_long_to_tabulate_is_refused_in_a_readable_number(capsys, 
     assert table.size == 4 + MAX_TABLE_POINTS  # [kind, x_min, resolution, count, heights...]
     with pytest.raises(ValueError, match="is too large"):
         HeightFunction(lambda x: 0 * x, 0.0, MAX_TABLE_POINTS * res, res)
+
+
+@pytest.mark.parametrize(("mu", "beside"), [(1.0, "1"), (None, "inf")])
+def test_a_stair_refusal_at_another_mu_says_the_designs_were_verified_at_the_table_s(mu, beside):
+    """The stair table's range is named at mu = 0.66, where its designs were searched and walk-verified; at
+    --mu 1 the refusal said so and nothing of the walk's own friction (D111's report, D113)."""
+    s = Scenario(model="tzafestas-small", terrain="stairs", stair_height=0.2, steps=3, mu=mu)
+    words = (r"rise 0\.2 m is beyond tzafestas-small at mu = 0\.66 \(.*\(the stair designs are searched and "
+             rf"walk-verified at mu = 0\.66; this walk's mu = {beside} walks the same designs\)$")
+    with pytest.raises(ValueError, match=words):
+        s.gait_plan(cache=False)
+    with pytest.raises(ValueError) as at_table:  # at the table's own mu: the words as before
+        Scenario(model="tzafestas-small", terrain="stairs", stair_height=0.2, steps=3).gait_plan(cache=False)
+    assert "walk-verified" not in str(at_table.value)

@@ -777,7 +777,26 @@ def _tzafestas_stairs(model, scenario: Scenario) -> GaitPlan:
         from .gaits.landing import scenario_landing_gait
 
         return scenario_landing_gait(model, rises, scenario.stair_tread, opts)
-    return staircase_gait(model, rises, scenario.stair_tread, **opts)
+    try:
+        return staircase_gait(model, rises, scenario.stair_tread, **opts)
+    except ValueError as e:
+        raise _at_walk_mu(e, scenario.mu) from None
+
+
+def _at_walk_mu(error: ValueError, mu) -> ValueError:
+    """``error`` with this walk's friction beside the stair table's where the words name the table's
+    (``"... beyond tzafestas-small at mu = 0.66 (...)"``): the designs are searched and walk-verified at
+    :data:`~bipedlab.gaits.stair_designs.MU` and walked at any mu unchanged, so at ``--mu 1`` the range
+    named is still theirs (D113)."""
+    from .gaits.stair_designs import MU
+    from .planning import PlanRefused
+
+    words = str(error)
+    if type(error) not in (ValueError, PlanRefused) or mu == MU or f" at mu = {MU:g} (" not in words:
+        return error
+    walk = "inf" if mu is None else f"{mu:g}"
+    return type(error)(f"{words} (the stair designs are searched and walk-verified at mu = {MU:g}; this "
+                       f"walk's mu = {walk} walks the same designs)")  # fmt: skip
 
 
 register_gait(
