@@ -75,3 +75,12 @@ def greedy_cover(rows, ok):
             return covered
         covered |= ok[i]
         print(f"    ({', '.join(f'{v:g}' for v in rows[i])}),  # covers {ok[i].sum()}, {gain[i]} new")
+
+
+def seeds(text: str) -> list[int]:
+    """The seeds of a ``--seeds`` option: comma-separated integers and inclusive ranges ("0-9,12")."""
+    out = []
+    for part in text.split(","):
+        a, _, b = part.partition("-")
+        out += list(range(int(a), int(b or a) + 1))
+    return out

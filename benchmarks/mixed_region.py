@@ -24,20 +24,13 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
+from _common import seeds  # noqa: E402
 from bipedlab.gaits import _mixed_budget as MB  # noqa: E402
 from bipedlab.gaits import _mixed_climbs as MC  # noqa: E402
 from bipedlab.gaits import mixed_staircase as MS  # noqa: E402
 from bipedlab.planning import PlanRefused  # noqa: E402
 from test_mixed_cross import _walk  # noqa: E402
 from test_stair_designs import SMALL, TREAD, _check_walk  # noqa: E402
-
-
-def seeds(text):
-    out = []
-    for part in text.split(","):
-        a, _, b = part.partition("-")
-        out += list(range(int(a), int(b or a) + 1))
-    return out
 
 
 def one(rises, retry_budget=None):

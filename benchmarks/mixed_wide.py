@@ -21,6 +21,7 @@ import time
 
 import numpy as np
 
+from _common import seeds
 from bipedlab import Scenario
 from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.terrain import Staircase
@@ -100,14 +101,6 @@ def run(rises, limit):
         return f"WALK FAILS ({head}): {why}"
     return (f"WALKS ({head}); cone {m['cone']:.3f} N s, lift-off {m['lift']:.4f} m/s, friction "
             f"{m['friction']:.4f}, normal {m['normal']:.3f}")
-
-
-def seeds(text):
-    out = []
-    for part in text.split(","):
-        a, _, b = part.partition("-")
-        out += list(range(int(a), int(b or a) + 1))
-    return out
 
 
 def main():
