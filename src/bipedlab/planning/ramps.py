@@ -303,6 +303,14 @@ RAMP_BEYOND: dict = {
 
 #: Friction coefficient of the designs (the papers' walks).
 MU = 0.66
+
+
+def verified_words(planner) -> str:
+    """"20 steps under CT on the exact model", where the ramp range was walk-verified (at :data:`MU`,
+    whatever the walk's friction), and "; this walk's mu = ..." after it where the planner's mu differs:
+    a refusal names the range at the mu it holds for (at --mu inf it said "at mu = inf", D113)."""
+    other = "" if planner.mu == MU else f"; this walk's mu = {planner._mu_words()}"
+    return f"20 steps under CT on the exact model{other}"
 #: Least swing-foot height above the ramp through mid-swing (m) that the margin grades against.
 CLEARANCE = 0.005
 

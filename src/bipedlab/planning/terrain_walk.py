@@ -261,10 +261,8 @@ def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_
         margins = Margins(clearance=ramps.CLEARANCE / leg)
     planner = planner_for(model, mu, margins)
     (lo, why_lo), (hi, why_hi) = ramps.RAMP_LIMITS[base]
-    # The range was walk-verified at ramps.MU whatever this walk's mu (with --mu inf it said "at mu = inf").
-    other = "" if planner.mu == ramps.MU else f"; this walk's mu = {planner._mu_words()}"
     limit = (f"the limit: local grades {lo:+.0%} to {hi:+.0%}, the walk-verified ramp range of {base} "
-             f"at mu = {ramps.MU:g} (20 steps under CT on the exact model{other})")  # fmt: skip
+             f"at mu = {ramps.MU:g} ({ramps.verified_words(planner)})")  # fmt: skip
 
     def where(k, x, s, rise, d):
         return (f"step {k + 1} (stance foot at x = {x:.3f} m: local grade {s:+.2%}, rise {rise:+.4f} m "

@@ -304,11 +304,9 @@ def _refuse_ramp(name, slope, planner):
     (lo, why_lo), (hi, why_hi) = ramps.RAMP_LIMITS.get(name, ((grades[0], ""), (grades[-1], "")))
     why = why_hi if slope > hi else why_lo
     where = "beyond" if slope > hi or slope < lo else "inside a gap of"
-    # Walk-verified at ramps.MU whatever this walk's friction (at --mu inf it said "at mu = inf").
-    other = "" if planner.mu == ramps.MU else f"; this walk's mu = {planner._mu_words()}"
     raise PlanRefused(
         f"slope {slope:+.3f} is {where} {name}'s ramps at mu = {ramps.MU:g} (walk-verified "
-        f"{lo:+.2f} to {hi:+.2f}: 20 steps under CT on the exact model{other}"
+        f"{lo:+.2f} to {hi:+.2f}: {ramps.verified_words(planner)}"
         + (f"; beyond: {why}" if why else "") + ")"
     )
 
