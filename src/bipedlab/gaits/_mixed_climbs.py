@@ -103,13 +103,50 @@ def climb_plan(model, rises, tread):
         return retry(model, rises, tread, e)
 
 
-def _stopped_plan(model, rises, tread, refusal):
+def mixed_retry(model, rises, tread, refused):
+    """The climbs' retry inside a staircase of both signs (D114 (lowmix2)): where every search of the plan
+    refused it and the plain search's refusal, or the furthest refusal of the transit retry
+    (:func:`~bipedlab.gaits._mixed_transit.retry`), names a climb after a climb, the plan's search with the
+    "paced" tier (:func:`paced_climbs`) and the posed and searched steps at the changes of sign from step 1
+    (``posed=1``, as the cross retry's), each step's own design; then with the junction's branch rows where
+    they differ (D78); then with the design rises stopped on the 0.04 m junction (:func:`_stopped_plan`).
+    A climbing run of a mixed staircase that crosses the junction of the climb families (0.044 -> 0.036 m)
+    gets no other tier: :func:`climb_plan`'s runs only for a staircase of climbs only. Raises ``refused``
+    (the plain search's refusal, unchanged) where none plans, or where neither refusal is at a climb after
+    a climb (a change of sign's refusal is the transit and cross retries')."""
+    from . import _mixed_transit as MT
+    from . import mixed_staircase as ms
+    from . import stair_designs as sd
+
+    if all((r > 0.0) == (rises[0] > 0.0) for r in rises):  # one sign: climb_plan's (or no climbs at all)
+        raise refused
+    steps = {MT._furthest(refused), MT._furthest(getattr(refused, "furthest_refusal", refused))}
+    if not any(1 <= j < len(rises) and rises[j] > 0.0 and rises[j - 1] > 0.0 for j in steps):
+        raise refused
+    design_rises = ms._design_rises(rises, ms._junctions(model.name, tread))
+    try:
+        plain = [sd.stair_design(model.name, r, tread, bands=False) for r in design_rises]
+    except ValueError:  # a design rise without a design: refused as it was
+        raise refused from None
+    tries = [False]
+    if ms._junction_designs(model.name, tread, design_rises, plain) != plain:
+        tries.append(True)
+    for junction in tries:
+        try:
+            return ms._mixed_search(model, rises, tread, junction, paced=True, posed=1)
+        except ms._FAILURES:
+            continue
+    return _stopped_plan(model, rises, tread, refused, posed=1)
+
+
+def _stopped_plan(model, rises, tread, refusal, posed=False):
     """The climbs' last retry (D82's addendum (lowjunction)): the design rises stopped for a step on the
     junction of the climb families (0.04 m, :func:`~bipedlab.gaits.mixed_staircase._climb_junctions`) as the
     descents' are (D73), with each step's own design, then with the junction's branch row where the step
     arrives on it from inside the interval or a step beside it crosses it (``_junction_designs``,
     ``inside``). Only where it changes the design rises or the designs; raises ``refusal`` (the search's
-    before it) if none plans, so a refusal reads as it did."""
+    before it) if none plans, so a refusal reads as it did. ``posed``: the posed and searched steps at the
+    changes of sign too (from that step; :func:`mixed_retry`, a staircase of both signs)."""
     from . import mixed_staircase as ms
     from . import stair_designs as sd
 
@@ -126,7 +163,7 @@ def _stopped_plan(model, rises, tread, refusal):
         tries.append("inside")
     for junction in tries:
         try:
-            return ms._mixed_search(model, rises, tread, junction, paced=True, stop=True)
+            return ms._mixed_search(model, rises, tread, junction, paced=True, posed=posed, stop=True)
         except ms._FAILURES:
             continue
     raise refusal

@@ -368,6 +368,8 @@ def retry(model, rises, tread, refused):
     tried = set()
     for _ in range(RETRIES):
         at = aims(rises, furthest)
+        if not at and furthest >= 0:  # D114 (lowmix2): no change of sign just before the furthest refusal
+            at = aims(rises, MT._furthest(refused))  # (a climbing run after it): those before the first's
         if not at or at in tried:
             break
         tried.add(at)

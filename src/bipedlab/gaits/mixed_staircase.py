@@ -598,28 +598,42 @@ _FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError)
 @lru_cache(maxsize=32)
 def _mixed_plan(model, rises, tread):
     """The mixed plan (:func:`mixed_staircase_gait`): :func:`_mixed_tabled`'s; where it is refused, the
-    search again with the "deep" tier (:mod:`._mixed_deep`, D81 (mixdeep)), its refusal the first's."""
+    search again with the "deep" tier (:mod:`._mixed_deep`, D81 (mixdeep)), its refusal the first's; refused
+    still, a staircase of both signs refused at a climb after a climb is searched with the climbs' paced tier
+    (:func:`._mixed_climbs.mixed_retry`, D114 (lowmix2)), last, so every plan found before is unchanged."""
     from ..planning.planner import PlanRefused
-    from ._mixed_deep import DEEP_TIER
+    from ._mixed_climbs import mixed_retry
 
     try:
         return _mixed_tabled(model, rises, tread)
     except PlanRefused as first:
-        deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
-        if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
-            return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
         try:
-            return _mixed_search(model, rises, tread, False, deep=True)
+            return _mixed_retried(model, rises, tread, first)
         except PlanRefused:
-            try:
-                return _mixed_cross.retry(model, rises, tread, first)
-            except PlanRefused:
-                if not any(_mixed_pair.wanted(rises, j) for j in range(1, len(rises) - 1)):
-                    raise  # no descent between descents: the joint search would repeat the deep one's
-        try:  # D90 (deepjoint): and again with two descents searched jointly where a step has none
-            return _mixed_search(model, rises, tread, False, deep=True, pair=True)
+            return mixed_retry(model, rises, tread, first)  # refused, it raises first
+
+
+def _mixed_retried(model, rises, tread, first):
+    """The retries of :func:`_mixed_plan` after :func:`_mixed_tabled` refused (``first``, raised where they
+    are refused too): the deep one, the cross one (:mod:`._mixed_cross`, D91) and the joint one (D90)."""
+    from ..planning.planner import PlanRefused
+    from ._mixed_deep import DEEP_TIER
+
+    deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
+    if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
+        return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
+    try:
+        return _mixed_search(model, rises, tread, False, deep=True)
+    except PlanRefused:
+        try:
+            return _mixed_cross.retry(model, rises, tread, first)
         except PlanRefused:
-            raise first from None
+            if not any(_mixed_pair.wanted(rises, j) for j in range(1, len(rises) - 1)):
+                raise  # no descent between descents: the joint search would repeat the deep one's
+    try:  # D90 (deepjoint): and again with two descents searched jointly where a step has none
+        return _mixed_search(model, rises, tread, False, deep=True, pair=True)
+    except PlanRefused:
+        raise first from None
 
 
 def _mixed_tabled(model, rises, tread):
@@ -674,7 +688,10 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     # D90 (deepjoint): the joint retry counted as a search of its own, as D91's cross retry
     search = "pair" if pair else _mixed_cross.TIER if cross else _mixed_budget.label(junction, paced, posed,
                                                                                    deep, stop)
-    flags = (paced, posed, deep, *((True,) if cross else ()), *(("pair",) if pair else ()))
+    # D114 (lowmix2): the cross tier's aims in its flags, as the jump tier's (D99): its second search, aimed
+    # at other changes of sign, is not a repeat of the first (D108 found it skipped as one)
+    flags = (paced, posed, deep, *((True, tuple(sorted(_mixed_cross._AT))) if cross else ()),
+             *(("pair",) if pair else ()))
     if jump:  # D99 (jumpclimb): the jump retry a search of its own, each of its aims another search
         search, flags = _mixed_jump.TIER, (*flags, _mixed_jump.TIER, tuple(sorted(_mixed_jump._AT)))
     same = _mixed_budget.begin(search, flags, design_rises, designs)
