@@ -109,7 +109,9 @@ def mixed_retry(model, rises, tread, refused):
     (:func:`~bipedlab.gaits._mixed_transit.retry`), names a climb after a climb, the plan's search with the
     "paced" tier (:func:`paced_climbs`) and the posed and searched steps at the changes of sign from step 1
     (``posed=1``, as the cross retry's), each step's own design; then with the junction's branch rows where
-    they differ (D78); then with the design rises stopped on the 0.04 m junction (:func:`_stopped_plan`).
+    they differ (D78); then with the design rises stopped on the 0.04 m junction (:func:`_stopped_tries`).
+    Each of these refused at a descent after a descent (the paced climbs carried the plan past its climbing
+    run onto deep stairs) is searched once more with the deep tier too (:mod:`._mixed_deep`, D81).
     A climbing run of a mixed staircase that crosses the junction of the climb families (0.044 -> 0.036 m)
     gets no other tier: :func:`climb_plan`'s runs only for a staircase of climbs only. Raises ``refused``
     (the plain search's refusal, unchanged) where none plans, or where neither refusal is at a climb after
@@ -117,6 +119,7 @@ def mixed_retry(model, rises, tread, refused):
     from . import _mixed_transit as MT
     from . import mixed_staircase as ms
     from . import stair_designs as sd
+    from ._mixed_deep import DEEP_TIER
 
     if all((r > 0.0) == (rises[0] > 0.0) for r in rises):  # one sign: climb_plan's (or no climbs at all)
         raise refused
@@ -128,25 +131,30 @@ def mixed_retry(model, rises, tread, refused):
         plain = [sd.stair_design(model.name, r, tread, bands=False) for r in design_rises]
     except ValueError:  # a design rise without a design: refused as it was
         raise refused from None
-    tries = [False]
+    tries = [(False, False)]
     if ms._junction_designs(model.name, tread, design_rises, plain) != plain:
-        tries.append(True)
-    for junction in tries:
+        tries.append((True, False))
+    tries += [(junction, True) for junction in _stopped_tries(model, rises, tread)]
+    deep = ms._key(model.name, 0.0, tread)[::2] in DEEP_TIER
+    for junction, stop in tries:
         try:
-            return ms._mixed_search(model, rises, tread, junction, paced=True, posed=1)
+            return ms._mixed_search(model, rises, tread, junction, paced=True, posed=1, stop=stop)
+        except ms._FAILURES as again:
+            j = MT._furthest(again)
+            if not (deep and 1 <= j < len(rises) and rises[j] < 0.0 and rises[j - 1] < 0.0):
+                continue
+        try:  # refused at a descent after a descent: the deep tier too
+            return ms._mixed_search(model, rises, tread, junction, paced=True, posed=1, deep=True, stop=stop)
         except ms._FAILURES:
             continue
-    return _stopped_plan(model, rises, tread, refused, posed=1)
+    raise refused
 
 
-def _stopped_plan(model, rises, tread, refusal, posed=False):
-    """The climbs' last retry (D82's addendum (lowjunction)): the design rises stopped for a step on the
-    junction of the climb families (0.04 m, :func:`~bipedlab.gaits.mixed_staircase._climb_junctions`) as the
-    descents' are (D73), with each step's own design, then with the junction's branch row where the step
-    arrives on it from inside the interval or a step beside it crosses it (``_junction_designs``,
-    ``inside``). Only where it changes the design rises or the designs; raises ``refusal`` (the search's
-    before it) if none plans, so a refusal reads as it did. ``posed``: the posed and searched steps at the
-    changes of sign too (from that step; :func:`mixed_retry`, a staircase of both signs)."""
+def _stopped_tries(model, rises, tread):
+    """The junctions (``_mixed_search``'s ``junction``: False, "inside") the stopped search
+    (:func:`_stopped_plan`) runs with: False where stopping on the 0.04 m junction changes the design
+    rises, "inside" where the junction's branch row changes the designs; none where a design rise has no
+    design."""
     from . import mixed_staircase as ms
     from . import stair_designs as sd
 
@@ -155,15 +163,27 @@ def _stopped_plan(model, rises, tread, refusal, posed=False):
     try:
         plain = [sd.stair_design(model.name, r, tread, bands=False) for r in stopped]
     except ValueError:  # a design rise without a design: refused as it was
-        raise refusal from None
+        return []
     tries = []
     if stopped != ms._design_rises(rises, junctions):  # else the searches before searched these
         tries.append(False)
     if ms._junction_designs(model.name, tread, stopped, plain, inside=True) != plain:
         tries.append("inside")
-    for junction in tries:
+    return tries
+
+
+def _stopped_plan(model, rises, tread, refusal):
+    """The climbs' last retry (D82's addendum (lowjunction)): the design rises stopped for a step on the
+    junction of the climb families (0.04 m, :func:`~bipedlab.gaits.mixed_staircase._climb_junctions`) as the
+    descents' are (D73), with each step's own design, then with the junction's branch row where the step
+    arrives on it from inside the interval or a step beside it crosses it (``_junction_designs``,
+    ``inside``). Only where it changes the design rises or the designs (:func:`_stopped_tries`); raises
+    ``refusal`` (the search's before it) if none plans, so a refusal reads as it did."""
+    from . import mixed_staircase as ms
+
+    for junction in _stopped_tries(model, rises, tread):
         try:
-            return ms._mixed_search(model, rises, tread, junction, paced=True, posed=posed, stop=True)
+            return ms._mixed_search(model, rises, tread, junction, paced=True, stop=True)
         except ms._FAILURES:
             continue
     raise refusal
