@@ -164,3 +164,53 @@ def test_a_walk_refused_before_the_junction_stop_walks_with_it():
     plan = MS.mixed_staircase_gait(SMALL, STOPPED_WALK, TREAD)
     assert plan is MC.climb_plan(SMALL, STOPPED_WALK, TREAD)
     _margins_positive(_check_walk(_mixed(STOPPED_WALK), STOPPED_WALK))
+
+
+# -- D114 (lowmix2): the climbs' retry inside a staircase of both signs ---------------------------------
+def test_the_climbs_retry_of_both_signs_runs_only_at_a_climb_after_a_climb(monkeypatch):
+    """mixed_retry's gate alone (no simulation: each search refused at once). A staircase of one sign, or one
+    whose refusals (the plain search's, the transit retry's furthest) both name a change of sign or a
+    descent, is refused with the plain search's refusal and nothing searched; one refused at a climb after a
+    climb is searched with the paced tier and the posed steps from step 1, its refusal still the first's."""
+    searched = []
+
+    def search(model, rises, tread, junction, **kw):
+        searched.append((junction, kw))
+        raise PlanRefused("mixed staircase: step 9 (onto a rise of 0.03 m from one of 0.03 m) would slip")
+
+    monkeypatch.setattr(MS, "_mixed_search", search)
+    both = (0.045, 0.036, 0.03, -0.02, -0.02, 0.05)
+    for rises, words in [((0.045, 0.036, 0.03), "step 1"), (both, "step 3"), (both, "step 4")]:
+        first = PlanRefused(f"mixed staircase: {words} (onto a rise) would slip")
+        with pytest.raises(PlanRefused) as e:
+            MC.mixed_retry(SMALL, rises, TREAD, first)
+        assert e.value is first and not searched
+    first = PlanRefused("mixed staircase: step 3 (onto a rise of -0.02 m from one of 0.03 m) would slip")
+    first.furthest_refusal = PlanRefused("mixed staircase: step 2 (onto a rise of 0.03 m) would slip")
+    with pytest.raises(PlanRefused) as e:
+        MC.mixed_retry(SMALL, both, TREAD, first)
+    assert e.value is first and searched
+    assert all(kw["paced"] and kw["posed"] == 1 and not kw.get("deep") for _, kw in searched)
+
+
+#: A 50-step random walk of both signs from 0.02 m (BOTH_SIGNS_CLIMB_LOWEST since D114), seed 8: 0.023 ...
+#: 0.042 m climbs across the 0.04 m junction, then descents to -0.05 m; refused by every search before the
+#: climbs' retry at step 4 (0.034 -> 0.042 m; D109: "no retry spends a step"), planned by it (the paced tier
+#: with the posed steps reaches step 34, -0.05 -> -0.042 m, and with the deep tier too plans).
+BOTH_SIGNS_LOW_WALK = MS.random_staircase(NAME, TREAD, 50, seed=8, sign=0, flight=None, lowest=0.02)
+
+
+@pytest.mark.slow
+def test_a_walk_of_both_signs_refused_at_a_low_climbing_run_walks_by_the_climbs_retry():
+    from bipedlab.gaits import _mixed_budget as MB
+
+    assert min(BOTH_SIGNS_LOW_WALK) < -0.045 and 0.0 < min(r for r in BOTH_SIGNS_LOW_WALK if r > 0) < 0.025
+    MS._mixed_plan.cache_clear()
+    MC.climb_plan.cache_clear()
+    MS.mixed_staircase_gait(SMALL, BOTH_SIGNS_LOW_WALK, TREAD)
+    searches = MB.LAST[0].searches
+    assert [s["search"] for s in searches[:4]] == ["plain", "transit", "deep", "pair"]
+    assert all(s["refusal"] is not None and s["reach"] == 4 for s in searches[:4])  # each refused at step 4
+    assert searches[-1]["search"] == "paced" and searches[-1]["flags"] == (True, 1, True)
+    assert searches[-1]["refusal"] is None and all(s["refusal"] is not None for s in searches[:-1])
+    _margins_positive(_check_walk(_mixed(BOTH_SIGNS_LOW_WALK), BOTH_SIGNS_LOW_WALK))

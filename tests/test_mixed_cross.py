@@ -202,3 +202,28 @@ def test_the_grid_rows_the_next_descent_search_turns_walk(rises):
             MS.mixed_staircase_gait(SMALL, rises, TREAD)  # the default budget (4000) is spent first
     finally:
         MS._mixed_plan.cache_clear()
+
+
+# -- D114 (lowmix2): the cross retry's two defects D108 found, mended ---------------------------------------
+def test_the_cross_retry_aims_at_the_first_refusal_s_changes_and_its_second_search_is_its_own(monkeypatch):
+    """The retry's logic alone (no simulation: each search's start refused at once). Where no change of sign
+    lies within AIM_BEFORE steps before the furthest refusal (step 4, the change at 1), it aims at those
+    before the plain search's refusal (step 1) instead of returning unsearched; and the search's flags carry
+    its aims, so that a second search aimed at other changes of sign is not taken for a repeat of the first
+    (D108: its flags lacked them and the budget's repeat check returned the first one's refusal)."""
+    rises = (0.047, -0.046, -0.048, -0.048, -0.045, 0.038, 0.04, -0.02, -0.02)
+    first = PlanRefused("mixed staircase: step 1 (onto a rise of -0.046 m from one of 0.047 m) would scuff")
+    first.furthest_refusal = PlanRefused("mixed staircase: step 4 (onto a rise of -0.045 m) would scuff")
+    seen = []  # (aims, flags) of each search begun
+
+    def begin(search, flags, design_rises, designs):
+        seen.append((frozenset(MX._AT), flags))
+        return PlanRefused(f"mixed staircase: step {6 if len(seen) == 1 else 7} (onto a rise) would slip")
+
+    monkeypatch.setattr(MB, "begin", begin)
+    with pytest.raises(PlanRefused) as e:
+        MX.retry(SMALL, rises, TREAD, first)
+    assert e.value is first  # refused: the plain search's refusal, unchanged
+    assert [a for a, _ in seen] == [{1}, {5}]  # aimed at step 1 (the first's), then before step 6's refusal
+    assert seen[0][1] != seen[1][1] and seen[0][1][-1] == (1,) and seen[1][1][-1] == (5,)
+    assert MX.aims(rises, 4) == frozenset() and MX.aims(rises, 1) == {1}
