@@ -150,6 +150,20 @@ def mixed_retry(model, rises, tread, refused):
     raise refused
 
 
+def across_junction(model, rises, tread, refused):
+    """Whether the step ``refused`` (a plan's refusal) names is a climb after a climb on the other side of a
+    junction of the climb families (:func:`~bipedlab.gaits.mixed_staircase._climb_junctions`, 0.04 m at
+    tread 0.362 m: below it the low family, D69), in a staircase of both signs: where the climbs' retry
+    (:func:`mixed_retry`) runs before the transit retry (D114 (lowmix2))."""
+    from . import _mixed_transit as MT
+    from . import mixed_staircase as ms
+
+    j = MT._furthest(refused)
+    if not 1 <= j < len(rises) or not (rises[j] > 0.0 and rises[j - 1] > 0.0) or all(r > 0.0 for r in rises):
+        return False
+    return any((rises[j] < c) != (rises[j - 1] < c) for c in ms._climb_junctions(model.name, tread))
+
+
 def _stopped_tries(model, rises, tread):
     """The junctions (``_mixed_search``'s ``junction``: False, "inside") the stopped search
     (:func:`_stopped_plan`) runs with: False where stopping on the 0.04 m junction changes the design

@@ -600,9 +600,11 @@ def _mixed_plan(model, rises, tread):
     """The mixed plan (:func:`mixed_staircase_gait`): :func:`_mixed_tabled`'s; where it is refused, the
     search again with the "deep" tier (:mod:`._mixed_deep`, D81 (mixdeep)), its refusal the first's; refused
     still, a staircase of both signs refused at a climb after a climb is searched with the climbs' paced tier
-    (:func:`._mixed_climbs.mixed_retry`, D114 (lowmix2)), last, so every plan found before is unchanged."""
+    (:func:`._mixed_climbs.mixed_retry`, D114 (lowmix2)), last, so every plan found before is unchanged (where
+    the plain search's refusal is a climb across the 0.04 m junction, before the transit retry instead:
+    :func:`_transit_retry`; no staircase drawn from 0.04 m up has one)."""
     from ..planning.planner import PlanRefused
-    from ._mixed_climbs import mixed_retry
+    from ._mixed_climbs import across_junction, mixed_retry
 
     try:
         return _mixed_tabled(model, rises, tread)
@@ -610,6 +612,8 @@ def _mixed_plan(model, rises, tread):
         try:
             return _mixed_retried(model, rises, tread, first)
         except PlanRefused:
+            if across_junction(model, rises, tread, first):  # run before the transit retry already
+                raise
             return mixed_retry(model, rises, tread, first)  # refused, it raises first
 
 
@@ -656,11 +660,27 @@ def _mixed_tabled(model, rises, tread):
         except ValueError:  # a design rise without a design: refused as it was
             raise first from None
         if _junction_designs(model.name, tread, design_rises, plain) == plain:
-            return _mixed_transit.retry(model, rises, tread, first)  # D83 (mixtransit): the posed tier
+            return _transit_retry(model, rises, tread, first)  # D83 (mixtransit): the posed tier
         try:
             return _mixed_search(model, rises, tread, True)
         except PlanRefused:
-            return _mixed_transit.retry(model, rises, tread, first)
+            return _transit_retry(model, rises, tread, first)
+
+
+def _transit_retry(model, rises, tread, first):
+    """The transit retry (:func:`._mixed_transit.retry`, D83); before it, where the plain search's refusal
+    ``first`` is a climb after a climb across the junction of the climb families, the climbs' retry
+    (:func:`._mixed_climbs.mixed_retry`, D114 (lowmix2)): the transit retry's tiers are at the changes of
+    sign, and spent there first a 100-step walk's budget went before the climbs' retry ran."""
+    from ..planning.planner import PlanRefused
+    from ._mixed_climbs import across_junction, mixed_retry
+
+    if across_junction(model, rises, tread, first):
+        try:
+            return mixed_retry(model, rises, tread, first)
+        except PlanRefused:
+            pass
+    return _mixed_transit.retry(model, rises, tread, first)
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
