@@ -150,18 +150,30 @@ def mixed_retry(model, rises, tread, refused):
     raise refused
 
 
+#: How many steps before the refused one its climbing run may cross the families' junction (across_junction).
+ACROSS_BEFORE = 2
+
+
 def across_junction(model, rises, tread, refused):
-    """Whether the step ``refused`` (a plan's refusal) names is a climb after a climb on the other side of a
-    junction of the climb families (:func:`~bipedlab.gaits.mixed_staircase._climb_junctions`, 0.04 m at
-    tread 0.362 m: below it the low family, D69), in a staircase of both signs: where the climbs' retry
-    (:func:`mixed_retry`) runs before the transit retry (D114 (lowmix2))."""
+    """Whether the step ``refused`` (a plan's refusal) names is a climb after a climb within
+    :data:`ACROSS_BEFORE` steps after its climbing run crossed a junction of the climb families
+    (:func:`~bipedlab.gaits.mixed_staircase._climb_junctions`, 0.04 m at tread 0.362 m: below it the low
+    family, D69; 0.04 m itself on the upper side), in a staircase of both signs: where the climbs' retry
+    (:func:`mixed_retry`) runs before the transit retry (D114 (lowmix2)). Never for climbs drawn from 0.04 m
+    up."""
     from . import _mixed_transit as MT
     from . import mixed_staircase as ms
 
     j = MT._furthest(refused)
     if not 1 <= j < len(rises) or not (rises[j] > 0.0 and rises[j - 1] > 0.0) or all(r > 0.0 for r in rises):
         return False
-    return any((rises[j] < c) != (rises[j - 1] < c) for c in ms._climb_junctions(model.name, tread))
+    junctions = ms._climb_junctions(model.name, tread)
+    for i in range(j, max(1, j - ACROSS_BEFORE) - 1, -1):
+        if not (rises[i] > 0.0 and rises[i - 1] > 0.0):  # the climbing run starts here
+            break
+        if any((rises[i] < c) != (rises[i - 1] < c) for c in junctions):
+            return True
+    return False
 
 
 def _stopped_tries(model, rises, tread):
