@@ -80,9 +80,12 @@ def test_random_climbs_draw_from_lowest_and_the_walks_of_both_signs_keep_theirs(
     rng = np.random.default_rng(4)
     before = tuple(float(np.clip(round(float(r), 3), 0.05, 0.11)) for r in rng.uniform(0.05, 0.11, 50))
     assert MS.random_staircase(NAME, TREAD, 50, seed=4, sign=1, lowest=0.05) == before
-    # the random walks of both signs still draw their climbs from 0.05 m (BOTH_SIGNS_CLIMB_LOWEST)
+    # the random walks of both signs draw their climbs from BOTH_SIGNS_CLIMB_LOWEST (0.05 m until D114, 0.02 m
+    # since: lowmix2), not from RANDOM_CLIMB_LOWEST, nor from lowest where it is not given
     both = np.array(MS.random_staircase(NAME, TREAD, 400, seed=2, sign=0, flight=None))
-    assert both[both > 0].min() >= 0.05 and both.max() > 0.1
+    assert both[both > 0].min() == pytest.approx(MS.BOTH_SIGNS_CLIMB_LOWEST[(NAME, 362)]) and both.min() < 0.0
+    old = np.array(MS.random_staircase(NAME, TREAD, 400, seed=2, sign=0, flight=None, lowest=0.05))
+    assert old[old > 0].min() >= 0.05 and old.max() > 0.1
 
 
 #: Seeds of 0-9 whose 50 uniform climbs (to the mm) from 0.05 m plan and walk (all ten; the search as before).

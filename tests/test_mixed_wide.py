@@ -74,8 +74,9 @@ def test_the_staircases_verified_before_d73_still_walk(seed, kind):
         rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed, deepest=OLD_DEEPEST)
     else:
         flight = 4 if kind == "flights" else None
+        lowest = None if flight else OLD_REGION[1][0]  # the walks' climbs from 0.05 m as verified (D114 moved
         rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed, sign=0, flight=flight, deepest=OLD_DEEPEST,
-                                    region=OLD_REGION)  # fmt: skip
+                                    region=OLD_REGION, lowest=lowest)  # BOTH_SIGNS_CLIMB_LOWEST's default)
     _check_walk(_mixed(rises), rises)
 
 

@@ -1047,8 +1047,15 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: (bothsigns), re-measured with D97's memo (50 steps, seeds 0-9, descents to -0.05 m): from 0.04 m 9 of
 #: 10 (seed 8: step 28, -0.049 -> -0.047 m, budget), from 0.03 m 9 of 10 (seed 8: step 3, 0.035 -> 0.041 m
 #: out of a descent, the retries exhausted), from 0.02 m 9 of 10 (seed 8: step 4, 0.034 -> 0.042 m, no
-#: retry reaches it): kept at 0.05 m.
-BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
+#: retry reaches it): kept at 0.05 m. D114 (lowmix2), with the climbs' retry inside a staircase of both signs
+#: (:func:`bipedlab.gaits._mixed_climbs.mixed_retry`) and the cross retry mended: from 0.02 m all ten (seeds 2
+#: and 8 by the climbs' retry, 2217 and 3015 new steps of the 7500; 1, 6, 7 by climb_plan, climbs only), so
+#: 0.02 m since; 100 steps at seeds 0-3 only 2 of 4 (2: step 42, 0.035 -> 0.041 m, and 3: step 71, 0.034 ->
+#: 0.043 m, both across the 0.04 m junction, the budget spent; the slow tests walk D109's 0.05 m draws at 100
+#: steps); from 0.03 m 9 of 10 (seed 8: step 3, 0.035 -> 0.041 m, budget), from 0.01 m 9 of 10 (seed 6, climbs
+#: only: climb_plan refused at step 3, 0.04 -> 0.037 m). Fewer walks change sign from 0.02 m (3 of 10, 6 from
+#: 0.05 m): the climbs' longer span.
+BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: (model, tread in mm) -> the rise (m) below which the climbs are the low family (D69 (lowsmall)), whose rows
 #: are not neighbours of the others' in a mixed plan (:func:`_neighbour_steps`; D78 read it from
 #: RANDOM_CLIMB_LOWEST).
