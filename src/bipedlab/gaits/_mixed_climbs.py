@@ -17,7 +17,8 @@ earlier it lands 0.14 m, clean).
 on the step's own design re-anchored at the actual post-impact state: the last tier of candidates a
 climb after a climb gets (the "paced" tier of the plan's search), tried only in the plan's retry
 (:func:`climb_plan`) after the search as it was refuses, so every plan that walked before is
-unchanged (docs/decisions.md D82 (mixclimb)).
+unchanged (docs/decisions.md D82 (mixclimb)). A staircase of both signs refused at a climb after a climb
+gets the same tier with the posed steps at its changes of sign (:func:`mixed_retry`, D114 (lowmix2)).
 """
 
 from __future__ import annotations

@@ -1089,7 +1089,10 @@ BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.05}
 #: steps of the 7500, within 3 %) and 100 steps at seeds 0-3 (at most 5688 of 15000), so 0.04 m since; from
 #: 0.035 m 8 of 10 (seeds 3, 9: neither at a low climb), from 0.03 m 7 of 10 (seeds 2, 6 budget, 3 at step 1:
 #: 0.047 -> -0.046 m), from 0.02 m 7 of 10 (seed 2 at step 1, 0.044 -> 0.036 m across the 0.04 m junction of
-#: the climb families, 3 at step 1, 8 budget).
+#: the climb families, 3 at step 1, 8 budget). D114 (lowmix2), with the climbs' retry of a staircase of both
+#: signs (:func:`bipedlab.gaits._mixed_climbs.mixed_retry`) and the cross retry mended: from 0.03 m 7 of 10
+#: still (seeds 2, 3, 6: the budget spent by the transit, deep and cross retries at descents of -0.044 ...
+#: -0.046 m), from 0.02 m seed 2 reaches step 42 by the climbs' retry and is refused: kept from 0.04 m.
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.10)),
 }
