@@ -197,9 +197,10 @@ def test_the_climbs_retry_of_both_signs_runs_only_at_a_climb_after_a_climb(monke
 
 
 #: A 50-step random walk of both signs from 0.02 m (BOTH_SIGNS_CLIMB_LOWEST since D114), seed 8: 0.023 ...
-#: 0.042 m climbs across the 0.04 m junction, then descents to -0.05 m; refused by every search before the
-#: climbs' retry at step 4 (0.034 -> 0.042 m; D109: "no retry spends a step"), planned by it (the paced tier
-#: with the posed steps reaches step 34, -0.05 -> -0.042 m, and with the deep tier too plans).
+#: 0.042 m climbs across the 0.04 m junction, then descents to -0.05 m; refused by the plain search at step 4
+#: (0.034 -> 0.042 m, across the junction; D109: "no retry spends a step"), planned by the climbs' retry, run
+#: before the transit retry there (the paced tier with the posed steps reaches step 34, -0.05 -> -0.042 m,
+#: and with the deep tier too plans).
 BOTH_SIGNS_LOW_WALK = MS.random_staircase(NAME, TREAD, 50, seed=8, sign=0, flight=None, lowest=0.02)
 
 
@@ -211,9 +212,7 @@ def test_a_walk_of_both_signs_refused_at_a_low_climbing_run_walks_by_the_climbs_
     MS._mixed_plan.cache_clear()
     MC.climb_plan.cache_clear()
     MS.mixed_staircase_gait(SMALL, BOTH_SIGNS_LOW_WALK, TREAD)
-    searches = MB.LAST[0].searches
-    assert [s["search"] for s in searches[:4]] == ["plain", "transit", "deep", "pair"]
-    assert all(s["refusal"] is not None and s["reach"] == 4 for s in searches[:4])  # each refused at step 4
-    assert searches[-1]["search"] == "paced" and searches[-1]["flags"] == (True, 1, True)
-    assert searches[-1]["refusal"] is None and all(s["refusal"] is not None for s in searches[:-1])
+    searches = [(s["search"], s["flags"], s["reach"], s["refusal"] is None) for s in MB.LAST[0].searches]
+    assert searches == [("plain", (False, False, False), 4, False), ("paced", (True, 1, False), 34, False),
+                        ("paced", (True, 1, True), 50, True)]  # fmt: skip
     _margins_positive(_check_walk(_mixed(BOTH_SIGNS_LOW_WALK), BOTH_SIGNS_LOW_WALK))
