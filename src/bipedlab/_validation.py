@@ -71,3 +71,37 @@ def stance(value) -> int:
     if value not in (0, 1) or isinstance(value, bool):
         raise ValueError(f"stance must be 0 or 1 (the physical leg in support), got {value!r}")
     return int(value)
+
+
+def count(field: str, value, minimum: int = 1) -> int:
+    """Return ``value`` as an int if it is a whole number (int or numpy integer, not bool) >= ``minimum``;
+    a TypeError naming ``field`` for another type (2.5 or "3" is not silently truncated or parsed), a
+    ValueError below ``minimum``."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise TypeError(f"{field} must be an integer, got {value!r}")
+    if value < minimum:
+        what = "a positive integer" if minimum == 1 else f"an integer >= {minimum}"
+        raise ValueError(f"{field} must be {what}, got {value!r}")
+    return int(value)
+
+
+def seed(field: str, value) -> int:
+    """Return a random generator's seed: a whole number >= 0 (numpy's ``default_rng``), else raise
+    naming ``field`` (TypeError for another type, ValueError below 0)."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise TypeError(f"{field} must be a non-negative integer (a random generator's seed), got {value!r}")
+    if value < 0:
+        raise ValueError(f"{field} must be a non-negative integer (a random generator's seed), got {value!r}")
+    return int(value)
+
+
+def model(field: str, value):
+    """Return ``value`` if it is a :class:`bipedlab.models.description.BipedModel`, else a TypeError
+    naming ``field`` (a name is looked up with ``bipedlab.models.get``, which the message says)."""
+    from .models.description import BipedModel
+
+    if not isinstance(value, BipedModel):
+        hint = (f" (bipedlab.models.get({value!r}) is the model of that name)"
+                if isinstance(value, str) else "")
+        raise TypeError(f"{field} must be a BipedModel, got {value!r}{hint}")
+    return value

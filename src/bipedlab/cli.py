@@ -341,6 +341,7 @@ def _walk_settings(args):
         if getattr(args, flag, False):
             own = table.get("gait_options")
             table["gait_options"] = {**(own if isinstance(own, dict) else {}), flag: True}
+    _check_pattern(args, table)
     merged = config.parse_settings(table)
     _check_stair_flags(args, merged.scenario)
     if loaded is None:
@@ -365,6 +366,49 @@ def _check_terrain_flag(opt, value, terrain) -> None:
         return  # an unknown terrain: the scenario names it and the known ones
     raise ValueError(f"{opt.flag} is an option of terrain {', '.join(mine)}, and this walk's terrain is "
                      f"{terrain!r} (add --terrain {mine[0]})")  # fmt: skip
+
+
+def _check_pattern(args, table) -> None:
+    """A perturbation pattern with no uncertainty is refused, naming both: ``--pattern`` chooses how
+    ``--uncertainty E`` perturbs the plant (Tzafestas §4.4), and at the default E = 0 the plant is the
+    exact model, so the walk would perturb nothing. ``--uncertainty 0`` given with it is walked as asked
+    (the exact model, said so by the user)."""
+    if "pattern" not in table or "uncertainty" in table:
+        return
+    given = (f"--pattern {args.pattern}" if args.pattern is not None
+             else f"pattern = {table['pattern']!r} (in {args.config})")  # fmt: skip
+    raise ValueError(f"{given} chooses how --uncertainty E perturbs the plant, and this walk gives no "
+                     "--uncertainty (E = 0: the exact model, nothing perturbed); add --uncertainty E "
+                     "(0.45: Table III's 45 %), or leave the pattern out")  # fmt: skip
+
+
+def _stair_count_note(args, settings) -> str | None:
+    """The one line that says a ``--stair-count`` (or a config's ``stair_count``) the walk does not use as
+    given: a uniform flight below the walk's steps is raised to one stair more than them (the stair
+    gaits walk a stair a step and design no landing: :func:`bipedlab.terrain_registry.flight_count`),
+    and a rise list is the staircase as given, its count its length. None where the count is walked as
+    given, or not given (the default is raised silently, as documented)."""
+    from .terrain_registry import flight_count
+
+    given = getattr(args, _TERRAIN_DEST + "stair_count", None)
+    table = settings.table if settings.source else {}
+    if given is not None:
+        asked = f"--stair-count {given}"
+    elif "stair_count" in table:
+        asked = f"stair_count = {table['stair_count']} (in {settings.source})"
+    else:
+        return None
+    sc = settings.scenario
+    if sc.terrain != "stairs":
+        return None
+    if isinstance(sc.stair_height, tuple):
+        return (f"note: {asked} is not used: a rise list (--stair-height) is the staircase as given, its "
+                f"{len(sc.stair_height)} stairs")  # fmt: skip
+    walked = flight_count(sc.stair_height, sc.stair_count, sc.steps)
+    if walked == sc.stair_count:
+        return None
+    return (f"note: {asked} is raised to {walked} stairs, one more than the walk's {sc.steps} steps (a "
+            "uniform flight has a stair for every step and one more)")
 
 
 def _check_stair_flags(args, scenario) -> None:
@@ -466,6 +510,9 @@ def cmd_walk(args) -> int:
         _limits.before_walk(settings.scenario, out)  # output path, period, size: before any work
         _own_model_notice(settings.scenario, args)
         settings, simulated = _own_walk(settings, args)  # the walk itself, where its check simulated it
+        count = _stair_count_note(args, settings)  # a stair count the walk does not use as given
+        if count and not args.quiet:
+            print(f"bipedlab walk: {count}")
         note = corner_note(settings.scenario)  # a perturbed stair walk against the 45 % claims
         if note and not args.quiet:
             print(f"bipedlab walk: {note}")

@@ -236,15 +236,20 @@ def _stairs(values, scenario):
     from .terrain import Staircase, Stairs
 
     rise, tread, count = values["stair_height"], values["stair_tread"], values["stair_count"]
-    # The stair gaits walk one stair per step and design no landing: a uniform flight has at
-    # least one stair per step of the walk, and one more (a list is the staircase as given).
-    steps = getattr(scenario, "steps", None)
-    if not isinstance(rise, tuple) and isinstance(steps, int) and steps >= count:
-        count = steps + 1
+    count = flight_count(rise, count, getattr(scenario, "steps", None))
     if isinstance(rise, tuple) or rise < 0.0:  # a mixed staircase, or stairs down
         rises = rise if isinstance(rise, tuple) else (rise,) * count
         return Staircase(rises=rises, tread=tread, start=0.2)
     return Stairs(rise=rise, tread=tread, count=count)
+
+
+def flight_count(rise, count, steps):
+    """The stairs a flight of ``count`` has under a walk of ``steps`` steps: the stair gaits walk one
+    stair per step and design no landing, so a uniform flight has at least one stair per step of the
+    walk, and one more (a rise list is the staircase as given: ``count`` is returned unused)."""
+    if not isinstance(rise, tuple) and isinstance(steps, int) and steps >= count:
+        return steps + 1
+    return count
 
 
 def _nonzero_rise(field, value):

@@ -76,7 +76,12 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides)
         whole number >= 0, or a planned step does not land one stair ahead on the nominal model
         (naming the step).
     """
+    check.model("model", model)
+    if isinstance(rises, str | bytes) or not hasattr(rises, "__iter__"):
+        raise TypeError(f"rises must be a sequence of rises (m, one per stair), got {rises!r}")
     rises = tuple(check.finite(f"stair_height[{k}]", r) for k, r in enumerate(rises))
+    if not rises:
+        raise ValueError("rises must hold at least one rise, got an empty sequence")
     d = check.positive("stair_tread", tread)
     if overrides:
         raise ValueError(f"a mixed staircase takes no gait options (each step's come from its rise's "
@@ -1072,6 +1077,40 @@ def _drawn_range(model_name, tread, sign, deepest=None, lowest=None):
     return lo, hi
 
 
+def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region, lowest):
+    """:func:`random_staircase`'s arguments checked, each bad one named with its value (the tread as a
+    float, ``n`` as an int and the seeded generator)."""
+    from .. import models
+
+    if not isinstance(model_name, str):
+        raise TypeError(f"model_name must be a model's name (str), got {model_name!r}")
+    base = model_name.split("~")[0]
+    if base not in models.names() and base not in models.registered():
+        raise ValueError(f"model_name {model_name!r} is not a catalogue model ({', '.join(models.names())}) "
+                         "nor a registered one")  # fmt: skip
+    tread = check.positive("tread", tread)
+    n = check.count("n", n)
+    if isinstance(sign, bool) or sign not in (-1, 0, 1):
+        raise ValueError(f"sign must be -1 (down), +1 (up) or 0 (both), got {sign!r}")
+    if step is not None:
+        check.positive("step", step)
+    if flight is not None:
+        check.count("flight", flight)
+    if deepest is not None and check.finite("deepest", deepest) >= 0.0:
+        raise ValueError(f"deepest must be a negative rise (m, the deepest descent drawn), got {deepest!r}")
+    if lowest is not None:
+        check.positive("lowest", lowest)
+    if region is not None:
+        try:
+            box = np.asarray(region, dtype=float)
+        except (TypeError, ValueError):
+            box = None
+        if box is None or box.shape != (2, 2) or not np.isfinite(box).all() or (box[:, 0] > box[:, 1]).any():
+            raise ValueError(f"region must be ((down lo, down hi), (up lo, up hi)), finite, each lo <= hi, "
+                             f"got {region!r}")  # fmt: skip
+    return tread, n, np.random.default_rng(check.seed("seed", seed))
+
+
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
                      region=None, lowest=None):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
@@ -1095,8 +1134,9 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     (no lower than the tabulated climbs; D82 (mixclimb)); in a random walk of both signs (``sign=0,
     flight=None``), instead of :data:`BOTH_SIGNS_CLIMB_LOWEST`'s (D109 (bothsigns)).
     """
+    tread, n, rng = _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region,
+                                           lowest)  # fmt: skip
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
-    rng = np.random.default_rng(seed)
     if sign == 0 and flight is None:
         low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm)) if lowest is None else lowest
         if deepest is None:  # its own depth, not the random descents' (D81 (mixdeep) moved that one)

@@ -355,12 +355,14 @@ def _free_accel(model, R, theta, dtheta, ddz):
 _STATIC_SYSTEMS: dict = {}
 
 
-def _kept_system(cache, compute, model, R, theta, dtheta):
+def _kept_system(cache, compute, model, R, theta, dtheta, key=None):
     """``compute(model, R, theta, dtheta)`` (an affine map of the output accelerations at a state), kept in
     ``cache`` by the model (a frozen dataclass: hashed and compared by value, and kept alive by the key) and
     the bytes of R and the state, at most ~256 states (then the cache starts afresh). The value found or
-    made is returned as it is, not read back from ``cache`` (another thread may clear it meanwhile)."""
-    key = _state_key(model, R, theta, dtheta)
+    made is returned as it is, not read back from ``cache`` (another thread may clear it meanwhile).
+    ``key``: the state's :func:`_state_key` where the caller has it already (:func:`_solved`)."""
+    if key is None:
+        key = _state_key(model, R, theta, dtheta)
     got = cache.get(key)
     if got is None:
         got = compute(model, R, theta, dtheta)
@@ -388,10 +390,11 @@ def _solved(name, system, model, R, theta, dtheta, target):
     """The least-norm z'' with ``f0 + J z'' = target`` for the kept ``system`` (``_static_system`` or
     ``_lifting_system``) at the state, kept in :data:`_ACCELS` by the state and the target's last entry
     (its others are fixed by the model and ``name``); a copy, the caller's own."""
-    key = (name, _state_key(model, R, theta, dtheta), float(target[-1]).hex())
+    state = _state_key(model, R, theta, dtheta)  # once: a miss keeps the system by the same key
+    key = (name, state, float(target[-1]).hex())
     got = _ACCELS.get(key)
     if got is None:
-        f0, J = _kept_system(*system, model, R, theta, dtheta)
+        f0, J = _kept_system(*system, model, R, theta, dtheta, key=state)
         got = np.linalg.lstsq(J, target - f0, rcond=None)[0]
         got.flags.writeable = False
         if len(_ACCELS) > 1024:

@@ -100,13 +100,42 @@ class Foothold:
     slope_stance: float = 0.0
     slope_landing: float = 0.0
 
+    def __post_init__(self):
+        # The fields are checked, not converted: a foothold the planner builds is kept as built.
+        check.finite("Foothold rise", self.rise)
+        check.positive("Foothold distance", self.distance)
+        check.finite("Foothold slope_stance", self.slope_stance)
+        check.finite("Foothold slope_landing", self.slope_landing)
+        try:
+            prof = np.asarray(self.profile, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"Foothold profile must be an (m, 2) array of numbers, "
+                             f"got {self.profile!r}") from None
+        if prof.ndim != 2 or prof.shape[1] != 2 or prof.shape[0] < 2:
+            raise ValueError(f"Foothold profile must be an (m, 2) array with m >= 2 (x, height) rows, "
+                             f"got shape {prof.shape}")  # fmt: skip
+        if not np.isfinite(prof).all():
+            row = int(np.argwhere(~np.isfinite(prof))[0][0])
+            raise ValueError(f"Foothold profile must be finite; row {row} holds {prof[row].tolist()} "
+                             "(a terrain that returns NaN or inf there?)")  # fmt: skip
+
     @classmethod
     def from_terrain(cls, terrain, x, distance, *, resolution=2e-3, behind=0.3):
         """What a sensor on the stance foot at world x reads of ``terrain`` up to ``distance``."""
+        x = check.finite("x", x)
+        distance = check.positive("distance", distance)
+        resolution = check.positive("resolution", resolution)
+        behind = check.nonnegative("behind", behind)
         y0 = float(terrain.height(x))
         xs = np.arange(x - behind, x + distance + behind + resolution, resolution)
         ys = np.asarray(terrain.height(xs), dtype=float) - y0
         rise = float(terrain.height(x + distance)) - y0
+        if not (np.isfinite(ys).all() and math.isfinite(rise)):  # the sensor's reading, before the planner's
+            bad = xs[~np.isfinite(ys)]
+            at = bad[0] if bad.size else x + distance
+            raise ValueError(f"terrain.height must be finite where the sensor reads it (x = "
+                             f"{x - behind:.4g} to {x + distance + behind:.4g} m), got a non-finite "
+                             f"height at x = {at:.6g} m")  # fmt: skip
         return cls(rise, float(distance), np.column_stack([xs - x, ys]),
                    float(terrain.gradient(x)), float(terrain.gradient(x + distance)))  # fmt: skip
 
@@ -173,6 +202,7 @@ class StepPlanner:
     def __init__(self, model, *, mu=0.66, margins=None, torque_limit=None, h=1e-3):
         from ..control.computed_torque import torso_vertical_outputs
 
+        check.model("model", model)
         if model.n_links != 5:
             raise ValueError(
                 f"the step planner is for 5-link bipeds; {model.name!r} has {model.n_links} links"
@@ -395,8 +425,18 @@ class StepPlanner:
 
         Cached by (rise, distance, slope, torso). Torso vertical first (Tzafestas §4.3 (ii));
         only where no vertical-torso step is feasible, the least lean that is (reported as
-        ``Design.torso``). Raises :class:`PlanRefused` naming the binding constraint.
+        ``Design.torso``). Raises :class:`PlanRefused` naming the binding constraint, and
+        ValueError / TypeError naming the argument for a non-finite ``rise`` or ``slope``, a
+        ``distance`` not positive, a ``torso`` not finite, a ``warm`` start that is not
+        :data:`PARAMS`' finite numbers, or a ``maxiter`` that is not an integer >= 0.
         """
+        rise, distance = check.finite("rise", rise), check.positive("distance", distance)
+        slope = check.finite("slope", slope)
+        if torso is not None:
+            torso = check.finite("torso", torso)
+        if warm is not None:
+            warm = check.vector("warm", warm, len(PARAMS))
+        maxiter = check.count("maxiter", maxiter, minimum=0)
         key = (round(float(rise), 6), round(float(distance), 6), round(float(slope), 6), torso)
         if key in self._designs:
             d = self._designs[key]

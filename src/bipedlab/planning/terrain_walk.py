@@ -218,6 +218,32 @@ def local_step(model, terrain, x, grade=0.0, *, iterations=60, tol=1e-12):
     return s, d, rise, ramps.ramp_settings(base, s)
 
 
+class _Finite:
+    """A terrain read through a check: where a user's terrain returns NaN or inf (a height function
+    undefined there), the walk is refused naming the method and x, not planned on NaN (whose comparisons
+    are all false: a foothold "never met", a silent NaN margin)."""
+
+    def __init__(self, terrain):
+        self.terrain = terrain
+
+    def _read(self, what, x):
+        v = getattr(self.terrain, what)(x)
+        arr = np.asarray(v, dtype=float)
+        if not np.isfinite(arr).all():
+            k = int(np.argwhere(~np.isfinite(arr.reshape(-1)))[0][0])
+            at = float(np.asarray(x, dtype=float).reshape(-1)[k if np.ndim(x) else 0])
+            raise ValueError(f"terrain.{what}(x) must be finite where the walk reads it, got "
+                             f"{float(arr.reshape(-1)[k])} at x = {at:.6g} m "
+                             f"(terrain {self.terrain!r})")  # fmt: skip
+        return v
+
+    def height(self, x):
+        return self._read("height", x)
+
+    def gradient(self, x):
+        return self._read("gradient", x)
+
+
 def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_knee=None,
                       strict=True) -> TerrainWalkPlan:
     """Plan ``steps`` steps over ``terrain`` (any :class:`bipedlab.terrain.AbstractTerrain` with
@@ -239,19 +265,25 @@ def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_
         whose transition misses a margin. ``strict=False`` keeps a step whose transition misses a
         margin (its ``Design`` says which) instead of refusing: to measure how conservative a
         refusal is by walking it; the ``planned`` gait never does.
+    ValueError, TypeError
+        Naming the argument and its value: a model that is not a 5-link Tzafestas biped, ``steps`` not
+        a positive integer, ``terrain`` without ``height`` and ``gradient``, or a terrain that returns
+        NaN or inf where the walk reads it (the start first).
     """
     from ..control.computed_torque import torso_vertical_outputs
     from ..models import base_of
     from . import ramps
 
+    check.model("model", model)
     base = base_of(model.name)  # a model of one's own walks its base's settings (planned for itself)
     if base not in SLOPE_WALK:
         raise ValueError(f"the planned walk is for the 5-link bipeds {', '.join(SLOPE_WALK)}, not {base!r}")
-    steps = int(steps)
-    if steps < 1:
-        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    steps = check.count("steps", steps)
     if not hasattr(terrain, "height") or not hasattr(terrain, "gradient"):
         raise ValueError(f"terrain must be a bipedlab terrain (height and gradient), got {terrain!r}")
+    plan_terrain = terrain  # the plan keeps the terrain given; the planner reads it checked
+    terrain = _Finite(terrain)
+    terrain.height(0.0), terrain.gradient(0.0)  # the start, before any work
     if margins is None:
         # The clearance the ramp table's designs were walk-verified with (5 mm through mid-swing,
         # ramps.CLEARANCE), not the planner's default 1.5 % of the leg: those designs meet the
@@ -317,8 +349,8 @@ def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_
         xs.append(x)
         state = (step.theta_plus, step.dtheta_plus)
         x += stride
-    return TerrainWalkPlan(StepReference(tuple(tables)), th0, dth0, torso_vertical_outputs(model), terrain,
-                           tuple(designs), tuple(rises), float(np.mean(strides)), tuple(grades),
+    return TerrainWalkPlan(StepReference(tuple(tables)), th0, dth0, torso_vertical_outputs(model),
+                           plan_terrain, tuple(designs), tuple(rises), float(np.mean(strides)), tuple(grades),
                            tuple(strides), tuple(xs))  # fmt: skip
 
 

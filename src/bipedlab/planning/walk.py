@@ -125,23 +125,40 @@ def plan_walk(model, *, rises=None, slope=None, tread=None, steps=20, mu=0.66, m
     number means a uniform flight) or on a ramp (``slope``), one stair per step.
 
     Raises :class:`PlanRefused` before any step when a stair or the ramp is beyond the biped
-    (the message names the limit: the binding constraint and the feasible range found).
+    (the message names the limit: the binding constraint and the feasible range found), and
+    ValueError / TypeError naming the argument and its value before any work for a model that is not
+    a 5-link Tzafestas biped (:data:`SLOPE_WALK`, or a model file walking as one), ``steps`` not a
+    positive integer, neither or both of ``rises`` and ``slope``, a rise that is not a finite number
+    (a uniform one: nonzero), an empty rise list, a non-finite slope or a tread that is not positive.
     """
     from ..control.computed_torque import torso_vertical_outputs
 
+    check.model("model", model)
+    _planned_model(model, "the step planner's walk")
+    steps = check.count("steps", steps)
     d = default_tread(model) if tread is None else check.positive("tread", tread)
-    steps = int(steps)
-    if steps < 1:
-        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    if (rises is None) == (slope is None):
+        raise ValueError(f"plan_walk takes rises (stairs) or slope (a ramp), one of them, got "
+                         f"rises={rises!r}, slope={slope!r}")  # fmt: skip
+    if slope is not None:
+        slope = check.finite("slope", slope)
+    elif isinstance(rises, int | float | np.number) and not isinstance(rises, bool):
+        h = check.finite("rises", rises)
+        if h == 0.0:
+            raise ValueError("rises (a uniform flight's rise) must be a nonzero finite number (up positive, "
+                             "down negative), got 0.0")  # fmt: skip
+        rises = (h,) * steps
+    else:
+        if isinstance(rises, str | bytes) or not hasattr(rises, "__iter__"):
+            raise TypeError(f"rises must be a number or a sequence of numbers (m, one per stair), "
+                            f"got {rises!r}")
+        rises = tuple(check.finite(f"rises[{k}]", r) for k, r in enumerate(rises))
+        if not rises:
+            raise ValueError("rises must hold at least one rise, got an empty sequence")
     planner = planner_for(model, mu, Margins() if margins is None else margins, torque_limit)
     if slope is not None:
-        terrain = terrain_for(tread=d, slope=check.finite("slope", slope))
+        terrain = terrain_for(tread=d, slope=slope)
     else:
-        if isinstance(rises, int | float):
-            rises = (float(rises),) * steps
-        rises = tuple(float(r) for r in rises)
-        if not rises:
-            raise ValueError("rises must hold at least one rise")
         terrain = terrain_for(rises, tread=d)
     # The footholds: mid-tread, one stair per step (one stride along a ramp).
     xs = d * np.arange(steps + 1)
@@ -241,6 +258,18 @@ def slope_design(planner: StepPlanner, slope, *, q_h, q_k, swing_time, knee_time
     return d, stride
 
 
+def _planned_model(model, what):
+    """The catalogue biped ``model`` walks as (its base: a model of one's own plans for itself with its
+    base's settings), if it is one the step planner's walks are for (:data:`SLOPE_WALK`), else a
+    ValueError naming it."""
+    from ..models import base_of
+
+    base = base_of(model.name)
+    if base not in SLOPE_WALK:
+        raise ValueError(f"{what} is for the 5-link bipeds {', '.join(SLOPE_WALK)}, not {base!r}")
+    return base
+
+
 def plan_slope_walk(model, slope, *, steps=20, mu=0.66, margins=None, **settings) -> WalkPlan:
     """Plan ``steps`` steps up or down the ramp ``slope`` (rise over run): the periodic step
     (:func:`slope_design`), a starting step from the upright posture landing on it (Fig. 8),
@@ -251,17 +280,18 @@ def plan_slope_walk(model, slope, *, steps=20, mu=0.66, margins=None, **settings
     (:data:`bipedlab.planning.ramps.RAMP_DESIGNS`, interpolated between whole percents), overridden
     by ``settings`` (keywords of :func:`slope_design`, and ``start_knee``: the starting step's
     swing-knee bend). Without ``settings``, a grade beyond the walk-verified range is refused
-    before the first step, naming the limit (:data:`~bipedlab.planning.ramps.RAMP_LIMITS`).
+    before the first step, naming the limit (:data:`~bipedlab.planning.ramps.RAMP_LIMITS`). A model
+    that is not one of :data:`SLOPE_WALK` (or walks as one), a non-finite ``slope`` or ``steps`` not a
+    positive integer is a ValueError / TypeError naming it, before any work.
     """
     from ..control.computed_torque import torso_vertical_outputs
-    from ..models import base_of
     from ..terrain import Slope
     from . import ramps
 
-    base = base_of(model.name)  # a model of one's own walks its base's settings (planned for itself)
-    if base not in SLOPE_WALK:
-        raise ValueError(f"the ramp gait is for the 5-link bipeds {', '.join(SLOPE_WALK)}, not {base!r}")
+    check.model("model", model)
+    base = _planned_model(model, "the ramp gait")  # a model of one's own walks its base's settings
     s = check.finite("slope", slope)
+    steps = check.count("steps", steps)
     planner = planner_for(model, mu, Margins() if margins is None else margins)
     table = ramps.ramp_settings(base, s)
     if table is None and not settings:
@@ -273,7 +303,7 @@ def plan_slope_walk(model, slope, *, steps=20, mu=0.66, margins=None, **settings
     designs, tables = [], []
     x = 0.0
     th0 = dth0 = state = None
-    for k in range(int(steps)):
+    for k in range(steps):
         fh = Foothold.from_terrain(terrain, x, stride, behind=stride + 0.3)  # the trailing foot's too
         if k == 0:
             th0, dth0, step = planner.start(fh, target, start_knee)
