@@ -9,6 +9,10 @@ from .style import new_axes, styled
 _axes = new_axes  # kept for the stick diagrams and users' code
 
 
+# Every legend here has a fixed place, the one matplotlib's loc="best" chose on the default walk
+# (``bipedlab walk``: its figures unchanged, D118): "best" counts every sample of every curve against
+# each candidate place, which took seconds on a 10000-step walk's figures (and warned).
+
 #: Impacts beyond which no impact lines are drawn: they would fill the axes grey (and an
 #: artist per line made a 100000-step walk's figures take minutes and a GB).
 MAX_IMPACT_LINES = 1000
@@ -63,7 +67,7 @@ def plot_angles(result, ax=None, reference=True, labels=None, outputs=None):
         ylabel="angle (rad)",
         title=f"{result.model_name}: tracked angles (solid) and references (dashed)",
     )
-    ax.legend(ncol=4)
+    ax.legend(ncol=4, loc="center right")
     return ax
 
 
@@ -81,7 +85,7 @@ def plot_errors(result, ax=None, labels=None):
         ylabel="tracking error (rad)",
         title=f"sum of |e_j|; average {result.average_tracking_error():.4g} rad",
     )
-    ax.legend(ncol=5)
+    ax.legend(ncol=5, loc="upper right")
     return ax
 
 
@@ -93,7 +97,7 @@ def plot_torques(result, ax=None):
         ax.plot(result.t, result.tau[:, k], lw=1.0, label=f"tau{k + 1} (joint q{j})")
     _impact_lines(ax, result)
     ax.set(xlabel="time (s)", ylabel="torque (N m)", title="joint torques")
-    ax.legend(ncol=2)
+    ax.legend(ncol=2, loc="lower right")
     return ax
 
 
@@ -123,9 +127,9 @@ def plot_com(result, model=None, axes=None):
     ax_t.plot(result.t, com[:, 1], label="y_G")
     _impact_lines(ax_t, result)
     ax_t.set(xlabel="time (s)", ylabel="COM position (m)", title="centre of mass against time")
-    ax_t.legend()
+    ax_t.legend(loc="upper left")
     ax_p.plot(com[:, 0], com[:, 1], color="C2", label="COM path")
     ax_p.plot(result.foot[:, 0], result.foot[:, 1], ".", ms=3, color="0.4", label="stance foot")
     ax_p.set(xlabel="x (m)", ylabel="y (m)", title="COM path")
-    ax_p.legend()
+    ax_p.legend(loc="center right")
     return axes
