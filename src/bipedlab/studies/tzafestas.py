@@ -207,7 +207,7 @@ def _ct_figures(runs, out, res):
     for lam, r in runs.items():
         ax.plot(r.t, np.abs(r.error).sum(axis=1), lw=0.9, label=f"lambda = {lam:g}")
     ax.set(xlabel="time (s)", ylabel="sum |e_j| (rad)", title="CT tracking error (Fig. 9a, 11)")
-    ax.legend()
+    ax.legend(loc="upper left")  # each legend of a walk's time series where "best" put it (D118)
     _save(fig, out, "ct_errors.png", "Tracking error for lambda = 100, 150, 200 (Fig. 9a, 11)", res)
     r = runs[100.0]
     t_imp = r.impacts[1].time if len(r.impacts) > 1 else r.t[-1] / 2
@@ -216,7 +216,7 @@ def _ct_figures(runs, out, res):
         sel = (rr.t > t_imp - 0.1) & (rr.t < t_imp + 0.3)
         axes[0].plot(rr.t[sel], np.abs(rr.error[sel]).sum(axis=1), lw=0.9, label=f"lambda = {lam:g}")
     axes[0].set(xlabel="time (s)", ylabel="sum |e_j| (rad)", title="around an impact (Fig. 9b)")
-    axes[0].legend(fontsize=7)
+    axes[0].legend(fontsize=7, loc="upper right")
     plot_torques(r, ax=axes[1])
     axes[1].set_xlim(t_imp - 0.05, t_imp + 0.15)
     axes[1].set_title("torques at the exchange, lambda = 100 (Fig. 10)")
@@ -308,6 +308,13 @@ def _rms_torque(r):
     return float(np.sqrt((tau**2).mean()))
 
 
+#: The places of the PD-against-CT figures' legends that differ between the bipeds (the error panel's, the
+#: PD torques', the CT torques'), where matplotlib's "best" put them in the quick form: fixed (D118), as
+#: every legend of a walk's time series ("best" counts every sample against each place).
+PD_LEGENDS = {"small": ("center", "upper center", "lower right"),
+              "human": ("upper right", "upper right", "upper right")}
+
+
 def _pd_figures(runs, out, res):
     import matplotlib.pyplot as plt
 
@@ -320,16 +327,16 @@ def _pd_figures(runs, out, res):
             axes[0, 0].plot(r.t, np.abs(r.error).sum(axis=1), lw=0.9, label=label)
             axes[1, 1].plot(r.t, r.theta[:, 2], lw=0.9, label=label)
         axes[0, 0].set(xlabel="time (s)", ylabel="sum |e_j| (rad)", title="tracking error (Fig. 13, 14, 18)")
-        axes[0, 0].legend()
-        plot_angles(pd, ax=axes[0, 1])
+        axes[0, 0].legend(loc=PD_LEGENDS[short][0])
+        plot_angles(pd, ax=axes[0, 1], legend_loc="center")
         axes[0, 1].set_title("joints under PD (Fig. 15)")
-        plot_torques(pd, ax=axes[1, 0])
+        plot_torques(pd, ax=axes[1, 0], legend_loc=PD_LEGENDS[short][1])
         axes[1, 0].set_title("torques under PD (Fig. 16)")
         axes[1, 1].set(xlabel="time (s)", ylabel="theta3 (rad)", title="torso posture (Fig. 17)")
-        axes[1, 1].legend()
+        axes[1, 1].legend(loc="lower left")
         _save(fig, out, f"pd_vs_ct_{short}.png", f"PD against CT, {name} (Fig. 13-17)", res)
         fig, ax = plt.subplots(figsize=(7, 3.2), constrained_layout=True)
-        plot_torques(ct, ax=ax)
+        plot_torques(ct, ax=ax, legend_loc=PD_LEGENDS[short][2])
         ax.set_title(f"CT torques, {name} (Fig. 19)")
         _save(fig, out, f"ct_torques_{short}.png", f"CT torques, {name} (Fig. 19)", res)
 
@@ -494,10 +501,10 @@ def _stair_figures(run, out, res):
     axes[0].plot(r.t, com[:, 0], label="cg_x")
     axes[0].plot(r.t, com[:, 1], label="cg_y")
     axes[0].set(xlabel="time (s)", ylabel="m", title="COM relative to the stance foot (Fig. 21)")
-    axes[0].legend()
-    plot_angles(r, ax=axes[1])
+    axes[0].legend(loc="center left")
+    plot_angles(r, ax=axes[1], legend_loc="center")
     axes[1].set_title("joint angles (Fig. 22)")
-    plot_torques(r, ax=axes[2])
+    plot_torques(r, ax=axes[2], legend_loc="upper left")
     axes[2].set_title("torques (Fig. 23)")
     _save(fig, out, "stairs_signals.png", "COM path, joint angles and torques on stairs (Fig. 21-23)", res)
     fig = plot_reference(stair_gait(M, 0.10, **TZAFESTAS_STAIRS[M.name]))

@@ -51,7 +51,7 @@ def draw(out, walks, diag, ref, quick):
     for j, name in enumerate(("theta1d", "theta2d", "theta3d")):
         ax.plot(t, qy[:, j], label=name)
     ax.set(xlabel="time (s)", ylabel="angle (rad)", title="Desired gait (23)-(24), three cycles (Fig. 3a)")
-    ax.legend(ncol=3, fontsize=8)
+    ax.legend(ncol=3, fontsize=8, loc="lower left")  # where "best" put it (D118: a walk's time series)
     figs.append((_save(fig, out, "yang-desired.png"), "Desired joint trajectories (23)-(24) (Fig. 3a)."))
 
     from .yang import CASES
@@ -72,7 +72,7 @@ def draw(out, walks, diag, ref, quick):
             axes[1].plot(adapt.t, T[:, j], lw=0.4, label=f"tau{j + 1}")
         axes[0].set(title=f"{key}, with adaptation: torques of eq. (1), three cycles", ylabel="N m")
         axes[1].set(title="all cycles", xlabel="time (s)", ylabel="N m")
-        axes[0].legend(ncol=3, fontsize=8)
+        axes[0].legend(ncol=3, fontsize=8, loc="upper right")
         caption = f"Torques tau1-3 with adaptation, {key} ({paper})."
         figs.append((_save(fig, out, f"yang-torques-{key}.png"), caption))
 
@@ -87,7 +87,7 @@ def draw(out, walks, diag, ref, quick):
             ax.axhline(true[k] / nominal[k], color=line.get_color(), ls=":", lw=0.8)
         ax.set(title=f"{side} support: estimate / initial estimate (dotted: true)", xlabel="time (s)")
     axes[0].set_ylabel("estimate / initial estimate")
-    axes[1].legend(ncol=2, fontsize=7)
+    axes[1].legend(ncol=2, fontsize=7, loc="lower left")
     figs.append((_save(fig, out, "yang-estimates-m2-25.png"),
                  "The 20 estimates, m2 -25 %, right and left support (Fig. 8, 9)."))  # fmt: skip
 
@@ -109,7 +109,7 @@ def draw(out, walks, diag, ref, quick):
         ax.set(title=f"m2 -25 %, exchange: {title}", xlabel="cycle")
         ax.grid(alpha=0.3, which="both")
     axes[0].set_ylabel("RMS error per cycle (rad)")
-    axes[0].legend(fontsize=7)
+    axes[0].legend(fontsize=7, loc="upper right")
     figs.append((_save(fig, out, "yang-exchange-models.png"),
                  "RMS error per cycle, m2 -25 %, under the three exchange models."))  # fmt: skip
     return figs
@@ -129,7 +129,7 @@ def exchange_energy(out, energy):
     b.axhline(0.1, color="k", ls="--", lw=1, label="0.1: what a 10x reduction needs")
     b.set(xlabel="geometry (0: ours)", ylabel="floor / frozen RMS", ylim=(0, max(0.6, max(ratios) * 1.1)),
           title="Exact inverse dynamics vs frozen m2 -25 % estimates")  # fmt: skip
-    b.legend(fontsize=8)
+    b.legend(fontsize=8, loc="upper right")
     return (_save(fig, out, "yang-exchange-energy.png"),
             "Kinetic energy at the exchange of the desired gait (left) and the floor / frozen ratio "
             "over geometries around our reading of the missing Fig. 2 (right).")

@@ -44,13 +44,14 @@ def output_labels(result, outputs=None) -> list[str]:
 
 
 @styled
-def plot_angles(result, ax=None, reference=True, labels=None, outputs=None):
+def plot_angles(result, ax=None, reference=True, labels=None, outputs=None, legend_loc="center right"):
     """Tracked outputs y = r + e (the actuated joints, or the controller's outputs) and their
     references r against time; solid measured, dashed reference.
 
     ``outputs``, the controller's output matrix (e.g. the torso-vertical outputs of Tzafestas
     et al. 1996, eq. (59), :func:`bipedlab.control.computed_torque.torso_vertical_outputs`),
     names the curves (:func:`output_labels`: theta3 for the torso angle); ``labels`` overrides.
+    ``legend_loc``: the legend's place (matplotlib's ``loc``; fixed, not searched: D118).
     """
     ax = new_axes(ax)
     measured = result.reference + result.error  # error e = y - r, recorded by the simulator
@@ -67,13 +68,14 @@ def plot_angles(result, ax=None, reference=True, labels=None, outputs=None):
         ylabel="angle (rad)",
         title=f"{result.model_name}: tracked angles (solid) and references (dashed)",
     )
-    ax.legend(ncol=4, loc="center right")
+    ax.legend(ncol=4, loc=legend_loc)
     return ax
 
 
 @styled
-def plot_errors(result, ax=None, labels=None):
-    """|e_1| + ... + |e_m| against time (Tzafestas Fig. 9, 24), and each |e_j| thinly."""
+def plot_errors(result, ax=None, labels=None, legend_loc="upper right"):
+    """|e_1| + ... + |e_m| against time (Tzafestas Fig. 9, 24), and each |e_j| thinly (``legend_loc``: as
+    :func:`plot_angles`')."""
     ax = new_axes(ax)
     labels = labels or [f"q{j}" for j in result.actuated]
     for k in range(result.error.shape[1]):
@@ -85,19 +87,19 @@ def plot_errors(result, ax=None, labels=None):
         ylabel="tracking error (rad)",
         title=f"sum of |e_j|; average {result.average_tracking_error():.4g} rad",
     )
-    ax.legend(ncol=5, loc="upper right")
+    ax.legend(ncol=5, loc=legend_loc)
     return ax
 
 
 @styled
-def plot_torques(result, ax=None):
-    """Joint torques against time (Tzafestas Fig. 10)."""
+def plot_torques(result, ax=None, legend_loc="lower right"):
+    """Joint torques against time (Tzafestas Fig. 10; ``legend_loc``: as :func:`plot_angles`')."""
     ax = new_axes(ax)
     for k, j in enumerate(result.actuated):
         ax.plot(result.t, result.tau[:, k], lw=1.0, label=f"tau{k + 1} (joint q{j})")
     _impact_lines(ax, result)
     ax.set(xlabel="time (s)", ylabel="torque (N m)", title="joint torques")
-    ax.legend(ncol=2, loc="lower right")
+    ax.legend(ncol=2, loc=legend_loc)
     return ax
 
 
