@@ -208,3 +208,18 @@ def quick_study(tmp_path_factory):
 
     run.root = root
     return run
+
+
+@pytest.fixture
+def figures_unwritten(monkeypatch):
+    """A walk's figures built but not written (``bipedlab.viz.style.save`` closes each unrendered): for a
+    test of a command-line walk that asserts nothing of its PNGs. Rendering and writing the five PNGs is
+    ~1.5 s of CPU a walk, most of a short walk's cost (D118); the plotting functions still run on the
+    walk's result; tests/test_walk.py's test_walk_writes_every_output and tests/test_walkers.py's walks
+    check the written figures, and the other command-line walks (ramps, registered terrains, ...) still
+    write them."""
+    import matplotlib.pyplot as plt
+
+    from bipedlab.viz import style
+
+    monkeypatch.setattr(style, "save", lambda fig, path: plt.close(fig))

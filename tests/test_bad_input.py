@@ -356,6 +356,7 @@ def test_a_sweep_says_its_run_count_and_duration_before_it_starts(capsys, tmp_pa
 
 
 # -- provenance and the report -----------------------------------------------------------------------
+@pytest.mark.usefixtures("figures_unwritten")  # its outputs' provenance: the PNGs are not read
 def test_walk_outputs_carry_provenance(tmp_path):
     from bipedlab import __version__
     from bipedlab.scenario import Scenario

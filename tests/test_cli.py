@@ -160,15 +160,18 @@ def test_walk_on_a_listed_staircase_walks_every_stair_by_default():
 
 def test_walk_prints_its_result_before_drawing_the_figures(tmp_path, capsys, monkeypatch):
     # D103: the summary table is the result, seen in a second or two; the figures and the
-    # animation (seconds) come after it. What stdout held when the first figure was saved:
+    # animation (seconds) come after it. What stdout held when the first figure was saved (each
+    # figure is released unwritten: writing the five PNGs was most of the test's figure time, and
+    # tests/test_walk.py's test_walk_writes_every_output checks a walk's PNGs are written; D118):
+    import matplotlib.pyplot as plt
+
     from bipedlab.viz import style
 
     seen = []
-    real_save = style.save
 
     def save(fig, path):
         seen.append(capsys.readouterr().out)
-        real_save(fig, path)
+        plt.close(fig)
 
     monkeypatch.setattr(style, "save", save)
     assert main(["walk", "--steps", "2", "--out", str(tmp_path / "w")]) == 0

@@ -167,6 +167,7 @@ def test_a_scenario_takes_the_model_s_own_tread_unless_given():
     assert small.replace(model=HUMAN, stair_tread="auto").stair_tread == HUMAN_TREAD
 
 
+@pytest.mark.usefixtures("figures_unwritten")
 def test_the_command_line_walks_the_human_down_exit_0(tmp_path, capsys):
     # No --stair-tread: the human's own tread (0.533 m), not the small biped's 0.362 m.
     code = main(["walk", "--model", HUMAN, "--terrain", "stairs", "--stair-height", "-0.02",

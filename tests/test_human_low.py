@@ -64,6 +64,7 @@ def test_the_walk_fails_where_the_design_does_not_fit_the_rise():
     assert not SD.clean(r, 0.08) or SD.walk_margin(r, 0.08, TREAD, 12) < 0.0
 
 
+@pytest.mark.usefixtures("figures_unwritten")
 def test_the_command_line_climbs_the_issue_s_rise(tmp_path, capsys):
     """Issue 18's example: ``bipedlab walk --model tzafestas-human --terrain stairs --stair-height 0.10``
     (refused before D70) walks, every impact admissible, each touchdown one stair up."""

@@ -125,6 +125,7 @@ def test_a_rise_beyond_the_new_tread_s_rows_is_refused_naming_the_range():
         SD.stair_design(HUMAN, 0.10, 0.47)  # below the shortest tread with rows: no neighbours
 
 
+@pytest.mark.usefixtures("figures_unwritten")
 def test_the_command_line_walks_the_issue_s_human_tread(tmp_path, capsys):
     """`bipedlab walk --model tzafestas-human --terrain stairs --stair-height 0.10 --stair-tread 0.50`
     (refused before D76) walks, exit 0, every impact admissible."""

@@ -267,6 +267,7 @@ def test_the_return_map_gives_u_the_multiplier_the_law_sets():
     assert abs(res.fixed_point.x[-1] - des.target) < 0.005
 
 
+@pytest.mark.usefixtures("figures_unwritten")
 def test_the_command_line_climbs_with_landing_feedback_exit_0(tmp_path, capsys):
     import json
 

@@ -187,6 +187,7 @@ def test_the_example_files_load():
 
 
 # -- the command line ----------------------------------------------------------------------------------
+@pytest.mark.usefixtures("figures_unwritten")
 def test_cli_walks_a_model_file_on_flat_ground(tmp_path, capsys):
     p = write(tmp_path, SYMMETRIC)
     out = tmp_path / "walk"

@@ -128,6 +128,7 @@ def test_no_flat_setting_is_refused_naming_what_fails_and_the_cli_exits_2(tmp_pa
     assert not (out / "summary.json").exists() and small is models.get("tzafestas-small")
 
 
+@pytest.mark.usefixtures("figures_unwritten")
 def test_the_cli_walks_the_slipping_copy_at_the_settings_it_names(tmp_path, capsys, monkeypatch):
     """... and walks the search's clean walk at them, not simulating it again (D110 (ownreuse))."""
     p = slipper(tmp_path)
@@ -157,6 +158,7 @@ def test_bipedlabs_own_settings_that_fail_are_refused_before_the_walk(tmp_path, 
     assert not (out / "summary.json").exists()
 
 
+@pytest.mark.usefixtures("figures_unwritten")
 def test_the_users_gait_options_that_slip_are_walked_to_the_slip_exit_1(tmp_path, capsys, monkeypatch):
     """The slipping copy at its base's settings given as gait options in a config file (D110 (ownreuse)):
     the user's walk, walked as asked: the check's finding said before it (step, time, mu), the walk ending

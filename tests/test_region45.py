@@ -55,6 +55,7 @@ def test_the_note_places_a_walk_inside_or_outside_the_claims_and_names_what_walk
     assert "was not measured at 45 %" in between
 
 
+@pytest.mark.usefixtures("figures_unwritten")
 def test_a_walk_outside_the_claims_says_so_before_and_in_its_failure(tmp_path, capsys):
     code = main(["walk", "--terrain", "stairs", "--stair-height", "0.07", "--controller", "smc",
                  "--uncertainty", "0.45", "--pattern", "heavy", "--steps", "4", "--no-animation",

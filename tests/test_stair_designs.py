@@ -391,6 +391,7 @@ def test_the_command_line_refuses_with_the_limit_exit_2(tmp_path, capsys, height
 
 
 @pytest.mark.parametrize("height, steps", [("-0.02", "12"), ("0.08,0.08,0.09,0.09", "4")])
+@pytest.mark.usefixtures("figures_unwritten")
 def test_the_command_line_walks_down_and_a_list_exit_0(tmp_path, capsys, height, steps):
     """A descent longer than the default 10 stairs (the flight is lengthened), and a mixed list."""
     code = main(["walk", "--terrain", "stairs", "--stair-height", height, "--steps", steps,

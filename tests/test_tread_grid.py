@@ -127,6 +127,7 @@ def test_a_rise_outside_the_range_at_an_untabulated_tread_is_refused_naming_it_a
         assert SD.tread_range(SMALL, d, 1)[:2] == (0.06, 0.08)
 
 
+@pytest.mark.usefixtures("figures_unwritten")
 def test_the_command_line_walks_the_issue_s_untabulated_tread_and_refuses_outside(tmp_path, capsys):
     """`bipedlab walk --terrain stairs --stair-height 0.08 --stair-tread 0.40` (refused before D72) walks;
     0.05 m there is refused before the walk, exit 2, naming the range at that tread."""

@@ -99,12 +99,14 @@ def test_twenty_step_gif_is_small(tmp_path):
     assert (tmp_path / "w.gif").stat().st_size < 2_000_000
 
 
+@pytest.mark.usefixtures("figures_unwritten")
 def test_quiet_and_piped_output_has_no_progress_bar(tmp_path, capsys):
     assert main(["walk", "--steps", "1", "--out", str(tmp_path), "--no-animation"]) == 0
     out, err = capsys.readouterr()
     assert "average tracking error" in out and "%|" not in out + err  # stdout is not a terminal
 
 
+@pytest.mark.usefixtures("figures_unwritten")
 def test_config_file_is_used_echoed_and_overridden(tmp_path):
     cfg = tmp_path / "walk.toml"
     cfg.write_text('model = "tzafestas-human"\nlambda = 120\nsteps = 2\nout = "ignored"\n')
@@ -116,6 +118,7 @@ def test_config_file_is_used_echoed_and_overridden(tmp_path):
     assert s["config"] == {"model": "tzafestas-human", "lambda": 120, "steps": 2, "out": "ignored"}
 
 
+@pytest.mark.usefixtures("figures_unwritten")
 def test_uncertainty_perturbs_the_plant(tmp_path):
     out = tmp_path / "u"
     args = ["walk", "--steps", "2", "--uncertainty", "0.45", "--seed", "3", "--out", str(out)]
@@ -165,15 +168,21 @@ def test_bad_options_one_line_exit_2(tmp_path, capsys, args, message):
     assert not (tmp_path / "x").exists()  # nothing written for a user's mistake
 
 
-def test_stairs_without_a_stairs_gait_is_a_clear_error(tmp_path, capsys):
+def test_stairs_without_a_stairs_gait_is_a_clear_error(tmp_path, capsys, monkeypatch):
+    """With no gait registered for stairs, a stair walk is refused naming the model and the terrain, before
+    any work. (The built-in stair gaits are taken out of the registry for it: with them the walk runs,
+    which tests/test_stair_designs.py's command-line walks check, exit 0 and every impact admissible;
+    D118: this test walked 2 stairs, GIF and figures, to assert an exit code in (0, 1).)"""
     from bipedlab import scenario
 
-    code = main(["walk", "--terrain", "stairs", "--steps", "2", "--out", str(tmp_path), "--quiet"])
-    if any("stairs" in scenario._GAITS[g][1] for g in scenario.gait_names()):
-        assert code in (0, 1)  # a stairs gait is registered (Tzafestas §4.3): it runs
-    else:
-        assert code == 2
-        assert "no registered gait walks on terrain 'stairs'" in capsys.readouterr().err
+    stairs = [g for g in scenario.gait_names() if "stairs" in scenario.gait_terrains(g)]
+    assert stairs  # Tzafestas §4.3's stair gait, at least
+    monkeypatch.setattr(scenario, "_GAITS", {k: v for k, v in scenario._GAITS.items() if k not in stairs})
+    code = main(["walk", "--terrain", "stairs", "--steps", "2", "--out", str(tmp_path / "x"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1, err
+    assert "no registered gait walks model 'tzafestas-small' on terrain 'stairs'" in err
+    assert not (tmp_path / "x").exists()
 
 
 CONFIGS = [
