@@ -205,3 +205,41 @@ def test_mp4_names_ffmpegs_failure(result, tmp_path, monkeypatch):
     monkeypatch.setenv("PATH", _fake_ffmpeg(tmp_path, body), prepend=":")
     with pytest.raises(RuntimeError, match=r"ffmpeg failed .*exit 3.*Unknown encoder libx264"):
         animate(result, tmp_path / "a.mp4", fps=20.0, dpi=40)
+
+
+def _peaked(n):
+    """A walk-like result whose tracking error peaks near the end (the upper right corner of its plot),
+    as the tzafestas-human stair walk's second impact does on a 3-step walk."""
+    from types import SimpleNamespace
+
+    t = np.linspace(0.0, 1.6, n)
+    spike = 0.05 * np.exp(-(((t - 1.5) / 0.01) ** 2))
+    return SimpleNamespace(t=t, error=np.column_stack([spike, 0.2 * spike, 0.0 * t, 0.0 * t]),
+                           actuated=(1, 2, 3, 4), impacts=(), average_tracking_error=lambda: 0.0)
+
+
+def test_a_short_walks_legend_does_not_hide_its_peak_a_long_ones_is_fixed(monkeypatch):
+    """A short walk's legends are placed by matplotlib's "best" (the fixed place, the default walk's, hid
+    the tzafestas-human stair walk's peaks; D119); past BEST_LEGEND_SAMPLES, the fixed place (D118: no
+    search over a long walk's samples); a legend_loc given is kept."""
+    import matplotlib.pyplot as plt
+
+    from bipedlab.viz import plots
+
+    r = _peaked(400)
+    ax = plots.plot_errors(r)
+    ax.figure.canvas.draw()
+    box = ax.get_legend().get_window_extent()
+    peak = ax.transData.transform((1.5, 0.06))  # the summed peak's top (0.05 + 0.01)
+    assert not box.contains(*peak), (box, peak)
+    plt.close(ax.figure)
+    monkeypatch.setattr(plots, "BEST_LEGEND_SAMPLES", 399)  # the same walk, counted as a long one
+    for fn, fixed in ((plots.plot_errors, "upper right"), (plots.plot_torques, "lower right")):
+        if fn is plots.plot_torques:
+            r.tau = r.error
+        ax = fn(r)
+        assert ax.get_legend()._loc == ax.get_legend().codes[fixed]
+        plt.close(ax.figure)
+    ax = plots.plot_errors(r, legend_loc="center")
+    assert ax.get_legend()._loc == ax.get_legend().codes["center"]
+    plt.close(ax.figure)

@@ -9,9 +9,20 @@ from .style import new_axes, styled
 _axes = new_axes  # kept for the stick diagrams and users' code
 
 
-# Every legend here has a fixed place, the one matplotlib's loc="best" chose on the default walk
-# (``bipedlab walk``: its figures unchanged, D118): "best" counts every sample of every curve against
-# each candidate place, which took seconds on a 10000-step walk's figures (and warned).
+#: Samples (``result.t``) up to which a walk's legends are placed by matplotlib's ``loc="best"``; beyond,
+#: at a fixed place, the one "best" chose on the default walk (D118): "best" counts every sample of every
+#: curve against each candidate place, which took seconds on a 10000-step walk's figures (and warned),
+#: ~0.1 s a figure at the default walk's ~5000 samples; a fixed place on a short walk of another model or
+#: terrain hid its data (the tzafestas-human stair walk's second impact's error and torque peaks; D119).
+BEST_LEGEND_SAMPLES = 10_000
+
+
+def _legend_place(result, loc, fixed):
+    """``loc`` if given, else "best" on a walk of at most :data:`BEST_LEGEND_SAMPLES` samples, else
+    ``fixed``."""
+    if loc is not None:
+        return loc
+    return "best" if np.size(result.t) <= BEST_LEGEND_SAMPLES else fixed
 
 #: Impacts beyond which no impact lines are drawn: they would fill the axes grey (and an
 #: artist per line made a 100000-step walk's figures take minutes and a GB).
@@ -44,14 +55,15 @@ def output_labels(result, outputs=None) -> list[str]:
 
 
 @styled
-def plot_angles(result, ax=None, reference=True, labels=None, outputs=None, legend_loc="center right"):
+def plot_angles(result, ax=None, reference=True, labels=None, outputs=None, legend_loc=None):
     """Tracked outputs y = r + e (the actuated joints, or the controller's outputs) and their
     references r against time; solid measured, dashed reference.
 
     ``outputs``, the controller's output matrix (e.g. the torso-vertical outputs of Tzafestas
     et al. 1996, eq. (59), :func:`bipedlab.control.computed_torque.torso_vertical_outputs`),
     names the curves (:func:`output_labels`: theta3 for the torso angle); ``labels`` overrides.
-    ``legend_loc``: the legend's place (matplotlib's ``loc``; fixed, not searched: D118).
+    ``legend_loc``: the legend's place (matplotlib's ``loc``); by default matplotlib's "best" on a walk of
+    at most :data:`BEST_LEGEND_SAMPLES` samples, on a longer one a fixed place, not searched (D118, D119).
     """
     ax = new_axes(ax)
     measured = result.reference + result.error  # error e = y - r, recorded by the simulator
@@ -68,12 +80,12 @@ def plot_angles(result, ax=None, reference=True, labels=None, outputs=None, lege
         ylabel="angle (rad)",
         title=f"{result.model_name}: tracked angles (solid) and references (dashed)",
     )
-    ax.legend(ncol=4, loc=legend_loc)
+    ax.legend(ncol=4, loc=_legend_place(result, legend_loc, "center right"))
     return ax
 
 
 @styled
-def plot_errors(result, ax=None, labels=None, legend_loc="upper right"):
+def plot_errors(result, ax=None, labels=None, legend_loc=None):
     """|e_1| + ... + |e_m| against time (Tzafestas Fig. 9, 24), and each |e_j| thinly (``legend_loc``: as
     :func:`plot_angles`')."""
     ax = new_axes(ax)
@@ -87,19 +99,19 @@ def plot_errors(result, ax=None, labels=None, legend_loc="upper right"):
         ylabel="tracking error (rad)",
         title=f"sum of |e_j|; average {result.average_tracking_error():.4g} rad",
     )
-    ax.legend(ncol=5, loc=legend_loc)
+    ax.legend(ncol=5, loc=_legend_place(result, legend_loc, "upper right"))
     return ax
 
 
 @styled
-def plot_torques(result, ax=None, legend_loc="lower right"):
+def plot_torques(result, ax=None, legend_loc=None):
     """Joint torques against time (Tzafestas Fig. 10; ``legend_loc``: as :func:`plot_angles`')."""
     ax = new_axes(ax)
     for k, j in enumerate(result.actuated):
         ax.plot(result.t, result.tau[:, k], lw=1.0, label=f"tau{k + 1} (joint q{j})")
     _impact_lines(ax, result)
     ax.set(xlabel="time (s)", ylabel="torque (N m)", title="joint torques")
-    ax.legend(ncol=2, loc=legend_loc)
+    ax.legend(ncol=2, loc=_legend_place(result, legend_loc, "lower right"))
     return ax
 
 
@@ -129,9 +141,9 @@ def plot_com(result, model=None, axes=None):
     ax_t.plot(result.t, com[:, 1], label="y_G")
     _impact_lines(ax_t, result)
     ax_t.set(xlabel="time (s)", ylabel="COM position (m)", title="centre of mass against time")
-    ax_t.legend(loc="upper left")
+    ax_t.legend(loc=_legend_place(result, None, "upper left"))
     ax_p.plot(com[:, 0], com[:, 1], color="C2", label="COM path")
     ax_p.plot(result.foot[:, 0], result.foot[:, 1], ".", ms=3, color="0.4", label="stance foot")
     ax_p.set(xlabel="x (m)", ylabel="y (m)", title="COM path")
-    ax_p.legend(loc="center right")
+    ax_p.legend(loc=_legend_place(result, None, "center right"))
     return axes
