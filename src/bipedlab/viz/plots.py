@@ -24,6 +24,7 @@ def _legend_place(result, loc, fixed):
         return loc
     return "best" if np.size(result.t) <= BEST_LEGEND_SAMPLES else fixed
 
+
 #: Impacts beyond which no impact lines are drawn: they would fill the axes grey (and an
 #: artist per line made a 100000-step walk's figures take minutes and a GB).
 MAX_IMPACT_LINES = 1000
