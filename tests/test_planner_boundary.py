@@ -96,6 +96,10 @@ CASES = {
         "rises must be a finite number, got nan"),
     "pw rise 0": (lambda: plan_walk(SMALL, rises=0.0, steps=2), ValueError,
         "must be a nonzero finite number"),
+    "pw rise 0-d nan": (lambda: plan_walk(SMALL, rises=np.array(NAN), steps=2), ValueError,
+        "rises must be a finite number, got array(nan)"),  # a 0-d array is a number, not iterated (D119)
+    "pw rise 0-d 0": (lambda: plan_walk(SMALL, rises=np.array(0.0), steps=2), ValueError,
+        "must be a nonzero finite number"),
     "pw rises inf": (lambda: plan_walk(SMALL, rises=[0.05, INF], steps=2), ValueError,
                      "rises[1] must be a finite number, got inf"),
     "pw rises empty": (lambda: plan_walk(SMALL, rises=[], steps=2), ValueError,

@@ -142,7 +142,8 @@ def plan_walk(model, *, rises=None, slope=None, tread=None, steps=20, mu=0.66, m
                          f"rises={rises!r}, slope={slope!r}")  # fmt: skip
     if slope is not None:
         slope = check.finite("slope", slope)
-    elif isinstance(rises, int | float | np.number) and not isinstance(rises, bool):
+    elif (isinstance(rises, int | float | np.number) and not isinstance(rises, bool)) or (
+            isinstance(rises, np.ndarray) and rises.ndim == 0):  # a number, a 0-d array included
         h = check.finite("rises", rises)
         if h == 0.0:
             raise ValueError("rises (a uniform flight's rise) must be a nonzero finite number (up positive, "
