@@ -82,6 +82,14 @@ def test_a_pattern_without_uncertainty_is_refused_naming_both(capsys, tmp_path, 
     assert not (tmp_path / "o").exists()
 
 
+def test_an_unknown_pattern_is_named_so_with_or_without_uncertainty(capsys, tmp_path, no_walk):
+    """Not told to add an --uncertainty only to be told next that the pattern is unknown (D119)."""
+    for extra in ([], ["--uncertainty", 0.3]):
+        code, out, err = run(capsys, tmp_path, "--steps", 2, "--pattern", "bogus", *extra)
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        assert code == 2 and len(lines) == 1 and "unknown pattern 'bogus'" in lines[0], (code, err)
+
+
 def test_a_config_s_pattern_without_uncertainty_is_refused_naming_the_file(capsys, tmp_path, no_walk):
     cfg = tmp_path / "w.toml"
     cfg.write_text('pattern = "torso-light"\nsteps = 2\n')

@@ -341,8 +341,8 @@ def _walk_settings(args):
         if getattr(args, flag, False):
             own = table.get("gait_options")
             table["gait_options"] = {**(own if isinstance(own, dict) else {}), flag: True}
+    merged = config.parse_settings(table)  # a pattern's name checked first: an unknown one is named so
     _check_pattern(args, table)
-    merged = config.parse_settings(table)
     _check_stair_flags(args, merged.scenario)
     if loaded is None:
         return merged
