@@ -3,11 +3,13 @@
     python benchmarks/mixed_region.py --region=-0.045,-0.01,0.05,0.11 [--seeds 0-9] [--steps 50]
            [--out rows.jsonl]
     python benchmarks/mixed_region.py --walk [--deepest -0.05] [--lowest 0.05] [--seeds 0-9] [--steps 50]
+    python benchmarks/mixed_region.py --descents=-0.05 [--seeds 0-9] [--steps 50]
 
 Each staircase is ``random_staircase(..., sign=0, region=...)`` (tzafestas-small, tread 0.362 m: flights
 of 1-4 stairs) or, with ``--walk``, ``random_staircase(..., sign=0, flight=None, deepest=..., lowest=...)``
 (one random walk of 1 cm over both signs' ranges; ``--deepest`` / ``--lowest`` default to
-``BOTH_SIGNS_DESCENT_DEEPEST`` / ``BOTH_SIGNS_CLIMB_LOWEST``, D109), planned
+``BOTH_SIGNS_DESCENT_DEEPEST`` / ``BOTH_SIGNS_CLIMB_LOWEST``, D109), or, with ``--descents=D``, uniform
+random descents ``random_staircase(..., sign=-1, deepest=D)`` (D115, ``RANDOM_DESCENT_DEEPEST``), planned
 cold by ``mixed_staircase.mixed_staircase_gait`` (the planner's own retry budget, D97's memo on), and an
 accepted plan is walked (computed torque on the exact model, mu = 0.66, every contact event recorded) and
 checked on the trajectory by tests/test_stair_designs._check_walk, as tests/test_mixed_cross.py's slow
@@ -63,6 +65,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--region", default=None, help="down lo,hi,up lo,hi (m): flights in it (--region=...)")
     ap.add_argument("--walk", action="store_true", help="one random walk of both signs (flight=None)")
+    ap.add_argument("--descents", type=float, default=None,
+                    help="uniform random descents down to this rise (m; --descents=-0.05)")
     ap.add_argument("--deepest", type=float, default=None, help="with --walk: the deepest descent (m)")
     ap.add_argument("--lowest", type=float, default=None, help="with --walk: the lowest climb (m)")
     ap.add_argument("--seeds", default="0-9")
@@ -72,9 +76,11 @@ def main():
                     help="the retries' budget (simulated steps) instead of the planner's own: for learning "
                          "what a refusal needs, never a measured region's")
     a = ap.parse_args()
-    if a.walk == (a.region is not None):
-        ap.error("give either --region (flights) or --walk (one random walk of both signs)")
-    if a.walk:
+    if a.walk + (a.region is not None) + (a.descents is not None) != 1:
+        ap.error("give one of --region (flights), --walk (one random walk of both signs) or --descents")
+    if a.descents is not None:
+        region, label = dict(sign=-1, deepest=a.descents), f"descents {a.descents:g}"
+    elif a.walk:
         key = (SMALL.name, int(round(TREAD * 1000)))
         deepest = MS.BOTH_SIGNS_DESCENT_DEEPEST[key] if a.deepest is None else a.deepest
         lowest = MS.BOTH_SIGNS_CLIMB_LOWEST[key] if a.lowest is None else a.lowest
@@ -83,7 +89,9 @@ def main():
         v = [float(x) for x in a.region.split(",")]
         region, label = ((v[0], v[1]), (v[2], v[3])), a.region
     for seed in seeds(a.seeds):
-        if a.walk:
+        if a.descents is not None:
+            rises = MS.random_staircase(SMALL.name, TREAD, a.steps, seed=seed, **region)
+        elif a.walk:
             rises = MS.random_staircase(SMALL.name, TREAD, a.steps, seed=seed, sign=0, flight=None, **region)
         else:
             rises = MS.random_staircase(SMALL.name, TREAD, a.steps, seed=seed, sign=0, region=region)

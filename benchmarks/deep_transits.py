@@ -1,0 +1,132 @@
+"""Climb -> deep descent transitions with their own touchdown posture: a random search and a cover (D115).
+
+    python benchmarks/deep_transits.py [--draws 300] [--seed 1] [--climbs 0.06,...] [--descents=-0.05,...]
+           [--prefixes 'c|c,c|-0.02,c'] [--local 8] [--save draws.npz]
+
+D109 (bothsigns): of the flights of both signs with descents below -0.05 m, six of eight refusals are a
+change of sign from a climb of 0.06-0.10 m straight onto a descent of -0.05 m or deeper, where neither the
+tabulated transitions (``mixed_staircase.TRANSITS``, ``LATE_TRANSITS``) at any descent design's touchdown
+posture (D83's posed tier) nor their searched and paired variants (D83, D91) are clean. Those rows were
+searched (``benchmarks/transit_steps.py``) onto -0.01 ... -0.04 m, each at the descent design's own posture.
+Here a draw is the transition's 8 parameters (``mixed_staircase._TRANSIT_NAMES``) *and* its touchdown
+posture (swing knee, stance knee: D83 found a straighter stance than the deep designs' lands the deep
+stair), in the box below. For each (prefix, climb, descent) the mixed plan of the prefix (``c``: the climb)
+is walked on the nominal model and the post-impact state on its top stair kept; a draw covers the pair
+where its transition from that state is clean as the plan checks a step (``mixed_staircase._clean_margin``:
+on its tread 2 cm clear of both ends, no contact event, the corner clearance) and so is one of the descent
+candidates after it: the plan's own (``_step_candidates``) and every tabulated descent design's shape at
+paces 1.0/1.2/1.4 (``_mixed_cross.next_tables``). The draws are then chosen greedily
+(``_common.greedy_cover``) and printed as rows (``_mixed_transit.DEEP_TRANSITS``).
+"""
+
+import argparse
+import time
+
+import numpy as np
+
+from _common import greedy_cover
+from bipedlab import models
+from bipedlab.control.computed_torque import ComputedTorque
+from bipedlab.gaits import _mixed_cross as MX
+from bipedlab.gaits import mixed_staircase as MS
+from bipedlab.gaits import stair_designs as SD
+from bipedlab.gaits.reference import StepReference
+from bipedlab.gaits.tzafestas import transit_step
+from bipedlab.sim import simulate
+from bipedlab.sim.simulate import InitialState
+from bipedlab.terrain import Staircase
+
+TREAD = 0.362
+#: The draws' box: transit_steps.py's (its step times --wide), then the touchdown's swing and stance knee.
+LO = np.array([0.45, 0.45, 0.3, 0.6, 0.2, 0.4, -0.1, 0.0, 0.06, 0.0])
+HI = np.array([0.95, 0.9, 1.0, 1.8, 0.6, 1.4, 0.45, 4.0, 0.3, 0.9])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--draws", type=int, default=300)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--climbs", default="0.06,0.07,0.08,0.09,0.10")
+    ap.add_argument("--descents", default="-0.05,-0.055,-0.06")
+    ap.add_argument("--prefixes", default="c|c,c|-0.02,c",
+                    help="the stairs before the descent, '|'-separated, c the climb")
+    ap.add_argument("--local", type=int, default=0,
+                    help="then this many draws about each draw that covers a pair (each value times "
+                         "1 + 0.08 N(0, 1), in the box)")
+    ap.add_argument("--save", default=None, help="write the draws and what they cover here (.npz)")
+    a = ap.parse_args()
+    m = models.get("tzafestas-small")
+    w = 0.1 * m.total_mass * m.gravity
+
+    pairs = []
+    for c in (float(v) for v in a.climbs.split(",")):
+        for pattern in a.prefixes.split("|"):
+            pre = tuple(c if v == "c" else float(v) for v in pattern.split(","))
+            try:
+                plan = MS._mixed_plan(m, pre, TREAD)
+            except ValueError:  # the prefix itself is refused
+                continue
+            ct = ComputedTorque(m, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
+            start = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
+            for d in (float(v) for v in a.descents.split(",")):
+                rises = (*pre, d, d, d)
+                terrain = Staircase(rises=rises, tread=TREAD, start=0.2)
+                r = simulate(m, ct, initial=start, terrain=terrain, steps=len(pre), mu=SD.MU,
+                             contact="record")
+                imp = r.impacts[-1]
+                th, dth = m.relabel(imp.theta, imp.dtheta_plus)
+                st = InitialState(np.asarray(th), np.asarray(dth), len(pre) % 2, tuple(imp.foot))
+                designs = [SD.stair_design(m.name, x, TREAD, bands=False) for x in rises]
+                pairs.append((rises, len(pre), terrain, st, designs, plan.outputs))
+
+    def run(table, state, p):
+        rises, j, terrain, _, _, outputs = p
+        ct = ComputedTorque(m, StepReference((table,)), bandwidth=SD.BANDWIDTH, outputs=outputs)
+        return simulate(m, ct, initial=state, terrain=terrain, steps=1, mu=SD.MU, contact="record")
+
+    def covers(x, p):
+        rises, j, terrain, st, designs, outputs = p
+        names = dict(zip(MS._TRANSIT_NAMES, (float(v) for v in x[:8]), strict=True))
+        try:
+            table = transit_step(m, rises[j], st.theta, st.dtheta, tread=TREAD, swing_knee=float(x[8]),
+                                 stance_knee=float(x[9]), **names)
+            r = run(table, st, p)
+        except MS._FAILURES:
+            return False
+        if MS._clean_margin(r, rises, TREAD, j + 1, w) is None:
+            return False
+        try:
+            nxt, tables = MX.next_tables(m, rises, TREAD, designs, j + 1, r, st)
+        except MS._FAILURES:
+            return False
+        for t in tables:
+            try:
+                r2 = run(t, nxt, p)
+            except MS._FAILURES:
+                continue
+            if MS._clean_margin(r2, rises, TREAD, j + 2, w) is not None:
+                return True
+        return False
+
+    rng = np.random.default_rng(a.seed)
+    X = [np.round(LO + (HI - LO) * rng.random(len(LO)), 3) for _ in range(a.draws)]
+    t0 = time.process_time()
+    ok = np.array([[covers(x, p) for p in pairs] for x in X])
+    if a.local:
+        near = [np.round(np.clip(x * (1.0 + 0.08 * rng.standard_normal(len(x))), LO, HI), 3)
+                for x, hit in zip(X, ok.any(axis=1), strict=True) if hit for _ in range(a.local)]
+        X += near
+        ok = np.vstack([ok, np.array([[covers(x, p) for p in pairs] for x in near]).reshape(-1, len(pairs))])
+    print(f"{len(X)} draws x {len(pairs)} pairs in {time.process_time() - t0:.1f} s of CPU; "
+          f"draws covering any pair: {int(ok.any(axis=1).sum())}")
+    for i, p in enumerate(pairs):
+        print(f"  prefix {p[0][:p[1]]} onto {p[0][p[1]]:g}: {int(ok[:, i].sum())} draws")
+    covered = greedy_cover(X, ok)
+    print("not covered:", [(p[0][:p[1]], p[0][p[1]]) for p, c in zip(pairs, covered, strict=True) if not c]
+          or "none")
+    if a.save:
+        np.savez(a.save, X=np.array(X), ok=ok)
+
+
+if __name__ == "__main__":
+    main()
