@@ -31,8 +31,10 @@ from __future__ import annotations
 
 from collections import deque
 
-#: The tiers a refused plan's second search adds, tried in this order after the plan's own (D83).
-TIERS = ("posed", "searched")
+#: The tiers a refused plan's second search adds, tried in this order after the plan's own (D83); the
+#: deep transitions (:func:`family_steps`, D115 (deepmix)) last, so that a plan the first two found is the
+#: one it was.
+TIERS = ("posed", "searched", "family")
 #: The paces (times the design's step time) of the posed tier's descents after a transition step.
 POSED_PACES = (0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
 
@@ -108,6 +110,37 @@ def _posed_climbs(model, rise, tread, design, th, dth, SD, transits):
     return out
 
 
+#: D115 (deepmix): climb -> deep descent transition steps, each with its own touchdown posture: the 8
+#: parameters of :data:`~bipedlab.gaits.mixed_staircase._TRANSIT_NAMES`, then the swing knee and the stance
+#: knee at touchdown. From ``benchmarks/deep_transits.py`` (a random search of the 10 in a box, each draw
+#: scored from the climbs' post-impact states by the transition and the descent after it, both clean as the
+#: plan checks a step; then a greedy cover); docs/decisions.md D115 says on which pairs.
+DEEP_TRANSITS: tuple = (
+    (0.898, 0.544, 0.507, 1.165, 0.438, 0.858, 0.215, 1.553, 0.161, 0.28),
+    (0.819, 0.548, 0.509, 1.232, 0.449, 0.811, 0.207, 1.625, 0.17, 0.251),
+    (0.95, 0.507, 0.391, 1.387, 0.286, 0.812, 0.191, 1.293, 0.27, 0.175),
+)
+
+
+def family_steps(model, rises, tread, j, th, dth):
+    """Step j's deep transitions (:data:`DEEP_TRANSITS`) from the post-impact state ``th, dth``: only at a
+    climb -> descent onto a descent deeper than ``mixed_staircase.DEEP_BELOW`` (where D109 found the
+    tabulated transitions at every posture, their searched and their paired variants, none clean)."""
+    from . import mixed_staircase as MS
+    from .tzafestas import transit_step
+
+    if j < 1 or not rises[j] < MS.DEEP_BELOW or not rises[j - 1] > 0.0:
+        return []
+    out = []
+    for x in DEEP_TRANSITS:
+        try:
+            out.append(transit_step(model, rises[j], th, dth, tread=tread, swing_knee=x[8], stance_knee=x[9],
+                                    **dict(zip(MS._TRANSIT_NAMES, x[:8], strict=True))))  # fmt: skip
+        except ValueError:  # no posture
+            continue
+    return out
+
+
 def steps(tier, model, rises, tread, designs, j, th, dth, arrival, state, outputs, start):
     """Step j's candidates of ``tier`` (:data:`TIERS`): :func:`posed_steps` or :func:`searched_steps`;
     none before ``start``, the step the second search starts its tiers at (:func:`retry`)."""
@@ -115,6 +148,8 @@ def steps(tier, model, rises, tread, designs, j, th, dth, arrival, state, output
         return []
     if tier == "posed":
         return posed_steps(model, rises, tread, designs, j, th, dth, arrival)
+    if tier == "family":
+        return family_steps(model, rises, tread, j, th, dth)
     return searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, outputs)
 
 
