@@ -31,10 +31,8 @@ from __future__ import annotations
 
 from collections import deque
 
-#: The tiers a refused plan's second search adds, tried in this order after the plan's own (D83); the
-#: deep transitions (:func:`family_steps`, D115 (deepmix)) last, so that a plan the first two found is the
-#: one it was.
-TIERS = ("posed", "searched", "family")
+#: The tiers a refused plan's second search adds, tried in this order after the plan's own (D83).
+TIERS = ("posed", "searched")
 #: The paces (times the design's step time) of the posed tier's descents after a transition step.
 POSED_PACES = (0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
 
@@ -48,8 +46,10 @@ def posed_steps(model, rises, tread, designs, j, th, dth, arrival):
     if j < 1:
         return []
     r, p = rises[j], rises[j - 1]
-    if r < 0.0 < p:  # climb -> descent: the tabulated transitions at every descent design's posture
-        return _posed_transits(model, r, tread, designs[j], th, dth, SD)
+    if r < 0.0 < p:  # climb -> descent: the tabulated transitions at every descent design's posture, and
+        # onto a deep descent the deep transitions with their own (D115 (deepmix))
+        deep = family_steps(model, rises, tread, j, th, dth)
+        return _posed_transits(model, r, tread, designs[j], th, dth, SD) + deep
     if r < 0.0 and p < 0.0 and j > 1 and (rises[j - 2] > 0.0 or (j > 2 and rises[j - 3] > 0.0)):
         return _posed_descents(model, r, tread, th, dth, SD)  # the two descents after a transition step
     if r > 0.0 > p:  # descent -> climb
@@ -119,6 +119,7 @@ DEEP_TRANSITS: tuple = (
     (0.898, 0.544, 0.507, 1.165, 0.438, 0.858, 0.215, 1.553, 0.161, 0.28),
     (0.819, 0.548, 0.509, 1.232, 0.449, 0.811, 0.207, 1.625, 0.17, 0.251),
     (0.95, 0.507, 0.391, 1.387, 0.286, 0.812, 0.191, 1.293, 0.27, 0.175),
+    (0.593, 0.772, 0.575, 1.637, 0.465, 1.318, 0.335, 1.757, 0.085, 0.441),  # 1-7 cm climbs onto -0.07 m
 )
 
 
@@ -148,8 +149,6 @@ def steps(tier, model, rises, tread, designs, j, th, dth, arrival, state, output
         return []
     if tier == "posed":
         return posed_steps(model, rises, tread, designs, j, th, dth, arrival)
-    if tier == "family":
-        return family_steps(model, rises, tread, j, th, dth)
     return searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, outputs)
 
 
