@@ -68,9 +68,10 @@ def test_a_plan_the_search_finds_is_unchanged_and_no_other_sign_is_retried():
     MS._mixed_plan.cache_clear()
     assert MS.mixed_staircase_gait(SMALL, rises, TREAD) is MS._mixed_plan(SMALL, rises, TREAD)
     # a staircase of both signs refused is refused as before, with the search's own reason ((-0.01, -0.01,
-    # 0.11) walks since D83 (mixtransit); this one is refused by it too, at ~1.2 s of CPU the cheapest)
-    with pytest.raises(PlanRefused, match=r"step 2 .onto a rise of -0.07 m from one of 0.07 m."):
-        MS.mixed_staircase_gait(SMALL, (0.07, 0.07, -0.07, -0.07), TREAD)
+    # 0.11) walks since D83 (mixtransit), (0.07, 0.07, -0.07, -0.07) since D115 (deepmix); a jump up by 10 cm
+    # from a 1 cm climb trips, D99, at ~0.1 s of CPU)
+    with pytest.raises(PlanRefused, match=r"step 1 .onto a rise of 0.11 m from one of 0.01 m."):
+        MS.mixed_staircase_gait(SMALL, (0.01, 0.11, -0.02, -0.02), TREAD)
 
 
 def test_random_climbs_draw_from_lowest_and_the_walks_of_both_signs_keep_theirs():

@@ -188,7 +188,10 @@ def test_the_next_descent_is_searched_for_the_best_transitions_states_within_its
 
 @pytest.mark.slow
 @pytest.mark.parametrize("rises", NEXT_TURNED)
-def test_the_grid_rows_the_next_descent_search_turns_walk(rises):
+def test_the_grid_rows_the_next_descent_search_turns_walk(rises, monkeypatch):
+    """D100's rows as D100 measured them: without D115's deep transitions (``_mixed_transit.DEEP_TRANSITS``;
+    with them the second search plans both under the default budget, tests/test_mixed_deep_transits.py)."""
+    monkeypatch.setattr(MT, "DEEP_TRANSITS", ())
     MS._mixed_plan.cache_clear()
     MX.CROSSED.clear()
     MX.NEXT_FOUND.clear()

@@ -31,7 +31,13 @@ def test_the_family_is_tried_only_at_a_climb_onto_a_descent_below_the_deep_line(
     assert MT.family_steps(SMALL, (0.06, 0.06, -0.03, -0.03), TREAD, 2, th, dth) == []
     assert MT.family_steps(SMALL, (-0.02, -0.055, -0.055, -0.055), TREAD, 2, th, dth) == []  # no climb before
     assert MT.family_steps(SMALL, (0.06, 0.06, -0.055), TREAD, 0, th, dth) == []
-    assert MT.TIERS[-1] == "family"  # after the posed and searched tiers: their plans are unchanged
+    # in the second search's posed tier, after the tabulated transitions at every descent design's posture
+    rises = (0.06, 0.06, -0.055, -0.055)
+    posed = MT.posed_steps(SMALL, rises, TREAD, [SD.stair_design(SMALL.name, x, TREAD, bands=False)
+                                                 for x in rises], 2, th, dth, 0.0)  # fmt: skip
+    assert len(posed) > len(deep)
+    assert all(np.array_equal(a.coefficients, b.coefficients) for a, b in zip(posed[-len(deep):], deep,
+                                                                              strict=True))  # fmt: skip
 
 
 def _run(rises, table, state, outputs):
@@ -66,3 +72,18 @@ def test_a_deep_transition_is_clean_with_a_clean_descent_after_it(pre, d, none_t
                      for t in tables)  # fmt: skip
     assert pairs >= 1
     assert np.all(np.isfinite(np.asarray(MT.DEEP_TRANSITS, float)))
+
+
+def test_a_grid_row_refused_before_plans_under_the_default_budget_and_walks():
+    """(0.04, 0.04, -0.07, -0.07): refused by every retry before D115 (no start's transition clean alone for
+    D91's cross tier); with the deep transitions the second search plans it (~100 new simulated steps)."""
+    from test_mixed_cross import _margins_positive, _walk
+    from test_stair_designs import _check_walk
+
+    rises = (0.04, 0.04, -0.07, -0.07)
+    MS._mixed_plan.cache_clear()
+    try:
+        plan = MS.mixed_staircase_gait(SMALL, rises, TREAD)
+        _margins_positive(_check_walk(_walk(plan, rises), rises))
+    finally:
+        MS._mixed_plan.cache_clear()

@@ -40,22 +40,23 @@ def test_the_reported_staircase_is_refused_naming_the_step():
     """``--stair-height=-0.03,-0.05,-0.03`` (D63's report: "dtheta must be finite" on main before it) was
     refused naming step 2 (D67); since D73 (the wide tier) it plans, and since D81 (the deep tier) so does
     the same shape with a 7 cm middle stair (tests/test_mixed_deep.py walks it), and since D83 the 10 cm
-    climbs onto -0.05 m. A staircase still refused (no clean transition from a 7 cm climb onto -0.07 m, D83's
-    grid) is refused naming step 2, the two rises it joins and the range."""
+    climbs onto -0.05 m. A staircase still refused (a jump up by 10 cm from a 1 cm climb trips, D99; D83's
+    7 cm climb onto -0.07 m walks since D115) is refused naming the step, the two rises it joins and the
+    range."""
     assert len(MS.mixed_staircase_gait(SMALL, (-0.03, -0.05, -0.03), TREAD).reference.tables) == 3
-    msg = _refused((0.07, 0.07, -0.07, -0.07))
-    assert msg.startswith("mixed staircase 0.07, 0.07, -0.07, -0.07: step 2 (onto a rise of -0.07 m from one "
-                          "of 0.07 m)")  # fmt: skip
+    msg = _refused((0.01, 0.11, -0.02, -0.02))
+    assert msg.startswith("mixed staircase 0.01, 0.11, -0.02, -0.02: step 1 (onto a rise of 0.11 m from one "
+                          "of 0.01 m)")  # fmt: skip
     assert RANGE in msg and "must be finite" not in msg
 
 
 def test_the_reported_staircase_on_the_command_line_exits_2(capsys):
     from bipedlab import cli
 
-    rc = cli.main(["walk", "--terrain", "stairs", "--stair-height=0.07,0.07,-0.07,-0.07", "--steps", "4"])
+    rc = cli.main(["walk", "--terrain", "stairs", "--stair-height=0.01,0.11,-0.02,-0.02", "--steps", "4"])
     err = capsys.readouterr().err
     assert rc == 2
-    assert "step 2 (onto a rise of -0.07 m" in err and "Traceback" not in err and "must be finite" not in err
+    assert "step 1 (onto a rise of 0.11 m" in err and "Traceback" not in err and "must be finite" not in err
     # the uniform range it names is wider than where mixed staircases were verified: that region too
     (_, _), (up_lo, up_hi) = MS.MIXED_REGION[("tzafestas-small", 362)]
     assert "both signs are verified at random over" in err

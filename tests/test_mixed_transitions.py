@@ -134,7 +134,7 @@ DESCENTS = tuple(-cm / 100.0 for cm in range(7, 0, -1))
 #: The (climb, descent) pairs whose (c, c, d, d) is still refused (D83), and whose (d, d, c, c) is.
 #: D91 (lowcross): (0.02, -0.07) and (0.07, -0.06) plan by the cross tier, within the default retry budget
 #: since its floor is 4000 simulated steps (tests/test_mixed_cross.py); they walk in the grid's tests now.
-REFUSED_UP_DOWN = {(0.01, -0.07), (0.01, -0.06), (0.04, -0.07), (0.07, -0.07)}
+REFUSED_UP_DOWN: set = set()  # D115 (deepmix): (0.01, -0.06/-0.07), (0.04, -0.07), (0.07, -0.07) walk
 REFUSED_DOWN_UP = {(0.11, -0.01)}
 
 

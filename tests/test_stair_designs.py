@@ -294,12 +294,9 @@ def test_a_mixed_staircase_s_cached_periodic_step_is_the_design_gait_s_own(rise)
 @pytest.mark.parametrize("rises, words", [
     # up to down (D55 walks (0.10, 0.10, -0.02, -0.03), D73 (0.11, 0.11, -0.03, -0.03), D83 (0.10, 0.10,
     # -0.05, -0.05) and (0.11, 0.11, -0.06), all refused here before: test_mixed_staircase.py,
-    # test_mixed_wide.py, test_mixed_transitions.py); from 0.07 m onto -0.07 m no transition lands, and
-    # from 0.01 m onto -0.06 m the second search's transitions leave no clean descent after them (D83)
-    # (a refusal runs the second search too: 1.2-3.2 s of CPU, so the other two are slow)
-    ((0.07, 0.07, -0.07, -0.07), "step 2 (onto a rise of -0.07 m from one of 0.07 m) would"),
-    pytest.param((0.01, 0.01, -0.06, -0.06), "step 2 (onto a rise of -0.06 m from one of 0.01 m) would",
-                 marks=pytest.mark.slow),
+    # test_mixed_wide.py, test_mixed_transitions.py; D115 the climbs onto -0.06/-0.07 m refused here before);
+    # a jump up by 10 cm from a 1 cm climb trips (D99)
+    ((0.01, 0.11, -0.02, -0.02), "step 1 (onto a rise of 0.11 m from one of 0.01 m) would"),
     # down to 11 cm up (D83 walks (-0.01, -0.01, 0.11), refused here before; two stairs of 0.11 m trip)
     pytest.param((-0.01, -0.01, 0.11, 0.11), "step 2 (onto a rise of 0.11 m from one of -0.01 m) would",
                  marks=pytest.mark.slow),
