@@ -102,6 +102,8 @@ def test_the_searched_tier_finds_a_clean_transition_where_no_tabulated_one_lands
     own = MS._transit_tables(SMALL, -0.06, TREAD, designs[2], state.theta, state.dtheta,
                              MS.TRANSITS + MS.LATE_TRANSITS)  # fmt: skip
     posed = MT.posed_steps(SMALL, rises, TREAD, designs, 2, state.theta, state.dtheta, 0.0)
+    # the posed tier's tabulated transitions (D115's deep transitions, with postures of their own, after them)
+    posed = posed[:len(posed) - len(MT.family_steps(SMALL, rises, TREAD, 2, state.theta, state.dtheta))]
     assert posed and not any(clean(t) for t in own + posed)
     MT._searches[0] = 0
     found = MT.searched_steps(SMALL, rises, TREAD, designs, 2, state.theta, state.dtheta, 0.0, state, outputs)
