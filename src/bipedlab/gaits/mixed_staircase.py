@@ -992,6 +992,9 @@ def _periodic_table(model, rise, tread, options):
 #: the 100-step ones at 6 of 8, the retry's budget spent; to -0.06 m seed 0 is refused; the 1 cm walks
 #: keep RANDOM_WALK_DESCENT_DEEPEST). D98 (deep05): under D89's one budget, to -0.05 m, 50 steps 8 of 10 and
 #: 100 steps 6 of 8: the deep retry spends the whole budget, the joint retry never runs (kept at -0.0475 m).
+#: D115 (deepmix), with D97's memo: the deep retry stops at its own bound having drawn ~5800 new steps, the
+#: joint one runs; 50 steps seed 6 plans (7482 of 7500), seed 2 is refused at step 48 (it plans at 8101):
+#: kept at -0.0475 m.
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.0475}
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
 #: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
@@ -1023,6 +1026,7 @@ LOW_CLIMB_FAMILY: dict = {("tzafestas-small", 362): 0.05}
 #: the deep retry, 2385 and 1410 new steps of the 7500; seeds 2, 3, 8 draw below -0.045 m) and the 100-step
 #: ones at seeds 0-3 (seed 2: 4083 of 15000), so -0.05 m since; to -0.045 m 9 of 10 (seed 8: step 33,
 #: -0.038 -> -0.042 m after nine stairs of -0.038 ... -0.044 m, budget): each depth draws other walks.
+#: D115 (deepmix): kept (its walks change sign near level ground: the deep transitions do not reach them).
 BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.05}
 
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
@@ -1045,7 +1049,10 @@ BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.05}
 #: steps of the 7500, within 3 %) and 100 steps at seeds 0-3 (at most 5688 of 15000), so 0.04 m since; from
 #: 0.035 m 8 of 10 (seeds 3, 9: neither at a low climb), from 0.03 m 7 of 10 (seeds 2, 6 budget, 3 at step 1:
 #: 0.047 -> -0.046 m), from 0.02 m 7 of 10 (seed 2 at step 1, 0.044 -> 0.036 m across the 0.04 m junction of
-#: the climb families, 3 at step 1, 8 budget).
+#: the climb families, 3 at step 1, 8 budget). D115 (deepmix), with the deep transitions (climb -> descent
+#: below -0.045 m, ``_mixed_transit.DEEP_TRANSITS``; the change-of-sign grid 153 of 154): descents to
+#: -0.06 m still 4 of 10 at 50 steps, as on main (seeds 1, 2, 8, 9 the budget, 3 at step 35, a climb, 6):
+#: the descents kept at -0.05 m.
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.10)),
 }
