@@ -75,7 +75,10 @@ assert MB.limit_for(len(TURNED[0])) >= TURNED_BUDGET
 
 @pytest.mark.slow
 @pytest.mark.parametrize("rises", TURNED)
-def test_the_grid_rows_the_cross_tier_turned_walk_and_are_refused_without_it(rises):
+def test_the_grid_rows_the_cross_tier_turned_walk_and_are_refused_without_it(rises, monkeypatch):
+    """D91's rows as D91 measured them: without D115's deep transitions (``_mixed_transit.DEEP_TRANSITS``;
+    with them D83's second search plans both, before the cross retry)."""
+    monkeypatch.setattr(MT, "DEEP_TRANSITS", ())
     MS._mixed_plan.cache_clear()
     MX.CROSSED.clear()  # what this plan records, not an earlier test's
     plan = MS.mixed_staircase_gait(SMALL, rises, TREAD)  # the default budget (D91's floor)
