@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 
 from .. import _validation as check
+from ..gaits.reference import as_reference
 from . import _laws as L
 from ._builtin import CompiledController, output_maps, resolve_gains
 
@@ -60,6 +63,25 @@ class ComputedTorque(CompiledController):
         self.estimate = estimate
         self._S, self._R_out, self._S_out = output_maps(eng, outputs, bool(unact))
         self._P = (eng.packed(0), eng.packed(1))
+
+    def rearmed(self, reference) -> ComputedTorque:
+        """This controller tracking ``reference`` instead: a new controller, whose gains, output maps and
+        model are this one's (the same arrays, which a run reads and never writes), whose reference is its
+        own and whose internal state (the blend's captured errors) starts fresh, as that of a controller
+        made anew with ``reference`` does.
+
+        For a planner that simulates thousands of one-step runs with one model, one set of gains and one
+        output map, each with its own reference (``gaits.mixed_staircase``'s searches, D117
+        (refusespeed2)): made anew, the controller validates its gains and inverts its output maps at each
+        run (~0.15 ms). A run of the re-armed controller is that of the new one, bit for bit: the law
+        reads the same packed parameters and the reference packed from the same tables. Change neither
+        controller's gains or maps in place afterwards: they are shared.
+        """
+        new = copy.copy(self)
+        new.reference_signal = as_reference(reference, self.n_inputs)
+        new._cs = np.zeros(max(len(self.internal_names), 1))  # CompiledController's own, fresh
+        new.__dict__.pop("_packed", None)  # packed at its first run (CompiledController.compiled)
+        return new
 
     def _cp_parts(self) -> list:
         return super()._cp_parts() + [self._P[0].size, self._S.ravel(), self._S_out.ravel(),

@@ -254,22 +254,25 @@ def walk_key(model, rises, tread, first, tables):
 
 
 def _nbytes(x):
-    """The bytes of a result's arrays (0 for anything else)."""
+    """The bytes of a result's array fields (0 for anything else), formed or not (a kept result is frozen
+    already: :func:`frozen`; freezing it again changes nothing)."""
     if not hasattr(x, "impacts"):
         return 0
-    return sum(v.nbytes for f in fields(x) if isinstance(v := getattr(x, f.name), np.ndarray))
+    from ..sim.simulate import freeze_result
+
+    return freeze_result(x)
 
 
 def frozen(result):
     """``result`` (a :class:`~bipedlab.sim.result.Result`, or None) with its arrays and its impacts' arrays
-    made read-only: a kept simulation is handed to every search that repeats it, and none may change it."""
+    read-only: a kept simulation is handed to every search that repeats it, and none may change it. D117
+    (refusespeed2): the fields a one-step run defers are made read-only as they are formed, not formed here
+    (``sim.simulate.freeze_result``; reading them all cost ~0.2 ms a run)."""
     if result is None:
         return None
-    for obj in (result, *result.impacts):
-        for f in fields(obj):
-            v = getattr(obj, f.name)
-            if isinstance(v, np.ndarray):
-                v.flags.writeable = False
+    from ..sim.simulate import freeze_result
+
+    freeze_result(result)
     return result
 
 

@@ -688,6 +688,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     w = 0.1 * model.total_mass * model.gravity
 
     sims = [0]  # steps simulated: the backtracking's budget
+    control = []  # the search's computed-torque controller, made at its first step (D117)
 
     def step(table, state, k):
         """Simulate step k - 1 of the plan from ``state``: (result, worst support margin) or None."""
@@ -699,8 +700,13 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         if kept is None:
             _mixed_budget.draw(1, k - 1)  # the plan's budget (D89 (budget)): a retry's step spent, or stops
             try:
-                ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH,
-                                    outputs=first.outputs)
+                # D117 (refusespeed2): the search's one controller re-armed with each step's table (the
+                # same run, bit for bit), not made and validated anew at every step
+                ref = StepReference((table,))
+                ct = control[0].rearmed(ref) if control else ComputedTorque(model, ref, bandwidth=BANDWIDTH,
+                                                                            outputs=first.outputs)
+                if not control:
+                    control.append(ct)
                 r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
                 kept = (r, _clean_margin(r, rises, tread, k, w), None)
             except _FAILURES as e:  # a candidate that cannot be walked from this state (D67): not clean

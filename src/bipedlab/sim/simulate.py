@@ -511,7 +511,7 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
                 _OPTIONS.clear()
             _OPTIONS[key] = opts
     else:
-        fx, fy = _check_position(eng, init, opts.terrain, opts.ex_mode)
+        fx, fy = _check_position(eng, init, opts.terrain, opts.ex_mode, opts.T)
     steps = opts.steps
     O = opts.O.copy()
     # The accelerometer costs one more dynamics evaluation per sample: only for controllers
@@ -664,22 +664,28 @@ class _Options:
         )  # fmt: skip
 
 
-def _check_position(eng, init: InitialState, terrain, ex_mode) -> tuple:
+def _check_position(eng, init: InitialState, terrain, ex_mode, T=None) -> tuple:
     """(x, y) of the stance foot, after a check that no point of the initial state is below
     the terrain (a ValueError naming the first, in the engine's point order).
 
     The points are the engine's (:meth:`Engine.points`' product) and the depths the same
     float operations per point as ever, but taken together: one terrain call for all (the
     terrains' own ``height`` is vectorised; a subclass's own ``height`` gets one point a call).
+    ``T``: the terrain packed (a shared option set's, read-only), read in place of the packing
+    that ``AbstractTerrain.height`` makes at each call: the same compiled height of the same
+    array, so the same heights (D117 (refusespeed2): a mixed plan's one-step runs on its
+    100-stair staircase packed it twice a run).
     """
     fx = check.finite("initial foot x", init.foot[0])
     # Flat ground's height is its level at every x (terrain_height's first case returns the
     # packed level, which height() gives back as this float): no compiled call per point.
     flat = type(terrain) is Flat
+    # the packed heights: on the C core only (numba would compile its height once more for a read-only T)
+    own = T is not None and type(terrain).height is AbstractTerrain.height and _ccore.use_c()
     if init.foot[1] is not None:
         fy = check.finite("initial foot y", init.foot[1])
     else:
-        fy = terrain.level if flat else terrain.height(fx)
+        fy = terrain.level if flat else _ccore.terrain_height()(T, fx) if own else terrain.height(fx)
     lay = eng.layouts[init.stance]
     rows = _ground_rows(lay.point_names, ex_mode == C.EX_TIMED)
     xy, y_min = _ground_points(eng, lay, init.theta, init.stance, rows)
@@ -691,6 +697,9 @@ def _check_position(eng, init: InitialState, terrain, ex_mode) -> tuple:
     x = fx + xy[:, 0]
     if flat:
         ground = terrain.level
+    elif own:
+        h = _ccore.terrain_height()
+        ground = np.array([h(T, v) for v in x.tolist()])
     elif type(terrain).height is AbstractTerrain.height:
         ground = terrain.height(x)
     else:
@@ -800,13 +809,31 @@ class _Tables:
     was: a copy of its log columns (the same doubles as :func:`_split`'s), the records from one
     ``tolist`` of their rows."""
 
-    __slots__ = ("rows", "n", "n_in", "ev", "im", "model", "eng", "left", "series_read")
+    __slots__ = ("rows", "n", "n_in", "ev", "im", "model", "eng", "left", "series_read", "frozen")
 
     def __init__(self, rows, n, n_in, ev, im, model, eng):
         self.rows, self.n, self.n_in, self.ev, self.im = rows, n, n_in, ev, im
         self.model, self.eng = model, eng
         self.left = len(_DEFERRED)
         self.series_read = False
+        self.frozen = False  # every field formed from now on read-only (:func:`freeze_result`)
+
+    def nbytes(self, name: str) -> int:
+        """The bytes of the array the field ``name`` will be (0 for the records): its shape and
+        dtype as :meth:`_one` and :func:`_split` form it, without forming it."""
+        m = self.rows.shape[0]
+        block = _block_of(name, self.n, self.n_in, self.rows.shape[1])
+        if block is not None:
+            return m * block[1] * 8
+        if name == "t":
+            return m * 8
+        if name in ("stance", "step"):
+            return m * np.dtype(int).itemsize
+        if name == "joint_map":
+            return self.eng.layouts[0].R.nbytes
+        if name == "actuated":
+            return _facts(self.model)[4].nbytes
+        return 0  # events, impacts: tuples of records
 
     def _block(self, first: int, count: int) -> np.ndarray:
         rows = self.rows
@@ -828,11 +855,11 @@ class _Tables:
             if self.series_read:
                 for k, v in self._series().items():
                     if k not in fields:
-                        fields[k] = v
+                        fields[k] = _read_only(v) if self.frozen else v
                         self.left -= 1
                 return fields[name]
             self.series_read = True
-        value = fields[name] = self._one(name)
+        value = fields[name] = _read_only(self._one(name)) if self.frozen else self._one(name)
         self.left -= 1
         return value
 
@@ -868,6 +895,47 @@ class _Tables:
                    joint_map=self.eng.layouts[0].R.copy(), actuated=_actuated(self.model))  # fmt: skip
         return out
 
+
+def _read_only(value):
+    """``value`` (a field of a Result) with its arrays read-only: an array, or the arrays of each
+    record of a tuple (the impacts'); returned."""
+    if isinstance(value, np.ndarray):
+        value.flags.writeable = False
+    elif type(value) is tuple:
+        for rec in value:
+            for v in rec.__dict__.values():
+                if isinstance(v, np.ndarray):
+                    v.flags.writeable = False
+    return value
+
+
+def freeze_result(result: Result) -> int:
+    """Make every array of ``result`` read-only (its fields' and its impacts'), those formed already
+    now and, for a deferred Result (:data:`~.result.DEFERRED`), those not formed yet as they are
+    formed (none is formed here); returns the bytes its array fields hold or will hold, the sum of
+    their ``nbytes``. For a cache that hands one result to many readers (``gaits._mixed_budget``'s
+    memo, D97): reading every field to freeze it cost ~0.2 ms a one-step run (D117 (refusespeed2)).
+    """
+    d = result.__dict__
+    src = d.get(_SOURCE)
+    size = 0
+    for f in dataclasses.fields(result):
+        v = d.get(f.name, _MISSING)
+        if v is _MISSING:
+            size += src.nbytes(f.name) if src is not None and f.name in _DEFERRED_SET else 0
+            continue
+        if isinstance(v, np.ndarray):
+            v.flags.writeable = False
+            size += v.nbytes
+        elif f.name == "impacts":
+            _read_only(v)
+    if src is not None:
+        src.frozen = True
+    return size
+
+
+_MISSING = object()
+_DEFERRED_SET = frozenset(_DEFERRED)
 
 #: The Result's series in :func:`_columns`' order.
 _SERIES = ("t", "stance", "step", "foot", "reaction", "theta", "dtheta", "tau", "reference", "reference_rate",
