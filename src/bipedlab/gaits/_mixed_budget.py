@@ -127,8 +127,9 @@ class Budget:
         return kept
 
     def keep(self, key, outcome):
-        """Keep ``outcome`` of the simulation ``key``; past :data:`MEMO_BYTES` of kept results the least
-        recently recalled go (a later repeat of one is simulated, and counted, again: the same result)."""
+        """Keep ``outcome`` of the simulation ``key``, each :class:`~bipedlab.sim.result.Result` in it made
+        read-only (:func:`_nbytes`); past :data:`MEMO_BYTES` of kept results the least recently recalled go
+        (a later repeat of one is simulated, and counted, again: the same result)."""
         size = sum(_nbytes(x) for x in outcome)
         self.memo[key] = (outcome, size)
         self.memo_bytes += size
@@ -254,8 +255,8 @@ def walk_key(model, rises, tread, first, tables):
 
 
 def _nbytes(x):
-    """The bytes of a result's array fields (0 for anything else), formed or not (a kept result is frozen
-    already: :func:`frozen`; freezing it again changes nothing)."""
+    """The bytes of a result's array fields (0 for anything else), formed or not; the result made read-only
+    (:func:`frozen`) as it is counted."""
     if not hasattr(x, "impacts"):
         return 0
     from ..sim.simulate import freeze_result
@@ -290,7 +291,7 @@ def keep(key, outcome):
     the plan under way, each :class:`~bipedlab.sim.result.Result` in it read-only (:func:`frozen`)."""
     b = _CURRENT.get()
     if b is not None and MEMO:
-        b.keep(key, tuple(frozen(x) if hasattr(x, "impacts") else x for x in outcome))
+        b.keep(key, outcome)  # each Result in it frozen there, as it is counted (_nbytes)
 
 
 class _Hashed:

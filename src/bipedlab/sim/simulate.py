@@ -589,6 +589,10 @@ _OPTIONS_KEPT = 32
 _PLAIN = frozenset((type(None), bool, int, float, str, TimedExchange))
 
 
+#: id(terrain) -> (terrain, its key in :func:`_options_key`): the stairs of the latest runs.
+_TERRAIN_KEYS: dict = {}
+
+
 def _options_key(n: int, n_in: int, leg_length: float, values: tuple):
     """The key of an option set (the model's sizes and leg length, on which the defaults and
     shapes depend, each value's type, the values, the signs of zero floats), or None when a
@@ -601,8 +605,16 @@ def _options_key(n: int, n_in: int, leg_length: float, values: tuple):
     elif type(terrain) is Stairs or type(terrain) is Staircase:
         # every field (-0.0 apart from 0.0), as the settings hold it; a Staircase too (D107 (refusespeed):
         # a mixed plan simulates thousands of one-step runs on its staircase, each validated anew before:
-        # ~0.8 ms of a ~4 ms step)
-        tkey = (type(terrain), repr(terrain))
+        # ~0.8 ms of a ~4 ms step); its repr made once per terrain object (D117 (refusespeed2): ~30 us a
+        # run for 100 stairs; a frozen record, and the entry holds it, so its id is not reused meanwhile)
+        got = _TERRAIN_KEYS.get(id(terrain))
+        if got is not None and got[0] is terrain:
+            tkey = got[1]
+        else:
+            tkey = (type(terrain), repr(terrain))
+            if len(_TERRAIN_KEYS) >= 64:
+                _TERRAIN_KEYS.clear()
+            _TERRAIN_KEYS[id(terrain)] = (terrain, tkey)
     else:
         return None
     types = tuple(map(type, rest))
@@ -818,22 +830,24 @@ class _Tables:
         self.series_read = False
         self.frozen = False  # every field formed from now on read-only (:func:`freeze_result`)
 
-    def nbytes(self, name: str) -> int:
-        """The bytes of the array the field ``name`` will be (0 for the records): its shape and
-        dtype as :meth:`_one` and :func:`_split` form it, without forming it."""
-        m = self.rows.shape[0]
-        block = _block_of(name, self.n, self.n_in, self.rows.shape[1])
-        if block is not None:
-            return m * block[1] * 8
-        if name == "t":
-            return m * 8
-        if name in ("stance", "step"):
-            return m * np.dtype(int).itemsize
-        if name == "joint_map":
-            return self.eng.layouts[0].R.nbytes
-        if name == "actuated":
-            return _facts(self.model)[4].nbytes
-        return 0  # events, impacts: tuples of records
+    def unformed_bytes(self, fields: dict) -> int:
+        """The bytes of the array fields not formed yet (not in ``fields``, the Result's ``__dict__``):
+        their shapes and dtypes as :meth:`_one` and :func:`_split` form them, without forming them."""
+        m, width = self.rows.shape
+        per_row = _ROW_BYTES.get((self.n, self.n_in, width))
+        if per_row is None:
+            per_row = {k: 8 * _block_of(k, self.n, self.n_in, width)[1] for k in _BLOCK_ORDER}
+            per_row.update(t=8, stance=np.dtype(int).itemsize, step=np.dtype(int).itemsize)
+            _ROW_BYTES[(self.n, self.n_in, width)] = per_row
+        size = 0
+        for k, b in per_row.items():
+            if k not in fields:
+                size += m * b
+        if "joint_map" not in fields:
+            size += self.eng.layouts[0].R.nbytes
+        if "actuated" not in fields:
+            size += _facts(self.model)[4].nbytes
+        return size  # events, impacts: records, no array fields
 
     def _block(self, first: int, count: int) -> np.ndarray:
         rows = self.rows
@@ -917,25 +931,25 @@ def freeze_result(result: Result) -> int:
     memo, D97): reading every field to freeze it cost ~0.2 ms a one-step run (D117 (refusespeed2)).
     """
     d = result.__dict__
-    src = d.get(_SOURCE)
     size = 0
-    for f in dataclasses.fields(result):
-        v = d.get(f.name, _MISSING)
-        if v is _MISSING:
-            size += src.nbytes(f.name) if src is not None and f.name in _DEFERRED_SET else 0
-            continue
-        if isinstance(v, np.ndarray):
+    for name in _RESULT_FIELDS:
+        v = d.get(name, _MISSING)
+        if type(v) is np.ndarray:
             v.flags.writeable = False
             size += v.nbytes
-        elif f.name == "impacts":
+        elif name == "impacts" and v is not _MISSING:
             _read_only(v)
+    src = d.get(_SOURCE)
     if src is not None:
         src.frozen = True
+        size += src.unformed_bytes(d)
     return size
 
 
 _MISSING = object()
-_DEFERRED_SET = frozenset(_DEFERRED)
+_RESULT_FIELDS = tuple(f.name for f in dataclasses.fields(Result))
+#: (n, n_in, log width) -> the bytes per log row of each deferred series (:meth:`_Tables.unformed_bytes`).
+_ROW_BYTES: dict = {}
 
 #: The Result's series in :func:`_columns`' order.
 _SERIES = ("t", "stance", "step", "foot", "reaction", "theta", "dtheta", "tau", "reference", "reference_rate",
