@@ -943,6 +943,10 @@ def freeze_result(result: Result) -> int:
     if src is not None:
         src.frozen = True
         size += src.unformed_bytes(d)
+        # its rows copied out of the run's log (whose capacity is thousands of rows): a kept result
+        # holds about the bytes counted, and the run's buffers go now, as they went when every field
+        # was formed here
+        src.rows, src.ev, src.im = src.rows.copy(), src.ev.copy(), src.im.copy()
     return size
 
 
