@@ -76,6 +76,15 @@ class ComputedTorque(CompiledController):
         run (~0.15 ms). A run of the re-armed controller is that of the new one, bit for bit: the law
         reads the same packed parameters and the reference packed from the same tables. Change neither
         controller's gains or maps in place afterwards: they are shared.
+
+        Parameters
+        ----------
+        reference : PiecewisePolynomial, StepReference or array
+            As for the constructor (its joint count checked as there).
+
+        Returns
+        -------
+        ComputedTorque
         """
         new = copy.copy(self)
         new.reference_signal = as_reference(reference, self.n_inputs)
