@@ -127,8 +127,9 @@ class Budget:
         return kept
 
     def keep(self, key, outcome):
-        """Keep ``outcome`` of the simulation ``key``; past :data:`MEMO_BYTES` of kept results the least
-        recently recalled go (a later repeat of one is simulated, and counted, again: the same result)."""
+        """Keep ``outcome`` of the simulation ``key``, each :class:`~bipedlab.sim.result.Result` in it made
+        read-only (:func:`_nbytes`); past :data:`MEMO_BYTES` of kept results the least recently recalled go
+        (a later repeat of one is simulated, and counted, again: the same result)."""
         size = sum(_nbytes(x) for x in outcome)
         self.memo[key] = (outcome, size)
         self.memo_bytes += size
@@ -254,22 +255,25 @@ def walk_key(model, rises, tread, first, tables):
 
 
 def _nbytes(x):
-    """The bytes of a result's arrays (0 for anything else)."""
+    """The bytes of a result's array fields (0 for anything else), formed or not; the result made read-only
+    (:func:`frozen`) as it is counted."""
     if not hasattr(x, "impacts"):
         return 0
-    return sum(v.nbytes for f in fields(x) if isinstance(v := getattr(x, f.name), np.ndarray))
+    from ..sim.simulate import freeze_result
+
+    return freeze_result(x)
 
 
 def frozen(result):
     """``result`` (a :class:`~bipedlab.sim.result.Result`, or None) with its arrays and its impacts' arrays
-    made read-only: a kept simulation is handed to every search that repeats it, and none may change it."""
+    read-only: a kept simulation is handed to every search that repeats it, and none may change it. D117
+    (refusespeed2): the fields a one-step run defers are made read-only as they are formed, not formed here
+    (``sim.simulate.freeze_result``; reading them all cost ~0.2 ms a run)."""
     if result is None:
         return None
-    for obj in (result, *result.impacts):
-        for f in fields(obj):
-            v = getattr(obj, f.name)
-            if isinstance(v, np.ndarray):
-                v.flags.writeable = False
+    from ..sim.simulate import freeze_result
+
+    freeze_result(result)
     return result
 
 
@@ -287,7 +291,7 @@ def keep(key, outcome):
     the plan under way, each :class:`~bipedlab.sim.result.Result` in it read-only (:func:`frozen`)."""
     b = _CURRENT.get()
     if b is not None and MEMO:
-        b.keep(key, tuple(frozen(x) if hasattr(x, "impacts") else x for x in outcome))
+        b.keep(key, outcome)  # each Result in it frozen there, as it is counted (_nbytes)
 
 
 class _Hashed:

@@ -46,8 +46,10 @@ def posed_steps(model, rises, tread, designs, j, th, dth, arrival):
     if j < 1:
         return []
     r, p = rises[j], rises[j - 1]
-    if r < 0.0 < p:  # climb -> descent: the tabulated transitions at every descent design's posture
-        return _posed_transits(model, r, tread, designs[j], th, dth, SD)
+    if r < 0.0 < p:  # climb -> descent: the tabulated transitions at every descent design's posture, and
+        # onto a deep descent the deep transitions with their own (D115 (deepmix))
+        deep = family_steps(model, rises, tread, j, th, dth)
+        return _posed_transits(model, r, tread, designs[j], th, dth, SD) + deep
     if r < 0.0 and p < 0.0 and j > 1 and (rises[j - 2] > 0.0 or (j > 2 and rises[j - 3] > 0.0)):
         return _posed_descents(model, r, tread, th, dth, SD)  # the two descents after a transition step
     if r > 0.0 > p:  # descent -> climb
@@ -105,6 +107,38 @@ def _posed_climbs(model, rise, tread, design, th, dth, SD, transits):
         if SD.held_climb(row) or tuple(row.get(k) for k in ("lean", "torso_lean", "reach")) == own:
             continue
         out += MS._climb_transit_tables(model, rise, tread, row, th, dth, transits)
+    return out
+
+
+#: D115 (deepmix): climb -> deep descent transition steps, each with its own touchdown posture: the 8
+#: parameters of :data:`~bipedlab.gaits.mixed_staircase._TRANSIT_NAMES`, then the swing knee and the stance
+#: knee at touchdown. From ``benchmarks/deep_transits.py`` (a random search of the 10 in a box, each draw
+#: scored from the climbs' post-impact states by the transition and the descent after it, both clean as the
+#: plan checks a step; then a greedy cover); docs/decisions.md D115 says on which pairs.
+DEEP_TRANSITS: tuple = (
+    (0.898, 0.544, 0.507, 1.165, 0.438, 0.858, 0.215, 1.553, 0.161, 0.28),
+    (0.819, 0.548, 0.509, 1.232, 0.449, 0.811, 0.207, 1.625, 0.17, 0.251),
+    (0.95, 0.507, 0.391, 1.387, 0.286, 0.812, 0.191, 1.293, 0.27, 0.175),
+    (0.593, 0.772, 0.575, 1.637, 0.465, 1.318, 0.335, 1.757, 0.085, 0.441),  # 1-7 cm climbs onto -0.07 m
+)
+
+
+def family_steps(model, rises, tread, j, th, dth):
+    """Step j's deep transitions (:data:`DEEP_TRANSITS`) from the post-impact state ``th, dth``: only at a
+    climb -> descent onto a descent deeper than ``mixed_staircase.DEEP_BELOW`` (where D109 found the
+    tabulated transitions at every posture, their searched and their paired variants, none clean)."""
+    from . import mixed_staircase as MS
+    from .tzafestas import transit_step
+
+    if j < 1 or not rises[j] < MS.DEEP_BELOW or not rises[j - 1] > 0.0:
+        return []
+    out = []
+    for x in DEEP_TRANSITS:
+        try:
+            out.append(transit_step(model, rises[j], th, dth, tread=tread, swing_knee=x[8], stance_knee=x[9],
+                                    **dict(zip(MS._TRANSIT_NAMES, x[:8], strict=True))))  # fmt: skip
+        except ValueError:  # no posture
+            continue
     return out
 
 

@@ -76,7 +76,12 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides)
         whole number >= 0, or a planned step does not land one stair ahead on the nominal model
         (naming the step).
     """
+    check.model("model", model)
+    if isinstance(rises, str | bytes) or not hasattr(rises, "__iter__"):
+        raise TypeError(f"rises must be a sequence of rises (m, one per stair), got {rises!r}")
     rises = tuple(check.finite(f"stair_height[{k}]", r) for k, r in enumerate(rises))
+    if not rises:
+        raise ValueError("rises must hold at least one rise, got an empty sequence")
     d = check.positive("stair_tread", tread)
     if overrides:
         raise ValueError(f"a mixed staircase takes no gait options (each step's come from its rise's "
@@ -725,6 +730,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     w = 0.1 * model.total_mass * model.gravity
 
     sims = [0]  # steps simulated: the backtracking's budget
+    control = []  # the search's computed-torque controller, made at its first step (D117)
 
     def step(table, state, k):
         """Simulate step k - 1 of the plan from ``state``: (result, worst support margin) or None."""
@@ -736,8 +742,13 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         if kept is None:
             _mixed_budget.draw(1, k - 1)  # the plan's budget (D89 (budget)): a retry's step spent, or stops
             try:
-                ct = ComputedTorque(model, StepReference((table,)), bandwidth=BANDWIDTH,
-                                    outputs=first.outputs)
+                # D117 (refusespeed2): the search's one controller re-armed with each step's table (the
+                # same run, bit for bit), not made and validated anew at every step
+                ref = StepReference((table,))
+                ct = control[0].rearmed(ref) if control else ComputedTorque(model, ref, bandwidth=BANDWIDTH,
+                                                                            outputs=first.outputs)
+                if not control:
+                    control.append(ct)
                 r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
                 kept = (r, _clean_margin(r, rises, tread, k, w), None)
             except _FAILURES as e:  # a candidate that cannot be walked from this state (D67): not clean
@@ -1029,6 +1040,9 @@ def _periodic_table(model, rise, tread, options):
 #: the 100-step ones at 6 of 8, the retry's budget spent; to -0.06 m seed 0 is refused; the 1 cm walks
 #: keep RANDOM_WALK_DESCENT_DEEPEST). D98 (deep05): under D89's one budget, to -0.05 m, 50 steps 8 of 10 and
 #: 100 steps 6 of 8: the deep retry spends the whole budget, the joint retry never runs (kept at -0.0475 m).
+#: D115 (deepmix), with D97's memo: the deep retry stops at its own bound having drawn ~5800 new steps, the
+#: joint one runs; 50 steps seed 6 plans (7482 of 7500), seed 2 is refused at step 48 (it plans at 8101):
+#: kept at -0.0475 m.
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.0475}
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
 #: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
@@ -1067,6 +1081,7 @@ LOW_CLIMB_FAMILY: dict = {("tzafestas-small", 362): 0.05}
 #: the deep retry, 2385 and 1410 new steps of the 7500; seeds 2, 3, 8 draw below -0.045 m) and the 100-step
 #: ones at seeds 0-3 (seed 2: 4083 of 15000), so -0.05 m since; to -0.045 m 9 of 10 (seed 8: step 33,
 #: -0.038 -> -0.042 m after nine stairs of -0.038 ... -0.044 m, budget): each depth draws other walks.
+#: D115 (deepmix): kept (its walks change sign near level ground: the deep transitions do not reach them).
 BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.05}
 
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
@@ -1089,7 +1104,11 @@ BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.05}
 #: steps of the 7500, within 3 %) and 100 steps at seeds 0-3 (at most 5688 of 15000), so 0.04 m since; from
 #: 0.035 m 8 of 10 (seeds 3, 9: neither at a low climb), from 0.03 m 7 of 10 (seeds 2, 6 budget, 3 at step 1:
 #: 0.047 -> -0.046 m), from 0.02 m 7 of 10 (seed 2 at step 1, 0.044 -> 0.036 m across the 0.04 m junction of
-#: the climb families, 3 at step 1, 8 budget). D114 (lowmix2), with the climbs' retry of a staircase of both
+#: the climb families, 3 at step 1, 8 budget). D115 (deepmix), with the deep transitions (climb -> descent
+#: below -0.045 m, ``_mixed_transit.DEEP_TRANSITS``; the change-of-sign grid 153 of 154): descents to
+#: -0.06 m still 4 of 10 at 50 steps, as on main (seeds 1, 2, 8, 9 the budget, 3 at step 35, a climb, 6):
+#: the descents kept at -0.05 m.
+#: D114 (lowmix2), with the climbs' retry of a staircase of both
 #: signs (:func:`bipedlab.gaits._mixed_climbs.mixed_retry`) and the cross retry mended: from 0.03 m 7 of 10
 #: still (seeds 2, 3, 6: the budget spent by the transit, deep and cross retries at descents of -0.044 ...
 #: -0.046 m), from 0.02 m seed 2 reaches step 42 by the climbs' retry and is refused: kept from 0.04 m.
@@ -1119,6 +1138,40 @@ def _drawn_range(model_name, tread, sign, deepest=None, lowest=None):
     return lo, hi
 
 
+def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region, lowest):
+    """:func:`random_staircase`'s arguments checked, each bad one named with its value (the tread as a
+    float, ``n`` as an int and the seeded generator)."""
+    from .. import models
+
+    if not isinstance(model_name, str):
+        raise TypeError(f"model_name must be a model's name (str), got {model_name!r}")
+    base = model_name.split("~")[0]
+    if base not in models.names() and base not in models.registered():
+        raise ValueError(f"model_name {model_name!r} is not a catalogue model ({', '.join(models.names())}) "
+                         "nor a registered one")  # fmt: skip
+    tread = check.positive("tread", tread)
+    n = check.count("n", n)
+    if isinstance(sign, bool) or sign not in (-1, 0, 1):
+        raise ValueError(f"sign must be -1 (down), +1 (up) or 0 (both), got {sign!r}")
+    if step is not None:
+        check.positive("step", step)
+    if flight is not None:
+        check.count("flight", flight)
+    if deepest is not None and check.finite("deepest", deepest) >= 0.0:
+        raise ValueError(f"deepest must be a negative rise (m, the deepest descent drawn), got {deepest!r}")
+    if lowest is not None:
+        check.positive("lowest", lowest)
+    if region is not None:
+        try:
+            box = np.asarray(region, dtype=float)
+        except (TypeError, ValueError):
+            box = None
+        if box is None or box.shape != (2, 2) or not np.isfinite(box).all() or (box[:, 0] > box[:, 1]).any():
+            raise ValueError(f"region must be ((down lo, down hi), (up lo, up hi)), finite, each lo <= hi, "
+                             f"got {region!r}")  # fmt: skip
+    return tread, n, np.random.default_rng(check.seed("seed", seed))
+
+
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
                      region=None, lowest=None):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
@@ -1142,8 +1195,9 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     (no lower than the tabulated climbs; D82 (mixclimb)); in a random walk of both signs (``sign=0,
     flight=None``), instead of :data:`BOTH_SIGNS_CLIMB_LOWEST`'s (D109 (bothsigns)).
     """
+    tread, n, rng = _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region,
+                                           lowest)  # fmt: skip
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
-    rng = np.random.default_rng(seed)
     if sign == 0 and flight is None:
         low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm)) if lowest is None else lowest
         if deepest is None:  # its own depth, not the random descents' (D81 (mixdeep) moved that one)

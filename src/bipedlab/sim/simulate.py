@@ -511,7 +511,7 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
                 _OPTIONS.clear()
             _OPTIONS[key] = opts
     else:
-        fx, fy = _check_position(eng, init, opts.terrain, opts.ex_mode)
+        fx, fy = _check_position(eng, init, opts.terrain, opts.ex_mode, opts.T)
     steps = opts.steps
     O = opts.O.copy()
     # The accelerometer costs one more dynamics evaluation per sample: only for controllers
@@ -589,6 +589,10 @@ _OPTIONS_KEPT = 32
 _PLAIN = frozenset((type(None), bool, int, float, str, TimedExchange))
 
 
+#: id(terrain) -> (terrain, its key in :func:`_options_key`): the stairs of the latest runs.
+_TERRAIN_KEYS: dict = {}
+
+
 def _options_key(n: int, n_in: int, leg_length: float, values: tuple):
     """The key of an option set (the model's sizes and leg length, on which the defaults and
     shapes depend, each value's type, the values, the signs of zero floats), or None when a
@@ -601,8 +605,16 @@ def _options_key(n: int, n_in: int, leg_length: float, values: tuple):
     elif type(terrain) is Stairs or type(terrain) is Staircase:
         # every field (-0.0 apart from 0.0), as the settings hold it; a Staircase too (D107 (refusespeed):
         # a mixed plan simulates thousands of one-step runs on its staircase, each validated anew before:
-        # ~0.8 ms of a ~4 ms step)
-        tkey = (type(terrain), repr(terrain))
+        # ~0.8 ms of a ~4 ms step); its repr made once per terrain object (D117 (refusespeed2): ~30 us a
+        # run for 100 stairs; a frozen record, and the entry holds it, so its id is not reused meanwhile)
+        got = _TERRAIN_KEYS.get(id(terrain))
+        if got is not None and got[0] is terrain:
+            tkey = got[1]
+        else:
+            tkey = (type(terrain), repr(terrain))
+            if len(_TERRAIN_KEYS) >= 64:
+                _TERRAIN_KEYS.clear()
+            _TERRAIN_KEYS[id(terrain)] = (terrain, tkey)
     else:
         return None
     types = tuple(map(type, rest))
@@ -664,22 +676,28 @@ class _Options:
         )  # fmt: skip
 
 
-def _check_position(eng, init: InitialState, terrain, ex_mode) -> tuple:
+def _check_position(eng, init: InitialState, terrain, ex_mode, T=None) -> tuple:
     """(x, y) of the stance foot, after a check that no point of the initial state is below
     the terrain (a ValueError naming the first, in the engine's point order).
 
     The points are the engine's (:meth:`Engine.points`' product) and the depths the same
     float operations per point as ever, but taken together: one terrain call for all (the
     terrains' own ``height`` is vectorised; a subclass's own ``height`` gets one point a call).
+    ``T``: the terrain packed (a shared option set's, read-only), read in place of the packing
+    that ``AbstractTerrain.height`` makes at each call: the same compiled height of the same
+    array, so the same heights (D117 (refusespeed2): a mixed plan's one-step runs on its
+    100-stair staircase packed it twice a run).
     """
     fx = check.finite("initial foot x", init.foot[0])
     # Flat ground's height is its level at every x (terrain_height's first case returns the
     # packed level, which height() gives back as this float): no compiled call per point.
     flat = type(terrain) is Flat
+    # the packed heights: on the C core only (numba would compile its height once more for a read-only T)
+    own = T is not None and type(terrain).height is AbstractTerrain.height and _ccore.use_c()
     if init.foot[1] is not None:
         fy = check.finite("initial foot y", init.foot[1])
     else:
-        fy = terrain.level if flat else terrain.height(fx)
+        fy = terrain.level if flat else _ccore.terrain_height()(T, fx) if own else terrain.height(fx)
     lay = eng.layouts[init.stance]
     rows = _ground_rows(lay.point_names, ex_mode == C.EX_TIMED)
     xy, y_min = _ground_points(eng, lay, init.theta, init.stance, rows)
@@ -691,6 +709,9 @@ def _check_position(eng, init: InitialState, terrain, ex_mode) -> tuple:
     x = fx + xy[:, 0]
     if flat:
         ground = terrain.level
+    elif own:
+        h = _ccore.terrain_height()
+        ground = np.array([h(T, v) for v in x.tolist()])
     elif type(terrain).height is AbstractTerrain.height:
         ground = terrain.height(x)
     else:
@@ -800,13 +821,33 @@ class _Tables:
     was: a copy of its log columns (the same doubles as :func:`_split`'s), the records from one
     ``tolist`` of their rows."""
 
-    __slots__ = ("rows", "n", "n_in", "ev", "im", "model", "eng", "left", "series_read")
+    __slots__ = ("rows", "n", "n_in", "ev", "im", "model", "eng", "left", "series_read", "frozen")
 
     def __init__(self, rows, n, n_in, ev, im, model, eng):
         self.rows, self.n, self.n_in, self.ev, self.im = rows, n, n_in, ev, im
         self.model, self.eng = model, eng
         self.left = len(_DEFERRED)
         self.series_read = False
+        self.frozen = False  # every field formed from now on read-only (:func:`freeze_result`)
+
+    def unformed_bytes(self, fields: dict) -> int:
+        """The bytes of the array fields not formed yet (not in ``fields``, the Result's ``__dict__``):
+        their shapes and dtypes as :meth:`_one` and :func:`_split` form them, without forming them."""
+        m, width = self.rows.shape
+        per_row = _ROW_BYTES.get((self.n, self.n_in, width))
+        if per_row is None:
+            per_row = {k: 8 * _block_of(k, self.n, self.n_in, width)[1] for k in _BLOCK_ORDER}
+            per_row.update(t=8, stance=np.dtype(int).itemsize, step=np.dtype(int).itemsize)
+            _ROW_BYTES[(self.n, self.n_in, width)] = per_row
+        size = 0
+        for k, b in per_row.items():
+            if k not in fields:
+                size += m * b
+        if "joint_map" not in fields:
+            size += self.eng.layouts[0].R.nbytes
+        if "actuated" not in fields:
+            size += _facts(self.model)[4].nbytes
+        return size  # events, impacts: records, no array fields
 
     def _block(self, first: int, count: int) -> np.ndarray:
         rows = self.rows
@@ -828,11 +869,11 @@ class _Tables:
             if self.series_read:
                 for k, v in self._series().items():
                     if k not in fields:
-                        fields[k] = v
+                        fields[k] = _read_only(v) if self.frozen else v
                         self.left -= 1
                 return fields[name]
             self.series_read = True
-        value = fields[name] = self._one(name)
+        value = fields[name] = _read_only(self._one(name)) if self.frozen else self._one(name)
         self.left -= 1
         return value
 
@@ -868,6 +909,51 @@ class _Tables:
                    joint_map=self.eng.layouts[0].R.copy(), actuated=_actuated(self.model))  # fmt: skip
         return out
 
+
+def _read_only(value):
+    """``value`` (a field of a Result) with its arrays read-only: an array, or the arrays of each
+    record of a tuple (the impacts'); returned."""
+    if isinstance(value, np.ndarray):
+        value.flags.writeable = False
+    elif type(value) is tuple:
+        for rec in value:
+            for v in rec.__dict__.values():
+                if isinstance(v, np.ndarray):
+                    v.flags.writeable = False
+    return value
+
+
+def freeze_result(result: Result) -> int:
+    """Make every array of ``result`` read-only (its fields' and its impacts'), those formed already
+    now and, for a deferred Result (:data:`~.result.DEFERRED`), those not formed yet as they are
+    formed (none is formed here); returns the bytes its array fields hold or will hold, the sum of
+    their ``nbytes``. For a cache that hands one result to many readers (``gaits._mixed_budget``'s
+    memo, D97): reading every field to freeze it cost ~0.2 ms a one-step run (D117 (refusespeed2)).
+    """
+    d = result.__dict__
+    size = 0
+    for name in _RESULT_FIELDS:
+        v = d.get(name, _MISSING)
+        if type(v) is np.ndarray:
+            v.flags.writeable = False
+            size += v.nbytes
+        elif name == "impacts" and v is not _MISSING:
+            _read_only(v)
+    src = d.get(_SOURCE)
+    if src is not None:
+        src.frozen = True
+        size += src.unformed_bytes(d)
+        # its rows copied out of the run's log (whose capacity is thousands of rows): a kept result
+        # holds about the bytes counted, and the run's buffers go now, as they went when every field
+        # was formed here
+        src.rows, src.ev, src.im = src.rows.copy(), src.ev.copy(), src.im.copy()
+    return size
+
+
+_MISSING = object()
+_RESULT_FIELDS = tuple(f.name for f in dataclasses.fields(Result))
+#: (n, n_in, log width) -> the bytes per log row of each deferred series (:meth:`_Tables.unformed_bytes`).
+_ROW_BYTES: dict = {}
 
 #: The Result's series in :func:`_columns`' order.
 _SERIES = ("t", "stance", "step", "foot", "reaction", "theta", "dtheta", "tau", "reference", "reference_rate",
