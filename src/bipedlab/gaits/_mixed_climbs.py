@@ -17,7 +17,8 @@ earlier it lands 0.14 m, clean).
 on the step's own design re-anchored at the actual post-impact state: the last tier of candidates a
 climb after a climb gets (the "paced" tier of the plan's search), tried only in the plan's retry
 (:func:`climb_plan`) after the search as it was refuses, so every plan that walked before is
-unchanged (docs/decisions.md D82 (mixclimb)).
+unchanged (docs/decisions.md D82 (mixclimb)). A staircase of both signs refused at a climb after a climb
+gets the same tier with the posed steps at its changes of sign (:func:`mixed_retry`, D114 (lowmix2)).
 """
 
 from __future__ import annotations
@@ -103,13 +104,84 @@ def climb_plan(model, rises, tread):
         return retry(model, rises, tread, e)
 
 
-def _stopped_plan(model, rises, tread, refusal):
-    """The climbs' last retry (D82's addendum (lowjunction)): the design rises stopped for a step on the
-    junction of the climb families (0.04 m, :func:`~bipedlab.gaits.mixed_staircase._climb_junctions`) as the
-    descents' are (D73), with each step's own design, then with the junction's branch row where the step
-    arrives on it from inside the interval or a step beside it crosses it (``_junction_designs``,
-    ``inside``). Only where it changes the design rises or the designs; raises ``refusal`` (the search's
-    before it) if none plans, so a refusal reads as it did."""
+def mixed_retry(model, rises, tread, refused):
+    """The climbs' retry inside a staircase of both signs (D114 (lowmix2)): where every search of the plan
+    refused it and the plain search's refusal, or the furthest refusal of the transit retry
+    (:func:`~bipedlab.gaits._mixed_transit.retry`), names a climb after a climb, the plan's search with the
+    "paced" tier (:func:`paced_climbs`) and the posed and searched steps at the changes of sign from step 1
+    (``posed=1``, as the cross retry's), each step's own design; then with the junction's branch rows where
+    they differ (D78); then with the design rises stopped on the 0.04 m junction (:func:`_stopped_tries`).
+    Each of these refused at a descent after a descent (the paced climbs carried the plan past its climbing
+    run onto deep stairs) is searched once more with the deep tier too (:mod:`._mixed_deep`, D81).
+    A climbing run of a mixed staircase that crosses the junction of the climb families (0.044 -> 0.036 m)
+    gets no other tier: :func:`climb_plan`'s runs only for a staircase of climbs only. Raises ``refused``
+    (the plain search's refusal, unchanged) where none plans, or where neither refusal is at a climb after
+    a climb (a change of sign's refusal is the transit and cross retries')."""
+    from . import _mixed_transit as MT
+    from . import mixed_staircase as ms
+    from . import stair_designs as sd
+    from ._mixed_deep import DEEP_TIER
+
+    if all((r > 0.0) == (rises[0] > 0.0) for r in rises):  # one sign: climb_plan's (or no climbs at all)
+        raise refused
+    steps = {MT._furthest(refused), MT._furthest(getattr(refused, "furthest_refusal", refused))}
+    if not any(1 <= j < len(rises) and rises[j] > 0.0 and rises[j - 1] > 0.0 for j in steps):
+        raise refused
+    design_rises = ms._design_rises(rises, ms._junctions(model.name, tread))
+    try:
+        plain = [sd.stair_design(model.name, r, tread, bands=False) for r in design_rises]
+    except ValueError:  # a design rise without a design: refused as it was
+        raise refused from None
+    tries = [(False, False)]
+    if ms._junction_designs(model.name, tread, design_rises, plain) != plain:
+        tries.append((True, False))
+    tries += [(junction, True) for junction in _stopped_tries(model, rises, tread)]
+    deep = ms._key(model.name, 0.0, tread)[::2] in DEEP_TIER
+    for junction, stop in tries:
+        try:
+            return ms._mixed_search(model, rises, tread, junction, paced=True, posed=1, stop=stop)
+        except ms._FAILURES as again:
+            j = MT._furthest(again)
+            if not (deep and 1 <= j < len(rises) and rises[j] < 0.0 and rises[j - 1] < 0.0):
+                continue
+        try:  # refused at a descent after a descent: the deep tier too
+            return ms._mixed_search(model, rises, tread, junction, paced=True, posed=1, deep=True, stop=stop)
+        except ms._FAILURES:
+            continue
+    raise refused
+
+
+#: How many steps before the refused one its climbing run may cross the families' junction (across_junction).
+ACROSS_BEFORE = 2
+
+
+def across_junction(model, rises, tread, refused):
+    """Whether the step ``refused`` (a plan's refusal) names is a climb after a climb within
+    :data:`ACROSS_BEFORE` steps after its climbing run crossed a junction of the climb families
+    (:func:`~bipedlab.gaits.mixed_staircase._climb_junctions`, 0.04 m at tread 0.362 m: below it the low
+    family, D69; 0.04 m itself on the upper side), in a staircase of both signs: where the climbs' retry
+    (:func:`mixed_retry`) runs before the transit retry (D114 (lowmix2)). Never for climbs drawn from 0.04 m
+    up."""
+    from . import _mixed_transit as MT
+    from . import mixed_staircase as ms
+
+    j = MT._furthest(refused)
+    if not 1 <= j < len(rises) or not (rises[j] > 0.0 and rises[j - 1] > 0.0) or all(r > 0.0 for r in rises):
+        return False
+    junctions = ms._climb_junctions(model.name, tread)
+    for i in range(j, max(1, j - ACROSS_BEFORE) - 1, -1):
+        if not (rises[i] > 0.0 and rises[i - 1] > 0.0):  # the climbing run starts here
+            break
+        if any((rises[i] < c) != (rises[i - 1] < c) for c in junctions):
+            return True
+    return False
+
+
+def _stopped_tries(model, rises, tread):
+    """The junctions (``_mixed_search``'s ``junction``: False, "inside") the stopped search
+    (:func:`_stopped_plan`) runs with: False where stopping on the 0.04 m junction changes the design
+    rises, "inside" where the junction's branch row changes the designs; none where a design rise has no
+    design."""
     from . import mixed_staircase as ms
     from . import stair_designs as sd
 
@@ -118,13 +190,25 @@ def _stopped_plan(model, rises, tread, refusal):
     try:
         plain = [sd.stair_design(model.name, r, tread, bands=False) for r in stopped]
     except ValueError:  # a design rise without a design: refused as it was
-        raise refusal from None
+        return []
     tries = []
     if stopped != ms._design_rises(rises, junctions):  # else the searches before searched these
         tries.append(False)
     if ms._junction_designs(model.name, tread, stopped, plain, inside=True) != plain:
         tries.append("inside")
-    for junction in tries:
+    return tries
+
+
+def _stopped_plan(model, rises, tread, refusal):
+    """The climbs' last retry (D82's addendum (lowjunction)): the design rises stopped for a step on the
+    junction of the climb families (0.04 m, :func:`~bipedlab.gaits.mixed_staircase._climb_junctions`) as the
+    descents' are (D73), with each step's own design, then with the junction's branch row where the step
+    arrives on it from inside the interval or a step beside it crosses it (``_junction_designs``,
+    ``inside``). Only where it changes the design rises or the designs (:func:`_stopped_tries`); raises
+    ``refusal`` (the search's before it) if none plans, so a refusal reads as it did."""
+    from . import mixed_staircase as ms
+
+    for junction in _stopped_tries(model, rises, tread):
         try:
             return ms._mixed_search(model, rises, tread, junction, paced=True, stop=True)
         except ms._FAILURES:

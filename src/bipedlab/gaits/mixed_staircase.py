@@ -603,28 +603,46 @@ _FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError)
 @lru_cache(maxsize=32)
 def _mixed_plan(model, rises, tread):
     """The mixed plan (:func:`mixed_staircase_gait`): :func:`_mixed_tabled`'s; where it is refused, the
-    search again with the "deep" tier (:mod:`._mixed_deep`, D81 (mixdeep)), its refusal the first's."""
+    search again with the "deep" tier (:mod:`._mixed_deep`, D81 (mixdeep)), its refusal the first's; refused
+    still, a staircase of both signs refused at a climb after a climb is searched with the climbs' paced tier
+    (:func:`._mixed_climbs.mixed_retry`, D114 (lowmix2)), last, so every plan found before is unchanged (where
+    the plain search's refusal is a climb across the 0.04 m junction, before the transit retry instead:
+    :func:`_transit_retry`; no staircase drawn from 0.04 m up has one)."""
     from ..planning.planner import PlanRefused
-    from ._mixed_deep import DEEP_TIER
+    from ._mixed_climbs import across_junction, mixed_retry
 
     try:
         return _mixed_tabled(model, rises, tread)
     except PlanRefused as first:
-        deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
-        if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
-            return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
         try:
-            return _mixed_search(model, rises, tread, False, deep=True)
+            return _mixed_retried(model, rises, tread, first)
         except PlanRefused:
-            try:
-                return _mixed_cross.retry(model, rises, tread, first)
-            except PlanRefused:
-                if not any(_mixed_pair.wanted(rises, j) for j in range(1, len(rises) - 1)):
-                    raise  # no descent between descents: the joint search would repeat the deep one's
-        try:  # D90 (deepjoint): and again with two descents searched jointly where a step has none
-            return _mixed_search(model, rises, tread, False, deep=True, pair=True)
+            if across_junction(model, rises, tread, first):  # run before the transit retry already
+                raise
+            return mixed_retry(model, rises, tread, first)  # refused, it raises first
+
+
+def _mixed_retried(model, rises, tread, first):
+    """The retries of :func:`_mixed_plan` after :func:`_mixed_tabled` refused (``first``, raised where they
+    are refused too): the deep one, the cross one (:mod:`._mixed_cross`, D91) and the joint one (D90)."""
+    from ..planning.planner import PlanRefused
+    from ._mixed_deep import DEEP_TIER
+
+    deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
+    if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
+        return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
+    try:
+        return _mixed_search(model, rises, tread, False, deep=True)
+    except PlanRefused:
+        try:
+            return _mixed_cross.retry(model, rises, tread, first)
         except PlanRefused:
-            raise first from None
+            if not any(_mixed_pair.wanted(rises, j) for j in range(1, len(rises) - 1)):
+                raise  # no descent between descents: the joint search would repeat the deep one's
+    try:  # D90 (deepjoint): and again with two descents searched jointly where a step has none
+        return _mixed_search(model, rises, tread, False, deep=True, pair=True)
+    except PlanRefused:
+        raise first from None
 
 
 def _mixed_tabled(model, rises, tread):
@@ -647,11 +665,27 @@ def _mixed_tabled(model, rises, tread):
         except ValueError:  # a design rise without a design: refused as it was
             raise first from None
         if _junction_designs(model.name, tread, design_rises, plain) == plain:
-            return _mixed_transit.retry(model, rises, tread, first)  # D83 (mixtransit): the posed tier
+            return _transit_retry(model, rises, tread, first)  # D83 (mixtransit): the posed tier
         try:
             return _mixed_search(model, rises, tread, True)
         except PlanRefused:
-            return _mixed_transit.retry(model, rises, tread, first)
+            return _transit_retry(model, rises, tread, first)
+
+
+def _transit_retry(model, rises, tread, first):
+    """The transit retry (:func:`._mixed_transit.retry`, D83); before it, where the plain search's refusal
+    ``first`` is a climb after a climb across the junction of the climb families, the climbs' retry
+    (:func:`._mixed_climbs.mixed_retry`, D114 (lowmix2)): the transit retry's tiers are at the changes of
+    sign, and spent there first a 100-step walk's budget went before the climbs' retry ran."""
+    from ..planning.planner import PlanRefused
+    from ._mixed_climbs import across_junction, mixed_retry
+
+    if across_junction(model, rises, tread, first):
+        try:
+            return mixed_retry(model, rises, tread, first)
+        except PlanRefused:
+            pass
+    return _mixed_transit.retry(model, rises, tread, first)
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
@@ -679,7 +713,10 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     # D90 (deepjoint): the joint retry counted as a search of its own, as D91's cross retry
     search = "pair" if pair else _mixed_cross.TIER if cross else _mixed_budget.label(junction, paced, posed,
                                                                                    deep, stop)
-    flags = (paced, posed, deep, *((True,) if cross else ()), *(("pair",) if pair else ()))
+    # D114 (lowmix2): the cross tier's aims in its flags, as the jump tier's (D99): its second search, aimed
+    # at other changes of sign, is not a repeat of the first (D108 found it skipped as one)
+    flags = (paced, posed, deep, *((True, tuple(sorted(_mixed_cross._AT))) if cross else ()),
+             *(("pair",) if pair else ()))
     if jump:  # D99 (jumpclimb): the jump retry a search of its own, each of its aims another search
         search, flags = _mixed_jump.TIER, (*flags, _mixed_jump.TIER, tuple(sorted(_mixed_jump._AT)))
     same = _mixed_budget.begin(search, flags, design_rises, designs)
@@ -1024,8 +1061,15 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: (bothsigns), re-measured with D97's memo (50 steps, seeds 0-9, descents to -0.05 m): from 0.04 m 9 of
 #: 10 (seed 8: step 28, -0.049 -> -0.047 m, budget), from 0.03 m 9 of 10 (seed 8: step 3, 0.035 -> 0.041 m
 #: out of a descent, the retries exhausted), from 0.02 m 9 of 10 (seed 8: step 4, 0.034 -> 0.042 m, no
-#: retry reaches it): kept at 0.05 m.
-BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
+#: retry reaches it): kept at 0.05 m. D114 (lowmix2), with the climbs' retry inside a staircase of both signs
+#: (:func:`bipedlab.gaits._mixed_climbs.mixed_retry`) and the cross retry mended: from 0.02 m all ten (seeds 2
+#: and 8 by the climbs' retry, 2217 and 3015 new steps of the 7500; 1, 6, 7 by climb_plan, climbs only), so
+#: 0.02 m since; 100 steps at seeds 0-3 only 2 of 4 (2: step 42, 0.035 -> 0.041 m, and 3: step 71, 0.034 ->
+#: 0.043 m, both across the 0.04 m junction, the budget spent; the slow tests walk D109's 0.05 m draws at 100
+#: steps); from 0.03 m 9 of 10 (seed 8: step 3, 0.035 -> 0.041 m, budget), from 0.01 m 9 of 10 (seed 6, climbs
+#: only: climb_plan refused at step 3, 0.04 -> 0.037 m). Fewer walks change sign from 0.02 m (3 of 10, 6 from
+#: 0.05 m): the climbs' longer span.
+BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: (model, tread in mm) -> the rise (m) below which the climbs are the low family (D69 (lowsmall)), whose rows
 #: are not neighbours of the others' in a mixed plan (:func:`_neighbour_steps`; D78 read it from
 #: RANDOM_CLIMB_LOWEST).
@@ -1064,6 +1108,10 @@ BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.05}
 #: below -0.045 m, ``_mixed_transit.DEEP_TRANSITS``; the change-of-sign grid 153 of 154): descents to
 #: -0.06 m still 4 of 10 at 50 steps, as on main (seeds 1, 2, 8, 9 the budget, 3 at step 35, a climb, 6):
 #: the descents kept at -0.05 m.
+#: D114 (lowmix2), with the climbs' retry of a staircase of both
+#: signs (:func:`bipedlab.gaits._mixed_climbs.mixed_retry`) and the cross retry mended: from 0.03 m 7 of 10
+#: still (seeds 2, 3, 6: the budget spent by the transit, deep and cross retries at descents of -0.044 ...
+#: -0.046 m), from 0.02 m seed 2 reaches step 42 by the climbs' retry and is refused: kept from 0.04 m.
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.10)),
 }
