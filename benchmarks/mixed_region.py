@@ -3,16 +3,22 @@
     python benchmarks/mixed_region.py --region=-0.045,-0.01,0.05,0.11 [--seeds 0-9] [--steps 50]
            [--out rows.jsonl]
     python benchmarks/mixed_region.py --walk [--deepest -0.05] [--lowest 0.05] [--seeds 0-9] [--steps 50]
+    python benchmarks/mixed_region.py --sign=-1 [--step 0.01] [--deepest -0.05] ...  (one sign, D116)
+    python benchmarks/mixed_region.py --model tzafestas-human --tread 0.533 ...  (any of the above)
 
-Each staircase is ``random_staircase(..., sign=0, region=...)`` (tzafestas-small, tread 0.362 m: flights
-of 1-4 stairs) or, with ``--walk``, ``random_staircase(..., sign=0, flight=None, deepest=..., lowest=...)``
-(one random walk of 1 cm over both signs' ranges; ``--deepest`` / ``--lowest`` default to
-``BOTH_SIGNS_DESCENT_DEEPEST`` / ``BOTH_SIGNS_CLIMB_LOWEST``, D109), planned
-cold by ``mixed_staircase.mixed_staircase_gait`` (the planner's own retry budget, D97's memo on), and an
-accepted plan is walked (computed torque on the exact model, mu = 0.66, every contact event recorded) and
-checked on the trajectory by tests/test_stair_designs._check_walk, as tests/test_mixed_cross.py's slow
-tests do. Printed per seed: accepted (walks, with the worst margins) or refused (the step named), the plan's
-CPU seconds, the retries' new simulated steps against the budget and the steps recalled from the memo.
+Each staircase is ``random_staircase(..., sign=0, region=...)`` (flights of 1-4 stairs) or, with ``--walk``,
+``random_staircase(..., sign=0, flight=None, deepest=..., lowest=...)`` (one random walk of 1 cm over both
+signs' ranges; ``--deepest`` / ``--lowest`` default to ``BOTH_SIGNS_DESCENT_DEEPEST`` /
+``BOTH_SIGNS_CLIMB_LOWEST``, D109), or with ``--sign=-1`` / ``--sign=1`` ``random_staircase(..., sign=...,
+step=..., deepest=..., lowest=...)`` (uniform draws of one sign, or with ``--step`` a random walk; unset,
+the planner's own ``RANDOM_*`` constants), for ``--model`` at ``--tread`` (tzafestas-small at 0.362 m unless
+given; D116 (humanmix) measured tzafestas-human at 0.533 m), planned cold by
+``mixed_staircase.mixed_staircase_gait`` (the planner's own retry budget, D97's memo on), and an accepted
+plan is walked (computed torque on the exact model, mu = 0.66, every contact event recorded) and checked on
+the trajectory by tests/test_stair_designs._check_walk (tests/stair_checks.walk_plan), as
+tests/test_mixed_cross.py's slow tests do. Printed per seed: accepted (walks, with the worst margins) or
+refused (the step named), the plan's CPU seconds, the retries' new simulated steps against the budget and
+the steps recalled from the memo.
 """
 
 import argparse
@@ -25,22 +31,24 @@ import time
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
 from _common import seeds  # noqa: E402
+from bipedlab import models  # noqa: E402
 from bipedlab.gaits import _mixed_budget as MB  # noqa: E402
 from bipedlab.gaits import _mixed_climbs as MC  # noqa: E402
 from bipedlab.gaits import mixed_staircase as MS  # noqa: E402
 from bipedlab.planning import PlanRefused  # noqa: E402
-from test_mixed_cross import _walk  # noqa: E402
-from test_stair_designs import SMALL, TREAD, _check_walk  # noqa: E402
+from stair_checks import walk_plan  # noqa: E402
+from test_stair_designs import _check_walk  # noqa: E402
 
 
-def one(rises, retry_budget=None):
-    """Plan ``rises`` cold (the retries' budget ``retry_budget`` simulated steps, None: the planner's own)
-    and walk an accepted plan: a row."""
+def one(rises, retry_budget=None, model=None, tread=0.362):
+    """Plan ``rises`` cold for ``model`` (None: tzafestas-small) at ``tread`` (m; the retries' budget
+    ``retry_budget`` simulated steps, None: the planner's own) and walk an accepted plan: a row."""
+    model = models.get("tzafestas-small") if model is None else model
     MS._mixed_plan.cache_clear()
     MC.climb_plan.cache_clear()
     cpu = time.process_time()
     try:
-        plan = MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=retry_budget)
+        plan = MS.mixed_staircase_gait(model, rises, tread, retry_budget=retry_budget)
         outcome, words = "accepted", ""
     except PlanRefused as e:
         plan, words = None, str(e)
@@ -52,7 +60,7 @@ def one(rises, retry_budget=None):
                recalled=sum(b.repeats.values()), refusal=words)
     if plan is not None:
         try:
-            m = _check_walk(_walk(plan, rises), rises)
+            m = _check_walk(walk_plan(model, plan, rises, tread), rises, tread=tread, model=model)
             row.update(walk="clean", margins={k: round(float(v), 4) for k, v in m.items()})
         except AssertionError as e:
             row.update(walk=f"FAILS: {str(e)[:200]}")
@@ -63,8 +71,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--region", default=None, help="down lo,hi,up lo,hi (m): flights in it (--region=...)")
     ap.add_argument("--walk", action="store_true", help="one random walk of both signs (flight=None)")
-    ap.add_argument("--deepest", type=float, default=None, help="with --walk: the deepest descent (m)")
-    ap.add_argument("--lowest", type=float, default=None, help="with --walk: the lowest climb (m)")
+    ap.add_argument("--sign", type=int, choices=(-1, 1), default=None,
+                    help="rises of one sign (--sign=-1: descents), uniform or with --step a random walk")
+    ap.add_argument("--step", type=float, default=None, help="with --sign: a random walk of this step (m)")
+    ap.add_argument("--deepest", type=float, default=None,
+                    help="with --walk or --sign: the deepest descent (m)")
+    ap.add_argument("--lowest", type=float, default=None, help="with --walk or --sign: the lowest climb (m)")
+    ap.add_argument("--model", default="tzafestas-small", help="the biped (a catalogue name)")
+    ap.add_argument("--tread", type=float, default=0.362, help="the staircase's tread (m)")
     ap.add_argument("--seeds", default="0-9")
     ap.add_argument("--steps", type=int, default=50)
     ap.add_argument("--out", default=None)
@@ -72,24 +86,36 @@ def main():
                     help="the retries' budget (simulated steps) instead of the planner's own: for learning "
                          "what a refusal needs, never a measured region's")
     a = ap.parse_args()
-    if a.walk == (a.region is not None):
-        ap.error("give either --region (flights) or --walk (one random walk of both signs)")
+    if a.walk + (a.region is not None) + (a.sign is not None) != 1:
+        ap.error("give one of --region (flights), --walk (one random walk of both signs) or --sign")
+    model = models.get(a.model)
+    key = (model.name, int(round(a.tread * 1000)))
     if a.walk:
-        key = (SMALL.name, int(round(TREAD * 1000)))
-        deepest = MS.BOTH_SIGNS_DESCENT_DEEPEST[key] if a.deepest is None else a.deepest
-        lowest = MS.BOTH_SIGNS_CLIMB_LOWEST[key] if a.lowest is None else a.lowest
-        region, label = dict(deepest=deepest, lowest=lowest), f"walk {deepest:g}/{lowest:g}"
+        deepest = MS.BOTH_SIGNS_DESCENT_DEEPEST.get(key) if a.deepest is None else a.deepest
+        lowest = MS.BOTH_SIGNS_CLIMB_LOWEST.get(key) if a.lowest is None else a.lowest
+        region, label = dict(deepest=deepest, lowest=lowest), f"walk {deepest}/{lowest}"
+    elif a.sign is not None:
+        region = dict(sign=a.sign, step=a.step, deepest=a.deepest, lowest=a.lowest)
+        lo, hi = MS._drawn_range(model.name, a.tread, a.sign, a.deepest, a.lowest)
+        if a.sign < 0 and a.step is not None and a.deepest is None:  # the random walks' own depth
+            lo, hi = MS._drawn_range(model.name, a.tread, -1, MS.RANDOM_WALK_DESCENT_DEEPEST.get(key))
+        label = f"sign {a.sign:+d} {lo:g} ... {hi:g}" + (f" walk {a.step:g}" if a.step else "")
     else:
         v = [float(x) for x in a.region.split(",")]
         region, label = ((v[0], v[1]), (v[2], v[3])), a.region
     for seed in seeds(a.seeds):
         if a.walk:
-            rises = MS.random_staircase(SMALL.name, TREAD, a.steps, seed=seed, sign=0, flight=None, **region)
+            rises = MS.random_staircase(model.name, a.tread, a.steps, seed=seed, sign=0, flight=None,
+                                        **region)
+        elif a.sign is not None:
+            rises = MS.random_staircase(model.name, a.tread, a.steps, seed=seed, **region)
         else:
-            rises = MS.random_staircase(SMALL.name, TREAD, a.steps, seed=seed, sign=0, region=region)
+            rises = MS.random_staircase(model.name, a.tread, a.steps, seed=seed, sign=0, region=region)
         changes = sum(1 for x, y in zip(rises, rises[1:], strict=False) if (x > 0) != (y > 0))
-        row = dict(region=region, steps=a.steps, seed=seed, changes=changes, deepest_drawn=min(rises),
-                   lowest_climb=min([r for r in rises if r > 0], default=None), **one(rises, a.retry_budget))
+        row = dict(model=model.name, tread=a.tread, region=region, steps=a.steps, seed=seed, changes=changes,
+                   deepest_drawn=min(rises),
+                   lowest_climb=min([r for r in rises if r > 0], default=None),
+                   **one(rises, a.retry_budget, model, a.tread))
         print(f"{label} n={a.steps} seed {seed} ({changes} changes, {min(rises):g} ... {max(rises):g}):"
               f" {row['outcome']} {row.get('walk', '')}"
               f" cpu {row['cpu_s']} s new {row['new_retry']}/{row['limit']} recalled {row['recalled']}"

@@ -109,3 +109,17 @@ def scenario_walk(name, rise, steps=20):
 def stride(r, n=3):
     """The mean step length of the last ``n`` touchdowns (m): the settled stride."""
     return float(np.mean([i.step_length for i in r.impacts[-n:]]))
+
+
+def walk_plan(model, plan, rises, tread, mu=0.66):
+    """A mixed staircase's ``plan`` walked as ``bipedlab walk`` walks it: computed torque at the table's
+    bandwidth on the exact ``model``, the staircase ``rises`` at ``tread`` (m) from x = 0.2 m, every contact
+    event recorded."""
+    from bipedlab.control.computed_torque import ComputedTorque
+    from bipedlab.sim import simulate
+    from bipedlab.sim.simulate import InitialState
+
+    ct = ComputedTorque(model, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
+    return simulate(model, ct, initial=InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0)),
+                    terrain=Staircase(rises=tuple(rises), tread=tread, start=0.2), steps=len(rises), mu=mu,
+                    contact="record")  # fmt: skip

@@ -36,8 +36,9 @@ def _walk(rise, steps=20):
     return s.run(contact="record")  # every violation logged, none ends the walk
 
 
-def _check_walk(r, rises, mu=0.66):
-    """Every step one stair as designed, on the simulated trajectory (not on the design).
+def _check_walk(r, rises, mu=0.66, *, tread=TREAD, model=SMALL):
+    """Every step one stair as designed, on the simulated trajectory (not on the design); ``tread`` (m) and
+    ``model``: the staircase's and the biped's (the small one's at 0.362 m unless given).
 
     Impacts: Chevallereau eq. (20), (23) recomputed from the recorded impulse and the trailing
     foot's velocity; single support: the recorded reaction inside the cone and upward; clearance:
@@ -64,16 +65,16 @@ def _check_walk(r, rises, mu=0.66):
     w = r.total_mass * r.gravity
     assert np.all(fn[ok] > 0.0) and np.all(np.abs(ft[ok]) < mu * fn[ok])
     # Every foot lands on its own tread, clear of the riser and the nose.
-    edges = 0.2 + TREAD * np.arange(n)
+    edges = 0.2 + tread * np.arange(n)
     x = np.array([i.foot[0] for i in r.impacts])
-    assert np.all(x > edges + 0.02) and np.all(x < edges + TREAD - 0.02)
+    assert np.all(x > edges + 0.02) and np.all(x < edges + tread - 0.02)
     # Clearance: the swing foot above the staircase at every sample but the touchdown instants.
-    stairs = Staircase(rises=tuple(rises), tread=TREAD, start=0.2)
+    stairs = Staircase(rises=tuple(rises), tread=tread, start=0.2)
     gap = []
     for k in range(0, len(r.t), 5):
         if r.step[k] >= n:
             continue
-        foot = r.foot[k] + SMALL.swing_foot(r.theta[k], int(r.stance[k]))
+        foot = r.foot[k] + model.swing_foot(r.theta[k], int(r.stance[k]))
         gap.append(foot[1] - stairs.height(foot[0]))
     gap = np.array(gap)
     assert np.all(gap > -1e-6), gap.min()
