@@ -77,6 +77,8 @@ def main():
     ap.add_argument("--deepest", type=float, default=None,
                     help="with --walk or --sign: the deepest descent (m)")
     ap.add_argument("--lowest", type=float, default=None, help="with --walk or --sign: the lowest climb (m)")
+    ap.add_argument("--highest", type=float, default=None,
+                    help="with --walk or --sign: the highest climb (m)")
     ap.add_argument("--model", default="tzafestas-small", help="the biped (a catalogue name)")
     ap.add_argument("--tread", type=float, default=0.362, help="the staircase's tread (m)")
     ap.add_argument("--seeds", default="0-9")
@@ -93,10 +95,11 @@ def main():
     if a.walk:
         deepest = MS.BOTH_SIGNS_DESCENT_DEEPEST.get(key) if a.deepest is None else a.deepest
         lowest = MS.BOTH_SIGNS_CLIMB_LOWEST.get(key) if a.lowest is None else a.lowest
-        region, label = dict(deepest=deepest, lowest=lowest), f"walk {deepest}/{lowest}"
+        region = dict(deepest=deepest, lowest=lowest, highest=a.highest)
+        label = f"walk {deepest}/{lowest}/{a.highest}"
     elif a.sign is not None:
-        region = dict(sign=a.sign, step=a.step, deepest=a.deepest, lowest=a.lowest)
-        lo, hi = MS._drawn_range(model.name, a.tread, a.sign, a.deepest, a.lowest)
+        region = dict(sign=a.sign, step=a.step, deepest=a.deepest, lowest=a.lowest, highest=a.highest)
+        lo, hi = MS._drawn_range(model.name, a.tread, a.sign, a.deepest, a.lowest, a.highest)
         if a.sign < 0 and a.step is not None and a.deepest is None:  # the random walks' own depth
             lo, hi = MS._drawn_range(model.name, a.tread, -1, MS.RANDOM_WALK_DESCENT_DEEPEST.get(key))
         label = f"sign {a.sign:+d} {lo:g} ... {hi:g}" + (f" walk {a.step:g}" if a.step else "")

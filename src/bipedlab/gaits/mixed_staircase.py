@@ -1012,6 +1012,12 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: out of a descent, the retries exhausted), from 0.02 m 9 of 10 (seed 8: step 4, 0.034 -> 0.042 m, no
 #: retry reaches it): kept at 0.05 m.
 BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
+#: (model, tread in mm) -> the highest rise (m) a random climb (``sign=+1``) draws where it is below the
+#: tabulated top (D116 (humanmix)).
+RANDOM_CLIMB_HIGHEST: dict = {}
+#: (model, tread in mm) -> the highest climb (m) a random walk of both signs (``sign=0, flight=None``) draws
+#: where it is below the tabulated top (D116 (humanmix)).
+BOTH_SIGNS_CLIMB_HIGHEST: dict = {}
 #: (model, tread in mm) -> the rise (m) below which the climbs are the low family (D69 (lowsmall)), whose rows
 #: are not neighbours of the others' in a mixed plan (:func:`_neighbour_steps`; D78 read it from
 #: RANDOM_CLIMB_LOWEST).
@@ -1051,11 +1057,12 @@ MIXED_REGION: dict = {
 }
 
 
-def _drawn_range(model_name, tread, sign, deepest=None, lowest=None):
+def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=None):
     """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
     contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`) and no deeper than
     ``deepest`` (default :data:`RANDOM_DESCENT_DEEPEST`); going up no lower than
-    :data:`RANDOM_CLIMB_LOWEST` (or ``lowest``, m)."""
+    :data:`RANDOM_CLIMB_LOWEST` (or ``lowest``, m) and no higher than :data:`RANDOM_CLIMB_HIGHEST` (or
+    ``highest``, m; D116 (humanmix))."""
     rises = tabulated(model_name, tread, sign)
     if not rises:
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
@@ -1064,6 +1071,7 @@ def _drawn_range(model_name, tread, sign, deepest=None, lowest=None):
     key = _key(model_name, 0.0, tread)[::2]  # (model, tread in mm)
     if sign > 0:
         lo = max(lo, RANDOM_CLIMB_LOWEST.get(key, lo) if lowest is None else lowest)
+        hi = min(hi, RANDOM_CLIMB_HIGHEST.get(key, hi) if highest is None else highest)
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
         gaps = DESCENT_GAPS.get(key, ())
         if deepest is None:
@@ -1073,7 +1081,7 @@ def _drawn_range(model_name, tread, sign, deepest=None, lowest=None):
 
 
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
-                     region=None, lowest=None):
+                     region=None, lowest=None, highest=None):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
     going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
 
@@ -1093,15 +1101,18 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     before D73 are drawn with ``deepest=-0.03`` and ``region=((-0.03, -0.015), (0.05, 0.07))``).
     ``lowest`` (m): going up (``sign=+1``), the lowest climb drawn instead of :data:`RANDOM_CLIMB_LOWEST`'s
     (no lower than the tabulated climbs; D82 (mixclimb)); in a random walk of both signs (``sign=0,
-    flight=None``), instead of :data:`BOTH_SIGNS_CLIMB_LOWEST`'s (D109 (bothsigns)).
+    flight=None``), instead of :data:`BOTH_SIGNS_CLIMB_LOWEST`'s (D109 (bothsigns)). ``highest`` (m): going
+    up, the highest climb drawn instead of :data:`RANDOM_CLIMB_HIGHEST`'s (default: the tabulated top); in a
+    random walk of both signs instead of :data:`BOTH_SIGNS_CLIMB_HIGHEST`'s (D116 (humanmix)).
     """
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     rng = np.random.default_rng(seed)
     if sign == 0 and flight is None:
         low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm)) if lowest is None else lowest
+        high = BOTH_SIGNS_CLIMB_HIGHEST.get((name, mm), np.inf) if highest is None else highest
         if deepest is None:  # its own depth, not the random descents' (D81 (mixdeep) moved that one)
             deepest = BOTH_SIGNS_DESCENT_DEEPEST.get((name, mm))
-        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest, low) for s in (-1, 1))
+        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest, low, high) for s in (-1, 1))
         walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
         u, out = rng.uniform(0.0, span), []
         for _ in range(n):
@@ -1130,7 +1141,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
         return tuple(out[:n])
     if sign < 0 and step is not None and deepest is None:  # the random walks' own depth (D90 (deepjoint))
         deepest = RANDOM_WALK_DESCENT_DEEPEST.get((name, mm))
-    lo, hi = _drawn_range(model_name, tread, sign, deepest, lowest if sign > 0 else None)
+    lo, hi = _drawn_range(model_name, tread, sign, deepest, *((lowest, highest) if sign > 0 else ()))
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
