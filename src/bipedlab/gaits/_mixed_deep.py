@@ -51,8 +51,10 @@ DEEP_BUDGET = 150
 #: ``DEEP_CALM`` (rad/s) lower, by ``DEEP_HASTE`` (of the support margin, in tenths of the weight) per
 #: rad/s, and a deep step arriving faster than ``DEEP_FASTEST`` does not count as one of the tier's clean.
 DEEP_CALM, DEEP_HASTE, DEEP_FASTEST = 2.2, 5.0, 2.5
-#: Where the tier is tried: the (model, tread in mm) it was measured at.
-DEEP_TIER = {("tzafestas-small", 362)}
+#: Where the tier is tried: the (model, tread in mm) it was measured at; tzafestas-human at 0.533 m since
+#: D116 (humanmix) (its random descents had no retry: a refused one was refused at once, 0 of the budget
+#: spent), with the small biped's box and rates (its rows' shapes the local draws' centres).
+DEEP_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533)}
 
 
 def _rows(model_name, tread):

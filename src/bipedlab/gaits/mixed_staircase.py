@@ -414,8 +414,10 @@ def _junction_designs(model_name, tread, design_rises, designs, inside=False):
 #: Where the "wide" tier (:func:`_wide_steps`) is tried: the (model, tread in mm) it was measured at
 #: (D73, tread 0.362 m). At tread 0.42 m it sends (-0.03, 0.065, -0.015, -0.045), which plans without it
 #: (tests/test_mixed_refusals.py), into a refusal at step 3: its extra candidates rank first and leave a
-#: state the search then cannot leave within its budget.
-WIDE_TIER = {("tzafestas-small", 362)}
+#: state the search then cannot leave within its budget. tzafestas-human at 0.533 m since D116 (humanmix):
+#: without it its flights of both signs over -0.05 ... -0.01 / 0.05 ... 0.10 m planned at 7 of seeds 0-9
+#: (a descent after a climb -> descent transition step refused), with it seeds 0 and 7 of the three plan.
+WIDE_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533)}
 
 
 def _wide_steps(model, rises, tread, j, th, dth, arrival):
