@@ -995,10 +995,17 @@ def _periodic_table(model, rise, tread, options):
 #: keep RANDOM_WALK_DESCENT_DEEPEST). D98 (deep05): under D89's one budget, to -0.05 m, 50 steps 8 of 10 and
 #: 100 steps 6 of 8: the deep retry spends the whole budget, the joint retry never runs (kept at -0.0475 m).
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.0475}
+#: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): to -0.08 m all ten plan and walk
+#: (0.7-5.2 s of CPU, no retry: the wide tier in the plain search; without it seeds 7 and 8 were refused),
+#: to -0.05 and -0.03 m all ten with no backtracking; over the whole table, to -0.11 m, none of the ten.
+RANDOM_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.08
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
 #: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
 #: moved (D90 (deepjoint): the 1 cm walks to -0.0475 m are refused at seeds 7 and 9 of 0-9, to -0.05 m at 7).
 RANDOM_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
+#: tzafestas-human at 0.533 m (D116): 1 cm walks to -0.06 m plan and walk at all of seeds 0-9 (the plain
+#: search, no backtracking); to -0.11 m 6 of 10 (seeds 2, 6, 7, 8 after runs of -0.06 ... -0.10 m stairs).
+RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: (model, tread in mm) -> the lowest rise (m) a random climb (``sign=+1``) draws: the range over which the
 #: random climbs were verified. 0.05 m until D82 (mixclimb), so that the low climbs tabulated since D69
 #: (lowsmall) left every seeded staircase as it was; 0.02 m since: 50 uniform draws walk at seeds 0-9 (as
@@ -1007,6 +1014,11 @@ RANDOM_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
 #: (jumpclimb): with the jump retry (:mod:`bipedlab.gaits._mixed_jump`) from 0.01 m seed 8 plans only given
 #: 10400 simulated steps of retries (the default is 7500), seed 7 not at all.
 RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
+#: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): in 0.04 ... 0.12 m
+#: (RANDOM_CLIMB_HIGHEST) all ten plan and walk (nine by the paced climbs' retry, 1934-4529 new steps of the
+#: 7500; plan 3.7-23.5 s of CPU); over the whole table, 0.01 ... 0.16 m, 6 of 10 (seeds 0, 4, 5, 9: jumps of
+#: 3-13 cm, budget). Its 1 cm random walks over 0.01 ... 0.16 m walk at all ten by the plain search.
+RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.04
 #: (model, tread in mm) -> the lowest climb (m) a random walk of both signs (``sign=0, flight=None``) draws:
 #: RANDOM_CLIMB_LOWEST's value where those walks were verified (D55, D73), kept when it moved (D82). D109
 #: (bothsigns), re-measured with D97's memo (50 steps, seeds 0-9, descents to -0.05 m): from 0.04 m 9 of
@@ -1014,9 +1026,14 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: out of a descent, the retries exhausted), from 0.02 m 9 of 10 (seed 8: step 4, 0.034 -> 0.042 m, no
 #: retry reaches it): kept at 0.05 m.
 BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
+#: tzafestas-human at 0.533 m (D116 (humanmix), 50 steps, seeds 0-9, descents to -0.06 m): from the table's
+#: 0.01 m (to its 0.16 m top) all ten plan and walk by the plain search (0.8-2.6 s of CPU); the walk spends
+#: most of its time in the climbs' 15 cm span: seeds 2 and 8 change sign (8 and 5 times), 3 descends only.
+BOTH_SIGNS_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.01
 #: (model, tread in mm) -> the highest rise (m) a random climb (``sign=+1``) draws where it is below the
 #: tabulated top (D116 (humanmix)).
 RANDOM_CLIMB_HIGHEST: dict = {}
+RANDOM_CLIMB_HIGHEST[("tzafestas-human", 533)] = 0.12  # D116: see RANDOM_CLIMB_LOWEST's
 #: (model, tread in mm) -> the highest climb (m) a random walk of both signs (``sign=0, flight=None``) draws
 #: where it is below the tabulated top (D116 (humanmix)).
 BOTH_SIGNS_CLIMB_HIGHEST: dict = {}
@@ -1032,6 +1049,10 @@ LOW_CLIMB_FAMILY: dict = {("tzafestas-small", 362): 0.05}
 #: ones at seeds 0-3 (seed 2: 4083 of 15000), so -0.05 m since; to -0.045 m 9 of 10 (seed 8: step 33,
 #: -0.038 -> -0.042 m after nine stairs of -0.038 ... -0.044 m, budget): each depth draws other walks.
 BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.05}
+#: tzafestas-human at 0.533 m (D116, climbs from 0.01 m): to -0.06 m all ten 50-step walks of seeds 0-9 plan
+#: and walk; to -0.08 m 9 of 10 (seed 3, step 25: -0.066 -> -0.064 m after 25 stairs of -0.059 ... -0.08 m,
+#: the deep and joint retries exhausted at 3555 new steps).
+BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
 #: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
@@ -1057,6 +1078,12 @@ BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.05}
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.10)),
 }
+#: tzafestas-human at 0.533 m (D116 (humanmix), 50-step flights, seeds 0-9, with the wide tier and the deep
+#: retry): over -0.04 ... -0.01 / 0.05 ... 0.09 m all ten plan and walk (seeds 3, 4, 5 by the transit and deep
+#: retries, 532, 6458 and 5049 new steps of the 7500; plan 1.5-23.1 s of CPU); to -0.05 m down or 0.10 m up 9
+#: of 10 (seed 8, step 41: 0.061 -> 0.063 m after a descent, budget; seed 5, step 20: -0.025 -> -0.031 m,
+#: scuffs, budget); over -0.05 ... -0.01 / 0.05 ... 0.10 m 7 of 10 before the wide tier (seeds 0, 7, 8).
+MIXED_REGION[("tzafestas-human", 533)] = ((-0.04, -0.01), (0.05, 0.09))
 
 
 def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=None):

@@ -1,0 +1,104 @@
+"""tzafestas-human in seeded random mixed staircases at its tread 0.533 m (docs/decisions.md D116 (humanmix)).
+
+The regions the human's random staircases are drawn in (``random_staircase``: ``RANDOM_DESCENT_DEEPEST``,
+``RANDOM_WALK_DESCENT_DEEPEST``, ``RANDOM_CLIMB_LOWEST``, ``RANDOM_CLIMB_HIGHEST``, ``MIXED_REGION``,
+``BOTH_SIGNS_*``, keyed ("tzafestas-human", 533)) are those where all ten 50-step staircases of seeds 0-9
+planned (cold, under the planner's own retry budget) and walked clean (``benchmarks/mixed_region.py --model
+tzafestas-human --tread 0.533``). Every walk here is checked on the simulated trajectory (computed torque,
+lambda = 150, the exact model, mu = 0.66) by test_stair_designs._check_walk: each impact admissible
+(Chevallereau et al. 2004, eq. (20), (23) recomputed from the recorded impulse), the reaction inside the
+cone, no contact event, every foot on its own tread, the swing foot never below the staircase.
+"""
+
+import numpy as np
+import pytest
+
+from bipedlab import models
+from bipedlab.gaits import mixed_staircase as MS
+from bipedlab.gaits import stair_designs as SD
+from stair_checks import walk_plan
+from test_stair_designs import _check_walk
+
+NAME, TREAD = "tzafestas-human", 0.533
+KEY = (NAME, 533)
+HUMAN = models.get(NAME)
+
+#: Each kind of random staircase the human's regions are measured for: the arguments of random_staircase.
+KINDS = {
+    "descents": dict(sign=-1),
+    "descent walks": dict(sign=-1, step=0.01),
+    "climbs": dict(sign=1),
+    "climb walks": dict(sign=1, step=0.01),
+    "flights": dict(sign=0),
+    "walk of both signs": dict(sign=0, flight=None),
+}
+
+
+def _drawn(kind, seed, n=50):
+    return MS.random_staircase(NAME, TREAD, n, seed=seed, **KINDS[kind])
+
+
+def _ranges(kind):
+    """The measured ranges (m) of ``kind``'s rises: [(lo, hi)] of each sign it draws."""
+    down = (MS.RANDOM_DESCENT_DEEPEST[KEY], -0.01)
+    walk_down = (MS.RANDOM_WALK_DESCENT_DEEPEST[KEY], -0.01)
+    top = SD.tabulated(NAME, TREAD, 1)[-1]  # where no highest climb is keyed: the table's top
+    up = (MS.RANDOM_CLIMB_LOWEST[KEY], MS.RANDOM_CLIMB_HIGHEST.get(KEY, top))
+    both = [(MS.BOTH_SIGNS_DESCENT_DEEPEST[KEY], -0.01),
+            (MS.BOTH_SIGNS_CLIMB_LOWEST[KEY], MS.BOTH_SIGNS_CLIMB_HIGHEST.get(KEY, top))]
+    return {"descents": [down], "descent walks": [walk_down], "climbs": [up], "climb walks": [up],
+            "flights": list(MS.MIXED_REGION[KEY]), "walk of both signs": both}[kind]
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_the_human_s_draws_stay_inside_its_measured_ranges_and_reach_their_edges(kind):
+    """Seeds 0-9, 50 stairs (the staircases the slow test walks): every rise inside one of the kind's
+    ranges (the human's own keys, not the small biped's), and together they come within 2 mm of each end
+    of each range, so the slow test verifies the whole region, not a part of it."""
+    rises = np.concatenate([_drawn(kind, s) for s in range(10)])
+    ranges = _ranges(kind)
+    inside = np.zeros(rises.shape, bool)
+    for lo, hi in ranges:
+        inside |= (rises >= lo - 1e-12) & (rises <= hi + 1e-12)
+        part = rises[(rises >= lo - 1e-12) & (rises <= hi + 1e-12)]
+        assert part.min() <= lo + 0.002 and part.max() >= hi - 0.002, (kind, lo, hi, part.min(), part.max())
+    assert inside.all(), rises[~inside]
+    if len(ranges) == 2:  # both signs: it changes sign
+        assert (np.diff(np.sign(rises)) != 0).sum() > 2
+
+
+def test_a_refusal_names_the_human_s_region_of_both_signs():
+    (dlo, dhi), (ulo, uhi) = MS.MIXED_REGION[KEY]
+    words = MS._region_words(NAME, TREAD)
+    assert f"over {dhi:g} to {dlo:g} m down and {ulo:g}-{uhi:g} m up" in words
+
+
+def _walks_clean(rises):
+    plan = MS.mixed_staircase_gait(HUMAN, rises, TREAD)
+    m = _check_walk(walk_plan(HUMAN, plan, rises, TREAD), rises, tread=TREAD, model=HUMAN)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(10))
+@pytest.mark.parametrize("kind", KINDS)
+def test_the_human_s_random_staircases_of_50_steps_plan_and_walk(kind, seed):
+    """Each kind's ten 50-step staircases of seeds 0-9 (D116's measurement): planned under the planner's
+    own retry budget, walked, and checked on the trajectory."""
+    _walks_clean(_drawn(kind, seed))
+
+
+#: Eight stairs of the human's region of both signs (seed 1: -0.011, 0.062, -0.015, -0.014, 0.08, 0.081,
+#: -0.016, 0.055 m, five changes of sign, climb -> descent and descent -> climb), planned by the plain search
+#: (~1.7 s of CPU cold, its designs' cycles included, D116): the default run's walk of the region; the slow
+#: test above walks the ten 50-step ones.
+SHORT_FLIGHTS = MS.random_staircase(NAME, TREAD, 8, seed=1, sign=0)
+
+
+def test_a_short_human_staircase_of_both_signs_from_its_region_plans_and_walks():
+    rises = np.array(SHORT_FLIGHTS)
+    (dlo, dhi), (ulo, uhi) = MS.MIXED_REGION[KEY]
+    assert np.all(((rises >= dlo) & (rises <= dhi)) | ((rises >= ulo) & (rises <= uhi)))
+    signs = np.sign(rises)
+    assert ((signs[:-1] > 0) & (signs[1:] < 0)).any() and ((signs[:-1] < 0) & (signs[1:] > 0)).any()
+    _walks_clean(SHORT_FLIGHTS)
