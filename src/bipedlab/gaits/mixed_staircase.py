@@ -996,8 +996,9 @@ def _periodic_table(model, rise, tread, options):
 #: 100 steps 6 of 8: the deep retry spends the whole budget, the joint retry never runs (kept at -0.0475 m).
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.0475}
 #: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): to -0.08 m all ten plan and walk
-#: (0.7-5.2 s of CPU, no retry: the wide tier in the plain search; without it seeds 7 and 8 were refused),
-#: to -0.05 and -0.03 m all ten with no backtracking; over the whole table, to -0.11 m, none of the ten.
+#: (1.1-5.2 s of CPU, no retry: the wide tier in the plain search; without it seeds 7 and 8 were refused),
+#: to -0.05 and -0.03 m all ten with no backtracking; to -0.09 m seed 1 is refused (step 20, -0.069 ->
+#: -0.03 m, the deep and joint retries exhausted at 5619 new steps); to -0.11 m, before the deep retry, none.
 RANDOM_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.08
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
 #: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
@@ -1017,7 +1018,8 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): in 0.04 ... 0.12 m
 #: (RANDOM_CLIMB_HIGHEST) all ten plan and walk (nine by the paced climbs' retry, 1934-4529 new steps of the
 #: 7500; plan 3.7-23.5 s of CPU); over the whole table, 0.01 ... 0.16 m, 6 of 10 (seeds 0, 4, 5, 9: jumps of
-#: 3-13 cm, budget). Its 1 cm random walks over 0.01 ... 0.16 m walk at all ten by the plain search.
+#: 3-13 cm, budget). Its 1 cm random walks in 0.04 ... 0.12 m walk at all ten (seed 2 by the paced retry, 666
+#: new steps), and over the whole table, 0.01 ... 0.16 m, at all ten by the plain search.
 RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.04
 #: (model, tread in mm) -> the lowest climb (m) a random walk of both signs (``sign=0, flight=None``) draws:
 #: RANDOM_CLIMB_LOWEST's value where those walks were verified (D55, D73), kept when it moved (D82). D109
