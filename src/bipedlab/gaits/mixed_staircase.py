@@ -1005,7 +1005,8 @@ RANDOM_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.08
 #: moved (D90 (deepjoint): the 1 cm walks to -0.0475 m are refused at seeds 7 and 9 of 0-9, to -0.05 m at 7).
 RANDOM_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
 #: tzafestas-human at 0.533 m (D116): 1 cm walks to -0.06 m plan and walk at all of seeds 0-9 (the plain
-#: search, no backtracking); to -0.11 m 6 of 10 (seeds 2, 6, 7, 8 after runs of -0.06 ... -0.10 m stairs).
+#: search, no backtracking); to -0.07 m 9 of 10 (seed 8, step 29: -0.068 -> -0.069 m after a run of -0.06 ...
+#: -0.07 m stairs, the deep and joint retries exhausted at 2233 new steps); to -0.11 m 6 of 10.
 RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: (model, tread in mm) -> the lowest rise (m) a random climb (``sign=+1``) draws: the range over which the
 #: random climbs were verified. 0.05 m until D82 (mixclimb), so that the low climbs tabulated since D69
