@@ -1034,9 +1034,8 @@ BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
 #: most of its time in the climbs' 15 cm span: seeds 2 and 8 change sign (8 and 5 times), 3 descends only.
 BOTH_SIGNS_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.01
 #: (model, tread in mm) -> the highest rise (m) a random climb (``sign=+1``) draws where it is below the
-#: tabulated top (D116 (humanmix)).
-RANDOM_CLIMB_HIGHEST: dict = {}
-RANDOM_CLIMB_HIGHEST[("tzafestas-human", 533)] = 0.12  # D116: see RANDOM_CLIMB_LOWEST's
+#: tabulated top (D116 (humanmix): tzafestas-human's climbs, measured with RANDOM_CLIMB_LOWEST's).
+RANDOM_CLIMB_HIGHEST: dict = {("tzafestas-human", 533): 0.12}
 #: (model, tread in mm) -> the highest climb (m) a random walk of both signs (``sign=0, flight=None``) draws
 #: where it is below the tabulated top (D116 (humanmix)).
 BOTH_SIGNS_CLIMB_HIGHEST: dict = {}
