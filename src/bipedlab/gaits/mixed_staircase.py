@@ -1084,8 +1084,8 @@ MIXED_REGION: dict = {
 #: retry): over -0.04 ... -0.01 / 0.05 ... 0.09 m all ten plan and walk (seeds 3, 4, 5 by the transit and deep
 #: retries, 532, 6458 and 5049 new steps of the 7500; plan 1.5-23.1 s of CPU); to -0.045 or -0.05 m down, or
 #: to 0.10 m up, 9 of 10 each (seed 8 at step 18, -0.04 -> -0.044 m, and at step 41, 0.061 -> 0.063 m after a
-#: descent; seed 5 at step 20, -0.025 -> -0.031 m: each the budget spent); over -0.05 ... -0.01 / 0.05 ...
-#: 0.10 m 7 of 10 before the wide tier (seeds 0, 7, 8).
+#: descent; seed 5 at step 20, -0.025 -> -0.031 m: each the budget spent); climbs from 0.04 m: seed 4 refused
+#: (step 12, 0.076 -> 0.07 m, budget); over -0.05 ... -0.01 / 0.05 ... 0.10 m 7 of 10 before the wide tier.
 MIXED_REGION[("tzafestas-human", 533)] = ((-0.04, -0.01), (0.05, 0.09))
 
 
