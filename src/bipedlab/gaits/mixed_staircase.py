@@ -1016,11 +1016,11 @@ RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: (jumpclimb): with the jump retry (:mod:`bipedlab.gaits._mixed_jump`) from 0.01 m seed 8 plans only given
 #: 10400 simulated steps of retries (the default is 7500), seed 7 not at all.
 RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
-#: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): in 0.04 ... 0.12 m
-#: (RANDOM_CLIMB_HIGHEST) all ten plan and walk (nine by the paced climbs' retry, 1934-4529 new steps of the
-#: 7500; plan 3.7-23.5 s of CPU); over the whole table, 0.01 ... 0.16 m, 6 of 10 (seeds 0, 4, 5, 9: jumps of
-#: 3-13 cm, budget). Its 1 cm random walks in 0.04 ... 0.12 m walk at all ten (seed 2 by the paced retry, 666
-#: new steps), and over the whole table, 0.01 ... 0.16 m, at all ten by the plain search.
+#: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): in 0.04 ... 0.13 m
+#: (RANDOM_CLIMB_HIGHEST) all ten plan and walk (each by the paced climbs' retry, 2115-5013 new steps of the
+#: 7500; plan 10.3-19.0 s of CPU), in 0.04 ... 0.12 m too; over the whole table, 0.01 ... 0.16 m, 6 of 10
+#: (seeds 0, 4, 5, 9: jumps of 3-13 cm, budget). Its 1 cm random walks in 0.04 ... 0.13 m walk at all ten
+#: (seed 2 by the paced retry, 777 new steps), and over the whole table at all ten by the plain search.
 RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.04
 #: (model, tread in mm) -> the lowest climb (m) a random walk of both signs (``sign=0, flight=None``) draws:
 #: RANDOM_CLIMB_LOWEST's value where those walks were verified (D55, D73), kept when it moved (D82). D109
@@ -1035,7 +1035,7 @@ BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.05}
 BOTH_SIGNS_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.01
 #: (model, tread in mm) -> the highest rise (m) a random climb (``sign=+1``) draws where it is below the
 #: tabulated top (D116 (humanmix): tzafestas-human's climbs, measured with RANDOM_CLIMB_LOWEST's).
-RANDOM_CLIMB_HIGHEST: dict = {("tzafestas-human", 533): 0.12}
+RANDOM_CLIMB_HIGHEST: dict = {("tzafestas-human", 533): 0.13}
 #: (model, tread in mm) -> the highest climb (m) a random walk of both signs (``sign=0, flight=None``) draws
 #: where it is below the tabulated top (D116 (humanmix)).
 BOTH_SIGNS_CLIMB_HIGHEST: dict = {}
