@@ -88,6 +88,15 @@ def test_the_human_s_random_staircases_of_50_steps_plan_and_walk(kind, seed):
     _walks_clean(_drawn(kind, seed))
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("kind", KINDS)
+def test_the_human_s_random_staircases_of_100_steps_plan_and_walk(kind, seed):
+    """The issue's 100-step staircases, seeds 0-3 of each kind (D116: each within its retries' budget of 15000
+    new simulated steps, the most 10173: seed 2's climbs)."""
+    _walks_clean(_drawn(kind, seed, 100))
+
+
 #: Eight stairs of the human's region of both signs (seed 1: -0.011, 0.062, -0.015, -0.014, 0.08, 0.081,
 #: -0.016, 0.055 m, five changes of sign, climb -> descent and descent -> climb), planned by the plain search
 #: (~1.7 s of CPU cold, its designs' cycles included, D116): the default run's walk of the region; the slow
