@@ -419,8 +419,10 @@ def _junction_designs(model_name, tread, design_rises, designs, inside=False):
 #: Where the "wide" tier (:func:`_wide_steps`) is tried: the (model, tread in mm) it was measured at
 #: (D73, tread 0.362 m). At tread 0.42 m it sends (-0.03, 0.065, -0.015, -0.045), which plans without it
 #: (tests/test_mixed_refusals.py), into a refusal at step 3: its extra candidates rank first and leave a
-#: state the search then cannot leave within its budget.
-WIDE_TIER = {("tzafestas-small", 362)}
+#: state the search then cannot leave within its budget. tzafestas-human at 0.533 m since D116 (humanmix):
+#: without it its flights of both signs over -0.05 ... -0.01 / 0.05 ... 0.10 m planned at 7 of seeds 0-9
+#: (a descent after a climb -> descent transition step refused), with it seeds 0 and 7 of the three plan.
+WIDE_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533)}
 
 
 def _wide_steps(model, rises, tread, j, th, dth, arrival):
@@ -1044,10 +1046,19 @@ def _periodic_table(model, rise, tread, options):
 #: joint one runs; 50 steps seed 6 plans (7482 of 7500), seed 2 is refused at step 48 (it plans at 8101):
 #: kept at -0.0475 m.
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.0475}
+#: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): to -0.08 m all ten plan and walk
+#: (1.1-5.2 s of CPU, no retry: the wide tier in the plain search; without it seeds 7 and 8 were refused),
+#: to -0.05 and -0.03 m all ten with no backtracking; to -0.09 m seed 1 is refused (step 20, -0.069 ->
+#: -0.03 m, the deep and joint retries exhausted at 5619 new steps); to -0.11 m, before the deep retry, none.
+RANDOM_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.08
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
 #: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
 #: moved (D90 (deepjoint): the 1 cm walks to -0.0475 m are refused at seeds 7 and 9 of 0-9, to -0.05 m at 7).
 RANDOM_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
+#: tzafestas-human at 0.533 m (D116): 1 cm walks to -0.06 m plan and walk at all of seeds 0-9 (the plain
+#: search, no backtracking); to -0.07 m 9 of 10 (seed 8, step 29: -0.068 -> -0.069 m after a run of -0.06 ...
+#: -0.07 m stairs, the deep and joint retries exhausted at 2233 new steps); to -0.11 m 6 of 10.
+RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: (model, tread in mm) -> the lowest rise (m) a random climb (``sign=+1``) draws: the range over which the
 #: random climbs were verified. 0.05 m until D82 (mixclimb), so that the low climbs tabulated since D69
 #: (lowsmall) left every seeded staircase as it was; 0.02 m since: 50 uniform draws walk at seeds 0-9 (as
@@ -1056,6 +1067,12 @@ RANDOM_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
 #: (jumpclimb): with the jump retry (:mod:`bipedlab.gaits._mixed_jump`) from 0.01 m seed 8 plans only given
 #: 10400 simulated steps of retries (the default is 7500), seed 7 not at all.
 RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
+#: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): in 0.04 ... 0.13 m
+#: (RANDOM_CLIMB_HIGHEST) all ten plan and walk (each by the paced climbs' retry, 2115-5013 new steps of the
+#: 7500; plan 10.3-19.0 s of CPU), in 0.04 ... 0.12 m too; over the whole table, 0.01 ... 0.16 m, 6 of 10
+#: (seeds 0, 4, 5, 9: jumps of 3-13 cm, budget). Its 1 cm random walks in 0.04 ... 0.13 m walk at all ten
+#: (seed 2 by the paced retry, 777 new steps), and over the whole table at all ten by the plain search.
+RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.04
 #: (model, tread in mm) -> the lowest climb (m) a random walk of both signs (``sign=0, flight=None``) draws:
 #: RANDOM_CLIMB_LOWEST's value where those walks were verified (D55, D73), kept when it moved (D82). D109
 #: (bothsigns), re-measured with D97's memo (50 steps, seeds 0-9, descents to -0.05 m): from 0.04 m 9 of
@@ -1070,6 +1087,16 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: only: climb_plan refused at step 3, 0.04 -> 0.037 m). Fewer walks change sign from 0.02 m (3 of 10, 6 from
 #: 0.05 m): the climbs' longer span.
 BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
+#: tzafestas-human at 0.533 m (D116 (humanmix), 50 steps, seeds 0-9, descents to -0.06 m): from the table's
+#: 0.01 m (to its 0.16 m top) all ten plan and walk by the plain search (0.8-2.6 s of CPU); the walk spends
+#: most of its time in the climbs' 15 cm span: seeds 2 and 8 change sign (8 and 5 times), 3 descends only.
+BOTH_SIGNS_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.01
+#: (model, tread in mm) -> the highest rise (m) a random climb (``sign=+1``) draws where it is below the
+#: tabulated top (D116 (humanmix): tzafestas-human's climbs, measured with RANDOM_CLIMB_LOWEST's).
+RANDOM_CLIMB_HIGHEST: dict = {("tzafestas-human", 533): 0.13}
+#: (model, tread in mm) -> the highest climb (m) a random walk of both signs (``sign=0, flight=None``) draws
+#: where it is below the tabulated top (D116 (humanmix)).
+BOTH_SIGNS_CLIMB_HIGHEST: dict = {}
 #: (model, tread in mm) -> the rise (m) below which the climbs are the low family (D69 (lowsmall)), whose rows
 #: are not neighbours of the others' in a mixed plan (:func:`_neighbour_steps`; D78 read it from
 #: RANDOM_CLIMB_LOWEST).
@@ -1083,6 +1110,10 @@ LOW_CLIMB_FAMILY: dict = {("tzafestas-small", 362): 0.05}
 #: -0.038 -> -0.042 m after nine stairs of -0.038 ... -0.044 m, budget): each depth draws other walks.
 #: D115 (deepmix): kept (its walks change sign near level ground: the deep transitions do not reach them).
 BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.05}
+#: tzafestas-human at 0.533 m (D116, climbs from 0.01 m): to -0.06 m all ten 50-step walks of seeds 0-9 plan
+#: and walk; to -0.08 m 9 of 10 (seed 3, step 25: -0.066 -> -0.064 m after 25 stairs of -0.059 ... -0.08 m,
+#: the deep and joint retries exhausted at 3555 new steps).
+BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the part of the tabulated region
 #: a staircase of both signs draws its rises from (:func:`random_staircase` with ``sign=0``): where the
@@ -1115,13 +1146,21 @@ BOTH_SIGNS_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.05}
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.10)),
 }
+#: tzafestas-human at 0.533 m (D116 (humanmix), 50-step flights, seeds 0-9, with the wide tier and the deep
+#: retry): over -0.04 ... -0.01 / 0.05 ... 0.09 m all ten plan and walk (seeds 3, 4, 5 by the transit and deep
+#: retries, 532, 6458 and 5049 new steps of the 7500; plan 1.5-23.1 s of CPU); to -0.045 or -0.05 m down, or
+#: to 0.10 m up, 9 of 10 each (seed 8 at step 18, -0.04 -> -0.044 m, and at step 41, 0.061 -> 0.063 m after a
+#: descent; seed 5 at step 20, -0.025 -> -0.031 m: each the budget spent); climbs from 0.04 m: seed 4 refused
+#: (step 12, 0.076 -> 0.07 m, budget); over -0.05 ... -0.01 / 0.05 ... 0.10 m 7 of 10 before the wide tier.
+MIXED_REGION[("tzafestas-human", 533)] = ((-0.04, -0.01), (0.05, 0.09))
 
 
-def _drawn_range(model_name, tread, sign, deepest=None, lowest=None):
+def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=None):
     """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
     contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`) and no deeper than
     ``deepest`` (default :data:`RANDOM_DESCENT_DEEPEST`); going up no lower than
-    :data:`RANDOM_CLIMB_LOWEST` (or ``lowest``, m)."""
+    :data:`RANDOM_CLIMB_LOWEST` (or ``lowest``, m) and no higher than :data:`RANDOM_CLIMB_HIGHEST` (or
+    ``highest``, m; D116 (humanmix))."""
     rises = tabulated(model_name, tread, sign)
     if not rises:
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
@@ -1130,6 +1169,7 @@ def _drawn_range(model_name, tread, sign, deepest=None, lowest=None):
     key = _key(model_name, 0.0, tread)[::2]  # (model, tread in mm)
     if sign > 0:
         lo = max(lo, RANDOM_CLIMB_LOWEST.get(key, lo) if lowest is None else lowest)
+        hi = min(hi, RANDOM_CLIMB_HIGHEST.get(key, hi) if highest is None else highest)
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
         gaps = DESCENT_GAPS.get(key, ())
         if deepest is None:
@@ -1173,7 +1213,7 @@ def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepe
 
 
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
-                     region=None, lowest=None):
+                     region=None, lowest=None, highest=None):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
     going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
 
@@ -1193,16 +1233,19 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     before D73 are drawn with ``deepest=-0.03`` and ``region=((-0.03, -0.015), (0.05, 0.07))``).
     ``lowest`` (m): going up (``sign=+1``), the lowest climb drawn instead of :data:`RANDOM_CLIMB_LOWEST`'s
     (no lower than the tabulated climbs; D82 (mixclimb)); in a random walk of both signs (``sign=0,
-    flight=None``), instead of :data:`BOTH_SIGNS_CLIMB_LOWEST`'s (D109 (bothsigns)).
+    flight=None``), instead of :data:`BOTH_SIGNS_CLIMB_LOWEST`'s (D109 (bothsigns)). ``highest`` (m): going
+    up, the highest climb drawn instead of :data:`RANDOM_CLIMB_HIGHEST`'s (default: the tabulated top); in a
+    random walk of both signs instead of :data:`BOTH_SIGNS_CLIMB_HIGHEST`'s (D116 (humanmix)).
     """
     tread, n, rng = _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region,
                                            lowest)  # fmt: skip
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     if sign == 0 and flight is None:
         low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm)) if lowest is None else lowest
+        high = BOTH_SIGNS_CLIMB_HIGHEST.get((name, mm), np.inf) if highest is None else highest
         if deepest is None:  # its own depth, not the random descents' (D81 (mixdeep) moved that one)
             deepest = BOTH_SIGNS_DESCENT_DEEPEST.get((name, mm))
-        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest, low) for s in (-1, 1))
+        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest, low, high) for s in (-1, 1))
         walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
         u, out = rng.uniform(0.0, span), []
         for _ in range(n):
@@ -1231,7 +1274,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
         return tuple(out[:n])
     if sign < 0 and step is not None and deepest is None:  # the random walks' own depth (D90 (deepjoint))
         deepest = RANDOM_WALK_DESCENT_DEEPEST.get((name, mm))
-    lo, hi = _drawn_range(model_name, tread, sign, deepest, lowest if sign > 0 else None)
+    lo, hi = _drawn_range(model_name, tread, sign, deepest, *((lowest, highest) if sign > 0 else ()))
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
