@@ -41,7 +41,7 @@ def _design(*args, **kw):
 
 
 CASES = {
-    # random_staircase(model_name, tread, n, *, seed, sign, step, flight, deepest, region, lowest)
+    # random_staircase(model_name, tread, n, *, seed, sign, step, flight, deepest, region, lowest, highest)
     "rs n=0": (_rs("tzafestas-small", 0.362, 0), ValueError, "n must be a positive integer, got 0"),
     "rs n<0": (_rs("tzafestas-small", 0.362, -3), ValueError, "n must be a positive integer, got -3"),
     "rs n=2.5": (_rs("tzafestas-small", 0.362, 2.5), TypeError, "n must be an integer, got 2.5"),
@@ -67,6 +67,8 @@ CASES = {
                        "deepest must be a finite number, got nan"),
     "rs deepest>0": (_rs("tzafestas-small", 0.362, 5, deepest=0.05), ValueError,
         "deepest must be a negative rise"),
+    "rs highest nan": (_rs("tzafestas-human", 0.533, 5, sign=1, highest=NAN), ValueError,
+                       "highest must be a positive finite number, got nan"),
     "rs region": (_rs("tzafestas-small", 0.362, 5, sign=0, region=((-0.01, -0.05), (0.05, 0.07))), ValueError,
                   "region must be ((down lo, down hi), (up lo, up hi)), finite, each lo <= hi"),
     # mixed_staircase_gait(model, rises, tread)

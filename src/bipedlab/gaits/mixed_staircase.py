@@ -1178,7 +1178,8 @@ def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=Non
     return lo, hi
 
 
-def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region, lowest):
+def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region, lowest,
+                           highest=None):
     """:func:`random_staircase`'s arguments checked, each bad one named with its value (the tread as a
     float, ``n`` as an int and the seeded generator)."""
     from .. import models
@@ -1201,6 +1202,8 @@ def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepe
         raise ValueError(f"deepest must be a negative rise (m, the deepest descent drawn), got {deepest!r}")
     if lowest is not None:
         check.positive("lowest", lowest)
+    if highest is not None:
+        check.positive("highest", highest)
     if region is not None:
         try:
             box = np.asarray(region, dtype=float)
@@ -1238,7 +1241,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     random walk of both signs instead of :data:`BOTH_SIGNS_CLIMB_HIGHEST`'s (D116 (humanmix)).
     """
     tread, n, rng = _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region,
-                                           lowest)  # fmt: skip
+                                           lowest, highest)  # fmt: skip
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     if sign == 0 and flight is None:
         low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm)) if lowest is None else lowest
