@@ -92,14 +92,23 @@ def test_the_transitions_refused_before_d73_walk(rises):
 
 
 @pytest.mark.slow
-def test_the_late_transition_is_what_walks_0_11_onto_minus_0_04():
+def test_the_late_transition_is_what_plans_0_11_onto_minus_0_04_without_a_retry():
+    """With LATE_TRANSITS the plain search plans (0.11, 0.11, -0.04, -0.04) and no retry simulates a step;
+    without it the plain search is refused there and the transit retry plans it (334 new steps, measured on
+    main at ceea2b2 and after D114-D117; this test asserted a refusal without the late rows until then,
+    written before the transit retry could reach the step)."""
+    from bipedlab.gaits import _mixed_budget as MB
+
     rises = (0.11, 0.11, -0.04, -0.04)
     MS._mixed_plan.cache_clear()
     saved = MS.LATE_TRANSITS
     try:
+        MS.mixed_staircase_gait(SMALL, rises, TREAD)
+        assert MB.LAST[0].spent == 0 and set(MB.LAST[0].by) == {"plain"}
+        MS._mixed_plan.cache_clear()
         MS.LATE_TRANSITS = ()
-        with pytest.raises(ValueError, match=r"step 2 \(onto a rise of -0.04 m from one of 0.11 m\)"):
-            MS.mixed_staircase_gait(SMALL, rises, TREAD)
+        MS.mixed_staircase_gait(SMALL, rises, TREAD)
+        assert MB.LAST[0].spent > 0 and MB.LAST[0].by.get("transit", 0) > 0
     finally:
         MS.LATE_TRANSITS = saved
         MS._mixed_plan.cache_clear()
