@@ -84,3 +84,19 @@ def seeds(text: str) -> list[int]:
         a, _, b = part.partition("-")
         out += list(range(int(a), int(b or a) + 1))
     return out
+
+
+def planned_prefixes(model, climbs, prefixes, tread):
+    """Each ``(prefix, plan)`` for the climbs ``c`` (comma-separated, m) and the prefixes ("|"-separated
+    rise lists, ``c`` standing for the climb) that the mixed planner plans at ``tread`` (m): the stairs
+    walked before a transition the transit benchmarks search (a prefix the planner refuses is skipped)."""
+    from bipedlab.gaits import mixed_staircase as MS
+
+    for c in (float(v) for v in climbs.split(",")):
+        for pattern in prefixes.split("|"):
+            pre = tuple(c if v == "c" else float(v) for v in pattern.split(","))
+            try:
+                plan = MS._mixed_plan(model, pre, tread)
+            except ValueError:  # the prefix itself is refused
+                continue
+            yield pre, plan

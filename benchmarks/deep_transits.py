@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from _common import greedy_cover
+from _common import greedy_cover, planned_prefixes
 from bipedlab import models
 from bipedlab.control.computed_torque import ComputedTorque
 from bipedlab.gaits import _mixed_cross as MX
@@ -59,25 +59,19 @@ def main():
     w = 0.1 * m.total_mass * m.gravity
 
     pairs = []
-    for c in (float(v) for v in a.climbs.split(",")):
-        for pattern in a.prefixes.split("|"):
-            pre = tuple(c if v == "c" else float(v) for v in pattern.split(","))
-            try:
-                plan = MS._mixed_plan(m, pre, TREAD)
-            except ValueError:  # the prefix itself is refused
-                continue
-            ct = ComputedTorque(m, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
-            start = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
-            for d in (float(v) for v in a.descents.split(",")):
-                rises = (*pre, d, d, d)
-                terrain = Staircase(rises=rises, tread=TREAD, start=0.2)
-                r = simulate(m, ct, initial=start, terrain=terrain, steps=len(pre), mu=SD.MU,
-                             contact="record")
-                imp = r.impacts[-1]
-                th, dth = m.relabel(imp.theta, imp.dtheta_plus)
-                st = InitialState(np.asarray(th), np.asarray(dth), len(pre) % 2, tuple(imp.foot))
-                designs = [SD.stair_design(m.name, x, TREAD, bands=False) for x in rises]
-                pairs.append((rises, len(pre), terrain, st, designs, plan.outputs))
+    for pre, plan in planned_prefixes(m, a.climbs, a.prefixes, TREAD):
+        ct = ComputedTorque(m, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
+        start = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
+        for d in (float(v) for v in a.descents.split(",")):
+            rises = (*pre, d, d, d)
+            terrain = Staircase(rises=rises, tread=TREAD, start=0.2)
+            r = simulate(m, ct, initial=start, terrain=terrain, steps=len(pre), mu=SD.MU,
+                         contact="record")
+            imp = r.impacts[-1]
+            th, dth = m.relabel(imp.theta, imp.dtheta_plus)
+            st = InitialState(np.asarray(th), np.asarray(dth), len(pre) % 2, tuple(imp.foot))
+            designs = [SD.stair_design(m.name, x, TREAD, bands=False) for x in rises]
+            pairs.append((rises, len(pre), terrain, st, designs, plan.outputs))
 
     def run(table, state, p):
         rises, j, terrain, _, _, outputs = p

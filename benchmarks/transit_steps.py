@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-from _common import greedy_cover
+from _common import greedy_cover, planned_prefixes
 from bipedlab import models
 from bipedlab.control.computed_torque import ComputedTorque, torso_vertical_outputs
 from bipedlab.gaits import mixed_staircase as MS
@@ -71,22 +71,16 @@ def main():
         return r, float(min(np.min(MU * fn[ok] - np.abs(ft[ok])), np.min(fn[ok]))) / w
 
     pairs = []
-    for c in (float(v) for v in a.climbs.split(",")):
-        for pattern in a.prefixes.split("|"):
-            pre = tuple(c if v == "c" else float(v) for v in pattern.split(","))
-            try:
-                plan = MS._mixed_plan(m, pre, TREAD)
-            except ValueError:  # the prefix itself is refused
-                continue
-            for d in (float(v) for v in a.descents.split(",")):
-                terrain = Staircase(rises=(*pre, d, d, d), tread=TREAD, start=0.2)
-                ct = ComputedTorque(m, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
-                start = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
-                r = simulate(m, ct, initial=start, terrain=terrain, steps=len(pre), mu=MU, contact="record")
-                imp = r.impacts[-1]
-                th, dth = m.relabel(imp.theta, imp.dtheta_plus)
-                st = InitialState(np.asarray(th), np.asarray(dth), len(pre) % 2, tuple(imp.foot))
-                pairs.append((pre, d, terrain, st))
+    for pre, plan in planned_prefixes(m, a.climbs, a.prefixes, TREAD):
+        for d in (float(v) for v in a.descents.split(",")):
+            terrain = Staircase(rises=(*pre, d, d, d), tread=TREAD, start=0.2)
+            ct = ComputedTorque(m, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
+            start = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
+            r = simulate(m, ct, initial=start, terrain=terrain, steps=len(pre), mu=MU, contact="record")
+            imp = r.impacts[-1]
+            th, dth = m.relabel(imp.theta, imp.dtheta_plus)
+            st = InitialState(np.asarray(th), np.asarray(dth), len(pre) % 2, tuple(imp.foot))
+            pairs.append((pre, d, terrain, st))
 
     def covers(x, pair):
         pre, d, terrain, st = pair
