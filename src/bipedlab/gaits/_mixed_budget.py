@@ -256,25 +256,14 @@ def walk_key(model, rises, tread, first, tables):
 
 def _nbytes(x):
     """The bytes of a result's array fields (0 for anything else), formed or not; the result made read-only
-    (:func:`frozen`) as it is counted."""
+    as it is counted (``sim.simulate.freeze_result``: a kept simulation is handed to every search that repeats
+    it, and none may change it; the fields a one-step run defers are made read-only as they are formed, not
+    formed here, D117 (refusespeed2))."""
     if not hasattr(x, "impacts"):
         return 0
     from ..sim.simulate import freeze_result
 
     return freeze_result(x)
-
-
-def frozen(result):
-    """``result`` (a :class:`~bipedlab.sim.result.Result`, or None) with its arrays and its impacts' arrays
-    read-only: a kept simulation is handed to every search that repeats it, and none may change it. D117
-    (refusespeed2): the fields a one-step run defers are made read-only as they are formed, not formed here
-    (``sim.simulate.freeze_result``; reading them all cost ~0.2 ms a run)."""
-    if result is None:
-        return None
-    from ..sim.simulate import freeze_result
-
-    freeze_result(result)
-    return result
 
 
 def recall(key, n=1, step=None):
@@ -288,7 +277,7 @@ def recall(key, n=1, step=None):
 
 def keep(key, outcome):
     """Keep ``outcome`` (a tuple: a simulation's result, margin, exception, ...) of the simulation ``key`` for
-    the plan under way, each :class:`~bipedlab.sim.result.Result` in it read-only (:func:`frozen`)."""
+    the plan under way, each :class:`~bipedlab.sim.result.Result` in it read-only (:func:`_nbytes`)."""
     b = _CURRENT.get()
     if b is not None and MEMO:
         b.keep(key, outcome)  # each Result in it frozen there, as it is counted (_nbytes)
