@@ -76,23 +76,40 @@ def stance(value) -> int:
 def count(field: str, value, minimum: int = 1) -> int:
     """Return ``value`` as an int if it is a whole number (int or numpy integer, not bool) >= ``minimum``;
     a TypeError naming ``field`` for another type (2.5 or "3" is not silently truncated or parsed), a
-    ValueError below ``minimum``."""
+    ValueError below ``minimum``. A float is refused even where it is whole (50.0), as numpy refuses it
+    for a size and ``range`` for a count: the message says so and names ``int(...)``."""
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{field} must be an integer, got {value!r}")
+        whole = (isinstance(value, float | np.floating) and math.isfinite(value) and float(value).is_integer())
+        hint = (f" (a float, even a whole one, is not a count, as for numpy's sizes: pass int({field}) = "
+                f"{int(value)})") if whole else ""  # fmt: skip
+        raise TypeError(f"{field} must be an integer, got {value!r}{hint}")
     if value < minimum:
         what = "a positive integer" if minimum == 1 else f"an integer >= {minimum}"
         raise ValueError(f"{field} must be {what}, got {value!r}")
     return int(value)
 
 
-def seed(field: str, value) -> int:
-    """Return a random generator's seed: a whole number >= 0 (numpy's ``default_rng``), else raise
-    naming ``field`` (TypeError for another type, ValueError below 0)."""
+def rng(field: str, value) -> np.random.Generator:
+    """Return the random generator ``value`` stands for, as numpy's ``default_rng`` reads a seed (numpy's
+    SPEC 7 convention): a whole number >= 0 (the same draws on every run), a ``numpy.random.SeedSequence``
+    or ``BitGenerator`` (a generator seeded from it), a ``numpy.random.Generator`` (itself: its stream
+    is drawn from, so two calls given one generator draw two different sequences, as numpy's functions
+    do), or None (fresh entropy from the operating system: different draws each run). Anything else is a
+    TypeError naming ``field`` (a float, even whole, a string, a bool; numpy's ``default_rng`` refuses
+    them too, in words naming neither the field nor the value), a negative number a ValueError."""
+    accepted = ("a non-negative integer, a numpy SeedSequence or Generator, or None (fresh entropy), as "
+                "numpy.random.default_rng takes a seed;")
+    if value is None:
+        return np.random.default_rng()
+    if isinstance(value, np.random.Generator):
+        return value
+    if isinstance(value, np.random.SeedSequence | np.random.BitGenerator):
+        return np.random.default_rng(value)
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{field} must be a non-negative integer (a random generator's seed), got {value!r}")
+        raise TypeError(f"{field} must be {accepted} got {value!r}")
     if value < 0:
-        raise ValueError(f"{field} must be a non-negative integer (a random generator's seed), got {value!r}")
-    return int(value)
+        raise ValueError(f"{field} must be {accepted} got {value!r}")
+    return np.random.default_rng(int(value))
 
 
 def model(field: str, value):

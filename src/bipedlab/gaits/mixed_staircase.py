@@ -1181,7 +1181,10 @@ def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=Non
 def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region, lowest,
                            highest=None):
     """:func:`random_staircase`'s arguments checked, each bad one named with its value (the tread as a
-    float, ``n`` as an int and the seeded generator)."""
+    float, ``n`` as an int and the generator). ``seed`` as numpy's ``default_rng`` takes one
+    (:func:`bipedlab._validation.rng`, D124): a whole number >= 0, a SeedSequence, a Generator (drawn
+    from, so the caller's stream moves on) or None (fresh entropy: the rises returned are then the only
+    record of the staircase). ``n`` is a count: 50.0 is refused, as numpy refuses a float size."""
     from .. import models
 
     if not isinstance(model_name, str):
@@ -1212,7 +1215,7 @@ def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepe
         if box is None or box.shape != (2, 2) or not np.isfinite(box).all() or (box[:, 0] > box[:, 1]).any():
             raise ValueError(f"region must be ((down lo, down hi), (up lo, up hi)), finite, each lo <= hi, "
                              f"got {region!r}")  # fmt: skip
-    return tread, n, np.random.default_rng(check.seed("seed", seed))
+    return tread, n, check.rng("seed", seed)
 
 
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
