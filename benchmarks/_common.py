@@ -100,3 +100,51 @@ def planned_prefixes(model, climbs, prefixes, tread):
             except ValueError:  # the prefix itself is refused
                 continue
             yield pre, plan
+
+
+def search_reach(budget) -> list[dict]:
+    """Each search a mixed staircase's plan ran, in the order run, from its
+    :class:`~bipedlab.gaits._mixed_budget.Budget` (``_mixed_budget.LAST[0]`` after the plan): its name, the
+    simulated steps its name counts (``Budget.by``: new ones; ``Budget.repeats``: recalled from the memo)
+    and how many searches of the plan share that name (the steps are counted by name, not by search), its
+    reach (the furthest step it simulated, the step index; -1: none) and the step its refusal names (None:
+    it planned, or it stopped for the budget). Then the searches skipped as repeats of one before (reach
+    and steps None). A plan's refusal names the plain search's step only: how far the retries got is here
+    (D109 read a refusal's step as the retries' reach; D124)."""
+    import re
+
+    names = [e["search"] for e in budget.searches]
+    out = []
+    for e in budget.searches:
+        words = None if e["refusal"] is None else str(e["refusal"])
+        m = None if words is None else re.search(r"step (\d+)", words)
+        out.append(dict(search=e["search"], steps=budget.by.get(e["search"], 0),
+                        recalled=budget.repeats.get(e["search"], 0), sharing=names.count(e["search"]),
+                        reach=e["reach"], refused_at=None if m is None else int(m.group(1))))  # fmt: skip
+    out += [dict(search=s, steps=None, recalled=None, sharing=None, reach=None, refused_at=None, skipped=True)
+            for s in budget.skipped]  # fmt: skip
+    return out
+
+
+def print_reach(budget, indent="    ", file=None) -> None:
+    """Print :func:`search_reach`, a line per search: "plain: 1203 steps (88 recalled), furthest step 41,
+    refused at step 42" (a name that k searches share: its steps "in all k"); the last search, refused by
+    nothing, "planned", or "stopped: the budget spent" where the retries passed their limit."""
+    rows = search_reach(budget)
+    run = [r for r in rows if not r.get("skipped")]
+    for r in rows:
+        if r.get("skipped"):
+            print(f"{indent}{r['search']}: skipped (it would repeat a search before it)", file=file)
+            continue
+        if r["refused_at"] is not None:
+            end = f"refused at step {r['refused_at']}"
+        elif r is not run[-1]:
+            end = "no refusal recorded"
+        elif budget.limit is not None and budget.spent > budget.limit:
+            end = "stopped: the budget spent"
+        else:
+            end = "planned"
+        shared = f" in all {r['sharing']} {r['search']} searches" if r["sharing"] > 1 else ""
+        recalled = f" ({r['recalled']} recalled)" if r["recalled"] else ""
+        print(f"{indent}{r['search']}: {r['steps']} steps{shared}{recalled}, furthest step {r['reach']}, "
+              f"{end}", file=file)  # fmt: skip

@@ -10,8 +10,10 @@ need each retry (junction, transit, deep, paced, stopped; found in the tests of 
 staircase: accepted or refused (and the step named), the simulated steps of each search (the plain one
 and each retry's, ``bipedlab.gaits._mixed_budget``), the CPU seconds, and the per-step CPU of the search
 that planned (median, p90; ``mixed_staircase.PLAN_STEP_CPU``: each step's cost until first reached,
-backtracking included). ``--budget none`` plans with no retries' budget (the planner before D89);
-``--budget N`` with N simulated steps; default: the planner's own (``_mixed_budget.limit_for``).
+backtracking included), and under it a line per search run: its steps, its furthest step and the step
+its refusal names (``_common.print_reach``, D124: a refusal's words name the plain search's step only).
+``--budget none`` plans with no retries' budget (the planner before D89); ``--budget N`` with N simulated
+steps; default: the planner's own (``_mixed_budget.limit_for``).
 """
 
 import argparse
@@ -21,6 +23,7 @@ import time
 
 import numpy as np
 
+from _common import print_reach, search_reach
 from bipedlab import models
 from bipedlab.gaits import _mixed_budget as MB
 from bipedlab.gaits import _mixed_climbs as MC
@@ -105,7 +108,7 @@ def plan(model, rises, budget):
                 cpu_s=round(cpu, 2), wall_s=round(wall, 2),
                 step_ms_median=round(float(np.median(steps)), 1) if steps.size else None,
                 step_ms_p90=round(float(np.percentile(steps, 90)), 1) if steps.size else None,
-                refusal=words)  # fmt: skip
+                refusal=words, searches=search_reach(b))  # fmt: skip
 
 
 def main(argv=None):
@@ -141,6 +144,7 @@ def main(argv=None):
         print(f"{name:20s} {row['n']:3d} {row['outcome']:26s} {row['cpu_s']:7.2f} {step:>13s}  {sims} "
               f"(retries {row['retry_sims']}; repeats {sum(row['repeats'].values())}: "
               f"{' '.join(f'{k}={v}' for k, v in row['repeats'].items())})", flush=True)  # fmt: skip
+        print_reach(MB.LAST[0])
         if a.out:
             with open(a.out, "a") as f:
                 f.write(json.dumps({**row, "rises": list(rises)}) + "\n")

@@ -31,7 +31,7 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
-from _common import seeds  # noqa: E402
+from _common import print_reach, seeds  # noqa: E402
 from bipedlab import models  # noqa: E402
 from bipedlab.gaits import _mixed_budget as MB  # noqa: E402
 from bipedlab.gaits import _mixed_climbs as MC  # noqa: E402
@@ -87,6 +87,9 @@ def main():
     ap.add_argument("--seeds", default="0-9")
     ap.add_argument("--steps", type=int, default=50)
     ap.add_argument("--out", default=None)
+    ap.add_argument("--reach", action="store_true",
+                    help="under each seed, a line per search: its steps, its furthest step, the step "
+                         "its refusal names (D124)")
     ap.add_argument("--retry-budget", type=int, default=None,
                     help="the retries' budget (simulated steps) instead of the planner's own: for learning "
                          "what a refusal needs, never a measured region's")
@@ -131,6 +134,8 @@ def main():
               f" cpu {row['cpu_s']} s new {row['new_retry']}/{row['limit']} recalled {row['recalled']}"
               f" sims {row['sims']}"
               f" {row.get('margins', '')} {row['refusal'][:160]}", flush=True)
+        if a.reach:  # how far each search got (a refusal's words name the plain search's step only)
+            print_reach(MB.LAST[0])
         if a.out:
             with open(a.out, "a") as f:
                 f.write(json.dumps({**row, "rises": list(rises)}) + "\n")

@@ -120,7 +120,8 @@ CASES = {
     "pw model name": (lambda: plan_walk("tzafestas-small", rises=0.05, steps=2), TypeError,
                       "model must be a BipedModel"),
     "pw rabbit": (lambda: plan_walk(models.get("rabbit"), rises=0.05, steps=2), ValueError,
-                  "is for the 5-link bipeds tzafestas-small, tzafestas-human, not 'rabbit'"),
+                  "is for the 5-link bipeds tzafestas-small and tzafestas-human (and model files walking as "
+                  "them), whose settings and strides it is measured with, not 'rabbit'. What walks 'rabbit'"),
     # plan_slope_walk(model, slope, *, steps)
     "psw nan": (lambda: plan_slope_walk(SMALL, NAN, steps=2), ValueError,
         "slope must be a finite number, got nan"),

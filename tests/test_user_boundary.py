@@ -42,8 +42,8 @@ def test_seed_none_draws_fresh_rises_inside_the_same_range():
     assert all(lo <= r <= hi for r in a + b), (lo, hi, min(a + b), max(a + b))
 
 
-@pytest.mark.parametrize("bad, kind", [("a", TypeError), (1.5, TypeError), (3.0, TypeError), (True, TypeError),
-                                       ([1, 2], TypeError), (-1, ValueError)])  # fmt: skip
+@pytest.mark.parametrize("bad, kind", [("a", TypeError), (1.5, TypeError), (3.0, TypeError),
+                                       (True, TypeError), ([1, 2], TypeError), (-1, ValueError)])
 def test_a_bad_seed_is_named_with_what_is_accepted(bad, kind):
     with pytest.raises(kind) as err:
         random_staircase(SMALL, 0.362, 5, seed=bad)
@@ -55,8 +55,8 @@ def test_a_bad_seed_is_named_with_what_is_accepted(bad, kind):
 def test_a_whole_float_count_is_refused_saying_int():
     """``n=50.0`` is refused, as numpy refuses a float size (``rng.uniform(0, 1, 50.0)``), with the int to
     pass; 2.5 is refused without that hint (no whole number to name)."""
-    with pytest.raises(TypeError, match=r"n must be an integer, got 50\.0 \(a float, even a whole one, is not "
-                                        r"a count, as for numpy's sizes: pass int\(n\) = 50\)"):
+    words = r"n must be an integer, got 50\.0 \(a float, even a whole one, is not a count, as for numpy's "
+    with pytest.raises(TypeError, match=words + r"sizes: pass int\(n\) = 50\)"):
         random_staircase(SMALL, 0.362, 50.0)
     with pytest.raises(TypeError) as err:
         random_staircase(SMALL, 0.362, np.float64(2.5))
@@ -64,3 +64,111 @@ def test_a_whole_float_count_is_refused_saying_int():
     with pytest.raises(TypeError, match="numpy's sizes"):
         rng = np.random.default_rng(0)
         random_staircase(SMALL, 0.362, 5, flight=np.float64(3.0), sign=0, seed=rng)
+
+
+# -- the step planner and the planned walks on a biped they are not for (D124) ----------------------------
+
+WALKER = "examples/models/my-walker.json"  # a three-link walker of one's own (no base: walks as nothing)
+HEAVY = "examples/models/heavy-torso-small.toml"  # tzafestas-small with a 5 % heavier torso
+# (that the step planner plans a model file walking as tzafestas-small for its own dynamics, and the plan
+# walks: tests/test_slopes.py's test_a_model_file_walks_its_bases_ramp_settings_planned_for_itself)
+
+
+NO_KNEES = [("yang-kneeless", "What walks 'yang-kneeless': gait yang (flat)"),
+            ("compass-gait", "gait passive-cycle (slope) under controller passive"),
+            (WALKER, "'my-walker' walks as no catalogue biped: simulate it with a controller of your own")]
+
+
+@pytest.mark.parametrize("name, walks", NO_KNEES)
+def test_the_step_planner_refuses_a_biped_without_knees_naming_what_walks_it(name, walks, restore_registries):
+    from bipedlab import models
+    from bipedlab.planning import StepPlanner
+
+    model = models.load(name) if name.endswith(".json") else models.get(name)
+    with pytest.raises(ValueError) as err:
+        StepPlanner(model)
+    words = str(err.value)
+    assert words.startswith("the step planner is for 5-link bipeds with knees and a torso"), words
+    assert f"{model.name!r} has 3 links" in words and walks in words, words
+
+
+def _my_rabbit():
+    from bipedlab import models
+
+    return models.from_mapping({"name": "my-rabbit", "base": "rabbit", "torso": {"mass": 21.0}})
+
+
+@pytest.mark.parametrize("call", ["plan_walk", "plan_slope_walk", "plan_terrain_walk"])
+def test_the_planned_walks_refuse_a_rabbit_of_ones_own_naming_its_base_and_its_gait(call, restore_registries):
+    """A model of one's own walking as rabbit: refused before any work (the planned walks' settings and
+    strides are the Tzafestas bipeds'), naming the model, its base, rabbit's own gait, and the step
+    planner's periodic step (which designs rabbit's steps: the slow test below)."""
+    from bipedlab.planning import plan_terrain_walk, plan_walk
+    from bipedlab.planning.walk import plan_slope_walk
+    from bipedlab.terrain import Slope
+
+    model = _my_rabbit()
+    f = {"plan_walk": lambda: plan_walk(model, rises=0.05, steps=2),
+         "plan_slope_walk": lambda: plan_slope_walk(model, 0.02, steps=2),
+         "plan_terrain_walk": lambda: plan_terrain_walk(model, Slope(0.0), steps=2)}[call]  # fmt: skip
+    with pytest.raises(ValueError) as err:
+        f()
+    words = str(err.value)
+    for part in ("is for the 5-link bipeds tzafestas-small and tzafestas-human (and model files walking as "
+                 "them)",
+                 "not 'my-rabbit' (walking as 'rabbit')",
+                 "What walks 'my-rabbit', walking as rabbit: gait chevallereau-path (flat) under controller "
+                 "time-scaling (bipedlab walk --model FILE; Scenario(model='my-rabbit'))",
+                 "StepPlanner(model).design(rise, stride)"):  # fmt: skip
+        assert part in words, words
+
+
+@pytest.mark.parametrize("name", ["rabbit", HEAVY])
+def test_a_biped_without_stair_rows_is_refused_the_mixed_planner_saying_how_to_make_them(name,
+                                                                                          restore_registries):
+    """Rabbit and a model file with no stair designs: the mixed staircase and the random staircase are
+    refused as having no rows at any tread, naming how a biped of one's own gets them (before: "rise
+    0.05 m is beyond rabbit", as if another rise would do)."""
+    from bipedlab import models
+    from bipedlab.gaits.mixed_staircase import mixed_staircase_gait
+
+    model = models.load(name) if name.endswith(".toml") else models.get(name)
+    for f, field in ((lambda: mixed_staircase_gait(model, (0.05, -0.02), 0.362), "model"),
+                     (lambda: random_staircase(model.name, 0.362, 4), "model_name")):  # fmt: skip
+        with pytest.raises(ValueError) as err:
+            f()
+        words = str(err.value)
+        assert words.startswith(f"{field} {model.name!r}: a "), words
+        none = f"none is tabulated for {model.name!r} at any tread (tabulated: tzafestas-human, tzafestas-"
+        assert none + "small)" in words and "design_stairs and register_stair_designs" in words, words
+
+
+@pytest.mark.slow
+def test_the_step_planner_designs_a_rabbit_step_that_walks():
+    """Rabbit (Chevallereau et al. 2004), a 5-link biped of the planner's structure: its level step of
+    0.40 m is designed (torso vertical) and, tracked by computed torque on the exact model from the
+    design's own post-impact state, walks 10 steps, each impact admissible, each foothold 0.40 m on
+    (D124; ~10 s). At 0.30 m no step is admissible (the planner says so)."""
+    from bipedlab import models
+    from bipedlab.control.computed_torque import ComputedTorque, torso_vertical_outputs
+    from bipedlab.gaits.reference import StepReference
+    from bipedlab.planning import PlanRefused, StepPlanner
+    from bipedlab.sim import simulate
+    from bipedlab.sim.simulate import InitialState
+    from bipedlab.terrain import Slope
+
+    rabbit = models.get("rabbit")
+    planner = StepPlanner(rabbit)
+    d = planner.design(0.0, 0.4, torso=0.0)
+    assert d.feasible, (d.binding, d.score)
+    ct = ComputedTorque(rabbit, StepReference((d.table,) * 10), bandwidth=150.0,
+                        outputs=torso_vertical_outputs(rabbit))  # fmt: skip
+    start = InitialState(d.theta_plus, d.dtheta_plus, 0, (0.0, 0.0))
+    r = simulate(rabbit, ct, initial=start, terrain=Slope(0.0), steps=10, mu=0.66, contact="record")
+    assert r.status.name == "COMPLETED_STEPS" and r.n_steps == 10, r.message
+    assert len(r.impacts) == 10 and all(i.admissible for i in r.impacts)
+    assert all(e.kind.name == "TOUCHDOWN" for e in r.events), r.events
+    feet = np.unique(np.round(r.foot[:, 0], 3))
+    np.testing.assert_allclose(np.diff(feet), 0.4, atol=2e-3)
+    with pytest.raises(PlanRefused, match="no admissible step for rise 0.000 m at tread 0.300 m on rabbit"):
+        planner.design(0.0, 0.3, torso=0.0)

@@ -79,7 +79,7 @@ def count(field: str, value, minimum: int = 1) -> int:
     ValueError below ``minimum``. A float is refused even where it is whole (50.0), as numpy refuses it
     for a size and ``range`` for a count: the message says so and names ``int(...)``."""
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        whole = (isinstance(value, float | np.floating) and math.isfinite(value) and float(value).is_integer())
+        whole = isinstance(value, float | np.floating) and math.isfinite(value) and float(value).is_integer()
         hint = (f" (a float, even a whole one, is not a count, as for numpy's sizes: pass int({field}) = "
                 f"{int(value)})") if whole else ""  # fmt: skip
         raise TypeError(f"{field} must be an integer, got {value!r}{hint}")
@@ -110,6 +110,48 @@ def rng(field: str, value) -> np.random.Generator:
     if value < 0:
         raise ValueError(f"{field} must be {accepted} got {value!r}")
     return np.random.default_rng(int(value))
+
+
+def walks_instead(model) -> str:
+    """What walks ``model`` (a :class:`~bipedlab.models.description.BipedModel` or a name), for a refusal
+    to say what to use instead: the gaits (and their terrains) and the default controller that the
+    scenario registry holds for the catalogue biped it walks as (:func:`bipedlab.models.base_of`), or,
+    for a biped that walks as none, a controller of one's own."""
+    from . import scenario
+    from .models import base_of
+
+    name = getattr(model, "name", model)
+    base = base_of(name)
+    c = scenario.combinations().get(base)
+    if not c or not c["gaits"]:
+        return (f"{name!r} walks as no catalogue biped: simulate it with a controller of your own "
+                "(docs/guide/your-own-controller.md)")  # fmt: skip
+    gaits = ", ".join(f"{g} ({'/'.join(t)})" for g, t in c["gaits"].items())
+    walks_as = "" if base == name else f", walking as {base}"
+    noun = "gait" if len(c["gaits"]) == 1 else "gaits"
+    return (f"What walks {name!r}{walks_as}: {noun} {gaits} under controller {c['controller']} "
+            f"(bipedlab walk --model {name if base == name else 'FILE'}; "
+            f"Scenario(model={name!r}))")  # fmt: skip
+
+
+def stair_rows(field: str, model_name: str, what: str) -> None:
+    """Refuse ``model_name`` where no stair design is tabulated for it at any tread (the stair tables,
+    :data:`bipedlab.gaits.stair_designs.STAIR_TABLE`, hold the two Tzafestas bipeds' and the rows a model
+    of one's own was given with ``register_stair_designs``): a ValueError naming ``field``, the biped, what
+    needs the rows (``what``), how to make them and what walks the biped instead. Not "the rise is
+    beyond" the biped, as the per-rise refusal would say of a biped that has no rise at all."""
+    from .gaits.stair_designs import STAIR_TABLE
+
+    base = model_name.split("~")[0]
+    held = sorted({k[0] for k in STAIR_TABLE})
+    if base in held:
+        return
+    raise ValueError(
+        f"{field} {model_name!r}: {what} is made from stair designs, and none is tabulated for {base!r} at "
+        f"any tread (tabulated: {', '.join(held)}); a 5-link biped of one's own gets its rows from "
+        f"bipedlab.gaits.design_stairs and register_stair_designs (docs/guide/adding-a-model.md, "
+        f"\"Stairs for your own biped\"). {walks_instead(base)}"
+    )
 
 
 def model(field: str, value):

@@ -77,6 +77,7 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides)
         (naming the step).
     """
     check.model("model", model)
+    check.stair_rows("model", model.name, "a mixed staircase")  # D124: no rows at all, not "beyond" each rise
     if isinstance(rises, str | bytes) or not hasattr(rises, "__iter__"):
         raise TypeError(f"rises must be a sequence of rises (m, one per stair), got {rises!r}")
     rises = tuple(check.finite(f"stair_height[{k}]", r) for k, r in enumerate(rises))
@@ -1193,6 +1194,7 @@ def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepe
     if base not in models.names() and base not in models.registered():
         raise ValueError(f"model_name {model_name!r} is not a catalogue model ({', '.join(models.names())}) "
                          "nor a registered one")  # fmt: skip
+    check.stair_rows("model_name", model_name, "a random staircase")
     tread = check.positive("tread", tread)
     n = check.count("n", n)
     if isinstance(sign, bool) or sign not in (-1, 0, 1):

@@ -186,6 +186,15 @@ class Design:
 class StepPlanner:
     """Plans the steps of a 5-link biped (``tzafestas-small``, ``tzafestas-human``).
 
+    Any 5-link biped of that structure (point feet, knees, a torso) is taken: a model file's own
+    dynamics, or ``rabbit`` (Chevallereau et al. 2004), whose steps the search seeds from the
+    Tzafestas gait family scaled by the leg (measured in docs/decisions.md D124: rabbit's level step of
+    0.40 m found, torso vertical, margin 0.008, and walked 10 steps from its fixed point, every impact
+    admissible; 0.30 m and its default stride 0.457 m refused, the latter after ~110 s of search). The
+    planned walks (:func:`~bipedlab.planning.plan_walk` and the ramp and terrain walks) are for the
+    two Tzafestas bipeds and the models walking as them only: their settings are measured for those.
+    A biped of another number of links is refused here, naming what walks it instead.
+
     Parameters
     ----------
     model : BipedModel
@@ -203,9 +212,12 @@ class StepPlanner:
         from ..control.computed_torque import torso_vertical_outputs
 
         check.model("model", model)
-        if model.n_links != 5:
+        if model.n_links != 5:  # its outputs (stance knee, torso, swing hip and knee) need knees and a torso
             raise ValueError(
-                f"the step planner is for 5-link bipeds; {model.name!r} has {model.n_links} links"
+                f"the step planner is for 5-link bipeds with knees and a torso (point feet, a shank and a "
+                f"thigh a leg, as Tzafestas et al. 1996's: its outputs, eq. (59), are the stance knee, the "
+                f"torso and the swing hip and knee); {model.name!r} has {model.n_links} links. "
+                f"{check.walks_instead(model)}"
             )
         self.model = model
         self.mu = None if mu is None else check.positive("mu", mu)

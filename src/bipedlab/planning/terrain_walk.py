@@ -32,7 +32,7 @@ import numpy as np
 from .. import _validation as check
 from ..gaits.reference import StepReference
 from .planner import Foothold, Margins, PlanRefused, planner_for
-from .walk import SLOPE_WALK, WalkPlan, slope_design
+from .walk import WalkPlan, _planned_model, slope_design
 
 __all__ = ["TerrainWalkPlan", "plan_terrain_walk", "local_step", "bumps", "random_profile"]
 
@@ -271,13 +271,10 @@ def plan_terrain_walk(model, terrain, *, steps=20, mu=0.66, margins=None, start_
         NaN or inf where the walk reads it (the start first).
     """
     from ..control.computed_torque import torso_vertical_outputs
-    from ..models import base_of
     from . import ramps
 
     check.model("model", model)
-    base = base_of(model.name)  # a model of one's own walks its base's settings (planned for itself)
-    if base not in SLOPE_WALK:
-        raise ValueError(f"the planned walk is for the 5-link bipeds {', '.join(SLOPE_WALK)}, not {base!r}")
+    base = _planned_model(model, "the planned walk")  # a model of one's own walks its base's settings
     steps = check.count("steps", steps)
     if not hasattr(terrain, "height") or not hasattr(terrain, "gradient"):
         raise ValueError(f"terrain must be a bipedlab terrain (height and gradient), got {terrain!r}")

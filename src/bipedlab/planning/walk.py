@@ -267,7 +267,12 @@ def _planned_model(model, what):
 
     base = base_of(model.name)
     if base not in SLOPE_WALK:
-        raise ValueError(f"{what} is for the 5-link bipeds {', '.join(SLOPE_WALK)}, not {base!r}")
+        who = repr(base) if base == model.name else f"{model.name!r} (walking as {base!r})"
+        step = ("; a 5-link biped's periodic step on uniform ground: StepPlanner(model).design(rise, "
+                "stride)" if model.n_links == 5 else "")  # fmt: skip
+        raise ValueError(f"{what} is for the 5-link bipeds {' and '.join(SLOPE_WALK)} (and model files "
+                         f"walking as them), whose settings and strides it is measured with, not {who}. "
+                         f"{check.walks_instead(model)}{step}")  # fmt: skip
     return base
 
 
