@@ -126,10 +126,11 @@ def search_reach(budget) -> list[dict]:
     return out
 
 
-def print_reach(budget, indent="    ", file=None) -> None:
+def print_reach(budget, n=None, indent="    ", file=None) -> None:
     """Print :func:`search_reach`, a line per search: "plain: 1203 steps (88 recalled), furthest step 41,
-    refused at step 42" (a name that k searches share: its steps "in all k"); the last search, refused by
-    nothing, "planned", or "stopped: the budget spent" where the retries passed their limit."""
+    refused at step 42" (a name that k searches share: its steps "in all k"; a reach of ``n``, the
+    staircase's stairs where given: "the whole staircase"); the last search, refused by nothing,
+    "planned", or "stopped: the budget spent" where the retries passed their limit."""
     rows = search_reach(budget)
     run = [r for r in rows if not r.get("skipped")]
     for r in rows:
@@ -146,5 +147,6 @@ def print_reach(budget, indent="    ", file=None) -> None:
             end = "planned"
         shared = f" in all {r['sharing']} {r['search']} searches" if r["sharing"] > 1 else ""
         recalled = f" ({r['recalled']} recalled)" if r["recalled"] else ""
-        print(f"{indent}{r['search']}: {r['steps']} steps{shared}{recalled}, furthest step {r['reach']}, "
-              f"{end}", file=file)  # fmt: skip
+        reach = "the whole staircase" if n is not None and r["reach"] >= n else f"furthest step {r['reach']}"
+        print(f"{indent}{r['search']}: {r['steps']} steps{shared}{recalled}, {reach}, {end}",
+              file=file)  # fmt: skip

@@ -144,7 +144,7 @@ def main(argv=None):
         print(f"{name:20s} {row['n']:3d} {row['outcome']:26s} {row['cpu_s']:7.2f} {step:>13s}  {sims} "
               f"(retries {row['retry_sims']}; repeats {sum(row['repeats'].values())}: "
               f"{' '.join(f'{k}={v}' for k, v in row['repeats'].items())})", flush=True)  # fmt: skip
-        print_reach(MB.LAST[0])
+        print_reach(MB.LAST[0], len(rises))
         if a.out:
             with open(a.out, "a") as f:
                 f.write(json.dumps({**row, "rises": list(rises)}) + "\n")

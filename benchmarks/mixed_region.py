@@ -135,7 +135,7 @@ def main():
               f" sims {row['sims']}"
               f" {row.get('margins', '')} {row['refusal'][:160]}", flush=True)
         if a.reach:  # how far each search got (a refusal's words name the plain search's step only)
-            print_reach(MB.LAST[0])
+            print_reach(MB.LAST[0], len(rises))
         if a.out:
             with open(a.out, "a") as f:
                 f.write(json.dumps({**row, "rises": list(rises)}) + "\n")
