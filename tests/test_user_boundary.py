@@ -172,3 +172,63 @@ def test_the_step_planner_designs_a_rabbit_step_that_walks():
     np.testing.assert_allclose(np.diff(feet), 0.4, atol=2e-3)
     with pytest.raises(PlanRefused, match="no admissible step for rise 0.000 m at tread 0.300 m on rabbit"):
         planner.design(0.0, 0.3, torso=0.0)
+
+
+# -- the command line's odd values (D124) ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("argv, dest, value", [
+    (["walk", "--terrain", "stairs", "--stair-height", "-0.05,0.05"], "terrain__stair_height", (-0.05, 0.05)),
+    (["walk", "--terrain", "stairs", "--stair-height", "-5e-2"], "terrain__stair_height", -0.05),
+    (["walk", "--terrain", "slope", "--slope", "-5e-2"], "terrain__slope", -0.05),
+    (["models", "tzafestas-small", "--state", "-0.1,0.2,0,0.3,-0.2"], "state", "-0.1,0.2,0,0.3,-0.2"),
+])  # fmt: skip
+def test_a_value_beginning_with_a_minus_and_a_digit_is_a_value(argv, dest, value):
+    """argparse (Python < 3.13) reads only ``-0.05`` and ``-5`` as negative numbers: a rise list that starts
+    with a descent, an exponent or a state list was taken for an option ("expected one argument")."""
+    from bipedlab.cli import build_parser
+
+    assert getattr(build_parser().parse_args(argv), dest) == value
+
+
+@pytest.mark.parametrize("argv", [["walk", "--out", "", "--steps", "1", "--quiet"],
+                                  ["walk", "--out", " ", "--steps", "1", "--quiet"],
+                                  ["study", "tzafestas-stairs", "--quick", "--out", ""]])  # fmt: skip
+def test_an_empty_out_is_refused_not_the_default(argv, tmp_path, monkeypatch, capsys):
+    """``--out ""`` wrote the walk into out/walk (the empty string read as "not given", and ``Path("")`` is
+    the working directory): refused, exit 2, nothing written."""
+    from bipedlab.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    assert "--out must not be empty" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_empty_output_file_is_refused():
+    from bipedlab import _paths
+
+    with pytest.raises(ValueError, match="--out must not be empty"):
+        _paths.check_output_file("", "--out")
+
+
+@pytest.mark.parametrize("flag, text", [("--stair-count", "2.5"), ("--bump-seed", "1.5")])
+def test_a_whole_number_option_says_so(flag, text, capsys):
+    """A terrain's integer option given a fraction: "expected a whole number", not int()'s own words."""
+    from bipedlab.cli import build_parser
+
+    with pytest.raises(SystemExit) as err:
+        build_parser().parse_args(["walk", flag, text])
+    assert err.value.code == 2
+    words = capsys.readouterr().err
+    assert f"argument {flag}: invalid value '{text}': expected a whole number" in words, words
+    assert "int()" not in words
+
+
+def test_a_zero_rise_points_to_level_ground(tmp_path, capsys):
+    from bipedlab.cli import main
+
+    code = main(["walk", "--terrain", "stairs", "--stair-height", "0", "--steps", "1", "--quiet",
+                 "--out", str(tmp_path / "x")])  # fmt: skip
+    words = capsys.readouterr().err
+    assert code == 2 and "got 0.0 (level ground: terrain 'flat', --terrain flat)" in words, words

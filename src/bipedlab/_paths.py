@@ -40,10 +40,11 @@ def _probe(directory: Path, path: Path, option: str) -> None:
 
 def check_output_dir(path, option: str = "--out") -> Path:
     """``path`` as a Path if it is, or can be created as, a writable directory; else a
-    ValueError naming ``option`` and the path (a file in the way, an unwritable parent)."""
-    path = Path(path)
-    if str(path) == "":
+    ValueError naming ``option`` and the path (a file in the way, an unwritable parent). An empty
+    ``path`` is refused before it becomes a Path (``Path("")`` is ".", the working directory)."""
+    if str(path).strip() == "":
         raise ValueError(f"{option} must not be empty")
+    path = Path(path)
     if path.exists():
         if not path.is_dir():
             raise ValueError(f"{option} {str(path)!r} exists and is not a directory")
@@ -55,10 +56,11 @@ def check_output_dir(path, option: str = "--out") -> Path:
 
 def check_output_file(path, option: str = "--out") -> Path:
     """``path`` as a Path if a file can be written there (its directory made if missing):
-    not a directory, its nearest existing ancestor a writable directory."""
-    path = Path(path)
-    if str(path) == "":
+    not a directory, its nearest existing ancestor a writable directory (an empty ``path`` refused, as
+    :func:`check_output_dir`)."""
+    if str(path).strip() == "":
         raise ValueError(f"{option} must not be empty")
+    path = Path(path)
     if path.is_dir():
         raise ValueError(f"{option} {str(path)!r} is a directory, not a file")
     if path.exists() and not os.access(path, os.W_OK):

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 
 import numpy as np
@@ -220,7 +221,7 @@ def cmd_study(args) -> int:
     for name in names:
         try:
             studies.get(name)
-            if args.out:  # checked before any study runs
+            if args.out is not None:  # checked before any study runs ("" refused, not the default)
                 _paths.check_output_dir(args.out if not args.all else f"{args.out}/{name}", "--out")
         except ValueError as err:
             print(f"bipedlab: error: {err}", file=sys.stderr)
@@ -506,7 +507,7 @@ def cmd_walk(args) -> int:
 
     try:
         settings = _walk_settings(args)
-        out = settings.out or "out/walk"
+        out = "out/walk" if settings.out is None else settings.out  # "" refused (before_walk), not defaulted
         _limits.before_walk(settings.scenario, out)  # output path, period, size: before any work
         _own_model_notice(settings.scenario, args)
         settings, simulated = _own_walk(settings, args)  # the walk itself, where its check simulated it
@@ -580,7 +581,9 @@ def _cli_parse(flag: str, parse):
         try:
             return parse(text)
         except ValueError as err:
-            raise argparse.ArgumentTypeError(f"invalid value {text!r}: {err}") from None
+            # int's own words ("invalid literal for int() with base 10") are Python's, not the option's
+            why = "expected a whole number" if parse is int else err
+            raise argparse.ArgumentTypeError(f"invalid value {text!r}: {why}") from None
 
     convert.__name__ = flag.lstrip("-")
     return convert
@@ -685,7 +688,15 @@ def _add_walk_parser(sub) -> None:
 
 
 class _Parser(argparse.ArgumentParser):
-    """An ArgumentParser whose usage errors are one line (no usage dump), exit status 2."""
+    """An ArgumentParser whose usage errors are one line (no usage dump), exit status 2, and that takes a
+    value beginning with a minus and a digit as a value, not an option: argparse (before Python 3.13)
+    reads only ``-0.05`` or ``-5`` as a negative number, so ``--stair-height -0.05,0.05`` (a rise list
+    that starts down), ``--slope -5e-2`` or ``--state -0.1,0.2,...`` were refused as "expected one
+    argument" (D124). No option of bipedlab's begins with a digit."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-\.?\d")
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")

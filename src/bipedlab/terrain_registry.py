@@ -256,7 +256,7 @@ def _nonzero_rise(field, value):
     h = check.finite(field, value)
     if h == 0.0:
         raise ValueError(f"{field} must be a nonzero finite number (up positive, down negative), "
-                         f"got {value!r}")
+                         f"got {value!r} (level ground: terrain 'flat', --terrain flat)")
     return h
 
 
