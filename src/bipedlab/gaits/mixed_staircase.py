@@ -77,6 +77,7 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides)
         (naming the step).
     """
     check.model("model", model)
+    check.stair_rows("model", model.name, "a mixed staircase")  # D124: no rows at all, not "beyond" each rise
     if isinstance(rises, str | bytes) or not hasattr(rises, "__iter__"):
         raise TypeError(f"rises must be a sequence of rises (m, one per stair), got {rises!r}")
     rises = tuple(check.finite(f"stair_height[{k}]", r) for k, r in enumerate(rises))
@@ -1181,7 +1182,10 @@ def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=Non
 def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region, lowest,
                            highest=None):
     """:func:`random_staircase`'s arguments checked, each bad one named with its value (the tread as a
-    float, ``n`` as an int and the seeded generator)."""
+    float, ``n`` as an int and the generator). ``seed`` as numpy's ``default_rng`` takes one
+    (:func:`bipedlab._validation.rng`, D124): a whole number >= 0, a SeedSequence, a Generator (drawn
+    from, so the caller's stream moves on) or None (fresh entropy: the rises returned are then the only
+    record of the staircase). ``n`` is a count: 50.0 is refused, as numpy refuses a float size."""
     from .. import models
 
     if not isinstance(model_name, str):
@@ -1190,6 +1194,7 @@ def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepe
     if base not in models.names() and base not in models.registered():
         raise ValueError(f"model_name {model_name!r} is not a catalogue model ({', '.join(models.names())}) "
                          "nor a registered one")  # fmt: skip
+    check.stair_rows("model_name", model_name, "a random staircase")
     tread = check.positive("tread", tread)
     n = check.count("n", n)
     if isinstance(sign, bool) or sign not in (-1, 0, 1):
@@ -1212,7 +1217,7 @@ def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepe
         if box is None or box.shape != (2, 2) or not np.isfinite(box).all() or (box[:, 0] > box[:, 1]).any():
             raise ValueError(f"region must be ((down lo, down hi), (up lo, up hi)), finite, each lo <= hi, "
                              f"got {region!r}")  # fmt: skip
-    return tread, n, np.random.default_rng(check.seed("seed", seed))
+    return tread, n, check.rng("seed", seed)
 
 
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
