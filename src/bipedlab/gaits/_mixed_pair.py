@@ -149,3 +149,28 @@ def splice(frame, model, rises, tread, j, step, pairs):
     new = pair_tried(model, rises, tread, j, st, lambda t: (t, *step(t, st, j + 1)),
                      lambda t, s: step(t, s, j + 2), pairs)
     frame[1] = good[:i + 1] + new + good[i + 1:]
+
+
+#: D122 (uniformedge): where the deep retry of a staircase of descents only (:func:`joins`) has simulated
+#: this many steps a stair (recalled ones counted, as its own bound counts them) since its furthest step
+#: last grew, it splices as the joint search does (:func:`splice`) from there on, in its own frames: the
+#: joint retry after it starts the prefix afresh, and under the plan's one budget it ran out where the deep
+#: retry had stalled a stair or two short of the end (50 uniform descents to -0.05 m, seed 2: the deep
+#: retry refused at step 49 of 50, the joint one at step 47 with the budget spent).
+JOIN_STALL = 20
+#: Where the deep retry turns joint (model, tread in mm): the small biped's, where it was measured.
+JOIN_TIER = {("tzafestas-small", 362)}
+
+
+def joins(model_name, rises, tread):
+    """Whether the deep retry of ``rises`` turns joint where it stalls (:data:`JOIN_STALL`): a staircase of
+    descents only, at a (model, tread) of :data:`JOIN_TIER`; a staircase with a climb keeps the deep
+    retry as it was (its plans bit for bit)."""
+    key = (model_name.split("~")[0], int(round(tread * 1000.0)))
+    return key in JOIN_TIER and all(r < 0.0 for r in rises)
+
+
+def stalled(since, n_stairs):
+    """Whether ``since`` simulated steps with no step further than before stall a deep retry of
+    ``n_stairs`` stairs (:data:`JOIN_STALL` a stair)."""
+    return since >= JOIN_STALL * n_stairs

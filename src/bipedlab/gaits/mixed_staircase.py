@@ -768,6 +768,9 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
 
     budget = (DEEP_BUDGET if deep else _mixed_jump.JUMP_BUDGET if jump else SIM_BUDGET) * len(rises)  # D81/99
     pairs = _mixed_pair.Pairs() if pair else None  # D90 (deepjoint): the joint search's clean steps
+    # D122 (uniformedge): the deep retry of descents only splices as the joint search does where its
+    # furthest step stalls (_mixed_pair.stalled), on from its own frames; grew: the sims when it last grew
+    joins, grew = deep and not pair and _mixed_pair.joins(model.name, rises, tread), [0]
 
     # The fallback tiers, in the order tried: the neighbouring designs' shapes, the wide tier (D73), the deep
     # tier's searched descents (D81 (mixdeep)), the late transitions (D73), the paced climbs (D82 (mixclimb)),
@@ -968,10 +971,14 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
                 PLAN_STEP_CPU.append(time.process_time() - cpu)
                 clock, cpu = time.perf_counter(), time.process_time()
+            if len(frames) > deepest:
+                grew[0] = sims[0]
             deepest = max(deepest, len(frames))
         else:
             if k + 1 >= fail[0]:
                 fail = (k + 1, last_next)
+            if joins and pairs is None and _mixed_pair.stalled(sims[0] - grew[0], len(rises)):
+                pairs = _mixed_pair.Pairs()  # D122: joint from here on
             if pairs is not None and sims[0] < budget:  # D90: step k - 1 searched jointly with this one
                 _mixed_pair.splice(frames[-1], model, rises, tread, k - 1, step, pairs)
             frames[-1][2] += 1
