@@ -96,12 +96,22 @@ def climb_plan(model, rises, tread):
             return ms._mixed_search(model, rises, tread, True, paced=True)
         except ms._FAILURES as e:
             first = e
+    from ._mixed_jump import retry
+
+    if JUMP_BEFORE_STOP:  # D122 (uniformedge): the jump retry before the stopped one
+        try:
+            return retry(model, rises, tread, first)
+        except ms._FAILURES as e:
+            return _stopped_plan(model, rises, tread, e)
     try:
         return _stopped_plan(model, rises, tread, first)
     except ms._FAILURES as e:  # D99 (jumpclimb): the last retry, the jumps searched with the step after each
-        from ._mixed_jump import retry
-
         return retry(model, rises, tread, e)
+
+
+#: D122 (uniformedge): the climbs' jump retry (:func:`bipedlab.gaits._mixed_jump.retry`) runs before the
+#: stopped one (:func:`_stopped_plan`), not after it.
+JUMP_BEFORE_STOP = True
 
 
 def mixed_retry(model, rises, tread, refused):
