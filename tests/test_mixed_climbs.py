@@ -96,8 +96,9 @@ UNIFORM_DRAWN = tuple(range(10))
 #: And from 0.01 m (D82: 3 by the retry; 7 refused at step 39, 0.093 -> 0.025 m: from the fast arrival of
 #: a 9.3 cm climb nearly every candidate lands 9.5-34 cm past its foothold and slips or lifts off; 8 refused,
 #: the retry at step 17, 0.036 -> 0.069 m; D99 (jumpclimb): 8 plans by the jump retry given a larger retry
-#: budget, tests/test_mixed_jump.py).
-UNIFORM_FROM_1CM = (0, 1, 2, 3, 4, 5, 6, 9)
+#: budget, tests/test_mixed_jump.py; D122 (uniformedge): 8 plans under the default budget, the jump retry run
+#: before the stopped one: 4684 new steps of the 7500; 7 is still refused, the budget spent).
+UNIFORM_FROM_1CM = (0, 1, 2, 3, 4, 5, 6, 8, 9)
 #: And 1 cm random walks from 0.01 m (D82: all ten; 2, 3, 8 by the retry).
 WALK_FROM_1CM = tuple(range(10))
 

@@ -304,7 +304,7 @@ def test_the_retried_plan_that_spends_most_is_found_under_the_default_budget_and
     clean on the trajectory (test_stair_designs._check_walk)."""
     from test_stair_designs import _check_walk, _mixed
 
-    rises = MS.random_staircase("tzafestas-small", TREAD, 50, seed=6)
+    rises = MS.random_staircase("tzafestas-small", TREAD, 50, seed=6, deepest=-0.0475)  # D97's staircase
     _plan(rises, memo=True)
     b = MB.LAST[0]
     assert 0 < b.spent <= b.limit == MB.limit_for(50)

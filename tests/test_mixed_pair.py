@@ -20,6 +20,9 @@ from test_stair_designs import SMALL, TREAD, _check_walk, _mixed
 KEY = ("tzafestas-small", 362)
 #: The deepest random descent verified before D90 (D81 (mixdeep)).
 OLD_DEEPEST = -0.045
+#: The depth the 100-step staircases were verified at, seeds 0-7 (D90 (deepjoint)); deeper since D122
+#: (uniformedge), verified at 50 steps, seeds 0-9.
+D90_DEEPEST = -0.0475
 #: An 8-step uniform random descent over the whole range (-0.07 ... -0.01 m): after the -0.067 m stair a jump
 #: of 2 cm up (-0.047 m), then -0.045 m; refused by the tabled plan and by the deep retry, planned by the
 #: joint search (~5 s of CPU for the three searches; quick).
@@ -93,7 +96,7 @@ def test_seeded_uniform_random_descents_of_50_steps_in_the_new_range_walk(seed):
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(8))
 def test_seeded_uniform_random_descents_of_100_steps_in_the_new_range_walk(seed):
-    rises = MS.random_staircase(KEY[0], TREAD, 100, seed=seed)
+    rises = MS.random_staircase(KEY[0], TREAD, 100, seed=seed, deepest=D90_DEEPEST)  # D90's staircases
     _check_walk(_mixed(rises), rises)
 
 
@@ -105,3 +108,13 @@ def test_the_random_walks_of_descents_keep_the_depth_they_were_verified_at():
     assert walk.min() >= OLD_DEEPEST and walk.min() < OLD_DEEPEST + 0.002
     deeper = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3, step=0.01, deepest=-0.07))
     assert deeper.min() < OLD_DEEPEST - 0.01  # an explicit depth still draws deeper
+
+
+def test_the_deep_retry_turns_joint_only_in_a_staircase_of_descents_only():
+    """D122 (uniformedge): where the deep retry's furthest step stalls it splices as the joint search does,
+    only in a staircase of descents of the small biped at 0.362 m (a staircase with a climb keeps its
+    plans bit for bit), after JOIN_STALL simulated steps a stair."""
+    down = (-0.02, -0.05, -0.03)
+    assert MP.joins(KEY[0], down, TREAD) and not MP.joins(KEY[0], (*down, 0.05), TREAD)
+    assert not MP.joins(KEY[0], down, 0.4) and not MP.joins("tzafestas-human", down, 0.533)
+    assert MP.stalled(MP.JOIN_STALL * 50, 50) and not MP.stalled(MP.JOIN_STALL * 50 - 1, 50)

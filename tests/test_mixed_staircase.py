@@ -210,7 +210,7 @@ def test_staircases_refused_before_the_climb_transition_steps_walk(rises):
 def test_seeded_random_descents_of_100_steps_plan_and_walk(seed):
     """Seeds 2 and 4 were refused late before D48 (a slip after deep stairs): the backtracking picks
     another candidate a few steps before."""
-    rises = MS.random_staircase("tzafestas-small", TREAD, 100, seed=seed)
+    rises = MS.random_staircase("tzafestas-small", TREAD, 100, seed=seed, deepest=-0.0475)  # verified (D90)
     _check_walk(_mixed(rises), rises)
 
 

@@ -49,7 +49,7 @@ def test_a_design_rise_stops_on_a_junction_of_two_families():
 
 
 def test_a_random_descent_of_10_steps_below_the_old_range_walks_every_stair_with_every_margin():
-    rises = MS.random_staircase(KEY[0], TREAD, 10, seed=4)
+    rises = MS.random_staircase(KEY[0], TREAD, 10, seed=4, deepest=-0.0475)  # as verified (D90's depth)
     assert min(rises) < OLD_DEEPEST  # a stair the old range did not draw
     m = _check_walk(_mixed(rises), rises)
     assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0

@@ -20,7 +20,7 @@ DESCENTS = (-0.01, -0.02, -0.04, -0.05, -0.06)  # -0.05, -0.06 m: the stance kne
 DESCENT_GRID = (-0.015, -0.017, -0.025, -0.03, -0.055, -0.065, -0.07)  # -0.017: re-pushed (descfix)
 #: Mixed staircases that walk: a seeded random one going down (rises drawn in the tabulated range,
 #: to the millimetre), and one going up by 1 cm after a few stairs of each rise.
-MIXED = (MS.random_staircase("tzafestas-small", TREAD, 10, seed=1),
+MIXED = (MS.random_staircase("tzafestas-small", TREAD, 10, seed=1, deepest=-0.0475),  # D90's depth
          (0.08, 0.08, 0.08, 0.08, 0.09, 0.09, 0.09, 0.09, 0.09, 0.10, 0.10, 0.10),
          # down to up across the sign (D44), and whole-centimetre jumps down (paced re-anchoring)
          (-0.01, -0.01, -0.02, -0.02, -0.03, -0.03, -0.02, 0.05, 0.06, 0.07),

@@ -1051,8 +1051,12 @@ def _periodic_table(model, rise, tread, options):
 #: 100 steps 6 of 8: the deep retry spends the whole budget, the joint retry never runs (kept at -0.0475 m).
 #: D115 (deepmix), with D97's memo: the deep retry stops at its own bound having drawn ~5800 new steps, the
 #: joint one runs; 50 steps seed 6 plans (7482 of 7500), seed 2 is refused at step 48 (it plans at 8101):
-#: kept at -0.0475 m.
-RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.0475}
+#: kept at -0.0475 m. D122 (uniformedge): the deep retry of descents only splices as the joint search does
+#: where its furthest step stalls (``_mixed_pair.JOIN_STALL``, 20 simulated steps a stair): to -0.05 m all
+#: ten 50-step draws plan and walk (seed 2 at 4278 new steps of the 7500, its deep retry stalled at step 31
+#: for 3151 of them on main; seed 6 at 7276), to -0.055 m all ten (seeds 5 and 8, refused on main with the
+#: budget spent, at 4035 and 6551), so -0.055 m since; the 100-step draws verified at -0.0475 m (D90).
+RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.055}
 #: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): to -0.08 m all ten plan and walk
 #: (1.1-5.2 s of CPU, no retry: the wide tier in the plain search; without it seeds 7 and 8 were refused),
 #: to -0.05 and -0.03 m all ten with no backtracking; to -0.09 m seed 1 is refused (step 20, -0.069 ->
@@ -1072,7 +1076,10 @@ RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: from 0.04 m; from 0.03 m 9 of 10, from 0.01 m 8 of 10; 1 cm random walks from 0.02 m 8 of 10, from
 #: 0.01 m all ten), with the retry's paced climbs (:mod:`bipedlab.gaits._mixed_climbs`); kept by D99
 #: (jumpclimb): with the jump retry (:mod:`bipedlab.gaits._mixed_jump`) from 0.01 m seed 8 plans only given
-#: 10400 simulated steps of retries (the default is 7500), seed 7 not at all.
+#: 10400 simulated steps of retries (the default is 7500), seed 7 not at all. D122 (uniformedge), the jump
+#: retry before the stopped one: from 0.01 m seed 8 plans and walks (4684 new steps: paced 2641, jump
+#: 2043), seed 7 is refused (step 8; the paced retry reaches step 39, 0.093 -> 0.025 m, at 2576 new steps
+#: and stalls there for 2685 more, the jump retry gets no further than step 40): 9 of 10, kept at 0.02 m.
 RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): in 0.04 ... 0.13 m
 #: (RANDOM_CLIMB_HIGHEST) all ten plan and walk (each by the paced climbs' retry, 2115-5013 new steps of the
