@@ -57,10 +57,15 @@ def test_random_descents_are_drawn_down_to_the_new_depth():
     assert rises.min() >= deepest and rises.min() < deepest + 0.002 and rises.max() <= -0.01
 
 
-def test_a_deep_stair_then_a_shallower_one_refused_by_the_deep_retry_walks_by_the_joint_search(monkeypatch):
+@pytest.mark.parametrize("joins", [False, True], ids=["deep-as-D90", "deep-turns-joint"])
+def test_a_deep_stair_then_a_shallower_one_refused_by_the_deep_retry_walks_by_the_joint_search(monkeypatch,
+                                                                                              joins):
     """The plan's own chain of searches, recorded: the tabled search and the deep retry refuse it (from the
     deep stair's clean steps no step onto the shallower ones is clean), the joint search plans it, and the
-    plan walks clean."""
+    plan walks clean. Since D122 (uniformedge) the deep retry of descents only splices where it stalls, and
+    then it plans it itself (``joins``; without it, with ``JOIN_TIER`` empty, the chain as D90 measured)."""
+    if not joins:
+        monkeypatch.setattr(MP, "JOIN_TIER", set())
     rises = MS.random_staircase(KEY[0], TREAD, 8, seed=QUICK_SEED, deepest=-0.07)
     assert min(rises) < MS.RANDOM_DESCENT_DEEPEST[KEY] and max(np.diff(rises)) > 0.015  # deep, then up
     searched, search = [], MS._mixed_search
@@ -83,7 +88,10 @@ def test_a_deep_stair_then_a_shallower_one_refused_by_the_deep_retry_walks_by_th
         _check_walk(_mixed(rises), rises)  # every impact admissible, the reaction in the cone, no event
     finally:
         MS._mixed_plan.cache_clear()
-    assert searched == [(False, False, "refused"), (True, False, "refused"), (True, True, "planned")]
+    if joins:
+        assert searched == [(False, False, "refused"), (True, False, "planned")]
+    else:
+        assert searched == [(False, False, "refused"), (True, False, "refused"), (True, True, "planned")]
 
 
 @pytest.mark.slow
