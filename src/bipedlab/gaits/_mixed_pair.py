@@ -17,7 +17,9 @@ contact event, the foot on its tread and clear of every edge.
 
 Used only in a retry of a plan that the deep retry refuses (:func:`~.mixed_staircase._mixed_plan`), where
 a step has no clean candidate from the candidate of the step before in use; every plan made without it is
-unchanged bit for bit.
+unchanged bit for bit. Since D122 (uniformedge) also inside the deep retry of a staircase of descents only,
+from where its furthest step stalls (:func:`joins`, :func:`stalled`): the plans that retry found before
+the stall are unchanged, a staircase with a climb keeps the deep retry as it was.
 """
 
 from __future__ import annotations
