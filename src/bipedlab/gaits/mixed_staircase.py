@@ -1055,7 +1055,8 @@ def _periodic_table(model, rise, tread, options):
 #: where its furthest step stalls (``_mixed_pair.JOIN_STALL``, 20 simulated steps a stair): to -0.05 m all
 #: ten 50-step draws plan and walk (seed 2 at 4278 new steps of the 7500, its deep retry stalled at step 31
 #: for 3151 of them on main; seed 6 at 7276), to -0.055 m all ten (seeds 5 and 8, refused on main with the
-#: budget spent, at 4035 and 6551), so -0.055 m since; the 100-step draws verified at -0.0475 m (D90).
+#: budget spent, at 4035 and 6551), so -0.055 m since; to -0.06 m 6 of 10. The 100-step draws hold at
+#: -0.0475 m (D90, seeds 0-7), not at -0.055 m (seeds 1, 2 refused) nor at -0.05 m (seed 2).
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.055}
 #: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): to -0.08 m all ten plan and walk
 #: (1.1-5.2 s of CPU, no retry: the wide tier in the plain search; without it seeds 7 and 8 were refused),
