@@ -60,7 +60,7 @@ def test_a_whole_float_count_is_refused_saying_int():
         random_staircase(SMALL, 0.362, 50.0)
     with pytest.raises(TypeError) as err:
         random_staircase(SMALL, 0.362, np.float64(2.5))
-    assert str(err.value) == "n must be an integer, got np.float64(2.5)"
+    assert str(err.value) == f"n must be an integer, got {np.float64(2.5)!r}"  # numpy 1.26's repr: 2.5
     with pytest.raises(TypeError, match="numpy's sizes"):
         rng = np.random.default_rng(0)
         random_staircase(SMALL, 0.362, 5, flight=np.float64(3.0), sign=0, seed=rng)
@@ -203,6 +203,38 @@ def test_an_empty_out_is_refused_not_the_default(argv, tmp_path, monkeypatch, ca
     assert main(argv) == 2
     assert "--out must not be empty" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+#: A sweep file of two short runs (tests/test_sweep_cli.py's), for the sweep's own --out.
+SWEEP = """
+[sweep]
+name = "cli"
+seed = 4
+[base]
+steps = 2
+[[axes]]
+name = "bandwidth"
+values = [100.0, 150.0]
+"""
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["sweep", "s.toml", "--out", "", "--workers", "0", "--no-progress"], "--out"),
+    (["sweep", "--plot", "s.csv", "--figures", ""], "--figures"),
+    (["analyze", "path", "--out", ""], "--out"),
+    (["analyze", "gait", "--out", ""], "--out"),
+])  # fmt: skip
+def test_an_empty_out_is_refused_by_sweep_and_analyze_too(argv, option, tmp_path, monkeypatch, capsys):
+    """D125: ``sweep --out ""`` wrote its results into the default ``s.parquet``, ``--figures ""`` into
+    ``s-figures`` and ``analyze path/gait --out ""`` ran with no output (the empty string read as "not
+    given", as the walk's was before D124): refused, exit 2, nothing written, before any work."""
+    from bipedlab.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.toml").write_text(SWEEP)
+    assert main(argv) == 2
+    assert f"{option} must not be empty" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
 
 
 def test_an_empty_output_file_is_refused():

@@ -83,7 +83,7 @@ def run(args) -> int:
     from .. import _paths
 
     try:
-        if args.out:
+        if args.out is not None:  # "" refused (D125), not read as "not given"
             _paths.check_output_dir(args.out, "--out")  # before any work
         model = models.get(args.model)
         path = _path(args, model)

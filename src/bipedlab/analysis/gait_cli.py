@@ -141,7 +141,7 @@ def run(args) -> int:
             raise ValueError(f"--basin-steps must be >= 1, got {args.basin_steps}")
         if args.corners is not None and args.corners < 0:
             raise ValueError(f"--corners must be >= 0, got {args.corners}")
-        if args.out:
+        if args.out is not None:  # "" refused (D125), not read as "not given"
             from .. import _paths
 
             _paths.check_output_dir(args.out, "--out")  # before the analysis (minutes)

@@ -89,10 +89,11 @@ def _sweep(args) -> int:
         raise ValueError(f"--max-runs must be a positive integer, got {args.max_runs}")
     config = load_config(args.config, max_runs=args.max_runs)
     check_run_count(config.n_runs, args.max_runs)
-    out = Path(args.out) if args.out else Path(args.config).with_suffix(".parquet")
+    # "" refused by check_output_file (D125), not read as "not given" and the default written
+    out = Path(args.config).with_suffix(".parquet") if args.out is None else args.out
     if args.dry_run:
         return _dry_run(config)
-    _paths.check_output_file(out, "--out")  # before any run
+    out = _paths.check_output_file(out, "--out")  # before any run
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
     seconds = estimate_seconds(config, workers)
     print(
@@ -153,8 +154,8 @@ def _plot(args) -> int:
     from . import plots
 
     path = Path(args.plot)
-    folder = Path(args.figures) if args.figures else path.with_name(path.stem + "-figures")
-    _paths.check_output_dir(folder, "--figures")  # before reading or drawing anything
+    folder = path.with_name(path.stem + "-figures") if args.figures is None else args.figures  # "" refused
+    folder = _paths.check_output_dir(folder, "--figures")  # before reading or drawing anything
     files = plots.plot_results(path, folder, x=args.x, metric=args.metric, by=args.by)
     print(files[-1].read_text(), end="")
     for f in files:
