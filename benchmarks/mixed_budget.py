@@ -66,10 +66,11 @@ def staircases():
          "50 uniform climbs from 0.01 m, seed 3 (D82)"),
         ("stopped-walk-seed8", rs(NAME, TREAD, 50, seed=8, sign=1, step=0.01, lowest=0.02),
          "accepted by the stopped design rises (D82's addendum, STOPPED_WALK)"),
-    ] + [(f"deep-50-seed{s}", rs(NAME, TREAD, 50, seed=s), "50 uniform descents to -0.045 m (D81: 0, 3, 6 by "
-          "the deep retry)") for s in (0, 3, 6)] + [
-        (f"deep-100-seed{s}", rs(NAME, TREAD, 100, seed=s), "100 uniform descents to -0.045 m (D81)")
-        for s in range(8)] + [
+    ] + [  # pinned to D90's depth (D125): the default moved to -0.055 m in D122 and drew other staircases
+        (f"deep-50-seed{s}", rs(NAME, TREAD, 50, seed=s, deepest=-0.0475), "50 uniform descents to -0.0475 m "
+         "(D90's; D81 drew them to -0.045 m: 0, 3, 6 by the deep retry)") for s in (0, 3, 6)] + [
+        (f"deep-100-seed{s}", rs(NAME, TREAD, 100, seed=s, deepest=-0.0475),
+         "100 uniform descents to -0.0475 m (D90's; -0.045 m in D81)") for s in range(8)] + [
         # D97 (refusefast): the cross tier's turned grid rows (D91), the joint search's quick staircase (D90)
         # and the refusals of the joint retry measured in D90 (to -0.05 and -0.06 m)
         ("turned-0.07/-0.06", (0.07, 0.07, -0.06, -0.06), "accepted by the cross retry (D91)"),
