@@ -32,8 +32,8 @@ def test_a_seed_is_what_numpys_default_rng_takes():
 
 def test_seed_none_draws_fresh_rises_inside_the_same_range():
     """``seed=None`` is fresh entropy (numpy's meaning): two calls draw two staircases (40 rises each, at
-    the millimetre over a 3.5 cm range: a coincidence is out of reach), both inside the range a seeded
-    call draws from; the rises returned are the staircase's record."""
+    the millimetre over the 4.5 cm range, -0.055 ... -0.01 m since D122: a coincidence is out of reach),
+    both inside the range a seeded call draws from; the rises returned are the staircase's record."""
     a = random_staircase(SMALL, 0.362, 40, seed=None)
     b = random_staircase(SMALL, 0.362, 40, seed=None)
     assert a != b
