@@ -17,6 +17,15 @@ on its tread 2 cm clear of both ends, no contact event, the corner clearance) an
 candidates after it: the plan's own (``_step_candidates``) and every tabulated descent design's shape at
 paces 1.0/1.2/1.4 (``_mixed_cross.next_tables``). The draws are then chosen greedily
 (``_common.greedy_cover``) and printed as rows (``_mixed_transit.DEEP_TRANSITS``).
+
+``--up`` (D123 (gridlast)): the mirror, descent -> high climb transitions (``tzafestas.climb_transit_step``)
+with their own touchdown posture: a draw is the 13 parameters of ``mixed_staircase._CLIMB_TRANSIT_NAMES``
+(``benchmarks/climb_transit_steps.py``'s box) and the climb's lean, torso lean and reach, walked from the
+post-impact state on the lower tread after the descents ``--prefixes`` (``d``: the descent), and it covers
+the (descent, climb) pair where it is clean and so is one of the candidates of the climb after it that the
+plan tries before its second search (``_step_candidates`` and ``_neighbour_steps``, onto the same climb).
+From two -0.01 m descents the tabulated transitions onto 0.11 m that land clean leave the biped at 1.0 rad/s,
+where every such candidate of the second 0.11 m climb trips (D123). Rows: ``_mixed_transit.HIGH_TRANSITS``.
 """
 
 import argparse
@@ -24,6 +33,7 @@ import time
 
 import numpy as np
 
+import climb_transit_steps as CT
 from _common import greedy_cover, planned_prefixes
 from bipedlab import models
 from bipedlab.control.computed_torque import ComputedTorque
@@ -31,7 +41,7 @@ from bipedlab.gaits import _mixed_cross as MX
 from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from bipedlab.gaits.reference import StepReference
-from bipedlab.gaits.tzafestas import transit_step
+from bipedlab.gaits.tzafestas import climb_transit_step, transit_step
 from bipedlab.sim import simulate
 from bipedlab.sim.simulate import InitialState
 from bipedlab.terrain import Staircase
@@ -40,6 +50,10 @@ TREAD = 0.362
 #: The draws' box: transit_steps.py's (its step times --wide), then the touchdown's swing and stance knee.
 LO = np.array([0.45, 0.45, 0.3, 0.6, 0.2, 0.4, -0.1, 0.0, 0.06, 0.0])
 HI = np.array([0.95, 0.9, 1.0, 1.8, 0.6, 1.4, 0.45, 4.0, 0.3, 0.9])
+#: ``--up``: climb_transit_steps.py's box, then the climb's lean, torso lean and reach (the tabulated climb
+#: designs': lean 0.20-0.31 rad, torso lean 0-0.60 rad, reach -0.015-0.018 m).
+UP_LO = np.concatenate([CT.LO, [0.18, 0.0, -0.025]])
+UP_HI = np.concatenate([CT.HI, [0.34, 0.7, 0.025]])
 
 
 def main():
@@ -54,9 +68,12 @@ def main():
                     help="then this many draws about each draw that covers a pair (each value times "
                          "1 + 0.08 N(0, 1), in the box)")
     ap.add_argument("--save", default=None, help="write the draws and what they cover here (.npz)")
+    ap.add_argument("--up", action="store_true", help="descent -> climb transitions instead (D123)")
     a = ap.parse_args()
     m = models.get("tzafestas-small")
     w = 0.1 * m.total_mass * m.gravity
+    if a.up:
+        return up(a, m, w)
 
     pairs = []
     for pre, plan in planned_prefixes(m, a.climbs, a.prefixes, TREAD):
@@ -116,6 +133,93 @@ def main():
     for i, p in enumerate(pairs):
         print(f"  prefix {p[0][:p[1]]} onto {p[0][p[1]]:g}: {int(ok[:, i].sum())} draws")
     covered = greedy_cover(X, ok)
+    print("not covered:", [(p[0][:p[1]], p[0][p[1]]) for p, c in zip(pairs, covered, strict=True) if not c]
+          or "none")
+    if a.save:
+        np.savez(a.save, X=np.array(X), ok=ok)
+
+
+def up_table(m, rise, state, x):
+    """The descent -> climb transition of the ``--up`` draw ``x`` (in its box) onto ``rise`` from ``state``:
+    its posture the draw's lean and torso lean, its tread lengthened by the draw's reach."""
+    row = CT.to_row(x[:13])
+    p = dict(zip(MS._CLIMB_TRANSIT_NAMES, row, strict=True))
+    p["descent"] = (p.pop("descent_start"), p.pop("descent_end"))
+    return climb_transit_step(m, rise, state.theta, state.dtheta, tread=TREAD + float(x[15]),
+                              lean=float(x[13]), torso_lean=float(x[14]), **p)  # fmt: skip
+
+
+def up_row(x):
+    """The ``--up`` draw ``x`` as a ``_mixed_transit.HIGH_TRANSITS`` row: its 13 climb_transit_step
+    parameters, then lean, torso lean, reach."""
+    return (*CT.to_row(x[:13]), *(round(float(v), 3) for v in x[13:]))
+
+
+def up(a, m, w):
+    """``--up``: the descent -> climb draws over the (descent, climb) pairs, and their greedy cover."""
+    pairs = []
+    for d in (float(v) for v in a.descents.split(",")):
+        for pattern in a.prefixes.split("|"):
+            pre = tuple(d if v == "d" else float(v) for v in pattern.split(","))
+            try:
+                plan = MS._mixed_plan(m, pre, TREAD)
+            except ValueError:  # the prefix itself is refused
+                continue
+            ct = ComputedTorque(m, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
+            start = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
+            for c in (float(v) for v in a.climbs.split(",")):
+                rises = (*pre, c, c, c)
+                terrain = Staircase(rises=rises, tread=TREAD, start=0.2)
+                r = simulate(m, ct, initial=start, terrain=terrain, steps=len(pre), mu=SD.MU,
+                             contact="record")
+                imp = r.impacts[-1]
+                th, dth = m.relabel(imp.theta, imp.dtheta_plus)
+                st = InitialState(np.asarray(th), np.asarray(dth), len(pre) % 2, tuple(imp.foot))
+                dr = MS._design_rises(rises, MS._junctions(m.name, TREAD))
+                designs = [SD.stair_design(m.name, x, TREAD, bands=False) for x in dr]
+                pairs.append((rises, len(pre), terrain, st, (dr, designs), plan.outputs))
+
+    def run(table, state, p):
+        ct = ComputedTorque(m, StepReference((table,)), bandwidth=SD.BANDWIDTH, outputs=p[5])
+        return simulate(m, ct, initial=state, terrain=p[2], steps=1, mu=SD.MU, contact="record")
+
+    def covers(x, p):
+        rises, j, terrain, st, (dr, designs), outputs = p
+        try:
+            r = run(up_table(m, rises[j], st, x), st, p)
+        except MS._FAILURES:
+            return False
+        if MS._clean_margin(r, rises, TREAD, j + 1, w) is None:
+            return False
+        try:
+            nxt, tables, ctx, _, _ = MS._step_candidates(m, rises, TREAD, designs, j + 1, r, st)
+            tables = tables + MS._neighbour_steps(m, rises, TREAD, dr, designs, j + 1, *ctx)
+        except MS._FAILURES:
+            return False
+        for t in tables:
+            try:
+                r2 = run(t, nxt, p)
+            except MS._FAILURES:
+                continue
+            if MS._clean_margin(r2, rises, TREAD, j + 2, w) is not None:
+                return True
+        return False
+
+    rng = np.random.default_rng(a.seed)
+    X = [UP_LO + (UP_HI - UP_LO) * rng.random(len(UP_LO)) for _ in range(a.draws)]
+    t0 = time.process_time()
+    ok = np.array([[covers(x, p) for p in pairs] for x in X]).reshape(-1, len(pairs))
+    if a.local:
+        near = [np.clip(x * (1.0 + 0.08 * rng.standard_normal(len(x))), UP_LO, UP_HI)
+                for x, hit in zip(X, ok.any(axis=1), strict=True) if hit for _ in range(a.local)]
+        X += near
+        ok = np.vstack([ok, np.array([[covers(x, p) for p in pairs] for x in near]).reshape(-1, len(pairs))])
+    print(f"{len(X)} draws x {len(pairs)} pairs in {time.process_time() - t0:.1f} s of CPU; "
+          f"draws covering any pair: {int(ok.any(axis=1).sum())}")
+    for i, p in enumerate(pairs):
+        print(f"  prefix {p[0][:p[1]]} onto {p[0][p[1]]:g}: {int(ok[:, i].sum())} draws")
+    rows = [up_row(x) for x in X]
+    covered = greedy_cover(rows, ok)
     print("not covered:", [(p[0][:p[1]], p[0][p[1]]) for p, c in zip(pairs, covered, strict=True) if not c]
           or "none")
     if a.save:

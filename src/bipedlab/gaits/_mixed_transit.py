@@ -52,8 +52,10 @@ def posed_steps(model, rises, tread, designs, j, th, dth, arrival):
         return _posed_transits(model, r, tread, designs[j], th, dth, SD) + deep
     if r < 0.0 and p < 0.0 and j > 1 and (rises[j - 2] > 0.0 or (j > 2 and rises[j - 3] > 0.0)):
         return _posed_descents(model, r, tread, th, dth, SD)  # the two descents after a transition step
-    if r > 0.0 > p:  # descent -> climb
-        return _posed_climbs(model, r, tread, designs[j], th, dth, SD, MS.CLIMB_TRANSITS + MS.CLIMB_SECONDS)
+    if r > 0.0 > p:  # descent -> climb; onto a high climb also the high transitions (D123 (gridlast))
+        high = high_steps(model, rises, tread, j, th, dth)
+        transits = MS.CLIMB_TRANSITS + MS.CLIMB_SECONDS
+        return _posed_climbs(model, r, tread, designs[j], th, dth, SD, transits) + high
     if r > 0.0 and p > 0.0 and j > 1 and rises[j - 2] < 0.0:  # the climb after a descent -> climb one
         return _posed_climbs(model, r, tread, designs[j], th, dth, SD, MS.CLIMB_SECONDS + MS.CLIMB_TRANSITS)
     return []
@@ -137,6 +139,46 @@ def family_steps(model, rises, tread, j, th, dth):
         try:
             out.append(transit_step(model, rises[j], th, dth, tread=tread, swing_knee=x[8], stance_knee=x[9],
                                     **dict(zip(MS._TRANSIT_NAMES, x[:8], strict=True))))  # fmt: skip
+        except ValueError:  # no posture
+            continue
+    return out
+
+
+#: D123 (gridlast): descent -> high climb transition steps, each with its own touchdown posture, by (model,
+#: tread in mm): the 13 parameters of :data:`~bipedlab.gaits.mixed_staircase._CLIMB_TRANSIT_NAMES`, then the
+#: climb's lean, torso lean and reach (m). Tried in the posed tier at a descent -> climb onto a climb of
+#: :data:`HIGH_FROM` m or more: from two -0.01 m descents every tabulated transition onto 0.11 m that lands
+#: clean (at any climb design's posture; the searched ones too) arrives at the next stair at 1.0-1.1 rad/s,
+#: where every candidate of the second 0.11 m climb trips. From ``benchmarks/deep_transits.py --up`` (a
+#: random search of the 16 in a box, each draw scored from the descents' post-impact states by the
+#: transition and the climb after it, both clean as the plan checks a step; then a greedy cover); D123 says
+#: on which pairs.
+HIGH_TRANSITS: dict = {
+    ("tzafestas-small", 362): (
+        (0.707, 0.453, 0.412, 1.076, -0.052, 0.497, 0.192, 0.499, 0.965, 0.198, 0.011, 0.087, 1.232,
+         0.225, 0.549, 0.008),
+    ),
+}
+#: The least climb (m) after a descent the high transitions (:data:`HIGH_TRANSITS`) are tried onto.
+HIGH_FROM = 0.105
+
+
+def high_steps(model, rises, tread, j, th, dth):
+    """Step j's high transitions (:data:`HIGH_TRANSITS`, of this model and tread) from the post-impact state
+    ``th, dth``: only at a descent -> climb onto a climb of :data:`HIGH_FROM` or more."""
+    from . import mixed_staircase as MS
+    from .tzafestas import climb_transit_step
+
+    rows = HIGH_TRANSITS.get(MS._key(model.name, 0.0, tread)[::2], ())
+    if j < 1 or not rows or not rises[j] >= HIGH_FROM or not rises[j - 1] < 0.0:
+        return []
+    out = []
+    for x in rows:
+        p = dict(zip(MS._CLIMB_TRANSIT_NAMES, x[:13], strict=True))
+        p["descent"] = (p.pop("descent_start"), p.pop("descent_end"))
+        try:
+            out.append(climb_transit_step(model, rises[j], th, dth, tread=tread + x[15], lean=x[13],
+                                          torso_lean=x[14], **p))  # fmt: skip
         except ValueError:  # no posture
             continue
     return out
