@@ -23,7 +23,9 @@ with their own touchdown posture: a draw is the 13 parameters of ``mixed_stairca
 (``benchmarks/climb_transit_steps.py``'s box) and the climb's lean, torso lean and reach, walked from the
 post-impact state on the lower tread after the descents ``--prefixes`` (``d``: the descent), and it covers
 the (descent, climb) pair where it is clean and so is one of the candidates of the climb after it that the
-plan tries before its second search (``_step_candidates`` and ``_neighbour_steps``, onto the same climb).
+plan tries before its second search (``_step_candidates`` and ``_neighbour_steps``, onto the same climb);
+the cover's ties go to the draw with the largest worst impact margin (the cone's sides / 10 N s, the
+trailing foot's lift-off / 1 cm/s) of the transition and the best climb after it, over its pairs.
 From two -0.01 m descents the tabulated transitions onto 0.11 m that land clean leave the biped at 1.0 rad/s,
 where every such candidate of the second 0.11 m climb trips (D123). Rows: ``_mixed_transit.HIGH_TRANSITS``.
 """
@@ -183,47 +185,61 @@ def up(a, m, w):
         ct = ComputedTorque(m, StepReference((table,)), bandwidth=SD.BANDWIDTH, outputs=p[5])
         return simulate(m, ct, initial=state, terrain=p[2], steps=1, mu=SD.MU, contact="record")
 
+    def impact(r):  # the touchdown's worst margin: the impulse cone's sides / 10 N s, the lift-off / 1 cm/s
+        i = r.impacts[0]
+        return min(i.margins[0] / 10.0, i.margins[1] / 10.0, i.margins[2] * 100.0)
+
     def covers(x, p):
+        """The worst impact margin of the transition and the best clean climb after it; -inf: not covered."""
         rises, j, terrain, st, (dr, designs), outputs = p
         try:
             r = run(up_table(m, rises[j], st, x), st, p)
         except MS._FAILURES:
-            return False
+            return -np.inf
         if MS._clean_margin(r, rises, TREAD, j + 1, w) is None:
-            return False
+            return -np.inf
         try:
             nxt, tables, ctx, _, _ = MS._step_candidates(m, rises, TREAD, designs, j + 1, r, st)
             tables = tables + MS._neighbour_steps(m, rises, TREAD, dr, designs, j + 1, *ctx)
         except MS._FAILURES:
-            return False
+            return -np.inf
+        best = -np.inf
         for t in tables:
             try:
                 r2 = run(t, nxt, p)
             except MS._FAILURES:
                 continue
             if MS._clean_margin(r2, rises, TREAD, j + 2, w) is not None:
-                return True
-        return False
+                best = max(best, impact(r2))
+        return min(impact(r), best)
 
     rng = np.random.default_rng(a.seed)
     X = [UP_LO + (UP_HI - UP_LO) * rng.random(len(UP_LO)) for _ in range(a.draws)]
     t0 = time.process_time()
-    ok = np.array([[covers(x, p) for p in pairs] for x in X]).reshape(-1, len(pairs))
+    score = np.array([[covers(x, p) for p in pairs] for x in X]).reshape(-1, len(pairs))
     if a.local:
+        hits = np.isfinite(score).any(axis=1)
         near = [np.clip(x * (1.0 + 0.08 * rng.standard_normal(len(x))), UP_LO, UP_HI)
-                for x, hit in zip(X, ok.any(axis=1), strict=True) if hit for _ in range(a.local)]
+                for x, hit in zip(X, hits, strict=True) if hit for _ in range(a.local)]
         X += near
-        ok = np.vstack([ok, np.array([[covers(x, p) for p in pairs] for x in near]).reshape(-1, len(pairs))])
+        more = np.array([[covers(x, p) for p in pairs] for x in near]).reshape(-1, len(pairs))
+        score = np.vstack([score, more])
+    ok = np.isfinite(score)
     print(f"{len(X)} draws x {len(pairs)} pairs in {time.process_time() - t0:.1f} s of CPU; "
           f"draws covering any pair: {int(ok.any(axis=1).sum())}")
     for i, p in enumerate(pairs):
         print(f"  prefix {p[0][:p[1]]} onto {p[0][p[1]]:g}: {int(ok[:, i].sum())} draws")
+    # the cover's ties to the draw whose worst impact margin over the pairs it covers is largest
+    order = np.argsort([-np.min(s[np.isfinite(s)]) if np.isfinite(s).any() else np.inf for s in score],
+                       kind="stable")
+    X, ok, score = [X[i] for i in order], ok[order], score[order]
     rows = [up_row(x) for x in X]
     covered = greedy_cover(rows, ok)
     print("not covered:", [(p[0][:p[1]], p[0][p[1]]) for p, c in zip(pairs, covered, strict=True) if not c]
           or "none")
+    print(f"the first row's worst impact margin over its pairs: {np.min(score[0][ok[0]]):.3f}")
     if a.save:
-        np.savez(a.save, X=np.array(X), ok=ok)
+        np.savez(a.save, X=np.array(X), ok=ok, score=score)
 
 
 if __name__ == "__main__":

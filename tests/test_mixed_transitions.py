@@ -133,36 +133,70 @@ def test_staircases_refused_before_d83_walk(rises):
 # -- the change-of-sign grid (benchmarks/mixed_transitions.py), measured 2026-12-24 -----------------------
 CLIMBS = tuple(cm / 100.0 for cm in range(1, 12))
 DESCENTS = tuple(-cm / 100.0 for cm in range(7, 0, -1))
-#: The (climb, descent) pairs whose (c, c, d, d) is still refused (D83), and whose (d, d, c, c) is.
-#: D91 (lowcross): (0.02, -0.07) and (0.07, -0.06) plan by the cross tier, within the default retry budget
-#: since its floor is 4000 simulated steps (tests/test_mixed_cross.py); they walk in the grid's tests now.
-REFUSED_UP_DOWN: set = set()  # D115 (deepmix): (0.01, -0.06/-0.07), (0.04, -0.07), (0.07, -0.07) walk
-REFUSED_DOWN_UP = {(0.11, -0.01)}
-
-
-def _walked(refused):
-    """The grid's (climb, descent) pairs outside ``refused``, as test parameters."""
-    return [pytest.param(c, d, id=f"{c:g},{d:g}") for c in CLIMBS for d in DESCENTS if (c, d) not in refused]
+# Every pair walks both ways: D91 (lowcross) planned (0.02, -0.07) and (0.07, -0.06) by the cross tier, D115
+# (deepmix) (0.01, -0.06/-0.07), (0.04, -0.07), (0.07, -0.07) by the deep transitions, D123 (gridlast)
+# (-0.01 -> 0.11 m, the last refusal) by the high transitions.
+GRID = [pytest.param(c, d, id=f"{c:g},{d:g}") for c in CLIMBS for d in DESCENTS]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("c,d", _walked(REFUSED_UP_DOWN))
+@pytest.mark.parametrize("c,d", GRID)
 def test_the_grid_climb_then_descent_walks(c, d):
     rises = (c, c, d, d)
     _margins_positive(_check_walk(_mixed(rises), rises))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("c,d", _walked(REFUSED_DOWN_UP))
+@pytest.mark.parametrize("c,d", GRID)
 def test_the_grid_descent_then_climb_walks(c, d):
     rises = (d, d, c, c)
     _margins_positive(_check_walk(_mixed(rises), rises))
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("rises", [(c, c, d, d) for c, d in sorted(REFUSED_UP_DOWN)]
-                         + [(d, d, c, c) for c, d in sorted(REFUSED_DOWN_UP)])  # fmt: skip
-def test_the_grid_refusals_are_clear(rises):
+# -- D123 (gridlast): descent -> high climb transitions with their own touchdown posture ------------------
+#: The grid's last refusal until D123: from two -0.01 m descents every transition onto 0.11 m that landed
+#: clean left the biped at 1.0-1.1 rad/s, where the second 0.11 m climb trips.
+HIGH = (-0.01, -0.01, 0.11, 0.11)
+
+
+def test_the_high_transitions_are_tried_only_at_a_descent_onto_a_high_climb():
+    st, _ = _state_on_top((-0.01, -0.01))
+    th, dth = st.theta, st.dtheta
+    rows = MT.HIGH_TRANSITS[(SMALL.name, 362)]
+    assert len(MT.high_steps(SMALL, HIGH, TREAD, 2, th, dth)) == len(rows)
+    assert MT.high_steps(SMALL, (-0.01, -0.01, 0.10, 0.10), TREAD, 2, th, dth) == []  # below HIGH_FROM
+    assert MT.high_steps(SMALL, (0.05, 0.11, 0.11), TREAD, 1, th, dth) == []  # a climb before, no descent
+    assert MT.high_steps(SMALL, HIGH, TREAD, 3, th, dth) == []  # the climb after it
+    assert MT.high_steps(SMALL, HIGH, 0.40, 2, th, dth) == []  # another tread: none searched for it
+    # in the second search's posed tier, after the tabulated transitions at every climb design's posture
+    designs = [SD.stair_design(SMALL.name, x, TREAD, bands=False) for x in HIGH]
+    posed = MT.posed_steps(SMALL, HIGH, TREAD, designs, 2, th, dth, 0.0)
+    high = MT.high_steps(SMALL, HIGH, TREAD, 2, th, dth)
+    assert len(posed) > len(high)
+    assert all(np.array_equal(a.coefficients, b.coefficients) for a, b in zip(posed[-len(high):], high,
+                                                                              strict=True))  # fmt: skip
+
+
+def test_the_grid_s_last_refusal_plans_by_a_high_transition_and_walks():
+    """(-0.01, -0.01, 0.11, 0.11): the second search plans it (~80 new simulated steps, ~0.4 s), its step 2
+    a high transition; the walk is clean on the trajectory."""
     MS._mixed_plan.cache_clear()
-    with pytest.raises(PlanRefused, match=r"mixed staircase .*: step \d \(onto a rise of .* m from one of"):
-        MS.mixed_staircase_gait(SMALL, rises, TREAD)
+    plan = MS.mixed_staircase_gait(SMALL, HIGH, TREAD)
+    st, _ = _state_on_top((-0.01, -0.01))
+    high = MT.high_steps(SMALL, HIGH, TREAD, 2, st.theta, st.dtheta)
+    assert any(np.array_equal(plan.reference.tables[2].coefficients, t.coefficients) for t in high)
+    _margins_positive(_check_walk(_mixed(HIGH), HIGH))
+
+
+@pytest.mark.slow
+def test_without_the_high_transitions_the_grid_s_last_refusal_is_refused():
+    """As before D123 (~10 s of CPU): every retry refused, naming the plain search's step 2."""
+    saved = dict(MT.HIGH_TRANSITS)
+    MS._mixed_plan.cache_clear()
+    try:
+        MT.HIGH_TRANSITS.clear()
+        with pytest.raises(PlanRefused, match=r"step 2 \(onto a rise of 0.11 m from one of -0.01 m\) would"):
+            MS.mixed_staircase_gait(SMALL, HIGH, TREAD)
+    finally:
+        MT.HIGH_TRANSITS.update(saved)
+        MS._mixed_plan.cache_clear()

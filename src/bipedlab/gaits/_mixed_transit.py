@@ -155,8 +155,8 @@ def family_steps(model, rises, tread, j, th, dth):
 #: on which pairs.
 HIGH_TRANSITS: dict = {
     ("tzafestas-small", 362): (
-        (0.707, 0.453, 0.412, 1.076, -0.052, 0.497, 0.192, 0.499, 0.965, 0.198, 0.011, 0.087, 1.232,
-         0.225, 0.549, 0.008),
+        (0.596, 0.607, 0.555, 1.051, -0.093, 0.741, 0.467, 0.742, 1.068, 0.218, 0.036, 0.14, 3.554,
+         0.18, 0.557, -0.012),  # -0.01 ... -0.02 m (one or two) onto 0.10-0.11 m
     ),
 }
 #: The least climb (m) after a descent the high transitions (:data:`HIGH_TRANSITS`) are tried onto.
