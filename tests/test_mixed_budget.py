@@ -90,14 +90,15 @@ def test_the_climbs_retry_draws_from_the_same_budget():
         "simulated steps (retry_budget)"
 
 
-@pytest.mark.slow
 def test_without_the_budget_clause_a_refusal_reads_as_before():
-    """A staircase every retry refuses within the budget: the first refusal, no clause. (0.07, 0.07, -0.07,
-    -0.07), refused in ~1 s until D115 (deepmix), walks since; the grid's last refusal costs ~10 s: slow."""
+    """A staircase every retry refuses within the budget: the first refusal, no clause. (0.01, 0.11, -0.02,
+    -0.02): a jump up by 10 cm from a 1 cm climb trips (D99), its retries refused after 96 new simulated steps
+    of 4000 (~0.3 s of CPU). (0.07, 0.07, -0.07, -0.07) walks since D115 (deepmix), (-0.01, -0.01, 0.11,
+    0.11), the grid's last refusal (~10 s), since D123 (gridlast)."""
     with pytest.raises(PlanRefused) as err:
-        _plan((-0.01, -0.01, 0.11, 0.11))
+        _plan((0.01, 0.11, -0.02, -0.02))
     assert "budget" not in str(err.value)
-    assert str(err.value).startswith("mixed staircase -0.01, -0.01, 0.11, 0.11: step 2 (onto a rise of 0.11")
+    assert str(err.value).startswith("mixed staircase 0.01, 0.11, -0.02, -0.02: step 1 (onto a rise of 0.11")
     assert 0 < MB.LAST[0].spent <= MB.LAST[0].limit == MB.limit_for(4)
 
 

@@ -182,8 +182,16 @@ def test_the_grid_s_last_refusal_plans_by_a_high_transition_and_walks():
     a high transition; the walk is clean on the trajectory."""
     MS._mixed_plan.cache_clear()
     plan = MS.mixed_staircase_gait(SMALL, HIGH, TREAD)
-    st, _ = _state_on_top((-0.01, -0.01))
-    high = MT.high_steps(SMALL, HIGH, TREAD, 2, st.theta, st.dtheta)
+    # the state step 2 starts from, as the search reaches it (each step simulated alone from the one before)
+    designs = [SD.stair_design(SMALL.name, x, TREAD, bands=False) for x in HIGH]
+    terrain = Staircase(rises=HIGH, tread=TREAD, start=0.2)
+    state = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
+    for k in (0, 1):
+        ct = ComputedTorque(SMALL, StepReference((plan.reference.tables[k],)), bandwidth=SD.BANDWIDTH,
+                            outputs=plan.outputs)  # fmt: skip
+        r = simulate(SMALL, ct, initial=state, terrain=terrain, steps=1, mu=SD.MU, contact="record")
+        state = MS._step_candidates(SMALL, HIGH, TREAD, designs, k + 1, r, state)[0]
+    high = MT.high_steps(SMALL, HIGH, TREAD, 2, state.theta, state.dtheta)
     assert any(np.array_equal(plan.reference.tables[2].coefficients, t.coefficients) for t in high)
     _margins_positive(_check_walk(_mixed(HIGH), HIGH))
 

@@ -298,9 +298,8 @@ def test_a_mixed_staircase_s_cached_periodic_step_is_the_design_gait_s_own(rise)
     # test_mixed_wide.py, test_mixed_transitions.py; D115 the climbs onto -0.06/-0.07 m refused here before);
     # a jump up by 10 cm from a 1 cm climb trips (D99)
     ((0.01, 0.11, -0.02, -0.02), "step 1 (onto a rise of 0.11 m from one of 0.01 m) would"),
-    # down to 11 cm up (D83 walks (-0.01, -0.01, 0.11), refused here before; two stairs of 0.11 m trip)
-    pytest.param((-0.01, -0.01, 0.11, 0.11), "step 2 (onto a rise of 0.11 m from one of -0.01 m) would",
-                 marks=pytest.mark.slow),
+    # down to 11 cm up: D83 walks (-0.01, -0.01, 0.11), refused here before, D123 (gridlast) two stairs of it
+    # (tests/test_mixed_transitions.py)
 ])
 def test_a_mixed_staircase_that_cannot_be_walked_is_refused_before_the_walk_naming_the_step(rises, words):
     with pytest.raises(ValueError) as e:
