@@ -17,7 +17,8 @@ bit for bit, and a refused staircase costs a second search):
   cycle;
 * a descent -> climb transition step (:func:`~bipedlab.gaits.tzafestas.climb_transit_step`) and the
   climb after it with the touchdown posture (``lean``, ``torso_lean``, ``reach``) of every tabulated
-  climb design.
+  climb design; onto a high climb also the high transitions (:data:`HIGH_TRANSITS`, D123 (gridlast)),
+  each with a posture of its own, as onto a deep descent the deep ones (:data:`DEEP_TRANSITS`, D115).
 
 And after it the **searched tier** (:func:`searched_steps`): where the posed candidates leave a step none
 clean, the step designed for the state it starts from, a small Nelder-Mead over its parameters scored on
