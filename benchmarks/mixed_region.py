@@ -19,7 +19,8 @@ plan is walked (computed torque on the exact model, mu = 0.66, every contact eve
 the trajectory by tests/test_stair_designs._check_walk (tests/stair_checks.walk_plan), as
 tests/test_mixed_cross.py's slow tests do. Printed per seed: accepted (walks, with the worst margins) or
 refused (the step named), the plan's CPU seconds, the retries' new simulated steps against the budget and
-the steps recalled from the memo.
+the steps recalled from the memo, and each search run (D120: its name, its reach, the step it was refused
+at), since the refusal's words name only the plain search's step.
 """
 
 import argparse
@@ -41,6 +42,17 @@ from stair_checks import walk_plan  # noqa: E402
 from test_stair_designs import _check_walk  # noqa: E402
 
 
+def searches(b):
+    """Each search the plan ran, in order (``Budget.searches``): "name reach[/refused at step k]", and the
+    skipped ones: a refusal's words name the plain search's step only, so how far each retry got (D120)."""
+    out = []
+    for e in b.searches:
+        r = e["refusal"]
+        m = re.search(r"step (\d+)", str(r)) if r is not None else None
+        out.append(f"{e['search']}@{e['reach']}" + (f"/x{m.group(1)}" if m else ""))
+    return out + [f"skipped {s}" for s in b.skipped]
+
+
 def one(rises, retry_budget=None, model=None, tread=0.362):
     """Plan ``rises`` cold for ``model`` (None: tzafestas-small) at ``tread`` (m; the retries' budget
     ``retry_budget`` simulated steps, None: the planner's own) and walk an accepted plan: a row."""
@@ -58,7 +70,7 @@ def one(rises, retry_budget=None, model=None, tread=0.362):
     cpu = time.process_time() - cpu
     b = MB.LAST[0]
     row = dict(outcome=outcome, cpu_s=round(cpu, 1), new_retry=b.spent, limit=b.limit, sims=dict(b.by),
-               recalled=sum(b.repeats.values()), refusal=words)
+               recalled=sum(b.repeats.values()), refusal=words, searches=searches(b))
     if plan is not None:
         try:
             m = _check_walk(walk_plan(model, plan, rises, tread), rises, tread=tread, model=model)
@@ -129,7 +141,7 @@ def main():
         print(f"{label} n={a.steps} seed {seed} ({changes} changes, {min(rises):g} ... {max(rises):g}):"
               f" {row['outcome']} {row.get('walk', '')}"
               f" cpu {row['cpu_s']} s new {row['new_retry']}/{row['limit']} recalled {row['recalled']}"
-              f" sims {row['sims']}"
+              f" sims {row['sims']} searches {' '.join(row['searches'])}"
               f" {row.get('margins', '')} {row['refusal'][:160]}", flush=True)
         if a.out:
             with open(a.out, "a") as f:

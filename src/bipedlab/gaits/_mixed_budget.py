@@ -67,6 +67,13 @@ class BudgetSpent(Exception):
     refusal of the plan whose budget it is; a plan inside it passes it on)."""
 
 
+class ShareSpent(Exception):
+    """A retry of a staircase of both signs drew its share of the budget (``args[0]``: the :class:`Budget`;
+    :func:`shared`, D120 (budgetsplit)). Not a ValueError, as :class:`BudgetSpent`: no search's ``except``
+    catches it, so the retry stops where it is and the plan's retry chain goes on to the next retry (it is
+    resumed with the rest of the budget if every later one is refused too)."""
+
+
 class Budget:
     """The simulated steps of one plan: ``limit`` for the retries (None: no limit), the count of each
     search (``by``, keyed by :func:`label`), the first refusal, each search's record (:func:`begin`), and
@@ -84,6 +91,8 @@ class Budget:
         self.repeats = {}  # the steps each search drew from the memo, not simulated (:meth:`recall`)
         self.builds = {}  # and each candidate step built (:func:`kept`), by its builder and arguments
         self.rebuilt = 0  # the builds drawn from it, not built again
+        self.cap = None  # D120: where the retry under way stops (its share, :func:`shared`), None: no share
+        self.stopped = []  # and the retries stopped there, to be resumed: (reach, order, name, resume)
 
     @property
     def reached(self):
@@ -112,6 +121,8 @@ class Budget:
             self.spent += n
             if self.limit is not None and self.spent > self.limit:
                 raise BudgetSpent(self)
+            if self.cap is not None and self.spent > self.cap:
+                raise ShareSpent(self)
         if self.parent is not None:  # a plan inside a plan: the outer one's budget counts it too
             self.parent.draw(n, None, search)
 
@@ -418,6 +429,38 @@ def kept(build):
         return out
 
     return kept_build
+
+
+#: D120 (budgetsplit): the first share of the budget each retry of a staircase of **both signs** may draw
+#: (simulated steps a stair, at least :data:`RETRY_LEAST`, so a staircase of up to 26 stairs is never cut):
+#: a retry that has drawn its share without planning is stopped, the next one runs, and the stopped ones are
+#: resumed afterwards (the furthest reaching first) with what is left of the budget; the memo hands a resumed
+#: search every step it simulated before, so it goes on where it stopped (docs/decisions.md D120). Sized by
+#: D89's rule (a third above the most the retry's accepted plans of both signs spent anew): see D120.
+RETRY_SHARES = {"transit": 120, "deep": 40, "cross": 50, "pair": 40, "climbs": 80}
+
+
+def share_for(retry, n_stairs):
+    """The first share (simulated steps) of ``retry`` (a key of :data:`RETRY_SHARES`) in a staircase of
+    ``n_stairs`` stairs: the same whatever budget the plan was given, so a plan found under a budget is
+    found under any larger one (:func:`needed`)."""
+    return int(max(RETRY_SHARES[retry] * n_stairs, RETRY_LEAST))
+
+
+@contextmanager
+def shared(steps):
+    """The retry run in the block may draw ``steps`` more simulated steps (its share); past them its next
+    draw raises :class:`ShareSpent`. Nested, the smaller share holds. A no-op with no plan under way."""
+    b = _CURRENT.get()
+    if b is None:
+        yield None
+        return
+    old = b.cap
+    b.cap = b.spent + steps if old is None else min(old, b.spent + steps)
+    try:
+        yield b
+    finally:
+        b.cap = old
 
 
 def refused(first):

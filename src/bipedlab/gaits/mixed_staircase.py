@@ -609,7 +609,9 @@ def _mixed_plan(model, rises, tread):
     still, a staircase of both signs refused at a climb after a climb is searched with the climbs' paced tier
     (:func:`._mixed_climbs.mixed_retry`, D114 (lowmix2)), last, so every plan found before is unchanged (where
     the plain search's refusal is a climb across the 0.04 m junction, before the transit retry instead:
-    :func:`_transit_retry`; no staircase drawn from 0.04 m up has one)."""
+    :func:`_transit_retry`; no staircase drawn from 0.04 m up has one). In a staircase of both signs each
+    retry runs under its share of the budget, and those stopped there are resumed last (:func:`_shared`,
+    D120 (budgetsplit))."""
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, mixed_retry
 
@@ -619,9 +621,14 @@ def _mixed_plan(model, rises, tread):
         try:
             return _mixed_retried(model, rises, tread, first)
         except PlanRefused:
-            if across_junction(model, rises, tread, first):  # run before the transit retry already
-                raise
-            return mixed_retry(model, rises, tread, first)  # refused, it raises first
+            pass
+        if not across_junction(model, rises, tread, first):  # else run before the transit retry already
+            try:
+                # (first bound now: the name goes when this except block ends, the retry may be resumed later)
+                return _shared("climbs", rises, first, lambda f=first: mixed_retry(model, rises, tread, f))
+            except PlanRefused:
+                pass
+        return _resumed(first)  # refused, it raises first
 
 
 def _mixed_retried(model, rises, tread, first):
@@ -630,21 +637,68 @@ def _mixed_retried(model, rises, tread, first):
     from ..planning.planner import PlanRefused
     from ._mixed_deep import DEEP_TIER
 
+    def cross():
+        return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
+
     deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
     if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
-        return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
+        return _shared("cross", rises, first, cross)
     try:
-        return _mixed_search(model, rises, tread, False, deep=True)
+        return _shared("deep", rises, first, lambda: _mixed_search(model, rises, tread, False, deep=True))
     except PlanRefused:
         try:
-            return _mixed_cross.retry(model, rises, tread, first)
+            return _shared("cross", rises, first, cross)
         except PlanRefused:
             if not any(_mixed_pair.wanted(rises, j) for j in range(1, len(rises) - 1)):
                 raise  # no descent between descents: the joint search would repeat the deep one's
     try:  # D90 (deepjoint): and again with two descents searched jointly where a step has none
-        return _mixed_search(model, rises, tread, False, deep=True, pair=True)
+        return _shared("pair", rises, first,
+                       lambda: _mixed_search(model, rises, tread, False, deep=True, pair=True))
     except PlanRefused:
         raise first from None
+
+
+def _shared(retry, rises, first, run):
+    """``run()``, the retry ``retry`` of a plan (a key of :data:`._mixed_budget.RETRY_SHARES`), in a
+    staircase of both signs under its first share of the budget (:func:`._mixed_budget.share_for`, D120
+    (budgetsplit)): stopped there, it is kept for :func:`_resumed` and ``first`` (the plain search's refusal)
+    is raised, so the next retry runs with the rest. Elsewhere (one sign, or no plan under way) ``run()``,
+    as before D120."""
+    b = _mixed_budget.current()
+    if b is None or all((r > 0.0) == (rises[0] > 0.0) for r in rises):
+        return run()
+    at = len(b.searches)
+    try:
+        with _mixed_budget.shared(_mixed_budget.share_for(retry, len(rises))):
+            return run()
+    except _mixed_budget.ShareSpent as e:
+        if e.args[0] is not b:  # an outer plan's share (this plan is inside its search): its own
+            raise
+    own = b.searches[at:]
+    b.stopped.append((max((s["reach"] for s in own), default=-1), len(b.stopped), retry, run))
+    if retry == "transit" and not hasattr(first, "furthest_refusal"):  # where the cross retry aims (D91)
+        got = [s["refusal"] for s in own if s["refusal"] is not None]
+        if got:
+            first.furthest_refusal = max(got, key=_mixed_transit._furthest)  # the first of the furthest
+    raise first from None
+
+
+def _resumed(first):
+    """D120 (budgetsplit): the retries :func:`_shared` stopped at their share, resumed with the rest of the
+    budget, the furthest reaching first (then in the order they ran): each search again from step 1, the
+    memo handing it every step it simulated before its stop (so it goes on where it stopped, as one
+    search). Raises ``first`` where every one is refused (or none was stopped)."""
+    from ..planning.planner import PlanRefused
+
+    b = _mixed_budget.current()
+    while b is not None and b.stopped:
+        b.stopped.sort(key=lambda s: (-s[0], s[1]))
+        *_, run = b.stopped.pop(0)
+        try:
+            return run()
+        except PlanRefused:
+            continue
+    raise first from None
 
 
 def _mixed_tabled(model, rises, tread):
@@ -678,16 +732,17 @@ def _transit_retry(model, rises, tread, first):
     """The transit retry (:func:`._mixed_transit.retry`, D83); before it, where the plain search's refusal
     ``first`` is a climb after a climb across the junction of the climb families, the climbs' retry
     (:func:`._mixed_climbs.mixed_retry`, D114 (lowmix2)): the transit retry's tiers are at the changes of
-    sign, and spent there first a 100-step walk's budget went before the climbs' retry ran."""
+    sign, and spent there first a 100-step walk's budget went before the climbs' retry ran. Each under its
+    share (:func:`_shared`, D120)."""
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, mixed_retry
 
     if across_junction(model, rises, tread, first):
         try:
-            return mixed_retry(model, rises, tread, first)
+            return _shared("climbs", rises, first, lambda: mixed_retry(model, rises, tread, first))
         except PlanRefused:
             pass
-    return _mixed_transit.retry(model, rises, tread, first)
+    return _shared("transit", rises, first, lambda: _mixed_transit.retry(model, rises, tread, first))
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
