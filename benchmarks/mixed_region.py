@@ -43,13 +43,18 @@ from test_stair_designs import _check_walk  # noqa: E402
 
 
 def searches(b):
-    """Each search the plan ran, in order (``Budget.searches``): "name reach[/refused at step k]", and the
+    """Each search the plan ran, in order (``Budget.searches``): "name@reach[/x refused at step k][+its new
+    steps]" (the new steps where the record has them, D120's planner), and the
     skipped ones: a refusal's words name the plain search's step only, so how far each retry got (D120)."""
     out = []
-    for e in b.searches:
+    for i, e in enumerate(b.searches):
         r = e["refusal"]
         m = re.search(r"step (\d+)", str(r)) if r is not None else None
-        out.append(f"{e['search']}@{e['reach']}" + (f"/x{m.group(1)}" if m else ""))
+        # its new steps: the budget drawn until the next search began (D120's record; the plain search: 0)
+        new = "" if "drawn" not in e else (
+            (b.searches[i + 1]["drawn"] if i + 1 < len(b.searches) else b.spent) - e["drawn"])
+        out.append(f"{e['search']}@{e['reach']}" + (f"/x{m.group(1)}" if m else "")
+                   + (f"+{new}" if new else ""))
     return out + [f"skipped {s}" for s in b.skipped]
 
 

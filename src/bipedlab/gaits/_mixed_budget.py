@@ -200,7 +200,8 @@ def begin(search, flags, design_rises, designs):
         return None
     b.search = search
     b.searches.append(dict(search=search, flags=flags, rises=list(design_rises), designs=list(designs),
-                           reach=-1, refusal=None))  # fmt: skip
+                           reach=-1, refusal=None, drawn=b.spent))  # fmt: skip
+    # (drawn: the retries' steps spent before it began, for the benchmark's steps by search, D120)
     if search == "plain":
         return None
     # Refused at step 0 with no later step simulated: step 0's one candidate (the starting step of its
