@@ -438,7 +438,7 @@ def kept(build):
 #: resumed afterwards (the furthest reaching first) with what is left of the budget; the memo hands a resumed
 #: search every step it simulated before, so it goes on where it stopped (docs/decisions.md D120). Sized by
 #: D89's rule (a third above the most the retry's accepted plans of both signs spent anew): see D120.
-RETRY_SHARES = {"transit": 120, "deep": 40, "cross": 50, "pair": 40, "climbs": 80}
+RETRY_SHARES = {"transit": 120, "deep": 100, "cross": 50, "pair": 40, "climbs": 80}
 
 
 def share_for(retry, n_stairs):

@@ -625,7 +625,7 @@ def _mixed_plan(model, rises, tread):
         if not across_junction(model, rises, tread, first):  # else run before the transit retry already
             try:
                 # (first bound now: the name goes when this except block ends, the retry may be resumed later)
-                return _shared("climbs", rises, first, lambda f=first: mixed_retry(model, rises, tread, f))
+                return _shared("climbs", lambda f=first: mixed_retry(model, rises, tread, f), rises, first)
             except PlanRefused:
                 pass
         return _resumed(first)  # refused, it raises first
@@ -640,25 +640,42 @@ def _mixed_retried(model, rises, tread, first):
     def cross():
         return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
 
+    def deep_search():
+        return _mixed_search(model, rises, tread, False, deep=True)
+
     deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
     if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
-        return _shared("cross", rises, first, cross)
+        return _shared("cross", cross, rises, first)
+    # D120 (budgetsplit): in a staircase of both signs whose plain refusal is just after a change of sign
+    # (one the cross tier would aim at), the cross retry before the deep one, each under its share
+    order = [("deep", deep_search), ("cross", cross)]
+    if _cross_first(rises, first):
+        order.reverse()
     try:
-        return _shared("deep", rises, first, lambda: _mixed_search(model, rises, tread, False, deep=True))
+        return _shared(*order[0], rises=rises, first=first)
     except PlanRefused:
         try:
-            return _shared("cross", rises, first, cross)
+            return _shared(*order[1], rises=rises, first=first)
         except PlanRefused:
             if not any(_mixed_pair.wanted(rises, j) for j in range(1, len(rises) - 1)):
                 raise  # no descent between descents: the joint search would repeat the deep one's
     try:  # D90 (deepjoint): and again with two descents searched jointly where a step has none
-        return _shared("pair", rises, first,
-                       lambda: _mixed_search(model, rises, tread, False, deep=True, pair=True))
+        return _shared("pair", lambda: _mixed_search(model, rises, tread, False, deep=True, pair=True), rises,
+                       first)
     except PlanRefused:
         raise first from None
 
 
-def _shared(retry, rises, first, run):
+def _cross_first(rises, first):
+    """Whether the cross retry runs before the deep one (D120 (budgetsplit)): in a staircase of both signs,
+    where a change of sign lies within :data:`._mixed_cross.AIM_BEFORE` steps before the step the plain
+    search's refusal ``first`` names (the changes the cross retry aims at, :func:`._mixed_cross.aims`)."""
+    if all((r > 0.0) == (rises[0] > 0.0) for r in rises):
+        return False
+    return bool(_mixed_cross.aims(rises, _mixed_transit._furthest(first)))
+
+
+def _shared(retry, run, rises, first):
     """``run()``, the retry ``retry`` of a plan (a key of :data:`._mixed_budget.RETRY_SHARES`), in a
     staircase of both signs under its first share of the budget (:func:`._mixed_budget.share_for`, D120
     (budgetsplit)): stopped there, it is kept for :func:`_resumed` and ``first`` (the plain search's refusal)
@@ -739,10 +756,10 @@ def _transit_retry(model, rises, tread, first):
 
     if across_junction(model, rises, tread, first):
         try:
-            return _shared("climbs", rises, first, lambda: mixed_retry(model, rises, tread, first))
+            return _shared("climbs", lambda: mixed_retry(model, rises, tread, first), rises, first)
         except PlanRefused:
             pass
-    return _shared("transit", rises, first, lambda: _mixed_transit.retry(model, rises, tread, first))
+    return _shared("transit", lambda: _mixed_transit.retry(model, rises, tread, first), rises, first)
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
