@@ -40,11 +40,11 @@ def _retry(name, steps, plans=False, log=None):
     return run
 
 
-def test_the_shares_are_per_stair_with_the_budget_s_floor_so_short_staircases_are_never_cut():
+def test_the_shares_are_per_stair_and_a_staircase_on_the_budget_s_floor_is_not_split():
     for retry in MB.RETRY_SHARES:
-        assert MB.share_for(retry, 26) == MB.RETRY_LEAST == MB.limit_for(26)  # never below the whole budget
-        assert MB.share_for(retry, 50) == max(MB.RETRY_SHARES[retry] * 50, MB.RETRY_LEAST)
-    assert MB.share_for("transit", 50) < MB.limit_for(50)  # 120 a stair of the 150
+        assert MB.share_for(retry, 26) == MB.RETRY_LEAST == MB.limit_for(26)  # the floor: the whole budget
+        assert MB.share_for(retry, 50) == MB.RETRY_SHARES[retry] * 50 < MB.limit_for(50)
+    assert MB.share_for("cross", 50) == 2500 and MB.share_for("transit", 100) == 12000
 
 
 def test_a_share_stops_its_retry_and_the_budget_s_limit_comes_first():
