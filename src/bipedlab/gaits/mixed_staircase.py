@@ -685,6 +685,9 @@ def _shared(retry, run, rises, first):
     if b is None or all((r > 0.0) == (rises[0] > 0.0) for r in rises):
         return run()
     at = len(b.searches)
+    # the searched tier's count of its searches in the plan (D83's MAX_SEARCHES), which the retries after
+    # the transit one do not reset: a resumed retry starts from it again, as the search it goes on
+    state = _mixed_transit._searches[0], dict(_mixed_transit._step_searches)
     try:
         with _mixed_budget.shared(_mixed_budget.share_for(retry, len(rises))):
             return run()
@@ -692,7 +695,7 @@ def _shared(retry, run, rises, first):
         if e.args[0] is not b:  # an outer plan's share (this plan is inside its search): its own
             raise
     own = b.searches[at:]
-    b.stopped.append((max((s["reach"] for s in own), default=-1), len(b.stopped), retry, run))
+    b.stopped.append((max((s["reach"] for s in own), default=-1), len(b.stopped), retry, (run, state)))
     if retry == "transit" and not hasattr(first, "furthest_refusal"):  # where the cross retry aims (D91)
         got = [s["refusal"] for s in own if s["refusal"] is not None]
         if got:
@@ -710,7 +713,10 @@ def _resumed(first):
     b = _mixed_budget.current()
     while b is not None and b.stopped:
         b.stopped.sort(key=lambda s: (-s[0], s[1]))
-        *_, run = b.stopped.pop(0)
+        *_, (run, (n, per_step)) = b.stopped.pop(0)
+        _mixed_transit._searches[0] = n
+        _mixed_transit._step_searches.clear()
+        _mixed_transit._step_searches.update(per_step)
         try:
             return run()
         except PlanRefused:
