@@ -114,9 +114,17 @@ def test_a_stopped_transit_retry_hands_its_furthest_refusal_to_the_cross_retry()
     assert str(first.furthest_refusal) == "transit: step 5 (refused)"
 
 
-def test_the_cross_retry_goes_before_the_deep_one_only_just_after_a_change_of_sign():
-    rises = (0.05, 0.05, 0.05, -0.02, -0.02, -0.02, -0.02, -0.02, 0.05)
-    assert MS._cross_first(rises, _first(rises, 4))  # the change at step 3, one before
-    assert MS._cross_first(rises, _first(rises, 5))  # two before
-    assert not MS._cross_first(rises, _first(rises, 6))  # three before: the deep retry first, as before
-    assert not MS._cross_first(DOWN, _first(DOWN, 4))  # one sign: never
+def test_the_cross_retry_goes_before_the_deep_one_only_where_it_would_aim_at_the_plain_refusal():
+    rises = (0.05, 0.05, 0.05, -0.02, -0.02, -0.02, -0.02, -0.02, -0.02, 0.05, 0.05, 0.05)
+    first = _first(rises, 4)  # the change at step 3, one before: the cross tier's aim
+    assert not MS._cross_first(rises, first)  # no transit retry's refusal handed on: as before
+    first.furthest_refusal = _first(rises, 8)  # the transit retry's furthest: no change within two before
+    assert MS._cross_first(rises, first)
+    first.furthest_refusal = _first(rises, 9)  # at a change of sign (9): the cross retry aims there
+    assert not MS._cross_first(rises, first)
+    late = _first(rises, 7)  # the plain refusal four steps after the change: no aim, the deep retry first
+    late.furthest_refusal = _first(rises, 8)
+    assert not MS._cross_first(rises, late)
+    down = _first(DOWN, 4)
+    down.furthest_refusal = _first(DOWN, 8)
+    assert not MS._cross_first(DOWN, down)  # one sign: never

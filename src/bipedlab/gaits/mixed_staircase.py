@@ -646,8 +646,8 @@ def _mixed_retried(model, rises, tread, first):
     deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
     if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
         return _shared("cross", cross, rises, first)
-    # D120 (budgetsplit): in a staircase of both signs whose plain refusal is just after a change of sign
-    # (one the cross tier would aim at), the cross retry before the deep one, each under its share
+    # D120 (budgetsplit): where the cross retry would aim at the plain refusal's change of sign (the transit
+    # retry's furthest refusal is at none), the cross retry before the deep one; each under its share
     order = [("deep", deep_search), ("cross", cross)]
     if _cross_first(rises, first):
         order.reverse()
@@ -667,12 +667,19 @@ def _mixed_retried(model, rises, tread, first):
 
 
 def _cross_first(rises, first):
-    """Whether the cross retry runs before the deep one (D120 (budgetsplit)): in a staircase of both signs,
-    where a change of sign lies within :data:`._mixed_cross.AIM_BEFORE` steps before the step the plain
-    search's refusal ``first`` names (the changes the cross retry aims at, :func:`._mixed_cross.aims`)."""
-    if all((r > 0.0) == (rises[0] > 0.0) for r in rises):
+    """Whether the cross retry runs before the deep one (D120 (budgetsplit)): in a staircase of both signs
+    where the cross retry would aim at the changes of sign before the plain search's refusal ``first``
+    (:func:`._mixed_cross.aims`), not at those before the transit retry's furthest refusal, which has none
+    within :data:`._mixed_cross.AIM_BEFORE` steps (D114's fallback): the transit retry got past the change
+    of sign the plain search was refused at and failed further on, away from any, so the cross tier's pairs
+    at that change are the next thing to try, and the deep retry (from step 1) would spend the budget on the
+    descents first (the 0.03 m flight at seed 2: the deep retry 3741 new steps refused, the cross one 1868
+    planned). Measured on the retried flights of D120 it changes the order of two of 27."""
+    if all((r > 0.0) == (rises[0] > 0.0) for r in rises) or not hasattr(first, "furthest_refusal"):
         return False
-    return bool(_mixed_cross.aims(rises, _mixed_transit._furthest(first)))
+    furthest = _mixed_transit._furthest(first.furthest_refusal)
+    return bool(furthest >= 0 and not _mixed_cross.aims(rises, furthest)
+                and _mixed_cross.aims(rises, _mixed_transit._furthest(first)))
 
 
 def _shared(retry, run, rises, first):
