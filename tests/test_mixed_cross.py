@@ -111,16 +111,17 @@ def test_a_plan_the_second_search_finds_is_not_the_cross_retry_s():
 OLD_MIXED_DEEPEST, D100_MIXED_DEEPEST = -0.04, -0.045
 #: The region D100 set (its staircases below are drawn in it, as they were verified).
 D100_REGION = ((-0.045, -0.01), (0.05, 0.10))
-#: The region's lowest climb before D108 (lowclimbmix).
-D104_CLIMB_LOWEST = 0.05
+#: The region's lowest climb before D108 (lowclimbmix), and its highest before D120 (budgetsplit).
+D104_CLIMB_LOWEST, D108_CLIMB_HIGHEST = 0.05, 0.10
 
 
 def test_the_flights_of_both_signs_draw_into_the_widened_descents():
     """The 50-step flights of seeds 0-9 (test_mixed_staircase.py's slow BOTH_SIGNS_50, which walks them all)
     draw below D100's region at most seeds (and below D73's at all), so that test verifies the widened part
-    (D104 (region3): descents to -0.05 m; D108 (lowclimbmix): climbs from 0.04 m)."""
+    (D104 (region3): descents to -0.05 m; D108 (lowclimbmix): climbs from 0.04 m; D120 (budgetsplit): climbs
+    to 0.11 m)."""
     (dlo, dhi), (ulo, uhi) = MS.MIXED_REGION[(SMALL.name, 362)]
-    assert dlo == -0.05 and (ulo, uhi) == (0.04, 0.10)
+    assert dlo == -0.05 and (ulo, uhi) == (0.04, 0.11)
     flights = [MS.random_staircase(SMALL.name, TREAD, 50, seed=s, sign=0) for s in range(10)]
     # and into the widened climbs (D108 (lowclimbmix): from 0.04 m, 0.05 m before): the lowest climb of
     # most flights is below 0.05 m, and one is on the 0.04 m junction of the climb families
@@ -130,6 +131,9 @@ def test_the_flights_of_both_signs_draw_into_the_widened_descents():
     deepest = [min(rises) for rises in flights]
     assert all(d >= dlo for d in deepest) and all(d < OLD_MIXED_DEEPEST for d in deepest)
     assert sum(d < D100_MIXED_DEEPEST for d in deepest) >= 6 and min(deepest) < dlo + 0.001
+    # and into the widened climbs (D120 (budgetsplit): to 0.11 m, 0.10 m before): nine of ten climb above
+    highest = [max(rises) for rises in flights]
+    assert all(x <= uhi for x in highest) and sum(x > D108_CLIMB_HIGHEST for x in highest) >= 8
 
 
 @pytest.mark.parametrize("seed", [0, 9])

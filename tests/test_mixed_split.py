@@ -1,15 +1,18 @@
 """The retries' shares of the budget in a staircase of both signs (docs/decisions.md D120 (budgetsplit),
-bipedlab.gaits._mixed_budget.shared, mixed_staircase._shared / _resumed / _cross_first): a retry that has
-drawn its share is stopped, the next one runs, the stopped ones are resumed with the rest; a staircase of
-one sign, or of up to 26 stairs, is planned as before. No simulation here: the retries are stand-ins that
-draw from the plan's budget as a search does."""
+bipedlab.gaits._mixed_budget.shared, mixed_staircase._shared / _resumed): a retry that has drawn its share
+is stopped, the next one runs, the stopped ones are resumed with the rest; a staircase of one sign, or of
+up to 26 stairs, or of tzafestas-human, is planned as before. No simulation here: the retries are
+stand-ins that draw from the plan's budget as a search does."""
 
 import pytest
 
+from bipedlab import models
 from bipedlab.gaits import _mixed_budget as MB
 from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.planning import PlanRefused
 
+SMALL, HUMAN = models.get("tzafestas-small"), models.get("tzafestas-human")
+TREAD, KEY = 0.362, ("tzafestas-small", 362)
 #: 50 stairs of both signs; 50 descents.
 BOTH = tuple([0.05, -0.02] * 25)
 DOWN = tuple([-0.02] * 50)
@@ -40,11 +43,19 @@ def _retry(name, steps, plans=False, log=None):
     return run
 
 
-def test_the_shares_are_per_stair_and_a_staircase_on_the_budget_s_floor_is_not_split():
-    for retry in MB.RETRY_SHARES:
-        assert MB.share_for(retry, 26) == MB.RETRY_LEAST == MB.limit_for(26)  # the floor: the whole budget
-        assert MB.share_for(retry, 50) == MB.RETRY_SHARES[retry] * 50 < MB.limit_for(50)
-    assert MB.share_for("cross", 50) == 2500 and MB.share_for("transit", 100) == 12000
+def test_the_shares_are_per_stair_and_a_staircase_on_the_budget_s_floor_or_of_the_human_is_not_split():
+    for retry, per_stair in MB.RETRY_SHARES[KEY].items():
+        assert MB.share_for(KEY, retry, 26) is None  # the floor (4000 for up to 26 stairs): the whole budget
+        assert MB.share_for(KEY, retry, 50) == per_stair * 50 < MB.limit_for(50)
+        assert MB.share_for(("tzafestas-human", 533), retry, 50) is None
+    assert MB.share_for(KEY, "cross", 50) == 2500 and MB.share_for(KEY, "transit", 100) == 12000
+
+
+def test_the_human_s_retry_runs_without_a_share():
+    first = _first(BOTH, 3)
+    with MB.budgeted(MB.limit_for(50)) as b:
+        assert MS._shared("transit", _retry("transit", 7000, plans=True), HUMAN, BOTH, 0.533, first) == "plan"
+        assert b.stopped == [] and b.spent == 7000
 
 
 def test_a_share_stops_its_retry_and_the_budget_s_limit_comes_first():
@@ -65,7 +76,7 @@ def test_a_share_stops_its_retry_and_the_budget_s_limit_comes_first():
 def test_a_staircase_of_one_sign_runs_its_retry_without_a_share():
     first = _first(DOWN, 3)
     with MB.budgeted(MB.limit_for(50)) as b:
-        assert MS._shared("deep", _retry("deep", 7000, plans=True), DOWN, first) == "plan"
+        assert MS._shared("deep", _retry("deep", 7000, plans=True), SMALL, DOWN, TREAD, first) == "plan"
         assert b.stopped == [] and b.spent == 7000
 
 
@@ -73,13 +84,13 @@ def test_a_retry_past_its_share_is_stopped_the_next_plans_and_the_stopped_one_is
     first = _first(BOTH, 3)
     log = []
     with MB.budgeted(MB.limit_for(50)) as b:
-        share = MB.share_for("deep", 50)
+        share = MB.share_for(KEY, "deep", 50)
         with pytest.raises(PlanRefused) as e:  # stopped: the plain search's refusal, the next retry runs
-            MS._shared("deep", _retry("deep", share + 500, plans=True, log=log), BOTH, first)
+            MS._shared("deep", _retry("deep", share + 500, plans=True, log=log), SMALL, BOTH, TREAD, first)
         assert e.value is first and b.spent == share + 1 and len(b.stopped) == 1
         assert b.stopped[0][0] == share  # its reach, where it stopped
         with pytest.raises(PlanRefused):  # the next one is refused within its own share
-            MS._shared("cross", _retry("cross", 100, log=log), BOTH, first)
+            MS._shared("cross", _retry("cross", 100, log=log), SMALL, BOTH, TREAD, first)
         assert MS._resumed(first) == "plan"  # resumed with the rest (no share), it plans
         assert log == ["deep", "cross", "deep"] and b.stopped == []
 
@@ -90,7 +101,8 @@ def test_the_furthest_reaching_stopped_retry_is_resumed_first_and_all_refused_ra
     with MB.budgeted(10**6):
         for name in ("pair", "transit"):
             with pytest.raises(PlanRefused):
-                MS._shared(name, _retry(name, MB.share_for(name, 50) + 1, log=log), BOTH, first)
+                run = _retry(name, MB.share_for(KEY, name, 50) + 1, log=log)
+                MS._shared(name, run, SMALL, BOTH, TREAD, first)
         with pytest.raises(PlanRefused) as e:
             MS._resumed(first)
         assert e.value is first
@@ -106,25 +118,9 @@ def test_a_stopped_transit_retry_hands_its_furthest_refusal_to_the_cross_retry()
             _retry("transit", 5)()
         except PlanRefused:
             pass
-        _retry("transit", MB.share_for("transit", 50) + 1)()
+        _retry("transit", MB.share_for(KEY, "transit", 50) + 1)()
 
     with MB.budgeted(MB.limit_for(50)):
         with pytest.raises(PlanRefused):
-            MS._shared("transit", transit, BOTH, first)
+            MS._shared("transit", transit, SMALL, BOTH, TREAD, first)
     assert str(first.furthest_refusal) == "transit: step 5 (refused)"
-
-
-def test_the_cross_retry_goes_before_the_deep_one_only_where_it_would_aim_at_the_plain_refusal():
-    rises = (0.05, 0.05, 0.05, -0.02, -0.02, -0.02, -0.02, -0.02, -0.02, 0.05, 0.05, 0.05)
-    first = _first(rises, 4)  # the change at step 3, one before: the cross tier's aim
-    assert not MS._cross_first(rises, first)  # no transit retry's refusal handed on: as before
-    first.furthest_refusal = _first(rises, 8)  # the transit retry's furthest: no change within two before
-    assert MS._cross_first(rises, first)
-    first.furthest_refusal = _first(rises, 9)  # at a change of sign (9): the cross retry aims there
-    assert not MS._cross_first(rises, first)
-    late = _first(rises, 7)  # the plain refusal four steps after the change: no aim, the deep retry first
-    late.furthest_refusal = _first(rises, 8)
-    assert not MS._cross_first(rises, late)
-    down = _first(DOWN, 4)
-    down.furthest_refusal = _first(DOWN, 8)
-    assert not MS._cross_first(DOWN, down)  # one sign: never

@@ -217,8 +217,11 @@ def test_seeded_random_descents_of_100_steps_plan_and_walk(seed):
 #: Seeds of 0-9 whose 50-step staircase of both signs plans and walks (D55; D48: 0 and 5); since D73 drawn
 #: in MIXED_REGION's -0.04 ... -0.01 / 0.05 ... 0.10 m (the old region's: tests/test_mixed_wide.py), since
 #: D100 -0.045 ... -0.01 / 0.05 ... 0.10 m, since D104 (region3) -0.05 ... -0.01 / 0.05 ... 0.10 m, since D108
-#: (lowclimbmix) -0.05 ... -0.01 / 0.04 ... 0.10 m (and the 100-step flights below, and BOTH_SIGNS_12).
+#: (lowclimbmix) -0.05 ... -0.01 / 0.04 ... 0.10 m, since D120 (budgetsplit) -0.05 ... -0.01 / 0.04 ... 0.11 m
+#: (and BOTH_SIGNS_12; the 100-step flights below keep D108's region).
 BOTH_SIGNS_50 = tuple(range(10))
+#: MIXED_REGION before D120 (budgetsplit), D108's: the 100-step flights of seeds 0-3 verified in it.
+D108_REGION = ((-0.05, -0.01), (0.04, 0.10))
 
 
 @pytest.mark.slow
@@ -305,10 +308,23 @@ def test_seeded_random_staircases_of_both_signs_of_100_steps_walk(seed, flight):
     """The issue's 100-step random staircase, of both signs (D55: seeds 0-3 each way plan in 1-4 s of CPU;
     the random walks drawn to -0.05 m since D109 (bothsigns): seed 2 by the deep retry, 4083 new steps of
     the 15000). The random walks with D109's climbs from 0.05 m: from D114's 0.02 m seeds 2 and 3 are
-    refused at 100 steps (the budget spent across the 0.04 m junction; below)."""
+    refused at 100 steps (the budget spent across the 0.04 m junction; below). The flights in D108's region
+    (D120's climbs to 0.11 m: 3 of 4 at 100 steps, below)."""
     lowest = D109_BOTH_SIGNS_LOWEST if flight is None else None
+    region = D108_REGION if flight is not None else None
     rises = MS.random_staircase("tzafestas-small", TREAD, 100, seed=seed, sign=0, flight=flight,
-                                lowest=lowest)
+                                lowest=lowest, region=region)
+    _check_walk(_mixed(rises), rises)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", (1, 2, 3))
+def test_seeded_random_flights_of_both_signs_of_100_steps_in_the_widened_climbs_walk(seed):
+    """MIXED_REGION's flights, climbs to 0.11 m since D120 (budgetsplit), at the three of seeds 0-3 that plan
+    at 100 steps (1 by the plain search, 2 and 3 by the transit retry: 604 and 2449 new steps of the 15000);
+    seed 0 is refused at step 55 (0.105 -> -0.049 m), the budget spent by the transit and deep retries."""
+    rises = MS.random_staircase("tzafestas-small", TREAD, 100, seed=seed, sign=0)
+    assert max(rises) > D108_REGION[1][1]
     _check_walk(_mixed(rises), rises)
 
 

@@ -432,26 +432,31 @@ def kept(build):
     return kept_build
 
 
-#: D120 (budgetsplit): the first share of the budget each retry of a staircase of **both signs** may draw
-#: (simulated steps a stair): a retry that has drawn its share without planning is stopped, the next one
-#: runs, and the stopped ones are resumed afterwards (the furthest reaching first) with what is left of the
-#: budget; the memo hands a resumed search every step it simulated before, so it goes on where it stopped
-#: (docs/decisions.md D120). Each a third above the most that retry's accepted plans of both signs were
-#: measured to spend anew in 50-stair flights (D89's rule): transit 4511 (90 a stair), deep 3566 (71),
-#: cross 1868 (37), the climbs' 3015 (60); the joint search none measured (the deep one's). A staircase
-#: whose budget is the floor (:data:`RETRY_LEAST`, up to 26 stairs) is not split: its retries' measured
-#: needs are the floor's (the cross tier's grid rows, 2109 and 2984 of 4000 for 4 stairs, D91).
-RETRY_SHARES = {"transit": 120, "deep": 95, "cross": 50, "pair": 95, "climbs": 80}
+#: D120 (budgetsplit): (model, tread in mm) -> the first share of the budget each retry of a staircase of
+#: **both signs** may draw (simulated steps a stair): a retry that has drawn its share without planning is
+#: stopped, the next one runs, and the stopped ones are resumed afterwards (the furthest reaching first)
+#: with what is left of the budget; the memo hands a resumed search every step it simulated before, so it
+#: goes on where it stopped (docs/decisions.md D120). Each a third above the most that retry's accepted
+#: plans of both signs were measured to spend anew in 50-stair flights (D89's rule): transit 4511 (90 a
+#: stair), deep 3566 (71), cross 1868 (37), the climbs' 3015 (60); the joint search none measured (the
+#: deep one's). A staircase whose budget is the floor (:data:`RETRY_LEAST`, up to 26 stairs) is not split:
+#: its retries' measured needs are the floor's (the cross tier's grid rows, 2109 and 2984 of 4000 for 4
+#: stairs, D91). tzafestas-human has none: its transit retry plans a flight with 6458 new steps (D116), a
+#: third above which is past the budget, and none of its flights' refusals plans with 30000 (D120).
+RETRY_SHARES: dict = {("tzafestas-small", 362): {"transit": 120, "deep": 95, "cross": 50, "pair": 95,
+                                                 "climbs": 80}}  # fmt: skip
 
 
-def share_for(retry, n_stairs):
-    """The first share (simulated steps) of ``retry`` (a key of :data:`RETRY_SHARES`) in a staircase of
-    ``n_stairs`` stairs: the whole default budget where that is the floor, else its share a stair. The
-    same whatever budget the plan was given, so a plan found under a budget is found under any larger one
-    (:func:`needed`)."""
-    if RETRY_PER_STAIR * n_stairs <= RETRY_LEAST:
-        return RETRY_LEAST
-    return int(RETRY_SHARES[retry] * n_stairs)
+def share_for(key, retry, n_stairs):
+    """The first share (simulated steps) of ``retry`` (a key of :data:`RETRY_SHARES`' entries) for the
+    biped ``key`` (model, tread in mm) in a staircase of ``n_stairs`` stairs: None (no share: the whole
+    budget) for a biped without shares or where the default budget is the floor, else its share a stair.
+    The same whatever budget the plan was given, so a plan found under a budget is found under any larger
+    one (:func:`needed`)."""
+    shares = RETRY_SHARES.get(key)
+    if shares is None or RETRY_PER_STAIR * n_stairs <= RETRY_LEAST:
+        return None
+    return int(shares[retry] * n_stairs)
 
 
 @contextmanager
