@@ -1210,14 +1210,13 @@ BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: signs (:func:`bipedlab.gaits._mixed_climbs.mixed_retry`) and the cross retry mended: from 0.03 m 7 of 10
 #: still (seeds 2, 3, 6: the budget spent by the transit, deep and cross retries at descents of -0.044 ...
 #: -0.046 m), from 0.02 m seed 2 reaches step 42 by the climbs' retry and is refused: kept from 0.04 m.
-#: D120 (budgetsplit), re-measured on main 899395a and with the retries' shares of the budget (each retry
-#: of a staircase of both signs stopped at its share, resumed last; the cross retry before the deep one
-#: where it aims at the plain refusal's change of sign): **climbs to 0.11 m** at all ten 50-step flights
-#: (on main too; seed 0 by the transit and deep retries, 4379 new steps of the 7500, seeds 3, 8, 9 by the
-#: transit retry, 623-711), so 0.11 m since; 100 steps 3 of 4 (seed 0: step 55, 0.105 -> -0.049 m, the
-#: budget, on main too). Climbs from 0.03 m 8 of 10 (seed 2 now plans by the cross retry first, 6013 new
-#: steps; seeds 3 and 6 are refused with a budget of 30000 too); descents to -0.06 m 4 of 10 (seeds 3, 6, 8,
-#: 9 refused with 30000 too; 1 and 2 plan with 7578 and 7728 new steps, 78 and 228 above the 7500).
+#: D120 (budgetsplit), re-measured on main 899395a and with the retries' shares of the budget (each retry of
+#: a staircase of both signs stopped at its share and resumed after the others): **climbs to 0.11 m** at
+#: all ten 50-step flights (main too; seed 0 by the transit and deep retries, 4379 new steps of the 7500,
+#: seeds 3, 8, 9 by the transit retry, 623-711), so 0.11 m since; 100 steps 3 of 4 (seed 0: step 55,
+#: 0.105 -> -0.049 m, the budget, main too). Climbs from 0.03 m 7 of 10 (seed 2 plans with no budget, 9754
+#: new steps; seeds 3 and 6 are refused with 30000 too); descents to -0.06 m 4 of 10 (1 and 2 plan with 7578
+#: and 7728 new steps; 3, 6, 8, 9 refused with 30000 too): neither widened, nor by any split of the budget.
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.11)),
 }
