@@ -76,23 +76,82 @@ def stance(value) -> int:
 def count(field: str, value, minimum: int = 1) -> int:
     """Return ``value`` as an int if it is a whole number (int or numpy integer, not bool) >= ``minimum``;
     a TypeError naming ``field`` for another type (2.5 or "3" is not silently truncated or parsed), a
-    ValueError below ``minimum``."""
+    ValueError below ``minimum``. A float is refused even where it is whole (50.0), as numpy refuses it
+    for a size and ``range`` for a count: the message says so and names ``int(...)``."""
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{field} must be an integer, got {value!r}")
+        whole = isinstance(value, float | np.floating) and math.isfinite(value) and float(value).is_integer()
+        hint = (f" (a float, even a whole one, is not a count, as for numpy's sizes: pass int({field}) = "
+                f"{int(value)})") if whole else ""  # fmt: skip
+        raise TypeError(f"{field} must be an integer, got {value!r}{hint}")
     if value < minimum:
         what = "a positive integer" if minimum == 1 else f"an integer >= {minimum}"
         raise ValueError(f"{field} must be {what}, got {value!r}")
     return int(value)
 
 
-def seed(field: str, value) -> int:
-    """Return a random generator's seed: a whole number >= 0 (numpy's ``default_rng``), else raise
-    naming ``field`` (TypeError for another type, ValueError below 0)."""
+def rng(field: str, value) -> np.random.Generator:
+    """Return the random generator ``value`` stands for, as numpy's ``default_rng`` reads a seed (numpy's
+    SPEC 7 convention): a whole number >= 0 (the same draws on every run), a ``numpy.random.SeedSequence``
+    or ``BitGenerator`` (a generator seeded from it), a ``numpy.random.Generator`` (itself: its stream
+    is drawn from, so two calls given one generator draw two different sequences, as numpy's functions
+    do), or None (fresh entropy from the operating system: different draws each run). Anything else is a
+    TypeError naming ``field`` (a float, even whole, a string, a bool; numpy's ``default_rng`` refuses
+    them too, in words naming neither the field nor the value), a negative number a ValueError."""
+    accepted = ("a non-negative integer, a numpy SeedSequence or Generator, or None (fresh entropy), as "
+                "numpy.random.default_rng takes a seed;")
+    if value is None:
+        return np.random.default_rng()
+    if isinstance(value, np.random.Generator):
+        return value
+    if isinstance(value, np.random.SeedSequence | np.random.BitGenerator):
+        return np.random.default_rng(value)
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
-        raise TypeError(f"{field} must be a non-negative integer (a random generator's seed), got {value!r}")
+        raise TypeError(f"{field} must be {accepted} got {value!r}")
     if value < 0:
-        raise ValueError(f"{field} must be a non-negative integer (a random generator's seed), got {value!r}")
-    return int(value)
+        raise ValueError(f"{field} must be {accepted} got {value!r}")
+    return np.random.default_rng(int(value))
+
+
+def walks_instead(model) -> str:
+    """What walks ``model`` (a :class:`~bipedlab.models.description.BipedModel` or a name), for a refusal
+    to say what to use instead: the gaits (and their terrains) and the default controller that the
+    scenario registry holds for the catalogue biped it walks as (:func:`bipedlab.models.base_of`), or,
+    for a biped that walks as none, a controller of one's own."""
+    from . import scenario
+    from .models import base_of
+
+    name = getattr(model, "name", model)
+    base = base_of(name)
+    c = scenario.combinations().get(base)
+    if not c or not c["gaits"]:
+        return (f"{name!r} walks as no catalogue biped: simulate it with a controller of your own "
+                "(docs/guide/your-own-controller.md)")  # fmt: skip
+    gaits = ", ".join(f"{g} ({'/'.join(t)})" for g, t in c["gaits"].items())
+    walks_as = "" if base == name else f", walking as {base}"
+    noun = "gait" if len(c["gaits"]) == 1 else "gaits"
+    return (f"What walks {name!r}{walks_as}: {noun} {gaits} under controller {c['controller']} "
+            f"(bipedlab walk --model {name if base == name else 'FILE'}; "
+            f"Scenario(model={name!r}))")  # fmt: skip
+
+
+def stair_rows(field: str, model_name: str, what: str) -> None:
+    """Refuse ``model_name`` where no stair design is tabulated for it at any tread (the stair tables,
+    :data:`bipedlab.gaits.stair_designs.STAIR_TABLE`, hold the two Tzafestas bipeds' and the rows a model
+    of one's own was given with ``register_stair_designs``): a ValueError naming ``field``, the biped, what
+    needs the rows (``what``), how to make them and what walks the biped instead. Not "the rise is
+    beyond" the biped, as the per-rise refusal would say of a biped that has no rise at all."""
+    from .gaits.stair_designs import STAIR_TABLE
+
+    base = model_name.split("~")[0]
+    held = sorted({k[0] for k in STAIR_TABLE})
+    if base in held:
+        return
+    raise ValueError(
+        f"{field} {model_name!r}: {what} is made from stair designs, and none is tabulated for {base!r} at "
+        f"any tread (tabulated: {', '.join(held)}); a 5-link biped of one's own gets its rows from "
+        f"bipedlab.gaits.design_stairs and register_stair_designs (docs/guide/adding-a-model.md, "
+        f"\"Stairs for your own biped\"). {walks_instead(base)}"
+    )
 
 
 def model(field: str, value):
