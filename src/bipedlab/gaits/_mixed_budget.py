@@ -67,6 +67,13 @@ class BudgetSpent(Exception):
     refusal of the plan whose budget it is; a plan inside it passes it on)."""
 
 
+class ShareSpent(Exception):
+    """A retry of a staircase of both signs drew its share of the budget (``args[0]``: the :class:`Budget`;
+    :func:`shared`, D120 (budgetsplit)). Not a ValueError, as :class:`BudgetSpent`: no search's ``except``
+    catches it, so the retry stops where it is and the plan's retry chain goes on to the next retry (it is
+    resumed with the rest of the budget if every later one is refused too)."""
+
+
 class Budget:
     """The simulated steps of one plan: ``limit`` for the retries (None: no limit), the count of each
     search (``by``, keyed by :func:`label`), the first refusal, each search's record (:func:`begin`), and
@@ -84,6 +91,8 @@ class Budget:
         self.repeats = {}  # the steps each search drew from the memo, not simulated (:meth:`recall`)
         self.builds = {}  # and each candidate step built (:func:`kept`), by its builder and arguments
         self.rebuilt = 0  # the builds drawn from it, not built again
+        self.cap = None  # D120: where the retry under way stops (its share, :func:`shared`), None: no share
+        self.stopped = []  # and the retries stopped there, to be resumed: (reach, order, name, resume)
 
     @property
     def reached(self):
@@ -112,6 +121,8 @@ class Budget:
             self.spent += n
             if self.limit is not None and self.spent > self.limit:
                 raise BudgetSpent(self)
+            if self.cap is not None and self.spent > self.cap:
+                raise ShareSpent(self)
         if self.parent is not None:  # a plan inside a plan: the outer one's budget counts it too
             self.parent.draw(n, None, search)
 
@@ -189,7 +200,8 @@ def begin(search, flags, design_rises, designs):
         return None
     b.search = search
     b.searches.append(dict(search=search, flags=flags, rises=list(design_rises), designs=list(designs),
-                           reach=-1, refusal=None))  # fmt: skip
+                           reach=-1, refusal=None, drawn=b.spent))  # fmt: skip
+    # (drawn: the retries' steps spent before it began, for the benchmark's steps by search, D120)
     if search == "plain":
         return None
     # Refused at step 0 with no later step simulated: step 0's one candidate (the starting step of its
@@ -418,6 +430,49 @@ def kept(build):
         return out
 
     return kept_build
+
+
+#: D120 (budgetsplit): (model, tread in mm) -> the first share of the budget each retry of a staircase of
+#: **both signs** may draw (simulated steps a stair): a retry that has drawn its share without planning is
+#: stopped, the next one runs, and the stopped ones are resumed afterwards (the furthest reaching first)
+#: with what is left of the budget; the memo hands a resumed search every step it simulated before, so it
+#: goes on where it stopped (docs/decisions.md D120). Each a third above the most that retry's accepted
+#: plans of both signs were measured to spend anew in 50-stair flights (D89's rule): transit 4511 (90 a
+#: stair), deep 3566 (71), cross 1868 (37), the climbs' 3015 (60); the joint search none measured (the
+#: deep one's). A staircase whose budget is the floor (:data:`RETRY_LEAST`, up to 26 stairs) is not split:
+#: its retries' measured needs are the floor's (the cross tier's grid rows, 2109 and 2984 of 4000 for 4
+#: stairs, D91). tzafestas-human has none: its transit retry plans a flight with 6458 new steps (D116), a
+#: third above which is past the budget, and none of its flights' refusals plans with 30000 (D120).
+RETRY_SHARES: dict = {("tzafestas-small", 362): {"transit": 120, "deep": 95, "cross": 50, "pair": 95,
+                                                 "climbs": 80}}  # fmt: skip
+
+
+def share_for(key, retry, n_stairs):
+    """The first share (simulated steps) of ``retry`` (a key of :data:`RETRY_SHARES`' entries) for the
+    biped ``key`` (model, tread in mm) in a staircase of ``n_stairs`` stairs: None (no share: the whole
+    budget) for a biped without shares or where the default budget is the floor, else its share a stair.
+    The same whatever budget the plan was given, so a plan found under a budget is found under any larger
+    one (:func:`needed`)."""
+    shares = RETRY_SHARES.get(key)
+    if shares is None or RETRY_PER_STAIR * n_stairs <= RETRY_LEAST:
+        return None
+    return int(shares[retry] * n_stairs)
+
+
+@contextmanager
+def shared(steps):
+    """The retry run in the block may draw ``steps`` more simulated steps (its share); past them its next
+    draw raises :class:`ShareSpent`. Nested, the smaller share holds. A no-op with no plan under way."""
+    b = _CURRENT.get()
+    if b is None:
+        yield None
+        return
+    old = b.cap
+    b.cap = b.spent + steps if old is None else min(old, b.spent + steps)
+    try:
+        yield b
+    finally:
+        b.cap = old
 
 
 def refused(first):

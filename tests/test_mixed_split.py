@@ -1,0 +1,126 @@
+"""The retries' shares of the budget in a staircase of both signs (docs/decisions.md D120 (budgetsplit),
+bipedlab.gaits._mixed_budget.shared, mixed_staircase._shared / _resumed): a retry that has drawn its share
+is stopped, the next one runs, the stopped ones are resumed with the rest; a staircase of one sign, or of
+up to 26 stairs, or of tzafestas-human, is planned as before. No simulation here: the retries are
+stand-ins that draw from the plan's budget as a search does."""
+
+import pytest
+
+from bipedlab import models
+from bipedlab.gaits import _mixed_budget as MB
+from bipedlab.gaits import mixed_staircase as MS
+from bipedlab.planning import PlanRefused
+
+SMALL, HUMAN = models.get("tzafestas-small"), models.get("tzafestas-human")
+TREAD, KEY = 0.362, ("tzafestas-small", 362)
+#: 50 stairs of both signs; 50 descents.
+BOTH = tuple([0.05, -0.02] * 25)
+DOWN = tuple([-0.02] * 50)
+
+
+def _first(rises, k):
+    return PlanRefused(f"mixed staircase {rises[0]:g}, ...: step {k} (onto a rise of {rises[k]:g} m)")
+
+
+def _retry(name, steps, plans=False, log=None):
+    """A stand-in retry: a search (recorded as ``name``) that draws ``steps`` simulated steps, then plans
+    ("plan") or is refused; ``log`` gets its name each time it runs. Run again (resumed), the steps it drew
+    before are recalled, not drawn, as the plan's memo hands a search the steps simulated before."""
+    done = [0]
+
+    def run():
+        if log is not None:
+            log.append(name)
+        MB.begin(name, (name,), [], [None])
+        for k in range(steps):
+            if k >= done[0]:
+                done[0] = k + 1
+                MB.draw(1, step=k)
+        if plans:
+            return "plan"
+        raise MB.noted(PlanRefused(f"{name}: step {steps} (refused)"))
+
+    return run
+
+
+def test_the_shares_are_per_stair_and_a_staircase_on_the_budget_s_floor_or_of_the_human_is_not_split():
+    for retry, per_stair in MB.RETRY_SHARES[KEY].items():
+        assert MB.share_for(KEY, retry, 26) is None  # the floor (4000 for up to 26 stairs): the whole budget
+        assert MB.share_for(KEY, retry, 50) == per_stair * 50 < MB.limit_for(50)
+        assert MB.share_for(("tzafestas-human", 533), retry, 50) is None
+    assert MB.share_for(KEY, "cross", 50) == 2500 and MB.share_for(KEY, "transit", 100) == 12000
+
+
+def test_the_human_s_retry_runs_without_a_share():
+    first = _first(BOTH, 3)
+    with MB.budgeted(MB.limit_for(50)) as b:
+        assert MS._shared("transit", _retry("transit", 7000, plans=True), HUMAN, BOTH, 0.533, first) == "plan"
+        assert b.stopped == [] and b.spent == 7000
+
+
+def test_a_share_stops_its_retry_and_the_budget_s_limit_comes_first():
+    with MB.budgeted(100) as b:
+        MB.begin("transit", (), [], [None])
+        with MB.shared(10):
+            with MB.shared(50):  # nested: the smaller holds
+                assert b.cap == 10
+            MB.draw(10)
+            with pytest.raises(MB.ShareSpent):
+                MB.draw(1)
+        assert b.cap is None and b.spent == 11
+        with MB.shared(500):  # past the plan's limit: the budget is spent, not the share
+            with pytest.raises(MB.BudgetSpent):
+                MB.draw(90)
+
+
+def test_a_staircase_of_one_sign_runs_its_retry_without_a_share():
+    first = _first(DOWN, 3)
+    with MB.budgeted(MB.limit_for(50)) as b:
+        assert MS._shared("deep", _retry("deep", 7000, plans=True), SMALL, DOWN, TREAD, first) == "plan"
+        assert b.stopped == [] and b.spent == 7000
+
+
+def test_a_retry_past_its_share_is_stopped_the_next_plans_and_the_stopped_one_is_resumed_last():
+    first = _first(BOTH, 3)
+    log = []
+    with MB.budgeted(MB.limit_for(50)) as b:
+        share = MB.share_for(KEY, "deep", 50)
+        with pytest.raises(PlanRefused) as e:  # stopped: the plain search's refusal, the next retry runs
+            MS._shared("deep", _retry("deep", share + 500, plans=True, log=log), SMALL, BOTH, TREAD, first)
+        assert e.value is first and b.spent == share + 1 and len(b.stopped) == 1
+        assert b.stopped[0][0] == share  # its reach, where it stopped
+        with pytest.raises(PlanRefused):  # the next one is refused within its own share
+            MS._shared("cross", _retry("cross", 100, log=log), SMALL, BOTH, TREAD, first)
+        assert MS._resumed(first) == "plan"  # resumed with the rest (no share), it plans
+        assert log == ["deep", "cross", "deep"] and b.stopped == []
+
+
+def test_the_furthest_reaching_stopped_retry_is_resumed_first_and_all_refused_raise_the_first():
+    first = _first(BOTH, 3)
+    log = []
+    with MB.budgeted(10**6):
+        for name in ("pair", "transit"):
+            with pytest.raises(PlanRefused):
+                run = _retry(name, MB.share_for(KEY, name, 50) + 1, log=log)
+                MS._shared(name, run, SMALL, BOTH, TREAD, first)
+        with pytest.raises(PlanRefused) as e:
+            MS._resumed(first)
+        assert e.value is first
+    assert log == ["pair", "transit", "transit", "pair"]  # transit reached step 6000, pair step 2000
+
+
+def test_a_stopped_transit_retry_hands_its_furthest_refusal_to_the_cross_retry():
+    first = _first(BOTH, 3)
+
+    def transit():  # its first search refused at step 5 (caught, as the retry catches each), its second
+        # stopped by the share
+        try:
+            _retry("transit", 5)()
+        except PlanRefused:
+            pass
+        _retry("transit", MB.share_for(KEY, "transit", 50) + 1)()
+
+    with MB.budgeted(MB.limit_for(50)):
+        with pytest.raises(PlanRefused):
+            MS._shared("transit", transit, SMALL, BOTH, TREAD, first)
+    assert str(first.furthest_refusal) == "transit: step 5 (refused)"
