@@ -14,6 +14,7 @@ Seeded random staircases over the verified region: :func:`random_staircase`.
 
 from __future__ import annotations
 
+import functools
 import time
 from functools import lru_cache
 
@@ -610,7 +611,9 @@ def _mixed_plan(model, rises, tread):
     still, a staircase of both signs refused at a climb after a climb is searched with the climbs' paced tier
     (:func:`._mixed_climbs.mixed_retry`, D114 (lowmix2)), last, so every plan found before is unchanged (where
     the plain search's refusal is a climb across the 0.04 m junction, before the transit retry instead:
-    :func:`_transit_retry`; no staircase drawn from 0.04 m up has one)."""
+    :func:`_transit_retry`; no staircase drawn from 0.04 m up has one). In a staircase of both signs each
+    retry runs under its share of the budget, and those stopped there are resumed last (:func:`_shared`,
+    D120 (budgetsplit))."""
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, mixed_retry
 
@@ -620,9 +623,15 @@ def _mixed_plan(model, rises, tread):
         try:
             return _mixed_retried(model, rises, tread, first)
         except PlanRefused:
-            if across_junction(model, rises, tread, first):  # run before the transit retry already
-                raise
-            return mixed_retry(model, rises, tread, first)  # refused, it raises first
+            pass
+        if not across_junction(model, rises, tread, first):  # else run before the transit retry already
+            try:
+                # (first bound now: the name goes when this except block ends, and the retry may be resumed)
+                climbs = functools.partial(mixed_retry, model, rises, tread, first)
+                return _shared("climbs", climbs, model, rises, tread, first)
+            except PlanRefused:
+                pass
+        return _resumed(first)  # refused, it raises first
 
 
 def _mixed_retried(model, rises, tread, first):
@@ -631,21 +640,76 @@ def _mixed_retried(model, rises, tread, first):
     from ..planning.planner import PlanRefused
     from ._mixed_deep import DEEP_TIER
 
+    def cross():
+        return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
+
     deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
     if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
-        return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
+        return _shared("cross", cross, model, rises, tread, first)
     try:
-        return _mixed_search(model, rises, tread, False, deep=True)
+        deep_search = functools.partial(_mixed_search, model, rises, tread, False, deep=True)
+        return _shared("deep", deep_search, model, rises, tread, first)
     except PlanRefused:
         try:
-            return _mixed_cross.retry(model, rises, tread, first)
+            return _shared("cross", cross, model, rises, tread, first)
         except PlanRefused:
             if not any(_mixed_pair.wanted(rises, j) for j in range(1, len(rises) - 1)):
                 raise  # no descent between descents: the joint search would repeat the deep one's
     try:  # D90 (deepjoint): and again with two descents searched jointly where a step has none
-        return _mixed_search(model, rises, tread, False, deep=True, pair=True)
+        pair = functools.partial(_mixed_search, model, rises, tread, False, deep=True, pair=True)
+        return _shared("pair", pair, model, rises, tread, first)
     except PlanRefused:
         raise first from None
+
+
+def _shared(retry, run, model, rises, tread, first):
+    """``run()``, the retry ``retry`` of a plan (a key of :data:`._mixed_budget.RETRY_SHARES`' entries), in a
+    staircase of both signs under its first share of the budget (:func:`._mixed_budget.share_for`, D120
+    (budgetsplit)): stopped there, it is kept for :func:`_resumed` and ``first`` (the plain search's refusal)
+    is raised, so the next retry runs with the rest. Elsewhere (one sign, a biped without shares, or no plan
+    under way) ``run()``, as before D120."""
+    b = _mixed_budget.current()
+    share = _mixed_budget.share_for(_key(model.name, 0.0, tread)[::2], retry, len(rises))
+    if b is None or share is None or all((r > 0.0) == (rises[0] > 0.0) for r in rises):
+        return run()
+    at = len(b.searches)
+    # the searched tier's count of its searches in the plan (D83's MAX_SEARCHES), which the retries after
+    # the transit one do not reset: a resumed retry starts from it again, as the search it goes on
+    state = _mixed_transit._searches[0], dict(_mixed_transit._step_searches)
+    try:
+        with _mixed_budget.shared(share):
+            return run()
+    except _mixed_budget.ShareSpent as e:
+        if e.args[0] is not b:  # an outer plan's share (this plan is inside its search): its own
+            raise
+    own = b.searches[at:]
+    b.stopped.append((max((s["reach"] for s in own), default=-1), len(b.stopped), retry, (run, state)))
+    if retry == "transit" and not hasattr(first, "furthest_refusal"):  # where the cross retry aims (D91)
+        got = [s["refusal"] for s in own if s["refusal"] is not None]
+        if got:
+            first.furthest_refusal = max(got, key=_mixed_transit._furthest)  # the first of the furthest
+    raise first from None
+
+
+def _resumed(first):
+    """D120 (budgetsplit): the retries :func:`_shared` stopped at their share, resumed with the rest of the
+    budget, the furthest reaching first (then in the order they ran): each search again from step 1, the
+    memo handing it every step it simulated before its stop (so it goes on where it stopped, as one
+    search). Raises ``first`` where every one is refused (or none was stopped)."""
+    from ..planning.planner import PlanRefused
+
+    b = _mixed_budget.current()
+    while b is not None and b.stopped:
+        b.stopped.sort(key=lambda s: (-s[0], s[1]))
+        *_, (run, (n, per_step)) = b.stopped.pop(0)
+        _mixed_transit._searches[0] = n
+        _mixed_transit._step_searches.clear()
+        _mixed_transit._step_searches.update(per_step)
+        try:
+            return run()
+        except PlanRefused:
+            continue
+    raise first from None
 
 
 def _mixed_tabled(model, rises, tread):
@@ -679,16 +743,19 @@ def _transit_retry(model, rises, tread, first):
     """The transit retry (:func:`._mixed_transit.retry`, D83); before it, where the plain search's refusal
     ``first`` is a climb after a climb across the junction of the climb families, the climbs' retry
     (:func:`._mixed_climbs.mixed_retry`, D114 (lowmix2)): the transit retry's tiers are at the changes of
-    sign, and spent there first a 100-step walk's budget went before the climbs' retry ran."""
+    sign, and spent there first a 100-step walk's budget went before the climbs' retry ran. Each under its
+    share (:func:`_shared`, D120)."""
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, mixed_retry
 
     if across_junction(model, rises, tread, first):
         try:
-            return mixed_retry(model, rises, tread, first)
+            climbs = functools.partial(mixed_retry, model, rises, tread, first)
+            return _shared("climbs", climbs, model, rises, tread, first)
         except PlanRefused:
             pass
-    return _mixed_transit.retry(model, rises, tread, first)
+    return _shared("transit", lambda: _mixed_transit.retry(model, rises, tread, first), model, rises, tread,
+                   first)
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
@@ -1159,8 +1226,15 @@ BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: signs (:func:`bipedlab.gaits._mixed_climbs.mixed_retry`) and the cross retry mended: from 0.03 m 7 of 10
 #: still (seeds 2, 3, 6: the budget spent by the transit, deep and cross retries at descents of -0.044 ...
 #: -0.046 m), from 0.02 m seed 2 reaches step 42 by the climbs' retry and is refused: kept from 0.04 m.
+#: D120 (budgetsplit), re-measured on main 899395a and with the retries' shares of the budget (each retry of
+#: a staircase of both signs stopped at its share and resumed after the others): **climbs to 0.11 m** at
+#: all ten 50-step flights (main too; seed 0 by the transit and deep retries, 4379 new steps of the 7500,
+#: seeds 3, 8, 9 by the transit retry, 623-711), so 0.11 m since; 100 steps 3 of 4 (seed 0: step 55,
+#: 0.105 -> -0.049 m, the budget, main too). Climbs from 0.03 m 7 of 10 (seed 2 plans with no budget, 9754
+#: new steps; seeds 3 and 6 are refused with 30000 too); descents to -0.06 m 4 of 10 (1 and 2 plan with 7578
+#: and 7728 new steps; 3, 6, 8, 9 refused with 30000 too): neither widened, nor by any split of the budget.
 MIXED_REGION: dict = {
-    ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.10)),
+    ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.11)),
 }
 #: tzafestas-human at 0.533 m (D116 (humanmix), 50-step flights, seeds 0-9, with the wide tier and the deep
 #: retry): over -0.04 ... -0.01 / 0.05 ... 0.09 m all ten plan and walk (seeds 3, 4, 5 by the transit and deep
