@@ -13,6 +13,7 @@ status is 1. Also printed: each staircase's CPU seconds and its accepted plan's 
 """
 
 import argparse
+import dataclasses
 import hashlib
 import json
 import pathlib
@@ -32,7 +33,8 @@ from mixed_budget import NAME, TREAD, staircases  # noqa: E402
 
 #: The staircases checked by default: accepted and refused, each retry's (mixed_budget's names).
 CASES = ("deep-3", "transit-0.09/-0.05", "paced-drawn-seed1", "turned-0.02/-0.07", "grid-0.04/-0.07",
-         "climbs-1cm-seed7", "deep-50-seed6", "pair-8-seed5", "pair-100-0.05-seed2")  # fmt: skip
+         "climbs-1cm-seed7", "deep-50-seed6", "pair-8-seed5", "pair-100-0.05-seed2",
+         "pair-100-0.05-seed7")  # fmt: skip
 
 
 def _digest(*arrays):
@@ -47,12 +49,56 @@ def _digest(*arrays):
     return h.hexdigest()
 
 
+def _walk(h, x):
+    """Feed ``x`` (a build: a gait plan, its reference and tables, arrays, numbers, mappings) into ``h``."""
+    if isinstance(x, np.ndarray):
+        h.update(f"{x.dtype.str}{x.shape}".encode())
+        h.update(np.ascontiguousarray(x).tobytes())
+    elif isinstance(x, float):
+        h.update(float.hex(x).encode())
+    elif isinstance(x, (tuple, list)):
+        h.update(f"{type(x).__name__}{len(x)}".encode())
+        for v in x:
+            _walk(h, v)
+    elif isinstance(x, dict) or type(x).__name__ == "mappingproxy":
+        for k in sorted(x):
+            h.update(repr(k).encode())
+            _walk(h, x[k])
+    elif dataclasses.is_dataclass(x) and type(x).__module__.startswith("bipedlab.gaits"):
+        h.update(type(x).__name__.encode())
+        for f in dataclasses.fields(x):
+            _walk(h, getattr(x, f.name))
+    else:
+        r = f"{type(x).__name__}:{x!r}"
+        if " at 0x" in r:  # an address would differ from run to run: say so rather than differ
+            raise TypeError(f"plan_bits: no stable digest for {r}")
+        h.update(r.encode())
+
+
+#: Every candidate step a plan builds (``_mixed_budget.kept``'s builds, as each is first made and frozen)
+#: fed into one SHA-256 per staircase, in the order built: a change to a builder that moved any value of
+#: any candidate (a refused plan's too, whose tables are not otherwise compared) shows there (D121).
+_BUILDS = {"h": None, "n": 0}
+_freeze = MB._freeze
+
+
+def _digesting_freeze(x, seen):
+    if not seen and _BUILDS["h"] is not None:  # kept's own call on a new build (recursion passes a set)
+        _walk(_BUILDS["h"], x)
+        _BUILDS["n"] += 1
+    return _freeze(x, seen)
+
+
+MB._freeze = _digesting_freeze
+
+
 def record(model, rises):
     """What planning ``rises`` afresh gives (the compared fields) and what it cost (not compared)."""
     MS._mixed_plan.cache_clear()
     MC.climb_plan.cache_clear()
     MB._NEEDED.clear()
     MS.PLAN_STEP_CPU.clear()
+    _BUILDS.update(h=hashlib.sha256(), n=0)
     cpu = time.process_time()
     try:
         plan = MS.mixed_staircase_gait(model, rises, TREAD)
@@ -62,9 +108,11 @@ def record(model, rises):
     except PlanRefused as e:
         out = dict(outcome="refused", refusal=str(e), tables=[], start="")
     cpu = time.process_time() - cpu
+    builds = f"{_BUILDS['n']} {_BUILDS['h'].hexdigest()}"
+    _BUILDS["h"] = None
     b = MB.LAST[0]
     out.update(by=dict(b.by), spent=b.spent, limit=b.limit, repeats=dict(b.repeats), rebuilt=b.rebuilt,
-               skipped=list(b.skipped),
+               skipped=list(b.skipped), builds=builds,
                searches=[[s["search"], s["reach"], None if s["refusal"] is None else str(s["refusal"])]
                          for s in b.searches])  # fmt: skip
     steps = np.asarray(MS.PLAN_STEP_CPU) * 1e3

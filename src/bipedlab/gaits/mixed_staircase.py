@@ -1333,6 +1333,12 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     flight=None``), instead of :data:`BOTH_SIGNS_CLIMB_LOWEST`'s (D109 (bothsigns)). ``highest`` (m): going
     up, the highest climb drawn instead of :data:`RANDOM_CLIMB_HIGHEST`'s (default: the tabulated top); in a
     random walk of both signs instead of :data:`BOTH_SIGNS_CLIMB_HIGHEST`'s (D116 (humanmix)).
+
+    The defaults' edges are where all ten 50-stair draws of seeds 0-9 plan and walk. For tzafestas-small
+    the 100-stair draws of seeds 0-3 hold in narrower ones: descents to -0.0475 m (``deepest=-0.0475``), the
+    flights of both signs with climbs to 0.10 m, the random walks of both signs from 0.05 m (``lowest``);
+    a longer staircase has more stretches that may each need more of the retries' budget (D120, D122). A
+    draw outside what its length was verified for may be refused, before the walk, naming its step.
     """
     tread, n, rng = _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region,
                                            lowest, highest)  # fmt: skip
