@@ -79,16 +79,9 @@ def main():
 
     pairs = []
     for pre, plan in planned_prefixes(m, a.climbs, a.prefixes, TREAD):
-        ct = ComputedTorque(m, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
-        start = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
         for d in (float(v) for v in a.descents.split(",")):
             rises = (*pre, d, d, d)
-            terrain = Staircase(rises=rises, tread=TREAD, start=0.2)
-            r = simulate(m, ct, initial=start, terrain=terrain, steps=len(pre), mu=SD.MU,
-                         contact="record")
-            imp = r.impacts[-1]
-            th, dth = m.relabel(imp.theta, imp.dtheta_plus)
-            st = InitialState(np.asarray(th), np.asarray(dth), len(pre) % 2, tuple(imp.foot))
+            terrain, st = _after_prefix(m, plan, rises, len(pre))
             designs = [SD.stair_design(m.name, x, TREAD, bands=False) for x in rises]
             pairs.append((rises, len(pre), terrain, st, designs, plan.outputs))
 
@@ -157,6 +150,17 @@ def up_row(x):
     return (*CT.to_row(x[:13]), *(round(float(v), 3) for v in x[13:]))
 
 
+def _after_prefix(m, plan, rises, n):
+    """The staircase ``rises`` and the state just after the impact that ends its first ``n`` stairs, walked
+    under computed torque on ``plan`` (the prefix's own mixed plan) from its start."""
+    ct = ComputedTorque(m, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
+    start = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
+    terrain = Staircase(rises=rises, tread=TREAD, start=0.2)
+    imp = simulate(m, ct, initial=start, terrain=terrain, steps=n, mu=SD.MU, contact="record").impacts[-1]
+    th, dth = m.relabel(imp.theta, imp.dtheta_plus)
+    return terrain, InitialState(np.asarray(th), np.asarray(dth), n % 2, tuple(imp.foot))
+
+
 def up(a, m, w):
     """``--up``: the descent -> climb draws over the (descent, climb) pairs, and their greedy cover."""
     pairs = []
@@ -167,16 +171,9 @@ def up(a, m, w):
                 plan = MS._mixed_plan(m, pre, TREAD)
             except ValueError:  # the prefix itself is refused
                 continue
-            ct = ComputedTorque(m, plan.reference, bandwidth=SD.BANDWIDTH, outputs=plan.outputs)
-            start = InitialState(plan.theta0, plan.dtheta0, 0, (0.0, 0.0))
             for c in (float(v) for v in a.climbs.split(",")):
                 rises = (*pre, c, c, c)
-                terrain = Staircase(rises=rises, tread=TREAD, start=0.2)
-                r = simulate(m, ct, initial=start, terrain=terrain, steps=len(pre), mu=SD.MU,
-                             contact="record")
-                imp = r.impacts[-1]
-                th, dth = m.relabel(imp.theta, imp.dtheta_plus)
-                st = InitialState(np.asarray(th), np.asarray(dth), len(pre) % 2, tuple(imp.foot))
+                terrain, st = _after_prefix(m, plan, rises, len(pre))
                 dr = MS._design_rises(rises, MS._junctions(m.name, TREAD))
                 designs = [SD.stair_design(m.name, x, TREAD, bands=False) for x in dr]
                 pairs.append((rises, len(pre), terrain, st, (dr, designs), plan.outputs))
@@ -237,7 +234,8 @@ def up(a, m, w):
     covered = greedy_cover(rows, ok)
     print("not covered:", [(p[0][:p[1]], p[0][p[1]]) for p, c in zip(pairs, covered, strict=True) if not c]
           or "none")
-    print(f"the first row's worst impact margin over its pairs: {np.min(score[0][ok[0]]):.3f}")
+    if ok[0].any():  # (no draw covers any pair: no row to rank)
+        print(f"the first row's worst impact margin over its pairs: {np.min(score[0][ok[0]]):.3f}")
     if a.save:
         np.savez(a.save, X=np.array(X), ok=ok, score=score)
 
