@@ -58,8 +58,8 @@ def test_random_descents_are_drawn_down_to_the_new_depth():
 
 
 @pytest.mark.parametrize("joins", [False, True], ids=["deep-as-D90", "deep-turns-joint"])
-def test_a_deep_stair_then_a_shallower_one_refused_by_the_deep_retry_walks_by_the_joint_search(monkeypatch,
-                                                                                              joins):
+def test_a_deep_stair_then_a_shallower_one_walks_by_the_joint_search_or_the_deep_retrys_splice(monkeypatch,
+                                                                                                 joins):
     """The plan's own chain of searches, recorded: the tabled search and the deep retry refuse it (from the
     deep stair's clean steps no step onto the shallower ones is clean), the joint search plans it, and the
     plan walks clean. Since D122 (uniformedge) the deep retry of descents only splices where it stalls, and

@@ -157,7 +157,7 @@ def family_steps(model, rises, tread, j, th, dth):
 HIGH_TRANSITS: dict = {
     ("tzafestas-small", 362): (
         (0.596, 0.607, 0.555, 1.051, -0.093, 0.741, 0.467, 0.742, 1.068, 0.218, 0.036, 0.14, 3.554,
-         0.18, 0.557, -0.012),  # -0.01 ... -0.02 m (one or two) onto 0.10-0.11 m
+         0.18, 0.557, -0.012),  # scored: -0.01 ... -0.02 m (1-2) onto 0.10-0.11 m; tried from HIGH_FROM
     ),
 }
 #: The least climb (m) after a descent the high transitions (:data:`HIGH_TRANSITS`) are tried onto.
