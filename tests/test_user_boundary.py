@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from bipedlab.gaits.mixed_staircase import random_staircase
+from test_sweep_cli import GOOD as SWEEP
 
 SMALL = "tzafestas-small"
 
@@ -205,17 +206,6 @@ def test_an_empty_out_is_refused_not_the_default(argv, tmp_path, monkeypatch, ca
     assert list(tmp_path.iterdir()) == []
 
 
-#: A sweep file of two short runs (tests/test_sweep_cli.py's), for the sweep's own --out.
-SWEEP = """
-[sweep]
-name = "cli"
-seed = 4
-[base]
-steps = 2
-[[axes]]
-name = "bandwidth"
-values = [100.0, 150.0]
-"""
 
 
 @pytest.mark.parametrize("argv, option", [
@@ -231,7 +221,7 @@ def test_an_empty_out_is_refused_by_sweep_and_analyze_too(argv, option, tmp_path
     from bipedlab.cli import main
 
     monkeypatch.chdir(tmp_path)
-    (tmp_path / "s.toml").write_text(SWEEP)
+    (tmp_path / "s.toml").write_text(SWEEP)  # two short runs (test_sweep_cli.GOOD)
     assert main(argv) == 2
     assert f"{option} must not be empty" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]

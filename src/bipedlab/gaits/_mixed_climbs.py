@@ -78,9 +78,10 @@ def climb_plan(model, rises, tread):
     """The retry of a refused staircase of climbs only: the plan's search (``_mixed_search``) with the
     "paced" tier (:func:`paced_climbs`) after the others, each step's own design, then, where a climb
     beside the 0.04 <-> 0.05 m junction takes the branch row (D78 (lowmixed)), with those designs, then
-    with the design rises stopped on that junction (:func:`_stopped_plan`, D82's addendum (lowjunction)),
-    then with the jumps searched with the step after each (:func:`bipedlab.gaits._mixed_jump.retry`, D99
-    (jumpclimb)). Raises the last search's :class:`~bipedlab.planning.PlanRefused` if none plans."""
+    with the jumps searched with the step after each (:func:`bipedlab.gaits._mixed_jump.retry`, D99
+    (jumpclimb)), then with the design rises stopped on that junction (:func:`_stopped_plan`, D82's addendum
+    (lowjunction); after the jumps since D122 (uniformedge)). Raises the last search's
+    :class:`~bipedlab.planning.PlanRefused` if none plans."""
     from . import mixed_staircase as ms
     from . import stair_designs as sd
 
@@ -98,20 +99,12 @@ def climb_plan(model, rises, tread):
             first = e
     from ._mixed_jump import retry
 
-    if JUMP_BEFORE_STOP:  # D122 (uniformedge): the jump retry before the stopped one
-        try:
-            return retry(model, rises, tread, first)
-        except ms._FAILURES as e:
-            return _stopped_plan(model, rises, tread, e)
+    # D99 (jumpclimb): the jumps searched with the step after each; since D122 (uniformedge) before the
+    # stopped design rises, not after them (their two searches spent the budget getting less far)
     try:
-        return _stopped_plan(model, rises, tread, first)
-    except ms._FAILURES as e:  # D99 (jumpclimb): the last retry, the jumps searched with the step after each
-        return retry(model, rises, tread, e)
-
-
-#: D122 (uniformedge): the climbs' jump retry (:func:`bipedlab.gaits._mixed_jump.retry`) runs before the
-#: stopped one (:func:`_stopped_plan`), not after it.
-JUMP_BEFORE_STOP = True
+        return retry(model, rises, tread, first)
+    except ms._FAILURES as e:
+        return _stopped_plan(model, rises, tread, e)
 
 
 def mixed_retry(model, rises, tread, refused):

@@ -168,8 +168,9 @@ def joins(model_name, rises, tread):
     """Whether the deep retry of ``rises`` turns joint where it stalls (:data:`JOIN_STALL`): a staircase of
     descents only, at a (model, tread) of :data:`JOIN_TIER`; a staircase with a climb keeps the deep
     retry as it was (its plans bit for bit)."""
-    key = (model_name.split("~")[0], int(round(tread * 1000.0)))
-    return key in JOIN_TIER and all(r < 0.0 for r in rises)
+    from .stair_designs import _key as design_key
+
+    return design_key(model_name, 0.0, tread)[::2] in JOIN_TIER and all(r < 0.0 for r in rises)
 
 
 def stalled(since, n_stairs):
