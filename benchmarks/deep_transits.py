@@ -85,18 +85,13 @@ def main():
             designs = [SD.stair_design(m.name, x, TREAD, bands=False) for x in rises]
             pairs.append((rises, len(pre), terrain, st, designs, plan.outputs))
 
-    def run(table, state, p):
-        rises, j, terrain, _, _, outputs = p
-        ct = ComputedTorque(m, StepReference((table,)), bandwidth=SD.BANDWIDTH, outputs=outputs)
-        return simulate(m, ct, initial=state, terrain=terrain, steps=1, mu=SD.MU, contact="record")
-
     def covers(x, p):
         rises, j, terrain, st, designs, outputs = p
         names = dict(zip(MS._TRANSIT_NAMES, (float(v) for v in x[:8]), strict=True))
         try:
             table = transit_step(m, rises[j], st.theta, st.dtheta, tread=TREAD, swing_knee=float(x[8]),
                                  stance_knee=float(x[9]), **names)
-            r = run(table, st, p)
+            r = _one_step(m, table, st, p)
         except MS._FAILURES:
             return False
         if MS._clean_margin(r, rises, TREAD, j + 1, w) is None:
@@ -105,14 +100,7 @@ def main():
             nxt, tables = MX.next_tables(m, rises, TREAD, designs, j + 1, r, st)
         except MS._FAILURES:
             return False
-        for t in tables:
-            try:
-                r2 = run(t, nxt, p)
-            except MS._FAILURES:
-                continue
-            if MS._clean_margin(r2, rises, TREAD, j + 2, w) is not None:
-                return True
-        return False
+        return any(True for _ in _clean_after(m, tables, nxt, p, w))
 
     rng = np.random.default_rng(a.seed)
     X = [np.round(LO + (HI - LO) * rng.random(len(LO)), 3) for _ in range(a.draws)]
@@ -161,6 +149,25 @@ def _after_prefix(m, plan, rises, n):
     return terrain, InitialState(np.asarray(th), np.asarray(dth), n % 2, tuple(imp.foot))
 
 
+def _one_step(m, table, state, p):
+    """One step of ``table`` from ``state`` on the pair ``p``'s staircase, under computed torque."""
+    ct = ComputedTorque(m, StepReference((table,)), bandwidth=SD.BANDWIDTH, outputs=p[5])
+    return simulate(m, ct, initial=state, terrain=p[2], steps=1, mu=SD.MU, contact="record")
+
+
+def _clean_after(m, tables, nxt, p, w):
+    """The runs of the candidates ``tables`` of the step after the pair ``p``'s transition, from ``nxt``,
+    that are clean (``mixed_staircase._clean_margin``), lazily: a caller wanting one stops at the first."""
+    rises, j = p[0], p[1]
+    for t in tables:
+        try:
+            r2 = _one_step(m, t, nxt, p)
+        except MS._FAILURES:
+            continue
+        if MS._clean_margin(r2, rises, TREAD, j + 2, w) is not None:
+            yield r2
+
+
 def up(a, m, w):
     """``--up``: the descent -> climb draws over the (descent, climb) pairs, and their greedy cover."""
     pairs = []
@@ -178,10 +185,6 @@ def up(a, m, w):
                 designs = [SD.stair_design(m.name, x, TREAD, bands=False) for x in dr]
                 pairs.append((rises, len(pre), terrain, st, (dr, designs), plan.outputs))
 
-    def run(table, state, p):
-        ct = ComputedTorque(m, StepReference((table,)), bandwidth=SD.BANDWIDTH, outputs=p[5])
-        return simulate(m, ct, initial=state, terrain=p[2], steps=1, mu=SD.MU, contact="record")
-
     def impact(r):  # the touchdown's worst margin: the impulse cone's sides / 10 N s, the lift-off / 1 cm/s
         i = r.impacts[0]
         return min(i.margins[0] / 10.0, i.margins[1] / 10.0, i.margins[2] * 100.0)
@@ -190,7 +193,7 @@ def up(a, m, w):
         """The worst impact margin of the transition and the best clean climb after it; -inf: not covered."""
         rises, j, terrain, st, (dr, designs), outputs = p
         try:
-            r = run(up_table(m, rises[j], st, x), st, p)
+            r = _one_step(m, up_table(m, rises[j], st, x), st, p)
         except MS._FAILURES:
             return -np.inf
         if MS._clean_margin(r, rises, TREAD, j + 1, w) is None:
@@ -200,15 +203,7 @@ def up(a, m, w):
             tables = tables + MS._neighbour_steps(m, rises, TREAD, dr, designs, j + 1, *ctx)
         except MS._FAILURES:
             return -np.inf
-        best = -np.inf
-        for t in tables:
-            try:
-                r2 = run(t, nxt, p)
-            except MS._FAILURES:
-                continue
-            if MS._clean_margin(r2, rises, TREAD, j + 2, w) is not None:
-                best = max(best, impact(r2))
-        return min(impact(r), best)
+        return min(impact(r), max((impact(r2) for r2 in _clean_after(m, tables, nxt, p, w)), default=-np.inf))
 
     rng = np.random.default_rng(a.seed)
     X = [UP_LO + (UP_HI - UP_LO) * rng.random(len(UP_LO)) for _ in range(a.draws)]
