@@ -25,6 +25,10 @@ def test_a_seed_is_what_numpys_default_rng_takes():
     h = np.random.default_rng(3)
     assert (random_staircase(SMALL, 0.362, 8, seed=h), random_staircase(SMALL, 0.362, 8, seed=h)) == (
         first, second)
+    # a list of whole numbers is the entropy a SeedSequence pools, as default_rng([run, repeat]) reads it
+    assert random_staircase(SMALL, 0.362, 8, seed=[3, 1]) == random_staircase(
+        SMALL, 0.362, 8, seed=np.random.default_rng([3, 1]))
+    assert random_staircase(SMALL, 0.362, 8, seed=(3, 1)) == random_staircase(SMALL, 0.362, 8, seed=[3, 1])
     # the sign=0 draws (flights, and one random walk of both signs) take a generator likewise
     for kw in ({"sign": 0}, {"sign": 0, "flight": None}):
         assert random_staircase(SMALL, 0.362, 8, seed=np.random.default_rng(5), **kw) == random_staircase(
@@ -44,12 +48,14 @@ def test_seed_none_draws_fresh_rises_inside_the_same_range():
 
 
 @pytest.mark.parametrize("bad, kind", [("a", TypeError), (1.5, TypeError), (3.0, TypeError),
-                                       (True, TypeError), ([1, 2], TypeError), (-1, ValueError)])
+                                       (True, TypeError), ([], TypeError), ([1, 2.0], TypeError),
+                                       ([1, -2], ValueError), (-1, ValueError)])
 def test_a_bad_seed_is_named_with_what_is_accepted(bad, kind):
     with pytest.raises(kind) as err:
         random_staircase(SMALL, 0.362, 5, seed=bad)
     words = str(err.value)
-    assert words.startswith("seed must be a non-negative integer, a numpy SeedSequence or Generator, or None")
+    assert words.startswith("seed must be a non-negative integer (or a non-empty list of them), a numpy "
+                            "SeedSequence or Generator, or None")
     assert words.endswith(f"got {bad!r}"), words
 
 

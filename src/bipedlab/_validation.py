@@ -90,21 +90,30 @@ def count(field: str, value, minimum: int = 1) -> int:
 
 
 def rng(field: str, value) -> np.random.Generator:
-    """Return the random generator ``value`` stands for, as numpy's ``default_rng`` reads a seed (numpy's
-    SPEC 7 convention): a whole number >= 0 (the same draws on every run), a ``numpy.random.SeedSequence``
-    or ``BitGenerator`` (a generator seeded from it), a ``numpy.random.Generator`` (itself: its stream
-    is drawn from, so two calls given one generator draw two different sequences, as numpy's functions
-    do), or None (fresh entropy from the operating system: different draws each run). Anything else is a
-    TypeError naming ``field`` (a float, even whole, a string, a bool; numpy's ``default_rng`` refuses
-    them too, in words naming neither the field nor the value), a negative number a ValueError."""
-    accepted = ("a non-negative integer, a numpy SeedSequence or Generator, or None (fresh entropy), as "
-                "numpy.random.default_rng takes a seed;")
+    """Return the random generator ``value`` stands for, as numpy's ``default_rng`` reads a seed (numpy's SPEC
+    7 convention): a whole number >= 0 (the same draws on every run), a non-empty list or tuple of them (the
+    entropy numpy's ``SeedSequence`` pools, as ``default_rng([run, repeat])``), a
+    ``numpy.random.SeedSequence`` or ``BitGenerator`` (a generator seeded from it), a
+    ``numpy.random.Generator`` (itself: its stream is drawn from, so two calls given one generator draw two
+    different sequences, as numpy's functions do), or None (fresh entropy from the operating system: different
+    draws each run). Anything else is a TypeError naming ``field`` (a float, even whole, a string, a bool;
+    numpy's ``default_rng`` refuses them too, in words naming neither the field nor the value), a negative
+    number a ValueError."""
+    accepted = ("a non-negative integer (or a non-empty list of them), a numpy SeedSequence or Generator, "
+                "or None (fresh entropy), as numpy.random.default_rng takes a seed;")
     if value is None:
         return np.random.default_rng()
     if isinstance(value, np.random.Generator):
         return value
     if isinstance(value, np.random.SeedSequence | np.random.BitGenerator):
         return np.random.default_rng(value)
+    if isinstance(value, list | tuple):
+        whole = [isinstance(v, int | np.integer) and not isinstance(v, bool) for v in value]
+        if not value or not all(whole):
+            raise TypeError(f"{field} must be {accepted} got {value!r}")
+        if min(value) < 0:
+            raise ValueError(f"{field} must be {accepted} got {value!r}")
+        return np.random.default_rng([int(v) for v in value])
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
         raise TypeError(f"{field} must be {accepted} got {value!r}")
     if value < 0:

@@ -1270,11 +1270,12 @@ def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=Non
 
 def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region, lowest,
                            highest=None):
-    """:func:`random_staircase`'s arguments checked, each bad one named with its value (the tread as a
-    float, ``n`` as an int and the generator). ``seed`` as numpy's ``default_rng`` takes one
-    (:func:`bipedlab._validation.rng`, D124): a whole number >= 0, a SeedSequence, a Generator (drawn
-    from, so the caller's stream moves on) or None (fresh entropy: the rises returned are then the only
-    record of the staircase). ``n`` is a count: 50.0 is refused, as numpy refuses a float size."""
+    """:func:`random_staircase`'s arguments checked, each bad one named with its value (the tread as a float,
+    ``n`` as an int and the generator). ``seed`` as numpy's ``default_rng`` takes one
+    (:func:`bipedlab._validation.rng`, D124): a whole number >= 0 or a list of them, a SeedSequence, a
+    Generator (drawn from, so the caller's stream moves on) or None (fresh entropy: the rises returned are
+    then the only record of the staircase). ``n`` is a count: 50.0 is refused, as numpy refuses a float
+    size."""
     from .. import models
 
     if not isinstance(model_name, str):
