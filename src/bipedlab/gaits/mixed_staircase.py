@@ -21,7 +21,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _validation as check
-from . import _mixed_budget, _mixed_cross, _mixed_jump, _mixed_pair, _mixed_transit
+from . import _mixed_budget, _mixed_cross, _mixed_jump, _mixed_pair, _mixed_signjoint, _mixed_transit
 from .stair_designs import (
     _NEAR,
     _VIOLATIONS,
@@ -631,7 +631,10 @@ def _mixed_plan(model, rises, tread):
                 return _shared("climbs", climbs, model, rises, tread, first)
             except PlanRefused:
                 pass
-        return _resumed(first)  # refused, it raises first
+        try:
+            return _resumed(first)  # refused, it raises first
+        except PlanRefused:  # D127 (signtier): last, the transition and the deep descents in one search
+            return _mixed_signjoint.retry(model, rises, tread, first)
 
 
 def _mixed_retried(model, rises, tread, first):
@@ -759,7 +762,7 @@ def _transit_retry(model, rises, tread, first):
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
-                  cross=False, pair=False, jump=False):
+                  cross=False, pair=False, jump=False, name=None):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -783,6 +786,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     # D90 (deepjoint): the joint retry counted as a search of its own, as D91's cross retry
     search = "pair" if pair else _mixed_cross.TIER if cross else _mixed_budget.label(junction, paced, posed,
                                                                                    deep, stop)
+    search = name or search  # D127 (signtier): a retry's search under its own name
     # D114 (lowmix2): the cross tier's aims in its flags, as the jump tier's (D99): its second search, aimed
     # at other changes of sign, is not a repeat of the first (D108 found it skipped as one)
     flags = (paced, posed, deep, *((True, tuple(sorted(_mixed_cross._AT))) if cross else ()),

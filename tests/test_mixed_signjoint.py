@@ -1,0 +1,117 @@
+"""The sign-joint retry of a mixed plan (docs/decisions.md D127 (signtier), bipedlab.gaits._mixed_signjoint):
+a climb onto a deep descent and the descents after it searched in one search, with the transit retry's
+posed and searched steps and the deep retry's held descents; the plan's last retry, after the resumed ones.
+The quick tests simulate nothing, or a few steps under a budget of a few; the slow one plans and walks the
+50-step flight D127 measured it to turn."""
+
+import pytest
+
+from bipedlab import models
+from bipedlab.gaits import _mixed_budget as MB
+from bipedlab.gaits import _mixed_signjoint as SJ
+from bipedlab.gaits import mixed_staircase as MS
+from bipedlab.planning import PlanRefused
+
+SMALL, HUMAN = models.get("tzafestas-small"), models.get("tzafestas-human")
+TREAD = 0.362
+
+
+def test_the_retry_is_wanted_only_at_a_climb_onto_a_deep_descent_followed_by_a_descent():
+    assert SJ.wanted(SMALL, (0.06, -0.05, -0.05, 0.04), TREAD)
+    assert SJ.wanted(HUMAN, (0.06, -0.05, -0.05, 0.04), 0.533)  # the human has the deep tier too
+    assert not SJ.wanted(SMALL, (0.06, -0.05, 0.04, 0.04), TREAD)  # no descent after the deep one
+    assert not SJ.wanted(SMALL, (0.06, -0.04, -0.05, 0.04), TREAD)  # the transition's descent not deep
+    assert not SJ.wanted(SMALL, (-0.05, -0.05, -0.05), TREAD)  # one sign: no climb before it
+    assert not SJ.wanted(SMALL, (0.06, -0.05, -0.05, 0.04), 0.40)  # no deep tier at this tread
+    assert -0.05 < MS.DEEP_BELOW  # the staircases above are deep where they say
+
+
+def test_a_staircase_it_does_not_want_is_refused_with_the_first_refusal_and_no_search(monkeypatch):
+    def no_search(*a, **k):
+        raise AssertionError("searched")
+
+    monkeypatch.setattr(MS, "_mixed_search", no_search)
+    first = PlanRefused("mixed staircase 0.06, ...: step 1")
+    with pytest.raises(PlanRefused) as e:
+        SJ.retry(SMALL, (0.06, -0.04, -0.04), TREAD, first)
+    assert e.value is first
+
+
+def test_its_search_has_the_posed_and_deep_tiers_under_its_own_name_and_its_refusal_is_the_first(monkeypatch):
+    calls = []
+
+    def search(model, rises, tread, junction, **kw):
+        calls.append((junction, kw))
+        raise PlanRefused("mixed staircase ...: step 7 (the search's own)")
+
+    monkeypatch.setattr(MS, "_mixed_search", search)
+    first = PlanRefused("mixed staircase 0.06, ...: step 1")
+    with pytest.raises(PlanRefused) as e:
+        SJ.retry(SMALL, (0.06, -0.05, -0.05), TREAD, first)
+    assert e.value is first
+    assert calls == [(False, dict(posed=1, deep=True, name=SJ.TIER))]
+
+
+def test_it_runs_last_after_the_resumed_retries_and_not_where_they_plan(monkeypatch):
+    rises = (0.06, -0.05, -0.05, 0.04)
+    first = PlanRefused("mixed staircase 0.06, ...: step 1")
+    log = []
+
+    def refused(name):
+        def run(*a, **k):
+            log.append(name)
+            raise first
+
+        return run
+
+    monkeypatch.setattr(MS, "_mixed_tabled", refused("tabled"))
+    monkeypatch.setattr(MS, "_mixed_retried", refused("retried"))
+    monkeypatch.setattr("bipedlab.gaits._mixed_climbs.mixed_retry", refused("climbs"))
+    monkeypatch.setattr(MS, "_resumed", refused("resumed"))
+    monkeypatch.setattr(SJ, "retry", lambda *a: log.append("signjoint") or "plan")
+    MS._mixed_plan.cache_clear()
+    try:
+        assert MS._mixed_plan(SMALL, rises, TREAD) == "plan"
+        assert log == ["tabled", "retried", "climbs", "resumed", "signjoint"]
+        log.clear()
+        MS._mixed_plan.cache_clear()
+        monkeypatch.setattr(MS, "_resumed", lambda f: log.append("resumed") or "resumed plan")
+        assert MS._mixed_plan(SMALL, rises, TREAD) == "resumed plan"  # a plan found before: not retried
+        assert log == ["tabled", "retried", "climbs", "resumed"]
+    finally:
+        MS._mixed_plan.cache_clear()
+
+
+def test_its_simulations_draw_from_the_plan_s_budget_under_its_name():
+    # a real search, stopped by a budget of 3 simulated steps (the plain search's refusal noted first, so
+    # the retries' draws count), on a short staircase the retry wants
+    rises = (0.06, -0.05, -0.05, -0.05)
+    first = PlanRefused("mixed staircase 0.06, ...: step 1")
+    with MB.budgeted(3) as b:
+        MB.refused(first)
+        with pytest.raises(MB.BudgetSpent):
+            SJ.retry(SMALL, rises, TREAD, first)
+    assert b.spent == 4 and b.by == {SJ.TIER: 4}  # the draw past the limit raised
+    assert [s["search"] for s in b.searches] == [SJ.TIER]
+
+
+#: D127: the 50-step flight (climbs from 0.03 m, descents to -0.05 m, seed 9) that every retry before this one
+#: refuses with no budget (10 748 new steps, refused at step 4: 0.103 -> -0.049 m) and this one plans.
+SEED9 = dict(seed=9, sign=0, region=((-0.05, -0.01), (0.03, 0.11)))
+
+
+@pytest.mark.slow
+def test_the_flight_the_retries_before_refuse_is_planned_by_it_and_walks():
+    from stair_checks import walk_plan
+    from test_stair_designs import _check_walk
+
+    rises = MS.random_staircase("tzafestas-small", TREAD, 50, **SEED9)
+    assert rises[3] > 0.1 and rises[4] < -0.048 and rises[5] < -0.048  # the change of sign D127 names
+    MS._mixed_plan.cache_clear()
+    try:
+        plan = MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=30000)
+        b = MB.LAST[0]
+        assert b.searches[-1]["search"] == SJ.TIER and b.by[SJ.TIER] > 0
+        _check_walk(walk_plan(SMALL, plan, rises, TREAD), rises, tread=TREAD, model=SMALL)
+    finally:
+        MS._mixed_plan.cache_clear()
