@@ -613,7 +613,8 @@ def _mixed_plan(model, rises, tread):
     the plain search's refusal is a climb across the 0.04 m junction, before the transit retry instead:
     :func:`_transit_retry`; no staircase drawn from 0.04 m up has one). In a staircase of both signs each
     retry runs under its share of the budget, and those stopped there are resumed last (:func:`_shared`,
-    D120 (budgetsplit))."""
+    D120 (budgetsplit)). Refused still, the sign-joint retry (:func:`._mixed_signjoint.retry`, D127
+    (signtier): the posed and deep tiers in one search), last, with what is left of the budget."""
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, mixed_retry
 
@@ -1237,6 +1238,11 @@ BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: 0.105 -> -0.049 m, the budget, main too). Climbs from 0.03 m 7 of 10 (seed 2 plans with no budget, 9754
 #: new steps; seeds 3 and 6 are refused with 30000 too); descents to -0.06 m 4 of 10 (1 and 2 plan with 7578
 #: and 7728 new steps; 3, 6, 8, 9 refused with 30000 too): neither widened, nor by any split of the budget.
+#: D127 (signtier), re-measured with the climbs to 0.11 m (each edge draws other flights from the same seeds)
+#: and the sign-joint retry last (:mod:`._mixed_signjoint`): climbs from 0.03 m 7 of 10 (seeds 3, 6, 9, each
+#: the budget: 3 and 6 plan with 8417 and 17529 new steps, 9 with 14081 by the new retry, refused by every
+#: retry before it with 10748), descents to -0.055 m 9 of 10 (seed 3, step 1, the budget; seed 0 at 7261 of
+#: 7500), to -0.06 m 6 of 10 (seeds 0, 3, 6, 8, the budget): not widened.
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.11)),
 }
