@@ -1241,8 +1241,9 @@ BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: D127 (signtier), re-measured with the climbs to 0.11 m (each edge draws other flights from the same seeds)
 #: and the sign-joint retry last (:mod:`._mixed_signjoint`): climbs from 0.03 m 7 of 10 (seeds 3, 6, 9, each
 #: the budget: 3 and 6 plan with 8417 and 17529 new steps, 9 with 14081 by the new retry, refused by every
-#: retry before it with 10748), descents to -0.055 m 9 of 10 (seed 3, step 1, the budget; seed 0 at 7261 of
-#: 7500), to -0.06 m 6 of 10 (seeds 0, 3, 6, 8, the budget): not widened.
+#: retry before it with 10748), descents to -0.055 m 9 of 10 (seed 3, step 1, refused with no budget too, the
+#: new retry getting from step 14 to 40; seed 0 at 7261 of 7500), to -0.06 m 6 of 10 (seeds 0, 3, 6, 8, the
+#: budget): not widened.
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.11)),
 }
