@@ -1,8 +1,8 @@
 """The sign-joint retry of a mixed plan (docs/decisions.md D127 (signtier), bipedlab.gaits._mixed_signjoint):
 a climb onto a deep descent and the descents after it searched in one search, with the transit retry's
 posed and searched steps and the deep retry's held descents; the plan's last retry, after the resumed ones.
-The quick tests simulate nothing, or a few steps under a budget of a few; the slow one plans and walks the
-50-step flight D127 measured it to turn."""
+The quick tests simulate nothing (one search draws its first step from a budget of none and stops); the
+slow one plans and walks the 50-step flight D127 measured it to turn."""
 
 import pytest
 
@@ -83,15 +83,15 @@ def test_it_runs_last_after_the_resumed_retries_and_not_where_they_plan(monkeypa
 
 
 def test_its_simulations_draw_from_the_plan_s_budget_under_its_name():
-    # a real search, stopped by a budget of 3 simulated steps (the plain search's refusal noted first, so
-    # the retries' draws count), on a short staircase the retry wants
+    # a real search, stopped by a budget of none (the plain search's refusal noted first, so the retries'
+    # draws count) at its first simulated step, the starting one, on a short staircase the retry wants
     rises = (0.06, -0.05, -0.05, -0.05)
     first = PlanRefused("mixed staircase 0.06, ...: step 1")
-    with MB.budgeted(3) as b:
+    with MB.budgeted(0) as b:
         MB.refused(first)
         with pytest.raises(MB.BudgetSpent):
             SJ.retry(SMALL, rises, TREAD, first)
-    assert b.spent == 4 and b.by == {SJ.TIER: 4}  # the draw past the limit raised
+    assert b.spent == 1 and b.by == {SJ.TIER: 1}  # the draw past the limit raised
     assert [s["search"] for s in b.searches] == [SJ.TIER]
 
 
