@@ -12,6 +12,7 @@ import pytest
 
 from bipedlab.control.computed_torque import ComputedTorque
 from bipedlab.gaits import _mixed_cross as MX
+from bipedlab.gaits import _mixed_signjoint as SJ
 from bipedlab.gaits import _mixed_transit as MT
 from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
@@ -33,15 +34,15 @@ def _margins_positive(m):
 
 def test_a_climb_onto_a_deep_descent_walks_and_without_the_second_search_is_refused():
     _margins_positive(_check_walk(_mixed(FORMERLY_REFUSED), FORMERLY_REFUSED))
-    saved, cross = MT.retry, MX.retry
+    saved, cross, joint = MT.retry, MX.retry, SJ.retry
     MS._mixed_plan.cache_clear()
-    try:  # without the second search (and without D91's cross retry after it)
+    try:  # without the second search (and without the retries with its tiers: D91's cross, D127's sign-joint)
         MT.retry = lambda model, rises, tread, refused: (_ for _ in ()).throw(refused)
-        MX.retry = MT.retry
+        MX.retry = SJ.retry = MT.retry
         with pytest.raises(PlanRefused, match=r"step 2 \(onto a rise of -0.05 m from one of 0.09 m\)"):
             MS.mixed_staircase_gait(SMALL, FORMERLY_REFUSED, TREAD)
     finally:
-        MT.retry, MX.retry = saved, cross
+        MT.retry, MX.retry, SJ.retry = saved, cross, joint
         MS._mixed_plan.cache_clear()
 
 
