@@ -21,7 +21,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _validation as check
-from . import _mixed_budget, _mixed_cross, _mixed_jump, _mixed_pair, _mixed_transit
+from . import _mixed_budget, _mixed_cross, _mixed_jump, _mixed_pair, _mixed_signjoint, _mixed_transit
 from .stair_designs import (
     _NEAR,
     _VIOLATIONS,
@@ -613,7 +613,8 @@ def _mixed_plan(model, rises, tread):
     the plain search's refusal is a climb across the 0.04 m junction, before the transit retry instead:
     :func:`_transit_retry`; no staircase drawn from 0.04 m up has one). In a staircase of both signs each
     retry runs under its share of the budget, and those stopped there are resumed last (:func:`_shared`,
-    D120 (budgetsplit))."""
+    D120 (budgetsplit)). Refused still, the sign-joint retry (:func:`._mixed_signjoint.retry`, D127
+    (signtier): the posed and deep tiers in one search), last, with what is left of the budget."""
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, mixed_retry
 
@@ -631,7 +632,10 @@ def _mixed_plan(model, rises, tread):
                 return _shared("climbs", climbs, model, rises, tread, first)
             except PlanRefused:
                 pass
-        return _resumed(first)  # refused, it raises first
+        try:
+            return _resumed(first)  # refused, it raises first
+        except PlanRefused:  # D127 (signtier): last, the transition and the deep descents in one search
+            return _mixed_signjoint.retry(model, rises, tread, first)
 
 
 def _mixed_retried(model, rises, tread, first):
@@ -759,7 +763,7 @@ def _transit_retry(model, rises, tread, first):
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
-                  cross=False, pair=False, jump=False):
+                  cross=False, pair=False, jump=False, name=None):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -783,6 +787,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     # D90 (deepjoint): the joint retry counted as a search of its own, as D91's cross retry
     search = "pair" if pair else _mixed_cross.TIER if cross else _mixed_budget.label(junction, paced, posed,
                                                                                    deep, stop)
+    search = name or search  # D127 (signtier): a retry's search under its own name
     # D114 (lowmix2): the cross tier's aims in its flags, as the jump tier's (D99): its second search, aimed
     # at other changes of sign, is not a repeat of the first (D108 found it skipped as one)
     flags = (paced, posed, deep, *((True, tuple(sorted(_mixed_cross._AT))) if cross else ()),
@@ -1233,6 +1238,12 @@ BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: 0.105 -> -0.049 m, the budget, main too). Climbs from 0.03 m 7 of 10 (seed 2 plans with no budget, 9754
 #: new steps; seeds 3 and 6 are refused with 30000 too); descents to -0.06 m 4 of 10 (1 and 2 plan with 7578
 #: and 7728 new steps; 3, 6, 8, 9 refused with 30000 too): neither widened, nor by any split of the budget.
+#: D127 (signtier), re-measured with the climbs to 0.11 m (each edge draws other flights from the same seeds)
+#: and the sign-joint retry last (:mod:`._mixed_signjoint`): climbs from 0.03 m 7 of 10 (seeds 3, 6, 9, each
+#: the budget: 3 and 6 plan with 8417 and 17529 new steps, 9 with 14081 by the new retry, refused by every
+#: retry before it with 10748), descents to -0.055 m 9 of 10 (seed 3, step 1, refused with no budget too, the
+#: new retry getting from step 14 to 40; seed 0 at 7261 of 7500), to -0.06 m 6 of 10 (seeds 0, 3, 6, 8, the
+#: budget): not widened.
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.11)),
 }
