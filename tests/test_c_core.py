@@ -361,9 +361,11 @@ def test_build_flags_keep_ieee_semantics():
 
 def test_the_first_walk_compiles_nothing_with_numba(tmp_path):
     """Issue 19: with the C core built, the first `bipedlab walk` (an empty numba cache of its
-    own) compiles no numba function: every compiled call on its path is C."""
+    own) compiles no numba function: every compiled call on its path is C. The count can fail:
+    the same process, switched to the numba core after the walk, counts the terrain's compile
+    (one process for both: the probe needed no fresh interpreter of its own, D126)."""
     code = (
-        "import sys, numba.core.event as ev\n"
+        "import os, sys, numba.core.event as ev\n"
         "n = [0]\n"
         "class Count(ev.Listener):\n"
         "    def on_start(self, event): n[0] += 1\n"
@@ -372,14 +374,14 @@ def test_the_first_walk_compiles_nothing_with_numba(tmp_path):
         "from bipedlab.cli import main\n"
         f"rc = main(['walk', '--steps', '2', '--no-animation', '--quiet', '--out', {str(tmp_path)!r}])\n"
         "print('compiles', n[0], 'rc', rc)\n"
+        # the check can fail: the numba core compiles on the same path, counted by the same listener
+        f"os.environ[{CC.ENV!r}] = 'numba'\n"
+        "import bipedlab.terrain as T; T.Flat().height(0)\n"
+        "print('probe compiles', n[0])\n"
     )
     env = {**os.environ, CC.ENV: "c", "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "MPLBACKEND": "Agg"}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
     assert out.returncode == 0, out.stderr[-2000:]
     assert "compiles 0 rc 0" in out.stdout, out.stdout + out.stderr[-2000:]
-    # the check can fail: the numba core compiles on the same path
-    env[CC.ENV] = "numba"
-    probe = code.replace("from bipedlab.cli import main", "import bipedlab.terrain as T; T.Flat().height(0)")
-    probe = probe.split("rc = main")[0] + "print('compiles', n[0])\n"
-    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, timeout=600)
-    assert out.returncode == 0 and "compiles 0" not in out.stdout, out.stdout + out.stderr[-2000:]
+    probe = [ln for ln in out.stdout.splitlines() if ln.startswith("probe compiles ")]
+    assert len(probe) == 1 and int(probe[0].split()[-1]) > 0, out.stdout + out.stderr[-2000:]
