@@ -79,5 +79,36 @@ def _plain_text_pipes(app, what, name, obj, options, lines):
             lines[i] = line.replace("\\|", "|").replace("|", "\\|")
 
 
+def _numpydoc_template_once():
+    """numpydoc's ``get_doc_object``, its docstring template compiled once per builder.
+
+    numpydoc (1.11) makes a new template loader and jinja environment for every docstring it
+    formats and compiles ``numpydoc_docstring.rst`` again there: ~700 compiles a build of this
+    site, ~3-4 s of the build's ~35 s of CPU outside the notebooks (D126). The template is a
+    list of the sections' names and reads nothing of the object, so one compiled copy renders
+    the same text; what follows the template's compile is numpydoc's own call, unchanged."""
+    from numpydoc import docscrape, docscrape_sphinx
+    from numpydoc import numpydoc as nd
+
+    original = docscrape_sphinx.get_doc_object
+    compiled = {}
+
+    def get_doc_object(obj, what=None, doc=None, config=None, builder=None):
+        config = {} if config is None else config
+        key = id(builder)
+        if key not in compiled:  # numpydoc's own call makes the template the first time
+            result = original(obj, what=what, doc=doc, config=config, builder=builder)
+            compiled[key] = config["template"]
+            return result
+        config["template"] = compiled[key]
+        return docscrape.get_doc_object(obj, what=what, doc=doc, config=config,
+                                        class_doc=docscrape_sphinx.SphinxClassDoc,
+                                        func_doc=docscrape_sphinx.SphinxFunctionDoc,
+                                        obj_doc=docscrape_sphinx.SphinxObjDoc)  # fmt: skip
+
+    nd.get_doc_object = get_doc_object  # the name numpydoc's docstring hook calls
+
+
 def setup(app):
     app.connect("autodoc-process-docstring", _plain_text_pipes)
+    _numpydoc_template_once()
