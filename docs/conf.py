@@ -84,7 +84,7 @@ def _numpydoc_template_once():
 
     numpydoc (1.11) makes a new template loader and jinja environment for every docstring it
     formats and compiles ``numpydoc_docstring.rst`` again there: ~700 compiles a build of this
-    site, ~3-4 s of the build's ~35 s of CPU outside the notebooks (D126). The template is a
+    site, ~2 s of the build's ~40 s of CPU (measured: D126). The template is a
     list of the sections' names and reads nothing of the object, so one compiled copy renders
     the same text; what follows the template's compile is numpydoc's own call, unchanged."""
     from numpydoc import docscrape, docscrape_sphinx
