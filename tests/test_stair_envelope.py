@@ -108,8 +108,21 @@ def test_the_descent_grid_spans_at_least_eight_rises_down():
     assert -0.035 in grid and -0.045 in grid and len(grid) == 2 * len(down) - 1
 
 
+def _grid_down_listed(name, tread):
+    """The tabulated descents and every midpoint between neighbours, listed without designing them (a
+    parametrize list is built at collection, where designing a descent compiles the zero dynamics on
+    every worker, ~10 s of CPU each cold: D126); :func:`_grid_down`, which designs them, is this list while
+    no midpoint is refused (the test above asserts it)."""
+    rises = SD.tabulated(name, tread, -1)
+    return sorted(rises + [round(0.5 * (a + b), 4) for a, b in zip(rises[:-1], rises[1:], strict=True)])
+
+
+def test_the_listed_descent_grid_is_the_designed_one():
+    assert _grid_down_listed("tzafestas-small", TREAD) == _grid_down("tzafestas-small", TREAD)
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("rise", _grid_down("tzafestas-small", TREAD))
+@pytest.mark.parametrize("rise", _grid_down_listed("tzafestas-small", TREAD))
 def test_every_rise_of_the_descent_grid_walks_twenty_stairs_cleanly_on_the_exact_model(rise):
     assert_clean_climb(_walk("tzafestas-small", rise, TREAD, "CT exact"), rise, TREAD)
 
