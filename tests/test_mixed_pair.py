@@ -126,3 +126,37 @@ def test_the_deep_retry_turns_joint_only_in_a_staircase_of_descents_only():
     assert MP.joins(KEY[0], down, TREAD) and not MP.joins(KEY[0], (*down, 0.05), TREAD)
     assert not MP.joins(KEY[0], down, 0.4) and not MP.joins("tzafestas-human", down, 0.533)
     assert MP.stalled(MP.JOIN_STALL * 50, 50) and not MP.stalled(MP.JOIN_STALL * 50 - 1, 50)
+
+
+def test_the_joint_retry_resumes_from_the_deep_retrys_frames_only_past_50_stairs_of_descents():
+    """D129 (hundred): a staircase of descents only longer than RESUME_STAIRS has its joint retry resume
+    from the deep retry's furthest frames (kept per plan); 50 stairs, a climb or another biped keep the
+    joint retry searching from step 1 (their plans bit for bit)."""
+    down = tuple(-0.02 - 0.001 * (i % 7) for i in range(MP.RESUME_STAIRS + 1))
+    assert MP.resumes(KEY[0], down, TREAD) and not MP.resumes(KEY[0], down[:MP.RESUME_STAIRS], TREAD)
+    assert not MP.resumes(KEY[0], (*down, 0.05), TREAD) and not MP.resumes(KEY[0], down, 0.4)
+    assert not MP.resumes("tzafestas-human", down, 0.533)
+
+
+def test_the_deep_retrys_kept_frames_are_the_plans_own_and_copied():
+    """D129: :func:`keep` copies each frame (the search goes on changing its own), :func:`resumed` hands a
+    copy again, only to a search of the same staircase of the same plan; none without a plan under way,
+    and none once that plan has ended (:func:`kept_for` drops them)."""
+    from bipedlab.gaits import _mixed_budget as MB
+
+    rises = (-0.02, -0.03, -0.04)
+    frames = [["s0", ["a", "b"], 0, None], ["s1", ["c"], 1, ("ctx",)]]
+    MP.keep(frames, (2, None), rises)  # no plan under way: nothing kept
+    assert MP.resumed(rises) is None
+    with MB.budgeted(100) as b, MP.kept_for(b):
+        MP.keep(frames, (2, "walk"), rises)
+        frames[1][2] += 1  # the search goes on with its own frames
+        frames[0][1] = ["z"]
+        got, fail = MP.resumed(rises)
+        assert got == [["s0", ["a", "b"], 0, None], ["s1", ["c"], 1, ("ctx",)]] and fail == (2, "walk")
+        got[1][2] += 5  # a resumed search's steps leave the kept frames as they were
+        assert MP.resumed(rises)[0][1][2] == 1
+        assert MP.resumed(rises[:2]) is None  # another staircase's search
+        with MB.budgeted(100):  # a plan inside the plan: its own
+            assert MP.resumed(rises) is None
+    assert MP.resumed(rises) is None and b not in MP._KEPT

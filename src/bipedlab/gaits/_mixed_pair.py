@@ -24,6 +24,9 @@ the stall are unchanged, a staircase with a climb keeps the deep retry as it was
 
 from __future__ import annotations
 
+import weakref
+from contextlib import contextmanager
+
 import numpy as np
 
 from ._mixed_deep import _FAILURES, _rows, drawn
@@ -177,3 +180,56 @@ def stalled(since, n_stairs):
     """Whether ``since`` simulated steps with no step further than before stall a deep retry of
     ``n_stairs`` stairs (:data:`JOIN_STALL` a stair)."""
     return since >= JOIN_STALL * n_stairs
+
+
+#: D129 (hundred): a staircase of descents only longer than this (stairs) has its joint retry resume from
+#: the deep retry's furthest frames (:func:`keep`, :func:`resumed`) instead of searching the prefix afresh.
+#: At 100 stairs the afresh search recalls the deep retry's whole path (14 050 recalled steps of 100
+#: uniform descents to -0.055 m, seed 2) against its own bound, which counts them (``DEEP_BUDGET`` a stair),
+#: or spends the rest of the plan's budget walking to the middle (seed 1: step 57 of 100); the 50-stair
+#: staircases the retries were sized on (D89, D122) keep the afresh search, so their plans stay bit for bit.
+RESUME_STAIRS = 50
+
+#: The deep retry's kept frames, by the plan's budget (:func:`~._mixed_budget.current`): dropped when the
+#: plan ends (:func:`kept_for`; the budget itself outlives it as ``_mixed_budget.LAST``, for the counts).
+_KEPT: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+@contextmanager
+def kept_for(budget):
+    """The plan of ``budget`` under way: the frames :func:`keep` kept for it are dropped as it ends (its
+    candidates' results with them, as the plan's memo is, D105 (memofix))."""
+    try:
+        yield budget
+    finally:
+        _KEPT.pop(budget, None)
+
+
+def resumes(model_name, rises, tread):
+    """Whether the joint retry of ``rises`` resumes from the deep retry's frames: a staircase of descents
+    only (:func:`joins`) longer than :data:`RESUME_STAIRS`."""
+    return len(rises) > RESUME_STAIRS and joins(model_name, rises, tread)
+
+
+def keep(frames, fail, rises):
+    """The deep retry's frames (``frames``: the search's [start state, clean candidates best first, the one
+    in use, spare tiers] per step; ``fail``: its furthest failure) kept at their furthest reach since its
+    last whole-plan walk, for the joint retry of the same plan (:func:`resumed`). Each frame is copied (the
+    search goes on mutating its own); the states and results in it are the search's, read only."""
+    from . import _mixed_budget
+
+    b = _mixed_budget.current()
+    if b is not None:
+        _KEPT[b] = (tuple(rises), [list(f) for f in frames], fail)
+
+
+def resumed(rises):
+    """The frames and furthest failure :func:`keep` kept for this plan's ``rises`` (copied again, so a
+    resumed search leaves the kept ones as they are), or None: no plan under way or none kept."""
+    from . import _mixed_budget
+
+    b = _mixed_budget.current()
+    got = _KEPT.get(b) if b is not None else None
+    if got is None or got[0] != tuple(rises):
+        return None
+    return [list(f) for f in got[1]], got[2]

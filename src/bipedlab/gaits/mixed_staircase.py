@@ -102,7 +102,8 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides)
     needed = _mixed_budget.needed(model, rises, d, budget)  # D97: a cached plan its budget could not find
     if needed is not None:
         raise needed
-    with _mixed_budget.budgeted(budget) as spent:  # one budget over every retry (D89 (budget))
+    # one budget over every retry (D89 (budget)); the deep retry's frames kept for the joint one go with it
+    with _mixed_budget.budgeted(budget) as spent, _mixed_pair.kept_for(spent):  # (D129)
         try:
             try:
                 plan = _mixed_plan(model, rises, d)
@@ -837,8 +838,14 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     budget = (DEEP_BUDGET if deep else _mixed_jump.JUMP_BUDGET if jump else SIM_BUDGET) * len(rises)  # D81/99
     pairs = _mixed_pair.Pairs() if pair else None  # D90 (deepjoint): the joint search's clean steps
     # D122 (uniformedge): the deep retry of descents only splices as the joint search does where its
-    # furthest step stalls (_mixed_pair.stalled), on from its own frames; grew: the sims when it last grew
-    joins, grew = deep and not pair and _mixed_pair.joins(model.name, rises, tread), [0]
+    # furthest step stalls (_mixed_pair.stalled), on from its own frames; grew: the sims when its furthest
+    # step last grew, and that step (D129: not moved back by a failed whole-plan walk, so regrowing the
+    # steps the walk sent the search back over is no growth)
+    joins, grew = deep and not pair and _mixed_pair.joins(model.name, rises, tread), [0, 0]
+    # D129 (hundred): in a long staircase of descents only the deep retry keeps its furthest frames and the
+    # joint retry resumes from them (_mixed_pair.resumes), not from step 1
+    long = _mixed_pair.resumes(model.name, rises, tread)
+    keeps, resume = joins and long, _mixed_pair.resumed(rises) if pair and long else None
 
     # The fallback tiers, in the order tried: the neighbouring designs' shapes, the wide tier (D73), the deep
     # tier's searched descents (D81 (mixdeep)), the late transitions (D73), the paced climbs (D82 (mixclimb)),
@@ -965,6 +972,9 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     # frames[j][3]: what step j's spare tiers need (its context, its rate, the tiers not yet tried), or None
     frames = [[state, good, 0, None]]
     fail, deepest = (1, last), 1  # the furthest step that failed (its count, its last result)
+    if resume is not None:  # D129: the deep retry's furthest frames, searched on from there
+        frames, fail = resume
+        deepest = len(frames)
     PLAN_STEP_TIMES.clear()
     PLAN_STEP_CPU.clear()
     clock, cpu = time.perf_counter(), time.process_time()
@@ -1039,8 +1049,10 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
                 PLAN_STEP_CPU.append(time.process_time() - cpu)
                 clock, cpu = time.perf_counter(), time.process_time()
-            if len(frames) > deepest:
-                grew[0] = sims[0]
+            if len(frames) > grew[1]:
+                grew[:] = sims[0], len(frames)
+            if keeps and len(frames) > deepest:  # D129: the furthest frames since the last whole walk
+                _mixed_pair.keep(frames, fail, rises)
             deepest = max(deepest, len(frames))
         else:
             if k + 1 >= fail[0]:
