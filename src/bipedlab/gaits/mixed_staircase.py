@@ -842,8 +842,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     # step last grew, and that step (D129: not moved back by a failed whole-plan walk, so regrowing the
     # steps the walk sent the search back over is no growth)
     joins, grew = deep and not pair and _mixed_pair.joins(model.name, rises, tread), [0, 0]
-    # D129 (hundred): in a long staircase of descents only the deep retry keeps its furthest frames and the
-    # joint retry resumes from them (_mixed_pair.resumes), not from step 1
+    # D129 (hundred): in a long staircase of descents only the deep retry keeps its furthest frames after a
+    # whole-plan walk sent it back, and the joint retry resumes from them (_mixed_pair.resumes), not step 1
     long = _mixed_pair.resumes(model.name, rises, tread)
     keeps, resume = joins and long, _mixed_pair.resumed(rises) if pair and long else None
 
@@ -1051,7 +1051,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 clock, cpu = time.perf_counter(), time.process_time()
             if len(frames) > grew[1]:
                 grew[:] = sims[0], len(frames)
-            if keeps and len(frames) > deepest:  # D129: the furthest frames since the last whole walk
+            if keeps and verified[0] and len(frames) > deepest:  # D129: a whole walk's prefix searched on
                 _mixed_pair.keep(frames, fail, rises)
             deepest = max(deepest, len(frames))
         else:
