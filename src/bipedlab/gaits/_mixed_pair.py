@@ -19,7 +19,9 @@ Used only in a retry of a plan that the deep retry refuses (:func:`~.mixed_stair
 a step has no clean candidate from the candidate of the step before in use; every plan made without it is
 unchanged bit for bit. Since D122 (uniformedge) also inside the deep retry of a staircase of descents only,
 from where its furthest step stalls (:func:`joins`, :func:`stalled`): the plans that retry found before
-the stall are unchanged, a staircase with a climb keeps the deep retry as it was.
+the stall are unchanged, a staircase with a climb keeps the deep retry as it was. Since D129 (hundred), in
+a staircase of descents longer than 50 stairs, the joint retry resumes from the deep retry's frames where
+a whole-plan walk sent that retry back (:func:`resumes`), not from step 1.
 """
 
 from __future__ import annotations
@@ -183,11 +185,14 @@ def stalled(since, n_stairs):
 
 
 #: D129 (hundred): a staircase of descents only longer than this (stairs) has its joint retry resume from
-#: the deep retry's furthest frames (:func:`keep`, :func:`resumed`) instead of searching the prefix afresh.
-#: At 100 stairs the afresh search recalls the deep retry's whole path (14 050 recalled steps of 100
-#: uniform descents to -0.055 m, seed 2) against its own bound, which counts them (``DEEP_BUDGET`` a stair),
-#: or spends the rest of the plan's budget walking to the middle (seed 1: step 57 of 100); the 50-stair
-#: staircases the retries were sized on (D89, D122) keep the afresh search, so their plans stay bit for bit.
+#: the deep retry's frames where a whole-plan walk sent that retry back (:func:`keep`, :func:`resumed`):
+#: from the prefix the walk verified, searched on, instead of searching the prefix afresh. At 100 stairs the
+#: afresh search recalls the deep retry's whole path (100 uniform descents to -0.055 m, seed 2: 14 050
+#: recalled steps) against its own bound, which counts them (``DEEP_BUDGET`` a stair), and is refused where
+#: the walk failed; resumed, it plans with 1056 new steps. Where no walk failed the joint retry searches
+#: from step 1 as before (resumed from the deep retry's furthest frames instead, the same staircase's seed 1
+#: needed 9719 new steps, not 4868); the 50-stair staircases the retries were sized on (D89, D122) keep the
+#: afresh search, so their plans stay bit for bit.
 RESUME_STAIRS = 50
 
 #: The deep retry's kept frames, by the plan's budget (:func:`~._mixed_budget.current`): dropped when the
@@ -213,9 +218,10 @@ def resumes(model_name, rises, tread):
 
 def keep(frames, fail, rises):
     """The deep retry's frames (``frames``: the search's [start state, clean candidates best first, the one
-    in use, spare tiers] per step; ``fail``: its furthest failure) kept at their furthest reach since its
-    last whole-plan walk, for the joint retry of the same plan (:func:`resumed`). Each frame is copied (the
-    search goes on mutating its own); the states and results in it are the search's, read only."""
+    in use, spare tiers] per step; ``fail``: its furthest failure), kept (by the search, after a whole-plan
+    walk failed) at their furthest reach since its last such walk, for the joint retry of the same plan
+    (:func:`resumed`). Each frame is copied (the search goes on changing its own); the states and results
+    in it are the search's, read only."""
     from . import _mixed_budget
 
     b = _mixed_budget.current()
