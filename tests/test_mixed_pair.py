@@ -160,3 +160,25 @@ def test_the_deep_retrys_kept_frames_are_the_plans_own_and_copied():
         with MB.budgeted(100):  # a plan inside the plan: its own
             assert MP.resumed(rises) is None
     assert MP.resumed(rises) is None and b not in MP._KEPT
+
+
+#: D129 (hundred): the seeds of 0-3 whose 100 uniform descents to RANDOM_DESCENT_DEEPEST (-0.055 m, verified
+#: at 50 steps) plan and walk: 0 and 3 by the deep retry (as on main), 2 by the joint retry resumed from the
+#: prefix the deep retry's whole-plan walk verified (refused on main: the joint retry, afresh, stopped by its
+#: own bound at step 96). Seed 1 is refused with the budget spent (it plans with 17 450 of the 15 000).
+DEEPEST_100_SEEDS = (0, 2, 3)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", DEEPEST_100_SEEDS)
+def test_seeded_uniform_random_descents_of_100_steps_at_the_50_step_depth_walk(seed):
+    from bipedlab.gaits import _mixed_budget as MB
+
+    assert MS.RANDOM_DESCENT_DEEPEST[KEY] == -0.055
+    rises = MS.random_staircase(KEY[0], TREAD, 100, seed=seed)
+    MS._mixed_plan.cache_clear()  # planned here, so that LAST is this plan's budget
+    r = _mixed(rises)
+    chain = [(s["search"], s["refusal"] is None) for s in MB.LAST[0].searches]
+    deep = [("plain", False), ("deep", True)]
+    assert chain == ([("plain", False), ("deep", False), ("pair", True)] if seed == 2 else deep)
+    _check_walk(r, rises)
