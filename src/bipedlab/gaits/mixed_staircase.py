@@ -1136,7 +1136,10 @@ def _periodic_table(model, rise, tread, options):
 #: ten 50-step draws plan and walk (seed 2 at 4278 new steps of the 7500, its deep retry stalled at step 31
 #: for 3151 of them on main; seed 6 at 7276), to -0.055 m all ten (seeds 5 and 8, refused on main with the
 #: budget spent, at 4035 and 6551), so -0.055 m since; to -0.06 m 6 of 10. The 100-step draws hold at
-#: -0.0475 m (D90, seeds 0-7), not at -0.055 m (seeds 1, 2 refused) nor at -0.05 m (seed 2).
+#: -0.0475 m (D90, seeds 0-7), not at -0.055 m (seeds 1, 2 refused) nor at -0.05 m (seed 2). D129 (hundred):
+#: the joint retry of a staircase of descents over 50 stairs resumes from the prefix the deep retry's
+#: whole-plan walk verified (``_mixed_pair.resumes``): to -0.055 m seed 2 plans (14 596 new steps of the
+#: 15 000), seed 1 is still refused (it plans with 17 450), so the 100-stair draws stay verified at -0.0475 m.
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.055}
 #: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): to -0.08 m all ten plan and walk
 #: (1.1-5.2 s of CPU, no retry: the wide tier in the plain search; without it seeds 7 and 8 were refused),
@@ -1347,10 +1350,12 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     random walk of both signs instead of :data:`BOTH_SIGNS_CLIMB_HIGHEST`'s (D116 (humanmix)).
 
     The defaults' edges are where all ten 50-stair draws of seeds 0-9 plan and walk. For tzafestas-small
-    the 100-stair draws of seeds 0-3 hold in narrower ones: descents to -0.0475 m (``deepest=-0.0475``), the
-    flights of both signs with climbs to 0.10 m, the random walks of both signs from 0.05 m (``lowest``);
-    a longer staircase has more stretches that may each need more of the retries' budget (D120, D122). A
-    draw outside what its length was verified for may be refused, before the walk, naming its step.
+    the 100-stair draws of seeds 0-3 hold in narrower ones: descents to -0.0475 m (``deepest=-0.0475``; to
+    -0.055 m seeds 0, 2, 3 since D129, seed 1 refused with the budget spent), the flights of both signs
+    with climbs to 0.10 m (to 0.11 m seed 0 is refused at a change of sign, with twice the budget too), the
+    random walks of both signs from 0.05 m (``lowest``); a longer staircase has more stretches that may
+    each need more of the retries' budget (D120, D122, D129). A draw outside what its length was verified
+    for may be refused, before the walk, naming its step.
     """
     tread, n, rng = _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region,
                                            lowest, highest)  # fmt: skip
