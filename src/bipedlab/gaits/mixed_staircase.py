@@ -972,7 +972,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     # frames[j][3]: what step j's spare tiers need (its context, its rate, the tiers not yet tried), or None
     frames = [[state, good, 0, None]]
     fail, deepest = (1, last), 1  # the furthest step that failed (its count, its last result)
-    if resume is not None:  # D129: the deep retry's furthest frames, searched on from there
+    if resume is not None:  # D129: the deep retry's kept frames (a walk-verified prefix), searched on
         frames, fail = resume
         deepest = len(frames)
     PLAN_STEP_TIMES.clear()
