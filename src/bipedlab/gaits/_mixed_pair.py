@@ -19,10 +19,15 @@ Used only in a retry of a plan that the deep retry refuses (:func:`~.mixed_stair
 a step has no clean candidate from the candidate of the step before in use; every plan made without it is
 unchanged bit for bit. Since D122 (uniformedge) also inside the deep retry of a staircase of descents only,
 from where its furthest step stalls (:func:`joins`, :func:`stalled`): the plans that retry found before
-the stall are unchanged, a staircase with a climb keeps the deep retry as it was.
+the stall are unchanged, a staircase with a climb keeps the deep retry as it was. Since D129 (hundred), in
+a staircase of descents longer than 50 stairs, the joint retry resumes from the deep retry's frames where
+a whole-plan walk sent that retry back (:func:`resumes`), not from step 1.
 """
 
 from __future__ import annotations
+
+import weakref
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -177,3 +182,60 @@ def stalled(since, n_stairs):
     """Whether ``since`` simulated steps with no step further than before stall a deep retry of
     ``n_stairs`` stairs (:data:`JOIN_STALL` a stair)."""
     return since >= JOIN_STALL * n_stairs
+
+
+#: D129 (hundred): a staircase of descents only longer than this (stairs) has its joint retry resume from
+#: the deep retry's frames where a whole-plan walk sent that retry back (:func:`keep`, :func:`resumed`):
+#: from the prefix the walk verified, searched on, instead of searching the prefix afresh. At 100 stairs the
+#: afresh search recalls the deep retry's whole path (100 uniform descents to -0.055 m, seed 2: 14 050
+#: recalled steps) against its own bound, which counts them (``DEEP_BUDGET`` a stair), and is refused where
+#: the walk failed; resumed, it plans with 1056 new steps. Where no walk failed the joint retry searches
+#: from step 1 as before (resumed from the deep retry's furthest frames instead, the same staircase's seed 1
+#: needed 9719 new steps, not 4868); the 50-stair staircases the retries were sized on (D89, D122) keep the
+#: afresh search, so their plans stay bit for bit.
+RESUME_STAIRS = 50
+
+#: The deep retry's kept frames, by the plan's budget (:func:`~._mixed_budget.current`): dropped when the
+#: plan ends (:func:`kept_for`; the budget itself outlives it as ``_mixed_budget.LAST``, for the counts).
+_KEPT: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+@contextmanager
+def kept_for(budget):
+    """The plan of ``budget`` under way: the frames :func:`keep` kept for it are dropped as it ends (its
+    candidates' results with them, as the plan's memo is, D105 (memofix))."""
+    try:
+        yield budget
+    finally:
+        _KEPT.pop(budget, None)
+
+
+def resumes(model_name, rises, tread):
+    """Whether the joint retry of ``rises`` resumes from the deep retry's frames: a staircase of descents
+    only (:func:`joins`) longer than :data:`RESUME_STAIRS`."""
+    return len(rises) > RESUME_STAIRS and joins(model_name, rises, tread)
+
+
+def keep(frames, fail, rises):
+    """The deep retry's frames (``frames``: the search's [start state, clean candidates best first, the one
+    in use, spare tiers] per step; ``fail``: its furthest failure), kept (by the search, after a whole-plan
+    walk failed) at their furthest reach since its last such walk, for the joint retry of the same plan
+    (:func:`resumed`). Each frame is copied (the search goes on changing its own); the states and results
+    in it are the search's, read only."""
+    from . import _mixed_budget
+
+    b = _mixed_budget.current()
+    if b is not None:
+        _KEPT[b] = (tuple(rises), [list(f) for f in frames], fail)
+
+
+def resumed(rises):
+    """The frames and furthest failure :func:`keep` kept for this plan's ``rises`` (copied again, so a
+    resumed search leaves the kept ones as they are), or None: no plan under way or none kept."""
+    from . import _mixed_budget
+
+    b = _mixed_budget.current()
+    got = _KEPT.get(b) if b is not None else None
+    if got is None or got[0] != tuple(rises):
+        return None
+    return [list(f) for f in got[1]], got[2]

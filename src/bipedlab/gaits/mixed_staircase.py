@@ -102,7 +102,8 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides)
     needed = _mixed_budget.needed(model, rises, d, budget)  # D97: a cached plan its budget could not find
     if needed is not None:
         raise needed
-    with _mixed_budget.budgeted(budget) as spent:  # one budget over every retry (D89 (budget))
+    # one budget over every retry (D89 (budget)); the deep retry's frames kept for the joint one go with it
+    with _mixed_budget.budgeted(budget) as spent, _mixed_pair.kept_for(spent):  # (D129)
         try:
             try:
                 plan = _mixed_plan(model, rises, d)
@@ -842,8 +843,14 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     budget = (DEEP_BUDGET if deep else _mixed_jump.JUMP_BUDGET if jump else SIM_BUDGET) * len(rises)  # D81/99
     pairs = _mixed_pair.Pairs() if pair else None  # D90 (deepjoint): the joint search's clean steps
     # D122 (uniformedge): the deep retry of descents only splices as the joint search does where its
-    # furthest step stalls (_mixed_pair.stalled), on from its own frames; grew: the sims when it last grew
-    joins, grew = deep and not pair and _mixed_pair.joins(model.name, rises, tread), [0]
+    # furthest step stalls (_mixed_pair.stalled), on from its own frames; grew: the sims when its furthest
+    # step last grew, and that step (D129: not moved back by a failed whole-plan walk, so regrowing the
+    # steps the walk sent the search back over is no growth)
+    joins, grew = deep and not pair and _mixed_pair.joins(model.name, rises, tread), [0, 0]
+    # D129 (hundred): in a long staircase of descents only the deep retry keeps its furthest frames after a
+    # whole-plan walk sent it back, and the joint retry resumes from them (_mixed_pair.resumes), not step 1
+    long = _mixed_pair.resumes(model.name, rises, tread)
+    keeps, resume = joins and long, _mixed_pair.resumed(rises) if pair and long else None
 
     # The fallback tiers, in the order tried: the neighbouring designs' shapes, the wide tier (D73), the deep
     # tier's searched descents (D81 (mixdeep)), the late transitions (D73), the paced climbs (D82 (mixclimb)),
@@ -970,6 +977,9 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     # frames[j][3]: what step j's spare tiers need (its context, its rate, the tiers not yet tried), or None
     frames = [[state, good, 0, None]]
     fail, deepest = (1, last), 1  # the furthest step that failed (its count, its last result)
+    if resume is not None:  # D129: the deep retry's kept frames (a walk-verified prefix), searched on
+        frames, fail = resume
+        deepest = len(frames)
     PLAN_STEP_TIMES.clear()
     PLAN_STEP_CPU.clear()
     clock, cpu = time.perf_counter(), time.process_time()
@@ -1044,8 +1054,10 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 PLAN_STEP_TIMES.append(time.perf_counter() - clock)  # included
                 PLAN_STEP_CPU.append(time.process_time() - cpu)
                 clock, cpu = time.perf_counter(), time.process_time()
-            if len(frames) > deepest:
-                grew[0] = sims[0]
+            if len(frames) > grew[1]:
+                grew[:] = sims[0], len(frames)
+            if keeps and verified[0] and len(frames) > deepest:  # D129: a whole walk's prefix searched on
+                _mixed_pair.keep(frames, fail, rises)
             deepest = max(deepest, len(frames))
         else:
             if k + 1 >= fail[0]:
@@ -1129,7 +1141,10 @@ def _periodic_table(model, rise, tread, options):
 #: ten 50-step draws plan and walk (seed 2 at 4278 new steps of the 7500, its deep retry stalled at step 31
 #: for 3151 of them on main; seed 6 at 7276), to -0.055 m all ten (seeds 5 and 8, refused on main with the
 #: budget spent, at 4035 and 6551), so -0.055 m since; to -0.06 m 6 of 10. The 100-step draws hold at
-#: -0.0475 m (D90, seeds 0-7), not at -0.055 m (seeds 1, 2 refused) nor at -0.05 m (seed 2).
+#: -0.0475 m (D90, seeds 0-7), not at -0.055 m (seeds 1, 2 refused) nor at -0.05 m (seed 2). D129 (hundred):
+#: the joint retry of a staircase of descents over 50 stairs resumes from the prefix the deep retry's
+#: whole-plan walk verified (``_mixed_pair.resumes``): to -0.055 m seed 2 plans (14 596 new steps of the
+#: 15 000), seed 1 is still refused (it plans with 17 450), so the 100-stair draws stay verified at -0.0475 m.
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.055}
 #: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): to -0.08 m all ten plan and walk
 #: (1.1-5.2 s of CPU, no retry: the wide tier in the plain search; without it seeds 7 and 8 were refused),
@@ -1347,10 +1362,12 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     random walk of both signs instead of :data:`BOTH_SIGNS_CLIMB_HIGHEST`'s (D116 (humanmix)).
 
     The defaults' edges are where all ten 50-stair draws of seeds 0-9 plan and walk. For tzafestas-small
-    the 100-stair draws of seeds 0-3 hold in narrower ones: descents to -0.0475 m (``deepest=-0.0475``), the
-    flights of both signs with climbs to 0.10 m, the random walks of both signs from 0.05 m (``lowest``);
-    a longer staircase has more stretches that may each need more of the retries' budget (D120, D122). A
-    draw outside what its length was verified for may be refused, before the walk, naming its step.
+    the 100-stair draws of seeds 0-3 hold in narrower ones: descents to -0.0475 m (``deepest=-0.0475``; to
+    -0.055 m seeds 0, 2, 3 since D129, seed 1 refused with the budget spent), the flights of both signs
+    with climbs to 0.10 m (to 0.11 m seed 0 is refused at a change of sign, with twice the budget too), the
+    random walks of both signs from 0.05 m (``lowest``); a longer staircase has more stretches that may
+    each need more of the retries' budget (D120, D122, D129). A draw outside what its length was verified
+    for may be refused, before the walk, naming its step.
     """
     tread, n, rng = _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region,
                                            lowest, highest)  # fmt: skip
