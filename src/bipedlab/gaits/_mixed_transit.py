@@ -145,6 +145,65 @@ def family_steps(model, rises, tread, j, th, dth):
     return out
 
 
+#: D130 (humantransit): climb -> descent transition steps of a model's own, each with its own touchdown
+#: posture, by (model, tread in mm), in :data:`DEEP_TRANSITS`' columns (the 8 of ``_TRANSIT_NAMES``, then the
+#: swing and the stance knee at touchdown); tried by a search of their own (:func:`own_retry`), with every
+#: climb -> descent's own candidates. tzafestas-human's flights of both signs are refused where a
+#: climb (0.07-0.09 m) -> descent (-0.025 ... -0.04 m) transition lands clean but the descent after it lands
+#: clean only slowed (the posed tier's paces, arriving at 0.55-0.89 rad/s), and from there the biped falls
+#: back before any descent -> climb transition touches down (400 random ones with their own posture: none).
+#: From ``benchmarks/deep_transits.py --then --refused`` (the states two refused plans reach their change of
+#: sign from; a draw covers one where the transition, a descent after it and a climb after that are all
+#: clean as the plan checks a step; then a greedy cover); docs/decisions.md D130 says on which.
+OWN_TRANSITS: dict = {
+    ("tzafestas-human", 533): (
+        (0.639, 0.844, 0.834, 1.158, 0.582, 1.292, 0.145, 1.708, 0.096, 0.092),
+        (0.729, 0.618, 0.774, 1.118, 0.406, 1.352, -0.077, 2.547, 0.237, 0.162),
+    ),
+}
+
+
+def own_rows(model_name, tread):
+    """The :data:`OWN_TRANSITS` rows of ``model_name`` at ``tread`` (m; keyed by the tread in mm), or ()."""
+    from . import mixed_staircase as MS
+
+    return OWN_TRANSITS.get(MS._key(model_name, 0.0, tread)[::2], ())
+
+
+def own_steps(model, rises, tread, j, th, dth):
+    """Step j's own transitions (:data:`OWN_TRANSITS`, of this model and tread) from the post-impact state
+    ``th, dth``: only at a climb -> descent."""
+    from . import mixed_staircase as MS
+    from .tzafestas import transit_step
+
+    rows = own_rows(model.name, tread)
+    if j < 1 or not rows or not rises[j] < 0.0 < rises[j - 1]:
+        return []
+    out = []
+    for x in rows:
+        try:
+            out.append(transit_step(model, rises[j], th, dth, tread=tread, swing_knee=x[8], stance_knee=x[9],
+                                    **dict(zip(MS._TRANSIT_NAMES, x[:8], strict=True))))  # fmt: skip
+        except ValueError:  # no posture
+            continue
+    return out
+
+
+def own_retry(model, rises, tread):
+    """D130 (humantransit): the plan searched once more with :data:`OWN_TRANSITS` among every climb ->
+    descent's candidates (:func:`own_steps`) and the deep tier (a descent after the transition searched
+    for its state, D81): ``mixed_staircase._mixed_retried`` runs it where the model and tread have rows,
+    after the transit and the deep retries are refused (a plan either finds is found as it was; run
+    before the deep retry it found another plan of a flight the deep one plans). A search, not a tier:
+    a tier runs only where a step has no clean candidate, and the refused change of sign has some (the
+    ones whose descent after lands only slowed). The plan, or the search's refusal."""
+    from . import mixed_staircase as MS
+
+    # (no searched tier in it: the searched tier's counts are left as the retries before left them, so the
+    # cross retry after it runs as it did)
+    return MS._mixed_search(model, rises, tread, False, deep=True, own=True)
+
+
 #: D123 (gridlast): descent -> high climb transition steps, each with its own touchdown posture, by (model,
 #: tread in mm): the 13 parameters of :data:`~bipedlab.gaits.mixed_staircase._CLIMB_TRANSIT_NAMES`, then the
 #: climb's lean, torso lean and reach (m). Tried in the posed tier at a descent -> climb onto a climb of

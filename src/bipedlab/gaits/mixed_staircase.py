@@ -636,7 +636,8 @@ def _mixed_plan(model, rises, tread):
 
 def _mixed_retried(model, rises, tread, first):
     """The retries of :func:`_mixed_plan` after :func:`_mixed_tabled` refused (``first``, raised where they
-    are refused too): the deep one, the cross one (:mod:`._mixed_cross`, D91) and the joint one (D90)."""
+    are refused too): the deep one, the own transitions' (:func:`._mixed_transit.own_retry`, D130, where the
+    model and tread have them), the cross one (:mod:`._mixed_cross`, D91) and the joint one (D90)."""
     from ..planning.planner import PlanRefused
     from ._mixed_deep import DEEP_TIER
 
@@ -650,6 +651,11 @@ def _mixed_retried(model, rises, tread, first):
         deep_search = functools.partial(_mixed_search, model, rises, tread, False, deep=True)
         return _shared("deep", deep_search, model, rises, tread, first)
     except PlanRefused:
+        if _mixed_transit.own_rows(model.name, tread):  # D130 (humantransit): the model's own transitions
+            try:
+                return _mixed_transit.own_retry(model, rises, tread)
+            except PlanRefused:
+                pass
         try:
             return _shared("cross", cross, model, rises, tread, first)
         except PlanRefused:
@@ -759,7 +765,7 @@ def _transit_retry(model, rises, tread, first):
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
-                  cross=False, pair=False, jump=False):
+                  cross=False, pair=False, jump=False, own=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -789,6 +795,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
              *(("pair",) if pair else ()))
     if jump:  # D99 (jumpclimb): the jump retry a search of its own, each of its aims another search
         search, flags = _mixed_jump.TIER, (*flags, _mixed_jump.TIER, tuple(sorted(_mixed_jump._AT)))
+    if own:  # D130 (humantransit): the model's own climb -> descent transitions, a search of its own
+        search, flags = "own", (*flags, "own")
     same = _mixed_budget.begin(search, flags, design_rises, designs)
     if same is not None:  # D89 (budget): this search would repeat one refused before it, step for step
         raise same
@@ -1026,6 +1034,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
             continue
         try:
             nxt, tables, ctx, rate, place = _step_candidates(model, rises, tread, designs, k, good[i][1], st)
+            if own:  # D130: at a climb -> descent the model's own transitions too
+                tables = tables + _mixed_transit.own_steps(model, rises, tread, k, *ctx[:2])
             if pairs is not None:  # D90: a step the joint search found clean from here, tried first
                 tables = pairs.remembered(nxt) + tables
             good_next, last_next, used = walk(k + 1, nxt, tables, ctx, rate, place)
