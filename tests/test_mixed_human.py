@@ -111,3 +111,55 @@ def test_a_short_human_staircase_of_both_signs_from_its_region_plans_and_walks()
     signs = np.sign(rises)
     assert ((signs[:-1] > 0) & (signs[1:] < 0)).any() and ((signs[:-1] < 0) & (signs[1:] > 0)).any()
     _walks_clean(SHORT_FLIGHTS)
+
+
+def test_the_human_s_own_transitions_are_keyed_by_its_model_and_tread_and_built_at_a_climb_onto_a_descent():
+    """D130 (humantransit): ``OWN_TRANSITS`` has rows for ("tzafestas-human", 533) only (the small biped,
+    and the human at another tread, get none, so their retries never run the own search), each built by
+    ``own_steps`` at a climb -> descent and nowhere else."""
+    from bipedlab.gaits import _mixed_transit as MT
+
+    rows = MT.own_rows(NAME, TREAD)
+    assert rows and all(len(x) == len(MS._TRANSIT_NAMES) + 2 for x in rows)
+    assert MT.own_rows("tzafestas-small", 0.362) == () and MT.own_rows(NAME, 0.50) == ()
+    design = SD.stair_design(NAME, 0.07, TREAD, bands=False)
+    start = MS._gait(HUMAN, 0.07, TREAD, design, 1)
+    th, dth = start.theta0, start.dtheta0
+    assert len(MT.own_steps(HUMAN, (0.07, -0.03, -0.03), TREAD, 1, th, dth)) == len(rows)
+    assert MT.own_steps(HUMAN, (0.07, -0.03, -0.03), TREAD, 2, th, dth) == []  # a descent after a descent
+    assert MT.own_steps(HUMAN, (-0.03, 0.07), TREAD, 1, th, dth) == []  # a descent -> climb
+    assert MT.own_steps(HUMAN, (0.07, 0.07), TREAD, 1, th, dth) == []  # a climb after a climb
+    assert MT.own_steps(HUMAN, (0.07, -0.03), 0.50, 1, th, dth) == []  # another tread: none
+
+
+#: D130: stairs 4-17 of the 50-step flight over -0.045 ... -0.01 / 0.05 ... 0.09 m at seed 8, refused before
+#: D130 at step 10 (onto -0.044 m from -0.04 m): the climb -> descent transition onto -0.04 m lands clean,
+#: the descent after it only slowed (the posed tier's paces), and from there every descent -> climb falls
+#: back; the transit and deep retries refused at step 11, 3202 new steps.
+OWN_CASE = (0.074, 0.082, -0.032, -0.036, -0.044, 0.066, 0.068, 0.067, 0.069, -0.04, -0.044, 0.065, 0.069,
+            0.076)
+
+
+@pytest.mark.slow
+def test_a_flight_refused_at_a_slowed_descent_plans_by_the_human_s_own_transitions_and_walks():
+    """D130: ``OWN_CASE`` plans in the own search (after the transit and deep retries refuse it) and walks
+    clean; without the rows it is refused (~17 s and ~10 s of CPU)."""
+    from bipedlab.gaits import _mixed_budget as MB
+    from bipedlab.gaits import _mixed_transit as MT
+    from bipedlab.planning import PlanRefused
+
+    MS._mixed_plan.cache_clear()
+    _walks_clean(OWN_CASE)
+    b = MB.LAST[0]
+    assert b.searches[-1]["search"] == "own" and b.searches[-1]["refusal"] is None
+    assert [s["refusal"] is not None for s in b.searches[:-1]] == [True] * (len(b.searches) - 1)
+    saved = dict(MT.OWN_TRANSITS)
+    try:
+        MT.OWN_TRANSITS.clear()
+        MS._mixed_plan.cache_clear()
+        with pytest.raises(PlanRefused, match="step 10"):
+            MS.mixed_staircase_gait(HUMAN, OWN_CASE, TREAD)
+        assert "own" not in MB.LAST[0].by
+    finally:
+        MT.OWN_TRANSITS.update(saved)
+        MS._mixed_plan.cache_clear()

@@ -159,6 +159,7 @@ OWN_TRANSITS: dict = {
     ("tzafestas-human", 533): (
         (0.639, 0.844, 0.834, 1.158, 0.582, 1.292, 0.145, 1.708, 0.096, 0.092),
         (0.729, 0.618, 0.774, 1.118, 0.406, 1.352, -0.077, 2.547, 0.237, 0.162),
+        (0.623, 0.68, 0.924, 1.531, 0.327, 1.324, 0.159, 2.775, 0.086, 0.094),  # 0.067 -> -0.02 m, D130's 2nd
     ),
 }
 
@@ -189,19 +190,27 @@ def own_steps(model, rises, tread, j, th, dth):
     return out
 
 
+def slowed_descent(rises, k):
+    """Whether step k (a refusal's step) is the descent just after a climb -> descent transition: where
+    tzafestas-human's flights were refused for the descent after a transition landing only slowed (D130)."""
+    return k >= 2 and rises[k] < 0.0 and rises[k - 1] < 0.0 < rises[k - 2]
+
+
 def own_retry(model, rises, tread):
     """D130 (humantransit): the plan searched once more with :data:`OWN_TRANSITS` among every climb ->
-    descent's candidates (:func:`own_steps`) and the deep tier (a descent after the transition searched
-    for its state, D81): ``mixed_staircase._mixed_retried`` runs it where the model and tread have rows,
-    after the transit and the deep retries are refused (a plan either finds is found as it was; run
-    before the deep retry it found another plan of a flight the deep one plans). A search, not a tier:
+    descent's candidates (:func:`own_steps`; the plain search's tiers, not the deep one's: with it the
+    search spent 3x the steps and got no further). ``mixed_staircase._mixed_retried`` runs it where the
+    model and tread have rows, after the transit retry is refused, before the deep retry where the plain
+    search was refused at the descent just after a climb -> descent (:func:`slowed_descent`, what the
+    rows are for), after it elsewhere (run before it everywhere it found another plan of a flight the
+    deep one plans, refused at the climb after such a descent: D130). A search, not a tier:
     a tier runs only where a step has no clean candidate, and the refused change of sign has some (the
     ones whose descent after lands only slowed). The plan, or the search's refusal."""
     from . import mixed_staircase as MS
 
     # (no searched tier in it: the searched tier's counts are left as the retries before left them, so the
     # cross retry after it runs as it did)
-    return MS._mixed_search(model, rises, tread, False, deep=True, own=True)
+    return MS._mixed_search(model, rises, tread, False, own=True)
 
 
 #: D123 (gridlast): descent -> high climb transition steps, each with its own touchdown posture, by (model,

@@ -647,11 +647,21 @@ def _mixed_retried(model, rises, tread, first):
     deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
     if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
         return _shared("cross", cross, model, rises, tread, first)
+    # D130 (humantransit): the model's own climb -> descent transitions (where it has them), before the deep
+    # retry where the plain search was refused at the descent just after a climb -> descent (what they were
+    # drawn for), after it elsewhere
+    own = _mixed_transit.own_rows(model.name, tread)
+    own_first = own and _mixed_transit.slowed_descent(rises, _mixed_transit._furthest(first))
     try:
+        if own_first:
+            try:
+                return _mixed_transit.own_retry(model, rises, tread)
+            except PlanRefused:
+                pass
         deep_search = functools.partial(_mixed_search, model, rises, tread, False, deep=True)
         return _shared("deep", deep_search, model, rises, tread, first)
     except PlanRefused:
-        if _mixed_transit.own_rows(model.name, tread):  # D130 (humantransit): the model's own transitions
+        if own and not own_first:
             try:
                 return _mixed_transit.own_retry(model, rises, tread)
             except PlanRefused:
