@@ -1262,7 +1262,11 @@ MIXED_REGION: dict = {
 #: to 0.10 m up, 9 of 10 each (seed 8 at step 18, -0.04 -> -0.044 m, and at step 41, 0.061 -> 0.063 m after a
 #: descent; seed 5 at step 20, -0.025 -> -0.031 m: each the budget spent); climbs from 0.04 m: seed 4 refused
 #: (step 12, 0.076 -> 0.07 m, budget); over -0.05 ... -0.01 / 0.05 ... 0.10 m 7 of 10 before the wide tier.
-MIXED_REGION[("tzafestas-human", 533)] = ((-0.04, -0.01), (0.05, 0.09))
+#: D130 (humantransit): to -0.045 m down, all ten (seed 8, refused at step 18 before, by the own search of the
+#: human's climb -> descent transitions, ``_mixed_transit.OWN_TRANSITS``, 4033 new steps; the other nine by
+#: the plain search); to -0.05 m or to 0.10 m still 9 of 10 (seed 8 at step 41, seed 5 at step 20: the
+#: transit retry spends the whole budget before the own search runs).
+MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.09))
 
 
 def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=None):
