@@ -2,7 +2,8 @@
 
     python benchmarks/deep_transits.py [--draws 300] [--seed 1] [--climbs 0.06,...] [--descents=-0.05,...]
            [--prefixes 'c|c,c|-0.02,c'] [--local 8] [--save draws.npz] [--model NAME --tread M]
-    python benchmarks/deep_transits.py --up --model tzafestas-human --tread 0.533 --refused 'RISES@J|...'
+    python benchmarks/deep_transits.py --model tzafestas-human --tread 0.533 --then '--refused=RISES@J|...'
+           [--states 6] [--up]
 
 D109 (bothsigns): of the flights of both signs with descents below -0.05 m, six of eight refusals are a
 change of sign from a climb of 0.06-0.10 m straight onto a descent of -0.05 m or deeper, where neither the
@@ -31,13 +32,16 @@ From two -0.01 m descents the tabulated transitions onto 0.11 m that land clean 
 where every such candidate of the second 0.11 m climb trips (D123). Rows: ``_mixed_transit.HIGH_TRANSITS``.
 
 ``--model`` / ``--tread`` (D130 (humantransit)): the biped and tread (tzafestas-small at 0.362 m unless
-given). ``--refused 'RISES@J|...'`` (with ``--up``): instead of the planned prefixes, the states a refused
-plan's searches reach its step J (a descent -> climb) from: the staircase RISES (comma-separated, m) is
-planned (``mixed_staircase_gait``, its own budget) and every post-impact state the plan's searches build
-step J's candidates from is kept (``--states`` of them at most, spread over their arrival rates), each a
-pair of its own. D130: tzafestas-human's flights are refused where a climb -> descent transition and the
-descent after it land clean only slowed (the posed tier's paces), and from there no descent -> climb
-transition lands.
+given). ``--refused=RISES@J|...``: instead of the planned prefixes, the states a refused plan's searches
+reach its step J (a climb -> descent; with ``--up`` a descent -> climb) from: the staircase RISES
+(comma-separated, m) is planned (``mixed_staircase_gait``, its own budget) and every post-impact state the
+plan's searches build step J's candidates from is kept (``--states`` of them at most, spread over their
+arrival rates), each a pair of its own. ``--then``: a draw covers a pair only where one of the plan's own
+candidates of the step after the descent (``_step_candidates``, ``_neighbour_steps``) is clean too, from
+the state the clean descent leaves. D130: tzafestas-human's flights are refused where a climb -> descent
+transition lands clean but the descent after it only slowed (the posed tier's paces), and from there no
+descent -> climb transition touches down (``--up --refused``: none of 400 draws); the rows drawn with
+``--then --refused`` at the climb -> descent are ``_mixed_transit.OWN_TRANSITS``.
 """
 
 import argparse
