@@ -641,7 +641,8 @@ def _mixed_plan(model, rises, tread):
 
 def _mixed_retried(model, rises, tread, first):
     """The retries of :func:`_mixed_plan` after :func:`_mixed_tabled` refused (``first``, raised where they
-    are refused too): the deep one, the cross one (:mod:`._mixed_cross`, D91) and the joint one (D90)."""
+    are refused too): the deep one, the own transitions' (:func:`._mixed_transit.own_retry`, D130, where the
+    model and tread have them), the cross one (:mod:`._mixed_cross`, D91) and the joint one (D90)."""
     from ..planning.planner import PlanRefused
     from ._mixed_deep import DEEP_TIER
 
@@ -651,10 +652,25 @@ def _mixed_retried(model, rises, tread, first):
     deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
     if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
         return _shared("cross", cross, model, rises, tread, first)
+    # D130 (humantransit): the model's own climb -> descent transitions (where it has them), before the deep
+    # retry where the plain search was refused at the descent just after a climb -> descent (what they were
+    # drawn for), after it elsewhere
+    own = _mixed_transit.own_rows(model.name, tread)
+    own_first = own and _mixed_transit.slowed_descent(rises, _mixed_transit._furthest(first))
     try:
+        if own_first:
+            try:
+                return _mixed_transit.own_retry(model, rises, tread)
+            except PlanRefused:
+                pass
         deep_search = functools.partial(_mixed_search, model, rises, tread, False, deep=True)
         return _shared("deep", deep_search, model, rises, tread, first)
     except PlanRefused:
+        if own and not own_first:
+            try:
+                return _mixed_transit.own_retry(model, rises, tread)
+            except PlanRefused:
+                pass
         try:
             return _shared("cross", cross, model, rises, tread, first)
         except PlanRefused:
@@ -764,7 +780,7 @@ def _transit_retry(model, rises, tread, first):
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
-                  cross=False, pair=False, jump=False, name=None):
+                  cross=False, pair=False, jump=False, name=None, own=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -795,6 +811,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
              *(("pair",) if pair else ()))
     if jump:  # D99 (jumpclimb): the jump retry a search of its own, each of its aims another search
         search, flags = _mixed_jump.TIER, (*flags, _mixed_jump.TIER, tuple(sorted(_mixed_jump._AT)))
+    if own:  # D130 (humantransit): the model's own climb -> descent transitions, a search of its own
+        search, flags = "own", (*flags, "own")
     same = _mixed_budget.begin(search, flags, design_rises, designs)
     if same is not None:  # D89 (budget): this search would repeat one refused before it, step for step
         raise same
@@ -1041,6 +1059,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
             continue
         try:
             nxt, tables, ctx, rate, place = _step_candidates(model, rises, tread, designs, k, good[i][1], st)
+            if own:  # D130: at a climb -> descent the model's own transitions too
+                tables = tables + _mixed_transit.own_steps(model, rises, tread, k, *ctx[:2])
             if pairs is not None:  # D90: a step the joint search found clean from here, tried first
                 tables = pairs.remembered(nxt) + tables
             good_next, last_next, used = walk(k + 1, nxt, tables, ctx, rate, place)
@@ -1268,7 +1288,11 @@ MIXED_REGION: dict = {
 #: to 0.10 m up, 9 of 10 each (seed 8 at step 18, -0.04 -> -0.044 m, and at step 41, 0.061 -> 0.063 m after a
 #: descent; seed 5 at step 20, -0.025 -> -0.031 m: each the budget spent); climbs from 0.04 m: seed 4 refused
 #: (step 12, 0.076 -> 0.07 m, budget); over -0.05 ... -0.01 / 0.05 ... 0.10 m 7 of 10 before the wide tier.
-MIXED_REGION[("tzafestas-human", 533)] = ((-0.04, -0.01), (0.05, 0.09))
+#: D130 (humantransit): to -0.045 m down, all ten (seed 8, refused at step 18 before, by the own search of the
+#: human's climb -> descent transitions, ``_mixed_transit.OWN_TRANSITS``, 4033 new steps; the other nine by
+#: the plain search); to -0.05 m or to 0.10 m still 9 of 10 (seed 8 at step 41, seed 5 at step 20: the
+#: transit retry spends the whole budget before the own search runs).
+MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.09))
 
 
 def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=None):
