@@ -1,6 +1,7 @@
 """The mixed planner's plans and refusals, bit for bit: a checker for speed-ups that change nothing (D107).
 
     python benchmarks/plan_bits.py [--only NAME,...] [--out plans.json] [--against before.json]
+    python benchmarks/plan_bits.py --only shared-0.03-seed3,shared--0.06-seed3,shared-0.10-seed6  (D128)
 
 Plans (does not walk) staircases of ``benchmarks/mixed_budget.py`` (its ``staircases()``), accepted and
 refused, and records for each what a change of speed must leave alone: the outcome, the refusal's words,
@@ -35,6 +36,13 @@ from mixed_budget import NAME, TREAD, staircases  # noqa: E402
 CASES = ("deep-3", "transit-0.09/-0.05", "paced-drawn-seed1", "turned-0.02/-0.07", "grid-0.04/-0.07",
          "climbs-1cm-seed7", "deep-50-seed6", "pair-8-seed5", "pair-100-0.05-seed2",
          "pair-100-0.05-seed7")  # fmt: skip
+
+#: D128 (keptspeed): flights of both signs (50 steps) in which a retry's share of the budget binds (D120's
+#: three): there the memo of the searched tier's tries lets a resumed retry spend fewer new steps, so their
+#: counts may differ from main's (and only theirs); not in the default run, named with ``--only``.
+SHARED = {"shared-0.03-seed3": ((-0.05, -0.01), (0.03, 0.10), 3),
+          "shared--0.06-seed3": ((-0.06, -0.01), (0.04, 0.10), 3),
+          "shared-0.10-seed6": ((-0.05, -0.01), (0.04, 0.10), 6)}
 
 
 def _digest(*arrays):
@@ -128,6 +136,8 @@ def main(argv=None):
     a = ap.parse_args(argv)
     want = a.only.split(",") if a.only else list(CASES)
     cases = {name: rises for name, rises, _ in staircases()}
+    cases.update({name: MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=0, region=(down, up))
+                  for name, (down, up, seed) in SHARED.items()})
     unknown = set(want) - set(cases)
     if unknown:
         raise SystemExit(f"--only: no staircase named {', '.join(sorted(unknown))}")

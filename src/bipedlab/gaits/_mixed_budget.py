@@ -331,63 +331,144 @@ def _hashed(x):
 
 
 def _exact(x):
-    """``x`` (an argument of a step's builder) as an exact, hashable key: arrays by their bytes, floats by
-    their hex, each value tagged with its type (True is not 1, 0.5 not float32(0.5)); TypeError where a
-    value has no such key (the build is then made afresh)."""
-    t = type(x)  # D107 (refusespeed): the common types first, with the keys the checks below give them
-    if t is float or t is np.float64:
-        return (t.__name__, float.hex(x))
-    if t is tuple or t is list:
-        return (t.__name__, tuple(map(_exact, x)))
-    if t is dict:
-        return ("dict", tuple(sorted([(k, _exact(v)) for k, v in x.items()])))
-    if t is str or t is int or t is bool or x is None:
-        return (t.__name__, x)
+    """``x`` (an argument of a step's builder) as an exact, hashable key: arrays by their bytes, floats
+    exactly (a nonzero, non-NaN float as itself: two such are equal only where their bits are; a zero or a
+    NaN by its hex, which tells -0.0 from 0.0), each value tagged with its type's name (True is not 1, 0.5
+    not float32(0.5)); TypeError where a value has no such key (the build is then made afresh).
+
+    D128 (keptspeed): the keys of D97 by the same equality (two arguments' keys are equal exactly where they
+    were), built by a dispatch on the exact type (:data:`_EXACT`) and without a hex per float."""
+    t = type(x)
+    if t is float:
+        return ("float", x) if x and x == x else ("float", float.hex(x))
+    f = _EXACT.get(t)
+    if f is not None:
+        return f(x)
     if is_dataclass(x) and not isinstance(x, type):  # a model (frozen: hashable), its hash kept
+        _EXACT[t] = _dataclass_key  # is_dataclass reads the type only
         return (t.__name__, _hashed(x))
     if isinstance(x, np.ndarray):
         return ("array", x.dtype.str, x.shape, x.tobytes())
     if isinstance(x, (float, np.floating)):
-        return (type(x).__name__, float(x).hex())
+        return (t.__name__, float(x).hex())
     if isinstance(x, (tuple, list)):
-        return (type(x).__name__, tuple(_exact(v) for v in x))
+        return (t.__name__, tuple(_exact(v) for v in x))
     if isinstance(x, dict):
         return ("dict", tuple(sorted((k, _exact(v)) for k, v in x.items())))
-    hash(x)  # the model, a string, an int, a bool, None: themselves (TypeError if unhashable)
-    return (type(x).__name__, x)
+    hash(x)  # a string, an int, None, ... of another type: themselves (TypeError if unhashable)
+    return (t.__name__, x)
+
+
+def _float64_key(x):
+    return ("float64", x) if x and x == x else ("float64", float.hex(x))
+
+
+def _dataclass_key(x):
+    return (type(x).__name__, _hashed(x))
+
+
+def _dict_key(x):
+    # sorted by the names alone: the order sorting the (name, key) pairs gave (the names are distinct);
+    # a float value keyed inline (most of a builder's options are)
+    out = []
+    for k in sorted(x):
+        v = x[k]
+        if type(v) is float:
+            out.append((k, ("float", v) if v and v == v else ("float", float.hex(v))))
+        else:
+            out.append((k, _exact(v)))
+    return ("dict", tuple(out))
+
+
+#: :func:`_exact`'s keys by exact type (a subclass takes the checks after the table, as before D128); a
+#: dataclass type is added when first met.
+_EXACT: dict = {
+    np.float64: _float64_key,
+    tuple: lambda x: ("tuple", tuple(map(_exact, x))),
+    list: lambda x: ("list", tuple(map(_exact, x))),
+    dict: _dict_key,
+    str: lambda x: ("str", x),
+    int: lambda x: ("int", x),
+    bool: lambda x: ("bool", x),
+    type(None): lambda x: ("NoneType", None),
+    np.ndarray: lambda x: ("array", x.dtype.str, x.shape, x.tobytes()),
+}
+
+_LEAVE = object()  # a type whose objects _fresh and _freeze leave as they are (nor look into)
+
+
+def _plan_of(t):
+    """What :func:`_fresh` and :func:`_freeze` do with an object of type ``t``, found once per type: the
+    field names of a gaits dataclass (a gait, its reference, its tables), "seq" for a tuple or list (and
+    their subclasses), "array" for an array, else :data:`_LEAVE`. A gaits dataclass is copied by
+    ``object.__new__`` and its ``__dict__`` (what ``copy.copy`` does for a class that does not customise
+    copying, checked here: else ``copy.copy`` itself)."""
+    got = _PLANS.get(t)
+    if got is None:
+        if issubclass(t, np.ndarray):
+            got = "array"
+        elif issubclass(t, (tuple, list)):
+            got = "seq"
+        elif is_dataclass(t) and t.__module__.startswith("bipedlab.gaits"):
+            plain = (t.__new__ is object.__new__ and t.__reduce_ex__ is object.__reduce_ex__
+                     and t.__reduce__ is object.__reduce__ and "__copy__" not in dir(t)
+                     and getattr(t, "__getstate__", object.__getstate__) is object.__getstate__
+                     and not hasattr(t, "__setstate__") and not hasattr(t, "__slots__"))  # fmt: skip
+            got = (tuple(f.name for f in fields(t)), plain)
+        else:
+            got = _LEAVE
+        _PLANS[t] = got
+    return got
+
+
+_PLANS: dict = {}
 
 
 def _freeze(x, seen):
     """Make every array reachable from ``x`` through tuples, lists and the gaits' dataclasses (a gait, its
-    reference, its tables) read-only; a model or any other object is left as it is."""
+    reference, its tables) read-only; a model or any other object is left as it is. (``kept`` calls it as
+    ``_freeze(out, set())`` once per new build: benchmarks/plan_bits.py digests each build there.)"""
+    _freeze_into(x, seen)
+
+
+def _freeze_into(x, seen):
     if id(x) in seen:
         return
+    plan = _PLANS.get(type(x)) or _plan_of(type(x))
+    if plan is _LEAVE:
+        return
     seen.add(id(x))
-    if isinstance(x, np.ndarray):
-        x.flags.writeable = False
-    elif isinstance(x, (tuple, list)):
+    if plan == "array":
+        x.setflags(write=False)  # as ``x.flags.writeable = False``, in one call
+    elif plan == "seq":
         for v in x:
-            _freeze(v, seen)
-    elif is_dataclass(x) and not isinstance(x, type) and type(x).__module__.startswith("bipedlab.gaits"):
-        for f in fields(x):
-            _freeze(getattr(x, f.name), seen)
+            _freeze_into(v, seen)
+    else:
+        for name in plan[0]:
+            _freeze_into(getattr(x, name), seen)
 
 
 def _fresh(x):
     """A new object for each of ``x``'s gaits' dataclasses (a gait, its reference, its tables), their arrays
     shared (read-only): a kept build handed to a later caller is equal to the first caller's, not the same
     object, since a search may tell candidates apart by identity (``_mixed_cross.paired``)."""
-    if is_dataclass(x) and not isinstance(x, type) and type(x).__module__.startswith("bipedlab.gaits"):
-        y = copy.copy(x)
-        for f in fields(x):
-            v = getattr(x, f.name)
-            w = _fresh(v)
-            if w is not v:
-                object.__setattr__(y, f.name, w)
-        return y
-    if isinstance(x, (tuple, list)):
+    plan = _PLANS.get(type(x)) or _plan_of(type(x))
+    if plan is _LEAVE or plan == "array":
+        return x
+    if plan == "seq":
         return type(x)(_fresh(v) for v in x)
-    return x
+    names, plain = plan
+    if plain:
+        y = object.__new__(type(x))
+        y.__dict__.update(x.__dict__)
+    else:
+        y = copy.copy(x)
+    for name in names:
+        v = getattr(x, name)
+        w = _fresh(v)
+        if w is not v:
+            object.__setattr__(y, name, w)
+    return y
 
 
 #: What a step's builder may raise from an unusual state (as ``mixed_staircase._FAILURES``): kept and raised
@@ -403,13 +484,15 @@ def kept(build):
     arguments (:func:`_exact`), its arrays read-only and shared, its objects new (:func:`_fresh`). Outside
     a plan (no budget under way), or with an argument that has no exact key, it builds as before."""
 
+    module, name = build.__module__, build.__qualname__
+
     @functools.wraps(build)
     def kept_build(*args, **kwargs):
         b = _CURRENT.get()
         if b is None or not MEMO:
             return build(*args, **kwargs)
         try:
-            key = (build.__module__, build.__qualname__, _exact(args), _exact(kwargs))
+            key = (module, name, _exact(args), _exact(kwargs))
         except TypeError:  # an argument with no exact key: built afresh
             return build(*args, **kwargs)
         hit = b.builds.get(key)
