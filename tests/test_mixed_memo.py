@@ -325,3 +325,153 @@ def test_the_retries_logs_keep_only_their_latest_entries():
             "NEXT_FOUND": MX.NEXT_FOUND, "JUMPED": MJ.JUMPED, "jump SEARCHED": MJ.SEARCHED}  # fmt: skip
     for name, log in logs.items():
         assert isinstance(log, deque) and log.maxlen == MT.LOG_LENGTH, name
+
+
+# -- D128 (keptspeed): the memo's keys, copies and freezes made cheaper; the searched tier's tries kept --
+
+
+def _d97_key(x):
+    """The build key of D97-D121 (``_mixed_budget._exact`` before D128, written out here as the reference):
+    each float by its hex, each value tagged by its type's name, a dict's entries sorted."""
+    t = type(x)
+    if isinstance(x, np.ndarray):
+        return ("array", x.dtype.str, x.shape, x.tobytes())
+    if isinstance(x, (float, np.floating)):
+        return (t.__name__, float(x).hex())
+    if isinstance(x, (tuple, list)):
+        return (t.__name__, tuple(_d97_key(v) for v in x))
+    if isinstance(x, dict):
+        return ("dict", tuple(sorted((k, _d97_key(v)) for k, v in x.items())))
+    return (t.__name__, x)
+
+
+def test_the_build_keys_are_equal_exactly_where_d97_s_were():
+    """Every pair of a set of awkward arguments (signed zeros, NaNs, one ulp apart, 1 / 1.0 / True, numpy
+    scalars, arrays of other dtypes and shapes, tuples and lists, dicts in another order, nested) has equal
+    keys exactly where the hex-per-float keys of D97 were equal."""
+    nan = float("nan")
+    a = np.array([0.5, -0.0])
+    values = [0.5, np.nextafter(0.5, 1.0), 0.0, -0.0, nan, -nan, float("inf"), 1, 1.0, True,
+              np.float64(0.5), np.float64(0.0), np.float64(-0.0), np.float32(0.5), None, "a", a, a.copy(),
+              np.array([0.5, 0.0]), a.astype(np.float32), a.reshape(2, 1), (0.5, 1.0), [0.5, 1.0],
+              (0.5, -0.0), (0.5, (1.0, a)),
+              {"x": 0.5, "y": (0.0, 1.0)}, {"y": (0.0, 1.0), "x": 0.5}, {"x": 0.5, "y": (-0.0, 1.0)},
+              {"x": np.float64(0.5), "y": (0.0, 1.0)}, {"x": 1, "y": (0.0, 1.0)}]  # fmt: skip
+    for i, u in enumerate(values):
+        for j, v in enumerate(values):
+            assert (MB._exact(u) == MB._exact(v)) == (_d97_key(u) == _d97_key(v)), (i, j)
+            if MB._exact(u) == MB._exact(v):
+                assert hash(MB._exact(u)) == hash(MB._exact(v))
+    assert MB._exact((SMALL, 0.5)) == MB._exact((SMALL, 0.5)) != MB._exact((SMALL, 0.25))
+
+
+def test_a_kept_build_s_copy_is_copy_copy_s_and_its_freeze_reaches_every_array():
+    """``_fresh`` copies each gaits dataclass as ``copy.copy`` would (its fields' objects, its arrays
+    shared), a class that customises its copy by its own ``__copy__``; ``_freeze`` makes every array it
+    reaches read-only, and leaves anything that is not a gait's (a model) alone."""
+    import copy as copy_module
+    import dataclasses
+
+    plan = MS.mixed_staircase_gait(SMALL, (-0.02, -0.02), TREAD)
+    with MB.budgeted(None):
+        from bipedlab.gaits import tzafestas as TZ
+
+        g = TZ.stair_gait(SMALL, 0.05, tread=TREAD)
+    y = MB._fresh(g)
+    assert y is not g and y.reference is not g.reference
+    assert all(a is not b for a, b in zip(y.reference.tables, g.reference.tables, strict=True))
+    gaits = "bipedlab.gaits"
+    for new, old in [(y, g), (y.reference, g.reference), *zip(y.reference.tables, g.reference.tables,
+                                                               strict=True)]:  # fmt: skip
+        ref = copy_module.copy(old)
+        assert type(new) is type(old) and new.__dict__.keys() == ref.__dict__.keys()
+        for k, v in ref.__dict__.items():  # the same objects, but for the gaits' own, copied in turn
+            w = new.__dict__[k]
+            if type(v).__module__.startswith(gaits):
+                assert w is not v and type(w) is type(v), k
+            elif isinstance(v, tuple):
+                assert len(w) == len(v) and all(p is q or type(q).__module__.startswith(gaits) and p is not q
+                                                for p, q in zip(w, v, strict=True)), k  # fmt: skip
+            else:
+                assert w is v, k
+    assert y.reference.tables[1].coefficients is g.reference.tables[1].coefficients
+    copied = []
+
+    @dataclasses.dataclass(frozen=True)
+    class Custom:
+        def __copy__(self):
+            copied.append(self)
+            return Custom()
+
+    Custom.__module__ = "bipedlab.gaits.test"  # a gait's class that copies itself its own way
+    c = Custom()
+    assert MB._fresh(c) is not c and copied == [c]
+    fresh = MS.mixed_staircase_gait(SMALL, (-0.02, -0.03), TREAD)  # no plan under way: writeable arrays
+    table = type(plan.reference.tables[1])(np.array(fresh.reference.tables[1].knots),
+                                           np.array(fresh.reference.tables[1].coefficients))
+    shared = np.zeros(3)
+    model_array = np.ones(2)
+
+    class Model:  # not a gait's: left as it is
+        x = model_array
+
+    MB._freeze((table, [shared, (shared,)], Model()), set())
+    assert not table.knots.flags.writeable and not table.coefficients.flags.writeable
+    assert not shared.flags.writeable and model_array.flags.writeable
+
+
+def test_a_kept_try_is_drawn_as_ever_and_a_resumed_retry_s_is_a_repeat(monkeypatch):
+    """The searched tier's tries (D128): kept in the plan; a kept try is counted as the simplex counts a
+    try (a step of the budget: the count of a plan that never stopped as before), except once the stopped
+    retries are resumed (D120), where it is a repeat; the memo of tries is bounded (TRIES_KEPT)."""
+    monkeypatch.setattr(MB, "TRIES_KEPT", 2)
+    with MB.budgeted(100) as b:
+        b.search = "transit"
+        assert MB.tried("a") is None and b.spent == 1  # not tried: drawn
+        MB.keep_try("a", (0.5, True))
+        assert MB.tried("a") == (0.5, True) and b.spent == 2 and not b.repeats  # kept: drawn still
+        b.resumed = True
+        assert MB.tried("a") == (0.5, True) and b.spent == 2 and b.repeats == {"transit": 1}
+        assert MB.tried("b") is None and b.spent == 3
+        MB.keep_try("b", (-1.5, False))
+        MB.keep_try("c", (0.1, False))  # past TRIES_KEPT: the memo of tries starts afresh
+        assert set(b.tries) == {"c"} and b.tries_recalled == 2
+    assert b.tries == {}  # freed with its plan
+
+
+def test_the_searched_tier_s_kept_tries_find_what_its_fresh_ones_found(monkeypatch):
+    """The searched tier (D83) run twice from one state inside one plan: the second run's tries are all
+    kept ones (no simulation), drawn from the budget as the first run's were, and it returns the same
+    clean transitions, bit for bit; resumed (D120), they draw nothing."""
+    import bipedlab.sim as sim
+    from bipedlab.gaits import _mixed_transit as MT
+    from bipedlab.gaits import stair_designs as SD
+    from test_mixed_transitions import _state_on_top
+
+    rises = (0.11, 0.11, -0.06, -0.06)  # test_mixed_transitions: no posed transition is clean here
+    state, outputs = _state_on_top(rises[:2])
+    designs = [SD.stair_design(SMALL.name, r, TREAD, bands=False) for r in rises]
+    real, runs = sim.simulate, [0]
+
+    def counted(*a, **kw):
+        runs[0] += 1
+        return real(*a, **kw)
+
+    monkeypatch.setattr(sim, "simulate", counted)
+
+    def search():
+        MT._searches[0] = 0
+        MT._step_searches.clear()
+        found = MT.searched_steps(SMALL, rises, TREAD, designs, 2, state.theta, state.dtheta, 0.0, state,
+                                  outputs)  # fmt: skip
+        return [(t.knots.tobytes(), t.coefficients.tobytes()) for t in found]
+
+    with MB.budgeted(None) as b:
+        b.search = "transit"
+        first, n, sims = search(), b.spent, runs[0]  # n tries, each drawn (those whose build failed too)
+        again = b.tries_recalled  # the simplex's own repeats of a vertex: kept, and drawn
+        assert first and 0 < sims <= n - again and not b.repeats
+        assert search() == first and runs[0] == sims  # no simulation: every try kept
+        assert b.spent == 2 * n and b.tries_recalled == again + n and not b.repeats  # each drawn, as ever
+        b.resumed = True
+        assert search() == first and runs[0] == sims and b.spent == 2 * n and b.repeats == {"transit": n}

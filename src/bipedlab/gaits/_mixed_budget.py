@@ -93,6 +93,9 @@ class Budget:
         self.rebuilt = 0  # the builds drawn from it, not built again
         self.cap = None  # D120: where the retry under way stops (its share, :func:`shared`), None: no share
         self.stopped = []  # and the retries stopped there, to be resumed: (reach, order, name, resume)
+        self.tries = {}  # D128: the searched tier's tries (score, clean) by what they depend on (tried)
+        self.resumed = False  # D128: the stopped retries are being resumed (``mixed_staircase._resumed``)
+        self.tries_recalled = 0  # D128: the tries handed their kept outcome, not simulated again
 
     @property
     def reached(self):
@@ -137,6 +140,29 @@ class Budget:
             self._reach(step)
         return kept
 
+    def tried(self, key):
+        """D128 (keptspeed): the kept outcome of the searched tier's try ``key`` (:func:`tried`), or None.
+        Counted as the simplex counts a try (:meth:`draw`: a step of the budget, the count of a plan that
+        never stopped as before D128), except in a retry resumed after its share (D120): there a kept try is
+        counted as a recalled simulation is, a repeat of the search under way (the resumed retry goes on
+        where it stopped at the cost of its new tries only)."""
+        got = self.tries.get(key) if MEMO and key is not None else None
+        if got is not None:
+            self.tries_recalled += 1
+        if got is not None and self.resumed:
+            self.repeats[self.search] = self.repeats.get(self.search, 0) + 1
+        else:
+            self.draw()
+        return got
+
+    def keep_try(self, key, outcome):
+        """Keep the outcome of the searched tier's try ``key`` (a few floats: at most :data:`TRIES_KEPT`
+        of them, then the memo of tries starts afresh; a forgotten try is simulated, and drawn, again)."""
+        if MEMO and key is not None:
+            if len(self.tries) >= TRIES_KEPT:
+                self.tries.clear()
+            self.tries[key] = outcome
+
     def keep(self, key, outcome):
         """Keep ``outcome`` of the simulation ``key``, each :class:`~bipedlab.sim.result.Result` in it made
         read-only (:func:`_nbytes`); past :data:`MEMO_BYTES` of kept results the least recently recalled go
@@ -154,6 +180,10 @@ class Budget:
 #: forgets the least recently recalled. Per plan under way, so per planning thread (n threads planning at
 #: once: up to n of these); freed when the plan ends (:func:`budgeted`, D105 (memofix)).
 MEMO_BYTES = 1 << 30
+
+#: The most tries of the searched tier one plan keeps (D128 (keptspeed): each its key, the parameters' bytes
+#: beside a context shared by its search, and two numbers, ~0.5 kB: ~32 MB at most, beside MEMO_BYTES).
+TRIES_KEPT = 1 << 16
 
 #: Whether a plan keeps its one-step simulations for its later searches (D97 (refusefast)); False: each
 #: search simulates afresh, as before D97 (``benchmarks/mixed_budget.py --no-memo``, the tests' comparison).
@@ -264,6 +294,33 @@ def walk_key(model, rises, tread, first, tables):
     return ("walk", _hashed(model), tuple(rises), float(tread).hex(), _bytes(first.outputs),
             _bytes(first.theta0), _bytes(first.dtheta0),
             tuple((_bytes(t.knots), _bytes(t.coefficients)) for t in tables))  # fmt: skip
+
+
+def try_context(model, rises, tread, outputs, kind, j, th, dth, state):
+    """What every try of one search of the searched tier (``_mixed_transit.searched_steps``) depends on
+    besides its parameters, exactly (D128 (keptspeed)): the plan's model, rises, tread and outputs, the
+    step's kind and index, the state it starts from (the relabelled ``th, dth`` its candidates are built
+    from, and the simulation's ``state``); a try's key is this and the parameters' :func:`_exact` key."""
+    return ("try", _hashed(model), tuple(rises), float(tread).hex(), _bytes(outputs), kind, int(j),
+            _bytes(th), _bytes(dth), _bytes(state.theta), _bytes(state.dtheta), int(state.stance),
+            _floats(state.foot))  # fmt: skip
+
+
+def tried(key):
+    """The kept outcome of the searched tier's try ``key`` in the plan under way, or None (not tried, or no
+    plan under way: none kept); the try counted either way (:meth:`Budget.tried`)."""
+    b = _CURRENT.get()
+    if b is None:
+        return None
+    return b.tried(key)
+
+
+def keep_try(key, outcome):
+    """Keep ``outcome`` of the searched tier's try ``key`` for the plan under way (:meth:`Budget.keep_try`).
+    """
+    b = _CURRENT.get()
+    if b is not None:
+        b.keep_try(key, outcome)
 
 
 def _nbytes(x):
@@ -606,6 +663,7 @@ def budgeted(limit):
         b.memo.clear()
         b.memo_bytes = 0
         b.builds.clear()
+        b.tries.clear()
         # and its searches' refusals kept without the frames they were raised through (each search's, its
         # candidates' results with them); the words stay. Not the refusal this plan raises: the caller's.
         raised = sys.exc_info()[1]

@@ -348,20 +348,32 @@ def searched_steps(model, rises, tread, designs, j, th, dth, arrival, state, out
     terrain = Staircase(rises=rises, tread=tread, start=0.2)
     w = 0.1 * model.total_mass * model.gravity
     spent, found = [0], []
+    MB = MS._mixed_budget
+    # D128 (keptspeed): each try's outcome kept in the plan (what it depends on: this context and x)
+    context = MB.try_context(model, rises, tread, outputs, kind, j, th, dth, state)
 
     def score(x):
         spent[0] += 1
-        MS._mixed_budget.draw()  # the plan's budget (D89 (budget))
         try:
-            table = build(x)
-            ct = ComputedTorque(model, StepReference((table,)), bandwidth=SD.BANDWIDTH, outputs=outputs)
-            r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=SD.MU, contact="record")
+            key = (context, MB._exact(x))
+        except TypeError:  # a parameter with no exact key (none today): tried afresh, not kept
+            key = None
+        got = MB.tried(key)  # the plan's budget (D89 (budget)): drawn as ever (a resumed retry's kept: not)
+        try:
+            table = build(x)  # built even for a kept try: the plan's candidates are its own objects (kept)
+            if got is None:
+                ct = ComputedTorque(model, StepReference((table,)), bandwidth=SD.BANDWIDTH, outputs=outputs)
+                r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=SD.MU, contact="record")
         except MS._FAILURES:  # no posture, a parameter out of its domain, a state that cannot be simulated
+            MB.keep_try(key, (-10.0, False))
             return -10.0
-        s = step_score(model, r, rises, tread, j + 1)
-        if s > 0.0 and MS._clean_margin(r, rises, tread, j + 1, w) is not None:
-            found.append((s, table))
-        return s
+        if got is None:
+            s = step_score(model, r, rises, tread, j + 1)
+            got = (s, s > 0.0 and MS._clean_margin(r, rises, tread, j + 1, w) is not None)
+            MB.keep_try(key, got)
+        if got[1]:
+            found.append((got[0], table))
+        return got[0]
 
     scored = sorted(((score(x), i) for i, x in enumerate(starts)), reverse=True)
     spent[0] = 0  # the starts' scores were the posed tier's candidates again: the budget is the simplex's

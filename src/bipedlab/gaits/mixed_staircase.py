@@ -699,6 +699,8 @@ def _resumed(first):
     from ..planning.planner import PlanRefused
 
     b = _mixed_budget.current()
+    if b is not None:  # D128 (keptspeed): a resumed retry's kept tries of the searched tier are repeats
+        b.resumed = True
     while b is not None and b.stopped:
         b.stopped.sort(key=lambda s: (-s[0], s[1]))
         *_, (run, (n, per_step)) = b.stopped.pop(0)
