@@ -28,7 +28,10 @@ the kept result and margin (its arrays read-only) instead of simulating; so are 
 ``descent_step``, ``transit_step``, ``climb_transit_step``). Every plan and every refusal's words are those
 of the planner without it, bit for bit; the budget counts only the steps simulated anew (a recalled one
 is counted in ``repeats``), so a retry that repeats its predecessors reaches further for the same budget.
-Not kept: the searched tier's simplex (``_mixed_transit``'s ``score``, which draws from the budget itself).
+The searched tier's simplex (``_mixed_transit``'s ``score``) keeps its tries too (D128 (keptspeed):
+:func:`try_context`, :meth:`Budget.tried`), but each still draws a step from the budget as before, so the
+count of a plan that never stopped is unchanged; only a retry resumed after its share (D120) counts its
+kept tries as repeats, and so goes on where it stopped at the cost of its new tries.
 
 The budget's state is a context variable (:func:`current`): each thread has its own plan under way, and a
 plan inside a plan's search has a :class:`Budget` of its own whose draws count against the outer one's
