@@ -28,7 +28,10 @@ the kept result and margin (its arrays read-only) instead of simulating; so are 
 ``descent_step``, ``transit_step``, ``climb_transit_step``). Every plan and every refusal's words are those
 of the planner without it, bit for bit; the budget counts only the steps simulated anew (a recalled one
 is counted in ``repeats``), so a retry that repeats its predecessors reaches further for the same budget.
-Not kept: the searched tier's simplex (``_mixed_transit``'s ``score``, which draws from the budget itself).
+The searched tier's simplex (``_mixed_transit``'s ``score``) keeps its tries too (D128 (keptspeed):
+:func:`try_context`, :meth:`Budget.tried`), but each still draws a step from the budget as before, so the
+count of a plan that never stopped is unchanged; only a retry resumed after its share (D120) counts its
+kept tries as repeats, and so goes on where it stopped at the cost of its new tries.
 
 The budget's state is a context variable (:func:`current`): each thread has its own plan under way, and a
 plan inside a plan's search has a :class:`Budget` of its own whose draws count against the outer one's
@@ -93,6 +96,9 @@ class Budget:
         self.rebuilt = 0  # the builds drawn from it, not built again
         self.cap = None  # D120: where the retry under way stops (its share, :func:`shared`), None: no share
         self.stopped = []  # and the retries stopped there, to be resumed: (reach, order, name, resume)
+        self.tries = {}  # D128: the searched tier's tries (score, clean) by what they depend on (tried)
+        self.resumed = False  # D128: the stopped retries are being resumed (``mixed_staircase._resumed``)
+        self.tries_recalled = 0  # D128: the tries handed their kept outcome, not simulated again
 
     @property
     def reached(self):
@@ -137,6 +143,29 @@ class Budget:
             self._reach(step)
         return kept
 
+    def tried(self, key):
+        """D128 (keptspeed): the kept outcome of the searched tier's try ``key`` (:func:`tried`), or None.
+        Counted as the simplex counts a try (:meth:`draw`: a step of the budget, the count of a plan that
+        never stopped as before D128), except in a retry resumed after its share (D120): there a kept try is
+        counted as a recalled simulation is, a repeat of the search under way (the resumed retry goes on
+        where it stopped at the cost of its new tries only)."""
+        got = self.tries.get(key) if MEMO and key is not None else None
+        if got is not None:
+            self.tries_recalled += 1
+        if got is not None and self.resumed:
+            self.repeats[self.search] = self.repeats.get(self.search, 0) + 1
+        else:
+            self.draw()
+        return got
+
+    def keep_try(self, key, outcome):
+        """Keep the outcome of the searched tier's try ``key`` (a few floats: at most :data:`TRIES_KEPT`
+        of them, then the memo of tries starts afresh; a forgotten try is simulated, and drawn, again)."""
+        if MEMO and key is not None:
+            if len(self.tries) >= TRIES_KEPT:
+                self.tries.clear()
+            self.tries[key] = outcome
+
     def keep(self, key, outcome):
         """Keep ``outcome`` of the simulation ``key``, each :class:`~bipedlab.sim.result.Result` in it made
         read-only (:func:`_nbytes`); past :data:`MEMO_BYTES` of kept results the least recently recalled go
@@ -154,6 +183,10 @@ class Budget:
 #: forgets the least recently recalled. Per plan under way, so per planning thread (n threads planning at
 #: once: up to n of these); freed when the plan ends (:func:`budgeted`, D105 (memofix)).
 MEMO_BYTES = 1 << 30
+
+#: The most tries of the searched tier one plan keeps (D128 (keptspeed): each its key, the parameters' bytes
+#: beside a context shared by its search, and two numbers, ~0.5 kB: ~32 MB at most, beside MEMO_BYTES).
+TRIES_KEPT = 1 << 16
 
 #: Whether a plan keeps its one-step simulations for its later searches (D97 (refusefast)); False: each
 #: search simulates afresh, as before D97 (``benchmarks/mixed_budget.py --no-memo``, the tests' comparison).
@@ -266,6 +299,33 @@ def walk_key(model, rises, tread, first, tables):
             tuple((_bytes(t.knots), _bytes(t.coefficients)) for t in tables))  # fmt: skip
 
 
+def try_context(model, rises, tread, outputs, kind, j, th, dth, state):
+    """What every try of one search of the searched tier (``_mixed_transit.searched_steps``) depends on
+    besides its parameters, exactly (D128 (keptspeed)): the plan's model, rises, tread and outputs, the
+    step's kind and index, the state it starts from (the relabelled ``th, dth`` its candidates are built
+    from, and the simulation's ``state``); a try's key is this and the parameters' :func:`_exact` key."""
+    return ("try", _hashed(model), tuple(rises), float(tread).hex(), _bytes(outputs), kind, int(j),
+            _bytes(th), _bytes(dth), _bytes(state.theta), _bytes(state.dtheta), int(state.stance),
+            _floats(state.foot))  # fmt: skip
+
+
+def tried(key):
+    """The kept outcome of the searched tier's try ``key`` in the plan under way, or None (not tried, or no
+    plan under way: none kept); the try counted either way (:meth:`Budget.tried`)."""
+    b = _CURRENT.get()
+    if b is None:
+        return None
+    return b.tried(key)
+
+
+def keep_try(key, outcome):
+    """Keep ``outcome`` of the searched tier's try ``key`` for the plan under way (:meth:`Budget.keep_try`).
+    """
+    b = _CURRENT.get()
+    if b is not None:
+        b.keep_try(key, outcome)
+
+
 def _nbytes(x):
     """The bytes of a result's array fields (0 for anything else), formed or not; the result made read-only
     as it is counted (``sim.simulate.freeze_result``: a kept simulation is handed to every search that repeats
@@ -331,63 +391,144 @@ def _hashed(x):
 
 
 def _exact(x):
-    """``x`` (an argument of a step's builder) as an exact, hashable key: arrays by their bytes, floats by
-    their hex, each value tagged with its type (True is not 1, 0.5 not float32(0.5)); TypeError where a
-    value has no such key (the build is then made afresh)."""
-    t = type(x)  # D107 (refusespeed): the common types first, with the keys the checks below give them
-    if t is float or t is np.float64:
-        return (t.__name__, float.hex(x))
-    if t is tuple or t is list:
-        return (t.__name__, tuple(map(_exact, x)))
-    if t is dict:
-        return ("dict", tuple(sorted([(k, _exact(v)) for k, v in x.items()])))
-    if t is str or t is int or t is bool or x is None:
-        return (t.__name__, x)
+    """``x`` (an argument of a step's builder) as an exact, hashable key: arrays by their bytes, floats
+    exactly (a nonzero, non-NaN float as itself: two such are equal only where their bits are; a zero or a
+    NaN by its hex, which tells -0.0 from 0.0), each value tagged with its type's name (True is not 1, 0.5
+    not float32(0.5)); TypeError where a value has no such key (the build is then made afresh).
+
+    D128 (keptspeed): the keys of D97 by the same equality (two arguments' keys are equal exactly where they
+    were), built by a dispatch on the exact type (:data:`_EXACT`) and without a hex per float."""
+    t = type(x)
+    if t is float:
+        return ("float", x) if x and x == x else ("float", float.hex(x))
+    f = _EXACT.get(t)
+    if f is not None:
+        return f(x)
     if is_dataclass(x) and not isinstance(x, type):  # a model (frozen: hashable), its hash kept
+        _EXACT[t] = _dataclass_key  # is_dataclass reads the type only
         return (t.__name__, _hashed(x))
     if isinstance(x, np.ndarray):
         return ("array", x.dtype.str, x.shape, x.tobytes())
     if isinstance(x, (float, np.floating)):
-        return (type(x).__name__, float(x).hex())
+        return (t.__name__, float(x).hex())
     if isinstance(x, (tuple, list)):
-        return (type(x).__name__, tuple(_exact(v) for v in x))
+        return (t.__name__, tuple(_exact(v) for v in x))
     if isinstance(x, dict):
         return ("dict", tuple(sorted((k, _exact(v)) for k, v in x.items())))
-    hash(x)  # the model, a string, an int, a bool, None: themselves (TypeError if unhashable)
-    return (type(x).__name__, x)
+    hash(x)  # a string, an int, None, ... of another type: themselves (TypeError if unhashable)
+    return (t.__name__, x)
+
+
+def _float64_key(x):
+    return ("float64", x) if x and x == x else ("float64", float.hex(x))
+
+
+def _dataclass_key(x):
+    return (type(x).__name__, _hashed(x))
+
+
+def _dict_key(x):
+    # sorted by the names alone: the order sorting the (name, key) pairs gave (the names are distinct);
+    # a float value keyed inline (most of a builder's options are)
+    out = []
+    for k in sorted(x):
+        v = x[k]
+        if type(v) is float:
+            out.append((k, ("float", v) if v and v == v else ("float", float.hex(v))))
+        else:
+            out.append((k, _exact(v)))
+    return ("dict", tuple(out))
+
+
+#: :func:`_exact`'s keys by exact type (a subclass takes the checks after the table, as before D128); a
+#: dataclass type is added when first met.
+_EXACT: dict = {
+    np.float64: _float64_key,
+    tuple: lambda x: ("tuple", tuple(map(_exact, x))),
+    list: lambda x: ("list", tuple(map(_exact, x))),
+    dict: _dict_key,
+    str: lambda x: ("str", x),
+    int: lambda x: ("int", x),
+    bool: lambda x: ("bool", x),
+    type(None): lambda x: ("NoneType", None),
+    np.ndarray: lambda x: ("array", x.dtype.str, x.shape, x.tobytes()),
+}
+
+_LEAVE = object()  # a type whose objects _fresh and _freeze leave as they are (nor look into)
+
+
+def _plan_of(t):
+    """What :func:`_fresh` and :func:`_freeze` do with an object of type ``t``, found once per type: the
+    field names of a gaits dataclass (a gait, its reference, its tables), "seq" for a tuple or list (and
+    their subclasses), "array" for an array, else :data:`_LEAVE`. A gaits dataclass is copied by
+    ``object.__new__`` and its ``__dict__`` (what ``copy.copy`` does for a class that does not customise
+    copying, checked here: else ``copy.copy`` itself)."""
+    got = _PLANS.get(t)
+    if got is None:
+        if issubclass(t, np.ndarray):
+            got = "array"
+        elif issubclass(t, (tuple, list)):
+            got = "seq"
+        elif is_dataclass(t) and t.__module__.startswith("bipedlab.gaits"):
+            plain = (t.__new__ is object.__new__ and t.__reduce_ex__ is object.__reduce_ex__
+                     and t.__reduce__ is object.__reduce__ and "__copy__" not in dir(t)
+                     and getattr(t, "__getstate__", object.__getstate__) is object.__getstate__
+                     and not hasattr(t, "__setstate__") and not hasattr(t, "__slots__"))  # fmt: skip
+            got = (tuple(f.name for f in fields(t)), plain)
+        else:
+            got = _LEAVE
+        _PLANS[t] = got
+    return got
+
+
+_PLANS: dict = {}
 
 
 def _freeze(x, seen):
     """Make every array reachable from ``x`` through tuples, lists and the gaits' dataclasses (a gait, its
-    reference, its tables) read-only; a model or any other object is left as it is."""
+    reference, its tables) read-only; a model or any other object is left as it is. (``kept`` calls it as
+    ``_freeze(out, set())`` once per new build: benchmarks/plan_bits.py digests each build there.)"""
+    _freeze_into(x, seen)
+
+
+def _freeze_into(x, seen):
     if id(x) in seen:
         return
+    plan = _PLANS.get(type(x)) or _plan_of(type(x))
+    if plan is _LEAVE:
+        return
     seen.add(id(x))
-    if isinstance(x, np.ndarray):
-        x.flags.writeable = False
-    elif isinstance(x, (tuple, list)):
+    if plan == "array":
+        x.setflags(write=False)  # as ``x.flags.writeable = False``, in one call
+    elif plan == "seq":
         for v in x:
-            _freeze(v, seen)
-    elif is_dataclass(x) and not isinstance(x, type) and type(x).__module__.startswith("bipedlab.gaits"):
-        for f in fields(x):
-            _freeze(getattr(x, f.name), seen)
+            _freeze_into(v, seen)
+    else:
+        for name in plan[0]:
+            _freeze_into(getattr(x, name), seen)
 
 
 def _fresh(x):
     """A new object for each of ``x``'s gaits' dataclasses (a gait, its reference, its tables), their arrays
     shared (read-only): a kept build handed to a later caller is equal to the first caller's, not the same
     object, since a search may tell candidates apart by identity (``_mixed_cross.paired``)."""
-    if is_dataclass(x) and not isinstance(x, type) and type(x).__module__.startswith("bipedlab.gaits"):
-        y = copy.copy(x)
-        for f in fields(x):
-            v = getattr(x, f.name)
-            w = _fresh(v)
-            if w is not v:
-                object.__setattr__(y, f.name, w)
-        return y
-    if isinstance(x, (tuple, list)):
+    plan = _PLANS.get(type(x)) or _plan_of(type(x))
+    if plan is _LEAVE or plan == "array":
+        return x
+    if plan == "seq":
         return type(x)(_fresh(v) for v in x)
-    return x
+    names, plain = plan
+    if plain:
+        y = object.__new__(type(x))
+        y.__dict__.update(x.__dict__)
+    else:
+        y = copy.copy(x)
+    for name in names:
+        v = getattr(x, name)
+        w = _fresh(v)
+        if w is not v:
+            object.__setattr__(y, name, w)
+    return y
 
 
 #: What a step's builder may raise from an unusual state (as ``mixed_staircase._FAILURES``): kept and raised
@@ -403,13 +544,15 @@ def kept(build):
     arguments (:func:`_exact`), its arrays read-only and shared, its objects new (:func:`_fresh`). Outside
     a plan (no budget under way), or with an argument that has no exact key, it builds as before."""
 
+    module, name = build.__module__, build.__qualname__
+
     @functools.wraps(build)
     def kept_build(*args, **kwargs):
         b = _CURRENT.get()
         if b is None or not MEMO:
             return build(*args, **kwargs)
         try:
-            key = (build.__module__, build.__qualname__, _exact(args), _exact(kwargs))
+            key = (module, name, _exact(args), _exact(kwargs))
         except TypeError:  # an argument with no exact key: built afresh
             return build(*args, **kwargs)
         hit = b.builds.get(key)
@@ -523,6 +666,7 @@ def budgeted(limit):
         b.memo.clear()
         b.memo_bytes = 0
         b.builds.clear()
+        b.tries.clear()
         # and its searches' refusals kept without the frames they were raised through (each search's, its
         # candidates' results with them); the words stay. Not the refusal this plan raises: the caller's.
         raised = sys.exc_info()[1]
