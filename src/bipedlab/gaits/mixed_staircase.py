@@ -1281,6 +1281,9 @@ BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: retry before it with 10748), descents to -0.055 m 9 of 10 (seed 3, step 1, refused with no budget too, the
 #: new retry getting from step 14 to 40; seed 0 at 7261 of 7500), to -0.06 m 6 of 10 (seeds 0, 3, 6, 8, the
 #: budget): not widened.
+#: D132 (edges2), on main 38c8e6c (D127-D130 merged): from 0.03 m 8 of 10 (seed 3 plans, 7266 new steps of the
+#: 7500, its cross searches 5267 where D127's spent 5502 to the budget; seeds 6 and 9 the budget as in D127),
+#: to -0.055 m seed 3 still refused (the budget, as in D127): not widened.
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.11)),
 }
@@ -1294,7 +1297,11 @@ MIXED_REGION: dict = {
 #: human's climb -> descent transitions, ``_mixed_transit.OWN_TRANSITS``, 4033 new steps; the other nine by
 #: the plain search); to -0.05 m or to 0.10 m still 9 of 10 (seed 8 at step 41, seed 5 at step 20: the
 #: transit retry spends the whole budget before the own search runs).
-MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.09))
+#: D132 (edges2), on main 38c8e6c (D127-D130 merged): **climbs to 0.10 m** with descents to -0.045 m at all
+#: ten 50-step flights (seeds 0-7, 9 by the plain search; seed 8 by the own search, 4288 new steps of the
+#: 7500) and the four 100-step ones (seed 0 by the transit and deep retries, 5810 of 15000), so 0.10 m since;
+#: to -0.05 m with climbs to 0.09 m still seed 8 at step 41 (the transit retry spends the budget).
+MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.10))
 
 
 def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=None):
