@@ -98,7 +98,7 @@ def test_the_human_s_random_staircases_of_100_steps_plan_and_walk(kind, seed):
 
 
 #: Eight stairs of the human's region of both signs (seed 1: -0.012, 0.066, -0.016, -0.015, 0.088, 0.088,
-#: -0.017, 0.057 m since D132's climbs to 0.10 m, five changes of sign, climb -> descent and descent -> climb),
+#: -0.017, 0.057 m since D132 (to 0.10 m), five changes of sign, climb -> descent and descent -> climb),
 #: planned by the plain search (~1.7 s of CPU cold, its designs' cycles included, D116): the default run's
 #: walk of the region; the slow test above walks the ten 50-step ones.
 SHORT_FLIGHTS = MS.random_staircase(NAME, TREAD, 8, seed=1, sign=0)
