@@ -1300,7 +1300,8 @@ MIXED_REGION: dict = {
 #: D132 (edges2), on main 38c8e6c (D127-D130 merged): **climbs to 0.10 m** with descents to -0.045 m at all
 #: ten 50-step flights (seeds 0-7, 9 by the plain search; seed 8 by the own search, 4288 new steps of the
 #: 7500) and the four 100-step ones (seed 0 by the transit and deep retries, 5810 of 15000), so 0.10 m since;
-#: to -0.05 m with climbs to 0.09 m still seed 8 at step 41 (the transit retry spends the budget).
+#: to -0.05 m still 9 of 10 with climbs to 0.09 m or to 0.10 m (seed 8 at step 41, the transit retry spending
+#: the budget), to 0.11 m 9 of 10 (seed 8 at step 18, the own search at step 32 when the budget ends).
 MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.10))
 
 
