@@ -475,3 +475,25 @@ def test_the_searched_tier_s_kept_tries_find_what_its_fresh_ones_found(monkeypat
         assert b.spent == 2 * n and b.tries_recalled == again + n and not b.repeats  # each drawn, as ever
         b.resumed = True
         assert search() == first and runs[0] == sims and b.spent == 2 * n and b.repeats == {"transit": n}
+
+
+def test_only_the_resumed_retries_count_their_kept_tries_as_repeats():
+    """D131 (review8): ``_resumed`` marks the plan's budget as resuming only while the stopped retries run;
+    the sign-joint retry that follows a refused resume (D127) draws its kept tries from the budget, as
+    :meth:`~bipedlab.gaits._mixed_budget.Budget.tried` documents for any retry not resumed."""
+    first = PlanRefused("the plain search's refusal")
+    seen = []
+
+    def stopped_retry():
+        seen.append(MB.current().resumed)
+        raise PlanRefused("the resumed retry's refusal")
+
+    with MB.budgeted(100) as b:
+        b.stopped.append((3, 0, "transit", (stopped_retry, (0, {}))))
+        with pytest.raises(PlanRefused) as got:
+            MS._resumed(first)
+        assert got.value is first and seen == [True]  # resuming while the stopped retry ran
+        assert b.resumed is False
+        b.search = "signjoint"
+        MB.keep_try("a", (0.5, True))
+        assert MB.tried("a") == (0.5, True) and b.spent == 1 and not b.repeats  # drawn, not a repeat

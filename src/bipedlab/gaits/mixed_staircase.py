@@ -722,16 +722,20 @@ def _resumed(first):
     b = _mixed_budget.current()
     if b is not None:  # D128 (keptspeed): a resumed retry's kept tries of the searched tier are repeats
         b.resumed = True
-    while b is not None and b.stopped:
-        b.stopped.sort(key=lambda s: (-s[0], s[1]))
-        *_, (run, (n, per_step)) = b.stopped.pop(0)
-        _mixed_transit._searches[0] = n
-        _mixed_transit._step_searches.clear()
-        _mixed_transit._step_searches.update(per_step)
-        try:
-            return run()
-        except PlanRefused:
-            continue
+    try:
+        while b is not None and b.stopped:
+            b.stopped.sort(key=lambda s: (-s[0], s[1]))
+            *_, (run, (n, per_step)) = b.stopped.pop(0)
+            _mixed_transit._searches[0] = n
+            _mixed_transit._step_searches.clear()
+            _mixed_transit._step_searches.update(per_step)
+            try:
+                return run()
+            except PlanRefused:
+                continue
+    finally:  # D131 (review8): only the resumed retries; the sign-joint retry after them draws as ever
+        if b is not None:
+            b.resumed = False
     raise first from None
 
 
