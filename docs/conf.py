@@ -86,19 +86,28 @@ def _numpydoc_template_once():
     formats and compiles ``numpydoc_docstring.rst`` again there: ~700 compiles a build of this
     site, ~2 s of the build's ~40 s of CPU (measured: D126). The template is a
     list of the sections' names and reads nothing of the object, so one compiled copy renders
-    the same text; what follows the template's compile is numpydoc's own call, unchanged."""
+    the same text; what follows the template's compile is numpydoc's own call, unchanged.
+
+    Guarded (D131 (review8)): the rest of that call is written out here as numpydoc 1.11 has it, so
+    another numpydoc (pyproject allows >= 1.6) is left as it is, numpydoc's own call for every
+    docstring (the same pages, ~2 s slower), as is one whose call leaves no ``config["template"]``."""
+    import numpydoc
     from numpydoc import docscrape, docscrape_sphinx
     from numpydoc import numpydoc as nd
 
+    if numpydoc.__version__.split(".")[:2] != ["1", "11"]:  # the version whose call was read
+        return
     original = docscrape_sphinx.get_doc_object
     compiled = {}
 
     def get_doc_object(obj, what=None, doc=None, config=None, builder=None):
         config = {} if config is None else config
         key = id(builder)
+        if compiled.get(key, True) is None:  # numpydoc's call made no template to keep: its own each time
+            return original(obj, what=what, doc=doc, config=config, builder=builder)
         if key not in compiled:  # numpydoc's own call makes the template the first time
             result = original(obj, what=what, doc=doc, config=config, builder=builder)
-            compiled[key] = config["template"]
+            compiled[key] = config.get("template")
             return result
         config["template"] = compiled[key]
         return docscrape.get_doc_object(obj, what=what, doc=doc, config=config,

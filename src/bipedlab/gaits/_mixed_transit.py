@@ -131,14 +131,23 @@ def family_steps(model, rises, tread, j, th, dth):
     climb -> descent onto a descent deeper than ``mixed_staircase.DEEP_BELOW`` (where D109 found the
     tabulated transitions at every posture, their searched and their paired variants, none clean)."""
     from . import mixed_staircase as MS
-    from .tzafestas import transit_step
 
     if j < 1 or not rises[j] < MS.DEEP_BELOW or not rises[j - 1] > 0.0:
         return []
+    return _row_transits(model, rises[j], tread, th, dth, DEEP_TRANSITS)
+
+
+def _row_transits(model, rise, tread, th, dth, rows):
+    """The climb -> descent transition steps onto ``rise`` of ``rows`` (each in :data:`DEEP_TRANSITS`'
+    columns: the 8 of ``_TRANSIT_NAMES``, the swing and the stance knee at touchdown) from ``th, dth``;
+    a row with no posture there is left out."""
+    from . import mixed_staircase as MS
+    from .tzafestas import transit_step
+
     out = []
-    for x in DEEP_TRANSITS:
+    for x in rows:
         try:
-            out.append(transit_step(model, rises[j], th, dth, tread=tread, swing_knee=x[8], stance_knee=x[9],
+            out.append(transit_step(model, rise, th, dth, tread=tread, swing_knee=x[8], stance_knee=x[9],
                                     **dict(zip(MS._TRANSIT_NAMES, x[:8], strict=True))))  # fmt: skip
         except ValueError:  # no posture
             continue
@@ -174,20 +183,10 @@ def own_rows(model_name, tread):
 def own_steps(model, rises, tread, j, th, dth):
     """Step j's own transitions (:data:`OWN_TRANSITS`, of this model and tread) from the post-impact state
     ``th, dth``: only at a climb -> descent."""
-    from . import mixed_staircase as MS
-    from .tzafestas import transit_step
-
     rows = own_rows(model.name, tread)
     if j < 1 or not rows or not rises[j] < 0.0 < rises[j - 1]:
         return []
-    out = []
-    for x in rows:
-        try:
-            out.append(transit_step(model, rises[j], th, dth, tread=tread, swing_knee=x[8], stance_knee=x[9],
-                                    **dict(zip(MS._TRANSIT_NAMES, x[:8], strict=True))))  # fmt: skip
-        except ValueError:  # no posture
-            continue
-    return out
+    return _row_transits(model, rises[j], tread, th, dth, rows)
 
 
 def slowed_descent(rises, k):
