@@ -145,3 +145,34 @@ def test_a_site_page_loads_in_chromium_with_every_image(site, page, tmp_path):
     assert shot.stat().st_size > 10_000
     if page.startswith("reproductions") or page.startswith("notebooks"):
         assert report.value["images"], "the page's figures"
+
+
+def test_the_numpydoc_template_patch_is_applied_only_to_the_numpydoc_it_was_read_from(monkeypatch):
+    """D131 (review8): docs/conf.py's compile-once patch (D126) writes out numpydoc 1.11's call; another
+    numpydoc is left as it is (its own call, the same pages), and where numpydoc's call leaves no template
+    to keep, every docstring gets numpydoc's own call (no KeyError halting the build)."""
+    import importlib.util
+
+    import numpydoc
+    from numpydoc import docscrape_sphinx
+    from numpydoc import numpydoc as nd
+
+    spec = importlib.util.spec_from_file_location("_bipedlab_docs_conf", ROOT / "docs" / "conf.py")
+    conf = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(conf)
+    monkeypatch.setattr(nd, "get_doc_object", nd.get_doc_object)  # restored after the test
+    unpatched = nd.get_doc_object
+    monkeypatch.setattr(numpydoc, "__version__", "1.12.0")
+    conf._numpydoc_template_once()
+    assert nd.get_doc_object is unpatched
+    calls = []
+
+    def no_template(obj, what=None, doc=None, config=None, builder=None):
+        calls.append(obj)
+        return obj
+
+    monkeypatch.setattr(numpydoc, "__version__", "1.11.0")
+    monkeypatch.setattr(docscrape_sphinx, "get_doc_object", no_template)
+    conf._numpydoc_template_once()
+    assert nd.get_doc_object is not unpatched
+    assert [nd.get_doc_object(o) for o in ("a", "b")] == ["a", "b"] and calls == ["a", "b"]
