@@ -134,13 +134,13 @@ def family_steps(model, rises, tread, j, th, dth):
 
     if j < 1 or not rises[j] < MS.DEEP_BELOW or not rises[j - 1] > 0.0:
         return []
-    return _row_transits(model, rises[j], tread, th, dth, DEEP_TRANSITS)
+    return _postured(model, rises[j], tread, th, dth, DEEP_TRANSITS)
 
 
-def _row_transits(model, rise, tread, th, dth, rows):
-    """The climb -> descent transition steps onto ``rise`` of ``rows`` (each in :data:`DEEP_TRANSITS`'
-    columns: the 8 of ``_TRANSIT_NAMES``, the swing and the stance knee at touchdown) from ``th, dth``;
-    a row with no posture there is left out."""
+def _postured(model, rise, tread, th, dth, rows):
+    """The climb -> descent transition steps onto ``rise`` of ``rows`` (:data:`DEEP_TRANSITS`' columns: the 8
+    of ``_TRANSIT_NAMES``, then the swing and the stance knee at touchdown) from ``th, dth``; a row with no
+    posture there is left out."""
     from . import mixed_staircase as MS
     from .tzafestas import transit_step
 
@@ -186,7 +186,7 @@ def own_steps(model, rises, tread, j, th, dth):
     rows = own_rows(model.name, tread)
     if j < 1 or not rows or not rises[j] < 0.0 < rises[j - 1]:
         return []
-    return _row_transits(model, rises[j], tread, th, dth, rows)
+    return _postured(model, rises[j], tread, th, dth, rows)
 
 
 def slowed_descent(rises, k):
