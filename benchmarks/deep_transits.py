@@ -136,13 +136,8 @@ def main():
                 more = more + MS._neighbour_steps(m, rises, tread, rises, designs, j + 2, *ctx)
             except MS._FAILURES:
                 continue
-            for t in more:
-                try:
-                    r3 = _one_step(m, t, nxt2, p)
-                except MS._FAILURES:
-                    continue
-                if MS._clean_margin(r3, rises, tread, j + 3, w) is not None:
-                    return True
+            if any(True for _ in _clean_after(m, more, nxt2, p, w, tread, at=3)):
+                return True
         return False
 
     rng = np.random.default_rng(a.seed)
@@ -198,16 +193,18 @@ def _one_step(m, table, state, p):
     return simulate(m, ct, initial=state, terrain=p[2], steps=1, mu=SD.MU, contact="record")
 
 
-def _clean_after(m, tables, nxt, p, w, tread=TREAD):
-    """The runs of the candidates ``tables`` of the step after the pair ``p``'s transition, from ``nxt``,
-    that are clean (``mixed_staircase._clean_margin``), lazily: a caller wanting one stops at the first."""
+def _clean_after(m, tables, nxt, p, w, tread=TREAD, at=2):
+    """The runs of the candidates ``tables`` of a step after the pair ``p``'s transition (by default the one
+    just after it; ``at`` = 3 the one after that, D130's ``--then``), from ``nxt``, that are clean
+    (``mixed_staircase._clean_margin`` at stair j + ``at``), lazily: a caller wanting one stops at the
+    first."""
     rises, j = p[0], p[1]
     for t in tables:
         try:
             r2 = _one_step(m, t, nxt, p)
         except MS._FAILURES:
             continue
-        if MS._clean_margin(r2, rises, tread, j + 2, w) is not None:
+        if MS._clean_margin(r2, rises, tread, j + at, w) is not None:
             yield r2
 
 
