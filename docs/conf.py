@@ -12,8 +12,12 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
-# The notebooks walk the bipeds; numba must not start a thread pool per build process.
-os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+# The notebooks walk the bipeds; numba must not start a thread pool per build process. Only
+# before numba is imported: a process that has numba running already (a test loading this file)
+# would have its next compile raise "Cannot set NUMBA_NUM_THREADS to a different value once the
+# threads have been launched" (D133).
+if "numba" not in sys.modules:
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import bipedlab  # noqa: E402
 

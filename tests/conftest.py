@@ -146,6 +146,30 @@ def pytest_sessionfinish(session, exitstatus):
         proc.wait()
 
 
+def _numba_environment() -> dict[str, str]:
+    return {k: v for k, v in os.environ.items() if k.startswith("NUMBA_")}
+
+
+@pytest.fixture(autouse=True)
+def _numba_environment_kept():
+    """Fail the test that leaves numba's environment changed, and put it back.
+
+    numba reads its variables again at every compile; one changed in this process after its
+    thread pool started makes the next compile raise "Cannot set NUMBA_NUM_THREADS to a
+    different value once the threads have been launched", in whichever later test of the
+    worker compiles first. A CI run failed so (D133: a test loaded docs/conf.py, which set
+    NUMBA_NUM_THREADS=1); this names the test that changed it instead of its victim."""
+    before = _numba_environment()
+    yield
+    after = _numba_environment()
+    if after != before:
+        for k in after.keys() - before.keys():
+            del os.environ[k]
+        os.environ.update(before)
+        pytest.fail(f"the test changed numba's environment variables from {before} to {after}; "
+                    "restore them (monkeypatch.setenv, mock.patch.dict(os.environ))")
+
+
 @pytest.fixture(scope="session")
 def three_link_lanes(pytestconfig):
     """The 3-link lane loop, compiled: waits for the warm-up child if one is running."""

@@ -10,6 +10,7 @@ import re
 import subprocess
 import sys
 from pathlib import Path
+from unittest import mock
 
 import pytest
 
@@ -159,7 +160,11 @@ def test_the_numpydoc_template_patch_is_applied_only_to_the_numpydoc_it_was_read
 
     spec = importlib.util.spec_from_file_location("_bipedlab_docs_conf", ROOT / "docs" / "conf.py")
     conf = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(conf)
+    # conf.py is written for a build process: what it sets there (sys.path, NUMBA_NUM_THREADS) is
+    # put back, so the later tests of this worker see the environment they started with (D133).
+    monkeypatch.setattr(sys, "path", list(sys.path))
+    with mock.patch.dict(os.environ):
+        spec.loader.exec_module(conf)
     monkeypatch.setattr(nd, "get_doc_object", nd.get_doc_object)  # restored after the test
     unpatched = nd.get_doc_object
     monkeypatch.setattr(numpydoc, "__version__", "1.12.0")
