@@ -89,3 +89,76 @@ def test_uniform_climbs_from_1cm_seed_8_walk_by_the_jump_retry_given_its_budget(
     MC.climb_plan.cache_clear()
     plan = MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=SEED8_BUDGET)
     _margins_positive(_check_walk(_walk(plan, rises), rises))
+
+
+# -- D136 (climbs): the jump retry's last search, the step after each pair tried too ---------------------
+
+
+def test_the_jump_retry_s_last_search_tries_the_step_after_each_pair(monkeypatch):
+    """The retry's gate alone (no simulation: each search refused at once at the same step). Its searches
+    as before (aimed at the climbs near a jump before the refusal, once widened), then one more with the
+    aims so far and the step after each pair tried (``_THIRD``), its memory cleared after; where no search
+    ran (no jump near the refusal) none, the refusal the one it was given."""
+    seen = []
+
+    def search(model, rises, tread, junction, **kw):
+        seen.append((set(MJ._AT), MJ._THIRD[0], bool(MJ._KEPT or MJ._DONE)))
+        MJ._DONE[(0,)] = "found"  # what a search found: the last search starts without it
+        raise PlanRefused("mixed staircase: step 4 (onto a rise of 0.02 m from one of 0.085 m) would slip")
+
+    monkeypatch.setattr(MS, "_mixed_search", search)
+    rises = (0.03, 0.031, 0.09, 0.085, 0.02, 0.021, 0.022)
+    first = PlanRefused("mixed staircase: step 4 (onto a rise of 0.02 m from one of 0.085 m) would slip")
+    with pytest.raises(PlanRefused) as e:
+        MJ.retry(SMALL, rises, TREAD, first)
+    assert e.value is first
+    assert [s[1] for s in seen] == [False, False, True]  # aimed, widened, then the last search
+    assert seen[0][0] == {2, 3, 4} and seen[1][0] == seen[2][0] == {1, 2, 3, 4} and not seen[2][2]
+    assert not MJ._THIRD[0] and not MJ._AT and not MJ._DONE
+    seen.clear()
+    late = PlanRefused("mixed staircase: step 6 (onto a rise of 0.09 m from one of 0.09 m) would slip")
+    with pytest.raises(PlanRefused) as e:  # the only jump at step 1, four steps before the refusal
+        MJ.retry(SMALL, (0.03, 0.09, 0.09, 0.09, 0.09, 0.09, 0.09), TREAD, late)
+    assert e.value is late and not seen
+
+
+def test_a_pair_s_next_steps_are_kept_only_where_the_step_after_them_has_a_clean_one(monkeypatch):
+    """_thirds with the next step's candidates and their scores stubbed (no simulation): of the pair's clean
+    next steps, best first and at most THIRD_NEXT of them, those from whose state the step after has a clean
+    candidate, each scored by the worse of the two; the paced grid of the step after tried for the first
+    THIRD_PACED without one; the clean steps after kept for the state each next step leaves."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from bipedlab.gaits import _mixed_cross as MX
+
+    monkeypatch.setattr(MJ, "THIRD_NEXT", 3)
+    monkeypatch.setattr(MJ, "THIRD_PACED", 1)
+    # each next step leaves its own state (theta holds its name's code), its third step's scores by table
+    thirds = {"a": [("a1", 0.2)], "b": [], "c": [("c1", 0.01), ("c2", 0.08)], "d": [("d1", 0.5)]}
+    state = {k: SimpleNamespace(theta=np.full(5, float(i)), dtheta=np.zeros(5)) for i, k in enumerate(thirds)}
+
+    def next_tables(model, rises, tread, designs, j, r, nxt):
+        assert j == 3  # the step after the pair (j = 1: the pair is steps 1, 2)
+        return state[r.name], [t for t, _ in thirds[r.name]]
+
+    def scored_next(model, rises, tread, j, tables, nxt, try_next, enough, good):
+        scores = dict(sum(thirds.values(), []))
+        good += [(scores[t], t) for t in tables if scores[t] > 0.0]
+        return max([scores[t] for t in tables], default=-3.0)
+
+    paced = []
+    monkeypatch.setattr(MX, "next_tables", next_tables)
+    monkeypatch.setattr(MX, "scored_next", scored_next)
+    monkeypatch.setattr(MC, "paced_climbs", lambda model, rise, tread, design, th, dth: paced.append(th) or [])
+    good = [(0.3, "a"), (0.1, "b"), (0.05, "c"), (0.01, "d")]  # d: fourth, not tried
+    try:
+        kept, best = MJ._thirds(SMALL, (0.03,) * 5, TREAD, [None] * 5, 1, good, None,
+                                lambda table, nxt: (SimpleNamespace(name=table, impacts=[1]), 1.0), None)
+        assert kept == [(0.2, "a"), (0.05, "c")] and best == 0.2
+        assert len(paced) == 1 and paced[0][0] == 1.0  # b's state, the one with no clean step after it
+        assert MJ._KEPT[MJ._key(3, state["c"].theta, state["c"].dtheta)] == ["c2", "c1"]
+        assert MJ._key(3, state["b"].theta, state["b"].dtheta) not in MJ._KEPT
+    finally:
+        MJ._clear()
