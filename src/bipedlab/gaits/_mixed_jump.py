@@ -77,6 +77,9 @@ THIRD_TIER = "triple"
 #: The clean next steps of a pair whose own next step (the step after the pair) is tried, best first, and
 #: how many of them also get that step's paced grid where none of its candidates is clean.
 THIRD_NEXT, THIRD_PACED = 3, 1
+#: The evaluations of that search's simplex over a jump's own parameters where none of its tries is clean
+#: alone (shared by its JUMP_STARTS starts).
+ALONE_EVALS = 80
 #: (rises, "planned" or "refused", CPU seconds) of the latest LOG_LENGTH retries (for the benchmarks).
 JUMPED: deque = deque(maxlen=LOG_LENGTH)
 #: (step, pair evaluations, best pair score, clean pairs found) of each search (for the benchmarks).
@@ -218,7 +221,13 @@ def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_tab
             return 10.0  # no step built: found unchanged, so the search is not yet enough
         return 10.0 if t[1] is None else -pair(t, scored(t))
 
-    seen = _simplex_search(objective, x0s, JUMP_EVALS, enough)
+    if pairs:
+        seen = _simplex_search(objective, x0s, JUMP_EVALS, enough)
+    else:  # D136: each start its own share of ALONE_EVALS (the first would otherwise take them all)
+        seen = []
+        for x0 in x0s:
+            if not enough():
+                seen += _simplex_search(objective, [x0], ALONE_EVALS // len(x0s), enough)
     best = max([-10.0] + [p[0] for p in pairs] + [-o for o in seen])
     SEARCHED.append((j, len(pairs) + len(seen), best, len(found)))
     out = _keep(model, j, found, _KEPT, _PAIRED)
