@@ -45,9 +45,7 @@ from test_stair_designs import _check_walk  # noqa: E402
 def searches(b):
     """Each search the plan ran, in order (``Budget.searches``): "name@reach[/x refused at step k][+its new
     steps]" (the new steps where the record has them, D120's planner), and the
-    skipped ones: a refusal's words name the plain search's step only, so how far each retry got (D120).
-    "~n": a climbs-only staircase's first paced retry's longest stall, the simulated steps it went with no step
-    further than before (D136)."""
+    skipped ones: a refusal's words name the plain search's step only, so how far each retry got (D120)."""
     out = []
     for i, e in enumerate(b.searches):
         r = e["refusal"]
@@ -56,8 +54,7 @@ def searches(b):
         new = "" if "drawn" not in e else (
             (b.searches[i + 1]["drawn"] if i + 1 < len(b.searches) else b.spent) - e["drawn"])
         out.append(f"{e['search']}@{e['reach']}" + (f"/x{m.group(1)}" if m else "")
-                   + (f"+{new}" if new else "")
-                   + (f"~{e['stall']}" if e.get("stall") else ""))  # D136: its longest stall (paced)
+                   + (f"+{new}" if new else ""))
     return out + [f"skipped {s}" for s in b.skipped]
 
 

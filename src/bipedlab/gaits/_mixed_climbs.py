@@ -219,30 +219,6 @@ def _stopped_plan(model, rises, tread, refusal):
     raise refusal
 
 
-#: D136 (climbs): the first paced retry of a staircase of climbs only (:func:`climb_plan`) stops backtracking
-#: where this many simulated steps a stair (recalled ones too, as its own bound counts them) have passed
-#: since its furthest step last grew (None: never), as the deep retry of descents turns joint (D122): the
-#: budget it would spend there is left to the jump retry after it.
-PACED_STALL = None
-
-
-def paced_stalled(since, n_stairs):
-    """Whether ``since`` simulated steps with no step further than before stall the paced retry of a
-    staircase of ``n_stairs`` climbs (:data:`PACED_STALL` a stair)."""
-    return PACED_STALL is not None and since >= PACED_STALL * n_stairs
-
-
-def note_stall(since):
-    """Keep in the plan's record of the search under way (``_mixed_budget.Budget.searches``, key "stall")
-    the most simulated steps it went with no step further (``since``: those before its furthest step grew
-    now), for the benchmarks: how long the paced retries that plan stall."""
-    from . import _mixed_budget as MB
-
-    b = MB.current()
-    if b is not None and b.searches:
-        b.searches[-1]["stall"] = max(b.searches[-1].get("stall", 0), since)
-
-
 #: The paced tier also runs where every clean candidate lands more than this (m) from its foothold: a low
 #: climb walks 0.11-0.12 m from its riser (the foothold is 0.162 m), drifted further back it trips later.
 PACED_OFF = 0.05

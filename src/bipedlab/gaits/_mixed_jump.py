@@ -69,17 +69,6 @@ _PAIRED: set = set()
 _DONE: dict = {}
 #: The jumps the retry's search designs with the tier.
 _AT: set = set()
-#: D136 (climbs): whether the pair searches also try the step after the pair (:func:`_thirds`): set by
-#: :func:`retry`'s last search only, where every search before it refused.
-_THIRD = [False]
-#: That search's name (its count of simulated steps in the plan's budget).
-THIRD_TIER = "triple"
-#: The clean next steps of a pair whose own next step (the step after the pair) is tried, best first, and
-#: how many of them also get that step's paced grid where none of its candidates is clean.
-THIRD_NEXT, THIRD_PACED = 3, 1
-#: The evaluations of that search's simplex over a jump's own parameters where none of its tries is clean
-#: alone (shared by its JUMP_STARTS starts).
-ALONE_EVALS = 80
 #: (rises, "planned" or "refused", CPU seconds) of the latest LOG_LENGTH retries (for the benchmarks).
 JUMPED: deque = deque(maxlen=LOG_LENGTH)
 #: (step, pair evaluations, best pair score, clean pairs found) of each search (for the benchmarks).
@@ -107,14 +96,13 @@ paired = partial(_paired, ids=_PAIRED)
 wanted = partial(_wanted, at=_AT)
 
 
-def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_table, try_next, try_third=None):
+def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_table, try_next):
     """Step j (a climb near a jump, :func:`near_jump`) searched with the step after it, from its post-impact
     state ``th, dth`` (``state``: its InitialState): the tried steps as ``try_table(table)`` returns them
     ((table, result, margin or None)): those in clean pairs (best pair first), or, where no candidate is
     clean alone, all that were tried. ``try_next(table,
-    state)``: step j + 1 simulated, (result, margin or None); ``try_third(table, state)``: step j + 2 (the
-    step after the pair, tried in :func:`retry`'s last search only: :func:`_thirds`). At the step after a
-    jump the tier chose: the next steps kept with it (:data:`_KEPT`) that start at ``th, dth``."""
+    state)``: step j + 1 simulated, (result, margin or None). At the step after a jump the tier chose: the
+    next steps kept with it (:data:`_KEPT`) that start at ``th, dth``."""
     from . import _mixed_climbs as MC
     from . import _mixed_cross as MX
     from . import _mixed_transit as MT
@@ -161,9 +149,6 @@ def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_tab
                 best = max(best, again)
             except (ValueError, ArithmeticError, np.linalg.LinAlgError):
                 pass
-        if good and _THIRD[0] and try_third is not None and j + 2 < len(rises) and rises[j + 2] > 0.0:
-            # D136 (climbs): the pair's next steps kept only where the climb after them has a clean one
-            good, best = _thirds(model, rises, tread, designs, j, good, nxt, try_next, try_third)
         s = min(s, best)
         if good:
             good.sort(key=lambda g: -g[0])
@@ -177,7 +162,7 @@ def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_tab
         paced = MC.paced_climbs(model, rises[j], tread, designs[j], th, dth)
     except (ValueError, ArithmeticError, np.linalg.LinAlgError):
         paced = []
-    tried, pairs, alone = [], [], []  # alone: (own score, parameters) of the parametrised steps tried
+    tried, pairs = [], []
 
     def enough():
         return found and max(f[0] for f in found) >= JUMP_ENOUGH
@@ -196,23 +181,13 @@ def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_tab
                 continue
             tried.append(t)
             s = scored(t)
-            if x is not None:
-                alone.append((s, x))
             if s > 0.0 and t[2] is not None and n < PAIR_STARTS // 2:
                 n += 1
                 pairs.append((pair(t, s), x))
-    if not pairs and _THIRD[0] and alone:
-        # D136 (climbs): no jump clean alone, in the retry's last search: the step's own parameters (its
-        # swing's knee lift among them) searched from its best-scoring parametrised steps, the pair scored
-        # once one lands clean (seed 7's 0.037 -> 0.098 m climb trips on its riser from every state tried)
-        x0s = [x for _, x in sorted(alone, key=lambda a: -a[0])[:JUMP_STARTS]]
-    elif not pairs:  # no jump clean alone: no pair to search from
+    if not pairs:  # no jump clean alone: no pair to search from
         SEARCHED.append((j, 0, -10.0, 0))
         _DONE[_key(j, th, dth)] = tried
         return before + tried
-    else:
-        x0s = [p[1] for p in sorted((p for p in pairs if p[1] is not None), key=lambda p: -p[0])]
-        x0s = x0s[:JUMP_STARTS]
 
     def objective(x):
         try:
@@ -221,60 +196,13 @@ def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_tab
             return 10.0  # no step built: found unchanged, so the search is not yet enough
         return 10.0 if t[1] is None else -pair(t, scored(t))
 
-    if pairs:
-        seen = _simplex_search(objective, x0s, JUMP_EVALS, enough)
-    else:  # D136: each start its own share of ALONE_EVALS (the first would otherwise take them all)
-        seen = []
-        for x0 in x0s:
-            if not enough():
-                seen += _simplex_search(objective, [x0], ALONE_EVALS // len(x0s), enough)
+    x0s = [p[1] for p in sorted((p for p in pairs if p[1] is not None), key=lambda p: -p[0])[:JUMP_STARTS]]
+    seen = _simplex_search(objective, x0s, JUMP_EVALS, enough)
     best = max([-10.0] + [p[0] for p in pairs] + [-o for o in seen])
     SEARCHED.append((j, len(pairs) + len(seen), best, len(found)))
     out = _keep(model, j, found, _KEPT, _PAIRED)
-    if not pairs and not found:  # (D136's search of a step none of whose tries was clean: as before it)
-        out = tried
     _DONE[_key(j, th, dth)] = out
     return before + out  # also the steps a pair before it kept (a pair of their own)
-
-
-def _thirds(model, rises, tread, designs, j, good, nxt, try_next, try_third):
-    """D136 (climbs): the clean next steps ``good`` ((score, table) of step j + 1 from ``nxt``) of a pair at
-    step j whose step after (j + 2, a climb) has a clean candidate from the state each leaves (its plan's
-    own and the design's re-paced steps, :func:`~bipedlab.gaits._mixed_cross.next_tables`, and for the first
-    :data:`THIRD_PACED` with none clean the paced grid too): (those next steps, each scored by the worse of
-    its own score and its best next one's, best first; the best such score, or below 0 where none). The
-    clean steps j + 2 are kept (:data:`_KEPT`) for the state each next step leaves, so the search tries them
-    first there. The best :data:`THIRD_NEXT` next steps are tried. Seeded random climbs from 0.01 m
-    (tzafestas-small, seed 7): a pair's next step lands clean in a state from which the climb after it
-    cannot land clean (D99's triples of jumps)."""
-    from . import _mixed_climbs as MC
-    from . import _mixed_cross as MX
-
-    out, best, paced_left = [], -3.0, THIRD_PACED
-    for s2, table in sorted(good, key=lambda g: -g[0])[:THIRD_NEXT]:
-        r2, _ = try_next(table, nxt)  # the pair's own simulation (recalled from the plan's memo)
-        if r2 is None or not r2.impacts:
-            continue
-        try:
-            nxt2, tables = MX.next_tables(model, rises, tread, designs, j + 2, r2, nxt)
-        except (ValueError, ArithmeticError, np.linalg.LinAlgError):
-            continue
-        third = []
-        b3 = MX.scored_next(model, rises, tread, j + 1, tables, nxt2, try_third, JUMP_ENOUGH, third)
-        if not third and paced_left > 0:
-            paced_left -= 1
-            try:
-                paced = MC.paced_climbs(model, rises[j + 2], tread, designs[j + 2], nxt2.theta, nxt2.dtheta)
-                b3 = max(b3, MX.scored_next(model, rises, tread, j + 1, paced, nxt2, try_third, JUMP_ENOUGH,
-                                            third))  # fmt: skip
-            except (ValueError, ArithmeticError, np.linalg.LinAlgError):
-                pass
-        best = max(best, min(s2, b3))
-        if third:
-            third.sort(key=lambda g: -g[0])
-            _KEPT[_key(j + 2, nxt2.theta, nxt2.dtheta)] = [g[1] for g in third]
-            out.append((min(s2, third[0][0]), table))
-    return sorted(out, key=lambda g: -g[0]), best
 
 
 def aims(rises, furthest, before=None):
@@ -329,26 +257,7 @@ def retry(model, rises, tread, refused):
                 continue
             JUMPED.append((rises, "planned", time.process_time() - cpu))
             return plan
-        # D136 (climbs): refused still, one search more with the aims so far and those a widened retry
-        # takes at the furthest refusal, each pair's next steps kept only where the step after them has a
-        # clean one (_thirds): a search of its own ("triple"), from what the searches before found afresh
-        # (only where a search ran: a staircase whose refusals no jump is near is refused at once, as before)
-        if at:
-            _clear()
-            _AT.clear()
-            _AT.update(at | aims(rises, furthest, AIM_BEFORE + AIM_WIDER))
-            _searches[0] = 0
-            _step_searches.clear()
-            _THIRD[0] = True
-            try:
-                plan = MS._mixed_search(model, rises, tread, False, paced=True, jump=True)
-            except PlanRefused:
-                pass
-            else:
-                JUMPED.append((rises, "planned", time.process_time() - cpu))
-                return plan
     finally:
-        _THIRD[0] = False
         _AT.clear()
         _clear()
     JUMPED.append((rises, "refused", time.process_time() - cpu))

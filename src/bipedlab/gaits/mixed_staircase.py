@@ -817,8 +817,6 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
              *(("pair",) if pair else ()))
     if jump:  # D99 (jumpclimb): the jump retry a search of its own, each of its aims another search
         search, flags = _mixed_jump.TIER, (*flags, _mixed_jump.TIER, tuple(sorted(_mixed_jump._AT)))
-        if _mixed_jump._THIRD[0]:  # D136 (climbs): the retry's last search, the step after each pair tried
-            search, flags = _mixed_jump.THIRD_TIER, (*flags, _mixed_jump.THIRD_TIER)
     if own:  # D130 (humantransit): the model's own climb -> descent transitions, a search of its own
         search, flags = "own", (*flags, "own")
     same = _mixed_budget.begin(search, flags, design_rises, designs)
@@ -873,10 +871,6 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     # step last grew, and that step (D129: not moved back by a failed whole-plan walk, so regrowing the
     # steps the walk sent the search back over is no growth)
     joins, grew = deep and not pair and _mixed_pair.joins(model.name, rises, tread), [0, 0]
-    # D136 (climbs): the first paced retry of a staircase of climbs only stops backtracking where its furthest
-    # step stalls (_mixed_climbs.paced_stalled), leaving the budget to the jump retry after it
-    stalls = paced and not (junction or posed or deep or stop or jump) and all(r > 0.0 for r in rises)
-    from . import _mixed_climbs
     # D129 (hundred): in a long staircase of descents only the deep retry keeps its furthest frames after a
     # whole-plan walk sent it back, and the joint retry resumes from them (_mixed_pair.resumes), not step 1
     long = _mixed_pair.resumes(model.name, rises, tread)
@@ -950,8 +944,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
             elif tier == _mixed_jump.TIER:  # a jump searched with the step after it (D99 (jumpclimb))
                 more = _mixed_jump.jump_tried(model, rises, tread, designs, k - 1, *ctx, state,
                                               lambda t: (t, *step(t, state, k)),
-                                              lambda t, s: step(t, s, k + 1),
-                                              lambda t, s: step(t, s, k + 2))  # fmt: skip
+                                              lambda t, s: step(t, s, k + 1))  # fmt: skip
             elif tier == "deep":  # a step searched for this state, simulated as drawn (D81 (mixdeep))
                 more = deep_tried(model, rises, tread, k - 1, *ctx, lambda t: (t, *step(t, state, k)), state,
                                   lambda t, s: step(t, s, k + 1))
@@ -1016,8 +1009,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     clock, cpu = time.perf_counter(), time.process_time()
     while True:
         st, good, i, spare_tiers = frames[-1]
-        stalled = stalls and _mixed_climbs.paced_stalled(sims[0] - grew[0], len(rises))
-        if i >= len(good) and spare_tiers is not None and sims[0] < budget and not stalled:
+        if i >= len(good) and spare_tiers is not None and sims[0] < budget:
             # This step's clean candidates are spent: first its fallback tiers that it did not need
             # (D73): a step between very different descents may leave a state only another shape of
             # the step before's lets the next step leave.
@@ -1031,7 +1023,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
             # This step's clean candidates are spent: the next best of the step before, within
             # BACKTRACK steps of the furthest one reached (a transition step that lands clean may
             # leave a state the descent after it cannot leave; bounded, so a plan stays cheap).
-            spare = sims[0] < budget and not stalled
+            spare = sims[0] < budget
             if len(frames) >= deepest - BACKTRACK + 2 and len(frames) > 1 and spare:
                 frames.pop()
                 frames[-1][2] += 1
@@ -1089,8 +1081,6 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 PLAN_STEP_CPU.append(time.process_time() - cpu)
                 clock, cpu = time.perf_counter(), time.process_time()
             if len(frames) > grew[1]:
-                if stalls:
-                    _mixed_climbs.note_stall(sims[0] - grew[0])
                 grew[:] = sims[0], len(frames)
             if keeps and verified[0] and len(frames) > deepest:  # D129: a whole walk's prefix searched on
                 _mixed_pair.keep(frames, fail, rises)
