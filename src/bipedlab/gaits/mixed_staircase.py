@@ -1201,7 +1201,11 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: 7500; plan 10.3-19.0 s of CPU), in 0.04 ... 0.12 m too; over the whole table, 0.01 ... 0.16 m, 6 of 10
 #: (seeds 0, 4, 5, 9: jumps of 3-13 cm, budget). Its 1 cm random walks in 0.04 ... 0.13 m walk at all ten
 #: (seed 2 by the paced retry, 777 new steps), and over the whole table at all ten by the plain search.
-RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.04
+#: D136 (climbs), on main at 7990486: in 0.03 ... 0.13 m, 0.04 ... 0.14 m and 0.03 ... 0.14 m all ten plan
+#: and walk (0.03 ... 0.14 m: each by the paced retry, 1940-5819 new steps of the 7500; plan 6.1-19.1 s of
+#: CPU), and at 100 steps seeds 0-3 (5507-7479 new steps of the 15 000); its 1 cm walks in 0.03 ... 0.14 m
+#: at all ten (and 100 steps at 0-3) by the plain search: 0.03 m since (RANDOM_CLIMB_HIGHEST 0.14 m).
+RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.03
 #: (model, tread in mm) -> the lowest climb (m) a random walk of both signs (``sign=0, flight=None``) draws:
 #: RANDOM_CLIMB_LOWEST's value where those walks were verified (D55, D73), kept when it moved (D82). D109
 #: (bothsigns), re-measured with D97's memo (50 steps, seeds 0-9, descents to -0.05 m): from 0.04 m 9 of
@@ -1222,7 +1226,7 @@ BOTH_SIGNS_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 BOTH_SIGNS_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.01
 #: (model, tread in mm) -> the highest rise (m) a random climb (``sign=+1``) draws where it is below the
 #: tabulated top (D116 (humanmix): tzafestas-human's climbs, measured with RANDOM_CLIMB_LOWEST's).
-RANDOM_CLIMB_HIGHEST: dict = {("tzafestas-human", 533): 0.13}
+RANDOM_CLIMB_HIGHEST: dict = {("tzafestas-human", 533): 0.14}  # 0.13 m until D136 (climbs)
 #: (model, tread in mm) -> the highest climb (m) a random walk of both signs (``sign=0, flight=None``) draws
 #: where it is below the tabulated top (D116 (humanmix)).
 BOTH_SIGNS_CLIMB_HIGHEST: dict = {}
