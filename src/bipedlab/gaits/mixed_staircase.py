@@ -1201,11 +1201,13 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: 7500; plan 10.3-19.0 s of CPU), in 0.04 ... 0.12 m too; over the whole table, 0.01 ... 0.16 m, 6 of 10
 #: (seeds 0, 4, 5, 9: jumps of 3-13 cm, budget). Its 1 cm random walks in 0.04 ... 0.13 m walk at all ten
 #: (seed 2 by the paced retry, 777 new steps), and over the whole table at all ten by the plain search.
-#: D136 (climbs), on main at 7990486: in 0.03 ... 0.13 m, 0.04 ... 0.14 m and 0.03 ... 0.14 m all ten plan
-#: and walk (0.03 ... 0.14 m: each by the paced retry, 1940-5819 new steps of the 7500; plan 6.1-19.1 s of
-#: CPU), and at 100 steps seeds 0-3 (5507-7479 new steps of the 15 000); its 1 cm walks in 0.03 ... 0.14 m
-#: at all ten (and 100 steps at 0-3) by the plain search: 0.03 m since (RANDOM_CLIMB_HIGHEST 0.14 m).
-RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.03
+#: D136 (climbs), on main at 7990486: in 0.02 ... 0.14 m all ten plan and walk (nine by the paced retry,
+#: seed 5 by the jump retry; 2881-6010 new steps of the 7500, plan 7.0-17.2 s of CPU), and at 100 steps
+#: seeds 0-3 (by the paced retry, 5913-9724 new steps of the 15 000); its 1 cm walks in 0.02 ... 0.14 m at
+#: all ten (and 100 steps at 0-3) by the plain search: 0.02 m since (RANDOM_CLIMB_HIGHEST 0.14 m). Also all
+#: ten in 0.03 ... 0.13, 0.04 ... 0.14, 0.03 ... 0.14 and 0.03 ... 0.15 m (50 steps); in 0.02 ... 0.15 m 9 of
+#: 10 (seed 5: step 14, 0.147 -> 0.137 m, the paced and jump retries spending the budget at steps 11-12).
+RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.02
 #: (model, tread in mm) -> the lowest climb (m) a random walk of both signs (``sign=0, flight=None``) draws:
 #: RANDOM_CLIMB_LOWEST's value where those walks were verified (D55, D73), kept when it moved (D82). D109
 #: (bothsigns), re-measured with D97's memo (50 steps, seeds 0-9, descents to -0.05 m): from 0.04 m 9 of
