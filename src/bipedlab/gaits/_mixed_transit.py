@@ -198,10 +198,11 @@ def slowed_descent(rises, k):
 def own_retry(model, rises, tread):
     """D130 (humantransit): the plan searched once more with :data:`OWN_TRANSITS` among every climb ->
     descent's candidates (:func:`own_steps`; the plain search's tiers, not the deep one's: with it the
-    search spent 3x the steps and got no further). ``mixed_staircase._mixed_retried`` runs it where the
-    model and tread have rows, after the transit retry is refused, before the deep retry where the plain
-    search was refused at the descent just after a climb -> descent (:func:`slowed_descent`, what the
-    rows are for), after it elsewhere (run before it everywhere it found another plan of a flight the
+    search spent 3x the steps and got no further). It runs where the model and tread have rows: before the
+    transit retry where the plain search was refused at the descent just after a climb -> descent
+    (:func:`slowed_descent`, what the rows are for; ``mixed_staircase._transit_retry``, D134 (humanshare):
+    there the transit retry spent up to the whole budget before it), after the deep retry elsewhere
+    (``mixed_staircase._mixed_retried``; run before it everywhere it found another plan of a flight the
     deep one plans, refused at the climb after such a descent: D130). A search, not a tier:
     a tier runs only where a step has no clean candidate, and the refused change of sign has some (the
     ones whose descent after lands only slowed). The plan, or the search's refusal."""

@@ -642,7 +642,8 @@ def _mixed_plan(model, rises, tread):
 def _mixed_retried(model, rises, tread, first):
     """The retries of :func:`_mixed_plan` after :func:`_mixed_tabled` refused (``first``, raised where they
     are refused too): the deep one, the own transitions' (:func:`._mixed_transit.own_retry`, D130, where the
-    model and tread have them), the cross one (:mod:`._mixed_cross`, D91) and the joint one (D90)."""
+    model and tread have them and the own search did not run before the transit retry: D134), the cross one
+    (:mod:`._mixed_cross`, D91) and the joint one (D90)."""
     from ..planning.planner import PlanRefused
     from ._mixed_deep import DEEP_TIER
 
@@ -652,17 +653,12 @@ def _mixed_retried(model, rises, tread, first):
     deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
     if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
         return _shared("cross", cross, model, rises, tread, first)
-    # D130 (humantransit): the model's own climb -> descent transitions (where it has them), before the deep
-    # retry where the plain search was refused at the descent just after a climb -> descent (what they were
-    # drawn for), after it elsewhere
+    # D130 (humantransit): the model's own climb -> descent transitions (where it has them) after the deep
+    # retry; where the plain search was refused at the descent just after a climb -> descent (what they were
+    # drawn for) the own search ran before the transit retry already (D134, _transit_retry)
     own = _mixed_transit.own_rows(model.name, tread)
     own_first = own and _mixed_transit.slowed_descent(rises, _mixed_transit._furthest(first))
     try:
-        if own_first:
-            try:
-                return _mixed_transit.own_retry(model, rises, tread)
-            except PlanRefused:
-                pass
         deep_search = functools.partial(_mixed_search, model, rises, tread, False, deep=True)
         return _shared("deep", deep_search, model, rises, tread, first)
     except PlanRefused:
@@ -771,7 +767,9 @@ def _transit_retry(model, rises, tread, first):
     ``first`` is a climb after a climb across the junction of the climb families, the climbs' retry
     (:func:`._mixed_climbs.mixed_retry`, D114 (lowmix2)): the transit retry's tiers are at the changes of
     sign, and spent there first a 100-step walk's budget went before the climbs' retry ran. Each under its
-    share (:func:`_shared`, D120)."""
+    share (:func:`_shared`, D120). Where the refusal is the descent just after a climb -> descent and the
+    model and tread have their own transitions, the own search (:func:`._mixed_transit.own_retry`) before
+    it (D134 (humanshare))."""
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, mixed_retry
 
@@ -779,6 +777,15 @@ def _transit_retry(model, rises, tread, first):
         try:
             climbs = functools.partial(mixed_retry, model, rises, tread, first)
             return _shared("climbs", climbs, model, rises, tread, first)
+        except PlanRefused:
+            pass
+    if _mixed_transit.own_rows(model.name, tread) and _mixed_transit.slowed_descent(
+            rises, _mixed_transit._furthest(first)):
+        # D134 (humanshare): refused at the descent just after a climb -> descent, the model's own
+        # transitions first (what they were drawn for): the plain search with them spent 694-1333 new steps
+        # in the human's flights, where the transit retry spent 3594-6763 (to the budget) before it
+        try:
+            return _mixed_transit.own_retry(model, rises, tread)
         except PlanRefused:
             pass
     return _shared("transit", lambda: _mixed_transit.retry(model, rises, tread, first), model, rises, tread,
