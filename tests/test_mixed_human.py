@@ -163,3 +163,93 @@ def test_a_flight_refused_at_a_slowed_descent_plans_by_the_human_s_own_transitio
     finally:
         MT.OWN_TRANSITS.update(saved)
         MS._mixed_plan.cache_clear()
+
+
+#: D134 (humanshare): a climb -> descent -> descent -> climb, repeated: step 2 (0-based) is the descent just
+#: after a climb -> descent (``_mixed_transit.slowed_descent``), step 1 the transition itself, step 3 the
+#: descent -> climb after it.
+FOUR = (0.07, -0.03, -0.03, 0.07) * 13
+
+
+def _chain(monkeypatch, own_plans=False):
+    """The transit retry's entry (``_transit_retry``) with the own search and the transit retry stood in
+    for (no simulation): each logs its name; the own search plans where ``own_plans``, else is refused."""
+    from bipedlab.gaits import _mixed_transit as MT
+    from bipedlab.planning import PlanRefused
+
+    log = []
+
+    def own_retry(model, rises, tread):
+        log.append("own")
+        if own_plans:
+            return "own plan"
+        raise PlanRefused("own: step 5")
+
+    def retry(model, rises, tread, first):
+        log.append("transit")
+        return "transit plan"
+
+    monkeypatch.setattr(MT, "own_retry", own_retry)
+    monkeypatch.setattr(MT, "retry", retry)
+
+    def run(model, tread, k):
+        from bipedlab.planning import PlanRefused
+
+        log.clear()
+        first = PlanRefused(f"mixed staircase 0.07, ...: step {k} (onto a rise of {FOUR[k]:g} m)")
+        return MS._transit_retry(model, FOUR, tread, first), list(log)
+
+    return run
+
+
+def test_the_human_s_own_search_runs_before_the_transit_retry_only_where_refused_at_the_slowed_descent(
+        monkeypatch):
+    """D134: refused at the descent just after a climb -> descent (step 2), the human's own search runs
+    first (refused, the transit retry after it; planning, the transit retry not at all); refused at the
+    transition itself or at the climb after the descents, the transit retry alone; the small biped, and
+    the human at a tread without rows, never run it there."""
+    run = _chain(monkeypatch)
+    assert run(HUMAN, TREAD, 2) == ("transit plan", ["own", "transit"])
+    assert run(HUMAN, TREAD, 6) == ("transit plan", ["own", "transit"])
+    assert run(HUMAN, TREAD, 1) == ("transit plan", ["transit"])
+    assert run(HUMAN, TREAD, 3) == ("transit plan", ["transit"])
+    assert run(models.get("tzafestas-small"), 0.362, 2) == ("transit plan", ["transit"])
+    assert run(HUMAN, 0.50, 2) == ("transit plan", ["transit"])
+    run = _chain(monkeypatch, own_plans=True)
+    assert run(HUMAN, TREAD, 2) == ("own plan", ["own"])
+
+
+def test_the_human_s_transit_share_stops_its_retry_in_a_staircase_of_both_signs_and_not_of_one_sign():
+    """D134: ``RETRY_SHARES``' human entry (its transit retry, 75 a stair): a stand-in transit retry that
+    would plan after 5000 new simulated steps of a 50-stair staircase of both signs is stopped at 3750 (the
+    plain search's refusal raised, the retry kept to resume) and, resumed with the rest of the budget,
+    plans; in 50 descents it runs to its plan unstopped; its deep retry draws no share."""
+    from bipedlab.gaits import _mixed_budget as MB
+    from bipedlab.planning import PlanRefused
+
+    def retry(name, steps):
+        done = [0]
+
+        def run():  # draws ``steps`` (the ones drawn before recalled, as the memo hands a resumed search)
+            MB.begin(name, (name,), [], [None])
+            for k in range(done[0], steps):
+                done[0] = k + 1
+                MB.draw(1, step=k)
+            return "plan"
+
+        return run
+
+    both, down = (0.07, -0.03) * 25, (-0.03,) * 50
+    first = PlanRefused("mixed staircase 0.07, ...: step 3 (onto a rise of -0.03 m)")
+    assert MB.share_for(KEY, "transit", 50) == 3750 and MB.share_for(KEY, "deep", 50) is None
+    with MB.budgeted(MB.limit_for(50)) as b:
+        with pytest.raises(PlanRefused) as e:
+            MS._shared("transit", retry("transit", 5000), HUMAN, both, TREAD, first)
+        assert e.value is first and b.spent == 3751 and len(b.stopped) == 1
+        assert MS._resumed(first) == "plan" and b.spent == 5000
+    with MB.budgeted(MB.limit_for(50)) as b:
+        assert MS._shared("transit", retry("transit", 5000), HUMAN, down, TREAD, first) == "plan"
+        assert b.stopped == [] and b.spent == 5000
+    with MB.budgeted(MB.limit_for(50)) as b:
+        assert MS._shared("deep", retry("deep", 7000), HUMAN, both, TREAD, first) == "plan"
+        assert b.stopped == [] and b.spent == 7000

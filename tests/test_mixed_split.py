@@ -1,8 +1,8 @@
 """The retries' shares of the budget in a staircase of both signs (docs/decisions.md D120 (budgetsplit),
 bipedlab.gaits._mixed_budget.shared, mixed_staircase._shared / _resumed): a retry that has drawn its share
 is stopped, the next one runs, the stopped ones are resumed with the rest; a staircase of one sign, or of
-up to 26 stairs, or of tzafestas-human, is planned as before. No simulation here: the retries are
-stand-ins that draw from the plan's budget as a search does."""
+up to 26 stairs, is planned as before; of tzafestas-human's retries the transit one alone has a share
+(D134). No simulation here: the retries are stand-ins that draw from the plan's budget as a search does."""
 
 import pytest
 
@@ -47,14 +47,16 @@ def test_the_shares_are_per_stair_and_a_staircase_on_the_budget_s_floor_or_of_th
     for retry, per_stair in MB.RETRY_SHARES[KEY].items():
         assert MB.share_for(KEY, retry, 26) is None  # the floor (4000 for up to 26 stairs): the whole budget
         assert MB.share_for(KEY, retry, 50) == per_stair * 50 < MB.limit_for(50)
-        assert MB.share_for(("tzafestas-human", 533), retry, 50) is None
+        # D134 (humanshare): the human's entry names its transit retry only; the others draw no share
+        assert MB.share_for(("tzafestas-human", 533), retry, 50) == (3750 if retry == "transit" else None)
+        assert MB.share_for(("tzafestas-human", 533), retry, 26) is None
     assert MB.share_for(KEY, "cross", 50) == 2500 and MB.share_for(KEY, "transit", 100) == 12000
 
 
-def test_the_human_s_retry_runs_without_a_share():
+def test_the_human_s_retries_but_the_transit_one_run_without_a_share():
     first = _first(BOTH, 3)
     with MB.budgeted(MB.limit_for(50)) as b:
-        assert MS._shared("transit", _retry("transit", 7000, plans=True), HUMAN, BOTH, 0.533, first) == "plan"
+        assert MS._shared("deep", _retry("deep", 7000, plans=True), HUMAN, BOTH, 0.533, first) == "plan"
         assert b.stopped == [] and b.spent == 7000
 
 

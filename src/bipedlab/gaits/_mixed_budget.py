@@ -584,20 +584,25 @@ def kept(build):
 #: stair), deep 3566 (71), cross 1868 (37), the climbs' 3015 (60); the joint search none measured (the
 #: deep one's). A staircase whose budget is the floor (:data:`RETRY_LEAST`, up to 26 stairs) is not split:
 #: its retries' measured needs are the floor's (the cross tier's grid rows, 2109 and 2984 of 4000 for 4
-#: stairs, D91). tzafestas-human has none: its transit retry plans a flight with 6458 new steps (D116), a
-#: third above which is past the budget, and none of its flights' refusals plans with 30000 (D120).
+#: stairs, D91). tzafestas-human had none (D120: its transit retry planned a flight with 6458 new steps,
+#: D116, a third above which is past the budget). D134 (humanshare): the transit retry's only, 75 a stair, a
+#: third above the most its accepted plans of the human's flights spent anew once its own search runs
+#: first at a slowed descent (over -0.045 ... -0.01 / 0.05 ... 0.11 m, seeds 0-9: 2796, seed 4); its other
+#: retries draw no share (none is named: :func:`share_for`), as before.
 RETRY_SHARES: dict = {("tzafestas-small", 362): {"transit": 120, "deep": 95, "cross": 50, "pair": 95,
-                                                 "climbs": 80}}  # fmt: skip
+                                                 "climbs": 80},
+                      ("tzafestas-human", 533): {"transit": 75}}  # fmt: skip
 
 
 def share_for(key, retry, n_stairs):
     """The first share (simulated steps) of ``retry`` (a key of :data:`RETRY_SHARES`' entries) for the
     biped ``key`` (model, tread in mm) in a staircase of ``n_stairs`` stairs: None (no share: the whole
-    budget) for a biped without shares or where the default budget is the floor, else its share a stair.
+    budget) for a biped without shares, a retry its entry does not name (D134) or where the default budget
+    is the floor, else its share a stair.
     The same whatever budget the plan was given, so a plan found under a budget is found under any larger
     one (:func:`needed`)."""
     shares = RETRY_SHARES.get(key)
-    if shares is None or RETRY_PER_STAIR * n_stairs <= RETRY_LEAST:
+    if shares is None or retry not in shares or RETRY_PER_STAIR * n_stairs <= RETRY_LEAST:
         return None
     return int(shares[retry] * n_stairs)
 
