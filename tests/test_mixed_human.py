@@ -97,8 +97,9 @@ def test_the_human_s_random_staircases_of_100_steps_plan_and_walk(kind, seed):
     _walks_clean(_drawn(kind, seed, 100))
 
 
-#: Eight stairs of the human's region of both signs (seed 1: -0.012, 0.066, -0.016, -0.015, 0.088, 0.088,
-#: -0.017, 0.057 m since D132 (to 0.10 m), five changes of sign, climb -> descent and descent -> climb),
+#: Eight stairs of the human's region of both signs (seed 1: -0.012, 0.069, -0.016, -0.015, 0.095, 0.096,
+#: -0.017, 0.058 m since D134 (to 0.11 m; 0.94 s of CPU against 1.0 s for D132's draw), five changes of sign,
+#: climb -> descent and descent -> climb),
 #: planned by the plain search (~1.7 s of CPU cold, its designs' cycles included, D116): the default run's
 #: walk of the region; the slow test above walks the ten 50-step ones.
 SHORT_FLIGHTS = MS.random_staircase(NAME, TREAD, 8, seed=1, sign=0)
@@ -253,3 +254,29 @@ def test_the_human_s_transit_share_stops_its_retry_in_a_staircase_of_both_signs_
     with MB.budgeted(MB.limit_for(50)) as b:
         assert MS._shared("deep", retry("deep", 7000), HUMAN, both, TREAD, first) == "plan"
         assert b.stopped == [] and b.spent == 7000
+
+
+#: D134: flights of the widened region (to 0.11 m) whose plan the new order decides: (stairs, seed, the
+#: searches the plan runs, the retries left stopped at their share). Seed 8 (50 stairs) is refused by the
+#: plain search at the descent just after a climb -> descent (step 18, -0.04 -> -0.044 m) and planned by the
+#: own search before the transit retry (refused on main: the transit retry spent 6763 new steps and the own
+#: search after it reached step 32 when the budget ended); 100 stairs at seed 0, refused at step 85 (a
+#: climb), by the deep retry after the transit retry is stopped at its share (14705 of 15000 new steps
+#: without the share).
+WIDENED = {"50 stairs, seed 8": (50, 8, ["plain", "own"], []),
+           "100 stairs, seed 0": (100, 0, ["plain", "transit", "transit", "transit", "deep"], ["transit"])}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", WIDENED)
+def test_the_widened_flights_are_planned_by_the_own_search_first_or_past_the_transit_retry_s_share(case):
+    """D134: each plan runs the searches named (the last one planning), its stopped retries as named, and
+    walks clean (~7 s and ~30 s of CPU)."""
+    from bipedlab.gaits import _mixed_budget as MB
+
+    n, seed, searches, stopped = WIDENED[case]
+    MS._mixed_plan.cache_clear()
+    _walks_clean(_drawn("flights", seed, n))
+    b = MB.LAST[0]
+    assert [s["search"] for s in b.searches] == searches and b.searches[-1]["refusal"] is None
+    assert [s[2] for s in b.stopped] == stopped and b.spent <= b.limit

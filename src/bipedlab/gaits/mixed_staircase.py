@@ -1313,7 +1313,13 @@ MIXED_REGION: dict = {
 #: 7500) and the four 100-step ones (seed 0 by the transit and deep retries, 5810 of 15000), so 0.10 m since;
 #: to -0.05 m still 9 of 10 with climbs to 0.09 m or to 0.10 m (seed 8 at step 41, the transit retry spending
 #: the budget), to 0.11 m 9 of 10 (seed 8 at step 18, the own search at step 32 when the budget ends).
-MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.10))
+#: D134 (humanshare): **climbs to 0.11 m**, all ten 50-step flights (seeds 8 and 9, refused at the descent
+#: just after a climb -> descent, by the own search run before the transit retry there, 1333 and 752 new
+#: steps of the 7500; 4 and 6 by the transit retry, 2796, and the transit and deep, 3758; the other six by
+#: the plain search) and the four 100-step ones (seed 0 by the transit retry stopped at its share, 75 a
+#: stair, and the deep retry: 9064 of 15000, 14705 before the share). To -0.05 m still 9 of 10 (seed 8 at
+#: step 41, a climb after a climb after a descent, refused with a budget of 30000 too: every retry).
+MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
 
 
 def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=None):
