@@ -136,15 +136,17 @@ def test_the_human_s_own_transitions_are_keyed_by_its_model_and_tread_and_built_
 #: D130: stairs 4-17 of the 50-step flight over -0.045 ... -0.01 / 0.05 ... 0.09 m at seed 8, refused before
 #: D130 at step 10 (onto -0.044 m from -0.04 m): the climb -> descent transition onto -0.04 m lands clean,
 #: the descent after it only slowed (the posed tier's paces), and from there every descent -> climb falls
-#: back; the transit and deep retries refused at step 11, 3202 new steps.
+#: back; the transit and deep retries refused at step 11, 3202 new steps (D134: the own search now runs
+#: before them).
 OWN_CASE = (0.074, 0.082, -0.032, -0.036, -0.044, 0.066, 0.068, 0.067, 0.069, -0.04, -0.044, 0.065, 0.069,
             0.076)
 
 
 @pytest.mark.slow
 def test_a_flight_refused_at_a_slowed_descent_plans_by_the_human_s_own_transitions_and_walks():
-    """D130: ``OWN_CASE`` plans in the own search (after the transit and deep retries refuse it) and walks
-    clean; without the rows it is refused (~17 s and ~10 s of CPU)."""
+    """D130: ``OWN_CASE`` plans in the own search and walks clean (after the transit and deep retries
+    refused it in D130; since D134 the own search runs first, the plain search refused at the slowed
+    descent); without the rows it is refused (~9 s for both with the walk, D134)."""
     from bipedlab.gaits import _mixed_budget as MB
     from bipedlab.gaits import _mixed_transit as MT
     from bipedlab.planning import PlanRefused
@@ -152,8 +154,7 @@ def test_a_flight_refused_at_a_slowed_descent_plans_by_the_human_s_own_transitio
     MS._mixed_plan.cache_clear()
     _walks_clean(OWN_CASE)
     b = MB.LAST[0]
-    assert b.searches[-1]["search"] == "own" and b.searches[-1]["refusal"] is None
-    assert [s["refusal"] is not None for s in b.searches[:-1]] == [True] * (len(b.searches) - 1)
+    assert [s["search"] for s in b.searches] == ["plain", "own"] and b.searches[-1]["refusal"] is None
     saved = dict(MT.OWN_TRANSITS)
     try:
         MT.OWN_TRANSITS.clear()

@@ -782,7 +782,7 @@ def _transit_retry(model, rises, tread, first):
     if _mixed_transit.own_rows(model.name, tread) and _mixed_transit.slowed_descent(
             rises, _mixed_transit._furthest(first)):
         # D134 (humanshare): refused at the descent just after a climb -> descent, the model's own
-        # transitions first (what they were drawn for): the plain search with them spent 694-1333 new steps
+        # transitions first (what they were drawn for): the plain search with them spent 365-1333 new steps
         # in the human's flights, where the transit retry spent 3594-6763 (to the budget) before it
         try:
             return _mixed_transit.own_retry(model, rises, tread)
@@ -1317,8 +1317,10 @@ MIXED_REGION: dict = {
 #: just after a climb -> descent, by the own search run before the transit retry there, 1333 and 752 new
 #: steps of the 7500; 4 and 6 by the transit retry, 2796, and the transit and deep, 3758; the other six by
 #: the plain search) and the four 100-step ones (seed 0 by the transit retry stopped at its share, 75 a
-#: stair, and the deep retry: 9064 of 15000, 14705 before the share). To -0.05 m still 9 of 10 (seed 8 at
-#: step 41, a climb after a climb after a descent, refused with a budget of 30000 too: every retry).
+#: stair, and the deep retry: 9064 of 15000, 14705 before the share). -0.05 m kept: with climbs to 0.11 m
+#: its ten and four plan too, but near the budget (seed 8 at 7194 of 7500; 100 steps seed 1 at 14852 of
+#: 15000), and with climbs to 0.09 or 0.10 m seed 8 is refused at step 41 (a climb after a climb after a
+#: descent; the budget: with 30000 it plans, 13647 new steps).
 MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
 
 
