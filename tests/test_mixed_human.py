@@ -97,8 +97,9 @@ def test_the_human_s_random_staircases_of_100_steps_plan_and_walk(kind, seed):
     _walks_clean(_drawn(kind, seed, 100))
 
 
-#: Eight stairs of the human's region of both signs (seed 1: -0.012, 0.066, -0.016, -0.015, 0.088, 0.088,
-#: -0.017, 0.057 m since D132 (to 0.10 m), five changes of sign, climb -> descent and descent -> climb),
+#: Eight stairs of the human's region of both signs (seed 1: -0.012, 0.069, -0.016, -0.015, 0.095, 0.096,
+#: -0.017, 0.058 m since D134 (to 0.11 m; 0.94 s of CPU against 1.0 s for D132's draw), five changes of sign,
+#: climb -> descent and descent -> climb),
 #: planned by the plain search (~1.7 s of CPU cold, its designs' cycles included, D116): the default run's
 #: walk of the region; the slow test above walks the ten 50-step ones.
 SHORT_FLIGHTS = MS.random_staircase(NAME, TREAD, 8, seed=1, sign=0)
@@ -135,15 +136,17 @@ def test_the_human_s_own_transitions_are_keyed_by_its_model_and_tread_and_built_
 #: D130: stairs 4-17 of the 50-step flight over -0.045 ... -0.01 / 0.05 ... 0.09 m at seed 8, refused before
 #: D130 at step 10 (onto -0.044 m from -0.04 m): the climb -> descent transition onto -0.04 m lands clean,
 #: the descent after it only slowed (the posed tier's paces), and from there every descent -> climb falls
-#: back; the transit and deep retries refused at step 11, 3202 new steps.
+#: back; the transit and deep retries refused at step 11, 3202 new steps (D134: the own search now runs
+#: before them).
 OWN_CASE = (0.074, 0.082, -0.032, -0.036, -0.044, 0.066, 0.068, 0.067, 0.069, -0.04, -0.044, 0.065, 0.069,
             0.076)
 
 
 @pytest.mark.slow
 def test_a_flight_refused_at_a_slowed_descent_plans_by_the_human_s_own_transitions_and_walks():
-    """D130: ``OWN_CASE`` plans in the own search (after the transit and deep retries refuse it) and walks
-    clean; without the rows it is refused (~17 s and ~10 s of CPU)."""
+    """D130: ``OWN_CASE`` plans in the own search and walks clean (after the transit and deep retries
+    refused it in D130; since D134 the own search runs first, the plain search refused at the slowed
+    descent); without the rows it is refused (~9 s for both with the walk, D134)."""
     from bipedlab.gaits import _mixed_budget as MB
     from bipedlab.gaits import _mixed_transit as MT
     from bipedlab.planning import PlanRefused
@@ -151,8 +154,7 @@ def test_a_flight_refused_at_a_slowed_descent_plans_by_the_human_s_own_transitio
     MS._mixed_plan.cache_clear()
     _walks_clean(OWN_CASE)
     b = MB.LAST[0]
-    assert b.searches[-1]["search"] == "own" and b.searches[-1]["refusal"] is None
-    assert [s["refusal"] is not None for s in b.searches[:-1]] == [True] * (len(b.searches) - 1)
+    assert [s["search"] for s in b.searches] == ["plain", "own"] and b.searches[-1]["refusal"] is None
     saved = dict(MT.OWN_TRANSITS)
     try:
         MT.OWN_TRANSITS.clear()
@@ -163,3 +165,119 @@ def test_a_flight_refused_at_a_slowed_descent_plans_by_the_human_s_own_transitio
     finally:
         MT.OWN_TRANSITS.update(saved)
         MS._mixed_plan.cache_clear()
+
+
+#: D134 (humanshare): a climb -> descent -> descent -> climb, repeated: step 2 (0-based) is the descent just
+#: after a climb -> descent (``_mixed_transit.slowed_descent``), step 1 the transition itself, step 3 the
+#: descent -> climb after it.
+FOUR = (0.07, -0.03, -0.03, 0.07) * 13
+
+
+def _chain(monkeypatch, own_plans=False):
+    """The transit retry's entry (``_transit_retry``) with the own search and the transit retry stood in
+    for (no simulation): each logs its name; the own search plans where ``own_plans``, else is refused."""
+    from bipedlab.gaits import _mixed_transit as MT
+    from bipedlab.planning import PlanRefused
+
+    log = []
+
+    def own_retry(model, rises, tread):
+        log.append("own")
+        if own_plans:
+            return "own plan"
+        raise PlanRefused("own: step 5")
+
+    def retry(model, rises, tread, first):
+        log.append("transit")
+        return "transit plan"
+
+    monkeypatch.setattr(MT, "own_retry", own_retry)
+    monkeypatch.setattr(MT, "retry", retry)
+
+    def run(model, tread, k):
+        from bipedlab.planning import PlanRefused
+
+        log.clear()
+        first = PlanRefused(f"mixed staircase 0.07, ...: step {k} (onto a rise of {FOUR[k]:g} m)")
+        return MS._transit_retry(model, FOUR, tread, first), list(log)
+
+    return run
+
+
+def test_the_human_s_own_search_runs_before_the_transit_retry_only_where_refused_at_the_slowed_descent(
+        monkeypatch):
+    """D134: refused at the descent just after a climb -> descent (step 2), the human's own search runs
+    first (refused, the transit retry after it; planning, the transit retry not at all); refused at the
+    transition itself or at the climb after the descents, the transit retry alone; the small biped, and
+    the human at a tread without rows, never run it there."""
+    run = _chain(monkeypatch)
+    assert run(HUMAN, TREAD, 2) == ("transit plan", ["own", "transit"])
+    assert run(HUMAN, TREAD, 6) == ("transit plan", ["own", "transit"])
+    assert run(HUMAN, TREAD, 1) == ("transit plan", ["transit"])
+    assert run(HUMAN, TREAD, 3) == ("transit plan", ["transit"])
+    assert run(models.get("tzafestas-small"), 0.362, 2) == ("transit plan", ["transit"])
+    assert run(HUMAN, 0.50, 2) == ("transit plan", ["transit"])
+    run = _chain(monkeypatch, own_plans=True)
+    assert run(HUMAN, TREAD, 2) == ("own plan", ["own"])
+
+
+def test_the_human_s_transit_share_stops_its_retry_in_a_staircase_of_both_signs_and_not_of_one_sign():
+    """D134: ``RETRY_SHARES``' human entry (its transit retry, 75 a stair): a stand-in transit retry that
+    would plan after 5000 new simulated steps of a 50-stair staircase of both signs is stopped at 3750 (the
+    plain search's refusal raised, the retry kept to resume) and, resumed with the rest of the budget,
+    plans; in 50 descents it runs to its plan unstopped; its deep retry draws no share."""
+    from bipedlab.gaits import _mixed_budget as MB
+    from bipedlab.planning import PlanRefused
+
+    def retry(name, steps):
+        done = [0]
+
+        def run():  # draws ``steps`` (the ones drawn before recalled, as the memo hands a resumed search)
+            MB.begin(name, (name,), [], [None])
+            for k in range(done[0], steps):
+                done[0] = k + 1
+                MB.draw(1, step=k)
+            return "plan"
+
+        return run
+
+    both, down = (0.07, -0.03) * 25, (-0.03,) * 50
+    first = PlanRefused("mixed staircase 0.07, ...: step 3 (onto a rise of -0.03 m)")
+    assert MB.share_for(KEY, "transit", 50) == 3750 and MB.share_for(KEY, "deep", 50) is None
+    with MB.budgeted(MB.limit_for(50)) as b:
+        with pytest.raises(PlanRefused) as e:
+            MS._shared("transit", retry("transit", 5000), HUMAN, both, TREAD, first)
+        assert e.value is first and b.spent == 3751 and len(b.stopped) == 1
+        assert MS._resumed(first) == "plan" and b.spent == 5000
+    with MB.budgeted(MB.limit_for(50)) as b:
+        assert MS._shared("transit", retry("transit", 5000), HUMAN, down, TREAD, first) == "plan"
+        assert b.stopped == [] and b.spent == 5000
+    with MB.budgeted(MB.limit_for(50)) as b:
+        assert MS._shared("deep", retry("deep", 7000), HUMAN, both, TREAD, first) == "plan"
+        assert b.stopped == [] and b.spent == 7000
+
+
+#: D134: flights of the widened region (to 0.11 m) whose plan the new order decides: (stairs, seed, the
+#: searches the plan runs, the retries left stopped at their share). Seed 8 (50 stairs) is refused by the
+#: plain search at the descent just after a climb -> descent (step 18, -0.04 -> -0.044 m) and planned by the
+#: own search before the transit retry (refused on main: the transit retry spent 6763 new steps and the own
+#: search after it reached step 32 when the budget ended); 100 stairs at seed 0, refused at step 85 (a
+#: climb), by the deep retry after the transit retry is stopped at its share (14705 of 15000 new steps
+#: without the share).
+WIDENED = {"50 stairs, seed 8": (50, 8, ["plain", "own"], []),
+           "100 stairs, seed 0": (100, 0, ["plain", "transit", "transit", "transit", "deep"], ["transit"])}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", WIDENED)
+def test_the_widened_flights_are_planned_by_the_own_search_first_or_past_the_transit_retry_s_share(case):
+    """D134: each plan runs the searches named (the last one planning), its stopped retries as named, and
+    walks clean (~7 s and ~30 s of CPU)."""
+    from bipedlab.gaits import _mixed_budget as MB
+
+    n, seed, searches, stopped = WIDENED[case]
+    MS._mixed_plan.cache_clear()
+    _walks_clean(_drawn("flights", seed, n))
+    b = MB.LAST[0]
+    assert [s["search"] for s in b.searches] == searches and b.searches[-1]["refusal"] is None
+    assert [s[2] for s in b.stopped] == stopped and b.spent <= b.limit

@@ -642,7 +642,8 @@ def _mixed_plan(model, rises, tread):
 def _mixed_retried(model, rises, tread, first):
     """The retries of :func:`_mixed_plan` after :func:`_mixed_tabled` refused (``first``, raised where they
     are refused too): the deep one, the own transitions' (:func:`._mixed_transit.own_retry`, D130, where the
-    model and tread have them), the cross one (:mod:`._mixed_cross`, D91) and the joint one (D90)."""
+    model and tread have them and the own search did not run before the transit retry: D134), the cross one
+    (:mod:`._mixed_cross`, D91) and the joint one (D90)."""
     from ..planning.planner import PlanRefused
     from ._mixed_deep import DEEP_TIER
 
@@ -652,17 +653,12 @@ def _mixed_retried(model, rises, tread, first):
     deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
     if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
         return _shared("cross", cross, model, rises, tread, first)
-    # D130 (humantransit): the model's own climb -> descent transitions (where it has them), before the deep
-    # retry where the plain search was refused at the descent just after a climb -> descent (what they were
-    # drawn for), after it elsewhere
+    # D130 (humantransit): the model's own climb -> descent transitions (where it has them) after the deep
+    # retry; where the plain search was refused at the descent just after a climb -> descent (what they were
+    # drawn for) the own search ran before the transit retry already (D134, _transit_retry)
     own = _mixed_transit.own_rows(model.name, tread)
     own_first = own and _mixed_transit.slowed_descent(rises, _mixed_transit._furthest(first))
     try:
-        if own_first:
-            try:
-                return _mixed_transit.own_retry(model, rises, tread)
-            except PlanRefused:
-                pass
         deep_search = functools.partial(_mixed_search, model, rises, tread, False, deep=True)
         return _shared("deep", deep_search, model, rises, tread, first)
     except PlanRefused:
@@ -771,7 +767,9 @@ def _transit_retry(model, rises, tread, first):
     ``first`` is a climb after a climb across the junction of the climb families, the climbs' retry
     (:func:`._mixed_climbs.mixed_retry`, D114 (lowmix2)): the transit retry's tiers are at the changes of
     sign, and spent there first a 100-step walk's budget went before the climbs' retry ran. Each under its
-    share (:func:`_shared`, D120)."""
+    share (:func:`_shared`, D120). Where the refusal is the descent just after a climb -> descent and the
+    model and tread have their own transitions, the own search (:func:`._mixed_transit.own_retry`) before
+    it (D134 (humanshare))."""
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, mixed_retry
 
@@ -779,6 +777,15 @@ def _transit_retry(model, rises, tread, first):
         try:
             climbs = functools.partial(mixed_retry, model, rises, tread, first)
             return _shared("climbs", climbs, model, rises, tread, first)
+        except PlanRefused:
+            pass
+    if _mixed_transit.own_rows(model.name, tread) and _mixed_transit.slowed_descent(
+            rises, _mixed_transit._furthest(first)):
+        # D134 (humanshare): refused at the descent just after a climb -> descent, the model's own
+        # transitions first (what they were drawn for): the plain search with them spent 365-1333 new steps
+        # in the human's flights, where the transit retry spent 3594-6763 (to the budget) before it
+        try:
+            return _mixed_transit.own_retry(model, rises, tread)
         except PlanRefused:
             pass
     return _shared("transit", lambda: _mixed_transit.retry(model, rises, tread, first), model, rises, tread,
@@ -1171,11 +1178,16 @@ def _periodic_table(model, rise, tread, options):
 #: the joint retry of a staircase of descents over 50 stairs resumes from the prefix the deep retry's
 #: whole-plan walk verified (``_mixed_pair.resumes``): to -0.055 m seed 2 plans (14 596 new steps of the
 #: 15 000), seed 1 is still refused (it plans with 17 450), so the 100-stair draws stay verified at -0.0475 m.
+#: D137 (descents), main 7990486: to -0.06 m 6 of 10 again (0, 5, 7 the budget, the deep retry's own bound
+#: met at steps 45, 35, 25; 2 not), to -0.0575 m 5 of 10; seed 7 is refused with 30 000 new steps too (12 763
+#: drawn): past one or two deep stairs no step is clean from where the biped arrives, a missing step.
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.055}
 #: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): to -0.08 m all ten plan and walk
 #: (1.1-5.2 s of CPU, no retry: the wide tier in the plain search; without it seeds 7 and 8 were refused),
 #: to -0.05 and -0.03 m all ten with no backtracking; to -0.09 m seed 1 is refused (step 20, -0.069 ->
 #: -0.03 m, the deep and joint retries exhausted at 5619 new steps); to -0.11 m, before the deep retry, none.
+#: D137 (descents), all ten seeds on main 7990486: to -0.09 m 5 of 10 (1, 5, 7 refused with the deep and joint
+#: retries exhausted, 8 and 9 the budget; seed 9 refused with 30 000 too), to -0.085 m 7 of 10 (5, 7, 8).
 RANDOM_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.08
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
 #: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
@@ -1312,7 +1324,15 @@ MIXED_REGION: dict = {
 #: 7500) and the four 100-step ones (seed 0 by the transit and deep retries, 5810 of 15000), so 0.10 m since;
 #: to -0.05 m still 9 of 10 with climbs to 0.09 m or to 0.10 m (seed 8 at step 41, the transit retry spending
 #: the budget), to 0.11 m 9 of 10 (seed 8 at step 18, the own search at step 32 when the budget ends).
-MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.10))
+#: D134 (humanshare): **climbs to 0.11 m**, all ten 50-step flights (seeds 8 and 9, refused at the descent
+#: just after a climb -> descent, by the own search run before the transit retry there, 1333 and 752 new
+#: steps of the 7500; 4 and 6 by the transit retry, 2796, and the transit and deep, 3758; the other six by
+#: the plain search) and the four 100-step ones (seed 0 by the transit retry stopped at its share, 75 a
+#: stair, and the deep retry: 9064 of 15000, 14705 before the share). -0.05 m kept: with climbs to 0.11 m
+#: its ten and four plan too, but near the budget (seed 8 at 7194 of 7500; 100 steps seed 1 at 14852 of
+#: 15000), and with climbs to 0.09 or 0.10 m seed 8 is refused at step 41 (a climb after a climb after a
+#: descent; the budget: with 30000 it plans, 13647 new steps).
+MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
 
 
 def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=None):
