@@ -126,10 +126,25 @@ def test_uniform_random_climbs_from_1cm_of_50_steps_walk(seed):
     _margins_positive(_check_walk(_mixed(rises), rises))
 
 
+def test_a_random_walk_of_climbs_draws_from_its_own_lowest_climb_by_default():
+    """D139: the small biped's 1 cm walks of climbs default to RANDOM_WALK_CLIMB_LOWEST (0.01 m, where all ten
+    were verified), not the uniform draws' 0.02 m; a given ``lowest`` and the uniform draws are as before."""
+    assert MS.RANDOM_WALK_CLIMB_LOWEST[(NAME, 362)] == 0.01 < MS.RANDOM_CLIMB_LOWEST[(NAME, 362)]
+    for seed in range(10):
+        walk = MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, step=0.01)
+        assert walk == MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, step=0.01, lowest=0.01)
+        assert min(walk) >= 0.01
+    below = [min(MS.random_staircase(NAME, TREAD, 50, seed=s, sign=1, step=0.01)) for s in range(10)]
+    assert min(below) < 0.02  # the default reaches below the uniform draws' edge in some seed
+    assert MS.random_staircase(NAME, TREAD, 50, seed=3, sign=1) == MS.random_staircase(NAME, TREAD, 50, seed=3,
+                                                                                      sign=1, lowest=0.02)
+    assert min(MS.random_staircase(NAME, TREAD, 50, seed=3, sign=1, step=0.01, lowest=0.03)) >= 0.03
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", WALK_FROM_1CM)
 def test_random_walks_of_climbs_from_1cm_of_50_steps_walk(seed):
-    rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, step=0.01, lowest=0.01)
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, step=0.01)  # from 0.01 m by default (D139)
     _margins_positive(_check_walk(_mixed(rises), rises))
 
 

@@ -1220,6 +1220,13 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: ten in 0.03 ... 0.13, 0.04 ... 0.14, 0.03 ... 0.14 and 0.03 ... 0.15 m (50 steps); in 0.02 ... 0.15 m 9 of
 #: 10 (seed 5: step 14, 0.147 -> 0.137 m, the paced and jump retries spending the budget at steps 11-12).
 RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.02
+#: (model, tread in mm) -> the lowest rise (m) a random walk of climbs (``sign=+1`` with ``step``) draws, where
+#: it is not RANDOM_CLIMB_LOWEST's: tzafestas-small's 1 cm walks were verified from 0.01 m (D82: all ten of
+#: seeds 0-9, 2, 3 and 8 by the retry; tests/test_mixed_climbs.py walks them), its uniform draws from 0.02 m
+#: only, and from 0.02 m D82 measured the walks at 8 of 10: until D139 a walk drew from 0.02 m (the uniform
+#: draws' edge), a range whose ten were not all verified. The human's walks are verified from its
+#: RANDOM_CLIMB_LOWEST (D136).
+RANDOM_WALK_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.01}
 #: (model, tread in mm) -> the lowest climb (m) a random walk of both signs (``sign=0, flight=None``) draws:
 #: RANDOM_CLIMB_LOWEST's value where those walks were verified (D55, D73), kept when it moved (D82). D109
 #: (bothsigns), re-measured with D97's memo (50 steps, seeds 0-9, descents to -0.05 m): from 0.04 m 9 of
@@ -1420,7 +1427,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     ((down lo, down hi), (up lo, up hi)) instead of :data:`MIXED_REGION`'s (the staircases verified
     before D73 are drawn with ``deepest=-0.03`` and ``region=((-0.03, -0.015), (0.05, 0.07))``).
     ``lowest`` (m): going up (``sign=+1``), the lowest climb drawn instead of :data:`RANDOM_CLIMB_LOWEST`'s
-    (no lower than the tabulated climbs; D82 (mixclimb)); in a random walk of both signs (``sign=0,
+    (a random walk's default: :data:`RANDOM_WALK_CLIMB_LOWEST`'s where it has one; no lower than the
+    tabulated climbs; D82 (mixclimb)); in a random walk of both signs (``sign=0,
     flight=None``), instead of :data:`BOTH_SIGNS_CLIMB_LOWEST`'s (D109 (bothsigns)). ``highest`` (m): going
     up, the highest climb drawn instead of :data:`RANDOM_CLIMB_HIGHEST`'s (default: the tabulated top); in a
     random walk of both signs instead of :data:`BOTH_SIGNS_CLIMB_HIGHEST`'s (D116 (humanmix)).
@@ -1470,6 +1478,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
         return tuple(out[:n])
     if sign < 0 and step is not None and deepest is None:  # the random walks' own depth (D90 (deepjoint))
         deepest = RANDOM_WALK_DESCENT_DEEPEST.get((name, mm))
+    if sign > 0 and step is not None and lowest is None:  # the random walks' own lowest climb (D139)
+        lowest = RANDOM_WALK_CLIMB_LOWEST.get((name, mm))
     lo, hi = _drawn_range(model_name, tread, sign, deepest, *((lowest, highest) if sign > 0 else ()))
     if step is None:
         out = rng.uniform(lo, hi, n)
