@@ -136,8 +136,8 @@ def test_a_random_walk_of_climbs_draws_from_its_own_lowest_climb_by_default():
         assert min(walk) >= 0.01
     below = [min(MS.random_staircase(NAME, TREAD, 50, seed=s, sign=1, step=0.01)) for s in range(10)]
     assert min(below) < 0.02  # the default reaches below the uniform draws' edge in some seed
-    assert MS.random_staircase(NAME, TREAD, 50, seed=3, sign=1) == MS.random_staircase(NAME, TREAD, 50, seed=3,
-                                                                                      sign=1, lowest=0.02)
+    uniform = MS.random_staircase(NAME, TREAD, 50, seed=3, sign=1)
+    assert uniform == MS.random_staircase(NAME, TREAD, 50, seed=3, sign=1, lowest=0.02)
     assert min(MS.random_staircase(NAME, TREAD, 50, seed=3, sign=1, step=0.01, lowest=0.03)) >= 0.03
 
 
