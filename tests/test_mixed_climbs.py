@@ -144,7 +144,7 @@ def test_a_random_walk_of_climbs_draws_from_its_own_lowest_climb_by_default():
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", WALK_FROM_1CM)
 def test_random_walks_of_climbs_from_1cm_of_50_steps_walk(seed):
-    rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, step=0.01)  # from 0.01 m by default (D139)
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, step=0.01)  # from 0.01 m (D139)
     _margins_positive(_check_walk(_mixed(rises), rises))
 
 

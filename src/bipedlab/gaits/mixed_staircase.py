@@ -1221,9 +1221,9 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
 #: 10 (seed 5: step 14, 0.147 -> 0.137 m, the paced and jump retries spending the budget at steps 11-12).
 RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.02
 #: (model, tread in mm) -> the lowest rise (m) a random walk of climbs (``sign=+1`` with ``step``) draws,
-#: where it is not RANDOM_CLIMB_LOWEST's: tzafestas-small's 1 cm walks were verified from 0.01 m (D82: all ten of
-#: seeds 0-9, 2, 3 and 8 by the retry; tests/test_mixed_climbs.py walks them), its uniform draws from 0.02 m
-#: only, and from 0.02 m D82 measured the walks at 8 of 10: until D139 a walk drew from 0.02 m (the uniform
+#: where it is not RANDOM_CLIMB_LOWEST's: tzafestas-small's 1 cm walks were verified from 0.01 m (D82: all ten
+#: of seeds 0-9, 2, 3 and 8 by the retry; tests/test_mixed_climbs.py walks them), its uniform draws from 0.02
+#: m only, and from 0.02 m D82 measured the walks at 8 of 10: until D139 a walk drew from 0.02 m (the uniform
 #: draws' edge), a range whose ten were not all verified. The human's walks are verified from its
 #: RANDOM_CLIMB_LOWEST (D136).
 RANDOM_WALK_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.01}
