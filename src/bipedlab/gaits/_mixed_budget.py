@@ -77,6 +77,13 @@ class ShareSpent(Exception):
     resumed with the rest of the budget if every later one is refused too)."""
 
 
+class Stalled(ShareSpent):
+    """A retry of a staircase of both signs whose furthest step has not grown for its stall clock's steps
+    (:func:`stalling`, D135 (smallchain)): stopped as at its share (a :class:`ShareSpent`, so the plan's retry
+    chain goes on to the next retry and the stopped one is resumed with the rest of the budget, where every
+    later one is refused too)."""
+
+
 class Budget:
     """The simulated steps of one plan: ``limit`` for the retries (None: no limit), the count of each
     search (``by``, keyed by :func:`label`), the first refusal, each search's record (:func:`begin`), and
@@ -99,6 +106,10 @@ class Budget:
         self.tries = {}  # D128: the searched tier's tries (score, clean) by what they depend on (tried)
         self.resumed = False  # D128: the stopped retries are being resumed (``mixed_staircase._resumed``)
         self.tries_recalled = 0  # D128: the tries handed their kept outcome, not simulated again
+        # D135 (smallchain): the stall clock of the retry under way (:func:`stalling`): [its steps, the
+        # furthest step the retry reached, ``spent`` when that step was first reached, the staircase's
+        # stairs], or None
+        self.stall = None
 
     @property
     def reached(self):
@@ -115,6 +126,10 @@ class Budget:
     def _reach(self, step):
         if step is not None and self.searches:
             self.searches[-1]["reach"] = max(self.searches[-1]["reach"], step)
+            # D135: the retry reached further, or walked a whole plan (each walk is news: one that fails
+            # sends the search back, and no step after it can be further): the clock starts again
+            if self.stall is not None and (step > self.stall[1] or step >= self.stall[3]):
+                self.stall[1:3] = step, self.spent
 
     def draw(self, n=1, step=None, search=None):
         """Count ``n`` simulated steps of ``search`` (default: the one under way); raise
@@ -129,6 +144,8 @@ class Budget:
                 raise BudgetSpent(self)
             if self.cap is not None and self.spent > self.cap:
                 raise ShareSpent(self)
+            if self.stall is not None and self.spent - self.stall[2] > self.stall[0]:
+                raise Stalled(self)
         if self.parent is not None:  # a plan inside a plan: the outer one's budget counts it too
             self.parent.draw(n, None, search)
 
@@ -587,7 +604,7 @@ def kept(build):
 #: stairs, D91). tzafestas-human has none: its transit retry plans a flight with 6458 new steps (D116), a
 #: third above which is past the budget, and none of its flights' refusals plans with 30000 (D120).
 RETRY_SHARES: dict = {("tzafestas-small", 362): {"transit": 120, "deep": 95, "cross": 50, "pair": 95,
-                                                 "climbs": 80}}  # fmt: skip
+                                                 "climbs": 80, "signjoint": 95}}  # fmt: skip
 
 
 def share_for(key, retry, n_stairs):
@@ -616,6 +633,45 @@ def shared(steps):
         yield b
     finally:
         b.cap = old
+
+
+#: D135 (smallchain): (model, tread in mm) -> the stall clock of each retry of a staircase of **both signs**
+#: that runs under a share (:data:`RETRY_SHARES`; simulated steps a stair): a retry whose furthest step has
+#: not grown for as many new simulated steps as this is stopped (:class:`Stalled`) as at its share, the
+#: next retry runs, and it is resumed (with no share and no clock) where every later one is refused too.
+#: Measured (docs/decisions.md D135): the retries that plan a flight grow their furthest step at most
+#: ... new steps apart; those that were refused sat still for 2000-4750 before the budget ended them.
+RETRY_STALL: dict = {("tzafestas-small", 362): 20}
+
+
+def stall_for(key, n_stairs):
+    """The stall clock (simulated steps) of a retry of the biped ``key`` (model, tread in mm) in a staircase
+    of ``n_stairs`` stairs of both signs: None (no clock) where it has no share (:func:`share_for`) or no
+    clock, else :data:`RETRY_STALL`'s steps a stair. Like the shares, the same whatever budget the plan was
+    given (:func:`needed` holds)."""
+    per_stair = RETRY_STALL.get(key)
+    if per_stair is None or RETRY_SHARES.get(key) is None or RETRY_PER_STAIR * n_stairs <= RETRY_LEAST:
+        return None
+    return int(per_stair * n_stairs)
+
+
+@contextmanager
+def stalling(steps, n_stairs):
+    """The retry run in the block is stopped (:class:`Stalled`) at its first draw after ``steps`` new
+    simulated steps in which its furthest step (over all its searches: the largest step index drawn or
+    recalled) has not grown and no whole plan of the ``n_stairs`` stairs was walked (D135 (smallchain)).
+    ``steps`` None, or no plan under way: a no-op. Nested, the inner clock holds in the block (none nests
+    today)."""
+    b = _CURRENT.get()
+    if b is None or steps is None:
+        yield None
+        return
+    old = b.stall
+    b.stall = [steps, -1, b.spent, n_stairs]
+    try:
+        yield b
+    finally:
+        b.stall = old
 
 
 def refused(first):

@@ -49,6 +49,32 @@ def wanted(model, rises, tread):
                for j in range(1, len(rises) - 1))  # fmt: skip
 
 
+#: D135 (smallchain): how many steps after a climb onto a descent below ``DEEP_BELOW`` a refusal may name for
+#: :func:`early` (D127's gate, tried there under a share alone: "at or two steps after").
+EARLY_AFTER = 2
+
+
+def early(model, rises, tread, refused):
+    """D135 (smallchain): whether :func:`retry` runs early, after the transit retry and before the deep one
+    (under its share and stall clock, ``mixed_staircase._shared``): where it is :func:`wanted`, the biped has
+    the retries' stall clock (:func:`~._mixed_budget.stall_for`) and the plain search's refusal ``refused``
+    or the transit retry's furthest one (``refused.furthest_refusal``) names a step at or up to
+    :data:`EARLY_AFTER` steps after a climb onto a descent below ``DEEP_BELOW``: the change of sign that the
+    transit retry passes and the deep one cannot (D127's 50-step flight from 0.03 m, seed 9: every retry
+    between them refused it with 7500 steps spent)."""
+    from . import _mixed_budget as MB
+    from . import _mixed_transit as MT
+    from . import mixed_staircase as MS
+
+    if MB.stall_for(MS._key(model.name, 0.0, tread)[::2], len(rises)) is None:
+        return False
+    if not wanted(model, rises, tread):
+        return False
+    named = {MT._furthest(refused), MT._furthest(getattr(refused, "furthest_refusal", None))}
+    return any(0 < j < len(rises) and rises[j - 1] > 0.0 and rises[j] < MS.DEEP_BELOW
+               for k in named for j in range(k - EARLY_AFTER, k + 1))  # fmt: skip
+
+
 def retry(model, rises, tread, refused):
     """The plan searched with the posed and searched steps at the changes of sign from step 1 and the deep
     tier at the descents after a descent (the module's docstring), counted as the search :data:`TIER`.

@@ -622,6 +622,12 @@ def _mixed_plan(model, rises, tread):
     try:
         return _mixed_tabled(model, rises, tread)
     except PlanRefused as first:
+        if _mixed_signjoint.early(model, rises, tread, first):  # D135 (smallchain): before the deep retry
+            try:
+                signjoint = functools.partial(_mixed_signjoint.retry, model, rises, tread, first)
+                return _shared("signjoint", signjoint, model, rises, tread, first)
+            except PlanRefused:
+                pass
         try:
             return _mixed_retried(model, rises, tread, first)
         except PlanRefused:
@@ -690,15 +696,17 @@ def _shared(retry, run, model, rises, tread, first):
     is raised, so the next retry runs with the rest. Elsewhere (one sign, a biped without shares, or no plan
     under way) ``run()``, as before D120."""
     b = _mixed_budget.current()
-    share = _mixed_budget.share_for(_key(model.name, 0.0, tread)[::2], retry, len(rises))
+    key = _key(model.name, 0.0, tread)[::2]
+    share = _mixed_budget.share_for(key, retry, len(rises))
     if b is None or share is None or all((r > 0.0) == (rises[0] > 0.0) for r in rises):
         return run()
     at = len(b.searches)
     # the searched tier's count of its searches in the plan (D83's MAX_SEARCHES), which the retries after
     # the transit one do not reset: a resumed retry starts from it again, as the search it goes on
     state = _mixed_transit._searches[0], dict(_mixed_transit._step_searches)
-    try:
-        with _mixed_budget.shared(share):
+    try:  # D135 (smallchain): and stopped as at its share where its furthest step stalls (stall_for)
+        with _mixed_budget.shared(share), _mixed_budget.stalling(_mixed_budget.stall_for(key, len(rises)),
+                                                                 len(rises)):
             return run()
     except _mixed_budget.ShareSpent as e:
         if e.args[0] is not b:  # an outer plan's share (this plan is inside its search): its own
