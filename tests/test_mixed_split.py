@@ -124,3 +124,85 @@ def test_a_stopped_transit_retry_hands_its_furthest_refusal_to_the_cross_retry()
         with pytest.raises(PlanRefused):
             MS._shared("transit", transit, SMALL, BOTH, TREAD, first)
     assert str(first.furthest_refusal) == "transit: step 5 (refused)"
+
+
+# -- D135 (smallchain): the stall clock ---------------------------------------------------------------------
+
+
+def _still(name, reach, steps, plans=False, log=None, walks=()):
+    """A stand-in retry that reaches step ``reach`` at once, then draws ``steps`` more simulated steps at
+    steps before it (its furthest step still; at each index of ``walks`` a whole plan of the 50 stairs walked
+    instead), then plans or is refused. Resumed, the steps it drew before are recalled, not drawn."""
+    done = [0]
+
+    def run():
+        if log is not None:
+            log.append(name)
+        MB.begin(name, (name,), [], [None])
+        for k in range(reach + 1 + steps):
+            at = k if k <= reach else (50 if k - reach in walks else reach - 1)
+            if k >= done[0]:
+                done[0] = k + 1
+                MB.draw(1, step=at)
+            else:
+                MB.current()._reach(at)  # recalled: its reach moves, nothing is drawn
+        if plans:
+            return "plan"
+        raise MB.noted(PlanRefused(f"{name}: step {reach + 1} (refused)"))
+
+    return run
+
+
+def test_the_stall_clock_is_per_stair_where_the_shares_are_and_the_same_under_any_budget():
+    assert MB.stall_for(KEY, 50) == MB.RETRY_STALL[KEY] * 50 < min(MB.share_for(KEY, r, 50)
+                                                                    for r in MB.RETRY_SHARES[KEY])
+    assert MB.stall_for(KEY, 26) is None  # on the floor: no shares, no clock
+    assert MB.stall_for(("tzafestas-human", 533), 50) is None
+    with MB.budgeted(None) as b:  # no plan's limit is read
+        with MB.stalling(MB.stall_for(KEY, 50), 50):
+            assert b.stall == [MB.stall_for(KEY, 50), -1, 0, 50]
+        assert b.stall is None
+    with MB.stalling(10, 50) as none:  # no plan under way: a no-op
+        assert none is None
+
+
+def test_a_retry_whose_furthest_step_stalls_is_stopped_and_resumed_after_the_next():
+    first = _first(BOTH, 3)
+    log = []
+    clock = MB.stall_for(KEY, 50)
+    with MB.budgeted(MB.limit_for(50)) as b:
+        with pytest.raises(PlanRefused) as e:  # stalled at step 5: the plain search's refusal, stopped
+            MS._shared("signjoint", _still("signjoint", 5, clock + 300, plans=True, log=log), SMALL, BOTH,
+                       TREAD, first)
+        assert e.value is first and len(b.stopped) == 1 and b.stopped[0][:3] == (5, 0, "signjoint")
+        assert b.spent == 6 + clock < MB.share_for(KEY, "signjoint", 50)  # its clock-th still step: before its share
+        assert b.stall is None  # the clock is the retry's alone
+        with pytest.raises(PlanRefused):  # the next retry runs (and is refused within its share)
+            MS._shared("deep", _retry("deep", 100, log=log), SMALL, BOTH, TREAD, first)
+        assert MS._resumed(first) == "plan"  # resumed with no clock, it goes on where it stopped
+        assert log == ["signjoint", "deep", "signjoint"] and b.spent == 6 + clock + 300 + 100
+
+
+def test_a_retry_that_reaches_further_or_walks_a_whole_plan_within_its_clock_is_not_stopped():
+    first = _first(BOTH, 3)
+    clock = MB.stall_for(KEY, 50)
+    with MB.budgeted(MB.limit_for(50)) as b:
+        # still for clock - 1 steps, a whole plan walked (the clock starts again), still again, walked again
+        walked = _still("transit", 5, 2 * clock, plans=True, walks=(clock - 1, 2 * clock - 2))
+        assert MS._shared("transit", walked, SMALL, BOTH, TREAD, first) == "plan"
+        assert b.stopped == [] and b.spent == 6 + 2 * clock
+
+
+def test_the_chain_under_a_larger_budget_spends_and_plans_the_same():
+    first = _first(BOTH, 3)
+    clock = MB.stall_for(KEY, 50)
+    got = []
+    for limit in (MB.limit_for(50), 30000):
+        log = []
+        with MB.budgeted(limit) as b:
+            with pytest.raises(PlanRefused):
+                MS._shared("signjoint", _still("signjoint", 5, clock + 300, plans=True, log=log), SMALL, BOTH,
+                           TREAD, first)
+            plan = MS._shared("deep", _still("deep", 40, 900, plans=True, log=log), SMALL, BOTH, TREAD, first)
+            got.append((plan, log, b.spent, [s[:3] for s in b.stopped]))
+    assert got[0] == got[1] == ("plan", ["signjoint", "deep"], 6 + clock + 41 + 900, [(5, 0, "signjoint")])

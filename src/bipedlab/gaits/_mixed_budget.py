@@ -641,7 +641,7 @@ def shared(steps):
 #: next retry runs, and it is resumed (with no share and no clock) where every later one is refused too.
 #: Measured (docs/decisions.md D135): the retries that plan a flight grow their furthest step at most
 #: ... new steps apart; those that were refused sat still for 2000-4750 before the budget ended them.
-RETRY_STALL: dict = {("tzafestas-small", 362): 20}
+RETRY_STALL: dict = {("tzafestas-small", 362): 40}
 
 
 def stall_for(key, n_stairs):
@@ -657,9 +657,9 @@ def stall_for(key, n_stairs):
 
 @contextmanager
 def stalling(steps, n_stairs):
-    """The retry run in the block is stopped (:class:`Stalled`) at its first draw after ``steps`` new
-    simulated steps in which its furthest step (over all its searches: the largest step index drawn or
-    recalled) has not grown and no whole plan of the ``n_stairs`` stairs was walked (D135 (smallchain)).
+    """The retry run in the block is stopped (:class:`Stalled`) at the ``steps``-th new simulated step it
+    draws after the one that took it furthest (over all its searches: the largest step index drawn or
+    recalled) or walked a whole plan of the ``n_stairs`` stairs (D135 (smallchain)).
     ``steps`` None, or no plan under way: a no-op. Nested, the inner clock holds in the block (none nests
     today)."""
     b = _CURRENT.get()

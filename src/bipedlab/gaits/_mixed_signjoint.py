@@ -49,30 +49,31 @@ def wanted(model, rises, tread):
                for j in range(1, len(rises) - 1))  # fmt: skip
 
 
-#: D135 (smallchain): how many steps after a climb onto a descent below ``DEEP_BELOW`` a refusal may name for
-#: :func:`early` (D127's gate, tried there under a share alone: "at or two steps after").
-EARLY_AFTER = 2
-
-
 def early(model, rises, tread, refused):
     """D135 (smallchain): whether :func:`retry` runs early, after the transit retry and before the deep one
-    (under its share and stall clock, ``mixed_staircase._shared``): where it is :func:`wanted`, the biped has
-    the retries' stall clock (:func:`~._mixed_budget.stall_for`) and the plain search's refusal ``refused``
-    or the transit retry's furthest one (``refused.furthest_refusal``) names a step at or up to
-    :data:`EARLY_AFTER` steps after a climb onto a descent below ``DEEP_BELOW``: the change of sign that the
-    transit retry passes and the deep one cannot (D127's 50-step flight from 0.03 m, seed 9: every retry
-    between them refused it with 7500 steps spent)."""
+    (under its share and the stall clock, ``mixed_staircase._shared``): where the biped has the retries'
+    stall clock (:func:`~._mixed_budget.stall_for`), the plain search's refusal ``refused`` names the step
+    of a climb onto a descent below ``DEEP_BELOW`` that another descent follows (the change of sign itself:
+    the step the deep retry has no tier for), and the transit retry's furthest refusal
+    (``refused.furthest_refusal``) is past the descents after it (the posed transition passed the change of
+    sign and its deep stairs; the search refused on elsewhere). D135's measurements: the flight from 0.03 m
+    at seed 9 (refused at step 4, the transit retry at step 35) plans so under the default budget; where the
+    transit retry is refused on the deep stairs after the change of sign (from 0.03 m, seed 3: at step 4,
+    three stairs down) or the plain search one step or more after it (the region's seed 0: step 30, after
+    29), the search run early spent the budget the cross or the deep retry plans with."""
     from . import _mixed_budget as MB
     from . import _mixed_transit as MT
     from . import mixed_staircase as MS
 
     if MB.stall_for(MS._key(model.name, 0.0, tread)[::2], len(rises)) is None:
         return False
-    if not wanted(model, rises, tread):
+    j = MT._furthest(refused)
+    if not (0 < j < len(rises) - 1 and rises[j - 1] > 0.0 and rises[j] < MS.DEEP_BELOW and rises[j + 1] < 0.0):
         return False
-    named = {MT._furthest(refused), MT._furthest(getattr(refused, "furthest_refusal", None))}
-    return any(0 < j < len(rises) and rises[j - 1] > 0.0 and rises[j] < MS.DEEP_BELOW
-               for k in named for j in range(k - EARLY_AFTER, k + 1))  # fmt: skip
+    end = j + 1
+    while end + 1 < len(rises) and rises[end + 1] < 0.0:  # the last of the descents after the change
+        end += 1
+    return MT._furthest(getattr(refused, "furthest_refusal", None)) > end
 
 
 def retry(model, rises, tread, refused):
