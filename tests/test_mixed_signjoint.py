@@ -1,8 +1,9 @@
 """The sign-joint retry of a mixed plan (docs/decisions.md D127 (signtier), bipedlab.gaits._mixed_signjoint):
 a climb onto a deep descent and the descents after it searched in one search, with the transit retry's
-posed and searched steps and the deep retry's held descents; the plan's last retry, after the resumed ones.
+posed and searched steps and the deep retry's held descents; the plan's last retry, after the resumed ones,
+and since D135 (smallchain) also early, before the deep retry, where the refusals' features call for it.
 The quick tests simulate nothing (one search draws its first step from a budget of none and stops); the
-slow one plans and walks the 50-step flight D127 measured it to turn."""
+slow one plans and walks the 50-step flight D127 measured it to turn, under the default budget (D135)."""
 
 import pytest
 
@@ -96,12 +97,14 @@ def test_its_simulations_draw_from_the_plan_s_budget_under_its_name():
 
 
 #: D127: the 50-step flight (climbs from 0.03 m, descents to -0.05 m, seed 9) that every retry before this one
-#: refuses with no budget (10 748 new steps, refused at step 4: 0.103 -> -0.049 m) and this one plans.
+#: refuses with no budget (10 748 new steps, refused at step 4: 0.103 -> -0.049 m) and this one plans (14 081
+#: with no budget, run last). D135 (smallchain): run early (:func:`SJ.early`: the plain search refused at that
+#: change of sign, the transit retry at step 35), it plans under the default budget, 6327 of 7500.
 SEED9 = dict(seed=9, sign=0, region=((-0.05, -0.01), (0.03, 0.11)))
 
 
 @pytest.mark.slow
-def test_the_flight_the_retries_before_refuse_is_planned_by_it_and_walks():
+def test_the_flight_the_retries_before_refuse_is_planned_by_it_early_under_the_default_budget_and_walks():
     from stair_checks import walk_plan
     from test_stair_designs import _check_walk
 
@@ -109,9 +112,66 @@ def test_the_flight_the_retries_before_refuse_is_planned_by_it_and_walks():
     assert rises[3] > 0.1 and rises[4] < -0.048 and rises[5] < -0.048  # the change of sign D127 names
     MS._mixed_plan.cache_clear()
     try:
-        plan = MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=30000)
+        plan = MS.mixed_staircase_gait(SMALL, rises, TREAD)  # the planner's own budget
         b = MB.LAST[0]
-        assert b.searches[-1]["search"] == SJ.TIER and b.by[SJ.TIER] > 0
+        assert b.searches[-1]["search"] == SJ.TIER and b.by[SJ.TIER] > 0 and b.spent <= b.limit
+        assert {s["search"] for s in b.searches} == {"plain", "transit", SJ.TIER}  # before the deep retry
         _check_walk(walk_plan(SMALL, plan, rises, TREAD), rises, tread=TREAD, model=SMALL)
+    finally:
+        MS._mixed_plan.cache_clear()
+
+
+# -- D135 (smallchain): early, after the transit retry, before the deep one, where its features hold ----
+
+#: 50 stairs (so the retries have shares and the stall clock): a climb onto a deep descent at step 5, the
+#: descents after it to step 7, climbs after.
+EARLY = (0.05,) * 4 + (0.1, -0.05, -0.05, -0.05) + (0.05,) * 42
+
+
+def _refused(k, transit=None):
+    first = PlanRefused(f"mixed staircase 0.05, ...: step {k} (onto a rise of {EARLY[k]:g} m)")
+    if transit is not None:
+        first.furthest_refusal = PlanRefused(f"mixed staircase 0.05, ...: step {transit} (a transit search)")
+    return first
+
+
+def test_it_runs_early_where_the_plain_search_is_refused_at_the_change_of_sign_and_the_transit_one_past_it():
+    assert SJ.early(SMALL, EARLY, TREAD, _refused(5, transit=20))
+    assert not SJ.early(SMALL, EARLY, TREAD, _refused(5, transit=7))  # the transit retry on its deep stairs
+    assert not SJ.early(SMALL, EARLY, TREAD, _refused(6, transit=20))  # the plain search one step after it
+    assert not SJ.early(SMALL, EARLY, TREAD, _refused(5))  # no transit retry's refusal
+    assert not SJ.early(SMALL, EARLY[:20], TREAD, _refused(5, transit=12))  # the budget's floor: no clock
+    assert not SJ.early(HUMAN, EARLY, 0.533, _refused(5, transit=20))  # no shares, no clock
+    assert SJ.wanted(SMALL, EARLY, TREAD)
+
+
+def test_run_early_it_runs_under_its_share_and_clock_before_the_deep_retry(monkeypatch):
+    log = []
+    first = _refused(5, transit=20)
+
+    def tabled(*a):
+        log.append("tabled")
+        raise first
+
+    def retry(model, rises, tread, refused):
+        b = MB.current()
+        log.append(("signjoint", b.cap - b.spent, b.stall[0]))
+        return "plan"
+
+    monkeypatch.setattr(MS, "_mixed_tabled", tabled)
+    monkeypatch.setattr(MS, "_mixed_retried", lambda *a: log.append("retried") or "retried plan")
+    monkeypatch.setattr(SJ, "retry", retry)
+    MS._mixed_plan.cache_clear()
+    try:
+        with MB.budgeted(MB.limit_for(50)):
+            assert MS._mixed_plan(SMALL, EARLY, TREAD) == "plan"
+        key = ("tzafestas-small", 362)
+        assert log == ["tabled", ("signjoint", MB.share_for(key, SJ.TIER, 50), MB.stall_for(key, 50))]
+        log.clear()
+        first.furthest_refusal = _refused(7)  # refused on the deep stairs: not early, the chain as before
+        MS._mixed_plan.cache_clear()
+        with MB.budgeted(MB.limit_for(50)):
+            assert MS._mixed_plan(SMALL, EARLY, TREAD) == "retried plan"
+        assert log == ["tabled", "retried"]
     finally:
         MS._mixed_plan.cache_clear()

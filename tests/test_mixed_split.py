@@ -175,7 +175,7 @@ def test_a_retry_whose_furthest_step_stalls_is_stopped_and_resumed_after_the_nex
             MS._shared("signjoint", _still("signjoint", 5, clock + 300, plans=True, log=log), SMALL, BOTH,
                        TREAD, first)
         assert e.value is first and len(b.stopped) == 1 and b.stopped[0][:3] == (5, 0, "signjoint")
-        assert b.spent == 6 + clock < MB.share_for(KEY, "signjoint", 50)  # its clock-th still step: before its share
+        assert b.spent == 6 + clock < MB.share_for(KEY, "signjoint", 50)  # stopped before its share
         assert b.stall is None  # the clock is the retry's alone
         with pytest.raises(PlanRefused):  # the next retry runs (and is refused within its share)
             MS._shared("deep", _retry("deep", 100, log=log), SMALL, BOTH, TREAD, first)

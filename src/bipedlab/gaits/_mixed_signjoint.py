@@ -21,7 +21,11 @@ deep=True)``), so the descents after a deep transition are designed for the stat
 Only for a staircase of both signs with a climb onto a descent deeper than ``DEEP_BELOW`` followed by
 another descent (:func:`wanted`), for a biped with the deep tier, and only after every retry of the plan
 before it refused (the last, after the resumed ones: :func:`~bipedlab.gaits.mixed_staircase._mixed_plan`),
-so every plan found before is the one it was, bit for bit. Every simulation goes through the plan's
+so every plan found before is the one it was, bit for bit; since D135 (smallchain) also **early**, right
+after the transit retry and under its share and the stall clock (:func:`early`: where the plain search is
+refused at that change of sign itself and the transit retry past the deep stairs after it, which D135
+measured it to plan at 6327 of the 7500 steps the chain spent before it reached it). Every simulation goes
+through the plan's
 ``step`` closure and draws from the plan's budget (:func:`~bipedlab.gaits._mixed_budget.draw`), the memo
 handing back those an earlier search simulated.
 """
@@ -68,10 +72,11 @@ def early(model, rises, tread, refused):
     if MB.stall_for(MS._key(model.name, 0.0, tread)[::2], len(rises)) is None:
         return False
     j = MT._furthest(refused)
-    if not (0 < j < len(rises) - 1 and rises[j - 1] > 0.0 and rises[j] < MS.DEEP_BELOW and rises[j + 1] < 0.0):
+    n = len(rises)
+    if not (0 < j < n - 1 and rises[j - 1] > 0.0 and rises[j] < MS.DEEP_BELOW and rises[j + 1] < 0.0):
         return False
     end = j + 1
-    while end + 1 < len(rises) and rises[end + 1] < 0.0:  # the last of the descents after the change
+    while end + 1 < n and rises[end + 1] < 0.0:  # the last of the descents after the change
         end += 1
     return MT._furthest(getattr(refused, "furthest_refusal", None)) > end
 
