@@ -603,6 +603,8 @@ def kept(build):
 #: its retries' measured needs are the floor's (the cross tier's grid rows, 2109 and 2984 of 4000 for 4
 #: stairs, D91). tzafestas-human has none: its transit retry plans a flight with 6458 new steps (D116), a
 #: third above which is past the budget, and none of its flights' refusals plans with 30000 (D120).
+#: D135 (smallchain): the sign-joint retry's share where it runs early (``_mixed_signjoint.early``): the deep
+#: one's, as D127 tried it.
 RETRY_SHARES: dict = {("tzafestas-small", 362): {"transit": 120, "deep": 95, "cross": 50, "pair": 95,
                                                  "climbs": 80, "signjoint": 95}}  # fmt: skip
 
@@ -639,8 +641,9 @@ def shared(steps):
 #: that runs under a share (:data:`RETRY_SHARES`; simulated steps a stair): a retry whose furthest step has
 #: not grown for as many new simulated steps as this is stopped (:class:`Stalled`) as at its share, the
 #: next retry runs, and it is resumed (with no share and no clock) where every later one is refused too.
-#: Measured (docs/decisions.md D135): the retries that plan a flight grow their furthest step at most
-#: ... new steps apart; those that were refused sat still for 2000-4750 before the budget ended them.
+#: Measured (docs/decisions.md D135, 50-stair flights): the retries that planned grew their furthest step at
+#: most 1721 new steps apart (the sign-joint retry, 0.03 m seed 9; the transit retry 1621, the deep one
+#: 1186); those refused or spent sat still for 2000-4750 at the end (the deep retry from its first step).
 RETRY_STALL: dict = {("tzafestas-small", 362): 40}
 
 

@@ -614,8 +614,12 @@ def _mixed_plan(model, rises, tread):
     the plain search's refusal is a climb across the 0.04 m junction, before the transit retry instead:
     :func:`_transit_retry`; no staircase drawn from 0.04 m up has one). In a staircase of both signs each
     retry runs under its share of the budget, and those stopped there are resumed last (:func:`_shared`,
-    D120 (budgetsplit)). Refused still, the sign-joint retry (:func:`._mixed_signjoint.retry`, D127
-    (signtier): the posed and deep tiers in one search), last, with what is left of the budget."""
+    D120 (budgetsplit)), and those stopped where their furthest step stalls too (D135 (smallchain):
+    :func:`._mixed_budget.stalling`). Refused still, the sign-joint retry (:func:`._mixed_signjoint.retry`,
+    D127 (signtier): the posed and deep tiers in one search), last, with what is left of the budget; where the
+    refusals' features call for it (:func:`._mixed_signjoint.early`, D135), also first after the transit
+    retry, under its share and clock (refused there, the last call repeats its refused search, which the
+    budget's :func:`~._mixed_budget.begin` skips)."""
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, mixed_retry
 
@@ -692,8 +696,9 @@ def _mixed_retried(model, rises, tread, first):
 def _shared(retry, run, model, rises, tread, first):
     """``run()``, the retry ``retry`` of a plan (a key of :data:`._mixed_budget.RETRY_SHARES`' entries), in a
     staircase of both signs under its first share of the budget (:func:`._mixed_budget.share_for`, D120
-    (budgetsplit)): stopped there, it is kept for :func:`_resumed` and ``first`` (the plain search's refusal)
-    is raised, so the next retry runs with the rest. Elsewhere (one sign, a biped without shares, or no plan
+    (budgetsplit)) and its stall clock (:func:`._mixed_budget.stall_for`, D135 (smallchain)): stopped at
+    either, it is kept for :func:`_resumed` and ``first`` (the plain search's refusal) is raised, so the next
+    retry runs with the rest. Elsewhere (one sign, a biped without shares, or no plan
     under way) ``run()``, as before D120."""
     b = _mixed_budget.current()
     key = _key(model.name, 0.0, tread)[::2]
