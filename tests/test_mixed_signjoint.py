@@ -166,7 +166,8 @@ def test_run_early_it_runs_under_its_share_and_clock_before_the_deep_retry(monke
         with MB.budgeted(MB.limit_for(50)):
             assert MS._mixed_plan(SMALL, EARLY, TREAD) == "plan"
         key = ("tzafestas-small", 362)
-        assert log == ["tabled", ("signjoint", MB.share_for(key, SJ.TIER, 50), MB.stall_for(key, 50))]
+        share, clock = MB.share_for(key, SJ.TIER, 50), MB.stall_for(key, SJ.TIER, 50)
+        assert log == ["tabled", ("signjoint", share, clock)]
         log.clear()
         first.furthest_refusal = _refused(7)  # refused on the deep stairs: not early, the chain as before
         MS._mixed_plan.cache_clear()

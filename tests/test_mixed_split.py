@@ -154,13 +154,15 @@ def _still(name, reach, steps, plans=False, log=None, walks=()):
 
 
 def test_the_stall_clock_is_per_stair_where_the_shares_are_and_the_same_under_any_budget():
-    assert MB.stall_for(KEY, 50) == MB.RETRY_STALL[KEY] * 50 < min(MB.share_for(KEY, r, 50)
-                                                                    for r in MB.RETRY_SHARES[KEY])
-    assert MB.stall_for(KEY, 26) is None  # on the floor: no shares, no clock
-    assert MB.stall_for(("tzafestas-human", 533), 50) is None
+    assert set(MB.RETRY_STALL[KEY]) == {"transit", "signjoint"}  # the retries measured to sit still
+    for retry, per_stair in MB.RETRY_STALL[KEY].items():
+        assert MB.stall_for(KEY, retry, 50) == per_stair * 50 < MB.share_for(KEY, retry, 50)
+        assert MB.stall_for(KEY, retry, 26) is None  # on the floor: no shares, no clock
+        assert MB.stall_for(("tzafestas-human", 533), retry, 50) is None
+    assert MB.stall_for(KEY, "deep", 50) is None  # no clock
     with MB.budgeted(None) as b:  # no plan's limit is read
-        with MB.stalling(MB.stall_for(KEY, 50), 50):
-            assert b.stall == [MB.stall_for(KEY, 50), -1, 0, 50]
+        with MB.stalling(MB.stall_for(KEY, "transit", 50), 50):
+            assert b.stall == [MB.stall_for(KEY, "transit", 50), -1, 0, 50]
         assert b.stall is None
     with MB.stalling(10, 50) as none:  # no plan under way: a no-op
         assert none is None
@@ -169,7 +171,7 @@ def test_the_stall_clock_is_per_stair_where_the_shares_are_and_the_same_under_an
 def test_a_retry_whose_furthest_step_stalls_is_stopped_and_resumed_after_the_next():
     first = _first(BOTH, 3)
     log = []
-    clock = MB.stall_for(KEY, 50)
+    clock = MB.stall_for(KEY, "signjoint", 50)
     with MB.budgeted(MB.limit_for(50)) as b:
         with pytest.raises(PlanRefused) as e:  # stalled at step 5: the plain search's refusal, stopped
             MS._shared("signjoint", _still("signjoint", 5, clock + 300, plans=True, log=log), SMALL, BOTH,
@@ -185,7 +187,7 @@ def test_a_retry_whose_furthest_step_stalls_is_stopped_and_resumed_after_the_nex
 
 def test_a_retry_that_reaches_further_or_walks_a_whole_plan_within_its_clock_is_not_stopped():
     first = _first(BOTH, 3)
-    clock = MB.stall_for(KEY, 50)
+    clock = MB.stall_for(KEY, "transit", 50)
     with MB.budgeted(MB.limit_for(50)) as b:
         # still for clock - 1 steps, a whole plan walked (the clock starts again), still again, walked again
         walked = _still("transit", 5, 2 * clock, plans=True, walks=(clock - 1, 2 * clock - 2))
@@ -195,7 +197,7 @@ def test_a_retry_that_reaches_further_or_walks_a_whole_plan_within_its_clock_is_
 
 def test_the_chain_under_a_larger_budget_spends_and_plans_the_same():
     first = _first(BOTH, 3)
-    clock = MB.stall_for(KEY, 50)
+    clock = MB.stall_for(KEY, "signjoint", 50)
     got = []
     for limit in (MB.limit_for(50), 30000):
         log = []

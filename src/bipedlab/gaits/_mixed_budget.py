@@ -637,23 +637,27 @@ def shared(steps):
         b.cap = old
 
 
-#: D135 (smallchain): (model, tread in mm) -> the stall clock of each retry of a staircase of **both signs**
-#: that runs under a share (:data:`RETRY_SHARES`; simulated steps a stair): a retry whose furthest step has
-#: not grown for as many new simulated steps as this is stopped (:class:`Stalled`) as at its share, the
-#: next retry runs, and it is resumed (with no share and no clock) where every later one is refused too.
-#: Measured (docs/decisions.md D135, 50-stair flights): the retries that planned grew their furthest step at
-#: most 1721 new steps apart (the sign-joint retry, 0.03 m seed 9; the transit retry 1621, the deep one
-#: 1186); those refused or spent sat still for 2000-4750 at the end (the deep retry from its first step).
-RETRY_STALL: dict = {("tzafestas-small", 362): 40}
+#: D135 (smallchain): (model, tread in mm) -> the stall clock of the retries of a staircase of **both signs**
+#: that have one (simulated steps a stair; each runs under its share too, :data:`RETRY_SHARES`): a retry
+#: whose furthest step has not grown for as many new simulated steps as this is stopped (:class:`Stalled`)
+#: as at its share, the next retry runs, and it is resumed (with no share and no clock) where every later
+#: one is refused too. Measured (docs/decisions.md D135, 50-stair flights): the transit and sign-joint
+#: retries that planned grew their furthest step at most 1621 and 1721 new steps apart (0.03 m seeds 3 and
+#: 9), and those refused or stopped at their share sat still for 2001-4065 steps at the end (the transit
+#: retry's later searches never passing its first's furthest step). Not the deep retry: one that planned a
+#: flight (to -0.06 m, seed 0, with 30000) sat still past 2000 steps at step 29, and a clock of 40 a stair
+#: there stopped it where it plans under the budget; nor the cross, joint and climbs' retries (not measured
+#: to sit still where they were refused).
+RETRY_STALL: dict = {("tzafestas-small", 362): {"transit": 40, "signjoint": 40}}
 
 
-def stall_for(key, n_stairs):
-    """The stall clock (simulated steps) of a retry of the biped ``key`` (model, tread in mm) in a staircase
-    of ``n_stairs`` stairs of both signs: None (no clock) where it has no share (:func:`share_for`) or no
-    clock, else :data:`RETRY_STALL`'s steps a stair. Like the shares, the same whatever budget the plan was
-    given (:func:`needed` holds)."""
-    per_stair = RETRY_STALL.get(key)
-    if per_stair is None or RETRY_SHARES.get(key) is None or RETRY_PER_STAIR * n_stairs <= RETRY_LEAST:
+def stall_for(key, retry, n_stairs):
+    """The stall clock (simulated steps) of the retry ``retry`` (a key of :data:`RETRY_SHARES`' entries) of
+    the biped ``key`` (model, tread in mm) in a staircase of ``n_stairs`` stairs of both signs: None (no
+    clock) where it has no share (:func:`share_for`) or no clock, else its :data:`RETRY_STALL` steps a
+    stair. Like the shares, the same whatever budget the plan was given (:func:`needed` holds)."""
+    per_stair = RETRY_STALL.get(key, {}).get(retry)
+    if per_stair is None or share_for(key, retry, n_stairs) is None:
         return None
     return int(per_stair * n_stairs)
 

@@ -55,8 +55,8 @@ def wanted(model, rises, tread):
 
 def early(model, rises, tread, refused):
     """D135 (smallchain): whether :func:`retry` runs early, after the transit retry and before the deep one
-    (under its share and the stall clock, ``mixed_staircase._shared``): where the biped has the retries'
-    stall clock (:func:`~._mixed_budget.stall_for`), the plain search's refusal ``refused`` names the step
+    (under its share and the stall clock, ``mixed_staircase._shared``): where the biped gives it a stall
+    clock (:func:`~._mixed_budget.stall_for`), the plain search's refusal ``refused`` names the step
     of a climb onto a descent below ``DEEP_BELOW`` that another descent follows (the change of sign itself:
     the step the deep retry has no tier for), and the transit retry's furthest refusal
     (``refused.furthest_refusal``) is past the descents after it (the posed transition passed the change of
@@ -69,7 +69,7 @@ def early(model, rises, tread, refused):
     from . import _mixed_transit as MT
     from . import mixed_staircase as MS
 
-    if MB.stall_for(MS._key(model.name, 0.0, tread)[::2], len(rises)) is None:
+    if MB.stall_for(MS._key(model.name, 0.0, tread)[::2], TIER, len(rises)) is None:
         return False
     j = MT._furthest(refused)
     n = len(rises)

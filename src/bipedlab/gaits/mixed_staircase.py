@@ -709,9 +709,9 @@ def _shared(retry, run, model, rises, tread, first):
     # the searched tier's count of its searches in the plan (D83's MAX_SEARCHES), which the retries after
     # the transit one do not reset: a resumed retry starts from it again, as the search it goes on
     state = _mixed_transit._searches[0], dict(_mixed_transit._step_searches)
-    try:  # D135 (smallchain): and stopped as at its share where its furthest step stalls (stall_for)
-        with _mixed_budget.shared(share), _mixed_budget.stalling(_mixed_budget.stall_for(key, len(rises)),
-                                                                 len(rises)):
+    clock = _mixed_budget.stall_for(key, retry, len(rises))  # D135 (smallchain): where it stalls, stopped too
+    try:
+        with _mixed_budget.shared(share), _mixed_budget.stalling(clock, len(rises)):
             return run()
     except _mixed_budget.ShareSpent as e:
         if e.args[0] is not b:  # an outer plan's share (this plan is inside its search): its own
