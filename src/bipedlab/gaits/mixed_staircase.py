@@ -1301,6 +1301,10 @@ BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: D132 (edges2), on main 38c8e6c (D127-D130 merged): from 0.03 m 8 of 10 (seed 3 plans, 7266 new steps of the
 #: 7500, its cross searches 5267 where D127's spent 5502 to the budget; seeds 6 and 9 the budget as in D127),
 #: to -0.055 m seed 3 still refused (the budget, as in D127): not widened.
+#: D135 (smallchain), the transit and sign-joint retries stopped where their furthest step stalls and the
+#: sign-joint retry early where the plain search is refused at a deep change of sign: from 0.03 m 9 of 10
+#: (seed 9 at 6327 of 7500; seed 6 the budget, 15860 with no budget), to -0.06 m 7 of 10 (seed 0 at 7250;
+#: seed 3 the budget; seeds 6 and 8 refused with 30000 too): not widened; every plan inside the same.
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.11)),
 }
