@@ -176,3 +176,37 @@ def test_run_early_it_runs_under_its_share_and_clock_before_the_deep_retry(monke
         assert log == ["tabled", "retried"]
     finally:
         MS._mixed_plan.cache_clear()
+
+
+def test_refused_early_the_retries_after_it_get_the_searched_tier_s_counts_of_the_transit_one(monkeypatch):
+    from bipedlab.gaits import _mixed_transit as MT
+
+    first = _refused(5, transit=20)
+    seen = []
+
+    def tabled(*a):  # the transit retry's searches left these counts (D83's MAX_SEARCHES)
+        MT._searches[0] = 5
+        MT._step_searches.clear()
+        MT._step_searches.update({7: 2})
+        raise first
+
+    def retry(*a):  # as the real one: its counts afresh, then its own searches
+        MT._searches[0] = 3
+        MT._step_searches.clear()
+        raise first
+
+    monkeypatch.setattr(MS, "_mixed_tabled", tabled)
+    monkeypatch.setattr(SJ, "retry", retry)
+    monkeypatch.setattr(MS, "_mixed_retried",
+                        lambda *a: seen.append((MT._searches[0], dict(MT._step_searches))) or "plan")
+    saved = MT._searches[0], dict(MT._step_searches)
+    MS._mixed_plan.cache_clear()
+    try:
+        with MB.budgeted(MB.limit_for(50)):
+            assert MS._mixed_plan(SMALL, EARLY, TREAD) == "plan"
+        assert seen == [(5, {7: 2})]
+    finally:
+        MS._mixed_plan.cache_clear()
+        MT._searches[0] = saved[0]
+        MT._step_searches.clear()
+        MT._step_searches.update(saved[1])

@@ -627,11 +627,16 @@ def _mixed_plan(model, rises, tread):
         return _mixed_tabled(model, rises, tread)
     except PlanRefused as first:
         if _mixed_signjoint.early(model, rises, tread, first):  # D135 (smallchain): before the deep retry
+            # the searched tier's counts (D83), which it starts afresh: put back for the retries after it,
+            # so they search as they did after the transit retry
+            counts = _mixed_transit._searches[0], dict(_mixed_transit._step_searches)
             try:
                 signjoint = functools.partial(_mixed_signjoint.retry, model, rises, tread, first)
                 return _shared("signjoint", signjoint, model, rises, tread, first)
             except PlanRefused:
-                pass
+                _mixed_transit._searches[0] = counts[0]
+                _mixed_transit._step_searches.clear()
+                _mixed_transit._step_searches.update(counts[1])
         try:
             return _mixed_retried(model, rises, tread, first)
         except PlanRefused:
