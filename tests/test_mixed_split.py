@@ -1,8 +1,9 @@
 """The retries' shares of the budget in a staircase of both signs (docs/decisions.md D120 (budgetsplit),
 bipedlab.gaits._mixed_budget.shared, mixed_staircase._shared / _resumed): a retry that has drawn its share
 is stopped, the next one runs, the stopped ones are resumed with the rest; a staircase of one sign, or of
-up to 26 stairs, or of tzafestas-human, is planned as before. No simulation here: the retries are
-stand-ins that draw from the plan's budget as a search does."""
+up to 26 stairs, or of tzafestas-human, is planned as before; D135 (smallchain): the transit and sign-joint
+retries also stopped where their furthest step stalls (the stall clock), and resumed as a share-stopped one.
+No simulation here: the retries are stand-ins that draw from the plan's budget as a search does."""
 
 import pytest
 
