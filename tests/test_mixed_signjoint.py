@@ -143,6 +143,10 @@ def test_it_runs_early_where_the_plain_search_is_refused_at_the_change_of_sign_a
     assert not SJ.early(SMALL, EARLY[:20], TREAD, _refused(5, transit=12))  # the budget's floor: no clock
     assert not SJ.early(HUMAN, EARLY, 0.533, _refused(5, transit=20))  # no shares, no clock
     assert SJ.wanted(SMALL, EARLY, TREAD)
+    with MB.budgeted(MB.limit_for(50)) as b:
+        assert SJ.early(SMALL, EARLY, TREAD, _refused(5, transit=20))
+        b.stopped.append((20, 0, "transit", None))  # the transit retry stopped (its share or clock)
+        assert not SJ.early(SMALL, EARLY, TREAD, _refused(5, transit=20))
 
 
 def test_run_early_it_runs_under_its_share_and_clock_before_the_deep_retry(monkeypatch):

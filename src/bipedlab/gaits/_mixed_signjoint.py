@@ -60,16 +60,21 @@ def early(model, rises, tread, refused):
     of a climb onto a descent below ``DEEP_BELOW`` that another descent follows (the change of sign itself:
     the step the deep retry has no tier for), and the transit retry's furthest refusal
     (``refused.furthest_refusal``) is past the descents after it (the posed transition passed the change of
-    sign and its deep stairs; the search refused on elsewhere). D135's measurements: the flight from 0.03 m
-    at seed 9 (refused at step 4, the transit retry at step 35) plans so under the default budget; where the
-    transit retry is refused on the deep stairs after the change of sign (from 0.03 m, seed 3: at step 4,
-    three stairs down) or the plain search one step or more after it (the region's seed 0: step 30, after
-    29), the search run early spent the budget the cross or the deep retry plans with."""
+    sign and its deep stairs; the search refused on elsewhere), the transit retry refused, not stopped at
+    its share or clock. D135's measurements: the flight from 0.03 m at seed 9 (refused at step 4, the transit
+    retry at step 35) plans so under the default budget; where the transit retry is refused on the deep
+    stairs after the change of sign (from 0.03 m, seed 3: at step 4, three stairs down), or the plain search
+    one step or more after it (the region's seed 0: step 30, after 29), or the transit retry was stopped
+    (to -0.055 m, seed 0: by its clock at 5041 new steps), the search run early spent the budget the cross
+    or the deep retry plans with."""
     from . import _mixed_budget as MB
     from . import _mixed_transit as MT
     from . import mixed_staircase as MS
 
     if MB.stall_for(MS._key(model.name, 0.0, tread)[::2], TIER, len(rises)) is None:
+        return False
+    b = MB.current()
+    if b is not None and any(s[2] == "transit" for s in b.stopped):  # stopped, not refused: not early
         return False
     j = MT._furthest(refused)
     n = len(rises)
