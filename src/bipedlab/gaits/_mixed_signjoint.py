@@ -21,7 +21,11 @@ deep=True)``), so the descents after a deep transition are designed for the stat
 Only for a staircase of both signs with a climb onto a descent deeper than ``DEEP_BELOW`` followed by
 another descent (:func:`wanted`), for a biped with the deep tier, and only after every retry of the plan
 before it refused (the last, after the resumed ones: :func:`~bipedlab.gaits.mixed_staircase._mixed_plan`),
-so every plan found before is the one it was, bit for bit. Every simulation goes through the plan's
+so every plan found before is the one it was, bit for bit; since D135 (smallchain) also **early**, right
+after the transit retry and under its share and the stall clock (:func:`early`: where the plain search is
+refused at that change of sign itself and the transit retry past the deep stairs after it, which D135
+measured it to plan at 6327 of the 7500 steps the chain spent before it reached it). Every simulation goes
+through the plan's
 ``step`` closure and draws from the plan's budget (:func:`~bipedlab.gaits._mixed_budget.draw`), the memo
 handing back those an earlier search simulated.
 """
@@ -47,6 +51,39 @@ def wanted(model, rises, tread):
         return False
     return any(rises[j - 1] > 0.0 and rises[j] < MS.DEEP_BELOW and rises[j + 1] < 0.0
                for j in range(1, len(rises) - 1))  # fmt: skip
+
+
+def early(model, rises, tread, refused):
+    """D135 (smallchain): whether :func:`retry` runs early, after the transit retry and before the deep one
+    (under its share and the stall clock, ``mixed_staircase._shared``): where the biped gives it a stall
+    clock (:func:`~._mixed_budget.stall_for`), the plain search's refusal ``refused`` names the step
+    of a climb onto a descent below ``DEEP_BELOW`` that another descent follows (the change of sign itself:
+    the step the deep retry has no tier for), and the transit retry's furthest refusal
+    (``refused.furthest_refusal``) is past the descents after it (the posed transition passed the change of
+    sign and its deep stairs; the search refused on elsewhere), the transit retry refused, not stopped at
+    its share or clock. D135's measurements: the flight from 0.03 m at seed 9 (refused at step 4, the transit
+    retry at step 35) plans so under the default budget; where the transit retry is refused on the deep
+    stairs after the change of sign (from 0.03 m, seed 3: at step 4, three stairs down), or the plain search
+    one step or more after it (the region's seed 0: step 30, after 29), or the transit retry was stopped
+    (to -0.055 m, seed 0: by its clock at 5041 new steps), the search run early spent the budget the cross
+    or the deep retry plans with."""
+    from . import _mixed_budget as MB
+    from . import _mixed_transit as MT
+    from . import mixed_staircase as MS
+
+    if MB.stall_for(MS._key(model.name, 0.0, tread)[::2], TIER, len(rises)) is None:
+        return False
+    b = MB.current()
+    if b is not None and any(s[2] == "transit" for s in b.stopped):  # stopped, not refused: not early
+        return False
+    j = MT._furthest(refused)
+    n = len(rises)
+    if not (0 < j < n - 1 and rises[j - 1] > 0.0 and rises[j] < MS.DEEP_BELOW and rises[j + 1] < 0.0):
+        return False
+    end = j + 1
+    while end + 1 < n and rises[end + 1] < 0.0:  # the last of the descents after the change
+        end += 1
+    return MT._furthest(getattr(refused, "furthest_refusal", None)) > end
 
 
 def retry(model, rises, tread, refused):

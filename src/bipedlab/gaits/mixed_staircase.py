@@ -614,14 +614,29 @@ def _mixed_plan(model, rises, tread):
     the plain search's refusal is a climb across the 0.04 m junction, before the transit retry instead:
     :func:`_transit_retry`; no staircase drawn from 0.04 m up has one). In a staircase of both signs each
     retry runs under its share of the budget, and those stopped there are resumed last (:func:`_shared`,
-    D120 (budgetsplit)). Refused still, the sign-joint retry (:func:`._mixed_signjoint.retry`, D127
-    (signtier): the posed and deep tiers in one search), last, with what is left of the budget."""
+    D120 (budgetsplit)), and those stopped where their furthest step stalls too (D135 (smallchain):
+    :func:`._mixed_budget.stalling`). Refused still, the sign-joint retry (:func:`._mixed_signjoint.retry`,
+    D127 (signtier): the posed and deep tiers in one search), last, with what is left of the budget; where the
+    refusals' features call for it (:func:`._mixed_signjoint.early`, D135), also first after the transit
+    retry, under its share and clock (refused there, the last call repeats its refused search, which the
+    budget's :func:`~._mixed_budget.begin` skips)."""
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, mixed_retry
 
     try:
         return _mixed_tabled(model, rises, tread)
     except PlanRefused as first:
+        if _mixed_signjoint.early(model, rises, tread, first):  # D135 (smallchain): before the deep retry
+            # the searched tier's counts (D83), which it starts afresh: put back for the retries after it,
+            # so they search as they did after the transit retry
+            counts = _mixed_transit._searches[0], dict(_mixed_transit._step_searches)
+            try:
+                signjoint = functools.partial(_mixed_signjoint.retry, model, rises, tread, first)
+                return _shared("signjoint", signjoint, model, rises, tread, first)
+            except PlanRefused:
+                _mixed_transit._searches[0] = counts[0]
+                _mixed_transit._step_searches.clear()
+                _mixed_transit._step_searches.update(counts[1])
         try:
             return _mixed_retried(model, rises, tread, first)
         except PlanRefused:
@@ -682,19 +697,22 @@ def _mixed_retried(model, rises, tread, first):
 def _shared(retry, run, model, rises, tread, first):
     """``run()``, the retry ``retry`` of a plan (a key of :data:`._mixed_budget.RETRY_SHARES`' entries), in a
     staircase of both signs under its first share of the budget (:func:`._mixed_budget.share_for`, D120
-    (budgetsplit)): stopped there, it is kept for :func:`_resumed` and ``first`` (the plain search's refusal)
-    is raised, so the next retry runs with the rest. Elsewhere (one sign, a biped without shares, or no plan
+    (budgetsplit)) and its stall clock (:func:`._mixed_budget.stall_for`, D135 (smallchain)): stopped at
+    either, it is kept for :func:`_resumed` and ``first`` (the plain search's refusal) is raised, so the next
+    retry runs with the rest. Elsewhere (one sign, a biped without shares, or no plan
     under way) ``run()``, as before D120."""
     b = _mixed_budget.current()
-    share = _mixed_budget.share_for(_key(model.name, 0.0, tread)[::2], retry, len(rises))
+    key = _key(model.name, 0.0, tread)[::2]
+    share = _mixed_budget.share_for(key, retry, len(rises))
     if b is None or share is None or all((r > 0.0) == (rises[0] > 0.0) for r in rises):
         return run()
     at = len(b.searches)
     # the searched tier's count of its searches in the plan (D83's MAX_SEARCHES), which the retries after
     # the transit one do not reset: a resumed retry starts from it again, as the search it goes on
     state = _mixed_transit._searches[0], dict(_mixed_transit._step_searches)
+    clock = _mixed_budget.stall_for(key, retry, len(rises))  # D135 (smallchain): where it stalls, stopped too
     try:
-        with _mixed_budget.shared(share):
+        with _mixed_budget.shared(share), _mixed_budget.stalling(clock, len(rises)):
             return run()
     except _mixed_budget.ShareSpent as e:
         if e.args[0] is not b:  # an outer plan's share (this plan is inside its search): its own
@@ -1313,6 +1331,10 @@ BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: D132 (edges2), on main 38c8e6c (D127-D130 merged): from 0.03 m 8 of 10 (seed 3 plans, 7266 new steps of the
 #: 7500, its cross searches 5267 where D127's spent 5502 to the budget; seeds 6 and 9 the budget as in D127),
 #: to -0.055 m seed 3 still refused (the budget, as in D127): not widened.
+#: D135 (smallchain), the transit and sign-joint retries stopped where their furthest step stalls and the
+#: sign-joint retry early where the plain search is refused at a deep change of sign: from 0.03 m 9 of 10
+#: (seed 9 at 6327 of 7500; seed 6 the budget, 15860 with no budget), to -0.06 m 7 of 10 (seed 0 at 7250;
+#: seed 3 the budget; seeds 6 and 8 refused with 30000 too): not widened; every plan inside the same.
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.11)),
 }
