@@ -127,7 +127,9 @@ def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, 
                                                                      try_next):
             t = (t[0], t[1], t[2] - DEAD_END)
         tried.append(t)
-        clean += t[2] is not None and t[2] > -DEAD_END / 2 and not hasty(t[1])
+        clean += (t[2] is not None and t[2] > -DEAD_END / 2 and not hasty(t[1])
+                  and not (_brake_wanted(rises, j) and BRAKE_MODE in ("draw", "both")
+                           and landing_rate(model, t[1]) > BRAKE_CALM))
         if clean >= DEEP_ENOUGH:
             break
     return tried
@@ -175,3 +177,22 @@ def hasty(result):
     """Whether a clean step ``result`` arrives faster than :data:`DEEP_FASTEST`: in the deep retry, a step
     whose clean candidates all do also gets the deep tier (a slower one, to brake)."""
     return float(result.impacts[0].dtheta_minus[0]) > DEEP_FASTEST
+
+
+import os  # noqa: E402  (experiment D138, not kept in this form)
+
+BRAKE_MODE = os.environ.get("BRAKE_MODE", "")
+BRAKE_CALM = float(os.environ.get("BRAKE_CALM", "7.0"))
+BRAKE_BELOW = float(os.environ.get("BRAKE_BELOW", "-0.045"))
+
+
+def landing_rate(model, result):
+    """The new stance leg's rate just after the impact that ends ``result`` (the relabelled
+    ``dtheta_plus[0]``, D98's predictor)."""
+    imp = result.impacts[0]
+    return float(model.relabel(imp.theta, imp.dtheta_plus)[1][0])
+
+
+def _brake_wanted(rises, j):
+    """Whether step j's landing should brake: the next stair a deep descent."""
+    return bool(BRAKE_MODE) and j + 1 < len(rises) and rises[j + 1] < BRAKE_BELOW

@@ -887,6 +887,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
     wide = _key(model.name, 0.0, tread)[::2] in WIDE_TIER  # (model, tread mm)
+    from . import _mixed_deep as _MD
     from ._mixed_deep import DEEP_BUDGET, deep_tried, haste, hasty
 
     budget = (DEEP_BUDGET if deep else _mixed_jump.JUMP_BUDGET if jump else SIM_BUDGET) * len(rises)  # D81/99
@@ -926,6 +927,10 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         used = set()
         for tier in tiers_order:
             done = good and not (tier == "deep" and deep and all(hasty(t[1]) for t in good))  # D81: brake
+            if (done and tier == "deep" and deep and _MD.BRAKE_MODE in ("draw", "both")
+                    and _MD._brake_wanted(rises, k - 1)
+                    and all(_MD.landing_rate(model, t[1]) > _MD.BRAKE_CALM for t in good)):
+                done = False
             # D91/D99: a change of sign's or a jump's pair is searched even where the step has clean ones
             done = done and not any(tier == m.TIER and m.wanted(k - 1) for m in paired_tiers)
             if tier == "paced":  # D82 (mixclimb): a climb after a climb, also where the clean ones land off
@@ -1015,6 +1020,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
                           + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
+        if deep and _MD.BRAKE_MODE in ("rank", "both") and _MD._brake_wanted(rises, k - 1):
+            return sorted(good, key=lambda t: (_MD.landing_rate(model, t[1]), -t[2])), last, used
         return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)
                       + (haste(t[1]) if deep else 0.0)), last, used  # D81: the deep retry brakes
 
