@@ -73,8 +73,8 @@ class Probe:
         self.saved = (MD.deep_tried, MP.pair_tried, MP.stalled, MS._mixed_search)
         deep_tried, pair_tried, stalled, search = self.saved
 
-        def deep(model, rises, tread, j, th, dth, arrival, try_table, state=None, try_next=None):
-            out = deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state, try_next)
+        def deep(model, rises, tread, j, th, dth, arrival, try_table, state=None, try_next=None, brake=False):
+            out = deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state, try_next, brake)
             d = self.deep[(self.search, j)]
             d["calls"] += 1
             d["tried"] += len(out)
@@ -102,7 +102,8 @@ class Probe:
             return out
 
         def searched(*args, **kw):
-            self.search = "pair" if kw.get("pair") else "deep" if kw.get("deep") else "other"
+            kind = ("brake", "pair", "deep")
+            self.search = next((k for k in kind if kw.get(k)), "other")
             return search(*args, **kw)
 
         MD.deep_tried, MP.pair_tried, MP.stalled, MS._mixed_search = deep, pair, stall, searched

@@ -103,7 +103,7 @@ def drawn(rng, rows, i, spread, paces) -> dict:
     return dict(zip(DEEP_NAMES, (float(v) for v in x), strict=True))
 
 
-def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, try_next=None):
+def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, try_next=None, brake=False):
     """Step j (a descent after a descent) searched from its post-impact state ``th, dth``: the tried
     candidates as ``try_table(table)`` returns them ((table, result, margin or None); result None: could
     not be simulated), drawn until :data:`DEEP_ENOUGH` are clean and arrive no faster than
@@ -128,7 +128,7 @@ def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, 
             t = (t[0], t[1], t[2] - DEAD_END)
         tried.append(t)
         clean += (t[2] is not None and t[2] > -DEAD_END / 2 and not hasty(t[1])
-                  and not (_brake_wanted(rises, j) and BRAKE_MODE in ("draw", "both")
+                  and not (brake and brakes(rises, j)
                            and landing_rate(model, t[1]) > BRAKE_CALM))
         if clean >= DEEP_ENOUGH:
             break
@@ -179,20 +179,23 @@ def hasty(result):
     return float(result.impacts[0].dtheta_minus[0]) > DEEP_FASTEST
 
 
-import os  # noqa: E402  (experiment D138, not kept in this form)
 
-BRAKE_MODE = os.environ.get("BRAKE_MODE", "")
-BRAKE_CALM = float(os.environ.get("BRAKE_CALM", "7.0"))
-BRAKE_BELOW = float(os.environ.get("BRAKE_BELOW", "-0.045"))
+#: D138 (brake): the braking search (the deep retry's last form, :func:`brakes`) ranks the clean steps onto
+#: a stair whose next is deeper than ``BRAKE_BELOW`` (m; ``DEEP_BELOW``'s -0.045) by the new stance leg's
+#: rate after their landing, slowest first, and draws on until :data:`DEEP_ENOUGH` land below
+#: ``BRAKE_CALM`` (rad/s): D137 measured the deep tier's draws clean 3.6-4.3 % from a state below 7 rad/s,
+#: 0.3-0.5 % at 7-8 and none above (small, -0.06 m, seeds 2 and 7).
+BRAKE_CALM, BRAKE_BELOW = 7.0, -0.045
 
 
 def landing_rate(model, result):
-    """The new stance leg's rate just after the impact that ends ``result`` (the relabelled
-    ``dtheta_plus[0]``, D98's predictor)."""
+    """The new stance leg's rate (rad/s) just after the impact that ends ``result``: the relabelled
+    ``dtheta_plus[0]`` (D98 (deep05)'s predictor of a clean step after a deep stair)."""
     imp = result.impacts[0]
     return float(model.relabel(imp.theta, imp.dtheta_plus)[1][0])
 
 
-def _brake_wanted(rises, j):
-    """Whether step j's landing should brake: the next stair a deep descent."""
-    return bool(BRAKE_MODE) and j + 1 < len(rises) and rises[j + 1] < BRAKE_BELOW
+def brakes(rises, j):
+    """Whether the braking search brakes step j's landing: the stair after it deeper than
+    :data:`BRAKE_BELOW`."""
+    return j + 1 < len(rises) and rises[j + 1] < BRAKE_BELOW

@@ -691,6 +691,10 @@ def _mixed_retried(model, rises, tread, first):
         pair = functools.partial(_mixed_search, model, rises, tread, False, deep=True, pair=True)
         return _shared("pair", pair, model, rises, tread, first)
     except PlanRefused:
+        pass
+    try:  # D138 (brake): last, the deep retry braking before deep stairs, with what is left of the budget
+        return _mixed_search(model, rises, tread, False, deep=True, brake=True)
+    except PlanRefused:
         raise first from None
 
 
@@ -811,7 +815,7 @@ def _transit_retry(model, rises, tread, first):
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
-                  cross=False, pair=False, jump=False, name=None, own=False):
+                  cross=False, pair=False, jump=False, name=None, own=False, brake=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -844,6 +848,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         search, flags = _mixed_jump.TIER, (*flags, _mixed_jump.TIER, tuple(sorted(_mixed_jump._AT)))
     if own:  # D130 (humantransit): the model's own climb -> descent transitions, a search of its own
         search, flags = "own", (*flags, "own")
+    if brake:  # D138 (brake): the deep retry braking before deep stairs, a search of its own
+        search, flags = "brake", (*flags, "brake")
     same = _mixed_budget.begin(search, flags, design_rises, designs)
     if same is not None:  # D89 (budget): this search would repeat one refused before it, step for step
         raise same
@@ -927,8 +933,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         used = set()
         for tier in tiers_order:
             done = good and not (tier == "deep" and deep and all(hasty(t[1]) for t in good))  # D81: brake
-            if (done and tier == "deep" and deep and _MD.BRAKE_MODE in ("draw", "both")
-                    and _MD._brake_wanted(rises, k - 1)
+            if (done and tier == "deep" and deep and brake
+                    and _MD.brakes(rises, k - 1)
                     and all(_MD.landing_rate(model, t[1]) > _MD.BRAKE_CALM for t in good)):
                 done = False
             # D91/D99: a change of sign's or a jump's pair is searched even where the step has clean ones
@@ -977,7 +983,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                                               lambda t, s: step(t, s, k + 1))  # fmt: skip
             elif tier == "deep":  # a step searched for this state, simulated as drawn (D81 (mixdeep))
                 more = deep_tried(model, rises, tread, k - 1, *ctx, lambda t: (t, *step(t, state, k)), state,
-                                  lambda t, s: step(t, s, k + 1))
+                                  lambda t, s: step(t, s, k + 1), brake=brake)
             else:
                 more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
             tried += more
@@ -1020,7 +1026,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
                           + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
-        if deep and _MD.BRAKE_MODE in ("rank", "both") and _MD._brake_wanted(rises, k - 1):
+        if deep and brake and _MD.brakes(rises, k - 1):
             return sorted(good, key=lambda t: (_MD.landing_rate(model, t[1]), -t[2])), last, used
         return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)
                       + (haste(t[1]) if deep else 0.0)), last, used  # D81: the deep retry brakes
