@@ -105,3 +105,49 @@ def test_seeded_random_walks_of_1_cm_down_to_the_deepest_row_walk(seed):
     """Over the whole tabulated range -0.07 ... -0.01 m; seed 7 was refused at step 29 before D81."""
     rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed, step=0.01, deepest=-0.07)
     _check_walk(_mixed(rises), rises)
+
+
+def test_the_braking_search_brakes_only_onto_a_stair_before_a_deep_one():
+    """D138 (brake): step j brakes where stair j + 1 is deeper than BRAKE_BELOW, never at the last stair."""
+    rises = (-0.02, -0.03, -0.05, -0.058, -0.02, -0.046)
+    assert [MD.brakes(rises, j) for j in range(len(rises))] == [False, True, True, False, True, False]
+    assert MD.BRAKE_BELOW == MS.DEEP_BELOW  # the deep stairs' own bound (D73)
+
+
+def test_the_braking_search_runs_last_after_the_joint_retry(monkeypatch):
+    """D138 (brake): in a refused random descent the braking search is the last retry, after the deep and
+    the joint ones (so a plan found before is unchanged bit for bit), its refusal the plain search's."""
+    calls = []
+    first = PlanRefused("the plain search's refusal")
+
+    def search(model, rises, tread, junction, **kw):
+        calls.append(tuple(sorted(k for k, v in kw.items() if v)))
+        raise PlanRefused(f"refused {calls[-1]}")
+
+    monkeypatch.setattr(MS, "_mixed_search", search)
+    monkeypatch.setattr(MS._mixed_cross, "retry", lambda *a: (_ for _ in ()).throw(PlanRefused("cross")))
+    rises = (-0.02, -0.05, -0.03, -0.05, -0.02)
+    with pytest.raises(PlanRefused, match="the plain search's refusal"):
+        MS._mixed_retried(SMALL, rises, TREAD, first)
+    assert calls == [("deep",), ("deep", "pair"), ("brake", "deep")]
+
+
+@pytest.mark.slow
+def test_a_random_descent_to_6_cm_refused_before_is_planned_by_the_braking_search_and_walks():
+    """D138 (brake): -0.06 m, seed 2 (D137: the deep retry stopped at step 49 by its own bound, the joint
+    retry at step 49 by its own, refused under any budget) is planned by the braking search when the
+    budget leaves it 3804 new steps (10 939 in all: under 15 000, not under the planner's own 7500), and
+    walks clean."""
+    from bipedlab.gaits import _mixed_budget as MB
+
+    rises = MS.random_staircase(KEY[0], TREAD, 50, seed=2, sign=-1, deepest=-0.06)
+    MS._mixed_plan.cache_clear()
+    try:
+        plan = MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=15000)
+        assert [e["search"] for e in MB.LAST[0].searches][-1] == "brake"
+        from stair_checks import walk_plan
+
+        m = _check_walk(walk_plan(SMALL, plan, rises, TREAD), rises, tread=TREAD, model=SMALL)
+    finally:
+        MS._mixed_plan.cache_clear()
+    assert m["impulse"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
