@@ -1212,6 +1212,8 @@ def _periodic_table(model, rise, tread, options):
 #: D137 (descents), main 7990486: to -0.06 m 6 of 10 again (0, 5, 7 the budget, the deep retry's own bound
 #: met at steps 45, 35, 25; 2 not), to -0.0575 m 5 of 10; seed 7 is refused with 30 000 new steps too (12 763
 #: drawn): past one or two deep stairs no step is clean from where the biped arrives, a missing step.
+#: D138 (brake): with the braking search last (after the joint retry), to -0.06 m 6 of 10 still (seed 2
+#: plans under a retry budget of 15 000); braking inside the deep retry 8 of 10, but it moved today's plans.
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.055}
 #: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): to -0.08 m all ten plan and walk
 #: (1.1-5.2 s of CPU, no retry: the wide tier in the plain search; without it seeds 7 and 8 were refused),
