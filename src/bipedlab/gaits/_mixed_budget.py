@@ -107,8 +107,8 @@ class Budget:
         self.resumed = False  # D128: the stopped retries are being resumed (``mixed_staircase._resumed``)
         self.tries_recalled = 0  # D128: the tries handed their kept outcome, not simulated again
         # D135 (smallchain): the stall clock of the retry under way (:func:`stalling`): [its steps, the
-        # furthest step the retry reached, ``spent`` when that step was first reached, the staircase's
-        # stairs], or None
+        # furthest step the retry reached, ``spent`` just before the draw (or recall) that first reached it,
+        # the staircase's stairs], or None
         self.stall = None
 
     @property

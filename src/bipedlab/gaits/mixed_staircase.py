@@ -699,8 +699,8 @@ def _shared(retry, run, model, rises, tread, first):
     staircase of both signs under its first share of the budget (:func:`._mixed_budget.share_for`, D120
     (budgetsplit)) and its stall clock (:func:`._mixed_budget.stall_for`, D135 (smallchain)): stopped at
     either, it is kept for :func:`_resumed` and ``first`` (the plain search's refusal) is raised, so the next
-    retry runs with the rest. Elsewhere (one sign, a biped without shares, or no plan
-    under way) ``run()``, as before D120."""
+    retry runs with the rest. Elsewhere (one sign, a biped without shares, a retry its entry does not name
+    (D134), a staircase on the budget's floor, or no plan under way) ``run()``, as before D120."""
     b = _mixed_budget.current()
     key = _key(model.name, 0.0, tread)[::2]
     share = _mixed_budget.share_for(key, retry, len(rises))
