@@ -221,6 +221,40 @@ def test_the_human_s_own_search_runs_before_the_transit_retry_only_where_refused
     assert run(HUMAN, TREAD, 2) == ("own plan", ["own"])
 
 
+def test_after_the_transit_retry_the_human_s_own_search_runs_after_the_deep_one_only_where_it_did_not_run_first(
+        monkeypatch):
+    """D134: the retries after the transit one (``_mixed_retried``, stood in for: no simulation) run the own
+    search after the deep retry where the plain search was refused elsewhere than at a slowed descent, and
+    not again where it was (it ran before the transit retry there, ``_transit_retry``)."""
+    from bipedlab.gaits import _mixed_cross as MX
+    from bipedlab.gaits import _mixed_transit as MT
+    from bipedlab.planning import PlanRefused
+
+    log = []
+
+    def search(model, rises, tread, junction, **flags):
+        log.append("deep" if flags.get("deep") else "other")
+        raise PlanRefused("deep: step 9")
+
+    def own_retry(model, rises, tread):
+        log.append("own")
+        raise PlanRefused("own: step 9")
+
+    def cross(model, rises, tread, refused):
+        log.append("cross")
+        raise refused
+
+    monkeypatch.setattr(MS, "_mixed_search", search)
+    monkeypatch.setattr(MT, "own_retry", own_retry)
+    monkeypatch.setattr(MX, "retry", cross)
+    for k, chain in ((2, ["deep", "cross"]), (3, ["deep", "own", "cross"]), (1, ["deep", "own", "cross"])):
+        log.clear()
+        first = PlanRefused(f"mixed staircase 0.07, ...: step {k} (onto a rise of {FOUR[k]:g} m)")
+        with pytest.raises(PlanRefused) as e:
+            MS._mixed_retried(HUMAN, FOUR, TREAD, first)
+        assert e.value is first and log == chain, (k, log)
+
+
 def test_the_human_s_transit_share_stops_its_retry_in_a_staircase_of_both_signs_and_not_of_one_sign():
     """D134: ``RETRY_SHARES``' human entry (its transit retry, 75 a stair): a stand-in transit retry that
     would plan after 5000 new simulated steps of a 50-stair staircase of both signs is stopped at 3750 (the
