@@ -221,7 +221,7 @@ def test_the_human_s_own_search_runs_before_the_transit_retry_only_where_refused
     assert run(HUMAN, TREAD, 2) == ("own plan", ["own"])
 
 
-def test_after_the_transit_retry_the_human_s_own_search_runs_after_the_deep_one_only_where_it_did_not_run_first(
+def test_the_human_s_own_search_runs_after_the_deep_retry_only_where_it_did_not_run_first(
         monkeypatch):
     """D134: the retries after the transit one (``_mixed_retried``, stood in for: no simulation) run the own
     search after the deep retry where the plain search was refused elsewhere than at a slowed descent, and
