@@ -49,8 +49,15 @@ def wanted(model, rises, tread):
 
     if MS._key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
         return False
-    return any(rises[j - 1] > 0.0 and rises[j] < MS.DEEP_BELOW and rises[j + 1] < 0.0
-               for j in range(1, len(rises) - 1))  # fmt: skip
+    return any(_deep_change(rises, j) for j in range(1, len(rises) - 1))
+
+
+def _deep_change(rises, j):
+    """Whether step j (0 < j < len(rises) - 1) is a climb onto a descent deeper than ``DEEP_BELOW`` that
+    another descent follows."""
+    from .mixed_staircase import DEEP_BELOW
+
+    return rises[j - 1] > 0.0 and rises[j] < DEEP_BELOW and rises[j + 1] < 0.0
 
 
 def early(model, rises, tread, refused):
@@ -78,7 +85,7 @@ def early(model, rises, tread, refused):
         return False
     j = MT._furthest(refused)
     n = len(rises)
-    if not (0 < j < n - 1 and rises[j - 1] > 0.0 and rises[j] < MS.DEEP_BELOW and rises[j + 1] < 0.0):
+    if not (0 < j < n - 1 and _deep_change(rises, j)):
         return False
     end = j + 1
     while end + 1 < n and rises[end + 1] < 0.0:  # the last of the descents after the change
@@ -101,8 +108,7 @@ def retry(model, rises, tread, refused):
         raise refused
     cpu = time.process_time()
     # the searched tier's counts of its searches (D83's MAX_SEARCHES) start afresh, as each transit search's
-    MT._searches[0] = 0
-    MT._step_searches.clear()
+    MT.put_search_counts((0, {}))
     try:
         plan = MS._mixed_search(model, rises, tread, False, posed=1, deep=True, name=TIER)
     except PlanRefused:

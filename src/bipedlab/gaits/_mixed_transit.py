@@ -189,6 +189,13 @@ def own_steps(model, rises, tread, j, th, dth):
     return _postured(model, rises[j], tread, th, dth, rows)
 
 
+def own_first(model_name, tread, rises, refused):
+    """D134 (humanshare): whether the model's own transitions are searched before the transit retry (and so
+    not again after the deep one): it has :data:`OWN_TRANSITS` rows at ``tread`` and the plain search's
+    refusal ``refused`` is at the descent just after a climb -> descent (:func:`slowed_descent`)."""
+    return bool(own_rows(model_name, tread)) and slowed_descent(rises, _furthest(refused))
+
+
 def slowed_descent(rises, k):
     """Whether step k (a refusal's step) is the descent just after a climb -> descent transition: where
     tzafestas-human's flights were refused for the descent after a transition landing only slowed (D130)."""
@@ -293,8 +300,7 @@ def retry(model, rises, tread, refused):
             continue
         start, n = starts.pop(0), n + 1
         tried.add(start)
-        _searches[0] = 0
-        _step_searches.clear()
+        put_search_counts((0, {}))
         try:
             plan = MS._mixed_search(model, rises, tread, False, posed=start)
         except PlanRefused as again:
@@ -326,6 +332,21 @@ SEARCH_EVALS, SEARCH_STARTS = 160, 3
 MAX_SEARCHES, MAX_STEP_SEARCHES = 16, 2
 _searches = [0]
 _step_searches: dict = {}
+
+
+def search_counts():
+    """The searched tier's counts of its searches in the plan under way (:data:`MAX_SEARCHES`,
+    :data:`MAX_STEP_SEARCHES`), as :func:`put_search_counts` takes them back: a retry stopped and resumed
+    later (D120), or one run early and refused (D135), leaves them as the retries after it expect."""
+    return _searches[0], dict(_step_searches)
+
+
+def put_search_counts(counts):
+    """Set the searched tier's counts to ``counts`` (:func:`search_counts`' (all, by step); ``(0, {})``:
+    afresh)."""
+    _searches[0] = counts[0]
+    _step_searches.clear()
+    _step_searches.update(counts[1])
 #: How many searches :func:`retry` runs at most.
 #: The most entries the retries' logs keep (the latest): a sweep's process plans thousands of staircases.
 LOG_LENGTH = 256

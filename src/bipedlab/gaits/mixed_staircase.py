@@ -629,14 +629,12 @@ def _mixed_plan(model, rises, tread):
         if _mixed_signjoint.early(model, rises, tread, first):  # D135 (smallchain): before the deep retry
             # the searched tier's counts (D83), which it starts afresh: put back for the retries after it,
             # so they search as they did after the transit retry
-            counts = _mixed_transit._searches[0], dict(_mixed_transit._step_searches)
+            counts = _mixed_transit.search_counts()
             try:
                 signjoint = functools.partial(_mixed_signjoint.retry, model, rises, tread, first)
                 return _shared("signjoint", signjoint, model, rises, tread, first)
             except PlanRefused:
-                _mixed_transit._searches[0] = counts[0]
-                _mixed_transit._step_searches.clear()
-                _mixed_transit._step_searches.update(counts[1])
+                _mixed_transit.put_search_counts(counts)
         try:
             return _mixed_retried(model, rises, tread, first)
         except PlanRefused:
@@ -672,7 +670,7 @@ def _mixed_retried(model, rises, tread, first):
     # retry; where the plain search was refused at the descent just after a climb -> descent (what they were
     # drawn for) the own search ran before the transit retry already (D134, _transit_retry)
     own = _mixed_transit.own_rows(model.name, tread)
-    own_first = own and _mixed_transit.slowed_descent(rises, _mixed_transit._furthest(first))
+    own_first = _mixed_transit.own_first(model.name, tread, rises, first)
     try:
         deep_search = functools.partial(_mixed_search, model, rises, tread, False, deep=True)
         return _shared("deep", deep_search, model, rises, tread, first)
@@ -709,7 +707,7 @@ def _shared(retry, run, model, rises, tread, first):
     at = len(b.searches)
     # the searched tier's count of its searches in the plan (D83's MAX_SEARCHES), which the retries after
     # the transit one do not reset: a resumed retry starts from it again, as the search it goes on
-    state = _mixed_transit._searches[0], dict(_mixed_transit._step_searches)
+    state = _mixed_transit.search_counts()
     clock = _mixed_budget.stall_for(key, retry, len(rises))  # D135 (smallchain): where it stalls, stopped too
     try:
         with _mixed_budget.shared(share), _mixed_budget.stalling(clock, len(rises)):
@@ -739,10 +737,8 @@ def _resumed(first):
     try:
         while b is not None and b.stopped:
             b.stopped.sort(key=lambda s: (-s[0], s[1]))
-            *_, (run, (n, per_step)) = b.stopped.pop(0)
-            _mixed_transit._searches[0] = n
-            _mixed_transit._step_searches.clear()
-            _mixed_transit._step_searches.update(per_step)
+            *_, (run, counts) = b.stopped.pop(0)
+            _mixed_transit.put_search_counts(counts)
             try:
                 return run()
             except PlanRefused:
@@ -797,8 +793,7 @@ def _transit_retry(model, rises, tread, first):
             return _shared("climbs", climbs, model, rises, tread, first)
         except PlanRefused:
             pass
-    if _mixed_transit.own_rows(model.name, tread) and _mixed_transit.slowed_descent(
-            rises, _mixed_transit._furthest(first)):
+    if _mixed_transit.own_first(model.name, tread, rises, first):
         # D134 (humanshare): refused at the descent just after a climb -> descent, the model's own
         # transitions first (what they were drawn for): the plain search with them spent 365-1333 new steps
         # in the human's flights, where the transit retry spent 3594-6763 (to the budget) before it
