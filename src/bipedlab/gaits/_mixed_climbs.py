@@ -233,3 +233,58 @@ def paced_wanted(rises, tread, k, good, tiers, ctx):
     if tiers is not None:
         return "paced" in tiers
     return not good or min(abs(float(t[1].impacts[0].foot[0]) - k * tread) for t in good) > PACED_OFF
+
+
+#: A climb after a climb that rises at least this much (m) above the one before is a **high riser** (D142
+#: (highriser)): from the low stair the biped arrives slow, its stance foot short on its tread, and the
+#: design's step trips on the riser ahead (:func:`high_riser_climbs`).
+HIGH_RISER = 0.05
+#: The high riser's step times (factors of its design's) and its fall's delays (fractions of the step
+#: time) :func:`high_riser_climbs` tries, slower and later than the paced tier's (:data:`CLIMB_PACES`,
+#: :data:`CLIMB_SHIFTS`): measured at seed 7's 0.037 -> 0.098 m (D142), the design's step and the paced
+#: grid trip on the riser from each of the 27 states the searches gave it; at the stride to the foothold
+#: slowed by 1.3 with the fall 0.1-0.2 of the step later, every one of the 27 lands clean.
+HIGH_PACES = (1.3, 1.5, 1.15)
+HIGH_SHIFTS = (0.2, 0.3, 0.1, 0.0)
+
+
+def high_riser(rises, j):
+    """Whether step j (onto ``rises[j]``) is a high riser: a climb after a climb, :data:`HIGH_RISER` or more
+    above it."""
+    return 1 <= j < len(rises) and rises[j - 1] > 0.0 and rises[j] - rises[j - 1] >= HIGH_RISER - 1e-9
+
+
+def high_riser_climbs(model, rise, tread, design, th, dth, stride):
+    """A high riser's climb (:func:`high_riser`) onto ``rise`` re-anchored at ``th, dth`` with its
+    own rise's shape and its design's (where the design rise is slewed towards it): the touchdown posture
+    at ``stride`` (m: from the stance foot to the foothold, one tread on from it), its step time scaled
+    by each of :data:`HIGH_PACES` and its fall (``descent``) delayed by each of :data:`HIGH_SHIFTS`, the
+    steady step tables, in that order (shape outer, then pace). Also the climb after a high riser's: its
+    landing is as slow and as short.
+
+    Why (D142 (highriser)): after a low stair (0.037 m at seed 7's step 40) the stance foot lands 5-16 cm
+    short of its foothold and the body moves on slowly, so the design's fall (Tzafestas et al. 1996 §4.3
+    (iii): the foot comes down moving back) begins while the swing foot is still above the riser's face,
+    and the foot meets the riser 1-4 cm below its nose. A slower step with a later fall lets the hip carry
+    the foot past the nose before it falls; the stride to the foothold, not one tread, puts the touchdown
+    posture on the tread. A combination with no touchdown posture is skipped."""
+    from .stair_designs import model_options, stair_design
+    from .tzafestas import STAIR_DESIGN, stair_gait
+
+    shapes = [stair_design(model.name, rise, tread, bands=False)]  # the riser's own (its cycle clears it)
+    if dict(design) != shapes[0]:
+        shapes.append(dict(design))
+    out = []
+    for shape in shapes:
+        opts = {**model_options(model.name), **shape}
+        opts.pop("reach", None)  # the stride is to the foothold itself
+        d0, d1 = opts.get("descent", STAIR_DESIGN["descent"])
+        for pace, shift in itertools.product(HIGH_PACES, HIGH_SHIFTS):
+            moved = {**opts, "step_time": opts.get("step_time", STAIR_DESIGN["step_time"]) * pace,
+                     "descent": (d0 + shift, d1 + shift)}  # fmt: skip
+            try:
+                out.append(stair_gait(model, rise, tread=stride, post_impact=(th, dth),
+                                      **moved).reference.tables[1])  # fmt: skip
+            except ValueError:  # no posture at that stride, or a fall outside the step
+                continue
+    return out

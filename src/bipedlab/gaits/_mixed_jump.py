@@ -69,6 +69,12 @@ _PAIRED: set = set()
 _DONE: dict = {}
 #: The jumps the retry's search designs with the tier.
 _AT: set = set()
+#: D142 (highriser): the high risers (:func:`~bipedlab.gaits._mixed_climbs.high_riser`) at or beside the step
+#: an earlier search of this retry was refused at: there and at the step after it the tier also tries the
+#: high riser's climbs (:func:`~bipedlab.gaits._mixed_climbs.high_riser_climbs`), as the step's candidates
+#: and as the next step's in the pair before it. Empty in a retry's first search, so a plan the retry found
+#: there is unchanged.
+_HIGH: set = set()
 #: (rises, "planned" or "refused", CPU seconds) of the latest LOG_LENGTH retries (for the benchmarks).
 JUMPED: deque = deque(maxlen=LOG_LENGTH)
 #: (step, pair evaluations, best pair score, clean pairs found) of each search (for the benchmarks).
@@ -94,6 +100,28 @@ paired = partial(_paired, ids=_PAIRED)
 #: Whether the retry's search designs step j with the tier even where it has clean candidates (a jump it
 #: aims at or the step after one: :func:`~bipedlab.gaits._mixed_cross.wanted`, this tier's :data:`_AT`).
 wanted = partial(_wanted, at=_AT)
+
+
+def flags():
+    """The jump retry's search's flags for the budget's repeats (:func:`~bipedlab.gaits._mixed_budget.begin`):
+    its aims, and the high risers where it has any (D142), so a search with more of them is not a repeat."""
+    return (TIER, tuple(sorted(_AT)), *((("high", tuple(sorted(_HIGH))),) if _HIGH else ()))
+
+
+def _high_tables(model, rises, tread, designs, j, th, dth, state):
+    """Step j's high riser climbs (:func:`~bipedlab.gaits._mixed_climbs.high_riser_climbs`) from ``th, dth``
+    (``state``: its InitialState, whose stance foot the stride is measured from), where j is one of
+    :data:`_HIGH` or the step after one (the slow, short landing of the high riser's climb leaves the next
+    climb the same stride to make up); else none."""
+    from . import _mixed_climbs as MC
+
+    if j not in _HIGH and j - 1 not in _HIGH:
+        return []
+    stride = (j + 1) * tread - float(state.foot[0])  # to the foothold, as the plan's placing (D48)
+    try:
+        return MC.high_riser_climbs(model, rises[j], tread, designs[j], th, dth, stride)
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+        return []
 
 
 def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_table, try_next):
@@ -149,6 +177,9 @@ def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_tab
                 best = max(best, again)
             except (ValueError, ArithmeticError, np.linalg.LinAlgError):
                 pass
+        if not good and (j + 1 in _HIGH or j in _HIGH):  # D142: a high riser's climbs next (or after it)
+            high = _high_tables(model, rises, tread, designs, j + 1, nxt.theta, nxt.dtheta, nxt)
+            best = max(best, MX.scored_next(model, rises, tread, j, high, nxt, try_next, JUMP_ENOUGH, good))
         s = min(s, best)
         if good:
             good.sort(key=lambda g: -g[0])
@@ -167,12 +198,13 @@ def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_tab
     def enough():
         return found and max(f[0] for f in found) >= JUMP_ENOUGH
 
-    for kind in (paced, starts):
+    high = _high_tables(model, rises, tread, designs, j, th, dth, state)  # D142: a high riser's own, last
+    for kind in (paced, starts, high):
         n = 0
         for item in kind:
             if enough():
                 break
-            x = None if kind is paced else item
+            x = None if kind is not starts else item
             try:
                 t = try_table(item if x is None else build(x))
             except (ValueError, ArithmeticError, np.linalg.LinAlgError):
@@ -181,7 +213,7 @@ def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_tab
                 continue
             tried.append(t)
             s = scored(t)
-            if s > 0.0 and t[2] is not None and n < PAIR_STARTS // 2:
+            if s > 0.0 and t[2] is not None and n < PAIR_STARTS // 2:  # (of each kind)
                 n += 1
                 pairs.append((pair(t, s), x))
     if not pairs:  # no jump clean alone: no pair to search from
@@ -226,6 +258,7 @@ def retry(model, rises, tread, refused):
     import time
 
     from ..planning.planner import PlanRefused
+    from . import _mixed_climbs as MC
     from . import _mixed_transit as MT
     from . import mixed_staircase as MS
 
@@ -233,26 +266,29 @@ def retry(model, rises, tread, refused):
         raise refused
     cpu = time.process_time()
     furthest = MT._furthest(getattr(refused, "furthest_refusal", refused))
-    at, before, widened = frozenset(), AIM_BEFORE, False
+    at, before, widened, high = frozenset(), AIM_BEFORE, False, frozenset()
     try:
         for _ in range(RETRIES):
             more = aims(rises, furthest, before)
-            if not more - at:
+            if not more - at and high <= _HIGH:
                 break
             at = at | more
             _AT.clear()
             _AT.update(at)
+            _high(high)
             _searches[0] = 0
             _step_searches.clear()
             try:
                 plan = MS._mixed_search(model, rises, tread, False, paced=True, jump=True)
             except PlanRefused as again:
                 f = MT._furthest(again)
+                # D142: the high risers at or beside the step this search was refused at, from the next on
+                high = high | {h for h in (f - 1, f, f + 1) if MC.high_riser(rises, h)}
                 if f > furthest:
                     furthest, before = f, AIM_BEFORE
                 elif not widened:  # no further: the climbs a few steps further back too, once
                     furthest, before, widened = f, AIM_BEFORE + AIM_WIDER, True
-                else:
+                elif not high - _HIGH:
                     break
                 continue
             JUMPED.append((rises, "planned", time.process_time() - cpu))
@@ -264,7 +300,19 @@ def retry(model, rises, tread, refused):
     raise refused from None
 
 
+def _high(high):
+    """The retry's high risers (:data:`_HIGH`) set to ``high``; what the tier found at a high riser or the
+    step before or after one that is new there is forgotten (:data:`_DONE`): its candidates or its pairs' next steps
+    grow (D142)."""
+    new = set(high) - _HIGH
+    for key in [key for key in _DONE if {key[0] - 1, key[0], key[0] + 1} & new]:
+        del _DONE[key]
+    _HIGH.clear()
+    _HIGH.update(high)
+
+
 def _clear():
+    _HIGH.clear()
     _KEPT.clear()
     _PAIRED.clear()
     _DONE.clear()

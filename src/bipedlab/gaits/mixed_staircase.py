@@ -836,7 +836,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     flags = (paced, posed, deep, *((True, tuple(sorted(_mixed_cross._AT))) if cross else ()),
              *(("pair",) if pair else ()))
     if jump:  # D99 (jumpclimb): the jump retry a search of its own, each of its aims another search
-        search, flags = _mixed_jump.TIER, (*flags, _mixed_jump.TIER, tuple(sorted(_mixed_jump._AT)))
+        search, flags = _mixed_jump.TIER, (*flags, *_mixed_jump.flags())  # D142: its high risers
     if own:  # D130 (humantransit): the model's own climb -> descent transitions, a search of its own
         search, flags = "own", (*flags, "own")
     same = _mixed_budget.begin(search, flags, design_rises, designs)
