@@ -57,6 +57,9 @@ MAX_JUMP, MAX_STEP_JUMP = 12, 2
 #: How many steps before the refused step a climb the retry aims at may be (and how many more where a
 #: search got no further than the one before it); the searches a retry runs.
 AIM_BEFORE, AIM_WIDER, RETRIES = 2, 2, 6
+#: D142 (highriser): a refused search's high risers are those from the step before the one it was refused at
+#: to this many steps after it (:data:`_HIGH`).
+HIGH_AFTER = 2
 
 _searches = [0]
 _step_searches: dict = {}
@@ -258,7 +261,6 @@ def retry(model, rises, tread, refused):
     import time
 
     from ..planning.planner import PlanRefused
-    from . import _mixed_climbs as MC
     from . import _mixed_transit as MT
     from . import mixed_staircase as MS
 
@@ -266,10 +268,16 @@ def retry(model, rises, tread, refused):
         raise refused
     cpu = time.process_time()
     furthest = MT._furthest(getattr(refused, "furthest_refusal", refused))
-    at, before, widened, high = frozenset(), AIM_BEFORE, False, frozenset()
+    at, before, widened = frozenset(), AIM_BEFORE, False
+    high = _near_high(rises, furthest)  # D142: a high riser by the refused step: its climbs from the first
+    if high:  # search on, and the aims as wide as a search that got no further (the stalls before it)
+        before, widened = AIM_BEFORE + AIM_WIDER, True
     try:
         for _ in range(RETRIES):
-            more = aims(rises, furthest, before)
+            # D142: the high risers found, and the steps before them, aimed at too (a high riser just past
+            # the refused step is where the next search would be refused)
+            more = aims(rises, furthest, before) | {j for h in high for j in (h - 1, h)
+                                                    if near_jump(rises, j)}
             if not more - at and high <= _HIGH:
                 break
             at = at | more
@@ -282,8 +290,7 @@ def retry(model, rises, tread, refused):
                 plan = MS._mixed_search(model, rises, tread, False, paced=True, jump=True)
             except PlanRefused as again:
                 f = MT._furthest(again)
-                # D142: the high risers at or beside the step this search was refused at, from the next on
-                high = high | {h for h in (f - 1, f, f + 1) if MC.high_riser(rises, h)}
+                high = high | _near_high(rises, f)
                 if f > furthest:
                     furthest, before = f, AIM_BEFORE
                 elif not widened:  # no further: the climbs a few steps further back too, once
@@ -300,10 +307,18 @@ def retry(model, rises, tread, refused):
     raise refused from None
 
 
+def _near_high(rises, f):
+    """The high risers (:func:`~bipedlab.gaits._mixed_climbs.high_riser`) from the step before step ``f`` (a
+    refusal's) to :data:`HIGH_AFTER` steps after it (frozenset)."""
+    from ._mixed_climbs import high_riser
+
+    return frozenset(h for h in range(f - 1, f + HIGH_AFTER + 1) if high_riser(rises, h))
+
+
 def _high(high):
     """The retry's high risers (:data:`_HIGH`) set to ``high``; what the tier found at a high riser or the
-    step before or after one that is new there is forgotten (:data:`_DONE`): its candidates or its pairs' next steps
-    grow (D142)."""
+    step before or after one that is new there is forgotten (:data:`_DONE`): its candidates or its
+    pairs' next steps grow (D142)."""
     new = set(high) - _HIGH
     for key in [key for key in _DONE if {key[0] - 1, key[0], key[0] + 1} & new]:
         del _DONE[key]
