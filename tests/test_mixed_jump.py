@@ -89,3 +89,87 @@ def test_uniform_climbs_from_1cm_seed_8_walk_by_the_jump_retry_given_its_budget(
     MC.climb_plan.cache_clear()
     plan = MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=SEED8_BUDGET)
     _margins_positive(_check_walk(_walk(plan, rises), rises))
+
+
+#: Seed 7's state at step 41 of its 50 uniform climbs from 0.01 m (0.037 -> 0.098 m, after 0.01, 0.093,
+#: 0.025, 0.037 m), as the jump retry's search reached it (D142 (highriser)): the post-impact angles and
+#: rates, the stance leg and its foot, 7 cm short of its foothold.
+SEED7_STEP41 = ((0.05064939567668514, -0.705140740149943, 0.046085863173940055, -0.2905337855538553,
+                 -0.37267955041790757),
+                (2.7444831850012736, -1.0888142209763108, 1.1822930920485315, -0.5542687723637317,
+                 -1.7612665855949416),
+                1, (14.790957469244425, 2.3209999999999904))  # fmt: skip
+
+
+def _one_step(rises, table, state, k):
+    """Step k - 1 of ``rises`` simulated from ``state`` as the mixed plan simulates it: (result, the plan's
+    clean margin or None)."""
+    from bipedlab.control.computed_torque import ComputedTorque, torso_vertical_outputs
+    from bipedlab.gaits.reference import StepReference
+    from bipedlab.sim import simulate
+    from bipedlab.terrain import Staircase
+
+    ct = ComputedTorque(SMALL, StepReference((table,)), bandwidth=MS.BANDWIDTH,
+                        outputs=torso_vertical_outputs(SMALL))  # fmt: skip
+    r = simulate(SMALL, ct, initial=state, terrain=Staircase(rises=rises, tread=TREAD, start=0.2), steps=1,
+                 mu=MS.MU, contact="record")  # fmt: skip
+    return r, MS._clean_margin(r, rises, TREAD, k, 0.1 * SMALL.total_mass * SMALL.gravity)
+
+
+def test_a_high_riser_after_a_low_stair_trips_by_its_design_and_lands_by_its_own_climbs():
+    """D142: from seed 7's step-41 state the plan's own step (the slewed design re-anchored) trips on the
+    riser and none of the paced grid lands clean (D136); of the high riser's climbs (slower, the fall later,
+    the touchdown at the stride to the foothold) several do."""
+    import numpy as np
+
+    from bipedlab.gaits.stair_designs import model_options, stair_design
+    from bipedlab.gaits.tzafestas import stair_gait
+    from bipedlab.sim.simulate import InitialState
+
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=7, sign=1, lowest=0.01)
+    assert rises[38:43] == (0.093, 0.025, 0.037, 0.098, 0.061)
+    assert MC.high_riser(rises, 41) and MC.high_riser(rises, 38)  # 6.1 cm up from 0.037 m, 8.3 from 0.01 m
+    assert not any(MC.high_riser(rises, j) for j in (39, 40, 42))  # a drop, a 1.2 cm rise, a drop
+    th, dth, stance, foot = SEED7_STEP41
+    th, dth = np.array(th), np.array(dth)
+    state = InitialState(th, dth, stance, foot)
+    design = stair_design(NAME, MS._design_rises(rises, MS._junctions(NAME, TREAD))[41], TREAD, bands=False)
+    opts = {**model_options(NAME), **design}
+    reach = opts.pop("reach", 0.0)
+    own = stair_gait(SMALL, rises[41], tread=TREAD + reach, post_impact=(th, dth), **opts).reference.tables[1]
+    r, margin = _one_step(rises, own, state, 42)
+    assert margin is None and not r.impacts and "TRIP" in {e.kind.name for e in r.events}
+    paced = MC.paced_climbs(SMALL, rises[41], TREAD, design, th, dth)
+    assert len(paced) >= 48 and all(_one_step(rises, t, state, 42)[1] is None for t in paced)
+    stride = 42 * TREAD - foot[0]
+    assert 0.41 < stride < 0.42  # 5 cm longer than a tread
+    high = MC.high_riser_climbs(SMALL, rises[41], TREAD, design, th, dth, stride)
+    assert len(high) == 2 * len(MC.HIGH_PACES) * len(MC.HIGH_SHIFTS)  # its own rise's shape and the design's
+    clean = [m for m in (_one_step(rises, t, state, 42)[1] for t in high) if m is not None]
+    assert len(clean) >= len(high) // 3 and min(clean) > 0.5  # clean, with a support margin to spare
+
+
+def test_the_jump_retry_tries_a_high_riser_s_climbs_only_by_a_refused_step(monkeypatch):
+    """D142: the jump tier's high riser climbs come in only at a high riser (or the step after one) near a
+    refusal of the retry (``_HIGH``); with none there the search's flags are those it had (so the budget's
+    repeats read as before) and no high riser climb is built: a plan the retry found with no high riser near
+    its refusals is unchanged bit for bit."""
+    rises = (0.03, 0.031, 0.09, 0.085, 0.02, 0.021, 0.022)
+    assert [MC.high_riser(rises, j) for j in range(len(rises))] == [False, False, True] + [False] * 4
+    assert MJ._near_high(rises, 1) == {2} == MJ._near_high(rises, 3) and MJ._near_high(rises, 5) == frozenset()
+    assert MJ._near_high(rises, 4) == frozenset()  # from the step before the refused one only
+    MJ._AT.update({1, 2})
+    try:
+        assert MJ.flags() == (MJ.TIER, (1, 2))
+        built = []
+        monkeypatch.setattr(MC, "high_riser_climbs", lambda *a: built.append(a) or [])
+        assert MJ._high_tables(SMALL, rises, TREAD, None, 2, None, None, None) == [] and not built
+        MJ._high({2})
+        assert MJ.flags() == (MJ.TIER, (1, 2), ("high", (2,)))
+        state = type("S", (), {"foot": (0.5, 0.03)})()
+        MJ._high_tables(SMALL, rises, TREAD, [None] * 7, 3, "th", "dth", state)  # the step after it too
+        assert len(built) == 1 and built[0][1:] == (0.085, TREAD, None, "th", "dth", 4 * TREAD - 0.5)
+    finally:
+        MJ._AT.clear()
+        MJ._clear()
+    assert not MJ._HIGH
