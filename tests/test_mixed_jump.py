@@ -156,8 +156,8 @@ def test_the_jump_retry_tries_a_high_riser_s_climbs_only_by_a_refused_step(monke
     its refusals is unchanged bit for bit."""
     rises = (0.03, 0.031, 0.09, 0.085, 0.02, 0.021, 0.022)
     assert [MC.high_riser(rises, j) for j in range(len(rises))] == [False, False, True] + [False] * 4
-    assert MJ._near_high(rises, 1) == {2} == MJ._near_high(rises, 3) and MJ._near_high(rises, 5) == frozenset()
-    assert MJ._near_high(rises, 4) == frozenset()  # from the step before the refused one only
+    assert MJ._near_high(rises, 1) == {2} == MJ._near_high(rises, 3)  # two steps after it to one before it
+    assert MJ._near_high(rises, 4) == frozenset() == MJ._near_high(rises, 5)
     MJ._AT.update({1, 2})
     try:
         assert MJ.flags() == (MJ.TIER, (1, 2))

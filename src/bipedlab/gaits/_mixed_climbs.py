@@ -19,6 +19,10 @@ climb after a climb gets (the "paced" tier of the plan's search), tried only in 
 (:func:`climb_plan`) after the search as it was refuses, so every plan that walked before is
 unchanged (docs/decisions.md D82 (mixclimb)). A staircase of both signs refused at a climb after a climb
 gets the same tier with the posed steps at its changes of sign (:func:`mixed_retry`, D114 (lowmix2)).
+
+A high riser (a climb 5 cm or more above the climb before it, :func:`high_riser`) is slower still to
+climb from the low stair's landing: :func:`high_riser_climbs`, tried by the jump retry's tier near its
+refusals (:mod:`._mixed_jump`, D142 (highriser)).
 """
 
 from __future__ import annotations

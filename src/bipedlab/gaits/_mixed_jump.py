@@ -24,6 +24,17 @@ It runs only in the last retry of a staircase of climbs (:func:`retry`, called b
 :func:`~bipedlab.gaits._mixed_climbs.climb_plan` where every search before it refused), aimed at the
 climbs near a jump just before the step the refusal names: every plan that walked before is unchanged bit
 for bit (docs/decisions.md D99 (jumpclimb)).
+
+**High risers** (D142 (highriser)): a climb 5 cm or more above the climb before it
+(:func:`~bipedlab.gaits._mixed_climbs.high_riser`; seed 7's 0.037 -> 0.098 m) trips on its riser from the
+slow, short landing the low stair leaves, whatever the tier pairs before it. Where a refusal (one of the
+retry's searches', or, for the bipeds of :data:`HIGH_FIRST`, the one handed to the retry) names a step
+from one before a high riser to two after it, the
+tier also tries the high riser's own climbs (:func:`~bipedlab.gaits._mixed_climbs.high_riser_climbs`:
+slower, the fall later, the touchdown at the stride to the foothold) at it and at the step after it, last
+of their candidates, and as the next step's in the pairs before them; the high risers and the steps before
+them are aimed at, and where the handed refusal names one, the first search's aims are the widened ones.
+A retry none of whose refusals is near a high riser is the one it was, bit for bit.
 """
 
 from __future__ import annotations
@@ -60,6 +71,11 @@ AIM_BEFORE, AIM_WIDER, RETRIES = 2, 2, 6
 #: D142 (highriser): a refused search's high risers are those from the step before the one it was refused at
 #: to this many steps after it (:data:`_HIGH`).
 HIGH_AFTER = 2
+#: (model, tread in mm) whose jump retry takes the high risers near the refusal handed to it from its first
+#: search on (D142): tzafestas-small's seed 7 from 0.01 m plans under the default budget so, and the
+#: small biped's plans by the retry are unchanged; tzafestas-human's seed 5 in 0.02 ... 0.14 m, planned by
+#: the retry's first search, is refused so (step 12): the human's high risers only from a refused search on.
+HIGH_FIRST = {("tzafestas-small", 362)}
 
 _searches = [0]
 _step_searches: dict = {}
@@ -72,11 +88,12 @@ _PAIRED: set = set()
 _DONE: dict = {}
 #: The jumps the retry's search designs with the tier.
 _AT: set = set()
-#: D142 (highriser): the high risers (:func:`~bipedlab.gaits._mixed_climbs.high_riser`) at or beside the step
-#: an earlier search of this retry was refused at: there and at the step after it the tier also tries the
-#: high riser's climbs (:func:`~bipedlab.gaits._mixed_climbs.high_riser_climbs`), as the step's candidates
-#: and as the next step's in the pair before it. Empty in a retry's first search, so a plan the retry found
-#: there is unchanged.
+#: D142 (highriser): the high risers (:func:`~bipedlab.gaits._mixed_climbs.high_riser`) near a step that one
+#: of the retry's searches' refusals (or the one handed to it, :data:`HIGH_FIRST`) names (:func:`_near_high`):
+#: there and
+#: at the step after it the tier also tries the high riser's climbs
+#: (:func:`~bipedlab.gaits._mixed_climbs.high_riser_climbs`), last, as the step's candidates and as the next
+#: step's in the pair before it. Empty where no refusal is near a high riser: such a retry is the one it was.
 _HIGH: set = set()
 #: (rises, "planned" or "refused", CPU seconds) of the latest LOG_LENGTH retries (for the benchmarks).
 JUMPED: deque = deque(maxlen=LOG_LENGTH)
@@ -269,8 +286,10 @@ def retry(model, rises, tread, refused):
     cpu = time.process_time()
     furthest = MT._furthest(getattr(refused, "furthest_refusal", refused))
     at, before, widened = frozenset(), AIM_BEFORE, False
-    high = _near_high(rises, furthest)  # D142: a high riser by the refused step: its climbs from the first
-    if high:  # search on, and the aims as wide as a search that got no further (the stalls before it)
+    # D142: a high riser by the refused step: its climbs from the first search on, and the aims as wide as
+    # a search's that got no further (the searches before it stalled there), for the bipeds measured so
+    high = _near_high(rises, furthest) if MS._key(model.name, 0.0, tread)[::2] in HIGH_FIRST else frozenset()
+    if high:
         before, widened = AIM_BEFORE + AIM_WIDER, True
     try:
         for _ in range(RETRIES):
