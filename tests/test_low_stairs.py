@@ -91,8 +91,8 @@ def test_from_a_centimetre_on_every_lookup_is_the_table_s_as_before():
 
 
 def test_random_staircases_still_draw_their_climbs_where_they_were_verified():
-    lowest = MS.RANDOM_CLIMB_LOWEST[(NAME, 362)]  # 0.05 m until D82 (mixclimb), 0.02 m since
-    assert MS._drawn_range(NAME, TREAD, 1) == (lowest, 0.11) and lowest == 0.02
+    lowest = MS.RANDOM_CLIMB_LOWEST[(NAME, 362)]  # 0.05 m until D82 (mixclimb), 0.02 m until D142, 0.01 since
+    assert MS._drawn_range(NAME, TREAD, 1) == (lowest, 0.11) and lowest == 0.01
     assert min(MS.random_staircase(NAME, TREAD, 200, seed=3, sign=1)) >= lowest
     assert min(MS.random_staircase(NAME, TREAD, 200, seed=3, sign=1, lowest=0.05)) >= 0.05
 

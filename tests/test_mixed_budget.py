@@ -172,13 +172,15 @@ def test_a_search_that_would_repeat_a_refused_one_step_for_step_is_not_run():
 
 
 @pytest.mark.slow
-def test_the_seed_7_climbs_from_1cm_are_refused_within_the_budget():
-    """50 uniform climbs from 0.01 m at seed 7, refused: before D89 every retry in turn (the junction
-    designs, the paced climbs, the stopped design rises) ran to its own bound, 26166 simulated steps and
-    ~100 s of CPU; D89: a retry that would repeat one before it is not run, the others stop at the budget;
-    D97 (refusefast): the paced retry re-simulates much of the plain search's, recalled from the plan's memo
-    and not counted, so it ends its search inside the budget and the refusal is the plain search's own."""
-    rises = MS.random_staircase(NAME, TREAD, 50, seed=7, sign=1, lowest=0.01)
+def test_the_seed_8_climbs_from_15mm_are_refused_within_the_budget():
+    """50 uniform climbs from 0.015 m at seed 8, refused with the budget spent (D136: step 15). Until D142
+    (highriser) this was seed 7's from 0.01 m, which plans since: before D89 every retry in turn (the
+    junction designs, the paced climbs, the stopped design rises) ran to its own bound, 26166 simulated steps
+    and ~100 s of CPU; D89: a retry that would repeat one before it is not run, the others stop at the
+    budget; D97 (refusefast): the paced retry re-simulates much of the plain search's, recalled from the
+    plan's memo and not counted, so it ends its search inside the budget and the refusal is the plain
+    search's own."""
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=8, sign=1, lowest=0.015)
     with pytest.raises(PlanRefused) as err:
         _plan(rises)
     b = MB.LAST[0]

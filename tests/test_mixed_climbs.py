@@ -91,14 +91,16 @@ def test_random_climbs_draw_from_lowest_and_the_walks_of_both_signs_keep_theirs(
 
 #: Seeds of 0-9 whose 50 uniform climbs (to the mm) from 0.05 m plan and walk (all ten; the search as before).
 UNIFORM_FROM_5CM = tuple(range(10))
-#: And from RANDOM_CLIMB_LOWEST (0.02 m since D82): all ten (1 and 3 by the retry).
+#: And from 0.02 m (RANDOM_CLIMB_LOWEST from D82 to D142): all ten (1 and 3 by the retry).
+UNIFORM_FROM_2CM = tuple(range(10))
+#: And from RANDOM_CLIMB_LOWEST (0.01 m since D142 (highriser)): all ten. D82: 3 by the retry; 7 refused at
+#: step 39, 0.093 -> 0.025 m (from the fast arrival of a 9.3 cm climb nearly every candidate lands 9.5-34 cm
+#: past its foothold and slips or lifts off); 8 refused, the retry at step 17, 0.036 -> 0.069 m; D99
+#: (jumpclimb): 8 plans by the jump retry given a larger retry budget, tests/test_mixed_jump.py; D122
+#: (uniformedge): 8 plans under the default budget, the jump retry run before the stopped one, 4684 new steps
+#: of the 7500; D142: 7 plans by the jump retry with the high riser's climbs (its step 41, 0.037 -> 0.098 m,
+#: tripped from every state before), 7004 new steps of the 7500.
 UNIFORM_DRAWN = tuple(range(10))
-#: And from 0.01 m (D82: 3 by the retry; 7 refused at step 39, 0.093 -> 0.025 m: from the fast arrival of
-#: a 9.3 cm climb nearly every candidate lands 9.5-34 cm past its foothold and slips or lifts off; 8 refused,
-#: the retry at step 17, 0.036 -> 0.069 m; D99 (jumpclimb): 8 plans by the jump retry given a larger retry
-#: budget, tests/test_mixed_jump.py; D122 (uniformedge): 8 plans under the default budget, the jump retry run
-#: before the stopped one: 4684 new steps of the 7500; 7 is still refused, the budget spent).
-UNIFORM_FROM_1CM = (0, 1, 2, 3, 4, 5, 6, 8, 9)
 #: And 1 cm random walks from 0.01 m (D82: all ten; 2, 3, 8 by the retry).
 WALK_FROM_1CM = tuple(range(10))
 
@@ -115,29 +117,32 @@ def test_uniform_random_climbs_from_5cm_of_50_steps_walk(seed):
 @pytest.mark.parametrize("seed", UNIFORM_DRAWN)
 def test_random_climbs_as_drawn_of_50_steps_walk(seed):
     rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1)
+    assert rises == MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, lowest=0.01)  # from 1 cm (D142)
     assert min(rises) < 0.03  # low climbs drawn (RANDOM_CLIMB_LOWEST)
     _margins_positive(_check_walk(_mixed(rises), rises))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", UNIFORM_FROM_1CM)
-def test_uniform_random_climbs_from_1cm_of_50_steps_walk(seed):
-    rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, lowest=0.01)
+@pytest.mark.parametrize("seed", UNIFORM_FROM_2CM)
+def test_uniform_random_climbs_from_2cm_of_50_steps_walk(seed):
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, lowest=0.02)
+    assert min(rises) >= 0.02
     _margins_positive(_check_walk(_mixed(rises), rises))
 
 
 def test_a_random_walk_of_climbs_draws_from_its_own_lowest_climb_by_default():
     """D139: the small biped's 1 cm walks of climbs default to RANDOM_WALK_CLIMB_LOWEST (0.01 m, where all ten
-    were verified), not the uniform draws' 0.02 m; a given ``lowest`` and the uniform draws are as before."""
-    assert MS.RANDOM_WALK_CLIMB_LOWEST[(NAME, 362)] == 0.01 < MS.RANDOM_CLIMB_LOWEST[(NAME, 362)]
+    were verified), not the uniform draws' 0.02 m (0.01 m too since D142 (highriser)); a given ``lowest`` and
+    the uniform draws are as before."""
+    assert MS.RANDOM_WALK_CLIMB_LOWEST[(NAME, 362)] == 0.01 == MS.RANDOM_CLIMB_LOWEST[(NAME, 362)]
     for seed in range(10):
         walk = MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, step=0.01)
         assert walk == MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=1, step=0.01, lowest=0.01)
         assert min(walk) >= 0.01
     below = [min(MS.random_staircase(NAME, TREAD, 50, seed=s, sign=1, step=0.01)) for s in range(10)]
-    assert min(below) < 0.02  # the default reaches below the uniform draws' edge in some seed
+    assert min(below) < 0.02  # the default reaches below the uniform draws' former edge in some seed
     uniform = MS.random_staircase(NAME, TREAD, 50, seed=3, sign=1)
-    assert uniform == MS.random_staircase(NAME, TREAD, 50, seed=3, sign=1, lowest=0.02)
+    assert uniform == MS.random_staircase(NAME, TREAD, 50, seed=3, sign=1, lowest=0.01)
     assert min(MS.random_staircase(NAME, TREAD, 50, seed=3, sign=1, step=0.01, lowest=0.03)) >= 0.03
 
 

@@ -27,14 +27,14 @@ for bit (docs/decisions.md D99 (jumpclimb)).
 
 **High risers** (D142 (highriser)): a climb 5 cm or more above the climb before it
 (:func:`~bipedlab.gaits._mixed_climbs.high_riser`; seed 7's 0.037 -> 0.098 m) trips on its riser from the
-slow, short landing the low stair leaves, whatever the tier pairs before it. Where a refusal (one of the
-retry's searches', or, for the bipeds of :data:`HIGH_FIRST`, the one handed to the retry) names a step
-from one before a high riser to two after it, the
-tier also tries the high riser's own climbs (:func:`~bipedlab.gaits._mixed_climbs.high_riser_climbs`:
-slower, the fall later, the touchdown at the stride to the foothold) at it and at the step after it, last
-of their candidates, and as the next step's in the pairs before them; the high risers and the steps before
-them are aimed at, and where the handed refusal names one, the first search's aims are the widened ones.
-A retry none of whose refusals is near a high riser is the one it was, bit for bit.
+slow, short landing the low stair leaves, whatever the tier pairs before it. Where a refusal of one of the
+retry's searches (or, where the retries before it left it little of the budget, :data:`HIGH_FIRST`, the
+refusal handed to it) names a step from one before a high riser to two after it, the tier also tries the
+high riser's own climbs (:func:`~bipedlab.gaits._mixed_climbs.high_riser_climbs`: slower, the fall later,
+the touchdown at the stride to the foothold) at it and at the step after it, last of their candidates, and
+as the next step's in the pairs before them; the high risers and the steps before them are aimed at, and
+where the handed refusal names one, the first search's aims are the widened ones. A retry none of whose
+refusals is near a high riser, and none with most of the budget left, is its first search as it was.
 """
 
 from __future__ import annotations
@@ -72,10 +72,13 @@ AIM_BEFORE, AIM_WIDER, RETRIES = 2, 2, 6
 #: to this many steps after it (:data:`_HIGH`).
 HIGH_AFTER = 2
 #: (model, tread in mm) whose jump retry takes the high risers near the refusal handed to it from its first
-#: search on (D142): tzafestas-small's seed 7 from 0.01 m plans under the default budget so, and the
-#: small biped's plans by the retry are unchanged; tzafestas-human's seed 5 in 0.02 ... 0.14 m, planned by
-#: the retry's first search, is refused so (step 12): the human's high risers only from a refused search on.
-HIGH_FIRST = {("tzafestas-small", 362)}
+#: search on, its aims widened at once, where the searches before it left it less than HIGH_FIRST_LEFT of
+#: the budget (D142; :func:`_high_first`): tzafestas-small's seed 7 from 0.01 m (30 % left) plans under the
+#: default budget so (7004 new steps of the 7500; from a refused search on only, it needs 8878). Each plan
+#: the retry found before has more left (seed 8 from 0.01 m 65 %, seed 2's 100 steps from 0.01 m 75 %: the
+#: latter is refused at step 2 with the high risers first; tzafestas-human's seed 5 in 0.02 ... 0.14 m, 73 %,
+#: is refused at step 12 so): those plans are unchanged, bit for bit.
+HIGH_FIRST, HIGH_FIRST_LEFT = {("tzafestas-small", 362)}, 0.5
 
 _searches = [0]
 _step_searches: dict = {}
@@ -286,9 +289,9 @@ def retry(model, rises, tread, refused):
     cpu = time.process_time()
     furthest = MT._furthest(getattr(refused, "furthest_refusal", refused))
     at, before, widened = frozenset(), AIM_BEFORE, False
-    # D142: a high riser by the refused step: its climbs from the first search on, and the aims as wide as
-    # a search's that got no further (the searches before it stalled there), for the bipeds measured so
-    high = _near_high(rises, furthest) if MS._key(model.name, 0.0, tread)[::2] in HIGH_FIRST else frozenset()
+    # D142: where the searches before it left the retry little of the budget, a high riser by the refused
+    # step: its climbs from the first search on, and the aims as wide as a search's that got no further
+    high = _near_high(rises, furthest) if _high_first(model, tread) else frozenset()
     if high:
         before, widened = AIM_BEFORE + AIM_WIDER, True
     try:
@@ -324,6 +327,19 @@ def retry(model, rises, tread, refused):
         _clear()
     JUMPED.append((rises, "refused", time.process_time() - cpu))
     raise refused from None
+
+
+def _high_first(model, tread):
+    """Whether the jump retry starting now takes the high risers near the refusal handed to it from its first
+    search on (:data:`HIGH_FIRST`): a biped and tread of it, with a budget of which less than
+    :data:`HIGH_FIRST_LEFT` is left (none where the plan has no budget)."""
+    from . import _mixed_budget as MB
+    from . import mixed_staircase as MS
+
+    b = MB.current()
+    if MS._key(model.name, 0.0, tread)[::2] not in HIGH_FIRST or b is None or b.limit is None:
+        return False
+    return b.limit - b.spent < HIGH_FIRST_LEFT * b.limit
 
 
 def _near_high(rises, f):

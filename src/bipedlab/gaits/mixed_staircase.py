@@ -1220,7 +1220,11 @@ RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: retry before the stopped one: from 0.01 m seed 8 plans and walks (4684 new steps: paced 2641, jump
 #: 2043), seed 7 is refused (step 8; the paced retry reaches step 39, 0.093 -> 0.025 m, at 2576 new steps
 #: and stalls there for 2685 more, the jump retry gets no further than step 40): 9 of 10, kept at 0.02 m.
-RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.02}
+#: D142 (highriser): 0.01 m since: with the high riser's climbs in the jump retry (:mod:`._mixed_jump`)
+#: seed 7 plans (7004 new steps of the 7500: paced 5261, jump 1743; its step 41, 0.037 -> 0.098 m, tripped
+#: from every state before) and all ten walk clean (0, 4, 5, 6, 9 by the plain search, 1 and 2 by the
+#: junction retry, 3 by the paced one, 7 and 8 by the jump retry); 100 steps at seeds 0-3: 1 of 4.
+RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.01}
 #: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): in 0.04 ... 0.13 m
 #: (RANDOM_CLIMB_HIGHEST) all ten plan and walk (each by the paced climbs' retry, 2115-5013 new steps of the
 #: 7500; plan 10.3-19.0 s of CPU), in 0.04 ... 0.12 m too; over the whole table, 0.01 ... 0.16 m, 6 of 10
@@ -1236,9 +1240,9 @@ RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.02
 #: (model, tread in mm) -> the lowest rise (m) a random walk of climbs (``sign=+1`` with ``step``) draws,
 #: where it is not RANDOM_CLIMB_LOWEST's: tzafestas-small's 1 cm walks were verified from 0.01 m (D82: all ten
 #: of seeds 0-9, 2, 3 and 8 by the retry; tests/test_mixed_climbs.py walks them), its uniform draws from 0.02
-#: m only, and from 0.02 m D82 measured the walks at 8 of 10: until D139 a walk drew from 0.02 m (the uniform
-#: draws' edge), a range whose ten were not all verified. The human's walks are verified from its
-#: RANDOM_CLIMB_LOWEST (D136).
+#: m only until D142 (from 0.01 m since, the same), and from 0.02 m D82 measured the walks at 8 of 10: until
+#: D139 a walk drew from 0.02 m (the uniform draws' edge), a range whose ten were not all verified. The
+#: human's walks are verified from its RANDOM_CLIMB_LOWEST (D136).
 RANDOM_WALK_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.01}
 #: (model, tread in mm) -> the lowest climb (m) a random walk of both signs (``sign=0, flight=None``) draws:
 #: RANDOM_CLIMB_LOWEST's value where those walks were verified (D55, D73), kept when it moved (D82). D109
