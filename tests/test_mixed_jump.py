@@ -173,3 +173,13 @@ def test_the_jump_retry_tries_a_high_riser_s_climbs_only_by_a_refused_step(monke
         MJ._AT.clear()
         MJ._clear()
     assert not MJ._HIGH
+    # the refusal handed to the retry counts only where the retries before it left less than half the budget
+    from bipedlab import models
+    from bipedlab.gaits import _mixed_budget as MB
+
+    assert not MJ._high_first(SMALL, TREAD)  # no plan under way: no budget
+    with MB.budgeted(7500) as b:
+        assert not MJ._high_first(SMALL, TREAD)
+        b.spent = 5261  # as seed 7's paced retry leaves it (30 % left)
+        assert MJ._high_first(SMALL, TREAD)
+        assert not MJ._high_first(models.get("tzafestas-human"), 0.533)  # not measured so: HIGH_FIRST

@@ -275,51 +275,27 @@ def retry(model, rises, tread, refused):
     """The plan of a staircase of climbs searched once more with the jump tier after every other one
     (and the paced climbs' tier, :mod:`._mixed_climbs`), aimed at the climbs near a jump before the furthest
     refusal so far, the aims of each search kept in the next; where a search gets no further, once more
-    with the aims :data:`AIM_WIDER` steps further back. The last retry of a staircase of climbs that
-    every search before refused. Raises ``refused`` (the refusal of the search before, unchanged) where
-    it too is refused."""
+    with the aims :data:`AIM_WIDER` steps further back. Where those searches are refused, they again with
+    the high risers near their refusals (D142 (highriser), :data:`_HIGH`); where the retries before it left
+    it little of the budget (:func:`_high_first`), with the high risers near the refusal handed to it from
+    the first search on instead. The last retry of a staircase of climbs that every search before refused.
+    Raises ``refused`` (the refusal of the search before, unchanged) where it too is refused."""
     import time
 
-    from ..planning.planner import PlanRefused
     from . import _mixed_transit as MT
-    from . import mixed_staircase as MS
 
     if not any(is_jump(rises, j) for j in range(1, len(rises))):
         raise refused
     cpu = time.process_time()
     furthest = MT._furthest(getattr(refused, "furthest_refusal", refused))
-    at, before, widened = frozenset(), AIM_BEFORE, False
-    # D142: where the searches before it left the retry little of the budget, a high riser by the refused
-    # step: its climbs from the first search on, and the aims as wide as a search's that got no further
-    high = _near_high(rises, furthest) if _high_first(model, tread) else frozenset()
-    if high:
-        before, widened = AIM_BEFORE + AIM_WIDER, True
     try:
-        for _ in range(RETRIES):
-            # D142: the high risers found, and the steps before them, aimed at too (a high riser just past
-            # the refused step is where the next search would be refused)
-            more = aims(rises, furthest, before) | {j for h in high for j in (h - 1, h)
-                                                    if near_jump(rises, j)}
-            if not more - at and high <= _HIGH:
-                break
-            at = at | more
-            _AT.clear()
-            _AT.update(at)
-            _high(high)
-            _searches[0] = 0
-            _step_searches.clear()
-            try:
-                plan = MS._mixed_search(model, rises, tread, False, paced=True, jump=True)
-            except PlanRefused as again:
-                f = MT._furthest(again)
-                high = high | _near_high(rises, f)
-                if f > furthest:
-                    furthest, before = f, AIM_BEFORE
-                elif not widened:  # no further: the climbs a few steps further back too, once
-                    furthest, before, widened = f, AIM_BEFORE + AIM_WIDER, True
-                elif not high - _HIGH:
-                    break
-                continue
+        first = _high_first(model, tread)
+        plan, seen = _searched(model, rises, tread, furthest, _near_high(rises, furthest) if first else None)
+        if plan is None and not first:  # D142: refused as before: again with the high risers by its refusals
+            high = frozenset().union(*(_near_high(rises, f) for f in seen))
+            if high:
+                plan, _ = _searched(model, rises, tread, max(seen), high)
+        if plan is not None:
             JUMPED.append((rises, "planned", time.process_time() - cpu))
             return plan
     finally:
@@ -327,6 +303,48 @@ def retry(model, rises, tread, refused):
         _clear()
     JUMPED.append((rises, "refused", time.process_time() - cpu))
     raise refused from None
+
+
+def _searched(model, rises, tread, furthest, high):
+    """The jump retry's searches (:func:`retry`) from the refusal at step ``furthest``: (the plan or None,
+    the steps their refusals named, ``furthest`` first). ``high``: None, the searches as D99's (no high
+    riser); else the high risers their tier tries (:data:`_HIGH`) from the first search on, those near each
+    refusal added, the high risers and the steps before them aimed at, the first search's aims the widened
+    ones."""
+    from ..planning.planner import PlanRefused
+    from . import _mixed_transit as MT
+    from . import mixed_staircase as MS
+
+    grow = high is not None
+    high = frozenset() if high is None else high
+    at, before, widened = frozenset(), AIM_BEFORE, False
+    if grow:  # the aims as wide as a search's that got no further (the searches before it stalled there)
+        before, widened = AIM_BEFORE + AIM_WIDER, True
+    seen = [furthest]
+    for _ in range(RETRIES):
+        more = aims(rises, furthest, before) | {j for h in high for j in (h - 1, h) if near_jump(rises, j)}
+        if not more - at and high <= _HIGH:
+            break
+        at = at | more
+        _AT.clear()
+        _AT.update(at)
+        _high(high)
+        _searches[0] = 0
+        _step_searches.clear()
+        try:
+            return MS._mixed_search(model, rises, tread, False, paced=True, jump=True), seen
+        except PlanRefused as again:
+            f = MT._furthest(again)
+            seen.append(f)
+            if grow:
+                high = high | _near_high(rises, f)
+            if f > furthest:
+                furthest, before = f, AIM_BEFORE
+            elif not widened:  # no further: the climbs a few steps further back too, once
+                furthest, before, widened = f, AIM_BEFORE + AIM_WIDER, True
+            elif not high - _HIGH:
+                break
+    return None, seen
 
 
 def _high_first(model, tread):
