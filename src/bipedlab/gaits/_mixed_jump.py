@@ -291,10 +291,11 @@ def retry(model, rises, tread, refused):
     try:
         first = _high_first(model, tread)
         plan, seen = _searched(model, rises, tread, furthest, _near_high(rises, furthest) if first else None)
-        if plan is None and not first:  # D142: refused as before: again with the high risers by its refusals
+        if plan is None and not first:  # D142: refused as before: again with the high risers by its refusals,
             high = frozenset().union(*(_near_high(rises, f) for f in seen))
-            if high:
-                plan, _ = _searched(model, rises, tread, max(seen), high)
+            if high:  # from the handed refusal, afresh (the searches as where little budget is left)
+                _clear()
+                plan, _ = _searched(model, rises, tread, furthest, high)
         if plan is not None:
             JUMPED.append((rises, "planned", time.process_time() - cpu))
             return plan
