@@ -38,7 +38,7 @@ def staircases():
     rs = MS.random_staircase
     return [
         ("climbs-1cm-seed7", rs(NAME, TREAD, 50, seed=7, sign=1, lowest=0.01),
-         "refused: 50 uniform climbs from 0.01 m, seed 7 (tests/test_mixed_climbs.py)"),
+         "refused until D142 (accepted since, by the jump retry): 50 uniform climbs from 0.01 m, seed 7"),
         ("climbs-1cm-seed8", rs(NAME, TREAD, 50, seed=8, sign=1, lowest=0.01),
          "refused: 50 uniform climbs from 0.01 m, seed 8"),
         ("grid-0.07/-0.07", (0.07, 0.07, -0.07, -0.07), "refused: the grid's change of sign (D83)"),
@@ -60,8 +60,8 @@ def staircases():
          "accepted by the paced climbs (D82, tests/test_mixed_climbs.py LOW_WALK)"),
         ("paced-walk-seed2", rs(NAME, TREAD, 50, seed=2, sign=1, step=0.01, lowest=0.01),
          "accepted by the paced climbs: 50-step 1 cm walk from 0.01 m, seed 2 (D82)"),
-        ("paced-drawn-seed1", rs(NAME, TREAD, 50, seed=1, sign=1),
-         "accepted by the paced climbs: 50 uniform climbs as drawn, seed 1 (D82)"),
+        ("paced-drawn-seed1", rs(NAME, TREAD, 50, seed=1, sign=1, lowest=0.02),  # drawn so until D142
+         "accepted by the paced climbs: 50 uniform climbs from 0.02 m, seed 1 (D82)"),
         ("paced-1cm-seed3", rs(NAME, TREAD, 50, seed=3, sign=1, lowest=0.01),
          "50 uniform climbs from 0.01 m, seed 3 (D82)"),
         ("stopped-walk-seed8", rs(NAME, TREAD, 50, seed=8, sign=1, step=0.01, lowest=0.02),
