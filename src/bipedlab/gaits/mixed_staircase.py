@@ -1223,7 +1223,8 @@ RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: D142 (highriser): 0.01 m since: with the high riser's climbs in the jump retry (:mod:`._mixed_jump`)
 #: seed 7 plans (7004 new steps of the 7500: paced 5261, jump 1743; its step 41, 0.037 -> 0.098 m, tripped
 #: from every state before) and all ten walk clean (0, 4, 5, 6, 9 by the plain search, 1 and 2 by the
-#: junction retry, 3 by the paced one, 7 and 8 by the jump retry); 100 steps at seeds 0-3: 1 of 4.
+#: junction retry, 3 by the paced one, 7 and 8 by the jump retry); 100 steps at seeds 0-3 2 of 4 as before
+#: (1, and 2 by the jump retry; 0 and 3 refused with the 15 000 spent).
 RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.01}
 #: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): in 0.04 ... 0.13 m
 #: (RANDOM_CLIMB_HIGHEST) all ten plan and walk (each by the paced climbs' retry, 2115-5013 new steps of the
