@@ -30,6 +30,19 @@ def test_near_level_rows_and_sampled_treads_read_back_and_unmeasured_cases_are_n
         R.verified_corners("tzafestas-small", 0.07, 0.362, "fast")
 
 
+def test_robust_midpoints_read_back_as_walked_on_every_corner_and_the_rest_of_a_span_as_unmeasured():
+    # ROBUST_INTERPOLATED's spans were walked on all five cases at their midpoints (D146); the human's
+    # -0.045 m robust walk was said "not measured" before.
+    assert R.verified_corners("tzafestas-human", -0.045, 0.533, "robust") == tuple(SE.CORNERS)
+    for name, lo, hi, mm in SE.ROBUST_INTERPOLATED:
+        mid = 0.5 * (lo + hi) / 100
+        assert R.verified_corners(name, mid, mm / 1000, "robust") == tuple(SE.CORNERS)
+        assert R.verified_corners(name, mid + 0.002, mm / 1000, "robust") is None  # off the midpoint
+        assert R.verified_corners(name, mid, mm / 1000 + 0.0004, "robust") is None  # another tread
+        assert R.verified_corners(name, mid, mm / 1000) is None  # the timed design was not walked there
+    assert R.verified_corners("tzafestas-small", -0.035, 0.362, "robust") is None  # no span: two families
+
+
 def _stairs(rise, **kw):
     return Scenario(terrain="stairs", stair_height=rise, **kw)
 

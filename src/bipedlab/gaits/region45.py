@@ -58,13 +58,21 @@ def verified_corners(model_name: str, rise: float, tread: float, design: str = "
     tuple of str or None
         The corners measured clean (possibly empty: measured, none walks), or None where this
         (model, rise, tread) was not measured for ``design`` (the tables hold whole centimetres at the
-        tabulated treads, the near-level rows and a sample of blended treads).
+        tabulated treads, the near-level rows and a sample of blended treads; the robust designs also the
+        midpoints of :data:`~bipedlab.gaits.stair_envelope.ROBUST_INTERPOLATED`'s spans, walked on all
+        four corners).
     """
     mm, cm = round(tread * 1000), round(rise * 100)
     if abs(rise - cm / 100) < 1e-9:
         found = _tables(design).get((model_name, cm, mm))
         if found is not None:
             return tuple(found)
+    if design == "robust":  # an interpolated span's midpoint is where its five cases were walked (D146)
+        for name, lo, hi, at in SE.ROBUST_INTERPOLATED:
+            if (name, at) == (model_name, mm) and abs(tread * 1000.0 - mm) < 1e-6 \
+                    and abs(rise * 100.0 - 0.5 * (lo + hi)) < 1e-7:
+                return tuple(SE.CORNERS)
+        return None
     if design != "timed":
         return None
     near = SE.REGION_45_NEAR.get((model_name, mm), {})
