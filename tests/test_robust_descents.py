@@ -81,7 +81,10 @@ def test_the_robust_rows_interpolate_only_where_the_midpoint_was_walked():
         assert set(mid) == set(SE.ROBUST_SEARCHED)
         for k in mid:
             assert mid[k] == pytest.approx(0.75 * ends[0][k] + 0.25 * ends[1][k], abs=1e-12), k
-    with pytest.raises(ValueError, match=r"rise -0.015 m.*\(interpolated between: .*-0.02 to -0.03 m"):
+    # the spans follow the asked biped's own rows (before D146 they trailed the other biped's)
+    own_spans = (r"rise -0.015 m.*tzafestas-small at tread 0.362 m: [^;]* "
+                 r"\(interpolated between: .*-0.02 to -0.03 m")
+    with pytest.raises(ValueError, match=own_spans):
         SE.robust_design(SMALL, -0.015, TREAD)
     with pytest.raises(ValueError, match="no design robust"):
         SE.robust_design(SMALL, -0.035, TREAD)  # two families: the midpoint does not walk

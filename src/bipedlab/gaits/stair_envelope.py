@@ -663,13 +663,16 @@ def robust_design(model_name, rise, tread) -> dict:
 def _robust_words(name, mm):
     """'M at tread T m: -0.01, -0.02 m; ...' for every model and tread of :data:`ROBUST_DESIGNS`, and the
     spans :data:`ROBUST_INTERPOLATED` lists at ``name``'s tread ``mm``."""
+    spans = [f"{b / 100:g} to {a / 100:g} m" for n, a, b, t in sorted(ROBUST_INTERPOLATED, reverse=True)
+             if (n, t) == (name, mm)]  # fmt: skip
     parts = []
     for n, t in sorted({(k[0], k[2]) for k in ROBUST_DESIGNS}, key=lambda g: (g[0] != name, g)):  # own first
         cms = sorted((k[1] for k in ROBUST_DESIGNS if (k[0], k[2]) == (n, t)), reverse=True)
-        parts.append(f"{n} at tread {t / 1000:g} m: {', '.join(f'{c / 100:g}' for c in cms)} m")
-    spans = [f"{b / 100:g} to {a / 100:g} m" for n, a, b, t in sorted(ROBUST_INTERPOLATED, reverse=True)
-             if (n, t) == (name, mm)]  # fmt: skip
-    return "; ".join(parts) + (f" (interpolated between: {', '.join(spans)})" if spans else "")
+        part = f"{n} at tread {t / 1000:g} m: {', '.join(f'{c / 100:g}' for c in cms)} m"
+        if (n, t) == (name, mm) and spans:  # the spans follow their own rows, not the last biped's (D146)
+            part += f" (interpolated between: {', '.join(spans)})"
+        parts.append(part)
+    return "; ".join(parts)
 
 
 def _robust_row(name, cm, mm):
