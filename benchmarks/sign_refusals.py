@@ -1,0 +1,163 @@
+"""Where a refused flight of both signs binds: each search's simulations per step, from what states (D144).
+
+    python benchmarks/sign_refusals.py --region=-0.05,-0.01,0.04,0.11 --steps 100 --seeds 0 [--near 55,90]
+           [--model tzafestas-small] [--tread 0.362] [--retry-budget 30000]
+
+Plans ``random_staircase(model, tread, steps, seed=..., sign=0, region=...)`` cold, as
+benchmarks/mixed_region.py does (the planner's own retry budget unless ``--retry-budget``: for learning what
+a refusal needs, never a measured region's), with the plan's check of a simulated step
+(``mixed_staircase._clean_margin``) and the transit retry's tiers (``_mixed_transit.posed_steps``,
+``family_steps``, ``high_steps``, ``searched_steps``) wrapped to count, and prints each search of the
+plan's chain and how far it got (``print_reach``), then, for the steps within ``--span`` of ``--near``
+(default: the step the plain search's refusal names), per search: the new simulations of the step, how many
+start states they came from (the stance rate each starts at), how many were clean, the clean ones' landing
+rates (the stance rate just before the impact that ends them: what the next step starts from) and why the
+others were not (the contact events, Chevallereau et al. 2004 eq. (13), (20); off the stair; an edge or a
+tread's end), and the candidates each tier of the transit retry built there. A recalled simulation (the
+plan's memo, D97) is not counted again. An accepted plan is walked (computed torque on the exact model,
+mu = 0.66) and checked on the trajectory by tests/test_stair_designs._check_walk. Counts are deterministic;
+the CPU seconds printed are indicative.
+"""
+
+import argparse
+import collections
+import os
+import re
+import sys
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
+
+from _common import print_reach, seeds  # noqa: E402
+from bipedlab import models  # noqa: E402
+from bipedlab.gaits import _mixed_budget as MB  # noqa: E402
+from bipedlab.gaits import _mixed_climbs as MC  # noqa: E402
+from bipedlab.gaits import _mixed_transit as MT  # noqa: E402
+from bipedlab.gaits import mixed_staircase as MS  # noqa: E402
+from bipedlab.planning import PlanRefused  # noqa: E402
+from stair_checks import walk_plan  # noqa: E402
+from test_stair_designs import _check_walk  # noqa: E402
+
+
+def failed(r, rises, k):
+    """Why step k - 1's simulation ``r`` is not clean, in a few words (the plan's own check)."""
+    bad = sorted({e.kind.name.lower() for e in r.events if e.kind.name in MS._VIOLATIONS})
+    if bad:
+        return "+".join(bad)
+    if not r.impacts:
+        return "no touchdown"
+    if abs(r.impacts[0].foot[1] - sum(rises[:k])) > 1e-6:
+        return "off its stair"
+    return "an edge or a tread's end"
+
+
+class Probe:
+    """The wrappers' counts for one plan, per (search, step)."""
+
+    def __init__(self):
+        self.steps = collections.defaultdict(
+            lambda: dict(sims=0, clean=0, states=set(), why=collections.Counter(), landing=[]))
+        self.tiers = collections.defaultdict(collections.Counter)
+
+    def _search(self):
+        b = MB.current()
+        return "-" if b is None else b.search
+
+    def install(self):
+        self.saved = (MS._clean_margin, MT.posed_steps, MT.family_steps, MT.high_steps, MT.searched_steps)
+        clean_margin = self.saved[0]
+
+        def clean(r, rises, tread, k, w):
+            out = clean_margin(r, rises, tread, k, w)
+            d = self.steps[(self._search(), k - 1)]
+            d["sims"] += 1
+            d["states"].add(round(float(r.dtheta[0][0]), 4))
+            if out is None:
+                d["why"][failed(r, rises, k)] += 1
+            else:
+                d["clean"] += 1
+                d["landing"].append(float(r.impacts[0].dtheta_minus[0]))
+            return out
+
+        def counted(name, f):
+            def g(model, rises, tread, *args, **kw):
+                out = f(model, rises, tread, *args, **kw)
+                # the step index: posed/searched take (designs, j, ...), family/high take (j, ...)
+                j = args[1] if name in ("posed", "searched") else args[0]
+                self.tiers[(self._search(), j)][name] += len(out)
+                return out
+            return g
+
+        MS._clean_margin = clean
+        MT.posed_steps = counted("posed", self.saved[1])
+        MT.family_steps = counted("deep transits", self.saved[2])
+        MT.high_steps = counted("high transits", self.saved[3])
+        MT.searched_steps = counted("searched", self.saved[4])
+
+    def remove(self):
+        MS._clean_margin, MT.posed_steps, MT.family_steps, MT.high_steps, MT.searched_steps = self.saved
+
+    def report(self, rises, lo, hi):
+        for (search, j), d in sorted(self.steps.items(), key=lambda x: (x[0][1], x[0][0])):
+            if not lo <= j <= hi:
+                continue
+            why = ", ".join(f"{w} {n}" for w, n in d["why"].most_common(4))
+            st = sorted(d["states"])
+            land = (f"; clean landing at {min(d['landing']):.2f}-{max(d['landing']):.2f} rad/s"
+                    if d["landing"] else "")
+            tiers = ", ".join(f"{t} {n}" for t, n in sorted(self.tiers.get((search, j), {}).items()))
+            before = rises[j - 1] if j else 0.0
+            print(f"    step {j} ({before:g} -> {rises[j]:g} m) {search}: {d['sims']} new sims "
+                  f"from {len(st)} states ({st[0]:.2f}-{st[-1]:.2f} rad/s), {d['clean']} clean{land}; "
+                  f"failed: {why}" + (f"; tiers built: {tiers}" if tiers else ""))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--model", default="tzafestas-small")
+    ap.add_argument("--tread", type=float, default=0.362)
+    ap.add_argument("--region", required=True, help="down lo,hi,up lo,hi (m): flights in it (--region=...)")
+    ap.add_argument("--seeds", default="0")
+    ap.add_argument("--steps", type=int, default=50)
+    ap.add_argument("--near", default=None,
+                    help="the steps to report about, comma-separated (default: the refused one)")
+    ap.add_argument("--span", type=int, default=2, help="and the steps within this many of it")
+    ap.add_argument("--retry-budget", type=int, default=None)
+    a = ap.parse_args()
+    model = models.get(a.model)
+    v = [float(x) for x in a.region.split(",")]
+    region = ((v[0], v[1]), (v[2], v[3]))
+    for seed in seeds(a.seeds):
+        rises = MS.random_staircase(model.name, a.tread, a.steps, seed=seed, sign=0, region=region)
+        MS._mixed_plan.cache_clear()
+        MC.climb_plan.cache_clear()
+        probe = Probe()
+        probe.install()
+        cpu = time.process_time()
+        try:
+            plan = MS.mixed_staircase_gait(model, rises, a.tread, retry_budget=a.retry_budget)
+            outcome, near = "accepted", a.near
+        except PlanRefused as e:
+            m = re.search(r"step (\d+)", str(e))
+            plan, outcome = None, f"refused: {str(e)[:220]}"
+            near = a.near if a.near is not None else m.group(1) if m else None
+        finally:
+            probe.remove()
+        b = MB.LAST[0]
+        print(f"{model.name} {a.tread:g} m, {a.region} n={a.steps} seed {seed}: {outcome}; cpu "
+              f"{time.process_time() - cpu:.1f} s, new {b.spent}/{b.limit} {dict(b.by)}", flush=True)
+        print_reach(b, len(rises))
+        for at in [] if near is None else [int(x) for x in str(near).split(",")]:
+            lo, hi = max(0, at - a.span), min(len(rises) - 1, at + a.span)
+            print(f"    rises {lo}-{hi}: {rises[lo:hi + 1]}")
+            probe.report(rises, lo, hi)
+        if plan is not None:
+            try:
+                m = _check_walk(walk_plan(model, plan, rises, a.tread), rises, tread=a.tread, model=model)
+                print("    walks clean:", {k: round(float(v), 4) for k, v in m.items()}, flush=True)
+            except AssertionError as e:
+                print(f"    the walk FAILS: {str(e)[:200]}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
