@@ -607,9 +607,10 @@ def kept(build):
 #: first at a slowed descent (over -0.045 ... -0.01 / 0.05 ... 0.11 m, seeds 0-9: 2796, seed 4); its other
 #: retries draw no share (none is named: :func:`share_for`), as before.
 #: D135 (smallchain): the sign-joint retry's share where it runs early (``_mixed_signjoint.early``): the deep
-#: one's, as D127 tried it.
+#: one's, as D127 tried it. D144 (long100): the paced transit search's (``_mixed_transit.paced_retry``), a
+#: third above the one plan measured (the 100-stair flight at seed 0: 2662 new steps, 27 a stair).
 RETRY_SHARES: dict = {("tzafestas-small", 362): {"transit": 120, "deep": 95, "cross": 50, "pair": 95,
-                                                 "climbs": 80, "signjoint": 95},
+                                                 "climbs": 80, "signjoint": 95, "pacedtransit": 36},
                       ("tzafestas-human", 533): {"transit": 75}}  # fmt: skip
 
 

@@ -315,6 +315,64 @@ def retry(model, rises, tread, refused):
     raise refused from None
 
 
+#: D144 (long100): the paced transit search's name in the plan's budget (``Budget.by``, ``Budget.searches``)
+#: and its key in :data:`~._mixed_budget.RETRY_SHARES`.
+PACED_TIER = "pacedtransit"
+
+
+def lone_deep(rises, j):
+    """Whether step j (0 < j < len(rises) - 1) is a climb onto a descent deeper than
+    ``mixed_staircase.DEEP_BELOW`` that a climb follows: a lone deep stair between climbs, whose two steps
+    are changes of sign (no descent after a descent: the deep retry has no tier at either)."""
+    from .mixed_staircase import DEEP_BELOW
+
+    return rises[j - 1] > 0.0 and rises[j] < DEEP_BELOW and rises[j + 1] > 0.0
+
+
+def paced_wanted(model, rises, tread, refused):
+    """D144 (long100): whether :func:`paced_retry` runs, after the transit retry and before the deep one
+    (``mixed_staircase._mixed_plan``): where the biped has a share for it in a staircase of both signs
+    (:func:`~._mixed_budget.share_for`: tzafestas-small at 0.362 m, 27 stairs or more), the plain search's
+    refusal ``refused`` names a lone deep stair between climbs (:func:`lone_deep`), and the transit retry
+    got past it (its furthest refusal, ``refused.furthest_refusal``, set where it was refused or stopped, is
+    further on): the posed tier passes the change of sign there (D144: 2 of 233 transitions clean, from one
+    state, in the 100-stair flight at seed 0, 0.105 -> -0.049 -> 0.107 m), and the search is refused later.
+    Exclusive of the early sign-joint retry's gate (``_mixed_signjoint.early``: a descent after the deep
+    stair)."""
+    from . import _mixed_budget as MB
+    from . import mixed_staircase as MS
+
+    n = len(rises)
+    if n < 3 or MB.share_for(MS._key(model.name, 0.0, tread)[::2], PACED_TIER, n) is None:
+        return False
+    j = _furthest(refused)
+    if not (0 < j < n - 1 and lone_deep(rises, j)):
+        return False
+    return _furthest(getattr(refused, "furthest_refusal", None)) > j
+
+
+def paced_retry(model, rises, tread, refused):
+    """D144 (long100): the transit retry's first search (the posed and searched tiers at the changes of
+    sign from :data:`~bipedlab.gaits.mixed_staircase.BACKTRACK` steps before the plain search's refusal
+    ``refused`` on) with the climbs' paced tier too (``_mixed_climbs.paced_climbs``, D82 (mixclimb): a climb
+    after a climb designed for the state it starts from), counted as the search :data:`PACED_TIER`. In the
+    100-stair flight at seed 0 (`MIXED_REGION`, climbs to 0.11 m) the transit retry's first search reached
+    the whole staircase, its whole-plan walk failed at step 29 (planned by the plain search), and searching
+    on from there it was refused at step 90-91, where after a deep change of sign (0.09 -> -0.048, -0.05,
+    -0.043 m) the descent -> climb lands the biped too slow or too fast for the climb after it; with the
+    paced climbs the same search passes there and plans (2662 new steps). Raises ``refused`` where it is
+    refused."""
+    from ..planning.planner import PlanRefused
+    from . import mixed_staircase as MS
+
+    start = max(1, _furthest(refused) - MS.BACKTRACK)  # where the transit retry's first search starts
+    put_search_counts((0, {}))  # the searched tier's counts afresh, as each transit search's
+    try:
+        return MS._mixed_search(model, rises, tread, False, paced=True, posed=start, name=PACED_TIER)
+    except PlanRefused:
+        raise refused from None
+
+
 def _furthest(refusal):
     """The step a mixed plan's refusal names (its message's first "step k"), or -1."""
     import re

@@ -619,7 +619,9 @@ def _mixed_plan(model, rises, tread):
     D127 (signtier): the posed and deep tiers in one search), last, with what is left of the budget; where the
     refusals' features call for it (:func:`._mixed_signjoint.early`, D135), also first after the transit
     retry, under its share and clock (refused there, the last call repeats its refused search, which the
-    budget's :func:`~._mixed_budget.begin` skips)."""
+    budget's :func:`~._mixed_budget.begin` skips); where the plain search is refused at a lone deep stair
+    between climbs that the transit retry got past (:func:`._mixed_transit.paced_wanted`, D144 (long100)),
+    the transit retry's first search with the climbs' paced tier too, there, under its share."""
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, mixed_retry
 
@@ -633,6 +635,13 @@ def _mixed_plan(model, rises, tread):
             try:
                 signjoint = functools.partial(_mixed_signjoint.retry, model, rises, tread, first)
                 return _shared("signjoint", signjoint, model, rises, tread, first)
+            except PlanRefused:
+                _mixed_transit.put_search_counts(counts)
+        if _mixed_transit.paced_wanted(model, rises, tread, first):  # D144 (long100): a lone deep stair
+            counts = _mixed_transit.search_counts()  # put back for the retries after it, as above
+            try:
+                paced = functools.partial(_mixed_transit.paced_retry, model, rises, tread, first)
+                return _shared(_mixed_transit.PACED_TIER, paced, model, rises, tread, first)
             except PlanRefused:
                 _mixed_transit.put_search_counts(counts)
         try:
