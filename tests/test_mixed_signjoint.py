@@ -10,6 +10,7 @@ import pytest
 from bipedlab import models
 from bipedlab.gaits import _mixed_budget as MB
 from bipedlab.gaits import _mixed_signjoint as SJ
+from bipedlab.gaits import _mixed_transit as MT
 from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.planning import PlanRefused
 
@@ -183,8 +184,6 @@ def test_run_early_it_runs_under_its_share_and_clock_before_the_deep_retry(monke
 
 
 def test_refused_early_the_retries_after_it_get_the_searched_tier_s_counts_of_the_transit_one(monkeypatch):
-    from bipedlab.gaits import _mixed_transit as MT
-
     first = _refused(5, transit=20)
     seen = []
 
@@ -214,3 +213,122 @@ def test_refused_early_the_retries_after_it_get_the_searched_tier_s_counts_of_th
         MT._searches[0] = saved[0]
         MT._step_searches.clear()
         MT._step_searches.update(saved[1])
+
+
+# -- D144 (long100): the paced transit search after the transit retry, at a lone deep stair between climbs --
+
+#: 50 stairs (so the retries have shares): a climb onto a deep descent at step 5 that a climb follows.
+LONE = (0.05,) * 4 + (0.1, -0.05, 0.1) + (0.05,) * 43
+
+
+def _lone_refused(k, transit=None):
+    first = PlanRefused(f"mixed staircase 0.05, ...: step {k} (onto a rise of {LONE[k]:g} m)")
+    if transit is not None:
+        first.furthest_refusal = PlanRefused(f"mixed staircase 0.05, ...: step {transit} (a transit search)")
+    return first
+
+
+def test_the_paced_transit_search_is_wanted_at_a_lone_deep_stair_the_transit_retry_got_past():
+    assert MT.lone_deep(LONE, 5) and not MT.lone_deep(LONE, 4) and not MT.lone_deep(LONE, 6)
+    assert not MT.lone_deep(EARLY, 5)  # a descent after the deep stair: the sign-joint retry's (D135)
+    assert not MT.lone_deep((0.05, -0.04, 0.05), 1)  # not deeper than DEEP_BELOW
+    assert MT.paced_wanted(SMALL, LONE, TREAD, _lone_refused(5, transit=20))
+    assert not MT.paced_wanted(SMALL, LONE, TREAD, _lone_refused(5, transit=5))  # not got past it
+    assert not MT.paced_wanted(SMALL, LONE, TREAD, _lone_refused(5))  # no transit retry's refusal
+    assert not MT.paced_wanted(SMALL, LONE, TREAD, _lone_refused(6, transit=20))  # refused after it
+    assert not MT.paced_wanted(SMALL, LONE[:20], TREAD, _lone_refused(5, transit=12))  # the floor: no share
+    assert not MT.paced_wanted(HUMAN, LONE, 0.533, _lone_refused(5, transit=20))  # no share for it
+    assert not MT.paced_wanted(SMALL, EARLY, TREAD, _refused(5, transit=20))  # the early sign-joint's case
+    assert not SJ.early(SMALL, LONE, TREAD, _lone_refused(5, transit=20))  # and that gate not this one's
+
+
+def test_the_paced_transit_search_is_the_transit_retry_s_first_with_the_paced_tier_and_raises_the_first(
+        monkeypatch):
+    calls = []
+
+    def search(model, rises, tread, junction, **kw):
+        calls.append((junction, kw, MT._searches[0]))
+        raise PlanRefused("mixed staircase ...: step 30 (the search's own)")
+
+    monkeypatch.setattr(MS, "_mixed_search", search)
+    saved = MT.search_counts()
+    MT._searches[0] = 7  # the transit retry's count: started afresh, as each transit search's
+    first = _lone_refused(5, transit=20)
+    try:
+        with pytest.raises(PlanRefused) as e:
+            MT.paced_retry(SMALL, LONE, TREAD, first)
+    finally:
+        MT.put_search_counts(saved)
+    assert e.value is first
+    start = max(1, 5 - MS.BACKTRACK)  # where the transit retry's first search starts its tiers
+    assert calls == [(False, dict(paced=True, posed=start, name=MT.PACED_TIER), 0)]
+
+
+def test_it_runs_after_the_transit_retry_under_its_share_and_refused_the_chain_goes_on_as_before(monkeypatch):
+    log = []
+    first = _lone_refused(5, transit=20)
+
+    def tabled(*a):
+        log.append("tabled")
+        MT._searches[0] = 5  # the transit retry's counts, as it left them
+        raise first
+
+    def paced(model, rises, tread, refused, plans=True):
+        b = MB.current()
+        log.append(("paced", b.cap - b.spent, b.stall))
+        MT._searches[0] = 2
+        if plans:
+            return "plan"
+        raise refused
+
+    monkeypatch.setattr(MS, "_mixed_tabled", tabled)
+    monkeypatch.setattr(MS, "_mixed_retried",
+                        lambda *a: log.append(("retried", MT._searches[0])) or "retried")
+    monkeypatch.setattr(MT, "paced_retry", paced)
+    monkeypatch.setattr(SJ, "retry", lambda *a: log.append("signjoint") or "signjoint plan")
+    saved = MT.search_counts()
+    MS._mixed_plan.cache_clear()
+    try:
+        with MB.budgeted(MB.limit_for(50)):
+            assert MS._mixed_plan(SMALL, LONE, TREAD) == "plan"
+        share = MB.share_for(("tzafestas-small", 362), MT.PACED_TIER, 50)
+        assert share is not None and log == ["tabled", ("paced", share, None)]  # no stall clock
+        log.clear()
+        MS._mixed_plan.cache_clear()
+        monkeypatch.setattr(MT, "paced_retry", lambda *a: paced(*a, plans=False))
+        with MB.budgeted(MB.limit_for(50)):
+            assert MS._mixed_plan(SMALL, LONE, TREAD) == "retried"
+        assert log == ["tabled", ("paced", share, None), ("retried", 5)]  # the transit retry's counts back
+        log.clear()
+        first.furthest_refusal = _lone_refused(5)  # the transit retry refused at the stair: not run
+        MS._mixed_plan.cache_clear()
+        with MB.budgeted(MB.limit_for(50)):
+            assert MS._mixed_plan(SMALL, LONE, TREAD) == "retried"
+        assert log == ["tabled", ("retried", 5)]
+    finally:
+        MS._mixed_plan.cache_clear()
+        MT.put_search_counts(saved)
+
+
+#: D144: the 100-stair flight of `MIXED_REGION` (climbs to 0.11 m) at seed 0, refused on main at step 55
+#: (0.105 -> -0.049 -> 0.107 m, a lone deep stair) with the budget spent (with 30 000 too); the paced transit
+#: search plans it (8193 new steps of the 15 000: transit 5531, pacedtransit 2662).
+LONE_100 = dict(seed=0, sign=0)
+
+
+@pytest.mark.slow
+def test_the_100_stair_flight_refused_at_a_lone_deep_stair_is_planned_by_the_paced_transit_search_and_walks():
+    from stair_checks import walk_plan
+    from test_stair_designs import _check_walk
+
+    rises = MS.random_staircase("tzafestas-small", TREAD, 100, **LONE_100)  # MIXED_REGION's draw
+    assert MT.lone_deep(rises, 55) and rises[54] > 0.1  # the stair D144 names
+    MS._mixed_plan.cache_clear()
+    try:
+        plan = MS.mixed_staircase_gait(SMALL, rises, TREAD)  # the planner's own budget
+        b = MB.LAST[0]
+        assert [s["search"] for s in b.searches] == ["plain", "transit", "transit", "transit", MT.PACED_TIER]
+        assert b.spent <= b.limit and b.by[MT.PACED_TIER] > 0
+        _check_walk(walk_plan(SMALL, plan, rises, TREAD), rises, tread=TREAD, model=SMALL)
+    finally:
+        MS._mixed_plan.cache_clear()
