@@ -1339,6 +1339,9 @@ BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: sign-joint retry early where the plain search is refused at a deep change of sign: from 0.03 m 9 of 10
 #: (seed 9 at 6327 of 7500; seed 6 the budget, 15860 with no budget), to -0.06 m 7 of 10 (seed 0 at 7250;
 #: seed 3 the budget; seeds 6 and 8 refused with 30000 too): not widened; every plan inside the same.
+#: D144 (long100), the paced transit search (``_mixed_transit.paced_retry``) after the transit retry where the
+#: plain search is refused at a lone deep stair between climbs: **100 steps 4 of 4** (seed 0, refused at step
+#: 55 before, 0.105 -> -0.049 -> 0.107 m, with 30000 too, plans at 8193 of 15000; seeds 1-3 as before).
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.11)),
 }
@@ -1461,11 +1464,11 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
 
     The defaults' edges are where all ten 50-stair draws of seeds 0-9 plan and walk. For tzafestas-small
     the 100-stair draws of seeds 0-3 hold in narrower ones: descents to -0.0475 m (``deepest=-0.0475``; to
-    -0.055 m seeds 0, 2, 3 since D129, seed 1 refused with the budget spent), the flights of both signs
-    with climbs to 0.10 m (to 0.11 m seed 0 is refused at a change of sign, with twice the budget too), the
-    random walks of both signs from 0.05 m (``lowest``); a longer staircase has more stretches that may
-    each need more of the retries' budget (D120, D122, D129). A draw outside what its length was verified
-    for may be refused, before the walk, naming its step.
+    -0.055 m seeds 0, 2, 3 since D129, seed 1 refused with the budget spent), the random walks of both
+    signs from 0.05 m (``lowest``); its flights of both signs hold in :data:`MIXED_REGION` itself (since
+    D144: seed 0, with climbs to 0.11 m, by the paced transit search); a longer staircase has more
+    stretches that may each need more of the retries' budget (D120, D122, D129). A draw outside what its
+    length was verified for may be refused, before the walk, naming its step.
     """
     tread, n, rng = _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region,
                                            lowest, highest)  # fmt: skip
