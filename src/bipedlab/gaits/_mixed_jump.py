@@ -33,8 +33,9 @@ refusal handed to it) names a step from one before a high riser to two after it,
 high riser's own climbs (:func:`~bipedlab.gaits._mixed_climbs.high_riser_climbs`: slower, the fall later,
 the touchdown at the stride to the foothold) at it and at the step after it, last of their candidates, and
 as the next step's in the pairs before them; the high risers and the steps before them are aimed at, and
-where the handed refusal names one, the first search's aims are the widened ones. A retry none of whose
-refusals is near a high riser, and none with most of the budget left, is its first search as it was.
+those searches' first aims are the widened ones. They run only where D99's searches, run first and as they
+were, are refused, or in their place where the retries before left this one less than half the budget and
+the handed refusal is near a high riser: a plan D99's searches find otherwise is the one they found.
 """
 
 from __future__ import annotations
@@ -93,10 +94,9 @@ _DONE: dict = {}
 _AT: set = set()
 #: D142 (highriser): the high risers (:func:`~bipedlab.gaits._mixed_climbs.high_riser`) near a step that one
 #: of the retry's searches' refusals (or the one handed to it, :data:`HIGH_FIRST`) names (:func:`_near_high`):
-#: there and
-#: at the step after it the tier also tries the high riser's climbs
+#: there and at the step after it the tier also tries the high riser's climbs
 #: (:func:`~bipedlab.gaits._mixed_climbs.high_riser_climbs`), last, as the step's candidates and as the next
-#: step's in the pair before it. Empty where no refusal is near a high riser: such a retry is the one it was.
+#: step's in the pair before it. Empty in D99's searches (:func:`retry` runs them first, as they were).
 _HIGH: set = set()
 #: (rises, "planned" or "refused", CPU seconds) of the latest LOG_LENGTH retries (for the benchmarks).
 JUMPED: deque = deque(maxlen=LOG_LENGTH)
@@ -289,8 +289,8 @@ def retry(model, rises, tread, refused):
     cpu = time.process_time()
     furthest = MT._furthest(getattr(refused, "furthest_refusal", refused))
     try:
-        first = _high_first(model, tread)
-        plan, seen = _searched(model, rises, tread, furthest, _near_high(rises, furthest) if first else None)
+        first = _near_high(rises, furthest) if _high_first(model, tread) else frozenset()
+        plan, seen = _searched(model, rises, tread, furthest, first or None)
         if plan is None and not first:  # D142: refused as before: again with the high risers by its refusals,
             high = frozenset().union(*(_near_high(rises, f) for f in seen))
             if high:  # from the handed refusal, afresh (the searches as where little budget is left)
