@@ -105,3 +105,85 @@ def test_seeded_random_walks_of_1_cm_down_to_the_deepest_row_walk(seed):
     """Over the whole tabulated range -0.07 ... -0.01 m; seed 7 was refused at step 29 before D81."""
     rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed, step=0.01, deepest=-0.07)
     _check_walk(_mixed(rises), rises)
+
+
+class _Landing:
+    """A clean step's result whose one impact arrives at ``arrival`` and leaves the new stance leg turning at
+    ``rate`` (rad/s; the relabelled ``dtheta_plus[0]``, as ``_mixed_deep.landing_rate`` reads it)."""
+
+    def __init__(self, rate, arrival=2.0):
+        dplus = np.array(SMALL.relabel(np.zeros(5), np.full(5, 0.5))[1])
+        dplus[0] = rate
+        # the impact's own labelling: relabelling is its own inverse (the legs swapped back)
+        back = np.array(SMALL.relabel(np.zeros(5), dplus)[1])
+        imp = type("Impact", (), {"dtheta_minus": np.array([arrival, 0.0, 0.0, 0.0, 0.0]),
+                                  "theta": np.zeros(5), "dtheta_plus": back})
+        self.impacts = (imp,)
+
+
+def test_braking_is_gated_to_staircases_of_descents_only_at_the_deep_tier_s_bipeds():
+    """D141 (descbrake): the braking deep and joint retries only where every rise is a descent, and only for
+    the (model, tread) keyed in ``BRAKE_CALM``; a stair brakes where the one after it is deeper than
+    ``BRAKE_BELOW``."""
+    down = (-0.02, -0.05, -0.03, -0.06, -0.02)
+    assert MD.braking(KEY[0], down, TREAD) and MD.braking("tzafestas-human", down, 0.533)
+    assert not MD.braking(KEY[0], (*down, 0.05), TREAD)  # a climb: the both-signs retries' budget unmoved
+    assert not MD.braking(KEY[0], (-0.02, 0.0, -0.03), TREAD)  # a flat stair is no descent
+    assert not MD.braking(KEY[0], down, 0.42)  # another tread: not measured
+    assert [j for j in range(len(down)) if MD.brakes(down, j)] == [0, 2]  # onto -0.05 and -0.06 m next
+
+
+def test_the_deep_and_joint_retries_brake_in_descents_only_and_not_in_a_staircase_with_a_climb(monkeypatch):
+    """``_mixed_retried`` (its searches stood in for: no simulation) asks the deep and joint searches to
+    brake in a staircase of descents only and not where the staircase has a climb."""
+    from bipedlab.gaits import _mixed_cross as MX
+
+    log = []
+
+    def search(model, rises, tread, junction, **flags):
+        log.append((flags.get("pair", False), flags.get("brake", False)))
+        raise PlanRefused("step 3")
+
+    def cross(model, rises, tread, refused):
+        raise refused
+
+    monkeypatch.setattr(MS, "_mixed_search", search)
+    monkeypatch.setattr(MX, "retry", cross)
+    first = PlanRefused("mixed staircase: step 3")
+    down = (-0.02, -0.05, -0.03, -0.06)
+    for rises, brake in (((*down, -0.02), True), ((*down, 0.05), False)):
+        log.clear()
+        with pytest.raises(PlanRefused) as e:
+            MS._mixed_retried(SMALL, rises, TREAD, first)
+        assert e.value is first and log == [(False, brake), (True, brake)], (rises, log)
+
+
+def test_a_braked_step_ranks_its_clean_candidates_slowest_landing_first():
+    """D141: onto a stair before a deep one the clean candidates go slowest new stance leg first (the support
+    margin breaking ties), and a landing counts as calm at or below the model's ``BRAKE_CALM``."""
+    calm = MD.BRAKE_CALM[KEY]
+    good = [("a", _Landing(7.6), 3.0), ("b", _Landing(6.4), 1.0), ("c", _Landing(6.4), 2.0),
+            ("d", _Landing(7.1), 9.0)]
+    assert [MD.landing_rate(SMALL, t[1]) for t in good] == pytest.approx([7.6, 6.4, 6.4, 7.1])
+    assert [t[0] for t in sorted(good, key=lambda t: MD.rank_key(SMALL, t))] == ["c", "b", "d", "a"]
+    assert MD.calm(SMALL, TREAD, _Landing(calm - 0.01)) and not MD.calm(SMALL, TREAD, _Landing(calm + 0.01))
+
+
+def test_a_braked_deep_tier_draws_on_until_enough_land_calm(monkeypatch):
+    """D141: the deep tier (its builds and simulations stood in for) stops at ``DEEP_ENOUGH`` clean draws;
+    braking onto a stair before a deep one, only those that land calm count, so it draws on past the fast
+    ones; where the next stair is shallow, or without braking, the fast ones count."""
+    from bipedlab.gaits import tzafestas
+
+    monkeypatch.setattr(tzafestas, "descent_step", lambda model, rise, th, dth, tread, **opts: dict(opts))
+    rates = iter(())
+
+    def try_table(table):
+        return table, _Landing(next(rates)), 1.0
+
+    fast, slow = MD.BRAKE_CALM[KEY] + 0.5, MD.BRAKE_CALM[KEY] - 0.5
+    deep_next, shallow_next = (-0.02, -0.05, -0.03, -0.06), (-0.02, -0.05, -0.03, -0.02)
+    for rises, brake, n in ((deep_next, True, 8), (deep_next, False, 3), (shallow_next, True, 3)):
+        rates = iter([fast] * 5 + [slow] * 60)
+        tried = MD.deep_tried(SMALL, rises, TREAD, 2, None, None, 2.0, try_table, brake=brake)
+        assert len(tried) == n, (rises, brake, len(tried))

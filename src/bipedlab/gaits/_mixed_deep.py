@@ -103,7 +103,7 @@ def drawn(rng, rows, i, spread, paces) -> dict:
     return dict(zip(DEEP_NAMES, (float(v) for v in x), strict=True))
 
 
-def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, try_next=None):
+def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, try_next=None, brake=False):
     """Step j (a descent after a descent) searched from its post-impact state ``th, dth``: the tried
     candidates as ``try_table(table)`` returns them ((table, result, margin or None); result None: could
     not be simulated), drawn until :data:`DEEP_ENOUGH` are clean and arrive no faster than
@@ -111,10 +111,14 @@ def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, 
     context). Given ``state`` (step j's :class:`~bipedlab.sim.simulate.InitialState`) and ``try_next``
     (``try_next(table, state)``: step j + 1 simulated, (result, margin or None)), each clean step is
     also scored by the step after it (:func:`_leaves`): one that leaves no clean next step among the
-    next rise's own design and :data:`LOOK_DRAWS` draws ranks after every one that does."""
+    next rise's own design and :data:`LOOK_DRAWS` draws ranks after every one that does. With ``brake``
+    (D141: a staircase of descents only, :func:`braking`) and the stair after step j deep
+    (:func:`brakes`), a clean draw counts towards :data:`DEEP_ENOUGH` only where it lands calm
+    (:func:`calm`)."""
     from .tzafestas import descent_step
 
     tried, clean = [], 0
+    braked = brake and brakes(rises, j)
     for opts in deep_options(j, rises, model.name, tread):
         try:
             table = descent_step(model, rises[j], th, dth, tread=tread, **opts)
@@ -127,7 +131,8 @@ def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, 
                                                                      try_next):
             t = (t[0], t[1], t[2] - DEAD_END)
         tried.append(t)
-        clean += t[2] is not None and t[2] > -DEAD_END / 2 and not hasty(t[1])
+        clean += (t[2] is not None and t[2] > -DEAD_END / 2 and not hasty(t[1])
+                  and not (braked and not calm(model, tread, t[1])))
         if clean >= DEEP_ENOUGH:
             break
     return tried
@@ -175,3 +180,51 @@ def hasty(result):
     """Whether a clean step ``result`` arrives faster than :data:`DEEP_FASTEST`: in the deep retry, a step
     whose clean candidates all do also gets the deep tier (a slower one, to brake)."""
     return float(result.impacts[0].dtheta_minus[0]) > DEEP_FASTEST
+
+
+#: D141 (descbrake), after D138 (brake): in a staircase of descents only (:func:`braking`), the deep and joint
+#: retries brake onto a stair whose next is deeper than ``BRAKE_BELOW`` (m; ``DEEP_BELOW``'s -0.045): that
+#: step's clean candidates are ranked by the new stance leg's rate after their landing, slowest first
+#: (:func:`rank_key`), and where every one lands faster than the model's :data:`BRAKE_CALM` the deep tier is
+#: drawn too, its draws counting as clean only below it. The refused steps D137 probed came after one or
+#: two deep stairs from a state whose new stance leg turned at 7-8 rad/s, where next to no held descent
+#: step is clean.
+BRAKE_BELOW = -0.045
+#: The new stance leg's rate (rad/s) a braked landing is calm below, by (model, tread in mm): the small
+#: biped's 7.0 from D137's bins (the deep tier's draws clean 3.6-4.3 % from below 7 rad/s, 0.3-0.5 % at 7-8,
+#: none above; -0.06 m, seeds 2 and 7).
+BRAKE_CALM = {("tzafestas-small", 362): 7.0, ("tzafestas-human", 533): 7.0}
+
+
+def landing_rate(model, result):
+    """The new stance leg's rate (rad/s) just after the impact that ends ``result``: the relabelled
+    ``dtheta_plus[0]`` (D98 (deep05)'s predictor of a clean step after a deep stair)."""
+    imp = result.impacts[0]
+    return float(model.relabel(imp.theta, imp.dtheta_plus)[1][0])
+
+
+def _tier_key(model_name, tread):
+    return model_name.split("~")[0], int(round(tread * 1000.0))
+
+
+def braking(model_name, rises, tread):
+    """Whether the deep and joint retries of ``rises`` brake (D141): a staircase of descents only (every
+    rise below zero) at a (model, tread in mm) of :data:`BRAKE_CALM`. A staircase with a climb keeps those
+    retries as they were, so the both-signs retries that share its budget (D120, D127, D135) are unmoved."""
+    return _tier_key(model_name, tread) in BRAKE_CALM and len(rises) > 0 and all(r < 0.0 for r in rises)
+
+
+def brakes(rises, j):
+    """Whether a braking retry brakes step j's landing: the stair after it deeper than :data:`BRAKE_BELOW`."""
+    return j + 1 < len(rises) and rises[j + 1] < BRAKE_BELOW
+
+
+def calm(model, tread, result):
+    """Whether the clean step ``result`` lands calm: the new stance leg slower than :data:`BRAKE_CALM`."""
+    return landing_rate(model, result) <= BRAKE_CALM[_tier_key(model.name, tread)]
+
+
+def rank_key(model, t):
+    """A braked step's rank for its clean candidate ``t`` ((table, result, margin)): the slowest landing
+    first, the support margin breaking ties."""
+    return landing_rate(model, t[1]), -t[2]

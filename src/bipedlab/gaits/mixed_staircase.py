@@ -658,7 +658,7 @@ def _mixed_retried(model, rises, tread, first):
     model and tread have them and the own search did not run before the transit retry: D134), the cross one
     (:mod:`._mixed_cross`, D91) and the joint one (D90)."""
     from ..planning.planner import PlanRefused
-    from ._mixed_deep import DEEP_TIER
+    from ._mixed_deep import DEEP_TIER, braking
 
     def cross():
         return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
@@ -671,8 +671,9 @@ def _mixed_retried(model, rises, tread, first):
     # drawn for) the own search ran before the transit retry already (D134, _transit_retry)
     own = _mixed_transit.own_rows(model.name, tread)
     own_first = _mixed_transit.own_first(model.name, tread, rises, first)
+    brake = braking(model.name, rises, tread)  # D141 (descbrake): the deep and joint retries of descents only
     try:
-        deep_search = functools.partial(_mixed_search, model, rises, tread, False, deep=True)
+        deep_search = functools.partial(_mixed_search, model, rises, tread, False, deep=True, brake=brake)
         return _shared("deep", deep_search, model, rises, tread, first)
     except PlanRefused:
         if own and not own_first:
@@ -686,7 +687,7 @@ def _mixed_retried(model, rises, tread, first):
             if not any(_mixed_pair.wanted(rises, j) for j in range(1, len(rises) - 1)):
                 raise  # no descent between descents: the joint search would repeat the deep one's
     try:  # D90 (deepjoint): and again with two descents searched jointly where a step has none
-        pair = functools.partial(_mixed_search, model, rises, tread, False, deep=True, pair=True)
+        pair = functools.partial(_mixed_search, model, rises, tread, False, deep=True, pair=True, brake=brake)
         return _shared("pair", pair, model, rises, tread, first)
     except PlanRefused:
         raise first from None
@@ -806,7 +807,7 @@ def _transit_retry(model, rises, tread, first):
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
-                  cross=False, pair=False, jump=False, name=None, own=False):
+                  cross=False, pair=False, jump=False, name=None, own=False, brake=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -839,6 +840,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         search, flags = _mixed_jump.TIER, (*flags, _mixed_jump.TIER, tuple(sorted(_mixed_jump._AT)))
     if own:  # D130 (humantransit): the model's own climb -> descent transitions, a search of its own
         search, flags = "own", (*flags, "own")
+    if brake:  # D141 (descbrake): a braking deep or joint retry is not a repeat of one that does not brake
+        flags = (*flags, "brake")
     same = _mixed_budget.begin(search, flags, design_rises, designs)
     if same is not None:  # D89 (budget): this search would repeat one refused before it, step for step
         raise same
@@ -882,7 +885,10 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
     wide = _key(model.name, 0.0, tread)[::2] in WIDE_TIER  # (model, tread mm)
+    from . import _mixed_deep
     from ._mixed_deep import DEEP_BUDGET, deep_tried, haste, hasty
+
+    brake = brake and deep  # D141 (descbrake): braking is the deep tier's
 
     budget = (DEEP_BUDGET if deep else _mixed_jump.JUMP_BUDGET if jump else SIM_BUDGET) * len(rises)  # D81/99
     pairs = _mixed_pair.Pairs() if pair else None  # D90 (deepjoint): the joint search's clean steps
@@ -921,6 +927,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         used = set()
         for tier in tiers_order:
             done = good and not (tier == "deep" and deep and all(hasty(t[1]) for t in good))  # D81: brake
+            if done and tier == "deep" and brake and _mixed_deep.brakes(rises, k - 1):  # D141: and land calm
+                done = any(_mixed_deep.calm(model, tread, t[1]) for t in good)
             # D91/D99: a change of sign's or a jump's pair is searched even where the step has clean ones
             done = done and not any(tier == m.TIER and m.wanted(k - 1) for m in paired_tiers)
             if tier == "paced":  # D82 (mixclimb): a climb after a climb, also where the clean ones land off
@@ -967,7 +975,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                                               lambda t, s: step(t, s, k + 1))  # fmt: skip
             elif tier == "deep":  # a step searched for this state, simulated as drawn (D81 (mixdeep))
                 more = deep_tried(model, rises, tread, k - 1, *ctx, lambda t: (t, *step(t, state, k)), state,
-                                  lambda t, s: step(t, s, k + 1))
+                                  lambda t, s: step(t, s, k + 1), brake=brake)
             else:
                 more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
             tried += more
@@ -1010,6 +1018,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
                           + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
+        if brake and _mixed_deep.brakes(rises, k - 1):  # D141: onto a stair before a deep one, slowest first
+            return sorted(good, key=lambda t: _mixed_deep.rank_key(model, t)), last, used
         return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)
                       + (haste(t[1]) if deep else 0.0)), last, used  # D81: the deep retry brakes
 
