@@ -16,7 +16,9 @@ of the draws that failed (Chevallereau et al. 2004 eq. (20), (23) for an inadmis
 splices of the joint search per step (how many, how many found a pair); last, over every call, the
 fraction of the deep tier's draws that were clean, binned by the new stance leg's rate. An accepted plan
 is walked (computed torque on the exact model, mu = 0.66) and checked on the trajectory by
-tests/test_stair_designs._check_walk. Counts are deterministic; the CPU seconds printed are indicative.
+tests/test_stair_designs._check_walk. Counts are deterministic; the CPU seconds printed are indicative. Since
+D141 (descbrake) a step whose deep tier ran braking (a staircase of descents only, the stair after it deeper
+than ``_mixed_deep.BRAKE_BELOW``) is marked; ``--bins`` sets the rates binned at.
 """
 
 import argparse
@@ -60,9 +62,10 @@ def failed(r, rises, k):
 class Probe:
     """The wrappers' counts for one plan: the deep tier's per (search, step), the splices', the joins."""
 
-    def __init__(self):
-        self.search = None
-        self.deep = collections.defaultdict(lambda: dict(calls=0, tried=0, clean=0, why=collections.Counter(),
+    def __init__(self, bins=BINS):
+        self.search, self.bins = None, tuple(bins)
+        self.deep = collections.defaultdict(lambda: dict(calls=0, braked=0, tried=0, clean=0,
+                                                         why=collections.Counter(),
                                                          arrival=[], rate=[]))
         self.splices = collections.defaultdict(lambda: [0, 0])
         self.by_rate = collections.defaultdict(lambda: [0, 0])
@@ -73,17 +76,18 @@ class Probe:
         self.saved = (MD.deep_tried, MP.pair_tried, MP.stalled, MS._mixed_search)
         deep_tried, pair_tried, stalled, search = self.saved
 
-        def deep(model, rises, tread, j, th, dth, arrival, try_table, state=None, try_next=None):
-            out = deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state, try_next)
+        def deep(model, rises, tread, j, th, dth, arrival, try_table, state=None, try_next=None, brake=False):
+            out = deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state, try_next, brake)
             d = self.deep[(self.search, j)]
             d["calls"] += 1
+            d["braked"] += bool(brake and MD.brakes(rises, j))
             d["tried"] += len(out)
             d["arrival"].append(float(arrival))
             d["rate"].append(float(dth[0]))
             clean = sum(t[2] is not None for t in out)
             d["clean"] += clean
             d["why"].update(failed(t[1], rises, j + 1) for t in out if t[2] is None)
-            b = self.by_rate[int(np.searchsorted(BINS, float(dth[0])))]
+            b = self.by_rate[int(np.searchsorted(self.bins, float(dth[0])))]
             b[0] += len(out)
             b[1] += clean
             return out
@@ -117,13 +121,14 @@ class Probe:
             if d["clean"] and d["calls"] <= 3:
                 continue
             why = ", ".join(f"{w} {n}" for w, n in d["why"].most_common(4))
-            print(f"    {search} step {j} ({rises[j - 1]:g} -> {rises[j]:g} m): {d['calls']} states, "
+            braked = f" ({d['braked']} braked, D141)" if d["braked"] else ""
+            print(f"    {search} step {j} ({rises[j - 1]:g} -> {rises[j]:g} m): {d['calls']} states{braked}, "
                   f"{d['tried']} draws, {d['clean']} clean; arrival {min(d['arrival']):.2f}-"
                   f"{max(d['arrival']):.2f} rad/s, new stance {min(d['rate']):.2f}-{max(d['rate']):.2f} "
                   f"rad/s; failed: {why}")
         for (search, j), (n, found) in sorted(self.splices.items()):
             print(f"    {search} splice at step {j} ({rises[j]:g} -> {rises[j + 1]:g} m): {n}, {found} pairs")
-        edges = ("", *(f"{b:g}" for b in BINS), "")
+        edges = ("", *(f"{b:g}" for b in self.bins), "")
         for i in sorted(self.by_rate):
             tried, clean = self.by_rate[i]
             lo, hi = edges[i] or "...", edges[i + 1] or "..."
@@ -138,13 +143,18 @@ def main():
     ap.add_argument("--seeds", default="0")
     ap.add_argument("--steps", type=int, default=50)
     ap.add_argument("--retry-budget", type=int, default=None)
+    ap.add_argument("--bins", default=",".join(f"{b:g}" for b in BINS),
+                    help="the new stance rates (rad/s, comma-separated) the clean fractions are binned at")
     a = ap.parse_args()
+    bins = tuple(float(x) for x in a.bins.split(","))
+    if list(bins) != sorted(bins):
+        ap.error(f"--bins: the rates must increase, got {a.bins}")
     model = models.get(a.model)
     for seed in seeds(a.seeds):
         rises = MS.random_staircase(model.name, a.tread, a.steps, seed=seed, sign=-1, deepest=a.deepest)
         MS._mixed_plan.cache_clear()
         MC.climb_plan.cache_clear()
-        probe = Probe()
+        probe = Probe(bins)
         probe.install()
         cpu = time.process_time()
         try:
