@@ -190,10 +190,11 @@ def hasty(result):
 #: two deep stairs from a state whose new stance leg turned at 7-8 rad/s, where next to no held descent
 #: step is clean.
 BRAKE_BELOW = -0.045
-#: The new stance leg's rate (rad/s) a braked landing is calm below, by (model, tread in mm): the small
-#: biped's 7.0 from D137's bins (the deep tier's draws clean 3.6-4.3 % from below 7 rad/s, 0.3-0.5 % at 7-8,
-#: none above; -0.06 m, seeds 2 and 7).
-BRAKE_CALM = {("tzafestas-small", 362): 7.0, ("tzafestas-human", 533): 7.0}
+#: The new stance leg's rate (rad/s) a braked landing is calm below, by (model, tread in mm), where the deep
+#: tier's draws from the state a landing leaves stop being clean (D137's bins): the small biped's 7.0 (clean
+#: 3.6-4.3 % of the draws from below 7 rad/s, 0.3-0.5 % at 7-8, none above; -0.06 m, seeds 2 and 7), the
+#: human's 7.5 (0.9 % at 6.5-7, 1.0 % at 7-7.5, none of 4362 at 7.5-8; -0.09 m, seed 1).
+BRAKE_CALM = {("tzafestas-small", 362): 7.0, ("tzafestas-human", 533): 7.5}
 
 
 def landing_rate(model, result):
