@@ -63,12 +63,9 @@ def test_a_deep_stair_then_a_shallower_one_walks_by_the_joint_search_or_the_deep
     """The plan's own chain of searches, recorded: the tabled search and the deep retry refuse it (from the
     deep stair's clean steps no step onto the shallower ones is clean), the joint search plans it, and the
     plan walks clean. Since D122 (uniformedge) the deep retry of descents only splices where it stalls, and
-    then it plans it itself (``joins``; without it, with ``JOIN_TIER`` empty, the chain as D90 measured).
-    Since D141 (descbrake) the deep retry of descents only also brakes, and braking alone plans it too: the
-    D90 arm runs with braking off (``BRAKE_CALM`` empty), so that it still has the joint search to show."""
+    then it plans it itself (``joins``; without it, with ``JOIN_TIER`` empty, the chain as D90 measured)."""
     if not joins:
         monkeypatch.setattr(MP, "JOIN_TIER", set())
-        monkeypatch.setattr(MD, "BRAKE_CALM", {})
     rises = MS.random_staircase(KEY[0], TREAD, 8, seed=QUICK_SEED, deepest=-0.07)
     assert min(rises) < MS.RANDOM_DESCENT_DEEPEST[KEY] and max(np.diff(rises)) > 0.015  # deep, then up
     searched, search = [], MS._mixed_search
