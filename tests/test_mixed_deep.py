@@ -107,36 +107,50 @@ def test_seeded_random_walks_of_1_cm_down_to_the_deepest_row_walk(seed):
     _check_walk(_mixed(rises), rises)
 
 
+#: The biped the braking is keyed for (D141 (descbrake)): tzafestas-human at its 0.533 m tread.
+HUMAN_KEY = ("tzafestas-human", 533)
+
+
+def _human():
+    from bipedlab import models
+
+    return models.get(HUMAN_KEY[0])
+
+
 class _Landing:
     """A clean step's result whose one impact arrives at ``arrival`` and leaves the new stance leg turning at
     ``rate`` (rad/s; the relabelled ``dtheta_plus[0]``, as ``_mixed_deep.landing_rate`` reads it)."""
 
-    def __init__(self, rate, arrival=2.0):
-        dplus = np.array(SMALL.relabel(np.zeros(5), np.full(5, 0.5))[1])
+    def __init__(self, model, rate, arrival=2.0):
+        dplus = np.array(model.relabel(np.zeros(5), np.full(5, 0.5))[1])
         dplus[0] = rate
         # the impact's own labelling: relabelling is its own inverse (the legs swapped back)
-        back = np.array(SMALL.relabel(np.zeros(5), dplus)[1])
+        back = np.array(model.relabel(np.zeros(5), dplus)[1])
         imp = type("Impact", (), {"dtheta_minus": np.array([arrival, 0.0, 0.0, 0.0, 0.0]),
                                   "theta": np.zeros(5), "dtheta_plus": back})
         self.impacts = (imp,)
 
 
-def test_braking_is_gated_to_staircases_of_descents_only_at_the_deep_tier_s_bipeds():
+def test_braking_is_gated_to_staircases_of_descents_only_of_the_keyed_biped():
     """D141 (descbrake): the braking deep and joint retries only where every rise is a descent, and only for
-    the (model, tread) keyed in ``BRAKE_CALM``; a stair brakes where the one after it is deeper than
-    ``BRAKE_BELOW``."""
+    the (model, tread) keyed in ``BRAKE_CALM`` (the human at 0.533 m; not the small biped, whose plans stay
+    bit for bit); a stair brakes where the one after it is deeper than ``BRAKE_BELOW``."""
     down = (-0.02, -0.05, -0.03, -0.06, -0.02)
-    assert MD.braking(KEY[0], down, TREAD) and MD.braking("tzafestas-human", down, 0.533)
-    assert not MD.braking(KEY[0], (*down, 0.05), TREAD)  # a climb: the both-signs retries' budget unmoved
-    assert not MD.braking(KEY[0], (-0.02, 0.0, -0.03), TREAD)  # a flat stair is no descent
-    assert not MD.braking(KEY[0], down, 0.42)  # another tread: not measured
+    assert set(MD.BRAKE_CALM) == {HUMAN_KEY}
+    assert MD.braking(HUMAN_KEY[0], down, 0.533)
+    assert not MD.braking(HUMAN_KEY[0], (*down, 0.05), 0.533)  # a climb: the both-signs retries unmoved
+    assert not MD.braking(HUMAN_KEY[0], (-0.02, 0.0, -0.03), 0.533)  # a flat stair is no descent
+    assert not MD.braking(HUMAN_KEY[0], down, 0.60)  # another tread: not measured
+    assert not MD.braking(KEY[0], down, TREAD)  # the small biped: measured, not landed (D141)
     assert [j for j in range(len(down)) if MD.brakes(down, j)] == [0, 2]  # onto -0.05 and -0.06 m next
 
 
 def test_the_deep_and_joint_retries_brake_in_descents_only_and_not_in_a_staircase_with_a_climb(monkeypatch):
-    """``_mixed_retried`` (its searches stood in for: no simulation) asks the deep and joint searches to
-    brake in a staircase of descents only and not where the staircase has a climb."""
+    """``_mixed_retried`` (its searches stood in for: no simulation) asks the human's deep and joint searches
+    to brake in a staircase of descents only and not where the staircase has a climb, nor the small
+    biped's."""
     from bipedlab.gaits import _mixed_cross as MX
+    from bipedlab.gaits import _mixed_transit as MT
 
     log = []
 
@@ -144,29 +158,35 @@ def test_the_deep_and_joint_retries_brake_in_descents_only_and_not_in_a_staircas
         log.append((flags.get("pair", False), flags.get("brake", False)))
         raise PlanRefused("step 3")
 
-    def cross(model, rises, tread, refused):
-        raise refused
+    def refused(*args):
+        raise args[-1] if isinstance(args[-1], PlanRefused) else PlanRefused("own: step 3")
 
     monkeypatch.setattr(MS, "_mixed_search", search)
-    monkeypatch.setattr(MX, "retry", cross)
-    first = PlanRefused("mixed staircase: step 3")
+    monkeypatch.setattr(MX, "retry", refused)
+    monkeypatch.setattr(MT, "own_retry", refused)
+    first = PlanRefused("mixed staircase: step 3 (onto a rise of -0.03 m)")
     down = (-0.02, -0.05, -0.03, -0.06)
-    for rises, brake in (((*down, -0.02), True), ((*down, 0.05), False)):
+    human = _human()
+    cases = ((human, 0.533, (*down, -0.02), True), (human, 0.533, (*down, 0.05), False),
+             (SMALL, TREAD, (*down, -0.02), False))
+    for model, tread, rises, brake in cases:
         log.clear()
         with pytest.raises(PlanRefused) as e:
-            MS._mixed_retried(SMALL, rises, TREAD, first)
-        assert e.value is first and log == [(False, brake), (True, brake)], (rises, log)
+            MS._mixed_retried(model, rises, tread, first)
+        assert e.value is first and log == [(False, brake), (True, brake)], (model.name, rises, log)
 
 
 def test_a_braked_step_ranks_its_clean_candidates_slowest_landing_first():
     """D141: onto a stair before a deep one the clean candidates go slowest new stance leg first (the support
     margin breaking ties), and a landing counts as calm at or below the model's ``BRAKE_CALM``."""
-    calm = MD.BRAKE_CALM[KEY]
-    good = [("a", _Landing(7.6), 3.0), ("b", _Landing(6.4), 1.0), ("c", _Landing(6.4), 2.0),
-            ("d", _Landing(7.1), 9.0)]
-    assert [MD.landing_rate(SMALL, t[1]) for t in good] == pytest.approx([7.6, 6.4, 6.4, 7.1])
-    assert [t[0] for t in sorted(good, key=lambda t: MD.rank_key(SMALL, t))] == ["c", "b", "d", "a"]
-    assert MD.calm(SMALL, TREAD, _Landing(calm - 0.01)) and not MD.calm(SMALL, TREAD, _Landing(calm + 0.01))
+    human = _human()
+    calm = MD.BRAKE_CALM[HUMAN_KEY]
+    good = [("a", _Landing(human, 7.9), 3.0), ("b", _Landing(human, 6.4), 1.0),
+            ("c", _Landing(human, 6.4), 2.0), ("d", _Landing(human, 7.1), 9.0)]
+    assert [MD.landing_rate(human, t[1]) for t in good] == pytest.approx([7.9, 6.4, 6.4, 7.1])
+    assert [t[0] for t in sorted(good, key=lambda t: MD.rank_key(human, t))] == ["c", "b", "d", "a"]
+    assert MD.calm(human, 0.533, _Landing(human, calm - 0.01))
+    assert not MD.calm(human, 0.533, _Landing(human, calm + 0.01))
 
 
 def test_a_braked_deep_tier_draws_on_until_enough_land_calm(monkeypatch):
@@ -175,15 +195,16 @@ def test_a_braked_deep_tier_draws_on_until_enough_land_calm(monkeypatch):
     ones; where the next stair is shallow, or without braking, the fast ones count."""
     from bipedlab.gaits import tzafestas
 
+    human = _human()
     monkeypatch.setattr(tzafestas, "descent_step", lambda model, rise, th, dth, tread, **opts: dict(opts))
     rates = iter(())
 
     def try_table(table):
-        return table, _Landing(next(rates)), 1.0
+        return table, _Landing(human, next(rates)), 1.0
 
-    fast, slow = MD.BRAKE_CALM[KEY] + 0.5, MD.BRAKE_CALM[KEY] - 0.5
+    fast, slow = MD.BRAKE_CALM[HUMAN_KEY] + 0.5, MD.BRAKE_CALM[HUMAN_KEY] - 0.5
     deep_next, shallow_next = (-0.02, -0.05, -0.03, -0.06), (-0.02, -0.05, -0.03, -0.02)
     for rises, brake, n in ((deep_next, True, 8), (deep_next, False, 3), (shallow_next, True, 3)):
         rates = iter([fast] * 5 + [slow] * 60)
-        tried = MD.deep_tried(SMALL, rises, TREAD, 2, None, None, 2.0, try_table, brake=brake)
+        tried = MD.deep_tried(human, rises, 0.533, 2, None, None, 2.0, try_table, brake=brake)
         assert len(tried) == n, (rises, brake, len(tried))
