@@ -208,3 +208,26 @@ def test_a_braked_deep_tier_draws_on_until_enough_land_calm(monkeypatch):
         rates = iter([fast] * 5 + [slow] * 60)
         tried = MD.deep_tried(human, rises, 0.533, 2, None, None, 2.0, try_table, brake=brake)
         assert len(tried) == n, (rises, brake, len(tried))
+
+
+@pytest.mark.slow
+def test_the_human_s_descents_to_8_5_cm_refused_without_braking_plan_with_it_and_walk(monkeypatch):
+    """D141: tzafestas-human's 50 uniform descents to -0.085 m, seed 8 (refused at step 25 in D137, the
+    retries' own bounds met): refused under the planner's budget with the braking off, planned with it (by
+    the joint retry, 5018 new steps of the 7500) and walked clean, checked on the trajectory."""
+    from stair_checks import walk_plan
+
+    human = _human()
+    rises = MS.random_staircase(HUMAN_KEY[0], 0.533, 50, seed=8, deepest=-0.085)
+    MS._mixed_plan.cache_clear()
+    try:
+        with monkeypatch.context() as m:
+            m.setattr(MD, "BRAKE_CALM", {})
+            with pytest.raises(PlanRefused):
+                MS.mixed_staircase_gait(human, rises, 0.533)
+        MS._mixed_plan.cache_clear()
+        plan = MS.mixed_staircase_gait(human, rises, 0.533)
+    finally:
+        MS._mixed_plan.cache_clear()
+    m = _check_walk(walk_plan(human, plan, rises, 0.533), rises, tread=0.533, model=human)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
