@@ -191,15 +191,16 @@ def hasty(result):
 #: step is clean.
 BRAKE_BELOW = -0.045
 #: The new stance leg's rate (rad/s) a braked landing is calm below, by (model, tread in mm): where the deep
-#: tier's draws from the state a landing leaves stop being clean (D137's bins). Keyed for tzafestas-human at
-#: 0.533 m only: 7.5 (clean 0.9 % of the draws from 6.5-7 rad/s, 1.0 % at 7-7.5, none of 4362 at 7.5-8;
-#: -0.09 m, seed 1); its 50 uniform descents to -0.085 m plan at 8 of seeds 0-9 with it (seed 8 newly, by
-#: the joint retry, 5018 new steps of 7500), 7 without; every plan of its verified ranges (-0.08 m uniform,
-#: 1 cm walks to -0.06 m) is the plain search's, so unmoved. Not the small biped (362): at 7.0 rad/s (its
-#: bins: clean 3.6-4.3 % below 7, 0.3-0.5 % at 7-8, none above) -0.06 m plans at 8 of 10 (0 and 2 newly; 5
-#: and 7 refused), but -0.0575 m at 4 (5 on main) and the verified -0.055 m at 9: seed 8 refused, its
-#: braked deep retry sent back to step 34 by the whole-plan walk, then the budget spent (D141).
-BRAKE_CALM = {("tzafestas-human", 533): 7.5}
+#: tier's draws from the state a landing leaves stop being clean. Keyed for tzafestas-human at 0.533 m only:
+#: 7.0 (D141's bins, -0.085 m seeds 5 and 7: clean 1.4-2.1 % of the draws from 6.5-7 rad/s, none of 13 453
+#: from 7-7.75; D137's seed 1 at -0.09 m had 1.0 % at 7-7.5, none above); its 50 uniform descents to
+#: -0.085 m plan at 8 of seeds 0-9 with it (seed 8 newly, by the deep retry, 3891 new steps of 7500), 7
+#: without; every plan of its verified ranges (-0.08 m uniform at 50 and 100 stairs, 1 cm walks to -0.06 m)
+#: is the plain search's, so unmoved. Not the small biped (362): at 7.0 rad/s (its bins: clean 3.6-4.3 %
+#: below 7, 0.3-0.5 % at 7-8, none above) -0.06 m plans at 8 of 10 (0 and 2 newly; 5 and 7 refused), but
+#: -0.0575 m at 4 (5 on main) and the verified -0.055 m at 9: seed 8 refused, its braked deep retry sent
+#: back to step 34 by the whole-plan walk, then the budget spent (D141).
+BRAKE_CALM = {("tzafestas-human", 533): 7.0}
 
 
 def landing_rate(model, result):
