@@ -1203,7 +1203,10 @@ def _periodic_table(model, rise, tread, options):
 #: 15 000), seed 1 is still refused (it plans with 17 450), so the 100-stair draws stay verified at -0.0475 m.
 #: D137 (descents), main 7990486: to -0.06 m 6 of 10 again (0, 5, 7 the budget, the deep retry's own bound
 #: met at steps 45, 35, 25; 2 not), to -0.0575 m 5 of 10; seed 7 is refused with 30 000 new steps too (12 763
-#: drawn): past one or two deep stairs no step is clean from where the biped arrives, a missing step.
+#: drawn): past one or two deep stairs no step is clean from where the biped arrives, a missing step. D141
+#: (descbrake): the deep and joint retries braking in descents only (``_mixed_deep.BRAKE_CALM`` at 7.0 rad/s,
+#: measured, not keyed for this biped): to -0.06 m 8 of 10 (0 and 2 newly), to -0.0575 m 4, to -0.055 m 9
+#: (seed 8 refused), so kept at -0.055 m without it.
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.055}
 #: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): to -0.08 m all ten plan and walk
 #: (1.1-5.2 s of CPU, no retry: the wide tier in the plain search; without it seeds 7 and 8 were refused),
@@ -1211,6 +1214,8 @@ RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.055}
 #: -0.03 m, the deep and joint retries exhausted at 5619 new steps); to -0.11 m, before the deep retry, none.
 #: D137 (descents), all ten seeds on main 7990486: to -0.09 m 5 of 10 (1, 5, 7 refused with the deep and joint
 #: retries exhausted, 8 and 9 the budget; seed 9 refused with 30 000 too), to -0.085 m 7 of 10 (5, 7, 8).
+#: D141 (descbrake), braking in descents only (``_mixed_deep.BRAKE_CALM``, 7.0 rad/s): to -0.085 m 8 of 10
+#: (seed 8 by the deep retry; 5 and 7 refused at steps 9 and 25, after two deep stairs in a row), kept.
 RANDOM_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.08
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
 #: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
