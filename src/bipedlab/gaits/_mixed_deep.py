@@ -17,7 +17,9 @@ The search is a seeded random search in the box :data:`DEEP_LO` ... :data:`DEEP_
 sets that covered the most measured refusals (:data:`DEEP_COVER`): it stops at :data:`DEEP_ENOUGH`
 clean steps or after :data:`DEEP_DRAWS` draws. What the plan then ranks and backtracks over is the
 mixed plan's (:func:`~bipedlab.gaits.mixed_staircase._mixed_search`); the tier is tried only in the
-retry of a plan refused without it, so a plan that walked before is unchanged bit for bit.
+retry of a plan refused without it, so a plan that walked before is unchanged bit for bit. Since D141
+(descbrake), in a staircase of descents only of a biped keyed in :data:`BRAKE_CALM` (tzafestas-human), the
+deep and joint retries also brake before a deep stair (:func:`braking`, :func:`brakes`).
 """
 
 from __future__ import annotations
