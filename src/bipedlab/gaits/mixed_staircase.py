@@ -1215,7 +1215,8 @@ RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.055}
 #: D137 (descents), all ten seeds on main 7990486: to -0.09 m 5 of 10 (1, 5, 7 refused with the deep and joint
 #: retries exhausted, 8 and 9 the budget; seed 9 refused with 30 000 too), to -0.085 m 7 of 10 (5, 7, 8).
 #: D141 (descbrake), braking in descents only (``_mixed_deep.BRAKE_CALM``, 7.0 rad/s): to -0.085 m 8 of 10
-#: (seed 8 by the deep retry; 5 and 7 refused at steps 9 and 25, after two deep stairs in a row), kept.
+#: (seed 8 by the deep retry; 5 and 7 refused at steps 9 and 25, after two deep stairs in a row), to -0.09 m
+#: 6 of 10 (seed 9 newly), kept.
 RANDOM_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.08
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
 #: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
