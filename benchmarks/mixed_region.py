@@ -123,6 +123,10 @@ def main():
         deepest = MS.BOTH_SIGNS_DESCENT_DEEPEST.get(key) if a.deepest is None else a.deepest
         lowest = MS.BOTH_SIGNS_CLIMB_LOWEST.get(key) if a.lowest is None else a.lowest
         region = dict(deepest=deepest, lowest=lowest, highest=a.highest)
+        if "walk of both signs" not in MS.VERIFIED_DRAWS.get(key, ()):  # D143: no verified default here
+            (dlo, _), (ulo, uhi) = (MS._drawn_range(model.name, a.tread, s, deepest, lowest, a.highest)
+                                    for s in (-1, 1))  # the table's range, as drawn before D143
+            region.update(deepest=dlo, lowest=ulo, highest=uhi)
         label = f"walk {deepest}/{lowest}/{a.highest}"
     elif a.sign is not None:
         region = dict(sign=a.sign, step=a.step, deepest=a.deepest, lowest=a.lowest, highest=a.highest)
@@ -130,6 +134,8 @@ def main():
         if a.sign < 0 and a.step is not None and a.deepest is None:  # the random walks' own depth
             lo, hi = MS._drawn_range(model.name, a.tread, -1, MS.RANDOM_WALK_DESCENT_DEEPEST.get(key))
         label = f"sign {a.sign:+d} {lo:g} ... {hi:g}" + (f" walk {a.step:g}" if a.step else "")
+        if MS._draw_kind(a.sign, a.step, 4) not in MS.VERIFIED_DRAWS.get(key, ()):  # D143: unverified here,
+            region.update(deepest=lo) if a.sign < 0 else region.update(lowest=lo, highest=hi)  # given
     else:
         v = [float(x) for x in a.region.split(",")]
         region, label = ((v[0], v[1]), (v[2], v[3])), a.region

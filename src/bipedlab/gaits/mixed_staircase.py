@@ -1358,6 +1358,30 @@ MIXED_REGION: dict = {
 #: descent; the budget: with 30000 it plans, 13647 new steps).
 MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
 
+# ---- D143 (treadmix): the random staircases at the other tabulated treads, and what each (model, tread)
+# ---- verifies. Measured with benchmarks/mixed_region.py (50 stairs, seeds 0-9, each plan cold under the
+# ---- planner's own retry budget, walked on the exact model at mu = 0.66 and checked on the trajectory).
+#: tzafestas-small at 0.42 m (D143): uniform descents over its whole table, -0.06 ... -0.01 m, all ten plan
+#: and walk by the plain search alone (198-433 simulated steps, no backtracking to speak of; plan 1.1-9.7 s
+#: of CPU, the first one building the designs' cycles).
+RANDOM_DESCENT_DEEPEST[("tzafestas-small", 420)] = -0.06
+#: (model, tread in mm) -> the kinds of :func:`random_staircase` draw verified there (D143): "descents",
+#: "descent walks" (``sign=-1``, uniform / with ``step``), "climbs", "climb walks" (``sign=+1``), "flights"
+#: (``sign=0``), "walk of both signs" (``sign=0, flight=None``). A kind is verified where all ten 50-stair
+#: draws of seeds 0-9 from its defaults plan and walk (the dicts above hold the edges); elsewhere
+#: :func:`random_staircase` draws it only from a range its caller gives. tzafestas-small at 0.362 m and
+#: tzafestas-human at 0.533 m: every kind (D73-D139, D116; the comments above). tzafestas-small at 0.42 m
+#: up: none of ten (seeds 0-9 over the table's 0.06 ... 0.08 m refused at step 1 or 2, a slip, the paced
+#: retry exhausted at 48-96 new steps; a list of one rise, 0.06 or 0.065 m four times, is refused the same
+#: way, 0.07 m plans: the mixed planner's re-anchored 0.42 m climbs, not the draws).
+VERIFIED_DRAWS: dict = {
+    ("tzafestas-small", 362): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
+                                         "walk of both signs"}),
+    ("tzafestas-human", 533): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
+                                         "walk of both signs"}),
+    ("tzafestas-small", 420): frozenset({"descents"}),
+}
+
 
 def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=None):
     """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
@@ -1424,6 +1448,38 @@ def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepe
     return tread, n, check.rng("seed", seed)
 
 
+def _draw_kind(sign, step, flight):
+    """The kind of :func:`random_staircase` draw (a :data:`VERIFIED_DRAWS` word) its arguments ask for."""
+    if sign == 0:
+        return "walk of both signs" if flight is None else "flights"
+    return ("descent" if sign < 0 else "climb") + ("s" if step is None else " walks")
+
+
+def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, highest):
+    """Refuse a draw whose kind is not verified at (``name``, ``tread``) (:data:`VERIFIED_DRAWS`, D143)
+    unless its caller gives the range it is drawn from, naming the tread and where the kind is verified:
+    a default range there would be the whole table, which no measurement backs."""
+    kind = _draw_kind(sign, step, flight)
+    if kind in VERIFIED_DRAWS.get((name, int(round(tread * 1000))), ()):
+        return
+    given = {"descents": (deepest,), "descent walks": (deepest,), "climbs": (lowest, highest),
+             "climb walks": (lowest, highest), "flights": (region,),
+             "walk of both signs": (deepest, lowest, highest)}[kind]
+    if all(v is not None for v in given):  # the caller's own range: the caller's claim
+        return
+    where = ", ".join(f"{mm / 1000:g} m" for (m, mm), kinds in sorted(VERIFIED_DRAWS.items())
+                      if m == name and kind in kinds) or "none"
+    args = {"descents": "deepest", "descent walks": "deepest", "climbs": "lowest and highest",
+            "climb walks": "lowest and highest", "flights": "region",
+            "walk of both signs": "deepest, lowest and highest"}[kind]
+    lead = ("no region of both signs is measured" if kind == "flights"
+            else f"random {kind.replace('walk of', 'walks of')} are not verified")  # fmt: skip
+    table = "MIXED_REGION" if kind == "flights" else "VERIFIED_DRAWS"
+    raise ValueError(f"{lead} for {name} at tread {tread:g} m ({table}; verified at tread {where}; "
+                     f"docs/planner.md, 'Mixed staircases at other treads'): give {args} to draw from a "
+                     f"range of your own")  # fmt: skip
+
+
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
                      region=None, lowest=None, highest=None):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
@@ -1461,6 +1517,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     tread, n, rng = _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region,
                                            lowest, highest)  # fmt: skip
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
+    _check_verified(name, tread, sign, step, flight, deepest, region, lowest, highest)
     if sign == 0 and flight is None:
         low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm)) if lowest is None else lowest
         high = BOTH_SIGNS_CLIMB_HIGHEST.get((name, mm), np.inf) if highest is None else highest
@@ -1476,9 +1533,6 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
             u = abs(u) if u < 0.0 else 2.0 * span - u if u > span else u
         return tuple(out)
     if sign == 0:
-        if region is None and (name, mm) not in MIXED_REGION:
-            raise ValueError(f"no region of both signs is measured for {model_name} at tread {tread} m "
-                             f"(MIXED_REGION)")  # fmt: skip
         if int(flight) < 1:
             raise ValueError(f"flight must be a positive number of stairs, got {flight!r}")
         regions = MIXED_REGION[(name, mm)] if region is None else region
