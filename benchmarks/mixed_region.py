@@ -110,7 +110,19 @@ def main():
     ap.add_argument("--retry-budget", type=int, default=None,
                     help="the retries' budget (simulated steps) instead of the planner's own: for learning "
                          "what a refusal needs, never a measured region's")
+    ap.add_argument("--tiers", action="store_true",
+                    help="a probe (D143): the wide tier and the deep retry keyed at this (model, tread) "
+                         "too (WIDE_TIER, DEEP_TIER; for tzafestas-small JOIN_TIER too), as at 0.362 / 0.533 "
+                         "m: what turning them on there would plan, never a measured region's")
     a = ap.parse_args()
+    if a.tiers:  # D143: in this process only; the planner keys them at 0.362 / 0.533 m
+        from bipedlab.gaits import _mixed_deep, _mixed_pair
+
+        tier = (models.get(a.model).name, int(round(a.tread * 1000)))
+        for keyed in (MS.WIDE_TIER, _mixed_deep.DEEP_TIER):
+            keyed.add(tier)
+        if tier[0] == "tzafestas-small":  # the deep retry's splice where it stalls (D122): the small's only
+            _mixed_pair.JOIN_TIER.add(tier)
     if a.descents is not None:  # D115's spelling of uniform descents to a depth
         if a.sign is not None or a.deepest is not None:
             ap.error("--descents=D is --sign=-1 --deepest=D: give one spelling")

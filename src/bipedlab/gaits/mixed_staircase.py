@@ -1467,6 +1467,8 @@ def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, hi
              "walk of both signs": (deepest, lowest, highest)}[kind]
     if all(v is not None for v in given):  # the caller's own range: the caller's claim
         return
+    if not all(tabulated(name, tread, s) for s in ((sign,) if sign else (-1, 1))):
+        return  # no table there: the draw's own words name that (_drawn_range)
     where = ", ".join(f"{mm / 1000:g} m" for (m, mm), kinds in sorted(VERIFIED_DRAWS.items())
                       if m == name and kind in kinds) or "none"
     args = {"descents": "deepest", "descent walks": "deepest", "climbs": "lowest and highest",
@@ -1506,6 +1508,12 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     up, the highest climb drawn instead of :data:`RANDOM_CLIMB_HIGHEST`'s (default: the tabulated top); in a
     random walk of both signs instead of :data:`BOTH_SIGNS_CLIMB_HIGHEST`'s (D116 (humanmix)).
 
+    Each kind of draw (descents, climbs, each uniform or a random walk; flights; one walk of both signs)
+    has defaults only at the (model, tread) where it was measured (:data:`VERIFIED_DRAWS`: every kind at
+    tzafestas-small's 0.362 m and tzafestas-human's 0.533 m, some at other tabulated treads, D143
+    (treadmix)); elsewhere it raises ValueError naming the tread and the treads where that kind is
+    verified, unless the call gives the range itself (``deepest``; ``lowest`` and ``highest``; ``region``;
+    all three for a walk of both signs), which is then the caller's, unverified.
     The defaults' edges are where all ten 50-stair draws of seeds 0-9 plan and walk. For tzafestas-small
     the 100-stair draws of seeds 0-3 hold in narrower ones: descents to -0.0475 m (``deepest=-0.0475``; to
     -0.055 m seeds 0, 2, 3 since D129, seed 1 refused with the budget spent), the flights of both signs

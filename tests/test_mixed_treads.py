@@ -1,0 +1,138 @@
+"""Seeded random staircases at the other tabulated treads (docs/decisions.md D143 (treadmix)).
+
+``random_staircase`` draws a kind of staircase (descents, climbs, each uniform or a random walk; flights of
+both signs; one walk of both signs) from its defaults only at a (model, tread) where that kind was measured
+(``VERIFIED_DRAWS``): all ten 50-stair draws of seeds 0-9 planned (cold, under the planner's own retry
+budget) and walked clean (``benchmarks/mixed_region.py --model M --tread T --sign=...``). Elsewhere it
+raises, naming the tread and the treads where the kind is verified, unless the call gives the range. The
+slow tests walk a sample of the verified draws at the new treads, each checked on the simulated trajectory
+(computed torque, lambda = 150, the exact model, mu = 0.66) by test_stair_designs._check_walk: every impact
+admissible (Chevallereau et al. 2004, eq. (20), (23) recomputed from the recorded impulse), the reaction
+inside the cone, no contact event, every foot on its own tread, the swing foot never below the staircase.
+"""
+
+import numpy as np
+import pytest
+
+from bipedlab import models
+from bipedlab.gaits import mixed_staircase as MS
+from bipedlab.gaits import stair_designs as SD
+from stair_checks import walk_plan
+from test_stair_designs import _check_walk
+
+#: The (model, tread in mm) whose draws were verified before D143: every kind, by D73-D139 and D116.
+OLD = {("tzafestas-small", 362), ("tzafestas-human", 533)}
+
+#: The kinds of draw and random_staircase's arguments for each.
+KINDS = {
+    "descents": dict(sign=-1),
+    "descent walks": dict(sign=-1, step=0.01),
+    "climbs": dict(sign=1),
+    "climb walks": dict(sign=1, step=0.01),
+    "flights": dict(sign=0),
+    "walk of both signs": dict(sign=0, flight=None),
+}
+
+#: Each kind D143 verified at a new tread: (model, tread in m, kind).
+NEW = sorted((m, mm / 1000, k) for (m, mm), kinds in MS.VERIFIED_DRAWS.items() if (m, mm) not in OLD
+             for k in kinds)  # fmt: skip
+
+
+def _ends(model, tread, kind):
+    """The measured range (lo, hi) (m) of a one-sign ``kind`` at (model, tread): its own keys, never the
+    table's ends read as a default (a verified kind has its edge keyed)."""
+    key = (model, int(round(tread * 1000)))
+    if kind.startswith("descent"):
+        return MS.RANDOM_DESCENT_DEEPEST[key], SD.tabulated(model, tread, -1)[-1]
+    return MS.RANDOM_CLIMB_LOWEST[key], MS.RANDOM_CLIMB_HIGHEST[key]
+
+
+def test_the_new_treads_verify_one_sign_uniform_draws_each_with_its_edges_keyed():
+    """D143 measured uniform draws of one sign only: each verified kind there is one of them, and its edges
+    are keyed (so a default is never the table's end read as verified by accident)."""
+    assert NEW, "D143 verified no kind at a new tread"
+    for model, tread, kind in NEW:
+        assert kind in ("descents", "climbs"), (model, tread, kind)
+        lo, hi = _ends(model, tread, kind)
+        table = SD.tabulated(model, tread, -1 if kind == "descents" else 1)
+        assert table[0] - 1e-12 <= lo < hi <= table[-1] + 1e-12, (model, tread, kind, lo, hi, table)
+    for key, kinds in MS.VERIFIED_DRAWS.items():  # flights are verified exactly where a region is keyed
+        assert ("flights" in kinds) == (key in MS.MIXED_REGION), key
+
+
+@pytest.mark.parametrize("model, tread, kind", NEW)
+def test_the_verified_draws_stay_inside_their_range_and_reach_its_ends(model, tread, kind):
+    """Seeds 0-9, 50 stairs (the staircases measured): every rise inside the keyed range, and together they
+    come within 2 mm of each end, so the measurement covered the whole range, not a part of it."""
+    lo, hi = _ends(model, tread, kind)
+    rises = np.concatenate([MS.random_staircase(model, tread, 50, seed=s, **KINDS[kind]) for s in range(10)])
+    assert np.all((rises >= lo - 1e-12) & (rises <= hi + 1e-12)), (rises.min(), rises.max(), lo, hi)
+    assert rises.min() <= lo + 0.002 and rises.max() >= hi - 0.002, (rises.min(), rises.max(), lo, hi)
+
+
+def _unverified():
+    """Every (model, tabulated tread, kind) with no verified default: the kinds D143 did not measure, and
+    the kinds measured and not verified (tzafestas-small's 0.42 m climbs)."""
+    out = []
+    for model in ("tzafestas-small", "tzafestas-human"):
+        treads = sorted({k[2] for k in SD.STAIR_TABLE if k[0] == model})
+        for mm in treads:
+            for kind, kw in KINDS.items():
+                signs = (kw["sign"],) if kw["sign"] else (-1, 1)
+                if kind in MS.VERIFIED_DRAWS.get((model, mm), ()) or not all(
+                        SD.tabulated(model, mm / 1000, s) for s in signs):
+                    continue
+                out.append((model, mm / 1000, kind))
+    return out
+
+
+UNVERIFIED = _unverified()
+
+
+def test_every_tabulated_tread_s_unverified_draw_is_refused_naming_the_tread_and_the_verified_ones():
+    """A default draw where the kind is not verified raises, naming the field (the tread), its value and the
+    treads where that kind is verified; the old treads keep every kind."""
+    assert ("tzafestas-small", 0.42, "climbs") in UNVERIFIED
+    assert ("tzafestas-human", 0.56, "descent walks") in UNVERIFIED
+    assert not any((m, int(round(t * 1000))) in OLD for m, t, _ in UNVERIFIED)
+    for model, tread, kind in UNVERIFIED:
+        where = [f"{mm / 1000:g} m" for (m, mm), kinds in MS.VERIFIED_DRAWS.items()
+                 if m == model and kind in kinds]  # fmt: skip
+        with pytest.raises(ValueError, match=f"for {model} at tread {tread:g} m") as e:
+            MS.random_staircase(model, tread, 5, seed=0, **KINDS[kind])
+        assert all(w in str(e.value) for w in where) and "give " in str(e.value), str(e.value)
+
+
+def test_an_unverified_tread_draws_from_a_range_its_caller_gives_as_it_drew_before():
+    """Given its range, an unverified kind draws (the caller's claim): the same rises as the table's range
+    gave by default before D143, e.g. tzafestas-small's 0.42 m climbs over 0.06 ... 0.08 m, the example of
+    docs/planner.md, and an untabulated tread is refused as before (no table there)."""
+    up = MS.random_staircase("tzafestas-small", 0.42, 50, seed=0, sign=1, lowest=0.06, highest=0.08)
+    assert up[:4] == (0.073, 0.065, 0.061, 0.06)  # seed 0's first stairs, refused at step 1 (D143)
+    assert min(up) >= 0.06 and max(up) <= 0.08
+    with pytest.raises(ValueError, match="give lowest and highest"):
+        MS.random_staircase("tzafestas-small", 0.42, 50, seed=0, sign=1, lowest=0.06)
+    region = ((-0.03, -0.01), (0.06, 0.07))
+    both = MS.random_staircase("tzafestas-small", 0.42, 20, seed=1, sign=0, region=region)
+    assert all(-0.03 <= r <= -0.01 or 0.06 <= r <= 0.07 for r in both)
+    with pytest.raises(ValueError, match="no stair design is tabulated"):
+        MS.random_staircase("tzafestas-small", 0.41, 5, seed=0, sign=-1, deepest=-0.03)
+    with pytest.raises(ValueError, match="tabulated for tzafestas-small at tread 0.4 m going up"):
+        MS.random_staircase("tzafestas-small", 0.40, 5, seed=0, sign=1)  # the table's words, not "unverified"
+
+
+#: The slow sample: seeds walked of each kind D143 verified at a new tread (all ten were measured).
+SAMPLE_SEEDS = (0, 5, 9)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", SAMPLE_SEEDS)
+@pytest.mark.parametrize("model, tread, kind", NEW)
+def test_the_verified_draws_at_the_other_treads_plan_and_walk(model, tread, kind, seed):
+    """D143's measurement, sampled: the 50-stair draw planned under the planner's own retry budget, walked
+    and checked on the trajectory."""
+    biped = models.get(model)
+    rises = MS.random_staircase(model, tread, 50, seed=seed, **KINDS[kind])
+    plan = MS.mixed_staircase_gait(biped, rises, tread)
+    m = _check_walk(walk_plan(biped, plan, rises, tread), rises, tread=tread, model=biped)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
