@@ -1359,27 +1359,63 @@ MIXED_REGION: dict = {
 MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
 
 # ---- D143 (treadmix): the random staircases at the other tabulated treads, and what each (model, tread)
-# ---- verifies. Measured with benchmarks/mixed_region.py (50 stairs, seeds 0-9, each plan cold under the
-# ---- planner's own retry budget, walked on the exact model at mu = 0.66 and checked on the trajectory).
-#: tzafestas-small at 0.42 m (D143): uniform descents over its whole table, -0.06 ... -0.01 m, all ten plan
-#: and walk by the plain search alone (198-433 simulated steps, no backtracking to speak of; plan 1.1-9.7 s
-#: of CPU, the first one building the designs' cycles).
+# ---- verifies. Measured with benchmarks/mixed_region.py --model M --tread T --sign=-1|1 (50 stairs, seeds
+# ---- 0-9, each plan cold under the planner's own retry budget of 7500 new simulated steps, walked on the
+# ---- exact model at mu = 0.66 and checked on the trajectory), on main c5ff332. At these treads the wide
+# ---- tier and the deep retry are off (WIDE_TIER, _mixed_deep.DEEP_TIER: 0.362 / 0.533 m only), so a
+# ---- refused staircase of descents is refused by the plain search with no retry; the paced climbs' retry
+# ---- runs at any tread.
+#: tzafestas-small at 0.42 m: uniform descents over its whole table, -0.06 ... -0.01 m, all ten plan and walk
+#: by the plain search (198-433 simulated steps; plan 1.1-9.7 s of CPU, the first building the cycles).
 RANDOM_DESCENT_DEEPEST[("tzafestas-small", 420)] = -0.06
+#: tzafestas-small at 0.40 m: to -0.05 m all ten by the plain search (180-211 steps; to -0.04 m too); to
+#: -0.055 m 9 of 10 (seed 1 refused at step 10, -0.054 -> -0.021 m: lift-off, with 30 000 too: no retry
+#: runs here); to the table's -0.06 m 3 of 10 (each refusal a jump up out of a -0.057 ... -0.06 m stair).
+#: A probe with the two tiers keyed at 0.40 m (``mixed_region.py --tiers``): to -0.06 m all ten (seeds 3, 6
+#: by the deep retry, 1832 and 1440 new steps): the search change is left to WIDE_TIER's and DEEP_TIER's own.
+RANDOM_DESCENT_DEEPEST[("tzafestas-small", 400)] = -0.05
+#: tzafestas-small at 0.35 m: uniform climbs over its whole table, 0.05 ... 0.12 m, all ten by the plain
+#: search (222-277 steps, plan 0.4-0.9 s).
+RANDOM_CLIMB_LOWEST[("tzafestas-small", 350)] = 0.05
+RANDOM_CLIMB_HIGHEST[("tzafestas-small", 350)] = 0.12
+#: tzafestas-human at 0.50 m: uniform descents over the table's part next to level ground (-0.05 ... -0.01 m;
+#: -0.06 m lies past DESCENT_GAPS' gap and is not drawn) and climbs over its whole table (0.05 ... 0.12 m):
+#: all ten each by the plain search (190-198 and 294-982 steps; plan 0.5-2.3 s after the first).
+RANDOM_DESCENT_DEEPEST[("tzafestas-human", 500)] = -0.05
+RANDOM_CLIMB_LOWEST[("tzafestas-human", 500)] = 0.05
+RANDOM_CLIMB_HIGHEST[("tzafestas-human", 500)] = 0.12
+#: tzafestas-human at 0.56 m: climbs over its whole table, 0.05 ... 0.12 m, all ten by the paced climbs'
+#: retry (the plain search refused at steps 2-30; 2208-3758 new steps of the 7500, plan 5.3-11.7 s).
+#: Descents: to -0.09 m all ten by the plain search (186-682 steps; to -0.08 and -0.06 m too); over the
+#: whole table, -0.11 m, 1 of 10 (refusals at steps 1-19, jumps of 2-8 cm out of or onto deep stairs:
+#: lift-off, inadmissible impacts, scuffs; no retry runs).
+RANDOM_CLIMB_LOWEST[("tzafestas-human", 560)] = 0.05
+RANDOM_CLIMB_HIGHEST[("tzafestas-human", 560)] = 0.12
+RANDOM_DESCENT_DEEPEST[("tzafestas-human", 560)] = -0.09
+#: tzafestas-human at 0.60 m: descents to -0.09 m all ten by the plain search (178-201 steps; to -0.08 and
+#: -0.06 m too); over the whole table, -0.11 m, 2 of 10 (refusals at steps 4-30, as at 0.56 m).
+RANDOM_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.09
 #: (model, tread in mm) -> the kinds of :func:`random_staircase` draw verified there (D143): "descents",
 #: "descent walks" (``sign=-1``, uniform / with ``step``), "climbs", "climb walks" (``sign=+1``), "flights"
 #: (``sign=0``), "walk of both signs" (``sign=0, flight=None``). A kind is verified where all ten 50-stair
-#: draws of seeds 0-9 from its defaults plan and walk (the dicts above hold the edges); elsewhere
-#: :func:`random_staircase` draws it only from a range its caller gives. tzafestas-small at 0.362 m and
-#: tzafestas-human at 0.533 m: every kind (D73-D139, D116; the comments above). tzafestas-small at 0.42 m
-#: up: none of ten (seeds 0-9 over the table's 0.06 ... 0.08 m refused at step 1 or 2, a slip, the paced
-#: retry exhausted at 48-96 new steps; a list of one rise, 0.06 or 0.065 m four times, is refused the same
-#: way, 0.07 m plans: the mixed planner's re-anchored 0.42 m climbs, not the draws).
+#: draws of seeds 0-9 from its defaults plan and walk (the dicts above hold the edges, keyed wherever a kind
+#: is verified); elsewhere :func:`random_staircase` draws it only from a range its caller gives.
+#: tzafestas-small at 0.362 m and tzafestas-human at 0.533 m: every kind (D73-D139, D116; the comments
+#: above). tzafestas-small at 0.42 m up: none of ten over its table's 0.06 ... 0.08 m (seeds 0-9 refused at
+#: step 1 or 2, a slip, the paced retry exhausted at 48-96 new steps, with 30 000 too; a list of one rise,
+#: 0.06 or 0.065 m four times, is refused the same way, 0.07 m plans: the re-anchored 0.42 m climbs, not
+#: the draws). Not measured: the random walks, the flights and the walks of both signs at these treads.
 VERIFIED_DRAWS: dict = {
     ("tzafestas-small", 362): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
                                          "walk of both signs"}),
     ("tzafestas-human", 533): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
                                          "walk of both signs"}),
     ("tzafestas-small", 420): frozenset({"descents"}),
+    ("tzafestas-small", 400): frozenset({"descents"}),
+    ("tzafestas-small", 350): frozenset({"climbs"}),
+    ("tzafestas-human", 500): frozenset({"descents", "climbs"}),
+    ("tzafestas-human", 560): frozenset({"descents", "climbs"}),
+    ("tzafestas-human", 600): frozenset({"descents"}),
 }
 
 
