@@ -42,19 +42,25 @@ def _ends(model, tread, kind):
     """The measured range (lo, hi) (m) of a one-sign ``kind`` at (model, tread): its own keys, never the
     table's ends read as a default (a verified kind has its edge keyed)."""
     key = (model, int(round(tread * 1000)))
-    if kind.startswith("descent"):
+    if kind == "descents":
         return MS.RANDOM_DESCENT_DEEPEST[key], SD.tabulated(model, tread, -1)[-1]
-    return MS.RANDOM_CLIMB_LOWEST[key], MS.RANDOM_CLIMB_HIGHEST[key]
+    if kind == "descent walks":  # their own depth where keyed, else the uniform draws' (random_staircase)
+        deepest = MS.RANDOM_WALK_DESCENT_DEEPEST.get(key, MS.RANDOM_DESCENT_DEEPEST[key])
+        return deepest, SD.tabulated(model, tread, -1)[-1]
+    lowest = MS.RANDOM_CLIMB_LOWEST[key]
+    if kind == "climb walks":
+        lowest = MS.RANDOM_WALK_CLIMB_LOWEST.get(key, lowest)
+    return lowest, MS.RANDOM_CLIMB_HIGHEST[key]
 
 
-def test_the_new_treads_verify_one_sign_uniform_draws_each_with_its_edges_keyed():
-    """D143 measured uniform draws of one sign only: each verified kind there is one of them, and its edges
-    are keyed (so a default is never the table's end read as verified by accident)."""
+def test_the_new_treads_verify_draws_of_one_sign_each_with_its_edges_keyed():
+    """D143 measured draws of one sign only (uniform and 1 cm walks): each verified kind there is one of
+    them, and its edges are keyed (so a default is never the table's end read as verified by accident)."""
     assert NEW, "D143 verified no kind at a new tread"
     for model, tread, kind in NEW:
-        assert kind in ("descents", "climbs"), (model, tread, kind)
+        assert kind in ("descents", "descent walks", "climbs", "climb walks"), (model, tread, kind)
         lo, hi = _ends(model, tread, kind)
-        table = SD.tabulated(model, tread, -1 if kind == "descents" else 1)
+        table = SD.tabulated(model, tread, -1 if kind.startswith("descent") else 1)
         assert table[0] - 1e-12 <= lo < hi <= table[-1] + 1e-12, (model, tread, kind, lo, hi, table)
     for key, kinds in MS.VERIFIED_DRAWS.items():  # flights are verified exactly where a region is keyed
         assert ("flights" in kinds) == (key in MS.MIXED_REGION), key
@@ -93,7 +99,7 @@ def test_every_tabulated_tread_s_unverified_draw_is_refused_naming_the_tread_and
     """A default draw where the kind is not verified raises, naming the field (the tread), its value and the
     treads where that kind is verified; the old treads keep every kind."""
     assert ("tzafestas-small", 0.42, "climbs") in UNVERIFIED
-    assert ("tzafestas-human", 0.56, "descent walks") in UNVERIFIED
+    assert ("tzafestas-human", 0.56, "flights") in UNVERIFIED
     assert not any((m, int(round(t * 1000))) in OLD for m, t, _ in UNVERIFIED)
     for model, tread, kind in UNVERIFIED:
         where = [f"{mm / 1000:g} m" for (m, mm), kinds in MS.VERIFIED_DRAWS.items()

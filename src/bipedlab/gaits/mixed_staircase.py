@@ -1366,35 +1366,47 @@ MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
 # ---- refused staircase of descents is refused by the plain search with no retry; the paced climbs' retry
 # ---- runs at any tread.
 #: tzafestas-small at 0.42 m: uniform descents over its whole table, -0.06 ... -0.01 m, all ten plan and walk
-#: by the plain search (198-433 simulated steps; plan 1.1-9.7 s of CPU, the first building the cycles).
+#: by the plain search (198-433 simulated steps; plan 1.1-9.7 s of CPU, the first building the cycles); its
+#: 1 cm random walks over it too (198-205 steps).
 RANDOM_DESCENT_DEEPEST[("tzafestas-small", 420)] = -0.06
-#: tzafestas-small at 0.40 m: to -0.05 m all ten by the plain search (180-211 steps; to -0.04 m too); to
-#: -0.055 m 9 of 10 (seed 1 refused at step 10, -0.054 -> -0.021 m: lift-off, with 30 000 too: no retry
-#: runs here); to the table's -0.06 m 3 of 10 (each refusal a jump up out of a -0.057 ... -0.06 m stair).
-#: A probe with the two tiers keyed at 0.40 m (``mixed_region.py --tiers``): to -0.06 m all ten (seeds 3, 6
-#: by the deep retry, 1832 and 1440 new steps): the search change is left to WIDE_TIER's and DEEP_TIER's own.
+#: tzafestas-small at 0.40 m: to -0.05 m all ten by the plain search (180-211 steps; to -0.04 m too; its
+#: 1 cm walks to -0.05 m too, 198-209 steps); to -0.055 m 9 of 10 (seed 1 refused at step 10, -0.054 ->
+#: -0.021 m: lift-off, with 30 000 too: no retry runs here); to the table's -0.06 m 3 of 10 (each refusal a
+#: jump up out of a -0.057 ... -0.06 m stair). A probe with the two tiers keyed at 0.40 m (``mixed_region.py
+#: --tiers``): to -0.06 m all ten (seeds 3, 6 by the deep retry, 1832 and 1440 new steps); keying them is a
+#: search change, left to those tables (D143).
 RANDOM_DESCENT_DEEPEST[("tzafestas-small", 400)] = -0.05
 #: tzafestas-small at 0.35 m: uniform climbs over its whole table, 0.05 ... 0.12 m, all ten by the plain
-#: search (222-277 steps, plan 0.4-0.9 s).
+#: search (222-277 steps, plan 0.4-0.9 s); its 1 cm walks too (178-237 steps).
 RANDOM_CLIMB_LOWEST[("tzafestas-small", 350)] = 0.05
 RANDOM_CLIMB_HIGHEST[("tzafestas-small", 350)] = 0.12
 #: tzafestas-human at 0.50 m: uniform descents over the table's part next to level ground (-0.05 ... -0.01 m;
 #: -0.06 m lies past DESCENT_GAPS' gap and is not drawn) and climbs over its whole table (0.05 ... 0.12 m):
-#: all ten each by the plain search (190-198 and 294-982 steps; plan 0.5-2.3 s after the first).
+#: all ten each by the plain search (190-198 and 294-982 steps; plan 0.5-2.3 s after the first); the 1 cm
+#: walks of each over the same ranges too (198 and 214-289 steps).
 RANDOM_DESCENT_DEEPEST[("tzafestas-human", 500)] = -0.05
 RANDOM_CLIMB_LOWEST[("tzafestas-human", 500)] = 0.05
 RANDOM_CLIMB_HIGHEST[("tzafestas-human", 500)] = 0.12
 #: tzafestas-human at 0.56 m: climbs over its whole table, 0.05 ... 0.12 m, all ten by the paced climbs'
-#: retry (the plain search refused at steps 2-30; 2208-3758 new steps of the 7500, plan 5.3-11.7 s).
-#: Descents: to -0.09 m all ten by the plain search (186-682 steps; to -0.08 and -0.06 m too); over the
-#: whole table, -0.11 m, 1 of 10 (refusals at steps 1-19, jumps of 2-8 cm out of or onto deep stairs:
-#: lift-off, inadmissible impacts, scuffs; no retry runs).
+#: retry (the plain search refused at steps 2-30; 2208-3758 new steps of the 7500, plan 5.3-11.7 s); its
+#: 1 cm walks too (six by the paced retry, 854-2224 new steps).
+#: Descents: to -0.09 m all ten by the plain search (186-682 steps; to -0.08 and -0.06 m too); to -0.095 m 4
+#: of 10, to -0.10 m 3 of 10, over the whole table, -0.11 m, 1 of 10 (refusals at steps 1-34, jumps of 2-8
+#: cm out of or onto deep stairs and runs of them: lift-off, inadmissible impacts, scuffs; no retry runs
+#: here: with the two tiers keyed, a probe, to -0.10 m 8 of 10, seeds 7 and 8 refused by the deep and joint
+#: retries at 5485 and 6816 new steps). Its 1 cm walks of descents: to -0.08 m all ten (198 steps each), to
+#: -0.09 m 9 of 10 (seed 8, step 32: -0.083 m after a run of deep stairs).
 RANDOM_CLIMB_LOWEST[("tzafestas-human", 560)] = 0.05
 RANDOM_CLIMB_HIGHEST[("tzafestas-human", 560)] = 0.12
 RANDOM_DESCENT_DEEPEST[("tzafestas-human", 560)] = -0.09
+RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 560)] = -0.08
 #: tzafestas-human at 0.60 m: descents to -0.09 m all ten by the plain search (178-201 steps; to -0.08 and
-#: -0.06 m too); over the whole table, -0.11 m, 2 of 10 (refusals at steps 4-30, as at 0.56 m).
+#: -0.06 m too); to -0.095 m 9 of 10 (seed 6, step 11: -0.023 m after -0.095 m, inadmissible impact,
+#: lift-off), to -0.10 m 5 of 10, over the whole table, -0.11 m, 2 of 10 (refusals at steps 4-30, as at
+#: 0.56 m; with the two tiers keyed, a probe, to -0.10 m all ten, by the plain search with the wide tier).
+#: Its 1 cm walks of descents: to -0.08 m all ten, to -0.09 m 8 of 10 (seeds 3, 8: steps 13, 32).
 RANDOM_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.09
+RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.08
 #: (model, tread in mm) -> the kinds of :func:`random_staircase` draw verified there (D143): "descents",
 #: "descent walks" (``sign=-1``, uniform / with ``step``), "climbs", "climb walks" (``sign=+1``), "flights"
 #: (``sign=0``), "walk of both signs" (``sign=0, flight=None``). A kind is verified where all ten 50-stair
@@ -1404,18 +1416,20 @@ RANDOM_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.09
 #: above). tzafestas-small at 0.42 m up: none of ten over its table's 0.06 ... 0.08 m (seeds 0-9 refused at
 #: step 1 or 2, a slip, the paced retry exhausted at 48-96 new steps, with 30 000 too; a list of one rise,
 #: 0.06 or 0.065 m four times, is refused the same way, 0.07 m plans: the re-anchored 0.42 m climbs, not
-#: the draws). Not measured: the random walks, the flights and the walks of both signs at these treads.
+#: the draws). Flights of both signs: tzafestas-small at 0.42 m over -0.06 ... -0.01 / 0.06 ... 0.08 m 0
+#: of 10; tzafestas-human at 0.56 m over 0.533 m's region, -0.045 ... -0.01 / 0.05 ... 0.11 m, 1 of 8
+#: (stopped). Not measured: the walks of both signs at these treads.
 VERIFIED_DRAWS: dict = {
     ("tzafestas-small", 362): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
                                          "walk of both signs"}),
     ("tzafestas-human", 533): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
                                          "walk of both signs"}),
-    ("tzafestas-small", 420): frozenset({"descents"}),
-    ("tzafestas-small", 400): frozenset({"descents"}),
-    ("tzafestas-small", 350): frozenset({"climbs"}),
-    ("tzafestas-human", 500): frozenset({"descents", "climbs"}),
-    ("tzafestas-human", 560): frozenset({"descents", "climbs"}),
-    ("tzafestas-human", 600): frozenset({"descents"}),
+    ("tzafestas-small", 420): frozenset({"descents", "descent walks"}),
+    ("tzafestas-small", 400): frozenset({"descents", "descent walks"}),
+    ("tzafestas-small", 350): frozenset({"climbs", "climb walks"}),
+    ("tzafestas-human", 500): frozenset({"descents", "descent walks", "climbs", "climb walks"}),
+    ("tzafestas-human", 560): frozenset({"descents", "descent walks", "climbs", "climb walks"}),
+    ("tzafestas-human", 600): frozenset({"descents", "descent walks"}),
 }
 
 
