@@ -38,42 +38,50 @@ NEW = sorted((m, mm / 1000, k) for (m, mm), kinds in MS.VERIFIED_DRAWS.items() i
              for k in kinds)  # fmt: skip
 
 
-def _ends(model, tread, kind):
-    """The measured range (lo, hi) (m) of a one-sign ``kind`` at (model, tread): its own keys, never the
-    table's ends read as a default (a verified kind has its edge keyed)."""
+def _ranges(model, tread, kind):
+    """The measured ranges [(lo, hi)] (m) of ``kind`` at (model, tread), one a sign it draws: its own keys,
+    never the table's ends read as a default (a verified kind has its edges keyed)."""
     key = (model, int(round(tread * 1000)))
+    if kind == "flights":
+        return list(MS.MIXED_REGION[key])
     if kind == "descents":
-        return MS.RANDOM_DESCENT_DEEPEST[key], SD.tabulated(model, tread, -1)[-1]
+        return [(MS.RANDOM_DESCENT_DEEPEST[key], SD.tabulated(model, tread, -1)[-1])]
     if kind == "descent walks":  # their own depth where keyed, else the uniform draws' (random_staircase)
         deepest = MS.RANDOM_WALK_DESCENT_DEEPEST.get(key, MS.RANDOM_DESCENT_DEEPEST[key])
-        return deepest, SD.tabulated(model, tread, -1)[-1]
+        return [(deepest, SD.tabulated(model, tread, -1)[-1])]
     lowest = MS.RANDOM_CLIMB_LOWEST[key]
     if kind == "climb walks":
         lowest = MS.RANDOM_WALK_CLIMB_LOWEST.get(key, lowest)
-    return lowest, MS.RANDOM_CLIMB_HIGHEST[key]
+    return [(lowest, MS.RANDOM_CLIMB_HIGHEST[key])]
 
 
-def test_the_new_treads_verify_draws_of_one_sign_each_with_its_edges_keyed():
-    """D143 measured draws of one sign only (uniform and 1 cm walks): each verified kind there is one of
-    them, and its edges are keyed (so a default is never the table's end read as verified by accident)."""
+def test_the_new_treads_verify_draws_each_with_its_edges_keyed_inside_the_table():
+    """D143 measured draws of one sign (uniform and 1 cm walks) and flights of both signs: each verified
+    kind's edges are keyed (so a default is never the table's end read as verified by accident) and lie
+    inside the table; the flights are verified exactly where a region is keyed."""
     assert NEW, "D143 verified no kind at a new tread"
     for model, tread, kind in NEW:
-        assert kind in ("descents", "descent walks", "climbs", "climb walks"), (model, tread, kind)
-        lo, hi = _ends(model, tread, kind)
-        table = SD.tabulated(model, tread, -1 if kind.startswith("descent") else 1)
-        assert table[0] - 1e-12 <= lo < hi <= table[-1] + 1e-12, (model, tread, kind, lo, hi, table)
-    for key, kinds in MS.VERIFIED_DRAWS.items():  # flights are verified exactly where a region is keyed
+        assert kind != "walk of both signs", (model, tread)  # not measured at a new tread
+        ranges = _ranges(model, tread, kind)
+        for (lo, hi), sign in zip(ranges, (-1, 1) if kind == "flights" else (-1 if "descent" in kind else 1,),
+                                  strict=True):  # fmt: skip
+            table = SD.tabulated(model, tread, sign)
+            assert table[0] - 1e-12 <= lo < hi <= table[-1] + 1e-12, (model, tread, kind, lo, hi, table)
+    for key, kinds in MS.VERIFIED_DRAWS.items():
         assert ("flights" in kinds) == (key in MS.MIXED_REGION), key
 
 
 @pytest.mark.parametrize("model, tread, kind", NEW)
 def test_the_verified_draws_stay_inside_their_range_and_reach_its_ends(model, tread, kind):
-    """Seeds 0-9, 50 stairs (the staircases measured): every rise inside the keyed range, and together they
-    come within 2 mm of each end, so the measurement covered the whole range, not a part of it."""
-    lo, hi = _ends(model, tread, kind)
+    """Seeds 0-9, 50 stairs (the staircases measured): every rise inside the keyed ranges, and together they
+    come within 2 mm of each end of each, so the measurement covered the whole range, not a part of it."""
     rises = np.concatenate([MS.random_staircase(model, tread, 50, seed=s, **KINDS[kind]) for s in range(10)])
-    assert np.all((rises >= lo - 1e-12) & (rises <= hi + 1e-12)), (rises.min(), rises.max(), lo, hi)
-    assert rises.min() <= lo + 0.002 and rises.max() >= hi - 0.002, (rises.min(), rises.max(), lo, hi)
+    inside = np.zeros(rises.shape, bool)
+    for lo, hi in _ranges(model, tread, kind):
+        part = rises[(rises >= lo - 1e-12) & (rises <= hi + 1e-12)]
+        inside |= (rises >= lo - 1e-12) & (rises <= hi + 1e-12)
+        assert part.min() <= lo + 0.002 and part.max() >= hi - 0.002, (kind, lo, hi, part.min(), part.max())
+    assert inside.all(), rises[~inside]
 
 
 def _unverified():

@@ -1387,6 +1387,11 @@ RANDOM_CLIMB_HIGHEST[("tzafestas-small", 350)] = 0.12
 RANDOM_DESCENT_DEEPEST[("tzafestas-human", 500)] = -0.05
 RANDOM_CLIMB_LOWEST[("tzafestas-human", 500)] = 0.05
 RANDOM_CLIMB_HIGHEST[("tzafestas-human", 500)] = 0.12
+#: Its flights of both signs (``sign=0``) over the whole drawn region, -0.05 ... -0.01 / 0.05 ... 0.12 m: all
+#: ten 50-step ones (16-22 changes of sign each; five by the plain search, 474-1775 steps; 0, 1, 8, 9 by the
+#: transit retry, 628-1287 new steps of the 7500; seed 3 by the transit and cross retries, 5795, within 23 %
+#: of the budget; plan 1.0-14.0 s). A refused staircase's words at 0.50 m name this region since (D143).
+MIXED_REGION[("tzafestas-human", 500)] = ((-0.05, -0.01), (0.05, 0.12))
 #: tzafestas-human at 0.56 m: climbs over its whole table, 0.05 ... 0.12 m, all ten by the paced climbs'
 #: retry (the plain search refused at steps 2-30; 2208-3758 new steps of the 7500, plan 5.3-11.7 s); its
 #: 1 cm walks too (six by the paced retry, 854-2224 new steps).
@@ -1416,9 +1421,9 @@ RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.08
 #: above). tzafestas-small at 0.42 m up: none of ten over its table's 0.06 ... 0.08 m (seeds 0-9 refused at
 #: step 1 or 2, a slip, the paced retry exhausted at 48-96 new steps, with 30 000 too; a list of one rise,
 #: 0.06 or 0.065 m four times, is refused the same way, 0.07 m plans: the re-anchored 0.42 m climbs, not
-#: the draws). Flights of both signs: tzafestas-small at 0.42 m over -0.06 ... -0.01 / 0.06 ... 0.08 m 0
-#: of 10; tzafestas-human at 0.56 m over 0.533 m's region, -0.045 ... -0.01 / 0.05 ... 0.11 m, 1 of 8
-#: (stopped). Not measured: the walks of both signs at these treads.
+#: the draws). Flights of both signs: tzafestas-human at 0.50 m all ten (above); tzafestas-small at 0.42 m
+#: over -0.06 ... -0.01 / 0.06 ... 0.08 m 0 of 10; tzafestas-human at 0.56 m over 0.533 m's region, -0.045
+#: ... -0.01 / 0.05 ... 0.11 m, 1 of 8 (stopped), and over -0.03 ... -0.01 / 0.05 ... 0.08 m 0 of 2.
 VERIFIED_DRAWS: dict = {
     ("tzafestas-small", 362): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
                                          "walk of both signs"}),
@@ -1427,7 +1432,7 @@ VERIFIED_DRAWS: dict = {
     ("tzafestas-small", 420): frozenset({"descents", "descent walks"}),
     ("tzafestas-small", 400): frozenset({"descents", "descent walks"}),
     ("tzafestas-small", 350): frozenset({"climbs", "climb walks"}),
-    ("tzafestas-human", 500): frozenset({"descents", "descent walks", "climbs", "climb walks"}),
+    ("tzafestas-human", 500): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights"}),
     ("tzafestas-human", 560): frozenset({"descents", "descent walks", "climbs", "climb walks"}),
     ("tzafestas-human", 600): frozenset({"descents", "descent walks"}),
 }
