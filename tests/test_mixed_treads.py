@@ -44,6 +44,9 @@ def _ranges(model, tread, kind):
     key = (model, int(round(tread * 1000)))
     if kind == "flights":
         return list(MS.MIXED_REGION[key])
+    if kind == "walk of both signs":
+        return [(MS.BOTH_SIGNS_DESCENT_DEEPEST[key], SD.tabulated(model, tread, -1)[-1]),
+                (MS.BOTH_SIGNS_CLIMB_LOWEST[key], MS.BOTH_SIGNS_CLIMB_HIGHEST[key])]
     if kind == "descents":
         return [(MS.RANDOM_DESCENT_DEEPEST[key], SD.tabulated(model, tread, -1)[-1])]
     if kind == "descent walks":  # their own depth where keyed, else the uniform draws' (random_staircase)
@@ -56,15 +59,14 @@ def _ranges(model, tread, kind):
 
 
 def test_the_new_treads_verify_draws_each_with_its_edges_keyed_inside_the_table():
-    """D143 measured draws of one sign (uniform and 1 cm walks) and flights of both signs: each verified
-    kind's edges are keyed (so a default is never the table's end read as verified by accident) and lie
-    inside the table; the flights are verified exactly where a region is keyed."""
+    """Each kind D143 verified at a new tread has its edges keyed (so a default is never the table's end
+    read as verified by accident), inside the table; the flights are verified exactly where a region is
+    keyed."""
     assert NEW, "D143 verified no kind at a new tread"
     for model, tread, kind in NEW:
-        assert kind != "walk of both signs", (model, tread)  # not measured at a new tread
         ranges = _ranges(model, tread, kind)
-        for (lo, hi), sign in zip(ranges, (-1, 1) if kind == "flights" else (-1 if "descent" in kind else 1,),
-                                  strict=True):  # fmt: skip
+        signs = (-1, 1) if kind in ("flights", "walk of both signs") else (-1 if "descent" in kind else 1,)
+        for (lo, hi), sign in zip(ranges, signs, strict=True):
             table = SD.tabulated(model, tread, sign)
             assert table[0] - 1e-12 <= lo < hi <= table[-1] + 1e-12, (model, tread, kind, lo, hi, table)
     for key, kinds in MS.VERIFIED_DRAWS.items():

@@ -1364,7 +1364,8 @@ MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
 # ---- exact model at mu = 0.66 and checked on the trajectory), on main c5ff332. At these treads the wide
 # ---- tier and the deep retry are off (WIDE_TIER, _mixed_deep.DEEP_TIER: 0.362 / 0.533 m only), so a
 # ---- refused staircase of descents is refused by the plain search with no retry; the paced climbs' retry
-# ---- runs at any tread.
+# ---- runs at any tread. Every verified edge is keyed, the table's top too (RANDOM_CLIMB_HIGHEST,
+# ---- BOTH_SIGNS_CLIMB_HIGHEST at 0.12 m), so no verified default is an end read off the table.
 #: tzafestas-small at 0.42 m: uniform descents over its whole table, -0.06 ... -0.01 m, all ten plan and walk
 #: by the plain search (198-433 simulated steps; plan 1.1-9.7 s of CPU, the first building the cycles); its
 #: 1 cm random walks over it too (198-205 steps).
@@ -1392,6 +1393,11 @@ RANDOM_CLIMB_HIGHEST[("tzafestas-human", 500)] = 0.12
 #: transit retry, 628-1287 new steps of the 7500; seed 3 by the transit and cross retries, 5795, within 23 %
 #: of the budget; plan 1.0-14.0 s). A refused staircase's words at 0.50 m name this region since (D143).
 MIXED_REGION[("tzafestas-human", 500)] = ((-0.05, -0.01), (0.05, 0.12))
+#: Its 1 cm random walks of both signs (``sign=0, flight=None``) over the same region: all ten by the plain
+#: search (217-290 steps; four change sign, 2-4 times).
+BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 500)] = -0.05
+BOTH_SIGNS_CLIMB_LOWEST[("tzafestas-human", 500)] = 0.05
+BOTH_SIGNS_CLIMB_HIGHEST[("tzafestas-human", 500)] = 0.12
 #: tzafestas-human at 0.56 m: climbs over its whole table, 0.05 ... 0.12 m, all ten by the paced climbs'
 #: retry (the plain search refused at steps 2-30; 2208-3758 new steps of the 7500, plan 5.3-11.7 s); its
 #: 1 cm walks too (six by the paced retry, 854-2224 new steps).
@@ -1423,7 +1429,8 @@ RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.08
 #: 0.06 or 0.065 m four times, is refused the same way, 0.07 m plans: the re-anchored 0.42 m climbs, not
 #: the draws). Flights of both signs: tzafestas-human at 0.50 m all ten (above); tzafestas-small at 0.42 m
 #: over -0.06 ... -0.01 / 0.06 ... 0.08 m 0 of 10; tzafestas-human at 0.56 m over 0.533 m's region, -0.045
-#: ... -0.01 / 0.05 ... 0.11 m, 1 of 8 (stopped), and over -0.03 ... -0.01 / 0.05 ... 0.08 m 0 of 2.
+#: ... -0.01 / 0.05 ... 0.11 m, 2 of 10, and over -0.03 ... -0.01 / 0.05 ... 0.08 m 6 of 10 (three with
+#: the budget spent, one with the retries exhausted at 6107 new steps).
 VERIFIED_DRAWS: dict = {
     ("tzafestas-small", 362): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
                                          "walk of both signs"}),
@@ -1432,7 +1439,8 @@ VERIFIED_DRAWS: dict = {
     ("tzafestas-small", 420): frozenset({"descents", "descent walks"}),
     ("tzafestas-small", 400): frozenset({"descents", "descent walks"}),
     ("tzafestas-small", 350): frozenset({"climbs", "climb walks"}),
-    ("tzafestas-human", 500): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights"}),
+    ("tzafestas-human", 500): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
+                                         "walk of both signs"}),
     ("tzafestas-human", 560): frozenset({"descents", "descent walks", "climbs", "climb walks"}),
     ("tzafestas-human", 600): frozenset({"descents", "descent walks"}),
 }
