@@ -1530,7 +1530,7 @@ def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, hi
              "walk of both signs": (deepest, lowest, highest)}[kind]
     if all(v is not None for v in given):  # the caller's own range: the caller's claim
         return
-    if not all(tabulated(name, tread, s) for s in ((sign,) if sign else (-1, 1))):
+    if kind != "flights" and not all(tabulated(name, tread, s) for s in ((sign,) if sign else (-1, 1))):
         return  # no table there: the draw's own words name that (_drawn_range)
     where = ", ".join(f"{mm / 1000:g} m" for (m, mm), kinds in sorted(VERIFIED_DRAWS.items())
                       if m == name and kind in kinds) or "none"
