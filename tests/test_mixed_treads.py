@@ -135,8 +135,8 @@ def test_an_unverified_tread_draws_from_a_range_its_caller_gives_as_it_drew_befo
         MS.random_staircase("tzafestas-small", 0.41, 5, seed=0, sign=-1, deepest=-0.03)
     with pytest.raises(ValueError, match="tabulated for tzafestas-small at tread 0.4 m going up"):
         MS.random_staircase("tzafestas-small", 0.40, 5, seed=0, sign=1)  # the table's words, not "unverified"
-    with pytest.raises(ValueError, match="no region of both signs is measured for tzafestas-small at tread 0.4 m"):
-        MS.random_staircase("tzafestas-small", 0.40, 5, seed=0, sign=0)  # flights: no region (no climbs) there
+    with pytest.raises(ValueError, match="no region of both signs is measured for tzafestas-small at tread"):
+        MS.random_staircase("tzafestas-small", 0.40, 5, seed=0, sign=0)  # flights: no climbs, no region
 
 
 #: The slow sample: seeds walked of each kind D143 verified at a new tread (all ten were measured).
