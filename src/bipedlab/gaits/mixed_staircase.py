@@ -1411,6 +1411,12 @@ RANDOM_CLIMB_LOWEST[("tzafestas-human", 560)] = 0.05
 RANDOM_CLIMB_HIGHEST[("tzafestas-human", 560)] = 0.12
 RANDOM_DESCENT_DEEPEST[("tzafestas-human", 560)] = -0.09
 RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 560)] = -0.08
+#: Its 1 cm random walks of both signs (``sign=0, flight=None``) over -0.08 ... -0.01 / 0.05 ... 0.12 m (the
+#: walks' own depth): all ten (seeds 0, 4, 5, 7, 9 by the paced retry, 871-2687 new steps, the others by
+#: the plain search; seeds 0, 1, 6, 7 change sign, 2, 2, 12 and 2 times).
+BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 560)] = -0.08
+BOTH_SIGNS_CLIMB_LOWEST[("tzafestas-human", 560)] = 0.05
+BOTH_SIGNS_CLIMB_HIGHEST[("tzafestas-human", 560)] = 0.12
 #: tzafestas-human at 0.60 m: descents to -0.09 m all ten by the plain search (178-201 steps; to -0.08 and
 #: -0.06 m too); to -0.095 m 9 of 10 (seed 6, step 11: -0.023 m after -0.095 m, inadmissible impact,
 #: lift-off), to -0.10 m 5 of 10, over the whole table, -0.11 m, 2 of 10 (refusals at steps 4-30, as at
@@ -1441,7 +1447,8 @@ VERIFIED_DRAWS: dict = {
     ("tzafestas-small", 350): frozenset({"climbs", "climb walks"}),
     ("tzafestas-human", 500): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
                                          "walk of both signs"}),
-    ("tzafestas-human", 560): frozenset({"descents", "descent walks", "climbs", "climb walks"}),
+    ("tzafestas-human", 560): frozenset({"descents", "descent walks", "climbs", "climb walks",
+                                         "walk of both signs"}),
     ("tzafestas-human", 600): frozenset({"descents", "descent walks"}),
 }
 
