@@ -158,7 +158,7 @@ def test_random_staircases_of_both_signs_alternate_flights_inside_the_mixed_regi
     steps = np.abs(np.diff(rises))[signs[1:] == signs[:-1]]  # within a flight: a random walk of 1 cm
     assert steps.max() <= MS.SLEW + 0.001 + 1e-9  # (rounded to the millimetre)
     with pytest.raises(ValueError, match="no region of both signs is measured for tzafestas-small at tread"):
-        MS.random_staircase("tzafestas-small", 0.3, 5, sign=0)
+        MS.random_staircase("tzafestas-small", 0.42, 5, sign=0)  # 0.30 m verified since D143
 
 
 #: Seeded random staircases of both signs (random_staircase(sign=0)) whose first 12 stairs plan and walk

@@ -68,7 +68,8 @@ def test_the_new_treads_verify_draws_each_with_its_edges_keyed_inside_the_table(
         signs = (-1, 1) if kind in ("flights", "walk of both signs") else (-1 if "descent" in kind else 1,)
         for (lo, hi), sign in zip(ranges, signs, strict=True):
             table = SD.tabulated(model, tread, sign)
-            assert table[0] - 1e-12 <= lo < hi <= table[-1] + 1e-12, (model, tread, kind, lo, hi, table)
+            # lo == hi where the drawn part is one row (tzafestas-small's 0.30 m descents, -0.01 m)
+            assert table[0] - 1e-12 <= lo <= hi <= table[-1] + 1e-12, (model, tread, kind, lo, hi, table)
     for key, kinds in MS.VERIFIED_DRAWS.items():
         assert ("flights" in kinds) == (key in MS.MIXED_REGION), key
 

@@ -1381,6 +1381,19 @@ RANDOM_DESCENT_DEEPEST[("tzafestas-small", 400)] = -0.05
 #: search (222-277 steps, plan 0.4-0.9 s); its 1 cm walks too (178-237 steps).
 RANDOM_CLIMB_LOWEST[("tzafestas-small", 350)] = 0.05
 RANDOM_CLIMB_HIGHEST[("tzafestas-small", 350)] = 0.12
+#: tzafestas-small at 0.30 m: its table's one descent, -0.01 m (so every draw is -0.01 m), and climbs over
+#: its whole table, 0.11 ... 0.12 m, uniform and 1 cm walks: all ten each by the plain search (190-201
+#: steps); flights of both signs over both (16-22 changes of sign each): all ten by the plain search
+#: (347-597 steps, plan 0.5-2.0 s). Its walks of both signs never change sign (the descents' span is 0) and
+#: are not listed.
+RANDOM_DESCENT_DEEPEST[("tzafestas-small", 300)] = -0.01
+RANDOM_CLIMB_LOWEST[("tzafestas-small", 300)] = 0.11
+RANDOM_CLIMB_HIGHEST[("tzafestas-small", 300)] = 0.12
+MIXED_REGION[("tzafestas-small", 300)] = ((-0.01, -0.01), (0.11, 0.12))
+#: tzafestas-human at 0.47 m: its descents' part next to level ground is -0.01 m alone (DESCENT_GAPS: the
+#: -0.02 ... -0.04 m rows lie past a gap and are not drawn); those staircases, uniform and walks, all ten by
+#: the plain search (198 steps each). No climbs are tabulated there.
+RANDOM_DESCENT_DEEPEST[("tzafestas-human", 470)] = -0.01
 #: tzafestas-human at 0.50 m: uniform descents over the table's part next to level ground (-0.05 ... -0.01 m;
 #: -0.06 m lies past DESCENT_GAPS' gap and is not drawn) and climbs over its whole table (0.05 ... 0.12 m):
 #: all ten each by the plain search (190-198 and 294-982 steps; plan 0.5-2.3 s after the first); the 1 cm
@@ -1433,7 +1446,8 @@ RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.08
 #: above). tzafestas-small at 0.42 m up: none of ten over its table's 0.06 ... 0.08 m (seeds 0-9 refused at
 #: step 1 or 2, a slip, the paced retry exhausted at 48-96 new steps, with 30 000 too; a list of one rise,
 #: 0.06 or 0.065 m four times, is refused the same way, 0.07 m plans: the re-anchored 0.42 m climbs, not
-#: the draws). Flights of both signs: tzafestas-human at 0.50 m all ten (above); tzafestas-small at 0.42 m
+#: the draws). Flights of both signs: tzafestas-small at 0.30 m and tzafestas-human at 0.50 m all ten
+#: (above); tzafestas-small at 0.42 m
 #: over -0.06 ... -0.01 / 0.06 ... 0.08 m 0 of 10; tzafestas-human at 0.56 m over 0.533 m's region, -0.045
 #: ... -0.01 / 0.05 ... 0.11 m, 2 of 10, and over -0.03 ... -0.01 / 0.05 ... 0.08 m 6 of 10 (three with
 #: the budget spent, one with the retries exhausted at 6107 new steps).
@@ -1445,6 +1459,8 @@ VERIFIED_DRAWS: dict = {
     ("tzafestas-small", 420): frozenset({"descents", "descent walks"}),
     ("tzafestas-small", 400): frozenset({"descents", "descent walks"}),
     ("tzafestas-small", 350): frozenset({"climbs", "climb walks"}),
+    ("tzafestas-small", 300): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights"}),
+    ("tzafestas-human", 470): frozenset({"descents", "descent walks"}),
     ("tzafestas-human", 500): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
                                          "walk of both signs"}),
     ("tzafestas-human", 560): frozenset({"descents", "descent walks", "climbs", "climb walks",
