@@ -1600,7 +1600,10 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     (treadmix)); elsewhere it raises ValueError naming the tread and the treads where that kind is
     verified, unless the call gives the range itself (``deepest``; ``lowest`` and ``highest``; ``region``;
     all three for a walk of both signs), which is then the caller's, unverified.
-    The defaults' edges are where all ten 50-stair draws of seeds 0-9 plan and walk. For tzafestas-small
+
+    The defaults' edges are where all ten 50-stair draws of seeds 0-9 plan and walk, at every (model, tread)
+    alike (docs/planner.md, "Mixed staircases at other treads"); 100-stair draws were measured only at
+    0.362 m (tzafestas-small) and 0.533 m (tzafestas-human, D116: seeds 0-3 of each kind). For tzafestas-small
     the 100-stair draws of seeds 0-3 hold in narrower ones: descents to -0.0475 m (``deepest=-0.0475``; to
     -0.055 m seeds 0, 2, 3 since D129, seed 1 refused with the budget spent), the flights of both signs
     with climbs to 0.10 m (to 0.11 m seed 0 is refused at a change of sign, with twice the budget too), the
