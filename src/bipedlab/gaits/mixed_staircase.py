@@ -1418,12 +1418,12 @@ BOTH_SIGNS_CLIMB_HIGHEST[("tzafestas-human", 500)] = 0.12
 #: of 10, to -0.10 m 3 of 10, over the whole table, -0.11 m, 1 of 10 (refusals at steps 1-34, jumps of 2-8
 #: cm out of or onto deep stairs and runs of them: lift-off, inadmissible impacts, scuffs; no retry runs
 #: here: with the two tiers keyed, a probe, to -0.10 m 8 of 10, seeds 7 and 8 refused by the deep and joint
-#: retries at 5485 and 6816 new steps). Its 1 cm walks of descents: to -0.08 m all ten (198 steps each), to
-#: -0.09 m 9 of 10 (seed 8, step 32: -0.083 m after a run of deep stairs).
+#: retries at 5485 and 6816 new steps). Its 1 cm walks of descents: to -0.085 m all ten (198 steps each; to
+#: -0.08 m too), to -0.09 m 9 of 10 (seed 8, step 32: -0.083 m after a run of deep stairs).
 RANDOM_CLIMB_LOWEST[("tzafestas-human", 560)] = 0.05
 RANDOM_CLIMB_HIGHEST[("tzafestas-human", 560)] = 0.12
 RANDOM_DESCENT_DEEPEST[("tzafestas-human", 560)] = -0.09
-RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 560)] = -0.08
+RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 560)] = -0.085
 #: Its 1 cm random walks of both signs (``sign=0, flight=None``) over -0.08 ... -0.01 / 0.05 ... 0.12 m (the
 #: walks' own depth): all ten (seeds 0, 4, 5, 7, 9 by the paced retry, 871-2687 new steps, the others by
 #: the plain search; seeds 0, 1, 6, 7 change sign, 2, 2, 12 and 2 times).
@@ -1434,9 +1434,10 @@ BOTH_SIGNS_CLIMB_HIGHEST[("tzafestas-human", 560)] = 0.12
 #: -0.06 m too); to -0.095 m 9 of 10 (seed 6, step 11: -0.023 m after -0.095 m, inadmissible impact,
 #: lift-off), to -0.10 m 5 of 10, over the whole table, -0.11 m, 2 of 10 (refusals at steps 4-30, as at
 #: 0.56 m; with the two tiers keyed, a probe, to -0.10 m all ten, by the plain search with the wide tier).
-#: Its 1 cm walks of descents: to -0.08 m all ten, to -0.09 m 8 of 10 (seeds 3, 8: steps 13, 32).
+#: Its 1 cm walks of descents: to -0.085 m all ten (to -0.08 m too), to -0.09 m 8 of 10 (seeds 3, 8: steps
+#: 13, 32).
 RANDOM_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.09
-RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.08
+RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.085
 #: (model, tread in mm) -> the kinds of :func:`random_staircase` draw verified there (D143): "descents",
 #: "descent walks" (``sign=-1``, uniform / with ``step``), "climbs", "climb walks" (``sign=+1``), "flights"
 #: (``sign=0``), "walk of both signs" (``sign=0, flight=None``). A kind is verified where all ten 50-stair
