@@ -321,8 +321,8 @@ def test_seeded_random_staircases_of_both_signs_of_100_steps_walk(seed, flight):
 @pytest.mark.parametrize("seed", (1, 2, 3))
 def test_seeded_random_flights_of_both_signs_of_100_steps_in_the_widened_climbs_walk(seed):
     """MIXED_REGION's flights, climbs to 0.11 m since D120 (budgetsplit), at seeds 1-3 of 0-3 at 100 steps
-    (1 by the plain search, 2 and 3 by the transit retry: 604 and 2449 new steps of the 15000). Seed 0, refused
-    at step 55 (0.105 -> -0.049 m) until D144, is planned by the paced transit search and walked by
+    (1 by the plain search, 2 and 3 by the transit retry: 604 and 2449 new steps of the 15000). Seed 0,
+    refused at step 55 (0.105 -> -0.049 m) until D144, is planned by the paced transit search and walked by
     tests/test_mixed_signjoint.py's slow test (not repeated here: 8193 new steps)."""
     rises = MS.random_staircase("tzafestas-small", TREAD, 100, seed=seed, sign=0)
     assert max(rises) > D108_REGION[1][1]
