@@ -1386,6 +1386,117 @@ MIXED_REGION: dict = {
 #: descent; the budget: with 30000 it plans, 13647 new steps).
 MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
 
+# ---- D143 (treadmix): the random staircases at the other tabulated treads, and what each (model, tread)
+# ---- verifies. Measured with benchmarks/mixed_region.py --model M --tread T --sign=-1|1 (50 stairs, seeds
+# ---- 0-9, each plan cold under the planner's own retry budget of 7500 new simulated steps, walked on the
+# ---- exact model at mu = 0.66 and checked on the trajectory), on main c5ff332. At these treads the wide
+# ---- tier and the deep retry are off (WIDE_TIER, _mixed_deep.DEEP_TIER: 0.362 / 0.533 m only), so a
+# ---- refused staircase of descents is refused by the plain search with no retry; the paced climbs' retry
+# ---- runs at any tread. Every verified edge is keyed, the table's top too (RANDOM_CLIMB_HIGHEST,
+# ---- BOTH_SIGNS_CLIMB_HIGHEST at 0.12 m), so no verified default is an end read off the table.
+#: tzafestas-small at 0.42 m: uniform descents over its whole table, -0.06 ... -0.01 m, all ten plan and walk
+#: by the plain search (198-433 simulated steps; plan 1.1-9.7 s of CPU, the first building the cycles); its
+#: 1 cm random walks over it too (198-205 steps).
+RANDOM_DESCENT_DEEPEST[("tzafestas-small", 420)] = -0.06
+#: tzafestas-small at 0.40 m: to -0.05 m all ten by the plain search (180-211 steps; to -0.04 m too; its
+#: 1 cm walks to -0.05 m too, 198-209 steps); to -0.055 m 9 of 10 (seed 1 refused at step 10, -0.054 ->
+#: -0.021 m: lift-off, with 30 000 too: no retry runs here); to the table's -0.06 m 3 of 10 (each refusal a
+#: jump up out of a -0.057 ... -0.06 m stair). A probe with the two tiers keyed at 0.40 m (``mixed_region.py
+#: --tiers``): to -0.06 m all ten (seeds 3, 6 by the deep retry, 1832 and 1440 new steps); keying them is a
+#: search change, left to those tables (D143).
+RANDOM_DESCENT_DEEPEST[("tzafestas-small", 400)] = -0.05
+#: tzafestas-small at 0.35 m: uniform climbs over its whole table, 0.05 ... 0.12 m, all ten by the plain
+#: search (222-277 steps, plan 0.4-0.9 s); its 1 cm walks too (178-237 steps).
+RANDOM_CLIMB_LOWEST[("tzafestas-small", 350)] = 0.05
+RANDOM_CLIMB_HIGHEST[("tzafestas-small", 350)] = 0.12
+#: tzafestas-small at 0.30 m: its table's one descent, -0.01 m (so every draw is -0.01 m), and climbs over
+#: its whole table, 0.11 ... 0.12 m, uniform and 1 cm walks: all ten each by the plain search (190-201
+#: steps); flights of both signs over both (16-22 changes of sign each): all ten by the plain search
+#: (347-597 steps, plan 0.5-2.0 s). Its walks of both signs never change sign (the descents' span is 0) and
+#: are not listed.
+RANDOM_DESCENT_DEEPEST[("tzafestas-small", 300)] = -0.01
+RANDOM_CLIMB_LOWEST[("tzafestas-small", 300)] = 0.11
+RANDOM_CLIMB_HIGHEST[("tzafestas-small", 300)] = 0.12
+MIXED_REGION[("tzafestas-small", 300)] = ((-0.01, -0.01), (0.11, 0.12))
+#: tzafestas-human at 0.47 m: its descents' part next to level ground is -0.01 m alone (DESCENT_GAPS: the
+#: -0.02 ... -0.04 m rows lie past a gap and are not drawn); those staircases, uniform and walks, all ten by
+#: the plain search (198 steps each). No climbs are tabulated there.
+RANDOM_DESCENT_DEEPEST[("tzafestas-human", 470)] = -0.01
+#: tzafestas-human at 0.50 m: uniform descents over the table's part next to level ground (-0.05 ... -0.01 m;
+#: -0.06 m lies past DESCENT_GAPS' gap and is not drawn) and climbs over its whole table (0.05 ... 0.12 m):
+#: all ten each by the plain search (190-198 and 294-982 steps; plan 0.5-2.3 s after the first); the 1 cm
+#: walks of each over the same ranges too (198 and 214-289 steps).
+RANDOM_DESCENT_DEEPEST[("tzafestas-human", 500)] = -0.05
+RANDOM_CLIMB_LOWEST[("tzafestas-human", 500)] = 0.05
+RANDOM_CLIMB_HIGHEST[("tzafestas-human", 500)] = 0.12
+#: Its flights of both signs (``sign=0``) over the whole drawn region, -0.05 ... -0.01 / 0.05 ... 0.12 m: all
+#: ten 50-step ones (16-22 changes of sign each; five by the plain search, 474-1775 steps; 0, 1, 8, 9 by the
+#: transit retry, 628-1287 new steps of the 7500; seed 3 by the transit and cross retries, 5795, within 23 %
+#: of the budget; plan 1.0-14.0 s). A refused staircase's words at 0.50 m name this region since (D143).
+MIXED_REGION[("tzafestas-human", 500)] = ((-0.05, -0.01), (0.05, 0.12))
+#: Its 1 cm random walks of both signs (``sign=0, flight=None``) over the same region: all ten by the plain
+#: search (217-290 steps; four change sign, 2-4 times).
+BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 500)] = -0.05
+BOTH_SIGNS_CLIMB_LOWEST[("tzafestas-human", 500)] = 0.05
+BOTH_SIGNS_CLIMB_HIGHEST[("tzafestas-human", 500)] = 0.12
+#: tzafestas-human at 0.56 m: climbs over its whole table, 0.05 ... 0.12 m, all ten by the paced climbs'
+#: retry (the plain search refused at steps 2-30; 2208-3758 new steps of the 7500, plan 5.3-11.7 s); its
+#: 1 cm walks too (six by the paced retry, 854-2224 new steps).
+#: Descents: to -0.09 m all ten by the plain search (186-682 steps; to -0.08 and -0.06 m too); to -0.095 m 4
+#: of 10, to -0.10 m 3 of 10, over the whole table, -0.11 m, 1 of 10 (refusals at steps 1-34, jumps of 2-8
+#: cm out of or onto deep stairs and runs of them: lift-off, inadmissible impacts, scuffs; no retry runs
+#: here: with the two tiers keyed, a probe, to -0.10 m 8 of 10, seeds 7 and 8 refused by the deep and joint
+#: retries at 5485 and 6816 new steps). Its 1 cm walks of descents: to -0.085 m all ten (198 steps each; to
+#: -0.08 m too), to -0.09 m 9 of 10 (seed 8, step 32: -0.083 m after a run of deep stairs).
+RANDOM_CLIMB_LOWEST[("tzafestas-human", 560)] = 0.05
+RANDOM_CLIMB_HIGHEST[("tzafestas-human", 560)] = 0.12
+RANDOM_DESCENT_DEEPEST[("tzafestas-human", 560)] = -0.09
+RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 560)] = -0.085
+#: Its 1 cm random walks of both signs (``sign=0, flight=None``) over -0.08 ... -0.01 / 0.05 ... 0.12 m (the
+#: walks' own depth): all ten (seeds 0, 4, 5, 7, 9 by the paced retry, 871-2687 new steps, the others by
+#: the plain search; seeds 0, 1, 6, 7 change sign, 2, 2, 12 and 2 times).
+BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 560)] = -0.08
+BOTH_SIGNS_CLIMB_LOWEST[("tzafestas-human", 560)] = 0.05
+BOTH_SIGNS_CLIMB_HIGHEST[("tzafestas-human", 560)] = 0.12
+#: tzafestas-human at 0.60 m: descents to -0.09 m all ten by the plain search (178-201 steps; to -0.08 and
+#: -0.06 m too); to -0.095 m 9 of 10 (seed 6, step 11: -0.023 m after -0.095 m, inadmissible impact,
+#: lift-off), to -0.10 m 5 of 10, over the whole table, -0.11 m, 2 of 10 (refusals at steps 4-30, as at
+#: 0.56 m; with the two tiers keyed, a probe, to -0.10 m all ten, by the plain search with the wide tier).
+#: Its 1 cm walks of descents: to -0.085 m all ten (to -0.08 m too), to -0.09 m 8 of 10 (seeds 3, 8: steps
+#: 13, 32).
+RANDOM_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.09
+RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.085
+#: (model, tread in mm) -> the kinds of :func:`random_staircase` draw verified there (D143): "descents",
+#: "descent walks" (``sign=-1``, uniform / with ``step``), "climbs", "climb walks" (``sign=+1``), "flights"
+#: (``sign=0``), "walk of both signs" (``sign=0, flight=None``). A kind is verified where all ten 50-stair
+#: draws of seeds 0-9 from its defaults plan and walk (the dicts above hold the edges, keyed wherever a kind
+#: is verified); elsewhere :func:`random_staircase` draws it only from a range its caller gives.
+#: tzafestas-small at 0.362 m and tzafestas-human at 0.533 m: every kind (D73-D139, D116; the comments
+#: above). tzafestas-small at 0.42 m up: none of ten over its table's 0.06 ... 0.08 m (seeds 0-9 refused at
+#: step 1 or 2, a slip, the paced retry exhausted at 48-96 new steps, with 30 000 too; a list of one rise,
+#: 0.06 or 0.065 m four times, is refused the same way, 0.07 m plans: the re-anchored 0.42 m climbs, not
+#: the draws). Flights of both signs: tzafestas-small at 0.30 m and tzafestas-human at 0.50 m all ten
+#: (above); tzafestas-small at 0.42 m
+#: over -0.06 ... -0.01 / 0.06 ... 0.08 m 0 of 10; tzafestas-human at 0.56 m over 0.533 m's region, -0.045
+#: ... -0.01 / 0.05 ... 0.11 m, 2 of 10, and over -0.03 ... -0.01 / 0.05 ... 0.08 m 6 of 10 (three with
+#: the budget spent, one with the retries exhausted at 6107 new steps).
+VERIFIED_DRAWS: dict = {
+    ("tzafestas-small", 362): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
+                                         "walk of both signs"}),
+    ("tzafestas-human", 533): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
+                                         "walk of both signs"}),
+    ("tzafestas-small", 420): frozenset({"descents", "descent walks"}),
+    ("tzafestas-small", 400): frozenset({"descents", "descent walks"}),
+    ("tzafestas-small", 350): frozenset({"climbs", "climb walks"}),
+    ("tzafestas-small", 300): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights"}),
+    ("tzafestas-human", 470): frozenset({"descents", "descent walks"}),
+    ("tzafestas-human", 500): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
+                                         "walk of both signs"}),
+    ("tzafestas-human", 560): frozenset({"descents", "descent walks", "climbs", "climb walks",
+                                         "walk of both signs"}),
+    ("tzafestas-human", 600): frozenset({"descents", "descent walks"}),
+}
+
 
 def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=None):
     """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
@@ -1452,6 +1563,40 @@ def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepe
     return tread, n, check.rng("seed", seed)
 
 
+def _draw_kind(sign, step, flight):
+    """The kind of :func:`random_staircase` draw (a :data:`VERIFIED_DRAWS` word) its arguments ask for."""
+    if sign == 0:
+        return "walk of both signs" if flight is None else "flights"
+    return ("descent" if sign < 0 else "climb") + ("s" if step is None else " walks")
+
+
+def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, highest):
+    """Refuse a draw whose kind is not verified at (``name``, ``tread``) (:data:`VERIFIED_DRAWS`, D143)
+    unless its caller gives the range it is drawn from, naming the tread and where the kind is verified:
+    a default range there would be the whole table, which no measurement backs."""
+    kind = _draw_kind(sign, step, flight)
+    if kind in VERIFIED_DRAWS.get((name, int(round(tread * 1000))), ()):
+        return
+    given = {"descents": (deepest,), "descent walks": (deepest,), "climbs": (lowest, highest),
+             "climb walks": (lowest, highest), "flights": (region,),
+             "walk of both signs": (deepest, lowest, highest)}[kind]
+    if all(v is not None for v in given):  # the caller's own range: the caller's claim
+        return
+    if kind != "flights" and not all(tabulated(name, tread, s) for s in ((sign,) if sign else (-1, 1))):
+        return  # no table there: the draw's own words name that (_drawn_range)
+    where = ", ".join(f"{mm / 1000:g} m" for (m, mm), kinds in sorted(VERIFIED_DRAWS.items())
+                      if m == name and kind in kinds) or "none"
+    args = {"descents": "deepest", "descent walks": "deepest", "climbs": "lowest and highest",
+            "climb walks": "lowest and highest", "flights": "region",
+            "walk of both signs": "deepest, lowest and highest"}[kind]
+    lead = ("no region of both signs is measured" if kind == "flights"
+            else f"random {kind.replace('walk of', 'walks of')} are not verified")  # fmt: skip
+    table = "MIXED_REGION" if kind == "flights" else "VERIFIED_DRAWS"
+    raise ValueError(f"{lead} for {name} at tread {tread:g} m ({table}; verified at tread {where}; "
+                     f"docs/planner.md, 'Mixed staircases at other treads'): give {args} to draw from a "
+                     f"range of your own")  # fmt: skip
+
+
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
                      region=None, lowest=None, highest=None):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
@@ -1478,7 +1623,16 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     up, the highest climb drawn instead of :data:`RANDOM_CLIMB_HIGHEST`'s (default: the tabulated top); in a
     random walk of both signs instead of :data:`BOTH_SIGNS_CLIMB_HIGHEST`'s (D116 (humanmix)).
 
-    The defaults' edges are where all ten 50-stair draws of seeds 0-9 plan and walk. For tzafestas-small
+    Each kind of draw (descents, climbs, each uniform or a random walk; flights; one walk of both signs)
+    has defaults only at the (model, tread) where it was measured (:data:`VERIFIED_DRAWS`: every kind at
+    tzafestas-small's 0.362 m and tzafestas-human's 0.533 m, some at other tabulated treads, D143
+    (treadmix)); elsewhere it raises ValueError naming the tread and the treads where that kind is
+    verified, unless the call gives the range itself (``deepest``; ``lowest`` and ``highest``; ``region``;
+    all three for a walk of both signs), which is then the caller's, unverified.
+
+    The defaults' edges are where all ten 50-stair draws of seeds 0-9 plan and walk, at every (model, tread)
+    alike (docs/planner.md, "Mixed staircases at other treads"); 100-stair draws were measured only at
+    0.362 m (tzafestas-small) and 0.533 m (tzafestas-human, D116: seeds 0-3 of each kind). For tzafestas-small
     the 100-stair draws of seeds 0-3 hold in narrower ones: descents to -0.0475 m (``deepest=-0.0475``; to
     -0.055 m seeds 0, 2, 3 since D129, seed 1 refused with the budget spent), the random walks of both
     signs from 0.05 m (``lowest``); its flights of both signs hold in :data:`MIXED_REGION` itself (since
@@ -1489,6 +1643,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     tread, n, rng = _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region,
                                            lowest, highest)  # fmt: skip
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
+    _check_verified(name, tread, sign, step, flight, deepest, region, lowest, highest)
     if sign == 0 and flight is None:
         low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm)) if lowest is None else lowest
         high = BOTH_SIGNS_CLIMB_HIGHEST.get((name, mm), np.inf) if highest is None else highest
@@ -1504,9 +1659,6 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
             u = abs(u) if u < 0.0 else 2.0 * span - u if u > span else u
         return tuple(out)
     if sign == 0:
-        if region is None and (name, mm) not in MIXED_REGION:
-            raise ValueError(f"no region of both signs is measured for {model_name} at tread {tread} m "
-                             f"(MIXED_REGION)")  # fmt: skip
         if int(flight) < 1:
             raise ValueError(f"flight must be a positive number of stairs, got {flight!r}")
         regions = MIXED_REGION[(name, mm)] if region is None else region
