@@ -667,7 +667,7 @@ def _mixed_retried(model, rises, tread, first):
     model and tread have them and the own search did not run before the transit retry: D134), the cross one
     (:mod:`._mixed_cross`, D91) and the joint one (D90)."""
     from ..planning.planner import PlanRefused
-    from ._mixed_deep import DEEP_TIER
+    from ._mixed_deep import DEEP_TIER, braking
 
     def cross():
         return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
@@ -680,8 +680,9 @@ def _mixed_retried(model, rises, tread, first):
     # drawn for) the own search ran before the transit retry already (D134, _transit_retry)
     own = _mixed_transit.own_rows(model.name, tread)
     own_first = _mixed_transit.own_first(model.name, tread, rises, first)
+    brake = braking(model.name, rises, tread)  # D141 (descbrake): the deep and joint retries of descents only
     try:
-        deep_search = functools.partial(_mixed_search, model, rises, tread, False, deep=True)
+        deep_search = functools.partial(_mixed_search, model, rises, tread, False, deep=True, brake=brake)
         return _shared("deep", deep_search, model, rises, tread, first)
     except PlanRefused:
         if own and not own_first:
@@ -695,7 +696,7 @@ def _mixed_retried(model, rises, tread, first):
             if not any(_mixed_pair.wanted(rises, j) for j in range(1, len(rises) - 1)):
                 raise  # no descent between descents: the joint search would repeat the deep one's
     try:  # D90 (deepjoint): and again with two descents searched jointly where a step has none
-        pair = functools.partial(_mixed_search, model, rises, tread, False, deep=True, pair=True)
+        pair = functools.partial(_mixed_search, model, rises, tread, False, deep=True, pair=True, brake=brake)
         return _shared("pair", pair, model, rises, tread, first)
     except PlanRefused:
         raise first from None
@@ -815,7 +816,7 @@ def _transit_retry(model, rises, tread, first):
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
-                  cross=False, pair=False, jump=False, name=None, own=False):
+                  cross=False, pair=False, jump=False, name=None, own=False, brake=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -848,6 +849,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         search, flags = _mixed_jump.TIER, (*flags, _mixed_jump.TIER, tuple(sorted(_mixed_jump._AT)))
     if own:  # D130 (humantransit): the model's own climb -> descent transitions, a search of its own
         search, flags = "own", (*flags, "own")
+    if brake:  # D141 (descbrake): a braking deep or joint retry is not a repeat of one that does not brake
+        flags = (*flags, "brake")
     same = _mixed_budget.begin(search, flags, design_rises, designs)
     if same is not None:  # D89 (budget): this search would repeat one refused before it, step for step
         raise same
@@ -891,7 +894,10 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
     wide = _key(model.name, 0.0, tread)[::2] in WIDE_TIER  # (model, tread mm)
+    from . import _mixed_deep
     from ._mixed_deep import DEEP_BUDGET, deep_tried, haste, hasty
+
+    brake = brake and deep  # D141 (descbrake): braking is the deep tier's
 
     budget = (DEEP_BUDGET if deep else _mixed_jump.JUMP_BUDGET if jump else SIM_BUDGET) * len(rises)  # D81/99
     pairs = _mixed_pair.Pairs() if pair else None  # D90 (deepjoint): the joint search's clean steps
@@ -930,6 +936,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         used = set()
         for tier in tiers_order:
             done = good and not (tier == "deep" and deep and all(hasty(t[1]) for t in good))  # D81: brake
+            if done and tier == "deep" and brake and _mixed_deep.brakes(rises, k - 1):  # D141: and land calm
+                done = any(_mixed_deep.calm(model, tread, t[1]) for t in good)
             # D91/D99: a change of sign's or a jump's pair is searched even where the step has clean ones
             done = done and not any(tier == m.TIER and m.wanted(k - 1) for m in paired_tiers)
             if tier == "paced":  # D82 (mixclimb): a climb after a climb, also where the clean ones land off
@@ -976,7 +984,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                                               lambda t, s: step(t, s, k + 1))  # fmt: skip
             elif tier == "deep":  # a step searched for this state, simulated as drawn (D81 (mixdeep))
                 more = deep_tried(model, rises, tread, k - 1, *ctx, lambda t: (t, *step(t, state, k)), state,
-                                  lambda t, s: step(t, s, k + 1))
+                                  lambda t, s: step(t, s, k + 1), brake=brake)
             else:
                 more = [t for t in ((table, *step(table, state, k)) for table in tabs) if t[1] is not None]
             tried += more
@@ -1019,6 +1027,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
                           + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
+        if brake and _mixed_deep.brakes(rises, k - 1):  # D141: onto a stair before a deep one, slowest first
+            return sorted(good, key=lambda t: _mixed_deep.rank_key(model, t)), last, used
         return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)
                       + (haste(t[1]) if deep else 0.0)), last, used  # D81: the deep retry brakes
 
@@ -1202,7 +1212,10 @@ def _periodic_table(model, rise, tread, options):
 #: 15 000), seed 1 is still refused (it plans with 17 450), so the 100-stair draws stay verified at -0.0475 m.
 #: D137 (descents), main 7990486: to -0.06 m 6 of 10 again (0, 5, 7 the budget, the deep retry's own bound
 #: met at steps 45, 35, 25; 2 not), to -0.0575 m 5 of 10; seed 7 is refused with 30 000 new steps too (12 763
-#: drawn): past one or two deep stairs no step is clean from where the biped arrives, a missing step.
+#: drawn): past one or two deep stairs no step is clean from where the biped arrives, a missing step. D141
+#: (descbrake): the deep and joint retries braking in descents only (``_mixed_deep.BRAKE_CALM`` at 7.0 rad/s,
+#: measured, not keyed for this biped): to -0.06 m 8 of 10 (0 and 2 newly), to -0.0575 m 4, to -0.055 m 9
+#: (seed 8 refused), so kept at -0.055 m without it.
 RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.055}
 #: tzafestas-human at 0.533 m (D116 (humanmix), 50 uniform draws, seeds 0-9): to -0.08 m all ten plan and walk
 #: (1.1-5.2 s of CPU, no retry: the wide tier in the plain search; without it seeds 7 and 8 were refused),
@@ -1210,6 +1223,9 @@ RANDOM_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.055}
 #: -0.03 m, the deep and joint retries exhausted at 5619 new steps); to -0.11 m, before the deep retry, none.
 #: D137 (descents), all ten seeds on main 7990486: to -0.09 m 5 of 10 (1, 5, 7 refused with the deep and joint
 #: retries exhausted, 8 and 9 the budget; seed 9 refused with 30 000 too), to -0.085 m 7 of 10 (5, 7, 8).
+#: D141 (descbrake), braking in descents only (``_mixed_deep.BRAKE_CALM``, 7.0 rad/s): to -0.085 m 8 of 10
+#: (seed 8 by the deep retry; 5 and 7 refused at steps 9 and 25, after two deep stairs in a row), to -0.09 m
+#: 6 of 10 (seed 9 newly), kept.
 RANDOM_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.08
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
 #: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
