@@ -110,7 +110,19 @@ def main():
     ap.add_argument("--retry-budget", type=int, default=None,
                     help="the retries' budget (simulated steps) instead of the planner's own: for learning "
                          "what a refusal needs, never a measured region's")
+    ap.add_argument("--tiers", action="store_true",
+                    help="a probe (D143): the wide tier and the deep retry keyed at this (model, tread) "
+                         "too (WIDE_TIER, DEEP_TIER; for tzafestas-small JOIN_TIER too), as at 0.362 / 0.533 "
+                         "m: what turning them on there would plan, never a measured region's")
     a = ap.parse_args()
+    if a.tiers:  # D143: in this process only; the planner keys them at 0.362 / 0.533 m
+        from bipedlab.gaits import _mixed_deep, _mixed_pair
+
+        tier = (models.get(a.model).name, int(round(a.tread * 1000)))
+        for keyed in (MS.WIDE_TIER, _mixed_deep.DEEP_TIER):
+            keyed.add(tier)
+        if tier[0] == "tzafestas-small":  # the deep retry's splice where it stalls (D122): the small's only
+            _mixed_pair.JOIN_TIER.add(tier)
     if a.descents is not None:  # D115's spelling of uniform descents to a depth
         if a.sign is not None or a.deepest is not None:
             ap.error("--descents=D is --sign=-1 --deepest=D: give one spelling")
@@ -123,6 +135,10 @@ def main():
         deepest = MS.BOTH_SIGNS_DESCENT_DEEPEST.get(key) if a.deepest is None else a.deepest
         lowest = MS.BOTH_SIGNS_CLIMB_LOWEST.get(key) if a.lowest is None else a.lowest
         region = dict(deepest=deepest, lowest=lowest, highest=a.highest)
+        if "walk of both signs" not in MS.VERIFIED_DRAWS.get(key, ()):  # D143: no verified default here
+            (dlo, _), (ulo, uhi) = (MS._drawn_range(model.name, a.tread, s, deepest, lowest, a.highest)
+                                    for s in (-1, 1))  # the table's range, as drawn before D143
+            region.update(deepest=dlo, lowest=ulo, highest=uhi)
         label = f"walk {deepest}/{lowest}/{a.highest}"
     elif a.sign is not None:
         region = dict(sign=a.sign, step=a.step, deepest=a.deepest, lowest=a.lowest, highest=a.highest)
@@ -130,6 +146,8 @@ def main():
         if a.sign < 0 and a.step is not None and a.deepest is None:  # the random walks' own depth
             lo, hi = MS._drawn_range(model.name, a.tread, -1, MS.RANDOM_WALK_DESCENT_DEEPEST.get(key))
         label = f"sign {a.sign:+d} {lo:g} ... {hi:g}" + (f" walk {a.step:g}" if a.step else "")
+        if MS._draw_kind(a.sign, a.step, 4) not in MS.VERIFIED_DRAWS.get(key, ()):  # D143: unverified here,
+            region.update(deepest=lo) if a.sign < 0 else region.update(lowest=lo, highest=hi)  # given
     else:
         v = [float(x) for x in a.region.split(",")]
         region, label = ((v[0], v[1]), (v[2], v[3])), a.region
