@@ -24,6 +24,18 @@ It runs only in the last retry of a staircase of climbs (:func:`retry`, called b
 :func:`~bipedlab.gaits._mixed_climbs.climb_plan` where every search before it refused), aimed at the
 climbs near a jump just before the step the refusal names: every plan that walked before is unchanged bit
 for bit (docs/decisions.md D99 (jumpclimb)).
+
+**High risers** (D142 (highriser)): a climb 5 cm or more above the climb before it
+(:func:`~bipedlab.gaits._mixed_climbs.high_riser`; seed 7's 0.037 -> 0.098 m) trips on its riser from the
+slow, short landing the low stair leaves, whatever the tier pairs before it. Where a refusal of one of the
+retry's searches (or, where the retries before it left it little of the budget, :data:`HIGH_FIRST`, the
+refusal handed to it) names a step from one before a high riser to two after it, the tier also tries the
+high riser's own climbs (:func:`~bipedlab.gaits._mixed_climbs.high_riser_climbs`: slower, the fall later,
+the touchdown at the stride to the foothold) at it and at the step after it, last of their candidates, and
+as the next step's in the pairs before them; the high risers and the steps before them are aimed at, and
+those searches' first aims are the widened ones. They run only where D99's searches, run first and as they
+were, are refused, or in their place where the retries before left this one less than half the budget and
+the handed refusal is near a high riser: a plan D99's searches find otherwise is the one they found.
 """
 
 from __future__ import annotations
@@ -57,6 +69,17 @@ MAX_JUMP, MAX_STEP_JUMP = 12, 2
 #: How many steps before the refused step a climb the retry aims at may be (and how many more where a
 #: search got no further than the one before it); the searches a retry runs.
 AIM_BEFORE, AIM_WIDER, RETRIES = 2, 2, 6
+#: D142 (highriser): a refused search's high risers are those from the step before the one it was refused at
+#: to this many steps after it (:data:`_HIGH`).
+HIGH_AFTER = 2
+#: (model, tread in mm) whose jump retry takes the high risers near the refusal handed to it from its first
+#: search on, its aims widened at once, where the searches before it left it less than HIGH_FIRST_LEFT of
+#: the budget (D142; :func:`_high_first`): tzafestas-small's seed 7 from 0.01 m (30 % left) plans under the
+#: default budget so (7004 new steps of the 7500; from a refused search on only, it needs 8878). Each plan
+#: the retry found before has more left (seed 8 from 0.01 m 65 %, seed 2's 100 steps from 0.01 m 75 %: the
+#: latter is refused at step 2 with the high risers first; tzafestas-human's seed 5 in 0.02 ... 0.14 m, 73 %,
+#: is refused at step 12 so): those plans are unchanged, bit for bit.
+HIGH_FIRST, HIGH_FIRST_LEFT = {("tzafestas-small", 362)}, 0.5
 
 _searches = [0]
 _step_searches: dict = {}
@@ -69,6 +92,12 @@ _PAIRED: set = set()
 _DONE: dict = {}
 #: The jumps the retry's search designs with the tier.
 _AT: set = set()
+#: D142 (highriser): the high risers (:func:`~bipedlab.gaits._mixed_climbs.high_riser`) near a step that one
+#: of the retry's searches' refusals (or the one handed to it, :data:`HIGH_FIRST`) names (:func:`_near_high`):
+#: there and at the step after it the tier also tries the high riser's climbs
+#: (:func:`~bipedlab.gaits._mixed_climbs.high_riser_climbs`), last, as the step's candidates and as the next
+#: step's in the pair before it. Empty in D99's searches (:func:`retry` runs them first, as they were).
+_HIGH: set = set()
 #: (rises, "planned" or "refused", CPU seconds) of the latest LOG_LENGTH retries (for the benchmarks).
 JUMPED: deque = deque(maxlen=LOG_LENGTH)
 #: (step, pair evaluations, best pair score, clean pairs found) of each search (for the benchmarks).
@@ -94,6 +123,28 @@ paired = partial(_paired, ids=_PAIRED)
 #: Whether the retry's search designs step j with the tier even where it has clean candidates (a jump it
 #: aims at or the step after one: :func:`~bipedlab.gaits._mixed_cross.wanted`, this tier's :data:`_AT`).
 wanted = partial(_wanted, at=_AT)
+
+
+def flags():
+    """The jump retry's search's flags for the budget's repeats (:func:`~bipedlab.gaits._mixed_budget.begin`):
+    its aims, and the high risers where it has any (D142), so a search with more of them is not a repeat."""
+    return (TIER, tuple(sorted(_AT)), *((("high", tuple(sorted(_HIGH))),) if _HIGH else ()))
+
+
+def _high_tables(model, rises, tread, designs, j, th, dth, state):
+    """Step j's high riser climbs (:func:`~bipedlab.gaits._mixed_climbs.high_riser_climbs`) from ``th, dth``
+    (``state``: its InitialState, whose stance foot the stride is measured from), where j is one of
+    :data:`_HIGH` or the step after one (the slow, short landing of the high riser's climb leaves the next
+    climb the same stride to make up); else none."""
+    from . import _mixed_climbs as MC
+
+    if j not in _HIGH and j - 1 not in _HIGH:
+        return []
+    stride = (j + 1) * tread - float(state.foot[0])  # to the foothold, as the plan's placing (D48)
+    try:
+        return MC.high_riser_climbs(model, rises[j], tread, designs[j], th, dth, stride)
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+        return []
 
 
 def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_table, try_next):
@@ -149,6 +200,9 @@ def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_tab
                 best = max(best, again)
             except (ValueError, ArithmeticError, np.linalg.LinAlgError):
                 pass
+        if not good and (j + 1 in _HIGH or j in _HIGH):  # D142: a high riser's climbs next (or after it)
+            high = _high_tables(model, rises, tread, designs, j + 1, nxt.theta, nxt.dtheta, nxt)
+            best = max(best, MX.scored_next(model, rises, tread, j, high, nxt, try_next, JUMP_ENOUGH, good))
         s = min(s, best)
         if good:
             good.sort(key=lambda g: -g[0])
@@ -167,12 +221,13 @@ def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_tab
     def enough():
         return found and max(f[0] for f in found) >= JUMP_ENOUGH
 
-    for kind in (paced, starts):
+    high = _high_tables(model, rises, tread, designs, j, th, dth, state)  # D142: a high riser's own, last
+    for kind in (paced, starts, high):
         n = 0
         for item in kind:
             if enough():
                 break
-            x = None if kind is paced else item
+            x = None if kind is not starts else item
             try:
                 t = try_table(item if x is None else build(x))
             except (ValueError, ArithmeticError, np.linalg.LinAlgError):
@@ -181,7 +236,7 @@ def jump_tried(model, rises, tread, designs, j, th, dth, arrival, state, try_tab
                 continue
             tried.append(t)
             s = scored(t)
-            if s > 0.0 and t[2] is not None and n < PAIR_STARTS // 2:
+            if s > 0.0 and t[2] is not None and n < PAIR_STARTS // 2:  # (of each kind)
                 n += 1
                 pairs.append((pair(t, s), x))
     if not pairs:  # no jump clean alone: no pair to search from
@@ -220,41 +275,28 @@ def retry(model, rises, tread, refused):
     """The plan of a staircase of climbs searched once more with the jump tier after every other one
     (and the paced climbs' tier, :mod:`._mixed_climbs`), aimed at the climbs near a jump before the furthest
     refusal so far, the aims of each search kept in the next; where a search gets no further, once more
-    with the aims :data:`AIM_WIDER` steps further back. The last retry of a staircase of climbs that
-    every search before refused. Raises ``refused`` (the refusal of the search before, unchanged) where
-    it too is refused."""
+    with the aims :data:`AIM_WIDER` steps further back. Where those searches are refused, they again with
+    the high risers near their refusals (D142 (highriser), :data:`_HIGH`); where the retries before it left
+    it little of the budget (:func:`_high_first`), with the high risers near the refusal handed to it from
+    the first search on instead. The last retry of a staircase of climbs that every search before refused.
+    Raises ``refused`` (the refusal of the search before, unchanged) where it too is refused."""
     import time
 
-    from ..planning.planner import PlanRefused
     from . import _mixed_transit as MT
-    from . import mixed_staircase as MS
 
     if not any(is_jump(rises, j) for j in range(1, len(rises))):
         raise refused
     cpu = time.process_time()
     furthest = MT._furthest(getattr(refused, "furthest_refusal", refused))
-    at, before, widened = frozenset(), AIM_BEFORE, False
     try:
-        for _ in range(RETRIES):
-            more = aims(rises, furthest, before)
-            if not more - at:
-                break
-            at = at | more
-            _AT.clear()
-            _AT.update(at)
-            _searches[0] = 0
-            _step_searches.clear()
-            try:
-                plan = MS._mixed_search(model, rises, tread, False, paced=True, jump=True)
-            except PlanRefused as again:
-                f = MT._furthest(again)
-                if f > furthest:
-                    furthest, before = f, AIM_BEFORE
-                elif not widened:  # no further: the climbs a few steps further back too, once
-                    furthest, before, widened = f, AIM_BEFORE + AIM_WIDER, True
-                else:
-                    break
-                continue
+        first = _near_high(rises, furthest) if _high_first(model, tread) else frozenset()
+        plan, seen = _searched(model, rises, tread, furthest, first or None)
+        if plan is None and not first:  # D142: refused as before: again with the high risers by its refusals,
+            high = frozenset().union(*(_near_high(rises, f) for f in seen))
+            if high:  # from the handed refusal, afresh (the searches as where little budget is left)
+                _clear()
+                plan, _ = _searched(model, rises, tread, furthest, high)
+        if plan is not None:
             JUMPED.append((rises, "planned", time.process_time() - cpu))
             return plan
     finally:
@@ -264,7 +306,82 @@ def retry(model, rises, tread, refused):
     raise refused from None
 
 
+def _searched(model, rises, tread, furthest, high):
+    """The jump retry's searches (:func:`retry`) from the refusal at step ``furthest``: (the plan or None,
+    the steps their refusals named, ``furthest`` first). ``high``: None, the searches as D99's (no high
+    riser); else the high risers their tier tries (:data:`_HIGH`) from the first search on, those near each
+    refusal added, the high risers and the steps before them aimed at, the first search's aims the widened
+    ones."""
+    from ..planning.planner import PlanRefused
+    from . import _mixed_transit as MT
+    from . import mixed_staircase as MS
+
+    grow = high is not None
+    high = frozenset() if high is None else high
+    at, before, widened = frozenset(), AIM_BEFORE, False
+    if grow:  # the aims as wide as a search's that got no further (the searches before it stalled there)
+        before, widened = AIM_BEFORE + AIM_WIDER, True
+    seen = [furthest]
+    for _ in range(RETRIES):
+        more = aims(rises, furthest, before) | {j for h in high for j in (h - 1, h) if near_jump(rises, j)}
+        if not more - at and high <= _HIGH:
+            break
+        at = at | more
+        _AT.clear()
+        _AT.update(at)
+        _high(high)
+        _searches[0] = 0
+        _step_searches.clear()
+        try:
+            return MS._mixed_search(model, rises, tread, False, paced=True, jump=True), seen
+        except PlanRefused as again:
+            f = MT._furthest(again)
+            seen.append(f)
+            if grow:
+                high = high | _near_high(rises, f)
+            if f > furthest:
+                furthest, before = f, AIM_BEFORE
+            elif not widened:  # no further: the climbs a few steps further back too, once
+                furthest, before, widened = f, AIM_BEFORE + AIM_WIDER, True
+            elif not high - _HIGH:
+                break
+    return None, seen
+
+
+def _high_first(model, tread):
+    """Whether the jump retry starting now takes the high risers near the refusal handed to it from its first
+    search on (:data:`HIGH_FIRST`): a biped and tread of it, with a budget of which less than
+    :data:`HIGH_FIRST_LEFT` is left (none where the plan has no budget)."""
+    from . import _mixed_budget as MB
+    from . import mixed_staircase as MS
+
+    b = MB.current()
+    if MS._key(model.name, 0.0, tread)[::2] not in HIGH_FIRST or b is None or b.limit is None:
+        return False
+    return b.limit - b.spent < HIGH_FIRST_LEFT * b.limit
+
+
+def _near_high(rises, f):
+    """The high risers (:func:`~bipedlab.gaits._mixed_climbs.high_riser`) from the step before step ``f`` (a
+    refusal's) to :data:`HIGH_AFTER` steps after it (frozenset)."""
+    from ._mixed_climbs import high_riser
+
+    return frozenset(h for h in range(f - 1, f + HIGH_AFTER + 1) if high_riser(rises, h))
+
+
+def _high(high):
+    """The retry's high risers (:data:`_HIGH`) set to ``high``; what the tier found at a high riser or the
+    step before or after one that is new there is forgotten (:data:`_DONE`): its candidates or its
+    pairs' next steps grow (D142)."""
+    new = set(high) - _HIGH
+    for key in [key for key in _DONE if {key[0] - 1, key[0], key[0] + 1} & new]:
+        del _DONE[key]
+    _HIGH.clear()
+    _HIGH.update(high)
+
+
 def _clear():
+    _HIGH.clear()
     _KEPT.clear()
     _PAIRED.clear()
     _DONE.clear()
