@@ -40,7 +40,10 @@ def staircases():
         ("climbs-1cm-seed7", rs(NAME, TREAD, 50, seed=7, sign=1, lowest=0.01),
          "refused until D142 (accepted since, by the jump retry): 50 uniform climbs from 0.01 m, seed 7"),
         ("climbs-1cm-seed8", rs(NAME, TREAD, 50, seed=8, sign=1, lowest=0.01),
-         "refused: 50 uniform climbs from 0.01 m, seed 8"),
+         "50 uniform climbs from 0.01 m, seed 8 (refused before D99's jump retry)"),
+        ("descents-0.06-seed7", rs(NAME, TREAD, 50, seed=7, deepest=-0.06),
+         "refused: 50 uniform descents to -0.06 m, seed 7 (D137: with 30 000 steps too; the 50-stair "
+         "refusal timed since D142 planned climbs-1cm-seed7)"),
         ("grid-0.07/-0.07", (0.07, 0.07, -0.07, -0.07), "refused: the grid's change of sign (D83)"),
         ("grid-0.01/-0.07", (0.01, 0.01, -0.07, -0.07), "refused: the grid (test_mixed_transitions)"),
         ("grid-0.04/-0.07", (0.04, 0.04, -0.07, -0.07), "refused: the grid (test_mixed_transitions)"),

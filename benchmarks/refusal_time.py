@@ -23,8 +23,8 @@ import tempfile
 
 HERE = pathlib.Path(__file__).resolve().parent
 #: The staircases timed by default (``mixed_budget.py`` names): the refusals of 50 and 100 stairs, and an
-#: accepted plan of the deep retry.
-CASES = ("climbs-1cm-seed7", "pair-100-0.05-seed2", "pair-100-0.05-seed7", "deep-50-seed6")
+#: accepted plan of the deep retry. The 50-stair refusal was climbs-1cm-seed7 until D142 planned it.
+CASES = ("descents-0.06-seed7", "pair-100-0.05-seed2", "pair-100-0.05-seed7", "deep-50-seed6")
 
 
 def plan_cpu(src, name):
