@@ -305,14 +305,29 @@ PLAN_STEP_TIMES: list = []
 PLAN_STEP_CPU: list = []
 
 
-def _clean_margin(r, rises, tread, k, w):
+#: (model, tread in mm) where a mixed plan's per-step check excuses a scuff at lift-off (D148 (tread42)): one
+#: that has ended within :data:`LIFTOFF_GRACE` s of the step's start. The search simulates each step alone,
+#: its control grid restarted at the impact (the first sample at the post-impact state), where the walk holds
+#: the sample from before the impact (Tzafestas Table III's zero-order hold, 2 ms); at tread 0.42 m the small
+#: biped's 0.06 and 0.065 m climbs' own periodic step, simulated so, drags its trailing foot 5.1 um below the
+#: tread from 1.5 to 3.0 ms, which the uniform flight's walk never does, and every climb after a climb below
+#: 0.07 m was refused for it. The whole plan's walk (:func:`_first_unplanned`) still refuses any scuff.
+LIFTOFF_GRACE_AT = {("tzafestas-small", 420)}
+#: Two control periods (s): the restarted grid's first two samples.
+LIFTOFF_GRACE = 0.004
+
+
+def _clean_margin(r, rises, tread, k, w, grace=False):
     """Step k - 1 of a mixed plan, simulated (``r``), checked as the plan checks a step: None unless it
     lands one stair ahead, on its tread :data:`FOOTHOLD_MARGIN` clear of both ends, with no contact
     event and the swing foot :data:`CORNER_CLEARANCE` clear of every edge; else its worst support
-    margin (friction and normal force, over ``w``)."""
+    margin (friction and normal force, over ``w``). ``grace``: a scuff over by :data:`LIFTOFF_GRACE` after
+    the step's start is no event (:data:`LIFTOFF_GRACE_AT`, D148)."""
     if not r.impacts or abs(r.impacts[0].foot[1] - sum(rises[:k])) > 1e-6:
         return None
-    if any(e.kind.name in _VIOLATIONS for e in r.events):
+    start = float(r.t[0]) if len(r.t) else 0.0
+    if any(e.kind.name in _VIOLATIONS and not (grace and e.kind.name == "SCUFF"
+                                               and e.end_time <= start + LIFTOFF_GRACE) for e in r.events):
         return None
     deep = min(rises[k - 1], rises[k - 2] if k > 1 else 0.0) < DEEP_BELOW
     if corner_clearance(r, rises, tread) < (DEEP_CORNER_CLEARANCE if deep else CORNER_CLEARANCE):
@@ -860,6 +875,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         raise _mixed_budget.noted(_refusal(model, rises, tread, 1, e)) from None
     terrain = Staircase(rises=rises, tread=tread, start=0.2)
     w = 0.1 * model.total_mass * model.gravity
+    grace = _key(model.name, 0.0, tread)[::2] in LIFTOFF_GRACE_AT  # D148 (tread42): a scuff at lift-off
 
     sims = [0]  # steps simulated: the backtracking's budget
     control = []  # the search's computed-torque controller, made at its first step (D117)
@@ -882,7 +898,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 if not control:
                     control.append(ct)
                 r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
-                kept = (r, _clean_margin(r, rises, tread, k, w), None)
+                kept = (r, _clean_margin(r, rises, tread, k, w, grace), None)
             except _FAILURES as e:  # a candidate that cannot be walked from this state (D67): not clean
                 kept = (None, None, e.with_traceback(None))  # kept (D97) without the frames it held
             _mixed_budget.keep(key, kept)
