@@ -317,6 +317,29 @@ LIFTOFF_GRACE_AT = {("tzafestas-small", 420)}
 LIFTOFF_GRACE = 0.004
 
 
+#: (model, tread in mm) whose mixed plans also try each climb re-anchored at the biped's posture but at its
+#: design's own post-impact rates (:func:`_design_rates_step`, D148 (tread42)).
+DESIGN_RATES_AT = {("tzafestas-small", 420)}
+
+
+def _design_rates_step(model, rise, tread, opts, th, dth):
+    """The climb ``opts`` (its gait's options, ``tread`` lengthened by its reach) re-anchored at the posture
+    ``th`` with its designed touchdown's post-impact rates, not the arrival's ``dth`` (D148 (tread42)).
+
+    At tread 0.42 m the small biped's climbs arrive at about 1.9 times their designed rates (the uniform
+    0.07 m flight steps in 0.406 s, designed for 0.462 s): re-anchored at those rates (``post_impact``) every
+    climb lifts its stance foot off and slips 58-64 ms in, while the periodic step, started at the designed
+    state, walks only from its own rise's state; at the posture with the designed rates computed torque
+    (Chevallereau et al. 2004 §III) corrects the rates alone, and the steps of 0.073 -> 0.065, 0.065 ->
+    0.066 and 0.07 -> 0.079 m are clean (measured, D148)."""
+    from .tzafestas import STAIR_DESIGN, _designed_start, stair_gait
+
+    o = {**STAIR_DESIGN, **opts}
+    _, rates = _designed_start(model, rise, tread, o["lean"], o["torso_lean"],
+                               (o["stance_rate"], o["hip_rate"], o["knee_rate"], 0.0))  # fmt: skip
+    return stair_gait(model, rise, tread=tread, post_impact=(th, rates), **opts).reference.tables[1]
+
+
 def _clean_margin(r, rises, tread, k, w, grace=False):
     """Step k - 1 of a mixed plan, simulated (``r``), checked as the plan checks a step: None unless it
     lands one stair ahead, on its tread :data:`FOOTHOLD_MARGIN` clear of both ends, with no contact
@@ -591,6 +614,11 @@ def _step_candidates(model, rises, tread, designs, k, r, state):
                                   **opts).reference.tables[1])  # fmt: skip
         except ValueError:  # no touchdown posture from this state (D67): the transitions may still walk
             pass
+        if _key(model.name, 0.0, tread)[::2] in DESIGN_RATES_AT:  # D148 (tread42)
+            try:
+                out.append(_design_rates_step(model, rises[k], tread + reach, opts, th, dth))
+            except ValueError:  # no touchdown posture
+                pass
         if rises[k - 1] < 0.0:  # descent -> climb: a step of its own too (D55)
             out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth)
         elif k > 1 and rises[k - 2] < 0.0:  # and the climb after it
