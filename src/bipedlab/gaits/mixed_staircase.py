@@ -311,7 +311,8 @@ PLAN_STEP_CPU: list = []
 #: the sample from before the impact (Tzafestas Table III's zero-order hold, 2 ms); at tread 0.42 m the small
 #: biped's 0.06 and 0.065 m climbs' own periodic step, simulated so, drags its trailing foot 5.1 um below the
 #: tread from 1.5 to 3.0 ms, which the uniform flight's walk never does, and every climb after a climb below
-#: 0.07 m was refused for it. The whole plan's walk (:func:`_first_unplanned`) still refuses any scuff.
+#: 0.07 m was refused for it. Climbs after climbs only (the verified descents' plans unchanged); the whole
+#: plan's walk (:func:`_first_unplanned`) still refuses any scuff.
 LIFTOFF_GRACE_AT = {("tzafestas-small", 420)}
 #: Two control periods (s): the restarted grid's first two samples.
 LIFTOFF_GRACE = 0.004
@@ -322,9 +323,9 @@ LIFTOFF_GRACE = 0.004
 DESIGN_RATES_AT = {("tzafestas-small", 420)}
 
 
-def _design_rates_step(model, rise, tread, opts, th, dth):
+def _design_rates_step(model, rise, tread, opts, th):
     """The climb ``opts`` (its gait's options, ``tread`` lengthened by its reach) re-anchored at the posture
-    ``th`` with its designed touchdown's post-impact rates, not the arrival's ``dth`` (D148 (tread42)).
+    ``th`` with its designed touchdown's post-impact rates, not the arrival's (D148 (tread42)).
 
     At tread 0.42 m the small biped's climbs arrive at about 1.9 times their designed rates (the uniform
     0.07 m flight steps in 0.406 s, designed for 0.462 s): re-anchored at those rates (``post_impact``) every
@@ -344,11 +345,12 @@ def _clean_margin(r, rises, tread, k, w, grace=False):
     """Step k - 1 of a mixed plan, simulated (``r``), checked as the plan checks a step: None unless it
     lands one stair ahead, on its tread :data:`FOOTHOLD_MARGIN` clear of both ends, with no contact
     event and the swing foot :data:`CORNER_CLEARANCE` clear of every edge; else its worst support
-    margin (friction and normal force, over ``w``). ``grace``: a scuff over by :data:`LIFTOFF_GRACE` after
-    the step's start is no event (:data:`LIFTOFF_GRACE_AT`, D148)."""
+    margin (friction and normal force, over ``w``). ``grace``: in a climb after a climb, a scuff over by
+    :data:`LIFTOFF_GRACE` after the step's start is no event (:data:`LIFTOFF_GRACE_AT`, D148)."""
     if not r.impacts or abs(r.impacts[0].foot[1] - sum(rises[:k])) > 1e-6:
         return None
     start = float(r.t[0]) if len(r.t) else 0.0
+    grace = grace and k > 1 and rises[k - 1] > 0.0 and rises[k - 2] > 0.0  # a climb after a climb only
     if any(e.kind.name in _VIOLATIONS and not (grace and e.kind.name == "SCUFF"
                                                and e.end_time <= start + LIFTOFF_GRACE) for e in r.events):
         return None
@@ -616,7 +618,7 @@ def _step_candidates(model, rises, tread, designs, k, r, state):
             pass
         if _key(model.name, 0.0, tread)[::2] in DESIGN_RATES_AT:  # D148 (tread42)
             try:
-                out.append(_design_rates_step(model, rises[k], tread + reach, opts, th, dth))
+                out.append(_design_rates_step(model, rises[k], tread + reach, opts, th))
             except ValueError:  # no touchdown posture
                 pass
         if rises[k - 1] < 0.0:  # descent -> climb: a step of its own too (D55)
