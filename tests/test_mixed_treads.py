@@ -155,3 +155,14 @@ def test_the_verified_draws_at_the_other_treads_plan_and_walk(model, tread, kind
     plan = MS.mixed_staircase_gait(biped, rises, tread)
     m = _check_walk(walk_plan(biped, plan, rises, tread), rises, tread=tread, model=biped)
     assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+@pytest.mark.parametrize("rises", [(0.06,) * 4, (0.065,) * 4, (0.06, 0.07, 0.07, 0.07), (0.07, 0.06, 0.06, 0.06)])
+def test_the_small_biped_s_climbs_at_0_42_m_plan_as_a_list_and_walk(rises):
+    """D148 (tread42): at tread 0.42 m a repeated climb below 0.07 m and a change of 1 cm, passed as a list,
+    plan (refused at step 1 before: the own periodic step's scuff at lift-off in the per-step check, every
+    re-anchored climb slipping 58-64 ms in) and walk, checked on the trajectory."""
+    biped = models.get("tzafestas-small")
+    plan = MS.mixed_staircase_gait(biped, rises, 0.42)
+    m = _check_walk(walk_plan(biped, plan, rises, 0.42), rises, tread=0.42, model=biped)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0

@@ -617,10 +617,15 @@ def _step_candidates(model, rises, tread, designs, k, r, state):
         except ValueError:  # no touchdown posture from this state (D67): the transitions may still walk
             pass
         if _key(model.name, 0.0, tread)[::2] in DESIGN_RATES_AT:  # D148 (tread42)
-            try:
-                out.append(_design_rates_step(model, rises[k], tread + reach, opts, th))
-            except ValueError:  # no touchdown posture
-                pass
+            shapes = [(opts, reach)]
+            if rises[k - 1] > 0.0 and designs[k - 1] != designs[k]:  # and the step before's shape
+                before = {**model_options(model.name), **designs[k - 1]}
+                shapes.append((before, before.pop("reach", 0.0)))
+            for shape, ahead in shapes:
+                try:
+                    out.append(_design_rates_step(model, rises[k], tread + ahead, shape, th))
+                except ValueError:  # no touchdown posture
+                    pass
         if rises[k - 1] < 0.0:  # descent -> climb: a step of its own too (D55)
             out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth)
         elif k > 1 and rises[k - 2] < 0.0:  # and the climb after it
