@@ -1536,7 +1536,7 @@ VERIFIED_DRAWS: dict = {
                                          "walk of both signs"}),
     ("tzafestas-human", 533): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
                                          "walk of both signs"}),
-    ("tzafestas-small", 420): frozenset({"descents", "descent walks"}),
+    ("tzafestas-small", 420): frozenset({"descents", "descent walks", "climb walks"}),  # D148: climb walks
     ("tzafestas-small", 400): frozenset({"descents", "descent walks"}),
     ("tzafestas-small", 350): frozenset({"climbs", "climb walks"}),
     ("tzafestas-small", 300): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights"}),
