@@ -157,7 +157,11 @@ def test_the_verified_draws_at_the_other_treads_plan_and_walk(model, tread, kind
     assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
 
 
-@pytest.mark.parametrize("rises", [(0.06,) * 4, (0.065,) * 4, (0.06, 0.07, 0.07, 0.07), (0.07, 0.06, 0.06, 0.06)])
+#: D148's lists at tread 0.42 m: D143's refused repeated rises, and a change of 1 cm each way.
+LISTS_042 = [(0.06,) * 4, (0.065,) * 4, (0.06, 0.07, 0.07, 0.07), (0.07, 0.06, 0.06, 0.06)]
+
+
+@pytest.mark.parametrize("rises", LISTS_042)
 def test_the_small_biped_s_climbs_at_0_42_m_plan_as_a_list_and_walk(rises):
     """D148 (tread42): at tread 0.42 m a repeated climb below 0.07 m and a change of 1 cm, passed as a list,
     plan (refused at step 1 before: the own periodic step's scuff at lift-off in the per-step check, every
