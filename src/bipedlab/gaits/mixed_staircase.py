@@ -1449,6 +1449,12 @@ MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
 #: by the plain search (198-433 simulated steps; plan 1.1-9.7 s of CPU, the first building the cycles); its
 #: 1 cm random walks over it too (198-205 steps).
 RANDOM_DESCENT_DEEPEST[("tzafestas-small", 420)] = -0.06
+#: D148 (tread42): and its 1 cm random walks of climbs over its whole table, 0.06 ... 0.08 m, all ten by the
+#: plain search (363-665 steps, plan 0.6-1.0 s), with the lift-off grace and the design-rates climbs
+#: (LIFTOFF_GRACE_AT, DESIGN_RATES_AT); its uniform climbs there 9 of 10 (seed 0 refused at step 16), not
+#: listed. The edges keyed (the table's ends: the draws as before).
+RANDOM_CLIMB_LOWEST[("tzafestas-small", 420)] = 0.06
+RANDOM_CLIMB_HIGHEST[("tzafestas-small", 420)] = 0.08
 #: tzafestas-small at 0.40 m: to -0.05 m all ten by the plain search (180-211 steps; to -0.04 m too; its
 #: 1 cm walks to -0.05 m too, 198-209 steps); to -0.055 m 9 of 10 (seed 1 refused at step 10, -0.054 ->
 #: -0.021 m: lift-off, with 30 000 too: no retry runs here); to the table's -0.06 m 3 of 10 (each refusal a
