@@ -305,14 +305,54 @@ PLAN_STEP_TIMES: list = []
 PLAN_STEP_CPU: list = []
 
 
-def _clean_margin(r, rises, tread, k, w):
+#: (model, tread in mm) where a mixed plan's per-step check excuses a scuff at lift-off (D148 (tread42)): one
+#: that has ended within :data:`LIFTOFF_GRACE` s of the step's start. The search simulates each step alone,
+#: its control grid restarted at the impact (the first sample at the post-impact state), where the walk holds
+#: the sample from before the impact (Tzafestas Table III's zero-order hold, 2 ms); at tread 0.42 m the small
+#: biped's 0.06 and 0.065 m climbs' own periodic step, simulated so, drags its trailing foot 5.1 um below the
+#: tread from 1.5 to 3.0 ms, which the uniform flight's walk never does, and every climb after a climb below
+#: 0.07 m was refused for it. Climbs after climbs only (the verified descents' plans unchanged); the whole
+#: plan's walk (:func:`_first_unplanned`) still refuses any scuff.
+LIFTOFF_GRACE_AT = {("tzafestas-small", 420)}
+#: Two control periods (s): the restarted grid's first two samples.
+LIFTOFF_GRACE = 0.004
+
+
+#: (model, tread in mm) whose mixed plans also try each climb re-anchored at the biped's posture but at its
+#: design's own post-impact rates (:func:`_design_rates_step`, D148 (tread42)).
+DESIGN_RATES_AT = {("tzafestas-small", 420)}
+
+
+def _design_rates_step(model, rise, tread, opts, th):
+    """The climb ``opts`` (its gait's options, ``tread`` lengthened by its reach) re-anchored at the posture
+    ``th`` with its designed touchdown's post-impact rates, not the arrival's (D148 (tread42)).
+
+    At tread 0.42 m the small biped's climbs arrive at about 1.9 times their designed rates (the uniform
+    0.07 m flight steps in 0.406 s, designed for 0.462 s): re-anchored at those rates (``post_impact``) every
+    climb lifts its stance foot off and slips 58-64 ms in, while the periodic step, started at the designed
+    state, walks only from its own rise's state; at the posture with the designed rates computed torque
+    (Chevallereau et al. 2004 §III) corrects the rates alone, and the steps of 0.073 -> 0.065, 0.065 ->
+    0.066 and 0.07 -> 0.079 m are clean (measured, D148)."""
+    from .tzafestas import STAIR_DESIGN, _designed_start, stair_gait
+
+    o = {**STAIR_DESIGN, **opts}
+    _, rates = _designed_start(model, rise, tread, o["lean"], o["torso_lean"],
+                               (o["stance_rate"], o["hip_rate"], o["knee_rate"], 0.0))  # fmt: skip
+    return stair_gait(model, rise, tread=tread, post_impact=(th, rates), **opts).reference.tables[1]
+
+
+def _clean_margin(r, rises, tread, k, w, grace=False):
     """Step k - 1 of a mixed plan, simulated (``r``), checked as the plan checks a step: None unless it
     lands one stair ahead, on its tread :data:`FOOTHOLD_MARGIN` clear of both ends, with no contact
     event and the swing foot :data:`CORNER_CLEARANCE` clear of every edge; else its worst support
-    margin (friction and normal force, over ``w``)."""
+    margin (friction and normal force, over ``w``). ``grace``: in a climb after a climb, a scuff over by
+    :data:`LIFTOFF_GRACE` after the step's start is no event (:data:`LIFTOFF_GRACE_AT`, D148)."""
     if not r.impacts or abs(r.impacts[0].foot[1] - sum(rises[:k])) > 1e-6:
         return None
-    if any(e.kind.name in _VIOLATIONS for e in r.events):
+    start = float(r.t[0]) if len(r.t) else 0.0
+    grace = grace and k > 1 and rises[k - 1] > 0.0 and rises[k - 2] > 0.0  # a climb after a climb only
+    if any(e.kind.name in _VIOLATIONS and not (grace and e.kind.name == "SCUFF"
+                                               and e.end_time <= start + LIFTOFF_GRACE) for e in r.events):
         return None
     deep = min(rises[k - 1], rises[k - 2] if k > 1 else 0.0) < DEEP_BELOW
     if corner_clearance(r, rises, tread) < (DEEP_CORNER_CLEARANCE if deep else CORNER_CLEARANCE):
@@ -576,6 +616,16 @@ def _step_candidates(model, rises, tread, designs, k, r, state):
                                   **opts).reference.tables[1])  # fmt: skip
         except ValueError:  # no touchdown posture from this state (D67): the transitions may still walk
             pass
+        if _key(model.name, 0.0, tread)[::2] in DESIGN_RATES_AT:  # D148 (tread42)
+            shapes = [(opts, reach)]
+            if rises[k - 1] > 0.0 and designs[k - 1] != designs[k]:  # and the step before's shape
+                before = {**model_options(model.name), **designs[k - 1]}
+                shapes.append((before, before.pop("reach", 0.0)))
+            for shape, ahead in shapes:
+                try:
+                    out.append(_design_rates_step(model, rises[k], tread + ahead, shape, th))
+                except ValueError:  # no touchdown posture
+                    pass
         if rises[k - 1] < 0.0:  # descent -> climb: a step of its own too (D55)
             out += _climb_transit_tables(model, rises[k], tread, designs[k], th, dth)
         elif k > 1 and rises[k - 2] < 0.0:  # and the climb after it
@@ -860,6 +910,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         raise _mixed_budget.noted(_refusal(model, rises, tread, 1, e)) from None
     terrain = Staircase(rises=rises, tread=tread, start=0.2)
     w = 0.1 * model.total_mass * model.gravity
+    grace = _key(model.name, 0.0, tread)[::2] in LIFTOFF_GRACE_AT  # D148 (tread42): a scuff at lift-off
 
     sims = [0]  # steps simulated: the backtracking's budget
     control = []  # the search's computed-torque controller, made at its first step (D117)
@@ -882,7 +933,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 if not control:
                     control.append(ct)
                 r = simulate(model, ct, initial=state, terrain=terrain, steps=1, mu=MU, contact="record")
-                kept = (r, _clean_margin(r, rises, tread, k, w), None)
+                kept = (r, _clean_margin(r, rises, tread, k, w, grace), None)
             except _FAILURES as e:  # a candidate that cannot be walked from this state (D67): not clean
                 kept = (None, None, e.with_traceback(None))  # kept (D97) without the frames it held
             _mixed_budget.keep(key, kept)
@@ -1403,6 +1454,12 @@ MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
 #: by the plain search (198-433 simulated steps; plan 1.1-9.7 s of CPU, the first building the cycles); its
 #: 1 cm random walks over it too (198-205 steps).
 RANDOM_DESCENT_DEEPEST[("tzafestas-small", 420)] = -0.06
+#: D148 (tread42): and its 1 cm random walks of climbs over its whole table, 0.06 ... 0.08 m, all ten by the
+#: plain search (363-665 steps, plan 0.6-1.0 s), with the lift-off grace and the design-rates climbs
+#: (LIFTOFF_GRACE_AT, DESIGN_RATES_AT); its uniform climbs there 9 of 10 (seed 0 refused at step 16), not
+#: listed. The edges keyed (the table's ends: the draws as before).
+RANDOM_CLIMB_LOWEST[("tzafestas-small", 420)] = 0.06
+RANDOM_CLIMB_HIGHEST[("tzafestas-small", 420)] = 0.08
 #: tzafestas-small at 0.40 m: to -0.05 m all ten by the plain search (180-211 steps; to -0.04 m too; its
 #: 1 cm walks to -0.05 m too, 198-209 steps); to -0.055 m 9 of 10 (seed 1 refused at step 10, -0.054 ->
 #: -0.021 m: lift-off, with 30 000 too: no retry runs here); to the table's -0.06 m 3 of 10 (each refusal a
@@ -1490,7 +1547,7 @@ VERIFIED_DRAWS: dict = {
                                          "walk of both signs"}),
     ("tzafestas-human", 533): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
                                          "walk of both signs"}),
-    ("tzafestas-small", 420): frozenset({"descents", "descent walks"}),
+    ("tzafestas-small", 420): frozenset({"descents", "descent walks", "climb walks"}),  # D148: climb walks
     ("tzafestas-small", 400): frozenset({"descents", "descent walks"}),
     ("tzafestas-small", 350): frozenset({"climbs", "climb walks"}),
     ("tzafestas-small", 300): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights"}),
