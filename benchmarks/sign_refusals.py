@@ -67,8 +67,8 @@ class Probe:
         self.saved = (MS._clean_margin, MT.posed_steps, MT.family_steps, MT.high_steps, MT.searched_steps)
         clean_margin = self.saved[0]
 
-        def clean(r, rises, tread, k, w):
-            out = clean_margin(r, rises, tread, k, w)
+        def clean(r, rises, tread, k, w, grace=False):  # grace: D148's lift-off grace, passed through
+            out = clean_margin(r, rises, tread, k, w, grace)
             d = self.steps[(self._search(), k - 1)]
             d["sims"] += 1
             d["states"].add(round(float(r.dtheta[0][0]), 4))

@@ -177,9 +177,18 @@ def test_the_jump_retry_tries_a_high_riser_s_climbs_only_by_a_refused_step(monke
     from bipedlab import models
     from bipedlab.gaits import _mixed_budget as MB
 
-    assert not MJ._high_first(SMALL, TREAD)  # no plan under way: no budget
+    assert not MJ._high_first(SMALL, TREAD, 50)  # no plan under way: no budget
     with MB.budgeted(7500) as b:
-        assert not MJ._high_first(SMALL, TREAD)
+        assert not MJ._high_first(SMALL, TREAD, 50)
         b.spent = 5261  # as seed 7's paced retry leaves it (30 % left)
-        assert MJ._high_first(SMALL, TREAD)
-        assert not MJ._high_first(models.get("tzafestas-human"), 0.533)  # not measured so: HIGH_FIRST
+        assert MJ._high_first(SMALL, TREAD, 50)
+        assert not MJ._high_first(models.get("tzafestas-human"), 0.533, 50)  # not measured so: HIGH_FIRST
+        assert not MJ._high_first(SMALL, TREAD, 100)  # 35 % of 100 stairs' default budget (15 000) spent
+    # D149: measured against the default budget, not the caller's, so a larger retry_budget takes the
+    # same searches (under 30 000 the same 5261 spent is 18 %: before D149 the other order was taken)
+    for limit in (30000, 11000, 4000):
+        with MB.budgeted(limit) as b:
+            b.spent = 5261
+            assert MJ._high_first(SMALL, TREAD, 50), limit
+            b.spent = 3000
+            assert not MJ._high_first(SMALL, TREAD, 50), limit

@@ -29,13 +29,15 @@ for bit (docs/decisions.md D99 (jumpclimb)).
 (:func:`~bipedlab.gaits._mixed_climbs.high_riser`; seed 7's 0.037 -> 0.098 m) trips on its riser from the
 slow, short landing the low stair leaves, whatever the tier pairs before it. Where a refusal of one of the
 retry's searches (or, where the retries before it left it little of the budget, :data:`HIGH_FIRST`, the
-refusal handed to it) names a step from one before a high riser to two after it, the tier also tries the
+refusal handed to it) names a step from two before a high riser to the step after it, the tier also tries the
 high riser's own climbs (:func:`~bipedlab.gaits._mixed_climbs.high_riser_climbs`: slower, the fall later,
 the touchdown at the stride to the foothold) at it and at the step after it, last of their candidates, and
 as the next step's in the pairs before them; the high risers and the steps before them are aimed at, and
 those searches' first aims are the widened ones. They run only where D99's searches, run first and as they
-were, are refused, or in their place where the retries before left this one less than half the budget and
-the handed refusal is near a high riser: a plan D99's searches find otherwise is the one they found.
+were, are refused, or in their place where the retries before spent more than half the default budget and
+the handed refusal is near a high riser: a plan D99's searches find otherwise is the one they found. The
+step after a high riser gets its own climbs only where it is aimed at (the aims are the steps before a jump
+and the high riser itself), and a high riser on the last stair is never aimed at (D149).
 """
 
 from __future__ import annotations
@@ -73,8 +75,9 @@ AIM_BEFORE, AIM_WIDER, RETRIES = 2, 2, 6
 #: to this many steps after it (:data:`_HIGH`).
 HIGH_AFTER = 2
 #: (model, tread in mm) whose jump retry takes the high risers near the refusal handed to it from its first
-#: search on, its aims widened at once, where the searches before it left it less than HIGH_FIRST_LEFT of
-#: the budget (D142; :func:`_high_first`): tzafestas-small's seed 7 from 0.01 m (30 % left) plans under the
+#: search on, its aims widened at once, where the searches before it left less than HIGH_FIRST_LEFT of the
+#: default budget (D142; since D149 of the default, not the caller's: :func:`_high_first`): tzafestas-small's
+#: seed 7 from 0.01 m (30 % left) plans under the
 #: default budget so (7004 new steps of the 7500; from a refused search on only, it needs 8878). Each plan
 #: the retry found before has more left (seed 8 from 0.01 m 65 %, seed 2's 100 steps from 0.01 m 75 %: the
 #: latter is refused at step 2 with the high risers first; tzafestas-human's seed 5 in 0.02 ... 0.14 m, 73 %,
@@ -289,7 +292,7 @@ def retry(model, rises, tread, refused):
     cpu = time.process_time()
     furthest = MT._furthest(getattr(refused, "furthest_refusal", refused))
     try:
-        first = _near_high(rises, furthest) if _high_first(model, tread) else frozenset()
+        first = _near_high(rises, furthest) if _high_first(model, tread, len(rises)) else frozenset()
         plan, seen = _searched(model, rises, tread, furthest, first or None)
         if plan is None and not first:  # D142: refused as before: again with the high risers by its refusals,
             high = frozenset().union(*(_near_high(rises, f) for f in seen))
@@ -348,17 +351,23 @@ def _searched(model, rises, tread, furthest, high):
     return None, seen
 
 
-def _high_first(model, tread):
+def _high_first(model, tread, n_stairs):
     """Whether the jump retry starting now takes the high risers near the refusal handed to it from its first
-    search on (:data:`HIGH_FIRST`): a biped and tread of it, with a budget of which less than
-    :data:`HIGH_FIRST_LEFT` is left (none where the plan has no budget)."""
+    search on (:data:`HIGH_FIRST`): a biped and tread of it, where the retries before it spent more than
+    1 - :data:`HIGH_FIRST_LEFT` of the *default* budget of ``n_stairs`` stairs
+    (:func:`~bipedlab.gaits._mixed_budget.limit_for`; none where no plan is under way).
+
+    Measured against the default budget, not the caller's ``retry_budget``, so that which search runs depends
+    only on the steps spent, and a plan found under one budget is the plan found under any larger one
+    (D97's rule; D149: against the caller's limit, seed 7 from 0.01 m planned at 7004 under 7500 but took
+    the other order, 11 481, under 30 000, and would be refused under ~11 000)."""
     from . import _mixed_budget as MB
     from . import mixed_staircase as MS
 
     b = MB.current()
-    if MS._key(model.name, 0.0, tread)[::2] not in HIGH_FIRST or b is None or b.limit is None:
+    if MS._key(model.name, 0.0, tread)[::2] not in HIGH_FIRST or b is None:
         return False
-    return b.limit - b.spent < HIGH_FIRST_LEFT * b.limit
+    return b.spent > (1.0 - HIGH_FIRST_LEFT) * MB.limit_for(n_stairs)
 
 
 def _near_high(rises, f):
