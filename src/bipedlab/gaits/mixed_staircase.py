@@ -1538,7 +1538,8 @@ RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.085
 #: step 1 or 2, a slip, the paced retry exhausted at 48-96 new steps, with 30 000 too; a list of one rise,
 #: 0.06 or 0.065 m four times, was refused the same way, 0.07 m planned: the re-anchored 0.42 m climbs, not
 #: the draws; since D148 its 1 cm walks of climbs plan at all ten and its uniform climbs at 9, seed 0
-#: refused at step 16, so "climb walks" only). Flights of both signs: tzafestas-small at 0.30 m and tzafestas-human at 0.50 m all ten
+#: refused at step 16, so "climb walks" only). Flights of both signs: tzafestas-small at 0.30 m and
+#: tzafestas-human at 0.50 m all ten
 #: (above); tzafestas-small at 0.42 m
 #: over -0.06 ... -0.01 / 0.06 ... 0.08 m 0 of 10; tzafestas-human at 0.56 m over 0.533 m's region, -0.045
 #: ... -0.01 / 0.05 ... 0.11 m, 2 of 10, and over -0.03 ... -0.01 / 0.05 ... 0.08 m 6 of 10 (three with
