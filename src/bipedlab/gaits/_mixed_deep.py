@@ -56,7 +56,10 @@ DEEP_CALM, DEEP_HASTE, DEEP_FASTEST = 2.2, 5.0, 2.5
 #: Where the tier is tried: the (model, tread in mm) it was measured at; tzafestas-human at 0.533 m since
 #: D116 (humanmix) (its random descents had no retry: a refused one was refused at once, 0 of the budget
 #: spent), with the small biped's box and rates (its rows' shapes the local draws' centres).
-DEEP_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533)}
+#: D147 (tiers): tzafestas-small at 0.40 m and tzafestas-human at 0.60 m with ``WIDE_TIER`` (its comment:
+#: what was measured; at 0.40 m seeds 3 and 6 of the -0.06 m descents plan by this retry).
+DEEP_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533), ("tzafestas-small", 400),
+             ("tzafestas-human", 600)}
 
 
 def _rows(model_name, tread):

@@ -166,7 +166,8 @@ def splice(frame, model, rises, tread, j, step, pairs):
 #: retry refused at step 49 of 50, the joint one at step 47 with the budget spent).
 JOIN_STALL = 20
 #: Where the deep retry turns joint (model, tread in mm): the small biped's, where it was measured.
-JOIN_TIER = {("tzafestas-small", 362)}
+#: D147 (tiers): 0.40 m too, with the deep retry there (``WIDE_TIER``'s comment: what was measured).
+JOIN_TIER = {("tzafestas-small", 362), ("tzafestas-small", 400)}
 
 
 def joins(model_name, rises, tread):

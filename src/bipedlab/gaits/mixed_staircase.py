@@ -425,7 +425,12 @@ def _junction_designs(model_name, tread, design_rises, designs, inside=False):
 #: state the search then cannot leave within its budget. tzafestas-human at 0.533 m since D116 (humanmix):
 #: without it its flights of both signs over -0.05 ... -0.01 / 0.05 ... 0.10 m planned at 7 of seeds 0-9
 #: (a descent after a climb -> descent transition step refused), with it seeds 0 and 7 of the three plan.
-WIDE_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533)}
+#: D147 (tiers): tzafestas-small at 0.40 m and tzafestas-human at 0.60 m, where D143's probe
+#: (``mixed_region.py --tiers``) widened the random descents (small to -0.06 m all ten of seeds 0-9, two by
+#: the deep retry; human to -0.10 m all ten by the plain search with this tier's candidates) and, keyed,
+#: every claim D143 made at those treads still held (D147's table).
+WIDE_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533), ("tzafestas-small", 400),
+             ("tzafestas-human", 600)}
 
 
 def _wide_steps(model, rises, tread, j, th, dth, arrival):
