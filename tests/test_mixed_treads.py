@@ -15,6 +15,8 @@ import numpy as np
 import pytest
 
 from bipedlab import models
+from bipedlab.gaits import _mixed_budget as MB
+from bipedlab.gaits import _mixed_deep, _mixed_pair
 from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from stair_checks import walk_plan
@@ -87,6 +89,25 @@ def test_the_verified_draws_stay_inside_their_range_and_reach_its_ends(model, tr
     assert inside.all(), rises[~inside]
 
 
+#: D147 (tiers): the (model, tread in mm) where the wide tier and the deep retry were keyed after D143, and
+#: the deepest uniform descent that held at all ten there without them (D143: small 0.40 m -0.05 m, 9 of 10
+#: at -0.055 m; human 0.60 m -0.09 m, 9 of 10 at -0.095 m), and with them (D147: each table's end).
+TIERED = {("tzafestas-small", 400): (-0.05, -0.06), ("tzafestas-human", 600): (-0.09, -0.11)}
+
+
+def test_the_descents_verified_past_the_plain_search_s_edge_have_their_tiers_keyed():
+    """A tread whose default descents reach past what D143 verified with no retry (a refusal there then got
+    none) keys the wide tier and the deep retry (and, for the small biped, the deep retry's splice), which
+    D147's measurement ran under: the default is D147's edge, the uniform draws' and the small biped's walks'
+    (the human's walks keep D143's -0.085 m, RANDOM_WALK_DESCENT_DEEPEST)."""
+    for key, (plain, tiered) in TIERED.items():
+        assert MS.RANDOM_DESCENT_DEEPEST[key] == tiered < plain, key
+        assert key in MS.WIDE_TIER and key in _mixed_deep.DEEP_TIER, key
+        assert (key in _mixed_pair.JOIN_TIER) == (key[0] == "tzafestas-small"), key
+    assert MS.RANDOM_WALK_DESCENT_DEEPEST.get(("tzafestas-small", 400)) is None  # the walks follow, -0.06 m
+    assert MS.RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 600)] == -0.085
+
+
 def _unverified():
     """Every (model, tabulated tread, kind) with no verified default: the kinds D143 did not measure, and
     the kinds measured and not verified (tzafestas-small's 0.42 m climbs)."""
@@ -153,5 +174,29 @@ def test_the_verified_draws_at_the_other_treads_plan_and_walk(model, tread, kind
     biped = models.get(model)
     rises = MS.random_staircase(model, tread, 50, seed=seed, **KINDS[kind])
     plan = MS.mixed_staircase_gait(biped, rises, tread)
+    m = _check_walk(walk_plan(biped, plan, rises, tread), rises, tread=tread, model=biped)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+#: D147: the seeds of each tiered tread's default descents that the plain search refuses and the deep retry
+#: plans (new steps of the 7500): small 0.40 m to -0.06 m seeds 3, 6 (1832, 1440); human 0.60 m to -0.11 m
+#: seeds 5, 9 (3627, 1751).
+BY_THE_DEEP_RETRY = [("tzafestas-small", 0.40, 3), ("tzafestas-small", 0.40, 6), ("tzafestas-human", 0.60, 5),
+                     ("tzafestas-human", 0.60, 9)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model, tread, seed", BY_THE_DEEP_RETRY)
+def test_the_tiered_treads_descents_to_the_table_s_end_plan_by_the_deep_retry_and_walk(model, tread, seed):
+    """D147: a default draw (each table's end since D147) that the plain search refuses is planned by the
+    deep retry keyed there and walks clean; without DEEP_TIER's key no retry ran (D143: small 0.40 m to
+    -0.06 m 3 of 10, human 0.60 m to -0.11 m 2 of 10)."""
+    biped = models.get(model)
+    rises = MS.random_staircase(model, tread, 50, seed=seed, sign=-1)
+    assert min(rises) < TIERED[(model, int(round(tread * 1000)))][0]  # past D143's edge without the tiers
+    MS._mixed_plan.cache_clear()  # cold, as measured
+    plan = MS.mixed_staircase_gait(biped, rises, tread)
+    used = dict(MB.LAST[0].by)
+    assert used.get("deep", 0) > 0 and MB.LAST[0].spent <= MB.LAST[0].limit, used
     m = _check_walk(walk_plan(biped, plan, rises, tread), rises, tread=tread, model=biped)
     assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0

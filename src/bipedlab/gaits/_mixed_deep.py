@@ -57,7 +57,8 @@ DEEP_CALM, DEEP_HASTE, DEEP_FASTEST = 2.2, 5.0, 2.5
 #: D116 (humanmix) (its random descents had no retry: a refused one was refused at once, 0 of the budget
 #: spent), with the small biped's box and rates (its rows' shapes the local draws' centres).
 #: D147 (tiers): tzafestas-small at 0.40 m and tzafestas-human at 0.60 m with ``WIDE_TIER`` (its comment:
-#: what was measured; at 0.40 m seeds 3 and 6 of the -0.06 m descents plan by this retry).
+#: what was measured; seeds 3 and 6 of the 0.40 m descents to -0.06 m and 5 and 9 of the 0.60 m ones to
+#: -0.11 m plan by this retry).
 DEEP_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533), ("tzafestas-small", 400),
              ("tzafestas-human", 600)}
 

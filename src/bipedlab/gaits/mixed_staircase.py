@@ -426,9 +426,10 @@ def _junction_designs(model_name, tread, design_rises, designs, inside=False):
 #: without it its flights of both signs over -0.05 ... -0.01 / 0.05 ... 0.10 m planned at 7 of seeds 0-9
 #: (a descent after a climb -> descent transition step refused), with it seeds 0 and 7 of the three plan.
 #: D147 (tiers): tzafestas-small at 0.40 m and tzafestas-human at 0.60 m, where D143's probe
-#: (``mixed_region.py --tiers``) widened the random descents (small to -0.06 m all ten of seeds 0-9, two by
-#: the deep retry; human to -0.10 m all ten by the plain search with this tier's candidates) and, keyed,
-#: every claim D143 made at those treads still held (D147's table).
+#: (``mixed_region.py --tiers``) widened the random descents; keyed, every claim D143 made at those treads
+#: held, and the uniform descents hold to each table's end, -0.06 and -0.11 m (RANDOM_DESCENT_DEEPEST's
+#: 400 and 600 entries: what was measured). tzafestas-human at 0.56 m is not keyed: with the tiers its
+#: descents to -0.095 m plan 9 of 10 (seed 8 refused at step 28), -0.10 m 8 of 10 (D143), so nothing widens.
 WIDE_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533), ("tzafestas-small", 400),
              ("tzafestas-human", 600)}
 
@@ -1406,10 +1407,12 @@ RANDOM_DESCENT_DEEPEST[("tzafestas-small", 420)] = -0.06
 #: tzafestas-small at 0.40 m: to -0.05 m all ten by the plain search (180-211 steps; to -0.04 m too; its
 #: 1 cm walks to -0.05 m too, 198-209 steps); to -0.055 m 9 of 10 (seed 1 refused at step 10, -0.054 ->
 #: -0.021 m: lift-off, with 30 000 too: no retry runs here); to the table's -0.06 m 3 of 10 (each refusal a
-#: jump up out of a -0.057 ... -0.06 m stair). A probe with the two tiers keyed at 0.40 m (``mixed_region.py
-#: --tiers``): to -0.06 m all ten (seeds 3, 6 by the deep retry, 1832 and 1440 new steps); keying them is a
-#: search change, left to those tables (D143).
-RANDOM_DESCENT_DEEPEST[("tzafestas-small", 400)] = -0.05
+#: jump up out of a -0.057 ... -0.06 m stair). D147 (tiers): with the wide tier and the deep retry keyed at
+#: 0.40 m (WIDE_TIER, DEEP_TIER, JOIN_TIER), on main da7233f: to the table's -0.06 m all ten (plain, 203-1290
+#: steps, but seeds 3 and 6 by the deep retry, 1832 and 1440 new steps of the 7500; plan 1.0-4.8 s), to
+#: -0.055 m all ten (plain, 185-407), to -0.05 m all ten as before (plain, 180-211); its 1 cm walks to
+#: -0.06 m all ten (plain, 198-434), to -0.05 m too.
+RANDOM_DESCENT_DEEPEST[("tzafestas-small", 400)] = -0.06
 #: tzafestas-small at 0.35 m: uniform climbs over its whole table, 0.05 ... 0.12 m, all ten by the plain
 #: search (222-277 steps, plan 0.4-0.9 s); its 1 cm walks too (178-237 steps).
 RANDOM_CLIMB_LOWEST[("tzafestas-small", 350)] = 0.05
@@ -1466,10 +1469,15 @@ BOTH_SIGNS_CLIMB_HIGHEST[("tzafestas-human", 560)] = 0.12
 #: tzafestas-human at 0.60 m: descents to -0.09 m all ten by the plain search (178-201 steps; to -0.08 and
 #: -0.06 m too); to -0.095 m 9 of 10 (seed 6, step 11: -0.023 m after -0.095 m, inadmissible impact,
 #: lift-off), to -0.10 m 5 of 10, over the whole table, -0.11 m, 2 of 10 (refusals at steps 4-30, as at
-#: 0.56 m; with the two tiers keyed, a probe, to -0.10 m all ten, by the plain search with the wide tier).
-#: Its 1 cm walks of descents: to -0.085 m all ten (to -0.08 m too), to -0.09 m 8 of 10 (seeds 3, 8: steps
-#: 13, 32).
-RANDOM_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.09
+#: 0.56 m). Its 1 cm walks of descents: to -0.085 m all ten (to -0.08 m too), to -0.09 m 8 of 10 (seeds 3,
+#: 8: steps 13, 32). D147 (tiers): with the wide tier and the deep retry keyed at 0.60 m (WIDE_TIER,
+#: DEEP_TIER), on main da7233f: to the table's -0.11 m all ten (plain, 190-1541 steps, but seeds 5 and 9 by
+#: the deep retry, 3627 and 1751 new steps of the 7500; plan 1.3-8.6 s), to -0.10 m all ten by the plain
+#: search, the wide tier's candidates among them (180-720), to -0.095 m (178-502) and to -0.09 m as before
+#: (178-201) too. Its 1 cm walks to -0.085 m all ten as before (198-220); to -0.09 m 7 of 10 (seeds 2, 3, 8
+#: refused by the deep and joint retries at 2823-3729 new steps; seed 2 plans without the wide tier: its
+#: candidates rank first, D73's addendum), to -0.095 m 8 of 10, to -0.10 m 7 of 10: the walks keep -0.085 m.
+RANDOM_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.11
 RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.085
 #: (model, tread in mm) -> the kinds of :func:`random_staircase` draw verified there (D143): "descents",
 #: "descent walks" (``sign=-1``, uniform / with ``step``), "climbs", "climb walks" (``sign=+1``), "flights"
