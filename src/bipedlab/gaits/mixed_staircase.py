@@ -1396,8 +1396,9 @@ MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
 # ---- verifies. Measured with benchmarks/mixed_region.py --model M --tread T --sign=-1|1 (50 stairs, seeds
 # ---- 0-9, each plan cold under the planner's own retry budget of 7500 new simulated steps, walked on the
 # ---- exact model at mu = 0.66 and checked on the trajectory), on main c5ff332. At these treads the wide
-# ---- tier and the deep retry are off (WIDE_TIER, _mixed_deep.DEEP_TIER: 0.362 / 0.533 m only), so a
-# ---- refused staircase of descents is refused by the plain search with no retry; the paced climbs' retry
+# ---- tier and the deep retry were off (WIDE_TIER, _mixed_deep.DEEP_TIER: 0.362 / 0.533 m only; since D147
+# ---- (tiers) keyed at 0.40 / 0.60 m too, re-measured there); elsewhere a refused staircase of descents is
+# ---- refused by the plain search with no retry; the paced climbs' retry
 # ---- runs at any tread. Every verified edge is keyed, the table's top too (RANDOM_CLIMB_HIGHEST,
 # ---- BOTH_SIGNS_CLIMB_HIGHEST at 0.12 m), so no verified default is an end read off the table.
 #: tzafestas-small at 0.42 m: uniform descents over its whole table, -0.06 ... -0.01 m, all ten plan and walk
