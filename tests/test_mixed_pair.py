@@ -120,11 +120,12 @@ def test_the_random_walks_of_descents_keep_the_depth_they_were_verified_at():
 
 def test_the_deep_retry_turns_joint_only_in_a_staircase_of_descents_only():
     """D122 (uniformedge): where the deep retry's furthest step stalls it splices as the joint search does,
-    only in a staircase of descents of the small biped at 0.362 m (a staircase with a climb keeps its
-    plans bit for bit), after JOIN_STALL simulated steps a stair."""
+    only in a staircase of descents of the small biped at 0.362 m and, since D147 (tiers), 0.40 m (a
+    staircase with a climb keeps its plans bit for bit), after JOIN_STALL simulated steps a stair."""
     down = (-0.02, -0.05, -0.03)
     assert MP.joins(KEY[0], down, TREAD) and not MP.joins(KEY[0], (*down, 0.05), TREAD)
-    assert not MP.joins(KEY[0], down, 0.4) and not MP.joins("tzafestas-human", down, 0.533)
+    assert MP.joins(KEY[0], down, 0.4) and not MP.joins(KEY[0], (*down, 0.05), 0.4)  # D147
+    assert not MP.joins(KEY[0], down, 0.42) and not MP.joins("tzafestas-human", down, 0.533)
     assert MP.stalled(MP.JOIN_STALL * 50, 50) and not MP.stalled(MP.JOIN_STALL * 50 - 1, 50)
 
 
@@ -134,7 +135,7 @@ def test_the_joint_retry_resumes_from_the_deep_retrys_frames_only_past_50_stairs
     joint retry searching from step 1 (their plans bit for bit)."""
     down = tuple(-0.02 - 0.001 * (i % 7) for i in range(MP.RESUME_STAIRS + 1))
     assert MP.resumes(KEY[0], down, TREAD) and not MP.resumes(KEY[0], down[:MP.RESUME_STAIRS], TREAD)
-    assert not MP.resumes(KEY[0], (*down, 0.05), TREAD) and not MP.resumes(KEY[0], down, 0.4)
+    assert not MP.resumes(KEY[0], (*down, 0.05), TREAD) and not MP.resumes(KEY[0], down, 0.42)
     assert not MP.resumes("tzafestas-human", down, 0.533)
 
 

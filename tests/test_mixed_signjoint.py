@@ -24,7 +24,7 @@ def test_the_retry_is_wanted_only_at_a_climb_onto_a_deep_descent_followed_by_a_d
     assert not SJ.wanted(SMALL, (0.06, -0.05, 0.04, 0.04), TREAD)  # no descent after the deep one
     assert not SJ.wanted(SMALL, (0.06, -0.04, -0.05, 0.04), TREAD)  # the transition's descent not deep
     assert not SJ.wanted(SMALL, (-0.05, -0.05, -0.05), TREAD)  # one sign: no climb before it
-    assert not SJ.wanted(SMALL, (0.06, -0.05, -0.05, 0.04), 0.40)  # no deep tier at this tread
+    assert not SJ.wanted(SMALL, (0.06, -0.05, -0.05, 0.04), 0.42)  # no deep tier at this tread
     assert -0.05 < MS.DEEP_BELOW  # the staircases above are deep where they say
 
 
