@@ -150,3 +150,18 @@ def print_reach(budget, n=None, indent="    ", file=None) -> None:
         reach = "the whole staircase" if n is not None and r["reach"] >= n else f"furthest step {r['reach']}"
         print(f"{indent}{r['search']}: {r['steps']} steps{shared}{recalled}, {reach}, {end}",
               file=file)  # fmt: skip
+
+
+def print_walk(model, plan, rises, tread) -> None:
+    """Walk an accepted mixed-staircase ``plan`` and print its margins, or why the walk fails (the tests'
+    trajectory check, ``tests/test_stair_designs._check_walk``; the caller has put ``tests/`` on
+    ``sys.path``, as the refusal probes do)."""
+    from stair_checks import walk_plan
+    from test_stair_designs import _check_walk
+
+    try:
+        m = _check_walk(walk_plan(model, plan, rises, tread), rises, tread=tread, model=model)
+        print("    walks clean:", {k: round(float(v), 4) for k, v in m.items()}, flush=True)
+    except AssertionError as e:
+        print(f"    the walk FAILS: {str(e)[:200]}", flush=True)
+

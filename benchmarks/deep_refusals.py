@@ -31,7 +31,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
-from _common import print_reach, seeds  # noqa: E402
+from _common import print_reach, print_walk, seeds  # noqa: E402
 from bipedlab import models  # noqa: E402
 from bipedlab.gaits import _mixed_budget as MB  # noqa: E402
 from bipedlab.gaits import _mixed_climbs as MC  # noqa: E402
@@ -39,8 +39,6 @@ from bipedlab.gaits import _mixed_deep as MD  # noqa: E402
 from bipedlab.gaits import _mixed_pair as MP  # noqa: E402
 from bipedlab.gaits import mixed_staircase as MS  # noqa: E402
 from bipedlab.planning import PlanRefused  # noqa: E402
-from stair_checks import walk_plan  # noqa: E402
-from test_stair_designs import _check_walk  # noqa: E402
 
 #: The new stance leg's post-impact rates (rad/s) the clean fractions are binned at (D98: below 7.0 most
 #: landings of a deep stair left a clean step, above it few).
@@ -170,11 +168,7 @@ def main():
         print_reach(b, len(rises))
         probe.report(rises)
         if plan is not None:
-            try:
-                m = _check_walk(walk_plan(model, plan, rises, a.tread), rises, tread=a.tread, model=model)
-                print("    walks clean:", {k: round(float(v), 4) for k, v in m.items()}, flush=True)
-            except AssertionError as e:
-                print(f"    the walk FAILS: {str(e)[:200]}", flush=True)
+            print_walk(model, plan, rises, a.tread)
 
 
 if __name__ == "__main__":

@@ -14,6 +14,17 @@ from bipedlab.terrain import Staircase
 #: The contact events a clean walk records none of.
 EVENTS = ("slip", "liftoff", "scuff", "penetration", "trip", "inadmissible_impact")
 
+#: The kinds of seeded random staircase (mixed_staircase.VERIFIED_DRAWS' names) and the arguments of
+#: random_staircase that draw each (tests/test_mixed_human.py, tests/test_mixed_treads.py).
+KINDS = {
+    "descents": dict(sign=-1),
+    "descent walks": dict(sign=-1, step=0.01),
+    "climbs": dict(sign=1),
+    "climb walks": dict(sign=1, step=0.01),
+    "flights": dict(sign=0),
+    "walk of both signs": dict(sign=0, flight=None),
+}
+
 
 def assert_contacts_clean(r, rise, steps, mu):
     """Every touchdown one stair of ``rise``; every impact admissible (impulse upward and inside the cone

@@ -16,22 +16,13 @@ import pytest
 from bipedlab import models
 from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
-from stair_checks import walk_plan
+from stair_checks import KINDS, walk_plan
 from test_stair_designs import _check_walk
 
 NAME, TREAD = "tzafestas-human", 0.533
 KEY = (NAME, 533)
 HUMAN = models.get(NAME)
 
-#: Each kind of random staircase the human's regions are measured for: the arguments of random_staircase.
-KINDS = {
-    "descents": dict(sign=-1),
-    "descent walks": dict(sign=-1, step=0.01),
-    "climbs": dict(sign=1),
-    "climb walks": dict(sign=1, step=0.01),
-    "flights": dict(sign=0),
-    "walk of both signs": dict(sign=0, flight=None),
-}
 
 
 def _drawn(kind, seed, n=50):

@@ -19,21 +19,12 @@ from bipedlab.gaits import _mixed_budget as MB
 from bipedlab.gaits import _mixed_deep, _mixed_pair
 from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
-from stair_checks import walk_plan
+from stair_checks import KINDS, walk_plan
 from test_stair_designs import _check_walk
 
 #: The (model, tread in mm) whose draws were verified before D143: every kind, by D73-D139 and D116.
 OLD = {("tzafestas-small", 362), ("tzafestas-human", 533)}
 
-#: The kinds of draw and random_staircase's arguments for each.
-KINDS = {
-    "descents": dict(sign=-1),
-    "descent walks": dict(sign=-1, step=0.01),
-    "climbs": dict(sign=1),
-    "climb walks": dict(sign=1, step=0.01),
-    "flights": dict(sign=0),
-    "walk of both signs": dict(sign=0, flight=None),
-}
 
 #: Each kind D143 verified at a new tread: (model, tread in m, kind).
 NEW = sorted((m, mm / 1000, k) for (m, mm), kinds in MS.VERIFIED_DRAWS.items() if (m, mm) not in OLD
