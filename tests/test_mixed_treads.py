@@ -101,7 +101,7 @@ def test_the_descents_verified_past_the_plain_search_s_edge_have_their_tiers_key
 
 def _unverified():
     """Every (model, tabulated tread, kind) with no verified default: the kinds D143 did not measure, and
-    the kinds measured and not verified (tzafestas-small's 0.42 m climbs)."""
+    the kinds measured and not verified (tzafestas-small's 0.42 m flights of both signs)."""
     out = []
     for model in ("tzafestas-small", "tzafestas-human"):
         treads = sorted({k[2] for k in SD.STAIR_TABLE if k[0] == model})
@@ -121,7 +121,7 @@ UNVERIFIED = _unverified()
 def test_every_tabulated_tread_s_unverified_draw_is_refused_naming_the_tread_and_the_verified_ones():
     """A default draw where the kind is not verified raises, naming the field (the tread), its value and the
     treads where that kind is verified; the old treads keep every kind."""
-    assert ("tzafestas-small", 0.42, "climbs") in UNVERIFIED
+    assert ("tzafestas-small", 0.42, "flights") in UNVERIFIED
     assert ("tzafestas-human", 0.56, "flights") in UNVERIFIED
     assert not any((m, int(round(t * 1000))) in OLD for m, t, _ in UNVERIFIED)
     for model, tread, kind in UNVERIFIED:
@@ -139,8 +139,9 @@ def test_an_unverified_tread_draws_from_a_range_its_caller_gives_as_it_drew_befo
     up = MS.random_staircase("tzafestas-small", 0.42, 50, seed=0, sign=1, lowest=0.06, highest=0.08)
     assert up[:4] == (0.073, 0.065, 0.061, 0.06)  # seed 0's first stairs, refused at step 1 (D143)
     assert min(up) >= 0.06 and max(up) <= 0.08
-    with pytest.raises(ValueError, match="give lowest and highest"):
-        MS.random_staircase("tzafestas-small", 0.42, 50, seed=0, sign=1, lowest=0.06)
+    with pytest.raises(ValueError, match="give deepest, lowest and highest"):  # a part of the range: refused
+        MS.random_staircase("tzafestas-small", 0.42, 50, seed=0, sign=0, flight=None, deepest=-0.03,
+                            lowest=0.06)
     region = ((-0.03, -0.01), (0.06, 0.07))
     both = MS.random_staircase("tzafestas-small", 0.42, 20, seed=1, sign=0, region=region)
     assert all(-0.03 <= r <= -0.01 or 0.06 <= r <= 0.07 for r in both)

@@ -1464,9 +1464,12 @@ RANDOM_DESCENT_DEEPEST[("tzafestas-small", 420)] = -0.06
 #: D148 (tread42): and its 1 cm random walks of climbs over its whole table, 0.06 ... 0.08 m, all ten by the
 #: plain search (363-665 steps, plan 0.6-1.0 s), with the lift-off grace and the design-rates climbs
 #: (LIFTOFF_GRACE_AT, DESIGN_RATES_AT); its uniform climbs there 9 of 10 (seed 0 refused at step 16), not
-#: listed. The edges keyed (the table's ends: the draws as before).
+#: listed. The edges keyed (the table's ends: the draws as before). D149 (lead): its uniform climbs over
+#: 0.06 ... 0.077 m all ten by the plain search (366-452 steps, 0.6-0.8 s), over 0.06 ... 0.0775 m too, and
+#: its 1 cm walks over 0.06 ... 0.077 m all ten; so the climbs are verified there, to 0.077 m, and the walks
+#: are drawn to it too (benchmarks/mixed_region.py --tread 0.42 --sign=1 --highest 0.077 [--step 0.01]).
 RANDOM_CLIMB_LOWEST[("tzafestas-small", 420)] = 0.06
-RANDOM_CLIMB_HIGHEST[("tzafestas-small", 420)] = 0.08
+RANDOM_CLIMB_HIGHEST[("tzafestas-small", 420)] = 0.077
 #: tzafestas-small at 0.40 m: to -0.05 m all ten by the plain search (180-211 steps; to -0.04 m too; its
 #: 1 cm walks to -0.05 m too, 198-209 steps); to -0.055 m 9 of 10 (seed 1 refused at step 10, -0.054 ->
 #: -0.021 m: lift-off, with 30 000 too: no retry runs here); to the table's -0.06 m 3 of 10 (each refusal a
@@ -1563,7 +1566,7 @@ VERIFIED_DRAWS: dict = {
                                          "walk of both signs"}),
     ("tzafestas-human", 533): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
                                          "walk of both signs"}),
-    ("tzafestas-small", 420): frozenset({"descents", "descent walks", "climb walks"}),  # D148: climb walks
+    ("tzafestas-small", 420): frozenset({"descents", "descent walks", "climbs", "climb walks"}),  # D148, D149
     ("tzafestas-small", 400): frozenset({"descents", "descent walks"}),
     ("tzafestas-small", 350): frozenset({"climbs", "climb walks"}),
     ("tzafestas-small", 300): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights"}),
