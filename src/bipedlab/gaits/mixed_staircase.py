@@ -1651,6 +1651,12 @@ def _draw_kind(sign, step, flight):
     return ("descent" if sign < 0 else "climb") + ("s" if step is None else " walks")
 
 
+#: The arguments of :func:`random_staircase` that give each kind of draw its range (D143).
+_RANGE_ARGUMENTS = {"descents": ("deepest",), "descent walks": ("deepest",), "climbs": ("lowest", "highest"),
+                    "climb walks": ("lowest", "highest"), "flights": ("region",),
+                    "walk of both signs": ("deepest", "lowest", "highest")}
+
+
 def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, highest):
     """Refuse a draw whose kind is not verified at (``name``, ``tread``) (:data:`VERIFIED_DRAWS`, D143)
     unless its caller gives the range it is drawn from, naming the tread and where the kind is verified:
@@ -1658,18 +1664,15 @@ def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, hi
     kind = _draw_kind(sign, step, flight)
     if kind in VERIFIED_DRAWS.get((name, int(round(tread * 1000))), ()):
         return
-    given = {"descents": (deepest,), "descent walks": (deepest,), "climbs": (lowest, highest),
-             "climb walks": (lowest, highest), "flights": (region,),
-             "walk of both signs": (deepest, lowest, highest)}[kind]
-    if all(v is not None for v in given):  # the caller's own range: the caller's claim
+    names = _RANGE_ARGUMENTS[kind]
+    given = {"deepest": deepest, "lowest": lowest, "highest": highest, "region": region}
+    if all(given[a] is not None for a in names):  # the caller's own range: the caller's claim
         return
     if kind != "flights" and not all(tabulated(name, tread, s) for s in ((sign,) if sign else (-1, 1))):
         return  # no table there: the draw's own words name that (_drawn_range)
     where = ", ".join(f"{mm / 1000:g} m" for (m, mm), kinds in sorted(VERIFIED_DRAWS.items())
                       if m == name and kind in kinds) or "none"
-    args = {"descents": "deepest", "descent walks": "deepest", "climbs": "lowest and highest",
-            "climb walks": "lowest and highest", "flights": "region",
-            "walk of both signs": "deepest, lowest and highest"}[kind]
+    args = names[0] if len(names) == 1 else f"{', '.join(names[:-1])} and {names[-1]}"
     lead = ("no region of both signs is measured" if kind == "flights"
             else f"random {kind.replace('walk of', 'walks of')} are not verified")  # fmt: skip
     table = "MIXED_REGION" if kind == "flights" else "VERIFIED_DRAWS"
