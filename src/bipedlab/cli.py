@@ -322,6 +322,8 @@ def _walk_settings(args):
         value = getattr(args, option)
         if value is not None:
             table[key] = value
+    if getattr(args, "random_stairs", None) is not None and "terrain" not in table:
+        table["terrain"] = "stairs"  # --random-stairs implies the staircase (its tread flag then belongs)
     # The terrains' own options (bipedlab.terrain_registry): a scenario field, or a key of
     # terrain_options (the config file's table updated, not replaced).
     from .scenario import Scenario
@@ -343,11 +345,57 @@ def _walk_settings(args):
             own = table.get("gait_options")
             table["gait_options"] = {**(own if isinstance(own, dict) else {}), flag: True}
     merged = config.parse_settings(table)  # a pattern's name checked first: an unknown one is named so
+    if getattr(args, "random_stairs", None) is not None:  # the drawn staircase is the walk's rise list
+        table["stair_height"] = list(_random_rises(args, table, merged.scenario))
+        merged = config.parse_settings(table)
     _check_pattern(args, table)
     _check_stair_flags(args, merged.scenario)
     if loaded is None:
         return merged
     return config.WalkSettings(merged.scenario, merged.out, loaded.source, loaded.table)
+
+
+#: ``--random-stairs`` kinds: :func:`bipedlab.gaits.mixed_staircase.random_staircase`'s (sign, step, flight)
+#: for each, in the words of its :data:`~bipedlab.gaits.mixed_staircase.VERIFIED_DRAWS` (uniform draws, 1 cm
+#: random walks, flights of both signs, one random walk of both signs).
+RANDOM_STAIRS = {
+    "descents": (-1, None, 4), "descent-walk": (-1, 0.01, 4), "climbs": (1, None, 4),
+    "climb-walk": (1, 0.01, 4), "flights": (0, None, 4), "walk": (0, None, None),
+}  # fmt: skip
+
+
+def _random_rises(args, table, scenario) -> tuple:
+    """The rises of ``--random-stairs KIND``: one stair per step of the walk, drawn by
+    :func:`~bipedlab.gaits.mixed_staircase.random_staircase` over the range verified for the model at its
+    tread (seeded by ``--seed``, 0 if not given), refused with its own words where that kind is not
+    verified there. Printed (unless ``--quiet``), so the walk can be given again as ``--stair-height``."""
+    from .gaits.mixed_staircase import random_staircase
+
+    kind = args.random_stairs
+    if kind not in RANDOM_STAIRS:
+        raise ValueError(f"--random-stairs must be one of {', '.join(RANDOM_STAIRS)}, got {kind!r}")
+    if getattr(args, _TERRAIN_DEST + "stair_height", None) is not None or "stair_height" in table:
+        raise ValueError("--random-stairs draws the rises: give it or --stair-height (stair_height), "
+                         "not both")
+    if table.get("terrain", "stairs") != "stairs":
+        raise ValueError(f"--random-stairs is a staircase: --terrain must be stairs, got "
+                         f"{table['terrain']!r}")
+    if scenario.duration is not None or scenario.steps is None:
+        raise ValueError("--random-stairs draws one stair per step: give --steps, not --duration")
+    sign, step, flight = RANDOM_STAIRS[kind]
+    seed = 0 if scenario.seed is None else scenario.seed
+    try:
+        rises = random_staircase(scenario.model, scenario.stair_tread, scenario.steps, seed=seed, sign=sign,
+                                 step=step, flight=flight)  # fmt: skip
+    except ValueError as err:
+        if "range of your own" not in str(err):
+            raise
+        raise ValueError(f"{err} (in Python: bipedlab.gaits.mixed_staircase.random_staircase; here: "
+                         "--stair-height with a list of your own rises)") from None
+    if not args.quiet:
+        print(f"bipedlab walk: --random-stairs {kind} (seed {seed}, {len(rises)} stairs at tread "
+              f"{scenario.stair_tread:g} m): --stair-height={','.join(f'{r:g}' for r in rises)}")
+    return rises
 
 
 def _check_terrain_flag(opt, value, terrain) -> None:
@@ -665,6 +713,12 @@ def _add_walk_parser(sub) -> None:
             opt.flag, dest=_TERRAIN_DEST + name, type=_cli_parse(opt.flag, opt.parse), metavar=name.upper(),
             help=f"{opt.help or name} [terrain {', '.join(owners(name))}]",
         )  # fmt: skip
+    p.add_argument(
+        "--random-stairs", metavar="KIND",
+        help=f"a seeded random staircase, one stair per step ({', '.join(RANDOM_STAIRS)}): rises drawn over "
+        "the range verified for the model at its tread (docs/planner.md, 'At a glance'), seeded by --seed "
+        "(default 0), printed; implies --terrain stairs",
+    )  # fmt: skip
     p.add_argument("--steps", type=int, help="number of steps (default 20)")
     p.add_argument("--duration", type=float, help="simulated seconds (instead of --steps)")
     p.add_argument(

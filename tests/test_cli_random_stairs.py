@@ -1,0 +1,76 @@
+"""``bipedlab walk --random-stairs KIND``: a seeded random staircase from the main command (D153).
+
+The rises are :func:`bipedlab.gaits.mixed_staircase.random_staircase`'s for the model at its tread, one
+stair per step, seeded by ``--seed``; the walk is then the rise list's, so what plans and walks is what
+the mixed-staircase tests verify. These tests check the wiring and the refusals, not the planner.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from bipedlab.cli import RANDOM_STAIRS, _walk_settings, build_parser, main
+from bipedlab.gaits.mixed_staircase import random_staircase
+
+
+def settings(*argv):
+    return _walk_settings(build_parser().parse_args(["walk", "--quiet", *argv])).scenario
+
+
+@pytest.mark.parametrize("kind", sorted(RANDOM_STAIRS))
+def test_each_kind_draws_random_staircases_rises_for_the_model_at_its_tread(kind):
+    sign, step, flight = RANDOM_STAIRS[kind]
+    for model, tread in (("tzafestas-small", 0.362), ("tzafestas-human", 0.533)):
+        sc = settings("--model", model, "--random-stairs", kind, "--steps", "12", "--seed", "4")
+        assert sc.terrain == "stairs" and sc.stair_tread == pytest.approx(tread) and sc.steps == 12
+        assert sc.stair_height == random_staircase(model, tread, 12, seed=4, sign=sign, step=step,
+                                                   flight=flight)  # fmt: skip
+        rises = sc.stair_height
+        assert len(rises) == 12 and 0.0 not in rises
+        if sign:  # one sign: every rise of it
+            assert all(r * sign > 0.0 for r in rises)
+
+
+def test_the_seed_defaults_to_zero_and_moves_the_draw():
+    assert settings("--random-stairs", "descents", "--steps", "8").stair_height == random_staircase(
+        "tzafestas-small", 0.362, 8, seed=0, sign=-1)
+    assert (settings("--random-stairs", "descents", "--steps", "8", "--seed", "1").stair_height
+            != settings("--random-stairs", "descents", "--steps", "8").stair_height)  # fmt: skip
+
+
+def test_the_printed_line_gives_the_same_walk_again(capsys):
+    drawn = settings("--random-stairs", "flights", "--steps", "10", "--seed", "2").stair_height
+    _walk_settings(build_parser().parse_args(["walk", "--random-stairs", "flights", "--steps", "10",
+                                              "--seed", "2"]))  # fmt: skip
+    line = capsys.readouterr().out.strip()
+    assert line.startswith("bipedlab walk: --random-stairs flights (seed 2, 10 stairs at tread 0.362 m)")
+    given = line.split("--stair-height=")[1]
+    assert settings("--terrain", "stairs", "--stair-height", given).stair_height == drawn
+
+
+@pytest.mark.parametrize("argv, words", [
+    (("--random-stairs", "up"), "--random-stairs must be one of descents, descent-walk"),
+    (("--random-stairs", "climbs", "--stair-height", "0.05"), "give it or --stair-height"),
+    (("--random-stairs", "climbs", "--terrain", "slope"), "--terrain must be stairs, got 'slope'"),
+    (("--random-stairs", "climbs", "--duration", "2"), "give --steps, not --duration"),
+    (("--random-stairs", "flights", "--stair-tread", "0.42"), "no region of both signs is measured for "
+     "tzafestas-small at tread 0.42 m"),
+    (("--random-stairs", "descents", "--model", "rabbit"), "no registered gait walks model 'rabbit' on "
+     "terrain 'stairs'"),
+])  # fmt: skip
+def test_bad_random_stairs_are_refused_naming_the_flag_or_the_range(argv, words):
+    with pytest.raises(ValueError) as err:
+        settings(*argv)
+    assert words in str(err.value)
+    if "tread 0.42" in words:  # random_staircase's "give region" is Python's: the command's way is named
+        assert "--stair-height with a list of your own rises" in str(err.value)
+
+
+def test_a_random_staircase_walks_from_the_main_command(tmp_path, capsys):
+    out = tmp_path / "w"
+    code = main(["walk", "--random-stairs", "descents", "--steps", "3", "--seed", "5", "--no-animation",
+                 "--out", str(out)])  # fmt: skip
+    text = capsys.readouterr().out
+    assert code == 0, text
+    assert "--random-stairs descents (seed 5, 3 stairs" in text and "completed_steps" in text
+    assert (out / "summary.json").exists()
