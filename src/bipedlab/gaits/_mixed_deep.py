@@ -24,6 +24,8 @@ deep and joint retries also brake before a deep stair (:func:`braking`, :func:`b
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 #: What building a drawn step may raise from an unusual state (as the mixed plan's ``_FAILURES``, D67).
@@ -125,23 +127,46 @@ def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, 
 
     tried, clean = [], 0
     braked = brake and brakes(rises, j)
-    for opts in deep_options(j, rises, model.name, tread):
-        try:
-            table = descent_step(model, rises[j], th, dth, tread=tread, **opts)
-        except _FAILURES:  # no held touchdown posture with these knees at this rise, a singular start
-            continue
-        t = try_table(table)
-        if t[1] is None:
-            continue
-        if t[2] is not None and try_next is not None and not _leaves(model, rises, tread, j, t[1], state,
-                                                                     try_next):
-            t = (t[0], t[1], t[2] - DEAD_END)
-        tried.append(t)
-        clean += (t[2] is not None and t[2] > -DEAD_END / 2 and not hasty(t[1])
-                  and not (braked and not calm(model, tread, t[1])))
-        if clean >= DEEP_ENOUGH:
+    # D150 (placebrake): where no draw is clean, the placing draws (the foot put further along the tread)
+    placing = [(d, itertools.islice(deep_options(j, rises, model.name, tread), len(DEEP_COVER) + PLACE_DRAWS))
+               for d in place_offsets(model.name, rises, tread)]
+    for offset, options in [(0.0, deep_options(j, rises, model.name, tread)), *placing]:
+        if offset and clean:
             break
+        for opts in options:
+            try:
+                table = descent_step(model, rises[j], th, dth, tread=tread + offset, **opts)
+            except _FAILURES:  # no held touchdown posture with these knees at this rise, a singular start
+                continue
+            t = try_table(table)
+            if t[1] is None:
+                continue
+            if t[2] is not None and try_next is not None and not _leaves(model, rises, tread, j, t[1], state,
+                                                                         try_next):
+                t = (t[0], t[1], t[2] - DEAD_END)
+            tried.append(t)
+            clean += (t[2] is not None and t[2] > -DEAD_END / 2 and not hasty(t[1])
+                      and not (braked and not calm(model, tread, t[1])))
+            if clean >= DEEP_ENOUGH:
+                break
     return tried
+
+
+#: D150 (placebrake): the stride offsets (m, the foot put that much further along the lower tread than its
+#: foothold) of the placing draws, and their number (after the cover).
+PLACE_OFFSETS, PLACE_DRAWS = (0.04, 0.06), 20
+#: Where the placing draws are tried, by (model, tread in mm): in a staircase of descents only with a stair
+#: deeper than this (m; the random descents verified before D150, so every plan of those is unchanged).
+PLACE_BELOW = {("tzafestas-small", 362): -0.055, ("tzafestas-human", 533): -0.08}
+
+
+def place_offsets(model_name, rises, tread):
+    """The placing draws' offsets for ``rises`` (D150): :data:`PLACE_OFFSETS` in a staircase of descents
+    only at a (model, tread) of :data:`PLACE_BELOW` with a stair deeper than its entry; else none."""
+    below = PLACE_BELOW.get(_tier_key(model_name, tread))
+    if below is None or not len(rises) or not all(r < 0.0 for r in rises) or not min(rises) < below - 1e-9:
+        return ()
+    return PLACE_OFFSETS
 
 
 #: The draws of the next step a deep step's lookahead tries (:func:`_leaves`), and the rank (support

@@ -1440,7 +1440,7 @@ def _descent_posture(model, rise, tread, swing_knee, stance_knee=0.0):
 @_mixed_budget.kept  # D97 (refusefast): built once per mixed plan
 def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_knee=0.1, step_time=0.4,
                  swing_fraction=0.6, knee_fraction=0.6, knee_lift=0.7, lift_fraction=0.5, stance_knee=0.0,
-                 torso_fraction=None, yield_fraction=0.0, start_load=1.0, **_start):
+                 torso_fraction=None, yield_fraction=0.0, start_load=1.0, torso_lean=0.0, **_start):
     """One step of :func:`descent_gait` started at a given post-impact state (a mixed staircase's step).
 
     The reference leaves (theta_plus, dtheta_plus) (relabelled, stance leg first) at its outputs'
@@ -1451,6 +1451,11 @@ def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     default ``swing_fraction``): how long the torso takes to return to vertical. After a climb,
     whose torso leans forward at touchdown (:func:`stair_gait`), a slower return is gentler on the
     reaction; longer than the step, the torso lands still leaning and the next step goes on.
+    ``torso_lean`` (rad from the vertical, clockwise positive: forward; default 0, §4.3 (ii)'s vertical
+    torso): the torso's angle the step reaches instead (a backward lean, < 0, puts the centre of mass
+    behind the stance foot and slows the stance leg, docs/decisions.md D150); the swing hip's target
+    (relative to the torso) moves with it, so the swing leg's held touchdown, and the foothold, are the
+    vertical torso's. The next step returns the torso to vertical from where this one left it.
 
     Returns
     -------
@@ -1459,6 +1464,7 @@ def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     from ..control.computed_torque import torso_vertical_outputs
 
     h = check.finite("rise", rise)
+    lean = check.finite("torso_lean", torso_lean)
     qh, qk = _descent_posture(model, h, tread, swing_knee, stance_knee)
     ks = check.nonnegative("stance_knee", stance_knee)
     T = check.positive("step_time", step_time)
@@ -1473,8 +1479,10 @@ def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     tm = lf * tsw
     q1 = _knee_yield(z[0], ks, check.nonnegative("yield_fraction", yield_fraction) * T, tkn, dz[0], a[0])
     tto = tsw if torso_fraction is None else check.positive("torso_fraction", torso_fraction) * T
-    torso = _Launch(z[1], 0.0, 0.0, tto, dz[1], a[1])
-    q3 = _Launch(z[2], qh, 0.0, tsw, dz[2], a[2])
+    # the swing hip is measured from the torso (q_h = theta_torso + theta_swing-thigh, the swing frame's
+    # sign): leaning the torso by `lean` with the thigh's absolute angle held means q_h + lean
+    torso = _Launch(z[1], lean, 0.0, tto, dz[1], a[1])
+    q3 = _Launch(z[2], qh + lean, 0.0, tsw, dz[2], a[2])
     q4 = _Chain(z[3], _Launch(z[3], lift, 0.0, tm, dz[3], a[3]), _Launch(lift, qk, tm, tsw))
     return _table([q1, torso, q3, q4])
 
