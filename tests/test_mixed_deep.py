@@ -231,3 +231,111 @@ def test_the_human_s_descents_to_8_5_cm_refused_without_braking_plan_with_it_and
         MS._mixed_plan.cache_clear()
     m = _check_walk(walk_plan(human, plan, rises, 0.533), rises, tread=0.533, model=human)
     assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+# -- D150 (placebrake): the braking handles, foot placement and a torso lean ------------------------------
+def _cycle_start(rise):
+    """The descent design at ``rise``: its options (the starting step's push left out) and its cycle."""
+    from bipedlab.gaits import stair_designs as SD
+    from bipedlab.gaits.tzafestas import _cycle, _descent_posture
+
+    opts = {k: v for k, v in SD.stair_design(KEY[0], rise, TREAD).items() if k != "start_rate"}
+    qh, qk = _descent_posture(SMALL, rise, TREAD, opts["swing_knee"], opts["stance_knee"])
+    c = _cycle(SMALL, opts["step_time"], qh, qk, opts["swing_fraction"], opts["knee_fraction"],
+               opts["knee_lift"], opts["lift_fraction"], rise, opts["stance_knee"])  # fmt: skip
+    return opts, c
+
+
+def _held_foot(table, t, rise, stride, opts):
+    """Where the swing foot is (from the stance foot) with the table's outputs at ``t`` and the stance leg at
+    the held descent posture's angle for ``stride`` (the outputs leave the stance shank's angle free)."""
+    from bipedlab.control.computed_torque import torso_vertical_outputs
+    from bipedlab.gaits.tzafestas import descent_posture
+
+    th, _, _ = descent_posture(SMALL, rise, stride, opts["swing_knee"], opts["stance_knee"])
+    z = np.asarray(table(t)[0])
+    return SMALL.engine.swing_foot(np.linalg.solve(torso_vertical_outputs(SMALL), [th[0], *z])), z
+
+
+@pytest.mark.parametrize("offset, lean", [(0.0, 0.0), (0.04, 0.0), (0.0, -0.15), (0.06, -0.1)])
+def test_a_descent_step_lands_its_held_touchdown_at_the_stride_with_the_torso_at_its_lean(offset, lean):
+    """D150: ``descent_step`` with the stride ``tread + offset`` holds the touchdown posture that puts the
+    swing foot at (tread + offset, rise) from the stance foot; with ``torso_lean`` the torso is at the lean
+    from the torso's fraction of the step on (the swing fraction by default) and the swing hip's target moves
+    with it, so the foot is where the vertical torso's would be."""
+    from bipedlab.gaits.tzafestas import descent_step
+
+    rise = -0.05
+    opts, c = _cycle_start(rise)
+    table = descent_step(SMALL, rise, c.theta_plus, c.dtheta_plus, tread=TREAD + offset, torso_lean=lean,
+                         **opts)
+    T = opts["step_time"]
+    foot, _ = _held_foot(table, T, rise, TREAD + offset, opts)  # every output held (the knee's fraction < 1)
+    assert foot == pytest.approx([TREAD + offset, rise], abs=1e-9)
+    for t in np.linspace(opts["swing_fraction"] * T, T, 5):
+        assert table(t)[0][1] == pytest.approx(lean, abs=1e-12)  # the torso held at its lean
+    assert table(0.0)[0][1] == pytest.approx(c.theta_plus[2], abs=1e-12)  # and it leaves where it was
+
+
+def test_a_descent_step_without_a_lean_is_the_one_before_and_a_bad_lean_is_named():
+    """D150: ``torso_lean=0`` (the default) is the vertical torso's step of Tzafestas et al. 1996 §4.3 (ii),
+    bit for bit; a lean that is not a finite number raises naming the field and the value."""
+    from bipedlab.gaits.tzafestas import descent_step
+
+    rise = -0.04
+    opts, c = _cycle_start(rise)
+    plain = descent_step(SMALL, rise, c.theta_plus, c.dtheta_plus, tread=TREAD, **opts)
+    zero = descent_step(SMALL, rise, c.theta_plus, c.dtheta_plus, tread=TREAD, torso_lean=0.0, **opts)
+    for t in np.linspace(0.0, opts["step_time"], 9):
+        assert np.array_equal(np.asarray(plain(t)[0]), np.asarray(zero(t)[0]))
+        assert np.array_equal(np.asarray(plain(t)[1]), np.asarray(zero(t)[1]))
+    for bad in (float("nan"), float("inf"), "back"):
+        with pytest.raises(ValueError, match=f"torso_lean must be a finite number, got {bad!r}"):
+            descent_step(SMALL, rise, c.theta_plus, c.dtheta_plus, tread=TREAD, torso_lean=bad, **opts)
+
+
+def test_the_placing_draws_are_gated_to_descents_only_deeper_than_the_verified_depth():
+    """D150: the placing draws only in a staircase of descents only, at a keyed (model, tread), with a stair
+    deeper than its ``PLACE_BELOW`` (the random descents verified before D150: their plans unchanged)."""
+    below = MD.PLACE_BELOW[KEY]
+    deep = (-0.02, below - 0.004, -0.03)
+    assert MD.place_offsets(KEY[0], deep, TREAD) == MD.PLACE_OFFSETS and all(d > 0 for d in MD.PLACE_OFFSETS)
+    assert MD.place_offsets(KEY[0], (-0.02, below, -0.03), TREAD) == ()  # at the verified depth: none
+    assert MD.place_offsets(KEY[0], (*deep, 0.05), TREAD) == ()  # a climb: the both-signs retries unmoved
+    assert MD.place_offsets(KEY[0], deep, 0.40) == ()  # another tread: not measured
+    human = MD.PLACE_BELOW[HUMAN_KEY]
+    assert MD.place_offsets(HUMAN_KEY[0], (-0.02, human - 0.004), 0.533) == MD.PLACE_OFFSETS
+    assert MD.place_offsets(HUMAN_KEY[0], (-0.02, human + 0.004), 0.533) == ()
+
+
+def test_the_deep_tier_places_the_foot_further_only_where_no_plain_draw_is_clean(monkeypatch):
+    """D150: the deep tier (its builds and simulations stood in for) draws at the stride ``tread``; where
+    none of those is clean and the staircase is gated, it draws again, the cover and ``PLACE_DRAWS`` draws at
+    each of ``PLACE_OFFSETS``, stopping at ``DEEP_ENOUGH`` clean; a clean plain draw, or no gate, none."""
+    from bipedlab.gaits import tzafestas
+
+    strides = []
+
+    def built(model, rise, th, dth, tread, **opts):
+        strides.append(round(tread - TREAD, 9))
+        return tread
+
+    monkeypatch.setattr(tzafestas, "descent_step", built)
+    n_plain, n_place = len(MD.DEEP_COVER) + MD.DEEP_DRAWS, len(MD.DEEP_COVER) + MD.PLACE_DRAWS
+    deep = (-0.02, -0.058, -0.059, -0.03)
+    for rises, clean_from, want in (
+            (deep, None, [0.0] * n_plain + [d for d in MD.PLACE_OFFSETS for _ in range(n_place)]),
+            (deep, MD.PLACE_OFFSETS[0], [0.0] * n_plain + [MD.PLACE_OFFSETS[0]] * MD.DEEP_ENOUGH),
+            ((-0.02, -0.05, -0.05, -0.03), None, [0.0] * n_plain),  # not gated: the verified depth
+    ):
+        strides.clear()
+
+        def try_table(tread, clean_from=clean_from):
+            ok = clean_from is not None and tread - TREAD > clean_from - 1e-9
+            return tread, _Arrival(2.0), 1.0 if ok else None
+
+        MD.deep_tried(SMALL, rises, TREAD, 2, None, None, 2.0, try_table)
+        assert strides == want, (rises, clean_from)
+    strides.clear()
+    MD.deep_tried(SMALL, deep, TREAD, 2, None, None, 2.0, lambda tread: (tread, _Arrival(2.0), 1.0))
+    assert strides == [0.0] * MD.DEEP_ENOUGH  # clean plain draws: no placing
