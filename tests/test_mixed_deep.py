@@ -297,15 +297,15 @@ def test_a_descent_step_without_a_lean_is_the_one_before_and_a_bad_lean_is_named
 def test_the_placing_draws_are_gated_to_descents_only_deeper_than_the_verified_depth():
     """D150: the placing draws only in a staircase of descents only, at a keyed (model, tread), with a stair
     deeper than its ``PLACE_BELOW`` (the random descents verified before D150: their plans unchanged)."""
-    below = MD.PLACE_BELOW[KEY]
+    assert set(MD.PLACE_BELOW) == {HUMAN_KEY} and all(d > 0 for d in MD.PLACE_OFFSETS)
+    below = MD.PLACE_BELOW[HUMAN_KEY]
+    assert below == MS.RANDOM_DESCENT_DEEPEST[HUMAN_KEY]  # the verified random descents: planned as before
     deep = (-0.02, below - 0.004, -0.03)
-    assert MD.place_offsets(KEY[0], deep, TREAD) == MD.PLACE_OFFSETS and all(d > 0 for d in MD.PLACE_OFFSETS)
-    assert MD.place_offsets(KEY[0], (-0.02, below, -0.03), TREAD) == ()  # at the verified depth: none
-    assert MD.place_offsets(KEY[0], (*deep, 0.05), TREAD) == ()  # a climb: the both-signs retries unmoved
-    assert MD.place_offsets(KEY[0], deep, 0.40) == ()  # another tread: not measured
-    human = MD.PLACE_BELOW[HUMAN_KEY]
-    assert MD.place_offsets(HUMAN_KEY[0], (-0.02, human - 0.004), 0.533) == MD.PLACE_OFFSETS
-    assert MD.place_offsets(HUMAN_KEY[0], (-0.02, human + 0.004), 0.533) == ()
+    assert MD.place_offsets(HUMAN_KEY[0], deep, 0.533) == MD.PLACE_OFFSETS
+    assert MD.place_offsets(HUMAN_KEY[0], (-0.02, below, -0.03), 0.533) == ()  # at the verified depth: none
+    assert MD.place_offsets(HUMAN_KEY[0], (*deep, 0.05), 0.533) == ()  # a climb: both-signs retries unmoved
+    assert MD.place_offsets(HUMAN_KEY[0], deep, 0.60) == ()  # another tread: not measured
+    assert MD.place_offsets(KEY[0], (-0.02, -0.07, -0.03), TREAD) == ()  # the small biped: not keyed
 
 
 def test_the_deep_tier_places_the_foot_further_only_where_no_plain_draw_is_clean(monkeypatch):
@@ -314,28 +314,29 @@ def test_the_deep_tier_places_the_foot_further_only_where_no_plain_draw_is_clean
     each of ``PLACE_OFFSETS``, stopping at ``DEEP_ENOUGH`` clean; a clean plain draw, or no gate, none."""
     from bipedlab.gaits import tzafestas
 
-    strides = []
+    human, tread = _human(), 0.533
+    offsets = []  # each built step's stride less the tread
 
     def built(model, rise, th, dth, tread, **opts):
-        strides.append(round(tread - TREAD, 9))
+        offsets.append(round(tread - 0.533, 9))
         return tread
 
     monkeypatch.setattr(tzafestas, "descent_step", built)
     n_plain, n_place = len(MD.DEEP_COVER) + MD.DEEP_DRAWS, len(MD.DEEP_COVER) + MD.PLACE_DRAWS
-    deep = (-0.02, -0.058, -0.059, -0.03)
+    deep = (-0.02, -0.084, -0.085, -0.03)
     for rises, clean_from, want in (
             (deep, None, [0.0] * n_plain + [d for d in MD.PLACE_OFFSETS for _ in range(n_place)]),
             (deep, MD.PLACE_OFFSETS[0], [0.0] * n_plain + [MD.PLACE_OFFSETS[0]] * MD.DEEP_ENOUGH),
-            ((-0.02, -0.05, -0.05, -0.03), None, [0.0] * n_plain),  # not gated: the verified depth
+            ((-0.02, -0.07, -0.08, -0.03), None, [0.0] * n_plain),  # not gated: the verified depth
     ):
-        strides.clear()
+        offsets.clear()
 
-        def try_table(tread, clean_from=clean_from):
-            ok = clean_from is not None and tread - TREAD > clean_from - 1e-9
-            return tread, _Arrival(2.0), 1.0 if ok else None
+        def try_table(stride, clean_from=clean_from):
+            ok = clean_from is not None and stride - tread > clean_from - 1e-9
+            return stride, _Arrival(2.0), 1.0 if ok else None
 
-        MD.deep_tried(SMALL, rises, TREAD, 2, None, None, 2.0, try_table)
-        assert strides == want, (rises, clean_from)
-    strides.clear()
-    MD.deep_tried(SMALL, deep, TREAD, 2, None, None, 2.0, lambda tread: (tread, _Arrival(2.0), 1.0))
-    assert strides == [0.0] * MD.DEEP_ENOUGH  # clean plain draws: no placing
+        MD.deep_tried(human, rises, tread, 2, None, None, 2.0, try_table)
+        assert offsets == want, (rises, clean_from)
+    offsets.clear()
+    MD.deep_tried(human, deep, tread, 2, None, None, 2.0, lambda stride: (stride, _Arrival(2.0), 1.0))
+    assert offsets == [0.0] * MD.DEEP_ENOUGH  # clean plain draws: no placing

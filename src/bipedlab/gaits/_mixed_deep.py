@@ -153,11 +153,19 @@ def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, 
 
 
 #: D150 (placebrake): the stride offsets (m, the foot put that much further along the lower tread than its
-#: foothold) of the placing draws, and their number (after the cover).
+#: foothold: foot placement, Raibert's speed handle; Tzafestas et al. 1996 §4.3's touchdown posture) of the
+#: placing draws, and their number (after the cover). Where no deep draw at the stride ``tread`` is clean,
+#: the deep tier draws again at these. A longer stride lands the new stance leg faster (+0.06-0.07 rad/s a
+#: cm, paired draws) but the step after it slower (median 5.49 -> 5.24 rad/s at +0.04 m), its draws clean
+#: as often (25 -> 27 %); from the 7-8 rad/s states of a refusal next to nothing is clean at any offset.
 PLACE_OFFSETS, PLACE_DRAWS = (0.04, 0.06), 20
 #: Where the placing draws are tried, by (model, tread in mm): in a staircase of descents only with a stair
 #: deeper than this (m; the random descents verified before D150, so every plan of those is unchanged).
-PLACE_BELOW = {("tzafestas-small", 362): -0.055, ("tzafestas-human", 533): -0.08}
+#: tzafestas-human at 0.533 m: its 50 uniform descents to -0.085 m plan at 9 of seeds 0-9 (8 with D141's
+#: braking alone: seed 5 newly, by the deep retry, 2702 new steps of 7500; 7 refused at step 25, not the
+#: budget), to -0.09 m at 6 (as before). Not the small biped (measured, D150): to -0.06 m 7 of 10 (seed 2
+#: newly), but to -0.0575 m 4 (5 without: seeds 5 and 9 lost, 1 gained).
+PLACE_BELOW = {("tzafestas-human", 533): -0.08}
 
 
 def place_offsets(model_name, rises, tread):
