@@ -340,3 +340,27 @@ def test_the_deep_tier_places_the_foot_further_only_where_no_plain_draw_is_clean
     offsets.clear()
     MD.deep_tried(human, deep, tread, 2, None, None, 2.0, lambda stride: (stride, _Arrival(2.0), 1.0))
     assert offsets == [0.0] * MD.DEEP_ENOUGH  # clean plain draws: no placing
+
+
+@pytest.mark.slow
+def test_the_human_s_descents_to_8_5_cm_seed_5_plan_with_the_placing_draws_and_walk(monkeypatch):
+    """D150: tzafestas-human's 50 uniform descents to -0.085 m, seed 5 (refused at step 9 in D137 and D141,
+    after two deep stairs in a row): refused under the planner's budget without the placing draws, planned
+    with them (by the deep retry) and walked clean, checked on the trajectory."""
+    from stair_checks import walk_plan
+
+    human = _human()
+    rises = MS.random_staircase(HUMAN_KEY[0], 0.533, 50, seed=5, deepest=-0.085)
+    assert min(rises) < MD.PLACE_BELOW[HUMAN_KEY]
+    MS._mixed_plan.cache_clear()
+    try:
+        with monkeypatch.context() as m:
+            m.setattr(MD, "PLACE_BELOW", {})
+            with pytest.raises(PlanRefused):
+                MS.mixed_staircase_gait(human, rises, 0.533)
+        MS._mixed_plan.cache_clear()
+        plan = MS.mixed_staircase_gait(human, rises, 0.533)
+    finally:
+        MS._mixed_plan.cache_clear()
+    m = _check_walk(walk_plan(human, plan, rises, 0.533), rises, tread=0.533, model=human)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
