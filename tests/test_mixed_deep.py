@@ -214,11 +214,13 @@ def test_a_braked_deep_tier_draws_on_until_enough_land_calm(monkeypatch):
 def test_the_human_s_descents_to_8_5_cm_refused_without_braking_plan_with_it_and_walk(monkeypatch):
     """D141: tzafestas-human's 50 uniform descents to -0.085 m, seed 8 (refused at step 25 in D137, the
     retries' own bounds met): refused under the planner's budget with the braking off, planned with it (by
-    the deep retry, 3891 new steps of the 7500) and walked clean, checked on the trajectory."""
+    the deep retry, 3891 new steps of the 7500) and walked clean, checked on the trajectory. D150's placing
+    draws are off (with them seed 8 plans without braking too, 4824 new steps with it): braking alone."""
     from stair_checks import walk_plan
 
     human = _human()
     rises = MS.random_staircase(HUMAN_KEY[0], 0.533, 50, seed=8, deepest=-0.085)
+    monkeypatch.setattr(MD, "PLACE_BELOW", {})
     MS._mixed_plan.cache_clear()
     try:
         with monkeypatch.context() as m:
