@@ -104,9 +104,10 @@ def draws(j, rises, model, tread, n):
     return out[: len(MD.DEEP_COVER) + n]
 
 
-def tried(model, rises, tread, j, th, dth, opts, offset, lean, sim, state):
+def tried(model, rises, tread, j, th, dth, opts, offset, lean, sim, state, load=1.0):
     try:
-        table = descent_step(model, rises[j], th, dth, tread=tread + offset, torso_lean=lean, **opts)
+        table = descent_step(model, rises[j], th, dth, tread=tread + offset, torso_lean=lean, start_load=load,
+                             **opts)
     except MD._FAILURES:
         return None
     r, m = sim(table, state, j + 1)
@@ -135,6 +136,8 @@ def main():
     ap.add_argument("--back", type=int, default=1, help="probe step J - back (and the step after it)")
     ap.add_argument("--direct", action="store_true", help="also the handles on step J itself")
     ap.add_argument("--hold", action="store_true", help="paired: the next step keeps the lean")
+    ap.add_argument("--loads", default="", help="loaded starts (start_load, comma-separated): settings "
+                    "(0, 0, load) after SETTINGS (not a braking handle: the reaction asked at the start)")
     ap.add_argument("--paired", default=None, help="steps lo-hi: the handles applied to the clean draws of "
                     "every descent after a descent there (paired: the same state and draw)")
     a = ap.parse_args()
@@ -159,6 +162,7 @@ def main():
           f"{time.process_time() - cpu:.1f} s, new {b.spent}; step J={J}: {rises[J - 2]:g} -> "
           f"{rises[J - 1]:g} -> {rises[J]:g} m; states tried from: J-1 {n0}, J {n1}", flush=True)
     sim = simulator(model, rises, a.tread, rec.outputs)
+    settings = [(*x, 1.0) for x in SETTINGS] + [(0.0, 0.0, float(x)) for x in a.loads.split(",") if x]
     if a.paired:
         return paired(a, model, rises, rec, sim)
     before = pick(rec.states.get(J - 1, {}), a.states)
@@ -170,7 +174,7 @@ def main():
           f"after the {a.landings} slowest clean landings of each state")
     print("  offset  lean | J-1 built clean  landing rate (min/median) | J after: landings draws clean  "
           "landings left with a clean J  | cpu")
-    for offset, lean in SETTINGS:
+    for offset, lean, load in settings:
         c0 = time.process_time()
         built = clean = 0
         why = collections.Counter()
@@ -178,7 +182,7 @@ def main():
         for state, (th, dth, _) in before:
             good = []
             for opts in draws(J - 1, rises, model, a.tread, a.draws):
-                t = tried(model, rises, a.tread, J - 1, th, dth, opts, offset, lean, sim, state)
+                t = tried(model, rises, a.tread, J - 1, th, dth, opts, offset, lean, sim, state, load)
                 if t is None:
                     continue
                 built += 1
@@ -203,23 +207,26 @@ def main():
                         any_ok = True
                 ok += any_ok
         rr = f"{min(rates):.2f}/{np.median(rates):.2f}" if rates else "-"
-        print(f"  {offset:+.2f} {lean:+.2f} | {built:4d} {clean:4d}  {rr:>11} | {landed:3d} {nd:4d} {nc:4d} "
+        tag = "" if load == 1.0 else f" load {load:g}"
+        print(f"  {offset:+.2f} {lean:+.2f}{tag} | {built:4d} {clean:4d}  {rr:>11} | {landed:3d} {nd:4d} "
+              f"{nc:4d} "
               f"({100.0 * nc / max(nd, 1):4.1f} %)  {ok:3d} | {time.process_time() - c0:.1f} s | "
               + ", ".join(f"{w} {n}" for w, n in why.most_common(3)), flush=True)
     if a.direct:
         at = pick(rec.states.get(J, {}), a.states)
         print(f"  step J ({rises[J - 1]:g} -> {rises[J]:g} m) itself from {len(at)} states (new stance "
               f"{min(float(c[1][0]) for _, c in at):.2f}-{max(float(c[1][0]) for _, c in at):.2f} rad/s)")
-        for offset, lean in SETTINGS:
+        for offset, lean, load in settings:
             built = clean = 0
             for state, (th, dth, _) in at:
                 for opts in draws(J, rises, model, a.tread, a.draws):
-                    t = tried(model, rises, a.tread, J, th, dth, opts, offset, lean, sim, state)
+                    t = tried(model, rises, a.tread, J, th, dth, opts, offset, lean, sim, state, load)
                     if t is None:
                         continue
                     built += 1
                     clean += t[1] is not None
-            print(f"  {offset:+.2f} {lean:+.2f} | J: {built:4d} built, {clean:3d} clean", flush=True)
+            tag = "" if load == 1.0 else f" load {load:g}"
+            print(f"  {offset:+.2f} {lean:+.2f}{tag} | J: {built:4d} built, {clean:3d} clean", flush=True)
 
 
 def paired(a, model, rises, rec, sim):
