@@ -19,7 +19,10 @@ clean steps or after :data:`DEEP_DRAWS` draws. What the plan then ranks and back
 mixed plan's (:func:`~bipedlab.gaits.mixed_staircase._mixed_search`); the tier is tried only in the
 retry of a plan refused without it, so a plan that walked before is unchanged bit for bit. Since D141
 (descbrake), in a staircase of descents only of a biped keyed in :data:`BRAKE_CALM` (tzafestas-human), the
-deep and joint retries also brake before a deep stair (:func:`braking`, :func:`brakes`).
+deep and joint retries also brake before a deep stair (:func:`braking`, :func:`brakes`). Since D150
+(placebrake), in a staircase of descents only deeper than its verified random descents (:data:`PLACE_BELOW`,
+tzafestas-human), where no draw is clean the tier draws again with the foot put further along the tread
+(:data:`PLACE_OFFSETS`, :func:`place_offsets`): a longer stride, Raibert's foot placement.
 """
 
 from __future__ import annotations
