@@ -19,10 +19,15 @@ clean steps or after :data:`DEEP_DRAWS` draws. What the plan then ranks and back
 mixed plan's (:func:`~bipedlab.gaits.mixed_staircase._mixed_search`); the tier is tried only in the
 retry of a plan refused without it, so a plan that walked before is unchanged bit for bit. Since D141
 (descbrake), in a staircase of descents only of a biped keyed in :data:`BRAKE_CALM` (tzafestas-human), the
-deep and joint retries also brake before a deep stair (:func:`braking`, :func:`brakes`).
+deep and joint retries also brake before a deep stair (:func:`braking`, :func:`brakes`). Since D150
+(placebrake), in a staircase of descents only deeper than its verified random descents (:data:`PLACE_BELOW`,
+tzafestas-human), where no draw is clean the tier draws again with the foot put further along the tread
+(:data:`PLACE_OFFSETS`, :func:`place_offsets`): a longer stride, Raibert's foot placement.
 """
 
 from __future__ import annotations
+
+import itertools
 
 import numpy as np
 
@@ -125,23 +130,54 @@ def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, 
 
     tried, clean = [], 0
     braked = brake and brakes(rises, j)
-    for opts in deep_options(j, rises, model.name, tread):
-        try:
-            table = descent_step(model, rises[j], th, dth, tread=tread, **opts)
-        except _FAILURES:  # no held touchdown posture with these knees at this rise, a singular start
-            continue
-        t = try_table(table)
-        if t[1] is None:
-            continue
-        if t[2] is not None and try_next is not None and not _leaves(model, rises, tread, j, t[1], state,
-                                                                     try_next):
-            t = (t[0], t[1], t[2] - DEAD_END)
-        tried.append(t)
-        clean += (t[2] is not None and t[2] > -DEAD_END / 2 and not hasty(t[1])
-                  and not (braked and not calm(model, tread, t[1])))
-        if clean >= DEEP_ENOUGH:
+    # D150 (placebrake): where no draw is clean, the placing draws (the foot put further along the tread)
+    placing = [(d, itertools.islice(deep_options(j, rises, model.name, tread), len(DEEP_COVER) + PLACE_DRAWS))
+               for d in place_offsets(model.name, rises, tread)]
+    for offset, options in [(0.0, deep_options(j, rises, model.name, tread)), *placing]:
+        if offset and clean:
             break
+        for opts in options:
+            try:
+                table = descent_step(model, rises[j], th, dth, tread=tread + offset, **opts)
+            except _FAILURES:  # no held touchdown posture with these knees at this rise, a singular start
+                continue
+            t = try_table(table)
+            if t[1] is None:
+                continue
+            if t[2] is not None and try_next is not None and not _leaves(model, rises, tread, j, t[1], state,
+                                                                         try_next):
+                t = (t[0], t[1], t[2] - DEAD_END)
+            tried.append(t)
+            clean += (t[2] is not None and t[2] > -DEAD_END / 2 and not hasty(t[1])
+                      and not (braked and not calm(model, tread, t[1])))
+            if clean >= DEEP_ENOUGH:
+                break
     return tried
+
+
+#: D150 (placebrake): the stride offsets (m, the foot put that much further along the lower tread than its
+#: foothold: foot placement, Raibert's speed handle; Tzafestas et al. 1996 §4.3's touchdown posture) of the
+#: placing draws, and their number (after the cover). Where no deep draw at the stride ``tread`` is clean,
+#: the deep tier draws again at these. A longer stride lands the new stance leg faster (+0.06-0.07 rad/s a
+#: cm, paired draws) but the step after it slower (median 5.49 -> 5.24 rad/s at +0.04 m), its draws clean
+#: as often (25 -> 27 %); from the 7-8 rad/s states of a refusal next to nothing is clean at any offset.
+PLACE_OFFSETS, PLACE_DRAWS = (0.04, 0.06), 20
+#: Where the placing draws are tried, by (model, tread in mm): in a staircase of descents only with a stair
+#: deeper than this (m; the random descents verified before D150, so every plan of those is unchanged).
+#: tzafestas-human at 0.533 m: its 50 uniform descents to -0.085 m plan at 9 of seeds 0-9 (8 with D141's
+#: braking alone: seed 5 newly, by the deep retry, 2702 new steps of 7500; 7 refused at step 25, not the
+#: budget), to -0.09 m at 6 (as before). Not the small biped (measured, D150): to -0.06 m 7 of 10 (seed 2
+#: newly), but to -0.0575 m 4 (5 without: seeds 5 and 9 lost, 1 gained).
+PLACE_BELOW = {("tzafestas-human", 533): -0.08}
+
+
+def place_offsets(model_name, rises, tread):
+    """The placing draws' offsets for ``rises`` (D150): :data:`PLACE_OFFSETS` in a staircase of descents
+    only at a (model, tread) of :data:`PLACE_BELOW` with a stair deeper than its entry; else none."""
+    below = PLACE_BELOW.get(_tier_key(model_name, tread))
+    if below is None or not len(rises) or not all(r < 0.0 for r in rises) or not min(rises) < below - 1e-9:
+        return ()
+    return PLACE_OFFSETS
 
 
 #: The draws of the next step a deep step's lookahead tries (:func:`_leaves`), and the rank (support
