@@ -1,7 +1,7 @@
 """Where a refused flight of both signs binds: each search's simulations per step, from what states (D144).
 
     python benchmarks/sign_refusals.py --region=-0.05,-0.01,0.04,0.11 --steps 100 --seeds 0 [--near 55,90]
-           [--model tzafestas-small] [--tread 0.362] [--retry-budget 30000]
+           [--model tzafestas-small] [--tread 0.362] [--retry-budget 30000] [--paths]
 
 Plans ``random_staircase(model, tread, steps, seed=..., sign=0, region=...)`` cold, as
 benchmarks/mixed_region.py does (the planner's own retry budget unless ``--retry-budget``: for learning what

@@ -306,3 +306,63 @@ def test_the_widened_flights_are_planned_by_the_own_search_first_or_past_the_tra
     b = MB.LAST[0]
     assert [s["search"] for s in b.searches] == searches and b.searches[-1]["refusal"] is None
     assert [s[2] for s in b.stopped] == stopped and b.spent <= b.limit
+
+
+def _sign_refusals(monkeypatch):
+    """benchmarks/sign_refusals.py as a module (its own imports need benchmarks/ on the path)."""
+    import importlib.util
+    import pathlib
+
+    bench = pathlib.Path(__file__).parents[1] / "benchmarks"
+    monkeypatch.syspath_prepend(str(bench))
+    spec = importlib.util.spec_from_file_location("sign_refusals", bench / "sign_refusals.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+class _Path:
+    """A stand-in for a recorded one-step run of the human (what ``nose_path`` reads): the stance foot
+    held at ``foot``, the swing foot at ``foot + offsets``, the stance leg at ``theta`` (rows of five
+    absolute angles), one impact at ``land`` (s) or none, and ``events`` ((kind, time) pairs)."""
+
+    def __init__(self, t, foot, offsets, theta, land=None, events=()):
+        from types import SimpleNamespace
+
+        self.t, self.model = np.asarray(t), HUMAN
+        self.foot = np.tile(np.asarray(foot, float), (len(t), 1))
+        self._offsets, self.theta = np.asarray(offsets, float), np.asarray(theta, float)
+        self.impacts = [] if land is None else [SimpleNamespace(time=land)]
+        self.events = [SimpleNamespace(kind=SimpleNamespace(name=k), time=s) for k, s in events]
+
+    def swing_foot_offsets(self):
+        return self._offsets
+
+
+def test_the_nose_path_probe_measures_the_swing_foot_over_the_stance_tread_s_nose(monkeypatch):
+    """D151: ``sign_refusals.nose_path`` on a swing foot carried 40 mm over a climb -> descent's stance tread
+    (rises 0.06, 0.06, -0.03; the stance tread at step 2, 0.12 m up, its nose at 0.2 + 2 x 0.533 m) reads
+    40 mm over the tread, 40 mm from the nose corner and 40 mm as it crosses it, at the phase it crosses, the
+    hip over the stance foot, no violation; the same path with a slip at 30 % (the swing foot still behind the
+    riser) reads the slip there, and its dive into the stair after the slip is not counted."""
+    sr = _sign_refusals(monkeypatch)
+    rises, j = (0.06, 0.06, -0.03), 2
+    H, nose = 0.12, 0.2 + 2 * TREAD
+    stance = (nose - 0.3, H)
+    t = np.linspace(0.0, 1.0, 201)
+    x = (nose - 0.9) + 1.2 * t  # from behind the riser (nose - 0.533) to 0.3 m past the nose
+    y = np.where(t < 0.2, H - 0.06 + (0.1 / 0.2) * t, H + 0.04)  # up over the riser, then 40 mm over
+    lean = np.column_stack([np.linspace(-0.3, 0.3, t.size)] * 2 + [np.zeros((t.size, 3))])
+    offsets = np.column_stack([x - stance[0], y - stance[1]])
+    got = sr.nose_path(_Path(t, stance, offsets, lean, land=1.0), rises, TREAD, j)
+    assert got["first"] is None and got["over"]
+    assert got["gap"] == pytest.approx(0.04) and got["corner"] == pytest.approx(0.04, abs=1e-9)
+    assert got["at_nose"][0] == pytest.approx(0.04) and got["at_nose"][1] == pytest.approx(0.75, abs=0.006)
+    dive = np.where(t > 0.3, H - 0.2, y)  # after the slip: into the stair (a recorded run goes on)
+    back = np.column_stack([np.linspace(-0.3, -0.1, t.size)] * 2 + [np.zeros((t.size, 3))])
+    got = sr.nose_path(_Path(t, stance, np.column_stack([x - stance[0], dive - stance[1]]), back,
+                             events=[("SLIP", 0.3), ("PENETRATION", 0.5)]), rises, TREAD, j)
+    kind, phase, place, dx, dy = got["first"]
+    assert (kind, place) == ("slip", "behind") and phase == pytest.approx(0.3)
+    assert dx == pytest.approx(-0.9 + 1.2 * 0.3, abs=0.007) and dy == pytest.approx(0.04)
+    assert not got["over"] and np.isnan(got["gap"]) and np.isnan(got["at_nose"][0])
