@@ -1448,7 +1448,7 @@ MIXED_REGION: dict = {
 #: descent; the budget: with 30000 it plans, 13647 new steps). D151 (humanflight): -0.05 m kept; seed 8's
 #: climb -> descent after step 41 fails not at the nose but at its start: the climbs the search tries land
 #: mid-tread, the hip too far behind the stance foot to get over it (only landings near the riser, ranked
-#: last, leave states a few slow transits pass).
+#: last, leave states a few slow transits pass; a climb designed to land short lands too slow for any).
 MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
 
 # ---- D143 (treadmix): the random staircases at the other tabulated treads, and what each (model, tread)
