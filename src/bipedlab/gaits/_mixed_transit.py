@@ -343,6 +343,8 @@ def paced_wanted(model, rises, tread, refused):
     from . import mixed_staircase as MS
 
     n = len(rises)
+    if unplaced_wanted(model, rises, tread, refused):  # D151 (humanflight): the unplaced search, in its place
+        return True
     if n < 3 or MB.share_for(MS._key(model.name, 0.0, tread)[::2], PACED_TIER, n) is None:
         return False
     j = _furthest(refused)
@@ -365,12 +367,67 @@ def paced_retry(model, rises, tread, refused):
     from ..planning.planner import PlanRefused
     from . import mixed_staircase as MS
 
+    if unplaced_wanted(model, rises, tread, refused):  # D151 (humanflight)
+        return unplaced_retry(model, rises, tread, refused)
     start = max(1, _furthest(refused) - MS.BACKTRACK)  # where the transit retry's first search starts
     put_search_counts((0, {}))  # the searched tier's counts afresh, as each transit search's
     try:
         return MS._mixed_search(model, rises, tread, False, paced=True, posed=start, name=PACED_TIER)
     except PlanRefused:
         raise refused from None
+
+
+#: D151 (humanflight): the (model, tread in mm) whose flights of both signs get the unplaced search
+#: (:func:`unplaced_retry`) where the transit retry is refused at a climb -> descent after two climbs.
+UNPLACED_AT = frozenset({("tzafestas-human", 533)})
+#: The unplaced search's name (a search of its own in the plan's budget and its log).
+UNPLACED_TIER = "unplaced"
+
+
+def unplaced_wanted(model, rises, tread, refused):
+    """D151 (humanflight): whether :func:`unplaced_retry` runs, right after the transit retry (in the paced
+    transit search's place, ``mixed_staircase._mixed_plan``; the two gates never meet: this one's bipeds have
+    no share for that one): the model and tread are in :data:`UNPLACED_AT`, the staircase has both signs,
+    and the transit retry's furthest refusal (``refused.furthest_refusal``) is a climb -> descent after two
+    climbs."""
+    from . import mixed_staircase as MS
+
+    if MS._key(model.name, 0.0, tread)[::2] not in UNPLACED_AT or all((r > 0.0) == (rises[0] > 0.0)
+                                                                       for r in rises):  # fmt: skip
+        return False
+    j = _furthest(getattr(refused, "furthest_refusal", None))
+    return 2 <= j < len(rises) and rises[j] < 0.0 < rises[j - 1] and rises[j - 2] > 0.0
+
+
+def unplaced_retry(model, rises, tread, refused):
+    """D151 (humanflight): the deep retry's search (the plain tiers and the deep one) with the clean
+    candidates of every step ranked by their support margin alone, not less
+    ``mixed_staircase.PLACE_WEIGHT`` per metre of landing off the foothold (D48's placement).
+
+    tzafestas-human's flight at -0.05 m, seed 8 (climbs to 0.10 m), is refused where a climb -> descent
+    follows two climbs (0.064 -> 0.066 -> -0.029 m): the transit retry's posed climbs land clean, and those
+    the placement ranks first land mid-tread, the hip 0.44 m behind the new stance foot and too slow to get
+    over it, so that no transition from there is clean (0 of 1500 random ones from each); the landings near
+    the riser, ranked last, leave states some are. Unranked by the foothold, the search goes another way and
+    plans (855 new steps). Its search is marked as its own (its entry's flags carry its name), so that a
+    deep retry after it is not taken for its repeat. The plan, or ``refused`` where it is refused."""
+    from ..planning.planner import PlanRefused
+    from . import _mixed_budget as MB
+    from . import mixed_staircase as MS
+
+    counts = search_counts()  # the searched tier's counts, put back for the retries after it
+    weight, MS.PLACE_WEIGHT = MS.PLACE_WEIGHT, 0.0
+    b = MB.current()
+    at = None if b is None else len(b.searches)
+    try:
+        return MS._mixed_search(model, rises, tread, False, deep=True, name=UNPLACED_TIER)
+    except PlanRefused:
+        put_search_counts(counts)
+        raise refused from None
+    finally:
+        MS.PLACE_WEIGHT = weight
+        if b is not None and len(b.searches) > at:  # its own search, not the deep retry's (D89's repeats)
+            b.searches[at]["flags"] = (*b.searches[at]["flags"], UNPLACED_TIER)
 
 
 def _furthest(refusal):
