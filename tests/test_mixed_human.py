@@ -366,3 +366,87 @@ def test_the_nose_path_probe_measures_the_swing_foot_over_the_stance_tread_s_nos
     assert (kind, place) == ("slip", "behind") and phase == pytest.approx(0.3)
     assert dx == pytest.approx(-0.9 + 1.2 * 0.3, abs=0.007) and dy == pytest.approx(0.04)
     assert not got["over"] and np.isnan(got["gap"]) and np.isnan(got["at_nose"][0])
+
+
+#: D151 (humanflight): a climb -> descent after two climbs at step 3 (0-based), and one after a descent ->
+#: climb at step 6 (rises[4] a descent).
+TWO_UP = (0.07, 0.07, 0.066, -0.03, -0.03, 0.07, -0.03, -0.03) * 6
+
+
+def _transit_refused(k):
+    """The plain search's refusal as the transit retry hands it on: its furthest refusal at step ``k``."""
+    from bipedlab.planning import PlanRefused
+
+    first = PlanRefused("mixed staircase 0.07, ...: step 2 (onto a rise of 0.066 m)")
+    first.furthest_refusal = PlanRefused(f"mixed staircase 0.07, ...: step {k} (onto a rise of -0.03 m)")
+    return first
+
+
+def test_the_unplaced_search_is_wanted_for_the_human_where_the_transit_retry_is_refused_after_two_climbs():
+    """D151: the unplaced search runs (through the paced transit search's gate, ``paced_wanted``) where the
+    transit retry's furthest refusal is a climb -> descent after two climbs, for the human at 0.533 m only:
+    not after a descent -> climb, not at a descent or a climb, not without a transit refusal, not for the
+    small biped or the human at another tread, not in a staircase of one sign."""
+    from bipedlab.gaits import _mixed_transit as MT
+
+    assert MT.unplaced_wanted(HUMAN, TWO_UP, TREAD, _transit_refused(3))
+    assert MT.paced_wanted(HUMAN, TWO_UP, TREAD, _transit_refused(3))
+    assert MT.unplaced_wanted(HUMAN, TWO_UP, TREAD, _transit_refused(11))  # the next flight's
+    for k in (6, 4, 2, 5):  # after a descent -> climb; a descent after a descent; climbs
+        assert not MT.unplaced_wanted(HUMAN, TWO_UP, TREAD, _transit_refused(k)), k
+    no_transit = _transit_refused(3)
+    del no_transit.furthest_refusal
+    assert not MT.unplaced_wanted(HUMAN, TWO_UP, TREAD, no_transit)
+    assert not MT.unplaced_wanted(models.get("tzafestas-small"), TWO_UP, 0.362, _transit_refused(3))
+    assert not MT.unplaced_wanted(HUMAN, TWO_UP, 0.50, _transit_refused(3))
+    assert not MT.unplaced_wanted(HUMAN, (0.07,) * 48, TREAD, _transit_refused(3))
+
+
+def test_the_unplaced_search_is_the_deep_search_unranked_by_the_foothold_and_its_own_search(monkeypatch):
+    """D151: ``paced_retry`` there runs the unplaced search (stood in for: no simulation): the deep retry's
+    search (deep=True) under its own name, with ``PLACE_WEIGHT`` 0 while it runs and restored after, its
+    budget entry's flags carrying its name (so a deep retry after it is no repeat of it); refused, it raises
+    the plain search's refusal and puts the searched tier's counts back."""
+    from bipedlab.gaits import _mixed_budget as MB
+    from bipedlab.gaits import _mixed_transit as MT
+    from bipedlab.planning import PlanRefused
+
+    seen = []
+
+    def search(model, rises, tread, junction, plans=True, **flags):
+        MB.begin(flags.get("name"), (False, False, flags.get("deep", False)), [], [None])
+        seen.append((flags, MS.PLACE_WEIGHT))
+        if not plans:
+            MT.put_search_counts((9, {3: 2}))  # what a refused search leaves
+            raise PlanRefused("unplaced: step 9")
+        return "unplaced plan"
+
+    weight, first = MS.PLACE_WEIGHT, _transit_refused(3)
+    assert weight > 0.0
+    monkeypatch.setattr(MS, "_mixed_search", search)
+    with MB.budgeted(MB.limit_for(len(TWO_UP))) as b:
+        assert MT.paced_retry(HUMAN, TWO_UP, TREAD, first) == "unplaced plan"
+        assert seen == [(dict(deep=True, name="unplaced"), 0.0)] and MS.PLACE_WEIGHT == weight
+        assert b.searches[-1]["search"] == "unplaced" and b.searches[-1]["flags"][-1] == "unplaced"
+    monkeypatch.setattr(MS, "_mixed_search", lambda *a, **k: search(*a, plans=False, **k))
+    MT.put_search_counts((1, {}))
+    with MB.budgeted(MB.limit_for(len(TWO_UP))):
+        with pytest.raises(PlanRefused) as e:
+            MT.paced_retry(HUMAN, TWO_UP, TREAD, first)
+    assert e.value is first and MS.PLACE_WEIGHT == weight and MT.search_counts() == (1, {})
+
+
+@pytest.mark.slow
+def test_the_flight_refused_after_two_climbs_plans_by_the_unplaced_search_and_walks():
+    """D151: the flight of both signs to -0.05 m with climbs to 0.10 m, seed 8 (50 stairs), refused on main at
+    step 41 (0.064 -> 0.066 m, the climb -> descent after it without a clean transition from the states the
+    transit retry reaches it from; the budget spent), plans by the searches plain, transit (two), unplaced
+    under the default budget and walks clean (~17 s of CPU)."""
+    from bipedlab.gaits import _mixed_budget as MB
+
+    MS._mixed_plan.cache_clear()
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=8, sign=0, region=((-0.05, -0.01), (0.05, 0.10)))
+    _walks_clean(rises)
+    b = MB.LAST[0]
+    assert [s["search"] for s in b.searches] == ["plain", "transit", "transit", "unplaced"]
+    assert b.searches[-1]["refusal"] is None and b.spent <= b.limit
