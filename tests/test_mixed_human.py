@@ -88,8 +88,9 @@ def test_the_human_s_random_staircases_of_100_steps_plan_and_walk(kind, seed):
     _walks_clean(_drawn(kind, seed, 100))
 
 
-#: Eight stairs of the human's region of both signs (seed 1: -0.012, 0.069, -0.016, -0.015, 0.095, 0.096,
-#: -0.017, 0.058 m since D134 (to 0.11 m; 0.94 s of CPU against 1.0 s for D132's draw), five changes of sign,
+#: Eight stairs of the human's region of both signs (seed 1: -0.012, 0.069, -0.017, -0.016, 0.095, 0.096,
+#: -0.018, 0.058 m since D151 (to -0.05 m; D134's draw, to 0.11 m: -0.016, -0.015 and -0.017 m in their
+#: places), five changes of sign,
 #: climb -> descent and descent -> climb),
 #: planned by the plain search (~1.7 s of CPU cold, its designs' cycles included, D116): the default run's
 #: walk of the region; the slow test above walks the ten 50-step ones.
@@ -289,8 +290,10 @@ def test_the_human_s_transit_share_stops_its_retry_in_a_staircase_of_both_signs_
 #: search after it reached step 32 when the budget ended); 100 stairs at seed 0, refused at step 85 (a
 #: climb), by the deep retry after the transit retry is stopped at its share (14705 of 15000 new steps
 #: without the share).
+#: (D151 widened the region to -0.05 m: these are D134's region's draws, drawn in it.)
 WIDENED = {"50 stairs, seed 8": (50, 8, ["plain", "own"], []),
            "100 stairs, seed 0": (100, 0, ["plain", "transit", "transit", "transit", "deep"], ["transit"])}
+D134_REGION = ((-0.045, -0.01), (0.05, 0.11))
 
 
 @pytest.mark.slow
@@ -302,7 +305,7 @@ def test_the_widened_flights_are_planned_by_the_own_search_first_or_past_the_tra
 
     n, seed, searches, stopped = WIDENED[case]
     MS._mixed_plan.cache_clear()
-    _walks_clean(_drawn("flights", seed, n))
+    _walks_clean(MS.random_staircase(NAME, TREAD, n, seed=seed, sign=0, region=D134_REGION))
     b = MB.LAST[0]
     assert [s["search"] for s in b.searches] == searches and b.searches[-1]["refusal"] is None
     assert [s[2] for s in b.stopped] == stopped and b.spent <= b.limit

@@ -1445,11 +1445,15 @@ MIXED_REGION: dict = {
 #: stair, and the deep retry: 9064 of 15000, 14705 before the share). -0.05 m kept: with climbs to 0.11 m
 #: its ten and four plan too, but near the budget (seed 8 at 7194 of 7500; 100 steps seed 1 at 14852 of
 #: 15000), and with climbs to 0.09 or 0.10 m seed 8 is refused at step 41 (a climb after a climb after a
-#: descent; the budget: with 30000 it plans, 13647 new steps). D151 (humanflight): -0.05 m kept; seed 8's
-#: climb -> descent after step 41 fails not at the nose but at its start: the climbs the search tries land
-#: mid-tread, the hip too far behind the stance foot to get over it (only landings near the riser, ranked
-#: last, leave states a few slow transits pass; a climb designed to land short lands too slow for any).
-MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
+#: descent; the budget: with 30000 it plans, 13647 new steps).
+#: D151 (humanflight): **descents to -0.05 m**, all ten 50-step flights (seed 8 by the unplaced search after
+#: the transit retry, ``_mixed_transit.unplaced_retry``, 5402 new steps of the 7500, 7194 before; the other
+#: nine as before) and the four 100-step ones (seed 1 at 14852 of 15000, the whole chain, as in D134); with
+#: the climbs to 0.10 m all ten too (seed 8 at 4606, refused before); to 0.09 m seed 8 still refused
+#: at step 41. Seed 8's climb -> descent after step 41 failed not at the nose but at its start: the climbs
+#: the search ranked first by the foothold land mid-tread, the hip too far behind the stance foot to get over
+#: it.
+MIXED_REGION[("tzafestas-human", 533)] = ((-0.05, -0.01), (0.05, 0.11))
 
 # ---- D143 (treadmix): the random staircases at the other tabulated treads, and what each (model, tread)
 # ---- verifies. Measured with benchmarks/mixed_region.py --model M --tread T --sign=-1|1 (50 stairs, seeds
