@@ -872,7 +872,7 @@ def _transit_retry(model, rises, tread, first):
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
-                  cross=False, pair=False, jump=False, name=None, own=False, brake=False):
+                  cross=False, pair=False, jump=False, name=None, own=False, brake=False, unplaced=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -907,6 +907,9 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         search, flags = "own", (*flags, "own")
     if brake:  # D141 (descbrake): a braking deep or joint retry is not a repeat of one that does not brake
         flags = (*flags, "brake")
+    if unplaced:  # D151 (humanflight): ranked without the foothold, not a repeat of a search ranked with it
+        flags = (*flags, "unplaced")
+    place_weight = 0.0 if unplaced else PLACE_WEIGHT  # D151: the clean candidates by support margin alone
     same = _mixed_budget.begin(search, flags, design_rises, designs)
     if same is not None:  # D89 (budget): this search would repeat one refused before it, step for step
         raise same
@@ -1083,10 +1086,10 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 return [t for t in good if m.paired(t)], last, used
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
-                          + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
+                          + place_weight * off(t)), last, used  # fmt: skip
         if brake and _mixed_deep.brakes(rises, k - 1):  # D141: onto a stair before a deep one, slowest first
             return sorted(good, key=lambda t: _mixed_deep.rank_key(model, t)), last, used
-        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)
+        return sorted(good, key=lambda t: -t[2] + place_weight * off(t)
                       + (haste(t[1]) if deep else 0.0)), last, used  # D81: the deep retry brakes
 
     verified = [0]
@@ -1446,7 +1449,14 @@ MIXED_REGION: dict = {
 #: its ten and four plan too, but near the budget (seed 8 at 7194 of 7500; 100 steps seed 1 at 14852 of
 #: 15000), and with climbs to 0.09 or 0.10 m seed 8 is refused at step 41 (a climb after a climb after a
 #: descent; the budget: with 30000 it plans, 13647 new steps).
-MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
+#: D151 (humanflight): **descents to -0.05 m**, all ten 50-step flights (seed 8 by the unplaced search after
+#: the transit retry, ``_mixed_transit.unplaced_retry``, 5402 new steps of the 7500, 7194 before; the other
+#: nine as before) and the four 100-step ones (seed 1 at 14852 of 15000, the whole chain, as in D134); with
+#: the climbs to 0.10 m all ten too (seed 8 at 4606, refused before); to 0.09 m seed 8 still refused
+#: at step 41. Seed 8's climb -> descent after step 41 failed not at the nose but at its start: the climbs
+#: the search ranked first by the foothold land mid-tread, the hip too far behind the stance foot to get over
+#: it.
+MIXED_REGION[("tzafestas-human", 533)] = ((-0.05, -0.01), (0.05, 0.11))
 
 # ---- D143 (treadmix): the random staircases at the other tabulated treads, and what each (model, tread)
 # ---- verifies. Measured with benchmarks/mixed_region.py --model M --tread T --sign=-1|1 (50 stairs, seeds
