@@ -39,20 +39,35 @@ def test_the_seed_defaults_to_zero_and_moves_the_draw():
 
 
 def test_the_printed_line_gives_the_same_walk_again(capsys):
-    drawn = settings("--random-stairs", "flights", "--steps", "10", "--seed", "2").stair_height
-    _walk_settings(build_parser().parse_args(["walk", "--random-stairs", "flights", "--steps", "10",
-                                              "--seed", "2"]))  # fmt: skip
-    line = capsys.readouterr().out.strip()
-    assert line.startswith("bipedlab walk: --random-stairs flights (seed 2, 10 stairs at tread 0.362 m)")
-    given = line.split("--stair-height=")[1]
-    assert settings("--terrain", "stairs", "--stair-height", given).stair_height == drawn
+    for model in ("tzafestas-small", "tzafestas-human"):
+        argv = ["--model", model, "--random-stairs", "flights", "--steps", "10", "--seed", "2"]
+        drawn = settings(*argv)
+        _walk_settings(build_parser().parse_args(["walk", *argv]))
+        line = capsys.readouterr().out.strip()
+        assert line.startswith("bipedlab walk: --random-stairs flights (seed 2, 10 stairs): --terrain stairs")
+        given = line.split("): ", 1)[1].split()  # the options it names, given back as they are
+        again = settings("--model", model, *given)
+        assert again.stair_height == drawn.stair_height and again.stair_tread == drawn.stair_tread
+        assert again.terrain == "stairs" and again.steps == 10
+
+
+def test_a_refused_walk_prints_no_staircase_and_a_long_one_says_what_is_verified(capsys):
+    with pytest.raises(ValueError, match="gives no --uncertainty"):  # a check after the draw (review11)
+        _walk_settings(build_parser().parse_args(["walk", "--random-stairs", "descents", "--steps", "3",
+                                                  "--pattern", "random", "--seed", "3"]))  # fmt: skip
+    assert "--stair-height=" not in capsys.readouterr().out  # refused after the draw: nothing said of it
+    _walk_settings(build_parser().parse_args(["walk", "--random-stairs", "descents", "--steps", "101"]))
+    out = capsys.readouterr().out
+    assert "(seed 0, 101 stairs)" in out and "verified up to 100 stairs" in out
+    _walk_settings(build_parser().parse_args(["walk", "--random-stairs", "descents", "--steps", "100"]))
+    assert "verified up to" not in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("argv, words", [
     (("--random-stairs", "up"), "--random-stairs must be one of descents, descent-walk"),
     (("--random-stairs", "climbs", "--stair-height", "0.05"), "give it or --stair-height"),
-    (("--random-stairs", "climbs", "--terrain", "slope"), "--terrain must be stairs, got 'slope'"),
-    (("--random-stairs", "climbs", "--duration", "2"), "give --steps, not --duration"),
+    (("--random-stairs", "climbs", "--terrain", "slope"), "the terrain must be stairs, got 'slope'"),
+    (("--random-stairs", "climbs", "--duration", "2"), "give steps, not a duration (got duration 2.0)"),
     (("--random-stairs", "flights", "--stair-tread", "0.42"), "no region of both signs is measured for "
      "tzafestas-small at tread 0.42 m"),
     (("--random-stairs", "descents", "--model", "rabbit"), "no registered gait walks model 'rabbit' on "

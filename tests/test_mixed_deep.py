@@ -313,7 +313,8 @@ def test_the_placing_draws_are_gated_to_descents_only_deeper_than_the_verified_d
 def test_the_deep_tier_places_the_foot_further_only_where_no_plain_draw_is_clean(monkeypatch):
     """D150: the deep tier (its builds and simulations stood in for) draws at the stride ``tread``; where
     none of those is clean and the staircase is gated, it draws again, the cover and ``PLACE_DRAWS`` draws at
-    each of ``PLACE_OFFSETS``, stopping at ``DEEP_ENOUGH`` clean; a clean plain draw, or no gate, none."""
+    the first of ``PLACE_OFFSETS``, at the next only where none of those is clean either, stopping at
+    ``DEEP_ENOUGH`` clean; a clean plain draw, or no gate, none."""
     from bipedlab.gaits import tzafestas
 
     human, tread = _human(), 0.533

@@ -386,14 +386,15 @@ def _transit_refused(k):
 
 
 def test_the_unplaced_search_is_wanted_for_the_human_where_the_transit_retry_is_refused_after_two_climbs():
-    """D151: the unplaced search runs (through the paced transit search's gate, ``paced_wanted``) where the
-    transit retry's furthest refusal is a climb -> descent after two climbs, for the human at 0.533 m only:
-    not after a descent -> climb, not at a descent or a climb, not without a transit refusal, not for the
-    small biped or the human at another tread, not in a staircase of one sign."""
+    """D151: the unplaced search runs (``_mixed_plan``, its own gate; the paced transit search's stays shut
+    for the human, which has no share for it) where the transit retry's furthest refusal is a climb ->
+    descent after two climbs, for the human at 0.533 m only: not after a descent -> climb, not at a descent
+    or a climb, not without a transit refusal, not for the small biped or the human at another tread, not
+    in a staircase of one sign."""
     from bipedlab.gaits import _mixed_transit as MT
 
     assert MT.unplaced_wanted(HUMAN, TWO_UP, TREAD, _transit_refused(3))
-    assert MT.paced_wanted(HUMAN, TWO_UP, TREAD, _transit_refused(3))
+    assert not MT.paced_wanted(HUMAN, TWO_UP, TREAD, _transit_refused(3))
     assert MT.unplaced_wanted(HUMAN, TWO_UP, TREAD, _transit_refused(11))  # the next flight's
     for k in (6, 4, 2, 5):  # after a descent -> climb; a descent after a descent; climbs
         assert not MT.unplaced_wanted(HUMAN, TWO_UP, TREAD, _transit_refused(k)), k
@@ -406,7 +407,7 @@ def test_the_unplaced_search_is_wanted_for_the_human_where_the_transit_retry_is_
 
 
 def test_the_unplaced_search_is_the_deep_search_unranked_by_the_foothold_and_its_own_search(monkeypatch):
-    """D151: ``paced_retry`` there runs the unplaced search (stood in for: no simulation): the deep retry's
+    """D151: ``unplaced_retry`` runs the unplaced search (stood in for: no simulation): the deep retry's
     search (deep=True) under its own name with ``unplaced=True``, the module's ``PLACE_WEIGHT`` never
     changed (a plan in another thread ranks as ever); refused, it raises the plain search's refusal and
     puts the searched tier's counts back."""
@@ -427,14 +428,26 @@ def test_the_unplaced_search_is_the_deep_search_unranked_by_the_foothold_and_its
     assert weight > 0.0
     monkeypatch.setattr(MS, "_mixed_search", search)
     with MB.budgeted(MB.limit_for(len(TWO_UP))):
-        assert MT.paced_retry(HUMAN, TWO_UP, TREAD, first) == "unplaced plan"
+        assert MT.unplaced_retry(HUMAN, TWO_UP, TREAD, first) == "unplaced plan"
     assert seen == [(dict(deep=True, name="unplaced", unplaced=True), weight)] and MS.PLACE_WEIGHT == weight
     monkeypatch.setattr(MS, "_mixed_search", lambda *a, **k: search(*a, plans=False, **k))
     MT.put_search_counts((1, {}))
     with MB.budgeted(MB.limit_for(len(TWO_UP))):
         with pytest.raises(PlanRefused) as e:
-            MT.paced_retry(HUMAN, TWO_UP, TREAD, first)
+            MT.unplaced_retry(HUMAN, TWO_UP, TREAD, first)
     assert e.value is first and MS.PLACE_WEIGHT == weight and MT.search_counts() == (1, {})
+
+
+def test_the_unplaced_search_runs_under_its_own_share_of_the_budget():
+    """review11 on D151: refused, the unplaced search must not spend the budget of the retries after it (the
+    deep, own and cross ones), so in a staircase of both signs it has a share (stopped there, it is resumed
+    with the others, D120): the human's entry names it under the search's own name."""
+    from bipedlab.gaits import _mixed_budget as MB
+    from bipedlab.gaits import _mixed_transit as MT
+
+    share = MB.share_for(("tzafestas-human", 533), MT.UNPLACED_TIER, 50)
+    assert share is not None and 1651 < share < MB.limit_for(50)  # above seed 8's 1651, below the budget
+    assert MB.share_for(("tzafestas-human", 533), MT.PACED_TIER, 50) is None  # D144's gate stays shut
 
 
 def test_the_unplaced_search_counts_as_its_own_search_in_the_budget(monkeypatch):

@@ -345,11 +345,15 @@ def _walk_settings(args):
             own = table.get("gait_options")
             table["gait_options"] = {**(own if isinstance(own, dict) else {}), flag: True}
     merged = config.parse_settings(table)  # a pattern's name checked first: an unknown one is named so
+    drawn = None
     if getattr(args, "random_stairs", None) is not None:  # the drawn staircase is the walk's rise list
-        table["stair_height"] = list(_random_rises(args, table, merged.scenario))
+        drawn = _random_rises(args, table, merged.scenario)
+        table["stair_height"] = list(drawn)
         merged = config.parse_settings(table)
     _check_pattern(args, table)
     _check_stair_flags(args, merged.scenario)
+    if drawn is not None and not args.quiet:  # said once every check has passed (review11)
+        print(_random_words(args.random_stairs, merged.scenario, drawn))
     if loaded is None:
         return merged
     return config.WalkSettings(merged.scenario, merged.out, loaded.source, loaded.table)
@@ -368,7 +372,7 @@ def _random_rises(args, table, scenario) -> tuple:
     """The rises of ``--random-stairs KIND``: one stair per step of the walk, drawn by
     :func:`~bipedlab.gaits.mixed_staircase.random_staircase` over the range verified for the model at its
     tread (seeded by ``--seed``, 0 if not given), refused with its own words where that kind is not
-    verified there. Printed (unless ``--quiet``), so the walk can be given again as ``--stair-height``."""
+    verified there (:func:`_random_words` says them, unless ``--quiet``)."""
     from .gaits.mixed_staircase import random_staircase
 
     kind = args.random_stairs
@@ -377,11 +381,12 @@ def _random_rises(args, table, scenario) -> tuple:
     if getattr(args, _TERRAIN_DEST + "stair_height", None) is not None or "stair_height" in table:
         raise ValueError("--random-stairs draws the rises: give it or --stair-height (stair_height), "
                          "not both")
-    if table.get("terrain", "stairs") != "stairs":
-        raise ValueError(f"--random-stairs is a staircase: --terrain must be stairs, got "
+    if table.get("terrain", "stairs") != "stairs":  # from --terrain or a config file's terrain
+        raise ValueError(f"--random-stairs is a staircase: the terrain must be stairs, got "
                          f"{table['terrain']!r}")
-    if scenario.duration is not None or scenario.steps is None:
-        raise ValueError("--random-stairs draws one stair per step: give --steps, not --duration")
+    if scenario.duration is not None or scenario.steps is None:  # from --duration or a config file's
+        raise ValueError(f"--random-stairs draws one stair per step: give steps, not a duration (got "
+                         f"duration {scenario.duration!r})")
     sign, step, flight = RANDOM_STAIRS[kind]
     seed = 0 if scenario.seed is None else scenario.seed
     try:
@@ -392,10 +397,25 @@ def _random_rises(args, table, scenario) -> tuple:
             raise
         raise ValueError(f"{err} (in Python: bipedlab.gaits.mixed_staircase.random_staircase; here: "
                          "--stair-height with a list of your own rises)") from None
-    if not args.quiet:
-        print(f"bipedlab walk: --random-stairs {kind} (seed {seed}, {len(rises)} stairs at tread "
-              f"{scenario.stair_tread:g} m): --stair-height={','.join(f'{r:g}' for r in rises)}")
     return rises
+
+
+#: The longest random staircases verified (stairs): 50 at every verified (model, tread), 100 at
+#: tzafestas-small's 0.362 m and tzafestas-human's 0.533 m (docs/planner.md, "Mixed staircases").
+RANDOM_STAIRS_VERIFIED = 100
+
+
+def _random_words(kind, scenario, rises) -> str:
+    """What ``--random-stairs`` drew, as the options that give the same walk again (``--terrain stairs
+    --stair-tread T --stair-height=...``), and a note past the lengths verified."""
+    seed = 0 if scenario.seed is None else scenario.seed
+    words = (f"bipedlab walk: --random-stairs {kind} (seed {seed}, {len(rises)} stairs): --terrain stairs "
+             f"--stair-tread {scenario.stair_tread:g} --stair-height={','.join(f'{r:g}' for r in rises)}")
+    if len(rises) > RANDOM_STAIRS_VERIFIED:
+        words += (f"\nbipedlab walk: note: random staircases are verified up to {RANDOM_STAIRS_VERIFIED} "
+                  f"stairs; a longer one is planned the same way, and may be refused before the walk, naming "
+                  f"its step")
+    return words
 
 
 def _check_terrain_flag(opt, value, terrain) -> None:
@@ -706,7 +726,7 @@ def _add_walk_parser(sub) -> None:
 
     p.add_argument("--pattern", help=f"perturbation pattern ({', '.join(PATTERNS)}; default heavy; random "
                    "needs --seed)")  # fmt: skip
-    p.add_argument("--seed", type=int, help="seed of the random pattern and of any noise")
+    p.add_argument("--seed", type=int, help="seed of the random pattern, of --random-stairs and of any noise")
     p.add_argument("--terrain", help=f"terrain ({', '.join(scenario.terrain_names())}); default flat")
     for name, opt in terrain_options().items():
         p.add_argument(

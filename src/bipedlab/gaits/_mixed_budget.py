@@ -609,9 +609,12 @@ def kept(build):
 #: D135 (smallchain): the sign-joint retry's share where it runs early (``_mixed_signjoint.early``): the deep
 #: one's, as D127 tried it. D144 (long100): the paced transit search's (``_mixed_transit.paced_retry``), a
 #: third above the one plan measured (the 100-stair flight at seed 0: 2662 new steps, 27 a stair).
+#: D151 (humanflight), at the merge: the human's unplaced search (``_mixed_transit.unplaced_retry``), a third
+#: above the most its plans spent anew (the -0.05 m flight at seed 8 with climbs to 0.11 m: 1651, 33 a stair),
+#: so that refused it cannot spend the budget of the deep, own and cross retries after it (review11).
 RETRY_SHARES: dict = {("tzafestas-small", 362): {"transit": 120, "deep": 95, "cross": 50, "pair": 95,
                                                  "climbs": 80, "signjoint": 95, "pacedtransit": 36},
-                      ("tzafestas-human", 533): {"transit": 75}}  # fmt: skip
+                      ("tzafestas-human", 533): {"transit": 75, "unplaced": 44}}  # fmt: skip
 
 
 def share_for(key, retry, n_stairs):

@@ -158,9 +158,10 @@ def deep_tried(model, rises, tread, j, th, dth, arrival, try_table, state=None, 
 #: D150 (placebrake): the stride offsets (m, the foot put that much further along the lower tread than its
 #: foothold: foot placement, Raibert's speed handle; Tzafestas et al. 1996 §4.3's touchdown posture) of the
 #: placing draws, and their number (after the cover). Where no deep draw at the stride ``tread`` is clean,
-#: the deep tier draws again at these. A longer stride lands the new stance leg faster (+0.06-0.07 rad/s a
-#: cm, paired draws) but the step after it slower (median 5.49 -> 5.24 rad/s at +0.04 m), its draws clean
-#: as often (25 -> 27 %); from the 7-8 rad/s states of a refusal next to nothing is clean at any offset.
+#: the deep tier draws again at the first offset, and at the next only where that one found none clean
+#: either (as measured; review11). A longer stride lands the new stance leg faster (+0.06-0.07 rad/s a cm,
+#: paired draws) but the step after it slower (median 5.49 -> 5.24 rad/s at +0.04 m), its draws clean as
+#: often (25 -> 27 %); from the 7-8 rad/s states of a refusal next to nothing is clean at any offset.
 PLACE_OFFSETS, PLACE_DRAWS = (0.04, 0.06), 20
 #: Where the placing draws are tried, by (model, tread in mm): in a staircase of descents only with a stair
 #: deeper than this (m; the random descents verified before D150, so every plan of those is unchanged).

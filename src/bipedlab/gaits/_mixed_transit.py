@@ -343,8 +343,6 @@ def paced_wanted(model, rises, tread, refused):
     from . import mixed_staircase as MS
 
     n = len(rises)
-    if unplaced_wanted(model, rises, tread, refused):  # D151 (humanflight): the unplaced search, in its place
-        return True
     if n < 3 or MB.share_for(MS._key(model.name, 0.0, tread)[::2], PACED_TIER, n) is None:
         return False
     j = _furthest(refused)
@@ -367,8 +365,6 @@ def paced_retry(model, rises, tread, refused):
     from ..planning.planner import PlanRefused
     from . import mixed_staircase as MS
 
-    if unplaced_wanted(model, rises, tread, refused):  # D151 (humanflight)
-        return unplaced_retry(model, rises, tread, refused)
     start = max(1, _furthest(refused) - MS.BACKTRACK)  # where the transit retry's first search starts
     put_search_counts((0, {}))  # the searched tier's counts afresh, as each transit search's
     try:
@@ -385,9 +381,9 @@ UNPLACED_TIER = "unplaced"
 
 
 def unplaced_wanted(model, rises, tread, refused):
-    """D151 (humanflight): whether :func:`unplaced_retry` runs, right after the transit retry (in the paced
-    transit search's place, ``mixed_staircase._mixed_plan``; the two gates never meet: this one's bipeds have
-    no share for that one): the model and tread are in :data:`UNPLACED_AT`, the staircase has both signs,
+    """D151 (humanflight): whether :func:`unplaced_retry` runs, right after the transit retry
+    (``mixed_staircase._mixed_plan``, under its own share): the model and tread are in :data:`UNPLACED_AT`,
+    the staircase has both signs,
     and the transit retry's furthest refusal (``refused.furthest_refusal``) is a climb -> descent after two
     climbs."""
     from . import mixed_staircase as MS

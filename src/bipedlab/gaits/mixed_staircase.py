@@ -677,7 +677,10 @@ def _mixed_plan(model, rises, tread):
     retry, under its share and clock (refused there, the last call repeats its refused search, which the
     budget's :func:`~._mixed_budget.begin` skips); where the plain search is refused at a lone deep stair
     between climbs that the transit retry got past (:func:`._mixed_transit.paced_wanted`, D144 (long100)),
-    the transit retry's first search with the climbs' paced tier too, there, under its share."""
+    the transit retry's first search with the climbs' paced tier too, there, under its share; where the
+    transit retry of tzafestas-human's flights is refused at a climb -> descent after two climbs
+    (:func:`._mixed_transit.unplaced_wanted`, D151 (humanflight)), before that, the deep retry's search
+    ranked without the foothold, under its share."""
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, mixed_retry
 
@@ -691,6 +694,13 @@ def _mixed_plan(model, rises, tread):
             try:
                 signjoint = functools.partial(_mixed_signjoint.retry, model, rises, tread, first)
                 return _shared("signjoint", signjoint, model, rises, tread, first)
+            except PlanRefused:
+                _mixed_transit.put_search_counts(counts)
+        if _mixed_transit.unplaced_wanted(model, rises, tread, first):  # D151: climb -> descent after climbs
+            counts = _mixed_transit.search_counts()  # put back for the retries after it, as below
+            try:
+                unplaced = functools.partial(_mixed_transit.unplaced_retry, model, rises, tread, first)
+                return _shared(_mixed_transit.UNPLACED_TIER, unplaced, model, rises, tread, first)
             except PlanRefused:
                 _mixed_transit.put_search_counts(counts)
         if _mixed_transit.paced_wanted(model, rises, tread, first):  # D144 (long100): a lone deep stair

@@ -1455,7 +1455,10 @@ def descent_step(model, rise, theta_plus, dtheta_plus, *, tread=0.362, swing_kne
     torso): the torso's angle the step reaches instead (a backward lean, < 0, puts the centre of mass
     behind the stance foot and slows the stance leg, docs/decisions.md D150); the swing hip's target
     (relative to the torso) moves with it, so the swing leg's held touchdown, and the foothold, are the
-    vertical torso's. The next step returns the torso to vertical from where this one left it.
+    vertical torso's where the torso has reached its lean by the end of the swing (``torso_fraction`` at
+    most ``swing_fraction``, as by default; with a slower torso the swing thigh is off by what the torso
+    has yet to turn at the touchdown). The next step returns the torso to vertical from where this one left
+    it.
 
     Returns
     -------
