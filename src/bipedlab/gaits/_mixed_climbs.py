@@ -92,8 +92,12 @@ def climb_plan(model, rises, tread):
     design_rises = ms._design_rises(rises, ms._junctions(model.name, tread))
     plain = [sd.stair_design(model.name, r, tread, bands=False) for r in design_rises]
     junction = ms._junction_designs(model.name, tread, design_rises, plain) != plain
+    stalled = None  # D152: the paced search stopped by its stall clock (PACED_STALL): its furthest step
     try:
-        return ms._mixed_search(model, rises, tread, False, paced=True)
+        plan, stalled = _paced_clocked(model, rises, tread)
+        if plan is not None:
+            return plan
+        first = stalled  # the jump retry aims at the steps before the furthest the paced search reached
     except ms._FAILURES as e:
         first = e
     if junction:
@@ -108,7 +112,47 @@ def climb_plan(model, rises, tread):
     try:
         return retry(model, rises, tread, first)
     except ms._FAILURES as e:
+        if stalled is None:
+            return _stopped_plan(model, rises, tread, e)
+    try:  # D152: the jump retry refused after a stalled paced search: the paced search goes on (the memo
+        # hands it every step it simulated before its stop), then the retries after it as before
+        return ms._mixed_search(model, rises, tread, False, paced=True)
+    except ms._FAILURES as e:
+        first = e
+    try:
+        return retry(model, rises, tread, first)
+    except ms._FAILURES as e:
         return _stopped_plan(model, rises, tread, e)
+
+
+#: D152 (humanclimbs): (model, tread in mm) -> the stall clock of the paced search of a staircase of climbs
+#: (simulated steps a stair, :func:`~bipedlab.gaits._mixed_budget.stalling`): where its furthest step has not
+#: grown for as many new simulated steps, it is stopped, the jump retry runs (aimed at the steps before the
+#: furthest it reached), and where that is refused the paced search goes on where it stopped.
+PACED_STALL: dict = {}
+
+
+def _paced_clocked(model, rises, tread):
+    """The climbs' paced search (:func:`climb_plan`'s first) under its stall clock (:data:`PACED_STALL`):
+    (the plan, None), or (None, a refusal naming the furthest step it reached) where the clock stopped it.
+    Raises the search's refusal where it is refused. With no clock keyed, the search as it was."""
+    from ..planning.planner import PlanRefused
+    from . import _mixed_budget as MB
+    from . import mixed_staircase as ms
+
+    per = PACED_STALL.get(ms._key(model.name, 0.0, tread)[::2])
+    b = MB.current()
+    if per is None or b is None:
+        return ms._mixed_search(model, rises, tread, False, paced=True), None
+    at = len(b.searches)
+    try:
+        with MB.stalling(per * len(rises), len(rises)):
+            return ms._mixed_search(model, rises, tread, False, paced=True), None
+    except MB.Stalled as e:
+        if e.args[0] is not b:  # an outer plan's clock: its own
+            raise
+    reach = max((s["reach"] for s in b.searches[at:]), default=-1)
+    return None, PlanRefused(f"the paced search stalled at step {reach}")
 
 
 def mixed_retry(model, rises, tread, refused):
