@@ -1,5 +1,5 @@
-"""tzafestas-human's uniformly random climbs at tread 0.533 m widened to 0.02 ... 0.14 m (docs/decisions.md
-D136 (climbs); 0.04 ... 0.13 m since D116 (humanmix)).
+"""tzafestas-human's uniformly random climbs at tread 0.533 m: 0.01 ... 0.14 m since D152 (humanclimbs), the
+climbs' paced search under a stall clock; 0.02 ... 0.14 m since D136 (climbs), 0.04 ... 0.13 m since D116.
 
 ``RANDOM_CLIMB_LOWEST`` and ``RANDOM_CLIMB_HIGHEST`` ("tzafestas-human", 533) are where all ten 50-step
 staircases of seeds 0-9 (and the 100-step ones of seeds 0-3) planned cold under the planner's own retry
@@ -21,6 +21,7 @@ import pytest
 from bipedlab import models
 from bipedlab.gaits import _mixed_budget as MB
 from bipedlab.gaits import _mixed_climbs as MC
+from bipedlab.gaits import _mixed_transit as MT
 from bipedlab.gaits import mixed_staircase as MS
 from stair_checks import walk_plan
 from test_stair_designs import _check_walk
@@ -28,12 +29,15 @@ from test_stair_designs import _check_walk
 NAME, TREAD = "tzafestas-human", 0.533
 KEY = (NAME, 533)
 HUMAN = models.get(NAME)
-#: The uniform climbs' range measured in D136 (50 steps seeds 0-9, 100 steps seeds 0-3).
-LOWEST, HIGHEST = 0.02, 0.14
+#: The uniform climbs' range measured in D152 (50 steps seeds 0-9; D136's 0.02 m before).
+LOWEST, HIGHEST = 0.01, 0.14
+#: D136's lowest climb (50 steps seeds 0-9, 100 steps seeds 0-3), whose plans D152's stall clock moved at
+#: seeds 1, 4, 7, 9 of 50 steps (each then by the jump retry).
+D136_LOWEST = 0.02
 
 
-def _uniform(seed, n=50):
-    return MS.random_staircase(NAME, TREAD, n, seed=seed, sign=1, lowest=LOWEST, highest=HIGHEST)
+def _uniform(seed, n=50, lowest=LOWEST):
+    return MS.random_staircase(NAME, TREAD, n, seed=seed, sign=1, lowest=lowest, highest=HIGHEST)
 
 
 def test_the_human_s_random_climbs_are_drawn_in_the_measured_range_past_d116_s_edges():
@@ -59,14 +63,96 @@ def _plans_before_the_stopped_retry_and_walks_clean(rises):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(10))
-def test_the_human_s_uniform_climbs_in_the_widened_range_of_50_steps_plan_and_walk(seed):
-    """D136: nine by the paced retry, seed 5 by the jump retry (the plain search refused at steps 2-48),
-    2881-6010 new simulated steps of the 7500, 7-17 s of CPU each."""
+def test_the_human_s_uniform_climbs_from_1cm_of_50_steps_plan_and_walk(seed):
+    """D152: 0, 2, 3, 7, 8, 9 by the paced retry; 1, 4, 5, 6 by the jump retry after the paced search's
+    stall clock (1 and 5, refused by the budget before, at 7030 and 7443 new steps of the 7500)."""
     _plans_before_the_stopped_retry_and_walks_clean(_uniform(seed))
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("seed", range(10))
+def test_the_human_s_uniform_climbs_from_d136_s_2cm_of_50_steps_still_plan_and_walk(seed):
+    """D136: nine by the paced retry, seed 5 by the jump retry (the plain search refused at steps 2-48),
+    2881-6010 new simulated steps of the 7500, 7-17 s of CPU each. Since D152 seeds 1, 4, 7, 9 by the jump
+    retry after the paced search's stall clock (4756, 5301, 4050, 3761 new steps)."""
+    _plans_before_the_stopped_retry_and_walks_clean(_uniform(seed, lowest=D136_LOWEST))
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(4))
-def test_the_human_s_uniform_climbs_in_the_widened_range_of_100_steps_plan_and_walk(seed):
-    """D136: all four by the paced retry, 5913-9724 new simulated steps of the 15 000."""
-    _plans_before_the_stopped_retry_and_walks_clean(_uniform(seed, 100))
+def test_the_human_s_uniform_climbs_from_d136_s_2cm_of_100_steps_plan_and_walk(seed):
+    """D136: all four by the paced retry, 5913-9724 new simulated steps of the 15 000 (its searches sat
+    still at most 1839 steps: under D152's clock of 2000 there, unchanged)."""
+    _plans_before_the_stopped_retry_and_walks_clean(_uniform(seed, 100, lowest=D136_LOWEST))
+
+def test_the_paced_stall_clock_is_the_human_s_only():
+    """D152: keyed at tzafestas-human's 0.533 m alone (20 new simulated steps a stair); the small biped's
+    paced search runs as it was, with no clock (its plans unchanged)."""
+    assert MC.PACED_STALL == {KEY: 20}
+
+
+def _stalling_search(calls):
+    """A stand-in for the plan's search: it reaches step 4, then sits still drawing steps (a paced search
+    backtracking where no step after it lands), as many as the clock lets it."""
+
+    def search(model, rises, tread, junction, paced=False, **kw):
+        calls.append(("search", paced, kw))
+        MB.begin("paced", ("stand-in",), list(rises), [None] * len(rises))
+        for k in range(5):
+            MB.draw(1, k)
+        for _ in range(100_000):
+            MB.draw(1, 4)
+        raise AssertionError("not stopped")
+
+    return search
+
+
+def test_the_paced_search_stalled_for_its_clock_is_stopped_naming_its_furthest_step(monkeypatch):
+    """The clock stops the paced search 20 a stair (1000 for 50 stairs) after its furthest step last grew,
+    and hands back a refusal naming that step (where the jump retry aims); with no plan under way (no
+    budget) or another biped, the search runs unclocked."""
+    calls = []
+    monkeypatch.setattr(MS, "_mixed_search", _stalling_search(calls))
+    rises = (0.05,) * 50
+    with MB.budgeted(10**7) as b:
+        plan, stalled = MC._paced_clocked(HUMAN, rises, TREAD)
+    assert plan is None and MT._furthest(stalled) == 4
+    assert b.spent == 5 + 1000  # stopped at its 1000th new step after the one that reached step 4
+    monkeypatch.setattr(MS, "_mixed_search", lambda *a, **k: "searched")
+    with MB.budgeted(10**7):
+        assert MC._paced_clocked(models.get("tzafestas-small"), rises, 0.362) == ("searched", None)
+    assert MC._paced_clocked(HUMAN, rises, TREAD) == ("searched", None)  # no plan under way
+
+
+def test_a_stalled_paced_search_goes_on_after_the_jump_retry_then_the_retries_as_before(monkeypatch):
+    """climb_plan's order where the clock stopped the paced search: the jump retry aimed at its furthest
+    step, then (refused) the paced search again, unclocked (the memo hands it its steps so far), then the
+    jump retry from its refusal and the stopped design rises, as where it was refused before D152."""
+    from bipedlab.gaits import _mixed_jump as MJ
+    from bipedlab.planning import PlanRefused
+
+    log = []
+    stall = PlanRefused("the paced search stalled at step 37")
+    later = PlanRefused("step 38 (onto a rise of 0.101 m from one of 0.029 m) trips")
+
+    def search(model, rises, tread, junction, paced=False, **kw):
+        log.append(("paced", junction, paced, kw))
+        raise later
+
+    def retry(model, rises, tread, refused):
+        log.append(("jump", refused))
+        raise refused
+
+    def stopped(model, rises, tread, refusal):
+        log.append(("stopped", refusal))
+        raise refusal
+
+    monkeypatch.setattr(MC, "_paced_clocked", lambda *a: (None, stall))
+    monkeypatch.setattr(MS, "_mixed_search", search)
+    monkeypatch.setattr(MJ, "retry", retry)
+    monkeypatch.setattr(MC, "_stopped_plan", stopped)
+    rises = _uniform(5)
+    with pytest.raises(PlanRefused) as e:
+        MC.climb_plan.__wrapped__(HUMAN, rises, TREAD)
+    assert e.value is later
+    assert log == [("jump", stall), ("paced", False, True, {}), ("jump", later), ("stopped", later)]

@@ -128,8 +128,15 @@ def climb_plan(model, rises, tread):
 #: D152 (humanclimbs): (model, tread in mm) -> the stall clock of the paced search of a staircase of climbs
 #: (simulated steps a stair, :func:`~bipedlab.gaits._mixed_budget.stalling`): where its furthest step has not
 #: grown for as many new simulated steps, it is stopped, the jump retry runs (aimed at the steps before the
-#: furthest it reached), and where that is refused the paced search goes on where it stopped.
-PACED_STALL: dict = {}
+#: furthest it reached), and where that is refused the paced search goes on where it stopped (the memo hands
+#: it every step it simulated before). Measured on tzafestas-human's uniform climbs (50 stairs, seeds 0-9):
+#: in 0.01 ... 0.14 m seed 1's paced search sat still 2271 steps before step 46 and planned at 7951 new
+#: steps, seed 5's 3024 at step 37 before its refusal, the jump retry planning after it at 9466: both over
+#: the 7500. Stopped after 20 a stair (1000) they plan by the jump retry at 7030 and 7443. The verified
+#: 0.02 ... 0.14 m plans' paced searches sat still at most 1743, 1714, 2464, 1515 steps (seeds 1, 4, 7, 9,
+#: which plan by the jump retry now, at fewer steps) and the 100-stair ones at most 1839 (under the 2000 of
+#: 100 stairs: unchanged).
+PACED_STALL: dict = {("tzafestas-human", 533): 20}
 
 
 def _paced_clocked(model, rises, tread):

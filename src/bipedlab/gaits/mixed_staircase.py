@@ -1319,7 +1319,10 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.01}
 #: all ten (and 100 steps at 0-3) by the plain search: 0.02 m since (RANDOM_CLIMB_HIGHEST 0.14 m). Also all
 #: ten in 0.03 ... 0.13, 0.04 ... 0.14, 0.03 ... 0.14 and 0.03 ... 0.15 m (50 steps); in 0.02 ... 0.15 m 9 of
 #: 10 (seed 5: step 14, 0.147 -> 0.137 m, the paced and jump retries spending the budget at steps 11-12).
-RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.02
+#: D152 (humanclimbs), the climbs' paced search under a stall clock (``_mixed_climbs.PACED_STALL``): in
+#: 0.01 ... 0.14 m all ten plan and walk (seeds 1 and 5, refused by the budget before, by the jump retry at
+#: 7030 and 7443 new steps of the 7500), so 0.01 m since (the table's lowest); 0.015 ... 0.14 m 9 of 10.
+RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.01  # 0.02 m from D136 (climbs) to D152
 #: (model, tread in mm) -> the lowest rise (m) a random walk of climbs (``sign=+1`` with ``step``) draws,
 #: where it is not RANDOM_CLIMB_LOWEST's: tzafestas-small's 1 cm walks were verified from 0.01 m (D82: all ten
 #: of seeds 0-9, 2, 3 and 8 by the retry; tests/test_mixed_climbs.py walks them), its uniform draws from 0.02
