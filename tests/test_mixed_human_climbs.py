@@ -29,7 +29,7 @@ from test_stair_designs import _check_walk
 NAME, TREAD = "tzafestas-human", 0.533
 KEY = (NAME, 533)
 HUMAN = models.get(NAME)
-#: The uniform climbs' range measured in D152 (50 steps seeds 0-9; D136's 0.02 m before).
+#: The uniform climbs' range measured in D152 (50 steps seeds 0-9, 100 steps seeds 0-3; D136's 0.02 m before).
 LOWEST, HIGHEST = 0.01, 0.14
 #: D136's lowest climb (50 steps seeds 0-9, 100 steps seeds 0-3), whose plans D152's stall clock moved at
 #: seeds 1, 4, 7, 9 of 50 steps (each then by the jump retry).
@@ -80,10 +80,11 @@ def test_the_human_s_uniform_climbs_from_d136_s_2cm_of_50_steps_still_plan_and_w
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(4))
-def test_the_human_s_uniform_climbs_from_d136_s_2cm_of_100_steps_plan_and_walk(seed):
-    """D136: all four by the paced retry, 5913-9724 new simulated steps of the 15 000 (its searches sat
-    still at most 1839 steps: under D152's clock of 2000 there, unchanged)."""
-    _plans_before_the_stopped_retry_and_walks_clean(_uniform(seed, 100, lowest=D136_LOWEST))
+def test_the_human_s_uniform_climbs_from_1cm_of_100_steps_plan_and_walk(seed):
+    """D152: 0 by the paced retry, 1-3 by the jump retry after the paced search's stall clock, 8127-10 682
+    new simulated steps of the 15 000. (D136's 0.02 m draws of 100 steps, 5913-9724 by the paced retry,
+    sat still at most 1839 steps: under the clock's 2000 there, the same searches; measured in D152.)"""
+    _plans_before_the_stopped_retry_and_walks_clean(_uniform(seed, 100))
 
 def test_the_paced_stall_clock_is_the_human_s_only():
     """D152: keyed at tzafestas-human's 0.533 m alone (20 new simulated steps a stair); the small biped's
