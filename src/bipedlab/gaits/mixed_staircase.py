@@ -1321,7 +1321,9 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.01}
 #: 10 (seed 5: step 14, 0.147 -> 0.137 m, the paced and jump retries spending the budget at steps 11-12).
 #: D152 (humanclimbs), the climbs' paced search under a stall clock (``_mixed_climbs.PACED_STALL``): in
 #: 0.01 ... 0.14 m all ten plan and walk (seeds 1 and 5, refused by the budget before, by the jump retry at
-#: 7030 and 7443 new steps of the 7500), so 0.01 m since (the table's lowest); 0.015 ... 0.14 m 9 of 10.
+#: 7030 and 7443 new steps of the 7500), and 100 steps at seeds 0-3 (at most 10 682 of the 15 000), its 1 cm
+#: walks too (50 steps at 0-9, 100 at 0-3, the plain search): 0.01 m since (the table's lowest). 0.015 ...
+#: 0.14 m 9 of 10 (seed 5, the budget); the top stays 0.14 m (0.145 and 0.15 m: seed 5 refused).
 RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.01  # 0.02 m from D136 (climbs) to D152
 #: (model, tread in mm) -> the lowest rise (m) a random walk of climbs (``sign=+1`` with ``step``) draws,
 #: where it is not RANDOM_CLIMB_LOWEST's: tzafestas-small's 1 cm walks were verified from 0.01 m (D82: all ten
