@@ -84,8 +84,10 @@ def climb_plan(model, rises, tread):
     beside the 0.04 <-> 0.05 m junction takes the branch row (D78 (lowmixed)), with those designs, then
     with the jumps searched with the step after each (:func:`bipedlab.gaits._mixed_jump.retry`, D99
     (jumpclimb)), then with the design rises stopped on that junction (:func:`_stopped_plan`, D82's addendum
-    (lowjunction); after the jumps since D122 (uniformedge)). Raises the last search's
-    :class:`~bipedlab.planning.PlanRefused` if none plans."""
+    (lowjunction); after the jumps since D122 (uniformedge)). Where a stall clock is keyed
+    (:data:`PACED_STALL`, D152 (humanclimbs)) and stops the first search, the jump retry runs at once, then
+    the first search goes on where it stopped and the retries after it run as before. Raises the last
+    search's :class:`~bipedlab.planning.PlanRefused` if none plans."""
     from . import mixed_staircase as ms
     from . import stair_designs as sd
 
