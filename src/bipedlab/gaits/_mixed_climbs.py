@@ -137,7 +137,9 @@ def climb_plan(model, rises, tread):
 #: the 7500. Stopped after 20 a stair (1000) they plan by the jump retry at 7030 and 7443. The verified
 #: 0.02 ... 0.14 m plans' paced searches sat still at most 1743, 1714, 2464, 1515 steps (seeds 1, 4, 7, 9,
 #: which plan by the jump retry now, at fewer steps) and the 100-stair ones at most 1839 (under the 2000 of
-#: 100 stairs: unchanged).
+#: 100 stairs: unchanged). Not keyed for tzafestas-small (D155 (smallstall)): at 5-30 a stair its 100-stair
+#: climbs from 0.01 m plan no more (seeds 0 and 3 of 0-3 refused at steps the jump retry misses, 94 and 80,
+#: with 30 000 steps too), so its paced search runs unclocked.
 PACED_STALL: dict = {("tzafestas-human", 533): 20}
 
 
