@@ -114,6 +114,10 @@ def main():
                     help="a probe (D143): the wide tier and the deep retry keyed at this (model, tread) "
                          "too (WIDE_TIER, DEEP_TIER; for tzafestas-small JOIN_TIER too), as at 0.362 / 0.533 "
                          "m: what turning them on there would plan, never a measured region's")
+    ap.add_argument("--span", default=None,
+                    help="lo,hi (m): a probe (D154): key this range for --sign's kind in VERIFIED_SPANS at the "
+                         "pair of tabulated treads around --tread, in this process, and draw by default: what "
+                         "keying it would draw there")
     a = ap.parse_args()
     if a.tiers:  # D143: in this process only; the planner keys them at 0.362 / 0.533 m
         from bipedlab.gaits import _mixed_deep, _mixed_pair
@@ -131,6 +135,16 @@ def main():
         ap.error("give one of --region (flights), --walk (one random walk of both signs) or --sign")
     model = models.get(a.model)
     key = (model.name, int(round(a.tread * 1000)))
+    if a.span is not None:  # D154: in this process only, the candidate span entry
+        if a.sign is None:
+            ap.error("--span keys one sign's kind: give --sign")
+        from bipedlab.gaits import stair_designs as SD
+
+        pair = SD.tread_neighbours(model.name, a.tread, a.sign)
+        if pair is None:
+            ap.error(f"--tread {a.tread} is not between two tabulated treads going {a.sign:+d}")
+        entry = MS.VERIFIED_SPANS.setdefault((model.name, *(int(round(t * 1000)) for t in pair)), {})
+        entry[MS._draw_kind(a.sign, a.step, 4)] = tuple(float(x) for x in a.span.split(","))
     if a.walk:
         deepest = MS.BOTH_SIGNS_DESCENT_DEEPEST.get(key) if a.deepest is None else a.deepest
         lowest = MS.BOTH_SIGNS_CLIMB_LOWEST.get(key) if a.lowest is None else a.lowest
@@ -146,7 +160,12 @@ def main():
         if a.sign < 0 and a.step is not None and a.deepest is None:  # the random walks' own depth
             lo, hi = MS._drawn_range(model.name, a.tread, -1, MS.RANDOM_WALK_DESCENT_DEEPEST.get(key))
         label = f"sign {a.sign:+d} {lo:g} ... {hi:g}" + (f" walk {a.step:g}" if a.step else "")
-        if MS._draw_kind(a.sign, a.step, 4) not in MS.VERIFIED_DRAWS.get(key, ()):  # D143: unverified here,
+        kind = MS._draw_kind(a.sign, a.step, 4)
+        span = MS._span(model.name, a.tread, kind)  # D154: between two rows, the span's default
+        if span is not None and a.deepest is None and a.lowest is None and a.highest is None:
+            lo, hi = max(lo, span[1][0]), min(hi, span[1][1])
+            label = f"sign {a.sign:+d} {lo:g} ... {hi:g} (span)" + (f" walk {a.step:g}" if a.step else "")
+        elif kind not in MS.VERIFIED_DRAWS.get(key, ()):  # D143: unverified here,
             region.update(deepest=lo) if a.sign < 0 else region.update(lowest=lo, highest=hi)  # given
     else:
         v = [float(x) for x in a.region.split(",")]

@@ -40,7 +40,10 @@ from .stair_designs import (
     held_climb,
     model_options,
     stair_design,
+    TREAD_HOLES,
     tabulated,
+    tread_neighbours,
+    tread_range,
 )
 
 
@@ -1579,17 +1582,30 @@ VERIFIED_DRAWS: dict = {
 }
 
 
+#: D154 (treadspan): (model, lower tread, upper tread in mm) -> {kind: (lo, hi) rise (m)}: the kinds of
+#: random staircase verified at treads strictly between two tabulated ones (D72's blends; the pair is
+#: :func:`~bipedlab.gaits.stair_designs.tread_neighbours` of the kind's sign) and the range each draws there
+#: by default: the blend's range (:func:`~bipedlab.gaits.stair_designs.tread_range`) clipped to what was
+#: measured, and no wider than its neighbours' verified defaults. Verified at sampled treads inside the
+#: span only (each entry's comment names them: all ten 50-stair draws of seeds 0-9 planned cold under the
+#: planner's own retry budget and walked clean on the exact model, checked on the trajectory); a tread of
+#: the span where a :data:`~bipedlab.gaits.stair_designs.TREAD_HOLES` band meets the range draws no default.
+VERIFIED_SPANS: dict = {}
+
+
 def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=None):
     """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
     contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`) and no deeper than
     ``deepest`` (default :data:`RANDOM_DESCENT_DEEPEST`); going up no lower than
     :data:`RANDOM_CLIMB_LOWEST` (or ``lowest``, m) and no higher than :data:`RANDOM_CLIMB_HIGHEST` (or
-    ``highest``, m; D116 (humanmix))."""
+    ``highest``, m; D116 (humanmix)). At an untabulated tread between two rows, the blend's range instead
+    of the table's (:func:`~bipedlab.gaits.stair_designs.tread_range`, D72; D154 (treadspan))."""
     rises = tabulated(model_name, tread, sign)
-    if not rises:
+    between = None if rises else tread_range(model_name, tread, sign)  # blended there (D72, D154)
+    if not rises and between is None:
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
                          f"{'down' if sign < 0 else 'up'}")  # fmt: skip
-    lo, hi = rises[0], rises[-1]
+    lo, hi = (rises[0], rises[-1]) if rises else between[:2]
     key = _key(model_name, 0.0, tread)[::2]  # (model, tread in mm)
     if sign > 0:
         lo = max(lo, RANDOM_CLIMB_LOWEST.get(key, lo) if lowest is None else lowest)
@@ -1600,6 +1616,33 @@ def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=Non
             deepest = RANDOM_DESCENT_DEEPEST.get(key, lo)
         lo = max([lo, deepest] + [b for _, b, _ in gaps])
     return lo, hi
+
+
+def _designed(name, tread, sign):
+    """Whether rises of ``sign`` are designed at ``tread``: tabulated there, or blended between two rows
+    (:func:`~bipedlab.gaits.stair_designs.tread_range`)."""
+    return bool(tabulated(name, tread, sign)) or tread_range(name, tread, sign) is not None
+
+
+def _span(name, tread, kind):
+    """(key, (lo, hi)) of the :data:`VERIFIED_SPANS` entry that verifies ``kind`` (one sign's) at an
+    untabulated ``tread``, or None: none keyed for the pair of treads around it, or a
+    :data:`~bipedlab.gaits.stair_designs.TREAD_HOLES` band at ``tread`` meeting the range (there the planner
+    refuses some of the rises drawn)."""
+    sign = -1 if kind.startswith("descent") else 1 if kind.startswith("climb") else 0
+    if sign == 0 or tabulated(name, tread, sign):
+        return None
+    pair = tread_neighbours(name, tread, sign)
+    if pair is None or tread_range(name, tread, sign) is None:
+        return None
+    lo_mm, hi_mm = (int(round(t * 1000)) for t in pair)
+    drawn = VERIFIED_SPANS.get((name, lo_mm, hi_mm), {}).get(kind)
+    if drawn is None:
+        return None
+    for a, b, ta, tb, _ in TREAD_HOLES.get((name, lo_mm, hi_mm, sign), ()):
+        if ta + 1e-9 < tread < tb - 1e-9 and max(drawn[0], a) < min(drawn[1], b) - 1e-9:
+            return None
+    return (name, lo_mm, hi_mm), drawn
 
 
 def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region, lowest,
@@ -1658,27 +1701,30 @@ _RANGE_ARGUMENTS = {"descents": ("deepest",), "descent walks": ("deepest",), "cl
 
 
 def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, highest):
-    """Refuse a draw whose kind is not verified at (``name``, ``tread``) (:data:`VERIFIED_DRAWS`, D143)
-    unless its caller gives the range it is drawn from, naming the tread and where the kind is verified:
-    a default range there would be the whole table, which no measurement backs."""
+    """Refuse a draw whose kind is not verified at (``name``, ``tread``) (:data:`VERIFIED_DRAWS` at a
+    tabulated tread, D143; :data:`VERIFIED_SPANS` between two, D154) unless its caller gives the range it is
+    drawn from, naming the tread and where the kind is verified: a default range there would be the whole
+    table (or blend), which no measurement backs."""
     kind = _draw_kind(sign, step, flight)
-    if kind in VERIFIED_DRAWS.get((name, int(round(tread * 1000))), ()):
+    if kind in VERIFIED_DRAWS.get((name, int(round(tread * 1000))), ()) or _span(name, tread, kind):
         return
     names = _RANGE_ARGUMENTS[kind]
     given = {"deepest": deepest, "lowest": lowest, "highest": highest, "region": region}
     if all(given[a] is not None for a in names):  # the caller's own range: the caller's claim
         return
-    if kind != "flights" and not all(tabulated(name, tread, s) for s in ((sign,) if sign else (-1, 1))):
-        return  # no table there: the draw's own words name that (_drawn_range)
+    if kind != "flights" and not all(_designed(name, tread, s) for s in ((sign,) if sign else (-1, 1))):
+        return  # no design there: the draw's own words name that (_drawn_range)
     where = ", ".join(f"{mm / 1000:g} m" for (m, mm), kinds in sorted(VERIFIED_DRAWS.items())
+                      if m == name and kind in kinds) or "none"
+    spans = ", ".join(f"{lo / 1000:g}-{hi / 1000:g} m" for (m, lo, hi), kinds in sorted(VERIFIED_SPANS.items())
                       if m == name and kind in kinds) or "none"
     args = names[0] if len(names) == 1 else f"{', '.join(names[:-1])} and {names[-1]}"
     lead = ("no region of both signs is measured" if kind == "flights"
             else f"random {kind.replace('walk of', 'walks of')} are not verified")  # fmt: skip
-    table = "MIXED_REGION" if kind == "flights" else "VERIFIED_DRAWS"
+    table = "MIXED_REGION" if kind == "flights" else "VERIFIED_DRAWS, VERIFIED_SPANS"
     raise ValueError(f"{lead} for {name} at tread {tread:g} m ({table}; verified at tread {where}; "
-                     f"docs/planner.md, 'Mixed staircases at other treads'): give {args} to draw from a "
-                     f"range of your own")  # fmt: skip
+                     f"between treads, at sampled treads of the spans {spans}; docs/planner.md, 'Mixed "
+                     f"staircases at other treads'): give {args} to draw from a range of your own")  # fmt: skip
 
 
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
@@ -1762,6 +1808,9 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     if sign > 0 and step is not None and lowest is None:  # the random walks' own lowest climb (D139)
         lowest = RANDOM_WALK_CLIMB_LOWEST.get((name, mm))
     lo, hi = _drawn_range(model_name, tread, sign, deepest, *((lowest, highest) if sign > 0 else ()))
+    span = _span(name, tread, _draw_kind(sign, step, flight))
+    if span is not None and (deepest is None if sign < 0 else lowest is None and highest is None):
+        lo, hi = max(lo, span[1][0]), min(hi, span[1][1])  # between two rows: the span's verified range (D154)
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
