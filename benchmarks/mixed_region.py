@@ -115,9 +115,9 @@ def main():
                          "too (WIDE_TIER, DEEP_TIER; for tzafestas-small JOIN_TIER too), as at 0.362 / 0.533 "
                          "m: what turning them on there would plan, never a measured region's")
     ap.add_argument("--span", default=None,
-                    help="lo,hi (m): a probe (D154): key this range for --sign's kind in VERIFIED_SPANS at the "
-                         "pair of tabulated treads around --tread, in this process, and draw by default: what "
-                         "keying it would draw there")
+                    help="lo,hi (m): a probe (D154): key this range for --sign's kind in VERIFIED_SPANS "
+                         "at the pair of tabulated treads around --tread, in this process, and draw by "
+                         "default: what keying it would draw there")
     a = ap.parse_args()
     if a.tiers:  # D143: in this process only; the planner keys them at 0.362 / 0.533 m
         from bipedlab.gaits import _mixed_deep, _mixed_pair

@@ -32,6 +32,7 @@ from .stair_designs import (
     DESCENT_GAPS,
     DESCENT_PUSH,
     MU,
+    TREAD_HOLES,
     _gait,
     _key,
     _options,
@@ -40,7 +41,6 @@ from .stair_designs import (
     held_climb,
     model_options,
     stair_design,
-    TREAD_HOLES,
     tabulated,
     tread_neighbours,
     tread_range,
@@ -1625,23 +1625,26 @@ def _designed(name, tread, sign):
 
 
 def _span(name, tread, kind):
-    """(key, (lo, hi)) of the :data:`VERIFIED_SPANS` entry that verifies ``kind`` (one sign's) at an
-    untabulated ``tread``, or None: none keyed for the pair of treads around it, or a
+    """(key, range) of the :data:`VERIFIED_SPANS` entry that verifies ``kind`` at an untabulated ``tread``,
+    or None: none keyed for the pair of tabulated treads around it, or a
     :data:`~bipedlab.gaits.stair_designs.TREAD_HOLES` band at ``tread`` meeting the range (there the planner
-    refuses some of the rises drawn)."""
+    refuses some of the rises drawn). The range is (lo, hi) (m) for a kind of one sign, ((down lo, down hi),
+    (up lo, up hi)) for one of both signs, keyed where both signs' neighbouring treads are the same pair."""
     sign = -1 if kind.startswith("descent") else 1 if kind.startswith("climb") else 0
-    if sign == 0 or tabulated(name, tread, sign):
+    signs = (sign,) if sign else (-1, 1)
+    if any(tabulated(name, tread, s) for s in signs):
         return None
-    pair = tread_neighbours(name, tread, sign)
-    if pair is None or tread_range(name, tread, sign) is None:
+    pairs = {tread_neighbours(name, tread, s) for s in signs}
+    if len(pairs) != 1 or None in pairs or any(tread_range(name, tread, s) is None for s in signs):
         return None
-    lo_mm, hi_mm = (int(round(t * 1000)) for t in pair)
+    lo_mm, hi_mm = (int(round(t * 1000)) for t in pairs.pop())
     drawn = VERIFIED_SPANS.get((name, lo_mm, hi_mm), {}).get(kind)
     if drawn is None:
         return None
-    for a, b, ta, tb, _ in TREAD_HOLES.get((name, lo_mm, hi_mm, sign), ()):
-        if ta + 1e-9 < tread < tb - 1e-9 and max(drawn[0], a) < min(drawn[1], b) - 1e-9:
-            return None
+    for s, part in zip(signs, (drawn,) if sign else drawn, strict=True):
+        for a, b, ta, tb, _ in TREAD_HOLES.get((name, lo_mm, hi_mm, s), ()):
+            if ta + 1e-9 < tread < tb - 1e-9 and max(part[0], a) < min(part[1], b) - 1e-9:
+                return None
     return (name, lo_mm, hi_mm), drawn
 
 
@@ -1716,15 +1719,15 @@ def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, hi
         return  # no design there: the draw's own words name that (_drawn_range)
     where = ", ".join(f"{mm / 1000:g} m" for (m, mm), kinds in sorted(VERIFIED_DRAWS.items())
                       if m == name and kind in kinds) or "none"
-    spans = ", ".join(f"{lo / 1000:g}-{hi / 1000:g} m" for (m, lo, hi), kinds in sorted(VERIFIED_SPANS.items())
-                      if m == name and kind in kinds) or "none"
+    spans = ", ".join(f"{lo / 1000:g}-{hi / 1000:g} m" for (m, lo, hi), kinds
+                      in sorted(VERIFIED_SPANS.items()) if m == name and kind in kinds) or "none"
     args = names[0] if len(names) == 1 else f"{', '.join(names[:-1])} and {names[-1]}"
     lead = ("no region of both signs is measured" if kind == "flights"
             else f"random {kind.replace('walk of', 'walks of')} are not verified")  # fmt: skip
     table = "MIXED_REGION" if kind == "flights" else "VERIFIED_DRAWS, VERIFIED_SPANS"
     raise ValueError(f"{lead} for {name} at tread {tread:g} m ({table}; verified at tread {where}; "
-                     f"between treads, at sampled treads of the spans {spans}; docs/planner.md, 'Mixed "
-                     f"staircases at other treads'): give {args} to draw from a range of your own")  # fmt: skip
+                     f"between treads, at sampled treads of the spans {spans}; docs/planner.md, "
+                     f"'Mixed staircases at other treads'): give {args} to draw from a range of your own")
 
 
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
@@ -1774,7 +1777,10 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
                                            lowest, highest)  # fmt: skip
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     _check_verified(name, tread, sign, step, flight, deepest, region, lowest, highest)
+    verified = _span(name, tread, _draw_kind(sign, step, flight))  # between two rows (D154)
     if sign == 0 and flight is None:
+        if verified is not None and deepest is None and lowest is None and highest is None:
+            (deepest, _), (lowest, highest) = verified[1]  # the span's verified region
         low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm)) if lowest is None else lowest
         high = BOTH_SIGNS_CLIMB_HIGHEST.get((name, mm), np.inf) if highest is None else highest
         if deepest is None:  # its own depth, not the random descents' (D81 (mixdeep) moved that one)
@@ -1791,7 +1797,9 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     if sign == 0:
         if int(flight) < 1:
             raise ValueError(f"flight must be a positive number of stairs, got {flight!r}")
-        regions = MIXED_REGION[(name, mm)] if region is None else region
+        if region is None:
+            region = verified[1] if verified is not None else MIXED_REGION[(name, mm)]
+        regions = region
         walk = SLEW if step is None else float(step)
         out, up = [], bool(rng.random() < 0.5)
         while len(out) < n:
@@ -1808,9 +1816,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     if sign > 0 and step is not None and lowest is None:  # the random walks' own lowest climb (D139)
         lowest = RANDOM_WALK_CLIMB_LOWEST.get((name, mm))
     lo, hi = _drawn_range(model_name, tread, sign, deepest, *((lowest, highest) if sign > 0 else ()))
-    span = _span(name, tread, _draw_kind(sign, step, flight))
-    if span is not None and (deepest is None if sign < 0 else lowest is None and highest is None):
-        lo, hi = max(lo, span[1][0]), min(hi, span[1][1])  # between two rows: the span's verified range (D154)
+    if verified is not None and (deepest is None if sign < 0 else lowest is None and highest is None):
+        lo, hi = max(lo, verified[1][0]), min(hi, verified[1][1])  # between two rows: the span's (D154)
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
