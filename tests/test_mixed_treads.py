@@ -135,7 +135,8 @@ def test_every_tabulated_tread_s_unverified_draw_is_refused_naming_the_tread_and
 def test_an_unverified_tread_draws_from_a_range_its_caller_gives_as_it_drew_before():
     """Given its range, an unverified kind draws (the caller's claim): the same rises as the table's range
     gave by default before D143, e.g. tzafestas-small's 0.42 m climbs over 0.06 ... 0.08 m, the example of
-    docs/planner.md, and an untabulated tread is refused as before (no table there)."""
+    docs/planner.md, and a tread with no design (no row, no blend: 0.25 m) is refused as before; between two
+    rows the caller's range draws since D154 (tests/test_mixed_tread_spans.py)."""
     up = MS.random_staircase("tzafestas-small", 0.42, 50, seed=0, sign=1, lowest=0.06, highest=0.08)
     assert up[:4] == (0.073, 0.065, 0.061, 0.06)  # seed 0's first stairs, refused at step 1 (D143)
     assert min(up) >= 0.06 and max(up) <= 0.08
@@ -145,8 +146,8 @@ def test_an_unverified_tread_draws_from_a_range_its_caller_gives_as_it_drew_befo
     region = ((-0.03, -0.01), (0.06, 0.07))
     both = MS.random_staircase("tzafestas-small", 0.42, 20, seed=1, sign=0, region=region)
     assert all(-0.03 <= r <= -0.01 or 0.06 <= r <= 0.07 for r in both)
-    with pytest.raises(ValueError, match="no stair design is tabulated"):
-        MS.random_staircase("tzafestas-small", 0.41, 5, seed=0, sign=-1, deepest=-0.03)
+    with pytest.raises(ValueError, match="no stair design is tabulated"):  # no row, no blend (D154)
+        MS.random_staircase("tzafestas-small", 0.25, 5, seed=0, sign=-1, deepest=-0.03)
     with pytest.raises(ValueError, match="tabulated for tzafestas-small at tread 0.4 m going up"):
         MS.random_staircase("tzafestas-small", 0.40, 5, seed=0, sign=1)  # the table's words, not "unverified"
     with pytest.raises(ValueError, match="no region of both signs is measured for tzafestas-small at tread"):

@@ -1590,7 +1590,18 @@ VERIFIED_DRAWS: dict = {
 #: span only (each entry's comment names them: all ten 50-stair draws of seeds 0-9 planned cold under the
 #: planner's own retry budget and walked clean on the exact model, checked on the trajectory); a tread of
 #: the span where a :data:`~bipedlab.gaits.stair_designs.TREAD_HOLES` band meets the range draws no default.
-VERIFIED_SPANS: dict = {}
+VERIFIED_SPANS: dict = {
+    ("tzafestas-small", 362, 400): {"descents": (-0.03, -0.01)},
+    ("tzafestas-small", 350, 362): {"climbs": (0.05, 0.11)},
+    ("tzafestas-human", 500, 533): {"descents": (-0.05, -0.01), "climbs": (0.05, 0.12)},
+}
+#: (model, lower tread, upper tread in mm) -> the treads (m) strictly inside the span at which each of its
+#: :data:`VERIFIED_SPANS` kinds was measured (D154).
+SPAN_TREADS: dict = {
+    ("tzafestas-small", 362, 400): (0.375, 0.387),
+    ("tzafestas-small", 350, 362): (0.354, 0.358),
+    ("tzafestas-human", 500, 533): (0.511, 0.522),
+}
 
 
 def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=None):
