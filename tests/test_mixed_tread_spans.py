@@ -119,8 +119,29 @@ def test_a_span_s_tread_where_a_hole_meets_its_range_draws_no_default():
     naming the field; the caller's own range still draws."""
     assert MS._span("tzafestas-small", 0.387, "descents") is not None
     assert MS._span("tzafestas-small", 0.397, "descents") is None
-    with pytest.raises(ValueError, match="random descents are not verified for tzafestas-small at tread 0.397 m"
-                                         r".*0\.362-0\.4 m.*give deepest"):  # fmt: skip
+    with pytest.raises(ValueError, match="random descents are not verified for tzafestas-small at tread "
+                                         r"0\.397 m.*0\.362-0\.4 m.*give deepest"):  # fmt: skip
         MS.random_staircase("tzafestas-small", 0.397, 5, seed=0, sign=-1)
     rises = MS.random_staircase("tzafestas-small", 0.397, 20, seed=0, sign=-1, deepest=-0.03)
     assert all(-0.03 <= r <= -0.01 for r in rises)
+
+
+#: The slow sample (D154): default draws at sampled treads, each planned by the plain search or by a retry
+#: as measured (the comment's counts: benchmarks/mixed_region.py, seeds 0-9, all ten plan and walk).
+WALKED = [
+    ("tzafestas-small", 0.387, "descents", 0),  # plain, 198 steps
+    ("tzafestas-human", 0.522, "climbs", 1),  # by the paced climbs' retry
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model, tread, kind, seed", WALKED)
+def test_a_verified_draw_between_two_rows_plans_and_walks(model, tread, kind, seed):
+    """D154's measurement, sampled: the default 50-stair draw at a tread between two rows planned cold under
+    the planner's own retry budget, walked and checked on the trajectory."""
+    biped = models.get(model)
+    rises = MS.random_staircase(model, tread, 50, seed=seed, **KINDS[kind])
+    MS._mixed_plan.cache_clear()  # cold, as measured
+    plan = MS.mixed_staircase_gait(biped, rises, tread)
+    m = _check_walk(walk_plan(biped, plan, rises, tread), rises, tread=tread, model=biped)
+    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
