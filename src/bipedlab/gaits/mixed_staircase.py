@@ -1635,12 +1635,13 @@ def _designed(name, tread, sign):
     return bool(tabulated(name, tread, sign)) or tread_range(name, tread, sign) is not None
 
 
-def _span(name, tread, kind):
+def _span(name, tread, kind, holes=True):
     """(key, range) of the :data:`VERIFIED_SPANS` entry that verifies ``kind`` at an untabulated ``tread``,
     or None: none keyed for the pair of tabulated treads around it, or a
     :data:`~bipedlab.gaits.stair_designs.TREAD_HOLES` band at ``tread`` meeting the range (there the planner
-    refuses some of the rises drawn). The range is (lo, hi) (m) for a kind of one sign, ((down lo, down hi),
-    (up lo, up hi)) for one of both signs, keyed where both signs' neighbouring treads are the same pair."""
+    refuses some of the rises drawn; not looked at with ``holes=False``). The range is (lo, hi) (m) for a
+    kind of one sign, ((down lo, down hi), (up lo, up hi)) for one of both signs, keyed where both signs'
+    neighbouring treads are the same pair."""
     sign = -1 if kind.startswith("descent") else 1 if kind.startswith("climb") else 0
     signs = (sign,) if sign else (-1, 1)
     if any(tabulated(name, tread, s) for s in signs):
@@ -1653,7 +1654,7 @@ def _span(name, tread, kind):
     if drawn is None:
         return None
     for s, part in zip(signs, (drawn,) if sign else drawn, strict=True):
-        for a, b, ta, tb, _ in TREAD_HOLES.get((name, lo_mm, hi_mm, s), ()):
+        for a, b, ta, tb, _ in () if not holes else TREAD_HOLES.get((name, lo_mm, hi_mm, s), ()):
             if ta + 1e-9 < tread < tb - 1e-9 and max(part[0], a) < min(part[1], b) - 1e-9:
                 return None
     return (name, lo_mm, hi_mm), drawn
@@ -1732,6 +1733,8 @@ def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, hi
                       if m == name and kind in kinds) or "none"
     spans = ", ".join(f"{lo / 1000:g}-{hi / 1000:g} m" for (m, lo, hi), kinds
                       in sorted(VERIFIED_SPANS.items()) if m == name and kind in kinds) or "none"
+    if _span(name, tread, kind, holes=False):  # keyed for the span, but a hole's band meets it here
+        spans += f" (at tread {tread:g} m a TREAD_HOLES band meets the span's range)"
     args = names[0] if len(names) == 1 else f"{', '.join(names[:-1])} and {names[-1]}"
     lead = ("no region of both signs is measured" if kind == "flights"
             else f"random {kind.replace('walk of', 'walks of')} are not verified")  # fmt: skip
