@@ -148,8 +148,8 @@ def test_an_unverified_tread_draws_from_a_range_its_caller_gives_as_it_drew_befo
     assert all(-0.03 <= r <= -0.01 or 0.06 <= r <= 0.07 for r in both)
     with pytest.raises(ValueError, match="no stair design is tabulated"):  # no row, no blend (D154)
         MS.random_staircase("tzafestas-small", 0.25, 5, seed=0, sign=-1, deepest=-0.03)
-    with pytest.raises(ValueError, match="tabulated for tzafestas-small at tread 0.4 m going up"):
-        MS.random_staircase("tzafestas-small", 0.40, 5, seed=0, sign=1)  # the table's words, not "unverified"
+    with pytest.raises(ValueError, match="random climbs are not verified for tzafestas-small at tread 0.4 m"):
+        MS.random_staircase("tzafestas-small", 0.40, 5, seed=0, sign=1)  # D154: the 0.362-0.42 m blend
     with pytest.raises(ValueError, match="no region of both signs is measured for tzafestas-small at tread"):
         MS.random_staircase("tzafestas-small", 0.40, 5, seed=0, sign=0)  # flights: no climbs, no region
 
