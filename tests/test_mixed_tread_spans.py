@@ -49,14 +49,14 @@ def test_every_span_is_sampled_strictly_inside_and_draws_inside_the_blend_s_rang
 
 @pytest.mark.parametrize("model, lo, hi, kind, tread", SAMPLED)
 def test_a_default_draw_at_a_sampled_tread_lies_in_the_span_s_range(model, lo, hi, kind, tread):
-    """The default 50-stair draw (seed 4) at a sampled tread is inside the keyed range, and the range's ends
-    are where the measurement drew: each sign's rises reach within 6 mm of both ends."""
+    """The default 50-stair draw (seed 4) at a sampled tread is inside the keyed range, and a uniform draw's
+    (of one sign, or each flight's first stair) reaches within 6 mm of each end: the range measured."""
     drawn = MS.VERIFIED_SPANS[(model, lo, hi)][kind]
     rises = MS.random_staircase(model, tread, 50, seed=4, **KINDS[kind])
     assert len(rises) == 50
     parts = _parts(kind, drawn)
     assert all(any(a - 1e-9 <= r <= b + 1e-9 for a, b in parts) for r in rises), (rises, parts)
-    if kind != "walk of both signs":  # a walk of both signs may spend its 50 stairs on one sign
+    if "step" not in KINDS[kind] and KINDS[kind].get("flight", 4) is not None:  # a 1 cm walk wanders
         for a, b in parts:
             mine = [r for r in rises if a - 1e-9 <= r <= b + 1e-9]
             assert mine and min(mine) <= a + 0.006 and max(mine) >= b - 0.006, (a, b, mine)

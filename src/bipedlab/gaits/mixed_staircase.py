@@ -1591,16 +1591,62 @@ VERIFIED_DRAWS: dict = {
 #: planner's own retry budget and walked clean on the exact model, checked on the trajectory); a tread of
 #: the span where a :data:`~bipedlab.gaits.stair_designs.TREAD_HOLES` band meets the range draws no default.
 VERIFIED_SPANS: dict = {
-    ("tzafestas-small", 362, 400): {"descents": (-0.03, -0.01)},
-    ("tzafestas-small", 350, 362): {"climbs": (0.05, 0.11)},
-    ("tzafestas-human", 500, 533): {"descents": (-0.05, -0.01), "climbs": (0.05, 0.12)},
+    #: tzafestas-small, descents between 0.30 and 0.362 m (the blend's one rise, -0.01 m), at 0.321 and 0.341
+    #: m: uniform 10 of 10 each (plain, 198 steps).
+    ("tzafestas-small", 300, 362): {"descents": (-0.01, -0.01)},
+    #: climbs between 0.30 and 0.35 m (the blend's 0.11-0.12 m, from 0.308 m, TREAD_SPANS; the TREAD_HOLES
+    #: band at 0.317-0.322 m draws no default), at 0.315 and 0.333 m: uniform 10 of 10 each (plain, 184-204
+    #: steps).
+    ("tzafestas-small", 300, 350): {"climbs": (0.11, 0.12)},
+    #: climbs between 0.35 and 0.362 m (the blend's 0.05-0.11 m; 0.35 m's verified 0.05-0.12 m, 0.362 m's
+    #: 0.01-0.11 m), at 0.354 and 0.358 m: uniform and 1 cm walks 10 of 10 each (plain, 173-586 steps).
+    ("tzafestas-small", 350, 362): {"climbs": (0.05, 0.11), "climb walks": (0.05, 0.11)},
+    #: descents between 0.362 and 0.40 m (the blend's -0.03 ... -0.01 m, TREAD_LIMITS; the TREAD_HOLES band at
+    #: 0.395-0.40 m draws no default), at 0.375 and 0.387 m: uniform and 1 cm walks 10 of 10 each (plain,
+    #: 198).
+    ("tzafestas-small", 362, 400): {"descents": (-0.03, -0.01), "descent walks": (-0.03, -0.01)},
+    #: descents between 0.40 and 0.42 m, clear of the TREAD_HOLES band strictly between -0.02 and -0.01 m (at
+    #: every tread of the span), at 0.407 and 0.413 m: 1 cm walks over -0.06 ... -0.02 m 10 of 10 each (plain,
+    #: 198-687 steps); uniform draws over it 7 and 9 of 10 (refused at step 1, a scuff out of a -0.047 or
+    #: -0.057 m stair, or step 32, lift-off after -0.06 m; no retry: the tiers are keyed at 0.40 m only).
+    ("tzafestas-small", 400, 420): {"descent walks": (-0.06, -0.02)},
+    #: tzafestas-human between 0.50 and 0.533 m, at 0.511 and 0.522 m: uniform descents and their 1 cm walks
+    #: over the blend's -0.05 ... -0.01 m (TREAD_LIMITS), 10 of 10 each (plain, 198 steps); uniform climbs
+    #: over 0.05 ... 0.12 m 10 of 10 each (seed 8 at 0.511 m and 0, 1, 2, 4, 7 at 0.522 m by the paced climbs'
+    #: retry, 1716-2429 new steps of the 7500), their 1 cm walks 10 of 10 (plain); flights of both signs over
+    #: 0.533 m's MIXED_REGION, -0.045 ... -0.01 / 0.05 ... 0.11 m (the narrower of 0.50 and 0.533 m's), 10 of
+    #: 10 each (16-22 changes of sign; 0.511 m: seeds 0, 9 by the transit retry, 272 and 563 new steps; 0.522
+    #: m: 0, 1, 4, 9 by it, 287-1431, seed 8 by the transit, cross and paced retries, 5476); one 1 cm walk of
+    #: both signs over 0.50 m's -0.05 ... -0.01 / 0.05 ... 0.12 m, 10 of 10 each (plain; four change sign).
+    ("tzafestas-human", 500, 533): {"descents": (-0.05, -0.01), "descent walks": (-0.05, -0.01),
+                                    "climbs": (0.05, 0.12), "climb walks": (0.05, 0.12),
+                                    "flights": ((-0.045, -0.01), (0.05, 0.11)),
+                                    "walk of both signs": ((-0.05, -0.01), (0.05, 0.12))},
+    #: between 0.533 and 0.56 m, at 0.542 and 0.551 m: uniform descents to -0.07 m 10 of 10 each (plain,
+    #: 190-205 steps; to -0.06 m too; to -0.08 m, 0.533 m's edge, 7 and 9 of 10: jumps up out of -0.077 ...
+    #: -0.079 m stairs, refused at steps 9, 14, 25 with no retry, the tiers keyed at 0.533 m only), their 1 cm
+    #: walks to -0.06 m (0.533 m's) 10 of 10 each (plain); uniform climbs over 0.05 ... 0.12 m 10 of 10 each,
+    #: all twenty by the paced climbs' retry (2074-5018 new steps of the 7500; plan 4.5-11.4 s), their 1 cm
+    #: walks 10 of 10 (0.551 m seeds 2, 3 by the paced retry, 510 and 1010).
+    ("tzafestas-human", 533, 560): {"descents": (-0.07, -0.01), "descent walks": (-0.06, -0.01),
+                                    "climbs": (0.05, 0.12), "climb walks": (0.05, 0.12)},
+    #: descents between 0.56 and 0.60 m, at 0.573 and 0.587 m: uniform to -0.08 m 10 of 10 each (plain,
+    #: 182-192 steps; to -0.09 m, both neighbours' edge, 7 and 10 of 10: at 0.573 m seeds 2, 5, 7 refused at
+    #: steps 31, 9, 25, jumps up out of -0.074 ... -0.087 m stairs), their 1 cm walks to -0.085 m (both
+    #: neighbours') 10 of 10 each (plain, 198-212).
+    ("tzafestas-human", 560, 600): {"descents": (-0.08, -0.01), "descent walks": (-0.085, -0.01)},
 }
 #: (model, lower tread, upper tread in mm) -> the treads (m) strictly inside the span at which each of its
 #: :data:`VERIFIED_SPANS` kinds was measured (D154).
 SPAN_TREADS: dict = {
-    ("tzafestas-small", 362, 400): (0.375, 0.387),
+    ("tzafestas-small", 300, 362): (0.321, 0.341),
+    ("tzafestas-small", 300, 350): (0.315, 0.333),
     ("tzafestas-small", 350, 362): (0.354, 0.358),
+    ("tzafestas-small", 362, 400): (0.375, 0.387),
+    ("tzafestas-small", 400, 420): (0.407, 0.413),
     ("tzafestas-human", 500, 533): (0.511, 0.522),
+    ("tzafestas-human", 533, 560): (0.542, 0.551),
+    ("tzafestas-human", 560, 600): (0.573, 0.587),
 }
 
 
