@@ -1592,12 +1592,12 @@ VERIFIED_DRAWS: dict = {
 #: the span where a :data:`~bipedlab.gaits.stair_designs.TREAD_HOLES` band meets the range draws no default.
 VERIFIED_SPANS: dict = {
     #: tzafestas-small, descents between 0.30 and 0.362 m (the blend's one rise, -0.01 m), at 0.321 and 0.341
-    #: m: uniform 10 of 10 each (plain, 198 steps).
-    ("tzafestas-small", 300, 362): {"descents": (-0.01, -0.01)},
+    #: m: uniform and 1 cm walks 10 of 10 each (plain, 198 steps).
+    ("tzafestas-small", 300, 362): {"descents": (-0.01, -0.01), "descent walks": (-0.01, -0.01)},
     #: climbs between 0.30 and 0.35 m (the blend's 0.11-0.12 m, from 0.308 m, TREAD_SPANS; the TREAD_HOLES
-    #: band at 0.317-0.322 m draws no default), at 0.315 and 0.333 m: uniform 10 of 10 each (plain, 184-204
-    #: steps).
-    ("tzafestas-small", 300, 350): {"climbs": (0.11, 0.12)},
+    #: band at 0.317-0.322 m draws no default), at 0.315 and 0.333 m: uniform and 1 cm walks 10 of 10 each
+    #: (plain, 183-204 steps).
+    ("tzafestas-small", 300, 350): {"climbs": (0.11, 0.12), "climb walks": (0.11, 0.12)},
     #: climbs between 0.35 and 0.362 m (the blend's 0.05-0.11 m; 0.35 m's verified 0.05-0.12 m, 0.362 m's
     #: 0.01-0.11 m), at 0.354 and 0.358 m: uniform and 1 cm walks 10 of 10 each (plain, 173-586 steps).
     ("tzafestas-small", 350, 362): {"climbs": (0.05, 0.11), "climb walks": (0.05, 0.11)},
@@ -1606,10 +1606,11 @@ VERIFIED_SPANS: dict = {
     #: 198).
     ("tzafestas-small", 362, 400): {"descents": (-0.03, -0.01), "descent walks": (-0.03, -0.01)},
     #: descents between 0.40 and 0.42 m, clear of the TREAD_HOLES band strictly between -0.02 and -0.01 m (at
-    #: every tread of the span), at 0.407 and 0.413 m: 1 cm walks over -0.06 ... -0.02 m 10 of 10 each (plain,
-    #: 198-687 steps); uniform draws over it 7 and 9 of 10 (refused at step 1, a scuff out of a -0.047 or
+    #: every tread of the span), at 0.407 and 0.413 m: uniform over -0.05 ... -0.02 m 10 of 10 each (plain,
+    #: 182-372 steps; over -0.04 ... -0.02 m too), 1 cm walks over -0.06 ... -0.02 m 10 of 10 each (plain,
+    #: 198-687); uniform over -0.06 ... -0.02 m 7 and 9 of 10 (refused at step 1, a scuff out of a -0.047 or
     #: -0.057 m stair, or step 32, lift-off after -0.06 m; no retry: the tiers are keyed at 0.40 m only).
-    ("tzafestas-small", 400, 420): {"descent walks": (-0.06, -0.02)},
+    ("tzafestas-small", 400, 420): {"descents": (-0.05, -0.02), "descent walks": (-0.06, -0.02)},
     #: tzafestas-human between 0.50 and 0.533 m, at 0.511 and 0.522 m: uniform descents and their 1 cm walks
     #: over the blend's -0.05 ... -0.01 m (TREAD_LIMITS), 10 of 10 each (plain, 198 steps); uniform climbs
     #: over 0.05 ... 0.12 m 10 of 10 each (seed 8 at 0.511 m and 0, 1, 2, 4, 7 at 0.522 m by the paced climbs'
