@@ -119,8 +119,8 @@ def test_a_span_s_tread_where_a_hole_meets_its_range_draws_no_default():
     naming the field; the caller's own range still draws."""
     assert MS._span("tzafestas-small", 0.387, "descents") is not None
     assert MS._span("tzafestas-small", 0.397, "descents") is None
-    words = (r"random descents are not verified for tzafestas-small at tread 0\.397 m.*0\.362-0\.4 m \(at "
-             r"tread 0\.397 m a TREAD_HOLES band meets the span's range\).*give deepest")
+    words = (r"random descents are not verified for tzafestas-small at tread 0\.397 m.*; at tread 0\.397 m a "
+             r"TREAD_HOLES band meets the 0\.362-0\.4 m span's range \(-0\.03, -0\.01\).*give deepest")
     with pytest.raises(ValueError, match=words):
         MS.random_staircase("tzafestas-small", 0.397, 5, seed=0, sign=-1)
     rises = MS.random_staircase("tzafestas-small", 0.397, 20, seed=0, sign=-1, deepest=-0.03)

@@ -1780,8 +1780,11 @@ def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, hi
                       if m == name and kind in kinds) or "none"
     spans = ", ".join(f"{lo / 1000:g}-{hi / 1000:g} m" for (m, lo, hi), kinds
                       in sorted(VERIFIED_SPANS.items()) if m == name and kind in kinds) or "none"
-    if _span(name, tread, kind, holes=False):  # keyed for the span, but a hole's band meets it here
-        spans += f" (at tread {tread:g} m a TREAD_HOLES band meets the span's range)"
+    holed = _span(name, tread, kind, holes=False)  # keyed for the span, but a hole's band meets it here
+    if holed is not None:
+        (_, lo, hi), drawn = holed
+        spans += (f"; at tread {tread:g} m a TREAD_HOLES band meets the {lo / 1000:g}-{hi / 1000:g} m span's "
+                  f"range {drawn}")
     args = names[0] if len(names) == 1 else f"{', '.join(names[:-1])} and {names[-1]}"
     lead = ("no region of both signs is measured" if kind == "flights"
             else f"random {kind.replace('walk of', 'walks of')} are not verified")  # fmt: skip
