@@ -1823,9 +1823,14 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     Each kind of draw (descents, climbs, each uniform or a random walk; flights; one walk of both signs)
     has defaults only at the (model, tread) where it was measured (:data:`VERIFIED_DRAWS`: every kind at
     tzafestas-small's 0.362 m and tzafestas-human's 0.533 m, some at other tabulated treads, D143
-    (treadmix)); elsewhere it raises ValueError naming the tread and the treads where that kind is
-    verified, unless the call gives the range itself (``deepest``; ``lowest`` and ``highest``; ``region``;
-    all three for a walk of both signs), which is then the caller's, unverified.
+    (treadmix)) and, at a tread strictly between two tabulated ones (D72's blends), where
+    :data:`VERIFIED_SPANS` keys it for that pair of treads (D154 (treadspan)): verified at sampled treads
+    inside the span (:data:`SPAN_TREADS`, two each), its range the blend's clipped to what was measured
+    there, and none where a :data:`~bipedlab.gaits.stair_designs.TREAD_HOLES` band at the tread meets it.
+    Elsewhere it raises ValueError naming the tread, the treads and spans where that kind is verified,
+    unless the call gives the range itself (``deepest``; ``lowest`` and ``highest``; ``region``; all three
+    for a walk of both signs), which is then the caller's, unverified (between two rows, inside the blend's
+    range).
 
     The defaults' edges are where all ten 50-stair draws of seeds 0-9 plan and walk, at every (model, tread)
     alike (docs/planner.md, "Mixed staircases at other treads"); 100-stair draws were measured only at
