@@ -131,6 +131,7 @@ def test_a_span_s_tread_where_a_hole_meets_its_range_draws_no_default():
 #: as measured (the comment's counts: benchmarks/mixed_region.py, seeds 0-9, all ten plan and walk).
 WALKED = [
     ("tzafestas-small", 0.387, "descents", 0),  # plain, 198 steps
+    ("tzafestas-small", 0.413, "descents", 8),  # clear of the hole, -0.05 ... -0.02 m (over -0.06 m: refused)
     ("tzafestas-human", 0.522, "climbs", 1),  # by the paced climbs' retry
 ]
 
