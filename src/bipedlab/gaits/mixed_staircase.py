@@ -1628,9 +1628,14 @@ VERIFIED_SPANS: dict = {
     #: -0.079 m stairs, refused at steps 9, 14, 25 with no retry, the tiers keyed at 0.533 m only), their 1 cm
     #: walks to -0.06 m (0.533 m's) 10 of 10 each (plain); uniform climbs over 0.05 ... 0.12 m 10 of 10 each,
     #: all twenty by the paced climbs' retry (2074-5018 new steps of the 7500; plan 4.5-11.4 s), their 1 cm
-    #: walks 10 of 10 (0.551 m seeds 2, 3 by the paced retry, 510 and 1010).
+    #: walks 10 of 10 (0.551 m seeds 2, 3 by the paced retry, 510 and 1010); one 1 cm walk of both signs
+    #: over -0.06 ... -0.01 / 0.05 ... 0.12 m (0.533 m's depth, 0.56 m's climbs) 10 of 10 each (five change
+    #: sign; 14 plain, seed 1 at both by the transit, cross and paced retries, 5266 and 5315 new steps, within
+    #: 29 % of the budget, 0.542 m seed 6 and 0.551 m seeds 5, 6, 7 by the paced retry after them, 742-3217;
+    #: plan 0.4-18.3 s). No flights of both signs: 0.56 m has none verified (D143).
     ("tzafestas-human", 533, 560): {"descents": (-0.07, -0.01), "descent walks": (-0.06, -0.01),
-                                    "climbs": (0.05, 0.12), "climb walks": (0.05, 0.12)},
+                                    "climbs": (0.05, 0.12), "climb walks": (0.05, 0.12),
+                                    "walk of both signs": ((-0.06, -0.01), (0.05, 0.12))},
     #: descents between 0.56 and 0.60 m, at 0.573 and 0.587 m: uniform to -0.08 m 10 of 10 each (plain,
     #: 182-192 steps; to -0.09 m, both neighbours' edge, 7 and 10 of 10: at 0.573 m seeds 2, 5, 7 refused at
     #: steps 31, 9, 25, jumps up out of -0.074 ... -0.087 m stairs), their 1 cm walks to -0.085 m (both
