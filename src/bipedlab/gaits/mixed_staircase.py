@@ -1614,14 +1614,15 @@ VERIFIED_SPANS: dict = {
     #: tzafestas-human between 0.50 and 0.533 m, at 0.511 and 0.522 m: uniform descents and their 1 cm walks
     #: over the blend's -0.05 ... -0.01 m (TREAD_LIMITS), 10 of 10 each (plain, 198 steps); uniform climbs
     #: over 0.05 ... 0.12 m 10 of 10 each (seed 8 at 0.511 m and 0, 1, 2, 4, 7 at 0.522 m by the paced climbs'
-    #: retry, 1716-2429 new steps of the 7500), their 1 cm walks 10 of 10 (plain); flights of both signs over
-    #: 0.533 m's MIXED_REGION, -0.045 ... -0.01 / 0.05 ... 0.11 m (the narrower of 0.50 and 0.533 m's), 10 of
-    #: 10 each (16-22 changes of sign; 0.511 m: seeds 0, 9 by the transit retry, 272 and 563 new steps; 0.522
-    #: m: 0, 1, 4, 9 by it, 287-1431, seed 8 by the transit, cross and paced retries, 5476); one 1 cm walk of
-    #: both signs over 0.50 m's -0.05 ... -0.01 / 0.05 ... 0.12 m, 10 of 10 each (plain; four change sign).
+    #: retry, 1716-2429 new steps of the 7500), their 1 cm walks 10 of 10 (plain); one 1 cm walk of both signs
+    #: over 0.50 m's -0.05 ... -0.01 / 0.05 ... 0.12 m, 10 of 10 each (plain; four change sign). Not the
+    #: flights of both signs: over 0.533 m's MIXED_REGION, -0.045 ... -0.01 / 0.05 ... 0.11 m (the narrower of
+    #: the two), 10 of 10 at 0.511 and 0.522 m (16-22 changes of sign; 0.522 m seed 8 by the transit, cross
+    #: and paced retries, 5476 new steps) and at 0.503 m, but at 0.530 m 8 of 10 (seed 8 refused at step 18,
+    #: -0.04 -> -0.044 m, a scuff, the transit and cross retries exhausted at 820 new steps; seed 9 at step 9,
+    #: 0.109 -> 0.105 m, a slip, at 3683): a sample of the span failed, so none is keyed.
     ("tzafestas-human", 500, 533): {"descents": (-0.05, -0.01), "descent walks": (-0.05, -0.01),
                                     "climbs": (0.05, 0.12), "climb walks": (0.05, 0.12),
-                                    "flights": ((-0.045, -0.01), (0.05, 0.11)),
                                     "walk of both signs": ((-0.05, -0.01), (0.05, 0.12))},
     #: between 0.533 and 0.56 m, at 0.542 and 0.551 m: uniform descents to -0.07 m 10 of 10 each (plain,
     #: 190-205 steps; to -0.06 m too; to -0.08 m, 0.533 m's edge, 7 and 9 of 10: jumps up out of -0.077 ...
