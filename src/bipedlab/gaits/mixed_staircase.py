@@ -1609,7 +1609,8 @@ VERIFIED_SPANS: dict = {
     #: every tread of the span), at 0.407 and 0.413 m: uniform over -0.05 ... -0.02 m 10 of 10 each (plain,
     #: 182-372 steps; over -0.04 ... -0.02 m too), 1 cm walks over -0.06 ... -0.02 m 10 of 10 each (plain,
     #: 198-687); uniform over -0.06 ... -0.02 m 7 and 9 of 10 (refused at step 1, a scuff out of a -0.047 or
-    #: -0.057 m stair, or step 32, lift-off after -0.06 m; no retry: the tiers are keyed at 0.40 m only).
+    #: -0.057 m stair, or step 32, lift-off after -0.06 m; no retry: the tiers are keyed at 0.40 m only). Also
+    #: at 0.402 and 0.418 m, near the ends: uniform over -0.05 ... -0.02 m 10 of 10 each (plain).
     ("tzafestas-small", 400, 420): {"descents": (-0.05, -0.02), "descent walks": (-0.06, -0.02)},
     #: tzafestas-human between 0.50 and 0.533 m, at 0.511 and 0.522 m: uniform descents and their 1 cm walks
     #: over the blend's -0.05 ... -0.01 m (TREAD_LIMITS), 10 of 10 each (plain, 198 steps); uniform climbs
@@ -1629,18 +1630,21 @@ VERIFIED_SPANS: dict = {
     #: -0.079 m stairs, refused at steps 9, 14, 25 with no retry, the tiers keyed at 0.533 m only), their 1 cm
     #: walks to -0.06 m (0.533 m's) 10 of 10 each (plain); uniform climbs over 0.05 ... 0.12 m 10 of 10 each,
     #: all twenty by the paced climbs' retry (2074-5018 new steps of the 7500; plan 4.5-11.4 s), their 1 cm
-    #: walks 10 of 10 (0.551 m seeds 2, 3 by the paced retry, 510 and 1010); one 1 cm walk of both signs
-    #: over -0.06 ... -0.01 / 0.05 ... 0.12 m (0.533 m's depth, 0.56 m's climbs) 10 of 10 each (five change
-    #: sign; 14 plain, seed 1 at both by the transit, cross and paced retries, 5266 and 5315 new steps, within
-    #: 29 % of the budget, 0.542 m seed 6 and 0.551 m seeds 5, 6, 7 by the paced retry after them, 742-3217;
-    #: plan 0.4-18.3 s). No flights of both signs: 0.56 m has none verified (D143).
+    #: walks 10 of 10 (0.551 m seeds 2, 3 by the paced retry, 510 and 1010); one 1 cm walk of both signs over
+    #: -0.06 ... -0.01 / 0.05 ... 0.12 m (0.533 m's depth, 0.56 m's climbs) 10 of 10 each (five change sign;
+    #: 14 plain, seed 1 at both by the transit, cross and paced retries, 5266 and 5315 new steps, within 29 %
+    #: of the budget, 0.542 m seed 6 and 0.551 m seeds 5, 6, 7 by the paced retry after them, 742-3217; plan
+    #: 0.4-18.3 s). No flights of both signs: 0.56 m has none verified (D143). Also at 0.535 and 0.558 m, near
+    #: the ends: uniform descents to -0.07 m and uniform climbs 10 of 10 each (the climbs by the paced retry,
+    #: 2117-3819 new steps).
     ("tzafestas-human", 533, 560): {"descents": (-0.07, -0.01), "descent walks": (-0.06, -0.01),
                                     "climbs": (0.05, 0.12), "climb walks": (0.05, 0.12),
                                     "walk of both signs": ((-0.06, -0.01), (0.05, 0.12))},
     #: descents between 0.56 and 0.60 m, at 0.573 and 0.587 m: uniform to -0.08 m 10 of 10 each (plain,
     #: 182-192 steps; to -0.09 m, both neighbours' edge, 7 and 10 of 10: at 0.573 m seeds 2, 5, 7 refused at
     #: steps 31, 9, 25, jumps up out of -0.074 ... -0.087 m stairs), their 1 cm walks to -0.085 m (both
-    #: neighbours') 10 of 10 each (plain, 198-212).
+    #: neighbours') 10 of 10 each (plain, 198-212). Also at 0.563 and 0.597 m, near the ends: uniform to -0.08
+    #: m 10 of 10 each (plain).
     ("tzafestas-human", 560, 600): {"descents": (-0.08, -0.01), "descent walks": (-0.085, -0.01)},
 }
 #: (model, lower tread, upper tread in mm) -> the treads (m) strictly inside the span at which each of its
