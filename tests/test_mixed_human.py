@@ -88,8 +88,9 @@ def test_the_human_s_random_staircases_of_100_steps_plan_and_walk(kind, seed):
     _walks_clean(_drawn(kind, seed, 100))
 
 
-#: Eight stairs of the human's region of both signs (seed 1: -0.012, 0.069, -0.016, -0.015, 0.095, 0.096,
-#: -0.017, 0.058 m since D134 (to 0.11 m; 0.94 s of CPU against 1.0 s for D132's draw), five changes of sign,
+#: Eight stairs of the human's region of both signs (seed 1: -0.012, 0.069, -0.017, -0.016, 0.095, 0.096,
+#: -0.018, 0.058 m since D151 (to -0.05 m; D134's draw, to 0.11 m: -0.016, -0.015 and -0.017 m in their
+#: places), five changes of sign,
 #: climb -> descent and descent -> climb),
 #: planned by the plain search (~1.7 s of CPU cold, its designs' cycles included, D116): the default run's
 #: walk of the region; the slow test above walks the ten 50-step ones.
@@ -289,8 +290,10 @@ def test_the_human_s_transit_share_stops_its_retry_in_a_staircase_of_both_signs_
 #: search after it reached step 32 when the budget ended); 100 stairs at seed 0, refused at step 85 (a
 #: climb), by the deep retry after the transit retry is stopped at its share (14705 of 15000 new steps
 #: without the share).
+#: (D151 widened the region to -0.05 m: these are D134's region's draws, drawn in it.)
 WIDENED = {"50 stairs, seed 8": (50, 8, ["plain", "own"], []),
            "100 stairs, seed 0": (100, 0, ["plain", "transit", "transit", "transit", "deep"], ["transit"])}
+D134_REGION = ((-0.045, -0.01), (0.05, 0.11))
 
 
 @pytest.mark.slow
@@ -302,7 +305,187 @@ def test_the_widened_flights_are_planned_by_the_own_search_first_or_past_the_tra
 
     n, seed, searches, stopped = WIDENED[case]
     MS._mixed_plan.cache_clear()
-    _walks_clean(_drawn("flights", seed, n))
+    _walks_clean(MS.random_staircase(NAME, TREAD, n, seed=seed, sign=0, region=D134_REGION))
     b = MB.LAST[0]
     assert [s["search"] for s in b.searches] == searches and b.searches[-1]["refusal"] is None
     assert [s[2] for s in b.stopped] == stopped and b.spent <= b.limit
+
+
+def _sign_refusals(monkeypatch):
+    """benchmarks/sign_refusals.py as a module (its own imports need benchmarks/ on the path)."""
+    import importlib.util
+    import pathlib
+
+    bench = pathlib.Path(__file__).parents[1] / "benchmarks"
+    monkeypatch.syspath_prepend(str(bench))
+    spec = importlib.util.spec_from_file_location("sign_refusals", bench / "sign_refusals.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+class _Path:
+    """A stand-in for a recorded one-step run of the human (what ``nose_path`` reads): the stance foot
+    held at ``foot``, the swing foot at ``foot + offsets``, the stance leg at ``theta`` (rows of five
+    absolute angles), one impact at ``land`` (s) or none, and ``events`` ((kind, time) pairs)."""
+
+    def __init__(self, t, foot, offsets, theta, land=None, events=()):
+        from types import SimpleNamespace
+
+        self.t, self.model = np.asarray(t), HUMAN
+        self.foot = np.tile(np.asarray(foot, float), (len(t), 1))
+        self._offsets, self.theta = np.asarray(offsets, float), np.asarray(theta, float)
+        self.impacts = [] if land is None else [SimpleNamespace(time=land)]
+        self.events = [SimpleNamespace(kind=SimpleNamespace(name=k), time=s) for k, s in events]
+
+    def swing_foot_offsets(self):
+        return self._offsets
+
+
+def test_the_nose_path_probe_measures_the_swing_foot_over_the_stance_tread_s_nose(monkeypatch):
+    """D151: ``sign_refusals.nose_path`` on a swing foot carried 40 mm over a climb -> descent's stance tread
+    (rises 0.06, 0.06, -0.03; the stance tread at step 2, 0.12 m up, its nose at 0.2 + 2 x 0.533 m) reads
+    40 mm over the tread, 40 mm from the nose corner and 40 mm as it crosses it, at the phase it crosses, the
+    hip over the stance foot, no violation; the same path with a slip at 30 % (the swing foot still behind the
+    riser) reads the slip there, and its dive into the stair after the slip is not counted."""
+    sr = _sign_refusals(monkeypatch)
+    rises, j = (0.06, 0.06, -0.03), 2
+    H, nose = 0.12, 0.2 + 2 * TREAD
+    stance = (nose - 0.3, H)
+    t = np.linspace(0.0, 1.0, 201)
+    x = (nose - 0.9) + 1.2 * t  # from behind the riser (nose - 0.533) to 0.3 m past the nose
+    y = np.where(t < 0.2, H - 0.06 + (0.1 / 0.2) * t, H + 0.04)  # up over the riser, then 40 mm over
+    lean = np.column_stack([np.linspace(-0.3, 0.3, t.size)] * 2 + [np.zeros((t.size, 3))])
+    offsets = np.column_stack([x - stance[0], y - stance[1]])
+    got = sr.nose_path(_Path(t, stance, offsets, lean, land=1.0), rises, TREAD, j)
+    assert got["first"] is None and got["over"]
+    assert got["gap"] == pytest.approx(0.04) and got["corner"] == pytest.approx(0.04, abs=1e-9)
+    assert got["at_nose"][0] == pytest.approx(0.04) and got["at_nose"][1] == pytest.approx(0.75, abs=0.006)
+    dive = np.where(t > 0.3, H - 0.2, y)  # after the slip: into the stair (a recorded run goes on)
+    back = np.column_stack([np.linspace(-0.3, -0.1, t.size)] * 2 + [np.zeros((t.size, 3))])
+    got = sr.nose_path(_Path(t, stance, np.column_stack([x - stance[0], dive - stance[1]]), back,
+                             events=[("SLIP", 0.3), ("PENETRATION", 0.5)]), rises, TREAD, j)
+    kind, phase, place, dx, dy = got["first"]
+    assert (kind, place) == ("slip", "behind") and phase == pytest.approx(0.3)
+    assert dx == pytest.approx(-0.9 + 1.2 * 0.3, abs=0.007) and dy == pytest.approx(0.04)
+    assert not got["over"] and np.isnan(got["gap"]) and np.isnan(got["at_nose"][0])
+
+
+#: D151 (humanflight): a climb -> descent after two climbs at step 3 (0-based), and one after a descent ->
+#: climb at step 6 (rises[4] a descent).
+TWO_UP = (0.07, 0.07, 0.066, -0.03, -0.03, 0.07, -0.03, -0.03) * 6
+
+
+def _transit_refused(k):
+    """The plain search's refusal as the transit retry hands it on: its furthest refusal at step ``k``."""
+    from bipedlab.planning import PlanRefused
+
+    first = PlanRefused("mixed staircase 0.07, ...: step 2 (onto a rise of 0.066 m)")
+    first.furthest_refusal = PlanRefused(f"mixed staircase 0.07, ...: step {k} (onto a rise of -0.03 m)")
+    return first
+
+
+def test_the_unplaced_search_is_wanted_for_the_human_where_the_transit_retry_is_refused_after_two_climbs():
+    """D151: the unplaced search runs (``_mixed_plan``, its own gate; the paced transit search's stays shut
+    for the human, which has no share for it) where the transit retry's furthest refusal is a climb ->
+    descent after two climbs, for the human at 0.533 m only: not after a descent -> climb, not at a descent
+    or a climb, not without a transit refusal, not for the small biped or the human at another tread, not
+    in a staircase of one sign."""
+    from bipedlab.gaits import _mixed_transit as MT
+
+    assert MT.unplaced_wanted(HUMAN, TWO_UP, TREAD, _transit_refused(3))
+    assert not MT.paced_wanted(HUMAN, TWO_UP, TREAD, _transit_refused(3))
+    assert MT.unplaced_wanted(HUMAN, TWO_UP, TREAD, _transit_refused(11))  # the next flight's
+    for k in (6, 4, 2, 5):  # after a descent -> climb; a descent after a descent; climbs
+        assert not MT.unplaced_wanted(HUMAN, TWO_UP, TREAD, _transit_refused(k)), k
+    no_transit = _transit_refused(3)
+    del no_transit.furthest_refusal
+    assert not MT.unplaced_wanted(HUMAN, TWO_UP, TREAD, no_transit)
+    assert not MT.unplaced_wanted(models.get("tzafestas-small"), TWO_UP, 0.362, _transit_refused(3))
+    assert not MT.unplaced_wanted(HUMAN, TWO_UP, 0.50, _transit_refused(3))
+    assert not MT.unplaced_wanted(HUMAN, (0.07,) * 48, TREAD, _transit_refused(3))
+
+
+def test_the_unplaced_search_is_the_deep_search_unranked_by_the_foothold_and_its_own_search(monkeypatch):
+    """D151: ``unplaced_retry`` runs the unplaced search (stood in for: no simulation): the deep retry's
+    search (deep=True) under its own name with ``unplaced=True``, the module's ``PLACE_WEIGHT`` never
+    changed (a plan in another thread ranks as ever); refused, it raises the plain search's refusal and
+    puts the searched tier's counts back."""
+    from bipedlab.gaits import _mixed_budget as MB
+    from bipedlab.gaits import _mixed_transit as MT
+    from bipedlab.planning import PlanRefused
+
+    seen = []
+
+    def search(model, rises, tread, junction, plans=True, **flags):
+        seen.append((flags, MS.PLACE_WEIGHT))
+        if not plans:
+            MT.put_search_counts((9, {3: 2}))  # what a refused search leaves
+            raise PlanRefused("unplaced: step 9")
+        return "unplaced plan"
+
+    weight, first = MS.PLACE_WEIGHT, _transit_refused(3)
+    assert weight > 0.0
+    monkeypatch.setattr(MS, "_mixed_search", search)
+    with MB.budgeted(MB.limit_for(len(TWO_UP))):
+        assert MT.unplaced_retry(HUMAN, TWO_UP, TREAD, first) == "unplaced plan"
+    assert seen == [(dict(deep=True, name="unplaced", unplaced=True), weight)] and MS.PLACE_WEIGHT == weight
+    monkeypatch.setattr(MS, "_mixed_search", lambda *a, **k: search(*a, plans=False, **k))
+    MT.put_search_counts((1, {}))
+    with MB.budgeted(MB.limit_for(len(TWO_UP))):
+        with pytest.raises(PlanRefused) as e:
+            MT.unplaced_retry(HUMAN, TWO_UP, TREAD, first)
+    assert e.value is first and MS.PLACE_WEIGHT == weight and MT.search_counts() == (1, {})
+
+
+def test_the_unplaced_search_runs_under_its_own_share_of_the_budget():
+    """review11 on D151: refused, the unplaced search must not spend the budget of the retries after it (the
+    deep, own and cross ones), so in a staircase of both signs it has a share (stopped there, it is resumed
+    with the others, D120): the human's entry names it under the search's own name."""
+    from bipedlab.gaits import _mixed_budget as MB
+    from bipedlab.gaits import _mixed_transit as MT
+
+    share = MB.share_for(("tzafestas-human", 533), MT.UNPLACED_TIER, 50)
+    assert share is not None and 1651 < share < MB.limit_for(50)  # above seed 8's 1651, below the budget
+    assert MB.share_for(("tzafestas-human", 533), MT.PACED_TIER, 50) is None  # D144's gate stays shut
+
+
+def test_the_unplaced_search_counts_as_its_own_search_in_the_budget(monkeypatch):
+    """D151: ``_mixed_search(..., unplaced=True)``'s budget entry carries "unplaced" in its flags, so the deep
+    retry after it (the same tiers, ranked by the foothold) is not skipped as its repeat (D89); read where
+    the search begins, before any step is simulated."""
+    from bipedlab.gaits import _mixed_budget as MB
+
+    begun = []
+
+    class Begun(Exception):
+        pass
+
+    def begin(search, flags, design_rises, designs):
+        begun.append((search, flags))
+        raise Begun
+
+    monkeypatch.setattr(MB, "begin", begin)
+    for unplaced in (True, False):
+        with pytest.raises(Begun):
+            MS._mixed_search(HUMAN, TWO_UP, TREAD, False, deep=True, name="unplaced" if unplaced else None,
+                             unplaced=unplaced)  # fmt: skip
+    (s1, f1), (s2, f2) = begun
+    assert s1 == "unplaced" and f1[-1] == "unplaced" and s2 == "deep" and "unplaced" not in f2
+    assert f1[:-1] == f2  # otherwise the deep retry's own flags
+
+
+@pytest.mark.slow
+def test_the_flight_refused_after_two_climbs_plans_by_the_unplaced_search_and_walks():
+    """D151: the flight of both signs to -0.05 m with climbs to 0.10 m, seed 8 (50 stairs), refused on main at
+    step 41 (0.064 -> 0.066 m, the climb -> descent after it without a clean transition from the states the
+    transit retry reaches it from; the budget spent), plans by the searches plain, transit (two), unplaced
+    under the default budget and walks clean (~17 s of CPU)."""
+    from bipedlab.gaits import _mixed_budget as MB
+
+    MS._mixed_plan.cache_clear()
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=8, sign=0, region=((-0.05, -0.01), (0.05, 0.10)))
+    _walks_clean(rises)
+    b = MB.LAST[0]
+    assert [s["search"] for s in b.searches] == ["plain", "transit", "transit", "unplaced"]
+    assert b.searches[-1]["refusal"] is None and b.spent <= b.limit

@@ -84,16 +84,22 @@ def climb_plan(model, rises, tread):
     beside the 0.04 <-> 0.05 m junction takes the branch row (D78 (lowmixed)), with those designs, then
     with the jumps searched with the step after each (:func:`bipedlab.gaits._mixed_jump.retry`, D99
     (jumpclimb)), then with the design rises stopped on that junction (:func:`_stopped_plan`, D82's addendum
-    (lowjunction); after the jumps since D122 (uniformedge)). Raises the last search's
-    :class:`~bipedlab.planning.PlanRefused` if none plans."""
+    (lowjunction); after the jumps since D122 (uniformedge)). Where a stall clock is keyed
+    (:data:`PACED_STALL`, D152 (humanclimbs)) and stops the first search, the jump retry runs at once, then
+    the first search goes on where it stopped and the retries after it run as before. Raises the last
+    search's :class:`~bipedlab.planning.PlanRefused` if none plans."""
     from . import mixed_staircase as ms
     from . import stair_designs as sd
 
     design_rises = ms._design_rises(rises, ms._junctions(model.name, tread))
     plain = [sd.stair_design(model.name, r, tread, bands=False) for r in design_rises]
     junction = ms._junction_designs(model.name, tread, design_rises, plain) != plain
+    stalled = None  # D152: the paced search stopped by its stall clock (PACED_STALL): its furthest step
     try:
-        return ms._mixed_search(model, rises, tread, False, paced=True)
+        plan, stalled = _paced_clocked(model, rises, tread)
+        if plan is not None:
+            return plan
+        first = stalled  # the jump retry aims at the steps before the furthest the paced search reached
     except ms._FAILURES as e:
         first = e
     if junction:
@@ -108,7 +114,54 @@ def climb_plan(model, rises, tread):
     try:
         return retry(model, rises, tread, first)
     except ms._FAILURES as e:
+        if stalled is None:
+            return _stopped_plan(model, rises, tread, e)
+    try:  # D152: the jump retry refused after a stalled paced search: the paced search goes on (the memo
+        # hands it every step it simulated before its stop), then the retries after it as before
+        return ms._mixed_search(model, rises, tread, False, paced=True)
+    except ms._FAILURES as e:
+        first = e
+    try:
+        return retry(model, rises, tread, first)
+    except ms._FAILURES as e:
         return _stopped_plan(model, rises, tread, e)
+
+
+#: D152 (humanclimbs): (model, tread in mm) -> the stall clock of the paced search of a staircase of climbs
+#: (simulated steps a stair, :func:`~bipedlab.gaits._mixed_budget.stalling`): where its furthest step has not
+#: grown for as many new simulated steps, it is stopped, the jump retry runs (aimed at the steps before the
+#: furthest it reached), and where that is refused the paced search goes on where it stopped (the memo hands
+#: it every step it simulated before). Measured on tzafestas-human's uniform climbs (50 stairs, seeds 0-9):
+#: in 0.01 ... 0.14 m seed 1's paced search sat still 2271 steps before step 46 and planned at 7951 new
+#: steps, seed 5's 3024 at step 37 before its refusal, the jump retry planning after it at 9466: both over
+#: the 7500. Stopped after 20 a stair (1000) they plan by the jump retry at 7030 and 7443. The verified
+#: 0.02 ... 0.14 m plans' paced searches sat still at most 1743, 1714, 2464, 1515 steps (seeds 1, 4, 7, 9,
+#: which plan by the jump retry now, at fewer steps) and the 100-stair ones at most 1839 (under the 2000 of
+#: 100 stairs: unchanged).
+PACED_STALL: dict = {("tzafestas-human", 533): 20}
+
+
+def _paced_clocked(model, rises, tread):
+    """The climbs' paced search (:func:`climb_plan`'s first) under its stall clock (:data:`PACED_STALL`):
+    (the plan, None), or (None, a refusal naming the furthest step it reached) where the clock stopped it.
+    Raises the search's refusal where it is refused. With no clock keyed, the search as it was."""
+    from ..planning.planner import PlanRefused
+    from . import _mixed_budget as MB
+    from . import mixed_staircase as ms
+
+    per = PACED_STALL.get(ms._key(model.name, 0.0, tread)[::2])
+    b = MB.current()
+    if per is None or b is None:
+        return ms._mixed_search(model, rises, tread, False, paced=True), None
+    at = len(b.searches)
+    try:
+        with MB.stalling(per * len(rises), len(rises)):
+            return ms._mixed_search(model, rises, tread, False, paced=True), None
+    except MB.Stalled as e:
+        if e.args[0] is not b:  # an outer plan's clock: its own
+            raise
+    reach = max((s["reach"] for s in b.searches[at:]), default=-1)
+    return None, PlanRefused(f"the paced search stalled at step {reach}")
 
 
 def mixed_retry(model, rises, tread, refused):

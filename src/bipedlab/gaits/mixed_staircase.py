@@ -680,7 +680,10 @@ def _mixed_plan(model, rises, tread):
     retry, under its share and clock (refused there, the last call repeats its refused search, which the
     budget's :func:`~._mixed_budget.begin` skips); where the plain search is refused at a lone deep stair
     between climbs that the transit retry got past (:func:`._mixed_transit.paced_wanted`, D144 (long100)),
-    the transit retry's first search with the climbs' paced tier too, there, under its share."""
+    the transit retry's first search with the climbs' paced tier too, there, under its share; where the
+    transit retry of tzafestas-human's flights is refused at a climb -> descent after two climbs
+    (:func:`._mixed_transit.unplaced_wanted`, D151 (humanflight)), before that, the deep retry's search
+    ranked without the foothold, under its share."""
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, mixed_retry
 
@@ -694,6 +697,13 @@ def _mixed_plan(model, rises, tread):
             try:
                 signjoint = functools.partial(_mixed_signjoint.retry, model, rises, tread, first)
                 return _shared("signjoint", signjoint, model, rises, tread, first)
+            except PlanRefused:
+                _mixed_transit.put_search_counts(counts)
+        if _mixed_transit.unplaced_wanted(model, rises, tread, first):  # D151: climb -> descent after climbs
+            counts = _mixed_transit.search_counts()  # put back for the retries after it, as below
+            try:
+                unplaced = functools.partial(_mixed_transit.unplaced_retry, model, rises, tread, first)
+                return _shared(_mixed_transit.UNPLACED_TIER, unplaced, model, rises, tread, first)
             except PlanRefused:
                 _mixed_transit.put_search_counts(counts)
         if _mixed_transit.paced_wanted(model, rises, tread, first):  # D144 (long100): a lone deep stair
@@ -875,7 +885,7 @@ def _transit_retry(model, rises, tread, first):
 
 
 def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=False, stop=False,
-                  cross=False, pair=False, jump=False, name=None, own=False, brake=False):
+                  cross=False, pair=False, jump=False, name=None, own=False, brake=False, unplaced=False):
     from ..control.computed_torque import ComputedTorque
     from ..sim import simulate
     from ..sim.simulate import InitialState
@@ -910,6 +920,9 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
         search, flags = "own", (*flags, "own")
     if brake:  # D141 (descbrake): a braking deep or joint retry is not a repeat of one that does not brake
         flags = (*flags, "brake")
+    if unplaced:  # D151 (humanflight): ranked without the foothold, not a repeat of a search ranked with it
+        flags = (*flags, "unplaced")
+    place_weight = 0.0 if unplaced else PLACE_WEIGHT  # D151: the clean candidates by support margin alone
     same = _mixed_budget.begin(search, flags, design_rises, designs)
     if same is not None:  # D89 (budget): this search would repeat one refused before it, step for step
         raise same
@@ -1086,10 +1099,10 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 return [t for t in good if m.paired(t)], last, used
         if rate is not None:  # a transition step: the one that arrives nearest the descent's cycle
             return sorted(good, key=lambda t: abs(float(t[1].impacts[0].dtheta_minus[0]) - rate)
-                          + PLACE_WEIGHT * off(t)), last, used  # fmt: skip
+                          + place_weight * off(t)), last, used  # fmt: skip
         if brake and _mixed_deep.brakes(rises, k - 1):  # D141: onto a stair before a deep one, slowest first
             return sorted(good, key=lambda t: _mixed_deep.rank_key(model, t)), last, used
-        return sorted(good, key=lambda t: -t[2] + PLACE_WEIGHT * off(t)
+        return sorted(good, key=lambda t: -t[2] + place_weight * off(t)
                       + (haste(t[1]) if deep else 0.0)), last, used  # D81: the deep retry brakes
 
     verified = [0]
@@ -1322,7 +1335,12 @@ RANDOM_CLIMB_LOWEST: dict = {("tzafestas-small", 362): 0.01}
 #: all ten (and 100 steps at 0-3) by the plain search: 0.02 m since (RANDOM_CLIMB_HIGHEST 0.14 m). Also all
 #: ten in 0.03 ... 0.13, 0.04 ... 0.14, 0.03 ... 0.14 and 0.03 ... 0.15 m (50 steps); in 0.02 ... 0.15 m 9 of
 #: 10 (seed 5: step 14, 0.147 -> 0.137 m, the paced and jump retries spending the budget at steps 11-12).
-RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.02
+#: D152 (humanclimbs), the climbs' paced search under a stall clock (``_mixed_climbs.PACED_STALL``): in
+#: 0.01 ... 0.14 m all ten plan and walk (seeds 1 and 5, refused by the budget before, by the jump retry at
+#: 7030 and 7443 new steps of the 7500), and 100 steps at seeds 0-3 (at most 10 682 of the 15 000), its 1 cm
+#: walks too (50 steps at 0-9, 100 at 0-3, the plain search): 0.01 m since (the table's lowest). 0.015 ...
+#: 0.14 m 9 of 10 (seed 5, the budget); the top stays 0.14 m (0.145 and 0.15 m: seed 5 refused).
+RANDOM_CLIMB_LOWEST[("tzafestas-human", 533)] = 0.01  # 0.02 m from D136 (climbs) to D152
 #: (model, tread in mm) -> the lowest rise (m) a random walk of climbs (``sign=+1`` with ``step``) draws,
 #: where it is not RANDOM_CLIMB_LOWEST's: tzafestas-small's 1 cm walks were verified from 0.01 m (D82: all ten
 #: of seeds 0-9, 2, 3 and 8 by the retry; tests/test_mixed_climbs.py walks them), its uniform draws from 0.02
@@ -1449,7 +1467,14 @@ MIXED_REGION: dict = {
 #: its ten and four plan too, but near the budget (seed 8 at 7194 of 7500; 100 steps seed 1 at 14852 of
 #: 15000), and with climbs to 0.09 or 0.10 m seed 8 is refused at step 41 (a climb after a climb after a
 #: descent; the budget: with 30000 it plans, 13647 new steps).
-MIXED_REGION[("tzafestas-human", 533)] = ((-0.045, -0.01), (0.05, 0.11))
+#: D151 (humanflight): **descents to -0.05 m**, all ten 50-step flights (seed 8 by the unplaced search after
+#: the transit retry, ``_mixed_transit.unplaced_retry``, 5402 new steps of the 7500, 7194 before; the other
+#: nine as before) and the four 100-step ones (seed 1 at 14852 of 15000, the whole chain, as in D134); with
+#: the climbs to 0.10 m all ten too (seed 8 at 4606, refused before); to 0.09 m seed 8 still refused
+#: at step 41. Seed 8's climb -> descent after step 41 failed not at the nose but at its start: the climbs
+#: the search ranked first by the foothold land mid-tread, the hip too far behind the stance foot to get over
+#: it.
+MIXED_REGION[("tzafestas-human", 533)] = ((-0.05, -0.01), (0.05, 0.11))
 
 # ---- D143 (treadmix): the random staircases at the other tabulated treads, and what each (model, tread)
 # ---- verifies. Measured with benchmarks/mixed_region.py --model M --tread T --sign=-1|1 (50 stairs, seeds
