@@ -1642,11 +1642,12 @@ VERIFIED_SPANS: dict = {
     #: over 0.05 ... 0.12 m 10 of 10 each (seed 8 at 0.511 m and 0, 1, 2, 4, 7 at 0.522 m by the paced climbs'
     #: retry, 1716-2429 new steps of the 7500), their 1 cm walks 10 of 10 (plain); one 1 cm walk of both signs
     #: over 0.50 m's -0.05 ... -0.01 / 0.05 ... 0.12 m, 10 of 10 each (plain; four change sign). Not the
-    #: flights of both signs: over 0.533 m's MIXED_REGION, -0.045 ... -0.01 / 0.05 ... 0.11 m (the narrower of
-    #: the two), 10 of 10 at 0.511 and 0.522 m (16-22 changes of sign; 0.522 m seed 8 by the transit, cross
-    #: and paced retries, 5476 new steps) and at 0.503 m, but at 0.530 m 8 of 10 (seed 8 refused at step 18,
-    #: -0.04 -> -0.044 m, a scuff, the transit and cross retries exhausted at 820 new steps; seed 9 at step 9,
-    #: 0.109 -> 0.105 m, a slip, at 3683): a sample of the span failed, so none is keyed.
+    #: flights of both signs: over 0.533 m's MIXED_REGION before D151, -0.045 ... -0.01 / 0.05 ... 0.11 m (the
+    #: narrower of the two), 10 of 10 at 0.511 and 0.522 m (16-22 changes of sign; 0.522 m seed 8 by the
+    #: transit, cross and paced retries, 5476 new steps) and at 0.503 m, but at 0.530 m 8 of 10 (seed 8
+    #: refused at step 18, -0.04 -> -0.044 m, a scuff, the transit and cross retries exhausted at 820 new
+    #: steps; seed 9 at step 9, 0.109 -> 0.105 m, a slip, at 3683): a sample of the span failed, so none is
+    #: keyed.
     ("tzafestas-human", 500, 533): {"descents": (-0.05, -0.01), "descent walks": (-0.05, -0.01),
                                     "climbs": (0.05, 0.12), "climb walks": (0.05, 0.12),
                                     "walk of both signs": ((-0.05, -0.01), (0.05, 0.12))},
