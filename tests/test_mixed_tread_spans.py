@@ -99,12 +99,15 @@ def test_an_unverified_draw_between_two_rows_is_refused_naming_the_field_and_the
 
 
 def test_between_two_rows_a_caller_s_range_draws_and_no_design_is_refused_as_before():
-    """Given its range, a draw between two rows is the caller's (inside the blend's range too); a tread with
-    no design of the sign (no row, no blend) is refused with the table's words."""
+    """Given its range, a draw between two rows is the caller's (inside the blend's range too, and going down
+    above both neighbours' ``DESCENT_GAPS``); a tread with no design of the sign (no row, no blend) is
+    refused with the table's words."""
     rises = MS.random_staircase("tzafestas-small", 0.41, 30, seed=2, sign=-1, deepest=-0.03)
     assert all(-0.03 <= r <= -0.01 for r in rises) and min(rises) <= -0.025
     climbs = MS.random_staircase("tzafestas-human", 0.54, 30, seed=2, sign=1, lowest=0.06, highest=0.07)
     assert all(0.06 <= r <= 0.07 for r in climbs)
+    gapped = MS.random_staircase("tzafestas-human", 0.48, 10, seed=2, sign=-1, deepest=-0.04)
+    assert set(gapped) == {-0.01}  # above 0.47 m's gap (-0.02 ... -0.01 m): its rises are refused
     with pytest.raises(ValueError, match="no stair design is tabulated for tzafestas-small at tread 0.25 m"):
         MS.random_staircase("tzafestas-small", 0.25, 5, seed=0, sign=-1, deepest=-0.03)
     with pytest.raises(ValueError, match="no stair design is tabulated for tzafestas-human at tread 0.58 m "

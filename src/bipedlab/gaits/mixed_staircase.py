@@ -1637,6 +1637,11 @@ VERIFIED_SPANS: dict = {
     #: -0.057 m stair, or step 32, lift-off after -0.06 m; no retry: the tiers are keyed at 0.40 m only). Also
     #: at 0.402 and 0.418 m, near the ends: uniform over -0.05 ... -0.02 m 10 of 10 each (plain).
     ("tzafestas-small", 400, 420): {"descents": (-0.05, -0.02), "descent walks": (-0.06, -0.02)},
+    #: tzafestas-human, descents between 0.47 and 0.50 m, at 0.48 and 0.49 m: uniform and 1 cm walks over
+    #: -0.01 m 10 of 10 each (plain, 198 steps), 0.47 m's verified; deeper the blend meets 0.47 m's gap
+    #: (-0.02 ... -0.01 m, DESCENT_GAPS: -0.016 m refused before the walk), so the draws stop above it
+    #: (_drawn_range).
+    ("tzafestas-human", 470, 500): {"descents": (-0.01, -0.01), "descent walks": (-0.01, -0.01)},
     #: tzafestas-human between 0.50 and 0.533 m, at 0.511 and 0.522 m: uniform descents and their 1 cm walks
     #: over the blend's -0.05 ... -0.01 m (TREAD_LIMITS), 10 of 10 each (plain, 198 steps); uniform climbs
     #: over 0.05 ... 0.12 m 10 of 10 each (seed 8 at 0.511 m and 0, 1, 2, 4, 7 at 0.522 m by the paced climbs'
@@ -1681,6 +1686,7 @@ SPAN_TREADS: dict = {
     ("tzafestas-small", 350, 362): (0.354, 0.358),
     ("tzafestas-small", 362, 400): (0.375, 0.387),
     ("tzafestas-small", 400, 420): (0.407, 0.413),
+    ("tzafestas-human", 470, 500): (0.48, 0.49),
     ("tzafestas-human", 500, 533): (0.511, 0.522),
     ("tzafestas-human", 533, 560): (0.542, 0.551),
     ("tzafestas-human", 560, 600): (0.573, 0.587),
@@ -1693,7 +1699,8 @@ def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=Non
     ``deepest`` (default :data:`RANDOM_DESCENT_DEEPEST`); going up no lower than
     :data:`RANDOM_CLIMB_LOWEST` (or ``lowest``, m) and no higher than :data:`RANDOM_CLIMB_HIGHEST` (or
     ``highest``, m; D116 (humanmix)). At an untabulated tread between two rows, the blend's range instead
-    of the table's (:func:`~bipedlab.gaits.stair_designs.tread_range`, D72; D154 (treadspan))."""
+    of the table's (:func:`~bipedlab.gaits.stair_designs.tread_range`, D72; D154 (treadspan)), going down
+    above both neighbours' gaps."""
     rises = tabulated(model_name, tread, sign)
     between = None if rises else tread_range(model_name, tread, sign)  # blended there (D72, D154)
     if not rises and between is None:
@@ -1706,6 +1713,9 @@ def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=Non
         hi = min(hi, RANDOM_CLIMB_HIGHEST.get(key, hi) if highest is None else highest)
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
         gaps = DESCENT_GAPS.get(key, ())
+        if between is not None:  # a neighbour's gap is the blend's too (the planner refuses its rises)
+            pair = tread_neighbours(model_name, tread, sign)
+            gaps = [g for t in pair for g in DESCENT_GAPS.get((key[0], int(round(t * 1000))), ())]
         if deepest is None:
             deepest = RANDOM_DESCENT_DEEPEST.get(key, lo)
         lo = max([lo, deepest] + [b for _, b, _ in gaps])
