@@ -32,6 +32,7 @@ from .stair_designs import (
     DESCENT_GAPS,
     DESCENT_PUSH,
     MU,
+    TREAD_HOLES,
     _gait,
     _key,
     _options,
@@ -41,6 +42,8 @@ from .stair_designs import (
     model_options,
     stair_design,
     tabulated,
+    tread_neighbours,
+    tread_range,
 )
 
 
@@ -1604,27 +1607,150 @@ VERIFIED_DRAWS: dict = {
 }
 
 
+#: D154 (treadspan): (model, lower tread, upper tread in mm) -> {kind: (lo, hi) rise (m)}: the kinds of
+#: random staircase verified at treads strictly between two tabulated ones (D72's blends; the pair is
+#: :func:`~bipedlab.gaits.stair_designs.tread_neighbours` of the kind's sign) and the range each draws there
+#: by default: the blend's range (:func:`~bipedlab.gaits.stair_designs.tread_range`) clipped to what was
+#: measured, and no wider than its neighbours' verified defaults. Verified at sampled treads inside the
+#: span only (each entry's comment names them: all ten 50-stair draws of seeds 0-9 planned cold under the
+#: planner's own retry budget and walked clean on the exact model, checked on the trajectory); a tread of
+#: the span where a :data:`~bipedlab.gaits.stair_designs.TREAD_HOLES` band meets the range draws no default.
+VERIFIED_SPANS: dict = {
+    #: tzafestas-small, descents between 0.30 and 0.362 m (the blend's one rise, -0.01 m), at 0.321 and 0.341
+    #: m: uniform and 1 cm walks 10 of 10 each (plain, 198 steps).
+    ("tzafestas-small", 300, 362): {"descents": (-0.01, -0.01), "descent walks": (-0.01, -0.01)},
+    #: climbs between 0.30 and 0.35 m (the blend's 0.11-0.12 m, from 0.308 m, TREAD_SPANS; the TREAD_HOLES
+    #: band at 0.317-0.322 m draws no default), at 0.315 and 0.333 m: uniform and 1 cm walks 10 of 10 each
+    #: (plain, 183-204 steps).
+    ("tzafestas-small", 300, 350): {"climbs": (0.11, 0.12), "climb walks": (0.11, 0.12)},
+    #: climbs between 0.35 and 0.362 m (the blend's 0.05-0.11 m; 0.35 m's verified 0.05-0.12 m, 0.362 m's
+    #: 0.01-0.11 m), at 0.354 and 0.358 m: uniform and 1 cm walks 10 of 10 each (plain, 173-586 steps).
+    ("tzafestas-small", 350, 362): {"climbs": (0.05, 0.11), "climb walks": (0.05, 0.11)},
+    #: descents between 0.362 and 0.40 m (the blend's -0.03 ... -0.01 m, TREAD_LIMITS; the TREAD_HOLES band at
+    #: 0.395-0.40 m draws no default), at 0.375 and 0.387 m: uniform and 1 cm walks 10 of 10 each (plain,
+    #: 198).
+    ("tzafestas-small", 362, 400): {"descents": (-0.03, -0.01), "descent walks": (-0.03, -0.01)},
+    #: descents between 0.40 and 0.42 m, clear of the TREAD_HOLES band strictly between -0.02 and -0.01 m (at
+    #: every tread of the span), at 0.407 and 0.413 m: uniform over -0.05 ... -0.02 m 10 of 10 each (plain,
+    #: 182-372 steps; over -0.04 ... -0.02 m too), 1 cm walks over -0.06 ... -0.02 m 10 of 10 each (plain,
+    #: 198-687); uniform over -0.06 ... -0.02 m 7 and 9 of 10 (refused at step 1, a scuff out of a -0.047 or
+    #: -0.057 m stair, or step 32, lift-off after -0.06 m; no retry: the tiers are keyed at 0.40 m only). Also
+    #: at 0.402 and 0.418 m, near the ends: uniform over -0.05 ... -0.02 m 10 of 10 each (plain).
+    ("tzafestas-small", 400, 420): {"descents": (-0.05, -0.02), "descent walks": (-0.06, -0.02)},
+    #: tzafestas-human, descents between 0.47 and 0.50 m, at 0.48 and 0.49 m: uniform and 1 cm walks over
+    #: -0.01 m 10 of 10 each (plain, 198 steps), 0.47 m's verified; deeper the blend meets 0.47 m's gap
+    #: (-0.02 ... -0.01 m, DESCENT_GAPS: -0.016 m refused before the walk), so the draws stop above it
+    #: (_drawn_range).
+    ("tzafestas-human", 470, 500): {"descents": (-0.01, -0.01), "descent walks": (-0.01, -0.01)},
+    #: tzafestas-human between 0.50 and 0.533 m, at 0.511 and 0.522 m: uniform descents and their 1 cm walks
+    #: over the blend's -0.05 ... -0.01 m (TREAD_LIMITS), 10 of 10 each (plain, 198 steps); uniform climbs
+    #: over 0.05 ... 0.12 m 10 of 10 each (seed 8 at 0.511 m and 0, 1, 2, 4, 7 at 0.522 m by the paced climbs'
+    #: retry, 1716-2429 new steps of the 7500), their 1 cm walks 10 of 10 (plain); one 1 cm walk of both signs
+    #: over 0.50 m's -0.05 ... -0.01 / 0.05 ... 0.12 m, 10 of 10 each (plain; four change sign). Not the
+    #: flights of both signs: over 0.533 m's MIXED_REGION before D151, -0.045 ... -0.01 / 0.05 ... 0.11 m (the
+    #: narrower of the two), 10 of 10 at 0.511 and 0.522 m (16-22 changes of sign; 0.522 m seed 8 by the
+    #: transit, cross and paced retries, 5476 new steps) and at 0.503 m, but at 0.530 m 8 of 10 (seed 8
+    #: refused at step 18, -0.04 -> -0.044 m, a scuff, the transit and cross retries exhausted at 820 new
+    #: steps; seed 9 at step 9, 0.109 -> 0.105 m, a slip, at 3683): a sample of the span failed, so none is
+    #: keyed.
+    ("tzafestas-human", 500, 533): {"descents": (-0.05, -0.01), "descent walks": (-0.05, -0.01),
+                                    "climbs": (0.05, 0.12), "climb walks": (0.05, 0.12),
+                                    "walk of both signs": ((-0.05, -0.01), (0.05, 0.12))},
+    #: between 0.533 and 0.56 m, at 0.542 and 0.551 m: uniform descents to -0.07 m 10 of 10 each (plain,
+    #: 190-205 steps; to -0.06 m too; to -0.08 m, 0.533 m's edge, 7 and 9 of 10: jumps up out of -0.077 ...
+    #: -0.079 m stairs, refused at steps 9, 14, 25 with no retry, the tiers keyed at 0.533 m only), their 1 cm
+    #: walks to -0.06 m (0.533 m's) 10 of 10 each (plain); uniform climbs over 0.05 ... 0.12 m 10 of 10 each,
+    #: all twenty by the paced climbs' retry (2074-5018 new steps of the 7500; plan 4.5-11.4 s), their 1 cm
+    #: walks 10 of 10 (0.551 m seeds 2, 3 by the paced retry, 510 and 1010); one 1 cm walk of both signs over
+    #: -0.06 ... -0.01 / 0.05 ... 0.12 m (0.533 m's depth, 0.56 m's climbs) 10 of 10 each (five change sign;
+    #: 14 plain, seed 1 at both by the transit, cross and paced retries, 5266 and 5315 new steps, within 29 %
+    #: of the budget, 0.542 m seed 6 and 0.551 m seeds 5, 6, 7 by the paced retry after them, 742-3217; plan
+    #: 0.4-18.3 s). No flights of both signs: 0.56 m has none verified (D143). Also at 0.535 and 0.558 m, near
+    #: the ends: uniform descents to -0.07 m and uniform climbs 10 of 10 each (the climbs by the paced retry,
+    #: 2117-3819 new steps).
+    ("tzafestas-human", 533, 560): {"descents": (-0.07, -0.01), "descent walks": (-0.06, -0.01),
+                                    "climbs": (0.05, 0.12), "climb walks": (0.05, 0.12),
+                                    "walk of both signs": ((-0.06, -0.01), (0.05, 0.12))},
+    #: descents between 0.56 and 0.60 m, at 0.573 and 0.587 m: uniform to -0.08 m 10 of 10 each (plain,
+    #: 182-192 steps; to -0.09 m, both neighbours' edge, 7 and 10 of 10: at 0.573 m seeds 2, 5, 7 refused at
+    #: steps 31, 9, 25, jumps up out of -0.074 ... -0.087 m stairs), their 1 cm walks to -0.085 m (both
+    #: neighbours') 10 of 10 each (plain, 198-212). Also at 0.563 and 0.597 m, near the ends: uniform to -0.08
+    #: m 10 of 10 each (plain).
+    ("tzafestas-human", 560, 600): {"descents": (-0.08, -0.01), "descent walks": (-0.085, -0.01)},
+}
+#: (model, lower tread, upper tread in mm) -> the treads (m) strictly inside the span at which each of its
+#: :data:`VERIFIED_SPANS` kinds was measured (D154).
+SPAN_TREADS: dict = {
+    ("tzafestas-small", 300, 362): (0.321, 0.341),
+    ("tzafestas-small", 300, 350): (0.315, 0.333),
+    ("tzafestas-small", 350, 362): (0.354, 0.358),
+    ("tzafestas-small", 362, 400): (0.375, 0.387),
+    ("tzafestas-small", 400, 420): (0.407, 0.413),
+    ("tzafestas-human", 470, 500): (0.48, 0.49),
+    ("tzafestas-human", 500, 533): (0.511, 0.522),
+    ("tzafestas-human", 533, 560): (0.542, 0.551),
+    ("tzafestas-human", 560, 600): (0.573, 0.587),
+}
+
+
 def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=None):
     """The range (lo, hi) (m) random rises of ``sign`` are drawn in: the tabulated one, going down its
     contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`) and no deeper than
     ``deepest`` (default :data:`RANDOM_DESCENT_DEEPEST`); going up no lower than
     :data:`RANDOM_CLIMB_LOWEST` (or ``lowest``, m) and no higher than :data:`RANDOM_CLIMB_HIGHEST` (or
-    ``highest``, m; D116 (humanmix))."""
+    ``highest``, m; D116 (humanmix)). At an untabulated tread between two rows, the blend's range instead
+    of the table's (:func:`~bipedlab.gaits.stair_designs.tread_range`, D72; D154 (treadspan)), going down
+    above both neighbours' gaps."""
     rises = tabulated(model_name, tread, sign)
-    if not rises:
+    between = None if rises else tread_range(model_name, tread, sign)  # blended there (D72, D154)
+    if not rises and between is None:
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
                          f"{'down' if sign < 0 else 'up'}")  # fmt: skip
-    lo, hi = rises[0], rises[-1]
+    lo, hi = (rises[0], rises[-1]) if rises else between[:2]
     key = _key(model_name, 0.0, tread)[::2]  # (model, tread in mm)
     if sign > 0:
         lo = max(lo, RANDOM_CLIMB_LOWEST.get(key, lo) if lowest is None else lowest)
         hi = min(hi, RANDOM_CLIMB_HIGHEST.get(key, hi) if highest is None else highest)
     if sign < 0:  # the contiguous part next to level ground: a gap's two kinds of design do not mix
         gaps = DESCENT_GAPS.get(key, ())
+        if between is not None:  # a neighbour's gap is the blend's too (the planner refuses its rises)
+            pair = tread_neighbours(model_name, tread, sign)
+            gaps = [g for t in pair for g in DESCENT_GAPS.get((key[0], int(round(t * 1000))), ())]
         if deepest is None:
             deepest = RANDOM_DESCENT_DEEPEST.get(key, lo)
         lo = max([lo, deepest] + [b for _, b, _ in gaps])
     return lo, hi
+
+
+def _designed(name, tread, sign):
+    """Whether rises of ``sign`` are designed at ``tread``: tabulated there, or blended between two rows
+    (:func:`~bipedlab.gaits.stair_designs.tread_range`)."""
+    return bool(tabulated(name, tread, sign)) or tread_range(name, tread, sign) is not None
+
+
+def _span(name, tread, kind, holes=True):
+    """(key, range) of the :data:`VERIFIED_SPANS` entry that verifies ``kind`` at an untabulated ``tread``,
+    or None: none keyed for the pair of tabulated treads around it, or a
+    :data:`~bipedlab.gaits.stair_designs.TREAD_HOLES` band at ``tread`` meeting the range (there the planner
+    refuses some of the rises drawn; not looked at with ``holes=False``). The range is (lo, hi) (m) for a
+    kind of one sign, ((down lo, down hi), (up lo, up hi)) for one of both signs, keyed where both signs'
+    neighbouring treads are the same pair."""
+    sign = -1 if kind.startswith("descent") else 1 if kind.startswith("climb") else 0
+    signs = (sign,) if sign else (-1, 1)
+    if any(tabulated(name, tread, s) for s in signs):
+        return None
+    pairs = {tread_neighbours(name, tread, s) for s in signs}
+    if len(pairs) != 1 or None in pairs or any(tread_range(name, tread, s) is None for s in signs):
+        return None
+    lo_mm, hi_mm = (int(round(t * 1000)) for t in pairs.pop())
+    drawn = VERIFIED_SPANS.get((name, lo_mm, hi_mm), {}).get(kind)
+    if drawn is None:
+        return None
+    for s, part in zip(signs, (drawn,) if sign else drawn, strict=True):
+        for a, b, ta, tb, _ in () if not holes else TREAD_HOLES.get((name, lo_mm, hi_mm, s), ()):
+            if ta + 1e-9 < tread < tb - 1e-9 and max(part[0], a) < min(part[1], b) - 1e-9:
+                return None
+    return (name, lo_mm, hi_mm), drawn
 
 
 def _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region, lowest,
@@ -1683,27 +1809,35 @@ _RANGE_ARGUMENTS = {"descents": ("deepest",), "descent walks": ("deepest",), "cl
 
 
 def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, highest):
-    """Refuse a draw whose kind is not verified at (``name``, ``tread``) (:data:`VERIFIED_DRAWS`, D143)
-    unless its caller gives the range it is drawn from, naming the tread and where the kind is verified:
-    a default range there would be the whole table, which no measurement backs."""
+    """Refuse a draw whose kind is not verified at (``name``, ``tread``) (:data:`VERIFIED_DRAWS` at a
+    tabulated tread, D143; :data:`VERIFIED_SPANS` between two, D154) unless its caller gives the range it is
+    drawn from, naming the tread and where the kind is verified: a default range there would be the whole
+    table (or blend), which no measurement backs."""
     kind = _draw_kind(sign, step, flight)
-    if kind in VERIFIED_DRAWS.get((name, int(round(tread * 1000))), ()):
+    if kind in VERIFIED_DRAWS.get((name, int(round(tread * 1000))), ()) or _span(name, tread, kind):
         return
     names = _RANGE_ARGUMENTS[kind]
     given = {"deepest": deepest, "lowest": lowest, "highest": highest, "region": region}
     if all(given[a] is not None for a in names):  # the caller's own range: the caller's claim
         return
-    if kind != "flights" and not all(tabulated(name, tread, s) for s in ((sign,) if sign else (-1, 1))):
-        return  # no table there: the draw's own words name that (_drawn_range)
+    if kind != "flights" and not all(_designed(name, tread, s) for s in ((sign,) if sign else (-1, 1))):
+        return  # no design there: the draw's own words name that (_drawn_range)
     where = ", ".join(f"{mm / 1000:g} m" for (m, mm), kinds in sorted(VERIFIED_DRAWS.items())
                       if m == name and kind in kinds) or "none"
+    spans = ", ".join(f"{lo / 1000:g}-{hi / 1000:g} m" for (m, lo, hi), kinds
+                      in sorted(VERIFIED_SPANS.items()) if m == name and kind in kinds) or "none"
+    holed = _span(name, tread, kind, holes=False)  # keyed for the span, but a hole's band meets it here
+    if holed is not None:
+        (_, lo, hi), drawn = holed
+        spans += (f"; at tread {tread:g} m a TREAD_HOLES band meets the {lo / 1000:g}-{hi / 1000:g} m span's "
+                  f"range {drawn}")
     args = names[0] if len(names) == 1 else f"{', '.join(names[:-1])} and {names[-1]}"
     lead = ("no region of both signs is measured" if kind == "flights"
             else f"random {kind.replace('walk of', 'walks of')} are not verified")  # fmt: skip
-    table = "MIXED_REGION" if kind == "flights" else "VERIFIED_DRAWS"
+    table = "MIXED_REGION" if kind == "flights" else "VERIFIED_DRAWS, VERIFIED_SPANS"
     raise ValueError(f"{lead} for {name} at tread {tread:g} m ({table}; verified at tread {where}; "
-                     f"docs/planner.md, 'Mixed staircases at other treads'): give {args} to draw from a "
-                     f"range of your own")  # fmt: skip
+                     f"between treads, at sampled treads of the spans {spans}; docs/planner.md, "
+                     f"'Mixed staircases at other treads'): give {args} to draw from a range of your own")
 
 
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
@@ -1735,9 +1869,14 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     Each kind of draw (descents, climbs, each uniform or a random walk; flights; one walk of both signs)
     has defaults only at the (model, tread) where it was measured (:data:`VERIFIED_DRAWS`: every kind at
     tzafestas-small's 0.362 m and tzafestas-human's 0.533 m, some at other tabulated treads, D143
-    (treadmix)); elsewhere it raises ValueError naming the tread and the treads where that kind is
-    verified, unless the call gives the range itself (``deepest``; ``lowest`` and ``highest``; ``region``;
-    all three for a walk of both signs), which is then the caller's, unverified.
+    (treadmix)) and, at a tread strictly between two tabulated ones (D72's blends), where
+    :data:`VERIFIED_SPANS` keys it for that pair of treads (D154 (treadspan)): verified at sampled treads
+    inside the span (:data:`SPAN_TREADS`, two each), its range the blend's clipped to what was measured
+    there, and none where a :data:`~bipedlab.gaits.stair_designs.TREAD_HOLES` band at the tread meets it.
+    Elsewhere it raises ValueError naming the tread, the treads and spans where that kind is verified,
+    unless the call gives the range itself (``deepest``; ``lowest`` and ``highest``; ``region``; all three
+    for a walk of both signs), which is then the caller's, unverified (between two rows, inside the blend's
+    range).
 
     The defaults' edges are where all ten 50-stair draws of seeds 0-9 plan and walk, at every (model, tread)
     alike (docs/planner.md, "Mixed staircases at other treads"); 100-stair draws were measured only at
@@ -1753,7 +1892,10 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
                                            lowest, highest)  # fmt: skip
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     _check_verified(name, tread, sign, step, flight, deepest, region, lowest, highest)
+    verified = _span(name, tread, _draw_kind(sign, step, flight))  # between two rows (D154)
     if sign == 0 and flight is None:
+        if verified is not None and deepest is None and lowest is None and highest is None:
+            (deepest, _), (lowest, highest) = verified[1]  # the span's verified region
         low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm)) if lowest is None else lowest
         high = BOTH_SIGNS_CLIMB_HIGHEST.get((name, mm), np.inf) if highest is None else highest
         if deepest is None:  # its own depth, not the random descents' (D81 (mixdeep) moved that one)
@@ -1770,7 +1912,9 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     if sign == 0:
         if int(flight) < 1:
             raise ValueError(f"flight must be a positive number of stairs, got {flight!r}")
-        regions = MIXED_REGION[(name, mm)] if region is None else region
+        if region is None:
+            region = verified[1] if verified is not None else MIXED_REGION[(name, mm)]
+        regions = region
         walk = SLEW if step is None else float(step)
         out, up = [], bool(rng.random() < 0.5)
         while len(out) < n:
@@ -1787,6 +1931,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     if sign > 0 and step is not None and lowest is None:  # the random walks' own lowest climb (D139)
         lowest = RANDOM_WALK_CLIMB_LOWEST.get((name, mm))
     lo, hi = _drawn_range(model_name, tread, sign, deepest, *((lowest, highest) if sign > 0 else ()))
+    if verified is not None and (deepest is None if sign < 0 else lowest is None and highest is None):
+        lo, hi = max(lo, verified[1][0]), min(hi, verified[1][1])  # between two rows: the span's (D154)
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
