@@ -69,6 +69,16 @@ def test_console_script_runs():
     assert {entry["name"] for entry in json.loads(out.stdout)} == set(models.names())
 
 
+def test_a_closed_pipe_ends_the_command_quietly():
+    """``bipedlab models | head -1``: the reader gone before the output is written ends the command with the
+    shell's status for a closed pipe (141), not a traceback."""
+    p = subprocess.Popen([sys.executable, "-m", "bipedlab.cli", "models"], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE)  # fmt: skip
+    p.stdout.close()  # the reader goes away at once
+    err = p.stderr.read().decode()
+    assert p.wait(timeout=120) == 141 and "Traceback" not in err and "BrokenPipe" not in err, err
+
+
 def test_models_yang_prints_the_papers_coefficients(capsys):
     assert main(["models", "yang-kneeless"]) == 0
     out = capsys.readouterr().out

@@ -836,7 +836,22 @@ def main(argv=None) -> int:
     if getattr(args, "func", None) is None:
         parser.print_help()
         return 0
-    return int(args.func(args) or 0)
+    try:
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe met here, inside the handler below, not at the interpreter's exit
+        return code
+    except BrokenPipeError:
+        # The reader of the output went away (``bipedlab walk | head``): stop quietly with the shell's
+        # status for it (128 + SIGPIPE), not a traceback; stdout pointed at devnull so that the
+        # interpreter's own flush at exit does not raise again.
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return BROKEN_PIPE
+
+
+#: ``main``'s exit status when its output's reader closed the pipe (128 + SIGPIPE, as the shell's tools).
+BROKEN_PIPE = 141
 
 
 if __name__ == "__main__":  # pragma: no cover
