@@ -690,29 +690,16 @@ def _mixed_plan(model, rises, tread):
     try:
         return _mixed_tabled(model, rises, tread)
     except PlanRefused as first:
-        if _mixed_signjoint.early(model, rises, tread, first):  # D135 (smallchain): before the deep retry
-            # the searched tier's counts (D83), which it starts afresh: put back for the retries after it,
-            # so they search as they did after the transit retry
-            counts = _mixed_transit.search_counts()
-            try:
-                signjoint = functools.partial(_mixed_signjoint.retry, model, rises, tread, first)
-                return _shared("signjoint", signjoint, model, rises, tread, first)
-            except PlanRefused:
-                _mixed_transit.put_search_counts(counts)
-        if _mixed_transit.unplaced_wanted(model, rises, tread, first):  # D151: climb -> descent after climbs
-            counts = _mixed_transit.search_counts()  # put back for the retries after it, as below
-            try:
-                unplaced = functools.partial(_mixed_transit.unplaced_retry, model, rises, tread, first)
-                return _shared(_mixed_transit.UNPLACED_TIER, unplaced, model, rises, tread, first)
-            except PlanRefused:
-                _mixed_transit.put_search_counts(counts)
-        if _mixed_transit.paced_wanted(model, rises, tread, first):  # D144 (long100): a lone deep stair
-            counts = _mixed_transit.search_counts()  # put back for the retries after it, as above
-            try:
-                paced = functools.partial(_mixed_transit.paced_retry, model, rises, tread, first)
-                return _shared(_mixed_transit.PACED_TIER, paced, model, rises, tread, first)
-            except PlanRefused:
-                _mixed_transit.put_search_counts(counts)
+        early = ((_mixed_signjoint.early, "signjoint", _mixed_signjoint.retry),  # D135 (smallchain)
+                 (_mixed_transit.unplaced_wanted, _mixed_transit.UNPLACED_TIER,  # D151: climb -> descent
+                  _mixed_transit.unplaced_retry),  # after climbs
+                 (_mixed_transit.paced_wanted, _mixed_transit.PACED_TIER,  # D144 (long100): a lone deep
+                  _mixed_transit.paced_retry))  # stair between climbs
+        for wanted, name, retry in early:
+            if wanted(model, rises, tread, first):
+                plan = _early_retry(name, retry, model, rises, tread, first)
+                if plan is not None:
+                    return plan
         try:
             return _mixed_retried(model, rises, tread, first)
         except PlanRefused:
@@ -728,6 +715,21 @@ def _mixed_plan(model, rises, tread):
             return _resumed(first)  # refused, it raises first
         except PlanRefused:  # D127 (signtier): last, the transition and the deep descents in one search
             return _mixed_signjoint.retry(model, rises, tread, first)
+
+
+def _early_retry(name, retry, model, rises, tread, first):
+    """One of :func:`_mixed_plan`'s early retries, ``retry(model, rises, tread, first)``, under its share of
+    the budget (:func:`_shared`, as ``name``): its plan, or None where it is refused, the searched tier's
+    counts (D83), which it starts afresh, then put back, so the retries after it search as they did
+    without it."""
+    from ..planning.planner import PlanRefused
+
+    counts = _mixed_transit.search_counts()
+    try:
+        return _shared(name, functools.partial(retry, model, rises, tread, first), model, rises, tread, first)
+    except PlanRefused:
+        _mixed_transit.put_search_counts(counts)
+        return None
 
 
 def _mixed_retried(model, rises, tread, first):
