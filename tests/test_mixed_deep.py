@@ -216,15 +216,22 @@ def test_the_human_s_descents_to_8_5_cm_refused_without_braking_plan_with_it_and
     retries' own bounds met): refused under the planner's budget with the braking off, planned with it (by
     the deep retry, 3891 new steps of the 7500) and walked clean, checked on the trajectory. D150's placing
     draws are off (with them seed 8 plans without braking too, 4824 new steps with it): braking alone."""
+    monkeypatch.setattr(MD, "PLACE_BELOW", {})
+    _plans_only_with(monkeypatch, MS.random_staircase(HUMAN_KEY[0], 0.533, 50, seed=8, deepest=-0.085),
+                     "BRAKE_CALM")  # fmt: skip
+
+
+def _plans_only_with(monkeypatch, rises, name):
+    """The human's staircase ``rises`` (tread 0.533 m) refused under the planner's budget with
+    ``_mixed_deep``'s table ``name`` emptied, planned with it, and the plan walked clean, checked on the
+    trajectory."""
     from stair_checks import walk_plan
 
     human = _human()
-    rises = MS.random_staircase(HUMAN_KEY[0], 0.533, 50, seed=8, deepest=-0.085)
-    monkeypatch.setattr(MD, "PLACE_BELOW", {})
     MS._mixed_plan.cache_clear()
     try:
         with monkeypatch.context() as m:
-            m.setattr(MD, "BRAKE_CALM", {})
+            m.setattr(MD, name, {})
             with pytest.raises(PlanRefused):
                 MS.mixed_staircase_gait(human, rises, 0.533)
         MS._mixed_plan.cache_clear()
@@ -350,20 +357,6 @@ def test_the_human_s_descents_to_8_5_cm_seed_5_plan_with_the_placing_draws_and_w
     """D150: tzafestas-human's 50 uniform descents to -0.085 m, seed 5 (refused at step 9 in D137 and D141,
     after two deep stairs in a row): refused under the planner's budget without the placing draws, planned
     with them (by the deep retry) and walked clean, checked on the trajectory."""
-    from stair_checks import walk_plan
-
-    human = _human()
     rises = MS.random_staircase(HUMAN_KEY[0], 0.533, 50, seed=5, deepest=-0.085)
     assert min(rises) < MD.PLACE_BELOW[HUMAN_KEY]
-    MS._mixed_plan.cache_clear()
-    try:
-        with monkeypatch.context() as m:
-            m.setattr(MD, "PLACE_BELOW", {})
-            with pytest.raises(PlanRefused):
-                MS.mixed_staircase_gait(human, rises, 0.533)
-        MS._mixed_plan.cache_clear()
-        plan = MS.mixed_staircase_gait(human, rises, 0.533)
-    finally:
-        MS._mixed_plan.cache_clear()
-    m = _check_walk(walk_plan(human, plan, rises, 0.533), rises, tread=0.533, model=human)
-    assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+    _plans_only_with(monkeypatch, rises, "PLACE_BELOW")
