@@ -165,3 +165,31 @@ def print_walk(model, plan, rises, tread) -> None:
     except AssertionError as e:
         print(f"    the walk FAILS: {str(e)[:200]}", flush=True)
 
+
+
+def plan_cold(model, rises, tread, retry_budget=None, probe=None):
+    """The refusal probes' plan of a mixed staircase, made cold (every plan cache cleared) with ``probe``
+    installed around it (an object with ``install()`` and ``remove()``, or None): (the plan or None, the
+    :class:`~bipedlab.planning.PlanRefused` or None, CPU seconds, the plan's budget record
+    ``_mixed_budget.LAST[0]``)."""
+    import time
+
+    from bipedlab.gaits import _mixed_budget as MB
+    from bipedlab.gaits import _mixed_climbs as MC
+    from bipedlab.gaits import mixed_staircase as MS
+    from bipedlab.planning import PlanRefused
+
+    MS._mixed_plan.cache_clear()
+    MC.climb_plan.cache_clear()
+    if probe is not None:
+        probe.install()
+    cpu = time.process_time()
+    plan = refused = None
+    try:
+        plan = MS.mixed_staircase_gait(model, rises, tread, retry_budget=retry_budget)
+    except PlanRefused as e:
+        refused = e
+    finally:
+        if probe is not None:
+            probe.remove()
+    return plan, refused, time.process_time() - cpu, MB.LAST[0]

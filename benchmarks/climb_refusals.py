@@ -23,17 +23,13 @@ import argparse
 import collections
 import os
 import sys
-import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
-from _common import print_reach, print_walk, seeds  # noqa: E402
+from _common import plan_cold, print_reach, print_walk, seeds  # noqa: E402
 from bipedlab import models  # noqa: E402
-from bipedlab.gaits import _mixed_budget as MB  # noqa: E402
-from bipedlab.gaits import _mixed_climbs as MC  # noqa: E402
 from bipedlab.gaits import mixed_staircase as MS  # noqa: E402
 from bipedlab.gaits.stair_designs import corner_clearance  # noqa: E402
-from bipedlab.planning import PlanRefused  # noqa: E402
 
 
 def why(r, rises, tread, k):
@@ -78,6 +74,12 @@ class Tally:
         self.starts[k][key] = foot
         return m
 
+    def install(self):
+        MS._clean_margin = self
+
+    def remove(self):
+        MS._clean_margin = self.inner
+
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -95,20 +97,10 @@ def main():
         rises = MS.random_staircase(model.name, a.tread, a.steps, seed=seed, sign=1, lowest=a.lowest,
                                     highest=a.highest)  # fmt: skip
         tally = Tally()
-        MS._clean_margin = tally
-        MS._mixed_plan.cache_clear()
-        MC.climb_plan.cache_clear()
-        cpu = time.process_time()
-        try:
-            plan = MS.mixed_staircase_gait(model, rises, a.tread, retry_budget=a.retry_budget)
-            outcome = "accepted"
-        except PlanRefused as e:
-            plan, outcome = None, f"refused: {str(e)[:160]}"
-        finally:
-            MS._clean_margin = tally.inner
-        b = MB.LAST[0]
+        plan, refused, cpu, b = plan_cold(model, rises, a.tread, a.retry_budget, tally)
+        outcome = "accepted" if refused is None else f"refused: {str(refused)[:160]}"
         print(f"seed {seed} {a.lowest:g} ... {a.highest:g} n={a.steps}: {outcome} cpu "
-              f"{time.process_time() - cpu:.1f} s new {b.spent}/{b.limit} sims {dict(b.by)}", flush=True)
+              f"{cpu:.1f} s new {b.spent}/{b.limit} sims {dict(b.by)}", flush=True)
         print_reach(b, len(rises))
         far = max(tally.outcomes)
         for k in range(max(2, far - a.around), far + 1):

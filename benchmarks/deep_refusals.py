@@ -25,20 +25,17 @@ import argparse
 import collections
 import os
 import sys
-import time
 
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
-from _common import print_reach, print_walk, seeds  # noqa: E402
+from _common import plan_cold, print_reach, print_walk, seeds  # noqa: E402
 from bipedlab import models  # noqa: E402
 from bipedlab.gaits import _mixed_budget as MB  # noqa: E402
-from bipedlab.gaits import _mixed_climbs as MC  # noqa: E402
 from bipedlab.gaits import _mixed_deep as MD  # noqa: E402
 from bipedlab.gaits import _mixed_pair as MP  # noqa: E402
 from bipedlab.gaits import mixed_staircase as MS  # noqa: E402
-from bipedlab.planning import PlanRefused  # noqa: E402
 
 #: The new stance leg's post-impact rates (rad/s) the clean fractions are binned at (D98: below 7.0 most
 #: landings of a deep stair left a clean step, above it few).
@@ -150,21 +147,11 @@ def main():
     model = models.get(a.model)
     for seed in seeds(a.seeds):
         rises = MS.random_staircase(model.name, a.tread, a.steps, seed=seed, sign=-1, deepest=a.deepest)
-        MS._mixed_plan.cache_clear()
-        MC.climb_plan.cache_clear()
         probe = Probe(bins)
-        probe.install()
-        cpu = time.process_time()
-        try:
-            plan = MS.mixed_staircase_gait(model, rises, a.tread, retry_budget=a.retry_budget)
-            outcome = "accepted"
-        except PlanRefused as e:
-            plan, outcome = None, f"refused: {str(e)[:220]}"
-        finally:
-            probe.remove()
-        b = MB.LAST[0]
+        plan, refused, cpu, b = plan_cold(model, rises, a.tread, a.retry_budget, probe)
+        outcome = "accepted" if refused is None else f"refused: {str(refused)[:220]}"
         print(f"{model.name} {a.tread:g} m, to {a.deepest:g} m, n={a.steps} seed {seed}: {outcome}; cpu "
-              f"{time.process_time() - cpu:.1f} s, new {b.spent}/{b.limit} {dict(b.by)}", flush=True)
+              f"{cpu:.1f} s, new {b.spent}/{b.limit} {dict(b.by)}", flush=True)
         print_reach(b, len(rises))
         probe.report(rises)
         if plan is not None:

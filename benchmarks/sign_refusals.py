@@ -30,17 +30,14 @@ import collections
 import os
 import re
 import sys
-import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
-from _common import print_reach, print_walk, seeds  # noqa: E402
+from _common import plan_cold, print_reach, print_walk, seeds  # noqa: E402
 from bipedlab import models  # noqa: E402
 from bipedlab.gaits import _mixed_budget as MB  # noqa: E402
-from bipedlab.gaits import _mixed_climbs as MC  # noqa: E402
 from bipedlab.gaits import _mixed_transit as MT  # noqa: E402
 from bipedlab.gaits import mixed_staircase as MS  # noqa: E402
-from bipedlab.planning import PlanRefused  # noqa: E402
 
 
 def failed(r, rises, k):
@@ -219,23 +216,14 @@ def main():
     region = ((v[0], v[1]), (v[2], v[3]))
     for seed in seeds(a.seeds):
         rises = MS.random_staircase(model.name, a.tread, a.steps, seed=seed, sign=0, region=region)
-        MS._mixed_plan.cache_clear()
-        MC.climb_plan.cache_clear()
         probe = Probe(a.paths)
-        probe.install()
-        cpu = time.process_time()
-        try:
-            plan = MS.mixed_staircase_gait(model, rises, a.tread, retry_budget=a.retry_budget)
-            outcome, near = "accepted", a.near
-        except PlanRefused as e:
-            m = re.search(r"step (\d+)", str(e))
-            plan, outcome = None, f"refused: {str(e)[:220]}"
-            near = a.near if a.near is not None else m.group(1) if m else None
-        finally:
-            probe.remove()
-        b = MB.LAST[0]
+        plan, refused, cpu, b = plan_cold(model, rises, a.tread, a.retry_budget, probe)
+        outcome, near = "accepted" if refused is None else f"refused: {str(refused)[:220]}", a.near
+        m = None if refused is None else re.search(r"step (\d+)", str(refused))
+        if near is None and m:  # refused: the step its refusal names
+            near = m.group(1)
         print(f"{model.name} {a.tread:g} m, {a.region} n={a.steps} seed {seed}: {outcome}; cpu "
-              f"{time.process_time() - cpu:.1f} s, new {b.spent}/{b.limit} {dict(b.by)}", flush=True)
+              f"{cpu:.1f} s, new {b.spent}/{b.limit} {dict(b.by)}", flush=True)
         print_reach(b, len(rises))
         for at in [] if near is None else [int(x) for x in str(near).split(",")]:
             lo, hi = max(0, at - a.span), min(len(rises) - 1, at + a.span)
