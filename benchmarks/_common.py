@@ -168,7 +168,8 @@ def print_walk(model, plan, rises, tread) -> None:
 
 
 def plan_cold(model, rises, tread, retry_budget=None, probe=None):
-    """The refusal probes' plan of a mixed staircase, made cold (every plan cache cleared) with ``probe``
+    """The refusal probes' plan of a mixed staircase, made cold (every plan cache and the refusals' needed
+    budgets cleared) with ``probe``
     installed around it (an object with ``install()`` and ``remove()``, or None): (the plan or None, the
     :class:`~bipedlab.planning.PlanRefused` or None, CPU seconds, the plan's budget record
     ``_mixed_budget.LAST[0]``)."""
@@ -181,6 +182,7 @@ def plan_cold(model, rises, tread, retry_budget=None, probe=None):
 
     MS._mixed_plan.cache_clear()
     MC.climb_plan.cache_clear()
+    MB._NEEDED.clear()  # else a repeat with a smaller budget is refused unsearched (review12)
     if probe is not None:
         probe.install()
     cpu = time.process_time()

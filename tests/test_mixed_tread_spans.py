@@ -99,11 +99,11 @@ def test_an_unverified_draw_between_two_rows_is_refused_naming_the_field_and_the
 
 
 def test_between_two_rows_a_caller_s_range_draws_and_no_design_is_refused_as_before():
-    """Given its range, a draw between two rows is the caller's (inside the blend's range too, and going down
-    above both neighbours' ``DESCENT_GAPS``); a tread with no design of the sign (no row, no blend) is
-    refused with the table's words."""
+    """Given its range, a draw between two rows is the caller's (inside the blend's range too, going down
+    above both neighbours' ``DESCENT_GAPS`` and below a ``TREAD_HOLES`` band at its top); a tread with no
+    design of the sign (no row, no blend) is refused with the table's words."""
     rises = MS.random_staircase("tzafestas-small", 0.41, 30, seed=2, sign=-1, deepest=-0.03)
-    assert all(-0.03 <= r <= -0.01 for r in rises) and min(rises) <= -0.025
+    assert all(-0.03 <= r <= -0.02 for r in rises) and min(rises) <= -0.025  # below the hole (review12)
     climbs = MS.random_staircase("tzafestas-human", 0.54, 30, seed=2, sign=1, lowest=0.06, highest=0.07)
     assert all(0.06 <= r <= 0.07 for r in climbs)
     gapped = MS.random_staircase("tzafestas-human", 0.48, 10, seed=2, sign=-1, deepest=-0.04)
@@ -119,7 +119,7 @@ def test_a_span_s_tread_where_a_hole_meets_its_range_draws_no_default():
     """tzafestas-small's descents between 0.362 and 0.40 m are verified at 0.375 and 0.387 m over -0.03 ...
     -0.01 m; at 0.395-0.40 m the rises strictly between -0.02 and -0.01 m are refused (``TREAD_HOLES``, the
     nose passed under 5 mm clear), so there the default would draw rises the planner refuses: it raises,
-    naming the field; the caller's own range still draws."""
+    naming the field; the caller's own range still draws, below the band."""
     assert MS._span("tzafestas-small", 0.387, "descents") is not None
     assert MS._span("tzafestas-small", 0.397, "descents") is None
     words = (r"random descents are not verified for tzafestas-small at tread 0\.397 m.*; at tread 0\.397 m a "
@@ -127,7 +127,7 @@ def test_a_span_s_tread_where_a_hole_meets_its_range_draws_no_default():
     with pytest.raises(ValueError, match=words):
         MS.random_staircase("tzafestas-small", 0.397, 5, seed=0, sign=-1)
     rises = MS.random_staircase("tzafestas-small", 0.397, 20, seed=0, sign=-1, deepest=-0.03)
-    assert all(-0.03 <= r <= -0.01 for r in rises)
+    assert all(-0.03 <= r <= -0.02 for r in rises)  # drawn below the band (review12)
 
 
 #: The slow sample (D154): default draws at sampled treads, each planned by the plain search or by a retry
@@ -150,3 +150,25 @@ def test_a_verified_draw_between_two_rows_plans_and_walks(model, tread, kind, se
     plan = MS.mixed_staircase_gait(biped, rises, tread)
     m = _check_walk(walk_plan(biped, plan, rises, tread), rises, tread=tread, model=biped)
     assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+def test_a_caller_s_range_between_rows_is_checked_at_the_boundary():
+    """review12: a walk of both signs given one end of its range takes the span's other ends (not the
+    blend's deeper ones); a caller's range left empty by the designed one, or with a ``TREAD_HOLES`` band
+    inside it, is refused naming the arguments and values, not deep inside numpy."""
+    walk = MS.random_staircase("tzafestas-human", 0.54, 2000, sign=0, flight=None, step=0.02, lowest=0.06,
+                               seed=3)
+    assert min(walk) >= -0.06 and max(walk) <= 0.12 and min(r for r in walk if r > 0) >= 0.06
+    with pytest.raises(ValueError, match=r"lowest=0\.01, highest=0\.03: no climbs are left to draw for "
+                                         r"tzafestas-human at tread 0\.54 m \(the designed climbs there span "
+                                         r"0\.05 \.\.\. 0\.12 m"):  # fmt: skip
+        MS.random_staircase("tzafestas-human", 0.54, 5, sign=1, lowest=0.01, highest=0.03)
+    with pytest.raises(ValueError, match=r"deepest=-0\.005: no descents are left to draw"):
+        MS.random_staircase("tzafestas-human", 0.533, 5, sign=-1, deepest=-0.005)
+    with pytest.raises(ValueError, match=r"lowest=0\.11, highest=0\.12: the climbs drawn over 0\.11 \.\.\. "
+                                         r"0\.12 m at tread 0\.32 m meet the rises strictly between "
+                                         r"0\.117 and 0\.125 m"):  # fmt: skip
+        MS.random_staircase("tzafestas-small", 0.32, 20, seed=0, sign=1, lowest=0.11, highest=0.12)
+    with pytest.raises(ValueError, match=r"tread 0\.305 m going up; no climb is designed at tread 0\.305 m: "
+                                         r"between treads 0\.3 and 0\.35 m the blend walks from 0\.308 m"):
+        MS.random_staircase("tzafestas-small", 0.305, 5, seed=0, sign=1, lowest=0.11, highest=0.12)

@@ -85,8 +85,9 @@ def climb_plan(model, rises, tread):
     with the jumps searched with the step after each (:func:`bipedlab.gaits._mixed_jump.retry`, D99
     (jumpclimb)), then with the design rises stopped on that junction (:func:`_stopped_plan`, D82's addendum
     (lowjunction); after the jumps since D122 (uniformedge)). Where a stall clock is keyed
-    (:data:`PACED_STALL`, D152 (humanclimbs)) and stops the first search, the jump retry runs at once, then
-    the first search goes on where it stopped and the retries after it run as before. Raises the last
+    (:data:`PACED_STALL`, D152 (humanclimbs)) and stops the first search, the jump retry runs next (after the
+    junction's branch-row search where the staircase crosses a junction; none is keyed there), then the first
+    search goes on where it stopped and the retries after it run as before. Raises the last
     search's :class:`~bipedlab.planning.PlanRefused` if none plans."""
     from . import mixed_staircase as ms
     from . import stair_designs as sd
@@ -137,9 +138,9 @@ def climb_plan(model, rises, tread):
 #: the 7500. Stopped after 20 a stair (1000) they plan by the jump retry at 7030 and 7443. The verified
 #: 0.02 ... 0.14 m plans' paced searches sat still at most 1743, 1714, 2464, 1515 steps (seeds 1, 4, 7, 9,
 #: which plan by the jump retry now, at fewer steps) and the 100-stair ones at most 1839 (under the 2000 of
-#: 100 stairs: unchanged). Not keyed for tzafestas-small (D155 (smallstall)): at 5-30 a stair its 100-stair
-#: climbs from 0.01 m plan no more (seeds 0 and 3 of 0-3 refused at steps the jump retry misses, 94 and 80,
-#: with 30 000 steps too), so its paced search runs unclocked.
+#: 100 stairs: unchanged). Not keyed for tzafestas-small (D155 (smallstall)): at 5, 10, 15, 20 or 30 a stair
+#: its 100-stair climbs from 0.01 m plan no more (seeds 0 and 3 of 0-3 refused at steps the jump retry misses,
+#: 94 and 80; unclocked with 30 000 steps, refused too), so its paced search runs unclocked.
 PACED_STALL: dict = {("tzafestas-human", 533): 20}
 
 

@@ -37,6 +37,7 @@ from .stair_designs import (
     _key,
     _options,
     _range_words,
+    _unwalked_between,
     corner_clearance,
     held_climb,
     model_options,
@@ -1707,7 +1708,8 @@ def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=Non
     between = None if rises else tread_range(model_name, tread, sign)  # blended there (D72, D154)
     if not rises and between is None:
         raise ValueError(f"no stair design is tabulated for {model_name} at tread {tread} m going "
-                         f"{'down' if sign < 0 else 'up'}")  # fmt: skip
+                         f"{'down' if sign < 0 else 'up'}"
+                         f"{_unwalked_between(model_name.split('~')[0], tread, sign)}")  # fmt: skip
     lo, hi = (rises[0], rises[-1]) if rises else between[:2]
     key = _key(model_name, 0.0, tread)[::2]  # (model, tread in mm)
     if sign > 0:
@@ -1728,6 +1730,36 @@ def _designed(name, tread, sign):
     """Whether rises of ``sign`` are designed at ``tread``: tabulated there, or blended between two rows
     (:func:`~bipedlab.gaits.stair_designs.tread_range`)."""
     return bool(tabulated(name, tread, sign)) or tread_range(name, tread, sign) is not None
+
+
+def _checked_range(model_name, tread, sign, lo, hi, given, top_given=False):
+    """(lo, hi) (m), a random staircase's range of rises of ``sign`` at ``tread``, refused with a ValueError
+    naming ``given`` (the caller's arguments that set it, as ``"deepest=-0.005"``) where it is empty (a
+    caller's range outside the designed one, which :func:`_drawn_range` clips to). Between two tabulated
+    treads, a :data:`~bipedlab.gaits.stair_designs.TREAD_HOLES` band at ``tread`` (rises the planner
+    refuses there) at the range's upper end cuts it below the band, as :data:`VERIFIED_SPANS` does, unless
+    the caller gave that end (``top_given``: a climb's ``highest``); a band inside the range is refused
+    (review12)."""
+    name, way = model_name.split("~")[0], "descents" if sign < 0 else "climbs"
+    rises = tabulated(name, tread, sign)
+    pair = None if rises else tread_neighbours(name, tread, sign)
+    if pair:
+        key = (name, int(round(pair[0] * 1000)), int(round(pair[1] * 1000)), sign)
+        for a, b, ta, tb, why in TREAD_HOLES.get(key, ()):
+            if not (ta + 1e-9 < tread < tb - 1e-9 and max(lo, a) < min(hi, b) - 1e-9):
+                continue
+            if b < hi - 1e-9 or top_given:
+                raise ValueError(f"{given or 'the defaults'}: the {way} drawn over {lo:g} ... {hi:g} m at "
+                                 f"tread {tread:g} m meet the rises strictly between {a:g} and {b:g} m, "
+                                 f"which no design walks there (TREAD_HOLES: {why}); give a range clear "
+                                 f"of them")  # fmt: skip
+            hi = a  # the band at the top: drawn below it
+    if lo > hi + 1e-12:
+        designed = (rises[0], rises[-1]) if rises else (tread_range(name, tread, sign) or (lo, hi))[:2]
+        raise ValueError(f"{given or 'the defaults'}: no {way} are left to draw for {name} at tread "
+                         f"{tread:g} m (the designed {way} there span {designed[0]:g} ... {designed[1]:g} m, "
+                         f"less any TREAD_HOLES band)")  # fmt: skip
+    return lo, hi
 
 
 def _span(name, tread, kind, holes=True):
@@ -1895,14 +1927,21 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     _check_verified(name, tread, sign, step, flight, deepest, region, lowest, highest)
     verified = _span(name, tread, _draw_kind(sign, step, flight))  # between two rows (D154)
+    asked = (("deepest", deepest), ("lowest", lowest), ("highest", highest), ("region", region))
+    given = ", ".join(f"{k}={v!r}" for k, v in asked if v is not None)  # named in a refusal of the range
     if sign == 0 and flight is None:
-        if verified is not None and deepest is None and lowest is None and highest is None:
-            (deepest, _), (lowest, highest) = verified[1]  # the span's verified region
+        if verified is not None:  # the span's verified region, where the caller gave no end of it
+            (d0, _), (l0, h0) = verified[1]
+            deepest = d0 if deepest is None else deepest
+            lowest = l0 if lowest is None else lowest
+            highest = h0 if highest is None else highest
         low = BOTH_SIGNS_CLIMB_LOWEST.get((name, mm)) if lowest is None else lowest
         high = BOTH_SIGNS_CLIMB_HIGHEST.get((name, mm), np.inf) if highest is None else highest
         if deepest is None:  # its own depth, not the random descents' (D81 (mixdeep) moved that one)
             deepest = BOTH_SIGNS_DESCENT_DEEPEST.get((name, mm))
-        (dlo, dhi), (ulo, uhi) = (_drawn_range(model_name, tread, s, deepest, low, high) for s in (-1, 1))
+        (dlo, dhi), (ulo, uhi) = (
+            _checked_range(model_name, tread, s, *_drawn_range(model_name, tread, s, deepest, low, high),
+                           given, s > 0 and high is not None) for s in (-1, 1))  # fmt: skip
         walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
         u, out = rng.uniform(0.0, span), []
         for _ in range(n):
@@ -1916,7 +1955,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
             raise ValueError(f"flight must be a positive number of stairs, got {flight!r}")
         if region is None:
             region = verified[1] if verified is not None else MIXED_REGION[(name, mm)]
-        regions = region
+        regions = [_checked_range(model_name, tread, s, *part, given, True)
+                   for s, part in zip((-1, 1), region, strict=True)]
         walk = SLEW if step is None else float(step)
         out, up = [], bool(rng.random() < 0.5)
         while len(out) < n:
@@ -1933,8 +1973,11 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     if sign > 0 and step is not None and lowest is None:  # the random walks' own lowest climb (D139)
         lowest = RANDOM_WALK_CLIMB_LOWEST.get((name, mm))
     lo, hi = _drawn_range(model_name, tread, sign, deepest, *((lowest, highest) if sign > 0 else ()))
-    if verified is not None and (deepest is None if sign < 0 else lowest is None and highest is None):
-        lo, hi = max(lo, verified[1][0]), min(hi, verified[1][1])  # between two rows: the span's (D154)
+    if verified is not None:  # between two rows: the span's range at each end the caller did not give (D154)
+        mine = (deepest, None) if sign < 0 else (lowest, highest)
+        lo = max(lo, verified[1][0]) if mine[0] is None else lo
+        hi = min(hi, verified[1][1]) if mine[1] is None else hi
+    lo, hi = _checked_range(model_name, tread, sign, lo, hi, given, sign > 0 and highest is not None)
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
