@@ -1910,7 +1910,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     Elsewhere it raises ValueError naming the tread, the treads and spans where that kind is verified,
     unless the call gives the range itself (``deepest``; ``lowest`` and ``highest``; ``region``; all three
     for a walk of both signs), which is then the caller's, unverified (between two rows, inside the blend's
-    range).
+    range, each end the caller did not give the span's, and below a ``TREAD_HOLES`` band at its top); a
+    caller's range left empty there, or with a band inside it, raises ValueError naming the arguments (D160).
 
     The defaults' edges are where all ten 50-stair draws of seeds 0-9 plan and walk, at every (model, tread)
     alike (docs/planner.md, "Mixed staircases at other treads"); 100-stair draws were measured only at
