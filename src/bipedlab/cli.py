@@ -179,6 +179,9 @@ def cmd_export_model(args) -> int:
         sys.stdout.write(text)
         return 0
     try:
+        from pathlib import Path
+
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)  # as walk --out: a missing folder is made
         with open(args.out, "w", encoding="utf-8") as fh:
             fh.write(text)
     except OSError as err:
@@ -318,6 +321,7 @@ def _walk_settings(args):
             table["model"] = loaded.scenario.model
         if "lambda" in table:
             table["bandwidth"] = table.pop("lambda")
+    _walk_length(args, table)
     for option, key in _WALK_OPTIONS.items():
         value = getattr(args, option)
         if value is not None:
@@ -357,6 +361,20 @@ def _walk_settings(args):
     if loaded is None:
         return merged
     return config.WalkSettings(merged.scenario, merged.out, loaded.source, loaded.table)
+
+
+def _walk_length(args, table) -> None:
+    """The walk's length from the command line: ``--steps`` and ``--duration`` together are refused (a
+    duration won silently: ``--steps 4 --duration 0.3`` walked one step), and the one given replaces the
+    config file's other (a file's ``duration`` won over ``--steps`` given to override it; D159)."""
+    steps, duration = getattr(args, "steps", None), getattr(args, "duration", None)
+    if steps is not None and duration is not None:
+        raise ValueError(f"give --steps or --duration, not both (got --steps {steps} and --duration "
+                         f"{duration:g}): the walk is counted in one of them")  # fmt: skip
+    if steps is not None:
+        table.pop("duration", None)
+    if duration is not None:
+        table.pop("steps", None)
 
 
 #: ``--random-stairs`` kinds: :func:`bipedlab.gaits.mixed_staircase.random_staircase`'s (sign, step, flight)
@@ -582,6 +600,9 @@ def cmd_walk(args) -> int:
         count = _stair_count_note(args, settings)  # a stair count the walk does not use as given
         if count and not args.quiet:
             print(f"bipedlab walk: {count}")
+        large = _uncertainty_note(settings.scenario)
+        if large and not args.quiet:
+            print(f"bipedlab walk: {large}")
         note = corner_note(settings.scenario)  # a perturbed stair walk against the 45 % claims
         if note and not args.quiet:
             print(f"bipedlab walk: {note}")
@@ -595,8 +616,15 @@ def cmd_walk(args) -> int:
             on_summary=None if args.quiet else (lambda s: _summary_first(s, animation=not args.no_animation)),
         )
     except ValueError as err:
-        print(f"bipedlab: error: {err}{_no_base_hint(args.model)}", file=sys.stderr)
+        print(f"bipedlab: error: {_as_given(str(err))}{_no_base_hint(args.model)}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        # Ctrl-C: the simulator keeps its log in memory and the outputs are written when it returns,
+        # so nothing of the interrupted walk can be written; said in one line, not a traceback (D159)
+        print(f"bipedlab: walk interrupted (Ctrl-C): nothing was written to {out}/ (the outputs are "
+              f"written when the walk ends); a shorter --steps gives its first steps",
+              file=sys.stderr)  # fmt: skip
+        return INTERRUPTED
     if not args.quiet:
         print(f"  outputs in {out}/")
     if not done.success:
@@ -610,6 +638,28 @@ def cmd_walk(args) -> int:
         )
         return 1
     return 0
+
+
+def _as_given(message: str) -> str:
+    """An error in the words the user wrote: the gain's field is ``bandwidth``, its option ``--lambda``
+    and its config key ``lambda`` or ``bandwidth`` (``--lambda 0`` said only "bandwidth must be ...")."""
+    if message.startswith("bandwidth must"):
+        return "bandwidth (--lambda, lambda) " + message[len("bandwidth "):]
+    return message
+
+
+#: Beyond this ``--uncertainty`` a note says how large the perturbation is: Tzafestas §4.4's largest
+#: is 200 % (E = 2), and ``--uncertainty 45`` (meaning 45 %) scales the masses by up to 46 (D159).
+LARGE_UNCERTAINTY = 2.0
+
+
+def _uncertainty_note(scenario) -> str | None:
+    """A line for an uncertainty beyond :data:`LARGE_UNCERTAINTY`, where a percentage was likely meant."""
+    e = scenario.uncertainty
+    if e <= LARGE_UNCERTAINTY:
+        return None
+    return (f"note: --uncertainty {e:g} scales masses and inertias by factors in [1/{1 + e:g}, {1 + e:g}] "
+            f"(E is a fraction: 0.45 is Table III's 45 %; Tzafestas §4.4 goes to 2, 200 %)")
 
 
 def _for_the_command(message: str) -> str:
@@ -692,7 +742,8 @@ def _add_walk_parser(sub) -> None:
         epilog=_walk_epilog(),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--config", help="TOML file holding the same settings (options given here override it)")
+    p.add_argument("--config", help="TOML (or .json) file holding the same settings (options given here "
+                   "override it)")  # fmt: skip
     p.add_argument(
         "--model",
         help=f"catalogue model ({', '.join(models.names())}) or a model file (.toml or .json, "
@@ -766,11 +817,13 @@ class _Parser(argparse.ArgumentParser):
     value beginning with a minus and a digit as a value, not an option: argparse (before Python 3.13)
     reads only ``-0.05`` or ``-5`` as a negative number, so ``--stair-height -0.05,0.05`` (a rise list
     that starts down), ``--slope -5e-2`` or ``--state -0.1,0.2,...`` were refused as "expected one
-    argument" (D124). No option of bipedlab's begins with a digit."""
+    argument" (D124); ``-inf`` and ``-nan`` are values as well, refused by the option's own check
+    (D159). No option of bipedlab's begins with a digit, ``inf`` or ``nan``."""
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
-        self._negative_number_matcher = re.compile(r"^-\.?\d")
+        # -inf and -nan are values too (float() reads them): "--mu -inf" was "expected one argument" (D159)
+        self._negative_number_matcher = re.compile(r"^-(\.?\d|(inf|infinity|nan)$)", re.IGNORECASE)
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
@@ -840,6 +893,11 @@ def main(argv=None) -> int:
         code = int(args.func(args) or 0)
         sys.stdout.flush()  # a closed pipe met here, inside the handler below, not at the interpreter's exit
         return code
+    except KeyboardInterrupt:
+        # Ctrl-C outside a walk (a study, a sweep's driver, an analysis): one line and the shell's status
+        # for it (128 + SIGINT), not a traceback (D159)
+        print(f"bipedlab: {args.command or 'command'} interrupted (Ctrl-C)", file=sys.stderr)
+        return INTERRUPTED
     except BrokenPipeError:
         # The reader of the output went away (``bipedlab walk | head``): stop quietly with the shell's
         # status for it (128 + SIGPIPE), not a traceback; stdout pointed at devnull so that the
@@ -852,6 +910,8 @@ def main(argv=None) -> int:
 
 #: ``main``'s exit status when its output's reader closed the pipe (128 + SIGPIPE, as the shell's tools).
 BROKEN_PIPE = 141
+#: ``main``'s exit status on Ctrl-C (128 + SIGINT, as the shell's tools).
+INTERRUPTED = 130
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -24,6 +24,7 @@ ValueError: unknown key 'stepz' in the walk settings; accepted: model, controlle
 
 from __future__ import annotations
 
+import json
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -72,6 +73,9 @@ def parse_settings(table: Mapping, *, source: str | None = None) -> WalkSettings
         if "bandwidth" in data:
             raise ValueError(f"give lambda or bandwidth{where}, not both (they are the same gain)")
         data["bandwidth"] = data.pop("lambda")
+    if data.get("steps") is not None and data.get("duration") is not None:  # the duration won silently (D159)
+        raise ValueError(f"give steps or duration{where}, not both (got steps {data['steps']!r} and duration "
+                         f"{data['duration']!r}): the walk is counted in one of them")
     out = data.pop("out", None)
     if out is not None and not isinstance(out, str):
         raise ValueError(f"out must be a directory path (a string){where}, got {out!r}")
@@ -128,12 +132,12 @@ def _lift_terrain_options(data: dict, accepted, where) -> dict:
 
 
 def load(path) -> WalkSettings:
-    """Read and validate a TOML walk config.
+    """Read and validate a TOML walk config (a name ending ``.json``: the same keys as a JSON object).
 
     Raises
     ------
     ValueError
-        The file is missing, not TOML, or holds an invalid setting (see :func:`parse_settings`).
+        The file is missing, not TOML (or JSON), or holds an invalid setting (see :func:`parse_settings`).
     """
     path = Path(path)
     try:
@@ -145,8 +149,16 @@ def load(path) -> WalkSettings:
             f"config file {str(path)!r} is not UTF-8 text (byte {err.start}: {err.reason}); "
             "TOML files must be UTF-8"
         ) from None
+    if path.suffix.lower() == ".json":  # the same keys as a JSON object, as a model file may be (D159)
+        try:
+            table = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise ValueError(f"config file {str(path)!r} is not valid JSON: {err}") from None
+        return parse_settings(table, source=str(path))
     try:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise ValueError(f"config file {str(path)!r} is not valid TOML: {err}") from None
+        json_like = text.lstrip().startswith("{")
+        hint = " (a JSON file is read as JSON when its name ends .json)" if json_like else ""
+        raise ValueError(f"config file {str(path)!r} is not valid TOML: {err}{hint}") from None
     return parse_settings(table, source=str(path))

@@ -22,7 +22,7 @@ Examples
 >>> s = Scenario.from_mapping({"model": "tzafestas-small", "steps": 2})
 >>> s.controller, s.bandwidth, s.terrain
 ('ct', 150.0, 'flat')
->>> Scenario.from_mapping({"modle": "rabbit"})
+>>> Scenario.from_mapping({"modle": "rabbit"})  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
 ValueError: unknown scenario key 'modle'; accepted: model, controller, bandwidth, gait, ...
@@ -362,7 +362,11 @@ class Scenario:
         if _is_infinite_friction(self.mu):  # --mu inf, mu = inf in TOML: the monitor's None
             object.__setattr__(self, "mu", None)
         if self.mu is not None:
-            check.positive("mu", self.mu)
+            try:
+                check.positive("mu", self.mu)
+            except ValueError:  # "finite" would be wrong: inf is accepted, as infinite friction (D159)
+                raise ValueError(f"mu must be a positive number (inf: infinite friction), got "
+                                 f"{self.mu!r}") from None
         check.positive("control_period", self.control_period)
         for name in ("controller_options", "gait_options", "terrain_options"):
             value = getattr(self, name)
@@ -397,6 +401,16 @@ class Scenario:
                 f"controller {self.controller!r} tracks gait {', '.join(c_gaits)}, not {gait!r} "
                 f"(model {self.model!r}, terrain {self.terrain!r})"
             )
+        if self.duration is not None and gait == "tzafestas-stairs":
+            # The stair gait walks one stair a step and designs no landing: the staircase is sized
+            # by the steps (a uniform flight one stair more, a rise list its own length), so a walk
+            # timed past its last stair ran off it and ended "slipped", and a rise list under a
+            # duration was refused naming the default 20 steps the user never gave (D159).
+            raise ValueError(
+                f"duration {self.duration!r} on terrain 'stairs': the stair gait walks one stair per step "
+                f"and designs no landing, so a stair walk is counted in steps (give steps, --steps N: a "
+                f"uniform flight then has N + 1 stairs, a rise list at most its length), not a duration"
+            )
 
     # -- plain data ---------------------------------------------------------------------------
     def _repr_html_(self) -> str:
@@ -430,8 +444,11 @@ class Scenario:
             data["terrain_options"] = table
         for key in data:
             if key not in known:
-                accepted = ", ".join(known[:4]) + ", ..."
-                raise ValueError(f"unknown scenario key {key!r}; accepted: {accepted}")
+                # every field, and the terrains' own options: "model, controller, ..." left the user
+                # guessing at the key they meant (a sweep's [base]; D159)
+                extra = ", ".join(sorted(set(_terrains.options()) - set(known)))
+                raise ValueError(f"unknown scenario key {key!r}; accepted: {', '.join(known)}"
+                                 + (f" (and a terrain's option: {extra})" if extra else ""))
         floats, ints = _FLOAT_FIELDS, _INT_FIELDS
         clean = {}
         for key, value in data.items():
@@ -441,7 +458,12 @@ class Scenario:
                 value = tuple(value)  # a mixed staircase: one rise per stair (validated by the terrain)
             elif key in floats and value is not None:
                 if isinstance(value, bool) or not isinstance(value, int | float):
-                    raise ValueError(f"{key} must be a number, got {value!r}")
+                    hint = ""
+                    if key == "stair_height" and isinstance(value, str) and "," in value:  # the flag's form
+                        hint = f" (one rise per stair is a list: stair_height = [{value.replace(',', ', ')}])"
+                    elif key == "mu" and isinstance(value, str) and value.strip().lower() == "inf":
+                        hint = " (infinite friction is the bare number inf: mu = inf, unquoted in TOML)"
+                    raise ValueError(f"{key} must be a number, got {value!r}{hint}")
                 value = float(value)
             elif key in ints and value is not None:
                 if isinstance(value, bool) or not isinstance(value, int):
