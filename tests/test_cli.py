@@ -164,8 +164,8 @@ def test_walk_on_a_listed_staircase_walks_every_stair_by_default():
     from bipedlab.config import parse_settings  # a config file's table (or Python's) the same way
 
     assert parse_settings({"terrain": "stairs", "stair_height": [0.05, 0.06, -0.02]}).scenario.steps == 3
-    timed = parse_settings({"terrain": "stairs", "stair_height": [0.05, 0.06], "duration": 2.0}).scenario
-    assert timed.steps == 20 and timed.duration == 2.0  # a duration given: the default left, duration wins
+    with pytest.raises(ValueError, match="a stair walk is counted in steps"):  # not "steps 20 is more" (D159)
+        parse_settings({"terrain": "stairs", "stair_height": [0.05, 0.06], "duration": 2.0})
 
 
 def test_walk_prints_its_result_before_drawing_the_figures(tmp_path, capsys, monkeypatch):

@@ -81,7 +81,7 @@ def test_mu_inf_is_infinite_friction_everywhere():
 
     assert parse_settings(tomllib.loads("mu = inf\nsteps = 2\n")).scenario.mu is None
     for bad in (-math.inf, math.nan, 0.0):
-        with pytest.raises(ValueError, match="mu must be a positive finite number"):
+        with pytest.raises(ValueError, match=r"mu must be a positive number \(inf: infinite friction\)"):
             Scenario(mu=bad)
 
 

@@ -328,6 +328,12 @@ def _walk_settings(args):
             table[key] = value
     if getattr(args, "random_stairs", None) is not None and "terrain" not in table:
         table["terrain"] = "stairs"  # --random-stairs implies the staircase (its tread flag then belongs)
+    timed = table.get("duration")
+    if getattr(args, "random_stairs", None) is not None and isinstance(timed, int | float) \
+            and not isinstance(timed, bool):
+        # said in --random-stairs' words before the scenario's own stairs-and-duration refusal (D159)
+        raise ValueError(f"--random-stairs draws one stair per step: give steps, not a duration (got "
+                         f"duration {float(timed)!r})")  # fmt: skip
     # The terrains' own options (bipedlab.terrain_registry): a scenario field, or a key of
     # terrain_options (the config file's table updated, not replaced).
     from .scenario import Scenario
