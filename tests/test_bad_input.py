@@ -258,7 +258,7 @@ def test_a_100000_step_walk_runs_in_bounded_memory(tmp_path, cpu):
         (["models", "rabbit", "--state", "0,0,0,0,0", "--rates", "1e200,0,0,0,0"], "overflow"),
         (["models", "rabbit", "--state", "1,2"], "theta"),
         (["walk", "--seed", "-1", "--steps", "1", "--quiet"], "seed"),
-        (["walk", "--steps", "2", "--duration", "1e12", "--quiet"], "control samples"),
+        (["walk", "--duration", "1e12", "--quiet"], "control samples"),  # with --steps: both refused (D159)
     ],
 )
 def test_small_defects_are_one_line_errors(capsys, tmp_path, args, words):
