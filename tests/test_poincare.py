@@ -240,3 +240,30 @@ def test_cli_analyze_gait_of_yangs_walk(capsys):
     res = json.loads(capsys.readouterr().out)
     assert res["verdict"] == "stable" and len(res["multipliers"]) == 6
     assert "frozen" in res["controller_state"]
+
+
+def test_a_corner_that_falls_before_a_cycle_is_a_row_not_an_error(monkeypatch):
+    """usertrial (D159): at a large uncertainty one corner's walk falls before its first section point;
+    ``corner_multipliers`` gives that corner the verdict "falls" (radius NaN) and names it the worst, the
+    largest radius being the others' (stand-in analyses: no walk is simulated)."""
+    from types import SimpleNamespace
+
+    from bipedlab.analysis import poincare
+    from bipedlab.analysis.robustness import CORNERS, corner_multipliers
+
+    radii = dict(zip(CORNERS, (0.5, 0.7, 0.6, None), strict=True))
+
+    def analyze(scenario, **_):
+        r = radii[scenario.pattern]
+        if r is None:
+            raise poincare.NoSectionPoint("the walk's first 1 step(s) did not complete: no section point")
+        return SimpleNamespace(verdict="stable", spectral_radius=r, error=1e-9, evaluations=3)
+
+    monkeypatch.setattr(poincare, "analyze", analyze)
+    sc = SimpleNamespace(replace=lambda **kw: SimpleNamespace(**kw))
+    c = corner_multipliers(sc, uncertainty=2.0)
+    fell = CORNERS[3]
+    assert c["corners"][fell]["verdict"] == "falls" and np.isnan(c["corners"][fell]["spectral_radius"])
+    assert "did not complete" in c["corners"][fell]["error"]
+    assert c["worst_corner"] == fell and c["largest"] == 0.7
+    assert isinstance(poincare.NoSectionPoint("x"), ValueError)  # callers that caught ValueError still do

@@ -214,8 +214,13 @@ def run(args) -> int:
               f"push {g['push']['gsn']:.4g} per N s (Hobbelen & Wisse 2007)")  # fmt: skip
     if "corners" in out:
         c = out["corners"]
-        print(f"uncertainty corners at {c['uncertainty']:g}: largest spectral radius {c['largest']:.4f} "
-              f"({c['worst_corner']})")  # fmt: skip
+        fallen = [k for k, v in c["corners"].items() if v["verdict"] == "falls"]
+        if fallen:  # the worst corner is one that falls; the radius is the largest of the others
+            print(f"uncertainty corners at {c['uncertainty']:g}: the walk falls before a cycle on "
+                  f"{', '.join(fallen)}; largest spectral radius of the others {c['largest']:.4f}")
+        else:
+            print(f"uncertainty corners at {c['uncertainty']:g}: largest spectral radius {c['largest']:.4f} "
+                  f"({c['worst_corner']})")  # fmt: skip
     if args.out:
         print(f"outputs in {args.out}/")
     return 0

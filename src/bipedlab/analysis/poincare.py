@@ -30,11 +30,17 @@ from scipy.linalg import null_space
 
 from .section import ReturnMap
 
-__all__ = ["analyze", "GaitStability", "FixedPoint", "fixed_point", "jacobian", "JacobianStudy", "ReturnMap",
-           "return_map", "tread_offset"]  # fmt: skip
+__all__ = ["analyze", "NoSectionPoint", "GaitStability", "FixedPoint", "fixed_point", "jacobian",
+           "JacobianStudy", "ReturnMap", "return_map", "tread_offset"]  # fmt: skip
 
 #: Step sizes of the Jacobian's study (in the section's scaled coordinates).
 STEPS = (1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6)
+
+
+class NoSectionPoint(ValueError):
+    """The walk to the first section point did not complete (it fell, slipped or diverged first): there is no
+    cycle to analyse on that plant. A ValueError, as before;
+    :func:`~bipedlab.analysis.robustness.corner_multipliers` reports it as a corner's row."""
 
 
 @dataclass
@@ -409,8 +415,8 @@ def analyze(scenario=None, *, plant=None, controller=None, initial=None, warmup:
         lead = max(pmap.period, pmap.reference_steps() - 1) if lead_in is None else int(lead_in)
         x = pmap.first_step(theta0, dtheta0, steps=lead)
         if not np.isfinite(x).all():
-            raise ValueError(f"the walk's first {lead} step(s) did not complete: no section point to start "
-                             "from")
+            raise NoSectionPoint(f"the walk's first {lead} step(s) did not complete: no section point to "
+                                 "start from")
         walk = pmap.orbit(x, warmup)
         ok = np.isfinite(walk).all(axis=1)
         x = walk[np.flatnonzero(ok)[-1]]

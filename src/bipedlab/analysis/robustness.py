@@ -256,16 +256,23 @@ def gait_sensitivity(pmap, result, *, step_down: float = 1e-3, push: float = 1e-
 
 def corner_multipliers(scenario, *, uncertainty: float = 0.45, corners=CORNERS, **analyze_options) -> dict:
     """Spectral radius of the cycle on each uncertainty corner's plant (Tzafestas §4.4,
-    Table III: masses and inertias by 1 + e or 1/(1+e)); the controller keeps the nominal model."""
-    from .poincare import analyze
+    Table III: masses and inertias by 1 + e or 1/(1+e)); the controller keeps the nominal model. A corner
+    whose walk falls before its first section point is a row with verdict ``"falls"`` (radius NaN), and the
+    worst corner."""
+    from .poincare import NoSectionPoint, analyze
 
     rows = {}
     for c in corners:
-        r = analyze(scenario.replace(uncertainty=float(uncertainty), pattern=c), **analyze_options)
+        try:
+            r = analyze(scenario.replace(uncertainty=float(uncertainty), pattern=c), **analyze_options)
+        except NoSectionPoint as e:  # the corner's plant falls before a cycle exists: its row says so
+            rows[c] = {"verdict": "falls", "spectral_radius": float("nan"), "error": str(e), "evaluations": 0}
+            continue
         rows[c] = {"verdict": r.verdict, "spectral_radius": r.spectral_radius, "error": r.error,
                    "evaluations": r.evaluations}  # fmt: skip
     radii = [v["spectral_radius"] for v in rows.values()]
-    worst = max(rows, key=lambda c: -np.inf if not np.isfinite(rows[c]["spectral_radius"]) else
-                rows[c]["spectral_radius"])  # fmt: skip
+    fallen = [c for c in rows if rows[c]["verdict"] == "falls"]
+    radius = {c: r if np.isfinite(r := v["spectral_radius"]) else -np.inf for c, v in rows.items()}
+    worst = fallen[0] if fallen else max(rows, key=radius.get)
     return {"uncertainty": float(uncertainty), "corners": rows, "largest": float(np.nanmax(radii)) if
             np.isfinite(radii).any() else float("nan"), "worst_corner": worst}  # fmt: skip
