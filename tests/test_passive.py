@@ -53,3 +53,12 @@ def test_the_passive_walk_from_the_command_line(tmp_path, capsys):
     code = main([*args, "--no-animation", "--out", str(out)])
     assert code == 0 and (out / "summary.json").is_file() and (out / "stick.png").is_file()
     assert "controller passive, gait passive-cycle" in capsys.readouterr().out
+
+
+def test_a_ramp_too_steep_for_the_cycle_search_says_the_walk_falls(capsys):
+    """usertrial (D159): at -20 % the search's start falls before a step (its residual NaN): the refusal says
+    so in words, with the slopes where the cycle is found, not "residual nan"."""
+    assert main(["walk", "--model", "compass-gait", "--terrain", "slope", "--slope=-0.2", "--steps", "3",
+                 "--quiet"]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert "falls before completing a step" in err and "nan" not in err and "-0.01 to -0.1" in err

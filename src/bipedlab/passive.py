@@ -68,7 +68,7 @@ def passive_cycle_plan(model, scenario) -> GaitPlan:
     if not fp.converged:
         raise ValueError(
             f"slope {slope:g}: no period-one passive cycle of {model.name} found from the 3-degree "
-            f"cycle's start (residual {fp.residual:.2g}); from it the cycle is found for slopes of "
+            f"cycle's start ({_residual_words(fp.residual)}); from it the cycle is found for slopes of "
             "-0.01 to -0.1"
         )
     n = model.n_links
@@ -91,3 +91,11 @@ register_controller(
     description="zero torque: passive dynamics (McGeer 1990)",
 )  # fmt: skip
 set_model_defaults("compass-gait", controller="passive", gait="passive-cycle", mu=None)
+
+
+def _residual_words(residual: float) -> str:
+    """The failed cycle search's residual in words: a NaN means the walk from the start did not complete a
+    step (it fell before the section), not a number near zero."""
+    if not math.isfinite(residual):
+        return "the walk from it falls before completing a step"
+    return f"residual {residual:.2g}"
