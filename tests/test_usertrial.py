@@ -170,3 +170,14 @@ def test_ctrl_c_in_another_command_is_one_line(capsys, monkeypatch):
     monkeypatch.setattr(importlib.import_module("bipedlab.studies"), "run", interrupted)
     assert main(["study", "tzafestas-ct-bandwidth", "--quick", "--quiet"]) == INTERRUPTED
     assert capsys.readouterr().err == "bipedlab: study interrupted (Ctrl-C)\n"
+
+
+def test_an_unknown_gait_option_lists_the_accepted_ones(tmp_path, capsys):
+    """usertrial (D159, the lead's mend): ``gait_options = {foo = 1}`` named only the builder's TypeError;
+    the refusal now lists the options the gait's builder accepts (the model aside)."""
+    cfg = tmp_path / "g.toml"
+    cfg.write_text("gait_options = {foo = 1}\n")
+    assert main(["walk", "--config", str(cfg), "--steps", "2", "--quiet", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "unexpected keyword argument 'foo'" in err and "; it accepts step_time, " in err
+    assert "model," not in err.split("it accepts")[1]

@@ -198,7 +198,28 @@ def _with_options(scenario: Scenario, build):
         shown = "; ".join(f"{k} {v}" for k, v in given.items())
         raise ValueError(
             f"controller {scenario.controller!r} / gait {scenario.gait_name()!r} rejected {shown}: {err}"
+            f"{_accepted(err)}"
         ) from None
+
+
+def _accepted(err: TypeError) -> str:
+    """The keyword arguments the builder an "unexpected keyword argument" TypeError names accepts, as
+    "; it accepts a, b, ...", or '' where the builder is not one of bipedlab's functions."""
+    import inspect
+    import re
+    import sys
+
+    m = re.search(r"(\w+)\(\) got an unexpected keyword argument", str(err))
+    if m is None:
+        return ""
+    for name, module in list(sys.modules.items()):
+        fn = getattr(module, m[1], None) if name.split(".")[0] == "bipedlab" else None
+        if callable(fn):
+            kinds = (inspect.Parameter.KEYWORD_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
+            params = inspect.signature(fn).parameters.values()
+            names = [p.name for p in params if p.kind in kinds and p.name != "model"]
+            return f"; it accepts {', '.join(names)}" if names else ""
+    return ""
 
 
 #: The simulator's settings a Result records as given that a walk given ``simulated`` checks against its own.
