@@ -1593,12 +1593,12 @@ RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 600)] = -0.085
 #: the budget spent, one with the retries exhausted at 6107 new steps). D158 (treadflights), re-measured
 #: on main 296d9d4: tzafestas-small at 0.42 m 0 of 10 still (steps 1-9, at changes of sign and a descent
 #: after a descent; with the small biped's 0.362 m shares, stall clocks, deep retry and splice keyed
-#: in-process, seeds 0-5 refused at the same steps); tzafestas-human at 0.56 m over -0.03 ... -0.01 /
-#: 0.05 ... 0.08 m 6 of 10, over the table's part -0.05 ... -0.01 / 0.05 ... 0.12 m 4 of 10, over
-#: -0.02 ... -0.01 / 0.05 ... 0.07 m 9 of 10 (seed 1, step 12, a climb after climbs after a descent;
-#: every retry refused at step 8). Seeds 0 and 1 of -0.03 ... 0.08 m are refused with 30 000 new steps
-#: too (seed 1 with 0.533 m's shares, deep retry, own transitions and unplaced search keyed in-process),
-#: so no key of the 0.533 m retries makes that region hold: none listed.
+#: in-process, 0 of 10 too); tzafestas-human at 0.56 m over -0.03 ... -0.01 / 0.05 ... 0.08 m 6 of 10,
+#: over -0.05 ... -0.01 / 0.05 ... 0.12 m 4 of 10, over -0.02 ... -0.01 / 0.05 ... 0.07 m 9 of 10 (seed 1,
+#: step 12, a climb after climbs after a descent; every retry refused at step 8), over -0.02 ... -0.01 /
+#: 0.05 ... 0.06 m 8 of 10. Seeds 0 and 1 of -0.03 ... 0.08 m are refused with 30 000 new steps too (seed
+#: 1 with 0.533 m's shares, deep retry, own transitions and unplaced search keyed in-process), so no key
+#: of the 0.533 m retries makes a region hold: none listed.
 VERIFIED_DRAWS: dict = {
     ("tzafestas-small", 362): frozenset({"descents", "descent walks", "climbs", "climb walks", "flights",
                                          "walk of both signs"}),
