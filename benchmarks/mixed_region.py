@@ -113,7 +113,9 @@ def main():
     ap.add_argument("--tiers", action="store_true",
                     help="a probe (D143): the wide tier and the deep retry keyed at this (model, tread) "
                          "too (WIDE_TIER, DEEP_TIER; for tzafestas-small JOIN_TIER too), as at 0.362 / 0.533 "
-                         "m: what turning them on there would plan, never a measured region's")
+                         "m, or between two rows over their span (D157: (model, lower, upper mm), "
+                         "mixed_staircase.tier_keyed): what turning them on there would plan, never a "
+                         "measured region's")
     ap.add_argument("--span", default=None,
                     help="lo,hi (m): a probe (D154): key this range for --sign's kind in VERIFIED_SPANS "
                          "at the pair of tabulated treads around --tread, in this process, and draw by "
@@ -121,8 +123,12 @@ def main():
     a = ap.parse_args()
     if a.tiers:  # D143: in this process only; the planner keys them at 0.362 / 0.533 m
         from bipedlab.gaits import _mixed_deep, _mixed_pair
+        from bipedlab.gaits import stair_designs as SD
 
         tier = (models.get(a.model).name, int(round(a.tread * 1000)))
+        pair = SD.tread_neighbours(tier[0], a.tread, -1)  # D157: between two rows, the span's entry
+        if pair is not None and not SD.tabulated(tier[0], a.tread, -1):
+            tier = (tier[0], *(int(round(t * 1000)) for t in pair))
         for keyed in (MS.WIDE_TIER, _mixed_deep.DEEP_TIER):
             keyed.add(tier)
         if tier[0] == "tzafestas-small":  # the deep retry's splice where it stalls (D122): the small's only

@@ -198,7 +198,7 @@ def mixed_retry(model, rises, tread, refused):
     if ms._junction_designs(model.name, tread, design_rises, plain) != plain:
         tries.append((True, False))
     tries += [(junction, True) for junction in _stopped_tries(model, rises, tread)]
-    deep = ms._key(model.name, 0.0, tread)[::2] in DEEP_TIER
+    deep = ms.tier_keyed(DEEP_TIER, model.name, tread)
     for junction, stop in tries:
         try:
             return ms._mixed_search(model, rises, tread, junction, paced=True, posed=1, stop=stop)

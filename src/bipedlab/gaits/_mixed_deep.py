@@ -71,11 +71,12 @@ DEEP_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533), ("tzafestas-sma
 def _rows(model_name, tread):
     """The shapes of the tabulated descents (each row, and the branch rows of D63) as vectors of
     :data:`DEEP_NAMES`: the centres of the tier's local draws."""
-    from .stair_designs import BAND_BRANCHES, DESCENT_BRANCHES, _options, stair_design, tabulated
+    from .mixed_staircase import tier_rises
+    from .stair_designs import BAND_BRANCHES, DESCENT_BRANCHES, _options, stair_design
 
     name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
     band = BAND_BRANCHES.get((name, mm), set())
-    shapes = [stair_design(model_name, r, tread, branches=False) for r in tabulated(model_name, tread, -1)]
+    shapes = [stair_design(model_name, r, tread, branches=False) for r in tier_rises(model_name, tread)]
     shapes += [_options(row, -1.0) for key, rows in DESCENT_BRANCHES.get((name, mm), {}).items()
                if key not in band for row, _ in rows.values()]  # fmt: skip
     return np.array([[o.get(n, 0.0) for n in DEEP_NAMES] for o in shapes])

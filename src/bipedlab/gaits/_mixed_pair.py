@@ -174,9 +174,9 @@ def joins(model_name, rises, tread):
     """Whether the deep retry of ``rises`` turns joint where it stalls (:data:`JOIN_STALL`): a staircase of
     descents only, at a (model, tread) of :data:`JOIN_TIER`; a staircase with a climb keeps the deep
     retry as it was (its plans bit for bit)."""
-    from .stair_designs import _key as design_key
+    from .mixed_staircase import tier_keyed
 
-    return design_key(model_name, 0.0, tread)[::2] in JOIN_TIER and all(r < 0.0 for r in rises)
+    return tier_keyed(JOIN_TIER, model_name, tread) and all(r < 0.0 for r in rises)
 
 
 def stalled(since, n_stairs):

@@ -47,7 +47,7 @@ def wanted(model, rises, tread):
     from . import mixed_staircase as MS
     from ._mixed_deep import DEEP_TIER
 
-    if MS._key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
+    if not MS.tier_keyed(DEEP_TIER, model.name, tread):
         return False
     return any(_deep_change(rises, j) for j in range(1, len(rises) - 1))
 

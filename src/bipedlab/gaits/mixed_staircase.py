@@ -477,6 +477,40 @@ WIDE_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533), ("tzafestas-sma
              ("tzafestas-human", 600)}
 
 
+def tier_keyed(keys, model_name, tread):
+    """Whether the tier keyed by ``keys`` (:data:`WIDE_TIER`, :data:`._mixed_deep.DEEP_TIER`,
+    :data:`._mixed_pair.JOIN_TIER`) is tried for ``model_name`` at ``tread`` (m) (D157 (spantiers)).
+
+    ``keys`` holds (model, tread in mm), a tabulated tread where the tier was measured, and (model, lower
+    tread, upper tread in mm), a span: every tread strictly between those two neighbouring tabulated treads
+    (D72's blends; verified at the span's :data:`SPAN_TREADS`, as :data:`VERIFIED_SPANS` is). A span's ends
+    are keyed only by their own entries, so the plans at a tabulated tread are those of its own key.
+
+    Raises
+    ------
+    ValueError
+        If ``tread`` is not a positive finite number (naming it).
+    """
+    mm = int(round(check.positive("tread", tread) * 1000.0))
+    name = model_name.split("~")[0]
+    return (name, mm) in keys or any(len(k) == 3 and k[0] == name and k[1] < mm < k[2] for k in keys)
+
+
+def tier_rises(model_name, tread):
+    """The descents (m, ascending) whose designs' shapes the wide and deep tiers try at ``tread``
+    (:func:`_wide_steps`, :func:`._mixed_deep._rows`): the table's at a tabulated tread (as before D157);
+    strictly between two rows (a :func:`tier_keyed` span, D157), the blend's rows: each rise both neighbouring
+    treads tabulate inside the blend's range (:func:`~bipedlab.gaits.stair_designs.tread_range`), its design
+    the two rows blended (:func:`stair_design` at ``tread``)."""
+    rises = tabulated(model_name, tread, -1)
+    between = None if rises else tread_range(model_name, tread, -1)
+    if between is None:
+        return rises
+    pair = tread_neighbours(model_name, tread, -1)
+    both = set.intersection(*({round(r, 2) for r in tabulated(model_name, t, -1)} for t in pair))
+    return sorted(r for r in both if between[0] - 1e-9 <= r <= between[1] + 1e-9)
+
+
 def _wide_steps(model, rises, tread, j, th, dth, arrival):
     """Step j (a descent after a descent) re-anchored at ``th, dth`` with the shape of every tabulated
     descent design (the table's rows, :func:`stair_design` with ``branches=False``, and the
@@ -492,7 +526,7 @@ def _wide_steps(model, rises, tread, j, th, dth, arrival):
     band = BAND_BRANCHES.get((name, mm), set())
     branches = [_options(row, -1.0) for key, rows in DESCENT_BRANCHES.get((name, mm), {}).items()
                 if key not in band for row, _ in rows.values()]  # the branch rows' (D63): the other family
-    for dr in (*tabulated(model.name, tread, -1), *branches):
+    for dr in (*tier_rises(model.name, tread), *branches):
         try:
             shape = dr if isinstance(dr, dict) else stair_design(model.name, dr, tread, branches=False)
         except ValueError:  # no design there
@@ -744,7 +778,7 @@ def _mixed_retried(model, rises, tread, first):
         return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
 
     deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
-    if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
+    if not deep or not tier_keyed(DEEP_TIER, model.name, tread):
         return _shared("cross", cross, model, rises, tread, first)
     # D130 (humantransit): the model's own climb -> descent transitions (where it has them) after the deep
     # retry; where the plain search was refused at the descent just after a climb -> descent (what they were
@@ -968,7 +1002,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
 
     errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
-    wide = _key(model.name, 0.0, tread)[::2] in WIDE_TIER  # (model, tread mm)
+    wide = tier_keyed(WIDE_TIER, model.name, tread)  # (model, tread mm) or a span of them (D157)
     from . import _mixed_deep
     from ._mixed_deep import DEEP_BUDGET, deep_tried, haste, hasty
 
