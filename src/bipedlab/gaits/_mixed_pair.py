@@ -166,8 +166,9 @@ def splice(frame, model, rises, tread, j, step, pairs):
 #: retry refused at step 49 of 50, the joint one at step 47 with the budget spent).
 JOIN_STALL = 20
 #: Where the deep retry turns joint (model, tread in mm): the small biped's, where it was measured.
-#: D147 (tiers): 0.40 m too, with the deep retry there (``WIDE_TIER``'s comment: what was measured).
-JOIN_TIER = {("tzafestas-small", 362), ("tzafestas-small", 400)}
+#: D147 (tiers): 0.40 m too, with the deep retry there (``WIDE_TIER``'s comment: what was measured). D157
+#: (spantiers): strictly between 0.40 and 0.42 m too (a span, ``mixed_staircase.tier_keyed``), as measured.
+JOIN_TIER = {("tzafestas-small", 362), ("tzafestas-small", 400), ("tzafestas-small", 400, 420)}
 
 
 def joins(model_name, rises, tread):

@@ -473,8 +473,17 @@ def _junction_designs(model_name, tread, design_rises, designs, inside=False):
 #: held, and the uniform descents hold to each table's end, -0.06 and -0.11 m (RANDOM_DESCENT_DEEPEST's
 #: 400 and 600 entries: what was measured). tzafestas-human at 0.56 m is not keyed: with the tiers its
 #: descents to -0.095 m plan 9 of 10 (seed 8 refused at step 28), -0.10 m 8 of 10 (D143), so nothing widens.
+#: D157 (spantiers): three spans between rows, (model, lower, upper tread in mm), every tread strictly inside
+#: (:func:`tier_keyed`; the shapes the blend's rows, :func:`tier_rises`), with ``_mixed_deep.DEEP_TIER`` (and
+#: the small biped's ``_mixed_pair.JOIN_TIER``): keyed at the span's SPAN_TREADS in mixed_region.py's probe,
+#: the uniform descents held at all ten to the narrower neighbour's verified edge, every one by the plain
+#: search (the wide tier's candidates; no retry ran), where D154 had 7 and 9 of 10 with no tier:
+#: tzafestas-small 0.40-0.42 m at 0.407 and 0.413 m over -0.06 ... -0.02 m; tzafestas-human 0.533-0.56 m at
+#: 0.542 and 0.551 m to -0.08 m, 0.56-0.60 m at 0.573 and 0.587 m to -0.09 m. The spans' other verified
+#: draws of descents re-measured with the keys, all ten again (VERIFIED_SPANS' comments).
 WIDE_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533), ("tzafestas-small", 400),
-             ("tzafestas-human", 600)}
+             ("tzafestas-human", 600),
+             ("tzafestas-small", 400, 420), ("tzafestas-human", 533, 560), ("tzafestas-human", 560, 600)}
 
 
 def tier_keyed(keys, model_name, tread):
@@ -1671,8 +1680,11 @@ VERIFIED_SPANS: dict = {
     #: 182-372 steps; over -0.04 ... -0.02 m too), 1 cm walks over -0.06 ... -0.02 m 10 of 10 each (plain,
     #: 198-687); uniform over -0.06 ... -0.02 m 7 and 9 of 10 (refused at step 1, a scuff out of a -0.047 or
     #: -0.057 m stair, or step 32, lift-off after -0.06 m; no retry: the tiers are keyed at 0.40 m only). Also
-    #: at 0.402 and 0.418 m, near the ends: uniform over -0.05 ... -0.02 m 10 of 10 each (plain).
-    ("tzafestas-small", 400, 420): {"descents": (-0.05, -0.02), "descent walks": (-0.06, -0.02)},
+    #: at 0.402 and 0.418 m, near the ends: uniform over -0.05 ... -0.02 m 10 of 10 each (plain). D157
+    #: (spantiers): with the wide tier, the deep retry and its splice keyed over the span (WIDE_TIER),
+    #: uniform over -0.06 ... -0.02 m (both neighbours' edge) 10 of 10 each (plain, 192-784 steps; plan
+    #: 1.0-3.6 s), the 1 cm walks 10 of 10 each again (plain, 198-388).
+    ("tzafestas-small", 400, 420): {"descents": (-0.06, -0.02), "descent walks": (-0.06, -0.02)},
     #: tzafestas-human, descents between 0.47 and 0.50 m, at 0.48 and 0.49 m: uniform and 1 cm walks over
     #: -0.01 m 10 of 10 each (plain, 198 steps), 0.47 m's verified; deeper the blend meets 0.47 m's gap
     #: (-0.02 ... -0.01 m, DESCENT_GAPS: -0.016 m refused before the walk), so the draws stop above it
@@ -1703,16 +1715,23 @@ VERIFIED_SPANS: dict = {
     #: of the budget, 0.542 m seed 6 and 0.551 m seeds 5, 6, 7 by the paced retry after them, 742-3217; plan
     #: 0.4-18.3 s). No flights of both signs: 0.56 m has none verified (D143). Also at 0.535 and 0.558 m, near
     #: the ends: uniform descents to -0.07 m and uniform climbs 10 of 10 each (the climbs by the paced retry,
-    #: 2117-3819 new steps).
-    ("tzafestas-human", 533, 560): {"descents": (-0.07, -0.01), "descent walks": (-0.06, -0.01),
+    #: 2117-3819 new steps). D157 (spantiers): with the wide tier and the deep retry keyed over the span
+    #: (WIDE_TIER), uniform descents to -0.08 m (0.533 m's edge) 10 of 10 each (plain, 188-701 steps; plan
+    #: 1.0-12.7 s); the 1 cm walks of descents 10 of 10 each again (plain, 198); the walks of both signs 10 of
+    #: 10 each again (0.542 m all plain, 198-1575 steps; 0.551 m seed 1 by the transit, deep, cross and
+    #: paced retries, 6141 new steps, seeds 5, 6, 7 by the paced one, 742-1201, the rest plain; plan
+    #: 0.6-19.0 s). The climbs and climb walks are of one sign up: no tier is tried in them.
+    ("tzafestas-human", 533, 560): {"descents": (-0.08, -0.01), "descent walks": (-0.06, -0.01),
                                     "climbs": (0.05, 0.12), "climb walks": (0.05, 0.12),
                                     "walk of both signs": ((-0.06, -0.01), (0.05, 0.12))},
     #: descents between 0.56 and 0.60 m, at 0.573 and 0.587 m: uniform to -0.08 m 10 of 10 each (plain,
     #: 182-192 steps; to -0.09 m, both neighbours' edge, 7 and 10 of 10: at 0.573 m seeds 2, 5, 7 refused at
     #: steps 31, 9, 25, jumps up out of -0.074 ... -0.087 m stairs), their 1 cm walks to -0.085 m (both
     #: neighbours') 10 of 10 each (plain, 198-212). Also at 0.563 and 0.597 m, near the ends: uniform to -0.08
-    #: m 10 of 10 each (plain).
-    ("tzafestas-human", 560, 600): {"descents": (-0.08, -0.01), "descent walks": (-0.085, -0.01)},
+    #: m 10 of 10 each (plain). D157 (spantiers): with the wide tier and the deep retry keyed over the span
+    #: (WIDE_TIER), uniform to -0.09 m (0.56 m's edge, the narrower) 10 of 10 each (plain, 180-320 steps; plan
+    #: 0.9-2.6 s); the 1 cm walks 10 of 10 each again (plain, 198-212).
+    ("tzafestas-human", 560, 600): {"descents": (-0.09, -0.01), "descent walks": (-0.085, -0.01)},
 }
 #: (model, lower tread, upper tread in mm) -> the treads (m) strictly inside the span at which each of its
 #: :data:`VERIFIED_SPANS` kinds was measured (D154).
