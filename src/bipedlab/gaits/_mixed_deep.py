@@ -65,7 +65,8 @@ DEEP_CALM, DEEP_HASTE, DEEP_FASTEST = 2.2, 5.0, 2.5
 #: what was measured; seeds 3 and 6 of the 0.40 m descents to -0.06 m and 5 and 9 of the 0.60 m ones to
 #: -0.11 m plan by this retry). D157 (spantiers): the spans ``WIDE_TIER`` keys between rows, (model, lower,
 #: upper tread in mm), every tread strictly inside (``mixed_staircase.tier_keyed``); its local draws' centres
-#: there the blend's rows (``mixed_staircase.tier_rises``). None of the spans' measured draws needed it.
+#: there the blend's rows (``mixed_staircase.tier_rises``). At the sampled treads no plan of the spans'
+#: descents was this retry's; at 0.402 m (small, near the span's end) seeds 1, 5 to -0.06 m were (1610, 1263).
 DEEP_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533), ("tzafestas-small", 400),
              ("tzafestas-human", 600),
              ("tzafestas-small", 400, 420), ("tzafestas-human", 533, 560), ("tzafestas-human", 560, 600)}

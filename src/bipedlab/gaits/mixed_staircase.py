@@ -1683,7 +1683,8 @@ VERIFIED_SPANS: dict = {
     #: at 0.402 and 0.418 m, near the ends: uniform over -0.05 ... -0.02 m 10 of 10 each (plain). D157
     #: (spantiers): with the wide tier, the deep retry and its splice keyed over the span (WIDE_TIER),
     #: uniform over -0.06 ... -0.02 m (both neighbours' edge) 10 of 10 each (plain, 192-784 steps; plan
-    #: 1.0-3.6 s), the 1 cm walks 10 of 10 each again (plain, 198-388).
+    #: 1.0-3.6 s), the 1 cm walks 10 of 10 each again (plain, 198-388); with the keys in the planner, at
+    #: 0.402 and 0.418 m near the ends too (0.402 m seeds 1, 5 by the deep retry, 1610 and 1263 new steps).
     ("tzafestas-small", 400, 420): {"descents": (-0.06, -0.02), "descent walks": (-0.06, -0.02)},
     #: tzafestas-human, descents between 0.47 and 0.50 m, at 0.48 and 0.49 m: uniform and 1 cm walks over
     #: -0.01 m 10 of 10 each (plain, 198 steps), 0.47 m's verified; deeper the blend meets 0.47 m's gap
@@ -1720,7 +1721,8 @@ VERIFIED_SPANS: dict = {
     #: 1.0-12.7 s); the 1 cm walks of descents 10 of 10 each again (plain, 198); the walks of both signs 10 of
     #: 10 each again (0.542 m all plain, 198-1575 steps; 0.551 m seed 1 by the transit, deep, cross and
     #: paced retries, 6141 new steps, seeds 5, 6, 7 by the paced one, 742-1201, the rest plain; plan
-    #: 0.6-19.0 s). The climbs and climb walks are of one sign up: no tier is tried in them.
+    #: 0.6-19.0 s); with the keys in the planner, to -0.08 m at 0.535 and 0.558 m near the ends too (plain).
+    #: The climbs and climb walks are of one sign up: no tier is tried in them.
     ("tzafestas-human", 533, 560): {"descents": (-0.08, -0.01), "descent walks": (-0.06, -0.01),
                                     "climbs": (0.05, 0.12), "climb walks": (0.05, 0.12),
                                     "walk of both signs": ((-0.06, -0.01), (0.05, 0.12))},
@@ -1730,11 +1732,14 @@ VERIFIED_SPANS: dict = {
     #: neighbours') 10 of 10 each (plain, 198-212). Also at 0.563 and 0.597 m, near the ends: uniform to -0.08
     #: m 10 of 10 each (plain). D157 (spantiers): with the wide tier and the deep retry keyed over the span
     #: (WIDE_TIER), uniform to -0.09 m (0.56 m's edge, the narrower) 10 of 10 each (plain, 180-320 steps; plan
-    #: 0.9-2.6 s); the 1 cm walks 10 of 10 each again (plain, 198-212).
+    #: 0.9-2.6 s), at 0.563 and 0.597 m near the ends too (plain); the 1 cm walks 10 of 10 each again (plain,
+    #: 198-212). To -0.10 m 10 of 10 at 0.573 and 0.587 m too (plain; 3 of 10 each without the tiers), past
+    #: 0.56 m's untiered -0.09 m, so not the default.
     ("tzafestas-human", 560, 600): {"descents": (-0.09, -0.01), "descent walks": (-0.085, -0.01)},
 }
 #: (model, lower tread, upper tread in mm) -> the treads (m) strictly inside the span at which each of its
-#: :data:`VERIFIED_SPANS` kinds was measured (D154).
+#: :data:`VERIFIED_SPANS` kinds was measured (D154); where the tiers are keyed over the span (D157:
+#: :data:`WIDE_TIER`'s (model, lower, upper) entries), measured with them at these treads.
 SPAN_TREADS: dict = {
     ("tzafestas-small", 300, 362): (0.321, 0.341),
     ("tzafestas-small", 300, 350): (0.315, 0.333),
