@@ -63,19 +63,24 @@ DEEP_CALM, DEEP_HASTE, DEEP_FASTEST = 2.2, 5.0, 2.5
 #: spent), with the small biped's box and rates (its rows' shapes the local draws' centres).
 #: D147 (tiers): tzafestas-small at 0.40 m and tzafestas-human at 0.60 m with ``WIDE_TIER`` (its comment:
 #: what was measured; seeds 3 and 6 of the 0.40 m descents to -0.06 m and 5 and 9 of the 0.60 m ones to
-#: -0.11 m plan by this retry).
+#: -0.11 m plan by this retry). D157 (spantiers): the spans ``WIDE_TIER`` keys between rows, (model, lower,
+#: upper tread in mm), every tread strictly inside (``mixed_staircase.tier_keyed``); its local draws' centres
+#: there the blend's rows (``mixed_staircase.tier_rises``). At the sampled treads no plan of the spans'
+#: descents was this retry's; at 0.402 m (small, near the span's end) seeds 1, 5 to -0.06 m were (1610, 1263).
 DEEP_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533), ("tzafestas-small", 400),
-             ("tzafestas-human", 600)}
+             ("tzafestas-human", 600),
+             ("tzafestas-small", 400, 420), ("tzafestas-human", 533, 560), ("tzafestas-human", 560, 600)}
 
 
 def _rows(model_name, tread):
     """The shapes of the tabulated descents (each row, and the branch rows of D63) as vectors of
     :data:`DEEP_NAMES`: the centres of the tier's local draws."""
-    from .stair_designs import BAND_BRANCHES, DESCENT_BRANCHES, _options, stair_design, tabulated
+    from .mixed_staircase import tier_rises
+    from .stair_designs import BAND_BRANCHES, DESCENT_BRANCHES, _options, stair_design
 
     name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
     band = BAND_BRANCHES.get((name, mm), set())
-    shapes = [stair_design(model_name, r, tread, branches=False) for r in tabulated(model_name, tread, -1)]
+    shapes = [stair_design(model_name, r, tread, branches=False) for r in tier_rises(model_name, tread)]
     shapes += [_options(row, -1.0) for key, rows in DESCENT_BRANCHES.get((name, mm), {}).items()
                if key not in band for row, _ in rows.values()]  # fmt: skip
     return np.array([[o.get(n, 0.0) for n in DEEP_NAMES] for o in shapes])

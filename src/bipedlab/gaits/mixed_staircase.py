@@ -474,8 +474,51 @@ def _junction_designs(model_name, tread, design_rises, designs, inside=False):
 #: held, and the uniform descents hold to each table's end, -0.06 and -0.11 m (RANDOM_DESCENT_DEEPEST's
 #: 400 and 600 entries: what was measured). tzafestas-human at 0.56 m is not keyed: with the tiers its
 #: descents to -0.095 m plan 9 of 10 (seed 8 refused at step 28), -0.10 m 8 of 10 (D143), so nothing widens.
+#: D157 (spantiers): three spans between rows, (model, lower, upper tread in mm), every tread strictly inside
+#: (:func:`tier_keyed`; the shapes the blend's rows, :func:`tier_rises`), with ``_mixed_deep.DEEP_TIER`` (and
+#: the small biped's ``_mixed_pair.JOIN_TIER``): keyed at the span's SPAN_TREADS in mixed_region.py's probe,
+#: the uniform descents held at all ten to the narrower neighbour's verified edge, every one by the plain
+#: search (the wide tier's candidates; no retry ran), where D154 had 7 and 9 of 10 with no tier:
+#: tzafestas-small 0.40-0.42 m at 0.407 and 0.413 m over -0.06 ... -0.02 m; tzafestas-human 0.533-0.56 m at
+#: 0.542 and 0.551 m to -0.08 m, 0.56-0.60 m at 0.573 and 0.587 m to -0.09 m. The spans' other verified
+#: draws of descents re-measured with the keys, all ten again (VERIFIED_SPANS' comments).
 WIDE_TIER = {("tzafestas-small", 362), ("tzafestas-human", 533), ("tzafestas-small", 400),
-             ("tzafestas-human", 600)}
+             ("tzafestas-human", 600),
+             ("tzafestas-small", 400, 420), ("tzafestas-human", 533, 560), ("tzafestas-human", 560, 600)}
+
+
+def tier_keyed(keys, model_name, tread):
+    """Whether the tier keyed by ``keys`` (:data:`WIDE_TIER`, :data:`._mixed_deep.DEEP_TIER`,
+    :data:`._mixed_pair.JOIN_TIER`) is tried for ``model_name`` at ``tread`` (m) (D157 (spantiers)).
+
+    ``keys`` holds (model, tread in mm), a tabulated tread where the tier was measured, and (model, lower
+    tread, upper tread in mm), a span: every tread strictly between those two neighbouring tabulated treads
+    (D72's blends; verified at the span's :data:`SPAN_TREADS`, as :data:`VERIFIED_SPANS` is). A span's ends
+    are keyed only by their own entries, so the plans at a tabulated tread are those of its own key.
+
+    Raises
+    ------
+    ValueError
+        If ``tread`` is not a positive finite number (naming it).
+    """
+    mm = int(round(check.positive("tread", tread) * 1000.0))
+    name = model_name.split("~")[0]
+    return (name, mm) in keys or any(len(k) == 3 and k[0] == name and k[1] < mm < k[2] for k in keys)
+
+
+def tier_rises(model_name, tread):
+    """The descents (m, ascending) whose designs' shapes the wide and deep tiers try at ``tread``
+    (:func:`_wide_steps`, :func:`._mixed_deep._rows`): the table's at a tabulated tread (as before D157);
+    strictly between two rows (a :func:`tier_keyed` span, D157), the blend's rows: each rise both neighbouring
+    treads tabulate inside the blend's range (:func:`~bipedlab.gaits.stair_designs.tread_range`), its design
+    the two rows blended (:func:`stair_design` at ``tread``)."""
+    rises = tabulated(model_name, tread, -1)
+    between = None if rises else tread_range(model_name, tread, -1)
+    if between is None:
+        return rises
+    pair = tread_neighbours(model_name, tread, -1)
+    both = set.intersection(*({round(r, 2) for r in tabulated(model_name, t, -1)} for t in pair))
+    return sorted(r for r in both if between[0] - 1e-9 <= r <= between[1] + 1e-9)
 
 
 def _wide_steps(model, rises, tread, j, th, dth, arrival):
@@ -493,7 +536,7 @@ def _wide_steps(model, rises, tread, j, th, dth, arrival):
     band = BAND_BRANCHES.get((name, mm), set())
     branches = [_options(row, -1.0) for key, rows in DESCENT_BRANCHES.get((name, mm), {}).items()
                 if key not in band for row, _ in rows.values()]  # the branch rows' (D63): the other family
-    for dr in (*tabulated(model.name, tread, -1), *branches):
+    for dr in (*tier_rises(model.name, tread), *branches):
         try:
             shape = dr if isinstance(dr, dict) else stair_design(model.name, dr, tread, branches=False)
         except ValueError:  # no design there
@@ -745,7 +788,7 @@ def _mixed_retried(model, rises, tread, first):
         return _mixed_cross.retry(model, rises, tread, first)  # D91 (lowcross): refused, it raises first
 
     deep = any(rises[i] < 0.0 and rises[i + 1] < 0.0 for i in range(len(rises) - 1))  # down after down
-    if not deep or _key(model.name, 0.0, tread)[::2] not in DEEP_TIER:
+    if not deep or not tier_keyed(DEEP_TIER, model.name, tread):
         return _shared("cross", cross, model, rises, tread, first)
     # D130 (humantransit): the model's own climb -> descent transitions (where it has them) after the deep
     # retry; where the plain search was refused at the descent just after a climb -> descent (what they were
@@ -969,7 +1012,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
 
     errors = []  # the exceptions of the candidates that could not be simulated (D67)
 
-    wide = _key(model.name, 0.0, tread)[::2] in WIDE_TIER  # (model, tread mm)
+    wide = tier_keyed(WIDE_TIER, model.name, tread)  # (model, tread mm) or a span of them (D157)
     from . import _mixed_deep
     from ._mixed_deep import DEEP_BUDGET, deep_tried, haste, hasty
 
@@ -1646,8 +1689,12 @@ VERIFIED_SPANS: dict = {
     #: 182-372 steps; over -0.04 ... -0.02 m too), 1 cm walks over -0.06 ... -0.02 m 10 of 10 each (plain,
     #: 198-687); uniform over -0.06 ... -0.02 m 7 and 9 of 10 (refused at step 1, a scuff out of a -0.047 or
     #: -0.057 m stair, or step 32, lift-off after -0.06 m; no retry: the tiers are keyed at 0.40 m only). Also
-    #: at 0.402 and 0.418 m, near the ends: uniform over -0.05 ... -0.02 m 10 of 10 each (plain).
-    ("tzafestas-small", 400, 420): {"descents": (-0.05, -0.02), "descent walks": (-0.06, -0.02)},
+    #: at 0.402 and 0.418 m, near the ends: uniform over -0.05 ... -0.02 m 10 of 10 each (plain). D157
+    #: (spantiers): with the wide tier, the deep retry and its splice keyed over the span (WIDE_TIER),
+    #: uniform over -0.06 ... -0.02 m (both neighbours' edge) 10 of 10 each (plain, 192-784 steps; plan
+    #: 1.0-3.6 s), the 1 cm walks 10 of 10 each again (plain, 198-388); with the keys in the planner, at
+    #: 0.402 and 0.418 m near the ends too (0.402 m seeds 1, 5 by the deep retry, 1610 and 1263 new steps).
+    ("tzafestas-small", 400, 420): {"descents": (-0.06, -0.02), "descent walks": (-0.06, -0.02)},
     #: tzafestas-human, descents between 0.47 and 0.50 m, at 0.48 and 0.49 m: uniform and 1 cm walks over
     #: -0.01 m 10 of 10 each (plain, 198 steps), 0.47 m's verified; deeper the blend meets 0.47 m's gap
     #: (-0.02 ... -0.01 m, DESCENT_GAPS: -0.016 m refused before the walk), so the draws stop above it
@@ -1678,19 +1725,30 @@ VERIFIED_SPANS: dict = {
     #: of the budget, 0.542 m seed 6 and 0.551 m seeds 5, 6, 7 by the paced retry after them, 742-3217; plan
     #: 0.4-18.3 s). No flights of both signs: 0.56 m has none verified (D143). Also at 0.535 and 0.558 m, near
     #: the ends: uniform descents to -0.07 m and uniform climbs 10 of 10 each (the climbs by the paced retry,
-    #: 2117-3819 new steps).
-    ("tzafestas-human", 533, 560): {"descents": (-0.07, -0.01), "descent walks": (-0.06, -0.01),
+    #: 2117-3819 new steps). D157 (spantiers): with the wide tier and the deep retry keyed over the span
+    #: (WIDE_TIER), uniform descents to -0.08 m (0.533 m's edge) 10 of 10 each (plain, 188-701 steps; plan
+    #: 1.0-12.7 s); the 1 cm walks of descents 10 of 10 each again (plain, 198); the walks of both signs 10 of
+    #: 10 each again (0.542 m all plain, 198-1575 steps; 0.551 m seed 1 by the transit, deep, cross and
+    #: paced retries, 6141 new steps, seeds 5, 6, 7 by the paced one, 742-1201, the rest plain; plan
+    #: 0.6-19.0 s); with the keys in the planner, to -0.08 m at 0.535 and 0.558 m near the ends too (plain).
+    #: The climbs and climb walks are of one sign up: no tier is tried in them.
+    ("tzafestas-human", 533, 560): {"descents": (-0.08, -0.01), "descent walks": (-0.06, -0.01),
                                     "climbs": (0.05, 0.12), "climb walks": (0.05, 0.12),
                                     "walk of both signs": ((-0.06, -0.01), (0.05, 0.12))},
     #: descents between 0.56 and 0.60 m, at 0.573 and 0.587 m: uniform to -0.08 m 10 of 10 each (plain,
     #: 182-192 steps; to -0.09 m, both neighbours' edge, 7 and 10 of 10: at 0.573 m seeds 2, 5, 7 refused at
     #: steps 31, 9, 25, jumps up out of -0.074 ... -0.087 m stairs), their 1 cm walks to -0.085 m (both
     #: neighbours') 10 of 10 each (plain, 198-212). Also at 0.563 and 0.597 m, near the ends: uniform to -0.08
-    #: m 10 of 10 each (plain).
-    ("tzafestas-human", 560, 600): {"descents": (-0.08, -0.01), "descent walks": (-0.085, -0.01)},
+    #: m 10 of 10 each (plain). D157 (spantiers): with the wide tier and the deep retry keyed over the span
+    #: (WIDE_TIER), uniform to -0.09 m (0.56 m's edge, the narrower) 10 of 10 each (plain, 180-320 steps; plan
+    #: 0.9-2.6 s), at 0.563 and 0.597 m near the ends too (plain); the 1 cm walks 10 of 10 each again (plain,
+    #: 198-212). To -0.10 m 10 of 10 at 0.573 and 0.587 m too (plain; 3 of 10 each without the tiers), past
+    #: 0.56 m's untiered -0.09 m, so not the default.
+    ("tzafestas-human", 560, 600): {"descents": (-0.09, -0.01), "descent walks": (-0.085, -0.01)},
 }
 #: (model, lower tread, upper tread in mm) -> the treads (m) strictly inside the span at which each of its
-#: :data:`VERIFIED_SPANS` kinds was measured (D154).
+#: :data:`VERIFIED_SPANS` kinds was measured (D154); where the tiers are keyed over the span (D157:
+#: :data:`WIDE_TIER`'s (model, lower, upper) entries), measured with them at these treads.
 SPAN_TREADS: dict = {
     ("tzafestas-small", 300, 362): (0.321, 0.341),
     ("tzafestas-small", 300, 350): (0.315, 0.333),
