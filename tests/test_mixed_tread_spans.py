@@ -301,3 +301,29 @@ def test_a_draw_past_the_untiered_edge_plans_with_the_span_s_tiers_and_walks(mod
     plan = MS.mixed_staircase_gait(biped, rises, tread)
     m = _check_walk(walk_plan(biped, plan, rises, tread), rises, tread=tread, model=biped)
     assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
+
+
+def test_every_keyed_span_gives_the_tiers_shapes_at_every_millimetre():
+    """review13: the deep tier draws about the rows :func:`tier_rises` gives; a span keyed where the blend has
+    no rows would fail inside the draws (``rng.integers(0)``), so each span key of the three sets has rises
+    at every millimetre strictly inside it."""
+    from bipedlab.gaits import _mixed_deep, _mixed_pair
+
+    sets = (MS.WIDE_TIER, _mixed_deep.DEEP_TIER, _mixed_pair.JOIN_TIER)
+    spans = {k for keys in sets for k in keys if len(k) == 3}
+    assert spans, "no span is keyed: the test has nothing to check"
+    for name, lo, hi in sorted(spans):
+        for mm in range(lo + 1, hi):
+            assert MS.tier_rises(name, mm / 1000.0), (name, mm)
+
+
+def test_a_flights_region_past_the_designed_rises_is_refused_naming_it():
+    """review13: a caller's flights ``region`` was drawn as given, past the table (0.498 m climbs at the small
+    biped's 0.30 m); it is refused naming the region's part and the designed range, as one sign's draws are
+    clipped to it. A region inside the table draws as before."""
+    words = (r"region's climbs 0\.05 \.\.\. 0\.5 m reach past the climbs designed for tzafestas-small at "
+             r"tread 0\.3 m \(0\.11 \.\.\. 0\.12 m\)")
+    with pytest.raises(ValueError, match=words):
+        MS.random_staircase("tzafestas-small", 0.30, 10, sign=0, region=((-0.01, -0.01), (0.05, 0.5)))
+    rises = MS.random_staircase("tzafestas-small", 0.362, 40, sign=0, region=((-0.03, -0.015), (0.05, 0.07)))
+    assert all(-0.03 <= r <= -0.015 or 0.05 <= r <= 0.07 for r in rises)

@@ -264,6 +264,6 @@ def test_a_corner_that_falls_before_a_cycle_is_a_row_not_an_error(monkeypatch):
     c = corner_multipliers(sc, uncertainty=2.0)
     fell = CORNERS[3]
     assert c["corners"][fell]["verdict"] == "falls" and np.isnan(c["corners"][fell]["spectral_radius"])
-    assert "did not complete" in c["corners"][fell]["error"]
+    assert "did not complete" in c["corners"][fell]["message"] and np.isnan(c["corners"][fell]["error"])
     assert c["worst_corner"] == fell and c["largest"] == 0.7
     assert isinstance(poincare.NoSectionPoint("x"), ValueError)  # callers that caught ValueError still do

@@ -181,3 +181,44 @@ def test_an_unknown_gait_option_lists_the_accepted_ones(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "unexpected keyword argument 'foo'" in err and "; it accepts step_time, " in err
     assert "model," not in err.split("it accepts")[1]
+
+
+def test_ctrl_c_after_the_summary_says_the_data_files_were_written(tmp_path, capsys, monkeypatch):
+    """review13: once the walk's summary is out its data files are written, so a Ctrl-C in the figures says
+    so instead of "nothing was written"."""
+    import importlib
+
+    def interrupted(*args, on_summary=None, **kwargs):
+        on_summary({"status": "COMPLETED_STEPS"})
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(importlib.import_module("bipedlab.walk"), "walk", interrupted)
+    assert main(["walk", "--steps", "2", "--quiet", "--out", str(tmp_path / "w")]) == INTERRUPTED
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "summary.json, events.csv and result.npz were written to" in err
+
+
+def test_a_flag_replaces_the_config_file_s_length_before_the_file_is_checked(tmp_path):
+    """review13: a stairs config with a ``duration`` is refused alone (D159), but ``--steps`` replaces it, so
+    the file is checked without it; a file with both and one flag is taken too."""
+    stairs = tmp_path / "sd.toml"
+    stairs.write_text('terrain = "stairs"\nduration = 3.0\n')
+    settings = _walk_settings(build_parser().parse_args(["walk", "--config", str(stairs), "--steps", "5"]))
+    assert settings.scenario.steps == 5 and settings.scenario.duration is None
+    both = tmp_path / "both.toml"
+    both.write_text("steps = 4\nduration = 3.0\n")
+    settings = _walk_settings(build_parser().parse_args(["walk", "--config", str(both), "--duration", "2"]))
+    assert settings.scenario.duration == 2.0 and settings.scenario.steps != 4  # the file's steps dropped
+    with pytest.raises(ValueError, match="stairs"):  # alone, the file is still refused
+        _walk_settings(build_parser().parse_args(["walk", "--config", str(stairs)]))
+
+
+def test_an_unknown_controller_option_lists_the_accepted_ones(tmp_path, capsys):
+    """review13: the controller's TypeError names ``ComputedTorque.__init__``; its options are read from the
+    class."""
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("controller_options = {foo = 1}\n")
+    assert main(["walk", "--config", str(cfg), "--steps", "2", "--quiet", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "ComputedTorque.__init__() got an unexpected keyword argument 'foo'" in err
+    assert "; it accepts " in err and "bandwidth" in err.split("it accepts")[1]

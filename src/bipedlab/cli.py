@@ -315,7 +315,10 @@ def _walk_settings(args):
     table: dict = {}
     loaded = None
     if args.config:
-        loaded = config.load(args.config)
+        steps, duration = getattr(args, "steps", None), getattr(args, "duration", None)
+        # the file's length the flag replaces is not checked with it (_walk_length; review13)
+        loaded = config.load(args.config, drop=("duration",) if steps is not None else ("steps",)
+                             if duration is not None else ())  # fmt: skip
         table = dict(loaded.table)
         if "model" in table:  # a model file (relative to the config) or [model] table: read and registered
             table["model"] = loaded.scenario.model
@@ -597,6 +600,7 @@ def cmd_walk(args) -> int:
     from .gaits.region45 import corner_note
     from .walk import walk as walk_job
 
+    out, summary = None, []  # set as the walk goes: what a Ctrl-C's message can say was written (review13)
     try:
         settings = _walk_settings(args)
         out = "out/walk" if settings.out is None else settings.out  # "" refused (before_walk), not defaulted
@@ -619,17 +623,23 @@ def cmd_walk(args) -> int:
             simulated=simulated,
             animation=not args.no_animation,
             progress=_progress_enabled(args),
-            on_summary=None if args.quiet else (lambda s: _summary_first(s, animation=not args.no_animation)),
+            on_summary=lambda s: (summary.append(True),
+                                  None if args.quiet else _summary_first(s, animation=not args.no_animation)),
         )
     except ValueError as err:
         print(f"bipedlab: error: {_as_given(str(err))}{_no_base_hint(args.model)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        # Ctrl-C: the simulator keeps its log in memory and the outputs are written when it returns,
-        # so nothing of the interrupted walk can be written; said in one line, not a traceback (D159)
-        print(f"bipedlab: walk interrupted (Ctrl-C): nothing was written to {out}/ (the outputs are "
-              f"written when the walk ends); a shorter --steps gives its first steps",
-              file=sys.stderr)  # fmt: skip
+        # Ctrl-C: the simulator keeps its log in memory and the outputs are written when it returns, so
+        # nothing of a walk interrupted while simulating is written; once its summary is out, its data files
+        # are, the figures or the animation not finished; said in one line, not a traceback (D159)
+        if summary:
+            said = (f"summary.json, events.csv and result.npz were written to {out}/, the figures and the "
+                    f"animation not finished")  # fmt: skip
+        else:
+            said = (("nothing was written" if out is None else f"nothing was written to {out}/") +
+                    " (the outputs are written when the walk ends); a shorter --steps gives its first steps")
+        print(f"bipedlab: walk interrupted (Ctrl-C): {said}", file=sys.stderr)
         return INTERRUPTED
     if not args.quiet:
         print(f"  outputs in {out}/")

@@ -131,8 +131,11 @@ def _lift_terrain_options(data: dict, accepted, where) -> dict:
     return data
 
 
-def load(path) -> WalkSettings:
+def load(path, drop=()) -> WalkSettings:
     """Read and validate a TOML walk config (a name ending ``.json``: the same keys as a JSON object).
+
+    ``drop``: keys left out before the check, those the command line replaces (``--steps`` replaces a
+    file's ``duration`` and the other way round, so a file's stairs-and-duration is not refused then).
 
     Raises
     ------
@@ -154,11 +157,16 @@ def load(path) -> WalkSettings:
             table = json.loads(text)
         except json.JSONDecodeError as err:
             raise ValueError(f"config file {str(path)!r} is not valid JSON: {err}") from None
-        return parse_settings(table, source=str(path))
+        return parse_settings(_without(table, drop), source=str(path))
     try:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         json_like = text.lstrip().startswith("{")
         hint = " (a JSON file is read as JSON when its name ends .json)" if json_like else ""
         raise ValueError(f"config file {str(path)!r} is not valid TOML: {err}{hint}") from None
-    return parse_settings(table, source=str(path))
+    return parse_settings(_without(table, drop), source=str(path))
+
+
+def _without(table, keys):
+    """``table`` less ``keys`` (a JSON list or number is left for :func:`parse_settings` to refuse)."""
+    return {k: v for k, v in table.items() if k not in keys} if isinstance(table, dict) and keys else table

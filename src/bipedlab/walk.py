@@ -204,19 +204,24 @@ def _with_options(scenario: Scenario, build):
 
 def _accepted(err: TypeError) -> str:
     """The keyword arguments the builder an "unexpected keyword argument" TypeError names accepts, as
-    "; it accepts a, b, ...", or '' where the builder is not one of bipedlab's functions."""
+    "; it accepts a, b, ...", or '' where the builder is not one of bipedlab's functions or classes (a
+    method named by its class, ``ComputedTorque.__init__``, is read from the class)."""
     import inspect
     import re
     import sys
 
-    m = re.search(r"(\w+)\(\) got an unexpected keyword argument", str(err))
+    m = re.search(r"([\w.]+)\(\) got an unexpected keyword argument", str(err))
     if m is None:
         return ""
+    owner = m[1].removesuffix(".__init__").split(".")[0]
     for name, module in list(sys.modules.items()):
-        fn = getattr(module, m[1], None) if name.split(".")[0] == "bipedlab" else None
-        if callable(fn):
+        fn = getattr(module, owner, None) if name.split(".")[0] == "bipedlab" else None
+        if callable(fn) and getattr(fn, "__name__", None) == owner:
+            try:
+                params = inspect.signature(fn).parameters.values()
+            except (TypeError, ValueError):  # no signature to read: the TypeError alone
+                return ""
             kinds = (inspect.Parameter.KEYWORD_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
-            params = inspect.signature(fn).parameters.values()
             names = [p.name for p in params if p.kind in kinds and p.name != "model"]
             return f"; it accepts {', '.join(names)}" if names else ""
     return ""

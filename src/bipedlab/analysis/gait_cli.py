@@ -216,8 +216,10 @@ def run(args) -> int:
         c = out["corners"]
         fallen = [k for k, v in c["corners"].items() if v["verdict"] == "falls"]
         if fallen:  # the worst corner is one that falls; the radius is the largest of the others
+            others = len(fallen) < len(c["corners"])
             print(f"uncertainty corners at {c['uncertainty']:g}: the walk falls before a cycle on "
-                  f"{', '.join(fallen)}; largest spectral radius of the others {c['largest']:.4f}")
+                  f"{', '.join(fallen)}" + (f"; largest spectral radius of the others {c['largest']:.4f}"
+                                            if others else ""))  # fmt: skip
         else:
             print(f"uncertainty corners at {c['uncertainty']:g}: largest spectral radius {c['largest']:.4f} "
                   f"({c['worst_corner']})")  # fmt: skip

@@ -257,8 +257,8 @@ def gait_sensitivity(pmap, result, *, step_down: float = 1e-3, push: float = 1e-
 def corner_multipliers(scenario, *, uncertainty: float = 0.45, corners=CORNERS, **analyze_options) -> dict:
     """Spectral radius of the cycle on each uncertainty corner's plant (Tzafestas §4.4,
     Table III: masses and inertias by 1 + e or 1/(1+e)); the controller keeps the nominal model. A corner
-    whose walk falls before its first section point is a row with verdict ``"falls"`` (radius NaN), and the
-    worst corner."""
+    whose walk falls before its first section point is a row with verdict ``"falls"`` (radius and error NaN,
+    why in ``"message"``), and the worst corner."""
     from .poincare import NoSectionPoint, analyze
 
     rows = {}
@@ -266,7 +266,8 @@ def corner_multipliers(scenario, *, uncertainty: float = 0.45, corners=CORNERS, 
         try:
             r = analyze(scenario.replace(uncertainty=float(uncertainty), pattern=c), **analyze_options)
         except NoSectionPoint as e:  # the corner's plant falls before a cycle exists: its row says so
-            rows[c] = {"verdict": "falls", "spectral_radius": float("nan"), "error": str(e), "evaluations": 0}
+            rows[c] = {"verdict": "falls", "spectral_radius": float("nan"), "error": float("nan"),
+                       "evaluations": 0, "message": str(e)}  # fmt: skip
             continue
         rows[c] = {"verdict": r.verdict, "spectral_radius": r.spectral_radius, "error": r.error,
                    "evaluations": r.evaluations}  # fmt: skip

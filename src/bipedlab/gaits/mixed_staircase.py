@@ -1828,6 +1828,22 @@ def _checked_range(model_name, tread, sign, lo, hi, given, top_given=False):
     return lo, hi
 
 
+def _inside_designed(model_name, tread, sign, part):
+    """A caller's flights ``region`` part (lo, hi) of ``sign``, refused with a ValueError naming it where it
+    reaches past the rises designed at ``tread`` (the table's, or the blend's between two rows), as the draws
+    of one sign are clipped to them (review13)."""
+    name = model_name.split("~")[0]
+    rises = tabulated(name, tread, sign)
+    between = None if rises else tread_range(name, tread, sign)
+    designed = (rises[0], rises[-1]) if rises else None if between is None else between[:2]
+    way = "descents" if sign < 0 else "climbs"
+    if designed is None or part[0] < designed[0] - 1e-9 or part[1] > designed[1] + 1e-9:
+        where = "none" if designed is None else f"{designed[0]:g} ... {designed[1]:g} m"
+        raise ValueError(f"region's {way} {part[0]:g} ... {part[1]:g} m reach past the {way} designed for "
+                         f"{name} at tread {tread:g} m ({where})")  # fmt: skip
+    return part
+
+
 def _span(name, tread, kind, holes=True):
     """(key, range) of the :data:`VERIFIED_SPANS` entry that verifies ``kind`` at an untabulated ``tread``,
     or None: none keyed for the pair of tabulated treads around it, or a
@@ -1996,6 +2012,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     verified = _span(name, tread, _draw_kind(sign, step, flight))  # between two rows (D154)
     asked = (("deepest", deepest), ("lowest", lowest), ("highest", highest), ("region", region))
     given = ", ".join(f"{k}={v!r}" for k, v in asked if v is not None)  # named in a refusal of the range
+    top_given = highest is not None  # the caller's, before a span's top fills it (review13)
     if sign == 0 and flight is None:
         if verified is not None:  # the span's verified region, where the caller gave no end of it
             (d0, _), (l0, h0) = verified[1]
@@ -2008,7 +2025,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
             deepest = BOTH_SIGNS_DESCENT_DEEPEST.get((name, mm))
         (dlo, dhi), (ulo, uhi) = (
             _checked_range(model_name, tread, s, *_drawn_range(model_name, tread, s, deepest, low, high),
-                           given, s > 0 and high is not None) for s in (-1, 1))  # fmt: skip
+                           given, s > 0 and top_given) for s in (-1, 1))  # fmt: skip
         walk, span = SLEW if step is None else float(step), (dhi - dlo) + (uhi - ulo)
         u, out = rng.uniform(0.0, span), []
         for _ in range(n):
@@ -2022,8 +2039,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
             raise ValueError(f"flight must be a positive number of stairs, got {flight!r}")
         if region is None:
             region = verified[1] if verified is not None else MIXED_REGION[(name, mm)]
-        regions = [_checked_range(model_name, tread, s, *part, given, True)
-                   for s, part in zip((-1, 1), region, strict=True)]
+        regions = [_checked_range(model_name, tread, s, *_inside_designed(model_name, tread, s, part), given,
+                                  True) for s, part in zip((-1, 1), region, strict=True)]  # fmt: skip
         walk = SLEW if step is None else float(step)
         out, up = [], bool(rng.random() < 0.5)
         while len(out) < n:
@@ -2044,7 +2061,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
         mine = (deepest, None) if sign < 0 else (lowest, highest)
         lo = max(lo, verified[1][0]) if mine[0] is None else lo
         hi = min(hi, verified[1][1]) if mine[1] is None else hi
-    lo, hi = _checked_range(model_name, tread, sign, lo, hi, given, sign > 0 and highest is not None)
+    lo, hi = _checked_range(model_name, tread, sign, lo, hi, given, sign > 0 and top_given)
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
