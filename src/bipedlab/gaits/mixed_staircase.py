@@ -1476,7 +1476,14 @@ MIXED_REGION: dict = {
 #: at step 41. Seed 8's climb -> descent after step 41 failed not at the nose but at its start: the climbs
 #: the search ranked first by the foothold land mid-tread, the hip too far behind the stance foot to get over
 #: it.
-MIXED_REGION[("tzafestas-human", 533)] = ((-0.05, -0.01), (0.05, 0.11))
+#: D156 (lowflights), on main 296d9d4 (D130-D155 merged; climbs last measured low in D116, seed 4 refused from
+#: 0.04 m): **climbs from 0.01 m** (the human's uniform climbs' floor, D152), all ten 50-step flights over
+#: -0.05 ... -0.01 / 0.01 ... 0.11 m (seeds 1-7 by the plain search; 0 and 9 by the transit and deep retries,
+#: 4827 and 4185 new steps of the 7500; 8 by the transit, unplaced, deep and own searches, 5563) and the four
+#: 100-step ones (1 plain; 0, 2, 3 by the transit retry stopped at its share and the deep retry, 9510, 9471,
+#: 10433 of 15000). From 0.04, 0.03 and 0.02 m all ten too (the most 5069, 4454, 4610 new steps; 100 steps
+#: from 0.04 m 4 of 4, the most 2417): no floor between them refused a flight.
+MIXED_REGION[("tzafestas-human", 533)] = ((-0.05, -0.01), (0.01, 0.11))
 
 # ---- D143 (treadmix): the random staircases at the other tabulated treads, and what each (model, tread)
 # ---- verifies. Measured with benchmarks/mixed_region.py --model M --tread T --sign=-1|1 (50 stairs, seeds
