@@ -88,9 +88,9 @@ def test_the_human_s_random_staircases_of_100_steps_plan_and_walk(kind, seed):
     _walks_clean(_drawn(kind, seed, 100))
 
 
-#: Eight stairs of the human's region of both signs (seed 1: -0.012, 0.069, -0.017, -0.016, 0.095, 0.096,
-#: -0.018, 0.058 m since D151 (to -0.05 m; D134's draw, to 0.11 m: -0.016, -0.015 and -0.017 m in their
-#: places), five changes of sign,
+#: Eight stairs of the human's region of both signs (seed 1: -0.012, 0.041, -0.017, -0.016, 0.085, 0.086,
+#: -0.018, 0.023 m since D156 (climbs from 0.01 m; D151's draw, from 0.05 m: 0.069, 0.095, 0.096 and
+#: 0.058 m in their places), five changes of sign,
 #: climb -> descent and descent -> climb),
 #: planned by the plain search (~1.7 s of CPU cold, its designs' cycles included, D116): the default run's
 #: walk of the region; the slow test above walks the ten 50-step ones.

@@ -612,8 +612,12 @@ def kept(build):
 #: D151 (humanflight), at the merge: the human's unplaced search (``_mixed_transit.unplaced_retry``), a third
 #: above the most its plans spent anew (the -0.05 m flight at seed 8 with climbs to 0.11 m: 1651, 33 a stair),
 #: so that refused it cannot spend the budget of the deep, own and cross retries after it (review11).
+#: D156 (lowflights): the small biped's climbs' retry run first at a climb after a climb in the low family
+#: (``_mixed_climbs.low_run``), a third above the one plan measured (the flight from 0.03 m at seed 6: 5037
+#: new steps, 101 a stair).
 RETRY_SHARES: dict = {("tzafestas-small", 362): {"transit": 120, "deep": 95, "cross": 50, "pair": 95,
-                                                 "climbs": 80, "signjoint": 95, "pacedtransit": 36},
+                                                 "climbs": 80, "signjoint": 95, "pacedtransit": 36,
+                                                 "lowclimbs": 134},
                       ("tzafestas-human", 533): {"transit": 75, "unplaced": 44}}  # fmt: skip
 
 

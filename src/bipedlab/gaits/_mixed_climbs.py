@@ -239,6 +239,45 @@ def across_junction(model, rises, tread, refused):
     return False
 
 
+#: D156 (lowflights): the name (in ``_mixed_budget.RETRY_SHARES``) of the climbs' retry run first, before the
+#: transit retry, at a climb after a climb inside the low family (:func:`low_run`).
+LOW_TIER = "lowclimbs"
+
+
+def low_run(model, rises, tread, refused):
+    """D156 (lowflights): whether the climbs' retry (:func:`low_retry`) runs before the transit retry, under
+    its own share (``mixed_staircase._transit_retry``): in a staircase of both signs long enough for the
+    retries' shares (:func:`~._mixed_budget.share_for`: tzafestas-small at 0.362 m, 27 stairs or more), the
+    plain search's refusal ``refused`` names a climb after a climb both below the lowest junction of the
+    climb families (:func:`~bipedlab.gaits.mixed_staircase._climb_junctions`, 0.04 m at 0.362 m: the
+    low-lean family, D69). Never for climbs drawn from 0.04 m up (``MIXED_REGION`` before D156), nor for a
+    biped without a junction (tzafestas-human). The 50-stair flight from 0.03 m at seed 6 (0.034, 0.032,
+    0.039, 0.038 m from a descent, refused at step 13) is refused on main with 30 000 new steps too: the
+    climbs' retry, run last, reaches step 49 with no searched step left (D83's count, spent by the retries
+    before it); run first it plans with 5037 new steps of the 7500."""
+    from . import _mixed_budget as MB
+    from . import _mixed_transit as MT
+    from . import mixed_staircase as ms
+
+    n, j = len(rises), MT._furthest(refused)
+    if not 1 <= j < n or all((r > 0.0) == (rises[0] > 0.0) for r in rises):
+        return False
+    if MB.share_for(ms._key(model.name, 0.0, tread)[::2], LOW_TIER, n) is None:
+        return False
+    junctions = ms._climb_junctions(model.name, tread)
+    return bool(junctions) and all(0.0 < rises[i] < junctions[0] for i in (j - 1, j))
+
+
+def low_retry(model, rises, tread, refused):
+    """D156 (lowflights): :func:`mixed_retry` run first (:func:`low_run`), the searched tier's counts of its
+    searches (D83's ``_mixed_transit.MAX_SEARCHES``) afresh, as each transit search's: run before every
+    other retry it would otherwise start from what the plan before left them at. Its plan, or ``refused``."""
+    from . import _mixed_transit as MT
+
+    MT.put_search_counts((0, {}))
+    return mixed_retry(model, rises, tread, refused)
+
+
 def _stopped_tries(model, rises, tread):
     """The junctions (``_mixed_search``'s ``junction``: False, "inside") the stopped search
     (:func:`_stopped_plan`) runs with: False where stopping on the 0.04 m junction changes the design

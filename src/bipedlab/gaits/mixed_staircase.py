@@ -685,7 +685,7 @@ def _mixed_plan(model, rises, tread):
     (:func:`._mixed_transit.unplaced_wanted`, D151 (humanflight)), before that, the deep retry's search
     ranked without the foothold, under its share."""
     from ..planning.planner import PlanRefused
-    from ._mixed_climbs import across_junction, mixed_retry
+    from ._mixed_climbs import across_junction, low_run, mixed_retry
 
     try:
         return _mixed_tabled(model, rises, tread)
@@ -704,7 +704,8 @@ def _mixed_plan(model, rises, tread):
             return _mixed_retried(model, rises, tread, first)
         except PlanRefused:
             pass
-        if not across_junction(model, rises, tread, first):  # else run before the transit retry already
+        if not (across_junction(model, rises, tread, first)  # else run before the transit retry already
+                or low_run(model, rises, tread, first)):  # (D156: in the low family too)
             try:
                 # (first bound now: the name goes when this except block ends, and the retry may be resumed)
                 climbs = functools.partial(mixed_retry, model, rises, tread, first)
@@ -866,12 +867,18 @@ def _transit_retry(model, rises, tread, first):
     model and tread have their own transitions, the own search (:func:`._mixed_transit.own_retry`) before
     it (D134 (humanshare))."""
     from ..planning.planner import PlanRefused
-    from ._mixed_climbs import across_junction, mixed_retry
+    from ._mixed_climbs import LOW_TIER, across_junction, low_retry, low_run, mixed_retry
 
     if across_junction(model, rises, tread, first):
         try:
             climbs = functools.partial(mixed_retry, model, rises, tread, first)
             return _shared("climbs", climbs, model, rises, tread, first)
+        except PlanRefused:
+            pass
+    elif low_run(model, rises, tread, first):  # D156 (lowflights): a climb after a climb below the junction
+        try:
+            climbs = functools.partial(low_retry, model, rises, tread, first)
+            return _shared(LOW_TIER, climbs, model, rises, tread, first)
         except PlanRefused:
             pass
     if _mixed_transit.own_first(model.name, tread, rises, first):
