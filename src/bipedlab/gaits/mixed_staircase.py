@@ -1450,6 +1450,13 @@ BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: D144 (long100), the paced transit search (``_mixed_transit.paced_retry``) after the transit retry where the
 #: plain search is refused at a lone deep stair between climbs: **100 steps 4 of 4** (seed 0, refused at step
 #: 55 before, 0.105 -> -0.049 -> 0.107 m, with 30000 too, plans at 8193 of 15000; seeds 1-3 as before).
+#: D156 (lowflights), on main 296d9d4: from 0.03 m 9 of 10 as in D135, but seed 6 (step 13, 0.039 -> 0.038 m, a
+#: climb after a climb in the low family) refused with 30000 too (the climbs' retry, run last, refused at step
+#: 49 with no searched step left); with the climbs' retry run first there (``_mixed_climbs.low_run``, under
+#: its own share) it plans at 5037 new steps: **10 of 10**, the others as on main (seed 3 at 7266 of 7500, its
+#: transit and cross retries; seed 9 at 6327); 100 steps 1 of 4 (seeds 0, 2, 3 the budget, none at the new
+#: gate). Kept from 0.04 m: seed 3 within 3 % of the budget (D134's ~10 % margin asks for 6750) and the
+#: 100-stair flights. From 0.02 m 6 of 10 (seeds 2, 3, 6, 8 the budget; none at the new gate).
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.11)),
 }
