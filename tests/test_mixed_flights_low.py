@@ -43,10 +43,11 @@ def test_the_gate_admits_a_climb_after_a_climb_below_the_junction_in_a_long_stai
     assert not MC.low_run(HUMAN, LOW, 0.533, _refused(12))
 
 
-def test_admitted_the_climbs_retry_runs_before_the_transit_retry_under_its_share_with_fresh_counts(monkeypatch):
+def test_admitted_the_climbs_retry_runs_before_the_transit_retry_under_its_share_counts_afresh(monkeypatch):
     """In ``_transit_retry``: gated, the climbs' retry first, under its own share (134 a stair), the searched
     tier's counts afresh; refused there, the transit retry after it; not gated, the transit retry alone;
-    and the end of ``_mixed_plan`` does not run the climbs' retry again where it ran first."""
+    D114's junction gate runs it first under the climbs' share, its counts afresh too (on main, whatever the
+    plan before left); and the end of ``_mixed_plan`` does not run it again where it ran first."""
     log, first = [], _refused(12)
 
     def climbs(model, rises, tread, refused):
@@ -61,12 +62,19 @@ def test_admitted_the_climbs_retry_runs_before_the_transit_retry_under_its_share
         MT.put_search_counts((9, {3: 2}))  # what a plan before would have left
         with MB.budgeted(MB.limit_for(50)):
             assert MS._transit_retry(SMALL, LOW, TREAD, first) == "transit plan"
-        assert log == [("climbs", MB.share_for(("tzafestas-small", 362), MC.LOW_TIER, 50), (0, {})), "transit"]
-        assert MB.share_for(("tzafestas-small", 362), MC.LOW_TIER, 50) == 134 * 50
+        share = MB.share_for(("tzafestas-small", 362), MC.LOW_TIER, 50)
+        assert share == 134 * 50 and log == [("climbs", share, (0, {})), "transit"]
         log.clear()
         with MB.budgeted(MB.limit_for(50)):
             assert MS._transit_retry(SMALL, LOW, TREAD, _refused(10)) == "transit plan"
         assert log == ["transit"]
+        log.clear()  # D114's run across the junction (0.045 -> 0.036 m): its own share, its counts afresh too
+        across = LOW[:10] + (0.045, 0.036, 0.035) + LOW[13:]
+        assert MC.across_junction(SMALL, across, TREAD, _refused(11, across))
+        MT.put_search_counts((16, {}))
+        with MB.budgeted(MB.limit_for(50)):
+            assert MS._transit_retry(SMALL, across, TREAD, _refused(11, across)) == "transit plan"
+        assert log == [("climbs", MB.share_for(("tzafestas-small", 362), "climbs", 50), (0, {})), "transit"]
     finally:
         MT.put_search_counts(saved)
 
@@ -92,10 +100,10 @@ def test_admitted_the_climbs_retry_runs_before_the_transit_retry_under_its_share
         assert [x[:1] if isinstance(x, tuple) else x for x in log] == ["tabled", "retried", *after]
 
 
-#: D156: the 50-stair flight from 0.03 m at seed 6 (-0.05 ... -0.01 / 0.03 ... 0.11 m): refused on main at step
-#: 13 (0.039 -> 0.038 m, a climb after a climb in the low family after a descent), by the budget and with 30 000
-#: new steps too (the climbs' retry, run last, refused at step 49 with no searched step left); planned by the
-#: climbs' retry run first (5037 new steps of the 7500).
+#: D156: the 50-stair flight from 0.03 m at seed 6 (-0.05 ... -0.01 / 0.03 ... 0.11 m): refused on main at
+#: step 13 (0.039 -> 0.038 m, a climb after a climb in the low family after a descent), by the budget and with
+#: 30 000 new steps too (the climbs' retry, run last, refused at step 49 with no searched step left); planned
+#: by the climbs' retry run first (5037 new steps of the 7500).
 SEED6 = dict(seed=6, sign=0, region=((-0.05, -0.01), (0.03, 0.11)))
 
 

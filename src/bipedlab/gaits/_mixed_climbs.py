@@ -245,7 +245,7 @@ LOW_TIER = "lowclimbs"
 
 
 def low_run(model, rises, tread, refused):
-    """D156 (lowflights): whether the climbs' retry (:func:`low_retry`) runs before the transit retry, under
+    """D156 (lowflights): whether the climbs' retry (:func:`first_retry`) runs before the transit retry, under
     its own share (``mixed_staircase._transit_retry``): in a staircase of both signs long enough for the
     retries' shares (:func:`~._mixed_budget.share_for`: tzafestas-small at 0.362 m, 27 stairs or more), the
     plain search's refusal ``refused`` names a climb after a climb both below the lowest junction of the
@@ -268,10 +268,15 @@ def low_run(model, rises, tread, refused):
     return bool(junctions) and all(0.0 < rises[i] < junctions[0] for i in (j - 1, j))
 
 
-def low_retry(model, rises, tread, refused):
-    """D156 (lowflights): :func:`mixed_retry` run first (:func:`low_run`), the searched tier's counts of its
-    searches (D83's ``_mixed_transit.MAX_SEARCHES``) afresh, as each transit search's: run before every
-    other retry it would otherwise start from what the plan before left them at. Its plan, or ``refused``."""
+def first_retry(model, rises, tread, refused):
+    """:func:`mixed_retry` run first, before the transit retry (``mixed_staircase._transit_retry``: at a climb
+    across the junction, :func:`across_junction`, D114; in the low family, :func:`low_run`, D156), the
+    searched tier's counts of its searches (D83's ``_mixed_transit.MAX_SEARCHES``) afresh, as each transit
+    search's. D156 (lowflights): run first it started from what the plan before it in the process had left
+    them at, so its plan depended on that plan (the flight from 0.03 m at seed 2 planned with the counts at
+    none, 1958 new steps, and was refused, at the budget, with them at the most, 16); afresh, each plan is the
+    one planned in a fresh process (the walks of both signs from 0.02 m at seeds 2 and 8 as D114 measured
+    them, 2217 and 3015 new steps). Its plan, or ``refused``."""
     from . import _mixed_transit as MT
 
     MT.put_search_counts((0, {}))

@@ -865,19 +865,21 @@ def _transit_retry(model, rises, tread, first):
     sign, and spent there first a 100-step walk's budget went before the climbs' retry ran. Each under its
     share (:func:`_shared`, D120). Where the refusal is the descent just after a climb -> descent and the
     model and tread have their own transitions, the own search (:func:`._mixed_transit.own_retry`) before
-    it (D134 (humanshare))."""
+    it (D134 (humanshare)). D156 (lowflights): the climbs' retry first at a climb after a climb inside the low
+    family too (:func:`._mixed_climbs.low_run`, under its own share), and run first, with the searched tier's
+    counts afresh (:func:`._mixed_climbs.first_retry`)."""
     from ..planning.planner import PlanRefused
-    from ._mixed_climbs import LOW_TIER, across_junction, low_retry, low_run, mixed_retry
+    from ._mixed_climbs import LOW_TIER, across_junction, first_retry, low_run
 
     if across_junction(model, rises, tread, first):
         try:
-            climbs = functools.partial(mixed_retry, model, rises, tread, first)
+            climbs = functools.partial(first_retry, model, rises, tread, first)
             return _shared("climbs", climbs, model, rises, tread, first)
         except PlanRefused:
             pass
     elif low_run(model, rises, tread, first):  # D156 (lowflights): a climb after a climb below the junction
         try:
-            climbs = functools.partial(low_retry, model, rises, tread, first)
+            climbs = functools.partial(first_retry, model, rises, tread, first)
             return _shared(LOW_TIER, climbs, model, rises, tread, first)
         except PlanRefused:
             pass
@@ -1450,13 +1452,13 @@ BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: D144 (long100), the paced transit search (``_mixed_transit.paced_retry``) after the transit retry where the
 #: plain search is refused at a lone deep stair between climbs: **100 steps 4 of 4** (seed 0, refused at step
 #: 55 before, 0.105 -> -0.049 -> 0.107 m, with 30000 too, plans at 8193 of 15000; seeds 1-3 as before).
-#: D156 (lowflights), on main 296d9d4: from 0.03 m 9 of 10 as in D135, but seed 6 (step 13, 0.039 -> 0.038 m, a
-#: climb after a climb in the low family) refused with 30000 too (the climbs' retry, run last, refused at step
-#: 49 with no searched step left); with the climbs' retry run first there (``_mixed_climbs.low_run``, under
-#: its own share) it plans at 5037 new steps: **10 of 10**, the others as on main (seed 3 at 7266 of 7500, its
-#: transit and cross retries; seed 9 at 6327); 100 steps 1 of 4 (seeds 0, 2, 3 the budget, none at the new
-#: gate). Kept from 0.04 m: seed 3 within 3 % of the budget (D134's ~10 % margin asks for 6750) and the
-#: 100-stair flights. From 0.02 m 6 of 10 (seeds 2, 3, 6, 8 the budget; none at the new gate).
+#: D156 (lowflights), on main 296d9d4: from 0.03 m 9 of 10 as in D135, but seed 6 (step 13, 0.039 -> 0.038 m,
+#: a climb after a climb in the low family) refused with 30000 too (the climbs' retry, run last, refused at
+#: step 49 with no searched step left); with the climbs' retry run first there (``_mixed_climbs.low_run``,
+#: under its own share) it plans at 5037 new steps: **10 of 10**, the others as on main (seed 3 at 7266 of
+#: 7500, its transit and cross retries; seed 9 at 6327); 100 steps 1 of 4 (seeds 0, 2, 3 the budget, none at
+#: the new gate). Kept from 0.04 m: seed 3 within 3 % of the budget (D134's ~10 % margin asks for 6750) and
+#: the 100-stair flights. From 0.02 m 6 of 10, from 0.01 m 7 of 10 (the budget; none at the new gate).
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.11)),
 }
