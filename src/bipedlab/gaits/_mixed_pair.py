@@ -166,17 +166,18 @@ def splice(frame, model, rises, tread, j, step, pairs):
 #: retry refused at step 49 of 50, the joint one at step 47 with the budget spent).
 JOIN_STALL = 20
 #: Where the deep retry turns joint (model, tread in mm): the small biped's, where it was measured.
-#: D147 (tiers): 0.40 m too, with the deep retry there (``WIDE_TIER``'s comment: what was measured).
-JOIN_TIER = {("tzafestas-small", 362), ("tzafestas-small", 400)}
+#: D147 (tiers): 0.40 m too, with the deep retry there (``WIDE_TIER``'s comment: what was measured). D157
+#: (spantiers): strictly between 0.40 and 0.42 m too (a span, ``mixed_staircase.tier_keyed``), as measured.
+JOIN_TIER = {("tzafestas-small", 362), ("tzafestas-small", 400), ("tzafestas-small", 400, 420)}
 
 
 def joins(model_name, rises, tread):
     """Whether the deep retry of ``rises`` turns joint where it stalls (:data:`JOIN_STALL`): a staircase of
     descents only, at a (model, tread) of :data:`JOIN_TIER`; a staircase with a climb keeps the deep
     retry as it was (its plans bit for bit)."""
-    from .stair_designs import _key as design_key
+    from .mixed_staircase import tier_keyed
 
-    return design_key(model_name, 0.0, tread)[::2] in JOIN_TIER and all(r < 0.0 for r in rises)
+    return tier_keyed(JOIN_TIER, model_name, tread) and all(r < 0.0 for r in rises)
 
 
 def stalled(since, n_stairs):
