@@ -729,7 +729,7 @@ def _mixed_plan(model, rises, tread):
     (:func:`._mixed_transit.unplaced_wanted`, D151 (humanflight)), before that, the deep retry's search
     ranked without the foothold, under its share."""
     from ..planning.planner import PlanRefused
-    from ._mixed_climbs import across_junction, mixed_retry
+    from ._mixed_climbs import across_junction, low_run, mixed_retry
 
     try:
         return _mixed_tabled(model, rises, tread)
@@ -748,7 +748,8 @@ def _mixed_plan(model, rises, tread):
             return _mixed_retried(model, rises, tread, first)
         except PlanRefused:
             pass
-        if not across_junction(model, rises, tread, first):  # else run before the transit retry already
+        if not (across_junction(model, rises, tread, first)  # else run before the transit retry already
+                or low_run(model, rises, tread, first)):  # (D156: in the low family too)
             try:
                 # (first bound now: the name goes when this except block ends, and the retry may be resumed)
                 climbs = functools.partial(mixed_retry, model, rises, tread, first)
@@ -908,14 +909,22 @@ def _transit_retry(model, rises, tread, first):
     sign, and spent there first a 100-step walk's budget went before the climbs' retry ran. Each under its
     share (:func:`_shared`, D120). Where the refusal is the descent just after a climb -> descent and the
     model and tread have their own transitions, the own search (:func:`._mixed_transit.own_retry`) before
-    it (D134 (humanshare))."""
+    it (D134 (humanshare)). D156 (lowflights): the climbs' retry first at a climb after a climb inside the low
+    family too (:func:`._mixed_climbs.low_run`, under its own share), and run first, with the searched tier's
+    counts afresh (:func:`._mixed_climbs.first_retry`)."""
     from ..planning.planner import PlanRefused
-    from ._mixed_climbs import across_junction, mixed_retry
+    from ._mixed_climbs import LOW_TIER, across_junction, first_retry, low_run
 
     if across_junction(model, rises, tread, first):
         try:
-            climbs = functools.partial(mixed_retry, model, rises, tread, first)
+            climbs = functools.partial(first_retry, model, rises, tread, first)
             return _shared("climbs", climbs, model, rises, tread, first)
+        except PlanRefused:
+            pass
+    elif low_run(model, rises, tread, first):  # D156 (lowflights): a climb after a climb below the junction
+        try:
+            climbs = functools.partial(first_retry, model, rises, tread, first)
+            return _shared(LOW_TIER, climbs, model, rises, tread, first)
         except PlanRefused:
             pass
     if _mixed_transit.own_first(model.name, tread, rises, first):
@@ -1487,6 +1496,13 @@ BOTH_SIGNS_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: D144 (long100), the paced transit search (``_mixed_transit.paced_retry``) after the transit retry where the
 #: plain search is refused at a lone deep stair between climbs: **100 steps 4 of 4** (seed 0, refused at step
 #: 55 before, 0.105 -> -0.049 -> 0.107 m, with 30000 too, plans at 8193 of 15000; seeds 1-3 as before).
+#: D156 (lowflights), on main 296d9d4: from 0.03 m 9 of 10 as in D135, but seed 6 (step 13, 0.039 -> 0.038 m,
+#: a climb after a climb in the low family) refused with 30000 too (the climbs' retry, run last, refused at
+#: step 49 with no searched step left); with the climbs' retry run first there (``_mixed_climbs.low_run``,
+#: under its own share) it plans at 5037 new steps: **10 of 10**, the others as on main (seed 3 at 7266 of
+#: 7500, its transit and cross retries; seed 9 at 6327); 100 steps 1 of 4 (seeds 0, 2, 3 the budget, none at
+#: the new gate). Kept from 0.04 m: seed 3 within 3 % of the budget (D134's ~10 % margin asks for 6750) and
+#: the 100-stair flights. From 0.02 m 6 of 10, from 0.01 m 7 of 10 (the budget; none at the new gate).
 MIXED_REGION: dict = {
     ("tzafestas-small", 362): ((-0.05, -0.01), (0.04, 0.11)),
 }
@@ -1520,7 +1536,14 @@ MIXED_REGION: dict = {
 #: at step 41. Seed 8's climb -> descent after step 41 failed not at the nose but at its start: the climbs
 #: the search ranked first by the foothold land mid-tread, the hip too far behind the stance foot to get over
 #: it.
-MIXED_REGION[("tzafestas-human", 533)] = ((-0.05, -0.01), (0.05, 0.11))
+#: D156 (lowflights), on main 296d9d4 (D130-D155 merged; climbs last measured low in D116, seed 4 refused from
+#: 0.04 m): **climbs from 0.01 m** (the human's uniform climbs' floor, D152), all ten 50-step flights over
+#: -0.05 ... -0.01 / 0.01 ... 0.11 m (seeds 1-7 by the plain search; 0 and 9 by the transit and deep retries,
+#: 4827 and 4185 new steps of the 7500; 8 by the transit, unplaced, deep and own searches, 5563) and the four
+#: 100-step ones (1 plain; 0, 2, 3 by the transit retry stopped at its share and the deep retry, 9510, 9471,
+#: 10433 of 15000). From 0.04, 0.03 and 0.02 m all ten too (the most 5069, 4454, 4610 new steps; 100 steps
+#: from 0.04 m 4 of 4, the most 2417): no floor between them refused a flight.
+MIXED_REGION[("tzafestas-human", 533)] = ((-0.05, -0.01), (0.01, 0.11))
 
 # ---- D143 (treadmix): the random staircases at the other tabulated treads, and what each (model, tread)
 # ---- verifies. Measured with benchmarks/mixed_region.py --model M --tread T --sign=-1|1 (50 stairs, seeds
