@@ -124,3 +124,20 @@ def test_the_flight_refused_at_a_low_climbing_run_is_planned_by_the_climbs_retry
         assert m["impulse"] > 0.0 and m["liftoff"] > 0.0 and m["friction"] > 0.0 and m["normal"] > 0.0
     finally:
         MS._mixed_plan.cache_clear()
+
+
+def test_each_plan_starts_with_the_searched_tier_s_counts_afresh(monkeypatch):
+    """D163: the searched tier's counts are module state; a plan left them spent (here at the most,
+    ``MAX_SEARCHES``), and the next plan's searches start from none, whatever the process planned before
+    (a stand-in plain search records them; nothing is simulated)."""
+    seen = []
+
+    def tabled(model, rises, tread):
+        seen.append(MT.search_counts())
+        return "planned"
+
+    monkeypatch.setattr(MS, "_mixed_tabled", tabled)
+    MT.put_search_counts((MT.MAX_SEARCHES, {3: MT.MAX_STEP_SEARCHES}))
+    small = models.get("tzafestas-small")
+    assert MS._mixed_plan.__wrapped__(small, (0.05, -0.02), 0.362) == "planned"
+    assert seen == [(0, {})]

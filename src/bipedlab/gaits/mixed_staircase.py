@@ -731,6 +731,9 @@ def _mixed_plan(model, rises, tread):
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, low_run, mixed_retry
 
+    # The searched tier's counts are module state: afresh for each plan, so that a plan never depends on
+    # what the process planned before it (D156 found the climbs' retry reading a previous plan's, D163).
+    _mixed_transit.put_search_counts((0, {}))
     try:
         return _mixed_tabled(model, rises, tread)
     except PlanRefused as first:
