@@ -2025,8 +2025,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     budget for 100 stairs): all four plan and walk but the human's uniform descents at 0.60 m (2 of 4: steps
     64, the budget spent, and 50) and 0.56 m (3 of 4, step 78) and the small biped's uniform climbs at 0.42 m
     (3 of 4, step 91) and its 1 cm walks of climbs there (2 of 4, steps 81, 84), and the human's flights at
-    0.50 m (3 of 4, every retry refused). At 0.362 m tzafestas-small's
-    100-stair draws of seeds 0-3 hold in narrower ones: descents to -0.0475 m (``deepest=-0.0475``; to
+    0.50 m (3 of 4, every retry refused). At 0.362 m tzafestas-small's 100-stair draws of seeds 0-3 hold in
+    narrower ones: descents to -0.0475 m (``deepest=-0.0475``; to
     -0.055 m seeds 0, 2, 3 since D129, seed 1 refused with the budget spent), the random walks of both
     signs from 0.05 m (``lowest``); its flights of both signs hold in :data:`MIXED_REGION` itself (since
     D144: seed 0, with climbs to 0.11 m, by the paced transit search); a longer staircase has more
