@@ -84,7 +84,7 @@ def test_the_human_s_random_staircases_of_50_steps_plan_and_walk(kind, seed):
 @pytest.mark.parametrize("kind", KINDS)
 def test_the_human_s_random_staircases_of_100_steps_plan_and_walk(kind, seed):
     """The issue's 100-step staircases, seeds 0-3 of each kind (D116: each within its retries' budget of 15000
-    new simulated steps, the most 10173: seed 2's climbs)."""
+    new simulated steps, the most 10173 then: seed 2's climbs; since D152 and D156 10682 and 10433)."""
     _walks_clean(_drawn(kind, seed, 100))
 
 

@@ -277,7 +277,9 @@ def first_retry(model, rises, tread, refused):
     them at, so its plan depended on that plan (the flight from 0.03 m at seed 2 planned with the counts at
     none, 1958 new steps, and was refused, at the budget, with them at the most, 16); afresh, each plan is the
     one planned in a fresh process (the walks of both signs from 0.02 m at seeds 2 and 8 as D114 measured
-    them, 2217 and 3015 new steps). Its plan, or ``refused``."""
+    them, 2217 and 3015 new steps). Since D163 every plan starts with the counts afresh and nothing before
+    this retry uses the searched tier, so the reset here changes nothing; it is kept so that the retry does
+    not depend on what runs before it. Its plan, or ``refused``."""
     from . import _mixed_transit as MT
 
     MT.put_search_counts((0, {}))

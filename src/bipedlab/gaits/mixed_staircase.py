@@ -714,8 +714,9 @@ def _mixed_plan(model, rises, tread):
     search again with the "deep" tier (:mod:`._mixed_deep`, D81 (mixdeep)), its refusal the first's; refused
     still, a staircase of both signs refused at a climb after a climb is searched with the climbs' paced tier
     (:func:`._mixed_climbs.mixed_retry`, D114 (lowmix2)), last, so every plan found before is unchanged (where
-    the plain search's refusal is a climb across the 0.04 m junction, before the transit retry instead:
-    :func:`_transit_retry`; no staircase drawn from 0.04 m up has one). In a staircase of both signs each
+    the plain search's refusal is a climb across the 0.04 m junction, or a climb after a climb below it in a
+    long staircase (:func:`._mixed_climbs.low_run`, D156), before the transit retry instead:
+    :func:`_transit_retry`; no staircase drawn from 0.04 m up has either). In a staircase of both signs each
     retry runs under its share of the budget, and those stopped there are resumed last (:func:`_shared`,
     D120 (budgetsplit)), and those stopped where their furthest step stalls too (D135 (smallchain):
     :func:`._mixed_budget.stalling`). Refused still, the sign-joint retry (:func:`._mixed_signjoint.retry`,
