@@ -149,7 +149,7 @@ BAD = [
     (["--controller", "lqr"], "unknown controller 'lqr'; known: auto, ct"),
     (["--terrain", "ice"], "unknown terrain 'ice'; known: flat, stairs"),
     (["--steps", "0"], "steps must be a positive integer, got 0"),
-    (["--lambda", "-5"], "bandwidth must be a positive finite number, got -5.0"),
+    (["--lambda", "-5"], "bandwidth (--lambda, lambda) must be a positive finite number, got -5.0"),
     (["--uncertainty", "-1"], "uncertainty must be a non-negative"),
     (["--stair-tread", "0"], "stair_tread must be a positive finite number, got 0.0"),
     (["--stair-count", "0"], "stair_count must be a positive integer, got 0"),
@@ -188,7 +188,7 @@ def test_stairs_without_a_stairs_gait_is_a_clear_error(tmp_path, capsys, monkeyp
 CONFIGS = [
     ('modle = "rabbit"\n', "unknown key 'modle' in the walk settings in {cfg}; accepted: model, controller"),
     ("steps = 2.5\n", "steps must be an integer, got 2.5 in {cfg}"),
-    ('lambda = "fast"\n', "bandwidth must be a number, got 'fast' in {cfg}"),
+    ('lambda = "fast"\n', "bandwidth (--lambda, lambda) must be a number, got 'fast' in {cfg}"),
     ("stair_height = 0.0\n", "stair_height must be a nonzero finite number (up positive, down negative)"),
     ('controller = "lqr"\n', "unknown controller 'lqr'"),
     ("lambda = 100\nbandwidth = 100\n", "give lambda or bandwidth in {cfg}, not both"),
