@@ -2032,7 +2032,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     0.50 m (3 of 4, every retry refused). At 0.362 m tzafestas-small's 100-stair draws of seeds 0-3 hold in
     narrower ones: descents to -0.0475 m (``deepest=-0.0475``; to
     -0.055 m seeds 0, 2, 3 since D129, seed 1 refused with the budget spent), the random walks of both
-    signs from 0.05 m (``lowest``); its flights of both signs hold in :data:`MIXED_REGION` itself (since
+    signs from 0.05 m (``lowest``); its uniform climbs from 0.01 m plan 2 of 4 (seeds 0 and 3 refused at
+    steps the retries miss, D142, D155); its flights of both signs hold in :data:`MIXED_REGION` itself (since
     D144: seed 0, with climbs to 0.11 m, by the paced transit search); a longer staircase has more
     stretches that may each need more of the retries' budget (D120, D122, D129). A draw outside what its
     length was verified for may be refused, before the walk, naming its step.
