@@ -314,17 +314,14 @@ def _walk_settings(args):
 
     table: dict = {}
     loaded = None
+    replaced = _walk_length(args)
     if args.config:
-        steps, duration = getattr(args, "steps", None), getattr(args, "duration", None)
-        # the file's length the flag replaces is not checked with it (_walk_length; review13)
-        loaded = config.load(args.config, drop=("duration",) if steps is not None else ("steps",)
-                             if duration is not None else ())  # fmt: skip
+        loaded = config.load(args.config, drop=replaced)  # the file's length a flag replaces: not checked
         table = dict(loaded.table)
         if "model" in table:  # a model file (relative to the config) or [model] table: read and registered
             table["model"] = loaded.scenario.model
         if "lambda" in table:
             table["bandwidth"] = table.pop("lambda")
-    _walk_length(args, table)
     for option, key in _WALK_OPTIONS.items():
         value = getattr(args, option)
         if value is not None:
@@ -372,18 +369,16 @@ def _walk_settings(args):
     return config.WalkSettings(merged.scenario, merged.out, loaded.source, loaded.table)
 
 
-def _walk_length(args, table) -> None:
-    """The walk's length from the command line: ``--steps`` and ``--duration`` together are refused (a
-    duration won silently: ``--steps 4 --duration 0.3`` walked one step), and the one given replaces the
-    config file's other (a file's ``duration`` won over ``--steps`` given to override it; D159)."""
+def _walk_length(args) -> tuple:
+    """The config file's keys the command line's walk length replaces: ``--steps`` replaces a file's
+    ``duration`` and ``--duration`` its ``steps`` (a file's ``duration`` won over ``--steps`` given to
+    override it; D159), left out before the file is checked (review13). Both flags together are refused (a
+    duration won silently: ``--steps 4 --duration 0.3`` walked one step)."""
     steps, duration = getattr(args, "steps", None), getattr(args, "duration", None)
     if steps is not None and duration is not None:
         raise ValueError(f"give --steps or --duration, not both (got --steps {steps} and --duration "
                          f"{duration:g}): the walk is counted in one of them")  # fmt: skip
-    if steps is not None:
-        table.pop("duration", None)
-    if duration is not None:
-        table.pop("steps", None)
+    return ("duration",) if steps is not None else ("steps",) if duration is not None else ()
 
 
 #: ``--random-stairs`` kinds: :func:`bipedlab.gaits.mixed_staircase.random_staircase`'s (sign, step, flight)

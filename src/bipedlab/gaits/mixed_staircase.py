@@ -1822,7 +1822,15 @@ def _drawn_range(model_name, tread, sign, deepest=None, lowest=None, highest=Non
 def _designed(name, tread, sign):
     """Whether rises of ``sign`` are designed at ``tread``: tabulated there, or blended between two rows
     (:func:`~bipedlab.gaits.stair_designs.tread_range`)."""
-    return bool(tabulated(name, tread, sign)) or tread_range(name, tread, sign) is not None
+    return _designed_range(name, tread, sign) is not None
+
+
+def _designed_range(name, tread, sign):
+    """(lo, hi) (m) of the rises of ``sign`` designed at ``tread``: the table's there, or the blend's between
+    two rows (:func:`~bipedlab.gaits.stair_designs.tread_range`); None where neither is."""
+    rises = tabulated(name, tread, sign)
+    between = None if rises else tread_range(name, tread, sign)
+    return (rises[0], rises[-1]) if rises else None if between is None else tuple(between[:2])
 
 
 def _checked_range(model_name, tread, sign, lo, hi, given, top_given=False):
@@ -1848,7 +1856,7 @@ def _checked_range(model_name, tread, sign, lo, hi, given, top_given=False):
                                  f"of them")  # fmt: skip
             hi = a  # the band at the top: drawn below it
     if lo > hi + 1e-12:
-        designed = (rises[0], rises[-1]) if rises else (tread_range(name, tread, sign) or (lo, hi))[:2]
+        designed = _designed_range(name, tread, sign) or (lo, hi)
         raise ValueError(f"{given or 'the defaults'}: no {way} are left to draw for {name} at tread "
                          f"{tread:g} m (the designed {way} there span {designed[0]:g} ... {designed[1]:g} m, "
                          f"less any TREAD_HOLES band)")  # fmt: skip
@@ -1860,9 +1868,7 @@ def _inside_designed(model_name, tread, sign, part):
     reaches past the rises designed at ``tread`` (the table's, or the blend's between two rows), as the draws
     of one sign are clipped to them (review13)."""
     name = model_name.split("~")[0]
-    rises = tabulated(name, tread, sign)
-    between = None if rises else tread_range(name, tread, sign)
-    designed = (rises[0], rises[-1]) if rises else None if between is None else between[:2]
+    designed = _designed_range(name, tread, sign)
     way = "descents" if sign < 0 else "climbs"
     if designed is None or part[0] < designed[0] - 1e-9 or part[1] > designed[1] + 1e-9:
         where = "none" if designed is None else f"{designed[0]:g} ... {designed[1]:g} m"
