@@ -79,10 +79,7 @@ def test_the_human_s_random_staircases_of_50_steps_plan_and_walk(kind, seed):
     _walks_clean(_drawn(kind, seed))
 
 
-#: D156 (lowflights): ``MIXED_REGION`` before D166, where the four 100-stair flights of seeds 0-3 hold. D166
-#: (humanflighthigh) widened its climbs to 0.12 m (all ten 50-stair flights); there the 100-stair flight at
-#: seed 2 is refused at step 72 (0.023 -> -0.043 m, with 30000 new steps too), so the 100-stair flights
-#: below keep this region, as the small biped's keep D108's (tests/test_mixed_staircase.py).
+#: D156 (lowflights): ``MIXED_REGION`` before D166 (humanflighthigh), which widened its climbs to 0.125 m.
 D156_REGION = ((-0.05, -0.01), (0.01, 0.11))
 
 
@@ -91,38 +88,40 @@ D156_REGION = ((-0.05, -0.01), (0.01, 0.11))
 @pytest.mark.parametrize("kind", KINDS)
 def test_the_human_s_random_staircases_of_100_steps_plan_and_walk(kind, seed):
     """The issue's 100-step staircases, seeds 0-3 of each kind (D116: each within its retries' budget of 15000
-    new simulated steps, the most 10173 then: seed 2's climbs; since D152 and D156 10682 and 10433); the
-    flights in D156's region (``D156_REGION``)."""
-    if kind == "flights":
-        _walks_clean(MS.random_staircase(NAME, TREAD, 100, seed=seed, sign=0, region=D156_REGION))
-    else:
-        _walks_clean(_drawn(kind, seed, 100))
+    new simulated steps, the most 10173 then: seed 2's climbs; since D152 and D156 10682 and 10433; since
+    D166 the flights to 0.125 m, seed 2 at 14082: the transit retry and the unplaced search stopped at their
+    shares, then the deep retry)."""
+    _walks_clean(_drawn(kind, seed, 100))
 
 
-#: D166 (humanflighthigh): 50-stair flights of ``MIXED_REGION`` (climbs to 0.12 m) with the most climbs above
-#: D156's top (0.11 m): seed 2 (six, to 0.117 m) and seed 7 (four: 0.12 -> 0.115 m at steps 10-11, 0.118 ->
-#: 0.119 m at 37-38), both by the plain search (~1-2 s of CPU each).
-HIGH_TOP = (2, 7)
+#: D166 (humanflighthigh): 50-stair flights of ``MIXED_REGION`` (climbs to 0.125 m) with climbs above D156's
+#: top (0.11 m) and above 0.12 m, each with the searches its plan runs. Seed 0 (eight above 0.11 m, four above
+#: 0.12 m: 0.123 m at steps 15-17, 0.124 m at 47) and seed 7 (four; 0.124, 0.123, 0.124 m at steps 10, 37, 38)
+#: by the plain search; seed 9 (four; 0.123, 0.121 m at steps 8-9, 0.123 m at 14), refused by the plain search
+#: at step 32, by the transit retry (1174 new steps of the 7500); ~1-4 s of CPU each.
+HIGH_TOP = {0: ["plain"], 7: ["plain"], 9: ["plain", "transit"]}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", HIGH_TOP)
-def test_the_human_s_flights_with_climbs_above_0_11_m_plan_by_the_plain_search_and_walk(seed):
-    """D166: each draws four climbs or more above 0.11 m, plans by the plain search under the default budget
-    and walks clean, checked on the trajectory."""
+def test_the_human_s_flights_with_climbs_above_0_12_m_plan_and_walk(seed):
+    """D166: each draws four climbs or more above 0.11 m and three above 0.12 m, plans by the searches named
+    under the default budget and walks clean, checked on the trajectory."""
     from bipedlab.gaits import _mixed_budget as MB
 
     rises = _drawn("flights", seed)
     high = np.array(rises)
-    assert (high > D156_REGION[1][1]).sum() >= 4 and high.max() <= MS.MIXED_REGION[KEY][1][1]
+    assert (high > D156_REGION[1][1]).sum() >= 4 and (high > 0.12).sum() >= 3
+    assert high.max() <= MS.MIXED_REGION[KEY][1][1]
     MS._mixed_plan.cache_clear()
     _walks_clean(rises)
     b = MB.LAST[0]
-    assert [s["search"] for s in b.searches] == ["plain"] and b.spent == 0
+    assert [s["search"] for s in b.searches] == HIGH_TOP[seed] and b.searches[-1]["refusal"] is None
+    assert b.spent <= b.limit and not b.stopped
 
 
-#: Eight stairs of the human's region of both signs (seed 1: -0.012, 0.044, -0.017, -0.016, 0.093, 0.094,
-#: -0.018, 0.025 m since D166 (climbs to 0.12 m; D156's, to 0.11 m: 0.041, 0.085, 0.086 and 0.023 m in their
+#: Eight stairs of the human's region of both signs (seed 1: -0.012, 0.046, -0.017, -0.016, 0.097, 0.097,
+#: -0.018, 0.025 m since D166 (climbs to 0.125 m; D156's, to 0.11 m: 0.041, 0.085, 0.086 and 0.023 m in their
 #: places; D151's draw, from 0.05 m: 0.069, 0.095, 0.096 and 0.058 m), five changes of sign,
 #: climb -> descent and descent -> climb),
 #: planned by the plain search (~1.7 s of CPU cold, its designs' cycles included, D116): the default run's

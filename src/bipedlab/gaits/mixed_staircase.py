@@ -1547,16 +1547,17 @@ MIXED_REGION: dict = {
 #: 100-step ones (1 plain; 0, 2, 3 by the transit retry stopped at its share and the deep retry, 9510, 9471,
 #: 10433 of 15000). From 0.04, 0.03 and 0.02 m all ten too (the most 5069, 4454, 4610 new steps; 100 steps
 #: from 0.04 m 4 of 4, the most 2417): no floor between them refused a flight.
-#: D166 (humanflighthigh), on main 25a4898 (climbs above 0.11 m last measured in D132): **climbs to 0.12 m**,
-#: all ten 50-stair flights over -0.05 ... -0.01 / 0.01 ... 0.12 m (eight by the plain search; seed 6 by the
-#: transit retry, 653 new steps of the 7500; seed 1 by the transit retry stopped at its share and the deep
-#: retry, 4369, 58 %), with descents to -0.04 m all ten too (seed 0 at 4948). 100 stairs 3 of 4: seed 2
-#: refused at step 72 (0.023 -> -0.043 m), the budget, and with 30000 too (every retry refused or stopped;
-#: the unplaced search stuck at step 26): the slow 100-stair flights keep D156's region (climbs to 0.11 m).
-#: To 0.13 m 9 of 10 and to 0.14 m 9 of 10 (seed 5 at step 21, a descent -> climb after a climb -> descent,
-#: -0.036 -> 0.107 / 0.115 m; with 30000 refused too, at 0.14 m every retry at step 21), with descents to
-#: -0.04 m to 0.13 m 8 of 10 (seeds 5, 8), to 0.16 m 7 of 10 (seeds 6, 8, 9, the budget).
-MIXED_REGION[("tzafestas-human", 533)] = ((-0.05, -0.01), (0.01, 0.12))
+#: D166 (humanflighthigh), on main 25a4898 (climbs above 0.11 m last measured in D132): **climbs to 0.125 m**,
+#: all ten 50-stair flights over -0.05 ... -0.01 / 0.01 ... 0.125 m (nine by the plain search, seed 9 by the
+#: transit retry, 1174 new steps of the 7500), with descents to -0.04 m all ten too (plain), and the four
+#: 100-stair ones (three plain; seed 2 by the transit retry stopped at its share, the unplaced search stopped
+#: at its, 4401 new steps to step 26, and the deep retry: 14082 of 15000, 6 % inside). To 0.12 m all ten
+#: 50-stair flights too (the most 4369: seed 1, the transit retry stopped and the deep one; with descents to
+#: -0.04 m 4948), but its 100-stair flight at seed 2 is refused at step 72 (0.023 -> -0.043 m; with 30000
+#: too). To 0.13 m and to 0.14 m 9 of 10 (seed 5 at step 21, a descent -> climb two stairs after a climb ->
+#: descent, -0.036 -> 0.107 / 0.115 m; refused with 30000 too), with descents to -0.04 m to 0.13 m 8 of 10
+#: (seeds 5, 8); to 0.16 m 7 of 10 (seeds 6, 8, 9, the budget).
+MIXED_REGION[("tzafestas-human", 533)] = ((-0.05, -0.01), (0.01, 0.125))
 
 # ---- D143 (treadmix): the random staircases at the other tabulated treads, and what each (model, tread)
 # ---- verifies. Measured with benchmarks/mixed_region.py --model M --tread T --sign=-1|1 (50 stairs, seeds
@@ -2045,8 +2046,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     64, the budget spent, and 50) and 0.56 m (3 of 4, step 78) and the small biped's uniform climbs at 0.42 m
     (3 of 4, step 91) and its 1 cm walks of climbs there (2 of 4, steps 81, 84), and the human's flights at
     0.50 m (3 of 4, every retry refused). At 0.533 m tzafestas-human's 100-stair flights of both signs hold
-    with climbs to 0.11 m (``region=((-0.05, -0.01), (0.01, 0.11))``, D156); in :data:`MIXED_REGION`'s, to
-    0.12 m since D166, 3 of 4 (seed 2 refused at step 72, with 30 000 new steps too). At 0.362 m
+    in :data:`MIXED_REGION` (climbs to 0.125 m since D166; seed 2 within 6 % of the budget, and drawn with
+    climbs to 0.12 m refused at step 72, with 30 000 new steps too). At 0.362 m
     tzafestas-small's 100-stair draws of seeds 0-3 hold in narrower ones: descents to -0.0475 m
     (``deepest=-0.0475``; to -0.055 m seeds 0, 2, 3 since D129, seed 1 refused with the budget spent), the
     random walks of both signs from 0.05 m (``lowest``); its uniform climbs from 0.01 m plan 2 of 4 (seeds 0
