@@ -89,8 +89,8 @@ D156_REGION = ((-0.05, -0.01), (0.01, 0.11))
 def test_the_human_s_random_staircases_of_100_steps_plan_and_walk(kind, seed):
     """The issue's 100-step staircases, seeds 0-3 of each kind (D116: each within its retries' budget of 15000
     new simulated steps, the most 10173 then: seed 2's climbs; since D152 and D156 10682 and 10433; since
-    D166 the flights to 0.125 m, seed 2 at 14082: the transit retry and the unplaced search stopped at their
-    shares, then the deep retry)."""
+    D166 the flights to 0.125 m, seed 2 at 14082: the transit retry refused, the unplaced search stopped at
+    its share, then the deep retry)."""
     _walks_clean(_drawn(kind, seed, 100))
 
 
