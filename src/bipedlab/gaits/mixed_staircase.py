@@ -1551,9 +1551,9 @@ MIXED_REGION: dict = {
 #: all ten 50-stair flights over -0.05 ... -0.01 / 0.01 ... 0.125 m (nine by the plain search, seed 9 by the
 #: transit retry, 1174 new steps of the 7500), with descents to -0.04 m all ten too (plain), and the four
 #: 100-stair ones (three plain; seed 2 by the deep retry after the transit retry, refused at 6366 new steps,
-#: and the unplaced search, stopped at its share, 4401, at step 26: 14082 of 15000, 6 % inside). To 0.12 m all ten
-#: 50-stair flights too (the most 4369: seed 1, the transit retry stopped and the deep one; with descents to
-#: -0.04 m 4948), but its 100-stair flight at seed 2 is refused at step 72 (0.023 -> -0.043 m; with 30000
+#: and the unplaced search, stopped at its share, 4401, at step 26: 14082 of 15000, 6 % inside). To 0.12 m all
+#: ten 50-stair flights too (the most 4369: seed 1, the transit retry stopped and the deep one; with descents
+#: to -0.04 m 4948), but its 100-stair flight at seed 2 is refused at step 72 (0.023 -> -0.043 m; with 30000
 #: too). To 0.13 m and to 0.14 m 9 of 10 (seed 5 at step 21, a descent -> climb two stairs after a climb ->
 #: descent, -0.036 -> 0.107 / 0.115 m; refused with 30000 too), with descents to -0.04 m to 0.13 m 8 of 10
 #: (seeds 5, 8); to 0.16 m 7 of 10 (seeds 6, 8, 9, the budget).
