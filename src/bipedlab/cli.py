@@ -624,17 +624,25 @@ def cmd_walk(args) -> int:
     except ValueError as err:
         print(f"bipedlab: error: {_as_given(str(err))}{_no_base_hint(args.model)}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        # Ctrl-C: the simulator keeps its log in memory and the outputs are written when it returns, so
-        # nothing of a walk interrupted while simulating is written; once its summary is out, its data files
-        # are, the figures or the animation not finished; said in one line, not a traceback (D159)
-        if summary:
-            said = (f"summary.json, events.csv and result.npz were written to {out}/, the figures and the "
+    except KeyboardInterrupt as err:
+        # Ctrl-C, said in one line, not a traceback (D159): while the walk was simulated, the walk so far
+        # is written (walk.WalkInterrupted, D164); once its summary is out, its data files are, the figures
+        # or the animation not finished; before (reading the settings, planning), nothing
+        from .walk import WalkInterrupted
+
+        if isinstance(err, WalkInterrupted):
+            r = err.result
+            t = float(r.t[-1]) if r.t.size else 0.0
+            said = (f" at t = {t:.3f} s, {r.n_steps} step(s) completed: summary.json (status interrupted), "
+                    f"events.csv and result.npz of the walk so far were written to {out}/, "
+                    f"no figure")  # fmt: skip
+        elif summary:
+            said = (f": summary.json, events.csv and result.npz were written to {out}/, the figures and the "
                     f"animation not finished")  # fmt: skip
         else:
-            said = (("nothing was written" if out is None else f"nothing was written to {out}/") +
-                    " (the outputs are written when the walk ends); a shorter --steps gives its first steps")
-        print(f"bipedlab: walk interrupted (Ctrl-C): {said}", file=sys.stderr)
+            said = ": " + ("nothing was written" if out is None else f"nothing was written to {out}/") + (
+                " (stopped before the walk was simulated, or at once by a second Ctrl-C)")
+        print(f"bipedlab: walk interrupted (Ctrl-C){said}", file=sys.stderr)
         return INTERRUPTED
     if not args.quiet:
         print(f"  outputs in {out}/")

@@ -18,7 +18,9 @@
 ========================  =====================================================================
 
 A walk that ends early (a fall, a slip ...) still writes everything up to its end; its
-``summary.json`` says so (``status``, ``message``).
+``summary.json`` says so (``status``, ``message``). A walk interrupted by Ctrl-C while it is
+simulated writes ``summary.json`` (status ``interrupted``), ``events.csv`` and ``result.npz`` of what
+was simulated, no figure, and raises :class:`WalkInterrupted` (a KeyboardInterrupt; D164).
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ import numpy as np
 
 from .scenario import Scenario
 
-__all__ = ["WalkOutcome", "walk", "summary", "event_rows", "FIGURES"]
+__all__ = ["WalkOutcome", "WalkInterrupted", "walk", "summary", "event_rows", "FIGURES"]
 
 #: File name -> what it shows (also the captions of the walk's section in the report).
 FIGURES = {
@@ -243,6 +245,38 @@ def _unlike(result, controller, sim_options) -> str:
     return ""
 
 
+class WalkInterrupted(KeyboardInterrupt):
+    """Ctrl-C while :func:`walk` simulated: the walk so far was written (``summary.json`` with status
+    ``interrupted``, ``events.csv``, ``result.npz``), no figure and no animation (D164).
+
+    A KeyboardInterrupt, as :class:`~bipedlab.sim.SimulationInterrupted` (its cause) is.
+
+    Attributes
+    ----------
+    result : Result
+        The walk up to the Ctrl-C (status ``INTERRUPTED``).
+    files : tuple of Path
+        The files written.
+    out : Path
+        Their directory.
+    """
+
+    def __init__(self, message, result, files, out):
+        super().__init__(message)
+        self.result, self.files, self.out = result, tuple(files), Path(out)
+
+
+def _write_data(result, scenario, out: Path, gait: str, config) -> tuple[dict, list]:
+    """``summary.json``, ``events.csv`` and ``result.npz`` of ``result`` written in ``out`` (made if
+    needed): (the summary, the files)."""
+    out.mkdir(parents=True, exist_ok=True)
+    info = summary(result, scenario, gait=gait, config=config)
+    (out / "summary.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
+    _write_events(event_rows(result), out / "events.csv", provenance_lines(result, scenario))
+    result.to_npz(out / "result.npz")
+    return info, [out / "summary.json", out / "events.csv", out / "result.npz"]
+
+
 def walk(
     scenario: Scenario | None = None,
     out="out/walk",
@@ -292,6 +326,10 @@ def walk(
     ------
     ValueError
         An invalid scenario (no gait for the terrain, a gait for another model ...).
+    WalkInterrupted
+        Ctrl-C while the walk was simulated: its data files of the walk so far were written (the
+        exception's ``files``, ``result``). A Ctrl-C before (planning) or after (the figures) is
+        Python's KeyboardInterrupt.
 
     Examples
     --------
@@ -312,10 +350,16 @@ def walk(
     plant, controller, sim_options = _with_options(scenario, scenario.build)
     mp4 = shutil.which("ffmpeg") is not None if mp4 is None else mp4
     bar = tqdm(total=2 + len(FIGURES), desc="simulating", unit="stage", disable=not progress, leave=False)
-    from .sim import simulate
+    from .sim import SimulationInterrupted, simulate
 
     if simulated is None:
-        result = simulate(plant, controller, **sim_options)  # what Scenario.run does
+        try:
+            result = simulate(plant, controller, **sim_options)  # what Scenario.run does
+        except SimulationInterrupted as err:
+            # Ctrl-C while the walk was simulated: what was simulated is written, no figure (D164)
+            _, written = _write_data(err.result, scenario, out, gait, config)
+            bar.close()
+            raise WalkInterrupted(str(err), err.result, written, out) from err
     elif simulated.model_name != plant.name:
         raise ValueError(
             f"simulated: a walk of {simulated.model_name!r}, not of this scenario's {plant.name!r}"
@@ -325,14 +369,7 @@ def walk(
     else:
         result = simulated
     bar.update()
-    out.mkdir(parents=True, exist_ok=True)
-    files = []
-
-    info = summary(result, scenario, gait=gait, config=config)
-    (out / "summary.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
-    _write_events(event_rows(result), out / "events.csv", provenance_lines(result, scenario))
-    result.to_npz(out / "result.npz")
-    files += [out / "summary.json", out / "events.csv", out / "result.npz"]
+    info, files = _write_data(result, scenario, out, gait, config)
     bar.update()
     if on_summary is not None:
         on_summary(info)

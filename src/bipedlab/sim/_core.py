@@ -74,6 +74,9 @@ NONFINITE, SINGULAR, ZENO, STALLED, INADMISSIBLE, TRIPPED, COLLISION, TIMEOUT = 
 #: Set from Python (simulate.PreparedRun.advance) when a user's controller raised or returned
 #: a bad output; the compiled loop only reads it as "not RUNNING".
 CONTROLLER_ERROR = 14
+#: Set from Python (simulate.PreparedRun.advance) when a Ctrl-C (SIGINT) came while the run advanced
+#: under :func:`simulate.simulate`'s handler (sim/_interrupt.py); never by the compiled loop.
+INTERRUPTED = 15
 
 # -- event kinds (see result.EventKind) ---------------------------------------------------
 EV_TOUCHDOWN, EV_EXCHANGE, EV_SLIP, EV_LIFTOFF, EV_PENETRATION, EV_SCUFF = 1, 2, 3, 4, 5, 6

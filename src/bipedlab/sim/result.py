@@ -11,7 +11,13 @@ from . import _core as C
 
 
 class Status(enum.IntEnum):
-    """How a run ended. ``Status.X.message`` says what happened and what to try."""
+    """How a run ended. ``Status.X.message`` says what happened and what to try.
+
+    ``TIMEOUT``, ``CONTROLLER_ERROR`` and ``INTERRUPTED`` are set by the Python driver
+    (:meth:`bipedlab.sim.simulate.PreparedRun.advance`), the others by the compiled loop. An
+    ``INTERRUPTED`` Result is the one a Ctrl-C's :class:`~bipedlab.sim.SimulationInterrupted`
+    carries (``err.result``): every sample up to the last one logged before the Ctrl-C.
+    """
 
     RUNNING = C.RUNNING
     COMPLETED_STEPS = C.DONE_STEPS
@@ -28,6 +34,7 @@ class Status(enum.IntEnum):
     COLLISION = C.COLLISION
     TIMEOUT = C.TIMEOUT
     CONTROLLER_ERROR = C.CONTROLLER_ERROR
+    INTERRUPTED = C.INTERRUPTED
 
     @property
     def success(self) -> bool:
@@ -67,6 +74,8 @@ _MESSAGES = {
     Status.CONTROLLER_ERROR: "The controller raised or returned torques that are not numbers of the "
     "right shape; the Result holds the run up to its last good sample (`result.detail` says when "
     "and what).",
+    Status.INTERRUPTED: "The run was interrupted (Ctrl-C, SIGINT) before its end; the Result holds every "
+    "sample logged up to then (`result.detail` says when), as an uninterrupted run has them.",
 }
 
 
@@ -164,7 +173,7 @@ class Result:
     n_function_evaluations: int = 0
     wall_time: float = 0.0
     #: What went wrong, in this run's words (the controller's exception and the sample time of
-    #: a CONTROLLER_ERROR); empty otherwise.
+    #: a CONTROLLER_ERROR, the simulated time and step of an INTERRUPTED run); empty otherwise.
     detail: str = ""
 
     # -- summaries ---------------------------------------------------------------------

@@ -17,15 +17,17 @@ from ..control import _laws as L
 from ..control.base import AbstractController, Measurement
 from ..terrain import AbstractTerrain, Flat, Staircase, Stairs
 from . import _core as C
+from . import _interrupt
 from . import options as _opts
 from . import result as _metrics
+from ._interrupt import SimulationInterrupted
 from .options import MAX_LOG_BYTES, MIN_PERIOD, SimOptions
 from .result import _SOURCE, Event, EventKind, Impact, Result, Status
 from .result import DEFERRED as _DEFERRED
 
 __all__ = [
     "simulate", "prepare", "PreparedRun", "TimedExchange", "InitialState", "MIN_PERIOD", "MAX_LOG_BYTES",
-    "log_estimate", "SimOptions",
+    "log_estimate", "SimOptions", "SimulationInterrupted",
 ]
 
 @dataclass(frozen=True)
@@ -167,6 +169,15 @@ def simulate(model, controller: AbstractController, *, initial=None, options=Non
     -------
     Result
 
+    Raises
+    ------
+    SimulationInterrupted
+        Ctrl-C (SIGINT) while the run advanced in the main thread under Python's default handler:
+        the run stops at the next return of the compiled loop (or after the Python controller's call)
+        and ``err.result`` is the Result so far, status ``INTERRUPTED``, every sample logged up to
+        then. A KeyboardInterrupt, so a loop over many simulations stops as before. A second Ctrl-C
+        while the first is pending raises KeyboardInterrupt at once (D164).
+
     Examples
     --------
     >>> import numpy as np
@@ -187,8 +198,24 @@ def simulate(model, controller: AbstractController, *, initial=None, options=Non
     (0.66, 0.1)
     """
     run = _prepare(model, controller, initial, options, kwargs, "simulate")
-    run.advance()
-    return run.finish()
+    mode = _interrupt.guard()  # Ctrl-C recorded, read between the loop's calls (D164)
+    if not mode:  # another thread, or a handler of the caller's own: as ever
+        run.advance()
+        return run.finish()
+    run.watch = True
+    try:
+        run.advance()
+        res = run.finish()
+    except SimulationInterrupted as err:
+        err.result = run.finish()
+        raise
+    finally:
+        pending = _interrupt.release(mode)  # the handler back first: no later Ctrl-C is lost
+    if pending:
+        # A Ctrl-C at the very return that ended the run (or while its Result was made): the run is
+        # whole, and the caller still asked to stop.
+        raise SimulationInterrupted(f"simulation interrupted (Ctrl-C) as it ended ({res.status.name})", res)
+    return res
 
 
 def _drive():
@@ -211,6 +238,9 @@ class PreparedRun:
 
     #: The buffers made on first use.
     BUFFERS = ("Lg", "Ev", "Im", "noise_meas", "noise_tau")
+    #: Whether :meth:`advance` reads a Ctrl-C's request (:mod:`._interrupt`): set by :func:`simulate`
+    #: while its handler is in place; a batch's runs and a caller's own :meth:`advance` do not.
+    watch = False
 
     def __init__(self, **fields):
         self.__dict__.update(fields)
@@ -255,6 +285,7 @@ class PreparedRun:
         buffers (by a batch): it is handled first, as if this loop had made that call.
         """
         r = self
+        state, watch = _interrupt.STATE, r.watch
         if r.lent:
             # finish() lent these tables to a Result that reads them later: it keeps them, this
             # run goes on in copies (advance after finish, never in simulate()'s own flow).
@@ -268,6 +299,8 @@ class PreparedRun:
         r.ran_c = drive is _ccore.drive
         while True:
             if code is None:
+                if watch and state.requested:  # a Ctrl-C while Python ran (the controller, _make_room)
+                    r._interrupted()
                 code = drive(
                     r.Ps, r.T, r.RL, r.O, r.limit, r.X, r.Lg, r.Ev, r.Im, r.kind, r.cp, r.cs, r.rp,
                     r.noise_meas, r.noise_tau, r.ext, r.meas, r.scratch,
@@ -279,6 +312,8 @@ class PreparedRun:
                 return
             if last == C.BAD_SCRATCH:  # pragma: no cover - a programming error, not user input
                 raise RuntimeError("simulator scratch buffer too small")
+            if watch and state.requested:  # a Ctrl-C while the loop ran: its buffers are whole here
+                r._interrupted()
             X = r.X
             if last == C.BUFFER_FULL:
                 r._make_room()
@@ -288,7 +323,11 @@ class PreparedRun:
                 X[C.X_STATUS] = C.TIMEOUT
                 return
             try:
-                tau, ext_ref, state = r._call_controller(controller, n, n_in, n_cs)
+                tau, ext_ref, cs = r._call_controller(controller, n, n_in, n_cs)
+            except KeyboardInterrupt:
+                # Raised in the controller's call (a second Ctrl-C, a nested simulate's, a handler of the
+                # caller's own): nothing of the buffers was being changed, so the run ends with its samples.
+                r._interrupted()
             except Exception as err:  # noqa: BLE001 - the user's code: its run ends with a status
                 # The log holds every sample up to the last good one; no row is written for
                 # the sample the controller failed at.
@@ -303,8 +342,23 @@ class PreparedRun:
             r.ext[:n_in] = tau
             r.ext[n_in:] = ext_ref
             if n_cs:
-                r.cs[:] = state
+                r.cs[:] = cs
             X[C.X_HAVE_TAU] = 1.0
+
+    def _interrupted(self):
+        """End the run at a Ctrl-C (D164): status INTERRUPTED, the log finished as at any other early
+        end (no row for a sample not logged yet), and :class:`SimulationInterrupted` raised
+        (:func:`simulate` gives it the Result; a caller of :meth:`advance` has :meth:`finish`)."""
+        r = self
+        X = r.X
+        X[C.X_STATUS] = C.INTERRUPTED
+        if r.stride > 1:
+            r._decimate(final=True)
+        nlog = int(X[C.X_NLOG])
+        last = r.Lg[nlog - 1] if nlog else None  # the last sample kept (none before the first)
+        t, step = (last[C.C_T], int(last[C.C_STEP])) if nlog else (X[C.X_T], int(X[C.X_STEP]))
+        r.detail = f"Interrupted (Ctrl-C) at t = {t:.6g} s (step {step}): the samples up to then are kept."
+        raise SimulationInterrupted(f"simulation interrupted (Ctrl-C) at t = {t:.6g} s, step {step}")
 
     def _call_controller(self, controller, n, n_in, n_cs):
         """The Python controller's (tau, reference columns, internal state) at this sample,
