@@ -88,10 +88,14 @@ def guard() -> int:
     return 2 if handler is _on_sigint else 0
 
 
-def release(mode: int) -> None:
+def release(mode: int) -> bool:
     """Undo :func:`guard` (``mode`` its return): Python's handler back, unless the run's code put
-    another in the meantime (then it is left), and the request cleared."""
+    another in the meantime (then it is left), and the request cleared. Returns whether a Ctrl-C was
+    pending, read once the handler is back (a later one is Python's KeyboardInterrupt: none is lost)."""
+    pending = STATE.requested
     if mode == 1:
         if _signal.getsignal(_SIGINT) is _on_sigint:
             _signal.signal(_SIGINT, _DEFAULT)
+        pending = STATE.requested
         STATE.requested = False
+    return pending

@@ -357,7 +357,7 @@ class PreparedRun:
         nlog = int(X[C.X_NLOG])
         last = r.Lg[nlog - 1] if nlog else None  # the last sample kept (none before the first)
         t, step = (last[C.C_T], int(last[C.C_STEP])) if nlog else (X[C.X_T], int(X[C.X_STEP]))
-        r.detail = f"Interrupted (Ctrl-C) at t = {t:.6g} s (step {step}): the samples up to then are kept."
+        r.detail = f"Ctrl-C at t = {t:.6g} s (step {step})."
         raise SimulationInterrupted(f"simulation interrupted (Ctrl-C) at t = {t:.6g} s, step {step}")
 
     def _call_controller(self, controller, n, n_in, n_cs):

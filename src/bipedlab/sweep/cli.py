@@ -57,6 +57,17 @@ def run(args) -> int:
     except ValueError as err:
         print(f"bipedlab sweep: error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as err:
+        from ..cli import INTERRUPTED
+        from .runner import SweepInterrupted
+
+        if not isinstance(err, SweepInterrupted):
+            raise  # before the runs (reading the file): the command line's one line
+        left = err.summary.n_runs - err.kept
+        print(f"bipedlab sweep: interrupted (Ctrl-C) after {err.summary.wall_seconds:.1f} s: {err.kept} of "
+              f"{err.summary.n_runs} runs kept ({err.new} by this sweep) in {err.summary.path}.parts/; "
+              f"--resume computes the other {left}", file=sys.stderr)  # fmt: skip
+        return INTERRUPTED
     except MemoryError:
         print("bipedlab sweep: error: out of memory building the sweep: lower --max-runs", file=sys.stderr)
         return 2

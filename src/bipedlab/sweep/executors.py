@@ -92,6 +92,11 @@ def _die_with_parent(parent: int) -> None:
 
 def _worker_init(parent: int) -> None:
     _die_with_parent(parent)
+    # Ctrl-C reaches the terminal's whole process group: the driver alone acts on it (it cancels the
+    # chunks not started and terminates the workers, D164), so a worker does not raise in its run
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     # Forced, not setdefault: a parent started with NUMBA_NUM_THREADS > 1 would otherwise
     # hand it to every worker, and N workers x M threads would oversubscribe the cores.
     for var, value in _SINGLE_THREAD.items():
@@ -164,6 +169,7 @@ class LocalPool:
             failed: list[tuple[list[int], str]] = []  # (runs, why) of a dead worker's pool
             alone = False  # a last-attempt run is in flight: submit nothing beside it
             broken = False  # submit found the pool broken
+            stopped = False  # Ctrl-C: the workers terminated, the pool not waited for
             try:
                 while (fresh or retry or inflight) and not (failed or broken):
                     while len(inflight) < 2 * self.workers and not alone:
@@ -214,8 +220,13 @@ class LocalPool:
                         settle(chunk, f"{type(err).__name__}: {err}", False)
                     else:
                         record(_with_attempts(rows, attempts))
+            except KeyboardInterrupt:
+                stopped = True
+                _stop(pool, inflight, lambda rows: record(_with_attempts(rows, attempts)))
+                raise
             finally:
-                pool.shutdown(wait=True, cancel_futures=True)
+                if not stopped:
+                    pool.shutdown(wait=True, cancel_futures=True)
             if failed or broken:
                 self.restarts += 1
             for chunk, detail in failed:
@@ -245,6 +256,26 @@ class LocalPool:
                             r["attempts"] = attempt
                         record(rows)
                         break
+
+
+def _stop(pool, inflight: dict, record) -> None:
+    """Ctrl-C in the driver (D164): the chunks not started cancelled, the workers terminated (SIGTERM)
+    rather than waited for (a chunk of 25 runs took 12-46 s to finish, D159), then the chunks whose
+    rows had come back already recorded, so that ``--resume`` reads them; the pool shut down without
+    waiting. A chunk cut short is recorded by nobody: ``--resume`` computes it."""
+    for fut in inflight:
+        fut.cancel()
+    terminate = getattr(pool, "terminate_workers", None)  # Python >= 3.14
+    if terminate is not None:
+        terminate()
+    else:
+        for proc in list((getattr(pool, "_processes", None) or {}).values()):
+            if proc.is_alive():
+                proc.terminate()
+    for fut in inflight:
+        if fut.done() and not fut.cancelled() and fut.exception() is None:
+            record(fut.result())
+    pool.shutdown(wait=False, cancel_futures=True)
 
 
 def _with_attempts(rows: list[dict], attempts) -> list[dict]:
@@ -301,9 +332,6 @@ class DaskExecutor:
 
     def run(self, task, config, chunks, record, *, max_attempts: int = 3) -> None:
         import dask
-        from distributed import KilledWorker, as_completed
-
-        from .runner import error_rows
 
         lives = int(dask.config.get("distributed.scheduler.allowed-failures")) + 1
 
@@ -314,6 +342,21 @@ class DaskExecutor:
             return self.client.submit(task, remote_config, chunk, retries=max_attempts - 1, pure=False)
 
         pending = {}
+        try:
+            self._collect(submit, chunks, pending, record, config, lives, max_attempts)
+        except KeyboardInterrupt:
+            # Ctrl-C (D164): the tasks not finished cancelled on the cluster, not waited for; the chunks
+            # recorded stay (close() then closes the client, and the LocalCluster it started)
+            self.client.cancel(list(pending))
+            raise
+
+    @staticmethod
+    def _collect(submit, chunks, pending: dict, record, config, lives: int, max_attempts: int) -> None:
+        """Submit the chunks and record each as it completes (``pending``: the futures not recorded)."""
+        from distributed import KilledWorker, as_completed
+
+        from .runner import error_rows
+
         for chunk in chunks:
             pending[submit(chunk)] = chunk
         queue = as_completed(list(pending))

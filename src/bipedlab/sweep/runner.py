@@ -36,6 +36,7 @@ __all__ = [
     "error_rows",
     "run_sweep",
     "SweepSummary",
+    "SweepInterrupted",
     "EXECUTION_COLUMNS",
     "METRIC_COLUMNS",
     "PROVENANCE_COLUMNS",
@@ -284,6 +285,27 @@ class SweepSummary:
         return self.sim_seconds / self.wall_seconds if self.wall_seconds > 0 else float("nan")
 
 
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C stopped :func:`run_sweep` (D164): the chunks not started were cancelled, the workers
+    stopped, and the runs recorded so far kept in the results' part files, which a resumed sweep reads.
+
+    A KeyboardInterrupt, as Python's is.
+
+    Attributes
+    ----------
+    summary : SweepSummary
+        The sweep as far as it went (``wall_seconds`` up to the Ctrl-C).
+    kept : int
+        Runs recorded in all (those of earlier sessions included).
+    new : int
+        Runs recorded by this session.
+    """
+
+    def __init__(self, summary: SweepSummary, kept: int, new: int):
+        super().__init__(f"sweep interrupted: {kept} of {summary.n_runs} runs recorded")
+        self.summary, self.kept, self.new = summary, kept, new
+
+
 def _chunks(indices: list[int], size: int) -> list[list[int]]:
     return [indices[k : k + size] for k in range(0, len(indices), size)]
 
@@ -384,6 +406,12 @@ def run_sweep(
     try:
         if chunks:
             ex.run(task or run_indices, config, chunks, record, max_attempts=max_attempts)
+    except KeyboardInterrupt as err:
+        # Ctrl-C (D164): the executor has stopped its workers; the chunks recorded are in the parts, which
+        # --resume reads. Counted from the parts themselves (a Ctrl-C inside record() cannot miscount).
+        summary.wall_seconds = time.perf_counter() - t0
+        kept = len(store.recorded_indices())
+        raise SweepInterrupted(summary, kept, kept - len(done)) from err
     finally:
         ex.close()
         if bar is not None:
