@@ -25,8 +25,7 @@ import pytest
 from bipedlab import _ccore
 from bipedlab.control import ComputedTorque
 from bipedlab.scenario import Scenario
-from bipedlab.sim import SimulationInterrupted, Status, simulate
-from bipedlab.sim import _interrupt
+from bipedlab.sim import SimulationInterrupted, Status, _interrupt, simulate
 
 SIM = importlib.import_module("bipedlab.sim.simulate")  # the module (bipedlab.sim.simulate is the function)
 SERIES = ("t", "stance", "step", "foot", "reaction", "theta", "dtheta", "tau", "reference", "reference_rate",

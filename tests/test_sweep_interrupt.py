@@ -1,0 +1,112 @@
+"""Ctrl-C in a sweep (D164): the driver stops at once (the chunks not started cancelled, a pool's workers
+terminated rather than waited for), the chunks recorded are kept, ``SweepInterrupted`` says how many, and
+a resumed sweep computes the rest: the rows those of an uninterrupted sweep.
+
+The Ctrl-C is SIGINT to the driver, sent by the task of one run (STOP), which then sleeps a minute: a
+driver that waited for its workers' chunks would take that minute.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import pytest
+
+from bipedlab.sweep import load_config, read_results, run_sweep
+from bipedlab.sweep.runner import EXECUTION_COLUMNS, SweepInterrupted, run_indices
+from bipedlab.sweep.store import ResultStore
+
+CONFIG = {
+    "sweep": {"seed": 11, "draws": 6},
+    "base": {"steps": 6, "gait": "posture", "pattern": "random"},
+    "axes": [{"name": "uncertainty", "values": [0.2, 0.6]}],
+}
+N_RUNS = 12
+STOP = 5
+#: The driver's pid, for the tasks in the pool's or Dask's workers (their parent is not always it).
+DRIVER = "BIPEDLAB_TEST_SWEEP_DRIVER"
+
+
+def stopping_task(config, indices):
+    """Run STOP's chunk sends the driver SIGINT (a Ctrl-C) and then takes a minute."""
+    if STOP in indices:
+        os.kill(int(os.environ[DRIVER]), signal.SIGINT)
+        time.sleep(60)
+    return run_indices(config, indices)
+
+
+def physics(rows):
+    return [{k: v for k, v in r.items() if k not in EXECUTION_COLUMNS} for r in rows]
+
+
+@pytest.fixture(scope="module")
+def config():
+    return load_config(CONFIG)
+
+
+@pytest.fixture(scope="module")
+def reference(config, tmp_path_factory):
+    out = tmp_path_factory.mktemp("ref") / "ref.csv"
+    run_sweep(config, out, workers=0, progress=False)
+    rows = read_results(out)
+    assert len(rows) == N_RUNS and all(r["status"] != "error" for r in rows)
+    return physics(rows)
+
+
+@pytest.fixture
+def driver(monkeypatch):
+    monkeypatch.setenv(DRIVER, str(os.getpid()))
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def interrupted(config, out, **kwargs):
+    """Run the sweep to its Ctrl-C: (the SweepInterrupted, the seconds of the whole call)."""
+    t0 = time.perf_counter()
+    with pytest.raises(SweepInterrupted) as info:
+        run_sweep(config, out, chunk_size=1, task=stopping_task, progress=False, **kwargs)
+    return info.value, time.perf_counter() - t0
+
+
+def resumed_equal(config, out, err, reference):
+    """The parts hold the runs the error counts; a resumed sweep computes the others; every row is the
+    uninterrupted sweep's."""
+    store = ResultStore(out, config.hash)
+    kept = store.recorded_indices()
+    assert err.kept == err.new == len(kept) and STOP not in kept
+    assert isinstance(err, KeyboardInterrupt)
+    assert str(err) == f"sweep interrupted: {len(kept)} of {N_RUNS} runs recorded"
+    assert physics(sorted(store.rows(), key=lambda r: r["run_index"])) == [reference[i] for i in sorted(kept)]
+    summary = run_sweep(config, out, workers=0, resume=True, progress=False)
+    assert summary.skipped == len(kept) and summary.computed == N_RUNS - len(kept)
+    assert physics(read_results(out)) == reference
+
+
+def test_in_this_process(config, reference, driver, tmp_path):
+    out = tmp_path / "inline.csv"
+    err, seconds = interrupted(config, out, workers=0)
+    assert err.kept == STOP  # the chunks before STOP's, one run each, in order
+    assert seconds < 30  # the sleep came after the signal: never reached
+    resumed_equal(config, out, err, reference)
+
+
+def test_on_a_process_pool_the_workers_are_terminated(config, reference, driver, tmp_path):
+    import multiprocessing
+
+    out = tmp_path / "pool.csv"
+    err, seconds = interrupted(config, out, workers=2)
+    assert seconds < 30, seconds  # STOP's worker sleeps 60 s: it was not waited for
+    deadline = time.monotonic() + 10
+    while multiprocessing.active_children() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not multiprocessing.active_children()  # no worker left behind
+    resumed_equal(config, out, err, reference)
+
+
+def test_on_dask_the_futures_are_cancelled(config, reference, driver, tmp_path):
+    pytest.importorskip("distributed")
+    out = tmp_path / "dask.csv"
+    err, seconds = interrupted(config, out, dask_local=2)
+    assert seconds < 40, seconds  # the cluster's close included; STOP's task sleeps 60 s
+    resumed_equal(config, out, err, reference)
