@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import signal
 import time
+import tomllib
 
 import pytest
 
@@ -18,11 +19,21 @@ from bipedlab.sweep import load_config, read_results, run_sweep
 from bipedlab.sweep.runner import EXECUTION_COLUMNS, SweepInterrupted, run_indices
 from bipedlab.sweep.store import ResultStore
 
-CONFIG = {
-    "sweep": {"seed": 11, "draws": 6},
-    "base": {"steps": 6, "gait": "posture", "pattern": "random"},
-    "axes": [{"name": "uncertainty", "values": [0.2, 0.6]}],
-}
+SWEEP = """
+[sweep]
+seed = 11
+draws = 6
+
+[base]
+steps = 6
+gait = "posture"
+pattern = "random"
+
+[[axes]]
+name = "uncertainty"
+values = [0.2, 0.6]
+"""
+CONFIG = tomllib.loads(SWEEP)
 N_RUNS = 12
 STOP = 5
 #: The driver's pid, for the tasks in the pool's or Dask's workers (their parent is not always it).
@@ -110,3 +121,24 @@ def test_on_dask_the_futures_are_cancelled(config, reference, driver, tmp_path):
     err, seconds = interrupted(config, out, dask_local=2)
     assert seconds < 40, seconds  # the cluster's close included; STOP's task sleeps 60 s
     resumed_equal(config, out, err, reference)
+
+
+def test_the_command_line_says_what_was_kept(config, driver, tmp_path, capsys, monkeypatch):
+    """``bipedlab sweep`` on Ctrl-C: exit 130 and one line with the runs kept and what --resume does."""
+    from bipedlab.cli import INTERRUPTED, main
+    from bipedlab.sweep import runner
+
+    real = runner.run_sweep
+
+    def with_the_stopping_task(*args, **kwargs):
+        return real(*args, **{**kwargs, "task": stopping_task, "chunk_size": 1})
+
+    monkeypatch.setattr(runner, "run_sweep", with_the_stopping_task)  # sweep.cli imports it when it runs
+    path = tmp_path / "s.toml"
+    path.write_text(SWEEP)
+    out = tmp_path / "s.csv"
+    assert main(["sweep", str(path), "--out", str(out), "--workers", "0", "--no-progress"]) == INTERRUPTED
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith("bipedlab sweep: interrupted (Ctrl-C) after ")
+    assert err.endswith(f": {STOP} of {N_RUNS} runs kept ({STOP} by this sweep) in {out}.parts/; "
+                        f"--resume computes the other {N_RUNS - STOP}")  # fmt: skip

@@ -633,7 +633,8 @@ def cmd_walk(args) -> int:
         if isinstance(err, WalkInterrupted):
             r = err.result
             t = float(r.t[-1]) if r.t.size else 0.0
-            said = (f" at t = {t:.3f} s, {r.n_steps} step(s) completed: summary.json (status interrupted), "
+            said = (f" at t = {t:.3f} s, {r.n_steps} step(s) completed: summary.json (status "
+                    f"{r.status.name.lower()}), "
                     f"events.csv and result.npz of the walk so far were written to {out}/, "
                     f"no figure")  # fmt: skip
         elif summary:
