@@ -8,7 +8,10 @@
 """
 
 from .config import RunSpec, SweepConfig, load_config
-from .runner import SweepSummary, run_chunk, run_sweep
+from .runner import SweepInterrupted, SweepSummary, run_chunk, run_sweep
 from .store import read_results
 
-__all__ = ["SweepConfig", "RunSpec", "load_config", "run_sweep", "run_chunk", "SweepSummary", "read_results"]
+__all__ = [
+    "SweepConfig", "RunSpec", "load_config", "run_sweep", "run_chunk", "SweepSummary", "SweepInterrupted",
+    "read_results",
+]  # fmt: skip
