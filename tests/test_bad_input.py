@@ -353,6 +353,8 @@ def test_a_sweep_says_its_run_count_and_duration_before_it_starts(capsys, tmp_pa
     assert main(["sweep", str(f), "--workers", "0", "--no-progress", "--out", str(tmp_path / "r.csv")]) == 0
     err = capsys.readouterr().err
     assert "1 runs, about" in err and "worker(s)" in err
+    # What the estimate leaves out is said (D159: 50 s estimated, over 200 s taken at load 5)
+    assert "the simulation alone" in err and "set-up and a loaded machine not counted" in err
 
 
 # -- provenance and the report -----------------------------------------------------------------------

@@ -109,7 +109,9 @@ def _sweep(args) -> int:
     seconds = estimate_seconds(config, workers)
     print(
         f"{config.name}: {config.n_runs} runs, about {_duration(seconds)} on {max(1, workers)} "
-        f"worker(s) (estimated at {SAMPLES_PER_SECOND:.0e} control samples/s each)",
+        f"idle worker(s) (the simulation alone, at {SAMPLES_PER_SECOND:.0e} control samples/s each: "
+        f"each run's set-up and a loaded machine not counted; the progress bar's estimate follows the "
+        f"measured rate)",
         file=sys.stderr,
     )
     summary = run_sweep(
@@ -151,7 +153,8 @@ def _dry_run(config) -> int:
     grid = " x ".join(f"{a.name} ({len(a)})" for a in config.grid_axes) or "no grid"
     random = ", ".join(f"{a.name} ~ {a.kind}{list(a.spec)}" for a in config.axes if not a.is_grid)
     print(f"{config.name}: {config.n_runs} runs = {grid} x {config.draws} draw(s); config {config.hash}")
-    print(f"estimated time: about {_duration(estimate_seconds(config, 1))} on one worker")
+    print(f"estimated time: about {_duration(estimate_seconds(config, 1))} on one idle worker "
+          f"(the simulation alone; each run's set-up and a loaded machine not counted)")
     if random:
         print(f"random per run: {random}")
     for i in sorted({0, 1, 2, config.n_runs - 1} & set(range(config.n_runs))):
