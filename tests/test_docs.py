@@ -36,7 +36,7 @@ PUBLIC = {
     ],
     "bipedlab.sim": [
         "simulate", "SimOptions", "InitialState", "TimedExchange", "Result", "Status", "Event", "EventKind",
-        "Impact",
+        "Impact", "SimulationInterrupted",
     ],
 }  # fmt: skip
 
