@@ -42,6 +42,20 @@ from stair_checks import walk_plan  # noqa: E402
 from test_stair_designs import _check_walk  # noqa: E402
 
 
+def _digest(*arrays):
+    """SHA-256 of the arrays' dtypes, shapes and bytes (as benchmarks/plan_bits.py digests the tables)."""
+    import hashlib
+
+    import numpy as np
+
+    h = hashlib.sha256()
+    for a in arrays:
+        a = np.asarray(a)
+        h.update(f"{a.dtype.str}{a.shape}".encode())
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
+
+
 def searches(b):
     """Each search the plan ran, in order (``Budget.searches``): "name@reach[/x refused at step k][+its new
     steps]" (the new steps where the record has them, D120's planner), and the
@@ -76,7 +90,9 @@ def one(rises, retry_budget=None, model=None, tread=0.362):
     b = MB.LAST[0]
     row = dict(outcome=outcome, cpu_s=round(cpu, 1), new_retry=b.spent, limit=b.limit, sims=dict(b.by),
                recalled=sum(b.repeats.values()), refusal=words, searches=searches(b))
-    if plan is not None:
+    if plan is not None:  # D165: the plan's tables' digest, to tell a plan unchanged from a new one
+        row.update(digest=_digest(*(a for t in plan.reference.tables for a in (t.knots, t.coefficients)),
+                                  plan.theta0, plan.dtheta0)[:16])
         try:
             m = _check_walk(walk_plan(model, plan, rises, tread), rises, tread=tread, model=model)
             row.update(walk="clean", margins={k: round(float(v), 4) for k, v in m.items()})
@@ -193,7 +209,7 @@ def main():
               f" {row['outcome']} {row.get('walk', '')}"
               f" cpu {row['cpu_s']} s new {row['new_retry']}/{row['limit']} recalled {row['recalled']}"
               f" sims {row['sims']} searches {' '.join(row['searches'])}"
-              f" {row.get('margins', '')} {row['refusal'][:160]}", flush=True)
+              f" {row.get('margins', '')} {row.get('digest', '')} {row['refusal'][:160]}", flush=True)
         if a.reach:  # how far each search got (a refusal's words name the plain search's step only)
             print_reach(MB.LAST[0], len(rises))
         if a.out:
