@@ -352,20 +352,35 @@ STRIDE_SHARES = (0.5, 1.0)
 
 
 def stride_wanted(model_name, rises, tread, k, good, tiers, ctx, state):
-    """Whether the plan's search tries the stride tier (:func:`stride_climbs`) for step k - 1 from ``state``
+    """Whether the plan's search tries the stride tier (:func:`stride_steps`) for step k - 1 from ``state``
     (its InitialState): keyed at (model, tread) (:data:`STRIDE_TIER`), a staircase of climbs only, a climb
-    after a climb whose stride to its foothold (k treads from the start) is more than :data:`STRIDE_OFF` off
-    one tread, where no candidate before it is clean (``good`` empty) or where the backtracking asks for its
-    spare tiers (``tiers``) and it is one."""
+    after a climb that is a high riser (:func:`high_riser`) or whose stride to its foothold (k treads from
+    the start) is more than :data:`STRIDE_OFF` off one tread, where no candidate before it is clean or every
+    clean one lands more than :data:`PACED_OFF` from its foothold (``good``), or where the backtracking asks
+    for its spare tiers (``tiers``) and it is one."""
     from . import mixed_staircase as ms
 
     if ms._key(model_name, 0.0, tread)[::2] not in STRIDE_TIER:
         return False
     if k < 2 or ctx is None or not (rises[k - 1] > 0.0 and rises[k - 2] > 0.0):
         return False
-    if not all(r > 0.0 for r in rises) or abs(k * tread - float(state.foot[0]) - tread) <= STRIDE_OFF:
+    drift = abs(k * tread - float(state.foot[0]) - tread) > STRIDE_OFF
+    if not all(r > 0.0 for r in rises) or not (drift or high_riser(rises, k - 1)):
         return False
-    return "stride" in tiers if tiers is not None else not good
+    if tiers is not None:
+        return "stride" in tiers
+    return not good or min(abs(float(t[1].impacts[0].foot[0]) - k * tread) for t in good) > PACED_OFF
+
+
+def stride_steps(model, rises, tread, design, j, th, dth, stride):
+    """The stride tier's candidates of step j (onto ``rises[j]``) re-anchored at ``th, dth`` (``stride``: from
+    the stance foot to the foothold): at a high riser (:func:`high_riser`) its own climbs
+    (:func:`high_riser_climbs`, the touchdown at the stride), then, where the stride is more than
+    :data:`STRIDE_OFF` off one tread, :func:`stride_climbs`."""
+    out = high_riser_climbs(model, rises[j], tread, design, th, dth, stride) if high_riser(rises, j) else []
+    if abs(stride - tread) > STRIDE_OFF:
+        out += stride_climbs(model, rises[j], tread, design, th, dth, stride)
+    return out
 
 
 def stride_climbs(model, rise, tread, design, th, dth, stride):

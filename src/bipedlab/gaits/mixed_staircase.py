@@ -1111,10 +1111,10 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
 
                 tabs = paced_climbs(model, rises[k - 1], tread, designs[k - 1], *ctx[:2])
             elif tier == "stride":
-                from ._mixed_climbs import stride_climbs
+                from ._mixed_climbs import stride_steps
 
-                tabs = stride_climbs(model, rises[k - 1], tread, designs[k - 1], *ctx[:2],
-                                     k * tread - float(state.foot[0]))  # fmt: skip
+                tabs = stride_steps(model, rises, tread, designs[k - 1], k - 1, *ctx[:2],
+                                    k * tread - float(state.foot[0]))  # fmt: skip
             elif tier == "late":
                 tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
             if tier == _mixed_cross.TIER:  # a change of sign searched with the step after it (D91 (lowcross))
