@@ -341,69 +341,6 @@ def paced_wanted(rises, tread, k, good, tiers, ctx):
     return not good or min(abs(float(t[1].impacts[0].foot[0]) - k * tread) for t in good) > PACED_OFF
 
 
-#: D165 (humanclimb15): (model, tread in mm) whose staircases of climbs only try the **stride tier**
-#: (:func:`stride_climbs`) in their searches with the paced tier, after it: tzafestas-human at 0.533 m only.
-STRIDE_TIER = {("tzafestas-human", 533)}
-#: The stride tier runs where the stride from the stance foot to the step's foothold differs from one tread by
-#: more than this (m): the biped has drifted along its treads (or ahead of them).
-STRIDE_OFF = 0.05
-#: The share of that difference the stride tier's touchdown posture makes up (the half first).
-STRIDE_SHARES = (0.5, 1.0)
-
-
-def stride_wanted(model_name, rises, tread, k, good, tiers, ctx, state):
-    """Whether the plan's search tries the stride tier (:func:`stride_steps`) for step k - 1 from ``state``
-    (its InitialState): keyed at (model, tread) (:data:`STRIDE_TIER`), a staircase of climbs only, a climb
-    after a climb that is a high riser (:func:`high_riser`) or whose stride to its foothold (k treads from
-    the start) is more than :data:`STRIDE_OFF` off one tread, where no candidate before it is clean or every
-    clean one lands more than :data:`PACED_OFF` from its foothold (``good``), or where the backtracking asks
-    for its spare tiers (``tiers``) and it is one."""
-    from . import mixed_staircase as ms
-
-    if ms._key(model_name, 0.0, tread)[::2] not in STRIDE_TIER:
-        return False
-    if k < 2 or ctx is None or not (rises[k - 1] > 0.0 and rises[k - 2] > 0.0):
-        return False
-    drift = abs(k * tread - float(state.foot[0]) - tread) > STRIDE_OFF
-    if not all(r > 0.0 for r in rises) or not (drift or high_riser(rises, k - 1)):
-        return False
-    if tiers is not None:
-        return "stride" in tiers
-    return not good or min(abs(float(t[1].impacts[0].foot[0]) - k * tread) for t in good) > PACED_OFF
-
-
-def stride_steps(model, rises, tread, design, j, th, dth, stride):
-    """The stride tier's candidates of step j (onto ``rises[j]``) re-anchored at ``th, dth`` (``stride``: from
-    the stance foot to the foothold): at a high riser (:func:`high_riser`) its own climbs
-    (:func:`high_riser_climbs`, the touchdown at the stride), then, where the stride is more than
-    :data:`STRIDE_OFF` off one tread, :func:`stride_climbs`."""
-    out = high_riser_climbs(model, rises[j], tread, design, th, dth, stride) if high_riser(rises, j) else []
-    if abs(stride - tread) > STRIDE_OFF:
-        out += stride_climbs(model, rises[j], tread, design, th, dth, stride)
-    return out
-
-
-def stride_climbs(model, rise, tread, design, th, dth, stride):
-    """The paced tier's grid (:func:`paced_climbs`'s :data:`CLIMB_MATCHES` x :data:`CLIMB_PACES` x
-    :data:`CLIMB_SHIFTS`) on the step's design re-anchored at ``th, dth``, its touchdown posture at one
-    tread plus each of :data:`STRIDE_SHARES` of ``stride`` - ``tread`` (``stride``: from the stance foot to
-    the foothold): the steady step tables, in that order.
-
-    Why (D165): tzafestas-human's random climbs above 0.14 m drift back along the 0.533 m treads after a
-    high riser (seed 8 of 0.01 ... 0.15 m: its stance foot 7-31 cm short of its foothold at step 4, 0.120
-    -> 0.132 m) or land past them after a fall of the rise (seed 4: 0.147 -> 0.021 m), and every candidate
-    at one tread (the design re-anchored, the paced grid, the placed fall) trips or scuffs from there; the
-    same grid with the touchdown at half the shortfall or at the foothold lands clean from most of them.
-    A combination with no touchdown posture or an impossible timing is skipped."""
-    from .stair_designs import model_options
-
-    out = []
-    for share in STRIDE_SHARES:
-        opts = {**model_options(model.name), **design, "reach": 0.0}  # the stride is the touchdown's own
-        out += _paced(model, rise, tread + share * (stride - tread), opts, th, dth)
-    return out
-
-
 #: A climb after a climb that rises at least this much (m) above the one before is a **high riser** (D142
 #: (highriser)): from the low stair the biped arrives slow, its stance foot short on its tread, and the
 #: design's step trips on the riser ahead (:func:`high_riser_climbs`).

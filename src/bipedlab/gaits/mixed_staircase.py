@@ -1045,10 +1045,8 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
 
     # The fallback tiers, in the order tried: the neighbouring designs' shapes, the wide tier (D73), the deep
     # tier's searched descents (D81 (mixdeep)), the late transitions (D73), the paced climbs (D82 (mixclimb)),
-    # the posed and searched steps (D83 (mixtransit)); each retry's own only in its search. D165: the stride
-    # tier (the climbs re-anchored at the stride to their foothold) after the paced one, where it is keyed.
-    tiers_order = ("near", "wide", *(("deep",) if deep else ()), "late",
-                   *(("paced", "stride") if paced else ()),
+    # the posed and searched steps (D83 (mixtransit)); each retry's own only in its search.
+    tiers_order = ("near", "wide", *(("deep",) if deep else ()), "late", *(("paced",) if paced else ()),
                    *(_mixed_transit.TIERS if posed else ()),
                    *((_mixed_cross.TIER,) if cross else ()),  # D91 (lowcross): the cross tier, last
                    *((_mixed_jump.TIER,) if jump else ()))  # D99 (jumpclimb): the jump tier, after it
@@ -1079,11 +1077,6 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
 
                 if not paced_wanted(rises, tread, k, good, tiers, ctx):
                     continue
-            elif tier == "stride":  # D165 (humanclimb15): a climb re-anchored at the stride to its foothold
-                from ._mixed_climbs import stride_wanted
-
-                if not stride_wanted(model.name, rises, tread, k, good, tiers, ctx, state):
-                    continue
             elif (tiers is None and done) or (tiers is not None and tier not in tiers) or k < 2 or not ctx:
                 continue
             if tier == "wide" and not (rises[k - 1] < 0.0 and rises[k - 2] < 0.0 and wide):
@@ -1110,11 +1103,6 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
                 from ._mixed_climbs import paced_climbs
 
                 tabs = paced_climbs(model, rises[k - 1], tread, designs[k - 1], *ctx[:2])
-            elif tier == "stride":
-                from ._mixed_climbs import stride_steps
-
-                tabs = stride_steps(model, rises, tread, designs[k - 1], k - 1, *ctx[:2],
-                                    k * tread - float(state.foot[0]))  # fmt: skip
             elif tier == "late":
                 tabs = _transit_tables(model, rises[k - 1], tread, designs[k - 1], *ctx[:2], LATE_TRANSITS)
             if tier == _mixed_cross.TIER:  # a change of sign searched with the step after it (D91 (lowcross))
