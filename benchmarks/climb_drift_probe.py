@@ -6,7 +6,8 @@
 Plans ``random_staircase("tzafestas-human", 0.533, steps, seed=..., sign=1, lowest=..., highest=...)`` cold
 (the planner's own retry budget unless ``--retry-budget``: for learning what a refusal needs, never a
 measured region's) with ``mixed_staircase._step_candidates`` wrapped to record every distinct start state
-of step ``--step`` (onto ``rises[step]``) that the searches reached, with the tables the plan built there.
+of step ``--step`` (onto ``rises[step]``) that the searches reached, with the tables the plan built there
+(printed: where the stance foot stands on its tread, its stride to the foothold, the stance leg's rate).
 Then, from at most ``--starts`` of them, one step is simulated as the plan's search simulates it (its
 computed-torque controller, mu, terrain and ``_clean_margin``) for each family of candidates:
 
@@ -17,7 +18,7 @@ computed-torque controller, mu, terrain and ``_clean_margin``) for each family o
 * ``high``: the high riser's climbs (``_mixed_climbs.high_riser_climbs``, D142) at the stride.
 
 Printed per family: built, clean, why the others are not (``climb_refusals.why``), and the clean ones' landing
-off the foothold (m). With ``--next``, from each clean landing of each family, the step after it from the
+off the foothold (cm). With ``--next``, from each clean landing of each family, the step after it from the
 plan's own candidates there (``_step_candidates``) and the paced grid: how many of those landings leave a
 clean next step. CPU seconds indicative; counts deterministic.
 """
@@ -125,7 +126,7 @@ def main():
     totals = collections.defaultdict(collections.Counter)
     starts_clean = collections.Counter()
     nexts = collections.Counter()
-    shorts = []
+    shorts, rates, arrivals, on_tread = [], [], [], []
     for nxt, tables, ctx, design, designs in list(rec.starts.values())[: a.starts]:
         try:
             fam, short = families(model, rises, TREAD, j, nxt, tables, ctx, design)
@@ -133,6 +134,9 @@ def main():
             print("  families failed:", e)
             continue
         shorts.append(short)
+        rates.append(float(nxt.dtheta[0]))  # the new stance leg's rate after the impact (D98's predictor)
+        arrivals.append(float(ctx[2]))  # and just before it
+        on_tread.append(float(nxt.foot[0]) - (0.2 + (j - 1) * TREAD))  # the stance foot from its riser (m)
         for name, tabs in fam.items():
             any_clean = False
             for table in tabs:
@@ -159,7 +163,10 @@ def main():
             starts_clean[name] += any_clean
     n = min(len(rec.starts), a.starts)
     print(f"  {n} starts, stride to the foothold {min(shorts, default=0):.3f} ... "
-          f"{max(shorts, default=0):.3f} m")
+          f"{max(shorts, default=0):.3f} m; the stance foot {min(on_tread, default=0):.3f} ... "
+          f"{max(on_tread, default=0):.3f} m past its riser (its foothold {TREAD - 0.2:.3f}); stance rate "
+          f"{min(rates, default=0):.2f} ... {max(rates, default=0):.2f} rad/s after the impact, "
+          f"{min(arrivals, default=0):.2f} ... {max(arrivals, default=0):.2f} before it")
     for name in ("own", "paced", "paced@half", "paced@stride", "high"):
         print(f"  {name}: starts with a clean one {starts_clean[name]}/{n}; "
               f"{dict(totals[name].most_common())}")
