@@ -20,7 +20,9 @@ the trajectory by tests/test_stair_designs._check_walk (tests/stair_checks.walk_
 tests/test_mixed_cross.py's slow tests do. Printed per seed: accepted (walks, with the worst margins) or
 refused (the step named), the plan's CPU seconds, the retries' new simulated steps against the budget and
 the steps recalled from the memo, and each search run (D120: its name, its reach, the step it was refused
-at), since the refusal's words name only the plain search's step.
+at), since the refusal's words name only the plain search's step, and an accepted plan's digest (D165: the
+first 16 hex digits of the SHA-256 of its tables and initial state, as benchmarks/plan_bits.py digests them),
+to tell a plan unchanged by a change from a new one.
 """
 
 import argparse
