@@ -57,6 +57,17 @@ def run(args) -> int:
     except ValueError as err:
         print(f"bipedlab sweep: error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as err:
+        from ..cli import INTERRUPTED
+        from .runner import SweepInterrupted
+
+        if not isinstance(err, SweepInterrupted):
+            raise  # before the runs (reading the file): the command line's one line
+        left = err.summary.n_runs - err.kept
+        print(f"bipedlab sweep: interrupted (Ctrl-C) after {err.summary.wall_seconds:.1f} s: {err.kept} of "
+              f"{err.summary.n_runs} runs kept ({err.new} by this sweep) in {err.summary.path}.parts/; "
+              f"--resume computes the other {left}", file=sys.stderr)  # fmt: skip
+        return INTERRUPTED
     except MemoryError:
         print("bipedlab sweep: error: out of memory building the sweep: lower --max-runs", file=sys.stderr)
         return 2
@@ -98,7 +109,9 @@ def _sweep(args) -> int:
     seconds = estimate_seconds(config, workers)
     print(
         f"{config.name}: {config.n_runs} runs, about {_duration(seconds)} on {max(1, workers)} "
-        f"worker(s) (estimated at {SAMPLES_PER_SECOND:.0e} control samples/s each)",
+        f"idle worker(s) (the simulation alone, at {SAMPLES_PER_SECOND:.0e} control samples/s each: "
+        f"each run's set-up and a loaded machine not counted; the progress bar's estimate follows the "
+        f"measured rate)",
         file=sys.stderr,
     )
     summary = run_sweep(
@@ -140,7 +153,8 @@ def _dry_run(config) -> int:
     grid = " x ".join(f"{a.name} ({len(a)})" for a in config.grid_axes) or "no grid"
     random = ", ".join(f"{a.name} ~ {a.kind}{list(a.spec)}" for a in config.axes if not a.is_grid)
     print(f"{config.name}: {config.n_runs} runs = {grid} x {config.draws} draw(s); config {config.hash}")
-    print(f"estimated time: about {_duration(estimate_seconds(config, 1))} on one worker")
+    print(f"estimated time: about {_duration(estimate_seconds(config, 1))} on one idle worker "
+          f"(the simulation alone; each run's set-up and a loaded machine not counted)")
     if random:
         print(f"random per run: {random}")
     for i in sorted({0, 1, 2, config.n_runs - 1} & set(range(config.n_runs))):
