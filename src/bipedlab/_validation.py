@@ -45,9 +45,18 @@ def finite(field: str, value: float) -> float:
     return x
 
 
+def _floats(field: str, value, what: str) -> np.ndarray:
+    """``value`` as a contiguous float64 array; numpy's own words for a value that is not numbers
+    ("could not convert string to float: 'abc'") named no field, so they are said with it."""
+    try:
+        return np.ascontiguousarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{field} must be {what}, got {value!r} ({err})") from None
+
+
 def vector(field: str, value, n: int) -> np.ndarray:
     """Return ``value`` as a contiguous float64 array of shape ``(n,)``, all finite."""
-    arr = np.ascontiguousarray(value, dtype=np.float64)
+    arr = _floats(field, value, f"{n} numbers")
     if arr.shape != (n,):
         raise ValueError(f"{field} must have shape ({n},), got shape {arr.shape}")
     if not np.isfinite(arr).all():
@@ -57,7 +66,7 @@ def vector(field: str, value, n: int) -> np.ndarray:
 
 def batch(field: str, value, n: int) -> np.ndarray:
     """Return ``value`` as a contiguous float64 array of shape ``(N, n)``, all finite."""
-    arr = np.ascontiguousarray(value, dtype=np.float64)
+    arr = _floats(field, value, f"rows of {n} numbers")
     if arr.ndim != 2 or arr.shape[1] != n:
         raise ValueError(f"{field} must have shape (N, {n}), got shape {arr.shape}")
     if not np.isfinite(arr).all():
@@ -173,3 +182,14 @@ def model(field: str, value):
                 if isinstance(value, str) else "")
         raise TypeError(f"{field} must be a BipedModel, got {value!r}{hint}")
     return value
+
+
+def model_like(field: str, value):
+    """Return ``value`` if it is a model (a :class:`~bipedlab.models.BipedModel`, or an object with
+    its ``joints`` and ``n_links``), else a TypeError naming ``field``, as :func:`model`: a catalogue
+    name given where a controller takes the model was an AttributeError from inside (``'str' object
+    has no attribute 'joints'``)."""
+    if hasattr(value, "joints") and hasattr(value, "n_links"):
+        return value
+    hint = f" (bipedlab.models.get({value!r}) is the model of that name)" if isinstance(value, str) else ""
+    raise TypeError(f"{field} must be a BipedModel, got {value!r}{hint}")

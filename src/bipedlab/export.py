@@ -215,6 +215,10 @@ def to_urdf(model, base: str = "pinned") -> str:
 
 def export(name_or_model, fmt: str = "mjcf", base: str = "pinned") -> str:
     """The model (a catalogue name or a BipedModel) as MJCF or URDF text."""
+    if fmt is None:  # _check lets None through for joint_names; here it would have written URDF unasked
+        raise ValueError(f"export needs a format; known formats: {', '.join(FORMATS)}")
     _check(fmt, base)
     model = models.get(name_or_model) if isinstance(name_or_model, str) else name_or_model
+    if not isinstance(model, models.BipedModel):
+        raise ValueError(f"export takes a model name or a BipedModel, got {type(model).__name__} {model!r}")
     return to_mjcf(model, base) if fmt == "mjcf" else to_urdf(model, base)

@@ -330,6 +330,10 @@ class Scenario:
         # A model registered from a file walks as its base (bipedlab.models.base_of): its defaults,
         # controllers and gaits.
         defaults = MODEL_DEFAULTS.get(_models.base_of(self.model), {})
+        if isinstance(self.stair_height, np.ndarray) and self.stair_height.ndim == 1:
+            # numpy's rises (a random_staircase of one's own, np.full(...)) as a list's: "must be a
+            # finite number, got array([...])" before D167
+            object.__setattr__(self, "stair_height", self.stair_height.tolist())
         if isinstance(self.stair_height, list):  # one rise per stair, kept hashable
             object.__setattr__(self, "stair_height", tuple(self.stair_height))
         if self.controller == "auto":
@@ -347,6 +351,10 @@ class Scenario:
         if self.gait != "auto" and self.gait not in _GAITS:
             raise ValueError(f"unknown gait {self.gait!r}; known: auto, {', '.join(gait_names())}")
         _terrains.get(self.terrain)  # unknown terrain: the known ones listed
+        if isinstance(self.bandwidth, bool | str):
+            # float() took "150" and True (lambda = 1) silently, and a law that squares lambda met the
+            # string itself (path-tracking: "unsupported operand type(s) for **").
+            raise ValueError(f"bandwidth must be a positive number or 'auto', got {self.bandwidth!r}")
         check.positive("bandwidth", self.bandwidth)
         check.nonnegative("uncertainty", self.uncertainty)
         if self.pattern not in _PATTERNS:

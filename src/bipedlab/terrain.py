@@ -213,9 +213,13 @@ class HeightFunction(AbstractTerrain):
         try:
             ys = np.asarray(self.function(xs), dtype=float)
         except Exception:  # a scalar-only function: evaluate point by point
-            ys = np.array([float(self.function(float(v))) for v in xs])
+            ys = _pointwise(self.function, xs)
         if ys.shape != xs.shape:
-            ys = np.broadcast_to(ys, xs.shape).astype(float)
+            try:
+                ys = np.broadcast_to(ys, xs.shape).astype(float)
+            except ValueError:
+                raise ValueError(f"terrain function returned shape {ys.shape} for {xs.size} points x (an "
+                                 "array of x): it must return one height per x, or one number") from None
         if not np.isfinite(ys).all():
             bad = xs[~np.isfinite(ys)][0]
             raise ValueError(f"terrain function is not finite at x = {bad}")
@@ -228,6 +232,25 @@ class HeightFunction(AbstractTerrain):
         height.
         """
         return self._table
+
+
+def _pointwise(function, xs) -> np.ndarray:
+    """``function`` at each x in turn (one that takes a number only); an exception it raises, or a
+    height that is not a number, is said with the x where it happened (before D167, the function's
+    own traceback, or "could not convert string to float", named neither the terrain nor x)."""
+    ys = np.empty(xs.size)
+    for k, v in enumerate(xs):
+        try:
+            y = function(float(v))
+        except Exception as err:
+            raise ValueError(f"terrain function raised {type(err).__name__} at x = {float(v):g}: "
+                             f"{err}") from err  # fmt: skip
+        try:
+            ys[k] = float(y)
+        except (TypeError, ValueError):
+            raise ValueError(f"terrain function returned {y!r} at x = {float(v):g}, "
+                             "not a height (m)") from None
+    return ys
 
 
 @njit(cache=True, nogil=True)

@@ -221,8 +221,17 @@ def values(scenario) -> dict:
 
 def build(scenario, values_: Mapping | None = None):
     """The scenario's terrain object (:mod:`bipedlab.terrain`)."""
+    from .terrain import AbstractTerrain
+
     spec = get(scenario.terrain)
-    return spec.factory(dict(values(scenario) if values_ is None else values_), scenario)
+    ground = spec.factory(dict(values(scenario) if values_ is None else values_), scenario)
+    if not isinstance(ground, AbstractTerrain):
+        # A factory that returned None walked level ground silently (the simulator's default), and
+        # one that returned a number was refused by the simulator, far from the registration.
+        raise ValueError(f"terrain {spec.name!r}: its factory returned {type(ground).__name__} {ground!r}, "
+                         "not a terrain (bipedlab.terrain: Flat, Stairs, Staircase, Slope, "
+                         "HeightFunction)")  # fmt: skip
+    return ground
 
 
 # -- the built-in terrains ----------------------------------------------------------------------
@@ -265,6 +274,10 @@ def stair_height(value):
 
     Returns a float, or a tuple of floats for two or more rises.
     """
+    if isinstance(value, str):  # float() would read "0.05" and refuse "0.05,0.06" as not a number
+        raise ValueError(f"stair_height must be a rise or a list of rises (m), got the text {value!r} "
+                         "(a list in Python: [0.05, 0.06]; terrain_registry.parse_rises reads the command "
+                         "line's '0.05,0.06')")  # fmt: skip
     if isinstance(value, list | tuple):
         rises = tuple(_nonzero_rise(f"stair_height[{k}]", v) for k, v in enumerate(value))
         if not rises:

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import null_space
 
+from .. import _validation as check
 from .section import ReturnMap
 
 __all__ = ["analyze", "NoSectionPoint", "GaitStability", "FixedPoint", "fixed_point", "jacobian",
@@ -35,6 +36,19 @@ __all__ = ["analyze", "NoSectionPoint", "GaitStability", "FixedPoint", "fixed_po
 
 #: Step sizes of the Jacobian's study (in the section's scaled coordinates).
 STEPS = (1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6)
+
+
+def positive_values(field: str, values) -> tuple:
+    """``values`` (a sequence, or one number) as a non-empty tuple of positive finite floats, else a
+    ValueError naming ``field``: an empty study was numpy's "argmin of an empty sequence", a NaN step
+    an initial state "must be finite" from inside the simulator (D167)."""
+    try:
+        vals = tuple(float(v) for v in np.atleast_1d(np.asarray(values, dtype=object)))
+    except (TypeError, ValueError):
+        raise ValueError(f"{field} must be positive numbers, got {values!r}") from None
+    if not vals or not all(0.0 < v < np.inf for v in vals):
+        raise ValueError(f"{field} must be one or more positive finite numbers, got {values!r}")
+    return vals
 
 
 class NoSectionPoint(ValueError):
@@ -404,6 +418,14 @@ def analyze(scenario=None, *, plant=None, controller=None, initial=None, warmup:
     GaitStability
     """
     t0 = time.perf_counter()
+    # Checked here, before the walk to the first section point (the command line checks its flags
+    # itself; from Python a bad value met numpy or the simulator deep inside, or was taken silently).
+    steps = positive_values("steps (the Jacobian's step-size study)", steps)
+    warmup = check.count("warmup", warmup, minimum=0)
+    if lead_in is not None:
+        lead_in = check.count("lead_in", lead_in, minimum=1)
+    newton_step = check.positive("newton_step", newton_step)
+    tol = check.positive("tol", tol)
     if initial is not None:
         options["initial"] = initial
     pmap, theta0, dtheta0 = return_map(scenario, plant=plant, controller=controller, adaptation=adaptation,
@@ -421,7 +443,8 @@ def analyze(scenario=None, *, plant=None, controller=None, initial=None, warmup:
         ok = np.isfinite(walk).all(axis=1)
         x = walk[np.flatnonzero(ok)[-1]]
     else:
-        x = np.asarray(start, dtype=float)
+        # A start of another length, or not finite, ended "no cycle found" with numpy's warnings.
+        x = check.vector(f"start (a section point: {', '.join(pmap.names)})", start, len(pmap.names))
     fp = fixed_point(pmap, x, period=pmap.period, tol=tol, step=newton_step)
     if not fp.converged:
         # No period-one cycle from here: look for a period-two cycle (period doubling).

@@ -19,9 +19,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import _validation as check
 from ..sweep.executors import LocalPool
 from ..terrain import HeightFunction, Staircase
-from .poincare import _Chart, _scale
+from .poincare import _Chart, _scale, positive_values
 from .section import START_TREAD
 
 __all__ = ["Basin", "basin", "basin_slice", "gait_sensitivity", "corner_multipliers", "CORNERS"]
@@ -132,6 +133,12 @@ def basin(pmap, result, *, amplitudes=(0.01, 0.03, 0.1, 0.3), random: int = 4, s
     executor : LocalPool or DaskExecutor, optional
         Where the chunks run (default: this process).
     """
+    # Checked first: a negative or NaN amplitude, a negative count of random directions and zero
+    # steps were each taken silently (a basin of nothing, or of NaN starts: fraction 0).
+    amplitudes = positive_values("amplitudes", amplitudes)
+    random = check.count("random", random, minimum=0)
+    steps = check.count("steps", steps)
+    tolerance = check.positive("tolerance", tolerance)
     fp = result.fixed_point
     if not fp.converged or result.study is None:
         raise ValueError("basin needs a converged fixed point with its Jacobian")
@@ -219,7 +226,13 @@ def gait_sensitivity(pmap, result, *, step_down: float = 1e-3, push: float = 1e-
     halfway through the first step; a horizontal impulse of ``push`` N s at the hip right
     after the impact (Delta dtheta = D^-1 J_hip^T [p, 0], the stance foot pinned).
     """
+    steps = check.count("steps", steps)  # 0 was numpy's broadcast error
+    for name, value in (("step_down", step_down), ("push", push)):
+        if check.finite(name, value) == 0.0:  # the norm divides by it
+            raise ValueError(f"{name} must be a nonzero finite number, got {value!r}")
     fp = result.fixed_point
+    if not fp.converged:
+        raise ValueError("gait_sensitivity needs a converged fixed point")
     x = fp.x
     nominal = _indicators_walk(pmap, x, 1)[0]
     out = {"indicators": ["step time (s)", "step length (m)"], "nominal": nominal.tolist()}

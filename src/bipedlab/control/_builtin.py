@@ -12,7 +12,12 @@ from .base import AbstractController, Measurement
 
 
 def gains(field: str, value, n: int) -> np.ndarray:
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
+    """``value`` (one gain, or one per actuated joint) as ``n`` finite non-negative gains."""
+    try:
+        arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
+    except (TypeError, ValueError):  # numpy's broadcast words named neither the gain nor the count
+        raise ValueError(f"{field} must be a number or {n} numbers (one per actuated joint), "
+                         f"got {value!r}") from None  # fmt: skip
     if not np.isfinite(arr).all() or np.any(arr < 0):
         raise ValueError(f"{field} must be finite and non-negative, got {arr.tolist()}")
     return arr
@@ -48,6 +53,7 @@ class CompiledController(AbstractController):
     kind: int = L.PASSIVE
 
     def __init__(self, structure, reference, kp, kd):
+        check.model_like(f"{type(self).__name__}'s model", structure)
         self.n_links = structure.n_links
         self.joint_indices = np.array(
             [j for j, jt in enumerate(structure.joints) if jt.actuated], dtype=float
@@ -128,7 +134,10 @@ def output_maps(engine, outputs, unactuated_ground: bool):
     if outputs is None:
         R_out = R
     else:
-        R_out = np.asarray(outputs, dtype=float)
+        try:
+            R_out = np.asarray(outputs, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"outputs must be an invertible {R.shape} matrix, got {outputs!r}") from None
         if R_out.shape != R.shape or abs(np.linalg.det(R_out)) < 1e-9:
             raise ValueError(f"outputs must be an invertible {R.shape} matrix, got shape {R_out.shape}")
         if unactuated_ground and not np.allclose(R_out[0], R[0]):

@@ -15,11 +15,37 @@ and P_l, carried from cycle to cycle).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .. import _validation as check
 from ..gaits.reference import as_reference, reference_eval
 from .base import AbstractController, Measurement
+
+
+def _per_column(field: str, value, m: int, *, positive: bool) -> np.ndarray:
+    """``value`` (one number or ``m``) as ``m`` finite gains, positive or non-negative: a NaN passed
+    numpy's ``< 0`` test and the walk ended NONFINITE at its first sample (D167)."""
+    try:
+        arr = np.broadcast_to(np.asarray(value, float), (m,)).copy()
+    except (TypeError, ValueError):
+        raise ValueError(f"{field} must be a number or {m} numbers, got {value!r}") from None
+    if not np.isfinite(arr).all() or np.any(arr <= 0 if positive else arr < 0):
+        what = "positive" if positive else "non-negative"
+        raise ValueError(f"{field} must be {what} and finite, got {value!r}")
+    return arr
+
+
+def _bounds(value) -> tuple[float, float]:
+    """The projection's ``(lo, hi)`` factors on the nominal parameters, 0 < lo <= 1 <= hi."""
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"bounds must be a pair (lo, hi) of numbers, got {value!r}") from None
+    if not (0 < lo <= 1 <= hi < math.inf):
+        raise ValueError(f"bounds must satisfy 0 < lo <= 1 <= hi (finite), got {value!r}")
+    return lo, hi
 
 
 class _Estimates:
@@ -92,6 +118,7 @@ class AdaptiveInverseDynamics(AbstractController):
         filter_tau=0.01,
         kind="rowwise",
     ):
+        check.model_like("AdaptiveInverseDynamics's estimate", estimate)
         eng = estimate.engine
         self.eng = eng
         self.n = n = estimate.n_links
@@ -103,16 +130,12 @@ class AdaptiveInverseDynamics(AbstractController):
         self.E_inv = np.linalg.inv(estimate.input_matrix)
         self.reference_signal = as_reference(reference, n)
         self._rp = self.reference_signal.packed()
-        self.kv = np.broadcast_to(np.asarray(kv, float), (n,)).copy()
-        self.kp = np.broadcast_to(np.asarray(kp, float), (n,)).copy()
-        if np.any(self.kv <= 0) or np.any(self.kp <= 0):
-            raise ValueError("kv and kp must be positive")
+        self.kv = _per_column("kv", kv, n, positive=True)
+        self.kp = _per_column("kp", kp, n, positive=True)
         self.kind = kind
         self.cols = eng.regressor_columns(kind)
         m = self.cols.shape[0]
-        self.gamma_inv = np.broadcast_to(np.asarray(gamma_inv, float), (m,)).copy()
-        if np.any(self.gamma_inv < 0):
-            raise ValueError(f"gamma_inv must be non-negative, got {gamma_inv!r}")
+        self.gamma_inv = _per_column("gamma_inv", gamma_inv, m, positive=False)
         self.A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.diag(self.kp), -np.diag(self.kv)]])
         self.Q = check.positive("Q", Q) * np.eye(2 * n)
         from scipy.linalg import solve_continuous_lyapunov  # here: importing bipedlab skips scipy.linalg
@@ -120,9 +143,7 @@ class AdaptiveInverseDynamics(AbstractController):
         self.P = solve_continuous_lyapunov(self.A.T, -self.Q)  # A^T P + P A = -Q (eq. (16))
         self.PB = self.P[:, n:]  # P B with B = [0; I]
         nominal = [eng.parameters(kind, 0), eng.parameters(kind, 1)]
-        lo, hi = bounds
-        if not 0 < lo <= 1 <= hi:
-            raise ValueError(f"bounds must satisfy 0 < lo <= 1 <= hi, got {bounds!r}")
+        lo, hi = _bounds(bounds)
         lower = [np.minimum(lo * p, hi * p) for p in nominal]
         upper = [np.maximum(lo * p, hi * p) for p in nominal]
         self._nominal = nominal
@@ -260,6 +281,7 @@ class SlotineLi(AbstractController):
 
     def __init__(self, estimate, reference, *, lam=3.0, kd=20.0, gamma_inv=0.1, bounds=(0.5, 1.5),
                  dead_zone=0.2, adapt=True, kind="rowwise"):  # fmt: skip
+        check.model_like("SlotineLi's estimate", estimate)
         eng = estimate.engine
         self.eng = eng
         self.n = n = estimate.n_links
@@ -273,9 +295,9 @@ class SlotineLi(AbstractController):
         self.kd = check.positive("kd", kd)
         self.kind = kind
         m = eng.regressor_columns(kind).shape[0]
-        self.gamma_inv = np.broadcast_to(np.asarray(gamma_inv, float), (m,)).copy()
+        self.gamma_inv = _per_column("gamma_inv", gamma_inv, m, positive=False)
         nominal = [eng.parameters(kind, 0), eng.parameters(kind, 1)]
-        lo, hi = bounds
+        lo, hi = _bounds(bounds)
         self._nominal = nominal
         self._bounds = (
             [np.minimum(lo * p, hi * p) for p in nominal],

@@ -46,6 +46,7 @@ class ComputedTorque(CompiledController):
     internal_names = ("q0_ddot_command", "blend_step")
 
     def __init__(self, estimate, reference, kp=None, kd=None, *, bandwidth=None, outputs=None, blend=0.0):
+        check.model_like("ComputedTorque's estimate", estimate)
         kp, kd = resolve_gains("ComputedTorque", kp, kd, bandwidth)
         self.blend = check.nonnegative("blend", blend)
         n_act = sum(jt.actuated for jt in estimate.joints)

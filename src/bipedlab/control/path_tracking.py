@@ -186,6 +186,7 @@ class PathTracking(AbstractController):
     def __init__(self, estimate, path, *, law="computed-torque", nu=0.9, eps=0.02, kp=22500.0, kv=300.0,
                  lam=150.0, phi=1.0, k=None, at_impact="project", singular_tol=1e-3, gain="box",
                  eta=30.0, e_m=0.45, e_I=None, e_l=0.10, e_d=0.20, k_max=1e4, layer="balanced"):  # fmt: skip
+        check.model_like("PathTracking's estimate", estimate)
         if estimate.n_links != 5 or estimate.n_inputs != 4:
             raise ValueError(f"estimate must be a 5-link biped with 4 actuators, got {estimate.name!r}")
         if law not in LAWS:
@@ -198,6 +199,9 @@ class PathTracking(AbstractController):
             raise ValueError(f"layer must be one of {', '.join(map(repr, LAYERS))}, got {layer!r}")
         if at_impact not in ("continue", "project"):
             raise ValueError(f"at_impact must be 'continue' or 'project', got {at_impact!r}")
+        if not callable(getattr(path, "step", None)):  # a single path (TimeScaling's) has no steps
+            raise ValueError(f"path must be a stepped path (path.step(k) -> the path of step k: a gait "
+                             f"plan's path, bipedlab.paths), got {type(path).__name__}")  # fmt: skip
         for name in ("q", "dq", "ddq"):
             if not callable(getattr(path.step(0), name, None)):
                 raise ValueError(f"path.step(k) must have {name}(s), got {type(path.step(0)).__name__}")

@@ -162,6 +162,7 @@ class SlidingMode(CompiledController):
         outputs=None,
         blend=0.0,
     ):
+        check.model_like("SlidingMode's estimate", estimate)
         self.bandwidth = check.positive("bandwidth", bandwidth)
         self.eta = check.positive("eta", eta)
         self.levels = dict(

@@ -84,6 +84,7 @@ class TimeScaling(AbstractController):
 
     def __init__(self, estimate, path, *, law="finite-time", nu=0.9, eps=0.02, kp=400.0, kv=40.0,
                  sdot0=None, singular_tol=1.0, at_impact="continue"):  # fmt: skip
+        check.model_like("TimeScaling's estimate", estimate)
         if estimate.n_links != 5 or estimate.n_inputs != 4:
             raise ValueError(f"estimate must be a 5-link biped with 4 actuators, got {estimate.name!r}")
         if law not in ("finite-time", "computed-torque"):
@@ -92,6 +93,10 @@ class TimeScaling(AbstractController):
             raise ValueError(f"nu must be in (0, 1), got {nu!r}")
         if at_impact not in ("continue", "project"):
             raise ValueError(f"at_impact must be 'continue' or 'project', got {at_impact!r}")
+        for name in ("q", "dq", "ddq"):  # else the first sample's AttributeError, inside the run
+            if not callable(getattr(path, name, None)):
+                raise ValueError(f"path must be a joint path q_r(s) with q, dq and ddq (a PolynomialPath: "
+                                 f"the gait plan's path), got {type(path).__name__} {path!r}")  # fmt: skip
         self.estimate = estimate
         self.path = path
         self.law = law

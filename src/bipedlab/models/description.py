@@ -296,6 +296,14 @@ class BipedModel:
         name = self.name if self.name.endswith("~perturbed") else self.name + "~perturbed"
         return dataclasses.replace(self, name=name, legs=legs, torso=torso)
 
+    def __getstate__(self) -> dict:
+        # A model is data: a pickle or deep copy (a Result holding it, a process pool's task) holds
+        # its fields, never the engine cached on first use, whose compiled library cannot be
+        # pickled; the copy builds its own engine when first asked.
+        state = dict(self.__dict__)
+        state.pop("engine", None)
+        return state
+
     @cached_property
     def engine(self):
         """The :class:`~bipedlab.dynamics.Engine` deriving this model's equations: relative

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
@@ -82,6 +83,12 @@ def load(path, *, register_it: bool = True) -> BipedModel:
         The file is missing or unreadable, not TOML/JSON, or holds a bad field (named, with its
         value and the file).
     """
+    if not isinstance(path, str | os.PathLike) or isinstance(path, bytes):
+        # A model held in Python is from_mapping's (a dict) or register's (a BipedModel); pathlib's
+        # "expected str, bytes or os.PathLike object" named neither.
+        hint = " (a dict of fields: models.from_mapping)" if isinstance(path, Mapping) else ""
+        raise ValueError(f"a model file's path must be a str or a Path, got {type(path).__name__} "
+                         f"{path!r}{hint}")  # fmt: skip
     path = Path(path)
     where = f"model file {str(path)!r}"
     try:
@@ -282,7 +289,12 @@ def _full(ctx, data, name):
                              f"joints)")  # fmt: skip
     legs_data = data["legs"]
     if not isinstance(legs_data, list) or len(legs_data) != 2:
-        raise ctx.error("legs", legs_data, "must be a list of two legs, each a list of segments foot -> hip")
+        # a list of the wrong length is said by its length: its repr (every segment's table) ran to
+        # hundreds of characters
+        what = "must be a list of two legs, each a list of segments foot -> hip"
+        if isinstance(legs_data, list):
+            raise ValueError(f"{ctx.where}: legs is a list of {len(legs_data)}: {what}")
+        raise ctx.error("legs", legs_data, what)
 
     def segment(prefix, value):
         table = ctx.table(prefix, value)

@@ -40,4 +40,9 @@ def plot(result, kind: str = "angles", **kwargs):
         fn = _KINDS[kind]
     except KeyError:
         raise ValueError(f"unknown plot kind {kind!r}; known: {', '.join(_KINDS)}") from None
+    from ..sim import Result
+
+    if not isinstance(result, Result):  # else an AttributeError from inside the drawing
+        raise ValueError(f"plot draws a Result (bipedlab.simulate's, Scenario.run's), "
+                         f"got {type(result).__name__}")
     return fn(result, **kwargs)

@@ -25,6 +25,14 @@ from . import style
 from .plots import com_positions
 from .stick import stick_parts, terrain_profile
 
+#: The most frames an animation is drawn with: each is kept as a 360 x 302 palette image until the
+#: file is written (~0.1 MB at 72 dpi, so ~2 GB here). ``fps=1e6`` on a 3-step walk asked for 1.1
+#: million frames and ran 455 s into a MemoryError (D167); bipedlab walk's longest (300 s at 15 fps)
+#: is 4500.
+MAX_FRAMES = 20_000
+#: A GIF's frame delay is in hundredths of a second: a faster one cannot be written (Pillow's
+#: ``duration=int(1000 / fps)`` ms becomes 0 above 1000 fps, and viewers slow anything under 2 cs).
+MAX_GIF_FPS = 100.0
 #: Margin (m) around the view within which a static line is drawn (its antialiased edge).
 _CULL = 0.05
 #: The caption's text up to here (the model's name and this) is the same in every frame.
@@ -45,6 +53,28 @@ def frame_indices(result, fps: float) -> np.ndarray:
     if idx[-1] != result.t.size - 1:  # end on the last sample: a fall is seen to its end
         idx = np.append(idx, result.t.size - 1)
     return idx
+
+
+def _check_frames(result, model, fps, path: Path) -> None:
+    """Refuse, before any drawing, an animation that cannot be written: a frame rate a GIF cannot
+    hold, more frames than :data:`MAX_FRAMES`, a model that is not the run's."""
+    if not (isinstance(fps, int | float | np.number) and not isinstance(fps, bool) and fps > 0
+            and np.isfinite(fps)):  # fmt: skip
+        raise ValueError(f"fps must be a positive finite number, got {fps!r}")
+    if path.suffix == ".gif" and fps > MAX_GIF_FPS:
+        raise ValueError(f"fps {fps:g} is beyond what a GIF holds (its frame delay is in hundredths of a "
+                         f"second: at most {MAX_GIF_FPS:g} fps)")  # fmt: skip
+    span = float(result.t[-1] - result.t[0])
+    frames = span * float(fps)
+    if frames > MAX_FRAMES:
+        raise ValueError(f"fps {fps:g} over the walk's {span:.3g} s is about {frames:.3g} frames, more than "
+                         f"the {MAX_FRAMES} an animation is drawn with (each is held until the file is "
+                         f"written): lower fps, or animate a part of the walk")  # fmt: skip
+    model = model if model is not None else result.model
+    n = getattr(model, "n_links", None)
+    if n != result.theta.shape[1]:
+        raise ValueError(f"model {getattr(model, 'name', model)!r} has {n} links; the run's angles have "
+                         f"{result.theta.shape[1]} ({result.model_name})")  # fmt: skip
 
 
 def animate(result, path, *, model=None, terrain=None, fps: float = 15.0, dpi: int = 72, progress=None):
@@ -71,11 +101,18 @@ def animate(result, path, *, model=None, terrain=None, fps: float = 15.0, dpi: i
     -------
     Path
     """
+    from .._paths import check_output_file
+
     path = Path(path)
     if path.suffix not in (".gif", ".mp4"):
         raise ValueError(f"animation path must end in .gif or .mp4, got {str(path)!r}")
     if path.suffix == ".mp4" and shutil.which("ffmpeg") is None:
         raise ValueError("writing .mp4 needs ffmpeg on the PATH; write a .gif instead")
+    _check_frames(result, model, fps, path)
+    # Checked before any frame is drawn (a missing folder was Pillow's FileNotFoundError after the
+    # drawing), and made, as bipedlab's other outputs make theirs.
+    path = check_output_file(path, "animation path")
+    path.parent.mkdir(parents=True, exist_ok=True)
     import matplotlib
 
     with matplotlib.rc_context(style.RC):  # the house style, read at drawing time too

@@ -44,6 +44,9 @@ def plot_stick(result, model=None, ax=None, every: float = 0.05, terrain=None):
     As Tzafestas Fig. 12 (flat ground) and Fig. 20 (stairs): the stance leg blue, the swing
     leg orange, the torso dark; later figures drawn darker, so the direction of time reads.
     """
+    if not (isinstance(every, int | float | np.number) and not isinstance(every, bool) and every > 0
+            and np.isfinite(every)):  # fmt: skip
+        raise ValueError(f"every must be a positive finite number of seconds, got {every!r}")
     model = model if model is not None else result.model
     width = float(np.ptp(result.foot[:, 0])) + 1.5
     ax = new_axes(ax, figsize=(min(max(4.0, 2.2 * width), 14.0), 3.2))
