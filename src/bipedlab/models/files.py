@@ -289,10 +289,10 @@ def _full(ctx, data, name):
                              f"joints)")  # fmt: skip
     legs_data = data["legs"]
     if not isinstance(legs_data, list) or len(legs_data) != 2:
-        # a list of the wrong length is said by its length: its repr (every segment's table) ran to
-        # hundreds of characters
+        # a long list of the wrong length is said by its length: its repr (every segment's table) ran
+        # to hundreds of characters
         what = "must be a list of two legs, each a list of segments foot -> hip"
-        if isinstance(legs_data, list):
+        if isinstance(legs_data, list) and len(repr(legs_data)) > 80:
             raise ValueError(f"{ctx.where}: legs is a list of {len(legs_data)}: {what}")
         raise ctx.error("legs", legs_data, what)
 
