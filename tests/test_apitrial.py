@@ -299,3 +299,26 @@ def test_simulate_still_takes_a_scenarios_pieces(small):
                         blend=0.15)
     r = simulate(small, ct, initial=(g.theta0, g.dtheta0), steps=2, mu=0.66)
     assert r.status.name == "COMPLETED_STEPS" and r.n_steps == 2
+
+
+def test_a_scenario_given_a_model_files_path_says_to_load_it():
+    """``Scenario(model="examples/models/heavy-torso-small.toml")`` said only "unknown model"."""
+    with pytest.raises(ValueError, match=r"unknown model 'my-biped.toml'; .*a model file is read with "
+                                         r"bipedlab.models.load\('my-biped.toml'\)"):  # fmt: skip
+        Scenario(model="my-biped.toml")
+    with pytest.raises(ValueError, match=r"unknown model 'nao'; known: [^;]*$"):  # a name: no such hint
+        Scenario(model="nao")
+
+
+def test_design_stairs_refuses_no_rises_and_a_zero_tread_before_any_search(small):
+    """``design_stairs(mine, [], ...)`` returned an empty table as if designed; ``tread=0`` a refusal of
+    every rise, each saying "stair_tread must be a positive finite number" and "no stepping stone"."""
+    import dataclasses
+
+    from bipedlab.gaits import design_stairs
+
+    mine = dataclasses.replace(small.perturbed(mass=1.1), name="apitrial-heavy")
+    with pytest.raises(ValueError, match="rises must hold at least one rise"):
+        design_stairs(mine, [], tread=0.362)
+    with pytest.raises(ValueError, match="tread must be a positive finite number, got 0.0"):
+        design_stairs(mine, [0.10], tread=0.0)

@@ -326,7 +326,12 @@ class Scenario:
         if not _models.known(self.model):
             own = _models.registered()
             own = f" (registered: {', '.join(own)})" if own else ""
-            raise ValueError(f"unknown model {self.model!r}; known: {', '.join(_models.names())}{own}")
+            # A model file's path is what --model and a config's model take; a Scenario names the model
+            # registered from it (D167: the path alone read as an unknown name).
+            hint = (f"; a model file is read with bipedlab.models.load({self.model!r}), and the Scenario "
+                    f"then names the model it registers (its name)"
+                    if _models.files.is_model_file(self.model) else "")  # fmt: skip
+            raise ValueError(f"unknown model {self.model!r}; known: {', '.join(_models.names())}{own}{hint}")
         # A model registered from a file walks as its base (bipedlab.models.base_of): its defaults,
         # controllers and gaits.
         defaults = MODEL_DEFAULTS.get(_models.base_of(self.model), {})

@@ -589,6 +589,11 @@ def design_stairs(model, rises, tread, *, source=None, maxiter=MAXITER, log=None
 
     src = _source_for(model, source)
     rises = tuple(check.finite(f"rises[{k}]", r) for k, r in enumerate(rises))
+    if not rises:  # an empty table was returned, as if designed
+        raise ValueError("rises must hold at least one rise (m, whole centimetres), got none")
+    # Checked here, not by each rise's search: tread 0 was returned as a refusal of every rise
+    # ("stair_tread must be a positive finite number, got 0.0; no stepping stone ...").
+    tread = check.positive("tread", tread)
     for k, r in enumerate(rises):
         if abs(r) < 0.005:
             raise ValueError(f"rises[{k}] = {r:g}: level ground is not a stair (the table's rows start 1 cm "
