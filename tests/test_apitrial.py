@@ -322,3 +322,12 @@ def test_design_stairs_refuses_no_rises_and_a_zero_tread_before_any_search(small
         design_stairs(mine, [], tread=0.362)
     with pytest.raises(ValueError, match="tread must be a positive finite number, got 0.0"):
         design_stairs(mine, [0.10], tread=0.0)
+
+
+@pytest.mark.parametrize("field", ["steps", "seed"])
+def test_a_scenarios_count_is_not_a_bool(field):
+    """``Scenario(steps=True)`` walked one step, ``seed=True`` drew seed 1: a bool is an int to
+    isinstance."""
+    with pytest.raises(ValueError, match=rf"{field} must be a (positive|non-negative) integer, got True"):
+        Scenario(**{field: True})
+    assert getattr(Scenario(**{field: 1}), field) == 1

@@ -364,9 +364,13 @@ class Scenario:
         check.nonnegative("uncertainty", self.uncertainty)
         if self.pattern not in _PATTERNS:
             raise ValueError(f"unknown pattern {self.pattern!r}; known: {', '.join(_PATTERNS)}")
-        if self.seed is not None and (not isinstance(self.seed, int | np.integer) or self.seed < 0):
+        # A bool is an int to isinstance: steps=True walked one step and seed=True drew seed 1 (D167).
+        def whole(v):
+            return isinstance(v, int | np.integer) and not isinstance(v, bool)
+
+        if self.seed is not None and (not whole(self.seed) or self.seed < 0):
             raise ValueError(f"seed must be a non-negative integer, got {self.seed!r}")
-        if self.steps is not None and (not isinstance(self.steps, int | np.integer) or self.steps < 1):
+        if self.steps is not None and (not whole(self.steps) or self.steps < 1):
             raise ValueError(f"steps must be a positive integer, got {self.steps!r}")
         if self.duration is not None:
             check.positive("duration", self.duration)
