@@ -110,7 +110,7 @@ def test_fields_read_in_any_order_alone_are_the_same():
 def test_pickle_copy_and_replace_see_the_values_not_the_tables():
     ref = finished()[1]
     res = finished()[1]
-    res.__dict__["model"] = None  # the model holds the C library (not picklable, as ever)
+    res.__dict__["model"] = None  # the fields alone (a model pickles without its engine since D167)
     back = pickle.loads(pickle.dumps(res))
     assert "_source" not in back.__dict__
     for name in DEFERRED:
