@@ -331,3 +331,20 @@ def test_a_scenarios_count_is_not_a_bool(field):
     with pytest.raises(ValueError, match=rf"{field} must be a (positive|non-negative) integer, got True"):
         Scenario(**{field: True})
     assert getattr(Scenario(**{field: 1}), field) == 1
+
+
+def test_a_result_with_no_samples_is_refused_by_the_figures_that_need_one(walk2, tmp_path):
+    """A Result sliced to nothing (``dataclasses.replace`` of its series) was numpy's "zero-size array to
+    reduction operation" in ``plot_stick`` and an IndexError in ``animate``; one sample still draws."""
+    import dataclasses
+
+    series = ("t", "theta", "dtheta", "tau", "reference", "reference_rate", "error", "internal", "stance",
+              "step", "foot", "reaction")  # fmt: skip
+    cut = {k: getattr(walk2, k)[:0] for k in series}
+    empty = dataclasses.replace(walk2, **cut, events=[], impacts=[])
+    with pytest.raises(ValueError, match="plot_stick draws a Result's samples, and this one has none"):
+        viz.plot_stick(empty)
+    with pytest.raises(ValueError, match="an animation draws a Result's samples, and this one has none"):
+        empty.animate(tmp_path / "empty.gif")
+    one = dataclasses.replace(walk2, **{k: getattr(walk2, k)[:1] for k in series}, events=[], impacts=[])
+    assert viz.plot_stick(one) is not None and one.animate(tmp_path / "one.gif", fps=5).stat().st_size > 1000

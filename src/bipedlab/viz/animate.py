@@ -64,6 +64,8 @@ def _check_frames(result, model, fps, path: Path) -> None:
     if path.suffix == ".gif" and fps > MAX_GIF_FPS:
         raise ValueError(f"fps {fps:g} is beyond what a GIF holds (its frame delay is in hundredths of a "
                          f"second: at most {MAX_GIF_FPS:g} fps)")  # fmt: skip
+    if result.t.size == 0:  # a Result sliced to nothing: an IndexError else
+        raise ValueError("an animation draws a Result's samples, and this one has none")
     span = float(result.t[-1] - result.t[0])
     frames = span * float(fps)
     if frames > MAX_FRAMES:

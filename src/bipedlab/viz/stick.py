@@ -47,6 +47,8 @@ def plot_stick(result, model=None, ax=None, every: float = 0.05, terrain=None):
     if not (isinstance(every, int | float | np.number) and not isinstance(every, bool) and every > 0
             and np.isfinite(every)):  # fmt: skip
         raise ValueError(f"every must be a positive finite number of seconds, got {every!r}")
+    if result.t.size == 0:  # a Result sliced to nothing: numpy's "zero-size array to reduction" else
+        raise ValueError("plot_stick draws a Result's samples, and this one has none")
     model = model if model is not None else result.model
     width = float(np.ptp(result.foot[:, 0])) + 1.5
     ax = new_axes(ax, figsize=(min(max(4.0, 2.2 * width), 14.0), 3.2))
