@@ -326,10 +326,19 @@ class Scenario:
         if not _models.known(self.model):
             own = _models.registered()
             own = f" (registered: {', '.join(own)})" if own else ""
-            raise ValueError(f"unknown model {self.model!r}; known: {', '.join(_models.names())}{own}")
+            # A model file's path is what --model and a config's model take; a Scenario names the model
+            # registered from it (D167: the path alone read as an unknown name).
+            hint = (f"; a model file is read with bipedlab.models.load({self.model!r}), and the Scenario "
+                    f"then names the model it registers (its name)"
+                    if _models.files.is_model_file(self.model) else "")  # fmt: skip
+            raise ValueError(f"unknown model {self.model!r}; known: {', '.join(_models.names())}{own}{hint}")
         # A model registered from a file walks as its base (bipedlab.models.base_of): its defaults,
         # controllers and gaits.
         defaults = MODEL_DEFAULTS.get(_models.base_of(self.model), {})
+        if isinstance(self.stair_height, np.ndarray) and self.stair_height.ndim == 1:
+            # numpy's rises (a random_staircase of one's own, np.full(...)) as a list's: "must be a
+            # finite number, got array([...])" before D167
+            object.__setattr__(self, "stair_height", self.stair_height.tolist())
         if isinstance(self.stair_height, list):  # one rise per stair, kept hashable
             object.__setattr__(self, "stair_height", tuple(self.stair_height))
         if self.controller == "auto":
@@ -347,13 +356,21 @@ class Scenario:
         if self.gait != "auto" and self.gait not in _GAITS:
             raise ValueError(f"unknown gait {self.gait!r}; known: auto, {', '.join(gait_names())}")
         _terrains.get(self.terrain)  # unknown terrain: the known ones listed
+        if isinstance(self.bandwidth, bool | str):
+            # float() took "150" and True (lambda = 1) silently, and a law that squares lambda met the
+            # string itself (path-tracking: "unsupported operand type(s) for **").
+            raise ValueError(f"bandwidth must be a positive number or 'auto', got {self.bandwidth!r}")
         check.positive("bandwidth", self.bandwidth)
         check.nonnegative("uncertainty", self.uncertainty)
         if self.pattern not in _PATTERNS:
             raise ValueError(f"unknown pattern {self.pattern!r}; known: {', '.join(_PATTERNS)}")
-        if self.seed is not None and (not isinstance(self.seed, int | np.integer) or self.seed < 0):
+        # A bool is an int to isinstance: steps=True walked one step and seed=True drew seed 1 (D167).
+        def whole(v):
+            return isinstance(v, int | np.integer) and not isinstance(v, bool)
+
+        if self.seed is not None and (not whole(self.seed) or self.seed < 0):
             raise ValueError(f"seed must be a non-negative integer, got {self.seed!r}")
-        if self.steps is not None and (not isinstance(self.steps, int | np.integer) or self.steps < 1):
+        if self.steps is not None and (not whole(self.steps) or self.steps < 1):
             raise ValueError(f"steps must be a positive integer, got {self.steps!r}")
         if self.duration is not None:
             check.positive("duration", self.duration)
