@@ -54,6 +54,10 @@ class InitialState:
     stance: int = 0
     foot: tuple[float, float | None] = (0.0, None)
 
+class SimulationInterrupted(KeyboardInterrupt):
+    result: Result | None
+    def __init__(self, message: str = "", result: Result | None = None) -> None: ...
+
 class PreparedRun:
     BUFFERS: tuple[str, ...]
     @property

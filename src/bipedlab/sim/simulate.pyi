@@ -23,6 +23,7 @@ __all__ = [
     "MAX_LOG_BYTES",
     "log_estimate",
     "SimOptions",
+    "SimulationInterrupted",
 ]
 
 # options.SimOptions is made by dataclasses.make_dataclass from the same table: written out here.
@@ -64,6 +65,10 @@ class InitialState:
     dtheta: np.ndarray
     stance: int = 0
     foot: tuple[float, float | None] = (0.0, None)
+
+class SimulationInterrupted(KeyboardInterrupt):
+    result: Result | None
+    def __init__(self, message: str = "", result: Result | None = None) -> None: ...
 
 class PreparedRun:
     BUFFERS: tuple[str, ...]
