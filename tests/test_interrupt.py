@@ -180,6 +180,44 @@ def test_a_ctrl_c_at_the_return_that_ends_the_run_gives_it_whole():
         np.testing.assert_array_equal(getattr(r, k), getattr(whole, k), err_msg=k)
 
 
+@pytest.mark.skipif(_ccore.load() is None, reason="the compiled core is not built")
+def test_a_second_ctrl_c_as_the_handler_is_put_back_leaves_python_s_handler(monkeypatch):
+    """A second Ctrl-C that reaches Python in release()'s own signal.signal (CPython hands a pending
+    signal to the old handler first) raises KeyboardInterrupt, and Python's handler is back: later runs,
+    with no Ctrl-C, complete (review15: they were each "interrupted" at t = 0)."""
+    real = _interrupt._signal
+
+    class Second:
+        armed = False
+        getsignal = staticmethod(real.getsignal)
+
+        @staticmethod
+        def signal(sig, handler):
+            if Second.armed and handler is signal.default_int_handler:
+                Second.armed = False
+                signal.raise_signal(signal.SIGINT)  # the second Ctrl-C, at this instant
+            return real.signal(sig, handler)
+
+    monkeypatch.setattr(_interrupt, "_signal", Second)
+    drive, n = _ccore.drive, [0]
+
+    def first(*a):
+        code = drive(*a)
+        n[0] += 1
+        if n[0] == 1:
+            signal.raise_signal(signal.SIGINT)  # the first Ctrl-C
+            Second.armed = True
+        return code
+
+    monkeypatch.setattr(_ccore, "drive", first)
+    with pytest.raises(KeyboardInterrupt):
+        simulate(*walk(steps=20)[:2], **walk(steps=20)[2], max_log_bytes=65536)
+    assert n[0] >= 1 and not Second.armed  # both Ctrl-Cs were raised
+    monkeypatch.setattr(_ccore, "drive", drive)
+    assert default_handler() and not _interrupt.STATE.requested
+    assert simulate(*walk()[:2], **walk()[2]).status == Status.COMPLETED_STEPS
+
+
 def test_a_handler_of_the_callers_own_is_left_alone():
     seen = []
     old = signal.signal(signal.SIGINT, lambda s, f: seen.append(s))
@@ -191,6 +229,26 @@ def test_a_handler_of_the_callers_own_is_left_alone():
         assert signal.getsignal(signal.SIGINT) is not signal.default_int_handler
     finally:
         signal.signal(signal.SIGINT, old)
+
+
+def test_a_handler_of_the_callers_own_that_raises_still_gives_the_run_so_far():
+    """A caller's handler that raises KeyboardInterrupt (asyncio's does on a second Ctrl-C) inside a
+    Python controller's call: simulate() raises SimulationInterrupted with the run so far (review15: its
+    ``result`` was None)."""
+
+    def mine(sig, frame):
+        raise KeyboardInterrupt("the caller's own")
+
+    old = signal.signal(signal.SIGINT, mine)
+    try:
+        cls = type("At100", (SignalsAt,), {"at": 100})
+        plant, ctrl, kw = walk(steps=2, cls=cls)
+        with pytest.raises(SimulationInterrupted) as info:
+            simulate(plant, ctrl, python_loop=True, **kw)
+    finally:
+        signal.signal(signal.SIGINT, old)
+    r = info.value.result
+    assert r is not None and r.status == Status.INTERRUPTED and 0 < r.t.size < 200
 
 
 def test_no_handler_outside_the_main_thread():
@@ -301,7 +359,8 @@ def test_a_walk_interrupted_while_simulated_writes_the_walk_so_far(tmp_path):
     assert proc.returncode == 130, proc.stderr
     line = proc.stderr.strip().splitlines()[-1]
     assert line.startswith("bipedlab: walk interrupted (Ctrl-C) at t = ") and "Traceback" not in proc.stderr
-    assert f"events.csv and result.npz of the walk so far were written to {out}/" in line
+    assert ("result.npz, events.csv, summary.json (status interrupted) of the walk so far were written to "
+            f"{out}/, no figure") in line
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "interrupted" and summary["success"] is False
     assert summary["message"].startswith("Ctrl-C at t = ") and "interrupted" in summary["message"]
@@ -312,3 +371,50 @@ def test_a_walk_interrupted_while_simulated_writes_the_walk_so_far(tmp_path):
         t = npz["t"]
     assert t.size > 1000 and t[-1] == pytest.approx(summary["duration"])
     assert sorted(p.name for p in out.iterdir()) == ["events.csv", "result.npz", "summary.json"]
+
+
+@pytest.mark.skipif(_ccore.load() is None, reason="the compiled core is not built")
+@pytest.mark.parametrize("second", [False, True])
+def test_an_interrupted_walk_leaves_no_earlier_walk_s_file_beside_its_own(tmp_path, monkeypatch, capsys,
+                                                                         second):
+    """In a folder an earlier walk wrote: the interrupted walk removes that walk's figures (it draws
+    none) and writes its data files; a second Ctrl-C while they are written leaves only this walk's files
+    that landed, each whole, and the line names them (review15)."""
+    from bipedlab.cli import main
+
+    walk_module = importlib.import_module("bipedlab.walk")  # the module (bipedlab.walk is the function)
+
+    out = tmp_path / "w"
+    args = ["walk", "--steps", "40", "--out", str(out), "--quiet", "--no-animation"]
+    assert main(args) == 0
+    assert {"angles.png", "stick.png", "summary.json"} <= {p.name for p in out.iterdir()}
+    drive, n = _ccore.drive, [0]
+
+    def first(*a):
+        code = drive(*a)
+        n[0] += 1
+        if n[0] == 1:
+            signal.raise_signal(signal.SIGINT)
+        return code
+
+    monkeypatch.setattr(_ccore, "drive", first)
+    if second:  # the second Ctrl-C while events.csv is written: result.npz has landed, the rest not
+        real = walk_module._write_events
+
+        def events(*a, **k):
+            signal.raise_signal(signal.SIGINT)
+            return real(*a, **k)
+
+        monkeypatch.setattr(walk_module, "_write_events", events)
+    assert main(args[:2] + ["400"] + args[3:]) == 130
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "an earlier walk's angles.png, errors.png, torques.png, com.png, stick.png removed" in line
+    left = sorted(p.name for p in out.iterdir())
+    if second:
+        assert left == ["result.npz"]
+        assert "result.npz of the walk so far was written to" in line and "second Ctrl-C" in line
+    else:
+        assert left == ["events.csv", "result.npz", "summary.json"]
+        assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
+    with np.load(out / "result.npz") as npz:
+        assert 0 < npz["t"][-1] < 20.0  # this walk's, not the earlier 40-step one's

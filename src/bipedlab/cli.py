@@ -633,10 +633,15 @@ def cmd_walk(args) -> int:
         if isinstance(err, WalkInterrupted):
             r = err.result
             t = float(r.t[-1]) if r.t.size else 0.0
-            said = (f" at t = {t:.3f} s, {r.n_steps} step(s) completed: summary.json (status "
-                    f"{r.status.name.lower()}), "
-                    f"events.csv and result.npz of the walk so far were written to {out}/, "
-                    f"no figure")  # fmt: skip
+            names = [p.name for p in err.files]
+            wrote = (", ".join(n + (f" (status {r.status.name.lower()})" if n == "summary.json" else "")
+                               for n in names)
+                     + " of the walk so far " + ("were" if len(names) > 1 else "was") + f" written to {out}/"
+                     if names else f"nothing was written to {out}/ (a second Ctrl-C)")  # fmt: skip
+            if names and len(names) < 3:
+                wrote += " (a second Ctrl-C stopped the writing)"
+            said = (f" at t = {t:.3f} s, {r.n_steps} step(s) completed: {wrote}, no figure"
+                    + (f" (an earlier walk's {', '.join(err.cleared)} removed)" if err.cleared else ""))
         elif summary:
             said = (f": summary.json, events.csv and result.npz were written to {out}/, the figures and the "
                     f"animation not finished")  # fmt: skip

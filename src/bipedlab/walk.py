@@ -28,6 +28,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
@@ -256,25 +257,57 @@ class WalkInterrupted(KeyboardInterrupt):
     result : Result
         The walk up to the Ctrl-C (status ``INTERRUPTED``).
     files : tuple of Path
-        The files written.
+        The files written (fewer than the three when a second Ctrl-C stopped the writing).
     out : Path
         Their directory.
+    cleared : tuple of str
+        An earlier walk's figures and animation removed from ``out``.
     """
 
-    def __init__(self, message, result, files, out):
+    def __init__(self, message, result, files, out, cleared=()):
         super().__init__(message)
         self.result, self.files, self.out = result, tuple(files), Path(out)
+        self.cleared = tuple(cleared)
 
 
-def _write_data(result, scenario, out: Path, gait: str, config) -> tuple[dict, list]:
-    """``summary.json``, ``events.csv`` and ``result.npz`` of ``result`` written in ``out`` (made if
-    needed): (the summary, the files)."""
+def _write_data(result, scenario, out: Path, gait: str, config, written=None) -> tuple[dict, list]:
+    """``result.npz``, ``events.csv`` and ``summary.json`` of ``result`` written in ``out`` (made if
+    needed): (the summary, the files). Each file goes to a temporary name first and is then renamed
+    (``os.replace``), the summary last, and ``written`` (a list) gains each as it lands: a second Ctrl-C
+    while they are written leaves every file either the earlier walk's or this one's, never torn, and
+    the caller knows which are this one's (review15)."""
     out.mkdir(parents=True, exist_ok=True)
+    written = [] if written is None else written
     info = summary(result, scenario, gait=gait, config=config)
-    (out / "summary.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
-    _write_events(event_rows(result), out / "events.csv", provenance_lines(result, scenario))
-    result.to_npz(out / "result.npz")
+    writers = {
+        "result.npz": lambda tmp: result.to_npz(tmp),
+        "events.csv": lambda tmp: _write_events(event_rows(result), tmp, provenance_lines(result, scenario)),
+        "summary.json": lambda tmp: tmp.write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8"),
+    }
+    for name, write in writers.items():
+        final = out / name
+        tmp = out / f".{final.stem}.partial{final.suffix}"  # the suffix kept: np.savez adds .npz otherwise
+        try:
+            write(tmp)
+            os.replace(tmp, final)
+        finally:
+            tmp.unlink(missing_ok=True)
+        written.append(final)
     return info, [out / "summary.json", out / "events.csv", out / "result.npz"]
+
+
+def _clear_figures(out: Path) -> list:
+    """Remove an earlier walk's outputs from ``out`` before an interrupted walk writes its data files:
+    it draws no figure or animation, and an earlier walk's would sit beside its summary as if they were
+    its own; its data files too, so that a second Ctrl-C while they are written leaves none of the
+    earlier walk's beside them (review15). Returns the figures and animation removed."""
+    gone = []
+    for name in (*FIGURES, "walk.gif", "walk.mp4", "summary.json", "events.csv", "result.npz"):
+        path = out / name
+        if path.is_file():
+            path.unlink()
+            gone.append(name)
+    return [n for n in gone if n not in ("summary.json", "events.csv", "result.npz")]
 
 
 def walk(
@@ -356,10 +389,17 @@ def walk(
         try:
             result = simulate(plant, controller, **sim_options)  # what Scenario.run does
         except SimulationInterrupted as err:
-            # Ctrl-C while the walk was simulated: what was simulated is written, no figure (D164)
-            _, written = _write_data(err.result, scenario, out, gait, config)
+            # Ctrl-C while the walk was simulated: what was simulated is written, no figure (D164); an
+            # earlier walk's figures in ``out`` removed; a second Ctrl-C while writing stops the writing,
+            # and the files that landed are named
+            written: list = []
             bar.close()
-            raise WalkInterrupted(str(err), err.result, written, out) from err
+            cleared = _clear_figures(out)  # first: a second Ctrl-C leaves no earlier walk's file beside these
+            try:
+                _write_data(err.result, scenario, out, gait, config, written)
+            except KeyboardInterrupt:
+                pass
+            raise WalkInterrupted(str(err), err.result, written, out, cleared) from err
     elif simulated.model_name != plant.name:
         raise ValueError(
             f"simulated: a walk of {simulated.model_name!r}, not of this scenario's {plant.name!r}"

@@ -66,6 +66,11 @@ def _on_sigint(signum, frame):
     """The handler while a run advances: the first Ctrl-C recorded for the run to read, a second one
     raised as Python's handler raises it."""
     if STATE.requested:
+        # Python's handler back before raising: this one can also run inside release()'s own
+        # signal.signal (CPython hands a pending signal to the old handler first), and raising there
+        # would leave it in place, every later run "interrupted" at t = 0 (review15).
+        _signal.signal(_SIGINT, _DEFAULT)
+        STATE.requested = False
         raise KeyboardInterrupt
     STATE.requested = True
 

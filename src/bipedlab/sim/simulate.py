@@ -200,7 +200,11 @@ def simulate(model, controller: AbstractController, *, initial=None, options=Non
     run = _prepare(model, controller, initial, options, kwargs, "simulate")
     mode = _interrupt.guard()  # Ctrl-C recorded, read between the loop's calls (D164)
     if not mode:  # another thread, or a handler of the caller's own: as ever
-        run.advance()
+        try:
+            run.advance()
+        except SimulationInterrupted as err:  # that handler raised in a Python controller's call
+            err.result = run.finish()
+            raise
         return run.finish()
     run.watch = True
     try:

@@ -26,6 +26,7 @@ Dask
 from __future__ import annotations
 
 import collections
+import contextlib
 import os
 import sys
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -88,6 +89,27 @@ def _die_with_parent(parent: int) -> None:
                 os._exit(1)
 
     threading.Thread(target=watch, name="bipedlab-parent-watchdog", daemon=True).start()
+
+
+@contextlib.contextmanager
+def _sigint_ignored():
+    """SIGINT ignored while the block starts processes (in the main thread; elsewhere nothing changes).
+
+    An ignored signal stays ignored across fork and exec, and Python keeps it so at start: a terminal's
+    Ctrl-C, which reaches the whole process group, then reaches the driver alone, as the pool's workers
+    (:func:`_worker_init`), instead of printing every Dask worker's traceback before the driver's line
+    (review15: 69 lines). The driver's Ctrl-C is ignored for the cluster's start (about a second)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def _worker_init(parent: int) -> None:
@@ -304,13 +326,14 @@ class DaskExecutor:
             n = 1 if n_workers is None else n_workers
             if isinstance(n, bool) or not isinstance(n, int) or n < 1:
                 raise ValueError(f"dask_local must be a positive number of workers, got {n_workers!r}")
-            self.cluster = LocalCluster(
-                n_workers=n,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-                env=dict(_SINGLE_THREAD),  # passed to each worker's nanny
-            )
+            with _sigint_ignored():  # inherited by the nannies and workers it spawns (review15)
+                self.cluster = LocalCluster(
+                    n_workers=n,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                    env=dict(_SINGLE_THREAD),  # passed to each worker's nanny
+                )
             self.client = Client(self.cluster)
         else:
             if not isinstance(address, str) or "://" not in address:

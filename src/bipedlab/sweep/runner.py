@@ -403,6 +403,7 @@ def run_sweep(
             bar.set_postfix_str(f"{rate:.3g} sim s/s, {summary.falls} falls, {summary.errors} errors")
             bar.update(len(rows))
 
+    stopped = None
     try:
         if chunks:
             ex.run(task or run_indices, config, chunks, record, max_attempts=max_attempts)
@@ -411,9 +412,16 @@ def run_sweep(
         # --resume reads. Counted from the parts themselves (a Ctrl-C inside record() cannot miscount).
         summary.wall_seconds = time.perf_counter() - t0
         kept = len(store.recorded_indices())
-        raise SweepInterrupted(summary, kept, kept - len(done)) from err
+        stopped = SweepInterrupted(summary, kept, kept - len(done))
+        raise stopped from err
     finally:
-        ex.close()
+        try:
+            ex.close()
+        except KeyboardInterrupt:
+            # A second Ctrl-C while the workers are closed (Dask's close takes seconds): the first one's
+            # SweepInterrupted, with its count of kept runs, goes on out rather than this bare one (review15)
+            if stopped is None:
+                raise
         if bar is not None:
             bar.close()
     summary.wall_seconds = time.perf_counter() - t0
