@@ -167,10 +167,10 @@ def print_walk(model, plan, rises, tread) -> None:
 
 
 
-def plan_cold(model, rises, tread, retry_budget=None, probe=None):
+def plan_cold(model, rises, tread, retry_budget=None, probe=None, family=None):
     """The refusal probes' plan of a mixed staircase, made cold (every plan cache and the refusals' needed
-    budgets cleared) with ``probe``
-    installed around it (an object with ``install()`` and ``remove()``, or None): (the plan or None, the
+    budgets cleared) with ``probe`` installed around it (an object with ``install()`` and ``remove()``, or
+    None), of the design ``family`` (``mixed_staircase_gait``'s; None: the table's): (the plan or None, the
     :class:`~bipedlab.planning.PlanRefused` or None, CPU seconds, the plan's budget record
     ``_mixed_budget.LAST[0]``)."""
     import time
@@ -188,7 +188,7 @@ def plan_cold(model, rises, tread, retry_budget=None, probe=None):
     cpu = time.process_time()
     plan = refused = None
     try:
-        plan = MS.mixed_staircase_gait(model, rises, tread, retry_budget=retry_budget)
+        plan = MS.mixed_staircase_gait(model, rises, tread, retry_budget=retry_budget, family=family)
     except PlanRefused as e:
         refused = e
     finally:

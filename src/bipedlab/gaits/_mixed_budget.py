@@ -760,19 +760,28 @@ def budgeted(limit):
 _NEEDED: dict = {}
 
 
-def found(model, rises, tread, b):
+def _needed_key(model, rises, tread, family):
+    """:data:`_NEEDED`'s key: the staircase, and the plan's design family where it has one (D170)."""
+    key = (model, tuple(rises), float(tread))
+    return key if family is None else (*key, family)
+
+
+def found(model, rises, tread, b, family=None):
     """The plan of ``b`` was found (or taken from the cache): remember what its retries spent. A plan taken
-    from a cache (no search began) keeps what its search spent when it was made."""
+    from a cache (no search began) keeps what its search spent when it was made. ``family``: the plan's
+    design family (``mixed_staircase_gait``'s; None: the table's), a plan of its own (D170)."""
     if b.searches and b.parent is None:
         if len(_NEEDED) >= 4096:  # bounded: the oldest go (a plan then found again costs its search)
             _NEEDED.pop(next(iter(_NEEDED)))
         # the refusal's words only (spent_refusal formats it): not the exception, its traceback and frames
-        _NEEDED[(model, tuple(rises), float(tread))] = (b.spent, None if b.first is None else str(b.first))
+        got = (b.spent, None if b.first is None else str(b.first))
+        _NEEDED[_needed_key(model, rises, tread, family)] = got
 
 
-def needed(model, rises, tread, limit):
-    """The refusal of a cached plan of ``rises`` whose retries spent more than ``limit``, or None."""
-    got = _NEEDED.get((model, tuple(rises), float(tread)))
+def needed(model, rises, tread, limit, family=None):
+    """The refusal of a cached plan of ``rises`` (of the design ``family``, D170) whose retries spent more
+    than ``limit``, or None."""
+    got = _NEEDED.get(_needed_key(model, rises, tread, family))
     if got is None or got[0] <= limit:
         return None
     b = Budget(limit)

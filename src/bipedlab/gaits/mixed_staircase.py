@@ -14,6 +14,7 @@ Seeded random staircases over the verified region: :func:`random_staircase`.
 
 from __future__ import annotations
 
+import contextvars
 import functools
 import time
 from functools import lru_cache
@@ -30,6 +31,7 @@ from .stair_designs import (
     CLIMB_BRANCHES,
     DESCENT_BRANCHES,
     DESCENT_GAPS,
+    DESCENT_PACE,
     DESCENT_PUSH,
     MU,
     TREAD_HOLES,
@@ -39,6 +41,8 @@ from .stair_designs import (
     _range_words,
     _unwalked_between,
     corner_clearance,
+    crouched_design,
+    crouched_rises,
     held_climb,
     model_options,
     stair_design,
@@ -48,7 +52,7 @@ from .stair_designs import (
 )
 
 
-def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides):
+def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, family=None, **overrides):
     """A staircase of differing rises (either sign): each step re-anchored where the previous one left.
 
     Step k's reference has the shape and the touchdown posture of the design for its own rise
@@ -73,13 +77,20 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides)
     with the plain search's refusal and a clause naming it. Counted in steps, not seconds: a plan or a
     refusal is the same on any machine.
 
+    ``family``: the descent designs each step takes (None: the stair table's, :func:`stair_design`;
+    ``"crouched"``: :func:`~bipedlab.gaits.stair_designs.crouched_design`, one crouched family over
+    -0.01 ... -0.08 m, opt-in, at the (model, tread) :data:`~bipedlab.gaits.stair_designs.CROUCHED_FAMILY`
+    has rows for, a staircase of descents inside its range only; docs/decisions.md D170 (crouchwalk)). The
+    retries' own tiers are the same; a plan is cached by its family too.
+
     Raises
     ------
     ValueError
         If a rise is outside the tabulated range (naming it, its index and the range), a gait
         option is given (each step's options come from its rise's design), ``retry_budget`` is not a
-        whole number >= 0, or a planned step does not land one stair ahead on the nominal model
-        (naming the step).
+        whole number >= 0, ``family`` is not one of :data:`FAMILIES` or has no designs for the model at
+        ``tread`` or for a rise (naming it), or a planned step does not land one stair ahead on the
+        nominal model (naming the step).
     """
     check.model("model", model)
     check.stair_rows("model", model.name, "a mixed staircase")  # D124: no rows at all, not "beyond" each rise
@@ -93,9 +104,11 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides)
         raise ValueError(f"a mixed staircase takes no gait options (each step's come from its rise's "
                          f"design), "
                          f"got {', '.join(sorted(overrides))}")  # fmt: skip
+    _check_family(family, model.name, rises, d)
     for k, r in enumerate(rises):
         try:
-            design = stair_design(model.name, r, d, bands=False)
+            design = stair_design(model.name, r, d, bands=False) if family is None else crouched_design(
+                model.name, r, d)
         except ValueError as e:
             raise ValueError(f"stair_height[{k}] = {r:g}: {e}") from None
         if r > 0.0 and held_climb(design):  # its steps are in-motion climbs and held descents
@@ -103,14 +116,24 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides)
                              f"(D69), which a mixed staircase does not plan; uniform, it walks")  # fmt: skip
     budget = _mixed_budget.check(retry_budget)
     budget = _mixed_budget.limit_for(len(rises)) if budget is None else budget
-    needed = _mixed_budget.needed(model, rises, d, budget)  # D97: a cached plan its budget could not find
+    # D97: a cached plan its budget could not find
+    needed = _mixed_budget.needed(model, rises, d, budget, family)
     if needed is not None:
         raise needed
     # one budget over every retry (D89 (budget)); the deep retry's frames kept for the joint one go with it
+    token = _FAMILY.set(family)  # every design lookup of this plan's searches reads it (D170)
+    try:
+        return _budgeted_plan(model, rises, d, budget, family)
+    finally:
+        _FAMILY.reset(token)
+
+
+def _budgeted_plan(model, rises, d, budget, family):
+    """:func:`mixed_staircase_gait`'s plan under its retries' one ``budget`` (D89 (budget))."""
     with _mixed_budget.budgeted(budget) as spent, _mixed_pair.kept_for(spent):  # (D129)
         try:
             try:
-                plan = _mixed_plan(model, rises, d)
+                plan = _mixed_plan(model, rises, d, family)
             except ValueError as first:  # a climbs-only staircase refused: searched again with the paced
                 if not all(r > 0.0 for r in rises):  # climbs (D82)
                     raise
@@ -124,8 +147,42 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, **overrides)
             if e.args[0] is not spent:  # an outer plan's budget (this plan is inside its search): its own
                 raise
             raise _mixed_budget.spent_refusal(spent) from None
-        _mixed_budget.found(model, rises, d, spent)
+        _mixed_budget.found(model, rises, d, spent, family)
         return plan
+
+
+#: The descent families a mixed plan may take its designs from (``mixed_staircase_gait``'s ``family``): the
+#: stair table's (None) and the crouched family (:data:`~bipedlab.gaits.stair_designs.CROUCHED_FAMILY`,
+#: D170 (crouchwalk)).
+FAMILIES = ("crouched",)
+#: The family of the plan being searched (set by :func:`mixed_staircase_gait` around its search; None: the
+#: stair table's): read by :func:`_design`, :func:`_junctions` and :func:`_paced`, so that every retry's
+#: search takes the same family without each signature carrying it.
+_FAMILY: contextvars.ContextVar = contextvars.ContextVar("bipedlab_mixed_family", default=None)
+
+
+def _check_family(family, model_name, rises, tread):
+    """``mixed_staircase_gait``'s ``family`` checked at the boundary, each bad value named."""
+    if family is None:
+        return
+    if family not in FAMILIES:
+        raise ValueError(f"family must be None (the stair table's designs) or one of {', '.join(FAMILIES)}, "
+                         f"got {family!r}")
+    rows = crouched_rises(model_name, tread)
+    crouched_design(model_name, rows[-1] if rows else -0.01, tread)  # no rows there: raises, naming where
+    bad = [(k, r) for k, r in enumerate(rises) if r >= 0.0]
+    if bad:
+        k, r = bad[0]
+        raise ValueError(f"stair_height[{k}] = {r:g}: the crouched family is for staircases of descents only "
+                         f"(family={family!r})")
+
+
+def _design(model_name, rise, tread, **kw):
+    """A step's design as the plan's family gives it: :func:`stair_design` (``kw`` its flags), or, in a
+    plan of the crouched family (:data:`_FAMILY`, D170), a descent's :func:`crouched_design`."""
+    if _FAMILY.get() is not None and rise < 0.0:
+        return crouched_design(model_name, rise, tread)
+    return stair_design(model_name, rise, tread, **kw)
 
 
 #: The most a mixed staircase's design rise moves in one step (m), within a family: a step
@@ -154,7 +211,10 @@ def _design_rises(rises, junctions=()):
 
 def _junctions(model_name, tread):
     """The tabulated descents where a :data:`DESCENT_BRANCHES` interval meets its neighbour (m): the ends
-    of the branch intervals, whose two sides interpolate between designs of different families."""
+    of the branch intervals, whose two sides interpolate between designs of different families. None in a plan
+    of the crouched family (one family, D170)."""
+    if _FAMILY.get() is not None:
+        return ()
     name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
     band = BAND_BRANCHES.get((name, mm), set())
     return tuple(sorted({cm / 100.0 for key in DESCENT_BRANCHES.get((name, mm), {}) if key not in band
@@ -389,7 +449,7 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
                          - {round(own, 3)}):  # fmt: skip
             try:  # a neighbour without a design (an own biped's rows more than 1 cm apart, D102): skipped,
                 # as the descents' neighbours are, not the whole staircase refused
-                opts = {**model_options(model.name), **stair_design(model.name, dr, tread, bands=False)}
+                opts = {**model_options(model.name), **_design(model.name, dr, tread, bands=False)}
                 reach = opts.pop("reach", 0.0)
                 out.append(stair_gait(model, rises[j], tread=tread + reach, post_impact=(th, dth),
                                       **opts).reference.tables[1])  # fmt: skip
@@ -405,7 +465,7 @@ def _neighbour_steps(model, rises, tread, design_rises, designs, j, th, dth, arr
     near = [r for r in table if abs(r - own) < 0.0101]
     for dr in sorted({round(prev, 3), round(0.5 * (own + prev), 3), *near} - {round(own, 3)}):
         try:  # the table's families' shapes, not the gaps' branch rows (D63): the plans stay as verified
-            shape = stair_design(model.name, dr, tread, branches=False)
+            shape = _design(model.name, dr, tread, branches=False)
         except ValueError:  # a rise in a gap of the designs, or between two kinds bridged by a branch
             continue
         for paced in (False, True):
@@ -538,7 +598,7 @@ def _wide_steps(model, rises, tread, j, th, dth, arrival):
                 if key not in band for row, _ in rows.values()]  # the branch rows' (D63): the other family
     for dr in (*tier_rises(model.name, tread), *branches):
         try:
-            shape = dr if isinstance(dr, dict) else stair_design(model.name, dr, tread, branches=False)
+            shape = dr if isinstance(dr, dict) else _design(model.name, dr, tread, branches=False)
         except ValueError:  # no design there
             continue
         shape = {k: v for k, v in shape.items() if k != DESCENT_PUSH}
@@ -709,7 +769,7 @@ _FAILURES = (ValueError, ArithmeticError, np.linalg.LinAlgError)
 
 
 @lru_cache(maxsize=32)
-def _mixed_plan(model, rises, tread):
+def _mixed_plan(model, rises, tread, family=None):
     """The mixed plan (:func:`mixed_staircase_gait`): :func:`_mixed_tabled`'s; where it is refused, the
     search again with the "deep" tier (:mod:`._mixed_deep`, D81 (mixdeep)), its refusal the first's; refused
     still, a staircase of both signs refused at a climb after a climb is searched with the climbs' paced tier
@@ -895,7 +955,7 @@ def _mixed_tabled(model, rises, tread):
         _mixed_budget.refused(first)  # the retries below draw from the plan's budget (D89 (budget))
         design_rises = _design_rises(rises, _junctions(model.name, tread))
         try:
-            plain = [stair_design(model.name, r, tread, bands=False) for r in design_rises]
+            plain = [_design(model.name, r, tread, bands=False) for r in design_rises]
         except ValueError:  # a design rise without a design: refused as it was
             raise first from None
         if _junction_designs(model.name, tread, design_rises, plain) == plain:
@@ -959,7 +1019,7 @@ def _mixed_search(model, rises, tread, junction, paced=False, posed=False, deep=
     designs = []
     for j, r in enumerate(design_rises):
         try:
-            designs.append(stair_design(model.name, r, tread, bands=False))  # D80: the plans as verified
+            designs.append(_design(model.name, r, tread, bands=False))  # D80: the plans as verified
         except ValueError as e:  # a slewed design rise without a design (none today: every one is inside)
             raise _refusal(model, rises, tread, j + 1, e) from None
     if junction:  # the retry across a junction of the climb families (D78; "inside": lowjunction)
@@ -1298,9 +1358,13 @@ def _paced(model, rise, tread, options, theta_plus, dtheta_plus, arrival_rate):
     """:func:`paced_descent_step` with its cycle from :func:`_design_cycle` (the same pace)."""
     from .tzafestas import descent_step
 
-    omega = _design_cycle(model, rise, tread, options).omega
+    o = dict(options)
+    gain = o.pop(DESCENT_PACE, 1.0)  # a crouched row's pacing gain (D92, D170); the table's rows have none
+    omega = _design_cycle(model, rise, tread, o).omega
     pace = float(np.clip(omega / max(arrival_rate, 1e-3), 0.7, 1.4))
-    paced = {**dict(options), "step_time": options["step_time"] * pace}
+    if gain != 1.0:
+        pace = pace ** gain
+    paced = {**o, "step_time": o["step_time"] * pace}
     return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread, **paced)
 
 
@@ -1999,8 +2063,44 @@ def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, hi
                      f"'Mixed staircases at other treads'): give {args} to draw from a range of your own")
 
 
+#: (model, tread in mm) -> the deepest rise (m) :func:`random_staircase` draws for a plan of the crouched
+#: family (``family="crouched"``, D170 (crouchwalk)): 50 uniform descents at seeds 0-9 planned cold under the
+#: planner's default budget and walked clean (CT, exact model, mu = 0.66, checked on the trajectory) to
+#: -0.06 m
+#: (8 by the plain search alone, 2 by the deep retry; all ten refused or not verified with the table's
+#: designs, whose default is -0.055 m), to -0.07 m (6 plain, 4 the deep retry) and to -0.08 m (see D170).
+CROUCHED_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.07}
+
+
+def _crouched_range(name, tread, sign, step, deepest, region, lowest, highest, family):
+    """The range (lo, hi) (m) of :func:`random_staircase`'s draw for the crouched family, each argument that
+    does not go with it named."""
+    if family not in FAMILIES:
+        raise ValueError(f"family must be None (the stair table's designs) or one of {', '.join(FAMILIES)}, "
+                         f"got {family!r}")
+    if sign != -1 or step is not None:
+        raise ValueError(f"family={family!r} draws uniform descents only (sign=-1, step=None), got "
+                         f"sign={sign!r}, step={step!r}")
+    for arg, v in (("region", region), ("lowest", lowest), ("highest", highest)):
+        if v is not None:
+            raise ValueError(f"family={family!r} draws descents: {arg} does not apply, got {arg}={v!r}")
+    rows = crouched_rises(name, tread)
+    crouched_design(name, rows[-1] if rows else -0.01, tread)  # no rows there: raises, naming where it has
+    key = (name, int(round(tread * 1000)))
+    if deepest is None:
+        if key not in CROUCHED_DESCENT_DEEPEST:
+            raise ValueError(f"random descents of the crouched family are not verified for {name} at "
+                             f"tread {tread:g} m (CROUCHED_DESCENT_DEEPEST): give deepest to draw from a "
+                             f"range of your own")  # fmt: skip
+        deepest = CROUCHED_DESCENT_DEEPEST[key]
+    if deepest < rows[0] - 1e-9 or deepest > rows[-1] + 1e-9:
+        raise ValueError(f"deepest={deepest!r} is outside the crouched family of {name} at tread {tread:g} m "
+                         f"({rows[0]:g} to {rows[-1]:g} m)")
+    return deepest, rows[-1]
+
+
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
-                     region=None, lowest=None, highest=None):
+                     region=None, lowest=None, highest=None, family=None):
     """``n`` rises (m, to the millimetre) drawn inside the tabulated range of ``sign`` (-1 down, +1 up);
     going down, its contiguous part next to level ground (above the deepest of :data:`DESCENT_GAPS`).
 
@@ -2055,10 +2155,19 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     :data:`MIXED_REGION` itself (since D144: seed 0, with climbs to 0.11 m, by the paced transit search); a
     longer staircase has more stretches that may each need more of the retries' budget (D120, D122, D129). A
     draw outside what its length was verified for may be refused, before the walk, naming its step.
+
+    ``family="crouched"`` (D170 (crouchwalk)): uniform descents (``sign=-1``, no ``step``) for a plan of the
+    crouched family (``mixed_staircase_gait(..., family="crouched")``), drawn as the default descents are
+    but between the family's shallowest row and ``deepest`` (default :data:`CROUCHED_DESCENT_DEEPEST`, where
+    it was verified; no deeper than the family's deepest row): at ``deepest=-0.06`` the same rises as
+    without it.
     """
     tread, n, rng = _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region,
                                            lowest, highest)  # fmt: skip
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
+    if family is not None:
+        lo, hi = _crouched_range(name, tread, sign, step, deepest, region, lowest, highest, family)
+        return tuple(float(np.clip(round(float(r), 3), lo, hi)) for r in rng.uniform(lo, hi, n))
     _check_verified(name, tread, sign, step, flight, deepest, region, lowest, highest)
     verified = _span(name, tread, _draw_kind(sign, step, flight))  # between two rows (D154)
     asked = (("deepest", deepest), ("lowest", lowest), ("highest", highest), ("region", region))

@@ -639,6 +639,91 @@ def deep_design(model_name, rise, tread):
     return _options(x, rise)
 
 
+# -- a crouched family over the whole descent range (docs/decisions.md D170 (crouchwalk)) ------------------
+#: (model, tread in mm) -> {rise (m): (row, margin)}: a second family of descent designs, opt-in for the mixed
+#: planner (``mixed_staircase_gait(..., family="crouched")``), never read by :func:`stair_design`: rows of 12
+#: values as :data:`DEEP_DESCENTS`' (the crouched start, the stance knee bent in the held posture, the
+#: re-anchored steps paced by (omega / arrival) ** ``pace_gain``), interpolated linearly in rise between
+#: neighbouring rows by :func:`crouched_design`. The margin: the row's 60-stair uniform walk (clean).
+#:
+#: tzafestas-small, tread 0.362 m: from -0.06 m down the D92 (crouch) -0.07 m row with only its stance knee
+#: moved along the periodic step's band, 0.008 rad per mm of rise (so -0.07, -0.075 and -0.08 m are
+#: :data:`DEEP_DESCENTS`' rows); above it rows found by D92's search (``benchmarks/stair_designs.py --crouch
+#: --warm <12 values> --rises=R --maxiter 200 --starts 1``), a continuation: -0.055 and -0.05 m from the band
+#: rows at their rises, -0.045 and -0.04 m from the band row at -0.045 m, -0.035 m from the -0.04 m design,
+#: -0.0325 and -0.03 m from the -0.035 m one, -0.02 m from a -0.03 m design continued from -0.04 m (between
+#: which and -0.035 m no periodic step existed), then -0.015, -0.0125 and -0.01 m each from the one before.
+#: Every 1.25 mm of -0.01 ... -0.08 m the family has a periodic step and walks 20 stairs clean (margins
+#: >= 0.345); its cycles' new stance rates are 3.8-6.8 rad/s, below the table's rows' at every rise from
+#: -0.045 m (D168: 6.5-7.1).
+CROUCHED_FAMILY: dict = {
+    ("tzafestas-small", 362): {
+        -0.01: ((0.0502, 0.476, 0.5288, 1.0311, 1.2234, 0.528, 1.4285, 0.1129, 0.5604, 0.4931, 0.0264,
+                 2.3016), 0.3617),
+        -0.0125: ((0.0503, 0.4723, 0.5244, 1.0499, 1.1718, 0.5322, 1.4251, 0.1515, 0.5535, 0.4773, 0.0092,
+                   2.1595), 0.3809),
+        -0.015: ((0.0664, 0.4717, 0.5175, 1.0074, 1.1825, 0.5208, 1.4379, 0.1746, 0.5652, 0.4992, 0.0148,
+                  1.8773), 0.3931),
+        -0.02: ((0.0654, 0.4685, 0.5067, 0.9096, 1.1633, 0.4717, 1.4876, 0.3245, 0.4976, 0.5238, 0.0236,
+                 1.7722), 0.4022),
+        -0.03: ((0.0863, 0.4697, 0.4966, 0.9005, 1.4384, 0.4367, 1.5105, 0.4469, 0.436, 0.5526, 0.0425,
+                 2.0839), 0.4231),
+        -0.0325: ((0.0531, 0.4938, 0.4776, 0.9212, 1.469, 0.4211, 1.5064, 0.4962, 0.4635, 0.4787, 0.0153,
+                   2.0761), 0.4386),
+        -0.035: ((0.113, 0.4675, 0.4846, 0.9042, 1.3737, 0.4577, 1.4743, 0.5136, 0.3563, 0.5705, 0.1371,
+                  1.7579), 0.4045),
+        -0.04: ((0.1049, 0.4716, 0.4755, 0.8881, 1.3541, 0.4495, 1.4604, 0.5838, 0.3377, 0.5715, 0.1381,
+                 1.6644), 0.4142),
+        -0.045: ((0.1255, 0.5537, 0.4721, 0.7488, 1.3524, 0.4339, 1.4008, 0.6453, 0.3515, 0.5694, 0.1062,
+                  1.5858), 0.3923),
+        -0.05: ((0.1003, 0.5001, 0.4247, 0.8245, 1.2871, 0.3935, 1.4216, 0.7044, 0.3753, 0.5551, 0.1814,
+                 1.6205), 0.4160),
+        -0.055: ((0.0557, 0.5039, 0.4538, 0.8224, 1.3985, 0.403, 1.4548, 0.7512, 0.379, 0.5442, 0.0275,
+                  2.147), 0.4556),
+        -0.06: ((0.1379, 0.4924, 0.4639, 0.8169, 1.3347, 0.4223, 1.4084, 0.8169, 0.3254, 0.5481, 0.1257,
+                 1.5365), 0.3491),
+        -0.065: ((0.1379, 0.4924, 0.4639, 0.8169, 1.3347, 0.4223, 1.4084, 0.8569, 0.3254, 0.5481, 0.1257,
+                  1.5365), 0.3531),
+        **{r: v for r, v in DEEP_DESCENTS[("tzafestas-small", 362)].items()},  # -0.07, -0.075, -0.08 m
+    },
+}
+
+
+def crouched_rises(model_name, tread):
+    """The :data:`CROUCHED_FAMILY` rows' rises (m, ascending: the deepest first) at ``tread`` ([]: none)."""
+    return sorted(CROUCHED_FAMILY.get((model_name.split("~")[0], int(round(tread * 1000.0))), {}))
+
+
+def crouched_design(model_name, rise, tread) -> dict:
+    """The crouched family's options at ``rise`` (m) and ``tread`` (m): its row there, or the linear
+    interpolation of its two neighbouring rows (docs/decisions.md D170 (crouchwalk)).
+
+    Raises
+    ------
+    ValueError
+        If the family has no rows for ``model_name`` at ``tread``, or ``rise`` is outside its rows' range,
+        naming the rise and the range.
+    """
+    h = check.finite("stair_height", rise)
+    d = check.positive("stair_tread", tread)
+    name, mm = model_name.split("~")[0], int(round(d * 1000.0))
+    rows = CROUCHED_FAMILY.get((name, mm))
+    if not rows or abs(d - mm / 1000.0) > 1e-9:
+        where = ", ".join(f"{m} at {t / 1000:g} m" for m, t in CROUCHED_FAMILY) or "none"
+        raise ValueError(f"the crouched family has no designs for {name} at tread {d:g} m (it has: {where})")
+    hs = sorted(rows)
+    if not hs[0] - 1e-9 <= h <= hs[-1] + 1e-9:
+        raise ValueError(f"rise {h:g} m is outside the crouched family of {name} at tread {d:g} m "
+                         f"({hs[0]:g} to {hs[-1]:g} m)")
+    k = min(int(np.searchsorted(hs, h - 1e-9)), len(hs) - 1)
+    hi = hs[k]
+    if abs(hi - h) < 1e-9 or k == 0:
+        return _options(rows[hi][0], h)
+    lo = hs[k - 1]
+    a = (h - lo) / (hi - lo)
+    return _options((1.0 - a) * np.asarray(rows[lo][0], float) + a * np.asarray(rows[hi][0], float), h)
+
+
 def _climb_row(x, n):
     """A climb row padded to ``n`` values with :data:`~bipedlab.gaits.tzafestas.STAIR_DESIGN`'s swing timing
     and starting fall (what a shorter row walks with), so that rows of 10, 13 and 17 values interpolate."""

@@ -1,0 +1,152 @@
+"""The crouched family of descent designs over the whole range (docs/decisions.md D170 (crouchwalk)):
+``stair_designs.CROUCHED_FAMILY`` / ``crouched_design``, opt-in for the mixed planner
+(``mixed_staircase_gait(..., family="crouched")``) and its random descents (``random_staircase(...,
+family="crouched")``, :data:`~bipedlab.gaits.mixed_staircase.CROUCHED_DESCENT_DEEPEST`).
+
+Every walk is checked on the simulated trajectory (computed torque, lambda = 150, exact model, mu = 0.66) by
+test_stair_designs._check_walk: each impact admissible (Chevallereau eq. (20), (23) recomputed from the
+recorded impulse), the reaction inside the cone, no contact event, every foot on its own tread, the swing
+foot never below the staircase.
+"""
+
+import numpy as np
+import pytest
+
+from bipedlab.gaits import mixed_staircase as MS
+from bipedlab.gaits import stair_designs as SD
+from stair_checks import walk_plan
+from test_stair_designs import SMALL, TREAD, _check_walk
+
+NAME = "tzafestas-small"
+KEY = (NAME, 362)
+
+
+def _planned(rises, family="crouched"):
+    MS._mixed_plan.cache_clear()
+    return MS.mixed_staircase_gait(SMALL, rises, TREAD, family=family)
+
+
+def test_the_family_s_rows_are_its_designs_and_it_interpolates_between_them():
+    rows = SD.CROUCHED_FAMILY[KEY]
+    assert SD.crouched_rises(NAME, TREAD) == sorted(rows)
+    assert min(rows) == pytest.approx(-0.08) and max(rows) == pytest.approx(-0.01)
+    for h, (row, _) in rows.items():
+        assert SD.crouched_design(NAME, h, TREAD) == SD._options(row, h)
+    # D92's rows are the family's deepest ones, the -0.06 and -0.065 m rows the -0.07 m one along the band
+    for h in (-0.07, -0.075, -0.08):
+        assert rows[h] == SD.DEEP_DESCENTS[KEY][h]
+    deep = np.asarray(SD.DEEP_DESCENTS[KEY][-0.07][0])
+    k = SD.DESCENT_SEARCHED.index("stance_knee")
+    for h in (-0.06, -0.065):
+        x = np.asarray(rows[h][0])
+        assert np.delete(x, k) == pytest.approx(np.delete(deep, k))
+        assert x[k] == pytest.approx(deep[k] + 8.0 * (-0.07 - h), abs=1e-4)
+    mid = SD.crouched_design(NAME, -0.0225, TREAD)
+    lo, hi = SD.crouched_design(NAME, -0.03, TREAD), SD.crouched_design(NAME, -0.02, TREAD)
+    for name in mid:
+        assert mid[name] == pytest.approx(0.75 * hi[name] + 0.25 * lo[name])
+
+
+@pytest.mark.parametrize("rise, words", [(-0.005, "outside the crouched family"),
+                                         (-0.085, "-0.08 to -0.01 m"), (0.05, "outside")])
+def test_a_rise_outside_the_family_is_refused_naming_its_range(rise, words):
+    with pytest.raises(ValueError, match=words):
+        SD.crouched_design(NAME, rise, TREAD)
+
+
+@pytest.mark.parametrize("name, tread", [("tzafestas-human", 0.533), (NAME, 0.40), (NAME, 0.3621)])
+def test_a_model_or_tread_without_the_family_is_refused_naming_where_it_is(name, tread):
+    with pytest.raises(ValueError, match=r"no designs for .* \(it has: tzafestas-small at 0.362 m\)"):
+        SD.crouched_design(name, -0.03, tread)
+
+
+@pytest.mark.parametrize("rise", [-0.01, -0.0225, -0.0325, -0.05, -0.0575, -0.08])
+def test_the_family_walks_a_uniform_flight_from_its_crouched_start(rise):
+    """Each rise a row or between two rows (D170 measured every 1.25 mm): 20 stairs clean on the trajectory."""
+    o = SD.crouched_design(NAME, rise, TREAD)
+    r = SD.simulate_design(SMALL, rise, TREAD, o, steps=20)
+    _check_walk(r, (rise,) * 20)
+
+
+def test_the_family_s_cycles_are_slower_than_the_table_s_deep_rows():
+    """D170's reason to walk the whole staircase in it: from -0.045 m down its periodic steps' new stance legs
+    turn slower than the table's rows' at each of the table's rises (D168: 6.89-7.07 rad/s at -0.055 ...
+    -0.07 m)."""
+    for h in (-0.05, -0.06, -0.07):
+        own = MS._design_cycle(SMALL, h, TREAD, SD.crouched_design(NAME, h, TREAD))
+        table = MS._design_cycle(SMALL, h, TREAD, SD.stair_design(NAME, h, TREAD, bands=False))
+        assert float(own.dtheta_plus[0]) < float(table.dtheta_plus[0]) - 0.3
+
+
+@pytest.mark.parametrize("family, words", [("upright", "family must be None"), ("crouched ", "family must")])
+def test_an_unknown_family_is_refused_naming_it(family, words):
+    with pytest.raises(ValueError, match=words):
+        MS.mixed_staircase_gait(SMALL, (-0.03, -0.04), TREAD, family=family)
+
+
+def test_the_family_refuses_a_climb_a_shallow_descent_and_another_tread_naming_each():
+    with pytest.raises(ValueError, match=r"stair_height\[1\] = 0.05: the crouched family is for staircases of "
+                                         r"descents only"):
+        MS.mixed_staircase_gait(SMALL, (-0.03, 0.05), TREAD, family="crouched")
+    with pytest.raises(ValueError, match=r"stair_height\[1\] = -0.005: rise -0.005 m is outside the crouched"):
+        MS.mixed_staircase_gait(SMALL, (-0.03, -0.005), TREAD, family="crouched")
+    with pytest.raises(ValueError, match="no designs for tzafestas-small at tread 0.4 m"):
+        MS.mixed_staircase_gait(SMALL, (-0.03, -0.04), 0.40, family="crouched")
+
+
+def test_a_crouched_plan_is_its_own_and_the_table_s_plan_is_unchanged():
+    """The plan cache and the budget's record are keyed by the family: the table's plan of the same rises is the
+    one planned without the argument (bit for bit), and the crouched plan differs from it."""
+    rises = (-0.03, -0.04, -0.035, -0.05, -0.045)
+    table = _planned(rises, None)
+    MS._mixed_plan.cache_clear()
+    plain = MS.mixed_staircase_gait(SMALL, rises, TREAD)
+    crouched = MS.mixed_staircase_gait(SMALL, rises, TREAD, family="crouched")
+    again = MS.mixed_staircase_gait(SMALL, rises, TREAD)  # from the cache: the table's, not the crouched one
+    for a, b in ((table, plain), (table, again)):
+        assert np.array_equal(a.theta0, b.theta0)
+        for ta, tb in zip(a.reference.tables, b.reference.tables, strict=True):
+            assert np.array_equal(ta.coefficients, tb.coefficients)
+    assert not np.array_equal(table.theta0, crouched.theta0)  # the crouched start
+    _check_walk(walk_plan(SMALL, crouched, rises, TREAD), rises)
+
+
+def test_random_descents_of_the_family_are_the_table_s_rises_and_its_arguments_are_checked():
+    for seed in (0, 7):
+        assert MS.random_staircase(NAME, TREAD, 50, seed=seed, deepest=-0.06) == MS.random_staircase(
+            NAME, TREAD, 50, seed=seed, deepest=-0.06, family="crouched")
+    rises = MS.random_staircase(NAME, TREAD, 200, seed=3, family="crouched")
+    assert min(rises) >= MS.CROUCHED_DESCENT_DEEPEST[KEY] and max(rises) <= -0.01
+    assert min(rises) < MS.CROUCHED_DESCENT_DEEPEST[KEY] + 0.002  # drawn down to it
+    for kw, words in (({"sign": 1}, "uniform descents only"), ({"step": 0.01}, "uniform descents only"),
+                      ({"region": ((-0.05, -0.01), (0.05, 0.1))}, "region does not apply"),
+                      ({"deepest": -0.09}, r"deepest=-0.09 is outside the crouched family"),
+                      ({"family": "table"}, "family must be None")):
+        with pytest.raises(ValueError, match=words):
+            MS.random_staircase(NAME, TREAD, 10, **{"family": "crouched", **kw})
+    with pytest.raises(ValueError, match="no designs for tzafestas-human"):
+        MS.random_staircase("tzafestas-human", 0.533, 10, family="crouched")
+
+
+def test_a_random_descent_the_table_refuses_at_6_cm_plans_in_the_family_and_walks():
+    """Seed 7 to -0.06 m: the table's designs refuse it (D137: step 25 after two deep stairs, from 7-8 rad/s,
+    30 000 new steps too); the crouched family plans it with the plain search alone (D170)."""
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=7, deepest=-0.06, family="crouched")
+    _check_walk(walk_plan(SMALL, _planned(rises), rises, TREAD), rises)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [5, 2, 0])
+def test_random_descents_the_table_refuses_at_6_cm_plan_in_the_family_and_walk(seed):
+    """D170: three more of the four seeds the table's designs refuse at -0.06 m (D137, D168), 50 stairs."""
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, deepest=-0.06, family="crouched")
+    _check_walk(walk_plan(SMALL, _planned(rises), rises, TREAD), rises)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [4, 8, 9])
+def test_random_descents_of_the_family_to_its_verified_depth_walk(seed):
+    """Drawn to :data:`CROUCHED_DESCENT_DEEPEST` (its default): three of the ten seeds D170 verified there,
+    each a plan of the deep retry."""
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, family="crouched")
+    _check_walk(walk_plan(SMALL, _planned(rises), rises, TREAD), rises)
