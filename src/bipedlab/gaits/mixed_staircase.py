@@ -2066,10 +2066,11 @@ def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, hi
 #: (model, tread in mm) -> the deepest rise (m) :func:`random_staircase` draws for a plan of the crouched
 #: family (``family="crouched"``, D170 (crouchwalk)): 50 uniform descents at seeds 0-9 planned cold under the
 #: planner's default budget and walked clean (CT, exact model, mu = 0.66, checked on the trajectory) to
-#: -0.06 m
-#: (8 by the plain search alone, 2 by the deep retry; all ten refused or not verified with the table's
-#: designs, whose default is -0.055 m), to -0.07 m (6 plain, 4 the deep retry) and to -0.08 m (see D170).
-CROUCHED_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.07}
+#: -0.06 m (8 by the plain search alone, 2 by the deep retry, at most 978 new steps; with the table's designs
+#: 6 of 10 there, D137, so RANDOM_DESCENT_DEEPEST stays -0.055 m), to -0.07 m (6 plain, 4 the deep retry, at
+#: most 2598) and to -0.08 m, the family's deepest row (all ten by the deep retry, 1903-4590 new steps of the
+#: 7500); 100 stairs: see D170.
+CROUCHED_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08}
 
 
 def _crouched_range(name, tread, sign, step, deepest, region, lowest, highest, family):
