@@ -62,7 +62,8 @@ def test_a_model_or_tread_without_the_family_is_refused_naming_where_it_is(name,
 
 @pytest.mark.parametrize("rise", [-0.01, -0.0225, -0.0325, -0.05, -0.0575, -0.08])
 def test_the_family_walks_a_uniform_flight_from_its_crouched_start(rise):
-    """Each rise a row or between two rows (D170 measured every 1.25 mm): 20 stairs clean on the trajectory."""
+    """Each rise a row or between two rows (D170 measured every 1.25 mm): 20 stairs clean on the
+    trajectory."""
     o = SD.crouched_design(NAME, rise, TREAD)
     r = SD.simulate_design(SMALL, rise, TREAD, o, steps=20)
     _check_walk(r, (rise,) * 20)
@@ -85,18 +86,19 @@ def test_an_unknown_family_is_refused_naming_it(family, words):
 
 
 def test_the_family_refuses_a_climb_a_shallow_descent_and_another_tread_naming_each():
-    with pytest.raises(ValueError, match=r"stair_height\[1\] = 0.05: the crouched family is for staircases of "
-                                         r"descents only"):
+    with pytest.raises(ValueError, match=r"stair_height\[1\] = 0.05: the crouched family is for "
+                                         r"staircases of descents only"):
         MS.mixed_staircase_gait(SMALL, (-0.03, 0.05), TREAD, family="crouched")
-    with pytest.raises(ValueError, match=r"stair_height\[1\] = -0.005: rise -0.005 m is outside the crouched"):
+    with pytest.raises(ValueError, match=r"stair_height\[1\] = -0.005: rise -0.005 m is outside the "
+                                         r"crouched"):
         MS.mixed_staircase_gait(SMALL, (-0.03, -0.005), TREAD, family="crouched")
     with pytest.raises(ValueError, match="no designs for tzafestas-small at tread 0.4 m"):
         MS.mixed_staircase_gait(SMALL, (-0.03, -0.04), 0.40, family="crouched")
 
 
 def test_a_crouched_plan_is_its_own_and_the_table_s_plan_is_unchanged():
-    """The plan cache and the budget's record are keyed by the family: the table's plan of the same rises is the
-    one planned without the argument (bit for bit), and the crouched plan differs from it."""
+    """The plan cache and the budget's record are keyed by the family: the table's plan of the same rises is
+    the one planned without the argument (bit for bit), and the crouched plan differs from it."""
     rises = (-0.03, -0.04, -0.035, -0.05, -0.045)
     table = _planned(rises, None)
     MS._mixed_plan.cache_clear()
@@ -109,6 +111,19 @@ def test_a_crouched_plan_is_its_own_and_the_table_s_plan_is_unchanged():
             assert np.array_equal(ta.coefficients, tb.coefficients)
     assert not np.array_equal(table.theta0, crouched.theta0)  # the crouched start
     _check_walk(walk_plan(SMALL, crouched, rises, TREAD), rises)
+
+
+def test_a_crouched_plan_s_refusal_names_the_family_and_a_table_plan_s_does_not():
+    """Seed 0 to -0.08 m: its plain search is refused (at step 2, D170); with no retry budget the refusal is
+    the plain search's, naming the family's range beside the table's."""
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=0, family="crouched")
+    MS._mixed_plan.cache_clear()
+    with pytest.raises(ValueError, match=r"planned in the crouched family \(family='crouched': descents -0.01 "
+                                         r"to -0.08 m, random descents verified to -0.08 m, D170\)"):
+        MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=0, family="crouched")
+    with pytest.raises(ValueError) as table:
+        MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=0)  # below the table: refused unplanned
+    assert "crouched family" not in str(table.value)
 
 
 def test_random_descents_of_the_family_are_the_table_s_rises_and_its_arguments_are_checked():

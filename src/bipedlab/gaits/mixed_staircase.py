@@ -650,7 +650,8 @@ def _refusal(model, rises, tread, k, r):
     if isinstance(r, Exception):  # no candidate could be built or simulated from where the biped is
         return PlanRefused(f"mixed staircase {_words(rises)}: {where} has no step to try from where the "
                            f"step before leaves the biped ({type(r).__name__}: {r}) on the nominal model; "
-                           f"{_range_words(model.name, tread)}")  # fmt: skip
+                           f"{_range_words(model.name, tread)}"
+                           f"{_family_words(model.name, tread)}")  # fmt: skip
     walked = isinstance(r, str)  # the furthest failure was the whole plan's walk (D55)
     r = None if walked else r
     bad = sorted({_EVENT_WORDS[e.kind.name] for e in (r.events if r is not None else ())
@@ -663,7 +664,20 @@ def _refusal(model, rises, tread, k, r):
             else f"does not land on stair {k}")  # fmt: skip
     return PlanRefused(f"mixed staircase {_words(rises)}: {where} {what} on the nominal model "
                       f"(contact monitors, Chevallereau eq. (13), (20)); "
-                      f"{_range_words(model.name, tread)}{_region_words(model.name, tread)}")  # fmt: skip
+                      f"{_range_words(model.name, tread)}{_region_words(model.name, tread)}"
+                      f"{_family_words(model.name, tread)}")  # fmt: skip
+
+
+def _family_words(model_name, tread):
+    """'; planned in the crouched family ...' in a plan of it (:data:`_FAMILY`, D170), or '': the table's
+    range the refusal names is not the family's."""
+    if _FAMILY.get() is None:
+        return ""
+    rows = crouched_rises(model_name, tread)
+    deepest = CROUCHED_DESCENT_DEEPEST.get(_key(model_name, 0.0, tread)[::2])
+    return (f"; planned in the crouched family (family={_FAMILY.get()!r}: descents {rows[-1]:g} to "
+            f"{rows[0]:g} m" + ("" if deepest is None else f", random descents verified to {deepest:g} m")
+            + ", D170)")
 
 
 def _region_words(model_name, tread):
