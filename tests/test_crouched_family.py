@@ -118,8 +118,8 @@ def test_a_crouched_plan_s_refusal_names_the_family_and_a_table_plan_s_does_not(
     the plain search's, naming the family's range beside the table's."""
     rises = MS.random_staircase(NAME, TREAD, 50, seed=0, family="crouched")
     MS._mixed_plan.cache_clear()
-    with pytest.raises(ValueError, match=r"planned in the crouched family \(family='crouched': descents -0.01 "
-                                         r"to -0.08 m, random descents verified to -0.08 m, D170\)"):
+    with pytest.raises(ValueError, match=r"planned in the crouched family \(family='crouched': descents "
+                                         r"-0.01 to -0.08 m, random descents verified to -0.08 m, D170\)"):
         MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=0, family="crouched")
     with pytest.raises(ValueError) as table:
         MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=0)  # below the table: refused unplanned

@@ -133,7 +133,8 @@ def _budgeted_plan(model, rises, d, budget, family):
     with _mixed_budget.budgeted(budget) as spent, _mixed_pair.kept_for(spent):  # (D129)
         try:
             try:
-                plan = _mixed_plan(model, rises, d, family)
+                # the table's plan keyed as every caller of _mixed_plan keys it, (model, rises, tread)
+                plan = _mixed_plan(model, rises, d, *(() if family is None else (family,)))
             except ValueError as first:  # a climbs-only staircase refused: searched again with the paced
                 if not all(r > 0.0 for r in rises):  # climbs (D82)
                     raise
