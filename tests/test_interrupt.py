@@ -408,13 +408,50 @@ def test_an_interrupted_walk_leaves_no_earlier_walk_s_file_beside_its_own(tmp_pa
         monkeypatch.setattr(walk_module, "_write_events", events)
     assert main(args[:2] + ["400"] + args[3:]) == 130
     line = capsys.readouterr().err.strip().splitlines()[-1]
-    assert "an earlier walk's angles.png, errors.png, torques.png, com.png, stick.png removed" in line
+    figures = "angles.png, errors.png, torques.png, com.png, stick.png"
     left = sorted(p.name for p in out.iterdir())
     if second:
         assert left == ["result.npz"]
         assert "result.npz of the walk so far was written to" in line and "second Ctrl-C" in line
+        # the earlier walk's summary and events were removed and not replaced: said (review16)
+        assert f"an earlier walk's {figures}, summary.json, events.csv removed" in line
     else:
         assert left == ["events.csv", "result.npz", "summary.json"]
+        assert line.endswith(f"no figure (an earlier walk's {figures} removed)")  # its data files replaced
         assert json.loads((out / "summary.json").read_text())["status"] == "interrupted"
     with np.load(out / "result.npz") as npz:
         assert 0 < npz["t"][-1] < 20.0  # this walk's, not the earlier 40-step one's
+
+
+@pytest.mark.skipif(_ccore.load() is None, reason="the compiled core is not built")
+def test_a_second_ctrl_c_before_any_file_landed_names_the_earlier_walk_s_files_removed(tmp_path, monkeypatch,
+                                                                                       capsys):
+    """A second Ctrl-C while result.npz (the first file) is written: nothing of this walk lands, and the
+    earlier walk's data files, removed first, are named with its figures (review16: the line said only
+    "nothing was written", the earlier walk's summary, events and result gone unsaid)."""
+    from bipedlab.cli import main
+    from bipedlab.sim import Result
+
+    out = tmp_path / "w"
+    args = ["walk", "--steps", "40", "--out", str(out), "--quiet", "--no-animation"]
+    assert main(args) == 0
+    drive, n = _ccore.drive, [0]
+
+    def first(*a):
+        code = drive(*a)
+        n[0] += 1
+        if n[0] == 1:
+            signal.raise_signal(signal.SIGINT)
+        return code
+
+    def to_npz(self, path):
+        signal.raise_signal(signal.SIGINT)  # the second Ctrl-C, before the file is begun
+
+    monkeypatch.setattr(_ccore, "drive", first)
+    monkeypatch.setattr(Result, "to_npz", to_npz)
+    assert main(args[:2] + ["400"] + args[3:]) == 130
+    line = capsys.readouterr().err.strip().splitlines()[-1]
+    assert not any(out.iterdir())
+    said = f"nothing was written to {out}/ (a second Ctrl-C), no figure (an earlier walk's angles.png, "
+    assert said in line
+    assert line.endswith("stick.png, summary.json, events.csv, result.npz removed)")

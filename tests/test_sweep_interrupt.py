@@ -142,3 +142,39 @@ def test_the_command_line_says_what_was_kept(config, driver, tmp_path, capsys, m
     assert err.startswith("bipedlab sweep: interrupted (Ctrl-C) after ")
     assert err.endswith(f": {STOP} of {N_RUNS} runs kept ({STOP} by this sweep) in {out}.parts/; "
                         f"--resume computes the other {N_RUNS - STOP}")  # fmt: skip
+
+
+def test_dask_workers_start_ignoring_sigint(driver):
+    """A terminal's Ctrl-C reaches the whole process group: the LocalCluster's workers are started with
+    SIGINT ignored (review15's mend, 2f71dfe; before it each printed a traceback before the driver's
+    line), and the driver's own handler is Python's again once the cluster is up (review16)."""
+    pytest.importorskip("distributed")
+    from bipedlab.sweep.executors import DaskExecutor
+
+    ex = DaskExecutor(n_workers=1)
+    try:
+        handlers = ex.client.run(lambda: signal.getsignal(signal.SIGINT) == signal.SIG_IGN)
+    finally:
+        ex.close()
+    assert handlers and all(handlers.values()), handlers
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_a_ctrl_c_while_the_workers_close_keeps_the_sweep_interrupted(config, driver, tmp_path, monkeypatch):
+    """A second Ctrl-C during the executor's close (Dask's takes seconds) does not replace the first one's
+    SweepInterrupted, which counts the runs kept (review15's mend, 2f71dfe; review16)."""
+    from bipedlab.sweep import executors
+
+    real = executors.LocalPool.close
+
+    def close(self):
+        real(self)
+        raise KeyboardInterrupt  # the second Ctrl-C, as the workers are closed
+
+    monkeypatch.setattr(executors.LocalPool, "close", close)
+    # KeyboardInterrupt caught, not SweepInterrupted: a bare one escaping would stop pytest itself
+    with pytest.raises(KeyboardInterrupt) as info:
+        run_sweep(config, tmp_path / "closing.csv", workers=0, chunk_size=1, task=stopping_task,
+                  progress=False)  # fmt: skip
+    assert isinstance(info.value, SweepInterrupted), repr(info.value)
+    assert info.value.kept == info.value.new == STOP

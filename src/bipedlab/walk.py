@@ -261,7 +261,8 @@ class WalkInterrupted(KeyboardInterrupt):
     out : Path
         Their directory.
     cleared : tuple of str
-        An earlier walk's figures and animation removed from ``out``.
+        An earlier walk's files removed from ``out`` and not replaced by this walk's: its figures and
+        animation, and its data files that a second Ctrl-C kept this walk from writing.
     """
 
     def __init__(self, message, result, files, out, cleared=()):
@@ -300,14 +301,14 @@ def _clear_figures(out: Path) -> list:
     """Remove an earlier walk's outputs from ``out`` before an interrupted walk writes its data files:
     it draws no figure or animation, and an earlier walk's would sit beside its summary as if they were
     its own; its data files too, so that a second Ctrl-C while they are written leaves none of the
-    earlier walk's beside them (review15). Returns the figures and animation removed."""
+    earlier walk's beside them (review15). Returns the names of every file removed."""
     gone = []
     for name in (*FIGURES, "walk.gif", "walk.mp4", "summary.json", "events.csv", "result.npz"):
         path = out / name
         if path.is_file():
             path.unlink()
             gone.append(name)
-    return [n for n in gone if n not in ("summary.json", "events.csv", "result.npz")]
+    return gone
 
 
 def walk(
@@ -394,11 +395,16 @@ def walk(
             # and the files that landed are named
             written: list = []
             bar.close()
-            cleared = _clear_figures(out)  # first: a second Ctrl-C leaves no earlier walk's file beside these
+            gone = _clear_figures(out)  # first: a second Ctrl-C leaves no earlier walk's file beside these
             try:
                 _write_data(err.result, scenario, out, gait, config, written)
             except KeyboardInterrupt:
                 pass
+            # Named: the earlier walk's files that none of this walk's replaced (its figures; its data
+            # files too where a second Ctrl-C stopped the writing: "nothing was written" alone hid that
+            # the earlier walk's summary, events and result had been removed, review16)
+            landed = {p.name for p in written}
+            cleared = [n for n in gone if n not in landed]
             raise WalkInterrupted(str(err), err.result, written, out, cleared) from err
     elif simulated.model_name != plant.name:
         raise ValueError(
