@@ -333,6 +333,28 @@ def test_a_scenarios_count_is_not_a_bool(field):
     assert getattr(Scenario(**{field: 1}), field) == 1
 
 
+@pytest.mark.parametrize("field, value", [
+    ("mu", True), ("mu", "0.5"), ("uncertainty", True), ("uncertainty", "0.1"), ("control_period", True),
+    ("duration", "0.3"), ("stair_tread", True),
+])  # fmt: skip
+def test_a_scenarios_other_numbers_are_not_a_bool_or_text(field, value):
+    """review16: ``Scenario(mu=True)`` walked at mu = 1, ``uncertainty=True`` at 100 %,
+    ``control_period=True`` at 1 s and ``mu="0.5"`` at 0.5 (from_mapping refused each, in these words)."""
+    kw = {"terrain": "stairs", "stair_height": 0.05} if field == "stair_tread" else {}
+    with pytest.raises(ValueError, match=rf"^{field} must be a number, got {value!r}$"):
+        Scenario(**{field: value}, **kw)
+    with pytest.raises(ValueError, match=rf"^{field} must be a number, got {value!r}$"):
+        Scenario.from_mapping({field: value, **kw})
+    assert Scenario(mu=0.5, uncertainty=0.1, control_period=0.002).mu == 0.5  # numbers as before
+
+
+@pytest.mark.parametrize("rise", [True, [0.05, True]])
+def test_a_rise_is_not_a_bool(rise):
+    """review16: ``stair_height=True`` was read as a 1 m rise ("more than twice the tread")."""
+    with pytest.raises(ValueError, match=r"stair_height(\[1\])? must be a rise \(m\), got True"):
+        Scenario(terrain="stairs", stair_height=rise, steps=2)
+
+
 def test_a_result_with_no_samples_is_refused_by_the_figures_that_need_one(walk2, tmp_path):
     """A Result sliced to nothing (``dataclasses.replace`` of its series) was numpy's "zero-size array to
     reduction operation" in ``plot_stick`` and an IndexError in ``animate``; one sample still draws."""

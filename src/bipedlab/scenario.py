@@ -361,6 +361,13 @@ class Scenario:
             # string itself (path-tracking: "unsupported operand type(s) for **").
             raise ValueError(f"bandwidth must be a positive number or 'auto', got {self.bandwidth!r}")
         check.positive("bandwidth", self.bandwidth)
+        for name in ("uncertainty", "duration", "mu", "control_period", "stair_tread"):
+            # float() reads a bool and a number's text: mu=True walked at mu = 1, uncertainty=True at
+            # 100 %, control_period=True at 1 s, mu="0.5" at 0.5 (review16; from_mapping refused them,
+            # and D167 this constructor's bandwidth, steps and seed): the words from_mapping says
+            value = getattr(self, name)
+            if isinstance(value, bool | np.bool_ | str):
+                raise ValueError(f"{name} must be a number, got {value!r}")
         check.nonnegative("uncertainty", self.uncertainty)
         if self.pattern not in _PATTERNS:
             raise ValueError(f"unknown pattern {self.pattern!r}; known: {', '.join(_PATTERNS)}")

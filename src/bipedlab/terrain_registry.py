@@ -262,6 +262,10 @@ def flight_count(rise, count, steps):
 
 
 def _nonzero_rise(field, value):
+    import numpy as np
+
+    if isinstance(value, bool | np.bool_):  # float(True) is a 1 m rise, refused as "not a stair" (review16)
+        raise ValueError(f"{field} must be a rise (m), got {value!r}")
     h = check.finite(field, value)
     if h == 0.0:
         raise ValueError(f"{field} must be a nonzero finite number (up positive, down negative), "

@@ -402,9 +402,9 @@ def walk(
                 pass
             # Named: the earlier walk's files that none of this walk's replaced (its figures; its data
             # files too where a second Ctrl-C stopped the writing: "nothing was written" alone hid that
-            # the earlier walk's summary, events and result had been removed, review16)
-            landed = {p.name for p in written}
-            cleared = [n for n in gone if n not in landed]
+            # the earlier walk's summary, events and result had been removed, review16). They were
+            # removed first, so a file there now is this walk's.
+            cleared = [n for n in gone if not (out / n).is_file()]
             raise WalkInterrupted(str(err), err.result, written, out, cleared) from err
     elif simulated.model_name != plant.name:
         raise ValueError(
