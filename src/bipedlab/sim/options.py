@@ -43,7 +43,8 @@ from . import schema
 
 __all__ = [
     "Option", "OPTIONS", "SimOptions", "NAMES", "DEFAULTS", "SHARED", "SWEEPABLE", "MIN_PERIOD",
-    "MAX_LOG_BYTES", "resolve", "pack", "check_together", "parameters_doc", "signature", "check_names",
+    "MAX_LOG_BYTES", "resolve", "pack", "check_together", "check_late", "parameters_doc", "signature",
+    "check_names",
 ]  # fmt: skip
 
 #: The shortest control period and substep accepted (s). The loop locates its targets to
@@ -125,7 +126,9 @@ def _terrain(value, model):
 
 
 def _steps(value, model):
-    if value is not None and (not isinstance(value, int | np.integer) or value < 1):
+    # A bool is an int to Python: steps=True walked one step (D169).
+    integer = isinstance(value, int | np.integer) and not isinstance(value, bool)
+    if value is not None and (not integer or value < 1):
         raise ValueError(f"steps must be a positive integer, got {value!r}")
     return value
 
@@ -185,7 +188,16 @@ def _exchange(value, model):
 
 
 def _mu(value, model):
-    return -1.0 if value is None else check.nonnegative("mu", value)
+    # inf is infinite friction, as None is: Scenario, the command line (--mu inf) and a sweep's TOML
+    # take inf for it, and float("inf") is what a user of those reaches for (D169).
+    if value is None or (isinstance(value, float | int | np.floating) and not isinstance(value, bool)
+                         and value == math.inf):  # fmt: skip
+        return -1.0
+    try:
+        return check.nonnegative("mu", value)
+    except ValueError:
+        raise ValueError(f"mu must be a non-negative number, or None or inf for infinite friction, "
+                         f"got {value!r}") from None
 
 
 def amplitudes(field, value, n):
@@ -240,7 +252,16 @@ def _fall_hip_height(value, model):
 
 
 def _sensor_range(value, model):
-    return 0.5 * model.leg_length if value is None else check.nonnegative("sensor_range", value)
+    # Positive: at 0 the sensor reads the height under the stance foot less itself, 0 on every
+    # terrain, as flat ground reads (a blind sensor said nothing, D169).
+    return 0.5 * model.leg_length if value is None else check.positive("sensor_range", value)
+
+
+def _arm_distance(value, model):
+    # Not negative: the guard arms once the swing foot is ahead of the stance foot; a negative
+    # distance armed it behind (at once, where a step starts), and a touchdown of the trailing
+    # foot ended the step as it began (D169).
+    return check.nonnegative("arm_distance", value)
 
 
 def _max_wall_time(value, model):
@@ -326,13 +347,16 @@ OPTIONS: tuple[Option, ...] = (
            check=_positive("max_step_time"), packed=("maxstep",), late=True, sweep=True),
     Option("arm_distance", 0.0, "float",
            "The touchdown guard arms once the swing foot is this far ahead of the stance foot.", unit="m",
-           check=_finite("arm_distance"), packed=("armd",), late=True),
+           check=_arm_distance, packed=("armd",), late=True),
     Option("sensor_range", None, "float",
            "How far ahead of the stance foot the terrain sensor looks; default half a leg.", unit="m",
            check=_sensor_range, packed=("sensor",)),
     Option("event_tolerance", 1e-12, "float", "Touchdown times are located to this many seconds.", unit="s",
            check=_positive("event_tolerance"), packed=("ttol",), late=True),
-    Option("max_wall_time", None, "float", "Wall-clock limit for Python controllers (status TIMEOUT).",
+    Option("max_wall_time", None, "float",
+           "Wall-clock limit of the run (status TIMEOUT, the samples so far kept). Read at each sample of a "
+           "Python controller, and every 4096 control samples at most (``WALL_CHECK_SAMPLES``, ~15 ms of "
+           "computed torque) of a built-in one.",
            unit="s", check=_max_wall_time, shared=False),
     Option("python_loop", False, "bool",
            "Run a built-in controller through the Python path (for testing; same results).", shared=False,
@@ -489,6 +513,17 @@ def check_together(valid: dict) -> None:
         raise ValueError("give steps or duration (or both)")
     if valid["exchange"][0] == C.EX_NONE and valid["steps"] is not None:
         raise ValueError("steps needs support exchanges; with exchange=None give duration")
+
+
+def check_late(valid: dict) -> None:
+    """The checks that relate ``late`` options (after each one's own, :func:`validate_shared`'s
+    ``late=True``)."""
+    lo, hi = valid["min_step_time"], valid["max_step_time"]
+    if lo >= hi:
+        raise ValueError(
+            f"min_step_time ({lo!r} s) must be below max_step_time ({hi!r} s): every step would end the "
+            "run as Zeno or as stalled"
+        )
 
 
 def pack(valid: dict, n: int, size: int) -> np.ndarray:

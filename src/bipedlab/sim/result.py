@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -70,7 +71,7 @@ _MESSAGES = {
     Status.TRIPPED: "The swing foot ran into a stair riser. Raise the foot clearance of the gait.",
     Status.COLLISION: "A point other than the feet (a knee, the hip, the torso) went below the "
     "terrain. Pass contact='record' to continue.",
-    Status.TIMEOUT: "The run exceeded `max_wall_time` (a Python controller that is too slow?).",
+    Status.TIMEOUT: "The run exceeded `max_wall_time` (the samples up to then are kept).",
     Status.CONTROLLER_ERROR: "The controller raised or returned torques that are not numbers of the "
     "right shape; the Result holds the run up to its last good sample (`result.detail` says when "
     "and what).",
@@ -231,7 +232,11 @@ class Result:
         """Time average of |e_1| + ... + |e_m| over the actuated joints (Tzafestas §4.2, Fig. 24).
 
         The average is the integral (trapezoidal, over the sample times) divided by the span.
+        A window (``t_min``, ``t_max``, s) must be finite numbers, ``t_min`` <= ``t_max``, holding a
+        sample of the run; else a ValueError naming them (it was NaN without a word, D169).
         """
+        if t_min is not None or t_max is not None:
+            _window(self.t, t_min, t_max)
         return average_tracking_error(self.t, self.error, t_min, t_max)
 
     def mean_speed(self) -> float:
@@ -317,6 +322,7 @@ class Result:
         meta = {"status": self.status.name, "model": self.model_name, "bipedlab_version": __version__}
         meta["message"] = self.message
         meta["settings"] = self.settings
+        path = _output_file(path, "to_npz path")
         np.savez(path, **self.arrays(), meta=np.array(json.dumps(meta, default=str)))
 
     def table(self) -> dict:
@@ -336,8 +342,15 @@ class Result:
         return cols
 
     def to_pandas(self):
-        """A pandas DataFrame of :meth:`table` (pandas imported only here)."""
-        import pandas as pd
+        """A pandas DataFrame of :meth:`table` (pandas, imported only here, is not installed with bipedlab)."""
+        try:
+            import pandas as pd
+        except ModuleNotFoundError:
+            raise ModuleNotFoundError(
+                "Result.to_pandas needs pandas, which bipedlab does not install (no extra of bipedlab's "
+                "holds it): pip install pandas; Result.table() (a dict of columns) and Result.to_csv() need "
+                "none"
+            ) from None
 
         return pd.DataFrame(self.table())
 
@@ -346,6 +359,7 @@ class Result:
         cols = self.table()
         names = list(cols)
         data = np.column_stack([np.asarray(cols[k], dtype=float) for k in names])
+        path = _output_file(path, "to_csv path")
         np.savetxt(path, data, delimiter=",", header=",".join(names), comments="")
 
     # -- plotting hooks (matplotlib is imported by bipedlab.viz only) ----------------------
@@ -444,6 +458,30 @@ del _name
 # them with the functions below on views of the run's log, without building the Result. The
 # arguments are the Result's fields (or views with the same values); only elementwise
 # operations, exact maxima and numpy's sums in numpy's order, so both give the same bits.
+
+
+def _output_file(path, option: str):
+    """``path`` checked writable, its folder made if missing (as the walk's outputs and
+    :meth:`Result.animate`'s are: zipfile's FileNotFoundError said nothing of it, D169); a str or
+    a Path as given (``np.savez`` adds ``.npz`` to a name without it)."""
+    from .._paths import check_output_file
+
+    check_output_file(path, option).parent.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def _window(t, t_min, t_max) -> None:
+    """Refuse a time window that is not numbers, reversed, or outside the run's samples ``t``."""
+    from .. import _validation as check
+
+    lo = -math.inf if t_min is None else check.finite("t_min", t_min)
+    hi = math.inf if t_max is None else check.finite("t_max", t_max)
+    if lo > hi:
+        raise ValueError(f"t_min ({t_min!r} s) must not exceed t_max ({t_max!r} s)")
+    if not np.any((t >= lo) & (t <= hi)):
+        span = f"[{t[0]:.6g}, {t[-1]:.6g}] s" if t.size else "no samples"
+        raise ValueError(f"no sample of the run lies in t_min = {t_min!r} ... t_max = {t_max!r} s "
+                         f"(the run: {span})")
 
 
 def duration(t) -> float:

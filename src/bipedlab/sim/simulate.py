@@ -78,6 +78,13 @@ def _initial(model, initial, n=None) -> InitialState:
 
 _F64 = np.dtype(np.float64)
 
+#: Under ``max_wall_time``, a compiled law's loop returns to read the clock after at most this many
+#: control samples (D169): ~15 ms of computed torque at 2 ms on one core, the read ~10 us of it.
+WALL_CHECK_SAMPLES = 4096
+#: The impact table's first rows at most (grown by doubling as it fills, as the log is): a step-counted
+#: run made one row per step up front, 238 GiB for ``steps=10**9`` (D169).
+IMPACT_ROWS = 1024
+
 
 def _vector(field: str, value, n: int) -> np.ndarray:
     """:func:`~bipedlab._validation.vector` of ``value``: a contiguous float64 vector of ``n``
@@ -297,12 +304,22 @@ class PreparedRun:
         n_cs = r.cs.shape[0]
         drive = _drive()  # once per call: a Python controller re-enters the loop every sample
         r.ran_c = drive is _ccore.drive
+        # The wall-clock limit of a compiled law is read at the loop's returns, made to come often (a
+        # Python controller's run returns at every sample and reads it there).
+        timed = r.max_wall_time is not None and r.kind != L.EXTERNAL
         while True:
             if code is None:
                 if watch and state.requested:  # a Ctrl-C while Python ran (the controller, _make_room)
                     r._interrupted()
+                Lg = r.Lg
+                if timed:
+                    # A compiled law under max_wall_time: the loop handed a prefix of the log, so that it
+                    # returns (BUFFER_FULL) after WALL_CHECK_SAMPLES samples at most and the clock is read.
+                    end = int(r.X[C.X_NLOG]) + WALL_CHECK_SAMPLES
+                    if end < Lg.shape[0]:
+                        Lg = Lg[:end]
                 code = drive(
-                    r.Ps, r.T, r.RL, r.O, r.limit, r.X, r.Lg, r.Ev, r.Im, r.kind, r.cp, r.cs, r.rp,
+                    r.Ps, r.T, r.RL, r.O, r.limit, r.X, Lg, r.Ev, r.Im, r.kind, r.cp, r.cs, r.rp,
                     r.noise_meas, r.noise_tau, r.ext, r.meas, r.scratch,
                 )  # fmt: skip
             code, last = None, code
@@ -316,11 +333,17 @@ class PreparedRun:
                 r._interrupted()
             X = r.X
             if last == C.BUFFER_FULL:
+                if timed:
+                    if time.perf_counter() - r.wall0 > r.max_wall_time:
+                        r._timeout()
+                        return
+                    if not r._full():  # only the prefix filled: on with the same buffers
+                        continue
                 r._make_room()
                 continue
             # NEED_TAU: a Python controller.
             if r.max_wall_time is not None and time.perf_counter() - r.wall0 > r.max_wall_time:
-                X[C.X_STATUS] = C.TIMEOUT
+                r._timeout()
                 return
             try:
                 tau, ext_ref, cs = r._call_controller(controller, n, n_in, n_cs)
@@ -344,6 +367,23 @@ class PreparedRun:
             if n_cs:
                 r.cs[:] = cs
             X[C.X_HAVE_TAU] = 1.0
+
+    def _full(self) -> bool:
+        """Whether a buffer of the run is full as the loop tests it (:func:`~._core.drive`'s
+        BUFFER_FULL: the log, events, impacts or drawn noise), not only the prefix it was lent."""
+        X = self.X
+        return (X[C.X_NLOG] + 2 > self.Lg.shape[0] or X[C.X_NEV] + 8 > self.Ev.shape[0]
+                or X[C.X_NIMP] + 2 > self.Im.shape[0] or X[C.X_K] >= self.noise_meas.shape[0])  # fmt: skip
+
+    def _timeout(self) -> None:
+        """End the run at its ``max_wall_time``: status TIMEOUT, every sample logged so far kept (the
+        log thinned to its stride, as at any other end)."""
+        X = self.X
+        X[C.X_STATUS] = C.TIMEOUT
+        if self.stride > 1:
+            self._decimate(final=True)
+        self.detail = (f"max_wall_time ({self.max_wall_time:g} s) reached at t = {X[C.X_T]:.6g} s "
+                       f"(step {int(X[C.X_STEP])}).")
 
     def _interrupted(self):
         """End the run at a Ctrl-C (D164): status INTERRUPTED, the log finished as at any other early
@@ -580,7 +620,7 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
 
     Ps, RL = _plant_arrays(eng)
 
-    controller.reset(model_info={"n_links": n, "n_inputs": n_in})
+    _reset(controller, {"n_links": n, "n_inputs": n_in})
     compiled = None if python_loop else controller.compiled()
     if compiled is None:
         kind = L.EXTERNAL
@@ -614,7 +654,7 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
     shapes = {
         "Lg": (capacity, width),
         "Ev": (256, C.EV_WIDTH),
-        "Im": (max(64, (steps or 0) + 4), C.impact_width(n)),
+        "Im": (max(64, min(steps or 0, IMPACT_ROWS) + 4), C.impact_width(n)),
         "noise_meas": (capacity, 2 * n),
         "noise_tau": (capacity, n_in),
     }
@@ -629,6 +669,29 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
         settings=settings, wall0=wall0, max_wall_time=max_wall_time, log_rows=log_rows, stride=1, kept=0,
         first_raw=0, detail="", _made={}, lent=False, ran_c=False,
     )  # fmt: skip
+
+
+def _reset(controller, info: dict) -> None:
+    """``controller.reset(model_info=info)``, as documented (docs/guide/your-own-controller.md); a
+    ``reset`` whose parameters cannot take it is a TypeError naming the signature expected, where
+    Python's own said "got an unexpected keyword argument 'model_info'" (D169). A TypeError raised
+    inside a ``reset`` that does take it is the controller's own, and goes up as it is."""
+    try:
+        controller.reset(model_info=info)
+    except TypeError:
+        import inspect
+
+        try:
+            inspect.signature(controller.reset).bind(model_info=info)
+        except TypeError:
+            raise TypeError(
+                f"{type(controller).__name__}.reset must take the model's sizes as model_info: "
+                f"def reset(self, model_info) (it is called as reset(model_info={info!r})), "
+                f"got reset{inspect.signature(controller.reset)}"
+            ) from None
+        except ValueError:  # pragma: no cover - no signature to read (a builtin): its own error
+            pass
+        raise
 
 
 #: The run's own options' Result.settings entries by (values given, validated), plain values only.
@@ -707,6 +770,7 @@ class _Options:
         # Where the stance foot stands, and a check that the initial state is possible.
         foot = _check_position(eng, init, terrain, ex_mode)
         v.update(_opts.validate_shared(values, model, late=True))
+        _opts.check_late(v)
 
         O = _opts.pack(v, n, C.O_SIZE)
         O.setflags(write=False)  # shared: prepare copies it
@@ -1093,6 +1157,9 @@ def _facts(model) -> tuple:
     hit = _FACTS.get(id(model))
     if hit is not None and hit[0]() is model:
         return hit[1]
+    # Not a model (a catalogue name): said here, where a model is first read, not as the
+    # AttributeError of its joints (D169); a TypeError, as the controllers say it.
+    check.model_like("model", model)
     act = np.array([j for j, jt in enumerate(model.joints) if jt.actuated], dtype=int)
     out = (model.engine, model.n_links, model.n_inputs, model.leg_length, act)
     if len(_FACTS) >= 64:

@@ -315,8 +315,26 @@ def auto_chunk(n_todo: int, workers: int) -> int:
     return max(1, min(64, n_todo // max(1, 8 * workers)))
 
 
+def _config(config) -> SweepConfig:
+    """``config`` as a :class:`SweepConfig`: a path (str or Path) or a dict is loaded with
+    :func:`~.config.load_config`, as ``bipedlab sweep`` loads its file; any other type is a TypeError
+    saying what to pass ("'str' object has no attribute 'hash'" before, D169)."""
+    import os
+
+    from .config import load_config
+
+    if isinstance(config, SweepConfig):
+        return config
+    if isinstance(config, str | os.PathLike | dict):
+        return load_config(config)
+    raise TypeError(
+        f"config must be a SweepConfig, a sweep file's path or a dict (bipedlab.sweep.load_config), "
+        f"got {type(config).__name__} {config!r:.100}"
+    )
+
+
 def run_sweep(
-    config: SweepConfig,
+    config,
     out,
     *,
     workers: int | None = None,
@@ -334,6 +352,8 @@ def run_sweep(
 
     Parameters
     ----------
+    config : SweepConfig, str, Path or dict
+        The sweep; a path (a TOML file) or a dict is read with :func:`~.config.load_config` first.
     workers : int
         Local process pool size (default: the CPU count); 0 runs in this process.
     scheduler : str
@@ -357,6 +377,7 @@ def run_sweep(
     from . import executors
     from .store import ResultStore
 
+    config = _config(config)
     if resume and overwrite:
         raise ValueError("resume and overwrite exclude each other")
     if sum(x is not None for x in (scheduler, dask_local)) > 1:
