@@ -342,7 +342,7 @@ class Result:
         return cols
 
     def to_pandas(self):
-        """A pandas DataFrame of :meth:`table` (pandas, imported only here, is not installed with bipedlab)."""
+        """A pandas DataFrame of :meth:`table` (pandas imported only here; bipedlab does not need it)."""
         try:
             import pandas as pd
         except ModuleNotFoundError:

@@ -1,0 +1,267 @@
+"""The simulator's and the sweep's boundary defects that the API trial reported (docs/decisions.md D167,
+its "Reported" list), mended (D169 (simbounds)).
+
+Each test is one call of that list and checks what it says or does now; the runs are short (a step or
+two, or a wall-clock limit well under a second), so the file takes a few seconds.
+"""
+
+from __future__ import annotations
+
+import csv
+import importlib
+import math
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from bipedlab import Scenario, models, simulate
+from bipedlab.control.base import AbstractController
+from bipedlab.sim import _core as C
+
+from bipedlab.sweep import load_config, run_sweep
+
+# the module, not the function of the same name that bipedlab.sim exports
+S = importlib.import_module("bipedlab.sim.simulate")
+
+
+@pytest.fixture(scope="module")
+def walk():
+    """The default scenario's plant, controller and options, its steps and duration left out."""
+    plant, ctrl, kw = Scenario(steps=1).build()
+    return plant, ctrl, {k: v for k, v in kw.items() if k not in ("steps", "duration", "seed")}
+
+
+@pytest.fixture(scope="module")
+def step1():
+    return Scenario(steps=1).run()
+
+
+# -- 1. a step-counted run is bounded -------------------------------------------------------------
+def test_a_billion_steps_allocates_no_table_per_step(walk):
+    """``steps=10**9`` was numpy's "Unable to allocate 238. GiB": the impact table was made one row per
+    step before the run. It is made at most IMPACT_ROWS rows now and grows as the log does."""
+    plant, ctrl, kw = walk
+    run = S.prepare(plant, ctrl, **kw, steps=10**9)
+    assert run.shapes["Im"][0] == S.IMPACT_ROWS + 4
+    assert S.prepare(plant, ctrl, **kw, steps=3).shapes["Im"][0] == 64
+
+
+def test_a_billion_steps_runs_in_its_log_budget_until_its_wall_time(walk):
+    """The run itself: thinned to ``max_log_bytes`` (the smallest budget, so that it thins within the
+    wall time), ended by ``max_wall_time`` with its samples, as a duration-counted run is."""
+    plant, ctrl, kw = walk
+    t0 = time.perf_counter()
+    r = simulate(plant, ctrl, **kw, steps=10**9, max_log_bytes=2**16, max_wall_time=0.3)
+    wall = time.perf_counter() - t0
+    assert r.status.name == "TIMEOUT" and "max_wall_time (0.3 s) reached" in r.detail
+    assert wall < 2.0  # the limit is read every WALL_CHECK_SAMPLES samples (~7 ms here), on a shared machine
+    width = C.log_width(r.theta.shape[1], r.tau.shape[1], r.internal.shape[1])
+    assert r.settings["log_stride"] > 1 and len(r.t) * width * 8 <= 2**16
+    assert r.n_steps > 10 and np.all(np.diff(r.t) > 0)
+
+
+def test_the_impact_table_grows_past_its_first_rows_as_before(walk, monkeypatch):
+    """A walk of more steps than the table's first rows: the same impacts and samples as a walk whose
+    table was made whole up front (the old layout, IMPACT_ROWS large)."""
+    plant, ctrl, kw = walk
+    monkeypatch.setattr(S, "IMPACT_ROWS", 4)
+    grown = simulate(plant, ctrl, **kw, steps=80)
+    monkeypatch.setattr(S, "IMPACT_ROWS", 10**6)
+    whole = simulate(plant, ctrl, **kw, steps=80)
+    assert grown.n_steps == whole.n_steps == 80
+    assert np.array_equal(grown.theta, whole.theta) and np.array_equal(grown.t, whole.t)
+    assert [i.time for i in grown.impacts] == [i.time for i in whole.impacts]
+
+
+# -- 2. max_wall_time bounds a compiled law --------------------------------------------------------
+def test_max_wall_time_ends_a_compiled_run(walk):
+    """``duration=1e9, max_wall_time=2`` under computed torque ran on past 40 s: the limit was read only
+    for a Python controller. Now TIMEOUT, with every sample so far."""
+    plant, ctrl, kw = walk
+    assert ctrl.compiled() is not None
+    t0 = time.perf_counter()
+    r = simulate(plant, ctrl, **kw, duration=1e9, max_wall_time=0.2)
+    wall = time.perf_counter() - t0
+    assert r.status.name == "TIMEOUT" and wall < 2.0
+    assert r.t[-1] > 1.0 and r.t.shape == (r.theta.shape[0],) and np.all(np.isfinite(r.theta))
+
+
+def test_a_wall_time_that_is_not_reached_changes_nothing(walk):
+    """The loop's returns under a wall-time limit leave the run bit for bit as it was, thinned or not."""
+    plant, ctrl, kw = walk
+    for extra in ({}, {"max_log_bytes": 2**16}):
+        a = simulate(plant, ctrl, **kw, duration=30.0, **extra)
+        b = simulate(plant, ctrl, **kw, duration=30.0, max_wall_time=1e6, **extra)
+        assert a.status == b.status and a.settings.get("log_stride") == b.settings.get("log_stride")
+        assert np.array_equal(a.t, b.t) and np.array_equal(a.theta, b.theta) and np.array_equal(a.tau, b.tau, equal_nan=True)
+        assert len(a.impacts) == len(b.impacts) > 50
+
+
+# -- 3-5. options ------------------------------------------------------------------------------------
+@pytest.mark.parametrize("field", ["steps", "seed"])
+def test_a_bool_is_not_a_count(walk, field):
+    """``steps=True`` walked one step (a bool is an int to Python)."""
+    plant, ctrl, kw = walk
+    opts = {"steps": 1, field: True}
+    with pytest.raises(ValueError, match=f"{field} must be a .*integer.*, got True"):
+        simulate(plant, ctrl, **kw, **opts)
+
+
+def test_mu_inf_is_infinite_friction_as_none(walk):
+    """``mu=inf`` said "must be a non-negative finite number" where Scenario, the command line and a
+    sweep's TOML take inf for infinite friction: simulate takes it too, the same run as None."""
+    plant, ctrl, kw = walk
+    kw = {**kw, "mu": 0.66}
+    a = simulate(plant, ctrl, **{**kw, "mu": math.inf}, steps=2)
+    b = simulate(plant, ctrl, **{**kw, "mu": None}, steps=2)
+    assert a.settings["mu"] == math.inf and b.settings["mu"] is None
+    assert np.array_equal(a.theta, b.theta) and a.n_steps == b.n_steps == 2
+    for bad in (-math.inf, math.nan, -0.1):
+        with pytest.raises(ValueError, match=r"mu must be a non-negative number, or None or inf for infinite"):
+            simulate(plant, ctrl, **{**kw, "mu": bad}, steps=1)
+
+
+@pytest.mark.parametrize("opts, words", [
+    ({"min_step_time": 2.0, "max_step_time": 1.0}, r"min_step_time \(2.0 s\) must be below max_step_time"),
+    ({"min_step_time": 1.0, "max_step_time": 1.0}, r"min_step_time \(1.0 s\) must be below max_step_time"),
+    ({"arm_distance": -1}, "arm_distance must be a non-negative finite number, got -1"),
+    ({"sensor_range": 0}, "sensor_range must be a positive finite number, got 0"),
+])  # fmt: skip
+def test_step_time_bounds_arming_and_the_sensor_are_checked(walk, opts, words):
+    """Each was accepted: a run whose every step ends it, a guard armed behind the stance foot, a sensor
+    that reads 0 on every terrain."""
+    plant, ctrl, kw = walk
+    with pytest.raises(ValueError, match=words):
+        simulate(plant, ctrl, **kw, steps=1, **opts)
+
+
+def test_the_zeros_that_mean_something_still_walk(walk):
+    """``min_step_time=0`` (no Zeno check) and ``arm_distance=0`` (the default) walk as before."""
+    plant, ctrl, kw = walk
+    r = simulate(plant, ctrl, **kw, steps=1, min_step_time=0.0, arm_distance=0.0)
+    assert r.status.name == "COMPLETED_STEPS"
+
+
+# -- 6-7. the model and the controller --------------------------------------------------------------
+def test_a_models_name_is_said_to_be_a_name(walk):
+    """``simulate("tzafestas-small", ...)`` was "'str' object has no attribute 'joints'"; the words are
+    the controllers' (D167)."""
+    _, ctrl, kw = walk
+    with pytest.raises(TypeError, match=r"model must be a BipedModel, got 'tzafestas-small' "
+                                        r"\(bipedlab.models.get\('tzafestas-small'\) is the model"):
+        simulate("tzafestas-small", ctrl, **kw, steps=1)
+
+
+class _Zero(AbstractController):
+    n_inputs = 4
+
+    def compute(self, m):
+        return np.zeros(4)
+
+
+class _OtherName(_Zero):
+    def reset(self, info):
+        self.info = info
+
+
+class _Raises(_Zero):
+    def reset(self, model_info):
+        raise TypeError("a fault of the controller's own")
+
+
+class _Positional(_Zero):
+    def reset(self, *args, **kwargs):
+        self.got = (args, kwargs)
+
+
+def test_a_reset_of_another_signature_is_named(walk):
+    """``def reset(self, info)`` was Python's "got an unexpected keyword argument 'model_info'" from
+    inside simulate; a TypeError raised inside a reset that takes model_info is the controller's own."""
+    plant, _, kw = walk
+    with pytest.raises(TypeError, match=r"_OtherName.reset must take the model's sizes as model_info: "
+                                        r"def reset\(self, model_info\) .* got reset\(info\)"):
+        simulate(plant, _OtherName(), **kw, steps=1)
+    with pytest.raises(TypeError, match="^a fault of the controller's own$"):
+        simulate(plant, _Raises(), **kw, steps=1)
+    c = _Positional()
+    simulate(plant, c, **kw, duration=0.01)
+    assert c.got == ((), {"model_info": {"n_links": 5, "n_inputs": 4}})
+
+
+# -- 8. the Result ---------------------------------------------------------------------------------
+@pytest.mark.parametrize("window, words", [
+    ((0.2, 0.1), r"t_min \(0.2 s\) must not exceed t_max \(0.1 s\)"),
+    ((100.0, 200.0), r"no sample of the run lies in t_min = 100.0 ... t_max = 200.0 s \(the run: \[0, "),
+    ((math.nan, None), "t_min must be a finite number, got nan"),
+    ((None, "x"), "t_max must be a finite number, got 'x'"),
+])  # fmt: skip
+def test_a_tracking_window_that_holds_nothing_is_refused(step1, window, words):
+    """``average_tracking_error(t_min=0.2, t_max=0.1)`` and a window past the run were NaN silently."""
+    with pytest.raises(ValueError, match=words):
+        step1.average_tracking_error(*window)
+
+
+def test_a_tracking_window_inside_the_run_is_the_same_average(step1):
+    """A window given is the same number as before (the metrics' function, unchanged)."""
+    from bipedlab.sim.result import average_tracking_error
+
+    got = step1.average_tracking_error(0.05, 0.2)
+    assert got == average_tracking_error(step1.t, step1.error, 0.05, 0.2) and math.isfinite(got) and got > 0
+    assert step1.average_tracking_error() == step1.metrics()["average_tracking_error"]
+
+
+def test_npz_and_csv_into_a_missing_folder(step1, tmp_path):
+    """``to_npz`` into a missing folder was zipfile's FileNotFoundError; the folder is made, as the
+    walk's outputs' and ``animate``'s are."""
+    step1.to_npz(tmp_path / "a" / "b" / "run.npz")
+    step1.to_csv(str(tmp_path / "c" / "run.csv"))
+    with np.load(tmp_path / "a" / "b" / "run.npz") as z:
+        assert np.array_equal(z["theta"], step1.theta)
+    assert (tmp_path / "c" / "run.csv").read_text().startswith("t,step,stance")
+    (tmp_path / "file").write_text("")
+    with pytest.raises(ValueError, match=r"to_npz path .*file.* is a file, not a directory"):
+        step1.to_npz(tmp_path / "file" / "run.npz")
+
+
+def test_to_pandas_without_pandas_says_what_to_install(step1, monkeypatch):
+    """A bare "No module named 'pandas'" said neither that bipedlab does not install it nor what
+    needs none."""
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    with pytest.raises(ModuleNotFoundError, match=r"pip install pandas; Result.table\(\) .* Result.to_csv\(\) need"):
+        step1.to_pandas()
+
+
+# -- 9. a sweep given by its path ------------------------------------------------------------------
+TINY = '[sweep]\nseed = 1\ndraws = 2\n[base]\nsteps = 1\n'
+
+
+def test_run_sweep_reads_a_path(tmp_path):
+    """``run_sweep("tiny.toml", ...)`` was "'str' object has no attribute 'hash'": a path (or a dict)
+    is loaded as ``bipedlab sweep`` loads its file; the rows are the config's."""
+    path = tmp_path / "tiny.toml"
+    path.write_text(TINY)
+    a = run_sweep(str(path), tmp_path / "a.csv", workers=0, progress=False)
+    b = run_sweep(load_config(path), tmp_path / "b.csv", workers=0, progress=False)
+    assert a.n_runs == b.n_runs == a.computed == 2 and a.errors == 0
+    rows = [list(csv.DictReader((tmp_path / f"{k}.csv").open())) for k in "ab"]
+    same = ("config_hash", "run_index", "seed", "status", "steps", "sim_time", "peak_torque")
+    assert [[r[k] for k in same] for r in rows[0]] == [[r[k] for k in same] for r in rows[1]]
+    assert [r["steps"] for r in rows[0]] == ["1", "1"]
+
+
+def test_run_sweep_of_another_type_says_what_to_pass(tmp_path):
+    with pytest.raises(TypeError, match=r"config must be a SweepConfig, a sweep file's path or a dict .* got int 5"):
+        run_sweep(5, tmp_path / "x.csv", workers=0, progress=False)
+    with pytest.raises(ValueError, match="cannot read sweep file"):
+        run_sweep(str(tmp_path / "missing.toml"), tmp_path / "x.csv", workers=0, progress=False)
+
+
+def test_the_catalogue_model_is_unchanged_by_these_checks():
+    """A control: the boundary checks leave a catalogue run as it was (a model given as a model)."""
+    m = models.get("tzafestas-small")
+    plant, ctrl, kw = Scenario(steps=2).build()
+    assert plant == m
+    r = simulate(plant, ctrl, **kw)
+    assert r.status.name == "COMPLETED_STEPS" and r.n_steps == 2
