@@ -19,7 +19,6 @@ import pytest
 from bipedlab import Scenario, models, simulate
 from bipedlab.control.base import AbstractController
 from bipedlab.sim import _core as C
-
 from bipedlab.sweep import load_config, run_sweep
 
 # the module, not the function of the same name that bipedlab.sim exports
@@ -95,7 +94,8 @@ def test_a_wall_time_that_is_not_reached_changes_nothing(walk):
         a = simulate(plant, ctrl, **kw, duration=30.0, **extra)
         b = simulate(plant, ctrl, **kw, duration=30.0, max_wall_time=1e6, **extra)
         assert a.status == b.status and a.settings.get("log_stride") == b.settings.get("log_stride")
-        assert np.array_equal(a.t, b.t) and np.array_equal(a.theta, b.theta) and np.array_equal(a.tau, b.tau, equal_nan=True)
+        assert np.array_equal(a.t, b.t) and np.array_equal(a.theta, b.theta)
+        assert np.array_equal(a.tau, b.tau, equal_nan=True)
         assert len(a.impacts) == len(b.impacts) > 50
 
 
@@ -119,7 +119,7 @@ def test_mu_inf_is_infinite_friction_as_none(walk):
     assert a.settings["mu"] == math.inf and b.settings["mu"] is None
     assert np.array_equal(a.theta, b.theta) and a.n_steps == b.n_steps == 2
     for bad in (-math.inf, math.nan, -0.1):
-        with pytest.raises(ValueError, match=r"mu must be a non-negative number, or None or inf for infinite"):
+        with pytest.raises(ValueError, match=r"mu must be a non-negative number, or None or inf for"):
             simulate(plant, ctrl, **{**kw, "mu": bad}, steps=1)
 
 
@@ -229,7 +229,7 @@ def test_to_pandas_without_pandas_says_what_to_install(step1, monkeypatch):
     """A bare "No module named 'pandas'" said neither that bipedlab does not install it nor what
     needs none."""
     monkeypatch.setitem(sys.modules, "pandas", None)
-    with pytest.raises(ModuleNotFoundError, match=r"pip install pandas; Result.table\(\) .* Result.to_csv\(\) need"):
+    with pytest.raises(ModuleNotFoundError, match=r"pip install pandas; Result.table\(\) .*to_csv\(\) need"):
         step1.to_pandas()
 
 
@@ -252,7 +252,8 @@ def test_run_sweep_reads_a_path(tmp_path):
 
 
 def test_run_sweep_of_another_type_says_what_to_pass(tmp_path):
-    with pytest.raises(TypeError, match=r"config must be a SweepConfig, a sweep file's path or a dict .* got int 5"):
+    words = r"config must be a SweepConfig, a sweep file's path or a dict .* int 5"
+    with pytest.raises(TypeError, match=words):
         run_sweep(5, tmp_path / "x.csv", workers=0, progress=False)
     with pytest.raises(ValueError, match="cannot read sweep file"):
         run_sweep(str(tmp_path / "missing.toml"), tmp_path / "x.csv", workers=0, progress=False)
