@@ -184,7 +184,7 @@ RUNS = {
     "controller_error": lambda: simulate(MODEL, RaisesAt(), initial=(TH0, np.zeros(5)), duration=1.0,
                                          exchange=None, contact="record", fall_hip_height=-10,
                                          fall_torso_angle=10),
-    "zeno": lambda: walk(min_step_time=10.0),
+    "zeno": lambda: walk(min_step_time=4.0),  # under max_step_time (5 s): D169 refuses one above it
     "stalled": lambda: walk(max_step_time=0.05),
     "torque_limit": lambda: walk(torque_limit=15.0, steps=3),
     "noise": lambda: walk(steps=3, torque_noise=0.5, measurement_noise=(1e-4, 1e-3), seed=7),

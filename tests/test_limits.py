@@ -228,9 +228,10 @@ def test_the_penetration_monitor_fires_when_the_body_goes_through_the_ground():
 
 
 def test_zeno_is_detected_within_bounded_wall_time():
-    """A walk whose steps are all 'too short' (min_step_time above any step): five in a row
-    end it as ZENO at once, long before the 10000 steps asked for. The wall time is bounded
-    by the work done, which is bounded: five steps' samples (no timing assertion, D17)."""
-    r = _walk(steps=10000, min_step_time=10.0)
+    """A walk whose steps are all 'too short' (min_step_time above any step, below max_step_time as
+    D169 requires): five in a row end it as ZENO at once, long before the 10000 steps asked for. The
+    wall time is bounded by the work done, which is bounded: five steps' samples (no timing assertion,
+    D17)."""
+    r = _walk(steps=10000, min_step_time=4.0)
     assert r.status == Status.ZENO and r.n_steps == 5
     assert r.duration < 5 * 1.0 and r.t.size < 5 * 1.0 / 0.002 + 10

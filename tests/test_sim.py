@@ -206,8 +206,9 @@ def test_stuck_robot_ends_stalled_in_bounded_time():
 
 
 def test_zeno_detected():
-    """Declare every step 'too short': five in a row end the run as Zeno."""
-    r = walk(min_step_time=10.0)
+    """Declare every step 'too short': five in a row end the run as Zeno. (4 s, under max_step_time's
+    5 s: a min_step_time above it is refused, D169; the gait's steps last ~0.27 s.)"""
+    r = walk(min_step_time=4.0)
     assert r.status == Status.ZENO and r.n_steps == 5
 
 
