@@ -124,8 +124,8 @@ def test_mu_inf_is_infinite_friction_as_none(walk):
 
 
 @pytest.mark.parametrize("opts, words", [
-    ({"min_step_time": 2.0, "max_step_time": 1.0}, r"min_step_time \(2.0 s\) must be below max_step_time"),
-    ({"min_step_time": 1.0, "max_step_time": 1.0}, r"min_step_time \(1.0 s\) must be below max_step_time"),
+    ({"min_step_time": 2.0, "max_step_time": 1.0}, r"min_step_time \(2.0 s\) must not exceed max_step_time"),
+    ({"min_step_time": 0.06, "max_step_time": 0.05}, r"min_step_time \(0.06 s\) must not exceed max_step"),
     ({"arm_distance": -1}, "arm_distance must be a non-negative finite number, got -1"),
     ({"sensor_range": 0}, "sensor_range must be a positive finite number, got 0"),
 ])  # fmt: skip

@@ -519,10 +519,11 @@ def check_late(valid: dict) -> None:
     """The checks that relate ``late`` options (after each one's own, :func:`validate_shared`'s
     ``late=True``)."""
     lo, hi = valid["min_step_time"], valid["max_step_time"]
-    if lo >= hi:
+    if lo > hi:
+        # Equal is taken: max_step_time=0.05 alone (the default min_step_time's) is a stall test's idiom.
         raise ValueError(
-            f"min_step_time ({lo!r} s) must be below max_step_time ({hi!r} s): every step would end the "
-            "run as Zeno or as stalled"
+            f"min_step_time ({lo!r} s) must not exceed max_step_time ({hi!r} s): every step would end the "
+            "run, as Zeno or as stalled"
         )
 
 
