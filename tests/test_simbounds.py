@@ -8,7 +8,9 @@ two, or a wall-clock limit well under a second), so the file takes a few seconds
 from __future__ import annotations
 
 import csv
+import dataclasses
 import importlib
+import json
 import math
 import sys
 import time
@@ -109,6 +111,18 @@ def test_a_bool_is_not_a_count(walk, field):
         simulate(plant, ctrl, **kw, **opts)
 
 
+@pytest.mark.parametrize("field, value", [
+    ("duration", True), ("max_wall_time", True), ("control_period", np.True_), ("mu", True),
+    ("min_step_time", False),
+])  # fmt: skip
+def test_a_bool_is_not_a_number(walk, field, value):
+    """``float(True)`` is 1.0: ``duration=True`` ran a second, ``mu=True`` walked at mu = 1."""
+    plant, ctrl, kw = walk
+    opts = {"steps": 1, **kw, field: value}
+    with pytest.raises(ValueError, match=rf"{field} must be a .*number.*, got {value!r}"):
+        simulate(plant, ctrl, **opts)
+
+
 def test_mu_inf_is_infinite_friction_as_none(walk):
     """``mu=inf`` said "must be a non-negative finite number" where Scenario, the command line and a
     sweep's TOML take inf for infinite friction: simulate takes it too, the same run as None."""
@@ -193,7 +207,8 @@ def test_a_reset_of_another_signature_is_named(walk):
 # -- 8. the Result ---------------------------------------------------------------------------------
 @pytest.mark.parametrize("window, words", [
     ((0.2, 0.1), r"t_min \(0.2 s\) must not exceed t_max \(0.1 s\)"),
-    ((100.0, 200.0), r"no sample of the run lies in t_min = 100.0 ... t_max = 200.0 s \(the run: \[0, "),
+    ((100.0, 200.0), r"no control sample of the run lies in t_min = 100.0 ... t_max = 200.0 s \(the run's: "
+                     r"\[0, "),
     ((math.nan, None), "t_min must be a finite number, got nan"),
     ((None, "x"), "t_max must be a finite number, got 'x'"),
 ])  # fmt: skip
@@ -210,6 +225,14 @@ def test_a_tracking_window_inside_the_run_is_the_same_average(step1):
     got = step1.average_tracking_error(0.05, 0.2)
     assert got == average_tracking_error(step1.t, step1.error, 0.05, 0.2) and math.isfinite(got) and got > 0
     assert step1.average_tracking_error() == step1.metrics()["average_tracking_error"]
+
+
+def test_a_window_of_the_final_row_alone_is_refused(step1):
+    """The final row carries no control sample (its error NaN): a window holding it alone was NaN."""
+    assert np.isnan(step1.error[-1]).all()
+    end = float(step1.t[-1])
+    with pytest.raises(ValueError, match="no control sample of the run lies in t_min"):
+        step1.average_tracking_error(end, end)
 
 
 def test_npz_and_csv_into_a_missing_folder(step1, tmp_path):
@@ -231,6 +254,75 @@ def test_to_pandas_without_pandas_says_what_to_install(step1, monkeypatch):
     monkeypatch.setitem(sys.modules, "pandas", None)
     with pytest.raises(ModuleNotFoundError, match=r"pip install pandas; Result.table\(\) .*to_csv\(\) need"):
         step1.to_pandas()
+
+
+def _same_result(a, b):
+    """Every field of two Results equal (the arrays bit for bit, NaN where NaN), the model aside."""
+    from bipedlab.sim import _npz
+
+    for k in (*_npz.SERIES, *_npz.INDICES):
+        x, y = getattr(a, k), getattr(b, k)
+        assert x.dtype == y.dtype and np.array_equal(x, y, equal_nan=True), k
+    for name in ("status", "detail", "model_name", "total_mass", "gravity", "internal_names",
+                 "n_function_evaluations", "wall_time", "message"):
+        assert getattr(a, name) == getattr(b, name), name
+    assert len(a.events) == len(b.events) and len(a.impacts) == len(b.impacts)
+    assert a.events == b.events  # Event: numbers and an EventKind, compared as dataclasses
+    for i, j in zip(a.impacts, b.impacts, strict=True):
+        for f in dataclasses.fields(i):
+            x, y = getattr(i, f.name), getattr(j, f.name)
+            assert type(x) is type(y) and np.array_equal(x, y), f.name
+    # (as JSON: a run without impacts has a NaN cost of transport, which == does not match)
+    assert json.dumps(a.metrics(), sort_keys=True) == json.dumps(b.metrics(), sort_keys=True)
+
+
+def test_from_npz_reads_back_what_to_npz_wrote(walk, step1, tmp_path):
+    """There was no way back from ``to_npz`` to a Result (only ``np.load``)."""
+    from bipedlab.sim import Result
+
+    step1.to_npz(tmp_path / "run.npz")
+    back = Result.from_npz(tmp_path / "run.npz")
+    assert len(step1.impacts) == 1 and step1.events
+    _same_result(step1, back)
+    assert back.model is models.get("tzafestas-small")  # the catalogue's, by the file's model name
+    assert back.settings == json.loads(json.dumps(step1.settings, default=str))
+    assert back.settings["seed"] == step1.settings["seed"] and back.settings["steps"] == 1
+    assert np.array_equal(back.swing_foot_offsets(), step1.swing_foot_offsets())
+    # A run with a detail (TIMEOUT), its plant given; one without impacts or events.
+    plant, ctrl, kw = walk
+    r = simulate(plant, ctrl, **kw, duration=1e9, max_wall_time=0.05)
+    assert r.status.name == "TIMEOUT" and r.detail and r.impacts
+    r.to_npz(str(tmp_path / "timeout"))  # np.savez adds .npz
+    back = Result.from_npz(tmp_path / "timeout.npz", model=plant)
+    _same_result(r, back)
+    assert back.model is plant
+    r = simulate(plant, ctrl, **kw, duration=0.01)
+    assert not r.impacts and not r.events
+    r.to_npz(tmp_path / "short.npz")
+    _same_result(r, Result.from_npz(tmp_path / "short.npz"))
+
+
+def test_from_npz_of_a_file_it_cannot_read_says_so(step1, tmp_path):
+    from bipedlab.sim import Result
+
+    step1.to_npz(tmp_path / "run.npz")
+    with np.load(tmp_path / "run.npz") as z:
+        old = {k: z[k] for k in z.files if k not in ("impact_step", "joint_map")}
+    meta = json.loads(str(old["meta"]))
+    del meta["detail"]
+    old["meta"] = np.array(json.dumps(meta))
+    np.savez(tmp_path / "old.npz", **old)
+    with pytest.raises(ValueError, match=r"old.npz' lacks joint_map, meta detail, impact_step \(written by "
+                                         r"bipedlab .*, whose to_npz wrote less"):
+        Result.from_npz(tmp_path / "old.npz")
+    (tmp_path / "text.npz").write_text("not a zip")
+    with pytest.raises(ValueError, match=r"text.npz' is not an .npz file of arrays"):
+        Result.from_npz(tmp_path / "text.npz")
+    np.savez(tmp_path / "bare.npz", t=np.zeros(3))
+    with pytest.raises(ValueError, match=r"bare.npz' holds no meta that Result.to_npz writes"):
+        Result.from_npz(tmp_path / "bare.npz")
+    with pytest.raises(FileNotFoundError):
+        Result.from_npz(tmp_path / "missing.npz")
 
 
 # -- 9. a sweep given by its path ------------------------------------------------------------------

@@ -12,8 +12,16 @@ import math
 import numpy as np
 
 
+def _not_bool(field: str, value, what: str) -> None:
+    """Refuse a bool where a number is asked: ``float(True)`` is 1.0, so ``duration=True`` ran a second
+    without a word (D169); numpy's bool too, which is no ``bool`` to ``isinstance``."""
+    if isinstance(value, bool | np.bool_):
+        raise ValueError(f"{field} must be {what}, got {value!r} (a bool is not a number here)")
+
+
 def positive(field: str, value: float) -> float:
     """Return ``value`` as a float if it is finite and > 0, else raise naming ``field``."""
+    _not_bool(field, value, "a positive number")
     try:
         x = float(value)
     except (TypeError, ValueError):
@@ -25,6 +33,7 @@ def positive(field: str, value: float) -> float:
 
 def nonnegative(field: str, value: float) -> float:
     """Return ``value`` as a float if it is finite and >= 0, else raise naming ``field``."""
+    _not_bool(field, value, "a non-negative number")
     try:
         x = float(value)
     except (TypeError, ValueError):
@@ -36,6 +45,7 @@ def nonnegative(field: str, value: float) -> float:
 
 def finite(field: str, value: float) -> float:
     """Return ``value`` as a float if it is finite, else raise naming ``field``."""
+    _not_bool(field, value, "a finite number")
     try:
         x = float(value)
     except (TypeError, ValueError):

@@ -233,10 +233,11 @@ class Result:
 
         The average is the integral (trapezoidal, over the sample times) divided by the span.
         A window (``t_min``, ``t_max``, s) must be finite numbers, ``t_min`` <= ``t_max``, holding a
-        sample of the run; else a ValueError naming them (it was NaN without a word, D169).
+        control sample of the run; else a ValueError naming them (it was NaN without a word, D169).
         """
         if t_min is not None or t_max is not None:
-            _window(self.t, t_min, t_max)
+            # The final row carries no control sample (its error NaN): a window of it alone was NaN too.
+            _window(self.t[np.isfinite(self.error).all(axis=1)], t_min, t_max)
         return average_tracking_error(self.t, self.error, t_min, t_max)
 
     def mean_speed(self) -> float:
@@ -306,24 +307,53 @@ class Result:
             out["impact_impulse"] = np.array([i.impulse for i in self.impacts])
             out["impact_dtheta_minus"] = np.array([i.dtheta_minus for i in self.impacts])
             out["impact_dtheta_plus"] = np.array([i.dtheta_plus for i in self.impacts])
+            # The rest of each record, so that Result.from_npz makes the impacts again (D169).
+            out["impact_step"] = np.array([i.step for i in self.impacts])
+            out["impact_stance_before"] = np.array([i.stance_before for i in self.impacts])
+            out["impact_foot"] = np.array([i.foot for i in self.impacts])
+            out["impact_step_height"] = np.array([i.step_height for i in self.impacts])
+            out["impact_timed"] = np.array([i.timed for i in self.impacts])
+            out["impact_margins"] = np.array([i.margins for i in self.impacts])
+            out["impact_trailing_foot_velocity"] = np.array([i.trailing_foot_velocity for i in self.impacts])
+            out["impact_theta"] = np.array([i.theta for i in self.impacts])
         if self.events:
             out["event_time"] = np.array([e.time for e in self.events])
             out["event_kind"] = np.array([int(e.kind) for e in self.events])
             out["event_value"] = np.array([e.value for e in self.events])
+            out["event_step"] = np.array([e.step for e in self.events])
+            out["event_end_time"] = np.array([e.end_time for e in self.events])
         return out
 
     def to_npz(self, path) -> None:
-        """Write every array, the status and the settings to an .npz file (no pickle)."""
-        import json
+        """Write every array, the status and the settings to an .npz file (no pickle), its folder
+        made if missing; :meth:`from_npz` reads it back."""
+        from . import _npz
 
-        from .._version import __version__
+        _npz.write(self, _output_file(path, "to_npz path"))
 
-        # Provenance: which bipedlab wrote it, and every setting of the run (its seed included).
-        meta = {"status": self.status.name, "model": self.model_name, "bipedlab_version": __version__}
-        meta["message"] = self.message
-        meta["settings"] = self.settings
-        path = _output_file(path, "to_npz path")
-        np.savez(path, **self.arrays(), meta=np.array(json.dumps(meta, default=str)))
+    @classmethod
+    def from_npz(cls, path, model=None) -> Result:
+        """The Result that :meth:`to_npz` wrote to ``path``: every array, event and impact, the
+        status, detail and settings as written (the settings through JSON: a tuple comes back a
+        list, a value JSON does not hold as the text it was written as).
+
+        Parameters
+        ----------
+        path : str or Path
+            An .npz file written by :meth:`to_npz` (``result.npz`` of ``bipedlab walk``).
+        model : BipedModel, optional
+            The plant, for what draws it (``plot("stick")``, ``animate``, ``swing_foot_offsets``).
+            Default: the model of the file's model name, where ``bipedlab.models.get`` knows it
+            (a catalogue or registered model), else None.
+
+        Raises
+        ------
+        ValueError
+            For a file that is not an .npz that :meth:`to_npz` wrote (what is missing is said).
+        """
+        from . import _npz
+
+        return _npz.read(cls, path, model)
 
     def table(self) -> dict:
         """Column name -> 1-D array, one row per sample (the layout of ``to_pandas``)."""
@@ -471,7 +501,8 @@ def _output_file(path, option: str):
 
 
 def _window(t, t_min, t_max) -> None:
-    """Refuse a time window that is not numbers, reversed, or outside the run's samples ``t``."""
+    """Refuse a time window that is not numbers, reversed, or holding none of the sample times ``t``
+    (the run's control samples)."""
     from .. import _validation as check
 
     lo = -math.inf if t_min is None else check.finite("t_min", t_min)
@@ -480,8 +511,8 @@ def _window(t, t_min, t_max) -> None:
         raise ValueError(f"t_min ({t_min!r} s) must not exceed t_max ({t_max!r} s)")
     if not np.any((t >= lo) & (t <= hi)):
         span = f"[{t[0]:.6g}, {t[-1]:.6g}] s" if t.size else "no samples"
-        raise ValueError(f"no sample of the run lies in t_min = {t_min!r} ... t_max = {t_max!r} s "
-                         f"(the run: {span})")
+        raise ValueError(f"no control sample of the run lies in t_min = {t_min!r} ... t_max = {t_max!r} s "
+                         f"(the run's: {span})")
 
 
 def duration(t) -> float:
