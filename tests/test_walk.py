@@ -251,3 +251,28 @@ def test_walk_api_rejects_a_bad_fps():
     result = Scenario(steps=1).run()
     with pytest.raises(ValueError, match="fps must be a positive number, got 0"):
         viz.frame_indices(result, 0)
+
+
+@pytest.mark.parametrize("fps, words", [
+    (1000.0, "fps 1000 is beyond what a GIF holds"),
+    (0, "fps must be a positive finite number, got 0"),
+    (True, "fps must be a positive finite number, got True"),
+])  # fmt: skip
+def test_walk_refuses_a_bad_fps_before_it_writes_anything(tmp_path, fps, words):
+    from bipedlab.walk import walk
+
+    with pytest.raises(ValueError, match=words):
+        walk(Scenario(steps=1), tmp_path / "w", fps=fps)
+    assert not (tmp_path / "w").exists()  # refused before the data files and figures (review16)
+
+
+def test_a_walk_without_animation_removes_an_earlier_walk_s(tmp_path):
+    from bipedlab.walk import walk
+
+    out = tmp_path / "w"
+    walk(Scenario(steps=1), out, mp4=False)
+    assert (out / "walk.gif").is_file()
+    (out / "walk.mp4").write_bytes(b"an earlier walk's")  # as if ffmpeg had been there before
+    done = walk(Scenario(steps=1), out, animation=False)
+    assert not (out / "walk.gif").exists() and not (out / "walk.mp4").exists()
+    assert sorted(p.name for p in out.iterdir()) == sorted(p.name for p in done.files)

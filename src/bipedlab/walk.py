@@ -331,13 +331,17 @@ def walk(
         The walk (default ``Scenario()``: tzafestas-small, computed torque lambda = 150,
         20 steps on flat ground).
     out : str or Path
-        Output directory, created if needed.
+        Output directory, created if needed. An earlier walk's ``walk.gif`` / ``walk.mp4`` there that
+        this walk does not write is removed, so every file left in ``out`` is this walk's.
     config : WalkSettings, optional
         The config file it came from, echoed into ``summary.json``.
     animation : bool
         Write ``walk.gif`` (the slowest output, a few seconds for 20 steps).
     fps : float
-        Frames per simulated second of the animation.
+        Frames per simulated second of the animation; checked before the walk is simulated (a positive
+        finite number, at most :data:`bipedlab.viz.animate.MAX_GIF_FPS`). Too many frames for the walk's
+        duration (:data:`bipedlab.viz.animate.MAX_FRAMES`) is known only once it is simulated: refused
+        then, with the data files and figures already written.
     progress : bool
         Show a progress bar (tqdm) over the stages and the animation frames.
     mp4 : bool, optional
@@ -383,6 +387,10 @@ def walk(
     plan = _with_options(scenario, scenario.gait_plan)
     plant, controller, sim_options = _with_options(scenario, scenario.build)
     mp4 = shutil.which("ffmpeg") is not None if mp4 is None else mp4
+    if animation:
+        from .viz.animate import check_fps
+
+        check_fps(fps)  # before the walk is simulated: the GIF is always drawn
     bar = tqdm(total=2 + len(FIGURES), desc="simulating", unit="stage", disable=not progress, leave=False)
     from .sim import SimulationInterrupted, simulate
 
@@ -444,8 +452,12 @@ def walk(
             f"no animation: the walk lasts {result.duration:.0f} s, more than {MAX_ANIMATION_SECONDS:.0f} s"
         )
         (out / "summary.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
+    targets = ["walk.gif"] + (["walk.mp4"] if mp4 else []) if animation else []
+    for name in {"walk.gif", "walk.mp4"} - set(targets):
+        # An earlier walk's animation that this one does not write (--no-animation, no ffmpeg, over
+        # MAX_ANIMATION_SECONDS) would sit beside this walk's files as if it were its own (review16).
+        (out / name).unlink(missing_ok=True)
     if animation:
-        targets = ["walk.gif"] + (["walk.mp4"] if mp4 else [])
         for name in targets:
             frames = tqdm(desc=name, unit="frame", disable=not progress, leave=False)
 

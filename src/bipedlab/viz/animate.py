@@ -55,15 +55,22 @@ def frame_indices(result, fps: float) -> np.ndarray:
     return idx
 
 
-def _check_frames(result, model, fps, path: Path) -> None:
-    """Refuse, before any drawing, an animation that cannot be written: a frame rate a GIF cannot
-    hold, more frames than :data:`MAX_FRAMES`, a model that is not the run's."""
+def check_fps(fps, suffix: str = ".gif") -> None:
+    """Refuse a frame rate no animation of kind ``suffix`` can be written at: not a positive finite
+    number, or beyond what a GIF holds. Needs no Result, so :func:`bipedlab.walk.walk` asks it before
+    it simulates (review16: ``fps=1000`` was refused only after the data and figures were written)."""
     if not (isinstance(fps, int | float | np.number) and not isinstance(fps, bool) and fps > 0
             and np.isfinite(fps)):  # fmt: skip
         raise ValueError(f"fps must be a positive finite number, got {fps!r}")
-    if path.suffix == ".gif" and fps > MAX_GIF_FPS:
+    if suffix == ".gif" and fps > MAX_GIF_FPS:
         raise ValueError(f"fps {fps:g} is beyond what a GIF holds (its frame delay is in hundredths of a "
                          f"second: at most {MAX_GIF_FPS:g} fps)")  # fmt: skip
+
+
+def _check_frames(result, model, fps, path: Path) -> None:
+    """Refuse, before any drawing, an animation that cannot be written: a frame rate a GIF cannot
+    hold, more frames than :data:`MAX_FRAMES`, a model that is not the run's."""
+    check_fps(fps, path.suffix)
     if result.t.size == 0:  # a Result sliced to nothing: an IndexError else
         raise ValueError("an animation draws a Result's samples, and this one has none")
     span = float(result.t[-1] - result.t[0])
