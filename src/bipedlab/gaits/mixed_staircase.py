@@ -1557,6 +1557,12 @@ MIXED_REGION: dict = {
 #: too). To 0.13 m and to 0.14 m 9 of 10 (seed 5 at step 21, a descent -> climb two stairs after a climb ->
 #: descent, -0.036 -> 0.107 / 0.115 m; refused with 30000 too), with descents to -0.04 m to 0.13 m 8 of 10
 #: (seeds 5, 8); to 0.16 m 7 of 10 (seeds 6, 8, 9, the budget).
+#: D171 (humanflightdesc), on main 2f71dfe: descents past -0.05 m kept out. With the climbs to 0.125 m, to
+#: -0.055 m 9 of 10 (seed 8, the budget: 14326 new steps plan it) and 100 stairs 3 of 4 (seed 0 at step 54,
+#: -0.013 -> 0.117 m, refused with 30000 too); to -0.06 m 9 of 10 (seed 8, the budget) and 100 stairs 1 of 4;
+#: to -0.07 m 8 of 10, to -0.08 m 4 of 10 (missing steps: refused with 30000 too). Lower tops: -0.055 m to
+#: 0.11 m 9 of 10, to 0.10 m 10 of 10 (seed 2 at 7483 of 7500) but 100 stairs 3 of 4; -0.06 m 9 of 10 to
+#: either.
 MIXED_REGION[("tzafestas-human", 533)] = ((-0.05, -0.01), (0.01, 0.125))
 
 # ---- D143 (treadmix): the random staircases at the other tabulated treads, and what each (model, tread)
