@@ -261,7 +261,8 @@ class WalkInterrupted(KeyboardInterrupt):
     out : Path
         Their directory.
     cleared : tuple of str
-        An earlier walk's figures and animation removed from ``out``.
+        An earlier walk's files removed from ``out`` and not replaced by this walk's: its figures and
+        animation, and its data files that a second Ctrl-C kept this walk from writing.
     """
 
     def __init__(self, message, result, files, out, cleared=()):
@@ -300,14 +301,14 @@ def _clear_figures(out: Path) -> list:
     """Remove an earlier walk's outputs from ``out`` before an interrupted walk writes its data files:
     it draws no figure or animation, and an earlier walk's would sit beside its summary as if they were
     its own; its data files too, so that a second Ctrl-C while they are written leaves none of the
-    earlier walk's beside them (review15). Returns the figures and animation removed."""
+    earlier walk's beside them (review15). Returns the names of every file removed."""
     gone = []
     for name in (*FIGURES, "walk.gif", "walk.mp4", "summary.json", "events.csv", "result.npz"):
         path = out / name
         if path.is_file():
             path.unlink()
             gone.append(name)
-    return [n for n in gone if n not in ("summary.json", "events.csv", "result.npz")]
+    return gone
 
 
 def walk(
@@ -330,13 +331,17 @@ def walk(
         The walk (default ``Scenario()``: tzafestas-small, computed torque lambda = 150,
         20 steps on flat ground).
     out : str or Path
-        Output directory, created if needed.
+        Output directory, created if needed. An earlier walk's ``walk.gif`` / ``walk.mp4`` there that
+        this walk does not write is removed, so every file left in ``out`` is this walk's.
     config : WalkSettings, optional
         The config file it came from, echoed into ``summary.json``.
     animation : bool
         Write ``walk.gif`` (the slowest output, a few seconds for 20 steps).
     fps : float
-        Frames per simulated second of the animation.
+        Frames per simulated second of the animation; checked before the walk is simulated (a positive
+        finite number, at most :data:`bipedlab.viz.animate.MAX_GIF_FPS`). Too many frames for the walk's
+        duration (:data:`bipedlab.viz.animate.MAX_FRAMES`) is known only once it is simulated: refused
+        then, with the data files and figures already written.
     progress : bool
         Show a progress bar (tqdm) over the stages and the animation frames.
     mp4 : bool, optional
@@ -382,6 +387,10 @@ def walk(
     plan = _with_options(scenario, scenario.gait_plan)
     plant, controller, sim_options = _with_options(scenario, scenario.build)
     mp4 = shutil.which("ffmpeg") is not None if mp4 is None else mp4
+    if animation:
+        from .viz.animate import check_fps
+
+        check_fps(fps)  # before the walk is simulated: the GIF is always drawn
     bar = tqdm(total=2 + len(FIGURES), desc="simulating", unit="stage", disable=not progress, leave=False)
     from .sim import SimulationInterrupted, simulate
 
@@ -394,11 +403,16 @@ def walk(
             # and the files that landed are named
             written: list = []
             bar.close()
-            cleared = _clear_figures(out)  # first: a second Ctrl-C leaves no earlier walk's file beside these
+            gone = _clear_figures(out)  # first: a second Ctrl-C leaves no earlier walk's file beside these
             try:
                 _write_data(err.result, scenario, out, gait, config, written)
             except KeyboardInterrupt:
                 pass
+            # Named: the earlier walk's files that none of this walk's replaced (its figures; its data
+            # files too where a second Ctrl-C stopped the writing: "nothing was written" alone hid that
+            # the earlier walk's summary, events and result had been removed, review16). They were
+            # removed first, so a file there now is this walk's.
+            cleared = [n for n in gone if not (out / n).is_file()]
             raise WalkInterrupted(str(err), err.result, written, out, cleared) from err
     elif simulated.model_name != plant.name:
         raise ValueError(
@@ -438,8 +452,12 @@ def walk(
             f"no animation: the walk lasts {result.duration:.0f} s, more than {MAX_ANIMATION_SECONDS:.0f} s"
         )
         (out / "summary.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
+    targets = ["walk.gif"] + (["walk.mp4"] if mp4 else []) if animation else []
+    for name in {"walk.gif", "walk.mp4"} - set(targets):
+        # An earlier walk's animation that this one does not write (--no-animation, no ffmpeg, over
+        # MAX_ANIMATION_SECONDS) would sit beside this walk's files as if it were its own (review16).
+        (out / name).unlink(missing_ok=True)
     if animation:
-        targets = ["walk.gif"] + (["walk.mp4"] if mp4 else [])
         for name in targets:
             frames = tqdm(desc=name, unit="frame", disable=not progress, leave=False)
 
