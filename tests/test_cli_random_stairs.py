@@ -89,3 +89,37 @@ def test_a_random_staircase_walks_from_the_main_command(tmp_path, capsys):
     assert code == 0, text
     assert "--random-stairs descents (seed 5, 3 stairs" in text and "completed_steps" in text
     assert (out / "summary.json").exists()
+
+
+def test_the_crouched_family_draws_and_walks_deeper_descents(tmp_path, capsys):
+    # --descent-family crouched: random_staircase's family draws (to CROUCHED_DESCENT_DEEPEST, -0.08 m,
+    # D170) and the mixed planner's crouched designs; the printed line gives the same walk again
+    argv = ["--random-stairs", "descents", "--descent-family", "crouched", "--steps", "12", "--seed", "7"]
+    drawn = settings(*argv)
+    assert drawn.stair_height == random_staircase("tzafestas-small", 0.362, 12, seed=7, sign=-1,
+                                                  family="crouched")  # fmt: skip
+    assert min(drawn.stair_height) < -0.055  # deeper than the table's verified draws reach
+    assert drawn.gait_options == {"family": "crouched"}
+    out = tmp_path / "w"
+    code = main(["walk", *argv, "--no-animation", "--out", str(out)])
+    text = capsys.readouterr().out
+    assert code == 0, text
+    assert text.split("\n")[0].endswith("--descent-family crouched") and "completed_steps" in text
+    given = text.split("\n")[0].split("): ", 1)[1].split()
+    again = settings(*given)
+    assert again.stair_height == drawn.stair_height and again.gait_options == drawn.gait_options
+
+
+@pytest.mark.parametrize("argv, words", [
+    (("--descent-family", "crouched"), "--descent-family is for stairs (--terrain stairs"),
+    (("--terrain", "stairs", "--stair-height=-0.07", "--descent-family", "crouched"),
+     "plans a staircase of differing rises"),
+    (("--random-stairs", "climbs", "--descent-family", "crouched"), "draws uniform descents only"),
+    (("--model", "tzafestas-human", "--random-stairs", "descents", "--descent-family", "crouched"),
+     "the crouched family has no designs for tzafestas-human at tread 0.533 m"),
+])  # fmt: skip
+def test_a_descent_family_where_it_does_not_apply_is_refused_naming_it(tmp_path, capsys, argv, words):
+    code = main(["walk", *argv, "--steps", "3", "--no-animation", "--quiet", "--out", str(tmp_path / "w")])
+    err = capsys.readouterr().err
+    assert code == 2 and words in err and err.count("\n") == 1, err  # one line, no traceback
+    assert not (tmp_path / "w").exists()  # refused before the walk

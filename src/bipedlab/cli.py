@@ -354,6 +354,9 @@ def _walk_settings(args):
         if getattr(args, flag, False):
             own = table.get("gait_options")
             table["gait_options"] = {**(own if isinstance(own, dict) else {}), flag: True}
+    if getattr(args, "descent_family", None) is not None:  # the mixed planner's descent family (D170)
+        own = table.get("gait_options")
+        table["gait_options"] = {**(own if isinstance(own, dict) else {}), "family": args.descent_family}
     merged = config.parse_settings(table)  # a pattern's name checked first: an unknown one is named so
     drawn = None
     if getattr(args, "random_stairs", None) is not None:  # the drawn staircase is the walk's rise list
@@ -363,7 +366,8 @@ def _walk_settings(args):
     _check_pattern(args, table)
     _check_stair_flags(args, merged.scenario)
     if drawn is not None and not args.quiet:  # said once every check has passed (review11)
-        print(_random_words(args.random_stairs, merged.scenario, drawn))
+        family = getattr(args, "descent_family", None)
+        print(_random_words(args.random_stairs, merged.scenario, drawn, family))
     if loaded is None:
         return merged
     return config.WalkSettings(merged.scenario, merged.out, loaded.source, loaded.table)
@@ -412,8 +416,10 @@ def _random_rises(args, table, scenario) -> tuple:
     sign, step, flight = RANDOM_STAIRS[kind]
     seed = 0 if scenario.seed is None else scenario.seed
     try:
+        family = getattr(args, "descent_family", None)  # its own draws' range (CROUCHED_DESCENT_DEEPEST)
+        by = {} if family is None else {"family": family}
         rises = random_staircase(scenario.model, scenario.stair_tread, scenario.steps, seed=seed, sign=sign,
-                                 step=step, flight=flight)  # fmt: skip
+                                 step=step, flight=flight, **by)  # fmt: skip
     except ValueError as err:
         if "range of your own" not in str(err):
             raise
@@ -427,12 +433,14 @@ def _random_rises(args, table, scenario) -> tuple:
 RANDOM_STAIRS_VERIFIED = 100
 
 
-def _random_words(kind, scenario, rises) -> str:
+def _random_words(kind, scenario, rises, family=None) -> str:
     """What ``--random-stairs`` drew, as the options that give the same walk again (``--terrain stairs
-    --stair-tread T --stair-height=...``), and a note past the lengths verified."""
+    --stair-tread T --stair-height=...``, and ``--descent-family`` where given), and a note past the
+    lengths verified."""
     seed = 0 if scenario.seed is None else scenario.seed
     words = (f"bipedlab walk: --random-stairs {kind} (seed {seed}, {len(rises)} stairs): --terrain stairs "
-             f"--stair-tread {scenario.stair_tread:g} --stair-height={','.join(f'{r:g}' for r in rises)}")
+             f"--stair-tread {scenario.stair_tread:g} --stair-height={','.join(f'{r:g}' for r in rises)}"
+             + ("" if family is None else f" --descent-family {family}"))
     if len(rises) > RANDOM_STAIRS_VERIFIED:
         words += (f"\nbipedlab walk: note: random staircases are verified up to {RANDOM_STAIRS_VERIFIED} "
                   f"stairs; a longer one is planned the same way, and may be refused before the walk, naming "
@@ -503,10 +511,11 @@ def _stair_count_note(args, settings) -> str | None:
 
 
 def _check_stair_flags(args, scenario) -> None:
-    """``--landing-feedback`` and ``--robust-design`` belong to the stair gait: elsewhere they are
-    refused naming the flag, the gait and the terrain (not by the gait's factory's keyword error)."""
-    for flag in ("landing_feedback", "robust_design"):
-        if getattr(args, flag, False) and scenario.gait_name() != "tzafestas-stairs":
+    """``--landing-feedback``, ``--robust-design`` and ``--descent-family`` belong to the stair gait:
+    elsewhere they are refused naming the flag, the gait and the terrain (not by the gait's factory's
+    keyword error)."""
+    for flag in ("landing_feedback", "robust_design", "descent_family"):
+        if getattr(args, flag, None) not in (None, False) and scenario.gait_name() != "tzafestas-stairs":
             raise ValueError(
                 f"--{flag.replace('_', '-')} is for stairs (--terrain stairs, gait tzafestas-stairs), not "
                 f"gait {scenario.gait_name()!r} on terrain {scenario.terrain!r}"
@@ -796,6 +805,14 @@ def _add_walk_parser(sub) -> None:
         "--robust-design", action="store_true",
         help="stairs (gait tzafestas-stairs, uniform rise): the design searched with Table III's 45 %% "
         "corners in the objective, where one is tabulated (docs/planner.md, \"The torso corners\")",
+    )  # fmt: skip
+    from .gaits.mixed_staircase import FAMILIES
+
+    p.add_argument(
+        "--descent-family", choices=FAMILIES,
+        help="stairs down (gait tzafestas-stairs): plan every descent in this design family, not the stair "
+        "table's; 'crouched' walks tzafestas-small's random descents at tread 0.362 m to -0.08 m (with "
+        "--random-stairs descents it draws over that range; docs/planner.md, D170)",
     )  # fmt: skip
     p.add_argument("--uncertainty", type=float, help="plant perturbation E (0.45 = 45 %%), Tzafestas 4.4")
     from .models.uncertainty import PATTERNS

@@ -813,6 +813,12 @@ def _tzafestas_stairs(model, scenario: Scenario) -> GaitPlan:
     # held touchdown; a rise outside it is refused, naming the range and the limit; a list of
     # differing rises is planned step by step (mixed_staircase.mixed_staircase_gait).
     opts = {**TZAFESTAS_STAIRS[base], **scenario.gait_options}
+    if opts.get("family") is not None and len(set(rises)) == 1:
+        # the mixed planner's descent family (D170) plans a staircase step by step; a uniform flight walks
+        # its own periodic design (a crouched start below -0.07 m, D92), whatever family is asked
+        raise ValueError(f"gait_options.family = {opts['family']!r} plans a staircase of differing rises "
+                         f"(a list, or --random-stairs descents); the uniform flight of {rises[0]:g} m "
+                         f"walks its own design: leave the family out")  # fmt: skip
     if opts.pop("robust_design", False):  # the design searched with the 45 % corners (D49, D71)
         from .gaits.stair_envelope import robust_staircase_gait
 
