@@ -358,3 +358,28 @@ def test_the_catalogue_model_is_unchanged_by_these_checks():
     assert plant == m
     r = simulate(plant, ctrl, **kw)
     assert r.status.name == "COMPLETED_STEPS" and r.n_steps == 2
+
+
+# -- review17 ------------------------------------------------------------------------------------
+def test_a_0d_array_of_inf_is_infinite_friction_as_a_0d_array_of_a_number_is_friction(walk):
+    """``mu=np.array(0.66)`` walked at 0.66 while ``mu=np.array(np.inf)`` was refused as "not a
+    non-negative number, or None or inf"; a 0-d array of bools is no number (``float`` of it is 1.0)."""
+    plant, ctrl, kw = walk
+    a = simulate(plant, ctrl, **{**kw, "mu": np.array(np.inf)}, steps=1)
+    b = simulate(plant, ctrl, **{**kw, "mu": None}, steps=1)
+    assert np.array_equal(a.theta, b.theta) and a.n_steps == 1
+    for field in ("mu", "duration"):
+        with pytest.raises(ValueError, match=rf"{field} must be a .*number.*, got array\(True\)"):
+            simulate(plant, ctrl, **{**kw, "steps": 1, field: np.array(True)})
+
+
+def test_from_npz_gives_a_numpy_count_back_as_a_number(walk, tmp_path):
+    """``steps=np.int64(1)`` came back from the file as the text ``'1'`` (JSON's ``default=str``)."""
+    from bipedlab.sim import Result
+
+    plant, ctrl, kw = walk
+    r = simulate(plant, ctrl, **kw, steps=np.int64(1), seed=np.int64(2))
+    r.to_npz(tmp_path / "run.npz")
+    back = Result.from_npz(tmp_path / "run.npz")
+    assert back.settings["steps"] == 1 and type(back.settings["steps"]) is int
+    assert back.settings["seed"] == 2 and type(back.settings["seed"]) is int

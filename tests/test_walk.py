@@ -276,3 +276,20 @@ def test_a_walk_without_animation_removes_an_earlier_walk_s(tmp_path):
     done = walk(Scenario(steps=1), out, animation=False)
     assert not (out / "walk.gif").exists() and not (out / "walk.mp4").exists()
     assert sorted(p.name for p in out.iterdir()) == sorted(p.name for p in done.files)
+
+
+def test_a_walk_whose_animation_is_refused_leaves_no_earlier_animation(tmp_path, monkeypatch):
+    """Too many frames is known only once the walk is simulated (MAX_FRAMES, after the data and the
+    figures): an earlier walk's walk.gif stayed beside them as if it were this walk's (review17)."""
+    import importlib
+
+    from bipedlab.walk import walk
+
+    animate = importlib.import_module("bipedlab.viz.animate")  # the module, not viz's function of its name
+    out = tmp_path / "w"
+    out.mkdir()
+    (out / "walk.gif").write_bytes(b"an earlier walk's")
+    monkeypatch.setattr(animate, "MAX_FRAMES", 3)  # a 1-step walk at 15 fps draws ~4 frames
+    with pytest.raises(ValueError, match="more than the 3 an animation is drawn with"):
+        walk(Scenario(steps=1), out, mp4=False)
+    assert (out / "summary.json").is_file() and not (out / "walk.gif").exists()

@@ -14,8 +14,9 @@ import numpy as np
 
 def _not_bool(field: str, value, what: str) -> None:
     """Refuse a bool where a number is asked: ``float(True)`` is 1.0, so ``duration=True`` ran a second
-    without a word (D169); numpy's bool too, which is no ``bool`` to ``isinstance``."""
-    if isinstance(value, bool | np.bool_):
+    without a word (D169); numpy's bool too, which is no ``bool`` to ``isinstance``, and an array of
+    bools (``np.array(True)``: ``float`` of it is 1.0 as well; review17)."""
+    if isinstance(value, bool | np.bool_) or (isinstance(value, np.ndarray) and value.dtype == np.bool_):
         raise ValueError(f"{field} must be {what}, got {value!r} (a bool is not a number here)")
 
 

@@ -331,8 +331,9 @@ def walk(
         The walk (default ``Scenario()``: tzafestas-small, computed torque lambda = 150,
         20 steps on flat ground).
     out : str or Path
-        Output directory, created if needed. An earlier walk's ``walk.gif`` / ``walk.mp4`` there that
-        this walk does not write is removed, so every file left in ``out`` is this walk's.
+        Output directory, created if needed. An earlier walk's ``walk.gif`` / ``walk.mp4`` there is
+        removed before this walk's animation is drawn (or not drawn, or refused), so every file left in
+        ``out`` is this walk's.
     config : WalkSettings, optional
         The config file it came from, echoed into ``summary.json``.
     animation : bool
@@ -453,9 +454,10 @@ def walk(
         )
         (out / "summary.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
     targets = ["walk.gif"] + (["walk.mp4"] if mp4 else []) if animation else []
-    for name in {"walk.gif", "walk.mp4"} - set(targets):
-        # An earlier walk's animation that this one does not write (--no-animation, no ffmpeg, over
-        # MAX_ANIMATION_SECONDS) would sit beside this walk's files as if it were its own (review16).
+    for name in ("walk.gif", "walk.mp4"):
+        # An earlier walk's animation would sit beside this walk's files as if it were its own: one this
+        # walk does not write (--no-animation, no ffmpeg, over MAX_ANIMATION_SECONDS; review16), and one
+        # it does but is refused (too many frames for MAX_FRAMES, known only now; review17).
         (out / name).unlink(missing_ok=True)
     if animation:
         for name in targets:

@@ -46,7 +46,15 @@ def write(result, path) -> None:
             "gravity": result.gravity, "n_function_evaluations": result.n_function_evaluations,
             "wall_time": result.wall_time}  # fmt: skip
     indices = {k: np.asarray(getattr(result, k)) for k in INDICES if getattr(result, k) is not None}
-    np.savez(path, **result.arrays(), **indices, meta=np.array(json.dumps(meta, default=str)))
+    np.savez(path, **result.arrays(), **indices, meta=np.array(json.dumps(meta, default=_plain)))
+
+
+def _plain(value):
+    """JSON's form of a setting it does not hold: a numpy scalar as the Python number (or bool) it is
+    (``steps=np.int64(3)`` came back the text ``'3'``, review17), anything else as its text."""
+    if isinstance(value, np.generic):
+        return value.item()
+    return str(value)
 
 
 def read(cls, path, model):

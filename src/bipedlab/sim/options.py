@@ -190,14 +190,21 @@ def _exchange(value, model):
 def _mu(value, model):
     # inf is infinite friction, as None is: Scenario, the command line (--mu inf) and a sweep's TOML
     # take inf for it, and float("inf") is what a user of those reaches for (D169).
-    if value is None or (isinstance(value, float | int | np.floating) and not isinstance(value, bool)
-                         and value == math.inf):  # fmt: skip
+    if value is None or _is_inf(value):
         return -1.0
     try:
         return check.nonnegative("mu", value)
     except ValueError:
         raise ValueError(f"mu must be a non-negative number, or None or inf for infinite friction, "
                          f"got {value!r}") from None
+
+
+def _is_inf(value) -> bool:
+    """Whether ``value`` is +inf as a float, a numpy float or a 0-d float array (``np.array(np.inf)``,
+    which ``mu=np.array(0.66)``'s acceptance makes a number here too; review17)."""
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind == "f":
+        value = value[()]
+    return isinstance(value, float | np.floating) and value == math.inf
 
 
 def amplitudes(field, value, n):
