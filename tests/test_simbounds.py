@@ -383,3 +383,16 @@ def test_from_npz_gives_a_numpy_count_back_as_a_number(walk, tmp_path):
     back = Result.from_npz(tmp_path / "run.npz")
     assert back.settings["steps"] == 1 and type(back.settings["steps"]) is int
     assert back.settings["seed"] == 2 and type(back.settings["seed"]) is int
+
+
+def test_a_wall_time_limit_grows_no_buffer_that_is_not_full(walk):
+    """The loop's returns at the end of each lent prefix are not a full log: the buffers stay as made
+    (a return taken for a full one doubled the log at every prefix, up to its budget; review17)."""
+    plant, ctrl, kw = walk
+    sizes = []
+    for limit in (None, 1e6):
+        run = S.prepare(plant, ctrl, **kw, duration=30.0, max_wall_time=limit)
+        run.advance()
+        assert int(run.X[C.X_NLOG]) > 3 * S.WALL_CHECK_SAMPLES  # several prefixes lent
+        sizes.append((run.Lg.shape, run.noise_meas.shape, run.Ev.shape, run.Im.shape))
+    assert sizes[1] == sizes[0] and sizes[0][0] == run.shapes["Lg"]
