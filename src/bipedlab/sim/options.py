@@ -363,7 +363,9 @@ OPTIONS: tuple[Option, ...] = (
     Option("max_wall_time", None, "float",
            "Wall-clock limit of the run (status TIMEOUT, the samples so far kept). Read at each sample of a "
            "Python controller, and every 4096 control samples at most (``WALL_CHECK_SAMPLES``, ~15 ms of "
-           "computed torque) of a built-in one.",
+           "computed torque) of a built-in one; in ``simulate_batch`` only from the end of the batch's own "
+           "first call of the loop (up to its first log, tens of simulated seconds), each run's limit "
+           "counted from the batch's start as its runs go on one after another.",
            unit="s", check=_max_wall_time, shared=False),
     Option("python_loop", False, "bool",
            "Run a built-in controller through the Python path (for testing; same results).", shared=False,
