@@ -396,3 +396,21 @@ def test_a_wall_time_limit_grows_no_buffer_that_is_not_full(walk):
         assert int(run.X[C.X_NLOG]) > 3 * S.WALL_CHECK_SAMPLES  # several prefixes lent
         sizes.append((run.Lg.shape, run.noise_meas.shape, run.Ev.shape, run.Im.shape))
     assert sizes[1] == sizes[0] and sizes[0][0] == run.shapes["Lg"]
+
+
+def test_npz_and_csv_into_an_open_file_as_numpy_writes_them(step1, tmp_path):
+    """``to_npz(io.BytesIO())`` and ``to_csv(io.StringIO())`` wrote as numpy does; the folder check
+    (D169) refused them with "expected str, bytes or os.PathLike object" (review17)."""
+    import io
+
+    from bipedlab.sim import Result
+
+    buf, text = io.BytesIO(), io.StringIO()
+    step1.to_npz(buf)
+    step1.to_csv(text)
+    assert text.getvalue().startswith("t,step,stance")
+    buf.seek(0)
+    _same_result(step1, Result.from_npz(buf))
+    with (tmp_path / "run.csv").open("w") as fh:
+        step1.to_csv(fh)
+    assert (tmp_path / "run.csv").read_text() == text.getvalue()

@@ -493,9 +493,13 @@ del _name
 def _output_file(path, option: str):
     """``path`` checked writable, its folder made if missing (as the walk's outputs and
     :meth:`Result.animate`'s are: zipfile's FileNotFoundError said nothing of it, D169); a str or
-    a Path as given (``np.savez`` adds ``.npz`` to a name without it)."""
+    a Path as given (``np.savez`` adds ``.npz`` to a name without it). An open file (anything with a
+    ``write``: ``io.BytesIO()``, ``sys.stdout``), which numpy writes to as before, is the caller's, and
+    passes unchecked (D169's check refused it as no path; review17)."""
     from .._paths import check_output_file
 
+    if hasattr(path, "write"):
+        return path
     check_output_file(path, option).parent.mkdir(parents=True, exist_ok=True)
     return path
 
