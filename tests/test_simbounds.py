@@ -414,3 +414,14 @@ def test_npz_and_csv_into_an_open_file_as_numpy_writes_them(step1, tmp_path):
     with (tmp_path / "run.csv").open("w") as fh:
         step1.to_csv(fh)
     assert (tmp_path / "run.csv").read_text() == text.getvalue()
+
+
+@pytest.mark.parametrize("python_loop", [False, True])
+def test_a_timeout_says_the_time_its_result_ends_at(walk, python_loop):
+    """The detail named the state the loop had advanced to, one period past the Result's last sample
+    (``reached at t = 24.476 s`` of a Result ending at 24.474 s); a Ctrl-C's words name the last
+    sample kept (review17)."""
+    plant, ctrl, kw = walk
+    r = simulate(plant, ctrl, **kw, duration=1e9, max_wall_time=0.05, python_loop=python_loop)
+    assert r.status.name == "TIMEOUT"
+    assert f"reached at t = {r.t[-1]:.6g} s (step {int(r.step[-1])})" in r.detail

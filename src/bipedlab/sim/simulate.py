@@ -386,8 +386,12 @@ class PreparedRun:
         X[C.X_STATUS] = C.TIMEOUT
         if self.stride > 1:
             self._decimate(final=True)
-        self.detail = (f"max_wall_time ({self.max_wall_time:g} s) reached at t = {X[C.X_T]:.6g} s "
-                       f"(step {int(X[C.X_STEP])}).")
+        # The Result's last sample, as a Ctrl-C's words say it: the state the loop had advanced to
+        # (X_T, one period on) is not logged, and naming it put the end past the Result's (review17).
+        nlog = int(X[C.X_NLOG])
+        last = self.Lg[nlog - 1] if nlog else None
+        t, step = (last[C.C_T], int(last[C.C_STEP])) if nlog else (X[C.X_T], int(X[C.X_STEP]))
+        self.detail = f"max_wall_time ({self.max_wall_time:g} s) reached at t = {t:.6g} s (step {step})."
 
     def _interrupted(self):
         """End the run at a Ctrl-C (D164): status INTERRUPTED, the log finished as at any other early
