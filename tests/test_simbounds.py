@@ -425,3 +425,28 @@ def test_a_timeout_says_the_time_its_result_ends_at(walk, python_loop):
     r = simulate(plant, ctrl, **kw, duration=1e9, max_wall_time=0.05, python_loop=python_loop)
     assert r.status.name == "TIMEOUT"
     assert f"reached at t = {r.t[-1]:.6g} s (step {int(r.step[-1])})" in r.detail
+
+
+@pytest.mark.parametrize("field, value, words", [
+    ("torque_noise", True, "torque_noise must be a number or 4 numbers, got True"),
+    ("torque_limit", np.array([True, True, True, True]), "torque_limit must be a number or 4 numbers"),
+    ("torque_limit", (40.0, 40.0, True, 40.0), "torque_limit must be a number or 4 numbers"),
+    ("measurement_noise", (True, 1e-3), r"measurement_noise must be sigma or \(sigma_theta, sigma_dtheta\)"),
+    ("measurement_noise", "x", r"measurement_noise must be sigma or .* got 'x'"),
+])  # fmt: skip
+def test_a_bool_is_no_amplitude(walk, field, value, words):
+    """``torque_noise=True`` drew 1 N m of noise and ``torque_limit=True`` saturated at 1 N m (an array's
+    ``float`` of True is 1.0); text for measurement_noise was numpy's words, naming no option (review17)."""
+    plant, ctrl, kw = walk
+    with pytest.raises(ValueError, match=words):
+        simulate(plant, ctrl, **kw, steps=1, seed=1, **{field: value})
+
+
+def test_amplitudes_of_numbers_walk_as_before(walk):
+    """A control: numbers, numpy numbers and arrays of them are the amplitudes they were."""
+    plant, ctrl, kw = walk
+    kw = {**kw, "steps": 1, "seed": 1}
+    a = simulate(plant, ctrl, **kw, torque_noise=0.5, torque_limit=40, measurement_noise=1e-4)
+    b = simulate(plant, ctrl, **kw, torque_noise=np.full(4, 0.5), torque_limit=(40, 40, 40, 40.0),
+                 measurement_noise=np.array([1e-4, 0.0]))  # fmt: skip
+    assert np.array_equal(a.theta, b.theta) and np.array_equal(a.tau, b.tau, equal_nan=True)

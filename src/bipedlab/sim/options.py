@@ -207,14 +207,27 @@ def _is_inf(value) -> bool:
     return isinstance(value, float | np.floating) and value == math.inf
 
 
+def _floats(field, value, what: str) -> np.ndarray:
+    """``value`` as a float array, else a ValueError "``field`` must be ``what``": a bool among its
+    entries too (``float(True)`` is 1.0: ``torque_noise=True`` drew 1 N m of noise, ``torque_limit=True``
+    saturated at 1 N m; review17, as ``_validation`` refuses one for a single number, D169)."""
+    try:
+        if any(isinstance(v, bool | np.bool_) for v in np.ravel(np.asarray(value, dtype=object))):
+            raise ValueError("a bool")
+        return np.asarray(value, dtype=float)
+    except (ValueError, TypeError):
+        raise ValueError(f"{field} must be {what}, got {value!r}") from None
+
+
 def amplitudes(field, value, n):
     """``value`` as ``n`` non-negative finite numbers (one number for all), zeros for None."""
     if value is None:
         return np.zeros(n)
+    what = f"a number or {n} numbers"
     try:
-        arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
-    except (ValueError, TypeError):
-        raise ValueError(f"{field} must be a number or {n} numbers, got {value!r}") from None
+        arr = np.broadcast_to(_floats(field, value, what), (n,)).copy()
+    except ValueError:  # a shape that does not broadcast, or what is not numbers
+        raise ValueError(f"{field} must be {what}, got {value!r}") from None
     if not np.isfinite(arr).all() or np.any(arr < 0):
         raise ValueError(f"{field} must be non-negative and finite, got {arr.tolist()}")
     return arr
@@ -237,7 +250,8 @@ def _measurement_noise(value, model):
     n = model.n_links
     if value is None:
         return np.zeros(2 * n)
-    sd = np.atleast_1d(np.asarray(value, dtype=float))
+    # (text was numpy's "could not convert string to float", naming no option; review17)
+    sd = np.atleast_1d(_floats("measurement_noise", value, "sigma or (sigma_theta, sigma_dtheta) >= 0"))
     if sd.size == 1:
         sd = np.array([sd[0], 0.0])
     if sd.shape != (2,) or not np.isfinite(sd).all() or np.any(sd < 0):
