@@ -326,7 +326,7 @@ class Result:
 
     def to_npz(self, path) -> None:
         """Write every array, the status and the settings to an .npz file (no pickle), its folder
-        made if missing; :meth:`from_npz` reads it back."""
+        made if missing, or to an open binary file (``io.BytesIO()``); :meth:`from_npz` reads it back."""
         from . import _npz
 
         _npz.write(self, _output_file(path, "to_npz path"))
@@ -385,7 +385,8 @@ class Result:
         return pd.DataFrame(self.table())
 
     def to_csv(self, path) -> None:
-        """Write :meth:`table` as CSV without needing pandas."""
+        """Write :meth:`table` as CSV without needing pandas: to ``path`` (its folder made if missing)
+        or to an open text file."""
         cols = self.table()
         names = list(cols)
         data = np.column_stack([np.asarray(cols[k], dtype=float) for k in names])
