@@ -450,3 +450,12 @@ def test_amplitudes_of_numbers_walk_as_before(walk):
     b = simulate(plant, ctrl, **kw, torque_noise=np.full(4, 0.5), torque_limit=(40, 40, 40, 40.0),
                  measurement_noise=np.array([1e-4, 0.0]))  # fmt: skip
     assert np.array_equal(a.theta, b.theta) and np.array_equal(a.tau, b.tau, equal_nan=True)
+
+
+def test_from_npz_refuses_a_models_name_for_the_model(step1, tmp_path):
+    """``from_npz(path, model="tzafestas-small")`` put the text in ``Result.model`` (review17)."""
+    from bipedlab.sim import Result
+
+    step1.to_npz(tmp_path / "run.npz")
+    with pytest.raises(TypeError, match=r"model must be a BipedModel, got .tzafestas-small. \(bipedlab"):
+        Result.from_npz(tmp_path / "run.npz", model="tzafestas-small")

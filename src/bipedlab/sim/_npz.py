@@ -60,8 +60,13 @@ def _plain(value):
 def read(cls, path, model):
     """The ``cls`` (:class:`Result`) that :func:`write` wrote to ``path``; ``model`` as
     :meth:`Result.from_npz` takes it."""
+    from .. import _validation as check
     from .result import Event, EventKind, Impact, Status
 
+    if model is not None:
+        # A catalogue name given for the plant sat in Result.model until a drawing read its joints
+        # (review17); simulate's words (D169).
+        check.model_like("model", model)
     arrays, meta = _load(path)
     missing = [k for k in (*SERIES, *INDICES) if k not in arrays]
     missing += [f"meta {k}" for k in META if k not in meta]
