@@ -358,3 +358,104 @@ def test_the_catalogue_model_is_unchanged_by_these_checks():
     assert plant == m
     r = simulate(plant, ctrl, **kw)
     assert r.status.name == "COMPLETED_STEPS" and r.n_steps == 2
+
+
+# -- review17 ------------------------------------------------------------------------------------
+def test_a_0d_array_of_inf_is_infinite_friction_as_a_0d_array_of_a_number_is_friction(walk):
+    """``mu=np.array(0.66)`` walked at 0.66 while ``mu=np.array(np.inf)`` was refused as "not a
+    non-negative number, or None or inf"; a 0-d array of bools is no number (``float`` of it is 1.0)."""
+    plant, ctrl, kw = walk
+    a = simulate(plant, ctrl, **{**kw, "mu": np.array(np.inf)}, steps=1)
+    b = simulate(plant, ctrl, **{**kw, "mu": None}, steps=1)
+    assert np.array_equal(a.theta, b.theta) and a.n_steps == 1
+    for field in ("mu", "duration"):
+        with pytest.raises(ValueError, match=rf"{field} must be a .*number.*, got array\(True\)"):
+            simulate(plant, ctrl, **{**kw, "steps": 1, field: np.array(True)})
+
+
+def test_from_npz_gives_a_numpy_count_back_as_a_number(walk, tmp_path):
+    """``steps=np.int64(1)`` came back from the file as the text ``'1'`` (JSON's ``default=str``)."""
+    from bipedlab.sim import Result
+
+    plant, ctrl, kw = walk
+    r = simulate(plant, ctrl, **kw, steps=np.int64(1), seed=np.int64(2))
+    r.to_npz(tmp_path / "run.npz")
+    back = Result.from_npz(tmp_path / "run.npz")
+    assert back.settings["steps"] == 1 and type(back.settings["steps"]) is int
+    assert back.settings["seed"] == 2 and type(back.settings["seed"]) is int
+
+
+def test_a_wall_time_limit_grows_no_buffer_that_is_not_full(walk):
+    """The loop's returns at the end of each lent prefix are not a full log: the buffers stay as made
+    (a return taken for a full one doubled the log at every prefix, up to its budget; review17)."""
+    plant, ctrl, kw = walk
+    sizes = []
+    for limit in (None, 1e6):
+        run = S.prepare(plant, ctrl, **kw, duration=30.0, max_wall_time=limit)
+        run.advance()
+        assert int(run.X[C.X_NLOG]) > 3 * S.WALL_CHECK_SAMPLES  # several prefixes lent
+        sizes.append((run.Lg.shape, run.noise_meas.shape, run.Ev.shape, run.Im.shape))
+    assert sizes[1] == sizes[0] and sizes[0][0] == run.shapes["Lg"]
+
+
+def test_npz_and_csv_into_an_open_file_as_numpy_writes_them(step1, tmp_path):
+    """``to_npz(io.BytesIO())`` and ``to_csv(io.StringIO())`` wrote as numpy does; the folder check
+    (D169) refused them with "expected str, bytes or os.PathLike object" (review17)."""
+    import io
+
+    from bipedlab.sim import Result
+
+    buf, text = io.BytesIO(), io.StringIO()
+    step1.to_npz(buf)
+    step1.to_csv(text)
+    assert text.getvalue().startswith("t,step,stance")
+    buf.seek(0)
+    _same_result(step1, Result.from_npz(buf))
+    with (tmp_path / "run.csv").open("w") as fh:
+        step1.to_csv(fh)
+    assert (tmp_path / "run.csv").read_text() == text.getvalue()
+
+
+@pytest.mark.parametrize("python_loop", [False, True])
+def test_a_timeout_says_the_time_its_result_ends_at(walk, python_loop):
+    """The detail named the state the loop had advanced to, one period past the Result's last sample
+    (``reached at t = 24.476 s`` of a Result ending at 24.474 s); a Ctrl-C's words name the last
+    sample kept (review17)."""
+    plant, ctrl, kw = walk
+    r = simulate(plant, ctrl, **kw, duration=1e9, max_wall_time=0.05, python_loop=python_loop)
+    assert r.status.name == "TIMEOUT"
+    assert f"reached at t = {r.t[-1]:.6g} s (step {int(r.step[-1])})" in r.detail
+
+
+@pytest.mark.parametrize("field, value, words", [
+    ("torque_noise", True, "torque_noise must be a number or 4 numbers, got True"),
+    ("torque_limit", np.array([True, True, True, True]), "torque_limit must be a number or 4 numbers"),
+    ("torque_limit", (40.0, 40.0, True, 40.0), "torque_limit must be a number or 4 numbers"),
+    ("measurement_noise", (True, 1e-3), r"measurement_noise must be sigma or \(sigma_theta, sigma_dtheta\)"),
+    ("measurement_noise", "x", r"measurement_noise must be sigma or .* got 'x'"),
+])  # fmt: skip
+def test_a_bool_is_no_amplitude(walk, field, value, words):
+    """``torque_noise=True`` drew 1 N m of noise and ``torque_limit=True`` saturated at 1 N m (an array's
+    ``float`` of True is 1.0); text for measurement_noise was numpy's words, naming no option (review17)."""
+    plant, ctrl, kw = walk
+    with pytest.raises(ValueError, match=words):
+        simulate(plant, ctrl, **kw, steps=1, seed=1, **{field: value})
+
+
+def test_amplitudes_of_numbers_walk_as_before(walk):
+    """A control: numbers, numpy numbers and arrays of them are the amplitudes they were."""
+    plant, ctrl, kw = walk
+    kw = {**kw, "steps": 1, "seed": 1}
+    a = simulate(plant, ctrl, **kw, torque_noise=0.5, torque_limit=40, measurement_noise=1e-4)
+    b = simulate(plant, ctrl, **kw, torque_noise=np.full(4, 0.5), torque_limit=(40, 40, 40, 40.0),
+                 measurement_noise=np.array([1e-4, 0.0]))  # fmt: skip
+    assert np.array_equal(a.theta, b.theta) and np.array_equal(a.tau, b.tau, equal_nan=True)
+
+
+def test_from_npz_refuses_a_models_name_for_the_model(step1, tmp_path):
+    """``from_npz(path, model="tzafestas-small")`` put the text in ``Result.model`` (review17)."""
+    from bipedlab.sim import Result
+
+    step1.to_npz(tmp_path / "run.npz")
+    with pytest.raises(TypeError, match=r"model must be a BipedModel, got .tzafestas-small. \(bipedlab"):
+        Result.from_npz(tmp_path / "run.npz", model="tzafestas-small")

@@ -190,8 +190,7 @@ def _exchange(value, model):
 def _mu(value, model):
     # inf is infinite friction, as None is: Scenario, the command line (--mu inf) and a sweep's TOML
     # take inf for it, and float("inf") is what a user of those reaches for (D169).
-    if value is None or (isinstance(value, float | int | np.floating) and not isinstance(value, bool)
-                         and value == math.inf):  # fmt: skip
+    if value is None or _is_inf(value):
         return -1.0
     try:
         return check.nonnegative("mu", value)
@@ -200,14 +199,35 @@ def _mu(value, model):
                          f"got {value!r}") from None
 
 
+def _is_inf(value) -> bool:
+    """Whether ``value`` is +inf as a float, a numpy float or a 0-d float array (``np.array(np.inf)``,
+    which ``mu=np.array(0.66)``'s acceptance makes a number here too; review17)."""
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind == "f":
+        value = value[()]
+    return isinstance(value, float | np.floating) and value == math.inf
+
+
+def _floats(field, value, what: str) -> np.ndarray:
+    """``value`` as a float array, else a ValueError "``field`` must be ``what``": a bool among its
+    entries too (``float(True)`` is 1.0: ``torque_noise=True`` drew 1 N m of noise, ``torque_limit=True``
+    saturated at 1 N m; review17, as ``_validation`` refuses one for a single number, D169)."""
+    try:
+        if any(isinstance(v, bool | np.bool_) for v in np.ravel(np.asarray(value, dtype=object))):
+            raise ValueError("a bool")
+        return np.asarray(value, dtype=float)
+    except (ValueError, TypeError):
+        raise ValueError(f"{field} must be {what}, got {value!r}") from None
+
+
 def amplitudes(field, value, n):
     """``value`` as ``n`` non-negative finite numbers (one number for all), zeros for None."""
     if value is None:
         return np.zeros(n)
+    what = f"a number or {n} numbers"
     try:
-        arr = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
-    except (ValueError, TypeError):
-        raise ValueError(f"{field} must be a number or {n} numbers, got {value!r}") from None
+        arr = np.broadcast_to(_floats(field, value, what), (n,)).copy()
+    except ValueError:  # a shape that does not broadcast, or what is not numbers
+        raise ValueError(f"{field} must be {what}, got {value!r}") from None
     if not np.isfinite(arr).all() or np.any(arr < 0):
         raise ValueError(f"{field} must be non-negative and finite, got {arr.tolist()}")
     return arr
@@ -230,7 +250,8 @@ def _measurement_noise(value, model):
     n = model.n_links
     if value is None:
         return np.zeros(2 * n)
-    sd = np.atleast_1d(np.asarray(value, dtype=float))
+    # (text was numpy's "could not convert string to float", naming no option; review17)
+    sd = np.atleast_1d(_floats("measurement_noise", value, "sigma or (sigma_theta, sigma_dtheta) >= 0"))
     if sd.size == 1:
         sd = np.array([sd[0], 0.0])
     if sd.shape != (2,) or not np.isfinite(sd).all() or np.any(sd < 0):
@@ -356,7 +377,9 @@ OPTIONS: tuple[Option, ...] = (
     Option("max_wall_time", None, "float",
            "Wall-clock limit of the run (status TIMEOUT, the samples so far kept). Read at each sample of a "
            "Python controller, and every 4096 control samples at most (``WALL_CHECK_SAMPLES``, ~15 ms of "
-           "computed torque) of a built-in one.",
+           "computed torque) of a built-in one; in ``simulate_batch`` only from the end of the batch's own "
+           "first call of the loop (up to its first log, tens of simulated seconds), each run's limit "
+           "counted from the batch's start as its runs go on one after another.",
            unit="s", check=_max_wall_time, shared=False),
     Option("python_loop", False, "bool",
            "Run a built-in controller through the Python path (for testing; same results).", shared=False,
