@@ -195,3 +195,60 @@ def plan_cold(model, rises, tread, retry_budget=None, probe=None, family=None):
         if probe is not None:
             probe.remove()
     return plan, refused, time.process_time() - cpu, MB.LAST[0]
+
+
+def start_key(state) -> tuple:
+    """A step's start state as a dict key: its angles, rates and stance foot's place, to 1e-6."""
+    import numpy as np
+
+    return tuple(np.round(np.concatenate([state.theta, state.dtheta, [state.foot[0]]]), 6))
+
+
+class StepRecorder:
+    """The mixed planner's ``_step_candidates`` (and ``_gait``, for the controller's outputs) wrapped, so a
+    probe sees the start state of every step the search builds candidates for: a subclass's ``keep(k, out,
+    designs)`` is called with each call's step index, its result ``(state, tables, ctx, ...)`` and the
+    designs; ``install()`` puts the wrappers in place, ``remove()`` the originals back."""
+
+    def __init__(self):
+        from bipedlab.gaits import mixed_staircase as MS
+
+        self.MS, self.first = MS, None
+        self.inner, self.gait = MS._step_candidates, MS._gait
+
+    def keep(self, k, out, designs) -> None:
+        raise NotImplementedError
+
+    def candidates(self, model, rises, tread, designs, k, r, state):
+        out = self.inner(model, rises, tread, designs, k, r, state)
+        self.keep(k, out, designs)
+        return out
+
+    def gait_(self, *a, **k):
+        g = self.gait(*a, **k)
+        self.first = self.first or g
+        return g
+
+    def install(self):
+        self.MS._step_candidates, self.MS._gait = self.candidates, self.gait_
+
+    def remove(self):
+        self.MS._step_candidates, self.MS._gait = self.inner, self.gait
+
+
+def one_step(model, rises, tread, outputs, table, state, k):
+    """Step k - 1 simulated from ``state`` as the mixed search's ``step`` does: (result, margin or None)."""
+    from bipedlab.control.computed_torque import ComputedTorque
+    from bipedlab.gaits import mixed_staircase as MS
+    from bipedlab.gaits.reference import StepReference
+    from bipedlab.sim import simulate
+    from bipedlab.terrain import Staircase
+
+    ct = ComputedTorque(model, StepReference((table,)), bandwidth=MS.BANDWIDTH, outputs=outputs)
+    try:
+        r = simulate(model, ct, initial=state, terrain=Staircase(rises=rises, tread=tread, start=0.2),
+                     steps=1, mu=MS.MU, contact="record")  # fmt: skip
+    except MS._FAILURES:
+        return None, None
+    return r, MS._clean_margin(r, rises, tread, k, 0.1 * model.total_mass * model.gravity)
+

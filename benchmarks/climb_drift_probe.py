@@ -31,9 +31,7 @@ import sys
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 sys.path.insert(0, os.path.dirname(__file__))
 
-import numpy as np  # noqa: E402
-
-from _common import plan_cold  # noqa: E402
+from _common import StepRecorder, one_step, plan_cold, start_key  # noqa: E402
 from bipedlab import models  # noqa: E402
 from bipedlab.gaits import _mixed_climbs as MC  # noqa: E402
 from bipedlab.gaits import mixed_staircase as MS  # noqa: E402
@@ -42,47 +40,17 @@ from climb_refusals import why  # noqa: E402
 NAME, TREAD = "tzafestas-human", 0.533
 
 
-class Recorder:
-    """``_step_candidates`` (and ``_gait``, for the controller's outputs) wrapped: step j's start states."""
+class Recorder(StepRecorder):
+    """Step j's start states, as the search builds its candidates (:class:`_common.StepRecorder`)."""
 
     def __init__(self, j):
-        self.j, self.starts, self.first = j, {}, None
-        self.inner, self.gait = MS._step_candidates, MS._gait
+        super().__init__()
+        self.j, self.starts = j, {}
 
-    def candidates(self, model, rises, tread, designs, k, r, state):
-        out = self.inner(model, rises, tread, designs, k, r, state)
+    def keep(self, k, out, designs):
         if k == self.j:
-            nxt = out[0]
-            key = tuple(np.round(np.concatenate([nxt.theta, nxt.dtheta, [nxt.foot[0]]]), 6))
-            self.starts.setdefault(key, (nxt, out[1], out[2], dict(designs[k]), list(designs)))
-        return out
-
-    def gait_(self, *a, **k):
-        g = self.gait(*a, **k)
-        self.first = self.first or g
-        return g
-
-    def install(self):
-        MS._step_candidates, MS._gait = self.candidates, self.gait_
-
-    def remove(self):
-        MS._step_candidates, MS._gait = self.inner, self.gait
-
-
-def one_step(model, rises, tread, outputs, table, state, k):
-    """Step k - 1 simulated from ``state`` as ``_mixed_search``'s ``step`` does: (result, margin or None)."""
-    from bipedlab.control.computed_torque import ComputedTorque
-    from bipedlab.gaits.reference import StepReference
-    from bipedlab.sim import simulate
-    from bipedlab.terrain import Staircase
-
-    ct = ComputedTorque(model, StepReference((table,)), bandwidth=MS.BANDWIDTH, outputs=outputs)
-    try:
-        r = simulate(model, ct, initial=state, terrain=Staircase(rises=rises, tread=tread, start=0.2),
-                     steps=1, mu=MS.MU, contact="record")  # fmt: skip
-    except MS._FAILURES:
-        return None, None
-    return r, MS._clean_margin(r, rises, tread, k, 0.1 * model.total_mass * model.gravity)
+            kept = (out[0], out[1], out[2], dict(designs[k]), list(designs))
+            self.starts.setdefault(start_key(out[0]), kept)
 
 
 def families(model, rises, tread, j, nxt, tables, ctx, design):

@@ -49,7 +49,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 
 import numpy as np  # noqa: E402
 
-from _common import plan_cold  # noqa: E402
+from _common import StepRecorder, one_step, plan_cold, start_key  # noqa: E402
 from bipedlab import models  # noqa: E402
 from bipedlab.gaits import _mixed_deep as MD  # noqa: E402
 from bipedlab.gaits import mixed_staircase as MS  # noqa: E402
@@ -64,47 +64,16 @@ TIER_BELOW = -0.045  # m: the deep stairs (DEEP_BELOW)
 SCALES = (0.9, 1.0, 1.04, 1.08, 1.12, 1.16, 1.2)  # the periodic state's rates scaled (--rates)
 
 
-class Recorder:
-    """``_step_candidates`` (and ``_gait``, for the controller's outputs) wrapped: the steps' start states."""
+class Recorder(StepRecorder):
+    """The named steps' start states, as the search builds their candidates (``_common.StepRecorder``)."""
 
     def __init__(self, steps):
-        self.steps, self.starts, self.first = set(steps), collections.defaultdict(dict), None
-        self.inner, self.gait = MS._step_candidates, MS._gait
+        super().__init__()
+        self.steps, self.starts = set(steps), collections.defaultdict(dict)
 
-    def candidates(self, model, rises, tread, designs, k, r, state):
-        out = self.inner(model, rises, tread, designs, k, r, state)
+    def keep(self, k, out, designs):
         if k in self.steps:
-            nxt = out[0]
-            key = tuple(np.round(np.concatenate([nxt.theta, nxt.dtheta, [nxt.foot[0]]]), 6))
-            self.starts[k].setdefault(key, (nxt, out[1], out[2], list(designs)))
-        return out
-
-    def gait_(self, *a, **k):
-        g = self.gait(*a, **k)
-        self.first = self.first or g
-        return g
-
-    def install(self):
-        MS._step_candidates, MS._gait = self.candidates, self.gait_
-
-    def remove(self):
-        MS._step_candidates, MS._gait = self.inner, self.gait
-
-
-def one_step(model, rises, tread, outputs, table, state, k):
-    """Step k - 1 simulated from ``state`` as ``_mixed_search``'s ``step`` does: (result, margin or None)."""
-    from bipedlab.control.computed_torque import ComputedTorque
-    from bipedlab.gaits.reference import StepReference
-    from bipedlab.sim import simulate
-    from bipedlab.terrain import Staircase
-
-    ct = ComputedTorque(model, StepReference((table,)), bandwidth=MS.BANDWIDTH, outputs=outputs)
-    try:
-        r = simulate(model, ct, initial=state, terrain=Staircase(rises=rises, tread=tread, start=0.2),
-                     steps=1, mu=MS.MU, contact="record")  # fmt: skip
-    except MS._FAILURES:
-        return None, None
-    return r, MS._clean_margin(r, rises, tread, k, 0.1 * model.total_mass * model.gravity)
+            self.starts[k].setdefault(start_key(out[0]), (out[0], out[1], out[2], list(designs)))
 
 
 def deep_rows():

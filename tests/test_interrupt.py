@@ -70,6 +70,20 @@ def default_handler():
     return signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
+def _ctrl_c_at_the_first_return(monkeypatch):
+    """A Ctrl-C (SIGINT) raised as the compiled loop first returns into Python."""
+    drive, n = _ccore.drive, [0]
+
+    def first(*a):
+        code = drive(*a)
+        n[0] += 1
+        if n[0] == 1:
+            signal.raise_signal(signal.SIGINT)
+        return code
+
+    monkeypatch.setattr(_ccore, "drive", first)
+
+
 @pytest.fixture(autouse=True)
 def _python_handler():
     """Every case starts (and must end) with Python's own handler."""
@@ -388,16 +402,7 @@ def test_an_interrupted_walk_leaves_no_earlier_walk_s_file_beside_its_own(tmp_pa
     args = ["walk", "--steps", "40", "--out", str(out), "--quiet", "--no-animation"]
     assert main(args) == 0
     assert {"angles.png", "stick.png", "summary.json"} <= {p.name for p in out.iterdir()}
-    drive, n = _ccore.drive, [0]
-
-    def first(*a):
-        code = drive(*a)
-        n[0] += 1
-        if n[0] == 1:
-            signal.raise_signal(signal.SIGINT)
-        return code
-
-    monkeypatch.setattr(_ccore, "drive", first)
+    _ctrl_c_at_the_first_return(monkeypatch)
     if second:  # the second Ctrl-C while events.csv is written: result.npz has landed, the rest not
         real = walk_module._write_events
 
@@ -435,19 +440,10 @@ def test_a_second_ctrl_c_before_any_file_landed_names_the_earlier_walk_s_files_r
     out = tmp_path / "w"
     args = ["walk", "--steps", "40", "--out", str(out), "--quiet", "--no-animation"]
     assert main(args) == 0
-    drive, n = _ccore.drive, [0]
-
-    def first(*a):
-        code = drive(*a)
-        n[0] += 1
-        if n[0] == 1:
-            signal.raise_signal(signal.SIGINT)
-        return code
-
     def to_npz(self, path):
         signal.raise_signal(signal.SIGINT)  # the second Ctrl-C, before the file is begun
 
-    monkeypatch.setattr(_ccore, "drive", first)
+    _ctrl_c_at_the_first_return(monkeypatch)
     monkeypatch.setattr(Result, "to_npz", to_npz)
     assert main(args[:2] + ["400"] + args[3:]) == 130
     line = capsys.readouterr().err.strip().splitlines()[-1]
