@@ -14,6 +14,9 @@ swing foot above the staircase, no contact event): clean with its thinnest margi
 trailing-foot lift-off m/s, friction and normal force over the weight), or the step of its first violation
 and what it was. CPU on the shared cores: indicative; the counts are deterministic.
 
+``--uniform R1,R2``: uniform flights of those rises instead, planned and walked the same way (the family's
+own cycle on the corners, beside the table's ``REGION_45``).
+
     PYTHONPATH=src python benchmarks/crouch_corners.py --seeds 0-9 --deepest -0.06
 """
 
@@ -76,6 +79,8 @@ def main():
     ap.add_argument("--steps", type=int, default=50, help="stairs")
     ap.add_argument("--table", action="store_true", help="the table's draws and designs (no family)")
     ap.add_argument("--corners", default=",".join(SE.CORNERS))
+    ap.add_argument("--uniform", default=None,
+                    help="comma-separated rises (m): uniform flights of --steps stairs instead of the draws")
     a = ap.parse_args()
     model = models.get(NAME)
     corners = [c for c in a.corners.split(",") if c]
@@ -89,9 +94,13 @@ def main():
         extra["family"] = family
     counts = {c: 0 for c in ["CT exact", *corners]}
     planned = 0
-    for s in seeds(a.seeds):
-        rises = MS.random_staircase(NAME, TREAD, a.steps, seed=s, sign=-1, **extra)
-        head = f"seed {s} ({a.steps} stairs to {min(rises):+.4f} m, {family or 'table'})"
+    if a.uniform is not None:
+        runs = [(f"uniform {float(h):+.4f} m", (float(h),) * a.steps) for h in a.uniform.split(",")]
+    else:
+        runs = [(f"seed {s}", MS.random_staircase(NAME, TREAD, a.steps, seed=s, sign=-1, **extra))
+                for s in seeds(a.seeds)]
+    for name, rises in runs:
+        head = f"{name} ({a.steps} stairs to {min(rises):+.4f} m, {family or 'table'})"
         p, refused, cpu, b = plan_cold(model, rises, TREAD, None, None, family)
         if refused is not None:
             print(f"{head}: REFUSED ({cpu:.1f} s, {b.spent} new): {str(refused)[:200]}", flush=True)
