@@ -12,7 +12,8 @@ with the nominal model (as ``bipedlab walk --controller smc --uncertainty 0.45 -
 touchdown on its stair and tread, every impact admissible, the reaction inside the cone at mu = 0.66, the
 swing foot above the staircase, no contact event): clean with its thinnest margins (impulse cone N s,
 trailing-foot lift-off m/s, friction and normal force over the weight), or the step of its first violation
-and what it was. CPU on the shared cores: indicative; the counts are deterministic.
+and what it was, with where that step ranks among the CT-exact walk's steps by their least friction margin.
+CPU on the shared cores: indicative; the counts are deterministic.
 
 ``--uniform R1,R2``: uniform flights of those rises instead, planned and walked the same way (the family's
 own cycle on the corners, beside the table's ``REGION_45``).
@@ -24,6 +25,8 @@ import argparse
 import os
 import sys
 import time
+
+import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
@@ -54,8 +57,20 @@ def walk(model, plan, rises, plant=None, smc=False):
                     contact="record")  # fmt: skip
 
 
-def judge(model, r, rises):
-    """("clean", margins) or ("fails", words): the walk ``r`` checked on its trajectory (``_check_walk``)."""
+def step_friction(r, steps):
+    """Each step's least friction margin (mu F_n - |F_t|) over the weight in the walk ``r`` (inf: none
+    recorded)."""
+    ft, fn = r.reaction[:, 0], r.reaction[:, 1]
+    ok = np.isfinite(fn)
+    margin = np.full(len(fn), np.inf)
+    margin[ok] = (MU * fn[ok] - np.abs(ft[ok])) / (r.total_mass * r.gravity)
+    return np.array([margin[r.step == k].min(initial=np.inf) for k in range(steps)])
+
+
+def judge(model, r, rises, ct_friction=None):
+    """("clean", margins) or ("fails", words): the walk ``r`` checked on its trajectory (``_check_walk``);
+    ``ct_friction``: the CT-exact walk's :func:`step_friction`, to say where the first violating step ranks
+    in it (the plan's thinnest steps first)."""
     from test_stair_designs import _check_walk
 
     try:
@@ -65,9 +80,14 @@ def judge(model, r, rises):
         if bad:
             first = bad[0]
             kinds = sorted({b.kind.name.lower() for b in bad if b.step == first.step})
+            rank = ""
+            if ct_friction is not None and first.step < len(ct_friction):
+                k = int(np.sum(ct_friction < ct_friction[first.step])) + 1
+                rank = (f"; that step's CT-exact friction margin {ct_friction[first.step]:.4f}, "
+                        f"rank {k} of {len(ct_friction)}, thinnest first")
             return "fails", (f"step {first.step} ({rises[first.step]:+.4f} m): {'+'.join(kinds)} "
                              f"(value {first.value:.3g}); {len(bad)} events, {r.n_steps} steps made, "
-                             f"{r.status.name}")
+                             f"{r.status.name}{rank}")
         return "fails", f"{r.n_steps} steps made, {r.status.name}; check: {str(e)[:160]}"
 
 
@@ -107,9 +127,16 @@ def main():
             continue
         planned += 1
         print(f"{head}: planned ({cpu:.1f} s CPU)", flush=True)
+        ct_friction = None
         for label, plant, smc in [("CT exact", None, False)] + [(f"{c}", plants[c], True) for c in corners]:
             t0 = time.process_time()
-            verdict, what = judge(model, walk(model, p, rises, plant, smc), rises)
+            r = walk(model, p, rises, plant, smc)
+            verdict, what = judge(model, r, rises, ct_friction)
+            if plant is None:
+                ct_friction = step_friction(r, len(rises))
+                print("    CT exact's thinnest friction margins a step: "
+                      + ", ".join(f"{ct_friction[k]:.4f} (step {k})" for k in np.argsort(ct_friction)[:4]),
+                      flush=True)
             if verdict == "clean":
                 counts[label] += 1
                 what = ", ".join(f"{k} {float(v):.4f}" for k, v in what.items())
