@@ -123,3 +123,21 @@ def test_a_descent_family_where_it_does_not_apply_is_refused_naming_it(tmp_path,
     err = capsys.readouterr().err
     assert code == 2 and words in err and err.count("\n") == 1, err  # one line, no traceback
     assert not (tmp_path / "w").exists()  # refused before the walk
+
+
+def test_a_config_file_s_descent_family_draws_the_family_s_rises_too(tmp_path, capsys):
+    # review18: [gait_options] family = "crouched" was planned in the family but its rises drawn over the
+    # table's range (to -0.055 m), and the printed line left the family out
+    config = tmp_path / "walk.toml"
+    config.write_text('[gait_options]\nfamily = "crouched"\n')
+    argv = ("--random-stairs", "descents", "--steps", "12", "--seed", "7")
+    flag = settings(*argv, "--descent-family", "crouched")
+    got = _walk_settings(build_parser().parse_args(["walk", "--config", str(config), *argv])).scenario
+    assert got.stair_height == flag.stair_height and got.gait_options == {"family": "crouched"}
+    assert min(got.stair_height) < -0.055
+    line = capsys.readouterr().out.split("\n")[0]
+    assert line.endswith("--descent-family crouched"), line
+    bad = tmp_path / "climbs.toml"
+    bad.write_text('[gait_options]\nfamily = "crouched"\n')
+    with pytest.raises(ValueError, match="draws uniform descents only"):  # refused at the draw, named
+        settings("--config", str(bad), "--random-stairs", "climbs", "--steps", "4")

@@ -366,8 +366,7 @@ def _walk_settings(args):
     _check_pattern(args, table)
     _check_stair_flags(args, merged.scenario)
     if drawn is not None and not args.quiet:  # said once every check has passed (review11)
-        family = getattr(args, "descent_family", None)
-        print(_random_words(args.random_stairs, merged.scenario, drawn, family))
+        print(_random_words(args.random_stairs, merged.scenario, drawn, _descent_family(merged.scenario)))
     if loaded is None:
         return merged
     return config.WalkSettings(merged.scenario, merged.out, loaded.source, loaded.table)
@@ -416,7 +415,7 @@ def _random_rises(args, table, scenario) -> tuple:
     sign, step, flight = RANDOM_STAIRS[kind]
     seed = 0 if scenario.seed is None else scenario.seed
     try:
-        family = getattr(args, "descent_family", None)  # its own draws' range (CROUCHED_DESCENT_DEEPEST)
+        family = _descent_family(scenario)  # its own draws' range (CROUCHED_DESCENT_DEEPEST)
         by = {} if family is None else {"family": family}
         rises = random_staircase(scenario.model, scenario.stair_tread, scenario.steps, seed=seed, sign=sign,
                                  step=step, flight=flight, **by)  # fmt: skip
@@ -428,6 +427,13 @@ def _random_rises(args, table, scenario) -> tuple:
     return rises
 
 
+def _descent_family(scenario):
+    """The walk's descent family (``gait_options.family``: ``--descent-family`` or a config file's
+    ``[gait_options] family``, D170), or None: the draws of ``--random-stairs`` and the planner take the
+    same one (review18: a config file's family was planned but the rises drawn over the table's range)."""
+    return dict(scenario.gait_options).get("family")
+
+
 #: The longest random staircases verified (stairs): 50 at every verified (model, tread), 100 at
 #: tzafestas-small's 0.362 m and tzafestas-human's 0.533 m (docs/planner.md, "Mixed staircases").
 RANDOM_STAIRS_VERIFIED = 100
@@ -435,8 +441,8 @@ RANDOM_STAIRS_VERIFIED = 100
 
 def _random_words(kind, scenario, rises, family=None) -> str:
     """What ``--random-stairs`` drew, as the options that give the same walk again (``--terrain stairs
-    --stair-tread T --stair-height=...``, and ``--descent-family`` where given), and a note past the
-    lengths verified."""
+    --stair-tread T --stair-height=...``, and ``--descent-family`` where the walk has one, from the flag or
+    a config file), and a note past the lengths verified."""
     seed = 0 if scenario.seed is None else scenario.seed
     words = (f"bipedlab walk: --random-stairs {kind} (seed {seed}, {len(rises)} stairs): --terrain stairs "
              f"--stair-tread {scenario.stair_tread:g} --stair-height={','.join(f'{r:g}' for r in rises)}"
