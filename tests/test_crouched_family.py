@@ -12,6 +12,7 @@ foot never below the staircase.
 import numpy as np
 import pytest
 
+from bipedlab.gaits import _mixed_budget as B
 from bipedlab.gaits import mixed_staircase as MS
 from bipedlab.gaits import stair_designs as SD
 from stair_checks import walk_plan
@@ -113,6 +114,39 @@ def test_a_crouched_plan_is_its_own_and_the_table_s_plan_is_unchanged():
     _check_walk(walk_plan(SMALL, crouched, rises, TREAD), rises)
 
 
+def test_the_plan_cache_s_crouched_entry_is_the_family_s_search_whoever_fills_it():
+    """review18: ``_mixed_plan``'s family was its cache key only (the search read the context variable that
+    ``mixed_staircase_gait`` set), so a direct call with ``"crouched"`` searched the table's plan, kept it
+    under the crouched key, and ``mixed_staircase_gait(..., family="crouched")`` then served it."""
+    rises = (-0.03, -0.04, -0.035, -0.05, -0.045)
+    MS._mixed_plan.cache_clear()
+    direct = MS._mixed_plan(SMALL, rises, TREAD, "crouched")
+    table = MS._mixed_plan(SMALL, rises, TREAD)
+    assert not np.array_equal(direct.theta0, table.theta0)  # the crouched start, not the table's
+    assert MS.mixed_staircase_gait(SMALL, rises, TREAD, family="crouched") is direct
+    assert MS.mixed_staircase_gait(SMALL, rises, TREAD) is table
+    assert MS._FAMILY.get() is None  # set for the search only
+
+
+def test_the_budget_s_record_of_one_family_refuses_no_plan_of_the_other():
+    """D97's record of what a plan's retries spent (``_mixed_budget.found`` / ``needed``) is keyed by the
+    family (D170): a plan of one family that needed more than a budget refuses that budget for its own family
+    only; the other family's plan of the same rises is searched (here by the plain search alone)."""
+    rises = (-0.03, -0.04, -0.035, -0.05, -0.045)
+    spent = B.Budget(None)
+    spent.searches, spent.spent, spent.first = [{"search": "plain"}], 100, "the plain search's refusal"
+    try:
+        for mine, other in ((None, "crouched"), ("crouched", None)):
+            MS._mixed_plan.cache_clear()
+            B._NEEDED.clear()
+            B.found(SMALL, rises, TREAD, spent, mine)
+            with pytest.raises(ValueError, match="budget of 0 simulated steps"):
+                MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=0, family=mine)
+            MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=0, family=other)  # no retry needed
+    finally:
+        B._NEEDED.clear()
+
+
 def test_a_crouched_plan_s_refusal_names_the_family_and_a_table_plan_s_does_not():
     """Seed 0 to -0.08 m: its plain search is refused (at step 2, D170); with no retry budget the refusal is
     the plain search's, naming the family's range beside the table's."""
@@ -164,4 +198,14 @@ def test_random_descents_of_the_family_to_its_verified_depth_walk(seed):
     """Drawn to :data:`CROUCHED_DESCENT_DEEPEST` (its default): three of the ten seeds D170 verified there,
     each a plan of the deep retry."""
     rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, family="crouched")
+    _check_walk(walk_plan(SMALL, _planned(rises), rises, TREAD), rises)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [4, 9])
+def test_random_descents_of_the_family_to_7_cm_walk(seed):
+    """D170's -0.07 m row (10 of 10; 6 plain, seeds 0, 4, 8, 9 the deep retry) had no test (review18): two of
+    its deep-retry plans (seed 4 its most, 2598 new steps), 50 stairs, walked clean on the trajectory."""
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, deepest=-0.07, family="crouched")
+    assert min(rises) < -0.064  # drawn past the table's verified -0.055 m
     _check_walk(walk_plan(SMALL, _planned(rises), rises, TREAD), rises)

@@ -121,11 +121,7 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, family=None,
     if needed is not None:
         raise needed
     # one budget over every retry (D89 (budget)); the deep retry's frames kept for the joint one go with it
-    token = _FAMILY.set(family)  # every design lookup of this plan's searches reads it (D170)
-    try:
-        return _budgeted_plan(model, rises, d, budget, family)
-    finally:
-        _FAMILY.reset(token)
+    return _budgeted_plan(model, rises, d, budget, family)
 
 
 def _budgeted_plan(model, rises, d, budget, family):
@@ -156,9 +152,10 @@ def _budgeted_plan(model, rises, d, budget, family):
 #: stair table's (None) and the crouched family (:data:`~bipedlab.gaits.stair_designs.CROUCHED_FAMILY`,
 #: D170 (crouchwalk)).
 FAMILIES = ("crouched",)
-#: The family of the plan being searched (set by :func:`mixed_staircase_gait` around its search; None: the
-#: stair table's): read by :func:`_design`, :func:`_junctions` and :func:`_paced`, so that every retry's
-#: search takes the same family without each signature carrying it.
+#: The family of the plan being searched (set by :func:`_mixed_plan` around its search, from the argument its
+#: cache is keyed by; None: the stair table's): read by :func:`_design`, :func:`_junctions`, :func:`_paced`
+#: and a refusal's words, so that every retry's search takes the same family without each signature carrying
+#: it. A context variable: a plan in another thread or asyncio task has its own.
 _FAMILY: contextvars.ContextVar = contextvars.ContextVar("bipedlab_mixed_family", default=None)
 
 
@@ -803,7 +800,21 @@ def _mixed_plan(model, rises, tread, family=None):
     the transit retry's first search with the climbs' paced tier too, there, under its share; where the
     transit retry of tzafestas-human's flights is refused at a climb -> descent after two climbs
     (:func:`._mixed_transit.unplaced_wanted`, D151 (humanflight)), before that, the deep retry's search
-    ranked without the foothold, under its share."""
+    ranked without the foothold, under its share.
+
+    ``family``: the plan's descent family (:func:`mixed_staircase_gait`'s), set as :data:`_FAMILY` for the
+    search here, so that the cache's entry of a family is always that family's search, whoever calls it
+    (review18: called with ``"crouched"`` outside :func:`mixed_staircase_gait`, the table's plan was
+    searched and kept under the crouched key, then served to ``family="crouched"``)."""
+    token = _FAMILY.set(family)
+    try:
+        return _mixed_planned(model, rises, tread)
+    finally:
+        _FAMILY.reset(token)
+
+
+def _mixed_planned(model, rises, tread):
+    """:func:`_mixed_plan`'s search, in the family :data:`_FAMILY` names."""
     from ..planning.planner import PlanRefused
     from ._mixed_climbs import across_junction, low_run, mixed_retry
 
