@@ -155,6 +155,7 @@ def test_a_crouched_plan_s_refusal_names_the_family_and_a_table_plan_s_does_not(
     with pytest.raises(ValueError, match=r"planned in the crouched family \(family='crouched': descents "
                                          r"-0.01 to -0.08 m, random descents verified to -0.08 m, D170\)"):
         MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=0, family="crouched")
+    assert MS._FAMILY.get() is None  # the refused search's family reset (review18)
     with pytest.raises(ValueError) as table:
         MS.mixed_staircase_gait(SMALL, rises, TREAD, retry_budget=0)  # below the table: refused unplanned
     assert "crouched family" not in str(table.value)
