@@ -816,8 +816,8 @@ def _tzafestas_stairs(model, scenario: Scenario) -> GaitPlan:
     if opts.get("family") is not None and len(set(rises)) == 1:
         # the mixed planner's descent family (D170) plans a staircase step by step; a uniform flight walks
         # its own periodic design (a crouched start below -0.07 m, D92), whatever family is asked
-        raise ValueError(f"gait_options.family = {opts['family']!r} plans a staircase of differing rises "
-                         f"(a list, or --random-stairs descents); the uniform flight of {rises[0]:g} m "
+        raise ValueError(f"gait_options.family = {opts['family']!r} plans a staircase of differing rises; "
+                         f"this one is a uniform flight of {rises[0]:g} m (every stair that rise), which "
                          f"walks its own design: leave the family out")  # fmt: skip
     if opts.pop("robust_design", False):  # the design searched with the 45 % corners (D49, D71)
         from .gaits.stair_envelope import robust_staircase_gait
