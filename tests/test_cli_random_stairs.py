@@ -115,6 +115,10 @@ def test_the_crouched_family_draws_and_walks_deeper_descents(tmp_path, capsys):
     (("--terrain", "stairs", "--stair-height=-0.07", "--descent-family", "crouched"),
      "plans a staircase of differing rises"),
     (("--random-stairs", "climbs", "--descent-family", "crouched"), "draws uniform descents only"),
+    (("--random-stairs", "descents", "--descent-family", "crouched", "--landing-feedback"),
+     "--landing-feedback walks a uniform flight's own design: give one"),
+    (("--random-stairs", "descents", "--descent-family", "crouched", "--robust-design"),
+     "--robust-design walks a uniform flight's own design: give one"),
     (("--model", "tzafestas-human", "--random-stairs", "descents", "--descent-family", "crouched"),
      "the crouched family has no designs for tzafestas-human at tread 0.533 m"),
 ])  # fmt: skip

@@ -526,6 +526,13 @@ def _check_stair_flags(args, scenario) -> None:
                 f"--{flag.replace('_', '-')} is for stairs (--terrain stairs, gait tzafestas-stairs), not "
                 f"gait {scenario.gait_name()!r} on terrain {scenario.terrain!r}"
             )
+    if getattr(args, "descent_family", None) is not None:
+        # the landing feedback and the robust designs are uniform flights' own designs: the family plans a
+        # staircase of differing descents (review18: the gait's words named the option, not the flag)
+        for flag in ("landing_feedback", "robust_design"):
+            if getattr(args, flag, False):
+                raise ValueError(f"--descent-family plans a staircase of differing descents; "
+                                 f"--{flag.replace('_', '-')} walks a uniform flight's own design: give one")
 
 
 def _print_walk_summary(s: dict, out=None) -> None:
