@@ -210,3 +210,14 @@ def test_random_descents_of_the_family_to_7_cm_walk(seed):
     rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, deepest=-0.07, family="crouched")
     assert min(rises) < -0.064  # drawn past the table's verified -0.055 m
     _check_walk(walk_plan(SMALL, _planned(rises), rises, TREAD), rises)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed, deepest", [(1, -0.06), (0, -0.07), (1, -0.07)])
+def test_hundred_stair_random_descents_of_the_family_walk(seed, deepest):
+    """D170's 100-stair rows (-0.06 and -0.07 m 4 of 4) had no test (review18): the deep retry's plans among
+    them (-0.07 m seed 1 its most, 9479 new steps of the 15 000), planned under the default budget and
+    walked clean on the trajectory."""
+    rises = MS.random_staircase(NAME, TREAD, 100, seed=seed, deepest=deepest, family="crouched")
+    assert min(rises) < deepest + 0.005  # the draw reaches its depth
+    _check_walk(walk_plan(SMALL, _planned(rises), rises, TREAD), rises)
