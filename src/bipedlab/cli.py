@@ -350,13 +350,13 @@ def _walk_settings(args):
         else:
             own = table.get("terrain_options")
             table["terrain_options"] = {**(own if isinstance(own, dict) else {}), name: value}
-    for flag in ("landing_feedback", "robust_design"):  # the stair gait's (gaits/landing.py, stair_envelope)
-        if getattr(args, flag, False):
-            own = table.get("gait_options")
-            table["gait_options"] = {**(own if isinstance(own, dict) else {}), flag: True}
-    if getattr(args, "descent_family", None) is not None:  # the mixed planner's descent family (D170)
+    # the stair gait's flags (gaits/landing.py, stair_envelope; the mixed planner's descent family, D170)
+    flags = {flag: True for flag in ("landing_feedback", "robust_design") if getattr(args, flag, False)}
+    if getattr(args, "descent_family", None) is not None:
+        flags["family"] = args.descent_family
+    if flags:
         own = table.get("gait_options")
-        table["gait_options"] = {**(own if isinstance(own, dict) else {}), "family": args.descent_family}
+        table["gait_options"] = {**(own if isinstance(own, dict) else {}), **flags}
     merged = config.parse_settings(table)  # a pattern's name checked first: an unknown one is named so
     drawn = None
     if getattr(args, "random_stairs", None) is not None:  # the drawn staircase is the walk's rise list

@@ -271,6 +271,11 @@ class WalkInterrupted(KeyboardInterrupt):
         self.cleared = tuple(cleared)
 
 
+#: The walk's data files, in the order they are written (the summary last: a reader that finds it finds the
+#: other two whole).
+DATA_FILES = ("result.npz", "events.csv", "summary.json")
+
+
 def _write_data(result, scenario, out: Path, gait: str, config, written=None) -> tuple[dict, list]:
     """``result.npz``, ``events.csv`` and ``summary.json`` of ``result`` written in ``out`` (made if
     needed): (the summary, the files). Each file goes to a temporary name first and is then renamed
@@ -280,7 +285,7 @@ def _write_data(result, scenario, out: Path, gait: str, config, written=None) ->
     out.mkdir(parents=True, exist_ok=True)
     written = [] if written is None else written
     info = summary(result, scenario, gait=gait, config=config)
-    writers = {
+    writers = {  # DATA_FILES' order
         "result.npz": lambda tmp: result.to_npz(tmp),
         "events.csv": lambda tmp: _write_events(event_rows(result), tmp, provenance_lines(result, scenario)),
         "summary.json": lambda tmp: tmp.write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8"),
@@ -294,7 +299,7 @@ def _write_data(result, scenario, out: Path, gait: str, config, written=None) ->
         finally:
             tmp.unlink(missing_ok=True)
         written.append(final)
-    return info, [out / "summary.json", out / "events.csv", out / "result.npz"]
+    return info, [out / name for name in reversed(DATA_FILES)]
 
 
 def _clear_figures(out: Path) -> list:
@@ -303,7 +308,7 @@ def _clear_figures(out: Path) -> list:
     its own; its data files too, so that a second Ctrl-C while they are written leaves none of the
     earlier walk's beside them (review15). Returns the names of every file removed."""
     gone = []
-    for name in (*FIGURES, "walk.gif", "walk.mp4", "summary.json", "events.csv", "result.npz"):
+    for name in (*FIGURES, "walk.gif", "walk.mp4", *reversed(DATA_FILES)):
         path = out / name
         if path.is_file():
             path.unlink()

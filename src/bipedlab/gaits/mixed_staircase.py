@@ -163,16 +163,23 @@ def _check_family(family, model_name, rises, tread):
     """``mixed_staircase_gait``'s ``family`` checked at the boundary, each bad value named."""
     if family is None:
         return
-    if family not in FAMILIES:
-        raise ValueError(f"family must be None (the stair table's designs) or one of {', '.join(FAMILIES)}, "
-                         f"got {family!r}")
-    rows = crouched_rises(model_name, tread)
-    crouched_design(model_name, rows[-1] if rows else -0.01, tread)  # no rows there: raises, naming where
+    _family_rows(family, model_name, tread)
     bad = [(k, r) for k, r in enumerate(rises) if r >= 0.0]
     if bad:
         k, r = bad[0]
         raise ValueError(f"stair_height[{k}] = {r:g}: the crouched family is for staircases of descents only "
                          f"(family={family!r})")
+
+
+def _family_rows(family, model_name, tread) -> list:
+    """The rises (m, ascending) of ``family``'s rows for the model at ``tread``; an unknown family, or one
+    with no rows there, refused naming it and where it has rows."""
+    if family not in FAMILIES:
+        raise ValueError(f"family must be None (the stair table's designs) or one of {', '.join(FAMILIES)}, "
+                         f"got {family!r}")
+    rows = crouched_rises(model_name, tread)
+    crouched_design(model_name, rows[-1] if rows else -0.01, tread)  # no rows there: raises, naming where
+    return rows
 
 
 def _design(model_name, rise, tread, **kw):
@@ -2108,17 +2115,13 @@ CROUCHED_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08}
 def _crouched_range(name, tread, sign, step, deepest, region, lowest, highest, family):
     """The range (lo, hi) (m) of :func:`random_staircase`'s draw for the crouched family, each argument that
     does not go with it named."""
-    if family not in FAMILIES:
-        raise ValueError(f"family must be None (the stair table's designs) or one of {', '.join(FAMILIES)}, "
-                         f"got {family!r}")
+    rows = _family_rows(family, name, tread)
     if sign != -1 or step is not None:
         raise ValueError(f"family={family!r} draws uniform descents only (sign=-1, step=None), got "
                          f"sign={sign!r}, step={step!r}")
     for arg, v in (("region", region), ("lowest", lowest), ("highest", highest)):
         if v is not None:
             raise ValueError(f"family={family!r} draws descents: {arg} does not apply, got {arg}={v!r}")
-    rows = crouched_rises(name, tread)
-    crouched_design(name, rows[-1] if rows else -0.01, tread)  # no rows there: raises, naming where it has
     key = (name, int(round(tread * 1000)))
     if deepest is None:
         if key not in CROUCHED_DESCENT_DEEPEST:

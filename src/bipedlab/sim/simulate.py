@@ -382,30 +382,30 @@ class PreparedRun:
     def _timeout(self) -> None:
         """End the run at its ``max_wall_time``: status TIMEOUT, every sample logged so far kept (the
         log thinned to its stride, as at any other end)."""
+        t, step = self._end_early(C.TIMEOUT)
+        self.detail = f"max_wall_time ({self.max_wall_time:g} s) reached at t = {t:.6g} s (step {step})."
+
+    def _end_early(self, status) -> tuple:
+        """Set ``status`` and finish the log as at any other early end (thinned to its stride, no row for
+        a sample not logged yet); returns (t, step) of the Result's last sample (the loop's before the
+        first): the state the loop had advanced to (X_T, one period on) is not logged, and naming it put
+        the end past the Result's (review17)."""
         X = self.X
-        X[C.X_STATUS] = C.TIMEOUT
+        X[C.X_STATUS] = status
         if self.stride > 1:
             self._decimate(final=True)
-        # The Result's last sample, as a Ctrl-C's words say it: the state the loop had advanced to
-        # (X_T, one period on) is not logged, and naming it put the end past the Result's (review17).
         nlog = int(X[C.X_NLOG])
-        last = self.Lg[nlog - 1] if nlog else None
-        t, step = (last[C.C_T], int(last[C.C_STEP])) if nlog else (X[C.X_T], int(X[C.X_STEP]))
-        self.detail = f"max_wall_time ({self.max_wall_time:g} s) reached at t = {t:.6g} s (step {step})."
+        if nlog:
+            last = self.Lg[nlog - 1]
+            return last[C.C_T], int(last[C.C_STEP])
+        return X[C.X_T], int(X[C.X_STEP])
 
     def _interrupted(self):
         """End the run at a Ctrl-C (D164): status INTERRUPTED, the log finished as at any other early
         end (no row for a sample not logged yet), and :class:`SimulationInterrupted` raised
         (:func:`simulate` gives it the Result; a caller of :meth:`advance` has :meth:`finish`)."""
-        r = self
-        X = r.X
-        X[C.X_STATUS] = C.INTERRUPTED
-        if r.stride > 1:
-            r._decimate(final=True)
-        nlog = int(X[C.X_NLOG])
-        last = r.Lg[nlog - 1] if nlog else None  # the last sample kept (none before the first)
-        t, step = (last[C.C_T], int(last[C.C_STEP])) if nlog else (X[C.X_T], int(X[C.X_STEP]))
-        r.detail = f"Ctrl-C at t = {t:.6g} s (step {step})."
+        t, step = self._end_early(C.INTERRUPTED)
+        self.detail = f"Ctrl-C at t = {t:.6g} s (step {step})."
         raise SimulationInterrupted(f"simulation interrupted (Ctrl-C) at t = {t:.6g} s, step {step}")
 
     def _call_controller(self, controller, n, n_in, n_cs):
