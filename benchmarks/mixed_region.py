@@ -6,6 +6,8 @@
     python benchmarks/mixed_region.py --sign=-1 [--step 0.01] [--deepest -0.05] ...  (one sign, D116)
     python benchmarks/mixed_region.py --descents=-0.05 ...  (D115: the same as --sign=-1 --deepest=-0.05)
     python benchmarks/mixed_region.py --model tzafestas-human --tread 0.533 ...  (any of the above)
+    python benchmarks/mixed_region.py --family crouched --region=... | --sign=-1 [--step 0.01] --deepest D
+           (D175: drawn and planned in the crouched family, its descents the family's, its climbs the table's)
 
 Each staircase is ``random_staircase(..., sign=0, region=...)`` (flights of 1-4 stairs) or, with ``--walk``,
 ``random_staircase(..., sign=0, flight=None, deepest=..., lowest=...)`` (one random walk of 1 cm over both
@@ -74,15 +76,16 @@ def searches(b):
     return out + [f"skipped {s}" for s in b.skipped]
 
 
-def one(rises, retry_budget=None, model=None, tread=0.362):
+def one(rises, retry_budget=None, model=None, tread=0.362, family=None):
     """Plan ``rises`` cold for ``model`` (None: tzafestas-small) at ``tread`` (m; the retries' budget
-    ``retry_budget`` simulated steps, None: the planner's own) and walk an accepted plan: a row."""
+    ``retry_budget`` simulated steps, None: the planner's own; ``family`` the plan's descent family, D175)
+    and walk an accepted plan: a row."""
     model = models.get("tzafestas-small") if model is None else model
     MS._mixed_plan.cache_clear()
     MC.climb_plan.cache_clear()
     cpu = time.process_time()
     try:
-        plan = MS.mixed_staircase_gait(model, rises, tread, retry_budget=retry_budget)
+        plan = MS.mixed_staircase_gait(model, rises, tread, retry_budget=retry_budget, family=family)
         outcome, words = "accepted", ""
     except PlanRefused as e:
         plan, words = None, str(e)
@@ -119,6 +122,8 @@ def main():
                     help="with --walk or --sign: the highest climb (m)")
     ap.add_argument("--model", default="tzafestas-small", help="the biped (a catalogue name)")
     ap.add_argument("--tread", type=float, default=0.362, help="the staircase's tread (m)")
+    ap.add_argument("--family", default=None, choices=MS.FAMILIES,
+                    help="draw and plan in this descent family (D175): with --region (flights) or --sign=-1")
     ap.add_argument("--seeds", default="0-9")
     ap.add_argument("--steps", type=int, default=50)
     ap.add_argument("--out", default=None)
@@ -138,7 +143,11 @@ def main():
                     help="lo,hi (m): a probe (D154): key this range for --sign's kind in VERIFIED_SPANS "
                          "at the pair of tabulated treads around --tread, in this process, and draw by "
                          "default: what keying it would draw there")
+    ap.add_argument("--shallow-table", type=float, default=None,
+                    help="a probe (D175): with --family, the descents shallower than this (m) take the "
+                         "table's designs")
     a = ap.parse_args()
+    MS.SHALLOW_TABLE = a.shallow_table
     if a.tiers:  # D143: in this process only; the planner keys them at 0.362 / 0.533 m
         from bipedlab.gaits import _mixed_deep, _mixed_pair
         from bipedlab.gaits import stair_designs as SD
@@ -194,19 +203,25 @@ def main():
     else:
         v = [float(x) for x in a.region.split(",")]
         region, label = ((v[0], v[1]), (v[2], v[3])), a.region
+    fam = {} if a.family is None else {"family": a.family}
+    if a.family is not None and (a.walk or a.sign == 1):
+        ap.error("--family draws --region's flights or --sign=-1's descents")
+    if a.family is not None and a.sign is not None:  # the family's own draw (its range, not the table's)
+        region = dict(sign=-1, step=a.step, deepest=a.deepest)
+        label = f"{a.family} sign -1 to {a.deepest}" + (f" walk {a.step:g}" if a.step else "")
     for seed in seeds(a.seeds):
         if a.walk:
             rises = MS.random_staircase(model.name, a.tread, a.steps, seed=seed, sign=0, flight=None,
                                         **region)
         elif a.sign is not None:
-            rises = MS.random_staircase(model.name, a.tread, a.steps, seed=seed, **region)
+            rises = MS.random_staircase(model.name, a.tread, a.steps, seed=seed, **region, **fam)
         else:
-            rises = MS.random_staircase(model.name, a.tread, a.steps, seed=seed, sign=0, region=region)
+            rises = MS.random_staircase(model.name, a.tread, a.steps, seed=seed, sign=0, region=region, **fam)
         changes = sum(1 for x, y in zip(rises, rises[1:], strict=False) if (x > 0) != (y > 0))
         row = dict(model=model.name, tread=a.tread, region=region, steps=a.steps, seed=seed, changes=changes,
                    deepest_drawn=min(rises),
                    lowest_climb=min([r for r in rises if r > 0], default=None),
-                   **one(rises, a.retry_budget, model, a.tread))
+                   family=a.family, **one(rises, a.retry_budget, model, a.tread, a.family))
         print(f"{label} n={a.steps} seed {seed} ({changes} changes, {min(rises):g} ... {max(rises):g}):"
               f" {row['outcome']} {row.get('walk', '')}"
               f" cpu {row['cpu_s']} s new {row['new_retry']}/{row['limit']} recalled {row['recalled']}"

@@ -104,11 +104,11 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, family=None,
         raise ValueError(f"a mixed staircase takes no gait options (each step's come from its rise's "
                          f"design), "
                          f"got {', '.join(sorted(overrides))}")  # fmt: skip
-    _check_family(family, model.name, rises, d)
+    _check_family(family, model.name, tread=d)
     for k, r in enumerate(rises):
-        try:
-            design = stair_design(model.name, r, d, bands=False) if family is None else crouched_design(
-                model.name, r, d)
+        try:  # a plan of the family takes its climbs from the table (D175 (smallmixcrouch))
+            design = stair_design(model.name, r, d, bands=False) if family is None or r > 0.0 else (
+                crouched_design(model.name, r, d))
         except ValueError as e:
             raise ValueError(f"stair_height[{k}] = {r:g}: {e}") from None
         if r > 0.0 and held_climb(design):  # its steps are in-motion climbs and held descents
@@ -159,16 +159,13 @@ FAMILIES = ("crouched",)
 _FAMILY: contextvars.ContextVar = contextvars.ContextVar("bipedlab_mixed_family", default=None)
 
 
-def _check_family(family, model_name, rises, tread):
-    """``mixed_staircase_gait``'s ``family`` checked at the boundary, each bad value named."""
-    if family is None:
-        return
-    _family_rows(family, model_name, tread)
-    bad = [(k, r) for k, r in enumerate(rises) if r >= 0.0]
-    if bad:
-        k, r = bad[0]
-        raise ValueError(f"stair_height[{k}] = {r:g}: the crouched family is for staircases of descents only "
-                         f"(family={family!r})")
+def _check_family(family, model_name, tread):
+    """``mixed_staircase_gait``'s ``family`` checked at the boundary, each bad value named. Its rises are
+    checked one by one by the design lookup: a descent inside the family's rows, a climb the table's (D175
+    (smallmixcrouch): a staircase of both signs takes its descents from the family, its climbs from the
+    table, as :func:`_design` does; D170 refused climbs)."""
+    if family is not None:
+        _family_rows(family, model_name, tread)
 
 
 def _family_rows(family, model_name, tread) -> list:
@@ -185,9 +182,13 @@ def _family_rows(family, model_name, tread) -> list:
 def _design(model_name, rise, tread, **kw):
     """A step's design as the plan's family gives it: :func:`stair_design` (``kw`` its flags), or, in a
     plan of the crouched family (:data:`_FAMILY`, D170), a descent's :func:`crouched_design`."""
-    if _FAMILY.get() is not None and rise < 0.0:
+    if _FAMILY.get() is not None and rise < 0.0 and not (SHALLOW_TABLE is not None and rise > SHALLOW_TABLE + 1e-9):
         return crouched_design(model_name, rise, tread)
     return stair_design(model_name, rise, tread, **kw)
+
+
+#: D175 probe: in a family plan, the descents shallower than this (m) take the table's designs (None: none).
+SHALLOW_TABLE = None
 
 
 #: The most a mixed staircase's design rise moves in one step (m), within a family: a step
@@ -219,7 +220,7 @@ def _junctions(model_name, tread):
     of the branch intervals, whose two sides interpolate between designs of different families. None in a plan
     of the crouched family (one family, D170)."""
     if _FAMILY.get() is not None:
-        return ()
+        return () if SHALLOW_TABLE is None else (SHALLOW_TABLE,)
     name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
     band = BAND_BRANCHES.get((name, mm), set())
     return tuple(sorted({cm / 100.0 for key in DESCENT_BRANCHES.get((name, mm), {}) if key not in band
@@ -2112,27 +2113,61 @@ def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, hi
 CROUCHED_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08}
 
 
-def _crouched_range(name, tread, sign, step, deepest, region, lowest, highest, family):
-    """The range (lo, hi) (m) of :func:`random_staircase`'s draw for the crouched family, each argument that
-    does not go with it named."""
+#: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws for a
+#: plan of the crouched family: where its walks were verified (D175 (smallmixcrouch)); elsewhere ``deepest``
+#: must be given.
+CROUCHED_WALK_DESCENT_DEEPEST: dict = {}
+#: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the region a staircase of both signs
+#: (``sign=0``, flights) draws from for a plan of the crouched family, its descents the family's and its
+#: climbs the table's, where it was verified (D175 (smallmixcrouch)); elsewhere ``region`` must be given.
+CROUCHED_MIXED_REGION: dict = {}
+
+
+def _crouched_draw(rng, n, model_name, tread, sign, step, flight, deepest, region, lowest, highest, family):
+    """:func:`random_staircase`'s rises for a plan of the crouched family, each argument that does not go with
+    it named: descents (uniform, or a random walk of ``step``) between ``deepest`` and the family's
+    shallowest row, or flights of both signs whose descents are inside the family's rows and whose climbs
+    inside the table's designed ones. Drawn with the same generator calls as the table's draws, so that one
+    range gives the same rises with either family."""
+    name = model_name.split("~")[0]
     rows = _family_rows(family, name, tread)
-    if sign != -1 or step is not None:
-        raise ValueError(f"family={family!r} draws uniform descents only (sign=-1, step=None), got "
-                         f"sign={sign!r}, step={step!r}")
-    for arg, v in (("region", region), ("lowest", lowest), ("highest", highest)):
-        if v is not None:
-            raise ValueError(f"family={family!r} draws descents: {arg} does not apply, got {arg}={v!r}")
     key = (name, int(round(tread * 1000)))
+    if sign == 1 or (sign == 0 and flight is None):
+        raise ValueError(f"family={family!r} draws descents (sign=-1) or flights of both signs (sign=0 with "
+                         f"flight), got sign={sign!r}, flight={flight!r}: the climbs are the table's, drawn "
+                         f"without a family")  # fmt: skip
+    for arg, v in (("lowest", lowest), ("highest", highest)) + ((("region", region),) if sign else ()):
+        if v is not None:
+            raise ValueError(f"family={family!r}: {arg} does not apply to {'descents' if sign else 'flights'}, "
+                             f"got {arg}={v!r}")  # fmt: skip
+    if sign == 0:
+        if deepest is not None:
+            raise ValueError(f"family={family!r}: flights take region, not deepest, got deepest={deepest!r}")
+        if region is None:
+            if key not in CROUCHED_MIXED_REGION:
+                raise ValueError(f"flights of both signs in the crouched family are not verified for {name} at "
+                                 f"tread {tread:g} m (CROUCHED_MIXED_REGION): give region to draw from a "
+                                 f"range of your own")  # fmt: skip
+            region = CROUCHED_MIXED_REGION[key]
+        (dlo, dhi), up = region
+        if dlo > dhi or dlo < rows[0] - 1e-9 or dhi > rows[-1] + 1e-9:
+            raise ValueError(f"region's descents {dlo:g} ... {dhi:g} m reach past the crouched family of {name} "
+                             f"at tread {tread:g} m ({rows[0]:g} ... {rows[-1]:g} m)")  # fmt: skip
+        ups = _checked_range(model_name, tread, 1, *_inside_designed(model_name, tread, 1, up),
+                             f"region={region!r}", True)  # fmt: skip
+        return _flights(rng, n, [(dlo, dhi), ups], SLEW if step is None else float(step), flight)
     if deepest is None:
-        if key not in CROUCHED_DESCENT_DEEPEST:
-            raise ValueError(f"random descents of the crouched family are not verified for {name} at "
-                             f"tread {tread:g} m (CROUCHED_DESCENT_DEEPEST): give deepest to draw from a "
-                             f"range of your own")  # fmt: skip
-        deepest = CROUCHED_DESCENT_DEEPEST[key]
+        table = CROUCHED_DESCENT_DEEPEST if step is None else CROUCHED_WALK_DESCENT_DEEPEST
+        if key not in table:
+            what = "random descents" if step is None else "random walks of descents"
+            words = "CROUCHED_DESCENT_DEEPEST" if step is None else "CROUCHED_WALK_DESCENT_DEEPEST"
+            raise ValueError(f"{what} of the crouched family are not verified for {name} at tread {tread:g} m "
+                             f"({words}): give deepest to draw from a range of your own")  # fmt: skip
+        deepest = table[key]
     if deepest < rows[0] - 1e-9 or deepest > rows[-1] + 1e-9:
         raise ValueError(f"deepest={deepest!r} is outside the crouched family of {name} at tread {tread:g} m "
                          f"({rows[0]:g} to {rows[-1]:g} m)")
-    return deepest, rows[-1]
+    return _one_sign(rng, n, deepest, rows[-1], step)
 
 
 def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight=4, deepest=None,
@@ -2202,8 +2237,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
                                            lowest, highest)  # fmt: skip
     name, mm = model_name.split("~")[0], int(round(tread * 1000))
     if family is not None:
-        lo, hi = _crouched_range(name, tread, sign, step, deepest, region, lowest, highest, family)
-        return tuple(float(np.clip(round(float(r), 3), lo, hi)) for r in rng.uniform(lo, hi, n))
+        return _crouched_draw(rng, n, model_name, tread, sign, step, flight, deepest, region, lowest, highest,
+                              family)  # fmt: skip
     _check_verified(name, tread, sign, step, flight, deepest, region, lowest, highest)
     verified = _span(name, tread, _draw_kind(sign, step, flight))  # between two rows (D154)
     asked = (("deepest", deepest), ("lowest", lowest), ("highest", highest), ("region", region))
@@ -2237,17 +2272,7 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
             region = verified[1] if verified is not None else MIXED_REGION[(name, mm)]
         regions = [_checked_range(model_name, tread, s, *_inside_designed(model_name, tread, s, part), given,
                                   True) for s, part in zip((-1, 1), region, strict=True)]  # fmt: skip
-        walk = SLEW if step is None else float(step)
-        out, up = [], bool(rng.random() < 0.5)
-        while len(out) < n:
-            lo, hi = regions[up]
-            r = rng.uniform(lo, hi)
-            for _ in range(int(rng.integers(1, int(flight) + 1))):
-                out.append(float(np.clip(round(float(r), 3), lo, hi)))
-                r += rng.uniform(-walk, walk)
-                r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
-            up = not up
-        return tuple(out[:n])
+        return _flights(rng, n, regions, SLEW if step is None else float(step), flight)
     if sign < 0 and step is not None and deepest is None:  # the random walks' own depth (D90 (deepjoint))
         deepest = RANDOM_WALK_DESCENT_DEEPEST.get((name, mm))
     if sign > 0 and step is not None and lowest is None:  # the random walks' own lowest climb (D139)
@@ -2258,6 +2283,12 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
         lo = max(lo, verified[1][0]) if mine[0] is None else lo
         hi = min(hi, verified[1][1]) if mine[1] is None else hi
     lo, hi = _checked_range(model_name, tread, sign, lo, hi, given, sign > 0 and top_given)
+    return _one_sign(rng, n, lo, hi, step)
+
+
+def _one_sign(rng, n, lo, hi, step):
+    """:func:`random_staircase`'s ``n`` rises of one sign over (lo, hi) (m, to the millimetre): uniform, or with
+    ``step`` a random walk reflected at the ends."""
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
@@ -2266,3 +2297,19 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
             r = out[-1] + rng.uniform(-step, step)
             out.append(lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r)
     return tuple(float(np.clip(round(float(r), 3), lo, hi)) for r in out)
+
+
+def _flights(rng, n, regions, walk, flight):
+    """:func:`random_staircase`'s ``n`` rises of both signs (m, to the millimetre): flights that alternate,
+    the first one's sign drawn, each of 1 to ``flight`` stairs, its first rise uniform in ``regions[up]``
+    ((lo, hi) of the descents, then of the climbs) and the next ones a random walk of ``walk`` in it."""
+    out, up = [], bool(rng.random() < 0.5)
+    while len(out) < n:
+        lo, hi = regions[up]
+        r = rng.uniform(lo, hi)
+        for _ in range(int(rng.integers(1, int(flight) + 1))):
+            out.append(float(np.clip(round(float(r), 3), lo, hi)))
+            r += rng.uniform(-walk, walk)
+            r = lo + abs(r - lo) if r < lo else hi - abs(r - hi) if r > hi else r
+        up = not up
+    return tuple(out[:n])
