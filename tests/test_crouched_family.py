@@ -86,15 +86,27 @@ def test_an_unknown_family_is_refused_naming_it(family, words):
         MS.mixed_staircase_gait(SMALL, (-0.03, -0.04), TREAD, family=family)
 
 
-def test_the_family_refuses_a_climb_a_shallow_descent_and_another_tread_naming_each():
-    with pytest.raises(ValueError, match=r"stair_height\[1\] = 0.05: the crouched family is for "
-                                         r"staircases of descents only"):
-        MS.mixed_staircase_gait(SMALL, (-0.03, 0.05), TREAD, family="crouched")
+def test_the_family_refuses_a_shallow_descent_another_tread_and_a_climb_the_table_lacks_naming_each():
     with pytest.raises(ValueError, match=r"stair_height\[1\] = -0.005: rise -0.005 m is outside the "
                                          r"crouched"):
         MS.mixed_staircase_gait(SMALL, (-0.03, -0.005), TREAD, family="crouched")
     with pytest.raises(ValueError, match="no designs for tzafestas-small at tread 0.4 m"):
         MS.mixed_staircase_gait(SMALL, (-0.03, -0.04), 0.40, family="crouched")
+    with pytest.raises(ValueError, match=r"stair_height\[1\] = 0.3: "):  # the table's climbs end below it
+        MS.mixed_staircase_gait(SMALL, (-0.03, 0.3), TREAD, family="crouched")
+
+
+def test_a_staircase_of_both_signs_plans_in_the_family_its_climbs_the_table_s_and_walks():
+    """D175 (smallmixcrouch): a plan of the family takes its descents from the family and its climbs from the
+    table (D170 refused climbs); the planner's design lookup gives each, and the plan walks clean."""
+    rises = (-0.02, -0.03, 0.06, 0.06, -0.03)
+    token = MS._FAMILY.set("crouched")
+    try:
+        assert MS._design(NAME, 0.06, TREAD, bands=False) == MS.stair_design(NAME, 0.06, TREAD, bands=False)
+        assert MS._design(NAME, -0.045, TREAD) == SD.crouched_design(NAME, -0.045, TREAD)
+    finally:
+        MS._FAMILY.reset(token)
+    _check_walk(walk_plan(SMALL, _planned(rises), rises, TREAD), rises)
 
 
 def test_a_crouched_plan_is_its_own_and_the_table_s_plan_is_unchanged():
@@ -168,8 +180,18 @@ def test_random_descents_of_the_family_are_the_table_s_rises_and_its_arguments_a
     rises = MS.random_staircase(NAME, TREAD, 200, seed=3, family="crouched")
     assert min(rises) >= MS.CROUCHED_DESCENT_DEEPEST[KEY] and max(rises) <= -0.01
     assert min(rises) < MS.CROUCHED_DESCENT_DEEPEST[KEY] + 0.002  # drawn down to it
-    for kw, words in (({"sign": 1}, "uniform descents only"), ({"step": 0.01}, "uniform descents only"),
-                      ({"region": ((-0.05, -0.01), (0.05, 0.1))}, "region does not apply"),
+    for kw, words in (({"sign": 1}, r"draws descents \(sign=-1\) or flights of both signs"),
+                      ({"sign": 0, "flight": None}, r"got sign=0, flight=None"),
+                      ({"region": ((-0.05, -0.01), (0.05, 0.1))}, "region does not apply to descents"),
+                      ({"lowest": 0.02}, "lowest does not apply to descents"),
+                      ({"sign": 0, "highest": 0.1}, "highest does not apply to flights"),
+                      ({"sign": 0, "deepest": -0.06, "region": ((-0.06, -0.01), (0.04, 0.11))},
+                       "flights take region, not deepest"),
+                      ({"sign": 0, "region": ((-0.085, -0.01), (0.04, 0.11))},
+                       r"region's descents -0.085 ... -0.01 m reach past the crouched family"),
+                      ({"sign": 0, "region": ((-0.06, -0.005), (0.04, 0.11))}, "reach past the crouched"),
+                      ({"sign": 0, "region": ((-0.06, -0.01), (0.04, 0.30))},
+                       r"region.s climbs 0.04 ... 0.3 m reach past"),
                       ({"deepest": -0.09}, r"deepest=-0.09 is outside the crouched family"),
                       ({"family": "table"}, "family must be None")):
         with pytest.raises(ValueError, match=words):
@@ -220,4 +242,35 @@ def test_hundred_stair_random_descents_of_the_family_walk(seed, deepest):
     walked clean on the trajectory."""
     rises = MS.random_staircase(NAME, TREAD, 100, seed=seed, deepest=deepest, family="crouched")
     assert min(rises) < deepest + 0.005  # the draw reaches its depth
+    _check_walk(walk_plan(SMALL, _planned(rises), rises, TREAD), rises)
+
+
+def test_the_family_s_flights_and_walks_are_the_table_s_rises_for_one_range():
+    """D175 (smallmixcrouch): ``random_staircase(..., family="crouched")`` draws flights of both signs
+    (``sign=0``) and random walks of descents (``step``) with the generator calls of the table's draws, so one
+    range gives the same rises with either family; past the table's verified range, inside the family's."""
+    region = ((-0.05, -0.01), (0.04, 0.11))
+    for seed in (0, 7):
+        assert MS.random_staircase(NAME, TREAD, 50, seed=seed, sign=0, region=region) == MS.random_staircase(
+            NAME, TREAD, 50, seed=seed, sign=0, region=region, family="crouched")
+        assert MS.random_staircase(NAME, TREAD, 50, seed=seed, step=0.01, deepest=-0.045) == (
+            MS.random_staircase(NAME, TREAD, 50, seed=seed, step=0.01, deepest=-0.045, family="crouched"))
+    deep = ((-0.08, -0.01), (0.04, 0.11))
+    rises = MS.random_staircase(NAME, TREAD, 200, seed=3, sign=0, region=deep, family="crouched")
+    down, up = [r for r in rises if r < 0], [r for r in rises if r > 0]
+    assert -0.08 <= min(down) < -0.075 and max(down) <= -0.01
+    assert 0.04 <= min(up) and max(up) <= 0.11
+    assert max(len(list(g)) for _, g in __import__("itertools").groupby(rises, key=lambda r: r > 0)) <= 4
+    walk = MS.random_staircase(NAME, TREAD, 200, seed=3, step=0.01, family="crouched")  # its verified depth
+    assert MS.CROUCHED_WALK_DESCENT_DEEPEST[KEY] == -0.08
+    assert -0.08 <= min(walk) < -0.075 and max(walk) <= -0.01
+    assert max(abs(a - b) for a, b in zip(walk, walk[1:], strict=False)) <= 0.01 + 1e-9
+
+
+def test_a_random_walk_of_descents_of_the_family_to_its_verified_depth_plans_and_walks():
+    """D175: seed 3's 1 cm walk of descents drawn to :data:`CROUCHED_WALK_DESCENT_DEEPEST` (-0.08 m; the
+    table's walks are verified to -0.045 m) reaches -0.08 m; planned by the plain search alone, 50 stairs,
+    walked clean on the trajectory."""
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=3, step=0.01, family="crouched")
+    assert min(rises) == -0.08
     _check_walk(walk_plan(SMALL, _planned(rises), rises, TREAD), rises)

@@ -182,7 +182,8 @@ def _family_rows(family, model_name, tread) -> list:
 def _design(model_name, rise, tread, **kw):
     """A step's design as the plan's family gives it: :func:`stair_design` (``kw`` its flags), or, in a
     plan of the crouched family (:data:`_FAMILY`, D170), a descent's :func:`crouched_design`."""
-    if _FAMILY.get() is not None and rise < 0.0 and not (SHALLOW_TABLE is not None and rise > SHALLOW_TABLE + 1e-9):
+    shallow = SHALLOW_TABLE is not None and rise > SHALLOW_TABLE + 1e-9
+    if _FAMILY.get() is not None and rise < 0.0 and not shallow:
         return crouched_design(model_name, rise, tread)
     return stair_design(model_name, rise, tread, **kw)
 
@@ -2113,10 +2114,11 @@ def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, hi
 CROUCHED_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08}
 
 
-#: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws for a
-#: plan of the crouched family: where its walks were verified (D175 (smallmixcrouch)); elsewhere ``deepest``
-#: must be given.
-CROUCHED_WALK_DESCENT_DEEPEST: dict = {}
+#: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws
+#: for a plan of the crouched family: where its walks were verified (D175 (smallmixcrouch): 1 cm walks to
+#: -0.08 m, 10 of 10 at 50 stairs by the plain search alone; the table's walks to -0.045 m,
+#: :data:`RANDOM_WALK_DESCENT_DEEPEST`); elsewhere ``deepest`` must be given.
+CROUCHED_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08}
 #: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the region a staircase of both signs
 #: (``sign=0``, flights) draws from for a plan of the crouched family, its descents the family's and its
 #: climbs the table's, where it was verified (D175 (smallmixcrouch)); elsewhere ``region`` must be given.
@@ -2138,21 +2140,21 @@ def _crouched_draw(rng, n, model_name, tread, sign, step, flight, deepest, regio
                          f"without a family")  # fmt: skip
     for arg, v in (("lowest", lowest), ("highest", highest)) + ((("region", region),) if sign else ()):
         if v is not None:
-            raise ValueError(f"family={family!r}: {arg} does not apply to {'descents' if sign else 'flights'}, "
-                             f"got {arg}={v!r}")  # fmt: skip
+            what = "descents" if sign else "flights"
+            raise ValueError(f"family={family!r}: {arg} does not apply to {what}, got {arg}={v!r}")
     if sign == 0:
         if deepest is not None:
             raise ValueError(f"family={family!r}: flights take region, not deepest, got deepest={deepest!r}")
         if region is None:
             if key not in CROUCHED_MIXED_REGION:
-                raise ValueError(f"flights of both signs in the crouched family are not verified for {name} at "
-                                 f"tread {tread:g} m (CROUCHED_MIXED_REGION): give region to draw from a "
+                raise ValueError(f"flights of both signs in the crouched family are not verified for {name} "
+                                 f"at tread {tread:g} m (CROUCHED_MIXED_REGION): give region to draw from a "
                                  f"range of your own")  # fmt: skip
             region = CROUCHED_MIXED_REGION[key]
         (dlo, dhi), up = region
         if dlo > dhi or dlo < rows[0] - 1e-9 or dhi > rows[-1] + 1e-9:
-            raise ValueError(f"region's descents {dlo:g} ... {dhi:g} m reach past the crouched family of {name} "
-                             f"at tread {tread:g} m ({rows[0]:g} ... {rows[-1]:g} m)")  # fmt: skip
+            raise ValueError(f"region's descents {dlo:g} ... {dhi:g} m reach past the crouched family of "
+                             f"{name} at tread {tread:g} m ({rows[0]:g} ... {rows[-1]:g} m)")  # fmt: skip
         ups = _checked_range(model_name, tread, 1, *_inside_designed(model_name, tread, 1, up),
                              f"region={region!r}", True)  # fmt: skip
         return _flights(rng, n, [(dlo, dhi), ups], SLEW if step is None else float(step), flight)
@@ -2161,8 +2163,8 @@ def _crouched_draw(rng, n, model_name, tread, sign, step, flight, deepest, regio
         if key not in table:
             what = "random descents" if step is None else "random walks of descents"
             words = "CROUCHED_DESCENT_DEEPEST" if step is None else "CROUCHED_WALK_DESCENT_DEEPEST"
-            raise ValueError(f"{what} of the crouched family are not verified for {name} at tread {tread:g} m "
-                             f"({words}): give deepest to draw from a range of your own")  # fmt: skip
+            raise ValueError(f"{what} of the crouched family are not verified for {name} at tread "
+                             f"{tread:g} m ({words}): give deepest to draw from a range of your own")
         deepest = table[key]
     if deepest < rows[0] - 1e-9 or deepest > rows[-1] + 1e-9:
         raise ValueError(f"deepest={deepest!r} is outside the crouched family of {name} at tread {tread:g} m "
@@ -2227,11 +2229,15 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     longer staircase has more stretches that may each need more of the retries' budget (D120, D122, D129). A
     draw outside what its length was verified for may be refused, before the walk, naming its step.
 
-    ``family="crouched"`` (D170 (crouchwalk)): uniform descents (``sign=-1``, no ``step``) for a plan of the
-    crouched family (``mixed_staircase_gait(..., family="crouched")``), drawn as the default descents are
-    but between the family's shallowest row and ``deepest`` (default :data:`CROUCHED_DESCENT_DEEPEST`, where
-    it was verified; no deeper than the family's deepest row): at ``deepest=-0.06`` the same rises as
-    without it.
+    ``family="crouched"`` (D170 (crouchwalk)): descents (``sign=-1``) for a plan of the crouched family
+    (``mixed_staircase_gait(..., family="crouched")``), drawn as the default descents are but between the
+    family's shallowest row and ``deepest``, no deeper than the family's deepest row (default: uniform,
+    :data:`CROUCHED_DESCENT_DEEPEST`; a random walk of ``step``, :data:`CROUCHED_WALK_DESCENT_DEEPEST`, D175
+    (smallmixcrouch); each where it was verified): for one range the same rises as without it. Flights of
+    both signs (``sign=0`` with ``flight``, D175) draw their descents inside the family's rows and their
+    climbs inside the table's designed ones, from ``region`` (default :data:`CROUCHED_MIXED_REGION`, where it
+    was verified). Climbs alone and one walk of both signs (``flight=None``) are refused: a family's plan
+    takes its climbs from the table, so draw those without a family.
     """
     tread, n, rng = _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region,
                                            lowest, highest)  # fmt: skip
@@ -2287,8 +2293,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
 
 
 def _one_sign(rng, n, lo, hi, step):
-    """:func:`random_staircase`'s ``n`` rises of one sign over (lo, hi) (m, to the millimetre): uniform, or with
-    ``step`` a random walk reflected at the ends."""
+    """:func:`random_staircase`'s ``n`` rises of one sign over (lo, hi) (m, to the millimetre): uniform, or
+    with ``step`` a random walk reflected at the ends."""
     if step is None:
         out = rng.uniform(lo, hi, n)
     else:
