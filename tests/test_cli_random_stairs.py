@@ -110,11 +110,22 @@ def test_the_crouched_family_draws_and_walks_deeper_descents(tmp_path, capsys):
     assert again.stair_height == drawn.stair_height and again.gait_options == drawn.gait_options
 
 
+def test_the_crouched_family_draws_its_random_walks_of_descents_deeper():
+    # D175: --random-stairs descent-walk --descent-family crouched draws the family's 1 cm walks (to
+    # CROUCHED_WALK_DESCENT_DEEPEST, -0.08 m; the table's to -0.045 m) and plans them in the family
+    argv = ["--random-stairs", "descent-walk", "--descent-family", "crouched", "--steps", "50", "--seed", "3"]
+    drawn = settings(*argv)
+    assert drawn.stair_height == random_staircase("tzafestas-small", 0.362, 50, seed=3, sign=-1, step=0.01,
+                                                  family="crouched")  # fmt: skip
+    assert min(drawn.stair_height) < -0.075 and drawn.gait_options == {"family": "crouched"}
+
+
 @pytest.mark.parametrize("argv, words", [
     (("--descent-family", "crouched"), "--descent-family is for stairs (--terrain stairs"),
     (("--terrain", "stairs", "--stair-height=-0.07", "--descent-family", "crouched"),
      "plans a staircase of differing rises"),
-    (("--random-stairs", "climbs", "--descent-family", "crouched"), "draws uniform descents only"),
+    (("--random-stairs", "climbs", "--descent-family", "crouched"), "draws descents (sign=-1) or flights"),
+    (("--random-stairs", "walk", "--descent-family", "crouched"), "got sign=0, flight=None"),
     (("--random-stairs", "descents", "--descent-family", "crouched", "--landing-feedback"),
      "--landing-feedback walks a uniform flight's own design: give one"),
     (("--random-stairs", "descents", "--descent-family", "crouched", "--robust-design"),
@@ -143,5 +154,5 @@ def test_a_config_file_s_descent_family_draws_the_family_s_rises_too(tmp_path, c
     assert line.endswith("--descent-family crouched"), line
     bad = tmp_path / "climbs.toml"
     bad.write_text('[gait_options]\nfamily = "crouched"\n')
-    with pytest.raises(ValueError, match="draws uniform descents only"):  # refused at the draw, named
+    with pytest.raises(ValueError, match=r"draws descents \(sign=-1\) or flights"):  # refused at the draw
         settings("--config", str(bad), "--random-stairs", "climbs", "--steps", "4")
