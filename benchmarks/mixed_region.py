@@ -143,11 +143,7 @@ def main():
                     help="lo,hi (m): a probe (D154): key this range for --sign's kind in VERIFIED_SPANS "
                          "at the pair of tabulated treads around --tread, in this process, and draw by "
                          "default: what keying it would draw there")
-    ap.add_argument("--shallow-table", type=float, default=None,
-                    help="a probe (D175): with --family, the descents shallower than this (m) take the "
-                         "table's designs")
     a = ap.parse_args()
-    MS.SHALLOW_TABLE = a.shallow_table
     if a.tiers:  # D143: in this process only; the planner keys them at 0.362 / 0.533 m
         from bipedlab.gaits import _mixed_deep, _mixed_pair
         from bipedlab.gaits import stair_designs as SD

@@ -126,6 +126,7 @@ def test_the_crouched_family_draws_its_random_walks_of_descents_deeper():
      "plans a staircase of differing rises"),
     (("--random-stairs", "climbs", "--descent-family", "crouched"), "draws descents (sign=-1) or flights"),
     (("--random-stairs", "walk", "--descent-family", "crouched"), "got sign=0, flight=None"),
+    (("--random-stairs", "flights", "--descent-family", "crouched"), "not verified in the crouched family"),
     (("--random-stairs", "descents", "--descent-family", "crouched", "--landing-feedback"),
      "--landing-feedback walks a uniform flight's own design: give one"),
     (("--random-stairs", "descents", "--descent-family", "crouched", "--robust-design"),

@@ -182,6 +182,7 @@ def test_random_descents_of_the_family_are_the_table_s_rises_and_its_arguments_a
     assert min(rises) < MS.CROUCHED_DESCENT_DEEPEST[KEY] + 0.002  # drawn down to it
     for kw, words in (({"sign": 1}, r"draws descents \(sign=-1\) or flights of both signs"),
                       ({"sign": 0, "flight": None}, r"got sign=0, flight=None"),
+                      ({"sign": 0}, "flights of both signs are not verified in the crouched family"),
                       ({"region": ((-0.05, -0.01), (0.05, 0.1))}, "region does not apply to descents"),
                       ({"lowest": 0.02}, "lowest does not apply to descents"),
                       ({"sign": 0, "highest": 0.1}, "highest does not apply to flights"),

@@ -63,24 +63,13 @@ def posed_steps(model, rises, tread, designs, j, th, dth, arrival):
 
 
 def _descent_rows(model, tread, SD):
-    """The descent rows whose postures and shapes the posed tier tries: the table's, and in a plan of the
-    crouched family (D175 (smallmixcrouch)) the family's rows after them."""
-    from . import mixed_staircase as MS
-
     out = []
     for dr in SD.tabulated(model.name, tread, -1):
         try:
             out.append(SD.stair_design(model.name, dr, tread, branches=False, bands=False))
         except ValueError:  # no design there
             continue
-    if MS._FAMILY.get() is not None and FAMILY_POSED:
-        out += [{k: v for k, v in SD.crouched_design(model.name, r, tread).items() if k != SD.DESCENT_PACE}
-                for r in SD.crouched_rises(model.name, tread)]
     return out
-
-
-#: D175 probe: the crouched family's rows in the posed tier of a family plan.
-FAMILY_POSED = False
 
 
 def _posed_transits(model, rise, tread, design, th, dth, SD):

@@ -182,14 +182,10 @@ def _family_rows(family, model_name, tread) -> list:
 def _design(model_name, rise, tread, **kw):
     """A step's design as the plan's family gives it: :func:`stair_design` (``kw`` its flags), or, in a
     plan of the crouched family (:data:`_FAMILY`, D170), a descent's :func:`crouched_design`."""
-    shallow = SHALLOW_TABLE is not None and rise > SHALLOW_TABLE + 1e-9
-    if _FAMILY.get() is not None and rise < 0.0 and not shallow:
+    if _FAMILY.get() is not None and rise < 0.0:
         return crouched_design(model_name, rise, tread)
     return stair_design(model_name, rise, tread, **kw)
 
-
-#: D175 probe: in a family plan, the descents shallower than this (m) take the table's designs (None: none).
-SHALLOW_TABLE = None
 
 
 #: The most a mixed staircase's design rise moves in one step (m), within a family: a step
@@ -221,7 +217,7 @@ def _junctions(model_name, tread):
     of the branch intervals, whose two sides interpolate between designs of different families. None in a plan
     of the crouched family (one family, D170)."""
     if _FAMILY.get() is not None:
-        return () if SHALLOW_TABLE is None else (SHALLOW_TABLE,)
+        return ()
     name, mm = model_name.split("~")[0], int(round(tread * 1000.0))
     band = BAND_BRANCHES.get((name, mm), set())
     return tuple(sorted({cm / 100.0 for key in DESCENT_BRANCHES.get((name, mm), {}) if key not in band
@@ -2119,10 +2115,6 @@ CROUCHED_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08}
 #: -0.08 m, 10 of 10 at 50 stairs by the plain search alone; the table's walks to -0.045 m,
 #: :data:`RANDOM_WALK_DESCENT_DEEPEST`); elsewhere ``deepest`` must be given.
 CROUCHED_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08}
-#: (model, tread in mm) -> ((down lo, down hi), (up lo, up hi)) (m): the region a staircase of both signs
-#: (``sign=0``, flights) draws from for a plan of the crouched family, its descents the family's and its
-#: climbs the table's, where it was verified (D175 (smallmixcrouch)); elsewhere ``region`` must be given.
-CROUCHED_MIXED_REGION: dict = {}
 
 
 def _crouched_draw(rng, n, model_name, tread, sign, step, flight, deepest, region, lowest, highest, family):
@@ -2145,12 +2137,10 @@ def _crouched_draw(rng, n, model_name, tread, sign, step, flight, deepest, regio
     if sign == 0:
         if deepest is not None:
             raise ValueError(f"family={family!r}: flights take region, not deepest, got deepest={deepest!r}")
-        if region is None:
-            if key not in CROUCHED_MIXED_REGION:
-                raise ValueError(f"flights of both signs in the crouched family are not verified for {name} "
-                                 f"at tread {tread:g} m (CROUCHED_MIXED_REGION): give region to draw from a "
-                                 f"range of your own")  # fmt: skip
-            region = CROUCHED_MIXED_REGION[key]
+        if region is None:  # no default: the family's flights plan fewer than the table's (D175)
+            raise ValueError("flights of both signs are not verified in the crouched family (D175: 8 of 10 "
+                             "over MIXED_REGION, 5 of 10 to -0.06 m; the table's, drawn without a family, "
+                             "10 of 10 over MIXED_REGION): give region to draw from a range of your own")
         (dlo, dhi), up = region
         if dlo > dhi or dlo < rows[0] - 1e-9 or dhi > rows[-1] + 1e-9:
             raise ValueError(f"region's descents {dlo:g} ... {dhi:g} m reach past the crouched family of "
@@ -2235,9 +2225,10 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     :data:`CROUCHED_DESCENT_DEEPEST`; a random walk of ``step``, :data:`CROUCHED_WALK_DESCENT_DEEPEST`, D175
     (smallmixcrouch); each where it was verified): for one range the same rises as without it. Flights of
     both signs (``sign=0`` with ``flight``, D175) draw their descents inside the family's rows and their
-    climbs inside the table's designed ones, from ``region`` (default :data:`CROUCHED_MIXED_REGION`, where it
-    was verified). Climbs alone and one walk of both signs (``flight=None``) are refused: a family's plan
-    takes its climbs from the table, so draw those without a family.
+    climbs inside the table's designed ones, from a ``region`` the caller gives (none is verified in the
+    family: its flights plan fewer than the table's). Climbs alone and one walk of both signs
+    (``flight=None``) are refused: a family's plan takes its climbs from the table, so draw those without
+    a family.
     """
     tread, n, rng = _random_staircase_args(model_name, tread, n, seed, sign, step, flight, deepest, region,
                                            lowest, highest)  # fmt: skip
