@@ -275,3 +275,14 @@ def test_a_random_walk_of_descents_of_the_family_to_its_verified_depth_plans_and
     rises = MS.random_staircase(NAME, TREAD, 50, seed=3, step=0.01, family="crouched")
     assert min(rises) == -0.08
     _check_walk(walk_plan(SMALL, _planned(rises), rises, TREAD), rises)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed, n", [(2, 50), (8, 50), (2, 100), (3, 100)])
+def test_random_walks_of_descents_of_the_family_to_8_cm_walk(seed, n):
+    """D175: 1 cm walks of descents to :data:`CROUCHED_WALK_DESCENT_DEEPEST` (-0.08 m) held 10 of 10 at 50
+    stairs and 4 of 4 at 100 (seeds 0-3), each by the plain search: four that reach -0.079 / -0.08 m,
+    planned cold and walked clean on the trajectory."""
+    rises = MS.random_staircase(NAME, TREAD, n, seed=seed, step=0.01, family="crouched")
+    assert min(rises) <= -0.079
+    _check_walk(walk_plan(SMALL, _planned(rises), rises, TREAD), rises)
