@@ -148,10 +148,11 @@ def signal_at(where: str, nth: int):
         real = SIM.PreparedRun._make_room
 
         def wrapped(self):
-            real(self)
+            room = real(self)  # False where the run ended there (RECORDS_FULL, D176)
             calls[0] += 1
             if calls[0] == nth:
                 signal.raise_signal(signal.SIGINT)
+            return room
 
         owner, name = SIM.PreparedRun, "_make_room"
     setattr(owner, name, wrapped)

@@ -13,7 +13,6 @@ import importlib
 import json
 import math
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -49,15 +48,39 @@ def test_a_billion_steps_allocates_no_table_per_step(walk):
     assert S.prepare(plant, ctrl, **kw, steps=3).shapes["Im"][0] == 64
 
 
-def test_a_billion_steps_runs_in_its_log_budget_until_its_wall_time(walk):
+class _TickingClock:
+    """The simulator's wall clock (``time.perf_counter`` as sim/simulate.py reads it) replaced by one that
+    advances ``tick`` seconds at every read, so that a wall-time limit is met after a known count of reads."""
+
+    def __init__(self, monkeypatch, tick=0.05):
+        self.now, self.tick, self.reads = 0.0, tick, 0
+        monkeypatch.setattr(S, "time", type(sys)("fake_time"))
+        S.time.perf_counter = self
+
+    def __call__(self):
+        self.reads += 1
+        self.now += self.tick
+        return self.now
+
+    def checks(self):
+        """The reads of the limit's checks: all but the run's start (prepare) and its end (finish)."""
+        return self.reads - 2
+
+
+def test_a_billion_steps_runs_in_its_log_budget_until_its_wall_time(walk, monkeypatch):
     """The run itself: thinned to ``max_log_bytes`` (the smallest budget, so that it thins within the
     wall time), ended by ``max_wall_time`` with its samples, as a duration-counted run is."""
     plant, ctrl, kw = walk
-    t0 = time.perf_counter()
+    clock = _TickingClock(monkeypatch, tick=0.01)
     r = simulate(plant, ctrl, **kw, steps=10**9, max_log_bytes=2**16, max_wall_time=0.3)
-    wall = time.perf_counter() - t0
     assert r.status.name == "TIMEOUT" and "max_wall_time (0.3 s) reached" in r.detail
-    assert wall < 2.0  # the limit is read every WALL_CHECK_SAMPLES samples (~7 ms here), on a shared machine
+    # The limit is read at every loop return, WALL_CHECK_SAMPLES samples apart at most: a clock that
+    # ticks 0.01 s a read passes 0.3 s past the start at the 31st check or the 32nd (rounding), so
+    # the run holds at most that many returns' samples (a count, not a timing: D176; the wall-clock
+    # bound it replaces was flaky on a shared machine).
+    checks = clock.checks()
+    assert checks <= 32
+    assert round(r.t[-1] / kw["control_period"]) <= checks * S.WALL_CHECK_SAMPLES
     width = C.log_width(r.theta.shape[1], r.tau.shape[1], r.internal.shape[1])
     assert r.settings["log_stride"] > 1 and len(r.t) * width * 8 <= 2**16
     assert r.n_steps > 10 and np.all(np.diff(r.t) > 0)
@@ -77,15 +100,16 @@ def test_the_impact_table_grows_past_its_first_rows_as_before(walk, monkeypatch)
 
 
 # -- 2. max_wall_time bounds a compiled law --------------------------------------------------------
-def test_max_wall_time_ends_a_compiled_run(walk):
+def test_max_wall_time_ends_a_compiled_run(walk, monkeypatch):
     """``duration=1e9, max_wall_time=2`` under computed torque ran on past 40 s: the limit was read only
     for a Python controller. Now TIMEOUT, with every sample so far."""
     plant, ctrl, kw = walk
     assert ctrl.compiled() is not None
-    t0 = time.perf_counter()
+    clock = _TickingClock(monkeypatch)
     r = simulate(plant, ctrl, **kw, duration=1e9, max_wall_time=0.2)
-    wall = time.perf_counter() - t0
-    assert r.status.name == "TIMEOUT" and wall < 2.0
+    checks = clock.checks()
+    assert r.status.name == "TIMEOUT" and checks <= 6  # 0.2 s past the start of a clock ticking 0.05 s a read
+    assert round(r.t[-1] / kw["control_period"]) <= checks * S.WALL_CHECK_SAMPLES
     assert r.t[-1] > 1.0 and r.t.shape == (r.theta.shape[0],) and np.all(np.isfinite(r.theta))
 
 
@@ -459,3 +483,31 @@ def test_from_npz_refuses_a_models_name_for_the_model(step1, tmp_path):
     step1.to_npz(tmp_path / "run.npz")
     with pytest.raises(TypeError, match=r"model must be a BipedModel, got .tzafestas-small. \(bipedlab"):
         Result.from_npz(tmp_path / "run.npz", model="tzafestas-small")
+
+
+# -- D176: the event and impact tables within the run's memory budget -----------------------------------
+def test_a_long_walk_ends_records_full_with_every_record_kept(walk):
+    """The impact table doubled without a bound (~0.3 GB per million steps with the events): a walk of
+    more steps than ``max_log_bytes`` holds impacts of now ends RECORDS_FULL, every impact and sample up to
+    then kept, the same as the same walk's first steps run whole."""
+    plant, ctrl, kw = walk
+    budget = 2**16  # 4 x 2**16 bytes: 1024 impact rows of 32 doubles, less than the first table's 1028
+    r = simulate(plant, ctrl, **kw, steps=3000, max_log_bytes=budget)
+    rows = S.IMPACT_ROWS + 4
+    assert r.status.name == "RECORDS_FULL" and not r.success
+    words = f"impact table filled its memory budget (4 x max_log_bytes = {4 * budget} bytes: {rows} impacts)"
+    assert words in r.detail
+    assert rows - 2 <= len(r.impacts) <= rows and r.n_steps == len(r.impacts)
+    whole = simulate(plant, ctrl, **kw, steps=r.n_steps)
+    assert [i.time for i in r.impacts] == [i.time for i in whole.impacts]
+    assert r.metrics()["status"] == "records_full" and "max_log_bytes" in r.status.message
+
+
+def test_the_budget_of_the_records_is_max_log_bytes(walk):
+    """A larger budget holds more impacts (the rows it names), and a walk inside it completes as before."""
+    plant, ctrl, kw = walk
+    run = S.prepare(plant, ctrl, **kw, steps=10**9, max_log_bytes=2**19)
+    assert run.record_rows == {"Im": 2**21 // (8 * C.impact_width(5)), "Ev": 2**21 // (8 * C.EV_WIDTH)}
+    default = S.prepare(plant, ctrl, **kw, steps=10**9).record_rows["Im"]
+    assert default == 2**29 // 256 > 2 * 10**6  # more than the longest `bipedlab walk` (_limits)
+    assert simulate(plant, ctrl, **kw, steps=1200, max_log_bytes=2**17).status.name == "COMPLETED_STEPS"

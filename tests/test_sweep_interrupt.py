@@ -178,3 +178,57 @@ def test_a_ctrl_c_while_the_workers_close_keeps_the_sweep_interrupted(config, dr
                   progress=False)  # fmt: skip
     assert isinstance(info.value, SweepInterrupted), repr(info.value)
     assert info.value.kept == info.value.new == STOP
+
+
+def _start_state(queue, parent):
+    """A spawned child's SIGINT at its entry (blocked?), then after the pool's initializer (blocked?,
+    ignored?)."""
+    from bipedlab.sweep.executors import _worker_init
+
+    at_start = signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    _worker_init(parent)
+    after = signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    queue.put((at_start, after, signal.getsignal(signal.SIGINT) == signal.SIG_IGN))
+
+
+@pytest.mark.skipif(not hasattr(signal, "pthread_sigmask"), reason="no signal masks here")
+def test_a_pool_worker_holds_sigint_until_its_initializer_ignores_it(driver):
+    """A spawned worker runs its initializer only after its imports (~1.5 s): a Ctrl-C in that time raised
+    KeyboardInterrupt in it (review16's "left"). Started inside ``_sigint_held`` (as LocalPool's submit is),
+    it begins with SIGINT blocked, and the initializer leaves it ignored and unblocked (D176)."""
+    import multiprocessing
+
+    from bipedlab.sweep.executors import _sigint_held
+
+    ctx = multiprocessing.get_context("spawn")
+    queue = ctx.Queue()
+    with _sigint_held():
+        child = ctx.Process(target=_start_state, args=(queue, os.getpid()))
+        child.start()
+    try:
+        assert queue.get(timeout=60) == (True, False, True)
+    finally:
+        child.join(timeout=30)
+    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, [])  # the driver's mask restored
+
+
+@pytest.mark.skipif(not hasattr(signal, "pthread_sigmask"), reason="no signal masks here")
+def test_the_drivers_ctrl_c_while_workers_start_is_held_not_lost(driver):
+    """SIGINT ignored in the driver while workers start would drop a Ctrl-C. Blocked in the starting
+    thread only, a Ctrl-C to the process comes at once through another thread or at the block's end, and
+    one sent to that very thread is held until the block ends."""
+    import threading
+
+    from bipedlab.sweep.executors import _sigint_held
+
+    with pytest.raises(KeyboardInterrupt):
+        with _sigint_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+    reached = False
+    with pytest.raises(KeyboardInterrupt):
+        with _sigint_held():
+            signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+            time.sleep(0.05)
+            reached = True
+    assert reached

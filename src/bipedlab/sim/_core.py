@@ -77,6 +77,9 @@ CONTROLLER_ERROR = 14
 #: Set from Python (simulate.PreparedRun.advance) when a Ctrl-C (SIGINT) came while the run advanced
 #: under :func:`simulate.simulate`'s handler (sim/_interrupt.py); never by the compiled loop.
 INTERRUPTED = 15
+#: Set from Python (simulate.PreparedRun._make_room) when the impact or event table would grow past
+#: the run's memory budget (``max_log_bytes``); never by the compiled loop.
+RECORDS_FULL = 16
 
 # -- event kinds (see result.EventKind) ---------------------------------------------------
 EV_TOUCHDOWN, EV_EXCHANGE, EV_SLIP, EV_LIFTOFF, EV_PENETRATION, EV_SCUFF = 1, 2, 3, 4, 5, 6

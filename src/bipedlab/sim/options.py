@@ -58,6 +58,12 @@ MIN_PERIOD = 1e-6
 #: Default memory for one run's sample log (bytes); see ``max_log_bytes`` of :func:`simulate`.
 MAX_LOG_BYTES = 128 * 2**20
 
+#: The event and impact tables are kept whole (each a record, not a sample to thin), each within this
+#: many times ``max_log_bytes``: 512 MiB by default, 2 097 152 impacts of the 5-link model, more than the
+#: longest ``bipedlab walk`` takes (``_limits.MAX_WALK_SAMPLES`` at 0.5 s a step, 2e6 steps); a run that
+#: fills one ends with ``Status.RECORDS_FULL`` (D176).
+RECORD_BUDGET_FACTOR = 4
+
 #: Short steps in a row that end a run as Zeno (``O``'s ``maxzeno``: not an option).
 MAX_ZENO = 5.0
 
@@ -388,8 +394,10 @@ OPTIONS: tuple[Option, ...] = (
            "Memory for the sample log (default :data:`MAX_LOG_BYTES`, 128 MiB). A longer run keeps every "
            "k-th sample (k a power of two, doubled each time the log fills; the final sample always kept) "
            'and records k as ``result.settings["log_stride"]``: a 100000-step walk runs in bounded memory. '
-           "Impacts and events are always kept whole; the metrics of a decimated run are computed on the "
-           "kept samples.",
+           "Impacts and events are kept whole, each table within RECORD_BUDGET_FACTOR (4) times this budget "
+           "(512 MiB by default, two million impacts): a run that fills one ends with status RECORDS_FULL, "
+           "every sample and record so far kept. The metrics of a decimated run are computed on the kept "
+           "samples.",
            unit="bytes", check=_max_log_bytes, shared=False),
 )  # fmt: skip
 

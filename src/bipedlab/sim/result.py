@@ -14,7 +14,7 @@ from . import _core as C
 class Status(enum.IntEnum):
     """How a run ended. ``Status.X.message`` says what happened and what to try.
 
-    ``TIMEOUT``, ``CONTROLLER_ERROR`` and ``INTERRUPTED`` are set by the Python driver
+    ``TIMEOUT``, ``CONTROLLER_ERROR``, ``INTERRUPTED`` and ``RECORDS_FULL`` are set by the Python driver
     (:meth:`bipedlab.sim.simulate.PreparedRun.advance`), the others by the compiled loop. An
     ``INTERRUPTED`` Result is the one a Ctrl-C's :class:`~bipedlab.sim.SimulationInterrupted`
     carries (``err.result``): every sample up to the last one logged before the Ctrl-C.
@@ -36,6 +36,7 @@ class Status(enum.IntEnum):
     TIMEOUT = C.TIMEOUT
     CONTROLLER_ERROR = C.CONTROLLER_ERROR
     INTERRUPTED = C.INTERRUPTED
+    RECORDS_FULL = C.RECORDS_FULL
 
     @property
     def success(self) -> bool:
@@ -77,6 +78,9 @@ _MESSAGES = {
     "and what).",
     Status.INTERRUPTED: "The run was interrupted (Ctrl-C, SIGINT) before its end; the Result holds every "
     "sample logged up to then (`result.detail` says when), as an uninterrupted run has them.",
+    Status.RECORDS_FULL: "The run's impacts or events filled their memory budget (four times "
+    "`max_log_bytes` for each table) before its end; the Result holds every sample and record up to then "
+    "(`result.detail` says when). Pass a larger `max_log_bytes`, or run shorter stretches.",
 }
 
 

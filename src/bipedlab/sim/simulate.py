@@ -343,7 +343,8 @@ class PreparedRun:
                         return
                     if not r._full():  # only the prefix filled: on with the same buffers
                         continue
-                r._make_room()
+                if not r._make_room():
+                    return
                 continue
             # NEED_TAU: a Python controller.
             if r.max_wall_time is not None and time.perf_counter() - r.wall0 > r.max_wall_time:
@@ -430,9 +431,10 @@ class PreparedRun:
         state = _numbers("controller.state", controller.state(), (n_cs,)) if n_cs else None
         return tau, ext_ref, state
 
-    def _make_room(self) -> None:
+    def _make_room(self) -> bool:
         """After BUFFER_FULL: grow the full buffers, or, once the log is at its row budget,
-        decimate it and recycle the drawn noise (memory then stays bounded)."""
+        decimate it and recycle the drawn noise (memory then stays bounded). False when the run
+        ended instead: its event or impact table at its budget (status RECORDS_FULL)."""
         r = self
         X = r.X
         rows = r.Lg.shape[0]
@@ -457,14 +459,32 @@ class PreparedRun:
                     t2 = np.concatenate([r.noise_tau[k:], t2])
                 r.noise_meas, r.noise_tau = m2, t2
                 X[C.X_K] = 0.0
-        if X[C.X_NEV] + 8 > r.Ev.shape[0]:
-            r.Ev = np.concatenate([r.Ev, np.zeros_like(r.Ev)])
-        if X[C.X_NIMP] + 2 > r.Im.shape[0]:
-            r.Im = np.concatenate([r.Im, np.zeros_like(r.Im)])
+        # The events and impacts are kept whole (no decimation: each is a record of its own), doubling
+        # up to the budget's rows; a run that fills them ends RECORDS_FULL with all it recorded, where
+        # they grew without a bound (~0.3 GB per million steps, D176).
+        full = None
+        for name, used, room in (("Ev", X[C.X_NEV], 8), ("Im", X[C.X_NIMP], 2)):
+            table = r.__dict__[name]
+            if used + room > table.shape[0]:
+                grow = min(table.shape[0], r.record_rows[name] - table.shape[0])
+                if grow <= 0:
+                    full = name
+                    continue
+                setattr(r, name, np.concatenate([table, np.zeros((grow, table.shape[1]))]))
         made = r._made
         for k in ("Lg", "Ev", "Im"):
             if k in made:  # grown from this run's own: the new array is its own too
                 made[k] = r.__dict__[k]
+        if full is not None:
+            t, step = r._end_early(C.RECORDS_FULL)
+            what = "event" if full == "Ev" else "impact"
+            r.detail = (
+                f"The {what} table filled its memory budget ({_opts.RECORD_BUDGET_FACTOR} x max_log_bytes = "
+                f"{_opts.RECORD_BUDGET_FACTOR * r.log_bytes} bytes: {r.record_rows[full]} {what}s) at "
+                f"t = {t:.6g} s (step {step})."
+            )
+            return False
+        return True
 
     def _decimate(self, final: bool) -> None:
         """Keep every ``stride``-th sample of the log: rows ``[0, kept)`` are samples 0,
@@ -645,6 +665,7 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
     # allocation no larger (a fine period over a long duration asked for 6e10 rows).
     log_rows = 1 << max(8, (int(log_bytes) // (8 * width)).bit_length() - 1)
     capacity = min(opts.capacity, log_rows)
+    impact_first = max(64, min(steps or 0, IMPACT_ROWS) + 4)
     noisy_meas, noisy_tau = opts.noisy_meas, opts.noisy_tau
     meas_sd, tau_amp = opts.meas_sd, opts.tau_amp
     # A generator only for a noisy run (a given seed is validated either way): seeding from
@@ -659,10 +680,15 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
         tq = (rng.random((count, n_in)) * 2.0 - 1.0) * tau_amp if noisy_tau else _zeros((count, n_in))
         return m, tq
 
+    # The event and impact tables' row budgets (RECORD_BUDGET_FACTOR x max_log_bytes each, never below
+    # their first size).
+    im_width, record_bytes = C.impact_width(n), _opts.RECORD_BUDGET_FACTOR * log_bytes
+    record_rows = {"Ev": max(256, record_bytes // (8 * C.EV_WIDTH)),
+                   "Im": max(impact_first, record_bytes // (8 * im_width))}  # fmt: skip
     shapes = {
         "Lg": (capacity, width),
         "Ev": (256, C.EV_WIDTH),
-        "Im": (max(64, min(steps or 0, IMPACT_ROWS) + 4), C.impact_width(n)),
+        "Im": (impact_first, im_width),
         "noise_meas": (capacity, 2 * n),
         "noise_tau": (capacity, n_in),
     }
@@ -674,8 +700,8 @@ def _prepare(model, controller, initial, options, kwargs: dict, where: str) -> P
         model=model, controller=controller, eng=eng, n=n, n_in=n_in, names=names, Ps=Ps, T=opts.T.copy(),
         RL=RL, O=O, limit=opts.limit.copy(), X=X, shapes=shapes, kind=kind, cp=cp, cs=cs, rp=rp, ext=ext,
         meas=meas, scratch=scratch, noise=noise, noisy_meas=noisy_meas, noisy_tau=noisy_tau,
-        settings=settings, wall0=wall0, max_wall_time=max_wall_time, log_rows=log_rows, stride=1, kept=0,
-        first_raw=0, detail="", _made={}, lent=False, ran_c=False,
+        settings=settings, wall0=wall0, max_wall_time=max_wall_time, log_rows=log_rows, log_bytes=log_bytes,
+        record_rows=record_rows, stride=1, kept=0, first_raw=0, detail="", _made={}, lent=False, ran_c=False,
     )  # fmt: skip
 
 

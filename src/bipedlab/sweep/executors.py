@@ -112,13 +112,39 @@ def _sigint_ignored():
         signal.signal(signal.SIGINT, old)
 
 
+@contextlib.contextmanager
+def _sigint_held():
+    """SIGINT blocked in this thread (held pending, not lost) while the block starts pool workers.
+
+    A spawned worker inherits the signal mask through fork and exec and keeps it through its imports
+    (~1.5 s), until :func:`_worker_init` ignores SIGINT and unblocks it (a pending one then discarded):
+    a Ctrl-C in that time no longer raises KeyboardInterrupt in a worker that has not yet reached its
+    initializer (review16). The driver's own Ctrl-C is not lost, as under :func:`_sigint_ignored`: the
+    mask is this thread's, so a Ctrl-C to the process comes at once through another thread, or when the
+    block ends. Nothing changes where ``pthread_sigmask`` is missing."""
+    import signal
+
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - Windows
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 def _worker_init(parent: int) -> None:
     _die_with_parent(parent)
     # Ctrl-C reaches the terminal's whole process group: the driver alone acts on it (it cancels the
-    # chunks not started and terminates the workers, D164), so a worker does not raise in its run
+    # chunks not started and terminates the workers, D164), so a worker does not raise in its run. It
+    # started with SIGINT blocked (_sigint_held): ignored first, then unblocked, so that one pending
+    # from the worker's start is discarded, not delivered.
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     # Forced, not setdefault: a parent started with NUMBA_NUM_THREADS > 1 would otherwise
     # hand it to every worker, and N workers x M threads would oversubscribe the cores.
     for var, value in _SINGLE_THREAD.items():
@@ -206,7 +232,8 @@ class LocalPool:
                             break
                         chunk = queue.popleft()
                         try:
-                            fut = pool.submit(task, config, chunk)
+                            with _sigint_held():  # a submit starts the workers it needs
+                                fut = pool.submit(task, config, chunk)
                         except BrokenProcessPool:
                             # A worker died after the last result came back and before this
                             # submit: the chunk never ran, so it goes back unchanged, with
