@@ -511,3 +511,27 @@ def test_the_budget_of_the_records_is_max_log_bytes(walk):
     default = S.prepare(plant, ctrl, **kw, steps=10**9).record_rows["Im"]
     assert default == 2**29 // 256 > 2 * 10**6  # more than the longest `bipedlab walk` (_limits)
     assert simulate(plant, ctrl, **kw, steps=1200, max_log_bytes=2**17).status.name == "COMPLETED_STEPS"
+
+
+def test_a_run_whose_records_fill_as_its_thinned_log_fills_keeps_its_last_sample(walk, monkeypatch):
+    """review19: ``_make_room`` thinned the full log (its last sample dropped unless on the stride) and only
+    then found the impact table at its budget, so the RECORDS_FULL Result ended one sample or more before
+    the last one logged. Made to coincide here: at the first return that finds the thinned log full, the
+    impact table is cut to its rows so far plus one and that made its budget."""
+    plant, ctrl, kw = walk
+    real, seen = S.PreparedRun._make_room, {}
+
+    def coinciding(self):
+        X = self.X
+        if not seen and self.stride > 1 and X[C.X_NLOG] + 2 > self.Lg.shape[0]:
+            used = int(X[C.X_NIMP])
+            self.Im = self._made["Im"] = self.Im[: used + 1].copy()
+            self.record_rows["Im"] = used + 1
+            seen["t"], seen["impacts"] = self.Lg[int(X[C.X_NLOG]) - 1, C.C_T], used
+        return real(self)
+
+    monkeypatch.setattr(S.PreparedRun, "_make_room", coinciding)
+    r = simulate(plant, ctrl, **kw, steps=3000, max_log_bytes=2**16)
+    assert r.status.name == "RECORDS_FULL" and len(r.impacts) == seen["impacts"]
+    assert r.settings["log_stride"] > 1 and r.t[-1] == seen["t"]
+    assert f"at t = {seen['t']:.6g} s" in r.detail

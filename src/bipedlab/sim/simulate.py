@@ -437,6 +437,25 @@ class PreparedRun:
         ended instead: its event or impact table at its budget (status RECORDS_FULL)."""
         r = self
         X = r.X
+        # The events and impacts are kept whole (no decimation: each is a record of its own), doubling
+        # up to the budget's rows; a run that fills them ends RECORDS_FULL with all it recorded, where
+        # they grew without a bound (~0.3 GB per million steps, D176). Checked before the log is made
+        # room in: a log thinned here and then ended would lose its last sample, the final state
+        # (review19).
+        full = None
+        for name, used, room in (("Ev", X[C.X_NEV], 8), ("Im", X[C.X_NIMP], 2)):
+            table = r.__dict__[name]
+            if used + room > table.shape[0] and table.shape[0] >= r.record_rows[name]:
+                full = name
+        if full is not None:
+            t, step = r._end_early(C.RECORDS_FULL)
+            what = "event" if full == "Ev" else "impact"
+            r.detail = (
+                f"The {what} table filled its memory budget ({_opts.RECORD_BUDGET_FACTOR} x max_log_bytes = "
+                f"{_opts.RECORD_BUDGET_FACTOR * r.log_bytes} bytes: {r.record_rows[full]} {what}s) at "
+                f"t = {t:.6g} s (step {step})."
+            )
+            return False
         rows = r.Lg.shape[0]
         if rows < r.log_rows and r.stride == 1:
             # Doubling, as ever (whichever buffer filled), up to the budget; the noise drawn in
@@ -459,31 +478,15 @@ class PreparedRun:
                     t2 = np.concatenate([r.noise_tau[k:], t2])
                 r.noise_meas, r.noise_tau = m2, t2
                 X[C.X_K] = 0.0
-        # The events and impacts are kept whole (no decimation: each is a record of its own), doubling
-        # up to the budget's rows; a run that fills them ends RECORDS_FULL with all it recorded, where
-        # they grew without a bound (~0.3 GB per million steps, D176).
-        full = None
         for name, used, room in (("Ev", X[C.X_NEV], 8), ("Im", X[C.X_NIMP], 2)):
             table = r.__dict__[name]
-            if used + room > table.shape[0]:
+            if used + room > table.shape[0]:  # below its budget (above): doubled, the last time to it
                 grow = min(table.shape[0], r.record_rows[name] - table.shape[0])
-                if grow <= 0:
-                    full = name
-                    continue
                 setattr(r, name, np.concatenate([table, np.zeros((grow, table.shape[1]))]))
         made = r._made
         for k in ("Lg", "Ev", "Im"):
             if k in made:  # grown from this run's own: the new array is its own too
                 made[k] = r.__dict__[k]
-        if full is not None:
-            t, step = r._end_early(C.RECORDS_FULL)
-            what = "event" if full == "Ev" else "impact"
-            r.detail = (
-                f"The {what} table filled its memory budget ({_opts.RECORD_BUDGET_FACTOR} x max_log_bytes = "
-                f"{_opts.RECORD_BUDGET_FACTOR * r.log_bytes} bytes: {r.record_rows[full]} {what}s) at "
-                f"t = {t:.6g} s (step {step})."
-            )
-            return False
         return True
 
     def _decimate(self, final: bool) -> None:
