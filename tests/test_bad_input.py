@@ -407,3 +407,27 @@ def test_the_path_analysis_carries_provenance(capsys):
     data = json.loads(capsys.readouterr().out)
     assert data["provenance"]["bipedlab"] == __version__
     assert data["settings"]["model"] == "rabbit" and data["settings"]["mu"] == 0.7
+
+
+def test_a_walk_of_more_steps_than_its_impact_budget_is_refused_before_it_starts(tmp_path):
+    """review19: the samples' limit (1e9 at 0.5 s a step) let ``--steps 2200000`` through at the default
+    period (up to 4e6; 2e7 at ``--control-period 0.01``), past the 2097152 impacts of D176's budget: the
+    walk ran ~20 min and ended records_full. Now refused before it starts, the limit itself accepted."""
+    from bipedlab import Scenario, _limits
+
+    most = _limits.walk_step_limit(Scenario())
+    assert most == 2**29 // 256 - 2
+    for fields in ({"steps": 2_200_000}, {"steps": most + 1}, {"duration": (most + 1) * _limits.STEP_TIME},
+                   {"steps": 19_999_000, "control_period": 0.01}):  # fmt: skip
+        with pytest.raises(ValueError, match=rf"more than the {most} impacts a run records.*records_full"):
+            _limits.before_walk(Scenario(**fields), tmp_path / "o")
+    assert _limits.before_walk(Scenario(steps=most, control_period=0.01), tmp_path / "o")["stride"] >= 1
+
+
+def test_records_full_is_told_in_the_command_s_words():
+    """review19: RECORDS_FULL's advice, "Pass a larger `max_log_bytes`", is no walk option."""
+    from bipedlab.cli import _for_the_command
+    from bipedlab.sim.result import Status
+
+    told = _for_the_command(Status.RECORDS_FULL.message)
+    assert "Pass a larger" not in told and "Scenario.run(max_log_bytes=...)" in told

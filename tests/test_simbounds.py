@@ -509,7 +509,7 @@ def test_the_budget_of_the_records_is_max_log_bytes(walk):
     run = S.prepare(plant, ctrl, **kw, steps=10**9, max_log_bytes=2**19)
     assert run.record_rows == {"Im": 2**21 // (8 * C.impact_width(5)), "Ev": 2**21 // (8 * C.EV_WIDTH)}
     default = S.prepare(plant, ctrl, **kw, steps=10**9).record_rows["Im"]
-    assert default == 2**29 // 256 > 2 * 10**6  # more than the longest `bipedlab walk` (_limits)
+    assert default == 2**29 // 256 > 2 * 10**6  # `bipedlab walk` refuses more steps (_limits.walk_step_limit)
     assert simulate(plant, ctrl, **kw, steps=1200, max_log_bytes=2**17).status.name == "COMPLETED_STEPS"
 
 

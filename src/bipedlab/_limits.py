@@ -2,7 +2,8 @@
 
 ``bipedlab walk``: the output directory must be writable (:mod:`._paths`), the control
 period at least :data:`bipedlab.sim.simulate.MIN_PERIOD`, and the run at most
-:data:`MAX_WALK_SAMPLES` control samples; a run whose log exceeds its memory budget is
+:data:`MAX_WALK_SAMPLES` control samples and :func:`walk_step_limit` steps (the impacts its
+memory holds, D176); a run whose log exceeds its memory budget is
 announced with the estimate and decimated (``simulate(max_log_bytes=...)``).
 ``bipedlab sweep``: at most :data:`MAX_SWEEP_RUNS` runs unless ``--max-runs`` raises it.
 See docs/guide/command-line.md, "Exit codes and limits".
@@ -12,7 +13,14 @@ from __future__ import annotations
 
 import sys
 
-__all__ = ["MAX_WALK_SAMPLES", "MAX_SWEEP_RUNS", "before_walk", "walk_estimate", "check_run_count"]
+__all__ = [
+    "MAX_WALK_SAMPLES",
+    "MAX_SWEEP_RUNS",
+    "before_walk",
+    "walk_estimate",
+    "walk_step_limit",
+    "check_run_count",
+]
 
 #: The most control samples one ``bipedlab walk`` may take (estimated before the run at
 #: 0.5 s per step): ~40 min of compute at the ~4e5 samples/s measured for the 5-link model.
@@ -41,6 +49,20 @@ def walk_estimate(scenario) -> dict:
     )  # fmt: skip
 
 
+def walk_step_limit(scenario) -> int:
+    """The most steps a walk may take: the rows of its impact table's budget at the default
+    ``max_log_bytes`` (:data:`bipedlab.sim.options.RECORD_BUDGET_FACTOR` x
+    :data:`~bipedlab.sim.options.MAX_LOG_BYTES`, D176), less the two the loop keeps free, so that no
+    walk the command accepts by its steps ends ``RECORDS_FULL`` (one bounded by ``--duration`` is
+    estimated at :data:`STEP_TIME` a step)."""
+    from . import models
+    from .sim import _core as C
+    from .sim import options as _opts
+
+    n = models.get(scenario.model).n_links
+    return _opts.RECORD_BUDGET_FACTOR * _opts.MAX_LOG_BYTES // (8 * C.impact_width(n)) - 2
+
+
 def before_walk(scenario, out) -> dict:
     """Check a walk before it runs: its output directory, its control period and its size
     (ValueErrors naming the option); say on stderr when its log will be decimated (even
@@ -61,6 +83,17 @@ def before_walk(scenario, out) -> dict:
             f"the walk would take about {est['samples']:.3g} control samples (steps/duration over "
             f"control_period, {STEP_TIME:g} s a step), above the limit of {MAX_WALK_SAMPLES:.0e} "
             "(~40 min of compute): shorten it or lengthen the control period"
+        )
+    steps = scenario.steps if scenario.duration is None else scenario.duration / STEP_TIME
+    most = walk_step_limit(scenario)
+    if steps > most:
+        # The samples' limit alone let through walks of up to 2e9 x control_period steps (4e6 at the
+        # default period), past the impact table's budget: they ran ~20 min and ended records_full
+        # (review19).
+        raise ValueError(
+            f"the walk would take about {steps:.3g} steps (--steps, or --duration at {STEP_TIME:g} s a "
+            f"step), more than the {most} impacts a run records in its memory budget "
+            "(RECORD_BUDGET_FACTOR x max_log_bytes, D176; it would end with status records_full): shorten it"
         )
     if est["stride"] > 1:
         print(

@@ -710,8 +710,9 @@ def _uncertainty_note(scenario) -> str | None:
 
 
 def _for_the_command(message: str) -> str:
-    """A status message in the command's words: the simulator's advice to "pass contact='record'" is
-    an argument of the Python API that no walk option sets, so it is said as such."""
+    """A status message in the command's words: the simulator's advice to "pass contact='record'" (or a
+    larger ``max_log_bytes``) is an argument of the Python API that no walk option sets, so it is said
+    as such."""
     import re
 
     def say(match):
@@ -719,6 +720,10 @@ def _for_the_command(message: str) -> str:
         return f"{run} it from Python with Scenario.run(contact='record')"
 
     message = re.sub(r"([Pp])ass contact='record'", say, message)
+    # RECORDS_FULL's advice: no walk option sets max_log_bytes (review19).
+    message = message.replace("Pass a larger `max_log_bytes`, or run shorter stretches.",
+                              "Walk fewer steps, or run it from Python with a larger "
+                              "Scenario.run(max_log_bytes=...).")  # fmt: skip
     return message.replace("Raise `mu`", "Raise `mu` (--mu)")
 
 

@@ -59,9 +59,10 @@ MIN_PERIOD = 1e-6
 MAX_LOG_BYTES = 128 * 2**20
 
 #: The event and impact tables are kept whole (each a record, not a sample to thin), each within this
-#: many times ``max_log_bytes``: 512 MiB by default, 2 097 152 impacts of the 5-link model, more than the
-#: longest ``bipedlab walk`` takes (``_limits.MAX_WALK_SAMPLES`` at 0.5 s a step, 2e6 steps); a run that
-#: fills one ends with ``Status.RECORDS_FULL`` (D176).
+#: many times ``max_log_bytes``: 512 MiB by default, 2 097 152 impacts of the 5-link model; a run that
+#: fills one ends with ``Status.RECORDS_FULL`` (D176). ``bipedlab walk`` refuses a walk of more steps
+#: (``_limits.walk_step_limit``: its samples' limit alone let through up to 4e6 steps at the default
+#: period, review19).
 RECORD_BUDGET_FACTOR = 4
 
 #: Short steps in a row that end a run as Zeno (``O``'s ``maxzeno``: not an option).
