@@ -232,3 +232,49 @@ def test_the_drivers_ctrl_c_while_workers_start_is_held_not_lost(driver):
             time.sleep(0.05)
             reached = True
     assert reached
+
+
+@pytest.mark.skipif(not hasattr(signal, "pthread_sigmask"), reason="no signal masks here")
+@pytest.mark.parametrize("where", ["main", "thread"])
+def test_local_pool_submits_with_sigint_held(monkeypatch, where):
+    """review19: the two tests above try ``_sigint_held`` itself; none failed with LocalPool's submit taken
+    out of it. Here each submit (where the pool starts its workers) sees SIGINT blocked in the submitting
+    thread, the main one or another (the mask is a thread's), and the thread's mask is as before once the
+    sweep's chunks are recorded."""
+    import threading
+    from concurrent.futures import Future
+
+    from bipedlab.sweep import executors
+
+    held = []
+
+    class Inline:
+        def __init__(self, *args, **kwargs):
+            pass
+
+        def submit(self, fn, *args):
+            held.append(signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, []))
+            fut = Future()
+            fut.set_result(fn(*args))
+            return fut
+
+        def shutdown(self, wait=True, cancel_futures=False):
+            pass
+
+    monkeypatch.setattr(executors, "ProcessPoolExecutor", Inline)
+    rows, masks = [], []
+
+    def sweep():
+        masks.append(signal.pthread_sigmask(signal.SIG_BLOCK, []))
+        executors.LocalPool(2).run(lambda config, chunk: [{"run_index": i} for i in chunk], None,
+                                   [[0, 1], [2], [3, 4]], rows.extend)  # fmt: skip
+        masks.append(signal.pthread_sigmask(signal.SIG_BLOCK, []))
+
+    if where == "main":
+        sweep()
+    else:
+        thread = threading.Thread(target=sweep)
+        thread.start()
+        thread.join(timeout=60)
+    assert held == [True, True, True] and sorted(r["run_index"] for r in rows) == [0, 1, 2, 3, 4]
+    assert len(masks) == 2 and masks[0] == masks[1] and signal.SIGINT not in masks[1]
