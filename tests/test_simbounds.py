@@ -535,3 +535,27 @@ def test_a_run_whose_records_fill_as_its_thinned_log_fills_keeps_its_last_sample
     assert r.status.name == "RECORDS_FULL" and len(r.impacts) == seen["impacts"]
     assert r.settings["log_stride"] > 1 and r.t[-1] == seen["t"]
     assert f"at t = {seen['t']:.6g} s" in r.detail
+
+
+def test_the_records_grow_to_their_budget_and_the_event_table_ends_a_run_too(walk, monkeypatch):
+    """review19: D176's tests ended a run at the impact table's first size (its budget at 2**16) only. At
+    2**17 the table doubles once, to the budget's 2048 rows (a growth of 1020, not 1028), and the run ends
+    at them; an event table at its budget ends a run as well, naming the events."""
+    plant, ctrl, kw = walk
+    r = simulate(plant, ctrl, **kw, steps=2200, max_log_bytes=2**17)
+    assert r.status.name == "RECORDS_FULL" and "bytes: 2048 impacts)" in r.detail
+    assert 2046 <= len(r.impacts) <= 2048 and r.n_steps == len(r.impacts)
+    whole = simulate(plant, ctrl, **kw, steps=r.n_steps)
+    assert [i.time for i in r.impacts] == [i.time for i in whole.impacts]
+    real = S.PreparedRun._make_room
+
+    def events_at_256(self):  # the event table's first rows made its budget
+        self.record_rows["Ev"] = 256
+        return real(self)
+
+    monkeypatch.setattr(S.PreparedRun, "_make_room", events_at_256)
+    e = simulate(plant, ctrl, **kw, steps=2000)
+    assert e.status.name == "RECORDS_FULL" and "The event table filled" in e.detail
+    assert "256 events" in e.detail
+    assert 248 <= len(e.events) <= 256
+    assert [(v.time, v.kind) for v in e.events] == [(v.time, v.kind) for v in whole.events[: len(e.events)]]
