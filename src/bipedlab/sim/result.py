@@ -178,7 +178,8 @@ class Result:
     n_function_evaluations: int = 0
     wall_time: float = 0.0
     #: What went wrong, in this run's words (the controller's exception and the sample time of
-    #: a CONTROLLER_ERROR, the simulated time and step of an INTERRUPTED run); empty otherwise.
+    #: a CONTROLLER_ERROR, the simulated time and step of a TIMEOUT or INTERRUPTED run, the table,
+    #: its rows and the time and step of a RECORDS_FULL run); empty otherwise.
     detail: str = ""
 
     # -- summaries ---------------------------------------------------------------------
