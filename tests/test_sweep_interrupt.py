@@ -278,3 +278,44 @@ def test_local_pool_submits_with_sigint_held(monkeypatch, where):
         thread.join(timeout=60)
     assert held == [True, True, True] and sorted(r["run_index"] for r in rows) == [0, 1, 2, 3, 4]
     assert len(masks) == 2 and masks[0] == masks[1] and signal.SIGINT not in masks[1]
+
+
+_TRACKER_DIED = """
+import multiprocessing, os, signal, sys, warnings
+from multiprocessing import resource_tracker
+from bipedlab.sweep.executors import _sigint_held
+
+def entry(queue):
+    queue.put(signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, []))
+
+if __name__ == "__main__":
+    warnings.simplefilter("ignore")
+    ctx = multiprocessing.get_context("spawn")
+    queue = ctx.Queue()  # its locks start the resource tracker, as a pool's do
+    tracker = resource_tracker._resource_tracker
+    os.kill(tracker._pid, signal.SIGKILL)  # then it dies (killed, out of memory)
+    os.waitpid(tracker._pid, 0)
+    tracker._pid = None
+    with _sigint_held():
+        child = ctx.Process(target=entry, args=(queue,))
+        child.start()  # the spawn restarts the tracker
+    print(queue.get(timeout=60))
+    child.join(timeout=30)
+"""
+
+
+@pytest.mark.skipif(not hasattr(signal, "pthread_sigmask"), reason="no signal masks here")
+def test_a_worker_starts_held_where_the_resource_tracker_is_restarted(tmp_path):
+    """review19: a spawn restarts a dead resource tracker, and CPython's restart ends with SIGINT unblocked
+    in the spawning thread: the worker spawned next started with SIGINT deliverable, as before D176."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = tmp_path / "tracker_died.py"
+    script.write_text(_TRACKER_DIED)
+    src = str(Path(__file__).resolve().parents[1] / "src")
+    env = {**os.environ, "PYTHONPATH": src + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    proc = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "True", proc.stdout

@@ -127,6 +127,12 @@ def _sigint_held():
     if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - Windows
         yield
         return
+    # A spawn first makes sure of the resource tracker, and one (re)started then ends its start with
+    # SIGINT unblocked in this thread (CPython's resource_tracker.ensure_running: SIG_UNBLOCK, not the
+    # mask it found), so the worker spawned next started unheld: made sure of before the block (review19).
+    from multiprocessing import resource_tracker
+
+    resource_tracker.ensure_running()
     old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
