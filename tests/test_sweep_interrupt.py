@@ -178,3 +178,144 @@ def test_a_ctrl_c_while_the_workers_close_keeps_the_sweep_interrupted(config, dr
                   progress=False)  # fmt: skip
     assert isinstance(info.value, SweepInterrupted), repr(info.value)
     assert info.value.kept == info.value.new == STOP
+
+
+def _start_state(queue, parent):
+    """A spawned child's SIGINT at its entry (blocked?), then after the pool's initializer (blocked?,
+    ignored?)."""
+    from bipedlab.sweep.executors import _worker_init
+
+    at_start = signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    _worker_init(parent)
+    after = signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    queue.put((at_start, after, signal.getsignal(signal.SIGINT) == signal.SIG_IGN))
+
+
+@pytest.mark.skipif(not hasattr(signal, "pthread_sigmask"), reason="no signal masks here")
+def test_a_pool_worker_holds_sigint_until_its_initializer_ignores_it(driver):
+    """A spawned worker runs its initializer only after its imports (~1.5 s): a Ctrl-C in that time raised
+    KeyboardInterrupt in it (review16's "left"). Started inside ``_sigint_held`` (as LocalPool's submit is),
+    it begins with SIGINT blocked, and the initializer leaves it ignored and unblocked (D176)."""
+    import multiprocessing
+
+    from bipedlab.sweep.executors import _sigint_held
+
+    ctx = multiprocessing.get_context("spawn")
+    queue = ctx.Queue()
+    with _sigint_held():
+        child = ctx.Process(target=_start_state, args=(queue, os.getpid()))
+        child.start()
+    try:
+        assert queue.get(timeout=60) == (True, False, True)
+    finally:
+        child.join(timeout=30)
+    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, [])  # the driver's mask restored
+
+
+@pytest.mark.skipif(not hasattr(signal, "pthread_sigmask"), reason="no signal masks here")
+def test_the_drivers_ctrl_c_while_workers_start_is_held_not_lost(driver):
+    """SIGINT ignored in the driver while workers start would drop a Ctrl-C. Blocked in the starting
+    thread only, a Ctrl-C to the process comes at once through another thread or at the block's end, and
+    one sent to that very thread is held until the block ends."""
+    import threading
+
+    from bipedlab.sweep.executors import _sigint_held
+
+    with pytest.raises(KeyboardInterrupt):
+        with _sigint_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+    reached = False
+    with pytest.raises(KeyboardInterrupt):
+        with _sigint_held():
+            signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+            time.sleep(0.05)
+            reached = True
+    assert reached
+
+
+@pytest.mark.skipif(not hasattr(signal, "pthread_sigmask"), reason="no signal masks here")
+@pytest.mark.parametrize("where", ["main", "thread"])
+def test_local_pool_submits_with_sigint_held(monkeypatch, where):
+    """review19: the two tests above try ``_sigint_held`` itself; none failed with LocalPool's submit taken
+    out of it. Here each submit (where the pool starts its workers) sees SIGINT blocked in the submitting
+    thread, the main one or another (the mask is a thread's), and the thread's mask is as before once the
+    sweep's chunks are recorded."""
+    import threading
+    from concurrent.futures import Future
+
+    from bipedlab.sweep import executors
+
+    held = []
+
+    class Inline:
+        def __init__(self, *args, **kwargs):
+            pass
+
+        def submit(self, fn, *args):
+            held.append(signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, []))
+            fut = Future()
+            fut.set_result(fn(*args))
+            return fut
+
+        def shutdown(self, wait=True, cancel_futures=False):
+            pass
+
+    monkeypatch.setattr(executors, "ProcessPoolExecutor", Inline)
+    rows, masks = [], []
+
+    def sweep():
+        masks.append(signal.pthread_sigmask(signal.SIG_BLOCK, []))
+        executors.LocalPool(2).run(lambda config, chunk: [{"run_index": i} for i in chunk], None,
+                                   [[0, 1], [2], [3, 4]], rows.extend)  # fmt: skip
+        masks.append(signal.pthread_sigmask(signal.SIG_BLOCK, []))
+
+    if where == "main":
+        sweep()
+    else:
+        thread = threading.Thread(target=sweep)
+        thread.start()
+        thread.join(timeout=60)
+    assert held == [True, True, True] and sorted(r["run_index"] for r in rows) == [0, 1, 2, 3, 4]
+    assert len(masks) == 2 and masks[0] == masks[1] and signal.SIGINT not in masks[1]
+
+
+_TRACKER_DIED = """
+import multiprocessing, os, signal, sys, warnings
+from multiprocessing import resource_tracker
+from bipedlab.sweep.executors import _sigint_held
+
+def entry(queue):
+    queue.put(signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, []))
+
+if __name__ == "__main__":
+    warnings.simplefilter("ignore")
+    ctx = multiprocessing.get_context("spawn")
+    queue = ctx.Queue()  # its locks start the resource tracker, as a pool's do
+    tracker = resource_tracker._resource_tracker
+    os.kill(tracker._pid, signal.SIGKILL)  # then it dies (killed, out of memory)
+    os.waitpid(tracker._pid, 0)
+    tracker._pid = None
+    with _sigint_held():
+        child = ctx.Process(target=entry, args=(queue,))
+        child.start()  # the spawn restarts the tracker
+    print(queue.get(timeout=60))
+    child.join(timeout=30)
+"""
+
+
+@pytest.mark.skipif(not hasattr(signal, "pthread_sigmask"), reason="no signal masks here")
+def test_a_worker_starts_held_where_the_resource_tracker_is_restarted(tmp_path):
+    """review19: a spawn restarts a dead resource tracker, and CPython's restart ends with SIGINT unblocked
+    in the spawning thread: the worker spawned next started with SIGINT deliverable, as before D176."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = tmp_path / "tracker_died.py"
+    script.write_text(_TRACKER_DIED)
+    src = str(Path(__file__).resolve().parents[1] / "src")
+    env = {**os.environ, "PYTHONPATH": src + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    proc = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "True", proc.stdout
