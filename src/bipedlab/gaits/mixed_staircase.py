@@ -107,7 +107,7 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, family=None,
     _check_family(family, model.name, tread=d)
     for k, r in enumerate(rises):
         try:  # a plan of the family takes its climbs from the table (D175 (smallmixcrouch))
-            design = stair_design(model.name, r, d, bands=False) if family is None or r > 0.0 else (
+            design = stair_design(model.name, r, d, bands=False) if family is None or r >= 0.0 else (
                 crouched_design(model.name, r, d))
         except ValueError as e:
             raise ValueError(f"stair_height[{k}] = {r:g}: {e}") from None
@@ -185,7 +185,6 @@ def _design(model_name, rise, tread, **kw):
     if _FAMILY.get() is not None and rise < 0.0:
         return crouched_design(model_name, rise, tread)
     return stair_design(model_name, rise, tread, **kw)
-
 
 
 #: The most a mixed staircase's design rise moves in one step (m), within a family: a step
