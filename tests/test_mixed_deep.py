@@ -102,8 +102,18 @@ def test_seeded_uniform_random_descents_of_100_steps_in_the_new_range_walk(seed)
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(10))
 def test_seeded_random_walks_of_1_cm_down_to_the_deepest_row_walk(seed):
-    """Over the whole tabulated range -0.07 ... -0.01 m; seed 7 was refused at step 29 before D81."""
-    rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed, step=0.01, deepest=-0.07)
+    """Over the whole tabulated range -0.07 ... -0.01 m; seed 7 was refused at step 29 before D81. The walks'
+    default since D177 (``RANDOM_WALK_DESCENT_DEEPEST``)."""
+    assert MS.RANDOM_WALK_DESCENT_DEEPEST[KEY] == -0.07
+    rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed, step=0.01)
+    _check_walk(_mixed(rises), rises)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(4))
+def test_seeded_random_walks_of_1_cm_of_100_steps_down_to_the_deepest_row_walk(seed):
+    """The walks' default (-0.07 m, D177) over 100 stairs: seeds 1 and 2 by the deep retry (D175)."""
+    rises = MS.random_staircase(KEY[0], TREAD, 100, seed=seed, step=0.01)
     _check_walk(_mixed(rises), rises)
 
 

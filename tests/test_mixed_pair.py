@@ -108,14 +108,16 @@ def test_seeded_uniform_random_descents_of_100_steps_in_the_new_range_walk(seed)
     _check_walk(_mixed(rises), rises)
 
 
-def test_the_random_walks_of_descents_keep_the_depth_they_were_verified_at():
-    """The 1 cm walks to -0.0475 m are refused at seeds 7 and 9 (D90): they draw to D81's -0.045 m, the
-    uniform draws deeper."""
+def test_the_random_walks_of_descents_draw_to_the_depth_they_were_verified_at():
+    """The 1 cm walks to -0.0475 m were refused at seeds 7 and 9 (D90), so they drew to D81's -0.045 m; since
+    D177 they draw to the table's deepest held row, -0.07 m (D175's measurement), deeper than the uniform
+    draws; an explicit depth still draws to it."""
     walk = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3, step=0.01))
-    assert MS.RANDOM_WALK_DESCENT_DEEPEST[KEY] == OLD_DEEPEST > MS.RANDOM_DESCENT_DEEPEST[KEY]
-    assert walk.min() >= OLD_DEEPEST and walk.min() < OLD_DEEPEST + 0.002
-    deeper = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3, step=0.01, deepest=-0.07))
-    assert deeper.min() < OLD_DEEPEST - 0.01  # an explicit depth still draws deeper
+    deepest = MS.RANDOM_WALK_DESCENT_DEEPEST[KEY]
+    assert deepest == -0.07 < MS.RANDOM_DESCENT_DEEPEST[KEY]
+    assert walk.min() >= deepest and walk.min() < deepest + 0.002
+    old = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3, step=0.01, deepest=OLD_DEEPEST))
+    assert old.min() >= OLD_DEEPEST and old.min() < OLD_DEEPEST + 0.002
 
 
 def test_the_deep_retry_turns_joint_only_in_a_staircase_of_descents_only():

@@ -25,7 +25,8 @@ def test_random_descents_are_drawn_down_to_the_verified_depth():
     assert deepest <= -0.04 and rises.min() >= deepest and rises.min() < deepest + 0.002
     assert rises.max() <= -0.01
     walk = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3, step=0.01))
-    assert walk.min() >= deepest and np.abs(np.diff(walk)).max() <= 0.01 + 0.001 + 1e-9
+    walk_deepest = MS.RANDOM_WALK_DESCENT_DEEPEST[KEY]  # the walks' own depth (D90, D177)
+    assert walk.min() >= walk_deepest and np.abs(np.diff(walk)).max() <= 0.01 + 0.001 + 1e-9
     old = np.array(MS.random_staircase(KEY[0], TREAD, 400, seed=3, deepest=OLD_DEEPEST))
     assert old.min() >= OLD_DEEPEST and old.min() < OLD_DEEPEST + 0.002
     (dlo, dhi), (ulo, uhi) = MS.MIXED_REGION[KEY]
@@ -58,9 +59,10 @@ def test_a_random_descent_of_10_steps_below_the_old_range_walks_every_stair_with
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(10))
 def test_seeded_random_walks_of_descents_of_50_steps_over_the_wider_range_walk(seed):
-    """Random walks of 1 cm (the uniform draws over the same range: test_stair_designs.py's 50-step random
-    descents at seeds 0-9, and test_mixed_staircase.py's 100-step ones at seeds 0-7, draw in it too)."""
-    rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed, step=0.01)
+    """Random walks of 1 cm to D81's -0.045 m, the walks' default until D177 (the uniform draws over the same
+    range: test_stair_designs.py's 50-step random descents at seeds 0-9, and test_mixed_staircase.py's
+    100-step ones at seeds 0-7, draw in it too; the default's -0.07 m: tests/test_mixed_deep.py)."""
+    rises = MS.random_staircase(KEY[0], TREAD, 50, seed=seed, step=0.01, deepest=-0.045)
     _check_walk(_mixed(rises), rises)
 
 

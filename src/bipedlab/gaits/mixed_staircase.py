@@ -1456,7 +1456,11 @@ RANDOM_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.08
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws:
 #: RANDOM_DESCENT_DEEPEST's value where those walks were verified (D81: -0.045 m, seeds 0-9), kept when it
 #: moved (D90 (deepjoint): the 1 cm walks to -0.0475 m are refused at seeds 7 and 9 of 0-9, to -0.05 m at 7).
-RANDOM_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
+#: -0.07 m (the table's deepest held row) since D177: on today's planner the 1 cm walks drawn to -0.07 m plan
+#: and walk at all of seeds 0-9 over 50 stairs (nine by the plain search, seed 7 by the deep retry, 3824 new
+#: steps of 7500) and 0-3 over 100 (seeds 1 and 2 by the deep retry, 1452 and 3835 of 15 000), measured in
+#: D175 (smallmixcrouch); tests/test_mixed_deep.py walked those 50-stair ones since D81.
+RANDOM_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.07}
 #: tzafestas-human at 0.533 m (D116): 1 cm walks to -0.06 m plan and walk at all of seeds 0-9 (the plain
 #: search, no backtracking); to -0.07 m 9 of 10 (seed 8, step 29: -0.068 -> -0.069 m after a run of -0.06 ...
 #: -0.07 m stairs, the deep and joint retries exhausted at 2233 new steps); to -0.11 m 6 of 10.
