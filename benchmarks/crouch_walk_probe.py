@@ -3,6 +3,8 @@
     python benchmarks/crouch_walk_probe.py --rows [--rises=-0.01,...,-0.08] [--steps 20] [--band-only]
     python benchmarks/crouch_walk_probe.py --plan --deepest=-0.06 --seeds 0-9 [--steps 50]
            [--retry-budget N] [--band-only] [--table]
+    python benchmarks/crouch_walk_probe.py --model tzafestas-human --tread 0.533 --rows --table
+           --rises=-0.06,...,-0.11 (the table's rows' cycles, D174)
 
 The family: ``stair_designs.CROUCHED_FAMILY`` (``crouched_design``: D92 (crouch)'s -0.07 m row with its stance
 knee moved along the periodic step's band, 0.008 rad per mm of rise, from -0.06 m down; rows found by D92's
@@ -26,7 +28,10 @@ the baseline). An accepted plan is walked and checked on the trajectory (tests/s
 tests/test_stair_designs._check_walk), as tests/test_mixed_*.py do. Printed per seed: accepted (walks clean
 or how it fails) or refused (its words), CPU seconds, new simulated steps, each search's reach
 (``mixed_region.searches``) and the new stance rates the steps the search built started from (median, the
-fastest and where). A probe, not a test; CPU seconds indicative (2 shared cores), counts deterministic.
+fastest and where; of a refused plan, the start states of the last two steps it built, D174). ``--model`` /
+``--tread`` (D174): another biped's family (``CROUCHED_FAMILY`` keyed by (model, tread)); ``--rows --table``:
+the table's designs at those rises (``stair_design(..., bands=False)``, as a mixed plan looks them up) instead
+of the family's. A probe, not a test; CPU seconds indicative (2 shared cores), counts deterministic.
 """
 
 import argparse
@@ -52,6 +57,12 @@ NAME, TREAD, MM = "tzafestas-small", 0.362, 362
 BASE_RISE = -0.07  # m: the DEEP_DESCENTS row the band rows are made from (its branch end)
 KNEE = SD.DESCENT_SEARCHED.index("stance_knee")
 SLOPE = 0.008  # rad per mm of rise: the periodic step's band (D85), as D92 moved its -0.07 m row
+
+
+def _use(name, tread):
+    """The biped and tread the probe runs at (module-wide, as the band rows and the plans read them)."""
+    global NAME, TREAD, MM
+    NAME, TREAD, MM = name, float(tread), int(round(float(tread) * 1000.0))
 
 
 def band_row(h, slope=SLOPE):
@@ -101,11 +112,13 @@ def rows(a, model):
     from bipedlab.control.computed_torque import torso_vertical_outputs
     from bipedlab.sim.simulate import InitialState
 
-    print(f"the crouched family{' (band rows only)' if a.band_only else ''}, tzafestas-small at {TREAD} m, "
+    what = "the table's designs" if a.table else "the crouched family"
+    print(f"{what}{' (band rows only)' if a.band_only else ''}, {NAME} at {TREAD} m, "
           f"CT lambda = 150, exact model, mu = 0.66")
     for h in [float(v) for v in a.rises.split(",")]:
         try:
-            o = SD.crouched_design(NAME, h, TREAD)
+            o = (SD.stair_design(NAME, h, TREAD, bands=False) if a.table
+                 else SD.crouched_design(NAME, h, TREAD))
         except ValueError as e:
             print(f" {h:+.4f} m: {e}", flush=True)
             continue
@@ -114,7 +127,7 @@ def rows(a, model):
         except ValueError:
             c = None
         t0 = time.process_time()
-        head = f" {h:+.4f} m (knee {o['stance_knee']:.4f}): "
+        head = f" {h:+.4f} m (knee {o.get('stance_knee', 0.0):.4f}): "
         if c is None:
             print(head + "no periodic step", flush=True)
             continue
@@ -133,7 +146,7 @@ def rows(a, model):
             dth = sc * np.asarray(c.dtheta_plus)
             st = InitialState(np.asarray(c.theta_plus), dth, 0, (0.0, 0.0))
             try:
-                t = paced_table(model, h, o, c.theta_plus, dth, sc * c.omega, c.omega, gain)
+                t = paced_table(model, h, o, c.theta_plus, dth, sc * c.omega, c.omega, gain, tread=TREAD)
             except ValueError:
                 rng.append(f"{float(dth[0]):.2f} none")
                 continue
@@ -166,6 +179,10 @@ def plan(a, model):
                 f"{', band rows only' if a.band_only else ''}): ")
         if refused is not None:
             print(head + f"REFUSED ({cpu:.1f} s, {b.spent} new): {str(refused)[:300]}", flush=True)
+            for k in sorted(probe.rates)[-2:]:  # the steps it stopped at: their start states' new stance
+                v = sorted(set(round(x, 3) for x in probe.rates[k]))
+                print(f"    step {k} ({rises[k - 1]:.4f} -> {rises[k]:.4f} m): {len(v)} start states, new "
+                      f"stance {v[0]:.2f}-{v[-1]:.2f} rad/s (median {np.median(v):.2f})", flush=True)
         else:
             try:
                 m = _check_walk(walk_plan(model, p, rises, TREAD), rises, tread=TREAD, model=model)
@@ -186,8 +203,12 @@ def main():
     ap.add_argument("--seeds", default="0-9")
     ap.add_argument("--retry-budget", type=int, default=None)
     ap.add_argument("--band-only", action="store_true", help="the band rows alone, -0.01 ... -0.08 m")
-    ap.add_argument("--table", action="store_true", help="--plan with the table's designs (main's plan)")
+    ap.add_argument("--table", action="store_true",
+                    help="--plan with the table's designs (main's plan); --rows: the table's designs' cycles")
+    ap.add_argument("--model", default=NAME, help="the biped (D174: tzafestas-human)")
+    ap.add_argument("--tread", type=float, default=TREAD, help="its tread (m)")
     a = ap.parse_args()
+    _use(a.model, a.tread)
     model = models.get(NAME)
     if a.rows:
         a.steps = a.steps or 20

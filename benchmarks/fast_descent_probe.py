@@ -107,13 +107,14 @@ def cycle_of(model, rise, options):
         return None
 
 
-def paced_table(model, h, options, th, dth, arrival, omega, gain=1.0, scale=1.0):
+def paced_table(model, h, options, th, dth, arrival, omega, gain=1.0, scale=1.0, tread=TREAD):
     """``descent_step`` onto a stair of ``h`` with the design ``options``' posture, its time paced by
-    (omega / arrival) ^ gain (clipped as ``paced_descent_step``) times ``scale``; omega None: unpaced."""
+    (omega / arrival) ^ gain (clipped as ``paced_descent_step``) times ``scale``; omega None: unpaced;
+    ``tread`` (m): the stairs' (another biped's, crouch_walk_probe.py --model)."""
     o = {k: v for k, v in options.items() if k != SD.DESCENT_PACE}
     pace = 1.0 if omega is None else float(np.clip(omega / max(arrival, 1e-3), 0.7, 1.4)) ** gain
     o["step_time"] = o["step_time"] * pace * scale
-    return descent_step(model, h, th, dth, tread=TREAD, **o)
+    return descent_step(model, h, th, dth, tread=tread, **o)
 
 
 def families(model, h, th, dth, arrival):
