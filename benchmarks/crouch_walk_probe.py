@@ -31,7 +31,9 @@ or how it fails) or refused (its words), CPU seconds, new simulated steps, each 
 fastest and where; of a refused plan, the start states of the last two steps it built, D174). ``--model`` /
 ``--tread`` (D174): another biped's family (``CROUCHED_FAMILY`` keyed by (model, tread)); ``--rows --table``:
 the table's designs at those rises (``stair_design(..., bands=False)``, as a mixed plan looks them up) instead
-of the family's. A probe, not a test; CPU seconds indicative (2 shared cores), counts deterministic.
+of the family's; ``--plan --table --family-draws``: the table's designs on the family's draws (between its
+shallowest row and ``--deepest``: the human's family starts at -0.015 m, the table's draws at -0.01 m). A
+probe, not a test; CPU seconds indicative (2 shared cores), counts deterministic.
 """
 
 import argparse
@@ -164,7 +166,7 @@ def plan(a, model):
 
     family = None if a.table else "crouched"
     for s in seeds(a.seeds):
-        if a.table:
+        if a.table and not a.family_draws:
             rises = MS.random_staircase(NAME, TREAD, a.steps, seed=s, sign=-1, deepest=a.deepest)
         else:
             rises = MS.random_staircase(NAME, TREAD, a.steps, seed=s, sign=-1, deepest=a.deepest,
@@ -205,6 +207,8 @@ def main():
     ap.add_argument("--band-only", action="store_true", help="the band rows alone, -0.01 ... -0.08 m")
     ap.add_argument("--table", action="store_true",
                     help="--plan with the table's designs (main's plan); --rows: the table's designs' cycles")
+    ap.add_argument("--family-draws", action="store_true",
+                    help="--plan --table: the family's draws (its shallowest row to --deepest), D174")
     ap.add_argument("--model", default=NAME, help="the biped (D174: tzafestas-human)")
     ap.add_argument("--tread", type=float, default=TREAD, help="its tread (m)")
     a = ap.parse_args()

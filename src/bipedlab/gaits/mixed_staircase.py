@@ -2109,7 +2109,7 @@ def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, hi
 #: 6 of 10 there, D137, so RANDOM_DESCENT_DEEPEST stays -0.055 m), to -0.07 m (6 plain, 4 the deep retry, at
 #: most 2598) and to -0.08 m, the family's deepest row (all ten by the deep retry, 1903-4590 new steps of the
 #: 7500); 100 stairs: see D170.
-CROUCHED_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08}
+CROUCHED_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08, ("tzafestas-human", 533): -0.10}
 
 
 def _crouched_range(name, tread, sign, step, deepest, region, lowest, highest, family):
