@@ -119,8 +119,8 @@ def test_the_crouched_family_draws_and_walks_deeper_descents(tmp_path, capsys):
      "--landing-feedback walks a uniform flight's own design: give one"),
     (("--random-stairs", "descents", "--descent-family", "crouched", "--robust-design"),
      "--robust-design walks a uniform flight's own design: give one"),
-    (("--model", "tzafestas-human", "--random-stairs", "descents", "--descent-family", "crouched"),
-     "the crouched family has no designs for tzafestas-human at tread 0.533 m"),
+    (("--model", "tzafestas-human", "--stair-tread", "0.5", "--random-stairs", "descents", "--descent-family",
+      "crouched"), "the crouched family has no designs for tzafestas-human at tread 0.5 m"),  # 0.533 m: D174
 ])  # fmt: skip
 def test_a_descent_family_where_it_does_not_apply_is_refused_naming_it(tmp_path, capsys, argv, words):
     code = main(["walk", *argv, "--steps", "3", "--no-animation", "--quiet", "--out", str(tmp_path / "w")])

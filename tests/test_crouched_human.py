@@ -59,9 +59,12 @@ def test_the_family_s_cycles_are_slower_than_the_table_s():
 
 @pytest.mark.parametrize("rise", [-0.012, -0.115])
 def test_a_short_plan_past_the_family_s_ends_is_refused_naming_its_range(rise):
-    with pytest.raises(ValueError, match=rf"stair_height\[1\] = {rise:g}: rise {rise:g} m is outside the "
-                                         r"crouched family of tzafestas-human at tread 0.533 m \(-0.11 to "
-                                         r"-0.015 m\)"):
+    with pytest.raises(
+        ValueError,
+        match=rf"stair_height\[1\] = {rise:g}: rise {rise:g} m is outside the "
+        r"crouched family of tzafestas-human at tread 0.533 m \(-0.11 to "
+        r"-0.015 m\)",
+    ):
         MS.mixed_staircase_gait(HUMAN, (-0.03, rise), TREAD, family="crouched")
 
 
@@ -77,8 +80,11 @@ def test_the_human_s_random_descents_are_drawn_to_the_verified_depth():
     assert min(rises) >= -0.10 and max(rises) <= -0.015
     assert min(rises) < -0.098 and max(rises) > -0.017  # drawn over the whole range
     assert min(MS.random_staircase(NAME, TREAD, 200, seed=3, deepest=-0.11, family="crouched")) < -0.105
-    with pytest.raises(ValueError, match=r"deepest=-0.115 is outside the crouched family of tzafestas-human "
-                                         r"at tread 0.533 m \(-0.11 to -0.015 m\)"):
+    with pytest.raises(
+        ValueError,
+        match=r"deepest=-0.115 is outside the crouched family of tzafestas-human "
+        r"at tread 0.533 m \(-0.11 to -0.015 m\)",
+    ):
         MS.random_staircase(NAME, TREAD, 10, deepest=-0.115, family="crouched")
 
 
