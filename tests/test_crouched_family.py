@@ -55,9 +55,12 @@ def test_a_rise_outside_the_family_is_refused_naming_its_range(rise, words):
         SD.crouched_design(NAME, rise, TREAD)
 
 
-@pytest.mark.parametrize("name, tread", [("tzafestas-human", 0.533), (NAME, 0.40), (NAME, 0.3621)])
+@pytest.mark.parametrize("name, tread", [("tzafestas-human", 0.50), (NAME, 0.40), (NAME, 0.3621)])
 def test_a_model_or_tread_without_the_family_is_refused_naming_where_it_is(name, tread):
-    with pytest.raises(ValueError, match=r"no designs for .* \(it has: tzafestas-small at 0.362 m\)"):
+    """The family is keyed at two (model, tread)s: the small biped's 0.362 m (D170), the human's 0.533 m
+    (D174)."""
+    words = r"no designs for .* \(it has: tzafestas-small at 0.362 m, tzafestas-human at 0.533 m\)"
+    with pytest.raises(ValueError, match=words):
         SD.crouched_design(name, -0.03, tread)
 
 
@@ -197,8 +200,8 @@ def test_random_descents_of_the_family_are_the_table_s_rises_and_its_arguments_a
                       ({"family": "table"}, "family must be None")):
         with pytest.raises(ValueError, match=words):
             MS.random_staircase(NAME, TREAD, 10, **{"family": "crouched", **kw})
-    with pytest.raises(ValueError, match="no designs for tzafestas-human"):
-        MS.random_staircase("tzafestas-human", 0.533, 10, family="crouched")
+    with pytest.raises(ValueError, match="no designs for tzafestas-human at tread 0.5 m"):
+        MS.random_staircase("tzafestas-human", 0.5, 10, family="crouched")
 
 
 def test_a_random_descent_the_table_refuses_at_6_cm_plans_in_the_family_and_walks():

@@ -671,15 +671,15 @@ def _refusal(model, rises, tread, k, r):
 
 
 def _family_words(model_name, tread):
-    """'; planned in the crouched family ...' in a plan of it (:data:`_FAMILY`, D170), or '': the table's
-    range the refusal names is not the family's."""
+    """'; planned in the crouched family ...' in a plan of it (:data:`_FAMILY`, D170, D174), or '': the
+    table's range the refusal names is not the family's."""
     if _FAMILY.get() is None:
         return ""
     rows = crouched_rises(model_name, tread)
     deepest = CROUCHED_DESCENT_DEEPEST.get(_key(model_name, 0.0, tread)[::2])
     return (f"; planned in the crouched family (family={_FAMILY.get()!r}: descents {rows[-1]:g} to "
             f"{rows[0]:g} m" + ("" if deepest is None else f", random descents verified to {deepest:g} m")
-            + ", D170)")
+            + ", D170, D174)")
 
 
 def _region_words(model_name, tread):
@@ -2109,8 +2109,11 @@ def _check_verified(name, tread, sign, step, flight, deepest, region, lowest, hi
 #: -0.06 m (8 by the plain search alone, 2 by the deep retry, at most 978 new steps; with the table's designs
 #: 6 of 10 there, D137, so RANDOM_DESCENT_DEEPEST stays -0.055 m), to -0.07 m (6 plain, 4 the deep retry, at
 #: most 2598) and to -0.08 m, the family's deepest row (all ten by the deep retry, 1903-4590 new steps of the
-#: 7500); 100 stairs: see D170.
-CROUCHED_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08}
+#: 7500); 100 stairs: see D170. tzafestas-human at 0.533 m (D174 (humancrouch)): its family's draws (from
+#: -0.015 m, its shallowest row) to -0.09 and -0.10 m 10 of 10 (at most 3167 new steps; the table's designs
+#: 2 of 10 to -0.10 m on its own draws), -0.105 m 6, -0.11 m 7 (shallow-to-deep jumps refused); 100 stairs
+#: seeds 0-3: -0.09 m 4 of 4, -0.10 m 3 of 4 (seed 3 refused at step 74, with 30 000 new steps too).
+CROUCHED_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08, ("tzafestas-human", 533): -0.10}
 
 
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws
