@@ -676,10 +676,12 @@ def _family_words(model_name, tread):
     if _FAMILY.get() is None:
         return ""
     rows = crouched_rises(model_name, tread)
-    deepest = CROUCHED_DESCENT_DEEPEST.get(_key(model_name, 0.0, tread)[::2])
+    key = _key(model_name, 0.0, tread)[::2]
+    deepest = CROUCHED_DESCENT_DEEPEST.get(key)
+    where = "D174" if key[0] == "tzafestas-human" else "D170"  # the entry that made the biped's family
     return (f"; planned in the crouched family (family={_FAMILY.get()!r}: descents {rows[-1]:g} to "
             f"{rows[0]:g} m" + ("" if deepest is None else f", random descents verified to {deepest:g} m")
-            + ", D170, D174)")
+            + f", {where})")
 
 
 def _region_words(model_name, tread):
