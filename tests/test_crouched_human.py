@@ -1,7 +1,10 @@
 """tzafestas-human's crouched family at tread 0.533 m (docs/decisions.md D174 (humancrouch)):
 ``stair_designs.CROUCHED_FAMILY[("tzafestas-human", 533)]``, one crouched branch over -0.015 ... -0.11 m, and
 its random descents (``random_staircase(..., family="crouched")``) to
-:data:`~bipedlab.gaits.mixed_staircase.CROUCHED_DESCENT_DEEPEST`'s -0.10 m (10 of 10 at 50 stairs, D174).
+:data:`~bipedlab.gaits.mixed_staircase.CROUCHED_DESCENT_DEEPEST`'s -0.10 m (10 of 10 at 50 stairs, D174), and
+its 1 cm walks of descents (``step=0.01``) to
+:data:`~bipedlab.gaits.mixed_staircase.CROUCHED_WALK_DESCENT_DEEPEST`'s -0.11 m (D178 (humanfamwalk): 10 of 10
+at 50 stairs, 4 of 4 at 100, all by the plain search).
 
 Every walk is checked on the simulated trajectory (computed torque, lambda = 150, exact model, mu = 0.66) by
 test_stair_designs._check_walk, as tests/test_crouched_family.py checks the small biped's family.
@@ -101,4 +104,33 @@ def test_a_random_descent_past_the_table_s_verified_depth_plans_in_the_family_an
 def test_random_descents_of_the_human_s_family_to_its_verified_depth_walk(seed):
     """D174: 50 stairs to -0.10 m, two of the deep retry's plans (seed 8 the most new steps, 3167)."""
     rises = MS.random_staircase(NAME, TREAD, 50, seed=seed, family="crouched")
+    _walks(rises)
+
+
+def test_the_human_s_walks_of_descents_are_drawn_to_the_keyed_depth():
+    """D178: the family's 1 cm walks of descents default to -0.11 m, its deepest row (the table's walks,
+    drawn without a family, to RANDOM_WALK_DESCENT_DEEPEST's -0.06 m)."""
+    assert MS.CROUCHED_WALK_DESCENT_DEEPEST[KEY] == pytest.approx(-0.11)
+    assert MS.RANDOM_WALK_DESCENT_DEEPEST[KEY] == pytest.approx(-0.06)  # the table's own walks unchanged
+    rises = MS.random_staircase(NAME, TREAD, 200, seed=3, step=0.01, family="crouched")
+    assert rises == MS.random_staircase(NAME, TREAD, 200, seed=3, step=0.01, deepest=-0.11, family="crouched")
+    assert min(rises) >= -0.11 and max(rises) <= -0.015 and min(rises) < -0.108
+    assert max(abs(a - b) for a, b in zip(rises, rises[1:])) <= 0.01 + 1e-9  # a walk of 1 cm
+    table = MS.random_staircase(NAME, TREAD, 200, seed=3, step=0.01)
+    assert min(table) >= -0.06 - 1e-9
+
+
+def test_a_short_walk_of_descents_at_the_family_s_deep_end_plans_and_walks():
+    """Seed 3's first 12 stairs of the default walk, -0.099 ... -0.109 m from the crouched start: the plain
+    search alone (D178: the 50-stair walk too, 0 new steps)."""
+    rises = MS.random_staircase(NAME, TREAD, 12, seed=3, step=0.01, family="crouched")
+    assert min(rises) < -0.105 and max(rises) < -0.095
+    _walks(rises)
+
+
+@pytest.mark.slow
+def test_a_50_stair_walk_of_descents_of_the_human_s_family_to_its_keyed_depth_walks():
+    """D178: seed 3 over 50 stairs, the default walk, -0.11 ... -0.066 m (10 of 10 at seeds 0-9, plain)."""
+    rises = MS.random_staircase(NAME, TREAD, 50, seed=3, step=0.01, family="crouched")
+    assert min(rises) == pytest.approx(-0.11)
     _walks(rises)

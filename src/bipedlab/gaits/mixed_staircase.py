@@ -2120,9 +2120,11 @@ CROUCHED_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08, ("tzafestas-h
 
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents (``sign=-1`` with ``step``) draws
 #: for a plan of the crouched family: where its walks were verified (D175 (smallmixcrouch): 1 cm walks to
-#: -0.08 m, 10 of 10 at 50 stairs by the plain search alone; the table's walks to -0.045 m,
-#: :data:`RANDOM_WALK_DESCENT_DEEPEST`); elsewhere ``deepest`` must be given.
-CROUCHED_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08}
+#: -0.08 m, 10 of 10 at 50 stairs by the plain search alone; the table's walks to -0.07 m since D177,
+#: :data:`RANDOM_WALK_DESCENT_DEEPEST`); tzafestas-human at 0.533 m (D178 (humanfamwalk)): to -0.11 m, the
+#: family's deepest row, 10 of 10 at 50 stairs and 4 of 4 at 100 (seeds 0-3), all by the plain search alone
+#: (the table's walks to -0.06 m); elsewhere ``deepest`` must be given.
+CROUCHED_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08, ("tzafestas-human", 533): -0.11}
 
 
 def _crouched_draw(rng, n, model_name, tread, sign, step, flight, deepest, region, lowest, highest, family):
