@@ -115,7 +115,7 @@ def test_the_human_s_walks_of_descents_are_drawn_to_the_keyed_depth():
     rises = MS.random_staircase(NAME, TREAD, 200, seed=3, step=0.01, family="crouched")
     assert rises == MS.random_staircase(NAME, TREAD, 200, seed=3, step=0.01, deepest=-0.11, family="crouched")
     assert min(rises) >= -0.11 and max(rises) <= -0.015 and min(rises) < -0.108
-    assert max(abs(a - b) for a, b in zip(rises, rises[1:])) <= 0.01 + 1e-9  # a walk of 1 cm
+    assert max(abs(a - b) for a, b in zip(rises[:-1], rises[1:], strict=True)) <= 0.01 + 1e-9  # 1 cm steps
     table = MS.random_staircase(NAME, TREAD, 200, seed=3, step=0.01)
     assert min(table) >= -0.06 - 1e-9
 
