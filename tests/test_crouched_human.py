@@ -134,3 +134,15 @@ def test_a_50_stair_walk_of_descents_of_the_human_s_family_to_its_keyed_depth_wa
     rises = MS.random_staircase(NAME, TREAD, 50, seed=3, step=0.01, family="crouched")
     assert min(rises) == pytest.approx(-0.11)
     _walks(rises)
+
+
+def test_the_command_draws_the_human_s_walks_of_descents_in_the_family():
+    """``bipedlab walk --model tzafestas-human --random-stairs descent-walk --descent-family crouched`` draws
+    the family's walk to its keyed -0.11 m (D178) and plans it in the family."""
+    from bipedlab.cli import _walk_settings, build_parser
+
+    argv = ["walk", "--quiet", "--model", NAME, "--random-stairs", "descent-walk",
+            "--descent-family", "crouched", "--steps", "50", "--seed", "3"]  # fmt: skip
+    drawn = _walk_settings(build_parser().parse_args(argv)).scenario
+    assert drawn.stair_height == MS.random_staircase(NAME, TREAD, 50, seed=3, step=0.01, family="crouched")
+    assert min(drawn.stair_height) < -0.105 and drawn.gait_options == {"family": "crouched"}
