@@ -146,3 +146,13 @@ def test_the_command_draws_the_human_s_walks_of_descents_in_the_family():
     drawn = _walk_settings(build_parser().parse_args(argv)).scenario
     assert drawn.stair_height == MS.random_staircase(NAME, TREAD, 50, seed=3, step=0.01, family="crouched")
     assert min(drawn.stair_height) < -0.105 and drawn.gait_options == {"family": "crouched"}
+
+
+@pytest.mark.parametrize("name, tread, words", [("tzafestas-human", 0.533, "D178: 5, 8 and 8 of 10"),
+                                                ("tzafestas-small", 0.362, "D175: 8 of 10")])
+def test_the_family_s_flights_without_a_region_are_refused_with_the_biped_s_own_counts(name, tread, words):
+    """Neither biped's family flights hold 10 of 10 (D175, D178): no default region; the refusal names the
+    biped, its tread and what was measured for it, not the other biped's counts."""
+    with pytest.raises(ValueError, match=rf"not verified in the crouched family of {name} at tread "
+                                         rf"{tread:g} m \({words}"):
+        MS.random_staircase(name, tread, 10, sign=0, family="crouched")

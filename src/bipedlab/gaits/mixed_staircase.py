@@ -2127,6 +2127,17 @@ CROUCHED_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08, ("tzafestas-h
 CROUCHED_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.08, ("tzafestas-human", 533): -0.11}
 
 
+#: What the family's flights of both signs were measured to plan (50 stairs, seeds 0-9), for the refusal of a
+#: draw of them without a region: none holds 10 of 10, so none is a default.
+_FAMILY_FLIGHTS = {
+    ("tzafestas-small", 362): "D175: 8 of 10 over MIXED_REGION, 5 of 10 to -0.06 m; the table's, drawn "
+                              "without a family, 10 of 10 over MIXED_REGION",
+    ("tzafestas-human", 533): "D178: 5, 8 and 8 of 10 to -0.05, -0.06 and -0.08 m (descents from -0.015 m, "
+                              "climbs 0.01 ... 0.125 m); the table's, drawn without a family, 10 of 10 over "
+                              "MIXED_REGION",
+}  # fmt: skip
+
+
 def _crouched_draw(rng, n, model_name, tread, sign, step, flight, deepest, region, lowest, highest, family):
     """:func:`random_staircase`'s rises for a plan of the crouched family, each argument that does not go with
     it named: descents (uniform, or a random walk of ``step``) between ``deepest`` and the family's
@@ -2147,10 +2158,10 @@ def _crouched_draw(rng, n, model_name, tread, sign, step, flight, deepest, regio
     if sign == 0:
         if deepest is not None:
             raise ValueError(f"family={family!r}: flights take region, not deepest, got deepest={deepest!r}")
-        if region is None:  # no default: the family's flights plan fewer than the table's (D175)
-            raise ValueError("flights of both signs are not verified in the crouched family (D175: 8 of 10 "
-                             "over MIXED_REGION, 5 of 10 to -0.06 m; the table's, drawn without a family, "
-                             "10 of 10 over MIXED_REGION): give region to draw from a range of your own")
+        if region is None:  # no default: the family's flights plan fewer than the table's (D175, D178)
+            measured = _FAMILY_FLIGHTS.get(key, "not measured")
+            raise ValueError(f"flights of both signs are not verified in the crouched family of {name} at "
+                             f"tread {tread:g} m ({measured}): give region to draw from a range of your own")
         (dlo, dhi), up = region
         if dlo > dhi or dlo < rows[0] - 1e-9 or dhi > rows[-1] + 1e-9:
             raise ValueError(f"region's descents {dlo:g} ... {dhi:g} m reach past the crouched family of "
