@@ -112,7 +112,7 @@ def test_the_crouched_family_draws_and_walks_deeper_descents(tmp_path, capsys):
 
 def test_the_crouched_family_draws_its_random_walks_of_descents_deeper():
     # D175: --random-stairs descent-walk --descent-family crouched draws the family's 1 cm walks (to
-    # CROUCHED_WALK_DESCENT_DEEPEST, -0.08 m; the table's to -0.045 m) and plans them in the family
+    # CROUCHED_WALK_DESCENT_DEEPEST, -0.08 m; the table's to -0.07 m since D177) and plans them in the family
     argv = ["--random-stairs", "descent-walk", "--descent-family", "crouched", "--steps", "50", "--seed", "3"]
     drawn = settings(*argv)
     assert drawn.stair_height == random_staircase("tzafestas-small", 0.362, 50, seed=3, sign=-1, step=0.01,
@@ -124,8 +124,14 @@ def test_the_crouched_family_draws_its_random_walks_of_descents_deeper():
     (("--descent-family", "crouched"), "--descent-family is for stairs (--terrain stairs"),
     (("--terrain", "stairs", "--stair-height=-0.07", "--descent-family", "crouched"),
      "plans a staircase of differing rises"),
-    (("--random-stairs", "climbs", "--descent-family", "crouched"), "draws descents (sign=-1) or flights"),
-    (("--random-stairs", "walk", "--descent-family", "crouched"), "got sign=0, flight=None"),
+    # review20: named by the command's flags, not random_staircase's arguments (sign=1, flight=4)
+    (("--random-stairs", "climbs", "--descent-family", "crouched"),
+     "--random-stairs climbs draws climbs, whose climbs are the stair table's, drawn without a family: "
+     "--descent-family crouched draws descents (--random-stairs descents or descent-walk); leave it out"),
+    (("--random-stairs", "climb-walk", "--descent-family", "crouched"),
+     "--random-stairs climb-walk draws a random walk of climbs, whose climbs"),
+    (("--model", "tzafestas-human", "--random-stairs", "walk", "--descent-family", "crouched"),
+     "--random-stairs walk draws a walk of both signs, whose climbs are the stair table's"),
     (("--random-stairs", "flights", "--descent-family", "crouched"), "not verified in the crouched family"),
     (("--random-stairs", "descents", "--descent-family", "crouched", "--landing-feedback"),
      "--landing-feedback walks a uniform flight's own design: give one"),
@@ -155,5 +161,6 @@ def test_a_config_file_s_descent_family_draws_the_family_s_rises_too(tmp_path, c
     assert line.endswith("--descent-family crouched"), line
     bad = tmp_path / "climbs.toml"
     bad.write_text('[gait_options]\nfamily = "crouched"\n')
-    with pytest.raises(ValueError, match=r"draws descents \(sign=-1\) or flights"):  # refused at the draw
+    words = r"""without a family: the config file's \[gait_options\] family = "crouched" draws descents"""
+    with pytest.raises(ValueError, match=words):  # refused at the draw
         settings("--config", str(bad), "--random-stairs", "climbs", "--steps", "4")

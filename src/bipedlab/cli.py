@@ -414,8 +414,15 @@ def _random_rises(args, table, scenario) -> tuple:
                          f"duration {scenario.duration!r})")
     sign, step, flight = RANDOM_STAIRS[kind]
     seed = 0 if scenario.seed is None else scenario.seed
+    family = _descent_family(scenario)  # its own draws' range (CROUCHED_DESCENT_DEEPEST)
+    if family is not None and (sign > 0 or flight is None):  # review20: named as given, not in Python's words
+        given = (f"--descent-family {family}" if getattr(args, "descent_family", None) is not None else
+                 f'the config file\'s [gait_options] family = "{family}"')  # fmt: skip
+        what = {"climbs": "climbs", "climb-walk": "a random walk of climbs"}.get(kind, "a walk of both signs")
+        raise ValueError(f"--random-stairs {kind} draws {what}, whose climbs are the stair table's, drawn "
+                         f"without a family: {given} draws descents (--random-stairs descents or "
+                         f"descent-walk); leave it out")  # fmt: skip
     try:
-        family = _descent_family(scenario)  # its own draws' range (CROUCHED_DESCENT_DEEPEST)
         by = {} if family is None else {"family": family}
         rises = random_staircase(scenario.model, scenario.stair_tread, scenario.steps, seed=seed, sign=sign,
                                  step=step, flight=flight, **by)  # fmt: skip
