@@ -289,3 +289,21 @@ def test_random_walks_of_descents_of_the_family_to_8_cm_walk(seed, n):
     rises = MS.random_staircase(NAME, TREAD, n, seed=seed, step=0.01, family="crouched")
     assert min(rises) <= -0.079
     _check_walk(walk_plan(SMALL, _planned(rises), rises, TREAD), rises)
+
+
+def test_the_planner_s_docstring_and_the_guide_name_every_family_its_range_and_its_climbs():
+    """review20: ``mixed_staircase_gait``'s docstring said "one crouched family over -0.01 ... -0.08 m ... a
+    staircase of descents inside its range only" and docs/guide/command-line.md "the family is refused ...
+    for climbs, for the human (no crouched rows)" after D174 keyed the human's family and D175 took a family
+    plan's climbs from the table. Each (model, tread) of ``CROUCHED_FAMILY`` is named with its rows' range."""
+    from pathlib import Path
+
+    doc = " ".join(MS.mixed_staircase_gait.__doc__.split())
+    guide = (Path(__file__).resolve().parents[1] / "docs" / "guide" / "command-line.md").read_text()
+    row = next(line for line in guide.splitlines() if line.startswith("| `--descent-family"))
+    for (name, mm), rows in SD.CROUCHED_FAMILY.items():
+        lo, hi = min(rows), max(rows)
+        assert f"{name} at {mm / 1000:g} m over {lo:g} ... {hi:g} m" in doc, (name, mm)
+        assert f"`{name}` at {mm / 1000:g} m over {lo:g} … {hi:g} m".replace("-0", "−0") in row, (name, mm)
+    assert "a climb takes the table's design" in doc and "its climbs in the stair table's designs" in row
+    assert "no crouched rows" not in guide

@@ -78,10 +78,12 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, family=None,
     refusal is the same on any machine.
 
     ``family``: the descent designs each step takes (None: the stair table's, :func:`stair_design`;
-    ``"crouched"``: :func:`~bipedlab.gaits.stair_designs.crouched_design`, one crouched family over
-    -0.01 ... -0.08 m, opt-in, at the (model, tread) :data:`~bipedlab.gaits.stair_designs.CROUCHED_FAMILY`
-    has rows for, a staircase of descents inside its range only; docs/decisions.md D170 (crouchwalk)). The
-    retries' own tiers are the same; a plan is cached by its family too.
+    ``"crouched"``: :func:`~bipedlab.gaits.stair_designs.crouched_design`, one crouched family, opt-in, at
+    the (model, tread)s :data:`~bipedlab.gaits.stair_designs.CROUCHED_FAMILY` has rows for: tzafestas-small
+    at 0.362 m over -0.08 ... -0.01 m (docs/decisions.md D170 (crouchwalk)), tzafestas-human at 0.533 m over
+    -0.11 ... -0.015 m (D174 (humancrouch)); a descent outside its rows is refused naming them, a climb
+    takes the table's design, D175 (smallmixcrouch)). The retries' own tiers are the same; a plan is cached
+    by its family too.
 
     Raises
     ------
