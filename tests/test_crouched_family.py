@@ -273,8 +273,8 @@ def test_the_family_s_flights_and_walks_are_the_table_s_rises_for_one_range():
 
 def test_a_random_walk_of_descents_of_the_family_to_its_verified_depth_plans_and_walks():
     """D175: seed 3's 1 cm walk of descents drawn to :data:`CROUCHED_WALK_DESCENT_DEEPEST` (-0.08 m; the
-    table's walks are verified to -0.045 m) reaches -0.08 m; planned by the plain search alone, 50 stairs,
-    walked clean on the trajectory."""
+    table's walks to -0.07 m since D177, -0.045 m before) reaches -0.08 m; planned by the plain search alone,
+    50 stairs, walked clean on the trajectory."""
     rises = MS.random_staircase(NAME, TREAD, 50, seed=3, step=0.01, family="crouched")
     assert min(rises) == -0.08
     _check_walk(walk_plan(SMALL, _planned(rises), rises, TREAD), rises)
@@ -307,3 +307,21 @@ def test_the_planner_s_docstring_and_the_guide_name_every_family_its_range_and_i
         assert f"`{name}` at {mm / 1000:g} m over {lo:g} … {hi:g} m".replace("-0", "−0") in row, (name, mm)
     assert "a climb takes the table's design" in doc and "its climbs in the stair table's designs" in row
     assert "no crouched rows" not in guide
+
+
+def test_a_descent_shallower_than_the_family_s_rows_is_refused_saying_the_table_has_it():
+    """review20: the human's family starts at -0.015 m (D174: none found above), the table's draws and rows at
+    -0.01 m; a rise between was refused naming the family's range only. The table's designs have it (the
+    mixed planner plans (-0.03, -0.012, -0.05) for the human and (-0.03, -0.005, -0.04) for the small biped
+    without the family), so the refusal says so; a rise past the family's deep end does not."""
+    for name, tread, rise, rows in (("tzafestas-human", 0.533, -0.012, "-0.11 to -0.015 m"),
+                                    (NAME, TREAD, -0.005, "-0.08 to -0.01 m")):  # fmt: skip
+        words = (rf"rise {rise:g} m is outside the crouched family of {name} at tread {tread:g} m "
+                 rf"\({rows}\); the stair table's designs have {rise:g} m: plan it without the "
+                 r"family")  # fmt: skip
+        with pytest.raises(ValueError, match=words):
+            SD.crouched_design(name, rise, tread)
+    with pytest.raises(ValueError, match=r"stair_height\[1\] = -0.005: .*plan it without the family"):
+        MS.mixed_staircase_gait(SMALL, (-0.03, -0.005), TREAD, family="crouched")
+    with pytest.raises(ValueError, match=r"\(-0.08 to -0.01 m\)$"):  # deeper: the table has no mixed design
+        SD.crouched_design(NAME, -0.09, TREAD)

@@ -787,7 +787,7 @@ def crouched_design(model_name, rise, tread) -> dict:
     hs = sorted(rows)
     if not hs[0] - 1e-9 <= h <= hs[-1] + 1e-9:
         raise ValueError(f"rise {h:g} m is outside the crouched family of {name} at tread {d:g} m "
-                         f"({hs[0]:g} to {hs[-1]:g} m)")
+                         f"({hs[0]:g} to {hs[-1]:g} m)" + _table_words(model_name, h, d, hs[-1]))
     k = min(int(np.searchsorted(hs, h - 1e-9)), len(hs) - 1)
     hi = hs[k]
     if abs(hi - h) < 1e-9 or k == 0:
@@ -795,6 +795,19 @@ def crouched_design(model_name, rise, tread) -> dict:
     lo = hs[k - 1]
     a = (h - lo) / (hi - lo)
     return _options((1.0 - a) * np.asarray(rows[lo][0], float) + a * np.asarray(rows[hi][0], float), h)
+
+
+def _table_words(model_name, h, tread, shallowest) -> str:
+    """review20: the words after :func:`crouched_design`'s refusal of a descent shallower than the family's
+    rows where the stair table has a design for it (the human's -0.01 ... -0.015 m, D174: none of the family
+    found there), so that the refusal says how to plan it; '' elsewhere."""
+    if not shallowest < h < 0.0:
+        return ""
+    try:
+        stair_design(model_name, h, tread, bands=False)
+    except ValueError:
+        return ""
+    return f"; the stair table's designs have {h:g} m: plan it without the family"
 
 
 def _climb_row(x, n):
