@@ -185,3 +185,18 @@ def test_seeded_uniform_random_descents_of_100_steps_at_the_50_step_depth_walk(s
     deep = [("plain", False), ("deep", True)]
     assert chain == ([("plain", False), ("deep", False), ("pair", True)] if seed == 2 else deep)
     _check_walk(r, rises)
+
+
+def test_random_walks_of_descents_of_other_steps_keep_their_draws_of_before_d177():
+    """review20: D177 moved the 1 cm walks' default to -0.07 m (measured for 1 cm only), and with it every
+    step's; the 2 cm walks drawn to -0.07 m plan 7 of 10 (seed 4 refused at step 48), to -0.045 m 9 of 10. A
+    walk of another step draws to ``OTHER_STEP_WALK_DESCENT_DEEPEST`` (-0.045 m, its draws before D177);
+    seed 4's 2 cm walk, refused when drawn to -0.07 m, plans and walks clean."""
+    assert MS.OTHER_STEP_WALK_DESCENT_DEEPEST[KEY] == OLD_DEEPEST
+    for step in (0.02, 0.005):
+        walk = MS.random_staircase(KEY[0], TREAD, 400, seed=3, step=step)
+        assert walk == MS.random_staircase(KEY[0], TREAD, 400, seed=3, step=step, deepest=OLD_DEEPEST)
+        assert OLD_DEEPEST <= min(walk) < OLD_DEEPEST + 0.002
+    assert min(MS.random_staircase(KEY[0], TREAD, 400, seed=3, step=0.01)) < -0.068  # 1 cm: D177's depth
+    rises = MS.random_staircase(KEY[0], TREAD, 50, seed=4, step=0.02)
+    _check_walk(_mixed(rises), rises)

@@ -1469,6 +1469,13 @@ RANDOM_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.07}
 #: search, no backtracking); to -0.07 m 9 of 10 (seed 8, step 29: -0.068 -> -0.069 m after a run of -0.06 ...
 #: -0.07 m stairs, the deep and joint retries exhausted at 2233 new steps); to -0.11 m 6 of 10.
 RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
+#: (model, tread in mm) -> the deepest rise (m) a random walk of descents of a ``step`` other than 1 cm
+#: (:data:`SLEW`) draws, where it is not :data:`RANDOM_WALK_DESCENT_DEEPEST`'s. review20: D177 measured the
+#: 1 cm walks to -0.07 m only; the 2 cm walks drawn there (50 stairs, seeds 0-9, each planned cold under the
+#: default budget, walked and checked on the trajectory) plan 7 of 10 (4, 5, 6 refused at steps 48, 8, 12:
+#: inadmissible impacts and slips), drawn to D81's -0.045 m, their default before D177, 9 of 10 (seed 8
+#: refused at step 15, a slip). So other steps keep their draws of before D177; no step but 1 cm is verified.
+OTHER_STEP_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.045}
 #: (model, tread in mm) -> the lowest rise (m) a random climb (``sign=+1``) draws: the range over which the
 #: random climbs were verified. 0.05 m until D82 (mixclimb), so that the low climbs tabulated since D69
 #: (lowsmall) left every seeded staircase as it was; 0.02 m since: 50 uniform draws walk at seeds 0-9 (as
@@ -2188,7 +2195,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
     ground) taken in one step: long flights, fewer changes of sign.
 
     ``deepest`` (m): the deepest descent drawn instead of :data:`RANDOM_DESCENT_DEEPEST`'s (a random walk's
-    default: :data:`RANDOM_WALK_DESCENT_DEEPEST`'s, D90 (deepjoint)); ``region``:
+    default: :data:`RANDOM_WALK_DESCENT_DEEPEST`'s, D90 (deepjoint); of a ``step`` other than 1 cm,
+    :data:`OTHER_STEP_WALK_DESCENT_DEEPEST`'s where it has one, review20); ``region``:
     ((down lo, down hi), (up lo, up hi)) instead of :data:`MIXED_REGION`'s (the staircases verified
     before D73 are drawn with ``deepest=-0.03`` and ``region=((-0.03, -0.015), (0.05, 0.07))``).
     ``lowest`` (m): going up (``sign=+1``), the lowest climb drawn instead of :data:`RANDOM_CLIMB_LOWEST`'s
@@ -2282,6 +2290,8 @@ def random_staircase(model_name, tread, n, *, seed=0, sign=-1, step=None, flight
         return _flights(rng, n, regions, SLEW if step is None else float(step), flight)
     if sign < 0 and step is not None and deepest is None:  # the random walks' own depth (D90 (deepjoint))
         deepest = RANDOM_WALK_DESCENT_DEEPEST.get((name, mm))
+        if abs(float(step) - SLEW) > 1e-12:  # review20: D177's depth is the 1 cm walks'
+            deepest = OTHER_STEP_WALK_DESCENT_DEEPEST.get((name, mm), deepest)
     if sign > 0 and step is not None and lowest is None:  # the random walks' own lowest climb (D139)
         lowest = RANDOM_WALK_CLIMB_LOWEST.get((name, mm))
     lo, hi = _drawn_range(model_name, tread, sign, deepest, *((lowest, highest) if sign > 0 else ()))
