@@ -77,6 +77,13 @@ def test_a_short_plan_to_the_family_s_ends_plans_and_walks():
     _walks((-0.015, -0.05, -0.10, -0.11, -0.06, -0.015))
 
 
+def test_a_plan_through_the_thin_margin_rows_plans_and_walks():
+    """The branch's rows above -0.02 m walk their uniform flights with the thinnest margins (0.053-0.06,
+    D174): ten stairs in a row among them (review20 walked such a list from the command), checked on the
+    trajectory."""
+    _walks((-0.015, -0.017, -0.02, -0.016, -0.019, -0.015, -0.018, -0.02, -0.017, -0.015))
+
+
 def test_the_human_s_random_descents_are_drawn_to_the_verified_depth():
     assert MS.CROUCHED_DESCENT_DEEPEST[KEY] == pytest.approx(-0.10)
     rises = MS.random_staircase(NAME, TREAD, 200, seed=3, family="crouched")

@@ -835,11 +835,11 @@ def _add_walk_parser(sub) -> None:
 
     p.add_argument(
         "--descent-family", choices=FAMILIES,
-        help="stairs down (gait tzafestas-stairs): plan every descent in this design family, not the stair "
-        "table's; 'crouched' walks tzafestas-small's random descents at tread 0.362 m to -0.08 m and "
-        "tzafestas-human's at 0.533 m from -0.015 to -0.10 m (with --random-stairs descents it draws over "
-        "that range, with descent-walk tzafestas-small's to -0.08 m and tzafestas-human's from -0.015 to "
-        "-0.11 m; docs/planner.md, D170, D174, D175, D178)",
+        help="stairs (gait tzafestas-stairs): plan every descent in this design family, not the stair "
+        "table's (the climbs keep the table's designs); 'crouched' walks tzafestas-small's random descents "
+        "at tread 0.362 m to -0.08 m and tzafestas-human's at 0.533 m from -0.015 to -0.10 m (with "
+        "--random-stairs descents it draws over that range, with descent-walk tzafestas-small's to -0.08 m "
+        "and tzafestas-human's from -0.015 to -0.11 m; docs/planner.md, D170, D174, D175, D178)",
     )  # fmt: skip
     p.add_argument("--uncertainty", type=float, help="plant perturbation E (0.45 = 45 %%), Tzafestas 4.4")
     from .models.uncertainty import PATTERNS
