@@ -45,6 +45,7 @@ from .stair_designs import (
     crouched_rises,
     held_climb,
     model_options,
+    paced_options,
     stair_design,
     tabulated,
     tread_neighbours,
@@ -1389,17 +1390,14 @@ def _cycle_rate(model, rise, tread, options):
 
 
 def _paced(model, rise, tread, options, theta_plus, dtheta_plus, arrival_rate):
-    """:func:`paced_descent_step` with its cycle from :func:`_design_cycle` (the same pace)."""
+    """:func:`paced_descent_step` with its cycle from :func:`_design_cycle` (the same pace,
+    :func:`~.stair_designs.paced_options`; a crouched row's gain, D92, D170, the table's rows have none)."""
     from .tzafestas import descent_step
 
-    o = dict(options)
-    gain = o.pop(DESCENT_PACE, 1.0)  # a crouched row's pacing gain (D92, D170); the table's rows have none
+    o = {k: v for k, v in options.items() if k != DESCENT_PACE}
     omega = _design_cycle(model, rise, tread, o).omega
-    pace = float(np.clip(omega / max(arrival_rate, 1e-3), 0.7, 1.4))
-    if gain != 1.0:
-        pace = pace ** gain
-    paced = {**o, "step_time": o["step_time"] * pace}
-    return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread, **paced)
+    return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread,
+                        **paced_options(options, omega, arrival_rate))  # fmt: skip
 
 
 @lru_cache(maxsize=256)

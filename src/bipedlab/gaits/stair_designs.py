@@ -1467,18 +1467,27 @@ def paced_descent_step(model, rise, tread, options, theta_plus, dtheta_plus, arr
     """
     from .tzafestas import _cycle, _descent_posture, descent_step
 
-    o = dict(options)
+    o = options
     ks = o.get("stance_knee", 0.0)
     qh, qk = _descent_posture(model, rise, tread, o["swing_knee"], ks)
     omega = _cycle(model, o["step_time"], qh, qk, o["swing_fraction"], o["knee_fraction"], o["knee_lift"],
                    o["lift_fraction"], rise, ks, o.get("yield_fraction", 0.0),
                    o.get("start_load", 1.0)).omega  # fmt: skip
+    paced = paced_options(o, omega, arrival_rate)
+    return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread, **paced)
+
+
+def paced_options(options, omega, arrival_rate) -> dict:
+    """The descent design ``options`` with its ``step_time`` paced for a biped arriving at ``arrival_rate``
+    (rad/s) onto a step whose periodic cycle arrives at ``omega``: times (omega / arrival) clipped to 0.7-1.4,
+    raised to the design's :data:`DESCENT_PACE` gain where it has one (D44, D92); the gain itself removed.
+    :func:`paced_descent_step`'s rule, shared with the mixed planner's paced steps."""
+    o = dict(options)
     pace = float(np.clip(omega / max(arrival_rate, 1e-3), 0.7, 1.4))
     gain = o.pop(DESCENT_PACE, 1.0)
     if gain != 1.0:  # a crouched row's (D92): a slow arrival stalls over the vertical unless paced more
         pace = pace ** check.positive(DESCENT_PACE, gain)
-    paced = {**o, "step_time": o["step_time"] * pace}
-    return descent_step(model, rise, theta_plus, dtheta_plus, tread=tread, **paced)
+    return {**o, "step_time": o["step_time"] * pace}
 
 
 def staircase_gait(model, rises, tread, **overrides):
