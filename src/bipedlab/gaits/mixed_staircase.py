@@ -107,11 +107,11 @@ def mixed_staircase_gait(model, rises, tread, *, retry_budget=None, family=None,
         raise ValueError(f"a mixed staircase takes no gait options (each step's come from its rise's "
                          f"design), "
                          f"got {', '.join(sorted(overrides))}")  # fmt: skip
-    _check_family(family, model.name, tread=d)
+    if family is not None:  # checked at the boundary, naming it (its rises one by one below)
+        _family_rows(family, model.name, d)
     for k, r in enumerate(rises):
-        try:  # a plan of the family takes its climbs from the table (D175 (smallmixcrouch))
-            design = stair_design(model.name, r, d, bands=False) if family is None or r >= 0.0 else (
-                crouched_design(model.name, r, d))
+        try:
+            design = _family_design(family, model.name, r, d, bands=False)
         except ValueError as e:
             raise ValueError(f"stair_height[{k}] = {r:g}: {e}") from None
         if r > 0.0 and held_climb(design):  # its steps are in-motion climbs and held descents
@@ -162,15 +162,6 @@ FAMILIES = ("crouched",)
 _FAMILY: contextvars.ContextVar = contextvars.ContextVar("bipedlab_mixed_family", default=None)
 
 
-def _check_family(family, model_name, tread):
-    """``mixed_staircase_gait``'s ``family`` checked at the boundary, each bad value named. Its rises are
-    checked one by one by the design lookup: a descent inside the family's rows, a climb the table's (D175
-    (smallmixcrouch): a staircase of both signs takes its descents from the family, its climbs from the
-    table, as :func:`_design` does; D170 refused climbs)."""
-    if family is not None:
-        _family_rows(family, model_name, tread)
-
-
 def _family_rows(family, model_name, tread) -> list:
     """The rises (m, ascending) of ``family``'s rows for the model at ``tread``; an unknown family, or one
     with no rows there, refused naming it and where it has rows."""
@@ -182,12 +173,18 @@ def _family_rows(family, model_name, tread) -> list:
     return rows
 
 
-def _design(model_name, rise, tread, **kw):
-    """A step's design as the plan's family gives it: :func:`stair_design` (``kw`` its flags), or, in a
-    plan of the crouched family (:data:`_FAMILY`, D170), a descent's :func:`crouched_design`."""
-    if _FAMILY.get() is not None and rise < 0.0:
+def _family_design(family, model_name, rise, tread, **kw):
+    """A step's design in the descent ``family``: :func:`stair_design` (``kw`` its flags), or, in the
+    crouched family (D170), a descent's :func:`crouched_design`; a climb takes the table's design in either
+    (D175 (smallmixcrouch): D170 refused climbs)."""
+    if family is not None and rise < 0.0:
         return crouched_design(model_name, rise, tread)
     return stair_design(model_name, rise, tread, **kw)
+
+
+def _design(model_name, rise, tread, **kw):
+    """:func:`_family_design` in the family of the plan being searched (:data:`_FAMILY`)."""
+    return _family_design(_FAMILY.get(), model_name, rise, tread, **kw)
 
 
 #: The most a mixed staircase's design rise moves in one step (m), within a family: a step
@@ -681,10 +678,13 @@ def _family_words(model_name, tread):
     rows = crouched_rises(model_name, tread)
     key = _key(model_name, 0.0, tread)[::2]
     deepest = CROUCHED_DESCENT_DEEPEST.get(key)
-    where = "D174" if key[0] == "tzafestas-human" else "D170"  # the entry that made the biped's family
     return (f"; planned in the crouched family (family={_FAMILY.get()!r}: descents {rows[-1]:g} to "
             f"{rows[0]:g} m" + ("" if deepest is None else f", random descents verified to {deepest:g} m")
-            + f", {where})")
+            + f", {_FAMILY_ENTRY.get(key, 'D170')})")
+
+
+#: (model, tread in mm) -> the decision entry that made the biped's crouched family there, named in a refusal.
+_FAMILY_ENTRY = {("tzafestas-small", 362): "D170", ("tzafestas-human", 533): "D174"}
 
 
 def _region_words(model_name, tread):
@@ -1468,7 +1468,7 @@ RANDOM_WALK_DESCENT_DEEPEST: dict = {("tzafestas-small", 362): -0.07}
 #: -0.07 m stairs, the deep and joint retries exhausted at 2233 new steps); to -0.11 m 6 of 10.
 RANDOM_WALK_DESCENT_DEEPEST[("tzafestas-human", 533)] = -0.06
 #: (model, tread in mm) -> the deepest rise (m) a random walk of descents of a ``step`` other than 1 cm
-#: (:data:`SLEW`) draws, where it is not :data:`RANDOM_WALK_DESCENT_DEEPEST`'s. review20: D177 measured the
+#: draws, where it is not :data:`RANDOM_WALK_DESCENT_DEEPEST`'s. review20: D177 measured the
 #: 1 cm walks to -0.07 m only; the 2 cm walks drawn there (50 stairs, seeds 0-9, each planned cold under the
 #: default budget, walked and checked on the trajectory) plan 7 of 10 (4, 5, 6 refused at steps 48, 8, 12:
 #: inadmissible impacts and slips), drawn to D81's -0.045 m, their default before D177, 9 of 10 (seed 8

@@ -403,9 +403,7 @@ def near_level_design(model_name, rise, tread):
         return None
     k = next(i for i in range(1, len(hs)) if abs(rise) <= abs(hs[i]) + 1e-12)
     lo, hi = hs[k - 1], hs[k]
-    a = (rise - lo) / (hi - lo)
-    x = (1.0 - a) * _row(pts[lo], -1.0) + a * _row(pts[hi], -1.0)
-    return _options(x, -1.0)
+    return _options(_lerp(rise, lo, hi, _row(pts[lo], -1.0), _row(pts[hi], -1.0)), -1.0)
 
 
 def near_level_rises(model_name, tread, sign=1):
@@ -560,14 +558,19 @@ def stair_design(model_name, rise, tread, *, branches=True, bands=True) -> dict:
                          f"bridged by a branch row only (branches=False): "
                          f"{_range_words(model_name, d)}")  # fmt: skip
     rows.update(bridge)  # strictly inside the interval: the end continued from the other's family
-    a = (h - lo) / (hi - lo)
     x_lo, x_hi = (_row(rows[r], h) for r in (lo, hi))
     if len(x_lo) != len(x_hi) and h > 0.0:  # a climb row of 10 or 13 values beside a longer one (D64)
         x_lo, x_hi = (_climb_row(x, max(len(x_lo), len(x_hi))) for x in (x_lo, x_hi))
     elif len(x_lo) != len(x_hi):  # one neighbour stores its push (D56), the other takes its validated one
         x_lo, x_hi = (_with_push(name, r, d, x) for r, x in ((lo, x_lo), (hi, x_hi)))
-    x = (1 - a) * x_lo + a * x_hi
-    return _options(x, h)
+    return _options(_lerp(h, lo, hi, x_lo, x_hi), h)
+
+
+def _lerp(rise, lo, hi, x_lo, x_hi):
+    """The design row at ``rise`` linear between the rows ``x_lo`` at ``lo`` and ``x_hi`` at ``hi`` (m): how
+    every family of designs is interpolated in rise (the table, its crouched rows, the crouched family)."""
+    a = (rise - lo) / (hi - lo)
+    return (1.0 - a) * x_lo + a * x_hi
 
 
 # -- below the table's deepest descent: a crouched start (docs/decisions.md D92 (crouch)) ------------------
@@ -634,9 +637,8 @@ def deep_design(model_name, rise, tread):
     lo, hi = hs[k - 1], hs[k]
     if abs(rise - lo) < 1e-9:
         return _options(pts[lo], rise)
-    a = (rise - lo) / (hi - lo)
-    x = (1.0 - a) * _deep_row(name, lo, tread, pts[lo]) + a * _deep_row(name, hi, tread, pts[hi])
-    return _options(x, rise)
+    x_lo, x_hi = (_deep_row(name, r, tread, pts[r]) for r in (lo, hi))
+    return _options(_lerp(rise, lo, hi, x_lo, x_hi), rise)
 
 
 # -- a crouched family over the whole descent range (docs/decisions.md D170 (crouchwalk)) ------------------
@@ -793,8 +795,7 @@ def crouched_design(model_name, rise, tread) -> dict:
     if abs(hi - h) < 1e-9 or k == 0:
         return _options(rows[hi][0], h)
     lo = hs[k - 1]
-    a = (h - lo) / (hi - lo)
-    return _options((1.0 - a) * np.asarray(rows[lo][0], float) + a * np.asarray(rows[hi][0], float), h)
+    return _options(_lerp(h, lo, hi, np.asarray(rows[lo][0], float), np.asarray(rows[hi][0], float)), h)
 
 
 def _table_words(model_name, h, tread, shallowest) -> str:
